@@ -3,15 +3,21 @@
 // generator:  dynsimp-codegen 0.1.0
 // simplified: k_t = 0.03, k_p = 0.01, g = max, over box `workspace`
 // terms:      M 995 -> 375, H 1976 -> 405 (full -> simplified, harmonic form)
-// ops:        mass_matrix 179 mul, 171 add, 5 sincos (recursive form)
-//             h_vector    237 mul, 176 add, 5 sincos (recursive form)
-//             torque      280 mul, 223 add, 5 sincos (recursive form)
-// exact ops:  mass_matrix 180 mul, 179 add, 5 sincos (recursive, mod exact)
-//             h_vector    284 mul, 220 add, 5 sincos
-//             torque      303 mul, 244 add, 5 sincos
+// ops:        mass_matrix 137 mul, 113 add, 5 sincos (recursive form)
+//             h_vector    220 mul, 151 add, 5 sincos (recursive form)
+//             torque      257 mul, 195 add, 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 357 mul, 264 add, 5 sincos
+// exact ops:  mass_matrix 140 mul, 119 add, 5 sincos (recursive, mod exact)
+//             h_vector    264 mul, 193 add, 5 sincos
+//             torque      278 mul, 216 add, 5 sincos
+//             mass_matrix_and_h_vector 404 mul, 312 add, 5 sincos
 // full ops:   mass_matrix 2703 mul, 2061 add, 5 sincos
 //             h_vector    9877 mul, 9162 add, 5 sincos
 //             torque      11372 mul, 10610 add, 5 sincos
+// f32 ops:    mass_matrix 137 mul, 113 add, 5 sincos (recursive form)
+//             h_vector    220 mul, 151 add, 5 sincos (recursive form)
+//             torque      257 mul, 195 add, 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 357 mul, 264 add, 5 sincos
 // negligible parameters: M: XY2, YZ2, MY2, XY3R, XY4, XZ5, YZ5, MX5, YZ6, MY6; H: XY2, YZ2, MY2, XY3R, XZ3, YZ3, XY4, XZ4, YZ4, MX4, XZ5, YZ5, MX5, YZ6, MY6
 
 /// Robot name, as in its description file.
@@ -192,368 +198,268 @@ pub const TORQUE_ERROR_BOUND: [f64; 6] = [
 #[inline]
 pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
-    let (s_11, c_11) = libm::sincos(q2);
-    let (s_16, c_16) = libm::sincos(q3);
-    let (s_23, c_23) = libm::sincos(q4);
-    let (s_28, c_28) = libm::sincos(q5);
-    let (s_33, c_33) = libm::sincos(q6);
-    let t67 = s_33 * 3.0;
-    let t68 = c_33 * 3.0;
-    let t69 = s_33 * -40.5;
-    let t70 = c_33 * 11.6;
-    let t71 = t69 + t70;
-    let t72 = s_33 * 11.6;
-    let t73 = s_33 * 0.895;
-    let t74 = c_33 * -40.5;
-    let t76 = t74 - t72;
-    let t77 = c_33 * 0.895;
-    let t78 = s_33 * t71;
-    let t79 = c_33 * t72;
-    let t80 = t78 + t79;
-    let t81 = c_33 * t71;
-    let t82 = s_33 * t72;
-    let t84 = t81 - t82;
-    let t85 = s_33 * t76;
-    let t86 = c_33 * t70;
+    let (s_7, c_7) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let (s_23, c_23) = libm::sincos(q6);
+    let t54 = s_23 * 3.0;
+    let t55 = c_23 * 3.0;
+    let t56 = s_23 * 40.5;
+    let t57 = c_23 * 11.6;
+    let t58 = t56 - t57;
+    let t59 = s_23 * 11.6;
+    let t60 = s_23 * t58;
+    let t61 = c_23 * t59;
+    let t62 = t60 - t61;
+    let t63 = c_23 * t58;
+    let t64 = s_23 * t59;
+    let t65 = t63 + t64;
+    let t66 = 40.5 - t62;
+    let t73 = s_23 * 1.6;
+    let t75 = c_23 * 1.6;
+    let t76 = 16.800000000000004 + t62;
+    let t77 = 17.1 + t73;
+    let t78 = 170.88375 - t66;
+    let t79 = c_19 * t54;
+    let t80 = s_19 * 69.25;
+    let t81 = t79 + t80;
+    let t82 = s_19 * t54;
+    let t83 = c_19 * 69.25;
+    let t84 = t82 - t83;
+    let t85 = c_19 * t76;
+    let t86 = s_19 * t77;
     let t87 = t85 + t86;
-    let t88 = c_33 * t76;
-    let t89 = s_33 * t70;
-    let t91 = t88 - t89;
-    let t94 = -0.235 * t67;
-    let t96 = t73 - t94;
-    let t97 = -0.235 * t68;
-    let t99 = t77 - t97;
-    let t100 = -16.800000000000004 + t80;
-    let t101 = 17.1 + t96;
-    let t102 = 170.88375 + t91;
-    let t103 = c_28 * t67;
-    let t104 = s_28 * -69.25;
-    let t106 = t103 - t104;
-    let t108 = s_28 * t67;
-    let t109 = c_28 * -69.25;
-    let t110 = t108 + t109;
-    let t111 = c_28 * t100;
-    let t112 = s_28 * t101;
-    let t114 = t111 - t112;
-    let t115 = c_28 * t101;
-    let t116 = s_28 * 23.4;
-    let t118 = t115 - t116;
-    let t119 = c_28 * t84;
-    let t120 = s_28 * t99;
-    let t122 = t119 - t120;
-    let t124 = t97 - t77;
-    let t126 = s_28 * t100;
-    let t127 = t115 + t126;
-    let t128 = c_28 * 23.4;
-    let t129 = t112 + t128;
-    let t130 = s_28 * t84;
-    let t131 = c_28 * t99;
-    let t132 = t130 + t131;
-    let t133 = c_28 * t114;
-    let t134 = s_28 * t118;
-    let t136 = t133 - t134;
-    let t137 = t120 - t119;
-    let t138 = s_28 * t114;
-    let t139 = c_28 * t118;
-    let t140 = t138 + t139;
-    let t141 = c_28 * t87;
-    let t142 = -t141;
-    let t143 = s_28 * t124;
-    let t145 = t142 - t143;
-    let t146 = s_28 * t87;
-    let t148 = c_28 * t124;
-    let t149 = t148 - t146;
-    let t150 = c_28 * t127;
-    let t151 = s_28 * t129;
-    let t153 = t150 - t151;
-    let t155 = s_28 * t127;
-    let t156 = c_28 * t129;
-    let t157 = t155 + t156;
-    let t158 = 97.01728 + t136;
-    let t159 = -0.144 + t140;
-    let t160 = -0.72 + t149;
-    let t161 = -0.144 + t153;
-    let t162 = -0.72 - t132;
-    let t163 = 142.5 + t157;
-    let t164 = 0.36 + t106;
-    let t165 = 1.8 - t68;
-    let t166 = c_23 * t164;
-    let t167 = s_23 * t165;
-    let t169 = t166 - t167;
-    let t170 = s_23 * t164;
-    let t171 = -t170;
-    let t172 = c_23 * t165;
-    let t174 = t171 - t172;
-    let t175 = c_23 * t158;
-    let t176 = s_23 * t145;
-    let t178 = t175 - t176;
-    let t179 = c_23 * t137;
-    let t180 = s_23 * t102;
-    let t182 = t179 - t180;
-    let t183 = c_23 * t159;
-    let t184 = s_23 * t160;
-    let t186 = t183 - t184;
-    let t187 = s_23 * t158;
-    let t188 = -t187;
-    let t189 = c_23 * t145;
-    let t191 = t188 - t189;
-    let t192 = s_23 * t137;
-    let t193 = -t192;
-    let t194 = c_23 * t102;
-    let t196 = t193 - t194;
-    let t197 = s_23 * t159;
-    let t198 = -t197;
-    let t199 = c_23 * t160;
-    let t201 = t198 - t199;
-    let t202 = c_23 * t178;
-    let t203 = s_23 * t182;
-    let t205 = t202 - t203;
-    let t206 = s_23 * t178;
-    let t207 = -t206;
-    let t208 = c_23 * t182;
-    let t210 = t207 - t208;
-    let t211 = c_23 * t161;
-    let t212 = s_23 * t162;
-    let t214 = t211 - t212;
-    let t215 = s_23 * t161;
-    let t216 = -t215;
-    let t217 = c_23 * t162;
-    let t219 = t216 - t217;
-    let t224 = s_23 * t191;
-    let t225 = -t224;
-    let t226 = c_23 * t196;
-    let t228 = t225 - t226;
-    let t233 = -0.055 * t169;
-    let t234 = -1.025 * t110;
-    let t235 = t233 + t234;
-    let t236 = t233 - t235;
-    let t237 = t236 + t236;
-    let t239 = t205 - t237;
-    let t241 = -1.025 * t169;
-    let t242 = -0.055 * t110;
-    let t243 = t241 + t242;
-    let t245 = t186 - t243;
-    let t246 = -0.055 * t174;
-    let t248 = t210 - t246;
-    let t249 = t214 - t243;
-    let t251 = t234 - t235;
-    let t252 = t251 + t251;
-    let t254 = t163 - t252;
-    let t255 = -1.025 * t174;
-    let t257 = t219 - t255;
-    let t261 = -t235;
-    let t263 = t235 - t261;
-    let t264 = t228 + t263;
-    let t265 = 351.81672 + t239;
-    let t266 = 1.62 + t248;
-    let t267 = -2.43 + t257;
-    let t270 = 412.25721999999996 + t264;
-    let t271 = -76.55 + t169;
-    let t272 = -267.25 + t110;
-    let t273 = s_16 * t271;
-    let t274 = -t273;
-    let t275 = c_16 * t272;
-    let t276 = -t275;
-    let t277 = t274 - t275;
-    let t278 = c_16 * t271;
-    let t279 = s_16 * t272;
-    let t281 = t278 - t279;
-    let t282 = s_16 * t265;
-    let t283 = -t282;
-    let t284 = c_16 * t249;
-    let t286 = t283 - t284;
-    let t287 = s_16 * t245;
-    let t288 = -t287;
-    let t289 = c_16 * t254;
-    let t291 = t288 - t289;
-    let t292 = s_16 * t266;
-    let t293 = -t292;
-    let t294 = c_16 * t267;
-    let t296 = t293 - t294;
-    let t297 = c_16 * t265;
-    let t298 = s_16 * t249;
-    let t300 = t297 - t298;
-    let t301 = c_16 * t245;
-    let t302 = s_16 * t254;
-    let t304 = t301 - t302;
-    let t305 = c_16 * t266;
-    let t306 = s_16 * t267;
-    let t308 = t305 - t306;
-    let t309 = s_16 * t286;
-    let t310 = -t309;
-    let t311 = c_16 * t291;
-    let t313 = t310 - t311;
-    let t314 = c_16 * t286;
-    let t315 = s_16 * t291;
-    let t317 = t314 - t315;
-    let t318 = s_16 * t300;
-    let t319 = -t318;
-    let t320 = c_16 * t304;
-    let t322 = t319 - t320;
-    let t323 = c_16 * t300;
-    let t324 = s_16 * t304;
-    let t326 = t323 - t324;
-    let t337 = 1.3 * t277;
-    let t338 = 1.3 * t281;
-    let t340 = t317 - t338;
-    let t341 = 1.3 * t174;
-    let t343 = t296 - t341;
-    let t344 = t322 - t338;
-    let t346 = -t337;
-    let t348 = t337 - t346;
-    let t349 = t326 + t348;
-    let t351 = t270 + t348;
-    let t352 = -1709.2800000000002 + t313;
-    let t353 = -47.8 + t343;
-    let t355 = 1735.2700000000002 + t351;
-    let t356 = 1420.5 + t277;
-    let t357 = c_11 * t356;
-    let t358 = s_11 * t281;
-    let t360 = t357 - t358;
-    let t380 = s_11 * t352;
-    let t381 = c_11 * t344;
-    let t382 = t380 + t381;
-    let t383 = s_11 * t340;
-    let t384 = c_11 * t349;
-    let t385 = t383 + t384;
-    let t386 = s_11 * t353;
-    let t387 = c_11 * t308;
-    let t388 = t386 + t387;
-    let t411 = s_11 * t382;
-    let t412 = c_11 * t385;
-    let t413 = t411 + t412;
-    let t415 = 0.5 * t360;
-    let t424 = -t415;
-    let t426 = t415 - t424;
-    let t429 = t413 + t426;
-    let t430 = 2244.40025 + t429;
-    let t442 = t276 - t273;
-    let t443 = 1.3 * t442;
-    let t444 = t270 + t443;
-    let t453 = s_11 * t296;
-    let t454 = t387 + t453;
-    let t458 = t68 - 1.8;
-    let t459 = c_23 * t458;
-    let t460 = t459 - t170;
-    let t461 = s_23 * t458;
-    let t462 = -t461;
-    let t464 = t462 - t166;
-    let t465 = -1.025 * t464;
-    let t466 = -0.055 * t464;
-    let t468 = -1.025 * t460;
-    let t470 = t186 + t465;
-    let t471 = t163 - t466;
-    let t472 = t201 - t468;
-    let t475 = c_16 * t460;
-    let t476 = s_16 * t470;
-    let t477 = -t476;
-    let t478 = c_16 * t471;
-    let t480 = t477 - t478;
-    let t481 = c_16 * t470;
-    let t482 = s_16 * t471;
-    let t484 = t481 - t482;
-    let t485 = 1.3 * t464;
-    let t487 = 1.3 * t475;
-    let t488 = t484 - t485;
-    let t489 = t472 + t487;
-    let t495 = t166 - t462;
-    let t505 = s_11 * t480;
-    let t506 = c_11 * t488;
-    let t507 = t505 + t506;
-    let t510 = 0.5 * t495;
-    let t512 = t507 + t510;
-    let t514 = c_28 * 69.25;
-    let t516 = t514 - t108;
-    let t517 = s_28 * 69.25;
-    let t518 = t103 + t517;
-    let t519 = c_23 * t516;
-    let t520 = s_23 * t516;
-    let t522 = c_23 * t122;
-    let t523 = t180 + t522;
-    let t524 = s_23 * t122;
-    let t526 = t194 - t524;
-    let t527 = -1.025 * t520;
-    let t529 = -0.055 * t520;
-    let t531 = -0.055 * t518;
-    let t532 = -1.025 * t519;
-    let t533 = t531 - t532;
-    let t534 = t523 - t527;
-    let t535 = t132 + t529;
-    let t536 = t526 + t533;
-    let t542 = c_16 * t519;
-    let t543 = s_16 * t518;
-    let t545 = t542 - t543;
-    let t546 = s_16 * t534;
-    let t547 = -t546;
-    let t548 = c_16 * t535;
-    let t550 = t547 - t548;
-    let t551 = c_16 * t534;
-    let t552 = s_16 * t535;
-    let t554 = t551 - t552;
-    let t555 = 1.3 * t520;
-    let t557 = 1.3 * t545;
-    let t558 = t554 + t555;
-    let t559 = t536 + t557;
-    let t572 = s_11 * t550;
-    let t573 = c_11 * t558;
-    let t574 = t572 + t573;
-    let t577 = 0.5 * t520;
-    let t579 = t574 + t577;
-    let t581 = c_28 * t68;
-    let t582 = s_28 * t68;
-    let t583 = c_28 * t96;
-    let t584 = t583 - t116;
-    let t585 = s_28 * t96;
-    let t586 = t128 + t585;
-    let t587 = c_23 * t581;
-    let t588 = s_23 * t67;
-    let t590 = t587 - t588;
-    let t591 = s_23 * t581;
-    let t592 = -t591;
-    let t593 = c_23 * t67;
-    let t595 = t592 - t593;
-    let t596 = c_23 * t584;
-    let t597 = s_23 * t124;
-    let t599 = t596 - t597;
-    let t600 = s_23 * t584;
-    let t601 = -t600;
-    let t602 = c_23 * t124;
-    let t604 = t601 - t602;
-    let t605 = -1.025 * t595;
-    let t606 = -0.055 * t595;
-    let t608 = -0.055 * t582;
-    let t609 = -1.025 * t590;
-    let t610 = t608 - t609;
-    let t611 = t599 + t605;
-    let t612 = t586 - t606;
-    let t613 = t604 + t610;
-    let t619 = c_16 * t590;
-    let t620 = s_16 * t582;
-    let t622 = t619 - t620;
-    let t623 = s_16 * t611;
-    let t624 = -t623;
-    let t625 = c_16 * t612;
-    let t627 = t624 - t625;
-    let t628 = c_16 * t611;
-    let t629 = s_16 * t612;
-    let t631 = t628 - t629;
-    let t632 = 1.3 * t595;
-    let t634 = 1.3 * t622;
-    let t635 = t631 - t632;
-    let t636 = t613 + t634;
-    let t641 = t593 - t592;
-    let t650 = s_11 * t627;
-    let t651 = c_11 * t635;
-    let t652 = t650 + t651;
-    let t655 = 0.5 * t641;
-    let t657 = t652 + t655;
+    let t88 = c_19 * t77;
+    let t89 = s_19 * 23.4;
+    let t90 = t88 - t89;
+    let t91 = c_19 * t87;
+    let t92 = s_19 * t90;
+    let t93 = t91 + t92;
+    let t94 = s_19 * t87;
+    let t95 = c_19 * t90;
+    let t96 = t94 - t95;
+    let t97 = 23.4 - t76;
+    let t98 = t93 + t97;
+    let t99 = c_19 * t65;
+    let t100 = s_19 * t75;
+    let t101 = t99 + t100;
+    let t102 = s_19 * t65;
+    let t103 = c_19 * t75;
+    let t104 = t102 - t103;
+    let t105 = 97.01728 - t93;
+    let t106 = 0.144 + t96;
+    let t107 = 0.72 - t104;
+    let t108 = 142.5 + t98;
+    let t109 = 0.36 + t81;
+    let t110 = 1.8 - t55;
+    let t111 = c_16 * t109;
+    let t112 = s_16 * t110;
+    let t113 = t111 - t112;
+    let t114 = s_16 * t109;
+    let t115 = c_16 * t110;
+    let t116 = t114 + t115;
+    let t117 = c_16 * t105;
+    let t118 = s_16 * t101;
+    let t119 = t117 - t118;
+    let t120 = c_16 * t101;
+    let t121 = s_16 * t78;
+    let t122 = t120 - t121;
+    let t123 = c_16 * t119;
+    let t124 = s_16 * t122;
+    let t125 = t123 - t124;
+    let t126 = s_16 * t119;
+    let t127 = c_16 * t122;
+    let t128 = t126 + t127;
+    let t129 = t78 + t105;
+    let t130 = t125 - t129;
+    let t131 = c_16 * t106;
+    let t132 = s_16 * t107;
+    let t133 = t131 - t132;
+    let t134 = s_16 * t106;
+    let t135 = c_16 * t107;
+    let t136 = t134 + t135;
+    let t140 = 0.055 * t113;
+    let t144 = t84 * 2.05;
+    let t145 = t125 - t144;
+    let t147 = 1.025 * t113;
+    let t148 = 0.055 * t84;
+    let t149 = t147 + t148;
+    let t150 = t133 - t149;
+    let t151 = 0.055 * t116;
+    let t152 = t128 + t151;
+    let t155 = t113 * 0.11;
+    let t156 = t108 - t155;
+    let t157 = 1.025 * t116;
+    let t158 = t136 - t157;
+    let t159 = t144 + t155;
+    let t160 = t130 + t159;
+    let t161 = 351.81672 + t145;
+    let t162 = 1.62 - t152;
+    let t163 = 2.43 - t158;
+    let t164 = 412.25721999999996 - t160;
+    let t165 = 76.55 - t113;
+    let t166 = 267.25 - t84;
+    let t167 = s_11 * t165;
+    let t168 = c_11 * t166;
+    let t169 = t167 + t168;
+    let t170 = c_11 * t165;
+    let t171 = s_11 * t166;
+    let t172 = t170 - t171;
+    let t173 = s_11 * t161;
+    let t174 = c_11 * t150;
+    let t175 = t173 - t174;
+    let t176 = s_11 * t150;
+    let t177 = c_11 * t156;
+    let t178 = t176 - t177;
+    let t179 = s_11 * t175;
+    let t180 = c_11 * t178;
+    let t181 = t179 - t180;
+    let t182 = c_11 * t175;
+    let t183 = s_11 * t178;
+    let t184 = t182 + t183;
+    let t185 = t156 + t161;
+    let t186 = t181 - t185;
+    let t187 = s_11 * t162;
+    let t188 = c_11 * t163;
+    let t189 = t187 - t188;
+    let t190 = c_11 * t162;
+    let t191 = s_11 * t163;
+    let t192 = t190 + t191;
+    let t194 = 1.3 * t169;
+    let t195 = 1.3 * t172;
+    let t196 = t184 - t195;
+    let t197 = 1.3 * t116;
+    let t198 = t189 - t197;
+    let t200 = t169 * 2.6;
+    let t201 = t186 - t200;
+    let t202 = t164 + t200;
+    let t203 = 1709.2800000000002 - t181;
+    let t204 = 47.8 + t198;
+    let t205 = 1735.2700000000002 + t202;
+    let t206 = 1420.5 + t169;
+    let t207 = c_7 * t206;
+    let t208 = s_7 * t172;
+    let t209 = t207 + t208;
+    let t213 = c_7 * t203;
+    let t214 = s_7 * t196;
+    let t215 = t213 - t214;
+    let t216 = c_7 * t196;
+    let t217 = s_7 * t201;
+    let t218 = t216 - t217;
+    let t219 = c_7 * t215;
+    let t220 = s_7 * t218;
+    let t221 = t219 - t220;
+    let t225 = t201 + t203;
+    let t226 = t221 - t225;
+    let t230 = s_7 * t204;
+    let t231 = c_7 * t192;
+    let t232 = t230 - t231;
+    let t240 = t209 + t226;
+    let t241 = 2244.40025 + t240;
+    let t243 = t164 + t194;
+    let t250 = s_7 * t189;
+    let t251 = t231 - t250;
+    let t254 = t133 - t147;
+    let t255 = t108 - t140;
+    let t257 = c_11 * t116;
+    let t258 = s_11 * t254;
+    let t259 = c_11 * t255;
+    let t260 = t258 - t259;
+    let t261 = c_11 * t254;
+    let t262 = s_11 * t255;
+    let t263 = t261 + t262;
+    let t264 = 1.3 * t113;
+    let t265 = 1.3 * t257;
+    let t266 = t263 - t264;
+    let t267 = t158 - t265;
+    let t277 = s_7 * t260;
+    let t278 = c_7 * t266;
+    let t279 = t277 - t278;
+    let t281 = 0.5 * t113;
+    let t283 = t279 + t281;
+    let t284 = c_16 * t84;
+    let t285 = s_16 * t84;
+    let t286 = c_16 * t78;
+    let t287 = t118 + t286;
+    let t288 = 1.025 * t285;
+    let t289 = 0.055 * t285;
+    let t290 = 0.055 * t81;
+    let t291 = 1.025 * t284;
+    let t292 = t290 + t291;
+    let t293 = t122 + t288;
+    let t294 = t104 - t289;
+    let t295 = t287 - t292;
+    let t299 = c_11 * t284;
+    let t300 = s_11 * t81;
+    let t301 = t299 + t300;
+    let t302 = s_11 * t293;
+    let t303 = c_11 * t294;
+    let t304 = t302 + t303;
+    let t305 = c_11 * t293;
+    let t306 = s_11 * t294;
+    let t307 = t305 - t306;
+    let t308 = 1.3 * t285;
+    let t309 = 1.3 * t301;
+    let t310 = t307 + t308;
+    let t311 = t295 - t309;
+    let t321 = s_7 * t304;
+    let t322 = c_7 * t310;
+    let t323 = t321 - t322;
+    let t325 = 0.5 * t285;
+    let t327 = t323 - t325;
+    let t328 = c_19 * t55;
+    let t329 = s_19 * t55;
+    let t330 = c_19 * t73;
+    let t331 = t89 - t330;
+    let t332 = s_19 * t73;
+    let t333 = c_19 * 23.4;
+    let t334 = t332 + t333;
+    let t335 = c_16 * t328;
+    let t336 = s_16 * t54;
+    let t337 = t335 - t336;
+    let t338 = s_16 * t328;
+    let t339 = c_16 * t54;
+    let t340 = t338 + t339;
+    let t341 = c_16 * t331;
+    let t342 = s_16 * t75;
+    let t343 = t341 - t342;
+    let t344 = s_16 * t331;
+    let t345 = c_16 * t75;
+    let t346 = t344 + t345;
+    let t347 = 1.025 * t340;
+    let t348 = 0.055 * t340;
+    let t349 = 0.055 * t329;
+    let t350 = 1.025 * t337;
+    let t351 = t349 - t350;
+    let t352 = t343 - t347;
+    let t353 = t334 - t348;
+    let t354 = t346 - t351;
+    let t358 = c_11 * t337;
+    let t359 = s_11 * t329;
+    let t360 = t358 - t359;
+    let t361 = s_11 * t352;
+    let t362 = c_11 * t353;
+    let t363 = t361 - t362;
+    let t364 = c_11 * t352;
+    let t365 = s_11 * t353;
+    let t366 = t364 + t365;
+    let t367 = 1.3 * t340;
+    let t368 = 1.3 * t360;
+    let t369 = t366 - t367;
+    let t370 = t354 + t368;
+    let t380 = s_7 * t363;
+    let t381 = c_7 * t369;
+    let t382 = t380 - t381;
+    let t384 = 0.5 * t340;
+    let t386 = t382 + t384;
     [
-        [t430, t388, t454, t512, t579, t657],
-        [t388, t355, t444, t489, t559, t636],
-        [t454, t444, t270, t472, t536, t613],
-        [t512, t489, t472, t163, t132, t586],
-        [t579, t559, t536, t132, t102, t99],
-        [t657, t636, t613, t586, t99, 23.4],
+        [t241, -t232, t251, t283, t327, t386],
+        [-t232, t205, t243, t267, t311, t370],
+        [t251, t243, t164, t158, t295, t354],
+        [t283, t267, t158, t108, -t104, t334],
+        [t327, t311, t295, -t104, t78, t75],
+        [t386, t370, t354, t334, t75, 23.4],
     ]
 }
 /// The simplified centrifugal, Coriolis and gravity torques `H_s(q, q̇)`. Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`.
@@ -561,425 +467,383 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
 pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let (s_11, c_11) = libm::sincos(q2);
-    let (s_16, c_16) = libm::sincos(q3);
-    let (s_23, c_23) = libm::sincos(q4);
-    let (s_28, c_28) = libm::sincos(q5);
-    let (s_33, c_33) = libm::sincos(q6);
-    let t49 = 0.5 * qd1;
-    let t50 = qd1 * t49;
-    let t52 = c_11 * t50;
-    let t54 = s_11 * -9.81;
-    let t55 = t54 - t52;
-    let t56 = s_11 * t50;
-    let t58 = c_11 * -9.81;
-    let t59 = t56 + t58;
-    let t60 = s_11 * qd1;
-    let t61 = c_11 * qd1;
-    let t62 = qd2 * t61;
-    let t64 = qd2 * t60;
-    let t70 = t64 * 1420.5;
-    let t72 = qd2 * 1420.5;
-    let t81 = t60 * t72;
-    let t82 = t70 + t81;
-    let t83 = t62 * -1709.2800000000002;
-    let t84 = t62 * -47.8;
-    let t85 = t60 * -1709.2800000000002;
-    let t86 = qd2 * -47.8;
-    let t87 = t85 + t86;
-    let t88 = t60 * -47.8;
-    let t89 = qd2 * 1735.2700000000002;
-    let t90 = t88 + t89;
-    let t91 = t61 * t90;
-    let t92 = qd2 * t87;
-    let t93 = t60 * t90;
+    let (s_7, c_7) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let (s_23, c_23) = libm::sincos(q6);
+    let t35 = qd1 * qd1;
+    let t37 = 0.5 * t35;
+    let t38 = c_7 * t37;
+    let t39 = s_7 * 9.81;
+    let t40 = t38 + t39;
+    let t41 = s_7 * t37;
+    let t42 = c_7 * 9.81;
+    let t43 = t41 - t42;
+    let t44 = s_7 * qd1;
+    let t45 = c_7 * qd1;
+    let t46 = qd2 * t45;
+    let t47 = qd2 * t44;
+    let t52 = t45 * t45;
+    let t53 = qd2 * qd2;
+    let t54 = t52 + t53;
+    let t55 = t44 * t45;
+    let t65 = t47 * 2841.0;
+    let t66 = t46 * 1709.2800000000002;
+    let t67 = t46 * 47.8;
+    let t68 = t44 * 1709.2800000000002;
+    let t69 = qd2 * 47.8;
+    let t70 = t68 + t69;
+    let t71 = t44 * 47.8;
+    let t72 = qd2 * 1735.2700000000002;
+    let t73 = t71 - t72;
+    let t74 = t45 * t73;
+    let t75 = qd2 * t70;
+    let t76 = t44 * t73;
+    let t77 = t75 - t76;
+    let t78 = t45 * t70;
+    let t79 = t43 * 1420.5;
+    let t80 = t66 + t74;
+    let t81 = t67 - t78;
+    let t82 = t79 - t81;
+    let t83 = 1.3 * t54;
+    let t84 = 1.3 * t55;
+    let t86 = t47 * 2.6;
+    let t87 = t40 + t83;
+    let t88 = t43 + t84;
+    let t89 = s_11 * t87;
+    let t90 = c_11 * t88;
+    let t91 = t89 + t90;
+    let t92 = c_11 * t87;
+    let t93 = s_11 * t88;
     let t94 = t92 - t93;
-    let t95 = t61 * t87;
-    let t97 = t59 * 1420.5;
-    let t98 = t83 + t91;
-    let t99 = t84 - t95;
-    let t100 = t97 + t99;
-    let t101 = 1.3 * qd2;
-    let t102 = 1.3 * t61;
-    let t104 = t61 * t102;
-    let t105 = -t104;
-    let t106 = qd2 * t101;
-    let t107 = t105 - t106;
-    let t108 = t60 * t102;
-    let t110 = t60 * t101;
-    let t111 = 1.3 * t64;
-    let t113 = t55 + t107;
-    let t114 = t59 + t108;
-    let t115 = t110 + t111;
-    let t116 = s_16 * t113;
-    let t118 = c_16 * t114;
-    let t119 = t118 - t116;
-    let t120 = c_16 * t113;
-    let t121 = -t120;
-    let t122 = s_16 * t114;
-    let t124 = t121 - t122;
-    let t125 = s_16 * t60;
-    let t127 = c_16 * t61;
-    let t128 = t127 - t125;
-    let t129 = c_16 * t60;
-    let t130 = -t129;
-    let t131 = s_16 * t61;
-    let t133 = t130 - t131;
-    let t134 = s_16 * t62;
-    let t135 = -t134;
-    let t136 = c_16 * t64;
-    let t138 = t135 - t136;
-    let t139 = c_16 * t62;
-    let t141 = s_16 * t64;
-    let t143 = t141 - t139;
-    let t144 = qd3 * t133;
-    let t145 = t125 - t127;
-    let t146 = qd3 * t145;
-    let t147 = t138 + t144;
-    let t148 = t143 + t146;
-    let t149 = qd2 + qd3;
-    let t154 = t147 * -267.25;
-    let t155 = t148 * -76.55;
-    let t156 = t154 - t155;
-    let t157 = t149 * -267.25;
-    let t159 = t149 * -76.55;
-    let t160 = t128 * -267.25;
-    let t161 = t133 * -76.55;
+    let t95 = s_11 * t44;
+    let t96 = c_11 * t45;
+    let t97 = t95 - t96;
+    let t98 = c_11 * t44;
+    let t99 = s_11 * t45;
+    let t100 = t98 + t99;
+    let t101 = s_11 * t46;
+    let t102 = c_11 * t47;
+    let t103 = t101 + t102;
+    let t104 = c_11 * t46;
+    let t105 = s_11 * t47;
+    let t106 = t104 - t105;
+    let t107 = qd3 * t100;
+    let t108 = qd3 * t97;
+    let t109 = t103 + t107;
+    let t110 = t106 - t108;
+    let t111 = qd2 + qd3;
+    let t116 = t100 * t100;
+    let t117 = t111 * t111;
+    let t118 = t116 + t117;
+    let t119 = t97 * t100;
+    let t120 = t97 * t111;
+    let t122 = t97 * t97;
+    let t123 = t117 + t122;
+    let t124 = t100 * t111;
+    let t126 = t110 - t120;
+    let t127 = t109 + t124;
+    let t129 = 76.55 * t118;
+    let t130 = 267.25 * t119;
+    let t131 = t129 - t130;
+    let t132 = 76.55 * t119;
+    let t133 = 267.25 * t123;
+    let t134 = t132 - t133;
+    let t135 = 76.55 * t126;
+    let t136 = 267.25 * t127;
+    let t137 = t135 - t136;
+    let t138 = t109 * 351.81672;
+    let t139 = t97 * 351.81672;
+    let t140 = t111 * 412.25721999999996;
+    let t141 = t100 * t140;
+    let t142 = t111 * t139;
+    let t143 = t97 * t140;
+    let t144 = t142 - t143;
+    let t145 = t100 * t139;
+    let t147 = t47 * 694.85;
+    let t149 = t47 * 199.03;
+    let t150 = t94 * 76.55;
+    let t151 = t91 * 267.25;
+    let t152 = t150 - t151;
+    let t153 = t138 + t141;
+    let t154 = t147 + t153;
+    let t155 = t144 - t149;
+    let t156 = t145 + t152;
+    let t157 = 0.055 * t118;
+    let t158 = 1.025 * t119;
+    let t159 = t157 - t158;
+    let t160 = 0.055 * t119;
+    let t161 = 1.025 * t123;
     let t162 = t160 - t161;
-    let t163 = t133 * t162;
-    let t164 = t149 * t159;
+    let t163 = 0.055 * t126;
+    let t164 = 1.025 * t127;
     let t165 = t163 - t164;
-    let t166 = t149 * t157;
-    let t167 = -t166;
-    let t168 = t128 * t162;
-    let t169 = t167 - t168;
-    let t170 = t128 * t159;
-    let t171 = t133 * t157;
-    let t173 = t170 + t171;
-    let t174 = t156 + t173;
-    let t175 = t147 * 351.81672;
-    let t176 = t128 * 351.81672;
-    let t177 = t149 * 412.25721999999996;
-    let t178 = t133 * t177;
-    let t179 = t149 * t176;
-    let t180 = t128 * t177;
-    let t181 = t179 - t180;
-    let t182 = t133 * t176;
-    let t184 = t115 * -267.25;
-    let t185 = t115 * -76.55;
-    let t187 = t124 * -76.55;
-    let t188 = t119 * -267.25;
-    let t189 = t187 - t188;
-    let t190 = t175 + t178;
-    let t191 = t184 + t190;
-    let t192 = t181 - t185;
-    let t193 = t189 - t182;
-    let t194 = -1.025 * t149;
-    let t196 = -0.055 * t149;
-    let t197 = -1.025 * t128;
-    let t198 = -0.055 * t133;
-    let t199 = t197 - t198;
-    let t200 = t133 * t199;
-    let t201 = t149 * t196;
-    let t202 = t200 - t201;
-    let t203 = t149 * t194;
-    let t204 = -t203;
-    let t205 = t128 * t199;
-    let t206 = t204 - t205;
-    let t207 = t128 * t196;
-    let t208 = t133 * t194;
-    let t210 = t207 + t208;
-    let t211 = -1.025 * t147;
-    let t212 = -0.055 * t148;
-    let t213 = t211 - t212;
-    let t214 = t115 + t213;
-    let t215 = t119 + t202;
-    let t216 = t124 + t206;
-    let t217 = t210 + t214;
-    let t218 = c_23 * t215;
-    let t219 = s_23 * t217;
-    let t221 = t218 - t219;
-    let t222 = s_23 * t215;
-    let t223 = -t222;
-    let t224 = c_23 * t217;
-    let t227 = c_23 * t128;
-    let t228 = s_23 * t149;
-    let t230 = t227 - t228;
-    let t231 = s_23 * t128;
-    let t232 = -t231;
-    let t233 = c_23 * t149;
-    let t235 = t232 - t233;
-    let t236 = c_23 * t147;
-    let t237 = s_23 * t147;
-    let t239 = qd4 * t235;
-    let t240 = t228 - t227;
-    let t241 = qd4 * t240;
-    let t242 = t236 + t239;
-    let t244 = qd4 + t133;
-    let t248 = t148 * 1.8;
-    let t250 = t242 * 1.8;
-    let t251 = t244 * 1.8;
-    let t253 = t230 * 1.8;
-    let t254 = t235 * t253;
-    let t255 = t244 * t251;
-    let t256 = -t255;
-    let t257 = t230 * t253;
-    let t258 = t256 - t257;
-    let t259 = t235 * t251;
-    let t261 = t254 - t248;
-    let t262 = t250 + t259;
-    let t263 = t242 * 97.01728;
-    let t264 = t148 * 142.5;
-    let t265 = t230 * 97.01728;
-    let t266 = t244 * 142.5;
-    let t267 = t235 * t266;
-    let t268 = t244 * t265;
-    let t269 = t230 * t266;
-    let t270 = t268 - t269;
-    let t271 = t235 * t265;
-    let t273 = t216 * 1.8;
-    let t274 = t221 * 1.8;
-    let t276 = t263 + t267;
-    let t277 = t264 - t271;
-    let t278 = t273 + t276;
-    let t279 = t277 - t274;
-    let t280 = c_28 * t221;
-    let t281 = s_28 * t216;
-    let t282 = t280 + t281;
-    let t283 = s_28 * t221;
-    let t285 = c_28 * t216;
-    let t286 = t285 - t283;
-    let t287 = t224 - t223;
-    let t288 = c_28 * t230;
-    let t289 = s_28 * t244;
-    let t290 = t288 + t289;
-    let t291 = s_28 * t230;
-    let t293 = c_28 * t244;
-    let t294 = t293 - t291;
-    let t295 = t233 - t232;
-    let t296 = c_28 * t242;
-    let t297 = s_28 * t148;
-    let t298 = t296 + t297;
-    let t299 = s_28 * t242;
-    let t301 = c_28 * t148;
-    let t302 = t301 - t299;
-    let t303 = t237 - t241;
-    let t304 = qd5 * t294;
-    let t306 = qd5 * t290;
-    let t308 = t298 + t304;
-    let t309 = t302 - t306;
-    let t310 = qd5 + t295;
-    let t315 = t303 * -69.25;
-    let t317 = t308 * -69.25;
-    let t318 = t310 * -69.25;
-    let t320 = t290 * -69.25;
-    let t321 = t294 * t320;
-    let t322 = t310 * t318;
-    let t323 = -t322;
-    let t324 = t290 * t320;
-    let t325 = t323 - t324;
-    let t326 = t294 * t318;
-    let t328 = t321 - t315;
-    let t329 = t317 + t326;
-    let t330 = t308 * -16.800000000000004;
-    let t331 = t309 * 17.1;
-    let t332 = t330 + t331;
-    let t333 = t308 * 17.1;
-    let t334 = t303 * 170.88375;
-    let t335 = t290 * -16.800000000000004;
-    let t336 = t294 * 17.1;
-    let t337 = t335 + t336;
-    let t338 = t290 * 17.1;
-    let t339 = t310 * 170.88375;
-    let t340 = t294 * t339;
-    let t341 = t310 * t338;
-    let t342 = t340 - t341;
-    let t343 = t310 * t337;
-    let t344 = t290 * t339;
-    let t345 = t343 - t344;
-    let t346 = t290 * t338;
-    let t347 = t294 * t337;
-    let t348 = t346 - t347;
-    let t349 = t287 * -69.25;
-    let t350 = t282 * -69.25;
-    let t352 = t332 + t342;
-    let t353 = t333 + t345;
-    let t354 = t334 + t348;
-    let t355 = t349 + t352;
-    let t356 = t354 - t350;
-    let t357 = -0.235 * t310;
-    let t359 = -0.235 * t290;
-    let t360 = t294 * t359;
-    let t361 = t310 * t357;
-    let t362 = -t361;
-    let t363 = t290 * t359;
+    let t166 = t91 + t159;
+    let t167 = t94 - t162;
+    let t168 = t86 - t165;
+    let t169 = c_16 * t166;
+    let t170 = s_16 * t168;
+    let t171 = t169 - t170;
+    let t172 = s_16 * t166;
+    let t173 = c_16 * t168;
+    let t174 = t172 + t173;
+    let t175 = c_16 * t97;
+    let t176 = s_16 * t111;
+    let t177 = t175 + t176;
+    let t178 = s_16 * t97;
+    let t179 = c_16 * t111;
+    let t180 = t178 - t179;
+    let t181 = c_16 * t109;
+    let t182 = s_16 * t109;
+    let t183 = qd4 * t180;
+    let t184 = qd4 * t177;
+    let t185 = t181 - t183;
+    let t186 = t182 + t184;
+    let t187 = qd4 - t100;
+    let t192 = t187 * t187;
+    let t194 = t177 * t180;
+    let t195 = t110 - t194;
+    let t199 = t177 * t177;
+    let t200 = t192 + t199;
+    let t201 = t180 * t187;
+    let t204 = t185 - t201;
+    let t206 = 1.8 * t195;
+    let t207 = 1.8 * t200;
+    let t208 = 1.8 * t204;
+    let t209 = t185 * 97.01728;
+    let t210 = t110 * 142.5;
+    let t211 = t177 * 97.01728;
+    let t212 = t187 * 142.5;
+    let t213 = t180 * t212;
+    let t214 = t187 * t211;
+    let t215 = t177 * t212;
+    let t216 = t214 - t215;
+    let t217 = t180 * t211;
+    let t218 = t167 * 1.8;
+    let t219 = t171 * 1.8;
+    let t220 = t209 - t213;
+    let t221 = t210 - t217;
+    let t222 = t218 - t220;
+    let t223 = t219 + t221;
+    let t224 = c_19 * t171;
+    let t225 = s_19 * t167;
+    let t226 = t224 + t225;
+    let t227 = s_19 * t171;
+    let t228 = c_19 * t167;
+    let t229 = t227 - t228;
+    let t230 = c_19 * t177;
+    let t231 = s_19 * t187;
+    let t232 = t230 - t231;
+    let t233 = s_19 * t177;
+    let t234 = c_19 * t187;
+    let t235 = t233 + t234;
+    let t236 = c_19 * t185;
+    let t237 = s_19 * t110;
+    let t238 = t236 + t237;
+    let t239 = s_19 * t185;
+    let t240 = c_19 * t110;
+    let t241 = t239 - t240;
+    let t242 = qd5 * t235;
+    let t243 = qd5 * t232;
+    let t244 = t238 - t242;
+    let t245 = t241 + t243;
+    let t246 = qd5 - t180;
+    let t252 = t246 * t246;
+    let t254 = t232 * t235;
+    let t255 = t186 - t254;
+    let t259 = t232 * t232;
+    let t260 = t252 + t259;
+    let t261 = t235 * t246;
+    let t264 = t244 - t261;
+    let t266 = 69.25 * t255;
+    let t267 = 69.25 * t260;
+    let t268 = 69.25 * t264;
+    let t269 = t244 * 16.800000000000004;
+    let t270 = t245 * 17.1;
+    let t271 = t269 + t270;
+    let t272 = t244 * 17.1;
+    let t273 = t186 * 170.88375;
+    let t274 = t232 * 16.800000000000004;
+    let t275 = t235 * 17.1;
+    let t276 = t274 + t275;
+    let t277 = t232 * 17.1;
+    let t278 = t246 * 170.88375;
+    let t279 = t235 * t278;
+    let t280 = t246 * t277;
+    let t281 = t279 + t280;
+    let t282 = t246 * t276;
+    let t283 = t232 * t278;
+    let t284 = t282 + t283;
+    let t285 = t232 * t277;
+    let t286 = t235 * t276;
+    let t287 = t285 - t286;
+    let t288 = t174 * 69.25;
+    let t289 = t226 * 69.25;
+    let t290 = t271 + t281;
+    let t291 = t272 - t284;
+    let t292 = t273 - t287;
+    let t293 = t288 - t290;
+    let t294 = t289 - t292;
+    let t295 = 0.235 * t255;
+    let t296 = 0.235 * t260;
+    let t297 = 0.235 * t264;
+    let t298 = t226 - t295;
+    let t299 = t229 - t296;
+    let t300 = t174 + t297;
+    let t304 = c_23 * t298;
+    let t305 = s_23 * t300;
+    let t306 = t304 - t305;
+    let t307 = s_23 * t232;
+    let t308 = c_23 * t246;
+    let t309 = t307 - t308;
+    let t310 = c_23 * t232;
+    let t311 = s_23 * t246;
+    let t312 = t310 + t311;
+    let t313 = s_23 * t244;
+    let t314 = c_23 * t186;
+    let t315 = t313 + t314;
+    let t316 = c_23 * t244;
+    let t317 = s_23 * t186;
+    let t318 = t316 - t317;
+    let t319 = qd6 * t312;
+    let t320 = qd6 * t309;
+    let t321 = t315 + t319;
+    let t322 = t318 - t320;
+    let t323 = qd6 + t235;
+    let t329 = t312 * t312;
+    let t330 = t323 * t323;
+    let t331 = t329 + t330;
+    let t332 = t309 * t312;
+    let t334 = t309 * t323;
+    let t336 = t245 + t332;
+    let t341 = t322 - t334;
+    let t344 = 3.0 * t331;
+    let t345 = 3.0 * t336;
+    let t346 = 3.0 * t341;
+    let t347 = t321 * 40.5;
+    let t348 = t322 * 11.6;
+    let t349 = t245 * 0.895;
+    let t350 = t347 - t348;
+    let t351 = t349 + t350;
+    let t352 = t321 * 11.6;
+    let t353 = t321 * 0.895;
+    let t354 = t245 * 23.4;
+    let t355 = t353 - t354;
+    let t356 = t309 * 40.5;
+    let t357 = t312 * 11.6;
+    let t358 = t323 * 0.895;
+    let t359 = t356 - t357;
+    let t360 = t358 + t359;
+    let t361 = t309 * 11.6;
+    let t362 = t309 * 0.895;
+    let t363 = t323 * 23.4;
     let t364 = t362 - t363;
-    let t365 = t294 * t357;
-    let t367 = -0.235 * t303;
-    let t369 = -0.235 * t308;
-    let t370 = t282 - t367;
-    let t371 = t287 + t369;
-    let t372 = t360 + t370;
-    let t373 = t286 + t364;
-    let t374 = t365 + t371;
-    let t378 = c_33 * t372;
-    let t379 = s_33 * t374;
-    let t381 = t378 - t379;
-    let t382 = s_33 * t290;
-    let t383 = c_33 * t310;
-    let t384 = t382 + t383;
-    let t385 = c_33 * t290;
-    let t386 = s_33 * t310;
-    let t388 = t385 - t386;
-    let t389 = s_33 * t308;
-    let t390 = c_33 * t303;
-    let t391 = t389 + t390;
-    let t392 = c_33 * t308;
-    let t393 = s_33 * t303;
-    let t395 = t392 - t393;
-    let t396 = qd6 * t388;
-    let t398 = qd6 * t384;
-    let t400 = t391 + t396;
-    let t401 = t395 - t398;
-    let t402 = qd6 + t294;
-    let t408 = t309 * 3.0;
-    let t409 = t401 * 3.0;
-    let t411 = t402 * 3.0;
-    let t412 = t388 * 3.0;
-    let t414 = t388 * t412;
-    let t415 = -t414;
-    let t416 = t402 * t411;
+    let t365 = t312 * t364;
+    let t366 = t323 * t361;
+    let t367 = t365 + t366;
+    let t368 = t323 * t360;
+    let t369 = t309 * t364;
+    let t370 = t368 - t369;
+    let t371 = t309 * t361;
+    let t372 = t312 * t360;
+    let t373 = t371 + t372;
+    let t374 = t299 * 3.0;
+    let t375 = t306 * 3.0;
+    let t376 = t351 + t367;
+    let t377 = t352 - t370;
+    let t378 = t355 - t373;
+    let t379 = t374 - t377;
+    let t380 = t375 - t378;
+    let t387 = s_23 * t344;
+    let t388 = c_23 * t345;
+    let t389 = t387 - t388;
+    let t390 = c_23 * t344;
+    let t391 = s_23 * t345;
+    let t392 = t390 + t391;
+    let t393 = s_23 * t376;
+    let t394 = c_23 * t379;
+    let t395 = t393 + t394;
+    let t396 = c_23 * t376;
+    let t397 = s_23 * t379;
+    let t398 = t396 - t397;
+    let t399 = 0.235 * t392;
+    let t400 = 0.235 * t389;
+    let t401 = t395 + t399;
+    let t402 = t398 - t400;
+    let t403 = t266 + t389;
+    let t404 = t267 + t346;
+    let t405 = t268 - t392;
+    let t406 = t293 - t401;
+    let t407 = t291 - t380;
+    let t408 = t294 + t402;
+    let t409 = c_19 * t403;
+    let t410 = s_19 * t404;
+    let t411 = t409 + t410;
+    let t412 = s_19 * t403;
+    let t413 = c_19 * t404;
+    let t414 = t412 - t413;
+    let t415 = c_19 * t406;
+    let t416 = s_19 * t407;
     let t417 = t415 - t416;
-    let t418 = t384 * t412;
-    let t420 = t384 * t411;
-    let t421 = t408 + t418;
-    let t422 = t420 - t409;
-    let t423 = t400 * -40.5;
-    let t424 = t401 * 11.6;
-    let t425 = t309 * 0.895;
-    let t426 = t423 + t424;
-    let t427 = t425 + t426;
-    let t428 = t400 * 11.6;
-    let t429 = t400 * 0.895;
-    let t430 = t309 * 23.4;
-    let t431 = t429 + t430;
-    let t432 = t384 * -40.5;
-    let t433 = t388 * 11.6;
-    let t434 = t402 * 0.895;
-    let t435 = t432 + t433;
-    let t436 = t434 + t435;
-    let t437 = t384 * 11.6;
-    let t438 = t384 * 0.895;
-    let t439 = t402 * 23.4;
-    let t440 = t438 + t439;
-    let t441 = t388 * t440;
-    let t442 = t402 * t437;
-    let t443 = t441 - t442;
-    let t444 = t402 * t436;
-    let t445 = t384 * t440;
-    let t446 = t444 - t445;
-    let t447 = t384 * t437;
-    let t448 = t388 * t436;
-    let t449 = t447 - t448;
-    let t450 = t373 * 3.0;
-    let t452 = t381 * 3.0;
-    let t453 = t427 + t443;
-    let t454 = t428 + t446;
-    let t455 = t431 + t449;
-    let t456 = t454 - t450;
-    let t457 = t452 + t455;
-    let t476 = s_33 * t417;
-    let t477 = c_33 * t421;
-    let t478 = t476 + t477;
-    let t479 = c_33 * t417;
-    let t480 = s_33 * t421;
-    let t482 = t479 - t480;
-    let t483 = s_33 * t453;
-    let t484 = c_33 * t456;
-    let t485 = t483 + t484;
-    let t486 = c_33 * t453;
-    let t487 = s_33 * t456;
-    let t489 = t486 - t487;
-    let t490 = -0.235 * t482;
-    let t491 = -0.235 * t478;
-    let t493 = t485 + t490;
-    let t494 = t489 - t491;
-    let t495 = t328 + t478;
-    let t496 = t325 + t422;
-    let t497 = t329 + t482;
-    let t498 = t355 + t493;
-    let t499 = t353 + t457;
-    let t500 = t356 + t494;
-    let t501 = c_28 * t495;
-    let t502 = s_28 * t496;
-    let t504 = t501 - t502;
-    let t506 = s_28 * t495;
-    let t507 = c_28 * t496;
-    let t508 = t506 + t507;
-    let t509 = c_28 * t498;
-    let t510 = s_28 * t499;
-    let t512 = t509 - t510;
-    let t514 = s_28 * t498;
-    let t515 = c_28 * t499;
-    let t516 = t514 + t515;
-    let t517 = t261 + t504;
-    let t518 = t258 - t497;
-    let t519 = t262 + t508;
-    let t520 = t278 + t512;
-    let t521 = t270 - t500;
-    let t522 = t279 + t516;
-    let t523 = c_23 * t517;
-    let t524 = s_23 * t518;
-    let t526 = t523 - t524;
-    let t527 = s_23 * t517;
-    let t528 = -t527;
-    let t529 = c_23 * t518;
-    let t531 = t528 - t529;
-    let t532 = c_23 * t520;
-    let t533 = s_23 * t521;
-    let t535 = t532 - t533;
-    let t536 = s_23 * t520;
-    let t537 = -t536;
-    let t538 = c_23 * t521;
-    let t540 = t537 - t538;
-    let t541 = -1.025 * t531;
-    let t542 = -0.055 * t531;
-    let t544 = -0.055 * t519;
-    let t545 = -1.025 * t526;
-    let t546 = t544 - t545;
-    let t547 = t535 + t541;
-    let t548 = t522 - t542;
-    let t549 = t540 + t546;
-    let t550 = t165 + t526;
-    let t551 = t169 + t519;
-    let t552 = t174 + t531;
-    let t553 = t191 + t547;
-    let t554 = t192 + t548;
-    let t555 = t193 + t549;
-    let t561 = c_16 * t550;
-    let t562 = s_16 * t551;
-    let t564 = t561 - t562;
-    let t565 = s_16 * t553;
-    let t566 = -t565;
-    let t567 = c_16 * t554;
-    let t569 = t566 - t567;
-    let t570 = c_16 * t553;
-    let t571 = s_16 * t554;
-    let t573 = t570 - t571;
-    let t574 = 1.3 * t552;
-    let t576 = 1.3 * t564;
-    let t577 = t573 - t574;
-    let t578 = t555 + t576;
-    let t581 = t82 + t552;
-    let t582 = t98 + t569;
-    let t583 = t94 + t577;
-    let t584 = t100 + t578;
-    let t598 = s_11 * t582;
-    let t599 = c_11 * t583;
-    let t600 = t598 + t599;
-    let t603 = 0.5 * t581;
-    let t606 = t600 - t603;
-    [t606, t584, t555, t522, t500, t457]
+    let t418 = s_19 * t406;
+    let t419 = c_19 * t407;
+    let t420 = t418 + t419;
+    let t421 = t206 - t411;
+    let t422 = t207 + t405;
+    let t423 = t208 + t414;
+    let t424 = t222 - t417;
+    let t425 = t216 + t408;
+    let t426 = t223 + t420;
+    let t427 = c_16 * t421;
+    let t428 = s_16 * t422;
+    let t429 = t427 + t428;
+    let t430 = s_16 * t421;
+    let t431 = c_16 * t422;
+    let t432 = t430 - t431;
+    let t433 = c_16 * t424;
+    let t434 = s_16 * t425;
+    let t435 = t433 + t434;
+    let t436 = s_16 * t424;
+    let t437 = c_16 * t425;
+    let t438 = t436 - t437;
+    let t439 = 1.025 * t432;
+    let t440 = 0.055 * t432;
+    let t441 = 0.055 * t423;
+    let t442 = 1.025 * t429;
+    let t443 = t441 + t442;
+    let t444 = t435 + t439;
+    let t445 = t426 + t440;
+    let t446 = t438 - t443;
+    let t447 = t131 + t429;
+    let t448 = t134 + t423;
+    let t449 = t137 + t432;
+    let t450 = t154 - t444;
+    let t451 = t155 + t445;
+    let t452 = t156 + t446;
+    let t456 = c_11 * t447;
+    let t457 = s_11 * t448;
+    let t458 = t456 + t457;
+    let t459 = s_11 * t450;
+    let t460 = c_11 * t451;
+    let t461 = t459 + t460;
+    let t462 = c_11 * t450;
+    let t463 = s_11 * t451;
+    let t464 = t462 - t463;
+    let t465 = 1.3 * t449;
+    let t466 = 1.3 * t458;
+    let t467 = t464 - t465;
+    let t468 = t452 - t466;
+    let t471 = t65 - t449;
+    let t472 = t80 - t461;
+    let t473 = t77 + t467;
+    let t474 = t82 - t468;
+    let t484 = s_7 * t472;
+    let t485 = c_7 * t473;
+    let t486 = t484 + t485;
+    let t488 = 0.5 * t471;
+    let t490 = t486 + t488;
+    [-t490, t474, -t452, -t426, t408, t380]
 }
 /// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`.
 #[inline]
@@ -987,515 +851,1110 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-    let (s_11, c_11) = libm::sincos(q2);
-    let (s_16, c_16) = libm::sincos(q3);
-    let (s_23, c_23) = libm::sincos(q4);
-    let (s_28, c_28) = libm::sincos(q5);
-    let (s_33, c_33) = libm::sincos(q6);
-    let t54 = qdd1 * 2244.40025;
-    let t56 = 0.5 * qd1;
-    let t57 = qd1 * t56;
-    let t59 = 0.5 * qdd1;
-    let t60 = c_11 * t57;
-    let t62 = s_11 * -9.81;
-    let t63 = t62 - t60;
-    let t64 = s_11 * t57;
-    let t66 = c_11 * -9.81;
-    let t67 = t64 + t66;
-    let t68 = -t59;
-    let t69 = s_11 * qd1;
-    let t70 = c_11 * qd1;
-    let t71 = s_11 * qdd1;
-    let t72 = c_11 * qdd1;
-    let t73 = qd2 * t70;
-    let t75 = qd2 * t69;
-    let t77 = t71 + t73;
-    let t78 = t72 - t75;
-    let t84 = t78 * 1420.5;
-    let t86 = qd2 * 1420.5;
-    let t95 = t69 * t86;
-    let t97 = t95 - t84;
-    let t98 = t77 * -1709.2800000000002;
-    let t99 = qdd2 * -47.8;
-    let t100 = t98 + t99;
-    let t101 = t77 * -47.8;
-    let t102 = qdd2 * 1735.2700000000002;
-    let t103 = t101 + t102;
-    let t104 = t69 * -1709.2800000000002;
-    let t105 = qd2 * -47.8;
-    let t106 = t104 + t105;
-    let t107 = t69 * -47.8;
-    let t108 = qd2 * 1735.2700000000002;
-    let t109 = t107 + t108;
-    let t110 = t70 * t109;
-    let t111 = qd2 * t106;
-    let t112 = t69 * t109;
+    let (s_7, c_7) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let (s_23, c_23) = libm::sincos(q6);
+    let t41 = qd1 * qd1;
+    let t42 = qdd1 * 2244.40025;
+    let t44 = 0.5 * t41;
+    let t45 = 0.5 * qdd1;
+    let t46 = c_7 * t44;
+    let t47 = s_7 * 9.81;
+    let t48 = t46 + t47;
+    let t49 = s_7 * t44;
+    let t50 = c_7 * 9.81;
+    let t51 = t49 - t50;
+    let t52 = s_7 * qd1;
+    let t53 = c_7 * qd1;
+    let t54 = s_7 * qdd1;
+    let t55 = c_7 * qdd1;
+    let t56 = qd2 * t53;
+    let t57 = qd2 * t52;
+    let t58 = t54 + t56;
+    let t59 = t55 - t57;
+    let t64 = t53 * t53;
+    let t65 = qd2 * qd2;
+    let t66 = t64 + t65;
+    let t67 = t52 * t53;
+    let t69 = qdd2 + t67;
+    let t72 = t57 - t59;
+    let t77 = 1420.5 * t72;
+    let t78 = t58 * 1709.2800000000002;
+    let t79 = qdd2 * 47.8;
+    let t80 = t78 + t79;
+    let t81 = t58 * 47.8;
+    let t82 = qdd2 * 1735.2700000000002;
+    let t83 = t81 - t82;
+    let t84 = t52 * 1709.2800000000002;
+    let t85 = qd2 * 47.8;
+    let t86 = t84 + t85;
+    let t87 = t52 * 47.8;
+    let t88 = qd2 * 1735.2700000000002;
+    let t89 = t87 - t88;
+    let t90 = t53 * t89;
+    let t91 = qd2 * t86;
+    let t92 = t52 * t89;
+    let t93 = t91 - t92;
+    let t94 = t53 * t86;
+    let t96 = qdd1 * 710.25;
+    let t97 = t51 * 1420.5;
+    let t98 = t80 + t90;
+    let t99 = t83 - t94;
+    let t100 = t93 - t96;
+    let t101 = t97 - t99;
+    let t102 = 1.3 * t66;
+    let t103 = 1.3 * t69;
+    let t104 = 1.3 * t72;
+    let t105 = t48 + t102;
+    let t106 = t51 + t103;
+    let t107 = t45 - t104;
+    let t108 = s_11 * t105;
+    let t109 = c_11 * t106;
+    let t110 = t108 + t109;
+    let t111 = c_11 * t105;
+    let t112 = s_11 * t106;
     let t113 = t111 - t112;
-    let t114 = t70 * t106;
-    let t116 = t59 * 1420.5;
-    let t118 = t67 * 1420.5;
-    let t119 = t100 + t110;
-    let t120 = t103 - t114;
-    let t121 = t113 + t116;
-    let t122 = t118 + t120;
-    let t123 = 1.3 * qd2;
-    let t124 = 1.3 * t70;
-    let t126 = t70 * t124;
-    let t127 = -t126;
-    let t128 = qd2 * t123;
-    let t129 = t127 - t128;
-    let t130 = t69 * t124;
-    let t132 = t69 * t123;
-    let t133 = 1.3 * qdd2;
-    let t134 = 1.3 * t78;
-    let t136 = t67 + t133;
-    let t137 = t68 - t134;
-    let t138 = t63 + t129;
-    let t139 = t130 + t136;
-    let t140 = t132 + t137;
-    let t141 = s_16 * t138;
-    let t143 = c_16 * t139;
-    let t144 = t143 - t141;
-    let t145 = c_16 * t138;
-    let t146 = -t145;
-    let t147 = s_16 * t139;
-    let t149 = t146 - t147;
-    let t150 = s_16 * t69;
-    let t152 = c_16 * t70;
-    let t153 = t152 - t150;
-    let t154 = c_16 * t69;
-    let t155 = -t154;
-    let t156 = s_16 * t70;
-    let t158 = t155 - t156;
-    let t159 = s_16 * t77;
-    let t161 = c_16 * t78;
-    let t162 = t161 - t159;
-    let t163 = c_16 * t77;
-    let t164 = -t163;
-    let t165 = s_16 * t78;
-    let t167 = t164 - t165;
-    let t168 = qd3 * t158;
-    let t169 = t150 - t152;
-    let t170 = qd3 * t169;
-    let t171 = t162 + t168;
-    let t172 = t167 + t170;
-    let t173 = qdd2 + qdd3;
-    let t174 = qd2 + qd3;
-    let t181 = t173 * -267.25;
-    let t183 = t173 * -76.55;
-    let t184 = t171 * -267.25;
-    let t185 = t172 * -76.55;
-    let t186 = t184 - t185;
-    let t187 = t174 * -267.25;
-    let t189 = t174 * -76.55;
-    let t190 = t153 * -267.25;
-    let t191 = t158 * -76.55;
-    let t192 = t190 - t191;
-    let t193 = t158 * t192;
-    let t194 = t174 * t189;
-    let t195 = t193 - t194;
-    let t196 = t174 * t187;
-    let t197 = -t196;
-    let t198 = t153 * t192;
-    let t199 = t197 - t198;
-    let t200 = t153 * t189;
-    let t201 = t158 * t187;
-    let t203 = t200 + t201;
-    let t204 = t195 - t181;
-    let t205 = t183 + t199;
-    let t206 = t186 + t203;
-    let t207 = t171 * 351.81672;
-    let t208 = t173 * 1.62;
-    let t209 = t207 + t208;
-    let t210 = t173 * -2.43;
-    let t211 = t171 * 1.62;
-    let t212 = t172 * -2.43;
-    let t213 = t173 * 412.25721999999996;
-    let t214 = t211 + t212;
-    let t215 = t213 + t214;
-    let t216 = t153 * 351.81672;
-    let t217 = t174 * 1.62;
-    let t218 = t216 + t217;
-    let t219 = t174 * -2.43;
-    let t220 = t153 * 1.62;
-    let t221 = t158 * -2.43;
-    let t222 = t174 * 412.25721999999996;
-    let t223 = t220 + t221;
-    let t224 = t222 + t223;
-    let t225 = t158 * t224;
-    let t226 = t174 * t219;
-    let t227 = t225 - t226;
-    let t228 = t174 * t218;
-    let t229 = t153 * t224;
-    let t230 = t228 - t229;
-    let t231 = t153 * t219;
-    let t232 = t158 * t218;
-    let t233 = t231 - t232;
-    let t234 = t140 * -267.25;
-    let t235 = t140 * -76.55;
-    let t237 = t149 * -76.55;
-    let t238 = t144 * -267.25;
-    let t239 = t237 - t238;
-    let t240 = t209 + t227;
-    let t241 = t210 + t230;
-    let t242 = t215 + t233;
-    let t243 = t234 + t240;
-    let t244 = t241 - t235;
-    let t245 = t239 + t242;
-    let t246 = -1.025 * t174;
-    let t248 = -0.055 * t174;
-    let t249 = -1.025 * t153;
-    let t250 = -0.055 * t158;
-    let t251 = t249 - t250;
-    let t252 = t158 * t251;
-    let t253 = t174 * t248;
-    let t254 = t252 - t253;
-    let t255 = t174 * t246;
-    let t256 = -t255;
-    let t257 = t153 * t251;
-    let t258 = t256 - t257;
-    let t259 = t153 * t248;
-    let t260 = t158 * t246;
-    let t262 = t259 + t260;
-    let t263 = -1.025 * t173;
-    let t265 = -0.055 * t173;
-    let t266 = -1.025 * t171;
-    let t267 = -0.055 * t172;
-    let t268 = t266 - t267;
-    let t269 = t144 - t263;
-    let t270 = t149 + t265;
-    let t271 = t140 + t268;
-    let t272 = t254 + t269;
-    let t273 = t258 + t270;
-    let t274 = t262 + t271;
-    let t275 = c_23 * t272;
-    let t276 = s_23 * t274;
-    let t278 = t275 - t276;
-    let t279 = s_23 * t272;
-    let t280 = -t279;
-    let t281 = c_23 * t274;
-    let t283 = t280 - t281;
-    let t284 = c_23 * t153;
-    let t285 = s_23 * t174;
-    let t287 = t284 - t285;
-    let t288 = s_23 * t153;
-    let t289 = -t288;
-    let t290 = c_23 * t174;
-    let t292 = t289 - t290;
-    let t293 = c_23 * t171;
-    let t294 = s_23 * t173;
-    let t296 = t293 - t294;
-    let t297 = s_23 * t171;
-    let t298 = -t297;
-    let t299 = c_23 * t173;
-    let t301 = t298 - t299;
-    let t302 = qd4 * t292;
-    let t303 = t285 - t284;
-    let t304 = qd4 * t303;
-    let t305 = t296 + t302;
-    let t306 = t301 + t304;
-    let t307 = qdd4 + t172;
-    let t308 = qd4 + t158;
-    let t315 = t307 * 1.8;
-    let t317 = t307 * 0.36;
-    let t318 = t305 * 1.8;
-    let t319 = t306 * 0.36;
-    let t320 = t318 - t319;
-    let t321 = t308 * 1.8;
-    let t323 = t308 * 0.36;
-    let t324 = t287 * 1.8;
-    let t325 = t292 * 0.36;
-    let t326 = t324 - t325;
-    let t327 = t292 * t326;
-    let t328 = t308 * t323;
-    let t329 = t327 - t328;
-    let t330 = t308 * t321;
-    let t331 = -t330;
-    let t332 = t287 * t326;
-    let t333 = t331 - t332;
-    let t334 = t287 * t323;
-    let t335 = t292 * t321;
-    let t337 = t334 + t335;
-    let t338 = t329 - t315;
-    let t339 = t317 + t333;
-    let t340 = t320 + t337;
-    let t341 = t305 * 97.01728;
-    let t342 = t307 * -0.144;
-    let t343 = t341 + t342;
-    let t344 = t307 * -0.72;
-    let t345 = t305 * -0.144;
-    let t346 = t306 * -0.72;
-    let t347 = t307 * 142.5;
-    let t348 = t345 + t346;
-    let t349 = t347 + t348;
-    let t350 = t287 * 97.01728;
-    let t351 = t308 * -0.144;
+    let t114 = s_11 * t52;
+    let t115 = c_11 * t53;
+    let t116 = t114 - t115;
+    let t117 = c_11 * t52;
+    let t118 = s_11 * t53;
+    let t119 = t117 + t118;
+    let t120 = s_11 * t58;
+    let t121 = c_11 * t59;
+    let t122 = t120 - t121;
+    let t123 = c_11 * t58;
+    let t124 = s_11 * t59;
+    let t125 = t123 + t124;
+    let t126 = qd3 * t119;
+    let t127 = qd3 * t116;
+    let t128 = t122 + t126;
+    let t129 = t125 - t127;
+    let t130 = qdd2 + qdd3;
+    let t131 = qd2 + qd3;
+    let t138 = t119 * t119;
+    let t139 = t131 * t131;
+    let t140 = t138 + t139;
+    let t141 = t116 * t119;
+    let t142 = t130 - t141;
+    let t143 = t116 * t131;
+    let t145 = t130 + t141;
+    let t146 = t116 * t116;
+    let t147 = t139 + t146;
+    let t148 = t119 * t131;
+    let t150 = t129 - t143;
+    let t151 = t128 + t148;
+    let t153 = 76.55 * t140;
+    let t154 = 267.25 * t142;
+    let t155 = t153 + t154;
+    let t156 = 76.55 * t145;
+    let t157 = 267.25 * t147;
+    let t158 = t156 - t157;
+    let t159 = 76.55 * t150;
+    let t160 = 267.25 * t151;
+    let t161 = t159 - t160;
+    let t162 = t128 * 351.81672;
+    let t163 = t130 * 1.62;
+    let t164 = t162 - t163;
+    let t165 = t130 * 2.43;
+    let t166 = t128 * 1.62;
+    let t167 = t129 * 2.43;
+    let t168 = t130 * 412.25721999999996;
+    let t169 = t166 - t167;
+    let t170 = t168 - t169;
+    let t171 = t116 * 351.81672;
+    let t172 = t131 * 1.62;
+    let t173 = t171 - t172;
+    let t174 = t131 * 2.43;
+    let t175 = t116 * 1.62;
+    let t176 = t119 * 2.43;
+    let t177 = t131 * 412.25721999999996;
+    let t178 = t175 - t176;
+    let t179 = t177 - t178;
+    let t180 = t119 * t179;
+    let t181 = t131 * t174;
+    let t182 = t180 - t181;
+    let t183 = t131 * t173;
+    let t184 = t116 * t179;
+    let t185 = t183 - t184;
+    let t186 = t116 * t174;
+    let t187 = t119 * t173;
+    let t188 = t186 - t187;
+    let t189 = t107 * 267.25;
+    let t190 = t107 * 76.55;
+    let t191 = t113 * 76.55;
+    let t192 = t110 * 267.25;
+    let t193 = t191 - t192;
+    let t194 = t164 + t182;
+    let t195 = t165 + t185;
+    let t196 = t170 + t188;
+    let t197 = t189 - t194;
+    let t198 = t190 + t195;
+    let t199 = t193 - t196;
+    let t200 = 0.055 * t140;
+    let t201 = 1.025 * t142;
+    let t202 = t200 + t201;
+    let t203 = 0.055 * t145;
+    let t204 = 1.025 * t147;
+    let t205 = t203 - t204;
+    let t206 = 0.055 * t150;
+    let t207 = 1.025 * t151;
+    let t208 = t206 - t207;
+    let t209 = t110 + t202;
+    let t210 = t113 - t205;
+    let t211 = t107 + t208;
+    let t212 = c_16 * t209;
+    let t213 = s_16 * t211;
+    let t214 = t212 + t213;
+    let t215 = s_16 * t209;
+    let t216 = c_16 * t211;
+    let t217 = t215 - t216;
+    let t218 = c_16 * t116;
+    let t219 = s_16 * t131;
+    let t220 = t218 + t219;
+    let t221 = s_16 * t116;
+    let t222 = c_16 * t131;
+    let t223 = t221 - t222;
+    let t224 = c_16 * t128;
+    let t225 = s_16 * t130;
+    let t226 = t224 + t225;
+    let t227 = s_16 * t128;
+    let t228 = c_16 * t130;
+    let t229 = t227 - t228;
+    let t230 = qd4 * t223;
+    let t231 = qd4 * t220;
+    let t232 = t226 - t230;
+    let t233 = t229 + t231;
+    let t234 = qdd4 - t129;
+    let t235 = qd4 - t119;
+    let t242 = t223 * t223;
+    let t243 = t235 * t235;
+    let t244 = t242 + t243;
+    let t245 = t220 * t223;
+    let t246 = t234 + t245;
+    let t247 = t220 * t235;
+    let t249 = t234 - t245;
+    let t250 = t220 * t220;
+    let t251 = t243 + t250;
+    let t252 = t223 * t235;
+    let t254 = t233 + t247;
+    let t255 = t232 - t252;
+    let t257 = 0.36 * t244;
+    let t258 = 1.8 * t246;
+    let t259 = t257 + t258;
+    let t260 = 0.36 * t249;
+    let t261 = 1.8 * t251;
+    let t262 = t260 - t261;
+    let t263 = 0.36 * t254;
+    let t264 = 1.8 * t255;
+    let t265 = t263 + t264;
+    let t266 = t232 * 97.01728;
+    let t267 = t234 * 0.144;
+    let t268 = t266 + t267;
+    let t269 = t234 * 0.72;
+    let t270 = t232 * 0.144;
+    let t271 = t233 * 0.72;
+    let t272 = t234 * 142.5;
+    let t273 = t270 - t271;
+    let t274 = t272 + t273;
+    let t275 = t220 * 97.01728;
+    let t276 = t235 * 0.144;
+    let t277 = t275 + t276;
+    let t278 = t235 * 0.72;
+    let t279 = t220 * 0.144;
+    let t280 = t223 * 0.72;
+    let t281 = t235 * 142.5;
+    let t282 = t279 - t280;
+    let t283 = t281 + t282;
+    let t284 = t223 * t283;
+    let t285 = t235 * t278;
+    let t286 = t284 + t285;
+    let t287 = t235 * t277;
+    let t288 = t220 * t283;
+    let t289 = t287 - t288;
+    let t290 = t220 * t278;
+    let t291 = t223 * t277;
+    let t292 = t290 + t291;
+    let t293 = t210 * 1.8;
+    let t294 = t210 * 0.36;
+    let t295 = t217 * 0.36;
+    let t296 = t214 * 1.8;
+    let t297 = t295 + t296;
+    let t298 = t268 - t286;
+    let t299 = t269 + t289;
+    let t300 = t274 + t292;
+    let t301 = t293 - t298;
+    let t302 = t294 + t299;
+    let t303 = t297 - t300;
+    let t304 = c_19 * t214;
+    let t305 = s_19 * t210;
+    let t306 = t304 + t305;
+    let t307 = s_19 * t214;
+    let t308 = c_19 * t210;
+    let t309 = t307 - t308;
+    let t310 = c_19 * t220;
+    let t311 = s_19 * t235;
+    let t312 = t310 - t311;
+    let t313 = s_19 * t220;
+    let t314 = c_19 * t235;
+    let t315 = t313 + t314;
+    let t316 = c_19 * t232;
+    let t317 = s_19 * t234;
+    let t318 = t316 - t317;
+    let t319 = s_19 * t232;
+    let t320 = c_19 * t234;
+    let t321 = t319 + t320;
+    let t322 = qd5 * t315;
+    let t323 = qd5 * t312;
+    let t324 = t318 - t322;
+    let t325 = t321 + t323;
+    let t326 = qdd5 - t233;
+    let t327 = qd5 - t223;
+    let t333 = t327 * t327;
+    let t335 = t312 * t315;
+    let t336 = t326 + t335;
+    let t340 = t312 * t312;
+    let t341 = t333 + t340;
+    let t342 = t315 * t327;
+    let t345 = t324 - t342;
+    let t347 = 69.25 * t336;
+    let t348 = 69.25 * t341;
+    let t349 = 69.25 * t345;
+    let t350 = t324 * 16.800000000000004;
+    let t351 = t325 * 17.1;
     let t352 = t350 + t351;
-    let t353 = t308 * -0.72;
-    let t354 = t287 * -0.144;
-    let t355 = t292 * -0.72;
-    let t356 = t308 * 142.5;
-    let t357 = t354 + t355;
-    let t358 = t356 + t357;
-    let t359 = t292 * t358;
-    let t360 = t308 * t353;
-    let t361 = t359 - t360;
-    let t362 = t308 * t352;
-    let t363 = t287 * t358;
-    let t364 = t362 - t363;
-    let t365 = t287 * t353;
-    let t366 = t292 * t352;
-    let t367 = t365 - t366;
-    let t368 = t273 * 1.8;
-    let t369 = t273 * 0.36;
-    let t371 = t283 * 0.36;
-    let t372 = t278 * 1.8;
-    let t373 = t371 - t372;
-    let t374 = t343 + t361;
-    let t375 = t344 + t364;
-    let t376 = t349 + t367;
-    let t377 = t368 + t374;
-    let t378 = t375 - t369;
-    let t379 = t373 + t376;
-    let t380 = c_28 * t278;
-    let t381 = s_28 * t273;
-    let t382 = t380 + t381;
-    let t383 = s_28 * t278;
-    let t385 = c_28 * t273;
-    let t386 = t385 - t383;
-    let t387 = t281 - t280;
-    let t388 = c_28 * t287;
-    let t389 = s_28 * t308;
-    let t390 = t388 + t389;
-    let t391 = s_28 * t287;
-    let t393 = c_28 * t308;
-    let t394 = t393 - t391;
-    let t395 = t290 - t289;
-    let t396 = c_28 * t305;
-    let t397 = s_28 * t307;
-    let t398 = t396 + t397;
-    let t399 = s_28 * t305;
-    let t401 = c_28 * t307;
-    let t402 = t401 - t399;
-    let t404 = qd5 * t394;
-    let t406 = qd5 * t390;
-    let t408 = t398 + t404;
-    let t409 = t402 - t406;
-    let t410 = qdd5 - t306;
-    let t411 = qd5 + t395;
-    let t416 = t410 * -69.25;
-    let t418 = t408 * -69.25;
-    let t419 = t411 * -69.25;
-    let t421 = t390 * -69.25;
-    let t422 = t394 * t421;
-    let t423 = t411 * t419;
-    let t424 = -t423;
-    let t425 = t390 * t421;
-    let t426 = t424 - t425;
-    let t427 = t394 * t419;
-    let t429 = t422 - t416;
-    let t430 = t418 + t427;
-    let t431 = t408 * -16.800000000000004;
-    let t432 = t409 * 17.1;
+    let t353 = t324 * 17.1;
+    let t354 = t326 * 170.88375;
+    let t355 = t312 * 16.800000000000004;
+    let t356 = t315 * 17.1;
+    let t357 = t355 + t356;
+    let t358 = t312 * 17.1;
+    let t359 = t327 * 170.88375;
+    let t360 = t315 * t359;
+    let t361 = t327 * t358;
+    let t362 = t360 + t361;
+    let t363 = t327 * t357;
+    let t364 = t312 * t359;
+    let t365 = t363 + t364;
+    let t366 = t312 * t358;
+    let t367 = t315 * t357;
+    let t368 = t366 - t367;
+    let t369 = t217 * 69.25;
+    let t370 = t306 * 69.25;
+    let t371 = t352 + t362;
+    let t372 = t353 - t365;
+    let t373 = t354 + t368;
+    let t374 = t369 - t371;
+    let t375 = t370 + t373;
+    let t376 = 0.235 * t336;
+    let t377 = 0.235 * t341;
+    let t378 = 0.235 * t345;
+    let t379 = t306 + t376;
+    let t380 = t309 - t377;
+    let t381 = t217 + t378;
+    let t385 = c_23 * t379;
+    let t386 = s_23 * t381;
+    let t387 = t385 - t386;
+    let t388 = s_23 * t312;
+    let t389 = c_23 * t327;
+    let t390 = t388 - t389;
+    let t391 = c_23 * t312;
+    let t392 = s_23 * t327;
+    let t393 = t391 + t392;
+    let t394 = s_23 * t324;
+    let t395 = c_23 * t326;
+    let t396 = t394 - t395;
+    let t397 = c_23 * t324;
+    let t398 = s_23 * t326;
+    let t399 = t397 + t398;
+    let t400 = qd6 * t393;
+    let t401 = qd6 * t390;
+    let t402 = t396 + t400;
+    let t403 = t399 - t401;
+    let t404 = qdd6 + t325;
+    let t405 = qd6 + t315;
+    let t411 = t393 * t393;
+    let t412 = t405 * t405;
+    let t413 = t411 + t412;
+    let t414 = t390 * t393;
+    let t416 = t390 * t405;
+    let t418 = t404 + t414;
+    let t423 = t403 - t416;
+    let t426 = 3.0 * t413;
+    let t427 = 3.0 * t418;
+    let t428 = 3.0 * t423;
+    let t429 = t402 * 40.5;
+    let t430 = t403 * 11.6;
+    let t431 = t404 * 0.895;
+    let t432 = t429 - t430;
     let t433 = t431 + t432;
-    let t434 = t408 * 17.1;
-    let t435 = t410 * 170.88375;
-    let t436 = t390 * -16.800000000000004;
-    let t437 = t394 * 17.1;
-    let t438 = t436 + t437;
-    let t439 = t390 * 17.1;
-    let t440 = t411 * 170.88375;
-    let t441 = t394 * t440;
-    let t442 = t411 * t439;
-    let t443 = t441 - t442;
-    let t444 = t411 * t438;
-    let t445 = t390 * t440;
+    let t434 = t402 * 11.6;
+    let t435 = t402 * 0.895;
+    let t436 = t404 * 23.4;
+    let t437 = t435 - t436;
+    let t438 = t390 * 40.5;
+    let t439 = t393 * 11.6;
+    let t440 = t405 * 0.895;
+    let t441 = t438 - t439;
+    let t442 = t440 + t441;
+    let t443 = t390 * 11.6;
+    let t444 = t390 * 0.895;
+    let t445 = t405 * 23.4;
     let t446 = t444 - t445;
-    let t447 = t390 * t439;
-    let t448 = t394 * t438;
-    let t449 = t447 - t448;
-    let t450 = t387 * -69.25;
-    let t451 = t382 * -69.25;
-    let t453 = t433 + t443;
-    let t454 = t434 + t446;
-    let t455 = t435 + t449;
-    let t456 = t450 + t453;
-    let t457 = t455 - t451;
-    let t458 = -0.235 * t411;
-    let t460 = -0.235 * t390;
-    let t461 = t394 * t460;
-    let t462 = t411 * t458;
-    let t463 = -t462;
-    let t464 = t390 * t460;
-    let t465 = t463 - t464;
-    let t466 = t394 * t458;
-    let t468 = -0.235 * t410;
-    let t470 = -0.235 * t408;
-    let t471 = t382 - t468;
-    let t472 = t387 + t470;
-    let t473 = t461 + t471;
-    let t474 = t386 + t465;
-    let t475 = t466 + t472;
-    let t479 = c_33 * t473;
-    let t480 = s_33 * t475;
-    let t482 = t479 - t480;
-    let t483 = s_33 * t390;
-    let t484 = c_33 * t411;
-    let t485 = t483 + t484;
-    let t486 = c_33 * t390;
-    let t487 = s_33 * t411;
-    let t489 = t486 - t487;
-    let t490 = s_33 * t408;
-    let t491 = c_33 * t410;
-    let t492 = t490 + t491;
-    let t493 = c_33 * t408;
-    let t494 = s_33 * t410;
-    let t496 = t493 - t494;
-    let t497 = qd6 * t489;
-    let t499 = qd6 * t485;
-    let t501 = t492 + t497;
-    let t502 = t496 - t499;
-    let t503 = qdd6 + t409;
-    let t504 = qd6 + t394;
-    let t510 = t503 * 3.0;
-    let t511 = t502 * 3.0;
-    let t513 = t504 * 3.0;
-    let t514 = t489 * 3.0;
-    let t516 = t489 * t514;
-    let t517 = -t516;
-    let t518 = t504 * t513;
-    let t519 = t517 - t518;
-    let t520 = t485 * t514;
-    let t522 = t485 * t513;
-    let t523 = t510 + t520;
-    let t524 = t522 - t511;
-    let t525 = t501 * -40.5;
-    let t526 = t502 * 11.6;
-    let t527 = t503 * 0.895;
-    let t528 = t525 + t526;
-    let t529 = t527 + t528;
-    let t530 = t501 * 11.6;
-    let t531 = t501 * 0.895;
-    let t532 = t503 * 23.4;
-    let t533 = t531 + t532;
-    let t534 = t485 * -40.5;
-    let t535 = t489 * 11.6;
-    let t536 = t504 * 0.895;
-    let t537 = t534 + t535;
-    let t538 = t536 + t537;
-    let t539 = t485 * 11.6;
-    let t540 = t485 * 0.895;
-    let t541 = t504 * 23.4;
-    let t542 = t540 + t541;
-    let t543 = t489 * t542;
-    let t544 = t504 * t539;
-    let t545 = t543 - t544;
-    let t546 = t504 * t538;
-    let t547 = t485 * t542;
-    let t548 = t546 - t547;
-    let t549 = t485 * t539;
-    let t550 = t489 * t538;
-    let t551 = t549 - t550;
-    let t552 = t474 * 3.0;
-    let t554 = t482 * 3.0;
-    let t555 = t529 + t545;
-    let t556 = t530 + t548;
-    let t557 = t533 + t551;
-    let t558 = t556 - t552;
-    let t559 = t554 + t557;
-    let t578 = s_33 * t519;
-    let t579 = c_33 * t523;
-    let t580 = t578 + t579;
-    let t581 = c_33 * t519;
-    let t582 = s_33 * t523;
-    let t584 = t581 - t582;
-    let t585 = s_33 * t555;
-    let t586 = c_33 * t558;
-    let t587 = t585 + t586;
-    let t588 = c_33 * t555;
-    let t589 = s_33 * t558;
-    let t591 = t588 - t589;
-    let t592 = -0.235 * t584;
-    let t593 = -0.235 * t580;
-    let t595 = t587 + t592;
-    let t596 = t591 - t593;
-    let t597 = t429 + t580;
-    let t598 = t426 + t524;
-    let t599 = t430 + t584;
-    let t600 = t456 + t595;
-    let t601 = t454 + t559;
-    let t602 = t457 + t596;
-    let t603 = c_28 * t597;
-    let t604 = s_28 * t598;
-    let t606 = t603 - t604;
-    let t608 = s_28 * t597;
-    let t609 = c_28 * t598;
-    let t610 = t608 + t609;
-    let t611 = c_28 * t600;
-    let t612 = s_28 * t601;
-    let t614 = t611 - t612;
-    let t616 = s_28 * t600;
-    let t617 = c_28 * t601;
-    let t618 = t616 + t617;
-    let t619 = t338 + t606;
-    let t620 = t339 - t599;
-    let t621 = t340 + t610;
-    let t622 = t377 + t614;
-    let t623 = t378 - t602;
-    let t624 = t379 + t618;
-    let t625 = c_23 * t619;
-    let t626 = s_23 * t620;
-    let t628 = t625 - t626;
-    let t629 = s_23 * t619;
-    let t630 = -t629;
-    let t631 = c_23 * t620;
-    let t633 = t630 - t631;
-    let t634 = c_23 * t622;
-    let t635 = s_23 * t623;
-    let t637 = t634 - t635;
-    let t638 = s_23 * t622;
-    let t639 = -t638;
-    let t640 = c_23 * t623;
-    let t642 = t639 - t640;
-    let t643 = -1.025 * t633;
-    let t644 = -0.055 * t633;
-    let t646 = -0.055 * t621;
-    let t647 = -1.025 * t628;
-    let t648 = t646 - t647;
-    let t649 = t637 + t643;
-    let t650 = t624 - t644;
-    let t651 = t642 + t648;
-    let t652 = t204 + t628;
-    let t653 = t205 + t621;
-    let t654 = t206 + t633;
-    let t655 = t243 + t649;
-    let t656 = t244 + t650;
-    let t657 = t245 + t651;
-    let t663 = c_16 * t652;
-    let t664 = s_16 * t653;
-    let t666 = t663 - t664;
-    let t667 = s_16 * t655;
-    let t668 = -t667;
-    let t669 = c_16 * t656;
-    let t671 = t668 - t669;
-    let t672 = c_16 * t655;
-    let t673 = s_16 * t656;
-    let t675 = t672 - t673;
-    let t676 = 1.3 * t654;
-    let t678 = 1.3 * t666;
-    let t679 = t675 - t676;
-    let t680 = t657 + t678;
-    let t683 = t97 + t654;
-    let t684 = t119 + t671;
-    let t685 = t121 + t679;
-    let t686 = t122 + t680;
-    let t700 = s_11 * t684;
-    let t701 = c_11 * t685;
-    let t702 = t700 + t701;
-    let t705 = 0.5 * t683;
-    let t708 = t702 - t705;
-    let t709 = t54 + t708;
-    [t709, t686, t657, t624, t602, t559]
+    let t447 = t393 * t446;
+    let t448 = t405 * t443;
+    let t449 = t447 + t448;
+    let t450 = t405 * t442;
+    let t451 = t390 * t446;
+    let t452 = t450 - t451;
+    let t453 = t390 * t443;
+    let t454 = t393 * t442;
+    let t455 = t453 + t454;
+    let t456 = t380 * 3.0;
+    let t457 = t387 * 3.0;
+    let t458 = t433 + t449;
+    let t459 = t434 - t452;
+    let t460 = t437 - t455;
+    let t461 = t456 - t459;
+    let t462 = t457 - t460;
+    let t469 = s_23 * t426;
+    let t470 = c_23 * t427;
+    let t471 = t469 - t470;
+    let t472 = c_23 * t426;
+    let t473 = s_23 * t427;
+    let t474 = t472 + t473;
+    let t475 = s_23 * t458;
+    let t476 = c_23 * t461;
+    let t477 = t475 + t476;
+    let t478 = c_23 * t458;
+    let t479 = s_23 * t461;
+    let t480 = t478 - t479;
+    let t481 = 0.235 * t474;
+    let t482 = 0.235 * t471;
+    let t483 = t477 + t481;
+    let t484 = t480 - t482;
+    let t485 = t347 - t471;
+    let t486 = t348 + t428;
+    let t487 = t349 - t474;
+    let t488 = t374 - t483;
+    let t489 = t372 - t462;
+    let t490 = t375 + t484;
+    let t491 = c_19 * t485;
+    let t492 = s_19 * t486;
+    let t493 = t491 - t492;
+    let t494 = s_19 * t485;
+    let t495 = c_19 * t486;
+    let t496 = t494 + t495;
+    let t497 = c_19 * t488;
+    let t498 = s_19 * t489;
+    let t499 = t497 - t498;
+    let t500 = s_19 * t488;
+    let t501 = c_19 * t489;
+    let t502 = t500 + t501;
+    let t503 = t259 - t493;
+    let t504 = t262 - t487;
+    let t505 = t265 - t496;
+    let t506 = t301 - t499;
+    let t507 = t302 + t490;
+    let t508 = t303 + t502;
+    let t509 = c_16 * t503;
+    let t510 = s_16 * t504;
+    let t511 = t509 + t510;
+    let t512 = s_16 * t503;
+    let t513 = c_16 * t504;
+    let t514 = t512 - t513;
+    let t515 = c_16 * t506;
+    let t516 = s_16 * t507;
+    let t517 = t515 + t516;
+    let t518 = s_16 * t506;
+    let t519 = c_16 * t507;
+    let t520 = t518 - t519;
+    let t521 = 1.025 * t514;
+    let t522 = 0.055 * t514;
+    let t523 = 0.055 * t505;
+    let t524 = 1.025 * t511;
+    let t525 = t523 - t524;
+    let t526 = t517 - t521;
+    let t527 = t508 - t522;
+    let t528 = t520 - t525;
+    let t529 = t155 - t511;
+    let t530 = t158 + t505;
+    let t531 = t161 - t514;
+    let t532 = t197 + t526;
+    let t533 = t198 + t527;
+    let t534 = t199 + t528;
+    let t538 = c_11 * t529;
+    let t539 = s_11 * t530;
+    let t540 = t538 + t539;
+    let t541 = s_11 * t532;
+    let t542 = c_11 * t533;
+    let t543 = t541 - t542;
+    let t544 = c_11 * t532;
+    let t545 = s_11 * t533;
+    let t546 = t544 + t545;
+    let t547 = 1.3 * t531;
+    let t548 = 1.3 * t540;
+    let t549 = t546 + t547;
+    let t550 = t534 - t548;
+    let t553 = t77 - t531;
+    let t554 = t98 + t543;
+    let t555 = t100 - t549;
+    let t556 = t101 - t550;
+    let t566 = s_7 * t554;
+    let t567 = c_7 * t555;
+    let t568 = t566 + t567;
+    let t570 = 0.5 * t553;
+    let t572 = t568 + t570;
+    let t573 = t42 - t572;
+    [t573, t556, -t534, -t508, t490, t462]
+}
+/// `(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.
+#[inline]
+pub fn mass_matrix_and_h_vector(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+) -> ([[f64; 6]; 6], [f64; 6]) {
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let (s_7, c_7) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let (s_23, c_23) = libm::sincos(q6);
+    let t54 = s_23 * 3.0;
+    let t55 = c_23 * 3.0;
+    let t56 = s_23 * 40.5;
+    let t57 = c_23 * 11.6;
+    let t58 = t56 - t57;
+    let t59 = s_23 * 11.6;
+    let t60 = s_23 * t58;
+    let t61 = c_23 * t59;
+    let t62 = t60 - t61;
+    let t63 = c_23 * t58;
+    let t64 = s_23 * t59;
+    let t65 = t63 + t64;
+    let t66 = 40.5 - t62;
+    let t73 = s_23 * 1.6;
+    let t75 = c_23 * 1.6;
+    let t76 = 16.800000000000004 + t62;
+    let t77 = 17.1 + t73;
+    let t78 = 170.88375 - t66;
+    let t79 = c_19 * t54;
+    let t80 = s_19 * 69.25;
+    let t81 = t79 + t80;
+    let t82 = s_19 * t54;
+    let t83 = c_19 * 69.25;
+    let t84 = t82 - t83;
+    let t85 = c_19 * t76;
+    let t86 = s_19 * t77;
+    let t87 = t85 + t86;
+    let t88 = c_19 * t77;
+    let t89 = s_19 * 23.4;
+    let t90 = t88 - t89;
+    let t91 = c_19 * t87;
+    let t92 = s_19 * t90;
+    let t93 = t91 + t92;
+    let t94 = s_19 * t87;
+    let t95 = c_19 * t90;
+    let t96 = t94 - t95;
+    let t97 = 23.4 - t76;
+    let t98 = t93 + t97;
+    let t99 = c_19 * t65;
+    let t100 = s_19 * t75;
+    let t101 = t99 + t100;
+    let t102 = s_19 * t65;
+    let t103 = c_19 * t75;
+    let t104 = t102 - t103;
+    let t105 = 97.01728 - t93;
+    let t106 = 0.144 + t96;
+    let t107 = 0.72 - t104;
+    let t108 = 142.5 + t98;
+    let t109 = 0.36 + t81;
+    let t110 = 1.8 - t55;
+    let t111 = c_16 * t109;
+    let t112 = s_16 * t110;
+    let t113 = t111 - t112;
+    let t114 = s_16 * t109;
+    let t115 = c_16 * t110;
+    let t116 = t114 + t115;
+    let t117 = c_16 * t105;
+    let t118 = s_16 * t101;
+    let t119 = t117 - t118;
+    let t120 = c_16 * t101;
+    let t121 = s_16 * t78;
+    let t122 = t120 - t121;
+    let t123 = c_16 * t119;
+    let t124 = s_16 * t122;
+    let t125 = t123 - t124;
+    let t126 = s_16 * t119;
+    let t127 = c_16 * t122;
+    let t128 = t126 + t127;
+    let t129 = t78 + t105;
+    let t130 = t125 - t129;
+    let t131 = c_16 * t106;
+    let t132 = s_16 * t107;
+    let t133 = t131 - t132;
+    let t134 = s_16 * t106;
+    let t135 = c_16 * t107;
+    let t136 = t134 + t135;
+    let t140 = 0.055 * t113;
+    let t144 = t84 * 2.05;
+    let t145 = t125 - t144;
+    let t147 = 1.025 * t113;
+    let t148 = 0.055 * t84;
+    let t149 = t147 + t148;
+    let t150 = t133 - t149;
+    let t151 = 0.055 * t116;
+    let t152 = t128 + t151;
+    let t155 = t113 * 0.11;
+    let t156 = t108 - t155;
+    let t157 = 1.025 * t116;
+    let t158 = t136 - t157;
+    let t159 = t144 + t155;
+    let t160 = t130 + t159;
+    let t161 = 351.81672 + t145;
+    let t162 = 1.62 - t152;
+    let t163 = 2.43 - t158;
+    let t164 = 412.25721999999996 - t160;
+    let t165 = 76.55 - t113;
+    let t166 = 267.25 - t84;
+    let t167 = s_11 * t165;
+    let t168 = c_11 * t166;
+    let t169 = t167 + t168;
+    let t170 = c_11 * t165;
+    let t171 = s_11 * t166;
+    let t172 = t170 - t171;
+    let t173 = s_11 * t161;
+    let t174 = c_11 * t150;
+    let t175 = t173 - t174;
+    let t176 = s_11 * t150;
+    let t177 = c_11 * t156;
+    let t178 = t176 - t177;
+    let t179 = s_11 * t175;
+    let t180 = c_11 * t178;
+    let t181 = t179 - t180;
+    let t182 = c_11 * t175;
+    let t183 = s_11 * t178;
+    let t184 = t182 + t183;
+    let t185 = t156 + t161;
+    let t186 = t181 - t185;
+    let t187 = s_11 * t162;
+    let t188 = c_11 * t163;
+    let t189 = t187 - t188;
+    let t190 = c_11 * t162;
+    let t191 = s_11 * t163;
+    let t192 = t190 + t191;
+    let t194 = 1.3 * t169;
+    let t195 = 1.3 * t172;
+    let t196 = t184 - t195;
+    let t197 = 1.3 * t116;
+    let t198 = t189 - t197;
+    let t200 = t169 * 2.6;
+    let t201 = t186 - t200;
+    let t202 = t164 + t200;
+    let t203 = 1709.2800000000002 - t181;
+    let t204 = 47.8 + t198;
+    let t205 = 1735.2700000000002 + t202;
+    let t206 = 1420.5 + t169;
+    let t207 = c_7 * t206;
+    let t208 = s_7 * t172;
+    let t209 = t207 + t208;
+    let t213 = c_7 * t203;
+    let t214 = s_7 * t196;
+    let t215 = t213 - t214;
+    let t216 = c_7 * t196;
+    let t217 = s_7 * t201;
+    let t218 = t216 - t217;
+    let t219 = c_7 * t215;
+    let t220 = s_7 * t218;
+    let t221 = t219 - t220;
+    let t225 = t201 + t203;
+    let t226 = t221 - t225;
+    let t230 = s_7 * t204;
+    let t231 = c_7 * t192;
+    let t232 = t230 - t231;
+    let t240 = t209 + t226;
+    let t241 = 2244.40025 + t240;
+    let t243 = t164 + t194;
+    let t250 = s_7 * t189;
+    let t251 = t231 - t250;
+    let t254 = t133 - t147;
+    let t255 = t108 - t140;
+    let t257 = c_11 * t116;
+    let t258 = s_11 * t254;
+    let t259 = c_11 * t255;
+    let t260 = t258 - t259;
+    let t261 = c_11 * t254;
+    let t262 = s_11 * t255;
+    let t263 = t261 + t262;
+    let t264 = 1.3 * t113;
+    let t265 = 1.3 * t257;
+    let t266 = t263 - t264;
+    let t267 = t158 - t265;
+    let t277 = s_7 * t260;
+    let t278 = c_7 * t266;
+    let t279 = t277 - t278;
+    let t281 = 0.5 * t113;
+    let t283 = t279 + t281;
+    let t284 = c_16 * t84;
+    let t285 = s_16 * t84;
+    let t286 = c_16 * t78;
+    let t287 = t118 + t286;
+    let t288 = 1.025 * t285;
+    let t289 = 0.055 * t285;
+    let t290 = 0.055 * t81;
+    let t291 = 1.025 * t284;
+    let t292 = t290 + t291;
+    let t293 = t122 + t288;
+    let t294 = t104 - t289;
+    let t295 = t287 - t292;
+    let t299 = c_11 * t284;
+    let t300 = s_11 * t81;
+    let t301 = t299 + t300;
+    let t302 = s_11 * t293;
+    let t303 = c_11 * t294;
+    let t304 = t302 + t303;
+    let t305 = c_11 * t293;
+    let t306 = s_11 * t294;
+    let t307 = t305 - t306;
+    let t308 = 1.3 * t285;
+    let t309 = 1.3 * t301;
+    let t310 = t307 + t308;
+    let t311 = t295 - t309;
+    let t321 = s_7 * t304;
+    let t322 = c_7 * t310;
+    let t323 = t321 - t322;
+    let t325 = 0.5 * t285;
+    let t327 = t323 - t325;
+    let t328 = c_19 * t55;
+    let t329 = s_19 * t55;
+    let t330 = c_19 * t73;
+    let t331 = t89 - t330;
+    let t332 = s_19 * t73;
+    let t333 = c_19 * 23.4;
+    let t334 = t332 + t333;
+    let t335 = c_16 * t328;
+    let t336 = s_16 * t54;
+    let t337 = t335 - t336;
+    let t338 = s_16 * t328;
+    let t339 = c_16 * t54;
+    let t340 = t338 + t339;
+    let t341 = c_16 * t331;
+    let t342 = s_16 * t75;
+    let t343 = t341 - t342;
+    let t344 = s_16 * t331;
+    let t345 = c_16 * t75;
+    let t346 = t344 + t345;
+    let t347 = 1.025 * t340;
+    let t348 = 0.055 * t340;
+    let t349 = 0.055 * t329;
+    let t350 = 1.025 * t337;
+    let t351 = t349 - t350;
+    let t352 = t343 - t347;
+    let t353 = t334 - t348;
+    let t354 = t346 - t351;
+    let t358 = c_11 * t337;
+    let t359 = s_11 * t329;
+    let t360 = t358 - t359;
+    let t361 = s_11 * t352;
+    let t362 = c_11 * t353;
+    let t363 = t361 - t362;
+    let t364 = c_11 * t352;
+    let t365 = s_11 * t353;
+    let t366 = t364 + t365;
+    let t367 = 1.3 * t340;
+    let t368 = 1.3 * t360;
+    let t369 = t366 - t367;
+    let t370 = t354 + t368;
+    let t380 = s_7 * t363;
+    let t381 = c_7 * t369;
+    let t382 = t380 - t381;
+    let t384 = 0.5 * t340;
+    let t386 = t382 + t384;
+    let t394 = qd1 * qd1;
+    let t396 = 0.5 * t394;
+    let t397 = c_7 * t396;
+    let t398 = s_7 * 9.81;
+    let t399 = t397 + t398;
+    let t400 = s_7 * t396;
+    let t401 = c_7 * 9.81;
+    let t402 = t400 - t401;
+    let t403 = s_7 * qd1;
+    let t404 = c_7 * qd1;
+    let t405 = qd2 * t404;
+    let t406 = qd2 * t403;
+    let t407 = t404 * t404;
+    let t408 = qd2 * qd2;
+    let t409 = t407 + t408;
+    let t410 = t403 * t404;
+    let t420 = t406 * 2841.0;
+    let t421 = 1709.2800000000002 * t405;
+    let t422 = 47.8 * t405;
+    let t423 = 1709.2800000000002 * t403;
+    let t424 = 47.8 * qd2;
+    let t425 = t423 + t424;
+    let t426 = 47.8 * t403;
+    let t427 = 1735.2700000000002 * qd2;
+    let t428 = t426 - t427;
+    let t429 = t404 * t428;
+    let t430 = qd2 * t425;
+    let t431 = t403 * t428;
+    let t432 = t430 - t431;
+    let t433 = t404 * t425;
+    let t434 = 1420.5 * t402;
+    let t435 = t421 + t429;
+    let t436 = t422 - t433;
+    let t437 = t434 - t436;
+    let t438 = 1.3 * t409;
+    let t439 = 1.3 * t410;
+    let t440 = 2.6 * t406;
+    let t441 = t399 + t438;
+    let t442 = t402 + t439;
+    let t443 = s_11 * t441;
+    let t444 = c_11 * t442;
+    let t445 = t443 + t444;
+    let t446 = c_11 * t441;
+    let t447 = s_11 * t442;
+    let t448 = t446 - t447;
+    let t449 = s_11 * t403;
+    let t450 = c_11 * t404;
+    let t451 = t449 - t450;
+    let t452 = c_11 * t403;
+    let t453 = s_11 * t404;
+    let t454 = t452 + t453;
+    let t455 = s_11 * t405;
+    let t456 = c_11 * t406;
+    let t457 = t455 + t456;
+    let t458 = c_11 * t405;
+    let t459 = s_11 * t406;
+    let t460 = t458 - t459;
+    let t461 = qd3 * t454;
+    let t462 = qd3 * t451;
+    let t463 = t457 + t461;
+    let t464 = t460 - t462;
+    let t465 = qd2 + qd3;
+    let t466 = t454 * t454;
+    let t467 = t465 * t465;
+    let t468 = t466 + t467;
+    let t469 = t451 * t454;
+    let t470 = t451 * t465;
+    let t472 = t451 * t451;
+    let t473 = t467 + t472;
+    let t474 = t454 * t465;
+    let t476 = t464 - t470;
+    let t477 = t463 + t474;
+    let t479 = 76.55 * t468;
+    let t480 = 267.25 * t469;
+    let t481 = t479 - t480;
+    let t482 = 76.55 * t469;
+    let t483 = 267.25 * t473;
+    let t484 = t482 - t483;
+    let t485 = 76.55 * t476;
+    let t486 = 267.25 * t477;
+    let t487 = t485 - t486;
+    let t488 = 351.81672 * t463;
+    let t489 = 351.81672 * t451;
+    let t490 = 412.25721999999996 * t465;
+    let t491 = t454 * t490;
+    let t492 = t465 * t489;
+    let t493 = t451 * t490;
+    let t494 = t492 - t493;
+    let t495 = t454 * t489;
+    let t497 = t406 * 694.85;
+    let t499 = t406 * 199.03;
+    let t500 = 76.55 * t448;
+    let t501 = 267.25 * t445;
+    let t502 = t500 - t501;
+    let t503 = t488 + t491;
+    let t504 = t497 + t503;
+    let t505 = t494 - t499;
+    let t506 = t495 + t502;
+    let t507 = 0.055 * t468;
+    let t508 = 1.025 * t469;
+    let t509 = t507 - t508;
+    let t510 = 0.055 * t469;
+    let t511 = 1.025 * t473;
+    let t512 = t510 - t511;
+    let t513 = 0.055 * t476;
+    let t514 = 1.025 * t477;
+    let t515 = t513 - t514;
+    let t516 = t445 + t509;
+    let t517 = t448 - t512;
+    let t518 = t440 - t515;
+    let t519 = c_16 * t516;
+    let t520 = s_16 * t518;
+    let t521 = t519 - t520;
+    let t522 = s_16 * t516;
+    let t523 = c_16 * t518;
+    let t524 = t522 + t523;
+    let t525 = c_16 * t451;
+    let t526 = s_16 * t465;
+    let t527 = t525 + t526;
+    let t528 = s_16 * t451;
+    let t529 = c_16 * t465;
+    let t530 = t528 - t529;
+    let t531 = c_16 * t463;
+    let t532 = s_16 * t463;
+    let t533 = qd4 * t530;
+    let t534 = qd4 * t527;
+    let t535 = t531 - t533;
+    let t536 = t532 + t534;
+    let t537 = qd4 - t454;
+    let t539 = t537 * t537;
+    let t541 = t527 * t530;
+    let t542 = t464 - t541;
+    let t546 = t527 * t527;
+    let t547 = t539 + t546;
+    let t548 = t530 * t537;
+    let t551 = t535 - t548;
+    let t553 = 1.8 * t542;
+    let t554 = 1.8 * t547;
+    let t555 = 1.8 * t551;
+    let t556 = 97.01728 * t535;
+    let t557 = 142.5 * t464;
+    let t558 = 97.01728 * t527;
+    let t559 = 142.5 * t537;
+    let t560 = t530 * t559;
+    let t561 = t537 * t558;
+    let t562 = t527 * t559;
+    let t563 = t561 - t562;
+    let t564 = t530 * t558;
+    let t565 = 1.8 * t517;
+    let t566 = 1.8 * t521;
+    let t567 = t556 - t560;
+    let t568 = t557 - t564;
+    let t569 = t565 - t567;
+    let t570 = t566 + t568;
+    let t571 = c_19 * t521;
+    let t572 = s_19 * t517;
+    let t573 = t571 + t572;
+    let t574 = s_19 * t521;
+    let t575 = c_19 * t517;
+    let t576 = t574 - t575;
+    let t577 = c_19 * t527;
+    let t578 = s_19 * t537;
+    let t579 = t577 - t578;
+    let t580 = s_19 * t527;
+    let t581 = c_19 * t537;
+    let t582 = t580 + t581;
+    let t583 = c_19 * t535;
+    let t584 = s_19 * t464;
+    let t585 = t583 + t584;
+    let t586 = s_19 * t535;
+    let t587 = c_19 * t464;
+    let t588 = t586 - t587;
+    let t589 = qd5 * t582;
+    let t590 = qd5 * t579;
+    let t591 = t585 - t589;
+    let t592 = t588 + t590;
+    let t593 = qd5 - t530;
+    let t595 = t593 * t593;
+    let t597 = t579 * t582;
+    let t598 = t536 - t597;
+    let t602 = t579 * t579;
+    let t603 = t595 + t602;
+    let t604 = t582 * t593;
+    let t607 = t591 - t604;
+    let t609 = 69.25 * t598;
+    let t610 = 69.25 * t603;
+    let t611 = 69.25 * t607;
+    let t612 = 16.800000000000004 * t591;
+    let t613 = 17.1 * t592;
+    let t614 = t612 + t613;
+    let t615 = 17.1 * t591;
+    let t616 = 170.88375 * t536;
+    let t617 = 16.800000000000004 * t579;
+    let t618 = 17.1 * t582;
+    let t619 = t617 + t618;
+    let t620 = 17.1 * t579;
+    let t621 = 170.88375 * t593;
+    let t622 = t582 * t621;
+    let t623 = t593 * t620;
+    let t624 = t622 + t623;
+    let t625 = t593 * t619;
+    let t626 = t579 * t621;
+    let t627 = t625 + t626;
+    let t628 = t579 * t620;
+    let t629 = t582 * t619;
+    let t630 = t628 - t629;
+    let t631 = 69.25 * t524;
+    let t632 = 69.25 * t573;
+    let t633 = t614 + t624;
+    let t634 = t615 - t627;
+    let t635 = t616 - t630;
+    let t636 = t631 - t633;
+    let t637 = t632 - t635;
+    let t638 = 0.235 * t598;
+    let t639 = 0.235 * t603;
+    let t640 = 0.235 * t607;
+    let t641 = t573 - t638;
+    let t642 = t576 - t639;
+    let t643 = t524 + t640;
+    let t647 = c_23 * t641;
+    let t648 = s_23 * t643;
+    let t649 = t647 - t648;
+    let t650 = s_23 * t579;
+    let t651 = c_23 * t593;
+    let t652 = t650 - t651;
+    let t653 = c_23 * t579;
+    let t654 = s_23 * t593;
+    let t655 = t653 + t654;
+    let t656 = s_23 * t591;
+    let t657 = c_23 * t536;
+    let t658 = t656 + t657;
+    let t659 = c_23 * t591;
+    let t660 = s_23 * t536;
+    let t661 = t659 - t660;
+    let t662 = qd6 * t655;
+    let t663 = qd6 * t652;
+    let t664 = t658 + t662;
+    let t665 = t661 - t663;
+    let t666 = qd6 + t582;
+    let t667 = t655 * t655;
+    let t668 = t666 * t666;
+    let t669 = t667 + t668;
+    let t670 = t652 * t655;
+    let t672 = t652 * t666;
+    let t674 = t592 + t670;
+    let t679 = t665 - t672;
+    let t682 = 3.0 * t669;
+    let t683 = 3.0 * t674;
+    let t684 = 3.0 * t679;
+    let t685 = 40.5 * t664;
+    let t686 = 11.6 * t665;
+    let t687 = 0.895 * t592;
+    let t688 = t685 - t686;
+    let t689 = t687 + t688;
+    let t690 = 11.6 * t664;
+    let t691 = 0.895 * t664;
+    let t692 = 23.4 * t592;
+    let t693 = t691 - t692;
+    let t694 = 40.5 * t652;
+    let t695 = 11.6 * t655;
+    let t696 = 0.895 * t666;
+    let t697 = t694 - t695;
+    let t698 = t696 + t697;
+    let t699 = 11.6 * t652;
+    let t700 = 0.895 * t652;
+    let t701 = 23.4 * t666;
+    let t702 = t700 - t701;
+    let t703 = t655 * t702;
+    let t704 = t666 * t699;
+    let t705 = t703 + t704;
+    let t706 = t666 * t698;
+    let t707 = t652 * t702;
+    let t708 = t706 - t707;
+    let t709 = t652 * t699;
+    let t710 = t655 * t698;
+    let t711 = t709 + t710;
+    let t712 = 3.0 * t642;
+    let t713 = 3.0 * t649;
+    let t714 = t689 + t705;
+    let t715 = t690 - t708;
+    let t716 = t693 - t711;
+    let t717 = t712 - t715;
+    let t718 = t713 - t716;
+    let t725 = s_23 * t682;
+    let t726 = c_23 * t683;
+    let t727 = t725 - t726;
+    let t728 = c_23 * t682;
+    let t729 = s_23 * t683;
+    let t730 = t728 + t729;
+    let t731 = s_23 * t714;
+    let t732 = c_23 * t717;
+    let t733 = t731 + t732;
+    let t734 = c_23 * t714;
+    let t735 = s_23 * t717;
+    let t736 = t734 - t735;
+    let t737 = 0.235 * t730;
+    let t738 = 0.235 * t727;
+    let t739 = t733 + t737;
+    let t740 = t736 - t738;
+    let t741 = t609 + t727;
+    let t742 = t610 + t684;
+    let t743 = t611 - t730;
+    let t744 = t636 - t739;
+    let t745 = t634 - t718;
+    let t746 = t637 + t740;
+    let t747 = c_19 * t741;
+    let t748 = s_19 * t742;
+    let t749 = t747 + t748;
+    let t750 = s_19 * t741;
+    let t751 = c_19 * t742;
+    let t752 = t750 - t751;
+    let t753 = c_19 * t744;
+    let t754 = s_19 * t745;
+    let t755 = t753 - t754;
+    let t756 = s_19 * t744;
+    let t757 = c_19 * t745;
+    let t758 = t756 + t757;
+    let t759 = t553 - t749;
+    let t760 = t554 + t743;
+    let t761 = t555 + t752;
+    let t762 = t569 - t755;
+    let t763 = t563 + t746;
+    let t764 = t570 + t758;
+    let t765 = c_16 * t759;
+    let t766 = s_16 * t760;
+    let t767 = t765 + t766;
+    let t768 = s_16 * t759;
+    let t769 = c_16 * t760;
+    let t770 = t768 - t769;
+    let t771 = c_16 * t762;
+    let t772 = s_16 * t763;
+    let t773 = t771 + t772;
+    let t774 = s_16 * t762;
+    let t775 = c_16 * t763;
+    let t776 = t774 - t775;
+    let t777 = 1.025 * t770;
+    let t778 = 0.055 * t770;
+    let t779 = 0.055 * t761;
+    let t780 = 1.025 * t767;
+    let t781 = t779 + t780;
+    let t782 = t773 + t777;
+    let t783 = t764 + t778;
+    let t784 = t776 - t781;
+    let t785 = t481 + t767;
+    let t786 = t484 + t761;
+    let t787 = t487 + t770;
+    let t788 = t504 - t782;
+    let t789 = t505 + t783;
+    let t790 = t506 + t784;
+    let t794 = c_11 * t785;
+    let t795 = s_11 * t786;
+    let t796 = t794 + t795;
+    let t797 = s_11 * t788;
+    let t798 = c_11 * t789;
+    let t799 = t797 + t798;
+    let t800 = c_11 * t788;
+    let t801 = s_11 * t789;
+    let t802 = t800 - t801;
+    let t803 = 1.3 * t787;
+    let t804 = 1.3 * t796;
+    let t805 = t802 - t803;
+    let t806 = t790 - t804;
+    let t809 = t420 - t787;
+    let t810 = t435 - t799;
+    let t811 = t432 + t805;
+    let t812 = t437 - t806;
+    let t822 = s_7 * t810;
+    let t823 = c_7 * t811;
+    let t824 = t822 + t823;
+    let t826 = 0.5 * t809;
+    let t828 = t824 + t826;
+    (
+        [
+            [t241, -t232, t251, t283, t327, t386],
+            [-t232, t205, t243, t267, t311, t370],
+            [t251, t243, t164, t158, t295, t354],
+            [t283, t267, t158, t108, -t104, t334],
+            [t327, t311, t295, -t104, t78, t75],
+            [t386, t370, t354, t334, t75, 23.4],
+        ],
+        [-t828, t812, -t790, -t764, t746, t718],
+    )
 }
 /// The simplified model in the paper's harmonic form, with its own bounds (the
 /// top-level functions may take the recursive form instead: see the header).
@@ -6934,6 +7393,14 @@ pub mod harmonic {
             + m6_5 * qdd5 + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q), h_vector(q, qd))
+    }
 }
 /// The exact model as customised recursive code: the fastest exact evaluation.
 pub mod exact {
@@ -6941,377 +7408,277 @@ pub mod exact {
     #[inline]
     pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let (s_11, c_11) = libm::sincos(q2);
-        let (s_16, c_16) = libm::sincos(q3);
-        let (s_23, c_23) = libm::sincos(q4);
-        let (s_28, c_28) = libm::sincos(q5);
-        let (s_33, c_33) = libm::sincos(q6);
-        let t72 = s_33 * 3.0;
-        let t73 = c_33 * 3.0;
-        let t74 = s_33 * -40.5;
-        let t75 = c_33 * 11.6;
-        let t76 = t74 + t75;
-        let t77 = s_33 * 11.6;
-        let t78 = s_33 * 0.895;
-        let t79 = c_33 * -40.5;
-        let t81 = t79 - t77;
-        let t82 = c_33 * 0.895;
-        let t83 = s_33 * t76;
-        let t84 = c_33 * t77;
-        let t85 = t83 + t84;
-        let t86 = c_33 * t76;
-        let t87 = s_33 * t77;
-        let t89 = t86 - t87;
-        let t90 = s_33 * t81;
-        let t91 = c_33 * t75;
+        let (s_7, c_7) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let (s_23, c_23) = libm::sincos(q6);
+        let t59 = s_23 * 3.0;
+        let t60 = c_23 * 3.0;
+        let t61 = s_23 * 40.5;
+        let t62 = c_23 * 11.6;
+        let t63 = t61 - t62;
+        let t64 = s_23 * 11.6;
+        let t65 = s_23 * t63;
+        let t66 = c_23 * t64;
+        let t67 = t65 - t66;
+        let t68 = c_23 * t63;
+        let t69 = s_23 * t64;
+        let t70 = t68 + t69;
+        let t71 = 40.5 - t67;
+        let t78 = s_23 * 1.6;
+        let t80 = c_23 * 1.6;
+        let t81 = 16.800000000000004 + t67;
+        let t82 = 17.1 + t78;
+        let t83 = 170.88375 - t71;
+        let t84 = c_19 * t59;
+        let t85 = s_19 * 69.25;
+        let t86 = t84 + t85;
+        let t87 = s_19 * t59;
+        let t88 = c_19 * 69.25;
+        let t89 = t87 - t88;
+        let t90 = c_19 * t81;
+        let t91 = s_19 * t82;
         let t92 = t90 + t91;
-        let t93 = c_33 * t81;
-        let t94 = s_33 * t75;
-        let t96 = t93 - t94;
-        let t99 = -0.235 * t72;
-        let t101 = t78 - t99;
-        let t102 = -0.235 * t73;
-        let t104 = t82 - t102;
-        let t105 = -16.800000000000004 + t85;
-        let t106 = 17.1 + t101;
-        let t107 = 170.88375 + t96;
-        let t108 = c_28 * t72;
-        let t109 = s_28 * -69.25;
-        let t111 = t108 - t109;
-        let t113 = s_28 * t72;
-        let t114 = c_28 * -69.25;
-        let t115 = t113 + t114;
-        let t116 = c_28 * t105;
-        let t117 = s_28 * t106;
-        let t119 = t116 - t117;
-        let t120 = c_28 * t106;
-        let t121 = s_28 * 23.4;
-        let t123 = t120 - t121;
-        let t124 = c_28 * t89;
-        let t125 = s_28 * t104;
-        let t127 = t124 - t125;
-        let t129 = t102 - t82;
-        let t131 = s_28 * t105;
-        let t132 = t120 + t131;
-        let t133 = c_28 * 23.4;
-        let t134 = t117 + t133;
-        let t135 = s_28 * t89;
-        let t136 = c_28 * t104;
-        let t137 = t135 + t136;
-        let t138 = c_28 * t119;
-        let t139 = s_28 * t123;
-        let t141 = t138 - t139;
-        let t142 = t125 - t124;
-        let t143 = s_28 * t119;
-        let t144 = c_28 * t123;
-        let t145 = t143 + t144;
-        let t146 = c_28 * t92;
-        let t147 = -t146;
-        let t148 = s_28 * t129;
-        let t150 = t147 - t148;
-        let t151 = s_28 * t92;
-        let t153 = c_28 * t129;
-        let t154 = t153 - t151;
-        let t155 = c_28 * t132;
-        let t156 = s_28 * t134;
-        let t158 = t155 - t156;
-        let t160 = s_28 * t132;
-        let t161 = c_28 * t134;
-        let t162 = t160 + t161;
-        let t163 = 97.01728 + t141;
-        let t164 = -0.0036 + t142;
-        let t165 = -0.144 + t145;
-        let t166 = -0.0036 + t150;
-        let t167 = -0.72 + t154;
-        let t168 = -0.144 + t158;
-        let t169 = -0.72 - t137;
-        let t170 = 142.5 + t162;
-        let t171 = 0.36 + t111;
-        let t172 = 1.8 - t73;
-        let t173 = c_23 * t171;
-        let t174 = s_23 * t172;
-        let t176 = t173 - t174;
-        let t177 = s_23 * t171;
-        let t178 = -t177;
-        let t179 = c_23 * t172;
-        let t181 = t178 - t179;
-        let t182 = c_23 * t163;
-        let t183 = s_23 * t166;
-        let t185 = t182 - t183;
-        let t186 = c_23 * t164;
-        let t187 = s_23 * t107;
-        let t189 = t186 - t187;
-        let t190 = c_23 * t165;
-        let t191 = s_23 * t167;
-        let t193 = t190 - t191;
-        let t194 = s_23 * t163;
-        let t195 = -t194;
-        let t196 = c_23 * t166;
-        let t198 = t195 - t196;
-        let t199 = s_23 * t164;
-        let t200 = -t199;
-        let t201 = c_23 * t107;
-        let t203 = t200 - t201;
-        let t204 = s_23 * t165;
-        let t205 = -t204;
-        let t206 = c_23 * t167;
-        let t208 = t205 - t206;
-        let t209 = c_23 * t185;
-        let t210 = s_23 * t189;
-        let t212 = t209 - t210;
-        let t213 = s_23 * t185;
-        let t214 = -t213;
-        let t215 = c_23 * t189;
-        let t217 = t214 - t215;
-        let t218 = c_23 * t168;
-        let t219 = s_23 * t169;
-        let t221 = t218 - t219;
-        let t222 = s_23 * t168;
-        let t223 = -t222;
-        let t224 = c_23 * t169;
-        let t226 = t223 - t224;
-        let t231 = s_23 * t198;
-        let t232 = -t231;
-        let t233 = c_23 * t203;
-        let t235 = t232 - t233;
-        let t240 = -0.055 * t176;
-        let t241 = -1.025 * t115;
-        let t242 = t240 + t241;
-        let t243 = t240 - t242;
-        let t244 = t243 + t243;
-        let t246 = t212 - t244;
-        let t248 = -1.025 * t176;
-        let t249 = -0.055 * t115;
-        let t250 = t248 + t249;
-        let t252 = t193 - t250;
-        let t253 = -0.055 * t181;
-        let t255 = t217 - t253;
-        let t256 = t221 - t250;
-        let t258 = t241 - t242;
-        let t259 = t258 + t258;
-        let t261 = t170 - t259;
-        let t262 = -1.025 * t181;
-        let t264 = t226 - t262;
-        let t268 = -t242;
-        let t270 = t242 - t268;
-        let t271 = t235 + t270;
-        let t272 = 351.81672 + t246;
-        let t273 = -9.433749999999998 + t252;
-        let t274 = 1.62 + t255;
-        let t275 = -9.433749999999998 + t256;
-        let t276 = -2.43 + t264;
-        let t279 = 412.25721999999996 + t271;
-        let t280 = -76.55 + t176;
-        let t281 = -267.25 + t115;
-        let t282 = s_16 * t280;
-        let t283 = -t282;
-        let t284 = c_16 * t281;
-        let t285 = -t284;
-        let t286 = t283 - t284;
-        let t287 = c_16 * t280;
-        let t288 = s_16 * t281;
-        let t290 = t287 - t288;
-        let t291 = s_16 * t272;
-        let t292 = -t291;
-        let t293 = c_16 * t275;
-        let t295 = t292 - t293;
-        let t296 = s_16 * t273;
-        let t297 = -t296;
-        let t298 = c_16 * t261;
-        let t300 = t297 - t298;
-        let t301 = s_16 * t274;
-        let t302 = -t301;
-        let t303 = c_16 * t276;
-        let t305 = t302 - t303;
-        let t306 = c_16 * t272;
-        let t307 = s_16 * t275;
-        let t309 = t306 - t307;
-        let t310 = c_16 * t273;
-        let t311 = s_16 * t261;
-        let t313 = t310 - t311;
-        let t314 = c_16 * t274;
-        let t315 = s_16 * t276;
-        let t317 = t314 - t315;
-        let t318 = s_16 * t295;
-        let t319 = -t318;
-        let t320 = c_16 * t300;
-        let t322 = t319 - t320;
-        let t323 = c_16 * t295;
-        let t324 = s_16 * t300;
-        let t326 = t323 - t324;
-        let t327 = s_16 * t309;
-        let t328 = -t327;
-        let t329 = c_16 * t313;
-        let t331 = t328 - t329;
-        let t332 = c_16 * t309;
-        let t333 = s_16 * t313;
-        let t335 = t332 - t333;
-        let t346 = 1.3 * t286;
-        let t347 = 1.3 * t290;
-        let t349 = t326 - t347;
-        let t350 = 1.3 * t181;
-        let t352 = t305 - t350;
-        let t353 = t331 - t347;
-        let t355 = -t346;
-        let t357 = t346 - t355;
-        let t358 = t335 + t357;
-        let t360 = t279 + t357;
-        let t361 = -1709.2800000000002 + t322;
-        let t362 = 9.075 + t349;
-        let t363 = -47.8 + t352;
-        let t364 = 9.075 + t353;
-        let t365 = 1.65 + t317;
-        let t368 = 1735.2700000000002 + t360;
-        let t369 = 1420.5 + t286;
-        let t370 = -16.5 + t290;
-        let t371 = c_11 * t369;
-        let t372 = s_11 * t370;
-        let t374 = t371 - t372;
-        let t394 = s_11 * t361;
-        let t395 = c_11 * t364;
-        let t396 = t394 + t395;
-        let t397 = s_11 * t362;
-        let t398 = c_11 * t358;
-        let t399 = t397 + t398;
-        let t400 = s_11 * t363;
-        let t401 = c_11 * t365;
-        let t402 = t400 + t401;
-        let t426 = s_11 * t396;
-        let t427 = c_11 * t399;
-        let t428 = t426 + t427;
-        let t430 = 0.5 * t374;
-        let t439 = -t430;
-        let t441 = t430 - t439;
-        let t444 = t428 + t441;
-        let t445 = 2244.40025 + t444;
-        let t454 = t285 - t282;
-        let t455 = 1.3 * t454;
-        let t456 = t279 + t455;
-        let t469 = s_11 * t305;
-        let t470 = c_11 * t317;
-        let t471 = t469 + t470;
-        let t475 = t73 - 1.8;
-        let t476 = c_23 * t475;
-        let t477 = t476 - t177;
-        let t478 = s_23 * t475;
-        let t479 = -t478;
-        let t481 = t479 - t173;
-        let t482 = -1.025 * t481;
-        let t483 = -0.055 * t481;
-        let t485 = -1.025 * t477;
-        let t487 = t193 + t482;
-        let t488 = t170 - t483;
-        let t489 = t208 - t485;
-        let t492 = c_16 * t477;
-        let t493 = s_16 * t487;
-        let t494 = -t493;
-        let t495 = c_16 * t488;
-        let t497 = t494 - t495;
-        let t498 = c_16 * t487;
-        let t499 = s_16 * t488;
-        let t501 = t498 - t499;
-        let t502 = 1.3 * t481;
-        let t504 = 1.3 * t492;
-        let t505 = t501 - t502;
-        let t506 = t489 + t504;
-        let t512 = t173 - t479;
-        let t522 = s_11 * t497;
-        let t523 = c_11 * t505;
-        let t524 = t522 + t523;
-        let t527 = 0.5 * t512;
-        let t529 = t524 + t527;
-        let t531 = c_28 * 69.25;
-        let t533 = t531 - t113;
-        let t534 = s_28 * 69.25;
-        let t535 = t108 + t534;
-        let t536 = c_23 * t533;
-        let t537 = s_23 * t533;
-        let t539 = c_23 * t127;
-        let t540 = t187 + t539;
-        let t541 = s_23 * t127;
-        let t543 = t201 - t541;
-        let t544 = -1.025 * t537;
-        let t546 = -0.055 * t537;
-        let t548 = -0.055 * t535;
-        let t549 = -1.025 * t536;
-        let t550 = t548 - t549;
-        let t551 = t540 - t544;
-        let t552 = t137 + t546;
-        let t553 = t543 + t550;
-        let t559 = c_16 * t536;
-        let t560 = s_16 * t535;
-        let t562 = t559 - t560;
-        let t563 = s_16 * t551;
-        let t564 = -t563;
-        let t565 = c_16 * t552;
-        let t567 = t564 - t565;
-        let t568 = c_16 * t551;
-        let t569 = s_16 * t552;
-        let t571 = t568 - t569;
-        let t572 = 1.3 * t537;
-        let t574 = 1.3 * t562;
-        let t575 = t571 + t572;
-        let t576 = t553 + t574;
-        let t589 = s_11 * t567;
-        let t590 = c_11 * t575;
-        let t591 = t589 + t590;
-        let t594 = 0.5 * t537;
-        let t596 = t591 + t594;
-        let t598 = c_28 * t73;
-        let t599 = s_28 * t73;
-        let t600 = c_28 * t101;
-        let t601 = t600 - t121;
-        let t602 = s_28 * t101;
-        let t603 = t133 + t602;
-        let t604 = c_23 * t598;
-        let t605 = s_23 * t72;
-        let t607 = t604 - t605;
-        let t608 = s_23 * t598;
-        let t609 = -t608;
-        let t610 = c_23 * t72;
-        let t612 = t609 - t610;
-        let t613 = c_23 * t601;
-        let t614 = s_23 * t129;
-        let t616 = t613 - t614;
-        let t617 = s_23 * t601;
-        let t618 = -t617;
-        let t619 = c_23 * t129;
-        let t621 = t618 - t619;
-        let t622 = -1.025 * t612;
-        let t623 = -0.055 * t612;
-        let t625 = -0.055 * t599;
-        let t626 = -1.025 * t607;
-        let t627 = t625 - t626;
-        let t628 = t616 + t622;
-        let t629 = t603 - t623;
-        let t630 = t621 + t627;
-        let t636 = c_16 * t607;
-        let t637 = s_16 * t599;
-        let t639 = t636 - t637;
-        let t640 = s_16 * t628;
-        let t641 = -t640;
-        let t642 = c_16 * t629;
-        let t644 = t641 - t642;
-        let t645 = c_16 * t628;
-        let t646 = s_16 * t629;
-        let t648 = t645 - t646;
-        let t649 = 1.3 * t612;
-        let t651 = 1.3 * t639;
-        let t652 = t648 - t649;
-        let t653 = t630 + t651;
-        let t658 = t610 - t609;
-        let t667 = s_11 * t644;
-        let t668 = c_11 * t652;
-        let t669 = t667 + t668;
-        let t672 = 0.5 * t658;
-        let t674 = t669 + t672;
+        let t93 = c_19 * t82;
+        let t94 = s_19 * 23.4;
+        let t95 = t93 - t94;
+        let t96 = c_19 * t92;
+        let t97 = s_19 * t95;
+        let t98 = t96 + t97;
+        let t99 = s_19 * t92;
+        let t100 = c_19 * t95;
+        let t101 = t99 - t100;
+        let t102 = 23.4 - t81;
+        let t103 = t98 + t102;
+        let t104 = c_19 * t70;
+        let t105 = s_19 * t80;
+        let t106 = t104 + t105;
+        let t107 = s_19 * t70;
+        let t108 = c_19 * t80;
+        let t109 = t107 - t108;
+        let t110 = 97.01728 - t98;
+        let t111 = 0.0036 - t106;
+        let t112 = 0.144 + t101;
+        let t113 = 0.72 - t109;
+        let t114 = 142.5 + t103;
+        let t115 = 0.36 + t86;
+        let t116 = 1.8 - t60;
+        let t117 = c_16 * t115;
+        let t118 = s_16 * t116;
+        let t119 = t117 - t118;
+        let t120 = s_16 * t115;
+        let t121 = c_16 * t116;
+        let t122 = t120 + t121;
+        let t123 = c_16 * t110;
+        let t124 = s_16 * t111;
+        let t125 = t123 + t124;
+        let t126 = c_16 * t111;
+        let t127 = s_16 * t83;
+        let t128 = t126 + t127;
+        let t129 = c_16 * t125;
+        let t130 = s_16 * t128;
+        let t131 = t129 + t130;
+        let t132 = s_16 * t125;
+        let t133 = c_16 * t128;
+        let t134 = t132 - t133;
+        let t135 = t83 + t110;
+        let t136 = t131 - t135;
+        let t137 = c_16 * t112;
+        let t138 = s_16 * t113;
+        let t139 = t137 - t138;
+        let t140 = s_16 * t112;
+        let t141 = c_16 * t113;
+        let t142 = t140 + t141;
+        let t146 = 0.055 * t119;
+        let t150 = t89 * 2.05;
+        let t151 = t131 - t150;
+        let t153 = 1.025 * t119;
+        let t154 = 0.055 * t89;
+        let t155 = t153 + t154;
+        let t156 = t139 - t155;
+        let t157 = 0.055 * t122;
+        let t158 = t134 + t157;
+        let t161 = t119 * 0.11;
+        let t162 = t114 - t161;
+        let t163 = 1.025 * t122;
+        let t164 = t142 - t163;
+        let t165 = t150 + t161;
+        let t166 = t136 + t165;
+        let t167 = 351.81672 + t151;
+        let t168 = 9.433749999999998 + t156;
+        let t169 = 1.62 - t158;
+        let t170 = 2.43 - t164;
+        let t171 = 412.25721999999996 - t166;
+        let t172 = 76.55 - t119;
+        let t173 = 267.25 - t89;
+        let t174 = s_11 * t172;
+        let t175 = c_11 * t173;
+        let t176 = t174 + t175;
+        let t177 = c_11 * t172;
+        let t178 = s_11 * t173;
+        let t179 = t177 - t178;
+        let t180 = s_11 * t167;
+        let t181 = c_11 * t168;
+        let t182 = t180 - t181;
+        let t183 = s_11 * t168;
+        let t184 = c_11 * t162;
+        let t185 = t183 - t184;
+        let t186 = s_11 * t182;
+        let t187 = c_11 * t185;
+        let t188 = t186 - t187;
+        let t189 = c_11 * t182;
+        let t190 = s_11 * t185;
+        let t191 = t189 + t190;
+        let t192 = t162 + t167;
+        let t193 = t188 - t192;
+        let t194 = s_11 * t169;
+        let t195 = c_11 * t170;
+        let t196 = t194 - t195;
+        let t197 = c_11 * t169;
+        let t198 = s_11 * t170;
+        let t199 = t197 + t198;
+        let t201 = 1.3 * t176;
+        let t202 = 1.3 * t179;
+        let t203 = t191 - t202;
+        let t204 = 1.3 * t122;
+        let t205 = t196 - t204;
+        let t207 = t176 * 2.6;
+        let t208 = t193 - t207;
+        let t209 = t171 + t207;
+        let t210 = 1709.2800000000002 - t188;
+        let t211 = 9.075 - t203;
+        let t212 = 47.8 + t205;
+        let t213 = 1.65 + t199;
+        let t214 = 1735.2700000000002 + t209;
+        let t215 = 1420.5 + t176;
+        let t216 = 16.5 + t179;
+        let t217 = c_7 * t215;
+        let t218 = s_7 * t216;
+        let t219 = t217 + t218;
+        let t223 = c_7 * t210;
+        let t224 = s_7 * t211;
+        let t225 = t223 + t224;
+        let t226 = c_7 * t211;
+        let t227 = s_7 * t208;
+        let t228 = t226 + t227;
+        let t229 = c_7 * t225;
+        let t230 = s_7 * t228;
+        let t231 = t229 + t230;
+        let t235 = t208 + t210;
+        let t236 = t231 - t235;
+        let t240 = s_7 * t212;
+        let t241 = c_7 * t213;
+        let t242 = t240 - t241;
+        let t250 = t219 + t236;
+        let t251 = 2244.40025 + t250;
+        let t253 = t171 + t201;
+        let t263 = s_7 * t196;
+        let t264 = c_7 * t199;
+        let t265 = t263 - t264;
+        let t268 = t139 - t153;
+        let t269 = t114 - t146;
+        let t271 = c_11 * t122;
+        let t272 = s_11 * t268;
+        let t273 = c_11 * t269;
+        let t274 = t272 - t273;
+        let t275 = c_11 * t268;
+        let t276 = s_11 * t269;
+        let t277 = t275 + t276;
+        let t278 = 1.3 * t119;
+        let t279 = 1.3 * t271;
+        let t280 = t277 - t278;
+        let t281 = t164 - t279;
+        let t291 = s_7 * t274;
+        let t292 = c_7 * t280;
+        let t293 = t291 - t292;
+        let t295 = 0.5 * t119;
+        let t297 = t293 + t295;
+        let t298 = c_16 * t89;
+        let t299 = s_16 * t89;
+        let t300 = c_16 * t106;
+        let t301 = t127 - t300;
+        let t302 = s_16 * t106;
+        let t303 = c_16 * t83;
+        let t304 = t302 + t303;
+        let t305 = 1.025 * t299;
+        let t306 = 0.055 * t299;
+        let t307 = 0.055 * t86;
+        let t308 = 1.025 * t298;
+        let t309 = t307 + t308;
+        let t310 = t301 - t305;
+        let t311 = t109 - t306;
+        let t312 = t304 - t309;
+        let t316 = c_11 * t298;
+        let t317 = s_11 * t86;
+        let t318 = t316 + t317;
+        let t319 = s_11 * t310;
+        let t320 = c_11 * t311;
+        let t321 = t319 - t320;
+        let t322 = c_11 * t310;
+        let t323 = s_11 * t311;
+        let t324 = t322 + t323;
+        let t325 = 1.3 * t299;
+        let t326 = 1.3 * t318;
+        let t327 = t324 - t325;
+        let t328 = t312 - t326;
+        let t338 = s_7 * t321;
+        let t339 = c_7 * t327;
+        let t340 = t338 - t339;
+        let t342 = 0.5 * t299;
+        let t344 = t340 + t342;
+        let t345 = c_19 * t60;
+        let t346 = s_19 * t60;
+        let t347 = c_19 * t78;
+        let t348 = t94 - t347;
+        let t349 = s_19 * t78;
+        let t350 = c_19 * 23.4;
+        let t351 = t349 + t350;
+        let t352 = c_16 * t345;
+        let t353 = s_16 * t59;
+        let t354 = t352 - t353;
+        let t355 = s_16 * t345;
+        let t356 = c_16 * t59;
+        let t357 = t355 + t356;
+        let t358 = c_16 * t348;
+        let t359 = s_16 * t80;
+        let t360 = t358 - t359;
+        let t361 = s_16 * t348;
+        let t362 = c_16 * t80;
+        let t363 = t361 + t362;
+        let t364 = 1.025 * t357;
+        let t365 = 0.055 * t357;
+        let t366 = 0.055 * t346;
+        let t367 = 1.025 * t354;
+        let t368 = t366 - t367;
+        let t369 = t360 - t364;
+        let t370 = t351 - t365;
+        let t371 = t363 - t368;
+        let t375 = c_11 * t354;
+        let t376 = s_11 * t346;
+        let t377 = t375 - t376;
+        let t378 = s_11 * t369;
+        let t379 = c_11 * t370;
+        let t380 = t378 - t379;
+        let t381 = c_11 * t369;
+        let t382 = s_11 * t370;
+        let t383 = t381 + t382;
+        let t384 = 1.3 * t357;
+        let t385 = 1.3 * t377;
+        let t386 = t383 - t384;
+        let t387 = t371 + t385;
+        let t397 = s_7 * t380;
+        let t398 = c_7 * t386;
+        let t399 = t397 - t398;
+        let t401 = 0.5 * t357;
+        let t403 = t399 + t401;
         [
-            [t445, t402, t471, t529, t596, t674],
-            [t402, t368, t456, t506, t576, t653],
-            [t471, t456, t279, t489, t553, t630],
-            [t529, t506, t489, t170, t137, t603],
-            [t596, t576, t553, t137, t107, t104],
-            [t674, t653, t630, t603, t104, 23.4],
+            [t251, -t242, -t265, t297, -t344, t403],
+            [-t242, t214, t253, t281, t328, t387],
+            [-t265, t253, t171, t164, t312, t371],
+            [t297, t281, t164, t114, -t109, t351],
+            [-t344, t328, t312, -t109, t83, t80],
+            [t403, t387, t371, t351, t80, 23.4],
         ]
     }
     /// The exact `H(q, q̇)`, customised recursive form (Newton–Euler).
@@ -7319,516 +7686,469 @@ pub mod exact {
     pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_11, c_11) = libm::sincos(q2);
-        let (s_16, c_16) = libm::sincos(q3);
-        let (s_23, c_23) = libm::sincos(q4);
-        let (s_28, c_28) = libm::sincos(q5);
-        let (s_33, c_33) = libm::sincos(q6);
-        let t49 = 0.5 * qd1;
-        let t50 = qd1 * t49;
-        let t52 = c_11 * t50;
-        let t54 = s_11 * -9.81;
-        let t55 = t54 - t52;
-        let t56 = s_11 * t50;
-        let t58 = c_11 * -9.81;
-        let t59 = t56 + t58;
-        let t60 = s_11 * qd1;
-        let t61 = c_11 * qd1;
-        let t62 = qd2 * t61;
-        let t64 = qd2 * t60;
-        let t73 = t62 * -16.5;
-        let t74 = t64 * 1420.5;
-        let t76 = t73 + t74;
-        let t77 = qd2 * -16.5;
-        let t79 = qd2 * 1420.5;
-        let t90 = t60 * t79;
-        let t91 = t61 * t77;
-        let t93 = t90 + t91;
-        let t94 = t76 + t93;
-        let t95 = t62 * -1709.2800000000002;
-        let t96 = t64 * 9.075;
-        let t98 = t95 - t96;
-        let t99 = t62 * 9.075;
-        let t100 = t62 * -47.8;
-        let t101 = t64 * 1.65;
-        let t103 = t100 - t101;
-        let t104 = t60 * -1709.2800000000002;
-        let t105 = t61 * 9.075;
-        let t106 = qd2 * -47.8;
-        let t107 = t104 + t105;
-        let t108 = t106 + t107;
-        let t109 = t60 * 9.075;
-        let t110 = qd2 * 1.65;
-        let t111 = t109 + t110;
-        let t112 = t60 * -47.8;
-        let t113 = t61 * 1.65;
-        let t114 = qd2 * 1735.2700000000002;
-        let t115 = t112 + t113;
-        let t116 = t114 + t115;
-        let t117 = t61 * t116;
-        let t118 = qd2 * t111;
-        let t119 = t117 - t118;
-        let t120 = qd2 * t108;
-        let t121 = t60 * t116;
-        let t122 = t120 - t121;
-        let t123 = t60 * t111;
-        let t124 = t61 * t108;
-        let t125 = t123 - t124;
-        let t126 = t59 * 1420.5;
-        let t127 = t55 * -16.5;
-        let t128 = t126 - t127;
-        let t129 = t98 + t119;
-        let t130 = t99 + t122;
-        let t131 = t103 + t125;
-        let t132 = t128 + t131;
-        let t133 = 1.3 * qd2;
-        let t134 = 1.3 * t61;
-        let t136 = t61 * t134;
-        let t137 = -t136;
-        let t138 = qd2 * t133;
-        let t139 = t137 - t138;
-        let t140 = t60 * t134;
-        let t142 = t60 * t133;
-        let t143 = 1.3 * t64;
-        let t145 = t55 + t139;
-        let t146 = t59 + t140;
-        let t147 = t142 + t143;
-        let t148 = s_16 * t145;
-        let t150 = c_16 * t146;
-        let t151 = t150 - t148;
-        let t152 = c_16 * t145;
-        let t153 = -t152;
-        let t154 = s_16 * t146;
-        let t156 = t153 - t154;
-        let t157 = s_16 * t60;
-        let t159 = c_16 * t61;
-        let t160 = t159 - t157;
-        let t161 = c_16 * t60;
-        let t162 = -t161;
-        let t163 = s_16 * t61;
-        let t165 = t162 - t163;
-        let t166 = s_16 * t62;
-        let t167 = -t166;
-        let t168 = c_16 * t64;
-        let t170 = t167 - t168;
-        let t171 = c_16 * t62;
-        let t173 = s_16 * t64;
-        let t175 = t173 - t171;
-        let t176 = qd3 * t165;
-        let t177 = t157 - t159;
-        let t178 = qd3 * t177;
-        let t179 = t170 + t176;
-        let t180 = t175 + t178;
-        let t181 = qd2 + qd3;
-        let t189 = t179 * -267.25;
-        let t190 = t180 * -76.55;
-        let t191 = t189 - t190;
-        let t192 = t181 * -267.25;
-        let t194 = t181 * -76.55;
-        let t195 = t160 * -267.25;
-        let t196 = t165 * -76.55;
-        let t197 = t195 - t196;
-        let t198 = t165 * t197;
-        let t199 = t181 * t194;
-        let t200 = t198 - t199;
-        let t201 = t181 * t192;
-        let t202 = -t201;
-        let t203 = t160 * t197;
-        let t204 = t202 - t203;
-        let t205 = t160 * t194;
-        let t206 = t165 * t192;
-        let t208 = t205 + t206;
-        let t209 = t191 + t208;
-        let t210 = t179 * 351.81672;
-        let t211 = t180 * -9.433749999999998;
-        let t212 = t210 + t211;
-        let t213 = t179 * -9.433749999999998;
-        let t214 = t179 * 1.62;
-        let t215 = t180 * -2.43;
-        let t216 = t214 + t215;
-        let t217 = t160 * 351.81672;
-        let t218 = t165 * -9.433749999999998;
-        let t219 = t181 * 1.62;
-        let t220 = t217 + t218;
-        let t221 = t219 + t220;
-        let t222 = t160 * -9.433749999999998;
-        let t223 = t181 * -2.43;
-        let t224 = t222 + t223;
-        let t225 = t160 * 1.62;
-        let t226 = t165 * -2.43;
-        let t227 = t181 * 412.25721999999996;
-        let t228 = t225 + t226;
+        let (s_7, c_7) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let (s_23, c_23) = libm::sincos(q6);
+        let t35 = qd1 * qd1;
+        let t37 = 0.5 * t35;
+        let t38 = c_7 * t37;
+        let t39 = s_7 * 9.81;
+        let t40 = t38 + t39;
+        let t41 = s_7 * t37;
+        let t42 = c_7 * 9.81;
+        let t43 = t41 - t42;
+        let t44 = s_7 * qd1;
+        let t45 = c_7 * qd1;
+        let t46 = qd2 * t45;
+        let t47 = qd2 * t44;
+        let t55 = t45 * t45;
+        let t56 = qd2 * qd2;
+        let t57 = t55 + t56;
+        let t58 = t44 * t45;
+        let t72 = t47 * 2841.0;
+        let t74 = t46 * 33.0;
+        let t75 = t72 - t74;
+        let t76 = t46 * 1709.2800000000002;
+        let t77 = t47 * 9.075;
+        let t78 = t76 + t77;
+        let t79 = t46 * 9.075;
+        let t80 = t46 * 47.8;
+        let t81 = t47 * 1.65;
+        let t82 = t80 + t81;
+        let t83 = t44 * 1709.2800000000002;
+        let t84 = t45 * 9.075;
+        let t85 = qd2 * 47.8;
+        let t86 = t83 - t84;
+        let t87 = t85 + t86;
+        let t88 = t44 * 9.075;
+        let t89 = qd2 * 1.65;
+        let t90 = t88 + t89;
+        let t91 = t44 * 47.8;
+        let t92 = t45 * 1.65;
+        let t93 = qd2 * 1735.2700000000002;
+        let t94 = t91 - t92;
+        let t95 = t93 - t94;
+        let t96 = t45 * t95;
+        let t97 = qd2 * t90;
+        let t98 = t96 - t97;
+        let t99 = qd2 * t87;
+        let t100 = t44 * t95;
+        let t101 = t99 + t100;
+        let t102 = t44 * t90;
+        let t103 = t45 * t87;
+        let t104 = t102 + t103;
+        let t105 = t43 * 1420.5;
+        let t106 = t40 * 16.5;
+        let t107 = t105 - t106;
+        let t108 = t78 - t98;
+        let t109 = t79 - t101;
+        let t110 = t82 - t104;
+        let t111 = t107 - t110;
+        let t112 = 1.3 * t57;
+        let t113 = 1.3 * t58;
+        let t115 = t47 * 2.6;
+        let t116 = t40 + t112;
+        let t117 = t43 + t113;
+        let t118 = s_11 * t116;
+        let t119 = c_11 * t117;
+        let t120 = t118 + t119;
+        let t121 = c_11 * t116;
+        let t122 = s_11 * t117;
+        let t123 = t121 - t122;
+        let t124 = s_11 * t44;
+        let t125 = c_11 * t45;
+        let t126 = t124 - t125;
+        let t127 = c_11 * t44;
+        let t128 = s_11 * t45;
+        let t129 = t127 + t128;
+        let t130 = s_11 * t46;
+        let t131 = c_11 * t47;
+        let t132 = t130 + t131;
+        let t133 = c_11 * t46;
+        let t134 = s_11 * t47;
+        let t135 = t133 - t134;
+        let t136 = qd3 * t129;
+        let t137 = qd3 * t126;
+        let t138 = t132 + t136;
+        let t139 = t135 - t137;
+        let t140 = qd2 + qd3;
+        let t148 = t129 * t129;
+        let t149 = t140 * t140;
+        let t150 = t148 + t149;
+        let t151 = t126 * t129;
+        let t152 = t126 * t140;
+        let t154 = t126 * t126;
+        let t155 = t149 + t154;
+        let t156 = t129 * t140;
+        let t158 = t139 - t152;
+        let t159 = t138 + t156;
+        let t161 = 76.55 * t150;
+        let t162 = 267.25 * t151;
+        let t163 = t161 - t162;
+        let t164 = 76.55 * t151;
+        let t165 = 267.25 * t155;
+        let t166 = t164 - t165;
+        let t167 = 76.55 * t158;
+        let t168 = 267.25 * t159;
+        let t169 = t167 - t168;
+        let t170 = t138 * 351.81672;
+        let t171 = t139 * 9.433749999999998;
+        let t172 = t170 - t171;
+        let t173 = t138 * 9.433749999999998;
+        let t174 = t138 * 1.62;
+        let t175 = t139 * 2.43;
+        let t176 = t174 - t175;
+        let t177 = t126 * 351.81672;
+        let t178 = t129 * 9.433749999999998;
+        let t179 = t140 * 1.62;
+        let t180 = t177 - t178;
+        let t181 = t179 - t180;
+        let t182 = t126 * 9.433749999999998;
+        let t183 = t140 * 2.43;
+        let t184 = t182 - t183;
+        let t185 = t126 * 1.62;
+        let t186 = t129 * 2.43;
+        let t187 = t140 * 412.25721999999996;
+        let t188 = t185 - t186;
+        let t189 = t187 - t188;
+        let t190 = t129 * t189;
+        let t191 = t140 * t184;
+        let t192 = t190 + t191;
+        let t193 = t140 * t181;
+        let t194 = t126 * t189;
+        let t195 = t193 + t194;
+        let t196 = t126 * t184;
+        let t197 = t129 * t181;
+        let t198 = t196 - t197;
+        let t200 = t47 * 694.85;
+        let t202 = t47 * 199.03;
+        let t203 = t123 * 76.55;
+        let t204 = t120 * 267.25;
+        let t205 = t203 - t204;
+        let t206 = t172 + t192;
+        let t207 = t173 + t195;
+        let t208 = t176 + t198;
+        let t209 = t200 + t206;
+        let t210 = t202 + t207;
+        let t211 = t205 + t208;
+        let t212 = 0.055 * t150;
+        let t213 = 1.025 * t151;
+        let t214 = t212 - t213;
+        let t215 = 0.055 * t151;
+        let t216 = 1.025 * t155;
+        let t217 = t215 - t216;
+        let t218 = 0.055 * t158;
+        let t219 = 1.025 * t159;
+        let t220 = t218 - t219;
+        let t221 = t120 + t214;
+        let t222 = t123 - t217;
+        let t223 = t115 - t220;
+        let t224 = c_16 * t221;
+        let t225 = s_16 * t223;
+        let t226 = t224 - t225;
+        let t227 = s_16 * t221;
+        let t228 = c_16 * t223;
         let t229 = t227 + t228;
-        let t230 = t165 * t229;
-        let t231 = t181 * t224;
-        let t232 = t230 - t231;
-        let t233 = t181 * t221;
-        let t234 = t160 * t229;
+        let t230 = c_16 * t126;
+        let t231 = s_16 * t140;
+        let t232 = t230 + t231;
+        let t233 = s_16 * t126;
+        let t234 = c_16 * t140;
         let t235 = t233 - t234;
-        let t236 = t160 * t224;
-        let t237 = t165 * t221;
-        let t238 = t236 - t237;
-        let t239 = t147 * -267.25;
-        let t240 = t147 * -76.55;
-        let t242 = t156 * -76.55;
-        let t243 = t151 * -267.25;
-        let t244 = t242 - t243;
-        let t245 = t212 + t232;
-        let t246 = t213 + t235;
-        let t247 = t216 + t238;
-        let t248 = t239 + t245;
-        let t249 = t246 - t240;
-        let t250 = t244 + t247;
-        let t251 = -1.025 * t181;
-        let t253 = -0.055 * t181;
-        let t254 = -1.025 * t160;
-        let t255 = -0.055 * t165;
-        let t256 = t254 - t255;
-        let t257 = t165 * t256;
-        let t258 = t181 * t253;
-        let t259 = t257 - t258;
-        let t260 = t181 * t251;
-        let t261 = -t260;
-        let t262 = t160 * t256;
-        let t263 = t261 - t262;
-        let t264 = t160 * t253;
-        let t265 = t165 * t251;
-        let t267 = t264 + t265;
-        let t268 = -1.025 * t179;
-        let t269 = -0.055 * t180;
-        let t270 = t268 - t269;
-        let t271 = t147 + t270;
-        let t272 = t151 + t259;
-        let t273 = t156 + t263;
-        let t274 = t267 + t271;
-        let t275 = c_23 * t272;
-        let t276 = s_23 * t274;
-        let t278 = t275 - t276;
-        let t279 = s_23 * t272;
-        let t280 = -t279;
-        let t281 = c_23 * t274;
-        let t283 = t280 - t281;
-        let t284 = c_23 * t160;
-        let t285 = s_23 * t181;
-        let t287 = t284 - t285;
-        let t288 = s_23 * t160;
-        let t289 = -t288;
-        let t290 = c_23 * t181;
-        let t292 = t289 - t290;
-        let t293 = c_23 * t179;
-        let t294 = s_23 * t179;
-        let t296 = qd4 * t292;
-        let t297 = t285 - t284;
-        let t298 = qd4 * t297;
-        let t299 = t293 + t296;
-        let t300 = t298 - t294;
-        let t301 = qd4 + t165;
-        let t309 = t180 * 1.8;
-        let t311 = t180 * 0.36;
-        let t312 = t299 * 1.8;
-        let t313 = t300 * 0.36;
-        let t314 = t312 - t313;
-        let t315 = t301 * 1.8;
-        let t317 = t301 * 0.36;
-        let t318 = t287 * 1.8;
-        let t319 = t292 * 0.36;
-        let t320 = t318 - t319;
-        let t321 = t292 * t320;
-        let t322 = t301 * t317;
-        let t323 = t321 - t322;
-        let t324 = t301 * t315;
-        let t325 = -t324;
-        let t326 = t287 * t320;
-        let t327 = t325 - t326;
-        let t328 = t287 * t317;
-        let t329 = t292 * t315;
-        let t331 = t328 + t329;
-        let t332 = t323 - t309;
-        let t333 = t311 + t327;
-        let t334 = t314 + t331;
-        let t335 = t299 * 97.01728;
-        let t336 = t300 * -0.0036;
-        let t337 = t180 * -0.144;
-        let t338 = t335 + t336;
-        let t339 = t337 + t338;
-        let t340 = t299 * -0.0036;
-        let t341 = t180 * -0.72;
-        let t342 = t340 + t341;
-        let t343 = t299 * -0.144;
-        let t344 = t300 * -0.72;
-        let t345 = t180 * 142.5;
-        let t346 = t343 + t344;
-        let t347 = t345 + t346;
-        let t348 = t287 * 97.01728;
-        let t349 = t292 * -0.0036;
-        let t350 = t301 * -0.144;
-        let t351 = t348 + t349;
-        let t352 = t350 + t351;
-        let t353 = t287 * -0.0036;
-        let t354 = t301 * -0.72;
-        let t355 = t353 + t354;
-        let t356 = t287 * -0.144;
-        let t357 = t292 * -0.72;
-        let t358 = t301 * 142.5;
-        let t359 = t356 + t357;
-        let t360 = t358 + t359;
-        let t361 = t292 * t360;
-        let t362 = t301 * t355;
-        let t363 = t361 - t362;
-        let t364 = t301 * t352;
-        let t365 = t287 * t360;
-        let t366 = t364 - t365;
-        let t367 = t287 * t355;
-        let t368 = t292 * t352;
-        let t369 = t367 - t368;
-        let t370 = t273 * 1.8;
-        let t371 = t273 * 0.36;
-        let t373 = t283 * 0.36;
-        let t374 = t278 * 1.8;
-        let t375 = t373 - t374;
-        let t376 = t339 + t363;
-        let t377 = t342 + t366;
-        let t378 = t347 + t369;
-        let t379 = t370 + t376;
-        let t380 = t377 - t371;
-        let t381 = t375 + t378;
-        let t382 = c_28 * t278;
-        let t383 = s_28 * t273;
-        let t384 = t382 + t383;
-        let t385 = s_28 * t278;
-        let t387 = c_28 * t273;
-        let t388 = t387 - t385;
-        let t389 = t281 - t280;
-        let t390 = c_28 * t287;
-        let t391 = s_28 * t301;
-        let t392 = t390 + t391;
-        let t393 = s_28 * t287;
-        let t395 = c_28 * t301;
-        let t396 = t395 - t393;
-        let t397 = t290 - t289;
-        let t398 = c_28 * t299;
-        let t399 = s_28 * t180;
-        let t400 = t398 + t399;
-        let t401 = s_28 * t299;
-        let t403 = c_28 * t180;
-        let t404 = t403 - t401;
-        let t405 = t294 - t298;
-        let t406 = qd5 * t396;
-        let t408 = qd5 * t392;
-        let t410 = t400 + t406;
-        let t411 = t404 - t408;
-        let t412 = qd5 + t397;
-        let t417 = t405 * -69.25;
-        let t419 = t410 * -69.25;
-        let t420 = t412 * -69.25;
-        let t422 = t392 * -69.25;
-        let t423 = t396 * t422;
-        let t424 = t412 * t420;
-        let t425 = -t424;
-        let t426 = t392 * t422;
-        let t427 = t425 - t426;
-        let t428 = t396 * t420;
-        let t430 = t423 - t417;
-        let t431 = t419 + t428;
-        let t432 = t410 * -16.800000000000004;
-        let t433 = t411 * 17.1;
-        let t434 = t432 + t433;
-        let t435 = t410 * 17.1;
-        let t436 = t405 * 170.88375;
-        let t437 = t392 * -16.800000000000004;
-        let t438 = t396 * 17.1;
-        let t439 = t437 + t438;
-        let t440 = t392 * 17.1;
-        let t441 = t412 * 170.88375;
-        let t442 = t396 * t441;
-        let t443 = t412 * t440;
-        let t444 = t442 - t443;
-        let t445 = t412 * t439;
-        let t446 = t392 * t441;
-        let t447 = t445 - t446;
-        let t448 = t392 * t440;
-        let t449 = t396 * t439;
-        let t450 = t448 - t449;
-        let t451 = t389 * -69.25;
-        let t452 = t384 * -69.25;
-        let t454 = t434 + t444;
-        let t455 = t435 + t447;
-        let t456 = t436 + t450;
-        let t457 = t451 + t454;
-        let t458 = t456 - t452;
-        let t459 = -0.235 * t412;
-        let t461 = -0.235 * t392;
-        let t462 = t396 * t461;
-        let t463 = t412 * t459;
-        let t464 = -t463;
-        let t465 = t392 * t461;
+        let t236 = c_16 * t138;
+        let t237 = s_16 * t138;
+        let t238 = qd4 * t235;
+        let t239 = qd4 * t232;
+        let t240 = t236 - t238;
+        let t241 = t237 + t239;
+        let t242 = qd4 - t129;
+        let t250 = t235 * t235;
+        let t251 = t242 * t242;
+        let t252 = t250 + t251;
+        let t253 = t232 * t235;
+        let t254 = t139 - t253;
+        let t255 = t232 * t242;
+        let t257 = t139 + t253;
+        let t258 = t232 * t232;
+        let t259 = t251 + t258;
+        let t260 = t235 * t242;
+        let t262 = t241 + t255;
+        let t263 = t240 - t260;
+        let t265 = 0.36 * t252;
+        let t266 = 1.8 * t254;
+        let t267 = t265 - t266;
+        let t268 = 0.36 * t257;
+        let t269 = 1.8 * t259;
+        let t270 = t268 + t269;
+        let t271 = 0.36 * t262;
+        let t272 = 1.8 * t263;
+        let t273 = t271 + t272;
+        let t274 = t240 * 97.01728;
+        let t275 = t241 * 0.0036;
+        let t276 = t139 * 0.144;
+        let t277 = t274 + t275;
+        let t278 = t276 - t277;
+        let t279 = t240 * 0.0036;
+        let t280 = t139 * 0.72;
+        let t281 = t279 + t280;
+        let t282 = t240 * 0.144;
+        let t283 = t241 * 0.72;
+        let t284 = t139 * 142.5;
+        let t285 = t282 - t283;
+        let t286 = t284 - t285;
+        let t287 = t232 * 97.01728;
+        let t288 = t235 * 0.0036;
+        let t289 = t242 * 0.144;
+        let t290 = t287 + t288;
+        let t291 = t289 + t290;
+        let t292 = t232 * 0.0036;
+        let t293 = t242 * 0.72;
+        let t294 = t292 - t293;
+        let t295 = t232 * 0.144;
+        let t296 = t235 * 0.72;
+        let t297 = t242 * 142.5;
+        let t298 = t295 - t296;
+        let t299 = t297 + t298;
+        let t300 = t235 * t299;
+        let t301 = t242 * t294;
+        let t302 = t300 - t301;
+        let t303 = t242 * t291;
+        let t304 = t232 * t299;
+        let t305 = t303 - t304;
+        let t306 = t232 * t294;
+        let t307 = t235 * t291;
+        let t308 = t306 - t307;
+        let t309 = t222 * 1.8;
+        let t310 = t222 * 0.36;
+        let t311 = t229 * 0.36;
+        let t312 = t226 * 1.8;
+        let t313 = t311 + t312;
+        let t314 = t278 + t302;
+        let t315 = t281 - t305;
+        let t316 = t286 + t308;
+        let t317 = t309 + t314;
+        let t318 = t310 - t315;
+        let t319 = t313 + t316;
+        let t320 = c_19 * t226;
+        let t321 = s_19 * t222;
+        let t322 = t320 + t321;
+        let t323 = s_19 * t226;
+        let t324 = c_19 * t222;
+        let t325 = t323 - t324;
+        let t326 = c_19 * t232;
+        let t327 = s_19 * t242;
+        let t328 = t326 - t327;
+        let t329 = s_19 * t232;
+        let t330 = c_19 * t242;
+        let t331 = t329 + t330;
+        let t332 = c_19 * t240;
+        let t333 = s_19 * t139;
+        let t334 = t332 + t333;
+        let t335 = s_19 * t240;
+        let t336 = c_19 * t139;
+        let t337 = t335 - t336;
+        let t338 = qd5 * t331;
+        let t339 = qd5 * t328;
+        let t340 = t334 - t338;
+        let t341 = t337 + t339;
+        let t342 = qd5 - t235;
+        let t348 = t342 * t342;
+        let t350 = t328 * t331;
+        let t351 = t241 - t350;
+        let t355 = t328 * t328;
+        let t356 = t348 + t355;
+        let t357 = t331 * t342;
+        let t360 = t340 - t357;
+        let t362 = 69.25 * t351;
+        let t363 = 69.25 * t356;
+        let t364 = 69.25 * t360;
+        let t365 = t340 * 16.800000000000004;
+        let t366 = t341 * 17.1;
+        let t367 = t365 + t366;
+        let t368 = t340 * 17.1;
+        let t369 = t241 * 170.88375;
+        let t370 = t328 * 16.800000000000004;
+        let t371 = t331 * 17.1;
+        let t372 = t370 + t371;
+        let t373 = t328 * 17.1;
+        let t374 = t342 * 170.88375;
+        let t375 = t331 * t374;
+        let t376 = t342 * t373;
+        let t377 = t375 + t376;
+        let t378 = t342 * t372;
+        let t379 = t328 * t374;
+        let t380 = t378 + t379;
+        let t381 = t328 * t373;
+        let t382 = t331 * t372;
+        let t383 = t381 - t382;
+        let t384 = t229 * 69.25;
+        let t385 = t322 * 69.25;
+        let t386 = t367 + t377;
+        let t387 = t368 - t380;
+        let t388 = t369 - t383;
+        let t389 = t384 - t386;
+        let t390 = t385 - t388;
+        let t391 = 0.235 * t351;
+        let t392 = 0.235 * t356;
+        let t393 = 0.235 * t360;
+        let t394 = t322 - t391;
+        let t395 = t325 - t392;
+        let t396 = t229 + t393;
+        let t400 = c_23 * t394;
+        let t401 = s_23 * t396;
+        let t402 = t400 - t401;
+        let t403 = s_23 * t328;
+        let t404 = c_23 * t342;
+        let t405 = t403 - t404;
+        let t406 = c_23 * t328;
+        let t407 = s_23 * t342;
+        let t408 = t406 + t407;
+        let t409 = s_23 * t340;
+        let t410 = c_23 * t241;
+        let t411 = t409 + t410;
+        let t412 = c_23 * t340;
+        let t413 = s_23 * t241;
+        let t414 = t412 - t413;
+        let t415 = qd6 * t408;
+        let t416 = qd6 * t405;
+        let t417 = t411 + t415;
+        let t418 = t414 - t416;
+        let t419 = qd6 + t331;
+        let t425 = t408 * t408;
+        let t426 = t419 * t419;
+        let t427 = t425 + t426;
+        let t428 = t405 * t408;
+        let t430 = t405 * t419;
+        let t432 = t341 + t428;
+        let t437 = t418 - t430;
+        let t440 = 3.0 * t427;
+        let t441 = 3.0 * t432;
+        let t442 = 3.0 * t437;
+        let t443 = t417 * 40.5;
+        let t444 = t418 * 11.6;
+        let t445 = t341 * 0.895;
+        let t446 = t443 - t444;
+        let t447 = t445 + t446;
+        let t448 = t417 * 11.6;
+        let t449 = t417 * 0.895;
+        let t450 = t341 * 23.4;
+        let t451 = t449 - t450;
+        let t452 = t405 * 40.5;
+        let t453 = t408 * 11.6;
+        let t454 = t419 * 0.895;
+        let t455 = t452 - t453;
+        let t456 = t454 + t455;
+        let t457 = t405 * 11.6;
+        let t458 = t405 * 0.895;
+        let t459 = t419 * 23.4;
+        let t460 = t458 - t459;
+        let t461 = t408 * t460;
+        let t462 = t419 * t457;
+        let t463 = t461 + t462;
+        let t464 = t419 * t456;
+        let t465 = t405 * t460;
         let t466 = t464 - t465;
-        let t467 = t396 * t459;
-        let t469 = -0.235 * t405;
-        let t471 = -0.235 * t410;
-        let t472 = t384 - t469;
-        let t473 = t389 + t471;
-        let t474 = t462 + t472;
-        let t475 = t388 + t466;
-        let t476 = t467 + t473;
-        let t480 = c_33 * t474;
-        let t481 = s_33 * t476;
-        let t483 = t480 - t481;
-        let t484 = s_33 * t392;
-        let t485 = c_33 * t412;
-        let t486 = t484 + t485;
-        let t487 = c_33 * t392;
-        let t488 = s_33 * t412;
-        let t490 = t487 - t488;
-        let t491 = s_33 * t410;
-        let t492 = c_33 * t405;
-        let t493 = t491 + t492;
-        let t494 = c_33 * t410;
-        let t495 = s_33 * t405;
-        let t497 = t494 - t495;
-        let t498 = qd6 * t490;
-        let t500 = qd6 * t486;
-        let t502 = t493 + t498;
-        let t503 = t497 - t500;
-        let t504 = qd6 + t396;
-        let t510 = t411 * 3.0;
-        let t511 = t503 * 3.0;
-        let t513 = t504 * 3.0;
-        let t514 = t490 * 3.0;
-        let t516 = t490 * t514;
-        let t517 = -t516;
-        let t518 = t504 * t513;
-        let t519 = t517 - t518;
-        let t520 = t486 * t514;
-        let t522 = t486 * t513;
-        let t523 = t510 + t520;
-        let t524 = t522 - t511;
-        let t525 = t502 * -40.5;
-        let t526 = t503 * 11.6;
-        let t527 = t411 * 0.895;
-        let t528 = t525 + t526;
-        let t529 = t527 + t528;
-        let t530 = t502 * 11.6;
-        let t531 = t502 * 0.895;
-        let t532 = t411 * 23.4;
-        let t533 = t531 + t532;
-        let t534 = t486 * -40.5;
-        let t535 = t490 * 11.6;
-        let t536 = t504 * 0.895;
-        let t537 = t534 + t535;
-        let t538 = t536 + t537;
-        let t539 = t486 * 11.6;
-        let t540 = t486 * 0.895;
-        let t541 = t504 * 23.4;
-        let t542 = t540 + t541;
-        let t543 = t490 * t542;
-        let t544 = t504 * t539;
-        let t545 = t543 - t544;
-        let t546 = t504 * t538;
-        let t547 = t486 * t542;
-        let t548 = t546 - t547;
-        let t549 = t486 * t539;
-        let t550 = t490 * t538;
-        let t551 = t549 - t550;
-        let t552 = t475 * 3.0;
-        let t554 = t483 * 3.0;
-        let t555 = t529 + t545;
-        let t556 = t530 + t548;
-        let t557 = t533 + t551;
-        let t558 = t556 - t552;
-        let t559 = t554 + t557;
-        let t578 = s_33 * t519;
-        let t579 = c_33 * t523;
-        let t580 = t578 + t579;
-        let t581 = c_33 * t519;
-        let t582 = s_33 * t523;
-        let t584 = t581 - t582;
-        let t585 = s_33 * t555;
-        let t586 = c_33 * t558;
-        let t587 = t585 + t586;
-        let t588 = c_33 * t555;
-        let t589 = s_33 * t558;
-        let t591 = t588 - t589;
-        let t592 = -0.235 * t584;
-        let t593 = -0.235 * t580;
-        let t595 = t587 + t592;
-        let t596 = t591 - t593;
-        let t597 = t430 + t580;
-        let t598 = t427 + t524;
-        let t599 = t431 + t584;
-        let t600 = t457 + t595;
-        let t601 = t455 + t559;
-        let t602 = t458 + t596;
-        let t603 = c_28 * t597;
-        let t604 = s_28 * t598;
-        let t606 = t603 - t604;
-        let t608 = s_28 * t597;
-        let t609 = c_28 * t598;
-        let t610 = t608 + t609;
-        let t611 = c_28 * t600;
-        let t612 = s_28 * t601;
-        let t614 = t611 - t612;
-        let t616 = s_28 * t600;
-        let t617 = c_28 * t601;
-        let t618 = t616 + t617;
-        let t619 = t332 + t606;
-        let t620 = t333 - t599;
-        let t621 = t334 + t610;
-        let t622 = t379 + t614;
-        let t623 = t380 - t602;
-        let t624 = t381 + t618;
-        let t625 = c_23 * t619;
-        let t626 = s_23 * t620;
-        let t628 = t625 - t626;
-        let t629 = s_23 * t619;
-        let t630 = -t629;
-        let t631 = c_23 * t620;
-        let t633 = t630 - t631;
-        let t634 = c_23 * t622;
-        let t635 = s_23 * t623;
-        let t637 = t634 - t635;
-        let t638 = s_23 * t622;
-        let t639 = -t638;
-        let t640 = c_23 * t623;
-        let t642 = t639 - t640;
-        let t643 = -1.025 * t633;
-        let t644 = -0.055 * t633;
-        let t646 = -0.055 * t621;
-        let t647 = -1.025 * t628;
-        let t648 = t646 - t647;
-        let t649 = t637 + t643;
-        let t650 = t624 - t644;
-        let t651 = t642 + t648;
-        let t652 = t200 + t628;
-        let t653 = t204 + t621;
-        let t654 = t209 + t633;
-        let t655 = t248 + t649;
-        let t656 = t249 + t650;
-        let t657 = t250 + t651;
-        let t663 = c_16 * t652;
-        let t664 = s_16 * t653;
-        let t666 = t663 - t664;
-        let t667 = s_16 * t655;
-        let t668 = -t667;
-        let t669 = c_16 * t656;
-        let t671 = t668 - t669;
-        let t672 = c_16 * t655;
-        let t673 = s_16 * t656;
-        let t675 = t672 - t673;
-        let t676 = 1.3 * t654;
-        let t678 = 1.3 * t666;
-        let t679 = t675 - t676;
-        let t680 = t657 + t678;
-        let t683 = t94 + t654;
-        let t684 = t129 + t671;
-        let t685 = t130 + t679;
-        let t686 = t132 + t680;
-        let t700 = s_11 * t684;
-        let t701 = c_11 * t685;
-        let t702 = t700 + t701;
-        let t705 = 0.5 * t683;
-        let t708 = t702 - t705;
-        [t708, t686, t657, t624, t602, t559]
+        let t467 = t405 * t457;
+        let t468 = t408 * t456;
+        let t469 = t467 + t468;
+        let t470 = t395 * 3.0;
+        let t471 = t402 * 3.0;
+        let t472 = t447 + t463;
+        let t473 = t448 - t466;
+        let t474 = t451 - t469;
+        let t475 = t470 - t473;
+        let t476 = t471 - t474;
+        let t483 = s_23 * t440;
+        let t484 = c_23 * t441;
+        let t485 = t483 - t484;
+        let t486 = c_23 * t440;
+        let t487 = s_23 * t441;
+        let t488 = t486 + t487;
+        let t489 = s_23 * t472;
+        let t490 = c_23 * t475;
+        let t491 = t489 + t490;
+        let t492 = c_23 * t472;
+        let t493 = s_23 * t475;
+        let t494 = t492 - t493;
+        let t495 = 0.235 * t488;
+        let t496 = 0.235 * t485;
+        let t497 = t491 + t495;
+        let t498 = t494 - t496;
+        let t499 = t362 + t485;
+        let t500 = t363 + t442;
+        let t501 = t364 - t488;
+        let t502 = t389 - t497;
+        let t503 = t387 - t476;
+        let t504 = t390 + t498;
+        let t505 = c_19 * t499;
+        let t506 = s_19 * t500;
+        let t507 = t505 + t506;
+        let t508 = s_19 * t499;
+        let t509 = c_19 * t500;
+        let t510 = t508 - t509;
+        let t511 = c_19 * t502;
+        let t512 = s_19 * t503;
+        let t513 = t511 - t512;
+        let t514 = s_19 * t502;
+        let t515 = c_19 * t503;
+        let t516 = t514 + t515;
+        let t517 = t267 + t507;
+        let t518 = t270 + t501;
+        let t519 = t273 + t510;
+        let t520 = t317 - t513;
+        let t521 = t318 + t504;
+        let t522 = t319 + t516;
+        let t523 = c_16 * t517;
+        let t524 = s_16 * t518;
+        let t525 = t523 - t524;
+        let t526 = s_16 * t517;
+        let t527 = c_16 * t518;
+        let t528 = t526 + t527;
+        let t529 = c_16 * t520;
+        let t530 = s_16 * t521;
+        let t531 = t529 + t530;
+        let t532 = s_16 * t520;
+        let t533 = c_16 * t521;
+        let t534 = t532 - t533;
+        let t535 = 1.025 * t528;
+        let t536 = 0.055 * t528;
+        let t537 = 0.055 * t519;
+        let t538 = 1.025 * t525;
+        let t539 = t537 - t538;
+        let t540 = t531 - t535;
+        let t541 = t522 - t536;
+        let t542 = t534 - t539;
+        let t543 = t163 - t525;
+        let t544 = t166 + t519;
+        let t545 = t169 - t528;
+        let t546 = t209 - t540;
+        let t547 = t210 - t541;
+        let t548 = t211 + t542;
+        let t552 = c_11 * t543;
+        let t553 = s_11 * t544;
+        let t554 = t552 + t553;
+        let t555 = s_11 * t546;
+        let t556 = c_11 * t547;
+        let t557 = t555 - t556;
+        let t558 = c_11 * t546;
+        let t559 = s_11 * t547;
+        let t560 = t558 + t559;
+        let t561 = 1.3 * t545;
+        let t562 = 1.3 * t554;
+        let t563 = t560 - t561;
+        let t564 = t548 - t562;
+        let t567 = t75 - t545;
+        let t568 = t108 - t557;
+        let t569 = t109 - t563;
+        let t570 = t111 - t564;
+        let t580 = s_7 * t568;
+        let t581 = c_7 * t569;
+        let t582 = t580 - t581;
+        let t584 = 0.5 * t567;
+        let t586 = t582 + t584;
+        [-t586, t570, -t548, -t522, t504, t476]
     }
     /// The exact `Γ = M(q) q̈ + H(q, q̇)` in one Newton–Euler pass.
     #[inline]
@@ -7836,559 +8156,1247 @@ pub mod exact {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s_11, c_11) = libm::sincos(q2);
-        let (s_16, c_16) = libm::sincos(q3);
-        let (s_23, c_23) = libm::sincos(q4);
-        let (s_28, c_28) = libm::sincos(q5);
-        let (s_33, c_33) = libm::sincos(q6);
-        let t54 = qdd1 * 2244.40025;
-        let t56 = 0.5 * qd1;
-        let t57 = qd1 * t56;
-        let t59 = 0.5 * qdd1;
-        let t60 = c_11 * t57;
-        let t62 = s_11 * -9.81;
-        let t63 = t62 - t60;
-        let t64 = s_11 * t57;
-        let t66 = c_11 * -9.81;
-        let t67 = t64 + t66;
-        let t68 = -t59;
-        let t69 = s_11 * qd1;
-        let t70 = c_11 * qd1;
-        let t71 = s_11 * qdd1;
-        let t72 = c_11 * qdd1;
-        let t73 = qd2 * t70;
-        let t75 = qd2 * t69;
-        let t77 = t71 + t73;
-        let t78 = t72 - t75;
-        let t89 = t77 * -16.5;
-        let t90 = t78 * 1420.5;
-        let t91 = t89 - t90;
-        let t92 = qd2 * -16.5;
-        let t94 = qd2 * 1420.5;
-        let t105 = t69 * t94;
-        let t106 = t70 * t92;
-        let t108 = t105 + t106;
-        let t111 = t91 + t108;
-        let t112 = t77 * -1709.2800000000002;
-        let t113 = t78 * 9.075;
-        let t114 = qdd2 * -47.8;
-        let t115 = t112 + t113;
-        let t116 = t114 + t115;
-        let t117 = t77 * 9.075;
-        let t118 = qdd2 * 1.65;
-        let t119 = t117 + t118;
-        let t120 = t77 * -47.8;
-        let t121 = t78 * 1.65;
-        let t122 = qdd2 * 1735.2700000000002;
-        let t123 = t120 + t121;
-        let t124 = t122 + t123;
-        let t125 = t69 * -1709.2800000000002;
-        let t126 = t70 * 9.075;
-        let t127 = qd2 * -47.8;
-        let t128 = t125 + t126;
-        let t129 = t127 + t128;
-        let t130 = t69 * 9.075;
-        let t131 = qd2 * 1.65;
-        let t132 = t130 + t131;
-        let t133 = t69 * -47.8;
-        let t134 = t70 * 1.65;
-        let t135 = qd2 * 1735.2700000000002;
-        let t136 = t133 + t134;
-        let t137 = t135 + t136;
-        let t138 = t70 * t137;
-        let t139 = qd2 * t132;
-        let t140 = t138 - t139;
-        let t141 = qd2 * t129;
-        let t142 = t69 * t137;
-        let t143 = t141 - t142;
-        let t144 = t69 * t132;
-        let t145 = t70 * t129;
+        let (s_7, c_7) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let (s_23, c_23) = libm::sincos(q6);
+        let t41 = qd1 * qd1;
+        let t42 = qdd1 * 2244.40025;
+        let t44 = 0.5 * t41;
+        let t45 = 0.5 * qdd1;
+        let t46 = c_7 * t44;
+        let t47 = s_7 * 9.81;
+        let t48 = t46 + t47;
+        let t49 = s_7 * t44;
+        let t50 = c_7 * 9.81;
+        let t51 = t49 - t50;
+        let t52 = s_7 * qd1;
+        let t53 = c_7 * qd1;
+        let t54 = s_7 * qdd1;
+        let t55 = c_7 * qdd1;
+        let t56 = qd2 * t53;
+        let t57 = qd2 * t52;
+        let t58 = t54 + t56;
+        let t59 = t55 - t57;
+        let t67 = t53 * t53;
+        let t68 = qd2 * qd2;
+        let t69 = t67 + t68;
+        let t70 = t52 * t53;
+        let t72 = qdd2 + t70;
+        let t75 = t57 - t59;
+        let t76 = t56 + t58;
+        let t84 = 1420.5 * t75;
+        let t85 = 16.5 * t76;
+        let t86 = t84 - t85;
+        let t87 = t58 * 1709.2800000000002;
+        let t88 = t59 * 9.075;
+        let t89 = qdd2 * 47.8;
+        let t90 = t87 - t88;
+        let t91 = t89 + t90;
+        let t92 = t58 * 9.075;
+        let t93 = qdd2 * 1.65;
+        let t94 = t92 + t93;
+        let t95 = t58 * 47.8;
+        let t96 = t59 * 1.65;
+        let t97 = qdd2 * 1735.2700000000002;
+        let t98 = t95 - t96;
+        let t99 = t97 - t98;
+        let t100 = t52 * 1709.2800000000002;
+        let t101 = t53 * 9.075;
+        let t102 = qd2 * 47.8;
+        let t103 = t100 - t101;
+        let t104 = t102 + t103;
+        let t105 = t52 * 9.075;
+        let t106 = qd2 * 1.65;
+        let t107 = t105 + t106;
+        let t108 = t52 * 47.8;
+        let t109 = t53 * 1.65;
+        let t110 = qd2 * 1735.2700000000002;
+        let t111 = t108 - t109;
+        let t112 = t110 - t111;
+        let t113 = t53 * t112;
+        let t114 = qd2 * t107;
+        let t115 = t113 - t114;
+        let t116 = qd2 * t104;
+        let t117 = t52 * t112;
+        let t118 = t116 + t117;
+        let t119 = t52 * t107;
+        let t120 = t53 * t104;
+        let t121 = t119 + t120;
+        let t123 = qdd1 * 8.25;
+        let t125 = qdd1 * 710.25;
+        let t126 = t51 * 1420.5;
+        let t127 = t48 * 16.5;
+        let t128 = t126 - t127;
+        let t129 = t91 - t115;
+        let t130 = t94 - t118;
+        let t131 = t99 + t121;
+        let t132 = t123 - t129;
+        let t133 = t125 + t130;
+        let t134 = t128 + t131;
+        let t135 = 1.3 * t69;
+        let t136 = 1.3 * t72;
+        let t137 = 1.3 * t75;
+        let t138 = t48 + t135;
+        let t139 = t51 + t136;
+        let t140 = t45 - t137;
+        let t141 = s_11 * t138;
+        let t142 = c_11 * t139;
+        let t143 = t141 + t142;
+        let t144 = c_11 * t138;
+        let t145 = s_11 * t139;
         let t146 = t144 - t145;
-        let t147 = t59 * -16.5;
-        let t149 = t59 * 1420.5;
-        let t151 = t67 * 1420.5;
-        let t152 = t63 * -16.5;
-        let t153 = t151 - t152;
-        let t154 = t116 + t140;
-        let t155 = t119 + t143;
-        let t156 = t124 + t146;
-        let t157 = t154 - t147;
-        let t158 = t149 + t155;
-        let t159 = t153 + t156;
-        let t160 = 1.3 * qd2;
-        let t161 = 1.3 * t70;
-        let t163 = t70 * t161;
-        let t164 = -t163;
-        let t165 = qd2 * t160;
-        let t166 = t164 - t165;
-        let t167 = t69 * t161;
-        let t169 = t69 * t160;
-        let t170 = 1.3 * qdd2;
-        let t171 = 1.3 * t78;
-        let t173 = t67 + t170;
-        let t174 = t68 - t171;
-        let t175 = t63 + t166;
-        let t176 = t167 + t173;
-        let t177 = t169 + t174;
-        let t178 = s_16 * t175;
-        let t180 = c_16 * t176;
-        let t181 = t180 - t178;
-        let t182 = c_16 * t175;
-        let t183 = -t182;
-        let t184 = s_16 * t176;
-        let t186 = t183 - t184;
-        let t187 = s_16 * t69;
-        let t189 = c_16 * t70;
-        let t190 = t189 - t187;
-        let t191 = c_16 * t69;
-        let t192 = -t191;
-        let t193 = s_16 * t70;
-        let t195 = t192 - t193;
-        let t196 = s_16 * t77;
-        let t198 = c_16 * t78;
-        let t199 = t198 - t196;
-        let t200 = c_16 * t77;
-        let t201 = -t200;
-        let t202 = s_16 * t78;
-        let t204 = t201 - t202;
-        let t205 = qd3 * t195;
-        let t206 = t187 - t189;
-        let t207 = qd3 * t206;
-        let t208 = t199 + t205;
-        let t209 = t204 + t207;
-        let t210 = qdd2 + qdd3;
-        let t211 = qd2 + qd3;
-        let t219 = t210 * -267.25;
-        let t221 = t210 * -76.55;
-        let t222 = t208 * -267.25;
-        let t223 = t209 * -76.55;
-        let t224 = t222 - t223;
-        let t225 = t211 * -267.25;
-        let t227 = t211 * -76.55;
-        let t228 = t190 * -267.25;
-        let t229 = t195 * -76.55;
+        let t147 = s_11 * t52;
+        let t148 = c_11 * t53;
+        let t149 = t147 - t148;
+        let t150 = c_11 * t52;
+        let t151 = s_11 * t53;
+        let t152 = t150 + t151;
+        let t153 = s_11 * t58;
+        let t154 = c_11 * t59;
+        let t155 = t153 - t154;
+        let t156 = c_11 * t58;
+        let t157 = s_11 * t59;
+        let t158 = t156 + t157;
+        let t159 = qd3 * t152;
+        let t160 = qd3 * t149;
+        let t161 = t155 + t159;
+        let t162 = t158 - t160;
+        let t163 = qdd2 + qdd3;
+        let t164 = qd2 + qd3;
+        let t172 = t152 * t152;
+        let t173 = t164 * t164;
+        let t174 = t172 + t173;
+        let t175 = t149 * t152;
+        let t176 = t163 - t175;
+        let t177 = t149 * t164;
+        let t179 = t163 + t175;
+        let t180 = t149 * t149;
+        let t181 = t173 + t180;
+        let t182 = t152 * t164;
+        let t184 = t162 - t177;
+        let t185 = t161 + t182;
+        let t187 = 76.55 * t174;
+        let t188 = 267.25 * t176;
+        let t189 = t187 + t188;
+        let t190 = 76.55 * t179;
+        let t191 = 267.25 * t181;
+        let t192 = t190 - t191;
+        let t193 = 76.55 * t184;
+        let t194 = 267.25 * t185;
+        let t195 = t193 - t194;
+        let t196 = t161 * 351.81672;
+        let t197 = t162 * 9.433749999999998;
+        let t198 = t163 * 1.62;
+        let t199 = t196 - t197;
+        let t200 = t198 - t199;
+        let t201 = t161 * 9.433749999999998;
+        let t202 = t163 * 2.43;
+        let t203 = t201 - t202;
+        let t204 = t161 * 1.62;
+        let t205 = t162 * 2.43;
+        let t206 = t163 * 412.25721999999996;
+        let t207 = t204 - t205;
+        let t208 = t206 - t207;
+        let t209 = t149 * 351.81672;
+        let t210 = t152 * 9.433749999999998;
+        let t211 = t164 * 1.62;
+        let t212 = t209 - t210;
+        let t213 = t211 - t212;
+        let t214 = t149 * 9.433749999999998;
+        let t215 = t164 * 2.43;
+        let t216 = t214 - t215;
+        let t217 = t149 * 1.62;
+        let t218 = t152 * 2.43;
+        let t219 = t164 * 412.25721999999996;
+        let t220 = t217 - t218;
+        let t221 = t219 - t220;
+        let t222 = t152 * t221;
+        let t223 = t164 * t216;
+        let t224 = t222 + t223;
+        let t225 = t164 * t213;
+        let t226 = t149 * t221;
+        let t227 = t225 + t226;
+        let t228 = t149 * t216;
+        let t229 = t152 * t213;
         let t230 = t228 - t229;
-        let t231 = t195 * t230;
-        let t232 = t211 * t227;
-        let t233 = t231 - t232;
-        let t234 = t211 * t225;
-        let t235 = -t234;
-        let t236 = t190 * t230;
-        let t237 = t235 - t236;
-        let t238 = t190 * t227;
-        let t239 = t195 * t225;
-        let t241 = t238 + t239;
-        let t242 = t233 - t219;
-        let t243 = t221 + t237;
-        let t244 = t224 + t241;
-        let t245 = t208 * 351.81672;
-        let t246 = t209 * -9.433749999999998;
-        let t247 = t210 * 1.62;
-        let t248 = t245 + t246;
-        let t249 = t247 + t248;
-        let t250 = t208 * -9.433749999999998;
-        let t251 = t210 * -2.43;
-        let t252 = t250 + t251;
-        let t253 = t208 * 1.62;
-        let t254 = t209 * -2.43;
-        let t255 = t210 * 412.25721999999996;
-        let t256 = t253 + t254;
-        let t257 = t255 + t256;
-        let t258 = t190 * 351.81672;
-        let t259 = t195 * -9.433749999999998;
-        let t260 = t211 * 1.62;
-        let t261 = t258 + t259;
+        let t231 = t140 * 267.25;
+        let t232 = t140 * 76.55;
+        let t233 = t146 * 76.55;
+        let t234 = t143 * 267.25;
+        let t235 = t233 - t234;
+        let t236 = t200 - t224;
+        let t237 = t203 + t227;
+        let t238 = t208 - t230;
+        let t239 = t231 + t236;
+        let t240 = t232 - t237;
+        let t241 = t235 - t238;
+        let t242 = 0.055 * t174;
+        let t243 = 1.025 * t176;
+        let t244 = t242 + t243;
+        let t245 = 0.055 * t179;
+        let t246 = 1.025 * t181;
+        let t247 = t245 - t246;
+        let t248 = 0.055 * t184;
+        let t249 = 1.025 * t185;
+        let t250 = t248 - t249;
+        let t251 = t143 + t244;
+        let t252 = t146 - t247;
+        let t253 = t140 + t250;
+        let t254 = c_16 * t251;
+        let t255 = s_16 * t253;
+        let t256 = t254 + t255;
+        let t257 = s_16 * t251;
+        let t258 = c_16 * t253;
+        let t259 = t257 - t258;
+        let t260 = c_16 * t149;
+        let t261 = s_16 * t164;
         let t262 = t260 + t261;
-        let t263 = t190 * -9.433749999999998;
-        let t264 = t211 * -2.43;
-        let t265 = t263 + t264;
-        let t266 = t190 * 1.62;
-        let t267 = t195 * -2.43;
-        let t268 = t211 * 412.25721999999996;
-        let t269 = t266 + t267;
-        let t270 = t268 + t269;
-        let t271 = t195 * t270;
-        let t272 = t211 * t265;
-        let t273 = t271 - t272;
-        let t274 = t211 * t262;
-        let t275 = t190 * t270;
-        let t276 = t274 - t275;
-        let t277 = t190 * t265;
-        let t278 = t195 * t262;
-        let t279 = t277 - t278;
-        let t280 = t177 * -267.25;
-        let t281 = t177 * -76.55;
-        let t283 = t186 * -76.55;
-        let t284 = t181 * -267.25;
-        let t285 = t283 - t284;
-        let t286 = t249 + t273;
-        let t287 = t252 + t276;
-        let t288 = t257 + t279;
-        let t289 = t280 + t286;
-        let t290 = t287 - t281;
-        let t291 = t285 + t288;
-        let t292 = -1.025 * t211;
-        let t294 = -0.055 * t211;
-        let t295 = -1.025 * t190;
-        let t296 = -0.055 * t195;
-        let t297 = t295 - t296;
-        let t298 = t195 * t297;
-        let t299 = t211 * t294;
-        let t300 = t298 - t299;
-        let t301 = t211 * t292;
-        let t302 = -t301;
-        let t303 = t190 * t297;
-        let t304 = t302 - t303;
-        let t305 = t190 * t294;
-        let t306 = t195 * t292;
-        let t308 = t305 + t306;
-        let t309 = -1.025 * t210;
-        let t311 = -0.055 * t210;
-        let t312 = -1.025 * t208;
-        let t313 = -0.055 * t209;
-        let t314 = t312 - t313;
-        let t315 = t181 - t309;
-        let t316 = t186 + t311;
-        let t317 = t177 + t314;
-        let t318 = t300 + t315;
-        let t319 = t304 + t316;
-        let t320 = t308 + t317;
-        let t321 = c_23 * t318;
-        let t322 = s_23 * t320;
-        let t324 = t321 - t322;
-        let t325 = s_23 * t318;
-        let t326 = -t325;
-        let t327 = c_23 * t320;
-        let t329 = t326 - t327;
-        let t330 = c_23 * t190;
-        let t331 = s_23 * t211;
+        let t263 = s_16 * t149;
+        let t264 = c_16 * t164;
+        let t265 = t263 - t264;
+        let t266 = c_16 * t161;
+        let t267 = s_16 * t163;
+        let t268 = t266 + t267;
+        let t269 = s_16 * t161;
+        let t270 = c_16 * t163;
+        let t271 = t269 - t270;
+        let t272 = qd4 * t265;
+        let t273 = qd4 * t262;
+        let t274 = t268 - t272;
+        let t275 = t271 + t273;
+        let t276 = qdd4 - t162;
+        let t277 = qd4 - t152;
+        let t285 = t265 * t265;
+        let t286 = t277 * t277;
+        let t287 = t285 + t286;
+        let t288 = t262 * t265;
+        let t289 = t276 + t288;
+        let t290 = t262 * t277;
+        let t292 = t276 - t288;
+        let t293 = t262 * t262;
+        let t294 = t286 + t293;
+        let t295 = t265 * t277;
+        let t297 = t275 + t290;
+        let t298 = t274 - t295;
+        let t300 = 0.36 * t287;
+        let t301 = 1.8 * t289;
+        let t302 = t300 + t301;
+        let t303 = 0.36 * t292;
+        let t304 = 1.8 * t294;
+        let t305 = t303 - t304;
+        let t306 = 0.36 * t297;
+        let t307 = 1.8 * t298;
+        let t308 = t306 + t307;
+        let t309 = t274 * 97.01728;
+        let t310 = t275 * 0.0036;
+        let t311 = t276 * 0.144;
+        let t312 = t309 + t310;
+        let t313 = t311 + t312;
+        let t314 = t274 * 0.0036;
+        let t315 = t276 * 0.72;
+        let t316 = t314 - t315;
+        let t317 = t274 * 0.144;
+        let t318 = t275 * 0.72;
+        let t319 = t276 * 142.5;
+        let t320 = t317 - t318;
+        let t321 = t319 + t320;
+        let t322 = t262 * 97.01728;
+        let t323 = t265 * 0.0036;
+        let t324 = t277 * 0.144;
+        let t325 = t322 + t323;
+        let t326 = t324 + t325;
+        let t327 = t262 * 0.0036;
+        let t328 = t277 * 0.72;
+        let t329 = t327 - t328;
+        let t330 = t262 * 0.144;
+        let t331 = t265 * 0.72;
+        let t332 = t277 * 142.5;
         let t333 = t330 - t331;
-        let t334 = s_23 * t190;
-        let t335 = -t334;
-        let t336 = c_23 * t211;
-        let t338 = t335 - t336;
-        let t339 = c_23 * t208;
-        let t340 = s_23 * t210;
-        let t342 = t339 - t340;
-        let t343 = s_23 * t208;
-        let t344 = -t343;
-        let t345 = c_23 * t210;
-        let t347 = t344 - t345;
-        let t348 = qd4 * t338;
-        let t349 = t331 - t330;
-        let t350 = qd4 * t349;
-        let t351 = t342 + t348;
-        let t352 = t347 + t350;
-        let t353 = qdd4 + t209;
-        let t354 = qd4 + t195;
-        let t362 = t353 * 1.8;
-        let t364 = t353 * 0.36;
-        let t365 = t351 * 1.8;
-        let t366 = t352 * 0.36;
-        let t367 = t365 - t366;
-        let t368 = t354 * 1.8;
-        let t370 = t354 * 0.36;
-        let t371 = t333 * 1.8;
-        let t372 = t338 * 0.36;
-        let t373 = t371 - t372;
-        let t374 = t338 * t373;
-        let t375 = t354 * t370;
-        let t376 = t374 - t375;
-        let t377 = t354 * t368;
-        let t378 = -t377;
-        let t379 = t333 * t373;
-        let t380 = t378 - t379;
-        let t381 = t333 * t370;
-        let t382 = t338 * t368;
-        let t384 = t381 + t382;
-        let t385 = t376 - t362;
-        let t386 = t364 + t380;
-        let t387 = t367 + t384;
-        let t388 = t351 * 97.01728;
-        let t389 = t352 * -0.0036;
-        let t390 = t353 * -0.144;
-        let t391 = t388 + t389;
-        let t392 = t390 + t391;
-        let t393 = t351 * -0.0036;
-        let t394 = t353 * -0.72;
-        let t395 = t393 + t394;
-        let t396 = t351 * -0.144;
-        let t397 = t352 * -0.72;
-        let t398 = t353 * 142.5;
-        let t399 = t396 + t397;
-        let t400 = t398 + t399;
-        let t401 = t333 * 97.01728;
-        let t402 = t338 * -0.0036;
-        let t403 = t354 * -0.144;
-        let t404 = t401 + t402;
-        let t405 = t403 + t404;
-        let t406 = t333 * -0.0036;
-        let t407 = t354 * -0.72;
+        let t334 = t332 + t333;
+        let t335 = t265 * t334;
+        let t336 = t277 * t329;
+        let t337 = t335 - t336;
+        let t338 = t277 * t326;
+        let t339 = t262 * t334;
+        let t340 = t338 - t339;
+        let t341 = t262 * t329;
+        let t342 = t265 * t326;
+        let t343 = t341 - t342;
+        let t344 = t252 * 1.8;
+        let t345 = t252 * 0.36;
+        let t346 = t259 * 0.36;
+        let t347 = t256 * 1.8;
+        let t348 = t346 + t347;
+        let t349 = t313 - t337;
+        let t350 = t316 - t340;
+        let t351 = t321 - t343;
+        let t352 = t344 - t349;
+        let t353 = t345 - t350;
+        let t354 = t348 - t351;
+        let t355 = c_19 * t256;
+        let t356 = s_19 * t252;
+        let t357 = t355 + t356;
+        let t358 = s_19 * t256;
+        let t359 = c_19 * t252;
+        let t360 = t358 - t359;
+        let t361 = c_19 * t262;
+        let t362 = s_19 * t277;
+        let t363 = t361 - t362;
+        let t364 = s_19 * t262;
+        let t365 = c_19 * t277;
+        let t366 = t364 + t365;
+        let t367 = c_19 * t274;
+        let t368 = s_19 * t276;
+        let t369 = t367 - t368;
+        let t370 = s_19 * t274;
+        let t371 = c_19 * t276;
+        let t372 = t370 + t371;
+        let t373 = qd5 * t366;
+        let t374 = qd5 * t363;
+        let t375 = t369 - t373;
+        let t376 = t372 + t374;
+        let t377 = qdd5 - t275;
+        let t378 = qd5 - t265;
+        let t384 = t378 * t378;
+        let t386 = t363 * t366;
+        let t387 = t377 + t386;
+        let t391 = t363 * t363;
+        let t392 = t384 + t391;
+        let t393 = t366 * t378;
+        let t396 = t375 - t393;
+        let t398 = 69.25 * t387;
+        let t399 = 69.25 * t392;
+        let t400 = 69.25 * t396;
+        let t401 = t375 * 16.800000000000004;
+        let t402 = t376 * 17.1;
+        let t403 = t401 + t402;
+        let t404 = t375 * 17.1;
+        let t405 = t377 * 170.88375;
+        let t406 = t363 * 16.800000000000004;
+        let t407 = t366 * 17.1;
         let t408 = t406 + t407;
-        let t409 = t333 * -0.144;
-        let t410 = t338 * -0.72;
-        let t411 = t354 * 142.5;
-        let t412 = t409 + t410;
+        let t409 = t363 * 17.1;
+        let t410 = t378 * 170.88375;
+        let t411 = t366 * t410;
+        let t412 = t378 * t409;
         let t413 = t411 + t412;
-        let t414 = t338 * t413;
-        let t415 = t354 * t408;
-        let t416 = t414 - t415;
-        let t417 = t354 * t405;
-        let t418 = t333 * t413;
+        let t414 = t378 * t408;
+        let t415 = t363 * t410;
+        let t416 = t414 + t415;
+        let t417 = t363 * t409;
+        let t418 = t366 * t408;
         let t419 = t417 - t418;
-        let t420 = t333 * t408;
-        let t421 = t338 * t405;
-        let t422 = t420 - t421;
-        let t423 = t319 * 1.8;
-        let t424 = t319 * 0.36;
-        let t426 = t329 * 0.36;
-        let t427 = t324 * 1.8;
-        let t428 = t426 - t427;
-        let t429 = t392 + t416;
-        let t430 = t395 + t419;
-        let t431 = t400 + t422;
-        let t432 = t423 + t429;
-        let t433 = t430 - t424;
-        let t434 = t428 + t431;
-        let t435 = c_28 * t324;
-        let t436 = s_28 * t319;
-        let t437 = t435 + t436;
-        let t438 = s_28 * t324;
-        let t440 = c_28 * t319;
-        let t441 = t440 - t438;
-        let t442 = t327 - t326;
-        let t443 = c_28 * t333;
-        let t444 = s_28 * t354;
-        let t445 = t443 + t444;
-        let t446 = s_28 * t333;
-        let t448 = c_28 * t354;
-        let t449 = t448 - t446;
-        let t450 = t336 - t335;
-        let t451 = c_28 * t351;
-        let t452 = s_28 * t353;
-        let t453 = t451 + t452;
-        let t454 = s_28 * t351;
-        let t456 = c_28 * t353;
-        let t457 = t456 - t454;
-        let t459 = qd5 * t449;
-        let t461 = qd5 * t445;
-        let t463 = t453 + t459;
-        let t464 = t457 - t461;
-        let t465 = qdd5 - t352;
-        let t466 = qd5 + t450;
-        let t471 = t465 * -69.25;
-        let t473 = t463 * -69.25;
-        let t474 = t466 * -69.25;
-        let t476 = t445 * -69.25;
-        let t477 = t449 * t476;
-        let t478 = t466 * t474;
-        let t479 = -t478;
-        let t480 = t445 * t476;
-        let t481 = t479 - t480;
-        let t482 = t449 * t474;
-        let t484 = t477 - t471;
-        let t485 = t473 + t482;
-        let t486 = t463 * -16.800000000000004;
-        let t487 = t464 * 17.1;
-        let t488 = t486 + t487;
-        let t489 = t463 * 17.1;
-        let t490 = t465 * 170.88375;
-        let t491 = t445 * -16.800000000000004;
-        let t492 = t449 * 17.1;
+        let t420 = t259 * 69.25;
+        let t421 = t357 * 69.25;
+        let t422 = t403 + t413;
+        let t423 = t404 - t416;
+        let t424 = t405 + t419;
+        let t425 = t420 - t422;
+        let t426 = t421 + t424;
+        let t427 = 0.235 * t387;
+        let t428 = 0.235 * t392;
+        let t429 = 0.235 * t396;
+        let t430 = t357 + t427;
+        let t431 = t360 - t428;
+        let t432 = t259 + t429;
+        let t436 = c_23 * t430;
+        let t437 = s_23 * t432;
+        let t438 = t436 - t437;
+        let t439 = s_23 * t363;
+        let t440 = c_23 * t378;
+        let t441 = t439 - t440;
+        let t442 = c_23 * t363;
+        let t443 = s_23 * t378;
+        let t444 = t442 + t443;
+        let t445 = s_23 * t375;
+        let t446 = c_23 * t377;
+        let t447 = t445 - t446;
+        let t448 = c_23 * t375;
+        let t449 = s_23 * t377;
+        let t450 = t448 + t449;
+        let t451 = qd6 * t444;
+        let t452 = qd6 * t441;
+        let t453 = t447 + t451;
+        let t454 = t450 - t452;
+        let t455 = qdd6 + t376;
+        let t456 = qd6 + t366;
+        let t462 = t444 * t444;
+        let t463 = t456 * t456;
+        let t464 = t462 + t463;
+        let t465 = t441 * t444;
+        let t467 = t441 * t456;
+        let t469 = t455 + t465;
+        let t474 = t454 - t467;
+        let t477 = 3.0 * t464;
+        let t478 = 3.0 * t469;
+        let t479 = 3.0 * t474;
+        let t480 = t453 * 40.5;
+        let t481 = t454 * 11.6;
+        let t482 = t455 * 0.895;
+        let t483 = t480 - t481;
+        let t484 = t482 + t483;
+        let t485 = t453 * 11.6;
+        let t486 = t453 * 0.895;
+        let t487 = t455 * 23.4;
+        let t488 = t486 - t487;
+        let t489 = t441 * 40.5;
+        let t490 = t444 * 11.6;
+        let t491 = t456 * 0.895;
+        let t492 = t489 - t490;
         let t493 = t491 + t492;
-        let t494 = t445 * 17.1;
-        let t495 = t466 * 170.88375;
-        let t496 = t449 * t495;
-        let t497 = t466 * t494;
-        let t498 = t496 - t497;
-        let t499 = t466 * t493;
-        let t500 = t445 * t495;
-        let t501 = t499 - t500;
-        let t502 = t445 * t494;
-        let t503 = t449 * t493;
-        let t504 = t502 - t503;
-        let t505 = t442 * -69.25;
-        let t506 = t437 * -69.25;
-        let t508 = t488 + t498;
-        let t509 = t489 + t501;
-        let t510 = t490 + t504;
-        let t511 = t505 + t508;
-        let t512 = t510 - t506;
-        let t513 = -0.235 * t466;
-        let t515 = -0.235 * t445;
-        let t516 = t449 * t515;
-        let t517 = t466 * t513;
-        let t518 = -t517;
-        let t519 = t445 * t515;
-        let t520 = t518 - t519;
-        let t521 = t449 * t513;
-        let t523 = -0.235 * t465;
-        let t525 = -0.235 * t463;
-        let t526 = t437 - t523;
-        let t527 = t442 + t525;
-        let t528 = t516 + t526;
-        let t529 = t441 + t520;
-        let t530 = t521 + t527;
-        let t534 = c_33 * t528;
-        let t535 = s_33 * t530;
-        let t537 = t534 - t535;
-        let t538 = s_33 * t445;
-        let t539 = c_33 * t466;
-        let t540 = t538 + t539;
-        let t541 = c_33 * t445;
-        let t542 = s_33 * t466;
-        let t544 = t541 - t542;
-        let t545 = s_33 * t463;
-        let t546 = c_33 * t465;
+        let t494 = t441 * 11.6;
+        let t495 = t441 * 0.895;
+        let t496 = t456 * 23.4;
+        let t497 = t495 - t496;
+        let t498 = t444 * t497;
+        let t499 = t456 * t494;
+        let t500 = t498 + t499;
+        let t501 = t456 * t493;
+        let t502 = t441 * t497;
+        let t503 = t501 - t502;
+        let t504 = t441 * t494;
+        let t505 = t444 * t493;
+        let t506 = t504 + t505;
+        let t507 = t431 * 3.0;
+        let t508 = t438 * 3.0;
+        let t509 = t484 + t500;
+        let t510 = t485 - t503;
+        let t511 = t488 - t506;
+        let t512 = t507 - t510;
+        let t513 = t508 - t511;
+        let t520 = s_23 * t477;
+        let t521 = c_23 * t478;
+        let t522 = t520 - t521;
+        let t523 = c_23 * t477;
+        let t524 = s_23 * t478;
+        let t525 = t523 + t524;
+        let t526 = s_23 * t509;
+        let t527 = c_23 * t512;
+        let t528 = t526 + t527;
+        let t529 = c_23 * t509;
+        let t530 = s_23 * t512;
+        let t531 = t529 - t530;
+        let t532 = 0.235 * t525;
+        let t533 = 0.235 * t522;
+        let t534 = t528 + t532;
+        let t535 = t531 - t533;
+        let t536 = t398 - t522;
+        let t537 = t399 + t479;
+        let t538 = t400 - t525;
+        let t539 = t425 - t534;
+        let t540 = t423 - t513;
+        let t541 = t426 + t535;
+        let t542 = c_19 * t536;
+        let t543 = s_19 * t537;
+        let t544 = t542 - t543;
+        let t545 = s_19 * t536;
+        let t546 = c_19 * t537;
         let t547 = t545 + t546;
-        let t548 = c_33 * t463;
-        let t549 = s_33 * t465;
-        let t551 = t548 - t549;
-        let t552 = qd6 * t544;
-        let t554 = qd6 * t540;
-        let t556 = t547 + t552;
-        let t557 = t551 - t554;
-        let t558 = qdd6 + t464;
-        let t559 = qd6 + t449;
-        let t565 = t558 * 3.0;
-        let t566 = t557 * 3.0;
-        let t568 = t559 * 3.0;
-        let t569 = t544 * 3.0;
-        let t571 = t544 * t569;
-        let t572 = -t571;
-        let t573 = t559 * t568;
-        let t574 = t572 - t573;
-        let t575 = t540 * t569;
-        let t577 = t540 * t568;
-        let t578 = t565 + t575;
-        let t579 = t577 - t566;
-        let t580 = t556 * -40.5;
-        let t581 = t557 * 11.6;
-        let t582 = t558 * 0.895;
-        let t583 = t580 + t581;
-        let t584 = t582 + t583;
-        let t585 = t556 * 11.6;
-        let t586 = t556 * 0.895;
-        let t587 = t558 * 23.4;
-        let t588 = t586 + t587;
-        let t589 = t540 * -40.5;
-        let t590 = t544 * 11.6;
-        let t591 = t559 * 0.895;
-        let t592 = t589 + t590;
-        let t593 = t591 + t592;
-        let t594 = t540 * 11.6;
-        let t595 = t540 * 0.895;
-        let t596 = t559 * 23.4;
+        let t548 = c_19 * t539;
+        let t549 = s_19 * t540;
+        let t550 = t548 - t549;
+        let t551 = s_19 * t539;
+        let t552 = c_19 * t540;
+        let t553 = t551 + t552;
+        let t554 = t302 - t544;
+        let t555 = t305 - t538;
+        let t556 = t308 - t547;
+        let t557 = t352 - t550;
+        let t558 = t353 + t541;
+        let t559 = t354 + t553;
+        let t560 = c_16 * t554;
+        let t561 = s_16 * t555;
+        let t562 = t560 + t561;
+        let t563 = s_16 * t554;
+        let t564 = c_16 * t555;
+        let t565 = t563 - t564;
+        let t566 = c_16 * t557;
+        let t567 = s_16 * t558;
+        let t568 = t566 + t567;
+        let t569 = s_16 * t557;
+        let t570 = c_16 * t558;
+        let t571 = t569 - t570;
+        let t572 = 1.025 * t565;
+        let t573 = 0.055 * t565;
+        let t574 = 0.055 * t556;
+        let t575 = 1.025 * t562;
+        let t576 = t574 - t575;
+        let t577 = t568 - t572;
+        let t578 = t559 - t573;
+        let t579 = t571 - t576;
+        let t580 = t189 - t562;
+        let t581 = t192 + t556;
+        let t582 = t195 - t565;
+        let t583 = t239 + t577;
+        let t584 = t240 + t578;
+        let t585 = t241 + t579;
+        let t589 = c_11 * t580;
+        let t590 = s_11 * t581;
+        let t591 = t589 + t590;
+        let t592 = s_11 * t583;
+        let t593 = c_11 * t584;
+        let t594 = t592 - t593;
+        let t595 = c_11 * t583;
+        let t596 = s_11 * t584;
         let t597 = t595 + t596;
-        let t598 = t544 * t597;
-        let t599 = t559 * t594;
-        let t600 = t598 - t599;
-        let t601 = t559 * t593;
-        let t602 = t540 * t597;
-        let t603 = t601 - t602;
-        let t604 = t540 * t594;
-        let t605 = t544 * t593;
-        let t606 = t604 - t605;
-        let t607 = t529 * 3.0;
-        let t609 = t537 * 3.0;
-        let t610 = t584 + t600;
-        let t611 = t585 + t603;
-        let t612 = t588 + t606;
-        let t613 = t611 - t607;
-        let t614 = t609 + t612;
-        let t633 = s_33 * t574;
-        let t634 = c_33 * t578;
+        let t598 = 1.3 * t582;
+        let t599 = 1.3 * t591;
+        let t600 = t597 + t598;
+        let t601 = t585 - t599;
+        let t604 = t86 - t582;
+        let t605 = t132 - t594;
+        let t606 = t133 + t600;
+        let t607 = t134 - t601;
+        let t617 = s_7 * t605;
+        let t618 = c_7 * t606;
+        let t619 = t617 + t618;
+        let t621 = 0.5 * t604;
+        let t623 = t619 - t621;
+        let t624 = t42 + t623;
+        [t624, t607, -t585, -t559, t541, t513]
+    }
+    /// The exact `(M(q), H(q, q̇))` in one body sharing the joints' trigonometry and rotations.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        let [_, q2, q3, q4, q5, q6] = *q;
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+        let (s_7, c_7) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let (s_23, c_23) = libm::sincos(q6);
+        let t59 = s_23 * 3.0;
+        let t60 = c_23 * 3.0;
+        let t61 = s_23 * 40.5;
+        let t62 = c_23 * 11.6;
+        let t63 = t61 - t62;
+        let t64 = s_23 * 11.6;
+        let t65 = s_23 * t63;
+        let t66 = c_23 * t64;
+        let t67 = t65 - t66;
+        let t68 = c_23 * t63;
+        let t69 = s_23 * t64;
+        let t70 = t68 + t69;
+        let t71 = 40.5 - t67;
+        let t78 = s_23 * 1.6;
+        let t80 = c_23 * 1.6;
+        let t81 = 16.800000000000004 + t67;
+        let t82 = 17.1 + t78;
+        let t83 = 170.88375 - t71;
+        let t84 = c_19 * t59;
+        let t85 = s_19 * 69.25;
+        let t86 = t84 + t85;
+        let t87 = s_19 * t59;
+        let t88 = c_19 * 69.25;
+        let t89 = t87 - t88;
+        let t90 = c_19 * t81;
+        let t91 = s_19 * t82;
+        let t92 = t90 + t91;
+        let t93 = c_19 * t82;
+        let t94 = s_19 * 23.4;
+        let t95 = t93 - t94;
+        let t96 = c_19 * t92;
+        let t97 = s_19 * t95;
+        let t98 = t96 + t97;
+        let t99 = s_19 * t92;
+        let t100 = c_19 * t95;
+        let t101 = t99 - t100;
+        let t102 = 23.4 - t81;
+        let t103 = t98 + t102;
+        let t104 = c_19 * t70;
+        let t105 = s_19 * t80;
+        let t106 = t104 + t105;
+        let t107 = s_19 * t70;
+        let t108 = c_19 * t80;
+        let t109 = t107 - t108;
+        let t110 = 97.01728 - t98;
+        let t111 = 0.0036 - t106;
+        let t112 = 0.144 + t101;
+        let t113 = 0.72 - t109;
+        let t114 = 142.5 + t103;
+        let t115 = 0.36 + t86;
+        let t116 = 1.8 - t60;
+        let t117 = c_16 * t115;
+        let t118 = s_16 * t116;
+        let t119 = t117 - t118;
+        let t120 = s_16 * t115;
+        let t121 = c_16 * t116;
+        let t122 = t120 + t121;
+        let t123 = c_16 * t110;
+        let t124 = s_16 * t111;
+        let t125 = t123 + t124;
+        let t126 = c_16 * t111;
+        let t127 = s_16 * t83;
+        let t128 = t126 + t127;
+        let t129 = c_16 * t125;
+        let t130 = s_16 * t128;
+        let t131 = t129 + t130;
+        let t132 = s_16 * t125;
+        let t133 = c_16 * t128;
+        let t134 = t132 - t133;
+        let t135 = t83 + t110;
+        let t136 = t131 - t135;
+        let t137 = c_16 * t112;
+        let t138 = s_16 * t113;
+        let t139 = t137 - t138;
+        let t140 = s_16 * t112;
+        let t141 = c_16 * t113;
+        let t142 = t140 + t141;
+        let t146 = 0.055 * t119;
+        let t150 = t89 * 2.05;
+        let t151 = t131 - t150;
+        let t153 = 1.025 * t119;
+        let t154 = 0.055 * t89;
+        let t155 = t153 + t154;
+        let t156 = t139 - t155;
+        let t157 = 0.055 * t122;
+        let t158 = t134 + t157;
+        let t161 = t119 * 0.11;
+        let t162 = t114 - t161;
+        let t163 = 1.025 * t122;
+        let t164 = t142 - t163;
+        let t165 = t150 + t161;
+        let t166 = t136 + t165;
+        let t167 = 351.81672 + t151;
+        let t168 = 9.433749999999998 + t156;
+        let t169 = 1.62 - t158;
+        let t170 = 2.43 - t164;
+        let t171 = 412.25721999999996 - t166;
+        let t172 = 76.55 - t119;
+        let t173 = 267.25 - t89;
+        let t174 = s_11 * t172;
+        let t175 = c_11 * t173;
+        let t176 = t174 + t175;
+        let t177 = c_11 * t172;
+        let t178 = s_11 * t173;
+        let t179 = t177 - t178;
+        let t180 = s_11 * t167;
+        let t181 = c_11 * t168;
+        let t182 = t180 - t181;
+        let t183 = s_11 * t168;
+        let t184 = c_11 * t162;
+        let t185 = t183 - t184;
+        let t186 = s_11 * t182;
+        let t187 = c_11 * t185;
+        let t188 = t186 - t187;
+        let t189 = c_11 * t182;
+        let t190 = s_11 * t185;
+        let t191 = t189 + t190;
+        let t192 = t162 + t167;
+        let t193 = t188 - t192;
+        let t194 = s_11 * t169;
+        let t195 = c_11 * t170;
+        let t196 = t194 - t195;
+        let t197 = c_11 * t169;
+        let t198 = s_11 * t170;
+        let t199 = t197 + t198;
+        let t201 = 1.3 * t176;
+        let t202 = 1.3 * t179;
+        let t203 = t191 - t202;
+        let t204 = 1.3 * t122;
+        let t205 = t196 - t204;
+        let t207 = t176 * 2.6;
+        let t208 = t193 - t207;
+        let t209 = t171 + t207;
+        let t210 = 1709.2800000000002 - t188;
+        let t211 = 9.075 - t203;
+        let t212 = 47.8 + t205;
+        let t213 = 1.65 + t199;
+        let t214 = 1735.2700000000002 + t209;
+        let t215 = 1420.5 + t176;
+        let t216 = 16.5 + t179;
+        let t217 = c_7 * t215;
+        let t218 = s_7 * t216;
+        let t219 = t217 + t218;
+        let t223 = c_7 * t210;
+        let t224 = s_7 * t211;
+        let t225 = t223 + t224;
+        let t226 = c_7 * t211;
+        let t227 = s_7 * t208;
+        let t228 = t226 + t227;
+        let t229 = c_7 * t225;
+        let t230 = s_7 * t228;
+        let t231 = t229 + t230;
+        let t235 = t208 + t210;
+        let t236 = t231 - t235;
+        let t240 = s_7 * t212;
+        let t241 = c_7 * t213;
+        let t242 = t240 - t241;
+        let t250 = t219 + t236;
+        let t251 = 2244.40025 + t250;
+        let t253 = t171 + t201;
+        let t263 = s_7 * t196;
+        let t264 = c_7 * t199;
+        let t265 = t263 - t264;
+        let t268 = t139 - t153;
+        let t269 = t114 - t146;
+        let t271 = c_11 * t122;
+        let t272 = s_11 * t268;
+        let t273 = c_11 * t269;
+        let t274 = t272 - t273;
+        let t275 = c_11 * t268;
+        let t276 = s_11 * t269;
+        let t277 = t275 + t276;
+        let t278 = 1.3 * t119;
+        let t279 = 1.3 * t271;
+        let t280 = t277 - t278;
+        let t281 = t164 - t279;
+        let t291 = s_7 * t274;
+        let t292 = c_7 * t280;
+        let t293 = t291 - t292;
+        let t295 = 0.5 * t119;
+        let t297 = t293 + t295;
+        let t298 = c_16 * t89;
+        let t299 = s_16 * t89;
+        let t300 = c_16 * t106;
+        let t301 = t127 - t300;
+        let t302 = s_16 * t106;
+        let t303 = c_16 * t83;
+        let t304 = t302 + t303;
+        let t305 = 1.025 * t299;
+        let t306 = 0.055 * t299;
+        let t307 = 0.055 * t86;
+        let t308 = 1.025 * t298;
+        let t309 = t307 + t308;
+        let t310 = t301 - t305;
+        let t311 = t109 - t306;
+        let t312 = t304 - t309;
+        let t316 = c_11 * t298;
+        let t317 = s_11 * t86;
+        let t318 = t316 + t317;
+        let t319 = s_11 * t310;
+        let t320 = c_11 * t311;
+        let t321 = t319 - t320;
+        let t322 = c_11 * t310;
+        let t323 = s_11 * t311;
+        let t324 = t322 + t323;
+        let t325 = 1.3 * t299;
+        let t326 = 1.3 * t318;
+        let t327 = t324 - t325;
+        let t328 = t312 - t326;
+        let t338 = s_7 * t321;
+        let t339 = c_7 * t327;
+        let t340 = t338 - t339;
+        let t342 = 0.5 * t299;
+        let t344 = t340 + t342;
+        let t345 = c_19 * t60;
+        let t346 = s_19 * t60;
+        let t347 = c_19 * t78;
+        let t348 = t94 - t347;
+        let t349 = s_19 * t78;
+        let t350 = c_19 * 23.4;
+        let t351 = t349 + t350;
+        let t352 = c_16 * t345;
+        let t353 = s_16 * t59;
+        let t354 = t352 - t353;
+        let t355 = s_16 * t345;
+        let t356 = c_16 * t59;
+        let t357 = t355 + t356;
+        let t358 = c_16 * t348;
+        let t359 = s_16 * t80;
+        let t360 = t358 - t359;
+        let t361 = s_16 * t348;
+        let t362 = c_16 * t80;
+        let t363 = t361 + t362;
+        let t364 = 1.025 * t357;
+        let t365 = 0.055 * t357;
+        let t366 = 0.055 * t346;
+        let t367 = 1.025 * t354;
+        let t368 = t366 - t367;
+        let t369 = t360 - t364;
+        let t370 = t351 - t365;
+        let t371 = t363 - t368;
+        let t375 = c_11 * t354;
+        let t376 = s_11 * t346;
+        let t377 = t375 - t376;
+        let t378 = s_11 * t369;
+        let t379 = c_11 * t370;
+        let t380 = t378 - t379;
+        let t381 = c_11 * t369;
+        let t382 = s_11 * t370;
+        let t383 = t381 + t382;
+        let t384 = 1.3 * t357;
+        let t385 = 1.3 * t377;
+        let t386 = t383 - t384;
+        let t387 = t371 + t385;
+        let t397 = s_7 * t380;
+        let t398 = c_7 * t386;
+        let t399 = t397 - t398;
+        let t401 = 0.5 * t357;
+        let t403 = t399 + t401;
+        let t411 = qd1 * qd1;
+        let t413 = 0.5 * t411;
+        let t414 = c_7 * t413;
+        let t415 = s_7 * 9.81;
+        let t416 = t414 + t415;
+        let t417 = s_7 * t413;
+        let t418 = c_7 * 9.81;
+        let t419 = t417 - t418;
+        let t420 = s_7 * qd1;
+        let t421 = c_7 * qd1;
+        let t422 = qd2 * t421;
+        let t423 = qd2 * t420;
+        let t424 = t421 * t421;
+        let t425 = qd2 * qd2;
+        let t426 = t424 + t425;
+        let t427 = t420 * t421;
+        let t441 = t423 * 2841.0;
+        let t443 = t422 * 33.0;
+        let t444 = t441 - t443;
+        let t445 = 1709.2800000000002 * t422;
+        let t446 = 9.075 * t423;
+        let t447 = t445 + t446;
+        let t448 = 9.075 * t422;
+        let t449 = 47.8 * t422;
+        let t450 = 1.65 * t423;
+        let t451 = t449 + t450;
+        let t452 = 1709.2800000000002 * t420;
+        let t453 = 9.075 * t421;
+        let t454 = 47.8 * qd2;
+        let t455 = t452 - t453;
+        let t456 = t454 + t455;
+        let t457 = 9.075 * t420;
+        let t458 = 1.65 * qd2;
+        let t459 = t457 + t458;
+        let t460 = 47.8 * t420;
+        let t461 = 1.65 * t421;
+        let t462 = 1735.2700000000002 * qd2;
+        let t463 = t460 - t461;
+        let t464 = t462 - t463;
+        let t465 = t421 * t464;
+        let t466 = qd2 * t459;
+        let t467 = t465 - t466;
+        let t468 = qd2 * t456;
+        let t469 = t420 * t464;
+        let t470 = t468 + t469;
+        let t471 = t420 * t459;
+        let t472 = t421 * t456;
+        let t473 = t471 + t472;
+        let t474 = 1420.5 * t419;
+        let t475 = 16.5 * t416;
+        let t476 = t474 - t475;
+        let t477 = t447 - t467;
+        let t478 = t448 - t470;
+        let t479 = t451 - t473;
+        let t480 = t476 - t479;
+        let t481 = 1.3 * t426;
+        let t482 = 1.3 * t427;
+        let t483 = 2.6 * t423;
+        let t484 = t416 + t481;
+        let t485 = t419 + t482;
+        let t486 = s_11 * t484;
+        let t487 = c_11 * t485;
+        let t488 = t486 + t487;
+        let t489 = c_11 * t484;
+        let t490 = s_11 * t485;
+        let t491 = t489 - t490;
+        let t492 = s_11 * t420;
+        let t493 = c_11 * t421;
+        let t494 = t492 - t493;
+        let t495 = c_11 * t420;
+        let t496 = s_11 * t421;
+        let t497 = t495 + t496;
+        let t498 = s_11 * t422;
+        let t499 = c_11 * t423;
+        let t500 = t498 + t499;
+        let t501 = c_11 * t422;
+        let t502 = s_11 * t423;
+        let t503 = t501 - t502;
+        let t504 = qd3 * t497;
+        let t505 = qd3 * t494;
+        let t506 = t500 + t504;
+        let t507 = t503 - t505;
+        let t508 = qd2 + qd3;
+        let t509 = t497 * t497;
+        let t510 = t508 * t508;
+        let t511 = t509 + t510;
+        let t512 = t494 * t497;
+        let t513 = t494 * t508;
+        let t515 = t494 * t494;
+        let t516 = t510 + t515;
+        let t517 = t497 * t508;
+        let t519 = t507 - t513;
+        let t520 = t506 + t517;
+        let t522 = 76.55 * t511;
+        let t523 = 267.25 * t512;
+        let t524 = t522 - t523;
+        let t525 = 76.55 * t512;
+        let t526 = 267.25 * t516;
+        let t527 = t525 - t526;
+        let t528 = 76.55 * t519;
+        let t529 = 267.25 * t520;
+        let t530 = t528 - t529;
+        let t531 = 351.81672 * t506;
+        let t532 = 9.433749999999998 * t507;
+        let t533 = t531 - t532;
+        let t534 = 9.433749999999998 * t506;
+        let t535 = 1.62 * t506;
+        let t536 = 2.43 * t507;
+        let t537 = t535 - t536;
+        let t538 = 351.81672 * t494;
+        let t539 = 9.433749999999998 * t497;
+        let t540 = 1.62 * t508;
+        let t541 = t538 - t539;
+        let t542 = t540 - t541;
+        let t543 = 9.433749999999998 * t494;
+        let t544 = 2.43 * t508;
+        let t545 = t543 - t544;
+        let t546 = 1.62 * t494;
+        let t547 = 2.43 * t497;
+        let t548 = 412.25721999999996 * t508;
+        let t549 = t546 - t547;
+        let t550 = t548 - t549;
+        let t551 = t497 * t550;
+        let t552 = t508 * t545;
+        let t553 = t551 + t552;
+        let t554 = t508 * t542;
+        let t555 = t494 * t550;
+        let t556 = t554 + t555;
+        let t557 = t494 * t545;
+        let t558 = t497 * t542;
+        let t559 = t557 - t558;
+        let t561 = t423 * 694.85;
+        let t563 = t423 * 199.03;
+        let t564 = 76.55 * t491;
+        let t565 = 267.25 * t488;
+        let t566 = t564 - t565;
+        let t567 = t533 + t553;
+        let t568 = t534 + t556;
+        let t569 = t537 + t559;
+        let t570 = t561 + t567;
+        let t571 = t563 + t568;
+        let t572 = t566 + t569;
+        let t573 = 0.055 * t511;
+        let t574 = 1.025 * t512;
+        let t575 = t573 - t574;
+        let t576 = 0.055 * t512;
+        let t577 = 1.025 * t516;
+        let t578 = t576 - t577;
+        let t579 = 0.055 * t519;
+        let t580 = 1.025 * t520;
+        let t581 = t579 - t580;
+        let t582 = t488 + t575;
+        let t583 = t491 - t578;
+        let t584 = t483 - t581;
+        let t585 = c_16 * t582;
+        let t586 = s_16 * t584;
+        let t587 = t585 - t586;
+        let t588 = s_16 * t582;
+        let t589 = c_16 * t584;
+        let t590 = t588 + t589;
+        let t591 = c_16 * t494;
+        let t592 = s_16 * t508;
+        let t593 = t591 + t592;
+        let t594 = s_16 * t494;
+        let t595 = c_16 * t508;
+        let t596 = t594 - t595;
+        let t597 = c_16 * t506;
+        let t598 = s_16 * t506;
+        let t599 = qd4 * t596;
+        let t600 = qd4 * t593;
+        let t601 = t597 - t599;
+        let t602 = t598 + t600;
+        let t603 = qd4 - t497;
+        let t604 = t596 * t596;
+        let t605 = t603 * t603;
+        let t606 = t604 + t605;
+        let t607 = t593 * t596;
+        let t608 = t507 - t607;
+        let t609 = t593 * t603;
+        let t611 = t507 + t607;
+        let t612 = t593 * t593;
+        let t613 = t605 + t612;
+        let t614 = t596 * t603;
+        let t616 = t602 + t609;
+        let t617 = t601 - t614;
+        let t619 = 0.36 * t606;
+        let t620 = 1.8 * t608;
+        let t621 = t619 - t620;
+        let t622 = 0.36 * t611;
+        let t623 = 1.8 * t613;
+        let t624 = t622 + t623;
+        let t625 = 0.36 * t616;
+        let t626 = 1.8 * t617;
+        let t627 = t625 + t626;
+        let t628 = 97.01728 * t601;
+        let t629 = 0.0036 * t602;
+        let t630 = 0.144 * t507;
+        let t631 = t628 + t629;
+        let t632 = t630 - t631;
+        let t633 = 0.0036 * t601;
+        let t634 = 0.72 * t507;
         let t635 = t633 + t634;
-        let t636 = c_33 * t574;
-        let t637 = s_33 * t578;
+        let t636 = 0.144 * t601;
+        let t637 = 0.72 * t602;
+        let t638 = 142.5 * t507;
         let t639 = t636 - t637;
-        let t640 = s_33 * t610;
-        let t641 = c_33 * t613;
-        let t642 = t640 + t641;
-        let t643 = c_33 * t610;
-        let t644 = s_33 * t613;
-        let t646 = t643 - t644;
-        let t647 = -0.235 * t639;
-        let t648 = -0.235 * t635;
-        let t650 = t642 + t647;
-        let t651 = t646 - t648;
-        let t652 = t484 + t635;
-        let t653 = t481 + t579;
-        let t654 = t485 + t639;
-        let t655 = t511 + t650;
-        let t656 = t509 + t614;
-        let t657 = t512 + t651;
-        let t658 = c_28 * t652;
-        let t659 = s_28 * t653;
-        let t661 = t658 - t659;
-        let t663 = s_28 * t652;
-        let t664 = c_28 * t653;
-        let t665 = t663 + t664;
-        let t666 = c_28 * t655;
-        let t667 = s_28 * t656;
-        let t669 = t666 - t667;
-        let t671 = s_28 * t655;
-        let t672 = c_28 * t656;
-        let t673 = t671 + t672;
-        let t674 = t385 + t661;
-        let t675 = t386 - t654;
-        let t676 = t387 + t665;
-        let t677 = t432 + t669;
-        let t678 = t433 - t657;
-        let t679 = t434 + t673;
-        let t680 = c_23 * t674;
-        let t681 = s_23 * t675;
-        let t683 = t680 - t681;
-        let t684 = s_23 * t674;
-        let t685 = -t684;
-        let t686 = c_23 * t675;
-        let t688 = t685 - t686;
-        let t689 = c_23 * t677;
-        let t690 = s_23 * t678;
-        let t692 = t689 - t690;
-        let t693 = s_23 * t677;
-        let t694 = -t693;
-        let t695 = c_23 * t678;
-        let t697 = t694 - t695;
-        let t698 = -1.025 * t688;
-        let t699 = -0.055 * t688;
-        let t701 = -0.055 * t676;
-        let t702 = -1.025 * t683;
-        let t703 = t701 - t702;
-        let t704 = t692 + t698;
-        let t705 = t679 - t699;
-        let t706 = t697 + t703;
-        let t707 = t242 + t683;
-        let t708 = t243 + t676;
-        let t709 = t244 + t688;
-        let t710 = t289 + t704;
-        let t711 = t290 + t705;
-        let t712 = t291 + t706;
-        let t718 = c_16 * t707;
-        let t719 = s_16 * t708;
-        let t721 = t718 - t719;
-        let t722 = s_16 * t710;
-        let t723 = -t722;
-        let t724 = c_16 * t711;
-        let t726 = t723 - t724;
-        let t727 = c_16 * t710;
-        let t728 = s_16 * t711;
-        let t730 = t727 - t728;
-        let t731 = 1.3 * t709;
-        let t733 = 1.3 * t721;
-        let t734 = t730 - t731;
-        let t735 = t712 + t733;
-        let t738 = t111 + t709;
-        let t739 = t157 + t726;
-        let t740 = t158 + t734;
-        let t741 = t159 + t735;
-        let t755 = s_11 * t739;
-        let t756 = c_11 * t740;
-        let t757 = t755 + t756;
-        let t760 = 0.5 * t738;
-        let t763 = t757 - t760;
-        let t764 = t54 + t763;
-        [t764, t741, t712, t679, t657, t614]
+        let t640 = t638 - t639;
+        let t641 = 97.01728 * t593;
+        let t642 = 0.0036 * t596;
+        let t643 = 0.144 * t603;
+        let t644 = t641 + t642;
+        let t645 = t643 + t644;
+        let t646 = 0.0036 * t593;
+        let t647 = 0.72 * t603;
+        let t648 = t646 - t647;
+        let t649 = 0.144 * t593;
+        let t650 = 0.72 * t596;
+        let t651 = 142.5 * t603;
+        let t652 = t649 - t650;
+        let t653 = t651 + t652;
+        let t654 = t596 * t653;
+        let t655 = t603 * t648;
+        let t656 = t654 - t655;
+        let t657 = t603 * t645;
+        let t658 = t593 * t653;
+        let t659 = t657 - t658;
+        let t660 = t593 * t648;
+        let t661 = t596 * t645;
+        let t662 = t660 - t661;
+        let t663 = 1.8 * t583;
+        let t664 = 0.36 * t583;
+        let t665 = 0.36 * t590;
+        let t666 = 1.8 * t587;
+        let t667 = t665 + t666;
+        let t668 = t632 + t656;
+        let t669 = t635 - t659;
+        let t670 = t640 + t662;
+        let t671 = t663 + t668;
+        let t672 = t664 - t669;
+        let t673 = t667 + t670;
+        let t674 = c_19 * t587;
+        let t675 = s_19 * t583;
+        let t676 = t674 + t675;
+        let t677 = s_19 * t587;
+        let t678 = c_19 * t583;
+        let t679 = t677 - t678;
+        let t680 = c_19 * t593;
+        let t681 = s_19 * t603;
+        let t682 = t680 - t681;
+        let t683 = s_19 * t593;
+        let t684 = c_19 * t603;
+        let t685 = t683 + t684;
+        let t686 = c_19 * t601;
+        let t687 = s_19 * t507;
+        let t688 = t686 + t687;
+        let t689 = s_19 * t601;
+        let t690 = c_19 * t507;
+        let t691 = t689 - t690;
+        let t692 = qd5 * t685;
+        let t693 = qd5 * t682;
+        let t694 = t688 - t692;
+        let t695 = t691 + t693;
+        let t696 = qd5 - t596;
+        let t698 = t696 * t696;
+        let t700 = t682 * t685;
+        let t701 = t602 - t700;
+        let t705 = t682 * t682;
+        let t706 = t698 + t705;
+        let t707 = t685 * t696;
+        let t710 = t694 - t707;
+        let t712 = 69.25 * t701;
+        let t713 = 69.25 * t706;
+        let t714 = 69.25 * t710;
+        let t715 = 16.800000000000004 * t694;
+        let t716 = 17.1 * t695;
+        let t717 = t715 + t716;
+        let t718 = 17.1 * t694;
+        let t719 = 170.88375 * t602;
+        let t720 = 16.800000000000004 * t682;
+        let t721 = 17.1 * t685;
+        let t722 = t720 + t721;
+        let t723 = 17.1 * t682;
+        let t724 = 170.88375 * t696;
+        let t725 = t685 * t724;
+        let t726 = t696 * t723;
+        let t727 = t725 + t726;
+        let t728 = t696 * t722;
+        let t729 = t682 * t724;
+        let t730 = t728 + t729;
+        let t731 = t682 * t723;
+        let t732 = t685 * t722;
+        let t733 = t731 - t732;
+        let t734 = 69.25 * t590;
+        let t735 = 69.25 * t676;
+        let t736 = t717 + t727;
+        let t737 = t718 - t730;
+        let t738 = t719 - t733;
+        let t739 = t734 - t736;
+        let t740 = t735 - t738;
+        let t741 = 0.235 * t701;
+        let t742 = 0.235 * t706;
+        let t743 = 0.235 * t710;
+        let t744 = t676 - t741;
+        let t745 = t679 - t742;
+        let t746 = t590 + t743;
+        let t750 = c_23 * t744;
+        let t751 = s_23 * t746;
+        let t752 = t750 - t751;
+        let t753 = s_23 * t682;
+        let t754 = c_23 * t696;
+        let t755 = t753 - t754;
+        let t756 = c_23 * t682;
+        let t757 = s_23 * t696;
+        let t758 = t756 + t757;
+        let t759 = s_23 * t694;
+        let t760 = c_23 * t602;
+        let t761 = t759 + t760;
+        let t762 = c_23 * t694;
+        let t763 = s_23 * t602;
+        let t764 = t762 - t763;
+        let t765 = qd6 * t758;
+        let t766 = qd6 * t755;
+        let t767 = t761 + t765;
+        let t768 = t764 - t766;
+        let t769 = qd6 + t685;
+        let t770 = t758 * t758;
+        let t771 = t769 * t769;
+        let t772 = t770 + t771;
+        let t773 = t755 * t758;
+        let t775 = t755 * t769;
+        let t777 = t695 + t773;
+        let t782 = t768 - t775;
+        let t785 = 3.0 * t772;
+        let t786 = 3.0 * t777;
+        let t787 = 3.0 * t782;
+        let t788 = 40.5 * t767;
+        let t789 = 11.6 * t768;
+        let t790 = 0.895 * t695;
+        let t791 = t788 - t789;
+        let t792 = t790 + t791;
+        let t793 = 11.6 * t767;
+        let t794 = 0.895 * t767;
+        let t795 = 23.4 * t695;
+        let t796 = t794 - t795;
+        let t797 = 40.5 * t755;
+        let t798 = 11.6 * t758;
+        let t799 = 0.895 * t769;
+        let t800 = t797 - t798;
+        let t801 = t799 + t800;
+        let t802 = 11.6 * t755;
+        let t803 = 0.895 * t755;
+        let t804 = 23.4 * t769;
+        let t805 = t803 - t804;
+        let t806 = t758 * t805;
+        let t807 = t769 * t802;
+        let t808 = t806 + t807;
+        let t809 = t769 * t801;
+        let t810 = t755 * t805;
+        let t811 = t809 - t810;
+        let t812 = t755 * t802;
+        let t813 = t758 * t801;
+        let t814 = t812 + t813;
+        let t815 = 3.0 * t745;
+        let t816 = 3.0 * t752;
+        let t817 = t792 + t808;
+        let t818 = t793 - t811;
+        let t819 = t796 - t814;
+        let t820 = t815 - t818;
+        let t821 = t816 - t819;
+        let t828 = s_23 * t785;
+        let t829 = c_23 * t786;
+        let t830 = t828 - t829;
+        let t831 = c_23 * t785;
+        let t832 = s_23 * t786;
+        let t833 = t831 + t832;
+        let t834 = s_23 * t817;
+        let t835 = c_23 * t820;
+        let t836 = t834 + t835;
+        let t837 = c_23 * t817;
+        let t838 = s_23 * t820;
+        let t839 = t837 - t838;
+        let t840 = 0.235 * t833;
+        let t841 = 0.235 * t830;
+        let t842 = t836 + t840;
+        let t843 = t839 - t841;
+        let t844 = t712 + t830;
+        let t845 = t713 + t787;
+        let t846 = t714 - t833;
+        let t847 = t739 - t842;
+        let t848 = t737 - t821;
+        let t849 = t740 + t843;
+        let t850 = c_19 * t844;
+        let t851 = s_19 * t845;
+        let t852 = t850 + t851;
+        let t853 = s_19 * t844;
+        let t854 = c_19 * t845;
+        let t855 = t853 - t854;
+        let t856 = c_19 * t847;
+        let t857 = s_19 * t848;
+        let t858 = t856 - t857;
+        let t859 = s_19 * t847;
+        let t860 = c_19 * t848;
+        let t861 = t859 + t860;
+        let t862 = t621 + t852;
+        let t863 = t624 + t846;
+        let t864 = t627 + t855;
+        let t865 = t671 - t858;
+        let t866 = t672 + t849;
+        let t867 = t673 + t861;
+        let t868 = c_16 * t862;
+        let t869 = s_16 * t863;
+        let t870 = t868 - t869;
+        let t871 = s_16 * t862;
+        let t872 = c_16 * t863;
+        let t873 = t871 + t872;
+        let t874 = c_16 * t865;
+        let t875 = s_16 * t866;
+        let t876 = t874 + t875;
+        let t877 = s_16 * t865;
+        let t878 = c_16 * t866;
+        let t879 = t877 - t878;
+        let t880 = 1.025 * t873;
+        let t881 = 0.055 * t873;
+        let t882 = 0.055 * t864;
+        let t883 = 1.025 * t870;
+        let t884 = t882 - t883;
+        let t885 = t876 - t880;
+        let t886 = t867 - t881;
+        let t887 = t879 - t884;
+        let t888 = t524 - t870;
+        let t889 = t527 + t864;
+        let t890 = t530 - t873;
+        let t891 = t570 - t885;
+        let t892 = t571 - t886;
+        let t893 = t572 + t887;
+        let t897 = c_11 * t888;
+        let t898 = s_11 * t889;
+        let t899 = t897 + t898;
+        let t900 = s_11 * t891;
+        let t901 = c_11 * t892;
+        let t902 = t900 - t901;
+        let t903 = c_11 * t891;
+        let t904 = s_11 * t892;
+        let t905 = t903 + t904;
+        let t906 = 1.3 * t890;
+        let t907 = 1.3 * t899;
+        let t908 = t905 - t906;
+        let t909 = t893 - t907;
+        let t912 = t444 - t890;
+        let t913 = t477 - t902;
+        let t914 = t478 - t908;
+        let t915 = t480 - t909;
+        let t925 = s_7 * t913;
+        let t926 = c_7 * t914;
+        let t927 = t925 - t926;
+        let t929 = 0.5 * t912;
+        let t931 = t927 + t929;
+        (
+            [
+                [t251, -t242, -t265, t297, -t344, t403],
+                [-t242, t214, t253, t281, t328, t387],
+                [-t265, t253, t171, t164, t312, t371],
+                [t297, t281, t164, t114, -t109, t351],
+                [-t344, t328, t312, -t109, t83, t80],
+                [t403, t387, t371, t351, t80, 23.4],
+            ],
+            [-t931, t915, -t893, -t867, t849, t821],
+        )
     }
 }
 /// The exact model in base parameters: the reference for validation and
@@ -25533,6 +26541,14 @@ pub mod full {
             + m6_5 * qdd5 + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q), h_vector(q, qd))
+    }
 }
 /// The simplified model with the base parameters given at run time, for adaptive
 /// control and identification. The terms kept are those selected for the file's
@@ -32758,6 +33774,15 @@ pub mod with_params {
             + m6_5 * qdd5 + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        p: &Params,
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q, p), h_vector(q, qd, p))
+    }
 }
 /// The simplified model in single precision, for controllers with an `f32` FPU.
 /// Its bounds add the rounding of `f32` evaluation to the simplification's.
@@ -32766,772 +33791,338 @@ pub mod f32 {
     /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
     pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
         [
-            783.1877776150834,
-            28.98956610289786,
-            4.933215653987968,
-            71.29226372310093,
-            10.08322847585581,
-            0.7424670966774456,
+            35.06149912050335,
+            1.658145888533627,
+            0.007869058818326415,
+            0.0029447548964193007,
+            0.001816323178124477,
+            0.0002153231499384203,
         ],
         [
-            28.98956610289786,
-            152.62060737365456,
-            109.27863956083978,
-            10.138587591239594,
-            14.850122753448197,
-            0.16516638032480968,
+            1.658145888533627,
+            0.006584351758439001,
+            0.005745025062135197,
+            0.0006233007946826626,
+            0.0006093308226048963,
+            0.00005156713742163369,
         ],
         [
-            4.933215653987968,
-            109.27863956083978,
-            33.70386641514989,
-            2.3380826994854917,
-            7.0493855193295625,
-            0.16505692588219814,
+            0.007869058818326415,
+            0.005745025062135197,
+            0.005107126699462724,
+            0.0004623088080384297,
+            0.0003634230570160115,
+            0.00003240473738525267,
         ],
         [
-            71.29226372310093,
-            10.138587591239594,
-            2.3380826994854917,
-            1.6003492217617628,
-            0.000048329184049392776,
-            0.000028595360714903686,
+            0.0029447548964193007,
+            0.0006233007946826626,
+            0.0004623088080384297,
+            0.0002822046832012168,
+            0.00008226693058164773,
+            0.000011575521811399667,
         ],
         [
-            10.08322847585581,
-            14.850122753448197,
-            7.0493855193295625,
-            0.000048329184049392776,
-            0.0001647848656340232,
-            0.0000011558540982156503,
+            0.001816323178124477,
+            0.0006093308226048963,
+            0.0003634230570160115,
+            0.00008226693058164773,
+            0.00007875149439727455,
+            0.0000006052014199122945,
         ],
         [
-            0.7424670966774456,
-            0.16516638032480968,
-            0.16505692588219814,
-            0.000028595360714903686,
-            0.0000011558540982156503,
-            0.00000986087733662971,
+            0.0002153231499384203,
+            0.00005156713742163369,
+            0.00003240473738525267,
+            0.000011575521811399667,
+            0.0000006052014199122945,
+            0.0000003852844223928287,
         ],
     ];
     /// Bound on `|H_i − H_s,i|` (f32 evaluation) over the box.
     pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = [
-        1614.463426157197,
-        9600.814941621222,
-        3022.4566780205837,
-        334.36607590245706,
-        517.6699031731423,
-        101.6680566352348,
+        56.39791561966173,
+        186.48781180014262,
+        12.729335074812225,
+        6.622574186641684,
+        0.048687196699911846,
+        0.020883550015987847,
     ];
     /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
     pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = [
-        2518.7508961343924,
-        9925.447525165406,
-        3168.6614283906606,
-        419.74402972152785,
-        548.7950166370902,
-        102.78130588287608,
+        78.1439863745919,
+        176.7569046142105,
+        5.348812063246597,
+        0.12175177272025547,
+        0.05284826864611923,
+        0.021326256991487273,
     ];
     /// `M_s(q)` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|M_ij − M_s,ij| ≤ MASS_MATRIX_ERROR_BOUND[i][j]`, f32 rounding included.
     #[inline]
     pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let (s6, c6) = libm::sincosf(q6);
-        let c_2q6 = c6 * c6 - s6 * s6;
-        let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
-        let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
-        let c_q5_m_q6 = c6 * c5 + s6 * s5;
-        let s_q5_m_q6 = -s6 * c5 + c6 * s5;
-        let c_q5_p_q6 = c6 * c5 - s6 * s5;
-        let s_q5_p_q6 = s6 * c5 + c6 * s5;
-        let c_q5_p_2q6 = c_2q6 * c5 - s_2q6 * s5;
-        let s_q5_p_2q6 = s_2q6 * c5 + c_2q6 * s5;
-        let c_2q5_m_2q6 = c_q5_m_2q6 * c5 - s_q5_m_2q6 * s5;
-        let s_2q5_m_2q6 = s_q5_m_2q6 * c5 + c_q5_m_2q6 * s5;
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
-        let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
-        let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-        let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_m_2q5_p_2q6 = c_2q5_m_2q6 * c4 + s_2q5_m_2q6 * s4;
-        let s_q4_m_2q5_p_2q6 = -s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_m_q5_m_2q6 = c_q5_p_2q6 * c4 + s_q5_p_2q6 * s4;
-        let s_q4_m_q5_m_2q6 = -s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
-        let s_q4_m_q5_m_q6 = -s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_m_q5_p_q6 = c_q5_m_q6 * c4 + s_q5_m_q6 * s4;
-        let s_q4_m_q5_p_q6 = -s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_m_q5_p_2q6 = c_q5_m_2q6 * c4 + s_q5_m_2q6 * s4;
-        let s_q4_m_q5_p_2q6 = -s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_m_2q6 = c_2q6 * c4 + s_2q6 * s4;
-        let s_q4_m_2q6 = -s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_m_q6 = c6 * c4 + s6 * s4;
-        let s_q4_m_q6 = -s6 * c4 + c6 * s4;
-        let c_q4_p_q6 = c6 * c4 - s6 * s4;
-        let s_q4_p_q6 = s6 * c4 + c6 * s4;
-        let c_q4_p_2q6 = c_2q6 * c4 - s_2q6 * s4;
-        let s_q4_p_2q6 = s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_p_q5_m_2q6 = c_q5_m_2q6 * c4 - s_q5_m_2q6 * s4;
-        let s_q4_p_q5_m_2q6 = s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_p_q5_m_q6 = c_q5_m_q6 * c4 - s_q5_m_q6 * s4;
-        let s_q4_p_q5_m_q6 = s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let c_q4_p_q5_p_q6 = c_q5_p_q6 * c4 - s_q5_p_q6 * s4;
-        let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_p_q5_p_2q6 = c_q5_p_2q6 * c4 - s_q5_p_2q6 * s4;
-        let s_q4_p_q5_p_2q6 = s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_p_2q5_m_2q6 = c_2q5_m_2q6 * c4 - s_2q5_m_2q6 * s4;
-        let s_q4_p_2q5_m_2q6 = s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-        let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_p_2q5_p_2q6 = c_2q5_p_2q6 * c4 - s_2q5_p_2q6 * s4;
-        let s_q4_p_2q5_p_2q6 = s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_2q4_m_2q5 = c_q4_m_2q5 * c4 - s_q4_m_2q5 * s4;
-        let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-        let c_2q4_m_q5_m_2q6 = c_q4_m_q5_m_2q6 * c4 - s_q4_m_q5_m_2q6 * s4;
-        let s_2q4_m_q5_m_2q6 = s_q4_m_q5_m_2q6 * c4 + c_q4_m_q5_m_2q6 * s4;
-        let c_2q4_m_q5_p_2q6 = c_q4_m_q5_p_2q6 * c4 - s_q4_m_q5_p_2q6 * s4;
-        let s_2q4_m_q5_p_2q6 = s_q4_m_q5_p_2q6 * c4 + c_q4_m_q5_p_2q6 * s4;
-        let c_2q4_m_2q6 = c_q4_m_2q6 * c4 - s_q4_m_2q6 * s4;
-        let s_2q4_m_2q6 = s_q4_m_2q6 * c4 + c_q4_m_2q6 * s4;
-        let c_2q4 = c4 * c4 - s4 * s4;
-        let c_2q4_p_2q6 = c_q4_p_2q6 * c4 - s_q4_p_2q6 * s4;
-        let s_2q4_p_2q6 = s_q4_p_2q6 * c4 + c_q4_p_2q6 * s4;
-        let c_2q4_p_q5_m_2q6 = c_q4_p_q5_m_2q6 * c4 - s_q4_p_q5_m_2q6 * s4;
-        let s_2q4_p_q5_m_2q6 = s_q4_p_q5_m_2q6 * c4 + c_q4_p_q5_m_2q6 * s4;
-        let c_2q4_p_q5_p_2q6 = c_q4_p_q5_p_2q6 * c4 - s_q4_p_q5_p_2q6 * s4;
-        let s_2q4_p_q5_p_2q6 = s_q4_p_q5_p_2q6 * c4 + c_q4_p_q5_p_2q6 * s4;
-        let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
-        let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
-        let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-        let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_m_q4_m_q5_p_q6 = c_q4_p_q5_m_q6 * c3 + s_q4_p_q5_m_q6 * s3;
-        let s_q3_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-        let c_q3_m_q4_m_q6 = c_q4_p_q6 * c3 + s_q4_p_q6 * s3;
-        let s_q3_m_q4_m_q6 = -s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-        let c_q3_m_q4 = c4 * c3 + s4 * s3;
-        let s_q3_m_q4 = -s4 * c3 + c4 * s3;
-        let c_q3_m_q4_p_q6 = c_q4_m_q6 * c3 + s_q4_m_q6 * s3;
-        let s_q3_m_q4_p_q6 = -s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-        let c_q3_m_q4_p_q5_m_q6 = c_q4_m_q5_p_q6 * c3 + s_q4_m_q5_p_q6 * s3;
-        let s_q3_m_q4_p_q5_m_q6 = -s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-        let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-        let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_m_q4_p_q5_p_q6 = c_q4_m_q5_m_q6 * c3 + s_q4_m_q5_m_q6 * s3;
-        let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
-        let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let c_q3_m_q5 = c5 * c3 + s5 * s3;
-        let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-        let c_q3_m_q5_p_q6 = c_q5_m_q6 * c3 + s_q5_m_q6 * s3;
-        let s_q3_m_q5_p_q6 = -s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let c_q3_p_q5_m_q6 = c_q5_m_q6 * c3 - s_q5_m_q6 * s3;
-        let s_q3_p_q5_m_q6 = s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let c_q3_p_q5 = c5 * c3 - s5 * s3;
-        let s_q3_p_q5 = s5 * c3 + c5 * s3;
-        let c_q3_p_q5_p_q6 = c_q5_p_q6 * c3 - s_q5_p_q6 * s3;
-        let s_q3_p_q5_p_q6 = s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let c_q3_p_q4_m_q5_m_q6 = c_q4_m_q5_m_q6 * c3 - s_q4_m_q5_m_q6 * s3;
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4_m_q5_p_q6 = c_q4_m_q5_p_q6 * c3 - s_q4_m_q5_p_q6 * s3;
-        let s_q3_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-        let c_q3_p_q4_m_q6 = c_q4_m_q6 * c3 - s_q4_m_q6 * s3;
-        let s_q3_p_q4_m_q6 = s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-        let c_q3_p_q4 = c4 * c3 - s4 * s3;
-        let s_q3_p_q4 = s4 * c3 + c4 * s3;
-        let c_q3_p_q4_p_q6 = c_q4_p_q6 * c3 - s_q4_p_q6 * s3;
-        let s_q3_p_q4_p_q6 = s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-        let c_q3_p_q4_p_q5_m_q6 = c_q4_p_q5_m_q6 * c3 - s_q4_p_q5_m_q6 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
-        let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let s_q2_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
-        let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let s_q2_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c2 + c_q4_p_q5_m_q6 * s2;
-        let s_q2_m_q4_m_q6 = -s_q4_p_q6 * c2 + c_q4_p_q6 * s2;
-        let s_q2_m_q4_p_q6 = -s_q4_m_q6 * c2 + c_q4_m_q6 * s2;
-        let s_q2_m_q4_p_q5_m_q6 = -s_q4_m_q5_p_q6 * c2 + c_q4_m_q5_p_q6 * s2;
-        let s_q2_m_q4_p_q5 = -s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let s_q2_m_q4_p_q5_p_q6 = -s_q4_m_q5_m_q6 * c2 + c_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q4_m_q5_m_q6 = s_q4_m_q5_m_q6 * c2 + c_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q4_m_q5 = s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let s_q2_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c2 + c_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q4_m_q6 = s_q4_m_q6 * c2 + c_q4_m_q6 * s2;
-        let s_q2_p_q4_p_q6 = s_q4_p_q6 * c2 + c_q4_p_q6 * s2;
-        let s_q2_p_q4_p_q5_m_q6 = s_q4_p_q5_m_q6 * c2 + c_q4_p_q5_m_q6 * s2;
-        let s_q2_p_q4_p_q5 = s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let s_q2_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q4 = c_q3_m_q4 * c2 - s_q3_m_q4 * s2;
-        let s_q2_p_q3_m_q4 = s_q3_m_q4 * c2 + c_q3_m_q4 * s2;
-        let c_q2_p_q3_m_2q4 = c_q2_p_q3_m_q4 * c4 + s_q2_p_q3_m_q4 * s4;
-        let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-        let c_q2_p_q3_m_2q4_m_q5 = c_q2_p_q3_m_2q4 * c5 + s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_m_q5 = s_q2_p_q3_m_2q4 * c5 - c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_m_2q5 = c_q2_p_q3_m_2q4_m_q5 * c5
-            + s_q2_p_q3_m_2q4_m_q5 * s5;
-        let s_q2_p_q3_m_2q4_m_2q5 = s_q2_p_q3_m_2q4_m_q5 * c5
-            - c_q2_p_q3_m_2q4_m_q5 * s5;
-        let c_q2_p_q3_m_2q4_m_2q5_m_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-            + s_q2_p_q3_m_2q4_m_2q5 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_m_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-            - c_q2_p_q3_m_2q4_m_2q5 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_p_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-            - s_q2_p_q3_m_2q4_m_2q5 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_p_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-            + c_q2_p_q3_m_2q4_m_2q5 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_m_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            + s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            - c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_m_2q6 = c_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_2q6 = s_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            - s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            + c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_2q6 = c_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_2q6 = s_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q6 = c_q2_p_q3_m_2q4 * c6 + s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_m_q6 = s_q2_p_q3_m_2q4 * c6 - c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_m_2q6 = c_q2_p_q3_m_2q4_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q6 = s_q2_p_q3_m_2q4_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q6 = c_q2_p_q3_m_2q4 * c6 - s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_p_q6 = s_q2_p_q3_m_2q4 * c6 + c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_p_2q6 = c_q2_p_q3_m_2q4_p_q6 * c6
-            - s_q2_p_q3_m_2q4_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_p_2q6 = s_q2_p_q3_m_2q4_p_q6 * c6
-            + c_q2_p_q3_m_2q4_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q6 * c5
-            - s_q2_p_q3_m_2q4_m_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q6 * c5
-            + c_q2_p_q3_m_2q4_m_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5_p_2q6 = c_q2_p_q3_m_2q4_p_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_p_2q6 = s_q2_p_q3_m_2q4_p_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5_m_2q6 = c_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5_m_2q6 = s_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5 = c_q2_p_q3_m_2q4 * c5 - s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_p_q5 = s_q2_p_q3_m_2q4 * c5 + c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5 = c_q2_p_q3_m_2q4_p_q5 * c5
-            - s_q2_p_q3_m_2q4_p_q5 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5 = s_q2_p_q3_m_2q4_p_q5 * c5
-            + c_q2_p_q3_m_2q4_p_q5 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5_p_2q6 = c_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5_p_2q6 = s_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-        let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-        let c_q2_p_q3_m_q4_m_2q5 = c_q2_p_q3_m_q4_m_q5 * c5 + s_q2_p_q3_m_q4_m_q5 * s5;
-        let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-        let c_q2_p_q3_m_q4_m_2q5_m_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            + s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            - c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_m_2q6 = c_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_2q6 = s_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            - s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            + c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_2q6 = c_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_2q6 = s_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_m_q6 = c_q3_m_q4_m_q5_m_q6 * c2
-            - s_q3_m_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q5_m_q6 = s_q3_m_q4_m_q5_m_q6 * c2
-            + c_q3_m_q4_m_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q4_m_q5_m_2q6 = c_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_m_2q6 = s_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_p_q6 = c_q3_m_q4_m_q5_p_q6 * c2
-            - s_q3_m_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q5_p_q6 = s_q3_m_q4_m_q5_p_q6 * c2
-            + c_q3_m_q4_m_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q4_m_q5_p_2q6 = c_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_p_2q6 = s_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q6 = c_q3_m_q4_m_q6 * c2 - s_q3_m_q4_m_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q6 = s_q3_m_q4_m_q6 * c2 + c_q3_m_q4_m_q6 * s2;
-        let c_q2_p_q3_m_q4_m_2q6 = c_q2_p_q3_m_q4_m_q6 * c6 + s_q2_p_q3_m_q4_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q6 = s_q2_p_q3_m_q4_m_q6 * c6 - c_q2_p_q3_m_q4_m_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q6 = c_q3_m_q4_p_q6 * c2 - s_q3_m_q4_p_q6 * s2;
-        let s_q2_p_q3_m_q4_p_q6 = s_q3_m_q4_p_q6 * c2 + c_q3_m_q4_p_q6 * s2;
-        let c_q2_p_q3_m_q4_p_2q6 = c_q2_p_q3_m_q4_p_q6 * c6 - s_q2_p_q3_m_q4_p_q6 * s6;
-        let s_q2_p_q3_m_q4_p_2q6 = s_q2_p_q3_m_q4_p_q6 * c6 + c_q2_p_q3_m_q4_p_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q5_m_2q6 = c_q2_p_q3_m_q4_m_2q6 * c5
-            - s_q2_p_q3_m_q4_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_m_2q6 = s_q2_p_q3_m_q4_m_2q6 * c5
-            + c_q2_p_q3_m_q4_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_q5_m_q6 = c_q3_m_q4_p_q5_m_q6 * c2
-            - s_q3_m_q4_p_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q4_p_q5_m_q6 = s_q3_m_q4_p_q5_m_q6 * c2
-            + c_q3_m_q4_p_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-        let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-        let c_q2_p_q3_m_q4_p_q5_p_2q6 = c_q2_p_q3_m_q4_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_p_2q6 = s_q2_p_q3_m_q4_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_m_2q6 = c_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_m_2q6 = s_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5 = c_q2_p_q3_m_q4_p_q5 * c5 - s_q2_p_q3_m_q4_p_q5 * s5;
-        let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_p_2q6 = c_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_p_2q6 = s_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-        let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-        let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-        let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-        let c_q2_p_q3_m_q5_m_q6 = c_q3_m_q5_m_q6 * c2 - s_q3_m_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q5_m_q6 = s_q3_m_q5_m_q6 * c2 + c_q3_m_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_q6 * c6 + s_q2_p_q3_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_q6 * c6 - c_q2_p_q3_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q5_p_q6 = c_q3_m_q5_p_q6 * c2 - s_q3_m_q5_p_q6 * s2;
-        let s_q2_p_q3_m_q5_p_q6 = s_q3_m_q5_p_q6 * c2 + c_q3_m_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_q6 * c6 - s_q2_p_q3_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_q6 * c6 + c_q2_p_q3_m_q5_p_q6 * s6;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_m_q6 = c_q2_p_q3 * c6 + s_q2_p_q3 * s6;
-        let s_q2_p_q3_m_q6 = s_q2_p_q3 * c6 - c_q2_p_q3 * s6;
-        let c_q2_p_q3_m_2q6 = c_q2_p_q3_m_q6 * c6 + s_q2_p_q3_m_q6 * s6;
-        let s_q2_p_q3_m_2q6 = s_q2_p_q3_m_q6 * c6 - c_q2_p_q3_m_q6 * s6;
-        let c_q2_p_q3_p_q6 = c_q2_p_q3 * c6 - s_q2_p_q3 * s6;
-        let s_q2_p_q3_p_q6 = s_q2_p_q3 * c6 + c_q2_p_q3 * s6;
-        let c_q2_p_q3_p_2q6 = c_q2_p_q3_p_q6 * c6 - s_q2_p_q3_p_q6 * s6;
-        let s_q2_p_q3_p_2q6 = s_q2_p_q3_p_q6 * c6 + c_q2_p_q3_p_q6 * s6;
-        let c_q2_p_q3_p_q5_m_2q6 = c_q2_p_q3_m_2q6 * c5 - s_q2_p_q3_m_2q6 * s5;
-        let s_q2_p_q3_p_q5_m_2q6 = s_q2_p_q3_m_2q6 * c5 + c_q2_p_q3_m_2q6 * s5;
-        let s_q2_p_q3_p_q5_m_q6 = s_q3_p_q5_m_q6 * c2 + c_q3_p_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-        let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-        let s_q2_p_q3_p_q5_p_q6 = s_q3_p_q5_p_q6 * c2 + c_q3_p_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q5_p_2q6 = c_q2_p_q3_p_2q6 * c5 - s_q2_p_q3_p_2q6 * s5;
-        let s_q2_p_q3_p_q5_p_2q6 = s_q2_p_q3_p_2q6 * c5 + c_q2_p_q3_p_2q6 * s5;
-        let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-        let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-        let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_m_2q5 * c4 - s_q2_p_q3_m_2q5 * s4;
-        let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-        let c_q2_p_q3_p_q4_m_2q5_m_q6 = c_q2_p_q3_p_q4_m_2q5 * c6
-            + s_q2_p_q3_p_q4_m_2q5 * s6;
-        let s_q2_p_q3_p_q4_m_2q5_m_q6 = s_q2_p_q3_p_q4_m_2q5 * c6
-            - c_q2_p_q3_p_q4_m_2q5 * s6;
-        let c_q2_p_q3_p_q4_m_2q5_m_2q6 = c_q2_p_q3_p_q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_p_q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_p_q4_m_2q5_m_2q6 = s_q2_p_q3_p_q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_p_q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_p_q4_m_2q5_p_q6 = c_q2_p_q3_p_q4_m_2q5 * c6
-            - s_q2_p_q3_p_q4_m_2q5 * s6;
-        let s_q2_p_q3_p_q4_m_2q5_p_q6 = s_q2_p_q3_p_q4_m_2q5 * c6
-            + c_q2_p_q3_p_q4_m_2q5 * s6;
-        let c_q2_p_q3_p_q4_m_2q5_p_2q6 = c_q2_p_q3_p_q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_p_q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_p_q4_m_2q5_p_2q6 = s_q2_p_q3_p_q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_p_q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_p_q4_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_2q6 * c4
-            - s_q2_p_q3_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_2q6 * c4
-            + c_q2_p_q3_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6 = c_q3_p_q4_m_q5_p_q6 * c2
-            - s_q3_p_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q5_p_q6 = s_q3_p_q4_m_q5_p_q6 * c2
-            + c_q3_p_q4_m_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_2q6 * c4
-            - s_q2_p_q3_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_2q6 * c4
-            + c_q2_p_q3_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_2q6 = c_q2_p_q3_m_2q6 * c4 - s_q2_p_q3_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q6 = s_q2_p_q3_m_2q6 * c4 + c_q2_p_q3_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q6 = c_q3_p_q4_m_q6 * c2 - s_q3_p_q4_m_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q6 = s_q3_p_q4_m_q6 * c2 + c_q3_p_q4_m_q6 * s2;
-        let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-        let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let c_q2_p_q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c2 - s_q3_p_q4_p_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q6 = s_q3_p_q4_p_q6 * c2 + c_q3_p_q4_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_2q6 = c_q2_p_q3_p_2q6 * c4 - s_q2_p_q3_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q6 = s_q2_p_q3_p_2q6 * c4 + c_q2_p_q3_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q6 = c_q3_p_q4_p_q5_p_q6 * c2
-            - s_q3_p_q4_p_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c2
-            + c_q3_p_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_p_q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_p_q4_p_2q5_m_2q6 = s_q2_p_q3_p_q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_p_q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_2q5 * c4 - s_q2_p_q3_p_2q5 * s4;
-        let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_p_2q6 = c_q2_p_q3_p_q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_p_q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_p_q4_p_2q5_p_2q6 = s_q2_p_q3_p_q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_p_q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_p_2q4_m_2q5_m_2q6 = c_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5_m_2q6 = s_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5 = c_q2_p_q3_p_q4_m_2q5 * c4
-            - s_q2_p_q3_p_q4_m_2q5 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4
-            + c_q2_p_q3_p_q4_m_2q5 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5_p_2q6 = c_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5_p_2q6 = s_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_m_2q6 = c_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_m_2q6 = s_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_p_2q6 = c_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_p_2q6 = s_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q6 = c_q2_p_q3_p_q4_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q6 = s_q2_p_q3_p_q4_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4 = s_q2_p_q3_p_q4 * c4 + c_q2_p_q3_p_q4 * s4;
-        let c_q2_p_q3_p_2q4_p_2q6 = c_q2_p_q3_p_q4_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q6 = s_q2_p_q3_p_q4_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_m_2q6 = s_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_p_2q6 = c_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_p_2q6 = s_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5_m_2q6 = c_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5_m_2q6 = s_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5 = c_q2_p_q3_p_q4_p_2q5 * c4
-            - s_q2_p_q3_p_q4_p_2q5 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5 = s_q2_p_q3_p_q4_p_2q5 * c4
-            + c_q2_p_q3_p_q4_p_2q5 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5_p_2q6 = c_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5_p_2q6 = s_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-        let c_2q2 = c2 * c2 - s2 * s2;
-        let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-        let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-        let m1_1 = 1679.6395 + 70.98125 * c5 + 45.0125 * c_q3_m_q5 + 347.425 * c3
-            + 99.515 * s3 + 45.0125 * c_q3_p_q5 + 1420.5 * c2 + 267.25 * c_q2_p_q3
-            + 76.55 * s_q2_p_q3 + 854.64 * c_2q2 + 45.0125 * c_2q2_p_q3_m_q5
-            + 347.425 * c_2q2_p_q3 + 99.515 * s_2q2_p_q3 + 45.0125 * c_2q2_p_q3_p_q5
-            + 168.27737 * c_2q2_p_2q3;
-        let m2_1_part0 = -22.50625 * s_q2_m_q4_m_q5 + 22.50625 * s_q2_m_q4_p_q5
-            - 47.8 * s2 + 22.50625 * s_q2_p_q4_m_q5 - 22.50625 * s_q2_p_q4_p_q5
-            - 2.1375 * c_q2_p_q3_m_2q4_m_2q5 - 3.778125 * s_q2_p_q3_m_2q4_m_2q5
-            + 1.45 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + 2.175 * c_q2_p_q3_m_2q4_m_2q6 + 3.796875 * s_q2_p_q3_m_2q4_m_2q6
-            - 15.110368 * s_q2_p_q3_m_2q4 - 2.175 * c_q2_p_q3_m_2q4_p_2q6
-            + 3.796875 * s_q2_p_q3_m_2q4_p_2q6 + 1.45 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + 1.45 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 2.1375 * c_q2_p_q3_m_2q4_p_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_p_2q5 - 0.725 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-            - 1.265625 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 4.275 * c_q2_p_q3_m_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_m_q4_m_2q5 + 0.725 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 1.265625 * s_q2_p_q3_m_q4_m_2q5_p_2q6 - 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 0.9521875 * c_q2_p_q3_m_q4_m_q5
-            - 17.745312 * s_q2_p_q3_m_q4_m_q5;
-        let m2_1_part1 = m2_1_part0 - 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            + 17.745312 * s_q2_p_q3_m_q4_p_q5 + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 0.725 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 1.265625 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + 4.275 * c_q2_p_q3_m_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_m_q4_p_2q5 - 0.725 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 1.265625 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 1.62 * c_q2_p_q3 + 2.43 * s_q2_p_q3
-            + 0.725 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - 4.275 * c_q2_p_q3_p_q4_m_2q5 - 7.55625 * s_q2_p_q3_p_q4_m_2q5
-            - 0.725 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_p_q4_p_q5 - 17.745312 * s_q2_p_q3_p_q4_p_q5;
-        let m2_1 = m2_1_part1 + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6 - 0.725 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 1.265625 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 4.275 * c_q2_p_q3_p_q4_p_2q5
-            + 7.55625 * s_q2_p_q3_p_q4_p_2q5 + 0.725 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            - 1.265625 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + 2.1375 * c_q2_p_q3_p_2q4_m_2q5
-            + 3.778125 * s_q2_p_q3_p_2q4_m_2q5 + 1.45 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 2.175 * c_q2_p_q3_p_2q4_m_2q6
-            - 3.796875 * s_q2_p_q3_p_2q4_m_2q6 + 15.110368 * s_q2_p_q3_p_2q4
-            + 2.175 * c_q2_p_q3_p_2q4_p_2q6 - 3.796875 * s_q2_p_q3_p_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-            - 2.1375 * c_q2_p_q3_p_2q4_p_2q5 + 3.778125 * s_q2_p_q3_p_2q4_p_2q5;
-        let m2_2 = 2281.4778 + 141.9625 * c5 + 30.220736 * c_2q4
-            - 45.0125 * c_q3_m_q4_m_q5 + 45.0125 * c_q3_m_q4_p_q5 + 90.025 * c_q3_m_q5
-            + 694.85 * c3 + 199.03 * s3 + 90.025 * c_q3_p_q5 - 45.0125 * c_q3_p_q4_m_q5
-            + 45.0125 * c_q3_p_q4_p_q5;
-        let m3_1_part0 = 0.3625 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_m_2q5_m_2q6 - 2.1375 * c_q2_p_q3_m_2q4_m_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_m_2q5 - 0.3625 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_m_2q5_p_2q6 + 1.45 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 2.175 * c_q2_p_q3_m_2q4_m_2q6
-            + 3.796875 * s_q2_p_q3_m_2q4_m_2q6 - 15.110368 * s_q2_p_q3_m_2q4
-            - 2.175 * c_q2_p_q3_m_2q4_p_2q6 + 3.796875 * s_q2_p_q3_m_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            + 0.3625 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_p_2q5_m_2q6 + 2.1375 * c_q2_p_q3_m_2q4_p_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_p_2q5 - 0.3625 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-            - 0.725 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - 1.265625 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + 4.275 * c_q2_p_q3_m_q4_m_2q5 + 7.55625 * s_q2_p_q3_m_q4_m_2q5
-            + 0.725 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - 1.265625 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6;
-        let m3_1_part1 = m3_1_part0 - 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.020625 * c_q2_p_q3_m_q4_m_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_m_q5_m_q6
-            + 0.9521875 * c_q2_p_q3_m_q4_m_q5 - 17.745312 * s_q2_p_q3_m_q4_m_q5
-            - 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.04125 * c_q2_p_q3_m_q4_m_q6 - 0.76875 * s_q2_p_q3_m_q4_m_q6
-            - 0.1215 * c_q2_p_q3_m_q4 + 0.5625 * s_q2_p_q3_m_q4
-            + 0.04125 * c_q2_p_q3_m_q4_p_q6 - 0.76875 * s_q2_p_q3_m_q4_p_q6
-            + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.020625 * c_q2_p_q3_m_q4_p_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - 0.9521875 * c_q2_p_q3_m_q4_p_q5 + 17.745312 * s_q2_p_q3_m_q4_p_q5
-            + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + 0.725 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + 1.265625 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 4.275 * c_q2_p_q3_m_q4_p_2q5 - 7.55625 * s_q2_p_q3_m_q4_p_2q5
-            - 0.725 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + 1.265625 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 1.62 * c_q2_p_q3 + 2.43 * s_q2_p_q3 + 0.725 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            + 1.265625 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 4.275 * c_q2_p_q3_p_q4_m_2q5;
-        let m3_1_part2 = m3_1_part1 - 7.55625 * s_q2_p_q3_p_q4_m_2q5
-            - 0.725 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            + 0.020625 * c_q2_p_q3_p_q4_m_q5_p_q6 - 0.584375 * s_q2_p_q3_p_q4_m_q5_p_q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + 0.04125 * c_q2_p_q3_p_q4_m_q6 - 0.76875 * s_q2_p_q3_p_q4_m_q6
-            - 0.162 * c_q2_p_q3_p_q4 + 0.5526 * s_q2_p_q3_p_q4
-            + 0.04125 * c_q2_p_q3_p_q4_p_q6 - 0.76875 * s_q2_p_q3_p_q4_p_q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_p_q4_p_q5 - 17.745312 * s_q2_p_q3_p_q4_p_q5
-            + 0.020625 * c_q2_p_q3_p_q4_p_q5_p_q6 - 0.584375 * s_q2_p_q3_p_q4_p_q5_p_q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - 0.725 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - 1.265625 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 4.275 * c_q2_p_q3_p_q4_p_2q5 + 7.55625 * s_q2_p_q3_p_q4_p_2q5
-            + 0.725 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - 1.265625 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            - 0.3625 * c_q2_p_q3_p_2q4_m_2q5_m_2q6;
-        let m3_1 = m3_1_part2 - 0.6328125 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-            + 2.1375 * c_q2_p_q3_p_2q4_m_2q5 + 3.778125 * s_q2_p_q3_p_2q4_m_2q5
-            + 0.3625 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_m_2q5_p_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 2.175 * c_q2_p_q3_p_2q4_m_2q6
-            - 3.796875 * s_q2_p_q3_p_2q4_m_2q6 + 15.110368 * s_q2_p_q3_p_2q4
-            + 2.175 * c_q2_p_q3_p_2q4_p_2q6 - 3.796875 * s_q2_p_q3_p_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-            - 0.3625 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_p_2q5_m_2q6 - 2.1375 * c_q2_p_q3_p_2q4_p_2q5
-            + 3.778125 * s_q2_p_q3_p_2q4_p_2q5 + 0.3625 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_p_2q5_p_2q6;
-        let m3_2 = 531.02026 + 141.9625 * c5 - 15.1125 * c_2q5 - 8.55 * s_2q5
-            + 30.220736 * c_2q4 - 22.50625 * c_q3_m_q4_m_q5 + 22.50625 * c_q3_m_q4_p_q5
-            + 45.0125 * c_q3_m_q5 + 347.425 * c3 + 99.515 * s3 + 45.0125 * c_q3_p_q5
-            - 22.50625 * c_q3_p_q4_m_q5 + 22.50625 * c_q3_p_q4_p_q5;
-        let m3_3 = 536.87024 - 5.0625 * c_2q6 - 2.9 * s_2q6 + 141.9625 * c5
-            - 15.1125 * c_2q5 - 8.55 * s_2q5 + 7.55625 * c_2q4_m_2q5
-            - 4.275 * s_2q4_m_2q5 + 5.0625 * c_2q4_m_q5_m_2q6 - 2.9 * s_2q4_m_q5_m_2q6
-            - 5.0625 * c_2q4_m_q5_p_2q6 - 2.9 * s_2q4_m_q5_p_2q6 - 7.59375 * c_2q4_m_2q6
-            + 4.35 * s_2q4_m_2q6 + 30.220736 * c_2q4 - 7.59375 * c_2q4_p_2q6
-            - 4.35 * s_2q4_p_2q6 + 5.0625 * c_2q4_p_q5_m_2q6 - 2.9 * s_2q4_p_q5_m_2q6
-            - 5.0625 * c_2q4_p_q5_p_2q6 - 2.9 * s_2q4_p_q5_p_2q6 + 7.55625 * c_2q4_p_2q5
-            + 4.275 * s_2q4_p_2q5;
-        let m4_1 = -17.3125 * s_q4_m_q5 + 17.3125 * s_q4_p_q5 - 22.50625 * s_q2_m_q4_m_q5
-            + 22.50625 * s_q2_m_q4_p_q5 - 22.50625 * s_q2_p_q4_m_q5
-            + 22.50625 * s_q2_p_q4_p_q5 + 4.275 * c_q2_p_q3_m_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_m_q4_m_2q5 + 0.9521875 * c_q2_p_q3_m_q4_m_q5
-            - 17.745312 * s_q2_p_q3_m_q4_m_q5 - 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            + 17.745312 * s_q2_p_q3_m_q4_p_q5 + 4.275 * c_q2_p_q3_m_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_m_q4_p_2q5 - 8.55 * c_q2_p_q3_m_2q5
-            - 15.1125 * s_q2_p_q3_m_2q5 - 2.9 * c_q2_p_q3_m_2q6
-            - 5.0625 * s_q2_p_q3_m_2q6 - 135.675 * s_q2_p_q3 + 2.9 * c_q2_p_q3_p_2q6
-            - 5.0625 * s_q2_p_q3_p_2q6 + 8.55 * c_q2_p_q3_p_2q5
-            - 15.1125 * s_q2_p_q3_p_2q5 + 4.275 * c_q2_p_q3_p_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_p_q4_m_2q5 + 0.9521875 * c_q2_p_q3_p_q4_m_q5
-            - 17.745312 * s_q2_p_q3_p_q4_m_q5 - 0.9521875 * c_q2_p_q3_p_q4_p_q5
-            + 17.745312 * s_q2_p_q3_p_q4_p_q5 + 4.275 * c_q2_p_q3_p_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_p_q4_p_2q5;
-        let m4_2_part0 = -2.53125 * c_q4_m_2q5_m_2q6 + 1.45 * s_q4_m_2q5_m_2q6
-            + 15.1125 * c_q4_m_2q5 - 8.55 * s_q4_m_2q5 - 2.53125 * c_q4_m_2q5_p_2q6
-            - 1.45 * s_q4_m_2q5_p_2q6 + 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            - 35.490623 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6 - 5.0625 * c_q4_m_q5_p_2q6
-            - 2.9 * s_q4_m_q5_p_2q6 + 1.5375 * c_q4_m_q6 - 1.125 * c4 - 0.225 * s4
-            + 1.5375 * c_q4_p_q6 - 5.0625 * c_q4_p_q5_m_2q6 + 2.9 * s_q4_p_q5_m_2q6
-            + 35.490623 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 5.0625 * c_q4_p_q5_p_2q6
-            + 2.9 * s_q4_p_q5_p_2q6 + 2.53125 * c_q4_p_2q5_m_2q6
-            - 1.45 * s_q4_p_2q5_m_2q6 - 15.1125 * c_q4_p_2q5 - 8.55 * s_q4_p_2q5
-            + 2.53125 * c_q4_p_2q5_p_2q6 + 1.45 * s_q4_p_2q5_p_2q6
-            + 22.50625 * c_q3_m_q4_m_q5 - 1.17 * c_q3_m_q4 + 0.234 * s_q3_m_q4
-            - 22.50625 * c_q3_m_q4_p_q5;
-        let m4_2 = m4_2_part0 - 22.50625 * c_q3_p_q4_m_q5 - 1.17 * c_q3_p_q4
-            - 0.234 * s_q3_p_q4 + 22.50625 * c_q3_p_q4_p_q5;
-        let m4_3 = -2.53125 * c_q4_m_2q5_m_2q6 + 1.45 * s_q4_m_2q5_m_2q6
-            + 15.1125 * c_q4_m_2q5 - 8.55 * s_q4_m_2q5 - 2.53125 * c_q4_m_2q5_p_2q6
-            - 1.45 * s_q4_m_2q5_p_2q6 + 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            - 35.490623 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6 - 5.0625 * c_q4_m_q5_p_2q6
-            - 2.9 * s_q4_m_q5_p_2q6 + 1.5375 * c_q4_m_q6 - 1.125 * c4 - 0.225 * s4
-            + 1.5375 * c_q4_p_q6 - 5.0625 * c_q4_p_q5_m_2q6 + 2.9 * s_q4_p_q5_m_2q6
-            + 35.490623 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 5.0625 * c_q4_p_q5_p_2q6
-            + 2.9 * s_q4_p_q5_p_2q6 + 2.53125 * c_q4_p_2q5_m_2q6
-            - 1.45 * s_q4_p_2q5_m_2q6 - 15.1125 * c_q4_p_2q5 - 8.55 * s_q4_p_2q5
-            + 2.53125 * c_q4_p_2q5_p_2q6 + 1.45 * s_q4_p_2q5_p_2q6;
-        let m4_4 = 135.675 + 10.125 * c_2q6 + 5.8 * s_2q6 - 5.0625 * c_2q5_m_2q6
-            + 2.9 * s_2q5_m_2q6 + 30.225 * c_2q5 + 17.1 * s_2q5 - 5.0625 * c_2q5_p_2q6
-            - 2.9 * s_2q5_p_2q6;
-        let m5_1_part0 = 17.3125 * s_q4_m_q5 + 17.3125 * s_q4_p_q5
-            - 22.50625 * s_q2_m_q4_m_q5 - 22.50625 * s_q2_m_q4_p_q5
-            + 22.50625 * s_q2_p_q4_m_q5 + 22.50625 * s_q2_p_q4_p_q5
-            + 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_m_q4_m_q5 - 17.745312 * s_q2_p_q3_m_q4_m_q5
-            + 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 2.9 * c_q2_p_q3_m_q4_m_2q6 + 5.0625 * s_q2_p_q3_m_q4_m_2q6
-            - 75.31687 * s_q2_p_q3_m_q4 - 2.9 * c_q2_p_q3_m_q4_p_2q6
-            + 5.0625 * s_q2_p_q3_m_q4_p_2q6 + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            - 17.745312 * s_q2_p_q3_m_q4_p_q5 + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6 - 2.9 * c_q2_p_q3_m_q5_m_2q6
-            - 5.0625 * s_q2_p_q3_m_q5_m_2q6 - 2.9 * c_q2_p_q3_m_q5_p_2q6
-            + 5.0625 * s_q2_p_q3_m_q5_p_2q6 + 2.9 * c_q2_p_q3_p_q5_m_2q6
-            + 5.0625 * s_q2_p_q3_p_q5_m_2q6 + 2.9 * c_q2_p_q3_p_q5_p_2q6
-            - 5.0625 * s_q2_p_q3_p_q5_p_2q6 + 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6;
-        let m5_1 = m5_1_part0 + 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            + 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - 2.9 * c_q2_p_q3_p_q4_m_2q6 - 5.0625 * s_q2_p_q3_p_q4_m_2q6
-            + 75.31687 * s_q2_p_q3_p_q4 + 2.9 * c_q2_p_q3_p_q4_p_2q6
-            - 5.0625 * s_q2_p_q3_p_q4_p_2q6 + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 0.9521875 * c_q2_p_q3_p_q4_p_q5
-            + 17.745312 * s_q2_p_q3_p_q4_p_q5 + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6;
-        let m5_2 = 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            + 35.490623 * c_q4_m_q5 - 5.0625 * c_q4_m_q5_p_2q6 - 2.9 * s_q4_m_q5_p_2q6
-            - 10.125 * c_q4_m_2q6 + 5.8 * s_q4_m_2q6 + 150.63374 * c4
-            - 10.125 * c_q4_p_2q6 - 5.8 * s_q4_p_2q6 + 5.0625 * c_q4_p_q5_m_2q6
-            - 2.9 * s_q4_p_q5_m_2q6 + 35.490623 * c_q4_p_q5 - 5.0625 * c_q4_p_q5_p_2q6
-            - 2.9 * s_q4_p_q5_p_2q6 + 22.50625 * c_q3_m_q4_m_q5
-            + 22.50625 * c_q3_m_q4_p_q5 - 45.0125 * c_q3_m_q5 + 45.0125 * c_q3_p_q5
-            + 22.50625 * c_q3_p_q4_m_q5 + 22.50625 * c_q3_p_q4_p_q5;
-        let m5_3 = 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            + 35.490623 * c_q4_m_q5 - 5.0625 * c_q4_m_q5_p_2q6 - 2.9 * s_q4_m_q5_p_2q6
-            - 10.125 * c_q4_m_2q6 + 5.8 * s_q4_m_2q6 + 150.63374 * c4
-            - 10.125 * c_q4_p_2q6 - 5.8 * s_q4_p_2q6 + 5.0625 * c_q4_p_q5_m_2q6
-            - 2.9 * s_q4_p_q5_m_2q6 + 35.490623 * c_q4_p_q5 - 5.0625 * c_q4_p_q5_p_2q6
-            - 2.9 * s_q4_p_q5_p_2q6;
-        let m5_4 = -10.125 * c_q5_m_2q6 + 5.8 * s_q5_m_2q6 + 0.8 * c_q5_m_q6
-            + 0.8 * c_q5_p_q6 + 10.125 * c_q5_p_2q6 + 5.8 * s_q5_p_2q6;
-        let m5_5 = 150.63374 - 20.25 * c_2q6 - 11.6 * s_2q6;
-        let m6_1_part0 = 0.375 * s_q4_m_q5_m_q6 + 0.375 * s_q4_m_q5_p_q6
-            - 0.75 * s_q4_m_q6 + 0.75 * s_q4_p_q6 + 0.375 * s_q4_p_q5_m_q6
-            + 0.375 * s_q4_p_q5_p_q6 - 0.4875 * s_q2_m_q4_m_q5_m_q6
-            - 0.4875 * s_q2_m_q4_m_q5_p_q6 - 0.975 * s_q2_m_q4_m_q6
-            + 0.975 * s_q2_m_q4_p_q6 - 0.4875 * s_q2_m_q4_p_q5_m_q6
-            - 0.4875 * s_q2_m_q4_p_q5_p_q6 + 0.4875 * s_q2_p_q4_m_q5_m_q6
-            + 0.4875 * s_q2_p_q4_m_q5_p_q6 - 0.975 * s_q2_p_q4_m_q6
-            + 0.975 * s_q2_p_q4_p_q6 + 0.4875 * s_q2_p_q4_p_q5_m_q6
-            + 0.4875 * s_q2_p_q4_p_q5_p_q6 + 0.020625 * c_q2_p_q3_m_q4_m_q5_m_q6
-            - 0.584375 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * s_q2_p_q3_m_q4_m_q5
-            + 0.04125 * c_q2_p_q3_m_q4_m_q6 - 1.16875 * s_q2_p_q3_m_q4_m_q6
-            - 0.04125 * c_q2_p_q3_m_q4_p_q6 + 0.36875 * s_q2_p_q3_m_q4_p_q6
-            + 0.020625 * c_q2_p_q3_m_q4_p_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - 5.85 * s_q2_p_q3_m_q4_p_q5 + 0.4 * s_q2_p_q3_m_q5_m_q6
-            - 11.7 * s_q2_p_q3_m_q5 - 0.4 * s_q2_p_q3_m_q5_p_q6
-            - 0.4 * s_q2_p_q3_p_q5_m_q6;
-        let m6_1 = m6_1_part0 - 11.7 * s_q2_p_q3_p_q5 + 0.4 * s_q2_p_q3_p_q5_p_q6
-            + 5.85 * s_q2_p_q3_p_q4_m_q5 - 0.020625 * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 0.584375 * s_q2_p_q3_p_q4_m_q5_p_q6 + 0.04125 * c_q2_p_q3_p_q4_m_q6
-            - 0.36875 * s_q2_p_q3_p_q4_m_q6 - 0.04125 * c_q2_p_q3_p_q4_p_q6
-            + 1.16875 * s_q2_p_q3_p_q4_p_q6 - 5.85 * s_q2_p_q3_p_q4_p_q5
-            - 0.020625 * c_q2_p_q3_p_q4_p_q5_p_q6 + 0.584375 * s_q2_p_q3_p_q4_p_q5_p_q6;
-        let m6_2 = 0.36875 * c_q4_m_q5_m_q6 + 11.7 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6
-            - 0.7375 * c_q4_m_q6 + 2.3375 * c_q4_p_q6 + 0.36875 * c_q4_p_q5_m_q6
-            - 11.7 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 0.4875 * c_q3_m_q4_m_q5_m_q6
-            + 0.4875 * c_q3_m_q4_m_q5_p_q6 + 0.975 * c_q3_m_q4_m_q6
-            - 0.975 * c_q3_m_q4_p_q6 + 0.4875 * c_q3_m_q4_p_q5_m_q6
-            + 0.4875 * c_q3_m_q4_p_q5_p_q6 - 0.975 * c_q3_m_q5_m_q6
-            - 0.975 * c_q3_m_q5_p_q6 + 0.975 * c_q3_p_q5_m_q6 + 0.975 * c_q3_p_q5_p_q6
-            + 0.4875 * c_q3_p_q4_m_q5_m_q6 + 0.4875 * c_q3_p_q4_m_q5_p_q6
-            - 0.975 * c_q3_p_q4_m_q6 + 0.975 * c_q3_p_q4_p_q6
-            + 0.4875 * c_q3_p_q4_p_q5_m_q6 + 0.4875 * c_q3_p_q4_p_q5_p_q6;
-        let m6_3 = 0.36875 * c_q4_m_q5_m_q6 + 11.7 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6
-            - 0.7375 * c_q4_m_q6 + 2.3375 * c_q4_p_q6 + 0.36875 * c_q4_p_q5_m_q6
-            - 11.7 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6;
-        let m6_4 = 0.8 * c_q5_m_q6 + 23.4 * c5 - 0.8 * c_q5_p_q6;
-        let m6_5 = 1.6 * c6;
-        let m6_6 = 23.4;
+        let (s_7, c_7) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let (s_23, c_23) = libm::sincosf(q6);
+        let t54 = s_23 * 3.0;
+        let t55 = c_23 * 3.0;
+        let t56 = s_23 * 40.5;
+        let t57 = c_23 * 11.6;
+        let t58 = t56 - t57;
+        let t59 = s_23 * 11.6;
+        let t60 = s_23 * t58;
+        let t61 = c_23 * t59;
+        let t62 = t60 - t61;
+        let t63 = c_23 * t58;
+        let t64 = s_23 * t59;
+        let t65 = t63 + t64;
+        let t66 = 40.5 - t62;
+        let t73 = s_23 * 1.6;
+        let t75 = c_23 * 1.6;
+        let t76 = 16.8 + t62;
+        let t77 = 17.1 + t73;
+        let t78 = 170.88374 - t66;
+        let t79 = c_19 * t54;
+        let t80 = s_19 * 69.25;
+        let t81 = t79 + t80;
+        let t82 = s_19 * t54;
+        let t83 = c_19 * 69.25;
+        let t84 = t82 - t83;
+        let t85 = c_19 * t76;
+        let t86 = s_19 * t77;
+        let t87 = t85 + t86;
+        let t88 = c_19 * t77;
+        let t89 = s_19 * 23.4;
+        let t90 = t88 - t89;
+        let t91 = c_19 * t87;
+        let t92 = s_19 * t90;
+        let t93 = t91 + t92;
+        let t94 = s_19 * t87;
+        let t95 = c_19 * t90;
+        let t96 = t94 - t95;
+        let t97 = 23.4 - t76;
+        let t98 = t93 + t97;
+        let t99 = c_19 * t65;
+        let t100 = s_19 * t75;
+        let t101 = t99 + t100;
+        let t102 = s_19 * t65;
+        let t103 = c_19 * t75;
+        let t104 = t102 - t103;
+        let t105 = 97.01728 - t93;
+        let t106 = 0.144 + t96;
+        let t107 = 0.72 - t104;
+        let t108 = 142.5 + t98;
+        let t109 = 0.36 + t81;
+        let t110 = 1.8 - t55;
+        let t111 = c_16 * t109;
+        let t112 = s_16 * t110;
+        let t113 = t111 - t112;
+        let t114 = s_16 * t109;
+        let t115 = c_16 * t110;
+        let t116 = t114 + t115;
+        let t117 = c_16 * t105;
+        let t118 = s_16 * t101;
+        let t119 = t117 - t118;
+        let t120 = c_16 * t101;
+        let t121 = s_16 * t78;
+        let t122 = t120 - t121;
+        let t123 = c_16 * t119;
+        let t124 = s_16 * t122;
+        let t125 = t123 - t124;
+        let t126 = s_16 * t119;
+        let t127 = c_16 * t122;
+        let t128 = t126 + t127;
+        let t129 = t78 + t105;
+        let t130 = t125 - t129;
+        let t131 = c_16 * t106;
+        let t132 = s_16 * t107;
+        let t133 = t131 - t132;
+        let t134 = s_16 * t106;
+        let t135 = c_16 * t107;
+        let t136 = t134 + t135;
+        let t140 = 0.055 * t113;
+        let t144 = t84 * 2.05;
+        let t145 = t125 - t144;
+        let t147 = 1.025 * t113;
+        let t148 = 0.055 * t84;
+        let t149 = t147 + t148;
+        let t150 = t133 - t149;
+        let t151 = 0.055 * t116;
+        let t152 = t128 + t151;
+        let t155 = t113 * 0.11;
+        let t156 = t108 - t155;
+        let t157 = 1.025 * t116;
+        let t158 = t136 - t157;
+        let t159 = t144 + t155;
+        let t160 = t130 + t159;
+        let t161 = 351.8167 + t145;
+        let t162 = 1.62 - t152;
+        let t163 = 2.43 - t158;
+        let t164 = 412.25723 - t160;
+        let t165 = 76.55 - t113;
+        let t166 = 267.25 - t84;
+        let t167 = s_11 * t165;
+        let t168 = c_11 * t166;
+        let t169 = t167 + t168;
+        let t170 = c_11 * t165;
+        let t171 = s_11 * t166;
+        let t172 = t170 - t171;
+        let t173 = s_11 * t161;
+        let t174 = c_11 * t150;
+        let t175 = t173 - t174;
+        let t176 = s_11 * t150;
+        let t177 = c_11 * t156;
+        let t178 = t176 - t177;
+        let t179 = s_11 * t175;
+        let t180 = c_11 * t178;
+        let t181 = t179 - t180;
+        let t182 = c_11 * t175;
+        let t183 = s_11 * t178;
+        let t184 = t182 + t183;
+        let t185 = t156 + t161;
+        let t186 = t181 - t185;
+        let t187 = s_11 * t162;
+        let t188 = c_11 * t163;
+        let t189 = t187 - t188;
+        let t190 = c_11 * t162;
+        let t191 = s_11 * t163;
+        let t192 = t190 + t191;
+        let t194 = 1.3 * t169;
+        let t195 = 1.3 * t172;
+        let t196 = t184 - t195;
+        let t197 = 1.3 * t116;
+        let t198 = t189 - t197;
+        let t200 = t169 * 2.6;
+        let t201 = t186 - t200;
+        let t202 = t164 + t200;
+        let t203 = 1709.28 - t181;
+        let t204 = 47.8 + t198;
+        let t205 = 1735.27 + t202;
+        let t206 = 1420.5 + t169;
+        let t207 = c_7 * t206;
+        let t208 = s_7 * t172;
+        let t209 = t207 + t208;
+        let t213 = c_7 * t203;
+        let t214 = s_7 * t196;
+        let t215 = t213 - t214;
+        let t216 = c_7 * t196;
+        let t217 = s_7 * t201;
+        let t218 = t216 - t217;
+        let t219 = c_7 * t215;
+        let t220 = s_7 * t218;
+        let t221 = t219 - t220;
+        let t225 = t201 + t203;
+        let t226 = t221 - t225;
+        let t230 = s_7 * t204;
+        let t231 = c_7 * t192;
+        let t232 = t230 - t231;
+        let t240 = t209 + t226;
+        let t241 = 2244.4001 + t240;
+        let t243 = t164 + t194;
+        let t250 = s_7 * t189;
+        let t251 = t231 - t250;
+        let t254 = t133 - t147;
+        let t255 = t108 - t140;
+        let t257 = c_11 * t116;
+        let t258 = s_11 * t254;
+        let t259 = c_11 * t255;
+        let t260 = t258 - t259;
+        let t261 = c_11 * t254;
+        let t262 = s_11 * t255;
+        let t263 = t261 + t262;
+        let t264 = 1.3 * t113;
+        let t265 = 1.3 * t257;
+        let t266 = t263 - t264;
+        let t267 = t158 - t265;
+        let t277 = s_7 * t260;
+        let t278 = c_7 * t266;
+        let t279 = t277 - t278;
+        let t281 = 0.5 * t113;
+        let t283 = t279 + t281;
+        let t284 = c_16 * t84;
+        let t285 = s_16 * t84;
+        let t286 = c_16 * t78;
+        let t287 = t118 + t286;
+        let t288 = 1.025 * t285;
+        let t289 = 0.055 * t285;
+        let t290 = 0.055 * t81;
+        let t291 = 1.025 * t284;
+        let t292 = t290 + t291;
+        let t293 = t122 + t288;
+        let t294 = t104 - t289;
+        let t295 = t287 - t292;
+        let t299 = c_11 * t284;
+        let t300 = s_11 * t81;
+        let t301 = t299 + t300;
+        let t302 = s_11 * t293;
+        let t303 = c_11 * t294;
+        let t304 = t302 + t303;
+        let t305 = c_11 * t293;
+        let t306 = s_11 * t294;
+        let t307 = t305 - t306;
+        let t308 = 1.3 * t285;
+        let t309 = 1.3 * t301;
+        let t310 = t307 + t308;
+        let t311 = t295 - t309;
+        let t321 = s_7 * t304;
+        let t322 = c_7 * t310;
+        let t323 = t321 - t322;
+        let t325 = 0.5 * t285;
+        let t327 = t323 - t325;
+        let t328 = c_19 * t55;
+        let t329 = s_19 * t55;
+        let t330 = c_19 * t73;
+        let t331 = t89 - t330;
+        let t332 = s_19 * t73;
+        let t333 = c_19 * 23.4;
+        let t334 = t332 + t333;
+        let t335 = c_16 * t328;
+        let t336 = s_16 * t54;
+        let t337 = t335 - t336;
+        let t338 = s_16 * t328;
+        let t339 = c_16 * t54;
+        let t340 = t338 + t339;
+        let t341 = c_16 * t331;
+        let t342 = s_16 * t75;
+        let t343 = t341 - t342;
+        let t344 = s_16 * t331;
+        let t345 = c_16 * t75;
+        let t346 = t344 + t345;
+        let t347 = 1.025 * t340;
+        let t348 = 0.055 * t340;
+        let t349 = 0.055 * t329;
+        let t350 = 1.025 * t337;
+        let t351 = t349 - t350;
+        let t352 = t343 - t347;
+        let t353 = t334 - t348;
+        let t354 = t346 - t351;
+        let t358 = c_11 * t337;
+        let t359 = s_11 * t329;
+        let t360 = t358 - t359;
+        let t361 = s_11 * t352;
+        let t362 = c_11 * t353;
+        let t363 = t361 - t362;
+        let t364 = c_11 * t352;
+        let t365 = s_11 * t353;
+        let t366 = t364 + t365;
+        let t367 = 1.3 * t340;
+        let t368 = 1.3 * t360;
+        let t369 = t366 - t367;
+        let t370 = t354 + t368;
+        let t380 = s_7 * t363;
+        let t381 = c_7 * t369;
+        let t382 = t380 - t381;
+        let t384 = 0.5 * t340;
+        let t386 = t382 + t384;
         [
-            [m1_1, m2_1, m3_1, m4_1, m5_1, m6_1],
-            [m2_1, m2_2, m3_2, m4_2, m5_2, m6_2],
-            [m3_1, m3_2, m3_3, m4_3, m5_3, m6_3],
-            [m4_1, m4_2, m4_3, m4_4, m5_4, m6_4],
-            [m5_1, m5_2, m5_3, m5_4, m5_5, m6_5],
-            [m6_1, m6_2, m6_3, m6_4, m6_5, m6_6],
+            [t241, -t232, t251, t283, t327, t386],
+            [-t232, t205, t243, t267, t311, t370],
+            [t251, t243, t164, t158, t295, t354],
+            [t283, t267, t158, t108, -t104, t334],
+            [t327, t311, t295, -t104, t78, t75],
+            [t386, t370, t354, t334, t75, 23.4],
         ]
     }
     /// `H_s(q, q̇)` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`, f32 rounding included.
@@ -33539,2034 +34130,383 @@ pub mod f32 {
     pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s6, c6) = libm::sincosf(q6);
-        let c_2q6 = c6 * c6 - s6 * s6;
-        let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
-        let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
-        let s_q5_m_q6 = -s6 * c5 + c6 * s5;
-        let s_q5_p_q6 = s6 * c5 + c6 * s5;
-        let c_q5_p_2q6 = c_2q6 * c5 - s_2q6 * s5;
-        let s_q5_p_2q6 = s_2q6 * c5 + c_2q6 * s5;
-        let c_2q5_m_2q6 = c_q5_m_2q6 * c5 - s_q5_m_2q6 * s5;
-        let s_2q5_m_2q6 = s_q5_m_2q6 * c5 + c_q5_m_2q6 * s5;
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
-        let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
-        let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-        let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_m_2q5_p_2q6 = c_2q5_m_2q6 * c4 + s_2q5_m_2q6 * s4;
-        let s_q4_m_2q5_p_2q6 = -s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_m_q5_m_2q6 = c_q5_p_2q6 * c4 + s_q5_p_2q6 * s4;
-        let s_q4_m_q5_m_2q6 = -s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_m_q5_p_2q6 = c_q5_m_2q6 * c4 + s_q5_m_2q6 * s4;
-        let s_q4_m_q5_p_2q6 = -s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_m_2q6 = c_2q6 * c4 + s_2q6 * s4;
-        let s_q4_m_2q6 = -s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_p_2q6 = c_2q6 * c4 - s_2q6 * s4;
-        let s_q4_p_2q6 = s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_p_q5_m_2q6 = c_q5_m_2q6 * c4 - s_q5_m_2q6 * s4;
-        let s_q4_p_q5_m_2q6 = s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let c_q4_p_q5_p_2q6 = c_q5_p_2q6 * c4 - s_q5_p_2q6 * s4;
-        let s_q4_p_q5_p_2q6 = s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_p_2q5_m_2q6 = c_2q5_m_2q6 * c4 - s_2q5_m_2q6 * s4;
-        let s_q4_p_2q5_m_2q6 = s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-        let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_p_2q5_p_2q6 = c_2q5_p_2q6 * c4 - s_2q5_p_2q6 * s4;
-        let s_q4_p_2q5_p_2q6 = s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_2q4_m_2q5_m_2q6 = c_q4_m_2q5_m_2q6 * c4 - s_q4_m_2q5_m_2q6 * s4;
-        let s_2q4_m_2q5_m_2q6 = s_q4_m_2q5_m_2q6 * c4 + c_q4_m_2q5_m_2q6 * s4;
-        let c_2q4_m_2q5 = c_q4_m_2q5 * c4 - s_q4_m_2q5 * s4;
-        let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-        let c_2q4_m_2q5_p_2q6 = c_q4_m_2q5_p_2q6 * c4 - s_q4_m_2q5_p_2q6 * s4;
-        let s_2q4_m_2q5_p_2q6 = s_q4_m_2q5_p_2q6 * c4 + c_q4_m_2q5_p_2q6 * s4;
-        let c_2q4_m_q5_m_2q6 = c_q4_m_q5_m_2q6 * c4 - s_q4_m_q5_m_2q6 * s4;
-        let s_2q4_m_q5_m_2q6 = s_q4_m_q5_m_2q6 * c4 + c_q4_m_q5_m_2q6 * s4;
-        let c_2q4_m_q5_p_2q6 = c_q4_m_q5_p_2q6 * c4 - s_q4_m_q5_p_2q6 * s4;
-        let s_2q4_m_q5_p_2q6 = s_q4_m_q5_p_2q6 * c4 + c_q4_m_q5_p_2q6 * s4;
-        let c_2q4_m_2q6 = c_q4_m_2q6 * c4 - s_q4_m_2q6 * s4;
-        let s_2q4_m_2q6 = s_q4_m_2q6 * c4 + c_q4_m_2q6 * s4;
-        let s_2q4 = s4 * c4 + c4 * s4;
-        let c_2q4_p_2q6 = c_q4_p_2q6 * c4 - s_q4_p_2q6 * s4;
-        let s_2q4_p_2q6 = s_q4_p_2q6 * c4 + c_q4_p_2q6 * s4;
-        let c_2q4_p_q5_m_2q6 = c_q4_p_q5_m_2q6 * c4 - s_q4_p_q5_m_2q6 * s4;
-        let s_2q4_p_q5_m_2q6 = s_q4_p_q5_m_2q6 * c4 + c_q4_p_q5_m_2q6 * s4;
-        let c_2q4_p_q5_p_2q6 = c_q4_p_q5_p_2q6 * c4 - s_q4_p_q5_p_2q6 * s4;
-        let s_2q4_p_q5_p_2q6 = s_q4_p_q5_p_2q6 * c4 + c_q4_p_q5_p_2q6 * s4;
-        let c_2q4_p_2q5_m_2q6 = c_q4_p_2q5_m_2q6 * c4 - s_q4_p_2q5_m_2q6 * s4;
-        let s_2q4_p_2q5_m_2q6 = s_q4_p_2q5_m_2q6 * c4 + c_q4_p_2q5_m_2q6 * s4;
-        let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
-        let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
-        let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-        let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-        let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_m_q5 = c5 * c3 + s5 * s3;
-        let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-        let c_q3_p_q5 = c5 * c3 - s5 * s3;
-        let s_q3_p_q5 = s5 * c3 + c5 * s3;
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
-        let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
-        let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
-        let c_q2_p_q4_p_q5 = c_q4_p_q5 * c2 - s_q4_p_q5 * s2;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_m_q4 = c_q2_p_q3 * c4 + s_q2_p_q3 * s4;
-        let s_q2_p_q3_m_q4 = s_q2_p_q3 * c4 - c_q2_p_q3 * s4;
-        let c_q2_p_q3_m_2q4 = c_q2_p_q3_m_q4 * c4 + s_q2_p_q3_m_q4 * s4;
-        let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-        let c_q2_p_q3_m_2q4_m_q5 = c_q2_p_q3_m_2q4 * c5 + s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_m_q5 = s_q2_p_q3_m_2q4 * c5 - c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_m_2q5 = c_q2_p_q3_m_2q4_m_q5 * c5
-            + s_q2_p_q3_m_2q4_m_q5 * s5;
-        let s_q2_p_q3_m_2q4_m_2q5 = s_q2_p_q3_m_2q4_m_q5 * c5
-            - c_q2_p_q3_m_2q4_m_q5 * s5;
-        let c_q2_p_q3_m_2q4_m_q5_m_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            + s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            - c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_m_2q6 = c_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_2q6 = s_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            - s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            + c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_2q6 = c_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_2q6 = s_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q6 = c_q2_p_q3_m_2q4 * c6 + s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_m_q6 = s_q2_p_q3_m_2q4 * c6 - c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_m_2q6 = c_q2_p_q3_m_2q4_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q6 = s_q2_p_q3_m_2q4_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q6 = c_q2_p_q3_m_2q4 * c6 - s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_p_q6 = s_q2_p_q3_m_2q4 * c6 + c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_p_2q6 = c_q2_p_q3_m_2q4_p_q6 * c6
-            - s_q2_p_q3_m_2q4_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_p_2q6 = s_q2_p_q3_m_2q4_p_q6 * c6
-            + c_q2_p_q3_m_2q4_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q6 * c5
-            - s_q2_p_q3_m_2q4_m_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q6 * c5
-            + c_q2_p_q3_m_2q4_m_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5_p_2q6 = c_q2_p_q3_m_2q4_p_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_p_2q6 = s_q2_p_q3_m_2q4_p_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5 = c_q2_p_q3_m_2q4 * c5 - s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_p_q5 = s_q2_p_q3_m_2q4 * c5 + c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5 = c_q2_p_q3_m_2q4_p_q5 * c5
-            - s_q2_p_q3_m_2q4_p_q5 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5 = s_q2_p_q3_m_2q4_p_q5 * c5
-            + c_q2_p_q3_m_2q4_p_q5 * s5;
-        let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-        let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-        let c_q2_p_q3_m_q4_m_2q5 = c_q2_p_q3_m_q4_m_q5 * c5 + s_q2_p_q3_m_q4_m_q5 * s5;
-        let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-        let c_q2_p_q3_m_q4_m_2q5_m_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            + s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            - c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_m_2q6 = c_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_2q6 = s_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            - s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            + c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_2q6 = c_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_2q6 = s_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_m_q6 = c_q2_p_q3_m_q4_m_q5 * c6
-            + s_q2_p_q3_m_q4_m_q5 * s6;
-        let s_q2_p_q3_m_q4_m_q5_m_q6 = s_q2_p_q3_m_q4_m_q5 * c6
-            - c_q2_p_q3_m_q4_m_q5 * s6;
-        let c_q2_p_q3_m_q4_m_q5_m_2q6 = c_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_m_2q6 = s_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_p_q6 = c_q2_p_q3_m_q4_m_q5 * c6
-            - s_q2_p_q3_m_q4_m_q5 * s6;
-        let s_q2_p_q3_m_q4_m_q5_p_q6 = s_q2_p_q3_m_q4_m_q5 * c6
-            + c_q2_p_q3_m_q4_m_q5 * s6;
-        let c_q2_p_q3_m_q4_m_q5_p_2q6 = c_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_p_2q6 = s_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q6 = c_q2_p_q3_m_q4 * c6 + s_q2_p_q3_m_q4 * s6;
-        let s_q2_p_q3_m_q4_m_q6 = s_q2_p_q3_m_q4 * c6 - c_q2_p_q3_m_q4 * s6;
-        let c_q2_p_q3_m_q4_m_2q6 = c_q2_p_q3_m_q4_m_q6 * c6 + s_q2_p_q3_m_q4_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q6 = s_q2_p_q3_m_q4_m_q6 * c6 - c_q2_p_q3_m_q4_m_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q6 = c_q2_p_q3_m_q4 * c6 - s_q2_p_q3_m_q4 * s6;
-        let s_q2_p_q3_m_q4_p_q6 = s_q2_p_q3_m_q4 * c6 + c_q2_p_q3_m_q4 * s6;
-        let c_q2_p_q3_m_q4_p_2q6 = c_q2_p_q3_m_q4_p_q6 * c6 - s_q2_p_q3_m_q4_p_q6 * s6;
-        let s_q2_p_q3_m_q4_p_2q6 = s_q2_p_q3_m_q4_p_q6 * c6 + c_q2_p_q3_m_q4_p_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q5_m_2q6 = c_q2_p_q3_m_q4_m_2q6 * c5
-            - s_q2_p_q3_m_q4_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_m_2q6 = s_q2_p_q3_m_q4_m_2q6 * c5
-            + c_q2_p_q3_m_q4_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_q5_m_q6 = c_q2_p_q3_m_q4_m_q6 * c5
-            - s_q2_p_q3_m_q4_m_q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_m_q6 = s_q2_p_q3_m_q4_m_q6 * c5
-            + c_q2_p_q3_m_q4_m_q6 * s5;
-        let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-        let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-        let c_q2_p_q3_m_q4_p_q5_p_q6 = c_q2_p_q3_m_q4_p_q6 * c5
-            - s_q2_p_q3_m_q4_p_q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_p_q6 = s_q2_p_q3_m_q4_p_q6 * c5
-            + c_q2_p_q3_m_q4_p_q6 * s5;
-        let c_q2_p_q3_m_q4_p_q5_p_2q6 = c_q2_p_q3_m_q4_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_p_2q6 = s_q2_p_q3_m_q4_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_m_2q6 = c_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_m_2q6 = s_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5 = c_q2_p_q3_m_q4_p_q5 * c5 - s_q2_p_q3_m_q4_p_q5 * s5;
-        let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_p_2q6 = c_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_p_2q6 = s_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-        let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-        let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-        let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-        let c_q2_p_q3_m_2q5_m_q6 = c_q2_p_q3_m_2q5 * c6 + s_q2_p_q3_m_2q5 * s6;
-        let s_q2_p_q3_m_2q5_m_q6 = s_q2_p_q3_m_2q5 * c6 - c_q2_p_q3_m_2q5 * s6;
-        let c_q2_p_q3_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q5_p_q6 = c_q2_p_q3_m_2q5 * c6 - s_q2_p_q3_m_2q5 * s6;
-        let s_q2_p_q3_m_2q5_p_q6 = s_q2_p_q3_m_2q5 * c6 + c_q2_p_q3_m_2q5 * s6;
-        let c_q2_p_q3_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_q5_m_q6 = c_q2_p_q3_m_q5 * c6 + s_q2_p_q3_m_q5 * s6;
-        let s_q2_p_q3_m_q5_m_q6 = s_q2_p_q3_m_q5 * c6 - c_q2_p_q3_m_q5 * s6;
-        let c_q2_p_q3_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_q6 * c6 + s_q2_p_q3_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_q6 * c6 - c_q2_p_q3_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q5_p_q6 = c_q2_p_q3_m_q5 * c6 - s_q2_p_q3_m_q5 * s6;
-        let s_q2_p_q3_m_q5_p_q6 = s_q2_p_q3_m_q5 * c6 + c_q2_p_q3_m_q5 * s6;
-        let c_q2_p_q3_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_q6 * c6 - s_q2_p_q3_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_q6 * c6 + c_q2_p_q3_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_q6 = c_q2_p_q3 * c6 + s_q2_p_q3 * s6;
-        let s_q2_p_q3_m_q6 = s_q2_p_q3 * c6 - c_q2_p_q3 * s6;
-        let c_q2_p_q3_m_2q6 = c_q2_p_q3_m_q6 * c6 + s_q2_p_q3_m_q6 * s6;
-        let s_q2_p_q3_m_2q6 = s_q2_p_q3_m_q6 * c6 - c_q2_p_q3_m_q6 * s6;
-        let c_q2_p_q3_p_q6 = c_q2_p_q3 * c6 - s_q2_p_q3 * s6;
-        let s_q2_p_q3_p_q6 = s_q2_p_q3 * c6 + c_q2_p_q3 * s6;
-        let c_q2_p_q3_p_2q6 = c_q2_p_q3_p_q6 * c6 - s_q2_p_q3_p_q6 * s6;
-        let s_q2_p_q3_p_2q6 = s_q2_p_q3_p_q6 * c6 + c_q2_p_q3_p_q6 * s6;
-        let c_q2_p_q3_p_q5_m_2q6 = c_q2_p_q3_m_2q6 * c5 - s_q2_p_q3_m_2q6 * s5;
-        let s_q2_p_q3_p_q5_m_2q6 = s_q2_p_q3_m_2q6 * c5 + c_q2_p_q3_m_2q6 * s5;
-        let c_q2_p_q3_p_q5_m_q6 = c_q2_p_q3_m_q6 * c5 - s_q2_p_q3_m_q6 * s5;
-        let s_q2_p_q3_p_q5_m_q6 = s_q2_p_q3_m_q6 * c5 + c_q2_p_q3_m_q6 * s5;
-        let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-        let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-        let c_q2_p_q3_p_q5_p_q6 = c_q2_p_q3_p_q6 * c5 - s_q2_p_q3_p_q6 * s5;
-        let s_q2_p_q3_p_q5_p_q6 = s_q2_p_q3_p_q6 * c5 + c_q2_p_q3_p_q6 * s5;
-        let c_q2_p_q3_p_q5_p_2q6 = c_q2_p_q3_p_2q6 * c5 - s_q2_p_q3_p_2q6 * s5;
-        let s_q2_p_q3_p_q5_p_2q6 = s_q2_p_q3_p_2q6 * c5 + c_q2_p_q3_p_2q6 * s5;
-        let c_q2_p_q3_p_2q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c5
-            - s_q2_p_q3_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_p_2q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c5
-            + c_q2_p_q3_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-        let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-        let c_q2_p_q3_p_2q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c5
-            - s_q2_p_q3_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_p_2q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c5
-            + c_q2_p_q3_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_p_q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_2q6 * c4
-            - s_q2_p_q3_m_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_2q6 * c4
-            + c_q2_p_q3_m_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_m_2q5 * c4 - s_q2_p_q3_m_2q5 * s4;
-        let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-        let c_q2_p_q3_p_q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_2q6 * c4
-            - s_q2_p_q3_m_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_2q6 * c4
-            + c_q2_p_q3_m_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_2q6 * c4
-            - s_q2_p_q3_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_2q6 * c4
-            + c_q2_p_q3_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5_m_q6 = c_q2_p_q3_m_q5_m_q6 * c4
-            - s_q2_p_q3_m_q5_m_q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_m_q6 = s_q2_p_q3_m_q5_m_q6 * c4
-            + c_q2_p_q3_m_q5_m_q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6 = c_q2_p_q3_m_q5_p_q6 * c4
-            - s_q2_p_q3_m_q5_p_q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_p_q6 = s_q2_p_q3_m_q5_p_q6 * c4
-            + c_q2_p_q3_m_q5_p_q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_2q6 * c4
-            - s_q2_p_q3_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_2q6 * c4
-            + c_q2_p_q3_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_2q6 = c_q2_p_q3_m_2q6 * c4 - s_q2_p_q3_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q6 = s_q2_p_q3_m_2q6 * c4 + c_q2_p_q3_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q6 = c_q2_p_q3_m_q6 * c4 - s_q2_p_q3_m_q6 * s4;
-        let s_q2_p_q3_p_q4_m_q6 = s_q2_p_q3_m_q6 * c4 + c_q2_p_q3_m_q6 * s4;
-        let c_q2_p_q3_p_q4 = c_q2_p_q3 * c4 - s_q2_p_q3 * s4;
-        let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
-        let c_q2_p_q3_p_q4_p_q6 = c_q2_p_q3_p_q6 * c4 - s_q2_p_q3_p_q6 * s4;
-        let s_q2_p_q3_p_q4_p_q6 = s_q2_p_q3_p_q6 * c4 + c_q2_p_q3_p_q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q6 = c_q2_p_q3_p_2q6 * c4 - s_q2_p_q3_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q6 = s_q2_p_q3_p_2q6 * c4 + c_q2_p_q3_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_m_q6 = c_q2_p_q3_p_q5_m_q6 * c4
-            - s_q2_p_q3_p_q5_m_q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_m_q6 = s_q2_p_q3_p_q5_m_q6 * c4
-            + c_q2_p_q3_p_q5_m_q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q6 = c_q2_p_q3_p_q5_p_q6 * c4
-            - s_q2_p_q3_p_q5_p_q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q2_p_q3_p_q5_p_q6 * c4
-            + c_q2_p_q3_p_q5_p_q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_m_2q6 = c_q2_p_q3_p_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q5_m_2q6 = s_q2_p_q3_p_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_2q5 * c4 - s_q2_p_q3_p_2q5 * s4;
-        let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_p_2q6 = c_q2_p_q3_p_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q5_p_2q6 = s_q2_p_q3_p_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5 = c_q2_p_q3_p_q4_m_2q5 * c4
-            - s_q2_p_q3_p_q4_m_2q5 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4
-            + c_q2_p_q3_p_q4_m_2q5 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_m_2q6 = c_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_m_2q6 = s_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_p_2q6 = c_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_p_2q6 = s_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q6 = c_q2_p_q3_p_q4_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q6 = s_q2_p_q3_p_q4_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4 = c_q2_p_q3_p_q4 * c4 - s_q2_p_q3_p_q4 * s4;
-        let c_q2_p_q3_p_2q4_p_2q6 = c_q2_p_q3_p_q4_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q6 = s_q2_p_q3_p_q4_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_m_2q6 = s_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_p_2q6 = c_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_p_2q6 = s_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5 = c_q2_p_q3_p_q4_p_2q5 * c4
-            - s_q2_p_q3_p_q4_p_2q5 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5 = s_q2_p_q3_p_q4_p_2q5 * c4
-            + c_q2_p_q3_p_q4_p_2q5 * s4;
-        let s_2q2 = s2 * c2 + c2 * s2;
-        let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
-        let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
-        let c_2q2_p_q3_m_q4_p_q5 = c_q2_p_q3_m_q4_p_q5 * c2 - s_q2_p_q3_m_q4_p_q5 * s2;
-        let s_2q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4_p_q5 * c2 + c_q2_p_q3_m_q4_p_q5 * s2;
-        let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-        let s_2q2_p_q3_m_q5 = s_q2_p_q3_m_q5 * c2 + c_q2_p_q3_m_q5 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-        let s_2q2_p_q3_p_q5 = s_q2_p_q3_p_q5 * c2 + c_q2_p_q3_p_q5 * s2;
-        let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-        let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-        let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-        let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-        let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-        let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-        let c_2q2_p_2q3_m_q4 = c_2q2_p_2q3 * c4 + s_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_m_q4 = s_2q2_p_2q3 * c4 - c_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_m_2q4 = s_2q2_p_2q3_m_q4 * c4 - c_2q2_p_2q3_m_q4 * s4;
-        let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3
-            - s_2q2_p_q3_m_q4_m_q5 * s3;
-        let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3
-            + c_2q2_p_q3_m_q4_m_q5 * s3;
-        let c_2q2_p_2q3_m_q4_m_2q5 = c_2q2_p_2q3_m_q4_m_q5 * c5
-            + s_2q2_p_2q3_m_q4_m_q5 * s5;
-        let s_2q2_p_2q3_m_q4_m_2q5 = s_2q2_p_2q3_m_q4_m_q5 * c5
-            - c_2q2_p_2q3_m_q4_m_q5 * s5;
-        let c_2q2_p_2q3_m_q4_p_q5 = c_2q2_p_q3_m_q4_p_q5 * c3
-            - s_2q2_p_q3_m_q4_p_q5 * s3;
-        let s_2q2_p_2q3_m_q4_p_q5 = s_2q2_p_q3_m_q4_p_q5 * c3
-            + c_2q2_p_q3_m_q4_p_q5 * s3;
-        let c_2q2_p_2q3_m_q4_p_2q5 = c_2q2_p_2q3_m_q4_p_q5 * c5
-            - s_2q2_p_2q3_m_q4_p_q5 * s5;
-        let s_2q2_p_2q3_m_q4_p_2q5 = s_2q2_p_2q3_m_q4_p_q5 * c5
-            + c_2q2_p_2q3_m_q4_p_q5 * s5;
-        let c_2q2_p_2q3_m_q5 = c_2q2_p_q3_m_q5 * c3 - s_2q2_p_q3_m_q5 * s3;
-        let s_2q2_p_2q3_m_q5 = s_2q2_p_q3_m_q5 * c3 + c_2q2_p_q3_m_q5 * s3;
-        let c_2q2_p_2q3_m_2q5 = c_2q2_p_2q3_m_q5 * c5 + s_2q2_p_2q3_m_q5 * s5;
-        let s_2q2_p_2q3_m_2q5 = s_2q2_p_2q3_m_q5 * c5 - c_2q2_p_2q3_m_q5 * s5;
-        let c_2q2_p_2q3_m_q6 = c_2q2_p_2q3 * c6 + s_2q2_p_2q3 * s6;
-        let s_2q2_p_2q3_m_q6 = s_2q2_p_2q3 * c6 - c_2q2_p_2q3 * s6;
-        let c_2q2_p_2q3_m_2q6 = c_2q2_p_2q3_m_q6 * c6 + s_2q2_p_2q3_m_q6 * s6;
-        let s_2q2_p_2q3_m_2q6 = s_2q2_p_2q3_m_q6 * c6 - c_2q2_p_2q3_m_q6 * s6;
-        let c_2q2_p_2q3_p_q6 = c_2q2_p_2q3 * c6 - s_2q2_p_2q3 * s6;
-        let s_2q2_p_2q3_p_q6 = s_2q2_p_2q3 * c6 + c_2q2_p_2q3 * s6;
-        let c_2q2_p_2q3_p_2q6 = c_2q2_p_2q3_p_q6 * c6 - s_2q2_p_2q3_p_q6 * s6;
-        let s_2q2_p_2q3_p_2q6 = s_2q2_p_2q3_p_q6 * c6 + c_2q2_p_2q3_p_q6 * s6;
-        let c_2q2_p_2q3_p_q5 = c_2q2_p_q3_p_q5 * c3 - s_2q2_p_q3_p_q5 * s3;
-        let s_2q2_p_2q3_p_q5 = s_2q2_p_q3_p_q5 * c3 + c_2q2_p_q3_p_q5 * s3;
-        let c_2q2_p_2q3_p_2q5 = c_2q2_p_2q3_p_q5 * c5 - s_2q2_p_2q3_p_q5 * s5;
-        let s_2q2_p_2q3_p_2q5 = s_2q2_p_2q3_p_q5 * c5 + c_2q2_p_2q3_p_q5 * s5;
-        let c_2q2_p_2q3_p_q4_m_2q5 = c_2q2_p_2q3_m_2q5 * c4 - s_2q2_p_2q3_m_2q5 * s4;
-        let s_2q2_p_2q3_p_q4_m_2q5 = s_2q2_p_2q3_m_2q5 * c4 + c_2q2_p_2q3_m_2q5 * s4;
-        let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3
-            - s_2q2_p_q3_p_q4_m_q5 * s3;
-        let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3
-            + c_2q2_p_q3_p_q4_m_q5 * s3;
-        let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3
-            - s_2q2_p_q3_p_q4_p_q5 * s3;
-        let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3
-            + c_2q2_p_q3_p_q4_p_q5 * s3;
-        let c_2q2_p_2q3_p_q4_p_2q5 = c_2q2_p_2q3_p_2q5 * c4 - s_2q2_p_2q3_p_2q5 * s4;
-        let s_2q2_p_2q3_p_q4_p_2q5 = s_2q2_p_2q3_p_2q5 * c4 + c_2q2_p_2q3_p_2q5 * s4;
-        let c_2q2_p_2q3_p_q4 = c_2q2_p_2q3 * c4 - s_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_p_q4 = s_2q2_p_2q3 * c4 + c_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_p_2q4 = s_2q2_p_2q3_p_q4 * c4 + c_2q2_p_2q3_p_q4 * s4;
-        let qd1_qd1 = qd1 * qd1;
-        let qd1_qd2 = qd1 * qd2;
-        let qd1_qd3 = qd1 * qd3;
-        let qd1_qd4 = qd1 * qd4;
-        let qd1_qd5 = qd1 * qd5;
-        let qd1_qd6 = qd1 * qd6;
-        let qd2_qd2 = qd2 * qd2;
-        let qd2_qd3 = qd2 * qd3;
-        let qd2_qd4 = qd2 * qd4;
-        let qd2_qd5 = qd2 * qd5;
-        let qd2_qd6 = qd2 * qd6;
-        let qd3_qd3 = qd3 * qd3;
-        let qd3_qd4 = qd3 * qd4;
-        let qd3_qd5 = qd3 * qd5;
-        let qd3_qd6 = qd3 * qd6;
-        let qd4_qd4 = qd4 * qd4;
-        let qd4_qd5 = qd4 * qd5;
-        let qd4_qd6 = qd4 * qd6;
-        let qd5_qd5 = qd5 * qd5;
-        let qd5_qd6 = qd5 * qd6;
-        let h1 = qd5_qd6
-            * (-5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 5.85 * c_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q4_m_2q6
-                + 5.8 * s_q2_p_q3_m_q4_m_2q6 + 10.125 * c_q2_p_q3_m_q4_p_2q6
-                + 5.8 * s_q2_p_q3_m_q4_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 10.125 * c_q2_p_q3_m_q5_m_2q6 - 5.8 * s_q2_p_q3_m_q5_m_2q6
-                + 11.7 * c_q2_p_q3_m_q5 + 10.125 * c_q2_p_q3_m_q5_p_2q6
-                + 5.8 * s_q2_p_q3_m_q5_p_2q6 - 10.125 * c_q2_p_q3_p_q5_m_2q6
-                + 5.8 * s_q2_p_q3_p_q5_m_2q6 - 11.7 * c_q2_p_q3_p_q5
-                - 10.125 * c_q2_p_q3_p_q5_p_2q6 - 5.8 * s_q2_p_q3_p_q5_p_2q6
-                - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 5.85 * c_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_p_q4_m_2q6
-                - 5.8 * s_q2_p_q3_p_q4_m_2q6 - 10.125 * c_q2_p_q3_p_q4_p_2q6
-                - 5.8 * s_q2_p_q3_p_q4_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd5_qd5
-                * (-17.3125 * c_q4_m_q5 + 17.3125 * c_q4_p_q5 + 22.50625 * c_q2_m_q4_m_q5
-                    - 22.50625 * c_q2_m_q4_p_q5 - 22.50625 * c_q2_p_q4_m_q5
-                    + 22.50625 * c_q2_p_q4_p_q5 - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q5_m_2q6 - 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd4_qd6
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 10.125 * c_q2_p_q3_m_2q6
-                    - 5.8 * s_q2_p_q3_m_2q6 - 10.125 * c_q2_p_q3_p_2q6
-                    - 5.8 * s_q2_p_q3_p_2q6 - 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_m_2q6 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd5
-                * (34.625 * c_q4_m_q5 + 34.625 * c_q4_p_q5 + 45.0125 * c_q2_m_q4_m_q5
-                    + 45.0125 * c_q2_m_q4_p_q5 + 45.0125 * c_q2_p_q4_m_q5
-                    + 45.0125 * c_q2_p_q4_p_q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_2q6 + 75.31687 * c_q2_p_q3_m_q4
-                    - 5.0625 * c_q2_p_q3_m_q4_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_m_q4_p_q5 + 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 30.225 * c_q2_p_q3_m_2q5
-                    - 17.1 * s_q2_p_q3_m_2q5 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 30.225 * c_q2_p_q3_p_2q5
-                    - 17.1 * s_q2_p_q3_p_2q5 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd4
-                * (-17.3125 * c_q4_m_q5 + 17.3125 * c_q4_p_q5 + 22.50625 * c_q2_m_q4_m_q5
-                    - 22.50625 * c_q2_m_q4_p_q5 - 22.50625 * c_q2_p_q4_m_q5
-                    + 22.50625 * c_q2_p_q4_p_q5 + 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd6
-                * (-5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    - 11.7 * c_q2_p_q3_p_q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_p_2q6 - 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd3_qd5
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_2q6 + 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd3_qd4
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 30.220736 * c_q2_p_q3_m_2q4
-                    - 7.59375 * c_q2_p_q3_m_2q4_p_2q6 - 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_2q4_p_2q5 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 135.675 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    + 7.55625 * c_q2_p_q3_p_2q4_m_2q5 - 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd3_qd3
-                * (-3.778125 * c_q2_p_q3_m_2q4_m_2q5 + 2.1375 * s_q2_p_q3_m_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 3.796875 * c_q2_p_q3_m_2q4_m_2q6 - 2.175 * s_q2_p_q3_m_2q4_m_2q6
-                    - 15.110368 * c_q2_p_q3_m_2q4 + 3.796875 * c_q2_p_q3_m_2q4_p_2q6
-                    + 2.175 * s_q2_p_q3_m_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 3.778125 * c_q2_p_q3_m_2q4_p_2q5 - 2.1375 * s_q2_p_q3_m_2q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_m_2q5 - 2.1375 * s_q2_p_q3_p_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 3.796875 * c_q2_p_q3_p_2q4_m_2q6 + 2.175 * s_q2_p_q3_p_2q4_m_2q6
-                    + 15.110368 * c_q2_p_q3_p_2q4 - 3.796875 * c_q2_p_q3_p_2q4_p_2q6
-                    - 2.175 * s_q2_p_q3_p_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_p_2q5 + 2.1375 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd6
-                * (-5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    - 11.7 * c_q2_p_q3_p_q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_p_2q6 - 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd2_qd5
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_2q6 + 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd4
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 30.220736 * c_q2_p_q3_m_2q4
-                    - 7.59375 * c_q2_p_q3_m_2q4_p_2q6 - 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_2q4_p_2q5 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 135.675 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    + 7.55625 * c_q2_p_q3_p_2q4_m_2q5 - 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd3
-                * (-7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 30.220736 * c_q2_p_q3_m_2q4
-                    + 7.59375 * c_q2_p_q3_m_2q4_p_2q6 + 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_p_q5 - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    - 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd2
-                * (-22.50625 * c_q2_m_q4_m_q5 + 22.50625 * c_q2_m_q4_p_q5 - 47.8 * c2
-                    + 22.50625 * c_q2_p_q4_m_q5 - 22.50625 * c_q2_p_q4_p_q5
-                    - 3.778125 * c_q2_p_q3_m_2q4_m_2q5 + 2.1375 * s_q2_p_q3_m_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 3.796875 * c_q2_p_q3_m_2q4_m_2q6 - 2.175 * s_q2_p_q3_m_2q4_m_2q6
-                    - 15.110368 * c_q2_p_q3_m_2q4 + 3.796875 * c_q2_p_q3_m_2q4_p_2q6
-                    + 2.175 * s_q2_p_q3_m_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 3.778125 * c_q2_p_q3_m_2q4_p_2q5 - 2.1375 * s_q2_p_q3_m_2q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_m_2q5 - 2.1375 * s_q2_p_q3_p_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 3.796875 * c_q2_p_q3_p_2q4_m_2q6 + 2.175 * s_q2_p_q3_p_2q4_m_2q6
-                    + 15.110368 * c_q2_p_q3_p_2q4 - 3.796875 * c_q2_p_q3_p_2q4_p_2q6
-                    - 2.175 * s_q2_p_q3_p_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_p_2q5 + 2.1375 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd5
-                * (-70.98125 * s5 - 1.904375 * c_q4_m_q5 - 1.904375 * c_q4_p_q5
-                    - 22.50625 * s_q3_m_q4_m_q5 - 22.50625 * s_q3_m_q4_p_q5
-                    + 45.0125 * s_q3_m_q5 - 45.0125 * s_q3_p_q5
-                    - 22.50625 * s_q3_p_q4_m_q5 - 22.50625 * s_q3_p_q4_p_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_m_q5 - 17.3125 * s_q2_p_q3_m_q4_p_q5
-                    + 34.625 * s_q2_p_q3_m_q5 - 34.625 * s_q2_p_q3_p_q5
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 22.50625 * s_2q2_p_q3_m_q4_m_q5 - 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    + 45.0125 * s_2q2_p_q3_m_q5 - 45.0125 * s_2q2_p_q3_p_q5
-                    - 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    + 8.55 * c_2q2_p_2q3_m_q4_m_2q5 + 15.1125 * s_2q2_p_2q3_m_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 - 12.825 * c_2q2_p_2q3_m_2q5
-                    - 22.66875 * s_2q2_p_2q3_m_2q5 - 1.904375 * c_2q2_p_2q3_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q5 + 1.904375 * c_2q2_p_2q3_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q5 - 12.825 * c_2q2_p_2q3_p_2q5
-                    + 22.66875 * s_2q2_p_2q3_p_2q5 + 8.55 * c_2q2_p_2q3_p_q4_m_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5)
-            + qd1_qd4
-                * (1.904375 * c_q4_m_q5 - 1.904375 * c_q4_p_q5 + 30.220736 * s_2q4
-                    - 22.50625 * s_q3_m_q4_m_q5 + 22.50625 * s_q3_m_q4_p_q5
-                    + 22.50625 * s_q3_p_q4_m_q5 - 22.50625 * s_q3_p_q4_p_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_m_q5 + 17.3125 * s_q2_p_q3_m_q4_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 22.50625 * s_2q2_p_q3_m_q4_m_q5 + 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    + 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    - 15.110368 * s_2q2_p_2q3_m_2q4 + 4.275 * c_2q2_p_2q3_m_q4_m_2q5
-                    + 7.55625 * s_2q2_p_2q3_m_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_m_q5
-                    - 0.9521875 * c_2q2_p_2q3_m_q4_p_q5
-                    + 17.745312 * s_2q2_p_2q3_m_q4_p_q5 + 4.275 * c_2q2_p_2q3_m_q4_p_2q5
-                    - 7.55625 * s_2q2_p_2q3_m_q4_p_2q5 - 4.275 * c_2q2_p_2q3_p_q4_m_2q5
-                    - 7.55625 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 0.9521875 * c_2q2_p_2q3_p_q4_m_q5
-                    + 17.745312 * s_2q2_p_2q3_p_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_p_q5 - 4.275 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 7.55625 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4)
-            + qd1_qd3
-                * (22.50625 * s_q3_m_q4_m_q5 - 22.50625 * s_q3_m_q4_p_q5
-                    - 45.0125 * s_q3_m_q5 + 99.515 * c3 - 347.425 * s3
-                    - 45.0125 * s_q3_p_q5 + 22.50625 * s_q3_p_q4_m_q5
-                    - 22.50625 * s_q3_p_q4_p_q5 + 17.3125 * s_q2_p_q3_m_q4_m_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_p_q5 - 34.625 * s_q2_p_q3_m_q5
-                    + 76.55 * c_q2_p_q3 - 267.25 * s_q2_p_q3 - 34.625 * s_q2_p_q3_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    + 22.50625 * s_2q2_p_q3_m_q4_m_q5 - 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    - 45.0125 * s_2q2_p_q3_m_q5 + 99.515 * c_2q2_p_q3
-                    - 347.425 * s_2q2_p_q3 - 45.0125 * s_2q2_p_q3_p_q5
-                    + 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    + 15.110368 * s_2q2_p_2q3_m_2q4 - 8.55 * c_2q2_p_2q3_m_q4_m_2q5
-                    - 15.1125 * s_2q2_p_2q3_m_q4_m_2q5 - 1.904375 * c_2q2_p_2q3_m_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_m_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 + 12.825 * c_2q2_p_2q3_m_2q5
-                    + 22.66875 * s_2q2_p_2q3_m_2q5 + 3.80875 * c_2q2_p_2q3_m_q5
-                    - 70.98125 * s_2q2_p_2q3_m_q5 - 336.55475 * s_2q2_p_2q3
-                    + 3.80875 * c_2q2_p_2q3_p_q5 - 70.98125 * s_2q2_p_2q3_p_q5
-                    - 12.825 * c_2q2_p_2q3_p_2q5 + 22.66875 * s_2q2_p_2q3_p_2q5
-                    - 8.55 * c_2q2_p_2q3_p_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_p_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_p_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_p_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4)
-            + qd1_qd2
-                * (-1420.5 * s2 + 17.3125 * s_q2_p_q3_m_q4_m_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_p_q5 - 34.625 * s_q2_p_q3_m_q5
-                    + 76.55 * c_q2_p_q3 - 267.25 * s_q2_p_q3 - 34.625 * s_q2_p_q3_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 1709.28 * s_2q2 + 45.0125 * s_2q2_p_q3_m_q4_m_q5
-                    - 45.0125 * s_2q2_p_q3_m_q4_p_q5 - 90.025 * s_2q2_p_q3_m_q5
-                    + 199.03 * c_2q2_p_q3 - 694.85 * s_2q2_p_q3
-                    - 90.025 * s_2q2_p_q3_p_q5 + 45.0125 * s_2q2_p_q3_p_q4_m_q5
-                    - 45.0125 * s_2q2_p_q3_p_q4_p_q5 + 15.110368 * s_2q2_p_2q3_m_2q4
-                    - 8.55 * c_2q2_p_2q3_m_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_m_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_m_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_m_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 + 12.825 * c_2q2_p_2q3_m_2q5
-                    + 22.66875 * s_2q2_p_2q3_m_2q5 + 3.80875 * c_2q2_p_2q3_m_q5
-                    - 70.98125 * s_2q2_p_2q3_m_q5 - 336.55475 * s_2q2_p_2q3
-                    + 3.80875 * c_2q2_p_2q3_p_q5 - 70.98125 * s_2q2_p_2q3_p_q5
-                    - 12.825 * c_2q2_p_2q3_p_2q5 + 22.66875 * s_2q2_p_2q3_p_2q5
-                    - 8.55 * c_2q2_p_2q3_p_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_p_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_p_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_p_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4);
-        let h2 = -13935.105 * c2 - 2621.7224 * c_q2_p_q3 - 750.9555 * s_q2_p_q3
-            + qd3_qd3 * (99.515 * c3 - 347.425 * s3)
-            + qd2_qd3 * (199.03 * c3 - 694.85 * s3) + qd1_qd4 * 142.5 * c_q2_p_q3
-            + qd1_qd1
-                * (710.25 * s2 - 38.275 * c_q2_p_q3 + 133.625 * s_q2_p_q3
-                    + 854.64 * s_2q2);
-        let h3 = 169.83563 * c_q2_p_q3_m_q4_m_q5 - 169.83563 * c_q2_p_q3_m_q4_p_q5
-            - 339.67126 * c_q2_p_q3_m_q5 - 2621.7224 * c_q2_p_q3 - 750.9555 * s_q2_p_q3
-            - 339.67126 * c_q2_p_q3_p_q5 + 169.83563 * c_q2_p_q3_p_q4_m_q5
-            - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6 * (11.7 * s_q4_m_q5 + 11.7 * s_q4_p_q5)
-            + qd5_qd5 * (-3.80875 * c5 + 35.490623 * s_q4_m_q5 - 35.490623 * s_q4_p_q5)
-            + qd4_qd6 * (-11.7 * s_q4_m_q5 + 11.7 * s_q4_p_q5)
-            + qd4_qd5
-                * (17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 - 70.98125 * s_q4_m_q5
-                    - 150.63374 * s4 - 70.98125 * s_q4_p_q5 - 17.1 * c_q4_p_2q5
-                    + 30.225 * s_q4_p_2q5)
-            + qd4_qd4
-                * (-8.55 * c_q4_m_2q5 - 15.1125 * s_q4_m_2q5 + 35.490623 * s_q4_m_q5
-                    - 35.490623 * s_q4_p_q5 - 8.55 * c_q4_p_2q5 + 15.1125 * s_q4_p_2q5)
-            + qd3_qd6
-                * (-8.7 * c_2q4_m_2q6 - 15.1875 * s_2q4_m_2q6 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd3_qd5 * (-141.9625 * s5 - 3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5)
-            + qd3_qd4
-                * (3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 - 60.44147 * s_2q4 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd2_qd6
-                * (-8.7 * c_2q4_m_2q6 - 15.1875 * s_2q4_m_2q6 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd2_qd5 * (-141.9625 * s5 - 3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5)
-            + qd2_qd4
-                * (3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 - 60.44147 * s_2q4 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6) + qd2_qd2 * (-99.515 * c3 + 347.425 * s3)
-            + qd1_qd6
-                * (-5.85 * c_q2_p_q3_m_q4_m_q5 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    + 11.7 * c_q2_p_q3_m_q5 + 11.7 * c_q2_p_q3_p_q5
-                    - 5.85 * c_q2_p_q3_p_q4_m_q5 + 5.85 * c_q2_p_q3_p_q4_p_q5)
-            + qd1_qd5
-                * (35.490623 * c_q2_p_q3_m_q4_m_q5 + 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 35.490623 * c_q2_p_q3_m_q4_p_q5 + 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    - 35.490623 * c_q2_p_q3_p_q4_m_q5 - 1.904375 * s_q2_p_q3_p_q4_m_q5
-                    - 35.490623 * c_q2_p_q3_p_q4_p_q5 - 1.904375 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd4
-                * (35.490623 * c_q2_p_q3_m_q4_m_q5 + 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    - 35.490623 * c_q2_p_q3_m_q4_p_q5 - 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    + 142.5 * c_q2_p_q3 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd1
-                * (-49.7575 * c3 + 173.7125 * s3 - 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_m_q4_p_q5 + 17.3125 * s_q2_p_q3_m_q5
-                    - 38.275 * c_q2_p_q3 + 133.625 * s_q2_p_q3 + 17.3125 * s_q2_p_q3_p_q5
-                    - 8.65625 * s_q2_p_q3_p_q4_m_q5 + 8.65625 * s_q2_p_q3_p_q4_p_q5
-                    - 49.7575 * c_2q2_p_q3 + 173.7125 * s_2q2_p_q3
-                    + 168.27737 * s_2q2_p_2q3);
-        let h4 = -169.83563 * c_q2_p_q3_m_q4_m_q5 - 7.3575 * c_q2_p_q3_m_q4_m_q6
-            + 8.829 * c_q2_p_q3_m_q4 - 7.3575 * c_q2_p_q3_m_q4_p_q6
-            + 169.83563 * c_q2_p_q3_m_q4_p_q5 + 169.83563 * c_q2_p_q3_p_q4_m_q5
-            - 7.3575 * c_q2_p_q3_p_q4_m_q6 + 8.829 * c_q2_p_q3_p_q4
-            - 7.3575 * c_q2_p_q3_p_q4_p_q6 - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6
-                * (-11.6 * c_q5_m_2q6 - 20.25 * s_q5_m_2q6 - 23.4 * s5
-                    + 11.6 * c_q5_p_2q6 - 20.25 * s_q5_p_2q6)
-            + qd5_qd5
-                * (5.8 * c_q5_m_2q6 + 10.125 * s_q5_m_2q6 + 5.8 * c_q5_p_2q6
-                    - 10.125 * s_q5_p_2q6)
-            + qd4_qd6
-                * (11.6 * c_2q6 - 20.25 * s_2q6 - 5.8 * c_2q5_m_2q6
-                    - 10.125 * s_2q5_m_2q6 - 5.8 * c_2q5_p_2q6 + 10.125 * s_2q5_p_2q6)
-            + qd4_qd5
-                * (5.8 * c_2q5_m_2q6 + 10.125 * s_2q5_m_2q6 + 34.2 * c_2q5
-                    - 60.45 * s_2q5 - 5.8 * c_2q5_p_2q6 + 10.125 * s_2q5_p_2q6)
-            + qd3_qd6
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    - 2.9 * c_q4_m_2q5_p_2q6 + 5.0625 * s_q4_m_2q5_p_2q6
-                    + 5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 2.9 * c_q4_p_2q5_p_2q6 - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd5
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    + 17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 + 2.9 * c_q4_m_2q5_p_2q6
-                    - 5.0625 * s_q4_m_2q5_p_2q6 + 5.8 * c_q4_m_q5_m_2q6
-                    + 10.125 * s_q4_m_q5_m_2q6 + 5.8 * c_q4_m_q5_p_2q6
-                    - 10.125 * s_q4_m_q5_p_2q6 - 5.8 * c_q4_m_2q6 - 10.125 * s_q4_m_2q6
-                    + 150.63374 * s4 + 5.8 * c_q4_p_2q6 - 10.125 * s_q4_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 17.1 * c_q4_p_2q5 + 30.225 * s_q4_p_2q5 + 2.9 * c_q4_p_2q5_p_2q6
-                    - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (-1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5 + 4.275 * c_2q4_m_2q5
-                    + 7.55625 * s_2q4_m_2q5 + 2.9 * c_2q4_m_q5_m_2q6
-                    + 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 - 4.35 * c_2q4_m_2q6
-                    - 7.59375 * s_2q4_m_2q6 + 30.220736 * s_2q4 + 4.35 * c_2q4_p_2q6
-                    - 7.59375 * s_2q4_p_2q6 + 2.9 * c_2q4_p_q5_m_2q6
-                    + 5.0625 * s_2q4_p_q5_m_2q6 + 2.9 * c_2q4_p_q5_p_2q6
-                    - 5.0625 * s_2q4_p_q5_p_2q6 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5)
-            + qd2_qd6
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    - 2.9 * c_q4_m_2q5_p_2q6 + 5.0625 * s_q4_m_2q5_p_2q6
-                    + 5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 2.9 * c_q4_p_2q5_p_2q6 - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd5
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    + 17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 + 2.9 * c_q4_m_2q5_p_2q6
-                    - 5.0625 * s_q4_m_2q5_p_2q6 + 5.8 * c_q4_m_q5_m_2q6
-                    + 10.125 * s_q4_m_q5_m_2q6 + 5.8 * c_q4_m_q5_p_2q6
-                    - 10.125 * s_q4_m_q5_p_2q6 - 5.8 * c_q4_m_2q6 - 10.125 * s_q4_m_2q6
-                    + 150.63374 * s4 + 5.8 * c_q4_p_2q6 - 10.125 * s_q4_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 17.1 * c_q4_p_2q5 + 30.225 * s_q4_p_2q5 + 2.9 * c_q4_p_2q5_p_2q6
-                    - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (-3.80875 * c_q4_m_q5 + 3.80875 * c_q4_p_q5 + 8.55 * c_2q4_m_2q5
-                    + 15.1125 * s_2q4_m_2q5 + 5.8 * c_2q4_m_q5_m_2q6
-                    + 10.125 * s_2q4_m_q5_m_2q6 + 5.8 * c_2q4_m_q5_p_2q6
-                    - 10.125 * s_2q4_m_q5_p_2q6 - 8.7 * c_2q4_m_2q6
-                    - 15.1875 * s_2q4_m_2q6 + 60.44147 * s_2q4 + 8.7 * c_2q4_p_2q6
-                    - 15.1875 * s_2q4_p_2q6 + 5.8 * c_2q4_p_q5_m_2q6
-                    + 10.125 * s_2q4_p_q5_m_2q6 + 5.8 * c_2q4_p_q5_p_2q6
-                    - 10.125 * s_2q4_p_q5_p_2q6 - 8.55 * c_2q4_p_2q5
-                    + 15.1125 * s_2q4_p_2q5)
-            + qd2_qd2
-                * (-1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5 + 4.275 * c_2q4_m_2q5
-                    + 7.55625 * s_2q4_m_2q5 + 2.9 * c_2q4_m_q5_m_2q6
-                    + 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 - 4.35 * c_2q4_m_2q6
-                    - 7.59375 * s_2q4_m_2q6 + 30.220736 * s_2q4 + 4.35 * c_2q4_p_2q6
-                    - 7.59375 * s_2q4_p_2q6 + 2.9 * c_2q4_p_q5_m_2q6
-                    + 5.0625 * s_2q4_p_q5_m_2q6 + 2.9 * c_2q4_p_q5_p_2q6
-                    - 5.0625 * s_2q4_p_q5_p_2q6 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5 + 22.50625 * s_q3_m_q4_m_q5
-                    - 22.50625 * s_q3_m_q4_p_q5 - 22.50625 * s_q3_p_q4_m_q5
-                    + 22.50625 * s_q3_p_q4_p_q5)
-            + qd1_qd6
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 0.4 * c_q2_p_q3_m_q4_m_q6
-                    - 0.4 * c_q2_p_q3_m_q4_p_q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 10.125 * c_q2_p_q3_m_2q6
-                    - 5.8 * s_q2_p_q3_m_2q6 - 10.125 * c_q2_p_q3_p_2q6
-                    - 5.8 * s_q2_p_q3_p_2q6 - 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_m_2q6 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 0.4 * c_q2_p_q3_p_q4_m_q6
-                    - 0.4 * c_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd5
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 30.225 * c_q2_p_q3_m_2q5
-                    - 17.1 * s_q2_p_q3_m_2q5 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 30.225 * c_q2_p_q3_p_2q5
-                    - 17.1 * s_q2_p_q3_p_2q5 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd3
-                * (-7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 7.59375 * c_q2_p_q3_m_2q4_m_2q6 - 4.35 * s_q2_p_q3_m_2q4_m_2q6
-                    - 30.220736 * c_q2_p_q3_m_2q4 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.5375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.845 * c_q2_p_q3_m_q4
-                    + 0.099 * s_q2_p_q3_m_q4 - 1.5375 * c_q2_p_q3_m_q4_p_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 142.5 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 1.5375 * c_q2_p_q3_p_q4_m_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_m_q6 - 1.845 * c_q2_p_q3_p_q4
-                    - 0.099 * s_q2_p_q3_p_q4 + 1.5375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_p_q5 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 30.220736 * c_q2_p_q3_p_2q4
-                    + 7.59375 * c_q2_p_q3_p_2q4_p_2q6 + 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    - 7.55625 * c_q2_p_q3_p_2q4_p_2q5 - 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd2
-                * (-45.0125 * c_q2_m_q4_m_q5 + 45.0125 * c_q2_m_q4_p_q5
-                    - 45.0125 * c_q2_p_q4_m_q5 + 45.0125 * c_q2_p_q4_p_q5
-                    - 7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 7.59375 * c_q2_p_q3_m_2q4_m_2q6 - 4.35 * s_q2_p_q3_m_2q4_m_2q6
-                    - 30.220736 * c_q2_p_q3_m_2q4 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.5375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.845 * c_q2_p_q3_m_q4
-                    + 0.099 * s_q2_p_q3_m_q4 - 1.5375 * c_q2_p_q3_m_q4_p_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 142.5 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 1.5375 * c_q2_p_q3_p_q4_m_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_m_q6 - 1.845 * c_q2_p_q3_p_q4
-                    - 0.099 * s_q2_p_q3_p_q4 + 1.5375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_p_q5 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 30.220736 * c_q2_p_q3_p_2q4
-                    + 7.59375 * c_q2_p_q3_p_2q4_p_2q6 + 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    - 7.55625 * c_q2_p_q3_p_2q4_p_2q5 - 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd1
-                * (-0.9521875 * c_q4_m_q5 + 0.9521875 * c_q4_p_q5 - 2.1375 * c_2q4_m_2q5
-                    - 3.778125 * s_2q4_m_2q5 - 1.45 * c_2q4_m_q5_m_2q6
-                    - 2.53125 * s_2q4_m_q5_m_2q6 - 1.45 * c_2q4_m_q5_p_2q6
-                    + 2.53125 * s_2q4_m_q5_p_2q6 + 2.175 * c_2q4_m_2q6
-                    + 3.796875 * s_2q4_m_2q6 - 15.110368 * s_2q4 - 2.175 * c_2q4_p_2q6
-                    + 3.796875 * s_2q4_p_2q6 - 1.45 * c_2q4_p_q5_m_2q6
-                    - 2.53125 * s_2q4_p_q5_m_2q6 - 1.45 * c_2q4_p_q5_p_2q6
-                    + 2.53125 * s_2q4_p_q5_p_2q6 + 2.1375 * c_2q4_p_2q5
-                    - 3.778125 * s_2q4_p_2q5 + 11.253125 * s_q3_m_q4_m_q5
-                    - 11.253125 * s_q3_m_q4_p_q5 - 11.253125 * s_q3_p_q4_m_q5
-                    + 11.253125 * s_q3_p_q4_p_q5 + 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 0.375 * s_q2_p_q3_m_q4_m_q6 - 0.45 * s_q2_p_q3_m_q4
-                    + 0.375 * s_q2_p_q3_m_q4_p_q6 - 8.65625 * s_q2_p_q3_m_q4_p_q5
-                    - 8.65625 * s_q2_p_q3_p_q4_m_q5 + 0.375 * s_q2_p_q3_p_q4_m_q6
-                    - 0.45 * s_q2_p_q3_p_q4 + 0.375 * s_q2_p_q3_p_q4_p_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5);
-        let h5 = -169.83563 * c_q2_p_q3_m_q4_m_q5 - 169.83563 * c_q2_p_q3_m_q4_p_q5
-            + 339.67126 * c_q2_p_q3_m_q5 - 339.67126 * c_q2_p_q3_p_q5
-            - 169.83563 * c_q2_p_q3_p_q4_m_q5 - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6 * (-23.2 * c_2q6 + 40.5 * s_2q6)
-            + qd4_qd6
-                * (-11.6 * c_q5_m_2q6 - 20.25 * s_q5_m_2q6 + 23.4 * s5
-                    + 11.6 * c_q5_p_2q6 - 20.25 * s_q5_p_2q6)
-            + qd4_qd4
-                * (-2.9 * c_2q5_m_2q6 - 5.0625 * s_2q5_m_2q6 - 17.1 * c_2q5
-                    + 30.225 * s_2q5 + 2.9 * c_2q5_p_2q6 - 5.0625 * s_2q5_p_2q6)
-            + qd3_qd6
-                * (5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 11.6 * c_q4_m_2q6 - 20.25 * s_q4_m_2q6 - 11.6 * c_q4_p_2q6
-                    + 20.25 * s_q4_p_2q6 + 5.8 * c_q4_p_q5_m_2q6
-                    + 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5 - 5.8 * c_q4_p_q5_p_2q6
-                    + 10.125 * s_q4_p_q5_p_2q6)
-            + qd3_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6 - 17.1 * c_q4_m_2q5
-                    - 30.225 * s_q4_m_2q5 - 2.9 * c_q4_m_2q5_p_2q6
-                    + 5.0625 * s_q4_m_2q5_p_2q6 - 5.8 * c_q4_m_q5_m_2q6
-                    - 10.125 * s_q4_m_q5_m_2q6 - 5.8 * c_q4_m_q5_p_2q6
-                    + 10.125 * s_q4_m_q5_p_2q6 + 5.8 * c_q4_m_2q6 + 10.125 * s_q4_m_2q6
-                    - 150.63374 * s4 - 5.8 * c_q4_p_2q6 + 10.125 * s_q4_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 17.1 * c_q4_p_2q5 - 30.225 * s_q4_p_2q5 - 2.9 * c_q4_p_2q5_p_2q6
-                    + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (70.98125 * s5 + 1.45 * c_2q5_m_2q6 + 2.53125 * s_2q5_m_2q6
-                    + 8.55 * c_2q5 - 15.1125 * s_2q5 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5
-                    - 4.275 * c_2q4_m_2q5 - 7.55625 * s_2q4_m_2q5 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5)
-            + qd2_qd6
-                * (5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 11.6 * c_q4_m_2q6 - 20.25 * s_q4_m_2q6 - 11.6 * c_q4_p_2q6
-                    + 20.25 * s_q4_p_2q6 + 5.8 * c_q4_p_q5_m_2q6
-                    + 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5 - 5.8 * c_q4_p_q5_p_2q6
-                    + 10.125 * s_q4_p_q5_p_2q6)
-            + qd2_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6 - 17.1 * c_q4_m_2q5
-                    - 30.225 * s_q4_m_2q5 - 2.9 * c_q4_m_2q5_p_2q6
-                    + 5.0625 * s_q4_m_2q5_p_2q6 - 5.8 * c_q4_m_q5_m_2q6
-                    - 10.125 * s_q4_m_q5_m_2q6 - 5.8 * c_q4_m_q5_p_2q6
-                    + 10.125 * s_q4_m_q5_p_2q6 + 5.8 * c_q4_m_2q6 + 10.125 * s_q4_m_2q6
-                    - 150.63374 * s4 - 5.8 * c_q4_p_2q6 + 10.125 * s_q4_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 17.1 * c_q4_p_2q5 - 30.225 * s_q4_p_2q5 - 2.9 * c_q4_p_2q5_p_2q6
-                    + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (141.9625 * s5 + 2.9 * c_2q5_m_2q6 + 5.0625 * s_2q5_m_2q6
-                    + 17.1 * c_2q5 - 30.225 * s_2q5 - 2.9 * c_2q5_p_2q6
-                    + 5.0625 * s_2q5_p_2q6 + 3.80875 * c_q4_m_q5 + 3.80875 * c_q4_p_q5
-                    - 8.55 * c_2q4_m_2q5 - 15.1125 * s_2q4_m_2q5 - 8.55 * c_2q4_p_2q5
-                    + 15.1125 * s_2q4_p_2q5)
-            + qd2_qd2
-                * (70.98125 * s5 + 1.45 * c_2q5_m_2q6 + 2.53125 * s_2q5_m_2q6
-                    + 8.55 * c_2q5 - 15.1125 * s_2q5 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5
-                    - 4.275 * c_2q4_m_2q5 - 7.55625 * s_2q4_m_2q5 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5 + 22.50625 * s_q3_m_q4_m_q5
-                    + 22.50625 * s_q3_m_q4_p_q5 - 45.0125 * s_q3_m_q5
-                    + 45.0125 * s_q3_p_q5 + 22.50625 * s_q3_p_q4_m_q5
-                    + 22.50625 * s_q3_p_q4_p_q5)
-            + qd1_qd6
-                * (-5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 5.85 * c_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q4_m_2q6
-                    + 5.8 * s_q2_p_q3_m_q4_m_2q6 + 10.125 * c_q2_p_q3_m_q4_p_2q6
-                    + 5.8 * s_q2_p_q3_m_q4_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 10.125 * c_q2_p_q3_m_q5_m_2q6
-                    - 5.8 * s_q2_p_q3_m_q5_m_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    + 10.125 * c_q2_p_q3_m_q5_p_2q6 + 5.8 * s_q2_p_q3_m_q5_p_2q6
-                    - 10.125 * c_q2_p_q3_p_q5_m_2q6 + 5.8 * s_q2_p_q3_p_q5_m_2q6
-                    + 11.7 * c_q2_p_q3_p_q5 - 10.125 * c_q2_p_q3_p_q5_p_2q6
-                    - 5.8 * s_q2_p_q3_p_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_p_q4_m_2q6
-                    - 5.8 * s_q2_p_q3_p_q4_m_2q6 - 10.125 * c_q2_p_q3_p_q4_p_2q6
-                    - 5.8 * s_q2_p_q3_p_q4_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd1_qd4
-                * (15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_2q6 + 85.44187 * c_q2_p_q3_m_q4
-                    - 5.0625 * c_q2_p_q3_m_q4_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 30.225 * c_q2_p_q3_m_2q5
-                    + 17.1 * s_q2_p_q3_m_2q5 + 30.225 * c_q2_p_q3_p_2q5
-                    + 17.1 * s_q2_p_q3_p_2q5 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd3
-                * (15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 35.490623 * c_q2_p_q3_m_q4_m_q5 - 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_2q6
-                    - 85.44187 * c_q2_p_q3_m_q4 + 5.0625 * c_q2_p_q3_m_q4_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_2q6 - 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_p_q5 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    - 15.1125 * c_q2_p_q3_p_q4_p_2q5 - 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd2
-                * (-45.0125 * c_q2_m_q4_m_q5 - 45.0125 * c_q2_m_q4_p_q5
-                    + 45.0125 * c_q2_p_q4_m_q5 + 45.0125 * c_q2_p_q4_p_q5
-                    + 15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 35.490623 * c_q2_p_q3_m_q4_m_q5 - 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_2q6
-                    - 85.44187 * c_q2_p_q3_m_q4 + 5.0625 * c_q2_p_q3_m_q4_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_2q6 - 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_p_q5 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    - 15.1125 * c_q2_p_q3_p_q4_p_2q5 - 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd1
-                * (35.490623 * s5 - 0.725 * c_2q5_m_2q6 - 1.265625 * s_2q5_m_2q6
-                    - 4.275 * c_2q5 + 7.55625 * s_2q5 + 0.725 * c_2q5_p_2q6
-                    - 1.265625 * s_2q5_p_2q6 + 0.9521875 * c_q4_m_q5
-                    + 0.9521875 * c_q4_p_q5 + 2.1375 * c_2q4_m_2q5
-                    + 3.778125 * s_2q4_m_2q5 + 2.1375 * c_2q4_p_2q5
-                    - 3.778125 * s_2q4_p_2q5 + 11.253125 * s_q3_m_q4_m_q5
-                    + 11.253125 * s_q3_m_q4_p_q5 - 22.50625 * s_q3_m_q5
-                    + 22.50625 * s_q3_p_q5 + 11.253125 * s_q3_p_q4_m_q5
-                    + 11.253125 * s_q3_p_q4_p_q5 + 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_m_q4_p_q5 - 17.3125 * s_q2_p_q3_m_q5
-                    + 17.3125 * s_q2_p_q3_p_q5 + 8.65625 * s_q2_p_q3_p_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5 - 22.50625 * s_2q2_p_q3_m_q5
-                    + 22.50625 * s_2q2_p_q3_p_q5);
-        let h6 = -3.67875 * c_q2_p_q3_m_q4_m_q5_m_q6 - 3.67875 * c_q2_p_q3_m_q4_m_q5_p_q6
-            - 7.3575 * c_q2_p_q3_m_q4_m_q6 + 7.3575 * c_q2_p_q3_m_q4_p_q6
-            - 3.67875 * c_q2_p_q3_m_q4_p_q5_m_q6 - 3.67875 * c_q2_p_q3_m_q4_p_q5_p_q6
-            + 7.3575 * c_q2_p_q3_m_q5_m_q6 + 7.3575 * c_q2_p_q3_m_q5_p_q6
-            - 7.3575 * c_q2_p_q3_p_q5_m_q6 - 7.3575 * c_q2_p_q3_p_q5_p_q6
-            - 3.67875 * c_q2_p_q3_p_q4_m_q5_m_q6 - 3.67875 * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 7.3575 * c_q2_p_q3_p_q4_m_q6 - 7.3575 * c_q2_p_q3_p_q4_p_q6
-            - 3.67875 * c_q2_p_q3_p_q4_p_q5_m_q6 - 3.67875 * c_q2_p_q3_p_q4_p_q5_p_q6
-            + qd5_qd5 * (11.6 * c_2q6 - 20.25 * s_2q6)
-            + qd4_qd5
-                * (11.6 * c_q5_m_2q6 + 20.25 * s_q5_m_2q6 - 1.6 * s_q5_m_q6 - 23.4 * s5
-                    + 1.6 * s_q5_p_q6 - 11.6 * c_q5_p_2q6 + 20.25 * s_q5_p_2q6)
-            + qd4_qd4
-                * (-5.8 * c_2q6 + 10.125 * s_2q6 + 2.9 * c_2q5_m_2q6
-                    + 5.0625 * s_2q5_m_2q6 + 2.9 * c_2q5_p_2q6 - 5.0625 * s_2q5_p_2q6)
-            + qd3_qd5
-                * (-5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 11.6 * c_q4_m_2q6 + 20.25 * s_q4_m_2q6 + 11.6 * c_q4_p_2q6
-                    - 20.25 * s_q4_p_2q6 - 5.8 * c_q4_p_q5_m_2q6
-                    - 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5 + 5.8 * c_q4_p_q5_p_2q6
-                    - 10.125 * s_q4_p_q5_p_2q6)
-            + qd3_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6
-                    + 2.9 * c_q4_m_2q5_p_2q6 - 5.0625 * s_q4_m_2q5_p_2q6
-                    - 5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 2.9 * c_q4_p_2q5_p_2q6 + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (2.9 * c_2q6 - 5.0625 * s_2q6 + 1.5375 * s_q5_m_q6 + 1.5375 * s_q5_p_q6
-                    - 1.45 * c_2q5_m_2q6 - 2.53125 * s_2q5_m_2q6 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 0.725 * c_2q4_m_2q5_m_2q6
-                    + 1.265625 * s_2q4_m_2q5_m_2q6 + 0.725 * c_2q4_m_2q5_p_2q6
-                    - 1.265625 * s_2q4_m_2q5_p_2q6 - 2.9 * c_2q4_m_q5_m_2q6
-                    - 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 + 4.35 * c_2q4_m_2q6
-                    + 7.59375 * s_2q4_m_2q6 + 4.35 * c_2q4_p_2q6 - 7.59375 * s_2q4_p_2q6
-                    - 2.9 * c_2q4_p_q5_m_2q6 - 5.0625 * s_2q4_p_q5_m_2q6
-                    + 2.9 * c_2q4_p_q5_p_2q6 - 5.0625 * s_2q4_p_q5_p_2q6
-                    + 0.725 * c_2q4_p_2q5_m_2q6 + 1.265625 * s_2q4_p_2q5_m_2q6
-                    + 0.725 * c_2q4_p_2q5_p_2q6 - 1.265625 * s_2q4_p_2q5_p_2q6)
-            + qd2_qd5
-                * (-5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 11.6 * c_q4_m_2q6 + 20.25 * s_q4_m_2q6 + 11.6 * c_q4_p_2q6
-                    - 20.25 * s_q4_p_2q6 - 5.8 * c_q4_p_q5_m_2q6
-                    - 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5 + 5.8 * c_q4_p_q5_p_2q6
-                    - 10.125 * s_q4_p_q5_p_2q6)
-            + qd2_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6
-                    + 2.9 * c_q4_m_2q5_p_2q6 - 5.0625 * s_q4_m_2q5_p_2q6
-                    - 5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 2.9 * c_q4_p_2q5_p_2q6 + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (5.8 * c_2q6 - 10.125 * s_2q6 + 3.075 * s_q5_m_q6 + 3.075 * s_q5_p_q6
-                    - 2.9 * c_2q5_m_2q6 - 5.0625 * s_2q5_m_2q6 - 2.9 * c_2q5_p_2q6
-                    + 5.0625 * s_2q5_p_2q6 + 1.45 * c_2q4_m_2q5_m_2q6
-                    + 2.53125 * s_2q4_m_2q5_m_2q6 + 1.45 * c_2q4_m_2q5_p_2q6
-                    - 2.53125 * s_2q4_m_2q5_p_2q6 - 5.8 * c_2q4_m_q5_m_2q6
-                    - 10.125 * s_2q4_m_q5_m_2q6 + 5.8 * c_2q4_m_q5_p_2q6
-                    - 10.125 * s_2q4_m_q5_p_2q6 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 + 8.7 * c_2q4_p_2q6 - 15.1875 * s_2q4_p_2q6
-                    - 5.8 * c_2q4_p_q5_m_2q6 - 10.125 * s_2q4_p_q5_m_2q6
-                    + 5.8 * c_2q4_p_q5_p_2q6 - 10.125 * s_2q4_p_q5_p_2q6
-                    + 1.45 * c_2q4_p_2q5_m_2q6 + 2.53125 * s_2q4_p_2q5_m_2q6
-                    + 1.45 * c_2q4_p_2q5_p_2q6 - 2.53125 * s_2q4_p_2q5_p_2q6)
-            + qd2_qd2
-                * (2.9 * c_2q6 - 5.0625 * s_2q6 + 1.5375 * s_q5_m_q6 + 1.5375 * s_q5_p_q6
-                    - 1.45 * c_2q5_m_2q6 - 2.53125 * s_2q5_m_2q6 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 0.725 * c_2q4_m_2q5_m_2q6
-                    + 1.265625 * s_2q4_m_2q5_m_2q6 + 0.725 * c_2q4_m_2q5_p_2q6
-                    - 1.265625 * s_2q4_m_2q5_p_2q6 - 2.9 * c_2q4_m_q5_m_2q6
-                    - 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 + 4.35 * c_2q4_m_2q6
-                    + 7.59375 * s_2q4_m_2q6 + 4.35 * c_2q4_p_2q6 - 7.59375 * s_2q4_p_2q6
-                    - 2.9 * c_2q4_p_q5_m_2q6 - 5.0625 * s_2q4_p_q5_m_2q6
-                    + 2.9 * c_2q4_p_q5_p_2q6 - 5.0625 * s_2q4_p_q5_p_2q6
-                    + 0.725 * c_2q4_p_2q5_m_2q6 + 1.265625 * s_2q4_p_2q5_m_2q6
-                    + 0.725 * c_2q4_p_2q5_p_2q6 - 1.265625 * s_2q4_p_2q5_p_2q6)
-            + qd1_qd5
-                * (5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 0.4 * c_q2_p_q3_m_q4_m_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.17625 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_m_q4_m_2q6
-                    - 5.8 * s_q2_p_q3_m_q4_m_2q6 - 10.125 * c_q2_p_q3_m_q4_p_2q6
-                    - 5.8 * s_q2_p_q3_m_q4_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 0.4 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 5.85 * c_q2_p_q3_m_q4_p_q5 + 0.17625 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q5_m_2q6
-                    + 5.8 * s_q2_p_q3_m_q5_m_2q6 - 0.8 * c_q2_p_q3_m_q5_m_q6
-                    + 11.7 * c_q2_p_q3_m_q5 + 0.8 * c_q2_p_q3_m_q5_p_q6
-                    - 10.125 * c_q2_p_q3_m_q5_p_2q6 - 5.8 * s_q2_p_q3_m_q5_p_2q6
-                    + 10.125 * c_q2_p_q3_p_q5_m_2q6 - 5.8 * s_q2_p_q3_p_q5_m_2q6
-                    - 0.8 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.8 * c_q2_p_q3_p_q5_p_q6 + 10.125 * c_q2_p_q3_p_q5_p_2q6
-                    + 5.8 * s_q2_p_q3_p_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 0.17625 * c_q2_p_q3_p_q4_m_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 0.4 * c_q2_p_q3_p_q4_m_q5_p_q6 + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_p_q4_m_2q6
-                    + 5.8 * s_q2_p_q3_p_q4_m_2q6 + 10.125 * c_q2_p_q3_p_q4_p_2q6
-                    + 5.8 * s_q2_p_q3_p_q4_p_2q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 0.17625 * c_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 0.4 * c_q2_p_q3_p_q4_p_q5_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd1_qd4
-                * (-2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 0.4 * c_q2_p_q3_m_q4_m_q6
-                    + 0.17625 * c_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_m_2q6 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 - 10.125 * c_q2_p_q3_m_2q6
-                    + 5.8 * s_q2_p_q3_m_2q6 + 10.125 * c_q2_p_q3_p_2q6
-                    + 5.8 * s_q2_p_q3_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 0.17625 * c_q2_p_q3_p_q4_m_q6
-                    + 0.4 * c_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd3
-                * (5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_p_2q6 + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_m_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.9375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.36125 * c_q2_p_q3_m_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 0.4 * c_q2_p_q3_m_q5_m_q6
-                    - 11.7 * c_q2_p_q3_m_q5 - 0.4 * c_q2_p_q3_m_q5_p_q6
-                    - 0.4 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.4 * c_q2_p_q3_p_q5_p_q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_m_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 1.36125 * c_q2_p_q3_p_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_p_q4_m_q6 + 1.9375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_p_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_p_2q6 + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd1_qd2
-                * (5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_p_2q6 + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_m_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.9375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.36125 * c_q2_p_q3_m_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 0.4 * c_q2_p_q3_m_q5_m_q6
-                    - 11.7 * c_q2_p_q3_m_q5 - 0.4 * c_q2_p_q3_m_q5_p_q6
-                    - 0.4 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.4 * c_q2_p_q3_p_q5_p_q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_m_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 1.36125 * c_q2_p_q3_p_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_p_q4_m_q6 + 1.9375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_p_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_p_2q6 + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd1_qd1
-                * (-1.45 * c_2q6 + 2.53125 * s_2q6 + 0.76875 * s_q5_m_q6
-                    + 0.76875 * s_q5_p_q6 + 0.725 * c_2q5_m_2q6 + 1.265625 * s_2q5_m_2q6
-                    + 0.725 * c_2q5_p_2q6 - 1.265625 * s_2q5_p_2q6
-                    - 0.3625 * c_2q4_m_2q5_m_2q6 - 0.6328125 * s_2q4_m_2q5_m_2q6
-                    - 0.3625 * c_2q4_m_2q5_p_2q6 + 0.6328125 * s_2q4_m_2q5_p_2q6
-                    + 1.45 * c_2q4_m_q5_m_2q6 + 2.53125 * s_2q4_m_q5_m_2q6
-                    - 1.45 * c_2q4_m_q5_p_2q6 + 2.53125 * s_2q4_m_q5_p_2q6
-                    - 2.175 * c_2q4_m_2q6 - 3.796875 * s_2q4_m_2q6 - 2.175 * c_2q4_p_2q6
-                    + 3.796875 * s_2q4_p_2q6 + 1.45 * c_2q4_p_q5_m_2q6
-                    + 2.53125 * s_2q4_p_q5_m_2q6 - 1.45 * c_2q4_p_q5_p_2q6
-                    + 2.53125 * s_2q4_p_q5_p_2q6 - 0.3625 * c_2q4_p_2q5_m_2q6
-                    - 0.6328125 * s_2q4_p_2q5_m_2q6 - 0.3625 * c_2q4_p_2q5_p_2q6
-                    + 0.6328125 * s_2q4_p_2q5_p_2q6 + 0.1875 * s_q2_p_q3_m_q4_m_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_m_q4_m_q5_p_q6 + 0.375 * s_q2_p_q3_m_q4_m_q6
-                    - 0.375 * s_q2_p_q3_m_q4_p_q6 + 0.1875 * s_q2_p_q3_m_q4_p_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_m_q4_p_q5_p_q6 - 0.375 * s_q2_p_q3_m_q5_m_q6
-                    - 0.375 * s_q2_p_q3_m_q5_p_q6 + 0.375 * s_q2_p_q3_p_q5_m_q6
-                    + 0.375 * s_q2_p_q3_p_q5_p_q6 + 0.1875 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_p_q4_m_q5_p_q6 - 0.375 * s_q2_p_q3_p_q4_m_q6
-                    + 0.375 * s_q2_p_q3_p_q4_p_q6 + 0.1875 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_p_q4_p_q5_p_q6 + 2.175 * c_2q2_p_2q3_m_2q6
-                    + 3.796875 * s_2q2_p_2q3_m_2q6 + 2.175 * c_2q2_p_2q3_p_2q6
-                    - 3.796875 * s_2q2_p_2q3_p_2q6);
-        [h1, h2, h3, h4, h5, h6]
+        let (s_7, c_7) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let (s_23, c_23) = libm::sincosf(q6);
+        let t35 = qd1 * qd1;
+        let t37 = 0.5 * t35;
+        let t38 = c_7 * t37;
+        let t39 = s_7 * 9.81;
+        let t40 = t38 + t39;
+        let t41 = s_7 * t37;
+        let t42 = c_7 * 9.81;
+        let t43 = t41 - t42;
+        let t44 = s_7 * qd1;
+        let t45 = c_7 * qd1;
+        let t46 = qd2 * t45;
+        let t47 = qd2 * t44;
+        let t52 = t45 * t45;
+        let t53 = qd2 * qd2;
+        let t54 = t52 + t53;
+        let t55 = t44 * t45;
+        let t65 = t47 * 2841.0;
+        let t66 = t46 * 1709.28;
+        let t67 = t46 * 47.8;
+        let t68 = t44 * 1709.28;
+        let t69 = qd2 * 47.8;
+        let t70 = t68 + t69;
+        let t71 = t44 * 47.8;
+        let t72 = qd2 * 1735.27;
+        let t73 = t71 - t72;
+        let t74 = t45 * t73;
+        let t75 = qd2 * t70;
+        let t76 = t44 * t73;
+        let t77 = t75 - t76;
+        let t78 = t45 * t70;
+        let t79 = t43 * 1420.5;
+        let t80 = t66 + t74;
+        let t81 = t67 - t78;
+        let t82 = t79 - t81;
+        let t83 = 1.3 * t54;
+        let t84 = 1.3 * t55;
+        let t86 = t47 * 2.6;
+        let t87 = t40 + t83;
+        let t88 = t43 + t84;
+        let t89 = s_11 * t87;
+        let t90 = c_11 * t88;
+        let t91 = t89 + t90;
+        let t92 = c_11 * t87;
+        let t93 = s_11 * t88;
+        let t94 = t92 - t93;
+        let t95 = s_11 * t44;
+        let t96 = c_11 * t45;
+        let t97 = t95 - t96;
+        let t98 = c_11 * t44;
+        let t99 = s_11 * t45;
+        let t100 = t98 + t99;
+        let t101 = s_11 * t46;
+        let t102 = c_11 * t47;
+        let t103 = t101 + t102;
+        let t104 = c_11 * t46;
+        let t105 = s_11 * t47;
+        let t106 = t104 - t105;
+        let t107 = qd3 * t100;
+        let t108 = qd3 * t97;
+        let t109 = t103 + t107;
+        let t110 = t106 - t108;
+        let t111 = qd2 + qd3;
+        let t116 = t100 * t100;
+        let t117 = t111 * t111;
+        let t118 = t116 + t117;
+        let t119 = t97 * t100;
+        let t120 = t97 * t111;
+        let t122 = t97 * t97;
+        let t123 = t117 + t122;
+        let t124 = t100 * t111;
+        let t126 = t110 - t120;
+        let t127 = t109 + t124;
+        let t129 = 76.55 * t118;
+        let t130 = 267.25 * t119;
+        let t131 = t129 - t130;
+        let t132 = 76.55 * t119;
+        let t133 = 267.25 * t123;
+        let t134 = t132 - t133;
+        let t135 = 76.55 * t126;
+        let t136 = 267.25 * t127;
+        let t137 = t135 - t136;
+        let t138 = t109 * 351.8167;
+        let t139 = t97 * 351.8167;
+        let t140 = t111 * 412.25723;
+        let t141 = t100 * t140;
+        let t142 = t111 * t139;
+        let t143 = t97 * t140;
+        let t144 = t142 - t143;
+        let t145 = t100 * t139;
+        let t147 = t47 * 694.85;
+        let t149 = t47 * 199.03;
+        let t150 = t94 * 76.55;
+        let t151 = t91 * 267.25;
+        let t152 = t150 - t151;
+        let t153 = t138 + t141;
+        let t154 = t147 + t153;
+        let t155 = t144 - t149;
+        let t156 = t145 + t152;
+        let t157 = 0.055 * t118;
+        let t158 = 1.025 * t119;
+        let t159 = t157 - t158;
+        let t160 = 0.055 * t119;
+        let t161 = 1.025 * t123;
+        let t162 = t160 - t161;
+        let t163 = 0.055 * t126;
+        let t164 = 1.025 * t127;
+        let t165 = t163 - t164;
+        let t166 = t91 + t159;
+        let t167 = t94 - t162;
+        let t168 = t86 - t165;
+        let t169 = c_16 * t166;
+        let t170 = s_16 * t168;
+        let t171 = t169 - t170;
+        let t172 = s_16 * t166;
+        let t173 = c_16 * t168;
+        let t174 = t172 + t173;
+        let t175 = c_16 * t97;
+        let t176 = s_16 * t111;
+        let t177 = t175 + t176;
+        let t178 = s_16 * t97;
+        let t179 = c_16 * t111;
+        let t180 = t178 - t179;
+        let t181 = c_16 * t109;
+        let t182 = s_16 * t109;
+        let t183 = qd4 * t180;
+        let t184 = qd4 * t177;
+        let t185 = t181 - t183;
+        let t186 = t182 + t184;
+        let t187 = qd4 - t100;
+        let t192 = t187 * t187;
+        let t194 = t177 * t180;
+        let t195 = t110 - t194;
+        let t199 = t177 * t177;
+        let t200 = t192 + t199;
+        let t201 = t180 * t187;
+        let t204 = t185 - t201;
+        let t206 = 1.8 * t195;
+        let t207 = 1.8 * t200;
+        let t208 = 1.8 * t204;
+        let t209 = t185 * 97.01728;
+        let t210 = t110 * 142.5;
+        let t211 = t177 * 97.01728;
+        let t212 = t187 * 142.5;
+        let t213 = t180 * t212;
+        let t214 = t187 * t211;
+        let t215 = t177 * t212;
+        let t216 = t214 - t215;
+        let t217 = t180 * t211;
+        let t218 = t167 * 1.8;
+        let t219 = t171 * 1.8;
+        let t220 = t209 - t213;
+        let t221 = t210 - t217;
+        let t222 = t218 - t220;
+        let t223 = t219 + t221;
+        let t224 = c_19 * t171;
+        let t225 = s_19 * t167;
+        let t226 = t224 + t225;
+        let t227 = s_19 * t171;
+        let t228 = c_19 * t167;
+        let t229 = t227 - t228;
+        let t230 = c_19 * t177;
+        let t231 = s_19 * t187;
+        let t232 = t230 - t231;
+        let t233 = s_19 * t177;
+        let t234 = c_19 * t187;
+        let t235 = t233 + t234;
+        let t236 = c_19 * t185;
+        let t237 = s_19 * t110;
+        let t238 = t236 + t237;
+        let t239 = s_19 * t185;
+        let t240 = c_19 * t110;
+        let t241 = t239 - t240;
+        let t242 = qd5 * t235;
+        let t243 = qd5 * t232;
+        let t244 = t238 - t242;
+        let t245 = t241 + t243;
+        let t246 = qd5 - t180;
+        let t252 = t246 * t246;
+        let t254 = t232 * t235;
+        let t255 = t186 - t254;
+        let t259 = t232 * t232;
+        let t260 = t252 + t259;
+        let t261 = t235 * t246;
+        let t264 = t244 - t261;
+        let t266 = 69.25 * t255;
+        let t267 = 69.25 * t260;
+        let t268 = 69.25 * t264;
+        let t269 = t244 * 16.8;
+        let t270 = t245 * 17.1;
+        let t271 = t269 + t270;
+        let t272 = t244 * 17.1;
+        let t273 = t186 * 170.88374;
+        let t274 = t232 * 16.8;
+        let t275 = t235 * 17.1;
+        let t276 = t274 + t275;
+        let t277 = t232 * 17.1;
+        let t278 = t246 * 170.88374;
+        let t279 = t235 * t278;
+        let t280 = t246 * t277;
+        let t281 = t279 + t280;
+        let t282 = t246 * t276;
+        let t283 = t232 * t278;
+        let t284 = t282 + t283;
+        let t285 = t232 * t277;
+        let t286 = t235 * t276;
+        let t287 = t285 - t286;
+        let t288 = t174 * 69.25;
+        let t289 = t226 * 69.25;
+        let t290 = t271 + t281;
+        let t291 = t272 - t284;
+        let t292 = t273 - t287;
+        let t293 = t288 - t290;
+        let t294 = t289 - t292;
+        let t295 = 0.235 * t255;
+        let t296 = 0.235 * t260;
+        let t297 = 0.235 * t264;
+        let t298 = t226 - t295;
+        let t299 = t229 - t296;
+        let t300 = t174 + t297;
+        let t304 = c_23 * t298;
+        let t305 = s_23 * t300;
+        let t306 = t304 - t305;
+        let t307 = s_23 * t232;
+        let t308 = c_23 * t246;
+        let t309 = t307 - t308;
+        let t310 = c_23 * t232;
+        let t311 = s_23 * t246;
+        let t312 = t310 + t311;
+        let t313 = s_23 * t244;
+        let t314 = c_23 * t186;
+        let t315 = t313 + t314;
+        let t316 = c_23 * t244;
+        let t317 = s_23 * t186;
+        let t318 = t316 - t317;
+        let t319 = qd6 * t312;
+        let t320 = qd6 * t309;
+        let t321 = t315 + t319;
+        let t322 = t318 - t320;
+        let t323 = qd6 + t235;
+        let t329 = t312 * t312;
+        let t330 = t323 * t323;
+        let t331 = t329 + t330;
+        let t332 = t309 * t312;
+        let t334 = t309 * t323;
+        let t336 = t245 + t332;
+        let t341 = t322 - t334;
+        let t344 = 3.0 * t331;
+        let t345 = 3.0 * t336;
+        let t346 = 3.0 * t341;
+        let t347 = t321 * 40.5;
+        let t348 = t322 * 11.6;
+        let t349 = t245 * 0.895;
+        let t350 = t347 - t348;
+        let t351 = t349 + t350;
+        let t352 = t321 * 11.6;
+        let t353 = t321 * 0.895;
+        let t354 = t245 * 23.4;
+        let t355 = t353 - t354;
+        let t356 = t309 * 40.5;
+        let t357 = t312 * 11.6;
+        let t358 = t323 * 0.895;
+        let t359 = t356 - t357;
+        let t360 = t358 + t359;
+        let t361 = t309 * 11.6;
+        let t362 = t309 * 0.895;
+        let t363 = t323 * 23.4;
+        let t364 = t362 - t363;
+        let t365 = t312 * t364;
+        let t366 = t323 * t361;
+        let t367 = t365 + t366;
+        let t368 = t323 * t360;
+        let t369 = t309 * t364;
+        let t370 = t368 - t369;
+        let t371 = t309 * t361;
+        let t372 = t312 * t360;
+        let t373 = t371 + t372;
+        let t374 = t299 * 3.0;
+        let t375 = t306 * 3.0;
+        let t376 = t351 + t367;
+        let t377 = t352 - t370;
+        let t378 = t355 - t373;
+        let t379 = t374 - t377;
+        let t380 = t375 - t378;
+        let t387 = s_23 * t344;
+        let t388 = c_23 * t345;
+        let t389 = t387 - t388;
+        let t390 = c_23 * t344;
+        let t391 = s_23 * t345;
+        let t392 = t390 + t391;
+        let t393 = s_23 * t376;
+        let t394 = c_23 * t379;
+        let t395 = t393 + t394;
+        let t396 = c_23 * t376;
+        let t397 = s_23 * t379;
+        let t398 = t396 - t397;
+        let t399 = 0.235 * t392;
+        let t400 = 0.235 * t389;
+        let t401 = t395 + t399;
+        let t402 = t398 - t400;
+        let t403 = t266 + t389;
+        let t404 = t267 + t346;
+        let t405 = t268 - t392;
+        let t406 = t293 - t401;
+        let t407 = t291 - t380;
+        let t408 = t294 + t402;
+        let t409 = c_19 * t403;
+        let t410 = s_19 * t404;
+        let t411 = t409 + t410;
+        let t412 = s_19 * t403;
+        let t413 = c_19 * t404;
+        let t414 = t412 - t413;
+        let t415 = c_19 * t406;
+        let t416 = s_19 * t407;
+        let t417 = t415 - t416;
+        let t418 = s_19 * t406;
+        let t419 = c_19 * t407;
+        let t420 = t418 + t419;
+        let t421 = t206 - t411;
+        let t422 = t207 + t405;
+        let t423 = t208 + t414;
+        let t424 = t222 - t417;
+        let t425 = t216 + t408;
+        let t426 = t223 + t420;
+        let t427 = c_16 * t421;
+        let t428 = s_16 * t422;
+        let t429 = t427 + t428;
+        let t430 = s_16 * t421;
+        let t431 = c_16 * t422;
+        let t432 = t430 - t431;
+        let t433 = c_16 * t424;
+        let t434 = s_16 * t425;
+        let t435 = t433 + t434;
+        let t436 = s_16 * t424;
+        let t437 = c_16 * t425;
+        let t438 = t436 - t437;
+        let t439 = 1.025 * t432;
+        let t440 = 0.055 * t432;
+        let t441 = 0.055 * t423;
+        let t442 = 1.025 * t429;
+        let t443 = t441 + t442;
+        let t444 = t435 + t439;
+        let t445 = t426 + t440;
+        let t446 = t438 - t443;
+        let t447 = t131 + t429;
+        let t448 = t134 + t423;
+        let t449 = t137 + t432;
+        let t450 = t154 - t444;
+        let t451 = t155 + t445;
+        let t452 = t156 + t446;
+        let t456 = c_11 * t447;
+        let t457 = s_11 * t448;
+        let t458 = t456 + t457;
+        let t459 = s_11 * t450;
+        let t460 = c_11 * t451;
+        let t461 = t459 + t460;
+        let t462 = c_11 * t450;
+        let t463 = s_11 * t451;
+        let t464 = t462 - t463;
+        let t465 = 1.3 * t449;
+        let t466 = 1.3 * t458;
+        let t467 = t464 - t465;
+        let t468 = t452 - t466;
+        let t471 = t65 - t449;
+        let t472 = t80 - t461;
+        let t473 = t77 + t467;
+        let t474 = t82 - t468;
+        let t484 = s_7 * t472;
+        let t485 = c_7 * t473;
+        let t486 = t484 + t485;
+        let t488 = 0.5 * t471;
+        let t490 = t486 + t488;
+        [-t490, t474, -t452, -t426, t408, t380]
     }
     /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included.
     #[inline]
@@ -35574,2407 +34514,1109 @@ pub mod f32 {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s6, c6) = libm::sincosf(q6);
-        let c_2q6 = c6 * c6 - s6 * s6;
-        let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
-        let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
-        let c_q5_m_q6 = c6 * c5 + s6 * s5;
-        let s_q5_m_q6 = -s6 * c5 + c6 * s5;
-        let c_q5_p_q6 = c6 * c5 - s6 * s5;
-        let s_q5_p_q6 = s6 * c5 + c6 * s5;
-        let c_q5_p_2q6 = c_2q6 * c5 - s_2q6 * s5;
-        let s_q5_p_2q6 = s_2q6 * c5 + c_2q6 * s5;
-        let c_2q5_m_2q6 = c_q5_m_2q6 * c5 - s_q5_m_2q6 * s5;
-        let s_2q5_m_2q6 = s_q5_m_2q6 * c5 + c_q5_m_2q6 * s5;
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
-        let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
-        let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-        let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_m_2q5_p_2q6 = c_2q5_m_2q6 * c4 + s_2q5_m_2q6 * s4;
-        let s_q4_m_2q5_p_2q6 = -s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_m_q5_m_2q6 = c_q5_p_2q6 * c4 + s_q5_p_2q6 * s4;
-        let s_q4_m_q5_m_2q6 = -s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
-        let s_q4_m_q5_m_q6 = -s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_m_q5_p_q6 = c_q5_m_q6 * c4 + s_q5_m_q6 * s4;
-        let s_q4_m_q5_p_q6 = -s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_m_q5_p_2q6 = c_q5_m_2q6 * c4 + s_q5_m_2q6 * s4;
-        let s_q4_m_q5_p_2q6 = -s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_m_2q6 = c_2q6 * c4 + s_2q6 * s4;
-        let s_q4_m_2q6 = -s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_m_q6 = c6 * c4 + s6 * s4;
-        let s_q4_m_q6 = -s6 * c4 + c6 * s4;
-        let c_q4_p_q6 = c6 * c4 - s6 * s4;
-        let s_q4_p_q6 = s6 * c4 + c6 * s4;
-        let c_q4_p_2q6 = c_2q6 * c4 - s_2q6 * s4;
-        let s_q4_p_2q6 = s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_p_q5_m_2q6 = c_q5_m_2q6 * c4 - s_q5_m_2q6 * s4;
-        let s_q4_p_q5_m_2q6 = s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_p_q5_m_q6 = c_q5_m_q6 * c4 - s_q5_m_q6 * s4;
-        let s_q4_p_q5_m_q6 = s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let c_q4_p_q5_p_q6 = c_q5_p_q6 * c4 - s_q5_p_q6 * s4;
-        let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_p_q5_p_2q6 = c_q5_p_2q6 * c4 - s_q5_p_2q6 * s4;
-        let s_q4_p_q5_p_2q6 = s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_p_2q5_m_2q6 = c_2q5_m_2q6 * c4 - s_2q5_m_2q6 * s4;
-        let s_q4_p_2q5_m_2q6 = s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-        let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_p_2q5_p_2q6 = c_2q5_p_2q6 * c4 - s_2q5_p_2q6 * s4;
-        let s_q4_p_2q5_p_2q6 = s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_2q4_m_2q5_m_2q6 = c_q4_m_2q5_m_2q6 * c4 - s_q4_m_2q5_m_2q6 * s4;
-        let s_2q4_m_2q5_m_2q6 = s_q4_m_2q5_m_2q6 * c4 + c_q4_m_2q5_m_2q6 * s4;
-        let c_2q4_m_2q5 = c_q4_m_2q5 * c4 - s_q4_m_2q5 * s4;
-        let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-        let c_2q4_m_2q5_p_2q6 = c_q4_m_2q5_p_2q6 * c4 - s_q4_m_2q5_p_2q6 * s4;
-        let s_2q4_m_2q5_p_2q6 = s_q4_m_2q5_p_2q6 * c4 + c_q4_m_2q5_p_2q6 * s4;
-        let c_2q4_m_q5_m_2q6 = c_q4_m_q5_m_2q6 * c4 - s_q4_m_q5_m_2q6 * s4;
-        let s_2q4_m_q5_m_2q6 = s_q4_m_q5_m_2q6 * c4 + c_q4_m_q5_m_2q6 * s4;
-        let c_2q4_m_q5_p_2q6 = c_q4_m_q5_p_2q6 * c4 - s_q4_m_q5_p_2q6 * s4;
-        let s_2q4_m_q5_p_2q6 = s_q4_m_q5_p_2q6 * c4 + c_q4_m_q5_p_2q6 * s4;
-        let c_2q4_m_2q6 = c_q4_m_2q6 * c4 - s_q4_m_2q6 * s4;
-        let s_2q4_m_2q6 = s_q4_m_2q6 * c4 + c_q4_m_2q6 * s4;
-        let c_2q4 = c4 * c4 - s4 * s4;
-        let s_2q4 = s4 * c4 + c4 * s4;
-        let c_2q4_p_2q6 = c_q4_p_2q6 * c4 - s_q4_p_2q6 * s4;
-        let s_2q4_p_2q6 = s_q4_p_2q6 * c4 + c_q4_p_2q6 * s4;
-        let c_2q4_p_q5_m_2q6 = c_q4_p_q5_m_2q6 * c4 - s_q4_p_q5_m_2q6 * s4;
-        let s_2q4_p_q5_m_2q6 = s_q4_p_q5_m_2q6 * c4 + c_q4_p_q5_m_2q6 * s4;
-        let c_2q4_p_q5_p_2q6 = c_q4_p_q5_p_2q6 * c4 - s_q4_p_q5_p_2q6 * s4;
-        let s_2q4_p_q5_p_2q6 = s_q4_p_q5_p_2q6 * c4 + c_q4_p_q5_p_2q6 * s4;
-        let c_2q4_p_2q5_m_2q6 = c_q4_p_2q5_m_2q6 * c4 - s_q4_p_2q5_m_2q6 * s4;
-        let s_2q4_p_2q5_m_2q6 = s_q4_p_2q5_m_2q6 * c4 + c_q4_p_2q5_m_2q6 * s4;
-        let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
-        let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
-        let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
-        let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-        let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_m_q4_m_q5_p_q6 = c_q4_p_q5_m_q6 * c3 + s_q4_p_q5_m_q6 * s3;
-        let s_q3_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-        let c_q3_m_q4_m_q6 = c_q4_p_q6 * c3 + s_q4_p_q6 * s3;
-        let s_q3_m_q4_m_q6 = -s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-        let c_q3_m_q4 = c4 * c3 + s4 * s3;
-        let s_q3_m_q4 = -s4 * c3 + c4 * s3;
-        let c_q3_m_q4_p_q6 = c_q4_m_q6 * c3 + s_q4_m_q6 * s3;
-        let s_q3_m_q4_p_q6 = -s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-        let c_q3_m_q4_p_q5_m_q6 = c_q4_m_q5_p_q6 * c3 + s_q4_m_q5_p_q6 * s3;
-        let s_q3_m_q4_p_q5_m_q6 = -s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-        let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-        let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_m_q4_p_q5_p_q6 = c_q4_m_q5_m_q6 * c3 + s_q4_m_q5_m_q6 * s3;
-        let s_q3_m_q4_p_q5_p_q6 = -s_q4_m_q5_m_q6 * c3 + c_q4_m_q5_m_q6 * s3;
-        let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
-        let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let c_q3_m_q5 = c5 * c3 + s5 * s3;
-        let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-        let c_q3_m_q5_p_q6 = c_q5_m_q6 * c3 + s_q5_m_q6 * s3;
-        let s_q3_m_q5_p_q6 = -s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let c_q3_p_q5_m_q6 = c_q5_m_q6 * c3 - s_q5_m_q6 * s3;
-        let s_q3_p_q5_m_q6 = s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let c_q3_p_q5 = c5 * c3 - s5 * s3;
-        let s_q3_p_q5 = s5 * c3 + c5 * s3;
-        let c_q3_p_q5_p_q6 = c_q5_p_q6 * c3 - s_q5_p_q6 * s3;
-        let s_q3_p_q5_p_q6 = s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let c_q3_p_q4_m_q5_m_q6 = c_q4_m_q5_m_q6 * c3 - s_q4_m_q5_m_q6 * s3;
-        let s_q3_p_q4_m_q5_m_q6 = s_q4_m_q5_m_q6 * c3 + c_q4_m_q5_m_q6 * s3;
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4_m_q5_p_q6 = c_q4_m_q5_p_q6 * c3 - s_q4_m_q5_p_q6 * s3;
-        let s_q3_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-        let c_q3_p_q4_m_q6 = c_q4_m_q6 * c3 - s_q4_m_q6 * s3;
-        let s_q3_p_q4_m_q6 = s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-        let c_q3_p_q4 = c4 * c3 - s4 * s3;
-        let s_q3_p_q4 = s4 * c3 + c4 * s3;
-        let c_q3_p_q4_p_q6 = c_q4_p_q6 * c3 - s_q4_p_q6 * s3;
-        let s_q3_p_q4_p_q6 = s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-        let c_q3_p_q4_p_q5_m_q6 = c_q4_p_q5_m_q6 * c3 - s_q4_p_q5_m_q6 * s3;
-        let s_q3_p_q4_p_q5_m_q6 = s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
-        let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let s_q2_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
-        let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
-        let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let s_q2_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c2 + c_q4_p_q5_m_q6 * s2;
-        let s_q2_m_q4_m_q6 = -s_q4_p_q6 * c2 + c_q4_p_q6 * s2;
-        let s_q2_m_q4_p_q6 = -s_q4_m_q6 * c2 + c_q4_m_q6 * s2;
-        let s_q2_m_q4_p_q5_m_q6 = -s_q4_m_q5_p_q6 * c2 + c_q4_m_q5_p_q6 * s2;
-        let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
-        let s_q2_m_q4_p_q5 = -s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let s_q2_m_q4_p_q5_p_q6 = -s_q4_m_q5_m_q6 * c2 + c_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q4_m_q5_m_q6 = s_q4_m_q5_m_q6 * c2 + c_q4_m_q5_m_q6 * s2;
-        let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
-        let s_q2_p_q4_m_q5 = s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let s_q2_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c2 + c_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q4_m_q6 = s_q4_m_q6 * c2 + c_q4_m_q6 * s2;
-        let s_q2_p_q4_p_q6 = s_q4_p_q6 * c2 + c_q4_p_q6 * s2;
-        let s_q2_p_q4_p_q5_m_q6 = s_q4_p_q5_m_q6 * c2 + c_q4_p_q5_m_q6 * s2;
-        let c_q2_p_q4_p_q5 = c_q4_p_q5 * c2 - s_q4_p_q5 * s2;
-        let s_q2_p_q4_p_q5 = s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let s_q2_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q4 = c_q3_m_q4 * c2 - s_q3_m_q4 * s2;
-        let s_q2_p_q3_m_q4 = s_q3_m_q4 * c2 + c_q3_m_q4 * s2;
-        let c_q2_p_q3_m_2q4 = c_q2_p_q3_m_q4 * c4 + s_q2_p_q3_m_q4 * s4;
-        let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-        let c_q2_p_q3_m_2q4_m_q5 = c_q2_p_q3_m_2q4 * c5 + s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_m_q5 = s_q2_p_q3_m_2q4 * c5 - c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_m_2q5 = c_q2_p_q3_m_2q4_m_q5 * c5
-            + s_q2_p_q3_m_2q4_m_q5 * s5;
-        let s_q2_p_q3_m_2q4_m_2q5 = s_q2_p_q3_m_2q4_m_q5 * c5
-            - c_q2_p_q3_m_2q4_m_q5 * s5;
-        let c_q2_p_q3_m_2q4_m_2q5_m_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-            + s_q2_p_q3_m_2q4_m_2q5 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_m_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-            - c_q2_p_q3_m_2q4_m_2q5 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_p_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-            - s_q2_p_q3_m_2q4_m_2q5 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_p_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-            + c_q2_p_q3_m_2q4_m_2q5 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_m_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            + s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            - c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_m_2q6 = c_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_2q6 = s_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            - s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            + c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_2q6 = c_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_2q6 = s_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q6 = c_q2_p_q3_m_2q4 * c6 + s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_m_q6 = s_q2_p_q3_m_2q4 * c6 - c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_m_2q6 = c_q2_p_q3_m_2q4_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q6 = s_q2_p_q3_m_2q4_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q6 = c_q2_p_q3_m_2q4 * c6 - s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_p_q6 = s_q2_p_q3_m_2q4 * c6 + c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_p_2q6 = c_q2_p_q3_m_2q4_p_q6 * c6
-            - s_q2_p_q3_m_2q4_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_p_2q6 = s_q2_p_q3_m_2q4_p_q6 * c6
-            + c_q2_p_q3_m_2q4_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q6 * c5
-            - s_q2_p_q3_m_2q4_m_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q6 * c5
-            + c_q2_p_q3_m_2q4_m_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5_p_2q6 = c_q2_p_q3_m_2q4_p_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_p_2q6 = s_q2_p_q3_m_2q4_p_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5_m_2q6 = c_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5_m_2q6 = s_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5 = c_q2_p_q3_m_2q4 * c5 - s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_p_q5 = s_q2_p_q3_m_2q4 * c5 + c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5 = c_q2_p_q3_m_2q4_p_q5 * c5
-            - s_q2_p_q3_m_2q4_p_q5 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5 = s_q2_p_q3_m_2q4_p_q5 * c5
-            + c_q2_p_q3_m_2q4_p_q5 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5_p_2q6 = c_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5_p_2q6 = s_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-        let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-        let c_q2_p_q3_m_q4_m_2q5 = c_q2_p_q3_m_q4_m_q5 * c5 + s_q2_p_q3_m_q4_m_q5 * s5;
-        let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-        let c_q2_p_q3_m_q4_m_2q5_m_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            + s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            - c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_m_2q6 = c_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_2q6 = s_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            - s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            + c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_2q6 = c_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_2q6 = s_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_m_q6 = c_q3_m_q4_m_q5_m_q6 * c2
-            - s_q3_m_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q5_m_q6 = s_q3_m_q4_m_q5_m_q6 * c2
-            + c_q3_m_q4_m_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q4_m_q5_m_2q6 = c_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_m_2q6 = s_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_p_q6 = c_q3_m_q4_m_q5_p_q6 * c2
-            - s_q3_m_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q5_p_q6 = s_q3_m_q4_m_q5_p_q6 * c2
-            + c_q3_m_q4_m_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q4_m_q5_p_2q6 = c_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_p_2q6 = s_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q6 = c_q3_m_q4_m_q6 * c2 - s_q3_m_q4_m_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q6 = s_q3_m_q4_m_q6 * c2 + c_q3_m_q4_m_q6 * s2;
-        let c_q2_p_q3_m_q4_m_2q6 = c_q2_p_q3_m_q4_m_q6 * c6 + s_q2_p_q3_m_q4_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q6 = s_q2_p_q3_m_q4_m_q6 * c6 - c_q2_p_q3_m_q4_m_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q6 = c_q3_m_q4_p_q6 * c2 - s_q3_m_q4_p_q6 * s2;
-        let s_q2_p_q3_m_q4_p_q6 = s_q3_m_q4_p_q6 * c2 + c_q3_m_q4_p_q6 * s2;
-        let c_q2_p_q3_m_q4_p_2q6 = c_q2_p_q3_m_q4_p_q6 * c6 - s_q2_p_q3_m_q4_p_q6 * s6;
-        let s_q2_p_q3_m_q4_p_2q6 = s_q2_p_q3_m_q4_p_q6 * c6 + c_q2_p_q3_m_q4_p_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q5_m_2q6 = c_q2_p_q3_m_q4_m_2q6 * c5
-            - s_q2_p_q3_m_q4_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_m_2q6 = s_q2_p_q3_m_q4_m_2q6 * c5
-            + c_q2_p_q3_m_q4_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_q5_m_q6 = c_q3_m_q4_p_q5_m_q6 * c2
-            - s_q3_m_q4_p_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q4_p_q5_m_q6 = s_q3_m_q4_p_q5_m_q6 * c2
-            + c_q3_m_q4_p_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-        let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-        let c_q2_p_q3_m_q4_p_q5_p_q6 = c_q3_m_q4_p_q5_p_q6 * c2
-            - s_q3_m_q4_p_q5_p_q6 * s2;
-        let s_q2_p_q3_m_q4_p_q5_p_q6 = s_q3_m_q4_p_q5_p_q6 * c2
-            + c_q3_m_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q4_p_q5_p_2q6 = c_q2_p_q3_m_q4_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_p_2q6 = s_q2_p_q3_m_q4_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_m_2q6 = c_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_m_2q6 = s_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5 = c_q2_p_q3_m_q4_p_q5 * c5 - s_q2_p_q3_m_q4_p_q5 * s5;
-        let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_p_2q6 = c_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_p_2q6 = s_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-        let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-        let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-        let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-        let c_q2_p_q3_m_2q5_m_q6 = c_q2_p_q3_m_2q5 * c6 + s_q2_p_q3_m_2q5 * s6;
-        let s_q2_p_q3_m_2q5_m_q6 = s_q2_p_q3_m_2q5 * c6 - c_q2_p_q3_m_2q5 * s6;
-        let c_q2_p_q3_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q5_p_q6 = c_q2_p_q3_m_2q5 * c6 - s_q2_p_q3_m_2q5 * s6;
-        let s_q2_p_q3_m_2q5_p_q6 = s_q2_p_q3_m_2q5 * c6 + c_q2_p_q3_m_2q5 * s6;
-        let c_q2_p_q3_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_q5_m_q6 = c_q3_m_q5_m_q6 * c2 - s_q3_m_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q5_m_q6 = s_q3_m_q5_m_q6 * c2 + c_q3_m_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_q6 * c6 + s_q2_p_q3_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_q6 * c6 - c_q2_p_q3_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q5_p_q6 = c_q3_m_q5_p_q6 * c2 - s_q3_m_q5_p_q6 * s2;
-        let s_q2_p_q3_m_q5_p_q6 = s_q3_m_q5_p_q6 * c2 + c_q3_m_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_q6 * c6 - s_q2_p_q3_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_q6 * c6 + c_q2_p_q3_m_q5_p_q6 * s6;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_m_q6 = c_q2_p_q3 * c6 + s_q2_p_q3 * s6;
-        let s_q2_p_q3_m_q6 = s_q2_p_q3 * c6 - c_q2_p_q3 * s6;
-        let c_q2_p_q3_m_2q6 = c_q2_p_q3_m_q6 * c6 + s_q2_p_q3_m_q6 * s6;
-        let s_q2_p_q3_m_2q6 = s_q2_p_q3_m_q6 * c6 - c_q2_p_q3_m_q6 * s6;
-        let c_q2_p_q3_p_q6 = c_q2_p_q3 * c6 - s_q2_p_q3 * s6;
-        let s_q2_p_q3_p_q6 = s_q2_p_q3 * c6 + c_q2_p_q3 * s6;
-        let c_q2_p_q3_p_2q6 = c_q2_p_q3_p_q6 * c6 - s_q2_p_q3_p_q6 * s6;
-        let s_q2_p_q3_p_2q6 = s_q2_p_q3_p_q6 * c6 + c_q2_p_q3_p_q6 * s6;
-        let c_q2_p_q3_p_q5_m_2q6 = c_q2_p_q3_m_2q6 * c5 - s_q2_p_q3_m_2q6 * s5;
-        let s_q2_p_q3_p_q5_m_2q6 = s_q2_p_q3_m_2q6 * c5 + c_q2_p_q3_m_2q6 * s5;
-        let c_q2_p_q3_p_q5_m_q6 = c_q3_p_q5_m_q6 * c2 - s_q3_p_q5_m_q6 * s2;
-        let s_q2_p_q3_p_q5_m_q6 = s_q3_p_q5_m_q6 * c2 + c_q3_p_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-        let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-        let c_q2_p_q3_p_q5_p_q6 = c_q3_p_q5_p_q6 * c2 - s_q3_p_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q5_p_q6 = s_q3_p_q5_p_q6 * c2 + c_q3_p_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q5_p_2q6 = c_q2_p_q3_p_2q6 * c5 - s_q2_p_q3_p_2q6 * s5;
-        let s_q2_p_q3_p_q5_p_2q6 = s_q2_p_q3_p_2q6 * c5 + c_q2_p_q3_p_2q6 * s5;
-        let c_q2_p_q3_p_2q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c5
-            - s_q2_p_q3_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_p_2q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c5
-            + c_q2_p_q3_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-        let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-        let c_q2_p_q3_p_2q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c5
-            - s_q2_p_q3_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_p_2q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c5
-            + c_q2_p_q3_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_p_q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_2q6 * c4
-            - s_q2_p_q3_m_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_2q6 * c4
-            + c_q2_p_q3_m_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_m_2q5 * c4 - s_q2_p_q3_m_2q5 * s4;
-        let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-        let c_q2_p_q3_p_q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_2q6 * c4
-            - s_q2_p_q3_m_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_2q6 * c4
-            + c_q2_p_q3_m_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_2q6 * c4
-            - s_q2_p_q3_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_2q6 * c4
-            + c_q2_p_q3_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5_m_q6 = c_q3_p_q4_m_q5_m_q6 * c2
-            - s_q3_p_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q5_m_q6 = s_q3_p_q4_m_q5_m_q6 * c2
-            + c_q3_p_q4_m_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6 = c_q3_p_q4_m_q5_p_q6 * c2
-            - s_q3_p_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q5_p_q6 = s_q3_p_q4_m_q5_p_q6 * c2
-            + c_q3_p_q4_m_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_2q6 * c4
-            - s_q2_p_q3_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_2q6 * c4
-            + c_q2_p_q3_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_2q6 = c_q2_p_q3_m_2q6 * c4 - s_q2_p_q3_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q6 = s_q2_p_q3_m_2q6 * c4 + c_q2_p_q3_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q6 = c_q3_p_q4_m_q6 * c2 - s_q3_p_q4_m_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q6 = s_q3_p_q4_m_q6 * c2 + c_q3_p_q4_m_q6 * s2;
-        let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-        let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let c_q2_p_q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c2 - s_q3_p_q4_p_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q6 = s_q3_p_q4_p_q6 * c2 + c_q3_p_q4_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_2q6 = c_q2_p_q3_p_2q6 * c4 - s_q2_p_q3_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q6 = s_q2_p_q3_p_2q6 * c4 + c_q2_p_q3_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_m_q6 = c_q3_p_q4_p_q5_m_q6 * c2
-            - s_q3_p_q4_p_q5_m_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q5_m_q6 = s_q3_p_q4_p_q5_m_q6 * c2
-            + c_q3_p_q4_p_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q6 = c_q3_p_q4_p_q5_p_q6 * c2
-            - s_q3_p_q4_p_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c2
-            + c_q3_p_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_m_2q6 = c_q2_p_q3_p_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q5_m_2q6 = s_q2_p_q3_p_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_2q5 * c4 - s_q2_p_q3_p_2q5 * s4;
-        let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_p_2q6 = c_q2_p_q3_p_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q5_p_2q6 = s_q2_p_q3_p_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5_m_2q6 = c_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5_m_2q6 = s_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5 = c_q2_p_q3_p_q4_m_2q5 * c4
-            - s_q2_p_q3_p_q4_m_2q5 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4
-            + c_q2_p_q3_p_q4_m_2q5 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5_p_2q6 = c_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5_p_2q6 = s_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_m_2q6 = c_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_m_2q6 = s_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_p_2q6 = c_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_p_2q6 = s_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q6 = c_q2_p_q3_p_q4_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q6 = s_q2_p_q3_p_q4_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4 = c_q2_p_q3_p_q4 * c4 - s_q2_p_q3_p_q4 * s4;
-        let s_q2_p_q3_p_2q4 = s_q2_p_q3_p_q4 * c4 + c_q2_p_q3_p_q4 * s4;
-        let c_q2_p_q3_p_2q4_p_2q6 = c_q2_p_q3_p_q4_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q6 = s_q2_p_q3_p_q4_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_m_2q6 = s_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_p_2q6 = c_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_p_2q6 = s_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5_m_2q6 = c_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5_m_2q6 = s_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5 = c_q2_p_q3_p_q4_p_2q5 * c4
-            - s_q2_p_q3_p_q4_p_2q5 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5 = s_q2_p_q3_p_q4_p_2q5 * c4
-            + c_q2_p_q3_p_q4_p_2q5 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5_p_2q6 = c_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5_p_2q6 = s_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-        let c_2q2 = c2 * c2 - s2 * s2;
-        let s_2q2 = s2 * c2 + c2 * s2;
-        let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
-        let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
-        let c_2q2_p_q3_m_q4_p_q5 = c_q2_p_q3_m_q4_p_q5 * c2 - s_q2_p_q3_m_q4_p_q5 * s2;
-        let s_2q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4_p_q5 * c2 + c_q2_p_q3_m_q4_p_q5 * s2;
-        let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-        let s_2q2_p_q3_m_q5 = s_q2_p_q3_m_q5 * c2 + c_q2_p_q3_m_q5 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-        let s_2q2_p_q3_p_q5 = s_q2_p_q3_p_q5 * c2 + c_q2_p_q3_p_q5 * s2;
-        let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-        let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-        let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-        let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-        let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-        let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-        let c_2q2_p_2q3_m_q4 = c_2q2_p_2q3 * c4 + s_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_m_q4 = s_2q2_p_2q3 * c4 - c_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_m_2q4 = s_2q2_p_2q3_m_q4 * c4 - c_2q2_p_2q3_m_q4 * s4;
-        let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3
-            - s_2q2_p_q3_m_q4_m_q5 * s3;
-        let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3
-            + c_2q2_p_q3_m_q4_m_q5 * s3;
-        let c_2q2_p_2q3_m_q4_m_2q5 = c_2q2_p_2q3_m_q4_m_q5 * c5
-            + s_2q2_p_2q3_m_q4_m_q5 * s5;
-        let s_2q2_p_2q3_m_q4_m_2q5 = s_2q2_p_2q3_m_q4_m_q5 * c5
-            - c_2q2_p_2q3_m_q4_m_q5 * s5;
-        let c_2q2_p_2q3_m_q4_p_q5 = c_2q2_p_q3_m_q4_p_q5 * c3
-            - s_2q2_p_q3_m_q4_p_q5 * s3;
-        let s_2q2_p_2q3_m_q4_p_q5 = s_2q2_p_q3_m_q4_p_q5 * c3
-            + c_2q2_p_q3_m_q4_p_q5 * s3;
-        let c_2q2_p_2q3_m_q4_p_2q5 = c_2q2_p_2q3_m_q4_p_q5 * c5
-            - s_2q2_p_2q3_m_q4_p_q5 * s5;
-        let s_2q2_p_2q3_m_q4_p_2q5 = s_2q2_p_2q3_m_q4_p_q5 * c5
-            + c_2q2_p_2q3_m_q4_p_q5 * s5;
-        let c_2q2_p_2q3_m_q5 = c_2q2_p_q3_m_q5 * c3 - s_2q2_p_q3_m_q5 * s3;
-        let s_2q2_p_2q3_m_q5 = s_2q2_p_q3_m_q5 * c3 + c_2q2_p_q3_m_q5 * s3;
-        let c_2q2_p_2q3_m_2q5 = c_2q2_p_2q3_m_q5 * c5 + s_2q2_p_2q3_m_q5 * s5;
-        let s_2q2_p_2q3_m_2q5 = s_2q2_p_2q3_m_q5 * c5 - c_2q2_p_2q3_m_q5 * s5;
-        let c_2q2_p_2q3_m_q6 = c_2q2_p_2q3 * c6 + s_2q2_p_2q3 * s6;
-        let s_2q2_p_2q3_m_q6 = s_2q2_p_2q3 * c6 - c_2q2_p_2q3 * s6;
-        let c_2q2_p_2q3_m_2q6 = c_2q2_p_2q3_m_q6 * c6 + s_2q2_p_2q3_m_q6 * s6;
-        let s_2q2_p_2q3_m_2q6 = s_2q2_p_2q3_m_q6 * c6 - c_2q2_p_2q3_m_q6 * s6;
-        let c_2q2_p_2q3_p_q6 = c_2q2_p_2q3 * c6 - s_2q2_p_2q3 * s6;
-        let s_2q2_p_2q3_p_q6 = s_2q2_p_2q3 * c6 + c_2q2_p_2q3 * s6;
-        let c_2q2_p_2q3_p_2q6 = c_2q2_p_2q3_p_q6 * c6 - s_2q2_p_2q3_p_q6 * s6;
-        let s_2q2_p_2q3_p_2q6 = s_2q2_p_2q3_p_q6 * c6 + c_2q2_p_2q3_p_q6 * s6;
-        let c_2q2_p_2q3_p_q5 = c_2q2_p_q3_p_q5 * c3 - s_2q2_p_q3_p_q5 * s3;
-        let s_2q2_p_2q3_p_q5 = s_2q2_p_q3_p_q5 * c3 + c_2q2_p_q3_p_q5 * s3;
-        let c_2q2_p_2q3_p_2q5 = c_2q2_p_2q3_p_q5 * c5 - s_2q2_p_2q3_p_q5 * s5;
-        let s_2q2_p_2q3_p_2q5 = s_2q2_p_2q3_p_q5 * c5 + c_2q2_p_2q3_p_q5 * s5;
-        let c_2q2_p_2q3_p_q4_m_2q5 = c_2q2_p_2q3_m_2q5 * c4 - s_2q2_p_2q3_m_2q5 * s4;
-        let s_2q2_p_2q3_p_q4_m_2q5 = s_2q2_p_2q3_m_2q5 * c4 + c_2q2_p_2q3_m_2q5 * s4;
-        let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3
-            - s_2q2_p_q3_p_q4_m_q5 * s3;
-        let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3
-            + c_2q2_p_q3_p_q4_m_q5 * s3;
-        let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3
-            - s_2q2_p_q3_p_q4_p_q5 * s3;
-        let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3
-            + c_2q2_p_q3_p_q4_p_q5 * s3;
-        let c_2q2_p_2q3_p_q4_p_2q5 = c_2q2_p_2q3_p_2q5 * c4 - s_2q2_p_2q3_p_2q5 * s4;
-        let s_2q2_p_2q3_p_q4_p_2q5 = s_2q2_p_2q3_p_2q5 * c4 + c_2q2_p_2q3_p_2q5 * s4;
-        let c_2q2_p_2q3_p_q4 = c_2q2_p_2q3 * c4 - s_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_p_q4 = s_2q2_p_2q3 * c4 + c_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_p_2q4 = s_2q2_p_2q3_p_q4 * c4 + c_2q2_p_2q3_p_q4 * s4;
-        let qd1_qd1 = qd1 * qd1;
-        let qd1_qd2 = qd1 * qd2;
-        let qd1_qd3 = qd1 * qd3;
-        let qd1_qd4 = qd1 * qd4;
-        let qd1_qd5 = qd1 * qd5;
-        let qd1_qd6 = qd1 * qd6;
-        let qd2_qd2 = qd2 * qd2;
-        let qd2_qd3 = qd2 * qd3;
-        let qd2_qd4 = qd2 * qd4;
-        let qd2_qd5 = qd2 * qd5;
-        let qd2_qd6 = qd2 * qd6;
-        let qd3_qd3 = qd3 * qd3;
-        let qd3_qd4 = qd3 * qd4;
-        let qd3_qd5 = qd3 * qd5;
-        let qd3_qd6 = qd3 * qd6;
-        let qd4_qd4 = qd4 * qd4;
-        let qd4_qd5 = qd4 * qd5;
-        let qd4_qd6 = qd4 * qd6;
-        let qd5_qd5 = qd5 * qd5;
-        let qd5_qd6 = qd5 * qd6;
-        let m1_1 = 1679.6395 + 70.98125 * c5 + 45.0125 * c_q3_m_q5 + 347.425 * c3
-            + 99.515 * s3 + 45.0125 * c_q3_p_q5 + 1420.5 * c2 + 267.25 * c_q2_p_q3
-            + 76.55 * s_q2_p_q3 + 854.64 * c_2q2 + 45.0125 * c_2q2_p_q3_m_q5
-            + 347.425 * c_2q2_p_q3 + 99.515 * s_2q2_p_q3 + 45.0125 * c_2q2_p_q3_p_q5
-            + 168.27737 * c_2q2_p_2q3;
-        let m2_1_part0 = -22.50625 * s_q2_m_q4_m_q5 + 22.50625 * s_q2_m_q4_p_q5
-            - 47.8 * s2 + 22.50625 * s_q2_p_q4_m_q5 - 22.50625 * s_q2_p_q4_p_q5
-            - 2.1375 * c_q2_p_q3_m_2q4_m_2q5 - 3.778125 * s_q2_p_q3_m_2q4_m_2q5
-            + 1.45 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + 2.175 * c_q2_p_q3_m_2q4_m_2q6 + 3.796875 * s_q2_p_q3_m_2q4_m_2q6
-            - 15.110368 * s_q2_p_q3_m_2q4 - 2.175 * c_q2_p_q3_m_2q4_p_2q6
-            + 3.796875 * s_q2_p_q3_m_2q4_p_2q6 + 1.45 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + 1.45 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 2.1375 * c_q2_p_q3_m_2q4_p_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_p_2q5 - 0.725 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-            - 1.265625 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 4.275 * c_q2_p_q3_m_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_m_q4_m_2q5 + 0.725 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 1.265625 * s_q2_p_q3_m_q4_m_2q5_p_2q6 - 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 0.9521875 * c_q2_p_q3_m_q4_m_q5
-            - 17.745312 * s_q2_p_q3_m_q4_m_q5;
-        let m2_1_part1 = m2_1_part0 - 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            + 17.745312 * s_q2_p_q3_m_q4_p_q5 + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 0.725 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 1.265625 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + 4.275 * c_q2_p_q3_m_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_m_q4_p_2q5 - 0.725 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 1.265625 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 1.62 * c_q2_p_q3 + 2.43 * s_q2_p_q3
-            + 0.725 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - 4.275 * c_q2_p_q3_p_q4_m_2q5 - 7.55625 * s_q2_p_q3_p_q4_m_2q5
-            - 0.725 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_p_q4_p_q5 - 17.745312 * s_q2_p_q3_p_q4_p_q5;
-        let m2_1 = m2_1_part1 + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6 - 0.725 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 1.265625 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 4.275 * c_q2_p_q3_p_q4_p_2q5
-            + 7.55625 * s_q2_p_q3_p_q4_p_2q5 + 0.725 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            - 1.265625 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + 2.1375 * c_q2_p_q3_p_2q4_m_2q5
-            + 3.778125 * s_q2_p_q3_p_2q4_m_2q5 + 1.45 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 2.175 * c_q2_p_q3_p_2q4_m_2q6
-            - 3.796875 * s_q2_p_q3_p_2q4_m_2q6 + 15.110368 * s_q2_p_q3_p_2q4
-            + 2.175 * c_q2_p_q3_p_2q4_p_2q6 - 3.796875 * s_q2_p_q3_p_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-            - 2.1375 * c_q2_p_q3_p_2q4_p_2q5 + 3.778125 * s_q2_p_q3_p_2q4_p_2q5;
-        let m2_2 = 2281.4778 + 141.9625 * c5 + 30.220736 * c_2q4
-            - 45.0125 * c_q3_m_q4_m_q5 + 45.0125 * c_q3_m_q4_p_q5 + 90.025 * c_q3_m_q5
-            + 694.85 * c3 + 199.03 * s3 + 90.025 * c_q3_p_q5 - 45.0125 * c_q3_p_q4_m_q5
-            + 45.0125 * c_q3_p_q4_p_q5;
-        let m3_1_part0 = 0.3625 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_m_2q5_m_2q6 - 2.1375 * c_q2_p_q3_m_2q4_m_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_m_2q5 - 0.3625 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_m_2q5_p_2q6 + 1.45 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 2.175 * c_q2_p_q3_m_2q4_m_2q6
-            + 3.796875 * s_q2_p_q3_m_2q4_m_2q6 - 15.110368 * s_q2_p_q3_m_2q4
-            - 2.175 * c_q2_p_q3_m_2q4_p_2q6 + 3.796875 * s_q2_p_q3_m_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            + 0.3625 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_p_2q5_m_2q6 + 2.1375 * c_q2_p_q3_m_2q4_p_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_p_2q5 - 0.3625 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-            - 0.725 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - 1.265625 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + 4.275 * c_q2_p_q3_m_q4_m_2q5 + 7.55625 * s_q2_p_q3_m_q4_m_2q5
-            + 0.725 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - 1.265625 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6;
-        let m3_1_part1 = m3_1_part0 - 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.020625 * c_q2_p_q3_m_q4_m_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_m_q5_m_q6
-            + 0.9521875 * c_q2_p_q3_m_q4_m_q5 - 17.745312 * s_q2_p_q3_m_q4_m_q5
-            - 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.04125 * c_q2_p_q3_m_q4_m_q6 - 0.76875 * s_q2_p_q3_m_q4_m_q6
-            - 0.1215 * c_q2_p_q3_m_q4 + 0.5625 * s_q2_p_q3_m_q4
-            + 0.04125 * c_q2_p_q3_m_q4_p_q6 - 0.76875 * s_q2_p_q3_m_q4_p_q6
-            + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.020625 * c_q2_p_q3_m_q4_p_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - 0.9521875 * c_q2_p_q3_m_q4_p_q5 + 17.745312 * s_q2_p_q3_m_q4_p_q5
-            + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + 0.725 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + 1.265625 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 4.275 * c_q2_p_q3_m_q4_p_2q5 - 7.55625 * s_q2_p_q3_m_q4_p_2q5
-            - 0.725 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + 1.265625 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 1.62 * c_q2_p_q3 + 2.43 * s_q2_p_q3 + 0.725 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            + 1.265625 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 4.275 * c_q2_p_q3_p_q4_m_2q5;
-        let m3_1_part2 = m3_1_part1 - 7.55625 * s_q2_p_q3_p_q4_m_2q5
-            - 0.725 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            + 0.020625 * c_q2_p_q3_p_q4_m_q5_p_q6 - 0.584375 * s_q2_p_q3_p_q4_m_q5_p_q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + 0.04125 * c_q2_p_q3_p_q4_m_q6 - 0.76875 * s_q2_p_q3_p_q4_m_q6
-            - 0.162 * c_q2_p_q3_p_q4 + 0.5526 * s_q2_p_q3_p_q4
-            + 0.04125 * c_q2_p_q3_p_q4_p_q6 - 0.76875 * s_q2_p_q3_p_q4_p_q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_p_q4_p_q5 - 17.745312 * s_q2_p_q3_p_q4_p_q5
-            + 0.020625 * c_q2_p_q3_p_q4_p_q5_p_q6 - 0.584375 * s_q2_p_q3_p_q4_p_q5_p_q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - 0.725 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - 1.265625 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 4.275 * c_q2_p_q3_p_q4_p_2q5 + 7.55625 * s_q2_p_q3_p_q4_p_2q5
-            + 0.725 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - 1.265625 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            - 0.3625 * c_q2_p_q3_p_2q4_m_2q5_m_2q6;
-        let m3_1 = m3_1_part2 - 0.6328125 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-            + 2.1375 * c_q2_p_q3_p_2q4_m_2q5 + 3.778125 * s_q2_p_q3_p_2q4_m_2q5
-            + 0.3625 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_m_2q5_p_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 2.175 * c_q2_p_q3_p_2q4_m_2q6
-            - 3.796875 * s_q2_p_q3_p_2q4_m_2q6 + 15.110368 * s_q2_p_q3_p_2q4
-            + 2.175 * c_q2_p_q3_p_2q4_p_2q6 - 3.796875 * s_q2_p_q3_p_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-            - 0.3625 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_p_2q5_m_2q6 - 2.1375 * c_q2_p_q3_p_2q4_p_2q5
-            + 3.778125 * s_q2_p_q3_p_2q4_p_2q5 + 0.3625 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_p_2q5_p_2q6;
-        let m3_2 = 531.02026 + 141.9625 * c5 - 15.1125 * c_2q5 - 8.55 * s_2q5
-            + 30.220736 * c_2q4 - 22.50625 * c_q3_m_q4_m_q5 + 22.50625 * c_q3_m_q4_p_q5
-            + 45.0125 * c_q3_m_q5 + 347.425 * c3 + 99.515 * s3 + 45.0125 * c_q3_p_q5
-            - 22.50625 * c_q3_p_q4_m_q5 + 22.50625 * c_q3_p_q4_p_q5;
-        let m3_3 = 536.87024 - 5.0625 * c_2q6 - 2.9 * s_2q6 + 141.9625 * c5
-            - 15.1125 * c_2q5 - 8.55 * s_2q5 + 7.55625 * c_2q4_m_2q5
-            - 4.275 * s_2q4_m_2q5 + 5.0625 * c_2q4_m_q5_m_2q6 - 2.9 * s_2q4_m_q5_m_2q6
-            - 5.0625 * c_2q4_m_q5_p_2q6 - 2.9 * s_2q4_m_q5_p_2q6 - 7.59375 * c_2q4_m_2q6
-            + 4.35 * s_2q4_m_2q6 + 30.220736 * c_2q4 - 7.59375 * c_2q4_p_2q6
-            - 4.35 * s_2q4_p_2q6 + 5.0625 * c_2q4_p_q5_m_2q6 - 2.9 * s_2q4_p_q5_m_2q6
-            - 5.0625 * c_2q4_p_q5_p_2q6 - 2.9 * s_2q4_p_q5_p_2q6 + 7.55625 * c_2q4_p_2q5
-            + 4.275 * s_2q4_p_2q5;
-        let m4_1 = -17.3125 * s_q4_m_q5 + 17.3125 * s_q4_p_q5 - 22.50625 * s_q2_m_q4_m_q5
-            + 22.50625 * s_q2_m_q4_p_q5 - 22.50625 * s_q2_p_q4_m_q5
-            + 22.50625 * s_q2_p_q4_p_q5 + 4.275 * c_q2_p_q3_m_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_m_q4_m_2q5 + 0.9521875 * c_q2_p_q3_m_q4_m_q5
-            - 17.745312 * s_q2_p_q3_m_q4_m_q5 - 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            + 17.745312 * s_q2_p_q3_m_q4_p_q5 + 4.275 * c_q2_p_q3_m_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_m_q4_p_2q5 - 8.55 * c_q2_p_q3_m_2q5
-            - 15.1125 * s_q2_p_q3_m_2q5 - 2.9 * c_q2_p_q3_m_2q6
-            - 5.0625 * s_q2_p_q3_m_2q6 - 135.675 * s_q2_p_q3 + 2.9 * c_q2_p_q3_p_2q6
-            - 5.0625 * s_q2_p_q3_p_2q6 + 8.55 * c_q2_p_q3_p_2q5
-            - 15.1125 * s_q2_p_q3_p_2q5 + 4.275 * c_q2_p_q3_p_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_p_q4_m_2q5 + 0.9521875 * c_q2_p_q3_p_q4_m_q5
-            - 17.745312 * s_q2_p_q3_p_q4_m_q5 - 0.9521875 * c_q2_p_q3_p_q4_p_q5
-            + 17.745312 * s_q2_p_q3_p_q4_p_q5 + 4.275 * c_q2_p_q3_p_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_p_q4_p_2q5;
-        let m4_2_part0 = -2.53125 * c_q4_m_2q5_m_2q6 + 1.45 * s_q4_m_2q5_m_2q6
-            + 15.1125 * c_q4_m_2q5 - 8.55 * s_q4_m_2q5 - 2.53125 * c_q4_m_2q5_p_2q6
-            - 1.45 * s_q4_m_2q5_p_2q6 + 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            - 35.490623 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6 - 5.0625 * c_q4_m_q5_p_2q6
-            - 2.9 * s_q4_m_q5_p_2q6 + 1.5375 * c_q4_m_q6 - 1.125 * c4 - 0.225 * s4
-            + 1.5375 * c_q4_p_q6 - 5.0625 * c_q4_p_q5_m_2q6 + 2.9 * s_q4_p_q5_m_2q6
-            + 35.490623 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 5.0625 * c_q4_p_q5_p_2q6
-            + 2.9 * s_q4_p_q5_p_2q6 + 2.53125 * c_q4_p_2q5_m_2q6
-            - 1.45 * s_q4_p_2q5_m_2q6 - 15.1125 * c_q4_p_2q5 - 8.55 * s_q4_p_2q5
-            + 2.53125 * c_q4_p_2q5_p_2q6 + 1.45 * s_q4_p_2q5_p_2q6
-            + 22.50625 * c_q3_m_q4_m_q5 - 1.17 * c_q3_m_q4 + 0.234 * s_q3_m_q4
-            - 22.50625 * c_q3_m_q4_p_q5;
-        let m4_2 = m4_2_part0 - 22.50625 * c_q3_p_q4_m_q5 - 1.17 * c_q3_p_q4
-            - 0.234 * s_q3_p_q4 + 22.50625 * c_q3_p_q4_p_q5;
-        let m4_3 = -2.53125 * c_q4_m_2q5_m_2q6 + 1.45 * s_q4_m_2q5_m_2q6
-            + 15.1125 * c_q4_m_2q5 - 8.55 * s_q4_m_2q5 - 2.53125 * c_q4_m_2q5_p_2q6
-            - 1.45 * s_q4_m_2q5_p_2q6 + 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            - 35.490623 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6 - 5.0625 * c_q4_m_q5_p_2q6
-            - 2.9 * s_q4_m_q5_p_2q6 + 1.5375 * c_q4_m_q6 - 1.125 * c4 - 0.225 * s4
-            + 1.5375 * c_q4_p_q6 - 5.0625 * c_q4_p_q5_m_2q6 + 2.9 * s_q4_p_q5_m_2q6
-            + 35.490623 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 5.0625 * c_q4_p_q5_p_2q6
-            + 2.9 * s_q4_p_q5_p_2q6 + 2.53125 * c_q4_p_2q5_m_2q6
-            - 1.45 * s_q4_p_2q5_m_2q6 - 15.1125 * c_q4_p_2q5 - 8.55 * s_q4_p_2q5
-            + 2.53125 * c_q4_p_2q5_p_2q6 + 1.45 * s_q4_p_2q5_p_2q6;
-        let m4_4 = 135.675 + 10.125 * c_2q6 + 5.8 * s_2q6 - 5.0625 * c_2q5_m_2q6
-            + 2.9 * s_2q5_m_2q6 + 30.225 * c_2q5 + 17.1 * s_2q5 - 5.0625 * c_2q5_p_2q6
-            - 2.9 * s_2q5_p_2q6;
-        let m5_1_part0 = 17.3125 * s_q4_m_q5 + 17.3125 * s_q4_p_q5
-            - 22.50625 * s_q2_m_q4_m_q5 - 22.50625 * s_q2_m_q4_p_q5
-            + 22.50625 * s_q2_p_q4_m_q5 + 22.50625 * s_q2_p_q4_p_q5
-            + 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_m_q4_m_q5 - 17.745312 * s_q2_p_q3_m_q4_m_q5
-            + 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 2.9 * c_q2_p_q3_m_q4_m_2q6 + 5.0625 * s_q2_p_q3_m_q4_m_2q6
-            - 75.31687 * s_q2_p_q3_m_q4 - 2.9 * c_q2_p_q3_m_q4_p_2q6
-            + 5.0625 * s_q2_p_q3_m_q4_p_2q6 + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            - 17.745312 * s_q2_p_q3_m_q4_p_q5 + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6 - 2.9 * c_q2_p_q3_m_q5_m_2q6
-            - 5.0625 * s_q2_p_q3_m_q5_m_2q6 - 2.9 * c_q2_p_q3_m_q5_p_2q6
-            + 5.0625 * s_q2_p_q3_m_q5_p_2q6 + 2.9 * c_q2_p_q3_p_q5_m_2q6
-            + 5.0625 * s_q2_p_q3_p_q5_m_2q6 + 2.9 * c_q2_p_q3_p_q5_p_2q6
-            - 5.0625 * s_q2_p_q3_p_q5_p_2q6 + 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6;
-        let m5_1 = m5_1_part0 + 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            + 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - 2.9 * c_q2_p_q3_p_q4_m_2q6 - 5.0625 * s_q2_p_q3_p_q4_m_2q6
-            + 75.31687 * s_q2_p_q3_p_q4 + 2.9 * c_q2_p_q3_p_q4_p_2q6
-            - 5.0625 * s_q2_p_q3_p_q4_p_2q6 + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 0.9521875 * c_q2_p_q3_p_q4_p_q5
-            + 17.745312 * s_q2_p_q3_p_q4_p_q5 + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6;
-        let m5_2 = 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            + 35.490623 * c_q4_m_q5 - 5.0625 * c_q4_m_q5_p_2q6 - 2.9 * s_q4_m_q5_p_2q6
-            - 10.125 * c_q4_m_2q6 + 5.8 * s_q4_m_2q6 + 150.63374 * c4
-            - 10.125 * c_q4_p_2q6 - 5.8 * s_q4_p_2q6 + 5.0625 * c_q4_p_q5_m_2q6
-            - 2.9 * s_q4_p_q5_m_2q6 + 35.490623 * c_q4_p_q5 - 5.0625 * c_q4_p_q5_p_2q6
-            - 2.9 * s_q4_p_q5_p_2q6 + 22.50625 * c_q3_m_q4_m_q5
-            + 22.50625 * c_q3_m_q4_p_q5 - 45.0125 * c_q3_m_q5 + 45.0125 * c_q3_p_q5
-            + 22.50625 * c_q3_p_q4_m_q5 + 22.50625 * c_q3_p_q4_p_q5;
-        let m5_3 = 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            + 35.490623 * c_q4_m_q5 - 5.0625 * c_q4_m_q5_p_2q6 - 2.9 * s_q4_m_q5_p_2q6
-            - 10.125 * c_q4_m_2q6 + 5.8 * s_q4_m_2q6 + 150.63374 * c4
-            - 10.125 * c_q4_p_2q6 - 5.8 * s_q4_p_2q6 + 5.0625 * c_q4_p_q5_m_2q6
-            - 2.9 * s_q4_p_q5_m_2q6 + 35.490623 * c_q4_p_q5 - 5.0625 * c_q4_p_q5_p_2q6
-            - 2.9 * s_q4_p_q5_p_2q6;
-        let m5_4 = -10.125 * c_q5_m_2q6 + 5.8 * s_q5_m_2q6 + 0.8 * c_q5_m_q6
-            + 0.8 * c_q5_p_q6 + 10.125 * c_q5_p_2q6 + 5.8 * s_q5_p_2q6;
-        let m5_5 = 150.63374 - 20.25 * c_2q6 - 11.6 * s_2q6;
-        let m6_1_part0 = 0.375 * s_q4_m_q5_m_q6 + 0.375 * s_q4_m_q5_p_q6
-            - 0.75 * s_q4_m_q6 + 0.75 * s_q4_p_q6 + 0.375 * s_q4_p_q5_m_q6
-            + 0.375 * s_q4_p_q5_p_q6 - 0.4875 * s_q2_m_q4_m_q5_m_q6
-            - 0.4875 * s_q2_m_q4_m_q5_p_q6 - 0.975 * s_q2_m_q4_m_q6
-            + 0.975 * s_q2_m_q4_p_q6 - 0.4875 * s_q2_m_q4_p_q5_m_q6
-            - 0.4875 * s_q2_m_q4_p_q5_p_q6 + 0.4875 * s_q2_p_q4_m_q5_m_q6
-            + 0.4875 * s_q2_p_q4_m_q5_p_q6 - 0.975 * s_q2_p_q4_m_q6
-            + 0.975 * s_q2_p_q4_p_q6 + 0.4875 * s_q2_p_q4_p_q5_m_q6
-            + 0.4875 * s_q2_p_q4_p_q5_p_q6 + 0.020625 * c_q2_p_q3_m_q4_m_q5_m_q6
-            - 0.584375 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * s_q2_p_q3_m_q4_m_q5
-            + 0.04125 * c_q2_p_q3_m_q4_m_q6 - 1.16875 * s_q2_p_q3_m_q4_m_q6
-            - 0.04125 * c_q2_p_q3_m_q4_p_q6 + 0.36875 * s_q2_p_q3_m_q4_p_q6
-            + 0.020625 * c_q2_p_q3_m_q4_p_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - 5.85 * s_q2_p_q3_m_q4_p_q5 + 0.4 * s_q2_p_q3_m_q5_m_q6
-            - 11.7 * s_q2_p_q3_m_q5 - 0.4 * s_q2_p_q3_m_q5_p_q6
-            - 0.4 * s_q2_p_q3_p_q5_m_q6;
-        let m6_1 = m6_1_part0 - 11.7 * s_q2_p_q3_p_q5 + 0.4 * s_q2_p_q3_p_q5_p_q6
-            + 5.85 * s_q2_p_q3_p_q4_m_q5 - 0.020625 * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 0.584375 * s_q2_p_q3_p_q4_m_q5_p_q6 + 0.04125 * c_q2_p_q3_p_q4_m_q6
-            - 0.36875 * s_q2_p_q3_p_q4_m_q6 - 0.04125 * c_q2_p_q3_p_q4_p_q6
-            + 1.16875 * s_q2_p_q3_p_q4_p_q6 - 5.85 * s_q2_p_q3_p_q4_p_q5
-            - 0.020625 * c_q2_p_q3_p_q4_p_q5_p_q6 + 0.584375 * s_q2_p_q3_p_q4_p_q5_p_q6;
-        let m6_2 = 0.36875 * c_q4_m_q5_m_q6 + 11.7 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6
-            - 0.7375 * c_q4_m_q6 + 2.3375 * c_q4_p_q6 + 0.36875 * c_q4_p_q5_m_q6
-            - 11.7 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 0.4875 * c_q3_m_q4_m_q5_m_q6
-            + 0.4875 * c_q3_m_q4_m_q5_p_q6 + 0.975 * c_q3_m_q4_m_q6
-            - 0.975 * c_q3_m_q4_p_q6 + 0.4875 * c_q3_m_q4_p_q5_m_q6
-            + 0.4875 * c_q3_m_q4_p_q5_p_q6 - 0.975 * c_q3_m_q5_m_q6
-            - 0.975 * c_q3_m_q5_p_q6 + 0.975 * c_q3_p_q5_m_q6 + 0.975 * c_q3_p_q5_p_q6
-            + 0.4875 * c_q3_p_q4_m_q5_m_q6 + 0.4875 * c_q3_p_q4_m_q5_p_q6
-            - 0.975 * c_q3_p_q4_m_q6 + 0.975 * c_q3_p_q4_p_q6
-            + 0.4875 * c_q3_p_q4_p_q5_m_q6 + 0.4875 * c_q3_p_q4_p_q5_p_q6;
-        let m6_3 = 0.36875 * c_q4_m_q5_m_q6 + 11.7 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6
-            - 0.7375 * c_q4_m_q6 + 2.3375 * c_q4_p_q6 + 0.36875 * c_q4_p_q5_m_q6
-            - 11.7 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6;
-        let m6_4 = 0.8 * c_q5_m_q6 + 23.4 * c5 - 0.8 * c_q5_p_q6;
-        let m6_5 = 1.6 * c6;
-        let m6_6 = 23.4;
-        let h1 = qd5_qd6
-            * (-5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 5.85 * c_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q4_m_2q6
-                + 5.8 * s_q2_p_q3_m_q4_m_2q6 + 10.125 * c_q2_p_q3_m_q4_p_2q6
-                + 5.8 * s_q2_p_q3_m_q4_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 10.125 * c_q2_p_q3_m_q5_m_2q6 - 5.8 * s_q2_p_q3_m_q5_m_2q6
-                + 11.7 * c_q2_p_q3_m_q5 + 10.125 * c_q2_p_q3_m_q5_p_2q6
-                + 5.8 * s_q2_p_q3_m_q5_p_2q6 - 10.125 * c_q2_p_q3_p_q5_m_2q6
-                + 5.8 * s_q2_p_q3_p_q5_m_2q6 - 11.7 * c_q2_p_q3_p_q5
-                - 10.125 * c_q2_p_q3_p_q5_p_2q6 - 5.8 * s_q2_p_q3_p_q5_p_2q6
-                - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 5.85 * c_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_p_q4_m_2q6
-                - 5.8 * s_q2_p_q3_p_q4_m_2q6 - 10.125 * c_q2_p_q3_p_q4_p_2q6
-                - 5.8 * s_q2_p_q3_p_q4_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd5_qd5
-                * (-17.3125 * c_q4_m_q5 + 17.3125 * c_q4_p_q5 + 22.50625 * c_q2_m_q4_m_q5
-                    - 22.50625 * c_q2_m_q4_p_q5 - 22.50625 * c_q2_p_q4_m_q5
-                    + 22.50625 * c_q2_p_q4_p_q5 - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q5_m_2q6 - 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd4_qd6
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 10.125 * c_q2_p_q3_m_2q6
-                    - 5.8 * s_q2_p_q3_m_2q6 - 10.125 * c_q2_p_q3_p_2q6
-                    - 5.8 * s_q2_p_q3_p_2q6 - 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_m_2q6 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd5
-                * (34.625 * c_q4_m_q5 + 34.625 * c_q4_p_q5 + 45.0125 * c_q2_m_q4_m_q5
-                    + 45.0125 * c_q2_m_q4_p_q5 + 45.0125 * c_q2_p_q4_m_q5
-                    + 45.0125 * c_q2_p_q4_p_q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_2q6 + 75.31687 * c_q2_p_q3_m_q4
-                    - 5.0625 * c_q2_p_q3_m_q4_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_m_q4_p_q5 + 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 30.225 * c_q2_p_q3_m_2q5
-                    - 17.1 * s_q2_p_q3_m_2q5 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 30.225 * c_q2_p_q3_p_2q5
-                    - 17.1 * s_q2_p_q3_p_2q5 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd4
-                * (-17.3125 * c_q4_m_q5 + 17.3125 * c_q4_p_q5 + 22.50625 * c_q2_m_q4_m_q5
-                    - 22.50625 * c_q2_m_q4_p_q5 - 22.50625 * c_q2_p_q4_m_q5
-                    + 22.50625 * c_q2_p_q4_p_q5 + 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd6
-                * (-5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    - 11.7 * c_q2_p_q3_p_q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_p_2q6 - 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd3_qd5
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_2q6 + 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd3_qd4
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 30.220736 * c_q2_p_q3_m_2q4
-                    - 7.59375 * c_q2_p_q3_m_2q4_p_2q6 - 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_2q4_p_2q5 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 135.675 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    + 7.55625 * c_q2_p_q3_p_2q4_m_2q5 - 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd3_qd3
-                * (-3.778125 * c_q2_p_q3_m_2q4_m_2q5 + 2.1375 * s_q2_p_q3_m_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 3.796875 * c_q2_p_q3_m_2q4_m_2q6 - 2.175 * s_q2_p_q3_m_2q4_m_2q6
-                    - 15.110368 * c_q2_p_q3_m_2q4 + 3.796875 * c_q2_p_q3_m_2q4_p_2q6
-                    + 2.175 * s_q2_p_q3_m_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 3.778125 * c_q2_p_q3_m_2q4_p_2q5 - 2.1375 * s_q2_p_q3_m_2q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_m_2q5 - 2.1375 * s_q2_p_q3_p_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 3.796875 * c_q2_p_q3_p_2q4_m_2q6 + 2.175 * s_q2_p_q3_p_2q4_m_2q6
-                    + 15.110368 * c_q2_p_q3_p_2q4 - 3.796875 * c_q2_p_q3_p_2q4_p_2q6
-                    - 2.175 * s_q2_p_q3_p_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_p_2q5 + 2.1375 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd6
-                * (-5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    - 11.7 * c_q2_p_q3_p_q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_p_2q6 - 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd2_qd5
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_2q6 + 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd4
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 30.220736 * c_q2_p_q3_m_2q4
-                    - 7.59375 * c_q2_p_q3_m_2q4_p_2q6 - 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_2q4_p_2q5 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 135.675 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    + 7.55625 * c_q2_p_q3_p_2q4_m_2q5 - 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd3
-                * (-7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 30.220736 * c_q2_p_q3_m_2q4
-                    + 7.59375 * c_q2_p_q3_m_2q4_p_2q6 + 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_p_q5 - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    - 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd2
-                * (-22.50625 * c_q2_m_q4_m_q5 + 22.50625 * c_q2_m_q4_p_q5 - 47.8 * c2
-                    + 22.50625 * c_q2_p_q4_m_q5 - 22.50625 * c_q2_p_q4_p_q5
-                    - 3.778125 * c_q2_p_q3_m_2q4_m_2q5 + 2.1375 * s_q2_p_q3_m_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 3.796875 * c_q2_p_q3_m_2q4_m_2q6 - 2.175 * s_q2_p_q3_m_2q4_m_2q6
-                    - 15.110368 * c_q2_p_q3_m_2q4 + 3.796875 * c_q2_p_q3_m_2q4_p_2q6
-                    + 2.175 * s_q2_p_q3_m_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 3.778125 * c_q2_p_q3_m_2q4_p_2q5 - 2.1375 * s_q2_p_q3_m_2q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_m_2q5 - 2.1375 * s_q2_p_q3_p_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 3.796875 * c_q2_p_q3_p_2q4_m_2q6 + 2.175 * s_q2_p_q3_p_2q4_m_2q6
-                    + 15.110368 * c_q2_p_q3_p_2q4 - 3.796875 * c_q2_p_q3_p_2q4_p_2q6
-                    - 2.175 * s_q2_p_q3_p_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_p_2q5 + 2.1375 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd5
-                * (-70.98125 * s5 - 1.904375 * c_q4_m_q5 - 1.904375 * c_q4_p_q5
-                    - 22.50625 * s_q3_m_q4_m_q5 - 22.50625 * s_q3_m_q4_p_q5
-                    + 45.0125 * s_q3_m_q5 - 45.0125 * s_q3_p_q5
-                    - 22.50625 * s_q3_p_q4_m_q5 - 22.50625 * s_q3_p_q4_p_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_m_q5 - 17.3125 * s_q2_p_q3_m_q4_p_q5
-                    + 34.625 * s_q2_p_q3_m_q5 - 34.625 * s_q2_p_q3_p_q5
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 22.50625 * s_2q2_p_q3_m_q4_m_q5 - 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    + 45.0125 * s_2q2_p_q3_m_q5 - 45.0125 * s_2q2_p_q3_p_q5
-                    - 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    + 8.55 * c_2q2_p_2q3_m_q4_m_2q5 + 15.1125 * s_2q2_p_2q3_m_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 - 12.825 * c_2q2_p_2q3_m_2q5
-                    - 22.66875 * s_2q2_p_2q3_m_2q5 - 1.904375 * c_2q2_p_2q3_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q5 + 1.904375 * c_2q2_p_2q3_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q5 - 12.825 * c_2q2_p_2q3_p_2q5
-                    + 22.66875 * s_2q2_p_2q3_p_2q5 + 8.55 * c_2q2_p_2q3_p_q4_m_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5)
-            + qd1_qd4
-                * (1.904375 * c_q4_m_q5 - 1.904375 * c_q4_p_q5 + 30.220736 * s_2q4
-                    - 22.50625 * s_q3_m_q4_m_q5 + 22.50625 * s_q3_m_q4_p_q5
-                    + 22.50625 * s_q3_p_q4_m_q5 - 22.50625 * s_q3_p_q4_p_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_m_q5 + 17.3125 * s_q2_p_q3_m_q4_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 22.50625 * s_2q2_p_q3_m_q4_m_q5 + 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    + 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    - 15.110368 * s_2q2_p_2q3_m_2q4 + 4.275 * c_2q2_p_2q3_m_q4_m_2q5
-                    + 7.55625 * s_2q2_p_2q3_m_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_m_q5
-                    - 0.9521875 * c_2q2_p_2q3_m_q4_p_q5
-                    + 17.745312 * s_2q2_p_2q3_m_q4_p_q5 + 4.275 * c_2q2_p_2q3_m_q4_p_2q5
-                    - 7.55625 * s_2q2_p_2q3_m_q4_p_2q5 - 4.275 * c_2q2_p_2q3_p_q4_m_2q5
-                    - 7.55625 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 0.9521875 * c_2q2_p_2q3_p_q4_m_q5
-                    + 17.745312 * s_2q2_p_2q3_p_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_p_q5 - 4.275 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 7.55625 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4)
-            + qd1_qd3
-                * (22.50625 * s_q3_m_q4_m_q5 - 22.50625 * s_q3_m_q4_p_q5
-                    - 45.0125 * s_q3_m_q5 + 99.515 * c3 - 347.425 * s3
-                    - 45.0125 * s_q3_p_q5 + 22.50625 * s_q3_p_q4_m_q5
-                    - 22.50625 * s_q3_p_q4_p_q5 + 17.3125 * s_q2_p_q3_m_q4_m_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_p_q5 - 34.625 * s_q2_p_q3_m_q5
-                    + 76.55 * c_q2_p_q3 - 267.25 * s_q2_p_q3 - 34.625 * s_q2_p_q3_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    + 22.50625 * s_2q2_p_q3_m_q4_m_q5 - 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    - 45.0125 * s_2q2_p_q3_m_q5 + 99.515 * c_2q2_p_q3
-                    - 347.425 * s_2q2_p_q3 - 45.0125 * s_2q2_p_q3_p_q5
-                    + 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    + 15.110368 * s_2q2_p_2q3_m_2q4 - 8.55 * c_2q2_p_2q3_m_q4_m_2q5
-                    - 15.1125 * s_2q2_p_2q3_m_q4_m_2q5 - 1.904375 * c_2q2_p_2q3_m_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_m_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 + 12.825 * c_2q2_p_2q3_m_2q5
-                    + 22.66875 * s_2q2_p_2q3_m_2q5 + 3.80875 * c_2q2_p_2q3_m_q5
-                    - 70.98125 * s_2q2_p_2q3_m_q5 - 336.55475 * s_2q2_p_2q3
-                    + 3.80875 * c_2q2_p_2q3_p_q5 - 70.98125 * s_2q2_p_2q3_p_q5
-                    - 12.825 * c_2q2_p_2q3_p_2q5 + 22.66875 * s_2q2_p_2q3_p_2q5
-                    - 8.55 * c_2q2_p_2q3_p_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_p_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_p_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_p_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4)
-            + qd1_qd2
-                * (-1420.5 * s2 + 17.3125 * s_q2_p_q3_m_q4_m_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_p_q5 - 34.625 * s_q2_p_q3_m_q5
-                    + 76.55 * c_q2_p_q3 - 267.25 * s_q2_p_q3 - 34.625 * s_q2_p_q3_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 1709.28 * s_2q2 + 45.0125 * s_2q2_p_q3_m_q4_m_q5
-                    - 45.0125 * s_2q2_p_q3_m_q4_p_q5 - 90.025 * s_2q2_p_q3_m_q5
-                    + 199.03 * c_2q2_p_q3 - 694.85 * s_2q2_p_q3
-                    - 90.025 * s_2q2_p_q3_p_q5 + 45.0125 * s_2q2_p_q3_p_q4_m_q5
-                    - 45.0125 * s_2q2_p_q3_p_q4_p_q5 + 15.110368 * s_2q2_p_2q3_m_2q4
-                    - 8.55 * c_2q2_p_2q3_m_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_m_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_m_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_m_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 + 12.825 * c_2q2_p_2q3_m_2q5
-                    + 22.66875 * s_2q2_p_2q3_m_2q5 + 3.80875 * c_2q2_p_2q3_m_q5
-                    - 70.98125 * s_2q2_p_2q3_m_q5 - 336.55475 * s_2q2_p_2q3
-                    + 3.80875 * c_2q2_p_2q3_p_q5 - 70.98125 * s_2q2_p_2q3_p_q5
-                    - 12.825 * c_2q2_p_2q3_p_2q5 + 22.66875 * s_2q2_p_2q3_p_2q5
-                    - 8.55 * c_2q2_p_2q3_p_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_p_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_p_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_p_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4);
-        let h2 = -13935.105 * c2 - 2621.7224 * c_q2_p_q3 - 750.9555 * s_q2_p_q3
-            + qd3_qd3 * (99.515 * c3 - 347.425 * s3)
-            + qd2_qd3 * (199.03 * c3 - 694.85 * s3) + qd1_qd4 * 142.5 * c_q2_p_q3
-            + qd1_qd1
-                * (710.25 * s2 - 38.275 * c_q2_p_q3 + 133.625 * s_q2_p_q3
-                    + 854.64 * s_2q2);
-        let h3 = 169.83563 * c_q2_p_q3_m_q4_m_q5 - 169.83563 * c_q2_p_q3_m_q4_p_q5
-            - 339.67126 * c_q2_p_q3_m_q5 - 2621.7224 * c_q2_p_q3 - 750.9555 * s_q2_p_q3
-            - 339.67126 * c_q2_p_q3_p_q5 + 169.83563 * c_q2_p_q3_p_q4_m_q5
-            - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6 * (11.7 * s_q4_m_q5 + 11.7 * s_q4_p_q5)
-            + qd5_qd5 * (-3.80875 * c5 + 35.490623 * s_q4_m_q5 - 35.490623 * s_q4_p_q5)
-            + qd4_qd6 * (-11.7 * s_q4_m_q5 + 11.7 * s_q4_p_q5)
-            + qd4_qd5
-                * (17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 - 70.98125 * s_q4_m_q5
-                    - 150.63374 * s4 - 70.98125 * s_q4_p_q5 - 17.1 * c_q4_p_2q5
-                    + 30.225 * s_q4_p_2q5)
-            + qd4_qd4
-                * (-8.55 * c_q4_m_2q5 - 15.1125 * s_q4_m_2q5 + 35.490623 * s_q4_m_q5
-                    - 35.490623 * s_q4_p_q5 - 8.55 * c_q4_p_2q5 + 15.1125 * s_q4_p_2q5)
-            + qd3_qd6
-                * (-8.7 * c_2q4_m_2q6 - 15.1875 * s_2q4_m_2q6 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd3_qd5 * (-141.9625 * s5 - 3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5)
-            + qd3_qd4
-                * (3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 - 60.44147 * s_2q4 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd2_qd6
-                * (-8.7 * c_2q4_m_2q6 - 15.1875 * s_2q4_m_2q6 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd2_qd5 * (-141.9625 * s5 - 3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5)
-            + qd2_qd4
-                * (3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 - 60.44147 * s_2q4 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6) + qd2_qd2 * (-99.515 * c3 + 347.425 * s3)
-            + qd1_qd6
-                * (-5.85 * c_q2_p_q3_m_q4_m_q5 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    + 11.7 * c_q2_p_q3_m_q5 + 11.7 * c_q2_p_q3_p_q5
-                    - 5.85 * c_q2_p_q3_p_q4_m_q5 + 5.85 * c_q2_p_q3_p_q4_p_q5)
-            + qd1_qd5
-                * (35.490623 * c_q2_p_q3_m_q4_m_q5 + 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 35.490623 * c_q2_p_q3_m_q4_p_q5 + 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    - 35.490623 * c_q2_p_q3_p_q4_m_q5 - 1.904375 * s_q2_p_q3_p_q4_m_q5
-                    - 35.490623 * c_q2_p_q3_p_q4_p_q5 - 1.904375 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd4
-                * (35.490623 * c_q2_p_q3_m_q4_m_q5 + 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    - 35.490623 * c_q2_p_q3_m_q4_p_q5 - 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    + 142.5 * c_q2_p_q3 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd1
-                * (-49.7575 * c3 + 173.7125 * s3 - 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_m_q4_p_q5 + 17.3125 * s_q2_p_q3_m_q5
-                    - 38.275 * c_q2_p_q3 + 133.625 * s_q2_p_q3 + 17.3125 * s_q2_p_q3_p_q5
-                    - 8.65625 * s_q2_p_q3_p_q4_m_q5 + 8.65625 * s_q2_p_q3_p_q4_p_q5
-                    - 49.7575 * c_2q2_p_q3 + 173.7125 * s_2q2_p_q3
-                    + 168.27737 * s_2q2_p_2q3);
-        let h4 = -169.83563 * c_q2_p_q3_m_q4_m_q5 - 7.3575 * c_q2_p_q3_m_q4_m_q6
-            + 8.829 * c_q2_p_q3_m_q4 - 7.3575 * c_q2_p_q3_m_q4_p_q6
-            + 169.83563 * c_q2_p_q3_m_q4_p_q5 + 169.83563 * c_q2_p_q3_p_q4_m_q5
-            - 7.3575 * c_q2_p_q3_p_q4_m_q6 + 8.829 * c_q2_p_q3_p_q4
-            - 7.3575 * c_q2_p_q3_p_q4_p_q6 - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6
-                * (-11.6 * c_q5_m_2q6 - 20.25 * s_q5_m_2q6 - 23.4 * s5
-                    + 11.6 * c_q5_p_2q6 - 20.25 * s_q5_p_2q6)
-            + qd5_qd5
-                * (5.8 * c_q5_m_2q6 + 10.125 * s_q5_m_2q6 + 5.8 * c_q5_p_2q6
-                    - 10.125 * s_q5_p_2q6)
-            + qd4_qd6
-                * (11.6 * c_2q6 - 20.25 * s_2q6 - 5.8 * c_2q5_m_2q6
-                    - 10.125 * s_2q5_m_2q6 - 5.8 * c_2q5_p_2q6 + 10.125 * s_2q5_p_2q6)
-            + qd4_qd5
-                * (5.8 * c_2q5_m_2q6 + 10.125 * s_2q5_m_2q6 + 34.2 * c_2q5
-                    - 60.45 * s_2q5 - 5.8 * c_2q5_p_2q6 + 10.125 * s_2q5_p_2q6)
-            + qd3_qd6
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    - 2.9 * c_q4_m_2q5_p_2q6 + 5.0625 * s_q4_m_2q5_p_2q6
-                    + 5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 2.9 * c_q4_p_2q5_p_2q6 - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd5
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    + 17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 + 2.9 * c_q4_m_2q5_p_2q6
-                    - 5.0625 * s_q4_m_2q5_p_2q6 + 5.8 * c_q4_m_q5_m_2q6
-                    + 10.125 * s_q4_m_q5_m_2q6 + 5.8 * c_q4_m_q5_p_2q6
-                    - 10.125 * s_q4_m_q5_p_2q6 - 5.8 * c_q4_m_2q6 - 10.125 * s_q4_m_2q6
-                    + 150.63374 * s4 + 5.8 * c_q4_p_2q6 - 10.125 * s_q4_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 17.1 * c_q4_p_2q5 + 30.225 * s_q4_p_2q5 + 2.9 * c_q4_p_2q5_p_2q6
-                    - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (-1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5 + 4.275 * c_2q4_m_2q5
-                    + 7.55625 * s_2q4_m_2q5 + 2.9 * c_2q4_m_q5_m_2q6
-                    + 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 - 4.35 * c_2q4_m_2q6
-                    - 7.59375 * s_2q4_m_2q6 + 30.220736 * s_2q4 + 4.35 * c_2q4_p_2q6
-                    - 7.59375 * s_2q4_p_2q6 + 2.9 * c_2q4_p_q5_m_2q6
-                    + 5.0625 * s_2q4_p_q5_m_2q6 + 2.9 * c_2q4_p_q5_p_2q6
-                    - 5.0625 * s_2q4_p_q5_p_2q6 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5)
-            + qd2_qd6
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    - 2.9 * c_q4_m_2q5_p_2q6 + 5.0625 * s_q4_m_2q5_p_2q6
-                    + 5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 2.9 * c_q4_p_2q5_p_2q6 - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd5
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    + 17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 + 2.9 * c_q4_m_2q5_p_2q6
-                    - 5.0625 * s_q4_m_2q5_p_2q6 + 5.8 * c_q4_m_q5_m_2q6
-                    + 10.125 * s_q4_m_q5_m_2q6 + 5.8 * c_q4_m_q5_p_2q6
-                    - 10.125 * s_q4_m_q5_p_2q6 - 5.8 * c_q4_m_2q6 - 10.125 * s_q4_m_2q6
-                    + 150.63374 * s4 + 5.8 * c_q4_p_2q6 - 10.125 * s_q4_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 17.1 * c_q4_p_2q5 + 30.225 * s_q4_p_2q5 + 2.9 * c_q4_p_2q5_p_2q6
-                    - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (-3.80875 * c_q4_m_q5 + 3.80875 * c_q4_p_q5 + 8.55 * c_2q4_m_2q5
-                    + 15.1125 * s_2q4_m_2q5 + 5.8 * c_2q4_m_q5_m_2q6
-                    + 10.125 * s_2q4_m_q5_m_2q6 + 5.8 * c_2q4_m_q5_p_2q6
-                    - 10.125 * s_2q4_m_q5_p_2q6 - 8.7 * c_2q4_m_2q6
-                    - 15.1875 * s_2q4_m_2q6 + 60.44147 * s_2q4 + 8.7 * c_2q4_p_2q6
-                    - 15.1875 * s_2q4_p_2q6 + 5.8 * c_2q4_p_q5_m_2q6
-                    + 10.125 * s_2q4_p_q5_m_2q6 + 5.8 * c_2q4_p_q5_p_2q6
-                    - 10.125 * s_2q4_p_q5_p_2q6 - 8.55 * c_2q4_p_2q5
-                    + 15.1125 * s_2q4_p_2q5)
-            + qd2_qd2
-                * (-1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5 + 4.275 * c_2q4_m_2q5
-                    + 7.55625 * s_2q4_m_2q5 + 2.9 * c_2q4_m_q5_m_2q6
-                    + 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 - 4.35 * c_2q4_m_2q6
-                    - 7.59375 * s_2q4_m_2q6 + 30.220736 * s_2q4 + 4.35 * c_2q4_p_2q6
-                    - 7.59375 * s_2q4_p_2q6 + 2.9 * c_2q4_p_q5_m_2q6
-                    + 5.0625 * s_2q4_p_q5_m_2q6 + 2.9 * c_2q4_p_q5_p_2q6
-                    - 5.0625 * s_2q4_p_q5_p_2q6 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5 + 22.50625 * s_q3_m_q4_m_q5
-                    - 22.50625 * s_q3_m_q4_p_q5 - 22.50625 * s_q3_p_q4_m_q5
-                    + 22.50625 * s_q3_p_q4_p_q5)
-            + qd1_qd6
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 0.4 * c_q2_p_q3_m_q4_m_q6
-                    - 0.4 * c_q2_p_q3_m_q4_p_q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 10.125 * c_q2_p_q3_m_2q6
-                    - 5.8 * s_q2_p_q3_m_2q6 - 10.125 * c_q2_p_q3_p_2q6
-                    - 5.8 * s_q2_p_q3_p_2q6 - 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_m_2q6 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 0.4 * c_q2_p_q3_p_q4_m_q6
-                    - 0.4 * c_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd5
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 30.225 * c_q2_p_q3_m_2q5
-                    - 17.1 * s_q2_p_q3_m_2q5 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 30.225 * c_q2_p_q3_p_2q5
-                    - 17.1 * s_q2_p_q3_p_2q5 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd3
-                * (-7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 7.59375 * c_q2_p_q3_m_2q4_m_2q6 - 4.35 * s_q2_p_q3_m_2q4_m_2q6
-                    - 30.220736 * c_q2_p_q3_m_2q4 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.5375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.845 * c_q2_p_q3_m_q4
-                    + 0.099 * s_q2_p_q3_m_q4 - 1.5375 * c_q2_p_q3_m_q4_p_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 142.5 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 1.5375 * c_q2_p_q3_p_q4_m_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_m_q6 - 1.845 * c_q2_p_q3_p_q4
-                    - 0.099 * s_q2_p_q3_p_q4 + 1.5375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_p_q5 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 30.220736 * c_q2_p_q3_p_2q4
-                    + 7.59375 * c_q2_p_q3_p_2q4_p_2q6 + 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    - 7.55625 * c_q2_p_q3_p_2q4_p_2q5 - 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd2
-                * (-45.0125 * c_q2_m_q4_m_q5 + 45.0125 * c_q2_m_q4_p_q5
-                    - 45.0125 * c_q2_p_q4_m_q5 + 45.0125 * c_q2_p_q4_p_q5
-                    - 7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 7.59375 * c_q2_p_q3_m_2q4_m_2q6 - 4.35 * s_q2_p_q3_m_2q4_m_2q6
-                    - 30.220736 * c_q2_p_q3_m_2q4 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.5375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.845 * c_q2_p_q3_m_q4
-                    + 0.099 * s_q2_p_q3_m_q4 - 1.5375 * c_q2_p_q3_m_q4_p_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 142.5 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 1.5375 * c_q2_p_q3_p_q4_m_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_m_q6 - 1.845 * c_q2_p_q3_p_q4
-                    - 0.099 * s_q2_p_q3_p_q4 + 1.5375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_p_q5 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 30.220736 * c_q2_p_q3_p_2q4
-                    + 7.59375 * c_q2_p_q3_p_2q4_p_2q6 + 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    - 7.55625 * c_q2_p_q3_p_2q4_p_2q5 - 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd1
-                * (-0.9521875 * c_q4_m_q5 + 0.9521875 * c_q4_p_q5 - 2.1375 * c_2q4_m_2q5
-                    - 3.778125 * s_2q4_m_2q5 - 1.45 * c_2q4_m_q5_m_2q6
-                    - 2.53125 * s_2q4_m_q5_m_2q6 - 1.45 * c_2q4_m_q5_p_2q6
-                    + 2.53125 * s_2q4_m_q5_p_2q6 + 2.175 * c_2q4_m_2q6
-                    + 3.796875 * s_2q4_m_2q6 - 15.110368 * s_2q4 - 2.175 * c_2q4_p_2q6
-                    + 3.796875 * s_2q4_p_2q6 - 1.45 * c_2q4_p_q5_m_2q6
-                    - 2.53125 * s_2q4_p_q5_m_2q6 - 1.45 * c_2q4_p_q5_p_2q6
-                    + 2.53125 * s_2q4_p_q5_p_2q6 + 2.1375 * c_2q4_p_2q5
-                    - 3.778125 * s_2q4_p_2q5 + 11.253125 * s_q3_m_q4_m_q5
-                    - 11.253125 * s_q3_m_q4_p_q5 - 11.253125 * s_q3_p_q4_m_q5
-                    + 11.253125 * s_q3_p_q4_p_q5 + 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 0.375 * s_q2_p_q3_m_q4_m_q6 - 0.45 * s_q2_p_q3_m_q4
-                    + 0.375 * s_q2_p_q3_m_q4_p_q6 - 8.65625 * s_q2_p_q3_m_q4_p_q5
-                    - 8.65625 * s_q2_p_q3_p_q4_m_q5 + 0.375 * s_q2_p_q3_p_q4_m_q6
-                    - 0.45 * s_q2_p_q3_p_q4 + 0.375 * s_q2_p_q3_p_q4_p_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5);
-        let h5 = -169.83563 * c_q2_p_q3_m_q4_m_q5 - 169.83563 * c_q2_p_q3_m_q4_p_q5
-            + 339.67126 * c_q2_p_q3_m_q5 - 339.67126 * c_q2_p_q3_p_q5
-            - 169.83563 * c_q2_p_q3_p_q4_m_q5 - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6 * (-23.2 * c_2q6 + 40.5 * s_2q6)
-            + qd4_qd6
-                * (-11.6 * c_q5_m_2q6 - 20.25 * s_q5_m_2q6 + 23.4 * s5
-                    + 11.6 * c_q5_p_2q6 - 20.25 * s_q5_p_2q6)
-            + qd4_qd4
-                * (-2.9 * c_2q5_m_2q6 - 5.0625 * s_2q5_m_2q6 - 17.1 * c_2q5
-                    + 30.225 * s_2q5 + 2.9 * c_2q5_p_2q6 - 5.0625 * s_2q5_p_2q6)
-            + qd3_qd6
-                * (5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 11.6 * c_q4_m_2q6 - 20.25 * s_q4_m_2q6 - 11.6 * c_q4_p_2q6
-                    + 20.25 * s_q4_p_2q6 + 5.8 * c_q4_p_q5_m_2q6
-                    + 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5 - 5.8 * c_q4_p_q5_p_2q6
-                    + 10.125 * s_q4_p_q5_p_2q6)
-            + qd3_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6 - 17.1 * c_q4_m_2q5
-                    - 30.225 * s_q4_m_2q5 - 2.9 * c_q4_m_2q5_p_2q6
-                    + 5.0625 * s_q4_m_2q5_p_2q6 - 5.8 * c_q4_m_q5_m_2q6
-                    - 10.125 * s_q4_m_q5_m_2q6 - 5.8 * c_q4_m_q5_p_2q6
-                    + 10.125 * s_q4_m_q5_p_2q6 + 5.8 * c_q4_m_2q6 + 10.125 * s_q4_m_2q6
-                    - 150.63374 * s4 - 5.8 * c_q4_p_2q6 + 10.125 * s_q4_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 17.1 * c_q4_p_2q5 - 30.225 * s_q4_p_2q5 - 2.9 * c_q4_p_2q5_p_2q6
-                    + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (70.98125 * s5 + 1.45 * c_2q5_m_2q6 + 2.53125 * s_2q5_m_2q6
-                    + 8.55 * c_2q5 - 15.1125 * s_2q5 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5
-                    - 4.275 * c_2q4_m_2q5 - 7.55625 * s_2q4_m_2q5 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5)
-            + qd2_qd6
-                * (5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 11.6 * c_q4_m_2q6 - 20.25 * s_q4_m_2q6 - 11.6 * c_q4_p_2q6
-                    + 20.25 * s_q4_p_2q6 + 5.8 * c_q4_p_q5_m_2q6
-                    + 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5 - 5.8 * c_q4_p_q5_p_2q6
-                    + 10.125 * s_q4_p_q5_p_2q6)
-            + qd2_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6 - 17.1 * c_q4_m_2q5
-                    - 30.225 * s_q4_m_2q5 - 2.9 * c_q4_m_2q5_p_2q6
-                    + 5.0625 * s_q4_m_2q5_p_2q6 - 5.8 * c_q4_m_q5_m_2q6
-                    - 10.125 * s_q4_m_q5_m_2q6 - 5.8 * c_q4_m_q5_p_2q6
-                    + 10.125 * s_q4_m_q5_p_2q6 + 5.8 * c_q4_m_2q6 + 10.125 * s_q4_m_2q6
-                    - 150.63374 * s4 - 5.8 * c_q4_p_2q6 + 10.125 * s_q4_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 17.1 * c_q4_p_2q5 - 30.225 * s_q4_p_2q5 - 2.9 * c_q4_p_2q5_p_2q6
-                    + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (141.9625 * s5 + 2.9 * c_2q5_m_2q6 + 5.0625 * s_2q5_m_2q6
-                    + 17.1 * c_2q5 - 30.225 * s_2q5 - 2.9 * c_2q5_p_2q6
-                    + 5.0625 * s_2q5_p_2q6 + 3.80875 * c_q4_m_q5 + 3.80875 * c_q4_p_q5
-                    - 8.55 * c_2q4_m_2q5 - 15.1125 * s_2q4_m_2q5 - 8.55 * c_2q4_p_2q5
-                    + 15.1125 * s_2q4_p_2q5)
-            + qd2_qd2
-                * (70.98125 * s5 + 1.45 * c_2q5_m_2q6 + 2.53125 * s_2q5_m_2q6
-                    + 8.55 * c_2q5 - 15.1125 * s_2q5 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5
-                    - 4.275 * c_2q4_m_2q5 - 7.55625 * s_2q4_m_2q5 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5 + 22.50625 * s_q3_m_q4_m_q5
-                    + 22.50625 * s_q3_m_q4_p_q5 - 45.0125 * s_q3_m_q5
-                    + 45.0125 * s_q3_p_q5 + 22.50625 * s_q3_p_q4_m_q5
-                    + 22.50625 * s_q3_p_q4_p_q5)
-            + qd1_qd6
-                * (-5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 5.85 * c_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q4_m_2q6
-                    + 5.8 * s_q2_p_q3_m_q4_m_2q6 + 10.125 * c_q2_p_q3_m_q4_p_2q6
-                    + 5.8 * s_q2_p_q3_m_q4_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 10.125 * c_q2_p_q3_m_q5_m_2q6
-                    - 5.8 * s_q2_p_q3_m_q5_m_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    + 10.125 * c_q2_p_q3_m_q5_p_2q6 + 5.8 * s_q2_p_q3_m_q5_p_2q6
-                    - 10.125 * c_q2_p_q3_p_q5_m_2q6 + 5.8 * s_q2_p_q3_p_q5_m_2q6
-                    + 11.7 * c_q2_p_q3_p_q5 - 10.125 * c_q2_p_q3_p_q5_p_2q6
-                    - 5.8 * s_q2_p_q3_p_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_p_q4_m_2q6
-                    - 5.8 * s_q2_p_q3_p_q4_m_2q6 - 10.125 * c_q2_p_q3_p_q4_p_2q6
-                    - 5.8 * s_q2_p_q3_p_q4_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd1_qd4
-                * (15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_2q6 + 85.44187 * c_q2_p_q3_m_q4
-                    - 5.0625 * c_q2_p_q3_m_q4_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 30.225 * c_q2_p_q3_m_2q5
-                    + 17.1 * s_q2_p_q3_m_2q5 + 30.225 * c_q2_p_q3_p_2q5
-                    + 17.1 * s_q2_p_q3_p_2q5 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd3
-                * (15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 35.490623 * c_q2_p_q3_m_q4_m_q5 - 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_2q6
-                    - 85.44187 * c_q2_p_q3_m_q4 + 5.0625 * c_q2_p_q3_m_q4_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_2q6 - 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_p_q5 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    - 15.1125 * c_q2_p_q3_p_q4_p_2q5 - 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd2
-                * (-45.0125 * c_q2_m_q4_m_q5 - 45.0125 * c_q2_m_q4_p_q5
-                    + 45.0125 * c_q2_p_q4_m_q5 + 45.0125 * c_q2_p_q4_p_q5
-                    + 15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 35.490623 * c_q2_p_q3_m_q4_m_q5 - 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_2q6
-                    - 85.44187 * c_q2_p_q3_m_q4 + 5.0625 * c_q2_p_q3_m_q4_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_2q6 - 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_p_q5 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    - 15.1125 * c_q2_p_q3_p_q4_p_2q5 - 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd1
-                * (35.490623 * s5 - 0.725 * c_2q5_m_2q6 - 1.265625 * s_2q5_m_2q6
-                    - 4.275 * c_2q5 + 7.55625 * s_2q5 + 0.725 * c_2q5_p_2q6
-                    - 1.265625 * s_2q5_p_2q6 + 0.9521875 * c_q4_m_q5
-                    + 0.9521875 * c_q4_p_q5 + 2.1375 * c_2q4_m_2q5
-                    + 3.778125 * s_2q4_m_2q5 + 2.1375 * c_2q4_p_2q5
-                    - 3.778125 * s_2q4_p_2q5 + 11.253125 * s_q3_m_q4_m_q5
-                    + 11.253125 * s_q3_m_q4_p_q5 - 22.50625 * s_q3_m_q5
-                    + 22.50625 * s_q3_p_q5 + 11.253125 * s_q3_p_q4_m_q5
-                    + 11.253125 * s_q3_p_q4_p_q5 + 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_m_q4_p_q5 - 17.3125 * s_q2_p_q3_m_q5
-                    + 17.3125 * s_q2_p_q3_p_q5 + 8.65625 * s_q2_p_q3_p_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5 - 22.50625 * s_2q2_p_q3_m_q5
-                    + 22.50625 * s_2q2_p_q3_p_q5);
-        let h6 = -3.67875 * c_q2_p_q3_m_q4_m_q5_m_q6 - 3.67875 * c_q2_p_q3_m_q4_m_q5_p_q6
-            - 7.3575 * c_q2_p_q3_m_q4_m_q6 + 7.3575 * c_q2_p_q3_m_q4_p_q6
-            - 3.67875 * c_q2_p_q3_m_q4_p_q5_m_q6 - 3.67875 * c_q2_p_q3_m_q4_p_q5_p_q6
-            + 7.3575 * c_q2_p_q3_m_q5_m_q6 + 7.3575 * c_q2_p_q3_m_q5_p_q6
-            - 7.3575 * c_q2_p_q3_p_q5_m_q6 - 7.3575 * c_q2_p_q3_p_q5_p_q6
-            - 3.67875 * c_q2_p_q3_p_q4_m_q5_m_q6 - 3.67875 * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 7.3575 * c_q2_p_q3_p_q4_m_q6 - 7.3575 * c_q2_p_q3_p_q4_p_q6
-            - 3.67875 * c_q2_p_q3_p_q4_p_q5_m_q6 - 3.67875 * c_q2_p_q3_p_q4_p_q5_p_q6
-            + qd5_qd5 * (11.6 * c_2q6 - 20.25 * s_2q6)
-            + qd4_qd5
-                * (11.6 * c_q5_m_2q6 + 20.25 * s_q5_m_2q6 - 1.6 * s_q5_m_q6 - 23.4 * s5
-                    + 1.6 * s_q5_p_q6 - 11.6 * c_q5_p_2q6 + 20.25 * s_q5_p_2q6)
-            + qd4_qd4
-                * (-5.8 * c_2q6 + 10.125 * s_2q6 + 2.9 * c_2q5_m_2q6
-                    + 5.0625 * s_2q5_m_2q6 + 2.9 * c_2q5_p_2q6 - 5.0625 * s_2q5_p_2q6)
-            + qd3_qd5
-                * (-5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 11.6 * c_q4_m_2q6 + 20.25 * s_q4_m_2q6 + 11.6 * c_q4_p_2q6
-                    - 20.25 * s_q4_p_2q6 - 5.8 * c_q4_p_q5_m_2q6
-                    - 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5 + 5.8 * c_q4_p_q5_p_2q6
-                    - 10.125 * s_q4_p_q5_p_2q6)
-            + qd3_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6
-                    + 2.9 * c_q4_m_2q5_p_2q6 - 5.0625 * s_q4_m_2q5_p_2q6
-                    - 5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 2.9 * c_q4_p_2q5_p_2q6 + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (2.9 * c_2q6 - 5.0625 * s_2q6 + 1.5375 * s_q5_m_q6 + 1.5375 * s_q5_p_q6
-                    - 1.45 * c_2q5_m_2q6 - 2.53125 * s_2q5_m_2q6 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 0.725 * c_2q4_m_2q5_m_2q6
-                    + 1.265625 * s_2q4_m_2q5_m_2q6 + 0.725 * c_2q4_m_2q5_p_2q6
-                    - 1.265625 * s_2q4_m_2q5_p_2q6 - 2.9 * c_2q4_m_q5_m_2q6
-                    - 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 + 4.35 * c_2q4_m_2q6
-                    + 7.59375 * s_2q4_m_2q6 + 4.35 * c_2q4_p_2q6 - 7.59375 * s_2q4_p_2q6
-                    - 2.9 * c_2q4_p_q5_m_2q6 - 5.0625 * s_2q4_p_q5_m_2q6
-                    + 2.9 * c_2q4_p_q5_p_2q6 - 5.0625 * s_2q4_p_q5_p_2q6
-                    + 0.725 * c_2q4_p_2q5_m_2q6 + 1.265625 * s_2q4_p_2q5_m_2q6
-                    + 0.725 * c_2q4_p_2q5_p_2q6 - 1.265625 * s_2q4_p_2q5_p_2q6)
-            + qd2_qd5
-                * (-5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 11.6 * c_q4_m_2q6 + 20.25 * s_q4_m_2q6 + 11.6 * c_q4_p_2q6
-                    - 20.25 * s_q4_p_2q6 - 5.8 * c_q4_p_q5_m_2q6
-                    - 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5 + 5.8 * c_q4_p_q5_p_2q6
-                    - 10.125 * s_q4_p_q5_p_2q6)
-            + qd2_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6
-                    + 2.9 * c_q4_m_2q5_p_2q6 - 5.0625 * s_q4_m_2q5_p_2q6
-                    - 5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 2.9 * c_q4_p_2q5_p_2q6 + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (5.8 * c_2q6 - 10.125 * s_2q6 + 3.075 * s_q5_m_q6 + 3.075 * s_q5_p_q6
-                    - 2.9 * c_2q5_m_2q6 - 5.0625 * s_2q5_m_2q6 - 2.9 * c_2q5_p_2q6
-                    + 5.0625 * s_2q5_p_2q6 + 1.45 * c_2q4_m_2q5_m_2q6
-                    + 2.53125 * s_2q4_m_2q5_m_2q6 + 1.45 * c_2q4_m_2q5_p_2q6
-                    - 2.53125 * s_2q4_m_2q5_p_2q6 - 5.8 * c_2q4_m_q5_m_2q6
-                    - 10.125 * s_2q4_m_q5_m_2q6 + 5.8 * c_2q4_m_q5_p_2q6
-                    - 10.125 * s_2q4_m_q5_p_2q6 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 + 8.7 * c_2q4_p_2q6 - 15.1875 * s_2q4_p_2q6
-                    - 5.8 * c_2q4_p_q5_m_2q6 - 10.125 * s_2q4_p_q5_m_2q6
-                    + 5.8 * c_2q4_p_q5_p_2q6 - 10.125 * s_2q4_p_q5_p_2q6
-                    + 1.45 * c_2q4_p_2q5_m_2q6 + 2.53125 * s_2q4_p_2q5_m_2q6
-                    + 1.45 * c_2q4_p_2q5_p_2q6 - 2.53125 * s_2q4_p_2q5_p_2q6)
-            + qd2_qd2
-                * (2.9 * c_2q6 - 5.0625 * s_2q6 + 1.5375 * s_q5_m_q6 + 1.5375 * s_q5_p_q6
-                    - 1.45 * c_2q5_m_2q6 - 2.53125 * s_2q5_m_2q6 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 0.725 * c_2q4_m_2q5_m_2q6
-                    + 1.265625 * s_2q4_m_2q5_m_2q6 + 0.725 * c_2q4_m_2q5_p_2q6
-                    - 1.265625 * s_2q4_m_2q5_p_2q6 - 2.9 * c_2q4_m_q5_m_2q6
-                    - 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 + 4.35 * c_2q4_m_2q6
-                    + 7.59375 * s_2q4_m_2q6 + 4.35 * c_2q4_p_2q6 - 7.59375 * s_2q4_p_2q6
-                    - 2.9 * c_2q4_p_q5_m_2q6 - 5.0625 * s_2q4_p_q5_m_2q6
-                    + 2.9 * c_2q4_p_q5_p_2q6 - 5.0625 * s_2q4_p_q5_p_2q6
-                    + 0.725 * c_2q4_p_2q5_m_2q6 + 1.265625 * s_2q4_p_2q5_m_2q6
-                    + 0.725 * c_2q4_p_2q5_p_2q6 - 1.265625 * s_2q4_p_2q5_p_2q6)
-            + qd1_qd5
-                * (5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 0.4 * c_q2_p_q3_m_q4_m_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.17625 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_m_q4_m_2q6
-                    - 5.8 * s_q2_p_q3_m_q4_m_2q6 - 10.125 * c_q2_p_q3_m_q4_p_2q6
-                    - 5.8 * s_q2_p_q3_m_q4_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 0.4 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 5.85 * c_q2_p_q3_m_q4_p_q5 + 0.17625 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q5_m_2q6
-                    + 5.8 * s_q2_p_q3_m_q5_m_2q6 - 0.8 * c_q2_p_q3_m_q5_m_q6
-                    + 11.7 * c_q2_p_q3_m_q5 + 0.8 * c_q2_p_q3_m_q5_p_q6
-                    - 10.125 * c_q2_p_q3_m_q5_p_2q6 - 5.8 * s_q2_p_q3_m_q5_p_2q6
-                    + 10.125 * c_q2_p_q3_p_q5_m_2q6 - 5.8 * s_q2_p_q3_p_q5_m_2q6
-                    - 0.8 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.8 * c_q2_p_q3_p_q5_p_q6 + 10.125 * c_q2_p_q3_p_q5_p_2q6
-                    + 5.8 * s_q2_p_q3_p_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 0.17625 * c_q2_p_q3_p_q4_m_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 0.4 * c_q2_p_q3_p_q4_m_q5_p_q6 + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_p_q4_m_2q6
-                    + 5.8 * s_q2_p_q3_p_q4_m_2q6 + 10.125 * c_q2_p_q3_p_q4_p_2q6
-                    + 5.8 * s_q2_p_q3_p_q4_p_2q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 0.17625 * c_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 0.4 * c_q2_p_q3_p_q4_p_q5_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd1_qd4
-                * (-2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 0.4 * c_q2_p_q3_m_q4_m_q6
-                    + 0.17625 * c_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_m_2q6 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 - 10.125 * c_q2_p_q3_m_2q6
-                    + 5.8 * s_q2_p_q3_m_2q6 + 10.125 * c_q2_p_q3_p_2q6
-                    + 5.8 * s_q2_p_q3_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 0.17625 * c_q2_p_q3_p_q4_m_q6
-                    + 0.4 * c_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd3
-                * (5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_p_2q6 + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_m_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.9375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.36125 * c_q2_p_q3_m_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 0.4 * c_q2_p_q3_m_q5_m_q6
-                    - 11.7 * c_q2_p_q3_m_q5 - 0.4 * c_q2_p_q3_m_q5_p_q6
-                    - 0.4 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.4 * c_q2_p_q3_p_q5_p_q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_m_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 1.36125 * c_q2_p_q3_p_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_p_q4_m_q6 + 1.9375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_p_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_p_2q6 + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd1_qd2
-                * (5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_p_2q6 + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_m_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.9375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.36125 * c_q2_p_q3_m_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 0.4 * c_q2_p_q3_m_q5_m_q6
-                    - 11.7 * c_q2_p_q3_m_q5 - 0.4 * c_q2_p_q3_m_q5_p_q6
-                    - 0.4 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.4 * c_q2_p_q3_p_q5_p_q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_m_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 1.36125 * c_q2_p_q3_p_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_p_q4_m_q6 + 1.9375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_p_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_p_2q6 + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd1_qd1
-                * (-1.45 * c_2q6 + 2.53125 * s_2q6 + 0.76875 * s_q5_m_q6
-                    + 0.76875 * s_q5_p_q6 + 0.725 * c_2q5_m_2q6 + 1.265625 * s_2q5_m_2q6
-                    + 0.725 * c_2q5_p_2q6 - 1.265625 * s_2q5_p_2q6
-                    - 0.3625 * c_2q4_m_2q5_m_2q6 - 0.6328125 * s_2q4_m_2q5_m_2q6
-                    - 0.3625 * c_2q4_m_2q5_p_2q6 + 0.6328125 * s_2q4_m_2q5_p_2q6
-                    + 1.45 * c_2q4_m_q5_m_2q6 + 2.53125 * s_2q4_m_q5_m_2q6
-                    - 1.45 * c_2q4_m_q5_p_2q6 + 2.53125 * s_2q4_m_q5_p_2q6
-                    - 2.175 * c_2q4_m_2q6 - 3.796875 * s_2q4_m_2q6 - 2.175 * c_2q4_p_2q6
-                    + 3.796875 * s_2q4_p_2q6 + 1.45 * c_2q4_p_q5_m_2q6
-                    + 2.53125 * s_2q4_p_q5_m_2q6 - 1.45 * c_2q4_p_q5_p_2q6
-                    + 2.53125 * s_2q4_p_q5_p_2q6 - 0.3625 * c_2q4_p_2q5_m_2q6
-                    - 0.6328125 * s_2q4_p_2q5_m_2q6 - 0.3625 * c_2q4_p_2q5_p_2q6
-                    + 0.6328125 * s_2q4_p_2q5_p_2q6 + 0.1875 * s_q2_p_q3_m_q4_m_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_m_q4_m_q5_p_q6 + 0.375 * s_q2_p_q3_m_q4_m_q6
-                    - 0.375 * s_q2_p_q3_m_q4_p_q6 + 0.1875 * s_q2_p_q3_m_q4_p_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_m_q4_p_q5_p_q6 - 0.375 * s_q2_p_q3_m_q5_m_q6
-                    - 0.375 * s_q2_p_q3_m_q5_p_q6 + 0.375 * s_q2_p_q3_p_q5_m_q6
-                    + 0.375 * s_q2_p_q3_p_q5_p_q6 + 0.1875 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_p_q4_m_q5_p_q6 - 0.375 * s_q2_p_q3_p_q4_m_q6
-                    + 0.375 * s_q2_p_q3_p_q4_p_q6 + 0.1875 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_p_q4_p_q5_p_q6 + 2.175 * c_2q2_p_2q3_m_2q6
-                    + 3.796875 * s_2q2_p_2q3_m_2q6 + 2.175 * c_2q2_p_2q3_p_2q6
-                    - 3.796875 * s_2q2_p_2q3_p_2q6);
-        let tau1 = h1 + m1_1 * qdd1 + m2_1 * qdd2 + m3_1 * qdd3 + m4_1 * qdd4
-            + m5_1 * qdd5 + m6_1 * qdd6;
-        let tau2 = h2 + m2_1 * qdd1 + m2_2 * qdd2 + m3_2 * qdd3 + m4_2 * qdd4
-            + m5_2 * qdd5 + m6_2 * qdd6;
-        let tau3 = h3 + m3_1 * qdd1 + m3_2 * qdd2 + m3_3 * qdd3 + m4_3 * qdd4
-            + m5_3 * qdd5 + m6_3 * qdd6;
-        let tau4 = h4 + m4_1 * qdd1 + m4_2 * qdd2 + m4_3 * qdd3 + m4_4 * qdd4
-            + m5_4 * qdd5 + m6_4 * qdd6;
-        let tau5 = h5 + m5_1 * qdd1 + m5_2 * qdd2 + m5_3 * qdd3 + m5_4 * qdd4
-            + m5_5 * qdd5 + m6_5 * qdd6;
-        let tau6 = h6 + m6_1 * qdd1 + m6_2 * qdd2 + m6_3 * qdd3 + m6_4 * qdd4
-            + m6_5 * qdd5 + m6_6 * qdd6;
-        [tau1, tau2, tau3, tau4, tau5, tau6]
+        let (s_7, c_7) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let (s_23, c_23) = libm::sincosf(q6);
+        let t41 = qd1 * qd1;
+        let t42 = qdd1 * 2244.4001;
+        let t44 = 0.5 * t41;
+        let t45 = 0.5 * qdd1;
+        let t46 = c_7 * t44;
+        let t47 = s_7 * 9.81;
+        let t48 = t46 + t47;
+        let t49 = s_7 * t44;
+        let t50 = c_7 * 9.81;
+        let t51 = t49 - t50;
+        let t52 = s_7 * qd1;
+        let t53 = c_7 * qd1;
+        let t54 = s_7 * qdd1;
+        let t55 = c_7 * qdd1;
+        let t56 = qd2 * t53;
+        let t57 = qd2 * t52;
+        let t58 = t54 + t56;
+        let t59 = t55 - t57;
+        let t64 = t53 * t53;
+        let t65 = qd2 * qd2;
+        let t66 = t64 + t65;
+        let t67 = t52 * t53;
+        let t69 = qdd2 + t67;
+        let t72 = t57 - t59;
+        let t77 = 1420.5 * t72;
+        let t78 = t58 * 1709.28;
+        let t79 = qdd2 * 47.8;
+        let t80 = t78 + t79;
+        let t81 = t58 * 47.8;
+        let t82 = qdd2 * 1735.27;
+        let t83 = t81 - t82;
+        let t84 = t52 * 1709.28;
+        let t85 = qd2 * 47.8;
+        let t86 = t84 + t85;
+        let t87 = t52 * 47.8;
+        let t88 = qd2 * 1735.27;
+        let t89 = t87 - t88;
+        let t90 = t53 * t89;
+        let t91 = qd2 * t86;
+        let t92 = t52 * t89;
+        let t93 = t91 - t92;
+        let t94 = t53 * t86;
+        let t96 = qdd1 * 710.25;
+        let t97 = t51 * 1420.5;
+        let t98 = t80 + t90;
+        let t99 = t83 - t94;
+        let t100 = t93 - t96;
+        let t101 = t97 - t99;
+        let t102 = 1.3 * t66;
+        let t103 = 1.3 * t69;
+        let t104 = 1.3 * t72;
+        let t105 = t48 + t102;
+        let t106 = t51 + t103;
+        let t107 = t45 - t104;
+        let t108 = s_11 * t105;
+        let t109 = c_11 * t106;
+        let t110 = t108 + t109;
+        let t111 = c_11 * t105;
+        let t112 = s_11 * t106;
+        let t113 = t111 - t112;
+        let t114 = s_11 * t52;
+        let t115 = c_11 * t53;
+        let t116 = t114 - t115;
+        let t117 = c_11 * t52;
+        let t118 = s_11 * t53;
+        let t119 = t117 + t118;
+        let t120 = s_11 * t58;
+        let t121 = c_11 * t59;
+        let t122 = t120 - t121;
+        let t123 = c_11 * t58;
+        let t124 = s_11 * t59;
+        let t125 = t123 + t124;
+        let t126 = qd3 * t119;
+        let t127 = qd3 * t116;
+        let t128 = t122 + t126;
+        let t129 = t125 - t127;
+        let t130 = qdd2 + qdd3;
+        let t131 = qd2 + qd3;
+        let t138 = t119 * t119;
+        let t139 = t131 * t131;
+        let t140 = t138 + t139;
+        let t141 = t116 * t119;
+        let t142 = t130 - t141;
+        let t143 = t116 * t131;
+        let t145 = t130 + t141;
+        let t146 = t116 * t116;
+        let t147 = t139 + t146;
+        let t148 = t119 * t131;
+        let t150 = t129 - t143;
+        let t151 = t128 + t148;
+        let t153 = 76.55 * t140;
+        let t154 = 267.25 * t142;
+        let t155 = t153 + t154;
+        let t156 = 76.55 * t145;
+        let t157 = 267.25 * t147;
+        let t158 = t156 - t157;
+        let t159 = 76.55 * t150;
+        let t160 = 267.25 * t151;
+        let t161 = t159 - t160;
+        let t162 = t128 * 351.8167;
+        let t163 = t130 * 1.62;
+        let t164 = t162 - t163;
+        let t165 = t130 * 2.43;
+        let t166 = t128 * 1.62;
+        let t167 = t129 * 2.43;
+        let t168 = t130 * 412.25723;
+        let t169 = t166 - t167;
+        let t170 = t168 - t169;
+        let t171 = t116 * 351.8167;
+        let t172 = t131 * 1.62;
+        let t173 = t171 - t172;
+        let t174 = t131 * 2.43;
+        let t175 = t116 * 1.62;
+        let t176 = t119 * 2.43;
+        let t177 = t131 * 412.25723;
+        let t178 = t175 - t176;
+        let t179 = t177 - t178;
+        let t180 = t119 * t179;
+        let t181 = t131 * t174;
+        let t182 = t180 - t181;
+        let t183 = t131 * t173;
+        let t184 = t116 * t179;
+        let t185 = t183 - t184;
+        let t186 = t116 * t174;
+        let t187 = t119 * t173;
+        let t188 = t186 - t187;
+        let t189 = t107 * 267.25;
+        let t190 = t107 * 76.55;
+        let t191 = t113 * 76.55;
+        let t192 = t110 * 267.25;
+        let t193 = t191 - t192;
+        let t194 = t164 + t182;
+        let t195 = t165 + t185;
+        let t196 = t170 + t188;
+        let t197 = t189 - t194;
+        let t198 = t190 + t195;
+        let t199 = t193 - t196;
+        let t200 = 0.055 * t140;
+        let t201 = 1.025 * t142;
+        let t202 = t200 + t201;
+        let t203 = 0.055 * t145;
+        let t204 = 1.025 * t147;
+        let t205 = t203 - t204;
+        let t206 = 0.055 * t150;
+        let t207 = 1.025 * t151;
+        let t208 = t206 - t207;
+        let t209 = t110 + t202;
+        let t210 = t113 - t205;
+        let t211 = t107 + t208;
+        let t212 = c_16 * t209;
+        let t213 = s_16 * t211;
+        let t214 = t212 + t213;
+        let t215 = s_16 * t209;
+        let t216 = c_16 * t211;
+        let t217 = t215 - t216;
+        let t218 = c_16 * t116;
+        let t219 = s_16 * t131;
+        let t220 = t218 + t219;
+        let t221 = s_16 * t116;
+        let t222 = c_16 * t131;
+        let t223 = t221 - t222;
+        let t224 = c_16 * t128;
+        let t225 = s_16 * t130;
+        let t226 = t224 + t225;
+        let t227 = s_16 * t128;
+        let t228 = c_16 * t130;
+        let t229 = t227 - t228;
+        let t230 = qd4 * t223;
+        let t231 = qd4 * t220;
+        let t232 = t226 - t230;
+        let t233 = t229 + t231;
+        let t234 = qdd4 - t129;
+        let t235 = qd4 - t119;
+        let t242 = t223 * t223;
+        let t243 = t235 * t235;
+        let t244 = t242 + t243;
+        let t245 = t220 * t223;
+        let t246 = t234 + t245;
+        let t247 = t220 * t235;
+        let t249 = t234 - t245;
+        let t250 = t220 * t220;
+        let t251 = t243 + t250;
+        let t252 = t223 * t235;
+        let t254 = t233 + t247;
+        let t255 = t232 - t252;
+        let t257 = 0.36 * t244;
+        let t258 = 1.8 * t246;
+        let t259 = t257 + t258;
+        let t260 = 0.36 * t249;
+        let t261 = 1.8 * t251;
+        let t262 = t260 - t261;
+        let t263 = 0.36 * t254;
+        let t264 = 1.8 * t255;
+        let t265 = t263 + t264;
+        let t266 = t232 * 97.01728;
+        let t267 = t234 * 0.144;
+        let t268 = t266 + t267;
+        let t269 = t234 * 0.72;
+        let t270 = t232 * 0.144;
+        let t271 = t233 * 0.72;
+        let t272 = t234 * 142.5;
+        let t273 = t270 - t271;
+        let t274 = t272 + t273;
+        let t275 = t220 * 97.01728;
+        let t276 = t235 * 0.144;
+        let t277 = t275 + t276;
+        let t278 = t235 * 0.72;
+        let t279 = t220 * 0.144;
+        let t280 = t223 * 0.72;
+        let t281 = t235 * 142.5;
+        let t282 = t279 - t280;
+        let t283 = t281 + t282;
+        let t284 = t223 * t283;
+        let t285 = t235 * t278;
+        let t286 = t284 + t285;
+        let t287 = t235 * t277;
+        let t288 = t220 * t283;
+        let t289 = t287 - t288;
+        let t290 = t220 * t278;
+        let t291 = t223 * t277;
+        let t292 = t290 + t291;
+        let t293 = t210 * 1.8;
+        let t294 = t210 * 0.36;
+        let t295 = t217 * 0.36;
+        let t296 = t214 * 1.8;
+        let t297 = t295 + t296;
+        let t298 = t268 - t286;
+        let t299 = t269 + t289;
+        let t300 = t274 + t292;
+        let t301 = t293 - t298;
+        let t302 = t294 + t299;
+        let t303 = t297 - t300;
+        let t304 = c_19 * t214;
+        let t305 = s_19 * t210;
+        let t306 = t304 + t305;
+        let t307 = s_19 * t214;
+        let t308 = c_19 * t210;
+        let t309 = t307 - t308;
+        let t310 = c_19 * t220;
+        let t311 = s_19 * t235;
+        let t312 = t310 - t311;
+        let t313 = s_19 * t220;
+        let t314 = c_19 * t235;
+        let t315 = t313 + t314;
+        let t316 = c_19 * t232;
+        let t317 = s_19 * t234;
+        let t318 = t316 - t317;
+        let t319 = s_19 * t232;
+        let t320 = c_19 * t234;
+        let t321 = t319 + t320;
+        let t322 = qd5 * t315;
+        let t323 = qd5 * t312;
+        let t324 = t318 - t322;
+        let t325 = t321 + t323;
+        let t326 = qdd5 - t233;
+        let t327 = qd5 - t223;
+        let t333 = t327 * t327;
+        let t335 = t312 * t315;
+        let t336 = t326 + t335;
+        let t340 = t312 * t312;
+        let t341 = t333 + t340;
+        let t342 = t315 * t327;
+        let t345 = t324 - t342;
+        let t347 = 69.25 * t336;
+        let t348 = 69.25 * t341;
+        let t349 = 69.25 * t345;
+        let t350 = t324 * 16.8;
+        let t351 = t325 * 17.1;
+        let t352 = t350 + t351;
+        let t353 = t324 * 17.1;
+        let t354 = t326 * 170.88374;
+        let t355 = t312 * 16.8;
+        let t356 = t315 * 17.1;
+        let t357 = t355 + t356;
+        let t358 = t312 * 17.1;
+        let t359 = t327 * 170.88374;
+        let t360 = t315 * t359;
+        let t361 = t327 * t358;
+        let t362 = t360 + t361;
+        let t363 = t327 * t357;
+        let t364 = t312 * t359;
+        let t365 = t363 + t364;
+        let t366 = t312 * t358;
+        let t367 = t315 * t357;
+        let t368 = t366 - t367;
+        let t369 = t217 * 69.25;
+        let t370 = t306 * 69.25;
+        let t371 = t352 + t362;
+        let t372 = t353 - t365;
+        let t373 = t354 + t368;
+        let t374 = t369 - t371;
+        let t375 = t370 + t373;
+        let t376 = 0.235 * t336;
+        let t377 = 0.235 * t341;
+        let t378 = 0.235 * t345;
+        let t379 = t306 + t376;
+        let t380 = t309 - t377;
+        let t381 = t217 + t378;
+        let t385 = c_23 * t379;
+        let t386 = s_23 * t381;
+        let t387 = t385 - t386;
+        let t388 = s_23 * t312;
+        let t389 = c_23 * t327;
+        let t390 = t388 - t389;
+        let t391 = c_23 * t312;
+        let t392 = s_23 * t327;
+        let t393 = t391 + t392;
+        let t394 = s_23 * t324;
+        let t395 = c_23 * t326;
+        let t396 = t394 - t395;
+        let t397 = c_23 * t324;
+        let t398 = s_23 * t326;
+        let t399 = t397 + t398;
+        let t400 = qd6 * t393;
+        let t401 = qd6 * t390;
+        let t402 = t396 + t400;
+        let t403 = t399 - t401;
+        let t404 = qdd6 + t325;
+        let t405 = qd6 + t315;
+        let t411 = t393 * t393;
+        let t412 = t405 * t405;
+        let t413 = t411 + t412;
+        let t414 = t390 * t393;
+        let t416 = t390 * t405;
+        let t418 = t404 + t414;
+        let t423 = t403 - t416;
+        let t426 = 3.0 * t413;
+        let t427 = 3.0 * t418;
+        let t428 = 3.0 * t423;
+        let t429 = t402 * 40.5;
+        let t430 = t403 * 11.6;
+        let t431 = t404 * 0.895;
+        let t432 = t429 - t430;
+        let t433 = t431 + t432;
+        let t434 = t402 * 11.6;
+        let t435 = t402 * 0.895;
+        let t436 = t404 * 23.4;
+        let t437 = t435 - t436;
+        let t438 = t390 * 40.5;
+        let t439 = t393 * 11.6;
+        let t440 = t405 * 0.895;
+        let t441 = t438 - t439;
+        let t442 = t440 + t441;
+        let t443 = t390 * 11.6;
+        let t444 = t390 * 0.895;
+        let t445 = t405 * 23.4;
+        let t446 = t444 - t445;
+        let t447 = t393 * t446;
+        let t448 = t405 * t443;
+        let t449 = t447 + t448;
+        let t450 = t405 * t442;
+        let t451 = t390 * t446;
+        let t452 = t450 - t451;
+        let t453 = t390 * t443;
+        let t454 = t393 * t442;
+        let t455 = t453 + t454;
+        let t456 = t380 * 3.0;
+        let t457 = t387 * 3.0;
+        let t458 = t433 + t449;
+        let t459 = t434 - t452;
+        let t460 = t437 - t455;
+        let t461 = t456 - t459;
+        let t462 = t457 - t460;
+        let t469 = s_23 * t426;
+        let t470 = c_23 * t427;
+        let t471 = t469 - t470;
+        let t472 = c_23 * t426;
+        let t473 = s_23 * t427;
+        let t474 = t472 + t473;
+        let t475 = s_23 * t458;
+        let t476 = c_23 * t461;
+        let t477 = t475 + t476;
+        let t478 = c_23 * t458;
+        let t479 = s_23 * t461;
+        let t480 = t478 - t479;
+        let t481 = 0.235 * t474;
+        let t482 = 0.235 * t471;
+        let t483 = t477 + t481;
+        let t484 = t480 - t482;
+        let t485 = t347 - t471;
+        let t486 = t348 + t428;
+        let t487 = t349 - t474;
+        let t488 = t374 - t483;
+        let t489 = t372 - t462;
+        let t490 = t375 + t484;
+        let t491 = c_19 * t485;
+        let t492 = s_19 * t486;
+        let t493 = t491 - t492;
+        let t494 = s_19 * t485;
+        let t495 = c_19 * t486;
+        let t496 = t494 + t495;
+        let t497 = c_19 * t488;
+        let t498 = s_19 * t489;
+        let t499 = t497 - t498;
+        let t500 = s_19 * t488;
+        let t501 = c_19 * t489;
+        let t502 = t500 + t501;
+        let t503 = t259 - t493;
+        let t504 = t262 - t487;
+        let t505 = t265 - t496;
+        let t506 = t301 - t499;
+        let t507 = t302 + t490;
+        let t508 = t303 + t502;
+        let t509 = c_16 * t503;
+        let t510 = s_16 * t504;
+        let t511 = t509 + t510;
+        let t512 = s_16 * t503;
+        let t513 = c_16 * t504;
+        let t514 = t512 - t513;
+        let t515 = c_16 * t506;
+        let t516 = s_16 * t507;
+        let t517 = t515 + t516;
+        let t518 = s_16 * t506;
+        let t519 = c_16 * t507;
+        let t520 = t518 - t519;
+        let t521 = 1.025 * t514;
+        let t522 = 0.055 * t514;
+        let t523 = 0.055 * t505;
+        let t524 = 1.025 * t511;
+        let t525 = t523 - t524;
+        let t526 = t517 - t521;
+        let t527 = t508 - t522;
+        let t528 = t520 - t525;
+        let t529 = t155 - t511;
+        let t530 = t158 + t505;
+        let t531 = t161 - t514;
+        let t532 = t197 + t526;
+        let t533 = t198 + t527;
+        let t534 = t199 + t528;
+        let t538 = c_11 * t529;
+        let t539 = s_11 * t530;
+        let t540 = t538 + t539;
+        let t541 = s_11 * t532;
+        let t542 = c_11 * t533;
+        let t543 = t541 - t542;
+        let t544 = c_11 * t532;
+        let t545 = s_11 * t533;
+        let t546 = t544 + t545;
+        let t547 = 1.3 * t531;
+        let t548 = 1.3 * t540;
+        let t549 = t546 + t547;
+        let t550 = t534 - t548;
+        let t553 = t77 - t531;
+        let t554 = t98 + t543;
+        let t555 = t100 - t549;
+        let t556 = t101 - t550;
+        let t566 = s_7 * t554;
+        let t567 = c_7 * t555;
+        let t568 = t566 + t567;
+        let t570 = 0.5 * t553;
+        let t572 = t568 + t570;
+        let t573 = t42 - t572;
+        [t573, t556, -t534, -t508, t490, t462]
+    }
+    /// `(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f32; 6],
+        qd: &[f32; 6],
+    ) -> ([[f32; 6]; 6], [f32; 6]) {
+        let [_, q2, q3, q4, q5, q6] = *q;
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+        let (s_7, c_7) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let (s_23, c_23) = libm::sincosf(q6);
+        let t54 = s_23 * 3.0;
+        let t55 = c_23 * 3.0;
+        let t56 = s_23 * 40.5;
+        let t57 = c_23 * 11.6;
+        let t58 = t56 - t57;
+        let t59 = s_23 * 11.6;
+        let t60 = s_23 * t58;
+        let t61 = c_23 * t59;
+        let t62 = t60 - t61;
+        let t63 = c_23 * t58;
+        let t64 = s_23 * t59;
+        let t65 = t63 + t64;
+        let t66 = 40.5 - t62;
+        let t73 = s_23 * 1.6;
+        let t75 = c_23 * 1.6;
+        let t76 = 16.8 + t62;
+        let t77 = 17.1 + t73;
+        let t78 = 170.88374 - t66;
+        let t79 = c_19 * t54;
+        let t80 = s_19 * 69.25;
+        let t81 = t79 + t80;
+        let t82 = s_19 * t54;
+        let t83 = c_19 * 69.25;
+        let t84 = t82 - t83;
+        let t85 = c_19 * t76;
+        let t86 = s_19 * t77;
+        let t87 = t85 + t86;
+        let t88 = c_19 * t77;
+        let t89 = s_19 * 23.4;
+        let t90 = t88 - t89;
+        let t91 = c_19 * t87;
+        let t92 = s_19 * t90;
+        let t93 = t91 + t92;
+        let t94 = s_19 * t87;
+        let t95 = c_19 * t90;
+        let t96 = t94 - t95;
+        let t97 = 23.4 - t76;
+        let t98 = t93 + t97;
+        let t99 = c_19 * t65;
+        let t100 = s_19 * t75;
+        let t101 = t99 + t100;
+        let t102 = s_19 * t65;
+        let t103 = c_19 * t75;
+        let t104 = t102 - t103;
+        let t105 = 97.01728 - t93;
+        let t106 = 0.144 + t96;
+        let t107 = 0.72 - t104;
+        let t108 = 142.5 + t98;
+        let t109 = 0.36 + t81;
+        let t110 = 1.8 - t55;
+        let t111 = c_16 * t109;
+        let t112 = s_16 * t110;
+        let t113 = t111 - t112;
+        let t114 = s_16 * t109;
+        let t115 = c_16 * t110;
+        let t116 = t114 + t115;
+        let t117 = c_16 * t105;
+        let t118 = s_16 * t101;
+        let t119 = t117 - t118;
+        let t120 = c_16 * t101;
+        let t121 = s_16 * t78;
+        let t122 = t120 - t121;
+        let t123 = c_16 * t119;
+        let t124 = s_16 * t122;
+        let t125 = t123 - t124;
+        let t126 = s_16 * t119;
+        let t127 = c_16 * t122;
+        let t128 = t126 + t127;
+        let t129 = t78 + t105;
+        let t130 = t125 - t129;
+        let t131 = c_16 * t106;
+        let t132 = s_16 * t107;
+        let t133 = t131 - t132;
+        let t134 = s_16 * t106;
+        let t135 = c_16 * t107;
+        let t136 = t134 + t135;
+        let t140 = 0.055 * t113;
+        let t144 = t84 * 2.05;
+        let t145 = t125 - t144;
+        let t147 = 1.025 * t113;
+        let t148 = 0.055 * t84;
+        let t149 = t147 + t148;
+        let t150 = t133 - t149;
+        let t151 = 0.055 * t116;
+        let t152 = t128 + t151;
+        let t155 = t113 * 0.11;
+        let t156 = t108 - t155;
+        let t157 = 1.025 * t116;
+        let t158 = t136 - t157;
+        let t159 = t144 + t155;
+        let t160 = t130 + t159;
+        let t161 = 351.8167 + t145;
+        let t162 = 1.62 - t152;
+        let t163 = 2.43 - t158;
+        let t164 = 412.25723 - t160;
+        let t165 = 76.55 - t113;
+        let t166 = 267.25 - t84;
+        let t167 = s_11 * t165;
+        let t168 = c_11 * t166;
+        let t169 = t167 + t168;
+        let t170 = c_11 * t165;
+        let t171 = s_11 * t166;
+        let t172 = t170 - t171;
+        let t173 = s_11 * t161;
+        let t174 = c_11 * t150;
+        let t175 = t173 - t174;
+        let t176 = s_11 * t150;
+        let t177 = c_11 * t156;
+        let t178 = t176 - t177;
+        let t179 = s_11 * t175;
+        let t180 = c_11 * t178;
+        let t181 = t179 - t180;
+        let t182 = c_11 * t175;
+        let t183 = s_11 * t178;
+        let t184 = t182 + t183;
+        let t185 = t156 + t161;
+        let t186 = t181 - t185;
+        let t187 = s_11 * t162;
+        let t188 = c_11 * t163;
+        let t189 = t187 - t188;
+        let t190 = c_11 * t162;
+        let t191 = s_11 * t163;
+        let t192 = t190 + t191;
+        let t194 = 1.3 * t169;
+        let t195 = 1.3 * t172;
+        let t196 = t184 - t195;
+        let t197 = 1.3 * t116;
+        let t198 = t189 - t197;
+        let t200 = t169 * 2.6;
+        let t201 = t186 - t200;
+        let t202 = t164 + t200;
+        let t203 = 1709.28 - t181;
+        let t204 = 47.8 + t198;
+        let t205 = 1735.27 + t202;
+        let t206 = 1420.5 + t169;
+        let t207 = c_7 * t206;
+        let t208 = s_7 * t172;
+        let t209 = t207 + t208;
+        let t213 = c_7 * t203;
+        let t214 = s_7 * t196;
+        let t215 = t213 - t214;
+        let t216 = c_7 * t196;
+        let t217 = s_7 * t201;
+        let t218 = t216 - t217;
+        let t219 = c_7 * t215;
+        let t220 = s_7 * t218;
+        let t221 = t219 - t220;
+        let t225 = t201 + t203;
+        let t226 = t221 - t225;
+        let t230 = s_7 * t204;
+        let t231 = c_7 * t192;
+        let t232 = t230 - t231;
+        let t240 = t209 + t226;
+        let t241 = 2244.4001 + t240;
+        let t243 = t164 + t194;
+        let t250 = s_7 * t189;
+        let t251 = t231 - t250;
+        let t254 = t133 - t147;
+        let t255 = t108 - t140;
+        let t257 = c_11 * t116;
+        let t258 = s_11 * t254;
+        let t259 = c_11 * t255;
+        let t260 = t258 - t259;
+        let t261 = c_11 * t254;
+        let t262 = s_11 * t255;
+        let t263 = t261 + t262;
+        let t264 = 1.3 * t113;
+        let t265 = 1.3 * t257;
+        let t266 = t263 - t264;
+        let t267 = t158 - t265;
+        let t277 = s_7 * t260;
+        let t278 = c_7 * t266;
+        let t279 = t277 - t278;
+        let t281 = 0.5 * t113;
+        let t283 = t279 + t281;
+        let t284 = c_16 * t84;
+        let t285 = s_16 * t84;
+        let t286 = c_16 * t78;
+        let t287 = t118 + t286;
+        let t288 = 1.025 * t285;
+        let t289 = 0.055 * t285;
+        let t290 = 0.055 * t81;
+        let t291 = 1.025 * t284;
+        let t292 = t290 + t291;
+        let t293 = t122 + t288;
+        let t294 = t104 - t289;
+        let t295 = t287 - t292;
+        let t299 = c_11 * t284;
+        let t300 = s_11 * t81;
+        let t301 = t299 + t300;
+        let t302 = s_11 * t293;
+        let t303 = c_11 * t294;
+        let t304 = t302 + t303;
+        let t305 = c_11 * t293;
+        let t306 = s_11 * t294;
+        let t307 = t305 - t306;
+        let t308 = 1.3 * t285;
+        let t309 = 1.3 * t301;
+        let t310 = t307 + t308;
+        let t311 = t295 - t309;
+        let t321 = s_7 * t304;
+        let t322 = c_7 * t310;
+        let t323 = t321 - t322;
+        let t325 = 0.5 * t285;
+        let t327 = t323 - t325;
+        let t328 = c_19 * t55;
+        let t329 = s_19 * t55;
+        let t330 = c_19 * t73;
+        let t331 = t89 - t330;
+        let t332 = s_19 * t73;
+        let t333 = c_19 * 23.4;
+        let t334 = t332 + t333;
+        let t335 = c_16 * t328;
+        let t336 = s_16 * t54;
+        let t337 = t335 - t336;
+        let t338 = s_16 * t328;
+        let t339 = c_16 * t54;
+        let t340 = t338 + t339;
+        let t341 = c_16 * t331;
+        let t342 = s_16 * t75;
+        let t343 = t341 - t342;
+        let t344 = s_16 * t331;
+        let t345 = c_16 * t75;
+        let t346 = t344 + t345;
+        let t347 = 1.025 * t340;
+        let t348 = 0.055 * t340;
+        let t349 = 0.055 * t329;
+        let t350 = 1.025 * t337;
+        let t351 = t349 - t350;
+        let t352 = t343 - t347;
+        let t353 = t334 - t348;
+        let t354 = t346 - t351;
+        let t358 = c_11 * t337;
+        let t359 = s_11 * t329;
+        let t360 = t358 - t359;
+        let t361 = s_11 * t352;
+        let t362 = c_11 * t353;
+        let t363 = t361 - t362;
+        let t364 = c_11 * t352;
+        let t365 = s_11 * t353;
+        let t366 = t364 + t365;
+        let t367 = 1.3 * t340;
+        let t368 = 1.3 * t360;
+        let t369 = t366 - t367;
+        let t370 = t354 + t368;
+        let t380 = s_7 * t363;
+        let t381 = c_7 * t369;
+        let t382 = t380 - t381;
+        let t384 = 0.5 * t340;
+        let t386 = t382 + t384;
+        let t394 = qd1 * qd1;
+        let t396 = 0.5 * t394;
+        let t397 = c_7 * t396;
+        let t398 = s_7 * 9.81;
+        let t399 = t397 + t398;
+        let t400 = s_7 * t396;
+        let t401 = c_7 * 9.81;
+        let t402 = t400 - t401;
+        let t403 = s_7 * qd1;
+        let t404 = c_7 * qd1;
+        let t405 = qd2 * t404;
+        let t406 = qd2 * t403;
+        let t407 = t404 * t404;
+        let t408 = qd2 * qd2;
+        let t409 = t407 + t408;
+        let t410 = t403 * t404;
+        let t420 = t406 * 2841.0;
+        let t421 = 1709.28 * t405;
+        let t422 = 47.8 * t405;
+        let t423 = 1709.28 * t403;
+        let t424 = 47.8 * qd2;
+        let t425 = t423 + t424;
+        let t426 = 47.8 * t403;
+        let t427 = 1735.27 * qd2;
+        let t428 = t426 - t427;
+        let t429 = t404 * t428;
+        let t430 = qd2 * t425;
+        let t431 = t403 * t428;
+        let t432 = t430 - t431;
+        let t433 = t404 * t425;
+        let t434 = 1420.5 * t402;
+        let t435 = t421 + t429;
+        let t436 = t422 - t433;
+        let t437 = t434 - t436;
+        let t438 = 1.3 * t409;
+        let t439 = 1.3 * t410;
+        let t440 = 2.6 * t406;
+        let t441 = t399 + t438;
+        let t442 = t402 + t439;
+        let t443 = s_11 * t441;
+        let t444 = c_11 * t442;
+        let t445 = t443 + t444;
+        let t446 = c_11 * t441;
+        let t447 = s_11 * t442;
+        let t448 = t446 - t447;
+        let t449 = s_11 * t403;
+        let t450 = c_11 * t404;
+        let t451 = t449 - t450;
+        let t452 = c_11 * t403;
+        let t453 = s_11 * t404;
+        let t454 = t452 + t453;
+        let t455 = s_11 * t405;
+        let t456 = c_11 * t406;
+        let t457 = t455 + t456;
+        let t458 = c_11 * t405;
+        let t459 = s_11 * t406;
+        let t460 = t458 - t459;
+        let t461 = qd3 * t454;
+        let t462 = qd3 * t451;
+        let t463 = t457 + t461;
+        let t464 = t460 - t462;
+        let t465 = qd2 + qd3;
+        let t466 = t454 * t454;
+        let t467 = t465 * t465;
+        let t468 = t466 + t467;
+        let t469 = t451 * t454;
+        let t470 = t451 * t465;
+        let t472 = t451 * t451;
+        let t473 = t467 + t472;
+        let t474 = t454 * t465;
+        let t476 = t464 - t470;
+        let t477 = t463 + t474;
+        let t479 = 76.55 * t468;
+        let t480 = 267.25 * t469;
+        let t481 = t479 - t480;
+        let t482 = 76.55 * t469;
+        let t483 = 267.25 * t473;
+        let t484 = t482 - t483;
+        let t485 = 76.55 * t476;
+        let t486 = 267.25 * t477;
+        let t487 = t485 - t486;
+        let t488 = 351.8167 * t463;
+        let t489 = 351.8167 * t451;
+        let t490 = 412.25723 * t465;
+        let t491 = t454 * t490;
+        let t492 = t465 * t489;
+        let t493 = t451 * t490;
+        let t494 = t492 - t493;
+        let t495 = t454 * t489;
+        let t497 = t406 * 694.85;
+        let t499 = t406 * 199.03;
+        let t500 = 76.55 * t448;
+        let t501 = 267.25 * t445;
+        let t502 = t500 - t501;
+        let t503 = t488 + t491;
+        let t504 = t497 + t503;
+        let t505 = t494 - t499;
+        let t506 = t495 + t502;
+        let t507 = 0.055 * t468;
+        let t508 = 1.025 * t469;
+        let t509 = t507 - t508;
+        let t510 = 0.055 * t469;
+        let t511 = 1.025 * t473;
+        let t512 = t510 - t511;
+        let t513 = 0.055 * t476;
+        let t514 = 1.025 * t477;
+        let t515 = t513 - t514;
+        let t516 = t445 + t509;
+        let t517 = t448 - t512;
+        let t518 = t440 - t515;
+        let t519 = c_16 * t516;
+        let t520 = s_16 * t518;
+        let t521 = t519 - t520;
+        let t522 = s_16 * t516;
+        let t523 = c_16 * t518;
+        let t524 = t522 + t523;
+        let t525 = c_16 * t451;
+        let t526 = s_16 * t465;
+        let t527 = t525 + t526;
+        let t528 = s_16 * t451;
+        let t529 = c_16 * t465;
+        let t530 = t528 - t529;
+        let t531 = c_16 * t463;
+        let t532 = s_16 * t463;
+        let t533 = qd4 * t530;
+        let t534 = qd4 * t527;
+        let t535 = t531 - t533;
+        let t536 = t532 + t534;
+        let t537 = qd4 - t454;
+        let t539 = t537 * t537;
+        let t541 = t527 * t530;
+        let t542 = t464 - t541;
+        let t546 = t527 * t527;
+        let t547 = t539 + t546;
+        let t548 = t530 * t537;
+        let t551 = t535 - t548;
+        let t553 = 1.8 * t542;
+        let t554 = 1.8 * t547;
+        let t555 = 1.8 * t551;
+        let t556 = 97.01728 * t535;
+        let t557 = 142.5 * t464;
+        let t558 = 97.01728 * t527;
+        let t559 = 142.5 * t537;
+        let t560 = t530 * t559;
+        let t561 = t537 * t558;
+        let t562 = t527 * t559;
+        let t563 = t561 - t562;
+        let t564 = t530 * t558;
+        let t565 = 1.8 * t517;
+        let t566 = 1.8 * t521;
+        let t567 = t556 - t560;
+        let t568 = t557 - t564;
+        let t569 = t565 - t567;
+        let t570 = t566 + t568;
+        let t571 = c_19 * t521;
+        let t572 = s_19 * t517;
+        let t573 = t571 + t572;
+        let t574 = s_19 * t521;
+        let t575 = c_19 * t517;
+        let t576 = t574 - t575;
+        let t577 = c_19 * t527;
+        let t578 = s_19 * t537;
+        let t579 = t577 - t578;
+        let t580 = s_19 * t527;
+        let t581 = c_19 * t537;
+        let t582 = t580 + t581;
+        let t583 = c_19 * t535;
+        let t584 = s_19 * t464;
+        let t585 = t583 + t584;
+        let t586 = s_19 * t535;
+        let t587 = c_19 * t464;
+        let t588 = t586 - t587;
+        let t589 = qd5 * t582;
+        let t590 = qd5 * t579;
+        let t591 = t585 - t589;
+        let t592 = t588 + t590;
+        let t593 = qd5 - t530;
+        let t595 = t593 * t593;
+        let t597 = t579 * t582;
+        let t598 = t536 - t597;
+        let t602 = t579 * t579;
+        let t603 = t595 + t602;
+        let t604 = t582 * t593;
+        let t607 = t591 - t604;
+        let t609 = 69.25 * t598;
+        let t610 = 69.25 * t603;
+        let t611 = 69.25 * t607;
+        let t612 = 16.8 * t591;
+        let t613 = 17.1 * t592;
+        let t614 = t612 + t613;
+        let t615 = 17.1 * t591;
+        let t616 = 170.88374 * t536;
+        let t617 = 16.8 * t579;
+        let t618 = 17.1 * t582;
+        let t619 = t617 + t618;
+        let t620 = 17.1 * t579;
+        let t621 = 170.88374 * t593;
+        let t622 = t582 * t621;
+        let t623 = t593 * t620;
+        let t624 = t622 + t623;
+        let t625 = t593 * t619;
+        let t626 = t579 * t621;
+        let t627 = t625 + t626;
+        let t628 = t579 * t620;
+        let t629 = t582 * t619;
+        let t630 = t628 - t629;
+        let t631 = 69.25 * t524;
+        let t632 = 69.25 * t573;
+        let t633 = t614 + t624;
+        let t634 = t615 - t627;
+        let t635 = t616 - t630;
+        let t636 = t631 - t633;
+        let t637 = t632 - t635;
+        let t638 = 0.235 * t598;
+        let t639 = 0.235 * t603;
+        let t640 = 0.235 * t607;
+        let t641 = t573 - t638;
+        let t642 = t576 - t639;
+        let t643 = t524 + t640;
+        let t647 = c_23 * t641;
+        let t648 = s_23 * t643;
+        let t649 = t647 - t648;
+        let t650 = s_23 * t579;
+        let t651 = c_23 * t593;
+        let t652 = t650 - t651;
+        let t653 = c_23 * t579;
+        let t654 = s_23 * t593;
+        let t655 = t653 + t654;
+        let t656 = s_23 * t591;
+        let t657 = c_23 * t536;
+        let t658 = t656 + t657;
+        let t659 = c_23 * t591;
+        let t660 = s_23 * t536;
+        let t661 = t659 - t660;
+        let t662 = qd6 * t655;
+        let t663 = qd6 * t652;
+        let t664 = t658 + t662;
+        let t665 = t661 - t663;
+        let t666 = qd6 + t582;
+        let t667 = t655 * t655;
+        let t668 = t666 * t666;
+        let t669 = t667 + t668;
+        let t670 = t652 * t655;
+        let t672 = t652 * t666;
+        let t674 = t592 + t670;
+        let t679 = t665 - t672;
+        let t682 = 3.0 * t669;
+        let t683 = 3.0 * t674;
+        let t684 = 3.0 * t679;
+        let t685 = 40.5 * t664;
+        let t686 = 11.6 * t665;
+        let t687 = 0.895 * t592;
+        let t688 = t685 - t686;
+        let t689 = t687 + t688;
+        let t690 = 11.6 * t664;
+        let t691 = 0.895 * t664;
+        let t692 = 23.4 * t592;
+        let t693 = t691 - t692;
+        let t694 = 40.5 * t652;
+        let t695 = 11.6 * t655;
+        let t696 = 0.895 * t666;
+        let t697 = t694 - t695;
+        let t698 = t696 + t697;
+        let t699 = 11.6 * t652;
+        let t700 = 0.895 * t652;
+        let t701 = 23.4 * t666;
+        let t702 = t700 - t701;
+        let t703 = t655 * t702;
+        let t704 = t666 * t699;
+        let t705 = t703 + t704;
+        let t706 = t666 * t698;
+        let t707 = t652 * t702;
+        let t708 = t706 - t707;
+        let t709 = t652 * t699;
+        let t710 = t655 * t698;
+        let t711 = t709 + t710;
+        let t712 = 3.0 * t642;
+        let t713 = 3.0 * t649;
+        let t714 = t689 + t705;
+        let t715 = t690 - t708;
+        let t716 = t693 - t711;
+        let t717 = t712 - t715;
+        let t718 = t713 - t716;
+        let t725 = s_23 * t682;
+        let t726 = c_23 * t683;
+        let t727 = t725 - t726;
+        let t728 = c_23 * t682;
+        let t729 = s_23 * t683;
+        let t730 = t728 + t729;
+        let t731 = s_23 * t714;
+        let t732 = c_23 * t717;
+        let t733 = t731 + t732;
+        let t734 = c_23 * t714;
+        let t735 = s_23 * t717;
+        let t736 = t734 - t735;
+        let t737 = 0.235 * t730;
+        let t738 = 0.235 * t727;
+        let t739 = t733 + t737;
+        let t740 = t736 - t738;
+        let t741 = t609 + t727;
+        let t742 = t610 + t684;
+        let t743 = t611 - t730;
+        let t744 = t636 - t739;
+        let t745 = t634 - t718;
+        let t746 = t637 + t740;
+        let t747 = c_19 * t741;
+        let t748 = s_19 * t742;
+        let t749 = t747 + t748;
+        let t750 = s_19 * t741;
+        let t751 = c_19 * t742;
+        let t752 = t750 - t751;
+        let t753 = c_19 * t744;
+        let t754 = s_19 * t745;
+        let t755 = t753 - t754;
+        let t756 = s_19 * t744;
+        let t757 = c_19 * t745;
+        let t758 = t756 + t757;
+        let t759 = t553 - t749;
+        let t760 = t554 + t743;
+        let t761 = t555 + t752;
+        let t762 = t569 - t755;
+        let t763 = t563 + t746;
+        let t764 = t570 + t758;
+        let t765 = c_16 * t759;
+        let t766 = s_16 * t760;
+        let t767 = t765 + t766;
+        let t768 = s_16 * t759;
+        let t769 = c_16 * t760;
+        let t770 = t768 - t769;
+        let t771 = c_16 * t762;
+        let t772 = s_16 * t763;
+        let t773 = t771 + t772;
+        let t774 = s_16 * t762;
+        let t775 = c_16 * t763;
+        let t776 = t774 - t775;
+        let t777 = 1.025 * t770;
+        let t778 = 0.055 * t770;
+        let t779 = 0.055 * t761;
+        let t780 = 1.025 * t767;
+        let t781 = t779 + t780;
+        let t782 = t773 + t777;
+        let t783 = t764 + t778;
+        let t784 = t776 - t781;
+        let t785 = t481 + t767;
+        let t786 = t484 + t761;
+        let t787 = t487 + t770;
+        let t788 = t504 - t782;
+        let t789 = t505 + t783;
+        let t790 = t506 + t784;
+        let t794 = c_11 * t785;
+        let t795 = s_11 * t786;
+        let t796 = t794 + t795;
+        let t797 = s_11 * t788;
+        let t798 = c_11 * t789;
+        let t799 = t797 + t798;
+        let t800 = c_11 * t788;
+        let t801 = s_11 * t789;
+        let t802 = t800 - t801;
+        let t803 = 1.3 * t787;
+        let t804 = 1.3 * t796;
+        let t805 = t802 - t803;
+        let t806 = t790 - t804;
+        let t809 = t420 - t787;
+        let t810 = t435 - t799;
+        let t811 = t432 + t805;
+        let t812 = t437 - t806;
+        let t822 = s_7 * t810;
+        let t823 = c_7 * t811;
+        let t824 = t822 + t823;
+        let t826 = 0.5 * t809;
+        let t828 = t824 + t826;
+        (
+            [
+                [t241, -t232, t251, t283, t327, t386],
+                [-t232, t205, t243, t267, t311, t370],
+                [t251, t243, t164, t158, t295, t354],
+                [t283, t267, t158, t108, -t104, t334],
+                [t327, t311, t295, -t104, t78, t75],
+                [t386, t370, t354, t334, t75, 23.4],
+            ],
+            [-t828, t812, -t790, -t764, t746, t718],
+        )
     }
 }

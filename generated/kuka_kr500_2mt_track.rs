@@ -3,15 +3,21 @@
 // generator:  dynsimp-codegen 0.1.0
 // simplified: k_t = 0.03, k_p = 0.01, g = max, over box `workspace`
 // terms:      M 1315 -> 477, H 2047 -> 426 (full -> simplified, harmonic form)
-// ops:        mass_matrix 203 mul, 193 add, 6 sincos (recursive form)
-//             h_vector    249 mul, 185 add, 6 sincos (recursive form)
-//             torque      298 mul, 239 add, 6 sincos (recursive form)
-// exact ops:  mass_matrix 205 mul, 203 add, 6 sincos (recursive, mod exact)
-//             h_vector    300 mul, 234 add, 6 sincos
-//             torque      328 mul, 267 add, 6 sincos
+// ops:        mass_matrix 161 mul, 125 add, 6 sincos (recursive form)
+//             h_vector    229 mul, 157 add, 6 sincos (recursive form)
+//             torque      271 mul, 206 add, 6 sincos (recursive form)
+//             mass_matrix_and_h_vector 390 mul, 282 add, 6 sincos
+// exact ops:  mass_matrix 165 mul, 132 add, 6 sincos (recursive, mod exact)
+//             h_vector    277 mul, 203 add, 6 sincos
+//             torque      298 mul, 234 add, 6 sincos
+//             mass_matrix_and_h_vector 442 mul, 335 add, 6 sincos
 // full ops:   mass_matrix 3213 mul, 2499 add, 6 sincos
 //             h_vector    11052 mul, 10267 add, 6 sincos
 //             torque      13030 mul, 12141 add, 6 sincos
+// f32 ops:    mass_matrix 161 mul, 125 add, 6 sincos (recursive form)
+//             h_vector    229 mul, 157 add, 6 sincos (recursive form)
+//             torque      271 mul, 206 add, 6 sincos (recursive form)
+//             mass_matrix_and_h_vector 390 mul, 282 add, 6 sincos
 // negligible parameters: M: MY2R, XY3, YZ3, MY3, XY4R, XY5, XZ6, YZ6, MX6, YZ7, MY7; H: MY2R, XY3, YZ3, MY3, XY4R, XZ4, YZ4, XY5, XZ5, YZ5, MX5, XZ6, YZ6, MX6, YZ7, MY7
 
 /// Robot name, as in its description file.
@@ -222,416 +228,306 @@ pub const TORQUE_ERROR_BOUND: [f64; 7] = [
 #[inline]
 pub fn mass_matrix(q: &[f64; 7]) -> [[f64; 7]; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
-    let (s_5, c_5) = libm::sincos(q2);
-    let (s_11, c_11) = libm::sincos(q3);
-    let (s_16, c_16) = libm::sincos(q4);
-    let (s_23, c_23) = libm::sincos(q5);
-    let (s_28, c_28) = libm::sincos(q6);
-    let (s_33, c_33) = libm::sincos(q7);
-    let t69 = s_33 * 3.0;
-    let t70 = c_33 * 3.0;
-    let t71 = s_33 * -40.5;
-    let t72 = c_33 * 11.6;
-    let t73 = t71 + t72;
-    let t74 = s_33 * 11.6;
-    let t75 = s_33 * 0.895;
-    let t76 = c_33 * -40.5;
-    let t78 = t76 - t74;
-    let t79 = c_33 * 0.895;
-    let t80 = s_33 * t73;
-    let t81 = c_33 * t74;
-    let t82 = t80 + t81;
-    let t83 = c_33 * t73;
-    let t84 = s_33 * t74;
-    let t86 = t83 - t84;
-    let t87 = s_33 * t78;
-    let t88 = c_33 * t72;
-    let t89 = t87 + t88;
-    let t90 = c_33 * t78;
-    let t91 = s_33 * t72;
-    let t93 = t90 - t91;
-    let t96 = -0.235 * t69;
-    let t98 = t75 - t96;
-    let t99 = -0.235 * t70;
-    let t101 = t79 - t99;
-    let t102 = -16.800000000000004 + t82;
-    let t103 = 17.1 + t98;
-    let t104 = 170.88375 + t93;
-    let t105 = c_28 * t69;
-    let t106 = s_28 * -69.25;
-    let t108 = t105 - t106;
-    let t110 = s_28 * t69;
-    let t111 = c_28 * -69.25;
-    let t112 = t110 + t111;
-    let t113 = c_28 * t102;
-    let t114 = s_28 * t103;
-    let t116 = t113 - t114;
-    let t117 = c_28 * t103;
-    let t118 = s_28 * 23.4;
-    let t120 = t117 - t118;
-    let t121 = c_28 * t86;
-    let t122 = s_28 * t101;
-    let t124 = t121 - t122;
-    let t126 = t99 - t79;
-    let t128 = s_28 * t102;
-    let t129 = t117 + t128;
-    let t130 = c_28 * 23.4;
-    let t131 = t114 + t130;
-    let t132 = s_28 * t86;
-    let t133 = c_28 * t101;
-    let t134 = t132 + t133;
-    let t135 = c_28 * t116;
-    let t136 = s_28 * t120;
-    let t138 = t135 - t136;
-    let t139 = t122 - t121;
-    let t140 = s_28 * t116;
-    let t141 = c_28 * t120;
-    let t142 = t140 + t141;
-    let t143 = c_28 * t89;
-    let t144 = -t143;
-    let t145 = s_28 * t126;
-    let t147 = t144 - t145;
-    let t148 = s_28 * t89;
-    let t150 = c_28 * t126;
-    let t151 = t150 - t148;
-    let t152 = c_28 * t129;
-    let t153 = s_28 * t131;
-    let t155 = t152 - t153;
-    let t157 = s_28 * t129;
-    let t158 = c_28 * t131;
-    let t159 = t157 + t158;
-    let t160 = 97.01728 + t138;
-    let t161 = -0.144 + t142;
-    let t162 = -0.72 + t151;
-    let t163 = -0.144 + t155;
-    let t164 = -0.72 - t134;
-    let t165 = 142.5 + t159;
-    let t166 = 0.36 + t108;
-    let t167 = 1.8 - t70;
-    let t168 = c_23 * t166;
-    let t169 = s_23 * t167;
-    let t171 = t168 - t169;
-    let t172 = s_23 * t166;
-    let t173 = -t172;
-    let t174 = c_23 * t167;
-    let t176 = t173 - t174;
-    let t177 = c_23 * t160;
-    let t178 = s_23 * t147;
-    let t180 = t177 - t178;
-    let t181 = c_23 * t139;
-    let t182 = s_23 * t104;
-    let t184 = t181 - t182;
-    let t185 = c_23 * t161;
-    let t186 = s_23 * t162;
-    let t188 = t185 - t186;
-    let t189 = s_23 * t160;
-    let t190 = -t189;
-    let t191 = c_23 * t147;
-    let t193 = t190 - t191;
-    let t194 = s_23 * t139;
-    let t195 = -t194;
-    let t196 = c_23 * t104;
-    let t198 = t195 - t196;
-    let t199 = s_23 * t161;
-    let t200 = -t199;
-    let t201 = c_23 * t162;
-    let t203 = t200 - t201;
-    let t204 = c_23 * t180;
-    let t205 = s_23 * t184;
-    let t207 = t204 - t205;
-    let t208 = s_23 * t180;
-    let t209 = -t208;
-    let t210 = c_23 * t184;
-    let t212 = t209 - t210;
-    let t213 = c_23 * t163;
-    let t214 = s_23 * t164;
-    let t216 = t213 - t214;
-    let t217 = s_23 * t163;
-    let t218 = -t217;
-    let t219 = c_23 * t164;
-    let t221 = t218 - t219;
-    let t226 = s_23 * t193;
-    let t227 = -t226;
-    let t228 = c_23 * t198;
-    let t230 = t227 - t228;
-    let t235 = -0.055 * t171;
-    let t236 = -1.025 * t112;
-    let t237 = t235 + t236;
-    let t238 = t235 - t237;
-    let t239 = t238 + t238;
-    let t241 = t207 - t239;
-    let t243 = -1.025 * t171;
-    let t244 = -0.055 * t112;
-    let t245 = t243 + t244;
-    let t247 = t188 - t245;
-    let t248 = -0.055 * t176;
-    let t250 = t212 - t248;
-    let t251 = t216 - t245;
-    let t253 = t236 - t237;
-    let t254 = t253 + t253;
-    let t256 = t165 - t254;
-    let t257 = -1.025 * t176;
-    let t259 = t221 - t257;
-    let t263 = -t237;
-    let t265 = t237 - t263;
-    let t266 = t230 + t265;
-    let t267 = 351.81672 + t241;
-    let t268 = 1.62 + t250;
-    let t269 = -2.43 + t259;
-    let t272 = 412.25721999999996 + t266;
-    let t273 = -76.55 + t171;
-    let t274 = -267.25 + t112;
-    let t275 = s_16 * t273;
-    let t276 = -t275;
-    let t277 = c_16 * t274;
-    let t278 = -t277;
-    let t279 = t276 - t277;
-    let t280 = c_16 * t273;
-    let t281 = s_16 * t274;
-    let t283 = t280 - t281;
-    let t284 = s_16 * t267;
-    let t285 = -t284;
-    let t286 = c_16 * t251;
-    let t288 = t285 - t286;
-    let t289 = s_16 * t247;
-    let t290 = -t289;
-    let t291 = c_16 * t256;
-    let t293 = t290 - t291;
-    let t294 = s_16 * t268;
-    let t295 = -t294;
-    let t296 = c_16 * t269;
-    let t298 = t295 - t296;
-    let t299 = c_16 * t267;
-    let t300 = s_16 * t251;
-    let t302 = t299 - t300;
-    let t303 = c_16 * t247;
-    let t304 = s_16 * t256;
-    let t306 = t303 - t304;
-    let t307 = c_16 * t268;
-    let t308 = s_16 * t269;
-    let t310 = t307 - t308;
-    let t311 = s_16 * t288;
-    let t312 = -t311;
-    let t313 = c_16 * t293;
-    let t315 = t312 - t313;
-    let t316 = c_16 * t288;
-    let t317 = s_16 * t293;
-    let t319 = t316 - t317;
-    let t320 = s_16 * t302;
-    let t321 = -t320;
-    let t322 = c_16 * t306;
-    let t324 = t321 - t322;
-    let t325 = c_16 * t302;
-    let t326 = s_16 * t306;
-    let t328 = t325 - t326;
-    let t339 = 1.3 * t279;
-    let t340 = 1.3 * t283;
-    let t342 = t319 - t340;
-    let t343 = 1.3 * t176;
-    let t345 = t298 - t343;
-    let t346 = t324 - t340;
-    let t348 = -t339;
-    let t350 = t339 - t348;
-    let t351 = t328 + t350;
-    let t353 = t272 + t350;
-    let t354 = -1709.2800000000002 + t315;
-    let t355 = -47.8 + t345;
-    let t357 = 1735.2700000000002 + t353;
-    let t358 = 1420.5 + t279;
-    let t359 = c_11 * t358;
-    let t360 = s_11 * t283;
-    let t362 = t359 - t360;
-    let t364 = s_11 * t358;
-    let t382 = s_11 * t354;
-    let t383 = c_11 * t346;
+    let (s_4, c_4) = libm::sincos(q2);
+    let (s_8, c_8) = libm::sincos(q3);
+    let (s_12, c_12) = libm::sincos(q4);
+    let (s_17, c_17) = libm::sincos(q5);
+    let (s_20, c_20) = libm::sincos(q6);
+    let (s_24, c_24) = libm::sincos(q7);
+    let t57 = s_24 * 3.0;
+    let t58 = c_24 * 3.0;
+    let t59 = s_24 * 40.5;
+    let t60 = c_24 * 11.6;
+    let t61 = t59 - t60;
+    let t62 = s_24 * 11.6;
+    let t63 = s_24 * t61;
+    let t64 = c_24 * t62;
+    let t65 = t63 - t64;
+    let t66 = c_24 * t61;
+    let t67 = s_24 * t62;
+    let t68 = t66 + t67;
+    let t69 = 40.5 - t65;
+    let t76 = s_24 * 1.6;
+    let t78 = c_24 * 1.6;
+    let t79 = 16.800000000000004 + t65;
+    let t80 = 17.1 + t76;
+    let t81 = 170.88375 - t69;
+    let t82 = c_20 * t57;
+    let t83 = s_20 * 69.25;
+    let t84 = t82 + t83;
+    let t85 = s_20 * t57;
+    let t86 = c_20 * 69.25;
+    let t87 = t85 - t86;
+    let t88 = c_20 * t79;
+    let t89 = s_20 * t80;
+    let t90 = t88 + t89;
+    let t91 = c_20 * t80;
+    let t92 = s_20 * 23.4;
+    let t93 = t91 - t92;
+    let t94 = c_20 * t90;
+    let t95 = s_20 * t93;
+    let t96 = t94 + t95;
+    let t97 = s_20 * t90;
+    let t98 = c_20 * t93;
+    let t99 = t97 - t98;
+    let t100 = 23.4 - t79;
+    let t101 = t96 + t100;
+    let t102 = c_20 * t68;
+    let t103 = s_20 * t78;
+    let t104 = t102 + t103;
+    let t105 = s_20 * t68;
+    let t106 = c_20 * t78;
+    let t107 = t105 - t106;
+    let t108 = 97.01728 - t96;
+    let t109 = 0.144 + t99;
+    let t110 = 0.72 - t107;
+    let t111 = 142.5 + t101;
+    let t112 = 0.36 + t84;
+    let t113 = 1.8 - t58;
+    let t114 = c_17 * t112;
+    let t115 = s_17 * t113;
+    let t116 = t114 - t115;
+    let t117 = s_17 * t112;
+    let t118 = c_17 * t113;
+    let t119 = t117 + t118;
+    let t120 = c_17 * t108;
+    let t121 = s_17 * t104;
+    let t122 = t120 - t121;
+    let t123 = c_17 * t104;
+    let t124 = s_17 * t81;
+    let t125 = t123 - t124;
+    let t126 = c_17 * t122;
+    let t127 = s_17 * t125;
+    let t128 = t126 - t127;
+    let t129 = s_17 * t122;
+    let t130 = c_17 * t125;
+    let t131 = t129 + t130;
+    let t132 = t81 + t108;
+    let t133 = t128 - t132;
+    let t134 = c_17 * t109;
+    let t135 = s_17 * t110;
+    let t136 = t134 - t135;
+    let t137 = s_17 * t109;
+    let t138 = c_17 * t110;
+    let t139 = t137 + t138;
+    let t143 = 0.055 * t116;
+    let t147 = t87 * 2.05;
+    let t148 = t128 - t147;
+    let t150 = 1.025 * t116;
+    let t151 = 0.055 * t87;
+    let t152 = t150 + t151;
+    let t153 = t136 - t152;
+    let t154 = 0.055 * t119;
+    let t155 = t131 + t154;
+    let t158 = t116 * 0.11;
+    let t159 = t111 - t158;
+    let t160 = 1.025 * t119;
+    let t161 = t139 - t160;
+    let t162 = t147 + t158;
+    let t163 = t133 + t162;
+    let t164 = 351.81672 + t148;
+    let t165 = 1.62 - t155;
+    let t166 = 2.43 - t161;
+    let t167 = 412.25721999999996 - t163;
+    let t168 = 76.55 - t116;
+    let t169 = 267.25 - t87;
+    let t170 = s_12 * t168;
+    let t171 = c_12 * t169;
+    let t172 = t170 + t171;
+    let t173 = c_12 * t168;
+    let t174 = s_12 * t169;
+    let t175 = t173 - t174;
+    let t176 = s_12 * t164;
+    let t177 = c_12 * t153;
+    let t178 = t176 - t177;
+    let t179 = s_12 * t153;
+    let t180 = c_12 * t159;
+    let t181 = t179 - t180;
+    let t182 = s_12 * t178;
+    let t183 = c_12 * t181;
+    let t184 = t182 - t183;
+    let t185 = c_12 * t178;
+    let t186 = s_12 * t181;
+    let t187 = t185 + t186;
+    let t188 = t159 + t164;
+    let t189 = t184 - t188;
+    let t190 = s_12 * t165;
+    let t191 = c_12 * t166;
+    let t192 = t190 - t191;
+    let t193 = c_12 * t165;
+    let t194 = s_12 * t166;
+    let t195 = t193 + t194;
+    let t197 = 1.3 * t172;
+    let t198 = 1.3 * t175;
+    let t199 = t187 - t198;
+    let t200 = 1.3 * t119;
+    let t201 = t192 - t200;
+    let t203 = t172 * 2.6;
+    let t204 = t189 - t203;
+    let t205 = t167 + t203;
+    let t206 = 1709.2800000000002 - t184;
+    let t207 = 47.8 + t201;
+    let t208 = 1735.2700000000002 + t205;
+    let t209 = 1420.5 + t172;
+    let t210 = c_8 * t209;
+    let t211 = s_8 * t175;
+    let t212 = t210 + t211;
+    let t213 = s_8 * t209;
+    let t214 = c_8 * t175;
+    let t215 = t213 - t214;
+    let t216 = c_8 * t206;
+    let t217 = s_8 * t199;
+    let t218 = t216 - t217;
+    let t219 = c_8 * t199;
+    let t220 = s_8 * t204;
+    let t221 = t219 - t220;
+    let t222 = c_8 * t218;
+    let t223 = s_8 * t221;
+    let t224 = t222 - t223;
+    let t228 = t204 + t206;
+    let t229 = t224 - t228;
+    let t233 = s_8 * t207;
+    let t234 = c_8 * t195;
+    let t235 = t233 - t234;
+    let t243 = t212 + t229;
+    let t244 = 2244.40025 + t243;
+    let t245 = 795.0 + t212;
+    let t246 = c_4 * t245;
+    let t247 = s_4 * t119;
+    let t248 = t246 - t247;
+    let t284 = s_4 * t215;
+    let t295 = t167 + t197;
+    let t296 = s_8 * t172;
+    let t297 = t214 - t296;
+    let t302 = s_8 * t192;
+    let t303 = t234 - t302;
+    let t307 = s_4 * t297;
+    let t318 = t136 - t150;
+    let t319 = t111 - t143;
+    let t320 = s_12 * t119;
+    let t321 = c_12 * t119;
+    let t322 = s_12 * t318;
+    let t323 = c_12 * t319;
+    let t324 = t322 - t323;
+    let t325 = c_12 * t318;
+    let t326 = s_12 * t319;
+    let t327 = t325 + t326;
+    let t328 = 1.3 * t116;
+    let t329 = 1.3 * t321;
+    let t330 = t327 - t328;
+    let t331 = t161 - t329;
+    let t332 = c_8 * t320;
+    let t333 = s_8 * t321;
+    let t334 = t332 + t333;
+    let t341 = s_8 * t324;
+    let t342 = c_8 * t330;
+    let t343 = t341 - t342;
+    let t345 = 0.5 * t116;
+    let t347 = t343 + t345;
+    let t351 = s_4 * t334;
+    let t352 = c_4 * t116;
+    let t353 = t351 + t352;
+    let t364 = c_17 * t87;
+    let t365 = s_17 * t87;
+    let t366 = c_17 * t81;
+    let t367 = t121 + t366;
+    let t368 = 1.025 * t365;
+    let t369 = 0.055 * t365;
+    let t370 = 0.055 * t84;
+    let t371 = 1.025 * t364;
+    let t372 = t370 + t371;
+    let t373 = t125 + t368;
+    let t374 = t107 - t369;
+    let t375 = t367 - t372;
+    let t376 = s_12 * t364;
+    let t377 = c_12 * t84;
+    let t378 = t376 - t377;
+    let t379 = c_12 * t364;
+    let t380 = s_12 * t84;
+    let t381 = t379 + t380;
+    let t382 = s_12 * t373;
+    let t383 = c_12 * t374;
     let t384 = t382 + t383;
-    let t385 = s_11 * t342;
-    let t386 = c_11 * t351;
-    let t387 = t385 + t386;
-    let t388 = s_11 * t355;
-    let t389 = c_11 * t310;
-    let t390 = t388 + t389;
-    let t413 = s_11 * t384;
-    let t414 = c_11 * t387;
-    let t415 = t413 + t414;
-    let t417 = 0.5 * t362;
-    let t426 = -t417;
-    let t428 = t417 - t426;
-    let t431 = t415 + t428;
-    let t432 = 2244.40025 + t431;
-    let t433 = 795.0 + t362;
-    let t434 = c_5 * t433;
-    let t516 = s_5 * t176;
-    let t517 = -t516;
-    let t519 = t517 - t434;
-    let t525 = t281 - t280;
-    let t526 = c_11 * t525;
-    let t528 = t526 - t364;
-    let t535 = s_5 * t528;
-    let t536 = -t535;
-    let t554 = t278 - t275;
-    let t555 = 1.3 * t554;
-    let t556 = t272 + t555;
-    let t557 = s_11 * t554;
-    let t559 = t526 - t557;
-    let t565 = s_11 * t298;
-    let t566 = t389 + t565;
-    let t571 = s_5 * t559;
-    let t572 = -t571;
-    let t588 = t70 - 1.8;
-    let t589 = c_23 * t588;
-    let t590 = t589 - t172;
-    let t591 = s_23 * t588;
-    let t592 = -t591;
-    let t594 = t592 - t168;
-    let t595 = -1.025 * t594;
-    let t596 = -0.055 * t594;
-    let t598 = -1.025 * t590;
-    let t600 = t188 + t595;
-    let t601 = t165 - t596;
-    let t602 = t203 - t598;
-    let t603 = s_16 * t590;
-    let t605 = c_16 * t590;
-    let t606 = s_16 * t600;
-    let t607 = -t606;
-    let t608 = c_16 * t601;
-    let t610 = t607 - t608;
-    let t611 = c_16 * t600;
-    let t612 = s_16 * t601;
-    let t614 = t611 - t612;
-    let t615 = 1.3 * t594;
-    let t617 = 1.3 * t605;
-    let t618 = t614 - t615;
-    let t619 = t602 + t617;
-    let t620 = c_11 * t603;
-    let t621 = -t620;
-    let t622 = s_11 * t605;
-    let t624 = t621 - t622;
-    let t625 = t168 - t592;
-    let t635 = s_11 * t610;
-    let t636 = c_11 * t618;
-    let t637 = t635 + t636;
-    let t640 = 0.5 * t625;
-    let t642 = t637 + t640;
-    let t647 = s_5 * t624;
-    let t648 = -t647;
-    let t649 = c_5 * t625;
-    let t651 = t648 - t649;
-    let t667 = c_28 * 69.25;
-    let t669 = t667 - t110;
-    let t670 = s_28 * 69.25;
-    let t671 = t105 + t670;
-    let t672 = c_23 * t669;
-    let t673 = s_23 * t669;
-    let t675 = c_23 * t124;
-    let t676 = t182 + t675;
-    let t677 = s_23 * t124;
-    let t679 = t196 - t677;
-    let t680 = -1.025 * t673;
-    let t682 = -0.055 * t673;
-    let t684 = -0.055 * t671;
-    let t685 = -1.025 * t672;
-    let t686 = t684 - t685;
-    let t687 = t676 - t680;
-    let t688 = t134 + t682;
-    let t689 = t679 + t686;
-    let t690 = s_16 * t672;
-    let t691 = -t690;
-    let t692 = c_16 * t671;
-    let t694 = t691 - t692;
-    let t695 = c_16 * t672;
-    let t696 = s_16 * t671;
-    let t698 = t695 - t696;
-    let t699 = s_16 * t687;
-    let t700 = -t699;
-    let t701 = c_16 * t688;
-    let t703 = t700 - t701;
-    let t704 = c_16 * t687;
-    let t705 = s_16 * t688;
-    let t707 = t704 - t705;
-    let t708 = 1.3 * t673;
-    let t710 = 1.3 * t698;
-    let t711 = t707 + t708;
-    let t712 = t689 + t710;
-    let t713 = c_11 * t694;
-    let t714 = s_11 * t698;
-    let t716 = t713 - t714;
-    let t725 = s_11 * t703;
-    let t726 = c_11 * t711;
-    let t727 = t725 + t726;
-    let t730 = 0.5 * t673;
-    let t732 = t727 + t730;
-    let t737 = s_5 * t716;
-    let t738 = -t737;
-    let t739 = c_5 * t673;
-    let t741 = t738 - t739;
-    let t757 = c_28 * t70;
-    let t758 = s_28 * t70;
-    let t759 = c_28 * t98;
-    let t760 = t759 - t118;
-    let t761 = s_28 * t98;
-    let t762 = t130 + t761;
-    let t763 = c_23 * t757;
-    let t764 = s_23 * t69;
-    let t766 = t763 - t764;
-    let t767 = s_23 * t757;
-    let t768 = -t767;
-    let t769 = c_23 * t69;
-    let t771 = t768 - t769;
-    let t772 = c_23 * t760;
-    let t773 = s_23 * t126;
-    let t775 = t772 - t773;
-    let t776 = s_23 * t760;
-    let t777 = -t776;
-    let t778 = c_23 * t126;
-    let t780 = t777 - t778;
-    let t781 = -1.025 * t771;
-    let t782 = -0.055 * t771;
-    let t784 = -0.055 * t758;
-    let t785 = -1.025 * t766;
-    let t786 = t784 - t785;
-    let t787 = t775 + t781;
-    let t788 = t762 - t782;
-    let t789 = t780 + t786;
-    let t790 = s_16 * t766;
-    let t791 = -t790;
-    let t792 = c_16 * t758;
-    let t794 = t791 - t792;
-    let t795 = c_16 * t766;
-    let t796 = s_16 * t758;
-    let t798 = t795 - t796;
-    let t799 = s_16 * t787;
-    let t800 = -t799;
-    let t801 = c_16 * t788;
-    let t803 = t800 - t801;
-    let t804 = c_16 * t787;
-    let t805 = s_16 * t788;
-    let t807 = t804 - t805;
-    let t808 = 1.3 * t771;
-    let t810 = 1.3 * t798;
-    let t811 = t807 - t808;
-    let t812 = t789 + t810;
-    let t813 = c_11 * t794;
-    let t814 = s_11 * t798;
-    let t816 = t813 - t814;
-    let t817 = t769 - t768;
-    let t826 = s_11 * t803;
-    let t827 = c_11 * t811;
-    let t828 = t826 + t827;
-    let t831 = 0.5 * t817;
-    let t833 = t828 + t831;
-    let t838 = s_5 * t816;
-    let t839 = -t838;
-    let t840 = c_5 * t817;
-    let t842 = t839 - t840;
+    let t385 = c_12 * t373;
+    let t386 = s_12 * t374;
+    let t387 = t385 - t386;
+    let t388 = 1.3 * t365;
+    let t389 = 1.3 * t381;
+    let t390 = t387 + t388;
+    let t391 = t375 - t389;
+    let t392 = c_8 * t378;
+    let t393 = s_8 * t381;
+    let t394 = t392 + t393;
+    let t401 = s_8 * t384;
+    let t402 = c_8 * t390;
+    let t403 = t401 - t402;
+    let t405 = 0.5 * t365;
+    let t407 = t403 - t405;
+    let t411 = s_4 * t394;
+    let t412 = c_4 * t365;
+    let t413 = t411 - t412;
+    let t424 = c_20 * t58;
+    let t425 = s_20 * t58;
+    let t426 = c_20 * t76;
+    let t427 = t92 - t426;
+    let t428 = s_20 * t76;
+    let t429 = c_20 * 23.4;
+    let t430 = t428 + t429;
+    let t431 = c_17 * t424;
+    let t432 = s_17 * t57;
+    let t433 = t431 - t432;
+    let t434 = s_17 * t424;
+    let t435 = c_17 * t57;
+    let t436 = t434 + t435;
+    let t437 = c_17 * t427;
+    let t438 = s_17 * t78;
+    let t439 = t437 - t438;
+    let t440 = s_17 * t427;
+    let t441 = c_17 * t78;
+    let t442 = t440 + t441;
+    let t443 = 1.025 * t436;
+    let t444 = 0.055 * t436;
+    let t445 = 0.055 * t425;
+    let t446 = 1.025 * t433;
+    let t447 = t445 - t446;
+    let t448 = t439 - t443;
+    let t449 = t430 - t444;
+    let t450 = t442 - t447;
+    let t451 = s_12 * t433;
+    let t452 = c_12 * t425;
+    let t453 = t451 + t452;
+    let t454 = c_12 * t433;
+    let t455 = s_12 * t425;
+    let t456 = t454 - t455;
+    let t457 = s_12 * t448;
+    let t458 = c_12 * t449;
+    let t459 = t457 - t458;
+    let t460 = c_12 * t448;
+    let t461 = s_12 * t449;
+    let t462 = t460 + t461;
+    let t463 = 1.3 * t436;
+    let t464 = 1.3 * t456;
+    let t465 = t462 - t463;
+    let t466 = t450 + t464;
+    let t467 = c_8 * t453;
+    let t468 = s_8 * t456;
+    let t469 = t467 + t468;
+    let t476 = s_8 * t459;
+    let t477 = c_8 * t465;
+    let t478 = t476 - t477;
+    let t480 = 0.5 * t436;
+    let t482 = t478 + t480;
+    let t486 = s_4 * t469;
+    let t487 = c_4 * t436;
+    let t488 = t486 - t487;
     [
-        [3210.0, t519, t536, t572, t651, t741, t842],
-        [t519, t432, t390, t566, t642, t732, t833],
-        [t536, t390, t357, t556, t619, t712, t812],
-        [t572, t566, t556, t272, t602, t689, t789],
-        [t651, t642, t619, t602, t165, t134, t762],
-        [t741, t732, t712, t689, t134, t104, t101],
-        [t842, t833, t812, t789, t762, t101, 23.4],
+        [3210.0, -t248, t284, -t307, -t353, -t413, t488],
+        [-t248, t244, -t235, t303, t347, t407, t482],
+        [t284, -t235, t208, t295, t331, t391, t466],
+        [-t307, t303, t295, t167, t161, t375, t450],
+        [-t353, t347, t331, t161, t111, -t107, t430],
+        [-t413, t407, t391, t375, -t107, t81, t78],
+        [t488, t482, t466, t450, t430, t78, 23.4],
     ]
 }
 /// The simplified centrifugal, Coriolis and gravity torques `H_s(q, q̇)`. Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`.
@@ -639,447 +535,399 @@ pub fn mass_matrix(q: &[f64; 7]) -> [[f64; 7]; 7] {
 pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
     let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-    let (s_5, c_5) = libm::sincos(q2);
-    let (s_11, c_11) = libm::sincos(q3);
-    let (s_16, c_16) = libm::sincos(q4);
-    let (s_23, c_23) = libm::sincos(q5);
-    let (s_28, c_28) = libm::sincos(q6);
-    let (s_33, c_33) = libm::sincos(q7);
-    let t53 = qd2 * 795.0;
-    let t54 = qd2 * t53;
-    let t59 = 0.5 * qd2;
-    let t60 = qd2 * t59;
-    let t62 = c_11 * t60;
-    let t64 = s_11 * -9.81;
-    let t65 = t64 - t62;
-    let t66 = s_11 * t60;
-    let t68 = c_11 * -9.81;
-    let t69 = t66 + t68;
-    let t70 = s_11 * qd2;
-    let t71 = c_11 * qd2;
-    let t72 = qd3 * t71;
-    let t74 = qd3 * t70;
-    let t80 = t74 * 1420.5;
-    let t82 = qd3 * 1420.5;
-    let t83 = t71 * 1420.5;
-    let t85 = t71 * t83;
-    let t86 = -t85;
-    let t87 = qd3 * t82;
-    let t88 = t86 - t87;
-    let t89 = t70 * t83;
-    let t91 = t70 * t82;
-    let t92 = t80 + t91;
-    let t93 = t72 * -1709.2800000000002;
-    let t94 = t72 * -47.8;
-    let t95 = t70 * -1709.2800000000002;
-    let t96 = qd3 * -47.8;
-    let t97 = t95 + t96;
-    let t98 = t70 * -47.8;
-    let t99 = qd3 * 1735.2700000000002;
-    let t100 = t98 + t99;
-    let t101 = t71 * t100;
-    let t102 = qd3 * t97;
-    let t103 = t70 * t100;
+    let (s_4, c_4) = libm::sincos(q2);
+    let (s_8, c_8) = libm::sincos(q3);
+    let (s_12, c_12) = libm::sincos(q4);
+    let (s_17, c_17) = libm::sincos(q5);
+    let (s_20, c_20) = libm::sincos(q6);
+    let (s_24, c_24) = libm::sincos(q7);
+    let t41 = qd2 * qd2;
+    let t42 = 795.0 * t41;
+    let t45 = 0.5 * t41;
+    let t46 = c_8 * t45;
+    let t47 = s_8 * 9.81;
+    let t48 = t46 + t47;
+    let t49 = s_8 * t45;
+    let t50 = c_8 * 9.81;
+    let t51 = t49 - t50;
+    let t52 = s_8 * qd2;
+    let t53 = c_8 * qd2;
+    let t54 = qd3 * t53;
+    let t55 = qd3 * t52;
+    let t60 = t53 * t53;
+    let t61 = qd3 * qd3;
+    let t62 = t60 + t61;
+    let t63 = t52 * t53;
+    let t69 = 1420.5 * t62;
+    let t70 = 1420.5 * t63;
+    let t72 = t55 * 2841.0;
+    let t73 = t54 * 1709.2800000000002;
+    let t74 = t54 * 47.8;
+    let t75 = t52 * 1709.2800000000002;
+    let t76 = qd3 * 47.8;
+    let t77 = t75 + t76;
+    let t78 = t52 * 47.8;
+    let t79 = qd3 * 1735.2700000000002;
+    let t80 = t78 - t79;
+    let t81 = t53 * t80;
+    let t82 = qd3 * t77;
+    let t83 = t52 * t80;
+    let t84 = t82 - t83;
+    let t85 = t53 * t77;
+    let t86 = t51 * 1420.5;
+    let t87 = t73 + t81;
+    let t88 = t74 - t85;
+    let t89 = t86 - t88;
+    let t90 = 1.3 * t62;
+    let t91 = 1.3 * t63;
+    let t93 = t55 * 2.6;
+    let t94 = t48 + t90;
+    let t95 = t51 + t91;
+    let t96 = s_12 * t94;
+    let t97 = c_12 * t95;
+    let t98 = t96 + t97;
+    let t99 = c_12 * t94;
+    let t100 = s_12 * t95;
+    let t101 = t99 - t100;
+    let t102 = s_12 * t52;
+    let t103 = c_12 * t53;
     let t104 = t102 - t103;
-    let t105 = t71 * t97;
-    let t107 = t69 * 1420.5;
-    let t108 = t93 + t101;
-    let t109 = t94 - t105;
-    let t110 = t107 + t109;
-    let t111 = 1.3 * qd3;
-    let t112 = 1.3 * t71;
-    let t114 = t71 * t112;
-    let t115 = -t114;
-    let t116 = qd3 * t111;
-    let t117 = t115 - t116;
-    let t118 = t70 * t112;
-    let t120 = t70 * t111;
-    let t121 = 1.3 * t74;
-    let t123 = t65 + t117;
-    let t124 = t69 + t118;
-    let t125 = t120 + t121;
-    let t126 = s_16 * t123;
-    let t128 = c_16 * t124;
-    let t129 = t128 - t126;
-    let t130 = c_16 * t123;
-    let t131 = -t130;
-    let t132 = s_16 * t124;
-    let t134 = t131 - t132;
-    let t135 = s_16 * t70;
-    let t137 = c_16 * t71;
-    let t138 = t137 - t135;
-    let t139 = c_16 * t70;
-    let t140 = -t139;
-    let t141 = s_16 * t71;
-    let t143 = t140 - t141;
-    let t144 = s_16 * t72;
-    let t145 = -t144;
-    let t146 = c_16 * t74;
-    let t148 = t145 - t146;
-    let t149 = c_16 * t72;
-    let t151 = s_16 * t74;
-    let t153 = t151 - t149;
-    let t154 = qd4 * t143;
-    let t155 = t135 - t137;
-    let t156 = qd4 * t155;
-    let t157 = t148 + t154;
-    let t158 = t153 + t156;
-    let t159 = qd3 + qd4;
-    let t164 = t157 * -267.25;
-    let t165 = t158 * -76.55;
+    let t105 = c_12 * t52;
+    let t106 = s_12 * t53;
+    let t107 = t105 + t106;
+    let t108 = s_12 * t54;
+    let t109 = c_12 * t55;
+    let t110 = t108 + t109;
+    let t111 = c_12 * t54;
+    let t112 = s_12 * t55;
+    let t113 = t111 - t112;
+    let t114 = qd4 * t107;
+    let t115 = qd4 * t104;
+    let t116 = t110 + t114;
+    let t117 = t113 - t115;
+    let t118 = qd3 + qd4;
+    let t123 = t107 * t107;
+    let t124 = t118 * t118;
+    let t125 = t123 + t124;
+    let t126 = t104 * t107;
+    let t127 = t104 * t118;
+    let t129 = t104 * t104;
+    let t130 = t124 + t129;
+    let t131 = t107 * t118;
+    let t133 = t117 - t127;
+    let t134 = t116 + t131;
+    let t136 = 76.55 * t125;
+    let t137 = 267.25 * t126;
+    let t138 = t136 - t137;
+    let t139 = 76.55 * t126;
+    let t140 = 267.25 * t130;
+    let t141 = t139 - t140;
+    let t142 = 76.55 * t133;
+    let t143 = 267.25 * t134;
+    let t144 = t142 - t143;
+    let t145 = t116 * 351.81672;
+    let t146 = t104 * 351.81672;
+    let t147 = t118 * 412.25721999999996;
+    let t148 = t107 * t147;
+    let t149 = t118 * t146;
+    let t150 = t104 * t147;
+    let t151 = t149 - t150;
+    let t152 = t107 * t146;
+    let t154 = t55 * 694.85;
+    let t156 = t55 * 199.03;
+    let t157 = t101 * 76.55;
+    let t158 = t98 * 267.25;
+    let t159 = t157 - t158;
+    let t160 = t145 + t148;
+    let t161 = t154 + t160;
+    let t162 = t151 - t156;
+    let t163 = t152 + t159;
+    let t164 = 0.055 * t125;
+    let t165 = 1.025 * t126;
     let t166 = t164 - t165;
-    let t167 = t159 * -267.25;
-    let t169 = t159 * -76.55;
-    let t170 = t138 * -267.25;
-    let t171 = t143 * -76.55;
+    let t167 = 0.055 * t126;
+    let t168 = 1.025 * t130;
+    let t169 = t167 - t168;
+    let t170 = 0.055 * t133;
+    let t171 = 1.025 * t134;
     let t172 = t170 - t171;
-    let t173 = t143 * t172;
-    let t174 = t159 * t169;
-    let t175 = t173 - t174;
-    let t176 = t159 * t167;
-    let t177 = -t176;
-    let t178 = t138 * t172;
-    let t179 = t177 - t178;
-    let t180 = t138 * t169;
-    let t181 = t143 * t167;
-    let t183 = t180 + t181;
-    let t184 = t166 + t183;
-    let t185 = t157 * 351.81672;
-    let t186 = t138 * 351.81672;
-    let t187 = t159 * 412.25721999999996;
-    let t188 = t143 * t187;
-    let t189 = t159 * t186;
-    let t190 = t138 * t187;
-    let t191 = t189 - t190;
-    let t192 = t143 * t186;
-    let t194 = t125 * -267.25;
-    let t195 = t125 * -76.55;
-    let t197 = t134 * -76.55;
-    let t198 = t129 * -267.25;
-    let t199 = t197 - t198;
-    let t200 = t185 + t188;
-    let t201 = t194 + t200;
-    let t202 = t191 - t195;
-    let t203 = t199 - t192;
-    let t204 = -1.025 * t159;
-    let t206 = -0.055 * t159;
-    let t207 = -1.025 * t138;
-    let t208 = -0.055 * t143;
-    let t209 = t207 - t208;
-    let t210 = t143 * t209;
-    let t211 = t159 * t206;
-    let t212 = t210 - t211;
-    let t213 = t159 * t204;
-    let t214 = -t213;
-    let t215 = t138 * t209;
-    let t216 = t214 - t215;
-    let t217 = t138 * t206;
-    let t218 = t143 * t204;
-    let t220 = t217 + t218;
-    let t221 = -1.025 * t157;
-    let t222 = -0.055 * t158;
+    let t173 = t98 + t166;
+    let t174 = t101 - t169;
+    let t175 = t93 - t172;
+    let t176 = c_17 * t173;
+    let t177 = s_17 * t175;
+    let t178 = t176 - t177;
+    let t179 = s_17 * t173;
+    let t180 = c_17 * t175;
+    let t181 = t179 + t180;
+    let t182 = c_17 * t104;
+    let t183 = s_17 * t118;
+    let t184 = t182 + t183;
+    let t185 = s_17 * t104;
+    let t186 = c_17 * t118;
+    let t187 = t185 - t186;
+    let t188 = c_17 * t116;
+    let t189 = s_17 * t116;
+    let t190 = qd5 * t187;
+    let t191 = qd5 * t184;
+    let t192 = t188 - t190;
+    let t193 = t189 + t191;
+    let t194 = qd5 - t107;
+    let t199 = t194 * t194;
+    let t201 = t184 * t187;
+    let t202 = t117 - t201;
+    let t206 = t184 * t184;
+    let t207 = t199 + t206;
+    let t208 = t187 * t194;
+    let t211 = t192 - t208;
+    let t213 = 1.8 * t202;
+    let t214 = 1.8 * t207;
+    let t215 = 1.8 * t211;
+    let t216 = t192 * 97.01728;
+    let t217 = t117 * 142.5;
+    let t218 = t184 * 97.01728;
+    let t219 = t194 * 142.5;
+    let t220 = t187 * t219;
+    let t221 = t194 * t218;
+    let t222 = t184 * t219;
     let t223 = t221 - t222;
-    let t224 = t125 + t223;
-    let t225 = t129 + t212;
-    let t226 = t134 + t216;
-    let t227 = t220 + t224;
-    let t228 = c_23 * t225;
-    let t229 = s_23 * t227;
-    let t231 = t228 - t229;
-    let t232 = s_23 * t225;
-    let t233 = -t232;
-    let t234 = c_23 * t227;
-    let t237 = c_23 * t138;
-    let t238 = s_23 * t159;
-    let t240 = t237 - t238;
-    let t241 = s_23 * t138;
-    let t242 = -t241;
-    let t243 = c_23 * t159;
-    let t245 = t242 - t243;
-    let t246 = c_23 * t157;
-    let t247 = s_23 * t157;
-    let t249 = qd5 * t245;
-    let t250 = t238 - t237;
-    let t251 = qd5 * t250;
-    let t252 = t246 + t249;
-    let t254 = qd5 + t143;
-    let t258 = t158 * 1.8;
-    let t260 = t252 * 1.8;
-    let t261 = t254 * 1.8;
-    let t263 = t240 * 1.8;
-    let t264 = t245 * t263;
-    let t265 = t254 * t261;
-    let t266 = -t265;
-    let t267 = t240 * t263;
-    let t268 = t266 - t267;
-    let t269 = t245 * t261;
-    let t271 = t264 - t258;
-    let t272 = t260 + t269;
-    let t273 = t252 * 97.01728;
-    let t274 = t158 * 142.5;
-    let t275 = t240 * 97.01728;
-    let t276 = t254 * 142.5;
-    let t277 = t245 * t276;
-    let t278 = t254 * t275;
-    let t279 = t240 * t276;
-    let t280 = t278 - t279;
-    let t281 = t245 * t275;
-    let t283 = t226 * 1.8;
-    let t284 = t231 * 1.8;
-    let t286 = t273 + t277;
-    let t287 = t274 - t281;
-    let t288 = t283 + t286;
-    let t289 = t287 - t284;
-    let t290 = c_28 * t231;
-    let t291 = s_28 * t226;
-    let t292 = t290 + t291;
-    let t293 = s_28 * t231;
-    let t295 = c_28 * t226;
-    let t296 = t295 - t293;
-    let t297 = t234 - t233;
-    let t298 = c_28 * t240;
-    let t299 = s_28 * t254;
-    let t300 = t298 + t299;
-    let t301 = s_28 * t240;
-    let t303 = c_28 * t254;
-    let t304 = t303 - t301;
-    let t305 = t243 - t242;
-    let t306 = c_28 * t252;
-    let t307 = s_28 * t158;
-    let t308 = t306 + t307;
-    let t309 = s_28 * t252;
-    let t311 = c_28 * t158;
-    let t312 = t311 - t309;
-    let t313 = t247 - t251;
-    let t314 = qd6 * t304;
-    let t316 = qd6 * t300;
-    let t318 = t308 + t314;
-    let t319 = t312 - t316;
-    let t320 = qd6 + t305;
-    let t325 = t313 * -69.25;
-    let t327 = t318 * -69.25;
-    let t328 = t320 * -69.25;
-    let t330 = t300 * -69.25;
-    let t331 = t304 * t330;
-    let t332 = t320 * t328;
-    let t333 = -t332;
-    let t334 = t300 * t330;
-    let t335 = t333 - t334;
-    let t336 = t304 * t328;
-    let t338 = t331 - t325;
-    let t339 = t327 + t336;
-    let t340 = t318 * -16.800000000000004;
-    let t341 = t319 * 17.1;
-    let t342 = t340 + t341;
-    let t343 = t318 * 17.1;
-    let t344 = t313 * 170.88375;
-    let t345 = t300 * -16.800000000000004;
-    let t346 = t304 * 17.1;
-    let t347 = t345 + t346;
-    let t348 = t300 * 17.1;
-    let t349 = t320 * 170.88375;
-    let t350 = t304 * t349;
-    let t351 = t320 * t348;
-    let t352 = t350 - t351;
-    let t353 = t320 * t347;
-    let t354 = t300 * t349;
-    let t355 = t353 - t354;
-    let t356 = t300 * t348;
-    let t357 = t304 * t347;
-    let t358 = t356 - t357;
-    let t359 = t297 * -69.25;
-    let t360 = t292 * -69.25;
-    let t362 = t342 + t352;
-    let t363 = t343 + t355;
-    let t364 = t344 + t358;
-    let t365 = t359 + t362;
-    let t366 = t364 - t360;
-    let t367 = -0.235 * t320;
-    let t369 = -0.235 * t300;
-    let t370 = t304 * t369;
-    let t371 = t320 * t367;
-    let t372 = -t371;
-    let t373 = t300 * t369;
-    let t374 = t372 - t373;
-    let t375 = t304 * t367;
-    let t377 = -0.235 * t313;
-    let t379 = -0.235 * t318;
-    let t380 = t292 - t377;
-    let t381 = t297 + t379;
-    let t382 = t370 + t380;
-    let t383 = t296 + t374;
-    let t384 = t375 + t381;
-    let t388 = c_33 * t382;
-    let t389 = s_33 * t384;
-    let t391 = t388 - t389;
-    let t392 = s_33 * t300;
-    let t393 = c_33 * t320;
-    let t394 = t392 + t393;
-    let t395 = c_33 * t300;
-    let t396 = s_33 * t320;
-    let t398 = t395 - t396;
-    let t399 = s_33 * t318;
-    let t400 = c_33 * t313;
-    let t401 = t399 + t400;
-    let t402 = c_33 * t318;
-    let t403 = s_33 * t313;
-    let t405 = t402 - t403;
-    let t406 = qd7 * t398;
-    let t408 = qd7 * t394;
-    let t410 = t401 + t406;
-    let t411 = t405 - t408;
-    let t412 = qd7 + t304;
-    let t418 = t319 * 3.0;
-    let t419 = t411 * 3.0;
-    let t421 = t412 * 3.0;
-    let t422 = t398 * 3.0;
-    let t424 = t398 * t422;
-    let t425 = -t424;
-    let t426 = t412 * t421;
-    let t427 = t425 - t426;
-    let t428 = t394 * t422;
-    let t430 = t394 * t421;
-    let t431 = t418 + t428;
-    let t432 = t430 - t419;
-    let t433 = t410 * -40.5;
-    let t434 = t411 * 11.6;
-    let t435 = t319 * 0.895;
-    let t436 = t433 + t434;
-    let t437 = t435 + t436;
-    let t438 = t410 * 11.6;
-    let t439 = t410 * 0.895;
-    let t440 = t319 * 23.4;
-    let t441 = t439 + t440;
-    let t442 = t394 * -40.5;
-    let t443 = t398 * 11.6;
-    let t444 = t412 * 0.895;
-    let t445 = t442 + t443;
-    let t446 = t444 + t445;
-    let t447 = t394 * 11.6;
-    let t448 = t394 * 0.895;
-    let t449 = t412 * 23.4;
+    let t224 = t187 * t218;
+    let t225 = t174 * 1.8;
+    let t226 = t178 * 1.8;
+    let t227 = t216 - t220;
+    let t228 = t217 - t224;
+    let t229 = t225 - t227;
+    let t230 = t226 + t228;
+    let t231 = c_20 * t178;
+    let t232 = s_20 * t174;
+    let t233 = t231 + t232;
+    let t234 = s_20 * t178;
+    let t235 = c_20 * t174;
+    let t236 = t234 - t235;
+    let t237 = c_20 * t184;
+    let t238 = s_20 * t194;
+    let t239 = t237 - t238;
+    let t240 = s_20 * t184;
+    let t241 = c_20 * t194;
+    let t242 = t240 + t241;
+    let t243 = c_20 * t192;
+    let t244 = s_20 * t117;
+    let t245 = t243 + t244;
+    let t246 = s_20 * t192;
+    let t247 = c_20 * t117;
+    let t248 = t246 - t247;
+    let t249 = qd6 * t242;
+    let t250 = qd6 * t239;
+    let t251 = t245 - t249;
+    let t252 = t248 + t250;
+    let t253 = qd6 - t187;
+    let t259 = t253 * t253;
+    let t261 = t239 * t242;
+    let t262 = t193 - t261;
+    let t266 = t239 * t239;
+    let t267 = t259 + t266;
+    let t268 = t242 * t253;
+    let t271 = t251 - t268;
+    let t273 = 69.25 * t262;
+    let t274 = 69.25 * t267;
+    let t275 = 69.25 * t271;
+    let t276 = t251 * 16.800000000000004;
+    let t277 = t252 * 17.1;
+    let t278 = t276 + t277;
+    let t279 = t251 * 17.1;
+    let t280 = t193 * 170.88375;
+    let t281 = t239 * 16.800000000000004;
+    let t282 = t242 * 17.1;
+    let t283 = t281 + t282;
+    let t284 = t239 * 17.1;
+    let t285 = t253 * 170.88375;
+    let t286 = t242 * t285;
+    let t287 = t253 * t284;
+    let t288 = t286 + t287;
+    let t289 = t253 * t283;
+    let t290 = t239 * t285;
+    let t291 = t289 + t290;
+    let t292 = t239 * t284;
+    let t293 = t242 * t283;
+    let t294 = t292 - t293;
+    let t295 = t181 * 69.25;
+    let t296 = t233 * 69.25;
+    let t297 = t278 + t288;
+    let t298 = t279 - t291;
+    let t299 = t280 - t294;
+    let t300 = t295 - t297;
+    let t301 = t296 - t299;
+    let t302 = 0.235 * t262;
+    let t303 = 0.235 * t267;
+    let t304 = 0.235 * t271;
+    let t305 = t233 - t302;
+    let t306 = t236 - t303;
+    let t307 = t181 + t304;
+    let t311 = c_24 * t305;
+    let t312 = s_24 * t307;
+    let t313 = t311 - t312;
+    let t314 = s_24 * t239;
+    let t315 = c_24 * t253;
+    let t316 = t314 - t315;
+    let t317 = c_24 * t239;
+    let t318 = s_24 * t253;
+    let t319 = t317 + t318;
+    let t320 = s_24 * t251;
+    let t321 = c_24 * t193;
+    let t322 = t320 + t321;
+    let t323 = c_24 * t251;
+    let t324 = s_24 * t193;
+    let t325 = t323 - t324;
+    let t326 = qd7 * t319;
+    let t327 = qd7 * t316;
+    let t328 = t322 + t326;
+    let t329 = t325 - t327;
+    let t330 = qd7 + t242;
+    let t336 = t319 * t319;
+    let t337 = t330 * t330;
+    let t338 = t336 + t337;
+    let t339 = t316 * t319;
+    let t341 = t316 * t330;
+    let t343 = t252 + t339;
+    let t348 = t329 - t341;
+    let t351 = 3.0 * t338;
+    let t352 = 3.0 * t343;
+    let t353 = 3.0 * t348;
+    let t354 = t328 * 40.5;
+    let t355 = t329 * 11.6;
+    let t356 = t252 * 0.895;
+    let t357 = t354 - t355;
+    let t358 = t356 + t357;
+    let t359 = t328 * 11.6;
+    let t360 = t328 * 0.895;
+    let t361 = t252 * 23.4;
+    let t362 = t360 - t361;
+    let t363 = t316 * 40.5;
+    let t364 = t319 * 11.6;
+    let t365 = t330 * 0.895;
+    let t366 = t363 - t364;
+    let t367 = t365 + t366;
+    let t368 = t316 * 11.6;
+    let t369 = t316 * 0.895;
+    let t370 = t330 * 23.4;
+    let t371 = t369 - t370;
+    let t372 = t319 * t371;
+    let t373 = t330 * t368;
+    let t374 = t372 + t373;
+    let t375 = t330 * t367;
+    let t376 = t316 * t371;
+    let t377 = t375 - t376;
+    let t378 = t316 * t368;
+    let t379 = t319 * t367;
+    let t380 = t378 + t379;
+    let t381 = t306 * 3.0;
+    let t382 = t313 * 3.0;
+    let t383 = t358 + t374;
+    let t384 = t359 - t377;
+    let t385 = t362 - t380;
+    let t386 = t381 - t384;
+    let t387 = t382 - t385;
+    let t394 = s_24 * t351;
+    let t395 = c_24 * t352;
+    let t396 = t394 - t395;
+    let t397 = c_24 * t351;
+    let t398 = s_24 * t352;
+    let t399 = t397 + t398;
+    let t400 = s_24 * t383;
+    let t401 = c_24 * t386;
+    let t402 = t400 + t401;
+    let t403 = c_24 * t383;
+    let t404 = s_24 * t386;
+    let t405 = t403 - t404;
+    let t406 = 0.235 * t399;
+    let t407 = 0.235 * t396;
+    let t408 = t402 + t406;
+    let t409 = t405 - t407;
+    let t410 = t273 + t396;
+    let t411 = t274 + t353;
+    let t412 = t275 - t399;
+    let t413 = t300 - t408;
+    let t414 = t298 - t387;
+    let t415 = t301 + t409;
+    let t416 = c_20 * t410;
+    let t417 = s_20 * t411;
+    let t418 = t416 + t417;
+    let t419 = s_20 * t410;
+    let t420 = c_20 * t411;
+    let t421 = t419 - t420;
+    let t422 = c_20 * t413;
+    let t423 = s_20 * t414;
+    let t424 = t422 - t423;
+    let t425 = s_20 * t413;
+    let t426 = c_20 * t414;
+    let t427 = t425 + t426;
+    let t428 = t213 - t418;
+    let t429 = t214 + t412;
+    let t430 = t215 + t421;
+    let t431 = t229 - t424;
+    let t432 = t223 + t415;
+    let t433 = t230 + t427;
+    let t434 = c_17 * t428;
+    let t435 = s_17 * t429;
+    let t436 = t434 + t435;
+    let t437 = s_17 * t428;
+    let t438 = c_17 * t429;
+    let t439 = t437 - t438;
+    let t440 = c_17 * t431;
+    let t441 = s_17 * t432;
+    let t442 = t440 + t441;
+    let t443 = s_17 * t431;
+    let t444 = c_17 * t432;
+    let t445 = t443 - t444;
+    let t446 = 1.025 * t439;
+    let t447 = 0.055 * t439;
+    let t448 = 0.055 * t430;
+    let t449 = 1.025 * t436;
     let t450 = t448 + t449;
-    let t451 = t398 * t450;
-    let t452 = t412 * t447;
-    let t453 = t451 - t452;
-    let t454 = t412 * t446;
-    let t455 = t394 * t450;
-    let t456 = t454 - t455;
-    let t457 = t394 * t447;
-    let t458 = t398 * t446;
-    let t459 = t457 - t458;
-    let t460 = t383 * 3.0;
-    let t462 = t391 * 3.0;
-    let t463 = t437 + t453;
-    let t464 = t438 + t456;
-    let t465 = t441 + t459;
-    let t466 = t464 - t460;
-    let t467 = t462 + t465;
-    let t486 = s_33 * t427;
-    let t487 = c_33 * t431;
-    let t488 = t486 + t487;
-    let t489 = c_33 * t427;
-    let t490 = s_33 * t431;
-    let t492 = t489 - t490;
-    let t493 = s_33 * t463;
-    let t494 = c_33 * t466;
-    let t495 = t493 + t494;
-    let t496 = c_33 * t463;
-    let t497 = s_33 * t466;
-    let t499 = t496 - t497;
-    let t500 = -0.235 * t492;
-    let t501 = -0.235 * t488;
-    let t503 = t495 + t500;
-    let t504 = t499 - t501;
-    let t505 = t338 + t488;
-    let t506 = t335 + t432;
-    let t507 = t339 + t492;
-    let t508 = t365 + t503;
-    let t509 = t363 + t467;
-    let t510 = t366 + t504;
-    let t511 = c_28 * t505;
-    let t512 = s_28 * t506;
-    let t514 = t511 - t512;
-    let t516 = s_28 * t505;
-    let t517 = c_28 * t506;
-    let t518 = t516 + t517;
-    let t519 = c_28 * t508;
-    let t520 = s_28 * t509;
-    let t522 = t519 - t520;
-    let t524 = s_28 * t508;
-    let t525 = c_28 * t509;
-    let t526 = t524 + t525;
-    let t527 = t271 + t514;
-    let t528 = t268 - t507;
-    let t529 = t272 + t518;
-    let t530 = t288 + t522;
-    let t531 = t280 - t510;
-    let t532 = t289 + t526;
-    let t533 = c_23 * t527;
-    let t534 = s_23 * t528;
-    let t536 = t533 - t534;
-    let t537 = s_23 * t527;
-    let t538 = -t537;
-    let t539 = c_23 * t528;
-    let t541 = t538 - t539;
-    let t542 = c_23 * t530;
-    let t543 = s_23 * t531;
-    let t545 = t542 - t543;
-    let t546 = s_23 * t530;
-    let t547 = -t546;
-    let t548 = c_23 * t531;
-    let t550 = t547 - t548;
-    let t551 = -1.025 * t541;
-    let t552 = -0.055 * t541;
-    let t554 = -0.055 * t529;
-    let t555 = -1.025 * t536;
-    let t556 = t554 - t555;
-    let t557 = t545 + t551;
-    let t558 = t532 - t552;
-    let t559 = t550 + t556;
-    let t560 = t175 + t536;
-    let t561 = t179 + t529;
-    let t562 = t184 + t541;
-    let t563 = t201 + t557;
-    let t564 = t202 + t558;
-    let t565 = t203 + t559;
-    let t566 = s_16 * t560;
-    let t567 = -t566;
-    let t568 = c_16 * t561;
-    let t570 = t567 - t568;
-    let t571 = c_16 * t560;
-    let t572 = s_16 * t561;
-    let t574 = t571 - t572;
-    let t575 = s_16 * t563;
-    let t576 = -t575;
-    let t577 = c_16 * t564;
-    let t579 = t576 - t577;
-    let t580 = c_16 * t563;
-    let t581 = s_16 * t564;
-    let t583 = t580 - t581;
-    let t584 = 1.3 * t562;
-    let t586 = 1.3 * t574;
-    let t587 = t583 - t584;
-    let t588 = t565 + t586;
-    let t589 = t88 + t570;
-    let t590 = t89 + t574;
-    let t591 = t92 + t562;
-    let t592 = t108 + t579;
-    let t593 = t104 + t587;
-    let t594 = t110 + t588;
-    let t595 = c_11 * t589;
-    let t596 = s_11 * t590;
-    let t598 = t595 - t596;
-    let t608 = s_11 * t592;
-    let t609 = c_11 * t593;
-    let t610 = t608 + t609;
-    let t613 = 0.5 * t591;
-    let t616 = t610 - t613;
-    let t617 = t598 - t54;
-    let t623 = s_5 * t617;
-    let t625 = c_5 * t591;
-    let t627 = t625 - t623;
-    [t627, t616, t594, t565, t532, t510, t467]
+    let t451 = t442 + t446;
+    let t452 = t433 + t447;
+    let t453 = t445 - t450;
+    let t454 = t138 + t436;
+    let t455 = t141 + t430;
+    let t456 = t144 + t439;
+    let t457 = t161 - t451;
+    let t458 = t162 + t452;
+    let t459 = t163 + t453;
+    let t460 = s_12 * t454;
+    let t461 = c_12 * t455;
+    let t462 = t460 - t461;
+    let t463 = c_12 * t454;
+    let t464 = s_12 * t455;
+    let t465 = t463 + t464;
+    let t466 = s_12 * t457;
+    let t467 = c_12 * t458;
+    let t468 = t466 + t467;
+    let t469 = c_12 * t457;
+    let t470 = s_12 * t458;
+    let t471 = t469 - t470;
+    let t472 = 1.3 * t456;
+    let t473 = 1.3 * t465;
+    let t474 = t471 - t472;
+    let t475 = t459 - t473;
+    let t476 = t69 + t462;
+    let t477 = t70 + t465;
+    let t478 = t72 - t456;
+    let t479 = t87 - t468;
+    let t480 = t84 + t474;
+    let t481 = t89 - t475;
+    let t482 = c_8 * t476;
+    let t483 = s_8 * t477;
+    let t484 = t482 + t483;
+    let t491 = s_8 * t479;
+    let t492 = c_8 * t480;
+    let t493 = t491 + t492;
+    let t495 = 0.5 * t478;
+    let t497 = t493 + t495;
+    let t498 = t42 + t484;
+    let t503 = s_4 * t498;
+    let t504 = c_4 * t478;
+    let t505 = t503 + t504;
+    [t505, -t497, t481, -t459, -t433, t415, t387]
 }
 /// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`.
 #[inline]
@@ -1087,550 +935,1189 @@ pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [f64; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
     let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
-    let (s_5, c_5) = libm::sincos(q2);
-    let (s_11, c_11) = libm::sincos(q3);
-    let (s_16, c_16) = libm::sincos(q4);
-    let (s_23, c_23) = libm::sincos(q5);
-    let (s_28, c_28) = libm::sincos(q6);
-    let (s_33, c_33) = libm::sincos(q7);
-    let t58 = qdd1 * 3210.0;
-    let t59 = s_5 * qdd1;
-    let t60 = -t59;
-    let t61 = c_5 * qdd1;
-    let t65 = qdd2 * 795.0;
-    let t66 = qd2 * 795.0;
-    let t67 = qd2 * t66;
-    let t69 = qdd2 * 2244.40025;
-    let t73 = t61 * 795.0;
-    let t75 = t69 - t73;
-    let t76 = 0.5 * qd2;
-    let t77 = qd2 * t76;
-    let t79 = 0.5 * qdd2;
-    let t81 = t60 - t77;
-    let t82 = c_11 * t81;
-    let t83 = s_11 * -9.81;
-    let t84 = t82 + t83;
-    let t85 = s_11 * t81;
-    let t87 = c_11 * -9.81;
-    let t88 = t87 - t85;
-    let t89 = t61 - t79;
-    let t90 = s_11 * qd2;
-    let t91 = c_11 * qd2;
-    let t92 = s_11 * qdd2;
-    let t93 = c_11 * qdd2;
-    let t94 = qd3 * t91;
-    let t96 = qd3 * t90;
-    let t98 = t92 + t94;
-    let t99 = t93 - t96;
-    let t104 = qdd3 * 1420.5;
-    let t105 = t99 * 1420.5;
-    let t107 = qd3 * 1420.5;
-    let t108 = t91 * 1420.5;
-    let t110 = t91 * t108;
-    let t111 = -t110;
-    let t112 = qd3 * t107;
-    let t113 = t111 - t112;
-    let t114 = t90 * t108;
-    let t116 = t90 * t107;
-    let t117 = t104 + t114;
-    let t118 = t116 - t105;
-    let t119 = t98 * -1709.2800000000002;
-    let t120 = qdd3 * -47.8;
-    let t121 = t119 + t120;
-    let t122 = t98 * -47.8;
-    let t123 = qdd3 * 1735.2700000000002;
-    let t124 = t122 + t123;
-    let t125 = t90 * -1709.2800000000002;
-    let t126 = qd3 * -47.8;
-    let t127 = t125 + t126;
-    let t128 = t90 * -47.8;
-    let t129 = qd3 * 1735.2700000000002;
-    let t130 = t128 + t129;
-    let t131 = t91 * t130;
-    let t132 = qd3 * t127;
-    let t133 = t90 * t130;
-    let t134 = t132 - t133;
-    let t135 = t91 * t127;
-    let t137 = t89 * 1420.5;
-    let t139 = t88 * 1420.5;
-    let t140 = t121 + t131;
-    let t141 = t124 - t135;
-    let t142 = t134 - t137;
-    let t143 = t139 + t141;
-    let t144 = 1.3 * qd3;
-    let t145 = 1.3 * t91;
-    let t147 = t91 * t145;
-    let t148 = -t147;
-    let t149 = qd3 * t144;
-    let t150 = t148 - t149;
-    let t151 = t90 * t145;
-    let t153 = t90 * t144;
-    let t154 = 1.3 * qdd3;
-    let t155 = 1.3 * t99;
-    let t157 = t88 + t154;
-    let t158 = t89 - t155;
-    let t159 = t84 + t150;
-    let t160 = t151 + t157;
-    let t161 = t153 + t158;
-    let t162 = s_16 * t159;
-    let t164 = c_16 * t160;
-    let t165 = t164 - t162;
-    let t166 = c_16 * t159;
-    let t167 = -t166;
-    let t168 = s_16 * t160;
-    let t170 = t167 - t168;
-    let t171 = s_16 * t90;
-    let t173 = c_16 * t91;
-    let t174 = t173 - t171;
-    let t175 = c_16 * t90;
-    let t176 = -t175;
-    let t177 = s_16 * t91;
-    let t179 = t176 - t177;
-    let t180 = s_16 * t98;
-    let t182 = c_16 * t99;
-    let t183 = t182 - t180;
-    let t184 = c_16 * t98;
-    let t185 = -t184;
-    let t186 = s_16 * t99;
-    let t188 = t185 - t186;
-    let t189 = qd4 * t179;
-    let t190 = t171 - t173;
-    let t191 = qd4 * t190;
-    let t192 = t183 + t189;
-    let t193 = t188 + t191;
-    let t194 = qdd3 + qdd4;
-    let t195 = qd3 + qd4;
-    let t202 = t194 * -267.25;
-    let t204 = t194 * -76.55;
-    let t205 = t192 * -267.25;
-    let t206 = t193 * -76.55;
-    let t207 = t205 - t206;
-    let t208 = t195 * -267.25;
-    let t210 = t195 * -76.55;
-    let t211 = t174 * -267.25;
-    let t212 = t179 * -76.55;
-    let t213 = t211 - t212;
-    let t214 = t179 * t213;
-    let t215 = t195 * t210;
-    let t216 = t214 - t215;
-    let t217 = t195 * t208;
-    let t218 = -t217;
-    let t219 = t174 * t213;
-    let t220 = t218 - t219;
-    let t221 = t174 * t210;
-    let t222 = t179 * t208;
-    let t224 = t221 + t222;
-    let t225 = t216 - t202;
-    let t226 = t204 + t220;
-    let t227 = t207 + t224;
-    let t228 = t192 * 351.81672;
-    let t229 = t194 * 1.62;
-    let t230 = t228 + t229;
-    let t231 = t194 * -2.43;
-    let t232 = t192 * 1.62;
-    let t233 = t193 * -2.43;
-    let t234 = t194 * 412.25721999999996;
-    let t235 = t232 + t233;
+    let (s_4, c_4) = libm::sincos(q2);
+    let (s_8, c_8) = libm::sincos(q3);
+    let (s_12, c_12) = libm::sincos(q4);
+    let (s_17, c_17) = libm::sincos(q5);
+    let (s_20, c_20) = libm::sincos(q6);
+    let (s_24, c_24) = libm::sincos(q7);
+    let t46 = qdd1 * 3210.0;
+    let t47 = s_4 * qdd1;
+    let t48 = c_4 * qdd1;
+    let t51 = qd2 * qd2;
+    let t52 = 795.0 * t51;
+    let t53 = qdd2 * 795.0;
+    let t54 = qdd2 * 2244.40025;
+    let t57 = t48 * 795.0;
+    let t58 = t54 - t57;
+    let t59 = 0.5 * t51;
+    let t60 = 0.5 * qdd2;
+    let t61 = t47 + t59;
+    let t62 = t48 - t60;
+    let t63 = c_8 * t61;
+    let t64 = s_8 * 9.81;
+    let t65 = t63 + t64;
+    let t66 = s_8 * t61;
+    let t67 = c_8 * 9.81;
+    let t68 = t66 - t67;
+    let t69 = s_8 * qd2;
+    let t70 = c_8 * qd2;
+    let t71 = s_8 * qdd2;
+    let t72 = c_8 * qdd2;
+    let t73 = qd3 * t70;
+    let t74 = qd3 * t69;
+    let t75 = t71 + t73;
+    let t76 = t72 - t74;
+    let t81 = t70 * t70;
+    let t82 = qd3 * qd3;
+    let t83 = t81 + t82;
+    let t84 = t69 * t70;
+    let t86 = qdd3 + t84;
+    let t89 = t74 - t76;
+    let t92 = 1420.5 * t83;
+    let t93 = 1420.5 * t86;
+    let t94 = 1420.5 * t89;
+    let t95 = t75 * 1709.2800000000002;
+    let t96 = qdd3 * 47.8;
+    let t97 = t95 + t96;
+    let t98 = t75 * 47.8;
+    let t99 = qdd3 * 1735.2700000000002;
+    let t100 = t98 - t99;
+    let t101 = t69 * 1709.2800000000002;
+    let t102 = qd3 * 47.8;
+    let t103 = t101 + t102;
+    let t104 = t69 * 47.8;
+    let t105 = qd3 * 1735.2700000000002;
+    let t106 = t104 - t105;
+    let t107 = t70 * t106;
+    let t108 = qd3 * t103;
+    let t109 = t69 * t106;
+    let t110 = t108 - t109;
+    let t111 = t70 * t103;
+    let t112 = t62 * 1420.5;
+    let t113 = t68 * 1420.5;
+    let t114 = t97 + t107;
+    let t115 = t100 - t111;
+    let t116 = t110 + t112;
+    let t117 = t113 - t115;
+    let t118 = 1.3 * t83;
+    let t119 = 1.3 * t86;
+    let t120 = 1.3 * t89;
+    let t121 = t65 + t118;
+    let t122 = t68 + t119;
+    let t123 = t62 + t120;
+    let t124 = s_12 * t121;
+    let t125 = c_12 * t122;
+    let t126 = t124 + t125;
+    let t127 = c_12 * t121;
+    let t128 = s_12 * t122;
+    let t129 = t127 - t128;
+    let t130 = s_12 * t69;
+    let t131 = c_12 * t70;
+    let t132 = t130 - t131;
+    let t133 = c_12 * t69;
+    let t134 = s_12 * t70;
+    let t135 = t133 + t134;
+    let t136 = s_12 * t75;
+    let t137 = c_12 * t76;
+    let t138 = t136 - t137;
+    let t139 = c_12 * t75;
+    let t140 = s_12 * t76;
+    let t141 = t139 + t140;
+    let t142 = qd4 * t135;
+    let t143 = qd4 * t132;
+    let t144 = t138 + t142;
+    let t145 = t141 - t143;
+    let t146 = qdd3 + qdd4;
+    let t147 = qd3 + qd4;
+    let t154 = t135 * t135;
+    let t155 = t147 * t147;
+    let t156 = t154 + t155;
+    let t157 = t132 * t135;
+    let t158 = t146 - t157;
+    let t159 = t132 * t147;
+    let t161 = t146 + t157;
+    let t162 = t132 * t132;
+    let t163 = t155 + t162;
+    let t164 = t135 * t147;
+    let t166 = t145 - t159;
+    let t167 = t144 + t164;
+    let t169 = 76.55 * t156;
+    let t170 = 267.25 * t158;
+    let t171 = t169 + t170;
+    let t172 = 76.55 * t161;
+    let t173 = 267.25 * t163;
+    let t174 = t172 - t173;
+    let t175 = 76.55 * t166;
+    let t176 = 267.25 * t167;
+    let t177 = t175 - t176;
+    let t178 = t144 * 351.81672;
+    let t179 = t146 * 1.62;
+    let t180 = t178 - t179;
+    let t181 = t146 * 2.43;
+    let t182 = t144 * 1.62;
+    let t183 = t145 * 2.43;
+    let t184 = t146 * 412.25721999999996;
+    let t185 = t182 - t183;
+    let t186 = t184 - t185;
+    let t187 = t132 * 351.81672;
+    let t188 = t147 * 1.62;
+    let t189 = t187 - t188;
+    let t190 = t147 * 2.43;
+    let t191 = t132 * 1.62;
+    let t192 = t135 * 2.43;
+    let t193 = t147 * 412.25721999999996;
+    let t194 = t191 - t192;
+    let t195 = t193 - t194;
+    let t196 = t135 * t195;
+    let t197 = t147 * t190;
+    let t198 = t196 - t197;
+    let t199 = t147 * t189;
+    let t200 = t132 * t195;
+    let t201 = t199 - t200;
+    let t202 = t132 * t190;
+    let t203 = t135 * t189;
+    let t204 = t202 - t203;
+    let t205 = t123 * 267.25;
+    let t206 = t123 * 76.55;
+    let t207 = t129 * 76.55;
+    let t208 = t126 * 267.25;
+    let t209 = t207 - t208;
+    let t210 = t180 + t198;
+    let t211 = t181 + t201;
+    let t212 = t186 + t204;
+    let t213 = t205 + t210;
+    let t214 = t206 - t211;
+    let t215 = t209 - t212;
+    let t216 = 0.055 * t156;
+    let t217 = 1.025 * t158;
+    let t218 = t216 + t217;
+    let t219 = 0.055 * t161;
+    let t220 = 1.025 * t163;
+    let t221 = t219 - t220;
+    let t222 = 0.055 * t166;
+    let t223 = 1.025 * t167;
+    let t224 = t222 - t223;
+    let t225 = t126 + t218;
+    let t226 = t129 - t221;
+    let t227 = t123 - t224;
+    let t228 = c_17 * t225;
+    let t229 = s_17 * t227;
+    let t230 = t228 - t229;
+    let t231 = s_17 * t225;
+    let t232 = c_17 * t227;
+    let t233 = t231 + t232;
+    let t234 = c_17 * t132;
+    let t235 = s_17 * t147;
     let t236 = t234 + t235;
-    let t237 = t174 * 351.81672;
-    let t238 = t195 * 1.62;
-    let t239 = t237 + t238;
-    let t240 = t195 * -2.43;
-    let t241 = t174 * 1.62;
-    let t242 = t179 * -2.43;
-    let t243 = t195 * 412.25721999999996;
-    let t244 = t241 + t242;
-    let t245 = t243 + t244;
-    let t246 = t179 * t245;
-    let t247 = t195 * t240;
-    let t248 = t246 - t247;
-    let t249 = t195 * t239;
-    let t250 = t174 * t245;
-    let t251 = t249 - t250;
-    let t252 = t174 * t240;
-    let t253 = t179 * t239;
-    let t254 = t252 - t253;
-    let t255 = t161 * -267.25;
-    let t256 = t161 * -76.55;
-    let t258 = t170 * -76.55;
-    let t259 = t165 * -267.25;
-    let t260 = t258 - t259;
-    let t261 = t230 + t248;
-    let t262 = t231 + t251;
-    let t263 = t236 + t254;
-    let t264 = t255 + t261;
-    let t265 = t262 - t256;
-    let t266 = t260 + t263;
-    let t267 = -1.025 * t195;
-    let t269 = -0.055 * t195;
-    let t270 = -1.025 * t174;
-    let t271 = -0.055 * t179;
-    let t272 = t270 - t271;
-    let t273 = t179 * t272;
-    let t274 = t195 * t269;
-    let t275 = t273 - t274;
-    let t276 = t195 * t267;
-    let t277 = -t276;
-    let t278 = t174 * t272;
-    let t279 = t277 - t278;
-    let t280 = t174 * t269;
-    let t281 = t179 * t267;
-    let t283 = t280 + t281;
-    let t284 = -1.025 * t194;
-    let t286 = -0.055 * t194;
-    let t287 = -1.025 * t192;
-    let t288 = -0.055 * t193;
-    let t289 = t287 - t288;
-    let t290 = t165 - t284;
-    let t291 = t170 + t286;
-    let t292 = t161 + t289;
-    let t293 = t275 + t290;
-    let t294 = t279 + t291;
-    let t295 = t283 + t292;
-    let t296 = c_23 * t293;
-    let t297 = s_23 * t295;
-    let t299 = t296 - t297;
-    let t300 = s_23 * t293;
-    let t301 = -t300;
-    let t302 = c_23 * t295;
-    let t304 = t301 - t302;
-    let t305 = c_23 * t174;
-    let t306 = s_23 * t195;
-    let t308 = t305 - t306;
-    let t309 = s_23 * t174;
-    let t310 = -t309;
-    let t311 = c_23 * t195;
-    let t313 = t310 - t311;
-    let t314 = c_23 * t192;
-    let t315 = s_23 * t194;
-    let t317 = t314 - t315;
-    let t318 = s_23 * t192;
-    let t319 = -t318;
-    let t320 = c_23 * t194;
-    let t322 = t319 - t320;
-    let t323 = qd5 * t313;
-    let t324 = t306 - t305;
-    let t325 = qd5 * t324;
-    let t326 = t317 + t323;
-    let t327 = t322 + t325;
-    let t328 = qdd5 + t193;
-    let t329 = qd5 + t179;
-    let t336 = t328 * 1.8;
-    let t338 = t328 * 0.36;
-    let t339 = t326 * 1.8;
-    let t340 = t327 * 0.36;
-    let t341 = t339 - t340;
-    let t342 = t329 * 1.8;
-    let t344 = t329 * 0.36;
-    let t345 = t308 * 1.8;
-    let t346 = t313 * 0.36;
-    let t347 = t345 - t346;
-    let t348 = t313 * t347;
-    let t349 = t329 * t344;
-    let t350 = t348 - t349;
-    let t351 = t329 * t342;
-    let t352 = -t351;
-    let t353 = t308 * t347;
-    let t354 = t352 - t353;
-    let t355 = t308 * t344;
-    let t356 = t313 * t342;
-    let t358 = t355 + t356;
-    let t359 = t350 - t336;
-    let t360 = t338 + t354;
-    let t361 = t341 + t358;
-    let t362 = t326 * 97.01728;
-    let t363 = t328 * -0.144;
-    let t364 = t362 + t363;
-    let t365 = t328 * -0.72;
-    let t366 = t326 * -0.144;
-    let t367 = t327 * -0.72;
-    let t368 = t328 * 142.5;
-    let t369 = t366 + t367;
-    let t370 = t368 + t369;
-    let t371 = t308 * 97.01728;
-    let t372 = t329 * -0.144;
+    let t237 = s_17 * t132;
+    let t238 = c_17 * t147;
+    let t239 = t237 - t238;
+    let t240 = c_17 * t144;
+    let t241 = s_17 * t146;
+    let t242 = t240 + t241;
+    let t243 = s_17 * t144;
+    let t244 = c_17 * t146;
+    let t245 = t243 - t244;
+    let t246 = qd5 * t239;
+    let t247 = qd5 * t236;
+    let t248 = t242 - t246;
+    let t249 = t245 + t247;
+    let t250 = qdd5 - t145;
+    let t251 = qd5 - t135;
+    let t258 = t239 * t239;
+    let t259 = t251 * t251;
+    let t260 = t258 + t259;
+    let t261 = t236 * t239;
+    let t262 = t250 + t261;
+    let t263 = t236 * t251;
+    let t265 = t250 - t261;
+    let t266 = t236 * t236;
+    let t267 = t259 + t266;
+    let t268 = t239 * t251;
+    let t270 = t249 + t263;
+    let t271 = t248 - t268;
+    let t273 = 0.36 * t260;
+    let t274 = 1.8 * t262;
+    let t275 = t273 + t274;
+    let t276 = 0.36 * t265;
+    let t277 = 1.8 * t267;
+    let t278 = t276 - t277;
+    let t279 = 0.36 * t270;
+    let t280 = 1.8 * t271;
+    let t281 = t279 + t280;
+    let t282 = t248 * 97.01728;
+    let t283 = t250 * 0.144;
+    let t284 = t282 + t283;
+    let t285 = t250 * 0.72;
+    let t286 = t248 * 0.144;
+    let t287 = t249 * 0.72;
+    let t288 = t250 * 142.5;
+    let t289 = t286 - t287;
+    let t290 = t288 + t289;
+    let t291 = t236 * 97.01728;
+    let t292 = t251 * 0.144;
+    let t293 = t291 + t292;
+    let t294 = t251 * 0.72;
+    let t295 = t236 * 0.144;
+    let t296 = t239 * 0.72;
+    let t297 = t251 * 142.5;
+    let t298 = t295 - t296;
+    let t299 = t297 + t298;
+    let t300 = t239 * t299;
+    let t301 = t251 * t294;
+    let t302 = t300 + t301;
+    let t303 = t251 * t293;
+    let t304 = t236 * t299;
+    let t305 = t303 - t304;
+    let t306 = t236 * t294;
+    let t307 = t239 * t293;
+    let t308 = t306 + t307;
+    let t309 = t226 * 1.8;
+    let t310 = t226 * 0.36;
+    let t311 = t233 * 0.36;
+    let t312 = t230 * 1.8;
+    let t313 = t311 + t312;
+    let t314 = t284 - t302;
+    let t315 = t285 + t305;
+    let t316 = t290 + t308;
+    let t317 = t309 - t314;
+    let t318 = t310 + t315;
+    let t319 = t313 - t316;
+    let t320 = c_20 * t230;
+    let t321 = s_20 * t226;
+    let t322 = t320 + t321;
+    let t323 = s_20 * t230;
+    let t324 = c_20 * t226;
+    let t325 = t323 - t324;
+    let t326 = c_20 * t236;
+    let t327 = s_20 * t251;
+    let t328 = t326 - t327;
+    let t329 = s_20 * t236;
+    let t330 = c_20 * t251;
+    let t331 = t329 + t330;
+    let t332 = c_20 * t248;
+    let t333 = s_20 * t250;
+    let t334 = t332 - t333;
+    let t335 = s_20 * t248;
+    let t336 = c_20 * t250;
+    let t337 = t335 + t336;
+    let t338 = qd6 * t331;
+    let t339 = qd6 * t328;
+    let t340 = t334 - t338;
+    let t341 = t337 + t339;
+    let t342 = qdd6 - t249;
+    let t343 = qd6 - t239;
+    let t349 = t343 * t343;
+    let t351 = t328 * t331;
+    let t352 = t342 + t351;
+    let t356 = t328 * t328;
+    let t357 = t349 + t356;
+    let t358 = t331 * t343;
+    let t361 = t340 - t358;
+    let t363 = 69.25 * t352;
+    let t364 = 69.25 * t357;
+    let t365 = 69.25 * t361;
+    let t366 = t340 * 16.800000000000004;
+    let t367 = t341 * 17.1;
+    let t368 = t366 + t367;
+    let t369 = t340 * 17.1;
+    let t370 = t342 * 170.88375;
+    let t371 = t328 * 16.800000000000004;
+    let t372 = t331 * 17.1;
     let t373 = t371 + t372;
-    let t374 = t329 * -0.72;
-    let t375 = t308 * -0.144;
-    let t376 = t313 * -0.72;
-    let t377 = t329 * 142.5;
-    let t378 = t375 + t376;
-    let t379 = t377 + t378;
-    let t380 = t313 * t379;
-    let t381 = t329 * t374;
-    let t382 = t380 - t381;
-    let t383 = t329 * t373;
-    let t384 = t308 * t379;
-    let t385 = t383 - t384;
-    let t386 = t308 * t374;
-    let t387 = t313 * t373;
-    let t388 = t386 - t387;
-    let t389 = t294 * 1.8;
-    let t390 = t294 * 0.36;
-    let t392 = t304 * 0.36;
-    let t393 = t299 * 1.8;
-    let t394 = t392 - t393;
-    let t395 = t364 + t382;
-    let t396 = t365 + t385;
-    let t397 = t370 + t388;
-    let t398 = t389 + t395;
-    let t399 = t396 - t390;
-    let t400 = t394 + t397;
-    let t401 = c_28 * t299;
-    let t402 = s_28 * t294;
-    let t403 = t401 + t402;
-    let t404 = s_28 * t299;
-    let t406 = c_28 * t294;
-    let t407 = t406 - t404;
-    let t408 = t302 - t301;
-    let t409 = c_28 * t308;
-    let t410 = s_28 * t329;
-    let t411 = t409 + t410;
-    let t412 = s_28 * t308;
-    let t414 = c_28 * t329;
-    let t415 = t414 - t412;
-    let t416 = t311 - t310;
-    let t417 = c_28 * t326;
-    let t418 = s_28 * t328;
-    let t419 = t417 + t418;
-    let t420 = s_28 * t326;
-    let t422 = c_28 * t328;
-    let t423 = t422 - t420;
-    let t425 = qd6 * t415;
-    let t427 = qd6 * t411;
-    let t429 = t419 + t425;
-    let t430 = t423 - t427;
-    let t431 = qdd6 - t327;
-    let t432 = qd6 + t416;
-    let t437 = t431 * -69.25;
-    let t439 = t429 * -69.25;
-    let t440 = t432 * -69.25;
-    let t442 = t411 * -69.25;
-    let t443 = t415 * t442;
-    let t444 = t432 * t440;
-    let t445 = -t444;
-    let t446 = t411 * t442;
+    let t374 = t328 * 17.1;
+    let t375 = t343 * 170.88375;
+    let t376 = t331 * t375;
+    let t377 = t343 * t374;
+    let t378 = t376 + t377;
+    let t379 = t343 * t373;
+    let t380 = t328 * t375;
+    let t381 = t379 + t380;
+    let t382 = t328 * t374;
+    let t383 = t331 * t373;
+    let t384 = t382 - t383;
+    let t385 = t233 * 69.25;
+    let t386 = t322 * 69.25;
+    let t387 = t368 + t378;
+    let t388 = t369 - t381;
+    let t389 = t370 + t384;
+    let t390 = t385 - t387;
+    let t391 = t386 + t389;
+    let t392 = 0.235 * t352;
+    let t393 = 0.235 * t357;
+    let t394 = 0.235 * t361;
+    let t395 = t322 + t392;
+    let t396 = t325 - t393;
+    let t397 = t233 + t394;
+    let t401 = c_24 * t395;
+    let t402 = s_24 * t397;
+    let t403 = t401 - t402;
+    let t404 = s_24 * t328;
+    let t405 = c_24 * t343;
+    let t406 = t404 - t405;
+    let t407 = c_24 * t328;
+    let t408 = s_24 * t343;
+    let t409 = t407 + t408;
+    let t410 = s_24 * t340;
+    let t411 = c_24 * t342;
+    let t412 = t410 - t411;
+    let t413 = c_24 * t340;
+    let t414 = s_24 * t342;
+    let t415 = t413 + t414;
+    let t416 = qd7 * t409;
+    let t417 = qd7 * t406;
+    let t418 = t412 + t416;
+    let t419 = t415 - t417;
+    let t420 = qdd7 + t341;
+    let t421 = qd7 + t331;
+    let t427 = t409 * t409;
+    let t428 = t421 * t421;
+    let t429 = t427 + t428;
+    let t430 = t406 * t409;
+    let t432 = t406 * t421;
+    let t434 = t420 + t430;
+    let t439 = t419 - t432;
+    let t442 = 3.0 * t429;
+    let t443 = 3.0 * t434;
+    let t444 = 3.0 * t439;
+    let t445 = t418 * 40.5;
+    let t446 = t419 * 11.6;
+    let t447 = t420 * 0.895;
+    let t448 = t445 - t446;
+    let t449 = t447 + t448;
+    let t450 = t418 * 11.6;
+    let t451 = t418 * 0.895;
+    let t452 = t420 * 23.4;
+    let t453 = t451 - t452;
+    let t454 = t406 * 40.5;
+    let t455 = t409 * 11.6;
+    let t456 = t421 * 0.895;
+    let t457 = t454 - t455;
+    let t458 = t456 + t457;
+    let t459 = t406 * 11.6;
+    let t460 = t406 * 0.895;
+    let t461 = t421 * 23.4;
+    let t462 = t460 - t461;
+    let t463 = t409 * t462;
+    let t464 = t421 * t459;
+    let t465 = t463 + t464;
+    let t466 = t421 * t458;
+    let t467 = t406 * t462;
+    let t468 = t466 - t467;
+    let t469 = t406 * t459;
+    let t470 = t409 * t458;
+    let t471 = t469 + t470;
+    let t472 = t396 * 3.0;
+    let t473 = t403 * 3.0;
+    let t474 = t449 + t465;
+    let t475 = t450 - t468;
+    let t476 = t453 - t471;
+    let t477 = t472 - t475;
+    let t478 = t473 - t476;
+    let t485 = s_24 * t442;
+    let t486 = c_24 * t443;
+    let t487 = t485 - t486;
+    let t488 = c_24 * t442;
+    let t489 = s_24 * t443;
+    let t490 = t488 + t489;
+    let t491 = s_24 * t474;
+    let t492 = c_24 * t477;
+    let t493 = t491 + t492;
+    let t494 = c_24 * t474;
+    let t495 = s_24 * t477;
+    let t496 = t494 - t495;
+    let t497 = 0.235 * t490;
+    let t498 = 0.235 * t487;
+    let t499 = t493 + t497;
+    let t500 = t496 - t498;
+    let t501 = t363 - t487;
+    let t502 = t364 + t444;
+    let t503 = t365 - t490;
+    let t504 = t390 - t499;
+    let t505 = t388 - t478;
+    let t506 = t391 + t500;
+    let t507 = c_20 * t501;
+    let t508 = s_20 * t502;
+    let t509 = t507 - t508;
+    let t510 = s_20 * t501;
+    let t511 = c_20 * t502;
+    let t512 = t510 + t511;
+    let t513 = c_20 * t504;
+    let t514 = s_20 * t505;
+    let t515 = t513 - t514;
+    let t516 = s_20 * t504;
+    let t517 = c_20 * t505;
+    let t518 = t516 + t517;
+    let t519 = t275 - t509;
+    let t520 = t278 - t503;
+    let t521 = t281 - t512;
+    let t522 = t317 - t515;
+    let t523 = t318 + t506;
+    let t524 = t319 + t518;
+    let t525 = c_17 * t519;
+    let t526 = s_17 * t520;
+    let t527 = t525 + t526;
+    let t528 = s_17 * t519;
+    let t529 = c_17 * t520;
+    let t530 = t528 - t529;
+    let t531 = c_17 * t522;
+    let t532 = s_17 * t523;
+    let t533 = t531 + t532;
+    let t534 = s_17 * t522;
+    let t535 = c_17 * t523;
+    let t536 = t534 - t535;
+    let t537 = 1.025 * t530;
+    let t538 = 0.055 * t530;
+    let t539 = 0.055 * t521;
+    let t540 = 1.025 * t527;
+    let t541 = t539 - t540;
+    let t542 = t533 - t537;
+    let t543 = t524 - t538;
+    let t544 = t536 - t541;
+    let t545 = t171 - t527;
+    let t546 = t174 + t521;
+    let t547 = t177 - t530;
+    let t548 = t213 - t542;
+    let t549 = t214 - t543;
+    let t550 = t215 + t544;
+    let t551 = s_12 * t545;
+    let t552 = c_12 * t546;
+    let t553 = t551 - t552;
+    let t554 = c_12 * t545;
+    let t555 = s_12 * t546;
+    let t556 = t554 + t555;
+    let t557 = s_12 * t548;
+    let t558 = c_12 * t549;
+    let t559 = t557 - t558;
+    let t560 = c_12 * t548;
+    let t561 = s_12 * t549;
+    let t562 = t560 + t561;
+    let t563 = 1.3 * t547;
+    let t564 = 1.3 * t556;
+    let t565 = t562 - t563;
+    let t566 = t550 - t564;
+    let t567 = t92 + t553;
+    let t568 = t93 + t556;
+    let t569 = t94 - t547;
+    let t570 = t114 - t559;
+    let t571 = t116 + t565;
+    let t572 = t117 - t566;
+    let t573 = c_8 * t567;
+    let t574 = s_8 * t568;
+    let t575 = t573 + t574;
+    let t582 = s_8 * t570;
+    let t583 = c_8 * t571;
+    let t584 = t582 + t583;
+    let t586 = 0.5 * t569;
+    let t588 = t584 + t586;
+    let t589 = t52 + t575;
+    let t590 = t53 - t569;
+    let t592 = t58 - t588;
+    let t596 = s_4 * t589;
+    let t597 = c_4 * t590;
+    let t598 = t596 - t597;
+    let t610 = t46 + t598;
+    [t610, t592, t572, -t550, -t524, t506, t478]
+}
+/// `(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.
+#[inline]
+pub fn mass_matrix_and_h_vector(
+    q: &[f64; 7],
+    qd: &[f64; 7],
+) -> ([[f64; 7]; 7], [f64; 7]) {
+    let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+    let (s_4, c_4) = libm::sincos(q2);
+    let (s_8, c_8) = libm::sincos(q3);
+    let (s_12, c_12) = libm::sincos(q4);
+    let (s_17, c_17) = libm::sincos(q5);
+    let (s_20, c_20) = libm::sincos(q6);
+    let (s_24, c_24) = libm::sincos(q7);
+    let t57 = s_24 * 3.0;
+    let t58 = c_24 * 3.0;
+    let t59 = s_24 * 40.5;
+    let t60 = c_24 * 11.6;
+    let t61 = t59 - t60;
+    let t62 = s_24 * 11.6;
+    let t63 = s_24 * t61;
+    let t64 = c_24 * t62;
+    let t65 = t63 - t64;
+    let t66 = c_24 * t61;
+    let t67 = s_24 * t62;
+    let t68 = t66 + t67;
+    let t69 = 40.5 - t65;
+    let t76 = s_24 * 1.6;
+    let t78 = c_24 * 1.6;
+    let t79 = 16.800000000000004 + t65;
+    let t80 = 17.1 + t76;
+    let t81 = 170.88375 - t69;
+    let t82 = c_20 * t57;
+    let t83 = s_20 * 69.25;
+    let t84 = t82 + t83;
+    let t85 = s_20 * t57;
+    let t86 = c_20 * 69.25;
+    let t87 = t85 - t86;
+    let t88 = c_20 * t79;
+    let t89 = s_20 * t80;
+    let t90 = t88 + t89;
+    let t91 = c_20 * t80;
+    let t92 = s_20 * 23.4;
+    let t93 = t91 - t92;
+    let t94 = c_20 * t90;
+    let t95 = s_20 * t93;
+    let t96 = t94 + t95;
+    let t97 = s_20 * t90;
+    let t98 = c_20 * t93;
+    let t99 = t97 - t98;
+    let t100 = 23.4 - t79;
+    let t101 = t96 + t100;
+    let t102 = c_20 * t68;
+    let t103 = s_20 * t78;
+    let t104 = t102 + t103;
+    let t105 = s_20 * t68;
+    let t106 = c_20 * t78;
+    let t107 = t105 - t106;
+    let t108 = 97.01728 - t96;
+    let t109 = 0.144 + t99;
+    let t110 = 0.72 - t107;
+    let t111 = 142.5 + t101;
+    let t112 = 0.36 + t84;
+    let t113 = 1.8 - t58;
+    let t114 = c_17 * t112;
+    let t115 = s_17 * t113;
+    let t116 = t114 - t115;
+    let t117 = s_17 * t112;
+    let t118 = c_17 * t113;
+    let t119 = t117 + t118;
+    let t120 = c_17 * t108;
+    let t121 = s_17 * t104;
+    let t122 = t120 - t121;
+    let t123 = c_17 * t104;
+    let t124 = s_17 * t81;
+    let t125 = t123 - t124;
+    let t126 = c_17 * t122;
+    let t127 = s_17 * t125;
+    let t128 = t126 - t127;
+    let t129 = s_17 * t122;
+    let t130 = c_17 * t125;
+    let t131 = t129 + t130;
+    let t132 = t81 + t108;
+    let t133 = t128 - t132;
+    let t134 = c_17 * t109;
+    let t135 = s_17 * t110;
+    let t136 = t134 - t135;
+    let t137 = s_17 * t109;
+    let t138 = c_17 * t110;
+    let t139 = t137 + t138;
+    let t143 = 0.055 * t116;
+    let t147 = t87 * 2.05;
+    let t148 = t128 - t147;
+    let t150 = 1.025 * t116;
+    let t151 = 0.055 * t87;
+    let t152 = t150 + t151;
+    let t153 = t136 - t152;
+    let t154 = 0.055 * t119;
+    let t155 = t131 + t154;
+    let t158 = t116 * 0.11;
+    let t159 = t111 - t158;
+    let t160 = 1.025 * t119;
+    let t161 = t139 - t160;
+    let t162 = t147 + t158;
+    let t163 = t133 + t162;
+    let t164 = 351.81672 + t148;
+    let t165 = 1.62 - t155;
+    let t166 = 2.43 - t161;
+    let t167 = 412.25721999999996 - t163;
+    let t168 = 76.55 - t116;
+    let t169 = 267.25 - t87;
+    let t170 = s_12 * t168;
+    let t171 = c_12 * t169;
+    let t172 = t170 + t171;
+    let t173 = c_12 * t168;
+    let t174 = s_12 * t169;
+    let t175 = t173 - t174;
+    let t176 = s_12 * t164;
+    let t177 = c_12 * t153;
+    let t178 = t176 - t177;
+    let t179 = s_12 * t153;
+    let t180 = c_12 * t159;
+    let t181 = t179 - t180;
+    let t182 = s_12 * t178;
+    let t183 = c_12 * t181;
+    let t184 = t182 - t183;
+    let t185 = c_12 * t178;
+    let t186 = s_12 * t181;
+    let t187 = t185 + t186;
+    let t188 = t159 + t164;
+    let t189 = t184 - t188;
+    let t190 = s_12 * t165;
+    let t191 = c_12 * t166;
+    let t192 = t190 - t191;
+    let t193 = c_12 * t165;
+    let t194 = s_12 * t166;
+    let t195 = t193 + t194;
+    let t197 = 1.3 * t172;
+    let t198 = 1.3 * t175;
+    let t199 = t187 - t198;
+    let t200 = 1.3 * t119;
+    let t201 = t192 - t200;
+    let t203 = t172 * 2.6;
+    let t204 = t189 - t203;
+    let t205 = t167 + t203;
+    let t206 = 1709.2800000000002 - t184;
+    let t207 = 47.8 + t201;
+    let t208 = 1735.2700000000002 + t205;
+    let t209 = 1420.5 + t172;
+    let t210 = c_8 * t209;
+    let t211 = s_8 * t175;
+    let t212 = t210 + t211;
+    let t213 = s_8 * t209;
+    let t214 = c_8 * t175;
+    let t215 = t213 - t214;
+    let t216 = c_8 * t206;
+    let t217 = s_8 * t199;
+    let t218 = t216 - t217;
+    let t219 = c_8 * t199;
+    let t220 = s_8 * t204;
+    let t221 = t219 - t220;
+    let t222 = c_8 * t218;
+    let t223 = s_8 * t221;
+    let t224 = t222 - t223;
+    let t228 = t204 + t206;
+    let t229 = t224 - t228;
+    let t233 = s_8 * t207;
+    let t234 = c_8 * t195;
+    let t235 = t233 - t234;
+    let t243 = t212 + t229;
+    let t244 = 2244.40025 + t243;
+    let t245 = 795.0 + t212;
+    let t246 = c_4 * t245;
+    let t247 = s_4 * t119;
+    let t248 = t246 - t247;
+    let t284 = s_4 * t215;
+    let t295 = t167 + t197;
+    let t296 = s_8 * t172;
+    let t297 = t214 - t296;
+    let t302 = s_8 * t192;
+    let t303 = t234 - t302;
+    let t307 = s_4 * t297;
+    let t318 = t136 - t150;
+    let t319 = t111 - t143;
+    let t320 = s_12 * t119;
+    let t321 = c_12 * t119;
+    let t322 = s_12 * t318;
+    let t323 = c_12 * t319;
+    let t324 = t322 - t323;
+    let t325 = c_12 * t318;
+    let t326 = s_12 * t319;
+    let t327 = t325 + t326;
+    let t328 = 1.3 * t116;
+    let t329 = 1.3 * t321;
+    let t330 = t327 - t328;
+    let t331 = t161 - t329;
+    let t332 = c_8 * t320;
+    let t333 = s_8 * t321;
+    let t334 = t332 + t333;
+    let t341 = s_8 * t324;
+    let t342 = c_8 * t330;
+    let t343 = t341 - t342;
+    let t345 = 0.5 * t116;
+    let t347 = t343 + t345;
+    let t351 = s_4 * t334;
+    let t352 = c_4 * t116;
+    let t353 = t351 + t352;
+    let t364 = c_17 * t87;
+    let t365 = s_17 * t87;
+    let t366 = c_17 * t81;
+    let t367 = t121 + t366;
+    let t368 = 1.025 * t365;
+    let t369 = 0.055 * t365;
+    let t370 = 0.055 * t84;
+    let t371 = 1.025 * t364;
+    let t372 = t370 + t371;
+    let t373 = t125 + t368;
+    let t374 = t107 - t369;
+    let t375 = t367 - t372;
+    let t376 = s_12 * t364;
+    let t377 = c_12 * t84;
+    let t378 = t376 - t377;
+    let t379 = c_12 * t364;
+    let t380 = s_12 * t84;
+    let t381 = t379 + t380;
+    let t382 = s_12 * t373;
+    let t383 = c_12 * t374;
+    let t384 = t382 + t383;
+    let t385 = c_12 * t373;
+    let t386 = s_12 * t374;
+    let t387 = t385 - t386;
+    let t388 = 1.3 * t365;
+    let t389 = 1.3 * t381;
+    let t390 = t387 + t388;
+    let t391 = t375 - t389;
+    let t392 = c_8 * t378;
+    let t393 = s_8 * t381;
+    let t394 = t392 + t393;
+    let t401 = s_8 * t384;
+    let t402 = c_8 * t390;
+    let t403 = t401 - t402;
+    let t405 = 0.5 * t365;
+    let t407 = t403 - t405;
+    let t411 = s_4 * t394;
+    let t412 = c_4 * t365;
+    let t413 = t411 - t412;
+    let t424 = c_20 * t58;
+    let t425 = s_20 * t58;
+    let t426 = c_20 * t76;
+    let t427 = t92 - t426;
+    let t428 = s_20 * t76;
+    let t429 = c_20 * 23.4;
+    let t430 = t428 + t429;
+    let t431 = c_17 * t424;
+    let t432 = s_17 * t57;
+    let t433 = t431 - t432;
+    let t434 = s_17 * t424;
+    let t435 = c_17 * t57;
+    let t436 = t434 + t435;
+    let t437 = c_17 * t427;
+    let t438 = s_17 * t78;
+    let t439 = t437 - t438;
+    let t440 = s_17 * t427;
+    let t441 = c_17 * t78;
+    let t442 = t440 + t441;
+    let t443 = 1.025 * t436;
+    let t444 = 0.055 * t436;
+    let t445 = 0.055 * t425;
+    let t446 = 1.025 * t433;
     let t447 = t445 - t446;
-    let t448 = t415 * t440;
-    let t450 = t443 - t437;
-    let t451 = t439 + t448;
-    let t452 = t429 * -16.800000000000004;
-    let t453 = t430 * 17.1;
-    let t454 = t452 + t453;
-    let t455 = t429 * 17.1;
-    let t456 = t431 * 170.88375;
-    let t457 = t411 * -16.800000000000004;
-    let t458 = t415 * 17.1;
-    let t459 = t457 + t458;
-    let t460 = t411 * 17.1;
-    let t461 = t432 * 170.88375;
-    let t462 = t415 * t461;
-    let t463 = t432 * t460;
-    let t464 = t462 - t463;
-    let t465 = t432 * t459;
-    let t466 = t411 * t461;
-    let t467 = t465 - t466;
-    let t468 = t411 * t460;
-    let t469 = t415 * t459;
-    let t470 = t468 - t469;
-    let t471 = t408 * -69.25;
-    let t472 = t403 * -69.25;
-    let t474 = t454 + t464;
-    let t475 = t455 + t467;
-    let t476 = t456 + t470;
-    let t477 = t471 + t474;
-    let t478 = t476 - t472;
-    let t479 = -0.235 * t432;
-    let t481 = -0.235 * t411;
-    let t482 = t415 * t481;
-    let t483 = t432 * t479;
-    let t484 = -t483;
-    let t485 = t411 * t481;
-    let t486 = t484 - t485;
-    let t487 = t415 * t479;
-    let t489 = -0.235 * t431;
-    let t491 = -0.235 * t429;
-    let t492 = t403 - t489;
-    let t493 = t408 + t491;
-    let t494 = t482 + t492;
-    let t495 = t407 + t486;
-    let t496 = t487 + t493;
-    let t500 = c_33 * t494;
-    let t501 = s_33 * t496;
-    let t503 = t500 - t501;
-    let t504 = s_33 * t411;
-    let t505 = c_33 * t432;
-    let t506 = t504 + t505;
-    let t507 = c_33 * t411;
-    let t508 = s_33 * t432;
-    let t510 = t507 - t508;
-    let t511 = s_33 * t429;
-    let t512 = c_33 * t431;
-    let t513 = t511 + t512;
-    let t514 = c_33 * t429;
-    let t515 = s_33 * t431;
-    let t517 = t514 - t515;
-    let t518 = qd7 * t510;
-    let t520 = qd7 * t506;
-    let t522 = t513 + t518;
-    let t523 = t517 - t520;
-    let t524 = qdd7 + t430;
-    let t525 = qd7 + t415;
-    let t531 = t524 * 3.0;
-    let t532 = t523 * 3.0;
-    let t534 = t525 * 3.0;
-    let t535 = t510 * 3.0;
-    let t537 = t510 * t535;
-    let t538 = -t537;
-    let t539 = t525 * t534;
-    let t540 = t538 - t539;
-    let t541 = t506 * t535;
-    let t543 = t506 * t534;
-    let t544 = t531 + t541;
-    let t545 = t543 - t532;
-    let t546 = t522 * -40.5;
-    let t547 = t523 * 11.6;
-    let t548 = t524 * 0.895;
-    let t549 = t546 + t547;
-    let t550 = t548 + t549;
-    let t551 = t522 * 11.6;
-    let t552 = t522 * 0.895;
-    let t553 = t524 * 23.4;
-    let t554 = t552 + t553;
-    let t555 = t506 * -40.5;
-    let t556 = t510 * 11.6;
-    let t557 = t525 * 0.895;
-    let t558 = t555 + t556;
-    let t559 = t557 + t558;
-    let t560 = t506 * 11.6;
-    let t561 = t506 * 0.895;
-    let t562 = t525 * 23.4;
-    let t563 = t561 + t562;
-    let t564 = t510 * t563;
-    let t565 = t525 * t560;
-    let t566 = t564 - t565;
-    let t567 = t525 * t559;
-    let t568 = t506 * t563;
-    let t569 = t567 - t568;
-    let t570 = t506 * t560;
-    let t571 = t510 * t559;
-    let t572 = t570 - t571;
-    let t573 = t495 * 3.0;
-    let t575 = t503 * 3.0;
-    let t576 = t550 + t566;
-    let t577 = t551 + t569;
-    let t578 = t554 + t572;
-    let t579 = t577 - t573;
-    let t580 = t575 + t578;
-    let t599 = s_33 * t540;
-    let t600 = c_33 * t544;
-    let t601 = t599 + t600;
-    let t602 = c_33 * t540;
-    let t603 = s_33 * t544;
-    let t605 = t602 - t603;
-    let t606 = s_33 * t576;
-    let t607 = c_33 * t579;
-    let t608 = t606 + t607;
-    let t609 = c_33 * t576;
-    let t610 = s_33 * t579;
-    let t612 = t609 - t610;
-    let t613 = -0.235 * t605;
-    let t614 = -0.235 * t601;
-    let t616 = t608 + t613;
-    let t617 = t612 - t614;
-    let t618 = t450 + t601;
-    let t619 = t447 + t545;
-    let t620 = t451 + t605;
-    let t621 = t477 + t616;
-    let t622 = t475 + t580;
-    let t623 = t478 + t617;
-    let t624 = c_28 * t618;
-    let t625 = s_28 * t619;
-    let t627 = t624 - t625;
-    let t629 = s_28 * t618;
-    let t630 = c_28 * t619;
-    let t631 = t629 + t630;
-    let t632 = c_28 * t621;
-    let t633 = s_28 * t622;
-    let t635 = t632 - t633;
-    let t637 = s_28 * t621;
-    let t638 = c_28 * t622;
-    let t639 = t637 + t638;
-    let t640 = t359 + t627;
-    let t641 = t360 - t620;
-    let t642 = t361 + t631;
-    let t643 = t398 + t635;
-    let t644 = t399 - t623;
-    let t645 = t400 + t639;
-    let t646 = c_23 * t640;
-    let t647 = s_23 * t641;
-    let t649 = t646 - t647;
-    let t650 = s_23 * t640;
-    let t651 = -t650;
-    let t652 = c_23 * t641;
-    let t654 = t651 - t652;
-    let t655 = c_23 * t643;
-    let t656 = s_23 * t644;
-    let t658 = t655 - t656;
-    let t659 = s_23 * t643;
-    let t660 = -t659;
-    let t661 = c_23 * t644;
-    let t663 = t660 - t661;
-    let t664 = -1.025 * t654;
-    let t665 = -0.055 * t654;
-    let t667 = -0.055 * t642;
-    let t668 = -1.025 * t649;
-    let t669 = t667 - t668;
-    let t670 = t658 + t664;
-    let t671 = t645 - t665;
-    let t672 = t663 + t669;
-    let t673 = t225 + t649;
-    let t674 = t226 + t642;
-    let t675 = t227 + t654;
-    let t676 = t264 + t670;
-    let t677 = t265 + t671;
-    let t678 = t266 + t672;
-    let t679 = s_16 * t673;
-    let t680 = -t679;
-    let t681 = c_16 * t674;
-    let t683 = t680 - t681;
-    let t684 = c_16 * t673;
-    let t685 = s_16 * t674;
-    let t687 = t684 - t685;
-    let t688 = s_16 * t676;
-    let t689 = -t688;
-    let t690 = c_16 * t677;
-    let t692 = t689 - t690;
-    let t693 = c_16 * t676;
-    let t694 = s_16 * t677;
-    let t696 = t693 - t694;
-    let t697 = 1.3 * t675;
-    let t699 = 1.3 * t687;
-    let t700 = t696 - t697;
-    let t701 = t678 + t699;
-    let t702 = t113 + t683;
-    let t703 = t117 + t687;
-    let t704 = t118 + t675;
-    let t705 = t140 + t692;
-    let t706 = t142 + t700;
-    let t707 = t143 + t701;
-    let t708 = c_11 * t702;
-    let t709 = s_11 * t703;
-    let t711 = t708 - t709;
-    let t721 = s_11 * t705;
-    let t722 = c_11 * t706;
-    let t723 = t721 + t722;
-    let t726 = 0.5 * t704;
-    let t729 = t723 - t726;
-    let t730 = t711 - t67;
-    let t731 = t65 - t704;
-    let t733 = t75 + t729;
-    let t738 = s_5 * t730;
-    let t739 = -t738;
-    let t740 = c_5 * t731;
-    let t742 = t739 - t740;
-    let t758 = t58 + t742;
-    [t758, t733, t707, t678, t645, t623, t580]
+    let t448 = t439 - t443;
+    let t449 = t430 - t444;
+    let t450 = t442 - t447;
+    let t451 = s_12 * t433;
+    let t452 = c_12 * t425;
+    let t453 = t451 + t452;
+    let t454 = c_12 * t433;
+    let t455 = s_12 * t425;
+    let t456 = t454 - t455;
+    let t457 = s_12 * t448;
+    let t458 = c_12 * t449;
+    let t459 = t457 - t458;
+    let t460 = c_12 * t448;
+    let t461 = s_12 * t449;
+    let t462 = t460 + t461;
+    let t463 = 1.3 * t436;
+    let t464 = 1.3 * t456;
+    let t465 = t462 - t463;
+    let t466 = t450 + t464;
+    let t467 = c_8 * t453;
+    let t468 = s_8 * t456;
+    let t469 = t467 + t468;
+    let t476 = s_8 * t459;
+    let t477 = c_8 * t465;
+    let t478 = t476 - t477;
+    let t480 = 0.5 * t436;
+    let t482 = t478 + t480;
+    let t486 = s_4 * t469;
+    let t487 = c_4 * t436;
+    let t488 = t486 - t487;
+    let t509 = qd2 * qd2;
+    let t510 = 795.0 * t509;
+    let t513 = 0.5 * t509;
+    let t514 = c_8 * t513;
+    let t515 = s_8 * 9.81;
+    let t516 = t514 + t515;
+    let t517 = s_8 * t513;
+    let t518 = c_8 * 9.81;
+    let t519 = t517 - t518;
+    let t520 = s_8 * qd2;
+    let t521 = c_8 * qd2;
+    let t522 = qd3 * t521;
+    let t523 = qd3 * t520;
+    let t524 = t521 * t521;
+    let t525 = qd3 * qd3;
+    let t526 = t524 + t525;
+    let t527 = t520 * t521;
+    let t533 = 1420.5 * t526;
+    let t534 = 1420.5 * t527;
+    let t536 = t523 * 2841.0;
+    let t537 = 1709.2800000000002 * t522;
+    let t538 = 47.8 * t522;
+    let t539 = 1709.2800000000002 * t520;
+    let t540 = 47.8 * qd3;
+    let t541 = t539 + t540;
+    let t542 = 47.8 * t520;
+    let t543 = 1735.2700000000002 * qd3;
+    let t544 = t542 - t543;
+    let t545 = t521 * t544;
+    let t546 = qd3 * t541;
+    let t547 = t520 * t544;
+    let t548 = t546 - t547;
+    let t549 = t521 * t541;
+    let t550 = 1420.5 * t519;
+    let t551 = t537 + t545;
+    let t552 = t538 - t549;
+    let t553 = t550 - t552;
+    let t554 = 1.3 * t526;
+    let t555 = 1.3 * t527;
+    let t556 = 2.6 * t523;
+    let t557 = t516 + t554;
+    let t558 = t519 + t555;
+    let t559 = s_12 * t557;
+    let t560 = c_12 * t558;
+    let t561 = t559 + t560;
+    let t562 = c_12 * t557;
+    let t563 = s_12 * t558;
+    let t564 = t562 - t563;
+    let t565 = s_12 * t520;
+    let t566 = c_12 * t521;
+    let t567 = t565 - t566;
+    let t568 = c_12 * t520;
+    let t569 = s_12 * t521;
+    let t570 = t568 + t569;
+    let t571 = s_12 * t522;
+    let t572 = c_12 * t523;
+    let t573 = t571 + t572;
+    let t574 = c_12 * t522;
+    let t575 = s_12 * t523;
+    let t576 = t574 - t575;
+    let t577 = qd4 * t570;
+    let t578 = qd4 * t567;
+    let t579 = t573 + t577;
+    let t580 = t576 - t578;
+    let t581 = qd3 + qd4;
+    let t582 = t570 * t570;
+    let t583 = t581 * t581;
+    let t584 = t582 + t583;
+    let t585 = t567 * t570;
+    let t586 = t567 * t581;
+    let t588 = t567 * t567;
+    let t589 = t583 + t588;
+    let t590 = t570 * t581;
+    let t592 = t580 - t586;
+    let t593 = t579 + t590;
+    let t595 = 76.55 * t584;
+    let t596 = 267.25 * t585;
+    let t597 = t595 - t596;
+    let t598 = 76.55 * t585;
+    let t599 = 267.25 * t589;
+    let t600 = t598 - t599;
+    let t601 = 76.55 * t592;
+    let t602 = 267.25 * t593;
+    let t603 = t601 - t602;
+    let t604 = 351.81672 * t579;
+    let t605 = 351.81672 * t567;
+    let t606 = 412.25721999999996 * t581;
+    let t607 = t570 * t606;
+    let t608 = t581 * t605;
+    let t609 = t567 * t606;
+    let t610 = t608 - t609;
+    let t611 = t570 * t605;
+    let t613 = t523 * 694.85;
+    let t615 = t523 * 199.03;
+    let t616 = 76.55 * t564;
+    let t617 = 267.25 * t561;
+    let t618 = t616 - t617;
+    let t619 = t604 + t607;
+    let t620 = t613 + t619;
+    let t621 = t610 - t615;
+    let t622 = t611 + t618;
+    let t623 = 0.055 * t584;
+    let t624 = 1.025 * t585;
+    let t625 = t623 - t624;
+    let t626 = 0.055 * t585;
+    let t627 = 1.025 * t589;
+    let t628 = t626 - t627;
+    let t629 = 0.055 * t592;
+    let t630 = 1.025 * t593;
+    let t631 = t629 - t630;
+    let t632 = t561 + t625;
+    let t633 = t564 - t628;
+    let t634 = t556 - t631;
+    let t635 = c_17 * t632;
+    let t636 = s_17 * t634;
+    let t637 = t635 - t636;
+    let t638 = s_17 * t632;
+    let t639 = c_17 * t634;
+    let t640 = t638 + t639;
+    let t641 = c_17 * t567;
+    let t642 = s_17 * t581;
+    let t643 = t641 + t642;
+    let t644 = s_17 * t567;
+    let t645 = c_17 * t581;
+    let t646 = t644 - t645;
+    let t647 = c_17 * t579;
+    let t648 = s_17 * t579;
+    let t649 = qd5 * t646;
+    let t650 = qd5 * t643;
+    let t651 = t647 - t649;
+    let t652 = t648 + t650;
+    let t653 = qd5 - t570;
+    let t655 = t653 * t653;
+    let t657 = t643 * t646;
+    let t658 = t580 - t657;
+    let t662 = t643 * t643;
+    let t663 = t655 + t662;
+    let t664 = t646 * t653;
+    let t667 = t651 - t664;
+    let t669 = 1.8 * t658;
+    let t670 = 1.8 * t663;
+    let t671 = 1.8 * t667;
+    let t672 = 97.01728 * t651;
+    let t673 = 142.5 * t580;
+    let t674 = 97.01728 * t643;
+    let t675 = 142.5 * t653;
+    let t676 = t646 * t675;
+    let t677 = t653 * t674;
+    let t678 = t643 * t675;
+    let t679 = t677 - t678;
+    let t680 = t646 * t674;
+    let t681 = 1.8 * t633;
+    let t682 = 1.8 * t637;
+    let t683 = t672 - t676;
+    let t684 = t673 - t680;
+    let t685 = t681 - t683;
+    let t686 = t682 + t684;
+    let t687 = c_20 * t637;
+    let t688 = s_20 * t633;
+    let t689 = t687 + t688;
+    let t690 = s_20 * t637;
+    let t691 = c_20 * t633;
+    let t692 = t690 - t691;
+    let t693 = c_20 * t643;
+    let t694 = s_20 * t653;
+    let t695 = t693 - t694;
+    let t696 = s_20 * t643;
+    let t697 = c_20 * t653;
+    let t698 = t696 + t697;
+    let t699 = c_20 * t651;
+    let t700 = s_20 * t580;
+    let t701 = t699 + t700;
+    let t702 = s_20 * t651;
+    let t703 = c_20 * t580;
+    let t704 = t702 - t703;
+    let t705 = qd6 * t698;
+    let t706 = qd6 * t695;
+    let t707 = t701 - t705;
+    let t708 = t704 + t706;
+    let t709 = qd6 - t646;
+    let t711 = t709 * t709;
+    let t713 = t695 * t698;
+    let t714 = t652 - t713;
+    let t718 = t695 * t695;
+    let t719 = t711 + t718;
+    let t720 = t698 * t709;
+    let t723 = t707 - t720;
+    let t725 = 69.25 * t714;
+    let t726 = 69.25 * t719;
+    let t727 = 69.25 * t723;
+    let t728 = 16.800000000000004 * t707;
+    let t729 = 17.1 * t708;
+    let t730 = t728 + t729;
+    let t731 = 17.1 * t707;
+    let t732 = 170.88375 * t652;
+    let t733 = 16.800000000000004 * t695;
+    let t734 = 17.1 * t698;
+    let t735 = t733 + t734;
+    let t736 = 17.1 * t695;
+    let t737 = 170.88375 * t709;
+    let t738 = t698 * t737;
+    let t739 = t709 * t736;
+    let t740 = t738 + t739;
+    let t741 = t709 * t735;
+    let t742 = t695 * t737;
+    let t743 = t741 + t742;
+    let t744 = t695 * t736;
+    let t745 = t698 * t735;
+    let t746 = t744 - t745;
+    let t747 = 69.25 * t640;
+    let t748 = 69.25 * t689;
+    let t749 = t730 + t740;
+    let t750 = t731 - t743;
+    let t751 = t732 - t746;
+    let t752 = t747 - t749;
+    let t753 = t748 - t751;
+    let t754 = 0.235 * t714;
+    let t755 = 0.235 * t719;
+    let t756 = 0.235 * t723;
+    let t757 = t689 - t754;
+    let t758 = t692 - t755;
+    let t759 = t640 + t756;
+    let t763 = c_24 * t757;
+    let t764 = s_24 * t759;
+    let t765 = t763 - t764;
+    let t766 = s_24 * t695;
+    let t767 = c_24 * t709;
+    let t768 = t766 - t767;
+    let t769 = c_24 * t695;
+    let t770 = s_24 * t709;
+    let t771 = t769 + t770;
+    let t772 = s_24 * t707;
+    let t773 = c_24 * t652;
+    let t774 = t772 + t773;
+    let t775 = c_24 * t707;
+    let t776 = s_24 * t652;
+    let t777 = t775 - t776;
+    let t778 = qd7 * t771;
+    let t779 = qd7 * t768;
+    let t780 = t774 + t778;
+    let t781 = t777 - t779;
+    let t782 = qd7 + t698;
+    let t783 = t771 * t771;
+    let t784 = t782 * t782;
+    let t785 = t783 + t784;
+    let t786 = t768 * t771;
+    let t788 = t768 * t782;
+    let t790 = t708 + t786;
+    let t795 = t781 - t788;
+    let t798 = 3.0 * t785;
+    let t799 = 3.0 * t790;
+    let t800 = 3.0 * t795;
+    let t801 = 40.5 * t780;
+    let t802 = 11.6 * t781;
+    let t803 = 0.895 * t708;
+    let t804 = t801 - t802;
+    let t805 = t803 + t804;
+    let t806 = 11.6 * t780;
+    let t807 = 0.895 * t780;
+    let t808 = 23.4 * t708;
+    let t809 = t807 - t808;
+    let t810 = 40.5 * t768;
+    let t811 = 11.6 * t771;
+    let t812 = 0.895 * t782;
+    let t813 = t810 - t811;
+    let t814 = t812 + t813;
+    let t815 = 11.6 * t768;
+    let t816 = 0.895 * t768;
+    let t817 = 23.4 * t782;
+    let t818 = t816 - t817;
+    let t819 = t771 * t818;
+    let t820 = t782 * t815;
+    let t821 = t819 + t820;
+    let t822 = t782 * t814;
+    let t823 = t768 * t818;
+    let t824 = t822 - t823;
+    let t825 = t768 * t815;
+    let t826 = t771 * t814;
+    let t827 = t825 + t826;
+    let t828 = 3.0 * t758;
+    let t829 = 3.0 * t765;
+    let t830 = t805 + t821;
+    let t831 = t806 - t824;
+    let t832 = t809 - t827;
+    let t833 = t828 - t831;
+    let t834 = t829 - t832;
+    let t841 = s_24 * t798;
+    let t842 = c_24 * t799;
+    let t843 = t841 - t842;
+    let t844 = c_24 * t798;
+    let t845 = s_24 * t799;
+    let t846 = t844 + t845;
+    let t847 = s_24 * t830;
+    let t848 = c_24 * t833;
+    let t849 = t847 + t848;
+    let t850 = c_24 * t830;
+    let t851 = s_24 * t833;
+    let t852 = t850 - t851;
+    let t853 = 0.235 * t846;
+    let t854 = 0.235 * t843;
+    let t855 = t849 + t853;
+    let t856 = t852 - t854;
+    let t857 = t725 + t843;
+    let t858 = t726 + t800;
+    let t859 = t727 - t846;
+    let t860 = t752 - t855;
+    let t861 = t750 - t834;
+    let t862 = t753 + t856;
+    let t863 = c_20 * t857;
+    let t864 = s_20 * t858;
+    let t865 = t863 + t864;
+    let t866 = s_20 * t857;
+    let t867 = c_20 * t858;
+    let t868 = t866 - t867;
+    let t869 = c_20 * t860;
+    let t870 = s_20 * t861;
+    let t871 = t869 - t870;
+    let t872 = s_20 * t860;
+    let t873 = c_20 * t861;
+    let t874 = t872 + t873;
+    let t875 = t669 - t865;
+    let t876 = t670 + t859;
+    let t877 = t671 + t868;
+    let t878 = t685 - t871;
+    let t879 = t679 + t862;
+    let t880 = t686 + t874;
+    let t881 = c_17 * t875;
+    let t882 = s_17 * t876;
+    let t883 = t881 + t882;
+    let t884 = s_17 * t875;
+    let t885 = c_17 * t876;
+    let t886 = t884 - t885;
+    let t887 = c_17 * t878;
+    let t888 = s_17 * t879;
+    let t889 = t887 + t888;
+    let t890 = s_17 * t878;
+    let t891 = c_17 * t879;
+    let t892 = t890 - t891;
+    let t893 = 1.025 * t886;
+    let t894 = 0.055 * t886;
+    let t895 = 0.055 * t877;
+    let t896 = 1.025 * t883;
+    let t897 = t895 + t896;
+    let t898 = t889 + t893;
+    let t899 = t880 + t894;
+    let t900 = t892 - t897;
+    let t901 = t597 + t883;
+    let t902 = t600 + t877;
+    let t903 = t603 + t886;
+    let t904 = t620 - t898;
+    let t905 = t621 + t899;
+    let t906 = t622 + t900;
+    let t907 = s_12 * t901;
+    let t908 = c_12 * t902;
+    let t909 = t907 - t908;
+    let t910 = c_12 * t901;
+    let t911 = s_12 * t902;
+    let t912 = t910 + t911;
+    let t913 = s_12 * t904;
+    let t914 = c_12 * t905;
+    let t915 = t913 + t914;
+    let t916 = c_12 * t904;
+    let t917 = s_12 * t905;
+    let t918 = t916 - t917;
+    let t919 = 1.3 * t903;
+    let t920 = 1.3 * t912;
+    let t921 = t918 - t919;
+    let t922 = t906 - t920;
+    let t923 = t533 + t909;
+    let t924 = t534 + t912;
+    let t925 = t536 - t903;
+    let t926 = t551 - t915;
+    let t927 = t548 + t921;
+    let t928 = t553 - t922;
+    let t929 = c_8 * t923;
+    let t930 = s_8 * t924;
+    let t931 = t929 + t930;
+    let t938 = s_8 * t926;
+    let t939 = c_8 * t927;
+    let t940 = t938 + t939;
+    let t942 = 0.5 * t925;
+    let t944 = t940 + t942;
+    let t945 = t510 + t931;
+    let t950 = s_4 * t945;
+    let t951 = c_4 * t925;
+    let t952 = t950 + t951;
+    (
+        [
+            [3210.0, -t248, t284, -t307, -t353, -t413, t488],
+            [-t248, t244, -t235, t303, t347, t407, t482],
+            [t284, -t235, t208, t295, t331, t391, t466],
+            [-t307, t303, t295, t167, t161, t375, t450],
+            [-t353, t347, t331, t161, t111, -t107, t430],
+            [-t413, t407, t391, t375, -t107, t81, t78],
+            [t488, t482, t466, t450, t430, t78, 23.4],
+        ],
+        [t952, -t944, t928, -t906, -t880, t862, t834],
+    )
 }
 /// The simplified model in the paper's harmonic form, with its own bounds (the
 /// top-level functions may take the recursive form instead: see the header).
@@ -7810,6 +8297,14 @@ pub mod harmonic {
             + m7_5 * qdd5 + m7_6 * qdd6 + m7_7 * qdd7;
         [tau1, tau2, tau3, tau4, tau5, tau6, tau7]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 7],
+        qd: &[f64; 7],
+    ) -> ([[f64; 7]; 7], [f64; 7]) {
+        (mass_matrix(q), h_vector(q, qd))
+    }
 }
 /// The exact model as customised recursive code: the fastest exact evaluation.
 pub mod exact {
@@ -7817,428 +8312,317 @@ pub mod exact {
     #[inline]
     pub fn mass_matrix(q: &[f64; 7]) -> [[f64; 7]; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
-        let (s_5, c_5) = libm::sincos(q2);
-        let (s_11, c_11) = libm::sincos(q3);
-        let (s_16, c_16) = libm::sincos(q4);
-        let (s_23, c_23) = libm::sincos(q5);
-        let (s_28, c_28) = libm::sincos(q6);
-        let (s_33, c_33) = libm::sincos(q7);
-        let t75 = s_33 * 3.0;
-        let t76 = c_33 * 3.0;
-        let t77 = s_33 * -40.5;
-        let t78 = c_33 * 11.6;
-        let t79 = t77 + t78;
-        let t80 = s_33 * 11.6;
-        let t81 = s_33 * 0.895;
-        let t82 = c_33 * -40.5;
-        let t84 = t82 - t80;
-        let t85 = c_33 * 0.895;
-        let t86 = s_33 * t79;
-        let t87 = c_33 * t80;
-        let t88 = t86 + t87;
-        let t89 = c_33 * t79;
-        let t90 = s_33 * t80;
-        let t92 = t89 - t90;
-        let t93 = s_33 * t84;
-        let t94 = c_33 * t78;
-        let t95 = t93 + t94;
-        let t96 = c_33 * t84;
-        let t97 = s_33 * t78;
-        let t99 = t96 - t97;
-        let t102 = -0.235 * t75;
-        let t104 = t81 - t102;
-        let t105 = -0.235 * t76;
-        let t107 = t85 - t105;
-        let t108 = -16.800000000000004 + t88;
-        let t109 = 17.1 + t104;
-        let t110 = 170.88375 + t99;
-        let t111 = c_28 * t75;
-        let t112 = s_28 * -69.25;
-        let t114 = t111 - t112;
-        let t116 = s_28 * t75;
-        let t117 = c_28 * -69.25;
-        let t118 = t116 + t117;
-        let t119 = c_28 * t108;
-        let t120 = s_28 * t109;
-        let t122 = t119 - t120;
-        let t123 = c_28 * t109;
-        let t124 = s_28 * 23.4;
-        let t126 = t123 - t124;
-        let t127 = c_28 * t92;
-        let t128 = s_28 * t107;
-        let t130 = t127 - t128;
-        let t132 = t105 - t85;
-        let t134 = s_28 * t108;
-        let t135 = t123 + t134;
-        let t136 = c_28 * 23.4;
-        let t137 = t120 + t136;
-        let t138 = s_28 * t92;
-        let t139 = c_28 * t107;
-        let t140 = t138 + t139;
-        let t141 = c_28 * t122;
-        let t142 = s_28 * t126;
-        let t144 = t141 - t142;
-        let t145 = t128 - t127;
-        let t146 = s_28 * t122;
-        let t147 = c_28 * t126;
-        let t148 = t146 + t147;
-        let t149 = c_28 * t95;
-        let t150 = -t149;
-        let t151 = s_28 * t132;
-        let t153 = t150 - t151;
-        let t154 = s_28 * t95;
-        let t156 = c_28 * t132;
-        let t157 = t156 - t154;
-        let t158 = c_28 * t135;
-        let t159 = s_28 * t137;
-        let t161 = t158 - t159;
-        let t163 = s_28 * t135;
-        let t164 = c_28 * t137;
-        let t165 = t163 + t164;
-        let t166 = 97.01728 + t144;
-        let t167 = -0.0036 + t145;
-        let t168 = -0.144 + t148;
-        let t169 = -0.0036 + t153;
-        let t170 = -0.72 + t157;
-        let t171 = -0.144 + t161;
-        let t172 = -0.72 - t140;
-        let t173 = 142.5 + t165;
-        let t174 = 0.36 + t114;
-        let t175 = 1.8 - t76;
-        let t176 = c_23 * t174;
-        let t177 = s_23 * t175;
-        let t179 = t176 - t177;
-        let t180 = s_23 * t174;
-        let t181 = -t180;
-        let t182 = c_23 * t175;
-        let t184 = t181 - t182;
-        let t185 = c_23 * t166;
-        let t186 = s_23 * t169;
-        let t188 = t185 - t186;
-        let t189 = c_23 * t167;
-        let t190 = s_23 * t110;
-        let t192 = t189 - t190;
-        let t193 = c_23 * t168;
-        let t194 = s_23 * t170;
-        let t196 = t193 - t194;
-        let t197 = s_23 * t166;
-        let t198 = -t197;
-        let t199 = c_23 * t169;
-        let t201 = t198 - t199;
-        let t202 = s_23 * t167;
-        let t203 = -t202;
-        let t204 = c_23 * t110;
-        let t206 = t203 - t204;
-        let t207 = s_23 * t168;
-        let t208 = -t207;
-        let t209 = c_23 * t170;
-        let t211 = t208 - t209;
-        let t212 = c_23 * t188;
-        let t213 = s_23 * t192;
-        let t215 = t212 - t213;
-        let t216 = s_23 * t188;
-        let t217 = -t216;
-        let t218 = c_23 * t192;
-        let t220 = t217 - t218;
-        let t221 = c_23 * t171;
-        let t222 = s_23 * t172;
-        let t224 = t221 - t222;
-        let t225 = s_23 * t171;
-        let t226 = -t225;
-        let t227 = c_23 * t172;
-        let t229 = t226 - t227;
-        let t234 = s_23 * t201;
-        let t235 = -t234;
-        let t236 = c_23 * t206;
-        let t238 = t235 - t236;
-        let t243 = -0.055 * t179;
-        let t244 = -1.025 * t118;
-        let t245 = t243 + t244;
-        let t246 = t243 - t245;
-        let t247 = t246 + t246;
-        let t249 = t215 - t247;
-        let t251 = -1.025 * t179;
-        let t252 = -0.055 * t118;
-        let t253 = t251 + t252;
-        let t255 = t196 - t253;
-        let t256 = -0.055 * t184;
-        let t258 = t220 - t256;
-        let t259 = t224 - t253;
-        let t261 = t244 - t245;
-        let t262 = t261 + t261;
-        let t264 = t173 - t262;
-        let t265 = -1.025 * t184;
-        let t267 = t229 - t265;
-        let t271 = -t245;
-        let t273 = t245 - t271;
-        let t274 = t238 + t273;
-        let t275 = 351.81672 + t249;
-        let t276 = -9.433749999999998 + t255;
-        let t277 = 1.62 + t258;
-        let t278 = -9.433749999999998 + t259;
-        let t279 = -2.43 + t267;
-        let t282 = 412.25721999999996 + t274;
-        let t283 = -76.55 + t179;
-        let t284 = -267.25 + t118;
-        let t285 = s_16 * t283;
-        let t286 = -t285;
-        let t287 = c_16 * t284;
-        let t288 = -t287;
-        let t289 = t286 - t287;
-        let t290 = c_16 * t283;
-        let t291 = s_16 * t284;
-        let t293 = t290 - t291;
-        let t294 = s_16 * t275;
-        let t295 = -t294;
-        let t296 = c_16 * t278;
-        let t298 = t295 - t296;
-        let t299 = s_16 * t276;
-        let t300 = -t299;
-        let t301 = c_16 * t264;
-        let t303 = t300 - t301;
-        let t304 = s_16 * t277;
-        let t305 = -t304;
-        let t306 = c_16 * t279;
-        let t308 = t305 - t306;
-        let t309 = c_16 * t275;
-        let t310 = s_16 * t278;
-        let t312 = t309 - t310;
-        let t313 = c_16 * t276;
-        let t314 = s_16 * t264;
-        let t316 = t313 - t314;
-        let t317 = c_16 * t277;
-        let t318 = s_16 * t279;
-        let t320 = t317 - t318;
-        let t321 = s_16 * t298;
-        let t322 = -t321;
-        let t323 = c_16 * t303;
-        let t325 = t322 - t323;
-        let t326 = c_16 * t298;
-        let t327 = s_16 * t303;
-        let t329 = t326 - t327;
-        let t330 = s_16 * t312;
-        let t331 = -t330;
-        let t332 = c_16 * t316;
-        let t334 = t331 - t332;
-        let t335 = c_16 * t312;
-        let t336 = s_16 * t316;
-        let t338 = t335 - t336;
-        let t349 = 1.3 * t289;
-        let t350 = 1.3 * t293;
-        let t352 = t329 - t350;
-        let t353 = 1.3 * t184;
-        let t355 = t308 - t353;
-        let t356 = t334 - t350;
-        let t358 = -t349;
-        let t360 = t349 - t358;
-        let t361 = t338 + t360;
-        let t363 = t282 + t360;
-        let t364 = -1709.2800000000002 + t325;
-        let t365 = 9.075 + t352;
-        let t366 = -47.8 + t355;
-        let t367 = 9.075 + t356;
-        let t368 = 1.65 + t320;
-        let t371 = 1735.2700000000002 + t363;
-        let t372 = 1420.5 + t289;
-        let t373 = -16.5 + t293;
-        let t374 = c_11 * t372;
-        let t375 = s_11 * t373;
-        let t377 = t374 - t375;
-        let t378 = t182 - t181;
-        let t379 = s_11 * t372;
-        let t380 = c_11 * t373;
-        let t397 = s_11 * t364;
-        let t398 = c_11 * t367;
-        let t399 = t397 + t398;
-        let t400 = s_11 * t365;
-        let t401 = c_11 * t361;
-        let t402 = t400 + t401;
-        let t403 = s_11 * t366;
-        let t404 = c_11 * t368;
-        let t405 = t403 + t404;
-        let t429 = s_11 * t399;
-        let t430 = c_11 * t402;
-        let t431 = t429 + t430;
-        let t433 = 0.5 * t377;
-        let t442 = -t433;
-        let t444 = t433 - t442;
-        let t447 = t431 + t444;
-        let t448 = 2244.40025 + t447;
-        let t449 = 795.0 + t377;
-        let t450 = -68.5 + t378;
-        let t451 = c_5 * t449;
-        let t452 = s_5 * t450;
-        let t530 = t452 - t451;
-        let t540 = -t380;
-        let t542 = t540 - t379;
-        let t545 = s_5 * t542;
-        let t546 = -t545;
-        let t564 = t291 - t290;
-        let t565 = t288 - t285;
-        let t566 = 1.3 * t565;
-        let t567 = t282 + t566;
-        let t568 = c_11 * t564;
-        let t569 = s_11 * t565;
-        let t571 = t568 - t569;
-        let t580 = s_11 * t308;
-        let t581 = c_11 * t320;
-        let t582 = t580 + t581;
-        let t587 = s_5 * t571;
-        let t588 = -t587;
-        let t604 = t76 - 1.8;
-        let t605 = c_23 * t604;
-        let t606 = t605 - t180;
-        let t607 = s_23 * t604;
-        let t608 = -t607;
-        let t610 = t608 - t176;
-        let t611 = -1.025 * t610;
-        let t612 = -0.055 * t610;
-        let t614 = -1.025 * t606;
-        let t616 = t196 + t611;
-        let t617 = t173 - t612;
-        let t618 = t211 - t614;
-        let t619 = s_16 * t606;
-        let t621 = c_16 * t606;
-        let t622 = s_16 * t616;
-        let t623 = -t622;
-        let t624 = c_16 * t617;
-        let t626 = t623 - t624;
-        let t627 = c_16 * t616;
-        let t628 = s_16 * t617;
-        let t630 = t627 - t628;
-        let t631 = 1.3 * t610;
-        let t633 = 1.3 * t621;
-        let t634 = t630 - t631;
-        let t635 = t618 + t633;
-        let t636 = c_11 * t619;
-        let t637 = -t636;
-        let t638 = s_11 * t621;
-        let t640 = t637 - t638;
-        let t641 = t176 - t608;
-        let t651 = s_11 * t626;
-        let t652 = c_11 * t634;
-        let t653 = t651 + t652;
-        let t656 = 0.5 * t641;
-        let t658 = t653 + t656;
-        let t663 = s_5 * t640;
-        let t664 = -t663;
-        let t665 = c_5 * t641;
-        let t667 = t664 - t665;
-        let t683 = c_28 * 69.25;
-        let t685 = t683 - t116;
-        let t686 = s_28 * 69.25;
-        let t687 = t111 + t686;
-        let t688 = c_23 * t685;
-        let t689 = s_23 * t685;
-        let t691 = c_23 * t130;
-        let t692 = t190 + t691;
-        let t693 = s_23 * t130;
-        let t695 = t204 - t693;
-        let t696 = -1.025 * t689;
-        let t698 = -0.055 * t689;
-        let t700 = -0.055 * t687;
-        let t701 = -1.025 * t688;
-        let t702 = t700 - t701;
-        let t703 = t692 - t696;
-        let t704 = t140 + t698;
-        let t705 = t695 + t702;
-        let t706 = s_16 * t688;
-        let t707 = -t706;
-        let t708 = c_16 * t687;
-        let t710 = t707 - t708;
-        let t711 = c_16 * t688;
-        let t712 = s_16 * t687;
-        let t714 = t711 - t712;
-        let t715 = s_16 * t703;
-        let t716 = -t715;
-        let t717 = c_16 * t704;
-        let t719 = t716 - t717;
-        let t720 = c_16 * t703;
-        let t721 = s_16 * t704;
-        let t723 = t720 - t721;
-        let t724 = 1.3 * t689;
-        let t726 = 1.3 * t714;
-        let t727 = t723 + t724;
-        let t728 = t705 + t726;
-        let t729 = c_11 * t710;
-        let t730 = s_11 * t714;
-        let t732 = t729 - t730;
-        let t741 = s_11 * t719;
-        let t742 = c_11 * t727;
-        let t743 = t741 + t742;
-        let t746 = 0.5 * t689;
-        let t748 = t743 + t746;
-        let t753 = s_5 * t732;
-        let t754 = -t753;
-        let t755 = c_5 * t689;
-        let t757 = t754 - t755;
-        let t773 = c_28 * t76;
-        let t774 = s_28 * t76;
-        let t775 = c_28 * t104;
-        let t776 = t775 - t124;
-        let t777 = s_28 * t104;
-        let t778 = t136 + t777;
-        let t779 = c_23 * t773;
-        let t780 = s_23 * t75;
-        let t782 = t779 - t780;
-        let t783 = s_23 * t773;
-        let t784 = -t783;
-        let t785 = c_23 * t75;
-        let t787 = t784 - t785;
-        let t788 = c_23 * t776;
-        let t789 = s_23 * t132;
-        let t791 = t788 - t789;
-        let t792 = s_23 * t776;
-        let t793 = -t792;
-        let t794 = c_23 * t132;
-        let t796 = t793 - t794;
-        let t797 = -1.025 * t787;
-        let t798 = -0.055 * t787;
-        let t800 = -0.055 * t774;
-        let t801 = -1.025 * t782;
-        let t802 = t800 - t801;
-        let t803 = t791 + t797;
-        let t804 = t778 - t798;
-        let t805 = t796 + t802;
-        let t806 = s_16 * t782;
-        let t807 = -t806;
-        let t808 = c_16 * t774;
-        let t810 = t807 - t808;
-        let t811 = c_16 * t782;
-        let t812 = s_16 * t774;
-        let t814 = t811 - t812;
-        let t815 = s_16 * t803;
-        let t816 = -t815;
-        let t817 = c_16 * t804;
-        let t819 = t816 - t817;
-        let t820 = c_16 * t803;
-        let t821 = s_16 * t804;
-        let t823 = t820 - t821;
-        let t824 = 1.3 * t787;
-        let t826 = 1.3 * t814;
-        let t827 = t823 - t824;
-        let t828 = t805 + t826;
-        let t829 = c_11 * t810;
-        let t830 = s_11 * t814;
-        let t832 = t829 - t830;
-        let t833 = t785 - t784;
-        let t842 = s_11 * t819;
-        let t843 = c_11 * t827;
-        let t844 = t842 + t843;
-        let t847 = 0.5 * t833;
-        let t849 = t844 + t847;
-        let t854 = s_5 * t832;
-        let t855 = -t854;
-        let t856 = c_5 * t833;
-        let t858 = t855 - t856;
+        let (s_4, c_4) = libm::sincos(q2);
+        let (s_8, c_8) = libm::sincos(q3);
+        let (s_12, c_12) = libm::sincos(q4);
+        let (s_17, c_17) = libm::sincos(q5);
+        let (s_20, c_20) = libm::sincos(q6);
+        let (s_24, c_24) = libm::sincos(q7);
+        let t63 = s_24 * 3.0;
+        let t64 = c_24 * 3.0;
+        let t65 = s_24 * 40.5;
+        let t66 = c_24 * 11.6;
+        let t67 = t65 - t66;
+        let t68 = s_24 * 11.6;
+        let t69 = s_24 * t67;
+        let t70 = c_24 * t68;
+        let t71 = t69 - t70;
+        let t72 = c_24 * t67;
+        let t73 = s_24 * t68;
+        let t74 = t72 + t73;
+        let t75 = 40.5 - t71;
+        let t82 = s_24 * 1.6;
+        let t84 = c_24 * 1.6;
+        let t85 = 16.800000000000004 + t71;
+        let t86 = 17.1 + t82;
+        let t87 = 170.88375 - t75;
+        let t88 = c_20 * t63;
+        let t89 = s_20 * 69.25;
+        let t90 = t88 + t89;
+        let t91 = s_20 * t63;
+        let t92 = c_20 * 69.25;
+        let t93 = t91 - t92;
+        let t94 = c_20 * t85;
+        let t95 = s_20 * t86;
+        let t96 = t94 + t95;
+        let t97 = c_20 * t86;
+        let t98 = s_20 * 23.4;
+        let t99 = t97 - t98;
+        let t100 = c_20 * t96;
+        let t101 = s_20 * t99;
+        let t102 = t100 + t101;
+        let t103 = s_20 * t96;
+        let t104 = c_20 * t99;
+        let t105 = t103 - t104;
+        let t106 = 23.4 - t85;
+        let t107 = t102 + t106;
+        let t108 = c_20 * t74;
+        let t109 = s_20 * t84;
+        let t110 = t108 + t109;
+        let t111 = s_20 * t74;
+        let t112 = c_20 * t84;
+        let t113 = t111 - t112;
+        let t114 = 97.01728 - t102;
+        let t115 = 0.0036 - t110;
+        let t116 = 0.144 + t105;
+        let t117 = 0.72 - t113;
+        let t118 = 142.5 + t107;
+        let t119 = 0.36 + t90;
+        let t120 = 1.8 - t64;
+        let t121 = c_17 * t119;
+        let t122 = s_17 * t120;
+        let t123 = t121 - t122;
+        let t124 = s_17 * t119;
+        let t125 = c_17 * t120;
+        let t126 = t124 + t125;
+        let t127 = c_17 * t114;
+        let t128 = s_17 * t115;
+        let t129 = t127 + t128;
+        let t130 = c_17 * t115;
+        let t131 = s_17 * t87;
+        let t132 = t130 + t131;
+        let t133 = c_17 * t129;
+        let t134 = s_17 * t132;
+        let t135 = t133 + t134;
+        let t136 = s_17 * t129;
+        let t137 = c_17 * t132;
+        let t138 = t136 - t137;
+        let t139 = t87 + t114;
+        let t140 = t135 - t139;
+        let t141 = c_17 * t116;
+        let t142 = s_17 * t117;
+        let t143 = t141 - t142;
+        let t144 = s_17 * t116;
+        let t145 = c_17 * t117;
+        let t146 = t144 + t145;
+        let t150 = 0.055 * t123;
+        let t154 = t93 * 2.05;
+        let t155 = t135 - t154;
+        let t157 = 1.025 * t123;
+        let t158 = 0.055 * t93;
+        let t159 = t157 + t158;
+        let t160 = t143 - t159;
+        let t161 = 0.055 * t126;
+        let t162 = t138 + t161;
+        let t165 = t123 * 0.11;
+        let t166 = t118 - t165;
+        let t167 = 1.025 * t126;
+        let t168 = t146 - t167;
+        let t169 = t154 + t165;
+        let t170 = t140 + t169;
+        let t171 = 351.81672 + t155;
+        let t172 = 9.433749999999998 + t160;
+        let t173 = 1.62 - t162;
+        let t174 = 2.43 - t168;
+        let t175 = 412.25721999999996 - t170;
+        let t176 = 76.55 - t123;
+        let t177 = 267.25 - t93;
+        let t178 = s_12 * t176;
+        let t179 = c_12 * t177;
+        let t180 = t178 + t179;
+        let t181 = c_12 * t176;
+        let t182 = s_12 * t177;
+        let t183 = t181 - t182;
+        let t184 = s_12 * t171;
+        let t185 = c_12 * t172;
+        let t186 = t184 - t185;
+        let t187 = s_12 * t172;
+        let t188 = c_12 * t166;
+        let t189 = t187 - t188;
+        let t190 = s_12 * t186;
+        let t191 = c_12 * t189;
+        let t192 = t190 - t191;
+        let t193 = c_12 * t186;
+        let t194 = s_12 * t189;
+        let t195 = t193 + t194;
+        let t196 = t166 + t171;
+        let t197 = t192 - t196;
+        let t198 = s_12 * t173;
+        let t199 = c_12 * t174;
+        let t200 = t198 - t199;
+        let t201 = c_12 * t173;
+        let t202 = s_12 * t174;
+        let t203 = t201 + t202;
+        let t205 = 1.3 * t180;
+        let t206 = 1.3 * t183;
+        let t207 = t195 - t206;
+        let t208 = 1.3 * t126;
+        let t209 = t200 - t208;
+        let t211 = t180 * 2.6;
+        let t212 = t197 - t211;
+        let t213 = t175 + t211;
+        let t214 = 1709.2800000000002 - t192;
+        let t215 = 9.075 - t207;
+        let t216 = 47.8 + t209;
+        let t217 = 1.65 + t203;
+        let t218 = 1735.2700000000002 + t213;
+        let t219 = 1420.5 + t180;
+        let t220 = 16.5 + t183;
+        let t221 = c_8 * t219;
+        let t222 = s_8 * t220;
+        let t223 = t221 + t222;
+        let t224 = s_8 * t219;
+        let t225 = c_8 * t220;
+        let t226 = t224 - t225;
+        let t227 = c_8 * t214;
+        let t228 = s_8 * t215;
+        let t229 = t227 + t228;
+        let t230 = c_8 * t215;
+        let t231 = s_8 * t212;
+        let t232 = t230 + t231;
+        let t233 = c_8 * t229;
+        let t234 = s_8 * t232;
+        let t235 = t233 + t234;
+        let t239 = t212 + t214;
+        let t240 = t235 - t239;
+        let t244 = s_8 * t216;
+        let t245 = c_8 * t217;
+        let t246 = t244 - t245;
+        let t254 = t223 + t240;
+        let t255 = 2244.40025 + t254;
+        let t256 = 795.0 + t223;
+        let t257 = 68.5 - t126;
+        let t258 = c_4 * t256;
+        let t259 = s_4 * t257;
+        let t260 = t258 + t259;
+        let t296 = s_4 * t226;
+        let t307 = t175 + t205;
+        let t308 = c_8 * t183;
+        let t309 = s_8 * t180;
+        let t310 = t308 - t309;
+        let t317 = s_8 * t200;
+        let t318 = c_8 * t203;
+        let t319 = t317 - t318;
+        let t323 = s_4 * t310;
+        let t334 = t143 - t157;
+        let t335 = t118 - t150;
+        let t336 = s_12 * t126;
+        let t337 = c_12 * t126;
+        let t338 = s_12 * t334;
+        let t339 = c_12 * t335;
+        let t340 = t338 - t339;
+        let t341 = c_12 * t334;
+        let t342 = s_12 * t335;
+        let t343 = t341 + t342;
+        let t344 = 1.3 * t123;
+        let t345 = 1.3 * t337;
+        let t346 = t343 - t344;
+        let t347 = t168 - t345;
+        let t348 = c_8 * t336;
+        let t349 = s_8 * t337;
+        let t350 = t348 + t349;
+        let t357 = s_8 * t340;
+        let t358 = c_8 * t346;
+        let t359 = t357 - t358;
+        let t361 = 0.5 * t123;
+        let t363 = t359 + t361;
+        let t367 = s_4 * t350;
+        let t368 = c_4 * t123;
+        let t369 = t367 + t368;
+        let t380 = c_17 * t93;
+        let t381 = s_17 * t93;
+        let t382 = c_17 * t110;
+        let t383 = t131 - t382;
+        let t384 = s_17 * t110;
+        let t385 = c_17 * t87;
+        let t386 = t384 + t385;
+        let t387 = 1.025 * t381;
+        let t388 = 0.055 * t381;
+        let t389 = 0.055 * t90;
+        let t390 = 1.025 * t380;
+        let t391 = t389 + t390;
+        let t392 = t383 - t387;
+        let t393 = t113 - t388;
+        let t394 = t386 - t391;
+        let t395 = s_12 * t380;
+        let t396 = c_12 * t90;
+        let t397 = t395 - t396;
+        let t398 = c_12 * t380;
+        let t399 = s_12 * t90;
+        let t400 = t398 + t399;
+        let t401 = s_12 * t392;
+        let t402 = c_12 * t393;
+        let t403 = t401 - t402;
+        let t404 = c_12 * t392;
+        let t405 = s_12 * t393;
+        let t406 = t404 + t405;
+        let t407 = 1.3 * t381;
+        let t408 = 1.3 * t400;
+        let t409 = t406 - t407;
+        let t410 = t394 - t408;
+        let t411 = c_8 * t397;
+        let t412 = s_8 * t400;
+        let t413 = t411 + t412;
+        let t420 = s_8 * t403;
+        let t421 = c_8 * t409;
+        let t422 = t420 - t421;
+        let t424 = 0.5 * t381;
+        let t426 = t422 + t424;
+        let t430 = s_4 * t413;
+        let t431 = c_4 * t381;
+        let t432 = t430 - t431;
+        let t443 = c_20 * t64;
+        let t444 = s_20 * t64;
+        let t445 = c_20 * t82;
+        let t446 = t98 - t445;
+        let t447 = s_20 * t82;
+        let t448 = c_20 * 23.4;
+        let t449 = t447 + t448;
+        let t450 = c_17 * t443;
+        let t451 = s_17 * t63;
+        let t452 = t450 - t451;
+        let t453 = s_17 * t443;
+        let t454 = c_17 * t63;
+        let t455 = t453 + t454;
+        let t456 = c_17 * t446;
+        let t457 = s_17 * t84;
+        let t458 = t456 - t457;
+        let t459 = s_17 * t446;
+        let t460 = c_17 * t84;
+        let t461 = t459 + t460;
+        let t462 = 1.025 * t455;
+        let t463 = 0.055 * t455;
+        let t464 = 0.055 * t444;
+        let t465 = 1.025 * t452;
+        let t466 = t464 - t465;
+        let t467 = t458 - t462;
+        let t468 = t449 - t463;
+        let t469 = t461 - t466;
+        let t470 = s_12 * t452;
+        let t471 = c_12 * t444;
+        let t472 = t470 + t471;
+        let t473 = c_12 * t452;
+        let t474 = s_12 * t444;
+        let t475 = t473 - t474;
+        let t476 = s_12 * t467;
+        let t477 = c_12 * t468;
+        let t478 = t476 - t477;
+        let t479 = c_12 * t467;
+        let t480 = s_12 * t468;
+        let t481 = t479 + t480;
+        let t482 = 1.3 * t455;
+        let t483 = 1.3 * t475;
+        let t484 = t481 - t482;
+        let t485 = t469 + t483;
+        let t486 = c_8 * t472;
+        let t487 = s_8 * t475;
+        let t488 = t486 + t487;
+        let t495 = s_8 * t478;
+        let t496 = c_8 * t484;
+        let t497 = t495 - t496;
+        let t499 = 0.5 * t455;
+        let t501 = t497 + t499;
+        let t505 = s_4 * t488;
+        let t506 = c_4 * t455;
+        let t507 = t505 - t506;
         [
-            [3210.0, t530, t546, t588, t667, t757, t858],
-            [t530, t448, t405, t582, t658, t748, t849],
-            [t546, t405, t371, t567, t635, t728, t828],
-            [t588, t582, t567, t282, t618, t705, t805],
-            [t667, t658, t635, t618, t173, t140, t778],
-            [t757, t748, t728, t705, t140, t110, t107],
-            [t858, t849, t828, t805, t778, t107, 23.4],
+            [3210.0, -t260, t296, -t323, -t369, -t432, t507],
+            [-t260, t255, -t246, -t319, t363, -t426, t501],
+            [t296, -t246, t218, t307, t347, t410, t485],
+            [-t323, -t319, t307, t175, t168, t394, t469],
+            [-t369, t363, t347, t168, t118, -t113, t449],
+            [-t432, -t426, t410, t394, -t113, t87, t84],
+            [t507, t501, t485, t469, t449, t84, 23.4],
         ]
     }
     /// The exact `H(q, q̇)`, customised recursive form (Newton–Euler).
@@ -8246,547 +8630,493 @@ pub mod exact {
     pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-        let (s_5, c_5) = libm::sincos(q2);
-        let (s_11, c_11) = libm::sincos(q3);
-        let (s_16, c_16) = libm::sincos(q4);
-        let (s_23, c_23) = libm::sincos(q5);
-        let (s_28, c_28) = libm::sincos(q6);
-        let (s_33, c_33) = libm::sincos(q7);
-        let t54 = qd2 * -68.5;
-        let t56 = qd2 * 795.0;
-        let t57 = qd2 * t56;
-        let t59 = qd2 * t54;
-        let t60 = -t59;
-        let t65 = 0.5 * qd2;
-        let t66 = qd2 * t65;
-        let t68 = c_11 * t66;
-        let t70 = s_11 * -9.81;
-        let t71 = t70 - t68;
-        let t72 = s_11 * t66;
-        let t74 = c_11 * -9.81;
-        let t75 = t72 + t74;
-        let t76 = s_11 * qd2;
-        let t77 = c_11 * qd2;
-        let t78 = qd3 * t77;
-        let t80 = qd3 * t76;
-        let t89 = t78 * -16.5;
-        let t90 = t80 * 1420.5;
-        let t92 = t89 + t90;
-        let t93 = qd3 * -16.5;
-        let t95 = qd3 * 1420.5;
-        let t96 = t76 * -16.5;
-        let t97 = t77 * 1420.5;
-        let t98 = t96 - t97;
-        let t99 = t77 * t98;
-        let t100 = qd3 * t95;
-        let t101 = t99 - t100;
-        let t102 = qd3 * t93;
-        let t103 = -t102;
-        let t104 = t76 * t98;
+        let (s_4, c_4) = libm::sincos(q2);
+        let (s_8, c_8) = libm::sincos(q3);
+        let (s_12, c_12) = libm::sincos(q4);
+        let (s_17, c_17) = libm::sincos(q5);
+        let (s_20, c_20) = libm::sincos(q6);
+        let (s_24, c_24) = libm::sincos(q7);
+        let t42 = qd2 * qd2;
+        let t43 = 795.0 * t42;
+        let t44 = 68.5 * t42;
+        let t48 = 0.5 * t42;
+        let t49 = c_8 * t48;
+        let t50 = s_8 * 9.81;
+        let t51 = t49 + t50;
+        let t52 = s_8 * t48;
+        let t53 = c_8 * 9.81;
+        let t54 = t52 - t53;
+        let t55 = s_8 * qd2;
+        let t56 = c_8 * qd2;
+        let t57 = qd3 * t56;
+        let t58 = qd3 * t55;
+        let t66 = t56 * t56;
+        let t67 = qd3 * qd3;
+        let t68 = t66 + t67;
+        let t69 = t55 * t56;
+        let t70 = t55 * t55;
+        let t71 = t67 + t70;
+        let t75 = 1420.5 * t68;
+        let t76 = 16.5 * t69;
+        let t77 = t75 + t76;
+        let t78 = 1420.5 * t69;
+        let t79 = 16.5 * t71;
+        let t80 = t78 + t79;
+        let t82 = t58 * 2841.0;
+        let t84 = t57 * 33.0;
+        let t85 = t82 - t84;
+        let t86 = t57 * 1709.2800000000002;
+        let t87 = t58 * 9.075;
+        let t88 = t86 + t87;
+        let t89 = t57 * 9.075;
+        let t90 = t57 * 47.8;
+        let t91 = t58 * 1.65;
+        let t92 = t90 + t91;
+        let t93 = t55 * 1709.2800000000002;
+        let t94 = t56 * 9.075;
+        let t95 = qd3 * 47.8;
+        let t96 = t93 - t94;
+        let t97 = t95 + t96;
+        let t98 = t55 * 9.075;
+        let t99 = qd3 * 1.65;
+        let t100 = t98 + t99;
+        let t101 = t55 * 47.8;
+        let t102 = t56 * 1.65;
+        let t103 = qd3 * 1735.2700000000002;
+        let t104 = t101 - t102;
         let t105 = t103 - t104;
-        let t106 = t76 * t95;
-        let t107 = t77 * t93;
-        let t109 = t106 + t107;
-        let t110 = t92 + t109;
-        let t111 = t78 * -1709.2800000000002;
-        let t112 = t80 * 9.075;
-        let t114 = t111 - t112;
-        let t115 = t78 * 9.075;
-        let t116 = t78 * -47.8;
-        let t117 = t80 * 1.65;
-        let t119 = t116 - t117;
-        let t120 = t76 * -1709.2800000000002;
-        let t121 = t77 * 9.075;
-        let t122 = qd3 * -47.8;
-        let t123 = t120 + t121;
-        let t124 = t122 + t123;
-        let t125 = t76 * 9.075;
-        let t126 = qd3 * 1.65;
-        let t127 = t125 + t126;
-        let t128 = t76 * -47.8;
-        let t129 = t77 * 1.65;
-        let t130 = qd3 * 1735.2700000000002;
-        let t131 = t128 + t129;
-        let t132 = t130 + t131;
-        let t133 = t77 * t132;
-        let t134 = qd3 * t127;
-        let t135 = t133 - t134;
-        let t136 = qd3 * t124;
-        let t137 = t76 * t132;
-        let t138 = t136 - t137;
-        let t139 = t76 * t127;
-        let t140 = t77 * t124;
-        let t141 = t139 - t140;
-        let t142 = t75 * 1420.5;
-        let t143 = t71 * -16.5;
-        let t144 = t142 - t143;
-        let t145 = t114 + t135;
-        let t146 = t115 + t138;
-        let t147 = t119 + t141;
-        let t148 = t144 + t147;
-        let t149 = 1.3 * qd3;
-        let t150 = 1.3 * t77;
-        let t152 = t77 * t150;
-        let t153 = -t152;
-        let t154 = qd3 * t149;
-        let t155 = t153 - t154;
-        let t156 = t76 * t150;
-        let t158 = t76 * t149;
-        let t159 = 1.3 * t80;
-        let t161 = t71 + t155;
-        let t162 = t75 + t156;
-        let t163 = t158 + t159;
-        let t164 = s_16 * t161;
-        let t166 = c_16 * t162;
-        let t167 = t166 - t164;
-        let t168 = c_16 * t161;
-        let t169 = -t168;
-        let t170 = s_16 * t162;
-        let t172 = t169 - t170;
-        let t173 = s_16 * t76;
-        let t175 = c_16 * t77;
-        let t176 = t175 - t173;
-        let t177 = c_16 * t76;
-        let t178 = -t177;
-        let t179 = s_16 * t77;
-        let t181 = t178 - t179;
-        let t182 = s_16 * t78;
-        let t183 = -t182;
-        let t184 = c_16 * t80;
-        let t186 = t183 - t184;
-        let t187 = c_16 * t78;
-        let t189 = s_16 * t80;
-        let t191 = t189 - t187;
-        let t192 = qd4 * t181;
-        let t193 = t173 - t175;
-        let t194 = qd4 * t193;
-        let t195 = t186 + t192;
-        let t196 = t191 + t194;
-        let t197 = qd3 + qd4;
-        let t205 = t195 * -267.25;
-        let t206 = t196 * -76.55;
-        let t207 = t205 - t206;
-        let t208 = t197 * -267.25;
-        let t210 = t197 * -76.55;
-        let t211 = t176 * -267.25;
-        let t212 = t181 * -76.55;
-        let t213 = t211 - t212;
-        let t214 = t181 * t213;
-        let t215 = t197 * t210;
-        let t216 = t214 - t215;
-        let t217 = t197 * t208;
-        let t218 = -t217;
-        let t219 = t176 * t213;
-        let t220 = t218 - t219;
-        let t221 = t176 * t210;
-        let t222 = t181 * t208;
-        let t224 = t221 + t222;
-        let t225 = t207 + t224;
-        let t226 = t195 * 351.81672;
-        let t227 = t196 * -9.433749999999998;
-        let t228 = t226 + t227;
-        let t229 = t195 * -9.433749999999998;
-        let t230 = t195 * 1.62;
-        let t231 = t196 * -2.43;
-        let t232 = t230 + t231;
-        let t233 = t176 * 351.81672;
-        let t234 = t181 * -9.433749999999998;
-        let t235 = t197 * 1.62;
-        let t236 = t233 + t234;
-        let t237 = t235 + t236;
-        let t238 = t176 * -9.433749999999998;
-        let t239 = t197 * -2.43;
-        let t240 = t238 + t239;
-        let t241 = t176 * 1.62;
-        let t242 = t181 * -2.43;
-        let t243 = t197 * 412.25721999999996;
-        let t244 = t241 + t242;
-        let t245 = t243 + t244;
-        let t246 = t181 * t245;
-        let t247 = t197 * t240;
-        let t248 = t246 - t247;
-        let t249 = t197 * t237;
-        let t250 = t176 * t245;
-        let t251 = t249 - t250;
-        let t252 = t176 * t240;
-        let t253 = t181 * t237;
-        let t254 = t252 - t253;
-        let t255 = t163 * -267.25;
-        let t256 = t163 * -76.55;
-        let t258 = t172 * -76.55;
-        let t259 = t167 * -267.25;
-        let t260 = t258 - t259;
-        let t261 = t228 + t248;
-        let t262 = t229 + t251;
-        let t263 = t232 + t254;
-        let t264 = t255 + t261;
-        let t265 = t262 - t256;
-        let t266 = t260 + t263;
-        let t267 = -1.025 * t197;
-        let t269 = -0.055 * t197;
-        let t270 = -1.025 * t176;
-        let t271 = -0.055 * t181;
-        let t272 = t270 - t271;
-        let t273 = t181 * t272;
-        let t274 = t197 * t269;
-        let t275 = t273 - t274;
-        let t276 = t197 * t267;
-        let t277 = -t276;
-        let t278 = t176 * t272;
-        let t279 = t277 - t278;
-        let t280 = t176 * t269;
-        let t281 = t181 * t267;
-        let t283 = t280 + t281;
-        let t284 = -1.025 * t195;
-        let t285 = -0.055 * t196;
-        let t286 = t284 - t285;
-        let t287 = t163 + t286;
-        let t288 = t167 + t275;
-        let t289 = t172 + t279;
-        let t290 = t283 + t287;
-        let t291 = c_23 * t288;
-        let t292 = s_23 * t290;
-        let t294 = t291 - t292;
-        let t295 = s_23 * t288;
-        let t296 = -t295;
-        let t297 = c_23 * t290;
-        let t299 = t296 - t297;
-        let t300 = c_23 * t176;
-        let t301 = s_23 * t197;
-        let t303 = t300 - t301;
-        let t304 = s_23 * t176;
-        let t305 = -t304;
-        let t306 = c_23 * t197;
+        let t106 = t56 * t105;
+        let t107 = qd3 * t100;
+        let t108 = t106 - t107;
+        let t109 = qd3 * t97;
+        let t110 = t55 * t105;
+        let t111 = t109 + t110;
+        let t112 = t55 * t100;
+        let t113 = t56 * t97;
+        let t114 = t112 + t113;
+        let t115 = t54 * 1420.5;
+        let t116 = t51 * 16.5;
+        let t117 = t115 - t116;
+        let t118 = t88 - t108;
+        let t119 = t89 - t111;
+        let t120 = t92 - t114;
+        let t121 = t117 - t120;
+        let t122 = 1.3 * t68;
+        let t123 = 1.3 * t69;
+        let t125 = t58 * 2.6;
+        let t126 = t51 + t122;
+        let t127 = t54 + t123;
+        let t128 = s_12 * t126;
+        let t129 = c_12 * t127;
+        let t130 = t128 + t129;
+        let t131 = c_12 * t126;
+        let t132 = s_12 * t127;
+        let t133 = t131 - t132;
+        let t134 = s_12 * t55;
+        let t135 = c_12 * t56;
+        let t136 = t134 - t135;
+        let t137 = c_12 * t55;
+        let t138 = s_12 * t56;
+        let t139 = t137 + t138;
+        let t140 = s_12 * t57;
+        let t141 = c_12 * t58;
+        let t142 = t140 + t141;
+        let t143 = c_12 * t57;
+        let t144 = s_12 * t58;
+        let t145 = t143 - t144;
+        let t146 = qd4 * t139;
+        let t147 = qd4 * t136;
+        let t148 = t142 + t146;
+        let t149 = t145 - t147;
+        let t150 = qd3 + qd4;
+        let t158 = t139 * t139;
+        let t159 = t150 * t150;
+        let t160 = t158 + t159;
+        let t161 = t136 * t139;
+        let t162 = t136 * t150;
+        let t164 = t136 * t136;
+        let t165 = t159 + t164;
+        let t166 = t139 * t150;
+        let t168 = t149 - t162;
+        let t169 = t148 + t166;
+        let t171 = 76.55 * t160;
+        let t172 = 267.25 * t161;
+        let t173 = t171 - t172;
+        let t174 = 76.55 * t161;
+        let t175 = 267.25 * t165;
+        let t176 = t174 - t175;
+        let t177 = 76.55 * t168;
+        let t178 = 267.25 * t169;
+        let t179 = t177 - t178;
+        let t180 = t148 * 351.81672;
+        let t181 = t149 * 9.433749999999998;
+        let t182 = t180 - t181;
+        let t183 = t148 * 9.433749999999998;
+        let t184 = t148 * 1.62;
+        let t185 = t149 * 2.43;
+        let t186 = t184 - t185;
+        let t187 = t136 * 351.81672;
+        let t188 = t139 * 9.433749999999998;
+        let t189 = t150 * 1.62;
+        let t190 = t187 - t188;
+        let t191 = t189 - t190;
+        let t192 = t136 * 9.433749999999998;
+        let t193 = t150 * 2.43;
+        let t194 = t192 - t193;
+        let t195 = t136 * 1.62;
+        let t196 = t139 * 2.43;
+        let t197 = t150 * 412.25721999999996;
+        let t198 = t195 - t196;
+        let t199 = t197 - t198;
+        let t200 = t139 * t199;
+        let t201 = t150 * t194;
+        let t202 = t200 + t201;
+        let t203 = t150 * t191;
+        let t204 = t136 * t199;
+        let t205 = t203 + t204;
+        let t206 = t136 * t194;
+        let t207 = t139 * t191;
+        let t208 = t206 - t207;
+        let t210 = t58 * 694.85;
+        let t212 = t58 * 199.03;
+        let t213 = t133 * 76.55;
+        let t214 = t130 * 267.25;
+        let t215 = t213 - t214;
+        let t216 = t182 + t202;
+        let t217 = t183 + t205;
+        let t218 = t186 + t208;
+        let t219 = t210 + t216;
+        let t220 = t212 + t217;
+        let t221 = t215 + t218;
+        let t222 = 0.055 * t160;
+        let t223 = 1.025 * t161;
+        let t224 = t222 - t223;
+        let t225 = 0.055 * t161;
+        let t226 = 1.025 * t165;
+        let t227 = t225 - t226;
+        let t228 = 0.055 * t168;
+        let t229 = 1.025 * t169;
+        let t230 = t228 - t229;
+        let t231 = t130 + t224;
+        let t232 = t133 - t227;
+        let t233 = t125 - t230;
+        let t234 = c_17 * t231;
+        let t235 = s_17 * t233;
+        let t236 = t234 - t235;
+        let t237 = s_17 * t231;
+        let t238 = c_17 * t233;
+        let t239 = t237 + t238;
+        let t240 = c_17 * t136;
+        let t241 = s_17 * t150;
+        let t242 = t240 + t241;
+        let t243 = s_17 * t136;
+        let t244 = c_17 * t150;
+        let t245 = t243 - t244;
+        let t246 = c_17 * t148;
+        let t247 = s_17 * t148;
+        let t248 = qd5 * t245;
+        let t249 = qd5 * t242;
+        let t250 = t246 - t248;
+        let t251 = t247 + t249;
+        let t252 = qd5 - t139;
+        let t260 = t245 * t245;
+        let t261 = t252 * t252;
+        let t262 = t260 + t261;
+        let t263 = t242 * t245;
+        let t264 = t149 - t263;
+        let t265 = t242 * t252;
+        let t267 = t149 + t263;
+        let t268 = t242 * t242;
+        let t269 = t261 + t268;
+        let t270 = t245 * t252;
+        let t272 = t251 + t265;
+        let t273 = t250 - t270;
+        let t275 = 0.36 * t262;
+        let t276 = 1.8 * t264;
+        let t277 = t275 - t276;
+        let t278 = 0.36 * t267;
+        let t279 = 1.8 * t269;
+        let t280 = t278 + t279;
+        let t281 = 0.36 * t272;
+        let t282 = 1.8 * t273;
+        let t283 = t281 + t282;
+        let t284 = t250 * 97.01728;
+        let t285 = t251 * 0.0036;
+        let t286 = t149 * 0.144;
+        let t287 = t284 + t285;
+        let t288 = t286 - t287;
+        let t289 = t250 * 0.0036;
+        let t290 = t149 * 0.72;
+        let t291 = t289 + t290;
+        let t292 = t250 * 0.144;
+        let t293 = t251 * 0.72;
+        let t294 = t149 * 142.5;
+        let t295 = t292 - t293;
+        let t296 = t294 - t295;
+        let t297 = t242 * 97.01728;
+        let t298 = t245 * 0.0036;
+        let t299 = t252 * 0.144;
+        let t300 = t297 + t298;
+        let t301 = t299 + t300;
+        let t302 = t242 * 0.0036;
+        let t303 = t252 * 0.72;
+        let t304 = t302 - t303;
+        let t305 = t242 * 0.144;
+        let t306 = t245 * 0.72;
+        let t307 = t252 * 142.5;
         let t308 = t305 - t306;
-        let t309 = c_23 * t195;
-        let t310 = s_23 * t195;
-        let t312 = qd5 * t308;
-        let t313 = t301 - t300;
-        let t314 = qd5 * t313;
-        let t315 = t309 + t312;
-        let t316 = t314 - t310;
-        let t317 = qd5 + t181;
-        let t325 = t196 * 1.8;
-        let t327 = t196 * 0.36;
-        let t328 = t315 * 1.8;
-        let t329 = t316 * 0.36;
-        let t330 = t328 - t329;
-        let t331 = t317 * 1.8;
-        let t333 = t317 * 0.36;
-        let t334 = t303 * 1.8;
-        let t335 = t308 * 0.36;
-        let t336 = t334 - t335;
-        let t337 = t308 * t336;
-        let t338 = t317 * t333;
-        let t339 = t337 - t338;
-        let t340 = t317 * t331;
-        let t341 = -t340;
-        let t342 = t303 * t336;
-        let t343 = t341 - t342;
-        let t344 = t303 * t333;
-        let t345 = t308 * t331;
-        let t347 = t344 + t345;
-        let t348 = t339 - t325;
-        let t349 = t327 + t343;
-        let t350 = t330 + t347;
-        let t351 = t315 * 97.01728;
-        let t352 = t316 * -0.0036;
-        let t353 = t196 * -0.144;
-        let t354 = t351 + t352;
-        let t355 = t353 + t354;
-        let t356 = t315 * -0.0036;
-        let t357 = t196 * -0.72;
-        let t358 = t356 + t357;
-        let t359 = t315 * -0.144;
-        let t360 = t316 * -0.72;
-        let t361 = t196 * 142.5;
-        let t362 = t359 + t360;
-        let t363 = t361 + t362;
-        let t364 = t303 * 97.01728;
-        let t365 = t308 * -0.0036;
-        let t366 = t317 * -0.144;
-        let t367 = t364 + t365;
-        let t368 = t366 + t367;
-        let t369 = t303 * -0.0036;
-        let t370 = t317 * -0.72;
-        let t371 = t369 + t370;
-        let t372 = t303 * -0.144;
-        let t373 = t308 * -0.72;
-        let t374 = t317 * 142.5;
-        let t375 = t372 + t373;
-        let t376 = t374 + t375;
-        let t377 = t308 * t376;
-        let t378 = t317 * t371;
-        let t379 = t377 - t378;
-        let t380 = t317 * t368;
-        let t381 = t303 * t376;
-        let t382 = t380 - t381;
-        let t383 = t303 * t371;
-        let t384 = t308 * t368;
-        let t385 = t383 - t384;
-        let t386 = t289 * 1.8;
-        let t387 = t289 * 0.36;
-        let t389 = t299 * 0.36;
-        let t390 = t294 * 1.8;
-        let t391 = t389 - t390;
-        let t392 = t355 + t379;
-        let t393 = t358 + t382;
-        let t394 = t363 + t385;
-        let t395 = t386 + t392;
-        let t396 = t393 - t387;
-        let t397 = t391 + t394;
-        let t398 = c_28 * t294;
-        let t399 = s_28 * t289;
-        let t400 = t398 + t399;
-        let t401 = s_28 * t294;
-        let t403 = c_28 * t289;
-        let t404 = t403 - t401;
-        let t405 = t297 - t296;
-        let t406 = c_28 * t303;
-        let t407 = s_28 * t317;
-        let t408 = t406 + t407;
-        let t409 = s_28 * t303;
-        let t411 = c_28 * t317;
-        let t412 = t411 - t409;
-        let t413 = t306 - t305;
-        let t414 = c_28 * t315;
-        let t415 = s_28 * t196;
-        let t416 = t414 + t415;
-        let t417 = s_28 * t315;
-        let t419 = c_28 * t196;
-        let t420 = t419 - t417;
-        let t421 = t310 - t314;
-        let t422 = qd6 * t412;
-        let t424 = qd6 * t408;
-        let t426 = t416 + t422;
-        let t427 = t420 - t424;
-        let t428 = qd6 + t413;
-        let t433 = t421 * -69.25;
-        let t435 = t426 * -69.25;
-        let t436 = t428 * -69.25;
-        let t438 = t408 * -69.25;
-        let t439 = t412 * t438;
-        let t440 = t428 * t436;
-        let t441 = -t440;
-        let t442 = t408 * t438;
-        let t443 = t441 - t442;
-        let t444 = t412 * t436;
-        let t446 = t439 - t433;
-        let t447 = t435 + t444;
-        let t448 = t426 * -16.800000000000004;
-        let t449 = t427 * 17.1;
-        let t450 = t448 + t449;
-        let t451 = t426 * 17.1;
-        let t452 = t421 * 170.88375;
-        let t453 = t408 * -16.800000000000004;
-        let t454 = t412 * 17.1;
-        let t455 = t453 + t454;
-        let t456 = t408 * 17.1;
-        let t457 = t428 * 170.88375;
-        let t458 = t412 * t457;
-        let t459 = t428 * t456;
-        let t460 = t458 - t459;
-        let t461 = t428 * t455;
-        let t462 = t408 * t457;
-        let t463 = t461 - t462;
-        let t464 = t408 * t456;
-        let t465 = t412 * t455;
-        let t466 = t464 - t465;
-        let t467 = t405 * -69.25;
-        let t468 = t400 * -69.25;
-        let t470 = t450 + t460;
-        let t471 = t451 + t463;
-        let t472 = t452 + t466;
-        let t473 = t467 + t470;
-        let t474 = t472 - t468;
-        let t475 = -0.235 * t428;
-        let t477 = -0.235 * t408;
-        let t478 = t412 * t477;
-        let t479 = t428 * t475;
-        let t480 = -t479;
-        let t481 = t408 * t477;
-        let t482 = t480 - t481;
-        let t483 = t412 * t475;
-        let t485 = -0.235 * t421;
-        let t487 = -0.235 * t426;
-        let t488 = t400 - t485;
-        let t489 = t405 + t487;
-        let t490 = t478 + t488;
-        let t491 = t404 + t482;
-        let t492 = t483 + t489;
-        let t496 = c_33 * t490;
-        let t497 = s_33 * t492;
-        let t499 = t496 - t497;
-        let t500 = s_33 * t408;
-        let t501 = c_33 * t428;
-        let t502 = t500 + t501;
-        let t503 = c_33 * t408;
-        let t504 = s_33 * t428;
-        let t506 = t503 - t504;
-        let t507 = s_33 * t426;
-        let t508 = c_33 * t421;
-        let t509 = t507 + t508;
-        let t510 = c_33 * t426;
-        let t511 = s_33 * t421;
-        let t513 = t510 - t511;
-        let t514 = qd7 * t506;
-        let t516 = qd7 * t502;
-        let t518 = t509 + t514;
-        let t519 = t513 - t516;
-        let t520 = qd7 + t412;
-        let t526 = t427 * 3.0;
-        let t527 = t519 * 3.0;
-        let t529 = t520 * 3.0;
-        let t530 = t506 * 3.0;
-        let t532 = t506 * t530;
-        let t533 = -t532;
-        let t534 = t520 * t529;
+        let t309 = t307 + t308;
+        let t310 = t245 * t309;
+        let t311 = t252 * t304;
+        let t312 = t310 - t311;
+        let t313 = t252 * t301;
+        let t314 = t242 * t309;
+        let t315 = t313 - t314;
+        let t316 = t242 * t304;
+        let t317 = t245 * t301;
+        let t318 = t316 - t317;
+        let t319 = t232 * 1.8;
+        let t320 = t232 * 0.36;
+        let t321 = t239 * 0.36;
+        let t322 = t236 * 1.8;
+        let t323 = t321 + t322;
+        let t324 = t288 + t312;
+        let t325 = t291 - t315;
+        let t326 = t296 + t318;
+        let t327 = t319 + t324;
+        let t328 = t320 - t325;
+        let t329 = t323 + t326;
+        let t330 = c_20 * t236;
+        let t331 = s_20 * t232;
+        let t332 = t330 + t331;
+        let t333 = s_20 * t236;
+        let t334 = c_20 * t232;
+        let t335 = t333 - t334;
+        let t336 = c_20 * t242;
+        let t337 = s_20 * t252;
+        let t338 = t336 - t337;
+        let t339 = s_20 * t242;
+        let t340 = c_20 * t252;
+        let t341 = t339 + t340;
+        let t342 = c_20 * t250;
+        let t343 = s_20 * t149;
+        let t344 = t342 + t343;
+        let t345 = s_20 * t250;
+        let t346 = c_20 * t149;
+        let t347 = t345 - t346;
+        let t348 = qd6 * t341;
+        let t349 = qd6 * t338;
+        let t350 = t344 - t348;
+        let t351 = t347 + t349;
+        let t352 = qd6 - t245;
+        let t358 = t352 * t352;
+        let t360 = t338 * t341;
+        let t361 = t251 - t360;
+        let t365 = t338 * t338;
+        let t366 = t358 + t365;
+        let t367 = t341 * t352;
+        let t370 = t350 - t367;
+        let t372 = 69.25 * t361;
+        let t373 = 69.25 * t366;
+        let t374 = 69.25 * t370;
+        let t375 = t350 * 16.800000000000004;
+        let t376 = t351 * 17.1;
+        let t377 = t375 + t376;
+        let t378 = t350 * 17.1;
+        let t379 = t251 * 170.88375;
+        let t380 = t338 * 16.800000000000004;
+        let t381 = t341 * 17.1;
+        let t382 = t380 + t381;
+        let t383 = t338 * 17.1;
+        let t384 = t352 * 170.88375;
+        let t385 = t341 * t384;
+        let t386 = t352 * t383;
+        let t387 = t385 + t386;
+        let t388 = t352 * t382;
+        let t389 = t338 * t384;
+        let t390 = t388 + t389;
+        let t391 = t338 * t383;
+        let t392 = t341 * t382;
+        let t393 = t391 - t392;
+        let t394 = t239 * 69.25;
+        let t395 = t332 * 69.25;
+        let t396 = t377 + t387;
+        let t397 = t378 - t390;
+        let t398 = t379 - t393;
+        let t399 = t394 - t396;
+        let t400 = t395 - t398;
+        let t401 = 0.235 * t361;
+        let t402 = 0.235 * t366;
+        let t403 = 0.235 * t370;
+        let t404 = t332 - t401;
+        let t405 = t335 - t402;
+        let t406 = t239 + t403;
+        let t410 = c_24 * t404;
+        let t411 = s_24 * t406;
+        let t412 = t410 - t411;
+        let t413 = s_24 * t338;
+        let t414 = c_24 * t352;
+        let t415 = t413 - t414;
+        let t416 = c_24 * t338;
+        let t417 = s_24 * t352;
+        let t418 = t416 + t417;
+        let t419 = s_24 * t350;
+        let t420 = c_24 * t251;
+        let t421 = t419 + t420;
+        let t422 = c_24 * t350;
+        let t423 = s_24 * t251;
+        let t424 = t422 - t423;
+        let t425 = qd7 * t418;
+        let t426 = qd7 * t415;
+        let t427 = t421 + t425;
+        let t428 = t424 - t426;
+        let t429 = qd7 + t341;
+        let t435 = t418 * t418;
+        let t436 = t429 * t429;
+        let t437 = t435 + t436;
+        let t438 = t415 * t418;
+        let t440 = t415 * t429;
+        let t442 = t351 + t438;
+        let t447 = t428 - t440;
+        let t450 = 3.0 * t437;
+        let t451 = 3.0 * t442;
+        let t452 = 3.0 * t447;
+        let t453 = t427 * 40.5;
+        let t454 = t428 * 11.6;
+        let t455 = t351 * 0.895;
+        let t456 = t453 - t454;
+        let t457 = t455 + t456;
+        let t458 = t427 * 11.6;
+        let t459 = t427 * 0.895;
+        let t460 = t351 * 23.4;
+        let t461 = t459 - t460;
+        let t462 = t415 * 40.5;
+        let t463 = t418 * 11.6;
+        let t464 = t429 * 0.895;
+        let t465 = t462 - t463;
+        let t466 = t464 + t465;
+        let t467 = t415 * 11.6;
+        let t468 = t415 * 0.895;
+        let t469 = t429 * 23.4;
+        let t470 = t468 - t469;
+        let t471 = t418 * t470;
+        let t472 = t429 * t467;
+        let t473 = t471 + t472;
+        let t474 = t429 * t466;
+        let t475 = t415 * t470;
+        let t476 = t474 - t475;
+        let t477 = t415 * t467;
+        let t478 = t418 * t466;
+        let t479 = t477 + t478;
+        let t480 = t405 * 3.0;
+        let t481 = t412 * 3.0;
+        let t482 = t457 + t473;
+        let t483 = t458 - t476;
+        let t484 = t461 - t479;
+        let t485 = t480 - t483;
+        let t486 = t481 - t484;
+        let t493 = s_24 * t450;
+        let t494 = c_24 * t451;
+        let t495 = t493 - t494;
+        let t496 = c_24 * t450;
+        let t497 = s_24 * t451;
+        let t498 = t496 + t497;
+        let t499 = s_24 * t482;
+        let t500 = c_24 * t485;
+        let t501 = t499 + t500;
+        let t502 = c_24 * t482;
+        let t503 = s_24 * t485;
+        let t504 = t502 - t503;
+        let t505 = 0.235 * t498;
+        let t506 = 0.235 * t495;
+        let t507 = t501 + t505;
+        let t508 = t504 - t506;
+        let t509 = t372 + t495;
+        let t510 = t373 + t452;
+        let t511 = t374 - t498;
+        let t512 = t399 - t507;
+        let t513 = t397 - t486;
+        let t514 = t400 + t508;
+        let t515 = c_20 * t509;
+        let t516 = s_20 * t510;
+        let t517 = t515 + t516;
+        let t518 = s_20 * t509;
+        let t519 = c_20 * t510;
+        let t520 = t518 - t519;
+        let t521 = c_20 * t512;
+        let t522 = s_20 * t513;
+        let t523 = t521 - t522;
+        let t524 = s_20 * t512;
+        let t525 = c_20 * t513;
+        let t526 = t524 + t525;
+        let t527 = t277 + t517;
+        let t528 = t280 + t511;
+        let t529 = t283 + t520;
+        let t530 = t327 - t523;
+        let t531 = t328 + t514;
+        let t532 = t329 + t526;
+        let t533 = c_17 * t527;
+        let t534 = s_17 * t528;
         let t535 = t533 - t534;
-        let t536 = t502 * t530;
-        let t538 = t502 * t529;
-        let t539 = t526 + t536;
-        let t540 = t538 - t527;
-        let t541 = t518 * -40.5;
-        let t542 = t519 * 11.6;
-        let t543 = t427 * 0.895;
-        let t544 = t541 + t542;
-        let t545 = t543 + t544;
-        let t546 = t518 * 11.6;
-        let t547 = t518 * 0.895;
-        let t548 = t427 * 23.4;
-        let t549 = t547 + t548;
-        let t550 = t502 * -40.5;
-        let t551 = t506 * 11.6;
-        let t552 = t520 * 0.895;
-        let t553 = t550 + t551;
-        let t554 = t552 + t553;
-        let t555 = t502 * 11.6;
-        let t556 = t502 * 0.895;
-        let t557 = t520 * 23.4;
-        let t558 = t556 + t557;
-        let t559 = t506 * t558;
-        let t560 = t520 * t555;
+        let t536 = s_17 * t527;
+        let t537 = c_17 * t528;
+        let t538 = t536 + t537;
+        let t539 = c_17 * t530;
+        let t540 = s_17 * t531;
+        let t541 = t539 + t540;
+        let t542 = s_17 * t530;
+        let t543 = c_17 * t531;
+        let t544 = t542 - t543;
+        let t545 = 1.025 * t538;
+        let t546 = 0.055 * t538;
+        let t547 = 0.055 * t529;
+        let t548 = 1.025 * t535;
+        let t549 = t547 - t548;
+        let t550 = t541 - t545;
+        let t551 = t532 - t546;
+        let t552 = t544 - t549;
+        let t553 = t173 - t535;
+        let t554 = t176 + t529;
+        let t555 = t179 - t538;
+        let t556 = t219 - t550;
+        let t557 = t220 - t551;
+        let t558 = t221 + t552;
+        let t559 = s_12 * t553;
+        let t560 = c_12 * t554;
         let t561 = t559 - t560;
-        let t562 = t520 * t554;
-        let t563 = t502 * t558;
-        let t564 = t562 - t563;
-        let t565 = t502 * t555;
-        let t566 = t506 * t554;
+        let t562 = c_12 * t553;
+        let t563 = s_12 * t554;
+        let t564 = t562 + t563;
+        let t565 = s_12 * t556;
+        let t566 = c_12 * t557;
         let t567 = t565 - t566;
-        let t568 = t491 * 3.0;
-        let t570 = t499 * 3.0;
-        let t571 = t545 + t561;
-        let t572 = t546 + t564;
-        let t573 = t549 + t567;
-        let t574 = t572 - t568;
-        let t575 = t570 + t573;
-        let t594 = s_33 * t535;
-        let t595 = c_33 * t539;
-        let t596 = t594 + t595;
-        let t597 = c_33 * t535;
-        let t598 = s_33 * t539;
-        let t600 = t597 - t598;
-        let t601 = s_33 * t571;
-        let t602 = c_33 * t574;
-        let t603 = t601 + t602;
-        let t604 = c_33 * t571;
-        let t605 = s_33 * t574;
-        let t607 = t604 - t605;
-        let t608 = -0.235 * t600;
-        let t609 = -0.235 * t596;
-        let t611 = t603 + t608;
-        let t612 = t607 - t609;
-        let t613 = t446 + t596;
-        let t614 = t443 + t540;
-        let t615 = t447 + t600;
-        let t616 = t473 + t611;
-        let t617 = t471 + t575;
-        let t618 = t474 + t612;
-        let t619 = c_28 * t613;
-        let t620 = s_28 * t614;
-        let t622 = t619 - t620;
-        let t624 = s_28 * t613;
-        let t625 = c_28 * t614;
-        let t626 = t624 + t625;
-        let t627 = c_28 * t616;
-        let t628 = s_28 * t617;
-        let t630 = t627 - t628;
-        let t632 = s_28 * t616;
-        let t633 = c_28 * t617;
-        let t634 = t632 + t633;
-        let t635 = t348 + t622;
-        let t636 = t349 - t615;
-        let t637 = t350 + t626;
-        let t638 = t395 + t630;
-        let t639 = t396 - t618;
-        let t640 = t397 + t634;
-        let t641 = c_23 * t635;
-        let t642 = s_23 * t636;
-        let t644 = t641 - t642;
-        let t645 = s_23 * t635;
-        let t646 = -t645;
-        let t647 = c_23 * t636;
-        let t649 = t646 - t647;
-        let t650 = c_23 * t638;
-        let t651 = s_23 * t639;
-        let t653 = t650 - t651;
-        let t654 = s_23 * t638;
-        let t655 = -t654;
-        let t656 = c_23 * t639;
-        let t658 = t655 - t656;
-        let t659 = -1.025 * t649;
-        let t660 = -0.055 * t649;
-        let t662 = -0.055 * t637;
-        let t663 = -1.025 * t644;
-        let t664 = t662 - t663;
-        let t665 = t653 + t659;
-        let t666 = t640 - t660;
-        let t667 = t658 + t664;
-        let t668 = t216 + t644;
-        let t669 = t220 + t637;
-        let t670 = t225 + t649;
-        let t671 = t264 + t665;
-        let t672 = t265 + t666;
-        let t673 = t266 + t667;
-        let t674 = s_16 * t668;
-        let t675 = -t674;
-        let t676 = c_16 * t669;
-        let t678 = t675 - t676;
-        let t679 = c_16 * t668;
-        let t680 = s_16 * t669;
-        let t682 = t679 - t680;
-        let t683 = s_16 * t671;
-        let t684 = -t683;
-        let t685 = c_16 * t672;
-        let t687 = t684 - t685;
-        let t688 = c_16 * t671;
-        let t689 = s_16 * t672;
-        let t691 = t688 - t689;
-        let t692 = 1.3 * t670;
-        let t694 = 1.3 * t682;
-        let t695 = t691 - t692;
-        let t696 = t673 + t694;
-        let t697 = t101 + t678;
-        let t698 = t105 + t682;
-        let t699 = t110 + t670;
-        let t700 = t145 + t687;
-        let t701 = t146 + t695;
-        let t702 = t148 + t696;
-        let t703 = c_11 * t697;
-        let t704 = s_11 * t698;
-        let t706 = t703 - t704;
-        let t716 = s_11 * t700;
-        let t717 = c_11 * t701;
-        let t718 = t716 + t717;
-        let t721 = 0.5 * t699;
-        let t724 = t718 - t721;
-        let t725 = t706 - t57;
-        let t726 = t60 - t699;
-        let t733 = s_5 * t725;
-        let t734 = -t733;
-        let t735 = c_5 * t726;
-        let t737 = t734 - t735;
-        [t737, t724, t702, t673, t640, t618, t575]
+        let t568 = c_12 * t556;
+        let t569 = s_12 * t557;
+        let t570 = t568 + t569;
+        let t571 = 1.3 * t555;
+        let t572 = 1.3 * t564;
+        let t573 = t570 - t571;
+        let t574 = t558 - t572;
+        let t575 = t77 + t561;
+        let t576 = t80 + t564;
+        let t577 = t85 - t555;
+        let t578 = t118 - t567;
+        let t579 = t119 - t573;
+        let t580 = t121 - t574;
+        let t581 = c_8 * t575;
+        let t582 = s_8 * t576;
+        let t583 = t581 + t582;
+        let t590 = s_8 * t578;
+        let t591 = c_8 * t579;
+        let t592 = t590 - t591;
+        let t594 = 0.5 * t577;
+        let t596 = t592 + t594;
+        let t597 = t43 + t583;
+        let t598 = t44 - t577;
+        let t604 = s_4 * t597;
+        let t605 = c_4 * t598;
+        let t606 = t604 - t605;
+        [t606, -t596, t580, -t558, -t532, t514, t486]
     }
     /// The exact `Γ = M(q) q̈ + H(q, q̇)` in one Newton–Euler pass.
     #[inline]
@@ -8794,608 +9124,1349 @@ pub mod exact {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
-        let (s_5, c_5) = libm::sincos(q2);
-        let (s_11, c_11) = libm::sincos(q3);
-        let (s_16, c_16) = libm::sincos(q4);
-        let (s_23, c_23) = libm::sincos(q5);
-        let (s_28, c_28) = libm::sincos(q6);
-        let (s_33, c_33) = libm::sincos(q7);
-        let t58 = qdd1 * 3210.0;
-        let t59 = s_5 * qdd1;
-        let t60 = -t59;
-        let t61 = c_5 * qdd1;
-        let t66 = qdd2 * -68.5;
-        let t67 = -t66;
-        let t68 = qdd2 * 795.0;
-        let t69 = qd2 * -68.5;
-        let t71 = qd2 * 795.0;
-        let t72 = qd2 * t71;
-        let t74 = qd2 * t69;
-        let t76 = t67 - t72;
-        let t77 = t68 - t74;
-        let t78 = qdd2 * 2244.40025;
-        let t83 = t61 * 795.0;
-        let t85 = t59 * -68.5;
-        let t87 = t85 - t83;
-        let t88 = t78 + t87;
-        let t89 = 0.5 * qd2;
-        let t90 = qd2 * t89;
-        let t92 = 0.5 * qdd2;
-        let t94 = t60 - t90;
-        let t95 = c_11 * t94;
-        let t96 = s_11 * -9.81;
-        let t97 = t95 + t96;
-        let t98 = s_11 * t94;
-        let t100 = c_11 * -9.81;
-        let t101 = t100 - t98;
-        let t102 = t61 - t92;
-        let t103 = s_11 * qd2;
-        let t104 = c_11 * qd2;
-        let t105 = s_11 * qdd2;
-        let t106 = c_11 * qdd2;
-        let t107 = qd3 * t104;
-        let t109 = qd3 * t103;
-        let t111 = t105 + t107;
-        let t112 = t106 - t109;
-        let t120 = qdd3 * -16.5;
-        let t122 = qdd3 * 1420.5;
-        let t123 = t111 * -16.5;
-        let t124 = t112 * 1420.5;
-        let t125 = t123 - t124;
-        let t126 = qd3 * -16.5;
-        let t128 = qd3 * 1420.5;
-        let t129 = t103 * -16.5;
-        let t130 = t104 * 1420.5;
-        let t131 = t129 - t130;
-        let t132 = t104 * t131;
-        let t133 = qd3 * t128;
-        let t134 = t132 - t133;
-        let t135 = qd3 * t126;
-        let t136 = -t135;
-        let t137 = t103 * t131;
-        let t138 = t136 - t137;
-        let t139 = t103 * t128;
-        let t140 = t104 * t126;
-        let t142 = t139 + t140;
-        let t143 = t134 - t120;
-        let t144 = t122 + t138;
-        let t145 = t125 + t142;
-        let t146 = t111 * -1709.2800000000002;
-        let t147 = t112 * 9.075;
-        let t148 = qdd3 * -47.8;
-        let t149 = t146 + t147;
-        let t150 = t148 + t149;
-        let t151 = t111 * 9.075;
-        let t152 = qdd3 * 1.65;
-        let t153 = t151 + t152;
-        let t154 = t111 * -47.8;
-        let t155 = t112 * 1.65;
-        let t156 = qdd3 * 1735.2700000000002;
-        let t157 = t154 + t155;
-        let t158 = t156 + t157;
-        let t159 = t103 * -1709.2800000000002;
-        let t160 = t104 * 9.075;
-        let t161 = qd3 * -47.8;
-        let t162 = t159 + t160;
-        let t163 = t161 + t162;
-        let t164 = t103 * 9.075;
-        let t165 = qd3 * 1.65;
+        let (s_4, c_4) = libm::sincos(q2);
+        let (s_8, c_8) = libm::sincos(q3);
+        let (s_12, c_12) = libm::sincos(q4);
+        let (s_17, c_17) = libm::sincos(q5);
+        let (s_20, c_20) = libm::sincos(q6);
+        let (s_24, c_24) = libm::sincos(q7);
+        let t46 = qdd1 * 3210.0;
+        let t47 = s_4 * qdd1;
+        let t48 = c_4 * qdd1;
+        let t52 = qd2 * qd2;
+        let t53 = 795.0 * t52;
+        let t54 = qdd2 * 68.5;
+        let t55 = t53 - t54;
+        let t56 = qdd2 * 795.0;
+        let t57 = 68.5 * t52;
+        let t58 = t56 + t57;
+        let t59 = qdd2 * 2244.40025;
+        let t63 = t48 * 795.0;
+        let t64 = t47 * 68.5;
+        let t65 = t63 + t64;
+        let t66 = t59 - t65;
+        let t67 = 0.5 * t52;
+        let t68 = 0.5 * qdd2;
+        let t69 = t47 + t67;
+        let t70 = t48 - t68;
+        let t71 = c_8 * t69;
+        let t72 = s_8 * 9.81;
+        let t73 = t71 + t72;
+        let t74 = s_8 * t69;
+        let t75 = c_8 * 9.81;
+        let t76 = t74 - t75;
+        let t77 = s_8 * qd2;
+        let t78 = c_8 * qd2;
+        let t79 = s_8 * qdd2;
+        let t80 = c_8 * qdd2;
+        let t81 = qd3 * t78;
+        let t82 = qd3 * t77;
+        let t83 = t79 + t81;
+        let t84 = t80 - t82;
+        let t92 = t78 * t78;
+        let t93 = qd3 * qd3;
+        let t94 = t92 + t93;
+        let t95 = t77 * t78;
+        let t96 = qdd3 - t95;
+        let t97 = qdd3 + t95;
+        let t98 = t77 * t77;
+        let t99 = t93 + t98;
+        let t100 = t82 - t84;
+        let t101 = t81 + t83;
+        let t103 = 1420.5 * t94;
+        let t104 = 16.5 * t96;
+        let t105 = t103 - t104;
+        let t106 = 1420.5 * t97;
+        let t107 = 16.5 * t99;
+        let t108 = t106 + t107;
+        let t109 = 1420.5 * t100;
+        let t110 = 16.5 * t101;
+        let t111 = t109 - t110;
+        let t112 = t83 * 1709.2800000000002;
+        let t113 = t84 * 9.075;
+        let t114 = qdd3 * 47.8;
+        let t115 = t112 - t113;
+        let t116 = t114 + t115;
+        let t117 = t83 * 9.075;
+        let t118 = qdd3 * 1.65;
+        let t119 = t117 + t118;
+        let t120 = t83 * 47.8;
+        let t121 = t84 * 1.65;
+        let t122 = qdd3 * 1735.2700000000002;
+        let t123 = t120 - t121;
+        let t124 = t122 - t123;
+        let t125 = t77 * 1709.2800000000002;
+        let t126 = t78 * 9.075;
+        let t127 = qd3 * 47.8;
+        let t128 = t125 - t126;
+        let t129 = t127 + t128;
+        let t130 = t77 * 9.075;
+        let t131 = qd3 * 1.65;
+        let t132 = t130 + t131;
+        let t133 = t77 * 47.8;
+        let t134 = t78 * 1.65;
+        let t135 = qd3 * 1735.2700000000002;
+        let t136 = t133 - t134;
+        let t137 = t135 - t136;
+        let t138 = t78 * t137;
+        let t139 = qd3 * t132;
+        let t140 = t138 - t139;
+        let t141 = qd3 * t129;
+        let t142 = t77 * t137;
+        let t143 = t141 + t142;
+        let t144 = t77 * t132;
+        let t145 = t78 * t129;
+        let t146 = t144 + t145;
+        let t147 = t70 * 16.5;
+        let t148 = t70 * 1420.5;
+        let t149 = t76 * 1420.5;
+        let t150 = t73 * 16.5;
+        let t151 = t149 - t150;
+        let t152 = t116 - t140;
+        let t153 = t119 - t143;
+        let t154 = t124 + t146;
+        let t155 = t147 + t152;
+        let t156 = t148 - t153;
+        let t157 = t151 + t154;
+        let t158 = 1.3 * t94;
+        let t159 = 1.3 * t97;
+        let t160 = 1.3 * t100;
+        let t161 = t73 + t158;
+        let t162 = t76 + t159;
+        let t163 = t70 + t160;
+        let t164 = s_12 * t161;
+        let t165 = c_12 * t162;
         let t166 = t164 + t165;
-        let t167 = t103 * -47.8;
-        let t168 = t104 * 1.65;
-        let t169 = qd3 * 1735.2700000000002;
-        let t170 = t167 + t168;
-        let t171 = t169 + t170;
-        let t172 = t104 * t171;
-        let t173 = qd3 * t166;
-        let t174 = t172 - t173;
-        let t175 = qd3 * t163;
-        let t176 = t103 * t171;
-        let t177 = t175 - t176;
-        let t178 = t103 * t166;
-        let t179 = t104 * t163;
-        let t180 = t178 - t179;
-        let t181 = t102 * -16.5;
-        let t182 = t102 * 1420.5;
-        let t184 = t101 * 1420.5;
-        let t185 = t97 * -16.5;
-        let t186 = t184 - t185;
-        let t187 = t150 + t174;
-        let t188 = t153 + t177;
-        let t189 = t158 + t180;
-        let t190 = t181 + t187;
-        let t191 = t188 - t182;
-        let t192 = t186 + t189;
-        let t193 = 1.3 * qd3;
-        let t194 = 1.3 * t104;
-        let t196 = t104 * t194;
-        let t197 = -t196;
-        let t198 = qd3 * t193;
-        let t199 = t197 - t198;
-        let t200 = t103 * t194;
-        let t202 = t103 * t193;
-        let t203 = 1.3 * qdd3;
-        let t204 = 1.3 * t112;
-        let t206 = t101 + t203;
-        let t207 = t102 - t204;
-        let t208 = t97 + t199;
-        let t209 = t200 + t206;
-        let t210 = t202 + t207;
-        let t211 = s_16 * t208;
-        let t213 = c_16 * t209;
-        let t214 = t213 - t211;
-        let t215 = c_16 * t208;
-        let t216 = -t215;
-        let t217 = s_16 * t209;
-        let t219 = t216 - t217;
-        let t220 = s_16 * t103;
-        let t222 = c_16 * t104;
-        let t223 = t222 - t220;
-        let t224 = c_16 * t103;
-        let t225 = -t224;
-        let t226 = s_16 * t104;
-        let t228 = t225 - t226;
-        let t229 = s_16 * t111;
-        let t231 = c_16 * t112;
-        let t232 = t231 - t229;
-        let t233 = c_16 * t111;
-        let t234 = -t233;
-        let t235 = s_16 * t112;
-        let t237 = t234 - t235;
-        let t238 = qd4 * t228;
-        let t239 = t220 - t222;
-        let t240 = qd4 * t239;
-        let t241 = t232 + t238;
-        let t242 = t237 + t240;
-        let t243 = qdd3 + qdd4;
-        let t244 = qd3 + qd4;
-        let t252 = t243 * -267.25;
-        let t254 = t243 * -76.55;
-        let t255 = t241 * -267.25;
-        let t256 = t242 * -76.55;
-        let t257 = t255 - t256;
-        let t258 = t244 * -267.25;
-        let t260 = t244 * -76.55;
-        let t261 = t223 * -267.25;
-        let t262 = t228 * -76.55;
-        let t263 = t261 - t262;
-        let t264 = t228 * t263;
-        let t265 = t244 * t260;
-        let t266 = t264 - t265;
-        let t267 = t244 * t258;
-        let t268 = -t267;
-        let t269 = t223 * t263;
+        let t167 = c_12 * t161;
+        let t168 = s_12 * t162;
+        let t169 = t167 - t168;
+        let t170 = s_12 * t77;
+        let t171 = c_12 * t78;
+        let t172 = t170 - t171;
+        let t173 = c_12 * t77;
+        let t174 = s_12 * t78;
+        let t175 = t173 + t174;
+        let t176 = s_12 * t83;
+        let t177 = c_12 * t84;
+        let t178 = t176 - t177;
+        let t179 = c_12 * t83;
+        let t180 = s_12 * t84;
+        let t181 = t179 + t180;
+        let t182 = qd4 * t175;
+        let t183 = qd4 * t172;
+        let t184 = t178 + t182;
+        let t185 = t181 - t183;
+        let t186 = qdd3 + qdd4;
+        let t187 = qd3 + qd4;
+        let t195 = t175 * t175;
+        let t196 = t187 * t187;
+        let t197 = t195 + t196;
+        let t198 = t172 * t175;
+        let t199 = t186 - t198;
+        let t200 = t172 * t187;
+        let t202 = t186 + t198;
+        let t203 = t172 * t172;
+        let t204 = t196 + t203;
+        let t205 = t175 * t187;
+        let t207 = t185 - t200;
+        let t208 = t184 + t205;
+        let t210 = 76.55 * t197;
+        let t211 = 267.25 * t199;
+        let t212 = t210 + t211;
+        let t213 = 76.55 * t202;
+        let t214 = 267.25 * t204;
+        let t215 = t213 - t214;
+        let t216 = 76.55 * t207;
+        let t217 = 267.25 * t208;
+        let t218 = t216 - t217;
+        let t219 = t184 * 351.81672;
+        let t220 = t185 * 9.433749999999998;
+        let t221 = t186 * 1.62;
+        let t222 = t219 - t220;
+        let t223 = t221 - t222;
+        let t224 = t184 * 9.433749999999998;
+        let t225 = t186 * 2.43;
+        let t226 = t224 - t225;
+        let t227 = t184 * 1.62;
+        let t228 = t185 * 2.43;
+        let t229 = t186 * 412.25721999999996;
+        let t230 = t227 - t228;
+        let t231 = t229 - t230;
+        let t232 = t172 * 351.81672;
+        let t233 = t175 * 9.433749999999998;
+        let t234 = t187 * 1.62;
+        let t235 = t232 - t233;
+        let t236 = t234 - t235;
+        let t237 = t172 * 9.433749999999998;
+        let t238 = t187 * 2.43;
+        let t239 = t237 - t238;
+        let t240 = t172 * 1.62;
+        let t241 = t175 * 2.43;
+        let t242 = t187 * 412.25721999999996;
+        let t243 = t240 - t241;
+        let t244 = t242 - t243;
+        let t245 = t175 * t244;
+        let t246 = t187 * t239;
+        let t247 = t245 + t246;
+        let t248 = t187 * t236;
+        let t249 = t172 * t244;
+        let t250 = t248 + t249;
+        let t251 = t172 * t239;
+        let t252 = t175 * t236;
+        let t253 = t251 - t252;
+        let t254 = t163 * 267.25;
+        let t255 = t163 * 76.55;
+        let t256 = t169 * 76.55;
+        let t257 = t166 * 267.25;
+        let t258 = t256 - t257;
+        let t259 = t223 - t247;
+        let t260 = t226 + t250;
+        let t261 = t231 - t253;
+        let t262 = t254 - t259;
+        let t263 = t255 + t260;
+        let t264 = t258 - t261;
+        let t265 = 0.055 * t197;
+        let t266 = 1.025 * t199;
+        let t267 = t265 + t266;
+        let t268 = 0.055 * t202;
+        let t269 = 1.025 * t204;
         let t270 = t268 - t269;
-        let t271 = t223 * t260;
-        let t272 = t228 * t258;
-        let t274 = t271 + t272;
-        let t275 = t266 - t252;
-        let t276 = t254 + t270;
-        let t277 = t257 + t274;
-        let t278 = t241 * 351.81672;
-        let t279 = t242 * -9.433749999999998;
-        let t280 = t243 * 1.62;
-        let t281 = t278 + t279;
+        let t271 = 0.055 * t207;
+        let t272 = 1.025 * t208;
+        let t273 = t271 - t272;
+        let t274 = t166 + t267;
+        let t275 = t169 - t270;
+        let t276 = t163 - t273;
+        let t277 = c_17 * t274;
+        let t278 = s_17 * t276;
+        let t279 = t277 - t278;
+        let t280 = s_17 * t274;
+        let t281 = c_17 * t276;
         let t282 = t280 + t281;
-        let t283 = t241 * -9.433749999999998;
-        let t284 = t243 * -2.43;
+        let t283 = c_17 * t172;
+        let t284 = s_17 * t187;
         let t285 = t283 + t284;
-        let t286 = t241 * 1.62;
-        let t287 = t242 * -2.43;
-        let t288 = t243 * 412.25721999999996;
-        let t289 = t286 + t287;
-        let t290 = t288 + t289;
-        let t291 = t223 * 351.81672;
-        let t292 = t228 * -9.433749999999998;
-        let t293 = t244 * 1.62;
-        let t294 = t291 + t292;
-        let t295 = t293 + t294;
-        let t296 = t223 * -9.433749999999998;
-        let t297 = t244 * -2.43;
-        let t298 = t296 + t297;
-        let t299 = t223 * 1.62;
-        let t300 = t228 * -2.43;
-        let t301 = t244 * 412.25721999999996;
-        let t302 = t299 + t300;
-        let t303 = t301 + t302;
-        let t304 = t228 * t303;
-        let t305 = t244 * t298;
-        let t306 = t304 - t305;
-        let t307 = t244 * t295;
-        let t308 = t223 * t303;
-        let t309 = t307 - t308;
-        let t310 = t223 * t298;
-        let t311 = t228 * t295;
-        let t312 = t310 - t311;
-        let t313 = t210 * -267.25;
-        let t314 = t210 * -76.55;
-        let t316 = t219 * -76.55;
-        let t317 = t214 * -267.25;
-        let t318 = t316 - t317;
-        let t319 = t282 + t306;
-        let t320 = t285 + t309;
-        let t321 = t290 + t312;
-        let t322 = t313 + t319;
-        let t323 = t320 - t314;
-        let t324 = t318 + t321;
-        let t325 = -1.025 * t244;
-        let t327 = -0.055 * t244;
-        let t328 = -1.025 * t223;
-        let t329 = -0.055 * t228;
-        let t330 = t328 - t329;
-        let t331 = t228 * t330;
-        let t332 = t244 * t327;
-        let t333 = t331 - t332;
-        let t334 = t244 * t325;
-        let t335 = -t334;
-        let t336 = t223 * t330;
-        let t337 = t335 - t336;
-        let t338 = t223 * t327;
-        let t339 = t228 * t325;
-        let t341 = t338 + t339;
-        let t342 = -1.025 * t243;
-        let t344 = -0.055 * t243;
-        let t345 = -1.025 * t241;
-        let t346 = -0.055 * t242;
-        let t347 = t345 - t346;
-        let t348 = t214 - t342;
-        let t349 = t219 + t344;
-        let t350 = t210 + t347;
-        let t351 = t333 + t348;
-        let t352 = t337 + t349;
-        let t353 = t341 + t350;
-        let t354 = c_23 * t351;
-        let t355 = s_23 * t353;
-        let t357 = t354 - t355;
-        let t358 = s_23 * t351;
-        let t359 = -t358;
-        let t360 = c_23 * t353;
-        let t362 = t359 - t360;
-        let t363 = c_23 * t223;
-        let t364 = s_23 * t244;
-        let t366 = t363 - t364;
-        let t367 = s_23 * t223;
-        let t368 = -t367;
-        let t369 = c_23 * t244;
-        let t371 = t368 - t369;
-        let t372 = c_23 * t241;
-        let t373 = s_23 * t243;
-        let t375 = t372 - t373;
-        let t376 = s_23 * t241;
-        let t377 = -t376;
-        let t378 = c_23 * t243;
-        let t380 = t377 - t378;
-        let t381 = qd5 * t371;
-        let t382 = t364 - t363;
-        let t383 = qd5 * t382;
-        let t384 = t375 + t381;
-        let t385 = t380 + t383;
-        let t386 = qdd5 + t242;
-        let t387 = qd5 + t228;
-        let t395 = t386 * 1.8;
-        let t397 = t386 * 0.36;
-        let t398 = t384 * 1.8;
-        let t399 = t385 * 0.36;
-        let t400 = t398 - t399;
-        let t401 = t387 * 1.8;
-        let t403 = t387 * 0.36;
-        let t404 = t366 * 1.8;
-        let t405 = t371 * 0.36;
-        let t406 = t404 - t405;
-        let t407 = t371 * t406;
-        let t408 = t387 * t403;
-        let t409 = t407 - t408;
-        let t410 = t387 * t401;
-        let t411 = -t410;
-        let t412 = t366 * t406;
-        let t413 = t411 - t412;
-        let t414 = t366 * t403;
-        let t415 = t371 * t401;
-        let t417 = t414 + t415;
-        let t418 = t409 - t395;
-        let t419 = t397 + t413;
-        let t420 = t400 + t417;
-        let t421 = t384 * 97.01728;
-        let t422 = t385 * -0.0036;
-        let t423 = t386 * -0.144;
-        let t424 = t421 + t422;
-        let t425 = t423 + t424;
-        let t426 = t384 * -0.0036;
-        let t427 = t386 * -0.72;
-        let t428 = t426 + t427;
-        let t429 = t384 * -0.144;
-        let t430 = t385 * -0.72;
-        let t431 = t386 * 142.5;
-        let t432 = t429 + t430;
-        let t433 = t431 + t432;
-        let t434 = t366 * 97.01728;
-        let t435 = t371 * -0.0036;
-        let t436 = t387 * -0.144;
-        let t437 = t434 + t435;
-        let t438 = t436 + t437;
-        let t439 = t366 * -0.0036;
-        let t440 = t387 * -0.72;
-        let t441 = t439 + t440;
-        let t442 = t366 * -0.144;
-        let t443 = t371 * -0.72;
-        let t444 = t387 * 142.5;
-        let t445 = t442 + t443;
-        let t446 = t444 + t445;
-        let t447 = t371 * t446;
-        let t448 = t387 * t441;
-        let t449 = t447 - t448;
-        let t450 = t387 * t438;
-        let t451 = t366 * t446;
-        let t452 = t450 - t451;
-        let t453 = t366 * t441;
-        let t454 = t371 * t438;
-        let t455 = t453 - t454;
-        let t456 = t352 * 1.8;
-        let t457 = t352 * 0.36;
-        let t459 = t362 * 0.36;
-        let t460 = t357 * 1.8;
+        let t286 = s_17 * t172;
+        let t287 = c_17 * t187;
+        let t288 = t286 - t287;
+        let t289 = c_17 * t184;
+        let t290 = s_17 * t186;
+        let t291 = t289 + t290;
+        let t292 = s_17 * t184;
+        let t293 = c_17 * t186;
+        let t294 = t292 - t293;
+        let t295 = qd5 * t288;
+        let t296 = qd5 * t285;
+        let t297 = t291 - t295;
+        let t298 = t294 + t296;
+        let t299 = qdd5 - t185;
+        let t300 = qd5 - t175;
+        let t308 = t288 * t288;
+        let t309 = t300 * t300;
+        let t310 = t308 + t309;
+        let t311 = t285 * t288;
+        let t312 = t299 + t311;
+        let t313 = t285 * t300;
+        let t315 = t299 - t311;
+        let t316 = t285 * t285;
+        let t317 = t309 + t316;
+        let t318 = t288 * t300;
+        let t320 = t298 + t313;
+        let t321 = t297 - t318;
+        let t323 = 0.36 * t310;
+        let t324 = 1.8 * t312;
+        let t325 = t323 + t324;
+        let t326 = 0.36 * t315;
+        let t327 = 1.8 * t317;
+        let t328 = t326 - t327;
+        let t329 = 0.36 * t320;
+        let t330 = 1.8 * t321;
+        let t331 = t329 + t330;
+        let t332 = t297 * 97.01728;
+        let t333 = t298 * 0.0036;
+        let t334 = t299 * 0.144;
+        let t335 = t332 + t333;
+        let t336 = t334 + t335;
+        let t337 = t297 * 0.0036;
+        let t338 = t299 * 0.72;
+        let t339 = t337 - t338;
+        let t340 = t297 * 0.144;
+        let t341 = t298 * 0.72;
+        let t342 = t299 * 142.5;
+        let t343 = t340 - t341;
+        let t344 = t342 + t343;
+        let t345 = t285 * 97.01728;
+        let t346 = t288 * 0.0036;
+        let t347 = t300 * 0.144;
+        let t348 = t345 + t346;
+        let t349 = t347 + t348;
+        let t350 = t285 * 0.0036;
+        let t351 = t300 * 0.72;
+        let t352 = t350 - t351;
+        let t353 = t285 * 0.144;
+        let t354 = t288 * 0.72;
+        let t355 = t300 * 142.5;
+        let t356 = t353 - t354;
+        let t357 = t355 + t356;
+        let t358 = t288 * t357;
+        let t359 = t300 * t352;
+        let t360 = t358 - t359;
+        let t361 = t300 * t349;
+        let t362 = t285 * t357;
+        let t363 = t361 - t362;
+        let t364 = t285 * t352;
+        let t365 = t288 * t349;
+        let t366 = t364 - t365;
+        let t367 = t275 * 1.8;
+        let t368 = t275 * 0.36;
+        let t369 = t282 * 0.36;
+        let t370 = t279 * 1.8;
+        let t371 = t369 + t370;
+        let t372 = t336 - t360;
+        let t373 = t339 - t363;
+        let t374 = t344 - t366;
+        let t375 = t367 - t372;
+        let t376 = t368 - t373;
+        let t377 = t371 - t374;
+        let t378 = c_20 * t279;
+        let t379 = s_20 * t275;
+        let t380 = t378 + t379;
+        let t381 = s_20 * t279;
+        let t382 = c_20 * t275;
+        let t383 = t381 - t382;
+        let t384 = c_20 * t285;
+        let t385 = s_20 * t300;
+        let t386 = t384 - t385;
+        let t387 = s_20 * t285;
+        let t388 = c_20 * t300;
+        let t389 = t387 + t388;
+        let t390 = c_20 * t297;
+        let t391 = s_20 * t299;
+        let t392 = t390 - t391;
+        let t393 = s_20 * t297;
+        let t394 = c_20 * t299;
+        let t395 = t393 + t394;
+        let t396 = qd6 * t389;
+        let t397 = qd6 * t386;
+        let t398 = t392 - t396;
+        let t399 = t395 + t397;
+        let t400 = qdd6 - t298;
+        let t401 = qd6 - t288;
+        let t407 = t401 * t401;
+        let t409 = t386 * t389;
+        let t410 = t400 + t409;
+        let t414 = t386 * t386;
+        let t415 = t407 + t414;
+        let t416 = t389 * t401;
+        let t419 = t398 - t416;
+        let t421 = 69.25 * t410;
+        let t422 = 69.25 * t415;
+        let t423 = 69.25 * t419;
+        let t424 = t398 * 16.800000000000004;
+        let t425 = t399 * 17.1;
+        let t426 = t424 + t425;
+        let t427 = t398 * 17.1;
+        let t428 = t400 * 170.88375;
+        let t429 = t386 * 16.800000000000004;
+        let t430 = t389 * 17.1;
+        let t431 = t429 + t430;
+        let t432 = t386 * 17.1;
+        let t433 = t401 * 170.88375;
+        let t434 = t389 * t433;
+        let t435 = t401 * t432;
+        let t436 = t434 + t435;
+        let t437 = t401 * t431;
+        let t438 = t386 * t433;
+        let t439 = t437 + t438;
+        let t440 = t386 * t432;
+        let t441 = t389 * t431;
+        let t442 = t440 - t441;
+        let t443 = t282 * 69.25;
+        let t444 = t380 * 69.25;
+        let t445 = t426 + t436;
+        let t446 = t427 - t439;
+        let t447 = t428 + t442;
+        let t448 = t443 - t445;
+        let t449 = t444 + t447;
+        let t450 = 0.235 * t410;
+        let t451 = 0.235 * t415;
+        let t452 = 0.235 * t419;
+        let t453 = t380 + t450;
+        let t454 = t383 - t451;
+        let t455 = t282 + t452;
+        let t459 = c_24 * t453;
+        let t460 = s_24 * t455;
         let t461 = t459 - t460;
-        let t462 = t425 + t449;
-        let t463 = t428 + t452;
-        let t464 = t433 + t455;
-        let t465 = t456 + t462;
-        let t466 = t463 - t457;
-        let t467 = t461 + t464;
-        let t468 = c_28 * t357;
-        let t469 = s_28 * t352;
-        let t470 = t468 + t469;
-        let t471 = s_28 * t357;
-        let t473 = c_28 * t352;
-        let t474 = t473 - t471;
-        let t475 = t360 - t359;
-        let t476 = c_28 * t366;
-        let t477 = s_28 * t387;
-        let t478 = t476 + t477;
-        let t479 = s_28 * t366;
-        let t481 = c_28 * t387;
-        let t482 = t481 - t479;
-        let t483 = t369 - t368;
-        let t484 = c_28 * t384;
-        let t485 = s_28 * t386;
-        let t486 = t484 + t485;
-        let t487 = s_28 * t384;
-        let t489 = c_28 * t386;
-        let t490 = t489 - t487;
-        let t492 = qd6 * t482;
-        let t494 = qd6 * t478;
-        let t496 = t486 + t492;
-        let t497 = t490 - t494;
-        let t498 = qdd6 - t385;
-        let t499 = qd6 + t483;
-        let t504 = t498 * -69.25;
-        let t506 = t496 * -69.25;
-        let t507 = t499 * -69.25;
-        let t509 = t478 * -69.25;
-        let t510 = t482 * t509;
-        let t511 = t499 * t507;
-        let t512 = -t511;
-        let t513 = t478 * t509;
-        let t514 = t512 - t513;
-        let t515 = t482 * t507;
-        let t517 = t510 - t504;
-        let t518 = t506 + t515;
-        let t519 = t496 * -16.800000000000004;
-        let t520 = t497 * 17.1;
-        let t521 = t519 + t520;
-        let t522 = t496 * 17.1;
-        let t523 = t498 * 170.88375;
-        let t524 = t478 * -16.800000000000004;
-        let t525 = t482 * 17.1;
-        let t526 = t524 + t525;
-        let t527 = t478 * 17.1;
-        let t528 = t499 * 170.88375;
-        let t529 = t482 * t528;
-        let t530 = t499 * t527;
-        let t531 = t529 - t530;
-        let t532 = t499 * t526;
-        let t533 = t478 * t528;
-        let t534 = t532 - t533;
-        let t535 = t478 * t527;
-        let t536 = t482 * t526;
-        let t537 = t535 - t536;
-        let t538 = t475 * -69.25;
-        let t539 = t470 * -69.25;
-        let t541 = t521 + t531;
-        let t542 = t522 + t534;
-        let t543 = t523 + t537;
-        let t544 = t538 + t541;
-        let t545 = t543 - t539;
-        let t546 = -0.235 * t499;
-        let t548 = -0.235 * t478;
-        let t549 = t482 * t548;
-        let t550 = t499 * t546;
-        let t551 = -t550;
-        let t552 = t478 * t548;
-        let t553 = t551 - t552;
-        let t554 = t482 * t546;
-        let t556 = -0.235 * t498;
-        let t558 = -0.235 * t496;
-        let t559 = t470 - t556;
-        let t560 = t475 + t558;
-        let t561 = t549 + t559;
-        let t562 = t474 + t553;
-        let t563 = t554 + t560;
-        let t567 = c_33 * t561;
-        let t568 = s_33 * t563;
-        let t570 = t567 - t568;
-        let t571 = s_33 * t478;
-        let t572 = c_33 * t499;
-        let t573 = t571 + t572;
-        let t574 = c_33 * t478;
-        let t575 = s_33 * t499;
-        let t577 = t574 - t575;
-        let t578 = s_33 * t496;
-        let t579 = c_33 * t498;
-        let t580 = t578 + t579;
-        let t581 = c_33 * t496;
-        let t582 = s_33 * t498;
-        let t584 = t581 - t582;
-        let t585 = qd7 * t577;
-        let t587 = qd7 * t573;
-        let t589 = t580 + t585;
-        let t590 = t584 - t587;
-        let t591 = qdd7 + t497;
-        let t592 = qd7 + t482;
-        let t598 = t591 * 3.0;
-        let t599 = t590 * 3.0;
-        let t601 = t592 * 3.0;
-        let t602 = t577 * 3.0;
-        let t604 = t577 * t602;
-        let t605 = -t604;
-        let t606 = t592 * t601;
-        let t607 = t605 - t606;
-        let t608 = t573 * t602;
-        let t610 = t573 * t601;
-        let t611 = t598 + t608;
-        let t612 = t610 - t599;
-        let t613 = t589 * -40.5;
-        let t614 = t590 * 11.6;
-        let t615 = t591 * 0.895;
-        let t616 = t613 + t614;
+        let t462 = s_24 * t386;
+        let t463 = c_24 * t401;
+        let t464 = t462 - t463;
+        let t465 = c_24 * t386;
+        let t466 = s_24 * t401;
+        let t467 = t465 + t466;
+        let t468 = s_24 * t398;
+        let t469 = c_24 * t400;
+        let t470 = t468 - t469;
+        let t471 = c_24 * t398;
+        let t472 = s_24 * t400;
+        let t473 = t471 + t472;
+        let t474 = qd7 * t467;
+        let t475 = qd7 * t464;
+        let t476 = t470 + t474;
+        let t477 = t473 - t475;
+        let t478 = qdd7 + t399;
+        let t479 = qd7 + t389;
+        let t485 = t467 * t467;
+        let t486 = t479 * t479;
+        let t487 = t485 + t486;
+        let t488 = t464 * t467;
+        let t490 = t464 * t479;
+        let t492 = t478 + t488;
+        let t497 = t477 - t490;
+        let t500 = 3.0 * t487;
+        let t501 = 3.0 * t492;
+        let t502 = 3.0 * t497;
+        let t503 = t476 * 40.5;
+        let t504 = t477 * 11.6;
+        let t505 = t478 * 0.895;
+        let t506 = t503 - t504;
+        let t507 = t505 + t506;
+        let t508 = t476 * 11.6;
+        let t509 = t476 * 0.895;
+        let t510 = t478 * 23.4;
+        let t511 = t509 - t510;
+        let t512 = t464 * 40.5;
+        let t513 = t467 * 11.6;
+        let t514 = t479 * 0.895;
+        let t515 = t512 - t513;
+        let t516 = t514 + t515;
+        let t517 = t464 * 11.6;
+        let t518 = t464 * 0.895;
+        let t519 = t479 * 23.4;
+        let t520 = t518 - t519;
+        let t521 = t467 * t520;
+        let t522 = t479 * t517;
+        let t523 = t521 + t522;
+        let t524 = t479 * t516;
+        let t525 = t464 * t520;
+        let t526 = t524 - t525;
+        let t527 = t464 * t517;
+        let t528 = t467 * t516;
+        let t529 = t527 + t528;
+        let t530 = t454 * 3.0;
+        let t531 = t461 * 3.0;
+        let t532 = t507 + t523;
+        let t533 = t508 - t526;
+        let t534 = t511 - t529;
+        let t535 = t530 - t533;
+        let t536 = t531 - t534;
+        let t543 = s_24 * t500;
+        let t544 = c_24 * t501;
+        let t545 = t543 - t544;
+        let t546 = c_24 * t500;
+        let t547 = s_24 * t501;
+        let t548 = t546 + t547;
+        let t549 = s_24 * t532;
+        let t550 = c_24 * t535;
+        let t551 = t549 + t550;
+        let t552 = c_24 * t532;
+        let t553 = s_24 * t535;
+        let t554 = t552 - t553;
+        let t555 = 0.235 * t548;
+        let t556 = 0.235 * t545;
+        let t557 = t551 + t555;
+        let t558 = t554 - t556;
+        let t559 = t421 - t545;
+        let t560 = t422 + t502;
+        let t561 = t423 - t548;
+        let t562 = t448 - t557;
+        let t563 = t446 - t536;
+        let t564 = t449 + t558;
+        let t565 = c_20 * t559;
+        let t566 = s_20 * t560;
+        let t567 = t565 - t566;
+        let t568 = s_20 * t559;
+        let t569 = c_20 * t560;
+        let t570 = t568 + t569;
+        let t571 = c_20 * t562;
+        let t572 = s_20 * t563;
+        let t573 = t571 - t572;
+        let t574 = s_20 * t562;
+        let t575 = c_20 * t563;
+        let t576 = t574 + t575;
+        let t577 = t325 - t567;
+        let t578 = t328 - t561;
+        let t579 = t331 - t570;
+        let t580 = t375 - t573;
+        let t581 = t376 + t564;
+        let t582 = t377 + t576;
+        let t583 = c_17 * t577;
+        let t584 = s_17 * t578;
+        let t585 = t583 + t584;
+        let t586 = s_17 * t577;
+        let t587 = c_17 * t578;
+        let t588 = t586 - t587;
+        let t589 = c_17 * t580;
+        let t590 = s_17 * t581;
+        let t591 = t589 + t590;
+        let t592 = s_17 * t580;
+        let t593 = c_17 * t581;
+        let t594 = t592 - t593;
+        let t595 = 1.025 * t588;
+        let t596 = 0.055 * t588;
+        let t597 = 0.055 * t579;
+        let t598 = 1.025 * t585;
+        let t599 = t597 - t598;
+        let t600 = t591 - t595;
+        let t601 = t582 - t596;
+        let t602 = t594 - t599;
+        let t603 = t212 - t585;
+        let t604 = t215 + t579;
+        let t605 = t218 - t588;
+        let t606 = t262 - t600;
+        let t607 = t263 - t601;
+        let t608 = t264 + t602;
+        let t609 = s_12 * t603;
+        let t610 = c_12 * t604;
+        let t611 = t609 - t610;
+        let t612 = c_12 * t603;
+        let t613 = s_12 * t604;
+        let t614 = t612 + t613;
+        let t615 = s_12 * t606;
+        let t616 = c_12 * t607;
+        let t617 = t615 - t616;
+        let t618 = c_12 * t606;
+        let t619 = s_12 * t607;
+        let t620 = t618 + t619;
+        let t621 = 1.3 * t605;
+        let t622 = 1.3 * t614;
+        let t623 = t620 - t621;
+        let t624 = t608 - t622;
+        let t625 = t105 + t611;
+        let t626 = t108 + t614;
+        let t627 = t111 - t605;
+        let t628 = t155 - t617;
+        let t629 = t156 + t623;
+        let t630 = t157 - t624;
+        let t631 = c_8 * t625;
+        let t632 = s_8 * t626;
+        let t633 = t631 + t632;
+        let t640 = s_8 * t628;
+        let t641 = c_8 * t629;
+        let t642 = t640 + t641;
+        let t644 = 0.5 * t627;
+        let t646 = t642 + t644;
+        let t647 = t55 + t633;
+        let t648 = t58 - t627;
+        let t651 = t66 - t646;
+        let t655 = s_4 * t647;
+        let t656 = c_4 * t648;
+        let t657 = t655 - t656;
+        let t669 = t46 + t657;
+        [t669, t651, t630, -t608, -t582, t564, t536]
+    }
+    /// The exact `(M(q), H(q, q̇))` in one body sharing the joints' trigonometry and rotations.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 7],
+        qd: &[f64; 7],
+    ) -> ([[f64; 7]; 7], [f64; 7]) {
+        let [_, q2, q3, q4, q5, q6, q7] = *q;
+        let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+        let (s_4, c_4) = libm::sincos(q2);
+        let (s_8, c_8) = libm::sincos(q3);
+        let (s_12, c_12) = libm::sincos(q4);
+        let (s_17, c_17) = libm::sincos(q5);
+        let (s_20, c_20) = libm::sincos(q6);
+        let (s_24, c_24) = libm::sincos(q7);
+        let t63 = s_24 * 3.0;
+        let t64 = c_24 * 3.0;
+        let t65 = s_24 * 40.5;
+        let t66 = c_24 * 11.6;
+        let t67 = t65 - t66;
+        let t68 = s_24 * 11.6;
+        let t69 = s_24 * t67;
+        let t70 = c_24 * t68;
+        let t71 = t69 - t70;
+        let t72 = c_24 * t67;
+        let t73 = s_24 * t68;
+        let t74 = t72 + t73;
+        let t75 = 40.5 - t71;
+        let t82 = s_24 * 1.6;
+        let t84 = c_24 * 1.6;
+        let t85 = 16.800000000000004 + t71;
+        let t86 = 17.1 + t82;
+        let t87 = 170.88375 - t75;
+        let t88 = c_20 * t63;
+        let t89 = s_20 * 69.25;
+        let t90 = t88 + t89;
+        let t91 = s_20 * t63;
+        let t92 = c_20 * 69.25;
+        let t93 = t91 - t92;
+        let t94 = c_20 * t85;
+        let t95 = s_20 * t86;
+        let t96 = t94 + t95;
+        let t97 = c_20 * t86;
+        let t98 = s_20 * 23.4;
+        let t99 = t97 - t98;
+        let t100 = c_20 * t96;
+        let t101 = s_20 * t99;
+        let t102 = t100 + t101;
+        let t103 = s_20 * t96;
+        let t104 = c_20 * t99;
+        let t105 = t103 - t104;
+        let t106 = 23.4 - t85;
+        let t107 = t102 + t106;
+        let t108 = c_20 * t74;
+        let t109 = s_20 * t84;
+        let t110 = t108 + t109;
+        let t111 = s_20 * t74;
+        let t112 = c_20 * t84;
+        let t113 = t111 - t112;
+        let t114 = 97.01728 - t102;
+        let t115 = 0.0036 - t110;
+        let t116 = 0.144 + t105;
+        let t117 = 0.72 - t113;
+        let t118 = 142.5 + t107;
+        let t119 = 0.36 + t90;
+        let t120 = 1.8 - t64;
+        let t121 = c_17 * t119;
+        let t122 = s_17 * t120;
+        let t123 = t121 - t122;
+        let t124 = s_17 * t119;
+        let t125 = c_17 * t120;
+        let t126 = t124 + t125;
+        let t127 = c_17 * t114;
+        let t128 = s_17 * t115;
+        let t129 = t127 + t128;
+        let t130 = c_17 * t115;
+        let t131 = s_17 * t87;
+        let t132 = t130 + t131;
+        let t133 = c_17 * t129;
+        let t134 = s_17 * t132;
+        let t135 = t133 + t134;
+        let t136 = s_17 * t129;
+        let t137 = c_17 * t132;
+        let t138 = t136 - t137;
+        let t139 = t87 + t114;
+        let t140 = t135 - t139;
+        let t141 = c_17 * t116;
+        let t142 = s_17 * t117;
+        let t143 = t141 - t142;
+        let t144 = s_17 * t116;
+        let t145 = c_17 * t117;
+        let t146 = t144 + t145;
+        let t150 = 0.055 * t123;
+        let t154 = t93 * 2.05;
+        let t155 = t135 - t154;
+        let t157 = 1.025 * t123;
+        let t158 = 0.055 * t93;
+        let t159 = t157 + t158;
+        let t160 = t143 - t159;
+        let t161 = 0.055 * t126;
+        let t162 = t138 + t161;
+        let t165 = t123 * 0.11;
+        let t166 = t118 - t165;
+        let t167 = 1.025 * t126;
+        let t168 = t146 - t167;
+        let t169 = t154 + t165;
+        let t170 = t140 + t169;
+        let t171 = 351.81672 + t155;
+        let t172 = 9.433749999999998 + t160;
+        let t173 = 1.62 - t162;
+        let t174 = 2.43 - t168;
+        let t175 = 412.25721999999996 - t170;
+        let t176 = 76.55 - t123;
+        let t177 = 267.25 - t93;
+        let t178 = s_12 * t176;
+        let t179 = c_12 * t177;
+        let t180 = t178 + t179;
+        let t181 = c_12 * t176;
+        let t182 = s_12 * t177;
+        let t183 = t181 - t182;
+        let t184 = s_12 * t171;
+        let t185 = c_12 * t172;
+        let t186 = t184 - t185;
+        let t187 = s_12 * t172;
+        let t188 = c_12 * t166;
+        let t189 = t187 - t188;
+        let t190 = s_12 * t186;
+        let t191 = c_12 * t189;
+        let t192 = t190 - t191;
+        let t193 = c_12 * t186;
+        let t194 = s_12 * t189;
+        let t195 = t193 + t194;
+        let t196 = t166 + t171;
+        let t197 = t192 - t196;
+        let t198 = s_12 * t173;
+        let t199 = c_12 * t174;
+        let t200 = t198 - t199;
+        let t201 = c_12 * t173;
+        let t202 = s_12 * t174;
+        let t203 = t201 + t202;
+        let t205 = 1.3 * t180;
+        let t206 = 1.3 * t183;
+        let t207 = t195 - t206;
+        let t208 = 1.3 * t126;
+        let t209 = t200 - t208;
+        let t211 = t180 * 2.6;
+        let t212 = t197 - t211;
+        let t213 = t175 + t211;
+        let t214 = 1709.2800000000002 - t192;
+        let t215 = 9.075 - t207;
+        let t216 = 47.8 + t209;
+        let t217 = 1.65 + t203;
+        let t218 = 1735.2700000000002 + t213;
+        let t219 = 1420.5 + t180;
+        let t220 = 16.5 + t183;
+        let t221 = c_8 * t219;
+        let t222 = s_8 * t220;
+        let t223 = t221 + t222;
+        let t224 = s_8 * t219;
+        let t225 = c_8 * t220;
+        let t226 = t224 - t225;
+        let t227 = c_8 * t214;
+        let t228 = s_8 * t215;
+        let t229 = t227 + t228;
+        let t230 = c_8 * t215;
+        let t231 = s_8 * t212;
+        let t232 = t230 + t231;
+        let t233 = c_8 * t229;
+        let t234 = s_8 * t232;
+        let t235 = t233 + t234;
+        let t239 = t212 + t214;
+        let t240 = t235 - t239;
+        let t244 = s_8 * t216;
+        let t245 = c_8 * t217;
+        let t246 = t244 - t245;
+        let t254 = t223 + t240;
+        let t255 = 2244.40025 + t254;
+        let t256 = 795.0 + t223;
+        let t257 = 68.5 - t126;
+        let t258 = c_4 * t256;
+        let t259 = s_4 * t257;
+        let t260 = t258 + t259;
+        let t296 = s_4 * t226;
+        let t307 = t175 + t205;
+        let t308 = c_8 * t183;
+        let t309 = s_8 * t180;
+        let t310 = t308 - t309;
+        let t317 = s_8 * t200;
+        let t318 = c_8 * t203;
+        let t319 = t317 - t318;
+        let t323 = s_4 * t310;
+        let t334 = t143 - t157;
+        let t335 = t118 - t150;
+        let t336 = s_12 * t126;
+        let t337 = c_12 * t126;
+        let t338 = s_12 * t334;
+        let t339 = c_12 * t335;
+        let t340 = t338 - t339;
+        let t341 = c_12 * t334;
+        let t342 = s_12 * t335;
+        let t343 = t341 + t342;
+        let t344 = 1.3 * t123;
+        let t345 = 1.3 * t337;
+        let t346 = t343 - t344;
+        let t347 = t168 - t345;
+        let t348 = c_8 * t336;
+        let t349 = s_8 * t337;
+        let t350 = t348 + t349;
+        let t357 = s_8 * t340;
+        let t358 = c_8 * t346;
+        let t359 = t357 - t358;
+        let t361 = 0.5 * t123;
+        let t363 = t359 + t361;
+        let t367 = s_4 * t350;
+        let t368 = c_4 * t123;
+        let t369 = t367 + t368;
+        let t380 = c_17 * t93;
+        let t381 = s_17 * t93;
+        let t382 = c_17 * t110;
+        let t383 = t131 - t382;
+        let t384 = s_17 * t110;
+        let t385 = c_17 * t87;
+        let t386 = t384 + t385;
+        let t387 = 1.025 * t381;
+        let t388 = 0.055 * t381;
+        let t389 = 0.055 * t90;
+        let t390 = 1.025 * t380;
+        let t391 = t389 + t390;
+        let t392 = t383 - t387;
+        let t393 = t113 - t388;
+        let t394 = t386 - t391;
+        let t395 = s_12 * t380;
+        let t396 = c_12 * t90;
+        let t397 = t395 - t396;
+        let t398 = c_12 * t380;
+        let t399 = s_12 * t90;
+        let t400 = t398 + t399;
+        let t401 = s_12 * t392;
+        let t402 = c_12 * t393;
+        let t403 = t401 - t402;
+        let t404 = c_12 * t392;
+        let t405 = s_12 * t393;
+        let t406 = t404 + t405;
+        let t407 = 1.3 * t381;
+        let t408 = 1.3 * t400;
+        let t409 = t406 - t407;
+        let t410 = t394 - t408;
+        let t411 = c_8 * t397;
+        let t412 = s_8 * t400;
+        let t413 = t411 + t412;
+        let t420 = s_8 * t403;
+        let t421 = c_8 * t409;
+        let t422 = t420 - t421;
+        let t424 = 0.5 * t381;
+        let t426 = t422 + t424;
+        let t430 = s_4 * t413;
+        let t431 = c_4 * t381;
+        let t432 = t430 - t431;
+        let t443 = c_20 * t64;
+        let t444 = s_20 * t64;
+        let t445 = c_20 * t82;
+        let t446 = t98 - t445;
+        let t447 = s_20 * t82;
+        let t448 = c_20 * 23.4;
+        let t449 = t447 + t448;
+        let t450 = c_17 * t443;
+        let t451 = s_17 * t63;
+        let t452 = t450 - t451;
+        let t453 = s_17 * t443;
+        let t454 = c_17 * t63;
+        let t455 = t453 + t454;
+        let t456 = c_17 * t446;
+        let t457 = s_17 * t84;
+        let t458 = t456 - t457;
+        let t459 = s_17 * t446;
+        let t460 = c_17 * t84;
+        let t461 = t459 + t460;
+        let t462 = 1.025 * t455;
+        let t463 = 0.055 * t455;
+        let t464 = 0.055 * t444;
+        let t465 = 1.025 * t452;
+        let t466 = t464 - t465;
+        let t467 = t458 - t462;
+        let t468 = t449 - t463;
+        let t469 = t461 - t466;
+        let t470 = s_12 * t452;
+        let t471 = c_12 * t444;
+        let t472 = t470 + t471;
+        let t473 = c_12 * t452;
+        let t474 = s_12 * t444;
+        let t475 = t473 - t474;
+        let t476 = s_12 * t467;
+        let t477 = c_12 * t468;
+        let t478 = t476 - t477;
+        let t479 = c_12 * t467;
+        let t480 = s_12 * t468;
+        let t481 = t479 + t480;
+        let t482 = 1.3 * t455;
+        let t483 = 1.3 * t475;
+        let t484 = t481 - t482;
+        let t485 = t469 + t483;
+        let t486 = c_8 * t472;
+        let t487 = s_8 * t475;
+        let t488 = t486 + t487;
+        let t495 = s_8 * t478;
+        let t496 = c_8 * t484;
+        let t497 = t495 - t496;
+        let t499 = 0.5 * t455;
+        let t501 = t497 + t499;
+        let t505 = s_4 * t488;
+        let t506 = c_4 * t455;
+        let t507 = t505 - t506;
+        let t528 = qd2 * qd2;
+        let t529 = 795.0 * t528;
+        let t530 = 68.5 * t528;
+        let t534 = 0.5 * t528;
+        let t535 = c_8 * t534;
+        let t536 = s_8 * 9.81;
+        let t537 = t535 + t536;
+        let t538 = s_8 * t534;
+        let t539 = c_8 * 9.81;
+        let t540 = t538 - t539;
+        let t541 = s_8 * qd2;
+        let t542 = c_8 * qd2;
+        let t543 = qd3 * t542;
+        let t544 = qd3 * t541;
+        let t545 = t542 * t542;
+        let t546 = qd3 * qd3;
+        let t547 = t545 + t546;
+        let t548 = t541 * t542;
+        let t549 = t541 * t541;
+        let t550 = t546 + t549;
+        let t554 = 1420.5 * t547;
+        let t555 = 16.5 * t548;
+        let t556 = t554 + t555;
+        let t557 = 1420.5 * t548;
+        let t558 = 16.5 * t550;
+        let t559 = t557 + t558;
+        let t561 = t544 * 2841.0;
+        let t563 = t543 * 33.0;
+        let t564 = t561 - t563;
+        let t565 = 1709.2800000000002 * t543;
+        let t566 = 9.075 * t544;
+        let t567 = t565 + t566;
+        let t568 = 9.075 * t543;
+        let t569 = 47.8 * t543;
+        let t570 = 1.65 * t544;
+        let t571 = t569 + t570;
+        let t572 = 1709.2800000000002 * t541;
+        let t573 = 9.075 * t542;
+        let t574 = 47.8 * qd3;
+        let t575 = t572 - t573;
+        let t576 = t574 + t575;
+        let t577 = 9.075 * t541;
+        let t578 = 1.65 * qd3;
+        let t579 = t577 + t578;
+        let t580 = 47.8 * t541;
+        let t581 = 1.65 * t542;
+        let t582 = 1735.2700000000002 * qd3;
+        let t583 = t580 - t581;
+        let t584 = t582 - t583;
+        let t585 = t542 * t584;
+        let t586 = qd3 * t579;
+        let t587 = t585 - t586;
+        let t588 = qd3 * t576;
+        let t589 = t541 * t584;
+        let t590 = t588 + t589;
+        let t591 = t541 * t579;
+        let t592 = t542 * t576;
+        let t593 = t591 + t592;
+        let t594 = 1420.5 * t540;
+        let t595 = 16.5 * t537;
+        let t596 = t594 - t595;
+        let t597 = t567 - t587;
+        let t598 = t568 - t590;
+        let t599 = t571 - t593;
+        let t600 = t596 - t599;
+        let t601 = 1.3 * t547;
+        let t602 = 1.3 * t548;
+        let t603 = 2.6 * t544;
+        let t604 = t537 + t601;
+        let t605 = t540 + t602;
+        let t606 = s_12 * t604;
+        let t607 = c_12 * t605;
+        let t608 = t606 + t607;
+        let t609 = c_12 * t604;
+        let t610 = s_12 * t605;
+        let t611 = t609 - t610;
+        let t612 = s_12 * t541;
+        let t613 = c_12 * t542;
+        let t614 = t612 - t613;
+        let t615 = c_12 * t541;
+        let t616 = s_12 * t542;
         let t617 = t615 + t616;
-        let t618 = t589 * 11.6;
-        let t619 = t589 * 0.895;
-        let t620 = t591 * 23.4;
-        let t621 = t619 + t620;
-        let t622 = t573 * -40.5;
-        let t623 = t577 * 11.6;
-        let t624 = t592 * 0.895;
-        let t625 = t622 + t623;
-        let t626 = t624 + t625;
-        let t627 = t573 * 11.6;
-        let t628 = t573 * 0.895;
-        let t629 = t592 * 23.4;
-        let t630 = t628 + t629;
-        let t631 = t577 * t630;
-        let t632 = t592 * t627;
-        let t633 = t631 - t632;
-        let t634 = t592 * t626;
-        let t635 = t573 * t630;
-        let t636 = t634 - t635;
-        let t637 = t573 * t627;
-        let t638 = t577 * t626;
-        let t639 = t637 - t638;
-        let t640 = t562 * 3.0;
-        let t642 = t570 * 3.0;
-        let t643 = t617 + t633;
-        let t644 = t618 + t636;
-        let t645 = t621 + t639;
-        let t646 = t644 - t640;
-        let t647 = t642 + t645;
-        let t666 = s_33 * t607;
-        let t667 = c_33 * t611;
-        let t668 = t666 + t667;
-        let t669 = c_33 * t607;
-        let t670 = s_33 * t611;
-        let t672 = t669 - t670;
-        let t673 = s_33 * t643;
-        let t674 = c_33 * t646;
-        let t675 = t673 + t674;
-        let t676 = c_33 * t643;
-        let t677 = s_33 * t646;
-        let t679 = t676 - t677;
-        let t680 = -0.235 * t672;
-        let t681 = -0.235 * t668;
-        let t683 = t675 + t680;
-        let t684 = t679 - t681;
-        let t685 = t517 + t668;
-        let t686 = t514 + t612;
-        let t687 = t518 + t672;
-        let t688 = t544 + t683;
-        let t689 = t542 + t647;
-        let t690 = t545 + t684;
-        let t691 = c_28 * t685;
-        let t692 = s_28 * t686;
-        let t694 = t691 - t692;
-        let t696 = s_28 * t685;
-        let t697 = c_28 * t686;
-        let t698 = t696 + t697;
-        let t699 = c_28 * t688;
-        let t700 = s_28 * t689;
-        let t702 = t699 - t700;
-        let t704 = s_28 * t688;
-        let t705 = c_28 * t689;
-        let t706 = t704 + t705;
-        let t707 = t418 + t694;
-        let t708 = t419 - t687;
-        let t709 = t420 + t698;
-        let t710 = t465 + t702;
-        let t711 = t466 - t690;
-        let t712 = t467 + t706;
-        let t713 = c_23 * t707;
-        let t714 = s_23 * t708;
-        let t716 = t713 - t714;
-        let t717 = s_23 * t707;
-        let t718 = -t717;
-        let t719 = c_23 * t708;
-        let t721 = t718 - t719;
-        let t722 = c_23 * t710;
-        let t723 = s_23 * t711;
-        let t725 = t722 - t723;
-        let t726 = s_23 * t710;
-        let t727 = -t726;
-        let t728 = c_23 * t711;
-        let t730 = t727 - t728;
-        let t731 = -1.025 * t721;
-        let t732 = -0.055 * t721;
-        let t734 = -0.055 * t709;
-        let t735 = -1.025 * t716;
-        let t736 = t734 - t735;
-        let t737 = t725 + t731;
-        let t738 = t712 - t732;
-        let t739 = t730 + t736;
-        let t740 = t275 + t716;
-        let t741 = t276 + t709;
-        let t742 = t277 + t721;
-        let t743 = t322 + t737;
-        let t744 = t323 + t738;
-        let t745 = t324 + t739;
-        let t746 = s_16 * t740;
-        let t747 = -t746;
-        let t748 = c_16 * t741;
-        let t750 = t747 - t748;
-        let t751 = c_16 * t740;
-        let t752 = s_16 * t741;
-        let t754 = t751 - t752;
-        let t755 = s_16 * t743;
-        let t756 = -t755;
-        let t757 = c_16 * t744;
+        let t618 = s_12 * t543;
+        let t619 = c_12 * t544;
+        let t620 = t618 + t619;
+        let t621 = c_12 * t543;
+        let t622 = s_12 * t544;
+        let t623 = t621 - t622;
+        let t624 = qd4 * t617;
+        let t625 = qd4 * t614;
+        let t626 = t620 + t624;
+        let t627 = t623 - t625;
+        let t628 = qd3 + qd4;
+        let t629 = t617 * t617;
+        let t630 = t628 * t628;
+        let t631 = t629 + t630;
+        let t632 = t614 * t617;
+        let t633 = t614 * t628;
+        let t635 = t614 * t614;
+        let t636 = t630 + t635;
+        let t637 = t617 * t628;
+        let t639 = t627 - t633;
+        let t640 = t626 + t637;
+        let t642 = 76.55 * t631;
+        let t643 = 267.25 * t632;
+        let t644 = t642 - t643;
+        let t645 = 76.55 * t632;
+        let t646 = 267.25 * t636;
+        let t647 = t645 - t646;
+        let t648 = 76.55 * t639;
+        let t649 = 267.25 * t640;
+        let t650 = t648 - t649;
+        let t651 = 351.81672 * t626;
+        let t652 = 9.433749999999998 * t627;
+        let t653 = t651 - t652;
+        let t654 = 9.433749999999998 * t626;
+        let t655 = 1.62 * t626;
+        let t656 = 2.43 * t627;
+        let t657 = t655 - t656;
+        let t658 = 351.81672 * t614;
+        let t659 = 9.433749999999998 * t617;
+        let t660 = 1.62 * t628;
+        let t661 = t658 - t659;
+        let t662 = t660 - t661;
+        let t663 = 9.433749999999998 * t614;
+        let t664 = 2.43 * t628;
+        let t665 = t663 - t664;
+        let t666 = 1.62 * t614;
+        let t667 = 2.43 * t617;
+        let t668 = 412.25721999999996 * t628;
+        let t669 = t666 - t667;
+        let t670 = t668 - t669;
+        let t671 = t617 * t670;
+        let t672 = t628 * t665;
+        let t673 = t671 + t672;
+        let t674 = t628 * t662;
+        let t675 = t614 * t670;
+        let t676 = t674 + t675;
+        let t677 = t614 * t665;
+        let t678 = t617 * t662;
+        let t679 = t677 - t678;
+        let t681 = t544 * 694.85;
+        let t683 = t544 * 199.03;
+        let t684 = 76.55 * t611;
+        let t685 = 267.25 * t608;
+        let t686 = t684 - t685;
+        let t687 = t653 + t673;
+        let t688 = t654 + t676;
+        let t689 = t657 + t679;
+        let t690 = t681 + t687;
+        let t691 = t683 + t688;
+        let t692 = t686 + t689;
+        let t693 = 0.055 * t631;
+        let t694 = 1.025 * t632;
+        let t695 = t693 - t694;
+        let t696 = 0.055 * t632;
+        let t697 = 1.025 * t636;
+        let t698 = t696 - t697;
+        let t699 = 0.055 * t639;
+        let t700 = 1.025 * t640;
+        let t701 = t699 - t700;
+        let t702 = t608 + t695;
+        let t703 = t611 - t698;
+        let t704 = t603 - t701;
+        let t705 = c_17 * t702;
+        let t706 = s_17 * t704;
+        let t707 = t705 - t706;
+        let t708 = s_17 * t702;
+        let t709 = c_17 * t704;
+        let t710 = t708 + t709;
+        let t711 = c_17 * t614;
+        let t712 = s_17 * t628;
+        let t713 = t711 + t712;
+        let t714 = s_17 * t614;
+        let t715 = c_17 * t628;
+        let t716 = t714 - t715;
+        let t717 = c_17 * t626;
+        let t718 = s_17 * t626;
+        let t719 = qd5 * t716;
+        let t720 = qd5 * t713;
+        let t721 = t717 - t719;
+        let t722 = t718 + t720;
+        let t723 = qd5 - t617;
+        let t724 = t716 * t716;
+        let t725 = t723 * t723;
+        let t726 = t724 + t725;
+        let t727 = t713 * t716;
+        let t728 = t627 - t727;
+        let t729 = t713 * t723;
+        let t731 = t627 + t727;
+        let t732 = t713 * t713;
+        let t733 = t725 + t732;
+        let t734 = t716 * t723;
+        let t736 = t722 + t729;
+        let t737 = t721 - t734;
+        let t739 = 0.36 * t726;
+        let t740 = 1.8 * t728;
+        let t741 = t739 - t740;
+        let t742 = 0.36 * t731;
+        let t743 = 1.8 * t733;
+        let t744 = t742 + t743;
+        let t745 = 0.36 * t736;
+        let t746 = 1.8 * t737;
+        let t747 = t745 + t746;
+        let t748 = 97.01728 * t721;
+        let t749 = 0.0036 * t722;
+        let t750 = 0.144 * t627;
+        let t751 = t748 + t749;
+        let t752 = t750 - t751;
+        let t753 = 0.0036 * t721;
+        let t754 = 0.72 * t627;
+        let t755 = t753 + t754;
+        let t756 = 0.144 * t721;
+        let t757 = 0.72 * t722;
+        let t758 = 142.5 * t627;
         let t759 = t756 - t757;
-        let t760 = c_16 * t743;
-        let t761 = s_16 * t744;
-        let t763 = t760 - t761;
-        let t764 = 1.3 * t742;
-        let t766 = 1.3 * t754;
-        let t767 = t763 - t764;
-        let t768 = t745 + t766;
-        let t769 = t143 + t750;
-        let t770 = t144 + t754;
-        let t771 = t145 + t742;
-        let t772 = t190 + t759;
-        let t773 = t191 + t767;
-        let t774 = t192 + t768;
-        let t775 = c_11 * t769;
-        let t776 = s_11 * t770;
-        let t778 = t775 - t776;
-        let t788 = s_11 * t772;
-        let t789 = c_11 * t773;
-        let t790 = t788 + t789;
-        let t793 = 0.5 * t771;
-        let t796 = t790 - t793;
-        let t797 = t76 + t778;
-        let t798 = t77 - t771;
-        let t801 = t88 + t796;
-        let t806 = s_5 * t797;
-        let t807 = -t806;
-        let t808 = c_5 * t798;
-        let t810 = t807 - t808;
-        let t826 = t58 + t810;
-        [t826, t801, t774, t745, t712, t690, t647]
+        let t760 = t758 - t759;
+        let t761 = 97.01728 * t713;
+        let t762 = 0.0036 * t716;
+        let t763 = 0.144 * t723;
+        let t764 = t761 + t762;
+        let t765 = t763 + t764;
+        let t766 = 0.0036 * t713;
+        let t767 = 0.72 * t723;
+        let t768 = t766 - t767;
+        let t769 = 0.144 * t713;
+        let t770 = 0.72 * t716;
+        let t771 = 142.5 * t723;
+        let t772 = t769 - t770;
+        let t773 = t771 + t772;
+        let t774 = t716 * t773;
+        let t775 = t723 * t768;
+        let t776 = t774 - t775;
+        let t777 = t723 * t765;
+        let t778 = t713 * t773;
+        let t779 = t777 - t778;
+        let t780 = t713 * t768;
+        let t781 = t716 * t765;
+        let t782 = t780 - t781;
+        let t783 = 1.8 * t703;
+        let t784 = 0.36 * t703;
+        let t785 = 0.36 * t710;
+        let t786 = 1.8 * t707;
+        let t787 = t785 + t786;
+        let t788 = t752 + t776;
+        let t789 = t755 - t779;
+        let t790 = t760 + t782;
+        let t791 = t783 + t788;
+        let t792 = t784 - t789;
+        let t793 = t787 + t790;
+        let t794 = c_20 * t707;
+        let t795 = s_20 * t703;
+        let t796 = t794 + t795;
+        let t797 = s_20 * t707;
+        let t798 = c_20 * t703;
+        let t799 = t797 - t798;
+        let t800 = c_20 * t713;
+        let t801 = s_20 * t723;
+        let t802 = t800 - t801;
+        let t803 = s_20 * t713;
+        let t804 = c_20 * t723;
+        let t805 = t803 + t804;
+        let t806 = c_20 * t721;
+        let t807 = s_20 * t627;
+        let t808 = t806 + t807;
+        let t809 = s_20 * t721;
+        let t810 = c_20 * t627;
+        let t811 = t809 - t810;
+        let t812 = qd6 * t805;
+        let t813 = qd6 * t802;
+        let t814 = t808 - t812;
+        let t815 = t811 + t813;
+        let t816 = qd6 - t716;
+        let t818 = t816 * t816;
+        let t820 = t802 * t805;
+        let t821 = t722 - t820;
+        let t825 = t802 * t802;
+        let t826 = t818 + t825;
+        let t827 = t805 * t816;
+        let t830 = t814 - t827;
+        let t832 = 69.25 * t821;
+        let t833 = 69.25 * t826;
+        let t834 = 69.25 * t830;
+        let t835 = 16.800000000000004 * t814;
+        let t836 = 17.1 * t815;
+        let t837 = t835 + t836;
+        let t838 = 17.1 * t814;
+        let t839 = 170.88375 * t722;
+        let t840 = 16.800000000000004 * t802;
+        let t841 = 17.1 * t805;
+        let t842 = t840 + t841;
+        let t843 = 17.1 * t802;
+        let t844 = 170.88375 * t816;
+        let t845 = t805 * t844;
+        let t846 = t816 * t843;
+        let t847 = t845 + t846;
+        let t848 = t816 * t842;
+        let t849 = t802 * t844;
+        let t850 = t848 + t849;
+        let t851 = t802 * t843;
+        let t852 = t805 * t842;
+        let t853 = t851 - t852;
+        let t854 = 69.25 * t710;
+        let t855 = 69.25 * t796;
+        let t856 = t837 + t847;
+        let t857 = t838 - t850;
+        let t858 = t839 - t853;
+        let t859 = t854 - t856;
+        let t860 = t855 - t858;
+        let t861 = 0.235 * t821;
+        let t862 = 0.235 * t826;
+        let t863 = 0.235 * t830;
+        let t864 = t796 - t861;
+        let t865 = t799 - t862;
+        let t866 = t710 + t863;
+        let t870 = c_24 * t864;
+        let t871 = s_24 * t866;
+        let t872 = t870 - t871;
+        let t873 = s_24 * t802;
+        let t874 = c_24 * t816;
+        let t875 = t873 - t874;
+        let t876 = c_24 * t802;
+        let t877 = s_24 * t816;
+        let t878 = t876 + t877;
+        let t879 = s_24 * t814;
+        let t880 = c_24 * t722;
+        let t881 = t879 + t880;
+        let t882 = c_24 * t814;
+        let t883 = s_24 * t722;
+        let t884 = t882 - t883;
+        let t885 = qd7 * t878;
+        let t886 = qd7 * t875;
+        let t887 = t881 + t885;
+        let t888 = t884 - t886;
+        let t889 = qd7 + t805;
+        let t890 = t878 * t878;
+        let t891 = t889 * t889;
+        let t892 = t890 + t891;
+        let t893 = t875 * t878;
+        let t895 = t875 * t889;
+        let t897 = t815 + t893;
+        let t902 = t888 - t895;
+        let t905 = 3.0 * t892;
+        let t906 = 3.0 * t897;
+        let t907 = 3.0 * t902;
+        let t908 = 40.5 * t887;
+        let t909 = 11.6 * t888;
+        let t910 = 0.895 * t815;
+        let t911 = t908 - t909;
+        let t912 = t910 + t911;
+        let t913 = 11.6 * t887;
+        let t914 = 0.895 * t887;
+        let t915 = 23.4 * t815;
+        let t916 = t914 - t915;
+        let t917 = 40.5 * t875;
+        let t918 = 11.6 * t878;
+        let t919 = 0.895 * t889;
+        let t920 = t917 - t918;
+        let t921 = t919 + t920;
+        let t922 = 11.6 * t875;
+        let t923 = 0.895 * t875;
+        let t924 = 23.4 * t889;
+        let t925 = t923 - t924;
+        let t926 = t878 * t925;
+        let t927 = t889 * t922;
+        let t928 = t926 + t927;
+        let t929 = t889 * t921;
+        let t930 = t875 * t925;
+        let t931 = t929 - t930;
+        let t932 = t875 * t922;
+        let t933 = t878 * t921;
+        let t934 = t932 + t933;
+        let t935 = 3.0 * t865;
+        let t936 = 3.0 * t872;
+        let t937 = t912 + t928;
+        let t938 = t913 - t931;
+        let t939 = t916 - t934;
+        let t940 = t935 - t938;
+        let t941 = t936 - t939;
+        let t948 = s_24 * t905;
+        let t949 = c_24 * t906;
+        let t950 = t948 - t949;
+        let t951 = c_24 * t905;
+        let t952 = s_24 * t906;
+        let t953 = t951 + t952;
+        let t954 = s_24 * t937;
+        let t955 = c_24 * t940;
+        let t956 = t954 + t955;
+        let t957 = c_24 * t937;
+        let t958 = s_24 * t940;
+        let t959 = t957 - t958;
+        let t960 = 0.235 * t953;
+        let t961 = 0.235 * t950;
+        let t962 = t956 + t960;
+        let t963 = t959 - t961;
+        let t964 = t832 + t950;
+        let t965 = t833 + t907;
+        let t966 = t834 - t953;
+        let t967 = t859 - t962;
+        let t968 = t857 - t941;
+        let t969 = t860 + t963;
+        let t970 = c_20 * t964;
+        let t971 = s_20 * t965;
+        let t972 = t970 + t971;
+        let t973 = s_20 * t964;
+        let t974 = c_20 * t965;
+        let t975 = t973 - t974;
+        let t976 = c_20 * t967;
+        let t977 = s_20 * t968;
+        let t978 = t976 - t977;
+        let t979 = s_20 * t967;
+        let t980 = c_20 * t968;
+        let t981 = t979 + t980;
+        let t982 = t741 + t972;
+        let t983 = t744 + t966;
+        let t984 = t747 + t975;
+        let t985 = t791 - t978;
+        let t986 = t792 + t969;
+        let t987 = t793 + t981;
+        let t988 = c_17 * t982;
+        let t989 = s_17 * t983;
+        let t990 = t988 - t989;
+        let t991 = s_17 * t982;
+        let t992 = c_17 * t983;
+        let t993 = t991 + t992;
+        let t994 = c_17 * t985;
+        let t995 = s_17 * t986;
+        let t996 = t994 + t995;
+        let t997 = s_17 * t985;
+        let t998 = c_17 * t986;
+        let t999 = t997 - t998;
+        let t1000 = 1.025 * t993;
+        let t1001 = 0.055 * t993;
+        let t1002 = 0.055 * t984;
+        let t1003 = 1.025 * t990;
+        let t1004 = t1002 - t1003;
+        let t1005 = t996 - t1000;
+        let t1006 = t987 - t1001;
+        let t1007 = t999 - t1004;
+        let t1008 = t644 - t990;
+        let t1009 = t647 + t984;
+        let t1010 = t650 - t993;
+        let t1011 = t690 - t1005;
+        let t1012 = t691 - t1006;
+        let t1013 = t692 + t1007;
+        let t1014 = s_12 * t1008;
+        let t1015 = c_12 * t1009;
+        let t1016 = t1014 - t1015;
+        let t1017 = c_12 * t1008;
+        let t1018 = s_12 * t1009;
+        let t1019 = t1017 + t1018;
+        let t1020 = s_12 * t1011;
+        let t1021 = c_12 * t1012;
+        let t1022 = t1020 - t1021;
+        let t1023 = c_12 * t1011;
+        let t1024 = s_12 * t1012;
+        let t1025 = t1023 + t1024;
+        let t1026 = 1.3 * t1010;
+        let t1027 = 1.3 * t1019;
+        let t1028 = t1025 - t1026;
+        let t1029 = t1013 - t1027;
+        let t1030 = t556 + t1016;
+        let t1031 = t559 + t1019;
+        let t1032 = t564 - t1010;
+        let t1033 = t597 - t1022;
+        let t1034 = t598 - t1028;
+        let t1035 = t600 - t1029;
+        let t1036 = c_8 * t1030;
+        let t1037 = s_8 * t1031;
+        let t1038 = t1036 + t1037;
+        let t1045 = s_8 * t1033;
+        let t1046 = c_8 * t1034;
+        let t1047 = t1045 - t1046;
+        let t1049 = 0.5 * t1032;
+        let t1051 = t1047 + t1049;
+        let t1052 = t529 + t1038;
+        let t1053 = t530 - t1032;
+        let t1059 = s_4 * t1052;
+        let t1060 = c_4 * t1053;
+        let t1061 = t1059 - t1060;
+        (
+            [
+                [3210.0, -t260, t296, -t323, -t369, -t432, t507],
+                [-t260, t255, -t246, -t319, t363, -t426, t501],
+                [t296, -t246, t218, t307, t347, t410, t485],
+                [-t323, -t319, t307, t175, t168, t394, t469],
+                [-t369, t363, t347, t168, t118, -t113, t449],
+                [-t432, -t426, t410, t394, -t113, t87, t84],
+                [t507, t501, t485, t469, t449, t84, 23.4],
+            ],
+            [t1061, -t1051, t1035, -t1013, -t987, t969, t941],
+        )
     }
 }
 /// The exact model in base parameters: the reference for validation and
@@ -28834,6 +29905,14 @@ pub mod full {
             + m7_5 * qdd5 + m7_6 * qdd6 + m7_7 * qdd7;
         [tau1, tau2, tau3, tau4, tau5, tau6, tau7]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 7],
+        qd: &[f64; 7],
+    ) -> ([[f64; 7]; 7], [f64; 7]) {
+        (mass_matrix(q), h_vector(q, qd))
+    }
 }
 /// The simplified model with the base parameters given at run time, for adaptive
 /// control and identification. The terms kept are those selected for the file's
@@ -36914,6 +37993,15 @@ pub mod with_params {
             + m7_5 * qdd5 + m7_6 * qdd6 + m7_7 * qdd7;
         [tau1, tau2, tau3, tau4, tau5, tau6, tau7]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 7],
+        qd: &[f64; 7],
+        p: &Params,
+    ) -> ([[f64; 7]; 7], [f64; 7]) {
+        (mass_matrix(q, p), h_vector(q, qd, p))
+    }
 }
 /// The simplified model in single precision, for controllers with an `f32` FPU.
 /// Its bounds add the rounding of `f32` evaluation to the simplification's.
@@ -36922,972 +38010,393 @@ pub mod f32 {
     /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
     pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
         [
-            0.001352710096178691,
-            311.42529991835005,
-            165.83819611844854,
-            10.837098768888785,
-            10.836148635642973,
-            9.000675363628247,
-            0.00010204085890156365,
+            0.0,
+            85.00346239047119,
+            16.5026962428619,
+            0.0014636524927193072,
+            0.0004309131970628011,
+            0.0006348057538904353,
+            0.000047190176773088044,
         ],
         [
-            311.42529991835005,
-            783.1877776150834,
-            28.98956610289786,
-            4.933215653987968,
-            71.29226372310093,
-            10.08322847585581,
-            0.7424670966774456,
+            85.00346239047119,
+            35.06149912050335,
+            1.658145888533627,
+            0.007869058818326415,
+            0.0029447548964193007,
+            0.001816323178124477,
+            0.0002153231499384203,
         ],
         [
-            165.83819611844854,
-            28.98956610289786,
-            152.62060737365456,
-            109.27863956083978,
-            10.138587591239594,
-            14.850122753448197,
-            0.16516638032480968,
+            16.5026962428619,
+            1.658145888533627,
+            0.006584351758439001,
+            0.005745025062135197,
+            0.0006233007946826626,
+            0.0006093308226048963,
+            0.00005156713742163369,
         ],
         [
-            10.837098768888785,
-            4.933215653987968,
-            109.27863956083978,
-            33.70386641514989,
-            2.3380826994854917,
-            7.0493855193295625,
-            0.16505692588219814,
+            0.0014636524927193072,
+            0.007869058818326415,
+            0.005745025062135197,
+            0.005107126699462724,
+            0.0004623088080384297,
+            0.0003634230570160115,
+            0.00003240473738525267,
         ],
         [
-            10.836148635642973,
-            71.29226372310093,
-            10.138587591239594,
-            2.3380826994854917,
-            1.6003492217617628,
-            0.000048329184049392776,
-            0.000028595360714903686,
+            0.0004309131970628011,
+            0.0029447548964193007,
+            0.0006233007946826626,
+            0.0004623088080384297,
+            0.0002822046832012168,
+            0.00008226693058164773,
+            0.000011575521811399667,
         ],
         [
-            9.000675363628247,
-            10.08322847585581,
-            14.850122753448197,
-            7.0493855193295625,
-            0.000048329184049392776,
-            0.0001647848656340232,
-            0.0000011558540982156503,
+            0.0006348057538904353,
+            0.001816323178124477,
+            0.0006093308226048963,
+            0.0003634230570160115,
+            0.00008226693058164773,
+            0.00007875149439727455,
+            0.0000006052014199122945,
         ],
         [
-            0.00010204085890156365,
-            0.7424670966774456,
-            0.16516638032480968,
-            0.16505692588219814,
-            0.000028595360714903686,
-            0.0000011558540982156503,
-            0.00000986087733662971,
+            0.000047190176773088044,
+            0.0002153231499384203,
+            0.00005156713742163369,
+            0.00003240473738525267,
+            0.000011575521811399667,
+            0.0000006052014199122945,
+            0.0000003852844223928287,
         ],
     ];
     /// Bound on `|H_i − H_s,i|` (f32 evaluation) over the box.
     pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = [
-        584.2055105948156,
-        1614.463426157197,
-        9600.814941621222,
-        3022.4566780205837,
-        334.36607590245706,
-        517.6699031731423,
-        101.6680566352348,
+        78.49286947180221,
+        56.39791561966173,
+        186.48781180014262,
+        12.729335074812225,
+        6.622574186641684,
+        0.048687196699911846,
+        0.020883550015987847,
     ];
     /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
     pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = [
-        1066.5052418278738,
-        2985.8889060999454,
-        10174.204857579485,
-        3184.9170983201543,
-        435.9982601991536,
-        562.296039812987,
-        102.78146047477732,
+        172.42781086514458,
+        205.65881994596612,
+        201.51354026681298,
+        5.35300267998009,
+        0.12263350360302018,
+        0.05399413398808359,
+        0.021411877263825374,
     ];
     /// `M_s(q)` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|M_ij − M_s,ij| ≤ MASS_MATRIX_ERROR_BOUND[i][j]`, f32 rounding included.
     #[inline]
     pub fn mass_matrix(q: &[f32; 7]) -> [[f32; 7]; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
-        let (s7, c7) = libm::sincosf(q7);
-        let c_2q7 = c7 * c7 - s7 * s7;
-        let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincosf(q6);
-        let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
-        let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
-        let c_q6_m_q7 = c7 * c6 + s7 * s6;
-        let s_q6_m_q7 = -s7 * c6 + c7 * s6;
-        let c_q6_p_q7 = c7 * c6 - s7 * s6;
-        let s_q6_p_q7 = s7 * c6 + c7 * s6;
-        let c_q6_p_2q7 = c_2q7 * c6 - s_2q7 * s6;
-        let s_q6_p_2q7 = s_2q7 * c6 + c_2q7 * s6;
-        let c_2q6_m_2q7 = c_q6_m_2q7 * c6 - s_q6_m_2q7 * s6;
-        let s_2q6_m_2q7 = s_q6_m_2q7 * c6 + c_q6_m_2q7 * s6;
-        let c_2q6 = c6 * c6 - s6 * s6;
-        let s_2q6 = s6 * c6 + c6 * s6;
-        let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
-        let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
-        let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
-        let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
-        let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
-        let c_q5_m_2q6_p_2q7 = c_2q6_m_2q7 * c5 + s_2q6_m_2q7 * s5;
-        let s_q5_m_2q6_p_2q7 = -s_2q6_m_2q7 * c5 + c_2q6_m_2q7 * s5;
-        let c_q5_m_q6_m_2q7 = c_q6_p_2q7 * c5 + s_q6_p_2q7 * s5;
-        let s_q5_m_q6_m_2q7 = -s_q6_p_2q7 * c5 + c_q6_p_2q7 * s5;
-        let c_q5_m_q6_m_q7 = c_q6_p_q7 * c5 + s_q6_p_q7 * s5;
-        let s_q5_m_q6_m_q7 = -s_q6_p_q7 * c5 + c_q6_p_q7 * s5;
-        let c_q5_m_q6 = c6 * c5 + s6 * s5;
-        let s_q5_m_q6 = -s6 * c5 + c6 * s5;
-        let c_q5_m_q6_p_q7 = c_q6_m_q7 * c5 + s_q6_m_q7 * s5;
-        let s_q5_m_q6_p_q7 = -s_q6_m_q7 * c5 + c_q6_m_q7 * s5;
-        let c_q5_m_q6_p_2q7 = c_q6_m_2q7 * c5 + s_q6_m_2q7 * s5;
-        let s_q5_m_q6_p_2q7 = -s_q6_m_2q7 * c5 + c_q6_m_2q7 * s5;
-        let c_q5_m_2q7 = c_2q7 * c5 + s_2q7 * s5;
-        let s_q5_m_2q7 = -s_2q7 * c5 + c_2q7 * s5;
-        let c_q5_m_q7 = c7 * c5 + s7 * s5;
-        let s_q5_m_q7 = -s7 * c5 + c7 * s5;
-        let c_q5_p_q7 = c7 * c5 - s7 * s5;
-        let s_q5_p_q7 = s7 * c5 + c7 * s5;
-        let c_q5_p_2q7 = c_2q7 * c5 - s_2q7 * s5;
-        let s_q5_p_2q7 = s_2q7 * c5 + c_2q7 * s5;
-        let c_q5_p_q6_m_2q7 = c_q6_m_2q7 * c5 - s_q6_m_2q7 * s5;
-        let s_q5_p_q6_m_2q7 = s_q6_m_2q7 * c5 + c_q6_m_2q7 * s5;
-        let c_q5_p_q6_m_q7 = c_q6_m_q7 * c5 - s_q6_m_q7 * s5;
-        let s_q5_p_q6_m_q7 = s_q6_m_q7 * c5 + c_q6_m_q7 * s5;
-        let c_q5_p_q6 = c6 * c5 - s6 * s5;
-        let s_q5_p_q6 = s6 * c5 + c6 * s5;
-        let c_q5_p_q6_p_q7 = c_q6_p_q7 * c5 - s_q6_p_q7 * s5;
-        let s_q5_p_q6_p_q7 = s_q6_p_q7 * c5 + c_q6_p_q7 * s5;
-        let c_q5_p_q6_p_2q7 = c_q6_p_2q7 * c5 - s_q6_p_2q7 * s5;
-        let s_q5_p_q6_p_2q7 = s_q6_p_2q7 * c5 + c_q6_p_2q7 * s5;
-        let c_q5_p_2q6_m_2q7 = c_2q6_m_2q7 * c5 - s_2q6_m_2q7 * s5;
-        let s_q5_p_2q6_m_2q7 = s_2q6_m_2q7 * c5 + c_2q6_m_2q7 * s5;
-        let c_q5_p_2q6 = c_2q6 * c5 - s_2q6 * s5;
-        let s_q5_p_2q6 = s_2q6 * c5 + c_2q6 * s5;
-        let c_q5_p_2q6_p_2q7 = c_2q6_p_2q7 * c5 - s_2q6_p_2q7 * s5;
-        let s_q5_p_2q6_p_2q7 = s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
-        let c_2q5_m_2q6 = c_q5_m_2q6 * c5 - s_q5_m_2q6 * s5;
-        let s_2q5_m_2q6 = s_q5_m_2q6 * c5 + c_q5_m_2q6 * s5;
-        let c_2q5_m_q6_m_2q7 = c_q5_m_q6_m_2q7 * c5 - s_q5_m_q6_m_2q7 * s5;
-        let s_2q5_m_q6_m_2q7 = s_q5_m_q6_m_2q7 * c5 + c_q5_m_q6_m_2q7 * s5;
-        let c_2q5_m_q6_p_2q7 = c_q5_m_q6_p_2q7 * c5 - s_q5_m_q6_p_2q7 * s5;
-        let s_2q5_m_q6_p_2q7 = s_q5_m_q6_p_2q7 * c5 + c_q5_m_q6_p_2q7 * s5;
-        let c_2q5_m_2q7 = c_q5_m_2q7 * c5 - s_q5_m_2q7 * s5;
-        let s_2q5_m_2q7 = s_q5_m_2q7 * c5 + c_q5_m_2q7 * s5;
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let c_2q5_p_2q7 = c_q5_p_2q7 * c5 - s_q5_p_2q7 * s5;
-        let s_2q5_p_2q7 = s_q5_p_2q7 * c5 + c_q5_p_2q7 * s5;
-        let c_2q5_p_q6_m_2q7 = c_q5_p_q6_m_2q7 * c5 - s_q5_p_q6_m_2q7 * s5;
-        let s_2q5_p_q6_m_2q7 = s_q5_p_q6_m_2q7 * c5 + c_q5_p_q6_m_2q7 * s5;
-        let c_2q5_p_q6_p_2q7 = c_q5_p_q6_p_2q7 * c5 - s_q5_p_q6_p_2q7 * s5;
-        let s_2q5_p_q6_p_2q7 = s_q5_p_q6_p_2q7 * c5 + c_q5_p_q6_p_2q7 * s5;
-        let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
-        let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_q5_m_q6_m_q7 = c_q5_p_q6_p_q7 * c4 + s_q5_p_q6_p_q7 * s4;
-        let s_q4_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
-        let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
-        let s_q4_m_q5_m_q6 = -s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_m_q5_m_q6_p_q7 = c_q5_p_q6_m_q7 * c4 + s_q5_p_q6_m_q7 * s4;
-        let s_q4_m_q5_m_q6_p_q7 = -s_q5_p_q6_m_q7 * c4 + c_q5_p_q6_m_q7 * s4;
-        let c_q4_m_q5_m_q7 = c_q5_p_q7 * c4 + s_q5_p_q7 * s4;
-        let s_q4_m_q5_m_q7 = -s_q5_p_q7 * c4 + c_q5_p_q7 * s4;
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_m_q5_p_q7 = c_q5_m_q7 * c4 + s_q5_m_q7 * s4;
-        let s_q4_m_q5_p_q7 = -s_q5_m_q7 * c4 + c_q5_m_q7 * s4;
-        let c_q4_m_q5_p_q6_m_q7 = c_q5_m_q6_p_q7 * c4 + s_q5_m_q6_p_q7 * s4;
-        let s_q4_m_q5_p_q6_m_q7 = -s_q5_m_q6_p_q7 * c4 + c_q5_m_q6_p_q7 * s4;
-        let c_q4_m_q5_p_q6 = c_q5_m_q6 * c4 + s_q5_m_q6 * s4;
-        let s_q4_m_q5_p_q6 = -s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_m_q5_p_q6_p_q7 = c_q5_m_q6_m_q7 * c4 + s_q5_m_q6_m_q7 * s4;
-        let c_q4_m_q6_m_q7 = c_q6_p_q7 * c4 + s_q6_p_q7 * s4;
-        let s_q4_m_q6_m_q7 = -s_q6_p_q7 * c4 + c_q6_p_q7 * s4;
-        let c_q4_m_q6 = c6 * c4 + s6 * s4;
-        let s_q4_m_q6 = -s6 * c4 + c6 * s4;
-        let c_q4_m_q6_p_q7 = c_q6_m_q7 * c4 + s_q6_m_q7 * s4;
-        let s_q4_m_q6_p_q7 = -s_q6_m_q7 * c4 + c_q6_m_q7 * s4;
-        let c_q4_p_q6_m_q7 = c_q6_m_q7 * c4 - s_q6_m_q7 * s4;
-        let s_q4_p_q6_m_q7 = s_q6_m_q7 * c4 + c_q6_m_q7 * s4;
-        let c_q4_p_q6 = c6 * c4 - s6 * s4;
-        let s_q4_p_q6 = s6 * c4 + c6 * s4;
-        let c_q4_p_q6_p_q7 = c_q6_p_q7 * c4 - s_q6_p_q7 * s4;
-        let s_q4_p_q6_p_q7 = s_q6_p_q7 * c4 + c_q6_p_q7 * s4;
-        let c_q4_p_q5_m_q6_m_q7 = c_q5_m_q6_m_q7 * c4 - s_q5_m_q6_m_q7 * s4;
-        let c_q4_p_q5_m_q6 = c_q5_m_q6 * c4 - s_q5_m_q6 * s4;
-        let s_q4_p_q5_m_q6 = s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_p_q5_m_q6_p_q7 = c_q5_m_q6_p_q7 * c4 - s_q5_m_q6_p_q7 * s4;
-        let s_q4_p_q5_m_q6_p_q7 = s_q5_m_q6_p_q7 * c4 + c_q5_m_q6_p_q7 * s4;
-        let c_q4_p_q5_m_q7 = c_q5_m_q7 * c4 - s_q5_m_q7 * s4;
-        let s_q4_p_q5_m_q7 = s_q5_m_q7 * c4 + c_q5_m_q7 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let c_q4_p_q5_p_q7 = c_q5_p_q7 * c4 - s_q5_p_q7 * s4;
-        let s_q4_p_q5_p_q7 = s_q5_p_q7 * c4 + c_q5_p_q7 * s4;
-        let c_q4_p_q5_p_q6_m_q7 = c_q5_p_q6_m_q7 * c4 - s_q5_p_q6_m_q7 * s4;
-        let c_q4_p_q5_p_q6 = c_q5_p_q6 * c4 - s_q5_p_q6 * s4;
-        let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_p_q5_p_q6_p_q7 = c_q5_p_q6_p_q7 * c4 - s_q5_p_q6_p_q7 * s4;
-        let s_q4_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let s_q3_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c3 + c_q5_p_q6_p_q7 * s3;
-        let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let s_q3_m_q5_m_q6_p_q7 = -s_q5_p_q6_m_q7 * c3 + c_q5_p_q6_m_q7 * s3;
-        let s_q3_m_q5_m_q7 = -s_q5_p_q7 * c3 + c_q5_p_q7 * s3;
-        let s_q3_m_q5_p_q7 = -s_q5_m_q7 * c3 + c_q5_m_q7 * s3;
-        let s_q3_m_q5_p_q6_m_q7 = -s_q5_m_q6_p_q7 * c3 + c_q5_m_q6_p_q7 * s3;
-        let s_q3_m_q5_p_q6 = -s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let s_q3_m_q5_p_q6_p_q7 = -s_q5_m_q6_m_q7 * c3 + c_q5_m_q6_m_q7 * s3;
-        let s_q3_p_q5_m_q6_m_q7 = s_q5_m_q6_m_q7 * c3 + c_q5_m_q6_m_q7 * s3;
-        let s_q3_p_q5_m_q6 = s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let s_q3_p_q5_m_q6_p_q7 = s_q5_m_q6_p_q7 * c3 + c_q5_m_q6_p_q7 * s3;
-        let s_q3_p_q5_m_q7 = s_q5_m_q7 * c3 + c_q5_m_q7 * s3;
-        let s_q3_p_q5_p_q7 = s_q5_p_q7 * c3 + c_q5_p_q7 * s3;
-        let s_q3_p_q5_p_q6_m_q7 = s_q5_p_q6_m_q7 * c3 + c_q5_p_q6_m_q7 * s3;
-        let s_q3_p_q5_p_q6 = s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let s_q3_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c3 + c_q5_p_q6_p_q7 * s3;
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4_m_2q5 = c_q3_p_q4_m_q5 * c5 + s_q3_p_q4_m_q5 * s5;
-        let s_q3_p_q4_m_2q5 = s_q3_p_q4_m_q5 * c5 - c_q3_p_q4_m_q5 * s5;
-        let c_q3_p_q4_m_2q5_m_q6 = c_q3_p_q4_m_2q5 * c6 + s_q3_p_q4_m_2q5 * s6;
-        let s_q3_p_q4_m_2q5_m_q6 = s_q3_p_q4_m_2q5 * c6 - c_q3_p_q4_m_2q5 * s6;
-        let c_q3_p_q4_m_2q5_m_2q6 = c_q3_p_q4_m_2q5_m_q6 * c6
-            + s_q3_p_q4_m_2q5_m_q6 * s6;
-        let s_q3_p_q4_m_2q5_m_2q6 = s_q3_p_q4_m_2q5_m_q6 * c6
-            - c_q3_p_q4_m_2q5_m_q6 * s6;
-        let c_q3_p_q4_m_2q5_m_2q6_m_q7 = c_q3_p_q4_m_2q5_m_2q6 * c7
-            + s_q3_p_q4_m_2q5_m_2q6 * s7;
-        let s_q3_p_q4_m_2q5_m_2q6_m_q7 = s_q3_p_q4_m_2q5_m_2q6 * c7
-            - c_q3_p_q4_m_2q5_m_2q6 * s7;
-        let c_q3_p_q4_m_2q5_m_2q6_m_2q7 = c_q3_p_q4_m_2q5_m_2q6_m_q7 * c7
-            + s_q3_p_q4_m_2q5_m_2q6_m_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_2q6_m_2q7 = s_q3_p_q4_m_2q5_m_2q6_m_q7 * c7
-            - c_q3_p_q4_m_2q5_m_2q6_m_q7 * s7;
-        let c_q3_p_q4_m_2q5_m_2q6_p_q7 = c_q3_p_q4_m_2q5_m_2q6 * c7
-            - s_q3_p_q4_m_2q5_m_2q6 * s7;
-        let s_q3_p_q4_m_2q5_m_2q6_p_q7 = s_q3_p_q4_m_2q5_m_2q6 * c7
-            + c_q3_p_q4_m_2q5_m_2q6 * s7;
-        let c_q3_p_q4_m_2q5_m_2q6_p_2q7 = c_q3_p_q4_m_2q5_m_2q6_p_q7 * c7
-            - s_q3_p_q4_m_2q5_m_2q6_p_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_2q6_p_2q7 = s_q3_p_q4_m_2q5_m_2q6_p_q7 * c7
-            + c_q3_p_q4_m_2q5_m_2q6_p_q7 * s7;
-        let c_q3_p_q4_m_2q5_m_q6_m_q7 = c_q3_p_q4_m_2q5_m_q6 * c7
-            + s_q3_p_q4_m_2q5_m_q6 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_m_q7 = s_q3_p_q4_m_2q5_m_q6 * c7
-            - c_q3_p_q4_m_2q5_m_q6 * s7;
-        let c_q3_p_q4_m_2q5_m_q6_m_2q7 = c_q3_p_q4_m_2q5_m_q6_m_q7 * c7
-            + s_q3_p_q4_m_2q5_m_q6_m_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_m_2q7 = s_q3_p_q4_m_2q5_m_q6_m_q7 * c7
-            - c_q3_p_q4_m_2q5_m_q6_m_q7 * s7;
-        let c_q3_p_q4_m_2q5_m_q6_p_q7 = c_q3_p_q4_m_2q5_m_q6 * c7
-            - s_q3_p_q4_m_2q5_m_q6 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_p_q7 = s_q3_p_q4_m_2q5_m_q6 * c7
-            + c_q3_p_q4_m_2q5_m_q6 * s7;
-        let c_q3_p_q4_m_2q5_m_q6_p_2q7 = c_q3_p_q4_m_2q5_m_q6_p_q7 * c7
-            - s_q3_p_q4_m_2q5_m_q6_p_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_p_2q7 = s_q3_p_q4_m_2q5_m_q6_p_q7 * c7
-            + c_q3_p_q4_m_2q5_m_q6_p_q7 * s7;
-        let c_q3_p_q4_m_2q5_m_q7 = c_q3_p_q4_m_2q5 * c7 + s_q3_p_q4_m_2q5 * s7;
-        let s_q3_p_q4_m_2q5_m_q7 = s_q3_p_q4_m_2q5 * c7 - c_q3_p_q4_m_2q5 * s7;
-        let c_q3_p_q4_m_2q5_m_2q7 = c_q3_p_q4_m_2q5_m_q7 * c7
-            + s_q3_p_q4_m_2q5_m_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_2q7 = s_q3_p_q4_m_2q5_m_q7 * c7
-            - c_q3_p_q4_m_2q5_m_q7 * s7;
-        let c_q3_p_q4_m_2q5_p_q7 = c_q3_p_q4_m_2q5 * c7 - s_q3_p_q4_m_2q5 * s7;
-        let s_q3_p_q4_m_2q5_p_q7 = s_q3_p_q4_m_2q5 * c7 + c_q3_p_q4_m_2q5 * s7;
-        let c_q3_p_q4_m_2q5_p_2q7 = c_q3_p_q4_m_2q5_p_q7 * c7
-            - s_q3_p_q4_m_2q5_p_q7 * s7;
-        let s_q3_p_q4_m_2q5_p_2q7 = s_q3_p_q4_m_2q5_p_q7 * c7
-            + c_q3_p_q4_m_2q5_p_q7 * s7;
-        let c_q3_p_q4_m_2q5_p_q6_m_2q7 = c_q3_p_q4_m_2q5_m_2q7 * c6
-            - s_q3_p_q4_m_2q5_m_2q7 * s6;
-        let s_q3_p_q4_m_2q5_p_q6_m_2q7 = s_q3_p_q4_m_2q5_m_2q7 * c6
-            + c_q3_p_q4_m_2q5_m_2q7 * s6;
-        let c_q3_p_q4_m_2q5_p_q6_p_2q7 = c_q3_p_q4_m_2q5_p_2q7 * c6
-            - s_q3_p_q4_m_2q5_p_2q7 * s6;
-        let s_q3_p_q4_m_2q5_p_q6_p_2q7 = s_q3_p_q4_m_2q5_p_2q7 * c6
-            + c_q3_p_q4_m_2q5_p_2q7 * s6;
-        let c_q3_p_q4_m_2q5_p_2q6_m_2q7 = c_q3_p_q4_m_2q5_p_q6_m_2q7 * c6
-            - s_q3_p_q4_m_2q5_p_q6_m_2q7 * s6;
-        let s_q3_p_q4_m_2q5_p_2q6_m_2q7 = s_q3_p_q4_m_2q5_p_q6_m_2q7 * c6
-            + c_q3_p_q4_m_2q5_p_q6_m_2q7 * s6;
-        let c_q3_p_q4_m_2q5_p_q6 = c_q3_p_q4_m_2q5 * c6 - s_q3_p_q4_m_2q5 * s6;
-        let s_q3_p_q4_m_2q5_p_q6 = s_q3_p_q4_m_2q5 * c6 + c_q3_p_q4_m_2q5 * s6;
-        let c_q3_p_q4_m_2q5_p_2q6 = c_q3_p_q4_m_2q5_p_q6 * c6
-            - s_q3_p_q4_m_2q5_p_q6 * s6;
-        let s_q3_p_q4_m_2q5_p_2q6 = s_q3_p_q4_m_2q5_p_q6 * c6
-            + c_q3_p_q4_m_2q5_p_q6 * s6;
-        let c_q3_p_q4_m_2q5_p_2q6_p_2q7 = c_q3_p_q4_m_2q5_p_q6_p_2q7 * c6
-            - s_q3_p_q4_m_2q5_p_q6_p_2q7 * s6;
-        let s_q3_p_q4_m_2q5_p_2q6_p_2q7 = s_q3_p_q4_m_2q5_p_q6_p_2q7 * c6
-            + c_q3_p_q4_m_2q5_p_q6_p_2q7 * s6;
-        let c_q3_p_q4_m_q5_m_q6 = c_q4_m_q5_m_q6 * c3 - s_q4_m_q5_m_q6 * s3;
-        let s_q3_p_q4_m_q5_m_q6 = s_q4_m_q5_m_q6 * c3 + c_q4_m_q5_m_q6 * s3;
-        let c_q3_p_q4_m_q5_m_2q6 = c_q3_p_q4_m_q5_m_q6 * c6 + s_q3_p_q4_m_q5_m_q6 * s6;
-        let s_q3_p_q4_m_q5_m_2q6 = s_q3_p_q4_m_q5_m_q6 * c6 - c_q3_p_q4_m_q5_m_q6 * s6;
-        let c_q3_p_q4_m_q5_m_2q6_m_q7 = c_q3_p_q4_m_q5_m_2q6 * c7
-            + s_q3_p_q4_m_q5_m_2q6 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_m_q7 = s_q3_p_q4_m_q5_m_2q6 * c7
-            - c_q3_p_q4_m_q5_m_2q6 * s7;
-        let c_q3_p_q4_m_q5_m_2q6_m_2q7 = c_q3_p_q4_m_q5_m_2q6_m_q7 * c7
-            + s_q3_p_q4_m_q5_m_2q6_m_q7 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_m_2q7 = s_q3_p_q4_m_q5_m_2q6_m_q7 * c7
-            - c_q3_p_q4_m_q5_m_2q6_m_q7 * s7;
-        let c_q3_p_q4_m_q5_m_2q6_p_q7 = c_q3_p_q4_m_q5_m_2q6 * c7
-            - s_q3_p_q4_m_q5_m_2q6 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_p_q7 = s_q3_p_q4_m_q5_m_2q6 * c7
-            + c_q3_p_q4_m_q5_m_2q6 * s7;
-        let c_q3_p_q4_m_q5_m_2q6_p_2q7 = c_q3_p_q4_m_q5_m_2q6_p_q7 * c7
-            - s_q3_p_q4_m_q5_m_2q6_p_q7 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_p_2q7 = s_q3_p_q4_m_q5_m_2q6_p_q7 * c7
-            + c_q3_p_q4_m_q5_m_2q6_p_q7 * s7;
-        let c_q3_p_q4_m_q5_m_q6_m_q7 = c_q4_m_q5_m_q6_m_q7 * c3
-            - s_q4_m_q5_m_q6_m_q7 * s3;
-        let s_q3_p_q4_m_q5_m_q6_m_q7 = s_q4_m_q5_m_q6_m_q7 * c3
-            + c_q4_m_q5_m_q6_m_q7 * s3;
-        let c_q3_p_q4_m_q5_m_q6_m_2q7 = c_q3_p_q4_m_q5_m_q6_m_q7 * c7
-            + s_q3_p_q4_m_q5_m_q6_m_q7 * s7;
-        let s_q3_p_q4_m_q5_m_q6_m_2q7 = s_q3_p_q4_m_q5_m_q6_m_q7 * c7
-            - c_q3_p_q4_m_q5_m_q6_m_q7 * s7;
-        let c_q3_p_q4_m_q5_m_q6_p_q7 = c_q4_m_q5_m_q6_p_q7 * c3
-            - s_q4_m_q5_m_q6_p_q7 * s3;
-        let s_q3_p_q4_m_q5_m_q6_p_q7 = s_q4_m_q5_m_q6_p_q7 * c3
-            + c_q4_m_q5_m_q6_p_q7 * s3;
-        let c_q3_p_q4_m_q5_m_q6_p_2q7 = c_q3_p_q4_m_q5_m_q6_p_q7 * c7
-            - s_q3_p_q4_m_q5_m_q6_p_q7 * s7;
-        let s_q3_p_q4_m_q5_m_q6_p_2q7 = s_q3_p_q4_m_q5_m_q6_p_q7 * c7
-            + c_q3_p_q4_m_q5_m_q6_p_q7 * s7;
-        let c_q3_p_q4_m_q5_m_q7 = c_q4_m_q5_m_q7 * c3 - s_q4_m_q5_m_q7 * s3;
-        let s_q3_p_q4_m_q5_m_q7 = s_q4_m_q5_m_q7 * c3 + c_q4_m_q5_m_q7 * s3;
-        let c_q3_p_q4_m_q5_m_2q7 = c_q3_p_q4_m_q5_m_q7 * c7 + s_q3_p_q4_m_q5_m_q7 * s7;
-        let s_q3_p_q4_m_q5_m_2q7 = s_q3_p_q4_m_q5_m_q7 * c7 - c_q3_p_q4_m_q5_m_q7 * s7;
-        let c_q3_p_q4_m_q5_p_q7 = c_q4_m_q5_p_q7 * c3 - s_q4_m_q5_p_q7 * s3;
-        let s_q3_p_q4_m_q5_p_q7 = s_q4_m_q5_p_q7 * c3 + c_q4_m_q5_p_q7 * s3;
-        let c_q3_p_q4_m_q5_p_2q7 = c_q3_p_q4_m_q5_p_q7 * c7 - s_q3_p_q4_m_q5_p_q7 * s7;
-        let s_q3_p_q4_m_q5_p_2q7 = s_q3_p_q4_m_q5_p_q7 * c7 + c_q3_p_q4_m_q5_p_q7 * s7;
-        let c_q3_p_q4_m_q5_p_q6_m_2q7 = c_q3_p_q4_m_q5_m_2q7 * c6
-            - s_q3_p_q4_m_q5_m_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_q6_m_2q7 = s_q3_p_q4_m_q5_m_2q7 * c6
-            + c_q3_p_q4_m_q5_m_2q7 * s6;
-        let c_q3_p_q4_m_q5_p_q6_m_q7 = c_q4_m_q5_p_q6_m_q7 * c3
-            - s_q4_m_q5_p_q6_m_q7 * s3;
-        let s_q3_p_q4_m_q5_p_q6_m_q7 = s_q4_m_q5_p_q6_m_q7 * c3
-            + c_q4_m_q5_p_q6_m_q7 * s3;
-        let c_q3_p_q4_m_q5_p_q6 = c_q4_m_q5_p_q6 * c3 - s_q4_m_q5_p_q6 * s3;
-        let s_q3_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-        let c_q3_p_q4_m_q5_p_q6_p_2q7 = c_q3_p_q4_m_q5_p_2q7 * c6
-            - s_q3_p_q4_m_q5_p_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_q6_p_2q7 = s_q3_p_q4_m_q5_p_2q7 * c6
-            + c_q3_p_q4_m_q5_p_2q7 * s6;
-        let c_q3_p_q4_m_q5_p_2q6_m_2q7 = c_q3_p_q4_m_q5_p_q6_m_2q7 * c6
-            - s_q3_p_q4_m_q5_p_q6_m_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_2q6_m_2q7 = s_q3_p_q4_m_q5_p_q6_m_2q7 * c6
-            + c_q3_p_q4_m_q5_p_q6_m_2q7 * s6;
-        let c_q3_p_q4_m_q5_p_2q6 = c_q3_p_q4_m_q5_p_q6 * c6 - s_q3_p_q4_m_q5_p_q6 * s6;
-        let s_q3_p_q4_m_q5_p_2q6 = s_q3_p_q4_m_q5_p_q6 * c6 + c_q3_p_q4_m_q5_p_q6 * s6;
-        let c_q3_p_q4_m_q5_p_2q6_p_2q7 = c_q3_p_q4_m_q5_p_q6_p_2q7 * c6
-            - s_q3_p_q4_m_q5_p_q6_p_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_2q6_p_2q7 = s_q3_p_q4_m_q5_p_q6_p_2q7 * c6
-            + c_q3_p_q4_m_q5_p_q6_p_2q7 * s6;
-        let c_q3_p_q4_m_q6 = c_q4_m_q6 * c3 - s_q4_m_q6 * s3;
-        let s_q3_p_q4_m_q6 = s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-        let c_q3_p_q4_m_2q6 = c_q3_p_q4_m_q6 * c6 + s_q3_p_q4_m_q6 * s6;
-        let s_q3_p_q4_m_2q6 = s_q3_p_q4_m_q6 * c6 - c_q3_p_q4_m_q6 * s6;
-        let c_q3_p_q4_m_q6_m_q7 = c_q4_m_q6_m_q7 * c3 - s_q4_m_q6_m_q7 * s3;
-        let s_q3_p_q4_m_q6_m_q7 = s_q4_m_q6_m_q7 * c3 + c_q4_m_q6_m_q7 * s3;
-        let c_q3_p_q4_m_q6_m_2q7 = c_q3_p_q4_m_q6_m_q7 * c7 + s_q3_p_q4_m_q6_m_q7 * s7;
-        let s_q3_p_q4_m_q6_m_2q7 = s_q3_p_q4_m_q6_m_q7 * c7 - c_q3_p_q4_m_q6_m_q7 * s7;
-        let c_q3_p_q4_m_q6_p_q7 = c_q4_m_q6_p_q7 * c3 - s_q4_m_q6_p_q7 * s3;
-        let s_q3_p_q4_m_q6_p_q7 = s_q4_m_q6_p_q7 * c3 + c_q4_m_q6_p_q7 * s3;
-        let c_q3_p_q4_m_q6_p_2q7 = c_q3_p_q4_m_q6_p_q7 * c7 - s_q3_p_q4_m_q6_p_q7 * s7;
-        let s_q3_p_q4_m_q6_p_2q7 = s_q3_p_q4_m_q6_p_q7 * c7 + c_q3_p_q4_m_q6_p_q7 * s7;
-        let c_q3_p_q4 = c4 * c3 - s4 * s3;
-        let s_q3_p_q4 = s4 * c3 + c4 * s3;
-        let c_q3_p_q4_m_q7 = c_q3_p_q4 * c7 + s_q3_p_q4 * s7;
-        let s_q3_p_q4_m_q7 = s_q3_p_q4 * c7 - c_q3_p_q4 * s7;
-        let c_q3_p_q4_m_2q7 = c_q3_p_q4_m_q7 * c7 + s_q3_p_q4_m_q7 * s7;
-        let s_q3_p_q4_m_2q7 = s_q3_p_q4_m_q7 * c7 - c_q3_p_q4_m_q7 * s7;
-        let c_q3_p_q4_p_q7 = c_q3_p_q4 * c7 - s_q3_p_q4 * s7;
-        let s_q3_p_q4_p_q7 = s_q3_p_q4 * c7 + c_q3_p_q4 * s7;
-        let c_q3_p_q4_p_2q7 = c_q3_p_q4_p_q7 * c7 - s_q3_p_q4_p_q7 * s7;
-        let s_q3_p_q4_p_2q7 = s_q3_p_q4_p_q7 * c7 + c_q3_p_q4_p_q7 * s7;
-        let c_q3_p_q4_p_q6_m_2q7 = c_q3_p_q4_m_2q7 * c6 - s_q3_p_q4_m_2q7 * s6;
-        let s_q3_p_q4_p_q6_m_2q7 = s_q3_p_q4_m_2q7 * c6 + c_q3_p_q4_m_2q7 * s6;
-        let c_q3_p_q4_p_q6_m_q7 = c_q4_p_q6_m_q7 * c3 - s_q4_p_q6_m_q7 * s3;
-        let s_q3_p_q4_p_q6_m_q7 = s_q4_p_q6_m_q7 * c3 + c_q4_p_q6_m_q7 * s3;
-        let c_q3_p_q4_p_q6 = c_q4_p_q6 * c3 - s_q4_p_q6 * s3;
-        let s_q3_p_q4_p_q6 = s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-        let c_q3_p_q4_p_q6_p_q7 = c_q4_p_q6_p_q7 * c3 - s_q4_p_q6_p_q7 * s3;
-        let s_q3_p_q4_p_q6_p_q7 = s_q4_p_q6_p_q7 * c3 + c_q4_p_q6_p_q7 * s3;
-        let c_q3_p_q4_p_q6_p_2q7 = c_q3_p_q4_p_2q7 * c6 - s_q3_p_q4_p_2q7 * s6;
-        let s_q3_p_q4_p_q6_p_2q7 = s_q3_p_q4_p_2q7 * c6 + c_q3_p_q4_p_2q7 * s6;
-        let c_q3_p_q4_p_2q6 = c_q3_p_q4_p_q6 * c6 - s_q3_p_q4_p_q6 * s6;
-        let s_q3_p_q4_p_2q6 = s_q3_p_q4_p_q6 * c6 + c_q3_p_q4_p_q6 * s6;
-        let c_q3_p_q4_p_q5_m_2q6 = c_q3_p_q4_m_2q6 * c5 - s_q3_p_q4_m_2q6 * s5;
-        let s_q3_p_q4_p_q5_m_2q6 = s_q3_p_q4_m_2q6 * c5 + c_q3_p_q4_m_2q6 * s5;
-        let c_q3_p_q4_p_q5_m_2q6_m_q7 = c_q3_p_q4_p_q5_m_2q6 * c7
-            + s_q3_p_q4_p_q5_m_2q6 * s7;
-        let s_q3_p_q4_p_q5_m_2q6_m_q7 = s_q3_p_q4_p_q5_m_2q6 * c7
-            - c_q3_p_q4_p_q5_m_2q6 * s7;
-        let c_q3_p_q4_p_q5_m_2q6_m_2q7 = c_q3_p_q4_p_q5_m_2q6_m_q7 * c7
-            + s_q3_p_q4_p_q5_m_2q6_m_q7 * s7;
-        let s_q3_p_q4_p_q5_m_2q6_m_2q7 = s_q3_p_q4_p_q5_m_2q6_m_q7 * c7
-            - c_q3_p_q4_p_q5_m_2q6_m_q7 * s7;
-        let c_q3_p_q4_p_q5_m_2q6_p_q7 = c_q3_p_q4_p_q5_m_2q6 * c7
-            - s_q3_p_q4_p_q5_m_2q6 * s7;
-        let s_q3_p_q4_p_q5_m_2q6_p_q7 = s_q3_p_q4_p_q5_m_2q6 * c7
-            + c_q3_p_q4_p_q5_m_2q6 * s7;
-        let c_q3_p_q4_p_q5_m_2q6_p_2q7 = c_q3_p_q4_p_q5_m_2q6_p_q7 * c7
-            - s_q3_p_q4_p_q5_m_2q6_p_q7 * s7;
-        let s_q3_p_q4_p_q5_m_2q6_p_2q7 = s_q3_p_q4_p_q5_m_2q6_p_q7 * c7
-            + c_q3_p_q4_p_q5_m_2q6_p_q7 * s7;
-        let c_q3_p_q4_p_q5_m_q6_m_2q7 = c_q3_p_q4_m_q6_m_2q7 * c5
-            - s_q3_p_q4_m_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_q6_m_2q7 = s_q3_p_q4_m_q6_m_2q7 * c5
-            + c_q3_p_q4_m_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_q6 = c_q4_p_q5_m_q6 * c3 - s_q4_p_q5_m_q6 * s3;
-        let s_q3_p_q4_p_q5_m_q6 = s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-        let c_q3_p_q4_p_q5_m_q6_p_q7 = c_q4_p_q5_m_q6_p_q7 * c3
-            - s_q4_p_q5_m_q6_p_q7 * s3;
-        let s_q3_p_q4_p_q5_m_q6_p_q7 = s_q4_p_q5_m_q6_p_q7 * c3
-            + c_q4_p_q5_m_q6_p_q7 * s3;
-        let c_q3_p_q4_p_q5_m_q6_p_2q7 = c_q3_p_q4_m_q6_p_2q7 * c5
-            - s_q3_p_q4_m_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_q6_p_2q7 = s_q3_p_q4_m_q6_p_2q7 * c5
-            + c_q3_p_q4_m_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_2q7 = c_q3_p_q4_m_2q7 * c5 - s_q3_p_q4_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_2q7 = s_q3_p_q4_m_2q7 * c5 + c_q3_p_q4_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_q7 = c_q4_p_q5_m_q7 * c3 - s_q4_p_q5_m_q7 * s3;
-        let s_q3_p_q4_p_q5_m_q7 = s_q4_p_q5_m_q7 * c3 + c_q4_p_q5_m_q7 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_p_q4_p_q5_p_q7 = c_q4_p_q5_p_q7 * c3 - s_q4_p_q5_p_q7 * s3;
-        let s_q3_p_q4_p_q5_p_q7 = s_q4_p_q5_p_q7 * c3 + c_q4_p_q5_p_q7 * s3;
-        let c_q3_p_q4_p_q5_p_2q7 = c_q3_p_q4_p_2q7 * c5 - s_q3_p_q4_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_2q7 = s_q3_p_q4_p_2q7 * c5 + c_q3_p_q4_p_2q7 * s5;
-        let c_q3_p_q4_p_q5_p_q6_m_2q7 = c_q3_p_q4_p_q6_m_2q7 * c5
-            - s_q3_p_q4_p_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_q6_m_2q7 = s_q3_p_q4_p_q6_m_2q7 * c5
-            + c_q3_p_q4_p_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
-        let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let c_q3_p_q4_p_q5_p_q6_p_q7 = c_q4_p_q5_p_q6_p_q7 * c3
-            - s_q4_p_q5_p_q6_p_q7 * s3;
-        let s_q3_p_q4_p_q5_p_q6_p_q7 = s_q4_p_q5_p_q6_p_q7 * c3
-            + c_q4_p_q5_p_q6_p_q7 * s3;
-        let c_q3_p_q4_p_q5_p_q6_p_2q7 = c_q3_p_q4_p_q6_p_2q7 * c5
-            - s_q3_p_q4_p_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_q6_p_2q7 = s_q3_p_q4_p_q6_p_2q7 * c5
-            + c_q3_p_q4_p_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_q5_p_2q6_m_2q7 = c_q3_p_q4_p_q5_p_q6_m_2q7 * c6
-            - s_q3_p_q4_p_q5_p_q6_m_2q7 * s6;
-        let s_q3_p_q4_p_q5_p_2q6_m_2q7 = s_q3_p_q4_p_q5_p_q6_m_2q7 * c6
-            + c_q3_p_q4_p_q5_p_q6_m_2q7 * s6;
-        let c_q3_p_q4_p_q5_p_2q6 = c_q3_p_q4_p_2q6 * c5 - s_q3_p_q4_p_2q6 * s5;
-        let s_q3_p_q4_p_q5_p_2q6 = s_q3_p_q4_p_2q6 * c5 + c_q3_p_q4_p_2q6 * s5;
-        let c_q3_p_q4_p_q5_p_2q6_p_2q7 = c_q3_p_q4_p_q5_p_q6_p_2q7 * c6
-            - s_q3_p_q4_p_q5_p_q6_p_2q7 * s6;
-        let s_q3_p_q4_p_q5_p_2q6_p_2q7 = s_q3_p_q4_p_q5_p_q6_p_2q7 * c6
-            + c_q3_p_q4_p_q5_p_q6_p_2q7 * s6;
-        let c_q3_p_q4_p_2q5_m_2q6_m_2q7 = c_q3_p_q4_p_q5_m_2q6_m_2q7 * c5
-            - s_q3_p_q4_p_q5_m_2q6_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_2q6_m_2q7 = s_q3_p_q4_p_q5_m_2q6_m_2q7 * c5
-            + c_q3_p_q4_p_q5_m_2q6_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_2q6 = c_q3_p_q4_p_q5_m_2q6 * c5
-            - s_q3_p_q4_p_q5_m_2q6 * s5;
-        let s_q3_p_q4_p_2q5_m_2q6 = s_q3_p_q4_p_q5_m_2q6 * c5
-            + c_q3_p_q4_p_q5_m_2q6 * s5;
-        let c_q3_p_q4_p_2q5_m_2q6_p_2q7 = c_q3_p_q4_p_q5_m_2q6_p_2q7 * c5
-            - s_q3_p_q4_p_q5_m_2q6_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_2q6_p_2q7 = s_q3_p_q4_p_q5_m_2q6_p_2q7 * c5
-            + c_q3_p_q4_p_q5_m_2q6_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_q6_m_2q7 = c_q3_p_q4_p_q5_m_q6_m_2q7 * c5
-            - s_q3_p_q4_p_q5_m_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_q6_m_2q7 = s_q3_p_q4_p_q5_m_q6_m_2q7 * c5
-            + c_q3_p_q4_p_q5_m_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_q6_p_2q7 = c_q3_p_q4_p_q5_m_q6_p_2q7 * c5
-            - s_q3_p_q4_p_q5_m_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_q6_p_2q7 = s_q3_p_q4_p_q5_m_q6_p_2q7 * c5
-            + c_q3_p_q4_p_q5_m_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_2q7 = c_q3_p_q4_p_q5_m_2q7 * c5
-            - s_q3_p_q4_p_q5_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_2q7 = s_q3_p_q4_p_q5_m_2q7 * c5
-            + c_q3_p_q4_p_q5_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5 = s_q3_p_q4_p_q5 * c5 + c_q3_p_q4_p_q5 * s5;
-        let c_q3_p_q4_p_2q5_p_2q7 = c_q3_p_q4_p_q5_p_2q7 * c5
-            - s_q3_p_q4_p_q5_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_2q7 = s_q3_p_q4_p_q5_p_2q7 * c5
-            + c_q3_p_q4_p_q5_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_p_q6_m_2q7 = c_q3_p_q4_p_q5_p_q6_m_2q7 * c5
-            - s_q3_p_q4_p_q5_p_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_q6_m_2q7 = s_q3_p_q4_p_q5_p_q6_m_2q7 * c5
-            + c_q3_p_q4_p_q5_p_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5_p_q6_p_2q7 = c_q3_p_q4_p_q5_p_q6_p_2q7 * c5
-            - s_q3_p_q4_p_q5_p_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_q6_p_2q7 = s_q3_p_q4_p_q5_p_q6_p_2q7 * c5
-            + c_q3_p_q4_p_q5_p_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_p_2q6_m_2q7 = c_q3_p_q4_p_q5_p_2q6_m_2q7 * c5
-            - s_q3_p_q4_p_q5_p_2q6_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_2q6_m_2q7 = s_q3_p_q4_p_q5_p_2q6_m_2q7 * c5
-            + c_q3_p_q4_p_q5_p_2q6_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5_p_2q6 = c_q3_p_q4_p_q5_p_2q6 * c5
-            - s_q3_p_q4_p_q5_p_2q6 * s5;
-        let s_q3_p_q4_p_2q5_p_2q6 = s_q3_p_q4_p_q5_p_2q6 * c5
-            + c_q3_p_q4_p_q5_p_2q6 * s5;
-        let c_q3_p_q4_p_2q5_p_2q6_p_2q7 = c_q3_p_q4_p_q5_p_2q6_p_2q7 * c5
-            - s_q3_p_q4_p_q5_p_2q6_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_2q6_p_2q7 = s_q3_p_q4_p_q5_p_2q6_p_2q7 * c5
-            + c_q3_p_q4_p_q5_p_2q6_p_2q7 * s5;
-        let c_2q3 = c3 * c3 - s3 * s3;
-        let c_2q3_p_q4_m_q6 = c_q3_p_q4_m_q6 * c3 - s_q3_p_q4_m_q6 * s3;
-        let c_2q3_p_q4 = c_q3_p_q4 * c3 - s_q3_p_q4 * s3;
-        let s_2q3_p_q4 = s_q3_p_q4 * c3 + c_q3_p_q4 * s3;
-        let c_2q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c3 - s_q3_p_q4_p_q6 * s3;
-        let c_2q3_p_2q4 = c_2q3_p_q4 * c4 - s_2q3_p_q4 * s4;
-        let (s2, c2) = libm::sincosf(q2);
-        let c_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = c_q3_p_q4_p_q5_p_q6_p_q7 * c2
-            + s_q3_p_q4_p_q5_p_q6_p_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q5_m_q6 = c_q3_p_q4_p_q5_p_q6 * c2
-            + s_q3_p_q4_p_q5_p_q6 * s2;
-        let s_q2_m_q3_m_q4_m_q5_m_q6 = -s_q3_p_q4_p_q5_p_q6 * c2
-            + c_q3_p_q4_p_q5_p_q6 * s2;
-        let c_q2_m_q3_m_q4_m_q5_m_q6_p_q7 = c_q2_m_q3_m_q4_m_q5_m_q6 * c7
-            - s_q2_m_q3_m_q4_m_q5_m_q6 * s7;
-        let c_q2_m_q3_m_q4_m_q5_m_q7 = c_q3_p_q4_p_q5_p_q7 * c2
-            + s_q3_p_q4_p_q5_p_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q5_p_q7 = c_q3_p_q4_p_q5_m_q7 * c2
-            + s_q3_p_q4_p_q5_m_q7 * s2;
-        let s_q2_m_q3_m_q4_m_q5_p_q7 = -s_q3_p_q4_p_q5_m_q7 * c2
-            + c_q3_p_q4_p_q5_m_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q5_p_q6_m_q7 = c_q3_p_q4_p_q5_m_q6_p_q7 * c2
-            + s_q3_p_q4_p_q5_m_q6_p_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q5_p_q6 = c_q3_p_q4_p_q5_m_q6 * c2
-            + s_q3_p_q4_p_q5_m_q6 * s2;
-        let c_q2_m_q3_m_q4_m_q5_p_q6_p_q7 = c_q2_m_q3_m_q4_m_q5_p_q7 * c6
-            - s_q2_m_q3_m_q4_m_q5_p_q7 * s6;
-        let c_q2_m_q3_m_q4_m_q6_m_q7 = c_q3_p_q4_p_q6_p_q7 * c2
-            + s_q3_p_q4_p_q6_p_q7 * s2;
-        let s_q2_m_q3_m_q4_m_q6_m_q7 = -s_q3_p_q4_p_q6_p_q7 * c2
-            + c_q3_p_q4_p_q6_p_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q6 = c_q3_p_q4_p_q6 * c2 + s_q3_p_q4_p_q6 * s2;
-        let c_q2_m_q3_m_q4_m_q6_p_q7 = c_q3_p_q4_p_q6_m_q7 * c2
-            + s_q3_p_q4_p_q6_m_q7 * s2;
-        let c_q2_m_q3_m_q4 = c_q3_p_q4 * c2 + s_q3_p_q4 * s2;
-        let s_q2_m_q3_m_q4 = -s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let c_q2_m_q3_m_q4_p_q6_m_q7 = c_q3_p_q4_m_q6_p_q7 * c2
-            + s_q3_p_q4_m_q6_p_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q6 = c_q3_p_q4_m_q6 * c2 + s_q3_p_q4_m_q6 * s2;
-        let c_q2_m_q3_m_q4_p_q6_p_q7 = c_q3_p_q4_m_q6_m_q7 * c2
-            + s_q3_p_q4_m_q6_m_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q5_m_q6_m_q7 = c_q2_m_q3_m_q4_m_q6_m_q7 * c5
-            - s_q2_m_q3_m_q4_m_q6_m_q7 * s5;
-        let c_q2_m_q3_m_q4_p_q5_m_q6 = c_q3_p_q4_m_q5_p_q6 * c2
-            + s_q3_p_q4_m_q5_p_q6 * s2;
-        let c_q2_m_q3_m_q4_p_q5_m_q6_p_q7 = c_q3_p_q4_m_q5_p_q6_m_q7 * c2
-            + s_q3_p_q4_m_q5_p_q6_m_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q5_m_q7 = c_q3_p_q4_m_q5_p_q7 * c2
-            + s_q3_p_q4_m_q5_p_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q5_p_q7 = c_q3_p_q4_m_q5_m_q7 * c2
-            + s_q3_p_q4_m_q5_m_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q5_p_q6_m_q7 = c_q3_p_q4_m_q5_m_q6_p_q7 * c2
-            + s_q3_p_q4_m_q5_m_q6_p_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q5_p_q6 = c_q3_p_q4_m_q5_m_q6 * c2
-            + s_q3_p_q4_m_q5_m_q6 * s2;
-        let c_q2_m_q3_m_q4_p_q5_p_q6_p_q7 = c_q3_p_q4_m_q5_m_q6_m_q7 * c2
-            + s_q3_p_q4_m_q5_m_q6_m_q7 * s2;
-        let c_q2_m_q3 = c3 * c2 + s3 * s2;
-        let s_q2_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c2 + c_q5_p_q6_p_q7 * s2;
-        let s_q2_m_q5_m_q6 = -s_q5_p_q6 * c2 + c_q5_p_q6 * s2;
-        let s_q2_m_q5_m_q6_p_q7 = -s_q5_p_q6_m_q7 * c2 + c_q5_p_q6_m_q7 * s2;
-        let s_q2_m_q5_m_q7 = -s_q5_p_q7 * c2 + c_q5_p_q7 * s2;
-        let c_q2_m_q5 = c5 * c2 + s5 * s2;
-        let s_q2_m_q5 = -s5 * c2 + c5 * s2;
-        let s_q2_m_q5_p_q7 = -s_q5_m_q7 * c2 + c_q5_m_q7 * s2;
-        let s_q2_m_q5_p_q6_m_q7 = -s_q5_m_q6_p_q7 * c2 + c_q5_m_q6_p_q7 * s2;
-        let s_q2_m_q5_p_q6 = -s_q5_m_q6 * c2 + c_q5_m_q6 * s2;
-        let s_q2_m_q5_p_q6_p_q7 = -s_q5_m_q6_m_q7 * c2 + c_q5_m_q6_m_q7 * s2;
-        let s_q2_p_q5_m_q6_m_q7 = s_q5_m_q6_m_q7 * c2 + c_q5_m_q6_m_q7 * s2;
-        let s_q2_p_q5_m_q6 = s_q5_m_q6 * c2 + c_q5_m_q6 * s2;
-        let s_q2_p_q5_m_q6_p_q7 = s_q5_m_q6_p_q7 * c2 + c_q5_m_q6_p_q7 * s2;
-        let s_q2_p_q5_m_q7 = s_q5_m_q7 * c2 + c_q5_m_q7 * s2;
-        let c_q2_p_q5 = c5 * c2 - s5 * s2;
-        let s_q2_p_q5 = s5 * c2 + c5 * s2;
-        let s_q2_p_q5_p_q7 = s_q5_p_q7 * c2 + c_q5_p_q7 * s2;
-        let s_q2_p_q5_p_q6_m_q7 = s_q5_p_q6_m_q7 * c2 + c_q5_p_q6_m_q7 * s2;
-        let s_q2_p_q5_p_q6 = s_q5_p_q6 * c2 + c_q5_p_q6 * s2;
-        let s_q2_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c2 + c_q5_p_q6_p_q7 * s2;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let c_q2_p_q3_p_q4_m_q5_m_q6_m_q7 = c_q3_p_q4_m_q5_m_q6_m_q7 * c2
-            - s_q3_p_q4_m_q5_m_q6_m_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q5_m_q6 = c_q3_p_q4_m_q5_m_q6 * c2
-            - s_q3_p_q4_m_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q5_m_q6_p_q7 = c_q3_p_q4_m_q5_m_q6_p_q7 * c2
-            - s_q3_p_q4_m_q5_m_q6_p_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q5_m_q7 = c_q3_p_q4_m_q5_m_q7 * c2
-            - s_q3_p_q4_m_q5_m_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q7 = c_q3_p_q4_m_q5_p_q7 * c2
-            - s_q3_p_q4_m_q5_p_q7 * s2;
-        let s_q2_p_q3_p_q4_m_q5_p_q7 = s_q3_p_q4_m_q5_p_q7 * c2
-            + c_q3_p_q4_m_q5_p_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6_m_q7 = c_q3_p_q4_m_q5_p_q6_m_q7 * c2
-            - s_q3_p_q4_m_q5_p_q6_m_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6 = c_q3_p_q4_m_q5_p_q6 * c2
-            - s_q3_p_q4_m_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6_p_q7 = c_q2_p_q3_p_q4_m_q5_p_q7 * c6
-            - s_q2_p_q3_p_q4_m_q5_p_q7 * s6;
-        let c_q2_p_q3_p_q4_m_q6_m_q7 = c_q3_p_q4_m_q6_m_q7 * c2
-            - s_q3_p_q4_m_q6_m_q7 * s2;
-        let s_q2_p_q3_p_q4_m_q6_m_q7 = s_q3_p_q4_m_q6_m_q7 * c2
-            + c_q3_p_q4_m_q6_m_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q6 = c_q3_p_q4_m_q6 * c2 - s_q3_p_q4_m_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q6_p_q7 = c_q3_p_q4_m_q6_p_q7 * c2
-            - s_q3_p_q4_m_q6_p_q7 * s2;
-        let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-        let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let c_q2_p_q3_p_q4_p_q6_m_q7 = c_q3_p_q4_p_q6_m_q7 * c2
-            - s_q3_p_q4_p_q6_m_q7 * s2;
-        let s_q2_p_q3_p_q4_p_q6_m_q7 = s_q3_p_q4_p_q6_m_q7 * c2
-            + c_q3_p_q4_p_q6_m_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c2 - s_q3_p_q4_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q6_p_q7 = c_q3_p_q4_p_q6_p_q7 * c2
-            - s_q3_p_q4_p_q6_p_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q5_m_q6_m_q7 = c_q2_p_q3_p_q4_m_q6_m_q7 * c5
-            - s_q2_p_q3_p_q4_m_q6_m_q7 * s5;
-        let c_q2_p_q3_p_q4_p_q5_m_q6 = c_q3_p_q4_p_q5_m_q6 * c2
-            - s_q3_p_q4_p_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q5_m_q6_p_q7 = c_q3_p_q4_p_q5_m_q6_p_q7 * c2
-            - s_q3_p_q4_p_q5_m_q6_p_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q5_m_q7 = c_q3_p_q4_p_q5_m_q7 * c2
-            - s_q3_p_q4_p_q5_m_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q7 = c_q3_p_q4_p_q5_p_q7 * c2
-            - s_q3_p_q4_p_q5_p_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q6_m_q7 = c_q2_p_q3_p_q4_p_q6_m_q7 * c5
-            - s_q2_p_q3_p_q4_p_q6_m_q7 * s5;
-        let c_q2_p_q3_p_q4_p_q5_p_q6 = c_q3_p_q4_p_q5_p_q6 * c2
-            - s_q3_p_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q6_p_q7 = c_q3_p_q4_p_q5_p_q6_p_q7 * c2
-            - s_q3_p_q4_p_q5_p_q6_p_q7 * s2;
-        let m1_1 = 3210.0;
-        let m2_1 = -133.625 * c_q2_m_q3_m_q4 + 38.275 * s_q2_m_q3_m_q4
-            - 710.25 * c_q2_m_q3 - 795.0 * c2 - 710.25 * c_q2_p_q3
-            - 133.625 * c_q2_p_q3_p_q4 - 38.275 * s_q2_p_q3_p_q4;
-        let m2_2 = 1679.6395 + 70.98125 * c6 + 45.0125 * c_q4_m_q6 + 347.425 * c4
-            + 99.515 * s4 + 45.0125 * c_q4_p_q6 + 1420.5 * c3 + 267.25 * c_q3_p_q4
-            + 76.55 * s_q3_p_q4 + 854.64 * c_2q3 + 45.0125 * c_2q3_p_q4_m_q6
-            + 347.425 * c_2q3_p_q4 + 99.515 * s_2q3_p_q4 + 45.0125 * c_2q3_p_q4_p_q6
-            + 168.27737 * c_2q3_p_2q4;
-        let m3_1 = 133.625 * c_q2_m_q3_m_q4 - 38.275 * s_q2_m_q3_m_q4
-            + 710.25 * c_q2_m_q3 - 710.25 * c_q2_p_q3 - 133.625 * c_q2_p_q3_p_q4
-            - 38.275 * s_q2_p_q3_p_q4;
-        let m3_2_part0 = -22.50625 * s_q3_m_q5_m_q6 + 22.50625 * s_q3_m_q5_p_q6
-            - 47.8 * s3 + 22.50625 * s_q3_p_q5_m_q6 - 22.50625 * s_q3_p_q5_p_q6
-            - 2.1375 * c_q3_p_q4_m_2q5_m_2q6 - 3.778125 * s_q3_p_q4_m_2q5_m_2q6
-            + 1.45 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + 2.53125 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-            + 1.45 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - 2.53125 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-            + 2.175 * c_q3_p_q4_m_2q5_m_2q7 + 3.796875 * s_q3_p_q4_m_2q5_m_2q7
-            - 15.110368 * s_q3_p_q4_m_2q5 - 2.175 * c_q3_p_q4_m_2q5_p_2q7
-            + 3.796875 * s_q3_p_q4_m_2q5_p_2q7 + 1.45 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + 1.45 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + 2.1375 * c_q3_p_q4_m_2q5_p_2q6
-            - 3.778125 * s_q3_p_q4_m_2q5_p_2q6 - 0.725 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-            - 1.265625 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 4.275 * c_q3_p_q4_m_q5_m_2q6
-            + 7.55625 * s_q3_p_q4_m_q5_m_2q6 + 0.725 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-            - 1.265625 * s_q3_p_q4_m_q5_m_2q6_p_2q7 - 1.45 * c_q3_p_q4_m_q5_m_q6_m_2q7
-            - 2.53125 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 0.9521875 * c_q3_p_q4_m_q5_m_q6
-            - 17.745312 * s_q3_p_q4_m_q5_m_q6;
-        let m3_2_part1 = m3_2_part0 - 1.45 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + 2.53125 * s_q3_p_q4_m_q5_m_q6_p_2q7 + 1.45 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 0.9521875 * c_q3_p_q4_m_q5_p_q6
-            + 17.745312 * s_q3_p_q4_m_q5_p_q6 + 1.45 * c_q3_p_q4_m_q5_p_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_m_q5_p_q6_p_2q7 + 0.725 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-            + 1.265625 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + 4.275 * c_q3_p_q4_m_q5_p_2q6
-            - 7.55625 * s_q3_p_q4_m_q5_p_2q6 - 0.725 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-            + 1.265625 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 1.62 * c_q3_p_q4 + 2.43 * s_q3_p_q4
-            + 0.725 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + 1.265625 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-            - 4.275 * c_q3_p_q4_p_q5_m_2q6 - 7.55625 * s_q3_p_q4_p_q5_m_2q6
-            - 0.725 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + 1.265625 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-            - 1.45 * c_q3_p_q4_p_q5_m_q6_m_2q7 - 2.53125 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            - 0.9521875 * c_q3_p_q4_p_q5_m_q6 + 17.745312 * s_q3_p_q4_p_q5_m_q6
-            - 1.45 * c_q3_p_q4_p_q5_m_q6_p_2q7 + 2.53125 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            + 1.45 * c_q3_p_q4_p_q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_p_q5_p_q6_m_2q7
-            + 0.9521875 * c_q3_p_q4_p_q5_p_q6 - 17.745312 * s_q3_p_q4_p_q5_p_q6;
-        let m3_2 = m3_2_part1 + 1.45 * c_q3_p_q4_p_q5_p_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_p_q5_p_q6_p_2q7 - 0.725 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-            - 1.265625 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 4.275 * c_q3_p_q4_p_q5_p_2q6
-            + 7.55625 * s_q3_p_q4_p_q5_p_2q6 + 0.725 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-            - 1.265625 * s_q3_p_q4_p_q5_p_2q6_p_2q7 + 2.1375 * c_q3_p_q4_p_2q5_m_2q6
-            + 3.778125 * s_q3_p_q4_p_2q5_m_2q6 + 1.45 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + 1.45 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 2.175 * c_q3_p_q4_p_2q5_m_2q7
-            - 3.796875 * s_q3_p_q4_p_2q5_m_2q7 + 15.110368 * s_q3_p_q4_p_2q5
-            + 2.175 * c_q3_p_q4_p_2q5_p_2q7 - 3.796875 * s_q3_p_q4_p_2q5_p_2q7
-            + 1.45 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-            + 1.45 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - 2.53125 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-            - 2.1375 * c_q3_p_q4_p_2q5_p_2q6 + 3.778125 * s_q3_p_q4_p_2q5_p_2q6;
-        let m3_3 = 2281.4778 + 141.9625 * c6 + 30.220736 * c_2q5
-            - 45.0125 * c_q4_m_q5_m_q6 + 45.0125 * c_q4_m_q5_p_q6 + 90.025 * c_q4_m_q6
-            + 694.85 * c4 + 199.03 * s4 + 90.025 * c_q4_p_q6 - 45.0125 * c_q4_p_q5_m_q6
-            + 45.0125 * c_q4_p_q5_p_q6;
-        let m4_1 = 8.65625 * c_q2_m_q3_m_q4_m_q5_m_q6
-            - 8.65625 * c_q2_m_q3_m_q4_m_q5_p_q6 + 17.3125 * c_q2_m_q3_m_q4_m_q6
-            + 133.625 * c_q2_m_q3_m_q4 - 38.275 * s_q2_m_q3_m_q4
-            + 17.3125 * c_q2_m_q3_m_q4_p_q6 + 8.65625 * c_q2_m_q3_m_q4_p_q5_m_q6
-            - 8.65625 * c_q2_m_q3_m_q4_p_q5_p_q6 + 8.65625 * c_q2_p_q3_p_q4_m_q5_m_q6
-            - 8.65625 * c_q2_p_q3_p_q4_m_q5_p_q6 - 17.3125 * c_q2_p_q3_p_q4_m_q6
-            - 133.625 * c_q2_p_q3_p_q4 - 38.275 * s_q2_p_q3_p_q4
-            - 17.3125 * c_q2_p_q3_p_q4_p_q6 + 8.65625 * c_q2_p_q3_p_q4_p_q5_m_q6
-            - 8.65625 * c_q2_p_q3_p_q4_p_q5_p_q6;
-        let m4_2_part0 = 0.3625 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
-            + 0.6328125 * s_q3_p_q4_m_2q5_m_2q6_m_2q7 - 2.1375 * c_q3_p_q4_m_2q5_m_2q6
-            - 3.778125 * s_q3_p_q4_m_2q5_m_2q6 - 0.3625 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-            + 0.6328125 * s_q3_p_q4_m_2q5_m_2q6_p_2q7 + 1.45 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + 1.45 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + 2.175 * c_q3_p_q4_m_2q5_m_2q7
-            + 3.796875 * s_q3_p_q4_m_2q5_m_2q7 - 15.110368 * s_q3_p_q4_m_2q5
-            - 2.175 * c_q3_p_q4_m_2q5_p_2q7 + 3.796875 * s_q3_p_q4_m_2q5_p_2q7
-            + 1.45 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-            + 1.45 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - 2.53125 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-            + 0.3625 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-            + 0.6328125 * s_q3_p_q4_m_2q5_p_2q6_m_2q7 + 2.1375 * c_q3_p_q4_m_2q5_p_2q6
-            - 3.778125 * s_q3_p_q4_m_2q5_p_2q6 - 0.3625 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-            + 0.6328125 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-            - 0.725 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - 1.265625 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + 4.275 * c_q3_p_q4_m_q5_m_2q6 + 7.55625 * s_q3_p_q4_m_q5_m_2q6
-            + 0.725 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - 1.265625 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - 1.45 * c_q3_p_q4_m_q5_m_q6_m_2q7;
-        let m4_2_part1 = m4_2_part0 - 2.53125 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + 0.020625 * c_q3_p_q4_m_q5_m_q6_m_q7 - 0.584375 * s_q3_p_q4_m_q5_m_q6_m_q7
-            + 0.9521875 * c_q3_p_q4_m_q5_m_q6 - 17.745312 * s_q3_p_q4_m_q5_m_q6
-            - 1.45 * c_q3_p_q4_m_q5_m_q6_p_2q7 + 2.53125 * s_q3_p_q4_m_q5_m_q6_p_2q7
-            + 0.04125 * c_q3_p_q4_m_q5_m_q7 - 0.76875 * s_q3_p_q4_m_q5_m_q7
-            - 0.1215 * c_q3_p_q4_m_q5 + 0.5625 * s_q3_p_q4_m_q5
-            + 0.04125 * c_q3_p_q4_m_q5_p_q7 - 0.76875 * s_q3_p_q4_m_q5_p_q7
-            + 1.45 * c_q3_p_q4_m_q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_m_q5_p_q6_m_2q7
-            + 0.020625 * c_q3_p_q4_m_q5_p_q6_m_q7 - 0.584375 * s_q3_p_q4_m_q5_p_q6_m_q7
-            - 0.9521875 * c_q3_p_q4_m_q5_p_q6 + 17.745312 * s_q3_p_q4_m_q5_p_q6
-            + 1.45 * c_q3_p_q4_m_q5_p_q6_p_2q7 - 2.53125 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + 0.725 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + 1.265625 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            + 4.275 * c_q3_p_q4_m_q5_p_2q6 - 7.55625 * s_q3_p_q4_m_q5_p_2q6
-            - 0.725 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + 1.265625 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            + 1.62 * c_q3_p_q4 + 2.43 * s_q3_p_q4 + 0.725 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-            + 1.265625 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 4.275 * c_q3_p_q4_p_q5_m_2q6;
-        let m4_2_part2 = m4_2_part1 - 7.55625 * s_q3_p_q4_p_q5_m_2q6
-            - 0.725 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + 1.265625 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-            - 1.45 * c_q3_p_q4_p_q5_m_q6_m_2q7 - 2.53125 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            - 0.9521875 * c_q3_p_q4_p_q5_m_q6 + 17.745312 * s_q3_p_q4_p_q5_m_q6
-            + 0.020625 * c_q3_p_q4_p_q5_m_q6_p_q7 - 0.584375 * s_q3_p_q4_p_q5_m_q6_p_q7
-            - 1.45 * c_q3_p_q4_p_q5_m_q6_p_2q7 + 2.53125 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            + 0.04125 * c_q3_p_q4_p_q5_m_q7 - 0.76875 * s_q3_p_q4_p_q5_m_q7
-            - 0.162 * c_q3_p_q4_p_q5 + 0.5526 * s_q3_p_q4_p_q5
-            + 0.04125 * c_q3_p_q4_p_q5_p_q7 - 0.76875 * s_q3_p_q4_p_q5_p_q7
-            + 1.45 * c_q3_p_q4_p_q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_p_q5_p_q6_m_2q7
-            + 0.9521875 * c_q3_p_q4_p_q5_p_q6 - 17.745312 * s_q3_p_q4_p_q5_p_q6
-            + 0.020625 * c_q3_p_q4_p_q5_p_q6_p_q7 - 0.584375 * s_q3_p_q4_p_q5_p_q6_p_q7
-            + 1.45 * c_q3_p_q4_p_q5_p_q6_p_2q7 - 2.53125 * s_q3_p_q4_p_q5_p_q6_p_2q7
-            - 0.725 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - 1.265625 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-            - 4.275 * c_q3_p_q4_p_q5_p_2q6 + 7.55625 * s_q3_p_q4_p_q5_p_2q6
-            + 0.725 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - 1.265625 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-            - 0.3625 * c_q3_p_q4_p_2q5_m_2q6_m_2q7;
-        let m4_2 = m4_2_part2 - 0.6328125 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-            + 2.1375 * c_q3_p_q4_p_2q5_m_2q6 + 3.778125 * s_q3_p_q4_p_2q5_m_2q6
-            + 0.3625 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-            - 0.6328125 * s_q3_p_q4_p_2q5_m_2q6_p_2q7 + 1.45 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + 1.45 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 2.175 * c_q3_p_q4_p_2q5_m_2q7
-            - 3.796875 * s_q3_p_q4_p_2q5_m_2q7 + 15.110368 * s_q3_p_q4_p_2q5
-            + 2.175 * c_q3_p_q4_p_2q5_p_2q7 - 3.796875 * s_q3_p_q4_p_2q5_p_2q7
-            + 1.45 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-            + 1.45 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - 2.53125 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-            - 0.3625 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-            - 0.6328125 * s_q3_p_q4_p_2q5_p_2q6_m_2q7 - 2.1375 * c_q3_p_q4_p_2q5_p_2q6
-            + 3.778125 * s_q3_p_q4_p_2q5_p_2q6 + 0.3625 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-            - 0.6328125 * s_q3_p_q4_p_2q5_p_2q6_p_2q7;
-        let m4_3 = 531.02026 + 141.9625 * c6 - 15.1125 * c_2q6 - 8.55 * s_2q6
-            + 30.220736 * c_2q5 - 22.50625 * c_q4_m_q5_m_q6 + 22.50625 * c_q4_m_q5_p_q6
-            + 45.0125 * c_q4_m_q6 + 347.425 * c4 + 99.515 * s4 + 45.0125 * c_q4_p_q6
-            - 22.50625 * c_q4_p_q5_m_q6 + 22.50625 * c_q4_p_q5_p_q6;
-        let m4_4 = 536.87024 - 5.0625 * c_2q7 - 2.9 * s_2q7 + 141.9625 * c6
-            - 15.1125 * c_2q6 - 8.55 * s_2q6 + 7.55625 * c_2q5_m_2q6
-            - 4.275 * s_2q5_m_2q6 + 5.0625 * c_2q5_m_q6_m_2q7 - 2.9 * s_2q5_m_q6_m_2q7
-            - 5.0625 * c_2q5_m_q6_p_2q7 - 2.9 * s_2q5_m_q6_p_2q7 - 7.59375 * c_2q5_m_2q7
-            + 4.35 * s_2q5_m_2q7 + 30.220736 * c_2q5 - 7.59375 * c_2q5_p_2q7
-            - 4.35 * s_2q5_p_2q7 + 5.0625 * c_2q5_p_q6_m_2q7 - 2.9 * s_2q5_p_q6_m_2q7
-            - 5.0625 * c_2q5_p_q6_p_2q7 - 2.9 * s_2q5_p_q6_p_2q7 + 7.55625 * c_2q5_p_2q6
-            + 4.275 * s_2q5_p_2q6;
-        let m5_1 = 8.65625 * c_q2_m_q3_m_q4_m_q5_m_q6
-            - 8.65625 * c_q2_m_q3_m_q4_m_q5_p_q6 - 8.65625 * c_q2_m_q3_m_q4_p_q5_m_q6
-            + 8.65625 * c_q2_m_q3_m_q4_p_q5_p_q6 + 17.3125 * s_q2_m_q5_m_q6
-            + 0.75 * s_q2_m_q5_m_q7 - 0.18 * c_q2_m_q5 - 0.9 * s_q2_m_q5
-            + 0.75 * s_q2_m_q5_p_q7 - 17.3125 * s_q2_m_q5_p_q6 + 17.3125 * s_q2_p_q5_m_q6
-            - 0.75 * s_q2_p_q5_m_q7 - 0.18 * c_q2_p_q5 + 0.9 * s_q2_p_q5
-            - 0.75 * s_q2_p_q5_p_q7 - 17.3125 * s_q2_p_q5_p_q6
-            - 8.65625 * c_q2_p_q3_p_q4_m_q5_m_q6 + 8.65625 * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 8.65625 * c_q2_p_q3_p_q4_p_q5_m_q6 - 8.65625 * c_q2_p_q3_p_q4_p_q5_p_q6;
-        let m5_2 = -17.3125 * s_q5_m_q6 + 17.3125 * s_q5_p_q6 - 22.50625 * s_q3_m_q5_m_q6
-            + 22.50625 * s_q3_m_q5_p_q6 - 22.50625 * s_q3_p_q5_m_q6
-            + 22.50625 * s_q3_p_q5_p_q6 + 4.275 * c_q3_p_q4_m_q5_m_2q6
-            + 7.55625 * s_q3_p_q4_m_q5_m_2q6 + 0.9521875 * c_q3_p_q4_m_q5_m_q6
-            - 17.745312 * s_q3_p_q4_m_q5_m_q6 - 0.9521875 * c_q3_p_q4_m_q5_p_q6
-            + 17.745312 * s_q3_p_q4_m_q5_p_q6 + 4.275 * c_q3_p_q4_m_q5_p_2q6
-            - 7.55625 * s_q3_p_q4_m_q5_p_2q6 - 8.55 * c_q3_p_q4_m_2q6
-            - 15.1125 * s_q3_p_q4_m_2q6 - 2.9 * c_q3_p_q4_m_2q7
-            - 5.0625 * s_q3_p_q4_m_2q7 - 135.675 * s_q3_p_q4 + 2.9 * c_q3_p_q4_p_2q7
-            - 5.0625 * s_q3_p_q4_p_2q7 + 8.55 * c_q3_p_q4_p_2q6
-            - 15.1125 * s_q3_p_q4_p_2q6 + 4.275 * c_q3_p_q4_p_q5_m_2q6
-            + 7.55625 * s_q3_p_q4_p_q5_m_2q6 + 0.9521875 * c_q3_p_q4_p_q5_m_q6
-            - 17.745312 * s_q3_p_q4_p_q5_m_q6 - 0.9521875 * c_q3_p_q4_p_q5_p_q6
-            + 17.745312 * s_q3_p_q4_p_q5_p_q6 + 4.275 * c_q3_p_q4_p_q5_p_2q6
-            - 7.55625 * s_q3_p_q4_p_q5_p_2q6;
-        let m5_3_part0 = -2.53125 * c_q5_m_2q6_m_2q7 + 1.45 * s_q5_m_2q6_m_2q7
-            + 15.1125 * c_q5_m_2q6 - 8.55 * s_q5_m_2q6 - 2.53125 * c_q5_m_2q6_p_2q7
-            - 1.45 * s_q5_m_2q6_p_2q7 + 5.0625 * c_q5_m_q6_m_2q7 - 2.9 * s_q5_m_q6_m_2q7
-            - 35.490623 * c_q5_m_q6 + 1.16875 * c_q5_m_q6_p_q7 - 5.0625 * c_q5_m_q6_p_2q7
-            - 2.9 * s_q5_m_q6_p_2q7 + 1.5375 * c_q5_m_q7 - 1.125 * c5 - 0.225 * s5
-            + 1.5375 * c_q5_p_q7 - 5.0625 * c_q5_p_q6_m_2q7 + 2.9 * s_q5_p_q6_m_2q7
-            + 35.490623 * c_q5_p_q6 + 1.16875 * c_q5_p_q6_p_q7 + 5.0625 * c_q5_p_q6_p_2q7
-            + 2.9 * s_q5_p_q6_p_2q7 + 2.53125 * c_q5_p_2q6_m_2q7
-            - 1.45 * s_q5_p_2q6_m_2q7 - 15.1125 * c_q5_p_2q6 - 8.55 * s_q5_p_2q6
-            + 2.53125 * c_q5_p_2q6_p_2q7 + 1.45 * s_q5_p_2q6_p_2q7
-            + 22.50625 * c_q4_m_q5_m_q6 - 1.17 * c_q4_m_q5 + 0.234 * s_q4_m_q5
-            - 22.50625 * c_q4_m_q5_p_q6;
-        let m5_3 = m5_3_part0 - 22.50625 * c_q4_p_q5_m_q6 - 1.17 * c_q4_p_q5
-            - 0.234 * s_q4_p_q5 + 22.50625 * c_q4_p_q5_p_q6;
-        let m5_4 = -2.53125 * c_q5_m_2q6_m_2q7 + 1.45 * s_q5_m_2q6_m_2q7
-            + 15.1125 * c_q5_m_2q6 - 8.55 * s_q5_m_2q6 - 2.53125 * c_q5_m_2q6_p_2q7
-            - 1.45 * s_q5_m_2q6_p_2q7 + 5.0625 * c_q5_m_q6_m_2q7 - 2.9 * s_q5_m_q6_m_2q7
-            - 35.490623 * c_q5_m_q6 + 1.16875 * c_q5_m_q6_p_q7 - 5.0625 * c_q5_m_q6_p_2q7
-            - 2.9 * s_q5_m_q6_p_2q7 + 1.5375 * c_q5_m_q7 - 1.125 * c5 - 0.225 * s5
-            + 1.5375 * c_q5_p_q7 - 5.0625 * c_q5_p_q6_m_2q7 + 2.9 * s_q5_p_q6_m_2q7
-            + 35.490623 * c_q5_p_q6 + 1.16875 * c_q5_p_q6_p_q7 + 5.0625 * c_q5_p_q6_p_2q7
-            + 2.9 * s_q5_p_q6_p_2q7 + 2.53125 * c_q5_p_2q6_m_2q7
-            - 1.45 * s_q5_p_2q6_m_2q7 - 15.1125 * c_q5_p_2q6 - 8.55 * s_q5_p_2q6
-            + 2.53125 * c_q5_p_2q6_p_2q7 + 1.45 * s_q5_p_2q6_p_2q7;
-        let m5_5 = 135.675 + 10.125 * c_2q7 + 5.8 * s_2q7 - 5.0625 * c_2q6_m_2q7
-            + 2.9 * s_2q6_m_2q7 + 30.225 * c_2q6 + 17.1 * s_2q6 - 5.0625 * c_2q6_p_2q7
-            - 2.9 * s_2q6_p_2q7;
-        let m6_1 = 8.65625 * c_q2_m_q3_m_q4_m_q5_m_q6
-            + 8.65625 * c_q2_m_q3_m_q4_m_q5_p_q6 + 17.3125 * c_q2_m_q3_m_q4_m_q6
-            - 17.3125 * c_q2_m_q3_m_q4_p_q6 + 8.65625 * c_q2_m_q3_m_q4_p_q5_m_q6
-            + 8.65625 * c_q2_m_q3_m_q4_p_q5_p_q6 + 17.3125 * s_q2_m_q5_m_q6
-            + 17.3125 * s_q2_m_q5_p_q6 - 17.3125 * s_q2_p_q5_m_q6
-            - 17.3125 * s_q2_p_q5_p_q6 - 8.65625 * c_q2_p_q3_p_q4_m_q5_m_q6
-            - 8.65625 * c_q2_p_q3_p_q4_m_q5_p_q6 + 17.3125 * c_q2_p_q3_p_q4_m_q6
-            - 17.3125 * c_q2_p_q3_p_q4_p_q6 - 8.65625 * c_q2_p_q3_p_q4_p_q5_m_q6
-            - 8.65625 * c_q2_p_q3_p_q4_p_q5_p_q6;
-        let m6_2_part0 = 17.3125 * s_q5_m_q6 + 17.3125 * s_q5_p_q6
-            - 22.50625 * s_q3_m_q5_m_q6 - 22.50625 * s_q3_m_q5_p_q6
-            + 22.50625 * s_q3_p_q5_m_q6 + 22.50625 * s_q3_p_q5_p_q6
-            + 1.45 * c_q3_p_q4_m_q5_m_q6_m_2q7 + 2.53125 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + 0.9521875 * c_q3_p_q4_m_q5_m_q6 - 17.745312 * s_q3_p_q4_m_q5_m_q6
-            + 1.45 * c_q3_p_q4_m_q5_m_q6_p_2q7 - 2.53125 * s_q3_p_q4_m_q5_m_q6_p_2q7
-            + 2.9 * c_q3_p_q4_m_q5_m_2q7 + 5.0625 * s_q3_p_q4_m_q5_m_2q7
-            - 75.31687 * s_q3_p_q4_m_q5 - 2.9 * c_q3_p_q4_m_q5_p_2q7
-            + 5.0625 * s_q3_p_q4_m_q5_p_2q7 + 1.45 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 0.9521875 * c_q3_p_q4_m_q5_p_q6
-            - 17.745312 * s_q3_p_q4_m_q5_p_q6 + 1.45 * c_q3_p_q4_m_q5_p_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_m_q5_p_q6_p_2q7 - 2.9 * c_q3_p_q4_m_q6_m_2q7
-            - 5.0625 * s_q3_p_q4_m_q6_m_2q7 - 2.9 * c_q3_p_q4_m_q6_p_2q7
-            + 5.0625 * s_q3_p_q4_m_q6_p_2q7 + 2.9 * c_q3_p_q4_p_q6_m_2q7
-            + 5.0625 * s_q3_p_q4_p_q6_m_2q7 + 2.9 * c_q3_p_q4_p_q6_p_2q7
-            - 5.0625 * s_q3_p_q4_p_q6_p_2q7 + 1.45 * c_q3_p_q4_p_q5_m_q6_m_2q7;
-        let m6_2 = m6_2_part0 + 2.53125 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            - 0.9521875 * c_q3_p_q4_p_q5_m_q6 + 17.745312 * s_q3_p_q4_p_q5_m_q6
-            + 1.45 * c_q3_p_q4_p_q5_m_q6_p_2q7 - 2.53125 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            - 2.9 * c_q3_p_q4_p_q5_m_2q7 - 5.0625 * s_q3_p_q4_p_q5_m_2q7
-            + 75.31687 * s_q3_p_q4_p_q5 + 2.9 * c_q3_p_q4_p_q5_p_2q7
-            - 5.0625 * s_q3_p_q4_p_q5_p_2q7 + 1.45 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 0.9521875 * c_q3_p_q4_p_q5_p_q6
-            + 17.745312 * s_q3_p_q4_p_q5_p_q6 + 1.45 * c_q3_p_q4_p_q5_p_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_p_q5_p_q6_p_2q7;
-        let m6_3 = 5.0625 * c_q5_m_q6_m_2q7 - 2.9 * s_q5_m_q6_m_2q7
-            + 35.490623 * c_q5_m_q6 - 5.0625 * c_q5_m_q6_p_2q7 - 2.9 * s_q5_m_q6_p_2q7
-            - 10.125 * c_q5_m_2q7 + 5.8 * s_q5_m_2q7 + 150.63374 * c5
-            - 10.125 * c_q5_p_2q7 - 5.8 * s_q5_p_2q7 + 5.0625 * c_q5_p_q6_m_2q7
-            - 2.9 * s_q5_p_q6_m_2q7 + 35.490623 * c_q5_p_q6 - 5.0625 * c_q5_p_q6_p_2q7
-            - 2.9 * s_q5_p_q6_p_2q7 + 22.50625 * c_q4_m_q5_m_q6
-            + 22.50625 * c_q4_m_q5_p_q6 - 45.0125 * c_q4_m_q6 + 45.0125 * c_q4_p_q6
-            + 22.50625 * c_q4_p_q5_m_q6 + 22.50625 * c_q4_p_q5_p_q6;
-        let m6_4 = 5.0625 * c_q5_m_q6_m_2q7 - 2.9 * s_q5_m_q6_m_2q7
-            + 35.490623 * c_q5_m_q6 - 5.0625 * c_q5_m_q6_p_2q7 - 2.9 * s_q5_m_q6_p_2q7
-            - 10.125 * c_q5_m_2q7 + 5.8 * s_q5_m_2q7 + 150.63374 * c5
-            - 10.125 * c_q5_p_2q7 - 5.8 * s_q5_p_2q7 + 5.0625 * c_q5_p_q6_m_2q7
-            - 2.9 * s_q5_p_q6_m_2q7 + 35.490623 * c_q5_p_q6 - 5.0625 * c_q5_p_q6_p_2q7
-            - 2.9 * s_q5_p_q6_p_2q7;
-        let m6_5 = -10.125 * c_q6_m_2q7 + 5.8 * s_q6_m_2q7 + 0.8 * c_q6_m_q7
-            + 0.8 * c_q6_p_q7 + 10.125 * c_q6_p_2q7 + 5.8 * s_q6_p_2q7;
-        let m6_6 = 150.63374 - 20.25 * c_2q7 - 11.6 * s_2q7;
-        let m7_1_part0 = 0.1875 * c_q2_m_q3_m_q4_m_q5_m_q6_m_q7
-            + 0.1875 * c_q2_m_q3_m_q4_m_q5_m_q6_p_q7 + 0.375 * c_q2_m_q3_m_q4_m_q5_m_q7
-            - 0.375 * c_q2_m_q3_m_q4_m_q5_p_q7 + 0.1875 * c_q2_m_q3_m_q4_m_q5_p_q6_m_q7
-            + 0.1875 * c_q2_m_q3_m_q4_m_q5_p_q6_p_q7 + 0.375 * c_q2_m_q3_m_q4_m_q6_m_q7
-            + 0.375 * c_q2_m_q3_m_q4_m_q6_p_q7 - 0.375 * c_q2_m_q3_m_q4_p_q6_m_q7
-            - 0.375 * c_q2_m_q3_m_q4_p_q6_p_q7 + 0.1875 * c_q2_m_q3_m_q4_p_q5_m_q6_m_q7
-            + 0.1875 * c_q2_m_q3_m_q4_p_q5_m_q6_p_q7 - 0.375 * c_q2_m_q3_m_q4_p_q5_m_q7
-            + 0.375 * c_q2_m_q3_m_q4_p_q5_p_q7 + 0.1875 * c_q2_m_q3_m_q4_p_q5_p_q6_m_q7
-            + 0.1875 * c_q2_m_q3_m_q4_p_q5_p_q6_p_q7 + 0.375 * s_q2_m_q5_m_q6_m_q7
-            + 0.375 * s_q2_m_q5_m_q6_p_q7 + 0.75 * s_q2_m_q5_m_q7 - 0.75 * s_q2_m_q5_p_q7
-            + 0.375 * s_q2_m_q5_p_q6_m_q7 + 0.375 * s_q2_m_q5_p_q6_p_q7
-            - 0.375 * s_q2_p_q5_m_q6_m_q7 - 0.375 * s_q2_p_q5_m_q6_p_q7
-            + 0.75 * s_q2_p_q5_m_q7 - 0.75 * s_q2_p_q5_p_q7 - 0.375 * s_q2_p_q5_p_q6_m_q7
-            - 0.375 * s_q2_p_q5_p_q6_p_q7 - 0.1875 * c_q2_p_q3_p_q4_m_q5_m_q6_m_q7
-            - 0.1875 * c_q2_p_q3_p_q4_m_q5_m_q6_p_q7 - 0.375 * c_q2_p_q3_p_q4_m_q5_m_q7
-            + 0.375 * c_q2_p_q3_p_q4_m_q5_p_q7;
-        let m7_1 = m7_1_part0 - 0.1875 * c_q2_p_q3_p_q4_m_q5_p_q6_m_q7
-            - 0.1875 * c_q2_p_q3_p_q4_m_q5_p_q6_p_q7 + 0.375 * c_q2_p_q3_p_q4_m_q6_m_q7
-            + 0.375 * c_q2_p_q3_p_q4_m_q6_p_q7 - 0.375 * c_q2_p_q3_p_q4_p_q6_m_q7
-            - 0.375 * c_q2_p_q3_p_q4_p_q6_p_q7 - 0.1875 * c_q2_p_q3_p_q4_p_q5_m_q6_m_q7
-            - 0.1875 * c_q2_p_q3_p_q4_p_q5_m_q6_p_q7 + 0.375 * c_q2_p_q3_p_q4_p_q5_m_q7
-            - 0.375 * c_q2_p_q3_p_q4_p_q5_p_q7 - 0.1875 * c_q2_p_q3_p_q4_p_q5_p_q6_m_q7
-            - 0.1875 * c_q2_p_q3_p_q4_p_q5_p_q6_p_q7;
-        let m7_2_part0 = 0.375 * s_q5_m_q6_m_q7 + 0.375 * s_q5_m_q6_p_q7
-            - 0.75 * s_q5_m_q7 + 0.75 * s_q5_p_q7 + 0.375 * s_q5_p_q6_m_q7
-            + 0.375 * s_q5_p_q6_p_q7 - 0.4875 * s_q3_m_q5_m_q6_m_q7
-            - 0.4875 * s_q3_m_q5_m_q6_p_q7 - 0.975 * s_q3_m_q5_m_q7
-            + 0.975 * s_q3_m_q5_p_q7 - 0.4875 * s_q3_m_q5_p_q6_m_q7
-            - 0.4875 * s_q3_m_q5_p_q6_p_q7 + 0.4875 * s_q3_p_q5_m_q6_m_q7
-            + 0.4875 * s_q3_p_q5_m_q6_p_q7 - 0.975 * s_q3_p_q5_m_q7
-            + 0.975 * s_q3_p_q5_p_q7 + 0.4875 * s_q3_p_q5_p_q6_m_q7
-            + 0.4875 * s_q3_p_q5_p_q6_p_q7 + 0.020625 * c_q3_p_q4_m_q5_m_q6_m_q7
-            - 0.584375 * s_q3_p_q4_m_q5_m_q6_m_q7 + 5.85 * s_q3_p_q4_m_q5_m_q6
-            + 0.04125 * c_q3_p_q4_m_q5_m_q7 - 1.16875 * s_q3_p_q4_m_q5_m_q7
-            - 0.04125 * c_q3_p_q4_m_q5_p_q7 + 0.36875 * s_q3_p_q4_m_q5_p_q7
-            + 0.020625 * c_q3_p_q4_m_q5_p_q6_m_q7 - 0.584375 * s_q3_p_q4_m_q5_p_q6_m_q7
-            - 5.85 * s_q3_p_q4_m_q5_p_q6 + 0.4 * s_q3_p_q4_m_q6_m_q7
-            - 11.7 * s_q3_p_q4_m_q6 - 0.4 * s_q3_p_q4_m_q6_p_q7
-            - 0.4 * s_q3_p_q4_p_q6_m_q7;
-        let m7_2 = m7_2_part0 - 11.7 * s_q3_p_q4_p_q6 + 0.4 * s_q3_p_q4_p_q6_p_q7
-            + 5.85 * s_q3_p_q4_p_q5_m_q6 - 0.020625 * c_q3_p_q4_p_q5_m_q6_p_q7
-            + 0.584375 * s_q3_p_q4_p_q5_m_q6_p_q7 + 0.04125 * c_q3_p_q4_p_q5_m_q7
-            - 0.36875 * s_q3_p_q4_p_q5_m_q7 - 0.04125 * c_q3_p_q4_p_q5_p_q7
-            + 1.16875 * s_q3_p_q4_p_q5_p_q7 - 5.85 * s_q3_p_q4_p_q5_p_q6
-            - 0.020625 * c_q3_p_q4_p_q5_p_q6_p_q7 + 0.584375 * s_q3_p_q4_p_q5_p_q6_p_q7;
-        let m7_3 = 0.36875 * c_q5_m_q6_m_q7 + 11.7 * c_q5_m_q6 + 1.16875 * c_q5_m_q6_p_q7
-            - 0.7375 * c_q5_m_q7 + 2.3375 * c_q5_p_q7 + 0.36875 * c_q5_p_q6_m_q7
-            - 11.7 * c_q5_p_q6 + 1.16875 * c_q5_p_q6_p_q7 + 0.4875 * c_q4_m_q5_m_q6_m_q7
-            + 0.4875 * c_q4_m_q5_m_q6_p_q7 + 0.975 * c_q4_m_q5_m_q7
-            - 0.975 * c_q4_m_q5_p_q7 + 0.4875 * c_q4_m_q5_p_q6_m_q7
-            + 0.4875 * c_q4_m_q5_p_q6_p_q7 - 0.975 * c_q4_m_q6_m_q7
-            - 0.975 * c_q4_m_q6_p_q7 + 0.975 * c_q4_p_q6_m_q7 + 0.975 * c_q4_p_q6_p_q7
-            + 0.4875 * c_q4_p_q5_m_q6_m_q7 + 0.4875 * c_q4_p_q5_m_q6_p_q7
-            - 0.975 * c_q4_p_q5_m_q7 + 0.975 * c_q4_p_q5_p_q7
-            + 0.4875 * c_q4_p_q5_p_q6_m_q7 + 0.4875 * c_q4_p_q5_p_q6_p_q7;
-        let m7_4 = 0.36875 * c_q5_m_q6_m_q7 + 11.7 * c_q5_m_q6 + 1.16875 * c_q5_m_q6_p_q7
-            - 0.7375 * c_q5_m_q7 + 2.3375 * c_q5_p_q7 + 0.36875 * c_q5_p_q6_m_q7
-            - 11.7 * c_q5_p_q6 + 1.16875 * c_q5_p_q6_p_q7;
-        let m7_5 = 0.8 * c_q6_m_q7 + 23.4 * c6 - 0.8 * c_q6_p_q7;
-        let m7_6 = 1.6 * c7;
-        let m7_7 = 23.4;
+        let (s_4, c_4) = libm::sincosf(q2);
+        let (s_8, c_8) = libm::sincosf(q3);
+        let (s_12, c_12) = libm::sincosf(q4);
+        let (s_17, c_17) = libm::sincosf(q5);
+        let (s_20, c_20) = libm::sincosf(q6);
+        let (s_24, c_24) = libm::sincosf(q7);
+        let t57 = s_24 * 3.0;
+        let t58 = c_24 * 3.0;
+        let t59 = s_24 * 40.5;
+        let t60 = c_24 * 11.6;
+        let t61 = t59 - t60;
+        let t62 = s_24 * 11.6;
+        let t63 = s_24 * t61;
+        let t64 = c_24 * t62;
+        let t65 = t63 - t64;
+        let t66 = c_24 * t61;
+        let t67 = s_24 * t62;
+        let t68 = t66 + t67;
+        let t69 = 40.5 - t65;
+        let t76 = s_24 * 1.6;
+        let t78 = c_24 * 1.6;
+        let t79 = 16.8 + t65;
+        let t80 = 17.1 + t76;
+        let t81 = 170.88374 - t69;
+        let t82 = c_20 * t57;
+        let t83 = s_20 * 69.25;
+        let t84 = t82 + t83;
+        let t85 = s_20 * t57;
+        let t86 = c_20 * 69.25;
+        let t87 = t85 - t86;
+        let t88 = c_20 * t79;
+        let t89 = s_20 * t80;
+        let t90 = t88 + t89;
+        let t91 = c_20 * t80;
+        let t92 = s_20 * 23.4;
+        let t93 = t91 - t92;
+        let t94 = c_20 * t90;
+        let t95 = s_20 * t93;
+        let t96 = t94 + t95;
+        let t97 = s_20 * t90;
+        let t98 = c_20 * t93;
+        let t99 = t97 - t98;
+        let t100 = 23.4 - t79;
+        let t101 = t96 + t100;
+        let t102 = c_20 * t68;
+        let t103 = s_20 * t78;
+        let t104 = t102 + t103;
+        let t105 = s_20 * t68;
+        let t106 = c_20 * t78;
+        let t107 = t105 - t106;
+        let t108 = 97.01728 - t96;
+        let t109 = 0.144 + t99;
+        let t110 = 0.72 - t107;
+        let t111 = 142.5 + t101;
+        let t112 = 0.36 + t84;
+        let t113 = 1.8 - t58;
+        let t114 = c_17 * t112;
+        let t115 = s_17 * t113;
+        let t116 = t114 - t115;
+        let t117 = s_17 * t112;
+        let t118 = c_17 * t113;
+        let t119 = t117 + t118;
+        let t120 = c_17 * t108;
+        let t121 = s_17 * t104;
+        let t122 = t120 - t121;
+        let t123 = c_17 * t104;
+        let t124 = s_17 * t81;
+        let t125 = t123 - t124;
+        let t126 = c_17 * t122;
+        let t127 = s_17 * t125;
+        let t128 = t126 - t127;
+        let t129 = s_17 * t122;
+        let t130 = c_17 * t125;
+        let t131 = t129 + t130;
+        let t132 = t81 + t108;
+        let t133 = t128 - t132;
+        let t134 = c_17 * t109;
+        let t135 = s_17 * t110;
+        let t136 = t134 - t135;
+        let t137 = s_17 * t109;
+        let t138 = c_17 * t110;
+        let t139 = t137 + t138;
+        let t143 = 0.055 * t116;
+        let t147 = t87 * 2.05;
+        let t148 = t128 - t147;
+        let t150 = 1.025 * t116;
+        let t151 = 0.055 * t87;
+        let t152 = t150 + t151;
+        let t153 = t136 - t152;
+        let t154 = 0.055 * t119;
+        let t155 = t131 + t154;
+        let t158 = t116 * 0.11;
+        let t159 = t111 - t158;
+        let t160 = 1.025 * t119;
+        let t161 = t139 - t160;
+        let t162 = t147 + t158;
+        let t163 = t133 + t162;
+        let t164 = 351.8167 + t148;
+        let t165 = 1.62 - t155;
+        let t166 = 2.43 - t161;
+        let t167 = 412.25723 - t163;
+        let t168 = 76.55 - t116;
+        let t169 = 267.25 - t87;
+        let t170 = s_12 * t168;
+        let t171 = c_12 * t169;
+        let t172 = t170 + t171;
+        let t173 = c_12 * t168;
+        let t174 = s_12 * t169;
+        let t175 = t173 - t174;
+        let t176 = s_12 * t164;
+        let t177 = c_12 * t153;
+        let t178 = t176 - t177;
+        let t179 = s_12 * t153;
+        let t180 = c_12 * t159;
+        let t181 = t179 - t180;
+        let t182 = s_12 * t178;
+        let t183 = c_12 * t181;
+        let t184 = t182 - t183;
+        let t185 = c_12 * t178;
+        let t186 = s_12 * t181;
+        let t187 = t185 + t186;
+        let t188 = t159 + t164;
+        let t189 = t184 - t188;
+        let t190 = s_12 * t165;
+        let t191 = c_12 * t166;
+        let t192 = t190 - t191;
+        let t193 = c_12 * t165;
+        let t194 = s_12 * t166;
+        let t195 = t193 + t194;
+        let t197 = 1.3 * t172;
+        let t198 = 1.3 * t175;
+        let t199 = t187 - t198;
+        let t200 = 1.3 * t119;
+        let t201 = t192 - t200;
+        let t203 = t172 * 2.6;
+        let t204 = t189 - t203;
+        let t205 = t167 + t203;
+        let t206 = 1709.28 - t184;
+        let t207 = 47.8 + t201;
+        let t208 = 1735.27 + t205;
+        let t209 = 1420.5 + t172;
+        let t210 = c_8 * t209;
+        let t211 = s_8 * t175;
+        let t212 = t210 + t211;
+        let t213 = s_8 * t209;
+        let t214 = c_8 * t175;
+        let t215 = t213 - t214;
+        let t216 = c_8 * t206;
+        let t217 = s_8 * t199;
+        let t218 = t216 - t217;
+        let t219 = c_8 * t199;
+        let t220 = s_8 * t204;
+        let t221 = t219 - t220;
+        let t222 = c_8 * t218;
+        let t223 = s_8 * t221;
+        let t224 = t222 - t223;
+        let t228 = t204 + t206;
+        let t229 = t224 - t228;
+        let t233 = s_8 * t207;
+        let t234 = c_8 * t195;
+        let t235 = t233 - t234;
+        let t243 = t212 + t229;
+        let t244 = 2244.4001 + t243;
+        let t245 = 795.0 + t212;
+        let t246 = c_4 * t245;
+        let t247 = s_4 * t119;
+        let t248 = t246 - t247;
+        let t284 = s_4 * t215;
+        let t295 = t167 + t197;
+        let t296 = s_8 * t172;
+        let t297 = t214 - t296;
+        let t302 = s_8 * t192;
+        let t303 = t234 - t302;
+        let t307 = s_4 * t297;
+        let t318 = t136 - t150;
+        let t319 = t111 - t143;
+        let t320 = s_12 * t119;
+        let t321 = c_12 * t119;
+        let t322 = s_12 * t318;
+        let t323 = c_12 * t319;
+        let t324 = t322 - t323;
+        let t325 = c_12 * t318;
+        let t326 = s_12 * t319;
+        let t327 = t325 + t326;
+        let t328 = 1.3 * t116;
+        let t329 = 1.3 * t321;
+        let t330 = t327 - t328;
+        let t331 = t161 - t329;
+        let t332 = c_8 * t320;
+        let t333 = s_8 * t321;
+        let t334 = t332 + t333;
+        let t341 = s_8 * t324;
+        let t342 = c_8 * t330;
+        let t343 = t341 - t342;
+        let t345 = 0.5 * t116;
+        let t347 = t343 + t345;
+        let t351 = s_4 * t334;
+        let t352 = c_4 * t116;
+        let t353 = t351 + t352;
+        let t364 = c_17 * t87;
+        let t365 = s_17 * t87;
+        let t366 = c_17 * t81;
+        let t367 = t121 + t366;
+        let t368 = 1.025 * t365;
+        let t369 = 0.055 * t365;
+        let t370 = 0.055 * t84;
+        let t371 = 1.025 * t364;
+        let t372 = t370 + t371;
+        let t373 = t125 + t368;
+        let t374 = t107 - t369;
+        let t375 = t367 - t372;
+        let t376 = s_12 * t364;
+        let t377 = c_12 * t84;
+        let t378 = t376 - t377;
+        let t379 = c_12 * t364;
+        let t380 = s_12 * t84;
+        let t381 = t379 + t380;
+        let t382 = s_12 * t373;
+        let t383 = c_12 * t374;
+        let t384 = t382 + t383;
+        let t385 = c_12 * t373;
+        let t386 = s_12 * t374;
+        let t387 = t385 - t386;
+        let t388 = 1.3 * t365;
+        let t389 = 1.3 * t381;
+        let t390 = t387 + t388;
+        let t391 = t375 - t389;
+        let t392 = c_8 * t378;
+        let t393 = s_8 * t381;
+        let t394 = t392 + t393;
+        let t401 = s_8 * t384;
+        let t402 = c_8 * t390;
+        let t403 = t401 - t402;
+        let t405 = 0.5 * t365;
+        let t407 = t403 - t405;
+        let t411 = s_4 * t394;
+        let t412 = c_4 * t365;
+        let t413 = t411 - t412;
+        let t424 = c_20 * t58;
+        let t425 = s_20 * t58;
+        let t426 = c_20 * t76;
+        let t427 = t92 - t426;
+        let t428 = s_20 * t76;
+        let t429 = c_20 * 23.4;
+        let t430 = t428 + t429;
+        let t431 = c_17 * t424;
+        let t432 = s_17 * t57;
+        let t433 = t431 - t432;
+        let t434 = s_17 * t424;
+        let t435 = c_17 * t57;
+        let t436 = t434 + t435;
+        let t437 = c_17 * t427;
+        let t438 = s_17 * t78;
+        let t439 = t437 - t438;
+        let t440 = s_17 * t427;
+        let t441 = c_17 * t78;
+        let t442 = t440 + t441;
+        let t443 = 1.025 * t436;
+        let t444 = 0.055 * t436;
+        let t445 = 0.055 * t425;
+        let t446 = 1.025 * t433;
+        let t447 = t445 - t446;
+        let t448 = t439 - t443;
+        let t449 = t430 - t444;
+        let t450 = t442 - t447;
+        let t451 = s_12 * t433;
+        let t452 = c_12 * t425;
+        let t453 = t451 + t452;
+        let t454 = c_12 * t433;
+        let t455 = s_12 * t425;
+        let t456 = t454 - t455;
+        let t457 = s_12 * t448;
+        let t458 = c_12 * t449;
+        let t459 = t457 - t458;
+        let t460 = c_12 * t448;
+        let t461 = s_12 * t449;
+        let t462 = t460 + t461;
+        let t463 = 1.3 * t436;
+        let t464 = 1.3 * t456;
+        let t465 = t462 - t463;
+        let t466 = t450 + t464;
+        let t467 = c_8 * t453;
+        let t468 = s_8 * t456;
+        let t469 = t467 + t468;
+        let t476 = s_8 * t459;
+        let t477 = c_8 * t465;
+        let t478 = t476 - t477;
+        let t480 = 0.5 * t436;
+        let t482 = t478 + t480;
+        let t486 = s_4 * t469;
+        let t487 = c_4 * t436;
+        let t488 = t486 - t487;
         [
-            [m1_1, m2_1, m3_1, m4_1, m5_1, m6_1, m7_1],
-            [m2_1, m2_2, m3_2, m4_2, m5_2, m6_2, m7_2],
-            [m3_1, m3_2, m3_3, m4_3, m5_3, m6_3, m7_3],
-            [m4_1, m4_2, m4_3, m4_4, m5_4, m6_4, m7_4],
-            [m5_1, m5_2, m5_3, m5_4, m5_5, m6_5, m7_5],
-            [m6_1, m6_2, m6_3, m6_4, m6_5, m6_6, m7_6],
-            [m7_1, m7_2, m7_3, m7_4, m7_5, m7_6, m7_7],
+            [3210.0, -t248, t284, -t307, -t353, -t413, t488],
+            [-t248, t244, -t235, t303, t347, t407, t482],
+            [t284, -t235, t208, t295, t331, t391, t466],
+            [-t307, t303, t295, t167, t161, t375, t450],
+            [-t353, t347, t331, t161, t111, -t107, t430],
+            [-t413, t407, t391, t375, -t107, t81, t78],
+            [t488, t482, t466, t450, t430, t78, 23.4],
         ]
     }
     /// `H_s(q, q̇)` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`, f32 rounding included.
@@ -37895,2219 +38404,399 @@ pub mod f32 {
     pub fn h_vector(q: &[f32; 7], qd: &[f32; 7]) -> [f32; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-        let (s7, c7) = libm::sincosf(q7);
-        let c_2q7 = c7 * c7 - s7 * s7;
-        let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincosf(q6);
-        let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
-        let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
-        let s_q6_m_q7 = -s7 * c6 + c7 * s6;
-        let s_q6_p_q7 = s7 * c6 + c7 * s6;
-        let c_q6_p_2q7 = c_2q7 * c6 - s_2q7 * s6;
-        let s_q6_p_2q7 = s_2q7 * c6 + c_2q7 * s6;
-        let c_2q6_m_2q7 = c_q6_m_2q7 * c6 - s_q6_m_2q7 * s6;
-        let s_2q6_m_2q7 = s_q6_m_2q7 * c6 + c_q6_m_2q7 * s6;
-        let c_2q6 = c6 * c6 - s6 * s6;
-        let s_2q6 = s6 * c6 + c6 * s6;
-        let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
-        let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
-        let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
-        let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
-        let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
-        let c_q5_m_2q6_p_2q7 = c_2q6_m_2q7 * c5 + s_2q6_m_2q7 * s5;
-        let s_q5_m_2q6_p_2q7 = -s_2q6_m_2q7 * c5 + c_2q6_m_2q7 * s5;
-        let c_q5_m_q6_m_2q7 = c_q6_p_2q7 * c5 + s_q6_p_2q7 * s5;
-        let s_q5_m_q6_m_2q7 = -s_q6_p_2q7 * c5 + c_q6_p_2q7 * s5;
-        let c_q5_m_q6 = c6 * c5 + s6 * s5;
-        let s_q5_m_q6 = -s6 * c5 + c6 * s5;
-        let c_q5_m_q6_p_2q7 = c_q6_m_2q7 * c5 + s_q6_m_2q7 * s5;
-        let s_q5_m_q6_p_2q7 = -s_q6_m_2q7 * c5 + c_q6_m_2q7 * s5;
-        let c_q5_m_2q7 = c_2q7 * c5 + s_2q7 * s5;
-        let s_q5_m_2q7 = -s_2q7 * c5 + c_2q7 * s5;
-        let c_q5_p_2q7 = c_2q7 * c5 - s_2q7 * s5;
-        let s_q5_p_2q7 = s_2q7 * c5 + c_2q7 * s5;
-        let c_q5_p_q6_m_2q7 = c_q6_m_2q7 * c5 - s_q6_m_2q7 * s5;
-        let s_q5_p_q6_m_2q7 = s_q6_m_2q7 * c5 + c_q6_m_2q7 * s5;
-        let c_q5_p_q6 = c6 * c5 - s6 * s5;
-        let s_q5_p_q6 = s6 * c5 + c6 * s5;
-        let c_q5_p_q6_p_2q7 = c_q6_p_2q7 * c5 - s_q6_p_2q7 * s5;
-        let s_q5_p_q6_p_2q7 = s_q6_p_2q7 * c5 + c_q6_p_2q7 * s5;
-        let c_q5_p_2q6_m_2q7 = c_2q6_m_2q7 * c5 - s_2q6_m_2q7 * s5;
-        let s_q5_p_2q6_m_2q7 = s_2q6_m_2q7 * c5 + c_2q6_m_2q7 * s5;
-        let c_q5_p_2q6 = c_2q6 * c5 - s_2q6 * s5;
-        let s_q5_p_2q6 = s_2q6 * c5 + c_2q6 * s5;
-        let c_q5_p_2q6_p_2q7 = c_2q6_p_2q7 * c5 - s_2q6_p_2q7 * s5;
-        let s_q5_p_2q6_p_2q7 = s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
-        let c_2q5_m_2q6_m_2q7 = c_q5_m_2q6_m_2q7 * c5 - s_q5_m_2q6_m_2q7 * s5;
-        let s_2q5_m_2q6_m_2q7 = s_q5_m_2q6_m_2q7 * c5 + c_q5_m_2q6_m_2q7 * s5;
-        let c_2q5_m_2q6 = c_q5_m_2q6 * c5 - s_q5_m_2q6 * s5;
-        let s_2q5_m_2q6 = s_q5_m_2q6 * c5 + c_q5_m_2q6 * s5;
-        let c_2q5_m_2q6_p_2q7 = c_q5_m_2q6_p_2q7 * c5 - s_q5_m_2q6_p_2q7 * s5;
-        let s_2q5_m_2q6_p_2q7 = s_q5_m_2q6_p_2q7 * c5 + c_q5_m_2q6_p_2q7 * s5;
-        let c_2q5_m_q6_m_2q7 = c_q5_m_q6_m_2q7 * c5 - s_q5_m_q6_m_2q7 * s5;
-        let s_2q5_m_q6_m_2q7 = s_q5_m_q6_m_2q7 * c5 + c_q5_m_q6_m_2q7 * s5;
-        let c_2q5_m_q6_p_2q7 = c_q5_m_q6_p_2q7 * c5 - s_q5_m_q6_p_2q7 * s5;
-        let s_2q5_m_q6_p_2q7 = s_q5_m_q6_p_2q7 * c5 + c_q5_m_q6_p_2q7 * s5;
-        let c_2q5_m_2q7 = c_q5_m_2q7 * c5 - s_q5_m_2q7 * s5;
-        let s_2q5_m_2q7 = s_q5_m_2q7 * c5 + c_q5_m_2q7 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let c_2q5_p_2q7 = c_q5_p_2q7 * c5 - s_q5_p_2q7 * s5;
-        let s_2q5_p_2q7 = s_q5_p_2q7 * c5 + c_q5_p_2q7 * s5;
-        let c_2q5_p_q6_m_2q7 = c_q5_p_q6_m_2q7 * c5 - s_q5_p_q6_m_2q7 * s5;
-        let s_2q5_p_q6_m_2q7 = s_q5_p_q6_m_2q7 * c5 + c_q5_p_q6_m_2q7 * s5;
-        let c_2q5_p_q6_p_2q7 = c_q5_p_q6_p_2q7 * c5 - s_q5_p_q6_p_2q7 * s5;
-        let s_2q5_p_q6_p_2q7 = s_q5_p_q6_p_2q7 * c5 + c_q5_p_q6_p_2q7 * s5;
-        let c_2q5_p_2q6_m_2q7 = c_q5_p_2q6_m_2q7 * c5 - s_q5_p_2q6_m_2q7 * s5;
-        let s_2q5_p_2q6_m_2q7 = s_q5_p_2q6_m_2q7 * c5 + c_q5_p_2q6_m_2q7 * s5;
-        let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
-        let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let c_2q5_p_2q6_p_2q7 = c_q5_p_2q6_p_2q7 * c5 - s_q5_p_2q6_p_2q7 * s5;
-        let s_2q5_p_2q6_p_2q7 = s_q5_p_2q6_p_2q7 * c5 + c_q5_p_2q6_p_2q7 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
-        let s_q4_m_q5_m_q6 = -s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_m_q5_p_q6 = c_q5_m_q6 * c4 + s_q5_m_q6 * s4;
-        let s_q4_m_q5_p_q6 = -s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_m_q6 = c6 * c4 + s6 * s4;
-        let s_q4_m_q6 = -s6 * c4 + c6 * s4;
-        let c_q4_p_q6 = c6 * c4 - s6 * s4;
-        let s_q4_p_q6 = s6 * c4 + c6 * s4;
-        let c_q4_p_q5_m_q6 = c_q5_m_q6 * c4 - s_q5_m_q6 * s4;
-        let s_q4_p_q5_m_q6 = s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_p_q5_p_q6 = c_q5_p_q6 * c4 - s_q5_p_q6 * s4;
-        let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
-        let c_q3_m_q5_p_q6 = c_q5_m_q6 * c3 + s_q5_m_q6 * s3;
-        let c_q3_p_q5_m_q6 = c_q5_m_q6 * c3 - s_q5_m_q6 * s3;
-        let c_q3_p_q5_p_q6 = c_q5_p_q6 * c3 - s_q5_p_q6 * s3;
-        let c_q3_p_q4 = c4 * c3 - s4 * s3;
-        let s_q3_p_q4 = s4 * c3 + c4 * s3;
-        let c_q3_p_q4_m_q5 = c_q3_p_q4 * c5 + s_q3_p_q4 * s5;
-        let s_q3_p_q4_m_q5 = s_q3_p_q4 * c5 - c_q3_p_q4 * s5;
-        let c_q3_p_q4_m_2q5 = c_q3_p_q4_m_q5 * c5 + s_q3_p_q4_m_q5 * s5;
-        let s_q3_p_q4_m_2q5 = s_q3_p_q4_m_q5 * c5 - c_q3_p_q4_m_q5 * s5;
-        let c_q3_p_q4_m_2q5_m_q6 = c_q3_p_q4_m_2q5 * c6 + s_q3_p_q4_m_2q5 * s6;
-        let s_q3_p_q4_m_2q5_m_q6 = s_q3_p_q4_m_2q5 * c6 - c_q3_p_q4_m_2q5 * s6;
-        let c_q3_p_q4_m_2q5_m_2q6 = c_q3_p_q4_m_2q5_m_q6 * c6
-            + s_q3_p_q4_m_2q5_m_q6 * s6;
-        let s_q3_p_q4_m_2q5_m_2q6 = s_q3_p_q4_m_2q5_m_q6 * c6
-            - c_q3_p_q4_m_2q5_m_q6 * s6;
-        let c_q3_p_q4_m_2q5_m_q6_m_q7 = c_q3_p_q4_m_2q5_m_q6 * c7
-            + s_q3_p_q4_m_2q5_m_q6 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_m_q7 = s_q3_p_q4_m_2q5_m_q6 * c7
-            - c_q3_p_q4_m_2q5_m_q6 * s7;
-        let c_q3_p_q4_m_2q5_m_q6_m_2q7 = c_q3_p_q4_m_2q5_m_q6_m_q7 * c7
-            + s_q3_p_q4_m_2q5_m_q6_m_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_m_2q7 = s_q3_p_q4_m_2q5_m_q6_m_q7 * c7
-            - c_q3_p_q4_m_2q5_m_q6_m_q7 * s7;
-        let c_q3_p_q4_m_2q5_m_q6_p_q7 = c_q3_p_q4_m_2q5_m_q6 * c7
-            - s_q3_p_q4_m_2q5_m_q6 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_p_q7 = s_q3_p_q4_m_2q5_m_q6 * c7
-            + c_q3_p_q4_m_2q5_m_q6 * s7;
-        let c_q3_p_q4_m_2q5_m_q6_p_2q7 = c_q3_p_q4_m_2q5_m_q6_p_q7 * c7
-            - s_q3_p_q4_m_2q5_m_q6_p_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_p_2q7 = s_q3_p_q4_m_2q5_m_q6_p_q7 * c7
-            + c_q3_p_q4_m_2q5_m_q6_p_q7 * s7;
-        let c_q3_p_q4_m_2q5_m_q7 = c_q3_p_q4_m_2q5 * c7 + s_q3_p_q4_m_2q5 * s7;
-        let s_q3_p_q4_m_2q5_m_q7 = s_q3_p_q4_m_2q5 * c7 - c_q3_p_q4_m_2q5 * s7;
-        let c_q3_p_q4_m_2q5_m_2q7 = c_q3_p_q4_m_2q5_m_q7 * c7
-            + s_q3_p_q4_m_2q5_m_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_2q7 = s_q3_p_q4_m_2q5_m_q7 * c7
-            - c_q3_p_q4_m_2q5_m_q7 * s7;
-        let c_q3_p_q4_m_2q5_p_q7 = c_q3_p_q4_m_2q5 * c7 - s_q3_p_q4_m_2q5 * s7;
-        let s_q3_p_q4_m_2q5_p_q7 = s_q3_p_q4_m_2q5 * c7 + c_q3_p_q4_m_2q5 * s7;
-        let c_q3_p_q4_m_2q5_p_2q7 = c_q3_p_q4_m_2q5_p_q7 * c7
-            - s_q3_p_q4_m_2q5_p_q7 * s7;
-        let s_q3_p_q4_m_2q5_p_2q7 = s_q3_p_q4_m_2q5_p_q7 * c7
-            + c_q3_p_q4_m_2q5_p_q7 * s7;
-        let c_q3_p_q4_m_2q5_p_q6_m_2q7 = c_q3_p_q4_m_2q5_m_2q7 * c6
-            - s_q3_p_q4_m_2q5_m_2q7 * s6;
-        let s_q3_p_q4_m_2q5_p_q6_m_2q7 = s_q3_p_q4_m_2q5_m_2q7 * c6
-            + c_q3_p_q4_m_2q5_m_2q7 * s6;
-        let c_q3_p_q4_m_2q5_p_q6_p_2q7 = c_q3_p_q4_m_2q5_p_2q7 * c6
-            - s_q3_p_q4_m_2q5_p_2q7 * s6;
-        let s_q3_p_q4_m_2q5_p_q6_p_2q7 = s_q3_p_q4_m_2q5_p_2q7 * c6
-            + c_q3_p_q4_m_2q5_p_2q7 * s6;
-        let c_q3_p_q4_m_2q5_p_q6 = c_q3_p_q4_m_2q5 * c6 - s_q3_p_q4_m_2q5 * s6;
-        let s_q3_p_q4_m_2q5_p_q6 = s_q3_p_q4_m_2q5 * c6 + c_q3_p_q4_m_2q5 * s6;
-        let c_q3_p_q4_m_2q5_p_2q6 = c_q3_p_q4_m_2q5_p_q6 * c6
-            - s_q3_p_q4_m_2q5_p_q6 * s6;
-        let s_q3_p_q4_m_2q5_p_2q6 = s_q3_p_q4_m_2q5_p_q6 * c6
-            + c_q3_p_q4_m_2q5_p_q6 * s6;
-        let c_q3_p_q4_m_q5_m_q6 = c_q4_m_q5_m_q6 * c3 - s_q4_m_q5_m_q6 * s3;
-        let s_q3_p_q4_m_q5_m_q6 = s_q4_m_q5_m_q6 * c3 + c_q4_m_q5_m_q6 * s3;
-        let c_q3_p_q4_m_q5_m_2q6 = c_q3_p_q4_m_q5_m_q6 * c6 + s_q3_p_q4_m_q5_m_q6 * s6;
-        let s_q3_p_q4_m_q5_m_2q6 = s_q3_p_q4_m_q5_m_q6 * c6 - c_q3_p_q4_m_q5_m_q6 * s6;
-        let c_q3_p_q4_m_q5_m_2q6_m_q7 = c_q3_p_q4_m_q5_m_2q6 * c7
-            + s_q3_p_q4_m_q5_m_2q6 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_m_q7 = s_q3_p_q4_m_q5_m_2q6 * c7
-            - c_q3_p_q4_m_q5_m_2q6 * s7;
-        let c_q3_p_q4_m_q5_m_2q6_m_2q7 = c_q3_p_q4_m_q5_m_2q6_m_q7 * c7
-            + s_q3_p_q4_m_q5_m_2q6_m_q7 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_m_2q7 = s_q3_p_q4_m_q5_m_2q6_m_q7 * c7
-            - c_q3_p_q4_m_q5_m_2q6_m_q7 * s7;
-        let c_q3_p_q4_m_q5_m_2q6_p_q7 = c_q3_p_q4_m_q5_m_2q6 * c7
-            - s_q3_p_q4_m_q5_m_2q6 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_p_q7 = s_q3_p_q4_m_q5_m_2q6 * c7
-            + c_q3_p_q4_m_q5_m_2q6 * s7;
-        let c_q3_p_q4_m_q5_m_2q6_p_2q7 = c_q3_p_q4_m_q5_m_2q6_p_q7 * c7
-            - s_q3_p_q4_m_q5_m_2q6_p_q7 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_p_2q7 = s_q3_p_q4_m_q5_m_2q6_p_q7 * c7
-            + c_q3_p_q4_m_q5_m_2q6_p_q7 * s7;
-        let c_q3_p_q4_m_q5_m_q6_m_q7 = c_q3_p_q4_m_q5_m_q6 * c7
-            + s_q3_p_q4_m_q5_m_q6 * s7;
-        let s_q3_p_q4_m_q5_m_q6_m_q7 = s_q3_p_q4_m_q5_m_q6 * c7
-            - c_q3_p_q4_m_q5_m_q6 * s7;
-        let c_q3_p_q4_m_q5_m_q6_m_2q7 = c_q3_p_q4_m_q5_m_q6_m_q7 * c7
-            + s_q3_p_q4_m_q5_m_q6_m_q7 * s7;
-        let s_q3_p_q4_m_q5_m_q6_m_2q7 = s_q3_p_q4_m_q5_m_q6_m_q7 * c7
-            - c_q3_p_q4_m_q5_m_q6_m_q7 * s7;
-        let c_q3_p_q4_m_q5_m_q6_p_q7 = c_q3_p_q4_m_q5_m_q6 * c7
-            - s_q3_p_q4_m_q5_m_q6 * s7;
-        let s_q3_p_q4_m_q5_m_q6_p_q7 = s_q3_p_q4_m_q5_m_q6 * c7
-            + c_q3_p_q4_m_q5_m_q6 * s7;
-        let c_q3_p_q4_m_q5_m_q6_p_2q7 = c_q3_p_q4_m_q5_m_q6_p_q7 * c7
-            - s_q3_p_q4_m_q5_m_q6_p_q7 * s7;
-        let s_q3_p_q4_m_q5_m_q6_p_2q7 = s_q3_p_q4_m_q5_m_q6_p_q7 * c7
-            + c_q3_p_q4_m_q5_m_q6_p_q7 * s7;
-        let c_q3_p_q4_m_q5_m_q7 = c_q3_p_q4_m_q5 * c7 + s_q3_p_q4_m_q5 * s7;
-        let s_q3_p_q4_m_q5_m_q7 = s_q3_p_q4_m_q5 * c7 - c_q3_p_q4_m_q5 * s7;
-        let c_q3_p_q4_m_q5_m_2q7 = c_q3_p_q4_m_q5_m_q7 * c7 + s_q3_p_q4_m_q5_m_q7 * s7;
-        let s_q3_p_q4_m_q5_m_2q7 = s_q3_p_q4_m_q5_m_q7 * c7 - c_q3_p_q4_m_q5_m_q7 * s7;
-        let c_q3_p_q4_m_q5_p_q7 = c_q3_p_q4_m_q5 * c7 - s_q3_p_q4_m_q5 * s7;
-        let s_q3_p_q4_m_q5_p_q7 = s_q3_p_q4_m_q5 * c7 + c_q3_p_q4_m_q5 * s7;
-        let c_q3_p_q4_m_q5_p_2q7 = c_q3_p_q4_m_q5_p_q7 * c7 - s_q3_p_q4_m_q5_p_q7 * s7;
-        let s_q3_p_q4_m_q5_p_2q7 = s_q3_p_q4_m_q5_p_q7 * c7 + c_q3_p_q4_m_q5_p_q7 * s7;
-        let c_q3_p_q4_m_q5_p_q6_m_2q7 = c_q3_p_q4_m_q5_m_2q7 * c6
-            - s_q3_p_q4_m_q5_m_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_q6_m_2q7 = s_q3_p_q4_m_q5_m_2q7 * c6
-            + c_q3_p_q4_m_q5_m_2q7 * s6;
-        let c_q3_p_q4_m_q5_p_q6_m_q7 = c_q3_p_q4_m_q5_m_q7 * c6
-            - s_q3_p_q4_m_q5_m_q7 * s6;
-        let s_q3_p_q4_m_q5_p_q6_m_q7 = s_q3_p_q4_m_q5_m_q7 * c6
-            + c_q3_p_q4_m_q5_m_q7 * s6;
-        let c_q3_p_q4_m_q5_p_q6 = c_q4_m_q5_p_q6 * c3 - s_q4_m_q5_p_q6 * s3;
-        let s_q3_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-        let c_q3_p_q4_m_q5_p_q6_p_q7 = c_q3_p_q4_m_q5_p_q7 * c6
-            - s_q3_p_q4_m_q5_p_q7 * s6;
-        let s_q3_p_q4_m_q5_p_q6_p_q7 = s_q3_p_q4_m_q5_p_q7 * c6
-            + c_q3_p_q4_m_q5_p_q7 * s6;
-        let c_q3_p_q4_m_q5_p_q6_p_2q7 = c_q3_p_q4_m_q5_p_2q7 * c6
-            - s_q3_p_q4_m_q5_p_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_q6_p_2q7 = s_q3_p_q4_m_q5_p_2q7 * c6
-            + c_q3_p_q4_m_q5_p_2q7 * s6;
-        let c_q3_p_q4_m_q5_p_2q6_m_2q7 = c_q3_p_q4_m_q5_p_q6_m_2q7 * c6
-            - s_q3_p_q4_m_q5_p_q6_m_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_2q6_m_2q7 = s_q3_p_q4_m_q5_p_q6_m_2q7 * c6
-            + c_q3_p_q4_m_q5_p_q6_m_2q7 * s6;
-        let c_q3_p_q4_m_q5_p_2q6 = c_q3_p_q4_m_q5_p_q6 * c6 - s_q3_p_q4_m_q5_p_q6 * s6;
-        let s_q3_p_q4_m_q5_p_2q6 = s_q3_p_q4_m_q5_p_q6 * c6 + c_q3_p_q4_m_q5_p_q6 * s6;
-        let c_q3_p_q4_m_q5_p_2q6_p_2q7 = c_q3_p_q4_m_q5_p_q6_p_2q7 * c6
-            - s_q3_p_q4_m_q5_p_q6_p_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_2q6_p_2q7 = s_q3_p_q4_m_q5_p_q6_p_2q7 * c6
-            + c_q3_p_q4_m_q5_p_q6_p_2q7 * s6;
-        let c_q3_p_q4_m_q6 = c_q4_m_q6 * c3 - s_q4_m_q6 * s3;
-        let s_q3_p_q4_m_q6 = s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-        let c_q3_p_q4_m_2q6 = c_q3_p_q4_m_q6 * c6 + s_q3_p_q4_m_q6 * s6;
-        let s_q3_p_q4_m_2q6 = s_q3_p_q4_m_q6 * c6 - c_q3_p_q4_m_q6 * s6;
-        let c_q3_p_q4_m_2q6_m_q7 = c_q3_p_q4_m_2q6 * c7 + s_q3_p_q4_m_2q6 * s7;
-        let s_q3_p_q4_m_2q6_m_q7 = s_q3_p_q4_m_2q6 * c7 - c_q3_p_q4_m_2q6 * s7;
-        let c_q3_p_q4_m_2q6_m_2q7 = c_q3_p_q4_m_2q6_m_q7 * c7
-            + s_q3_p_q4_m_2q6_m_q7 * s7;
-        let s_q3_p_q4_m_2q6_m_2q7 = s_q3_p_q4_m_2q6_m_q7 * c7
-            - c_q3_p_q4_m_2q6_m_q7 * s7;
-        let c_q3_p_q4_m_2q6_p_q7 = c_q3_p_q4_m_2q6 * c7 - s_q3_p_q4_m_2q6 * s7;
-        let s_q3_p_q4_m_2q6_p_q7 = s_q3_p_q4_m_2q6 * c7 + c_q3_p_q4_m_2q6 * s7;
-        let c_q3_p_q4_m_2q6_p_2q7 = c_q3_p_q4_m_2q6_p_q7 * c7
-            - s_q3_p_q4_m_2q6_p_q7 * s7;
-        let s_q3_p_q4_m_2q6_p_2q7 = s_q3_p_q4_m_2q6_p_q7 * c7
-            + c_q3_p_q4_m_2q6_p_q7 * s7;
-        let c_q3_p_q4_m_q6_m_q7 = c_q3_p_q4_m_q6 * c7 + s_q3_p_q4_m_q6 * s7;
-        let s_q3_p_q4_m_q6_m_q7 = s_q3_p_q4_m_q6 * c7 - c_q3_p_q4_m_q6 * s7;
-        let c_q3_p_q4_m_q6_m_2q7 = c_q3_p_q4_m_q6_m_q7 * c7 + s_q3_p_q4_m_q6_m_q7 * s7;
-        let s_q3_p_q4_m_q6_m_2q7 = s_q3_p_q4_m_q6_m_q7 * c7 - c_q3_p_q4_m_q6_m_q7 * s7;
-        let c_q3_p_q4_m_q6_p_q7 = c_q3_p_q4_m_q6 * c7 - s_q3_p_q4_m_q6 * s7;
-        let s_q3_p_q4_m_q6_p_q7 = s_q3_p_q4_m_q6 * c7 + c_q3_p_q4_m_q6 * s7;
-        let c_q3_p_q4_m_q6_p_2q7 = c_q3_p_q4_m_q6_p_q7 * c7 - s_q3_p_q4_m_q6_p_q7 * s7;
-        let s_q3_p_q4_m_q6_p_2q7 = s_q3_p_q4_m_q6_p_q7 * c7 + c_q3_p_q4_m_q6_p_q7 * s7;
-        let c_q3_p_q4_m_q7 = c_q3_p_q4 * c7 + s_q3_p_q4 * s7;
-        let s_q3_p_q4_m_q7 = s_q3_p_q4 * c7 - c_q3_p_q4 * s7;
-        let c_q3_p_q4_m_2q7 = c_q3_p_q4_m_q7 * c7 + s_q3_p_q4_m_q7 * s7;
-        let s_q3_p_q4_m_2q7 = s_q3_p_q4_m_q7 * c7 - c_q3_p_q4_m_q7 * s7;
-        let c_q3_p_q4_p_q7 = c_q3_p_q4 * c7 - s_q3_p_q4 * s7;
-        let s_q3_p_q4_p_q7 = s_q3_p_q4 * c7 + c_q3_p_q4 * s7;
-        let c_q3_p_q4_p_2q7 = c_q3_p_q4_p_q7 * c7 - s_q3_p_q4_p_q7 * s7;
-        let s_q3_p_q4_p_2q7 = s_q3_p_q4_p_q7 * c7 + c_q3_p_q4_p_q7 * s7;
-        let c_q3_p_q4_p_q6_m_2q7 = c_q3_p_q4_m_2q7 * c6 - s_q3_p_q4_m_2q7 * s6;
-        let s_q3_p_q4_p_q6_m_2q7 = s_q3_p_q4_m_2q7 * c6 + c_q3_p_q4_m_2q7 * s6;
-        let c_q3_p_q4_p_q6_m_q7 = c_q3_p_q4_m_q7 * c6 - s_q3_p_q4_m_q7 * s6;
-        let s_q3_p_q4_p_q6_m_q7 = s_q3_p_q4_m_q7 * c6 + c_q3_p_q4_m_q7 * s6;
-        let c_q3_p_q4_p_q6 = c_q4_p_q6 * c3 - s_q4_p_q6 * s3;
-        let s_q3_p_q4_p_q6 = s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-        let c_q3_p_q4_p_q6_p_q7 = c_q3_p_q4_p_q7 * c6 - s_q3_p_q4_p_q7 * s6;
-        let s_q3_p_q4_p_q6_p_q7 = s_q3_p_q4_p_q7 * c6 + c_q3_p_q4_p_q7 * s6;
-        let c_q3_p_q4_p_q6_p_2q7 = c_q3_p_q4_p_2q7 * c6 - s_q3_p_q4_p_2q7 * s6;
-        let s_q3_p_q4_p_q6_p_2q7 = s_q3_p_q4_p_2q7 * c6 + c_q3_p_q4_p_2q7 * s6;
-        let c_q3_p_q4_p_2q6_m_2q7 = c_q3_p_q4_p_q6_m_2q7 * c6
-            - s_q3_p_q4_p_q6_m_2q7 * s6;
-        let s_q3_p_q4_p_2q6_m_2q7 = s_q3_p_q4_p_q6_m_2q7 * c6
-            + c_q3_p_q4_p_q6_m_2q7 * s6;
-        let c_q3_p_q4_p_2q6 = c_q3_p_q4_p_q6 * c6 - s_q3_p_q4_p_q6 * s6;
-        let s_q3_p_q4_p_2q6 = s_q3_p_q4_p_q6 * c6 + c_q3_p_q4_p_q6 * s6;
-        let c_q3_p_q4_p_2q6_p_2q7 = c_q3_p_q4_p_q6_p_2q7 * c6
-            - s_q3_p_q4_p_q6_p_2q7 * s6;
-        let s_q3_p_q4_p_2q6_p_2q7 = s_q3_p_q4_p_q6_p_2q7 * c6
-            + c_q3_p_q4_p_q6_p_2q7 * s6;
-        let c_q3_p_q4_p_q5_m_2q6_m_2q7 = c_q3_p_q4_m_2q6_m_2q7 * c5
-            - s_q3_p_q4_m_2q6_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_2q6_m_2q7 = s_q3_p_q4_m_2q6_m_2q7 * c5
-            + c_q3_p_q4_m_2q6_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_2q6 = c_q3_p_q4_m_2q6 * c5 - s_q3_p_q4_m_2q6 * s5;
-        let s_q3_p_q4_p_q5_m_2q6 = s_q3_p_q4_m_2q6 * c5 + c_q3_p_q4_m_2q6 * s5;
-        let c_q3_p_q4_p_q5_m_2q6_p_2q7 = c_q3_p_q4_m_2q6_p_2q7 * c5
-            - s_q3_p_q4_m_2q6_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_2q6_p_2q7 = s_q3_p_q4_m_2q6_p_2q7 * c5
-            + c_q3_p_q4_m_2q6_p_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_q6_m_2q7 = c_q3_p_q4_m_q6_m_2q7 * c5
-            - s_q3_p_q4_m_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_q6_m_2q7 = s_q3_p_q4_m_q6_m_2q7 * c5
-            + c_q3_p_q4_m_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_q6_m_q7 = c_q3_p_q4_m_q6_m_q7 * c5
-            - s_q3_p_q4_m_q6_m_q7 * s5;
-        let s_q3_p_q4_p_q5_m_q6_m_q7 = s_q3_p_q4_m_q6_m_q7 * c5
-            + c_q3_p_q4_m_q6_m_q7 * s5;
-        let c_q3_p_q4_p_q5_m_q6 = c_q4_p_q5_m_q6 * c3 - s_q4_p_q5_m_q6 * s3;
-        let s_q3_p_q4_p_q5_m_q6 = s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-        let c_q3_p_q4_p_q5_m_q6_p_q7 = c_q3_p_q4_m_q6_p_q7 * c5
-            - s_q3_p_q4_m_q6_p_q7 * s5;
-        let s_q3_p_q4_p_q5_m_q6_p_q7 = s_q3_p_q4_m_q6_p_q7 * c5
-            + c_q3_p_q4_m_q6_p_q7 * s5;
-        let c_q3_p_q4_p_q5_m_q6_p_2q7 = c_q3_p_q4_m_q6_p_2q7 * c5
-            - s_q3_p_q4_m_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_q6_p_2q7 = s_q3_p_q4_m_q6_p_2q7 * c5
-            + c_q3_p_q4_m_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_2q7 = c_q3_p_q4_m_2q7 * c5 - s_q3_p_q4_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_2q7 = s_q3_p_q4_m_2q7 * c5 + c_q3_p_q4_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_q7 = c_q3_p_q4_m_q7 * c5 - s_q3_p_q4_m_q7 * s5;
-        let s_q3_p_q4_p_q5_m_q7 = s_q3_p_q4_m_q7 * c5 + c_q3_p_q4_m_q7 * s5;
-        let c_q3_p_q4_p_q5 = c_q3_p_q4 * c5 - s_q3_p_q4 * s5;
-        let s_q3_p_q4_p_q5 = s_q3_p_q4 * c5 + c_q3_p_q4 * s5;
-        let c_q3_p_q4_p_q5_p_q7 = c_q3_p_q4_p_q7 * c5 - s_q3_p_q4_p_q7 * s5;
-        let s_q3_p_q4_p_q5_p_q7 = s_q3_p_q4_p_q7 * c5 + c_q3_p_q4_p_q7 * s5;
-        let c_q3_p_q4_p_q5_p_2q7 = c_q3_p_q4_p_2q7 * c5 - s_q3_p_q4_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_2q7 = s_q3_p_q4_p_2q7 * c5 + c_q3_p_q4_p_2q7 * s5;
-        let c_q3_p_q4_p_q5_p_q6_m_2q7 = c_q3_p_q4_p_q6_m_2q7 * c5
-            - s_q3_p_q4_p_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_q6_m_2q7 = s_q3_p_q4_p_q6_m_2q7 * c5
-            + c_q3_p_q4_p_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_p_q6_m_q7 = c_q3_p_q4_p_q6_m_q7 * c5
-            - s_q3_p_q4_p_q6_m_q7 * s5;
-        let s_q3_p_q4_p_q5_p_q6_m_q7 = s_q3_p_q4_p_q6_m_q7 * c5
-            + c_q3_p_q4_p_q6_m_q7 * s5;
-        let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
-        let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let c_q3_p_q4_p_q5_p_q6_p_q7 = c_q3_p_q4_p_q6_p_q7 * c5
-            - s_q3_p_q4_p_q6_p_q7 * s5;
-        let s_q3_p_q4_p_q5_p_q6_p_q7 = s_q3_p_q4_p_q6_p_q7 * c5
-            + c_q3_p_q4_p_q6_p_q7 * s5;
-        let c_q3_p_q4_p_q5_p_q6_p_2q7 = c_q3_p_q4_p_q6_p_2q7 * c5
-            - s_q3_p_q4_p_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_q6_p_2q7 = s_q3_p_q4_p_q6_p_2q7 * c5
-            + c_q3_p_q4_p_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_q5_p_2q6_m_2q7 = c_q3_p_q4_p_2q6_m_2q7 * c5
-            - s_q3_p_q4_p_2q6_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_2q6_m_2q7 = s_q3_p_q4_p_2q6_m_2q7 * c5
-            + c_q3_p_q4_p_2q6_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_p_2q6 = c_q3_p_q4_p_2q6 * c5 - s_q3_p_q4_p_2q6 * s5;
-        let s_q3_p_q4_p_q5_p_2q6 = s_q3_p_q4_p_2q6 * c5 + c_q3_p_q4_p_2q6 * s5;
-        let c_q3_p_q4_p_q5_p_2q6_p_2q7 = c_q3_p_q4_p_2q6_p_2q7 * c5
-            - s_q3_p_q4_p_2q6_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_2q6_p_2q7 = s_q3_p_q4_p_2q6_p_2q7 * c5
-            + c_q3_p_q4_p_2q6_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_2q6 = c_q3_p_q4_p_q5_m_2q6 * c5
-            - s_q3_p_q4_p_q5_m_2q6 * s5;
-        let s_q3_p_q4_p_2q5_m_2q6 = s_q3_p_q4_p_q5_m_2q6 * c5
-            + c_q3_p_q4_p_q5_m_2q6 * s5;
-        let c_q3_p_q4_p_2q5_m_q6_m_2q7 = c_q3_p_q4_p_q5_m_q6_m_2q7 * c5
-            - s_q3_p_q4_p_q5_m_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_q6_m_2q7 = s_q3_p_q4_p_q5_m_q6_m_2q7 * c5
-            + c_q3_p_q4_p_q5_m_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_q6_p_2q7 = c_q3_p_q4_p_q5_m_q6_p_2q7 * c5
-            - s_q3_p_q4_p_q5_m_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_q6_p_2q7 = s_q3_p_q4_p_q5_m_q6_p_2q7 * c5
-            + c_q3_p_q4_p_q5_m_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_2q7 = c_q3_p_q4_p_q5_m_2q7 * c5
-            - s_q3_p_q4_p_q5_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_2q7 = s_q3_p_q4_p_q5_m_2q7 * c5
-            + c_q3_p_q4_p_q5_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5 = c_q3_p_q4_p_q5 * c5 - s_q3_p_q4_p_q5 * s5;
-        let c_q3_p_q4_p_2q5_p_2q7 = c_q3_p_q4_p_q5_p_2q7 * c5
-            - s_q3_p_q4_p_q5_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_2q7 = s_q3_p_q4_p_q5_p_2q7 * c5
-            + c_q3_p_q4_p_q5_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_p_q6_m_2q7 = c_q3_p_q4_p_q5_p_q6_m_2q7 * c5
-            - s_q3_p_q4_p_q5_p_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_q6_m_2q7 = s_q3_p_q4_p_q5_p_q6_m_2q7 * c5
-            + c_q3_p_q4_p_q5_p_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5_p_q6_p_2q7 = c_q3_p_q4_p_q5_p_q6_p_2q7 * c5
-            - s_q3_p_q4_p_q5_p_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_q6_p_2q7 = s_q3_p_q4_p_q5_p_q6_p_2q7 * c5
-            + c_q3_p_q4_p_q5_p_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_p_2q6 = c_q3_p_q4_p_q5_p_2q6 * c5
-            - s_q3_p_q4_p_q5_p_2q6 * s5;
-        let s_q3_p_q4_p_2q5_p_2q6 = s_q3_p_q4_p_q5_p_2q6 * c5
-            + c_q3_p_q4_p_q5_p_2q6 * s5;
-        let s_2q3 = s3 * c3 + c3 * s3;
-        let c_2q3_p_q4_m_q5_m_q6 = c_q3_p_q4_m_q5_m_q6 * c3 - s_q3_p_q4_m_q5_m_q6 * s3;
-        let s_2q3_p_q4_m_q5_m_q6 = s_q3_p_q4_m_q5_m_q6 * c3 + c_q3_p_q4_m_q5_m_q6 * s3;
-        let c_2q3_p_q4_m_q5_p_q6 = c_q3_p_q4_m_q5_p_q6 * c3 - s_q3_p_q4_m_q5_p_q6 * s3;
-        let s_2q3_p_q4_m_q5_p_q6 = s_q3_p_q4_m_q5_p_q6 * c3 + c_q3_p_q4_m_q5_p_q6 * s3;
-        let c_2q3_p_q4_m_q6 = c_q3_p_q4_m_q6 * c3 - s_q3_p_q4_m_q6 * s3;
-        let s_2q3_p_q4_m_q6 = s_q3_p_q4_m_q6 * c3 + c_q3_p_q4_m_q6 * s3;
-        let c_2q3_p_q4 = c_q3_p_q4 * c3 - s_q3_p_q4 * s3;
-        let s_2q3_p_q4 = s_q3_p_q4 * c3 + c_q3_p_q4 * s3;
-        let c_2q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c3 - s_q3_p_q4_p_q6 * s3;
-        let s_2q3_p_q4_p_q6 = s_q3_p_q4_p_q6 * c3 + c_q3_p_q4_p_q6 * s3;
-        let c_2q3_p_q4_p_q5_m_q6 = c_q3_p_q4_p_q5_m_q6 * c3 - s_q3_p_q4_p_q5_m_q6 * s3;
-        let s_2q3_p_q4_p_q5_m_q6 = s_q3_p_q4_p_q5_m_q6 * c3 + c_q3_p_q4_p_q5_m_q6 * s3;
-        let c_2q3_p_q4_p_q5_p_q6 = c_q3_p_q4_p_q5_p_q6 * c3 - s_q3_p_q4_p_q5_p_q6 * s3;
-        let s_2q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c3 + c_q3_p_q4_p_q5_p_q6 * s3;
-        let c_2q3_p_2q4 = c_2q3_p_q4 * c4 - s_2q3_p_q4 * s4;
-        let s_2q3_p_2q4 = s_2q3_p_q4 * c4 + c_2q3_p_q4 * s4;
-        let c_2q3_p_2q4_m_q5 = c_2q3_p_2q4 * c5 + s_2q3_p_2q4 * s5;
-        let s_2q3_p_2q4_m_q5 = s_2q3_p_2q4 * c5 - c_2q3_p_2q4 * s5;
-        let s_2q3_p_2q4_m_2q5 = s_2q3_p_2q4_m_q5 * c5 - c_2q3_p_2q4_m_q5 * s5;
-        let c_2q3_p_2q4_m_q5_m_q6 = c_2q3_p_q4_m_q5_m_q6 * c4
-            - s_2q3_p_q4_m_q5_m_q6 * s4;
-        let s_2q3_p_2q4_m_q5_m_q6 = s_2q3_p_q4_m_q5_m_q6 * c4
-            + c_2q3_p_q4_m_q5_m_q6 * s4;
-        let c_2q3_p_2q4_m_q5_m_2q6 = c_2q3_p_2q4_m_q5_m_q6 * c6
-            + s_2q3_p_2q4_m_q5_m_q6 * s6;
-        let s_2q3_p_2q4_m_q5_m_2q6 = s_2q3_p_2q4_m_q5_m_q6 * c6
-            - c_2q3_p_2q4_m_q5_m_q6 * s6;
-        let c_2q3_p_2q4_m_q5_p_q6 = c_2q3_p_q4_m_q5_p_q6 * c4
-            - s_2q3_p_q4_m_q5_p_q6 * s4;
-        let s_2q3_p_2q4_m_q5_p_q6 = s_2q3_p_q4_m_q5_p_q6 * c4
-            + c_2q3_p_q4_m_q5_p_q6 * s4;
-        let c_2q3_p_2q4_m_q5_p_2q6 = c_2q3_p_2q4_m_q5_p_q6 * c6
-            - s_2q3_p_2q4_m_q5_p_q6 * s6;
-        let s_2q3_p_2q4_m_q5_p_2q6 = s_2q3_p_2q4_m_q5_p_q6 * c6
-            + c_2q3_p_2q4_m_q5_p_q6 * s6;
-        let c_2q3_p_2q4_m_q6 = c_2q3_p_q4_m_q6 * c4 - s_2q3_p_q4_m_q6 * s4;
-        let s_2q3_p_2q4_m_q6 = s_2q3_p_q4_m_q6 * c4 + c_2q3_p_q4_m_q6 * s4;
-        let c_2q3_p_2q4_m_2q6 = c_2q3_p_2q4_m_q6 * c6 + s_2q3_p_2q4_m_q6 * s6;
-        let s_2q3_p_2q4_m_2q6 = s_2q3_p_2q4_m_q6 * c6 - c_2q3_p_2q4_m_q6 * s6;
-        let c_2q3_p_2q4_m_q7 = c_2q3_p_2q4 * c7 + s_2q3_p_2q4 * s7;
-        let s_2q3_p_2q4_m_q7 = s_2q3_p_2q4 * c7 - c_2q3_p_2q4 * s7;
-        let c_2q3_p_2q4_m_2q7 = c_2q3_p_2q4_m_q7 * c7 + s_2q3_p_2q4_m_q7 * s7;
-        let s_2q3_p_2q4_m_2q7 = s_2q3_p_2q4_m_q7 * c7 - c_2q3_p_2q4_m_q7 * s7;
-        let c_2q3_p_2q4_p_q7 = c_2q3_p_2q4 * c7 - s_2q3_p_2q4 * s7;
-        let s_2q3_p_2q4_p_q7 = s_2q3_p_2q4 * c7 + c_2q3_p_2q4 * s7;
-        let c_2q3_p_2q4_p_2q7 = c_2q3_p_2q4_p_q7 * c7 - s_2q3_p_2q4_p_q7 * s7;
-        let s_2q3_p_2q4_p_2q7 = s_2q3_p_2q4_p_q7 * c7 + c_2q3_p_2q4_p_q7 * s7;
-        let c_2q3_p_2q4_p_q6 = c_2q3_p_q4_p_q6 * c4 - s_2q3_p_q4_p_q6 * s4;
-        let s_2q3_p_2q4_p_q6 = s_2q3_p_q4_p_q6 * c4 + c_2q3_p_q4_p_q6 * s4;
-        let c_2q3_p_2q4_p_2q6 = c_2q3_p_2q4_p_q6 * c6 - s_2q3_p_2q4_p_q6 * s6;
-        let s_2q3_p_2q4_p_2q6 = s_2q3_p_2q4_p_q6 * c6 + c_2q3_p_2q4_p_q6 * s6;
-        let c_2q3_p_2q4_p_q5_m_2q6 = c_2q3_p_2q4_m_2q6 * c5 - s_2q3_p_2q4_m_2q6 * s5;
-        let s_2q3_p_2q4_p_q5_m_2q6 = s_2q3_p_2q4_m_2q6 * c5 + c_2q3_p_2q4_m_2q6 * s5;
-        let c_2q3_p_2q4_p_q5_m_q6 = c_2q3_p_q4_p_q5_m_q6 * c4
-            - s_2q3_p_q4_p_q5_m_q6 * s4;
-        let s_2q3_p_2q4_p_q5_m_q6 = s_2q3_p_q4_p_q5_m_q6 * c4
-            + c_2q3_p_q4_p_q5_m_q6 * s4;
-        let c_2q3_p_2q4_p_q5_p_q6 = c_2q3_p_q4_p_q5_p_q6 * c4
-            - s_2q3_p_q4_p_q5_p_q6 * s4;
-        let s_2q3_p_2q4_p_q5_p_q6 = s_2q3_p_q4_p_q5_p_q6 * c4
-            + c_2q3_p_q4_p_q5_p_q6 * s4;
-        let c_2q3_p_2q4_p_q5_p_2q6 = c_2q3_p_2q4_p_2q6 * c5 - s_2q3_p_2q4_p_2q6 * s5;
-        let s_2q3_p_2q4_p_q5_p_2q6 = s_2q3_p_2q4_p_2q6 * c5 + c_2q3_p_2q4_p_2q6 * s5;
-        let c_2q3_p_2q4_p_q5 = c_2q3_p_2q4 * c5 - s_2q3_p_2q4 * s5;
-        let s_2q3_p_2q4_p_q5 = s_2q3_p_2q4 * c5 + c_2q3_p_2q4 * s5;
-        let s_2q3_p_2q4_p_2q5 = s_2q3_p_2q4_p_q5 * c5 + c_2q3_p_2q4_p_q5 * s5;
-        let (s2, c2) = libm::sincosf(q2);
-        let s_q2_m_q3_m_q4_m_q5_m_q6 = -s_q3_p_q4_p_q5_p_q6 * c2
-            + c_q3_p_q4_p_q5_p_q6 * s2;
-        let s_q2_m_q3_m_q4_m_q5_p_q6 = -s_q3_p_q4_p_q5_m_q6 * c2
-            + c_q3_p_q4_p_q5_m_q6 * s2;
-        let s_q2_m_q3_m_q4_m_q6 = -s_q3_p_q4_p_q6 * c2 + c_q3_p_q4_p_q6 * s2;
-        let c_q2_m_q3_m_q4 = c_q3_p_q4 * c2 + s_q3_p_q4 * s2;
-        let s_q2_m_q3_m_q4 = -s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let s_q2_m_q3_m_q4_p_q6 = -s_q3_p_q4_m_q6 * c2 + c_q3_p_q4_m_q6 * s2;
-        let s_q2_m_q3_m_q4_p_q5_m_q6 = -s_q3_p_q4_m_q5_p_q6 * c2
-            + c_q3_p_q4_m_q5_p_q6 * s2;
-        let s_q2_m_q3_m_q4_p_q5_p_q6 = -s_q3_p_q4_m_q5_m_q6 * c2
-            + c_q3_p_q4_m_q5_m_q6 * s2;
-        let s_q2_m_q3 = -s3 * c2 + c3 * s2;
-        let c_q2_m_q5_m_q6 = c_q5_p_q6 * c2 + s_q5_p_q6 * s2;
-        let c_q2_m_q5_p_q6 = c_q5_m_q6 * c2 + s_q5_m_q6 * s2;
-        let c_q2_p_q5_m_q6 = c_q5_m_q6 * c2 - s_q5_m_q6 * s2;
-        let c_q2_p_q5_p_q6 = c_q5_p_q6 * c2 - s_q5_p_q6 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let s_q2_p_q3_p_q4_m_q5_m_q6 = s_q3_p_q4_m_q5_m_q6 * c2
-            + c_q3_p_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q5_p_q6 = s_q3_p_q4_m_q5_p_q6 * c2
-            + c_q3_p_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q6 = s_q3_p_q4_m_q6 * c2 + c_q3_p_q4_m_q6 * s2;
-        let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-        let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let s_q2_p_q3_p_q4_p_q6 = s_q3_p_q4_p_q6 * c2 + c_q3_p_q4_p_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q5_m_q6 = s_q3_p_q4_p_q5_m_q6 * c2
-            + c_q3_p_q4_p_q5_m_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c2
-            + c_q3_p_q4_p_q5_p_q6 * s2;
-        let qd2_qd2 = qd2 * qd2;
-        let qd2_qd3 = qd2 * qd3;
-        let qd2_qd4 = qd2 * qd4;
-        let qd2_qd5 = qd2 * qd5;
-        let qd2_qd6 = qd2 * qd6;
-        let qd2_qd7 = qd2 * qd7;
-        let qd3_qd3 = qd3 * qd3;
-        let qd3_qd4 = qd3 * qd4;
-        let qd3_qd5 = qd3 * qd5;
-        let qd3_qd6 = qd3 * qd6;
-        let qd3_qd7 = qd3 * qd7;
-        let qd4_qd4 = qd4 * qd4;
-        let qd4_qd5 = qd4 * qd5;
-        let qd4_qd6 = qd4 * qd6;
-        let qd4_qd7 = qd4 * qd7;
-        let qd5_qd5 = qd5 * qd5;
-        let qd5_qd6 = qd5 * qd6;
-        let qd5_qd7 = qd5 * qd7;
-        let qd6_qd6 = qd6 * qd6;
-        let qd6_qd7 = qd6 * qd7;
-        let h1 = qd6_qd6
-            * (8.65625 * s_q2_m_q3_m_q4_m_q5_m_q6 - 8.65625 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + 17.3125 * s_q2_m_q3_m_q4_m_q6 + 17.3125 * s_q2_m_q3_m_q4_p_q6
-                + 8.65625 * s_q2_m_q3_m_q4_p_q5_m_q6 - 8.65625 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - 17.3125 * c_q2_m_q5_m_q6 + 17.3125 * c_q2_m_q5_p_q6
-                + 17.3125 * c_q2_p_q5_m_q6 - 17.3125 * c_q2_p_q5_p_q6
-                - 8.65625 * s_q2_p_q3_p_q4_m_q5_m_q6 + 8.65625 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + 17.3125 * s_q2_p_q3_p_q4_m_q6 + 17.3125 * s_q2_p_q3_p_q4_p_q6
-                - 8.65625 * s_q2_p_q3_p_q4_p_q5_m_q6
-                + 8.65625 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd5_qd6
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6 - 34.625 * c_q2_m_q5_m_q6
-                    - 34.625 * c_q2_m_q5_p_q6 - 34.625 * c_q2_p_q5_m_q6
-                    - 34.625 * c_q2_p_q5_p_q6 - 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd5_qd5
-                * (8.65625 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_m_q5_p_q6
-                    + 8.65625 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_p_q5_p_q6 - 17.3125 * c_q2_m_q5_m_q6
-                    + 17.3125 * c_q2_m_q5_p_q6 + 17.3125 * c_q2_p_q5_m_q6
-                    - 17.3125 * c_q2_p_q5_p_q6 - 8.65625 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 8.65625 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd4_qd6
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 + 34.625 * s_q2_m_q3_m_q4_m_q6
-                    - 34.625 * s_q2_m_q3_m_q4_p_q6 + 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 - 34.625 * s_q2_p_q3_p_q4_m_q6
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 + 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd4_qd5
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd4_qd4
-                * (8.65625 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_m_q5_p_q6 + 17.3125 * s_q2_m_q3_m_q4_m_q6
-                    + 38.275 * c_q2_m_q3_m_q4 + 133.625 * s_q2_m_q3_m_q4
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q6 + 8.65625 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    - 8.65625 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_m_q5_p_q6 + 17.3125 * s_q2_p_q3_p_q4_m_q6
-                    - 38.275 * c_q2_p_q3_p_q4 + 133.625 * s_q2_p_q3_p_q4
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q6 - 8.65625 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd3_qd6
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 + 34.625 * s_q2_m_q3_m_q4_m_q6
-                    - 34.625 * s_q2_m_q3_m_q4_p_q6 + 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 - 34.625 * s_q2_p_q3_p_q4_m_q6
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 + 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd3_qd5
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd3_qd4
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 + 34.625 * s_q2_m_q3_m_q4_m_q6
-                    + 76.55 * c_q2_m_q3_m_q4 + 267.25 * s_q2_m_q3_m_q4
-                    + 34.625 * s_q2_m_q3_m_q4_p_q6 + 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 + 34.625 * s_q2_p_q3_p_q4_m_q6
-                    - 76.55 * c_q2_p_q3_p_q4 + 267.25 * s_q2_p_q3_p_q4
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd3_qd3
-                * (8.65625 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_m_q5_p_q6 + 17.3125 * s_q2_m_q3_m_q4_m_q6
-                    + 38.275 * c_q2_m_q3_m_q4 + 133.625 * s_q2_m_q3_m_q4
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q6 + 8.65625 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_p_q5_p_q6 + 710.25 * s_q2_m_q3
-                    + 710.25 * s_q2_p_q3 - 8.65625 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_m_q5_p_q6 + 17.3125 * s_q2_p_q3_p_q4_m_q6
-                    - 38.275 * c_q2_p_q3_p_q4 + 133.625 * s_q2_p_q3_p_q4
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q6 - 8.65625 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd2_qd6
-                * (-17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 - 34.625 * s_q2_m_q3_m_q4_m_q6
-                    + 34.625 * s_q2_m_q3_m_q4_p_q6 - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6 + 34.625 * c_q2_m_q5_m_q6
-                    + 34.625 * c_q2_m_q5_p_q6 - 34.625 * c_q2_p_q5_m_q6
-                    - 34.625 * c_q2_p_q5_p_q6 + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 - 34.625 * s_q2_p_q3_p_q4_m_q6
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 + 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd2_qd5
-                * (-17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6 + 34.625 * c_q2_m_q5_m_q6
-                    - 34.625 * c_q2_m_q5_p_q6 + 34.625 * c_q2_p_q5_m_q6
-                    - 34.625 * c_q2_p_q5_p_q6 + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd2_qd4
-                * (-17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 - 34.625 * s_q2_m_q3_m_q4_m_q6
-                    - 76.55 * c_q2_m_q3_m_q4 - 267.25 * s_q2_m_q3_m_q4
-                    - 34.625 * s_q2_m_q3_m_q4_p_q6 - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 + 34.625 * s_q2_p_q3_p_q4_m_q6
-                    - 76.55 * c_q2_p_q3_p_q4 + 267.25 * s_q2_p_q3_p_q4
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd2_qd3
-                * (-17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 - 34.625 * s_q2_m_q3_m_q4_m_q6
-                    - 76.55 * c_q2_m_q3_m_q4 - 267.25 * s_q2_m_q3_m_q4
-                    - 34.625 * s_q2_m_q3_m_q4_p_q6 - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6 - 1420.5 * s_q2_m_q3
-                    + 1420.5 * s_q2_p_q3 - 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 + 34.625 * s_q2_p_q3_p_q4_m_q6
-                    - 76.55 * c_q2_p_q3_p_q4 + 267.25 * s_q2_p_q3_p_q4
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd2_qd2
-                * (8.65625 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_m_q5_p_q6 + 17.3125 * s_q2_m_q3_m_q4_m_q6
-                    + 38.275 * c_q2_m_q3_m_q4 + 133.625 * s_q2_m_q3_m_q4
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q6 + 8.65625 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_p_q5_p_q6 + 710.25 * s_q2_m_q3
-                    - 17.3125 * c_q2_m_q5_m_q6 + 17.3125 * c_q2_m_q5_p_q6 + 795.0 * s2
-                    + 17.3125 * c_q2_p_q5_m_q6 - 17.3125 * c_q2_p_q5_p_q6
-                    + 710.25 * s_q2_p_q3 - 8.65625 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_m_q5_p_q6 + 17.3125 * s_q2_p_q3_p_q4_m_q6
-                    - 38.275 * c_q2_p_q3_p_q4 + 133.625 * s_q2_p_q3_p_q4
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q6 - 8.65625 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5_p_q6);
-        let h2 = qd6_qd7
-            * (-5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7 + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - 5.85 * c_q3_p_q4_m_q5_m_q6 - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 10.125 * c_q3_p_q4_m_q5_m_2q7
-                + 5.8 * s_q3_p_q4_m_q5_m_2q7 + 10.125 * c_q3_p_q4_m_q5_p_2q7
-                + 5.8 * s_q3_p_q4_m_q5_p_2q7 - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7 - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + 10.125 * c_q3_p_q4_m_q6_m_2q7 - 5.8 * s_q3_p_q4_m_q6_m_2q7
-                + 11.7 * c_q3_p_q4_m_q6 + 10.125 * c_q3_p_q4_m_q6_p_2q7
-                + 5.8 * s_q3_p_q4_m_q6_p_2q7 - 10.125 * c_q3_p_q4_p_q6_m_2q7
-                + 5.8 * s_q3_p_q4_p_q6_m_2q7 - 11.7 * c_q3_p_q4_p_q6
-                - 10.125 * c_q3_p_q4_p_q6_p_2q7 - 5.8 * s_q3_p_q4_p_q6_p_2q7
-                - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7 + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - 5.85 * c_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 + 10.125 * c_q3_p_q4_p_q5_m_2q7
-                - 5.8 * s_q3_p_q4_p_q5_m_2q7 - 10.125 * c_q3_p_q4_p_q5_p_2q7
-                - 5.8 * s_q3_p_q4_p_q5_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7)
-            + qd6_qd6
-                * (-17.3125 * c_q5_m_q6 + 17.3125 * c_q5_p_q6 + 22.50625 * c_q3_m_q5_m_q6
-                    - 22.50625 * c_q3_m_q5_p_q6 - 22.50625 * c_q3_p_q5_m_q6
-                    + 22.50625 * c_q3_p_q5_p_q6 - 2.53125 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 17.745312 * c_q3_p_q4_m_q5_m_q6
-                    + 0.9521875 * s_q3_p_q4_m_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 17.745312 * c_q3_p_q4_m_q5_p_q6
-                    - 0.9521875 * s_q3_p_q4_m_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_p_2q7 + 5.0625 * c_q3_p_q4_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q6_m_2q7 - 5.0625 * c_q3_p_q4_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_m_2q7 - 5.0625 * c_q3_p_q4_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_p_2q7 - 2.53125 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_m_2q7 - 17.745312 * c_q3_p_q4_p_q5_m_q6
-                    - 0.9521875 * s_q3_p_q4_p_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 17.745312 * c_q3_p_q4_p_q5_p_q6
-                    + 0.9521875 * s_q3_p_q4_p_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_p_2q7)
-            + qd5_qd7
-                * (2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_m_2q7 + 5.0625 * c_q3_p_q4_m_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_p_2q7 + 10.125 * c_q3_p_q4_m_2q7
-                    - 5.8 * s_q3_p_q4_m_2q7 - 10.125 * c_q3_p_q4_p_2q7
-                    - 5.8 * s_q3_p_q4_p_2q7 - 5.0625 * c_q3_p_q4_p_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_m_2q7 + 5.0625 * c_q3_p_q4_p_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd5_qd6
-                * (34.625 * c_q5_m_q6 + 34.625 * c_q5_p_q6 + 45.0125 * c_q3_m_q5_m_q6
-                    + 45.0125 * c_q3_m_q5_p_q6 + 45.0125 * c_q3_p_q5_m_q6
-                    + 45.0125 * c_q3_p_q5_p_q6 + 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_m_2q6 + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + 35.490623 * c_q3_p_q4_m_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_m_q5_m_q6 - 5.0625 * c_q3_p_q4_m_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_2q7 + 75.31687 * c_q3_p_q4_m_q5
-                    - 5.0625 * c_q3_p_q4_m_q5_p_2q7 - 2.9 * s_q3_p_q4_m_q5_p_2q7
-                    + 35.490623 * c_q3_p_q4_m_q5_p_q6 + 1.904375 * s_q3_p_q4_m_q5_p_q6
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_m_2q7 + 30.225 * c_q3_p_q4_m_2q6
-                    - 17.1 * s_q3_p_q4_m_2q6 - 5.0625 * c_q3_p_q4_m_2q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q6_p_2q7 + 5.0625 * c_q3_p_q4_p_2q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q6_m_2q7 - 30.225 * c_q3_p_q4_p_2q6
-                    - 17.1 * s_q3_p_q4_p_2q6 + 5.0625 * c_q3_p_q4_p_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_m_2q6 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 75.31687 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 35.490623 * c_q3_p_q4_p_q5_p_q6 + 1.904375 * s_q3_p_q4_p_q5_p_q6
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_p_2q6 + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd5_qd5
-                * (-17.3125 * c_q5_m_q6 + 17.3125 * c_q5_p_q6 + 22.50625 * c_q3_m_q5_m_q6
-                    - 22.50625 * c_q3_m_q5_p_q6 - 22.50625 * c_q3_p_q5_m_q6
-                    + 22.50625 * c_q3_p_q5_p_q6 + 1.265625 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - 7.55625 * c_q3_p_q4_m_q5_m_2q6
-                    + 4.275 * s_q3_p_q4_m_q5_m_2q6
-                    + 1.265625 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 17.745312 * c_q3_p_q4_m_q5_m_q6
-                    + 0.9521875 * s_q3_p_q4_m_q5_m_q6
-                    - 2.53125 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 17.745312 * c_q3_p_q4_m_q5_p_q6
-                    - 0.9521875 * s_q3_p_q4_m_q5_p_q6
-                    + 2.53125 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 1.265625 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + 7.55625 * c_q3_p_q4_m_q5_p_2q6
-                    + 4.275 * s_q3_p_q4_m_q5_p_2q6
-                    - 1.265625 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                    - 1.265625 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + 7.55625 * c_q3_p_q4_p_q5_m_2q6
-                    - 4.275 * s_q3_p_q4_p_q5_m_2q6
-                    - 1.265625 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_q6_m_2q7 - 17.745312 * c_q3_p_q4_p_q5_m_q6
-                    - 0.9521875 * s_q3_p_q4_p_q5_m_q6
-                    - 2.53125 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 17.745312 * c_q3_p_q4_p_q5_p_q6
-                    + 0.9521875 * s_q3_p_q4_p_q5_p_q6
-                    + 2.53125 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 1.265625 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 7.55625 * c_q3_p_q4_p_q5_p_2q6
-                    - 4.275 * s_q3_p_q4_p_q5_p_2q6
-                    + 1.265625 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd4_qd7
-                * (-5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_m_2q7 + 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_p_2q7 - 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 11.7 * c_q3_p_q4_m_q6
-                    - 11.7 * c_q3_p_q4_p_q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_m_2q7 - 7.59375 * c_q3_p_q4_p_2q5_p_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_p_2q7 - 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
-            + qd4_qd6
-                * (7.55625 * c_q3_p_q4_m_2q5_m_2q6 - 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_m_2q6 + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_m_q5_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_2q7 - 75.31687 * c_q3_p_q4_m_q5
-                    + 5.0625 * c_q3_p_q4_m_q5_p_2q7 + 2.9 * s_q3_p_q4_m_q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_m_2q7 + 5.0625 * c_q3_p_q4_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_m_2q7 - 5.0625 * c_q3_p_q4_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_p_2q7 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_m_2q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 75.31687 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_p_2q6 - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - 7.55625 * c_q3_p_q4_p_2q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd5
-                * (7.55625 * c_q3_p_q4_m_2q5_m_2q6 - 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    - 5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_m_2q7 + 30.220736 * c_q3_p_q4_m_2q5
-                    - 7.59375 * c_q3_p_q4_m_2q5_p_2q7 - 4.35 * s_q3_p_q4_m_2q5_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_m_2q5_p_2q6 + 2.53125 * c_q3_p_q4_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_2q6
-                    + 8.55 * s_q3_p_q4_m_2q6 + 2.53125 * c_q3_p_q4_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q7 - 135.675 * c_q3_p_q4
-                    - 5.0625 * c_q3_p_q4_p_2q7 - 2.9 * s_q3_p_q4_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q6_m_2q7 - 1.45 * s_q3_p_q4_p_2q6_m_2q7
-                    - 15.1125 * c_q3_p_q4_p_2q6 - 8.55 * s_q3_p_q4_p_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q6_p_2q7 + 1.45 * s_q3_p_q4_p_2q6_p_2q7
-                    + 7.55625 * c_q3_p_q4_p_2q5_m_2q6 - 4.275 * s_q3_p_q4_p_2q5_m_2q6
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_m_2q7 + 30.220736 * c_q3_p_q4_p_2q5
-                    - 7.59375 * c_q3_p_q4_p_2q5_p_2q7 - 4.35 * s_q3_p_q4_p_2q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd4
-                * (-3.778125 * c_q3_p_q4_m_2q5_m_2q6 + 2.1375 * s_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 3.796875 * c_q3_p_q4_m_2q5_m_2q7 - 2.175 * s_q3_p_q4_m_2q5_m_2q7
-                    - 15.110368 * c_q3_p_q4_m_2q5 + 3.796875 * c_q3_p_q4_m_2q5_p_2q7
-                    + 2.175 * s_q3_p_q4_m_2q5_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 3.778125 * c_q3_p_q4_m_2q5_p_2q6 - 2.1375 * s_q3_p_q4_m_2q5_p_2q6
-                    - 1.265625 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 7.55625 * c_q3_p_q4_m_q5_m_2q6
-                    - 4.275 * s_q3_p_q4_m_q5_m_2q6
-                    - 1.265625 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 17.745312 * c_q3_p_q4_m_q5_m_q6
-                    - 0.9521875 * s_q3_p_q4_m_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 17.745312 * c_q3_p_q4_m_q5_p_q6
-                    + 0.9521875 * s_q3_p_q4_m_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 1.265625 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 7.55625 * c_q3_p_q4_m_q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_q5_p_2q6
-                    + 1.265625 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.265625 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 7.55625 * c_q3_p_q4_p_q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_q5_m_2q6
-                    + 1.265625 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 17.745312 * c_q3_p_q4_p_q5_m_q6
-                    + 0.9521875 * s_q3_p_q4_p_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 17.745312 * c_q3_p_q4_p_q5_p_q6
-                    - 0.9521875 * s_q3_p_q4_p_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 1.265625 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + 7.55625 * c_q3_p_q4_p_q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 3.778125 * c_q3_p_q4_p_2q5_m_2q6 - 2.1375 * s_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 3.796875 * c_q3_p_q4_p_2q5_m_2q7 + 2.175 * s_q3_p_q4_p_2q5_m_2q7
-                    + 15.110368 * c_q3_p_q4_p_2q5 - 3.796875 * c_q3_p_q4_p_2q5_p_2q7
-                    - 2.175 * s_q3_p_q4_p_2q5_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                    + 3.778125 * c_q3_p_q4_p_2q5_p_2q6 + 2.1375 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd7
-                * (-5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_m_2q7 + 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_p_2q7 - 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 11.7 * c_q3_p_q4_m_q6
-                    - 11.7 * c_q3_p_q4_p_q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_m_2q7 - 7.59375 * c_q3_p_q4_p_2q5_p_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_p_2q7 - 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
-            + qd3_qd6
-                * (7.55625 * c_q3_p_q4_m_2q5_m_2q6 - 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_m_2q6 + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_m_q5_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_2q7 - 75.31687 * c_q3_p_q4_m_q5
-                    + 5.0625 * c_q3_p_q4_m_q5_p_2q7 + 2.9 * s_q3_p_q4_m_q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_m_2q7 + 5.0625 * c_q3_p_q4_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_m_2q7 - 5.0625 * c_q3_p_q4_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_p_2q7 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_m_2q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 75.31687 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_p_2q6 - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - 7.55625 * c_q3_p_q4_p_2q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd5
-                * (7.55625 * c_q3_p_q4_m_2q5_m_2q6 - 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    - 5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_m_2q7 + 30.220736 * c_q3_p_q4_m_2q5
-                    - 7.59375 * c_q3_p_q4_m_2q5_p_2q7 - 4.35 * s_q3_p_q4_m_2q5_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_m_2q5_p_2q6 + 2.53125 * c_q3_p_q4_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_2q6
-                    + 8.55 * s_q3_p_q4_m_2q6 + 2.53125 * c_q3_p_q4_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q7 - 135.675 * c_q3_p_q4
-                    - 5.0625 * c_q3_p_q4_p_2q7 - 2.9 * s_q3_p_q4_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q6_m_2q7 - 1.45 * s_q3_p_q4_p_2q6_m_2q7
-                    - 15.1125 * c_q3_p_q4_p_2q6 - 8.55 * s_q3_p_q4_p_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q6_p_2q7 + 1.45 * s_q3_p_q4_p_2q6_p_2q7
-                    + 7.55625 * c_q3_p_q4_p_2q5_m_2q6 - 4.275 * s_q3_p_q4_p_2q5_m_2q6
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_m_2q7 + 30.220736 * c_q3_p_q4_p_2q5
-                    - 7.59375 * c_q3_p_q4_p_2q5_p_2q7 - 4.35 * s_q3_p_q4_p_2q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd4
-                * (-7.55625 * c_q3_p_q4_m_2q5_m_2q6 + 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    + 5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_m_2q5_m_2q7 - 30.220736 * c_q3_p_q4_m_2q5
-                    + 7.59375 * c_q3_p_q4_m_2q5_p_2q7 + 4.35 * s_q3_p_q4_m_2q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_m_2q6 - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 35.490623 * c_q3_p_q4_m_q5_m_q6
-                    - 1.904375 * s_q3_p_q4_m_q5_m_q6 + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 35.490623 * c_q3_p_q4_m_q5_p_q6
-                    + 1.904375 * s_q3_p_q4_m_q5_p_q6 - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_m_2q6 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_m_q6 + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 35.490623 * c_q3_p_q4_p_q5_p_q6
-                    - 1.904375 * s_q3_p_q4_p_q5_p_q6 - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_p_2q6 - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_m_2q6
-                    - 4.275 * s_q3_p_q4_p_2q5_m_2q6 + 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_m_2q7 + 30.220736 * c_q3_p_q4_p_2q5
-                    - 7.59375 * c_q3_p_q4_p_2q5_p_2q7 - 4.35 * s_q3_p_q4_p_2q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (-22.50625 * c_q3_m_q5_m_q6 + 22.50625 * c_q3_m_q5_p_q6 - 47.8 * c3
-                    + 22.50625 * c_q3_p_q5_m_q6 - 22.50625 * c_q3_p_q5_p_q6
-                    - 3.778125 * c_q3_p_q4_m_2q5_m_2q6 + 2.1375 * s_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 3.796875 * c_q3_p_q4_m_2q5_m_2q7 - 2.175 * s_q3_p_q4_m_2q5_m_2q7
-                    - 15.110368 * c_q3_p_q4_m_2q5 + 3.796875 * c_q3_p_q4_m_2q5_p_2q7
-                    + 2.175 * s_q3_p_q4_m_2q5_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 3.778125 * c_q3_p_q4_m_2q5_p_2q6 - 2.1375 * s_q3_p_q4_m_2q5_p_2q6
-                    - 1.265625 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 7.55625 * c_q3_p_q4_m_q5_m_2q6
-                    - 4.275 * s_q3_p_q4_m_q5_m_2q6
-                    - 1.265625 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 17.745312 * c_q3_p_q4_m_q5_m_q6
-                    - 0.9521875 * s_q3_p_q4_m_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 17.745312 * c_q3_p_q4_m_q5_p_q6
-                    + 0.9521875 * s_q3_p_q4_m_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 1.265625 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 7.55625 * c_q3_p_q4_m_q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_q5_p_2q6
-                    + 1.265625 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.265625 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 7.55625 * c_q3_p_q4_p_q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_q5_m_2q6
-                    + 1.265625 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 17.745312 * c_q3_p_q4_p_q5_m_q6
-                    + 0.9521875 * s_q3_p_q4_p_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 17.745312 * c_q3_p_q4_p_q5_p_q6
-                    - 0.9521875 * s_q3_p_q4_p_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 1.265625 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + 7.55625 * c_q3_p_q4_p_q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 3.778125 * c_q3_p_q4_p_2q5_m_2q6 - 2.1375 * s_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 3.796875 * c_q3_p_q4_p_2q5_m_2q7 + 2.175 * s_q3_p_q4_p_2q5_m_2q7
-                    + 15.110368 * c_q3_p_q4_p_2q5 - 3.796875 * c_q3_p_q4_p_2q5_p_2q7
-                    - 2.175 * s_q3_p_q4_p_2q5_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                    + 3.778125 * c_q3_p_q4_p_2q5_p_2q6 + 2.1375 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd2_qd6
-                * (-70.98125 * s6 - 1.904375 * c_q5_m_q6 - 1.904375 * c_q5_p_q6
-                    - 22.50625 * s_q4_m_q5_m_q6 - 22.50625 * s_q4_m_q5_p_q6
-                    + 45.0125 * s_q4_m_q6 - 45.0125 * s_q4_p_q6
-                    - 22.50625 * s_q4_p_q5_m_q6 - 22.50625 * s_q4_p_q5_p_q6
-                    - 17.3125 * s_q3_p_q4_m_q5_m_q6 - 17.3125 * s_q3_p_q4_m_q5_p_q6
-                    + 34.625 * s_q3_p_q4_m_q6 - 34.625 * s_q3_p_q4_p_q6
-                    - 17.3125 * s_q3_p_q4_p_q5_m_q6 - 17.3125 * s_q3_p_q4_p_q5_p_q6
-                    - 22.50625 * s_2q3_p_q4_m_q5_m_q6 - 22.50625 * s_2q3_p_q4_m_q5_p_q6
-                    + 45.0125 * s_2q3_p_q4_m_q6 - 45.0125 * s_2q3_p_q4_p_q6
-                    - 22.50625 * s_2q3_p_q4_p_q5_m_q6 - 22.50625 * s_2q3_p_q4_p_q5_p_q6
-                    + 8.55 * c_2q3_p_2q4_m_q5_m_2q6 + 15.1125 * s_2q3_p_2q4_m_q5_m_2q6
-                    + 0.9521875 * c_2q3_p_2q4_m_q5_m_q6
-                    - 17.745312 * s_2q3_p_2q4_m_q5_m_q6
-                    + 0.9521875 * c_2q3_p_2q4_m_q5_p_q6
-                    - 17.745312 * s_2q3_p_2q4_m_q5_p_q6 - 8.55 * c_2q3_p_2q4_m_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_m_q5_p_2q6 - 12.825 * c_2q3_p_2q4_m_2q6
-                    - 22.66875 * s_2q3_p_2q4_m_2q6 - 1.904375 * c_2q3_p_2q4_m_q6
-                    + 35.490623 * s_2q3_p_2q4_m_q6 + 1.904375 * c_2q3_p_2q4_p_q6
-                    - 35.490623 * s_2q3_p_2q4_p_q6 - 12.825 * c_2q3_p_2q4_p_2q6
-                    + 22.66875 * s_2q3_p_2q4_p_2q6 + 8.55 * c_2q3_p_2q4_p_q5_m_2q6
-                    + 15.1125 * s_2q3_p_2q4_p_q5_m_2q6
-                    + 0.9521875 * c_2q3_p_2q4_p_q5_m_q6
-                    - 17.745312 * s_2q3_p_2q4_p_q5_m_q6
-                    + 0.9521875 * c_2q3_p_2q4_p_q5_p_q6
-                    - 17.745312 * s_2q3_p_2q4_p_q5_p_q6 - 8.55 * c_2q3_p_2q4_p_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_p_q5_p_2q6)
-            + qd2_qd5
-                * (1.904375 * c_q5_m_q6 - 1.904375 * c_q5_p_q6 + 30.220736 * s_2q5
-                    - 22.50625 * s_q4_m_q5_m_q6 + 22.50625 * s_q4_m_q5_p_q6
-                    + 22.50625 * s_q4_p_q5_m_q6 - 22.50625 * s_q4_p_q5_p_q6
-                    - 17.3125 * s_q3_p_q4_m_q5_m_q6 + 17.3125 * s_q3_p_q4_m_q5_p_q6
-                    + 17.3125 * s_q3_p_q4_p_q5_m_q6 - 17.3125 * s_q3_p_q4_p_q5_p_q6
-                    - 22.50625 * s_2q3_p_q4_m_q5_m_q6 + 22.50625 * s_2q3_p_q4_m_q5_p_q6
-                    + 22.50625 * s_2q3_p_q4_p_q5_m_q6 - 22.50625 * s_2q3_p_q4_p_q5_p_q6
-                    - 15.110368 * s_2q3_p_2q4_m_2q5 + 4.275 * c_2q3_p_2q4_m_q5_m_2q6
-                    + 7.55625 * s_2q3_p_2q4_m_q5_m_2q6
-                    + 0.9521875 * c_2q3_p_2q4_m_q5_m_q6
-                    - 17.745312 * s_2q3_p_2q4_m_q5_m_q6
-                    - 0.9521875 * c_2q3_p_2q4_m_q5_p_q6
-                    + 17.745312 * s_2q3_p_2q4_m_q5_p_q6 + 4.275 * c_2q3_p_2q4_m_q5_p_2q6
-                    - 7.55625 * s_2q3_p_2q4_m_q5_p_2q6 - 4.275 * c_2q3_p_2q4_p_q5_m_2q6
-                    - 7.55625 * s_2q3_p_2q4_p_q5_m_2q6
-                    - 0.9521875 * c_2q3_p_2q4_p_q5_m_q6
-                    + 17.745312 * s_2q3_p_2q4_p_q5_m_q6
-                    + 0.9521875 * c_2q3_p_2q4_p_q5_p_q6
-                    - 17.745312 * s_2q3_p_2q4_p_q5_p_q6 - 4.275 * c_2q3_p_2q4_p_q5_p_2q6
-                    + 7.55625 * s_2q3_p_2q4_p_q5_p_2q6 + 15.110368 * s_2q3_p_2q4_p_2q5)
-            + qd2_qd4
-                * (22.50625 * s_q4_m_q5_m_q6 - 22.50625 * s_q4_m_q5_p_q6
-                    - 45.0125 * s_q4_m_q6 + 99.515 * c4 - 347.425 * s4
-                    - 45.0125 * s_q4_p_q6 + 22.50625 * s_q4_p_q5_m_q6
-                    - 22.50625 * s_q4_p_q5_p_q6 + 17.3125 * s_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q3_p_q4_m_q5_p_q6 - 34.625 * s_q3_p_q4_m_q6
-                    + 76.55 * c_q3_p_q4 - 267.25 * s_q3_p_q4 - 34.625 * s_q3_p_q4_p_q6
-                    + 17.3125 * s_q3_p_q4_p_q5_m_q6 - 17.3125 * s_q3_p_q4_p_q5_p_q6
-                    + 22.50625 * s_2q3_p_q4_m_q5_m_q6 - 22.50625 * s_2q3_p_q4_m_q5_p_q6
-                    - 45.0125 * s_2q3_p_q4_m_q6 + 99.515 * c_2q3_p_q4
-                    - 347.425 * s_2q3_p_q4 - 45.0125 * s_2q3_p_q4_p_q6
-                    + 22.50625 * s_2q3_p_q4_p_q5_m_q6 - 22.50625 * s_2q3_p_q4_p_q5_p_q6
-                    + 15.110368 * s_2q3_p_2q4_m_2q5 - 8.55 * c_2q3_p_2q4_m_q5_m_2q6
-                    - 15.1125 * s_2q3_p_2q4_m_q5_m_2q6 - 1.904375 * c_2q3_p_2q4_m_q5_m_q6
-                    + 35.490623 * s_2q3_p_2q4_m_q5_m_q6
-                    + 1.904375 * c_2q3_p_2q4_m_q5_p_q6
-                    - 35.490623 * s_2q3_p_2q4_m_q5_p_q6 - 8.55 * c_2q3_p_2q4_m_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_m_q5_p_2q6 + 12.825 * c_2q3_p_2q4_m_2q6
-                    + 22.66875 * s_2q3_p_2q4_m_2q6 + 3.80875 * c_2q3_p_2q4_m_q6
-                    - 70.98125 * s_2q3_p_2q4_m_q6 - 336.55475 * s_2q3_p_2q4
-                    + 3.80875 * c_2q3_p_2q4_p_q6 - 70.98125 * s_2q3_p_2q4_p_q6
-                    - 12.825 * c_2q3_p_2q4_p_2q6 + 22.66875 * s_2q3_p_2q4_p_2q6
-                    - 8.55 * c_2q3_p_2q4_p_q5_m_2q6 - 15.1125 * s_2q3_p_2q4_p_q5_m_2q6
-                    - 1.904375 * c_2q3_p_2q4_p_q5_m_q6
-                    + 35.490623 * s_2q3_p_2q4_p_q5_m_q6
-                    + 1.904375 * c_2q3_p_2q4_p_q5_p_q6
-                    - 35.490623 * s_2q3_p_2q4_p_q5_p_q6 - 8.55 * c_2q3_p_2q4_p_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_p_q5_p_2q6 + 15.110368 * s_2q3_p_2q4_p_2q5)
-            + qd2_qd3
-                * (-1420.5 * s3 + 17.3125 * s_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q3_p_q4_m_q5_p_q6 - 34.625 * s_q3_p_q4_m_q6
-                    + 76.55 * c_q3_p_q4 - 267.25 * s_q3_p_q4 - 34.625 * s_q3_p_q4_p_q6
-                    + 17.3125 * s_q3_p_q4_p_q5_m_q6 - 17.3125 * s_q3_p_q4_p_q5_p_q6
-                    - 1709.28 * s_2q3 + 45.0125 * s_2q3_p_q4_m_q5_m_q6
-                    - 45.0125 * s_2q3_p_q4_m_q5_p_q6 - 90.025 * s_2q3_p_q4_m_q6
-                    + 199.03 * c_2q3_p_q4 - 694.85 * s_2q3_p_q4
-                    - 90.025 * s_2q3_p_q4_p_q6 + 45.0125 * s_2q3_p_q4_p_q5_m_q6
-                    - 45.0125 * s_2q3_p_q4_p_q5_p_q6 + 15.110368 * s_2q3_p_2q4_m_2q5
-                    - 8.55 * c_2q3_p_2q4_m_q5_m_2q6 - 15.1125 * s_2q3_p_2q4_m_q5_m_2q6
-                    - 1.904375 * c_2q3_p_2q4_m_q5_m_q6
-                    + 35.490623 * s_2q3_p_2q4_m_q5_m_q6
-                    + 1.904375 * c_2q3_p_2q4_m_q5_p_q6
-                    - 35.490623 * s_2q3_p_2q4_m_q5_p_q6 - 8.55 * c_2q3_p_2q4_m_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_m_q5_p_2q6 + 12.825 * c_2q3_p_2q4_m_2q6
-                    + 22.66875 * s_2q3_p_2q4_m_2q6 + 3.80875 * c_2q3_p_2q4_m_q6
-                    - 70.98125 * s_2q3_p_2q4_m_q6 - 336.55475 * s_2q3_p_2q4
-                    + 3.80875 * c_2q3_p_2q4_p_q6 - 70.98125 * s_2q3_p_2q4_p_q6
-                    - 12.825 * c_2q3_p_2q4_p_2q6 + 22.66875 * s_2q3_p_2q4_p_2q6
-                    - 8.55 * c_2q3_p_2q4_p_q5_m_2q6 - 15.1125 * s_2q3_p_2q4_p_q5_m_2q6
-                    - 1.904375 * c_2q3_p_2q4_p_q5_m_q6
-                    + 35.490623 * s_2q3_p_2q4_p_q5_m_q6
-                    + 1.904375 * c_2q3_p_2q4_p_q5_p_q6
-                    - 35.490623 * s_2q3_p_2q4_p_q5_p_q6 - 8.55 * c_2q3_p_2q4_p_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_p_q5_p_2q6 + 15.110368 * s_2q3_p_2q4_p_2q5);
-        let h3 = -13935.105 * c3 - 2621.7224 * c_q3_p_q4 - 750.9555 * s_q3_p_q4
-            + qd4_qd4 * (99.515 * c4 - 347.425 * s4)
-            + qd3_qd4 * (199.03 * c4 - 694.85 * s4) + qd2_qd5 * 142.5 * c_q3_p_q4
-            + qd2_qd2
-                * (710.25 * s3 - 38.275 * c_q3_p_q4 + 133.625 * s_q3_p_q4
-                    + 854.64 * s_2q3);
-        let h4 = 169.83563 * c_q3_p_q4_m_q5_m_q6 - 169.83563 * c_q3_p_q4_m_q5_p_q6
-            - 339.67126 * c_q3_p_q4_m_q6 - 2621.7224 * c_q3_p_q4 - 750.9555 * s_q3_p_q4
-            - 339.67126 * c_q3_p_q4_p_q6 + 169.83563 * c_q3_p_q4_p_q5_m_q6
-            - 169.83563 * c_q3_p_q4_p_q5_p_q6
-            + qd6_qd7 * (11.7 * s_q5_m_q6 + 11.7 * s_q5_p_q6)
-            + qd6_qd6 * (-3.80875 * c6 + 35.490623 * s_q5_m_q6 - 35.490623 * s_q5_p_q6)
-            + qd5_qd7 * (-11.7 * s_q5_m_q6 + 11.7 * s_q5_p_q6)
-            + qd5_qd6
-                * (17.1 * c_q5_m_2q6 + 30.225 * s_q5_m_2q6 - 70.98125 * s_q5_m_q6
-                    - 150.63374 * s5 - 70.98125 * s_q5_p_q6 - 17.1 * c_q5_p_2q6
-                    + 30.225 * s_q5_p_2q6)
-            + qd5_qd5
-                * (-8.55 * c_q5_m_2q6 - 15.1125 * s_q5_m_2q6 + 35.490623 * s_q5_m_q6
-                    - 35.490623 * s_q5_p_q6 - 8.55 * c_q5_p_2q6 + 15.1125 * s_q5_p_2q6)
-            + qd4_qd7
-                * (-8.7 * c_2q5_m_2q7 - 15.1875 * s_2q5_m_2q7 - 8.7 * c_2q5_p_2q7
-                    + 15.1875 * s_2q5_p_2q7)
-            + qd4_qd6 * (-141.9625 * s6 - 3.80875 * c_q5_m_q6 - 3.80875 * c_q5_p_q6)
-            + qd4_qd5
-                * (3.80875 * c_q5_m_q6 - 3.80875 * c_q5_p_q6 + 8.7 * c_2q5_m_2q7
-                    + 15.1875 * s_2q5_m_2q7 - 60.44147 * s_2q5 - 8.7 * c_2q5_p_2q7
-                    + 15.1875 * s_2q5_p_2q7)
-            + qd3_qd7
-                * (-8.7 * c_2q5_m_2q7 - 15.1875 * s_2q5_m_2q7 - 8.7 * c_2q5_p_2q7
-                    + 15.1875 * s_2q5_p_2q7)
-            + qd3_qd6 * (-141.9625 * s6 - 3.80875 * c_q5_m_q6 - 3.80875 * c_q5_p_q6)
-            + qd3_qd5
-                * (3.80875 * c_q5_m_q6 - 3.80875 * c_q5_p_q6 + 8.7 * c_2q5_m_2q7
-                    + 15.1875 * s_2q5_m_2q7 - 60.44147 * s_2q5 - 8.7 * c_2q5_p_2q7
-                    + 15.1875 * s_2q5_p_2q7) + qd3_qd3 * (-99.515 * c4 + 347.425 * s4)
-            + qd2_qd7
-                * (-5.85 * c_q3_p_q4_m_q5_m_q6 + 5.85 * c_q3_p_q4_m_q5_p_q6
-                    + 11.7 * c_q3_p_q4_m_q6 + 11.7 * c_q3_p_q4_p_q6
-                    - 5.85 * c_q3_p_q4_p_q5_m_q6 + 5.85 * c_q3_p_q4_p_q5_p_q6)
-            + qd2_qd6
-                * (35.490623 * c_q3_p_q4_m_q5_m_q6 + 1.904375 * s_q3_p_q4_m_q5_m_q6
-                    + 35.490623 * c_q3_p_q4_m_q5_p_q6 + 1.904375 * s_q3_p_q4_m_q5_p_q6
-                    - 35.490623 * c_q3_p_q4_p_q5_m_q6 - 1.904375 * s_q3_p_q4_p_q5_m_q6
-                    - 35.490623 * c_q3_p_q4_p_q5_p_q6 - 1.904375 * s_q3_p_q4_p_q5_p_q6)
-            + qd2_qd5
-                * (35.490623 * c_q3_p_q4_m_q5_m_q6 + 1.904375 * s_q3_p_q4_m_q5_m_q6
-                    - 35.490623 * c_q3_p_q4_m_q5_p_q6 - 1.904375 * s_q3_p_q4_m_q5_p_q6
-                    + 142.5 * c_q3_p_q4 + 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_m_q6 - 35.490623 * c_q3_p_q4_p_q5_p_q6
-                    - 1.904375 * s_q3_p_q4_p_q5_p_q6)
-            + qd2_qd2
-                * (-49.7575 * c4 + 173.7125 * s4 - 8.65625 * s_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q3_p_q4_m_q5_p_q6 + 17.3125 * s_q3_p_q4_m_q6
-                    - 38.275 * c_q3_p_q4 + 133.625 * s_q3_p_q4 + 17.3125 * s_q3_p_q4_p_q6
-                    - 8.65625 * s_q3_p_q4_p_q5_m_q6 + 8.65625 * s_q3_p_q4_p_q5_p_q6
-                    - 49.7575 * c_2q3_p_q4 + 173.7125 * s_2q3_p_q4
-                    + 168.27737 * s_2q3_p_2q4);
-        let h5 = -169.83563 * c_q3_p_q4_m_q5_m_q6 - 7.3575 * c_q3_p_q4_m_q5_m_q7
-            + 8.829 * c_q3_p_q4_m_q5 - 7.3575 * c_q3_p_q4_m_q5_p_q7
-            + 169.83563 * c_q3_p_q4_m_q5_p_q6 + 169.83563 * c_q3_p_q4_p_q5_m_q6
-            - 7.3575 * c_q3_p_q4_p_q5_m_q7 + 8.829 * c_q3_p_q4_p_q5
-            - 7.3575 * c_q3_p_q4_p_q5_p_q7 - 169.83563 * c_q3_p_q4_p_q5_p_q6
-            + qd6_qd7
-                * (-11.6 * c_q6_m_2q7 - 20.25 * s_q6_m_2q7 - 23.4 * s6
-                    + 11.6 * c_q6_p_2q7 - 20.25 * s_q6_p_2q7)
-            + qd6_qd6
-                * (5.8 * c_q6_m_2q7 + 10.125 * s_q6_m_2q7 + 5.8 * c_q6_p_2q7
-                    - 10.125 * s_q6_p_2q7)
-            + qd5_qd7
-                * (11.6 * c_2q7 - 20.25 * s_2q7 - 5.8 * c_2q6_m_2q7
-                    - 10.125 * s_2q6_m_2q7 - 5.8 * c_2q6_p_2q7 + 10.125 * s_2q6_p_2q7)
-            + qd5_qd6
-                * (5.8 * c_2q6_m_2q7 + 10.125 * s_2q6_m_2q7 + 34.2 * c_2q6
-                    - 60.45 * s_2q6 - 5.8 * c_2q6_p_2q7 + 10.125 * s_2q6_p_2q7)
-            + qd4_qd7
-                * (-2.9 * c_q5_m_2q6_m_2q7 - 5.0625 * s_q5_m_2q6_m_2q7
-                    - 2.9 * c_q5_m_2q6_p_2q7 + 5.0625 * s_q5_m_2q6_p_2q7
-                    + 5.8 * c_q5_m_q6_m_2q7 + 10.125 * s_q5_m_q6_m_2q7 + 11.7 * s_q5_m_q6
-                    - 5.8 * c_q5_m_q6_p_2q7 + 10.125 * s_q5_m_q6_p_2q7
-                    - 5.8 * c_q5_p_q6_m_2q7 - 10.125 * s_q5_p_q6_m_2q7 - 11.7 * s_q5_p_q6
-                    + 5.8 * c_q5_p_q6_p_2q7 - 10.125 * s_q5_p_q6_p_2q7
-                    + 2.9 * c_q5_p_2q6_m_2q7 + 5.0625 * s_q5_p_2q6_m_2q7
-                    + 2.9 * c_q5_p_2q6_p_2q7 - 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd4_qd6
-                * (-2.9 * c_q5_m_2q6_m_2q7 - 5.0625 * s_q5_m_2q6_m_2q7
-                    + 17.1 * c_q5_m_2q6 + 30.225 * s_q5_m_2q6 + 2.9 * c_q5_m_2q6_p_2q7
-                    - 5.0625 * s_q5_m_2q6_p_2q7 + 5.8 * c_q5_m_q6_m_2q7
-                    + 10.125 * s_q5_m_q6_m_2q7 + 5.8 * c_q5_m_q6_p_2q7
-                    - 10.125 * s_q5_m_q6_p_2q7 - 5.8 * c_q5_m_2q7 - 10.125 * s_q5_m_2q7
-                    + 150.63374 * s5 + 5.8 * c_q5_p_2q7 - 10.125 * s_q5_p_2q7
-                    + 5.8 * c_q5_p_q6_m_2q7 + 10.125 * s_q5_p_q6_m_2q7
-                    + 5.8 * c_q5_p_q6_p_2q7 - 10.125 * s_q5_p_q6_p_2q7
-                    - 2.9 * c_q5_p_2q6_m_2q7 - 5.0625 * s_q5_p_2q6_m_2q7
-                    - 17.1 * c_q5_p_2q6 + 30.225 * s_q5_p_2q6 + 2.9 * c_q5_p_2q6_p_2q7
-                    - 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd4_qd4
-                * (-1.904375 * c_q5_m_q6 + 1.904375 * c_q5_p_q6 + 4.275 * c_2q5_m_2q6
-                    + 7.55625 * s_2q5_m_2q6 + 2.9 * c_2q5_m_q6_m_2q7
-                    + 5.0625 * s_2q5_m_q6_m_2q7 + 2.9 * c_2q5_m_q6_p_2q7
-                    - 5.0625 * s_2q5_m_q6_p_2q7 - 4.35 * c_2q5_m_2q7
-                    - 7.59375 * s_2q5_m_2q7 + 30.220736 * s_2q5 + 4.35 * c_2q5_p_2q7
-                    - 7.59375 * s_2q5_p_2q7 + 2.9 * c_2q5_p_q6_m_2q7
-                    + 5.0625 * s_2q5_p_q6_m_2q7 + 2.9 * c_2q5_p_q6_p_2q7
-                    - 5.0625 * s_2q5_p_q6_p_2q7 - 4.275 * c_2q5_p_2q6
-                    + 7.55625 * s_2q5_p_2q6)
-            + qd3_qd7
-                * (-2.9 * c_q5_m_2q6_m_2q7 - 5.0625 * s_q5_m_2q6_m_2q7
-                    - 2.9 * c_q5_m_2q6_p_2q7 + 5.0625 * s_q5_m_2q6_p_2q7
-                    + 5.8 * c_q5_m_q6_m_2q7 + 10.125 * s_q5_m_q6_m_2q7 + 11.7 * s_q5_m_q6
-                    - 5.8 * c_q5_m_q6_p_2q7 + 10.125 * s_q5_m_q6_p_2q7
-                    - 5.8 * c_q5_p_q6_m_2q7 - 10.125 * s_q5_p_q6_m_2q7 - 11.7 * s_q5_p_q6
-                    + 5.8 * c_q5_p_q6_p_2q7 - 10.125 * s_q5_p_q6_p_2q7
-                    + 2.9 * c_q5_p_2q6_m_2q7 + 5.0625 * s_q5_p_2q6_m_2q7
-                    + 2.9 * c_q5_p_2q6_p_2q7 - 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd3_qd6
-                * (-2.9 * c_q5_m_2q6_m_2q7 - 5.0625 * s_q5_m_2q6_m_2q7
-                    + 17.1 * c_q5_m_2q6 + 30.225 * s_q5_m_2q6 + 2.9 * c_q5_m_2q6_p_2q7
-                    - 5.0625 * s_q5_m_2q6_p_2q7 + 5.8 * c_q5_m_q6_m_2q7
-                    + 10.125 * s_q5_m_q6_m_2q7 + 5.8 * c_q5_m_q6_p_2q7
-                    - 10.125 * s_q5_m_q6_p_2q7 - 5.8 * c_q5_m_2q7 - 10.125 * s_q5_m_2q7
-                    + 150.63374 * s5 + 5.8 * c_q5_p_2q7 - 10.125 * s_q5_p_2q7
-                    + 5.8 * c_q5_p_q6_m_2q7 + 10.125 * s_q5_p_q6_m_2q7
-                    + 5.8 * c_q5_p_q6_p_2q7 - 10.125 * s_q5_p_q6_p_2q7
-                    - 2.9 * c_q5_p_2q6_m_2q7 - 5.0625 * s_q5_p_2q6_m_2q7
-                    - 17.1 * c_q5_p_2q6 + 30.225 * s_q5_p_2q6 + 2.9 * c_q5_p_2q6_p_2q7
-                    - 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd3_qd4
-                * (-3.80875 * c_q5_m_q6 + 3.80875 * c_q5_p_q6 + 8.55 * c_2q5_m_2q6
-                    + 15.1125 * s_2q5_m_2q6 + 5.8 * c_2q5_m_q6_m_2q7
-                    + 10.125 * s_2q5_m_q6_m_2q7 + 5.8 * c_2q5_m_q6_p_2q7
-                    - 10.125 * s_2q5_m_q6_p_2q7 - 8.7 * c_2q5_m_2q7
-                    - 15.1875 * s_2q5_m_2q7 + 60.44147 * s_2q5 + 8.7 * c_2q5_p_2q7
-                    - 15.1875 * s_2q5_p_2q7 + 5.8 * c_2q5_p_q6_m_2q7
-                    + 10.125 * s_2q5_p_q6_m_2q7 + 5.8 * c_2q5_p_q6_p_2q7
-                    - 10.125 * s_2q5_p_q6_p_2q7 - 8.55 * c_2q5_p_2q6
-                    + 15.1125 * s_2q5_p_2q6)
-            + qd3_qd3
-                * (-1.904375 * c_q5_m_q6 + 1.904375 * c_q5_p_q6 + 4.275 * c_2q5_m_2q6
-                    + 7.55625 * s_2q5_m_2q6 + 2.9 * c_2q5_m_q6_m_2q7
-                    + 5.0625 * s_2q5_m_q6_m_2q7 + 2.9 * c_2q5_m_q6_p_2q7
-                    - 5.0625 * s_2q5_m_q6_p_2q7 - 4.35 * c_2q5_m_2q7
-                    - 7.59375 * s_2q5_m_2q7 + 30.220736 * s_2q5 + 4.35 * c_2q5_p_2q7
-                    - 7.59375 * s_2q5_p_2q7 + 2.9 * c_2q5_p_q6_m_2q7
-                    + 5.0625 * s_2q5_p_q6_m_2q7 + 2.9 * c_2q5_p_q6_p_2q7
-                    - 5.0625 * s_2q5_p_q6_p_2q7 - 4.275 * c_2q5_p_2q6
-                    + 7.55625 * s_2q5_p_2q6 + 22.50625 * s_q4_m_q5_m_q6
-                    - 22.50625 * s_q4_m_q5_p_q6 - 22.50625 * s_q4_p_q5_m_q6
-                    + 22.50625 * s_q4_p_q5_p_q6)
-            + qd2_qd7
-                * (2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 0.4 * c_q3_p_q4_m_q5_m_q7
-                    - 0.4 * c_q3_p_q4_m_q5_p_q7 - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_m_2q7 + 5.0625 * c_q3_p_q4_m_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_p_2q7 + 10.125 * c_q3_p_q4_m_2q7
-                    - 5.8 * s_q3_p_q4_m_2q7 - 10.125 * c_q3_p_q4_p_2q7
-                    - 5.8 * s_q3_p_q4_p_2q7 - 5.0625 * c_q3_p_q4_p_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_m_2q7 + 5.0625 * c_q3_p_q4_p_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_m_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 0.4 * c_q3_p_q4_p_q5_m_q7
-                    - 0.4 * c_q3_p_q4_p_q5_p_q7 + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd2_qd6
-                * (2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_m_2q6 + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 75.31687 * c_q3_p_q4_m_q5
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_m_2q7 + 30.225 * c_q3_p_q4_m_2q6
-                    - 17.1 * s_q3_p_q4_m_2q6 - 5.0625 * c_q3_p_q4_m_2q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q6_p_2q7 + 5.0625 * c_q3_p_q4_p_2q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q6_m_2q7 - 30.225 * c_q3_p_q4_p_2q6
-                    - 17.1 * s_q3_p_q4_p_2q6 + 5.0625 * c_q3_p_q4_p_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_m_2q6 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 75.31687 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_p_2q6 + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd2_qd4
-                * (-7.55625 * c_q3_p_q4_m_2q5_m_2q6 + 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    + 7.59375 * c_q3_p_q4_m_2q5_m_2q7 - 4.35 * s_q3_p_q4_m_2q5_m_2q7
-                    - 30.220736 * c_q3_p_q4_m_2q5 + 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_p_2q7 - 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_m_2q6 - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 35.490623 * c_q3_p_q4_m_q5_m_q6
-                    - 1.904375 * s_q3_p_q4_m_q5_m_q6 + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 1.5375 * c_q3_p_q4_m_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_m_q7 + 1.845 * c_q3_p_q4_m_q5
-                    + 0.099 * s_q3_p_q4_m_q5 - 1.5375 * c_q3_p_q4_m_q5_p_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_p_q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 35.490623 * c_q3_p_q4_m_q5_p_q6
-                    + 1.904375 * s_q3_p_q4_m_q5_p_q6 - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_2q6
-                    + 8.55 * s_q3_p_q4_m_2q6 + 2.53125 * c_q3_p_q4_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q7 - 142.5 * c_q3_p_q4
-                    - 5.0625 * c_q3_p_q4_p_2q7 - 2.9 * s_q3_p_q4_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q6_m_2q7 - 1.45 * s_q3_p_q4_p_2q6_m_2q7
-                    - 15.1125 * c_q3_p_q4_p_2q6 - 8.55 * s_q3_p_q4_p_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q6_p_2q7 + 1.45 * s_q3_p_q4_p_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_m_2q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 - 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    - 1.904375 * s_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 + 1.5375 * c_q3_p_q4_p_q5_m_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_m_q7 - 1.845 * c_q3_p_q4_p_q5
-                    - 0.099 * s_q3_p_q4_p_q5 + 1.5375 * c_q3_p_q4_p_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_p_q7 - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 35.490623 * c_q3_p_q4_p_q5_p_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_p_q6 + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_p_2q6 + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - 7.55625 * c_q3_p_q4_p_2q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_m_2q6 + 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_m_2q7 - 30.220736 * c_q3_p_q4_p_2q5
-                    + 7.59375 * c_q3_p_q4_p_2q5_p_2q7 + 4.35 * s_q3_p_q4_p_2q5_p_2q7
-                    - 7.55625 * c_q3_p_q4_p_2q5_p_2q6 - 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (-45.0125 * c_q3_m_q5_m_q6 + 45.0125 * c_q3_m_q5_p_q6
-                    - 45.0125 * c_q3_p_q5_m_q6 + 45.0125 * c_q3_p_q5_p_q6
-                    - 7.55625 * c_q3_p_q4_m_2q5_m_2q6 + 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    + 7.59375 * c_q3_p_q4_m_2q5_m_2q7 - 4.35 * s_q3_p_q4_m_2q5_m_2q7
-                    - 30.220736 * c_q3_p_q4_m_2q5 + 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_p_2q7 - 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_m_2q6 - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 35.490623 * c_q3_p_q4_m_q5_m_q6
-                    - 1.904375 * s_q3_p_q4_m_q5_m_q6 + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 1.5375 * c_q3_p_q4_m_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_m_q7 + 1.845 * c_q3_p_q4_m_q5
-                    + 0.099 * s_q3_p_q4_m_q5 - 1.5375 * c_q3_p_q4_m_q5_p_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_p_q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 35.490623 * c_q3_p_q4_m_q5_p_q6
-                    + 1.904375 * s_q3_p_q4_m_q5_p_q6 - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_2q6
-                    + 8.55 * s_q3_p_q4_m_2q6 + 2.53125 * c_q3_p_q4_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q7 - 142.5 * c_q3_p_q4
-                    - 5.0625 * c_q3_p_q4_p_2q7 - 2.9 * s_q3_p_q4_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q6_m_2q7 - 1.45 * s_q3_p_q4_p_2q6_m_2q7
-                    - 15.1125 * c_q3_p_q4_p_2q6 - 8.55 * s_q3_p_q4_p_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q6_p_2q7 + 1.45 * s_q3_p_q4_p_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_m_2q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 - 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    - 1.904375 * s_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 + 1.5375 * c_q3_p_q4_p_q5_m_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_m_q7 - 1.845 * c_q3_p_q4_p_q5
-                    - 0.099 * s_q3_p_q4_p_q5 + 1.5375 * c_q3_p_q4_p_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_p_q7 - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 35.490623 * c_q3_p_q4_p_q5_p_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_p_q6 + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_p_2q6 + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - 7.55625 * c_q3_p_q4_p_2q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_m_2q6 + 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_m_2q7 - 30.220736 * c_q3_p_q4_p_2q5
-                    + 7.59375 * c_q3_p_q4_p_2q5_p_2q7 + 4.35 * s_q3_p_q4_p_2q5_p_2q7
-                    - 7.55625 * c_q3_p_q4_p_2q5_p_2q6 - 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd2_qd2
-                * (-0.9521875 * c_q5_m_q6 + 0.9521875 * c_q5_p_q6 - 2.1375 * c_2q5_m_2q6
-                    - 3.778125 * s_2q5_m_2q6 - 1.45 * c_2q5_m_q6_m_2q7
-                    - 2.53125 * s_2q5_m_q6_m_2q7 - 1.45 * c_2q5_m_q6_p_2q7
-                    + 2.53125 * s_2q5_m_q6_p_2q7 + 2.175 * c_2q5_m_2q7
-                    + 3.796875 * s_2q5_m_2q7 - 15.110368 * s_2q5 - 2.175 * c_2q5_p_2q7
-                    + 3.796875 * s_2q5_p_2q7 - 1.45 * c_2q5_p_q6_m_2q7
-                    - 2.53125 * s_2q5_p_q6_m_2q7 - 1.45 * c_2q5_p_q6_p_2q7
-                    + 2.53125 * s_2q5_p_q6_p_2q7 + 2.1375 * c_2q5_p_2q6
-                    - 3.778125 * s_2q5_p_2q6 + 11.253125 * s_q4_m_q5_m_q6
-                    - 11.253125 * s_q4_m_q5_p_q6 - 11.253125 * s_q4_p_q5_m_q6
-                    + 11.253125 * s_q4_p_q5_p_q6 + 8.65625 * s_q3_p_q4_m_q5_m_q6
-                    + 0.375 * s_q3_p_q4_m_q5_m_q7 - 0.45 * s_q3_p_q4_m_q5
-                    + 0.375 * s_q3_p_q4_m_q5_p_q7 - 8.65625 * s_q3_p_q4_m_q5_p_q6
-                    - 8.65625 * s_q3_p_q4_p_q5_m_q6 + 0.375 * s_q3_p_q4_p_q5_m_q7
-                    - 0.45 * s_q3_p_q4_p_q5 + 0.375 * s_q3_p_q4_p_q5_p_q7
-                    + 8.65625 * s_q3_p_q4_p_q5_p_q6);
-        let h6 = -169.83563 * c_q3_p_q4_m_q5_m_q6 - 169.83563 * c_q3_p_q4_m_q5_p_q6
-            + 339.67126 * c_q3_p_q4_m_q6 - 339.67126 * c_q3_p_q4_p_q6
-            - 169.83563 * c_q3_p_q4_p_q5_m_q6 - 169.83563 * c_q3_p_q4_p_q5_p_q6
-            + qd6_qd7 * (-23.2 * c_2q7 + 40.5 * s_2q7)
-            + qd5_qd7
-                * (-11.6 * c_q6_m_2q7 - 20.25 * s_q6_m_2q7 + 23.4 * s6
-                    + 11.6 * c_q6_p_2q7 - 20.25 * s_q6_p_2q7)
-            + qd5_qd5
-                * (-2.9 * c_2q6_m_2q7 - 5.0625 * s_2q6_m_2q7 - 17.1 * c_2q6
-                    + 30.225 * s_2q6 + 2.9 * c_2q6_p_2q7 - 5.0625 * s_2q6_p_2q7)
-            + qd4_qd7
-                * (5.8 * c_q5_m_q6_m_2q7 + 10.125 * s_q5_m_q6_m_2q7 - 11.7 * s_q5_m_q6
-                    - 5.8 * c_q5_m_q6_p_2q7 + 10.125 * s_q5_m_q6_p_2q7
-                    - 11.6 * c_q5_m_2q7 - 20.25 * s_q5_m_2q7 - 11.6 * c_q5_p_2q7
-                    + 20.25 * s_q5_p_2q7 + 5.8 * c_q5_p_q6_m_2q7
-                    + 10.125 * s_q5_p_q6_m_2q7 - 11.7 * s_q5_p_q6 - 5.8 * c_q5_p_q6_p_2q7
-                    + 10.125 * s_q5_p_q6_p_2q7)
-            + qd4_qd5
-                * (2.9 * c_q5_m_2q6_m_2q7 + 5.0625 * s_q5_m_2q6_m_2q7 - 17.1 * c_q5_m_2q6
-                    - 30.225 * s_q5_m_2q6 - 2.9 * c_q5_m_2q6_p_2q7
-                    + 5.0625 * s_q5_m_2q6_p_2q7 - 5.8 * c_q5_m_q6_m_2q7
-                    - 10.125 * s_q5_m_q6_m_2q7 - 5.8 * c_q5_m_q6_p_2q7
-                    + 10.125 * s_q5_m_q6_p_2q7 + 5.8 * c_q5_m_2q7 + 10.125 * s_q5_m_2q7
-                    - 150.63374 * s5 - 5.8 * c_q5_p_2q7 + 10.125 * s_q5_p_2q7
-                    - 5.8 * c_q5_p_q6_m_2q7 - 10.125 * s_q5_p_q6_m_2q7
-                    - 5.8 * c_q5_p_q6_p_2q7 + 10.125 * s_q5_p_q6_p_2q7
-                    + 2.9 * c_q5_p_2q6_m_2q7 + 5.0625 * s_q5_p_2q6_m_2q7
-                    + 17.1 * c_q5_p_2q6 - 30.225 * s_q5_p_2q6 - 2.9 * c_q5_p_2q6_p_2q7
-                    + 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd4_qd4
-                * (70.98125 * s6 + 1.45 * c_2q6_m_2q7 + 2.53125 * s_2q6_m_2q7
-                    + 8.55 * c_2q6 - 15.1125 * s_2q6 - 1.45 * c_2q6_p_2q7
-                    + 2.53125 * s_2q6_p_2q7 + 1.904375 * c_q5_m_q6 + 1.904375 * c_q5_p_q6
-                    - 4.275 * c_2q5_m_2q6 - 7.55625 * s_2q5_m_2q6 - 4.275 * c_2q5_p_2q6
-                    + 7.55625 * s_2q5_p_2q6)
-            + qd3_qd7
-                * (5.8 * c_q5_m_q6_m_2q7 + 10.125 * s_q5_m_q6_m_2q7 - 11.7 * s_q5_m_q6
-                    - 5.8 * c_q5_m_q6_p_2q7 + 10.125 * s_q5_m_q6_p_2q7
-                    - 11.6 * c_q5_m_2q7 - 20.25 * s_q5_m_2q7 - 11.6 * c_q5_p_2q7
-                    + 20.25 * s_q5_p_2q7 + 5.8 * c_q5_p_q6_m_2q7
-                    + 10.125 * s_q5_p_q6_m_2q7 - 11.7 * s_q5_p_q6 - 5.8 * c_q5_p_q6_p_2q7
-                    + 10.125 * s_q5_p_q6_p_2q7)
-            + qd3_qd5
-                * (2.9 * c_q5_m_2q6_m_2q7 + 5.0625 * s_q5_m_2q6_m_2q7 - 17.1 * c_q5_m_2q6
-                    - 30.225 * s_q5_m_2q6 - 2.9 * c_q5_m_2q6_p_2q7
-                    + 5.0625 * s_q5_m_2q6_p_2q7 - 5.8 * c_q5_m_q6_m_2q7
-                    - 10.125 * s_q5_m_q6_m_2q7 - 5.8 * c_q5_m_q6_p_2q7
-                    + 10.125 * s_q5_m_q6_p_2q7 + 5.8 * c_q5_m_2q7 + 10.125 * s_q5_m_2q7
-                    - 150.63374 * s5 - 5.8 * c_q5_p_2q7 + 10.125 * s_q5_p_2q7
-                    - 5.8 * c_q5_p_q6_m_2q7 - 10.125 * s_q5_p_q6_m_2q7
-                    - 5.8 * c_q5_p_q6_p_2q7 + 10.125 * s_q5_p_q6_p_2q7
-                    + 2.9 * c_q5_p_2q6_m_2q7 + 5.0625 * s_q5_p_2q6_m_2q7
-                    + 17.1 * c_q5_p_2q6 - 30.225 * s_q5_p_2q6 - 2.9 * c_q5_p_2q6_p_2q7
-                    + 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd3_qd4
-                * (141.9625 * s6 + 2.9 * c_2q6_m_2q7 + 5.0625 * s_2q6_m_2q7
-                    + 17.1 * c_2q6 - 30.225 * s_2q6 - 2.9 * c_2q6_p_2q7
-                    + 5.0625 * s_2q6_p_2q7 + 3.80875 * c_q5_m_q6 + 3.80875 * c_q5_p_q6
-                    - 8.55 * c_2q5_m_2q6 - 15.1125 * s_2q5_m_2q6 - 8.55 * c_2q5_p_2q6
-                    + 15.1125 * s_2q5_p_2q6)
-            + qd3_qd3
-                * (70.98125 * s6 + 1.45 * c_2q6_m_2q7 + 2.53125 * s_2q6_m_2q7
-                    + 8.55 * c_2q6 - 15.1125 * s_2q6 - 1.45 * c_2q6_p_2q7
-                    + 2.53125 * s_2q6_p_2q7 + 1.904375 * c_q5_m_q6 + 1.904375 * c_q5_p_q6
-                    - 4.275 * c_2q5_m_2q6 - 7.55625 * s_2q5_m_2q6 - 4.275 * c_2q5_p_2q6
-                    + 7.55625 * s_2q5_p_2q6 + 22.50625 * s_q4_m_q5_m_q6
-                    + 22.50625 * s_q4_m_q5_p_q6 - 45.0125 * s_q4_m_q6
-                    + 45.0125 * s_q4_p_q6 + 22.50625 * s_q4_p_q5_m_q6
-                    + 22.50625 * s_q4_p_q5_p_q6)
-            + qd2_qd7
-                * (-5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7 + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 5.85 * c_q3_p_q4_m_q5_m_q6 - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 10.125 * c_q3_p_q4_m_q5_m_2q7
-                    + 5.8 * s_q3_p_q4_m_q5_m_2q7 + 10.125 * c_q3_p_q4_m_q5_p_2q7
-                    + 5.8 * s_q3_p_q4_m_q5_p_2q7 - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7 + 10.125 * c_q3_p_q4_m_q6_m_2q7
-                    - 5.8 * s_q3_p_q4_m_q6_m_2q7 - 11.7 * c_q3_p_q4_m_q6
-                    + 10.125 * c_q3_p_q4_m_q6_p_2q7 + 5.8 * s_q3_p_q4_m_q6_p_2q7
-                    - 10.125 * c_q3_p_q4_p_q6_m_2q7 + 5.8 * s_q3_p_q4_p_q6_m_2q7
-                    + 11.7 * c_q3_p_q4_p_q6 - 10.125 * c_q3_p_q4_p_q6_p_2q7
-                    - 5.8 * s_q3_p_q4_p_q6_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 + 10.125 * c_q3_p_q4_p_q5_m_2q7
-                    - 5.8 * s_q3_p_q4_p_q5_m_2q7 - 10.125 * c_q3_p_q4_p_q5_p_2q7
-                    - 5.8 * s_q3_p_q4_p_q5_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7)
-            + qd2_qd5
-                * (15.1125 * c_q3_p_q4_m_q5_m_2q6 - 8.55 * s_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 5.0625 * c_q3_p_q4_m_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_2q7 + 85.44187 * c_q3_p_q4_m_q5
-                    - 5.0625 * c_q3_p_q4_m_q5_p_2q7 - 2.9 * s_q3_p_q4_m_q5_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7 + 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_p_2q6 - 30.225 * c_q3_p_q4_m_2q6
-                    + 17.1 * s_q3_p_q4_m_2q6 + 30.225 * c_q3_p_q4_p_2q6
-                    + 17.1 * s_q3_p_q4_p_2q6 + 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_m_2q6 + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 85.44187 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7 + 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_p_2q6)
-            + qd2_qd4
-                * (15.1125 * c_q3_p_q4_m_q5_m_2q6 - 8.55 * s_q3_p_q4_m_q5_m_2q6
-                    - 35.490623 * c_q3_p_q4_m_q5_m_q6 - 1.904375 * s_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_2q7 - 2.9 * s_q3_p_q4_m_q5_m_2q7
-                    - 85.44187 * c_q3_p_q4_m_q5 + 5.0625 * c_q3_p_q4_m_q5_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_2q7 - 35.490623 * c_q3_p_q4_m_q5_p_q6
-                    - 1.904375 * s_q3_p_q4_m_q5_p_q6 + 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q3_p_q4_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_m_2q7 + 5.0625 * c_q3_p_q4_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_m_2q7 - 5.0625 * c_q3_p_q4_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_p_2q7 - 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 85.44187 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 35.490623 * c_q3_p_q4_p_q5_p_q6 + 1.904375 * s_q3_p_q4_p_q5_p_q6
-                    - 15.1125 * c_q3_p_q4_p_q5_p_2q6 - 8.55 * s_q3_p_q4_p_q5_p_2q6)
-            + qd2_qd3
-                * (-45.0125 * c_q3_m_q5_m_q6 - 45.0125 * c_q3_m_q5_p_q6
-                    + 45.0125 * c_q3_p_q5_m_q6 + 45.0125 * c_q3_p_q5_p_q6
-                    + 15.1125 * c_q3_p_q4_m_q5_m_2q6 - 8.55 * s_q3_p_q4_m_q5_m_2q6
-                    - 35.490623 * c_q3_p_q4_m_q5_m_q6 - 1.904375 * s_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_2q7 - 2.9 * s_q3_p_q4_m_q5_m_2q7
-                    - 85.44187 * c_q3_p_q4_m_q5 + 5.0625 * c_q3_p_q4_m_q5_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_2q7 - 35.490623 * c_q3_p_q4_m_q5_p_q6
-                    - 1.904375 * s_q3_p_q4_m_q5_p_q6 + 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q3_p_q4_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_m_2q7 + 5.0625 * c_q3_p_q4_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_m_2q7 - 5.0625 * c_q3_p_q4_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_p_2q7 - 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 85.44187 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 35.490623 * c_q3_p_q4_p_q5_p_q6 + 1.904375 * s_q3_p_q4_p_q5_p_q6
-                    - 15.1125 * c_q3_p_q4_p_q5_p_2q6 - 8.55 * s_q3_p_q4_p_q5_p_2q6)
-            + qd2_qd2
-                * (35.490623 * s6 - 0.725 * c_2q6_m_2q7 - 1.265625 * s_2q6_m_2q7
-                    - 4.275 * c_2q6 + 7.55625 * s_2q6 + 0.725 * c_2q6_p_2q7
-                    - 1.265625 * s_2q6_p_2q7 + 0.9521875 * c_q5_m_q6
-                    + 0.9521875 * c_q5_p_q6 + 2.1375 * c_2q5_m_2q6
-                    + 3.778125 * s_2q5_m_2q6 + 2.1375 * c_2q5_p_2q6
-                    - 3.778125 * s_2q5_p_2q6 + 11.253125 * s_q4_m_q5_m_q6
-                    + 11.253125 * s_q4_m_q5_p_q6 - 22.50625 * s_q4_m_q6
-                    + 22.50625 * s_q4_p_q6 + 11.253125 * s_q4_p_q5_m_q6
-                    + 11.253125 * s_q4_p_q5_p_q6 + 8.65625 * s_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q3_p_q4_m_q5_p_q6 - 17.3125 * s_q3_p_q4_m_q6
-                    + 17.3125 * s_q3_p_q4_p_q6 + 8.65625 * s_q3_p_q4_p_q5_m_q6
-                    + 8.65625 * s_q3_p_q4_p_q5_p_q6 - 22.50625 * s_2q3_p_q4_m_q6
-                    + 22.50625 * s_2q3_p_q4_p_q6);
-        let h7 = -3.67875 * c_q3_p_q4_m_q5_m_q6_m_q7 - 3.67875 * c_q3_p_q4_m_q5_m_q6_p_q7
-            - 7.3575 * c_q3_p_q4_m_q5_m_q7 + 7.3575 * c_q3_p_q4_m_q5_p_q7
-            - 3.67875 * c_q3_p_q4_m_q5_p_q6_m_q7 - 3.67875 * c_q3_p_q4_m_q5_p_q6_p_q7
-            + 7.3575 * c_q3_p_q4_m_q6_m_q7 + 7.3575 * c_q3_p_q4_m_q6_p_q7
-            - 7.3575 * c_q3_p_q4_p_q6_m_q7 - 7.3575 * c_q3_p_q4_p_q6_p_q7
-            - 3.67875 * c_q3_p_q4_p_q5_m_q6_m_q7 - 3.67875 * c_q3_p_q4_p_q5_m_q6_p_q7
-            + 7.3575 * c_q3_p_q4_p_q5_m_q7 - 7.3575 * c_q3_p_q4_p_q5_p_q7
-            - 3.67875 * c_q3_p_q4_p_q5_p_q6_m_q7 - 3.67875 * c_q3_p_q4_p_q5_p_q6_p_q7
-            + qd6_qd6 * (11.6 * c_2q7 - 20.25 * s_2q7)
-            + qd5_qd6
-                * (11.6 * c_q6_m_2q7 + 20.25 * s_q6_m_2q7 - 1.6 * s_q6_m_q7 - 23.4 * s6
-                    + 1.6 * s_q6_p_q7 - 11.6 * c_q6_p_2q7 + 20.25 * s_q6_p_2q7)
-            + qd5_qd5
-                * (-5.8 * c_2q7 + 10.125 * s_2q7 + 2.9 * c_2q6_m_2q7
-                    + 5.0625 * s_2q6_m_2q7 + 2.9 * c_2q6_p_2q7 - 5.0625 * s_2q6_p_2q7)
-            + qd4_qd6
-                * (-5.8 * c_q5_m_q6_m_2q7 - 10.125 * s_q5_m_q6_m_2q7 + 11.7 * s_q5_m_q6
-                    + 5.8 * c_q5_m_q6_p_2q7 - 10.125 * s_q5_m_q6_p_2q7
-                    + 11.6 * c_q5_m_2q7 + 20.25 * s_q5_m_2q7 + 11.6 * c_q5_p_2q7
-                    - 20.25 * s_q5_p_2q7 - 5.8 * c_q5_p_q6_m_2q7
-                    - 10.125 * s_q5_p_q6_m_2q7 + 11.7 * s_q5_p_q6 + 5.8 * c_q5_p_q6_p_2q7
-                    - 10.125 * s_q5_p_q6_p_2q7)
-            + qd4_qd5
-                * (2.9 * c_q5_m_2q6_m_2q7 + 5.0625 * s_q5_m_2q6_m_2q7
-                    + 2.9 * c_q5_m_2q6_p_2q7 - 5.0625 * s_q5_m_2q6_p_2q7
-                    - 5.8 * c_q5_m_q6_m_2q7 - 10.125 * s_q5_m_q6_m_2q7 - 11.7 * s_q5_m_q6
-                    + 5.8 * c_q5_m_q6_p_2q7 - 10.125 * s_q5_m_q6_p_2q7
-                    + 5.8 * c_q5_p_q6_m_2q7 + 10.125 * s_q5_p_q6_m_2q7 + 11.7 * s_q5_p_q6
-                    - 5.8 * c_q5_p_q6_p_2q7 + 10.125 * s_q5_p_q6_p_2q7
-                    - 2.9 * c_q5_p_2q6_m_2q7 - 5.0625 * s_q5_p_2q6_m_2q7
-                    - 2.9 * c_q5_p_2q6_p_2q7 + 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd4_qd4
-                * (2.9 * c_2q7 - 5.0625 * s_2q7 + 1.5375 * s_q6_m_q7 + 1.5375 * s_q6_p_q7
-                    - 1.45 * c_2q6_m_2q7 - 2.53125 * s_2q6_m_2q7 - 1.45 * c_2q6_p_2q7
-                    + 2.53125 * s_2q6_p_2q7 + 0.725 * c_2q5_m_2q6_m_2q7
-                    + 1.265625 * s_2q5_m_2q6_m_2q7 + 0.725 * c_2q5_m_2q6_p_2q7
-                    - 1.265625 * s_2q5_m_2q6_p_2q7 - 2.9 * c_2q5_m_q6_m_2q7
-                    - 5.0625 * s_2q5_m_q6_m_2q7 + 2.9 * c_2q5_m_q6_p_2q7
-                    - 5.0625 * s_2q5_m_q6_p_2q7 + 4.35 * c_2q5_m_2q7
-                    + 7.59375 * s_2q5_m_2q7 + 4.35 * c_2q5_p_2q7 - 7.59375 * s_2q5_p_2q7
-                    - 2.9 * c_2q5_p_q6_m_2q7 - 5.0625 * s_2q5_p_q6_m_2q7
-                    + 2.9 * c_2q5_p_q6_p_2q7 - 5.0625 * s_2q5_p_q6_p_2q7
-                    + 0.725 * c_2q5_p_2q6_m_2q7 + 1.265625 * s_2q5_p_2q6_m_2q7
-                    + 0.725 * c_2q5_p_2q6_p_2q7 - 1.265625 * s_2q5_p_2q6_p_2q7)
-            + qd3_qd6
-                * (-5.8 * c_q5_m_q6_m_2q7 - 10.125 * s_q5_m_q6_m_2q7 + 11.7 * s_q5_m_q6
-                    + 5.8 * c_q5_m_q6_p_2q7 - 10.125 * s_q5_m_q6_p_2q7
-                    + 11.6 * c_q5_m_2q7 + 20.25 * s_q5_m_2q7 + 11.6 * c_q5_p_2q7
-                    - 20.25 * s_q5_p_2q7 - 5.8 * c_q5_p_q6_m_2q7
-                    - 10.125 * s_q5_p_q6_m_2q7 + 11.7 * s_q5_p_q6 + 5.8 * c_q5_p_q6_p_2q7
-                    - 10.125 * s_q5_p_q6_p_2q7)
-            + qd3_qd5
-                * (2.9 * c_q5_m_2q6_m_2q7 + 5.0625 * s_q5_m_2q6_m_2q7
-                    + 2.9 * c_q5_m_2q6_p_2q7 - 5.0625 * s_q5_m_2q6_p_2q7
-                    - 5.8 * c_q5_m_q6_m_2q7 - 10.125 * s_q5_m_q6_m_2q7 - 11.7 * s_q5_m_q6
-                    + 5.8 * c_q5_m_q6_p_2q7 - 10.125 * s_q5_m_q6_p_2q7
-                    + 5.8 * c_q5_p_q6_m_2q7 + 10.125 * s_q5_p_q6_m_2q7 + 11.7 * s_q5_p_q6
-                    - 5.8 * c_q5_p_q6_p_2q7 + 10.125 * s_q5_p_q6_p_2q7
-                    - 2.9 * c_q5_p_2q6_m_2q7 - 5.0625 * s_q5_p_2q6_m_2q7
-                    - 2.9 * c_q5_p_2q6_p_2q7 + 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd3_qd4
-                * (5.8 * c_2q7 - 10.125 * s_2q7 + 3.075 * s_q6_m_q7 + 3.075 * s_q6_p_q7
-                    - 2.9 * c_2q6_m_2q7 - 5.0625 * s_2q6_m_2q7 - 2.9 * c_2q6_p_2q7
-                    + 5.0625 * s_2q6_p_2q7 + 1.45 * c_2q5_m_2q6_m_2q7
-                    + 2.53125 * s_2q5_m_2q6_m_2q7 + 1.45 * c_2q5_m_2q6_p_2q7
-                    - 2.53125 * s_2q5_m_2q6_p_2q7 - 5.8 * c_2q5_m_q6_m_2q7
-                    - 10.125 * s_2q5_m_q6_m_2q7 + 5.8 * c_2q5_m_q6_p_2q7
-                    - 10.125 * s_2q5_m_q6_p_2q7 + 8.7 * c_2q5_m_2q7
-                    + 15.1875 * s_2q5_m_2q7 + 8.7 * c_2q5_p_2q7 - 15.1875 * s_2q5_p_2q7
-                    - 5.8 * c_2q5_p_q6_m_2q7 - 10.125 * s_2q5_p_q6_m_2q7
-                    + 5.8 * c_2q5_p_q6_p_2q7 - 10.125 * s_2q5_p_q6_p_2q7
-                    + 1.45 * c_2q5_p_2q6_m_2q7 + 2.53125 * s_2q5_p_2q6_m_2q7
-                    + 1.45 * c_2q5_p_2q6_p_2q7 - 2.53125 * s_2q5_p_2q6_p_2q7)
-            + qd3_qd3
-                * (2.9 * c_2q7 - 5.0625 * s_2q7 + 1.5375 * s_q6_m_q7 + 1.5375 * s_q6_p_q7
-                    - 1.45 * c_2q6_m_2q7 - 2.53125 * s_2q6_m_2q7 - 1.45 * c_2q6_p_2q7
-                    + 2.53125 * s_2q6_p_2q7 + 0.725 * c_2q5_m_2q6_m_2q7
-                    + 1.265625 * s_2q5_m_2q6_m_2q7 + 0.725 * c_2q5_m_2q6_p_2q7
-                    - 1.265625 * s_2q5_m_2q6_p_2q7 - 2.9 * c_2q5_m_q6_m_2q7
-                    - 5.0625 * s_2q5_m_q6_m_2q7 + 2.9 * c_2q5_m_q6_p_2q7
-                    - 5.0625 * s_2q5_m_q6_p_2q7 + 4.35 * c_2q5_m_2q7
-                    + 7.59375 * s_2q5_m_2q7 + 4.35 * c_2q5_p_2q7 - 7.59375 * s_2q5_p_2q7
-                    - 2.9 * c_2q5_p_q6_m_2q7 - 5.0625 * s_2q5_p_q6_m_2q7
-                    + 2.9 * c_2q5_p_q6_p_2q7 - 5.0625 * s_2q5_p_q6_p_2q7
-                    + 0.725 * c_2q5_p_2q6_m_2q7 + 1.265625 * s_2q5_p_2q6_m_2q7
-                    + 0.725 * c_2q5_p_2q6_p_2q7 - 1.265625 * s_2q5_p_2q6_p_2q7)
-            + qd2_qd6
-                * (5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7 - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 0.4 * c_q3_p_q4_m_q5_m_q6_m_q7 - 5.85 * c_q3_p_q4_m_q5_m_q6
-                    - 0.17625 * c_q3_p_q4_m_q5_m_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 + 10.125 * c_q3_p_q4_m_q5_m_2q7
-                    - 5.8 * s_q3_p_q4_m_q5_m_2q7 - 10.125 * c_q3_p_q4_m_q5_p_2q7
-                    - 5.8 * s_q3_p_q4_m_q5_p_2q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 0.4 * c_q3_p_q4_m_q5_p_q6_m_q7
-                    - 5.85 * c_q3_p_q4_m_q5_p_q6 + 0.17625 * c_q3_p_q4_m_q5_p_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7 - 10.125 * c_q3_p_q4_m_q6_m_2q7
-                    + 5.8 * s_q3_p_q4_m_q6_m_2q7 - 0.8 * c_q3_p_q4_m_q6_m_q7
-                    + 11.7 * c_q3_p_q4_m_q6 + 0.8 * c_q3_p_q4_m_q6_p_q7
-                    - 10.125 * c_q3_p_q4_m_q6_p_2q7 - 5.8 * s_q3_p_q4_m_q6_p_2q7
-                    + 10.125 * c_q3_p_q4_p_q6_m_2q7 - 5.8 * s_q3_p_q4_p_q6_m_2q7
-                    - 0.8 * c_q3_p_q4_p_q6_m_q7 - 11.7 * c_q3_p_q4_p_q6
-                    + 0.8 * c_q3_p_q4_p_q6_p_q7 + 10.125 * c_q3_p_q4_p_q6_p_2q7
-                    + 5.8 * s_q3_p_q4_p_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 0.17625 * c_q3_p_q4_p_q5_m_q6_m_q7 - 5.85 * c_q3_p_q4_p_q5_m_q6
-                    - 0.4 * c_q3_p_q4_p_q5_m_q6_p_q7 + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 10.125 * c_q3_p_q4_p_q5_m_2q7
-                    + 5.8 * s_q3_p_q4_p_q5_m_2q7 + 10.125 * c_q3_p_q4_p_q5_p_2q7
-                    + 5.8 * s_q3_p_q4_p_q5_p_2q7 + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 0.17625 * c_q3_p_q4_p_q5_p_q6_m_q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    + 0.4 * c_q3_p_q4_p_q5_p_q6_p_q7 + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7)
-            + qd2_qd5
-                * (-2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_m_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 + 0.4 * c_q3_p_q4_m_q5_m_q7
-                    + 0.17625 * c_q3_p_q4_m_q5_p_q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_p_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 5.0625 * c_q3_p_q4_m_2q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_2q6_m_2q7 - 5.0625 * c_q3_p_q4_m_2q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q6_p_2q7 - 10.125 * c_q3_p_q4_m_2q7
-                    + 5.8 * s_q3_p_q4_m_2q7 + 10.125 * c_q3_p_q4_p_2q7
-                    + 5.8 * s_q3_p_q4_p_2q7 + 5.0625 * c_q3_p_q4_p_2q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q6_m_2q7 - 5.0625 * c_q3_p_q4_p_2q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q6_p_2q7 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 + 0.17625 * c_q3_p_q4_p_q5_m_q7
-                    + 0.4 * c_q3_p_q4_p_q5_p_q7 - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd2_qd4
-                * (5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_m_2q5_m_2q7 - 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    - 4.35 * s_q3_p_q4_m_2q5_p_2q7 + 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 1.16875 * c_q3_p_q4_m_q5_m_q6_m_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_m_q6_m_q7 + 5.85 * c_q3_p_q4_m_q5_m_q6
-                    - 0.5925 * c_q3_p_q4_m_q5_m_q6_p_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_m_q6_p_q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 1.9375 * c_q3_p_q4_m_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_m_q7 + 1.36125 * c_q3_p_q4_m_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_m_q5_p_q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 1.16875 * c_q3_p_q4_m_q5_p_q6_m_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_p_q6_m_q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 0.5925 * c_q3_p_q4_m_q5_p_q6_p_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_p_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 0.4 * c_q3_p_q4_m_q6_m_q7
-                    - 11.7 * c_q3_p_q4_m_q6 - 0.4 * c_q3_p_q4_m_q6_p_q7
-                    - 0.4 * c_q3_p_q4_p_q6_m_q7 - 11.7 * c_q3_p_q4_p_q6
-                    + 0.4 * c_q3_p_q4_p_q6_p_q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 0.5925 * c_q3_p_q4_p_q5_m_q6_m_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_m_q6_m_q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    + 1.16875 * c_q3_p_q4_p_q5_m_q6_p_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_m_q6_p_q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 1.36125 * c_q3_p_q4_p_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_p_q5_m_q7 + 1.9375 * c_q3_p_q4_p_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_p_q7 + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 0.5925 * c_q3_p_q4_p_q5_p_q6_m_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_p_q6_m_q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    + 1.16875 * c_q3_p_q4_p_q5_p_q6_p_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_p_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_m_2q7 + 7.59375 * c_q3_p_q4_p_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_p_2q7 + 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
-            + qd2_qd3
-                * (5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_m_2q5_m_2q7 - 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    - 4.35 * s_q3_p_q4_m_2q5_p_2q7 + 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 1.16875 * c_q3_p_q4_m_q5_m_q6_m_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_m_q6_m_q7 + 5.85 * c_q3_p_q4_m_q5_m_q6
-                    - 0.5925 * c_q3_p_q4_m_q5_m_q6_p_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_m_q6_p_q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 1.9375 * c_q3_p_q4_m_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_m_q7 + 1.36125 * c_q3_p_q4_m_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_m_q5_p_q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 1.16875 * c_q3_p_q4_m_q5_p_q6_m_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_p_q6_m_q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 0.5925 * c_q3_p_q4_m_q5_p_q6_p_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_p_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 0.4 * c_q3_p_q4_m_q6_m_q7
-                    - 11.7 * c_q3_p_q4_m_q6 - 0.4 * c_q3_p_q4_m_q6_p_q7
-                    - 0.4 * c_q3_p_q4_p_q6_m_q7 - 11.7 * c_q3_p_q4_p_q6
-                    + 0.4 * c_q3_p_q4_p_q6_p_q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 0.5925 * c_q3_p_q4_p_q5_m_q6_m_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_m_q6_m_q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    + 1.16875 * c_q3_p_q4_p_q5_m_q6_p_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_m_q6_p_q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 1.36125 * c_q3_p_q4_p_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_p_q5_m_q7 + 1.9375 * c_q3_p_q4_p_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_p_q7 + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 0.5925 * c_q3_p_q4_p_q5_p_q6_m_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_p_q6_m_q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    + 1.16875 * c_q3_p_q4_p_q5_p_q6_p_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_p_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_m_2q7 + 7.59375 * c_q3_p_q4_p_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_p_2q7 + 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
-            + qd2_qd2
-                * (-1.45 * c_2q7 + 2.53125 * s_2q7 + 0.76875 * s_q6_m_q7
-                    + 0.76875 * s_q6_p_q7 + 0.725 * c_2q6_m_2q7 + 1.265625 * s_2q6_m_2q7
-                    + 0.725 * c_2q6_p_2q7 - 1.265625 * s_2q6_p_2q7
-                    - 0.3625 * c_2q5_m_2q6_m_2q7 - 0.6328125 * s_2q5_m_2q6_m_2q7
-                    - 0.3625 * c_2q5_m_2q6_p_2q7 + 0.6328125 * s_2q5_m_2q6_p_2q7
-                    + 1.45 * c_2q5_m_q6_m_2q7 + 2.53125 * s_2q5_m_q6_m_2q7
-                    - 1.45 * c_2q5_m_q6_p_2q7 + 2.53125 * s_2q5_m_q6_p_2q7
-                    - 2.175 * c_2q5_m_2q7 - 3.796875 * s_2q5_m_2q7 - 2.175 * c_2q5_p_2q7
-                    + 3.796875 * s_2q5_p_2q7 + 1.45 * c_2q5_p_q6_m_2q7
-                    + 2.53125 * s_2q5_p_q6_m_2q7 - 1.45 * c_2q5_p_q6_p_2q7
-                    + 2.53125 * s_2q5_p_q6_p_2q7 - 0.3625 * c_2q5_p_2q6_m_2q7
-                    - 0.6328125 * s_2q5_p_2q6_m_2q7 - 0.3625 * c_2q5_p_2q6_p_2q7
-                    + 0.6328125 * s_2q5_p_2q6_p_2q7 + 0.1875 * s_q3_p_q4_m_q5_m_q6_m_q7
-                    + 0.1875 * s_q3_p_q4_m_q5_m_q6_p_q7 + 0.375 * s_q3_p_q4_m_q5_m_q7
-                    - 0.375 * s_q3_p_q4_m_q5_p_q7 + 0.1875 * s_q3_p_q4_m_q5_p_q6_m_q7
-                    + 0.1875 * s_q3_p_q4_m_q5_p_q6_p_q7 - 0.375 * s_q3_p_q4_m_q6_m_q7
-                    - 0.375 * s_q3_p_q4_m_q6_p_q7 + 0.375 * s_q3_p_q4_p_q6_m_q7
-                    + 0.375 * s_q3_p_q4_p_q6_p_q7 + 0.1875 * s_q3_p_q4_p_q5_m_q6_m_q7
-                    + 0.1875 * s_q3_p_q4_p_q5_m_q6_p_q7 - 0.375 * s_q3_p_q4_p_q5_m_q7
-                    + 0.375 * s_q3_p_q4_p_q5_p_q7 + 0.1875 * s_q3_p_q4_p_q5_p_q6_m_q7
-                    + 0.1875 * s_q3_p_q4_p_q5_p_q6_p_q7 + 2.175 * c_2q3_p_2q4_m_2q7
-                    + 3.796875 * s_2q3_p_2q4_m_2q7 + 2.175 * c_2q3_p_2q4_p_2q7
-                    - 3.796875 * s_2q3_p_2q4_p_2q7);
-        [h1, h2, h3, h4, h5, h6, h7]
+        let (s_4, c_4) = libm::sincosf(q2);
+        let (s_8, c_8) = libm::sincosf(q3);
+        let (s_12, c_12) = libm::sincosf(q4);
+        let (s_17, c_17) = libm::sincosf(q5);
+        let (s_20, c_20) = libm::sincosf(q6);
+        let (s_24, c_24) = libm::sincosf(q7);
+        let t41 = qd2 * qd2;
+        let t42 = 795.0 * t41;
+        let t45 = 0.5 * t41;
+        let t46 = c_8 * t45;
+        let t47 = s_8 * 9.81;
+        let t48 = t46 + t47;
+        let t49 = s_8 * t45;
+        let t50 = c_8 * 9.81;
+        let t51 = t49 - t50;
+        let t52 = s_8 * qd2;
+        let t53 = c_8 * qd2;
+        let t54 = qd3 * t53;
+        let t55 = qd3 * t52;
+        let t60 = t53 * t53;
+        let t61 = qd3 * qd3;
+        let t62 = t60 + t61;
+        let t63 = t52 * t53;
+        let t69 = 1420.5 * t62;
+        let t70 = 1420.5 * t63;
+        let t72 = t55 * 2841.0;
+        let t73 = t54 * 1709.28;
+        let t74 = t54 * 47.8;
+        let t75 = t52 * 1709.28;
+        let t76 = qd3 * 47.8;
+        let t77 = t75 + t76;
+        let t78 = t52 * 47.8;
+        let t79 = qd3 * 1735.27;
+        let t80 = t78 - t79;
+        let t81 = t53 * t80;
+        let t82 = qd3 * t77;
+        let t83 = t52 * t80;
+        let t84 = t82 - t83;
+        let t85 = t53 * t77;
+        let t86 = t51 * 1420.5;
+        let t87 = t73 + t81;
+        let t88 = t74 - t85;
+        let t89 = t86 - t88;
+        let t90 = 1.3 * t62;
+        let t91 = 1.3 * t63;
+        let t93 = t55 * 2.6;
+        let t94 = t48 + t90;
+        let t95 = t51 + t91;
+        let t96 = s_12 * t94;
+        let t97 = c_12 * t95;
+        let t98 = t96 + t97;
+        let t99 = c_12 * t94;
+        let t100 = s_12 * t95;
+        let t101 = t99 - t100;
+        let t102 = s_12 * t52;
+        let t103 = c_12 * t53;
+        let t104 = t102 - t103;
+        let t105 = c_12 * t52;
+        let t106 = s_12 * t53;
+        let t107 = t105 + t106;
+        let t108 = s_12 * t54;
+        let t109 = c_12 * t55;
+        let t110 = t108 + t109;
+        let t111 = c_12 * t54;
+        let t112 = s_12 * t55;
+        let t113 = t111 - t112;
+        let t114 = qd4 * t107;
+        let t115 = qd4 * t104;
+        let t116 = t110 + t114;
+        let t117 = t113 - t115;
+        let t118 = qd3 + qd4;
+        let t123 = t107 * t107;
+        let t124 = t118 * t118;
+        let t125 = t123 + t124;
+        let t126 = t104 * t107;
+        let t127 = t104 * t118;
+        let t129 = t104 * t104;
+        let t130 = t124 + t129;
+        let t131 = t107 * t118;
+        let t133 = t117 - t127;
+        let t134 = t116 + t131;
+        let t136 = 76.55 * t125;
+        let t137 = 267.25 * t126;
+        let t138 = t136 - t137;
+        let t139 = 76.55 * t126;
+        let t140 = 267.25 * t130;
+        let t141 = t139 - t140;
+        let t142 = 76.55 * t133;
+        let t143 = 267.25 * t134;
+        let t144 = t142 - t143;
+        let t145 = t116 * 351.8167;
+        let t146 = t104 * 351.8167;
+        let t147 = t118 * 412.25723;
+        let t148 = t107 * t147;
+        let t149 = t118 * t146;
+        let t150 = t104 * t147;
+        let t151 = t149 - t150;
+        let t152 = t107 * t146;
+        let t154 = t55 * 694.85;
+        let t156 = t55 * 199.03;
+        let t157 = t101 * 76.55;
+        let t158 = t98 * 267.25;
+        let t159 = t157 - t158;
+        let t160 = t145 + t148;
+        let t161 = t154 + t160;
+        let t162 = t151 - t156;
+        let t163 = t152 + t159;
+        let t164 = 0.055 * t125;
+        let t165 = 1.025 * t126;
+        let t166 = t164 - t165;
+        let t167 = 0.055 * t126;
+        let t168 = 1.025 * t130;
+        let t169 = t167 - t168;
+        let t170 = 0.055 * t133;
+        let t171 = 1.025 * t134;
+        let t172 = t170 - t171;
+        let t173 = t98 + t166;
+        let t174 = t101 - t169;
+        let t175 = t93 - t172;
+        let t176 = c_17 * t173;
+        let t177 = s_17 * t175;
+        let t178 = t176 - t177;
+        let t179 = s_17 * t173;
+        let t180 = c_17 * t175;
+        let t181 = t179 + t180;
+        let t182 = c_17 * t104;
+        let t183 = s_17 * t118;
+        let t184 = t182 + t183;
+        let t185 = s_17 * t104;
+        let t186 = c_17 * t118;
+        let t187 = t185 - t186;
+        let t188 = c_17 * t116;
+        let t189 = s_17 * t116;
+        let t190 = qd5 * t187;
+        let t191 = qd5 * t184;
+        let t192 = t188 - t190;
+        let t193 = t189 + t191;
+        let t194 = qd5 - t107;
+        let t199 = t194 * t194;
+        let t201 = t184 * t187;
+        let t202 = t117 - t201;
+        let t206 = t184 * t184;
+        let t207 = t199 + t206;
+        let t208 = t187 * t194;
+        let t211 = t192 - t208;
+        let t213 = 1.8 * t202;
+        let t214 = 1.8 * t207;
+        let t215 = 1.8 * t211;
+        let t216 = t192 * 97.01728;
+        let t217 = t117 * 142.5;
+        let t218 = t184 * 97.01728;
+        let t219 = t194 * 142.5;
+        let t220 = t187 * t219;
+        let t221 = t194 * t218;
+        let t222 = t184 * t219;
+        let t223 = t221 - t222;
+        let t224 = t187 * t218;
+        let t225 = t174 * 1.8;
+        let t226 = t178 * 1.8;
+        let t227 = t216 - t220;
+        let t228 = t217 - t224;
+        let t229 = t225 - t227;
+        let t230 = t226 + t228;
+        let t231 = c_20 * t178;
+        let t232 = s_20 * t174;
+        let t233 = t231 + t232;
+        let t234 = s_20 * t178;
+        let t235 = c_20 * t174;
+        let t236 = t234 - t235;
+        let t237 = c_20 * t184;
+        let t238 = s_20 * t194;
+        let t239 = t237 - t238;
+        let t240 = s_20 * t184;
+        let t241 = c_20 * t194;
+        let t242 = t240 + t241;
+        let t243 = c_20 * t192;
+        let t244 = s_20 * t117;
+        let t245 = t243 + t244;
+        let t246 = s_20 * t192;
+        let t247 = c_20 * t117;
+        let t248 = t246 - t247;
+        let t249 = qd6 * t242;
+        let t250 = qd6 * t239;
+        let t251 = t245 - t249;
+        let t252 = t248 + t250;
+        let t253 = qd6 - t187;
+        let t259 = t253 * t253;
+        let t261 = t239 * t242;
+        let t262 = t193 - t261;
+        let t266 = t239 * t239;
+        let t267 = t259 + t266;
+        let t268 = t242 * t253;
+        let t271 = t251 - t268;
+        let t273 = 69.25 * t262;
+        let t274 = 69.25 * t267;
+        let t275 = 69.25 * t271;
+        let t276 = t251 * 16.8;
+        let t277 = t252 * 17.1;
+        let t278 = t276 + t277;
+        let t279 = t251 * 17.1;
+        let t280 = t193 * 170.88374;
+        let t281 = t239 * 16.8;
+        let t282 = t242 * 17.1;
+        let t283 = t281 + t282;
+        let t284 = t239 * 17.1;
+        let t285 = t253 * 170.88374;
+        let t286 = t242 * t285;
+        let t287 = t253 * t284;
+        let t288 = t286 + t287;
+        let t289 = t253 * t283;
+        let t290 = t239 * t285;
+        let t291 = t289 + t290;
+        let t292 = t239 * t284;
+        let t293 = t242 * t283;
+        let t294 = t292 - t293;
+        let t295 = t181 * 69.25;
+        let t296 = t233 * 69.25;
+        let t297 = t278 + t288;
+        let t298 = t279 - t291;
+        let t299 = t280 - t294;
+        let t300 = t295 - t297;
+        let t301 = t296 - t299;
+        let t302 = 0.235 * t262;
+        let t303 = 0.235 * t267;
+        let t304 = 0.235 * t271;
+        let t305 = t233 - t302;
+        let t306 = t236 - t303;
+        let t307 = t181 + t304;
+        let t311 = c_24 * t305;
+        let t312 = s_24 * t307;
+        let t313 = t311 - t312;
+        let t314 = s_24 * t239;
+        let t315 = c_24 * t253;
+        let t316 = t314 - t315;
+        let t317 = c_24 * t239;
+        let t318 = s_24 * t253;
+        let t319 = t317 + t318;
+        let t320 = s_24 * t251;
+        let t321 = c_24 * t193;
+        let t322 = t320 + t321;
+        let t323 = c_24 * t251;
+        let t324 = s_24 * t193;
+        let t325 = t323 - t324;
+        let t326 = qd7 * t319;
+        let t327 = qd7 * t316;
+        let t328 = t322 + t326;
+        let t329 = t325 - t327;
+        let t330 = qd7 + t242;
+        let t336 = t319 * t319;
+        let t337 = t330 * t330;
+        let t338 = t336 + t337;
+        let t339 = t316 * t319;
+        let t341 = t316 * t330;
+        let t343 = t252 + t339;
+        let t348 = t329 - t341;
+        let t351 = 3.0 * t338;
+        let t352 = 3.0 * t343;
+        let t353 = 3.0 * t348;
+        let t354 = t328 * 40.5;
+        let t355 = t329 * 11.6;
+        let t356 = t252 * 0.895;
+        let t357 = t354 - t355;
+        let t358 = t356 + t357;
+        let t359 = t328 * 11.6;
+        let t360 = t328 * 0.895;
+        let t361 = t252 * 23.4;
+        let t362 = t360 - t361;
+        let t363 = t316 * 40.5;
+        let t364 = t319 * 11.6;
+        let t365 = t330 * 0.895;
+        let t366 = t363 - t364;
+        let t367 = t365 + t366;
+        let t368 = t316 * 11.6;
+        let t369 = t316 * 0.895;
+        let t370 = t330 * 23.4;
+        let t371 = t369 - t370;
+        let t372 = t319 * t371;
+        let t373 = t330 * t368;
+        let t374 = t372 + t373;
+        let t375 = t330 * t367;
+        let t376 = t316 * t371;
+        let t377 = t375 - t376;
+        let t378 = t316 * t368;
+        let t379 = t319 * t367;
+        let t380 = t378 + t379;
+        let t381 = t306 * 3.0;
+        let t382 = t313 * 3.0;
+        let t383 = t358 + t374;
+        let t384 = t359 - t377;
+        let t385 = t362 - t380;
+        let t386 = t381 - t384;
+        let t387 = t382 - t385;
+        let t394 = s_24 * t351;
+        let t395 = c_24 * t352;
+        let t396 = t394 - t395;
+        let t397 = c_24 * t351;
+        let t398 = s_24 * t352;
+        let t399 = t397 + t398;
+        let t400 = s_24 * t383;
+        let t401 = c_24 * t386;
+        let t402 = t400 + t401;
+        let t403 = c_24 * t383;
+        let t404 = s_24 * t386;
+        let t405 = t403 - t404;
+        let t406 = 0.235 * t399;
+        let t407 = 0.235 * t396;
+        let t408 = t402 + t406;
+        let t409 = t405 - t407;
+        let t410 = t273 + t396;
+        let t411 = t274 + t353;
+        let t412 = t275 - t399;
+        let t413 = t300 - t408;
+        let t414 = t298 - t387;
+        let t415 = t301 + t409;
+        let t416 = c_20 * t410;
+        let t417 = s_20 * t411;
+        let t418 = t416 + t417;
+        let t419 = s_20 * t410;
+        let t420 = c_20 * t411;
+        let t421 = t419 - t420;
+        let t422 = c_20 * t413;
+        let t423 = s_20 * t414;
+        let t424 = t422 - t423;
+        let t425 = s_20 * t413;
+        let t426 = c_20 * t414;
+        let t427 = t425 + t426;
+        let t428 = t213 - t418;
+        let t429 = t214 + t412;
+        let t430 = t215 + t421;
+        let t431 = t229 - t424;
+        let t432 = t223 + t415;
+        let t433 = t230 + t427;
+        let t434 = c_17 * t428;
+        let t435 = s_17 * t429;
+        let t436 = t434 + t435;
+        let t437 = s_17 * t428;
+        let t438 = c_17 * t429;
+        let t439 = t437 - t438;
+        let t440 = c_17 * t431;
+        let t441 = s_17 * t432;
+        let t442 = t440 + t441;
+        let t443 = s_17 * t431;
+        let t444 = c_17 * t432;
+        let t445 = t443 - t444;
+        let t446 = 1.025 * t439;
+        let t447 = 0.055 * t439;
+        let t448 = 0.055 * t430;
+        let t449 = 1.025 * t436;
+        let t450 = t448 + t449;
+        let t451 = t442 + t446;
+        let t452 = t433 + t447;
+        let t453 = t445 - t450;
+        let t454 = t138 + t436;
+        let t455 = t141 + t430;
+        let t456 = t144 + t439;
+        let t457 = t161 - t451;
+        let t458 = t162 + t452;
+        let t459 = t163 + t453;
+        let t460 = s_12 * t454;
+        let t461 = c_12 * t455;
+        let t462 = t460 - t461;
+        let t463 = c_12 * t454;
+        let t464 = s_12 * t455;
+        let t465 = t463 + t464;
+        let t466 = s_12 * t457;
+        let t467 = c_12 * t458;
+        let t468 = t466 + t467;
+        let t469 = c_12 * t457;
+        let t470 = s_12 * t458;
+        let t471 = t469 - t470;
+        let t472 = 1.3 * t456;
+        let t473 = 1.3 * t465;
+        let t474 = t471 - t472;
+        let t475 = t459 - t473;
+        let t476 = t69 + t462;
+        let t477 = t70 + t465;
+        let t478 = t72 - t456;
+        let t479 = t87 - t468;
+        let t480 = t84 + t474;
+        let t481 = t89 - t475;
+        let t482 = c_8 * t476;
+        let t483 = s_8 * t477;
+        let t484 = t482 + t483;
+        let t491 = s_8 * t479;
+        let t492 = c_8 * t480;
+        let t493 = t491 + t492;
+        let t495 = 0.5 * t478;
+        let t497 = t493 + t495;
+        let t498 = t42 + t484;
+        let t503 = s_4 * t498;
+        let t504 = c_4 * t478;
+        let t505 = t503 + t504;
+        [t505, -t497, t481, -t459, -t433, t415, t387]
     }
     /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included.
     #[inline]
@@ -40115,2757 +38804,1188 @@ pub mod f32 {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
-        let (s7, c7) = libm::sincosf(q7);
-        let c_2q7 = c7 * c7 - s7 * s7;
-        let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincosf(q6);
-        let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
-        let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
-        let c_q6_m_q7 = c7 * c6 + s7 * s6;
-        let s_q6_m_q7 = -s7 * c6 + c7 * s6;
-        let c_q6_p_q7 = c7 * c6 - s7 * s6;
-        let s_q6_p_q7 = s7 * c6 + c7 * s6;
-        let c_q6_p_2q7 = c_2q7 * c6 - s_2q7 * s6;
-        let s_q6_p_2q7 = s_2q7 * c6 + c_2q7 * s6;
-        let c_2q6_m_2q7 = c_q6_m_2q7 * c6 - s_q6_m_2q7 * s6;
-        let s_2q6_m_2q7 = s_q6_m_2q7 * c6 + c_q6_m_2q7 * s6;
-        let c_2q6 = c6 * c6 - s6 * s6;
-        let s_2q6 = s6 * c6 + c6 * s6;
-        let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
-        let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
-        let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
-        let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
-        let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
-        let c_q5_m_2q6_p_2q7 = c_2q6_m_2q7 * c5 + s_2q6_m_2q7 * s5;
-        let s_q5_m_2q6_p_2q7 = -s_2q6_m_2q7 * c5 + c_2q6_m_2q7 * s5;
-        let c_q5_m_q6_m_2q7 = c_q6_p_2q7 * c5 + s_q6_p_2q7 * s5;
-        let s_q5_m_q6_m_2q7 = -s_q6_p_2q7 * c5 + c_q6_p_2q7 * s5;
-        let c_q5_m_q6_m_q7 = c_q6_p_q7 * c5 + s_q6_p_q7 * s5;
-        let s_q5_m_q6_m_q7 = -s_q6_p_q7 * c5 + c_q6_p_q7 * s5;
-        let c_q5_m_q6 = c6 * c5 + s6 * s5;
-        let s_q5_m_q6 = -s6 * c5 + c6 * s5;
-        let c_q5_m_q6_p_q7 = c_q6_m_q7 * c5 + s_q6_m_q7 * s5;
-        let s_q5_m_q6_p_q7 = -s_q6_m_q7 * c5 + c_q6_m_q7 * s5;
-        let c_q5_m_q6_p_2q7 = c_q6_m_2q7 * c5 + s_q6_m_2q7 * s5;
-        let s_q5_m_q6_p_2q7 = -s_q6_m_2q7 * c5 + c_q6_m_2q7 * s5;
-        let c_q5_m_2q7 = c_2q7 * c5 + s_2q7 * s5;
-        let s_q5_m_2q7 = -s_2q7 * c5 + c_2q7 * s5;
-        let c_q5_m_q7 = c7 * c5 + s7 * s5;
-        let s_q5_m_q7 = -s7 * c5 + c7 * s5;
-        let c_q5_p_q7 = c7 * c5 - s7 * s5;
-        let s_q5_p_q7 = s7 * c5 + c7 * s5;
-        let c_q5_p_2q7 = c_2q7 * c5 - s_2q7 * s5;
-        let s_q5_p_2q7 = s_2q7 * c5 + c_2q7 * s5;
-        let c_q5_p_q6_m_2q7 = c_q6_m_2q7 * c5 - s_q6_m_2q7 * s5;
-        let s_q5_p_q6_m_2q7 = s_q6_m_2q7 * c5 + c_q6_m_2q7 * s5;
-        let c_q5_p_q6_m_q7 = c_q6_m_q7 * c5 - s_q6_m_q7 * s5;
-        let s_q5_p_q6_m_q7 = s_q6_m_q7 * c5 + c_q6_m_q7 * s5;
-        let c_q5_p_q6 = c6 * c5 - s6 * s5;
-        let s_q5_p_q6 = s6 * c5 + c6 * s5;
-        let c_q5_p_q6_p_q7 = c_q6_p_q7 * c5 - s_q6_p_q7 * s5;
-        let s_q5_p_q6_p_q7 = s_q6_p_q7 * c5 + c_q6_p_q7 * s5;
-        let c_q5_p_q6_p_2q7 = c_q6_p_2q7 * c5 - s_q6_p_2q7 * s5;
-        let s_q5_p_q6_p_2q7 = s_q6_p_2q7 * c5 + c_q6_p_2q7 * s5;
-        let c_q5_p_2q6_m_2q7 = c_2q6_m_2q7 * c5 - s_2q6_m_2q7 * s5;
-        let s_q5_p_2q6_m_2q7 = s_2q6_m_2q7 * c5 + c_2q6_m_2q7 * s5;
-        let c_q5_p_2q6 = c_2q6 * c5 - s_2q6 * s5;
-        let s_q5_p_2q6 = s_2q6 * c5 + c_2q6 * s5;
-        let c_q5_p_2q6_p_2q7 = c_2q6_p_2q7 * c5 - s_2q6_p_2q7 * s5;
-        let s_q5_p_2q6_p_2q7 = s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
-        let c_2q5_m_2q6_m_2q7 = c_q5_m_2q6_m_2q7 * c5 - s_q5_m_2q6_m_2q7 * s5;
-        let s_2q5_m_2q6_m_2q7 = s_q5_m_2q6_m_2q7 * c5 + c_q5_m_2q6_m_2q7 * s5;
-        let c_2q5_m_2q6 = c_q5_m_2q6 * c5 - s_q5_m_2q6 * s5;
-        let s_2q5_m_2q6 = s_q5_m_2q6 * c5 + c_q5_m_2q6 * s5;
-        let c_2q5_m_2q6_p_2q7 = c_q5_m_2q6_p_2q7 * c5 - s_q5_m_2q6_p_2q7 * s5;
-        let s_2q5_m_2q6_p_2q7 = s_q5_m_2q6_p_2q7 * c5 + c_q5_m_2q6_p_2q7 * s5;
-        let c_2q5_m_q6_m_2q7 = c_q5_m_q6_m_2q7 * c5 - s_q5_m_q6_m_2q7 * s5;
-        let s_2q5_m_q6_m_2q7 = s_q5_m_q6_m_2q7 * c5 + c_q5_m_q6_m_2q7 * s5;
-        let c_2q5_m_q6_p_2q7 = c_q5_m_q6_p_2q7 * c5 - s_q5_m_q6_p_2q7 * s5;
-        let s_2q5_m_q6_p_2q7 = s_q5_m_q6_p_2q7 * c5 + c_q5_m_q6_p_2q7 * s5;
-        let c_2q5_m_2q7 = c_q5_m_2q7 * c5 - s_q5_m_2q7 * s5;
-        let s_2q5_m_2q7 = s_q5_m_2q7 * c5 + c_q5_m_2q7 * s5;
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let c_2q5_p_2q7 = c_q5_p_2q7 * c5 - s_q5_p_2q7 * s5;
-        let s_2q5_p_2q7 = s_q5_p_2q7 * c5 + c_q5_p_2q7 * s5;
-        let c_2q5_p_q6_m_2q7 = c_q5_p_q6_m_2q7 * c5 - s_q5_p_q6_m_2q7 * s5;
-        let s_2q5_p_q6_m_2q7 = s_q5_p_q6_m_2q7 * c5 + c_q5_p_q6_m_2q7 * s5;
-        let c_2q5_p_q6_p_2q7 = c_q5_p_q6_p_2q7 * c5 - s_q5_p_q6_p_2q7 * s5;
-        let s_2q5_p_q6_p_2q7 = s_q5_p_q6_p_2q7 * c5 + c_q5_p_q6_p_2q7 * s5;
-        let c_2q5_p_2q6_m_2q7 = c_q5_p_2q6_m_2q7 * c5 - s_q5_p_2q6_m_2q7 * s5;
-        let s_2q5_p_2q6_m_2q7 = s_q5_p_2q6_m_2q7 * c5 + c_q5_p_2q6_m_2q7 * s5;
-        let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
-        let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let c_2q5_p_2q6_p_2q7 = c_q5_p_2q6_p_2q7 * c5 - s_q5_p_2q6_p_2q7 * s5;
-        let s_2q5_p_2q6_p_2q7 = s_q5_p_2q6_p_2q7 * c5 + c_q5_p_2q6_p_2q7 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_q5_m_q6_m_q7 = c_q5_p_q6_p_q7 * c4 + s_q5_p_q6_p_q7 * s4;
-        let s_q4_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
-        let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
-        let s_q4_m_q5_m_q6 = -s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_m_q5_m_q6_p_q7 = c_q5_p_q6_m_q7 * c4 + s_q5_p_q6_m_q7 * s4;
-        let s_q4_m_q5_m_q6_p_q7 = -s_q5_p_q6_m_q7 * c4 + c_q5_p_q6_m_q7 * s4;
-        let c_q4_m_q5_m_q7 = c_q5_p_q7 * c4 + s_q5_p_q7 * s4;
-        let s_q4_m_q5_m_q7 = -s_q5_p_q7 * c4 + c_q5_p_q7 * s4;
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_m_q5_p_q7 = c_q5_m_q7 * c4 + s_q5_m_q7 * s4;
-        let s_q4_m_q5_p_q7 = -s_q5_m_q7 * c4 + c_q5_m_q7 * s4;
-        let c_q4_m_q5_p_q6_m_q7 = c_q5_m_q6_p_q7 * c4 + s_q5_m_q6_p_q7 * s4;
-        let s_q4_m_q5_p_q6_m_q7 = -s_q5_m_q6_p_q7 * c4 + c_q5_m_q6_p_q7 * s4;
-        let c_q4_m_q5_p_q6 = c_q5_m_q6 * c4 + s_q5_m_q6 * s4;
-        let s_q4_m_q5_p_q6 = -s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_m_q5_p_q6_p_q7 = c_q5_m_q6_m_q7 * c4 + s_q5_m_q6_m_q7 * s4;
-        let s_q4_m_q5_p_q6_p_q7 = -s_q5_m_q6_m_q7 * c4 + c_q5_m_q6_m_q7 * s4;
-        let c_q4_m_q6_m_q7 = c_q6_p_q7 * c4 + s_q6_p_q7 * s4;
-        let s_q4_m_q6_m_q7 = -s_q6_p_q7 * c4 + c_q6_p_q7 * s4;
-        let c_q4_m_q6 = c6 * c4 + s6 * s4;
-        let s_q4_m_q6 = -s6 * c4 + c6 * s4;
-        let c_q4_m_q6_p_q7 = c_q6_m_q7 * c4 + s_q6_m_q7 * s4;
-        let s_q4_m_q6_p_q7 = -s_q6_m_q7 * c4 + c_q6_m_q7 * s4;
-        let c_q4_p_q6_m_q7 = c_q6_m_q7 * c4 - s_q6_m_q7 * s4;
-        let s_q4_p_q6_m_q7 = s_q6_m_q7 * c4 + c_q6_m_q7 * s4;
-        let c_q4_p_q6 = c6 * c4 - s6 * s4;
-        let s_q4_p_q6 = s6 * c4 + c6 * s4;
-        let c_q4_p_q6_p_q7 = c_q6_p_q7 * c4 - s_q6_p_q7 * s4;
-        let s_q4_p_q6_p_q7 = s_q6_p_q7 * c4 + c_q6_p_q7 * s4;
-        let c_q4_p_q5_m_q6_m_q7 = c_q5_m_q6_m_q7 * c4 - s_q5_m_q6_m_q7 * s4;
-        let s_q4_p_q5_m_q6_m_q7 = s_q5_m_q6_m_q7 * c4 + c_q5_m_q6_m_q7 * s4;
-        let c_q4_p_q5_m_q6 = c_q5_m_q6 * c4 - s_q5_m_q6 * s4;
-        let s_q4_p_q5_m_q6 = s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_p_q5_m_q6_p_q7 = c_q5_m_q6_p_q7 * c4 - s_q5_m_q6_p_q7 * s4;
-        let s_q4_p_q5_m_q6_p_q7 = s_q5_m_q6_p_q7 * c4 + c_q5_m_q6_p_q7 * s4;
-        let c_q4_p_q5_m_q7 = c_q5_m_q7 * c4 - s_q5_m_q7 * s4;
-        let s_q4_p_q5_m_q7 = s_q5_m_q7 * c4 + c_q5_m_q7 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let c_q4_p_q5_p_q7 = c_q5_p_q7 * c4 - s_q5_p_q7 * s4;
-        let s_q4_p_q5_p_q7 = s_q5_p_q7 * c4 + c_q5_p_q7 * s4;
-        let c_q4_p_q5_p_q6_m_q7 = c_q5_p_q6_m_q7 * c4 - s_q5_p_q6_m_q7 * s4;
-        let s_q4_p_q5_p_q6_m_q7 = s_q5_p_q6_m_q7 * c4 + c_q5_p_q6_m_q7 * s4;
-        let c_q4_p_q5_p_q6 = c_q5_p_q6 * c4 - s_q5_p_q6 * s4;
-        let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_p_q5_p_q6_p_q7 = c_q5_p_q6_p_q7 * c4 - s_q5_p_q6_p_q7 * s4;
-        let s_q4_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let s_q3_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c3 + c_q5_p_q6_p_q7 * s3;
-        let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
-        let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let s_q3_m_q5_m_q6_p_q7 = -s_q5_p_q6_m_q7 * c3 + c_q5_p_q6_m_q7 * s3;
-        let s_q3_m_q5_m_q7 = -s_q5_p_q7 * c3 + c_q5_p_q7 * s3;
-        let s_q3_m_q5_p_q7 = -s_q5_m_q7 * c3 + c_q5_m_q7 * s3;
-        let s_q3_m_q5_p_q6_m_q7 = -s_q5_m_q6_p_q7 * c3 + c_q5_m_q6_p_q7 * s3;
-        let c_q3_m_q5_p_q6 = c_q5_m_q6 * c3 + s_q5_m_q6 * s3;
-        let s_q3_m_q5_p_q6 = -s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let s_q3_m_q5_p_q6_p_q7 = -s_q5_m_q6_m_q7 * c3 + c_q5_m_q6_m_q7 * s3;
-        let s_q3_p_q5_m_q6_m_q7 = s_q5_m_q6_m_q7 * c3 + c_q5_m_q6_m_q7 * s3;
-        let c_q3_p_q5_m_q6 = c_q5_m_q6 * c3 - s_q5_m_q6 * s3;
-        let s_q3_p_q5_m_q6 = s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let s_q3_p_q5_m_q6_p_q7 = s_q5_m_q6_p_q7 * c3 + c_q5_m_q6_p_q7 * s3;
-        let s_q3_p_q5_m_q7 = s_q5_m_q7 * c3 + c_q5_m_q7 * s3;
-        let s_q3_p_q5_p_q7 = s_q5_p_q7 * c3 + c_q5_p_q7 * s3;
-        let s_q3_p_q5_p_q6_m_q7 = s_q5_p_q6_m_q7 * c3 + c_q5_p_q6_m_q7 * s3;
-        let c_q3_p_q5_p_q6 = c_q5_p_q6 * c3 - s_q5_p_q6 * s3;
-        let s_q3_p_q5_p_q6 = s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let s_q3_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c3 + c_q5_p_q6_p_q7 * s3;
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4_m_2q5 = c_q3_p_q4_m_q5 * c5 + s_q3_p_q4_m_q5 * s5;
-        let s_q3_p_q4_m_2q5 = s_q3_p_q4_m_q5 * c5 - c_q3_p_q4_m_q5 * s5;
-        let c_q3_p_q4_m_2q5_m_q6 = c_q3_p_q4_m_2q5 * c6 + s_q3_p_q4_m_2q5 * s6;
-        let s_q3_p_q4_m_2q5_m_q6 = s_q3_p_q4_m_2q5 * c6 - c_q3_p_q4_m_2q5 * s6;
-        let c_q3_p_q4_m_2q5_m_2q6 = c_q3_p_q4_m_2q5_m_q6 * c6
-            + s_q3_p_q4_m_2q5_m_q6 * s6;
-        let s_q3_p_q4_m_2q5_m_2q6 = s_q3_p_q4_m_2q5_m_q6 * c6
-            - c_q3_p_q4_m_2q5_m_q6 * s6;
-        let c_q3_p_q4_m_2q5_m_2q6_m_q7 = c_q3_p_q4_m_2q5_m_2q6 * c7
-            + s_q3_p_q4_m_2q5_m_2q6 * s7;
-        let s_q3_p_q4_m_2q5_m_2q6_m_q7 = s_q3_p_q4_m_2q5_m_2q6 * c7
-            - c_q3_p_q4_m_2q5_m_2q6 * s7;
-        let c_q3_p_q4_m_2q5_m_2q6_m_2q7 = c_q3_p_q4_m_2q5_m_2q6_m_q7 * c7
-            + s_q3_p_q4_m_2q5_m_2q6_m_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_2q6_m_2q7 = s_q3_p_q4_m_2q5_m_2q6_m_q7 * c7
-            - c_q3_p_q4_m_2q5_m_2q6_m_q7 * s7;
-        let c_q3_p_q4_m_2q5_m_2q6_p_q7 = c_q3_p_q4_m_2q5_m_2q6 * c7
-            - s_q3_p_q4_m_2q5_m_2q6 * s7;
-        let s_q3_p_q4_m_2q5_m_2q6_p_q7 = s_q3_p_q4_m_2q5_m_2q6 * c7
-            + c_q3_p_q4_m_2q5_m_2q6 * s7;
-        let c_q3_p_q4_m_2q5_m_2q6_p_2q7 = c_q3_p_q4_m_2q5_m_2q6_p_q7 * c7
-            - s_q3_p_q4_m_2q5_m_2q6_p_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_2q6_p_2q7 = s_q3_p_q4_m_2q5_m_2q6_p_q7 * c7
-            + c_q3_p_q4_m_2q5_m_2q6_p_q7 * s7;
-        let c_q3_p_q4_m_2q5_m_q6_m_q7 = c_q3_p_q4_m_2q5_m_q6 * c7
-            + s_q3_p_q4_m_2q5_m_q6 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_m_q7 = s_q3_p_q4_m_2q5_m_q6 * c7
-            - c_q3_p_q4_m_2q5_m_q6 * s7;
-        let c_q3_p_q4_m_2q5_m_q6_m_2q7 = c_q3_p_q4_m_2q5_m_q6_m_q7 * c7
-            + s_q3_p_q4_m_2q5_m_q6_m_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_m_2q7 = s_q3_p_q4_m_2q5_m_q6_m_q7 * c7
-            - c_q3_p_q4_m_2q5_m_q6_m_q7 * s7;
-        let c_q3_p_q4_m_2q5_m_q6_p_q7 = c_q3_p_q4_m_2q5_m_q6 * c7
-            - s_q3_p_q4_m_2q5_m_q6 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_p_q7 = s_q3_p_q4_m_2q5_m_q6 * c7
-            + c_q3_p_q4_m_2q5_m_q6 * s7;
-        let c_q3_p_q4_m_2q5_m_q6_p_2q7 = c_q3_p_q4_m_2q5_m_q6_p_q7 * c7
-            - s_q3_p_q4_m_2q5_m_q6_p_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_q6_p_2q7 = s_q3_p_q4_m_2q5_m_q6_p_q7 * c7
-            + c_q3_p_q4_m_2q5_m_q6_p_q7 * s7;
-        let c_q3_p_q4_m_2q5_m_q7 = c_q3_p_q4_m_2q5 * c7 + s_q3_p_q4_m_2q5 * s7;
-        let s_q3_p_q4_m_2q5_m_q7 = s_q3_p_q4_m_2q5 * c7 - c_q3_p_q4_m_2q5 * s7;
-        let c_q3_p_q4_m_2q5_m_2q7 = c_q3_p_q4_m_2q5_m_q7 * c7
-            + s_q3_p_q4_m_2q5_m_q7 * s7;
-        let s_q3_p_q4_m_2q5_m_2q7 = s_q3_p_q4_m_2q5_m_q7 * c7
-            - c_q3_p_q4_m_2q5_m_q7 * s7;
-        let c_q3_p_q4_m_2q5_p_q7 = c_q3_p_q4_m_2q5 * c7 - s_q3_p_q4_m_2q5 * s7;
-        let s_q3_p_q4_m_2q5_p_q7 = s_q3_p_q4_m_2q5 * c7 + c_q3_p_q4_m_2q5 * s7;
-        let c_q3_p_q4_m_2q5_p_2q7 = c_q3_p_q4_m_2q5_p_q7 * c7
-            - s_q3_p_q4_m_2q5_p_q7 * s7;
-        let s_q3_p_q4_m_2q5_p_2q7 = s_q3_p_q4_m_2q5_p_q7 * c7
-            + c_q3_p_q4_m_2q5_p_q7 * s7;
-        let c_q3_p_q4_m_2q5_p_q6_m_2q7 = c_q3_p_q4_m_2q5_m_2q7 * c6
-            - s_q3_p_q4_m_2q5_m_2q7 * s6;
-        let s_q3_p_q4_m_2q5_p_q6_m_2q7 = s_q3_p_q4_m_2q5_m_2q7 * c6
-            + c_q3_p_q4_m_2q5_m_2q7 * s6;
-        let c_q3_p_q4_m_2q5_p_q6_p_2q7 = c_q3_p_q4_m_2q5_p_2q7 * c6
-            - s_q3_p_q4_m_2q5_p_2q7 * s6;
-        let s_q3_p_q4_m_2q5_p_q6_p_2q7 = s_q3_p_q4_m_2q5_p_2q7 * c6
-            + c_q3_p_q4_m_2q5_p_2q7 * s6;
-        let c_q3_p_q4_m_2q5_p_2q6_m_2q7 = c_q3_p_q4_m_2q5_p_q6_m_2q7 * c6
-            - s_q3_p_q4_m_2q5_p_q6_m_2q7 * s6;
-        let s_q3_p_q4_m_2q5_p_2q6_m_2q7 = s_q3_p_q4_m_2q5_p_q6_m_2q7 * c6
-            + c_q3_p_q4_m_2q5_p_q6_m_2q7 * s6;
-        let c_q3_p_q4_m_2q5_p_q6 = c_q3_p_q4_m_2q5 * c6 - s_q3_p_q4_m_2q5 * s6;
-        let s_q3_p_q4_m_2q5_p_q6 = s_q3_p_q4_m_2q5 * c6 + c_q3_p_q4_m_2q5 * s6;
-        let c_q3_p_q4_m_2q5_p_2q6 = c_q3_p_q4_m_2q5_p_q6 * c6
-            - s_q3_p_q4_m_2q5_p_q6 * s6;
-        let s_q3_p_q4_m_2q5_p_2q6 = s_q3_p_q4_m_2q5_p_q6 * c6
-            + c_q3_p_q4_m_2q5_p_q6 * s6;
-        let c_q3_p_q4_m_2q5_p_2q6_p_2q7 = c_q3_p_q4_m_2q5_p_q6_p_2q7 * c6
-            - s_q3_p_q4_m_2q5_p_q6_p_2q7 * s6;
-        let s_q3_p_q4_m_2q5_p_2q6_p_2q7 = s_q3_p_q4_m_2q5_p_q6_p_2q7 * c6
-            + c_q3_p_q4_m_2q5_p_q6_p_2q7 * s6;
-        let c_q3_p_q4_m_q5_m_q6 = c_q4_m_q5_m_q6 * c3 - s_q4_m_q5_m_q6 * s3;
-        let s_q3_p_q4_m_q5_m_q6 = s_q4_m_q5_m_q6 * c3 + c_q4_m_q5_m_q6 * s3;
-        let c_q3_p_q4_m_q5_m_2q6 = c_q3_p_q4_m_q5_m_q6 * c6 + s_q3_p_q4_m_q5_m_q6 * s6;
-        let s_q3_p_q4_m_q5_m_2q6 = s_q3_p_q4_m_q5_m_q6 * c6 - c_q3_p_q4_m_q5_m_q6 * s6;
-        let c_q3_p_q4_m_q5_m_2q6_m_q7 = c_q3_p_q4_m_q5_m_2q6 * c7
-            + s_q3_p_q4_m_q5_m_2q6 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_m_q7 = s_q3_p_q4_m_q5_m_2q6 * c7
-            - c_q3_p_q4_m_q5_m_2q6 * s7;
-        let c_q3_p_q4_m_q5_m_2q6_m_2q7 = c_q3_p_q4_m_q5_m_2q6_m_q7 * c7
-            + s_q3_p_q4_m_q5_m_2q6_m_q7 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_m_2q7 = s_q3_p_q4_m_q5_m_2q6_m_q7 * c7
-            - c_q3_p_q4_m_q5_m_2q6_m_q7 * s7;
-        let c_q3_p_q4_m_q5_m_2q6_p_q7 = c_q3_p_q4_m_q5_m_2q6 * c7
-            - s_q3_p_q4_m_q5_m_2q6 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_p_q7 = s_q3_p_q4_m_q5_m_2q6 * c7
-            + c_q3_p_q4_m_q5_m_2q6 * s7;
-        let c_q3_p_q4_m_q5_m_2q6_p_2q7 = c_q3_p_q4_m_q5_m_2q6_p_q7 * c7
-            - s_q3_p_q4_m_q5_m_2q6_p_q7 * s7;
-        let s_q3_p_q4_m_q5_m_2q6_p_2q7 = s_q3_p_q4_m_q5_m_2q6_p_q7 * c7
-            + c_q3_p_q4_m_q5_m_2q6_p_q7 * s7;
-        let c_q3_p_q4_m_q5_m_q6_m_q7 = c_q4_m_q5_m_q6_m_q7 * c3
-            - s_q4_m_q5_m_q6_m_q7 * s3;
-        let s_q3_p_q4_m_q5_m_q6_m_q7 = s_q4_m_q5_m_q6_m_q7 * c3
-            + c_q4_m_q5_m_q6_m_q7 * s3;
-        let c_q3_p_q4_m_q5_m_q6_m_2q7 = c_q3_p_q4_m_q5_m_q6_m_q7 * c7
-            + s_q3_p_q4_m_q5_m_q6_m_q7 * s7;
-        let s_q3_p_q4_m_q5_m_q6_m_2q7 = s_q3_p_q4_m_q5_m_q6_m_q7 * c7
-            - c_q3_p_q4_m_q5_m_q6_m_q7 * s7;
-        let c_q3_p_q4_m_q5_m_q6_p_q7 = c_q4_m_q5_m_q6_p_q7 * c3
-            - s_q4_m_q5_m_q6_p_q7 * s3;
-        let s_q3_p_q4_m_q5_m_q6_p_q7 = s_q4_m_q5_m_q6_p_q7 * c3
-            + c_q4_m_q5_m_q6_p_q7 * s3;
-        let c_q3_p_q4_m_q5_m_q6_p_2q7 = c_q3_p_q4_m_q5_m_q6_p_q7 * c7
-            - s_q3_p_q4_m_q5_m_q6_p_q7 * s7;
-        let s_q3_p_q4_m_q5_m_q6_p_2q7 = s_q3_p_q4_m_q5_m_q6_p_q7 * c7
-            + c_q3_p_q4_m_q5_m_q6_p_q7 * s7;
-        let c_q3_p_q4_m_q5_m_q7 = c_q4_m_q5_m_q7 * c3 - s_q4_m_q5_m_q7 * s3;
-        let s_q3_p_q4_m_q5_m_q7 = s_q4_m_q5_m_q7 * c3 + c_q4_m_q5_m_q7 * s3;
-        let c_q3_p_q4_m_q5_m_2q7 = c_q3_p_q4_m_q5_m_q7 * c7 + s_q3_p_q4_m_q5_m_q7 * s7;
-        let s_q3_p_q4_m_q5_m_2q7 = s_q3_p_q4_m_q5_m_q7 * c7 - c_q3_p_q4_m_q5_m_q7 * s7;
-        let c_q3_p_q4_m_q5_p_q7 = c_q4_m_q5_p_q7 * c3 - s_q4_m_q5_p_q7 * s3;
-        let s_q3_p_q4_m_q5_p_q7 = s_q4_m_q5_p_q7 * c3 + c_q4_m_q5_p_q7 * s3;
-        let c_q3_p_q4_m_q5_p_2q7 = c_q3_p_q4_m_q5_p_q7 * c7 - s_q3_p_q4_m_q5_p_q7 * s7;
-        let s_q3_p_q4_m_q5_p_2q7 = s_q3_p_q4_m_q5_p_q7 * c7 + c_q3_p_q4_m_q5_p_q7 * s7;
-        let c_q3_p_q4_m_q5_p_q6_m_2q7 = c_q3_p_q4_m_q5_m_2q7 * c6
-            - s_q3_p_q4_m_q5_m_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_q6_m_2q7 = s_q3_p_q4_m_q5_m_2q7 * c6
-            + c_q3_p_q4_m_q5_m_2q7 * s6;
-        let c_q3_p_q4_m_q5_p_q6_m_q7 = c_q4_m_q5_p_q6_m_q7 * c3
-            - s_q4_m_q5_p_q6_m_q7 * s3;
-        let s_q3_p_q4_m_q5_p_q6_m_q7 = s_q4_m_q5_p_q6_m_q7 * c3
-            + c_q4_m_q5_p_q6_m_q7 * s3;
-        let c_q3_p_q4_m_q5_p_q6 = c_q4_m_q5_p_q6 * c3 - s_q4_m_q5_p_q6 * s3;
-        let s_q3_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-        let c_q3_p_q4_m_q5_p_q6_p_q7 = c_q4_m_q5_p_q6_p_q7 * c3
-            - s_q4_m_q5_p_q6_p_q7 * s3;
-        let s_q3_p_q4_m_q5_p_q6_p_q7 = s_q4_m_q5_p_q6_p_q7 * c3
-            + c_q4_m_q5_p_q6_p_q7 * s3;
-        let c_q3_p_q4_m_q5_p_q6_p_2q7 = c_q3_p_q4_m_q5_p_2q7 * c6
-            - s_q3_p_q4_m_q5_p_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_q6_p_2q7 = s_q3_p_q4_m_q5_p_2q7 * c6
-            + c_q3_p_q4_m_q5_p_2q7 * s6;
-        let c_q3_p_q4_m_q5_p_2q6_m_2q7 = c_q3_p_q4_m_q5_p_q6_m_2q7 * c6
-            - s_q3_p_q4_m_q5_p_q6_m_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_2q6_m_2q7 = s_q3_p_q4_m_q5_p_q6_m_2q7 * c6
-            + c_q3_p_q4_m_q5_p_q6_m_2q7 * s6;
-        let c_q3_p_q4_m_q5_p_2q6 = c_q3_p_q4_m_q5_p_q6 * c6 - s_q3_p_q4_m_q5_p_q6 * s6;
-        let s_q3_p_q4_m_q5_p_2q6 = s_q3_p_q4_m_q5_p_q6 * c6 + c_q3_p_q4_m_q5_p_q6 * s6;
-        let c_q3_p_q4_m_q5_p_2q6_p_2q7 = c_q3_p_q4_m_q5_p_q6_p_2q7 * c6
-            - s_q3_p_q4_m_q5_p_q6_p_2q7 * s6;
-        let s_q3_p_q4_m_q5_p_2q6_p_2q7 = s_q3_p_q4_m_q5_p_q6_p_2q7 * c6
-            + c_q3_p_q4_m_q5_p_q6_p_2q7 * s6;
-        let c_q3_p_q4_m_q6 = c_q4_m_q6 * c3 - s_q4_m_q6 * s3;
-        let s_q3_p_q4_m_q6 = s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-        let c_q3_p_q4_m_2q6 = c_q3_p_q4_m_q6 * c6 + s_q3_p_q4_m_q6 * s6;
-        let s_q3_p_q4_m_2q6 = s_q3_p_q4_m_q6 * c6 - c_q3_p_q4_m_q6 * s6;
-        let c_q3_p_q4_m_2q6_m_q7 = c_q3_p_q4_m_2q6 * c7 + s_q3_p_q4_m_2q6 * s7;
-        let s_q3_p_q4_m_2q6_m_q7 = s_q3_p_q4_m_2q6 * c7 - c_q3_p_q4_m_2q6 * s7;
-        let c_q3_p_q4_m_2q6_m_2q7 = c_q3_p_q4_m_2q6_m_q7 * c7
-            + s_q3_p_q4_m_2q6_m_q7 * s7;
-        let s_q3_p_q4_m_2q6_m_2q7 = s_q3_p_q4_m_2q6_m_q7 * c7
-            - c_q3_p_q4_m_2q6_m_q7 * s7;
-        let c_q3_p_q4_m_2q6_p_q7 = c_q3_p_q4_m_2q6 * c7 - s_q3_p_q4_m_2q6 * s7;
-        let s_q3_p_q4_m_2q6_p_q7 = s_q3_p_q4_m_2q6 * c7 + c_q3_p_q4_m_2q6 * s7;
-        let c_q3_p_q4_m_2q6_p_2q7 = c_q3_p_q4_m_2q6_p_q7 * c7
-            - s_q3_p_q4_m_2q6_p_q7 * s7;
-        let s_q3_p_q4_m_2q6_p_2q7 = s_q3_p_q4_m_2q6_p_q7 * c7
-            + c_q3_p_q4_m_2q6_p_q7 * s7;
-        let c_q3_p_q4_m_q6_m_q7 = c_q4_m_q6_m_q7 * c3 - s_q4_m_q6_m_q7 * s3;
-        let s_q3_p_q4_m_q6_m_q7 = s_q4_m_q6_m_q7 * c3 + c_q4_m_q6_m_q7 * s3;
-        let c_q3_p_q4_m_q6_m_2q7 = c_q3_p_q4_m_q6_m_q7 * c7 + s_q3_p_q4_m_q6_m_q7 * s7;
-        let s_q3_p_q4_m_q6_m_2q7 = s_q3_p_q4_m_q6_m_q7 * c7 - c_q3_p_q4_m_q6_m_q7 * s7;
-        let c_q3_p_q4_m_q6_p_q7 = c_q4_m_q6_p_q7 * c3 - s_q4_m_q6_p_q7 * s3;
-        let s_q3_p_q4_m_q6_p_q7 = s_q4_m_q6_p_q7 * c3 + c_q4_m_q6_p_q7 * s3;
-        let c_q3_p_q4_m_q6_p_2q7 = c_q3_p_q4_m_q6_p_q7 * c7 - s_q3_p_q4_m_q6_p_q7 * s7;
-        let s_q3_p_q4_m_q6_p_2q7 = s_q3_p_q4_m_q6_p_q7 * c7 + c_q3_p_q4_m_q6_p_q7 * s7;
-        let c_q3_p_q4 = c4 * c3 - s4 * s3;
-        let s_q3_p_q4 = s4 * c3 + c4 * s3;
-        let c_q3_p_q4_m_q7 = c_q3_p_q4 * c7 + s_q3_p_q4 * s7;
-        let s_q3_p_q4_m_q7 = s_q3_p_q4 * c7 - c_q3_p_q4 * s7;
-        let c_q3_p_q4_m_2q7 = c_q3_p_q4_m_q7 * c7 + s_q3_p_q4_m_q7 * s7;
-        let s_q3_p_q4_m_2q7 = s_q3_p_q4_m_q7 * c7 - c_q3_p_q4_m_q7 * s7;
-        let c_q3_p_q4_p_q7 = c_q3_p_q4 * c7 - s_q3_p_q4 * s7;
-        let s_q3_p_q4_p_q7 = s_q3_p_q4 * c7 + c_q3_p_q4 * s7;
-        let c_q3_p_q4_p_2q7 = c_q3_p_q4_p_q7 * c7 - s_q3_p_q4_p_q7 * s7;
-        let s_q3_p_q4_p_2q7 = s_q3_p_q4_p_q7 * c7 + c_q3_p_q4_p_q7 * s7;
-        let c_q3_p_q4_p_q6_m_2q7 = c_q3_p_q4_m_2q7 * c6 - s_q3_p_q4_m_2q7 * s6;
-        let s_q3_p_q4_p_q6_m_2q7 = s_q3_p_q4_m_2q7 * c6 + c_q3_p_q4_m_2q7 * s6;
-        let c_q3_p_q4_p_q6_m_q7 = c_q4_p_q6_m_q7 * c3 - s_q4_p_q6_m_q7 * s3;
-        let s_q3_p_q4_p_q6_m_q7 = s_q4_p_q6_m_q7 * c3 + c_q4_p_q6_m_q7 * s3;
-        let c_q3_p_q4_p_q6 = c_q4_p_q6 * c3 - s_q4_p_q6 * s3;
-        let s_q3_p_q4_p_q6 = s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-        let c_q3_p_q4_p_q6_p_q7 = c_q4_p_q6_p_q7 * c3 - s_q4_p_q6_p_q7 * s3;
-        let s_q3_p_q4_p_q6_p_q7 = s_q4_p_q6_p_q7 * c3 + c_q4_p_q6_p_q7 * s3;
-        let c_q3_p_q4_p_q6_p_2q7 = c_q3_p_q4_p_2q7 * c6 - s_q3_p_q4_p_2q7 * s6;
-        let s_q3_p_q4_p_q6_p_2q7 = s_q3_p_q4_p_2q7 * c6 + c_q3_p_q4_p_2q7 * s6;
-        let c_q3_p_q4_p_2q6_m_2q7 = c_q3_p_q4_p_q6_m_2q7 * c6
-            - s_q3_p_q4_p_q6_m_2q7 * s6;
-        let s_q3_p_q4_p_2q6_m_2q7 = s_q3_p_q4_p_q6_m_2q7 * c6
-            + c_q3_p_q4_p_q6_m_2q7 * s6;
-        let c_q3_p_q4_p_2q6 = c_q3_p_q4_p_q6 * c6 - s_q3_p_q4_p_q6 * s6;
-        let s_q3_p_q4_p_2q6 = s_q3_p_q4_p_q6 * c6 + c_q3_p_q4_p_q6 * s6;
-        let c_q3_p_q4_p_2q6_p_2q7 = c_q3_p_q4_p_q6_p_2q7 * c6
-            - s_q3_p_q4_p_q6_p_2q7 * s6;
-        let s_q3_p_q4_p_2q6_p_2q7 = s_q3_p_q4_p_q6_p_2q7 * c6
-            + c_q3_p_q4_p_q6_p_2q7 * s6;
-        let c_q3_p_q4_p_q5_m_2q6_m_2q7 = c_q3_p_q4_m_2q6_m_2q7 * c5
-            - s_q3_p_q4_m_2q6_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_2q6_m_2q7 = s_q3_p_q4_m_2q6_m_2q7 * c5
-            + c_q3_p_q4_m_2q6_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_2q6 = c_q3_p_q4_m_2q6 * c5 - s_q3_p_q4_m_2q6 * s5;
-        let s_q3_p_q4_p_q5_m_2q6 = s_q3_p_q4_m_2q6 * c5 + c_q3_p_q4_m_2q6 * s5;
-        let c_q3_p_q4_p_q5_m_2q6_p_2q7 = c_q3_p_q4_m_2q6_p_2q7 * c5
-            - s_q3_p_q4_m_2q6_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_2q6_p_2q7 = s_q3_p_q4_m_2q6_p_2q7 * c5
-            + c_q3_p_q4_m_2q6_p_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_q6_m_2q7 = c_q3_p_q4_m_q6_m_2q7 * c5
-            - s_q3_p_q4_m_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_q6_m_2q7 = s_q3_p_q4_m_q6_m_2q7 * c5
-            + c_q3_p_q4_m_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_q6_m_q7 = c_q4_p_q5_m_q6_m_q7 * c3
-            - s_q4_p_q5_m_q6_m_q7 * s3;
-        let s_q3_p_q4_p_q5_m_q6_m_q7 = s_q4_p_q5_m_q6_m_q7 * c3
-            + c_q4_p_q5_m_q6_m_q7 * s3;
-        let c_q3_p_q4_p_q5_m_q6 = c_q4_p_q5_m_q6 * c3 - s_q4_p_q5_m_q6 * s3;
-        let s_q3_p_q4_p_q5_m_q6 = s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-        let c_q3_p_q4_p_q5_m_q6_p_q7 = c_q4_p_q5_m_q6_p_q7 * c3
-            - s_q4_p_q5_m_q6_p_q7 * s3;
-        let s_q3_p_q4_p_q5_m_q6_p_q7 = s_q4_p_q5_m_q6_p_q7 * c3
-            + c_q4_p_q5_m_q6_p_q7 * s3;
-        let c_q3_p_q4_p_q5_m_q6_p_2q7 = c_q3_p_q4_m_q6_p_2q7 * c5
-            - s_q3_p_q4_m_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_q6_p_2q7 = s_q3_p_q4_m_q6_p_2q7 * c5
-            + c_q3_p_q4_m_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_2q7 = c_q3_p_q4_m_2q7 * c5 - s_q3_p_q4_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_m_2q7 = s_q3_p_q4_m_2q7 * c5 + c_q3_p_q4_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_m_q7 = c_q4_p_q5_m_q7 * c3 - s_q4_p_q5_m_q7 * s3;
-        let s_q3_p_q4_p_q5_m_q7 = s_q4_p_q5_m_q7 * c3 + c_q4_p_q5_m_q7 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_p_q4_p_q5_p_q7 = c_q4_p_q5_p_q7 * c3 - s_q4_p_q5_p_q7 * s3;
-        let s_q3_p_q4_p_q5_p_q7 = s_q4_p_q5_p_q7 * c3 + c_q4_p_q5_p_q7 * s3;
-        let c_q3_p_q4_p_q5_p_2q7 = c_q3_p_q4_p_2q7 * c5 - s_q3_p_q4_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_2q7 = s_q3_p_q4_p_2q7 * c5 + c_q3_p_q4_p_2q7 * s5;
-        let c_q3_p_q4_p_q5_p_q6_m_2q7 = c_q3_p_q4_p_q6_m_2q7 * c5
-            - s_q3_p_q4_p_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_q6_m_2q7 = s_q3_p_q4_p_q6_m_2q7 * c5
-            + c_q3_p_q4_p_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_p_q6_m_q7 = c_q4_p_q5_p_q6_m_q7 * c3
-            - s_q4_p_q5_p_q6_m_q7 * s3;
-        let s_q3_p_q4_p_q5_p_q6_m_q7 = s_q4_p_q5_p_q6_m_q7 * c3
-            + c_q4_p_q5_p_q6_m_q7 * s3;
-        let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
-        let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let c_q3_p_q4_p_q5_p_q6_p_q7 = c_q4_p_q5_p_q6_p_q7 * c3
-            - s_q4_p_q5_p_q6_p_q7 * s3;
-        let s_q3_p_q4_p_q5_p_q6_p_q7 = s_q4_p_q5_p_q6_p_q7 * c3
-            + c_q4_p_q5_p_q6_p_q7 * s3;
-        let c_q3_p_q4_p_q5_p_q6_p_2q7 = c_q3_p_q4_p_q6_p_2q7 * c5
-            - s_q3_p_q4_p_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_q6_p_2q7 = s_q3_p_q4_p_q6_p_2q7 * c5
-            + c_q3_p_q4_p_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_q5_p_2q6_m_2q7 = c_q3_p_q4_p_2q6_m_2q7 * c5
-            - s_q3_p_q4_p_2q6_m_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_2q6_m_2q7 = s_q3_p_q4_p_2q6_m_2q7 * c5
-            + c_q3_p_q4_p_2q6_m_2q7 * s5;
-        let c_q3_p_q4_p_q5_p_2q6 = c_q3_p_q4_p_2q6 * c5 - s_q3_p_q4_p_2q6 * s5;
-        let s_q3_p_q4_p_q5_p_2q6 = s_q3_p_q4_p_2q6 * c5 + c_q3_p_q4_p_2q6 * s5;
-        let c_q3_p_q4_p_q5_p_2q6_p_2q7 = c_q3_p_q4_p_2q6_p_2q7 * c5
-            - s_q3_p_q4_p_2q6_p_2q7 * s5;
-        let s_q3_p_q4_p_q5_p_2q6_p_2q7 = s_q3_p_q4_p_2q6_p_2q7 * c5
-            + c_q3_p_q4_p_2q6_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_2q6_m_2q7 = c_q3_p_q4_p_q5_m_2q6_m_2q7 * c5
-            - s_q3_p_q4_p_q5_m_2q6_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_2q6_m_2q7 = s_q3_p_q4_p_q5_m_2q6_m_2q7 * c5
-            + c_q3_p_q4_p_q5_m_2q6_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_2q6 = c_q3_p_q4_p_q5_m_2q6 * c5
-            - s_q3_p_q4_p_q5_m_2q6 * s5;
-        let s_q3_p_q4_p_2q5_m_2q6 = s_q3_p_q4_p_q5_m_2q6 * c5
-            + c_q3_p_q4_p_q5_m_2q6 * s5;
-        let c_q3_p_q4_p_2q5_m_2q6_p_2q7 = c_q3_p_q4_p_q5_m_2q6_p_2q7 * c5
-            - s_q3_p_q4_p_q5_m_2q6_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_2q6_p_2q7 = s_q3_p_q4_p_q5_m_2q6_p_2q7 * c5
-            + c_q3_p_q4_p_q5_m_2q6_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_q6_m_2q7 = c_q3_p_q4_p_q5_m_q6_m_2q7 * c5
-            - s_q3_p_q4_p_q5_m_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_q6_m_2q7 = s_q3_p_q4_p_q5_m_q6_m_2q7 * c5
-            + c_q3_p_q4_p_q5_m_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_q6_p_2q7 = c_q3_p_q4_p_q5_m_q6_p_2q7 * c5
-            - s_q3_p_q4_p_q5_m_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_q6_p_2q7 = s_q3_p_q4_p_q5_m_q6_p_2q7 * c5
-            + c_q3_p_q4_p_q5_m_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_m_2q7 = c_q3_p_q4_p_q5_m_2q7 * c5
-            - s_q3_p_q4_p_q5_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_m_2q7 = s_q3_p_q4_p_q5_m_2q7 * c5
-            + c_q3_p_q4_p_q5_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5 = c_q3_p_q4_p_q5 * c5 - s_q3_p_q4_p_q5 * s5;
-        let s_q3_p_q4_p_2q5 = s_q3_p_q4_p_q5 * c5 + c_q3_p_q4_p_q5 * s5;
-        let c_q3_p_q4_p_2q5_p_2q7 = c_q3_p_q4_p_q5_p_2q7 * c5
-            - s_q3_p_q4_p_q5_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_2q7 = s_q3_p_q4_p_q5_p_2q7 * c5
-            + c_q3_p_q4_p_q5_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_p_q6_m_2q7 = c_q3_p_q4_p_q5_p_q6_m_2q7 * c5
-            - s_q3_p_q4_p_q5_p_q6_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_q6_m_2q7 = s_q3_p_q4_p_q5_p_q6_m_2q7 * c5
-            + c_q3_p_q4_p_q5_p_q6_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5_p_q6_p_2q7 = c_q3_p_q4_p_q5_p_q6_p_2q7 * c5
-            - s_q3_p_q4_p_q5_p_q6_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_q6_p_2q7 = s_q3_p_q4_p_q5_p_q6_p_2q7 * c5
-            + c_q3_p_q4_p_q5_p_q6_p_2q7 * s5;
-        let c_q3_p_q4_p_2q5_p_2q6_m_2q7 = c_q3_p_q4_p_q5_p_2q6_m_2q7 * c5
-            - s_q3_p_q4_p_q5_p_2q6_m_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_2q6_m_2q7 = s_q3_p_q4_p_q5_p_2q6_m_2q7 * c5
-            + c_q3_p_q4_p_q5_p_2q6_m_2q7 * s5;
-        let c_q3_p_q4_p_2q5_p_2q6 = c_q3_p_q4_p_q5_p_2q6 * c5
-            - s_q3_p_q4_p_q5_p_2q6 * s5;
-        let s_q3_p_q4_p_2q5_p_2q6 = s_q3_p_q4_p_q5_p_2q6 * c5
-            + c_q3_p_q4_p_q5_p_2q6 * s5;
-        let c_q3_p_q4_p_2q5_p_2q6_p_2q7 = c_q3_p_q4_p_q5_p_2q6_p_2q7 * c5
-            - s_q3_p_q4_p_q5_p_2q6_p_2q7 * s5;
-        let s_q3_p_q4_p_2q5_p_2q6_p_2q7 = s_q3_p_q4_p_q5_p_2q6_p_2q7 * c5
-            + c_q3_p_q4_p_q5_p_2q6_p_2q7 * s5;
-        let c_2q3 = c3 * c3 - s3 * s3;
-        let s_2q3 = s3 * c3 + c3 * s3;
-        let c_2q3_p_q4_m_q5_m_q6 = c_q3_p_q4_m_q5_m_q6 * c3 - s_q3_p_q4_m_q5_m_q6 * s3;
-        let s_2q3_p_q4_m_q5_m_q6 = s_q3_p_q4_m_q5_m_q6 * c3 + c_q3_p_q4_m_q5_m_q6 * s3;
-        let c_2q3_p_q4_m_q5_p_q6 = c_q3_p_q4_m_q5_p_q6 * c3 - s_q3_p_q4_m_q5_p_q6 * s3;
-        let s_2q3_p_q4_m_q5_p_q6 = s_q3_p_q4_m_q5_p_q6 * c3 + c_q3_p_q4_m_q5_p_q6 * s3;
-        let c_2q3_p_q4_m_q6 = c_q3_p_q4_m_q6 * c3 - s_q3_p_q4_m_q6 * s3;
-        let s_2q3_p_q4_m_q6 = s_q3_p_q4_m_q6 * c3 + c_q3_p_q4_m_q6 * s3;
-        let c_2q3_p_q4 = c_q3_p_q4 * c3 - s_q3_p_q4 * s3;
-        let s_2q3_p_q4 = s_q3_p_q4 * c3 + c_q3_p_q4 * s3;
-        let c_2q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c3 - s_q3_p_q4_p_q6 * s3;
-        let s_2q3_p_q4_p_q6 = s_q3_p_q4_p_q6 * c3 + c_q3_p_q4_p_q6 * s3;
-        let c_2q3_p_q4_p_q5_m_q6 = c_q3_p_q4_p_q5_m_q6 * c3 - s_q3_p_q4_p_q5_m_q6 * s3;
-        let s_2q3_p_q4_p_q5_m_q6 = s_q3_p_q4_p_q5_m_q6 * c3 + c_q3_p_q4_p_q5_m_q6 * s3;
-        let c_2q3_p_q4_p_q5_p_q6 = c_q3_p_q4_p_q5_p_q6 * c3 - s_q3_p_q4_p_q5_p_q6 * s3;
-        let s_2q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c3 + c_q3_p_q4_p_q5_p_q6 * s3;
-        let c_2q3_p_2q4 = c_2q3_p_q4 * c4 - s_2q3_p_q4 * s4;
-        let s_2q3_p_2q4 = s_2q3_p_q4 * c4 + c_2q3_p_q4 * s4;
-        let c_2q3_p_2q4_m_q5 = c_2q3_p_2q4 * c5 + s_2q3_p_2q4 * s5;
-        let s_2q3_p_2q4_m_q5 = s_2q3_p_2q4 * c5 - c_2q3_p_2q4 * s5;
-        let s_2q3_p_2q4_m_2q5 = s_2q3_p_2q4_m_q5 * c5 - c_2q3_p_2q4_m_q5 * s5;
-        let c_2q3_p_2q4_m_q5_m_q6 = c_2q3_p_q4_m_q5_m_q6 * c4
-            - s_2q3_p_q4_m_q5_m_q6 * s4;
-        let s_2q3_p_2q4_m_q5_m_q6 = s_2q3_p_q4_m_q5_m_q6 * c4
-            + c_2q3_p_q4_m_q5_m_q6 * s4;
-        let c_2q3_p_2q4_m_q5_m_2q6 = c_2q3_p_2q4_m_q5_m_q6 * c6
-            + s_2q3_p_2q4_m_q5_m_q6 * s6;
-        let s_2q3_p_2q4_m_q5_m_2q6 = s_2q3_p_2q4_m_q5_m_q6 * c6
-            - c_2q3_p_2q4_m_q5_m_q6 * s6;
-        let c_2q3_p_2q4_m_q5_p_q6 = c_2q3_p_q4_m_q5_p_q6 * c4
-            - s_2q3_p_q4_m_q5_p_q6 * s4;
-        let s_2q3_p_2q4_m_q5_p_q6 = s_2q3_p_q4_m_q5_p_q6 * c4
-            + c_2q3_p_q4_m_q5_p_q6 * s4;
-        let c_2q3_p_2q4_m_q5_p_2q6 = c_2q3_p_2q4_m_q5_p_q6 * c6
-            - s_2q3_p_2q4_m_q5_p_q6 * s6;
-        let s_2q3_p_2q4_m_q5_p_2q6 = s_2q3_p_2q4_m_q5_p_q6 * c6
-            + c_2q3_p_2q4_m_q5_p_q6 * s6;
-        let c_2q3_p_2q4_m_q6 = c_2q3_p_q4_m_q6 * c4 - s_2q3_p_q4_m_q6 * s4;
-        let s_2q3_p_2q4_m_q6 = s_2q3_p_q4_m_q6 * c4 + c_2q3_p_q4_m_q6 * s4;
-        let c_2q3_p_2q4_m_2q6 = c_2q3_p_2q4_m_q6 * c6 + s_2q3_p_2q4_m_q6 * s6;
-        let s_2q3_p_2q4_m_2q6 = s_2q3_p_2q4_m_q6 * c6 - c_2q3_p_2q4_m_q6 * s6;
-        let c_2q3_p_2q4_m_q7 = c_2q3_p_2q4 * c7 + s_2q3_p_2q4 * s7;
-        let s_2q3_p_2q4_m_q7 = s_2q3_p_2q4 * c7 - c_2q3_p_2q4 * s7;
-        let c_2q3_p_2q4_m_2q7 = c_2q3_p_2q4_m_q7 * c7 + s_2q3_p_2q4_m_q7 * s7;
-        let s_2q3_p_2q4_m_2q7 = s_2q3_p_2q4_m_q7 * c7 - c_2q3_p_2q4_m_q7 * s7;
-        let c_2q3_p_2q4_p_q7 = c_2q3_p_2q4 * c7 - s_2q3_p_2q4 * s7;
-        let s_2q3_p_2q4_p_q7 = s_2q3_p_2q4 * c7 + c_2q3_p_2q4 * s7;
-        let c_2q3_p_2q4_p_2q7 = c_2q3_p_2q4_p_q7 * c7 - s_2q3_p_2q4_p_q7 * s7;
-        let s_2q3_p_2q4_p_2q7 = s_2q3_p_2q4_p_q7 * c7 + c_2q3_p_2q4_p_q7 * s7;
-        let c_2q3_p_2q4_p_q6 = c_2q3_p_q4_p_q6 * c4 - s_2q3_p_q4_p_q6 * s4;
-        let s_2q3_p_2q4_p_q6 = s_2q3_p_q4_p_q6 * c4 + c_2q3_p_q4_p_q6 * s4;
-        let c_2q3_p_2q4_p_2q6 = c_2q3_p_2q4_p_q6 * c6 - s_2q3_p_2q4_p_q6 * s6;
-        let s_2q3_p_2q4_p_2q6 = s_2q3_p_2q4_p_q6 * c6 + c_2q3_p_2q4_p_q6 * s6;
-        let c_2q3_p_2q4_p_q5_m_2q6 = c_2q3_p_2q4_m_2q6 * c5 - s_2q3_p_2q4_m_2q6 * s5;
-        let s_2q3_p_2q4_p_q5_m_2q6 = s_2q3_p_2q4_m_2q6 * c5 + c_2q3_p_2q4_m_2q6 * s5;
-        let c_2q3_p_2q4_p_q5_m_q6 = c_2q3_p_q4_p_q5_m_q6 * c4
-            - s_2q3_p_q4_p_q5_m_q6 * s4;
-        let s_2q3_p_2q4_p_q5_m_q6 = s_2q3_p_q4_p_q5_m_q6 * c4
-            + c_2q3_p_q4_p_q5_m_q6 * s4;
-        let c_2q3_p_2q4_p_q5_p_q6 = c_2q3_p_q4_p_q5_p_q6 * c4
-            - s_2q3_p_q4_p_q5_p_q6 * s4;
-        let s_2q3_p_2q4_p_q5_p_q6 = s_2q3_p_q4_p_q5_p_q6 * c4
-            + c_2q3_p_q4_p_q5_p_q6 * s4;
-        let c_2q3_p_2q4_p_q5_p_2q6 = c_2q3_p_2q4_p_2q6 * c5 - s_2q3_p_2q4_p_2q6 * s5;
-        let s_2q3_p_2q4_p_q5_p_2q6 = s_2q3_p_2q4_p_2q6 * c5 + c_2q3_p_2q4_p_2q6 * s5;
-        let c_2q3_p_2q4_p_q5 = c_2q3_p_2q4 * c5 - s_2q3_p_2q4 * s5;
-        let s_2q3_p_2q4_p_q5 = s_2q3_p_2q4 * c5 + c_2q3_p_2q4 * s5;
-        let s_2q3_p_2q4_p_2q5 = s_2q3_p_2q4_p_q5 * c5 + c_2q3_p_2q4_p_q5 * s5;
-        let (s2, c2) = libm::sincosf(q2);
-        let c_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = c_q3_p_q4_p_q5_p_q6_p_q7 * c2
-            + s_q3_p_q4_p_q5_p_q6_p_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q5_m_q6 = c_q3_p_q4_p_q5_p_q6 * c2
-            + s_q3_p_q4_p_q5_p_q6 * s2;
-        let s_q2_m_q3_m_q4_m_q5_m_q6 = -s_q3_p_q4_p_q5_p_q6 * c2
-            + c_q3_p_q4_p_q5_p_q6 * s2;
-        let c_q2_m_q3_m_q4_m_q5_m_q6_p_q7 = c_q3_p_q4_p_q5_p_q6_m_q7 * c2
-            + s_q3_p_q4_p_q5_p_q6_m_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q5_m_q7 = c_q3_p_q4_p_q5_p_q7 * c2
-            + s_q3_p_q4_p_q5_p_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q5_p_q7 = c_q3_p_q4_p_q5_m_q7 * c2
-            + s_q3_p_q4_p_q5_m_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q5_p_q6_m_q7 = c_q3_p_q4_p_q5_m_q6_p_q7 * c2
-            + s_q3_p_q4_p_q5_m_q6_p_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q5_p_q6 = c_q3_p_q4_p_q5_m_q6 * c2
-            + s_q3_p_q4_p_q5_m_q6 * s2;
-        let s_q2_m_q3_m_q4_m_q5_p_q6 = -s_q3_p_q4_p_q5_m_q6 * c2
-            + c_q3_p_q4_p_q5_m_q6 * s2;
-        let c_q2_m_q3_m_q4_m_q5_p_q6_p_q7 = c_q3_p_q4_p_q5_m_q6_m_q7 * c2
-            + s_q3_p_q4_p_q5_m_q6_m_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q6_m_q7 = c_q3_p_q4_p_q6_p_q7 * c2
-            + s_q3_p_q4_p_q6_p_q7 * s2;
-        let c_q2_m_q3_m_q4_m_q6 = c_q3_p_q4_p_q6 * c2 + s_q3_p_q4_p_q6 * s2;
-        let s_q2_m_q3_m_q4_m_q6 = -s_q3_p_q4_p_q6 * c2 + c_q3_p_q4_p_q6 * s2;
-        let c_q2_m_q3_m_q4_m_q6_p_q7 = c_q3_p_q4_p_q6_m_q7 * c2
-            + s_q3_p_q4_p_q6_m_q7 * s2;
-        let c_q2_m_q3_m_q4 = c_q3_p_q4 * c2 + s_q3_p_q4 * s2;
-        let s_q2_m_q3_m_q4 = -s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let c_q2_m_q3_m_q4_p_q6_m_q7 = c_q3_p_q4_m_q6_p_q7 * c2
-            + s_q3_p_q4_m_q6_p_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q6 = c_q3_p_q4_m_q6 * c2 + s_q3_p_q4_m_q6 * s2;
-        let s_q2_m_q3_m_q4_p_q6 = -s_q3_p_q4_m_q6 * c2 + c_q3_p_q4_m_q6 * s2;
-        let c_q2_m_q3_m_q4_p_q6_p_q7 = c_q3_p_q4_m_q6_m_q7 * c2
-            + s_q3_p_q4_m_q6_m_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q5_m_q6_m_q7 = c_q3_p_q4_m_q5_p_q6_p_q7 * c2
-            + s_q3_p_q4_m_q5_p_q6_p_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q5_m_q6 = c_q3_p_q4_m_q5_p_q6 * c2
-            + s_q3_p_q4_m_q5_p_q6 * s2;
-        let s_q2_m_q3_m_q4_p_q5_m_q6 = -s_q3_p_q4_m_q5_p_q6 * c2
-            + c_q3_p_q4_m_q5_p_q6 * s2;
-        let c_q2_m_q3_m_q4_p_q5_m_q6_p_q7 = c_q3_p_q4_m_q5_p_q6_m_q7 * c2
-            + s_q3_p_q4_m_q5_p_q6_m_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q5_m_q7 = c_q3_p_q4_m_q5_p_q7 * c2
-            + s_q3_p_q4_m_q5_p_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q5_p_q7 = c_q3_p_q4_m_q5_m_q7 * c2
-            + s_q3_p_q4_m_q5_m_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q5_p_q6_m_q7 = c_q3_p_q4_m_q5_m_q6_p_q7 * c2
-            + s_q3_p_q4_m_q5_m_q6_p_q7 * s2;
-        let c_q2_m_q3_m_q4_p_q5_p_q6 = c_q3_p_q4_m_q5_m_q6 * c2
-            + s_q3_p_q4_m_q5_m_q6 * s2;
-        let s_q2_m_q3_m_q4_p_q5_p_q6 = -s_q3_p_q4_m_q5_m_q6 * c2
-            + c_q3_p_q4_m_q5_m_q6 * s2;
-        let c_q2_m_q3_m_q4_p_q5_p_q6_p_q7 = c_q3_p_q4_m_q5_m_q6_m_q7 * c2
-            + s_q3_p_q4_m_q5_m_q6_m_q7 * s2;
-        let c_q2_m_q3 = c3 * c2 + s3 * s2;
-        let s_q2_m_q3 = -s3 * c2 + c3 * s2;
-        let s_q2_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c2 + c_q5_p_q6_p_q7 * s2;
-        let c_q2_m_q5_m_q6 = c_q5_p_q6 * c2 + s_q5_p_q6 * s2;
-        let s_q2_m_q5_m_q6 = -s_q5_p_q6 * c2 + c_q5_p_q6 * s2;
-        let s_q2_m_q5_m_q6_p_q7 = -s_q5_p_q6_m_q7 * c2 + c_q5_p_q6_m_q7 * s2;
-        let s_q2_m_q5_m_q7 = -s_q5_p_q7 * c2 + c_q5_p_q7 * s2;
-        let c_q2_m_q5 = c5 * c2 + s5 * s2;
-        let s_q2_m_q5 = -s5 * c2 + c5 * s2;
-        let s_q2_m_q5_p_q7 = -s_q5_m_q7 * c2 + c_q5_m_q7 * s2;
-        let s_q2_m_q5_p_q6_m_q7 = -s_q5_m_q6_p_q7 * c2 + c_q5_m_q6_p_q7 * s2;
-        let c_q2_m_q5_p_q6 = c_q5_m_q6 * c2 + s_q5_m_q6 * s2;
-        let s_q2_m_q5_p_q6 = -s_q5_m_q6 * c2 + c_q5_m_q6 * s2;
-        let s_q2_m_q5_p_q6_p_q7 = -s_q5_m_q6_m_q7 * c2 + c_q5_m_q6_m_q7 * s2;
-        let s_q2_p_q5_m_q6_m_q7 = s_q5_m_q6_m_q7 * c2 + c_q5_m_q6_m_q7 * s2;
-        let c_q2_p_q5_m_q6 = c_q5_m_q6 * c2 - s_q5_m_q6 * s2;
-        let s_q2_p_q5_m_q6 = s_q5_m_q6 * c2 + c_q5_m_q6 * s2;
-        let s_q2_p_q5_m_q6_p_q7 = s_q5_m_q6_p_q7 * c2 + c_q5_m_q6_p_q7 * s2;
-        let s_q2_p_q5_m_q7 = s_q5_m_q7 * c2 + c_q5_m_q7 * s2;
-        let c_q2_p_q5 = c5 * c2 - s5 * s2;
-        let s_q2_p_q5 = s5 * c2 + c5 * s2;
-        let s_q2_p_q5_p_q7 = s_q5_p_q7 * c2 + c_q5_p_q7 * s2;
-        let s_q2_p_q5_p_q6_m_q7 = s_q5_p_q6_m_q7 * c2 + c_q5_p_q6_m_q7 * s2;
-        let c_q2_p_q5_p_q6 = c_q5_p_q6 * c2 - s_q5_p_q6 * s2;
-        let s_q2_p_q5_p_q6 = s_q5_p_q6 * c2 + c_q5_p_q6 * s2;
-        let s_q2_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c2 + c_q5_p_q6_p_q7 * s2;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_p_q4_m_q5_m_q6_m_q7 = c_q3_p_q4_m_q5_m_q6_m_q7 * c2
-            - s_q3_p_q4_m_q5_m_q6_m_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q5_m_q6 = c_q3_p_q4_m_q5_m_q6 * c2
-            - s_q3_p_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q5_m_q6 = s_q3_p_q4_m_q5_m_q6 * c2
-            + c_q3_p_q4_m_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q5_m_q6_p_q7 = c_q3_p_q4_m_q5_m_q6_p_q7 * c2
-            - s_q3_p_q4_m_q5_m_q6_p_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q5_m_q7 = c_q3_p_q4_m_q5_m_q7 * c2
-            - s_q3_p_q4_m_q5_m_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q7 = c_q3_p_q4_m_q5_p_q7 * c2
-            - s_q3_p_q4_m_q5_p_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6_m_q7 = c_q3_p_q4_m_q5_p_q6_m_q7 * c2
-            - s_q3_p_q4_m_q5_p_q6_m_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6 = c_q3_p_q4_m_q5_p_q6 * c2
-            - s_q3_p_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q5_p_q6 = s_q3_p_q4_m_q5_p_q6 * c2
-            + c_q3_p_q4_m_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6_p_q7 = c_q3_p_q4_m_q5_p_q6_p_q7 * c2
-            - s_q3_p_q4_m_q5_p_q6_p_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q6_m_q7 = c_q3_p_q4_m_q6_m_q7 * c2
-            - s_q3_p_q4_m_q6_m_q7 * s2;
-        let c_q2_p_q3_p_q4_m_q6 = c_q3_p_q4_m_q6 * c2 - s_q3_p_q4_m_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q6 = s_q3_p_q4_m_q6 * c2 + c_q3_p_q4_m_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q6_p_q7 = c_q3_p_q4_m_q6_p_q7 * c2
-            - s_q3_p_q4_m_q6_p_q7 * s2;
-        let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-        let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let c_q2_p_q3_p_q4_p_q6_m_q7 = c_q3_p_q4_p_q6_m_q7 * c2
-            - s_q3_p_q4_p_q6_m_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c2 - s_q3_p_q4_p_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q6 = s_q3_p_q4_p_q6 * c2 + c_q3_p_q4_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q6_p_q7 = c_q3_p_q4_p_q6_p_q7 * c2
-            - s_q3_p_q4_p_q6_p_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q5_m_q6_m_q7 = c_q3_p_q4_p_q5_m_q6_m_q7 * c2
-            - s_q3_p_q4_p_q5_m_q6_m_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q5_m_q6 = c_q3_p_q4_p_q5_m_q6 * c2
-            - s_q3_p_q4_p_q5_m_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q5_m_q6 = s_q3_p_q4_p_q5_m_q6 * c2
-            + c_q3_p_q4_p_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q5_m_q6_p_q7 = c_q3_p_q4_p_q5_m_q6_p_q7 * c2
-            - s_q3_p_q4_p_q5_m_q6_p_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q5_m_q7 = c_q3_p_q4_p_q5_m_q7 * c2
-            - s_q3_p_q4_p_q5_m_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q7 = c_q3_p_q4_p_q5_p_q7 * c2
-            - s_q3_p_q4_p_q5_p_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q6_m_q7 = c_q3_p_q4_p_q5_p_q6_m_q7 * c2
-            - s_q3_p_q4_p_q5_p_q6_m_q7 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q6 = c_q3_p_q4_p_q5_p_q6 * c2
-            - s_q3_p_q4_p_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c2
-            + c_q3_p_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q6_p_q7 = c_q3_p_q4_p_q5_p_q6_p_q7 * c2
-            - s_q3_p_q4_p_q5_p_q6_p_q7 * s2;
-        let qd2_qd2 = qd2 * qd2;
-        let qd2_qd3 = qd2 * qd3;
-        let qd2_qd4 = qd2 * qd4;
-        let qd2_qd5 = qd2 * qd5;
-        let qd2_qd6 = qd2 * qd6;
-        let qd2_qd7 = qd2 * qd7;
-        let qd3_qd3 = qd3 * qd3;
-        let qd3_qd4 = qd3 * qd4;
-        let qd3_qd5 = qd3 * qd5;
-        let qd3_qd6 = qd3 * qd6;
-        let qd3_qd7 = qd3 * qd7;
-        let qd4_qd4 = qd4 * qd4;
-        let qd4_qd5 = qd4 * qd5;
-        let qd4_qd6 = qd4 * qd6;
-        let qd4_qd7 = qd4 * qd7;
-        let qd5_qd5 = qd5 * qd5;
-        let qd5_qd6 = qd5 * qd6;
-        let qd5_qd7 = qd5 * qd7;
-        let qd6_qd6 = qd6 * qd6;
-        let qd6_qd7 = qd6 * qd7;
-        let m1_1 = 3210.0;
-        let m2_1 = -133.625 * c_q2_m_q3_m_q4 + 38.275 * s_q2_m_q3_m_q4
-            - 710.25 * c_q2_m_q3 - 795.0 * c2 - 710.25 * c_q2_p_q3
-            - 133.625 * c_q2_p_q3_p_q4 - 38.275 * s_q2_p_q3_p_q4;
-        let m2_2 = 1679.6395 + 70.98125 * c6 + 45.0125 * c_q4_m_q6 + 347.425 * c4
-            + 99.515 * s4 + 45.0125 * c_q4_p_q6 + 1420.5 * c3 + 267.25 * c_q3_p_q4
-            + 76.55 * s_q3_p_q4 + 854.64 * c_2q3 + 45.0125 * c_2q3_p_q4_m_q6
-            + 347.425 * c_2q3_p_q4 + 99.515 * s_2q3_p_q4 + 45.0125 * c_2q3_p_q4_p_q6
-            + 168.27737 * c_2q3_p_2q4;
-        let m3_1 = 133.625 * c_q2_m_q3_m_q4 - 38.275 * s_q2_m_q3_m_q4
-            + 710.25 * c_q2_m_q3 - 710.25 * c_q2_p_q3 - 133.625 * c_q2_p_q3_p_q4
-            - 38.275 * s_q2_p_q3_p_q4;
-        let m3_2_part0 = -22.50625 * s_q3_m_q5_m_q6 + 22.50625 * s_q3_m_q5_p_q6
-            - 47.8 * s3 + 22.50625 * s_q3_p_q5_m_q6 - 22.50625 * s_q3_p_q5_p_q6
-            - 2.1375 * c_q3_p_q4_m_2q5_m_2q6 - 3.778125 * s_q3_p_q4_m_2q5_m_2q6
-            + 1.45 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + 2.53125 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-            + 1.45 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - 2.53125 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-            + 2.175 * c_q3_p_q4_m_2q5_m_2q7 + 3.796875 * s_q3_p_q4_m_2q5_m_2q7
-            - 15.110368 * s_q3_p_q4_m_2q5 - 2.175 * c_q3_p_q4_m_2q5_p_2q7
-            + 3.796875 * s_q3_p_q4_m_2q5_p_2q7 + 1.45 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + 1.45 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + 2.1375 * c_q3_p_q4_m_2q5_p_2q6
-            - 3.778125 * s_q3_p_q4_m_2q5_p_2q6 - 0.725 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-            - 1.265625 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 4.275 * c_q3_p_q4_m_q5_m_2q6
-            + 7.55625 * s_q3_p_q4_m_q5_m_2q6 + 0.725 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-            - 1.265625 * s_q3_p_q4_m_q5_m_2q6_p_2q7 - 1.45 * c_q3_p_q4_m_q5_m_q6_m_2q7
-            - 2.53125 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 0.9521875 * c_q3_p_q4_m_q5_m_q6
-            - 17.745312 * s_q3_p_q4_m_q5_m_q6;
-        let m3_2_part1 = m3_2_part0 - 1.45 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + 2.53125 * s_q3_p_q4_m_q5_m_q6_p_2q7 + 1.45 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 0.9521875 * c_q3_p_q4_m_q5_p_q6
-            + 17.745312 * s_q3_p_q4_m_q5_p_q6 + 1.45 * c_q3_p_q4_m_q5_p_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_m_q5_p_q6_p_2q7 + 0.725 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-            + 1.265625 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + 4.275 * c_q3_p_q4_m_q5_p_2q6
-            - 7.55625 * s_q3_p_q4_m_q5_p_2q6 - 0.725 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-            + 1.265625 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 1.62 * c_q3_p_q4 + 2.43 * s_q3_p_q4
-            + 0.725 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + 1.265625 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-            - 4.275 * c_q3_p_q4_p_q5_m_2q6 - 7.55625 * s_q3_p_q4_p_q5_m_2q6
-            - 0.725 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + 1.265625 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-            - 1.45 * c_q3_p_q4_p_q5_m_q6_m_2q7 - 2.53125 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            - 0.9521875 * c_q3_p_q4_p_q5_m_q6 + 17.745312 * s_q3_p_q4_p_q5_m_q6
-            - 1.45 * c_q3_p_q4_p_q5_m_q6_p_2q7 + 2.53125 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            + 1.45 * c_q3_p_q4_p_q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_p_q5_p_q6_m_2q7
-            + 0.9521875 * c_q3_p_q4_p_q5_p_q6 - 17.745312 * s_q3_p_q4_p_q5_p_q6;
-        let m3_2 = m3_2_part1 + 1.45 * c_q3_p_q4_p_q5_p_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_p_q5_p_q6_p_2q7 - 0.725 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-            - 1.265625 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 4.275 * c_q3_p_q4_p_q5_p_2q6
-            + 7.55625 * s_q3_p_q4_p_q5_p_2q6 + 0.725 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-            - 1.265625 * s_q3_p_q4_p_q5_p_2q6_p_2q7 + 2.1375 * c_q3_p_q4_p_2q5_m_2q6
-            + 3.778125 * s_q3_p_q4_p_2q5_m_2q6 + 1.45 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + 1.45 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 2.175 * c_q3_p_q4_p_2q5_m_2q7
-            - 3.796875 * s_q3_p_q4_p_2q5_m_2q7 + 15.110368 * s_q3_p_q4_p_2q5
-            + 2.175 * c_q3_p_q4_p_2q5_p_2q7 - 3.796875 * s_q3_p_q4_p_2q5_p_2q7
-            + 1.45 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-            + 1.45 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - 2.53125 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-            - 2.1375 * c_q3_p_q4_p_2q5_p_2q6 + 3.778125 * s_q3_p_q4_p_2q5_p_2q6;
-        let m3_3 = 2281.4778 + 141.9625 * c6 + 30.220736 * c_2q5
-            - 45.0125 * c_q4_m_q5_m_q6 + 45.0125 * c_q4_m_q5_p_q6 + 90.025 * c_q4_m_q6
-            + 694.85 * c4 + 199.03 * s4 + 90.025 * c_q4_p_q6 - 45.0125 * c_q4_p_q5_m_q6
-            + 45.0125 * c_q4_p_q5_p_q6;
-        let m4_1 = 8.65625 * c_q2_m_q3_m_q4_m_q5_m_q6
-            - 8.65625 * c_q2_m_q3_m_q4_m_q5_p_q6 + 17.3125 * c_q2_m_q3_m_q4_m_q6
-            + 133.625 * c_q2_m_q3_m_q4 - 38.275 * s_q2_m_q3_m_q4
-            + 17.3125 * c_q2_m_q3_m_q4_p_q6 + 8.65625 * c_q2_m_q3_m_q4_p_q5_m_q6
-            - 8.65625 * c_q2_m_q3_m_q4_p_q5_p_q6 + 8.65625 * c_q2_p_q3_p_q4_m_q5_m_q6
-            - 8.65625 * c_q2_p_q3_p_q4_m_q5_p_q6 - 17.3125 * c_q2_p_q3_p_q4_m_q6
-            - 133.625 * c_q2_p_q3_p_q4 - 38.275 * s_q2_p_q3_p_q4
-            - 17.3125 * c_q2_p_q3_p_q4_p_q6 + 8.65625 * c_q2_p_q3_p_q4_p_q5_m_q6
-            - 8.65625 * c_q2_p_q3_p_q4_p_q5_p_q6;
-        let m4_2_part0 = 0.3625 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
-            + 0.6328125 * s_q3_p_q4_m_2q5_m_2q6_m_2q7 - 2.1375 * c_q3_p_q4_m_2q5_m_2q6
-            - 3.778125 * s_q3_p_q4_m_2q5_m_2q6 - 0.3625 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-            + 0.6328125 * s_q3_p_q4_m_2q5_m_2q6_p_2q7 + 1.45 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + 1.45 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + 2.175 * c_q3_p_q4_m_2q5_m_2q7
-            + 3.796875 * s_q3_p_q4_m_2q5_m_2q7 - 15.110368 * s_q3_p_q4_m_2q5
-            - 2.175 * c_q3_p_q4_m_2q5_p_2q7 + 3.796875 * s_q3_p_q4_m_2q5_p_2q7
-            + 1.45 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-            + 1.45 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - 2.53125 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-            + 0.3625 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-            + 0.6328125 * s_q3_p_q4_m_2q5_p_2q6_m_2q7 + 2.1375 * c_q3_p_q4_m_2q5_p_2q6
-            - 3.778125 * s_q3_p_q4_m_2q5_p_2q6 - 0.3625 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-            + 0.6328125 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-            - 0.725 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - 1.265625 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + 4.275 * c_q3_p_q4_m_q5_m_2q6 + 7.55625 * s_q3_p_q4_m_q5_m_2q6
-            + 0.725 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - 1.265625 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - 1.45 * c_q3_p_q4_m_q5_m_q6_m_2q7;
-        let m4_2_part1 = m4_2_part0 - 2.53125 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + 0.020625 * c_q3_p_q4_m_q5_m_q6_m_q7 - 0.584375 * s_q3_p_q4_m_q5_m_q6_m_q7
-            + 0.9521875 * c_q3_p_q4_m_q5_m_q6 - 17.745312 * s_q3_p_q4_m_q5_m_q6
-            - 1.45 * c_q3_p_q4_m_q5_m_q6_p_2q7 + 2.53125 * s_q3_p_q4_m_q5_m_q6_p_2q7
-            + 0.04125 * c_q3_p_q4_m_q5_m_q7 - 0.76875 * s_q3_p_q4_m_q5_m_q7
-            - 0.1215 * c_q3_p_q4_m_q5 + 0.5625 * s_q3_p_q4_m_q5
-            + 0.04125 * c_q3_p_q4_m_q5_p_q7 - 0.76875 * s_q3_p_q4_m_q5_p_q7
-            + 1.45 * c_q3_p_q4_m_q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_m_q5_p_q6_m_2q7
-            + 0.020625 * c_q3_p_q4_m_q5_p_q6_m_q7 - 0.584375 * s_q3_p_q4_m_q5_p_q6_m_q7
-            - 0.9521875 * c_q3_p_q4_m_q5_p_q6 + 17.745312 * s_q3_p_q4_m_q5_p_q6
-            + 1.45 * c_q3_p_q4_m_q5_p_q6_p_2q7 - 2.53125 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + 0.725 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + 1.265625 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            + 4.275 * c_q3_p_q4_m_q5_p_2q6 - 7.55625 * s_q3_p_q4_m_q5_p_2q6
-            - 0.725 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + 1.265625 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            + 1.62 * c_q3_p_q4 + 2.43 * s_q3_p_q4 + 0.725 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-            + 1.265625 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 4.275 * c_q3_p_q4_p_q5_m_2q6;
-        let m4_2_part2 = m4_2_part1 - 7.55625 * s_q3_p_q4_p_q5_m_2q6
-            - 0.725 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + 1.265625 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-            - 1.45 * c_q3_p_q4_p_q5_m_q6_m_2q7 - 2.53125 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            - 0.9521875 * c_q3_p_q4_p_q5_m_q6 + 17.745312 * s_q3_p_q4_p_q5_m_q6
-            + 0.020625 * c_q3_p_q4_p_q5_m_q6_p_q7 - 0.584375 * s_q3_p_q4_p_q5_m_q6_p_q7
-            - 1.45 * c_q3_p_q4_p_q5_m_q6_p_2q7 + 2.53125 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            + 0.04125 * c_q3_p_q4_p_q5_m_q7 - 0.76875 * s_q3_p_q4_p_q5_m_q7
-            - 0.162 * c_q3_p_q4_p_q5 + 0.5526 * s_q3_p_q4_p_q5
-            + 0.04125 * c_q3_p_q4_p_q5_p_q7 - 0.76875 * s_q3_p_q4_p_q5_p_q7
-            + 1.45 * c_q3_p_q4_p_q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_p_q5_p_q6_m_2q7
-            + 0.9521875 * c_q3_p_q4_p_q5_p_q6 - 17.745312 * s_q3_p_q4_p_q5_p_q6
-            + 0.020625 * c_q3_p_q4_p_q5_p_q6_p_q7 - 0.584375 * s_q3_p_q4_p_q5_p_q6_p_q7
-            + 1.45 * c_q3_p_q4_p_q5_p_q6_p_2q7 - 2.53125 * s_q3_p_q4_p_q5_p_q6_p_2q7
-            - 0.725 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - 1.265625 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-            - 4.275 * c_q3_p_q4_p_q5_p_2q6 + 7.55625 * s_q3_p_q4_p_q5_p_2q6
-            + 0.725 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - 1.265625 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-            - 0.3625 * c_q3_p_q4_p_2q5_m_2q6_m_2q7;
-        let m4_2 = m4_2_part2 - 0.6328125 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-            + 2.1375 * c_q3_p_q4_p_2q5_m_2q6 + 3.778125 * s_q3_p_q4_p_2q5_m_2q6
-            + 0.3625 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-            - 0.6328125 * s_q3_p_q4_p_2q5_m_2q6_p_2q7 + 1.45 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + 1.45 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 2.175 * c_q3_p_q4_p_2q5_m_2q7
-            - 3.796875 * s_q3_p_q4_p_2q5_m_2q7 + 15.110368 * s_q3_p_q4_p_2q5
-            + 2.175 * c_q3_p_q4_p_2q5_p_2q7 - 3.796875 * s_q3_p_q4_p_2q5_p_2q7
-            + 1.45 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + 2.53125 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-            + 1.45 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - 2.53125 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-            - 0.3625 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-            - 0.6328125 * s_q3_p_q4_p_2q5_p_2q6_m_2q7 - 2.1375 * c_q3_p_q4_p_2q5_p_2q6
-            + 3.778125 * s_q3_p_q4_p_2q5_p_2q6 + 0.3625 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-            - 0.6328125 * s_q3_p_q4_p_2q5_p_2q6_p_2q7;
-        let m4_3 = 531.02026 + 141.9625 * c6 - 15.1125 * c_2q6 - 8.55 * s_2q6
-            + 30.220736 * c_2q5 - 22.50625 * c_q4_m_q5_m_q6 + 22.50625 * c_q4_m_q5_p_q6
-            + 45.0125 * c_q4_m_q6 + 347.425 * c4 + 99.515 * s4 + 45.0125 * c_q4_p_q6
-            - 22.50625 * c_q4_p_q5_m_q6 + 22.50625 * c_q4_p_q5_p_q6;
-        let m4_4 = 536.87024 - 5.0625 * c_2q7 - 2.9 * s_2q7 + 141.9625 * c6
-            - 15.1125 * c_2q6 - 8.55 * s_2q6 + 7.55625 * c_2q5_m_2q6
-            - 4.275 * s_2q5_m_2q6 + 5.0625 * c_2q5_m_q6_m_2q7 - 2.9 * s_2q5_m_q6_m_2q7
-            - 5.0625 * c_2q5_m_q6_p_2q7 - 2.9 * s_2q5_m_q6_p_2q7 - 7.59375 * c_2q5_m_2q7
-            + 4.35 * s_2q5_m_2q7 + 30.220736 * c_2q5 - 7.59375 * c_2q5_p_2q7
-            - 4.35 * s_2q5_p_2q7 + 5.0625 * c_2q5_p_q6_m_2q7 - 2.9 * s_2q5_p_q6_m_2q7
-            - 5.0625 * c_2q5_p_q6_p_2q7 - 2.9 * s_2q5_p_q6_p_2q7 + 7.55625 * c_2q5_p_2q6
-            + 4.275 * s_2q5_p_2q6;
-        let m5_1 = 8.65625 * c_q2_m_q3_m_q4_m_q5_m_q6
-            - 8.65625 * c_q2_m_q3_m_q4_m_q5_p_q6 - 8.65625 * c_q2_m_q3_m_q4_p_q5_m_q6
-            + 8.65625 * c_q2_m_q3_m_q4_p_q5_p_q6 + 17.3125 * s_q2_m_q5_m_q6
-            + 0.75 * s_q2_m_q5_m_q7 - 0.18 * c_q2_m_q5 - 0.9 * s_q2_m_q5
-            + 0.75 * s_q2_m_q5_p_q7 - 17.3125 * s_q2_m_q5_p_q6 + 17.3125 * s_q2_p_q5_m_q6
-            - 0.75 * s_q2_p_q5_m_q7 - 0.18 * c_q2_p_q5 + 0.9 * s_q2_p_q5
-            - 0.75 * s_q2_p_q5_p_q7 - 17.3125 * s_q2_p_q5_p_q6
-            - 8.65625 * c_q2_p_q3_p_q4_m_q5_m_q6 + 8.65625 * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 8.65625 * c_q2_p_q3_p_q4_p_q5_m_q6 - 8.65625 * c_q2_p_q3_p_q4_p_q5_p_q6;
-        let m5_2 = -17.3125 * s_q5_m_q6 + 17.3125 * s_q5_p_q6 - 22.50625 * s_q3_m_q5_m_q6
-            + 22.50625 * s_q3_m_q5_p_q6 - 22.50625 * s_q3_p_q5_m_q6
-            + 22.50625 * s_q3_p_q5_p_q6 + 4.275 * c_q3_p_q4_m_q5_m_2q6
-            + 7.55625 * s_q3_p_q4_m_q5_m_2q6 + 0.9521875 * c_q3_p_q4_m_q5_m_q6
-            - 17.745312 * s_q3_p_q4_m_q5_m_q6 - 0.9521875 * c_q3_p_q4_m_q5_p_q6
-            + 17.745312 * s_q3_p_q4_m_q5_p_q6 + 4.275 * c_q3_p_q4_m_q5_p_2q6
-            - 7.55625 * s_q3_p_q4_m_q5_p_2q6 - 8.55 * c_q3_p_q4_m_2q6
-            - 15.1125 * s_q3_p_q4_m_2q6 - 2.9 * c_q3_p_q4_m_2q7
-            - 5.0625 * s_q3_p_q4_m_2q7 - 135.675 * s_q3_p_q4 + 2.9 * c_q3_p_q4_p_2q7
-            - 5.0625 * s_q3_p_q4_p_2q7 + 8.55 * c_q3_p_q4_p_2q6
-            - 15.1125 * s_q3_p_q4_p_2q6 + 4.275 * c_q3_p_q4_p_q5_m_2q6
-            + 7.55625 * s_q3_p_q4_p_q5_m_2q6 + 0.9521875 * c_q3_p_q4_p_q5_m_q6
-            - 17.745312 * s_q3_p_q4_p_q5_m_q6 - 0.9521875 * c_q3_p_q4_p_q5_p_q6
-            + 17.745312 * s_q3_p_q4_p_q5_p_q6 + 4.275 * c_q3_p_q4_p_q5_p_2q6
-            - 7.55625 * s_q3_p_q4_p_q5_p_2q6;
-        let m5_3_part0 = -2.53125 * c_q5_m_2q6_m_2q7 + 1.45 * s_q5_m_2q6_m_2q7
-            + 15.1125 * c_q5_m_2q6 - 8.55 * s_q5_m_2q6 - 2.53125 * c_q5_m_2q6_p_2q7
-            - 1.45 * s_q5_m_2q6_p_2q7 + 5.0625 * c_q5_m_q6_m_2q7 - 2.9 * s_q5_m_q6_m_2q7
-            - 35.490623 * c_q5_m_q6 + 1.16875 * c_q5_m_q6_p_q7 - 5.0625 * c_q5_m_q6_p_2q7
-            - 2.9 * s_q5_m_q6_p_2q7 + 1.5375 * c_q5_m_q7 - 1.125 * c5 - 0.225 * s5
-            + 1.5375 * c_q5_p_q7 - 5.0625 * c_q5_p_q6_m_2q7 + 2.9 * s_q5_p_q6_m_2q7
-            + 35.490623 * c_q5_p_q6 + 1.16875 * c_q5_p_q6_p_q7 + 5.0625 * c_q5_p_q6_p_2q7
-            + 2.9 * s_q5_p_q6_p_2q7 + 2.53125 * c_q5_p_2q6_m_2q7
-            - 1.45 * s_q5_p_2q6_m_2q7 - 15.1125 * c_q5_p_2q6 - 8.55 * s_q5_p_2q6
-            + 2.53125 * c_q5_p_2q6_p_2q7 + 1.45 * s_q5_p_2q6_p_2q7
-            + 22.50625 * c_q4_m_q5_m_q6 - 1.17 * c_q4_m_q5 + 0.234 * s_q4_m_q5
-            - 22.50625 * c_q4_m_q5_p_q6;
-        let m5_3 = m5_3_part0 - 22.50625 * c_q4_p_q5_m_q6 - 1.17 * c_q4_p_q5
-            - 0.234 * s_q4_p_q5 + 22.50625 * c_q4_p_q5_p_q6;
-        let m5_4 = -2.53125 * c_q5_m_2q6_m_2q7 + 1.45 * s_q5_m_2q6_m_2q7
-            + 15.1125 * c_q5_m_2q6 - 8.55 * s_q5_m_2q6 - 2.53125 * c_q5_m_2q6_p_2q7
-            - 1.45 * s_q5_m_2q6_p_2q7 + 5.0625 * c_q5_m_q6_m_2q7 - 2.9 * s_q5_m_q6_m_2q7
-            - 35.490623 * c_q5_m_q6 + 1.16875 * c_q5_m_q6_p_q7 - 5.0625 * c_q5_m_q6_p_2q7
-            - 2.9 * s_q5_m_q6_p_2q7 + 1.5375 * c_q5_m_q7 - 1.125 * c5 - 0.225 * s5
-            + 1.5375 * c_q5_p_q7 - 5.0625 * c_q5_p_q6_m_2q7 + 2.9 * s_q5_p_q6_m_2q7
-            + 35.490623 * c_q5_p_q6 + 1.16875 * c_q5_p_q6_p_q7 + 5.0625 * c_q5_p_q6_p_2q7
-            + 2.9 * s_q5_p_q6_p_2q7 + 2.53125 * c_q5_p_2q6_m_2q7
-            - 1.45 * s_q5_p_2q6_m_2q7 - 15.1125 * c_q5_p_2q6 - 8.55 * s_q5_p_2q6
-            + 2.53125 * c_q5_p_2q6_p_2q7 + 1.45 * s_q5_p_2q6_p_2q7;
-        let m5_5 = 135.675 + 10.125 * c_2q7 + 5.8 * s_2q7 - 5.0625 * c_2q6_m_2q7
-            + 2.9 * s_2q6_m_2q7 + 30.225 * c_2q6 + 17.1 * s_2q6 - 5.0625 * c_2q6_p_2q7
-            - 2.9 * s_2q6_p_2q7;
-        let m6_1 = 8.65625 * c_q2_m_q3_m_q4_m_q5_m_q6
-            + 8.65625 * c_q2_m_q3_m_q4_m_q5_p_q6 + 17.3125 * c_q2_m_q3_m_q4_m_q6
-            - 17.3125 * c_q2_m_q3_m_q4_p_q6 + 8.65625 * c_q2_m_q3_m_q4_p_q5_m_q6
-            + 8.65625 * c_q2_m_q3_m_q4_p_q5_p_q6 + 17.3125 * s_q2_m_q5_m_q6
-            + 17.3125 * s_q2_m_q5_p_q6 - 17.3125 * s_q2_p_q5_m_q6
-            - 17.3125 * s_q2_p_q5_p_q6 - 8.65625 * c_q2_p_q3_p_q4_m_q5_m_q6
-            - 8.65625 * c_q2_p_q3_p_q4_m_q5_p_q6 + 17.3125 * c_q2_p_q3_p_q4_m_q6
-            - 17.3125 * c_q2_p_q3_p_q4_p_q6 - 8.65625 * c_q2_p_q3_p_q4_p_q5_m_q6
-            - 8.65625 * c_q2_p_q3_p_q4_p_q5_p_q6;
-        let m6_2_part0 = 17.3125 * s_q5_m_q6 + 17.3125 * s_q5_p_q6
-            - 22.50625 * s_q3_m_q5_m_q6 - 22.50625 * s_q3_m_q5_p_q6
-            + 22.50625 * s_q3_p_q5_m_q6 + 22.50625 * s_q3_p_q5_p_q6
-            + 1.45 * c_q3_p_q4_m_q5_m_q6_m_2q7 + 2.53125 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + 0.9521875 * c_q3_p_q4_m_q5_m_q6 - 17.745312 * s_q3_p_q4_m_q5_m_q6
-            + 1.45 * c_q3_p_q4_m_q5_m_q6_p_2q7 - 2.53125 * s_q3_p_q4_m_q5_m_q6_p_2q7
-            + 2.9 * c_q3_p_q4_m_q5_m_2q7 + 5.0625 * s_q3_p_q4_m_q5_m_2q7
-            - 75.31687 * s_q3_p_q4_m_q5 - 2.9 * c_q3_p_q4_m_q5_p_2q7
-            + 5.0625 * s_q3_p_q4_m_q5_p_2q7 + 1.45 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 0.9521875 * c_q3_p_q4_m_q5_p_q6
-            - 17.745312 * s_q3_p_q4_m_q5_p_q6 + 1.45 * c_q3_p_q4_m_q5_p_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_m_q5_p_q6_p_2q7 - 2.9 * c_q3_p_q4_m_q6_m_2q7
-            - 5.0625 * s_q3_p_q4_m_q6_m_2q7 - 2.9 * c_q3_p_q4_m_q6_p_2q7
-            + 5.0625 * s_q3_p_q4_m_q6_p_2q7 + 2.9 * c_q3_p_q4_p_q6_m_2q7
-            + 5.0625 * s_q3_p_q4_p_q6_m_2q7 + 2.9 * c_q3_p_q4_p_q6_p_2q7
-            - 5.0625 * s_q3_p_q4_p_q6_p_2q7 + 1.45 * c_q3_p_q4_p_q5_m_q6_m_2q7;
-        let m6_2 = m6_2_part0 + 2.53125 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            - 0.9521875 * c_q3_p_q4_p_q5_m_q6 + 17.745312 * s_q3_p_q4_p_q5_m_q6
-            + 1.45 * c_q3_p_q4_p_q5_m_q6_p_2q7 - 2.53125 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            - 2.9 * c_q3_p_q4_p_q5_m_2q7 - 5.0625 * s_q3_p_q4_p_q5_m_2q7
-            + 75.31687 * s_q3_p_q4_p_q5 + 2.9 * c_q3_p_q4_p_q5_p_2q7
-            - 5.0625 * s_q3_p_q4_p_q5_p_2q7 + 1.45 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            + 2.53125 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 0.9521875 * c_q3_p_q4_p_q5_p_q6
-            + 17.745312 * s_q3_p_q4_p_q5_p_q6 + 1.45 * c_q3_p_q4_p_q5_p_q6_p_2q7
-            - 2.53125 * s_q3_p_q4_p_q5_p_q6_p_2q7;
-        let m6_3 = 5.0625 * c_q5_m_q6_m_2q7 - 2.9 * s_q5_m_q6_m_2q7
-            + 35.490623 * c_q5_m_q6 - 5.0625 * c_q5_m_q6_p_2q7 - 2.9 * s_q5_m_q6_p_2q7
-            - 10.125 * c_q5_m_2q7 + 5.8 * s_q5_m_2q7 + 150.63374 * c5
-            - 10.125 * c_q5_p_2q7 - 5.8 * s_q5_p_2q7 + 5.0625 * c_q5_p_q6_m_2q7
-            - 2.9 * s_q5_p_q6_m_2q7 + 35.490623 * c_q5_p_q6 - 5.0625 * c_q5_p_q6_p_2q7
-            - 2.9 * s_q5_p_q6_p_2q7 + 22.50625 * c_q4_m_q5_m_q6
-            + 22.50625 * c_q4_m_q5_p_q6 - 45.0125 * c_q4_m_q6 + 45.0125 * c_q4_p_q6
-            + 22.50625 * c_q4_p_q5_m_q6 + 22.50625 * c_q4_p_q5_p_q6;
-        let m6_4 = 5.0625 * c_q5_m_q6_m_2q7 - 2.9 * s_q5_m_q6_m_2q7
-            + 35.490623 * c_q5_m_q6 - 5.0625 * c_q5_m_q6_p_2q7 - 2.9 * s_q5_m_q6_p_2q7
-            - 10.125 * c_q5_m_2q7 + 5.8 * s_q5_m_2q7 + 150.63374 * c5
-            - 10.125 * c_q5_p_2q7 - 5.8 * s_q5_p_2q7 + 5.0625 * c_q5_p_q6_m_2q7
-            - 2.9 * s_q5_p_q6_m_2q7 + 35.490623 * c_q5_p_q6 - 5.0625 * c_q5_p_q6_p_2q7
-            - 2.9 * s_q5_p_q6_p_2q7;
-        let m6_5 = -10.125 * c_q6_m_2q7 + 5.8 * s_q6_m_2q7 + 0.8 * c_q6_m_q7
-            + 0.8 * c_q6_p_q7 + 10.125 * c_q6_p_2q7 + 5.8 * s_q6_p_2q7;
-        let m6_6 = 150.63374 - 20.25 * c_2q7 - 11.6 * s_2q7;
-        let m7_1_part0 = 0.1875 * c_q2_m_q3_m_q4_m_q5_m_q6_m_q7
-            + 0.1875 * c_q2_m_q3_m_q4_m_q5_m_q6_p_q7 + 0.375 * c_q2_m_q3_m_q4_m_q5_m_q7
-            - 0.375 * c_q2_m_q3_m_q4_m_q5_p_q7 + 0.1875 * c_q2_m_q3_m_q4_m_q5_p_q6_m_q7
-            + 0.1875 * c_q2_m_q3_m_q4_m_q5_p_q6_p_q7 + 0.375 * c_q2_m_q3_m_q4_m_q6_m_q7
-            + 0.375 * c_q2_m_q3_m_q4_m_q6_p_q7 - 0.375 * c_q2_m_q3_m_q4_p_q6_m_q7
-            - 0.375 * c_q2_m_q3_m_q4_p_q6_p_q7 + 0.1875 * c_q2_m_q3_m_q4_p_q5_m_q6_m_q7
-            + 0.1875 * c_q2_m_q3_m_q4_p_q5_m_q6_p_q7 - 0.375 * c_q2_m_q3_m_q4_p_q5_m_q7
-            + 0.375 * c_q2_m_q3_m_q4_p_q5_p_q7 + 0.1875 * c_q2_m_q3_m_q4_p_q5_p_q6_m_q7
-            + 0.1875 * c_q2_m_q3_m_q4_p_q5_p_q6_p_q7 + 0.375 * s_q2_m_q5_m_q6_m_q7
-            + 0.375 * s_q2_m_q5_m_q6_p_q7 + 0.75 * s_q2_m_q5_m_q7 - 0.75 * s_q2_m_q5_p_q7
-            + 0.375 * s_q2_m_q5_p_q6_m_q7 + 0.375 * s_q2_m_q5_p_q6_p_q7
-            - 0.375 * s_q2_p_q5_m_q6_m_q7 - 0.375 * s_q2_p_q5_m_q6_p_q7
-            + 0.75 * s_q2_p_q5_m_q7 - 0.75 * s_q2_p_q5_p_q7 - 0.375 * s_q2_p_q5_p_q6_m_q7
-            - 0.375 * s_q2_p_q5_p_q6_p_q7 - 0.1875 * c_q2_p_q3_p_q4_m_q5_m_q6_m_q7
-            - 0.1875 * c_q2_p_q3_p_q4_m_q5_m_q6_p_q7 - 0.375 * c_q2_p_q3_p_q4_m_q5_m_q7
-            + 0.375 * c_q2_p_q3_p_q4_m_q5_p_q7;
-        let m7_1 = m7_1_part0 - 0.1875 * c_q2_p_q3_p_q4_m_q5_p_q6_m_q7
-            - 0.1875 * c_q2_p_q3_p_q4_m_q5_p_q6_p_q7 + 0.375 * c_q2_p_q3_p_q4_m_q6_m_q7
-            + 0.375 * c_q2_p_q3_p_q4_m_q6_p_q7 - 0.375 * c_q2_p_q3_p_q4_p_q6_m_q7
-            - 0.375 * c_q2_p_q3_p_q4_p_q6_p_q7 - 0.1875 * c_q2_p_q3_p_q4_p_q5_m_q6_m_q7
-            - 0.1875 * c_q2_p_q3_p_q4_p_q5_m_q6_p_q7 + 0.375 * c_q2_p_q3_p_q4_p_q5_m_q7
-            - 0.375 * c_q2_p_q3_p_q4_p_q5_p_q7 - 0.1875 * c_q2_p_q3_p_q4_p_q5_p_q6_m_q7
-            - 0.1875 * c_q2_p_q3_p_q4_p_q5_p_q6_p_q7;
-        let m7_2_part0 = 0.375 * s_q5_m_q6_m_q7 + 0.375 * s_q5_m_q6_p_q7
-            - 0.75 * s_q5_m_q7 + 0.75 * s_q5_p_q7 + 0.375 * s_q5_p_q6_m_q7
-            + 0.375 * s_q5_p_q6_p_q7 - 0.4875 * s_q3_m_q5_m_q6_m_q7
-            - 0.4875 * s_q3_m_q5_m_q6_p_q7 - 0.975 * s_q3_m_q5_m_q7
-            + 0.975 * s_q3_m_q5_p_q7 - 0.4875 * s_q3_m_q5_p_q6_m_q7
-            - 0.4875 * s_q3_m_q5_p_q6_p_q7 + 0.4875 * s_q3_p_q5_m_q6_m_q7
-            + 0.4875 * s_q3_p_q5_m_q6_p_q7 - 0.975 * s_q3_p_q5_m_q7
-            + 0.975 * s_q3_p_q5_p_q7 + 0.4875 * s_q3_p_q5_p_q6_m_q7
-            + 0.4875 * s_q3_p_q5_p_q6_p_q7 + 0.020625 * c_q3_p_q4_m_q5_m_q6_m_q7
-            - 0.584375 * s_q3_p_q4_m_q5_m_q6_m_q7 + 5.85 * s_q3_p_q4_m_q5_m_q6
-            + 0.04125 * c_q3_p_q4_m_q5_m_q7 - 1.16875 * s_q3_p_q4_m_q5_m_q7
-            - 0.04125 * c_q3_p_q4_m_q5_p_q7 + 0.36875 * s_q3_p_q4_m_q5_p_q7
-            + 0.020625 * c_q3_p_q4_m_q5_p_q6_m_q7 - 0.584375 * s_q3_p_q4_m_q5_p_q6_m_q7
-            - 5.85 * s_q3_p_q4_m_q5_p_q6 + 0.4 * s_q3_p_q4_m_q6_m_q7
-            - 11.7 * s_q3_p_q4_m_q6 - 0.4 * s_q3_p_q4_m_q6_p_q7
-            - 0.4 * s_q3_p_q4_p_q6_m_q7;
-        let m7_2 = m7_2_part0 - 11.7 * s_q3_p_q4_p_q6 + 0.4 * s_q3_p_q4_p_q6_p_q7
-            + 5.85 * s_q3_p_q4_p_q5_m_q6 - 0.020625 * c_q3_p_q4_p_q5_m_q6_p_q7
-            + 0.584375 * s_q3_p_q4_p_q5_m_q6_p_q7 + 0.04125 * c_q3_p_q4_p_q5_m_q7
-            - 0.36875 * s_q3_p_q4_p_q5_m_q7 - 0.04125 * c_q3_p_q4_p_q5_p_q7
-            + 1.16875 * s_q3_p_q4_p_q5_p_q7 - 5.85 * s_q3_p_q4_p_q5_p_q6
-            - 0.020625 * c_q3_p_q4_p_q5_p_q6_p_q7 + 0.584375 * s_q3_p_q4_p_q5_p_q6_p_q7;
-        let m7_3 = 0.36875 * c_q5_m_q6_m_q7 + 11.7 * c_q5_m_q6 + 1.16875 * c_q5_m_q6_p_q7
-            - 0.7375 * c_q5_m_q7 + 2.3375 * c_q5_p_q7 + 0.36875 * c_q5_p_q6_m_q7
-            - 11.7 * c_q5_p_q6 + 1.16875 * c_q5_p_q6_p_q7 + 0.4875 * c_q4_m_q5_m_q6_m_q7
-            + 0.4875 * c_q4_m_q5_m_q6_p_q7 + 0.975 * c_q4_m_q5_m_q7
-            - 0.975 * c_q4_m_q5_p_q7 + 0.4875 * c_q4_m_q5_p_q6_m_q7
-            + 0.4875 * c_q4_m_q5_p_q6_p_q7 - 0.975 * c_q4_m_q6_m_q7
-            - 0.975 * c_q4_m_q6_p_q7 + 0.975 * c_q4_p_q6_m_q7 + 0.975 * c_q4_p_q6_p_q7
-            + 0.4875 * c_q4_p_q5_m_q6_m_q7 + 0.4875 * c_q4_p_q5_m_q6_p_q7
-            - 0.975 * c_q4_p_q5_m_q7 + 0.975 * c_q4_p_q5_p_q7
-            + 0.4875 * c_q4_p_q5_p_q6_m_q7 + 0.4875 * c_q4_p_q5_p_q6_p_q7;
-        let m7_4 = 0.36875 * c_q5_m_q6_m_q7 + 11.7 * c_q5_m_q6 + 1.16875 * c_q5_m_q6_p_q7
-            - 0.7375 * c_q5_m_q7 + 2.3375 * c_q5_p_q7 + 0.36875 * c_q5_p_q6_m_q7
-            - 11.7 * c_q5_p_q6 + 1.16875 * c_q5_p_q6_p_q7;
-        let m7_5 = 0.8 * c_q6_m_q7 + 23.4 * c6 - 0.8 * c_q6_p_q7;
-        let m7_6 = 1.6 * c7;
-        let m7_7 = 23.4;
-        let h1 = qd6_qd6
-            * (8.65625 * s_q2_m_q3_m_q4_m_q5_m_q6 - 8.65625 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + 17.3125 * s_q2_m_q3_m_q4_m_q6 + 17.3125 * s_q2_m_q3_m_q4_p_q6
-                + 8.65625 * s_q2_m_q3_m_q4_p_q5_m_q6 - 8.65625 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - 17.3125 * c_q2_m_q5_m_q6 + 17.3125 * c_q2_m_q5_p_q6
-                + 17.3125 * c_q2_p_q5_m_q6 - 17.3125 * c_q2_p_q5_p_q6
-                - 8.65625 * s_q2_p_q3_p_q4_m_q5_m_q6 + 8.65625 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + 17.3125 * s_q2_p_q3_p_q4_m_q6 + 17.3125 * s_q2_p_q3_p_q4_p_q6
-                - 8.65625 * s_q2_p_q3_p_q4_p_q5_m_q6
-                + 8.65625 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd5_qd6
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6 - 34.625 * c_q2_m_q5_m_q6
-                    - 34.625 * c_q2_m_q5_p_q6 - 34.625 * c_q2_p_q5_m_q6
-                    - 34.625 * c_q2_p_q5_p_q6 - 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd5_qd5
-                * (8.65625 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_m_q5_p_q6
-                    + 8.65625 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_p_q5_p_q6 - 17.3125 * c_q2_m_q5_m_q6
-                    + 17.3125 * c_q2_m_q5_p_q6 + 17.3125 * c_q2_p_q5_m_q6
-                    - 17.3125 * c_q2_p_q5_p_q6 - 8.65625 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 8.65625 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd4_qd6
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 + 34.625 * s_q2_m_q3_m_q4_m_q6
-                    - 34.625 * s_q2_m_q3_m_q4_p_q6 + 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 - 34.625 * s_q2_p_q3_p_q4_m_q6
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 + 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd4_qd5
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd4_qd4
-                * (8.65625 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_m_q5_p_q6 + 17.3125 * s_q2_m_q3_m_q4_m_q6
-                    + 38.275 * c_q2_m_q3_m_q4 + 133.625 * s_q2_m_q3_m_q4
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q6 + 8.65625 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    - 8.65625 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_m_q5_p_q6 + 17.3125 * s_q2_p_q3_p_q4_m_q6
-                    - 38.275 * c_q2_p_q3_p_q4 + 133.625 * s_q2_p_q3_p_q4
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q6 - 8.65625 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd3_qd6
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 + 34.625 * s_q2_m_q3_m_q4_m_q6
-                    - 34.625 * s_q2_m_q3_m_q4_p_q6 + 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 - 34.625 * s_q2_p_q3_p_q4_m_q6
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 + 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd3_qd5
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd3_qd4
-                * (17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 + 34.625 * s_q2_m_q3_m_q4_m_q6
-                    + 76.55 * c_q2_m_q3_m_q4 + 267.25 * s_q2_m_q3_m_q4
-                    + 34.625 * s_q2_m_q3_m_q4_p_q6 + 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 + 34.625 * s_q2_p_q3_p_q4_m_q6
-                    - 76.55 * c_q2_p_q3_p_q4 + 267.25 * s_q2_p_q3_p_q4
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd3_qd3
-                * (8.65625 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_m_q5_p_q6 + 17.3125 * s_q2_m_q3_m_q4_m_q6
-                    + 38.275 * c_q2_m_q3_m_q4 + 133.625 * s_q2_m_q3_m_q4
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q6 + 8.65625 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_p_q5_p_q6 + 710.25 * s_q2_m_q3
-                    + 710.25 * s_q2_p_q3 - 8.65625 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_m_q5_p_q6 + 17.3125 * s_q2_p_q3_p_q4_m_q6
-                    - 38.275 * c_q2_p_q3_p_q4 + 133.625 * s_q2_p_q3_p_q4
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q6 - 8.65625 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd2_qd6
-                * (-17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 - 34.625 * s_q2_m_q3_m_q4_m_q6
-                    + 34.625 * s_q2_m_q3_m_q4_p_q6 - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6 + 34.625 * c_q2_m_q5_m_q6
-                    + 34.625 * c_q2_m_q5_p_q6 - 34.625 * c_q2_p_q5_m_q6
-                    - 34.625 * c_q2_p_q5_p_q6 + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 - 34.625 * s_q2_p_q3_p_q4_m_q6
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 + 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd2_qd5
-                * (-17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6 + 34.625 * c_q2_m_q5_m_q6
-                    - 34.625 * c_q2_m_q5_p_q6 + 34.625 * c_q2_p_q5_m_q6
-                    - 34.625 * c_q2_p_q5_p_q6 + 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd2_qd4
-                * (-17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 - 34.625 * s_q2_m_q3_m_q4_m_q6
-                    - 76.55 * c_q2_m_q3_m_q4 - 267.25 * s_q2_m_q3_m_q4
-                    - 34.625 * s_q2_m_q3_m_q4_p_q6 - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 + 34.625 * s_q2_p_q3_p_q4_m_q6
-                    - 76.55 * c_q2_p_q3_p_q4 + 267.25 * s_q2_p_q3_p_q4
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd2_qd3
-                * (-17.3125 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_m_q5_p_q6 - 34.625 * s_q2_m_q3_m_q4_m_q6
-                    - 76.55 * c_q2_m_q3_m_q4 - 267.25 * s_q2_m_q3_m_q4
-                    - 34.625 * s_q2_m_q3_m_q4_p_q6 - 17.3125 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q5_p_q6 - 1420.5 * s_q2_m_q3
-                    + 1420.5 * s_q2_p_q3 - 17.3125 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5_p_q6 + 34.625 * s_q2_p_q3_p_q4_m_q6
-                    - 76.55 * c_q2_p_q3_p_q4 + 267.25 * s_q2_p_q3_p_q4
-                    + 34.625 * s_q2_p_q3_p_q4_p_q6 - 17.3125 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q5_p_q6)
-            + qd2_qd2
-                * (8.65625 * s_q2_m_q3_m_q4_m_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_m_q5_p_q6 + 17.3125 * s_q2_m_q3_m_q4_m_q6
-                    + 38.275 * c_q2_m_q3_m_q4 + 133.625 * s_q2_m_q3_m_q4
-                    + 17.3125 * s_q2_m_q3_m_q4_p_q6 + 8.65625 * s_q2_m_q3_m_q4_p_q5_m_q6
-                    - 8.65625 * s_q2_m_q3_m_q4_p_q5_p_q6 + 710.25 * s_q2_m_q3
-                    - 17.3125 * c_q2_m_q5_m_q6 + 17.3125 * c_q2_m_q5_p_q6 + 795.0 * s2
-                    + 17.3125 * c_q2_p_q5_m_q6 - 17.3125 * c_q2_p_q5_p_q6
-                    + 710.25 * s_q2_p_q3 - 8.65625 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_m_q5_p_q6 + 17.3125 * s_q2_p_q3_p_q4_m_q6
-                    - 38.275 * c_q2_p_q3_p_q4 + 133.625 * s_q2_p_q3_p_q4
-                    + 17.3125 * s_q2_p_q3_p_q4_p_q6 - 8.65625 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5_p_q6);
-        let h2 = qd6_qd7
-            * (-5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7 + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - 5.85 * c_q3_p_q4_m_q5_m_q6 - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 10.125 * c_q3_p_q4_m_q5_m_2q7
-                + 5.8 * s_q3_p_q4_m_q5_m_2q7 + 10.125 * c_q3_p_q4_m_q5_p_2q7
-                + 5.8 * s_q3_p_q4_m_q5_p_2q7 - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7 - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + 10.125 * c_q3_p_q4_m_q6_m_2q7 - 5.8 * s_q3_p_q4_m_q6_m_2q7
-                + 11.7 * c_q3_p_q4_m_q6 + 10.125 * c_q3_p_q4_m_q6_p_2q7
-                + 5.8 * s_q3_p_q4_m_q6_p_2q7 - 10.125 * c_q3_p_q4_p_q6_m_2q7
-                + 5.8 * s_q3_p_q4_p_q6_m_2q7 - 11.7 * c_q3_p_q4_p_q6
-                - 10.125 * c_q3_p_q4_p_q6_p_2q7 - 5.8 * s_q3_p_q4_p_q6_p_2q7
-                - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7 + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - 5.85 * c_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 + 10.125 * c_q3_p_q4_p_q5_m_2q7
-                - 5.8 * s_q3_p_q4_p_q5_m_2q7 - 10.125 * c_q3_p_q4_p_q5_p_2q7
-                - 5.8 * s_q3_p_q4_p_q5_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7)
-            + qd6_qd6
-                * (-17.3125 * c_q5_m_q6 + 17.3125 * c_q5_p_q6 + 22.50625 * c_q3_m_q5_m_q6
-                    - 22.50625 * c_q3_m_q5_p_q6 - 22.50625 * c_q3_p_q5_m_q6
-                    + 22.50625 * c_q3_p_q5_p_q6 - 2.53125 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 17.745312 * c_q3_p_q4_m_q5_m_q6
-                    + 0.9521875 * s_q3_p_q4_m_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 17.745312 * c_q3_p_q4_m_q5_p_q6
-                    - 0.9521875 * s_q3_p_q4_m_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_p_2q7 + 5.0625 * c_q3_p_q4_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q6_m_2q7 - 5.0625 * c_q3_p_q4_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_m_2q7 - 5.0625 * c_q3_p_q4_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_p_2q7 - 2.53125 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_m_2q7 - 17.745312 * c_q3_p_q4_p_q5_m_q6
-                    - 0.9521875 * s_q3_p_q4_p_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 17.745312 * c_q3_p_q4_p_q5_p_q6
-                    + 0.9521875 * s_q3_p_q4_p_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_p_2q7)
-            + qd5_qd7
-                * (2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_m_2q7 + 5.0625 * c_q3_p_q4_m_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_p_2q7 + 10.125 * c_q3_p_q4_m_2q7
-                    - 5.8 * s_q3_p_q4_m_2q7 - 10.125 * c_q3_p_q4_p_2q7
-                    - 5.8 * s_q3_p_q4_p_2q7 - 5.0625 * c_q3_p_q4_p_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_m_2q7 + 5.0625 * c_q3_p_q4_p_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd5_qd6
-                * (34.625 * c_q5_m_q6 + 34.625 * c_q5_p_q6 + 45.0125 * c_q3_m_q5_m_q6
-                    + 45.0125 * c_q3_m_q5_p_q6 + 45.0125 * c_q3_p_q5_m_q6
-                    + 45.0125 * c_q3_p_q5_p_q6 + 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_m_2q6 + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + 35.490623 * c_q3_p_q4_m_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_m_q5_m_q6 - 5.0625 * c_q3_p_q4_m_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_2q7 + 75.31687 * c_q3_p_q4_m_q5
-                    - 5.0625 * c_q3_p_q4_m_q5_p_2q7 - 2.9 * s_q3_p_q4_m_q5_p_2q7
-                    + 35.490623 * c_q3_p_q4_m_q5_p_q6 + 1.904375 * s_q3_p_q4_m_q5_p_q6
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_m_2q7 + 30.225 * c_q3_p_q4_m_2q6
-                    - 17.1 * s_q3_p_q4_m_2q6 - 5.0625 * c_q3_p_q4_m_2q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q6_p_2q7 + 5.0625 * c_q3_p_q4_p_2q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q6_m_2q7 - 30.225 * c_q3_p_q4_p_2q6
-                    - 17.1 * s_q3_p_q4_p_2q6 + 5.0625 * c_q3_p_q4_p_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_m_2q6 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 75.31687 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 35.490623 * c_q3_p_q4_p_q5_p_q6 + 1.904375 * s_q3_p_q4_p_q5_p_q6
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_p_2q6 + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd5_qd5
-                * (-17.3125 * c_q5_m_q6 + 17.3125 * c_q5_p_q6 + 22.50625 * c_q3_m_q5_m_q6
-                    - 22.50625 * c_q3_m_q5_p_q6 - 22.50625 * c_q3_p_q5_m_q6
-                    + 22.50625 * c_q3_p_q5_p_q6 + 1.265625 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - 7.55625 * c_q3_p_q4_m_q5_m_2q6
-                    + 4.275 * s_q3_p_q4_m_q5_m_2q6
-                    + 1.265625 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 17.745312 * c_q3_p_q4_m_q5_m_q6
-                    + 0.9521875 * s_q3_p_q4_m_q5_m_q6
-                    - 2.53125 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 17.745312 * c_q3_p_q4_m_q5_p_q6
-                    - 0.9521875 * s_q3_p_q4_m_q5_p_q6
-                    + 2.53125 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 1.265625 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + 7.55625 * c_q3_p_q4_m_q5_p_2q6
-                    + 4.275 * s_q3_p_q4_m_q5_p_2q6
-                    - 1.265625 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                    - 1.265625 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + 7.55625 * c_q3_p_q4_p_q5_m_2q6
-                    - 4.275 * s_q3_p_q4_p_q5_m_2q6
-                    - 1.265625 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_q6_m_2q7 - 17.745312 * c_q3_p_q4_p_q5_m_q6
-                    - 0.9521875 * s_q3_p_q4_p_q5_m_q6
-                    - 2.53125 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 17.745312 * c_q3_p_q4_p_q5_p_q6
-                    + 0.9521875 * s_q3_p_q4_p_q5_p_q6
-                    + 2.53125 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 1.265625 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 7.55625 * c_q3_p_q4_p_q5_p_2q6
-                    - 4.275 * s_q3_p_q4_p_q5_p_2q6
-                    + 1.265625 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd4_qd7
-                * (-5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_m_2q7 + 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_p_2q7 - 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 11.7 * c_q3_p_q4_m_q6
-                    - 11.7 * c_q3_p_q4_p_q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_m_2q7 - 7.59375 * c_q3_p_q4_p_2q5_p_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_p_2q7 - 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
-            + qd4_qd6
-                * (7.55625 * c_q3_p_q4_m_2q5_m_2q6 - 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_m_2q6 + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_m_q5_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_2q7 - 75.31687 * c_q3_p_q4_m_q5
-                    + 5.0625 * c_q3_p_q4_m_q5_p_2q7 + 2.9 * s_q3_p_q4_m_q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_m_2q7 + 5.0625 * c_q3_p_q4_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_m_2q7 - 5.0625 * c_q3_p_q4_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_p_2q7 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_m_2q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 75.31687 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_p_2q6 - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - 7.55625 * c_q3_p_q4_p_2q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd5
-                * (7.55625 * c_q3_p_q4_m_2q5_m_2q6 - 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    - 5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_m_2q7 + 30.220736 * c_q3_p_q4_m_2q5
-                    - 7.59375 * c_q3_p_q4_m_2q5_p_2q7 - 4.35 * s_q3_p_q4_m_2q5_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_m_2q5_p_2q6 + 2.53125 * c_q3_p_q4_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_2q6
-                    + 8.55 * s_q3_p_q4_m_2q6 + 2.53125 * c_q3_p_q4_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q7 - 135.675 * c_q3_p_q4
-                    - 5.0625 * c_q3_p_q4_p_2q7 - 2.9 * s_q3_p_q4_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q6_m_2q7 - 1.45 * s_q3_p_q4_p_2q6_m_2q7
-                    - 15.1125 * c_q3_p_q4_p_2q6 - 8.55 * s_q3_p_q4_p_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q6_p_2q7 + 1.45 * s_q3_p_q4_p_2q6_p_2q7
-                    + 7.55625 * c_q3_p_q4_p_2q5_m_2q6 - 4.275 * s_q3_p_q4_p_2q5_m_2q6
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_m_2q7 + 30.220736 * c_q3_p_q4_p_2q5
-                    - 7.59375 * c_q3_p_q4_p_2q5_p_2q7 - 4.35 * s_q3_p_q4_p_2q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd4
-                * (-3.778125 * c_q3_p_q4_m_2q5_m_2q6 + 2.1375 * s_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 3.796875 * c_q3_p_q4_m_2q5_m_2q7 - 2.175 * s_q3_p_q4_m_2q5_m_2q7
-                    - 15.110368 * c_q3_p_q4_m_2q5 + 3.796875 * c_q3_p_q4_m_2q5_p_2q7
-                    + 2.175 * s_q3_p_q4_m_2q5_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 3.778125 * c_q3_p_q4_m_2q5_p_2q6 - 2.1375 * s_q3_p_q4_m_2q5_p_2q6
-                    - 1.265625 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 7.55625 * c_q3_p_q4_m_q5_m_2q6
-                    - 4.275 * s_q3_p_q4_m_q5_m_2q6
-                    - 1.265625 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 17.745312 * c_q3_p_q4_m_q5_m_q6
-                    - 0.9521875 * s_q3_p_q4_m_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 17.745312 * c_q3_p_q4_m_q5_p_q6
-                    + 0.9521875 * s_q3_p_q4_m_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 1.265625 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 7.55625 * c_q3_p_q4_m_q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_q5_p_2q6
-                    + 1.265625 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.265625 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 7.55625 * c_q3_p_q4_p_q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_q5_m_2q6
-                    + 1.265625 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 17.745312 * c_q3_p_q4_p_q5_m_q6
-                    + 0.9521875 * s_q3_p_q4_p_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 17.745312 * c_q3_p_q4_p_q5_p_q6
-                    - 0.9521875 * s_q3_p_q4_p_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 1.265625 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + 7.55625 * c_q3_p_q4_p_q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 3.778125 * c_q3_p_q4_p_2q5_m_2q6 - 2.1375 * s_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 3.796875 * c_q3_p_q4_p_2q5_m_2q7 + 2.175 * s_q3_p_q4_p_2q5_m_2q7
-                    + 15.110368 * c_q3_p_q4_p_2q5 - 3.796875 * c_q3_p_q4_p_2q5_p_2q7
-                    - 2.175 * s_q3_p_q4_p_2q5_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                    + 3.778125 * c_q3_p_q4_p_2q5_p_2q6 + 2.1375 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd7
-                * (-5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_m_2q7 + 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_p_2q7 - 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 11.7 * c_q3_p_q4_m_q6
-                    - 11.7 * c_q3_p_q4_p_q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_m_2q7 - 7.59375 * c_q3_p_q4_p_2q5_p_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_p_2q7 - 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
-            + qd3_qd6
-                * (7.55625 * c_q3_p_q4_m_2q5_m_2q6 - 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_m_2q6 + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_m_q5_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_2q7 - 75.31687 * c_q3_p_q4_m_q5
-                    + 5.0625 * c_q3_p_q4_m_q5_p_2q7 + 2.9 * s_q3_p_q4_m_q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_m_2q7 + 5.0625 * c_q3_p_q4_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_m_2q7 - 5.0625 * c_q3_p_q4_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_p_2q7 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_m_2q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 75.31687 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_p_2q6 - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - 7.55625 * c_q3_p_q4_p_2q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd5
-                * (7.55625 * c_q3_p_q4_m_2q5_m_2q6 - 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    - 5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_m_2q7 + 30.220736 * c_q3_p_q4_m_2q5
-                    - 7.59375 * c_q3_p_q4_m_2q5_p_2q7 - 4.35 * s_q3_p_q4_m_2q5_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_m_2q5_p_2q6 + 2.53125 * c_q3_p_q4_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_2q6
-                    + 8.55 * s_q3_p_q4_m_2q6 + 2.53125 * c_q3_p_q4_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q7 - 135.675 * c_q3_p_q4
-                    - 5.0625 * c_q3_p_q4_p_2q7 - 2.9 * s_q3_p_q4_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q6_m_2q7 - 1.45 * s_q3_p_q4_p_2q6_m_2q7
-                    - 15.1125 * c_q3_p_q4_p_2q6 - 8.55 * s_q3_p_q4_p_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q6_p_2q7 + 1.45 * s_q3_p_q4_p_2q6_p_2q7
-                    + 7.55625 * c_q3_p_q4_p_2q5_m_2q6 - 4.275 * s_q3_p_q4_p_2q5_m_2q6
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_m_2q7 + 30.220736 * c_q3_p_q4_p_2q5
-                    - 7.59375 * c_q3_p_q4_p_2q5_p_2q7 - 4.35 * s_q3_p_q4_p_2q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd4
-                * (-7.55625 * c_q3_p_q4_m_2q5_m_2q6 + 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    + 5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_m_2q5_m_2q7 - 30.220736 * c_q3_p_q4_m_2q5
-                    + 7.59375 * c_q3_p_q4_m_2q5_p_2q7 + 4.35 * s_q3_p_q4_m_2q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_m_2q6 - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 35.490623 * c_q3_p_q4_m_q5_m_q6
-                    - 1.904375 * s_q3_p_q4_m_q5_m_q6 + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 35.490623 * c_q3_p_q4_m_q5_p_q6
-                    + 1.904375 * s_q3_p_q4_m_q5_p_q6 - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_m_2q6 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_m_q6 + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 35.490623 * c_q3_p_q4_p_q5_p_q6
-                    - 1.904375 * s_q3_p_q4_p_q5_p_q6 - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_p_2q6 - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_m_2q6
-                    - 4.275 * s_q3_p_q4_p_2q5_m_2q6 + 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_m_2q7 + 30.220736 * c_q3_p_q4_p_2q5
-                    - 7.59375 * c_q3_p_q4_p_2q5_p_2q7 - 4.35 * s_q3_p_q4_p_2q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + 7.55625 * c_q3_p_q4_p_2q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (-22.50625 * c_q3_m_q5_m_q6 + 22.50625 * c_q3_m_q5_p_q6 - 47.8 * c3
-                    + 22.50625 * c_q3_p_q5_m_q6 - 22.50625 * c_q3_p_q5_p_q6
-                    - 3.778125 * c_q3_p_q4_m_2q5_m_2q6 + 2.1375 * s_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 3.796875 * c_q3_p_q4_m_2q5_m_2q7 - 2.175 * s_q3_p_q4_m_2q5_m_2q7
-                    - 15.110368 * c_q3_p_q4_m_2q5 + 3.796875 * c_q3_p_q4_m_2q5_p_2q7
-                    + 2.175 * s_q3_p_q4_m_2q5_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 3.778125 * c_q3_p_q4_m_2q5_p_2q6 - 2.1375 * s_q3_p_q4_m_2q5_p_2q6
-                    - 1.265625 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 7.55625 * c_q3_p_q4_m_q5_m_2q6
-                    - 4.275 * s_q3_p_q4_m_q5_m_2q6
-                    - 1.265625 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 17.745312 * c_q3_p_q4_m_q5_m_q6
-                    - 0.9521875 * s_q3_p_q4_m_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 17.745312 * c_q3_p_q4_m_q5_p_q6
-                    + 0.9521875 * s_q3_p_q4_m_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 1.265625 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 7.55625 * c_q3_p_q4_m_q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_q5_p_2q6
-                    + 1.265625 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.265625 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 7.55625 * c_q3_p_q4_p_q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_q5_m_2q6
-                    + 1.265625 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 17.745312 * c_q3_p_q4_p_q5_m_q6
-                    + 0.9521875 * s_q3_p_q4_p_q5_m_q6
-                    + 2.53125 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 17.745312 * c_q3_p_q4_p_q5_p_q6
-                    - 0.9521875 * s_q3_p_q4_p_q5_p_q6
-                    - 2.53125 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 1.265625 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 0.725 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + 7.55625 * c_q3_p_q4_p_q5_p_2q6
-                    + 4.275 * s_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 0.725 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 3.778125 * c_q3_p_q4_p_2q5_m_2q6 - 2.1375 * s_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                    - 3.796875 * c_q3_p_q4_p_2q5_m_2q7 + 2.175 * s_q3_p_q4_p_2q5_m_2q7
-                    + 15.110368 * c_q3_p_q4_p_2q5 - 3.796875 * c_q3_p_q4_p_2q5_p_2q7
-                    - 2.175 * s_q3_p_q4_p_2q5_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                    + 3.778125 * c_q3_p_q4_p_2q5_p_2q6 + 2.1375 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd2_qd6
-                * (-70.98125 * s6 - 1.904375 * c_q5_m_q6 - 1.904375 * c_q5_p_q6
-                    - 22.50625 * s_q4_m_q5_m_q6 - 22.50625 * s_q4_m_q5_p_q6
-                    + 45.0125 * s_q4_m_q6 - 45.0125 * s_q4_p_q6
-                    - 22.50625 * s_q4_p_q5_m_q6 - 22.50625 * s_q4_p_q5_p_q6
-                    - 17.3125 * s_q3_p_q4_m_q5_m_q6 - 17.3125 * s_q3_p_q4_m_q5_p_q6
-                    + 34.625 * s_q3_p_q4_m_q6 - 34.625 * s_q3_p_q4_p_q6
-                    - 17.3125 * s_q3_p_q4_p_q5_m_q6 - 17.3125 * s_q3_p_q4_p_q5_p_q6
-                    - 22.50625 * s_2q3_p_q4_m_q5_m_q6 - 22.50625 * s_2q3_p_q4_m_q5_p_q6
-                    + 45.0125 * s_2q3_p_q4_m_q6 - 45.0125 * s_2q3_p_q4_p_q6
-                    - 22.50625 * s_2q3_p_q4_p_q5_m_q6 - 22.50625 * s_2q3_p_q4_p_q5_p_q6
-                    + 8.55 * c_2q3_p_2q4_m_q5_m_2q6 + 15.1125 * s_2q3_p_2q4_m_q5_m_2q6
-                    + 0.9521875 * c_2q3_p_2q4_m_q5_m_q6
-                    - 17.745312 * s_2q3_p_2q4_m_q5_m_q6
-                    + 0.9521875 * c_2q3_p_2q4_m_q5_p_q6
-                    - 17.745312 * s_2q3_p_2q4_m_q5_p_q6 - 8.55 * c_2q3_p_2q4_m_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_m_q5_p_2q6 - 12.825 * c_2q3_p_2q4_m_2q6
-                    - 22.66875 * s_2q3_p_2q4_m_2q6 - 1.904375 * c_2q3_p_2q4_m_q6
-                    + 35.490623 * s_2q3_p_2q4_m_q6 + 1.904375 * c_2q3_p_2q4_p_q6
-                    - 35.490623 * s_2q3_p_2q4_p_q6 - 12.825 * c_2q3_p_2q4_p_2q6
-                    + 22.66875 * s_2q3_p_2q4_p_2q6 + 8.55 * c_2q3_p_2q4_p_q5_m_2q6
-                    + 15.1125 * s_2q3_p_2q4_p_q5_m_2q6
-                    + 0.9521875 * c_2q3_p_2q4_p_q5_m_q6
-                    - 17.745312 * s_2q3_p_2q4_p_q5_m_q6
-                    + 0.9521875 * c_2q3_p_2q4_p_q5_p_q6
-                    - 17.745312 * s_2q3_p_2q4_p_q5_p_q6 - 8.55 * c_2q3_p_2q4_p_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_p_q5_p_2q6)
-            + qd2_qd5
-                * (1.904375 * c_q5_m_q6 - 1.904375 * c_q5_p_q6 + 30.220736 * s_2q5
-                    - 22.50625 * s_q4_m_q5_m_q6 + 22.50625 * s_q4_m_q5_p_q6
-                    + 22.50625 * s_q4_p_q5_m_q6 - 22.50625 * s_q4_p_q5_p_q6
-                    - 17.3125 * s_q3_p_q4_m_q5_m_q6 + 17.3125 * s_q3_p_q4_m_q5_p_q6
-                    + 17.3125 * s_q3_p_q4_p_q5_m_q6 - 17.3125 * s_q3_p_q4_p_q5_p_q6
-                    - 22.50625 * s_2q3_p_q4_m_q5_m_q6 + 22.50625 * s_2q3_p_q4_m_q5_p_q6
-                    + 22.50625 * s_2q3_p_q4_p_q5_m_q6 - 22.50625 * s_2q3_p_q4_p_q5_p_q6
-                    - 15.110368 * s_2q3_p_2q4_m_2q5 + 4.275 * c_2q3_p_2q4_m_q5_m_2q6
-                    + 7.55625 * s_2q3_p_2q4_m_q5_m_2q6
-                    + 0.9521875 * c_2q3_p_2q4_m_q5_m_q6
-                    - 17.745312 * s_2q3_p_2q4_m_q5_m_q6
-                    - 0.9521875 * c_2q3_p_2q4_m_q5_p_q6
-                    + 17.745312 * s_2q3_p_2q4_m_q5_p_q6 + 4.275 * c_2q3_p_2q4_m_q5_p_2q6
-                    - 7.55625 * s_2q3_p_2q4_m_q5_p_2q6 - 4.275 * c_2q3_p_2q4_p_q5_m_2q6
-                    - 7.55625 * s_2q3_p_2q4_p_q5_m_2q6
-                    - 0.9521875 * c_2q3_p_2q4_p_q5_m_q6
-                    + 17.745312 * s_2q3_p_2q4_p_q5_m_q6
-                    + 0.9521875 * c_2q3_p_2q4_p_q5_p_q6
-                    - 17.745312 * s_2q3_p_2q4_p_q5_p_q6 - 4.275 * c_2q3_p_2q4_p_q5_p_2q6
-                    + 7.55625 * s_2q3_p_2q4_p_q5_p_2q6 + 15.110368 * s_2q3_p_2q4_p_2q5)
-            + qd2_qd4
-                * (22.50625 * s_q4_m_q5_m_q6 - 22.50625 * s_q4_m_q5_p_q6
-                    - 45.0125 * s_q4_m_q6 + 99.515 * c4 - 347.425 * s4
-                    - 45.0125 * s_q4_p_q6 + 22.50625 * s_q4_p_q5_m_q6
-                    - 22.50625 * s_q4_p_q5_p_q6 + 17.3125 * s_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q3_p_q4_m_q5_p_q6 - 34.625 * s_q3_p_q4_m_q6
-                    + 76.55 * c_q3_p_q4 - 267.25 * s_q3_p_q4 - 34.625 * s_q3_p_q4_p_q6
-                    + 17.3125 * s_q3_p_q4_p_q5_m_q6 - 17.3125 * s_q3_p_q4_p_q5_p_q6
-                    + 22.50625 * s_2q3_p_q4_m_q5_m_q6 - 22.50625 * s_2q3_p_q4_m_q5_p_q6
-                    - 45.0125 * s_2q3_p_q4_m_q6 + 99.515 * c_2q3_p_q4
-                    - 347.425 * s_2q3_p_q4 - 45.0125 * s_2q3_p_q4_p_q6
-                    + 22.50625 * s_2q3_p_q4_p_q5_m_q6 - 22.50625 * s_2q3_p_q4_p_q5_p_q6
-                    + 15.110368 * s_2q3_p_2q4_m_2q5 - 8.55 * c_2q3_p_2q4_m_q5_m_2q6
-                    - 15.1125 * s_2q3_p_2q4_m_q5_m_2q6 - 1.904375 * c_2q3_p_2q4_m_q5_m_q6
-                    + 35.490623 * s_2q3_p_2q4_m_q5_m_q6
-                    + 1.904375 * c_2q3_p_2q4_m_q5_p_q6
-                    - 35.490623 * s_2q3_p_2q4_m_q5_p_q6 - 8.55 * c_2q3_p_2q4_m_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_m_q5_p_2q6 + 12.825 * c_2q3_p_2q4_m_2q6
-                    + 22.66875 * s_2q3_p_2q4_m_2q6 + 3.80875 * c_2q3_p_2q4_m_q6
-                    - 70.98125 * s_2q3_p_2q4_m_q6 - 336.55475 * s_2q3_p_2q4
-                    + 3.80875 * c_2q3_p_2q4_p_q6 - 70.98125 * s_2q3_p_2q4_p_q6
-                    - 12.825 * c_2q3_p_2q4_p_2q6 + 22.66875 * s_2q3_p_2q4_p_2q6
-                    - 8.55 * c_2q3_p_2q4_p_q5_m_2q6 - 15.1125 * s_2q3_p_2q4_p_q5_m_2q6
-                    - 1.904375 * c_2q3_p_2q4_p_q5_m_q6
-                    + 35.490623 * s_2q3_p_2q4_p_q5_m_q6
-                    + 1.904375 * c_2q3_p_2q4_p_q5_p_q6
-                    - 35.490623 * s_2q3_p_2q4_p_q5_p_q6 - 8.55 * c_2q3_p_2q4_p_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_p_q5_p_2q6 + 15.110368 * s_2q3_p_2q4_p_2q5)
-            + qd2_qd3
-                * (-1420.5 * s3 + 17.3125 * s_q3_p_q4_m_q5_m_q6
-                    - 17.3125 * s_q3_p_q4_m_q5_p_q6 - 34.625 * s_q3_p_q4_m_q6
-                    + 76.55 * c_q3_p_q4 - 267.25 * s_q3_p_q4 - 34.625 * s_q3_p_q4_p_q6
-                    + 17.3125 * s_q3_p_q4_p_q5_m_q6 - 17.3125 * s_q3_p_q4_p_q5_p_q6
-                    - 1709.28 * s_2q3 + 45.0125 * s_2q3_p_q4_m_q5_m_q6
-                    - 45.0125 * s_2q3_p_q4_m_q5_p_q6 - 90.025 * s_2q3_p_q4_m_q6
-                    + 199.03 * c_2q3_p_q4 - 694.85 * s_2q3_p_q4
-                    - 90.025 * s_2q3_p_q4_p_q6 + 45.0125 * s_2q3_p_q4_p_q5_m_q6
-                    - 45.0125 * s_2q3_p_q4_p_q5_p_q6 + 15.110368 * s_2q3_p_2q4_m_2q5
-                    - 8.55 * c_2q3_p_2q4_m_q5_m_2q6 - 15.1125 * s_2q3_p_2q4_m_q5_m_2q6
-                    - 1.904375 * c_2q3_p_2q4_m_q5_m_q6
-                    + 35.490623 * s_2q3_p_2q4_m_q5_m_q6
-                    + 1.904375 * c_2q3_p_2q4_m_q5_p_q6
-                    - 35.490623 * s_2q3_p_2q4_m_q5_p_q6 - 8.55 * c_2q3_p_2q4_m_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_m_q5_p_2q6 + 12.825 * c_2q3_p_2q4_m_2q6
-                    + 22.66875 * s_2q3_p_2q4_m_2q6 + 3.80875 * c_2q3_p_2q4_m_q6
-                    - 70.98125 * s_2q3_p_2q4_m_q6 - 336.55475 * s_2q3_p_2q4
-                    + 3.80875 * c_2q3_p_2q4_p_q6 - 70.98125 * s_2q3_p_2q4_p_q6
-                    - 12.825 * c_2q3_p_2q4_p_2q6 + 22.66875 * s_2q3_p_2q4_p_2q6
-                    - 8.55 * c_2q3_p_2q4_p_q5_m_2q6 - 15.1125 * s_2q3_p_2q4_p_q5_m_2q6
-                    - 1.904375 * c_2q3_p_2q4_p_q5_m_q6
-                    + 35.490623 * s_2q3_p_2q4_p_q5_m_q6
-                    + 1.904375 * c_2q3_p_2q4_p_q5_p_q6
-                    - 35.490623 * s_2q3_p_2q4_p_q5_p_q6 - 8.55 * c_2q3_p_2q4_p_q5_p_2q6
-                    + 15.1125 * s_2q3_p_2q4_p_q5_p_2q6 + 15.110368 * s_2q3_p_2q4_p_2q5);
-        let h3 = -13935.105 * c3 - 2621.7224 * c_q3_p_q4 - 750.9555 * s_q3_p_q4
-            + qd4_qd4 * (99.515 * c4 - 347.425 * s4)
-            + qd3_qd4 * (199.03 * c4 - 694.85 * s4) + qd2_qd5 * 142.5 * c_q3_p_q4
-            + qd2_qd2
-                * (710.25 * s3 - 38.275 * c_q3_p_q4 + 133.625 * s_q3_p_q4
-                    + 854.64 * s_2q3);
-        let h4 = 169.83563 * c_q3_p_q4_m_q5_m_q6 - 169.83563 * c_q3_p_q4_m_q5_p_q6
-            - 339.67126 * c_q3_p_q4_m_q6 - 2621.7224 * c_q3_p_q4 - 750.9555 * s_q3_p_q4
-            - 339.67126 * c_q3_p_q4_p_q6 + 169.83563 * c_q3_p_q4_p_q5_m_q6
-            - 169.83563 * c_q3_p_q4_p_q5_p_q6
-            + qd6_qd7 * (11.7 * s_q5_m_q6 + 11.7 * s_q5_p_q6)
-            + qd6_qd6 * (-3.80875 * c6 + 35.490623 * s_q5_m_q6 - 35.490623 * s_q5_p_q6)
-            + qd5_qd7 * (-11.7 * s_q5_m_q6 + 11.7 * s_q5_p_q6)
-            + qd5_qd6
-                * (17.1 * c_q5_m_2q6 + 30.225 * s_q5_m_2q6 - 70.98125 * s_q5_m_q6
-                    - 150.63374 * s5 - 70.98125 * s_q5_p_q6 - 17.1 * c_q5_p_2q6
-                    + 30.225 * s_q5_p_2q6)
-            + qd5_qd5
-                * (-8.55 * c_q5_m_2q6 - 15.1125 * s_q5_m_2q6 + 35.490623 * s_q5_m_q6
-                    - 35.490623 * s_q5_p_q6 - 8.55 * c_q5_p_2q6 + 15.1125 * s_q5_p_2q6)
-            + qd4_qd7
-                * (-8.7 * c_2q5_m_2q7 - 15.1875 * s_2q5_m_2q7 - 8.7 * c_2q5_p_2q7
-                    + 15.1875 * s_2q5_p_2q7)
-            + qd4_qd6 * (-141.9625 * s6 - 3.80875 * c_q5_m_q6 - 3.80875 * c_q5_p_q6)
-            + qd4_qd5
-                * (3.80875 * c_q5_m_q6 - 3.80875 * c_q5_p_q6 + 8.7 * c_2q5_m_2q7
-                    + 15.1875 * s_2q5_m_2q7 - 60.44147 * s_2q5 - 8.7 * c_2q5_p_2q7
-                    + 15.1875 * s_2q5_p_2q7)
-            + qd3_qd7
-                * (-8.7 * c_2q5_m_2q7 - 15.1875 * s_2q5_m_2q7 - 8.7 * c_2q5_p_2q7
-                    + 15.1875 * s_2q5_p_2q7)
-            + qd3_qd6 * (-141.9625 * s6 - 3.80875 * c_q5_m_q6 - 3.80875 * c_q5_p_q6)
-            + qd3_qd5
-                * (3.80875 * c_q5_m_q6 - 3.80875 * c_q5_p_q6 + 8.7 * c_2q5_m_2q7
-                    + 15.1875 * s_2q5_m_2q7 - 60.44147 * s_2q5 - 8.7 * c_2q5_p_2q7
-                    + 15.1875 * s_2q5_p_2q7) + qd3_qd3 * (-99.515 * c4 + 347.425 * s4)
-            + qd2_qd7
-                * (-5.85 * c_q3_p_q4_m_q5_m_q6 + 5.85 * c_q3_p_q4_m_q5_p_q6
-                    + 11.7 * c_q3_p_q4_m_q6 + 11.7 * c_q3_p_q4_p_q6
-                    - 5.85 * c_q3_p_q4_p_q5_m_q6 + 5.85 * c_q3_p_q4_p_q5_p_q6)
-            + qd2_qd6
-                * (35.490623 * c_q3_p_q4_m_q5_m_q6 + 1.904375 * s_q3_p_q4_m_q5_m_q6
-                    + 35.490623 * c_q3_p_q4_m_q5_p_q6 + 1.904375 * s_q3_p_q4_m_q5_p_q6
-                    - 35.490623 * c_q3_p_q4_p_q5_m_q6 - 1.904375 * s_q3_p_q4_p_q5_m_q6
-                    - 35.490623 * c_q3_p_q4_p_q5_p_q6 - 1.904375 * s_q3_p_q4_p_q5_p_q6)
-            + qd2_qd5
-                * (35.490623 * c_q3_p_q4_m_q5_m_q6 + 1.904375 * s_q3_p_q4_m_q5_m_q6
-                    - 35.490623 * c_q3_p_q4_m_q5_p_q6 - 1.904375 * s_q3_p_q4_m_q5_p_q6
-                    + 142.5 * c_q3_p_q4 + 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_m_q6 - 35.490623 * c_q3_p_q4_p_q5_p_q6
-                    - 1.904375 * s_q3_p_q4_p_q5_p_q6)
-            + qd2_qd2
-                * (-49.7575 * c4 + 173.7125 * s4 - 8.65625 * s_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q3_p_q4_m_q5_p_q6 + 17.3125 * s_q3_p_q4_m_q6
-                    - 38.275 * c_q3_p_q4 + 133.625 * s_q3_p_q4 + 17.3125 * s_q3_p_q4_p_q6
-                    - 8.65625 * s_q3_p_q4_p_q5_m_q6 + 8.65625 * s_q3_p_q4_p_q5_p_q6
-                    - 49.7575 * c_2q3_p_q4 + 173.7125 * s_2q3_p_q4
-                    + 168.27737 * s_2q3_p_2q4);
-        let h5 = -169.83563 * c_q3_p_q4_m_q5_m_q6 - 7.3575 * c_q3_p_q4_m_q5_m_q7
-            + 8.829 * c_q3_p_q4_m_q5 - 7.3575 * c_q3_p_q4_m_q5_p_q7
-            + 169.83563 * c_q3_p_q4_m_q5_p_q6 + 169.83563 * c_q3_p_q4_p_q5_m_q6
-            - 7.3575 * c_q3_p_q4_p_q5_m_q7 + 8.829 * c_q3_p_q4_p_q5
-            - 7.3575 * c_q3_p_q4_p_q5_p_q7 - 169.83563 * c_q3_p_q4_p_q5_p_q6
-            + qd6_qd7
-                * (-11.6 * c_q6_m_2q7 - 20.25 * s_q6_m_2q7 - 23.4 * s6
-                    + 11.6 * c_q6_p_2q7 - 20.25 * s_q6_p_2q7)
-            + qd6_qd6
-                * (5.8 * c_q6_m_2q7 + 10.125 * s_q6_m_2q7 + 5.8 * c_q6_p_2q7
-                    - 10.125 * s_q6_p_2q7)
-            + qd5_qd7
-                * (11.6 * c_2q7 - 20.25 * s_2q7 - 5.8 * c_2q6_m_2q7
-                    - 10.125 * s_2q6_m_2q7 - 5.8 * c_2q6_p_2q7 + 10.125 * s_2q6_p_2q7)
-            + qd5_qd6
-                * (5.8 * c_2q6_m_2q7 + 10.125 * s_2q6_m_2q7 + 34.2 * c_2q6
-                    - 60.45 * s_2q6 - 5.8 * c_2q6_p_2q7 + 10.125 * s_2q6_p_2q7)
-            + qd4_qd7
-                * (-2.9 * c_q5_m_2q6_m_2q7 - 5.0625 * s_q5_m_2q6_m_2q7
-                    - 2.9 * c_q5_m_2q6_p_2q7 + 5.0625 * s_q5_m_2q6_p_2q7
-                    + 5.8 * c_q5_m_q6_m_2q7 + 10.125 * s_q5_m_q6_m_2q7 + 11.7 * s_q5_m_q6
-                    - 5.8 * c_q5_m_q6_p_2q7 + 10.125 * s_q5_m_q6_p_2q7
-                    - 5.8 * c_q5_p_q6_m_2q7 - 10.125 * s_q5_p_q6_m_2q7 - 11.7 * s_q5_p_q6
-                    + 5.8 * c_q5_p_q6_p_2q7 - 10.125 * s_q5_p_q6_p_2q7
-                    + 2.9 * c_q5_p_2q6_m_2q7 + 5.0625 * s_q5_p_2q6_m_2q7
-                    + 2.9 * c_q5_p_2q6_p_2q7 - 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd4_qd6
-                * (-2.9 * c_q5_m_2q6_m_2q7 - 5.0625 * s_q5_m_2q6_m_2q7
-                    + 17.1 * c_q5_m_2q6 + 30.225 * s_q5_m_2q6 + 2.9 * c_q5_m_2q6_p_2q7
-                    - 5.0625 * s_q5_m_2q6_p_2q7 + 5.8 * c_q5_m_q6_m_2q7
-                    + 10.125 * s_q5_m_q6_m_2q7 + 5.8 * c_q5_m_q6_p_2q7
-                    - 10.125 * s_q5_m_q6_p_2q7 - 5.8 * c_q5_m_2q7 - 10.125 * s_q5_m_2q7
-                    + 150.63374 * s5 + 5.8 * c_q5_p_2q7 - 10.125 * s_q5_p_2q7
-                    + 5.8 * c_q5_p_q6_m_2q7 + 10.125 * s_q5_p_q6_m_2q7
-                    + 5.8 * c_q5_p_q6_p_2q7 - 10.125 * s_q5_p_q6_p_2q7
-                    - 2.9 * c_q5_p_2q6_m_2q7 - 5.0625 * s_q5_p_2q6_m_2q7
-                    - 17.1 * c_q5_p_2q6 + 30.225 * s_q5_p_2q6 + 2.9 * c_q5_p_2q6_p_2q7
-                    - 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd4_qd4
-                * (-1.904375 * c_q5_m_q6 + 1.904375 * c_q5_p_q6 + 4.275 * c_2q5_m_2q6
-                    + 7.55625 * s_2q5_m_2q6 + 2.9 * c_2q5_m_q6_m_2q7
-                    + 5.0625 * s_2q5_m_q6_m_2q7 + 2.9 * c_2q5_m_q6_p_2q7
-                    - 5.0625 * s_2q5_m_q6_p_2q7 - 4.35 * c_2q5_m_2q7
-                    - 7.59375 * s_2q5_m_2q7 + 30.220736 * s_2q5 + 4.35 * c_2q5_p_2q7
-                    - 7.59375 * s_2q5_p_2q7 + 2.9 * c_2q5_p_q6_m_2q7
-                    + 5.0625 * s_2q5_p_q6_m_2q7 + 2.9 * c_2q5_p_q6_p_2q7
-                    - 5.0625 * s_2q5_p_q6_p_2q7 - 4.275 * c_2q5_p_2q6
-                    + 7.55625 * s_2q5_p_2q6)
-            + qd3_qd7
-                * (-2.9 * c_q5_m_2q6_m_2q7 - 5.0625 * s_q5_m_2q6_m_2q7
-                    - 2.9 * c_q5_m_2q6_p_2q7 + 5.0625 * s_q5_m_2q6_p_2q7
-                    + 5.8 * c_q5_m_q6_m_2q7 + 10.125 * s_q5_m_q6_m_2q7 + 11.7 * s_q5_m_q6
-                    - 5.8 * c_q5_m_q6_p_2q7 + 10.125 * s_q5_m_q6_p_2q7
-                    - 5.8 * c_q5_p_q6_m_2q7 - 10.125 * s_q5_p_q6_m_2q7 - 11.7 * s_q5_p_q6
-                    + 5.8 * c_q5_p_q6_p_2q7 - 10.125 * s_q5_p_q6_p_2q7
-                    + 2.9 * c_q5_p_2q6_m_2q7 + 5.0625 * s_q5_p_2q6_m_2q7
-                    + 2.9 * c_q5_p_2q6_p_2q7 - 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd3_qd6
-                * (-2.9 * c_q5_m_2q6_m_2q7 - 5.0625 * s_q5_m_2q6_m_2q7
-                    + 17.1 * c_q5_m_2q6 + 30.225 * s_q5_m_2q6 + 2.9 * c_q5_m_2q6_p_2q7
-                    - 5.0625 * s_q5_m_2q6_p_2q7 + 5.8 * c_q5_m_q6_m_2q7
-                    + 10.125 * s_q5_m_q6_m_2q7 + 5.8 * c_q5_m_q6_p_2q7
-                    - 10.125 * s_q5_m_q6_p_2q7 - 5.8 * c_q5_m_2q7 - 10.125 * s_q5_m_2q7
-                    + 150.63374 * s5 + 5.8 * c_q5_p_2q7 - 10.125 * s_q5_p_2q7
-                    + 5.8 * c_q5_p_q6_m_2q7 + 10.125 * s_q5_p_q6_m_2q7
-                    + 5.8 * c_q5_p_q6_p_2q7 - 10.125 * s_q5_p_q6_p_2q7
-                    - 2.9 * c_q5_p_2q6_m_2q7 - 5.0625 * s_q5_p_2q6_m_2q7
-                    - 17.1 * c_q5_p_2q6 + 30.225 * s_q5_p_2q6 + 2.9 * c_q5_p_2q6_p_2q7
-                    - 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd3_qd4
-                * (-3.80875 * c_q5_m_q6 + 3.80875 * c_q5_p_q6 + 8.55 * c_2q5_m_2q6
-                    + 15.1125 * s_2q5_m_2q6 + 5.8 * c_2q5_m_q6_m_2q7
-                    + 10.125 * s_2q5_m_q6_m_2q7 + 5.8 * c_2q5_m_q6_p_2q7
-                    - 10.125 * s_2q5_m_q6_p_2q7 - 8.7 * c_2q5_m_2q7
-                    - 15.1875 * s_2q5_m_2q7 + 60.44147 * s_2q5 + 8.7 * c_2q5_p_2q7
-                    - 15.1875 * s_2q5_p_2q7 + 5.8 * c_2q5_p_q6_m_2q7
-                    + 10.125 * s_2q5_p_q6_m_2q7 + 5.8 * c_2q5_p_q6_p_2q7
-                    - 10.125 * s_2q5_p_q6_p_2q7 - 8.55 * c_2q5_p_2q6
-                    + 15.1125 * s_2q5_p_2q6)
-            + qd3_qd3
-                * (-1.904375 * c_q5_m_q6 + 1.904375 * c_q5_p_q6 + 4.275 * c_2q5_m_2q6
-                    + 7.55625 * s_2q5_m_2q6 + 2.9 * c_2q5_m_q6_m_2q7
-                    + 5.0625 * s_2q5_m_q6_m_2q7 + 2.9 * c_2q5_m_q6_p_2q7
-                    - 5.0625 * s_2q5_m_q6_p_2q7 - 4.35 * c_2q5_m_2q7
-                    - 7.59375 * s_2q5_m_2q7 + 30.220736 * s_2q5 + 4.35 * c_2q5_p_2q7
-                    - 7.59375 * s_2q5_p_2q7 + 2.9 * c_2q5_p_q6_m_2q7
-                    + 5.0625 * s_2q5_p_q6_m_2q7 + 2.9 * c_2q5_p_q6_p_2q7
-                    - 5.0625 * s_2q5_p_q6_p_2q7 - 4.275 * c_2q5_p_2q6
-                    + 7.55625 * s_2q5_p_2q6 + 22.50625 * s_q4_m_q5_m_q6
-                    - 22.50625 * s_q4_m_q5_p_q6 - 22.50625 * s_q4_p_q5_m_q6
-                    + 22.50625 * s_q4_p_q5_p_q6)
-            + qd2_qd7
-                * (2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 0.4 * c_q3_p_q4_m_q5_m_q7
-                    - 0.4 * c_q3_p_q4_m_q5_p_q7 - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_m_2q7 + 5.0625 * c_q3_p_q4_m_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_p_2q7 + 10.125 * c_q3_p_q4_m_2q7
-                    - 5.8 * s_q3_p_q4_m_2q7 - 10.125 * c_q3_p_q4_p_2q7
-                    - 5.8 * s_q3_p_q4_p_2q7 - 5.0625 * c_q3_p_q4_p_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_m_2q7 + 5.0625 * c_q3_p_q4_p_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_m_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 0.4 * c_q3_p_q4_p_q5_m_q7
-                    - 0.4 * c_q3_p_q4_p_q5_p_q7 + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd2_qd6
-                * (2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_m_2q6 + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 75.31687 * c_q3_p_q4_m_q5
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q6_m_2q7 + 30.225 * c_q3_p_q4_m_2q6
-                    - 17.1 * s_q3_p_q4_m_2q6 - 5.0625 * c_q3_p_q4_m_2q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q6_p_2q7 + 5.0625 * c_q3_p_q4_p_2q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q6_m_2q7 - 30.225 * c_q3_p_q4_p_2q6
-                    - 17.1 * s_q3_p_q4_p_2q6 + 5.0625 * c_q3_p_q4_p_2q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_m_2q6 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 75.31687 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_p_2q6 + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd2_qd4
-                * (-7.55625 * c_q3_p_q4_m_2q5_m_2q6 + 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    + 7.59375 * c_q3_p_q4_m_2q5_m_2q7 - 4.35 * s_q3_p_q4_m_2q5_m_2q7
-                    - 30.220736 * c_q3_p_q4_m_2q5 + 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_p_2q7 - 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_m_2q6 - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 35.490623 * c_q3_p_q4_m_q5_m_q6
-                    - 1.904375 * s_q3_p_q4_m_q5_m_q6 + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 1.5375 * c_q3_p_q4_m_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_m_q7 + 1.845 * c_q3_p_q4_m_q5
-                    + 0.099 * s_q3_p_q4_m_q5 - 1.5375 * c_q3_p_q4_m_q5_p_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_p_q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 35.490623 * c_q3_p_q4_m_q5_p_q6
-                    + 1.904375 * s_q3_p_q4_m_q5_p_q6 - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_2q6
-                    + 8.55 * s_q3_p_q4_m_2q6 + 2.53125 * c_q3_p_q4_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q7 - 142.5 * c_q3_p_q4
-                    - 5.0625 * c_q3_p_q4_p_2q7 - 2.9 * s_q3_p_q4_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q6_m_2q7 - 1.45 * s_q3_p_q4_p_2q6_m_2q7
-                    - 15.1125 * c_q3_p_q4_p_2q6 - 8.55 * s_q3_p_q4_p_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q6_p_2q7 + 1.45 * s_q3_p_q4_p_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_m_2q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 - 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    - 1.904375 * s_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 + 1.5375 * c_q3_p_q4_p_q5_m_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_m_q7 - 1.845 * c_q3_p_q4_p_q5
-                    - 0.099 * s_q3_p_q4_p_q5 + 1.5375 * c_q3_p_q4_p_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_p_q7 - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 35.490623 * c_q3_p_q4_p_q5_p_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_p_q6 + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_p_2q6 + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - 7.55625 * c_q3_p_q4_p_2q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_m_2q6 + 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_m_2q7 - 30.220736 * c_q3_p_q4_p_2q5
-                    + 7.59375 * c_q3_p_q4_p_2q5_p_2q7 + 4.35 * s_q3_p_q4_p_2q5_p_2q7
-                    - 7.55625 * c_q3_p_q4_p_2q5_p_2q6 - 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (-45.0125 * c_q3_m_q5_m_q6 + 45.0125 * c_q3_m_q5_p_q6
-                    - 45.0125 * c_q3_p_q5_m_q6 + 45.0125 * c_q3_p_q5_p_q6
-                    - 7.55625 * c_q3_p_q4_m_2q5_m_2q6 + 4.275 * s_q3_p_q4_m_2q5_m_2q6
-                    + 7.59375 * c_q3_p_q4_m_2q5_m_2q7 - 4.35 * s_q3_p_q4_m_2q5_m_2q7
-                    - 30.220736 * c_q3_p_q4_m_2q5 + 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_m_2q5_p_2q7 - 7.55625 * c_q3_p_q4_m_2q5_p_2q6
-                    - 4.275 * s_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_m_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_m_2q6 - 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 35.490623 * c_q3_p_q4_m_q5_m_q6
-                    - 1.904375 * s_q3_p_q4_m_q5_m_q6 + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 1.5375 * c_q3_p_q4_m_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_m_q7 + 1.845 * c_q3_p_q4_m_q5
-                    + 0.099 * s_q3_p_q4_m_q5 - 1.5375 * c_q3_p_q4_m_q5_p_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_p_q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 35.490623 * c_q3_p_q4_m_q5_p_q6
-                    + 1.904375 * s_q3_p_q4_m_q5_p_q6 - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_m_q5_p_2q6 + 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 2.53125 * c_q3_p_q4_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_2q6_m_2q7 - 15.1125 * c_q3_p_q4_m_2q6
-                    + 8.55 * s_q3_p_q4_m_2q6 + 2.53125 * c_q3_p_q4_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_2q6_p_2q7 - 5.0625 * c_q3_p_q4_m_2q7
-                    + 2.9 * s_q3_p_q4_m_2q7 - 142.5 * c_q3_p_q4
-                    - 5.0625 * c_q3_p_q4_p_2q7 - 2.9 * s_q3_p_q4_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_2q6_m_2q7 - 1.45 * s_q3_p_q4_p_2q6_m_2q7
-                    - 15.1125 * c_q3_p_q4_p_2q6 - 8.55 * s_q3_p_q4_p_2q6
-                    + 2.53125 * c_q3_p_q4_p_2q6_p_2q7 + 1.45 * s_q3_p_q4_p_2q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_m_2q6 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 - 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    - 1.904375 * s_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 + 1.5375 * c_q3_p_q4_p_q5_m_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_m_q7 - 1.845 * c_q3_p_q4_p_q5
-                    - 0.099 * s_q3_p_q4_p_q5 + 1.5375 * c_q3_p_q4_p_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_p_q7 - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 35.490623 * c_q3_p_q4_p_q5_p_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_p_q6 + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_p_2q6 + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - 7.55625 * c_q3_p_q4_p_2q5_m_2q6
-                    + 4.275 * s_q3_p_q4_p_2q5_m_2q6 + 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_p_2q5_m_2q7 - 30.220736 * c_q3_p_q4_p_2q5
-                    + 7.59375 * c_q3_p_q4_p_2q5_p_2q7 + 4.35 * s_q3_p_q4_p_2q5_p_2q7
-                    - 7.55625 * c_q3_p_q4_p_2q5_p_2q6 - 4.275 * s_q3_p_q4_p_2q5_p_2q6)
-            + qd2_qd2
-                * (-0.9521875 * c_q5_m_q6 + 0.9521875 * c_q5_p_q6 - 2.1375 * c_2q5_m_2q6
-                    - 3.778125 * s_2q5_m_2q6 - 1.45 * c_2q5_m_q6_m_2q7
-                    - 2.53125 * s_2q5_m_q6_m_2q7 - 1.45 * c_2q5_m_q6_p_2q7
-                    + 2.53125 * s_2q5_m_q6_p_2q7 + 2.175 * c_2q5_m_2q7
-                    + 3.796875 * s_2q5_m_2q7 - 15.110368 * s_2q5 - 2.175 * c_2q5_p_2q7
-                    + 3.796875 * s_2q5_p_2q7 - 1.45 * c_2q5_p_q6_m_2q7
-                    - 2.53125 * s_2q5_p_q6_m_2q7 - 1.45 * c_2q5_p_q6_p_2q7
-                    + 2.53125 * s_2q5_p_q6_p_2q7 + 2.1375 * c_2q5_p_2q6
-                    - 3.778125 * s_2q5_p_2q6 + 11.253125 * s_q4_m_q5_m_q6
-                    - 11.253125 * s_q4_m_q5_p_q6 - 11.253125 * s_q4_p_q5_m_q6
-                    + 11.253125 * s_q4_p_q5_p_q6 + 8.65625 * s_q3_p_q4_m_q5_m_q6
-                    + 0.375 * s_q3_p_q4_m_q5_m_q7 - 0.45 * s_q3_p_q4_m_q5
-                    + 0.375 * s_q3_p_q4_m_q5_p_q7 - 8.65625 * s_q3_p_q4_m_q5_p_q6
-                    - 8.65625 * s_q3_p_q4_p_q5_m_q6 + 0.375 * s_q3_p_q4_p_q5_m_q7
-                    - 0.45 * s_q3_p_q4_p_q5 + 0.375 * s_q3_p_q4_p_q5_p_q7
-                    + 8.65625 * s_q3_p_q4_p_q5_p_q6);
-        let h6 = -169.83563 * c_q3_p_q4_m_q5_m_q6 - 169.83563 * c_q3_p_q4_m_q5_p_q6
-            + 339.67126 * c_q3_p_q4_m_q6 - 339.67126 * c_q3_p_q4_p_q6
-            - 169.83563 * c_q3_p_q4_p_q5_m_q6 - 169.83563 * c_q3_p_q4_p_q5_p_q6
-            + qd6_qd7 * (-23.2 * c_2q7 + 40.5 * s_2q7)
-            + qd5_qd7
-                * (-11.6 * c_q6_m_2q7 - 20.25 * s_q6_m_2q7 + 23.4 * s6
-                    + 11.6 * c_q6_p_2q7 - 20.25 * s_q6_p_2q7)
-            + qd5_qd5
-                * (-2.9 * c_2q6_m_2q7 - 5.0625 * s_2q6_m_2q7 - 17.1 * c_2q6
-                    + 30.225 * s_2q6 + 2.9 * c_2q6_p_2q7 - 5.0625 * s_2q6_p_2q7)
-            + qd4_qd7
-                * (5.8 * c_q5_m_q6_m_2q7 + 10.125 * s_q5_m_q6_m_2q7 - 11.7 * s_q5_m_q6
-                    - 5.8 * c_q5_m_q6_p_2q7 + 10.125 * s_q5_m_q6_p_2q7
-                    - 11.6 * c_q5_m_2q7 - 20.25 * s_q5_m_2q7 - 11.6 * c_q5_p_2q7
-                    + 20.25 * s_q5_p_2q7 + 5.8 * c_q5_p_q6_m_2q7
-                    + 10.125 * s_q5_p_q6_m_2q7 - 11.7 * s_q5_p_q6 - 5.8 * c_q5_p_q6_p_2q7
-                    + 10.125 * s_q5_p_q6_p_2q7)
-            + qd4_qd5
-                * (2.9 * c_q5_m_2q6_m_2q7 + 5.0625 * s_q5_m_2q6_m_2q7 - 17.1 * c_q5_m_2q6
-                    - 30.225 * s_q5_m_2q6 - 2.9 * c_q5_m_2q6_p_2q7
-                    + 5.0625 * s_q5_m_2q6_p_2q7 - 5.8 * c_q5_m_q6_m_2q7
-                    - 10.125 * s_q5_m_q6_m_2q7 - 5.8 * c_q5_m_q6_p_2q7
-                    + 10.125 * s_q5_m_q6_p_2q7 + 5.8 * c_q5_m_2q7 + 10.125 * s_q5_m_2q7
-                    - 150.63374 * s5 - 5.8 * c_q5_p_2q7 + 10.125 * s_q5_p_2q7
-                    - 5.8 * c_q5_p_q6_m_2q7 - 10.125 * s_q5_p_q6_m_2q7
-                    - 5.8 * c_q5_p_q6_p_2q7 + 10.125 * s_q5_p_q6_p_2q7
-                    + 2.9 * c_q5_p_2q6_m_2q7 + 5.0625 * s_q5_p_2q6_m_2q7
-                    + 17.1 * c_q5_p_2q6 - 30.225 * s_q5_p_2q6 - 2.9 * c_q5_p_2q6_p_2q7
-                    + 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd4_qd4
-                * (70.98125 * s6 + 1.45 * c_2q6_m_2q7 + 2.53125 * s_2q6_m_2q7
-                    + 8.55 * c_2q6 - 15.1125 * s_2q6 - 1.45 * c_2q6_p_2q7
-                    + 2.53125 * s_2q6_p_2q7 + 1.904375 * c_q5_m_q6 + 1.904375 * c_q5_p_q6
-                    - 4.275 * c_2q5_m_2q6 - 7.55625 * s_2q5_m_2q6 - 4.275 * c_2q5_p_2q6
-                    + 7.55625 * s_2q5_p_2q6)
-            + qd3_qd7
-                * (5.8 * c_q5_m_q6_m_2q7 + 10.125 * s_q5_m_q6_m_2q7 - 11.7 * s_q5_m_q6
-                    - 5.8 * c_q5_m_q6_p_2q7 + 10.125 * s_q5_m_q6_p_2q7
-                    - 11.6 * c_q5_m_2q7 - 20.25 * s_q5_m_2q7 - 11.6 * c_q5_p_2q7
-                    + 20.25 * s_q5_p_2q7 + 5.8 * c_q5_p_q6_m_2q7
-                    + 10.125 * s_q5_p_q6_m_2q7 - 11.7 * s_q5_p_q6 - 5.8 * c_q5_p_q6_p_2q7
-                    + 10.125 * s_q5_p_q6_p_2q7)
-            + qd3_qd5
-                * (2.9 * c_q5_m_2q6_m_2q7 + 5.0625 * s_q5_m_2q6_m_2q7 - 17.1 * c_q5_m_2q6
-                    - 30.225 * s_q5_m_2q6 - 2.9 * c_q5_m_2q6_p_2q7
-                    + 5.0625 * s_q5_m_2q6_p_2q7 - 5.8 * c_q5_m_q6_m_2q7
-                    - 10.125 * s_q5_m_q6_m_2q7 - 5.8 * c_q5_m_q6_p_2q7
-                    + 10.125 * s_q5_m_q6_p_2q7 + 5.8 * c_q5_m_2q7 + 10.125 * s_q5_m_2q7
-                    - 150.63374 * s5 - 5.8 * c_q5_p_2q7 + 10.125 * s_q5_p_2q7
-                    - 5.8 * c_q5_p_q6_m_2q7 - 10.125 * s_q5_p_q6_m_2q7
-                    - 5.8 * c_q5_p_q6_p_2q7 + 10.125 * s_q5_p_q6_p_2q7
-                    + 2.9 * c_q5_p_2q6_m_2q7 + 5.0625 * s_q5_p_2q6_m_2q7
-                    + 17.1 * c_q5_p_2q6 - 30.225 * s_q5_p_2q6 - 2.9 * c_q5_p_2q6_p_2q7
-                    + 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd3_qd4
-                * (141.9625 * s6 + 2.9 * c_2q6_m_2q7 + 5.0625 * s_2q6_m_2q7
-                    + 17.1 * c_2q6 - 30.225 * s_2q6 - 2.9 * c_2q6_p_2q7
-                    + 5.0625 * s_2q6_p_2q7 + 3.80875 * c_q5_m_q6 + 3.80875 * c_q5_p_q6
-                    - 8.55 * c_2q5_m_2q6 - 15.1125 * s_2q5_m_2q6 - 8.55 * c_2q5_p_2q6
-                    + 15.1125 * s_2q5_p_2q6)
-            + qd3_qd3
-                * (70.98125 * s6 + 1.45 * c_2q6_m_2q7 + 2.53125 * s_2q6_m_2q7
-                    + 8.55 * c_2q6 - 15.1125 * s_2q6 - 1.45 * c_2q6_p_2q7
-                    + 2.53125 * s_2q6_p_2q7 + 1.904375 * c_q5_m_q6 + 1.904375 * c_q5_p_q6
-                    - 4.275 * c_2q5_m_2q6 - 7.55625 * s_2q5_m_2q6 - 4.275 * c_2q5_p_2q6
-                    + 7.55625 * s_2q5_p_2q6 + 22.50625 * s_q4_m_q5_m_q6
-                    + 22.50625 * s_q4_m_q5_p_q6 - 45.0125 * s_q4_m_q6
-                    + 45.0125 * s_q4_p_q6 + 22.50625 * s_q4_p_q5_m_q6
-                    + 22.50625 * s_q4_p_q5_p_q6)
-            + qd2_qd7
-                * (-5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7 + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 5.85 * c_q3_p_q4_m_q5_m_q6 - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 10.125 * c_q3_p_q4_m_q5_m_2q7
-                    + 5.8 * s_q3_p_q4_m_q5_m_2q7 + 10.125 * c_q3_p_q4_m_q5_p_2q7
-                    + 5.8 * s_q3_p_q4_m_q5_p_2q7 - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7 + 10.125 * c_q3_p_q4_m_q6_m_2q7
-                    - 5.8 * s_q3_p_q4_m_q6_m_2q7 - 11.7 * c_q3_p_q4_m_q6
-                    + 10.125 * c_q3_p_q4_m_q6_p_2q7 + 5.8 * s_q3_p_q4_m_q6_p_2q7
-                    - 10.125 * c_q3_p_q4_p_q6_m_2q7 + 5.8 * s_q3_p_q4_p_q6_m_2q7
-                    + 11.7 * c_q3_p_q4_p_q6 - 10.125 * c_q3_p_q4_p_q6_p_2q7
-                    - 5.8 * s_q3_p_q4_p_q6_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 + 10.125 * c_q3_p_q4_p_q5_m_2q7
-                    - 5.8 * s_q3_p_q4_p_q5_m_2q7 - 10.125 * c_q3_p_q4_p_q5_p_2q7
-                    - 5.8 * s_q3_p_q4_p_q5_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7)
-            + qd2_qd5
-                * (15.1125 * c_q3_p_q4_m_q5_m_2q6 - 8.55 * s_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 5.0625 * c_q3_p_q4_m_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_2q7 + 85.44187 * c_q3_p_q4_m_q5
-                    - 5.0625 * c_q3_p_q4_m_q5_p_2q7 - 2.9 * s_q3_p_q4_m_q5_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7 + 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_p_2q6 - 30.225 * c_q3_p_q4_m_2q6
-                    + 17.1 * s_q3_p_q4_m_2q6 + 30.225 * c_q3_p_q4_p_2q6
-                    + 17.1 * s_q3_p_q4_p_2q6 + 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    - 8.55 * s_q3_p_q4_p_q5_m_2q6 + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 85.44187 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7 + 15.1125 * c_q3_p_q4_p_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_p_2q6)
-            + qd2_qd4
-                * (15.1125 * c_q3_p_q4_m_q5_m_2q6 - 8.55 * s_q3_p_q4_m_q5_m_2q6
-                    - 35.490623 * c_q3_p_q4_m_q5_m_q6 - 1.904375 * s_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_2q7 - 2.9 * s_q3_p_q4_m_q5_m_2q7
-                    - 85.44187 * c_q3_p_q4_m_q5 + 5.0625 * c_q3_p_q4_m_q5_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_2q7 - 35.490623 * c_q3_p_q4_m_q5_p_q6
-                    - 1.904375 * s_q3_p_q4_m_q5_p_q6 + 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q3_p_q4_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_m_2q7 + 5.0625 * c_q3_p_q4_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_m_2q7 - 5.0625 * c_q3_p_q4_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_p_2q7 - 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 85.44187 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 35.490623 * c_q3_p_q4_p_q5_p_q6 + 1.904375 * s_q3_p_q4_p_q5_p_q6
-                    - 15.1125 * c_q3_p_q4_p_q5_p_2q6 - 8.55 * s_q3_p_q4_p_q5_p_2q6)
-            + qd2_qd3
-                * (-45.0125 * c_q3_m_q5_m_q6 - 45.0125 * c_q3_m_q5_p_q6
-                    + 45.0125 * c_q3_p_q5_m_q6 + 45.0125 * c_q3_p_q5_p_q6
-                    + 15.1125 * c_q3_p_q4_m_q5_m_2q6 - 8.55 * s_q3_p_q4_m_q5_m_2q6
-                    - 35.490623 * c_q3_p_q4_m_q5_m_q6 - 1.904375 * s_q3_p_q4_m_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_m_2q7 - 2.9 * s_q3_p_q4_m_q5_m_2q7
-                    - 85.44187 * c_q3_p_q4_m_q5 + 5.0625 * c_q3_p_q4_m_q5_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_2q7 - 35.490623 * c_q3_p_q4_m_q5_p_q6
-                    - 1.904375 * s_q3_p_q4_m_q5_p_q6 + 15.1125 * c_q3_p_q4_m_q5_p_2q6
-                    + 8.55 * s_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q3_p_q4_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_m_2q7 + 5.0625 * c_q3_p_q4_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_m_2q7 - 5.0625 * c_q3_p_q4_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q6_p_2q7 - 15.1125 * c_q3_p_q4_p_q5_m_2q6
-                    + 8.55 * s_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q3_p_q4_p_q5_m_q6
-                    + 1.904375 * s_q3_p_q4_p_q5_m_q6 - 5.0625 * c_q3_p_q4_p_q5_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_2q7 + 85.44187 * c_q3_p_q4_p_q5
-                    - 5.0625 * c_q3_p_q4_p_q5_p_2q7 - 2.9 * s_q3_p_q4_p_q5_p_2q7
-                    + 35.490623 * c_q3_p_q4_p_q5_p_q6 + 1.904375 * s_q3_p_q4_p_q5_p_q6
-                    - 15.1125 * c_q3_p_q4_p_q5_p_2q6 - 8.55 * s_q3_p_q4_p_q5_p_2q6)
-            + qd2_qd2
-                * (35.490623 * s6 - 0.725 * c_2q6_m_2q7 - 1.265625 * s_2q6_m_2q7
-                    - 4.275 * c_2q6 + 7.55625 * s_2q6 + 0.725 * c_2q6_p_2q7
-                    - 1.265625 * s_2q6_p_2q7 + 0.9521875 * c_q5_m_q6
-                    + 0.9521875 * c_q5_p_q6 + 2.1375 * c_2q5_m_2q6
-                    + 3.778125 * s_2q5_m_2q6 + 2.1375 * c_2q5_p_2q6
-                    - 3.778125 * s_2q5_p_2q6 + 11.253125 * s_q4_m_q5_m_q6
-                    + 11.253125 * s_q4_m_q5_p_q6 - 22.50625 * s_q4_m_q6
-                    + 22.50625 * s_q4_p_q6 + 11.253125 * s_q4_p_q5_m_q6
-                    + 11.253125 * s_q4_p_q5_p_q6 + 8.65625 * s_q3_p_q4_m_q5_m_q6
-                    + 8.65625 * s_q3_p_q4_m_q5_p_q6 - 17.3125 * s_q3_p_q4_m_q6
-                    + 17.3125 * s_q3_p_q4_p_q6 + 8.65625 * s_q3_p_q4_p_q5_m_q6
-                    + 8.65625 * s_q3_p_q4_p_q5_p_q6 - 22.50625 * s_2q3_p_q4_m_q6
-                    + 22.50625 * s_2q3_p_q4_p_q6);
-        let h7 = -3.67875 * c_q3_p_q4_m_q5_m_q6_m_q7 - 3.67875 * c_q3_p_q4_m_q5_m_q6_p_q7
-            - 7.3575 * c_q3_p_q4_m_q5_m_q7 + 7.3575 * c_q3_p_q4_m_q5_p_q7
-            - 3.67875 * c_q3_p_q4_m_q5_p_q6_m_q7 - 3.67875 * c_q3_p_q4_m_q5_p_q6_p_q7
-            + 7.3575 * c_q3_p_q4_m_q6_m_q7 + 7.3575 * c_q3_p_q4_m_q6_p_q7
-            - 7.3575 * c_q3_p_q4_p_q6_m_q7 - 7.3575 * c_q3_p_q4_p_q6_p_q7
-            - 3.67875 * c_q3_p_q4_p_q5_m_q6_m_q7 - 3.67875 * c_q3_p_q4_p_q5_m_q6_p_q7
-            + 7.3575 * c_q3_p_q4_p_q5_m_q7 - 7.3575 * c_q3_p_q4_p_q5_p_q7
-            - 3.67875 * c_q3_p_q4_p_q5_p_q6_m_q7 - 3.67875 * c_q3_p_q4_p_q5_p_q6_p_q7
-            + qd6_qd6 * (11.6 * c_2q7 - 20.25 * s_2q7)
-            + qd5_qd6
-                * (11.6 * c_q6_m_2q7 + 20.25 * s_q6_m_2q7 - 1.6 * s_q6_m_q7 - 23.4 * s6
-                    + 1.6 * s_q6_p_q7 - 11.6 * c_q6_p_2q7 + 20.25 * s_q6_p_2q7)
-            + qd5_qd5
-                * (-5.8 * c_2q7 + 10.125 * s_2q7 + 2.9 * c_2q6_m_2q7
-                    + 5.0625 * s_2q6_m_2q7 + 2.9 * c_2q6_p_2q7 - 5.0625 * s_2q6_p_2q7)
-            + qd4_qd6
-                * (-5.8 * c_q5_m_q6_m_2q7 - 10.125 * s_q5_m_q6_m_2q7 + 11.7 * s_q5_m_q6
-                    + 5.8 * c_q5_m_q6_p_2q7 - 10.125 * s_q5_m_q6_p_2q7
-                    + 11.6 * c_q5_m_2q7 + 20.25 * s_q5_m_2q7 + 11.6 * c_q5_p_2q7
-                    - 20.25 * s_q5_p_2q7 - 5.8 * c_q5_p_q6_m_2q7
-                    - 10.125 * s_q5_p_q6_m_2q7 + 11.7 * s_q5_p_q6 + 5.8 * c_q5_p_q6_p_2q7
-                    - 10.125 * s_q5_p_q6_p_2q7)
-            + qd4_qd5
-                * (2.9 * c_q5_m_2q6_m_2q7 + 5.0625 * s_q5_m_2q6_m_2q7
-                    + 2.9 * c_q5_m_2q6_p_2q7 - 5.0625 * s_q5_m_2q6_p_2q7
-                    - 5.8 * c_q5_m_q6_m_2q7 - 10.125 * s_q5_m_q6_m_2q7 - 11.7 * s_q5_m_q6
-                    + 5.8 * c_q5_m_q6_p_2q7 - 10.125 * s_q5_m_q6_p_2q7
-                    + 5.8 * c_q5_p_q6_m_2q7 + 10.125 * s_q5_p_q6_m_2q7 + 11.7 * s_q5_p_q6
-                    - 5.8 * c_q5_p_q6_p_2q7 + 10.125 * s_q5_p_q6_p_2q7
-                    - 2.9 * c_q5_p_2q6_m_2q7 - 5.0625 * s_q5_p_2q6_m_2q7
-                    - 2.9 * c_q5_p_2q6_p_2q7 + 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd4_qd4
-                * (2.9 * c_2q7 - 5.0625 * s_2q7 + 1.5375 * s_q6_m_q7 + 1.5375 * s_q6_p_q7
-                    - 1.45 * c_2q6_m_2q7 - 2.53125 * s_2q6_m_2q7 - 1.45 * c_2q6_p_2q7
-                    + 2.53125 * s_2q6_p_2q7 + 0.725 * c_2q5_m_2q6_m_2q7
-                    + 1.265625 * s_2q5_m_2q6_m_2q7 + 0.725 * c_2q5_m_2q6_p_2q7
-                    - 1.265625 * s_2q5_m_2q6_p_2q7 - 2.9 * c_2q5_m_q6_m_2q7
-                    - 5.0625 * s_2q5_m_q6_m_2q7 + 2.9 * c_2q5_m_q6_p_2q7
-                    - 5.0625 * s_2q5_m_q6_p_2q7 + 4.35 * c_2q5_m_2q7
-                    + 7.59375 * s_2q5_m_2q7 + 4.35 * c_2q5_p_2q7 - 7.59375 * s_2q5_p_2q7
-                    - 2.9 * c_2q5_p_q6_m_2q7 - 5.0625 * s_2q5_p_q6_m_2q7
-                    + 2.9 * c_2q5_p_q6_p_2q7 - 5.0625 * s_2q5_p_q6_p_2q7
-                    + 0.725 * c_2q5_p_2q6_m_2q7 + 1.265625 * s_2q5_p_2q6_m_2q7
-                    + 0.725 * c_2q5_p_2q6_p_2q7 - 1.265625 * s_2q5_p_2q6_p_2q7)
-            + qd3_qd6
-                * (-5.8 * c_q5_m_q6_m_2q7 - 10.125 * s_q5_m_q6_m_2q7 + 11.7 * s_q5_m_q6
-                    + 5.8 * c_q5_m_q6_p_2q7 - 10.125 * s_q5_m_q6_p_2q7
-                    + 11.6 * c_q5_m_2q7 + 20.25 * s_q5_m_2q7 + 11.6 * c_q5_p_2q7
-                    - 20.25 * s_q5_p_2q7 - 5.8 * c_q5_p_q6_m_2q7
-                    - 10.125 * s_q5_p_q6_m_2q7 + 11.7 * s_q5_p_q6 + 5.8 * c_q5_p_q6_p_2q7
-                    - 10.125 * s_q5_p_q6_p_2q7)
-            + qd3_qd5
-                * (2.9 * c_q5_m_2q6_m_2q7 + 5.0625 * s_q5_m_2q6_m_2q7
-                    + 2.9 * c_q5_m_2q6_p_2q7 - 5.0625 * s_q5_m_2q6_p_2q7
-                    - 5.8 * c_q5_m_q6_m_2q7 - 10.125 * s_q5_m_q6_m_2q7 - 11.7 * s_q5_m_q6
-                    + 5.8 * c_q5_m_q6_p_2q7 - 10.125 * s_q5_m_q6_p_2q7
-                    + 5.8 * c_q5_p_q6_m_2q7 + 10.125 * s_q5_p_q6_m_2q7 + 11.7 * s_q5_p_q6
-                    - 5.8 * c_q5_p_q6_p_2q7 + 10.125 * s_q5_p_q6_p_2q7
-                    - 2.9 * c_q5_p_2q6_m_2q7 - 5.0625 * s_q5_p_2q6_m_2q7
-                    - 2.9 * c_q5_p_2q6_p_2q7 + 5.0625 * s_q5_p_2q6_p_2q7)
-            + qd3_qd4
-                * (5.8 * c_2q7 - 10.125 * s_2q7 + 3.075 * s_q6_m_q7 + 3.075 * s_q6_p_q7
-                    - 2.9 * c_2q6_m_2q7 - 5.0625 * s_2q6_m_2q7 - 2.9 * c_2q6_p_2q7
-                    + 5.0625 * s_2q6_p_2q7 + 1.45 * c_2q5_m_2q6_m_2q7
-                    + 2.53125 * s_2q5_m_2q6_m_2q7 + 1.45 * c_2q5_m_2q6_p_2q7
-                    - 2.53125 * s_2q5_m_2q6_p_2q7 - 5.8 * c_2q5_m_q6_m_2q7
-                    - 10.125 * s_2q5_m_q6_m_2q7 + 5.8 * c_2q5_m_q6_p_2q7
-                    - 10.125 * s_2q5_m_q6_p_2q7 + 8.7 * c_2q5_m_2q7
-                    + 15.1875 * s_2q5_m_2q7 + 8.7 * c_2q5_p_2q7 - 15.1875 * s_2q5_p_2q7
-                    - 5.8 * c_2q5_p_q6_m_2q7 - 10.125 * s_2q5_p_q6_m_2q7
-                    + 5.8 * c_2q5_p_q6_p_2q7 - 10.125 * s_2q5_p_q6_p_2q7
-                    + 1.45 * c_2q5_p_2q6_m_2q7 + 2.53125 * s_2q5_p_2q6_m_2q7
-                    + 1.45 * c_2q5_p_2q6_p_2q7 - 2.53125 * s_2q5_p_2q6_p_2q7)
-            + qd3_qd3
-                * (2.9 * c_2q7 - 5.0625 * s_2q7 + 1.5375 * s_q6_m_q7 + 1.5375 * s_q6_p_q7
-                    - 1.45 * c_2q6_m_2q7 - 2.53125 * s_2q6_m_2q7 - 1.45 * c_2q6_p_2q7
-                    + 2.53125 * s_2q6_p_2q7 + 0.725 * c_2q5_m_2q6_m_2q7
-                    + 1.265625 * s_2q5_m_2q6_m_2q7 + 0.725 * c_2q5_m_2q6_p_2q7
-                    - 1.265625 * s_2q5_m_2q6_p_2q7 - 2.9 * c_2q5_m_q6_m_2q7
-                    - 5.0625 * s_2q5_m_q6_m_2q7 + 2.9 * c_2q5_m_q6_p_2q7
-                    - 5.0625 * s_2q5_m_q6_p_2q7 + 4.35 * c_2q5_m_2q7
-                    + 7.59375 * s_2q5_m_2q7 + 4.35 * c_2q5_p_2q7 - 7.59375 * s_2q5_p_2q7
-                    - 2.9 * c_2q5_p_q6_m_2q7 - 5.0625 * s_2q5_p_q6_m_2q7
-                    + 2.9 * c_2q5_p_q6_p_2q7 - 5.0625 * s_2q5_p_q6_p_2q7
-                    + 0.725 * c_2q5_p_2q6_m_2q7 + 1.265625 * s_2q5_p_2q6_m_2q7
-                    + 0.725 * c_2q5_p_2q6_p_2q7 - 1.265625 * s_2q5_p_2q6_p_2q7)
-            + qd2_qd6
-                * (5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7 - 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 0.4 * c_q3_p_q4_m_q5_m_q6_m_q7 - 5.85 * c_q3_p_q4_m_q5_m_q6
-                    - 0.17625 * c_q3_p_q4_m_q5_m_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 + 10.125 * c_q3_p_q4_m_q5_m_2q7
-                    - 5.8 * s_q3_p_q4_m_q5_m_2q7 - 10.125 * c_q3_p_q4_m_q5_p_2q7
-                    - 5.8 * s_q3_p_q4_m_q5_p_2q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 - 0.4 * c_q3_p_q4_m_q5_p_q6_m_q7
-                    - 5.85 * c_q3_p_q4_m_q5_p_q6 + 0.17625 * c_q3_p_q4_m_q5_p_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7 - 10.125 * c_q3_p_q4_m_q6_m_2q7
-                    + 5.8 * s_q3_p_q4_m_q6_m_2q7 - 0.8 * c_q3_p_q4_m_q6_m_q7
-                    + 11.7 * c_q3_p_q4_m_q6 + 0.8 * c_q3_p_q4_m_q6_p_q7
-                    - 10.125 * c_q3_p_q4_m_q6_p_2q7 - 5.8 * s_q3_p_q4_m_q6_p_2q7
-                    + 10.125 * c_q3_p_q4_p_q6_m_2q7 - 5.8 * s_q3_p_q4_p_q6_m_2q7
-                    - 0.8 * c_q3_p_q4_p_q6_m_q7 - 11.7 * c_q3_p_q4_p_q6
-                    + 0.8 * c_q3_p_q4_p_q6_p_q7 + 10.125 * c_q3_p_q4_p_q6_p_2q7
-                    + 5.8 * s_q3_p_q4_p_q6_p_2q7 + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 0.17625 * c_q3_p_q4_p_q5_m_q6_m_q7 - 5.85 * c_q3_p_q4_p_q5_m_q6
-                    - 0.4 * c_q3_p_q4_p_q5_m_q6_p_q7 + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 10.125 * c_q3_p_q4_p_q5_m_2q7
-                    + 5.8 * s_q3_p_q4_p_q5_m_2q7 + 10.125 * c_q3_p_q4_p_q5_p_2q7
-                    + 5.8 * s_q3_p_q4_p_q5_p_2q7 + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 0.17625 * c_q3_p_q4_p_q5_p_q6_m_q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    + 0.4 * c_q3_p_q4_p_q5_p_q6_p_q7 + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7)
-            + qd2_qd5
-                * (-2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7 - 5.85 * c_q3_p_q4_m_q5_m_q6
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 + 0.4 * c_q3_p_q4_m_q5_m_q7
-                    + 0.17625 * c_q3_p_q4_m_q5_p_q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7 + 5.85 * c_q3_p_q4_m_q5_p_q6
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 5.0625 * c_q3_p_q4_m_2q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_2q6_m_2q7 - 5.0625 * c_q3_p_q4_m_2q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_2q6_p_2q7 - 10.125 * c_q3_p_q4_m_2q7
-                    + 5.8 * s_q3_p_q4_m_2q7 + 10.125 * c_q3_p_q4_p_2q7
-                    + 5.8 * s_q3_p_q4_p_2q7 + 5.0625 * c_q3_p_q4_p_2q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q6_m_2q7 - 5.0625 * c_q3_p_q4_p_2q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_2q6_p_2q7 - 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    + 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 + 0.17625 * c_q3_p_q4_p_q5_m_q7
-                    + 0.4 * c_q3_p_q4_p_q5_p_q7 - 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    - 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-            + qd2_qd4
-                * (5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_m_2q5_m_2q7 - 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    - 4.35 * s_q3_p_q4_m_2q5_p_2q7 + 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 1.16875 * c_q3_p_q4_m_q5_m_q6_m_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_m_q6_m_q7 + 5.85 * c_q3_p_q4_m_q5_m_q6
-                    - 0.5925 * c_q3_p_q4_m_q5_m_q6_p_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_m_q6_p_q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 1.9375 * c_q3_p_q4_m_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_m_q7 + 1.36125 * c_q3_p_q4_m_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_m_q5_p_q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 1.16875 * c_q3_p_q4_m_q5_p_q6_m_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_p_q6_m_q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 0.5925 * c_q3_p_q4_m_q5_p_q6_p_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_p_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 0.4 * c_q3_p_q4_m_q6_m_q7
-                    - 11.7 * c_q3_p_q4_m_q6 - 0.4 * c_q3_p_q4_m_q6_p_q7
-                    - 0.4 * c_q3_p_q4_p_q6_m_q7 - 11.7 * c_q3_p_q4_p_q6
-                    + 0.4 * c_q3_p_q4_p_q6_p_q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 0.5925 * c_q3_p_q4_p_q5_m_q6_m_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_m_q6_m_q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    + 1.16875 * c_q3_p_q4_p_q5_m_q6_p_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_m_q6_p_q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 1.36125 * c_q3_p_q4_p_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_p_q5_m_q7 + 1.9375 * c_q3_p_q4_p_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_p_q7 + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 0.5925 * c_q3_p_q4_p_q5_p_q6_m_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_p_q6_m_q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    + 1.16875 * c_q3_p_q4_p_q5_p_q6_p_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_p_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_m_2q7 + 7.59375 * c_q3_p_q4_p_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_p_2q7 + 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
-            + qd2_qd3
-                * (5.0625 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - 2.9 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + 7.59375 * c_q3_p_q4_m_2q5_m_2q7
-                    - 4.35 * s_q3_p_q4_m_2q5_m_2q7 - 7.59375 * c_q3_p_q4_m_2q5_p_2q7
-                    - 4.35 * s_q3_p_q4_m_2q5_p_2q7 + 5.0625 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                    - 1.16875 * c_q3_p_q4_m_q5_m_q6_m_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_m_q6_m_q7 + 5.85 * c_q3_p_q4_m_q5_m_q6
-                    - 0.5925 * c_q3_p_q4_m_q5_m_q6_p_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_m_q6_p_q7
-                    - 5.0625 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_m_q6_p_2q7 - 1.9375 * c_q3_p_q4_m_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_m_q5_m_q7 + 1.36125 * c_q3_p_q4_m_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_m_q5_p_q7 + 5.0625 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                    - 1.16875 * c_q3_p_q4_m_q5_p_q6_m_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_p_q6_m_q7 - 5.85 * c_q3_p_q4_m_q5_p_q6
-                    - 0.5925 * c_q3_p_q4_m_q5_p_q6_p_q7
-                    - 0.04125 * s_q3_p_q4_m_q5_p_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                    + 2.53125 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + 0.4 * c_q3_p_q4_m_q6_m_q7
-                    - 11.7 * c_q3_p_q4_m_q6 - 0.4 * c_q3_p_q4_m_q6_p_q7
-                    - 0.4 * c_q3_p_q4_p_q6_m_q7 - 11.7 * c_q3_p_q4_p_q6
-                    + 0.4 * c_q3_p_q4_p_q6_p_q7 + 2.53125 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 1.45 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_m_q6_m_2q7 + 0.5925 * c_q3_p_q4_p_q5_m_q6_m_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_m_q6_m_q7 + 5.85 * c_q3_p_q4_p_q5_m_q6
-                    + 1.16875 * c_q3_p_q4_p_q5_m_q6_p_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_m_q6_p_q7
-                    - 5.0625 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_m_q6_p_2q7 - 1.36125 * c_q3_p_q4_p_q5_m_q7
-                    - 0.0825 * s_q3_p_q4_p_q5_m_q7 + 1.9375 * c_q3_p_q4_p_q5_p_q7
-                    + 0.0825 * s_q3_p_q4_p_q5_p_q7 + 5.0625 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_q5_p_q6_m_2q7 + 0.5925 * c_q3_p_q4_p_q5_p_q6_m_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_p_q6_m_q7 - 5.85 * c_q3_p_q4_p_q5_p_q6
-                    + 1.16875 * c_q3_p_q4_p_q5_p_q6_p_q7
-                    + 0.04125 * s_q3_p_q4_p_q5_p_q6_p_q7
-                    + 5.0625 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                    - 2.53125 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                    + 2.53125 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 1.45 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - 7.59375 * c_q3_p_q4_p_2q5_m_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_m_2q7 + 7.59375 * c_q3_p_q4_p_2q5_p_2q7
-                    + 4.35 * s_q3_p_q4_p_2q5_p_2q7 + 5.0625 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                    - 2.9 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                    + 5.0625 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                    + 2.9 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
-            + qd2_qd2
-                * (-1.45 * c_2q7 + 2.53125 * s_2q7 + 0.76875 * s_q6_m_q7
-                    + 0.76875 * s_q6_p_q7 + 0.725 * c_2q6_m_2q7 + 1.265625 * s_2q6_m_2q7
-                    + 0.725 * c_2q6_p_2q7 - 1.265625 * s_2q6_p_2q7
-                    - 0.3625 * c_2q5_m_2q6_m_2q7 - 0.6328125 * s_2q5_m_2q6_m_2q7
-                    - 0.3625 * c_2q5_m_2q6_p_2q7 + 0.6328125 * s_2q5_m_2q6_p_2q7
-                    + 1.45 * c_2q5_m_q6_m_2q7 + 2.53125 * s_2q5_m_q6_m_2q7
-                    - 1.45 * c_2q5_m_q6_p_2q7 + 2.53125 * s_2q5_m_q6_p_2q7
-                    - 2.175 * c_2q5_m_2q7 - 3.796875 * s_2q5_m_2q7 - 2.175 * c_2q5_p_2q7
-                    + 3.796875 * s_2q5_p_2q7 + 1.45 * c_2q5_p_q6_m_2q7
-                    + 2.53125 * s_2q5_p_q6_m_2q7 - 1.45 * c_2q5_p_q6_p_2q7
-                    + 2.53125 * s_2q5_p_q6_p_2q7 - 0.3625 * c_2q5_p_2q6_m_2q7
-                    - 0.6328125 * s_2q5_p_2q6_m_2q7 - 0.3625 * c_2q5_p_2q6_p_2q7
-                    + 0.6328125 * s_2q5_p_2q6_p_2q7 + 0.1875 * s_q3_p_q4_m_q5_m_q6_m_q7
-                    + 0.1875 * s_q3_p_q4_m_q5_m_q6_p_q7 + 0.375 * s_q3_p_q4_m_q5_m_q7
-                    - 0.375 * s_q3_p_q4_m_q5_p_q7 + 0.1875 * s_q3_p_q4_m_q5_p_q6_m_q7
-                    + 0.1875 * s_q3_p_q4_m_q5_p_q6_p_q7 - 0.375 * s_q3_p_q4_m_q6_m_q7
-                    - 0.375 * s_q3_p_q4_m_q6_p_q7 + 0.375 * s_q3_p_q4_p_q6_m_q7
-                    + 0.375 * s_q3_p_q4_p_q6_p_q7 + 0.1875 * s_q3_p_q4_p_q5_m_q6_m_q7
-                    + 0.1875 * s_q3_p_q4_p_q5_m_q6_p_q7 - 0.375 * s_q3_p_q4_p_q5_m_q7
-                    + 0.375 * s_q3_p_q4_p_q5_p_q7 + 0.1875 * s_q3_p_q4_p_q5_p_q6_m_q7
-                    + 0.1875 * s_q3_p_q4_p_q5_p_q6_p_q7 + 2.175 * c_2q3_p_2q4_m_2q7
-                    + 3.796875 * s_2q3_p_2q4_m_2q7 + 2.175 * c_2q3_p_2q4_p_2q7
-                    - 3.796875 * s_2q3_p_2q4_p_2q7);
-        let tau1 = h1 + m1_1 * qdd1 + m2_1 * qdd2 + m3_1 * qdd3 + m4_1 * qdd4
-            + m5_1 * qdd5 + m6_1 * qdd6 + m7_1 * qdd7;
-        let tau2 = h2 + m2_1 * qdd1 + m2_2 * qdd2 + m3_2 * qdd3 + m4_2 * qdd4
-            + m5_2 * qdd5 + m6_2 * qdd6 + m7_2 * qdd7;
-        let tau3 = h3 + m3_1 * qdd1 + m3_2 * qdd2 + m3_3 * qdd3 + m4_3 * qdd4
-            + m5_3 * qdd5 + m6_3 * qdd6 + m7_3 * qdd7;
-        let tau4 = h4 + m4_1 * qdd1 + m4_2 * qdd2 + m4_3 * qdd3 + m4_4 * qdd4
-            + m5_4 * qdd5 + m6_4 * qdd6 + m7_4 * qdd7;
-        let tau5 = h5 + m5_1 * qdd1 + m5_2 * qdd2 + m5_3 * qdd3 + m5_4 * qdd4
-            + m5_5 * qdd5 + m6_5 * qdd6 + m7_5 * qdd7;
-        let tau6 = h6 + m6_1 * qdd1 + m6_2 * qdd2 + m6_3 * qdd3 + m6_4 * qdd4
-            + m6_5 * qdd5 + m6_6 * qdd6 + m7_6 * qdd7;
-        let tau7 = h7 + m7_1 * qdd1 + m7_2 * qdd2 + m7_3 * qdd3 + m7_4 * qdd4
-            + m7_5 * qdd5 + m7_6 * qdd6 + m7_7 * qdd7;
-        [tau1, tau2, tau3, tau4, tau5, tau6, tau7]
+        let (s_4, c_4) = libm::sincosf(q2);
+        let (s_8, c_8) = libm::sincosf(q3);
+        let (s_12, c_12) = libm::sincosf(q4);
+        let (s_17, c_17) = libm::sincosf(q5);
+        let (s_20, c_20) = libm::sincosf(q6);
+        let (s_24, c_24) = libm::sincosf(q7);
+        let t46 = qdd1 * 3210.0;
+        let t47 = s_4 * qdd1;
+        let t48 = c_4 * qdd1;
+        let t51 = qd2 * qd2;
+        let t52 = 795.0 * t51;
+        let t53 = qdd2 * 795.0;
+        let t54 = qdd2 * 2244.4001;
+        let t57 = t48 * 795.0;
+        let t58 = t54 - t57;
+        let t59 = 0.5 * t51;
+        let t60 = 0.5 * qdd2;
+        let t61 = t47 + t59;
+        let t62 = t48 - t60;
+        let t63 = c_8 * t61;
+        let t64 = s_8 * 9.81;
+        let t65 = t63 + t64;
+        let t66 = s_8 * t61;
+        let t67 = c_8 * 9.81;
+        let t68 = t66 - t67;
+        let t69 = s_8 * qd2;
+        let t70 = c_8 * qd2;
+        let t71 = s_8 * qdd2;
+        let t72 = c_8 * qdd2;
+        let t73 = qd3 * t70;
+        let t74 = qd3 * t69;
+        let t75 = t71 + t73;
+        let t76 = t72 - t74;
+        let t81 = t70 * t70;
+        let t82 = qd3 * qd3;
+        let t83 = t81 + t82;
+        let t84 = t69 * t70;
+        let t86 = qdd3 + t84;
+        let t89 = t74 - t76;
+        let t92 = 1420.5 * t83;
+        let t93 = 1420.5 * t86;
+        let t94 = 1420.5 * t89;
+        let t95 = t75 * 1709.28;
+        let t96 = qdd3 * 47.8;
+        let t97 = t95 + t96;
+        let t98 = t75 * 47.8;
+        let t99 = qdd3 * 1735.27;
+        let t100 = t98 - t99;
+        let t101 = t69 * 1709.28;
+        let t102 = qd3 * 47.8;
+        let t103 = t101 + t102;
+        let t104 = t69 * 47.8;
+        let t105 = qd3 * 1735.27;
+        let t106 = t104 - t105;
+        let t107 = t70 * t106;
+        let t108 = qd3 * t103;
+        let t109 = t69 * t106;
+        let t110 = t108 - t109;
+        let t111 = t70 * t103;
+        let t112 = t62 * 1420.5;
+        let t113 = t68 * 1420.5;
+        let t114 = t97 + t107;
+        let t115 = t100 - t111;
+        let t116 = t110 + t112;
+        let t117 = t113 - t115;
+        let t118 = 1.3 * t83;
+        let t119 = 1.3 * t86;
+        let t120 = 1.3 * t89;
+        let t121 = t65 + t118;
+        let t122 = t68 + t119;
+        let t123 = t62 + t120;
+        let t124 = s_12 * t121;
+        let t125 = c_12 * t122;
+        let t126 = t124 + t125;
+        let t127 = c_12 * t121;
+        let t128 = s_12 * t122;
+        let t129 = t127 - t128;
+        let t130 = s_12 * t69;
+        let t131 = c_12 * t70;
+        let t132 = t130 - t131;
+        let t133 = c_12 * t69;
+        let t134 = s_12 * t70;
+        let t135 = t133 + t134;
+        let t136 = s_12 * t75;
+        let t137 = c_12 * t76;
+        let t138 = t136 - t137;
+        let t139 = c_12 * t75;
+        let t140 = s_12 * t76;
+        let t141 = t139 + t140;
+        let t142 = qd4 * t135;
+        let t143 = qd4 * t132;
+        let t144 = t138 + t142;
+        let t145 = t141 - t143;
+        let t146 = qdd3 + qdd4;
+        let t147 = qd3 + qd4;
+        let t154 = t135 * t135;
+        let t155 = t147 * t147;
+        let t156 = t154 + t155;
+        let t157 = t132 * t135;
+        let t158 = t146 - t157;
+        let t159 = t132 * t147;
+        let t161 = t146 + t157;
+        let t162 = t132 * t132;
+        let t163 = t155 + t162;
+        let t164 = t135 * t147;
+        let t166 = t145 - t159;
+        let t167 = t144 + t164;
+        let t169 = 76.55 * t156;
+        let t170 = 267.25 * t158;
+        let t171 = t169 + t170;
+        let t172 = 76.55 * t161;
+        let t173 = 267.25 * t163;
+        let t174 = t172 - t173;
+        let t175 = 76.55 * t166;
+        let t176 = 267.25 * t167;
+        let t177 = t175 - t176;
+        let t178 = t144 * 351.8167;
+        let t179 = t146 * 1.62;
+        let t180 = t178 - t179;
+        let t181 = t146 * 2.43;
+        let t182 = t144 * 1.62;
+        let t183 = t145 * 2.43;
+        let t184 = t146 * 412.25723;
+        let t185 = t182 - t183;
+        let t186 = t184 - t185;
+        let t187 = t132 * 351.8167;
+        let t188 = t147 * 1.62;
+        let t189 = t187 - t188;
+        let t190 = t147 * 2.43;
+        let t191 = t132 * 1.62;
+        let t192 = t135 * 2.43;
+        let t193 = t147 * 412.25723;
+        let t194 = t191 - t192;
+        let t195 = t193 - t194;
+        let t196 = t135 * t195;
+        let t197 = t147 * t190;
+        let t198 = t196 - t197;
+        let t199 = t147 * t189;
+        let t200 = t132 * t195;
+        let t201 = t199 - t200;
+        let t202 = t132 * t190;
+        let t203 = t135 * t189;
+        let t204 = t202 - t203;
+        let t205 = t123 * 267.25;
+        let t206 = t123 * 76.55;
+        let t207 = t129 * 76.55;
+        let t208 = t126 * 267.25;
+        let t209 = t207 - t208;
+        let t210 = t180 + t198;
+        let t211 = t181 + t201;
+        let t212 = t186 + t204;
+        let t213 = t205 + t210;
+        let t214 = t206 - t211;
+        let t215 = t209 - t212;
+        let t216 = 0.055 * t156;
+        let t217 = 1.025 * t158;
+        let t218 = t216 + t217;
+        let t219 = 0.055 * t161;
+        let t220 = 1.025 * t163;
+        let t221 = t219 - t220;
+        let t222 = 0.055 * t166;
+        let t223 = 1.025 * t167;
+        let t224 = t222 - t223;
+        let t225 = t126 + t218;
+        let t226 = t129 - t221;
+        let t227 = t123 - t224;
+        let t228 = c_17 * t225;
+        let t229 = s_17 * t227;
+        let t230 = t228 - t229;
+        let t231 = s_17 * t225;
+        let t232 = c_17 * t227;
+        let t233 = t231 + t232;
+        let t234 = c_17 * t132;
+        let t235 = s_17 * t147;
+        let t236 = t234 + t235;
+        let t237 = s_17 * t132;
+        let t238 = c_17 * t147;
+        let t239 = t237 - t238;
+        let t240 = c_17 * t144;
+        let t241 = s_17 * t146;
+        let t242 = t240 + t241;
+        let t243 = s_17 * t144;
+        let t244 = c_17 * t146;
+        let t245 = t243 - t244;
+        let t246 = qd5 * t239;
+        let t247 = qd5 * t236;
+        let t248 = t242 - t246;
+        let t249 = t245 + t247;
+        let t250 = qdd5 - t145;
+        let t251 = qd5 - t135;
+        let t258 = t239 * t239;
+        let t259 = t251 * t251;
+        let t260 = t258 + t259;
+        let t261 = t236 * t239;
+        let t262 = t250 + t261;
+        let t263 = t236 * t251;
+        let t265 = t250 - t261;
+        let t266 = t236 * t236;
+        let t267 = t259 + t266;
+        let t268 = t239 * t251;
+        let t270 = t249 + t263;
+        let t271 = t248 - t268;
+        let t273 = 0.36 * t260;
+        let t274 = 1.8 * t262;
+        let t275 = t273 + t274;
+        let t276 = 0.36 * t265;
+        let t277 = 1.8 * t267;
+        let t278 = t276 - t277;
+        let t279 = 0.36 * t270;
+        let t280 = 1.8 * t271;
+        let t281 = t279 + t280;
+        let t282 = t248 * 97.01728;
+        let t283 = t250 * 0.144;
+        let t284 = t282 + t283;
+        let t285 = t250 * 0.72;
+        let t286 = t248 * 0.144;
+        let t287 = t249 * 0.72;
+        let t288 = t250 * 142.5;
+        let t289 = t286 - t287;
+        let t290 = t288 + t289;
+        let t291 = t236 * 97.01728;
+        let t292 = t251 * 0.144;
+        let t293 = t291 + t292;
+        let t294 = t251 * 0.72;
+        let t295 = t236 * 0.144;
+        let t296 = t239 * 0.72;
+        let t297 = t251 * 142.5;
+        let t298 = t295 - t296;
+        let t299 = t297 + t298;
+        let t300 = t239 * t299;
+        let t301 = t251 * t294;
+        let t302 = t300 + t301;
+        let t303 = t251 * t293;
+        let t304 = t236 * t299;
+        let t305 = t303 - t304;
+        let t306 = t236 * t294;
+        let t307 = t239 * t293;
+        let t308 = t306 + t307;
+        let t309 = t226 * 1.8;
+        let t310 = t226 * 0.36;
+        let t311 = t233 * 0.36;
+        let t312 = t230 * 1.8;
+        let t313 = t311 + t312;
+        let t314 = t284 - t302;
+        let t315 = t285 + t305;
+        let t316 = t290 + t308;
+        let t317 = t309 - t314;
+        let t318 = t310 + t315;
+        let t319 = t313 - t316;
+        let t320 = c_20 * t230;
+        let t321 = s_20 * t226;
+        let t322 = t320 + t321;
+        let t323 = s_20 * t230;
+        let t324 = c_20 * t226;
+        let t325 = t323 - t324;
+        let t326 = c_20 * t236;
+        let t327 = s_20 * t251;
+        let t328 = t326 - t327;
+        let t329 = s_20 * t236;
+        let t330 = c_20 * t251;
+        let t331 = t329 + t330;
+        let t332 = c_20 * t248;
+        let t333 = s_20 * t250;
+        let t334 = t332 - t333;
+        let t335 = s_20 * t248;
+        let t336 = c_20 * t250;
+        let t337 = t335 + t336;
+        let t338 = qd6 * t331;
+        let t339 = qd6 * t328;
+        let t340 = t334 - t338;
+        let t341 = t337 + t339;
+        let t342 = qdd6 - t249;
+        let t343 = qd6 - t239;
+        let t349 = t343 * t343;
+        let t351 = t328 * t331;
+        let t352 = t342 + t351;
+        let t356 = t328 * t328;
+        let t357 = t349 + t356;
+        let t358 = t331 * t343;
+        let t361 = t340 - t358;
+        let t363 = 69.25 * t352;
+        let t364 = 69.25 * t357;
+        let t365 = 69.25 * t361;
+        let t366 = t340 * 16.8;
+        let t367 = t341 * 17.1;
+        let t368 = t366 + t367;
+        let t369 = t340 * 17.1;
+        let t370 = t342 * 170.88374;
+        let t371 = t328 * 16.8;
+        let t372 = t331 * 17.1;
+        let t373 = t371 + t372;
+        let t374 = t328 * 17.1;
+        let t375 = t343 * 170.88374;
+        let t376 = t331 * t375;
+        let t377 = t343 * t374;
+        let t378 = t376 + t377;
+        let t379 = t343 * t373;
+        let t380 = t328 * t375;
+        let t381 = t379 + t380;
+        let t382 = t328 * t374;
+        let t383 = t331 * t373;
+        let t384 = t382 - t383;
+        let t385 = t233 * 69.25;
+        let t386 = t322 * 69.25;
+        let t387 = t368 + t378;
+        let t388 = t369 - t381;
+        let t389 = t370 + t384;
+        let t390 = t385 - t387;
+        let t391 = t386 + t389;
+        let t392 = 0.235 * t352;
+        let t393 = 0.235 * t357;
+        let t394 = 0.235 * t361;
+        let t395 = t322 + t392;
+        let t396 = t325 - t393;
+        let t397 = t233 + t394;
+        let t401 = c_24 * t395;
+        let t402 = s_24 * t397;
+        let t403 = t401 - t402;
+        let t404 = s_24 * t328;
+        let t405 = c_24 * t343;
+        let t406 = t404 - t405;
+        let t407 = c_24 * t328;
+        let t408 = s_24 * t343;
+        let t409 = t407 + t408;
+        let t410 = s_24 * t340;
+        let t411 = c_24 * t342;
+        let t412 = t410 - t411;
+        let t413 = c_24 * t340;
+        let t414 = s_24 * t342;
+        let t415 = t413 + t414;
+        let t416 = qd7 * t409;
+        let t417 = qd7 * t406;
+        let t418 = t412 + t416;
+        let t419 = t415 - t417;
+        let t420 = qdd7 + t341;
+        let t421 = qd7 + t331;
+        let t427 = t409 * t409;
+        let t428 = t421 * t421;
+        let t429 = t427 + t428;
+        let t430 = t406 * t409;
+        let t432 = t406 * t421;
+        let t434 = t420 + t430;
+        let t439 = t419 - t432;
+        let t442 = 3.0 * t429;
+        let t443 = 3.0 * t434;
+        let t444 = 3.0 * t439;
+        let t445 = t418 * 40.5;
+        let t446 = t419 * 11.6;
+        let t447 = t420 * 0.895;
+        let t448 = t445 - t446;
+        let t449 = t447 + t448;
+        let t450 = t418 * 11.6;
+        let t451 = t418 * 0.895;
+        let t452 = t420 * 23.4;
+        let t453 = t451 - t452;
+        let t454 = t406 * 40.5;
+        let t455 = t409 * 11.6;
+        let t456 = t421 * 0.895;
+        let t457 = t454 - t455;
+        let t458 = t456 + t457;
+        let t459 = t406 * 11.6;
+        let t460 = t406 * 0.895;
+        let t461 = t421 * 23.4;
+        let t462 = t460 - t461;
+        let t463 = t409 * t462;
+        let t464 = t421 * t459;
+        let t465 = t463 + t464;
+        let t466 = t421 * t458;
+        let t467 = t406 * t462;
+        let t468 = t466 - t467;
+        let t469 = t406 * t459;
+        let t470 = t409 * t458;
+        let t471 = t469 + t470;
+        let t472 = t396 * 3.0;
+        let t473 = t403 * 3.0;
+        let t474 = t449 + t465;
+        let t475 = t450 - t468;
+        let t476 = t453 - t471;
+        let t477 = t472 - t475;
+        let t478 = t473 - t476;
+        let t485 = s_24 * t442;
+        let t486 = c_24 * t443;
+        let t487 = t485 - t486;
+        let t488 = c_24 * t442;
+        let t489 = s_24 * t443;
+        let t490 = t488 + t489;
+        let t491 = s_24 * t474;
+        let t492 = c_24 * t477;
+        let t493 = t491 + t492;
+        let t494 = c_24 * t474;
+        let t495 = s_24 * t477;
+        let t496 = t494 - t495;
+        let t497 = 0.235 * t490;
+        let t498 = 0.235 * t487;
+        let t499 = t493 + t497;
+        let t500 = t496 - t498;
+        let t501 = t363 - t487;
+        let t502 = t364 + t444;
+        let t503 = t365 - t490;
+        let t504 = t390 - t499;
+        let t505 = t388 - t478;
+        let t506 = t391 + t500;
+        let t507 = c_20 * t501;
+        let t508 = s_20 * t502;
+        let t509 = t507 - t508;
+        let t510 = s_20 * t501;
+        let t511 = c_20 * t502;
+        let t512 = t510 + t511;
+        let t513 = c_20 * t504;
+        let t514 = s_20 * t505;
+        let t515 = t513 - t514;
+        let t516 = s_20 * t504;
+        let t517 = c_20 * t505;
+        let t518 = t516 + t517;
+        let t519 = t275 - t509;
+        let t520 = t278 - t503;
+        let t521 = t281 - t512;
+        let t522 = t317 - t515;
+        let t523 = t318 + t506;
+        let t524 = t319 + t518;
+        let t525 = c_17 * t519;
+        let t526 = s_17 * t520;
+        let t527 = t525 + t526;
+        let t528 = s_17 * t519;
+        let t529 = c_17 * t520;
+        let t530 = t528 - t529;
+        let t531 = c_17 * t522;
+        let t532 = s_17 * t523;
+        let t533 = t531 + t532;
+        let t534 = s_17 * t522;
+        let t535 = c_17 * t523;
+        let t536 = t534 - t535;
+        let t537 = 1.025 * t530;
+        let t538 = 0.055 * t530;
+        let t539 = 0.055 * t521;
+        let t540 = 1.025 * t527;
+        let t541 = t539 - t540;
+        let t542 = t533 - t537;
+        let t543 = t524 - t538;
+        let t544 = t536 - t541;
+        let t545 = t171 - t527;
+        let t546 = t174 + t521;
+        let t547 = t177 - t530;
+        let t548 = t213 - t542;
+        let t549 = t214 - t543;
+        let t550 = t215 + t544;
+        let t551 = s_12 * t545;
+        let t552 = c_12 * t546;
+        let t553 = t551 - t552;
+        let t554 = c_12 * t545;
+        let t555 = s_12 * t546;
+        let t556 = t554 + t555;
+        let t557 = s_12 * t548;
+        let t558 = c_12 * t549;
+        let t559 = t557 - t558;
+        let t560 = c_12 * t548;
+        let t561 = s_12 * t549;
+        let t562 = t560 + t561;
+        let t563 = 1.3 * t547;
+        let t564 = 1.3 * t556;
+        let t565 = t562 - t563;
+        let t566 = t550 - t564;
+        let t567 = t92 + t553;
+        let t568 = t93 + t556;
+        let t569 = t94 - t547;
+        let t570 = t114 - t559;
+        let t571 = t116 + t565;
+        let t572 = t117 - t566;
+        let t573 = c_8 * t567;
+        let t574 = s_8 * t568;
+        let t575 = t573 + t574;
+        let t582 = s_8 * t570;
+        let t583 = c_8 * t571;
+        let t584 = t582 + t583;
+        let t586 = 0.5 * t569;
+        let t588 = t584 + t586;
+        let t589 = t52 + t575;
+        let t590 = t53 - t569;
+        let t592 = t58 - t588;
+        let t596 = s_4 * t589;
+        let t597 = c_4 * t590;
+        let t598 = t596 - t597;
+        let t610 = t46 + t598;
+        [t610, t592, t572, -t550, -t524, t506, t478]
+    }
+    /// `(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f32; 7],
+        qd: &[f32; 7],
+    ) -> ([[f32; 7]; 7], [f32; 7]) {
+        let [_, q2, q3, q4, q5, q6, q7] = *q;
+        let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+        let (s_4, c_4) = libm::sincosf(q2);
+        let (s_8, c_8) = libm::sincosf(q3);
+        let (s_12, c_12) = libm::sincosf(q4);
+        let (s_17, c_17) = libm::sincosf(q5);
+        let (s_20, c_20) = libm::sincosf(q6);
+        let (s_24, c_24) = libm::sincosf(q7);
+        let t57 = s_24 * 3.0;
+        let t58 = c_24 * 3.0;
+        let t59 = s_24 * 40.5;
+        let t60 = c_24 * 11.6;
+        let t61 = t59 - t60;
+        let t62 = s_24 * 11.6;
+        let t63 = s_24 * t61;
+        let t64 = c_24 * t62;
+        let t65 = t63 - t64;
+        let t66 = c_24 * t61;
+        let t67 = s_24 * t62;
+        let t68 = t66 + t67;
+        let t69 = 40.5 - t65;
+        let t76 = s_24 * 1.6;
+        let t78 = c_24 * 1.6;
+        let t79 = 16.8 + t65;
+        let t80 = 17.1 + t76;
+        let t81 = 170.88374 - t69;
+        let t82 = c_20 * t57;
+        let t83 = s_20 * 69.25;
+        let t84 = t82 + t83;
+        let t85 = s_20 * t57;
+        let t86 = c_20 * 69.25;
+        let t87 = t85 - t86;
+        let t88 = c_20 * t79;
+        let t89 = s_20 * t80;
+        let t90 = t88 + t89;
+        let t91 = c_20 * t80;
+        let t92 = s_20 * 23.4;
+        let t93 = t91 - t92;
+        let t94 = c_20 * t90;
+        let t95 = s_20 * t93;
+        let t96 = t94 + t95;
+        let t97 = s_20 * t90;
+        let t98 = c_20 * t93;
+        let t99 = t97 - t98;
+        let t100 = 23.4 - t79;
+        let t101 = t96 + t100;
+        let t102 = c_20 * t68;
+        let t103 = s_20 * t78;
+        let t104 = t102 + t103;
+        let t105 = s_20 * t68;
+        let t106 = c_20 * t78;
+        let t107 = t105 - t106;
+        let t108 = 97.01728 - t96;
+        let t109 = 0.144 + t99;
+        let t110 = 0.72 - t107;
+        let t111 = 142.5 + t101;
+        let t112 = 0.36 + t84;
+        let t113 = 1.8 - t58;
+        let t114 = c_17 * t112;
+        let t115 = s_17 * t113;
+        let t116 = t114 - t115;
+        let t117 = s_17 * t112;
+        let t118 = c_17 * t113;
+        let t119 = t117 + t118;
+        let t120 = c_17 * t108;
+        let t121 = s_17 * t104;
+        let t122 = t120 - t121;
+        let t123 = c_17 * t104;
+        let t124 = s_17 * t81;
+        let t125 = t123 - t124;
+        let t126 = c_17 * t122;
+        let t127 = s_17 * t125;
+        let t128 = t126 - t127;
+        let t129 = s_17 * t122;
+        let t130 = c_17 * t125;
+        let t131 = t129 + t130;
+        let t132 = t81 + t108;
+        let t133 = t128 - t132;
+        let t134 = c_17 * t109;
+        let t135 = s_17 * t110;
+        let t136 = t134 - t135;
+        let t137 = s_17 * t109;
+        let t138 = c_17 * t110;
+        let t139 = t137 + t138;
+        let t143 = 0.055 * t116;
+        let t147 = t87 * 2.05;
+        let t148 = t128 - t147;
+        let t150 = 1.025 * t116;
+        let t151 = 0.055 * t87;
+        let t152 = t150 + t151;
+        let t153 = t136 - t152;
+        let t154 = 0.055 * t119;
+        let t155 = t131 + t154;
+        let t158 = t116 * 0.11;
+        let t159 = t111 - t158;
+        let t160 = 1.025 * t119;
+        let t161 = t139 - t160;
+        let t162 = t147 + t158;
+        let t163 = t133 + t162;
+        let t164 = 351.8167 + t148;
+        let t165 = 1.62 - t155;
+        let t166 = 2.43 - t161;
+        let t167 = 412.25723 - t163;
+        let t168 = 76.55 - t116;
+        let t169 = 267.25 - t87;
+        let t170 = s_12 * t168;
+        let t171 = c_12 * t169;
+        let t172 = t170 + t171;
+        let t173 = c_12 * t168;
+        let t174 = s_12 * t169;
+        let t175 = t173 - t174;
+        let t176 = s_12 * t164;
+        let t177 = c_12 * t153;
+        let t178 = t176 - t177;
+        let t179 = s_12 * t153;
+        let t180 = c_12 * t159;
+        let t181 = t179 - t180;
+        let t182 = s_12 * t178;
+        let t183 = c_12 * t181;
+        let t184 = t182 - t183;
+        let t185 = c_12 * t178;
+        let t186 = s_12 * t181;
+        let t187 = t185 + t186;
+        let t188 = t159 + t164;
+        let t189 = t184 - t188;
+        let t190 = s_12 * t165;
+        let t191 = c_12 * t166;
+        let t192 = t190 - t191;
+        let t193 = c_12 * t165;
+        let t194 = s_12 * t166;
+        let t195 = t193 + t194;
+        let t197 = 1.3 * t172;
+        let t198 = 1.3 * t175;
+        let t199 = t187 - t198;
+        let t200 = 1.3 * t119;
+        let t201 = t192 - t200;
+        let t203 = t172 * 2.6;
+        let t204 = t189 - t203;
+        let t205 = t167 + t203;
+        let t206 = 1709.28 - t184;
+        let t207 = 47.8 + t201;
+        let t208 = 1735.27 + t205;
+        let t209 = 1420.5 + t172;
+        let t210 = c_8 * t209;
+        let t211 = s_8 * t175;
+        let t212 = t210 + t211;
+        let t213 = s_8 * t209;
+        let t214 = c_8 * t175;
+        let t215 = t213 - t214;
+        let t216 = c_8 * t206;
+        let t217 = s_8 * t199;
+        let t218 = t216 - t217;
+        let t219 = c_8 * t199;
+        let t220 = s_8 * t204;
+        let t221 = t219 - t220;
+        let t222 = c_8 * t218;
+        let t223 = s_8 * t221;
+        let t224 = t222 - t223;
+        let t228 = t204 + t206;
+        let t229 = t224 - t228;
+        let t233 = s_8 * t207;
+        let t234 = c_8 * t195;
+        let t235 = t233 - t234;
+        let t243 = t212 + t229;
+        let t244 = 2244.4001 + t243;
+        let t245 = 795.0 + t212;
+        let t246 = c_4 * t245;
+        let t247 = s_4 * t119;
+        let t248 = t246 - t247;
+        let t284 = s_4 * t215;
+        let t295 = t167 + t197;
+        let t296 = s_8 * t172;
+        let t297 = t214 - t296;
+        let t302 = s_8 * t192;
+        let t303 = t234 - t302;
+        let t307 = s_4 * t297;
+        let t318 = t136 - t150;
+        let t319 = t111 - t143;
+        let t320 = s_12 * t119;
+        let t321 = c_12 * t119;
+        let t322 = s_12 * t318;
+        let t323 = c_12 * t319;
+        let t324 = t322 - t323;
+        let t325 = c_12 * t318;
+        let t326 = s_12 * t319;
+        let t327 = t325 + t326;
+        let t328 = 1.3 * t116;
+        let t329 = 1.3 * t321;
+        let t330 = t327 - t328;
+        let t331 = t161 - t329;
+        let t332 = c_8 * t320;
+        let t333 = s_8 * t321;
+        let t334 = t332 + t333;
+        let t341 = s_8 * t324;
+        let t342 = c_8 * t330;
+        let t343 = t341 - t342;
+        let t345 = 0.5 * t116;
+        let t347 = t343 + t345;
+        let t351 = s_4 * t334;
+        let t352 = c_4 * t116;
+        let t353 = t351 + t352;
+        let t364 = c_17 * t87;
+        let t365 = s_17 * t87;
+        let t366 = c_17 * t81;
+        let t367 = t121 + t366;
+        let t368 = 1.025 * t365;
+        let t369 = 0.055 * t365;
+        let t370 = 0.055 * t84;
+        let t371 = 1.025 * t364;
+        let t372 = t370 + t371;
+        let t373 = t125 + t368;
+        let t374 = t107 - t369;
+        let t375 = t367 - t372;
+        let t376 = s_12 * t364;
+        let t377 = c_12 * t84;
+        let t378 = t376 - t377;
+        let t379 = c_12 * t364;
+        let t380 = s_12 * t84;
+        let t381 = t379 + t380;
+        let t382 = s_12 * t373;
+        let t383 = c_12 * t374;
+        let t384 = t382 + t383;
+        let t385 = c_12 * t373;
+        let t386 = s_12 * t374;
+        let t387 = t385 - t386;
+        let t388 = 1.3 * t365;
+        let t389 = 1.3 * t381;
+        let t390 = t387 + t388;
+        let t391 = t375 - t389;
+        let t392 = c_8 * t378;
+        let t393 = s_8 * t381;
+        let t394 = t392 + t393;
+        let t401 = s_8 * t384;
+        let t402 = c_8 * t390;
+        let t403 = t401 - t402;
+        let t405 = 0.5 * t365;
+        let t407 = t403 - t405;
+        let t411 = s_4 * t394;
+        let t412 = c_4 * t365;
+        let t413 = t411 - t412;
+        let t424 = c_20 * t58;
+        let t425 = s_20 * t58;
+        let t426 = c_20 * t76;
+        let t427 = t92 - t426;
+        let t428 = s_20 * t76;
+        let t429 = c_20 * 23.4;
+        let t430 = t428 + t429;
+        let t431 = c_17 * t424;
+        let t432 = s_17 * t57;
+        let t433 = t431 - t432;
+        let t434 = s_17 * t424;
+        let t435 = c_17 * t57;
+        let t436 = t434 + t435;
+        let t437 = c_17 * t427;
+        let t438 = s_17 * t78;
+        let t439 = t437 - t438;
+        let t440 = s_17 * t427;
+        let t441 = c_17 * t78;
+        let t442 = t440 + t441;
+        let t443 = 1.025 * t436;
+        let t444 = 0.055 * t436;
+        let t445 = 0.055 * t425;
+        let t446 = 1.025 * t433;
+        let t447 = t445 - t446;
+        let t448 = t439 - t443;
+        let t449 = t430 - t444;
+        let t450 = t442 - t447;
+        let t451 = s_12 * t433;
+        let t452 = c_12 * t425;
+        let t453 = t451 + t452;
+        let t454 = c_12 * t433;
+        let t455 = s_12 * t425;
+        let t456 = t454 - t455;
+        let t457 = s_12 * t448;
+        let t458 = c_12 * t449;
+        let t459 = t457 - t458;
+        let t460 = c_12 * t448;
+        let t461 = s_12 * t449;
+        let t462 = t460 + t461;
+        let t463 = 1.3 * t436;
+        let t464 = 1.3 * t456;
+        let t465 = t462 - t463;
+        let t466 = t450 + t464;
+        let t467 = c_8 * t453;
+        let t468 = s_8 * t456;
+        let t469 = t467 + t468;
+        let t476 = s_8 * t459;
+        let t477 = c_8 * t465;
+        let t478 = t476 - t477;
+        let t480 = 0.5 * t436;
+        let t482 = t478 + t480;
+        let t486 = s_4 * t469;
+        let t487 = c_4 * t436;
+        let t488 = t486 - t487;
+        let t509 = qd2 * qd2;
+        let t510 = 795.0 * t509;
+        let t513 = 0.5 * t509;
+        let t514 = c_8 * t513;
+        let t515 = s_8 * 9.81;
+        let t516 = t514 + t515;
+        let t517 = s_8 * t513;
+        let t518 = c_8 * 9.81;
+        let t519 = t517 - t518;
+        let t520 = s_8 * qd2;
+        let t521 = c_8 * qd2;
+        let t522 = qd3 * t521;
+        let t523 = qd3 * t520;
+        let t524 = t521 * t521;
+        let t525 = qd3 * qd3;
+        let t526 = t524 + t525;
+        let t527 = t520 * t521;
+        let t533 = 1420.5 * t526;
+        let t534 = 1420.5 * t527;
+        let t536 = t523 * 2841.0;
+        let t537 = 1709.28 * t522;
+        let t538 = 47.8 * t522;
+        let t539 = 1709.28 * t520;
+        let t540 = 47.8 * qd3;
+        let t541 = t539 + t540;
+        let t542 = 47.8 * t520;
+        let t543 = 1735.27 * qd3;
+        let t544 = t542 - t543;
+        let t545 = t521 * t544;
+        let t546 = qd3 * t541;
+        let t547 = t520 * t544;
+        let t548 = t546 - t547;
+        let t549 = t521 * t541;
+        let t550 = 1420.5 * t519;
+        let t551 = t537 + t545;
+        let t552 = t538 - t549;
+        let t553 = t550 - t552;
+        let t554 = 1.3 * t526;
+        let t555 = 1.3 * t527;
+        let t556 = 2.6 * t523;
+        let t557 = t516 + t554;
+        let t558 = t519 + t555;
+        let t559 = s_12 * t557;
+        let t560 = c_12 * t558;
+        let t561 = t559 + t560;
+        let t562 = c_12 * t557;
+        let t563 = s_12 * t558;
+        let t564 = t562 - t563;
+        let t565 = s_12 * t520;
+        let t566 = c_12 * t521;
+        let t567 = t565 - t566;
+        let t568 = c_12 * t520;
+        let t569 = s_12 * t521;
+        let t570 = t568 + t569;
+        let t571 = s_12 * t522;
+        let t572 = c_12 * t523;
+        let t573 = t571 + t572;
+        let t574 = c_12 * t522;
+        let t575 = s_12 * t523;
+        let t576 = t574 - t575;
+        let t577 = qd4 * t570;
+        let t578 = qd4 * t567;
+        let t579 = t573 + t577;
+        let t580 = t576 - t578;
+        let t581 = qd3 + qd4;
+        let t582 = t570 * t570;
+        let t583 = t581 * t581;
+        let t584 = t582 + t583;
+        let t585 = t567 * t570;
+        let t586 = t567 * t581;
+        let t588 = t567 * t567;
+        let t589 = t583 + t588;
+        let t590 = t570 * t581;
+        let t592 = t580 - t586;
+        let t593 = t579 + t590;
+        let t595 = 76.55 * t584;
+        let t596 = 267.25 * t585;
+        let t597 = t595 - t596;
+        let t598 = 76.55 * t585;
+        let t599 = 267.25 * t589;
+        let t600 = t598 - t599;
+        let t601 = 76.55 * t592;
+        let t602 = 267.25 * t593;
+        let t603 = t601 - t602;
+        let t604 = 351.8167 * t579;
+        let t605 = 351.8167 * t567;
+        let t606 = 412.25723 * t581;
+        let t607 = t570 * t606;
+        let t608 = t581 * t605;
+        let t609 = t567 * t606;
+        let t610 = t608 - t609;
+        let t611 = t570 * t605;
+        let t613 = t523 * 694.85;
+        let t615 = t523 * 199.03;
+        let t616 = 76.55 * t564;
+        let t617 = 267.25 * t561;
+        let t618 = t616 - t617;
+        let t619 = t604 + t607;
+        let t620 = t613 + t619;
+        let t621 = t610 - t615;
+        let t622 = t611 + t618;
+        let t623 = 0.055 * t584;
+        let t624 = 1.025 * t585;
+        let t625 = t623 - t624;
+        let t626 = 0.055 * t585;
+        let t627 = 1.025 * t589;
+        let t628 = t626 - t627;
+        let t629 = 0.055 * t592;
+        let t630 = 1.025 * t593;
+        let t631 = t629 - t630;
+        let t632 = t561 + t625;
+        let t633 = t564 - t628;
+        let t634 = t556 - t631;
+        let t635 = c_17 * t632;
+        let t636 = s_17 * t634;
+        let t637 = t635 - t636;
+        let t638 = s_17 * t632;
+        let t639 = c_17 * t634;
+        let t640 = t638 + t639;
+        let t641 = c_17 * t567;
+        let t642 = s_17 * t581;
+        let t643 = t641 + t642;
+        let t644 = s_17 * t567;
+        let t645 = c_17 * t581;
+        let t646 = t644 - t645;
+        let t647 = c_17 * t579;
+        let t648 = s_17 * t579;
+        let t649 = qd5 * t646;
+        let t650 = qd5 * t643;
+        let t651 = t647 - t649;
+        let t652 = t648 + t650;
+        let t653 = qd5 - t570;
+        let t655 = t653 * t653;
+        let t657 = t643 * t646;
+        let t658 = t580 - t657;
+        let t662 = t643 * t643;
+        let t663 = t655 + t662;
+        let t664 = t646 * t653;
+        let t667 = t651 - t664;
+        let t669 = 1.8 * t658;
+        let t670 = 1.8 * t663;
+        let t671 = 1.8 * t667;
+        let t672 = 97.01728 * t651;
+        let t673 = 142.5 * t580;
+        let t674 = 97.01728 * t643;
+        let t675 = 142.5 * t653;
+        let t676 = t646 * t675;
+        let t677 = t653 * t674;
+        let t678 = t643 * t675;
+        let t679 = t677 - t678;
+        let t680 = t646 * t674;
+        let t681 = 1.8 * t633;
+        let t682 = 1.8 * t637;
+        let t683 = t672 - t676;
+        let t684 = t673 - t680;
+        let t685 = t681 - t683;
+        let t686 = t682 + t684;
+        let t687 = c_20 * t637;
+        let t688 = s_20 * t633;
+        let t689 = t687 + t688;
+        let t690 = s_20 * t637;
+        let t691 = c_20 * t633;
+        let t692 = t690 - t691;
+        let t693 = c_20 * t643;
+        let t694 = s_20 * t653;
+        let t695 = t693 - t694;
+        let t696 = s_20 * t643;
+        let t697 = c_20 * t653;
+        let t698 = t696 + t697;
+        let t699 = c_20 * t651;
+        let t700 = s_20 * t580;
+        let t701 = t699 + t700;
+        let t702 = s_20 * t651;
+        let t703 = c_20 * t580;
+        let t704 = t702 - t703;
+        let t705 = qd6 * t698;
+        let t706 = qd6 * t695;
+        let t707 = t701 - t705;
+        let t708 = t704 + t706;
+        let t709 = qd6 - t646;
+        let t711 = t709 * t709;
+        let t713 = t695 * t698;
+        let t714 = t652 - t713;
+        let t718 = t695 * t695;
+        let t719 = t711 + t718;
+        let t720 = t698 * t709;
+        let t723 = t707 - t720;
+        let t725 = 69.25 * t714;
+        let t726 = 69.25 * t719;
+        let t727 = 69.25 * t723;
+        let t728 = 16.8 * t707;
+        let t729 = 17.1 * t708;
+        let t730 = t728 + t729;
+        let t731 = 17.1 * t707;
+        let t732 = 170.88374 * t652;
+        let t733 = 16.8 * t695;
+        let t734 = 17.1 * t698;
+        let t735 = t733 + t734;
+        let t736 = 17.1 * t695;
+        let t737 = 170.88374 * t709;
+        let t738 = t698 * t737;
+        let t739 = t709 * t736;
+        let t740 = t738 + t739;
+        let t741 = t709 * t735;
+        let t742 = t695 * t737;
+        let t743 = t741 + t742;
+        let t744 = t695 * t736;
+        let t745 = t698 * t735;
+        let t746 = t744 - t745;
+        let t747 = 69.25 * t640;
+        let t748 = 69.25 * t689;
+        let t749 = t730 + t740;
+        let t750 = t731 - t743;
+        let t751 = t732 - t746;
+        let t752 = t747 - t749;
+        let t753 = t748 - t751;
+        let t754 = 0.235 * t714;
+        let t755 = 0.235 * t719;
+        let t756 = 0.235 * t723;
+        let t757 = t689 - t754;
+        let t758 = t692 - t755;
+        let t759 = t640 + t756;
+        let t763 = c_24 * t757;
+        let t764 = s_24 * t759;
+        let t765 = t763 - t764;
+        let t766 = s_24 * t695;
+        let t767 = c_24 * t709;
+        let t768 = t766 - t767;
+        let t769 = c_24 * t695;
+        let t770 = s_24 * t709;
+        let t771 = t769 + t770;
+        let t772 = s_24 * t707;
+        let t773 = c_24 * t652;
+        let t774 = t772 + t773;
+        let t775 = c_24 * t707;
+        let t776 = s_24 * t652;
+        let t777 = t775 - t776;
+        let t778 = qd7 * t771;
+        let t779 = qd7 * t768;
+        let t780 = t774 + t778;
+        let t781 = t777 - t779;
+        let t782 = qd7 + t698;
+        let t783 = t771 * t771;
+        let t784 = t782 * t782;
+        let t785 = t783 + t784;
+        let t786 = t768 * t771;
+        let t788 = t768 * t782;
+        let t790 = t708 + t786;
+        let t795 = t781 - t788;
+        let t798 = 3.0 * t785;
+        let t799 = 3.0 * t790;
+        let t800 = 3.0 * t795;
+        let t801 = 40.5 * t780;
+        let t802 = 11.6 * t781;
+        let t803 = 0.895 * t708;
+        let t804 = t801 - t802;
+        let t805 = t803 + t804;
+        let t806 = 11.6 * t780;
+        let t807 = 0.895 * t780;
+        let t808 = 23.4 * t708;
+        let t809 = t807 - t808;
+        let t810 = 40.5 * t768;
+        let t811 = 11.6 * t771;
+        let t812 = 0.895 * t782;
+        let t813 = t810 - t811;
+        let t814 = t812 + t813;
+        let t815 = 11.6 * t768;
+        let t816 = 0.895 * t768;
+        let t817 = 23.4 * t782;
+        let t818 = t816 - t817;
+        let t819 = t771 * t818;
+        let t820 = t782 * t815;
+        let t821 = t819 + t820;
+        let t822 = t782 * t814;
+        let t823 = t768 * t818;
+        let t824 = t822 - t823;
+        let t825 = t768 * t815;
+        let t826 = t771 * t814;
+        let t827 = t825 + t826;
+        let t828 = 3.0 * t758;
+        let t829 = 3.0 * t765;
+        let t830 = t805 + t821;
+        let t831 = t806 - t824;
+        let t832 = t809 - t827;
+        let t833 = t828 - t831;
+        let t834 = t829 - t832;
+        let t841 = s_24 * t798;
+        let t842 = c_24 * t799;
+        let t843 = t841 - t842;
+        let t844 = c_24 * t798;
+        let t845 = s_24 * t799;
+        let t846 = t844 + t845;
+        let t847 = s_24 * t830;
+        let t848 = c_24 * t833;
+        let t849 = t847 + t848;
+        let t850 = c_24 * t830;
+        let t851 = s_24 * t833;
+        let t852 = t850 - t851;
+        let t853 = 0.235 * t846;
+        let t854 = 0.235 * t843;
+        let t855 = t849 + t853;
+        let t856 = t852 - t854;
+        let t857 = t725 + t843;
+        let t858 = t726 + t800;
+        let t859 = t727 - t846;
+        let t860 = t752 - t855;
+        let t861 = t750 - t834;
+        let t862 = t753 + t856;
+        let t863 = c_20 * t857;
+        let t864 = s_20 * t858;
+        let t865 = t863 + t864;
+        let t866 = s_20 * t857;
+        let t867 = c_20 * t858;
+        let t868 = t866 - t867;
+        let t869 = c_20 * t860;
+        let t870 = s_20 * t861;
+        let t871 = t869 - t870;
+        let t872 = s_20 * t860;
+        let t873 = c_20 * t861;
+        let t874 = t872 + t873;
+        let t875 = t669 - t865;
+        let t876 = t670 + t859;
+        let t877 = t671 + t868;
+        let t878 = t685 - t871;
+        let t879 = t679 + t862;
+        let t880 = t686 + t874;
+        let t881 = c_17 * t875;
+        let t882 = s_17 * t876;
+        let t883 = t881 + t882;
+        let t884 = s_17 * t875;
+        let t885 = c_17 * t876;
+        let t886 = t884 - t885;
+        let t887 = c_17 * t878;
+        let t888 = s_17 * t879;
+        let t889 = t887 + t888;
+        let t890 = s_17 * t878;
+        let t891 = c_17 * t879;
+        let t892 = t890 - t891;
+        let t893 = 1.025 * t886;
+        let t894 = 0.055 * t886;
+        let t895 = 0.055 * t877;
+        let t896 = 1.025 * t883;
+        let t897 = t895 + t896;
+        let t898 = t889 + t893;
+        let t899 = t880 + t894;
+        let t900 = t892 - t897;
+        let t901 = t597 + t883;
+        let t902 = t600 + t877;
+        let t903 = t603 + t886;
+        let t904 = t620 - t898;
+        let t905 = t621 + t899;
+        let t906 = t622 + t900;
+        let t907 = s_12 * t901;
+        let t908 = c_12 * t902;
+        let t909 = t907 - t908;
+        let t910 = c_12 * t901;
+        let t911 = s_12 * t902;
+        let t912 = t910 + t911;
+        let t913 = s_12 * t904;
+        let t914 = c_12 * t905;
+        let t915 = t913 + t914;
+        let t916 = c_12 * t904;
+        let t917 = s_12 * t905;
+        let t918 = t916 - t917;
+        let t919 = 1.3 * t903;
+        let t920 = 1.3 * t912;
+        let t921 = t918 - t919;
+        let t922 = t906 - t920;
+        let t923 = t533 + t909;
+        let t924 = t534 + t912;
+        let t925 = t536 - t903;
+        let t926 = t551 - t915;
+        let t927 = t548 + t921;
+        let t928 = t553 - t922;
+        let t929 = c_8 * t923;
+        let t930 = s_8 * t924;
+        let t931 = t929 + t930;
+        let t938 = s_8 * t926;
+        let t939 = c_8 * t927;
+        let t940 = t938 + t939;
+        let t942 = 0.5 * t925;
+        let t944 = t940 + t942;
+        let t945 = t510 + t931;
+        let t950 = s_4 * t945;
+        let t951 = c_4 * t925;
+        let t952 = t950 + t951;
+        (
+            [
+                [3210.0, -t248, t284, -t307, -t353, -t413, t488],
+                [-t248, t244, -t235, t303, t347, t407, t482],
+                [t284, -t235, t208, t295, t331, t391, t466],
+                [-t307, t303, t295, t167, t161, t375, t450],
+                [-t353, t347, t331, t161, t111, -t107, t430],
+                [-t413, t407, t391, t375, -t107, t81, t78],
+                [t488, t482, t466, t450, t430, t78, 23.4],
+            ],
+            [t952, -t944, t928, -t906, -t880, t862, t834],
+        )
     }
 }

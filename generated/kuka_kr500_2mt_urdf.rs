@@ -3,15 +3,21 @@
 // generator:  dynsimp-codegen 0.1.0
 // simplified: k_t = 0.03, k_p = 0.01, g = max, over box `workspace`
 // terms:      M 995 -> 375, H 1976 -> 405 (full -> simplified, harmonic form)
-// ops:        mass_matrix 179 mul, 171 add, 5 sincos (recursive form)
-//             h_vector    237 mul, 176 add, 5 sincos (recursive form)
-//             torque      280 mul, 223 add, 5 sincos (recursive form)
-// exact ops:  mass_matrix 180 mul, 179 add, 5 sincos (recursive, mod exact)
-//             h_vector    284 mul, 220 add, 5 sincos
-//             torque      303 mul, 244 add, 5 sincos
+// ops:        mass_matrix 137 mul, 113 add, 5 sincos (recursive form)
+//             h_vector    220 mul, 151 add, 5 sincos (recursive form)
+//             torque      257 mul, 195 add, 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 357 mul, 264 add, 5 sincos
+// exact ops:  mass_matrix 140 mul, 119 add, 5 sincos (recursive, mod exact)
+//             h_vector    264 mul, 193 add, 5 sincos
+//             torque      278 mul, 216 add, 5 sincos
+//             mass_matrix_and_h_vector 404 mul, 312 add, 5 sincos
 // full ops:   mass_matrix 2703 mul, 2061 add, 5 sincos
 //             h_vector    9877 mul, 9162 add, 5 sincos
 //             torque      11372 mul, 10610 add, 5 sincos
+// f32 ops:    mass_matrix 137 mul, 113 add, 5 sincos (recursive form)
+//             h_vector    220 mul, 151 add, 5 sincos (recursive form)
+//             torque      257 mul, 195 add, 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 357 mul, 264 add, 5 sincos
 // negligible parameters: M: XY2, YZ2, MY2, XY3R, XY4, XZ5, YZ5, MX5, YZ6, MY6; H: XY2, YZ2, MY2, XY3R, XZ3, YZ3, XY4, XZ4, YZ4, MX4, XZ5, YZ5, MX5, YZ6, MY6
 
 /// Robot name, as in its description file.
@@ -192,368 +198,268 @@ pub const TORQUE_ERROR_BOUND: [f64; 6] = [
 #[inline]
 pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
-    let (s_10, c_10) = libm::sincos(q2);
-    let (s_15, c_15) = libm::sincos(q3);
-    let (s_22, c_22) = libm::sincos(q4);
-    let (s_27, c_27) = libm::sincos(q5);
-    let (s_32, c_32) = libm::sincos(q6);
-    let t65 = s_32 * 3.0;
-    let t66 = c_32 * 3.0;
-    let t67 = s_32 * -40.500000000000014;
-    let t68 = c_32 * 11.6;
-    let t69 = t67 + t68;
-    let t70 = s_32 * 11.6;
-    let t71 = s_32 * 0.895;
-    let t72 = c_32 * -40.500000000000014;
-    let t74 = t72 - t70;
-    let t75 = c_32 * 0.895;
-    let t76 = s_32 * t69;
-    let t77 = c_32 * t70;
-    let t78 = t76 + t77;
-    let t79 = c_32 * t69;
-    let t80 = s_32 * t70;
-    let t82 = t79 - t80;
-    let t83 = s_32 * t74;
-    let t84 = c_32 * t68;
-    let t85 = t83 + t84;
-    let t86 = c_32 * t74;
-    let t87 = s_32 * t68;
-    let t89 = t86 - t87;
-    let t92 = -0.235 * t65;
-    let t94 = t71 - t92;
-    let t95 = -0.235 * t66;
-    let t97 = t75 - t95;
-    let t98 = -16.799999999999976 + t78;
-    let t99 = 17.1 + t94;
-    let t100 = 170.88375000000002 + t89;
-    let t101 = c_27 * t65;
-    let t102 = s_27 * -69.25000000000001;
-    let t104 = t101 - t102;
-    let t106 = s_27 * t65;
-    let t107 = c_27 * -69.25000000000001;
-    let t108 = t106 + t107;
-    let t109 = c_27 * t98;
-    let t110 = s_27 * t99;
-    let t112 = t109 - t110;
-    let t113 = c_27 * t99;
-    let t114 = s_27 * 23.4;
-    let t116 = t113 - t114;
-    let t117 = c_27 * t82;
-    let t118 = s_27 * t97;
-    let t120 = t117 - t118;
-    let t122 = t95 - t75;
-    let t124 = s_27 * t98;
-    let t125 = t113 + t124;
-    let t126 = c_27 * 23.4;
-    let t127 = t110 + t126;
-    let t128 = s_27 * t82;
-    let t129 = c_27 * t97;
-    let t130 = t128 + t129;
-    let t131 = c_27 * t112;
-    let t132 = s_27 * t116;
-    let t134 = t131 - t132;
-    let t135 = t118 - t117;
-    let t136 = s_27 * t112;
-    let t137 = c_27 * t116;
-    let t138 = t136 + t137;
-    let t139 = c_27 * t85;
-    let t140 = -t139;
-    let t141 = s_27 * t122;
-    let t143 = t140 - t141;
-    let t144 = s_27 * t85;
-    let t146 = c_27 * t122;
-    let t147 = t146 - t144;
-    let t148 = c_27 * t125;
-    let t149 = s_27 * t127;
-    let t151 = t148 - t149;
-    let t153 = s_27 * t125;
-    let t154 = c_27 * t127;
-    let t155 = t153 + t154;
-    let t156 = 97.01728000000003 + t134;
-    let t157 = -0.14400000000000002 + t138;
-    let t158 = -0.72 + t147;
-    let t159 = -0.14400000000000002 + t151;
-    let t160 = -0.72 - t130;
-    let t161 = 142.50000000000006 + t155;
-    let t162 = 0.36 + t104;
-    let t163 = 1.8 - t66;
-    let t164 = c_22 * t162;
-    let t165 = s_22 * t163;
-    let t167 = t164 - t165;
-    let t168 = s_22 * t162;
-    let t169 = -t168;
-    let t170 = c_22 * t163;
-    let t172 = t169 - t170;
-    let t173 = c_22 * t156;
-    let t174 = s_22 * t143;
-    let t176 = t173 - t174;
-    let t177 = c_22 * t135;
-    let t178 = s_22 * t100;
-    let t180 = t177 - t178;
-    let t181 = c_22 * t157;
-    let t182 = s_22 * t158;
-    let t184 = t181 - t182;
-    let t185 = s_22 * t156;
-    let t186 = -t185;
-    let t187 = c_22 * t143;
-    let t189 = t186 - t187;
-    let t190 = s_22 * t135;
-    let t191 = -t190;
-    let t192 = c_22 * t100;
-    let t194 = t191 - t192;
-    let t195 = s_22 * t157;
-    let t196 = -t195;
-    let t197 = c_22 * t158;
-    let t199 = t196 - t197;
-    let t200 = c_22 * t176;
-    let t201 = s_22 * t180;
-    let t203 = t200 - t201;
-    let t204 = s_22 * t176;
-    let t205 = -t204;
-    let t206 = c_22 * t180;
-    let t208 = t205 - t206;
-    let t209 = c_22 * t159;
-    let t210 = s_22 * t160;
-    let t212 = t209 - t210;
-    let t213 = s_22 * t159;
-    let t214 = -t213;
-    let t215 = c_22 * t160;
-    let t217 = t214 - t215;
-    let t222 = s_22 * t189;
-    let t223 = -t222;
-    let t224 = c_22 * t194;
-    let t226 = t223 - t224;
-    let t231 = -0.055 * t167;
-    let t232 = -1.025 * t108;
-    let t233 = t231 + t232;
-    let t234 = t231 - t233;
-    let t235 = t234 + t234;
-    let t237 = t203 - t235;
-    let t239 = -1.025 * t167;
-    let t240 = -0.055 * t108;
-    let t241 = t239 + t240;
-    let t243 = t184 - t241;
-    let t244 = -0.055 * t172;
-    let t246 = t208 - t244;
-    let t247 = t212 - t241;
-    let t249 = t232 - t233;
-    let t250 = t249 + t249;
-    let t252 = t161 - t250;
-    let t253 = -1.025 * t172;
-    let t255 = t217 - t253;
-    let t259 = -t233;
-    let t261 = t233 - t259;
-    let t262 = t226 + t261;
-    let t263 = 351.81671999999986 + t237;
-    let t264 = 1.6199999999999999 + t246;
-    let t265 = -2.4299999999999997 + t255;
-    let t268 = 412.2572200000001 + t262;
-    let t269 = -76.5500000000002 + t167;
-    let t270 = -267.25 + t108;
-    let t271 = s_15 * t269;
-    let t272 = -t271;
-    let t273 = c_15 * t270;
-    let t274 = -t273;
-    let t275 = t272 - t273;
-    let t276 = c_15 * t269;
-    let t277 = s_15 * t270;
-    let t279 = t276 - t277;
-    let t280 = s_15 * t263;
-    let t281 = -t280;
-    let t282 = c_15 * t247;
-    let t284 = t281 - t282;
-    let t285 = s_15 * t243;
-    let t286 = -t285;
-    let t287 = c_15 * t252;
-    let t289 = t286 - t287;
-    let t290 = s_15 * t264;
-    let t291 = -t290;
-    let t292 = c_15 * t265;
-    let t294 = t291 - t292;
-    let t295 = c_15 * t263;
-    let t296 = s_15 * t247;
-    let t298 = t295 - t296;
-    let t299 = c_15 * t243;
-    let t300 = s_15 * t252;
-    let t302 = t299 - t300;
-    let t303 = c_15 * t264;
-    let t304 = s_15 * t265;
-    let t306 = t303 - t304;
-    let t307 = s_15 * t284;
-    let t308 = -t307;
-    let t309 = c_15 * t289;
-    let t311 = t308 - t309;
-    let t312 = c_15 * t284;
-    let t313 = s_15 * t289;
-    let t315 = t312 - t313;
-    let t316 = s_15 * t298;
-    let t317 = -t316;
-    let t318 = c_15 * t302;
-    let t320 = t317 - t318;
-    let t321 = c_15 * t298;
-    let t322 = s_15 * t302;
-    let t324 = t321 - t322;
-    let t335 = 1.3 * t275;
-    let t336 = 1.3 * t279;
-    let t338 = t315 - t336;
-    let t339 = 1.3 * t172;
-    let t341 = t294 - t339;
-    let t342 = t320 - t336;
-    let t344 = -t335;
-    let t346 = t335 - t344;
-    let t347 = t324 + t346;
-    let t349 = t268 + t346;
-    let t350 = -1709.2800000000007 + t311;
-    let t351 = -47.80000000000001 + t341;
-    let t353 = 1735.2700000000004 + t349;
-    let t354 = 1420.5000000000007 + t275;
-    let t355 = c_10 * t354;
-    let t356 = s_10 * t279;
-    let t358 = t355 - t356;
-    let t378 = s_10 * t350;
-    let t379 = c_10 * t342;
-    let t380 = t378 + t379;
-    let t381 = s_10 * t338;
-    let t382 = c_10 * t347;
-    let t383 = t381 + t382;
-    let t384 = s_10 * t351;
-    let t385 = c_10 * t306;
-    let t386 = t384 + t385;
-    let t409 = s_10 * t380;
-    let t410 = c_10 * t383;
-    let t411 = t409 + t410;
-    let t413 = 0.5 * t358;
-    let t422 = -t413;
-    let t424 = t413 - t422;
-    let t427 = t411 + t424;
-    let t428 = 2244.400250000001 + t427;
-    let t440 = t274 - t271;
-    let t441 = 1.3 * t440;
-    let t442 = t268 + t441;
-    let t451 = s_10 * t294;
-    let t452 = t385 + t451;
-    let t456 = t66 - 1.8;
-    let t457 = c_22 * t456;
-    let t458 = t457 - t168;
-    let t459 = s_22 * t456;
-    let t460 = -t459;
-    let t462 = t460 - t164;
-    let t463 = -1.025 * t462;
-    let t464 = -0.055 * t462;
-    let t466 = -1.025 * t458;
-    let t468 = t184 + t463;
-    let t469 = t161 - t464;
-    let t470 = t199 - t466;
-    let t473 = c_15 * t458;
-    let t474 = s_15 * t468;
-    let t475 = -t474;
-    let t476 = c_15 * t469;
-    let t478 = t475 - t476;
-    let t479 = c_15 * t468;
-    let t480 = s_15 * t469;
-    let t482 = t479 - t480;
-    let t483 = 1.3 * t462;
-    let t485 = 1.3 * t473;
-    let t486 = t482 - t483;
-    let t487 = t470 + t485;
-    let t493 = t164 - t460;
-    let t503 = s_10 * t478;
-    let t504 = c_10 * t486;
-    let t505 = t503 + t504;
-    let t508 = 0.5 * t493;
-    let t510 = t505 + t508;
-    let t512 = c_27 * 69.25000000000001;
-    let t514 = t512 - t106;
-    let t515 = s_27 * 69.25000000000001;
-    let t516 = t101 + t515;
-    let t517 = c_22 * t514;
-    let t518 = s_22 * t514;
-    let t520 = c_22 * t120;
-    let t521 = t178 + t520;
-    let t522 = s_22 * t120;
-    let t524 = t192 - t522;
-    let t525 = -1.025 * t518;
-    let t527 = -0.055 * t518;
-    let t529 = -0.055 * t516;
-    let t530 = -1.025 * t517;
-    let t531 = t529 - t530;
-    let t532 = t521 - t525;
-    let t533 = t130 + t527;
-    let t534 = t524 + t531;
-    let t540 = c_15 * t517;
-    let t541 = s_15 * t516;
-    let t543 = t540 - t541;
-    let t544 = s_15 * t532;
-    let t545 = -t544;
-    let t546 = c_15 * t533;
-    let t548 = t545 - t546;
-    let t549 = c_15 * t532;
-    let t550 = s_15 * t533;
-    let t552 = t549 - t550;
-    let t553 = 1.3 * t518;
-    let t555 = 1.3 * t543;
-    let t556 = t552 + t553;
-    let t557 = t534 + t555;
-    let t570 = s_10 * t548;
-    let t571 = c_10 * t556;
-    let t572 = t570 + t571;
-    let t575 = 0.5 * t518;
-    let t577 = t572 + t575;
-    let t579 = c_27 * t66;
-    let t580 = s_27 * t66;
-    let t581 = c_27 * t94;
-    let t582 = t581 - t114;
-    let t583 = s_27 * t94;
-    let t584 = t126 + t583;
-    let t585 = c_22 * t579;
-    let t586 = s_22 * t65;
-    let t588 = t585 - t586;
-    let t589 = s_22 * t579;
-    let t590 = -t589;
-    let t591 = c_22 * t65;
-    let t593 = t590 - t591;
-    let t594 = c_22 * t582;
-    let t595 = s_22 * t122;
-    let t597 = t594 - t595;
-    let t598 = s_22 * t582;
-    let t599 = -t598;
-    let t600 = c_22 * t122;
-    let t602 = t599 - t600;
-    let t603 = -1.025 * t593;
-    let t604 = -0.055 * t593;
-    let t606 = -0.055 * t580;
-    let t607 = -1.025 * t588;
-    let t608 = t606 - t607;
-    let t609 = t597 + t603;
-    let t610 = t584 - t604;
-    let t611 = t602 + t608;
-    let t617 = c_15 * t588;
-    let t618 = s_15 * t580;
-    let t620 = t617 - t618;
-    let t621 = s_15 * t609;
-    let t622 = -t621;
-    let t623 = c_15 * t610;
-    let t625 = t622 - t623;
-    let t626 = c_15 * t609;
-    let t627 = s_15 * t610;
-    let t629 = t626 - t627;
-    let t630 = 1.3 * t593;
-    let t632 = 1.3 * t620;
-    let t633 = t629 - t630;
-    let t634 = t611 + t632;
-    let t639 = t591 - t590;
-    let t648 = s_10 * t625;
-    let t649 = c_10 * t633;
-    let t650 = t648 + t649;
-    let t653 = 0.5 * t639;
-    let t655 = t650 + t653;
+    let (s_7, c_7) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let (s_23, c_23) = libm::sincos(q6);
+    let t54 = s_23 * 3.0;
+    let t55 = c_23 * 3.0;
+    let t56 = c_23 * 40.500000000000014;
+    let t57 = s_23 * 11.6;
+    let t58 = t56 + t57;
+    let t59 = c_23 * 11.6;
+    let t60 = c_23 * t58;
+    let t61 = s_23 * t59;
+    let t62 = t60 + t61;
+    let t63 = s_23 * t58;
+    let t64 = c_23 * t59;
+    let t65 = t63 - t64;
+    let t66 = 40.500000000000014 - t62;
+    let t73 = s_23 * 1.6;
+    let t75 = c_23 * 1.6;
+    let t76 = 16.799999999999976 + t66;
+    let t77 = 17.1 + t73;
+    let t78 = 170.88375000000002 - t62;
+    let t79 = c_19 * t54;
+    let t80 = s_19 * 69.25000000000001;
+    let t81 = t79 + t80;
+    let t82 = s_19 * t54;
+    let t83 = c_19 * 69.25000000000001;
+    let t84 = t82 - t83;
+    let t85 = c_19 * t76;
+    let t86 = s_19 * t77;
+    let t87 = t85 + t86;
+    let t88 = c_19 * t77;
+    let t89 = s_19 * 23.4;
+    let t90 = t88 - t89;
+    let t91 = c_19 * t87;
+    let t92 = s_19 * t90;
+    let t93 = t91 + t92;
+    let t94 = s_19 * t87;
+    let t95 = c_19 * t90;
+    let t96 = t94 - t95;
+    let t97 = 23.4 - t76;
+    let t98 = t93 + t97;
+    let t99 = c_19 * t65;
+    let t100 = s_19 * t75;
+    let t101 = t99 + t100;
+    let t102 = s_19 * t65;
+    let t103 = c_19 * t75;
+    let t104 = t102 - t103;
+    let t105 = 97.01728000000003 - t93;
+    let t106 = 0.14400000000000002 + t96;
+    let t107 = 0.72 - t104;
+    let t108 = 142.50000000000006 + t98;
+    let t109 = 0.36 + t81;
+    let t110 = 1.8 - t55;
+    let t111 = c_16 * t109;
+    let t112 = s_16 * t110;
+    let t113 = t111 - t112;
+    let t114 = s_16 * t109;
+    let t115 = c_16 * t110;
+    let t116 = t114 + t115;
+    let t117 = c_16 * t105;
+    let t118 = s_16 * t101;
+    let t119 = t117 - t118;
+    let t120 = c_16 * t101;
+    let t121 = s_16 * t78;
+    let t122 = t120 - t121;
+    let t123 = c_16 * t119;
+    let t124 = s_16 * t122;
+    let t125 = t123 - t124;
+    let t126 = s_16 * t119;
+    let t127 = c_16 * t122;
+    let t128 = t126 + t127;
+    let t129 = t78 + t105;
+    let t130 = t125 - t129;
+    let t131 = c_16 * t106;
+    let t132 = s_16 * t107;
+    let t133 = t131 - t132;
+    let t134 = s_16 * t106;
+    let t135 = c_16 * t107;
+    let t136 = t134 + t135;
+    let t140 = 0.055 * t113;
+    let t144 = t84 * 2.05;
+    let t145 = t125 - t144;
+    let t147 = 1.025 * t113;
+    let t148 = 0.055 * t84;
+    let t149 = t147 + t148;
+    let t150 = t133 - t149;
+    let t151 = 0.055 * t116;
+    let t152 = t128 + t151;
+    let t155 = t113 * 0.11;
+    let t156 = t108 - t155;
+    let t157 = 1.025 * t116;
+    let t158 = t136 - t157;
+    let t159 = t144 + t155;
+    let t160 = t130 + t159;
+    let t161 = 351.81671999999986 + t145;
+    let t162 = 1.6199999999999999 - t152;
+    let t163 = 2.4299999999999997 - t158;
+    let t164 = 412.2572200000001 - t160;
+    let t165 = 76.5500000000002 - t113;
+    let t166 = 267.25 - t84;
+    let t167 = s_11 * t165;
+    let t168 = c_11 * t166;
+    let t169 = t167 + t168;
+    let t170 = c_11 * t165;
+    let t171 = s_11 * t166;
+    let t172 = t170 - t171;
+    let t173 = c_11 * t161;
+    let t174 = s_11 * t150;
+    let t175 = t173 + t174;
+    let t176 = c_11 * t150;
+    let t177 = s_11 * t156;
+    let t178 = t176 + t177;
+    let t179 = c_11 * t175;
+    let t180 = s_11 * t178;
+    let t181 = t179 + t180;
+    let t182 = s_11 * t175;
+    let t183 = c_11 * t178;
+    let t184 = t182 - t183;
+    let t185 = t156 + t161;
+    let t186 = t181 - t185;
+    let t187 = c_11 * t162;
+    let t188 = s_11 * t163;
+    let t189 = t187 + t188;
+    let t190 = s_11 * t162;
+    let t191 = c_11 * t163;
+    let t192 = t190 - t191;
+    let t194 = 1.3 * t169;
+    let t195 = 1.3 * t172;
+    let t196 = t184 - t195;
+    let t197 = 1.3 * t116;
+    let t198 = t192 - t197;
+    let t200 = t169 * 2.6;
+    let t201 = t181 + t200;
+    let t202 = t164 + t200;
+    let t203 = 1709.2800000000007 + t186;
+    let t204 = 47.80000000000001 + t198;
+    let t205 = 1735.2700000000004 + t202;
+    let t206 = 1420.5000000000007 + t169;
+    let t207 = c_7 * t206;
+    let t208 = s_7 * t172;
+    let t209 = t207 + t208;
+    let t213 = c_7 * t203;
+    let t214 = s_7 * t196;
+    let t215 = t213 - t214;
+    let t216 = c_7 * t196;
+    let t217 = s_7 * t201;
+    let t218 = t216 + t217;
+    let t219 = c_7 * t215;
+    let t220 = s_7 * t218;
+    let t221 = t219 - t220;
+    let t225 = t201 - t203;
+    let t226 = t221 + t225;
+    let t230 = s_7 * t204;
+    let t231 = c_7 * t189;
+    let t232 = t230 - t231;
+    let t240 = t209 + t226;
+    let t241 = 2244.400250000001 + t240;
+    let t243 = t164 + t194;
+    let t250 = s_7 * t192;
+    let t251 = t231 - t250;
+    let t254 = t133 - t147;
+    let t255 = t108 - t140;
+    let t257 = c_11 * t116;
+    let t258 = s_11 * t254;
+    let t259 = c_11 * t255;
+    let t260 = t258 - t259;
+    let t261 = c_11 * t254;
+    let t262 = s_11 * t255;
+    let t263 = t261 + t262;
+    let t264 = 1.3 * t113;
+    let t265 = 1.3 * t257;
+    let t266 = t263 - t264;
+    let t267 = t158 - t265;
+    let t277 = s_7 * t260;
+    let t278 = c_7 * t266;
+    let t279 = t277 - t278;
+    let t281 = 0.5 * t113;
+    let t283 = t279 + t281;
+    let t284 = c_16 * t84;
+    let t285 = s_16 * t84;
+    let t286 = c_16 * t78;
+    let t287 = t118 + t286;
+    let t288 = 1.025 * t285;
+    let t289 = 0.055 * t285;
+    let t290 = 0.055 * t81;
+    let t291 = 1.025 * t284;
+    let t292 = t290 + t291;
+    let t293 = t122 + t288;
+    let t294 = t104 - t289;
+    let t295 = t287 - t292;
+    let t299 = c_11 * t284;
+    let t300 = s_11 * t81;
+    let t301 = t299 + t300;
+    let t302 = s_11 * t293;
+    let t303 = c_11 * t294;
+    let t304 = t302 + t303;
+    let t305 = c_11 * t293;
+    let t306 = s_11 * t294;
+    let t307 = t305 - t306;
+    let t308 = 1.3 * t285;
+    let t309 = 1.3 * t301;
+    let t310 = t307 + t308;
+    let t311 = t295 - t309;
+    let t321 = s_7 * t304;
+    let t322 = c_7 * t310;
+    let t323 = t321 - t322;
+    let t325 = 0.5 * t285;
+    let t327 = t323 - t325;
+    let t328 = c_19 * t55;
+    let t329 = s_19 * t55;
+    let t330 = c_19 * t73;
+    let t331 = t89 - t330;
+    let t332 = s_19 * t73;
+    let t333 = c_19 * 23.4;
+    let t334 = t332 + t333;
+    let t335 = c_16 * t328;
+    let t336 = s_16 * t54;
+    let t337 = t335 - t336;
+    let t338 = s_16 * t328;
+    let t339 = c_16 * t54;
+    let t340 = t338 + t339;
+    let t341 = c_16 * t331;
+    let t342 = s_16 * t75;
+    let t343 = t341 - t342;
+    let t344 = s_16 * t331;
+    let t345 = c_16 * t75;
+    let t346 = t344 + t345;
+    let t347 = 1.025 * t340;
+    let t348 = 0.055 * t340;
+    let t349 = 0.055 * t329;
+    let t350 = 1.025 * t337;
+    let t351 = t349 - t350;
+    let t352 = t343 - t347;
+    let t353 = t334 - t348;
+    let t354 = t346 - t351;
+    let t358 = c_11 * t337;
+    let t359 = s_11 * t329;
+    let t360 = t358 - t359;
+    let t361 = s_11 * t352;
+    let t362 = c_11 * t353;
+    let t363 = t361 - t362;
+    let t364 = c_11 * t352;
+    let t365 = s_11 * t353;
+    let t366 = t364 + t365;
+    let t367 = 1.3 * t340;
+    let t368 = 1.3 * t360;
+    let t369 = t366 - t367;
+    let t370 = t354 + t368;
+    let t380 = s_7 * t363;
+    let t381 = c_7 * t369;
+    let t382 = t380 - t381;
+    let t384 = 0.5 * t340;
+    let t386 = t382 + t384;
     [
-        [t428, t386, t452, t510, t577, t655],
-        [t386, t353, t442, t487, t557, t634],
-        [t452, t442, t268, t470, t534, t611],
-        [t510, t487, t470, t161, t130, t584],
-        [t577, t557, t534, t130, t100, t97],
-        [t655, t634, t611, t584, t97, 23.4],
+        [t241, -t232, t251, t283, t327, t386],
+        [-t232, t205, t243, t267, t311, t370],
+        [t251, t243, t164, t158, t295, t354],
+        [t283, t267, t158, t108, -t104, t334],
+        [t327, t311, t295, -t104, t78, t75],
+        [t386, t370, t354, t334, t75, 23.4],
     ]
 }
 /// The simplified centrifugal, Coriolis and gravity torques `H_s(q, q̇)`. Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`.
@@ -561,425 +467,383 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
 pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let (s_10, c_10) = libm::sincos(q2);
-    let (s_15, c_15) = libm::sincos(q3);
-    let (s_22, c_22) = libm::sincos(q4);
-    let (s_27, c_27) = libm::sincos(q5);
-    let (s_32, c_32) = libm::sincos(q6);
-    let t47 = 0.5 * qd1;
-    let t48 = qd1 * t47;
-    let t50 = c_10 * t48;
-    let t52 = s_10 * -9.81;
-    let t53 = t52 - t50;
-    let t54 = s_10 * t48;
-    let t56 = c_10 * -9.81;
-    let t57 = t54 + t56;
-    let t58 = s_10 * qd1;
-    let t59 = c_10 * qd1;
-    let t60 = qd2 * t59;
-    let t62 = qd2 * t58;
-    let t68 = t62 * 1420.5000000000007;
-    let t70 = qd2 * 1420.5000000000007;
-    let t79 = t58 * t70;
-    let t80 = t68 + t79;
-    let t81 = t60 * -1709.2800000000007;
-    let t82 = t60 * -47.80000000000001;
-    let t83 = t58 * -1709.2800000000007;
-    let t84 = qd2 * -47.80000000000001;
-    let t85 = t83 + t84;
-    let t86 = t58 * -47.80000000000001;
-    let t87 = qd2 * 1735.2700000000004;
-    let t88 = t86 + t87;
-    let t89 = t59 * t88;
-    let t90 = qd2 * t85;
-    let t91 = t58 * t88;
-    let t92 = t90 - t91;
-    let t93 = t59 * t85;
-    let t95 = t57 * 1420.5000000000007;
-    let t96 = t81 + t89;
-    let t97 = t82 - t93;
-    let t98 = t95 + t97;
-    let t99 = 1.3 * qd2;
-    let t100 = 1.3 * t59;
-    let t102 = t59 * t100;
-    let t103 = -t102;
-    let t104 = qd2 * t99;
-    let t105 = t103 - t104;
-    let t106 = t58 * t100;
-    let t108 = t58 * t99;
-    let t109 = 1.3 * t62;
-    let t111 = t53 + t105;
-    let t112 = t57 + t106;
-    let t113 = t108 + t109;
-    let t114 = s_15 * t111;
-    let t116 = c_15 * t112;
-    let t117 = t116 - t114;
-    let t118 = c_15 * t111;
-    let t119 = -t118;
-    let t120 = s_15 * t112;
-    let t122 = t119 - t120;
-    let t123 = s_15 * t58;
-    let t125 = c_15 * t59;
-    let t126 = t125 - t123;
-    let t127 = c_15 * t58;
-    let t128 = -t127;
-    let t129 = s_15 * t59;
-    let t131 = t128 - t129;
-    let t132 = s_15 * t60;
-    let t133 = -t132;
-    let t134 = c_15 * t62;
-    let t136 = t133 - t134;
-    let t137 = c_15 * t60;
-    let t139 = s_15 * t62;
-    let t141 = t139 - t137;
-    let t142 = qd3 * t131;
-    let t143 = t123 - t125;
-    let t144 = qd3 * t143;
-    let t145 = t136 + t142;
-    let t146 = t141 + t144;
-    let t147 = qd2 + qd3;
-    let t152 = t145 * -267.25;
-    let t153 = t146 * -76.5500000000002;
-    let t154 = t152 - t153;
-    let t155 = t147 * -267.25;
-    let t157 = t147 * -76.5500000000002;
-    let t158 = t126 * -267.25;
-    let t159 = t131 * -76.5500000000002;
-    let t160 = t158 - t159;
-    let t161 = t131 * t160;
-    let t162 = t147 * t157;
-    let t163 = t161 - t162;
-    let t164 = t147 * t155;
-    let t165 = -t164;
-    let t166 = t126 * t160;
-    let t167 = t165 - t166;
-    let t168 = t126 * t157;
-    let t169 = t131 * t155;
-    let t171 = t168 + t169;
-    let t172 = t154 + t171;
-    let t173 = t145 * 351.81671999999986;
-    let t174 = t126 * 351.81671999999986;
-    let t175 = t147 * 412.2572200000001;
-    let t176 = t131 * t175;
-    let t177 = t147 * t174;
-    let t178 = t126 * t175;
-    let t179 = t177 - t178;
-    let t180 = t131 * t174;
-    let t182 = t113 * -267.25;
-    let t183 = t113 * -76.5500000000002;
-    let t185 = t122 * -76.5500000000002;
-    let t186 = t117 * -267.25;
-    let t187 = t185 - t186;
-    let t188 = t173 + t176;
-    let t189 = t182 + t188;
-    let t190 = t179 - t183;
-    let t191 = t187 - t180;
-    let t192 = -1.025 * t147;
-    let t194 = -0.055 * t147;
-    let t195 = -1.025 * t126;
-    let t196 = -0.055 * t131;
-    let t197 = t195 - t196;
-    let t198 = t131 * t197;
-    let t199 = t147 * t194;
-    let t200 = t198 - t199;
-    let t201 = t147 * t192;
-    let t202 = -t201;
-    let t203 = t126 * t197;
-    let t204 = t202 - t203;
-    let t205 = t126 * t194;
-    let t206 = t131 * t192;
-    let t208 = t205 + t206;
-    let t209 = -1.025 * t145;
-    let t210 = -0.055 * t146;
-    let t211 = t209 - t210;
-    let t212 = t113 + t211;
-    let t213 = t117 + t200;
-    let t214 = t122 + t204;
-    let t215 = t208 + t212;
-    let t216 = c_22 * t213;
-    let t217 = s_22 * t215;
-    let t219 = t216 - t217;
-    let t220 = s_22 * t213;
-    let t221 = -t220;
-    let t222 = c_22 * t215;
-    let t225 = c_22 * t126;
-    let t226 = s_22 * t147;
-    let t228 = t225 - t226;
-    let t229 = s_22 * t126;
-    let t230 = -t229;
-    let t231 = c_22 * t147;
-    let t233 = t230 - t231;
-    let t234 = c_22 * t145;
-    let t235 = s_22 * t145;
-    let t237 = qd4 * t233;
-    let t238 = t226 - t225;
-    let t239 = qd4 * t238;
-    let t240 = t234 + t237;
-    let t242 = qd4 + t131;
-    let t246 = t146 * 1.8;
-    let t248 = t240 * 1.8;
-    let t249 = t242 * 1.8;
-    let t251 = t228 * 1.8;
-    let t252 = t233 * t251;
-    let t253 = t242 * t249;
-    let t254 = -t253;
-    let t255 = t228 * t251;
-    let t256 = t254 - t255;
-    let t257 = t233 * t249;
-    let t259 = t252 - t246;
-    let t260 = t248 + t257;
-    let t261 = t240 * 97.01728000000003;
-    let t262 = t146 * 142.50000000000006;
-    let t263 = t228 * 97.01728000000003;
-    let t264 = t242 * 142.50000000000006;
-    let t265 = t233 * t264;
-    let t266 = t242 * t263;
-    let t267 = t228 * t264;
-    let t268 = t266 - t267;
-    let t269 = t233 * t263;
-    let t271 = t214 * 1.8;
-    let t272 = t219 * 1.8;
-    let t274 = t261 + t265;
-    let t275 = t262 - t269;
-    let t276 = t271 + t274;
-    let t277 = t275 - t272;
-    let t278 = c_27 * t219;
-    let t279 = s_27 * t214;
-    let t280 = t278 + t279;
-    let t281 = s_27 * t219;
-    let t283 = c_27 * t214;
-    let t284 = t283 - t281;
-    let t285 = t222 - t221;
-    let t286 = c_27 * t228;
-    let t287 = s_27 * t242;
-    let t288 = t286 + t287;
-    let t289 = s_27 * t228;
-    let t291 = c_27 * t242;
-    let t292 = t291 - t289;
-    let t293 = t231 - t230;
-    let t294 = c_27 * t240;
-    let t295 = s_27 * t146;
-    let t296 = t294 + t295;
-    let t297 = s_27 * t240;
-    let t299 = c_27 * t146;
-    let t300 = t299 - t297;
-    let t301 = t235 - t239;
-    let t302 = qd5 * t292;
-    let t304 = qd5 * t288;
-    let t306 = t296 + t302;
-    let t307 = t300 - t304;
-    let t308 = qd5 + t293;
-    let t313 = t301 * -69.25000000000001;
-    let t315 = t306 * -69.25000000000001;
-    let t316 = t308 * -69.25000000000001;
-    let t318 = t288 * -69.25000000000001;
-    let t319 = t292 * t318;
-    let t320 = t308 * t316;
-    let t321 = -t320;
-    let t322 = t288 * t318;
-    let t323 = t321 - t322;
-    let t324 = t292 * t316;
-    let t326 = t319 - t313;
-    let t327 = t315 + t324;
-    let t328 = t306 * -16.799999999999976;
-    let t329 = t307 * 17.1;
-    let t330 = t328 + t329;
-    let t331 = t306 * 17.1;
-    let t332 = t301 * 170.88375000000002;
-    let t333 = t288 * -16.799999999999976;
-    let t334 = t292 * 17.1;
-    let t335 = t333 + t334;
-    let t336 = t288 * 17.1;
-    let t337 = t308 * 170.88375000000002;
-    let t338 = t292 * t337;
-    let t339 = t308 * t336;
-    let t340 = t338 - t339;
-    let t341 = t308 * t335;
-    let t342 = t288 * t337;
-    let t343 = t341 - t342;
-    let t344 = t288 * t336;
-    let t345 = t292 * t335;
-    let t346 = t344 - t345;
-    let t347 = t285 * -69.25000000000001;
-    let t348 = t280 * -69.25000000000001;
-    let t350 = t330 + t340;
-    let t351 = t331 + t343;
-    let t352 = t332 + t346;
-    let t353 = t347 + t350;
-    let t354 = t352 - t348;
-    let t355 = -0.235 * t308;
-    let t357 = -0.235 * t288;
-    let t358 = t292 * t357;
-    let t359 = t308 * t355;
-    let t360 = -t359;
-    let t361 = t288 * t357;
-    let t362 = t360 - t361;
-    let t363 = t292 * t355;
-    let t365 = -0.235 * t301;
-    let t367 = -0.235 * t306;
-    let t368 = t280 - t365;
-    let t369 = t285 + t367;
-    let t370 = t358 + t368;
-    let t371 = t284 + t362;
-    let t372 = t363 + t369;
-    let t376 = c_32 * t370;
-    let t377 = s_32 * t372;
-    let t379 = t376 - t377;
-    let t380 = s_32 * t288;
-    let t381 = c_32 * t308;
-    let t382 = t380 + t381;
-    let t383 = c_32 * t288;
-    let t384 = s_32 * t308;
-    let t386 = t383 - t384;
-    let t387 = s_32 * t306;
-    let t388 = c_32 * t301;
-    let t389 = t387 + t388;
-    let t390 = c_32 * t306;
-    let t391 = s_32 * t301;
-    let t393 = t390 - t391;
-    let t394 = qd6 * t386;
-    let t396 = qd6 * t382;
-    let t398 = t389 + t394;
-    let t399 = t393 - t396;
-    let t400 = qd6 + t292;
-    let t406 = t307 * 3.0;
-    let t407 = t399 * 3.0;
-    let t409 = t400 * 3.0;
-    let t410 = t386 * 3.0;
-    let t412 = t386 * t410;
-    let t413 = -t412;
-    let t414 = t400 * t409;
-    let t415 = t413 - t414;
-    let t416 = t382 * t410;
-    let t418 = t382 * t409;
-    let t419 = t406 + t416;
-    let t420 = t418 - t407;
-    let t421 = t398 * -40.500000000000014;
-    let t422 = t399 * 11.6;
-    let t423 = t307 * 0.895;
-    let t424 = t421 + t422;
-    let t425 = t423 + t424;
-    let t426 = t398 * 11.6;
-    let t427 = t398 * 0.895;
-    let t428 = t307 * 23.4;
+    let (s_7, c_7) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let (s_23, c_23) = libm::sincos(q6);
+    let t35 = qd1 * qd1;
+    let t37 = 0.5 * t35;
+    let t38 = c_7 * t37;
+    let t39 = s_7 * 9.81;
+    let t40 = t38 + t39;
+    let t41 = s_7 * t37;
+    let t42 = c_7 * 9.81;
+    let t43 = t41 - t42;
+    let t44 = s_7 * qd1;
+    let t45 = c_7 * qd1;
+    let t46 = qd2 * t45;
+    let t47 = qd2 * t44;
+    let t52 = t45 * t45;
+    let t53 = qd2 * qd2;
+    let t54 = t52 + t53;
+    let t55 = t44 * t45;
+    let t65 = t47 * 2841.0000000000014;
+    let t66 = t46 * 1709.2800000000007;
+    let t67 = t46 * 47.80000000000001;
+    let t68 = t44 * 1709.2800000000007;
+    let t69 = qd2 * 47.80000000000001;
+    let t70 = t68 + t69;
+    let t71 = t44 * 47.80000000000001;
+    let t72 = qd2 * 1735.2700000000004;
+    let t73 = t71 - t72;
+    let t74 = t45 * t73;
+    let t75 = qd2 * t70;
+    let t76 = t44 * t73;
+    let t77 = t75 - t76;
+    let t78 = t45 * t70;
+    let t79 = t43 * 1420.5000000000007;
+    let t80 = t66 + t74;
+    let t81 = t67 - t78;
+    let t82 = t79 - t81;
+    let t83 = 1.3 * t54;
+    let t84 = 1.3 * t55;
+    let t86 = t47 * 2.6;
+    let t87 = t40 + t83;
+    let t88 = t43 + t84;
+    let t89 = s_11 * t87;
+    let t90 = c_11 * t88;
+    let t91 = t89 + t90;
+    let t92 = c_11 * t87;
+    let t93 = s_11 * t88;
+    let t94 = t92 - t93;
+    let t95 = s_11 * t44;
+    let t96 = c_11 * t45;
+    let t97 = t95 - t96;
+    let t98 = c_11 * t44;
+    let t99 = s_11 * t45;
+    let t100 = t98 + t99;
+    let t101 = s_11 * t46;
+    let t102 = c_11 * t47;
+    let t103 = t101 + t102;
+    let t104 = c_11 * t46;
+    let t105 = s_11 * t47;
+    let t106 = t104 - t105;
+    let t107 = qd3 * t100;
+    let t108 = qd3 * t97;
+    let t109 = t103 + t107;
+    let t110 = t106 - t108;
+    let t111 = qd2 + qd3;
+    let t116 = t100 * t100;
+    let t117 = t111 * t111;
+    let t118 = t116 + t117;
+    let t119 = t97 * t100;
+    let t120 = t97 * t111;
+    let t122 = t97 * t97;
+    let t123 = t117 + t122;
+    let t124 = t100 * t111;
+    let t126 = t110 - t120;
+    let t127 = t109 + t124;
+    let t129 = 76.5500000000002 * t118;
+    let t130 = 267.25 * t119;
+    let t131 = t129 - t130;
+    let t132 = 76.5500000000002 * t119;
+    let t133 = 267.25 * t123;
+    let t134 = t132 - t133;
+    let t135 = 76.5500000000002 * t126;
+    let t136 = 267.25 * t127;
+    let t137 = t135 - t136;
+    let t138 = t109 * 351.81671999999986;
+    let t139 = t97 * 351.81671999999986;
+    let t140 = t111 * 412.2572200000001;
+    let t141 = t100 * t140;
+    let t142 = t111 * t139;
+    let t143 = t97 * t140;
+    let t144 = t142 - t143;
+    let t145 = t100 * t139;
+    let t147 = t47 * 694.85;
+    let t149 = t47 * 199.0300000000005;
+    let t150 = t94 * 76.5500000000002;
+    let t151 = t91 * 267.25;
+    let t152 = t150 - t151;
+    let t153 = t138 + t141;
+    let t154 = t147 + t153;
+    let t155 = t144 - t149;
+    let t156 = t145 + t152;
+    let t157 = 0.055 * t118;
+    let t158 = 1.025 * t119;
+    let t159 = t157 - t158;
+    let t160 = 0.055 * t119;
+    let t161 = 1.025 * t123;
+    let t162 = t160 - t161;
+    let t163 = 0.055 * t126;
+    let t164 = 1.025 * t127;
+    let t165 = t163 - t164;
+    let t166 = t91 + t159;
+    let t167 = t94 - t162;
+    let t168 = t86 - t165;
+    let t169 = c_16 * t166;
+    let t170 = s_16 * t168;
+    let t171 = t169 - t170;
+    let t172 = s_16 * t166;
+    let t173 = c_16 * t168;
+    let t174 = t172 + t173;
+    let t175 = c_16 * t97;
+    let t176 = s_16 * t111;
+    let t177 = t175 + t176;
+    let t178 = s_16 * t97;
+    let t179 = c_16 * t111;
+    let t180 = t178 - t179;
+    let t181 = c_16 * t109;
+    let t182 = s_16 * t109;
+    let t183 = qd4 * t180;
+    let t184 = qd4 * t177;
+    let t185 = t181 - t183;
+    let t186 = t182 + t184;
+    let t187 = qd4 - t100;
+    let t192 = t187 * t187;
+    let t194 = t177 * t180;
+    let t195 = t110 - t194;
+    let t199 = t177 * t177;
+    let t200 = t192 + t199;
+    let t201 = t180 * t187;
+    let t204 = t185 - t201;
+    let t206 = 1.8 * t195;
+    let t207 = 1.8 * t200;
+    let t208 = 1.8 * t204;
+    let t209 = t185 * 97.01728000000003;
+    let t210 = t110 * 142.50000000000006;
+    let t211 = t177 * 97.01728000000003;
+    let t212 = t187 * 142.50000000000006;
+    let t213 = t180 * t212;
+    let t214 = t187 * t211;
+    let t215 = t177 * t212;
+    let t216 = t214 - t215;
+    let t217 = t180 * t211;
+    let t218 = t167 * 1.8;
+    let t219 = t171 * 1.8;
+    let t220 = t209 - t213;
+    let t221 = t210 - t217;
+    let t222 = t218 - t220;
+    let t223 = t219 + t221;
+    let t224 = c_19 * t171;
+    let t225 = s_19 * t167;
+    let t226 = t224 + t225;
+    let t227 = s_19 * t171;
+    let t228 = c_19 * t167;
+    let t229 = t227 - t228;
+    let t230 = c_19 * t177;
+    let t231 = s_19 * t187;
+    let t232 = t230 - t231;
+    let t233 = s_19 * t177;
+    let t234 = c_19 * t187;
+    let t235 = t233 + t234;
+    let t236 = c_19 * t185;
+    let t237 = s_19 * t110;
+    let t238 = t236 + t237;
+    let t239 = s_19 * t185;
+    let t240 = c_19 * t110;
+    let t241 = t239 - t240;
+    let t242 = qd5 * t235;
+    let t243 = qd5 * t232;
+    let t244 = t238 - t242;
+    let t245 = t241 + t243;
+    let t246 = qd5 - t180;
+    let t252 = t246 * t246;
+    let t254 = t232 * t235;
+    let t255 = t186 - t254;
+    let t259 = t232 * t232;
+    let t260 = t252 + t259;
+    let t261 = t235 * t246;
+    let t264 = t244 - t261;
+    let t266 = 69.25000000000001 * t255;
+    let t267 = 69.25000000000001 * t260;
+    let t268 = 69.25000000000001 * t264;
+    let t269 = t244 * 16.799999999999976;
+    let t270 = t245 * 17.1;
+    let t271 = t269 + t270;
+    let t272 = t244 * 17.1;
+    let t273 = t186 * 170.88375000000002;
+    let t274 = t232 * 16.799999999999976;
+    let t275 = t235 * 17.1;
+    let t276 = t274 + t275;
+    let t277 = t232 * 17.1;
+    let t278 = t246 * 170.88375000000002;
+    let t279 = t235 * t278;
+    let t280 = t246 * t277;
+    let t281 = t279 + t280;
+    let t282 = t246 * t276;
+    let t283 = t232 * t278;
+    let t284 = t282 + t283;
+    let t285 = t232 * t277;
+    let t286 = t235 * t276;
+    let t287 = t285 - t286;
+    let t288 = t174 * 69.25000000000001;
+    let t289 = t226 * 69.25000000000001;
+    let t290 = t271 + t281;
+    let t291 = t272 - t284;
+    let t292 = t273 - t287;
+    let t293 = t288 - t290;
+    let t294 = t289 - t292;
+    let t295 = 0.235 * t255;
+    let t296 = 0.235 * t260;
+    let t297 = 0.235 * t264;
+    let t298 = t226 - t295;
+    let t299 = t229 - t296;
+    let t300 = t174 + t297;
+    let t304 = c_23 * t298;
+    let t305 = s_23 * t300;
+    let t306 = t304 - t305;
+    let t307 = s_23 * t232;
+    let t308 = c_23 * t246;
+    let t309 = t307 - t308;
+    let t310 = c_23 * t232;
+    let t311 = s_23 * t246;
+    let t312 = t310 + t311;
+    let t313 = s_23 * t244;
+    let t314 = c_23 * t186;
+    let t315 = t313 + t314;
+    let t316 = c_23 * t244;
+    let t317 = s_23 * t186;
+    let t318 = t316 - t317;
+    let t319 = qd6 * t312;
+    let t320 = qd6 * t309;
+    let t321 = t315 + t319;
+    let t322 = t318 - t320;
+    let t323 = qd6 + t235;
+    let t329 = t312 * t312;
+    let t330 = t323 * t323;
+    let t331 = t329 + t330;
+    let t332 = t309 * t312;
+    let t334 = t309 * t323;
+    let t336 = t245 + t332;
+    let t341 = t322 - t334;
+    let t344 = 3.0 * t331;
+    let t345 = 3.0 * t336;
+    let t346 = 3.0 * t341;
+    let t347 = t321 * 40.500000000000014;
+    let t348 = t322 * 11.6;
+    let t349 = t245 * 0.895;
+    let t350 = t347 - t348;
+    let t351 = t349 + t350;
+    let t352 = t321 * 11.6;
+    let t353 = t321 * 0.895;
+    let t354 = t245 * 23.4;
+    let t355 = t353 - t354;
+    let t356 = t309 * 40.500000000000014;
+    let t357 = t312 * 11.6;
+    let t358 = t323 * 0.895;
+    let t359 = t356 - t357;
+    let t360 = t358 + t359;
+    let t361 = t309 * 11.6;
+    let t362 = t309 * 0.895;
+    let t363 = t323 * 23.4;
+    let t364 = t362 - t363;
+    let t365 = t312 * t364;
+    let t366 = t323 * t361;
+    let t367 = t365 + t366;
+    let t368 = t323 * t360;
+    let t369 = t309 * t364;
+    let t370 = t368 - t369;
+    let t371 = t309 * t361;
+    let t372 = t312 * t360;
+    let t373 = t371 + t372;
+    let t374 = t299 * 3.0;
+    let t375 = t306 * 3.0;
+    let t376 = t351 + t367;
+    let t377 = t352 - t370;
+    let t378 = t355 - t373;
+    let t379 = t374 - t377;
+    let t380 = t375 - t378;
+    let t387 = s_23 * t344;
+    let t388 = c_23 * t345;
+    let t389 = t387 - t388;
+    let t390 = c_23 * t344;
+    let t391 = s_23 * t345;
+    let t392 = t390 + t391;
+    let t393 = s_23 * t376;
+    let t394 = c_23 * t379;
+    let t395 = t393 + t394;
+    let t396 = c_23 * t376;
+    let t397 = s_23 * t379;
+    let t398 = t396 - t397;
+    let t399 = 0.235 * t392;
+    let t400 = 0.235 * t389;
+    let t401 = t395 + t399;
+    let t402 = t398 - t400;
+    let t403 = t266 + t389;
+    let t404 = t267 + t346;
+    let t405 = t268 - t392;
+    let t406 = t293 - t401;
+    let t407 = t291 - t380;
+    let t408 = t294 + t402;
+    let t409 = c_19 * t403;
+    let t410 = s_19 * t404;
+    let t411 = t409 + t410;
+    let t412 = s_19 * t403;
+    let t413 = c_19 * t404;
+    let t414 = t412 - t413;
+    let t415 = c_19 * t406;
+    let t416 = s_19 * t407;
+    let t417 = t415 - t416;
+    let t418 = s_19 * t406;
+    let t419 = c_19 * t407;
+    let t420 = t418 + t419;
+    let t421 = t206 - t411;
+    let t422 = t207 + t405;
+    let t423 = t208 + t414;
+    let t424 = t222 - t417;
+    let t425 = t216 + t408;
+    let t426 = t223 + t420;
+    let t427 = c_16 * t421;
+    let t428 = s_16 * t422;
     let t429 = t427 + t428;
-    let t430 = t382 * -40.500000000000014;
-    let t431 = t386 * 11.6;
-    let t432 = t400 * 0.895;
-    let t433 = t430 + t431;
-    let t434 = t432 + t433;
-    let t435 = t382 * 11.6;
-    let t436 = t382 * 0.895;
-    let t437 = t400 * 23.4;
-    let t438 = t436 + t437;
-    let t439 = t386 * t438;
-    let t440 = t400 * t435;
-    let t441 = t439 - t440;
-    let t442 = t400 * t434;
-    let t443 = t382 * t438;
-    let t444 = t442 - t443;
-    let t445 = t382 * t435;
-    let t446 = t386 * t434;
-    let t447 = t445 - t446;
-    let t448 = t371 * 3.0;
-    let t450 = t379 * 3.0;
-    let t451 = t425 + t441;
-    let t452 = t426 + t444;
-    let t453 = t429 + t447;
-    let t454 = t452 - t448;
-    let t455 = t450 + t453;
-    let t474 = s_32 * t415;
-    let t475 = c_32 * t419;
-    let t476 = t474 + t475;
-    let t477 = c_32 * t415;
-    let t478 = s_32 * t419;
-    let t480 = t477 - t478;
-    let t481 = s_32 * t451;
-    let t482 = c_32 * t454;
-    let t483 = t481 + t482;
-    let t484 = c_32 * t451;
-    let t485 = s_32 * t454;
-    let t487 = t484 - t485;
-    let t488 = -0.235 * t480;
-    let t489 = -0.235 * t476;
-    let t491 = t483 + t488;
-    let t492 = t487 - t489;
-    let t493 = t326 + t476;
-    let t494 = t323 + t420;
-    let t495 = t327 + t480;
-    let t496 = t353 + t491;
-    let t497 = t351 + t455;
-    let t498 = t354 + t492;
-    let t499 = c_27 * t493;
-    let t500 = s_27 * t494;
-    let t502 = t499 - t500;
-    let t504 = s_27 * t493;
-    let t505 = c_27 * t494;
-    let t506 = t504 + t505;
-    let t507 = c_27 * t496;
-    let t508 = s_27 * t497;
-    let t510 = t507 - t508;
-    let t512 = s_27 * t496;
-    let t513 = c_27 * t497;
-    let t514 = t512 + t513;
-    let t515 = t259 + t502;
-    let t516 = t256 - t495;
-    let t517 = t260 + t506;
-    let t518 = t276 + t510;
-    let t519 = t268 - t498;
-    let t520 = t277 + t514;
-    let t521 = c_22 * t515;
-    let t522 = s_22 * t516;
-    let t524 = t521 - t522;
-    let t525 = s_22 * t515;
-    let t526 = -t525;
-    let t527 = c_22 * t516;
-    let t529 = t526 - t527;
-    let t530 = c_22 * t518;
-    let t531 = s_22 * t519;
-    let t533 = t530 - t531;
-    let t534 = s_22 * t518;
-    let t535 = -t534;
-    let t536 = c_22 * t519;
-    let t538 = t535 - t536;
-    let t539 = -1.025 * t529;
-    let t540 = -0.055 * t529;
-    let t542 = -0.055 * t517;
-    let t543 = -1.025 * t524;
-    let t544 = t542 - t543;
-    let t545 = t533 + t539;
-    let t546 = t520 - t540;
-    let t547 = t538 + t544;
-    let t548 = t163 + t524;
-    let t549 = t167 + t517;
-    let t550 = t172 + t529;
-    let t551 = t189 + t545;
-    let t552 = t190 + t546;
-    let t553 = t191 + t547;
-    let t559 = c_15 * t548;
-    let t560 = s_15 * t549;
-    let t562 = t559 - t560;
-    let t563 = s_15 * t551;
-    let t564 = -t563;
-    let t565 = c_15 * t552;
-    let t567 = t564 - t565;
-    let t568 = c_15 * t551;
-    let t569 = s_15 * t552;
-    let t571 = t568 - t569;
-    let t572 = 1.3 * t550;
-    let t574 = 1.3 * t562;
-    let t575 = t571 - t572;
-    let t576 = t553 + t574;
-    let t579 = t80 + t550;
-    let t580 = t96 + t567;
-    let t581 = t92 + t575;
-    let t582 = t98 + t576;
-    let t596 = s_10 * t580;
-    let t597 = c_10 * t581;
-    let t598 = t596 + t597;
-    let t601 = 0.5 * t579;
-    let t604 = t598 - t601;
-    [t604, t582, t553, t520, t498, t455]
+    let t430 = s_16 * t421;
+    let t431 = c_16 * t422;
+    let t432 = t430 - t431;
+    let t433 = c_16 * t424;
+    let t434 = s_16 * t425;
+    let t435 = t433 + t434;
+    let t436 = s_16 * t424;
+    let t437 = c_16 * t425;
+    let t438 = t436 - t437;
+    let t439 = 1.025 * t432;
+    let t440 = 0.055 * t432;
+    let t441 = 0.055 * t423;
+    let t442 = 1.025 * t429;
+    let t443 = t441 + t442;
+    let t444 = t435 + t439;
+    let t445 = t426 + t440;
+    let t446 = t438 - t443;
+    let t447 = t131 + t429;
+    let t448 = t134 + t423;
+    let t449 = t137 + t432;
+    let t450 = t154 - t444;
+    let t451 = t155 + t445;
+    let t452 = t156 + t446;
+    let t456 = c_11 * t447;
+    let t457 = s_11 * t448;
+    let t458 = t456 + t457;
+    let t459 = s_11 * t450;
+    let t460 = c_11 * t451;
+    let t461 = t459 + t460;
+    let t462 = c_11 * t450;
+    let t463 = s_11 * t451;
+    let t464 = t462 - t463;
+    let t465 = 1.3 * t449;
+    let t466 = 1.3 * t458;
+    let t467 = t464 - t465;
+    let t468 = t452 - t466;
+    let t471 = t65 - t449;
+    let t472 = t80 - t461;
+    let t473 = t77 + t467;
+    let t474 = t82 - t468;
+    let t484 = s_7 * t472;
+    let t485 = c_7 * t473;
+    let t486 = t484 + t485;
+    let t488 = 0.5 * t471;
+    let t490 = t486 + t488;
+    [-t490, t474, -t452, -t426, t408, t380]
 }
 /// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`.
 #[inline]
@@ -987,515 +851,1110 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-    let (s_10, c_10) = libm::sincos(q2);
-    let (s_15, c_15) = libm::sincos(q3);
-    let (s_22, c_22) = libm::sincos(q4);
-    let (s_27, c_27) = libm::sincos(q5);
-    let (s_32, c_32) = libm::sincos(q6);
-    let t52 = qdd1 * 2244.400250000001;
-    let t54 = 0.5 * qd1;
-    let t55 = qd1 * t54;
-    let t57 = 0.5 * qdd1;
-    let t58 = c_10 * t55;
-    let t60 = s_10 * -9.81;
-    let t61 = t60 - t58;
-    let t62 = s_10 * t55;
-    let t64 = c_10 * -9.81;
-    let t65 = t62 + t64;
-    let t66 = -t57;
-    let t67 = s_10 * qd1;
-    let t68 = c_10 * qd1;
-    let t69 = s_10 * qdd1;
-    let t70 = c_10 * qdd1;
-    let t71 = qd2 * t68;
-    let t73 = qd2 * t67;
-    let t75 = t69 + t71;
-    let t76 = t70 - t73;
-    let t82 = t76 * 1420.5000000000007;
-    let t84 = qd2 * 1420.5000000000007;
-    let t93 = t67 * t84;
-    let t95 = t93 - t82;
-    let t96 = t75 * -1709.2800000000007;
-    let t97 = qdd2 * -47.80000000000001;
-    let t98 = t96 + t97;
-    let t99 = t75 * -47.80000000000001;
-    let t100 = qdd2 * 1735.2700000000004;
-    let t101 = t99 + t100;
-    let t102 = t67 * -1709.2800000000007;
-    let t103 = qd2 * -47.80000000000001;
-    let t104 = t102 + t103;
-    let t105 = t67 * -47.80000000000001;
-    let t106 = qd2 * 1735.2700000000004;
-    let t107 = t105 + t106;
-    let t108 = t68 * t107;
-    let t109 = qd2 * t104;
-    let t110 = t67 * t107;
-    let t111 = t109 - t110;
-    let t112 = t68 * t104;
-    let t114 = t57 * 1420.5000000000007;
-    let t116 = t65 * 1420.5000000000007;
-    let t117 = t98 + t108;
-    let t118 = t101 - t112;
-    let t119 = t111 + t114;
-    let t120 = t116 + t118;
-    let t121 = 1.3 * qd2;
-    let t122 = 1.3 * t68;
-    let t124 = t68 * t122;
-    let t125 = -t124;
-    let t126 = qd2 * t121;
-    let t127 = t125 - t126;
-    let t128 = t67 * t122;
-    let t130 = t67 * t121;
-    let t131 = 1.3 * qdd2;
-    let t132 = 1.3 * t76;
-    let t134 = t65 + t131;
-    let t135 = t66 - t132;
-    let t136 = t61 + t127;
-    let t137 = t128 + t134;
-    let t138 = t130 + t135;
-    let t139 = s_15 * t136;
-    let t141 = c_15 * t137;
-    let t142 = t141 - t139;
-    let t143 = c_15 * t136;
-    let t144 = -t143;
-    let t145 = s_15 * t137;
-    let t147 = t144 - t145;
-    let t148 = s_15 * t67;
-    let t150 = c_15 * t68;
-    let t151 = t150 - t148;
-    let t152 = c_15 * t67;
-    let t153 = -t152;
-    let t154 = s_15 * t68;
-    let t156 = t153 - t154;
-    let t157 = s_15 * t75;
-    let t159 = c_15 * t76;
-    let t160 = t159 - t157;
-    let t161 = c_15 * t75;
-    let t162 = -t161;
-    let t163 = s_15 * t76;
-    let t165 = t162 - t163;
-    let t166 = qd3 * t156;
-    let t167 = t148 - t150;
-    let t168 = qd3 * t167;
-    let t169 = t160 + t166;
-    let t170 = t165 + t168;
-    let t171 = qdd2 + qdd3;
-    let t172 = qd2 + qd3;
-    let t179 = t171 * -267.25;
-    let t181 = t171 * -76.5500000000002;
-    let t182 = t169 * -267.25;
-    let t183 = t170 * -76.5500000000002;
-    let t184 = t182 - t183;
-    let t185 = t172 * -267.25;
-    let t187 = t172 * -76.5500000000002;
-    let t188 = t151 * -267.25;
-    let t189 = t156 * -76.5500000000002;
-    let t190 = t188 - t189;
-    let t191 = t156 * t190;
-    let t192 = t172 * t187;
+    let (s_7, c_7) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let (s_23, c_23) = libm::sincos(q6);
+    let t41 = qd1 * qd1;
+    let t42 = qdd1 * 2244.400250000001;
+    let t44 = 0.5 * t41;
+    let t45 = 0.5 * qdd1;
+    let t46 = c_7 * t44;
+    let t47 = s_7 * 9.81;
+    let t48 = t46 + t47;
+    let t49 = s_7 * t44;
+    let t50 = c_7 * 9.81;
+    let t51 = t49 - t50;
+    let t52 = s_7 * qd1;
+    let t53 = c_7 * qd1;
+    let t54 = s_7 * qdd1;
+    let t55 = c_7 * qdd1;
+    let t56 = qd2 * t53;
+    let t57 = qd2 * t52;
+    let t58 = t54 + t56;
+    let t59 = t55 - t57;
+    let t64 = t53 * t53;
+    let t65 = qd2 * qd2;
+    let t66 = t64 + t65;
+    let t67 = t52 * t53;
+    let t69 = qdd2 + t67;
+    let t72 = t57 - t59;
+    let t77 = 1420.5000000000007 * t72;
+    let t78 = t58 * 1709.2800000000007;
+    let t79 = qdd2 * 47.80000000000001;
+    let t80 = t78 + t79;
+    let t81 = t58 * 47.80000000000001;
+    let t82 = qdd2 * 1735.2700000000004;
+    let t83 = t81 - t82;
+    let t84 = t52 * 1709.2800000000007;
+    let t85 = qd2 * 47.80000000000001;
+    let t86 = t84 + t85;
+    let t87 = t52 * 47.80000000000001;
+    let t88 = qd2 * 1735.2700000000004;
+    let t89 = t87 - t88;
+    let t90 = t53 * t89;
+    let t91 = qd2 * t86;
+    let t92 = t52 * t89;
+    let t93 = t91 - t92;
+    let t94 = t53 * t86;
+    let t96 = qdd1 * 710.2500000000003;
+    let t97 = t51 * 1420.5000000000007;
+    let t98 = t80 + t90;
+    let t99 = t83 - t94;
+    let t100 = t93 - t96;
+    let t101 = t97 - t99;
+    let t102 = 1.3 * t66;
+    let t103 = 1.3 * t69;
+    let t104 = 1.3 * t72;
+    let t105 = t48 + t102;
+    let t106 = t51 + t103;
+    let t107 = t45 - t104;
+    let t108 = s_11 * t105;
+    let t109 = c_11 * t106;
+    let t110 = t108 + t109;
+    let t111 = c_11 * t105;
+    let t112 = s_11 * t106;
+    let t113 = t111 - t112;
+    let t114 = s_11 * t52;
+    let t115 = c_11 * t53;
+    let t116 = t114 - t115;
+    let t117 = c_11 * t52;
+    let t118 = s_11 * t53;
+    let t119 = t117 + t118;
+    let t120 = s_11 * t58;
+    let t121 = c_11 * t59;
+    let t122 = t120 - t121;
+    let t123 = c_11 * t58;
+    let t124 = s_11 * t59;
+    let t125 = t123 + t124;
+    let t126 = qd3 * t119;
+    let t127 = qd3 * t116;
+    let t128 = t122 + t126;
+    let t129 = t125 - t127;
+    let t130 = qdd2 + qdd3;
+    let t131 = qd2 + qd3;
+    let t138 = t119 * t119;
+    let t139 = t131 * t131;
+    let t140 = t138 + t139;
+    let t141 = t116 * t119;
+    let t142 = t130 - t141;
+    let t143 = t116 * t131;
+    let t145 = t130 + t141;
+    let t146 = t116 * t116;
+    let t147 = t139 + t146;
+    let t148 = t119 * t131;
+    let t150 = t129 - t143;
+    let t151 = t128 + t148;
+    let t153 = 76.5500000000002 * t140;
+    let t154 = 267.25 * t142;
+    let t155 = t153 + t154;
+    let t156 = 76.5500000000002 * t145;
+    let t157 = 267.25 * t147;
+    let t158 = t156 - t157;
+    let t159 = 76.5500000000002 * t150;
+    let t160 = 267.25 * t151;
+    let t161 = t159 - t160;
+    let t162 = t128 * 351.81671999999986;
+    let t163 = t130 * 1.6199999999999999;
+    let t164 = t162 - t163;
+    let t165 = t130 * 2.4299999999999997;
+    let t166 = t128 * 1.6199999999999999;
+    let t167 = t129 * 2.4299999999999997;
+    let t168 = t130 * 412.2572200000001;
+    let t169 = t166 - t167;
+    let t170 = t168 - t169;
+    let t171 = t116 * 351.81671999999986;
+    let t172 = t131 * 1.6199999999999999;
+    let t173 = t171 - t172;
+    let t174 = t131 * 2.4299999999999997;
+    let t175 = t116 * 1.6199999999999999;
+    let t176 = t119 * 2.4299999999999997;
+    let t177 = t131 * 412.2572200000001;
+    let t178 = t175 - t176;
+    let t179 = t177 - t178;
+    let t180 = t119 * t179;
+    let t181 = t131 * t174;
+    let t182 = t180 - t181;
+    let t183 = t131 * t173;
+    let t184 = t116 * t179;
+    let t185 = t183 - t184;
+    let t186 = t116 * t174;
+    let t187 = t119 * t173;
+    let t188 = t186 - t187;
+    let t189 = t107 * 267.25;
+    let t190 = t107 * 76.5500000000002;
+    let t191 = t113 * 76.5500000000002;
+    let t192 = t110 * 267.25;
     let t193 = t191 - t192;
-    let t194 = t172 * t185;
-    let t195 = -t194;
-    let t196 = t151 * t190;
-    let t197 = t195 - t196;
-    let t198 = t151 * t187;
-    let t199 = t156 * t185;
-    let t201 = t198 + t199;
-    let t202 = t193 - t179;
-    let t203 = t181 + t197;
-    let t204 = t184 + t201;
-    let t205 = t169 * 351.81671999999986;
-    let t206 = t171 * 1.6199999999999999;
-    let t207 = t205 + t206;
-    let t208 = t171 * -2.4299999999999997;
-    let t209 = t169 * 1.6199999999999999;
-    let t210 = t170 * -2.4299999999999997;
-    let t211 = t171 * 412.2572200000001;
-    let t212 = t209 + t210;
-    let t213 = t211 + t212;
-    let t214 = t151 * 351.81671999999986;
-    let t215 = t172 * 1.6199999999999999;
-    let t216 = t214 + t215;
-    let t217 = t172 * -2.4299999999999997;
-    let t218 = t151 * 1.6199999999999999;
-    let t219 = t156 * -2.4299999999999997;
-    let t220 = t172 * 412.2572200000001;
-    let t221 = t218 + t219;
-    let t222 = t220 + t221;
-    let t223 = t156 * t222;
-    let t224 = t172 * t217;
-    let t225 = t223 - t224;
-    let t226 = t172 * t216;
-    let t227 = t151 * t222;
-    let t228 = t226 - t227;
-    let t229 = t151 * t217;
-    let t230 = t156 * t216;
-    let t231 = t229 - t230;
-    let t232 = t138 * -267.25;
-    let t233 = t138 * -76.5500000000002;
-    let t235 = t147 * -76.5500000000002;
-    let t236 = t142 * -267.25;
-    let t237 = t235 - t236;
-    let t238 = t207 + t225;
-    let t239 = t208 + t228;
-    let t240 = t213 + t231;
-    let t241 = t232 + t238;
-    let t242 = t239 - t233;
-    let t243 = t237 + t240;
-    let t244 = -1.025 * t172;
-    let t246 = -0.055 * t172;
-    let t247 = -1.025 * t151;
-    let t248 = -0.055 * t156;
-    let t249 = t247 - t248;
-    let t250 = t156 * t249;
-    let t251 = t172 * t246;
-    let t252 = t250 - t251;
-    let t253 = t172 * t244;
-    let t254 = -t253;
-    let t255 = t151 * t249;
-    let t256 = t254 - t255;
-    let t257 = t151 * t246;
-    let t258 = t156 * t244;
-    let t260 = t257 + t258;
-    let t261 = -1.025 * t171;
-    let t263 = -0.055 * t171;
-    let t264 = -1.025 * t169;
-    let t265 = -0.055 * t170;
-    let t266 = t264 - t265;
-    let t267 = t142 - t261;
-    let t268 = t147 + t263;
-    let t269 = t138 + t266;
-    let t270 = t252 + t267;
-    let t271 = t256 + t268;
-    let t272 = t260 + t269;
-    let t273 = c_22 * t270;
-    let t274 = s_22 * t272;
-    let t276 = t273 - t274;
-    let t277 = s_22 * t270;
-    let t278 = -t277;
-    let t279 = c_22 * t272;
-    let t281 = t278 - t279;
-    let t282 = c_22 * t151;
-    let t283 = s_22 * t172;
-    let t285 = t282 - t283;
-    let t286 = s_22 * t151;
-    let t287 = -t286;
-    let t288 = c_22 * t172;
-    let t290 = t287 - t288;
-    let t291 = c_22 * t169;
-    let t292 = s_22 * t171;
-    let t294 = t291 - t292;
-    let t295 = s_22 * t169;
-    let t296 = -t295;
-    let t297 = c_22 * t171;
-    let t299 = t296 - t297;
-    let t300 = qd4 * t290;
-    let t301 = t283 - t282;
-    let t302 = qd4 * t301;
-    let t303 = t294 + t300;
-    let t304 = t299 + t302;
-    let t305 = qdd4 + t170;
-    let t306 = qd4 + t156;
-    let t313 = t305 * 1.8;
-    let t315 = t305 * 0.36;
-    let t316 = t303 * 1.8;
-    let t317 = t304 * 0.36;
+    let t194 = t164 + t182;
+    let t195 = t165 + t185;
+    let t196 = t170 + t188;
+    let t197 = t189 - t194;
+    let t198 = t190 + t195;
+    let t199 = t193 - t196;
+    let t200 = 0.055 * t140;
+    let t201 = 1.025 * t142;
+    let t202 = t200 + t201;
+    let t203 = 0.055 * t145;
+    let t204 = 1.025 * t147;
+    let t205 = t203 - t204;
+    let t206 = 0.055 * t150;
+    let t207 = 1.025 * t151;
+    let t208 = t206 - t207;
+    let t209 = t110 + t202;
+    let t210 = t113 - t205;
+    let t211 = t107 + t208;
+    let t212 = c_16 * t209;
+    let t213 = s_16 * t211;
+    let t214 = t212 + t213;
+    let t215 = s_16 * t209;
+    let t216 = c_16 * t211;
+    let t217 = t215 - t216;
+    let t218 = c_16 * t116;
+    let t219 = s_16 * t131;
+    let t220 = t218 + t219;
+    let t221 = s_16 * t116;
+    let t222 = c_16 * t131;
+    let t223 = t221 - t222;
+    let t224 = c_16 * t128;
+    let t225 = s_16 * t130;
+    let t226 = t224 + t225;
+    let t227 = s_16 * t128;
+    let t228 = c_16 * t130;
+    let t229 = t227 - t228;
+    let t230 = qd4 * t223;
+    let t231 = qd4 * t220;
+    let t232 = t226 - t230;
+    let t233 = t229 + t231;
+    let t234 = qdd4 - t129;
+    let t235 = qd4 - t119;
+    let t242 = t223 * t223;
+    let t243 = t235 * t235;
+    let t244 = t242 + t243;
+    let t245 = t220 * t223;
+    let t246 = t234 + t245;
+    let t247 = t220 * t235;
+    let t249 = t234 - t245;
+    let t250 = t220 * t220;
+    let t251 = t243 + t250;
+    let t252 = t223 * t235;
+    let t254 = t233 + t247;
+    let t255 = t232 - t252;
+    let t257 = 0.36 * t244;
+    let t258 = 1.8 * t246;
+    let t259 = t257 + t258;
+    let t260 = 0.36 * t249;
+    let t261 = 1.8 * t251;
+    let t262 = t260 - t261;
+    let t263 = 0.36 * t254;
+    let t264 = 1.8 * t255;
+    let t265 = t263 + t264;
+    let t266 = t232 * 97.01728000000003;
+    let t267 = t234 * 0.14400000000000002;
+    let t268 = t266 + t267;
+    let t269 = t234 * 0.72;
+    let t270 = t232 * 0.14400000000000002;
+    let t271 = t233 * 0.72;
+    let t272 = t234 * 142.50000000000006;
+    let t273 = t270 - t271;
+    let t274 = t272 + t273;
+    let t275 = t220 * 97.01728000000003;
+    let t276 = t235 * 0.14400000000000002;
+    let t277 = t275 + t276;
+    let t278 = t235 * 0.72;
+    let t279 = t220 * 0.14400000000000002;
+    let t280 = t223 * 0.72;
+    let t281 = t235 * 142.50000000000006;
+    let t282 = t279 - t280;
+    let t283 = t281 + t282;
+    let t284 = t223 * t283;
+    let t285 = t235 * t278;
+    let t286 = t284 + t285;
+    let t287 = t235 * t277;
+    let t288 = t220 * t283;
+    let t289 = t287 - t288;
+    let t290 = t220 * t278;
+    let t291 = t223 * t277;
+    let t292 = t290 + t291;
+    let t293 = t210 * 1.8;
+    let t294 = t210 * 0.36;
+    let t295 = t217 * 0.36;
+    let t296 = t214 * 1.8;
+    let t297 = t295 + t296;
+    let t298 = t268 - t286;
+    let t299 = t269 + t289;
+    let t300 = t274 + t292;
+    let t301 = t293 - t298;
+    let t302 = t294 + t299;
+    let t303 = t297 - t300;
+    let t304 = c_19 * t214;
+    let t305 = s_19 * t210;
+    let t306 = t304 + t305;
+    let t307 = s_19 * t214;
+    let t308 = c_19 * t210;
+    let t309 = t307 - t308;
+    let t310 = c_19 * t220;
+    let t311 = s_19 * t235;
+    let t312 = t310 - t311;
+    let t313 = s_19 * t220;
+    let t314 = c_19 * t235;
+    let t315 = t313 + t314;
+    let t316 = c_19 * t232;
+    let t317 = s_19 * t234;
     let t318 = t316 - t317;
-    let t319 = t306 * 1.8;
-    let t321 = t306 * 0.36;
-    let t322 = t285 * 1.8;
-    let t323 = t290 * 0.36;
-    let t324 = t322 - t323;
-    let t325 = t290 * t324;
-    let t326 = t306 * t321;
-    let t327 = t325 - t326;
-    let t328 = t306 * t319;
-    let t329 = -t328;
-    let t330 = t285 * t324;
-    let t331 = t329 - t330;
-    let t332 = t285 * t321;
-    let t333 = t290 * t319;
-    let t335 = t332 + t333;
-    let t336 = t327 - t313;
-    let t337 = t315 + t331;
-    let t338 = t318 + t335;
-    let t339 = t303 * 97.01728000000003;
-    let t340 = t305 * -0.14400000000000002;
-    let t341 = t339 + t340;
-    let t342 = t305 * -0.72;
-    let t343 = t303 * -0.14400000000000002;
-    let t344 = t304 * -0.72;
-    let t345 = t305 * 142.50000000000006;
-    let t346 = t343 + t344;
-    let t347 = t345 + t346;
-    let t348 = t285 * 97.01728000000003;
-    let t349 = t306 * -0.14400000000000002;
-    let t350 = t348 + t349;
-    let t351 = t306 * -0.72;
-    let t352 = t285 * -0.14400000000000002;
-    let t353 = t290 * -0.72;
-    let t354 = t306 * 142.50000000000006;
-    let t355 = t352 + t353;
-    let t356 = t354 + t355;
-    let t357 = t290 * t356;
-    let t358 = t306 * t351;
-    let t359 = t357 - t358;
-    let t360 = t306 * t350;
-    let t361 = t285 * t356;
-    let t362 = t360 - t361;
-    let t363 = t285 * t351;
-    let t364 = t290 * t350;
-    let t365 = t363 - t364;
-    let t366 = t271 * 1.8;
-    let t367 = t271 * 0.36;
-    let t369 = t281 * 0.36;
-    let t370 = t276 * 1.8;
-    let t371 = t369 - t370;
-    let t372 = t341 + t359;
-    let t373 = t342 + t362;
-    let t374 = t347 + t365;
-    let t375 = t366 + t372;
-    let t376 = t373 - t367;
-    let t377 = t371 + t374;
-    let t378 = c_27 * t276;
-    let t379 = s_27 * t271;
-    let t380 = t378 + t379;
-    let t381 = s_27 * t276;
-    let t383 = c_27 * t271;
-    let t384 = t383 - t381;
-    let t385 = t279 - t278;
-    let t386 = c_27 * t285;
-    let t387 = s_27 * t306;
-    let t388 = t386 + t387;
-    let t389 = s_27 * t285;
-    let t391 = c_27 * t306;
-    let t392 = t391 - t389;
-    let t393 = t288 - t287;
-    let t394 = c_27 * t303;
-    let t395 = s_27 * t305;
-    let t396 = t394 + t395;
-    let t397 = s_27 * t303;
-    let t399 = c_27 * t305;
-    let t400 = t399 - t397;
-    let t402 = qd5 * t392;
-    let t404 = qd5 * t388;
-    let t406 = t396 + t402;
-    let t407 = t400 - t404;
-    let t408 = qdd5 - t304;
-    let t409 = qd5 + t393;
-    let t414 = t408 * -69.25000000000001;
-    let t416 = t406 * -69.25000000000001;
-    let t417 = t409 * -69.25000000000001;
-    let t419 = t388 * -69.25000000000001;
-    let t420 = t392 * t419;
-    let t421 = t409 * t417;
-    let t422 = -t421;
-    let t423 = t388 * t419;
-    let t424 = t422 - t423;
-    let t425 = t392 * t417;
-    let t427 = t420 - t414;
-    let t428 = t416 + t425;
-    let t429 = t406 * -16.799999999999976;
-    let t430 = t407 * 17.1;
-    let t431 = t429 + t430;
-    let t432 = t406 * 17.1;
-    let t433 = t408 * 170.88375000000002;
-    let t434 = t388 * -16.799999999999976;
-    let t435 = t392 * 17.1;
-    let t436 = t434 + t435;
-    let t437 = t388 * 17.1;
-    let t438 = t409 * 170.88375000000002;
-    let t439 = t392 * t438;
-    let t440 = t409 * t437;
-    let t441 = t439 - t440;
-    let t442 = t409 * t436;
-    let t443 = t388 * t438;
-    let t444 = t442 - t443;
-    let t445 = t388 * t437;
-    let t446 = t392 * t436;
-    let t447 = t445 - t446;
-    let t448 = t385 * -69.25000000000001;
-    let t449 = t380 * -69.25000000000001;
-    let t451 = t431 + t441;
-    let t452 = t432 + t444;
-    let t453 = t433 + t447;
-    let t454 = t448 + t451;
-    let t455 = t453 - t449;
-    let t456 = -0.235 * t409;
-    let t458 = -0.235 * t388;
-    let t459 = t392 * t458;
-    let t460 = t409 * t456;
-    let t461 = -t460;
-    let t462 = t388 * t458;
-    let t463 = t461 - t462;
-    let t464 = t392 * t456;
-    let t466 = -0.235 * t408;
-    let t468 = -0.235 * t406;
-    let t469 = t380 - t466;
-    let t470 = t385 + t468;
-    let t471 = t459 + t469;
-    let t472 = t384 + t463;
-    let t473 = t464 + t470;
-    let t477 = c_32 * t471;
-    let t478 = s_32 * t473;
-    let t480 = t477 - t478;
-    let t481 = s_32 * t388;
-    let t482 = c_32 * t409;
-    let t483 = t481 + t482;
-    let t484 = c_32 * t388;
-    let t485 = s_32 * t409;
-    let t487 = t484 - t485;
-    let t488 = s_32 * t406;
-    let t489 = c_32 * t408;
-    let t490 = t488 + t489;
-    let t491 = c_32 * t406;
-    let t492 = s_32 * t408;
-    let t494 = t491 - t492;
-    let t495 = qd6 * t487;
-    let t497 = qd6 * t483;
-    let t499 = t490 + t495;
-    let t500 = t494 - t497;
-    let t501 = qdd6 + t407;
-    let t502 = qd6 + t392;
-    let t508 = t501 * 3.0;
-    let t509 = t500 * 3.0;
-    let t511 = t502 * 3.0;
-    let t512 = t487 * 3.0;
-    let t514 = t487 * t512;
-    let t515 = -t514;
-    let t516 = t502 * t511;
-    let t517 = t515 - t516;
-    let t518 = t483 * t512;
-    let t520 = t483 * t511;
-    let t521 = t508 + t518;
-    let t522 = t520 - t509;
-    let t523 = t499 * -40.500000000000014;
-    let t524 = t500 * 11.6;
-    let t525 = t501 * 0.895;
-    let t526 = t523 + t524;
-    let t527 = t525 + t526;
-    let t528 = t499 * 11.6;
-    let t529 = t499 * 0.895;
-    let t530 = t501 * 23.4;
-    let t531 = t529 + t530;
-    let t532 = t483 * -40.500000000000014;
-    let t533 = t487 * 11.6;
-    let t534 = t502 * 0.895;
-    let t535 = t532 + t533;
-    let t536 = t534 + t535;
-    let t537 = t483 * 11.6;
-    let t538 = t483 * 0.895;
-    let t539 = t502 * 23.4;
+    let t319 = s_19 * t232;
+    let t320 = c_19 * t234;
+    let t321 = t319 + t320;
+    let t322 = qd5 * t315;
+    let t323 = qd5 * t312;
+    let t324 = t318 - t322;
+    let t325 = t321 + t323;
+    let t326 = qdd5 - t233;
+    let t327 = qd5 - t223;
+    let t333 = t327 * t327;
+    let t335 = t312 * t315;
+    let t336 = t326 + t335;
+    let t340 = t312 * t312;
+    let t341 = t333 + t340;
+    let t342 = t315 * t327;
+    let t345 = t324 - t342;
+    let t347 = 69.25000000000001 * t336;
+    let t348 = 69.25000000000001 * t341;
+    let t349 = 69.25000000000001 * t345;
+    let t350 = t324 * 16.799999999999976;
+    let t351 = t325 * 17.1;
+    let t352 = t350 + t351;
+    let t353 = t324 * 17.1;
+    let t354 = t326 * 170.88375000000002;
+    let t355 = t312 * 16.799999999999976;
+    let t356 = t315 * 17.1;
+    let t357 = t355 + t356;
+    let t358 = t312 * 17.1;
+    let t359 = t327 * 170.88375000000002;
+    let t360 = t315 * t359;
+    let t361 = t327 * t358;
+    let t362 = t360 + t361;
+    let t363 = t327 * t357;
+    let t364 = t312 * t359;
+    let t365 = t363 + t364;
+    let t366 = t312 * t358;
+    let t367 = t315 * t357;
+    let t368 = t366 - t367;
+    let t369 = t217 * 69.25000000000001;
+    let t370 = t306 * 69.25000000000001;
+    let t371 = t352 + t362;
+    let t372 = t353 - t365;
+    let t373 = t354 + t368;
+    let t374 = t369 - t371;
+    let t375 = t370 + t373;
+    let t376 = 0.235 * t336;
+    let t377 = 0.235 * t341;
+    let t378 = 0.235 * t345;
+    let t379 = t306 + t376;
+    let t380 = t309 - t377;
+    let t381 = t217 + t378;
+    let t385 = c_23 * t379;
+    let t386 = s_23 * t381;
+    let t387 = t385 - t386;
+    let t388 = s_23 * t312;
+    let t389 = c_23 * t327;
+    let t390 = t388 - t389;
+    let t391 = c_23 * t312;
+    let t392 = s_23 * t327;
+    let t393 = t391 + t392;
+    let t394 = s_23 * t324;
+    let t395 = c_23 * t326;
+    let t396 = t394 - t395;
+    let t397 = c_23 * t324;
+    let t398 = s_23 * t326;
+    let t399 = t397 + t398;
+    let t400 = qd6 * t393;
+    let t401 = qd6 * t390;
+    let t402 = t396 + t400;
+    let t403 = t399 - t401;
+    let t404 = qdd6 + t325;
+    let t405 = qd6 + t315;
+    let t411 = t393 * t393;
+    let t412 = t405 * t405;
+    let t413 = t411 + t412;
+    let t414 = t390 * t393;
+    let t416 = t390 * t405;
+    let t418 = t404 + t414;
+    let t423 = t403 - t416;
+    let t426 = 3.0 * t413;
+    let t427 = 3.0 * t418;
+    let t428 = 3.0 * t423;
+    let t429 = t402 * 40.500000000000014;
+    let t430 = t403 * 11.6;
+    let t431 = t404 * 0.895;
+    let t432 = t429 - t430;
+    let t433 = t431 + t432;
+    let t434 = t402 * 11.6;
+    let t435 = t402 * 0.895;
+    let t436 = t404 * 23.4;
+    let t437 = t435 - t436;
+    let t438 = t390 * 40.500000000000014;
+    let t439 = t393 * 11.6;
+    let t440 = t405 * 0.895;
+    let t441 = t438 - t439;
+    let t442 = t440 + t441;
+    let t443 = t390 * 11.6;
+    let t444 = t390 * 0.895;
+    let t445 = t405 * 23.4;
+    let t446 = t444 - t445;
+    let t447 = t393 * t446;
+    let t448 = t405 * t443;
+    let t449 = t447 + t448;
+    let t450 = t405 * t442;
+    let t451 = t390 * t446;
+    let t452 = t450 - t451;
+    let t453 = t390 * t443;
+    let t454 = t393 * t442;
+    let t455 = t453 + t454;
+    let t456 = t380 * 3.0;
+    let t457 = t387 * 3.0;
+    let t458 = t433 + t449;
+    let t459 = t434 - t452;
+    let t460 = t437 - t455;
+    let t461 = t456 - t459;
+    let t462 = t457 - t460;
+    let t469 = s_23 * t426;
+    let t470 = c_23 * t427;
+    let t471 = t469 - t470;
+    let t472 = c_23 * t426;
+    let t473 = s_23 * t427;
+    let t474 = t472 + t473;
+    let t475 = s_23 * t458;
+    let t476 = c_23 * t461;
+    let t477 = t475 + t476;
+    let t478 = c_23 * t458;
+    let t479 = s_23 * t461;
+    let t480 = t478 - t479;
+    let t481 = 0.235 * t474;
+    let t482 = 0.235 * t471;
+    let t483 = t477 + t481;
+    let t484 = t480 - t482;
+    let t485 = t347 - t471;
+    let t486 = t348 + t428;
+    let t487 = t349 - t474;
+    let t488 = t374 - t483;
+    let t489 = t372 - t462;
+    let t490 = t375 + t484;
+    let t491 = c_19 * t485;
+    let t492 = s_19 * t486;
+    let t493 = t491 - t492;
+    let t494 = s_19 * t485;
+    let t495 = c_19 * t486;
+    let t496 = t494 + t495;
+    let t497 = c_19 * t488;
+    let t498 = s_19 * t489;
+    let t499 = t497 - t498;
+    let t500 = s_19 * t488;
+    let t501 = c_19 * t489;
+    let t502 = t500 + t501;
+    let t503 = t259 - t493;
+    let t504 = t262 - t487;
+    let t505 = t265 - t496;
+    let t506 = t301 - t499;
+    let t507 = t302 + t490;
+    let t508 = t303 + t502;
+    let t509 = c_16 * t503;
+    let t510 = s_16 * t504;
+    let t511 = t509 + t510;
+    let t512 = s_16 * t503;
+    let t513 = c_16 * t504;
+    let t514 = t512 - t513;
+    let t515 = c_16 * t506;
+    let t516 = s_16 * t507;
+    let t517 = t515 + t516;
+    let t518 = s_16 * t506;
+    let t519 = c_16 * t507;
+    let t520 = t518 - t519;
+    let t521 = 1.025 * t514;
+    let t522 = 0.055 * t514;
+    let t523 = 0.055 * t505;
+    let t524 = 1.025 * t511;
+    let t525 = t523 - t524;
+    let t526 = t517 - t521;
+    let t527 = t508 - t522;
+    let t528 = t520 - t525;
+    let t529 = t155 - t511;
+    let t530 = t158 + t505;
+    let t531 = t161 - t514;
+    let t532 = t197 + t526;
+    let t533 = t198 + t527;
+    let t534 = t199 + t528;
+    let t538 = c_11 * t529;
+    let t539 = s_11 * t530;
     let t540 = t538 + t539;
-    let t541 = t487 * t540;
-    let t542 = t502 * t537;
+    let t541 = s_11 * t532;
+    let t542 = c_11 * t533;
     let t543 = t541 - t542;
-    let t544 = t502 * t536;
-    let t545 = t483 * t540;
-    let t546 = t544 - t545;
-    let t547 = t483 * t537;
-    let t548 = t487 * t536;
-    let t549 = t547 - t548;
-    let t550 = t472 * 3.0;
-    let t552 = t480 * 3.0;
-    let t553 = t527 + t543;
-    let t554 = t528 + t546;
-    let t555 = t531 + t549;
-    let t556 = t554 - t550;
-    let t557 = t552 + t555;
-    let t576 = s_32 * t517;
-    let t577 = c_32 * t521;
-    let t578 = t576 + t577;
-    let t579 = c_32 * t517;
-    let t580 = s_32 * t521;
-    let t582 = t579 - t580;
-    let t583 = s_32 * t553;
-    let t584 = c_32 * t556;
+    let t544 = c_11 * t532;
+    let t545 = s_11 * t533;
+    let t546 = t544 + t545;
+    let t547 = 1.3 * t531;
+    let t548 = 1.3 * t540;
+    let t549 = t546 + t547;
+    let t550 = t534 - t548;
+    let t553 = t77 - t531;
+    let t554 = t98 + t543;
+    let t555 = t100 - t549;
+    let t556 = t101 - t550;
+    let t566 = s_7 * t554;
+    let t567 = c_7 * t555;
+    let t568 = t566 + t567;
+    let t570 = 0.5 * t553;
+    let t572 = t568 + t570;
+    let t573 = t42 - t572;
+    [t573, t556, -t534, -t508, t490, t462]
+}
+/// `(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.
+#[inline]
+pub fn mass_matrix_and_h_vector(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+) -> ([[f64; 6]; 6], [f64; 6]) {
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let (s_7, c_7) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let (s_23, c_23) = libm::sincos(q6);
+    let t54 = s_23 * 3.0;
+    let t55 = c_23 * 3.0;
+    let t56 = c_23 * 40.500000000000014;
+    let t57 = s_23 * 11.6;
+    let t58 = t56 + t57;
+    let t59 = c_23 * 11.6;
+    let t60 = c_23 * t58;
+    let t61 = s_23 * t59;
+    let t62 = t60 + t61;
+    let t63 = s_23 * t58;
+    let t64 = c_23 * t59;
+    let t65 = t63 - t64;
+    let t66 = 40.500000000000014 - t62;
+    let t73 = s_23 * 1.6;
+    let t75 = c_23 * 1.6;
+    let t76 = 16.799999999999976 + t66;
+    let t77 = 17.1 + t73;
+    let t78 = 170.88375000000002 - t62;
+    let t79 = c_19 * t54;
+    let t80 = s_19 * 69.25000000000001;
+    let t81 = t79 + t80;
+    let t82 = s_19 * t54;
+    let t83 = c_19 * 69.25000000000001;
+    let t84 = t82 - t83;
+    let t85 = c_19 * t76;
+    let t86 = s_19 * t77;
+    let t87 = t85 + t86;
+    let t88 = c_19 * t77;
+    let t89 = s_19 * 23.4;
+    let t90 = t88 - t89;
+    let t91 = c_19 * t87;
+    let t92 = s_19 * t90;
+    let t93 = t91 + t92;
+    let t94 = s_19 * t87;
+    let t95 = c_19 * t90;
+    let t96 = t94 - t95;
+    let t97 = 23.4 - t76;
+    let t98 = t93 + t97;
+    let t99 = c_19 * t65;
+    let t100 = s_19 * t75;
+    let t101 = t99 + t100;
+    let t102 = s_19 * t65;
+    let t103 = c_19 * t75;
+    let t104 = t102 - t103;
+    let t105 = 97.01728000000003 - t93;
+    let t106 = 0.14400000000000002 + t96;
+    let t107 = 0.72 - t104;
+    let t108 = 142.50000000000006 + t98;
+    let t109 = 0.36 + t81;
+    let t110 = 1.8 - t55;
+    let t111 = c_16 * t109;
+    let t112 = s_16 * t110;
+    let t113 = t111 - t112;
+    let t114 = s_16 * t109;
+    let t115 = c_16 * t110;
+    let t116 = t114 + t115;
+    let t117 = c_16 * t105;
+    let t118 = s_16 * t101;
+    let t119 = t117 - t118;
+    let t120 = c_16 * t101;
+    let t121 = s_16 * t78;
+    let t122 = t120 - t121;
+    let t123 = c_16 * t119;
+    let t124 = s_16 * t122;
+    let t125 = t123 - t124;
+    let t126 = s_16 * t119;
+    let t127 = c_16 * t122;
+    let t128 = t126 + t127;
+    let t129 = t78 + t105;
+    let t130 = t125 - t129;
+    let t131 = c_16 * t106;
+    let t132 = s_16 * t107;
+    let t133 = t131 - t132;
+    let t134 = s_16 * t106;
+    let t135 = c_16 * t107;
+    let t136 = t134 + t135;
+    let t140 = 0.055 * t113;
+    let t144 = t84 * 2.05;
+    let t145 = t125 - t144;
+    let t147 = 1.025 * t113;
+    let t148 = 0.055 * t84;
+    let t149 = t147 + t148;
+    let t150 = t133 - t149;
+    let t151 = 0.055 * t116;
+    let t152 = t128 + t151;
+    let t155 = t113 * 0.11;
+    let t156 = t108 - t155;
+    let t157 = 1.025 * t116;
+    let t158 = t136 - t157;
+    let t159 = t144 + t155;
+    let t160 = t130 + t159;
+    let t161 = 351.81671999999986 + t145;
+    let t162 = 1.6199999999999999 - t152;
+    let t163 = 2.4299999999999997 - t158;
+    let t164 = 412.2572200000001 - t160;
+    let t165 = 76.5500000000002 - t113;
+    let t166 = 267.25 - t84;
+    let t167 = s_11 * t165;
+    let t168 = c_11 * t166;
+    let t169 = t167 + t168;
+    let t170 = c_11 * t165;
+    let t171 = s_11 * t166;
+    let t172 = t170 - t171;
+    let t173 = c_11 * t161;
+    let t174 = s_11 * t150;
+    let t175 = t173 + t174;
+    let t176 = c_11 * t150;
+    let t177 = s_11 * t156;
+    let t178 = t176 + t177;
+    let t179 = c_11 * t175;
+    let t180 = s_11 * t178;
+    let t181 = t179 + t180;
+    let t182 = s_11 * t175;
+    let t183 = c_11 * t178;
+    let t184 = t182 - t183;
+    let t185 = t156 + t161;
+    let t186 = t181 - t185;
+    let t187 = c_11 * t162;
+    let t188 = s_11 * t163;
+    let t189 = t187 + t188;
+    let t190 = s_11 * t162;
+    let t191 = c_11 * t163;
+    let t192 = t190 - t191;
+    let t194 = 1.3 * t169;
+    let t195 = 1.3 * t172;
+    let t196 = t184 - t195;
+    let t197 = 1.3 * t116;
+    let t198 = t192 - t197;
+    let t200 = t169 * 2.6;
+    let t201 = t181 + t200;
+    let t202 = t164 + t200;
+    let t203 = 1709.2800000000007 + t186;
+    let t204 = 47.80000000000001 + t198;
+    let t205 = 1735.2700000000004 + t202;
+    let t206 = 1420.5000000000007 + t169;
+    let t207 = c_7 * t206;
+    let t208 = s_7 * t172;
+    let t209 = t207 + t208;
+    let t213 = c_7 * t203;
+    let t214 = s_7 * t196;
+    let t215 = t213 - t214;
+    let t216 = c_7 * t196;
+    let t217 = s_7 * t201;
+    let t218 = t216 + t217;
+    let t219 = c_7 * t215;
+    let t220 = s_7 * t218;
+    let t221 = t219 - t220;
+    let t225 = t201 - t203;
+    let t226 = t221 + t225;
+    let t230 = s_7 * t204;
+    let t231 = c_7 * t189;
+    let t232 = t230 - t231;
+    let t240 = t209 + t226;
+    let t241 = 2244.400250000001 + t240;
+    let t243 = t164 + t194;
+    let t250 = s_7 * t192;
+    let t251 = t231 - t250;
+    let t254 = t133 - t147;
+    let t255 = t108 - t140;
+    let t257 = c_11 * t116;
+    let t258 = s_11 * t254;
+    let t259 = c_11 * t255;
+    let t260 = t258 - t259;
+    let t261 = c_11 * t254;
+    let t262 = s_11 * t255;
+    let t263 = t261 + t262;
+    let t264 = 1.3 * t113;
+    let t265 = 1.3 * t257;
+    let t266 = t263 - t264;
+    let t267 = t158 - t265;
+    let t277 = s_7 * t260;
+    let t278 = c_7 * t266;
+    let t279 = t277 - t278;
+    let t281 = 0.5 * t113;
+    let t283 = t279 + t281;
+    let t284 = c_16 * t84;
+    let t285 = s_16 * t84;
+    let t286 = c_16 * t78;
+    let t287 = t118 + t286;
+    let t288 = 1.025 * t285;
+    let t289 = 0.055 * t285;
+    let t290 = 0.055 * t81;
+    let t291 = 1.025 * t284;
+    let t292 = t290 + t291;
+    let t293 = t122 + t288;
+    let t294 = t104 - t289;
+    let t295 = t287 - t292;
+    let t299 = c_11 * t284;
+    let t300 = s_11 * t81;
+    let t301 = t299 + t300;
+    let t302 = s_11 * t293;
+    let t303 = c_11 * t294;
+    let t304 = t302 + t303;
+    let t305 = c_11 * t293;
+    let t306 = s_11 * t294;
+    let t307 = t305 - t306;
+    let t308 = 1.3 * t285;
+    let t309 = 1.3 * t301;
+    let t310 = t307 + t308;
+    let t311 = t295 - t309;
+    let t321 = s_7 * t304;
+    let t322 = c_7 * t310;
+    let t323 = t321 - t322;
+    let t325 = 0.5 * t285;
+    let t327 = t323 - t325;
+    let t328 = c_19 * t55;
+    let t329 = s_19 * t55;
+    let t330 = c_19 * t73;
+    let t331 = t89 - t330;
+    let t332 = s_19 * t73;
+    let t333 = c_19 * 23.4;
+    let t334 = t332 + t333;
+    let t335 = c_16 * t328;
+    let t336 = s_16 * t54;
+    let t337 = t335 - t336;
+    let t338 = s_16 * t328;
+    let t339 = c_16 * t54;
+    let t340 = t338 + t339;
+    let t341 = c_16 * t331;
+    let t342 = s_16 * t75;
+    let t343 = t341 - t342;
+    let t344 = s_16 * t331;
+    let t345 = c_16 * t75;
+    let t346 = t344 + t345;
+    let t347 = 1.025 * t340;
+    let t348 = 0.055 * t340;
+    let t349 = 0.055 * t329;
+    let t350 = 1.025 * t337;
+    let t351 = t349 - t350;
+    let t352 = t343 - t347;
+    let t353 = t334 - t348;
+    let t354 = t346 - t351;
+    let t358 = c_11 * t337;
+    let t359 = s_11 * t329;
+    let t360 = t358 - t359;
+    let t361 = s_11 * t352;
+    let t362 = c_11 * t353;
+    let t363 = t361 - t362;
+    let t364 = c_11 * t352;
+    let t365 = s_11 * t353;
+    let t366 = t364 + t365;
+    let t367 = 1.3 * t340;
+    let t368 = 1.3 * t360;
+    let t369 = t366 - t367;
+    let t370 = t354 + t368;
+    let t380 = s_7 * t363;
+    let t381 = c_7 * t369;
+    let t382 = t380 - t381;
+    let t384 = 0.5 * t340;
+    let t386 = t382 + t384;
+    let t394 = qd1 * qd1;
+    let t396 = 0.5 * t394;
+    let t397 = c_7 * t396;
+    let t398 = s_7 * 9.81;
+    let t399 = t397 + t398;
+    let t400 = s_7 * t396;
+    let t401 = c_7 * 9.81;
+    let t402 = t400 - t401;
+    let t403 = s_7 * qd1;
+    let t404 = c_7 * qd1;
+    let t405 = qd2 * t404;
+    let t406 = qd2 * t403;
+    let t407 = t404 * t404;
+    let t408 = qd2 * qd2;
+    let t409 = t407 + t408;
+    let t410 = t403 * t404;
+    let t420 = t406 * 2841.0000000000014;
+    let t421 = 1709.2800000000007 * t405;
+    let t422 = 47.80000000000001 * t405;
+    let t423 = 1709.2800000000007 * t403;
+    let t424 = 47.80000000000001 * qd2;
+    let t425 = t423 + t424;
+    let t426 = 47.80000000000001 * t403;
+    let t427 = 1735.2700000000004 * qd2;
+    let t428 = t426 - t427;
+    let t429 = t404 * t428;
+    let t430 = qd2 * t425;
+    let t431 = t403 * t428;
+    let t432 = t430 - t431;
+    let t433 = t404 * t425;
+    let t434 = 1420.5000000000007 * t402;
+    let t435 = t421 + t429;
+    let t436 = t422 - t433;
+    let t437 = t434 - t436;
+    let t438 = 1.3 * t409;
+    let t439 = 1.3 * t410;
+    let t440 = 2.6 * t406;
+    let t441 = t399 + t438;
+    let t442 = t402 + t439;
+    let t443 = s_11 * t441;
+    let t444 = c_11 * t442;
+    let t445 = t443 + t444;
+    let t446 = c_11 * t441;
+    let t447 = s_11 * t442;
+    let t448 = t446 - t447;
+    let t449 = s_11 * t403;
+    let t450 = c_11 * t404;
+    let t451 = t449 - t450;
+    let t452 = c_11 * t403;
+    let t453 = s_11 * t404;
+    let t454 = t452 + t453;
+    let t455 = s_11 * t405;
+    let t456 = c_11 * t406;
+    let t457 = t455 + t456;
+    let t458 = c_11 * t405;
+    let t459 = s_11 * t406;
+    let t460 = t458 - t459;
+    let t461 = qd3 * t454;
+    let t462 = qd3 * t451;
+    let t463 = t457 + t461;
+    let t464 = t460 - t462;
+    let t465 = qd2 + qd3;
+    let t466 = t454 * t454;
+    let t467 = t465 * t465;
+    let t468 = t466 + t467;
+    let t469 = t451 * t454;
+    let t470 = t451 * t465;
+    let t472 = t451 * t451;
+    let t473 = t467 + t472;
+    let t474 = t454 * t465;
+    let t476 = t464 - t470;
+    let t477 = t463 + t474;
+    let t479 = 76.5500000000002 * t468;
+    let t480 = 267.25 * t469;
+    let t481 = t479 - t480;
+    let t482 = 76.5500000000002 * t469;
+    let t483 = 267.25 * t473;
+    let t484 = t482 - t483;
+    let t485 = 76.5500000000002 * t476;
+    let t486 = 267.25 * t477;
+    let t487 = t485 - t486;
+    let t488 = 351.81671999999986 * t463;
+    let t489 = 351.81671999999986 * t451;
+    let t490 = 412.2572200000001 * t465;
+    let t491 = t454 * t490;
+    let t492 = t465 * t489;
+    let t493 = t451 * t490;
+    let t494 = t492 - t493;
+    let t495 = t454 * t489;
+    let t497 = t406 * 694.85;
+    let t499 = t406 * 199.0300000000005;
+    let t500 = 76.5500000000002 * t448;
+    let t501 = 267.25 * t445;
+    let t502 = t500 - t501;
+    let t503 = t488 + t491;
+    let t504 = t497 + t503;
+    let t505 = t494 - t499;
+    let t506 = t495 + t502;
+    let t507 = 0.055 * t468;
+    let t508 = 1.025 * t469;
+    let t509 = t507 - t508;
+    let t510 = 0.055 * t469;
+    let t511 = 1.025 * t473;
+    let t512 = t510 - t511;
+    let t513 = 0.055 * t476;
+    let t514 = 1.025 * t477;
+    let t515 = t513 - t514;
+    let t516 = t445 + t509;
+    let t517 = t448 - t512;
+    let t518 = t440 - t515;
+    let t519 = c_16 * t516;
+    let t520 = s_16 * t518;
+    let t521 = t519 - t520;
+    let t522 = s_16 * t516;
+    let t523 = c_16 * t518;
+    let t524 = t522 + t523;
+    let t525 = c_16 * t451;
+    let t526 = s_16 * t465;
+    let t527 = t525 + t526;
+    let t528 = s_16 * t451;
+    let t529 = c_16 * t465;
+    let t530 = t528 - t529;
+    let t531 = c_16 * t463;
+    let t532 = s_16 * t463;
+    let t533 = qd4 * t530;
+    let t534 = qd4 * t527;
+    let t535 = t531 - t533;
+    let t536 = t532 + t534;
+    let t537 = qd4 - t454;
+    let t539 = t537 * t537;
+    let t541 = t527 * t530;
+    let t542 = t464 - t541;
+    let t546 = t527 * t527;
+    let t547 = t539 + t546;
+    let t548 = t530 * t537;
+    let t551 = t535 - t548;
+    let t553 = 1.8 * t542;
+    let t554 = 1.8 * t547;
+    let t555 = 1.8 * t551;
+    let t556 = 97.01728000000003 * t535;
+    let t557 = 142.50000000000006 * t464;
+    let t558 = 97.01728000000003 * t527;
+    let t559 = 142.50000000000006 * t537;
+    let t560 = t530 * t559;
+    let t561 = t537 * t558;
+    let t562 = t527 * t559;
+    let t563 = t561 - t562;
+    let t564 = t530 * t558;
+    let t565 = 1.8 * t517;
+    let t566 = 1.8 * t521;
+    let t567 = t556 - t560;
+    let t568 = t557 - t564;
+    let t569 = t565 - t567;
+    let t570 = t566 + t568;
+    let t571 = c_19 * t521;
+    let t572 = s_19 * t517;
+    let t573 = t571 + t572;
+    let t574 = s_19 * t521;
+    let t575 = c_19 * t517;
+    let t576 = t574 - t575;
+    let t577 = c_19 * t527;
+    let t578 = s_19 * t537;
+    let t579 = t577 - t578;
+    let t580 = s_19 * t527;
+    let t581 = c_19 * t537;
+    let t582 = t580 + t581;
+    let t583 = c_19 * t535;
+    let t584 = s_19 * t464;
     let t585 = t583 + t584;
-    let t586 = c_32 * t553;
-    let t587 = s_32 * t556;
-    let t589 = t586 - t587;
-    let t590 = -0.235 * t582;
-    let t591 = -0.235 * t578;
-    let t593 = t585 + t590;
-    let t594 = t589 - t591;
-    let t595 = t427 + t578;
-    let t596 = t424 + t522;
-    let t597 = t428 + t582;
-    let t598 = t454 + t593;
-    let t599 = t452 + t557;
-    let t600 = t455 + t594;
-    let t601 = c_27 * t595;
-    let t602 = s_27 * t596;
-    let t604 = t601 - t602;
-    let t606 = s_27 * t595;
-    let t607 = c_27 * t596;
-    let t608 = t606 + t607;
-    let t609 = c_27 * t598;
-    let t610 = s_27 * t599;
-    let t612 = t609 - t610;
-    let t614 = s_27 * t598;
-    let t615 = c_27 * t599;
-    let t616 = t614 + t615;
-    let t617 = t336 + t604;
-    let t618 = t337 - t597;
-    let t619 = t338 + t608;
-    let t620 = t375 + t612;
-    let t621 = t376 - t600;
-    let t622 = t377 + t616;
-    let t623 = c_22 * t617;
-    let t624 = s_22 * t618;
-    let t626 = t623 - t624;
-    let t627 = s_22 * t617;
-    let t628 = -t627;
-    let t629 = c_22 * t618;
-    let t631 = t628 - t629;
-    let t632 = c_22 * t620;
-    let t633 = s_22 * t621;
-    let t635 = t632 - t633;
-    let t636 = s_22 * t620;
-    let t637 = -t636;
-    let t638 = c_22 * t621;
-    let t640 = t637 - t638;
-    let t641 = -1.025 * t631;
-    let t642 = -0.055 * t631;
-    let t644 = -0.055 * t619;
-    let t645 = -1.025 * t626;
-    let t646 = t644 - t645;
-    let t647 = t635 + t641;
-    let t648 = t622 - t642;
-    let t649 = t640 + t646;
-    let t650 = t202 + t626;
-    let t651 = t203 + t619;
-    let t652 = t204 + t631;
-    let t653 = t241 + t647;
-    let t654 = t242 + t648;
-    let t655 = t243 + t649;
-    let t661 = c_15 * t650;
-    let t662 = s_15 * t651;
-    let t664 = t661 - t662;
-    let t665 = s_15 * t653;
-    let t666 = -t665;
-    let t667 = c_15 * t654;
-    let t669 = t666 - t667;
-    let t670 = c_15 * t653;
-    let t671 = s_15 * t654;
-    let t673 = t670 - t671;
-    let t674 = 1.3 * t652;
-    let t676 = 1.3 * t664;
-    let t677 = t673 - t674;
-    let t678 = t655 + t676;
-    let t681 = t95 + t652;
-    let t682 = t117 + t669;
-    let t683 = t119 + t677;
-    let t684 = t120 + t678;
-    let t698 = s_10 * t682;
-    let t699 = c_10 * t683;
-    let t700 = t698 + t699;
-    let t703 = 0.5 * t681;
-    let t706 = t700 - t703;
-    let t707 = t52 + t706;
-    [t707, t684, t655, t622, t600, t557]
+    let t586 = s_19 * t535;
+    let t587 = c_19 * t464;
+    let t588 = t586 - t587;
+    let t589 = qd5 * t582;
+    let t590 = qd5 * t579;
+    let t591 = t585 - t589;
+    let t592 = t588 + t590;
+    let t593 = qd5 - t530;
+    let t595 = t593 * t593;
+    let t597 = t579 * t582;
+    let t598 = t536 - t597;
+    let t602 = t579 * t579;
+    let t603 = t595 + t602;
+    let t604 = t582 * t593;
+    let t607 = t591 - t604;
+    let t609 = 69.25000000000001 * t598;
+    let t610 = 69.25000000000001 * t603;
+    let t611 = 69.25000000000001 * t607;
+    let t612 = 16.799999999999976 * t591;
+    let t613 = 17.1 * t592;
+    let t614 = t612 + t613;
+    let t615 = 17.1 * t591;
+    let t616 = 170.88375000000002 * t536;
+    let t617 = 16.799999999999976 * t579;
+    let t618 = 17.1 * t582;
+    let t619 = t617 + t618;
+    let t620 = 17.1 * t579;
+    let t621 = 170.88375000000002 * t593;
+    let t622 = t582 * t621;
+    let t623 = t593 * t620;
+    let t624 = t622 + t623;
+    let t625 = t593 * t619;
+    let t626 = t579 * t621;
+    let t627 = t625 + t626;
+    let t628 = t579 * t620;
+    let t629 = t582 * t619;
+    let t630 = t628 - t629;
+    let t631 = 69.25000000000001 * t524;
+    let t632 = 69.25000000000001 * t573;
+    let t633 = t614 + t624;
+    let t634 = t615 - t627;
+    let t635 = t616 - t630;
+    let t636 = t631 - t633;
+    let t637 = t632 - t635;
+    let t638 = 0.235 * t598;
+    let t639 = 0.235 * t603;
+    let t640 = 0.235 * t607;
+    let t641 = t573 - t638;
+    let t642 = t576 - t639;
+    let t643 = t524 + t640;
+    let t647 = c_23 * t641;
+    let t648 = s_23 * t643;
+    let t649 = t647 - t648;
+    let t650 = s_23 * t579;
+    let t651 = c_23 * t593;
+    let t652 = t650 - t651;
+    let t653 = c_23 * t579;
+    let t654 = s_23 * t593;
+    let t655 = t653 + t654;
+    let t656 = s_23 * t591;
+    let t657 = c_23 * t536;
+    let t658 = t656 + t657;
+    let t659 = c_23 * t591;
+    let t660 = s_23 * t536;
+    let t661 = t659 - t660;
+    let t662 = qd6 * t655;
+    let t663 = qd6 * t652;
+    let t664 = t658 + t662;
+    let t665 = t661 - t663;
+    let t666 = qd6 + t582;
+    let t667 = t655 * t655;
+    let t668 = t666 * t666;
+    let t669 = t667 + t668;
+    let t670 = t652 * t655;
+    let t672 = t652 * t666;
+    let t674 = t592 + t670;
+    let t679 = t665 - t672;
+    let t682 = 3.0 * t669;
+    let t683 = 3.0 * t674;
+    let t684 = 3.0 * t679;
+    let t685 = 40.500000000000014 * t664;
+    let t686 = 11.6 * t665;
+    let t687 = 0.895 * t592;
+    let t688 = t685 - t686;
+    let t689 = t687 + t688;
+    let t690 = 11.6 * t664;
+    let t691 = 0.895 * t664;
+    let t692 = 23.4 * t592;
+    let t693 = t691 - t692;
+    let t694 = 40.500000000000014 * t652;
+    let t695 = 11.6 * t655;
+    let t696 = 0.895 * t666;
+    let t697 = t694 - t695;
+    let t698 = t696 + t697;
+    let t699 = 11.6 * t652;
+    let t700 = 0.895 * t652;
+    let t701 = 23.4 * t666;
+    let t702 = t700 - t701;
+    let t703 = t655 * t702;
+    let t704 = t666 * t699;
+    let t705 = t703 + t704;
+    let t706 = t666 * t698;
+    let t707 = t652 * t702;
+    let t708 = t706 - t707;
+    let t709 = t652 * t699;
+    let t710 = t655 * t698;
+    let t711 = t709 + t710;
+    let t712 = 3.0 * t642;
+    let t713 = 3.0 * t649;
+    let t714 = t689 + t705;
+    let t715 = t690 - t708;
+    let t716 = t693 - t711;
+    let t717 = t712 - t715;
+    let t718 = t713 - t716;
+    let t725 = s_23 * t682;
+    let t726 = c_23 * t683;
+    let t727 = t725 - t726;
+    let t728 = c_23 * t682;
+    let t729 = s_23 * t683;
+    let t730 = t728 + t729;
+    let t731 = s_23 * t714;
+    let t732 = c_23 * t717;
+    let t733 = t731 + t732;
+    let t734 = c_23 * t714;
+    let t735 = s_23 * t717;
+    let t736 = t734 - t735;
+    let t737 = 0.235 * t730;
+    let t738 = 0.235 * t727;
+    let t739 = t733 + t737;
+    let t740 = t736 - t738;
+    let t741 = t609 + t727;
+    let t742 = t610 + t684;
+    let t743 = t611 - t730;
+    let t744 = t636 - t739;
+    let t745 = t634 - t718;
+    let t746 = t637 + t740;
+    let t747 = c_19 * t741;
+    let t748 = s_19 * t742;
+    let t749 = t747 + t748;
+    let t750 = s_19 * t741;
+    let t751 = c_19 * t742;
+    let t752 = t750 - t751;
+    let t753 = c_19 * t744;
+    let t754 = s_19 * t745;
+    let t755 = t753 - t754;
+    let t756 = s_19 * t744;
+    let t757 = c_19 * t745;
+    let t758 = t756 + t757;
+    let t759 = t553 - t749;
+    let t760 = t554 + t743;
+    let t761 = t555 + t752;
+    let t762 = t569 - t755;
+    let t763 = t563 + t746;
+    let t764 = t570 + t758;
+    let t765 = c_16 * t759;
+    let t766 = s_16 * t760;
+    let t767 = t765 + t766;
+    let t768 = s_16 * t759;
+    let t769 = c_16 * t760;
+    let t770 = t768 - t769;
+    let t771 = c_16 * t762;
+    let t772 = s_16 * t763;
+    let t773 = t771 + t772;
+    let t774 = s_16 * t762;
+    let t775 = c_16 * t763;
+    let t776 = t774 - t775;
+    let t777 = 1.025 * t770;
+    let t778 = 0.055 * t770;
+    let t779 = 0.055 * t761;
+    let t780 = 1.025 * t767;
+    let t781 = t779 + t780;
+    let t782 = t773 + t777;
+    let t783 = t764 + t778;
+    let t784 = t776 - t781;
+    let t785 = t481 + t767;
+    let t786 = t484 + t761;
+    let t787 = t487 + t770;
+    let t788 = t504 - t782;
+    let t789 = t505 + t783;
+    let t790 = t506 + t784;
+    let t794 = c_11 * t785;
+    let t795 = s_11 * t786;
+    let t796 = t794 + t795;
+    let t797 = s_11 * t788;
+    let t798 = c_11 * t789;
+    let t799 = t797 + t798;
+    let t800 = c_11 * t788;
+    let t801 = s_11 * t789;
+    let t802 = t800 - t801;
+    let t803 = 1.3 * t787;
+    let t804 = 1.3 * t796;
+    let t805 = t802 - t803;
+    let t806 = t790 - t804;
+    let t809 = t420 - t787;
+    let t810 = t435 - t799;
+    let t811 = t432 + t805;
+    let t812 = t437 - t806;
+    let t822 = s_7 * t810;
+    let t823 = c_7 * t811;
+    let t824 = t822 + t823;
+    let t826 = 0.5 * t809;
+    let t828 = t824 + t826;
+    (
+        [
+            [t241, -t232, t251, t283, t327, t386],
+            [-t232, t205, t243, t267, t311, t370],
+            [t251, t243, t164, t158, t295, t354],
+            [t283, t267, t158, t108, -t104, t334],
+            [t327, t311, t295, -t104, t78, t75],
+            [t386, t370, t354, t334, t75, 23.4],
+        ],
+        [-t828, t812, -t790, -t764, t746, t718],
+    )
 }
 /// The simplified model in the paper's harmonic form, with its own bounds (the
 /// top-level functions may take the recursive form instead: see the header).
@@ -7800,6 +8259,14 @@ pub mod harmonic {
             + m6_5 * qdd5 + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q), h_vector(q, qd))
+    }
 }
 /// The exact model as customised recursive code: the fastest exact evaluation.
 pub mod exact {
@@ -7807,377 +8274,277 @@ pub mod exact {
     #[inline]
     pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let (s_10, c_10) = libm::sincos(q2);
-        let (s_15, c_15) = libm::sincos(q3);
-        let (s_22, c_22) = libm::sincos(q4);
-        let (s_27, c_27) = libm::sincos(q5);
-        let (s_32, c_32) = libm::sincos(q6);
-        let t70 = s_32 * 3.0;
-        let t71 = c_32 * 3.0;
-        let t72 = s_32 * -40.500000000000014;
-        let t73 = c_32 * 11.6;
-        let t74 = t72 + t73;
-        let t75 = s_32 * 11.6;
-        let t76 = s_32 * 0.895;
-        let t77 = c_32 * -40.500000000000014;
-        let t79 = t77 - t75;
-        let t80 = c_32 * 0.895;
-        let t81 = s_32 * t74;
-        let t82 = c_32 * t75;
-        let t83 = t81 + t82;
-        let t84 = c_32 * t74;
-        let t85 = s_32 * t75;
-        let t87 = t84 - t85;
-        let t88 = s_32 * t79;
-        let t89 = c_32 * t73;
-        let t90 = t88 + t89;
-        let t91 = c_32 * t79;
-        let t92 = s_32 * t73;
-        let t94 = t91 - t92;
-        let t97 = -0.235 * t70;
-        let t99 = t76 - t97;
-        let t100 = -0.235 * t71;
-        let t102 = t80 - t100;
-        let t103 = -16.799999999999976 + t83;
-        let t104 = 17.1 + t99;
-        let t105 = 170.88375000000002 + t94;
-        let t106 = c_27 * t70;
-        let t107 = s_27 * -69.25000000000001;
-        let t109 = t106 - t107;
-        let t111 = s_27 * t70;
-        let t112 = c_27 * -69.25000000000001;
-        let t113 = t111 + t112;
-        let t114 = c_27 * t103;
-        let t115 = s_27 * t104;
-        let t117 = t114 - t115;
-        let t118 = c_27 * t104;
-        let t119 = s_27 * 23.4;
-        let t121 = t118 - t119;
-        let t122 = c_27 * t87;
-        let t123 = s_27 * t102;
-        let t125 = t122 - t123;
-        let t127 = t100 - t80;
-        let t129 = s_27 * t103;
-        let t130 = t118 + t129;
-        let t131 = c_27 * 23.4;
-        let t132 = t115 + t131;
-        let t133 = s_27 * t87;
-        let t134 = c_27 * t102;
-        let t135 = t133 + t134;
-        let t136 = c_27 * t117;
-        let t137 = s_27 * t121;
-        let t139 = t136 - t137;
-        let t140 = t123 - t122;
-        let t141 = s_27 * t117;
-        let t142 = c_27 * t121;
-        let t143 = t141 + t142;
-        let t144 = c_27 * t90;
-        let t145 = -t144;
-        let t146 = s_27 * t127;
-        let t148 = t145 - t146;
-        let t149 = s_27 * t90;
-        let t151 = c_27 * t127;
-        let t152 = t151 - t149;
-        let t153 = c_27 * t130;
-        let t154 = s_27 * t132;
-        let t156 = t153 - t154;
-        let t158 = s_27 * t130;
-        let t159 = c_27 * t132;
-        let t160 = t158 + t159;
-        let t161 = 97.01728000000003 + t139;
-        let t162 = -0.0036000000000000003 + t140;
-        let t163 = -0.14400000000000002 + t143;
-        let t164 = -0.0036000000000000003 + t148;
-        let t165 = -0.72 + t152;
-        let t166 = -0.14400000000000002 + t156;
-        let t167 = -0.72 - t135;
-        let t168 = 142.50000000000006 + t160;
-        let t169 = 0.36 + t109;
-        let t170 = 1.8 - t71;
-        let t171 = c_22 * t169;
-        let t172 = s_22 * t170;
-        let t174 = t171 - t172;
-        let t175 = s_22 * t169;
-        let t176 = -t175;
-        let t177 = c_22 * t170;
-        let t179 = t176 - t177;
-        let t180 = c_22 * t161;
-        let t181 = s_22 * t164;
-        let t183 = t180 - t181;
-        let t184 = c_22 * t162;
-        let t185 = s_22 * t105;
-        let t187 = t184 - t185;
-        let t188 = c_22 * t163;
-        let t189 = s_22 * t165;
-        let t191 = t188 - t189;
-        let t192 = s_22 * t161;
-        let t193 = -t192;
-        let t194 = c_22 * t164;
-        let t196 = t193 - t194;
-        let t197 = s_22 * t162;
-        let t198 = -t197;
-        let t199 = c_22 * t105;
-        let t201 = t198 - t199;
-        let t202 = s_22 * t163;
-        let t203 = -t202;
-        let t204 = c_22 * t165;
-        let t206 = t203 - t204;
-        let t207 = c_22 * t183;
-        let t208 = s_22 * t187;
-        let t210 = t207 - t208;
-        let t211 = s_22 * t183;
-        let t212 = -t211;
-        let t213 = c_22 * t187;
-        let t215 = t212 - t213;
-        let t216 = c_22 * t166;
-        let t217 = s_22 * t167;
-        let t219 = t216 - t217;
-        let t220 = s_22 * t166;
-        let t221 = -t220;
-        let t222 = c_22 * t167;
-        let t224 = t221 - t222;
-        let t229 = s_22 * t196;
-        let t230 = -t229;
-        let t231 = c_22 * t201;
-        let t233 = t230 - t231;
-        let t238 = -0.055 * t174;
-        let t239 = -1.025 * t113;
-        let t240 = t238 + t239;
-        let t241 = t238 - t240;
-        let t242 = t241 + t241;
-        let t244 = t210 - t242;
-        let t246 = -1.025 * t174;
-        let t247 = -0.055 * t113;
-        let t248 = t246 + t247;
-        let t250 = t191 - t248;
-        let t251 = -0.055 * t179;
-        let t253 = t215 - t251;
-        let t254 = t219 - t248;
-        let t256 = t239 - t240;
-        let t257 = t256 + t256;
-        let t259 = t168 - t257;
-        let t260 = -1.025 * t179;
-        let t262 = t224 - t260;
-        let t266 = -t240;
-        let t268 = t240 - t266;
-        let t269 = t233 + t268;
-        let t270 = 351.81671999999986 + t244;
-        let t271 = -9.433750000001123 + t250;
-        let t272 = 1.6199999999999999 + t253;
-        let t273 = -9.433750000001123 + t254;
-        let t274 = -2.4299999999999997 + t262;
-        let t277 = 412.2572200000001 + t269;
-        let t278 = -76.5500000000002 + t174;
-        let t279 = -267.25 + t113;
-        let t280 = s_15 * t278;
-        let t281 = -t280;
-        let t282 = c_15 * t279;
-        let t283 = -t282;
-        let t284 = t281 - t282;
-        let t285 = c_15 * t278;
-        let t286 = s_15 * t279;
-        let t288 = t285 - t286;
-        let t289 = s_15 * t270;
-        let t290 = -t289;
-        let t291 = c_15 * t273;
-        let t293 = t290 - t291;
-        let t294 = s_15 * t271;
-        let t295 = -t294;
-        let t296 = c_15 * t259;
-        let t298 = t295 - t296;
-        let t299 = s_15 * t272;
-        let t300 = -t299;
-        let t301 = c_15 * t274;
-        let t303 = t300 - t301;
-        let t304 = c_15 * t270;
-        let t305 = s_15 * t273;
-        let t307 = t304 - t305;
-        let t308 = c_15 * t271;
-        let t309 = s_15 * t259;
-        let t311 = t308 - t309;
-        let t312 = c_15 * t272;
-        let t313 = s_15 * t274;
-        let t315 = t312 - t313;
-        let t316 = s_15 * t293;
-        let t317 = -t316;
-        let t318 = c_15 * t298;
-        let t320 = t317 - t318;
-        let t321 = c_15 * t293;
-        let t322 = s_15 * t298;
-        let t324 = t321 - t322;
-        let t325 = s_15 * t307;
-        let t326 = -t325;
-        let t327 = c_15 * t311;
-        let t329 = t326 - t327;
-        let t330 = c_15 * t307;
-        let t331 = s_15 * t311;
-        let t333 = t330 - t331;
-        let t344 = 1.3 * t284;
-        let t345 = 1.3 * t288;
-        let t347 = t324 - t345;
-        let t348 = 1.3 * t179;
-        let t350 = t303 - t348;
-        let t351 = t329 - t345;
-        let t353 = -t344;
-        let t355 = t344 - t353;
-        let t356 = t333 + t355;
-        let t358 = t277 + t355;
-        let t359 = -1709.2800000000007 + t320;
-        let t360 = 9.075000000000001 + t347;
-        let t361 = -47.80000000000001 + t350;
-        let t362 = 9.075000000000001 + t351;
-        let t363 = 1.6500000000000001 + t315;
-        let t366 = 1735.2700000000004 + t358;
-        let t367 = 1420.5000000000007 + t284;
-        let t368 = -16.5 + t288;
-        let t369 = c_10 * t367;
-        let t370 = s_10 * t368;
-        let t372 = t369 - t370;
-        let t392 = s_10 * t359;
-        let t393 = c_10 * t362;
-        let t394 = t392 + t393;
-        let t395 = s_10 * t360;
-        let t396 = c_10 * t356;
-        let t397 = t395 + t396;
-        let t398 = s_10 * t361;
-        let t399 = c_10 * t363;
-        let t400 = t398 + t399;
-        let t424 = s_10 * t394;
-        let t425 = c_10 * t397;
-        let t426 = t424 + t425;
-        let t428 = 0.5 * t372;
-        let t437 = -t428;
-        let t439 = t428 - t437;
-        let t442 = t426 + t439;
-        let t443 = 2244.400250000001 + t442;
-        let t452 = t283 - t280;
-        let t453 = 1.3 * t452;
-        let t454 = t277 + t453;
-        let t467 = s_10 * t303;
-        let t468 = c_10 * t315;
-        let t469 = t467 + t468;
-        let t473 = t71 - 1.8;
-        let t474 = c_22 * t473;
-        let t475 = t474 - t175;
-        let t476 = s_22 * t473;
-        let t477 = -t476;
-        let t479 = t477 - t171;
-        let t480 = -1.025 * t479;
-        let t481 = -0.055 * t479;
-        let t483 = -1.025 * t475;
-        let t485 = t191 + t480;
-        let t486 = t168 - t481;
-        let t487 = t206 - t483;
-        let t490 = c_15 * t475;
-        let t491 = s_15 * t485;
-        let t492 = -t491;
-        let t493 = c_15 * t486;
-        let t495 = t492 - t493;
-        let t496 = c_15 * t485;
-        let t497 = s_15 * t486;
-        let t499 = t496 - t497;
-        let t500 = 1.3 * t479;
-        let t502 = 1.3 * t490;
-        let t503 = t499 - t500;
-        let t504 = t487 + t502;
-        let t510 = t171 - t477;
-        let t520 = s_10 * t495;
-        let t521 = c_10 * t503;
-        let t522 = t520 + t521;
-        let t525 = 0.5 * t510;
-        let t527 = t522 + t525;
-        let t529 = c_27 * 69.25000000000001;
-        let t531 = t529 - t111;
-        let t532 = s_27 * 69.25000000000001;
-        let t533 = t106 + t532;
-        let t534 = c_22 * t531;
-        let t535 = s_22 * t531;
-        let t537 = c_22 * t125;
-        let t538 = t185 + t537;
-        let t539 = s_22 * t125;
-        let t541 = t199 - t539;
-        let t542 = -1.025 * t535;
-        let t544 = -0.055 * t535;
-        let t546 = -0.055 * t533;
-        let t547 = -1.025 * t534;
-        let t548 = t546 - t547;
-        let t549 = t538 - t542;
-        let t550 = t135 + t544;
-        let t551 = t541 + t548;
-        let t557 = c_15 * t534;
-        let t558 = s_15 * t533;
-        let t560 = t557 - t558;
-        let t561 = s_15 * t549;
-        let t562 = -t561;
-        let t563 = c_15 * t550;
-        let t565 = t562 - t563;
-        let t566 = c_15 * t549;
-        let t567 = s_15 * t550;
-        let t569 = t566 - t567;
-        let t570 = 1.3 * t535;
-        let t572 = 1.3 * t560;
-        let t573 = t569 + t570;
-        let t574 = t551 + t572;
-        let t587 = s_10 * t565;
-        let t588 = c_10 * t573;
-        let t589 = t587 + t588;
-        let t592 = 0.5 * t535;
-        let t594 = t589 + t592;
-        let t596 = c_27 * t71;
-        let t597 = s_27 * t71;
-        let t598 = c_27 * t99;
-        let t599 = t598 - t119;
-        let t600 = s_27 * t99;
-        let t601 = t131 + t600;
-        let t602 = c_22 * t596;
-        let t603 = s_22 * t70;
-        let t605 = t602 - t603;
-        let t606 = s_22 * t596;
-        let t607 = -t606;
-        let t608 = c_22 * t70;
-        let t610 = t607 - t608;
-        let t611 = c_22 * t599;
-        let t612 = s_22 * t127;
-        let t614 = t611 - t612;
-        let t615 = s_22 * t599;
-        let t616 = -t615;
-        let t617 = c_22 * t127;
-        let t619 = t616 - t617;
-        let t620 = -1.025 * t610;
-        let t621 = -0.055 * t610;
-        let t623 = -0.055 * t597;
-        let t624 = -1.025 * t605;
-        let t625 = t623 - t624;
-        let t626 = t614 + t620;
-        let t627 = t601 - t621;
-        let t628 = t619 + t625;
-        let t634 = c_15 * t605;
-        let t635 = s_15 * t597;
-        let t637 = t634 - t635;
-        let t638 = s_15 * t626;
-        let t639 = -t638;
-        let t640 = c_15 * t627;
-        let t642 = t639 - t640;
-        let t643 = c_15 * t626;
-        let t644 = s_15 * t627;
-        let t646 = t643 - t644;
-        let t647 = 1.3 * t610;
-        let t649 = 1.3 * t637;
-        let t650 = t646 - t647;
-        let t651 = t628 + t649;
-        let t656 = t608 - t607;
-        let t665 = s_10 * t642;
-        let t666 = c_10 * t650;
-        let t667 = t665 + t666;
-        let t670 = 0.5 * t656;
-        let t672 = t667 + t670;
+        let (s_7, c_7) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let (s_23, c_23) = libm::sincos(q6);
+        let t59 = s_23 * 3.0;
+        let t60 = c_23 * 3.0;
+        let t61 = c_23 * 40.500000000000014;
+        let t62 = s_23 * 11.6;
+        let t63 = t61 + t62;
+        let t64 = c_23 * 11.6;
+        let t65 = c_23 * t63;
+        let t66 = s_23 * t64;
+        let t67 = t65 + t66;
+        let t68 = s_23 * t63;
+        let t69 = c_23 * t64;
+        let t70 = t68 - t69;
+        let t71 = 40.500000000000014 - t67;
+        let t78 = s_23 * 1.6;
+        let t80 = c_23 * 1.6;
+        let t81 = 16.799999999999976 + t71;
+        let t82 = 17.1 + t78;
+        let t83 = 170.88375000000002 - t67;
+        let t84 = c_19 * t59;
+        let t85 = s_19 * 69.25000000000001;
+        let t86 = t84 + t85;
+        let t87 = s_19 * t59;
+        let t88 = c_19 * 69.25000000000001;
+        let t89 = t87 - t88;
+        let t90 = c_19 * t81;
+        let t91 = s_19 * t82;
+        let t92 = t90 + t91;
+        let t93 = c_19 * t82;
+        let t94 = s_19 * 23.4;
+        let t95 = t93 - t94;
+        let t96 = c_19 * t92;
+        let t97 = s_19 * t95;
+        let t98 = t96 + t97;
+        let t99 = s_19 * t92;
+        let t100 = c_19 * t95;
+        let t101 = t99 - t100;
+        let t102 = 23.4 - t81;
+        let t103 = t98 + t102;
+        let t104 = c_19 * t70;
+        let t105 = s_19 * t80;
+        let t106 = t104 + t105;
+        let t107 = s_19 * t70;
+        let t108 = c_19 * t80;
+        let t109 = t107 - t108;
+        let t110 = 97.01728000000003 - t98;
+        let t111 = 0.0036000000000000003 - t106;
+        let t112 = 0.14400000000000002 + t101;
+        let t113 = 0.72 - t109;
+        let t114 = 142.50000000000006 + t103;
+        let t115 = 0.36 + t86;
+        let t116 = 1.8 - t60;
+        let t117 = c_16 * t115;
+        let t118 = s_16 * t116;
+        let t119 = t117 - t118;
+        let t120 = s_16 * t115;
+        let t121 = c_16 * t116;
+        let t122 = t120 + t121;
+        let t123 = c_16 * t110;
+        let t124 = s_16 * t111;
+        let t125 = t123 + t124;
+        let t126 = c_16 * t111;
+        let t127 = s_16 * t83;
+        let t128 = t126 + t127;
+        let t129 = c_16 * t125;
+        let t130 = s_16 * t128;
+        let t131 = t129 + t130;
+        let t132 = s_16 * t125;
+        let t133 = c_16 * t128;
+        let t134 = t132 - t133;
+        let t135 = t83 + t110;
+        let t136 = t131 - t135;
+        let t137 = c_16 * t112;
+        let t138 = s_16 * t113;
+        let t139 = t137 - t138;
+        let t140 = s_16 * t112;
+        let t141 = c_16 * t113;
+        let t142 = t140 + t141;
+        let t146 = 0.055 * t119;
+        let t150 = t89 * 2.05;
+        let t151 = t131 - t150;
+        let t153 = 1.025 * t119;
+        let t154 = 0.055 * t89;
+        let t155 = t153 + t154;
+        let t156 = t139 - t155;
+        let t157 = 0.055 * t122;
+        let t158 = t134 + t157;
+        let t161 = t119 * 0.11;
+        let t162 = t114 - t161;
+        let t163 = 1.025 * t122;
+        let t164 = t142 - t163;
+        let t165 = t150 + t161;
+        let t166 = t136 + t165;
+        let t167 = 351.81671999999986 + t151;
+        let t168 = 9.433750000001123 + t156;
+        let t169 = 1.6199999999999999 - t158;
+        let t170 = 2.4299999999999997 - t164;
+        let t171 = 412.2572200000001 - t166;
+        let t172 = 76.5500000000002 - t119;
+        let t173 = 267.25 - t89;
+        let t174 = s_11 * t172;
+        let t175 = c_11 * t173;
+        let t176 = t174 + t175;
+        let t177 = c_11 * t172;
+        let t178 = s_11 * t173;
+        let t179 = t177 - t178;
+        let t180 = c_11 * t167;
+        let t181 = s_11 * t168;
+        let t182 = t180 + t181;
+        let t183 = c_11 * t168;
+        let t184 = s_11 * t162;
+        let t185 = t183 + t184;
+        let t186 = c_11 * t182;
+        let t187 = s_11 * t185;
+        let t188 = t186 + t187;
+        let t189 = s_11 * t182;
+        let t190 = c_11 * t185;
+        let t191 = t189 - t190;
+        let t192 = t162 + t167;
+        let t193 = t188 - t192;
+        let t194 = c_11 * t169;
+        let t195 = s_11 * t170;
+        let t196 = t194 + t195;
+        let t197 = s_11 * t169;
+        let t198 = c_11 * t170;
+        let t199 = t197 - t198;
+        let t201 = 1.3 * t176;
+        let t202 = 1.3 * t179;
+        let t203 = t191 - t202;
+        let t204 = 1.3 * t122;
+        let t205 = t199 - t204;
+        let t207 = t176 * 2.6;
+        let t208 = t188 + t207;
+        let t209 = t171 + t207;
+        let t210 = 1709.2800000000007 + t193;
+        let t211 = 9.075000000000001 - t203;
+        let t212 = 47.80000000000001 + t205;
+        let t213 = 1.6500000000000001 + t196;
+        let t214 = 1735.2700000000004 + t209;
+        let t215 = 1420.5000000000007 + t176;
+        let t216 = 16.5 + t179;
+        let t217 = c_7 * t215;
+        let t218 = s_7 * t216;
+        let t219 = t217 + t218;
+        let t223 = c_7 * t210;
+        let t224 = s_7 * t211;
+        let t225 = t223 + t224;
+        let t226 = c_7 * t211;
+        let t227 = s_7 * t208;
+        let t228 = t226 - t227;
+        let t229 = c_7 * t225;
+        let t230 = s_7 * t228;
+        let t231 = t229 + t230;
+        let t235 = t208 - t210;
+        let t236 = t231 + t235;
+        let t240 = s_7 * t212;
+        let t241 = c_7 * t213;
+        let t242 = t240 - t241;
+        let t250 = t219 + t236;
+        let t251 = 2244.400250000001 + t250;
+        let t253 = t171 + t201;
+        let t263 = s_7 * t199;
+        let t264 = c_7 * t196;
+        let t265 = t263 - t264;
+        let t268 = t139 - t153;
+        let t269 = t114 - t146;
+        let t271 = c_11 * t122;
+        let t272 = s_11 * t268;
+        let t273 = c_11 * t269;
+        let t274 = t272 - t273;
+        let t275 = c_11 * t268;
+        let t276 = s_11 * t269;
+        let t277 = t275 + t276;
+        let t278 = 1.3 * t119;
+        let t279 = 1.3 * t271;
+        let t280 = t277 - t278;
+        let t281 = t164 - t279;
+        let t291 = s_7 * t274;
+        let t292 = c_7 * t280;
+        let t293 = t291 - t292;
+        let t295 = 0.5 * t119;
+        let t297 = t293 + t295;
+        let t298 = c_16 * t89;
+        let t299 = s_16 * t89;
+        let t300 = c_16 * t106;
+        let t301 = t127 - t300;
+        let t302 = s_16 * t106;
+        let t303 = c_16 * t83;
+        let t304 = t302 + t303;
+        let t305 = 1.025 * t299;
+        let t306 = 0.055 * t299;
+        let t307 = 0.055 * t86;
+        let t308 = 1.025 * t298;
+        let t309 = t307 + t308;
+        let t310 = t301 - t305;
+        let t311 = t109 - t306;
+        let t312 = t304 - t309;
+        let t316 = c_11 * t298;
+        let t317 = s_11 * t86;
+        let t318 = t316 + t317;
+        let t319 = s_11 * t310;
+        let t320 = c_11 * t311;
+        let t321 = t319 - t320;
+        let t322 = c_11 * t310;
+        let t323 = s_11 * t311;
+        let t324 = t322 + t323;
+        let t325 = 1.3 * t299;
+        let t326 = 1.3 * t318;
+        let t327 = t324 - t325;
+        let t328 = t312 - t326;
+        let t338 = s_7 * t321;
+        let t339 = c_7 * t327;
+        let t340 = t338 - t339;
+        let t342 = 0.5 * t299;
+        let t344 = t340 + t342;
+        let t345 = c_19 * t60;
+        let t346 = s_19 * t60;
+        let t347 = c_19 * t78;
+        let t348 = t94 - t347;
+        let t349 = s_19 * t78;
+        let t350 = c_19 * 23.4;
+        let t351 = t349 + t350;
+        let t352 = c_16 * t345;
+        let t353 = s_16 * t59;
+        let t354 = t352 - t353;
+        let t355 = s_16 * t345;
+        let t356 = c_16 * t59;
+        let t357 = t355 + t356;
+        let t358 = c_16 * t348;
+        let t359 = s_16 * t80;
+        let t360 = t358 - t359;
+        let t361 = s_16 * t348;
+        let t362 = c_16 * t80;
+        let t363 = t361 + t362;
+        let t364 = 1.025 * t357;
+        let t365 = 0.055 * t357;
+        let t366 = 0.055 * t346;
+        let t367 = 1.025 * t354;
+        let t368 = t366 - t367;
+        let t369 = t360 - t364;
+        let t370 = t351 - t365;
+        let t371 = t363 - t368;
+        let t375 = c_11 * t354;
+        let t376 = s_11 * t346;
+        let t377 = t375 - t376;
+        let t378 = s_11 * t369;
+        let t379 = c_11 * t370;
+        let t380 = t378 - t379;
+        let t381 = c_11 * t369;
+        let t382 = s_11 * t370;
+        let t383 = t381 + t382;
+        let t384 = 1.3 * t357;
+        let t385 = 1.3 * t377;
+        let t386 = t383 - t384;
+        let t387 = t371 + t385;
+        let t397 = s_7 * t380;
+        let t398 = c_7 * t386;
+        let t399 = t397 - t398;
+        let t401 = 0.5 * t357;
+        let t403 = t399 + t401;
         [
-            [t443, t400, t469, t527, t594, t672],
-            [t400, t366, t454, t504, t574, t651],
-            [t469, t454, t277, t487, t551, t628],
-            [t527, t504, t487, t168, t135, t601],
-            [t594, t574, t551, t135, t105, t102],
-            [t672, t651, t628, t601, t102, 23.4],
+            [t251, -t242, -t265, t297, -t344, t403],
+            [-t242, t214, t253, t281, t328, t387],
+            [-t265, t253, t171, t164, t312, t371],
+            [t297, t281, t164, t114, -t109, t351],
+            [-t344, t328, t312, -t109, t83, t80],
+            [t403, t387, t371, t351, t80, 23.4],
         ]
     }
     /// The exact `H(q, q̇)`, customised recursive form (Newton–Euler).
@@ -8185,516 +8552,469 @@ pub mod exact {
     pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_10, c_10) = libm::sincos(q2);
-        let (s_15, c_15) = libm::sincos(q3);
-        let (s_22, c_22) = libm::sincos(q4);
-        let (s_27, c_27) = libm::sincos(q5);
-        let (s_32, c_32) = libm::sincos(q6);
-        let t47 = 0.5 * qd1;
-        let t48 = qd1 * t47;
-        let t50 = c_10 * t48;
-        let t52 = s_10 * -9.81;
-        let t53 = t52 - t50;
-        let t54 = s_10 * t48;
-        let t56 = c_10 * -9.81;
-        let t57 = t54 + t56;
-        let t58 = s_10 * qd1;
-        let t59 = c_10 * qd1;
-        let t60 = qd2 * t59;
-        let t62 = qd2 * t58;
-        let t71 = t60 * -16.5;
-        let t72 = t62 * 1420.5000000000007;
-        let t74 = t71 + t72;
-        let t75 = qd2 * -16.5;
-        let t77 = qd2 * 1420.5000000000007;
-        let t88 = t58 * t77;
-        let t89 = t59 * t75;
-        let t91 = t88 + t89;
-        let t92 = t74 + t91;
-        let t93 = t60 * -1709.2800000000007;
-        let t94 = t62 * 9.075000000000001;
-        let t96 = t93 - t94;
-        let t97 = t60 * 9.075000000000001;
-        let t98 = t60 * -47.80000000000001;
-        let t99 = t62 * 1.6500000000000001;
-        let t101 = t98 - t99;
-        let t102 = t58 * -1709.2800000000007;
-        let t103 = t59 * 9.075000000000001;
-        let t104 = qd2 * -47.80000000000001;
-        let t105 = t102 + t103;
-        let t106 = t104 + t105;
-        let t107 = t58 * 9.075000000000001;
-        let t108 = qd2 * 1.6500000000000001;
-        let t109 = t107 + t108;
-        let t110 = t58 * -47.80000000000001;
-        let t111 = t59 * 1.6500000000000001;
-        let t112 = qd2 * 1735.2700000000004;
-        let t113 = t110 + t111;
-        let t114 = t112 + t113;
-        let t115 = t59 * t114;
-        let t116 = qd2 * t109;
-        let t117 = t115 - t116;
-        let t118 = qd2 * t106;
-        let t119 = t58 * t114;
-        let t120 = t118 - t119;
-        let t121 = t58 * t109;
-        let t122 = t59 * t106;
+        let (s_7, c_7) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let (s_23, c_23) = libm::sincos(q6);
+        let t35 = qd1 * qd1;
+        let t37 = 0.5 * t35;
+        let t38 = c_7 * t37;
+        let t39 = s_7 * 9.81;
+        let t40 = t38 + t39;
+        let t41 = s_7 * t37;
+        let t42 = c_7 * 9.81;
+        let t43 = t41 - t42;
+        let t44 = s_7 * qd1;
+        let t45 = c_7 * qd1;
+        let t46 = qd2 * t45;
+        let t47 = qd2 * t44;
+        let t55 = t45 * t45;
+        let t56 = qd2 * qd2;
+        let t57 = t55 + t56;
+        let t58 = t44 * t45;
+        let t72 = t47 * 2841.0000000000014;
+        let t74 = t46 * 33.0;
+        let t75 = t72 - t74;
+        let t76 = t46 * 1709.2800000000007;
+        let t77 = t47 * 9.075000000000001;
+        let t78 = t76 + t77;
+        let t79 = t46 * 9.075000000000001;
+        let t80 = t46 * 47.80000000000001;
+        let t81 = t47 * 1.6500000000000001;
+        let t82 = t80 + t81;
+        let t83 = t44 * 1709.2800000000007;
+        let t84 = t45 * 9.075000000000001;
+        let t85 = qd2 * 47.80000000000001;
+        let t86 = t83 - t84;
+        let t87 = t85 + t86;
+        let t88 = t44 * 9.075000000000001;
+        let t89 = qd2 * 1.6500000000000001;
+        let t90 = t88 + t89;
+        let t91 = t44 * 47.80000000000001;
+        let t92 = t45 * 1.6500000000000001;
+        let t93 = qd2 * 1735.2700000000004;
+        let t94 = t91 - t92;
+        let t95 = t93 - t94;
+        let t96 = t45 * t95;
+        let t97 = qd2 * t90;
+        let t98 = t96 - t97;
+        let t99 = qd2 * t87;
+        let t100 = t44 * t95;
+        let t101 = t99 + t100;
+        let t102 = t44 * t90;
+        let t103 = t45 * t87;
+        let t104 = t102 + t103;
+        let t105 = t43 * 1420.5000000000007;
+        let t106 = t40 * 16.5;
+        let t107 = t105 - t106;
+        let t108 = t78 - t98;
+        let t109 = t79 - t101;
+        let t110 = t82 - t104;
+        let t111 = t107 - t110;
+        let t112 = 1.3 * t57;
+        let t113 = 1.3 * t58;
+        let t115 = t47 * 2.6;
+        let t116 = t40 + t112;
+        let t117 = t43 + t113;
+        let t118 = s_11 * t116;
+        let t119 = c_11 * t117;
+        let t120 = t118 + t119;
+        let t121 = c_11 * t116;
+        let t122 = s_11 * t117;
         let t123 = t121 - t122;
-        let t124 = t57 * 1420.5000000000007;
-        let t125 = t53 * -16.5;
+        let t124 = s_11 * t44;
+        let t125 = c_11 * t45;
         let t126 = t124 - t125;
-        let t127 = t96 + t117;
-        let t128 = t97 + t120;
-        let t129 = t101 + t123;
-        let t130 = t126 + t129;
-        let t131 = 1.3 * qd2;
-        let t132 = 1.3 * t59;
-        let t134 = t59 * t132;
-        let t135 = -t134;
-        let t136 = qd2 * t131;
-        let t137 = t135 - t136;
-        let t138 = t58 * t132;
-        let t140 = t58 * t131;
-        let t141 = 1.3 * t62;
-        let t143 = t53 + t137;
-        let t144 = t57 + t138;
-        let t145 = t140 + t141;
-        let t146 = s_15 * t143;
-        let t148 = c_15 * t144;
-        let t149 = t148 - t146;
-        let t150 = c_15 * t143;
-        let t151 = -t150;
-        let t152 = s_15 * t144;
-        let t154 = t151 - t152;
-        let t155 = s_15 * t58;
-        let t157 = c_15 * t59;
-        let t158 = t157 - t155;
-        let t159 = c_15 * t58;
-        let t160 = -t159;
-        let t161 = s_15 * t59;
-        let t163 = t160 - t161;
-        let t164 = s_15 * t60;
-        let t165 = -t164;
-        let t166 = c_15 * t62;
-        let t168 = t165 - t166;
-        let t169 = c_15 * t60;
-        let t171 = s_15 * t62;
-        let t173 = t171 - t169;
-        let t174 = qd3 * t163;
-        let t175 = t155 - t157;
-        let t176 = qd3 * t175;
-        let t177 = t168 + t174;
-        let t178 = t173 + t176;
-        let t179 = qd2 + qd3;
-        let t187 = t177 * -267.25;
-        let t188 = t178 * -76.5500000000002;
+        let t127 = c_11 * t44;
+        let t128 = s_11 * t45;
+        let t129 = t127 + t128;
+        let t130 = s_11 * t46;
+        let t131 = c_11 * t47;
+        let t132 = t130 + t131;
+        let t133 = c_11 * t46;
+        let t134 = s_11 * t47;
+        let t135 = t133 - t134;
+        let t136 = qd3 * t129;
+        let t137 = qd3 * t126;
+        let t138 = t132 + t136;
+        let t139 = t135 - t137;
+        let t140 = qd2 + qd3;
+        let t148 = t129 * t129;
+        let t149 = t140 * t140;
+        let t150 = t148 + t149;
+        let t151 = t126 * t129;
+        let t152 = t126 * t140;
+        let t154 = t126 * t126;
+        let t155 = t149 + t154;
+        let t156 = t129 * t140;
+        let t158 = t139 - t152;
+        let t159 = t138 + t156;
+        let t161 = 76.5500000000002 * t150;
+        let t162 = 267.25 * t151;
+        let t163 = t161 - t162;
+        let t164 = 76.5500000000002 * t151;
+        let t165 = 267.25 * t155;
+        let t166 = t164 - t165;
+        let t167 = 76.5500000000002 * t158;
+        let t168 = 267.25 * t159;
+        let t169 = t167 - t168;
+        let t170 = t138 * 351.81671999999986;
+        let t171 = t139 * 9.433750000001123;
+        let t172 = t170 - t171;
+        let t173 = t138 * 9.433750000001123;
+        let t174 = t138 * 1.6199999999999999;
+        let t175 = t139 * 2.4299999999999997;
+        let t176 = t174 - t175;
+        let t177 = t126 * 351.81671999999986;
+        let t178 = t129 * 9.433750000001123;
+        let t179 = t140 * 1.6199999999999999;
+        let t180 = t177 - t178;
+        let t181 = t179 - t180;
+        let t182 = t126 * 9.433750000001123;
+        let t183 = t140 * 2.4299999999999997;
+        let t184 = t182 - t183;
+        let t185 = t126 * 1.6199999999999999;
+        let t186 = t129 * 2.4299999999999997;
+        let t187 = t140 * 412.2572200000001;
+        let t188 = t185 - t186;
         let t189 = t187 - t188;
-        let t190 = t179 * -267.25;
-        let t192 = t179 * -76.5500000000002;
-        let t193 = t158 * -267.25;
-        let t194 = t163 * -76.5500000000002;
-        let t195 = t193 - t194;
-        let t196 = t163 * t195;
-        let t197 = t179 * t192;
+        let t190 = t129 * t189;
+        let t191 = t140 * t184;
+        let t192 = t190 + t191;
+        let t193 = t140 * t181;
+        let t194 = t126 * t189;
+        let t195 = t193 + t194;
+        let t196 = t126 * t184;
+        let t197 = t129 * t181;
         let t198 = t196 - t197;
-        let t199 = t179 * t190;
-        let t200 = -t199;
-        let t201 = t158 * t195;
-        let t202 = t200 - t201;
-        let t203 = t158 * t192;
-        let t204 = t163 * t190;
-        let t206 = t203 + t204;
-        let t207 = t189 + t206;
-        let t208 = t177 * 351.81671999999986;
-        let t209 = t178 * -9.433750000001123;
-        let t210 = t208 + t209;
-        let t211 = t177 * -9.433750000001123;
-        let t212 = t177 * 1.6199999999999999;
-        let t213 = t178 * -2.4299999999999997;
-        let t214 = t212 + t213;
-        let t215 = t158 * 351.81671999999986;
-        let t216 = t163 * -9.433750000001123;
-        let t217 = t179 * 1.6199999999999999;
-        let t218 = t215 + t216;
-        let t219 = t217 + t218;
-        let t220 = t158 * -9.433750000001123;
-        let t221 = t179 * -2.4299999999999997;
-        let t222 = t220 + t221;
-        let t223 = t158 * 1.6199999999999999;
-        let t224 = t163 * -2.4299999999999997;
-        let t225 = t179 * 412.2572200000001;
-        let t226 = t223 + t224;
-        let t227 = t225 + t226;
-        let t228 = t163 * t227;
-        let t229 = t179 * t222;
-        let t230 = t228 - t229;
-        let t231 = t179 * t219;
-        let t232 = t158 * t227;
-        let t233 = t231 - t232;
-        let t234 = t158 * t222;
-        let t235 = t163 * t219;
-        let t236 = t234 - t235;
-        let t237 = t145 * -267.25;
-        let t238 = t145 * -76.5500000000002;
-        let t240 = t154 * -76.5500000000002;
-        let t241 = t149 * -267.25;
-        let t242 = t240 - t241;
-        let t243 = t210 + t230;
-        let t244 = t211 + t233;
-        let t245 = t214 + t236;
-        let t246 = t237 + t243;
-        let t247 = t244 - t238;
-        let t248 = t242 + t245;
-        let t249 = -1.025 * t179;
-        let t251 = -0.055 * t179;
-        let t252 = -1.025 * t158;
-        let t253 = -0.055 * t163;
-        let t254 = t252 - t253;
-        let t255 = t163 * t254;
-        let t256 = t179 * t251;
-        let t257 = t255 - t256;
-        let t258 = t179 * t249;
-        let t259 = -t258;
-        let t260 = t158 * t254;
-        let t261 = t259 - t260;
-        let t262 = t158 * t251;
-        let t263 = t163 * t249;
-        let t265 = t262 + t263;
-        let t266 = -1.025 * t177;
-        let t267 = -0.055 * t178;
-        let t268 = t266 - t267;
-        let t269 = t145 + t268;
-        let t270 = t149 + t257;
-        let t271 = t154 + t261;
-        let t272 = t265 + t269;
-        let t273 = c_22 * t270;
-        let t274 = s_22 * t272;
-        let t276 = t273 - t274;
-        let t277 = s_22 * t270;
-        let t278 = -t277;
-        let t279 = c_22 * t272;
-        let t281 = t278 - t279;
-        let t282 = c_22 * t158;
-        let t283 = s_22 * t179;
+        let t200 = t47 * 694.85;
+        let t202 = t47 * 199.0300000000005;
+        let t203 = t123 * 76.5500000000002;
+        let t204 = t120 * 267.25;
+        let t205 = t203 - t204;
+        let t206 = t172 + t192;
+        let t207 = t173 + t195;
+        let t208 = t176 + t198;
+        let t209 = t200 + t206;
+        let t210 = t202 + t207;
+        let t211 = t205 + t208;
+        let t212 = 0.055 * t150;
+        let t213 = 1.025 * t151;
+        let t214 = t212 - t213;
+        let t215 = 0.055 * t151;
+        let t216 = 1.025 * t155;
+        let t217 = t215 - t216;
+        let t218 = 0.055 * t158;
+        let t219 = 1.025 * t159;
+        let t220 = t218 - t219;
+        let t221 = t120 + t214;
+        let t222 = t123 - t217;
+        let t223 = t115 - t220;
+        let t224 = c_16 * t221;
+        let t225 = s_16 * t223;
+        let t226 = t224 - t225;
+        let t227 = s_16 * t221;
+        let t228 = c_16 * t223;
+        let t229 = t227 + t228;
+        let t230 = c_16 * t126;
+        let t231 = s_16 * t140;
+        let t232 = t230 + t231;
+        let t233 = s_16 * t126;
+        let t234 = c_16 * t140;
+        let t235 = t233 - t234;
+        let t236 = c_16 * t138;
+        let t237 = s_16 * t138;
+        let t238 = qd4 * t235;
+        let t239 = qd4 * t232;
+        let t240 = t236 - t238;
+        let t241 = t237 + t239;
+        let t242 = qd4 - t129;
+        let t250 = t235 * t235;
+        let t251 = t242 * t242;
+        let t252 = t250 + t251;
+        let t253 = t232 * t235;
+        let t254 = t139 - t253;
+        let t255 = t232 * t242;
+        let t257 = t139 + t253;
+        let t258 = t232 * t232;
+        let t259 = t251 + t258;
+        let t260 = t235 * t242;
+        let t262 = t241 + t255;
+        let t263 = t240 - t260;
+        let t265 = 0.36 * t252;
+        let t266 = 1.8 * t254;
+        let t267 = t265 - t266;
+        let t268 = 0.36 * t257;
+        let t269 = 1.8 * t259;
+        let t270 = t268 + t269;
+        let t271 = 0.36 * t262;
+        let t272 = 1.8 * t263;
+        let t273 = t271 + t272;
+        let t274 = t240 * 97.01728000000003;
+        let t275 = t241 * 0.0036000000000000003;
+        let t276 = t139 * 0.14400000000000002;
+        let t277 = t274 + t275;
+        let t278 = t276 - t277;
+        let t279 = t240 * 0.0036000000000000003;
+        let t280 = t139 * 0.72;
+        let t281 = t279 + t280;
+        let t282 = t240 * 0.14400000000000002;
+        let t283 = t241 * 0.72;
+        let t284 = t139 * 142.50000000000006;
         let t285 = t282 - t283;
-        let t286 = s_22 * t158;
-        let t287 = -t286;
-        let t288 = c_22 * t179;
-        let t290 = t287 - t288;
-        let t291 = c_22 * t177;
-        let t292 = s_22 * t177;
-        let t294 = qd4 * t290;
-        let t295 = t283 - t282;
-        let t296 = qd4 * t295;
-        let t297 = t291 + t294;
-        let t298 = t296 - t292;
-        let t299 = qd4 + t163;
-        let t307 = t178 * 1.8;
-        let t309 = t178 * 0.36;
-        let t310 = t297 * 1.8;
-        let t311 = t298 * 0.36;
-        let t312 = t310 - t311;
-        let t313 = t299 * 1.8;
-        let t315 = t299 * 0.36;
-        let t316 = t285 * 1.8;
-        let t317 = t290 * 0.36;
-        let t318 = t316 - t317;
-        let t319 = t290 * t318;
-        let t320 = t299 * t315;
-        let t321 = t319 - t320;
-        let t322 = t299 * t313;
-        let t323 = -t322;
-        let t324 = t285 * t318;
+        let t286 = t284 - t285;
+        let t287 = t232 * 97.01728000000003;
+        let t288 = t235 * 0.0036000000000000003;
+        let t289 = t242 * 0.14400000000000002;
+        let t290 = t287 + t288;
+        let t291 = t289 + t290;
+        let t292 = t232 * 0.0036000000000000003;
+        let t293 = t242 * 0.72;
+        let t294 = t292 - t293;
+        let t295 = t232 * 0.14400000000000002;
+        let t296 = t235 * 0.72;
+        let t297 = t242 * 142.50000000000006;
+        let t298 = t295 - t296;
+        let t299 = t297 + t298;
+        let t300 = t235 * t299;
+        let t301 = t242 * t294;
+        let t302 = t300 - t301;
+        let t303 = t242 * t291;
+        let t304 = t232 * t299;
+        let t305 = t303 - t304;
+        let t306 = t232 * t294;
+        let t307 = t235 * t291;
+        let t308 = t306 - t307;
+        let t309 = t222 * 1.8;
+        let t310 = t222 * 0.36;
+        let t311 = t229 * 0.36;
+        let t312 = t226 * 1.8;
+        let t313 = t311 + t312;
+        let t314 = t278 + t302;
+        let t315 = t281 - t305;
+        let t316 = t286 + t308;
+        let t317 = t309 + t314;
+        let t318 = t310 - t315;
+        let t319 = t313 + t316;
+        let t320 = c_19 * t226;
+        let t321 = s_19 * t222;
+        let t322 = t320 + t321;
+        let t323 = s_19 * t226;
+        let t324 = c_19 * t222;
         let t325 = t323 - t324;
-        let t326 = t285 * t315;
-        let t327 = t290 * t313;
-        let t329 = t326 + t327;
-        let t330 = t321 - t307;
-        let t331 = t309 + t325;
-        let t332 = t312 + t329;
-        let t333 = t297 * 97.01728000000003;
-        let t334 = t298 * -0.0036000000000000003;
-        let t335 = t178 * -0.14400000000000002;
-        let t336 = t333 + t334;
-        let t337 = t335 + t336;
-        let t338 = t297 * -0.0036000000000000003;
-        let t339 = t178 * -0.72;
-        let t340 = t338 + t339;
-        let t341 = t297 * -0.14400000000000002;
-        let t342 = t298 * -0.72;
-        let t343 = t178 * 142.50000000000006;
-        let t344 = t341 + t342;
-        let t345 = t343 + t344;
-        let t346 = t285 * 97.01728000000003;
-        let t347 = t290 * -0.0036000000000000003;
-        let t348 = t299 * -0.14400000000000002;
-        let t349 = t346 + t347;
-        let t350 = t348 + t349;
-        let t351 = t285 * -0.0036000000000000003;
-        let t352 = t299 * -0.72;
-        let t353 = t351 + t352;
-        let t354 = t285 * -0.14400000000000002;
-        let t355 = t290 * -0.72;
-        let t356 = t299 * 142.50000000000006;
-        let t357 = t354 + t355;
-        let t358 = t356 + t357;
-        let t359 = t290 * t358;
-        let t360 = t299 * t353;
-        let t361 = t359 - t360;
-        let t362 = t299 * t350;
-        let t363 = t285 * t358;
-        let t364 = t362 - t363;
-        let t365 = t285 * t353;
-        let t366 = t290 * t350;
-        let t367 = t365 - t366;
-        let t368 = t271 * 1.8;
-        let t369 = t271 * 0.36;
-        let t371 = t281 * 0.36;
-        let t372 = t276 * 1.8;
-        let t373 = t371 - t372;
-        let t374 = t337 + t361;
-        let t375 = t340 + t364;
-        let t376 = t345 + t367;
-        let t377 = t368 + t374;
-        let t378 = t375 - t369;
-        let t379 = t373 + t376;
-        let t380 = c_27 * t276;
-        let t381 = s_27 * t271;
-        let t382 = t380 + t381;
-        let t383 = s_27 * t276;
-        let t385 = c_27 * t271;
-        let t386 = t385 - t383;
-        let t387 = t279 - t278;
-        let t388 = c_27 * t285;
-        let t389 = s_27 * t299;
-        let t390 = t388 + t389;
-        let t391 = s_27 * t285;
-        let t393 = c_27 * t299;
-        let t394 = t393 - t391;
-        let t395 = t288 - t287;
-        let t396 = c_27 * t297;
-        let t397 = s_27 * t178;
-        let t398 = t396 + t397;
-        let t399 = s_27 * t297;
-        let t401 = c_27 * t178;
-        let t402 = t401 - t399;
-        let t403 = t292 - t296;
-        let t404 = qd5 * t394;
-        let t406 = qd5 * t390;
-        let t408 = t398 + t404;
-        let t409 = t402 - t406;
-        let t410 = qd5 + t395;
-        let t415 = t403 * -69.25000000000001;
-        let t417 = t408 * -69.25000000000001;
-        let t418 = t410 * -69.25000000000001;
-        let t420 = t390 * -69.25000000000001;
-        let t421 = t394 * t420;
-        let t422 = t410 * t418;
-        let t423 = -t422;
-        let t424 = t390 * t420;
-        let t425 = t423 - t424;
-        let t426 = t394 * t418;
-        let t428 = t421 - t415;
-        let t429 = t417 + t426;
-        let t430 = t408 * -16.799999999999976;
-        let t431 = t409 * 17.1;
-        let t432 = t430 + t431;
-        let t433 = t408 * 17.1;
-        let t434 = t403 * 170.88375000000002;
-        let t435 = t390 * -16.799999999999976;
-        let t436 = t394 * 17.1;
-        let t437 = t435 + t436;
-        let t438 = t390 * 17.1;
-        let t439 = t410 * 170.88375000000002;
-        let t440 = t394 * t439;
-        let t441 = t410 * t438;
-        let t442 = t440 - t441;
-        let t443 = t410 * t437;
-        let t444 = t390 * t439;
-        let t445 = t443 - t444;
-        let t446 = t390 * t438;
-        let t447 = t394 * t437;
-        let t448 = t446 - t447;
-        let t449 = t387 * -69.25000000000001;
-        let t450 = t382 * -69.25000000000001;
-        let t452 = t432 + t442;
-        let t453 = t433 + t445;
-        let t454 = t434 + t448;
-        let t455 = t449 + t452;
-        let t456 = t454 - t450;
-        let t457 = -0.235 * t410;
-        let t459 = -0.235 * t390;
-        let t460 = t394 * t459;
-        let t461 = t410 * t457;
-        let t462 = -t461;
-        let t463 = t390 * t459;
-        let t464 = t462 - t463;
-        let t465 = t394 * t457;
-        let t467 = -0.235 * t403;
-        let t469 = -0.235 * t408;
-        let t470 = t382 - t467;
-        let t471 = t387 + t469;
-        let t472 = t460 + t470;
-        let t473 = t386 + t464;
-        let t474 = t465 + t471;
-        let t478 = c_32 * t472;
-        let t479 = s_32 * t474;
-        let t481 = t478 - t479;
-        let t482 = s_32 * t390;
-        let t483 = c_32 * t410;
-        let t484 = t482 + t483;
-        let t485 = c_32 * t390;
-        let t486 = s_32 * t410;
-        let t488 = t485 - t486;
-        let t489 = s_32 * t408;
-        let t490 = c_32 * t403;
+        let t326 = c_19 * t232;
+        let t327 = s_19 * t242;
+        let t328 = t326 - t327;
+        let t329 = s_19 * t232;
+        let t330 = c_19 * t242;
+        let t331 = t329 + t330;
+        let t332 = c_19 * t240;
+        let t333 = s_19 * t139;
+        let t334 = t332 + t333;
+        let t335 = s_19 * t240;
+        let t336 = c_19 * t139;
+        let t337 = t335 - t336;
+        let t338 = qd5 * t331;
+        let t339 = qd5 * t328;
+        let t340 = t334 - t338;
+        let t341 = t337 + t339;
+        let t342 = qd5 - t235;
+        let t348 = t342 * t342;
+        let t350 = t328 * t331;
+        let t351 = t241 - t350;
+        let t355 = t328 * t328;
+        let t356 = t348 + t355;
+        let t357 = t331 * t342;
+        let t360 = t340 - t357;
+        let t362 = 69.25000000000001 * t351;
+        let t363 = 69.25000000000001 * t356;
+        let t364 = 69.25000000000001 * t360;
+        let t365 = t340 * 16.799999999999976;
+        let t366 = t341 * 17.1;
+        let t367 = t365 + t366;
+        let t368 = t340 * 17.1;
+        let t369 = t241 * 170.88375000000002;
+        let t370 = t328 * 16.799999999999976;
+        let t371 = t331 * 17.1;
+        let t372 = t370 + t371;
+        let t373 = t328 * 17.1;
+        let t374 = t342 * 170.88375000000002;
+        let t375 = t331 * t374;
+        let t376 = t342 * t373;
+        let t377 = t375 + t376;
+        let t378 = t342 * t372;
+        let t379 = t328 * t374;
+        let t380 = t378 + t379;
+        let t381 = t328 * t373;
+        let t382 = t331 * t372;
+        let t383 = t381 - t382;
+        let t384 = t229 * 69.25000000000001;
+        let t385 = t322 * 69.25000000000001;
+        let t386 = t367 + t377;
+        let t387 = t368 - t380;
+        let t388 = t369 - t383;
+        let t389 = t384 - t386;
+        let t390 = t385 - t388;
+        let t391 = 0.235 * t351;
+        let t392 = 0.235 * t356;
+        let t393 = 0.235 * t360;
+        let t394 = t322 - t391;
+        let t395 = t325 - t392;
+        let t396 = t229 + t393;
+        let t400 = c_23 * t394;
+        let t401 = s_23 * t396;
+        let t402 = t400 - t401;
+        let t403 = s_23 * t328;
+        let t404 = c_23 * t342;
+        let t405 = t403 - t404;
+        let t406 = c_23 * t328;
+        let t407 = s_23 * t342;
+        let t408 = t406 + t407;
+        let t409 = s_23 * t340;
+        let t410 = c_23 * t241;
+        let t411 = t409 + t410;
+        let t412 = c_23 * t340;
+        let t413 = s_23 * t241;
+        let t414 = t412 - t413;
+        let t415 = qd6 * t408;
+        let t416 = qd6 * t405;
+        let t417 = t411 + t415;
+        let t418 = t414 - t416;
+        let t419 = qd6 + t331;
+        let t425 = t408 * t408;
+        let t426 = t419 * t419;
+        let t427 = t425 + t426;
+        let t428 = t405 * t408;
+        let t430 = t405 * t419;
+        let t432 = t341 + t428;
+        let t437 = t418 - t430;
+        let t440 = 3.0 * t427;
+        let t441 = 3.0 * t432;
+        let t442 = 3.0 * t437;
+        let t443 = t417 * 40.500000000000014;
+        let t444 = t418 * 11.6;
+        let t445 = t341 * 0.895;
+        let t446 = t443 - t444;
+        let t447 = t445 + t446;
+        let t448 = t417 * 11.6;
+        let t449 = t417 * 0.895;
+        let t450 = t341 * 23.4;
+        let t451 = t449 - t450;
+        let t452 = t405 * 40.500000000000014;
+        let t453 = t408 * 11.6;
+        let t454 = t419 * 0.895;
+        let t455 = t452 - t453;
+        let t456 = t454 + t455;
+        let t457 = t405 * 11.6;
+        let t458 = t405 * 0.895;
+        let t459 = t419 * 23.4;
+        let t460 = t458 - t459;
+        let t461 = t408 * t460;
+        let t462 = t419 * t457;
+        let t463 = t461 + t462;
+        let t464 = t419 * t456;
+        let t465 = t405 * t460;
+        let t466 = t464 - t465;
+        let t467 = t405 * t457;
+        let t468 = t408 * t456;
+        let t469 = t467 + t468;
+        let t470 = t395 * 3.0;
+        let t471 = t402 * 3.0;
+        let t472 = t447 + t463;
+        let t473 = t448 - t466;
+        let t474 = t451 - t469;
+        let t475 = t470 - t473;
+        let t476 = t471 - t474;
+        let t483 = s_23 * t440;
+        let t484 = c_23 * t441;
+        let t485 = t483 - t484;
+        let t486 = c_23 * t440;
+        let t487 = s_23 * t441;
+        let t488 = t486 + t487;
+        let t489 = s_23 * t472;
+        let t490 = c_23 * t475;
         let t491 = t489 + t490;
-        let t492 = c_32 * t408;
-        let t493 = s_32 * t403;
-        let t495 = t492 - t493;
-        let t496 = qd6 * t488;
-        let t498 = qd6 * t484;
-        let t500 = t491 + t496;
-        let t501 = t495 - t498;
-        let t502 = qd6 + t394;
-        let t508 = t409 * 3.0;
-        let t509 = t501 * 3.0;
-        let t511 = t502 * 3.0;
-        let t512 = t488 * 3.0;
-        let t514 = t488 * t512;
-        let t515 = -t514;
-        let t516 = t502 * t511;
-        let t517 = t515 - t516;
-        let t518 = t484 * t512;
-        let t520 = t484 * t511;
-        let t521 = t508 + t518;
-        let t522 = t520 - t509;
-        let t523 = t500 * -40.500000000000014;
-        let t524 = t501 * 11.6;
-        let t525 = t409 * 0.895;
-        let t526 = t523 + t524;
-        let t527 = t525 + t526;
-        let t528 = t500 * 11.6;
-        let t529 = t500 * 0.895;
-        let t530 = t409 * 23.4;
+        let t492 = c_23 * t472;
+        let t493 = s_23 * t475;
+        let t494 = t492 - t493;
+        let t495 = 0.235 * t488;
+        let t496 = 0.235 * t485;
+        let t497 = t491 + t495;
+        let t498 = t494 - t496;
+        let t499 = t362 + t485;
+        let t500 = t363 + t442;
+        let t501 = t364 - t488;
+        let t502 = t389 - t497;
+        let t503 = t387 - t476;
+        let t504 = t390 + t498;
+        let t505 = c_19 * t499;
+        let t506 = s_19 * t500;
+        let t507 = t505 + t506;
+        let t508 = s_19 * t499;
+        let t509 = c_19 * t500;
+        let t510 = t508 - t509;
+        let t511 = c_19 * t502;
+        let t512 = s_19 * t503;
+        let t513 = t511 - t512;
+        let t514 = s_19 * t502;
+        let t515 = c_19 * t503;
+        let t516 = t514 + t515;
+        let t517 = t267 + t507;
+        let t518 = t270 + t501;
+        let t519 = t273 + t510;
+        let t520 = t317 - t513;
+        let t521 = t318 + t504;
+        let t522 = t319 + t516;
+        let t523 = c_16 * t517;
+        let t524 = s_16 * t518;
+        let t525 = t523 - t524;
+        let t526 = s_16 * t517;
+        let t527 = c_16 * t518;
+        let t528 = t526 + t527;
+        let t529 = c_16 * t520;
+        let t530 = s_16 * t521;
         let t531 = t529 + t530;
-        let t532 = t484 * -40.500000000000014;
-        let t533 = t488 * 11.6;
-        let t534 = t502 * 0.895;
-        let t535 = t532 + t533;
-        let t536 = t534 + t535;
-        let t537 = t484 * 11.6;
-        let t538 = t484 * 0.895;
-        let t539 = t502 * 23.4;
-        let t540 = t538 + t539;
-        let t541 = t488 * t540;
-        let t542 = t502 * t537;
-        let t543 = t541 - t542;
-        let t544 = t502 * t536;
-        let t545 = t484 * t540;
-        let t546 = t544 - t545;
-        let t547 = t484 * t537;
-        let t548 = t488 * t536;
-        let t549 = t547 - t548;
-        let t550 = t473 * 3.0;
-        let t552 = t481 * 3.0;
-        let t553 = t527 + t543;
-        let t554 = t528 + t546;
-        let t555 = t531 + t549;
-        let t556 = t554 - t550;
-        let t557 = t552 + t555;
-        let t576 = s_32 * t517;
-        let t577 = c_32 * t521;
-        let t578 = t576 + t577;
-        let t579 = c_32 * t517;
-        let t580 = s_32 * t521;
-        let t582 = t579 - t580;
-        let t583 = s_32 * t553;
-        let t584 = c_32 * t556;
-        let t585 = t583 + t584;
-        let t586 = c_32 * t553;
-        let t587 = s_32 * t556;
-        let t589 = t586 - t587;
-        let t590 = -0.235 * t582;
-        let t591 = -0.235 * t578;
-        let t593 = t585 + t590;
-        let t594 = t589 - t591;
-        let t595 = t428 + t578;
-        let t596 = t425 + t522;
-        let t597 = t429 + t582;
-        let t598 = t455 + t593;
-        let t599 = t453 + t557;
-        let t600 = t456 + t594;
-        let t601 = c_27 * t595;
-        let t602 = s_27 * t596;
-        let t604 = t601 - t602;
-        let t606 = s_27 * t595;
-        let t607 = c_27 * t596;
-        let t608 = t606 + t607;
-        let t609 = c_27 * t598;
-        let t610 = s_27 * t599;
-        let t612 = t609 - t610;
-        let t614 = s_27 * t598;
-        let t615 = c_27 * t599;
-        let t616 = t614 + t615;
-        let t617 = t330 + t604;
-        let t618 = t331 - t597;
-        let t619 = t332 + t608;
-        let t620 = t377 + t612;
-        let t621 = t378 - t600;
-        let t622 = t379 + t616;
-        let t623 = c_22 * t617;
-        let t624 = s_22 * t618;
-        let t626 = t623 - t624;
-        let t627 = s_22 * t617;
-        let t628 = -t627;
-        let t629 = c_22 * t618;
-        let t631 = t628 - t629;
-        let t632 = c_22 * t620;
-        let t633 = s_22 * t621;
-        let t635 = t632 - t633;
-        let t636 = s_22 * t620;
-        let t637 = -t636;
-        let t638 = c_22 * t621;
-        let t640 = t637 - t638;
-        let t641 = -1.025 * t631;
-        let t642 = -0.055 * t631;
-        let t644 = -0.055 * t619;
-        let t645 = -1.025 * t626;
-        let t646 = t644 - t645;
-        let t647 = t635 + t641;
-        let t648 = t622 - t642;
-        let t649 = t640 + t646;
-        let t650 = t198 + t626;
-        let t651 = t202 + t619;
-        let t652 = t207 + t631;
-        let t653 = t246 + t647;
-        let t654 = t247 + t648;
-        let t655 = t248 + t649;
-        let t661 = c_15 * t650;
-        let t662 = s_15 * t651;
-        let t664 = t661 - t662;
-        let t665 = s_15 * t653;
-        let t666 = -t665;
-        let t667 = c_15 * t654;
-        let t669 = t666 - t667;
-        let t670 = c_15 * t653;
-        let t671 = s_15 * t654;
-        let t673 = t670 - t671;
-        let t674 = 1.3 * t652;
-        let t676 = 1.3 * t664;
-        let t677 = t673 - t674;
-        let t678 = t655 + t676;
-        let t681 = t92 + t652;
-        let t682 = t127 + t669;
-        let t683 = t128 + t677;
-        let t684 = t130 + t678;
-        let t698 = s_10 * t682;
-        let t699 = c_10 * t683;
-        let t700 = t698 + t699;
-        let t703 = 0.5 * t681;
-        let t706 = t700 - t703;
-        [t706, t684, t655, t622, t600, t557]
+        let t532 = s_16 * t520;
+        let t533 = c_16 * t521;
+        let t534 = t532 - t533;
+        let t535 = 1.025 * t528;
+        let t536 = 0.055 * t528;
+        let t537 = 0.055 * t519;
+        let t538 = 1.025 * t525;
+        let t539 = t537 - t538;
+        let t540 = t531 - t535;
+        let t541 = t522 - t536;
+        let t542 = t534 - t539;
+        let t543 = t163 - t525;
+        let t544 = t166 + t519;
+        let t545 = t169 - t528;
+        let t546 = t209 - t540;
+        let t547 = t210 - t541;
+        let t548 = t211 + t542;
+        let t552 = c_11 * t543;
+        let t553 = s_11 * t544;
+        let t554 = t552 + t553;
+        let t555 = s_11 * t546;
+        let t556 = c_11 * t547;
+        let t557 = t555 - t556;
+        let t558 = c_11 * t546;
+        let t559 = s_11 * t547;
+        let t560 = t558 + t559;
+        let t561 = 1.3 * t545;
+        let t562 = 1.3 * t554;
+        let t563 = t560 - t561;
+        let t564 = t548 - t562;
+        let t567 = t75 - t545;
+        let t568 = t108 - t557;
+        let t569 = t109 - t563;
+        let t570 = t111 - t564;
+        let t580 = s_7 * t568;
+        let t581 = c_7 * t569;
+        let t582 = t580 - t581;
+        let t584 = 0.5 * t567;
+        let t586 = t582 + t584;
+        [-t586, t570, -t548, -t522, t504, t476]
     }
     /// The exact `Γ = M(q) q̈ + H(q, q̇)` in one Newton–Euler pass.
     #[inline]
@@ -8702,559 +9022,1247 @@ pub mod exact {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s_10, c_10) = libm::sincos(q2);
-        let (s_15, c_15) = libm::sincos(q3);
-        let (s_22, c_22) = libm::sincos(q4);
-        let (s_27, c_27) = libm::sincos(q5);
-        let (s_32, c_32) = libm::sincos(q6);
-        let t52 = qdd1 * 2244.400250000001;
-        let t54 = 0.5 * qd1;
-        let t55 = qd1 * t54;
-        let t57 = 0.5 * qdd1;
-        let t58 = c_10 * t55;
-        let t60 = s_10 * -9.81;
-        let t61 = t60 - t58;
-        let t62 = s_10 * t55;
-        let t64 = c_10 * -9.81;
-        let t65 = t62 + t64;
-        let t66 = -t57;
-        let t67 = s_10 * qd1;
-        let t68 = c_10 * qd1;
-        let t69 = s_10 * qdd1;
-        let t70 = c_10 * qdd1;
-        let t71 = qd2 * t68;
-        let t73 = qd2 * t67;
-        let t75 = t69 + t71;
-        let t76 = t70 - t73;
-        let t87 = t75 * -16.5;
-        let t88 = t76 * 1420.5000000000007;
-        let t89 = t87 - t88;
-        let t90 = qd2 * -16.5;
-        let t92 = qd2 * 1420.5000000000007;
-        let t103 = t67 * t92;
-        let t104 = t68 * t90;
-        let t106 = t103 + t104;
-        let t109 = t89 + t106;
-        let t110 = t75 * -1709.2800000000007;
-        let t111 = t76 * 9.075000000000001;
-        let t112 = qdd2 * -47.80000000000001;
-        let t113 = t110 + t111;
-        let t114 = t112 + t113;
-        let t115 = t75 * 9.075000000000001;
-        let t116 = qdd2 * 1.6500000000000001;
-        let t117 = t115 + t116;
-        let t118 = t75 * -47.80000000000001;
-        let t119 = t76 * 1.6500000000000001;
-        let t120 = qdd2 * 1735.2700000000004;
-        let t121 = t118 + t119;
-        let t122 = t120 + t121;
-        let t123 = t67 * -1709.2800000000007;
-        let t124 = t68 * 9.075000000000001;
-        let t125 = qd2 * -47.80000000000001;
-        let t126 = t123 + t124;
-        let t127 = t125 + t126;
-        let t128 = t67 * 9.075000000000001;
-        let t129 = qd2 * 1.6500000000000001;
-        let t130 = t128 + t129;
-        let t131 = t67 * -47.80000000000001;
-        let t132 = t68 * 1.6500000000000001;
-        let t133 = qd2 * 1735.2700000000004;
-        let t134 = t131 + t132;
-        let t135 = t133 + t134;
-        let t136 = t68 * t135;
-        let t137 = qd2 * t130;
-        let t138 = t136 - t137;
-        let t139 = qd2 * t127;
-        let t140 = t67 * t135;
-        let t141 = t139 - t140;
-        let t142 = t67 * t130;
-        let t143 = t68 * t127;
-        let t144 = t142 - t143;
-        let t145 = t57 * -16.5;
-        let t147 = t57 * 1420.5000000000007;
-        let t149 = t65 * 1420.5000000000007;
-        let t150 = t61 * -16.5;
-        let t151 = t149 - t150;
-        let t152 = t114 + t138;
-        let t153 = t117 + t141;
-        let t154 = t122 + t144;
-        let t155 = t152 - t145;
-        let t156 = t147 + t153;
-        let t157 = t151 + t154;
-        let t158 = 1.3 * qd2;
-        let t159 = 1.3 * t68;
-        let t161 = t68 * t159;
-        let t162 = -t161;
-        let t163 = qd2 * t158;
-        let t164 = t162 - t163;
-        let t165 = t67 * t159;
-        let t167 = t67 * t158;
-        let t168 = 1.3 * qdd2;
-        let t169 = 1.3 * t76;
-        let t171 = t65 + t168;
-        let t172 = t66 - t169;
-        let t173 = t61 + t164;
-        let t174 = t165 + t171;
-        let t175 = t167 + t172;
-        let t176 = s_15 * t173;
-        let t178 = c_15 * t174;
-        let t179 = t178 - t176;
-        let t180 = c_15 * t173;
-        let t181 = -t180;
-        let t182 = s_15 * t174;
-        let t184 = t181 - t182;
-        let t185 = s_15 * t67;
-        let t187 = c_15 * t68;
-        let t188 = t187 - t185;
-        let t189 = c_15 * t67;
-        let t190 = -t189;
-        let t191 = s_15 * t68;
-        let t193 = t190 - t191;
-        let t194 = s_15 * t75;
-        let t196 = c_15 * t76;
-        let t197 = t196 - t194;
-        let t198 = c_15 * t75;
-        let t199 = -t198;
-        let t200 = s_15 * t76;
-        let t202 = t199 - t200;
-        let t203 = qd3 * t193;
-        let t204 = t185 - t187;
-        let t205 = qd3 * t204;
-        let t206 = t197 + t203;
-        let t207 = t202 + t205;
-        let t208 = qdd2 + qdd3;
-        let t209 = qd2 + qd3;
-        let t217 = t208 * -267.25;
-        let t219 = t208 * -76.5500000000002;
-        let t220 = t206 * -267.25;
-        let t221 = t207 * -76.5500000000002;
-        let t222 = t220 - t221;
-        let t223 = t209 * -267.25;
-        let t225 = t209 * -76.5500000000002;
-        let t226 = t188 * -267.25;
-        let t227 = t193 * -76.5500000000002;
-        let t228 = t226 - t227;
-        let t229 = t193 * t228;
-        let t230 = t209 * t225;
-        let t231 = t229 - t230;
-        let t232 = t209 * t223;
-        let t233 = -t232;
-        let t234 = t188 * t228;
+        let (s_7, c_7) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let (s_23, c_23) = libm::sincos(q6);
+        let t41 = qd1 * qd1;
+        let t42 = qdd1 * 2244.400250000001;
+        let t44 = 0.5 * t41;
+        let t45 = 0.5 * qdd1;
+        let t46 = c_7 * t44;
+        let t47 = s_7 * 9.81;
+        let t48 = t46 + t47;
+        let t49 = s_7 * t44;
+        let t50 = c_7 * 9.81;
+        let t51 = t49 - t50;
+        let t52 = s_7 * qd1;
+        let t53 = c_7 * qd1;
+        let t54 = s_7 * qdd1;
+        let t55 = c_7 * qdd1;
+        let t56 = qd2 * t53;
+        let t57 = qd2 * t52;
+        let t58 = t54 + t56;
+        let t59 = t55 - t57;
+        let t67 = t53 * t53;
+        let t68 = qd2 * qd2;
+        let t69 = t67 + t68;
+        let t70 = t52 * t53;
+        let t72 = qdd2 + t70;
+        let t75 = t57 - t59;
+        let t76 = t56 + t58;
+        let t84 = 1420.5000000000007 * t75;
+        let t85 = 16.5 * t76;
+        let t86 = t84 - t85;
+        let t87 = t58 * 1709.2800000000007;
+        let t88 = t59 * 9.075000000000001;
+        let t89 = qdd2 * 47.80000000000001;
+        let t90 = t87 - t88;
+        let t91 = t89 + t90;
+        let t92 = t58 * 9.075000000000001;
+        let t93 = qdd2 * 1.6500000000000001;
+        let t94 = t92 + t93;
+        let t95 = t58 * 47.80000000000001;
+        let t96 = t59 * 1.6500000000000001;
+        let t97 = qdd2 * 1735.2700000000004;
+        let t98 = t95 - t96;
+        let t99 = t97 - t98;
+        let t100 = t52 * 1709.2800000000007;
+        let t101 = t53 * 9.075000000000001;
+        let t102 = qd2 * 47.80000000000001;
+        let t103 = t100 - t101;
+        let t104 = t102 + t103;
+        let t105 = t52 * 9.075000000000001;
+        let t106 = qd2 * 1.6500000000000001;
+        let t107 = t105 + t106;
+        let t108 = t52 * 47.80000000000001;
+        let t109 = t53 * 1.6500000000000001;
+        let t110 = qd2 * 1735.2700000000004;
+        let t111 = t108 - t109;
+        let t112 = t110 - t111;
+        let t113 = t53 * t112;
+        let t114 = qd2 * t107;
+        let t115 = t113 - t114;
+        let t116 = qd2 * t104;
+        let t117 = t52 * t112;
+        let t118 = t116 + t117;
+        let t119 = t52 * t107;
+        let t120 = t53 * t104;
+        let t121 = t119 + t120;
+        let t123 = qdd1 * 8.25;
+        let t125 = qdd1 * 710.2500000000003;
+        let t126 = t51 * 1420.5000000000007;
+        let t127 = t48 * 16.5;
+        let t128 = t126 - t127;
+        let t129 = t91 - t115;
+        let t130 = t94 - t118;
+        let t131 = t99 + t121;
+        let t132 = t123 - t129;
+        let t133 = t125 + t130;
+        let t134 = t128 + t131;
+        let t135 = 1.3 * t69;
+        let t136 = 1.3 * t72;
+        let t137 = 1.3 * t75;
+        let t138 = t48 + t135;
+        let t139 = t51 + t136;
+        let t140 = t45 - t137;
+        let t141 = s_11 * t138;
+        let t142 = c_11 * t139;
+        let t143 = t141 + t142;
+        let t144 = c_11 * t138;
+        let t145 = s_11 * t139;
+        let t146 = t144 - t145;
+        let t147 = s_11 * t52;
+        let t148 = c_11 * t53;
+        let t149 = t147 - t148;
+        let t150 = c_11 * t52;
+        let t151 = s_11 * t53;
+        let t152 = t150 + t151;
+        let t153 = s_11 * t58;
+        let t154 = c_11 * t59;
+        let t155 = t153 - t154;
+        let t156 = c_11 * t58;
+        let t157 = s_11 * t59;
+        let t158 = t156 + t157;
+        let t159 = qd3 * t152;
+        let t160 = qd3 * t149;
+        let t161 = t155 + t159;
+        let t162 = t158 - t160;
+        let t163 = qdd2 + qdd3;
+        let t164 = qd2 + qd3;
+        let t172 = t152 * t152;
+        let t173 = t164 * t164;
+        let t174 = t172 + t173;
+        let t175 = t149 * t152;
+        let t176 = t163 - t175;
+        let t177 = t149 * t164;
+        let t179 = t163 + t175;
+        let t180 = t149 * t149;
+        let t181 = t173 + t180;
+        let t182 = t152 * t164;
+        let t184 = t162 - t177;
+        let t185 = t161 + t182;
+        let t187 = 76.5500000000002 * t174;
+        let t188 = 267.25 * t176;
+        let t189 = t187 + t188;
+        let t190 = 76.5500000000002 * t179;
+        let t191 = 267.25 * t181;
+        let t192 = t190 - t191;
+        let t193 = 76.5500000000002 * t184;
+        let t194 = 267.25 * t185;
+        let t195 = t193 - t194;
+        let t196 = t161 * 351.81671999999986;
+        let t197 = t162 * 9.433750000001123;
+        let t198 = t163 * 1.6199999999999999;
+        let t199 = t196 - t197;
+        let t200 = t198 - t199;
+        let t201 = t161 * 9.433750000001123;
+        let t202 = t163 * 2.4299999999999997;
+        let t203 = t201 - t202;
+        let t204 = t161 * 1.6199999999999999;
+        let t205 = t162 * 2.4299999999999997;
+        let t206 = t163 * 412.2572200000001;
+        let t207 = t204 - t205;
+        let t208 = t206 - t207;
+        let t209 = t149 * 351.81671999999986;
+        let t210 = t152 * 9.433750000001123;
+        let t211 = t164 * 1.6199999999999999;
+        let t212 = t209 - t210;
+        let t213 = t211 - t212;
+        let t214 = t149 * 9.433750000001123;
+        let t215 = t164 * 2.4299999999999997;
+        let t216 = t214 - t215;
+        let t217 = t149 * 1.6199999999999999;
+        let t218 = t152 * 2.4299999999999997;
+        let t219 = t164 * 412.2572200000001;
+        let t220 = t217 - t218;
+        let t221 = t219 - t220;
+        let t222 = t152 * t221;
+        let t223 = t164 * t216;
+        let t224 = t222 + t223;
+        let t225 = t164 * t213;
+        let t226 = t149 * t221;
+        let t227 = t225 + t226;
+        let t228 = t149 * t216;
+        let t229 = t152 * t213;
+        let t230 = t228 - t229;
+        let t231 = t140 * 267.25;
+        let t232 = t140 * 76.5500000000002;
+        let t233 = t146 * 76.5500000000002;
+        let t234 = t143 * 267.25;
         let t235 = t233 - t234;
-        let t236 = t188 * t225;
-        let t237 = t193 * t223;
-        let t239 = t236 + t237;
-        let t240 = t231 - t217;
-        let t241 = t219 + t235;
-        let t242 = t222 + t239;
-        let t243 = t206 * 351.81671999999986;
-        let t244 = t207 * -9.433750000001123;
-        let t245 = t208 * 1.6199999999999999;
-        let t246 = t243 + t244;
-        let t247 = t245 + t246;
-        let t248 = t206 * -9.433750000001123;
-        let t249 = t208 * -2.4299999999999997;
-        let t250 = t248 + t249;
-        let t251 = t206 * 1.6199999999999999;
-        let t252 = t207 * -2.4299999999999997;
-        let t253 = t208 * 412.2572200000001;
-        let t254 = t251 + t252;
-        let t255 = t253 + t254;
-        let t256 = t188 * 351.81671999999986;
-        let t257 = t193 * -9.433750000001123;
-        let t258 = t209 * 1.6199999999999999;
-        let t259 = t256 + t257;
-        let t260 = t258 + t259;
-        let t261 = t188 * -9.433750000001123;
-        let t262 = t209 * -2.4299999999999997;
-        let t263 = t261 + t262;
-        let t264 = t188 * 1.6199999999999999;
-        let t265 = t193 * -2.4299999999999997;
-        let t266 = t209 * 412.2572200000001;
-        let t267 = t264 + t265;
+        let t236 = t200 - t224;
+        let t237 = t203 + t227;
+        let t238 = t208 - t230;
+        let t239 = t231 + t236;
+        let t240 = t232 - t237;
+        let t241 = t235 - t238;
+        let t242 = 0.055 * t174;
+        let t243 = 1.025 * t176;
+        let t244 = t242 + t243;
+        let t245 = 0.055 * t179;
+        let t246 = 1.025 * t181;
+        let t247 = t245 - t246;
+        let t248 = 0.055 * t184;
+        let t249 = 1.025 * t185;
+        let t250 = t248 - t249;
+        let t251 = t143 + t244;
+        let t252 = t146 - t247;
+        let t253 = t140 + t250;
+        let t254 = c_16 * t251;
+        let t255 = s_16 * t253;
+        let t256 = t254 + t255;
+        let t257 = s_16 * t251;
+        let t258 = c_16 * t253;
+        let t259 = t257 - t258;
+        let t260 = c_16 * t149;
+        let t261 = s_16 * t164;
+        let t262 = t260 + t261;
+        let t263 = s_16 * t149;
+        let t264 = c_16 * t164;
+        let t265 = t263 - t264;
+        let t266 = c_16 * t161;
+        let t267 = s_16 * t163;
         let t268 = t266 + t267;
-        let t269 = t193 * t268;
-        let t270 = t209 * t263;
+        let t269 = s_16 * t161;
+        let t270 = c_16 * t163;
         let t271 = t269 - t270;
-        let t272 = t209 * t260;
-        let t273 = t188 * t268;
-        let t274 = t272 - t273;
-        let t275 = t188 * t263;
-        let t276 = t193 * t260;
-        let t277 = t275 - t276;
-        let t278 = t175 * -267.25;
-        let t279 = t175 * -76.5500000000002;
-        let t281 = t184 * -76.5500000000002;
-        let t282 = t179 * -267.25;
-        let t283 = t281 - t282;
-        let t284 = t247 + t271;
-        let t285 = t250 + t274;
-        let t286 = t255 + t277;
-        let t287 = t278 + t284;
-        let t288 = t285 - t279;
-        let t289 = t283 + t286;
-        let t290 = -1.025 * t209;
-        let t292 = -0.055 * t209;
-        let t293 = -1.025 * t188;
-        let t294 = -0.055 * t193;
-        let t295 = t293 - t294;
-        let t296 = t193 * t295;
-        let t297 = t209 * t292;
-        let t298 = t296 - t297;
-        let t299 = t209 * t290;
-        let t300 = -t299;
-        let t301 = t188 * t295;
-        let t302 = t300 - t301;
-        let t303 = t188 * t292;
-        let t304 = t193 * t290;
-        let t306 = t303 + t304;
-        let t307 = -1.025 * t208;
-        let t309 = -0.055 * t208;
-        let t310 = -1.025 * t206;
-        let t311 = -0.055 * t207;
-        let t312 = t310 - t311;
-        let t313 = t179 - t307;
-        let t314 = t184 + t309;
-        let t315 = t175 + t312;
-        let t316 = t298 + t313;
-        let t317 = t302 + t314;
-        let t318 = t306 + t315;
-        let t319 = c_22 * t316;
-        let t320 = s_22 * t318;
-        let t322 = t319 - t320;
-        let t323 = s_22 * t316;
-        let t324 = -t323;
-        let t325 = c_22 * t318;
-        let t327 = t324 - t325;
-        let t328 = c_22 * t188;
-        let t329 = s_22 * t209;
-        let t331 = t328 - t329;
-        let t332 = s_22 * t188;
-        let t333 = -t332;
-        let t334 = c_22 * t209;
-        let t336 = t333 - t334;
-        let t337 = c_22 * t206;
-        let t338 = s_22 * t208;
-        let t340 = t337 - t338;
-        let t341 = s_22 * t206;
-        let t342 = -t341;
-        let t343 = c_22 * t208;
-        let t345 = t342 - t343;
-        let t346 = qd4 * t336;
-        let t347 = t329 - t328;
-        let t348 = qd4 * t347;
-        let t349 = t340 + t346;
-        let t350 = t345 + t348;
-        let t351 = qdd4 + t207;
-        let t352 = qd4 + t193;
-        let t360 = t351 * 1.8;
-        let t362 = t351 * 0.36;
-        let t363 = t349 * 1.8;
-        let t364 = t350 * 0.36;
-        let t365 = t363 - t364;
-        let t366 = t352 * 1.8;
-        let t368 = t352 * 0.36;
-        let t369 = t331 * 1.8;
-        let t370 = t336 * 0.36;
-        let t371 = t369 - t370;
-        let t372 = t336 * t371;
-        let t373 = t352 * t368;
-        let t374 = t372 - t373;
-        let t375 = t352 * t366;
-        let t376 = -t375;
-        let t377 = t331 * t371;
-        let t378 = t376 - t377;
-        let t379 = t331 * t368;
-        let t380 = t336 * t366;
-        let t382 = t379 + t380;
-        let t383 = t374 - t360;
-        let t384 = t362 + t378;
-        let t385 = t365 + t382;
-        let t386 = t349 * 97.01728000000003;
-        let t387 = t350 * -0.0036000000000000003;
-        let t388 = t351 * -0.14400000000000002;
-        let t389 = t386 + t387;
-        let t390 = t388 + t389;
-        let t391 = t349 * -0.0036000000000000003;
-        let t392 = t351 * -0.72;
-        let t393 = t391 + t392;
-        let t394 = t349 * -0.14400000000000002;
-        let t395 = t350 * -0.72;
-        let t396 = t351 * 142.50000000000006;
-        let t397 = t394 + t395;
-        let t398 = t396 + t397;
-        let t399 = t331 * 97.01728000000003;
-        let t400 = t336 * -0.0036000000000000003;
-        let t401 = t352 * -0.14400000000000002;
-        let t402 = t399 + t400;
+        let t272 = qd4 * t265;
+        let t273 = qd4 * t262;
+        let t274 = t268 - t272;
+        let t275 = t271 + t273;
+        let t276 = qdd4 - t162;
+        let t277 = qd4 - t152;
+        let t285 = t265 * t265;
+        let t286 = t277 * t277;
+        let t287 = t285 + t286;
+        let t288 = t262 * t265;
+        let t289 = t276 + t288;
+        let t290 = t262 * t277;
+        let t292 = t276 - t288;
+        let t293 = t262 * t262;
+        let t294 = t286 + t293;
+        let t295 = t265 * t277;
+        let t297 = t275 + t290;
+        let t298 = t274 - t295;
+        let t300 = 0.36 * t287;
+        let t301 = 1.8 * t289;
+        let t302 = t300 + t301;
+        let t303 = 0.36 * t292;
+        let t304 = 1.8 * t294;
+        let t305 = t303 - t304;
+        let t306 = 0.36 * t297;
+        let t307 = 1.8 * t298;
+        let t308 = t306 + t307;
+        let t309 = t274 * 97.01728000000003;
+        let t310 = t275 * 0.0036000000000000003;
+        let t311 = t276 * 0.14400000000000002;
+        let t312 = t309 + t310;
+        let t313 = t311 + t312;
+        let t314 = t274 * 0.0036000000000000003;
+        let t315 = t276 * 0.72;
+        let t316 = t314 - t315;
+        let t317 = t274 * 0.14400000000000002;
+        let t318 = t275 * 0.72;
+        let t319 = t276 * 142.50000000000006;
+        let t320 = t317 - t318;
+        let t321 = t319 + t320;
+        let t322 = t262 * 97.01728000000003;
+        let t323 = t265 * 0.0036000000000000003;
+        let t324 = t277 * 0.14400000000000002;
+        let t325 = t322 + t323;
+        let t326 = t324 + t325;
+        let t327 = t262 * 0.0036000000000000003;
+        let t328 = t277 * 0.72;
+        let t329 = t327 - t328;
+        let t330 = t262 * 0.14400000000000002;
+        let t331 = t265 * 0.72;
+        let t332 = t277 * 142.50000000000006;
+        let t333 = t330 - t331;
+        let t334 = t332 + t333;
+        let t335 = t265 * t334;
+        let t336 = t277 * t329;
+        let t337 = t335 - t336;
+        let t338 = t277 * t326;
+        let t339 = t262 * t334;
+        let t340 = t338 - t339;
+        let t341 = t262 * t329;
+        let t342 = t265 * t326;
+        let t343 = t341 - t342;
+        let t344 = t252 * 1.8;
+        let t345 = t252 * 0.36;
+        let t346 = t259 * 0.36;
+        let t347 = t256 * 1.8;
+        let t348 = t346 + t347;
+        let t349 = t313 - t337;
+        let t350 = t316 - t340;
+        let t351 = t321 - t343;
+        let t352 = t344 - t349;
+        let t353 = t345 - t350;
+        let t354 = t348 - t351;
+        let t355 = c_19 * t256;
+        let t356 = s_19 * t252;
+        let t357 = t355 + t356;
+        let t358 = s_19 * t256;
+        let t359 = c_19 * t252;
+        let t360 = t358 - t359;
+        let t361 = c_19 * t262;
+        let t362 = s_19 * t277;
+        let t363 = t361 - t362;
+        let t364 = s_19 * t262;
+        let t365 = c_19 * t277;
+        let t366 = t364 + t365;
+        let t367 = c_19 * t274;
+        let t368 = s_19 * t276;
+        let t369 = t367 - t368;
+        let t370 = s_19 * t274;
+        let t371 = c_19 * t276;
+        let t372 = t370 + t371;
+        let t373 = qd5 * t366;
+        let t374 = qd5 * t363;
+        let t375 = t369 - t373;
+        let t376 = t372 + t374;
+        let t377 = qdd5 - t275;
+        let t378 = qd5 - t265;
+        let t384 = t378 * t378;
+        let t386 = t363 * t366;
+        let t387 = t377 + t386;
+        let t391 = t363 * t363;
+        let t392 = t384 + t391;
+        let t393 = t366 * t378;
+        let t396 = t375 - t393;
+        let t398 = 69.25000000000001 * t387;
+        let t399 = 69.25000000000001 * t392;
+        let t400 = 69.25000000000001 * t396;
+        let t401 = t375 * 16.799999999999976;
+        let t402 = t376 * 17.1;
         let t403 = t401 + t402;
-        let t404 = t331 * -0.0036000000000000003;
-        let t405 = t352 * -0.72;
-        let t406 = t404 + t405;
-        let t407 = t331 * -0.14400000000000002;
-        let t408 = t336 * -0.72;
-        let t409 = t352 * 142.50000000000006;
-        let t410 = t407 + t408;
-        let t411 = t409 + t410;
-        let t412 = t336 * t411;
-        let t413 = t352 * t406;
-        let t414 = t412 - t413;
-        let t415 = t352 * t403;
-        let t416 = t331 * t411;
-        let t417 = t415 - t416;
-        let t418 = t331 * t406;
-        let t419 = t336 * t403;
-        let t420 = t418 - t419;
-        let t421 = t317 * 1.8;
-        let t422 = t317 * 0.36;
-        let t424 = t327 * 0.36;
-        let t425 = t322 * 1.8;
-        let t426 = t424 - t425;
-        let t427 = t390 + t414;
-        let t428 = t393 + t417;
-        let t429 = t398 + t420;
-        let t430 = t421 + t427;
-        let t431 = t428 - t422;
-        let t432 = t426 + t429;
-        let t433 = c_27 * t322;
-        let t434 = s_27 * t317;
-        let t435 = t433 + t434;
-        let t436 = s_27 * t322;
-        let t438 = c_27 * t317;
-        let t439 = t438 - t436;
-        let t440 = t325 - t324;
-        let t441 = c_27 * t331;
-        let t442 = s_27 * t352;
-        let t443 = t441 + t442;
-        let t444 = s_27 * t331;
-        let t446 = c_27 * t352;
-        let t447 = t446 - t444;
-        let t448 = t334 - t333;
-        let t449 = c_27 * t349;
-        let t450 = s_27 * t351;
-        let t451 = t449 + t450;
-        let t452 = s_27 * t349;
-        let t454 = c_27 * t351;
-        let t455 = t454 - t452;
-        let t457 = qd5 * t447;
-        let t459 = qd5 * t443;
-        let t461 = t451 + t457;
-        let t462 = t455 - t459;
-        let t463 = qdd5 - t350;
-        let t464 = qd5 + t448;
-        let t469 = t463 * -69.25000000000001;
-        let t471 = t461 * -69.25000000000001;
-        let t472 = t464 * -69.25000000000001;
-        let t474 = t443 * -69.25000000000001;
-        let t475 = t447 * t474;
-        let t476 = t464 * t472;
-        let t477 = -t476;
-        let t478 = t443 * t474;
-        let t479 = t477 - t478;
-        let t480 = t447 * t472;
-        let t482 = t475 - t469;
-        let t483 = t471 + t480;
-        let t484 = t461 * -16.799999999999976;
-        let t485 = t462 * 17.1;
-        let t486 = t484 + t485;
-        let t487 = t461 * 17.1;
-        let t488 = t463 * 170.88375000000002;
-        let t489 = t443 * -16.799999999999976;
-        let t490 = t447 * 17.1;
-        let t491 = t489 + t490;
-        let t492 = t443 * 17.1;
-        let t493 = t464 * 170.88375000000002;
-        let t494 = t447 * t493;
-        let t495 = t464 * t492;
-        let t496 = t494 - t495;
-        let t497 = t464 * t491;
-        let t498 = t443 * t493;
-        let t499 = t497 - t498;
-        let t500 = t443 * t492;
-        let t501 = t447 * t491;
-        let t502 = t500 - t501;
-        let t503 = t440 * -69.25000000000001;
-        let t504 = t435 * -69.25000000000001;
-        let t506 = t486 + t496;
-        let t507 = t487 + t499;
-        let t508 = t488 + t502;
-        let t509 = t503 + t506;
-        let t510 = t508 - t504;
-        let t511 = -0.235 * t464;
-        let t513 = -0.235 * t443;
-        let t514 = t447 * t513;
-        let t515 = t464 * t511;
-        let t516 = -t515;
-        let t517 = t443 * t513;
-        let t518 = t516 - t517;
-        let t519 = t447 * t511;
-        let t521 = -0.235 * t463;
-        let t523 = -0.235 * t461;
-        let t524 = t435 - t521;
-        let t525 = t440 + t523;
-        let t526 = t514 + t524;
-        let t527 = t439 + t518;
-        let t528 = t519 + t525;
-        let t532 = c_32 * t526;
-        let t533 = s_32 * t528;
-        let t535 = t532 - t533;
-        let t536 = s_32 * t443;
-        let t537 = c_32 * t464;
-        let t538 = t536 + t537;
-        let t539 = c_32 * t443;
-        let t540 = s_32 * t464;
-        let t542 = t539 - t540;
-        let t543 = s_32 * t461;
-        let t544 = c_32 * t463;
-        let t545 = t543 + t544;
-        let t546 = c_32 * t461;
-        let t547 = s_32 * t463;
-        let t549 = t546 - t547;
-        let t550 = qd6 * t542;
-        let t552 = qd6 * t538;
-        let t554 = t545 + t550;
-        let t555 = t549 - t552;
-        let t556 = qdd6 + t462;
-        let t557 = qd6 + t447;
-        let t563 = t556 * 3.0;
-        let t564 = t555 * 3.0;
-        let t566 = t557 * 3.0;
-        let t567 = t542 * 3.0;
-        let t569 = t542 * t567;
-        let t570 = -t569;
-        let t571 = t557 * t566;
-        let t572 = t570 - t571;
-        let t573 = t538 * t567;
-        let t575 = t538 * t566;
-        let t576 = t563 + t573;
-        let t577 = t575 - t564;
-        let t578 = t554 * -40.500000000000014;
-        let t579 = t555 * 11.6;
-        let t580 = t556 * 0.895;
-        let t581 = t578 + t579;
-        let t582 = t580 + t581;
-        let t583 = t554 * 11.6;
-        let t584 = t554 * 0.895;
-        let t585 = t556 * 23.4;
-        let t586 = t584 + t585;
-        let t587 = t538 * -40.500000000000014;
-        let t588 = t542 * 11.6;
-        let t589 = t557 * 0.895;
-        let t590 = t587 + t588;
+        let t404 = t375 * 17.1;
+        let t405 = t377 * 170.88375000000002;
+        let t406 = t363 * 16.799999999999976;
+        let t407 = t366 * 17.1;
+        let t408 = t406 + t407;
+        let t409 = t363 * 17.1;
+        let t410 = t378 * 170.88375000000002;
+        let t411 = t366 * t410;
+        let t412 = t378 * t409;
+        let t413 = t411 + t412;
+        let t414 = t378 * t408;
+        let t415 = t363 * t410;
+        let t416 = t414 + t415;
+        let t417 = t363 * t409;
+        let t418 = t366 * t408;
+        let t419 = t417 - t418;
+        let t420 = t259 * 69.25000000000001;
+        let t421 = t357 * 69.25000000000001;
+        let t422 = t403 + t413;
+        let t423 = t404 - t416;
+        let t424 = t405 + t419;
+        let t425 = t420 - t422;
+        let t426 = t421 + t424;
+        let t427 = 0.235 * t387;
+        let t428 = 0.235 * t392;
+        let t429 = 0.235 * t396;
+        let t430 = t357 + t427;
+        let t431 = t360 - t428;
+        let t432 = t259 + t429;
+        let t436 = c_23 * t430;
+        let t437 = s_23 * t432;
+        let t438 = t436 - t437;
+        let t439 = s_23 * t363;
+        let t440 = c_23 * t378;
+        let t441 = t439 - t440;
+        let t442 = c_23 * t363;
+        let t443 = s_23 * t378;
+        let t444 = t442 + t443;
+        let t445 = s_23 * t375;
+        let t446 = c_23 * t377;
+        let t447 = t445 - t446;
+        let t448 = c_23 * t375;
+        let t449 = s_23 * t377;
+        let t450 = t448 + t449;
+        let t451 = qd6 * t444;
+        let t452 = qd6 * t441;
+        let t453 = t447 + t451;
+        let t454 = t450 - t452;
+        let t455 = qdd6 + t376;
+        let t456 = qd6 + t366;
+        let t462 = t444 * t444;
+        let t463 = t456 * t456;
+        let t464 = t462 + t463;
+        let t465 = t441 * t444;
+        let t467 = t441 * t456;
+        let t469 = t455 + t465;
+        let t474 = t454 - t467;
+        let t477 = 3.0 * t464;
+        let t478 = 3.0 * t469;
+        let t479 = 3.0 * t474;
+        let t480 = t453 * 40.500000000000014;
+        let t481 = t454 * 11.6;
+        let t482 = t455 * 0.895;
+        let t483 = t480 - t481;
+        let t484 = t482 + t483;
+        let t485 = t453 * 11.6;
+        let t486 = t453 * 0.895;
+        let t487 = t455 * 23.4;
+        let t488 = t486 - t487;
+        let t489 = t441 * 40.500000000000014;
+        let t490 = t444 * 11.6;
+        let t491 = t456 * 0.895;
+        let t492 = t489 - t490;
+        let t493 = t491 + t492;
+        let t494 = t441 * 11.6;
+        let t495 = t441 * 0.895;
+        let t496 = t456 * 23.4;
+        let t497 = t495 - t496;
+        let t498 = t444 * t497;
+        let t499 = t456 * t494;
+        let t500 = t498 + t499;
+        let t501 = t456 * t493;
+        let t502 = t441 * t497;
+        let t503 = t501 - t502;
+        let t504 = t441 * t494;
+        let t505 = t444 * t493;
+        let t506 = t504 + t505;
+        let t507 = t431 * 3.0;
+        let t508 = t438 * 3.0;
+        let t509 = t484 + t500;
+        let t510 = t485 - t503;
+        let t511 = t488 - t506;
+        let t512 = t507 - t510;
+        let t513 = t508 - t511;
+        let t520 = s_23 * t477;
+        let t521 = c_23 * t478;
+        let t522 = t520 - t521;
+        let t523 = c_23 * t477;
+        let t524 = s_23 * t478;
+        let t525 = t523 + t524;
+        let t526 = s_23 * t509;
+        let t527 = c_23 * t512;
+        let t528 = t526 + t527;
+        let t529 = c_23 * t509;
+        let t530 = s_23 * t512;
+        let t531 = t529 - t530;
+        let t532 = 0.235 * t525;
+        let t533 = 0.235 * t522;
+        let t534 = t528 + t532;
+        let t535 = t531 - t533;
+        let t536 = t398 - t522;
+        let t537 = t399 + t479;
+        let t538 = t400 - t525;
+        let t539 = t425 - t534;
+        let t540 = t423 - t513;
+        let t541 = t426 + t535;
+        let t542 = c_19 * t536;
+        let t543 = s_19 * t537;
+        let t544 = t542 - t543;
+        let t545 = s_19 * t536;
+        let t546 = c_19 * t537;
+        let t547 = t545 + t546;
+        let t548 = c_19 * t539;
+        let t549 = s_19 * t540;
+        let t550 = t548 - t549;
+        let t551 = s_19 * t539;
+        let t552 = c_19 * t540;
+        let t553 = t551 + t552;
+        let t554 = t302 - t544;
+        let t555 = t305 - t538;
+        let t556 = t308 - t547;
+        let t557 = t352 - t550;
+        let t558 = t353 + t541;
+        let t559 = t354 + t553;
+        let t560 = c_16 * t554;
+        let t561 = s_16 * t555;
+        let t562 = t560 + t561;
+        let t563 = s_16 * t554;
+        let t564 = c_16 * t555;
+        let t565 = t563 - t564;
+        let t566 = c_16 * t557;
+        let t567 = s_16 * t558;
+        let t568 = t566 + t567;
+        let t569 = s_16 * t557;
+        let t570 = c_16 * t558;
+        let t571 = t569 - t570;
+        let t572 = 1.025 * t565;
+        let t573 = 0.055 * t565;
+        let t574 = 0.055 * t556;
+        let t575 = 1.025 * t562;
+        let t576 = t574 - t575;
+        let t577 = t568 - t572;
+        let t578 = t559 - t573;
+        let t579 = t571 - t576;
+        let t580 = t189 - t562;
+        let t581 = t192 + t556;
+        let t582 = t195 - t565;
+        let t583 = t239 + t577;
+        let t584 = t240 + t578;
+        let t585 = t241 + t579;
+        let t589 = c_11 * t580;
+        let t590 = s_11 * t581;
         let t591 = t589 + t590;
-        let t592 = t538 * 11.6;
-        let t593 = t538 * 0.895;
-        let t594 = t557 * 23.4;
-        let t595 = t593 + t594;
-        let t596 = t542 * t595;
-        let t597 = t557 * t592;
-        let t598 = t596 - t597;
-        let t599 = t557 * t591;
-        let t600 = t538 * t595;
-        let t601 = t599 - t600;
-        let t602 = t538 * t592;
-        let t603 = t542 * t591;
-        let t604 = t602 - t603;
-        let t605 = t527 * 3.0;
-        let t607 = t535 * 3.0;
-        let t608 = t582 + t598;
-        let t609 = t583 + t601;
-        let t610 = t586 + t604;
-        let t611 = t609 - t605;
-        let t612 = t607 + t610;
-        let t631 = s_32 * t572;
-        let t632 = c_32 * t576;
-        let t633 = t631 + t632;
-        let t634 = c_32 * t572;
-        let t635 = s_32 * t576;
-        let t637 = t634 - t635;
-        let t638 = s_32 * t608;
-        let t639 = c_32 * t611;
-        let t640 = t638 + t639;
-        let t641 = c_32 * t608;
-        let t642 = s_32 * t611;
-        let t644 = t641 - t642;
-        let t645 = -0.235 * t637;
-        let t646 = -0.235 * t633;
-        let t648 = t640 + t645;
-        let t649 = t644 - t646;
-        let t650 = t482 + t633;
-        let t651 = t479 + t577;
-        let t652 = t483 + t637;
-        let t653 = t509 + t648;
-        let t654 = t507 + t612;
-        let t655 = t510 + t649;
-        let t656 = c_27 * t650;
-        let t657 = s_27 * t651;
-        let t659 = t656 - t657;
-        let t661 = s_27 * t650;
-        let t662 = c_27 * t651;
-        let t663 = t661 + t662;
-        let t664 = c_27 * t653;
-        let t665 = s_27 * t654;
-        let t667 = t664 - t665;
-        let t669 = s_27 * t653;
-        let t670 = c_27 * t654;
-        let t671 = t669 + t670;
-        let t672 = t383 + t659;
-        let t673 = t384 - t652;
-        let t674 = t385 + t663;
-        let t675 = t430 + t667;
-        let t676 = t431 - t655;
-        let t677 = t432 + t671;
-        let t678 = c_22 * t672;
-        let t679 = s_22 * t673;
-        let t681 = t678 - t679;
-        let t682 = s_22 * t672;
-        let t683 = -t682;
-        let t684 = c_22 * t673;
-        let t686 = t683 - t684;
-        let t687 = c_22 * t675;
-        let t688 = s_22 * t676;
-        let t690 = t687 - t688;
-        let t691 = s_22 * t675;
-        let t692 = -t691;
-        let t693 = c_22 * t676;
-        let t695 = t692 - t693;
-        let t696 = -1.025 * t686;
-        let t697 = -0.055 * t686;
-        let t699 = -0.055 * t674;
-        let t700 = -1.025 * t681;
-        let t701 = t699 - t700;
-        let t702 = t690 + t696;
-        let t703 = t677 - t697;
-        let t704 = t695 + t701;
-        let t705 = t240 + t681;
-        let t706 = t241 + t674;
-        let t707 = t242 + t686;
-        let t708 = t287 + t702;
-        let t709 = t288 + t703;
-        let t710 = t289 + t704;
-        let t716 = c_15 * t705;
-        let t717 = s_15 * t706;
-        let t719 = t716 - t717;
-        let t720 = s_15 * t708;
-        let t721 = -t720;
-        let t722 = c_15 * t709;
-        let t724 = t721 - t722;
-        let t725 = c_15 * t708;
-        let t726 = s_15 * t709;
-        let t728 = t725 - t726;
-        let t729 = 1.3 * t707;
-        let t731 = 1.3 * t719;
-        let t732 = t728 - t729;
-        let t733 = t710 + t731;
-        let t736 = t109 + t707;
-        let t737 = t155 + t724;
-        let t738 = t156 + t732;
-        let t739 = t157 + t733;
-        let t753 = s_10 * t737;
-        let t754 = c_10 * t738;
-        let t755 = t753 + t754;
-        let t758 = 0.5 * t736;
-        let t761 = t755 - t758;
-        let t762 = t52 + t761;
-        [t762, t739, t710, t677, t655, t612]
+        let t592 = s_11 * t583;
+        let t593 = c_11 * t584;
+        let t594 = t592 - t593;
+        let t595 = c_11 * t583;
+        let t596 = s_11 * t584;
+        let t597 = t595 + t596;
+        let t598 = 1.3 * t582;
+        let t599 = 1.3 * t591;
+        let t600 = t597 + t598;
+        let t601 = t585 - t599;
+        let t604 = t86 - t582;
+        let t605 = t132 - t594;
+        let t606 = t133 + t600;
+        let t607 = t134 - t601;
+        let t617 = s_7 * t605;
+        let t618 = c_7 * t606;
+        let t619 = t617 + t618;
+        let t621 = 0.5 * t604;
+        let t623 = t619 - t621;
+        let t624 = t42 + t623;
+        [t624, t607, -t585, -t559, t541, t513]
+    }
+    /// The exact `(M(q), H(q, q̇))` in one body sharing the joints' trigonometry and rotations.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        let [_, q2, q3, q4, q5, q6] = *q;
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+        let (s_7, c_7) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let (s_23, c_23) = libm::sincos(q6);
+        let t59 = s_23 * 3.0;
+        let t60 = c_23 * 3.0;
+        let t61 = c_23 * 40.500000000000014;
+        let t62 = s_23 * 11.6;
+        let t63 = t61 + t62;
+        let t64 = c_23 * 11.6;
+        let t65 = c_23 * t63;
+        let t66 = s_23 * t64;
+        let t67 = t65 + t66;
+        let t68 = s_23 * t63;
+        let t69 = c_23 * t64;
+        let t70 = t68 - t69;
+        let t71 = 40.500000000000014 - t67;
+        let t78 = s_23 * 1.6;
+        let t80 = c_23 * 1.6;
+        let t81 = 16.799999999999976 + t71;
+        let t82 = 17.1 + t78;
+        let t83 = 170.88375000000002 - t67;
+        let t84 = c_19 * t59;
+        let t85 = s_19 * 69.25000000000001;
+        let t86 = t84 + t85;
+        let t87 = s_19 * t59;
+        let t88 = c_19 * 69.25000000000001;
+        let t89 = t87 - t88;
+        let t90 = c_19 * t81;
+        let t91 = s_19 * t82;
+        let t92 = t90 + t91;
+        let t93 = c_19 * t82;
+        let t94 = s_19 * 23.4;
+        let t95 = t93 - t94;
+        let t96 = c_19 * t92;
+        let t97 = s_19 * t95;
+        let t98 = t96 + t97;
+        let t99 = s_19 * t92;
+        let t100 = c_19 * t95;
+        let t101 = t99 - t100;
+        let t102 = 23.4 - t81;
+        let t103 = t98 + t102;
+        let t104 = c_19 * t70;
+        let t105 = s_19 * t80;
+        let t106 = t104 + t105;
+        let t107 = s_19 * t70;
+        let t108 = c_19 * t80;
+        let t109 = t107 - t108;
+        let t110 = 97.01728000000003 - t98;
+        let t111 = 0.0036000000000000003 - t106;
+        let t112 = 0.14400000000000002 + t101;
+        let t113 = 0.72 - t109;
+        let t114 = 142.50000000000006 + t103;
+        let t115 = 0.36 + t86;
+        let t116 = 1.8 - t60;
+        let t117 = c_16 * t115;
+        let t118 = s_16 * t116;
+        let t119 = t117 - t118;
+        let t120 = s_16 * t115;
+        let t121 = c_16 * t116;
+        let t122 = t120 + t121;
+        let t123 = c_16 * t110;
+        let t124 = s_16 * t111;
+        let t125 = t123 + t124;
+        let t126 = c_16 * t111;
+        let t127 = s_16 * t83;
+        let t128 = t126 + t127;
+        let t129 = c_16 * t125;
+        let t130 = s_16 * t128;
+        let t131 = t129 + t130;
+        let t132 = s_16 * t125;
+        let t133 = c_16 * t128;
+        let t134 = t132 - t133;
+        let t135 = t83 + t110;
+        let t136 = t131 - t135;
+        let t137 = c_16 * t112;
+        let t138 = s_16 * t113;
+        let t139 = t137 - t138;
+        let t140 = s_16 * t112;
+        let t141 = c_16 * t113;
+        let t142 = t140 + t141;
+        let t146 = 0.055 * t119;
+        let t150 = t89 * 2.05;
+        let t151 = t131 - t150;
+        let t153 = 1.025 * t119;
+        let t154 = 0.055 * t89;
+        let t155 = t153 + t154;
+        let t156 = t139 - t155;
+        let t157 = 0.055 * t122;
+        let t158 = t134 + t157;
+        let t161 = t119 * 0.11;
+        let t162 = t114 - t161;
+        let t163 = 1.025 * t122;
+        let t164 = t142 - t163;
+        let t165 = t150 + t161;
+        let t166 = t136 + t165;
+        let t167 = 351.81671999999986 + t151;
+        let t168 = 9.433750000001123 + t156;
+        let t169 = 1.6199999999999999 - t158;
+        let t170 = 2.4299999999999997 - t164;
+        let t171 = 412.2572200000001 - t166;
+        let t172 = 76.5500000000002 - t119;
+        let t173 = 267.25 - t89;
+        let t174 = s_11 * t172;
+        let t175 = c_11 * t173;
+        let t176 = t174 + t175;
+        let t177 = c_11 * t172;
+        let t178 = s_11 * t173;
+        let t179 = t177 - t178;
+        let t180 = c_11 * t167;
+        let t181 = s_11 * t168;
+        let t182 = t180 + t181;
+        let t183 = c_11 * t168;
+        let t184 = s_11 * t162;
+        let t185 = t183 + t184;
+        let t186 = c_11 * t182;
+        let t187 = s_11 * t185;
+        let t188 = t186 + t187;
+        let t189 = s_11 * t182;
+        let t190 = c_11 * t185;
+        let t191 = t189 - t190;
+        let t192 = t162 + t167;
+        let t193 = t188 - t192;
+        let t194 = c_11 * t169;
+        let t195 = s_11 * t170;
+        let t196 = t194 + t195;
+        let t197 = s_11 * t169;
+        let t198 = c_11 * t170;
+        let t199 = t197 - t198;
+        let t201 = 1.3 * t176;
+        let t202 = 1.3 * t179;
+        let t203 = t191 - t202;
+        let t204 = 1.3 * t122;
+        let t205 = t199 - t204;
+        let t207 = t176 * 2.6;
+        let t208 = t188 + t207;
+        let t209 = t171 + t207;
+        let t210 = 1709.2800000000007 + t193;
+        let t211 = 9.075000000000001 - t203;
+        let t212 = 47.80000000000001 + t205;
+        let t213 = 1.6500000000000001 + t196;
+        let t214 = 1735.2700000000004 + t209;
+        let t215 = 1420.5000000000007 + t176;
+        let t216 = 16.5 + t179;
+        let t217 = c_7 * t215;
+        let t218 = s_7 * t216;
+        let t219 = t217 + t218;
+        let t223 = c_7 * t210;
+        let t224 = s_7 * t211;
+        let t225 = t223 + t224;
+        let t226 = c_7 * t211;
+        let t227 = s_7 * t208;
+        let t228 = t226 - t227;
+        let t229 = c_7 * t225;
+        let t230 = s_7 * t228;
+        let t231 = t229 + t230;
+        let t235 = t208 - t210;
+        let t236 = t231 + t235;
+        let t240 = s_7 * t212;
+        let t241 = c_7 * t213;
+        let t242 = t240 - t241;
+        let t250 = t219 + t236;
+        let t251 = 2244.400250000001 + t250;
+        let t253 = t171 + t201;
+        let t263 = s_7 * t199;
+        let t264 = c_7 * t196;
+        let t265 = t263 - t264;
+        let t268 = t139 - t153;
+        let t269 = t114 - t146;
+        let t271 = c_11 * t122;
+        let t272 = s_11 * t268;
+        let t273 = c_11 * t269;
+        let t274 = t272 - t273;
+        let t275 = c_11 * t268;
+        let t276 = s_11 * t269;
+        let t277 = t275 + t276;
+        let t278 = 1.3 * t119;
+        let t279 = 1.3 * t271;
+        let t280 = t277 - t278;
+        let t281 = t164 - t279;
+        let t291 = s_7 * t274;
+        let t292 = c_7 * t280;
+        let t293 = t291 - t292;
+        let t295 = 0.5 * t119;
+        let t297 = t293 + t295;
+        let t298 = c_16 * t89;
+        let t299 = s_16 * t89;
+        let t300 = c_16 * t106;
+        let t301 = t127 - t300;
+        let t302 = s_16 * t106;
+        let t303 = c_16 * t83;
+        let t304 = t302 + t303;
+        let t305 = 1.025 * t299;
+        let t306 = 0.055 * t299;
+        let t307 = 0.055 * t86;
+        let t308 = 1.025 * t298;
+        let t309 = t307 + t308;
+        let t310 = t301 - t305;
+        let t311 = t109 - t306;
+        let t312 = t304 - t309;
+        let t316 = c_11 * t298;
+        let t317 = s_11 * t86;
+        let t318 = t316 + t317;
+        let t319 = s_11 * t310;
+        let t320 = c_11 * t311;
+        let t321 = t319 - t320;
+        let t322 = c_11 * t310;
+        let t323 = s_11 * t311;
+        let t324 = t322 + t323;
+        let t325 = 1.3 * t299;
+        let t326 = 1.3 * t318;
+        let t327 = t324 - t325;
+        let t328 = t312 - t326;
+        let t338 = s_7 * t321;
+        let t339 = c_7 * t327;
+        let t340 = t338 - t339;
+        let t342 = 0.5 * t299;
+        let t344 = t340 + t342;
+        let t345 = c_19 * t60;
+        let t346 = s_19 * t60;
+        let t347 = c_19 * t78;
+        let t348 = t94 - t347;
+        let t349 = s_19 * t78;
+        let t350 = c_19 * 23.4;
+        let t351 = t349 + t350;
+        let t352 = c_16 * t345;
+        let t353 = s_16 * t59;
+        let t354 = t352 - t353;
+        let t355 = s_16 * t345;
+        let t356 = c_16 * t59;
+        let t357 = t355 + t356;
+        let t358 = c_16 * t348;
+        let t359 = s_16 * t80;
+        let t360 = t358 - t359;
+        let t361 = s_16 * t348;
+        let t362 = c_16 * t80;
+        let t363 = t361 + t362;
+        let t364 = 1.025 * t357;
+        let t365 = 0.055 * t357;
+        let t366 = 0.055 * t346;
+        let t367 = 1.025 * t354;
+        let t368 = t366 - t367;
+        let t369 = t360 - t364;
+        let t370 = t351 - t365;
+        let t371 = t363 - t368;
+        let t375 = c_11 * t354;
+        let t376 = s_11 * t346;
+        let t377 = t375 - t376;
+        let t378 = s_11 * t369;
+        let t379 = c_11 * t370;
+        let t380 = t378 - t379;
+        let t381 = c_11 * t369;
+        let t382 = s_11 * t370;
+        let t383 = t381 + t382;
+        let t384 = 1.3 * t357;
+        let t385 = 1.3 * t377;
+        let t386 = t383 - t384;
+        let t387 = t371 + t385;
+        let t397 = s_7 * t380;
+        let t398 = c_7 * t386;
+        let t399 = t397 - t398;
+        let t401 = 0.5 * t357;
+        let t403 = t399 + t401;
+        let t411 = qd1 * qd1;
+        let t413 = 0.5 * t411;
+        let t414 = c_7 * t413;
+        let t415 = s_7 * 9.81;
+        let t416 = t414 + t415;
+        let t417 = s_7 * t413;
+        let t418 = c_7 * 9.81;
+        let t419 = t417 - t418;
+        let t420 = s_7 * qd1;
+        let t421 = c_7 * qd1;
+        let t422 = qd2 * t421;
+        let t423 = qd2 * t420;
+        let t424 = t421 * t421;
+        let t425 = qd2 * qd2;
+        let t426 = t424 + t425;
+        let t427 = t420 * t421;
+        let t441 = t423 * 2841.0000000000014;
+        let t443 = t422 * 33.0;
+        let t444 = t441 - t443;
+        let t445 = 1709.2800000000007 * t422;
+        let t446 = 9.075000000000001 * t423;
+        let t447 = t445 + t446;
+        let t448 = 9.075000000000001 * t422;
+        let t449 = 47.80000000000001 * t422;
+        let t450 = 1.6500000000000001 * t423;
+        let t451 = t449 + t450;
+        let t452 = 1709.2800000000007 * t420;
+        let t453 = 9.075000000000001 * t421;
+        let t454 = 47.80000000000001 * qd2;
+        let t455 = t452 - t453;
+        let t456 = t454 + t455;
+        let t457 = 9.075000000000001 * t420;
+        let t458 = 1.6500000000000001 * qd2;
+        let t459 = t457 + t458;
+        let t460 = 47.80000000000001 * t420;
+        let t461 = 1.6500000000000001 * t421;
+        let t462 = 1735.2700000000004 * qd2;
+        let t463 = t460 - t461;
+        let t464 = t462 - t463;
+        let t465 = t421 * t464;
+        let t466 = qd2 * t459;
+        let t467 = t465 - t466;
+        let t468 = qd2 * t456;
+        let t469 = t420 * t464;
+        let t470 = t468 + t469;
+        let t471 = t420 * t459;
+        let t472 = t421 * t456;
+        let t473 = t471 + t472;
+        let t474 = 1420.5000000000007 * t419;
+        let t475 = 16.5 * t416;
+        let t476 = t474 - t475;
+        let t477 = t447 - t467;
+        let t478 = t448 - t470;
+        let t479 = t451 - t473;
+        let t480 = t476 - t479;
+        let t481 = 1.3 * t426;
+        let t482 = 1.3 * t427;
+        let t483 = 2.6 * t423;
+        let t484 = t416 + t481;
+        let t485 = t419 + t482;
+        let t486 = s_11 * t484;
+        let t487 = c_11 * t485;
+        let t488 = t486 + t487;
+        let t489 = c_11 * t484;
+        let t490 = s_11 * t485;
+        let t491 = t489 - t490;
+        let t492 = s_11 * t420;
+        let t493 = c_11 * t421;
+        let t494 = t492 - t493;
+        let t495 = c_11 * t420;
+        let t496 = s_11 * t421;
+        let t497 = t495 + t496;
+        let t498 = s_11 * t422;
+        let t499 = c_11 * t423;
+        let t500 = t498 + t499;
+        let t501 = c_11 * t422;
+        let t502 = s_11 * t423;
+        let t503 = t501 - t502;
+        let t504 = qd3 * t497;
+        let t505 = qd3 * t494;
+        let t506 = t500 + t504;
+        let t507 = t503 - t505;
+        let t508 = qd2 + qd3;
+        let t509 = t497 * t497;
+        let t510 = t508 * t508;
+        let t511 = t509 + t510;
+        let t512 = t494 * t497;
+        let t513 = t494 * t508;
+        let t515 = t494 * t494;
+        let t516 = t510 + t515;
+        let t517 = t497 * t508;
+        let t519 = t507 - t513;
+        let t520 = t506 + t517;
+        let t522 = 76.5500000000002 * t511;
+        let t523 = 267.25 * t512;
+        let t524 = t522 - t523;
+        let t525 = 76.5500000000002 * t512;
+        let t526 = 267.25 * t516;
+        let t527 = t525 - t526;
+        let t528 = 76.5500000000002 * t519;
+        let t529 = 267.25 * t520;
+        let t530 = t528 - t529;
+        let t531 = 351.81671999999986 * t506;
+        let t532 = 9.433750000001123 * t507;
+        let t533 = t531 - t532;
+        let t534 = 9.433750000001123 * t506;
+        let t535 = 1.6199999999999999 * t506;
+        let t536 = 2.4299999999999997 * t507;
+        let t537 = t535 - t536;
+        let t538 = 351.81671999999986 * t494;
+        let t539 = 9.433750000001123 * t497;
+        let t540 = 1.6199999999999999 * t508;
+        let t541 = t538 - t539;
+        let t542 = t540 - t541;
+        let t543 = 9.433750000001123 * t494;
+        let t544 = 2.4299999999999997 * t508;
+        let t545 = t543 - t544;
+        let t546 = 1.6199999999999999 * t494;
+        let t547 = 2.4299999999999997 * t497;
+        let t548 = 412.2572200000001 * t508;
+        let t549 = t546 - t547;
+        let t550 = t548 - t549;
+        let t551 = t497 * t550;
+        let t552 = t508 * t545;
+        let t553 = t551 + t552;
+        let t554 = t508 * t542;
+        let t555 = t494 * t550;
+        let t556 = t554 + t555;
+        let t557 = t494 * t545;
+        let t558 = t497 * t542;
+        let t559 = t557 - t558;
+        let t561 = t423 * 694.85;
+        let t563 = t423 * 199.0300000000005;
+        let t564 = 76.5500000000002 * t491;
+        let t565 = 267.25 * t488;
+        let t566 = t564 - t565;
+        let t567 = t533 + t553;
+        let t568 = t534 + t556;
+        let t569 = t537 + t559;
+        let t570 = t561 + t567;
+        let t571 = t563 + t568;
+        let t572 = t566 + t569;
+        let t573 = 0.055 * t511;
+        let t574 = 1.025 * t512;
+        let t575 = t573 - t574;
+        let t576 = 0.055 * t512;
+        let t577 = 1.025 * t516;
+        let t578 = t576 - t577;
+        let t579 = 0.055 * t519;
+        let t580 = 1.025 * t520;
+        let t581 = t579 - t580;
+        let t582 = t488 + t575;
+        let t583 = t491 - t578;
+        let t584 = t483 - t581;
+        let t585 = c_16 * t582;
+        let t586 = s_16 * t584;
+        let t587 = t585 - t586;
+        let t588 = s_16 * t582;
+        let t589 = c_16 * t584;
+        let t590 = t588 + t589;
+        let t591 = c_16 * t494;
+        let t592 = s_16 * t508;
+        let t593 = t591 + t592;
+        let t594 = s_16 * t494;
+        let t595 = c_16 * t508;
+        let t596 = t594 - t595;
+        let t597 = c_16 * t506;
+        let t598 = s_16 * t506;
+        let t599 = qd4 * t596;
+        let t600 = qd4 * t593;
+        let t601 = t597 - t599;
+        let t602 = t598 + t600;
+        let t603 = qd4 - t497;
+        let t604 = t596 * t596;
+        let t605 = t603 * t603;
+        let t606 = t604 + t605;
+        let t607 = t593 * t596;
+        let t608 = t507 - t607;
+        let t609 = t593 * t603;
+        let t611 = t507 + t607;
+        let t612 = t593 * t593;
+        let t613 = t605 + t612;
+        let t614 = t596 * t603;
+        let t616 = t602 + t609;
+        let t617 = t601 - t614;
+        let t619 = 0.36 * t606;
+        let t620 = 1.8 * t608;
+        let t621 = t619 - t620;
+        let t622 = 0.36 * t611;
+        let t623 = 1.8 * t613;
+        let t624 = t622 + t623;
+        let t625 = 0.36 * t616;
+        let t626 = 1.8 * t617;
+        let t627 = t625 + t626;
+        let t628 = 97.01728000000003 * t601;
+        let t629 = 0.0036000000000000003 * t602;
+        let t630 = 0.14400000000000002 * t507;
+        let t631 = t628 + t629;
+        let t632 = t630 - t631;
+        let t633 = 0.0036000000000000003 * t601;
+        let t634 = 0.72 * t507;
+        let t635 = t633 + t634;
+        let t636 = 0.14400000000000002 * t601;
+        let t637 = 0.72 * t602;
+        let t638 = 142.50000000000006 * t507;
+        let t639 = t636 - t637;
+        let t640 = t638 - t639;
+        let t641 = 97.01728000000003 * t593;
+        let t642 = 0.0036000000000000003 * t596;
+        let t643 = 0.14400000000000002 * t603;
+        let t644 = t641 + t642;
+        let t645 = t643 + t644;
+        let t646 = 0.0036000000000000003 * t593;
+        let t647 = 0.72 * t603;
+        let t648 = t646 - t647;
+        let t649 = 0.14400000000000002 * t593;
+        let t650 = 0.72 * t596;
+        let t651 = 142.50000000000006 * t603;
+        let t652 = t649 - t650;
+        let t653 = t651 + t652;
+        let t654 = t596 * t653;
+        let t655 = t603 * t648;
+        let t656 = t654 - t655;
+        let t657 = t603 * t645;
+        let t658 = t593 * t653;
+        let t659 = t657 - t658;
+        let t660 = t593 * t648;
+        let t661 = t596 * t645;
+        let t662 = t660 - t661;
+        let t663 = 1.8 * t583;
+        let t664 = 0.36 * t583;
+        let t665 = 0.36 * t590;
+        let t666 = 1.8 * t587;
+        let t667 = t665 + t666;
+        let t668 = t632 + t656;
+        let t669 = t635 - t659;
+        let t670 = t640 + t662;
+        let t671 = t663 + t668;
+        let t672 = t664 - t669;
+        let t673 = t667 + t670;
+        let t674 = c_19 * t587;
+        let t675 = s_19 * t583;
+        let t676 = t674 + t675;
+        let t677 = s_19 * t587;
+        let t678 = c_19 * t583;
+        let t679 = t677 - t678;
+        let t680 = c_19 * t593;
+        let t681 = s_19 * t603;
+        let t682 = t680 - t681;
+        let t683 = s_19 * t593;
+        let t684 = c_19 * t603;
+        let t685 = t683 + t684;
+        let t686 = c_19 * t601;
+        let t687 = s_19 * t507;
+        let t688 = t686 + t687;
+        let t689 = s_19 * t601;
+        let t690 = c_19 * t507;
+        let t691 = t689 - t690;
+        let t692 = qd5 * t685;
+        let t693 = qd5 * t682;
+        let t694 = t688 - t692;
+        let t695 = t691 + t693;
+        let t696 = qd5 - t596;
+        let t698 = t696 * t696;
+        let t700 = t682 * t685;
+        let t701 = t602 - t700;
+        let t705 = t682 * t682;
+        let t706 = t698 + t705;
+        let t707 = t685 * t696;
+        let t710 = t694 - t707;
+        let t712 = 69.25000000000001 * t701;
+        let t713 = 69.25000000000001 * t706;
+        let t714 = 69.25000000000001 * t710;
+        let t715 = 16.799999999999976 * t694;
+        let t716 = 17.1 * t695;
+        let t717 = t715 + t716;
+        let t718 = 17.1 * t694;
+        let t719 = 170.88375000000002 * t602;
+        let t720 = 16.799999999999976 * t682;
+        let t721 = 17.1 * t685;
+        let t722 = t720 + t721;
+        let t723 = 17.1 * t682;
+        let t724 = 170.88375000000002 * t696;
+        let t725 = t685 * t724;
+        let t726 = t696 * t723;
+        let t727 = t725 + t726;
+        let t728 = t696 * t722;
+        let t729 = t682 * t724;
+        let t730 = t728 + t729;
+        let t731 = t682 * t723;
+        let t732 = t685 * t722;
+        let t733 = t731 - t732;
+        let t734 = 69.25000000000001 * t590;
+        let t735 = 69.25000000000001 * t676;
+        let t736 = t717 + t727;
+        let t737 = t718 - t730;
+        let t738 = t719 - t733;
+        let t739 = t734 - t736;
+        let t740 = t735 - t738;
+        let t741 = 0.235 * t701;
+        let t742 = 0.235 * t706;
+        let t743 = 0.235 * t710;
+        let t744 = t676 - t741;
+        let t745 = t679 - t742;
+        let t746 = t590 + t743;
+        let t750 = c_23 * t744;
+        let t751 = s_23 * t746;
+        let t752 = t750 - t751;
+        let t753 = s_23 * t682;
+        let t754 = c_23 * t696;
+        let t755 = t753 - t754;
+        let t756 = c_23 * t682;
+        let t757 = s_23 * t696;
+        let t758 = t756 + t757;
+        let t759 = s_23 * t694;
+        let t760 = c_23 * t602;
+        let t761 = t759 + t760;
+        let t762 = c_23 * t694;
+        let t763 = s_23 * t602;
+        let t764 = t762 - t763;
+        let t765 = qd6 * t758;
+        let t766 = qd6 * t755;
+        let t767 = t761 + t765;
+        let t768 = t764 - t766;
+        let t769 = qd6 + t685;
+        let t770 = t758 * t758;
+        let t771 = t769 * t769;
+        let t772 = t770 + t771;
+        let t773 = t755 * t758;
+        let t775 = t755 * t769;
+        let t777 = t695 + t773;
+        let t782 = t768 - t775;
+        let t785 = 3.0 * t772;
+        let t786 = 3.0 * t777;
+        let t787 = 3.0 * t782;
+        let t788 = 40.500000000000014 * t767;
+        let t789 = 11.6 * t768;
+        let t790 = 0.895 * t695;
+        let t791 = t788 - t789;
+        let t792 = t790 + t791;
+        let t793 = 11.6 * t767;
+        let t794 = 0.895 * t767;
+        let t795 = 23.4 * t695;
+        let t796 = t794 - t795;
+        let t797 = 40.500000000000014 * t755;
+        let t798 = 11.6 * t758;
+        let t799 = 0.895 * t769;
+        let t800 = t797 - t798;
+        let t801 = t799 + t800;
+        let t802 = 11.6 * t755;
+        let t803 = 0.895 * t755;
+        let t804 = 23.4 * t769;
+        let t805 = t803 - t804;
+        let t806 = t758 * t805;
+        let t807 = t769 * t802;
+        let t808 = t806 + t807;
+        let t809 = t769 * t801;
+        let t810 = t755 * t805;
+        let t811 = t809 - t810;
+        let t812 = t755 * t802;
+        let t813 = t758 * t801;
+        let t814 = t812 + t813;
+        let t815 = 3.0 * t745;
+        let t816 = 3.0 * t752;
+        let t817 = t792 + t808;
+        let t818 = t793 - t811;
+        let t819 = t796 - t814;
+        let t820 = t815 - t818;
+        let t821 = t816 - t819;
+        let t828 = s_23 * t785;
+        let t829 = c_23 * t786;
+        let t830 = t828 - t829;
+        let t831 = c_23 * t785;
+        let t832 = s_23 * t786;
+        let t833 = t831 + t832;
+        let t834 = s_23 * t817;
+        let t835 = c_23 * t820;
+        let t836 = t834 + t835;
+        let t837 = c_23 * t817;
+        let t838 = s_23 * t820;
+        let t839 = t837 - t838;
+        let t840 = 0.235 * t833;
+        let t841 = 0.235 * t830;
+        let t842 = t836 + t840;
+        let t843 = t839 - t841;
+        let t844 = t712 + t830;
+        let t845 = t713 + t787;
+        let t846 = t714 - t833;
+        let t847 = t739 - t842;
+        let t848 = t737 - t821;
+        let t849 = t740 + t843;
+        let t850 = c_19 * t844;
+        let t851 = s_19 * t845;
+        let t852 = t850 + t851;
+        let t853 = s_19 * t844;
+        let t854 = c_19 * t845;
+        let t855 = t853 - t854;
+        let t856 = c_19 * t847;
+        let t857 = s_19 * t848;
+        let t858 = t856 - t857;
+        let t859 = s_19 * t847;
+        let t860 = c_19 * t848;
+        let t861 = t859 + t860;
+        let t862 = t621 + t852;
+        let t863 = t624 + t846;
+        let t864 = t627 + t855;
+        let t865 = t671 - t858;
+        let t866 = t672 + t849;
+        let t867 = t673 + t861;
+        let t868 = c_16 * t862;
+        let t869 = s_16 * t863;
+        let t870 = t868 - t869;
+        let t871 = s_16 * t862;
+        let t872 = c_16 * t863;
+        let t873 = t871 + t872;
+        let t874 = c_16 * t865;
+        let t875 = s_16 * t866;
+        let t876 = t874 + t875;
+        let t877 = s_16 * t865;
+        let t878 = c_16 * t866;
+        let t879 = t877 - t878;
+        let t880 = 1.025 * t873;
+        let t881 = 0.055 * t873;
+        let t882 = 0.055 * t864;
+        let t883 = 1.025 * t870;
+        let t884 = t882 - t883;
+        let t885 = t876 - t880;
+        let t886 = t867 - t881;
+        let t887 = t879 - t884;
+        let t888 = t524 - t870;
+        let t889 = t527 + t864;
+        let t890 = t530 - t873;
+        let t891 = t570 - t885;
+        let t892 = t571 - t886;
+        let t893 = t572 + t887;
+        let t897 = c_11 * t888;
+        let t898 = s_11 * t889;
+        let t899 = t897 + t898;
+        let t900 = s_11 * t891;
+        let t901 = c_11 * t892;
+        let t902 = t900 - t901;
+        let t903 = c_11 * t891;
+        let t904 = s_11 * t892;
+        let t905 = t903 + t904;
+        let t906 = 1.3 * t890;
+        let t907 = 1.3 * t899;
+        let t908 = t905 - t906;
+        let t909 = t893 - t907;
+        let t912 = t444 - t890;
+        let t913 = t477 - t902;
+        let t914 = t478 - t908;
+        let t915 = t480 - t909;
+        let t925 = s_7 * t913;
+        let t926 = c_7 * t914;
+        let t927 = t925 - t926;
+        let t929 = 0.5 * t912;
+        let t931 = t927 + t929;
+        (
+            [
+                [t251, -t242, -t265, t297, -t344, t403],
+                [-t242, t214, t253, t281, t328, t387],
+                [-t265, t253, t171, t164, t312, t371],
+                [t297, t281, t164, t114, -t109, t351],
+                [-t344, t328, t312, -t109, t83, t80],
+                [t403, t387, t371, t351, t80, 23.4],
+            ],
+            [-t931, t915, -t893, -t867, t849, t821],
+        )
     }
 }
 /// The exact model in base parameters: the reference for validation and
@@ -27787,6 +28795,14 @@ pub mod full {
             + m6_5 * qdd5 + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q), h_vector(q, qd))
+    }
 }
 /// The simplified model with the base parameters given at run time, for adaptive
 /// control and identification. The terms kept are those selected for the file's
@@ -35012,6 +36028,15 @@ pub mod with_params {
             + m6_5 * qdd5 + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        p: &Params,
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q, p), h_vector(q, qd, p))
+    }
 }
 /// The simplified model in single precision, for controllers with an `f32` FPU.
 /// Its bounds add the rounding of `f32` evaluation to the simplification's.
@@ -35020,772 +36045,338 @@ pub mod f32 {
     /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
     pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
         [
-            783.1877776150786,
-            28.98956610289786,
-            4.933215653987968,
-            71.29226372310093,
-            10.08322847585581,
-            0.7424670966774456,
+            35.06378782401995,
+            1.6586227728690652,
+            0.008334997910445011,
+            0.0032578781624478022,
+            0.0019237308368879073,
+            0.0002153231499384203,
         ],
         [
-            28.98956610289786,
-            152.62060737365456,
-            109.27863956083979,
-            10.138587591239594,
-            14.850122753448199,
-            0.16516638032480968,
+            1.6586227728690652,
+            0.006739951392836341,
+            0.005894555728874451,
+            0.0006907695388323647,
+            0.0006275200488019816,
+            0.00005156713742163369,
         ],
         [
-            4.933215653987968,
-            109.27863956083979,
-            33.70386641514988,
-            2.3380826994854917,
-            7.049385519329563,
-            0.16505692588219814,
+            0.008334997910445011,
+            0.005894555728874451,
+            0.005250588398675984,
+            0.000527339420298809,
+            0.0003791741542424032,
+            0.00003240473738525267,
         ],
         [
-            71.29226372310093,
-            10.138587591239594,
-            2.3380826994854917,
-            1.6003492217617628,
-            0.00004832918404939279,
-            0.000028595360714903686,
+            0.0032578781624478022,
+            0.0006907695388323647,
+            0.000527339420298809,
+            0.00033578287318577593,
+            0.00008226693059600073,
+            0.000011575521811399667,
         ],
         [
-            10.08322847585581,
-            14.850122753448199,
-            7.049385519329563,
-            0.00004832918404939279,
-            0.00016478486563402324,
-            0.0000011558540982156503,
+            0.0019237308368879073,
+            0.0006275200488019816,
+            0.0003791741542424032,
+            0.00008226693059600073,
+            0.00007491670681606324,
+            0.0000006052014199122945,
         ],
         [
-            0.7424670966774456,
-            0.16516638032480968,
-            0.16505692588219814,
-            0.000028595360714903686,
-            0.0000011558540982156503,
-            0.00000986087733662971,
+            0.0002153231499384203,
+            0.00005156713742163369,
+            0.00003240473738525267,
+            0.000011575521811399667,
+            0.0000006052014199122945,
+            0.0000003852844223928287,
         ],
     ];
     /// Bound on `|H_i − H_s,i|` (f32 evaluation) over the box.
     pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = [
-        1614.4634261595668,
-        9600.814941648152,
-        3022.4566780272544,
-        334.36607590288145,
-        517.6699031738141,
-        101.6680566353942,
+        56.39791561976651,
+        186.48781180019253,
+        12.729335074837515,
+        6.622574186648708,
+        0.04868719670178271,
+        0.02088355001745327,
     ];
     /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
     pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = [
-        2518.7508961367575,
-        9925.447525192336,
-        3168.6614283973313,
-        419.74402972195224,
-        548.7950166377619,
-        102.78130588303547,
+        78.14398637466284,
+        176.75690461422857,
+        5.348812063256594,
+        0.12175177272443079,
+        0.05284826864845844,
+        0.021326256992952784,
     ];
     /// `M_s(q)` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|M_ij − M_s,ij| ≤ MASS_MATRIX_ERROR_BOUND[i][j]`, f32 rounding included.
     #[inline]
     pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let (s6, c6) = libm::sincosf(q6);
-        let c_2q6 = c6 * c6 - s6 * s6;
-        let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
-        let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
-        let c_q5_m_q6 = c6 * c5 + s6 * s5;
-        let s_q5_m_q6 = -s6 * c5 + c6 * s5;
-        let c_q5_p_q6 = c6 * c5 - s6 * s5;
-        let s_q5_p_q6 = s6 * c5 + c6 * s5;
-        let c_q5_p_2q6 = c_2q6 * c5 - s_2q6 * s5;
-        let s_q5_p_2q6 = s_2q6 * c5 + c_2q6 * s5;
-        let c_2q5_m_2q6 = c_q5_m_2q6 * c5 - s_q5_m_2q6 * s5;
-        let s_2q5_m_2q6 = s_q5_m_2q6 * c5 + c_q5_m_2q6 * s5;
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
-        let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
-        let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-        let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_m_2q5_p_2q6 = c_2q5_m_2q6 * c4 + s_2q5_m_2q6 * s4;
-        let s_q4_m_2q5_p_2q6 = -s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_m_q5_m_2q6 = c_q5_p_2q6 * c4 + s_q5_p_2q6 * s4;
-        let s_q4_m_q5_m_2q6 = -s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
-        let s_q4_m_q5_m_q6 = -s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_m_q5_p_q6 = c_q5_m_q6 * c4 + s_q5_m_q6 * s4;
-        let s_q4_m_q5_p_q6 = -s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_m_q5_p_2q6 = c_q5_m_2q6 * c4 + s_q5_m_2q6 * s4;
-        let s_q4_m_q5_p_2q6 = -s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_m_2q6 = c_2q6 * c4 + s_2q6 * s4;
-        let s_q4_m_2q6 = -s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_m_q6 = c6 * c4 + s6 * s4;
-        let s_q4_m_q6 = -s6 * c4 + c6 * s4;
-        let c_q4_p_q6 = c6 * c4 - s6 * s4;
-        let s_q4_p_q6 = s6 * c4 + c6 * s4;
-        let c_q4_p_2q6 = c_2q6 * c4 - s_2q6 * s4;
-        let s_q4_p_2q6 = s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_p_q5_m_2q6 = c_q5_m_2q6 * c4 - s_q5_m_2q6 * s4;
-        let s_q4_p_q5_m_2q6 = s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_p_q5_m_q6 = c_q5_m_q6 * c4 - s_q5_m_q6 * s4;
-        let s_q4_p_q5_m_q6 = s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let c_q4_p_q5_p_q6 = c_q5_p_q6 * c4 - s_q5_p_q6 * s4;
-        let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_p_q5_p_2q6 = c_q5_p_2q6 * c4 - s_q5_p_2q6 * s4;
-        let s_q4_p_q5_p_2q6 = s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_p_2q5_m_2q6 = c_2q5_m_2q6 * c4 - s_2q5_m_2q6 * s4;
-        let s_q4_p_2q5_m_2q6 = s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-        let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_p_2q5_p_2q6 = c_2q5_p_2q6 * c4 - s_2q5_p_2q6 * s4;
-        let s_q4_p_2q5_p_2q6 = s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_2q4_m_2q5 = c_q4_m_2q5 * c4 - s_q4_m_2q5 * s4;
-        let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-        let c_2q4_m_q5_m_2q6 = c_q4_m_q5_m_2q6 * c4 - s_q4_m_q5_m_2q6 * s4;
-        let s_2q4_m_q5_m_2q6 = s_q4_m_q5_m_2q6 * c4 + c_q4_m_q5_m_2q6 * s4;
-        let c_2q4_m_q5_p_2q6 = c_q4_m_q5_p_2q6 * c4 - s_q4_m_q5_p_2q6 * s4;
-        let s_2q4_m_q5_p_2q6 = s_q4_m_q5_p_2q6 * c4 + c_q4_m_q5_p_2q6 * s4;
-        let c_2q4_m_2q6 = c_q4_m_2q6 * c4 - s_q4_m_2q6 * s4;
-        let s_2q4_m_2q6 = s_q4_m_2q6 * c4 + c_q4_m_2q6 * s4;
-        let c_2q4 = c4 * c4 - s4 * s4;
-        let c_2q4_p_2q6 = c_q4_p_2q6 * c4 - s_q4_p_2q6 * s4;
-        let s_2q4_p_2q6 = s_q4_p_2q6 * c4 + c_q4_p_2q6 * s4;
-        let c_2q4_p_q5_m_2q6 = c_q4_p_q5_m_2q6 * c4 - s_q4_p_q5_m_2q6 * s4;
-        let s_2q4_p_q5_m_2q6 = s_q4_p_q5_m_2q6 * c4 + c_q4_p_q5_m_2q6 * s4;
-        let c_2q4_p_q5_p_2q6 = c_q4_p_q5_p_2q6 * c4 - s_q4_p_q5_p_2q6 * s4;
-        let s_2q4_p_q5_p_2q6 = s_q4_p_q5_p_2q6 * c4 + c_q4_p_q5_p_2q6 * s4;
-        let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
-        let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
-        let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-        let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_m_q4_m_q5_p_q6 = c_q4_p_q5_m_q6 * c3 + s_q4_p_q5_m_q6 * s3;
-        let s_q3_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-        let c_q3_m_q4_m_q6 = c_q4_p_q6 * c3 + s_q4_p_q6 * s3;
-        let s_q3_m_q4_m_q6 = -s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-        let c_q3_m_q4 = c4 * c3 + s4 * s3;
-        let s_q3_m_q4 = -s4 * c3 + c4 * s3;
-        let c_q3_m_q4_p_q6 = c_q4_m_q6 * c3 + s_q4_m_q6 * s3;
-        let s_q3_m_q4_p_q6 = -s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-        let c_q3_m_q4_p_q5_m_q6 = c_q4_m_q5_p_q6 * c3 + s_q4_m_q5_p_q6 * s3;
-        let s_q3_m_q4_p_q5_m_q6 = -s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-        let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-        let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_m_q4_p_q5_p_q6 = c_q4_m_q5_m_q6 * c3 + s_q4_m_q5_m_q6 * s3;
-        let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
-        let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let c_q3_m_q5 = c5 * c3 + s5 * s3;
-        let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-        let c_q3_m_q5_p_q6 = c_q5_m_q6 * c3 + s_q5_m_q6 * s3;
-        let s_q3_m_q5_p_q6 = -s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let c_q3_p_q5_m_q6 = c_q5_m_q6 * c3 - s_q5_m_q6 * s3;
-        let s_q3_p_q5_m_q6 = s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let c_q3_p_q5 = c5 * c3 - s5 * s3;
-        let s_q3_p_q5 = s5 * c3 + c5 * s3;
-        let c_q3_p_q5_p_q6 = c_q5_p_q6 * c3 - s_q5_p_q6 * s3;
-        let s_q3_p_q5_p_q6 = s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let c_q3_p_q4_m_q5_m_q6 = c_q4_m_q5_m_q6 * c3 - s_q4_m_q5_m_q6 * s3;
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4_m_q5_p_q6 = c_q4_m_q5_p_q6 * c3 - s_q4_m_q5_p_q6 * s3;
-        let s_q3_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-        let c_q3_p_q4_m_q6 = c_q4_m_q6 * c3 - s_q4_m_q6 * s3;
-        let s_q3_p_q4_m_q6 = s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-        let c_q3_p_q4 = c4 * c3 - s4 * s3;
-        let s_q3_p_q4 = s4 * c3 + c4 * s3;
-        let c_q3_p_q4_p_q6 = c_q4_p_q6 * c3 - s_q4_p_q6 * s3;
-        let s_q3_p_q4_p_q6 = s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-        let c_q3_p_q4_p_q5_m_q6 = c_q4_p_q5_m_q6 * c3 - s_q4_p_q5_m_q6 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
-        let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let s_q2_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
-        let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let s_q2_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c2 + c_q4_p_q5_m_q6 * s2;
-        let s_q2_m_q4_m_q6 = -s_q4_p_q6 * c2 + c_q4_p_q6 * s2;
-        let s_q2_m_q4_p_q6 = -s_q4_m_q6 * c2 + c_q4_m_q6 * s2;
-        let s_q2_m_q4_p_q5_m_q6 = -s_q4_m_q5_p_q6 * c2 + c_q4_m_q5_p_q6 * s2;
-        let s_q2_m_q4_p_q5 = -s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let s_q2_m_q4_p_q5_p_q6 = -s_q4_m_q5_m_q6 * c2 + c_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q4_m_q5_m_q6 = s_q4_m_q5_m_q6 * c2 + c_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q4_m_q5 = s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let s_q2_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c2 + c_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q4_m_q6 = s_q4_m_q6 * c2 + c_q4_m_q6 * s2;
-        let s_q2_p_q4_p_q6 = s_q4_p_q6 * c2 + c_q4_p_q6 * s2;
-        let s_q2_p_q4_p_q5_m_q6 = s_q4_p_q5_m_q6 * c2 + c_q4_p_q5_m_q6 * s2;
-        let s_q2_p_q4_p_q5 = s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let s_q2_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q4 = c_q3_m_q4 * c2 - s_q3_m_q4 * s2;
-        let s_q2_p_q3_m_q4 = s_q3_m_q4 * c2 + c_q3_m_q4 * s2;
-        let c_q2_p_q3_m_2q4 = c_q2_p_q3_m_q4 * c4 + s_q2_p_q3_m_q4 * s4;
-        let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-        let c_q2_p_q3_m_2q4_m_q5 = c_q2_p_q3_m_2q4 * c5 + s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_m_q5 = s_q2_p_q3_m_2q4 * c5 - c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_m_2q5 = c_q2_p_q3_m_2q4_m_q5 * c5
-            + s_q2_p_q3_m_2q4_m_q5 * s5;
-        let s_q2_p_q3_m_2q4_m_2q5 = s_q2_p_q3_m_2q4_m_q5 * c5
-            - c_q2_p_q3_m_2q4_m_q5 * s5;
-        let c_q2_p_q3_m_2q4_m_2q5_m_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-            + s_q2_p_q3_m_2q4_m_2q5 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_m_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-            - c_q2_p_q3_m_2q4_m_2q5 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_p_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-            - s_q2_p_q3_m_2q4_m_2q5 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_p_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-            + c_q2_p_q3_m_2q4_m_2q5 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_m_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            + s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            - c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_m_2q6 = c_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_2q6 = s_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            - s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            + c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_2q6 = c_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_2q6 = s_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q6 = c_q2_p_q3_m_2q4 * c6 + s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_m_q6 = s_q2_p_q3_m_2q4 * c6 - c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_m_2q6 = c_q2_p_q3_m_2q4_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q6 = s_q2_p_q3_m_2q4_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q6 = c_q2_p_q3_m_2q4 * c6 - s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_p_q6 = s_q2_p_q3_m_2q4 * c6 + c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_p_2q6 = c_q2_p_q3_m_2q4_p_q6 * c6
-            - s_q2_p_q3_m_2q4_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_p_2q6 = s_q2_p_q3_m_2q4_p_q6 * c6
-            + c_q2_p_q3_m_2q4_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q6 * c5
-            - s_q2_p_q3_m_2q4_m_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q6 * c5
-            + c_q2_p_q3_m_2q4_m_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5_p_2q6 = c_q2_p_q3_m_2q4_p_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_p_2q6 = s_q2_p_q3_m_2q4_p_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5_m_2q6 = c_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5_m_2q6 = s_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5 = c_q2_p_q3_m_2q4 * c5 - s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_p_q5 = s_q2_p_q3_m_2q4 * c5 + c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5 = c_q2_p_q3_m_2q4_p_q5 * c5
-            - s_q2_p_q3_m_2q4_p_q5 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5 = s_q2_p_q3_m_2q4_p_q5 * c5
-            + c_q2_p_q3_m_2q4_p_q5 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5_p_2q6 = c_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5_p_2q6 = s_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-        let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-        let c_q2_p_q3_m_q4_m_2q5 = c_q2_p_q3_m_q4_m_q5 * c5 + s_q2_p_q3_m_q4_m_q5 * s5;
-        let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-        let c_q2_p_q3_m_q4_m_2q5_m_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            + s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            - c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_m_2q6 = c_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_2q6 = s_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            - s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            + c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_2q6 = c_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_2q6 = s_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_m_q6 = c_q3_m_q4_m_q5_m_q6 * c2
-            - s_q3_m_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q5_m_q6 = s_q3_m_q4_m_q5_m_q6 * c2
-            + c_q3_m_q4_m_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q4_m_q5_m_2q6 = c_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_m_2q6 = s_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_p_q6 = c_q3_m_q4_m_q5_p_q6 * c2
-            - s_q3_m_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q5_p_q6 = s_q3_m_q4_m_q5_p_q6 * c2
-            + c_q3_m_q4_m_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q4_m_q5_p_2q6 = c_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_p_2q6 = s_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q6 = c_q3_m_q4_m_q6 * c2 - s_q3_m_q4_m_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q6 = s_q3_m_q4_m_q6 * c2 + c_q3_m_q4_m_q6 * s2;
-        let c_q2_p_q3_m_q4_m_2q6 = c_q2_p_q3_m_q4_m_q6 * c6 + s_q2_p_q3_m_q4_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q6 = s_q2_p_q3_m_q4_m_q6 * c6 - c_q2_p_q3_m_q4_m_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q6 = c_q3_m_q4_p_q6 * c2 - s_q3_m_q4_p_q6 * s2;
-        let s_q2_p_q3_m_q4_p_q6 = s_q3_m_q4_p_q6 * c2 + c_q3_m_q4_p_q6 * s2;
-        let c_q2_p_q3_m_q4_p_2q6 = c_q2_p_q3_m_q4_p_q6 * c6 - s_q2_p_q3_m_q4_p_q6 * s6;
-        let s_q2_p_q3_m_q4_p_2q6 = s_q2_p_q3_m_q4_p_q6 * c6 + c_q2_p_q3_m_q4_p_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q5_m_2q6 = c_q2_p_q3_m_q4_m_2q6 * c5
-            - s_q2_p_q3_m_q4_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_m_2q6 = s_q2_p_q3_m_q4_m_2q6 * c5
-            + c_q2_p_q3_m_q4_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_q5_m_q6 = c_q3_m_q4_p_q5_m_q6 * c2
-            - s_q3_m_q4_p_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q4_p_q5_m_q6 = s_q3_m_q4_p_q5_m_q6 * c2
-            + c_q3_m_q4_p_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-        let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-        let c_q2_p_q3_m_q4_p_q5_p_2q6 = c_q2_p_q3_m_q4_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_p_2q6 = s_q2_p_q3_m_q4_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_m_2q6 = c_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_m_2q6 = s_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5 = c_q2_p_q3_m_q4_p_q5 * c5 - s_q2_p_q3_m_q4_p_q5 * s5;
-        let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_p_2q6 = c_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_p_2q6 = s_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-        let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-        let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-        let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-        let c_q2_p_q3_m_q5_m_q6 = c_q3_m_q5_m_q6 * c2 - s_q3_m_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q5_m_q6 = s_q3_m_q5_m_q6 * c2 + c_q3_m_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_q6 * c6 + s_q2_p_q3_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_q6 * c6 - c_q2_p_q3_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q5_p_q6 = c_q3_m_q5_p_q6 * c2 - s_q3_m_q5_p_q6 * s2;
-        let s_q2_p_q3_m_q5_p_q6 = s_q3_m_q5_p_q6 * c2 + c_q3_m_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_q6 * c6 - s_q2_p_q3_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_q6 * c6 + c_q2_p_q3_m_q5_p_q6 * s6;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_m_q6 = c_q2_p_q3 * c6 + s_q2_p_q3 * s6;
-        let s_q2_p_q3_m_q6 = s_q2_p_q3 * c6 - c_q2_p_q3 * s6;
-        let c_q2_p_q3_m_2q6 = c_q2_p_q3_m_q6 * c6 + s_q2_p_q3_m_q6 * s6;
-        let s_q2_p_q3_m_2q6 = s_q2_p_q3_m_q6 * c6 - c_q2_p_q3_m_q6 * s6;
-        let c_q2_p_q3_p_q6 = c_q2_p_q3 * c6 - s_q2_p_q3 * s6;
-        let s_q2_p_q3_p_q6 = s_q2_p_q3 * c6 + c_q2_p_q3 * s6;
-        let c_q2_p_q3_p_2q6 = c_q2_p_q3_p_q6 * c6 - s_q2_p_q3_p_q6 * s6;
-        let s_q2_p_q3_p_2q6 = s_q2_p_q3_p_q6 * c6 + c_q2_p_q3_p_q6 * s6;
-        let c_q2_p_q3_p_q5_m_2q6 = c_q2_p_q3_m_2q6 * c5 - s_q2_p_q3_m_2q6 * s5;
-        let s_q2_p_q3_p_q5_m_2q6 = s_q2_p_q3_m_2q6 * c5 + c_q2_p_q3_m_2q6 * s5;
-        let s_q2_p_q3_p_q5_m_q6 = s_q3_p_q5_m_q6 * c2 + c_q3_p_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-        let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-        let s_q2_p_q3_p_q5_p_q6 = s_q3_p_q5_p_q6 * c2 + c_q3_p_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q5_p_2q6 = c_q2_p_q3_p_2q6 * c5 - s_q2_p_q3_p_2q6 * s5;
-        let s_q2_p_q3_p_q5_p_2q6 = s_q2_p_q3_p_2q6 * c5 + c_q2_p_q3_p_2q6 * s5;
-        let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-        let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-        let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_m_2q5 * c4 - s_q2_p_q3_m_2q5 * s4;
-        let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-        let c_q2_p_q3_p_q4_m_2q5_m_q6 = c_q2_p_q3_p_q4_m_2q5 * c6
-            + s_q2_p_q3_p_q4_m_2q5 * s6;
-        let s_q2_p_q3_p_q4_m_2q5_m_q6 = s_q2_p_q3_p_q4_m_2q5 * c6
-            - c_q2_p_q3_p_q4_m_2q5 * s6;
-        let c_q2_p_q3_p_q4_m_2q5_m_2q6 = c_q2_p_q3_p_q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_p_q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_p_q4_m_2q5_m_2q6 = s_q2_p_q3_p_q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_p_q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_p_q4_m_2q5_p_q6 = c_q2_p_q3_p_q4_m_2q5 * c6
-            - s_q2_p_q3_p_q4_m_2q5 * s6;
-        let s_q2_p_q3_p_q4_m_2q5_p_q6 = s_q2_p_q3_p_q4_m_2q5 * c6
-            + c_q2_p_q3_p_q4_m_2q5 * s6;
-        let c_q2_p_q3_p_q4_m_2q5_p_2q6 = c_q2_p_q3_p_q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_p_q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_p_q4_m_2q5_p_2q6 = s_q2_p_q3_p_q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_p_q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_p_q4_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_2q6 * c4
-            - s_q2_p_q3_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_2q6 * c4
-            + c_q2_p_q3_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6 = c_q3_p_q4_m_q5_p_q6 * c2
-            - s_q3_p_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q5_p_q6 = s_q3_p_q4_m_q5_p_q6 * c2
-            + c_q3_p_q4_m_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_2q6 * c4
-            - s_q2_p_q3_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_2q6 * c4
-            + c_q2_p_q3_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_2q6 = c_q2_p_q3_m_2q6 * c4 - s_q2_p_q3_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q6 = s_q2_p_q3_m_2q6 * c4 + c_q2_p_q3_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q6 = c_q3_p_q4_m_q6 * c2 - s_q3_p_q4_m_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q6 = s_q3_p_q4_m_q6 * c2 + c_q3_p_q4_m_q6 * s2;
-        let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-        let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let c_q2_p_q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c2 - s_q3_p_q4_p_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q6 = s_q3_p_q4_p_q6 * c2 + c_q3_p_q4_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_2q6 = c_q2_p_q3_p_2q6 * c4 - s_q2_p_q3_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q6 = s_q2_p_q3_p_2q6 * c4 + c_q2_p_q3_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q6 = c_q3_p_q4_p_q5_p_q6 * c2
-            - s_q3_p_q4_p_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c2
-            + c_q3_p_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_p_q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_p_q4_p_2q5_m_2q6 = s_q2_p_q3_p_q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_p_q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_2q5 * c4 - s_q2_p_q3_p_2q5 * s4;
-        let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_p_2q6 = c_q2_p_q3_p_q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_p_q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_p_q4_p_2q5_p_2q6 = s_q2_p_q3_p_q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_p_q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_p_2q4_m_2q5_m_2q6 = c_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5_m_2q6 = s_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5 = c_q2_p_q3_p_q4_m_2q5 * c4
-            - s_q2_p_q3_p_q4_m_2q5 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4
-            + c_q2_p_q3_p_q4_m_2q5 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5_p_2q6 = c_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5_p_2q6 = s_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_m_2q6 = c_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_m_2q6 = s_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_p_2q6 = c_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_p_2q6 = s_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q6 = c_q2_p_q3_p_q4_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q6 = s_q2_p_q3_p_q4_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4 = s_q2_p_q3_p_q4 * c4 + c_q2_p_q3_p_q4 * s4;
-        let c_q2_p_q3_p_2q4_p_2q6 = c_q2_p_q3_p_q4_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q6 = s_q2_p_q3_p_q4_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_m_2q6 = s_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_p_2q6 = c_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_p_2q6 = s_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5_m_2q6 = c_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5_m_2q6 = s_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5 = c_q2_p_q3_p_q4_p_2q5 * c4
-            - s_q2_p_q3_p_q4_p_2q5 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5 = s_q2_p_q3_p_q4_p_2q5 * c4
-            + c_q2_p_q3_p_q4_p_2q5 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5_p_2q6 = c_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5_p_2q6 = s_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-        let c_2q2 = c2 * c2 - s2 * s2;
-        let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-        let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-        let m1_1 = 1679.6395 + 70.98125 * c5 + 45.0125 * c_q3_m_q5 + 347.425 * c3
-            + 99.515 * s3 + 45.0125 * c_q3_p_q5 + 1420.5 * c2 + 267.25 * c_q2_p_q3
-            + 76.55 * s_q2_p_q3 + 854.64 * c_2q2 + 45.0125 * c_2q2_p_q3_m_q5
-            + 347.425 * c_2q2_p_q3 + 99.515 * s_2q2_p_q3 + 45.0125 * c_2q2_p_q3_p_q5
-            + 168.27737 * c_2q2_p_2q3;
-        let m2_1_part0 = -22.50625 * s_q2_m_q4_m_q5 + 22.50625 * s_q2_m_q4_p_q5
-            - 47.8 * s2 + 22.50625 * s_q2_p_q4_m_q5 - 22.50625 * s_q2_p_q4_p_q5
-            - 2.1375 * c_q2_p_q3_m_2q4_m_2q5 - 3.778125 * s_q2_p_q3_m_2q4_m_2q5
-            + 1.45 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + 2.175 * c_q2_p_q3_m_2q4_m_2q6 + 3.796875 * s_q2_p_q3_m_2q4_m_2q6
-            - 15.110368 * s_q2_p_q3_m_2q4 - 2.175 * c_q2_p_q3_m_2q4_p_2q6
-            + 3.796875 * s_q2_p_q3_m_2q4_p_2q6 + 1.45 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + 1.45 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 2.1375 * c_q2_p_q3_m_2q4_p_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_p_2q5 - 0.725 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-            - 1.265625 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 4.275 * c_q2_p_q3_m_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_m_q4_m_2q5 + 0.725 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 1.265625 * s_q2_p_q3_m_q4_m_2q5_p_2q6 - 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 0.9521875 * c_q2_p_q3_m_q4_m_q5
-            - 17.745312 * s_q2_p_q3_m_q4_m_q5;
-        let m2_1_part1 = m2_1_part0 - 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            + 17.745312 * s_q2_p_q3_m_q4_p_q5 + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 0.725 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 1.265625 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + 4.275 * c_q2_p_q3_m_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_m_q4_p_2q5 - 0.725 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 1.265625 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 1.62 * c_q2_p_q3 + 2.43 * s_q2_p_q3
-            + 0.725 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - 4.275 * c_q2_p_q3_p_q4_m_2q5 - 7.55625 * s_q2_p_q3_p_q4_m_2q5
-            - 0.725 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_p_q4_p_q5 - 17.745312 * s_q2_p_q3_p_q4_p_q5;
-        let m2_1 = m2_1_part1 + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6 - 0.725 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 1.265625 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 4.275 * c_q2_p_q3_p_q4_p_2q5
-            + 7.55625 * s_q2_p_q3_p_q4_p_2q5 + 0.725 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            - 1.265625 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + 2.1375 * c_q2_p_q3_p_2q4_m_2q5
-            + 3.778125 * s_q2_p_q3_p_2q4_m_2q5 + 1.45 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 2.175 * c_q2_p_q3_p_2q4_m_2q6
-            - 3.796875 * s_q2_p_q3_p_2q4_m_2q6 + 15.110368 * s_q2_p_q3_p_2q4
-            + 2.175 * c_q2_p_q3_p_2q4_p_2q6 - 3.796875 * s_q2_p_q3_p_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-            - 2.1375 * c_q2_p_q3_p_2q4_p_2q5 + 3.778125 * s_q2_p_q3_p_2q4_p_2q5;
-        let m2_2 = 2281.4778 + 141.9625 * c5 + 30.220736 * c_2q4
-            - 45.0125 * c_q3_m_q4_m_q5 + 45.0125 * c_q3_m_q4_p_q5 + 90.025 * c_q3_m_q5
-            + 694.85 * c3 + 199.03 * s3 + 90.025 * c_q3_p_q5 - 45.0125 * c_q3_p_q4_m_q5
-            + 45.0125 * c_q3_p_q4_p_q5;
-        let m3_1_part0 = 0.3625 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_m_2q5_m_2q6 - 2.1375 * c_q2_p_q3_m_2q4_m_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_m_2q5 - 0.3625 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_m_2q5_p_2q6 + 1.45 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 2.175 * c_q2_p_q3_m_2q4_m_2q6
-            + 3.796875 * s_q2_p_q3_m_2q4_m_2q6 - 15.110368 * s_q2_p_q3_m_2q4
-            - 2.175 * c_q2_p_q3_m_2q4_p_2q6 + 3.796875 * s_q2_p_q3_m_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            + 0.3625 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_p_2q5_m_2q6 + 2.1375 * c_q2_p_q3_m_2q4_p_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_p_2q5 - 0.3625 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-            - 0.725 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - 1.265625 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + 4.275 * c_q2_p_q3_m_q4_m_2q5 + 7.55625 * s_q2_p_q3_m_q4_m_2q5
-            + 0.725 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - 1.265625 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6;
-        let m3_1_part1 = m3_1_part0 - 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.020625 * c_q2_p_q3_m_q4_m_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_m_q5_m_q6
-            + 0.9521875 * c_q2_p_q3_m_q4_m_q5 - 17.745312 * s_q2_p_q3_m_q4_m_q5
-            - 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.04125 * c_q2_p_q3_m_q4_m_q6 - 0.76875 * s_q2_p_q3_m_q4_m_q6
-            - 0.1215 * c_q2_p_q3_m_q4 + 0.5625 * s_q2_p_q3_m_q4
-            + 0.04125 * c_q2_p_q3_m_q4_p_q6 - 0.76875 * s_q2_p_q3_m_q4_p_q6
-            + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.020625 * c_q2_p_q3_m_q4_p_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - 0.9521875 * c_q2_p_q3_m_q4_p_q5 + 17.745312 * s_q2_p_q3_m_q4_p_q5
-            + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + 0.725 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + 1.265625 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 4.275 * c_q2_p_q3_m_q4_p_2q5 - 7.55625 * s_q2_p_q3_m_q4_p_2q5
-            - 0.725 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + 1.265625 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 1.62 * c_q2_p_q3 + 2.43 * s_q2_p_q3 + 0.725 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            + 1.265625 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 4.275 * c_q2_p_q3_p_q4_m_2q5;
-        let m3_1_part2 = m3_1_part1 - 7.55625 * s_q2_p_q3_p_q4_m_2q5
-            - 0.725 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            + 0.020625 * c_q2_p_q3_p_q4_m_q5_p_q6 - 0.584375 * s_q2_p_q3_p_q4_m_q5_p_q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + 0.04125 * c_q2_p_q3_p_q4_m_q6 - 0.76875 * s_q2_p_q3_p_q4_m_q6
-            - 0.162 * c_q2_p_q3_p_q4 + 0.5526 * s_q2_p_q3_p_q4
-            + 0.04125 * c_q2_p_q3_p_q4_p_q6 - 0.76875 * s_q2_p_q3_p_q4_p_q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_p_q4_p_q5 - 17.745312 * s_q2_p_q3_p_q4_p_q5
-            + 0.020625 * c_q2_p_q3_p_q4_p_q5_p_q6 - 0.584375 * s_q2_p_q3_p_q4_p_q5_p_q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - 0.725 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - 1.265625 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 4.275 * c_q2_p_q3_p_q4_p_2q5 + 7.55625 * s_q2_p_q3_p_q4_p_2q5
-            + 0.725 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - 1.265625 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            - 0.3625 * c_q2_p_q3_p_2q4_m_2q5_m_2q6;
-        let m3_1 = m3_1_part2 - 0.6328125 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-            + 2.1375 * c_q2_p_q3_p_2q4_m_2q5 + 3.778125 * s_q2_p_q3_p_2q4_m_2q5
-            + 0.3625 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_m_2q5_p_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 2.175 * c_q2_p_q3_p_2q4_m_2q6
-            - 3.796875 * s_q2_p_q3_p_2q4_m_2q6 + 15.110368 * s_q2_p_q3_p_2q4
-            + 2.175 * c_q2_p_q3_p_2q4_p_2q6 - 3.796875 * s_q2_p_q3_p_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-            - 0.3625 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_p_2q5_m_2q6 - 2.1375 * c_q2_p_q3_p_2q4_p_2q5
-            + 3.778125 * s_q2_p_q3_p_2q4_p_2q5 + 0.3625 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_p_2q5_p_2q6;
-        let m3_2 = 531.02026 + 141.9625 * c5 - 15.1125 * c_2q5 - 8.55 * s_2q5
-            + 30.220736 * c_2q4 - 22.50625 * c_q3_m_q4_m_q5 + 22.50625 * c_q3_m_q4_p_q5
-            + 45.0125 * c_q3_m_q5 + 347.425 * c3 + 99.515 * s3 + 45.0125 * c_q3_p_q5
-            - 22.50625 * c_q3_p_q4_m_q5 + 22.50625 * c_q3_p_q4_p_q5;
-        let m3_3 = 536.87024 - 5.0625 * c_2q6 - 2.9 * s_2q6 + 141.9625 * c5
-            - 15.1125 * c_2q5 - 8.55 * s_2q5 + 7.55625 * c_2q4_m_2q5
-            - 4.275 * s_2q4_m_2q5 + 5.0625 * c_2q4_m_q5_m_2q6 - 2.9 * s_2q4_m_q5_m_2q6
-            - 5.0625 * c_2q4_m_q5_p_2q6 - 2.9 * s_2q4_m_q5_p_2q6 - 7.59375 * c_2q4_m_2q6
-            + 4.35 * s_2q4_m_2q6 + 30.220736 * c_2q4 - 7.59375 * c_2q4_p_2q6
-            - 4.35 * s_2q4_p_2q6 + 5.0625 * c_2q4_p_q5_m_2q6 - 2.9 * s_2q4_p_q5_m_2q6
-            - 5.0625 * c_2q4_p_q5_p_2q6 - 2.9 * s_2q4_p_q5_p_2q6 + 7.55625 * c_2q4_p_2q5
-            + 4.275 * s_2q4_p_2q5;
-        let m4_1 = -17.3125 * s_q4_m_q5 + 17.3125 * s_q4_p_q5 - 22.50625 * s_q2_m_q4_m_q5
-            + 22.50625 * s_q2_m_q4_p_q5 - 22.50625 * s_q2_p_q4_m_q5
-            + 22.50625 * s_q2_p_q4_p_q5 + 4.275 * c_q2_p_q3_m_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_m_q4_m_2q5 + 0.9521875 * c_q2_p_q3_m_q4_m_q5
-            - 17.745312 * s_q2_p_q3_m_q4_m_q5 - 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            + 17.745312 * s_q2_p_q3_m_q4_p_q5 + 4.275 * c_q2_p_q3_m_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_m_q4_p_2q5 - 8.55 * c_q2_p_q3_m_2q5
-            - 15.1125 * s_q2_p_q3_m_2q5 - 2.9 * c_q2_p_q3_m_2q6
-            - 5.0625 * s_q2_p_q3_m_2q6 - 135.675 * s_q2_p_q3 + 2.9 * c_q2_p_q3_p_2q6
-            - 5.0625 * s_q2_p_q3_p_2q6 + 8.55 * c_q2_p_q3_p_2q5
-            - 15.1125 * s_q2_p_q3_p_2q5 + 4.275 * c_q2_p_q3_p_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_p_q4_m_2q5 + 0.9521875 * c_q2_p_q3_p_q4_m_q5
-            - 17.745312 * s_q2_p_q3_p_q4_m_q5 - 0.9521875 * c_q2_p_q3_p_q4_p_q5
-            + 17.745312 * s_q2_p_q3_p_q4_p_q5 + 4.275 * c_q2_p_q3_p_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_p_q4_p_2q5;
-        let m4_2_part0 = -2.53125 * c_q4_m_2q5_m_2q6 + 1.45 * s_q4_m_2q5_m_2q6
-            + 15.1125 * c_q4_m_2q5 - 8.55 * s_q4_m_2q5 - 2.53125 * c_q4_m_2q5_p_2q6
-            - 1.45 * s_q4_m_2q5_p_2q6 + 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            - 35.490623 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6 - 5.0625 * c_q4_m_q5_p_2q6
-            - 2.9 * s_q4_m_q5_p_2q6 + 1.5375 * c_q4_m_q6 - 1.125 * c4 - 0.225 * s4
-            + 1.5375 * c_q4_p_q6 - 5.0625 * c_q4_p_q5_m_2q6 + 2.9 * s_q4_p_q5_m_2q6
-            + 35.490623 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 5.0625 * c_q4_p_q5_p_2q6
-            + 2.9 * s_q4_p_q5_p_2q6 + 2.53125 * c_q4_p_2q5_m_2q6
-            - 1.45 * s_q4_p_2q5_m_2q6 - 15.1125 * c_q4_p_2q5 - 8.55 * s_q4_p_2q5
-            + 2.53125 * c_q4_p_2q5_p_2q6 + 1.45 * s_q4_p_2q5_p_2q6
-            + 22.50625 * c_q3_m_q4_m_q5 - 1.17 * c_q3_m_q4 + 0.234 * s_q3_m_q4
-            - 22.50625 * c_q3_m_q4_p_q5;
-        let m4_2 = m4_2_part0 - 22.50625 * c_q3_p_q4_m_q5 - 1.17 * c_q3_p_q4
-            - 0.234 * s_q3_p_q4 + 22.50625 * c_q3_p_q4_p_q5;
-        let m4_3 = -2.53125 * c_q4_m_2q5_m_2q6 + 1.45 * s_q4_m_2q5_m_2q6
-            + 15.1125 * c_q4_m_2q5 - 8.55 * s_q4_m_2q5 - 2.53125 * c_q4_m_2q5_p_2q6
-            - 1.45 * s_q4_m_2q5_p_2q6 + 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            - 35.490623 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6 - 5.0625 * c_q4_m_q5_p_2q6
-            - 2.9 * s_q4_m_q5_p_2q6 + 1.5375 * c_q4_m_q6 - 1.125 * c4 - 0.225 * s4
-            + 1.5375 * c_q4_p_q6 - 5.0625 * c_q4_p_q5_m_2q6 + 2.9 * s_q4_p_q5_m_2q6
-            + 35.490623 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 5.0625 * c_q4_p_q5_p_2q6
-            + 2.9 * s_q4_p_q5_p_2q6 + 2.53125 * c_q4_p_2q5_m_2q6
-            - 1.45 * s_q4_p_2q5_m_2q6 - 15.1125 * c_q4_p_2q5 - 8.55 * s_q4_p_2q5
-            + 2.53125 * c_q4_p_2q5_p_2q6 + 1.45 * s_q4_p_2q5_p_2q6;
-        let m4_4 = 135.675 + 10.125 * c_2q6 + 5.8 * s_2q6 - 5.0625 * c_2q5_m_2q6
-            + 2.9 * s_2q5_m_2q6 + 30.225 * c_2q5 + 17.1 * s_2q5 - 5.0625 * c_2q5_p_2q6
-            - 2.9 * s_2q5_p_2q6;
-        let m5_1_part0 = 17.3125 * s_q4_m_q5 + 17.3125 * s_q4_p_q5
-            - 22.50625 * s_q2_m_q4_m_q5 - 22.50625 * s_q2_m_q4_p_q5
-            + 22.50625 * s_q2_p_q4_m_q5 + 22.50625 * s_q2_p_q4_p_q5
-            + 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_m_q4_m_q5 - 17.745312 * s_q2_p_q3_m_q4_m_q5
-            + 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 2.9 * c_q2_p_q3_m_q4_m_2q6 + 5.0625 * s_q2_p_q3_m_q4_m_2q6
-            - 75.31687 * s_q2_p_q3_m_q4 - 2.9 * c_q2_p_q3_m_q4_p_2q6
-            + 5.0625 * s_q2_p_q3_m_q4_p_2q6 + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            - 17.745312 * s_q2_p_q3_m_q4_p_q5 + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6 - 2.9 * c_q2_p_q3_m_q5_m_2q6
-            - 5.0625 * s_q2_p_q3_m_q5_m_2q6 - 2.9 * c_q2_p_q3_m_q5_p_2q6
-            + 5.0625 * s_q2_p_q3_m_q5_p_2q6 + 2.9 * c_q2_p_q3_p_q5_m_2q6
-            + 5.0625 * s_q2_p_q3_p_q5_m_2q6 + 2.9 * c_q2_p_q3_p_q5_p_2q6
-            - 5.0625 * s_q2_p_q3_p_q5_p_2q6 + 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6;
-        let m5_1 = m5_1_part0 + 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            + 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - 2.9 * c_q2_p_q3_p_q4_m_2q6 - 5.0625 * s_q2_p_q3_p_q4_m_2q6
-            + 75.31687 * s_q2_p_q3_p_q4 + 2.9 * c_q2_p_q3_p_q4_p_2q6
-            - 5.0625 * s_q2_p_q3_p_q4_p_2q6 + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 0.9521875 * c_q2_p_q3_p_q4_p_q5
-            + 17.745312 * s_q2_p_q3_p_q4_p_q5 + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6;
-        let m5_2 = 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            + 35.490623 * c_q4_m_q5 - 5.0625 * c_q4_m_q5_p_2q6 - 2.9 * s_q4_m_q5_p_2q6
-            - 10.125 * c_q4_m_2q6 + 5.8 * s_q4_m_2q6 + 150.63374 * c4
-            - 10.125 * c_q4_p_2q6 - 5.8 * s_q4_p_2q6 + 5.0625 * c_q4_p_q5_m_2q6
-            - 2.9 * s_q4_p_q5_m_2q6 + 35.490623 * c_q4_p_q5 - 5.0625 * c_q4_p_q5_p_2q6
-            - 2.9 * s_q4_p_q5_p_2q6 + 22.50625 * c_q3_m_q4_m_q5
-            + 22.50625 * c_q3_m_q4_p_q5 - 45.0125 * c_q3_m_q5 + 45.0125 * c_q3_p_q5
-            + 22.50625 * c_q3_p_q4_m_q5 + 22.50625 * c_q3_p_q4_p_q5;
-        let m5_3 = 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            + 35.490623 * c_q4_m_q5 - 5.0625 * c_q4_m_q5_p_2q6 - 2.9 * s_q4_m_q5_p_2q6
-            - 10.125 * c_q4_m_2q6 + 5.8 * s_q4_m_2q6 + 150.63374 * c4
-            - 10.125 * c_q4_p_2q6 - 5.8 * s_q4_p_2q6 + 5.0625 * c_q4_p_q5_m_2q6
-            - 2.9 * s_q4_p_q5_m_2q6 + 35.490623 * c_q4_p_q5 - 5.0625 * c_q4_p_q5_p_2q6
-            - 2.9 * s_q4_p_q5_p_2q6;
-        let m5_4 = -10.125 * c_q5_m_2q6 + 5.8 * s_q5_m_2q6 + 0.8 * c_q5_m_q6
-            + 0.8 * c_q5_p_q6 + 10.125 * c_q5_p_2q6 + 5.8 * s_q5_p_2q6;
-        let m5_5 = 150.63374 - 20.25 * c_2q6 - 11.6 * s_2q6;
-        let m6_1_part0 = 0.375 * s_q4_m_q5_m_q6 + 0.375 * s_q4_m_q5_p_q6
-            - 0.75 * s_q4_m_q6 + 0.75 * s_q4_p_q6 + 0.375 * s_q4_p_q5_m_q6
-            + 0.375 * s_q4_p_q5_p_q6 - 0.4875 * s_q2_m_q4_m_q5_m_q6
-            - 0.4875 * s_q2_m_q4_m_q5_p_q6 - 0.975 * s_q2_m_q4_m_q6
-            + 0.975 * s_q2_m_q4_p_q6 - 0.4875 * s_q2_m_q4_p_q5_m_q6
-            - 0.4875 * s_q2_m_q4_p_q5_p_q6 + 0.4875 * s_q2_p_q4_m_q5_m_q6
-            + 0.4875 * s_q2_p_q4_m_q5_p_q6 - 0.975 * s_q2_p_q4_m_q6
-            + 0.975 * s_q2_p_q4_p_q6 + 0.4875 * s_q2_p_q4_p_q5_m_q6
-            + 0.4875 * s_q2_p_q4_p_q5_p_q6 + 0.020625 * c_q2_p_q3_m_q4_m_q5_m_q6
-            - 0.584375 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * s_q2_p_q3_m_q4_m_q5
-            + 0.04125 * c_q2_p_q3_m_q4_m_q6 - 1.16875 * s_q2_p_q3_m_q4_m_q6
-            - 0.04125 * c_q2_p_q3_m_q4_p_q6 + 0.36875 * s_q2_p_q3_m_q4_p_q6
-            + 0.020625 * c_q2_p_q3_m_q4_p_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - 5.85 * s_q2_p_q3_m_q4_p_q5 + 0.4 * s_q2_p_q3_m_q5_m_q6
-            - 11.7 * s_q2_p_q3_m_q5 - 0.4 * s_q2_p_q3_m_q5_p_q6
-            - 0.4 * s_q2_p_q3_p_q5_m_q6;
-        let m6_1 = m6_1_part0 - 11.7 * s_q2_p_q3_p_q5 + 0.4 * s_q2_p_q3_p_q5_p_q6
-            + 5.85 * s_q2_p_q3_p_q4_m_q5 - 0.020625 * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 0.584375 * s_q2_p_q3_p_q4_m_q5_p_q6 + 0.04125 * c_q2_p_q3_p_q4_m_q6
-            - 0.36875 * s_q2_p_q3_p_q4_m_q6 - 0.04125 * c_q2_p_q3_p_q4_p_q6
-            + 1.16875 * s_q2_p_q3_p_q4_p_q6 - 5.85 * s_q2_p_q3_p_q4_p_q5
-            - 0.020625 * c_q2_p_q3_p_q4_p_q5_p_q6 + 0.584375 * s_q2_p_q3_p_q4_p_q5_p_q6;
-        let m6_2 = 0.36875 * c_q4_m_q5_m_q6 + 11.7 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6
-            - 0.7375 * c_q4_m_q6 + 2.3375 * c_q4_p_q6 + 0.36875 * c_q4_p_q5_m_q6
-            - 11.7 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 0.4875 * c_q3_m_q4_m_q5_m_q6
-            + 0.4875 * c_q3_m_q4_m_q5_p_q6 + 0.975 * c_q3_m_q4_m_q6
-            - 0.975 * c_q3_m_q4_p_q6 + 0.4875 * c_q3_m_q4_p_q5_m_q6
-            + 0.4875 * c_q3_m_q4_p_q5_p_q6 - 0.975 * c_q3_m_q5_m_q6
-            - 0.975 * c_q3_m_q5_p_q6 + 0.975 * c_q3_p_q5_m_q6 + 0.975 * c_q3_p_q5_p_q6
-            + 0.4875 * c_q3_p_q4_m_q5_m_q6 + 0.4875 * c_q3_p_q4_m_q5_p_q6
-            - 0.975 * c_q3_p_q4_m_q6 + 0.975 * c_q3_p_q4_p_q6
-            + 0.4875 * c_q3_p_q4_p_q5_m_q6 + 0.4875 * c_q3_p_q4_p_q5_p_q6;
-        let m6_3 = 0.36875 * c_q4_m_q5_m_q6 + 11.7 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6
-            - 0.7375 * c_q4_m_q6 + 2.3375 * c_q4_p_q6 + 0.36875 * c_q4_p_q5_m_q6
-            - 11.7 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6;
-        let m6_4 = 0.8 * c_q5_m_q6 + 23.4 * c5 - 0.8 * c_q5_p_q6;
-        let m6_5 = 1.6 * c6;
-        let m6_6 = 23.4;
+        let (s_7, c_7) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let (s_23, c_23) = libm::sincosf(q6);
+        let t54 = s_23 * 3.0;
+        let t55 = c_23 * 3.0;
+        let t56 = c_23 * 40.5;
+        let t57 = s_23 * 11.6;
+        let t58 = t56 + t57;
+        let t59 = c_23 * 11.6;
+        let t60 = c_23 * t58;
+        let t61 = s_23 * t59;
+        let t62 = t60 + t61;
+        let t63 = s_23 * t58;
+        let t64 = c_23 * t59;
+        let t65 = t63 - t64;
+        let t66 = 40.5 - t62;
+        let t73 = s_23 * 1.6;
+        let t75 = c_23 * 1.6;
+        let t76 = 16.8 + t66;
+        let t77 = 17.1 + t73;
+        let t78 = 170.88374 - t62;
+        let t79 = c_19 * t54;
+        let t80 = s_19 * 69.25;
+        let t81 = t79 + t80;
+        let t82 = s_19 * t54;
+        let t83 = c_19 * 69.25;
+        let t84 = t82 - t83;
+        let t85 = c_19 * t76;
+        let t86 = s_19 * t77;
+        let t87 = t85 + t86;
+        let t88 = c_19 * t77;
+        let t89 = s_19 * 23.4;
+        let t90 = t88 - t89;
+        let t91 = c_19 * t87;
+        let t92 = s_19 * t90;
+        let t93 = t91 + t92;
+        let t94 = s_19 * t87;
+        let t95 = c_19 * t90;
+        let t96 = t94 - t95;
+        let t97 = 23.4 - t76;
+        let t98 = t93 + t97;
+        let t99 = c_19 * t65;
+        let t100 = s_19 * t75;
+        let t101 = t99 + t100;
+        let t102 = s_19 * t65;
+        let t103 = c_19 * t75;
+        let t104 = t102 - t103;
+        let t105 = 97.01728 - t93;
+        let t106 = 0.144 + t96;
+        let t107 = 0.72 - t104;
+        let t108 = 142.5 + t98;
+        let t109 = 0.36 + t81;
+        let t110 = 1.8 - t55;
+        let t111 = c_16 * t109;
+        let t112 = s_16 * t110;
+        let t113 = t111 - t112;
+        let t114 = s_16 * t109;
+        let t115 = c_16 * t110;
+        let t116 = t114 + t115;
+        let t117 = c_16 * t105;
+        let t118 = s_16 * t101;
+        let t119 = t117 - t118;
+        let t120 = c_16 * t101;
+        let t121 = s_16 * t78;
+        let t122 = t120 - t121;
+        let t123 = c_16 * t119;
+        let t124 = s_16 * t122;
+        let t125 = t123 - t124;
+        let t126 = s_16 * t119;
+        let t127 = c_16 * t122;
+        let t128 = t126 + t127;
+        let t129 = t78 + t105;
+        let t130 = t125 - t129;
+        let t131 = c_16 * t106;
+        let t132 = s_16 * t107;
+        let t133 = t131 - t132;
+        let t134 = s_16 * t106;
+        let t135 = c_16 * t107;
+        let t136 = t134 + t135;
+        let t140 = 0.055 * t113;
+        let t144 = t84 * 2.05;
+        let t145 = t125 - t144;
+        let t147 = 1.025 * t113;
+        let t148 = 0.055 * t84;
+        let t149 = t147 + t148;
+        let t150 = t133 - t149;
+        let t151 = 0.055 * t116;
+        let t152 = t128 + t151;
+        let t155 = t113 * 0.11;
+        let t156 = t108 - t155;
+        let t157 = 1.025 * t116;
+        let t158 = t136 - t157;
+        let t159 = t144 + t155;
+        let t160 = t130 + t159;
+        let t161 = 351.8167 + t145;
+        let t162 = 1.62 - t152;
+        let t163 = 2.43 - t158;
+        let t164 = 412.25723 - t160;
+        let t165 = 76.55 - t113;
+        let t166 = 267.25 - t84;
+        let t167 = s_11 * t165;
+        let t168 = c_11 * t166;
+        let t169 = t167 + t168;
+        let t170 = c_11 * t165;
+        let t171 = s_11 * t166;
+        let t172 = t170 - t171;
+        let t173 = c_11 * t161;
+        let t174 = s_11 * t150;
+        let t175 = t173 + t174;
+        let t176 = c_11 * t150;
+        let t177 = s_11 * t156;
+        let t178 = t176 + t177;
+        let t179 = c_11 * t175;
+        let t180 = s_11 * t178;
+        let t181 = t179 + t180;
+        let t182 = s_11 * t175;
+        let t183 = c_11 * t178;
+        let t184 = t182 - t183;
+        let t185 = t156 + t161;
+        let t186 = t181 - t185;
+        let t187 = c_11 * t162;
+        let t188 = s_11 * t163;
+        let t189 = t187 + t188;
+        let t190 = s_11 * t162;
+        let t191 = c_11 * t163;
+        let t192 = t190 - t191;
+        let t194 = 1.3 * t169;
+        let t195 = 1.3 * t172;
+        let t196 = t184 - t195;
+        let t197 = 1.3 * t116;
+        let t198 = t192 - t197;
+        let t200 = t169 * 2.6;
+        let t201 = t181 + t200;
+        let t202 = t164 + t200;
+        let t203 = 1709.28 + t186;
+        let t204 = 47.8 + t198;
+        let t205 = 1735.27 + t202;
+        let t206 = 1420.5 + t169;
+        let t207 = c_7 * t206;
+        let t208 = s_7 * t172;
+        let t209 = t207 + t208;
+        let t213 = c_7 * t203;
+        let t214 = s_7 * t196;
+        let t215 = t213 - t214;
+        let t216 = c_7 * t196;
+        let t217 = s_7 * t201;
+        let t218 = t216 + t217;
+        let t219 = c_7 * t215;
+        let t220 = s_7 * t218;
+        let t221 = t219 - t220;
+        let t225 = t201 - t203;
+        let t226 = t221 + t225;
+        let t230 = s_7 * t204;
+        let t231 = c_7 * t189;
+        let t232 = t230 - t231;
+        let t240 = t209 + t226;
+        let t241 = 2244.4001 + t240;
+        let t243 = t164 + t194;
+        let t250 = s_7 * t192;
+        let t251 = t231 - t250;
+        let t254 = t133 - t147;
+        let t255 = t108 - t140;
+        let t257 = c_11 * t116;
+        let t258 = s_11 * t254;
+        let t259 = c_11 * t255;
+        let t260 = t258 - t259;
+        let t261 = c_11 * t254;
+        let t262 = s_11 * t255;
+        let t263 = t261 + t262;
+        let t264 = 1.3 * t113;
+        let t265 = 1.3 * t257;
+        let t266 = t263 - t264;
+        let t267 = t158 - t265;
+        let t277 = s_7 * t260;
+        let t278 = c_7 * t266;
+        let t279 = t277 - t278;
+        let t281 = 0.5 * t113;
+        let t283 = t279 + t281;
+        let t284 = c_16 * t84;
+        let t285 = s_16 * t84;
+        let t286 = c_16 * t78;
+        let t287 = t118 + t286;
+        let t288 = 1.025 * t285;
+        let t289 = 0.055 * t285;
+        let t290 = 0.055 * t81;
+        let t291 = 1.025 * t284;
+        let t292 = t290 + t291;
+        let t293 = t122 + t288;
+        let t294 = t104 - t289;
+        let t295 = t287 - t292;
+        let t299 = c_11 * t284;
+        let t300 = s_11 * t81;
+        let t301 = t299 + t300;
+        let t302 = s_11 * t293;
+        let t303 = c_11 * t294;
+        let t304 = t302 + t303;
+        let t305 = c_11 * t293;
+        let t306 = s_11 * t294;
+        let t307 = t305 - t306;
+        let t308 = 1.3 * t285;
+        let t309 = 1.3 * t301;
+        let t310 = t307 + t308;
+        let t311 = t295 - t309;
+        let t321 = s_7 * t304;
+        let t322 = c_7 * t310;
+        let t323 = t321 - t322;
+        let t325 = 0.5 * t285;
+        let t327 = t323 - t325;
+        let t328 = c_19 * t55;
+        let t329 = s_19 * t55;
+        let t330 = c_19 * t73;
+        let t331 = t89 - t330;
+        let t332 = s_19 * t73;
+        let t333 = c_19 * 23.4;
+        let t334 = t332 + t333;
+        let t335 = c_16 * t328;
+        let t336 = s_16 * t54;
+        let t337 = t335 - t336;
+        let t338 = s_16 * t328;
+        let t339 = c_16 * t54;
+        let t340 = t338 + t339;
+        let t341 = c_16 * t331;
+        let t342 = s_16 * t75;
+        let t343 = t341 - t342;
+        let t344 = s_16 * t331;
+        let t345 = c_16 * t75;
+        let t346 = t344 + t345;
+        let t347 = 1.025 * t340;
+        let t348 = 0.055 * t340;
+        let t349 = 0.055 * t329;
+        let t350 = 1.025 * t337;
+        let t351 = t349 - t350;
+        let t352 = t343 - t347;
+        let t353 = t334 - t348;
+        let t354 = t346 - t351;
+        let t358 = c_11 * t337;
+        let t359 = s_11 * t329;
+        let t360 = t358 - t359;
+        let t361 = s_11 * t352;
+        let t362 = c_11 * t353;
+        let t363 = t361 - t362;
+        let t364 = c_11 * t352;
+        let t365 = s_11 * t353;
+        let t366 = t364 + t365;
+        let t367 = 1.3 * t340;
+        let t368 = 1.3 * t360;
+        let t369 = t366 - t367;
+        let t370 = t354 + t368;
+        let t380 = s_7 * t363;
+        let t381 = c_7 * t369;
+        let t382 = t380 - t381;
+        let t384 = 0.5 * t340;
+        let t386 = t382 + t384;
         [
-            [m1_1, m2_1, m3_1, m4_1, m5_1, m6_1],
-            [m2_1, m2_2, m3_2, m4_2, m5_2, m6_2],
-            [m3_1, m3_2, m3_3, m4_3, m5_3, m6_3],
-            [m4_1, m4_2, m4_3, m4_4, m5_4, m6_4],
-            [m5_1, m5_2, m5_3, m5_4, m5_5, m6_5],
-            [m6_1, m6_2, m6_3, m6_4, m6_5, m6_6],
+            [t241, -t232, t251, t283, t327, t386],
+            [-t232, t205, t243, t267, t311, t370],
+            [t251, t243, t164, t158, t295, t354],
+            [t283, t267, t158, t108, -t104, t334],
+            [t327, t311, t295, -t104, t78, t75],
+            [t386, t370, t354, t334, t75, 23.4],
         ]
     }
     /// `H_s(q, q̇)` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`, f32 rounding included.
@@ -35793,2034 +36384,383 @@ pub mod f32 {
     pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s6, c6) = libm::sincosf(q6);
-        let c_2q6 = c6 * c6 - s6 * s6;
-        let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
-        let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
-        let s_q5_m_q6 = -s6 * c5 + c6 * s5;
-        let s_q5_p_q6 = s6 * c5 + c6 * s5;
-        let c_q5_p_2q6 = c_2q6 * c5 - s_2q6 * s5;
-        let s_q5_p_2q6 = s_2q6 * c5 + c_2q6 * s5;
-        let c_2q5_m_2q6 = c_q5_m_2q6 * c5 - s_q5_m_2q6 * s5;
-        let s_2q5_m_2q6 = s_q5_m_2q6 * c5 + c_q5_m_2q6 * s5;
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
-        let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
-        let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-        let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_m_2q5_p_2q6 = c_2q5_m_2q6 * c4 + s_2q5_m_2q6 * s4;
-        let s_q4_m_2q5_p_2q6 = -s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_m_q5_m_2q6 = c_q5_p_2q6 * c4 + s_q5_p_2q6 * s4;
-        let s_q4_m_q5_m_2q6 = -s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_m_q5_p_2q6 = c_q5_m_2q6 * c4 + s_q5_m_2q6 * s4;
-        let s_q4_m_q5_p_2q6 = -s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_m_2q6 = c_2q6 * c4 + s_2q6 * s4;
-        let s_q4_m_2q6 = -s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_p_2q6 = c_2q6 * c4 - s_2q6 * s4;
-        let s_q4_p_2q6 = s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_p_q5_m_2q6 = c_q5_m_2q6 * c4 - s_q5_m_2q6 * s4;
-        let s_q4_p_q5_m_2q6 = s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let c_q4_p_q5_p_2q6 = c_q5_p_2q6 * c4 - s_q5_p_2q6 * s4;
-        let s_q4_p_q5_p_2q6 = s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_p_2q5_m_2q6 = c_2q5_m_2q6 * c4 - s_2q5_m_2q6 * s4;
-        let s_q4_p_2q5_m_2q6 = s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-        let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_p_2q5_p_2q6 = c_2q5_p_2q6 * c4 - s_2q5_p_2q6 * s4;
-        let s_q4_p_2q5_p_2q6 = s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_2q4_m_2q5_m_2q6 = c_q4_m_2q5_m_2q6 * c4 - s_q4_m_2q5_m_2q6 * s4;
-        let s_2q4_m_2q5_m_2q6 = s_q4_m_2q5_m_2q6 * c4 + c_q4_m_2q5_m_2q6 * s4;
-        let c_2q4_m_2q5 = c_q4_m_2q5 * c4 - s_q4_m_2q5 * s4;
-        let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-        let c_2q4_m_2q5_p_2q6 = c_q4_m_2q5_p_2q6 * c4 - s_q4_m_2q5_p_2q6 * s4;
-        let s_2q4_m_2q5_p_2q6 = s_q4_m_2q5_p_2q6 * c4 + c_q4_m_2q5_p_2q6 * s4;
-        let c_2q4_m_q5_m_2q6 = c_q4_m_q5_m_2q6 * c4 - s_q4_m_q5_m_2q6 * s4;
-        let s_2q4_m_q5_m_2q6 = s_q4_m_q5_m_2q6 * c4 + c_q4_m_q5_m_2q6 * s4;
-        let c_2q4_m_q5_p_2q6 = c_q4_m_q5_p_2q6 * c4 - s_q4_m_q5_p_2q6 * s4;
-        let s_2q4_m_q5_p_2q6 = s_q4_m_q5_p_2q6 * c4 + c_q4_m_q5_p_2q6 * s4;
-        let c_2q4_m_2q6 = c_q4_m_2q6 * c4 - s_q4_m_2q6 * s4;
-        let s_2q4_m_2q6 = s_q4_m_2q6 * c4 + c_q4_m_2q6 * s4;
-        let s_2q4 = s4 * c4 + c4 * s4;
-        let c_2q4_p_2q6 = c_q4_p_2q6 * c4 - s_q4_p_2q6 * s4;
-        let s_2q4_p_2q6 = s_q4_p_2q6 * c4 + c_q4_p_2q6 * s4;
-        let c_2q4_p_q5_m_2q6 = c_q4_p_q5_m_2q6 * c4 - s_q4_p_q5_m_2q6 * s4;
-        let s_2q4_p_q5_m_2q6 = s_q4_p_q5_m_2q6 * c4 + c_q4_p_q5_m_2q6 * s4;
-        let c_2q4_p_q5_p_2q6 = c_q4_p_q5_p_2q6 * c4 - s_q4_p_q5_p_2q6 * s4;
-        let s_2q4_p_q5_p_2q6 = s_q4_p_q5_p_2q6 * c4 + c_q4_p_q5_p_2q6 * s4;
-        let c_2q4_p_2q5_m_2q6 = c_q4_p_2q5_m_2q6 * c4 - s_q4_p_2q5_m_2q6 * s4;
-        let s_2q4_p_2q5_m_2q6 = s_q4_p_2q5_m_2q6 * c4 + c_q4_p_2q5_m_2q6 * s4;
-        let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
-        let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
-        let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-        let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-        let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_m_q5 = c5 * c3 + s5 * s3;
-        let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-        let c_q3_p_q5 = c5 * c3 - s5 * s3;
-        let s_q3_p_q5 = s5 * c3 + c5 * s3;
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
-        let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
-        let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
-        let c_q2_p_q4_p_q5 = c_q4_p_q5 * c2 - s_q4_p_q5 * s2;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_m_q4 = c_q2_p_q3 * c4 + s_q2_p_q3 * s4;
-        let s_q2_p_q3_m_q4 = s_q2_p_q3 * c4 - c_q2_p_q3 * s4;
-        let c_q2_p_q3_m_2q4 = c_q2_p_q3_m_q4 * c4 + s_q2_p_q3_m_q4 * s4;
-        let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-        let c_q2_p_q3_m_2q4_m_q5 = c_q2_p_q3_m_2q4 * c5 + s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_m_q5 = s_q2_p_q3_m_2q4 * c5 - c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_m_2q5 = c_q2_p_q3_m_2q4_m_q5 * c5
-            + s_q2_p_q3_m_2q4_m_q5 * s5;
-        let s_q2_p_q3_m_2q4_m_2q5 = s_q2_p_q3_m_2q4_m_q5 * c5
-            - c_q2_p_q3_m_2q4_m_q5 * s5;
-        let c_q2_p_q3_m_2q4_m_q5_m_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            + s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            - c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_m_2q6 = c_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_2q6 = s_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            - s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            + c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_2q6 = c_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_2q6 = s_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q6 = c_q2_p_q3_m_2q4 * c6 + s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_m_q6 = s_q2_p_q3_m_2q4 * c6 - c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_m_2q6 = c_q2_p_q3_m_2q4_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q6 = s_q2_p_q3_m_2q4_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q6 = c_q2_p_q3_m_2q4 * c6 - s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_p_q6 = s_q2_p_q3_m_2q4 * c6 + c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_p_2q6 = c_q2_p_q3_m_2q4_p_q6 * c6
-            - s_q2_p_q3_m_2q4_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_p_2q6 = s_q2_p_q3_m_2q4_p_q6 * c6
-            + c_q2_p_q3_m_2q4_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q6 * c5
-            - s_q2_p_q3_m_2q4_m_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q6 * c5
-            + c_q2_p_q3_m_2q4_m_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5_p_2q6 = c_q2_p_q3_m_2q4_p_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_p_2q6 = s_q2_p_q3_m_2q4_p_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5 = c_q2_p_q3_m_2q4 * c5 - s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_p_q5 = s_q2_p_q3_m_2q4 * c5 + c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5 = c_q2_p_q3_m_2q4_p_q5 * c5
-            - s_q2_p_q3_m_2q4_p_q5 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5 = s_q2_p_q3_m_2q4_p_q5 * c5
-            + c_q2_p_q3_m_2q4_p_q5 * s5;
-        let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-        let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-        let c_q2_p_q3_m_q4_m_2q5 = c_q2_p_q3_m_q4_m_q5 * c5 + s_q2_p_q3_m_q4_m_q5 * s5;
-        let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-        let c_q2_p_q3_m_q4_m_2q5_m_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            + s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            - c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_m_2q6 = c_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_2q6 = s_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            - s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            + c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_2q6 = c_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_2q6 = s_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_m_q6 = c_q2_p_q3_m_q4_m_q5 * c6
-            + s_q2_p_q3_m_q4_m_q5 * s6;
-        let s_q2_p_q3_m_q4_m_q5_m_q6 = s_q2_p_q3_m_q4_m_q5 * c6
-            - c_q2_p_q3_m_q4_m_q5 * s6;
-        let c_q2_p_q3_m_q4_m_q5_m_2q6 = c_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_m_2q6 = s_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_p_q6 = c_q2_p_q3_m_q4_m_q5 * c6
-            - s_q2_p_q3_m_q4_m_q5 * s6;
-        let s_q2_p_q3_m_q4_m_q5_p_q6 = s_q2_p_q3_m_q4_m_q5 * c6
-            + c_q2_p_q3_m_q4_m_q5 * s6;
-        let c_q2_p_q3_m_q4_m_q5_p_2q6 = c_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_p_2q6 = s_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q6 = c_q2_p_q3_m_q4 * c6 + s_q2_p_q3_m_q4 * s6;
-        let s_q2_p_q3_m_q4_m_q6 = s_q2_p_q3_m_q4 * c6 - c_q2_p_q3_m_q4 * s6;
-        let c_q2_p_q3_m_q4_m_2q6 = c_q2_p_q3_m_q4_m_q6 * c6 + s_q2_p_q3_m_q4_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q6 = s_q2_p_q3_m_q4_m_q6 * c6 - c_q2_p_q3_m_q4_m_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q6 = c_q2_p_q3_m_q4 * c6 - s_q2_p_q3_m_q4 * s6;
-        let s_q2_p_q3_m_q4_p_q6 = s_q2_p_q3_m_q4 * c6 + c_q2_p_q3_m_q4 * s6;
-        let c_q2_p_q3_m_q4_p_2q6 = c_q2_p_q3_m_q4_p_q6 * c6 - s_q2_p_q3_m_q4_p_q6 * s6;
-        let s_q2_p_q3_m_q4_p_2q6 = s_q2_p_q3_m_q4_p_q6 * c6 + c_q2_p_q3_m_q4_p_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q5_m_2q6 = c_q2_p_q3_m_q4_m_2q6 * c5
-            - s_q2_p_q3_m_q4_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_m_2q6 = s_q2_p_q3_m_q4_m_2q6 * c5
-            + c_q2_p_q3_m_q4_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_q5_m_q6 = c_q2_p_q3_m_q4_m_q6 * c5
-            - s_q2_p_q3_m_q4_m_q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_m_q6 = s_q2_p_q3_m_q4_m_q6 * c5
-            + c_q2_p_q3_m_q4_m_q6 * s5;
-        let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-        let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-        let c_q2_p_q3_m_q4_p_q5_p_q6 = c_q2_p_q3_m_q4_p_q6 * c5
-            - s_q2_p_q3_m_q4_p_q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_p_q6 = s_q2_p_q3_m_q4_p_q6 * c5
-            + c_q2_p_q3_m_q4_p_q6 * s5;
-        let c_q2_p_q3_m_q4_p_q5_p_2q6 = c_q2_p_q3_m_q4_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_p_2q6 = s_q2_p_q3_m_q4_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_m_2q6 = c_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_m_2q6 = s_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5 = c_q2_p_q3_m_q4_p_q5 * c5 - s_q2_p_q3_m_q4_p_q5 * s5;
-        let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_p_2q6 = c_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_p_2q6 = s_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-        let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-        let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-        let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-        let c_q2_p_q3_m_2q5_m_q6 = c_q2_p_q3_m_2q5 * c6 + s_q2_p_q3_m_2q5 * s6;
-        let s_q2_p_q3_m_2q5_m_q6 = s_q2_p_q3_m_2q5 * c6 - c_q2_p_q3_m_2q5 * s6;
-        let c_q2_p_q3_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q5_p_q6 = c_q2_p_q3_m_2q5 * c6 - s_q2_p_q3_m_2q5 * s6;
-        let s_q2_p_q3_m_2q5_p_q6 = s_q2_p_q3_m_2q5 * c6 + c_q2_p_q3_m_2q5 * s6;
-        let c_q2_p_q3_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_q5_m_q6 = c_q2_p_q3_m_q5 * c6 + s_q2_p_q3_m_q5 * s6;
-        let s_q2_p_q3_m_q5_m_q6 = s_q2_p_q3_m_q5 * c6 - c_q2_p_q3_m_q5 * s6;
-        let c_q2_p_q3_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_q6 * c6 + s_q2_p_q3_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_q6 * c6 - c_q2_p_q3_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q5_p_q6 = c_q2_p_q3_m_q5 * c6 - s_q2_p_q3_m_q5 * s6;
-        let s_q2_p_q3_m_q5_p_q6 = s_q2_p_q3_m_q5 * c6 + c_q2_p_q3_m_q5 * s6;
-        let c_q2_p_q3_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_q6 * c6 - s_q2_p_q3_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_q6 * c6 + c_q2_p_q3_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_q6 = c_q2_p_q3 * c6 + s_q2_p_q3 * s6;
-        let s_q2_p_q3_m_q6 = s_q2_p_q3 * c6 - c_q2_p_q3 * s6;
-        let c_q2_p_q3_m_2q6 = c_q2_p_q3_m_q6 * c6 + s_q2_p_q3_m_q6 * s6;
-        let s_q2_p_q3_m_2q6 = s_q2_p_q3_m_q6 * c6 - c_q2_p_q3_m_q6 * s6;
-        let c_q2_p_q3_p_q6 = c_q2_p_q3 * c6 - s_q2_p_q3 * s6;
-        let s_q2_p_q3_p_q6 = s_q2_p_q3 * c6 + c_q2_p_q3 * s6;
-        let c_q2_p_q3_p_2q6 = c_q2_p_q3_p_q6 * c6 - s_q2_p_q3_p_q6 * s6;
-        let s_q2_p_q3_p_2q6 = s_q2_p_q3_p_q6 * c6 + c_q2_p_q3_p_q6 * s6;
-        let c_q2_p_q3_p_q5_m_2q6 = c_q2_p_q3_m_2q6 * c5 - s_q2_p_q3_m_2q6 * s5;
-        let s_q2_p_q3_p_q5_m_2q6 = s_q2_p_q3_m_2q6 * c5 + c_q2_p_q3_m_2q6 * s5;
-        let c_q2_p_q3_p_q5_m_q6 = c_q2_p_q3_m_q6 * c5 - s_q2_p_q3_m_q6 * s5;
-        let s_q2_p_q3_p_q5_m_q6 = s_q2_p_q3_m_q6 * c5 + c_q2_p_q3_m_q6 * s5;
-        let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-        let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-        let c_q2_p_q3_p_q5_p_q6 = c_q2_p_q3_p_q6 * c5 - s_q2_p_q3_p_q6 * s5;
-        let s_q2_p_q3_p_q5_p_q6 = s_q2_p_q3_p_q6 * c5 + c_q2_p_q3_p_q6 * s5;
-        let c_q2_p_q3_p_q5_p_2q6 = c_q2_p_q3_p_2q6 * c5 - s_q2_p_q3_p_2q6 * s5;
-        let s_q2_p_q3_p_q5_p_2q6 = s_q2_p_q3_p_2q6 * c5 + c_q2_p_q3_p_2q6 * s5;
-        let c_q2_p_q3_p_2q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c5
-            - s_q2_p_q3_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_p_2q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c5
-            + c_q2_p_q3_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-        let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-        let c_q2_p_q3_p_2q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c5
-            - s_q2_p_q3_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_p_2q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c5
-            + c_q2_p_q3_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_p_q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_2q6 * c4
-            - s_q2_p_q3_m_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_2q6 * c4
-            + c_q2_p_q3_m_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_m_2q5 * c4 - s_q2_p_q3_m_2q5 * s4;
-        let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-        let c_q2_p_q3_p_q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_2q6 * c4
-            - s_q2_p_q3_m_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_2q6 * c4
-            + c_q2_p_q3_m_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_2q6 * c4
-            - s_q2_p_q3_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_2q6 * c4
-            + c_q2_p_q3_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5_m_q6 = c_q2_p_q3_m_q5_m_q6 * c4
-            - s_q2_p_q3_m_q5_m_q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_m_q6 = s_q2_p_q3_m_q5_m_q6 * c4
-            + c_q2_p_q3_m_q5_m_q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6 = c_q2_p_q3_m_q5_p_q6 * c4
-            - s_q2_p_q3_m_q5_p_q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_p_q6 = s_q2_p_q3_m_q5_p_q6 * c4
-            + c_q2_p_q3_m_q5_p_q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_2q6 * c4
-            - s_q2_p_q3_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_2q6 * c4
-            + c_q2_p_q3_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_2q6 = c_q2_p_q3_m_2q6 * c4 - s_q2_p_q3_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q6 = s_q2_p_q3_m_2q6 * c4 + c_q2_p_q3_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q6 = c_q2_p_q3_m_q6 * c4 - s_q2_p_q3_m_q6 * s4;
-        let s_q2_p_q3_p_q4_m_q6 = s_q2_p_q3_m_q6 * c4 + c_q2_p_q3_m_q6 * s4;
-        let c_q2_p_q3_p_q4 = c_q2_p_q3 * c4 - s_q2_p_q3 * s4;
-        let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
-        let c_q2_p_q3_p_q4_p_q6 = c_q2_p_q3_p_q6 * c4 - s_q2_p_q3_p_q6 * s4;
-        let s_q2_p_q3_p_q4_p_q6 = s_q2_p_q3_p_q6 * c4 + c_q2_p_q3_p_q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q6 = c_q2_p_q3_p_2q6 * c4 - s_q2_p_q3_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q6 = s_q2_p_q3_p_2q6 * c4 + c_q2_p_q3_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_m_q6 = c_q2_p_q3_p_q5_m_q6 * c4
-            - s_q2_p_q3_p_q5_m_q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_m_q6 = s_q2_p_q3_p_q5_m_q6 * c4
-            + c_q2_p_q3_p_q5_m_q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q6 = c_q2_p_q3_p_q5_p_q6 * c4
-            - s_q2_p_q3_p_q5_p_q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q2_p_q3_p_q5_p_q6 * c4
-            + c_q2_p_q3_p_q5_p_q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_m_2q6 = c_q2_p_q3_p_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q5_m_2q6 = s_q2_p_q3_p_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_2q5 * c4 - s_q2_p_q3_p_2q5 * s4;
-        let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_p_2q6 = c_q2_p_q3_p_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q5_p_2q6 = s_q2_p_q3_p_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5 = c_q2_p_q3_p_q4_m_2q5 * c4
-            - s_q2_p_q3_p_q4_m_2q5 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4
-            + c_q2_p_q3_p_q4_m_2q5 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_m_2q6 = c_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_m_2q6 = s_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_p_2q6 = c_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_p_2q6 = s_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q6 = c_q2_p_q3_p_q4_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q6 = s_q2_p_q3_p_q4_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4 = c_q2_p_q3_p_q4 * c4 - s_q2_p_q3_p_q4 * s4;
-        let c_q2_p_q3_p_2q4_p_2q6 = c_q2_p_q3_p_q4_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q6 = s_q2_p_q3_p_q4_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_m_2q6 = s_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_p_2q6 = c_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_p_2q6 = s_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5 = c_q2_p_q3_p_q4_p_2q5 * c4
-            - s_q2_p_q3_p_q4_p_2q5 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5 = s_q2_p_q3_p_q4_p_2q5 * c4
-            + c_q2_p_q3_p_q4_p_2q5 * s4;
-        let s_2q2 = s2 * c2 + c2 * s2;
-        let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
-        let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
-        let c_2q2_p_q3_m_q4_p_q5 = c_q2_p_q3_m_q4_p_q5 * c2 - s_q2_p_q3_m_q4_p_q5 * s2;
-        let s_2q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4_p_q5 * c2 + c_q2_p_q3_m_q4_p_q5 * s2;
-        let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-        let s_2q2_p_q3_m_q5 = s_q2_p_q3_m_q5 * c2 + c_q2_p_q3_m_q5 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-        let s_2q2_p_q3_p_q5 = s_q2_p_q3_p_q5 * c2 + c_q2_p_q3_p_q5 * s2;
-        let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-        let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-        let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-        let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-        let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-        let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-        let c_2q2_p_2q3_m_q4 = c_2q2_p_2q3 * c4 + s_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_m_q4 = s_2q2_p_2q3 * c4 - c_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_m_2q4 = s_2q2_p_2q3_m_q4 * c4 - c_2q2_p_2q3_m_q4 * s4;
-        let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3
-            - s_2q2_p_q3_m_q4_m_q5 * s3;
-        let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3
-            + c_2q2_p_q3_m_q4_m_q5 * s3;
-        let c_2q2_p_2q3_m_q4_m_2q5 = c_2q2_p_2q3_m_q4_m_q5 * c5
-            + s_2q2_p_2q3_m_q4_m_q5 * s5;
-        let s_2q2_p_2q3_m_q4_m_2q5 = s_2q2_p_2q3_m_q4_m_q5 * c5
-            - c_2q2_p_2q3_m_q4_m_q5 * s5;
-        let c_2q2_p_2q3_m_q4_p_q5 = c_2q2_p_q3_m_q4_p_q5 * c3
-            - s_2q2_p_q3_m_q4_p_q5 * s3;
-        let s_2q2_p_2q3_m_q4_p_q5 = s_2q2_p_q3_m_q4_p_q5 * c3
-            + c_2q2_p_q3_m_q4_p_q5 * s3;
-        let c_2q2_p_2q3_m_q4_p_2q5 = c_2q2_p_2q3_m_q4_p_q5 * c5
-            - s_2q2_p_2q3_m_q4_p_q5 * s5;
-        let s_2q2_p_2q3_m_q4_p_2q5 = s_2q2_p_2q3_m_q4_p_q5 * c5
-            + c_2q2_p_2q3_m_q4_p_q5 * s5;
-        let c_2q2_p_2q3_m_q5 = c_2q2_p_q3_m_q5 * c3 - s_2q2_p_q3_m_q5 * s3;
-        let s_2q2_p_2q3_m_q5 = s_2q2_p_q3_m_q5 * c3 + c_2q2_p_q3_m_q5 * s3;
-        let c_2q2_p_2q3_m_2q5 = c_2q2_p_2q3_m_q5 * c5 + s_2q2_p_2q3_m_q5 * s5;
-        let s_2q2_p_2q3_m_2q5 = s_2q2_p_2q3_m_q5 * c5 - c_2q2_p_2q3_m_q5 * s5;
-        let c_2q2_p_2q3_m_q6 = c_2q2_p_2q3 * c6 + s_2q2_p_2q3 * s6;
-        let s_2q2_p_2q3_m_q6 = s_2q2_p_2q3 * c6 - c_2q2_p_2q3 * s6;
-        let c_2q2_p_2q3_m_2q6 = c_2q2_p_2q3_m_q6 * c6 + s_2q2_p_2q3_m_q6 * s6;
-        let s_2q2_p_2q3_m_2q6 = s_2q2_p_2q3_m_q6 * c6 - c_2q2_p_2q3_m_q6 * s6;
-        let c_2q2_p_2q3_p_q6 = c_2q2_p_2q3 * c6 - s_2q2_p_2q3 * s6;
-        let s_2q2_p_2q3_p_q6 = s_2q2_p_2q3 * c6 + c_2q2_p_2q3 * s6;
-        let c_2q2_p_2q3_p_2q6 = c_2q2_p_2q3_p_q6 * c6 - s_2q2_p_2q3_p_q6 * s6;
-        let s_2q2_p_2q3_p_2q6 = s_2q2_p_2q3_p_q6 * c6 + c_2q2_p_2q3_p_q6 * s6;
-        let c_2q2_p_2q3_p_q5 = c_2q2_p_q3_p_q5 * c3 - s_2q2_p_q3_p_q5 * s3;
-        let s_2q2_p_2q3_p_q5 = s_2q2_p_q3_p_q5 * c3 + c_2q2_p_q3_p_q5 * s3;
-        let c_2q2_p_2q3_p_2q5 = c_2q2_p_2q3_p_q5 * c5 - s_2q2_p_2q3_p_q5 * s5;
-        let s_2q2_p_2q3_p_2q5 = s_2q2_p_2q3_p_q5 * c5 + c_2q2_p_2q3_p_q5 * s5;
-        let c_2q2_p_2q3_p_q4_m_2q5 = c_2q2_p_2q3_m_2q5 * c4 - s_2q2_p_2q3_m_2q5 * s4;
-        let s_2q2_p_2q3_p_q4_m_2q5 = s_2q2_p_2q3_m_2q5 * c4 + c_2q2_p_2q3_m_2q5 * s4;
-        let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3
-            - s_2q2_p_q3_p_q4_m_q5 * s3;
-        let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3
-            + c_2q2_p_q3_p_q4_m_q5 * s3;
-        let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3
-            - s_2q2_p_q3_p_q4_p_q5 * s3;
-        let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3
-            + c_2q2_p_q3_p_q4_p_q5 * s3;
-        let c_2q2_p_2q3_p_q4_p_2q5 = c_2q2_p_2q3_p_2q5 * c4 - s_2q2_p_2q3_p_2q5 * s4;
-        let s_2q2_p_2q3_p_q4_p_2q5 = s_2q2_p_2q3_p_2q5 * c4 + c_2q2_p_2q3_p_2q5 * s4;
-        let c_2q2_p_2q3_p_q4 = c_2q2_p_2q3 * c4 - s_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_p_q4 = s_2q2_p_2q3 * c4 + c_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_p_2q4 = s_2q2_p_2q3_p_q4 * c4 + c_2q2_p_2q3_p_q4 * s4;
-        let qd1_qd1 = qd1 * qd1;
-        let qd1_qd2 = qd1 * qd2;
-        let qd1_qd3 = qd1 * qd3;
-        let qd1_qd4 = qd1 * qd4;
-        let qd1_qd5 = qd1 * qd5;
-        let qd1_qd6 = qd1 * qd6;
-        let qd2_qd2 = qd2 * qd2;
-        let qd2_qd3 = qd2 * qd3;
-        let qd2_qd4 = qd2 * qd4;
-        let qd2_qd5 = qd2 * qd5;
-        let qd2_qd6 = qd2 * qd6;
-        let qd3_qd3 = qd3 * qd3;
-        let qd3_qd4 = qd3 * qd4;
-        let qd3_qd5 = qd3 * qd5;
-        let qd3_qd6 = qd3 * qd6;
-        let qd4_qd4 = qd4 * qd4;
-        let qd4_qd5 = qd4 * qd5;
-        let qd4_qd6 = qd4 * qd6;
-        let qd5_qd5 = qd5 * qd5;
-        let qd5_qd6 = qd5 * qd6;
-        let h1 = qd5_qd6
-            * (-5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 5.85 * c_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q4_m_2q6
-                + 5.8 * s_q2_p_q3_m_q4_m_2q6 + 10.125 * c_q2_p_q3_m_q4_p_2q6
-                + 5.8 * s_q2_p_q3_m_q4_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 10.125 * c_q2_p_q3_m_q5_m_2q6 - 5.8 * s_q2_p_q3_m_q5_m_2q6
-                + 11.7 * c_q2_p_q3_m_q5 + 10.125 * c_q2_p_q3_m_q5_p_2q6
-                + 5.8 * s_q2_p_q3_m_q5_p_2q6 - 10.125 * c_q2_p_q3_p_q5_m_2q6
-                + 5.8 * s_q2_p_q3_p_q5_m_2q6 - 11.7 * c_q2_p_q3_p_q5
-                - 10.125 * c_q2_p_q3_p_q5_p_2q6 - 5.8 * s_q2_p_q3_p_q5_p_2q6
-                - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 5.85 * c_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_p_q4_m_2q6
-                - 5.8 * s_q2_p_q3_p_q4_m_2q6 - 10.125 * c_q2_p_q3_p_q4_p_2q6
-                - 5.8 * s_q2_p_q3_p_q4_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd5_qd5
-                * (-17.3125 * c_q4_m_q5 + 17.3125 * c_q4_p_q5 + 22.50625 * c_q2_m_q4_m_q5
-                    - 22.50625 * c_q2_m_q4_p_q5 - 22.50625 * c_q2_p_q4_m_q5
-                    + 22.50625 * c_q2_p_q4_p_q5 - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q5_m_2q6 - 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd4_qd6
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 10.125 * c_q2_p_q3_m_2q6
-                    - 5.8 * s_q2_p_q3_m_2q6 - 10.125 * c_q2_p_q3_p_2q6
-                    - 5.8 * s_q2_p_q3_p_2q6 - 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_m_2q6 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd5
-                * (34.625 * c_q4_m_q5 + 34.625 * c_q4_p_q5 + 45.0125 * c_q2_m_q4_m_q5
-                    + 45.0125 * c_q2_m_q4_p_q5 + 45.0125 * c_q2_p_q4_m_q5
-                    + 45.0125 * c_q2_p_q4_p_q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_2q6 + 75.31687 * c_q2_p_q3_m_q4
-                    - 5.0625 * c_q2_p_q3_m_q4_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_m_q4_p_q5 + 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 30.225 * c_q2_p_q3_m_2q5
-                    - 17.1 * s_q2_p_q3_m_2q5 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 30.225 * c_q2_p_q3_p_2q5
-                    - 17.1 * s_q2_p_q3_p_2q5 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd4
-                * (-17.3125 * c_q4_m_q5 + 17.3125 * c_q4_p_q5 + 22.50625 * c_q2_m_q4_m_q5
-                    - 22.50625 * c_q2_m_q4_p_q5 - 22.50625 * c_q2_p_q4_m_q5
-                    + 22.50625 * c_q2_p_q4_p_q5 + 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd6
-                * (-5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    - 11.7 * c_q2_p_q3_p_q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_p_2q6 - 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd3_qd5
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_2q6 + 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd3_qd4
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 30.220736 * c_q2_p_q3_m_2q4
-                    - 7.59375 * c_q2_p_q3_m_2q4_p_2q6 - 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_2q4_p_2q5 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 135.675 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    + 7.55625 * c_q2_p_q3_p_2q4_m_2q5 - 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd3_qd3
-                * (-3.778125 * c_q2_p_q3_m_2q4_m_2q5 + 2.1375 * s_q2_p_q3_m_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 3.796875 * c_q2_p_q3_m_2q4_m_2q6 - 2.175 * s_q2_p_q3_m_2q4_m_2q6
-                    - 15.110368 * c_q2_p_q3_m_2q4 + 3.796875 * c_q2_p_q3_m_2q4_p_2q6
-                    + 2.175 * s_q2_p_q3_m_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 3.778125 * c_q2_p_q3_m_2q4_p_2q5 - 2.1375 * s_q2_p_q3_m_2q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_m_2q5 - 2.1375 * s_q2_p_q3_p_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 3.796875 * c_q2_p_q3_p_2q4_m_2q6 + 2.175 * s_q2_p_q3_p_2q4_m_2q6
-                    + 15.110368 * c_q2_p_q3_p_2q4 - 3.796875 * c_q2_p_q3_p_2q4_p_2q6
-                    - 2.175 * s_q2_p_q3_p_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_p_2q5 + 2.1375 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd6
-                * (-5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    - 11.7 * c_q2_p_q3_p_q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_p_2q6 - 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd2_qd5
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_2q6 + 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd4
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 30.220736 * c_q2_p_q3_m_2q4
-                    - 7.59375 * c_q2_p_q3_m_2q4_p_2q6 - 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_2q4_p_2q5 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 135.675 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    + 7.55625 * c_q2_p_q3_p_2q4_m_2q5 - 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd3
-                * (-7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 30.220736 * c_q2_p_q3_m_2q4
-                    + 7.59375 * c_q2_p_q3_m_2q4_p_2q6 + 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_p_q5 - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    - 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd2
-                * (-22.50625 * c_q2_m_q4_m_q5 + 22.50625 * c_q2_m_q4_p_q5 - 47.8 * c2
-                    + 22.50625 * c_q2_p_q4_m_q5 - 22.50625 * c_q2_p_q4_p_q5
-                    - 3.778125 * c_q2_p_q3_m_2q4_m_2q5 + 2.1375 * s_q2_p_q3_m_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 3.796875 * c_q2_p_q3_m_2q4_m_2q6 - 2.175 * s_q2_p_q3_m_2q4_m_2q6
-                    - 15.110368 * c_q2_p_q3_m_2q4 + 3.796875 * c_q2_p_q3_m_2q4_p_2q6
-                    + 2.175 * s_q2_p_q3_m_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 3.778125 * c_q2_p_q3_m_2q4_p_2q5 - 2.1375 * s_q2_p_q3_m_2q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_m_2q5 - 2.1375 * s_q2_p_q3_p_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 3.796875 * c_q2_p_q3_p_2q4_m_2q6 + 2.175 * s_q2_p_q3_p_2q4_m_2q6
-                    + 15.110368 * c_q2_p_q3_p_2q4 - 3.796875 * c_q2_p_q3_p_2q4_p_2q6
-                    - 2.175 * s_q2_p_q3_p_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_p_2q5 + 2.1375 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd5
-                * (-70.98125 * s5 - 1.904375 * c_q4_m_q5 - 1.904375 * c_q4_p_q5
-                    - 22.50625 * s_q3_m_q4_m_q5 - 22.50625 * s_q3_m_q4_p_q5
-                    + 45.0125 * s_q3_m_q5 - 45.0125 * s_q3_p_q5
-                    - 22.50625 * s_q3_p_q4_m_q5 - 22.50625 * s_q3_p_q4_p_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_m_q5 - 17.3125 * s_q2_p_q3_m_q4_p_q5
-                    + 34.625 * s_q2_p_q3_m_q5 - 34.625 * s_q2_p_q3_p_q5
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 22.50625 * s_2q2_p_q3_m_q4_m_q5 - 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    + 45.0125 * s_2q2_p_q3_m_q5 - 45.0125 * s_2q2_p_q3_p_q5
-                    - 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    + 8.55 * c_2q2_p_2q3_m_q4_m_2q5 + 15.1125 * s_2q2_p_2q3_m_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 - 12.825 * c_2q2_p_2q3_m_2q5
-                    - 22.66875 * s_2q2_p_2q3_m_2q5 - 1.904375 * c_2q2_p_2q3_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q5 + 1.904375 * c_2q2_p_2q3_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q5 - 12.825 * c_2q2_p_2q3_p_2q5
-                    + 22.66875 * s_2q2_p_2q3_p_2q5 + 8.55 * c_2q2_p_2q3_p_q4_m_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5)
-            + qd1_qd4
-                * (1.904375 * c_q4_m_q5 - 1.904375 * c_q4_p_q5 + 30.220736 * s_2q4
-                    - 22.50625 * s_q3_m_q4_m_q5 + 22.50625 * s_q3_m_q4_p_q5
-                    + 22.50625 * s_q3_p_q4_m_q5 - 22.50625 * s_q3_p_q4_p_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_m_q5 + 17.3125 * s_q2_p_q3_m_q4_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 22.50625 * s_2q2_p_q3_m_q4_m_q5 + 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    + 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    - 15.110368 * s_2q2_p_2q3_m_2q4 + 4.275 * c_2q2_p_2q3_m_q4_m_2q5
-                    + 7.55625 * s_2q2_p_2q3_m_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_m_q5
-                    - 0.9521875 * c_2q2_p_2q3_m_q4_p_q5
-                    + 17.745312 * s_2q2_p_2q3_m_q4_p_q5 + 4.275 * c_2q2_p_2q3_m_q4_p_2q5
-                    - 7.55625 * s_2q2_p_2q3_m_q4_p_2q5 - 4.275 * c_2q2_p_2q3_p_q4_m_2q5
-                    - 7.55625 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 0.9521875 * c_2q2_p_2q3_p_q4_m_q5
-                    + 17.745312 * s_2q2_p_2q3_p_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_p_q5 - 4.275 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 7.55625 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4)
-            + qd1_qd3
-                * (22.50625 * s_q3_m_q4_m_q5 - 22.50625 * s_q3_m_q4_p_q5
-                    - 45.0125 * s_q3_m_q5 + 99.515 * c3 - 347.425 * s3
-                    - 45.0125 * s_q3_p_q5 + 22.50625 * s_q3_p_q4_m_q5
-                    - 22.50625 * s_q3_p_q4_p_q5 + 17.3125 * s_q2_p_q3_m_q4_m_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_p_q5 - 34.625 * s_q2_p_q3_m_q5
-                    + 76.55 * c_q2_p_q3 - 267.25 * s_q2_p_q3 - 34.625 * s_q2_p_q3_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    + 22.50625 * s_2q2_p_q3_m_q4_m_q5 - 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    - 45.0125 * s_2q2_p_q3_m_q5 + 99.515 * c_2q2_p_q3
-                    - 347.425 * s_2q2_p_q3 - 45.0125 * s_2q2_p_q3_p_q5
-                    + 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    + 15.110368 * s_2q2_p_2q3_m_2q4 - 8.55 * c_2q2_p_2q3_m_q4_m_2q5
-                    - 15.1125 * s_2q2_p_2q3_m_q4_m_2q5 - 1.904375 * c_2q2_p_2q3_m_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_m_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 + 12.825 * c_2q2_p_2q3_m_2q5
-                    + 22.66875 * s_2q2_p_2q3_m_2q5 + 3.80875 * c_2q2_p_2q3_m_q5
-                    - 70.98125 * s_2q2_p_2q3_m_q5 - 336.55475 * s_2q2_p_2q3
-                    + 3.80875 * c_2q2_p_2q3_p_q5 - 70.98125 * s_2q2_p_2q3_p_q5
-                    - 12.825 * c_2q2_p_2q3_p_2q5 + 22.66875 * s_2q2_p_2q3_p_2q5
-                    - 8.55 * c_2q2_p_2q3_p_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_p_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_p_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_p_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4)
-            + qd1_qd2
-                * (-1420.5 * s2 + 17.3125 * s_q2_p_q3_m_q4_m_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_p_q5 - 34.625 * s_q2_p_q3_m_q5
-                    + 76.55 * c_q2_p_q3 - 267.25 * s_q2_p_q3 - 34.625 * s_q2_p_q3_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 1709.28 * s_2q2 + 45.0125 * s_2q2_p_q3_m_q4_m_q5
-                    - 45.0125 * s_2q2_p_q3_m_q4_p_q5 - 90.025 * s_2q2_p_q3_m_q5
-                    + 199.03 * c_2q2_p_q3 - 694.85 * s_2q2_p_q3
-                    - 90.025 * s_2q2_p_q3_p_q5 + 45.0125 * s_2q2_p_q3_p_q4_m_q5
-                    - 45.0125 * s_2q2_p_q3_p_q4_p_q5 + 15.110368 * s_2q2_p_2q3_m_2q4
-                    - 8.55 * c_2q2_p_2q3_m_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_m_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_m_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_m_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 + 12.825 * c_2q2_p_2q3_m_2q5
-                    + 22.66875 * s_2q2_p_2q3_m_2q5 + 3.80875 * c_2q2_p_2q3_m_q5
-                    - 70.98125 * s_2q2_p_2q3_m_q5 - 336.55475 * s_2q2_p_2q3
-                    + 3.80875 * c_2q2_p_2q3_p_q5 - 70.98125 * s_2q2_p_2q3_p_q5
-                    - 12.825 * c_2q2_p_2q3_p_2q5 + 22.66875 * s_2q2_p_2q3_p_2q5
-                    - 8.55 * c_2q2_p_2q3_p_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_p_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_p_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_p_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4);
-        let h2 = -13935.105 * c2 - 2621.7224 * c_q2_p_q3 - 750.9555 * s_q2_p_q3
-            + qd3_qd3 * (99.515 * c3 - 347.425 * s3)
-            + qd2_qd3 * (199.03 * c3 - 694.85 * s3) + qd1_qd4 * 142.5 * c_q2_p_q3
-            + qd1_qd1
-                * (710.25 * s2 - 38.275 * c_q2_p_q3 + 133.625 * s_q2_p_q3
-                    + 854.64 * s_2q2);
-        let h3 = 169.83563 * c_q2_p_q3_m_q4_m_q5 - 169.83563 * c_q2_p_q3_m_q4_p_q5
-            - 339.67126 * c_q2_p_q3_m_q5 - 2621.7224 * c_q2_p_q3 - 750.9555 * s_q2_p_q3
-            - 339.67126 * c_q2_p_q3_p_q5 + 169.83563 * c_q2_p_q3_p_q4_m_q5
-            - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6 * (11.7 * s_q4_m_q5 + 11.7 * s_q4_p_q5)
-            + qd5_qd5 * (-3.80875 * c5 + 35.490623 * s_q4_m_q5 - 35.490623 * s_q4_p_q5)
-            + qd4_qd6 * (-11.7 * s_q4_m_q5 + 11.7 * s_q4_p_q5)
-            + qd4_qd5
-                * (17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 - 70.98125 * s_q4_m_q5
-                    - 150.63374 * s4 - 70.98125 * s_q4_p_q5 - 17.1 * c_q4_p_2q5
-                    + 30.225 * s_q4_p_2q5)
-            + qd4_qd4
-                * (-8.55 * c_q4_m_2q5 - 15.1125 * s_q4_m_2q5 + 35.490623 * s_q4_m_q5
-                    - 35.490623 * s_q4_p_q5 - 8.55 * c_q4_p_2q5 + 15.1125 * s_q4_p_2q5)
-            + qd3_qd6
-                * (-8.7 * c_2q4_m_2q6 - 15.1875 * s_2q4_m_2q6 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd3_qd5 * (-141.9625 * s5 - 3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5)
-            + qd3_qd4
-                * (3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 - 60.44147 * s_2q4 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd2_qd6
-                * (-8.7 * c_2q4_m_2q6 - 15.1875 * s_2q4_m_2q6 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd2_qd5 * (-141.9625 * s5 - 3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5)
-            + qd2_qd4
-                * (3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 - 60.44147 * s_2q4 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6) + qd2_qd2 * (-99.515 * c3 + 347.425 * s3)
-            + qd1_qd6
-                * (-5.85 * c_q2_p_q3_m_q4_m_q5 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    + 11.7 * c_q2_p_q3_m_q5 + 11.7 * c_q2_p_q3_p_q5
-                    - 5.85 * c_q2_p_q3_p_q4_m_q5 + 5.85 * c_q2_p_q3_p_q4_p_q5)
-            + qd1_qd5
-                * (35.490623 * c_q2_p_q3_m_q4_m_q5 + 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 35.490623 * c_q2_p_q3_m_q4_p_q5 + 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    - 35.490623 * c_q2_p_q3_p_q4_m_q5 - 1.904375 * s_q2_p_q3_p_q4_m_q5
-                    - 35.490623 * c_q2_p_q3_p_q4_p_q5 - 1.904375 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd4
-                * (35.490623 * c_q2_p_q3_m_q4_m_q5 + 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    - 35.490623 * c_q2_p_q3_m_q4_p_q5 - 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    + 142.5 * c_q2_p_q3 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd1
-                * (-49.7575 * c3 + 173.7125 * s3 - 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_m_q4_p_q5 + 17.3125 * s_q2_p_q3_m_q5
-                    - 38.275 * c_q2_p_q3 + 133.625 * s_q2_p_q3 + 17.3125 * s_q2_p_q3_p_q5
-                    - 8.65625 * s_q2_p_q3_p_q4_m_q5 + 8.65625 * s_q2_p_q3_p_q4_p_q5
-                    - 49.7575 * c_2q2_p_q3 + 173.7125 * s_2q2_p_q3
-                    + 168.27737 * s_2q2_p_2q3);
-        let h4 = -169.83563 * c_q2_p_q3_m_q4_m_q5 - 7.3575 * c_q2_p_q3_m_q4_m_q6
-            + 8.829 * c_q2_p_q3_m_q4 - 7.3575 * c_q2_p_q3_m_q4_p_q6
-            + 169.83563 * c_q2_p_q3_m_q4_p_q5 + 169.83563 * c_q2_p_q3_p_q4_m_q5
-            - 7.3575 * c_q2_p_q3_p_q4_m_q6 + 8.829 * c_q2_p_q3_p_q4
-            - 7.3575 * c_q2_p_q3_p_q4_p_q6 - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6
-                * (-11.6 * c_q5_m_2q6 - 20.25 * s_q5_m_2q6 - 23.4 * s5
-                    + 11.6 * c_q5_p_2q6 - 20.25 * s_q5_p_2q6)
-            + qd5_qd5
-                * (5.8 * c_q5_m_2q6 + 10.125 * s_q5_m_2q6 + 5.8 * c_q5_p_2q6
-                    - 10.125 * s_q5_p_2q6)
-            + qd4_qd6
-                * (11.6 * c_2q6 - 20.25 * s_2q6 - 5.8 * c_2q5_m_2q6
-                    - 10.125 * s_2q5_m_2q6 - 5.8 * c_2q5_p_2q6 + 10.125 * s_2q5_p_2q6)
-            + qd4_qd5
-                * (5.8 * c_2q5_m_2q6 + 10.125 * s_2q5_m_2q6 + 34.2 * c_2q5
-                    - 60.45 * s_2q5 - 5.8 * c_2q5_p_2q6 + 10.125 * s_2q5_p_2q6)
-            + qd3_qd6
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    - 2.9 * c_q4_m_2q5_p_2q6 + 5.0625 * s_q4_m_2q5_p_2q6
-                    + 5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 2.9 * c_q4_p_2q5_p_2q6 - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd5
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    + 17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 + 2.9 * c_q4_m_2q5_p_2q6
-                    - 5.0625 * s_q4_m_2q5_p_2q6 + 5.8 * c_q4_m_q5_m_2q6
-                    + 10.125 * s_q4_m_q5_m_2q6 + 5.8 * c_q4_m_q5_p_2q6
-                    - 10.125 * s_q4_m_q5_p_2q6 - 5.8 * c_q4_m_2q6 - 10.125 * s_q4_m_2q6
-                    + 150.63374 * s4 + 5.8 * c_q4_p_2q6 - 10.125 * s_q4_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 17.1 * c_q4_p_2q5 + 30.225 * s_q4_p_2q5 + 2.9 * c_q4_p_2q5_p_2q6
-                    - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (-1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5 + 4.275 * c_2q4_m_2q5
-                    + 7.55625 * s_2q4_m_2q5 + 2.9 * c_2q4_m_q5_m_2q6
-                    + 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 - 4.35 * c_2q4_m_2q6
-                    - 7.59375 * s_2q4_m_2q6 + 30.220736 * s_2q4 + 4.35 * c_2q4_p_2q6
-                    - 7.59375 * s_2q4_p_2q6 + 2.9 * c_2q4_p_q5_m_2q6
-                    + 5.0625 * s_2q4_p_q5_m_2q6 + 2.9 * c_2q4_p_q5_p_2q6
-                    - 5.0625 * s_2q4_p_q5_p_2q6 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5)
-            + qd2_qd6
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    - 2.9 * c_q4_m_2q5_p_2q6 + 5.0625 * s_q4_m_2q5_p_2q6
-                    + 5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 2.9 * c_q4_p_2q5_p_2q6 - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd5
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    + 17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 + 2.9 * c_q4_m_2q5_p_2q6
-                    - 5.0625 * s_q4_m_2q5_p_2q6 + 5.8 * c_q4_m_q5_m_2q6
-                    + 10.125 * s_q4_m_q5_m_2q6 + 5.8 * c_q4_m_q5_p_2q6
-                    - 10.125 * s_q4_m_q5_p_2q6 - 5.8 * c_q4_m_2q6 - 10.125 * s_q4_m_2q6
-                    + 150.63374 * s4 + 5.8 * c_q4_p_2q6 - 10.125 * s_q4_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 17.1 * c_q4_p_2q5 + 30.225 * s_q4_p_2q5 + 2.9 * c_q4_p_2q5_p_2q6
-                    - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (-3.80875 * c_q4_m_q5 + 3.80875 * c_q4_p_q5 + 8.55 * c_2q4_m_2q5
-                    + 15.1125 * s_2q4_m_2q5 + 5.8 * c_2q4_m_q5_m_2q6
-                    + 10.125 * s_2q4_m_q5_m_2q6 + 5.8 * c_2q4_m_q5_p_2q6
-                    - 10.125 * s_2q4_m_q5_p_2q6 - 8.7 * c_2q4_m_2q6
-                    - 15.1875 * s_2q4_m_2q6 + 60.44147 * s_2q4 + 8.7 * c_2q4_p_2q6
-                    - 15.1875 * s_2q4_p_2q6 + 5.8 * c_2q4_p_q5_m_2q6
-                    + 10.125 * s_2q4_p_q5_m_2q6 + 5.8 * c_2q4_p_q5_p_2q6
-                    - 10.125 * s_2q4_p_q5_p_2q6 - 8.55 * c_2q4_p_2q5
-                    + 15.1125 * s_2q4_p_2q5)
-            + qd2_qd2
-                * (-1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5 + 4.275 * c_2q4_m_2q5
-                    + 7.55625 * s_2q4_m_2q5 + 2.9 * c_2q4_m_q5_m_2q6
-                    + 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 - 4.35 * c_2q4_m_2q6
-                    - 7.59375 * s_2q4_m_2q6 + 30.220736 * s_2q4 + 4.35 * c_2q4_p_2q6
-                    - 7.59375 * s_2q4_p_2q6 + 2.9 * c_2q4_p_q5_m_2q6
-                    + 5.0625 * s_2q4_p_q5_m_2q6 + 2.9 * c_2q4_p_q5_p_2q6
-                    - 5.0625 * s_2q4_p_q5_p_2q6 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5 + 22.50625 * s_q3_m_q4_m_q5
-                    - 22.50625 * s_q3_m_q4_p_q5 - 22.50625 * s_q3_p_q4_m_q5
-                    + 22.50625 * s_q3_p_q4_p_q5)
-            + qd1_qd6
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 0.4 * c_q2_p_q3_m_q4_m_q6
-                    - 0.4 * c_q2_p_q3_m_q4_p_q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 10.125 * c_q2_p_q3_m_2q6
-                    - 5.8 * s_q2_p_q3_m_2q6 - 10.125 * c_q2_p_q3_p_2q6
-                    - 5.8 * s_q2_p_q3_p_2q6 - 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_m_2q6 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 0.4 * c_q2_p_q3_p_q4_m_q6
-                    - 0.4 * c_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd5
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 30.225 * c_q2_p_q3_m_2q5
-                    - 17.1 * s_q2_p_q3_m_2q5 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 30.225 * c_q2_p_q3_p_2q5
-                    - 17.1 * s_q2_p_q3_p_2q5 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd3
-                * (-7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 7.59375 * c_q2_p_q3_m_2q4_m_2q6 - 4.35 * s_q2_p_q3_m_2q4_m_2q6
-                    - 30.220736 * c_q2_p_q3_m_2q4 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.5375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.845 * c_q2_p_q3_m_q4
-                    + 0.099 * s_q2_p_q3_m_q4 - 1.5375 * c_q2_p_q3_m_q4_p_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 142.5 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 1.5375 * c_q2_p_q3_p_q4_m_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_m_q6 - 1.845 * c_q2_p_q3_p_q4
-                    - 0.099 * s_q2_p_q3_p_q4 + 1.5375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_p_q5 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 30.220736 * c_q2_p_q3_p_2q4
-                    + 7.59375 * c_q2_p_q3_p_2q4_p_2q6 + 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    - 7.55625 * c_q2_p_q3_p_2q4_p_2q5 - 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd2
-                * (-45.0125 * c_q2_m_q4_m_q5 + 45.0125 * c_q2_m_q4_p_q5
-                    - 45.0125 * c_q2_p_q4_m_q5 + 45.0125 * c_q2_p_q4_p_q5
-                    - 7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 7.59375 * c_q2_p_q3_m_2q4_m_2q6 - 4.35 * s_q2_p_q3_m_2q4_m_2q6
-                    - 30.220736 * c_q2_p_q3_m_2q4 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.5375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.845 * c_q2_p_q3_m_q4
-                    + 0.099 * s_q2_p_q3_m_q4 - 1.5375 * c_q2_p_q3_m_q4_p_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 142.5 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 1.5375 * c_q2_p_q3_p_q4_m_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_m_q6 - 1.845 * c_q2_p_q3_p_q4
-                    - 0.099 * s_q2_p_q3_p_q4 + 1.5375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_p_q5 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 30.220736 * c_q2_p_q3_p_2q4
-                    + 7.59375 * c_q2_p_q3_p_2q4_p_2q6 + 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    - 7.55625 * c_q2_p_q3_p_2q4_p_2q5 - 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd1
-                * (-0.9521875 * c_q4_m_q5 + 0.9521875 * c_q4_p_q5 - 2.1375 * c_2q4_m_2q5
-                    - 3.778125 * s_2q4_m_2q5 - 1.45 * c_2q4_m_q5_m_2q6
-                    - 2.53125 * s_2q4_m_q5_m_2q6 - 1.45 * c_2q4_m_q5_p_2q6
-                    + 2.53125 * s_2q4_m_q5_p_2q6 + 2.175 * c_2q4_m_2q6
-                    + 3.796875 * s_2q4_m_2q6 - 15.110368 * s_2q4 - 2.175 * c_2q4_p_2q6
-                    + 3.796875 * s_2q4_p_2q6 - 1.45 * c_2q4_p_q5_m_2q6
-                    - 2.53125 * s_2q4_p_q5_m_2q6 - 1.45 * c_2q4_p_q5_p_2q6
-                    + 2.53125 * s_2q4_p_q5_p_2q6 + 2.1375 * c_2q4_p_2q5
-                    - 3.778125 * s_2q4_p_2q5 + 11.253125 * s_q3_m_q4_m_q5
-                    - 11.253125 * s_q3_m_q4_p_q5 - 11.253125 * s_q3_p_q4_m_q5
-                    + 11.253125 * s_q3_p_q4_p_q5 + 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 0.375 * s_q2_p_q3_m_q4_m_q6 - 0.45 * s_q2_p_q3_m_q4
-                    + 0.375 * s_q2_p_q3_m_q4_p_q6 - 8.65625 * s_q2_p_q3_m_q4_p_q5
-                    - 8.65625 * s_q2_p_q3_p_q4_m_q5 + 0.375 * s_q2_p_q3_p_q4_m_q6
-                    - 0.45 * s_q2_p_q3_p_q4 + 0.375 * s_q2_p_q3_p_q4_p_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5);
-        let h5 = -169.83563 * c_q2_p_q3_m_q4_m_q5 - 169.83563 * c_q2_p_q3_m_q4_p_q5
-            + 339.67126 * c_q2_p_q3_m_q5 - 339.67126 * c_q2_p_q3_p_q5
-            - 169.83563 * c_q2_p_q3_p_q4_m_q5 - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6 * (-23.2 * c_2q6 + 40.5 * s_2q6)
-            + qd4_qd6
-                * (-11.6 * c_q5_m_2q6 - 20.25 * s_q5_m_2q6 + 23.4 * s5
-                    + 11.6 * c_q5_p_2q6 - 20.25 * s_q5_p_2q6)
-            + qd4_qd4
-                * (-2.9 * c_2q5_m_2q6 - 5.0625 * s_2q5_m_2q6 - 17.1 * c_2q5
-                    + 30.225 * s_2q5 + 2.9 * c_2q5_p_2q6 - 5.0625 * s_2q5_p_2q6)
-            + qd3_qd6
-                * (5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 11.6 * c_q4_m_2q6 - 20.25 * s_q4_m_2q6 - 11.6 * c_q4_p_2q6
-                    + 20.25 * s_q4_p_2q6 + 5.8 * c_q4_p_q5_m_2q6
-                    + 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5 - 5.8 * c_q4_p_q5_p_2q6
-                    + 10.125 * s_q4_p_q5_p_2q6)
-            + qd3_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6 - 17.1 * c_q4_m_2q5
-                    - 30.225 * s_q4_m_2q5 - 2.9 * c_q4_m_2q5_p_2q6
-                    + 5.0625 * s_q4_m_2q5_p_2q6 - 5.8 * c_q4_m_q5_m_2q6
-                    - 10.125 * s_q4_m_q5_m_2q6 - 5.8 * c_q4_m_q5_p_2q6
-                    + 10.125 * s_q4_m_q5_p_2q6 + 5.8 * c_q4_m_2q6 + 10.125 * s_q4_m_2q6
-                    - 150.63374 * s4 - 5.8 * c_q4_p_2q6 + 10.125 * s_q4_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 17.1 * c_q4_p_2q5 - 30.225 * s_q4_p_2q5 - 2.9 * c_q4_p_2q5_p_2q6
-                    + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (70.98125 * s5 + 1.45 * c_2q5_m_2q6 + 2.53125 * s_2q5_m_2q6
-                    + 8.55 * c_2q5 - 15.1125 * s_2q5 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5
-                    - 4.275 * c_2q4_m_2q5 - 7.55625 * s_2q4_m_2q5 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5)
-            + qd2_qd6
-                * (5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 11.6 * c_q4_m_2q6 - 20.25 * s_q4_m_2q6 - 11.6 * c_q4_p_2q6
-                    + 20.25 * s_q4_p_2q6 + 5.8 * c_q4_p_q5_m_2q6
-                    + 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5 - 5.8 * c_q4_p_q5_p_2q6
-                    + 10.125 * s_q4_p_q5_p_2q6)
-            + qd2_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6 - 17.1 * c_q4_m_2q5
-                    - 30.225 * s_q4_m_2q5 - 2.9 * c_q4_m_2q5_p_2q6
-                    + 5.0625 * s_q4_m_2q5_p_2q6 - 5.8 * c_q4_m_q5_m_2q6
-                    - 10.125 * s_q4_m_q5_m_2q6 - 5.8 * c_q4_m_q5_p_2q6
-                    + 10.125 * s_q4_m_q5_p_2q6 + 5.8 * c_q4_m_2q6 + 10.125 * s_q4_m_2q6
-                    - 150.63374 * s4 - 5.8 * c_q4_p_2q6 + 10.125 * s_q4_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 17.1 * c_q4_p_2q5 - 30.225 * s_q4_p_2q5 - 2.9 * c_q4_p_2q5_p_2q6
-                    + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (141.9625 * s5 + 2.9 * c_2q5_m_2q6 + 5.0625 * s_2q5_m_2q6
-                    + 17.1 * c_2q5 - 30.225 * s_2q5 - 2.9 * c_2q5_p_2q6
-                    + 5.0625 * s_2q5_p_2q6 + 3.80875 * c_q4_m_q5 + 3.80875 * c_q4_p_q5
-                    - 8.55 * c_2q4_m_2q5 - 15.1125 * s_2q4_m_2q5 - 8.55 * c_2q4_p_2q5
-                    + 15.1125 * s_2q4_p_2q5)
-            + qd2_qd2
-                * (70.98125 * s5 + 1.45 * c_2q5_m_2q6 + 2.53125 * s_2q5_m_2q6
-                    + 8.55 * c_2q5 - 15.1125 * s_2q5 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5
-                    - 4.275 * c_2q4_m_2q5 - 7.55625 * s_2q4_m_2q5 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5 + 22.50625 * s_q3_m_q4_m_q5
-                    + 22.50625 * s_q3_m_q4_p_q5 - 45.0125 * s_q3_m_q5
-                    + 45.0125 * s_q3_p_q5 + 22.50625 * s_q3_p_q4_m_q5
-                    + 22.50625 * s_q3_p_q4_p_q5)
-            + qd1_qd6
-                * (-5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 5.85 * c_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q4_m_2q6
-                    + 5.8 * s_q2_p_q3_m_q4_m_2q6 + 10.125 * c_q2_p_q3_m_q4_p_2q6
-                    + 5.8 * s_q2_p_q3_m_q4_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 10.125 * c_q2_p_q3_m_q5_m_2q6
-                    - 5.8 * s_q2_p_q3_m_q5_m_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    + 10.125 * c_q2_p_q3_m_q5_p_2q6 + 5.8 * s_q2_p_q3_m_q5_p_2q6
-                    - 10.125 * c_q2_p_q3_p_q5_m_2q6 + 5.8 * s_q2_p_q3_p_q5_m_2q6
-                    + 11.7 * c_q2_p_q3_p_q5 - 10.125 * c_q2_p_q3_p_q5_p_2q6
-                    - 5.8 * s_q2_p_q3_p_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_p_q4_m_2q6
-                    - 5.8 * s_q2_p_q3_p_q4_m_2q6 - 10.125 * c_q2_p_q3_p_q4_p_2q6
-                    - 5.8 * s_q2_p_q3_p_q4_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd1_qd4
-                * (15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_2q6 + 85.44187 * c_q2_p_q3_m_q4
-                    - 5.0625 * c_q2_p_q3_m_q4_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 30.225 * c_q2_p_q3_m_2q5
-                    + 17.1 * s_q2_p_q3_m_2q5 + 30.225 * c_q2_p_q3_p_2q5
-                    + 17.1 * s_q2_p_q3_p_2q5 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd3
-                * (15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 35.490623 * c_q2_p_q3_m_q4_m_q5 - 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_2q6
-                    - 85.44187 * c_q2_p_q3_m_q4 + 5.0625 * c_q2_p_q3_m_q4_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_2q6 - 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_p_q5 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    - 15.1125 * c_q2_p_q3_p_q4_p_2q5 - 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd2
-                * (-45.0125 * c_q2_m_q4_m_q5 - 45.0125 * c_q2_m_q4_p_q5
-                    + 45.0125 * c_q2_p_q4_m_q5 + 45.0125 * c_q2_p_q4_p_q5
-                    + 15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 35.490623 * c_q2_p_q3_m_q4_m_q5 - 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_2q6
-                    - 85.44187 * c_q2_p_q3_m_q4 + 5.0625 * c_q2_p_q3_m_q4_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_2q6 - 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_p_q5 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    - 15.1125 * c_q2_p_q3_p_q4_p_2q5 - 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd1
-                * (35.490623 * s5 - 0.725 * c_2q5_m_2q6 - 1.265625 * s_2q5_m_2q6
-                    - 4.275 * c_2q5 + 7.55625 * s_2q5 + 0.725 * c_2q5_p_2q6
-                    - 1.265625 * s_2q5_p_2q6 + 0.9521875 * c_q4_m_q5
-                    + 0.9521875 * c_q4_p_q5 + 2.1375 * c_2q4_m_2q5
-                    + 3.778125 * s_2q4_m_2q5 + 2.1375 * c_2q4_p_2q5
-                    - 3.778125 * s_2q4_p_2q5 + 11.253125 * s_q3_m_q4_m_q5
-                    + 11.253125 * s_q3_m_q4_p_q5 - 22.50625 * s_q3_m_q5
-                    + 22.50625 * s_q3_p_q5 + 11.253125 * s_q3_p_q4_m_q5
-                    + 11.253125 * s_q3_p_q4_p_q5 + 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_m_q4_p_q5 - 17.3125 * s_q2_p_q3_m_q5
-                    + 17.3125 * s_q2_p_q3_p_q5 + 8.65625 * s_q2_p_q3_p_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5 - 22.50625 * s_2q2_p_q3_m_q5
-                    + 22.50625 * s_2q2_p_q3_p_q5);
-        let h6 = -3.67875 * c_q2_p_q3_m_q4_m_q5_m_q6 - 3.67875 * c_q2_p_q3_m_q4_m_q5_p_q6
-            - 7.3575 * c_q2_p_q3_m_q4_m_q6 + 7.3575 * c_q2_p_q3_m_q4_p_q6
-            - 3.67875 * c_q2_p_q3_m_q4_p_q5_m_q6 - 3.67875 * c_q2_p_q3_m_q4_p_q5_p_q6
-            + 7.3575 * c_q2_p_q3_m_q5_m_q6 + 7.3575 * c_q2_p_q3_m_q5_p_q6
-            - 7.3575 * c_q2_p_q3_p_q5_m_q6 - 7.3575 * c_q2_p_q3_p_q5_p_q6
-            - 3.67875 * c_q2_p_q3_p_q4_m_q5_m_q6 - 3.67875 * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 7.3575 * c_q2_p_q3_p_q4_m_q6 - 7.3575 * c_q2_p_q3_p_q4_p_q6
-            - 3.67875 * c_q2_p_q3_p_q4_p_q5_m_q6 - 3.67875 * c_q2_p_q3_p_q4_p_q5_p_q6
-            + qd5_qd5 * (11.6 * c_2q6 - 20.25 * s_2q6)
-            + qd4_qd5
-                * (11.6 * c_q5_m_2q6 + 20.25 * s_q5_m_2q6 - 1.6 * s_q5_m_q6 - 23.4 * s5
-                    + 1.6 * s_q5_p_q6 - 11.6 * c_q5_p_2q6 + 20.25 * s_q5_p_2q6)
-            + qd4_qd4
-                * (-5.8 * c_2q6 + 10.125 * s_2q6 + 2.9 * c_2q5_m_2q6
-                    + 5.0625 * s_2q5_m_2q6 + 2.9 * c_2q5_p_2q6 - 5.0625 * s_2q5_p_2q6)
-            + qd3_qd5
-                * (-5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 11.6 * c_q4_m_2q6 + 20.25 * s_q4_m_2q6 + 11.6 * c_q4_p_2q6
-                    - 20.25 * s_q4_p_2q6 - 5.8 * c_q4_p_q5_m_2q6
-                    - 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5 + 5.8 * c_q4_p_q5_p_2q6
-                    - 10.125 * s_q4_p_q5_p_2q6)
-            + qd3_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6
-                    + 2.9 * c_q4_m_2q5_p_2q6 - 5.0625 * s_q4_m_2q5_p_2q6
-                    - 5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 2.9 * c_q4_p_2q5_p_2q6 + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (2.9 * c_2q6 - 5.0625 * s_2q6 + 1.5375 * s_q5_m_q6 + 1.5375 * s_q5_p_q6
-                    - 1.45 * c_2q5_m_2q6 - 2.53125 * s_2q5_m_2q6 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 0.725 * c_2q4_m_2q5_m_2q6
-                    + 1.265625 * s_2q4_m_2q5_m_2q6 + 0.725 * c_2q4_m_2q5_p_2q6
-                    - 1.265625 * s_2q4_m_2q5_p_2q6 - 2.9 * c_2q4_m_q5_m_2q6
-                    - 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 + 4.35 * c_2q4_m_2q6
-                    + 7.59375 * s_2q4_m_2q6 + 4.35 * c_2q4_p_2q6 - 7.59375 * s_2q4_p_2q6
-                    - 2.9 * c_2q4_p_q5_m_2q6 - 5.0625 * s_2q4_p_q5_m_2q6
-                    + 2.9 * c_2q4_p_q5_p_2q6 - 5.0625 * s_2q4_p_q5_p_2q6
-                    + 0.725 * c_2q4_p_2q5_m_2q6 + 1.265625 * s_2q4_p_2q5_m_2q6
-                    + 0.725 * c_2q4_p_2q5_p_2q6 - 1.265625 * s_2q4_p_2q5_p_2q6)
-            + qd2_qd5
-                * (-5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 11.6 * c_q4_m_2q6 + 20.25 * s_q4_m_2q6 + 11.6 * c_q4_p_2q6
-                    - 20.25 * s_q4_p_2q6 - 5.8 * c_q4_p_q5_m_2q6
-                    - 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5 + 5.8 * c_q4_p_q5_p_2q6
-                    - 10.125 * s_q4_p_q5_p_2q6)
-            + qd2_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6
-                    + 2.9 * c_q4_m_2q5_p_2q6 - 5.0625 * s_q4_m_2q5_p_2q6
-                    - 5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 2.9 * c_q4_p_2q5_p_2q6 + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (5.8 * c_2q6 - 10.125 * s_2q6 + 3.075 * s_q5_m_q6 + 3.075 * s_q5_p_q6
-                    - 2.9 * c_2q5_m_2q6 - 5.0625 * s_2q5_m_2q6 - 2.9 * c_2q5_p_2q6
-                    + 5.0625 * s_2q5_p_2q6 + 1.45 * c_2q4_m_2q5_m_2q6
-                    + 2.53125 * s_2q4_m_2q5_m_2q6 + 1.45 * c_2q4_m_2q5_p_2q6
-                    - 2.53125 * s_2q4_m_2q5_p_2q6 - 5.8 * c_2q4_m_q5_m_2q6
-                    - 10.125 * s_2q4_m_q5_m_2q6 + 5.8 * c_2q4_m_q5_p_2q6
-                    - 10.125 * s_2q4_m_q5_p_2q6 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 + 8.7 * c_2q4_p_2q6 - 15.1875 * s_2q4_p_2q6
-                    - 5.8 * c_2q4_p_q5_m_2q6 - 10.125 * s_2q4_p_q5_m_2q6
-                    + 5.8 * c_2q4_p_q5_p_2q6 - 10.125 * s_2q4_p_q5_p_2q6
-                    + 1.45 * c_2q4_p_2q5_m_2q6 + 2.53125 * s_2q4_p_2q5_m_2q6
-                    + 1.45 * c_2q4_p_2q5_p_2q6 - 2.53125 * s_2q4_p_2q5_p_2q6)
-            + qd2_qd2
-                * (2.9 * c_2q6 - 5.0625 * s_2q6 + 1.5375 * s_q5_m_q6 + 1.5375 * s_q5_p_q6
-                    - 1.45 * c_2q5_m_2q6 - 2.53125 * s_2q5_m_2q6 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 0.725 * c_2q4_m_2q5_m_2q6
-                    + 1.265625 * s_2q4_m_2q5_m_2q6 + 0.725 * c_2q4_m_2q5_p_2q6
-                    - 1.265625 * s_2q4_m_2q5_p_2q6 - 2.9 * c_2q4_m_q5_m_2q6
-                    - 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 + 4.35 * c_2q4_m_2q6
-                    + 7.59375 * s_2q4_m_2q6 + 4.35 * c_2q4_p_2q6 - 7.59375 * s_2q4_p_2q6
-                    - 2.9 * c_2q4_p_q5_m_2q6 - 5.0625 * s_2q4_p_q5_m_2q6
-                    + 2.9 * c_2q4_p_q5_p_2q6 - 5.0625 * s_2q4_p_q5_p_2q6
-                    + 0.725 * c_2q4_p_2q5_m_2q6 + 1.265625 * s_2q4_p_2q5_m_2q6
-                    + 0.725 * c_2q4_p_2q5_p_2q6 - 1.265625 * s_2q4_p_2q5_p_2q6)
-            + qd1_qd5
-                * (5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 0.4 * c_q2_p_q3_m_q4_m_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.17625 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_m_q4_m_2q6
-                    - 5.8 * s_q2_p_q3_m_q4_m_2q6 - 10.125 * c_q2_p_q3_m_q4_p_2q6
-                    - 5.8 * s_q2_p_q3_m_q4_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 0.4 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 5.85 * c_q2_p_q3_m_q4_p_q5 + 0.17625 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q5_m_2q6
-                    + 5.8 * s_q2_p_q3_m_q5_m_2q6 - 0.8 * c_q2_p_q3_m_q5_m_q6
-                    + 11.7 * c_q2_p_q3_m_q5 + 0.8 * c_q2_p_q3_m_q5_p_q6
-                    - 10.125 * c_q2_p_q3_m_q5_p_2q6 - 5.8 * s_q2_p_q3_m_q5_p_2q6
-                    + 10.125 * c_q2_p_q3_p_q5_m_2q6 - 5.8 * s_q2_p_q3_p_q5_m_2q6
-                    - 0.8 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.8 * c_q2_p_q3_p_q5_p_q6 + 10.125 * c_q2_p_q3_p_q5_p_2q6
-                    + 5.8 * s_q2_p_q3_p_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 0.17625 * c_q2_p_q3_p_q4_m_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 0.4 * c_q2_p_q3_p_q4_m_q5_p_q6 + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_p_q4_m_2q6
-                    + 5.8 * s_q2_p_q3_p_q4_m_2q6 + 10.125 * c_q2_p_q3_p_q4_p_2q6
-                    + 5.8 * s_q2_p_q3_p_q4_p_2q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 0.17625 * c_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 0.4 * c_q2_p_q3_p_q4_p_q5_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd1_qd4
-                * (-2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 0.4 * c_q2_p_q3_m_q4_m_q6
-                    + 0.17625 * c_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_m_2q6 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 - 10.125 * c_q2_p_q3_m_2q6
-                    + 5.8 * s_q2_p_q3_m_2q6 + 10.125 * c_q2_p_q3_p_2q6
-                    + 5.8 * s_q2_p_q3_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 0.17625 * c_q2_p_q3_p_q4_m_q6
-                    + 0.4 * c_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd3
-                * (5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_p_2q6 + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_m_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.9375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.36125 * c_q2_p_q3_m_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 0.4 * c_q2_p_q3_m_q5_m_q6
-                    - 11.7 * c_q2_p_q3_m_q5 - 0.4 * c_q2_p_q3_m_q5_p_q6
-                    - 0.4 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.4 * c_q2_p_q3_p_q5_p_q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_m_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 1.36125 * c_q2_p_q3_p_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_p_q4_m_q6 + 1.9375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_p_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_p_2q6 + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd1_qd2
-                * (5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_p_2q6 + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_m_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.9375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.36125 * c_q2_p_q3_m_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 0.4 * c_q2_p_q3_m_q5_m_q6
-                    - 11.7 * c_q2_p_q3_m_q5 - 0.4 * c_q2_p_q3_m_q5_p_q6
-                    - 0.4 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.4 * c_q2_p_q3_p_q5_p_q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_m_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 1.36125 * c_q2_p_q3_p_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_p_q4_m_q6 + 1.9375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_p_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_p_2q6 + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd1_qd1
-                * (-1.45 * c_2q6 + 2.53125 * s_2q6 + 0.76875 * s_q5_m_q6
-                    + 0.76875 * s_q5_p_q6 + 0.725 * c_2q5_m_2q6 + 1.265625 * s_2q5_m_2q6
-                    + 0.725 * c_2q5_p_2q6 - 1.265625 * s_2q5_p_2q6
-                    - 0.3625 * c_2q4_m_2q5_m_2q6 - 0.6328125 * s_2q4_m_2q5_m_2q6
-                    - 0.3625 * c_2q4_m_2q5_p_2q6 + 0.6328125 * s_2q4_m_2q5_p_2q6
-                    + 1.45 * c_2q4_m_q5_m_2q6 + 2.53125 * s_2q4_m_q5_m_2q6
-                    - 1.45 * c_2q4_m_q5_p_2q6 + 2.53125 * s_2q4_m_q5_p_2q6
-                    - 2.175 * c_2q4_m_2q6 - 3.796875 * s_2q4_m_2q6 - 2.175 * c_2q4_p_2q6
-                    + 3.796875 * s_2q4_p_2q6 + 1.45 * c_2q4_p_q5_m_2q6
-                    + 2.53125 * s_2q4_p_q5_m_2q6 - 1.45 * c_2q4_p_q5_p_2q6
-                    + 2.53125 * s_2q4_p_q5_p_2q6 - 0.3625 * c_2q4_p_2q5_m_2q6
-                    - 0.6328125 * s_2q4_p_2q5_m_2q6 - 0.3625 * c_2q4_p_2q5_p_2q6
-                    + 0.6328125 * s_2q4_p_2q5_p_2q6 + 0.1875 * s_q2_p_q3_m_q4_m_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_m_q4_m_q5_p_q6 + 0.375 * s_q2_p_q3_m_q4_m_q6
-                    - 0.375 * s_q2_p_q3_m_q4_p_q6 + 0.1875 * s_q2_p_q3_m_q4_p_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_m_q4_p_q5_p_q6 - 0.375 * s_q2_p_q3_m_q5_m_q6
-                    - 0.375 * s_q2_p_q3_m_q5_p_q6 + 0.375 * s_q2_p_q3_p_q5_m_q6
-                    + 0.375 * s_q2_p_q3_p_q5_p_q6 + 0.1875 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_p_q4_m_q5_p_q6 - 0.375 * s_q2_p_q3_p_q4_m_q6
-                    + 0.375 * s_q2_p_q3_p_q4_p_q6 + 0.1875 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_p_q4_p_q5_p_q6 + 2.175 * c_2q2_p_2q3_m_2q6
-                    + 3.796875 * s_2q2_p_2q3_m_2q6 + 2.175 * c_2q2_p_2q3_p_2q6
-                    - 3.796875 * s_2q2_p_2q3_p_2q6);
-        [h1, h2, h3, h4, h5, h6]
+        let (s_7, c_7) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let (s_23, c_23) = libm::sincosf(q6);
+        let t35 = qd1 * qd1;
+        let t37 = 0.5 * t35;
+        let t38 = c_7 * t37;
+        let t39 = s_7 * 9.81;
+        let t40 = t38 + t39;
+        let t41 = s_7 * t37;
+        let t42 = c_7 * 9.81;
+        let t43 = t41 - t42;
+        let t44 = s_7 * qd1;
+        let t45 = c_7 * qd1;
+        let t46 = qd2 * t45;
+        let t47 = qd2 * t44;
+        let t52 = t45 * t45;
+        let t53 = qd2 * qd2;
+        let t54 = t52 + t53;
+        let t55 = t44 * t45;
+        let t65 = t47 * 2841.0;
+        let t66 = t46 * 1709.28;
+        let t67 = t46 * 47.8;
+        let t68 = t44 * 1709.28;
+        let t69 = qd2 * 47.8;
+        let t70 = t68 + t69;
+        let t71 = t44 * 47.8;
+        let t72 = qd2 * 1735.27;
+        let t73 = t71 - t72;
+        let t74 = t45 * t73;
+        let t75 = qd2 * t70;
+        let t76 = t44 * t73;
+        let t77 = t75 - t76;
+        let t78 = t45 * t70;
+        let t79 = t43 * 1420.5;
+        let t80 = t66 + t74;
+        let t81 = t67 - t78;
+        let t82 = t79 - t81;
+        let t83 = 1.3 * t54;
+        let t84 = 1.3 * t55;
+        let t86 = t47 * 2.6;
+        let t87 = t40 + t83;
+        let t88 = t43 + t84;
+        let t89 = s_11 * t87;
+        let t90 = c_11 * t88;
+        let t91 = t89 + t90;
+        let t92 = c_11 * t87;
+        let t93 = s_11 * t88;
+        let t94 = t92 - t93;
+        let t95 = s_11 * t44;
+        let t96 = c_11 * t45;
+        let t97 = t95 - t96;
+        let t98 = c_11 * t44;
+        let t99 = s_11 * t45;
+        let t100 = t98 + t99;
+        let t101 = s_11 * t46;
+        let t102 = c_11 * t47;
+        let t103 = t101 + t102;
+        let t104 = c_11 * t46;
+        let t105 = s_11 * t47;
+        let t106 = t104 - t105;
+        let t107 = qd3 * t100;
+        let t108 = qd3 * t97;
+        let t109 = t103 + t107;
+        let t110 = t106 - t108;
+        let t111 = qd2 + qd3;
+        let t116 = t100 * t100;
+        let t117 = t111 * t111;
+        let t118 = t116 + t117;
+        let t119 = t97 * t100;
+        let t120 = t97 * t111;
+        let t122 = t97 * t97;
+        let t123 = t117 + t122;
+        let t124 = t100 * t111;
+        let t126 = t110 - t120;
+        let t127 = t109 + t124;
+        let t129 = 76.55 * t118;
+        let t130 = 267.25 * t119;
+        let t131 = t129 - t130;
+        let t132 = 76.55 * t119;
+        let t133 = 267.25 * t123;
+        let t134 = t132 - t133;
+        let t135 = 76.55 * t126;
+        let t136 = 267.25 * t127;
+        let t137 = t135 - t136;
+        let t138 = t109 * 351.8167;
+        let t139 = t97 * 351.8167;
+        let t140 = t111 * 412.25723;
+        let t141 = t100 * t140;
+        let t142 = t111 * t139;
+        let t143 = t97 * t140;
+        let t144 = t142 - t143;
+        let t145 = t100 * t139;
+        let t147 = t47 * 694.85;
+        let t149 = t47 * 199.03;
+        let t150 = t94 * 76.55;
+        let t151 = t91 * 267.25;
+        let t152 = t150 - t151;
+        let t153 = t138 + t141;
+        let t154 = t147 + t153;
+        let t155 = t144 - t149;
+        let t156 = t145 + t152;
+        let t157 = 0.055 * t118;
+        let t158 = 1.025 * t119;
+        let t159 = t157 - t158;
+        let t160 = 0.055 * t119;
+        let t161 = 1.025 * t123;
+        let t162 = t160 - t161;
+        let t163 = 0.055 * t126;
+        let t164 = 1.025 * t127;
+        let t165 = t163 - t164;
+        let t166 = t91 + t159;
+        let t167 = t94 - t162;
+        let t168 = t86 - t165;
+        let t169 = c_16 * t166;
+        let t170 = s_16 * t168;
+        let t171 = t169 - t170;
+        let t172 = s_16 * t166;
+        let t173 = c_16 * t168;
+        let t174 = t172 + t173;
+        let t175 = c_16 * t97;
+        let t176 = s_16 * t111;
+        let t177 = t175 + t176;
+        let t178 = s_16 * t97;
+        let t179 = c_16 * t111;
+        let t180 = t178 - t179;
+        let t181 = c_16 * t109;
+        let t182 = s_16 * t109;
+        let t183 = qd4 * t180;
+        let t184 = qd4 * t177;
+        let t185 = t181 - t183;
+        let t186 = t182 + t184;
+        let t187 = qd4 - t100;
+        let t192 = t187 * t187;
+        let t194 = t177 * t180;
+        let t195 = t110 - t194;
+        let t199 = t177 * t177;
+        let t200 = t192 + t199;
+        let t201 = t180 * t187;
+        let t204 = t185 - t201;
+        let t206 = 1.8 * t195;
+        let t207 = 1.8 * t200;
+        let t208 = 1.8 * t204;
+        let t209 = t185 * 97.01728;
+        let t210 = t110 * 142.5;
+        let t211 = t177 * 97.01728;
+        let t212 = t187 * 142.5;
+        let t213 = t180 * t212;
+        let t214 = t187 * t211;
+        let t215 = t177 * t212;
+        let t216 = t214 - t215;
+        let t217 = t180 * t211;
+        let t218 = t167 * 1.8;
+        let t219 = t171 * 1.8;
+        let t220 = t209 - t213;
+        let t221 = t210 - t217;
+        let t222 = t218 - t220;
+        let t223 = t219 + t221;
+        let t224 = c_19 * t171;
+        let t225 = s_19 * t167;
+        let t226 = t224 + t225;
+        let t227 = s_19 * t171;
+        let t228 = c_19 * t167;
+        let t229 = t227 - t228;
+        let t230 = c_19 * t177;
+        let t231 = s_19 * t187;
+        let t232 = t230 - t231;
+        let t233 = s_19 * t177;
+        let t234 = c_19 * t187;
+        let t235 = t233 + t234;
+        let t236 = c_19 * t185;
+        let t237 = s_19 * t110;
+        let t238 = t236 + t237;
+        let t239 = s_19 * t185;
+        let t240 = c_19 * t110;
+        let t241 = t239 - t240;
+        let t242 = qd5 * t235;
+        let t243 = qd5 * t232;
+        let t244 = t238 - t242;
+        let t245 = t241 + t243;
+        let t246 = qd5 - t180;
+        let t252 = t246 * t246;
+        let t254 = t232 * t235;
+        let t255 = t186 - t254;
+        let t259 = t232 * t232;
+        let t260 = t252 + t259;
+        let t261 = t235 * t246;
+        let t264 = t244 - t261;
+        let t266 = 69.25 * t255;
+        let t267 = 69.25 * t260;
+        let t268 = 69.25 * t264;
+        let t269 = t244 * 16.8;
+        let t270 = t245 * 17.1;
+        let t271 = t269 + t270;
+        let t272 = t244 * 17.1;
+        let t273 = t186 * 170.88374;
+        let t274 = t232 * 16.8;
+        let t275 = t235 * 17.1;
+        let t276 = t274 + t275;
+        let t277 = t232 * 17.1;
+        let t278 = t246 * 170.88374;
+        let t279 = t235 * t278;
+        let t280 = t246 * t277;
+        let t281 = t279 + t280;
+        let t282 = t246 * t276;
+        let t283 = t232 * t278;
+        let t284 = t282 + t283;
+        let t285 = t232 * t277;
+        let t286 = t235 * t276;
+        let t287 = t285 - t286;
+        let t288 = t174 * 69.25;
+        let t289 = t226 * 69.25;
+        let t290 = t271 + t281;
+        let t291 = t272 - t284;
+        let t292 = t273 - t287;
+        let t293 = t288 - t290;
+        let t294 = t289 - t292;
+        let t295 = 0.235 * t255;
+        let t296 = 0.235 * t260;
+        let t297 = 0.235 * t264;
+        let t298 = t226 - t295;
+        let t299 = t229 - t296;
+        let t300 = t174 + t297;
+        let t304 = c_23 * t298;
+        let t305 = s_23 * t300;
+        let t306 = t304 - t305;
+        let t307 = s_23 * t232;
+        let t308 = c_23 * t246;
+        let t309 = t307 - t308;
+        let t310 = c_23 * t232;
+        let t311 = s_23 * t246;
+        let t312 = t310 + t311;
+        let t313 = s_23 * t244;
+        let t314 = c_23 * t186;
+        let t315 = t313 + t314;
+        let t316 = c_23 * t244;
+        let t317 = s_23 * t186;
+        let t318 = t316 - t317;
+        let t319 = qd6 * t312;
+        let t320 = qd6 * t309;
+        let t321 = t315 + t319;
+        let t322 = t318 - t320;
+        let t323 = qd6 + t235;
+        let t329 = t312 * t312;
+        let t330 = t323 * t323;
+        let t331 = t329 + t330;
+        let t332 = t309 * t312;
+        let t334 = t309 * t323;
+        let t336 = t245 + t332;
+        let t341 = t322 - t334;
+        let t344 = 3.0 * t331;
+        let t345 = 3.0 * t336;
+        let t346 = 3.0 * t341;
+        let t347 = t321 * 40.5;
+        let t348 = t322 * 11.6;
+        let t349 = t245 * 0.895;
+        let t350 = t347 - t348;
+        let t351 = t349 + t350;
+        let t352 = t321 * 11.6;
+        let t353 = t321 * 0.895;
+        let t354 = t245 * 23.4;
+        let t355 = t353 - t354;
+        let t356 = t309 * 40.5;
+        let t357 = t312 * 11.6;
+        let t358 = t323 * 0.895;
+        let t359 = t356 - t357;
+        let t360 = t358 + t359;
+        let t361 = t309 * 11.6;
+        let t362 = t309 * 0.895;
+        let t363 = t323 * 23.4;
+        let t364 = t362 - t363;
+        let t365 = t312 * t364;
+        let t366 = t323 * t361;
+        let t367 = t365 + t366;
+        let t368 = t323 * t360;
+        let t369 = t309 * t364;
+        let t370 = t368 - t369;
+        let t371 = t309 * t361;
+        let t372 = t312 * t360;
+        let t373 = t371 + t372;
+        let t374 = t299 * 3.0;
+        let t375 = t306 * 3.0;
+        let t376 = t351 + t367;
+        let t377 = t352 - t370;
+        let t378 = t355 - t373;
+        let t379 = t374 - t377;
+        let t380 = t375 - t378;
+        let t387 = s_23 * t344;
+        let t388 = c_23 * t345;
+        let t389 = t387 - t388;
+        let t390 = c_23 * t344;
+        let t391 = s_23 * t345;
+        let t392 = t390 + t391;
+        let t393 = s_23 * t376;
+        let t394 = c_23 * t379;
+        let t395 = t393 + t394;
+        let t396 = c_23 * t376;
+        let t397 = s_23 * t379;
+        let t398 = t396 - t397;
+        let t399 = 0.235 * t392;
+        let t400 = 0.235 * t389;
+        let t401 = t395 + t399;
+        let t402 = t398 - t400;
+        let t403 = t266 + t389;
+        let t404 = t267 + t346;
+        let t405 = t268 - t392;
+        let t406 = t293 - t401;
+        let t407 = t291 - t380;
+        let t408 = t294 + t402;
+        let t409 = c_19 * t403;
+        let t410 = s_19 * t404;
+        let t411 = t409 + t410;
+        let t412 = s_19 * t403;
+        let t413 = c_19 * t404;
+        let t414 = t412 - t413;
+        let t415 = c_19 * t406;
+        let t416 = s_19 * t407;
+        let t417 = t415 - t416;
+        let t418 = s_19 * t406;
+        let t419 = c_19 * t407;
+        let t420 = t418 + t419;
+        let t421 = t206 - t411;
+        let t422 = t207 + t405;
+        let t423 = t208 + t414;
+        let t424 = t222 - t417;
+        let t425 = t216 + t408;
+        let t426 = t223 + t420;
+        let t427 = c_16 * t421;
+        let t428 = s_16 * t422;
+        let t429 = t427 + t428;
+        let t430 = s_16 * t421;
+        let t431 = c_16 * t422;
+        let t432 = t430 - t431;
+        let t433 = c_16 * t424;
+        let t434 = s_16 * t425;
+        let t435 = t433 + t434;
+        let t436 = s_16 * t424;
+        let t437 = c_16 * t425;
+        let t438 = t436 - t437;
+        let t439 = 1.025 * t432;
+        let t440 = 0.055 * t432;
+        let t441 = 0.055 * t423;
+        let t442 = 1.025 * t429;
+        let t443 = t441 + t442;
+        let t444 = t435 + t439;
+        let t445 = t426 + t440;
+        let t446 = t438 - t443;
+        let t447 = t131 + t429;
+        let t448 = t134 + t423;
+        let t449 = t137 + t432;
+        let t450 = t154 - t444;
+        let t451 = t155 + t445;
+        let t452 = t156 + t446;
+        let t456 = c_11 * t447;
+        let t457 = s_11 * t448;
+        let t458 = t456 + t457;
+        let t459 = s_11 * t450;
+        let t460 = c_11 * t451;
+        let t461 = t459 + t460;
+        let t462 = c_11 * t450;
+        let t463 = s_11 * t451;
+        let t464 = t462 - t463;
+        let t465 = 1.3 * t449;
+        let t466 = 1.3 * t458;
+        let t467 = t464 - t465;
+        let t468 = t452 - t466;
+        let t471 = t65 - t449;
+        let t472 = t80 - t461;
+        let t473 = t77 + t467;
+        let t474 = t82 - t468;
+        let t484 = s_7 * t472;
+        let t485 = c_7 * t473;
+        let t486 = t484 + t485;
+        let t488 = 0.5 * t471;
+        let t490 = t486 + t488;
+        [-t490, t474, -t452, -t426, t408, t380]
     }
     /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included.
     #[inline]
@@ -37828,2407 +36768,1109 @@ pub mod f32 {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s6, c6) = libm::sincosf(q6);
-        let c_2q6 = c6 * c6 - s6 * s6;
-        let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
-        let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
-        let c_q5_m_q6 = c6 * c5 + s6 * s5;
-        let s_q5_m_q6 = -s6 * c5 + c6 * s5;
-        let c_q5_p_q6 = c6 * c5 - s6 * s5;
-        let s_q5_p_q6 = s6 * c5 + c6 * s5;
-        let c_q5_p_2q6 = c_2q6 * c5 - s_2q6 * s5;
-        let s_q5_p_2q6 = s_2q6 * c5 + c_2q6 * s5;
-        let c_2q5_m_2q6 = c_q5_m_2q6 * c5 - s_q5_m_2q6 * s5;
-        let s_2q5_m_2q6 = s_q5_m_2q6 * c5 + c_q5_m_2q6 * s5;
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
-        let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
-        let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-        let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_m_2q5_p_2q6 = c_2q5_m_2q6 * c4 + s_2q5_m_2q6 * s4;
-        let s_q4_m_2q5_p_2q6 = -s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_m_q5_m_2q6 = c_q5_p_2q6 * c4 + s_q5_p_2q6 * s4;
-        let s_q4_m_q5_m_2q6 = -s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
-        let s_q4_m_q5_m_q6 = -s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_m_q5_p_q6 = c_q5_m_q6 * c4 + s_q5_m_q6 * s4;
-        let s_q4_m_q5_p_q6 = -s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_m_q5_p_2q6 = c_q5_m_2q6 * c4 + s_q5_m_2q6 * s4;
-        let s_q4_m_q5_p_2q6 = -s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_m_2q6 = c_2q6 * c4 + s_2q6 * s4;
-        let s_q4_m_2q6 = -s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_m_q6 = c6 * c4 + s6 * s4;
-        let s_q4_m_q6 = -s6 * c4 + c6 * s4;
-        let c_q4_p_q6 = c6 * c4 - s6 * s4;
-        let s_q4_p_q6 = s6 * c4 + c6 * s4;
-        let c_q4_p_2q6 = c_2q6 * c4 - s_2q6 * s4;
-        let s_q4_p_2q6 = s_2q6 * c4 + c_2q6 * s4;
-        let c_q4_p_q5_m_2q6 = c_q5_m_2q6 * c4 - s_q5_m_2q6 * s4;
-        let s_q4_p_q5_m_2q6 = s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-        let c_q4_p_q5_m_q6 = c_q5_m_q6 * c4 - s_q5_m_q6 * s4;
-        let s_q4_p_q5_m_q6 = s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let c_q4_p_q5_p_q6 = c_q5_p_q6 * c4 - s_q5_p_q6 * s4;
-        let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let c_q4_p_q5_p_2q6 = c_q5_p_2q6 * c4 - s_q5_p_2q6 * s4;
-        let s_q4_p_q5_p_2q6 = s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-        let c_q4_p_2q5_m_2q6 = c_2q5_m_2q6 * c4 - s_2q5_m_2q6 * s4;
-        let s_q4_p_2q5_m_2q6 = s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-        let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-        let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_p_2q5_p_2q6 = c_2q5_p_2q6 * c4 - s_2q5_p_2q6 * s4;
-        let s_q4_p_2q5_p_2q6 = s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-        let c_2q4_m_2q5_m_2q6 = c_q4_m_2q5_m_2q6 * c4 - s_q4_m_2q5_m_2q6 * s4;
-        let s_2q4_m_2q5_m_2q6 = s_q4_m_2q5_m_2q6 * c4 + c_q4_m_2q5_m_2q6 * s4;
-        let c_2q4_m_2q5 = c_q4_m_2q5 * c4 - s_q4_m_2q5 * s4;
-        let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-        let c_2q4_m_2q5_p_2q6 = c_q4_m_2q5_p_2q6 * c4 - s_q4_m_2q5_p_2q6 * s4;
-        let s_2q4_m_2q5_p_2q6 = s_q4_m_2q5_p_2q6 * c4 + c_q4_m_2q5_p_2q6 * s4;
-        let c_2q4_m_q5_m_2q6 = c_q4_m_q5_m_2q6 * c4 - s_q4_m_q5_m_2q6 * s4;
-        let s_2q4_m_q5_m_2q6 = s_q4_m_q5_m_2q6 * c4 + c_q4_m_q5_m_2q6 * s4;
-        let c_2q4_m_q5_p_2q6 = c_q4_m_q5_p_2q6 * c4 - s_q4_m_q5_p_2q6 * s4;
-        let s_2q4_m_q5_p_2q6 = s_q4_m_q5_p_2q6 * c4 + c_q4_m_q5_p_2q6 * s4;
-        let c_2q4_m_2q6 = c_q4_m_2q6 * c4 - s_q4_m_2q6 * s4;
-        let s_2q4_m_2q6 = s_q4_m_2q6 * c4 + c_q4_m_2q6 * s4;
-        let c_2q4 = c4 * c4 - s4 * s4;
-        let s_2q4 = s4 * c4 + c4 * s4;
-        let c_2q4_p_2q6 = c_q4_p_2q6 * c4 - s_q4_p_2q6 * s4;
-        let s_2q4_p_2q6 = s_q4_p_2q6 * c4 + c_q4_p_2q6 * s4;
-        let c_2q4_p_q5_m_2q6 = c_q4_p_q5_m_2q6 * c4 - s_q4_p_q5_m_2q6 * s4;
-        let s_2q4_p_q5_m_2q6 = s_q4_p_q5_m_2q6 * c4 + c_q4_p_q5_m_2q6 * s4;
-        let c_2q4_p_q5_p_2q6 = c_q4_p_q5_p_2q6 * c4 - s_q4_p_q5_p_2q6 * s4;
-        let s_2q4_p_q5_p_2q6 = s_q4_p_q5_p_2q6 * c4 + c_q4_p_q5_p_2q6 * s4;
-        let c_2q4_p_2q5_m_2q6 = c_q4_p_2q5_m_2q6 * c4 - s_q4_p_2q5_m_2q6 * s4;
-        let s_2q4_p_2q5_m_2q6 = s_q4_p_2q5_m_2q6 * c4 + c_q4_p_2q5_m_2q6 * s4;
-        let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
-        let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
-        let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
-        let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-        let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_m_q4_m_q5_p_q6 = c_q4_p_q5_m_q6 * c3 + s_q4_p_q5_m_q6 * s3;
-        let s_q3_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-        let c_q3_m_q4_m_q6 = c_q4_p_q6 * c3 + s_q4_p_q6 * s3;
-        let s_q3_m_q4_m_q6 = -s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-        let c_q3_m_q4 = c4 * c3 + s4 * s3;
-        let s_q3_m_q4 = -s4 * c3 + c4 * s3;
-        let c_q3_m_q4_p_q6 = c_q4_m_q6 * c3 + s_q4_m_q6 * s3;
-        let s_q3_m_q4_p_q6 = -s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-        let c_q3_m_q4_p_q5_m_q6 = c_q4_m_q5_p_q6 * c3 + s_q4_m_q5_p_q6 * s3;
-        let s_q3_m_q4_p_q5_m_q6 = -s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-        let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-        let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_m_q4_p_q5_p_q6 = c_q4_m_q5_m_q6 * c3 + s_q4_m_q5_m_q6 * s3;
-        let s_q3_m_q4_p_q5_p_q6 = -s_q4_m_q5_m_q6 * c3 + c_q4_m_q5_m_q6 * s3;
-        let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
-        let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let c_q3_m_q5 = c5 * c3 + s5 * s3;
-        let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-        let c_q3_m_q5_p_q6 = c_q5_m_q6 * c3 + s_q5_m_q6 * s3;
-        let s_q3_m_q5_p_q6 = -s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let c_q3_p_q5_m_q6 = c_q5_m_q6 * c3 - s_q5_m_q6 * s3;
-        let s_q3_p_q5_m_q6 = s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-        let c_q3_p_q5 = c5 * c3 - s5 * s3;
-        let s_q3_p_q5 = s5 * c3 + c5 * s3;
-        let c_q3_p_q5_p_q6 = c_q5_p_q6 * c3 - s_q5_p_q6 * s3;
-        let s_q3_p_q5_p_q6 = s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-        let c_q3_p_q4_m_q5_m_q6 = c_q4_m_q5_m_q6 * c3 - s_q4_m_q5_m_q6 * s3;
-        let s_q3_p_q4_m_q5_m_q6 = s_q4_m_q5_m_q6 * c3 + c_q4_m_q5_m_q6 * s3;
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4_m_q5_p_q6 = c_q4_m_q5_p_q6 * c3 - s_q4_m_q5_p_q6 * s3;
-        let s_q3_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-        let c_q3_p_q4_m_q6 = c_q4_m_q6 * c3 - s_q4_m_q6 * s3;
-        let s_q3_p_q4_m_q6 = s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-        let c_q3_p_q4 = c4 * c3 - s4 * s3;
-        let s_q3_p_q4 = s4 * c3 + c4 * s3;
-        let c_q3_p_q4_p_q6 = c_q4_p_q6 * c3 - s_q4_p_q6 * s3;
-        let s_q3_p_q4_p_q6 = s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-        let c_q3_p_q4_p_q5_m_q6 = c_q4_p_q5_m_q6 * c3 - s_q4_p_q5_m_q6 * s3;
-        let s_q3_p_q4_p_q5_m_q6 = s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
-        let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let s_q2_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
-        let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
-        let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let s_q2_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c2 + c_q4_p_q5_m_q6 * s2;
-        let s_q2_m_q4_m_q6 = -s_q4_p_q6 * c2 + c_q4_p_q6 * s2;
-        let s_q2_m_q4_p_q6 = -s_q4_m_q6 * c2 + c_q4_m_q6 * s2;
-        let s_q2_m_q4_p_q5_m_q6 = -s_q4_m_q5_p_q6 * c2 + c_q4_m_q5_p_q6 * s2;
-        let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
-        let s_q2_m_q4_p_q5 = -s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let s_q2_m_q4_p_q5_p_q6 = -s_q4_m_q5_m_q6 * c2 + c_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q4_m_q5_m_q6 = s_q4_m_q5_m_q6 * c2 + c_q4_m_q5_m_q6 * s2;
-        let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
-        let s_q2_p_q4_m_q5 = s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let s_q2_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c2 + c_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q4_m_q6 = s_q4_m_q6 * c2 + c_q4_m_q6 * s2;
-        let s_q2_p_q4_p_q6 = s_q4_p_q6 * c2 + c_q4_p_q6 * s2;
-        let s_q2_p_q4_p_q5_m_q6 = s_q4_p_q5_m_q6 * c2 + c_q4_p_q5_m_q6 * s2;
-        let c_q2_p_q4_p_q5 = c_q4_p_q5 * c2 - s_q4_p_q5 * s2;
-        let s_q2_p_q4_p_q5 = s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let s_q2_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q4 = c_q3_m_q4 * c2 - s_q3_m_q4 * s2;
-        let s_q2_p_q3_m_q4 = s_q3_m_q4 * c2 + c_q3_m_q4 * s2;
-        let c_q2_p_q3_m_2q4 = c_q2_p_q3_m_q4 * c4 + s_q2_p_q3_m_q4 * s4;
-        let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-        let c_q2_p_q3_m_2q4_m_q5 = c_q2_p_q3_m_2q4 * c5 + s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_m_q5 = s_q2_p_q3_m_2q4 * c5 - c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_m_2q5 = c_q2_p_q3_m_2q4_m_q5 * c5
-            + s_q2_p_q3_m_2q4_m_q5 * s5;
-        let s_q2_p_q3_m_2q4_m_2q5 = s_q2_p_q3_m_2q4_m_q5 * c5
-            - c_q2_p_q3_m_2q4_m_q5 * s5;
-        let c_q2_p_q3_m_2q4_m_2q5_m_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-            + s_q2_p_q3_m_2q4_m_2q5 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_m_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-            - c_q2_p_q3_m_2q4_m_2q5 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_p_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-            - s_q2_p_q3_m_2q4_m_2q5 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_p_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-            + c_q2_p_q3_m_2q4_m_2q5 * s6;
-        let c_q2_p_q3_m_2q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_m_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            + s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            - c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_m_2q6 = c_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_m_2q6 = s_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-            - s_q2_p_q3_m_2q4_m_q5 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-            + c_q2_p_q3_m_2q4_m_q5 * s6;
-        let c_q2_p_q3_m_2q4_m_q5_p_2q6 = c_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_q5_p_2q6 = s_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_m_q6 = c_q2_p_q3_m_2q4 * c6 + s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_m_q6 = s_q2_p_q3_m_2q4 * c6 - c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_m_2q6 = c_q2_p_q3_m_2q4_m_q6 * c6
-            + s_q2_p_q3_m_2q4_m_q6 * s6;
-        let s_q2_p_q3_m_2q4_m_2q6 = s_q2_p_q3_m_2q4_m_q6 * c6
-            - c_q2_p_q3_m_2q4_m_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q6 = c_q2_p_q3_m_2q4 * c6 - s_q2_p_q3_m_2q4 * s6;
-        let s_q2_p_q3_m_2q4_p_q6 = s_q2_p_q3_m_2q4 * c6 + c_q2_p_q3_m_2q4 * s6;
-        let c_q2_p_q3_m_2q4_p_2q6 = c_q2_p_q3_m_2q4_p_q6 * c6
-            - s_q2_p_q3_m_2q4_p_q6 * s6;
-        let s_q2_p_q3_m_2q4_p_2q6 = s_q2_p_q3_m_2q4_p_q6 * c6
-            + c_q2_p_q3_m_2q4_p_q6 * s6;
-        let c_q2_p_q3_m_2q4_p_q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q6 * c5
-            - s_q2_p_q3_m_2q4_m_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q6 * c5
-            + c_q2_p_q3_m_2q4_m_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5_p_2q6 = c_q2_p_q3_m_2q4_p_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_q5_p_2q6 = s_q2_p_q3_m_2q4_p_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5_m_2q6 = c_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5_m_2q6 = s_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_m_2q4_p_q5 = c_q2_p_q3_m_2q4 * c5 - s_q2_p_q3_m_2q4 * s5;
-        let s_q2_p_q3_m_2q4_p_q5 = s_q2_p_q3_m_2q4 * c5 + c_q2_p_q3_m_2q4 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5 = c_q2_p_q3_m_2q4_p_q5 * c5
-            - s_q2_p_q3_m_2q4_p_q5 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5 = s_q2_p_q3_m_2q4_p_q5 * c5
-            + c_q2_p_q3_m_2q4_p_q5 * s5;
-        let c_q2_p_q3_m_2q4_p_2q5_p_2q6 = c_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_m_2q4_p_2q5_p_2q6 = s_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-        let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-        let c_q2_p_q3_m_q4_m_2q5 = c_q2_p_q3_m_q4_m_q5 * c5 + s_q2_p_q3_m_q4_m_q5 * s5;
-        let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-        let c_q2_p_q3_m_q4_m_2q5_m_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            + s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            - c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_m_2q6 = c_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_m_2q6 = s_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-            - s_q2_p_q3_m_q4_m_2q5 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-            + c_q2_p_q3_m_q4_m_2q5 * s6;
-        let c_q2_p_q3_m_q4_m_2q5_p_2q6 = c_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q5_p_2q6 = s_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_m_q6 = c_q3_m_q4_m_q5_m_q6 * c2
-            - s_q3_m_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q5_m_q6 = s_q3_m_q4_m_q5_m_q6 * c2
-            + c_q3_m_q4_m_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q4_m_q5_m_2q6 = c_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            + s_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_m_2q6 = s_q2_p_q3_m_q4_m_q5_m_q6 * c6
-            - c_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q5_p_q6 = c_q3_m_q4_m_q5_p_q6 * c2
-            - s_q3_m_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q5_p_q6 = s_q3_m_q4_m_q5_p_q6 * c2
-            + c_q3_m_q4_m_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q4_m_q5_p_2q6 = c_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            - s_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q4_m_q5_p_2q6 = s_q2_p_q3_m_q4_m_q5_p_q6 * c6
-            + c_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-        let c_q2_p_q3_m_q4_m_q6 = c_q3_m_q4_m_q6 * c2 - s_q3_m_q4_m_q6 * s2;
-        let s_q2_p_q3_m_q4_m_q6 = s_q3_m_q4_m_q6 * c2 + c_q3_m_q4_m_q6 * s2;
-        let c_q2_p_q3_m_q4_m_2q6 = c_q2_p_q3_m_q4_m_q6 * c6 + s_q2_p_q3_m_q4_m_q6 * s6;
-        let s_q2_p_q3_m_q4_m_2q6 = s_q2_p_q3_m_q4_m_q6 * c6 - c_q2_p_q3_m_q4_m_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q6 = c_q3_m_q4_p_q6 * c2 - s_q3_m_q4_p_q6 * s2;
-        let s_q2_p_q3_m_q4_p_q6 = s_q3_m_q4_p_q6 * c2 + c_q3_m_q4_p_q6 * s2;
-        let c_q2_p_q3_m_q4_p_2q6 = c_q2_p_q3_m_q4_p_q6 * c6 - s_q2_p_q3_m_q4_p_q6 * s6;
-        let s_q2_p_q3_m_q4_p_2q6 = s_q2_p_q3_m_q4_p_q6 * c6 + c_q2_p_q3_m_q4_p_q6 * s6;
-        let c_q2_p_q3_m_q4_p_q5_m_2q6 = c_q2_p_q3_m_q4_m_2q6 * c5
-            - s_q2_p_q3_m_q4_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_m_2q6 = s_q2_p_q3_m_q4_m_2q6 * c5
-            + c_q2_p_q3_m_q4_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_q5_m_q6 = c_q3_m_q4_p_q5_m_q6 * c2
-            - s_q3_m_q4_p_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q4_p_q5_m_q6 = s_q3_m_q4_p_q5_m_q6 * c2
-            + c_q3_m_q4_p_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-        let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-        let c_q2_p_q3_m_q4_p_q5_p_q6 = c_q3_m_q4_p_q5_p_q6 * c2
-            - s_q3_m_q4_p_q5_p_q6 * s2;
-        let s_q2_p_q3_m_q4_p_q5_p_q6 = s_q3_m_q4_p_q5_p_q6 * c2
-            + c_q3_m_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q4_p_q5_p_2q6 = c_q2_p_q3_m_q4_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_q5_p_2q6 = s_q2_p_q3_m_q4_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_m_2q6 = c_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_m_2q6 = s_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_m_q4_p_2q5 = c_q2_p_q3_m_q4_p_q5 * c5 - s_q2_p_q3_m_q4_p_q5 * s5;
-        let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-        let c_q2_p_q3_m_q4_p_2q5_p_2q6 = c_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            - s_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_m_q4_p_2q5_p_2q6 = s_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-            + c_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-        let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-        let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-        let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-        let c_q2_p_q3_m_2q5_m_q6 = c_q2_p_q3_m_2q5 * c6 + s_q2_p_q3_m_2q5 * s6;
-        let s_q2_p_q3_m_2q5_m_q6 = s_q2_p_q3_m_2q5 * c6 - c_q2_p_q3_m_2q5 * s6;
-        let c_q2_p_q3_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_q6 * c6
-            + s_q2_p_q3_m_2q5_m_q6 * s6;
-        let s_q2_p_q3_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_q6 * c6
-            - c_q2_p_q3_m_2q5_m_q6 * s6;
-        let c_q2_p_q3_m_2q5_p_q6 = c_q2_p_q3_m_2q5 * c6 - s_q2_p_q3_m_2q5 * s6;
-        let s_q2_p_q3_m_2q5_p_q6 = s_q2_p_q3_m_2q5 * c6 + c_q2_p_q3_m_2q5 * s6;
-        let c_q2_p_q3_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_q6 * c6
-            - s_q2_p_q3_m_2q5_p_q6 * s6;
-        let s_q2_p_q3_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_q6 * c6
-            + c_q2_p_q3_m_2q5_p_q6 * s6;
-        let c_q2_p_q3_m_q5_m_q6 = c_q3_m_q5_m_q6 * c2 - s_q3_m_q5_m_q6 * s2;
-        let s_q2_p_q3_m_q5_m_q6 = s_q3_m_q5_m_q6 * c2 + c_q3_m_q5_m_q6 * s2;
-        let c_q2_p_q3_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_q6 * c6 + s_q2_p_q3_m_q5_m_q6 * s6;
-        let s_q2_p_q3_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_q6 * c6 - c_q2_p_q3_m_q5_m_q6 * s6;
-        let c_q2_p_q3_m_q5_p_q6 = c_q3_m_q5_p_q6 * c2 - s_q3_m_q5_p_q6 * s2;
-        let s_q2_p_q3_m_q5_p_q6 = s_q3_m_q5_p_q6 * c2 + c_q3_m_q5_p_q6 * s2;
-        let c_q2_p_q3_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_q6 * c6 - s_q2_p_q3_m_q5_p_q6 * s6;
-        let s_q2_p_q3_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_q6 * c6 + c_q2_p_q3_m_q5_p_q6 * s6;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_m_q6 = c_q2_p_q3 * c6 + s_q2_p_q3 * s6;
-        let s_q2_p_q3_m_q6 = s_q2_p_q3 * c6 - c_q2_p_q3 * s6;
-        let c_q2_p_q3_m_2q6 = c_q2_p_q3_m_q6 * c6 + s_q2_p_q3_m_q6 * s6;
-        let s_q2_p_q3_m_2q6 = s_q2_p_q3_m_q6 * c6 - c_q2_p_q3_m_q6 * s6;
-        let c_q2_p_q3_p_q6 = c_q2_p_q3 * c6 - s_q2_p_q3 * s6;
-        let s_q2_p_q3_p_q6 = s_q2_p_q3 * c6 + c_q2_p_q3 * s6;
-        let c_q2_p_q3_p_2q6 = c_q2_p_q3_p_q6 * c6 - s_q2_p_q3_p_q6 * s6;
-        let s_q2_p_q3_p_2q6 = s_q2_p_q3_p_q6 * c6 + c_q2_p_q3_p_q6 * s6;
-        let c_q2_p_q3_p_q5_m_2q6 = c_q2_p_q3_m_2q6 * c5 - s_q2_p_q3_m_2q6 * s5;
-        let s_q2_p_q3_p_q5_m_2q6 = s_q2_p_q3_m_2q6 * c5 + c_q2_p_q3_m_2q6 * s5;
-        let c_q2_p_q3_p_q5_m_q6 = c_q3_p_q5_m_q6 * c2 - s_q3_p_q5_m_q6 * s2;
-        let s_q2_p_q3_p_q5_m_q6 = s_q3_p_q5_m_q6 * c2 + c_q3_p_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-        let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-        let c_q2_p_q3_p_q5_p_q6 = c_q3_p_q5_p_q6 * c2 - s_q3_p_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q5_p_q6 = s_q3_p_q5_p_q6 * c2 + c_q3_p_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q5_p_2q6 = c_q2_p_q3_p_2q6 * c5 - s_q2_p_q3_p_2q6 * s5;
-        let s_q2_p_q3_p_q5_p_2q6 = s_q2_p_q3_p_2q6 * c5 + c_q2_p_q3_p_2q6 * s5;
-        let c_q2_p_q3_p_2q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c5
-            - s_q2_p_q3_p_q5_m_2q6 * s5;
-        let s_q2_p_q3_p_2q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c5
-            + c_q2_p_q3_p_q5_m_2q6 * s5;
-        let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-        let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-        let c_q2_p_q3_p_2q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c5
-            - s_q2_p_q3_p_q5_p_2q6 * s5;
-        let s_q2_p_q3_p_2q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c5
-            + c_q2_p_q3_p_q5_p_2q6 * s5;
-        let c_q2_p_q3_p_q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_2q6 * c4
-            - s_q2_p_q3_m_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_2q6 * c4
-            + c_q2_p_q3_m_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_m_2q5 * c4 - s_q2_p_q3_m_2q5 * s4;
-        let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-        let c_q2_p_q3_p_q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_2q6 * c4
-            - s_q2_p_q3_m_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_2q6 * c4
-            + c_q2_p_q3_m_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_2q6 * c4
-            - s_q2_p_q3_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_2q6 * c4
-            + c_q2_p_q3_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q5_m_q6 = c_q3_p_q4_m_q5_m_q6 * c2
-            - s_q3_p_q4_m_q5_m_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q5_m_q6 = s_q3_p_q4_m_q5_m_q6 * c2
-            + c_q3_p_q4_m_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_q6 = c_q3_p_q4_m_q5_p_q6 * c2
-            - s_q3_p_q4_m_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q5_p_q6 = s_q3_p_q4_m_q5_p_q6 * c2
-            + c_q3_p_q4_m_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_2q6 * c4
-            - s_q2_p_q3_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_2q6 * c4
-            + c_q2_p_q3_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_2q6 = c_q2_p_q3_m_2q6 * c4 - s_q2_p_q3_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_m_2q6 = s_q2_p_q3_m_2q6 * c4 + c_q2_p_q3_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_m_q6 = c_q3_p_q4_m_q6 * c2 - s_q3_p_q4_m_q6 * s2;
-        let s_q2_p_q3_p_q4_m_q6 = s_q3_p_q4_m_q6 * c2 + c_q3_p_q4_m_q6 * s2;
-        let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-        let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let c_q2_p_q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c2 - s_q3_p_q4_p_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q6 = s_q3_p_q4_p_q6 * c2 + c_q3_p_q4_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_2q6 = c_q2_p_q3_p_2q6 * c4 - s_q2_p_q3_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q6 = s_q2_p_q3_p_2q6 * c4 + c_q2_p_q3_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_q5_m_q6 = c_q3_p_q4_p_q5_m_q6 * c2
-            - s_q3_p_q4_p_q5_m_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q5_m_q6 = s_q3_p_q4_p_q5_m_q6 * c2
-            + c_q3_p_q4_p_q5_m_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_q6 = c_q3_p_q4_p_q5_p_q6 * c2
-            - s_q3_p_q4_p_q5_p_q6 * s2;
-        let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c2
-            + c_q3_p_q4_p_q5_p_q6 * s2;
-        let c_q2_p_q3_p_q4_p_q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_m_2q6 = c_q2_p_q3_p_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q5_m_2q6 = s_q2_p_q3_p_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_2q5 * c4 - s_q2_p_q3_p_2q5 * s4;
-        let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-        let c_q2_p_q3_p_q4_p_2q5_p_2q6 = c_q2_p_q3_p_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_q4_p_2q5_p_2q6 = s_q2_p_q3_p_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5_m_2q6 = c_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5_m_2q6 = s_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5 = c_q2_p_q3_p_q4_m_2q5 * c4
-            - s_q2_p_q3_p_q4_m_2q5 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4
-            + c_q2_p_q3_p_q4_m_2q5 * s4;
-        let c_q2_p_q3_p_2q4_m_2q5_p_2q6 = c_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q5_p_2q6 = s_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_m_2q6 = c_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_m_2q6 = s_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_q5_p_2q6 = c_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_q5_p_2q6 = s_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_m_2q6 = c_q2_p_q3_p_q4_m_2q6 * c4
-            - s_q2_p_q3_p_q4_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_m_2q6 = s_q2_p_q3_p_q4_m_2q6 * c4
-            + c_q2_p_q3_p_q4_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4 = c_q2_p_q3_p_q4 * c4 - s_q2_p_q3_p_q4 * s4;
-        let s_q2_p_q3_p_2q4 = s_q2_p_q3_p_q4 * c4 + c_q2_p_q3_p_q4 * s4;
-        let c_q2_p_q3_p_2q4_p_2q6 = c_q2_p_q3_p_q4_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q6 = s_q2_p_q3_p_q4_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_m_2q6 = s_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_q5_p_2q6 = c_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_q5_p_2q6 = s_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5_m_2q6 = c_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5_m_2q6 = s_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5 = c_q2_p_q3_p_q4_p_2q5 * c4
-            - s_q2_p_q3_p_q4_p_2q5 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5 = s_q2_p_q3_p_q4_p_2q5 * c4
-            + c_q2_p_q3_p_q4_p_2q5 * s4;
-        let c_q2_p_q3_p_2q4_p_2q5_p_2q6 = c_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-            - s_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-        let s_q2_p_q3_p_2q4_p_2q5_p_2q6 = s_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-            + c_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-        let c_2q2 = c2 * c2 - s2 * s2;
-        let s_2q2 = s2 * c2 + c2 * s2;
-        let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
-        let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
-        let c_2q2_p_q3_m_q4_p_q5 = c_q2_p_q3_m_q4_p_q5 * c2 - s_q2_p_q3_m_q4_p_q5 * s2;
-        let s_2q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4_p_q5 * c2 + c_q2_p_q3_m_q4_p_q5 * s2;
-        let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-        let s_2q2_p_q3_m_q5 = s_q2_p_q3_m_q5 * c2 + c_q2_p_q3_m_q5 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-        let s_2q2_p_q3_p_q5 = s_q2_p_q3_p_q5 * c2 + c_q2_p_q3_p_q5 * s2;
-        let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-        let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-        let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-        let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-        let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-        let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-        let c_2q2_p_2q3_m_q4 = c_2q2_p_2q3 * c4 + s_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_m_q4 = s_2q2_p_2q3 * c4 - c_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_m_2q4 = s_2q2_p_2q3_m_q4 * c4 - c_2q2_p_2q3_m_q4 * s4;
-        let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3
-            - s_2q2_p_q3_m_q4_m_q5 * s3;
-        let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3
-            + c_2q2_p_q3_m_q4_m_q5 * s3;
-        let c_2q2_p_2q3_m_q4_m_2q5 = c_2q2_p_2q3_m_q4_m_q5 * c5
-            + s_2q2_p_2q3_m_q4_m_q5 * s5;
-        let s_2q2_p_2q3_m_q4_m_2q5 = s_2q2_p_2q3_m_q4_m_q5 * c5
-            - c_2q2_p_2q3_m_q4_m_q5 * s5;
-        let c_2q2_p_2q3_m_q4_p_q5 = c_2q2_p_q3_m_q4_p_q5 * c3
-            - s_2q2_p_q3_m_q4_p_q5 * s3;
-        let s_2q2_p_2q3_m_q4_p_q5 = s_2q2_p_q3_m_q4_p_q5 * c3
-            + c_2q2_p_q3_m_q4_p_q5 * s3;
-        let c_2q2_p_2q3_m_q4_p_2q5 = c_2q2_p_2q3_m_q4_p_q5 * c5
-            - s_2q2_p_2q3_m_q4_p_q5 * s5;
-        let s_2q2_p_2q3_m_q4_p_2q5 = s_2q2_p_2q3_m_q4_p_q5 * c5
-            + c_2q2_p_2q3_m_q4_p_q5 * s5;
-        let c_2q2_p_2q3_m_q5 = c_2q2_p_q3_m_q5 * c3 - s_2q2_p_q3_m_q5 * s3;
-        let s_2q2_p_2q3_m_q5 = s_2q2_p_q3_m_q5 * c3 + c_2q2_p_q3_m_q5 * s3;
-        let c_2q2_p_2q3_m_2q5 = c_2q2_p_2q3_m_q5 * c5 + s_2q2_p_2q3_m_q5 * s5;
-        let s_2q2_p_2q3_m_2q5 = s_2q2_p_2q3_m_q5 * c5 - c_2q2_p_2q3_m_q5 * s5;
-        let c_2q2_p_2q3_m_q6 = c_2q2_p_2q3 * c6 + s_2q2_p_2q3 * s6;
-        let s_2q2_p_2q3_m_q6 = s_2q2_p_2q3 * c6 - c_2q2_p_2q3 * s6;
-        let c_2q2_p_2q3_m_2q6 = c_2q2_p_2q3_m_q6 * c6 + s_2q2_p_2q3_m_q6 * s6;
-        let s_2q2_p_2q3_m_2q6 = s_2q2_p_2q3_m_q6 * c6 - c_2q2_p_2q3_m_q6 * s6;
-        let c_2q2_p_2q3_p_q6 = c_2q2_p_2q3 * c6 - s_2q2_p_2q3 * s6;
-        let s_2q2_p_2q3_p_q6 = s_2q2_p_2q3 * c6 + c_2q2_p_2q3 * s6;
-        let c_2q2_p_2q3_p_2q6 = c_2q2_p_2q3_p_q6 * c6 - s_2q2_p_2q3_p_q6 * s6;
-        let s_2q2_p_2q3_p_2q6 = s_2q2_p_2q3_p_q6 * c6 + c_2q2_p_2q3_p_q6 * s6;
-        let c_2q2_p_2q3_p_q5 = c_2q2_p_q3_p_q5 * c3 - s_2q2_p_q3_p_q5 * s3;
-        let s_2q2_p_2q3_p_q5 = s_2q2_p_q3_p_q5 * c3 + c_2q2_p_q3_p_q5 * s3;
-        let c_2q2_p_2q3_p_2q5 = c_2q2_p_2q3_p_q5 * c5 - s_2q2_p_2q3_p_q5 * s5;
-        let s_2q2_p_2q3_p_2q5 = s_2q2_p_2q3_p_q5 * c5 + c_2q2_p_2q3_p_q5 * s5;
-        let c_2q2_p_2q3_p_q4_m_2q5 = c_2q2_p_2q3_m_2q5 * c4 - s_2q2_p_2q3_m_2q5 * s4;
-        let s_2q2_p_2q3_p_q4_m_2q5 = s_2q2_p_2q3_m_2q5 * c4 + c_2q2_p_2q3_m_2q5 * s4;
-        let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3
-            - s_2q2_p_q3_p_q4_m_q5 * s3;
-        let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3
-            + c_2q2_p_q3_p_q4_m_q5 * s3;
-        let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3
-            - s_2q2_p_q3_p_q4_p_q5 * s3;
-        let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3
-            + c_2q2_p_q3_p_q4_p_q5 * s3;
-        let c_2q2_p_2q3_p_q4_p_2q5 = c_2q2_p_2q3_p_2q5 * c4 - s_2q2_p_2q3_p_2q5 * s4;
-        let s_2q2_p_2q3_p_q4_p_2q5 = s_2q2_p_2q3_p_2q5 * c4 + c_2q2_p_2q3_p_2q5 * s4;
-        let c_2q2_p_2q3_p_q4 = c_2q2_p_2q3 * c4 - s_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_p_q4 = s_2q2_p_2q3 * c4 + c_2q2_p_2q3 * s4;
-        let s_2q2_p_2q3_p_2q4 = s_2q2_p_2q3_p_q4 * c4 + c_2q2_p_2q3_p_q4 * s4;
-        let qd1_qd1 = qd1 * qd1;
-        let qd1_qd2 = qd1 * qd2;
-        let qd1_qd3 = qd1 * qd3;
-        let qd1_qd4 = qd1 * qd4;
-        let qd1_qd5 = qd1 * qd5;
-        let qd1_qd6 = qd1 * qd6;
-        let qd2_qd2 = qd2 * qd2;
-        let qd2_qd3 = qd2 * qd3;
-        let qd2_qd4 = qd2 * qd4;
-        let qd2_qd5 = qd2 * qd5;
-        let qd2_qd6 = qd2 * qd6;
-        let qd3_qd3 = qd3 * qd3;
-        let qd3_qd4 = qd3 * qd4;
-        let qd3_qd5 = qd3 * qd5;
-        let qd3_qd6 = qd3 * qd6;
-        let qd4_qd4 = qd4 * qd4;
-        let qd4_qd5 = qd4 * qd5;
-        let qd4_qd6 = qd4 * qd6;
-        let qd5_qd5 = qd5 * qd5;
-        let qd5_qd6 = qd5 * qd6;
-        let m1_1 = 1679.6395 + 70.98125 * c5 + 45.0125 * c_q3_m_q5 + 347.425 * c3
-            + 99.515 * s3 + 45.0125 * c_q3_p_q5 + 1420.5 * c2 + 267.25 * c_q2_p_q3
-            + 76.55 * s_q2_p_q3 + 854.64 * c_2q2 + 45.0125 * c_2q2_p_q3_m_q5
-            + 347.425 * c_2q2_p_q3 + 99.515 * s_2q2_p_q3 + 45.0125 * c_2q2_p_q3_p_q5
-            + 168.27737 * c_2q2_p_2q3;
-        let m2_1_part0 = -22.50625 * s_q2_m_q4_m_q5 + 22.50625 * s_q2_m_q4_p_q5
-            - 47.8 * s2 + 22.50625 * s_q2_p_q4_m_q5 - 22.50625 * s_q2_p_q4_p_q5
-            - 2.1375 * c_q2_p_q3_m_2q4_m_2q5 - 3.778125 * s_q2_p_q3_m_2q4_m_2q5
-            + 1.45 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + 2.175 * c_q2_p_q3_m_2q4_m_2q6 + 3.796875 * s_q2_p_q3_m_2q4_m_2q6
-            - 15.110368 * s_q2_p_q3_m_2q4 - 2.175 * c_q2_p_q3_m_2q4_p_2q6
-            + 3.796875 * s_q2_p_q3_m_2q4_p_2q6 + 1.45 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + 1.45 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 2.1375 * c_q2_p_q3_m_2q4_p_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_p_2q5 - 0.725 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-            - 1.265625 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 4.275 * c_q2_p_q3_m_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_m_q4_m_2q5 + 0.725 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 1.265625 * s_q2_p_q3_m_q4_m_2q5_p_2q6 - 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 0.9521875 * c_q2_p_q3_m_q4_m_q5
-            - 17.745312 * s_q2_p_q3_m_q4_m_q5;
-        let m2_1_part1 = m2_1_part0 - 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            + 17.745312 * s_q2_p_q3_m_q4_p_q5 + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 0.725 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 1.265625 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + 4.275 * c_q2_p_q3_m_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_m_q4_p_2q5 - 0.725 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 1.265625 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 1.62 * c_q2_p_q3 + 2.43 * s_q2_p_q3
-            + 0.725 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - 4.275 * c_q2_p_q3_p_q4_m_2q5 - 7.55625 * s_q2_p_q3_p_q4_m_2q5
-            - 0.725 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_p_q4_p_q5 - 17.745312 * s_q2_p_q3_p_q4_p_q5;
-        let m2_1 = m2_1_part1 + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6 - 0.725 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 1.265625 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 4.275 * c_q2_p_q3_p_q4_p_2q5
-            + 7.55625 * s_q2_p_q3_p_q4_p_2q5 + 0.725 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            - 1.265625 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + 2.1375 * c_q2_p_q3_p_2q4_m_2q5
-            + 3.778125 * s_q2_p_q3_p_2q4_m_2q5 + 1.45 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 2.175 * c_q2_p_q3_p_2q4_m_2q6
-            - 3.796875 * s_q2_p_q3_p_2q4_m_2q6 + 15.110368 * s_q2_p_q3_p_2q4
-            + 2.175 * c_q2_p_q3_p_2q4_p_2q6 - 3.796875 * s_q2_p_q3_p_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-            - 2.1375 * c_q2_p_q3_p_2q4_p_2q5 + 3.778125 * s_q2_p_q3_p_2q4_p_2q5;
-        let m2_2 = 2281.4778 + 141.9625 * c5 + 30.220736 * c_2q4
-            - 45.0125 * c_q3_m_q4_m_q5 + 45.0125 * c_q3_m_q4_p_q5 + 90.025 * c_q3_m_q5
-            + 694.85 * c3 + 199.03 * s3 + 90.025 * c_q3_p_q5 - 45.0125 * c_q3_p_q4_m_q5
-            + 45.0125 * c_q3_p_q4_p_q5;
-        let m3_1_part0 = 0.3625 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_m_2q5_m_2q6 - 2.1375 * c_q2_p_q3_m_2q4_m_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_m_2q5 - 0.3625 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_m_2q5_p_2q6 + 1.45 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 2.175 * c_q2_p_q3_m_2q4_m_2q6
-            + 3.796875 * s_q2_p_q3_m_2q4_m_2q6 - 15.110368 * s_q2_p_q3_m_2q4
-            - 2.175 * c_q2_p_q3_m_2q4_p_2q6 + 3.796875 * s_q2_p_q3_m_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            + 0.3625 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_p_2q5_m_2q6 + 2.1375 * c_q2_p_q3_m_2q4_p_2q5
-            - 3.778125 * s_q2_p_q3_m_2q4_p_2q5 - 0.3625 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-            + 0.6328125 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-            - 0.725 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - 1.265625 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + 4.275 * c_q2_p_q3_m_q4_m_2q5 + 7.55625 * s_q2_p_q3_m_q4_m_2q5
-            + 0.725 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - 1.265625 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6;
-        let m3_1_part1 = m3_1_part0 - 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.020625 * c_q2_p_q3_m_q4_m_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_m_q5_m_q6
-            + 0.9521875 * c_q2_p_q3_m_q4_m_q5 - 17.745312 * s_q2_p_q3_m_q4_m_q5
-            - 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.04125 * c_q2_p_q3_m_q4_m_q6 - 0.76875 * s_q2_p_q3_m_q4_m_q6
-            - 0.1215 * c_q2_p_q3_m_q4 + 0.5625 * s_q2_p_q3_m_q4
-            + 0.04125 * c_q2_p_q3_m_q4_p_q6 - 0.76875 * s_q2_p_q3_m_q4_p_q6
-            + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.020625 * c_q2_p_q3_m_q4_p_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - 0.9521875 * c_q2_p_q3_m_q4_p_q5 + 17.745312 * s_q2_p_q3_m_q4_p_q5
-            + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + 0.725 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + 1.265625 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 4.275 * c_q2_p_q3_m_q4_p_2q5 - 7.55625 * s_q2_p_q3_m_q4_p_2q5
-            - 0.725 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + 1.265625 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 1.62 * c_q2_p_q3 + 2.43 * s_q2_p_q3 + 0.725 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            + 1.265625 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 4.275 * c_q2_p_q3_p_q4_m_2q5;
-        let m3_1_part2 = m3_1_part1 - 7.55625 * s_q2_p_q3_p_q4_m_2q5
-            - 0.725 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + 1.265625 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            + 0.020625 * c_q2_p_q3_p_q4_m_q5_p_q6 - 0.584375 * s_q2_p_q3_p_q4_m_q5_p_q6
-            - 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 + 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + 0.04125 * c_q2_p_q3_p_q4_m_q6 - 0.76875 * s_q2_p_q3_p_q4_m_q6
-            - 0.162 * c_q2_p_q3_p_q4 + 0.5526 * s_q2_p_q3_p_q4
-            + 0.04125 * c_q2_p_q3_p_q4_p_q6 - 0.76875 * s_q2_p_q3_p_q4_p_q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_p_q4_p_q5 - 17.745312 * s_q2_p_q3_p_q4_p_q5
-            + 0.020625 * c_q2_p_q3_p_q4_p_q5_p_q6 - 0.584375 * s_q2_p_q3_p_q4_p_q5_p_q6
-            + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - 0.725 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - 1.265625 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 4.275 * c_q2_p_q3_p_q4_p_2q5 + 7.55625 * s_q2_p_q3_p_q4_p_2q5
-            + 0.725 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - 1.265625 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            - 0.3625 * c_q2_p_q3_p_2q4_m_2q5_m_2q6;
-        let m3_1 = m3_1_part2 - 0.6328125 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-            + 2.1375 * c_q2_p_q3_p_2q4_m_2q5 + 3.778125 * s_q2_p_q3_p_2q4_m_2q5
-            + 0.3625 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_m_2q5_p_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + 1.45 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 2.175 * c_q2_p_q3_p_2q4_m_2q6
-            - 3.796875 * s_q2_p_q3_p_2q4_m_2q6 + 15.110368 * s_q2_p_q3_p_2q4
-            + 2.175 * c_q2_p_q3_p_2q4_p_2q6 - 3.796875 * s_q2_p_q3_p_2q4_p_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + 2.53125 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 1.45 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-            - 0.3625 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_p_2q5_m_2q6 - 2.1375 * c_q2_p_q3_p_2q4_p_2q5
-            + 3.778125 * s_q2_p_q3_p_2q4_p_2q5 + 0.3625 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-            - 0.6328125 * s_q2_p_q3_p_2q4_p_2q5_p_2q6;
-        let m3_2 = 531.02026 + 141.9625 * c5 - 15.1125 * c_2q5 - 8.55 * s_2q5
-            + 30.220736 * c_2q4 - 22.50625 * c_q3_m_q4_m_q5 + 22.50625 * c_q3_m_q4_p_q5
-            + 45.0125 * c_q3_m_q5 + 347.425 * c3 + 99.515 * s3 + 45.0125 * c_q3_p_q5
-            - 22.50625 * c_q3_p_q4_m_q5 + 22.50625 * c_q3_p_q4_p_q5;
-        let m3_3 = 536.87024 - 5.0625 * c_2q6 - 2.9 * s_2q6 + 141.9625 * c5
-            - 15.1125 * c_2q5 - 8.55 * s_2q5 + 7.55625 * c_2q4_m_2q5
-            - 4.275 * s_2q4_m_2q5 + 5.0625 * c_2q4_m_q5_m_2q6 - 2.9 * s_2q4_m_q5_m_2q6
-            - 5.0625 * c_2q4_m_q5_p_2q6 - 2.9 * s_2q4_m_q5_p_2q6 - 7.59375 * c_2q4_m_2q6
-            + 4.35 * s_2q4_m_2q6 + 30.220736 * c_2q4 - 7.59375 * c_2q4_p_2q6
-            - 4.35 * s_2q4_p_2q6 + 5.0625 * c_2q4_p_q5_m_2q6 - 2.9 * s_2q4_p_q5_m_2q6
-            - 5.0625 * c_2q4_p_q5_p_2q6 - 2.9 * s_2q4_p_q5_p_2q6 + 7.55625 * c_2q4_p_2q5
-            + 4.275 * s_2q4_p_2q5;
-        let m4_1 = -17.3125 * s_q4_m_q5 + 17.3125 * s_q4_p_q5 - 22.50625 * s_q2_m_q4_m_q5
-            + 22.50625 * s_q2_m_q4_p_q5 - 22.50625 * s_q2_p_q4_m_q5
-            + 22.50625 * s_q2_p_q4_p_q5 + 4.275 * c_q2_p_q3_m_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_m_q4_m_2q5 + 0.9521875 * c_q2_p_q3_m_q4_m_q5
-            - 17.745312 * s_q2_p_q3_m_q4_m_q5 - 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            + 17.745312 * s_q2_p_q3_m_q4_p_q5 + 4.275 * c_q2_p_q3_m_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_m_q4_p_2q5 - 8.55 * c_q2_p_q3_m_2q5
-            - 15.1125 * s_q2_p_q3_m_2q5 - 2.9 * c_q2_p_q3_m_2q6
-            - 5.0625 * s_q2_p_q3_m_2q6 - 135.675 * s_q2_p_q3 + 2.9 * c_q2_p_q3_p_2q6
-            - 5.0625 * s_q2_p_q3_p_2q6 + 8.55 * c_q2_p_q3_p_2q5
-            - 15.1125 * s_q2_p_q3_p_2q5 + 4.275 * c_q2_p_q3_p_q4_m_2q5
-            + 7.55625 * s_q2_p_q3_p_q4_m_2q5 + 0.9521875 * c_q2_p_q3_p_q4_m_q5
-            - 17.745312 * s_q2_p_q3_p_q4_m_q5 - 0.9521875 * c_q2_p_q3_p_q4_p_q5
-            + 17.745312 * s_q2_p_q3_p_q4_p_q5 + 4.275 * c_q2_p_q3_p_q4_p_2q5
-            - 7.55625 * s_q2_p_q3_p_q4_p_2q5;
-        let m4_2_part0 = -2.53125 * c_q4_m_2q5_m_2q6 + 1.45 * s_q4_m_2q5_m_2q6
-            + 15.1125 * c_q4_m_2q5 - 8.55 * s_q4_m_2q5 - 2.53125 * c_q4_m_2q5_p_2q6
-            - 1.45 * s_q4_m_2q5_p_2q6 + 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            - 35.490623 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6 - 5.0625 * c_q4_m_q5_p_2q6
-            - 2.9 * s_q4_m_q5_p_2q6 + 1.5375 * c_q4_m_q6 - 1.125 * c4 - 0.225 * s4
-            + 1.5375 * c_q4_p_q6 - 5.0625 * c_q4_p_q5_m_2q6 + 2.9 * s_q4_p_q5_m_2q6
-            + 35.490623 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 5.0625 * c_q4_p_q5_p_2q6
-            + 2.9 * s_q4_p_q5_p_2q6 + 2.53125 * c_q4_p_2q5_m_2q6
-            - 1.45 * s_q4_p_2q5_m_2q6 - 15.1125 * c_q4_p_2q5 - 8.55 * s_q4_p_2q5
-            + 2.53125 * c_q4_p_2q5_p_2q6 + 1.45 * s_q4_p_2q5_p_2q6
-            + 22.50625 * c_q3_m_q4_m_q5 - 1.17 * c_q3_m_q4 + 0.234 * s_q3_m_q4
-            - 22.50625 * c_q3_m_q4_p_q5;
-        let m4_2 = m4_2_part0 - 22.50625 * c_q3_p_q4_m_q5 - 1.17 * c_q3_p_q4
-            - 0.234 * s_q3_p_q4 + 22.50625 * c_q3_p_q4_p_q5;
-        let m4_3 = -2.53125 * c_q4_m_2q5_m_2q6 + 1.45 * s_q4_m_2q5_m_2q6
-            + 15.1125 * c_q4_m_2q5 - 8.55 * s_q4_m_2q5 - 2.53125 * c_q4_m_2q5_p_2q6
-            - 1.45 * s_q4_m_2q5_p_2q6 + 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            - 35.490623 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6 - 5.0625 * c_q4_m_q5_p_2q6
-            - 2.9 * s_q4_m_q5_p_2q6 + 1.5375 * c_q4_m_q6 - 1.125 * c4 - 0.225 * s4
-            + 1.5375 * c_q4_p_q6 - 5.0625 * c_q4_p_q5_m_2q6 + 2.9 * s_q4_p_q5_m_2q6
-            + 35.490623 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 5.0625 * c_q4_p_q5_p_2q6
-            + 2.9 * s_q4_p_q5_p_2q6 + 2.53125 * c_q4_p_2q5_m_2q6
-            - 1.45 * s_q4_p_2q5_m_2q6 - 15.1125 * c_q4_p_2q5 - 8.55 * s_q4_p_2q5
-            + 2.53125 * c_q4_p_2q5_p_2q6 + 1.45 * s_q4_p_2q5_p_2q6;
-        let m4_4 = 135.675 + 10.125 * c_2q6 + 5.8 * s_2q6 - 5.0625 * c_2q5_m_2q6
-            + 2.9 * s_2q5_m_2q6 + 30.225 * c_2q5 + 17.1 * s_2q5 - 5.0625 * c_2q5_p_2q6
-            - 2.9 * s_2q5_p_2q6;
-        let m5_1_part0 = 17.3125 * s_q4_m_q5 + 17.3125 * s_q4_p_q5
-            - 22.50625 * s_q2_m_q4_m_q5 - 22.50625 * s_q2_m_q4_p_q5
-            + 22.50625 * s_q2_p_q4_m_q5 + 22.50625 * s_q2_p_q4_p_q5
-            + 1.45 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.53125 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.9521875 * c_q2_p_q3_m_q4_m_q5 - 17.745312 * s_q2_p_q3_m_q4_m_q5
-            + 1.45 * c_q2_p_q3_m_q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 2.9 * c_q2_p_q3_m_q4_m_2q6 + 5.0625 * s_q2_p_q3_m_q4_m_2q6
-            - 75.31687 * s_q2_p_q3_m_q4 - 2.9 * c_q2_p_q3_m_q4_p_2q6
-            + 5.0625 * s_q2_p_q3_m_q4_p_2q6 + 1.45 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 0.9521875 * c_q2_p_q3_m_q4_p_q5
-            - 17.745312 * s_q2_p_q3_m_q4_p_q5 + 1.45 * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_m_q4_p_q5_p_2q6 - 2.9 * c_q2_p_q3_m_q5_m_2q6
-            - 5.0625 * s_q2_p_q3_m_q5_m_2q6 - 2.9 * c_q2_p_q3_m_q5_p_2q6
-            + 5.0625 * s_q2_p_q3_m_q5_p_2q6 + 2.9 * c_q2_p_q3_p_q5_m_2q6
-            + 5.0625 * s_q2_p_q3_p_q5_m_2q6 + 2.9 * c_q2_p_q3_p_q5_p_2q6
-            - 5.0625 * s_q2_p_q3_p_q5_p_2q6 + 1.45 * c_q2_p_q3_p_q4_m_q5_m_2q6;
-        let m5_1 = m5_1_part0 + 2.53125 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.9521875 * c_q2_p_q3_p_q4_m_q5 + 17.745312 * s_q2_p_q3_p_q4_m_q5
-            + 1.45 * c_q2_p_q3_p_q4_m_q5_p_2q6 - 2.53125 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - 2.9 * c_q2_p_q3_p_q4_m_2q6 - 5.0625 * s_q2_p_q3_p_q4_m_2q6
-            + 75.31687 * s_q2_p_q3_p_q4 + 2.9 * c_q2_p_q3_p_q4_p_2q6
-            - 5.0625 * s_q2_p_q3_p_q4_p_2q6 + 1.45 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + 2.53125 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 0.9521875 * c_q2_p_q3_p_q4_p_q5
-            + 17.745312 * s_q2_p_q3_p_q4_p_q5 + 1.45 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 2.53125 * s_q2_p_q3_p_q4_p_q5_p_2q6;
-        let m5_2 = 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            + 35.490623 * c_q4_m_q5 - 5.0625 * c_q4_m_q5_p_2q6 - 2.9 * s_q4_m_q5_p_2q6
-            - 10.125 * c_q4_m_2q6 + 5.8 * s_q4_m_2q6 + 150.63374 * c4
-            - 10.125 * c_q4_p_2q6 - 5.8 * s_q4_p_2q6 + 5.0625 * c_q4_p_q5_m_2q6
-            - 2.9 * s_q4_p_q5_m_2q6 + 35.490623 * c_q4_p_q5 - 5.0625 * c_q4_p_q5_p_2q6
-            - 2.9 * s_q4_p_q5_p_2q6 + 22.50625 * c_q3_m_q4_m_q5
-            + 22.50625 * c_q3_m_q4_p_q5 - 45.0125 * c_q3_m_q5 + 45.0125 * c_q3_p_q5
-            + 22.50625 * c_q3_p_q4_m_q5 + 22.50625 * c_q3_p_q4_p_q5;
-        let m5_3 = 5.0625 * c_q4_m_q5_m_2q6 - 2.9 * s_q4_m_q5_m_2q6
-            + 35.490623 * c_q4_m_q5 - 5.0625 * c_q4_m_q5_p_2q6 - 2.9 * s_q4_m_q5_p_2q6
-            - 10.125 * c_q4_m_2q6 + 5.8 * s_q4_m_2q6 + 150.63374 * c4
-            - 10.125 * c_q4_p_2q6 - 5.8 * s_q4_p_2q6 + 5.0625 * c_q4_p_q5_m_2q6
-            - 2.9 * s_q4_p_q5_m_2q6 + 35.490623 * c_q4_p_q5 - 5.0625 * c_q4_p_q5_p_2q6
-            - 2.9 * s_q4_p_q5_p_2q6;
-        let m5_4 = -10.125 * c_q5_m_2q6 + 5.8 * s_q5_m_2q6 + 0.8 * c_q5_m_q6
-            + 0.8 * c_q5_p_q6 + 10.125 * c_q5_p_2q6 + 5.8 * s_q5_p_2q6;
-        let m5_5 = 150.63374 - 20.25 * c_2q6 - 11.6 * s_2q6;
-        let m6_1_part0 = 0.375 * s_q4_m_q5_m_q6 + 0.375 * s_q4_m_q5_p_q6
-            - 0.75 * s_q4_m_q6 + 0.75 * s_q4_p_q6 + 0.375 * s_q4_p_q5_m_q6
-            + 0.375 * s_q4_p_q5_p_q6 - 0.4875 * s_q2_m_q4_m_q5_m_q6
-            - 0.4875 * s_q2_m_q4_m_q5_p_q6 - 0.975 * s_q2_m_q4_m_q6
-            + 0.975 * s_q2_m_q4_p_q6 - 0.4875 * s_q2_m_q4_p_q5_m_q6
-            - 0.4875 * s_q2_m_q4_p_q5_p_q6 + 0.4875 * s_q2_p_q4_m_q5_m_q6
-            + 0.4875 * s_q2_p_q4_m_q5_p_q6 - 0.975 * s_q2_p_q4_m_q6
-            + 0.975 * s_q2_p_q4_p_q6 + 0.4875 * s_q2_p_q4_p_q5_m_q6
-            + 0.4875 * s_q2_p_q4_p_q5_p_q6 + 0.020625 * c_q2_p_q3_m_q4_m_q5_m_q6
-            - 0.584375 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * s_q2_p_q3_m_q4_m_q5
-            + 0.04125 * c_q2_p_q3_m_q4_m_q6 - 1.16875 * s_q2_p_q3_m_q4_m_q6
-            - 0.04125 * c_q2_p_q3_m_q4_p_q6 + 0.36875 * s_q2_p_q3_m_q4_p_q6
-            + 0.020625 * c_q2_p_q3_m_q4_p_q5_m_q6 - 0.584375 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - 5.85 * s_q2_p_q3_m_q4_p_q5 + 0.4 * s_q2_p_q3_m_q5_m_q6
-            - 11.7 * s_q2_p_q3_m_q5 - 0.4 * s_q2_p_q3_m_q5_p_q6
-            - 0.4 * s_q2_p_q3_p_q5_m_q6;
-        let m6_1 = m6_1_part0 - 11.7 * s_q2_p_q3_p_q5 + 0.4 * s_q2_p_q3_p_q5_p_q6
-            + 5.85 * s_q2_p_q3_p_q4_m_q5 - 0.020625 * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 0.584375 * s_q2_p_q3_p_q4_m_q5_p_q6 + 0.04125 * c_q2_p_q3_p_q4_m_q6
-            - 0.36875 * s_q2_p_q3_p_q4_m_q6 - 0.04125 * c_q2_p_q3_p_q4_p_q6
-            + 1.16875 * s_q2_p_q3_p_q4_p_q6 - 5.85 * s_q2_p_q3_p_q4_p_q5
-            - 0.020625 * c_q2_p_q3_p_q4_p_q5_p_q6 + 0.584375 * s_q2_p_q3_p_q4_p_q5_p_q6;
-        let m6_2 = 0.36875 * c_q4_m_q5_m_q6 + 11.7 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6
-            - 0.7375 * c_q4_m_q6 + 2.3375 * c_q4_p_q6 + 0.36875 * c_q4_p_q5_m_q6
-            - 11.7 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6 + 0.4875 * c_q3_m_q4_m_q5_m_q6
-            + 0.4875 * c_q3_m_q4_m_q5_p_q6 + 0.975 * c_q3_m_q4_m_q6
-            - 0.975 * c_q3_m_q4_p_q6 + 0.4875 * c_q3_m_q4_p_q5_m_q6
-            + 0.4875 * c_q3_m_q4_p_q5_p_q6 - 0.975 * c_q3_m_q5_m_q6
-            - 0.975 * c_q3_m_q5_p_q6 + 0.975 * c_q3_p_q5_m_q6 + 0.975 * c_q3_p_q5_p_q6
-            + 0.4875 * c_q3_p_q4_m_q5_m_q6 + 0.4875 * c_q3_p_q4_m_q5_p_q6
-            - 0.975 * c_q3_p_q4_m_q6 + 0.975 * c_q3_p_q4_p_q6
-            + 0.4875 * c_q3_p_q4_p_q5_m_q6 + 0.4875 * c_q3_p_q4_p_q5_p_q6;
-        let m6_3 = 0.36875 * c_q4_m_q5_m_q6 + 11.7 * c_q4_m_q5 + 1.16875 * c_q4_m_q5_p_q6
-            - 0.7375 * c_q4_m_q6 + 2.3375 * c_q4_p_q6 + 0.36875 * c_q4_p_q5_m_q6
-            - 11.7 * c_q4_p_q5 + 1.16875 * c_q4_p_q5_p_q6;
-        let m6_4 = 0.8 * c_q5_m_q6 + 23.4 * c5 - 0.8 * c_q5_p_q6;
-        let m6_5 = 1.6 * c6;
-        let m6_6 = 23.4;
-        let h1 = qd5_qd6
-            * (-5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 5.85 * c_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q4_m_2q6
-                + 5.8 * s_q2_p_q3_m_q4_m_2q6 + 10.125 * c_q2_p_q3_m_q4_p_2q6
-                + 5.8 * s_q2_p_q3_m_q4_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 10.125 * c_q2_p_q3_m_q5_m_2q6 - 5.8 * s_q2_p_q3_m_q5_m_2q6
-                + 11.7 * c_q2_p_q3_m_q5 + 10.125 * c_q2_p_q3_m_q5_p_2q6
-                + 5.8 * s_q2_p_q3_m_q5_p_2q6 - 10.125 * c_q2_p_q3_p_q5_m_2q6
-                + 5.8 * s_q2_p_q3_p_q5_m_2q6 - 11.7 * c_q2_p_q3_p_q5
-                - 10.125 * c_q2_p_q3_p_q5_p_2q6 - 5.8 * s_q2_p_q3_p_q5_p_2q6
-                - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 5.85 * c_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_p_q4_m_2q6
-                - 5.8 * s_q2_p_q3_p_q4_m_2q6 - 10.125 * c_q2_p_q3_p_q4_p_2q6
-                - 5.8 * s_q2_p_q3_p_q4_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd5_qd5
-                * (-17.3125 * c_q4_m_q5 + 17.3125 * c_q4_p_q5 + 22.50625 * c_q2_m_q4_m_q5
-                    - 22.50625 * c_q2_m_q4_p_q5 - 22.50625 * c_q2_p_q4_m_q5
-                    + 22.50625 * c_q2_p_q4_p_q5 - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q5_m_2q6 - 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd4_qd6
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 10.125 * c_q2_p_q3_m_2q6
-                    - 5.8 * s_q2_p_q3_m_2q6 - 10.125 * c_q2_p_q3_p_2q6
-                    - 5.8 * s_q2_p_q3_p_2q6 - 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_m_2q6 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd5
-                * (34.625 * c_q4_m_q5 + 34.625 * c_q4_p_q5 + 45.0125 * c_q2_m_q4_m_q5
-                    + 45.0125 * c_q2_m_q4_p_q5 + 45.0125 * c_q2_p_q4_m_q5
-                    + 45.0125 * c_q2_p_q4_p_q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_2q6 + 75.31687 * c_q2_p_q3_m_q4
-                    - 5.0625 * c_q2_p_q3_m_q4_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_m_q4_p_q5 + 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 30.225 * c_q2_p_q3_m_2q5
-                    - 17.1 * s_q2_p_q3_m_2q5 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 30.225 * c_q2_p_q3_p_2q5
-                    - 17.1 * s_q2_p_q3_p_2q5 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd4_qd4
-                * (-17.3125 * c_q4_m_q5 + 17.3125 * c_q4_p_q5 + 22.50625 * c_q2_m_q4_m_q5
-                    - 22.50625 * c_q2_m_q4_p_q5 - 22.50625 * c_q2_p_q4_m_q5
-                    + 22.50625 * c_q2_p_q4_p_q5 + 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd3_qd6
-                * (-5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    - 11.7 * c_q2_p_q3_p_q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_p_2q6 - 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd3_qd5
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_2q6 + 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd3_qd4
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 30.220736 * c_q2_p_q3_m_2q4
-                    - 7.59375 * c_q2_p_q3_m_2q4_p_2q6 - 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_2q4_p_2q5 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 135.675 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    + 7.55625 * c_q2_p_q3_p_2q4_m_2q5 - 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd3_qd3
-                * (-3.778125 * c_q2_p_q3_m_2q4_m_2q5 + 2.1375 * s_q2_p_q3_m_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 3.796875 * c_q2_p_q3_m_2q4_m_2q6 - 2.175 * s_q2_p_q3_m_2q4_m_2q6
-                    - 15.110368 * c_q2_p_q3_m_2q4 + 3.796875 * c_q2_p_q3_m_2q4_p_2q6
-                    + 2.175 * s_q2_p_q3_m_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 3.778125 * c_q2_p_q3_m_2q4_p_2q5 - 2.1375 * s_q2_p_q3_m_2q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_m_2q5 - 2.1375 * s_q2_p_q3_p_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 3.796875 * c_q2_p_q3_p_2q4_m_2q6 + 2.175 * s_q2_p_q3_p_2q4_m_2q6
-                    + 15.110368 * c_q2_p_q3_p_2q4 - 3.796875 * c_q2_p_q3_p_2q4_p_2q6
-                    - 2.175 * s_q2_p_q3_p_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_p_2q5 + 2.1375 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd6
-                * (-5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    - 11.7 * c_q2_p_q3_p_q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_p_2q6 - 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd2_qd5
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_2q6 + 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd4
-                * (7.55625 * c_q2_p_q3_m_2q4_m_2q5 - 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_m_2q6 + 30.220736 * c_q2_p_q3_m_2q4
-                    - 7.59375 * c_q2_p_q3_m_2q4_p_2q6 - 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_m_2q4_p_2q5 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 135.675 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    + 7.55625 * c_q2_p_q3_p_2q4_m_2q5 - 4.275 * s_q2_p_q3_p_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd3
-                * (-7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 30.220736 * c_q2_p_q3_m_2q4
-                    + 7.59375 * c_q2_p_q3_m_2q4_p_2q6 + 4.35 * s_q2_p_q3_m_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_p_q5 - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5 - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    - 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 30.220736 * c_q2_p_q3_p_2q4
-                    - 7.59375 * c_q2_p_q3_p_2q4_p_2q6 - 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + 7.55625 * c_q2_p_q3_p_2q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd2_qd2
-                * (-22.50625 * c_q2_m_q4_m_q5 + 22.50625 * c_q2_m_q4_p_q5 - 47.8 * c2
-                    + 22.50625 * c_q2_p_q4_m_q5 - 22.50625 * c_q2_p_q4_p_q5
-                    - 3.778125 * c_q2_p_q3_m_2q4_m_2q5 + 2.1375 * s_q2_p_q3_m_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 3.796875 * c_q2_p_q3_m_2q4_m_2q6 - 2.175 * s_q2_p_q3_m_2q4_m_2q6
-                    - 15.110368 * c_q2_p_q3_m_2q4 + 3.796875 * c_q2_p_q3_m_2q4_p_2q6
-                    + 2.175 * s_q2_p_q3_m_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 3.778125 * c_q2_p_q3_m_2q4_p_2q5 - 2.1375 * s_q2_p_q3_m_2q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 7.55625 * c_q2_p_q3_m_q4_m_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_m_2q5
-                    - 1.265625 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 17.745312 * c_q2_p_q3_m_q4_m_q5
-                    - 0.9521875 * s_q2_p_q3_m_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 17.745312 * c_q2_p_q3_m_q4_p_q5
-                    + 0.9521875 * s_q2_p_q3_m_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 7.55625 * c_q2_p_q3_m_q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_q4_p_2q5
-                    + 1.265625 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 7.55625 * c_q2_p_q3_p_q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_m_2q5
-                    + 1.265625 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 17.745312 * c_q2_p_q3_p_q4_m_q5
-                    + 0.9521875 * s_q2_p_q3_p_q4_m_q5
-                    + 2.53125 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 17.745312 * c_q2_p_q3_p_q4_p_q5
-                    - 0.9521875 * s_q2_p_q3_p_q4_p_q5
-                    - 2.53125 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 0.725 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + 7.55625 * c_q2_p_q3_p_q4_p_2q5
-                    + 4.275 * s_q2_p_q3_p_q4_p_2q5
-                    - 1.265625 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 0.725 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_m_2q5 - 2.1375 * s_q2_p_q3_p_2q4_m_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                    - 3.796875 * c_q2_p_q3_p_2q4_m_2q6 + 2.175 * s_q2_p_q3_p_2q4_m_2q6
-                    + 15.110368 * c_q2_p_q3_p_2q4 - 3.796875 * c_q2_p_q3_p_2q4_p_2q6
-                    - 2.175 * s_q2_p_q3_p_2q4_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 3.778125 * c_q2_p_q3_p_2q4_p_2q5 + 2.1375 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd5
-                * (-70.98125 * s5 - 1.904375 * c_q4_m_q5 - 1.904375 * c_q4_p_q5
-                    - 22.50625 * s_q3_m_q4_m_q5 - 22.50625 * s_q3_m_q4_p_q5
-                    + 45.0125 * s_q3_m_q5 - 45.0125 * s_q3_p_q5
-                    - 22.50625 * s_q3_p_q4_m_q5 - 22.50625 * s_q3_p_q4_p_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_m_q5 - 17.3125 * s_q2_p_q3_m_q4_p_q5
-                    + 34.625 * s_q2_p_q3_m_q5 - 34.625 * s_q2_p_q3_p_q5
-                    - 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 22.50625 * s_2q2_p_q3_m_q4_m_q5 - 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    + 45.0125 * s_2q2_p_q3_m_q5 - 45.0125 * s_2q2_p_q3_p_q5
-                    - 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    + 8.55 * c_2q2_p_2q3_m_q4_m_2q5 + 15.1125 * s_2q2_p_2q3_m_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 - 12.825 * c_2q2_p_2q3_m_2q5
-                    - 22.66875 * s_2q2_p_2q3_m_2q5 - 1.904375 * c_2q2_p_2q3_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q5 + 1.904375 * c_2q2_p_2q3_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q5 - 12.825 * c_2q2_p_2q3_p_2q5
-                    + 22.66875 * s_2q2_p_2q3_p_2q5 + 8.55 * c_2q2_p_2q3_p_q4_m_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5)
-            + qd1_qd4
-                * (1.904375 * c_q4_m_q5 - 1.904375 * c_q4_p_q5 + 30.220736 * s_2q4
-                    - 22.50625 * s_q3_m_q4_m_q5 + 22.50625 * s_q3_m_q4_p_q5
-                    + 22.50625 * s_q3_p_q4_m_q5 - 22.50625 * s_q3_p_q4_p_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_m_q5 + 17.3125 * s_q2_p_q3_m_q4_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 22.50625 * s_2q2_p_q3_m_q4_m_q5 + 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    + 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    - 15.110368 * s_2q2_p_2q3_m_2q4 + 4.275 * c_2q2_p_2q3_m_q4_m_2q5
-                    + 7.55625 * s_2q2_p_2q3_m_q4_m_2q5
-                    + 0.9521875 * c_2q2_p_2q3_m_q4_m_q5
-                    - 17.745312 * s_2q2_p_2q3_m_q4_m_q5
-                    - 0.9521875 * c_2q2_p_2q3_m_q4_p_q5
-                    + 17.745312 * s_2q2_p_2q3_m_q4_p_q5 + 4.275 * c_2q2_p_2q3_m_q4_p_2q5
-                    - 7.55625 * s_2q2_p_2q3_m_q4_p_2q5 - 4.275 * c_2q2_p_2q3_p_q4_m_2q5
-                    - 7.55625 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 0.9521875 * c_2q2_p_2q3_p_q4_m_q5
-                    + 17.745312 * s_2q2_p_2q3_p_q4_m_q5
-                    + 0.9521875 * c_2q2_p_2q3_p_q4_p_q5
-                    - 17.745312 * s_2q2_p_2q3_p_q4_p_q5 - 4.275 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 7.55625 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4)
-            + qd1_qd3
-                * (22.50625 * s_q3_m_q4_m_q5 - 22.50625 * s_q3_m_q4_p_q5
-                    - 45.0125 * s_q3_m_q5 + 99.515 * c3 - 347.425 * s3
-                    - 45.0125 * s_q3_p_q5 + 22.50625 * s_q3_p_q4_m_q5
-                    - 22.50625 * s_q3_p_q4_p_q5 + 17.3125 * s_q2_p_q3_m_q4_m_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_p_q5 - 34.625 * s_q2_p_q3_m_q5
-                    + 76.55 * c_q2_p_q3 - 267.25 * s_q2_p_q3 - 34.625 * s_q2_p_q3_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    + 22.50625 * s_2q2_p_q3_m_q4_m_q5 - 22.50625 * s_2q2_p_q3_m_q4_p_q5
-                    - 45.0125 * s_2q2_p_q3_m_q5 + 99.515 * c_2q2_p_q3
-                    - 347.425 * s_2q2_p_q3 - 45.0125 * s_2q2_p_q3_p_q5
-                    + 22.50625 * s_2q2_p_q3_p_q4_m_q5 - 22.50625 * s_2q2_p_q3_p_q4_p_q5
-                    + 15.110368 * s_2q2_p_2q3_m_2q4 - 8.55 * c_2q2_p_2q3_m_q4_m_2q5
-                    - 15.1125 * s_2q2_p_2q3_m_q4_m_2q5 - 1.904375 * c_2q2_p_2q3_m_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_m_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 + 12.825 * c_2q2_p_2q3_m_2q5
-                    + 22.66875 * s_2q2_p_2q3_m_2q5 + 3.80875 * c_2q2_p_2q3_m_q5
-                    - 70.98125 * s_2q2_p_2q3_m_q5 - 336.55475 * s_2q2_p_2q3
-                    + 3.80875 * c_2q2_p_2q3_p_q5 - 70.98125 * s_2q2_p_2q3_p_q5
-                    - 12.825 * c_2q2_p_2q3_p_2q5 + 22.66875 * s_2q2_p_2q3_p_2q5
-                    - 8.55 * c_2q2_p_2q3_p_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_p_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_p_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_p_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4)
-            + qd1_qd2
-                * (-1420.5 * s2 + 17.3125 * s_q2_p_q3_m_q4_m_q5
-                    - 17.3125 * s_q2_p_q3_m_q4_p_q5 - 34.625 * s_q2_p_q3_m_q5
-                    + 76.55 * c_q2_p_q3 - 267.25 * s_q2_p_q3 - 34.625 * s_q2_p_q3_p_q5
-                    + 17.3125 * s_q2_p_q3_p_q4_m_q5 - 17.3125 * s_q2_p_q3_p_q4_p_q5
-                    - 1709.28 * s_2q2 + 45.0125 * s_2q2_p_q3_m_q4_m_q5
-                    - 45.0125 * s_2q2_p_q3_m_q4_p_q5 - 90.025 * s_2q2_p_q3_m_q5
-                    + 199.03 * c_2q2_p_q3 - 694.85 * s_2q2_p_q3
-                    - 90.025 * s_2q2_p_q3_p_q5 + 45.0125 * s_2q2_p_q3_p_q4_m_q5
-                    - 45.0125 * s_2q2_p_q3_p_q4_p_q5 + 15.110368 * s_2q2_p_2q3_m_2q4
-                    - 8.55 * c_2q2_p_2q3_m_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_m_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_m_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_m_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_m_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_m_q4_p_q5 - 8.55 * c_2q2_p_2q3_m_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_m_q4_p_2q5 + 12.825 * c_2q2_p_2q3_m_2q5
-                    + 22.66875 * s_2q2_p_2q3_m_2q5 + 3.80875 * c_2q2_p_2q3_m_q5
-                    - 70.98125 * s_2q2_p_2q3_m_q5 - 336.55475 * s_2q2_p_2q3
-                    + 3.80875 * c_2q2_p_2q3_p_q5 - 70.98125 * s_2q2_p_2q3_p_q5
-                    - 12.825 * c_2q2_p_2q3_p_2q5 + 22.66875 * s_2q2_p_2q3_p_2q5
-                    - 8.55 * c_2q2_p_2q3_p_q4_m_2q5 - 15.1125 * s_2q2_p_2q3_p_q4_m_2q5
-                    - 1.904375 * c_2q2_p_2q3_p_q4_m_q5
-                    + 35.490623 * s_2q2_p_2q3_p_q4_m_q5
-                    + 1.904375 * c_2q2_p_2q3_p_q4_p_q5
-                    - 35.490623 * s_2q2_p_2q3_p_q4_p_q5 - 8.55 * c_2q2_p_2q3_p_q4_p_2q5
-                    + 15.1125 * s_2q2_p_2q3_p_q4_p_2q5 + 15.110368 * s_2q2_p_2q3_p_2q4);
-        let h2 = -13935.105 * c2 - 2621.7224 * c_q2_p_q3 - 750.9555 * s_q2_p_q3
-            + qd3_qd3 * (99.515 * c3 - 347.425 * s3)
-            + qd2_qd3 * (199.03 * c3 - 694.85 * s3) + qd1_qd4 * 142.5 * c_q2_p_q3
-            + qd1_qd1
-                * (710.25 * s2 - 38.275 * c_q2_p_q3 + 133.625 * s_q2_p_q3
-                    + 854.64 * s_2q2);
-        let h3 = 169.83563 * c_q2_p_q3_m_q4_m_q5 - 169.83563 * c_q2_p_q3_m_q4_p_q5
-            - 339.67126 * c_q2_p_q3_m_q5 - 2621.7224 * c_q2_p_q3 - 750.9555 * s_q2_p_q3
-            - 339.67126 * c_q2_p_q3_p_q5 + 169.83563 * c_q2_p_q3_p_q4_m_q5
-            - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6 * (11.7 * s_q4_m_q5 + 11.7 * s_q4_p_q5)
-            + qd5_qd5 * (-3.80875 * c5 + 35.490623 * s_q4_m_q5 - 35.490623 * s_q4_p_q5)
-            + qd4_qd6 * (-11.7 * s_q4_m_q5 + 11.7 * s_q4_p_q5)
-            + qd4_qd5
-                * (17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 - 70.98125 * s_q4_m_q5
-                    - 150.63374 * s4 - 70.98125 * s_q4_p_q5 - 17.1 * c_q4_p_2q5
-                    + 30.225 * s_q4_p_2q5)
-            + qd4_qd4
-                * (-8.55 * c_q4_m_2q5 - 15.1125 * s_q4_m_2q5 + 35.490623 * s_q4_m_q5
-                    - 35.490623 * s_q4_p_q5 - 8.55 * c_q4_p_2q5 + 15.1125 * s_q4_p_2q5)
-            + qd3_qd6
-                * (-8.7 * c_2q4_m_2q6 - 15.1875 * s_2q4_m_2q6 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd3_qd5 * (-141.9625 * s5 - 3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5)
-            + qd3_qd4
-                * (3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 - 60.44147 * s_2q4 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd2_qd6
-                * (-8.7 * c_2q4_m_2q6 - 15.1875 * s_2q4_m_2q6 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6)
-            + qd2_qd5 * (-141.9625 * s5 - 3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5)
-            + qd2_qd4
-                * (3.80875 * c_q4_m_q5 - 3.80875 * c_q4_p_q5 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 - 60.44147 * s_2q4 - 8.7 * c_2q4_p_2q6
-                    + 15.1875 * s_2q4_p_2q6) + qd2_qd2 * (-99.515 * c3 + 347.425 * s3)
-            + qd1_qd6
-                * (-5.85 * c_q2_p_q3_m_q4_m_q5 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    + 11.7 * c_q2_p_q3_m_q5 + 11.7 * c_q2_p_q3_p_q5
-                    - 5.85 * c_q2_p_q3_p_q4_m_q5 + 5.85 * c_q2_p_q3_p_q4_p_q5)
-            + qd1_qd5
-                * (35.490623 * c_q2_p_q3_m_q4_m_q5 + 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 35.490623 * c_q2_p_q3_m_q4_p_q5 + 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    - 35.490623 * c_q2_p_q3_p_q4_m_q5 - 1.904375 * s_q2_p_q3_p_q4_m_q5
-                    - 35.490623 * c_q2_p_q3_p_q4_p_q5 - 1.904375 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd4
-                * (35.490623 * c_q2_p_q3_m_q4_m_q5 + 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    - 35.490623 * c_q2_p_q3_m_q4_p_q5 - 1.904375 * s_q2_p_q3_m_q4_p_q5
-                    + 142.5 * c_q2_p_q3 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd1
-                * (-49.7575 * c3 + 173.7125 * s3 - 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_m_q4_p_q5 + 17.3125 * s_q2_p_q3_m_q5
-                    - 38.275 * c_q2_p_q3 + 133.625 * s_q2_p_q3 + 17.3125 * s_q2_p_q3_p_q5
-                    - 8.65625 * s_q2_p_q3_p_q4_m_q5 + 8.65625 * s_q2_p_q3_p_q4_p_q5
-                    - 49.7575 * c_2q2_p_q3 + 173.7125 * s_2q2_p_q3
-                    + 168.27737 * s_2q2_p_2q3);
-        let h4 = -169.83563 * c_q2_p_q3_m_q4_m_q5 - 7.3575 * c_q2_p_q3_m_q4_m_q6
-            + 8.829 * c_q2_p_q3_m_q4 - 7.3575 * c_q2_p_q3_m_q4_p_q6
-            + 169.83563 * c_q2_p_q3_m_q4_p_q5 + 169.83563 * c_q2_p_q3_p_q4_m_q5
-            - 7.3575 * c_q2_p_q3_p_q4_m_q6 + 8.829 * c_q2_p_q3_p_q4
-            - 7.3575 * c_q2_p_q3_p_q4_p_q6 - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6
-                * (-11.6 * c_q5_m_2q6 - 20.25 * s_q5_m_2q6 - 23.4 * s5
-                    + 11.6 * c_q5_p_2q6 - 20.25 * s_q5_p_2q6)
-            + qd5_qd5
-                * (5.8 * c_q5_m_2q6 + 10.125 * s_q5_m_2q6 + 5.8 * c_q5_p_2q6
-                    - 10.125 * s_q5_p_2q6)
-            + qd4_qd6
-                * (11.6 * c_2q6 - 20.25 * s_2q6 - 5.8 * c_2q5_m_2q6
-                    - 10.125 * s_2q5_m_2q6 - 5.8 * c_2q5_p_2q6 + 10.125 * s_2q5_p_2q6)
-            + qd4_qd5
-                * (5.8 * c_2q5_m_2q6 + 10.125 * s_2q5_m_2q6 + 34.2 * c_2q5
-                    - 60.45 * s_2q5 - 5.8 * c_2q5_p_2q6 + 10.125 * s_2q5_p_2q6)
-            + qd3_qd6
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    - 2.9 * c_q4_m_2q5_p_2q6 + 5.0625 * s_q4_m_2q5_p_2q6
-                    + 5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 2.9 * c_q4_p_2q5_p_2q6 - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd5
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    + 17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 + 2.9 * c_q4_m_2q5_p_2q6
-                    - 5.0625 * s_q4_m_2q5_p_2q6 + 5.8 * c_q4_m_q5_m_2q6
-                    + 10.125 * s_q4_m_q5_m_2q6 + 5.8 * c_q4_m_q5_p_2q6
-                    - 10.125 * s_q4_m_q5_p_2q6 - 5.8 * c_q4_m_2q6 - 10.125 * s_q4_m_2q6
-                    + 150.63374 * s4 + 5.8 * c_q4_p_2q6 - 10.125 * s_q4_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 17.1 * c_q4_p_2q5 + 30.225 * s_q4_p_2q5 + 2.9 * c_q4_p_2q5_p_2q6
-                    - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (-1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5 + 4.275 * c_2q4_m_2q5
-                    + 7.55625 * s_2q4_m_2q5 + 2.9 * c_2q4_m_q5_m_2q6
-                    + 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 - 4.35 * c_2q4_m_2q6
-                    - 7.59375 * s_2q4_m_2q6 + 30.220736 * s_2q4 + 4.35 * c_2q4_p_2q6
-                    - 7.59375 * s_2q4_p_2q6 + 2.9 * c_2q4_p_q5_m_2q6
-                    + 5.0625 * s_2q4_p_q5_m_2q6 + 2.9 * c_2q4_p_q5_p_2q6
-                    - 5.0625 * s_2q4_p_q5_p_2q6 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5)
-            + qd2_qd6
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    - 2.9 * c_q4_m_2q5_p_2q6 + 5.0625 * s_q4_m_2q5_p_2q6
-                    + 5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 2.9 * c_q4_p_2q5_p_2q6 - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd5
-                * (-2.9 * c_q4_m_2q5_m_2q6 - 5.0625 * s_q4_m_2q5_m_2q6
-                    + 17.1 * c_q4_m_2q5 + 30.225 * s_q4_m_2q5 + 2.9 * c_q4_m_2q5_p_2q6
-                    - 5.0625 * s_q4_m_2q5_p_2q6 + 5.8 * c_q4_m_q5_m_2q6
-                    + 10.125 * s_q4_m_q5_m_2q6 + 5.8 * c_q4_m_q5_p_2q6
-                    - 10.125 * s_q4_m_q5_p_2q6 - 5.8 * c_q4_m_2q6 - 10.125 * s_q4_m_2q6
-                    + 150.63374 * s4 + 5.8 * c_q4_p_2q6 - 10.125 * s_q4_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6
-                    + 5.8 * c_q4_p_q5_p_2q6 - 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 17.1 * c_q4_p_2q5 + 30.225 * s_q4_p_2q5 + 2.9 * c_q4_p_2q5_p_2q6
-                    - 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (-3.80875 * c_q4_m_q5 + 3.80875 * c_q4_p_q5 + 8.55 * c_2q4_m_2q5
-                    + 15.1125 * s_2q4_m_2q5 + 5.8 * c_2q4_m_q5_m_2q6
-                    + 10.125 * s_2q4_m_q5_m_2q6 + 5.8 * c_2q4_m_q5_p_2q6
-                    - 10.125 * s_2q4_m_q5_p_2q6 - 8.7 * c_2q4_m_2q6
-                    - 15.1875 * s_2q4_m_2q6 + 60.44147 * s_2q4 + 8.7 * c_2q4_p_2q6
-                    - 15.1875 * s_2q4_p_2q6 + 5.8 * c_2q4_p_q5_m_2q6
-                    + 10.125 * s_2q4_p_q5_m_2q6 + 5.8 * c_2q4_p_q5_p_2q6
-                    - 10.125 * s_2q4_p_q5_p_2q6 - 8.55 * c_2q4_p_2q5
-                    + 15.1125 * s_2q4_p_2q5)
-            + qd2_qd2
-                * (-1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5 + 4.275 * c_2q4_m_2q5
-                    + 7.55625 * s_2q4_m_2q5 + 2.9 * c_2q4_m_q5_m_2q6
-                    + 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 - 4.35 * c_2q4_m_2q6
-                    - 7.59375 * s_2q4_m_2q6 + 30.220736 * s_2q4 + 4.35 * c_2q4_p_2q6
-                    - 7.59375 * s_2q4_p_2q6 + 2.9 * c_2q4_p_q5_m_2q6
-                    + 5.0625 * s_2q4_p_q5_m_2q6 + 2.9 * c_2q4_p_q5_p_2q6
-                    - 5.0625 * s_2q4_p_q5_p_2q6 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5 + 22.50625 * s_q3_m_q4_m_q5
-                    - 22.50625 * s_q3_m_q4_p_q5 - 22.50625 * s_q3_p_q4_m_q5
-                    + 22.50625 * s_q3_p_q4_p_q5)
-            + qd1_qd6
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 0.4 * c_q2_p_q3_m_q4_m_q6
-                    - 0.4 * c_q2_p_q3_m_q4_p_q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 10.125 * c_q2_p_q3_m_2q6
-                    - 5.8 * s_q2_p_q3_m_2q6 - 10.125 * c_q2_p_q3_p_2q6
-                    - 5.8 * s_q2_p_q3_p_2q6 - 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_m_2q6 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 0.4 * c_q2_p_q3_p_q4_m_q6
-                    - 0.4 * c_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd5
-                * (2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_m_2q5 + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 75.31687 * c_q2_p_q3_m_q4
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q5_m_2q6 + 30.225 * c_q2_p_q3_m_2q5
-                    - 17.1 * s_q2_p_q3_m_2q5 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 30.225 * c_q2_p_q3_p_2q5
-                    - 17.1 * s_q2_p_q3_p_2q5 + 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 75.31687 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd3
-                * (-7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 7.59375 * c_q2_p_q3_m_2q4_m_2q6 - 4.35 * s_q2_p_q3_m_2q4_m_2q6
-                    - 30.220736 * c_q2_p_q3_m_2q4 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.5375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.845 * c_q2_p_q3_m_q4
-                    + 0.099 * s_q2_p_q3_m_q4 - 1.5375 * c_q2_p_q3_m_q4_p_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 142.5 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 1.5375 * c_q2_p_q3_p_q4_m_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_m_q6 - 1.845 * c_q2_p_q3_p_q4
-                    - 0.099 * s_q2_p_q3_p_q4 + 1.5375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_p_q5 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 30.220736 * c_q2_p_q3_p_2q4
-                    + 7.59375 * c_q2_p_q3_p_2q4_p_2q6 + 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    - 7.55625 * c_q2_p_q3_p_2q4_p_2q5 - 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd2
-                * (-45.0125 * c_q2_m_q4_m_q5 + 45.0125 * c_q2_m_q4_p_q5
-                    - 45.0125 * c_q2_p_q4_m_q5 + 45.0125 * c_q2_p_q4_p_q5
-                    - 7.55625 * c_q2_p_q3_m_2q4_m_2q5 + 4.275 * s_q2_p_q3_m_2q4_m_2q5
-                    + 7.59375 * c_q2_p_q3_m_2q4_m_2q6 - 4.35 * s_q2_p_q3_m_2q4_m_2q6
-                    - 30.220736 * c_q2_p_q3_m_2q4 + 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_m_2q4_p_2q6 - 7.55625 * c_q2_p_q3_m_2q4_p_2q5
-                    - 4.275 * s_q2_p_q3_m_2q4_p_2q5
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_m_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_m_2q5 - 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_m_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_m_q5 + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.5375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.845 * c_q2_p_q3_m_q4
-                    + 0.099 * s_q2_p_q3_m_q4 - 1.5375 * c_q2_p_q3_m_q4_p_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_m_q4_p_q5 - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_m_q4_p_2q5 + 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 2.53125 * c_q2_p_q3_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_2q5_m_2q6 - 15.1125 * c_q2_p_q3_m_2q5
-                    + 8.55 * s_q2_p_q3_m_2q5 + 2.53125 * c_q2_p_q3_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_2q5_p_2q6 - 5.0625 * c_q2_p_q3_m_2q6
-                    + 2.9 * s_q2_p_q3_m_2q6 - 142.5 * c_q2_p_q3
-                    - 5.0625 * c_q2_p_q3_p_2q6 - 2.9 * s_q2_p_q3_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_2q5_m_2q6 - 1.45 * s_q2_p_q3_p_2q5_m_2q6
-                    - 15.1125 * c_q2_p_q3_p_2q5 - 8.55 * s_q2_p_q3_p_2q5
-                    + 2.53125 * c_q2_p_q3_p_2q5_p_2q6 + 1.45 * s_q2_p_q3_p_2q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 - 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    - 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 1.5375 * c_q2_p_q3_p_q4_m_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_m_q6 - 1.845 * c_q2_p_q3_p_q4
-                    - 0.099 * s_q2_p_q3_p_q4 + 1.5375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 35.490623 * c_q2_p_q3_p_q4_p_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_p_q5 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_p_2q5 + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - 7.55625 * c_q2_p_q3_p_2q4_m_2q5
-                    + 4.275 * s_q2_p_q3_p_2q4_m_2q5 + 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_p_2q4_m_2q6 - 30.220736 * c_q2_p_q3_p_2q4
-                    + 7.59375 * c_q2_p_q3_p_2q4_p_2q6 + 4.35 * s_q2_p_q3_p_2q4_p_2q6
-                    - 7.55625 * c_q2_p_q3_p_2q4_p_2q5 - 4.275 * s_q2_p_q3_p_2q4_p_2q5)
-            + qd1_qd1
-                * (-0.9521875 * c_q4_m_q5 + 0.9521875 * c_q4_p_q5 - 2.1375 * c_2q4_m_2q5
-                    - 3.778125 * s_2q4_m_2q5 - 1.45 * c_2q4_m_q5_m_2q6
-                    - 2.53125 * s_2q4_m_q5_m_2q6 - 1.45 * c_2q4_m_q5_p_2q6
-                    + 2.53125 * s_2q4_m_q5_p_2q6 + 2.175 * c_2q4_m_2q6
-                    + 3.796875 * s_2q4_m_2q6 - 15.110368 * s_2q4 - 2.175 * c_2q4_p_2q6
-                    + 3.796875 * s_2q4_p_2q6 - 1.45 * c_2q4_p_q5_m_2q6
-                    - 2.53125 * s_2q4_p_q5_m_2q6 - 1.45 * c_2q4_p_q5_p_2q6
-                    + 2.53125 * s_2q4_p_q5_p_2q6 + 2.1375 * c_2q4_p_2q5
-                    - 3.778125 * s_2q4_p_2q5 + 11.253125 * s_q3_m_q4_m_q5
-                    - 11.253125 * s_q3_m_q4_p_q5 - 11.253125 * s_q3_p_q4_m_q5
-                    + 11.253125 * s_q3_p_q4_p_q5 + 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 0.375 * s_q2_p_q3_m_q4_m_q6 - 0.45 * s_q2_p_q3_m_q4
-                    + 0.375 * s_q2_p_q3_m_q4_p_q6 - 8.65625 * s_q2_p_q3_m_q4_p_q5
-                    - 8.65625 * s_q2_p_q3_p_q4_m_q5 + 0.375 * s_q2_p_q3_p_q4_m_q6
-                    - 0.45 * s_q2_p_q3_p_q4 + 0.375 * s_q2_p_q3_p_q4_p_q6
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5);
-        let h5 = -169.83563 * c_q2_p_q3_m_q4_m_q5 - 169.83563 * c_q2_p_q3_m_q4_p_q5
-            + 339.67126 * c_q2_p_q3_m_q5 - 339.67126 * c_q2_p_q3_p_q5
-            - 169.83563 * c_q2_p_q3_p_q4_m_q5 - 169.83563 * c_q2_p_q3_p_q4_p_q5
-            + qd5_qd6 * (-23.2 * c_2q6 + 40.5 * s_2q6)
-            + qd4_qd6
-                * (-11.6 * c_q5_m_2q6 - 20.25 * s_q5_m_2q6 + 23.4 * s5
-                    + 11.6 * c_q5_p_2q6 - 20.25 * s_q5_p_2q6)
-            + qd4_qd4
-                * (-2.9 * c_2q5_m_2q6 - 5.0625 * s_2q5_m_2q6 - 17.1 * c_2q5
-                    + 30.225 * s_2q5 + 2.9 * c_2q5_p_2q6 - 5.0625 * s_2q5_p_2q6)
-            + qd3_qd6
-                * (5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 11.6 * c_q4_m_2q6 - 20.25 * s_q4_m_2q6 - 11.6 * c_q4_p_2q6
-                    + 20.25 * s_q4_p_2q6 + 5.8 * c_q4_p_q5_m_2q6
-                    + 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5 - 5.8 * c_q4_p_q5_p_2q6
-                    + 10.125 * s_q4_p_q5_p_2q6)
-            + qd3_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6 - 17.1 * c_q4_m_2q5
-                    - 30.225 * s_q4_m_2q5 - 2.9 * c_q4_m_2q5_p_2q6
-                    + 5.0625 * s_q4_m_2q5_p_2q6 - 5.8 * c_q4_m_q5_m_2q6
-                    - 10.125 * s_q4_m_q5_m_2q6 - 5.8 * c_q4_m_q5_p_2q6
-                    + 10.125 * s_q4_m_q5_p_2q6 + 5.8 * c_q4_m_2q6 + 10.125 * s_q4_m_2q6
-                    - 150.63374 * s4 - 5.8 * c_q4_p_2q6 + 10.125 * s_q4_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 17.1 * c_q4_p_2q5 - 30.225 * s_q4_p_2q5 - 2.9 * c_q4_p_2q5_p_2q6
-                    + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (70.98125 * s5 + 1.45 * c_2q5_m_2q6 + 2.53125 * s_2q5_m_2q6
-                    + 8.55 * c_2q5 - 15.1125 * s_2q5 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5
-                    - 4.275 * c_2q4_m_2q5 - 7.55625 * s_2q4_m_2q5 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5)
-            + qd2_qd6
-                * (5.8 * c_q4_m_q5_m_2q6 + 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    - 5.8 * c_q4_m_q5_p_2q6 + 10.125 * s_q4_m_q5_p_2q6
-                    - 11.6 * c_q4_m_2q6 - 20.25 * s_q4_m_2q6 - 11.6 * c_q4_p_2q6
-                    + 20.25 * s_q4_p_2q6 + 5.8 * c_q4_p_q5_m_2q6
-                    + 10.125 * s_q4_p_q5_m_2q6 - 11.7 * s_q4_p_q5 - 5.8 * c_q4_p_q5_p_2q6
-                    + 10.125 * s_q4_p_q5_p_2q6)
-            + qd2_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6 - 17.1 * c_q4_m_2q5
-                    - 30.225 * s_q4_m_2q5 - 2.9 * c_q4_m_2q5_p_2q6
-                    + 5.0625 * s_q4_m_2q5_p_2q6 - 5.8 * c_q4_m_q5_m_2q6
-                    - 10.125 * s_q4_m_q5_m_2q6 - 5.8 * c_q4_m_q5_p_2q6
-                    + 10.125 * s_q4_m_q5_p_2q6 + 5.8 * c_q4_m_2q6 + 10.125 * s_q4_m_2q6
-                    - 150.63374 * s4 - 5.8 * c_q4_p_2q6 + 10.125 * s_q4_p_2q6
-                    - 5.8 * c_q4_p_q5_m_2q6 - 10.125 * s_q4_p_q5_m_2q6
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    + 2.9 * c_q4_p_2q5_m_2q6 + 5.0625 * s_q4_p_2q5_m_2q6
-                    + 17.1 * c_q4_p_2q5 - 30.225 * s_q4_p_2q5 - 2.9 * c_q4_p_2q5_p_2q6
-                    + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (141.9625 * s5 + 2.9 * c_2q5_m_2q6 + 5.0625 * s_2q5_m_2q6
-                    + 17.1 * c_2q5 - 30.225 * s_2q5 - 2.9 * c_2q5_p_2q6
-                    + 5.0625 * s_2q5_p_2q6 + 3.80875 * c_q4_m_q5 + 3.80875 * c_q4_p_q5
-                    - 8.55 * c_2q4_m_2q5 - 15.1125 * s_2q4_m_2q5 - 8.55 * c_2q4_p_2q5
-                    + 15.1125 * s_2q4_p_2q5)
-            + qd2_qd2
-                * (70.98125 * s5 + 1.45 * c_2q5_m_2q6 + 2.53125 * s_2q5_m_2q6
-                    + 8.55 * c_2q5 - 15.1125 * s_2q5 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 1.904375 * c_q4_m_q5 + 1.904375 * c_q4_p_q5
-                    - 4.275 * c_2q4_m_2q5 - 7.55625 * s_2q4_m_2q5 - 4.275 * c_2q4_p_2q5
-                    + 7.55625 * s_2q4_p_2q5 + 22.50625 * s_q3_m_q4_m_q5
-                    + 22.50625 * s_q3_m_q4_p_q5 - 45.0125 * s_q3_m_q5
-                    + 45.0125 * s_q3_p_q5 + 22.50625 * s_q3_p_q4_m_q5
-                    + 22.50625 * s_q3_p_q4_p_q5)
-            + qd1_qd6
-                * (-5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 5.85 * c_q2_p_q3_m_q4_m_q5 - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q4_m_2q6
-                    + 5.8 * s_q2_p_q3_m_q4_m_2q6 + 10.125 * c_q2_p_q3_m_q4_p_2q6
-                    + 5.8 * s_q2_p_q3_m_q4_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 10.125 * c_q2_p_q3_m_q5_m_2q6
-                    - 5.8 * s_q2_p_q3_m_q5_m_2q6 - 11.7 * c_q2_p_q3_m_q5
-                    + 10.125 * c_q2_p_q3_m_q5_p_2q6 + 5.8 * s_q2_p_q3_m_q5_p_2q6
-                    - 10.125 * c_q2_p_q3_p_q5_m_2q6 + 5.8 * s_q2_p_q3_p_q5_m_2q6
-                    + 11.7 * c_q2_p_q3_p_q5 - 10.125 * c_q2_p_q3_p_q5_p_2q6
-                    - 5.8 * s_q2_p_q3_p_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_p_q4_m_2q6
-                    - 5.8 * s_q2_p_q3_p_q4_m_2q6 - 10.125 * c_q2_p_q3_p_q4_p_2q6
-                    - 5.8 * s_q2_p_q3_p_q4_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd1_qd4
-                * (15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_m_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_2q6 + 85.44187 * c_q2_p_q3_m_q4
-                    - 5.0625 * c_q2_p_q3_m_q4_p_2q6 - 2.9 * s_q2_p_q3_m_q4_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 30.225 * c_q2_p_q3_m_2q5
-                    + 17.1 * s_q2_p_q3_m_2q5 + 30.225 * c_q2_p_q3_p_2q5
-                    + 17.1 * s_q2_p_q3_p_2q5 + 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    - 8.55 * s_q2_p_q3_p_q4_m_2q5 + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6 + 15.1125 * c_q2_p_q3_p_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd3
-                * (15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 35.490623 * c_q2_p_q3_m_q4_m_q5 - 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_2q6
-                    - 85.44187 * c_q2_p_q3_m_q4 + 5.0625 * c_q2_p_q3_m_q4_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_2q6 - 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_p_q5 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    - 15.1125 * c_q2_p_q3_p_q4_p_2q5 - 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd2
-                * (-45.0125 * c_q2_m_q4_m_q5 - 45.0125 * c_q2_m_q4_p_q5
-                    + 45.0125 * c_q2_p_q4_m_q5 + 45.0125 * c_q2_p_q4_p_q5
-                    + 15.1125 * c_q2_p_q3_m_q4_m_2q5 - 8.55 * s_q2_p_q3_m_q4_m_2q5
-                    - 35.490623 * c_q2_p_q3_m_q4_m_q5 - 1.904375 * s_q2_p_q3_m_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_2q6
-                    - 85.44187 * c_q2_p_q3_m_q4 + 5.0625 * c_q2_p_q3_m_q4_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_2q6 - 35.490623 * c_q2_p_q3_m_q4_p_q5
-                    - 1.904375 * s_q2_p_q3_m_q4_p_q5 + 15.1125 * c_q2_p_q3_m_q4_p_2q5
-                    + 8.55 * s_q2_p_q3_m_q4_p_2q5 - 5.0625 * c_q2_p_q3_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_m_2q6 + 5.0625 * c_q2_p_q3_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_m_2q6 - 5.0625 * c_q2_p_q3_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q5_p_2q6 - 15.1125 * c_q2_p_q3_p_q4_m_2q5
-                    + 8.55 * s_q2_p_q3_p_q4_m_2q5 + 35.490623 * c_q2_p_q3_p_q4_m_q5
-                    + 1.904375 * s_q2_p_q3_p_q4_m_q5 - 5.0625 * c_q2_p_q3_p_q4_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_2q6 + 85.44187 * c_q2_p_q3_p_q4
-                    - 5.0625 * c_q2_p_q3_p_q4_p_2q6 - 2.9 * s_q2_p_q3_p_q4_p_2q6
-                    + 35.490623 * c_q2_p_q3_p_q4_p_q5 + 1.904375 * s_q2_p_q3_p_q4_p_q5
-                    - 15.1125 * c_q2_p_q3_p_q4_p_2q5 - 8.55 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd1
-                * (35.490623 * s5 - 0.725 * c_2q5_m_2q6 - 1.265625 * s_2q5_m_2q6
-                    - 4.275 * c_2q5 + 7.55625 * s_2q5 + 0.725 * c_2q5_p_2q6
-                    - 1.265625 * s_2q5_p_2q6 + 0.9521875 * c_q4_m_q5
-                    + 0.9521875 * c_q4_p_q5 + 2.1375 * c_2q4_m_2q5
-                    + 3.778125 * s_2q4_m_2q5 + 2.1375 * c_2q4_p_2q5
-                    - 3.778125 * s_2q4_p_2q5 + 11.253125 * s_q3_m_q4_m_q5
-                    + 11.253125 * s_q3_m_q4_p_q5 - 22.50625 * s_q3_m_q5
-                    + 22.50625 * s_q3_p_q5 + 11.253125 * s_q3_p_q4_m_q5
-                    + 11.253125 * s_q3_p_q4_p_q5 + 8.65625 * s_q2_p_q3_m_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_m_q4_p_q5 - 17.3125 * s_q2_p_q3_m_q5
-                    + 17.3125 * s_q2_p_q3_p_q5 + 8.65625 * s_q2_p_q3_p_q4_m_q5
-                    + 8.65625 * s_q2_p_q3_p_q4_p_q5 - 22.50625 * s_2q2_p_q3_m_q5
-                    + 22.50625 * s_2q2_p_q3_p_q5);
-        let h6 = -3.67875 * c_q2_p_q3_m_q4_m_q5_m_q6 - 3.67875 * c_q2_p_q3_m_q4_m_q5_p_q6
-            - 7.3575 * c_q2_p_q3_m_q4_m_q6 + 7.3575 * c_q2_p_q3_m_q4_p_q6
-            - 3.67875 * c_q2_p_q3_m_q4_p_q5_m_q6 - 3.67875 * c_q2_p_q3_m_q4_p_q5_p_q6
-            + 7.3575 * c_q2_p_q3_m_q5_m_q6 + 7.3575 * c_q2_p_q3_m_q5_p_q6
-            - 7.3575 * c_q2_p_q3_p_q5_m_q6 - 7.3575 * c_q2_p_q3_p_q5_p_q6
-            - 3.67875 * c_q2_p_q3_p_q4_m_q5_m_q6 - 3.67875 * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 7.3575 * c_q2_p_q3_p_q4_m_q6 - 7.3575 * c_q2_p_q3_p_q4_p_q6
-            - 3.67875 * c_q2_p_q3_p_q4_p_q5_m_q6 - 3.67875 * c_q2_p_q3_p_q4_p_q5_p_q6
-            + qd5_qd5 * (11.6 * c_2q6 - 20.25 * s_2q6)
-            + qd4_qd5
-                * (11.6 * c_q5_m_2q6 + 20.25 * s_q5_m_2q6 - 1.6 * s_q5_m_q6 - 23.4 * s5
-                    + 1.6 * s_q5_p_q6 - 11.6 * c_q5_p_2q6 + 20.25 * s_q5_p_2q6)
-            + qd4_qd4
-                * (-5.8 * c_2q6 + 10.125 * s_2q6 + 2.9 * c_2q5_m_2q6
-                    + 5.0625 * s_2q5_m_2q6 + 2.9 * c_2q5_p_2q6 - 5.0625 * s_2q5_p_2q6)
-            + qd3_qd5
-                * (-5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 11.6 * c_q4_m_2q6 + 20.25 * s_q4_m_2q6 + 11.6 * c_q4_p_2q6
-                    - 20.25 * s_q4_p_2q6 - 5.8 * c_q4_p_q5_m_2q6
-                    - 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5 + 5.8 * c_q4_p_q5_p_2q6
-                    - 10.125 * s_q4_p_q5_p_2q6)
-            + qd3_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6
-                    + 2.9 * c_q4_m_2q5_p_2q6 - 5.0625 * s_q4_m_2q5_p_2q6
-                    - 5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 2.9 * c_q4_p_2q5_p_2q6 + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd3_qd3
-                * (2.9 * c_2q6 - 5.0625 * s_2q6 + 1.5375 * s_q5_m_q6 + 1.5375 * s_q5_p_q6
-                    - 1.45 * c_2q5_m_2q6 - 2.53125 * s_2q5_m_2q6 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 0.725 * c_2q4_m_2q5_m_2q6
-                    + 1.265625 * s_2q4_m_2q5_m_2q6 + 0.725 * c_2q4_m_2q5_p_2q6
-                    - 1.265625 * s_2q4_m_2q5_p_2q6 - 2.9 * c_2q4_m_q5_m_2q6
-                    - 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 + 4.35 * c_2q4_m_2q6
-                    + 7.59375 * s_2q4_m_2q6 + 4.35 * c_2q4_p_2q6 - 7.59375 * s_2q4_p_2q6
-                    - 2.9 * c_2q4_p_q5_m_2q6 - 5.0625 * s_2q4_p_q5_m_2q6
-                    + 2.9 * c_2q4_p_q5_p_2q6 - 5.0625 * s_2q4_p_q5_p_2q6
-                    + 0.725 * c_2q4_p_2q5_m_2q6 + 1.265625 * s_2q4_p_2q5_m_2q6
-                    + 0.725 * c_2q4_p_2q5_p_2q6 - 1.265625 * s_2q4_p_2q5_p_2q6)
-            + qd2_qd5
-                * (-5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 + 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 11.6 * c_q4_m_2q6 + 20.25 * s_q4_m_2q6 + 11.6 * c_q4_p_2q6
-                    - 20.25 * s_q4_p_2q6 - 5.8 * c_q4_p_q5_m_2q6
-                    - 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5 + 5.8 * c_q4_p_q5_p_2q6
-                    - 10.125 * s_q4_p_q5_p_2q6)
-            + qd2_qd4
-                * (2.9 * c_q4_m_2q5_m_2q6 + 5.0625 * s_q4_m_2q5_m_2q6
-                    + 2.9 * c_q4_m_2q5_p_2q6 - 5.0625 * s_q4_m_2q5_p_2q6
-                    - 5.8 * c_q4_m_q5_m_2q6 - 10.125 * s_q4_m_q5_m_2q6 - 11.7 * s_q4_m_q5
-                    + 5.8 * c_q4_m_q5_p_2q6 - 10.125 * s_q4_m_q5_p_2q6
-                    + 5.8 * c_q4_p_q5_m_2q6 + 10.125 * s_q4_p_q5_m_2q6 + 11.7 * s_q4_p_q5
-                    - 5.8 * c_q4_p_q5_p_2q6 + 10.125 * s_q4_p_q5_p_2q6
-                    - 2.9 * c_q4_p_2q5_m_2q6 - 5.0625 * s_q4_p_2q5_m_2q6
-                    - 2.9 * c_q4_p_2q5_p_2q6 + 5.0625 * s_q4_p_2q5_p_2q6)
-            + qd2_qd3
-                * (5.8 * c_2q6 - 10.125 * s_2q6 + 3.075 * s_q5_m_q6 + 3.075 * s_q5_p_q6
-                    - 2.9 * c_2q5_m_2q6 - 5.0625 * s_2q5_m_2q6 - 2.9 * c_2q5_p_2q6
-                    + 5.0625 * s_2q5_p_2q6 + 1.45 * c_2q4_m_2q5_m_2q6
-                    + 2.53125 * s_2q4_m_2q5_m_2q6 + 1.45 * c_2q4_m_2q5_p_2q6
-                    - 2.53125 * s_2q4_m_2q5_p_2q6 - 5.8 * c_2q4_m_q5_m_2q6
-                    - 10.125 * s_2q4_m_q5_m_2q6 + 5.8 * c_2q4_m_q5_p_2q6
-                    - 10.125 * s_2q4_m_q5_p_2q6 + 8.7 * c_2q4_m_2q6
-                    + 15.1875 * s_2q4_m_2q6 + 8.7 * c_2q4_p_2q6 - 15.1875 * s_2q4_p_2q6
-                    - 5.8 * c_2q4_p_q5_m_2q6 - 10.125 * s_2q4_p_q5_m_2q6
-                    + 5.8 * c_2q4_p_q5_p_2q6 - 10.125 * s_2q4_p_q5_p_2q6
-                    + 1.45 * c_2q4_p_2q5_m_2q6 + 2.53125 * s_2q4_p_2q5_m_2q6
-                    + 1.45 * c_2q4_p_2q5_p_2q6 - 2.53125 * s_2q4_p_2q5_p_2q6)
-            + qd2_qd2
-                * (2.9 * c_2q6 - 5.0625 * s_2q6 + 1.5375 * s_q5_m_q6 + 1.5375 * s_q5_p_q6
-                    - 1.45 * c_2q5_m_2q6 - 2.53125 * s_2q5_m_2q6 - 1.45 * c_2q5_p_2q6
-                    + 2.53125 * s_2q5_p_2q6 + 0.725 * c_2q4_m_2q5_m_2q6
-                    + 1.265625 * s_2q4_m_2q5_m_2q6 + 0.725 * c_2q4_m_2q5_p_2q6
-                    - 1.265625 * s_2q4_m_2q5_p_2q6 - 2.9 * c_2q4_m_q5_m_2q6
-                    - 5.0625 * s_2q4_m_q5_m_2q6 + 2.9 * c_2q4_m_q5_p_2q6
-                    - 5.0625 * s_2q4_m_q5_p_2q6 + 4.35 * c_2q4_m_2q6
-                    + 7.59375 * s_2q4_m_2q6 + 4.35 * c_2q4_p_2q6 - 7.59375 * s_2q4_p_2q6
-                    - 2.9 * c_2q4_p_q5_m_2q6 - 5.0625 * s_2q4_p_q5_m_2q6
-                    + 2.9 * c_2q4_p_q5_p_2q6 - 5.0625 * s_2q4_p_q5_p_2q6
-                    + 0.725 * c_2q4_p_2q5_m_2q6 + 1.265625 * s_2q4_p_2q5_m_2q6
-                    + 0.725 * c_2q4_p_2q5_p_2q6 - 1.265625 * s_2q4_p_2q5_p_2q6)
-            + qd1_qd5
-                * (5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 0.4 * c_q2_p_q3_m_q4_m_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.17625 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 10.125 * c_q2_p_q3_m_q4_m_2q6
-                    - 5.8 * s_q2_p_q3_m_q4_m_2q6 - 10.125 * c_q2_p_q3_m_q4_p_2q6
-                    - 5.8 * s_q2_p_q3_m_q4_p_2q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 - 0.4 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 5.85 * c_q2_p_q3_m_q4_p_q5 + 0.17625 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6 - 10.125 * c_q2_p_q3_m_q5_m_2q6
-                    + 5.8 * s_q2_p_q3_m_q5_m_2q6 - 0.8 * c_q2_p_q3_m_q5_m_q6
-                    + 11.7 * c_q2_p_q3_m_q5 + 0.8 * c_q2_p_q3_m_q5_p_q6
-                    - 10.125 * c_q2_p_q3_m_q5_p_2q6 - 5.8 * s_q2_p_q3_m_q5_p_2q6
-                    + 10.125 * c_q2_p_q3_p_q5_m_2q6 - 5.8 * s_q2_p_q3_p_q5_m_2q6
-                    - 0.8 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.8 * c_q2_p_q3_p_q5_p_q6 + 10.125 * c_q2_p_q3_p_q5_p_2q6
-                    + 5.8 * s_q2_p_q3_p_q5_p_2q6 + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 0.17625 * c_q2_p_q3_p_q4_m_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_m_q5
-                    - 0.4 * c_q2_p_q3_p_q4_m_q5_p_q6 + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 10.125 * c_q2_p_q3_p_q4_m_2q6
-                    + 5.8 * s_q2_p_q3_p_q4_m_2q6 + 10.125 * c_q2_p_q3_p_q4_p_2q6
-                    + 5.8 * s_q2_p_q3_p_q4_p_2q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 0.17625 * c_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 0.4 * c_q2_p_q3_p_q4_p_q5_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-            + qd1_qd4
-                * (-2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6 - 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 + 0.4 * c_q2_p_q3_m_q4_m_q6
-                    + 0.17625 * c_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6 + 5.85 * c_q2_p_q3_m_q4_p_q5
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 5.0625 * c_q2_p_q3_m_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_m_2q6 - 5.0625 * c_q2_p_q3_m_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_2q5_p_2q6 - 10.125 * c_q2_p_q3_m_2q6
-                    + 5.8 * s_q2_p_q3_m_2q6 + 10.125 * c_q2_p_q3_p_2q6
-                    + 5.8 * s_q2_p_q3_p_2q6 + 5.0625 * c_q2_p_q3_p_2q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_m_2q6 - 5.0625 * c_q2_p_q3_p_2q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_2q5_p_2q6 - 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 + 0.17625 * c_q2_p_q3_p_q4_m_q6
-                    + 0.4 * c_q2_p_q3_p_q4_p_q6 - 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    - 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-            + qd1_qd3
-                * (5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_p_2q6 + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_m_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.9375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.36125 * c_q2_p_q3_m_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 0.4 * c_q2_p_q3_m_q5_m_q6
-                    - 11.7 * c_q2_p_q3_m_q5 - 0.4 * c_q2_p_q3_m_q5_p_q6
-                    - 0.4 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.4 * c_q2_p_q3_p_q5_p_q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_m_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 1.36125 * c_q2_p_q3_p_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_p_q4_m_q6 + 1.9375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_p_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_p_2q6 + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd1_qd2
-                * (5.0625 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - 2.9 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + 7.59375 * c_q2_p_q3_m_2q4_m_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_m_2q6 - 7.59375 * c_q2_p_q3_m_2q4_p_2q6
-                    - 4.35 * s_q2_p_q3_m_2q4_p_2q6 + 5.0625 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_m_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_m_q4_m_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_m_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_m_q5_p_2q6 - 1.9375 * c_q2_p_q3_m_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_m_q4_m_q6 + 1.36125 * c_q2_p_q3_m_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_m_q4_p_q6 + 5.0625 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                    - 1.16875 * c_q2_p_q3_m_q4_p_q5_m_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_m_q4_p_q5
-                    - 0.5925 * c_q2_p_q3_m_q4_p_q5_p_q6
-                    - 0.04125 * s_q2_p_q3_m_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                    + 2.53125 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 0.4 * c_q2_p_q3_m_q5_m_q6
-                    - 11.7 * c_q2_p_q3_m_q5 - 0.4 * c_q2_p_q3_m_q5_p_q6
-                    - 0.4 * c_q2_p_q3_p_q5_m_q6 - 11.7 * c_q2_p_q3_p_q5
-                    + 0.4 * c_q2_p_q3_p_q5_p_q6 + 2.53125 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 1.45 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_m_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_m_q6 + 5.85 * c_q2_p_q3_p_q4_m_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_m_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_m_q5_p_q6
-                    - 5.0625 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_m_q5_p_2q6 - 1.36125 * c_q2_p_q3_p_q4_m_q6
-                    - 0.0825 * s_q2_p_q3_p_q4_m_q6 + 1.9375 * c_q2_p_q3_p_q4_p_q6
-                    + 0.0825 * s_q2_p_q3_p_q4_p_q6 + 5.0625 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_q4_p_q5_m_2q6 + 0.5925 * c_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_m_q6 - 5.85 * c_q2_p_q3_p_q4_p_q5
-                    + 1.16875 * c_q2_p_q3_p_q4_p_q5_p_q6
-                    + 0.04125 * s_q2_p_q3_p_q4_p_q5_p_q6
-                    + 5.0625 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                    - 2.53125 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                    + 2.53125 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 1.45 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - 7.59375 * c_q2_p_q3_p_2q4_m_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_m_2q6 + 7.59375 * c_q2_p_q3_p_2q4_p_2q6
-                    + 4.35 * s_q2_p_q3_p_2q4_p_2q6 + 5.0625 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                    - 2.9 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                    + 5.0625 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                    + 2.9 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-            + qd1_qd1
-                * (-1.45 * c_2q6 + 2.53125 * s_2q6 + 0.76875 * s_q5_m_q6
-                    + 0.76875 * s_q5_p_q6 + 0.725 * c_2q5_m_2q6 + 1.265625 * s_2q5_m_2q6
-                    + 0.725 * c_2q5_p_2q6 - 1.265625 * s_2q5_p_2q6
-                    - 0.3625 * c_2q4_m_2q5_m_2q6 - 0.6328125 * s_2q4_m_2q5_m_2q6
-                    - 0.3625 * c_2q4_m_2q5_p_2q6 + 0.6328125 * s_2q4_m_2q5_p_2q6
-                    + 1.45 * c_2q4_m_q5_m_2q6 + 2.53125 * s_2q4_m_q5_m_2q6
-                    - 1.45 * c_2q4_m_q5_p_2q6 + 2.53125 * s_2q4_m_q5_p_2q6
-                    - 2.175 * c_2q4_m_2q6 - 3.796875 * s_2q4_m_2q6 - 2.175 * c_2q4_p_2q6
-                    + 3.796875 * s_2q4_p_2q6 + 1.45 * c_2q4_p_q5_m_2q6
-                    + 2.53125 * s_2q4_p_q5_m_2q6 - 1.45 * c_2q4_p_q5_p_2q6
-                    + 2.53125 * s_2q4_p_q5_p_2q6 - 0.3625 * c_2q4_p_2q5_m_2q6
-                    - 0.6328125 * s_2q4_p_2q5_m_2q6 - 0.3625 * c_2q4_p_2q5_p_2q6
-                    + 0.6328125 * s_2q4_p_2q5_p_2q6 + 0.1875 * s_q2_p_q3_m_q4_m_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_m_q4_m_q5_p_q6 + 0.375 * s_q2_p_q3_m_q4_m_q6
-                    - 0.375 * s_q2_p_q3_m_q4_p_q6 + 0.1875 * s_q2_p_q3_m_q4_p_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_m_q4_p_q5_p_q6 - 0.375 * s_q2_p_q3_m_q5_m_q6
-                    - 0.375 * s_q2_p_q3_m_q5_p_q6 + 0.375 * s_q2_p_q3_p_q5_m_q6
-                    + 0.375 * s_q2_p_q3_p_q5_p_q6 + 0.1875 * s_q2_p_q3_p_q4_m_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_p_q4_m_q5_p_q6 - 0.375 * s_q2_p_q3_p_q4_m_q6
-                    + 0.375 * s_q2_p_q3_p_q4_p_q6 + 0.1875 * s_q2_p_q3_p_q4_p_q5_m_q6
-                    + 0.1875 * s_q2_p_q3_p_q4_p_q5_p_q6 + 2.175 * c_2q2_p_2q3_m_2q6
-                    + 3.796875 * s_2q2_p_2q3_m_2q6 + 2.175 * c_2q2_p_2q3_p_2q6
-                    - 3.796875 * s_2q2_p_2q3_p_2q6);
-        let tau1 = h1 + m1_1 * qdd1 + m2_1 * qdd2 + m3_1 * qdd3 + m4_1 * qdd4
-            + m5_1 * qdd5 + m6_1 * qdd6;
-        let tau2 = h2 + m2_1 * qdd1 + m2_2 * qdd2 + m3_2 * qdd3 + m4_2 * qdd4
-            + m5_2 * qdd5 + m6_2 * qdd6;
-        let tau3 = h3 + m3_1 * qdd1 + m3_2 * qdd2 + m3_3 * qdd3 + m4_3 * qdd4
-            + m5_3 * qdd5 + m6_3 * qdd6;
-        let tau4 = h4 + m4_1 * qdd1 + m4_2 * qdd2 + m4_3 * qdd3 + m4_4 * qdd4
-            + m5_4 * qdd5 + m6_4 * qdd6;
-        let tau5 = h5 + m5_1 * qdd1 + m5_2 * qdd2 + m5_3 * qdd3 + m5_4 * qdd4
-            + m5_5 * qdd5 + m6_5 * qdd6;
-        let tau6 = h6 + m6_1 * qdd1 + m6_2 * qdd2 + m6_3 * qdd3 + m6_4 * qdd4
-            + m6_5 * qdd5 + m6_6 * qdd6;
-        [tau1, tau2, tau3, tau4, tau5, tau6]
+        let (s_7, c_7) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let (s_23, c_23) = libm::sincosf(q6);
+        let t41 = qd1 * qd1;
+        let t42 = qdd1 * 2244.4001;
+        let t44 = 0.5 * t41;
+        let t45 = 0.5 * qdd1;
+        let t46 = c_7 * t44;
+        let t47 = s_7 * 9.81;
+        let t48 = t46 + t47;
+        let t49 = s_7 * t44;
+        let t50 = c_7 * 9.81;
+        let t51 = t49 - t50;
+        let t52 = s_7 * qd1;
+        let t53 = c_7 * qd1;
+        let t54 = s_7 * qdd1;
+        let t55 = c_7 * qdd1;
+        let t56 = qd2 * t53;
+        let t57 = qd2 * t52;
+        let t58 = t54 + t56;
+        let t59 = t55 - t57;
+        let t64 = t53 * t53;
+        let t65 = qd2 * qd2;
+        let t66 = t64 + t65;
+        let t67 = t52 * t53;
+        let t69 = qdd2 + t67;
+        let t72 = t57 - t59;
+        let t77 = 1420.5 * t72;
+        let t78 = t58 * 1709.28;
+        let t79 = qdd2 * 47.8;
+        let t80 = t78 + t79;
+        let t81 = t58 * 47.8;
+        let t82 = qdd2 * 1735.27;
+        let t83 = t81 - t82;
+        let t84 = t52 * 1709.28;
+        let t85 = qd2 * 47.8;
+        let t86 = t84 + t85;
+        let t87 = t52 * 47.8;
+        let t88 = qd2 * 1735.27;
+        let t89 = t87 - t88;
+        let t90 = t53 * t89;
+        let t91 = qd2 * t86;
+        let t92 = t52 * t89;
+        let t93 = t91 - t92;
+        let t94 = t53 * t86;
+        let t96 = qdd1 * 710.25;
+        let t97 = t51 * 1420.5;
+        let t98 = t80 + t90;
+        let t99 = t83 - t94;
+        let t100 = t93 - t96;
+        let t101 = t97 - t99;
+        let t102 = 1.3 * t66;
+        let t103 = 1.3 * t69;
+        let t104 = 1.3 * t72;
+        let t105 = t48 + t102;
+        let t106 = t51 + t103;
+        let t107 = t45 - t104;
+        let t108 = s_11 * t105;
+        let t109 = c_11 * t106;
+        let t110 = t108 + t109;
+        let t111 = c_11 * t105;
+        let t112 = s_11 * t106;
+        let t113 = t111 - t112;
+        let t114 = s_11 * t52;
+        let t115 = c_11 * t53;
+        let t116 = t114 - t115;
+        let t117 = c_11 * t52;
+        let t118 = s_11 * t53;
+        let t119 = t117 + t118;
+        let t120 = s_11 * t58;
+        let t121 = c_11 * t59;
+        let t122 = t120 - t121;
+        let t123 = c_11 * t58;
+        let t124 = s_11 * t59;
+        let t125 = t123 + t124;
+        let t126 = qd3 * t119;
+        let t127 = qd3 * t116;
+        let t128 = t122 + t126;
+        let t129 = t125 - t127;
+        let t130 = qdd2 + qdd3;
+        let t131 = qd2 + qd3;
+        let t138 = t119 * t119;
+        let t139 = t131 * t131;
+        let t140 = t138 + t139;
+        let t141 = t116 * t119;
+        let t142 = t130 - t141;
+        let t143 = t116 * t131;
+        let t145 = t130 + t141;
+        let t146 = t116 * t116;
+        let t147 = t139 + t146;
+        let t148 = t119 * t131;
+        let t150 = t129 - t143;
+        let t151 = t128 + t148;
+        let t153 = 76.55 * t140;
+        let t154 = 267.25 * t142;
+        let t155 = t153 + t154;
+        let t156 = 76.55 * t145;
+        let t157 = 267.25 * t147;
+        let t158 = t156 - t157;
+        let t159 = 76.55 * t150;
+        let t160 = 267.25 * t151;
+        let t161 = t159 - t160;
+        let t162 = t128 * 351.8167;
+        let t163 = t130 * 1.62;
+        let t164 = t162 - t163;
+        let t165 = t130 * 2.43;
+        let t166 = t128 * 1.62;
+        let t167 = t129 * 2.43;
+        let t168 = t130 * 412.25723;
+        let t169 = t166 - t167;
+        let t170 = t168 - t169;
+        let t171 = t116 * 351.8167;
+        let t172 = t131 * 1.62;
+        let t173 = t171 - t172;
+        let t174 = t131 * 2.43;
+        let t175 = t116 * 1.62;
+        let t176 = t119 * 2.43;
+        let t177 = t131 * 412.25723;
+        let t178 = t175 - t176;
+        let t179 = t177 - t178;
+        let t180 = t119 * t179;
+        let t181 = t131 * t174;
+        let t182 = t180 - t181;
+        let t183 = t131 * t173;
+        let t184 = t116 * t179;
+        let t185 = t183 - t184;
+        let t186 = t116 * t174;
+        let t187 = t119 * t173;
+        let t188 = t186 - t187;
+        let t189 = t107 * 267.25;
+        let t190 = t107 * 76.55;
+        let t191 = t113 * 76.55;
+        let t192 = t110 * 267.25;
+        let t193 = t191 - t192;
+        let t194 = t164 + t182;
+        let t195 = t165 + t185;
+        let t196 = t170 + t188;
+        let t197 = t189 - t194;
+        let t198 = t190 + t195;
+        let t199 = t193 - t196;
+        let t200 = 0.055 * t140;
+        let t201 = 1.025 * t142;
+        let t202 = t200 + t201;
+        let t203 = 0.055 * t145;
+        let t204 = 1.025 * t147;
+        let t205 = t203 - t204;
+        let t206 = 0.055 * t150;
+        let t207 = 1.025 * t151;
+        let t208 = t206 - t207;
+        let t209 = t110 + t202;
+        let t210 = t113 - t205;
+        let t211 = t107 + t208;
+        let t212 = c_16 * t209;
+        let t213 = s_16 * t211;
+        let t214 = t212 + t213;
+        let t215 = s_16 * t209;
+        let t216 = c_16 * t211;
+        let t217 = t215 - t216;
+        let t218 = c_16 * t116;
+        let t219 = s_16 * t131;
+        let t220 = t218 + t219;
+        let t221 = s_16 * t116;
+        let t222 = c_16 * t131;
+        let t223 = t221 - t222;
+        let t224 = c_16 * t128;
+        let t225 = s_16 * t130;
+        let t226 = t224 + t225;
+        let t227 = s_16 * t128;
+        let t228 = c_16 * t130;
+        let t229 = t227 - t228;
+        let t230 = qd4 * t223;
+        let t231 = qd4 * t220;
+        let t232 = t226 - t230;
+        let t233 = t229 + t231;
+        let t234 = qdd4 - t129;
+        let t235 = qd4 - t119;
+        let t242 = t223 * t223;
+        let t243 = t235 * t235;
+        let t244 = t242 + t243;
+        let t245 = t220 * t223;
+        let t246 = t234 + t245;
+        let t247 = t220 * t235;
+        let t249 = t234 - t245;
+        let t250 = t220 * t220;
+        let t251 = t243 + t250;
+        let t252 = t223 * t235;
+        let t254 = t233 + t247;
+        let t255 = t232 - t252;
+        let t257 = 0.36 * t244;
+        let t258 = 1.8 * t246;
+        let t259 = t257 + t258;
+        let t260 = 0.36 * t249;
+        let t261 = 1.8 * t251;
+        let t262 = t260 - t261;
+        let t263 = 0.36 * t254;
+        let t264 = 1.8 * t255;
+        let t265 = t263 + t264;
+        let t266 = t232 * 97.01728;
+        let t267 = t234 * 0.144;
+        let t268 = t266 + t267;
+        let t269 = t234 * 0.72;
+        let t270 = t232 * 0.144;
+        let t271 = t233 * 0.72;
+        let t272 = t234 * 142.5;
+        let t273 = t270 - t271;
+        let t274 = t272 + t273;
+        let t275 = t220 * 97.01728;
+        let t276 = t235 * 0.144;
+        let t277 = t275 + t276;
+        let t278 = t235 * 0.72;
+        let t279 = t220 * 0.144;
+        let t280 = t223 * 0.72;
+        let t281 = t235 * 142.5;
+        let t282 = t279 - t280;
+        let t283 = t281 + t282;
+        let t284 = t223 * t283;
+        let t285 = t235 * t278;
+        let t286 = t284 + t285;
+        let t287 = t235 * t277;
+        let t288 = t220 * t283;
+        let t289 = t287 - t288;
+        let t290 = t220 * t278;
+        let t291 = t223 * t277;
+        let t292 = t290 + t291;
+        let t293 = t210 * 1.8;
+        let t294 = t210 * 0.36;
+        let t295 = t217 * 0.36;
+        let t296 = t214 * 1.8;
+        let t297 = t295 + t296;
+        let t298 = t268 - t286;
+        let t299 = t269 + t289;
+        let t300 = t274 + t292;
+        let t301 = t293 - t298;
+        let t302 = t294 + t299;
+        let t303 = t297 - t300;
+        let t304 = c_19 * t214;
+        let t305 = s_19 * t210;
+        let t306 = t304 + t305;
+        let t307 = s_19 * t214;
+        let t308 = c_19 * t210;
+        let t309 = t307 - t308;
+        let t310 = c_19 * t220;
+        let t311 = s_19 * t235;
+        let t312 = t310 - t311;
+        let t313 = s_19 * t220;
+        let t314 = c_19 * t235;
+        let t315 = t313 + t314;
+        let t316 = c_19 * t232;
+        let t317 = s_19 * t234;
+        let t318 = t316 - t317;
+        let t319 = s_19 * t232;
+        let t320 = c_19 * t234;
+        let t321 = t319 + t320;
+        let t322 = qd5 * t315;
+        let t323 = qd5 * t312;
+        let t324 = t318 - t322;
+        let t325 = t321 + t323;
+        let t326 = qdd5 - t233;
+        let t327 = qd5 - t223;
+        let t333 = t327 * t327;
+        let t335 = t312 * t315;
+        let t336 = t326 + t335;
+        let t340 = t312 * t312;
+        let t341 = t333 + t340;
+        let t342 = t315 * t327;
+        let t345 = t324 - t342;
+        let t347 = 69.25 * t336;
+        let t348 = 69.25 * t341;
+        let t349 = 69.25 * t345;
+        let t350 = t324 * 16.8;
+        let t351 = t325 * 17.1;
+        let t352 = t350 + t351;
+        let t353 = t324 * 17.1;
+        let t354 = t326 * 170.88374;
+        let t355 = t312 * 16.8;
+        let t356 = t315 * 17.1;
+        let t357 = t355 + t356;
+        let t358 = t312 * 17.1;
+        let t359 = t327 * 170.88374;
+        let t360 = t315 * t359;
+        let t361 = t327 * t358;
+        let t362 = t360 + t361;
+        let t363 = t327 * t357;
+        let t364 = t312 * t359;
+        let t365 = t363 + t364;
+        let t366 = t312 * t358;
+        let t367 = t315 * t357;
+        let t368 = t366 - t367;
+        let t369 = t217 * 69.25;
+        let t370 = t306 * 69.25;
+        let t371 = t352 + t362;
+        let t372 = t353 - t365;
+        let t373 = t354 + t368;
+        let t374 = t369 - t371;
+        let t375 = t370 + t373;
+        let t376 = 0.235 * t336;
+        let t377 = 0.235 * t341;
+        let t378 = 0.235 * t345;
+        let t379 = t306 + t376;
+        let t380 = t309 - t377;
+        let t381 = t217 + t378;
+        let t385 = c_23 * t379;
+        let t386 = s_23 * t381;
+        let t387 = t385 - t386;
+        let t388 = s_23 * t312;
+        let t389 = c_23 * t327;
+        let t390 = t388 - t389;
+        let t391 = c_23 * t312;
+        let t392 = s_23 * t327;
+        let t393 = t391 + t392;
+        let t394 = s_23 * t324;
+        let t395 = c_23 * t326;
+        let t396 = t394 - t395;
+        let t397 = c_23 * t324;
+        let t398 = s_23 * t326;
+        let t399 = t397 + t398;
+        let t400 = qd6 * t393;
+        let t401 = qd6 * t390;
+        let t402 = t396 + t400;
+        let t403 = t399 - t401;
+        let t404 = qdd6 + t325;
+        let t405 = qd6 + t315;
+        let t411 = t393 * t393;
+        let t412 = t405 * t405;
+        let t413 = t411 + t412;
+        let t414 = t390 * t393;
+        let t416 = t390 * t405;
+        let t418 = t404 + t414;
+        let t423 = t403 - t416;
+        let t426 = 3.0 * t413;
+        let t427 = 3.0 * t418;
+        let t428 = 3.0 * t423;
+        let t429 = t402 * 40.5;
+        let t430 = t403 * 11.6;
+        let t431 = t404 * 0.895;
+        let t432 = t429 - t430;
+        let t433 = t431 + t432;
+        let t434 = t402 * 11.6;
+        let t435 = t402 * 0.895;
+        let t436 = t404 * 23.4;
+        let t437 = t435 - t436;
+        let t438 = t390 * 40.5;
+        let t439 = t393 * 11.6;
+        let t440 = t405 * 0.895;
+        let t441 = t438 - t439;
+        let t442 = t440 + t441;
+        let t443 = t390 * 11.6;
+        let t444 = t390 * 0.895;
+        let t445 = t405 * 23.4;
+        let t446 = t444 - t445;
+        let t447 = t393 * t446;
+        let t448 = t405 * t443;
+        let t449 = t447 + t448;
+        let t450 = t405 * t442;
+        let t451 = t390 * t446;
+        let t452 = t450 - t451;
+        let t453 = t390 * t443;
+        let t454 = t393 * t442;
+        let t455 = t453 + t454;
+        let t456 = t380 * 3.0;
+        let t457 = t387 * 3.0;
+        let t458 = t433 + t449;
+        let t459 = t434 - t452;
+        let t460 = t437 - t455;
+        let t461 = t456 - t459;
+        let t462 = t457 - t460;
+        let t469 = s_23 * t426;
+        let t470 = c_23 * t427;
+        let t471 = t469 - t470;
+        let t472 = c_23 * t426;
+        let t473 = s_23 * t427;
+        let t474 = t472 + t473;
+        let t475 = s_23 * t458;
+        let t476 = c_23 * t461;
+        let t477 = t475 + t476;
+        let t478 = c_23 * t458;
+        let t479 = s_23 * t461;
+        let t480 = t478 - t479;
+        let t481 = 0.235 * t474;
+        let t482 = 0.235 * t471;
+        let t483 = t477 + t481;
+        let t484 = t480 - t482;
+        let t485 = t347 - t471;
+        let t486 = t348 + t428;
+        let t487 = t349 - t474;
+        let t488 = t374 - t483;
+        let t489 = t372 - t462;
+        let t490 = t375 + t484;
+        let t491 = c_19 * t485;
+        let t492 = s_19 * t486;
+        let t493 = t491 - t492;
+        let t494 = s_19 * t485;
+        let t495 = c_19 * t486;
+        let t496 = t494 + t495;
+        let t497 = c_19 * t488;
+        let t498 = s_19 * t489;
+        let t499 = t497 - t498;
+        let t500 = s_19 * t488;
+        let t501 = c_19 * t489;
+        let t502 = t500 + t501;
+        let t503 = t259 - t493;
+        let t504 = t262 - t487;
+        let t505 = t265 - t496;
+        let t506 = t301 - t499;
+        let t507 = t302 + t490;
+        let t508 = t303 + t502;
+        let t509 = c_16 * t503;
+        let t510 = s_16 * t504;
+        let t511 = t509 + t510;
+        let t512 = s_16 * t503;
+        let t513 = c_16 * t504;
+        let t514 = t512 - t513;
+        let t515 = c_16 * t506;
+        let t516 = s_16 * t507;
+        let t517 = t515 + t516;
+        let t518 = s_16 * t506;
+        let t519 = c_16 * t507;
+        let t520 = t518 - t519;
+        let t521 = 1.025 * t514;
+        let t522 = 0.055 * t514;
+        let t523 = 0.055 * t505;
+        let t524 = 1.025 * t511;
+        let t525 = t523 - t524;
+        let t526 = t517 - t521;
+        let t527 = t508 - t522;
+        let t528 = t520 - t525;
+        let t529 = t155 - t511;
+        let t530 = t158 + t505;
+        let t531 = t161 - t514;
+        let t532 = t197 + t526;
+        let t533 = t198 + t527;
+        let t534 = t199 + t528;
+        let t538 = c_11 * t529;
+        let t539 = s_11 * t530;
+        let t540 = t538 + t539;
+        let t541 = s_11 * t532;
+        let t542 = c_11 * t533;
+        let t543 = t541 - t542;
+        let t544 = c_11 * t532;
+        let t545 = s_11 * t533;
+        let t546 = t544 + t545;
+        let t547 = 1.3 * t531;
+        let t548 = 1.3 * t540;
+        let t549 = t546 + t547;
+        let t550 = t534 - t548;
+        let t553 = t77 - t531;
+        let t554 = t98 + t543;
+        let t555 = t100 - t549;
+        let t556 = t101 - t550;
+        let t566 = s_7 * t554;
+        let t567 = c_7 * t555;
+        let t568 = t566 + t567;
+        let t570 = 0.5 * t553;
+        let t572 = t568 + t570;
+        let t573 = t42 - t572;
+        [t573, t556, -t534, -t508, t490, t462]
+    }
+    /// `(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f32; 6],
+        qd: &[f32; 6],
+    ) -> ([[f32; 6]; 6], [f32; 6]) {
+        let [_, q2, q3, q4, q5, q6] = *q;
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+        let (s_7, c_7) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let (s_23, c_23) = libm::sincosf(q6);
+        let t54 = s_23 * 3.0;
+        let t55 = c_23 * 3.0;
+        let t56 = c_23 * 40.5;
+        let t57 = s_23 * 11.6;
+        let t58 = t56 + t57;
+        let t59 = c_23 * 11.6;
+        let t60 = c_23 * t58;
+        let t61 = s_23 * t59;
+        let t62 = t60 + t61;
+        let t63 = s_23 * t58;
+        let t64 = c_23 * t59;
+        let t65 = t63 - t64;
+        let t66 = 40.5 - t62;
+        let t73 = s_23 * 1.6;
+        let t75 = c_23 * 1.6;
+        let t76 = 16.8 + t66;
+        let t77 = 17.1 + t73;
+        let t78 = 170.88374 - t62;
+        let t79 = c_19 * t54;
+        let t80 = s_19 * 69.25;
+        let t81 = t79 + t80;
+        let t82 = s_19 * t54;
+        let t83 = c_19 * 69.25;
+        let t84 = t82 - t83;
+        let t85 = c_19 * t76;
+        let t86 = s_19 * t77;
+        let t87 = t85 + t86;
+        let t88 = c_19 * t77;
+        let t89 = s_19 * 23.4;
+        let t90 = t88 - t89;
+        let t91 = c_19 * t87;
+        let t92 = s_19 * t90;
+        let t93 = t91 + t92;
+        let t94 = s_19 * t87;
+        let t95 = c_19 * t90;
+        let t96 = t94 - t95;
+        let t97 = 23.4 - t76;
+        let t98 = t93 + t97;
+        let t99 = c_19 * t65;
+        let t100 = s_19 * t75;
+        let t101 = t99 + t100;
+        let t102 = s_19 * t65;
+        let t103 = c_19 * t75;
+        let t104 = t102 - t103;
+        let t105 = 97.01728 - t93;
+        let t106 = 0.144 + t96;
+        let t107 = 0.72 - t104;
+        let t108 = 142.5 + t98;
+        let t109 = 0.36 + t81;
+        let t110 = 1.8 - t55;
+        let t111 = c_16 * t109;
+        let t112 = s_16 * t110;
+        let t113 = t111 - t112;
+        let t114 = s_16 * t109;
+        let t115 = c_16 * t110;
+        let t116 = t114 + t115;
+        let t117 = c_16 * t105;
+        let t118 = s_16 * t101;
+        let t119 = t117 - t118;
+        let t120 = c_16 * t101;
+        let t121 = s_16 * t78;
+        let t122 = t120 - t121;
+        let t123 = c_16 * t119;
+        let t124 = s_16 * t122;
+        let t125 = t123 - t124;
+        let t126 = s_16 * t119;
+        let t127 = c_16 * t122;
+        let t128 = t126 + t127;
+        let t129 = t78 + t105;
+        let t130 = t125 - t129;
+        let t131 = c_16 * t106;
+        let t132 = s_16 * t107;
+        let t133 = t131 - t132;
+        let t134 = s_16 * t106;
+        let t135 = c_16 * t107;
+        let t136 = t134 + t135;
+        let t140 = 0.055 * t113;
+        let t144 = t84 * 2.05;
+        let t145 = t125 - t144;
+        let t147 = 1.025 * t113;
+        let t148 = 0.055 * t84;
+        let t149 = t147 + t148;
+        let t150 = t133 - t149;
+        let t151 = 0.055 * t116;
+        let t152 = t128 + t151;
+        let t155 = t113 * 0.11;
+        let t156 = t108 - t155;
+        let t157 = 1.025 * t116;
+        let t158 = t136 - t157;
+        let t159 = t144 + t155;
+        let t160 = t130 + t159;
+        let t161 = 351.8167 + t145;
+        let t162 = 1.62 - t152;
+        let t163 = 2.43 - t158;
+        let t164 = 412.25723 - t160;
+        let t165 = 76.55 - t113;
+        let t166 = 267.25 - t84;
+        let t167 = s_11 * t165;
+        let t168 = c_11 * t166;
+        let t169 = t167 + t168;
+        let t170 = c_11 * t165;
+        let t171 = s_11 * t166;
+        let t172 = t170 - t171;
+        let t173 = c_11 * t161;
+        let t174 = s_11 * t150;
+        let t175 = t173 + t174;
+        let t176 = c_11 * t150;
+        let t177 = s_11 * t156;
+        let t178 = t176 + t177;
+        let t179 = c_11 * t175;
+        let t180 = s_11 * t178;
+        let t181 = t179 + t180;
+        let t182 = s_11 * t175;
+        let t183 = c_11 * t178;
+        let t184 = t182 - t183;
+        let t185 = t156 + t161;
+        let t186 = t181 - t185;
+        let t187 = c_11 * t162;
+        let t188 = s_11 * t163;
+        let t189 = t187 + t188;
+        let t190 = s_11 * t162;
+        let t191 = c_11 * t163;
+        let t192 = t190 - t191;
+        let t194 = 1.3 * t169;
+        let t195 = 1.3 * t172;
+        let t196 = t184 - t195;
+        let t197 = 1.3 * t116;
+        let t198 = t192 - t197;
+        let t200 = t169 * 2.6;
+        let t201 = t181 + t200;
+        let t202 = t164 + t200;
+        let t203 = 1709.28 + t186;
+        let t204 = 47.8 + t198;
+        let t205 = 1735.27 + t202;
+        let t206 = 1420.5 + t169;
+        let t207 = c_7 * t206;
+        let t208 = s_7 * t172;
+        let t209 = t207 + t208;
+        let t213 = c_7 * t203;
+        let t214 = s_7 * t196;
+        let t215 = t213 - t214;
+        let t216 = c_7 * t196;
+        let t217 = s_7 * t201;
+        let t218 = t216 + t217;
+        let t219 = c_7 * t215;
+        let t220 = s_7 * t218;
+        let t221 = t219 - t220;
+        let t225 = t201 - t203;
+        let t226 = t221 + t225;
+        let t230 = s_7 * t204;
+        let t231 = c_7 * t189;
+        let t232 = t230 - t231;
+        let t240 = t209 + t226;
+        let t241 = 2244.4001 + t240;
+        let t243 = t164 + t194;
+        let t250 = s_7 * t192;
+        let t251 = t231 - t250;
+        let t254 = t133 - t147;
+        let t255 = t108 - t140;
+        let t257 = c_11 * t116;
+        let t258 = s_11 * t254;
+        let t259 = c_11 * t255;
+        let t260 = t258 - t259;
+        let t261 = c_11 * t254;
+        let t262 = s_11 * t255;
+        let t263 = t261 + t262;
+        let t264 = 1.3 * t113;
+        let t265 = 1.3 * t257;
+        let t266 = t263 - t264;
+        let t267 = t158 - t265;
+        let t277 = s_7 * t260;
+        let t278 = c_7 * t266;
+        let t279 = t277 - t278;
+        let t281 = 0.5 * t113;
+        let t283 = t279 + t281;
+        let t284 = c_16 * t84;
+        let t285 = s_16 * t84;
+        let t286 = c_16 * t78;
+        let t287 = t118 + t286;
+        let t288 = 1.025 * t285;
+        let t289 = 0.055 * t285;
+        let t290 = 0.055 * t81;
+        let t291 = 1.025 * t284;
+        let t292 = t290 + t291;
+        let t293 = t122 + t288;
+        let t294 = t104 - t289;
+        let t295 = t287 - t292;
+        let t299 = c_11 * t284;
+        let t300 = s_11 * t81;
+        let t301 = t299 + t300;
+        let t302 = s_11 * t293;
+        let t303 = c_11 * t294;
+        let t304 = t302 + t303;
+        let t305 = c_11 * t293;
+        let t306 = s_11 * t294;
+        let t307 = t305 - t306;
+        let t308 = 1.3 * t285;
+        let t309 = 1.3 * t301;
+        let t310 = t307 + t308;
+        let t311 = t295 - t309;
+        let t321 = s_7 * t304;
+        let t322 = c_7 * t310;
+        let t323 = t321 - t322;
+        let t325 = 0.5 * t285;
+        let t327 = t323 - t325;
+        let t328 = c_19 * t55;
+        let t329 = s_19 * t55;
+        let t330 = c_19 * t73;
+        let t331 = t89 - t330;
+        let t332 = s_19 * t73;
+        let t333 = c_19 * 23.4;
+        let t334 = t332 + t333;
+        let t335 = c_16 * t328;
+        let t336 = s_16 * t54;
+        let t337 = t335 - t336;
+        let t338 = s_16 * t328;
+        let t339 = c_16 * t54;
+        let t340 = t338 + t339;
+        let t341 = c_16 * t331;
+        let t342 = s_16 * t75;
+        let t343 = t341 - t342;
+        let t344 = s_16 * t331;
+        let t345 = c_16 * t75;
+        let t346 = t344 + t345;
+        let t347 = 1.025 * t340;
+        let t348 = 0.055 * t340;
+        let t349 = 0.055 * t329;
+        let t350 = 1.025 * t337;
+        let t351 = t349 - t350;
+        let t352 = t343 - t347;
+        let t353 = t334 - t348;
+        let t354 = t346 - t351;
+        let t358 = c_11 * t337;
+        let t359 = s_11 * t329;
+        let t360 = t358 - t359;
+        let t361 = s_11 * t352;
+        let t362 = c_11 * t353;
+        let t363 = t361 - t362;
+        let t364 = c_11 * t352;
+        let t365 = s_11 * t353;
+        let t366 = t364 + t365;
+        let t367 = 1.3 * t340;
+        let t368 = 1.3 * t360;
+        let t369 = t366 - t367;
+        let t370 = t354 + t368;
+        let t380 = s_7 * t363;
+        let t381 = c_7 * t369;
+        let t382 = t380 - t381;
+        let t384 = 0.5 * t340;
+        let t386 = t382 + t384;
+        let t394 = qd1 * qd1;
+        let t396 = 0.5 * t394;
+        let t397 = c_7 * t396;
+        let t398 = s_7 * 9.81;
+        let t399 = t397 + t398;
+        let t400 = s_7 * t396;
+        let t401 = c_7 * 9.81;
+        let t402 = t400 - t401;
+        let t403 = s_7 * qd1;
+        let t404 = c_7 * qd1;
+        let t405 = qd2 * t404;
+        let t406 = qd2 * t403;
+        let t407 = t404 * t404;
+        let t408 = qd2 * qd2;
+        let t409 = t407 + t408;
+        let t410 = t403 * t404;
+        let t420 = t406 * 2841.0;
+        let t421 = 1709.28 * t405;
+        let t422 = 47.8 * t405;
+        let t423 = 1709.28 * t403;
+        let t424 = 47.8 * qd2;
+        let t425 = t423 + t424;
+        let t426 = 47.8 * t403;
+        let t427 = 1735.27 * qd2;
+        let t428 = t426 - t427;
+        let t429 = t404 * t428;
+        let t430 = qd2 * t425;
+        let t431 = t403 * t428;
+        let t432 = t430 - t431;
+        let t433 = t404 * t425;
+        let t434 = 1420.5 * t402;
+        let t435 = t421 + t429;
+        let t436 = t422 - t433;
+        let t437 = t434 - t436;
+        let t438 = 1.3 * t409;
+        let t439 = 1.3 * t410;
+        let t440 = 2.6 * t406;
+        let t441 = t399 + t438;
+        let t442 = t402 + t439;
+        let t443 = s_11 * t441;
+        let t444 = c_11 * t442;
+        let t445 = t443 + t444;
+        let t446 = c_11 * t441;
+        let t447 = s_11 * t442;
+        let t448 = t446 - t447;
+        let t449 = s_11 * t403;
+        let t450 = c_11 * t404;
+        let t451 = t449 - t450;
+        let t452 = c_11 * t403;
+        let t453 = s_11 * t404;
+        let t454 = t452 + t453;
+        let t455 = s_11 * t405;
+        let t456 = c_11 * t406;
+        let t457 = t455 + t456;
+        let t458 = c_11 * t405;
+        let t459 = s_11 * t406;
+        let t460 = t458 - t459;
+        let t461 = qd3 * t454;
+        let t462 = qd3 * t451;
+        let t463 = t457 + t461;
+        let t464 = t460 - t462;
+        let t465 = qd2 + qd3;
+        let t466 = t454 * t454;
+        let t467 = t465 * t465;
+        let t468 = t466 + t467;
+        let t469 = t451 * t454;
+        let t470 = t451 * t465;
+        let t472 = t451 * t451;
+        let t473 = t467 + t472;
+        let t474 = t454 * t465;
+        let t476 = t464 - t470;
+        let t477 = t463 + t474;
+        let t479 = 76.55 * t468;
+        let t480 = 267.25 * t469;
+        let t481 = t479 - t480;
+        let t482 = 76.55 * t469;
+        let t483 = 267.25 * t473;
+        let t484 = t482 - t483;
+        let t485 = 76.55 * t476;
+        let t486 = 267.25 * t477;
+        let t487 = t485 - t486;
+        let t488 = 351.8167 * t463;
+        let t489 = 351.8167 * t451;
+        let t490 = 412.25723 * t465;
+        let t491 = t454 * t490;
+        let t492 = t465 * t489;
+        let t493 = t451 * t490;
+        let t494 = t492 - t493;
+        let t495 = t454 * t489;
+        let t497 = t406 * 694.85;
+        let t499 = t406 * 199.03;
+        let t500 = 76.55 * t448;
+        let t501 = 267.25 * t445;
+        let t502 = t500 - t501;
+        let t503 = t488 + t491;
+        let t504 = t497 + t503;
+        let t505 = t494 - t499;
+        let t506 = t495 + t502;
+        let t507 = 0.055 * t468;
+        let t508 = 1.025 * t469;
+        let t509 = t507 - t508;
+        let t510 = 0.055 * t469;
+        let t511 = 1.025 * t473;
+        let t512 = t510 - t511;
+        let t513 = 0.055 * t476;
+        let t514 = 1.025 * t477;
+        let t515 = t513 - t514;
+        let t516 = t445 + t509;
+        let t517 = t448 - t512;
+        let t518 = t440 - t515;
+        let t519 = c_16 * t516;
+        let t520 = s_16 * t518;
+        let t521 = t519 - t520;
+        let t522 = s_16 * t516;
+        let t523 = c_16 * t518;
+        let t524 = t522 + t523;
+        let t525 = c_16 * t451;
+        let t526 = s_16 * t465;
+        let t527 = t525 + t526;
+        let t528 = s_16 * t451;
+        let t529 = c_16 * t465;
+        let t530 = t528 - t529;
+        let t531 = c_16 * t463;
+        let t532 = s_16 * t463;
+        let t533 = qd4 * t530;
+        let t534 = qd4 * t527;
+        let t535 = t531 - t533;
+        let t536 = t532 + t534;
+        let t537 = qd4 - t454;
+        let t539 = t537 * t537;
+        let t541 = t527 * t530;
+        let t542 = t464 - t541;
+        let t546 = t527 * t527;
+        let t547 = t539 + t546;
+        let t548 = t530 * t537;
+        let t551 = t535 - t548;
+        let t553 = 1.8 * t542;
+        let t554 = 1.8 * t547;
+        let t555 = 1.8 * t551;
+        let t556 = 97.01728 * t535;
+        let t557 = 142.5 * t464;
+        let t558 = 97.01728 * t527;
+        let t559 = 142.5 * t537;
+        let t560 = t530 * t559;
+        let t561 = t537 * t558;
+        let t562 = t527 * t559;
+        let t563 = t561 - t562;
+        let t564 = t530 * t558;
+        let t565 = 1.8 * t517;
+        let t566 = 1.8 * t521;
+        let t567 = t556 - t560;
+        let t568 = t557 - t564;
+        let t569 = t565 - t567;
+        let t570 = t566 + t568;
+        let t571 = c_19 * t521;
+        let t572 = s_19 * t517;
+        let t573 = t571 + t572;
+        let t574 = s_19 * t521;
+        let t575 = c_19 * t517;
+        let t576 = t574 - t575;
+        let t577 = c_19 * t527;
+        let t578 = s_19 * t537;
+        let t579 = t577 - t578;
+        let t580 = s_19 * t527;
+        let t581 = c_19 * t537;
+        let t582 = t580 + t581;
+        let t583 = c_19 * t535;
+        let t584 = s_19 * t464;
+        let t585 = t583 + t584;
+        let t586 = s_19 * t535;
+        let t587 = c_19 * t464;
+        let t588 = t586 - t587;
+        let t589 = qd5 * t582;
+        let t590 = qd5 * t579;
+        let t591 = t585 - t589;
+        let t592 = t588 + t590;
+        let t593 = qd5 - t530;
+        let t595 = t593 * t593;
+        let t597 = t579 * t582;
+        let t598 = t536 - t597;
+        let t602 = t579 * t579;
+        let t603 = t595 + t602;
+        let t604 = t582 * t593;
+        let t607 = t591 - t604;
+        let t609 = 69.25 * t598;
+        let t610 = 69.25 * t603;
+        let t611 = 69.25 * t607;
+        let t612 = 16.8 * t591;
+        let t613 = 17.1 * t592;
+        let t614 = t612 + t613;
+        let t615 = 17.1 * t591;
+        let t616 = 170.88374 * t536;
+        let t617 = 16.8 * t579;
+        let t618 = 17.1 * t582;
+        let t619 = t617 + t618;
+        let t620 = 17.1 * t579;
+        let t621 = 170.88374 * t593;
+        let t622 = t582 * t621;
+        let t623 = t593 * t620;
+        let t624 = t622 + t623;
+        let t625 = t593 * t619;
+        let t626 = t579 * t621;
+        let t627 = t625 + t626;
+        let t628 = t579 * t620;
+        let t629 = t582 * t619;
+        let t630 = t628 - t629;
+        let t631 = 69.25 * t524;
+        let t632 = 69.25 * t573;
+        let t633 = t614 + t624;
+        let t634 = t615 - t627;
+        let t635 = t616 - t630;
+        let t636 = t631 - t633;
+        let t637 = t632 - t635;
+        let t638 = 0.235 * t598;
+        let t639 = 0.235 * t603;
+        let t640 = 0.235 * t607;
+        let t641 = t573 - t638;
+        let t642 = t576 - t639;
+        let t643 = t524 + t640;
+        let t647 = c_23 * t641;
+        let t648 = s_23 * t643;
+        let t649 = t647 - t648;
+        let t650 = s_23 * t579;
+        let t651 = c_23 * t593;
+        let t652 = t650 - t651;
+        let t653 = c_23 * t579;
+        let t654 = s_23 * t593;
+        let t655 = t653 + t654;
+        let t656 = s_23 * t591;
+        let t657 = c_23 * t536;
+        let t658 = t656 + t657;
+        let t659 = c_23 * t591;
+        let t660 = s_23 * t536;
+        let t661 = t659 - t660;
+        let t662 = qd6 * t655;
+        let t663 = qd6 * t652;
+        let t664 = t658 + t662;
+        let t665 = t661 - t663;
+        let t666 = qd6 + t582;
+        let t667 = t655 * t655;
+        let t668 = t666 * t666;
+        let t669 = t667 + t668;
+        let t670 = t652 * t655;
+        let t672 = t652 * t666;
+        let t674 = t592 + t670;
+        let t679 = t665 - t672;
+        let t682 = 3.0 * t669;
+        let t683 = 3.0 * t674;
+        let t684 = 3.0 * t679;
+        let t685 = 40.5 * t664;
+        let t686 = 11.6 * t665;
+        let t687 = 0.895 * t592;
+        let t688 = t685 - t686;
+        let t689 = t687 + t688;
+        let t690 = 11.6 * t664;
+        let t691 = 0.895 * t664;
+        let t692 = 23.4 * t592;
+        let t693 = t691 - t692;
+        let t694 = 40.5 * t652;
+        let t695 = 11.6 * t655;
+        let t696 = 0.895 * t666;
+        let t697 = t694 - t695;
+        let t698 = t696 + t697;
+        let t699 = 11.6 * t652;
+        let t700 = 0.895 * t652;
+        let t701 = 23.4 * t666;
+        let t702 = t700 - t701;
+        let t703 = t655 * t702;
+        let t704 = t666 * t699;
+        let t705 = t703 + t704;
+        let t706 = t666 * t698;
+        let t707 = t652 * t702;
+        let t708 = t706 - t707;
+        let t709 = t652 * t699;
+        let t710 = t655 * t698;
+        let t711 = t709 + t710;
+        let t712 = 3.0 * t642;
+        let t713 = 3.0 * t649;
+        let t714 = t689 + t705;
+        let t715 = t690 - t708;
+        let t716 = t693 - t711;
+        let t717 = t712 - t715;
+        let t718 = t713 - t716;
+        let t725 = s_23 * t682;
+        let t726 = c_23 * t683;
+        let t727 = t725 - t726;
+        let t728 = c_23 * t682;
+        let t729 = s_23 * t683;
+        let t730 = t728 + t729;
+        let t731 = s_23 * t714;
+        let t732 = c_23 * t717;
+        let t733 = t731 + t732;
+        let t734 = c_23 * t714;
+        let t735 = s_23 * t717;
+        let t736 = t734 - t735;
+        let t737 = 0.235 * t730;
+        let t738 = 0.235 * t727;
+        let t739 = t733 + t737;
+        let t740 = t736 - t738;
+        let t741 = t609 + t727;
+        let t742 = t610 + t684;
+        let t743 = t611 - t730;
+        let t744 = t636 - t739;
+        let t745 = t634 - t718;
+        let t746 = t637 + t740;
+        let t747 = c_19 * t741;
+        let t748 = s_19 * t742;
+        let t749 = t747 + t748;
+        let t750 = s_19 * t741;
+        let t751 = c_19 * t742;
+        let t752 = t750 - t751;
+        let t753 = c_19 * t744;
+        let t754 = s_19 * t745;
+        let t755 = t753 - t754;
+        let t756 = s_19 * t744;
+        let t757 = c_19 * t745;
+        let t758 = t756 + t757;
+        let t759 = t553 - t749;
+        let t760 = t554 + t743;
+        let t761 = t555 + t752;
+        let t762 = t569 - t755;
+        let t763 = t563 + t746;
+        let t764 = t570 + t758;
+        let t765 = c_16 * t759;
+        let t766 = s_16 * t760;
+        let t767 = t765 + t766;
+        let t768 = s_16 * t759;
+        let t769 = c_16 * t760;
+        let t770 = t768 - t769;
+        let t771 = c_16 * t762;
+        let t772 = s_16 * t763;
+        let t773 = t771 + t772;
+        let t774 = s_16 * t762;
+        let t775 = c_16 * t763;
+        let t776 = t774 - t775;
+        let t777 = 1.025 * t770;
+        let t778 = 0.055 * t770;
+        let t779 = 0.055 * t761;
+        let t780 = 1.025 * t767;
+        let t781 = t779 + t780;
+        let t782 = t773 + t777;
+        let t783 = t764 + t778;
+        let t784 = t776 - t781;
+        let t785 = t481 + t767;
+        let t786 = t484 + t761;
+        let t787 = t487 + t770;
+        let t788 = t504 - t782;
+        let t789 = t505 + t783;
+        let t790 = t506 + t784;
+        let t794 = c_11 * t785;
+        let t795 = s_11 * t786;
+        let t796 = t794 + t795;
+        let t797 = s_11 * t788;
+        let t798 = c_11 * t789;
+        let t799 = t797 + t798;
+        let t800 = c_11 * t788;
+        let t801 = s_11 * t789;
+        let t802 = t800 - t801;
+        let t803 = 1.3 * t787;
+        let t804 = 1.3 * t796;
+        let t805 = t802 - t803;
+        let t806 = t790 - t804;
+        let t809 = t420 - t787;
+        let t810 = t435 - t799;
+        let t811 = t432 + t805;
+        let t812 = t437 - t806;
+        let t822 = s_7 * t810;
+        let t823 = c_7 * t811;
+        let t824 = t822 + t823;
+        let t826 = 0.5 * t809;
+        let t828 = t824 + t826;
+        (
+            [
+                [t241, -t232, t251, t283, t327, t386],
+                [-t232, t205, t243, t267, t311, t370],
+                [t251, t243, t164, t158, t295, t354],
+                [t283, t267, t158, t108, -t104, t334],
+                [t327, t311, t295, -t104, t78, t75],
+                [t386, t370, t354, t334, t75, 23.4],
+            ],
+            [-t828, t812, -t790, -t764, t746, t718],
+        )
     }
 }

@@ -3,15 +3,21 @@
 // generator:  dynsimp-codegen 0.1.0
 // simplified: k_t = 0.03, k_p = 0.01, g = max, over box `workspace`
 // terms:      M 960 -> 87, H 1976 -> 125 (full -> simplified, harmonic form)
-// ops:        mass_matrix 135 mul, 120 add, 4 sincos (recursive form)
-//             h_vector    184 mul, 138 add, 5 sincos (recursive form)
-//             torque      201 mul, 157 add, 5 sincos (recursive form)
-// exact ops:  mass_matrix 134 mul, 126 add, 4 sincos (recursive, mod exact)
-//             h_vector    209 mul, 162 add, 5 sincos
-//             torque      229 mul, 185 add, 5 sincos
+// ops:        mass_matrix 112 mul, 87 add, 4 sincos (recursive form)
+//             h_vector    171 mul, 111 add, 5 sincos (recursive form)
+//             torque      185 mul, 132 add, 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 283 mul, 198 add, 5 sincos
+// exact ops:  mass_matrix 114 mul, 92 add, 4 sincos (recursive, mod exact)
+//             h_vector    193 mul, 133 add, 5 sincos
+//             torque      208 mul, 156 add, 5 sincos
+//             mass_matrix_and_h_vector 307 mul, 225 add, 5 sincos
 // full ops:   mass_matrix 459 mul, 340 add, 4 sincos
 //             h_vector    1328 mul, 1147 add, 4 sincos
 //             torque      1615 mul, 1412 add, 4 sincos
+// f32 ops:    mass_matrix 112 mul, 87 add, 4 sincos (recursive form)
+//             h_vector    171 mul, 111 add, 5 sincos (recursive form)
+//             torque      185 mul, 132 add, 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 283 mul, 198 add, 5 sincos
 // negligible parameters: M: XY2, YZ2, MY2, XY3R, XZ3, MX3R, XY4, XZ4, YZ4, MX4, MY4R, XY5, XZ5, YZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6; H: XY2, YZ2, MY2, XY3R, XZ3, MX3R, XY4, XZ4, YZ4, MX4, MY4R, XY5, XZ5, YZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6
 
 /// Robot name, as in its description file.
@@ -209,272 +215,216 @@ pub const TORQUE_ERROR_BOUND: [f64; 6] = [
 #[inline]
 pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let [_, q2, q3, q4, q5, _] = *q;
-    let (s_8, c_8) = libm::sincos(q2);
-    let (s_15, c_15) = libm::sincos(q3);
-    let (s_22, c_22) = libm::sincos(q4);
-    let (s_26, c_26) = libm::sincos(q5);
-    let t51 = s_26 * -0.0028799999999999997;
-    let t53 = c_26 * -0.0028799999999999997;
-    let t55 = c_26 * 0.00024216;
-    let t56 = s_26 * 0.00004;
-    let t58 = s_26 * 0.00024216;
-    let t60 = c_26 * 0.00004;
-    let t62 = c_26 * t55;
-    let t63 = s_26 * t56;
-    let t65 = t62 + t63;
-    let t66 = s_26 * t55;
-    let t68 = c_26 * t56;
-    let t70 = t68 - t66;
-    let t71 = c_26 * t58;
-    let t73 = s_26 * t60;
-    let t76 = s_26 * t58;
-    let t78 = c_26 * t60;
-    let t80 = t76 + t78;
-    let t81 = 0.0003 + t65;
-    let t82 = 0.0015999999999999999 + t80;
-    let t83 = c_22 * t51;
-    let t85 = s_22 * t51;
-    let t87 = c_22 * t81;
-    let t88 = s_22 * 0.00064216;
-    let t90 = c_22 * t70;
-    let t91 = t71 - t73;
-    let t93 = s_22 * t81;
-    let t94 = c_22 * 0.00064216;
-    let t95 = s_22 * t70;
-    let t96 = c_22 * t87;
-    let t97 = s_22 * t88;
-    let t99 = t96 + t97;
-    let t101 = s_22 * t87;
-    let t102 = c_22 * t88;
-    let t104 = t101 - t102;
-    let t105 = c_22 * t91;
-    let t106 = s_22 * t91;
-    let t112 = s_22 * t93;
-    let t113 = c_22 * t94;
-    let t114 = t112 + t113;
-    let t119 = -0.0203 * t83;
-    let t120 = -t119;
-    let t121 = -0.4331 * t53;
-    let t122 = t121 - t119;
-    let t123 = t120 - t122;
-    let t124 = t123 + t123;
-    let t126 = t99 - t124;
-    let t128 = -0.4331 * t83;
-    let t130 = -0.0203 * t53;
-    let t132 = t128 - t130;
-    let t133 = t132 - t90;
-    let t134 = -0.0203 * t85;
-    let t136 = t104 + t134;
-    let t137 = t105 + t132;
-    let t139 = t121 - t122;
-    let t140 = t139 + t139;
-    let t142 = t82 - t140;
-    let t143 = -0.4331 * t85;
-    let t145 = t106 + t143;
-    let t149 = t119 - t121;
-    let t150 = t149 + t149;
-    let t152 = t114 - t150;
-    let t153 = 0.29957502399999997 + t126;
-    let t154 = 0.004704000000000001 + t145;
-    let t156 = 0.313105249 + t152;
-    let t157 = -0.861795 + t53;
-    let t158 = c_15 * t83;
-    let t159 = -t158;
-    let t160 = s_15 * t157;
-    let t161 = -t160;
-    let t162 = t159 - t160;
-    let t163 = s_15 * t83;
-    let t165 = c_15 * t157;
-    let t166 = t165 - t163;
-    let t167 = c_15 * t153;
-    let t168 = s_15 * t137;
-    let t170 = t167 - t168;
-    let t171 = c_15 * t133;
-    let t172 = s_15 * t142;
-    let t174 = t171 - t172;
-    let t175 = c_15 * t136;
-    let t176 = s_15 * t154;
-    let t178 = t175 - t176;
-    let t179 = s_15 * t153;
-    let t180 = c_15 * t137;
-    let t181 = t179 + t180;
-    let t182 = s_15 * t133;
-    let t183 = c_15 * t142;
-    let t184 = t182 + t183;
-    let t185 = s_15 * t136;
-    let t186 = c_15 * t154;
-    let t187 = t185 + t186;
-    let t188 = c_15 * t170;
-    let t189 = s_15 * t174;
-    let t191 = t188 - t189;
-    let t192 = s_15 * t170;
-    let t193 = c_15 * t174;
-    let t194 = t192 + t193;
-    let t195 = c_15 * t181;
-    let t196 = s_15 * t184;
-    let t198 = t195 - t196;
-    let t199 = s_15 * t181;
-    let t200 = c_15 * t184;
-    let t201 = t199 + t200;
-    let t213 = 0.4318 * t162;
-    let t214 = -0.0934 * t85;
-    let t215 = -t214;
-    let t216 = t213 - t214;
-    let t217 = t213 - t216;
-    let t218 = t217 + t217;
-    let t220 = t191 - t218;
-    let t221 = 0.4318 * t166;
-    let t223 = t194 - t221;
-    let t225 = -0.0934 * t162;
-    let t226 = 0.4318 * t85;
-    let t229 = t226 - t225;
-    let t230 = t178 + t229;
-    let t231 = t198 - t221;
-    let t233 = t214 - t213;
-    let t234 = t233 + t233;
-    let t236 = t201 - t234;
-    let t237 = -0.0934 * t166;
-    let t239 = t187 - t237;
-    let t243 = t215 - t216;
-    let t244 = t243 + t243;
-    let t246 = t156 - t244;
-    let t247 = -1.601861202 + t220;
-    let t248 = 0.23391146599999996 + t230;
-    let t250 = 1.7481140020000001 + t246;
-    let t251 = 3.7955900000000002 + t162;
-    let t256 = s_8 * t251;
-    let t273 = s_8 * t247;
-    let t274 = -t273;
-    let t275 = c_8 * t231;
-    let t277 = t274 - t275;
-    let t278 = s_8 * t223;
-    let t279 = -t278;
-    let t280 = c_8 * t236;
-    let t282 = t279 - t280;
-    let t283 = s_8 * t248;
-    let t284 = -t283;
-    let t285 = c_8 * t239;
-    let t287 = t284 - t285;
-    let t310 = s_8 * t277;
-    let t311 = -t310;
-    let t312 = c_8 * t282;
-    let t314 = t311 - t312;
-    let t317 = 0.2435 * t85;
-    let t319 = t317 + t317;
-    let t330 = t314 - t319;
-    let t331 = 3.1534822649999996 + t330;
-    let t332 = t163 - t165;
-    let t333 = c_8 * t332;
-    let t334 = t333 - t256;
-    let t340 = 0.2435 * t334;
-    let t343 = t287 - t340;
-    let t346 = t161 - t158;
-    let t347 = -0.0934 * t346;
-    let t349 = -0.0934 * t332;
-    let t350 = 0.4318 * t346;
-    let t351 = t178 - t347;
-    let t352 = t187 + t349;
-    let t353 = t156 + t350;
-    let t354 = s_8 * t346;
-    let t356 = t333 - t354;
-    let t364 = s_8 * t351;
-    let t365 = -t364;
-    let t366 = c_8 * t352;
-    let t368 = t365 - t366;
-    let t370 = 0.2435 * t356;
-    let t373 = t368 - t370;
-    let t374 = t90 - t128;
-    let t375 = t119 - t82;
-    let t376 = t95 - t143;
-    let t377 = c_15 * t85;
-    let t378 = s_15 * t85;
-    let t379 = c_15 * t374;
-    let t380 = s_15 * t375;
-    let t382 = t379 - t380;
-    let t383 = s_15 * t374;
-    let t384 = c_15 * t375;
-    let t385 = t383 + t384;
-    let t386 = -0.0934 * t378;
-    let t388 = -0.0934 * t377;
-    let t389 = 0.4318 * t83;
-    let t391 = t388 + t389;
-    let t392 = 0.4318 * t378;
-    let t393 = t382 - t386;
-    let t394 = t385 + t391;
-    let t395 = t376 + t392;
-    let t396 = c_8 * t377;
-    let t397 = s_8 * t378;
-    let t399 = t396 - t397;
-    let t409 = s_8 * t393;
-    let t410 = -t409;
-    let t411 = c_8 * t394;
-    let t413 = t410 - t411;
-    let t415 = 0.2435 * t399;
-    let t418 = t413 - t415;
-    let t420 = c_26 * 0.0028799999999999997;
-    let t421 = s_26 * 0.0028799999999999997;
-    let t423 = c_22 * t420;
-    let t424 = s_22 * t420;
-    let t425 = -0.4331 * t424;
-    let t426 = -0.0203 * t424;
-    let t428 = -0.0203 * t421;
-    let t429 = -0.4331 * t423;
-    let t430 = t428 - t429;
-    let t431 = t425 - t88;
-    let t432 = t94 + t430;
-    let t433 = c_15 * t423;
-    let t434 = s_15 * t421;
-    let t436 = t433 - t434;
-    let t437 = s_15 * t423;
-    let t438 = c_15 * t421;
-    let t439 = t437 + t438;
-    let t440 = c_15 * t431;
-    let t441 = s_15 * t426;
-    let t443 = t440 + t441;
-    let t444 = s_15 * t431;
-    let t445 = c_15 * t426;
-    let t447 = t444 - t445;
-    let t448 = -0.0934 * t439;
-    let t450 = -0.0934 * t436;
-    let t451 = 0.4318 * t424;
-    let t452 = t450 - t451;
-    let t453 = 0.4318 * t439;
-    let t454 = t443 - t448;
-    let t455 = t447 + t452;
-    let t456 = t432 + t453;
-    let t457 = c_8 * t436;
-    let t458 = s_8 * t439;
-    let t460 = t457 - t458;
-    let t470 = s_8 * t454;
-    let t471 = -t470;
-    let t472 = c_8 * t455;
-    let t474 = t471 - t472;
-    let t476 = 0.2435 * t460;
-    let t479 = t474 - t476;
-    let t480 = s_26 * -0.00004;
-    let t482 = c_26 * -0.00004;
-    let t483 = -t482;
-    let t484 = c_22 * t480;
-    let t486 = s_22 * t480;
-    let t487 = -t486;
-    let t488 = c_15 * t484;
-    let t489 = -t488;
-    let t490 = s_15 * t482;
-    let t492 = t489 - t490;
-    let t493 = s_15 * t484;
-    let t495 = c_15 * t482;
-    let t496 = t495 - t493;
-    let t501 = s_8 * t492;
-    let t502 = -t501;
-    let t503 = c_8 * t496;
-    let t505 = t502 - t503;
+    let (s_6, c_6) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let t40 = s_19 * 0.0028799999999999997;
+    let t41 = c_19 * 0.0028799999999999997;
+    let t42 = c_19 * 0.00024216;
+    let t43 = s_19 * 0.00004;
+    let t44 = c_19 * t42;
+    let t45 = s_19 * t43;
+    let t46 = t44 + t45;
+    let t47 = s_19 * t42;
+    let t48 = c_19 * t43;
+    let t49 = t47 - t48;
+    let t51 = t46 - 0.00028216;
+    let t52 = 0.0003 + t46;
+    let t53 = 0.0015999999999999999 - t51;
+    let t54 = c_16 * t40;
+    let t55 = s_16 * t40;
+    let t56 = c_16 * t52;
+    let t57 = s_16 * 0.00064216;
+    let t58 = c_16 * t56;
+    let t59 = s_16 * t57;
+    let t60 = t58 + t59;
+    let t61 = s_16 * t56;
+    let t62 = c_16 * t57;
+    let t63 = t61 - t62;
+    let t64 = 0.00064216 + t52;
+    let t65 = t60 - t64;
+    let t66 = c_16 * t49;
+    let t67 = s_16 * t49;
+    let t71 = 0.0203 * t54;
+    let t76 = c_19 * 0.0024946559999999996;
+    let t77 = t60 + t76;
+    let t79 = 0.4331 * t54;
+    let t81 = c_19 * 0.00005846399999999999;
+    let t82 = t79 - t81;
+    let t83 = t66 + t82;
+    let t84 = 0.0203 * t55;
+    let t85 = t63 + t84;
+    let t88 = t54 * 0.0406;
+    let t89 = t53 - t88;
+    let t90 = 0.4331 * t55;
+    let t91 = t67 + t90;
+    let t92 = t76 - t88;
+    let t93 = t65 - t92;
+    let t94 = 0.29957502399999997 + t77;
+    let t95 = 0.004704000000000001 + t91;
+    let t96 = 0.313105249 - t93;
+    let t97 = 0.861795 + t41;
+    let t98 = c_11 * t54;
+    let t99 = s_11 * t97;
+    let t100 = t98 + t99;
+    let t101 = s_11 * t54;
+    let t102 = c_11 * t97;
+    let t103 = t101 - t102;
+    let t104 = c_11 * t94;
+    let t105 = s_11 * t83;
+    let t106 = t104 - t105;
+    let t107 = c_11 * t83;
+    let t108 = s_11 * t89;
+    let t109 = t107 - t108;
+    let t110 = c_11 * t106;
+    let t111 = s_11 * t109;
+    let t112 = t110 - t111;
+    let t113 = s_11 * t106;
+    let t114 = c_11 * t109;
+    let t115 = t113 + t114;
+    let t116 = t89 + t94;
+    let t117 = t112 - t116;
+    let t118 = c_11 * t85;
+    let t119 = s_11 * t95;
+    let t120 = t118 - t119;
+    let t121 = s_11 * t85;
+    let t122 = c_11 * t95;
+    let t123 = t121 + t122;
+    let t128 = 0.4318 * t100;
+    let t129 = 0.0934 * t55;
+    let t130 = t128 - t129;
+    let t132 = t55 * 0.1868;
+    let t133 = t112 - t132;
+    let t134 = 0.4318 * t103;
+    let t135 = t115 - t134;
+    let t137 = 0.0934 * t100;
+    let t138 = 0.4318 * t55;
+    let t139 = t137 - t138;
+    let t140 = t120 + t139;
+    let t141 = t130 + t130;
+    let t142 = t117 - t141;
+    let t143 = 0.0934 * t103;
+    let t144 = t123 + t143;
+    let t146 = t100 * 0.8636;
+    let t147 = t96 + t146;
+    let t148 = 1.601861202 - t133;
+    let t149 = 0.23391146599999996 + t140;
+    let t150 = 1.7481140020000001 + t147;
+    let t151 = 3.7955900000000002 + t100;
+    let t155 = s_6 * t151;
+    let t156 = c_6 * t103;
+    let t157 = t155 + t156;
+    let t158 = c_6 * t148;
+    let t159 = s_6 * t135;
+    let t160 = t158 + t159;
+    let t161 = c_6 * t135;
+    let t162 = s_6 * t142;
+    let t163 = t161 + t162;
+    let t164 = c_6 * t160;
+    let t165 = s_6 * t163;
+    let t166 = t164 + t165;
+    let t170 = t142 + t148;
+    let t171 = t166 - t170;
+    let t175 = s_6 * t149;
+    let t176 = c_6 * t144;
+    let t177 = t175 + t176;
+    let t181 = t55 * 0.487;
+    let t185 = 0.2435 * t157;
+    let t186 = t177 - t185;
+    let t187 = t171 + t181;
+    let t188 = 3.1534822649999996 + t187;
+    let t189 = t120 + t137;
+    let t190 = t96 + t128;
+    let t191 = s_6 * t100;
+    let t192 = t156 + t191;
+    let t197 = s_6 * t189;
+    let t198 = t176 + t197;
+    let t200 = 0.2435 * t192;
+    let t202 = t198 - t200;
+    let t203 = t66 + t79;
+    let t204 = t53 - t71;
+    let t205 = c_11 * t55;
+    let t206 = s_11 * t55;
+    let t207 = c_11 * t203;
+    let t208 = s_11 * t204;
+    let t209 = t207 - t208;
+    let t210 = s_11 * t203;
+    let t211 = c_11 * t204;
+    let t212 = t210 + t211;
+    let t213 = 0.0934 * t206;
+    let t214 = 0.0934 * t205;
+    let t215 = 0.4318 * t54;
+    let t216 = t214 - t215;
+    let t217 = 0.4318 * t206;
+    let t218 = t209 + t213;
+    let t219 = t212 - t216;
+    let t220 = t91 + t217;
+    let t221 = c_6 * t205;
+    let t222 = s_6 * t206;
+    let t223 = t221 - t222;
+    let t230 = s_6 * t218;
+    let t231 = c_6 * t219;
+    let t232 = t230 + t231;
+    let t234 = 0.2435 * t223;
+    let t236 = t232 + t234;
+    let t237 = c_16 * t41;
+    let t238 = s_16 * t41;
+    let t239 = c_16 * 0.00064216;
+    let t240 = 0.4331 * t238;
+    let t241 = 0.0203 * t238;
+    let t242 = s_19 * 0.00005846399999999999;
+    let t243 = 0.4331 * t237;
+    let t244 = t242 - t243;
+    let t245 = t57 + t240;
+    let t246 = t239 - t244;
+    let t247 = c_11 * t237;
+    let t248 = s_11 * t40;
+    let t249 = t247 - t248;
+    let t250 = s_11 * t237;
+    let t251 = c_11 * t40;
+    let t252 = t250 + t251;
+    let t253 = c_11 * t245;
+    let t254 = s_11 * t241;
+    let t255 = t253 + t254;
+    let t256 = s_11 * t245;
+    let t257 = c_11 * t241;
+    let t258 = t256 - t257;
+    let t259 = 0.0934 * t252;
+    let t260 = 0.0934 * t249;
+    let t261 = 0.4318 * t238;
+    let t262 = t260 + t261;
+    let t263 = 0.4318 * t252;
+    let t264 = t255 - t259;
+    let t265 = t258 + t262;
+    let t266 = t246 + t263;
+    let t267 = c_6 * t249;
+    let t268 = s_6 * t252;
+    let t269 = t267 - t268;
+    let t276 = s_6 * t264;
+    let t277 = c_6 * t265;
+    let t278 = t276 + t277;
+    let t280 = 0.2435 * t269;
+    let t282 = t278 - t280;
+    let t283 = c_19 * 0.00004;
+    let t284 = c_16 * t43;
+    let t285 = s_16 * t43;
+    let t286 = c_11 * t284;
+    let t287 = s_11 * t283;
+    let t288 = t286 + t287;
+    let t289 = s_11 * t284;
+    let t290 = c_11 * t283;
+    let t291 = t289 - t290;
+    let t295 = s_6 * t288;
+    let t296 = c_6 * t291;
+    let t297 = t295 + t296;
     [
-        [t331, t343, t373, t418, t479, t505],
-        [t343, t250, t353, t395, t456, t487],
-        [t373, t353, t156, t376, t432, t487],
-        [t418, t395, t376, t82, 0.0, t483],
-        [t479, t456, t432, 0.0, 0.00064216, 0.0],
-        [t505, t487, t487, t483, 0.0, 0.00004],
+        [t188, -t186, -t202, t236, t282, -t297],
+        [-t186, t150, t190, -t220, t266, t285],
+        [-t202, t190, t96, -t91, t246, t285],
+        [t236, -t220, -t91, t53, 0.0, t283],
+        [t282, t266, t246, 0.0, 0.00064216, 0.0],
+        [-t297, t285, t285, t283, 0.0, 0.00004],
     ]
 }
 /// The simplified centrifugal, Coriolis and gravity torques `H_s(q, q̇)`. Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`.
@@ -482,334 +432,294 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
 pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let (s_8, c_8) = libm::sincos(q2);
-    let (s_15, c_15) = libm::sincos(q3);
-    let (s_22, c_22) = libm::sincos(q4);
-    let (s_26, c_26) = libm::sincos(q5);
-    let (s_31, c_31) = libm::sincos(q6);
-    let t44 = 0.2435 * qd1;
-    let t46 = qd1 * t44;
-    let t47 = -t46;
-    let t48 = s_8 * 9.81;
-    let t50 = c_8 * 9.81;
-    let t52 = s_8 * qd1;
-    let t54 = c_8 * qd1;
-    let t56 = qd2 * t54;
-    let t58 = qd2 * t52;
-    let t65 = qd2 * 3.7955900000000002;
-    let t66 = t54 * 3.7955900000000002;
-    let t68 = t54 * t66;
-    let t69 = -t68;
-    let t70 = qd2 * t65;
+    let (s_6, c_6) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let (s_22, c_22) = libm::sincos(q6);
+    let t33 = qd1 * qd1;
+    let t35 = 0.2435 * t33;
+    let t36 = s_6 * 9.81;
+    let t37 = c_6 * 9.81;
+    let t38 = s_6 * qd1;
+    let t39 = c_6 * qd1;
+    let t40 = qd2 * t39;
+    let t41 = qd2 * t38;
+    let t46 = t39 * t39;
+    let t47 = qd2 * qd2;
+    let t48 = t46 + t47;
+    let t49 = t38 * t39;
+    let t50 = t38 * t38;
+    let t55 = t46 + t50;
+    let t56 = 3.7955900000000002 * t48;
+    let t57 = 3.7955900000000002 * t49;
+    let t60 = t40 * 1.601861202;
+    let t61 = t40 * 0.23391146599999996;
+    let t62 = t38 * 1.601861202;
+    let t63 = qd2 * 0.23391146599999996;
+    let t64 = t62 + t63;
+    let t65 = t38 * 0.23391146599999996;
+    let t66 = qd2 * 1.7481140020000001;
+    let t67 = t65 - t66;
+    let t68 = t39 * t67;
+    let t69 = qd2 * t64;
+    let t70 = t38 * t67;
     let t71 = t69 - t70;
-    let t72 = t52 * t66;
-    let t77 = t56 * -1.601861202;
-    let t78 = -t77;
-    let t79 = t56 * 0.23391146599999996;
-    let t81 = t52 * -1.601861202;
-    let t83 = qd2 * 0.23391146599999996;
-    let t84 = t83 - t81;
-    let t85 = t52 * 0.23391146599999996;
-    let t87 = qd2 * 1.7481140020000001;
-    let t88 = t87 - t85;
-    let t89 = t54 * t88;
-    let t91 = qd2 * t84;
-    let t92 = t52 * t88;
-    let t94 = t91 + t92;
-    let t95 = t54 * t84;
-    let t97 = t46 * 3.7955900000000002;
-    let t99 = t50 * 3.7955900000000002;
-    let t101 = t78 - t89;
-    let t102 = t95 - t79;
-    let t103 = t94 + t97;
-    let t104 = t102 - t99;
-    let t105 = -0.0934 * t54;
-    let t107 = 0.4318 * qd2;
-    let t108 = -0.0934 * t52;
-    let t110 = t107 + t108;
-    let t111 = 0.4318 * t54;
-    let t113 = t54 * t111;
-    let t114 = -t113;
-    let t115 = qd2 * t110;
-    let t116 = t114 - t115;
-    let t117 = qd2 * t105;
-    let t119 = t52 * t111;
-    let t121 = t119 - t117;
-    let t122 = t52 * t110;
-    let t123 = -t122;
-    let t124 = t54 * t105;
-    let t126 = t123 - t124;
-    let t127 = -0.0934 * t58;
-    let t128 = -0.0934 * t56;
-    let t130 = 0.4318 * t58;
-    let t132 = t127 - t48;
-    let t133 = t128 - t50;
-    let t134 = t47 - t130;
-    let t135 = t116 + t132;
-    let t136 = t121 + t133;
-    let t137 = t126 + t134;
-    let t138 = c_15 * t135;
-    let t139 = s_15 * t136;
-    let t140 = t138 + t139;
-    let t141 = s_15 * t135;
-    let t143 = c_15 * t136;
-    let t144 = t143 - t141;
-    let t145 = c_15 * t52;
-    let t146 = -t145;
-    let t147 = s_15 * t54;
-    let t149 = t146 - t147;
-    let t150 = s_15 * t52;
-    let t152 = c_15 * t54;
+    let t72 = t39 * t64;
+    let t74 = t33 * 0.924226165;
+    let t76 = c_6 * 37.234737900000006;
+    let t77 = t60 + t68;
+    let t78 = t61 - t72;
+    let t79 = t71 + t74;
+    let t80 = t76 + t78;
+    let t81 = 0.4318 * t48;
+    let t82 = 0.4318 * t49;
+    let t84 = t41 * 0.8636;
+    let t85 = 0.0934 * t55;
+    let t86 = t84 - t85;
+    let t87 = t36 + t81;
+    let t88 = t37 - t82;
+    let t89 = t35 + t86;
+    let t90 = c_11 * t87;
+    let t91 = s_11 * t88;
+    let t92 = t90 + t91;
+    let t93 = s_11 * t87;
+    let t94 = c_11 * t88;
+    let t95 = t93 - t94;
+    let t96 = c_11 * t38;
+    let t97 = s_11 * t39;
+    let t98 = t96 + t97;
+    let t99 = s_11 * t38;
+    let t100 = c_11 * t39;
+    let t101 = t99 - t100;
+    let t102 = c_11 * t40;
+    let t103 = s_11 * t41;
+    let t104 = t102 - t103;
+    let t105 = s_11 * t40;
+    let t106 = c_11 * t41;
+    let t107 = t105 + t106;
+    let t108 = qd3 * t101;
+    let t109 = qd3 * t98;
+    let t110 = t104 - t108;
+    let t111 = t107 + t109;
+    let t112 = qd2 + qd3;
+    let t117 = t101 * t101;
+    let t118 = t112 * t112;
+    let t119 = t117 + t118;
+    let t120 = t98 * t101;
+    let t121 = t98 * t112;
+    let t123 = t98 * t98;
+    let t124 = t118 + t123;
+    let t125 = t101 * t112;
+    let t127 = t111 + t121;
+    let t128 = t110 - t125;
+    let t130 = 0.861795 * t120;
+    let t131 = 0.861795 * t124;
+    let t132 = 0.861795 * t128;
+    let t133 = t110 * 0.29957502399999997;
+    let t134 = t111 * 0.004704000000000001;
+    let t135 = t98 * 0.29957502399999997;
+    let t136 = t112 * 0.004704000000000001;
+    let t137 = t101 * 0.004704000000000001;
+    let t138 = t112 * 0.313105249;
+    let t139 = t137 + t138;
+    let t140 = t101 * t139;
+    let t141 = t112 * t136;
+    let t142 = t140 - t141;
+    let t143 = t112 * t135;
+    let t144 = t98 * t139;
+    let t145 = t143 - t144;
+    let t146 = t98 * t136;
+    let t147 = t101 * t135;
+    let t148 = t146 - t147;
+    let t149 = t89 * 0.861795;
+    let t150 = t92 * 0.861795;
+    let t151 = t133 - t142;
+    let t152 = t134 - t148;
+    let t153 = t149 - t151;
     let t154 = t150 - t152;
-    let t155 = c_15 * t56;
-    let t157 = s_15 * t58;
-    let t158 = t157 - t155;
-    let t159 = s_15 * t56;
-    let t161 = c_15 * t58;
-    let t162 = t159 + t161;
-    let t163 = qd3 * t154;
-    let t164 = t147 - t146;
-    let t165 = qd3 * t164;
-    let t166 = t158 + t163;
-    let t167 = t162 + t165;
-    let t168 = qd2 + qd3;
-    let t173 = t166 * -0.861795;
-    let t174 = t168 * -0.861795;
-    let t176 = t149 * -0.861795;
-    let t177 = t154 * t176;
-    let t178 = t168 * t174;
-    let t179 = -t178;
-    let t180 = t149 * t176;
-    let t181 = t179 - t180;
-    let t182 = t154 * t174;
-    let t184 = t173 + t182;
-    let t185 = t166 * 0.29957502399999997;
-    let t186 = t167 * 0.004704000000000001;
-    let t187 = t149 * 0.29957502399999997;
-    let t188 = t168 * 0.004704000000000001;
-    let t189 = t154 * 0.004704000000000001;
-    let t190 = t168 * 0.313105249;
-    let t191 = t189 + t190;
-    let t192 = t154 * t191;
-    let t193 = t168 * t188;
-    let t194 = t192 - t193;
-    let t195 = t168 * t187;
-    let t196 = t149 * t191;
-    let t197 = t195 - t196;
-    let t198 = t149 * t188;
-    let t199 = t154 * t187;
-    let t200 = t198 - t199;
-    let t201 = t137 * -0.861795;
-    let t202 = t140 * -0.861795;
-    let t204 = t185 + t194;
-    let t205 = t186 + t200;
-    let t206 = t201 + t204;
-    let t207 = t205 - t202;
-    let t208 = -0.4331 * t168;
-    let t210 = -0.0203 * t168;
-    let t211 = -0.4331 * t149;
-    let t212 = -0.0203 * t154;
-    let t213 = t211 - t212;
-    let t214 = t154 * t213;
-    let t215 = t168 * t210;
+    let t155 = 0.0203 * t119;
+    let t156 = 0.4331 * t120;
+    let t157 = t155 + t156;
+    let t158 = 0.0203 * t120;
+    let t159 = 0.4331 * t124;
+    let t160 = t158 + t159;
+    let t161 = 0.0203 * t127;
+    let t162 = 0.4331 * t128;
+    let t163 = t161 + t162;
+    let t164 = t92 - t157;
+    let t165 = t95 + t160;
+    let t166 = t89 - t163;
+    let t167 = c_16 * t164;
+    let t168 = s_16 * t166;
+    let t169 = t167 + t168;
+    let t170 = s_16 * t164;
+    let t171 = c_16 * t166;
+    let t172 = t170 - t171;
+    let t173 = c_16 * t98;
+    let t174 = s_16 * t112;
+    let t175 = t173 - t174;
+    let t176 = s_16 * t98;
+    let t177 = c_16 * t112;
+    let t178 = t176 + t177;
+    let t179 = c_16 * t110;
+    let t180 = s_16 * t110;
+    let t181 = qd4 * t178;
+    let t182 = qd4 * t175;
+    let t183 = t179 - t181;
+    let t184 = t180 + t182;
+    let t185 = qd4 - t101;
+    let t203 = t183 * 0.0003;
+    let t204 = t111 * 0.0015999999999999999;
+    let t205 = t175 * 0.0003;
+    let t206 = t185 * 0.0015999999999999999;
+    let t207 = t178 * t206;
+    let t208 = t185 * t205;
+    let t209 = t175 * t206;
+    let t210 = t208 - t209;
+    let t211 = t178 * t205;
+    let t212 = t203 - t207;
+    let t213 = t204 - t211;
+    let t214 = c_19 * t169;
+    let t215 = s_19 * t165;
     let t216 = t214 - t215;
-    let t217 = t168 * t208;
-    let t218 = -t217;
-    let t219 = t149 * t213;
-    let t220 = t218 - t219;
-    let t221 = t149 * t210;
-    let t222 = t154 * t208;
-    let t224 = t221 + t222;
-    let t225 = -0.4331 * t166;
-    let t226 = -0.0203 * t167;
-    let t227 = t225 - t226;
-    let t228 = t137 + t227;
-    let t229 = t140 + t216;
-    let t230 = t144 + t220;
-    let t231 = t224 + t228;
-    let t232 = c_22 * t229;
-    let t233 = s_22 * t231;
-    let t234 = t232 + t233;
-    let t235 = s_22 * t229;
-    let t237 = c_22 * t231;
-    let t238 = t237 - t235;
-    let t240 = c_22 * t149;
-    let t241 = s_22 * t168;
-    let t242 = t240 + t241;
-    let t243 = s_22 * t149;
-    let t245 = c_22 * t168;
-    let t246 = t245 - t243;
-    let t247 = t152 - t150;
-    let t248 = c_22 * t166;
-    let t249 = s_22 * t166;
-    let t250 = -t249;
-    let t252 = qd4 * t246;
-    let t254 = qd4 * t242;
-    let t256 = t248 + t252;
-    let t257 = t250 - t254;
-    let t258 = qd4 + t247;
-    let t261 = t256 * 0.0003;
-    let t262 = t167 * 0.0015999999999999999;
-    let t263 = -t262;
-    let t264 = t242 * 0.0003;
-    let t265 = t258 * 0.0015999999999999999;
-    let t266 = t246 * t265;
-    let t267 = t258 * t264;
-    let t268 = t242 * t265;
-    let t269 = t267 - t268;
-    let t270 = t246 * t264;
-    let t272 = t261 + t266;
-    let t273 = t263 - t270;
-    let t274 = c_26 * t234;
-    let t275 = s_26 * t230;
-    let t277 = t274 + t275;
-    let t283 = c_26 * t242;
-    let t284 = s_26 * t258;
-    let t286 = t283 - t284;
-    let t287 = s_26 * t242;
-    let t288 = -t287;
-    let t289 = c_26 * t258;
-    let t291 = t288 - t289;
-    let t292 = c_26 * t256;
-    let t293 = s_26 * t167;
-    let t295 = t292 + t293;
-    let t296 = s_26 * t256;
-    let t298 = c_26 * t167;
-    let t300 = t298 - t296;
-    let t301 = qd5 * t291;
-    let t302 = t284 - t283;
-    let t303 = qd5 * t302;
-    let t304 = t295 + t301;
-    let t305 = t300 + t303;
-    let t306 = qd5 + t246;
-    let t310 = t257 * -0.0028799999999999997;
-    let t312 = t304 * -0.0028799999999999997;
-    let t313 = t306 * -0.0028799999999999997;
-    let t315 = t286 * -0.0028799999999999997;
-    let t316 = t291 * t315;
-    let t317 = t306 * t313;
-    let t318 = -t317;
-    let t319 = t286 * t315;
-    let t320 = t318 - t319;
-    let t321 = t291 * t313;
-    let t323 = t316 - t310;
-    let t324 = t312 + t321;
-    let t325 = t304 * 0.00024216;
-    let t326 = t257 * 0.00064216;
-    let t327 = t286 * 0.00024216;
-    let t328 = t306 * 0.00064216;
-    let t329 = t291 * t328;
-    let t330 = t306 * t327;
-    let t331 = t286 * t328;
-    let t332 = t330 - t331;
-    let t333 = t291 * t327;
-    let t335 = t238 * -0.0028799999999999997;
-    let t336 = t277 * -0.0028799999999999997;
-    let t338 = t325 + t329;
-    let t339 = t326 - t333;
-    let t340 = t335 + t338;
-    let t341 = t339 - t336;
-    let t350 = c_31 * t286;
-    let t351 = s_31 * t306;
-    let t352 = t350 + t351;
-    let t353 = s_31 * t286;
-    let t355 = c_31 * t306;
-    let t356 = t355 - t353;
-    let t357 = t289 - t288;
-    let t372 = qd6 + t357;
-    let t374 = t305 * 0.00004;
-    let t375 = -t374;
-    let t376 = t372 * 0.00004;
-    let t377 = t356 * t376;
-    let t378 = t352 * t376;
-    let t380 = c_31 * t377;
-    let t381 = s_31 * t378;
-    let t383 = t380 + t381;
-    let t384 = s_31 * t377;
-    let t385 = c_31 * t378;
-    let t387 = t384 - t385;
-    let t388 = t340 + t383;
-    let t389 = t332 + t374;
-    let t390 = t341 + t387;
-    let t391 = c_26 * t323;
-    let t392 = s_26 * t320;
-    let t394 = t391 - t392;
-    let t395 = s_26 * t323;
-    let t396 = -t395;
-    let t397 = c_26 * t320;
-    let t400 = c_26 * t388;
-    let t401 = s_26 * t389;
-    let t403 = t400 - t401;
-    let t404 = s_26 * t388;
-    let t405 = -t404;
-    let t406 = c_26 * t389;
-    let t408 = t405 - t406;
-    let t409 = t272 + t403;
-    let t410 = t269 + t390;
-    let t411 = t273 + t408;
-    let t412 = c_22 * t394;
-    let t413 = s_22 * t324;
-    let t415 = t412 - t413;
-    let t416 = t397 - t396;
-    let t417 = s_22 * t394;
-    let t418 = c_22 * t324;
-    let t419 = t417 + t418;
-    let t420 = c_22 * t409;
-    let t421 = s_22 * t410;
-    let t423 = t420 - t421;
-    let t424 = -t411;
-    let t425 = s_22 * t409;
-    let t426 = c_22 * t410;
-    let t427 = t425 + t426;
-    let t428 = -0.4331 * t419;
-    let t429 = -0.0203 * t419;
-    let t431 = -0.0203 * t416;
-    let t432 = -0.4331 * t415;
-    let t433 = t431 - t432;
-    let t434 = t423 + t428;
-    let t435 = t424 - t429;
-    let t436 = t427 + t433;
-    let t437 = t177 + t415;
-    let t438 = t181 + t416;
-    let t439 = t184 + t419;
-    let t440 = t206 + t434;
-    let t441 = t197 + t435;
-    let t442 = t207 + t436;
-    let t443 = c_15 * t437;
-    let t444 = s_15 * t438;
-    let t446 = t443 - t444;
-    let t447 = s_15 * t437;
-    let t448 = c_15 * t438;
-    let t449 = t447 + t448;
-    let t450 = c_15 * t440;
-    let t451 = s_15 * t441;
-    let t453 = t450 - t451;
-    let t454 = s_15 * t440;
-    let t455 = c_15 * t441;
-    let t456 = t454 + t455;
-    let t457 = -0.0934 * t449;
-    let t459 = -0.0934 * t446;
-    let t460 = 0.4318 * t439;
-    let t461 = t459 - t460;
-    let t462 = 0.4318 * t449;
-    let t463 = t453 - t457;
-    let t464 = t456 + t461;
-    let t465 = t442 + t462;
-    let t466 = t71 + t446;
-    let t467 = t72 + t449;
-    let t469 = t101 + t463;
-    let t470 = t103 + t464;
-    let t471 = t104 + t465;
-    let t472 = c_8 * t466;
-    let t473 = s_8 * t467;
-    let t475 = t472 - t473;
-    let t485 = s_8 * t469;
-    let t486 = -t485;
-    let t487 = c_8 * t470;
-    let t489 = t486 - t487;
-    let t491 = 0.2435 * t475;
-    let t494 = t489 - t491;
-    [t494, t471, t442, t411, t390, t375]
+    let t220 = c_19 * t175;
+    let t221 = s_19 * t185;
+    let t222 = t220 + t221;
+    let t223 = s_19 * t175;
+    let t224 = c_19 * t185;
+    let t225 = t223 - t224;
+    let t226 = c_19 * t183;
+    let t227 = s_19 * t111;
+    let t228 = t226 - t227;
+    let t229 = s_19 * t183;
+    let t230 = c_19 * t111;
+    let t231 = t229 + t230;
+    let t232 = qd5 * t225;
+    let t233 = qd5 * t222;
+    let t234 = t228 - t232;
+    let t235 = t231 + t233;
+    let t236 = qd5 + t178;
+    let t241 = t236 * t236;
+    let t243 = t222 * t225;
+    let t244 = t184 + t243;
+    let t248 = t222 * t222;
+    let t249 = t241 + t248;
+    let t250 = t225 * t236;
+    let t253 = t234 - t250;
+    let t255 = 0.0028799999999999997 * t244;
+    let t256 = 0.0028799999999999997 * t249;
+    let t257 = 0.0028799999999999997 * t253;
+    let t258 = t234 * 0.00024216;
+    let t259 = t184 * 0.00064216;
+    let t260 = t222 * 0.00024216;
+    let t261 = t236 * 0.00064216;
+    let t262 = t225 * t261;
+    let t263 = t236 * t260;
+    let t264 = t222 * t261;
+    let t265 = t263 - t264;
+    let t266 = t225 * t260;
+    let t267 = t172 * 0.0028799999999999997;
+    let t268 = t216 * 0.0028799999999999997;
+    let t269 = t258 - t262;
+    let t270 = t259 + t266;
+    let t271 = t267 + t269;
+    let t272 = t268 - t270;
+    let t279 = c_22 * t222;
+    let t280 = s_22 * t236;
+    let t281 = t279 - t280;
+    let t282 = s_22 * t222;
+    let t283 = c_22 * t236;
+    let t284 = t282 + t283;
+    let t295 = qd6 - t225;
+    let t312 = t235 * 0.00004;
+    let t313 = t295 * 0.00004;
+    let t314 = t284 * t313;
+    let t315 = t281 * t313;
+    let t316 = c_22 * t314;
+    let t317 = s_22 * t315;
+    let t318 = t316 - t317;
+    let t319 = s_22 * t314;
+    let t320 = c_22 * t315;
+    let t321 = t319 + t320;
+    let t322 = t271 - t318;
+    let t323 = t265 - t312;
+    let t324 = t272 - t321;
+    let t325 = c_19 * t255;
+    let t326 = s_19 * t256;
+    let t327 = t325 - t326;
+    let t328 = s_19 * t255;
+    let t329 = c_19 * t256;
+    let t330 = t328 + t329;
+    let t331 = c_19 * t322;
+    let t332 = s_19 * t323;
+    let t333 = t331 - t332;
+    let t334 = s_19 * t322;
+    let t335 = c_19 * t323;
+    let t336 = t334 + t335;
+    let t337 = t212 + t333;
+    let t338 = t210 + t324;
+    let t339 = t213 - t336;
+    let t340 = c_16 * t327;
+    let t341 = s_16 * t257;
+    let t342 = t340 - t341;
+    let t343 = s_16 * t327;
+    let t344 = c_16 * t257;
+    let t345 = t343 + t344;
+    let t346 = c_16 * t337;
+    let t347 = s_16 * t338;
+    let t348 = t346 - t347;
+    let t349 = s_16 * t337;
+    let t350 = c_16 * t338;
+    let t351 = t349 + t350;
+    let t352 = 0.4331 * t345;
+    let t353 = 0.0203 * t345;
+    let t354 = 0.0203 * t330;
+    let t355 = 0.4331 * t342;
+    let t356 = t354 - t355;
+    let t357 = t348 + t352;
+    let t358 = t339 + t353;
+    let t359 = t351 + t356;
+    let t360 = t130 + t342;
+    let t361 = t131 + t330;
+    let t362 = t132 + t345;
+    let t363 = t153 - t357;
+    let t364 = t145 - t358;
+    let t365 = t154 + t359;
+    let t366 = c_11 * t360;
+    let t367 = s_11 * t361;
+    let t368 = t366 - t367;
+    let t369 = s_11 * t360;
+    let t370 = c_11 * t361;
+    let t371 = t369 + t370;
+    let t372 = c_11 * t363;
+    let t373 = s_11 * t364;
+    let t374 = t372 + t373;
+    let t375 = s_11 * t363;
+    let t376 = c_11 * t364;
+    let t377 = t375 - t376;
+    let t378 = 0.0934 * t371;
+    let t379 = 0.0934 * t368;
+    let t380 = 0.4318 * t362;
+    let t381 = t379 + t380;
+    let t382 = 0.4318 * t371;
+    let t383 = t374 + t378;
+    let t384 = t377 - t381;
+    let t385 = t365 - t382;
+    let t386 = t56 - t368;
+    let t387 = t57 + t371;
+    let t389 = t77 + t383;
+    let t390 = t79 + t384;
+    let t391 = t80 + t385;
+    let t392 = c_6 * t386;
+    let t393 = s_6 * t387;
+    let t394 = t392 + t393;
+    let t401 = s_6 * t389;
+    let t402 = c_6 * t390;
+    let t403 = t401 + t402;
+    let t405 = 0.2435 * t394;
+    let t407 = t403 - t405;
+    [-t407, -t391, -t365, -t339, -t324, -t312]
 }
 /// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`.
 #[inline]
@@ -817,370 +727,835 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-    let (s_8, c_8) = libm::sincos(q2);
-    let (s_15, c_15) = libm::sincos(q3);
-    let (s_22, c_22) = libm::sincos(q4);
-    let (s_26, c_26) = libm::sincos(q5);
-    let (s_31, c_31) = libm::sincos(q6);
-    let t49 = qdd1 * 3.1534822649999996;
-    let t51 = 0.2435 * qd1;
-    let t53 = qd1 * t51;
-    let t54 = -t53;
-    let t55 = 0.2435 * qdd1;
-    let t57 = c_8 * t55;
-    let t58 = -t57;
-    let t59 = s_8 * 9.81;
-    let t61 = t58 - t59;
-    let t62 = s_8 * t55;
-    let t64 = c_8 * 9.81;
-    let t66 = t62 - t64;
-    let t67 = s_8 * qd1;
-    let t69 = c_8 * qd1;
-    let t71 = s_8 * qdd1;
-    let t72 = -t71;
-    let t73 = c_8 * qdd1;
-    let t75 = qd2 * t69;
-    let t77 = qd2 * t67;
-    let t78 = t72 - t75;
-    let t79 = t77 - t73;
-    let t84 = qdd2 * 3.7955900000000002;
-    let t87 = qd2 * 3.7955900000000002;
-    let t88 = t69 * 3.7955900000000002;
-    let t90 = t69 * t88;
-    let t91 = -t90;
-    let t92 = qd2 * t87;
-    let t93 = t91 - t92;
-    let t94 = t67 * t88;
-    let t98 = t84 + t94;
-    let t100 = t78 * -1.601861202;
-    let t101 = qdd2 * 0.23391146599999996;
-    let t102 = t100 + t101;
-    let t103 = t78 * 0.23391146599999996;
-    let t104 = qdd2 * 1.7481140020000001;
-    let t105 = t103 + t104;
-    let t106 = t67 * -1.601861202;
-    let t108 = qd2 * 0.23391146599999996;
-    let t109 = t108 - t106;
-    let t110 = t67 * 0.23391146599999996;
-    let t112 = qd2 * 1.7481140020000001;
-    let t113 = t112 - t110;
-    let t114 = t69 * t113;
-    let t116 = qd2 * t109;
-    let t117 = t67 * t113;
-    let t119 = t116 + t117;
-    let t120 = t69 * t109;
-    let t122 = t53 * 3.7955900000000002;
-    let t124 = t66 * 3.7955900000000002;
-    let t125 = t102 - t114;
-    let t126 = t105 + t120;
-    let t127 = t119 + t122;
-    let t128 = t124 + t126;
-    let t129 = -0.0934 * t69;
-    let t131 = 0.4318 * qd2;
-    let t132 = -0.0934 * t67;
-    let t134 = t131 + t132;
-    let t135 = 0.4318 * t69;
-    let t137 = t69 * t135;
-    let t138 = -t137;
-    let t139 = qd2 * t134;
-    let t140 = t138 - t139;
-    let t141 = qd2 * t129;
-    let t143 = t67 * t135;
-    let t145 = t143 - t141;
-    let t146 = t67 * t134;
-    let t147 = -t146;
-    let t148 = t69 * t129;
-    let t150 = t147 - t148;
-    let t151 = -0.0934 * t79;
-    let t152 = 0.4318 * qdd2;
-    let t153 = -0.0934 * t78;
-    let t154 = t152 - t153;
-    let t155 = 0.4318 * t79;
-    let t157 = t61 + t151;
-    let t158 = t66 + t154;
-    let t159 = t54 - t155;
-    let t160 = t140 + t157;
-    let t161 = t145 + t158;
-    let t162 = t150 + t159;
-    let t163 = c_15 * t160;
-    let t164 = s_15 * t161;
-    let t165 = t163 + t164;
-    let t166 = s_15 * t160;
-    let t168 = c_15 * t161;
-    let t169 = t168 - t166;
-    let t170 = c_15 * t67;
-    let t171 = -t170;
-    let t172 = s_15 * t69;
-    let t174 = t171 - t172;
-    let t175 = s_15 * t67;
-    let t177 = c_15 * t69;
-    let t179 = t175 - t177;
-    let t180 = c_15 * t78;
-    let t181 = s_15 * t79;
-    let t182 = t180 + t181;
-    let t183 = s_15 * t78;
-    let t185 = c_15 * t79;
-    let t186 = t185 - t183;
-    let t187 = qd3 * t179;
-    let t188 = t172 - t171;
-    let t189 = qd3 * t188;
-    let t190 = t182 + t187;
-    let t191 = t186 + t189;
-    let t192 = qdd2 + qdd3;
-    let t193 = qd2 + qd3;
-    let t198 = t192 * -0.861795;
-    let t200 = t190 * -0.861795;
-    let t201 = t193 * -0.861795;
-    let t203 = t174 * -0.861795;
-    let t204 = t179 * t203;
-    let t205 = t193 * t201;
-    let t206 = -t205;
-    let t207 = t174 * t203;
-    let t208 = t206 - t207;
-    let t209 = t179 * t201;
-    let t211 = t204 - t198;
-    let t212 = t200 + t209;
-    let t213 = t190 * 0.29957502399999997;
-    let t214 = t192 * 0.004704000000000001;
-    let t215 = t191 * 0.004704000000000001;
-    let t216 = t192 * 0.313105249;
-    let t217 = t215 + t216;
-    let t218 = t174 * 0.29957502399999997;
-    let t219 = t193 * 0.004704000000000001;
-    let t220 = t179 * 0.004704000000000001;
-    let t221 = t193 * 0.313105249;
-    let t222 = t220 + t221;
-    let t223 = t179 * t222;
-    let t224 = t193 * t219;
-    let t225 = t223 - t224;
-    let t226 = t193 * t218;
-    let t227 = t174 * t222;
-    let t228 = t226 - t227;
-    let t229 = t174 * t219;
-    let t230 = t179 * t218;
-    let t231 = t229 - t230;
-    let t232 = t162 * -0.861795;
-    let t233 = t165 * -0.861795;
-    let t235 = t213 + t225;
-    let t236 = t214 + t228;
-    let t237 = t217 + t231;
-    let t238 = t232 + t235;
-    let t239 = t237 - t233;
-    let t240 = -0.4331 * t193;
-    let t242 = -0.0203 * t193;
-    let t243 = -0.4331 * t174;
-    let t244 = -0.0203 * t179;
-    let t245 = t243 - t244;
-    let t246 = t179 * t245;
-    let t247 = t193 * t242;
-    let t248 = t246 - t247;
-    let t249 = t193 * t240;
-    let t250 = -t249;
-    let t251 = t174 * t245;
-    let t252 = t250 - t251;
-    let t253 = t174 * t242;
-    let t254 = t179 * t240;
-    let t256 = t253 + t254;
-    let t257 = -0.4331 * t192;
-    let t259 = -0.0203 * t192;
-    let t260 = -0.4331 * t190;
-    let t261 = -0.0203 * t191;
-    let t262 = t260 - t261;
-    let t263 = t165 - t257;
-    let t264 = t169 + t259;
-    let t265 = t162 + t262;
-    let t266 = t248 + t263;
-    let t267 = t252 + t264;
-    let t268 = t256 + t265;
-    let t269 = c_22 * t266;
-    let t270 = s_22 * t268;
-    let t271 = t269 + t270;
-    let t272 = s_22 * t266;
-    let t274 = c_22 * t268;
-    let t275 = t274 - t272;
-    let t277 = c_22 * t174;
-    let t278 = s_22 * t193;
-    let t279 = t277 + t278;
-    let t280 = s_22 * t174;
-    let t282 = c_22 * t193;
-    let t283 = t282 - t280;
-    let t284 = t177 - t175;
-    let t285 = c_22 * t190;
-    let t286 = s_22 * t192;
-    let t287 = t285 + t286;
-    let t288 = s_22 * t190;
-    let t290 = c_22 * t192;
-    let t291 = t290 - t288;
-    let t293 = qd4 * t283;
-    let t295 = qd4 * t279;
-    let t297 = t287 + t293;
-    let t298 = t291 - t295;
-    let t299 = qdd4 - t191;
-    let t300 = qd4 + t284;
-    let t303 = t297 * 0.0003;
-    let t304 = t299 * 0.0015999999999999999;
-    let t305 = t279 * 0.0003;
-    let t306 = t300 * 0.0015999999999999999;
-    let t307 = t283 * t306;
-    let t308 = t300 * t305;
-    let t309 = t279 * t306;
-    let t310 = t308 - t309;
-    let t311 = t283 * t305;
-    let t313 = t303 + t307;
-    let t314 = t304 - t311;
-    let t315 = c_26 * t271;
-    let t316 = s_26 * t267;
-    let t318 = t315 + t316;
-    let t324 = c_26 * t279;
-    let t325 = s_26 * t300;
-    let t327 = t324 - t325;
-    let t328 = s_26 * t279;
-    let t329 = -t328;
-    let t330 = c_26 * t300;
-    let t332 = t329 - t330;
-    let t333 = c_26 * t297;
-    let t334 = s_26 * t299;
-    let t336 = t333 - t334;
-    let t337 = s_26 * t297;
-    let t338 = -t337;
-    let t339 = c_26 * t299;
-    let t341 = t338 - t339;
-    let t342 = qd5 * t332;
-    let t343 = t325 - t324;
-    let t344 = qd5 * t343;
-    let t345 = t336 + t342;
-    let t346 = t341 + t344;
-    let t347 = qdd5 + t298;
-    let t348 = qd5 + t283;
-    let t352 = t347 * -0.0028799999999999997;
-    let t354 = t345 * -0.0028799999999999997;
-    let t355 = t348 * -0.0028799999999999997;
-    let t357 = t327 * -0.0028799999999999997;
-    let t358 = t332 * t357;
-    let t359 = t348 * t355;
-    let t360 = -t359;
-    let t361 = t327 * t357;
+    let (s_6, c_6) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let (s_22, c_22) = libm::sincos(q6);
+    let t39 = qd1 * qd1;
+    let t40 = qdd1 * 3.1534822649999996;
+    let t42 = 0.2435 * qdd1;
+    let t43 = 0.2435 * t39;
+    let t44 = c_6 * t42;
+    let t45 = s_6 * 9.81;
+    let t46 = t44 + t45;
+    let t47 = s_6 * t42;
+    let t48 = c_6 * 9.81;
+    let t49 = t47 - t48;
+    let t50 = s_6 * qd1;
+    let t51 = c_6 * qd1;
+    let t52 = s_6 * qdd1;
+    let t53 = c_6 * qdd1;
+    let t54 = qd2 * t51;
+    let t55 = qd2 * t50;
+    let t56 = t52 + t54;
+    let t57 = t53 - t55;
+    let t62 = t51 * t51;
+    let t63 = qd2 * qd2;
+    let t64 = t62 + t63;
+    let t65 = t50 * t51;
+    let t67 = qdd2 + t65;
+    let t68 = t50 * t50;
+    let t70 = t55 - t57;
+    let t72 = t62 + t68;
+    let t73 = 3.7955900000000002 * t64;
+    let t74 = 3.7955900000000002 * t67;
+    let t76 = t56 * 1.601861202;
+    let t77 = qdd2 * 0.23391146599999996;
+    let t78 = t76 + t77;
+    let t79 = t56 * 0.23391146599999996;
+    let t80 = qdd2 * 1.7481140020000001;
+    let t81 = t79 - t80;
+    let t82 = t50 * 1.601861202;
+    let t83 = qd2 * 0.23391146599999996;
+    let t84 = t82 + t83;
+    let t85 = t50 * 0.23391146599999996;
+    let t86 = qd2 * 1.7481140020000001;
+    let t87 = t85 - t86;
+    let t88 = t51 * t87;
+    let t89 = qd2 * t84;
+    let t90 = t50 * t87;
+    let t91 = t89 - t90;
+    let t92 = t51 * t84;
+    let t94 = t39 * 0.924226165;
+    let t95 = t49 * 3.7955900000000002;
+    let t96 = t78 + t88;
+    let t97 = t81 - t92;
+    let t98 = t91 + t94;
+    let t99 = t95 - t97;
+    let t100 = 0.4318 * t64;
+    let t101 = 0.0934 * t53;
+    let t102 = t100 - t101;
+    let t103 = 0.4318 * t67;
+    let t104 = 0.0934 * t52;
+    let t105 = t103 - t104;
+    let t106 = 0.4318 * t70;
+    let t107 = 0.0934 * t72;
+    let t108 = t106 - t107;
+    let t109 = t46 + t102;
+    let t110 = t49 + t105;
+    let t111 = t43 + t108;
+    let t112 = c_11 * t109;
+    let t113 = s_11 * t110;
+    let t114 = t112 - t113;
+    let t115 = s_11 * t109;
+    let t116 = c_11 * t110;
+    let t117 = t115 + t116;
+    let t118 = c_11 * t50;
+    let t119 = s_11 * t51;
+    let t120 = t118 + t119;
+    let t121 = s_11 * t50;
+    let t122 = c_11 * t51;
+    let t123 = t121 - t122;
+    let t124 = c_11 * t56;
+    let t125 = s_11 * t57;
+    let t126 = t124 + t125;
+    let t127 = s_11 * t56;
+    let t128 = c_11 * t57;
+    let t129 = t127 - t128;
+    let t130 = qd3 * t123;
+    let t131 = qd3 * t120;
+    let t132 = t126 - t130;
+    let t133 = t129 + t131;
+    let t134 = qdd2 + qdd3;
+    let t135 = qd2 + qd3;
+    let t140 = t123 * t123;
+    let t141 = t135 * t135;
+    let t142 = t140 + t141;
+    let t143 = t120 * t123;
+    let t144 = t134 + t143;
+    let t145 = t120 * t135;
+    let t147 = t134 - t143;
+    let t148 = t120 * t120;
+    let t149 = t141 + t148;
+    let t150 = t123 * t135;
+    let t152 = t133 + t145;
+    let t153 = t132 - t150;
+    let t155 = 0.861795 * t144;
+    let t156 = 0.861795 * t149;
+    let t157 = 0.861795 * t153;
+    let t158 = t132 * 0.29957502399999997;
+    let t159 = t134 * 0.004704000000000001;
+    let t160 = t133 * 0.004704000000000001;
+    let t161 = t134 * 0.313105249;
+    let t162 = t160 + t161;
+    let t163 = t120 * 0.29957502399999997;
+    let t164 = t135 * 0.004704000000000001;
+    let t165 = t123 * 0.004704000000000001;
+    let t166 = t135 * 0.313105249;
+    let t167 = t165 + t166;
+    let t168 = t123 * t167;
+    let t169 = t135 * t164;
+    let t170 = t168 - t169;
+    let t171 = t135 * t163;
+    let t172 = t120 * t167;
+    let t173 = t171 - t172;
+    let t174 = t120 * t164;
+    let t175 = t123 * t163;
+    let t176 = t174 - t175;
+    let t177 = t111 * 0.861795;
+    let t178 = t114 * 0.861795;
+    let t179 = t158 - t170;
+    let t180 = t159 - t173;
+    let t181 = t162 - t176;
+    let t182 = t177 - t179;
+    let t183 = t178 - t181;
+    let t184 = 0.0203 * t142;
+    let t185 = 0.4331 * t144;
+    let t186 = t184 + t185;
+    let t187 = 0.0203 * t147;
+    let t188 = 0.4331 * t149;
+    let t189 = t187 - t188;
+    let t190 = 0.0203 * t152;
+    let t191 = 0.4331 * t153;
+    let t192 = t190 + t191;
+    let t193 = t114 - t186;
+    let t194 = t117 - t189;
+    let t195 = t111 - t192;
+    let t196 = c_16 * t193;
+    let t197 = s_16 * t195;
+    let t198 = t196 + t197;
+    let t199 = s_16 * t193;
+    let t200 = c_16 * t195;
+    let t201 = t199 - t200;
+    let t202 = c_16 * t120;
+    let t203 = s_16 * t135;
+    let t204 = t202 - t203;
+    let t205 = s_16 * t120;
+    let t206 = c_16 * t135;
+    let t207 = t205 + t206;
+    let t208 = c_16 * t132;
+    let t209 = s_16 * t134;
+    let t210 = t208 - t209;
+    let t211 = s_16 * t132;
+    let t212 = c_16 * t134;
+    let t213 = t211 + t212;
+    let t214 = qd4 * t207;
+    let t215 = qd4 * t204;
+    let t216 = t210 - t214;
+    let t217 = t213 + t215;
+    let t218 = qdd4 - t133;
+    let t219 = qd4 - t123;
+    let t237 = t216 * 0.0003;
+    let t238 = t218 * 0.0015999999999999999;
+    let t239 = t204 * 0.0003;
+    let t240 = t219 * 0.0015999999999999999;
+    let t241 = t207 * t240;
+    let t242 = t219 * t239;
+    let t243 = t204 * t240;
+    let t244 = t242 - t243;
+    let t245 = t207 * t239;
+    let t246 = t237 - t241;
+    let t247 = t238 + t245;
+    let t248 = c_19 * t198;
+    let t249 = s_19 * t194;
+    let t250 = t248 - t249;
+    let t254 = c_19 * t204;
+    let t255 = s_19 * t219;
+    let t256 = t254 + t255;
+    let t257 = s_19 * t204;
+    let t258 = c_19 * t219;
+    let t259 = t257 - t258;
+    let t260 = c_19 * t216;
+    let t261 = s_19 * t218;
+    let t262 = t260 + t261;
+    let t263 = s_19 * t216;
+    let t264 = c_19 * t218;
+    let t265 = t263 - t264;
+    let t266 = qd5 * t259;
+    let t267 = qd5 * t256;
+    let t268 = t262 - t266;
+    let t269 = t265 + t267;
+    let t270 = qdd5 + t217;
+    let t271 = qd5 + t207;
+    let t276 = t271 * t271;
+    let t278 = t256 * t259;
+    let t279 = t270 + t278;
+    let t283 = t256 * t256;
+    let t284 = t276 + t283;
+    let t285 = t259 * t271;
+    let t288 = t268 - t285;
+    let t290 = 0.0028799999999999997 * t279;
+    let t291 = 0.0028799999999999997 * t284;
+    let t292 = 0.0028799999999999997 * t288;
+    let t293 = t268 * 0.00024216;
+    let t294 = t270 * 0.00064216;
+    let t295 = t256 * 0.00024216;
+    let t296 = t271 * 0.00064216;
+    let t297 = t259 * t296;
+    let t298 = t271 * t295;
+    let t299 = t256 * t296;
+    let t300 = t298 - t299;
+    let t301 = t259 * t295;
+    let t302 = t201 * 0.0028799999999999997;
+    let t303 = t250 * 0.0028799999999999997;
+    let t304 = t293 - t297;
+    let t305 = t294 + t301;
+    let t306 = t302 + t304;
+    let t307 = t303 - t305;
+    let t314 = c_22 * t256;
+    let t315 = s_22 * t271;
+    let t316 = t314 - t315;
+    let t317 = s_22 * t256;
+    let t318 = c_22 * t271;
+    let t319 = t317 + t318;
+    let t330 = qdd6 - t269;
+    let t331 = qd6 - t259;
+    let t348 = t330 * 0.00004;
+    let t349 = t331 * 0.00004;
+    let t350 = t319 * t349;
+    let t351 = t316 * t349;
+    let t352 = c_22 * t350;
+    let t353 = s_22 * t351;
+    let t354 = t352 - t353;
+    let t355 = s_22 * t350;
+    let t356 = c_22 * t351;
+    let t357 = t355 + t356;
+    let t358 = t306 - t354;
+    let t359 = t300 + t348;
+    let t360 = t307 - t357;
+    let t361 = c_19 * t290;
+    let t362 = s_19 * t291;
+    let t363 = t361 - t362;
+    let t364 = s_19 * t290;
+    let t365 = c_19 * t291;
+    let t366 = t364 + t365;
+    let t367 = c_19 * t358;
+    let t368 = s_19 * t359;
+    let t369 = t367 - t368;
+    let t370 = s_19 * t358;
+    let t371 = c_19 * t359;
+    let t372 = t370 + t371;
+    let t373 = t246 + t369;
+    let t374 = t244 + t360;
+    let t375 = t247 + t372;
+    let t376 = c_16 * t363;
+    let t377 = s_16 * t292;
+    let t378 = t376 - t377;
+    let t379 = s_16 * t363;
+    let t380 = c_16 * t292;
+    let t381 = t379 + t380;
+    let t382 = c_16 * t373;
+    let t383 = s_16 * t374;
+    let t384 = t382 - t383;
+    let t385 = s_16 * t373;
+    let t386 = c_16 * t374;
+    let t387 = t385 + t386;
+    let t388 = 0.4331 * t381;
+    let t389 = 0.0203 * t381;
+    let t390 = 0.0203 * t366;
+    let t391 = 0.4331 * t378;
+    let t392 = t390 - t391;
+    let t393 = t384 + t388;
+    let t394 = t375 - t389;
+    let t395 = t387 + t392;
+    let t396 = t155 + t378;
+    let t397 = t156 + t366;
+    let t398 = t157 + t381;
+    let t399 = t182 - t393;
+    let t400 = t180 - t394;
+    let t401 = t183 + t395;
+    let t402 = c_11 * t396;
+    let t403 = s_11 * t397;
+    let t404 = t402 - t403;
+    let t405 = s_11 * t396;
+    let t406 = c_11 * t397;
+    let t407 = t405 + t406;
+    let t408 = c_11 * t399;
+    let t409 = s_11 * t400;
+    let t410 = t408 - t409;
+    let t411 = s_11 * t399;
+    let t412 = c_11 * t400;
+    let t413 = t411 + t412;
+    let t414 = 0.0934 * t407;
+    let t415 = 0.0934 * t404;
+    let t416 = 0.4318 * t398;
+    let t417 = t415 + t416;
+    let t418 = 0.4318 * t407;
+    let t419 = t410 + t414;
+    let t420 = t413 - t417;
+    let t421 = t401 - t418;
+    let t422 = t73 - t404;
+    let t423 = t74 + t407;
+    let t425 = t96 + t419;
+    let t426 = t98 + t420;
+    let t427 = t99 - t421;
+    let t428 = c_6 * t422;
+    let t429 = s_6 * t423;
+    let t430 = t428 + t429;
+    let t437 = s_6 * t425;
+    let t438 = c_6 * t426;
+    let t439 = t437 + t438;
+    let t441 = 0.2435 * t430;
+    let t443 = t439 - t441;
+    let t444 = t40 - t443;
+    [t444, t427, -t401, t375, -t360, t348]
+}
+/// `(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.
+#[inline]
+pub fn mass_matrix_and_h_vector(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+) -> ([[f64; 6]; 6], [f64; 6]) {
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let (s_6, c_6) = libm::sincos(q2);
+    let (s_11, c_11) = libm::sincos(q3);
+    let (s_16, c_16) = libm::sincos(q4);
+    let (s_19, c_19) = libm::sincos(q5);
+    let (s_22, c_22) = libm::sincos(q6);
+    let t40 = s_19 * 0.0028799999999999997;
+    let t41 = c_19 * 0.0028799999999999997;
+    let t42 = c_19 * 0.00024216;
+    let t43 = s_19 * 0.00004;
+    let t44 = c_19 * t42;
+    let t45 = s_19 * t43;
+    let t46 = t44 + t45;
+    let t47 = s_19 * t42;
+    let t48 = c_19 * t43;
+    let t49 = t47 - t48;
+    let t51 = t46 - 0.00028216;
+    let t52 = 0.0003 + t46;
+    let t53 = 0.0015999999999999999 - t51;
+    let t54 = c_16 * t40;
+    let t55 = s_16 * t40;
+    let t56 = c_16 * t52;
+    let t57 = s_16 * 0.00064216;
+    let t58 = c_16 * t56;
+    let t59 = s_16 * t57;
+    let t60 = t58 + t59;
+    let t61 = s_16 * t56;
+    let t62 = c_16 * t57;
+    let t63 = t61 - t62;
+    let t64 = 0.00064216 + t52;
+    let t65 = t60 - t64;
+    let t66 = c_16 * t49;
+    let t67 = s_16 * t49;
+    let t71 = 0.0203 * t54;
+    let t76 = c_19 * 0.0024946559999999996;
+    let t77 = t60 + t76;
+    let t79 = 0.4331 * t54;
+    let t81 = c_19 * 0.00005846399999999999;
+    let t82 = t79 - t81;
+    let t83 = t66 + t82;
+    let t84 = 0.0203 * t55;
+    let t85 = t63 + t84;
+    let t88 = t54 * 0.0406;
+    let t89 = t53 - t88;
+    let t90 = 0.4331 * t55;
+    let t91 = t67 + t90;
+    let t92 = t76 - t88;
+    let t93 = t65 - t92;
+    let t94 = 0.29957502399999997 + t77;
+    let t95 = 0.004704000000000001 + t91;
+    let t96 = 0.313105249 - t93;
+    let t97 = 0.861795 + t41;
+    let t98 = c_11 * t54;
+    let t99 = s_11 * t97;
+    let t100 = t98 + t99;
+    let t101 = s_11 * t54;
+    let t102 = c_11 * t97;
+    let t103 = t101 - t102;
+    let t104 = c_11 * t94;
+    let t105 = s_11 * t83;
+    let t106 = t104 - t105;
+    let t107 = c_11 * t83;
+    let t108 = s_11 * t89;
+    let t109 = t107 - t108;
+    let t110 = c_11 * t106;
+    let t111 = s_11 * t109;
+    let t112 = t110 - t111;
+    let t113 = s_11 * t106;
+    let t114 = c_11 * t109;
+    let t115 = t113 + t114;
+    let t116 = t89 + t94;
+    let t117 = t112 - t116;
+    let t118 = c_11 * t85;
+    let t119 = s_11 * t95;
+    let t120 = t118 - t119;
+    let t121 = s_11 * t85;
+    let t122 = c_11 * t95;
+    let t123 = t121 + t122;
+    let t128 = 0.4318 * t100;
+    let t129 = 0.0934 * t55;
+    let t130 = t128 - t129;
+    let t132 = t55 * 0.1868;
+    let t133 = t112 - t132;
+    let t134 = 0.4318 * t103;
+    let t135 = t115 - t134;
+    let t137 = 0.0934 * t100;
+    let t138 = 0.4318 * t55;
+    let t139 = t137 - t138;
+    let t140 = t120 + t139;
+    let t141 = t130 + t130;
+    let t142 = t117 - t141;
+    let t143 = 0.0934 * t103;
+    let t144 = t123 + t143;
+    let t146 = t100 * 0.8636;
+    let t147 = t96 + t146;
+    let t148 = 1.601861202 - t133;
+    let t149 = 0.23391146599999996 + t140;
+    let t150 = 1.7481140020000001 + t147;
+    let t151 = 3.7955900000000002 + t100;
+    let t155 = s_6 * t151;
+    let t156 = c_6 * t103;
+    let t157 = t155 + t156;
+    let t158 = c_6 * t148;
+    let t159 = s_6 * t135;
+    let t160 = t158 + t159;
+    let t161 = c_6 * t135;
+    let t162 = s_6 * t142;
+    let t163 = t161 + t162;
+    let t164 = c_6 * t160;
+    let t165 = s_6 * t163;
+    let t166 = t164 + t165;
+    let t170 = t142 + t148;
+    let t171 = t166 - t170;
+    let t175 = s_6 * t149;
+    let t176 = c_6 * t144;
+    let t177 = t175 + t176;
+    let t181 = t55 * 0.487;
+    let t185 = 0.2435 * t157;
+    let t186 = t177 - t185;
+    let t187 = t171 + t181;
+    let t188 = 3.1534822649999996 + t187;
+    let t189 = t120 + t137;
+    let t190 = t96 + t128;
+    let t191 = s_6 * t100;
+    let t192 = t156 + t191;
+    let t197 = s_6 * t189;
+    let t198 = t176 + t197;
+    let t200 = 0.2435 * t192;
+    let t202 = t198 - t200;
+    let t203 = t66 + t79;
+    let t204 = t53 - t71;
+    let t205 = c_11 * t55;
+    let t206 = s_11 * t55;
+    let t207 = c_11 * t203;
+    let t208 = s_11 * t204;
+    let t209 = t207 - t208;
+    let t210 = s_11 * t203;
+    let t211 = c_11 * t204;
+    let t212 = t210 + t211;
+    let t213 = 0.0934 * t206;
+    let t214 = 0.0934 * t205;
+    let t215 = 0.4318 * t54;
+    let t216 = t214 - t215;
+    let t217 = 0.4318 * t206;
+    let t218 = t209 + t213;
+    let t219 = t212 - t216;
+    let t220 = t91 + t217;
+    let t221 = c_6 * t205;
+    let t222 = s_6 * t206;
+    let t223 = t221 - t222;
+    let t230 = s_6 * t218;
+    let t231 = c_6 * t219;
+    let t232 = t230 + t231;
+    let t234 = 0.2435 * t223;
+    let t236 = t232 + t234;
+    let t237 = c_16 * t41;
+    let t238 = s_16 * t41;
+    let t239 = c_16 * 0.00064216;
+    let t240 = 0.4331 * t238;
+    let t241 = 0.0203 * t238;
+    let t242 = s_19 * 0.00005846399999999999;
+    let t243 = 0.4331 * t237;
+    let t244 = t242 - t243;
+    let t245 = t57 + t240;
+    let t246 = t239 - t244;
+    let t247 = c_11 * t237;
+    let t248 = s_11 * t40;
+    let t249 = t247 - t248;
+    let t250 = s_11 * t237;
+    let t251 = c_11 * t40;
+    let t252 = t250 + t251;
+    let t253 = c_11 * t245;
+    let t254 = s_11 * t241;
+    let t255 = t253 + t254;
+    let t256 = s_11 * t245;
+    let t257 = c_11 * t241;
+    let t258 = t256 - t257;
+    let t259 = 0.0934 * t252;
+    let t260 = 0.0934 * t249;
+    let t261 = 0.4318 * t238;
+    let t262 = t260 + t261;
+    let t263 = 0.4318 * t252;
+    let t264 = t255 - t259;
+    let t265 = t258 + t262;
+    let t266 = t246 + t263;
+    let t267 = c_6 * t249;
+    let t268 = s_6 * t252;
+    let t269 = t267 - t268;
+    let t276 = s_6 * t264;
+    let t277 = c_6 * t265;
+    let t278 = t276 + t277;
+    let t280 = 0.2435 * t269;
+    let t282 = t278 - t280;
+    let t283 = c_19 * 0.00004;
+    let t284 = c_16 * t43;
+    let t285 = s_16 * t43;
+    let t286 = c_11 * t284;
+    let t287 = s_11 * t283;
+    let t288 = t286 + t287;
+    let t289 = s_11 * t284;
+    let t290 = c_11 * t283;
+    let t291 = t289 - t290;
+    let t295 = s_6 * t288;
+    let t296 = c_6 * t291;
+    let t297 = t295 + t296;
+    let t305 = qd1 * qd1;
+    let t307 = 0.2435 * t305;
+    let t308 = s_6 * 9.81;
+    let t309 = c_6 * 9.81;
+    let t310 = s_6 * qd1;
+    let t311 = c_6 * qd1;
+    let t312 = qd2 * t311;
+    let t313 = qd2 * t310;
+    let t314 = t311 * t311;
+    let t315 = qd2 * qd2;
+    let t316 = t314 + t315;
+    let t317 = t310 * t311;
+    let t318 = t310 * t310;
+    let t323 = t314 + t318;
+    let t324 = 3.7955900000000002 * t316;
+    let t325 = 3.7955900000000002 * t317;
+    let t328 = 1.601861202 * t312;
+    let t329 = 0.23391146599999996 * t312;
+    let t330 = 1.601861202 * t310;
+    let t331 = 0.23391146599999996 * qd2;
+    let t332 = t330 + t331;
+    let t333 = 0.23391146599999996 * t310;
+    let t334 = 1.7481140020000001 * qd2;
+    let t335 = t333 - t334;
+    let t336 = t311 * t335;
+    let t337 = qd2 * t332;
+    let t338 = t310 * t335;
+    let t339 = t337 - t338;
+    let t340 = t311 * t332;
+    let t342 = t305 * 0.924226165;
+    let t344 = c_6 * 37.234737900000006;
+    let t345 = t328 + t336;
+    let t346 = t329 - t340;
+    let t347 = t339 + t342;
+    let t348 = t344 + t346;
+    let t349 = 0.4318 * t316;
+    let t350 = 0.4318 * t317;
+    let t351 = 0.8636 * t313;
+    let t352 = 0.0934 * t323;
+    let t353 = t351 - t352;
+    let t354 = t308 + t349;
+    let t355 = t309 - t350;
+    let t356 = t307 + t353;
+    let t357 = c_11 * t354;
+    let t358 = s_11 * t355;
+    let t359 = t357 + t358;
+    let t360 = s_11 * t354;
+    let t361 = c_11 * t355;
     let t362 = t360 - t361;
-    let t363 = t332 * t355;
-    let t365 = t358 - t352;
-    let t366 = t354 + t363;
-    let t367 = t345 * 0.00024216;
-    let t368 = t347 * 0.00064216;
-    let t369 = t327 * 0.00024216;
-    let t370 = t348 * 0.00064216;
-    let t371 = t332 * t370;
-    let t372 = t348 * t369;
-    let t373 = t327 * t370;
-    let t374 = t372 - t373;
-    let t375 = t332 * t369;
-    let t377 = t275 * -0.0028799999999999997;
-    let t378 = t318 * -0.0028799999999999997;
-    let t380 = t367 + t371;
-    let t381 = t368 - t375;
-    let t382 = t377 + t380;
-    let t383 = t381 - t378;
-    let t392 = c_31 * t327;
-    let t393 = s_31 * t348;
-    let t394 = t392 + t393;
-    let t395 = s_31 * t327;
-    let t397 = c_31 * t348;
-    let t398 = t397 - t395;
-    let t399 = t330 - t329;
-    let t414 = qdd6 - t346;
-    let t415 = qd6 + t399;
-    let t417 = t414 * 0.00004;
-    let t418 = t415 * 0.00004;
-    let t419 = t398 * t418;
-    let t420 = t394 * t418;
-    let t422 = c_31 * t419;
-    let t423 = s_31 * t420;
-    let t425 = t422 + t423;
-    let t427 = s_31 * t419;
-    let t428 = c_31 * t420;
-    let t430 = t427 - t428;
-    let t431 = t382 + t425;
-    let t432 = t374 - t417;
-    let t433 = t383 + t430;
-    let t434 = c_26 * t365;
-    let t435 = s_26 * t362;
-    let t437 = t434 - t435;
-    let t438 = s_26 * t365;
-    let t439 = -t438;
-    let t440 = c_26 * t362;
-    let t443 = c_26 * t431;
-    let t444 = s_26 * t432;
-    let t446 = t443 - t444;
-    let t447 = s_26 * t431;
-    let t448 = -t447;
-    let t449 = c_26 * t432;
-    let t451 = t448 - t449;
-    let t452 = t313 + t446;
-    let t453 = t310 + t433;
-    let t454 = t314 + t451;
-    let t455 = c_22 * t437;
-    let t456 = s_22 * t366;
-    let t458 = t455 - t456;
-    let t459 = t440 - t439;
-    let t460 = s_22 * t437;
-    let t461 = c_22 * t366;
-    let t462 = t460 + t461;
-    let t463 = c_22 * t452;
-    let t464 = s_22 * t453;
-    let t466 = t463 - t464;
-    let t467 = -t454;
-    let t468 = s_22 * t452;
-    let t469 = c_22 * t453;
-    let t470 = t468 + t469;
-    let t471 = -0.4331 * t462;
-    let t472 = -0.0203 * t462;
-    let t474 = -0.0203 * t459;
-    let t475 = -0.4331 * t458;
-    let t476 = t474 - t475;
-    let t477 = t466 + t471;
-    let t478 = t467 - t472;
-    let t479 = t470 + t476;
-    let t480 = t211 + t458;
-    let t481 = t208 + t459;
-    let t482 = t212 + t462;
-    let t483 = t238 + t477;
-    let t484 = t236 + t478;
-    let t485 = t239 + t479;
-    let t486 = c_15 * t480;
-    let t487 = s_15 * t481;
-    let t489 = t486 - t487;
-    let t490 = s_15 * t480;
-    let t491 = c_15 * t481;
+    let t363 = c_11 * t310;
+    let t364 = s_11 * t311;
+    let t365 = t363 + t364;
+    let t366 = s_11 * t310;
+    let t367 = c_11 * t311;
+    let t368 = t366 - t367;
+    let t369 = c_11 * t312;
+    let t370 = s_11 * t313;
+    let t371 = t369 - t370;
+    let t372 = s_11 * t312;
+    let t373 = c_11 * t313;
+    let t374 = t372 + t373;
+    let t375 = qd3 * t368;
+    let t376 = qd3 * t365;
+    let t377 = t371 - t375;
+    let t378 = t374 + t376;
+    let t379 = qd2 + qd3;
+    let t380 = t368 * t368;
+    let t381 = t379 * t379;
+    let t382 = t380 + t381;
+    let t383 = t365 * t368;
+    let t384 = t365 * t379;
+    let t386 = t365 * t365;
+    let t387 = t381 + t386;
+    let t388 = t368 * t379;
+    let t390 = t378 + t384;
+    let t391 = t377 - t388;
+    let t393 = 0.861795 * t383;
+    let t394 = 0.861795 * t387;
+    let t395 = 0.861795 * t391;
+    let t396 = 0.29957502399999997 * t377;
+    let t397 = 0.004704000000000001 * t378;
+    let t398 = 0.29957502399999997 * t365;
+    let t399 = 0.004704000000000001 * t379;
+    let t400 = 0.004704000000000001 * t368;
+    let t401 = 0.313105249 * t379;
+    let t402 = t400 + t401;
+    let t403 = t368 * t402;
+    let t404 = t379 * t399;
+    let t405 = t403 - t404;
+    let t406 = t379 * t398;
+    let t407 = t365 * t402;
+    let t408 = t406 - t407;
+    let t409 = t365 * t399;
+    let t410 = t368 * t398;
+    let t411 = t409 - t410;
+    let t412 = 0.861795 * t356;
+    let t413 = 0.861795 * t359;
+    let t414 = t396 - t405;
+    let t415 = t397 - t411;
+    let t416 = t412 - t414;
+    let t417 = t413 - t415;
+    let t418 = 0.0203 * t382;
+    let t419 = 0.4331 * t383;
+    let t420 = t418 + t419;
+    let t421 = 0.0203 * t383;
+    let t422 = 0.4331 * t387;
+    let t423 = t421 + t422;
+    let t424 = 0.0203 * t390;
+    let t425 = 0.4331 * t391;
+    let t426 = t424 + t425;
+    let t427 = t359 - t420;
+    let t428 = t362 + t423;
+    let t429 = t356 - t426;
+    let t430 = c_16 * t427;
+    let t431 = s_16 * t429;
+    let t432 = t430 + t431;
+    let t433 = s_16 * t427;
+    let t434 = c_16 * t429;
+    let t435 = t433 - t434;
+    let t436 = c_16 * t365;
+    let t437 = s_16 * t379;
+    let t438 = t436 - t437;
+    let t439 = s_16 * t365;
+    let t440 = c_16 * t379;
+    let t441 = t439 + t440;
+    let t442 = c_16 * t377;
+    let t443 = s_16 * t377;
+    let t444 = qd4 * t441;
+    let t445 = qd4 * t438;
+    let t446 = t442 - t444;
+    let t447 = t443 + t445;
+    let t448 = qd4 - t368;
+    let t464 = 0.0003 * t446;
+    let t465 = 0.0015999999999999999 * t378;
+    let t466 = 0.0003 * t438;
+    let t467 = 0.0015999999999999999 * t448;
+    let t468 = t441 * t467;
+    let t469 = t448 * t466;
+    let t470 = t438 * t467;
+    let t471 = t469 - t470;
+    let t472 = t441 * t466;
+    let t473 = t464 - t468;
+    let t474 = t465 - t472;
+    let t475 = c_19 * t432;
+    let t476 = s_19 * t428;
+    let t477 = t475 - t476;
+    let t481 = c_19 * t438;
+    let t482 = s_19 * t448;
+    let t483 = t481 + t482;
+    let t484 = s_19 * t438;
+    let t485 = c_19 * t448;
+    let t486 = t484 - t485;
+    let t487 = c_19 * t446;
+    let t488 = s_19 * t378;
+    let t489 = t487 - t488;
+    let t490 = s_19 * t446;
+    let t491 = c_19 * t378;
     let t492 = t490 + t491;
-    let t493 = c_15 * t483;
-    let t494 = s_15 * t484;
-    let t496 = t493 - t494;
-    let t497 = s_15 * t483;
-    let t498 = c_15 * t484;
-    let t499 = t497 + t498;
-    let t500 = -0.0934 * t492;
-    let t502 = -0.0934 * t489;
-    let t503 = 0.4318 * t482;
-    let t504 = t502 - t503;
-    let t505 = 0.4318 * t492;
-    let t506 = t496 - t500;
-    let t507 = t499 + t504;
-    let t508 = t485 + t505;
-    let t509 = t93 + t489;
-    let t510 = t98 + t492;
-    let t512 = t125 + t506;
-    let t513 = t127 + t507;
-    let t514 = t128 + t508;
-    let t515 = c_8 * t509;
-    let t516 = s_8 * t510;
-    let t518 = t515 - t516;
-    let t528 = s_8 * t512;
-    let t529 = -t528;
-    let t530 = c_8 * t513;
-    let t532 = t529 - t530;
-    let t534 = 0.2435 * t518;
-    let t537 = t532 - t534;
-    let t538 = t49 + t537;
-    [t538, t514, t485, t454, t433, t417]
+    let t493 = qd5 * t486;
+    let t494 = qd5 * t483;
+    let t495 = t489 - t493;
+    let t496 = t492 + t494;
+    let t497 = qd5 + t441;
+    let t499 = t497 * t497;
+    let t501 = t483 * t486;
+    let t502 = t447 + t501;
+    let t506 = t483 * t483;
+    let t507 = t499 + t506;
+    let t508 = t486 * t497;
+    let t511 = t495 - t508;
+    let t513 = 0.0028799999999999997 * t502;
+    let t514 = 0.0028799999999999997 * t507;
+    let t515 = 0.0028799999999999997 * t511;
+    let t516 = 0.00024216 * t495;
+    let t517 = 0.00064216 * t447;
+    let t518 = 0.00024216 * t483;
+    let t519 = 0.00064216 * t497;
+    let t520 = t486 * t519;
+    let t521 = t497 * t518;
+    let t522 = t483 * t519;
+    let t523 = t521 - t522;
+    let t524 = t486 * t518;
+    let t525 = 0.0028799999999999997 * t435;
+    let t526 = 0.0028799999999999997 * t477;
+    let t527 = t516 - t520;
+    let t528 = t517 + t524;
+    let t529 = t525 + t527;
+    let t530 = t526 - t528;
+    let t537 = c_22 * t483;
+    let t538 = s_22 * t497;
+    let t539 = t537 - t538;
+    let t540 = s_22 * t483;
+    let t541 = c_22 * t497;
+    let t542 = t540 + t541;
+    let t553 = qd6 - t486;
+    let t569 = 0.00004 * t496;
+    let t570 = 0.00004 * t553;
+    let t571 = t542 * t570;
+    let t572 = t539 * t570;
+    let t573 = c_22 * t571;
+    let t574 = s_22 * t572;
+    let t575 = t573 - t574;
+    let t576 = s_22 * t571;
+    let t577 = c_22 * t572;
+    let t578 = t576 + t577;
+    let t579 = t529 - t575;
+    let t580 = t523 - t569;
+    let t581 = t530 - t578;
+    let t582 = c_19 * t513;
+    let t583 = s_19 * t514;
+    let t584 = t582 - t583;
+    let t585 = s_19 * t513;
+    let t586 = c_19 * t514;
+    let t587 = t585 + t586;
+    let t588 = c_19 * t579;
+    let t589 = s_19 * t580;
+    let t590 = t588 - t589;
+    let t591 = s_19 * t579;
+    let t592 = c_19 * t580;
+    let t593 = t591 + t592;
+    let t594 = t473 + t590;
+    let t595 = t471 + t581;
+    let t596 = t474 - t593;
+    let t597 = c_16 * t584;
+    let t598 = s_16 * t515;
+    let t599 = t597 - t598;
+    let t600 = s_16 * t584;
+    let t601 = c_16 * t515;
+    let t602 = t600 + t601;
+    let t603 = c_16 * t594;
+    let t604 = s_16 * t595;
+    let t605 = t603 - t604;
+    let t606 = s_16 * t594;
+    let t607 = c_16 * t595;
+    let t608 = t606 + t607;
+    let t609 = 0.4331 * t602;
+    let t610 = 0.0203 * t602;
+    let t611 = 0.0203 * t587;
+    let t612 = 0.4331 * t599;
+    let t613 = t611 - t612;
+    let t614 = t605 + t609;
+    let t615 = t596 + t610;
+    let t616 = t608 + t613;
+    let t617 = t393 + t599;
+    let t618 = t394 + t587;
+    let t619 = t395 + t602;
+    let t620 = t416 - t614;
+    let t621 = t408 - t615;
+    let t622 = t417 + t616;
+    let t623 = c_11 * t617;
+    let t624 = s_11 * t618;
+    let t625 = t623 - t624;
+    let t626 = s_11 * t617;
+    let t627 = c_11 * t618;
+    let t628 = t626 + t627;
+    let t629 = c_11 * t620;
+    let t630 = s_11 * t621;
+    let t631 = t629 + t630;
+    let t632 = s_11 * t620;
+    let t633 = c_11 * t621;
+    let t634 = t632 - t633;
+    let t635 = 0.0934 * t628;
+    let t636 = 0.0934 * t625;
+    let t637 = 0.4318 * t619;
+    let t638 = t636 + t637;
+    let t639 = 0.4318 * t628;
+    let t640 = t631 + t635;
+    let t641 = t634 - t638;
+    let t642 = t622 - t639;
+    let t643 = t324 - t625;
+    let t644 = t325 + t628;
+    let t646 = t345 + t640;
+    let t647 = t347 + t641;
+    let t648 = t348 + t642;
+    let t649 = c_6 * t643;
+    let t650 = s_6 * t644;
+    let t651 = t649 + t650;
+    let t658 = s_6 * t646;
+    let t659 = c_6 * t647;
+    let t660 = t658 + t659;
+    let t662 = 0.2435 * t651;
+    let t664 = t660 - t662;
+    (
+        [
+            [t188, -t186, -t202, t236, t282, -t297],
+            [-t186, t150, t190, -t220, t266, t285],
+            [-t202, t190, t96, -t91, t246, t285],
+            [t236, -t220, -t91, t53, 0.0, t283],
+            [t282, t266, t246, 0.0, 0.00064216, 0.0],
+            [-t297, t285, t285, t283, 0.0, 0.00004],
+        ],
+        [-t664, -t648, -t622, -t596, -t581, -t569],
+    )
 }
 /// The simplified model in the paper's harmonic form, with its own bounds (the
 /// top-level functions may take the recursive form instead: see the header).
@@ -2085,6 +2460,14 @@ pub mod harmonic {
             + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q), h_vector(q, qd))
+    }
 }
 /// The exact model as customised recursive code: the fastest exact evaluation.
 pub mod exact {
@@ -2092,277 +2475,223 @@ pub mod exact {
     #[inline]
     pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         let [_, q2, q3, q4, q5, _] = *q;
-        let (s_8, c_8) = libm::sincos(q2);
-        let (s_15, c_15) = libm::sincos(q3);
-        let (s_22, c_22) = libm::sincos(q4);
-        let (s_26, c_26) = libm::sincos(q5);
-        let t56 = s_26 * -0.0028799999999999997;
-        let t58 = c_26 * -0.0028799999999999997;
-        let t60 = c_26 * 0.00024216;
-        let t61 = s_26 * 0.00004;
-        let t63 = s_26 * 0.00024216;
-        let t65 = c_26 * 0.00004;
-        let t67 = c_26 * t60;
-        let t68 = s_26 * t61;
-        let t70 = t67 + t68;
-        let t71 = s_26 * t60;
-        let t73 = c_26 * t61;
-        let t75 = t73 - t71;
-        let t76 = c_26 * t63;
-        let t78 = s_26 * t65;
-        let t81 = s_26 * t63;
-        let t83 = c_26 * t65;
-        let t85 = t81 + t83;
-        let t86 = 0.0003 + t70;
-        let t87 = 0.0015999999999999999 + t85;
-        let t88 = c_22 * t56;
-        let t90 = s_22 * t56;
-        let t92 = c_22 * t86;
-        let t93 = s_22 * 0.00064216;
-        let t95 = c_22 * t75;
-        let t96 = t76 - t78;
-        let t98 = s_22 * t86;
-        let t99 = c_22 * 0.00064216;
-        let t100 = s_22 * t75;
-        let t101 = c_22 * t92;
-        let t102 = s_22 * t93;
-        let t104 = t101 + t102;
-        let t106 = s_22 * t92;
-        let t107 = c_22 * t93;
-        let t109 = t106 - t107;
-        let t110 = c_22 * t96;
-        let t111 = s_22 * t96;
-        let t117 = s_22 * t98;
-        let t118 = c_22 * t99;
+        let (s_6, c_6) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let t45 = s_19 * 0.0028799999999999997;
+        let t46 = c_19 * 0.0028799999999999997;
+        let t47 = c_19 * 0.00024216;
+        let t48 = s_19 * 0.00004;
+        let t49 = c_19 * t47;
+        let t50 = s_19 * t48;
+        let t51 = t49 + t50;
+        let t52 = s_19 * t47;
+        let t53 = c_19 * t48;
+        let t54 = t52 - t53;
+        let t56 = t51 - 0.00028216;
+        let t57 = 0.0003 + t51;
+        let t58 = 0.0015999999999999999 - t56;
+        let t59 = c_16 * t45;
+        let t60 = s_16 * t45;
+        let t61 = c_16 * t57;
+        let t62 = s_16 * 0.00064216;
+        let t63 = c_16 * t61;
+        let t64 = s_16 * t62;
+        let t65 = t63 + t64;
+        let t66 = s_16 * t61;
+        let t67 = c_16 * t62;
+        let t68 = t66 - t67;
+        let t69 = 0.00064216 + t57;
+        let t70 = t65 - t69;
+        let t71 = c_16 * t54;
+        let t72 = s_16 * t54;
+        let t76 = 0.0203 * t59;
+        let t81 = c_19 * 0.0024946559999999996;
+        let t82 = t65 + t81;
+        let t84 = 0.4331 * t59;
+        let t86 = c_19 * 0.00005846399999999999;
+        let t87 = t84 - t86;
+        let t88 = t71 + t87;
+        let t89 = 0.0203 * t60;
+        let t90 = t68 + t89;
+        let t93 = t59 * 0.0406;
+        let t94 = t58 - t93;
+        let t95 = 0.4331 * t60;
+        let t96 = t72 + t95;
+        let t97 = t81 - t93;
+        let t98 = t70 - t97;
+        let t99 = 0.29957502399999997 + t82;
+        let t100 = 0.010673638499999999 - t88;
+        let t101 = 0.004704000000000001 + t96;
+        let t102 = 0.313105249 - t98;
+        let t103 = 0.025374999999999998 - t59;
+        let t104 = 0.861795 + t46;
+        let t105 = c_11 * t103;
+        let t106 = s_11 * t104;
+        let t107 = t105 - t106;
+        let t108 = s_11 * t103;
+        let t109 = c_11 * t104;
+        let t110 = t108 + t109;
+        let t111 = c_11 * t99;
+        let t112 = s_11 * t100;
+        let t113 = t111 + t112;
+        let t114 = c_11 * t100;
+        let t115 = s_11 * t94;
+        let t116 = t114 + t115;
+        let t117 = c_11 * t113;
+        let t118 = s_11 * t116;
         let t119 = t117 + t118;
-        let t124 = -0.0203 * t88;
-        let t125 = -t124;
-        let t126 = -0.4331 * t58;
-        let t127 = t126 - t124;
-        let t128 = t125 - t127;
-        let t129 = t128 + t128;
-        let t131 = t104 - t129;
-        let t133 = -0.4331 * t88;
-        let t135 = -0.0203 * t58;
-        let t137 = t133 - t135;
-        let t138 = t137 - t95;
-        let t139 = -0.0203 * t90;
-        let t141 = t109 + t139;
-        let t142 = t110 + t137;
-        let t144 = t126 - t127;
-        let t145 = t144 + t144;
-        let t147 = t87 - t145;
-        let t148 = -0.4331 * t90;
-        let t150 = t111 + t148;
-        let t154 = t124 - t126;
-        let t155 = t154 + t154;
-        let t157 = t119 - t155;
-        let t158 = 0.29957502399999997 + t131;
-        let t159 = -0.010673638499999999 + t138;
-        let t160 = -0.010673638499999999 + t142;
-        let t161 = 0.004704000000000001 + t150;
-        let t163 = 0.313105249 + t157;
-        let t164 = -0.025374999999999998 - t88;
-        let t165 = -0.861795 + t58;
-        let t166 = c_15 * t164;
-        let t167 = s_15 * t165;
-        let t169 = t166 - t167;
-        let t170 = s_15 * t164;
-        let t171 = c_15 * t165;
-        let t172 = t170 + t171;
-        let t173 = c_15 * t158;
-        let t174 = s_15 * t160;
-        let t176 = t173 - t174;
-        let t177 = c_15 * t159;
-        let t178 = s_15 * t147;
-        let t180 = t177 - t178;
-        let t181 = c_15 * t141;
-        let t182 = s_15 * t161;
-        let t184 = t181 - t182;
-        let t185 = s_15 * t158;
-        let t186 = c_15 * t160;
+        let t120 = s_11 * t113;
+        let t121 = c_11 * t116;
+        let t122 = t120 - t121;
+        let t123 = t94 + t99;
+        let t124 = t119 - t123;
+        let t125 = c_11 * t90;
+        let t126 = s_11 * t101;
+        let t127 = t125 - t126;
+        let t128 = s_11 * t90;
+        let t129 = c_11 * t101;
+        let t130 = t128 + t129;
+        let t135 = 0.4318 * t107;
+        let t136 = 0.0934 * t60;
+        let t137 = t135 + t136;
+        let t139 = t60 * 0.1868;
+        let t140 = t119 - t139;
+        let t141 = 0.4318 * t110;
+        let t142 = t122 + t141;
+        let t144 = 0.0934 * t107;
+        let t145 = 0.4318 * t60;
+        let t146 = t144 + t145;
+        let t147 = t127 - t146;
+        let t148 = t137 + t137;
+        let t149 = t124 + t148;
+        let t150 = 0.0934 * t110;
+        let t151 = t130 - t150;
+        let t153 = t107 * 0.8636;
+        let t154 = t102 - t153;
+        let t155 = 1.601861202 - t140;
+        let t156 = 0.0070992 - t142;
+        let t157 = 0.23391146599999996 + t147;
+        let t158 = 0.0016703999999999998 + t151;
+        let t159 = 1.7481140020000001 + t154;
+        let t160 = 3.7955900000000002 - t107;
+        let t161 = 0.10439999999999999 - t110;
+        let t165 = s_6 * t160;
+        let t166 = c_6 * t161;
+        let t167 = t165 + t166;
+        let t168 = c_6 * t155;
+        let t169 = s_6 * t156;
+        let t170 = t168 - t169;
+        let t171 = c_6 * t156;
+        let t172 = s_6 * t149;
+        let t173 = t171 - t172;
+        let t174 = c_6 * t170;
+        let t175 = s_6 * t173;
+        let t176 = t174 - t175;
+        let t180 = t149 + t155;
+        let t181 = t176 - t180;
+        let t185 = s_6 * t157;
+        let t186 = c_6 * t158;
         let t187 = t185 + t186;
-        let t188 = s_15 * t159;
-        let t189 = c_15 * t147;
-        let t190 = t188 + t189;
-        let t191 = s_15 * t141;
-        let t192 = c_15 * t161;
-        let t193 = t191 + t192;
-        let t194 = c_15 * t176;
-        let t195 = s_15 * t180;
-        let t197 = t194 - t195;
-        let t198 = s_15 * t176;
-        let t199 = c_15 * t180;
-        let t200 = t198 + t199;
-        let t201 = c_15 * t187;
-        let t202 = s_15 * t190;
-        let t204 = t201 - t202;
-        let t205 = s_15 * t187;
-        let t206 = c_15 * t190;
-        let t207 = t205 + t206;
-        let t219 = 0.4318 * t169;
-        let t220 = -0.0934 * t90;
-        let t221 = -t220;
-        let t222 = t219 - t220;
-        let t223 = t219 - t222;
-        let t224 = t223 + t223;
-        let t226 = t197 - t224;
-        let t227 = 0.4318 * t172;
-        let t229 = t200 - t227;
-        let t231 = -0.0934 * t169;
-        let t232 = 0.4318 * t90;
-        let t235 = t232 - t231;
-        let t236 = t184 + t235;
-        let t237 = t204 - t227;
-        let t239 = t220 - t219;
-        let t240 = t239 + t239;
-        let t242 = t207 - t240;
-        let t243 = -0.0934 * t172;
-        let t245 = t193 - t243;
-        let t249 = t221 - t222;
-        let t250 = t249 + t249;
-        let t252 = t163 - t250;
-        let t253 = -1.601861202 + t226;
-        let t254 = -0.0070992 + t229;
-        let t255 = 0.23391146599999996 + t236;
-        let t256 = -0.0070992 + t237;
-        let t257 = 0.0016703999999999998 + t245;
-        let t260 = 1.7481140020000001 + t252;
-        let t261 = 3.7955900000000002 + t169;
-        let t262 = 0.10439999999999999 + t172;
-        let t267 = s_8 * t261;
-        let t269 = c_8 * t262;
-        let t270 = -t269;
-        let t284 = s_8 * t253;
-        let t285 = -t284;
-        let t286 = c_8 * t256;
-        let t288 = t285 - t286;
-        let t289 = s_8 * t254;
-        let t290 = -t289;
-        let t291 = c_8 * t242;
-        let t293 = t290 - t291;
-        let t294 = s_8 * t255;
-        let t295 = -t294;
-        let t296 = c_8 * t257;
-        let t298 = t295 - t296;
-        let t321 = s_8 * t288;
-        let t322 = -t321;
-        let t323 = c_8 * t293;
-        let t325 = t322 - t323;
-        let t328 = 0.2435 * t90;
-        let t330 = t328 + t328;
-        let t341 = t325 - t330;
-        let t342 = 3.1534822649999996 + t341;
-        let t344 = t270 - t267;
-        let t348 = 0.2435 * t344;
-        let t351 = t298 - t348;
-        let t353 = -t171;
-        let t355 = t353 - t170;
-        let t357 = -0.0934 * t355;
-        let t358 = t184 - t231;
-        let t359 = t193 + t357;
-        let t360 = t163 + t219;
-        let t361 = c_8 * t355;
-        let t362 = s_8 * t169;
-        let t364 = t361 - t362;
-        let t374 = s_8 * t358;
-        let t375 = -t374;
-        let t376 = c_8 * t359;
-        let t378 = t375 - t376;
-        let t380 = 0.2435 * t364;
-        let t383 = t378 - t380;
-        let t384 = t95 - t133;
-        let t385 = t124 - t87;
-        let t386 = t100 - t148;
-        let t387 = c_15 * t90;
-        let t388 = s_15 * t90;
-        let t389 = c_15 * t384;
-        let t390 = s_15 * t385;
-        let t392 = t389 - t390;
-        let t393 = s_15 * t384;
-        let t394 = c_15 * t385;
-        let t395 = t393 + t394;
-        let t396 = -0.0934 * t388;
-        let t398 = -0.0934 * t387;
-        let t399 = 0.4318 * t88;
-        let t401 = t398 + t399;
-        let t402 = 0.4318 * t388;
-        let t403 = t392 - t396;
-        let t404 = t395 + t401;
-        let t405 = t386 + t402;
-        let t406 = c_8 * t387;
-        let t407 = s_8 * t388;
-        let t409 = t406 - t407;
-        let t419 = s_8 * t403;
-        let t420 = -t419;
-        let t421 = c_8 * t404;
-        let t423 = t420 - t421;
-        let t425 = 0.2435 * t409;
-        let t428 = t423 - t425;
-        let t430 = c_26 * 0.0028799999999999997;
-        let t431 = s_26 * 0.0028799999999999997;
-        let t433 = c_22 * t430;
-        let t434 = s_22 * t430;
-        let t435 = -0.4331 * t434;
-        let t436 = -0.0203 * t434;
-        let t438 = -0.0203 * t431;
-        let t439 = -0.4331 * t433;
-        let t440 = t438 - t439;
-        let t441 = t435 - t93;
-        let t442 = t99 + t440;
-        let t443 = c_15 * t433;
-        let t444 = s_15 * t431;
-        let t446 = t443 - t444;
-        let t447 = s_15 * t433;
-        let t448 = c_15 * t431;
-        let t449 = t447 + t448;
-        let t450 = c_15 * t441;
-        let t451 = s_15 * t436;
-        let t453 = t450 + t451;
-        let t454 = s_15 * t441;
-        let t455 = c_15 * t436;
-        let t457 = t454 - t455;
-        let t458 = -0.0934 * t449;
-        let t460 = -0.0934 * t446;
-        let t461 = 0.4318 * t434;
-        let t462 = t460 - t461;
-        let t463 = 0.4318 * t449;
-        let t464 = t453 - t458;
-        let t465 = t457 + t462;
-        let t466 = t442 + t463;
-        let t467 = c_8 * t446;
-        let t468 = s_8 * t449;
-        let t470 = t467 - t468;
-        let t480 = s_8 * t464;
-        let t481 = -t480;
-        let t482 = c_8 * t465;
-        let t484 = t481 - t482;
-        let t486 = 0.2435 * t470;
-        let t489 = t484 - t486;
-        let t490 = s_26 * -0.00004;
-        let t492 = c_26 * -0.00004;
-        let t493 = -t492;
-        let t494 = c_22 * t490;
-        let t496 = s_22 * t490;
-        let t497 = -t496;
-        let t498 = c_15 * t494;
-        let t499 = -t498;
-        let t500 = s_15 * t492;
-        let t502 = t499 - t500;
-        let t503 = s_15 * t494;
-        let t505 = c_15 * t492;
-        let t506 = t505 - t503;
-        let t511 = s_8 * t502;
-        let t512 = -t511;
-        let t513 = c_8 * t506;
-        let t515 = t512 - t513;
+        let t191 = t60 * 0.487;
+        let t195 = 0.2435 * t167;
+        let t196 = t187 - t195;
+        let t197 = t181 + t191;
+        let t198 = 3.1534822649999996 + t197;
+        let t199 = t127 - t144;
+        let t200 = t102 - t135;
+        let t201 = c_6 * t110;
+        let t202 = s_6 * t107;
+        let t203 = t201 + t202;
+        let t210 = s_6 * t199;
+        let t211 = c_6 * t151;
+        let t212 = t210 + t211;
+        let t214 = 0.2435 * t203;
+        let t216 = t212 + t214;
+        let t217 = t71 + t84;
+        let t218 = t58 - t76;
+        let t219 = c_11 * t60;
+        let t220 = s_11 * t60;
+        let t221 = c_11 * t217;
+        let t222 = s_11 * t218;
+        let t223 = t221 - t222;
+        let t224 = s_11 * t217;
+        let t225 = c_11 * t218;
+        let t226 = t224 + t225;
+        let t227 = 0.0934 * t220;
+        let t228 = 0.0934 * t219;
+        let t229 = 0.4318 * t59;
+        let t230 = t228 - t229;
+        let t231 = 0.4318 * t220;
+        let t232 = t223 + t227;
+        let t233 = t226 - t230;
+        let t234 = t96 + t231;
+        let t235 = c_6 * t219;
+        let t236 = s_6 * t220;
+        let t237 = t235 - t236;
+        let t244 = s_6 * t232;
+        let t245 = c_6 * t233;
+        let t246 = t244 + t245;
+        let t248 = 0.2435 * t237;
+        let t250 = t246 + t248;
+        let t251 = c_16 * t46;
+        let t252 = s_16 * t46;
+        let t253 = c_16 * 0.00064216;
+        let t254 = 0.4331 * t252;
+        let t255 = 0.0203 * t252;
+        let t256 = s_19 * 0.00005846399999999999;
+        let t257 = 0.4331 * t251;
+        let t258 = t256 - t257;
+        let t259 = t62 + t254;
+        let t260 = t253 - t258;
+        let t261 = c_11 * t251;
+        let t262 = s_11 * t45;
+        let t263 = t261 - t262;
+        let t264 = s_11 * t251;
+        let t265 = c_11 * t45;
+        let t266 = t264 + t265;
+        let t267 = c_11 * t259;
+        let t268 = s_11 * t255;
+        let t269 = t267 + t268;
+        let t270 = s_11 * t259;
+        let t271 = c_11 * t255;
+        let t272 = t270 - t271;
+        let t273 = 0.0934 * t266;
+        let t274 = 0.0934 * t263;
+        let t275 = 0.4318 * t252;
+        let t276 = t274 + t275;
+        let t277 = 0.4318 * t266;
+        let t278 = t269 - t273;
+        let t279 = t272 + t276;
+        let t280 = t260 + t277;
+        let t281 = c_6 * t263;
+        let t282 = s_6 * t266;
+        let t283 = t281 - t282;
+        let t290 = s_6 * t278;
+        let t291 = c_6 * t279;
+        let t292 = t290 + t291;
+        let t294 = 0.2435 * t283;
+        let t296 = t292 - t294;
+        let t297 = c_19 * 0.00004;
+        let t298 = c_16 * t48;
+        let t299 = s_16 * t48;
+        let t300 = c_11 * t298;
+        let t301 = s_11 * t297;
+        let t302 = t300 + t301;
+        let t303 = s_11 * t298;
+        let t304 = c_11 * t297;
+        let t305 = t303 - t304;
+        let t309 = s_6 * t302;
+        let t310 = c_6 * t305;
+        let t311 = t309 + t310;
         [
-            [t342, t351, t383, t428, t489, t515],
-            [t351, t260, t360, t405, t466, t497],
-            [t383, t360, t163, t386, t442, t497],
-            [t428, t405, t386, t87, 0.0, t493],
-            [t489, t466, t442, 0.0, 0.00064216, 0.0],
-            [t515, t497, t497, t493, 0.0, 0.00004],
+            [t198, -t196, -t216, t250, t296, -t311],
+            [-t196, t159, t200, -t234, t280, t299],
+            [-t216, t200, t102, -t96, t260, t299],
+            [t250, -t234, -t96, t58, 0.0, t297],
+            [t296, t280, t260, 0.0, 0.00064216, 0.0],
+            [-t311, t299, t299, t297, 0.0, 0.00004],
         ]
     }
     /// The exact `H(q, q̇)`, customised recursive form (Newton–Euler).
@@ -2370,383 +2699,338 @@ pub mod exact {
     pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_8, c_8) = libm::sincos(q2);
-        let (s_15, c_15) = libm::sincos(q3);
-        let (s_22, c_22) = libm::sincos(q4);
-        let (s_26, c_26) = libm::sincos(q5);
-        let (s_31, c_31) = libm::sincos(q6);
-        let t44 = 0.2435 * qd1;
-        let t46 = qd1 * t44;
-        let t47 = -t46;
-        let t48 = s_8 * 9.81;
-        let t50 = c_8 * 9.81;
-        let t52 = s_8 * qd1;
-        let t54 = c_8 * qd1;
-        let t56 = qd2 * t54;
-        let t58 = qd2 * t52;
-        let t70 = qd2 * 0.10439999999999999;
-        let t72 = qd2 * 3.7955900000000002;
-        let t73 = t52 * 0.10439999999999999;
-        let t75 = t54 * 3.7955900000000002;
-        let t77 = t75 - t73;
-        let t78 = t54 * t77;
-        let t79 = -t78;
-        let t80 = qd2 * t72;
-        let t81 = t79 - t80;
-        let t82 = qd2 * t70;
-        let t84 = t52 * t77;
-        let t86 = t84 - t82;
-        let t93 = t56 * -1.601861202;
-        let t95 = t58 * -0.0070992;
-        let t96 = t95 - t93;
-        let t97 = t56 * -0.0070992;
-        let t99 = t56 * 0.23391146599999996;
-        let t101 = t58 * 0.0016703999999999998;
-        let t102 = t101 - t99;
-        let t103 = t52 * -1.601861202;
-        let t104 = -t103;
-        let t105 = t54 * -0.0070992;
-        let t107 = qd2 * 0.23391146599999996;
-        let t108 = t104 - t105;
-        let t109 = t107 + t108;
-        let t110 = t52 * -0.0070992;
-        let t112 = qd2 * 0.0016703999999999998;
-        let t113 = t112 - t110;
-        let t114 = t52 * 0.23391146599999996;
-        let t115 = -t114;
-        let t116 = t54 * 0.0016703999999999998;
-        let t118 = qd2 * 1.7481140020000001;
-        let t119 = t115 - t116;
-        let t120 = t118 + t119;
-        let t121 = t54 * t120;
-        let t122 = -t121;
-        let t123 = qd2 * t113;
-        let t124 = t122 - t123;
-        let t125 = qd2 * t109;
-        let t126 = t52 * t120;
-        let t128 = t125 + t126;
-        let t129 = t52 * t113;
-        let t131 = t54 * t109;
-        let t133 = t131 - t129;
-        let t134 = t46 * 0.10439999999999999;
-        let t136 = t46 * 3.7955900000000002;
-        let t138 = t50 * 3.7955900000000002;
-        let t140 = t48 * 0.10439999999999999;
-        let t142 = t140 - t138;
-        let t143 = t96 + t124;
-        let t144 = t128 - t97;
-        let t145 = t102 + t133;
-        let t146 = t143 - t134;
-        let t147 = t136 + t144;
-        let t148 = t142 + t145;
-        let t149 = -0.0934 * t54;
-        let t151 = 0.4318 * qd2;
-        let t152 = -0.0934 * t52;
-        let t154 = t151 + t152;
-        let t155 = 0.4318 * t54;
-        let t157 = t54 * t155;
-        let t158 = -t157;
-        let t159 = qd2 * t154;
-        let t160 = t158 - t159;
-        let t161 = qd2 * t149;
-        let t163 = t52 * t155;
-        let t165 = t163 - t161;
-        let t166 = t52 * t154;
-        let t167 = -t166;
-        let t168 = t54 * t149;
-        let t170 = t167 - t168;
-        let t171 = -0.0934 * t58;
-        let t172 = -0.0934 * t56;
-        let t174 = 0.4318 * t58;
-        let t176 = t171 - t48;
-        let t177 = t172 - t50;
-        let t178 = t47 - t174;
-        let t179 = t160 + t176;
-        let t180 = t165 + t177;
-        let t181 = t170 + t178;
-        let t182 = c_15 * t179;
-        let t183 = s_15 * t180;
+        let (s_6, c_6) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let (s_22, c_22) = libm::sincos(q6);
+        let t33 = qd1 * qd1;
+        let t35 = 0.2435 * t33;
+        let t36 = s_6 * 9.81;
+        let t37 = c_6 * 9.81;
+        let t38 = s_6 * qd1;
+        let t39 = c_6 * qd1;
+        let t40 = qd2 * t39;
+        let t41 = qd2 * t38;
+        let t49 = t39 * t39;
+        let t50 = qd2 * qd2;
+        let t51 = t49 + t50;
+        let t52 = t38 * t39;
+        let t53 = t38 * t38;
+        let t54 = t50 + t53;
+        let t58 = t49 + t53;
+        let t59 = 3.7955900000000002 * t51;
+        let t60 = 0.10439999999999999 * t52;
+        let t61 = t59 - t60;
+        let t62 = 3.7955900000000002 * t52;
+        let t63 = 0.10439999999999999 * t54;
+        let t64 = t62 - t63;
+        let t70 = t40 * 1.601861202;
+        let t71 = t41 * 0.0070992;
+        let t72 = t70 - t71;
+        let t73 = t40 * 0.0070992;
+        let t74 = t40 * 0.23391146599999996;
+        let t75 = t41 * 0.0016703999999999998;
+        let t76 = t74 - t75;
+        let t77 = t38 * 1.601861202;
+        let t78 = t39 * 0.0070992;
+        let t79 = qd2 * 0.23391146599999996;
+        let t80 = t77 + t78;
+        let t81 = t79 + t80;
+        let t82 = t38 * 0.0070992;
+        let t83 = qd2 * 0.0016703999999999998;
+        let t84 = t82 + t83;
+        let t85 = t38 * 0.23391146599999996;
+        let t86 = t39 * 0.0016703999999999998;
+        let t87 = qd2 * 1.7481140020000001;
+        let t88 = t85 + t86;
+        let t89 = t87 - t88;
+        let t90 = t39 * t89;
+        let t91 = qd2 * t84;
+        let t92 = t90 + t91;
+        let t93 = qd2 * t81;
+        let t94 = t38 * t89;
+        let t95 = t93 + t94;
+        let t96 = t38 * t84;
+        let t97 = t39 * t81;
+        let t98 = t96 - t97;
+        let t100 = t33 * 0.025421399999999997;
+        let t102 = t33 * 0.924226165;
+        let t104 = c_6 * 37.234737900000006;
+        let t106 = s_6 * 1.024164;
+        let t107 = t104 - t106;
+        let t108 = t72 - t92;
+        let t109 = t73 + t95;
+        let t110 = t76 + t98;
+        let t111 = t100 - t108;
+        let t112 = t102 + t109;
+        let t113 = t107 + t110;
+        let t114 = 0.4318 * t51;
+        let t115 = 0.4318 * t52;
+        let t117 = t41 * 0.8636;
+        let t118 = 0.0934 * t58;
+        let t119 = t117 - t118;
+        let t120 = t36 + t114;
+        let t121 = t37 - t115;
+        let t122 = t35 + t119;
+        let t123 = c_11 * t120;
+        let t124 = s_11 * t121;
+        let t125 = t123 + t124;
+        let t126 = s_11 * t120;
+        let t127 = c_11 * t121;
+        let t128 = t126 - t127;
+        let t129 = c_11 * t38;
+        let t130 = s_11 * t39;
+        let t131 = t129 + t130;
+        let t132 = s_11 * t38;
+        let t133 = c_11 * t39;
+        let t134 = t132 - t133;
+        let t135 = c_11 * t40;
+        let t136 = s_11 * t41;
+        let t137 = t135 - t136;
+        let t138 = s_11 * t40;
+        let t139 = c_11 * t41;
+        let t140 = t138 + t139;
+        let t141 = qd3 * t134;
+        let t142 = qd3 * t131;
+        let t143 = t137 - t141;
+        let t144 = t140 + t142;
+        let t145 = qd2 + qd3;
+        let t152 = t134 * t134;
+        let t153 = t145 * t145;
+        let t154 = t152 + t153;
+        let t155 = t131 * t134;
+        let t156 = t131 * t145;
+        let t158 = t131 * t131;
+        let t159 = t153 + t158;
+        let t160 = t134 * t145;
+        let t162 = t144 + t156;
+        let t163 = t143 - t160;
+        let t165 = 0.025374999999999998 * t154;
+        let t166 = 0.861795 * t155;
+        let t167 = t165 + t166;
+        let t168 = 0.025374999999999998 * t155;
+        let t169 = 0.861795 * t159;
+        let t170 = t168 + t169;
+        let t171 = 0.025374999999999998 * t162;
+        let t172 = 0.861795 * t163;
+        let t173 = t171 + t172;
+        let t174 = t143 * 0.29957502399999997;
+        let t175 = t144 * 0.010673638499999999;
+        let t176 = t174 + t175;
+        let t177 = t143 * 0.010673638499999999;
+        let t178 = t144 * 0.004704000000000001;
+        let t179 = t131 * 0.29957502399999997;
+        let t180 = t134 * 0.010673638499999999;
+        let t181 = t179 + t180;
+        let t182 = t131 * 0.010673638499999999;
+        let t183 = t145 * 0.004704000000000001;
         let t184 = t182 + t183;
-        let t185 = s_15 * t179;
-        let t187 = c_15 * t180;
-        let t188 = t187 - t185;
-        let t189 = c_15 * t52;
-        let t190 = -t189;
-        let t191 = s_15 * t54;
-        let t193 = t190 - t191;
-        let t194 = s_15 * t52;
-        let t196 = c_15 * t54;
-        let t198 = t194 - t196;
-        let t199 = c_15 * t56;
-        let t201 = s_15 * t58;
-        let t202 = t201 - t199;
-        let t203 = s_15 * t56;
-        let t205 = c_15 * t58;
-        let t206 = t203 + t205;
-        let t207 = qd3 * t198;
-        let t208 = t191 - t190;
-        let t209 = qd3 * t208;
-        let t210 = t202 + t207;
-        let t211 = t206 + t209;
-        let t212 = qd2 + qd3;
-        let t219 = t210 * -0.861795;
-        let t220 = t211 * -0.025374999999999998;
-        let t221 = t219 - t220;
-        let t222 = t212 * -0.861795;
-        let t224 = t212 * -0.025374999999999998;
-        let t225 = t193 * -0.861795;
-        let t226 = t198 * -0.025374999999999998;
-        let t227 = t225 - t226;
-        let t228 = t198 * t227;
-        let t229 = t212 * t224;
-        let t230 = t228 - t229;
-        let t231 = t212 * t222;
-        let t232 = -t231;
-        let t233 = t193 * t227;
-        let t234 = t232 - t233;
-        let t235 = t193 * t224;
-        let t236 = t198 * t222;
-        let t238 = t235 + t236;
-        let t239 = t221 + t238;
-        let t240 = t210 * 0.29957502399999997;
-        let t241 = t211 * -0.010673638499999999;
-        let t242 = t240 + t241;
-        let t243 = t210 * -0.010673638499999999;
-        let t244 = t211 * 0.004704000000000001;
-        let t245 = t193 * 0.29957502399999997;
-        let t246 = t198 * -0.010673638499999999;
-        let t247 = t245 + t246;
-        let t248 = t193 * -0.010673638499999999;
-        let t249 = t212 * 0.004704000000000001;
-        let t250 = t248 + t249;
-        let t251 = t198 * 0.004704000000000001;
-        let t252 = t212 * 0.313105249;
-        let t253 = t251 + t252;
-        let t254 = t198 * t253;
-        let t255 = t212 * t250;
-        let t256 = t254 - t255;
-        let t257 = t212 * t247;
-        let t258 = t193 * t253;
-        let t259 = t257 - t258;
-        let t260 = t193 * t250;
-        let t261 = t198 * t247;
-        let t262 = t260 - t261;
-        let t263 = t181 * -0.861795;
-        let t264 = t181 * -0.025374999999999998;
-        let t266 = t188 * -0.025374999999999998;
-        let t267 = t184 * -0.861795;
-        let t268 = t266 - t267;
-        let t269 = t242 + t256;
-        let t270 = t243 + t259;
-        let t271 = t244 + t262;
-        let t272 = t263 + t269;
-        let t273 = t270 - t264;
-        let t274 = t268 + t271;
-        let t275 = -0.4331 * t212;
-        let t277 = -0.0203 * t212;
-        let t278 = -0.4331 * t193;
-        let t279 = -0.0203 * t198;
-        let t280 = t278 - t279;
-        let t281 = t198 * t280;
-        let t282 = t212 * t277;
-        let t283 = t281 - t282;
-        let t284 = t212 * t275;
-        let t285 = -t284;
-        let t286 = t193 * t280;
-        let t287 = t285 - t286;
-        let t288 = t193 * t277;
-        let t289 = t198 * t275;
-        let t291 = t288 + t289;
-        let t292 = -0.4331 * t210;
-        let t293 = -0.0203 * t211;
-        let t294 = t292 - t293;
-        let t295 = t181 + t294;
-        let t296 = t184 + t283;
-        let t297 = t188 + t287;
-        let t298 = t291 + t295;
-        let t299 = c_22 * t296;
-        let t300 = s_22 * t298;
-        let t301 = t299 + t300;
-        let t302 = s_22 * t296;
-        let t304 = c_22 * t298;
-        let t305 = t304 - t302;
-        let t307 = c_22 * t193;
-        let t308 = s_22 * t212;
-        let t309 = t307 + t308;
-        let t310 = s_22 * t193;
-        let t312 = c_22 * t212;
-        let t313 = t312 - t310;
-        let t314 = t196 - t194;
-        let t315 = c_22 * t210;
-        let t316 = s_22 * t210;
-        let t317 = -t316;
-        let t319 = qd4 * t313;
-        let t321 = qd4 * t309;
-        let t323 = t315 + t319;
-        let t324 = t317 - t321;
-        let t325 = qd4 + t314;
-        let t328 = t323 * 0.0003;
-        let t329 = t211 * 0.0015999999999999999;
-        let t330 = -t329;
-        let t331 = t309 * 0.0003;
-        let t332 = t325 * 0.0015999999999999999;
-        let t333 = t313 * t332;
-        let t334 = t325 * t331;
-        let t335 = t309 * t332;
-        let t336 = t334 - t335;
-        let t337 = t313 * t331;
-        let t339 = t328 + t333;
-        let t340 = t330 - t337;
-        let t341 = c_26 * t301;
-        let t342 = s_26 * t297;
-        let t344 = t341 + t342;
-        let t350 = c_26 * t309;
-        let t351 = s_26 * t325;
-        let t353 = t350 - t351;
-        let t354 = s_26 * t309;
-        let t355 = -t354;
-        let t356 = c_26 * t325;
-        let t358 = t355 - t356;
-        let t359 = c_26 * t323;
-        let t360 = s_26 * t211;
-        let t362 = t359 + t360;
-        let t363 = s_26 * t323;
-        let t365 = c_26 * t211;
-        let t367 = t365 - t363;
-        let t368 = qd5 * t358;
-        let t369 = t351 - t350;
-        let t370 = qd5 * t369;
-        let t371 = t362 + t368;
-        let t372 = t367 + t370;
-        let t373 = qd5 + t313;
-        let t377 = t324 * -0.0028799999999999997;
-        let t379 = t371 * -0.0028799999999999997;
-        let t380 = t373 * -0.0028799999999999997;
-        let t382 = t353 * -0.0028799999999999997;
-        let t383 = t358 * t382;
-        let t384 = t373 * t380;
-        let t385 = -t384;
-        let t386 = t353 * t382;
-        let t387 = t385 - t386;
-        let t388 = t358 * t380;
-        let t390 = t383 - t377;
-        let t391 = t379 + t388;
-        let t392 = t371 * 0.00024216;
-        let t393 = t324 * 0.00064216;
-        let t394 = t353 * 0.00024216;
-        let t395 = t373 * 0.00064216;
-        let t396 = t358 * t395;
-        let t397 = t373 * t394;
-        let t398 = t353 * t395;
-        let t399 = t397 - t398;
-        let t400 = t358 * t394;
-        let t402 = t305 * -0.0028799999999999997;
-        let t403 = t344 * -0.0028799999999999997;
-        let t405 = t392 + t396;
-        let t406 = t393 - t400;
-        let t407 = t402 + t405;
-        let t408 = t406 - t403;
-        let t417 = c_31 * t353;
-        let t418 = s_31 * t373;
-        let t419 = t417 + t418;
-        let t420 = s_31 * t353;
-        let t422 = c_31 * t373;
-        let t423 = t422 - t420;
-        let t424 = t356 - t355;
-        let t439 = qd6 + t424;
-        let t441 = t372 * 0.00004;
-        let t442 = -t441;
-        let t443 = t439 * 0.00004;
-        let t444 = t423 * t443;
-        let t445 = t419 * t443;
-        let t447 = c_31 * t444;
-        let t448 = s_31 * t445;
-        let t450 = t447 + t448;
-        let t451 = s_31 * t444;
-        let t452 = c_31 * t445;
-        let t454 = t451 - t452;
-        let t455 = t407 + t450;
-        let t456 = t399 + t441;
-        let t457 = t408 + t454;
-        let t458 = c_26 * t390;
-        let t459 = s_26 * t387;
-        let t461 = t458 - t459;
-        let t462 = s_26 * t390;
-        let t463 = -t462;
-        let t464 = c_26 * t387;
-        let t467 = c_26 * t455;
-        let t468 = s_26 * t456;
-        let t470 = t467 - t468;
-        let t471 = s_26 * t455;
-        let t472 = -t471;
-        let t473 = c_26 * t456;
-        let t475 = t472 - t473;
-        let t476 = t339 + t470;
-        let t477 = t336 + t457;
-        let t478 = t340 + t475;
-        let t479 = c_22 * t461;
-        let t480 = s_22 * t391;
-        let t482 = t479 - t480;
-        let t483 = t464 - t463;
-        let t484 = s_22 * t461;
-        let t485 = c_22 * t391;
-        let t486 = t484 + t485;
-        let t487 = c_22 * t476;
-        let t488 = s_22 * t477;
-        let t490 = t487 - t488;
-        let t491 = -t478;
-        let t492 = s_22 * t476;
-        let t493 = c_22 * t477;
-        let t494 = t492 + t493;
-        let t495 = -0.4331 * t486;
-        let t496 = -0.0203 * t486;
-        let t498 = -0.0203 * t483;
-        let t499 = -0.4331 * t482;
-        let t500 = t498 - t499;
-        let t501 = t490 + t495;
-        let t502 = t491 - t496;
-        let t503 = t494 + t500;
-        let t504 = t230 + t482;
-        let t505 = t234 + t483;
-        let t506 = t239 + t486;
-        let t507 = t272 + t501;
-        let t508 = t273 + t502;
-        let t509 = t274 + t503;
-        let t510 = c_15 * t504;
-        let t511 = s_15 * t505;
-        let t513 = t510 - t511;
-        let t514 = s_15 * t504;
-        let t515 = c_15 * t505;
-        let t516 = t514 + t515;
-        let t517 = c_15 * t507;
-        let t518 = s_15 * t508;
-        let t520 = t517 - t518;
-        let t521 = s_15 * t507;
-        let t522 = c_15 * t508;
-        let t523 = t521 + t522;
-        let t524 = -0.0934 * t516;
-        let t526 = -0.0934 * t513;
-        let t527 = 0.4318 * t506;
-        let t528 = t526 - t527;
-        let t529 = 0.4318 * t516;
-        let t530 = t520 - t524;
-        let t531 = t523 + t528;
-        let t532 = t509 + t529;
-        let t533 = t81 + t513;
-        let t534 = t86 + t516;
-        let t536 = t146 + t530;
-        let t537 = t147 + t531;
-        let t538 = t148 + t532;
-        let t539 = c_8 * t533;
-        let t540 = s_8 * t534;
-        let t542 = t539 - t540;
-        let t552 = s_8 * t536;
-        let t553 = -t552;
-        let t554 = c_8 * t537;
-        let t556 = t553 - t554;
-        let t558 = 0.2435 * t542;
-        let t561 = t556 - t558;
-        [t561, t538, t509, t478, t457, t442]
+        let t185 = t134 * 0.004704000000000001;
+        let t186 = t145 * 0.313105249;
+        let t187 = t185 + t186;
+        let t188 = t134 * t187;
+        let t189 = t145 * t184;
+        let t190 = t188 - t189;
+        let t191 = t145 * t181;
+        let t192 = t131 * t187;
+        let t193 = t191 - t192;
+        let t194 = t131 * t184;
+        let t195 = t134 * t181;
+        let t196 = t194 - t195;
+        let t197 = t122 * 0.861795;
+        let t198 = t122 * 0.025374999999999998;
+        let t199 = t128 * 0.025374999999999998;
+        let t200 = t125 * 0.861795;
+        let t201 = t199 + t200;
+        let t202 = t176 - t190;
+        let t203 = t177 - t193;
+        let t204 = t178 - t196;
+        let t205 = t197 - t202;
+        let t206 = t198 - t203;
+        let t207 = t201 - t204;
+        let t208 = 0.0203 * t154;
+        let t209 = 0.4331 * t155;
+        let t210 = t208 + t209;
+        let t211 = 0.0203 * t155;
+        let t212 = 0.4331 * t159;
+        let t213 = t211 + t212;
+        let t214 = 0.0203 * t162;
+        let t215 = 0.4331 * t163;
+        let t216 = t214 + t215;
+        let t217 = t125 - t210;
+        let t218 = t128 + t213;
+        let t219 = t122 - t216;
+        let t220 = c_16 * t217;
+        let t221 = s_16 * t219;
+        let t222 = t220 + t221;
+        let t223 = s_16 * t217;
+        let t224 = c_16 * t219;
+        let t225 = t223 - t224;
+        let t226 = c_16 * t131;
+        let t227 = s_16 * t145;
+        let t228 = t226 - t227;
+        let t229 = s_16 * t131;
+        let t230 = c_16 * t145;
+        let t231 = t229 + t230;
+        let t232 = c_16 * t143;
+        let t233 = s_16 * t143;
+        let t234 = qd4 * t231;
+        let t235 = qd4 * t228;
+        let t236 = t232 - t234;
+        let t237 = t233 + t235;
+        let t238 = qd4 - t134;
+        let t256 = t236 * 0.0003;
+        let t257 = t144 * 0.0015999999999999999;
+        let t258 = t228 * 0.0003;
+        let t259 = t238 * 0.0015999999999999999;
+        let t260 = t231 * t259;
+        let t261 = t238 * t258;
+        let t262 = t228 * t259;
+        let t263 = t261 - t262;
+        let t264 = t231 * t258;
+        let t265 = t256 - t260;
+        let t266 = t257 - t264;
+        let t267 = c_19 * t222;
+        let t268 = s_19 * t218;
+        let t269 = t267 - t268;
+        let t273 = c_19 * t228;
+        let t274 = s_19 * t238;
+        let t275 = t273 + t274;
+        let t276 = s_19 * t228;
+        let t277 = c_19 * t238;
+        let t278 = t276 - t277;
+        let t279 = c_19 * t236;
+        let t280 = s_19 * t144;
+        let t281 = t279 - t280;
+        let t282 = s_19 * t236;
+        let t283 = c_19 * t144;
+        let t284 = t282 + t283;
+        let t285 = qd5 * t278;
+        let t286 = qd5 * t275;
+        let t287 = t281 - t285;
+        let t288 = t284 + t286;
+        let t289 = qd5 + t231;
+        let t294 = t289 * t289;
+        let t296 = t275 * t278;
+        let t297 = t237 + t296;
+        let t301 = t275 * t275;
+        let t302 = t294 + t301;
+        let t303 = t278 * t289;
+        let t306 = t287 - t303;
+        let t308 = 0.0028799999999999997 * t297;
+        let t309 = 0.0028799999999999997 * t302;
+        let t310 = 0.0028799999999999997 * t306;
+        let t311 = t287 * 0.00024216;
+        let t312 = t237 * 0.00064216;
+        let t313 = t275 * 0.00024216;
+        let t314 = t289 * 0.00064216;
+        let t315 = t278 * t314;
+        let t316 = t289 * t313;
+        let t317 = t275 * t314;
+        let t318 = t316 - t317;
+        let t319 = t278 * t313;
+        let t320 = t225 * 0.0028799999999999997;
+        let t321 = t269 * 0.0028799999999999997;
+        let t322 = t311 - t315;
+        let t323 = t312 + t319;
+        let t324 = t320 + t322;
+        let t325 = t321 - t323;
+        let t332 = c_22 * t275;
+        let t333 = s_22 * t289;
+        let t334 = t332 - t333;
+        let t335 = s_22 * t275;
+        let t336 = c_22 * t289;
+        let t337 = t335 + t336;
+        let t348 = qd6 - t278;
+        let t365 = t288 * 0.00004;
+        let t366 = t348 * 0.00004;
+        let t367 = t337 * t366;
+        let t368 = t334 * t366;
+        let t369 = c_22 * t367;
+        let t370 = s_22 * t368;
+        let t371 = t369 - t370;
+        let t372 = s_22 * t367;
+        let t373 = c_22 * t368;
+        let t374 = t372 + t373;
+        let t375 = t324 - t371;
+        let t376 = t318 - t365;
+        let t377 = t325 - t374;
+        let t378 = c_19 * t308;
+        let t379 = s_19 * t309;
+        let t380 = t378 - t379;
+        let t381 = s_19 * t308;
+        let t382 = c_19 * t309;
+        let t383 = t381 + t382;
+        let t384 = c_19 * t375;
+        let t385 = s_19 * t376;
+        let t386 = t384 - t385;
+        let t387 = s_19 * t375;
+        let t388 = c_19 * t376;
+        let t389 = t387 + t388;
+        let t390 = t265 + t386;
+        let t391 = t263 + t377;
+        let t392 = t266 - t389;
+        let t393 = c_16 * t380;
+        let t394 = s_16 * t310;
+        let t395 = t393 - t394;
+        let t396 = s_16 * t380;
+        let t397 = c_16 * t310;
+        let t398 = t396 + t397;
+        let t399 = c_16 * t390;
+        let t400 = s_16 * t391;
+        let t401 = t399 - t400;
+        let t402 = s_16 * t390;
+        let t403 = c_16 * t391;
+        let t404 = t402 + t403;
+        let t405 = 0.4331 * t398;
+        let t406 = 0.0203 * t398;
+        let t407 = 0.0203 * t383;
+        let t408 = 0.4331 * t395;
+        let t409 = t407 - t408;
+        let t410 = t401 + t405;
+        let t411 = t392 + t406;
+        let t412 = t404 + t409;
+        let t413 = t167 + t395;
+        let t414 = t170 + t383;
+        let t415 = t173 + t398;
+        let t416 = t205 - t410;
+        let t417 = t206 - t411;
+        let t418 = t207 + t412;
+        let t419 = c_11 * t413;
+        let t420 = s_11 * t414;
+        let t421 = t419 - t420;
+        let t422 = s_11 * t413;
+        let t423 = c_11 * t414;
+        let t424 = t422 + t423;
+        let t425 = c_11 * t416;
+        let t426 = s_11 * t417;
+        let t427 = t425 + t426;
+        let t428 = s_11 * t416;
+        let t429 = c_11 * t417;
+        let t430 = t428 - t429;
+        let t431 = 0.0934 * t424;
+        let t432 = 0.0934 * t421;
+        let t433 = 0.4318 * t415;
+        let t434 = t432 + t433;
+        let t435 = 0.4318 * t424;
+        let t436 = t427 + t431;
+        let t437 = t430 - t434;
+        let t438 = t418 - t435;
+        let t439 = t61 - t421;
+        let t440 = t64 + t424;
+        let t442 = t111 - t436;
+        let t443 = t112 + t437;
+        let t444 = t113 + t438;
+        let t445 = c_6 * t439;
+        let t446 = s_6 * t440;
+        let t447 = t445 + t446;
+        let t454 = s_6 * t442;
+        let t455 = c_6 * t443;
+        let t456 = t454 - t455;
+        let t458 = 0.2435 * t447;
+        let t460 = t456 + t458;
+        [t460, -t444, -t418, -t392, -t377, -t365]
     }
     /// The exact `Γ = M(q) q̈ + H(q, q̇)` in one Newton–Euler pass.
     #[inline]
@@ -2754,426 +3038,933 @@ pub mod exact {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s_8, c_8) = libm::sincos(q2);
-        let (s_15, c_15) = libm::sincos(q3);
-        let (s_22, c_22) = libm::sincos(q4);
-        let (s_26, c_26) = libm::sincos(q5);
-        let (s_31, c_31) = libm::sincos(q6);
-        let t49 = qdd1 * 3.1534822649999996;
-        let t51 = 0.2435 * qd1;
-        let t53 = qd1 * t51;
-        let t54 = -t53;
-        let t55 = 0.2435 * qdd1;
-        let t57 = c_8 * t55;
-        let t58 = -t57;
-        let t59 = s_8 * 9.81;
-        let t61 = t58 - t59;
-        let t62 = s_8 * t55;
-        let t64 = c_8 * 9.81;
-        let t66 = t62 - t64;
-        let t67 = s_8 * qd1;
-        let t69 = c_8 * qd1;
-        let t71 = s_8 * qdd1;
-        let t72 = -t71;
-        let t73 = c_8 * qdd1;
-        let t75 = qd2 * t69;
-        let t77 = qd2 * t67;
-        let t78 = t72 - t75;
-        let t79 = t77 - t73;
-        let t87 = qdd2 * 0.10439999999999999;
-        let t89 = qdd2 * 3.7955900000000002;
-        let t93 = qd2 * 0.10439999999999999;
-        let t95 = qd2 * 3.7955900000000002;
-        let t96 = t67 * 0.10439999999999999;
-        let t98 = t69 * 3.7955900000000002;
-        let t100 = t98 - t96;
-        let t101 = t69 * t100;
-        let t102 = -t101;
-        let t103 = qd2 * t95;
-        let t104 = t102 - t103;
-        let t105 = qd2 * t93;
-        let t107 = t67 * t100;
-        let t109 = t107 - t105;
-        let t115 = t104 - t87;
-        let t116 = t89 + t109;
-        let t118 = t78 * -1.601861202;
-        let t119 = t79 * -0.0070992;
-        let t120 = qdd2 * 0.23391146599999996;
-        let t121 = t118 + t119;
-        let t122 = t120 + t121;
-        let t123 = t78 * -0.0070992;
-        let t124 = qdd2 * 0.0016703999999999998;
-        let t125 = t123 + t124;
-        let t126 = t78 * 0.23391146599999996;
-        let t127 = t79 * 0.0016703999999999998;
-        let t128 = qdd2 * 1.7481140020000001;
-        let t129 = t126 + t127;
-        let t130 = t128 + t129;
-        let t131 = t67 * -1.601861202;
-        let t132 = -t131;
-        let t133 = t69 * -0.0070992;
-        let t135 = qd2 * 0.23391146599999996;
-        let t136 = t132 - t133;
-        let t137 = t135 + t136;
-        let t138 = t67 * -0.0070992;
-        let t140 = qd2 * 0.0016703999999999998;
-        let t141 = t140 - t138;
-        let t142 = t67 * 0.23391146599999996;
-        let t143 = -t142;
-        let t144 = t69 * 0.0016703999999999998;
-        let t146 = qd2 * 1.7481140020000001;
-        let t147 = t143 - t144;
-        let t148 = t146 + t147;
-        let t149 = t69 * t148;
-        let t150 = -t149;
-        let t151 = qd2 * t141;
-        let t152 = t150 - t151;
-        let t153 = qd2 * t137;
-        let t154 = t67 * t148;
-        let t156 = t153 + t154;
-        let t157 = t67 * t141;
-        let t159 = t69 * t137;
-        let t161 = t159 - t157;
-        let t162 = t53 * 0.10439999999999999;
-        let t164 = t53 * 3.7955900000000002;
-        let t166 = t66 * 3.7955900000000002;
-        let t167 = t61 * 0.10439999999999999;
-        let t168 = t166 - t167;
-        let t169 = t122 + t152;
-        let t170 = t125 + t156;
-        let t171 = t130 + t161;
-        let t172 = t169 - t162;
-        let t173 = t164 + t170;
-        let t174 = t168 + t171;
-        let t175 = -0.0934 * t69;
-        let t177 = 0.4318 * qd2;
-        let t178 = -0.0934 * t67;
-        let t180 = t177 + t178;
-        let t181 = 0.4318 * t69;
-        let t183 = t69 * t181;
-        let t184 = -t183;
-        let t185 = qd2 * t180;
-        let t186 = t184 - t185;
-        let t187 = qd2 * t175;
-        let t189 = t67 * t181;
-        let t191 = t189 - t187;
-        let t192 = t67 * t180;
-        let t193 = -t192;
-        let t194 = t69 * t175;
-        let t196 = t193 - t194;
-        let t197 = -0.0934 * t79;
-        let t198 = 0.4318 * qdd2;
-        let t199 = -0.0934 * t78;
-        let t200 = t198 - t199;
-        let t201 = 0.4318 * t79;
-        let t203 = t61 + t197;
-        let t204 = t66 + t200;
-        let t205 = t54 - t201;
-        let t206 = t186 + t203;
-        let t207 = t191 + t204;
-        let t208 = t196 + t205;
-        let t209 = c_15 * t206;
-        let t210 = s_15 * t207;
-        let t211 = t209 + t210;
-        let t212 = s_15 * t206;
-        let t214 = c_15 * t207;
-        let t215 = t214 - t212;
-        let t216 = c_15 * t67;
-        let t217 = -t216;
-        let t218 = s_15 * t69;
-        let t220 = t217 - t218;
-        let t221 = s_15 * t67;
-        let t223 = c_15 * t69;
-        let t225 = t221 - t223;
-        let t226 = c_15 * t78;
-        let t227 = s_15 * t79;
-        let t228 = t226 + t227;
-        let t229 = s_15 * t78;
-        let t231 = c_15 * t79;
-        let t232 = t231 - t229;
-        let t233 = qd3 * t225;
-        let t234 = t218 - t217;
-        let t235 = qd3 * t234;
-        let t236 = t228 + t233;
-        let t237 = t232 + t235;
-        let t238 = qdd2 + qdd3;
-        let t239 = qd2 + qd3;
-        let t246 = t238 * -0.861795;
-        let t248 = t238 * -0.025374999999999998;
-        let t249 = t236 * -0.861795;
-        let t250 = t237 * -0.025374999999999998;
-        let t251 = t249 - t250;
-        let t252 = t239 * -0.861795;
-        let t254 = t239 * -0.025374999999999998;
-        let t255 = t220 * -0.861795;
-        let t256 = t225 * -0.025374999999999998;
+        let (s_6, c_6) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let (s_22, c_22) = libm::sincos(q6);
+        let t39 = qd1 * qd1;
+        let t40 = qdd1 * 3.1534822649999996;
+        let t42 = 0.2435 * qdd1;
+        let t43 = 0.2435 * t39;
+        let t44 = c_6 * t42;
+        let t45 = s_6 * 9.81;
+        let t46 = t44 + t45;
+        let t47 = s_6 * t42;
+        let t48 = c_6 * 9.81;
+        let t49 = t47 - t48;
+        let t50 = s_6 * qd1;
+        let t51 = c_6 * qd1;
+        let t52 = s_6 * qdd1;
+        let t53 = c_6 * qdd1;
+        let t54 = qd2 * t51;
+        let t55 = qd2 * t50;
+        let t56 = t52 + t54;
+        let t57 = t53 - t55;
+        let t65 = t51 * t51;
+        let t66 = qd2 * qd2;
+        let t67 = t65 + t66;
+        let t68 = t50 * t51;
+        let t69 = qdd2 - t68;
+        let t70 = qdd2 + t68;
+        let t71 = t50 * t50;
+        let t72 = t66 + t71;
+        let t73 = t55 - t57;
+        let t75 = t65 + t71;
+        let t76 = 3.7955900000000002 * t67;
+        let t77 = 0.10439999999999999 * t69;
+        let t78 = t76 + t77;
+        let t79 = 3.7955900000000002 * t70;
+        let t80 = 0.10439999999999999 * t72;
+        let t81 = t79 - t80;
+        let t85 = t56 * 1.601861202;
+        let t86 = t57 * 0.0070992;
+        let t87 = qdd2 * 0.23391146599999996;
+        let t88 = t85 + t86;
+        let t89 = t87 + t88;
+        let t90 = t56 * 0.0070992;
+        let t91 = qdd2 * 0.0016703999999999998;
+        let t92 = t90 + t91;
+        let t93 = t56 * 0.23391146599999996;
+        let t94 = t57 * 0.0016703999999999998;
+        let t95 = qdd2 * 1.7481140020000001;
+        let t96 = t93 + t94;
+        let t97 = t95 - t96;
+        let t98 = t50 * 1.601861202;
+        let t99 = t51 * 0.0070992;
+        let t100 = qd2 * 0.23391146599999996;
+        let t101 = t98 + t99;
+        let t102 = t100 + t101;
+        let t103 = t50 * 0.0070992;
+        let t104 = qd2 * 0.0016703999999999998;
+        let t105 = t103 + t104;
+        let t106 = t50 * 0.23391146599999996;
+        let t107 = t51 * 0.0016703999999999998;
+        let t108 = qd2 * 1.7481140020000001;
+        let t109 = t106 + t107;
+        let t110 = t108 - t109;
+        let t111 = t51 * t110;
+        let t112 = qd2 * t105;
+        let t113 = t111 + t112;
+        let t114 = qd2 * t102;
+        let t115 = t50 * t110;
+        let t116 = t114 + t115;
+        let t117 = t50 * t105;
+        let t118 = t51 * t102;
+        let t119 = t117 - t118;
+        let t121 = t39 * 0.025421399999999997;
+        let t123 = t39 * 0.924226165;
+        let t124 = t49 * 3.7955900000000002;
+        let t125 = t46 * 0.10439999999999999;
+        let t126 = t124 + t125;
+        let t127 = t89 - t113;
+        let t128 = t92 + t116;
+        let t129 = t97 - t119;
+        let t130 = t121 - t127;
+        let t131 = t123 + t128;
+        let t132 = t126 + t129;
+        let t133 = 0.4318 * t67;
+        let t134 = 0.0934 * t53;
+        let t135 = t133 - t134;
+        let t136 = 0.4318 * t70;
+        let t137 = 0.0934 * t52;
+        let t138 = t136 - t137;
+        let t139 = 0.4318 * t73;
+        let t140 = 0.0934 * t75;
+        let t141 = t139 - t140;
+        let t142 = t46 + t135;
+        let t143 = t49 + t138;
+        let t144 = t43 + t141;
+        let t145 = c_11 * t142;
+        let t146 = s_11 * t143;
+        let t147 = t145 - t146;
+        let t148 = s_11 * t142;
+        let t149 = c_11 * t143;
+        let t150 = t148 + t149;
+        let t151 = c_11 * t50;
+        let t152 = s_11 * t51;
+        let t153 = t151 + t152;
+        let t154 = s_11 * t50;
+        let t155 = c_11 * t51;
+        let t156 = t154 - t155;
+        let t157 = c_11 * t56;
+        let t158 = s_11 * t57;
+        let t159 = t157 + t158;
+        let t160 = s_11 * t56;
+        let t161 = c_11 * t57;
+        let t162 = t160 - t161;
+        let t163 = qd3 * t156;
+        let t164 = qd3 * t153;
+        let t165 = t159 - t163;
+        let t166 = t162 + t164;
+        let t167 = qdd2 + qdd3;
+        let t168 = qd2 + qd3;
+        let t175 = t156 * t156;
+        let t176 = t168 * t168;
+        let t177 = t175 + t176;
+        let t178 = t153 * t156;
+        let t179 = t167 + t178;
+        let t180 = t153 * t168;
+        let t182 = t167 - t178;
+        let t183 = t153 * t153;
+        let t184 = t176 + t183;
+        let t185 = t156 * t168;
+        let t187 = t166 + t180;
+        let t188 = t165 - t185;
+        let t190 = 0.025374999999999998 * t177;
+        let t191 = 0.861795 * t179;
+        let t192 = t190 + t191;
+        let t193 = 0.025374999999999998 * t182;
+        let t194 = 0.861795 * t184;
+        let t195 = t193 - t194;
+        let t196 = 0.025374999999999998 * t187;
+        let t197 = 0.861795 * t188;
+        let t198 = t196 + t197;
+        let t199 = t165 * 0.29957502399999997;
+        let t200 = t166 * 0.010673638499999999;
+        let t201 = t199 + t200;
+        let t202 = t165 * 0.010673638499999999;
+        let t203 = t167 * 0.004704000000000001;
+        let t204 = t202 + t203;
+        let t205 = t166 * 0.004704000000000001;
+        let t206 = t167 * 0.313105249;
+        let t207 = t205 + t206;
+        let t208 = t153 * 0.29957502399999997;
+        let t209 = t156 * 0.010673638499999999;
+        let t210 = t208 + t209;
+        let t211 = t153 * 0.010673638499999999;
+        let t212 = t168 * 0.004704000000000001;
+        let t213 = t211 + t212;
+        let t214 = t156 * 0.004704000000000001;
+        let t215 = t168 * 0.313105249;
+        let t216 = t214 + t215;
+        let t217 = t156 * t216;
+        let t218 = t168 * t213;
+        let t219 = t217 - t218;
+        let t220 = t168 * t210;
+        let t221 = t153 * t216;
+        let t222 = t220 - t221;
+        let t223 = t153 * t213;
+        let t224 = t156 * t210;
+        let t225 = t223 - t224;
+        let t226 = t144 * 0.861795;
+        let t227 = t144 * 0.025374999999999998;
+        let t228 = t150 * 0.025374999999999998;
+        let t229 = t147 * 0.861795;
+        let t230 = t228 + t229;
+        let t231 = t201 - t219;
+        let t232 = t204 - t222;
+        let t233 = t207 - t225;
+        let t234 = t226 - t231;
+        let t235 = t227 - t232;
+        let t236 = t230 - t233;
+        let t237 = 0.0203 * t177;
+        let t238 = 0.4331 * t179;
+        let t239 = t237 + t238;
+        let t240 = 0.0203 * t182;
+        let t241 = 0.4331 * t184;
+        let t242 = t240 - t241;
+        let t243 = 0.0203 * t187;
+        let t244 = 0.4331 * t188;
+        let t245 = t243 + t244;
+        let t246 = t147 - t239;
+        let t247 = t150 - t242;
+        let t248 = t144 - t245;
+        let t249 = c_16 * t246;
+        let t250 = s_16 * t248;
+        let t251 = t249 + t250;
+        let t252 = s_16 * t246;
+        let t253 = c_16 * t248;
+        let t254 = t252 - t253;
+        let t255 = c_16 * t153;
+        let t256 = s_16 * t168;
         let t257 = t255 - t256;
-        let t258 = t225 * t257;
-        let t259 = t239 * t254;
-        let t260 = t258 - t259;
-        let t261 = t239 * t252;
-        let t262 = -t261;
-        let t263 = t220 * t257;
-        let t264 = t262 - t263;
-        let t265 = t220 * t254;
-        let t266 = t225 * t252;
-        let t268 = t265 + t266;
-        let t269 = t260 - t246;
-        let t270 = t248 + t264;
-        let t271 = t251 + t268;
-        let t272 = t236 * 0.29957502399999997;
-        let t273 = t237 * -0.010673638499999999;
-        let t274 = t272 + t273;
-        let t275 = t236 * -0.010673638499999999;
-        let t276 = t238 * 0.004704000000000001;
-        let t277 = t275 + t276;
-        let t278 = t237 * 0.004704000000000001;
-        let t279 = t238 * 0.313105249;
-        let t280 = t278 + t279;
-        let t281 = t220 * 0.29957502399999997;
-        let t282 = t225 * -0.010673638499999999;
-        let t283 = t281 + t282;
-        let t284 = t220 * -0.010673638499999999;
-        let t285 = t239 * 0.004704000000000001;
-        let t286 = t284 + t285;
-        let t287 = t225 * 0.004704000000000001;
-        let t288 = t239 * 0.313105249;
-        let t289 = t287 + t288;
-        let t290 = t225 * t289;
-        let t291 = t239 * t286;
-        let t292 = t290 - t291;
-        let t293 = t239 * t283;
-        let t294 = t220 * t289;
-        let t295 = t293 - t294;
-        let t296 = t220 * t286;
-        let t297 = t225 * t283;
-        let t298 = t296 - t297;
-        let t299 = t208 * -0.861795;
-        let t300 = t208 * -0.025374999999999998;
-        let t302 = t215 * -0.025374999999999998;
-        let t303 = t211 * -0.861795;
-        let t304 = t302 - t303;
-        let t305 = t274 + t292;
-        let t306 = t277 + t295;
-        let t307 = t280 + t298;
-        let t308 = t299 + t305;
-        let t309 = t306 - t300;
-        let t310 = t304 + t307;
-        let t311 = -0.4331 * t239;
-        let t313 = -0.0203 * t239;
-        let t314 = -0.4331 * t220;
-        let t315 = -0.0203 * t225;
-        let t316 = t314 - t315;
-        let t317 = t225 * t316;
-        let t318 = t239 * t313;
-        let t319 = t317 - t318;
-        let t320 = t239 * t311;
-        let t321 = -t320;
-        let t322 = t220 * t316;
-        let t323 = t321 - t322;
-        let t324 = t220 * t313;
-        let t325 = t225 * t311;
-        let t327 = t324 + t325;
-        let t328 = -0.4331 * t238;
-        let t330 = -0.0203 * t238;
-        let t331 = -0.4331 * t236;
-        let t332 = -0.0203 * t237;
-        let t333 = t331 - t332;
-        let t334 = t211 - t328;
-        let t335 = t215 + t330;
-        let t336 = t208 + t333;
-        let t337 = t319 + t334;
-        let t338 = t323 + t335;
-        let t339 = t327 + t336;
-        let t340 = c_22 * t337;
-        let t341 = s_22 * t339;
-        let t342 = t340 + t341;
-        let t343 = s_22 * t337;
-        let t345 = c_22 * t339;
-        let t346 = t345 - t343;
-        let t348 = c_22 * t220;
-        let t349 = s_22 * t239;
-        let t350 = t348 + t349;
-        let t351 = s_22 * t220;
-        let t353 = c_22 * t239;
-        let t354 = t353 - t351;
-        let t355 = t223 - t221;
-        let t356 = c_22 * t236;
-        let t357 = s_22 * t238;
-        let t358 = t356 + t357;
-        let t359 = s_22 * t236;
-        let t361 = c_22 * t238;
-        let t362 = t361 - t359;
-        let t364 = qd4 * t354;
-        let t366 = qd4 * t350;
-        let t368 = t358 + t364;
-        let t369 = t362 - t366;
-        let t370 = qdd4 - t237;
-        let t371 = qd4 + t355;
-        let t374 = t368 * 0.0003;
-        let t375 = t370 * 0.0015999999999999999;
-        let t376 = t350 * 0.0003;
-        let t377 = t371 * 0.0015999999999999999;
-        let t378 = t354 * t377;
-        let t379 = t371 * t376;
-        let t380 = t350 * t377;
-        let t381 = t379 - t380;
-        let t382 = t354 * t376;
-        let t384 = t374 + t378;
-        let t385 = t375 - t382;
-        let t386 = c_26 * t342;
-        let t387 = s_26 * t338;
-        let t389 = t386 + t387;
-        let t395 = c_26 * t350;
-        let t396 = s_26 * t371;
-        let t398 = t395 - t396;
-        let t399 = s_26 * t350;
-        let t400 = -t399;
-        let t401 = c_26 * t371;
-        let t403 = t400 - t401;
-        let t404 = c_26 * t368;
-        let t405 = s_26 * t370;
-        let t407 = t404 - t405;
-        let t408 = s_26 * t368;
-        let t409 = -t408;
-        let t410 = c_26 * t370;
-        let t412 = t409 - t410;
-        let t413 = qd5 * t403;
-        let t414 = t396 - t395;
-        let t415 = qd5 * t414;
-        let t416 = t407 + t413;
-        let t417 = t412 + t415;
-        let t418 = qdd5 + t369;
-        let t419 = qd5 + t354;
-        let t423 = t418 * -0.0028799999999999997;
-        let t425 = t416 * -0.0028799999999999997;
-        let t426 = t419 * -0.0028799999999999997;
-        let t428 = t398 * -0.0028799999999999997;
-        let t429 = t403 * t428;
-        let t430 = t419 * t426;
-        let t431 = -t430;
-        let t432 = t398 * t428;
-        let t433 = t431 - t432;
-        let t434 = t403 * t426;
-        let t436 = t429 - t423;
-        let t437 = t425 + t434;
-        let t438 = t416 * 0.00024216;
-        let t439 = t418 * 0.00064216;
-        let t440 = t398 * 0.00024216;
-        let t441 = t419 * 0.00064216;
-        let t442 = t403 * t441;
-        let t443 = t419 * t440;
-        let t444 = t398 * t441;
+        let t258 = s_16 * t153;
+        let t259 = c_16 * t168;
+        let t260 = t258 + t259;
+        let t261 = c_16 * t165;
+        let t262 = s_16 * t167;
+        let t263 = t261 - t262;
+        let t264 = s_16 * t165;
+        let t265 = c_16 * t167;
+        let t266 = t264 + t265;
+        let t267 = qd4 * t260;
+        let t268 = qd4 * t257;
+        let t269 = t263 - t267;
+        let t270 = t266 + t268;
+        let t271 = qdd4 - t166;
+        let t272 = qd4 - t156;
+        let t290 = t269 * 0.0003;
+        let t291 = t271 * 0.0015999999999999999;
+        let t292 = t257 * 0.0003;
+        let t293 = t272 * 0.0015999999999999999;
+        let t294 = t260 * t293;
+        let t295 = t272 * t292;
+        let t296 = t257 * t293;
+        let t297 = t295 - t296;
+        let t298 = t260 * t292;
+        let t299 = t290 - t294;
+        let t300 = t291 + t298;
+        let t301 = c_19 * t251;
+        let t302 = s_19 * t247;
+        let t303 = t301 - t302;
+        let t307 = c_19 * t257;
+        let t308 = s_19 * t272;
+        let t309 = t307 + t308;
+        let t310 = s_19 * t257;
+        let t311 = c_19 * t272;
+        let t312 = t310 - t311;
+        let t313 = c_19 * t269;
+        let t314 = s_19 * t271;
+        let t315 = t313 + t314;
+        let t316 = s_19 * t269;
+        let t317 = c_19 * t271;
+        let t318 = t316 - t317;
+        let t319 = qd5 * t312;
+        let t320 = qd5 * t309;
+        let t321 = t315 - t319;
+        let t322 = t318 + t320;
+        let t323 = qdd5 + t270;
+        let t324 = qd5 + t260;
+        let t329 = t324 * t324;
+        let t331 = t309 * t312;
+        let t332 = t323 + t331;
+        let t336 = t309 * t309;
+        let t337 = t329 + t336;
+        let t338 = t312 * t324;
+        let t341 = t321 - t338;
+        let t343 = 0.0028799999999999997 * t332;
+        let t344 = 0.0028799999999999997 * t337;
+        let t345 = 0.0028799999999999997 * t341;
+        let t346 = t321 * 0.00024216;
+        let t347 = t323 * 0.00064216;
+        let t348 = t309 * 0.00024216;
+        let t349 = t324 * 0.00064216;
+        let t350 = t312 * t349;
+        let t351 = t324 * t348;
+        let t352 = t309 * t349;
+        let t353 = t351 - t352;
+        let t354 = t312 * t348;
+        let t355 = t254 * 0.0028799999999999997;
+        let t356 = t303 * 0.0028799999999999997;
+        let t357 = t346 - t350;
+        let t358 = t347 + t354;
+        let t359 = t355 + t357;
+        let t360 = t356 - t358;
+        let t367 = c_22 * t309;
+        let t368 = s_22 * t324;
+        let t369 = t367 - t368;
+        let t370 = s_22 * t309;
+        let t371 = c_22 * t324;
+        let t372 = t370 + t371;
+        let t383 = qdd6 - t322;
+        let t384 = qd6 - t312;
+        let t401 = t383 * 0.00004;
+        let t402 = t384 * 0.00004;
+        let t403 = t372 * t402;
+        let t404 = t369 * t402;
+        let t405 = c_22 * t403;
+        let t406 = s_22 * t404;
+        let t407 = t405 - t406;
+        let t408 = s_22 * t403;
+        let t409 = c_22 * t404;
+        let t410 = t408 + t409;
+        let t411 = t359 - t407;
+        let t412 = t353 + t401;
+        let t413 = t360 - t410;
+        let t414 = c_19 * t343;
+        let t415 = s_19 * t344;
+        let t416 = t414 - t415;
+        let t417 = s_19 * t343;
+        let t418 = c_19 * t344;
+        let t419 = t417 + t418;
+        let t420 = c_19 * t411;
+        let t421 = s_19 * t412;
+        let t422 = t420 - t421;
+        let t423 = s_19 * t411;
+        let t424 = c_19 * t412;
+        let t425 = t423 + t424;
+        let t426 = t299 + t422;
+        let t427 = t297 + t413;
+        let t428 = t300 + t425;
+        let t429 = c_16 * t416;
+        let t430 = s_16 * t345;
+        let t431 = t429 - t430;
+        let t432 = s_16 * t416;
+        let t433 = c_16 * t345;
+        let t434 = t432 + t433;
+        let t435 = c_16 * t426;
+        let t436 = s_16 * t427;
+        let t437 = t435 - t436;
+        let t438 = s_16 * t426;
+        let t439 = c_16 * t427;
+        let t440 = t438 + t439;
+        let t441 = 0.4331 * t434;
+        let t442 = 0.0203 * t434;
+        let t443 = 0.0203 * t419;
+        let t444 = 0.4331 * t431;
         let t445 = t443 - t444;
-        let t446 = t403 * t440;
-        let t448 = t346 * -0.0028799999999999997;
-        let t449 = t389 * -0.0028799999999999997;
-        let t451 = t438 + t442;
-        let t452 = t439 - t446;
-        let t453 = t448 + t451;
-        let t454 = t452 - t449;
-        let t463 = c_31 * t398;
-        let t464 = s_31 * t419;
-        let t465 = t463 + t464;
-        let t466 = s_31 * t398;
-        let t468 = c_31 * t419;
-        let t469 = t468 - t466;
-        let t470 = t401 - t400;
-        let t485 = qdd6 - t417;
-        let t486 = qd6 + t470;
-        let t488 = t485 * 0.00004;
-        let t489 = t486 * 0.00004;
-        let t490 = t469 * t489;
-        let t491 = t465 * t489;
-        let t493 = c_31 * t490;
-        let t494 = s_31 * t491;
-        let t496 = t493 + t494;
-        let t498 = s_31 * t490;
-        let t499 = c_31 * t491;
-        let t501 = t498 - t499;
-        let t502 = t453 + t496;
-        let t503 = t445 - t488;
-        let t504 = t454 + t501;
-        let t505 = c_26 * t436;
-        let t506 = s_26 * t433;
-        let t508 = t505 - t506;
-        let t509 = s_26 * t436;
-        let t510 = -t509;
-        let t511 = c_26 * t433;
-        let t514 = c_26 * t502;
-        let t515 = s_26 * t503;
-        let t517 = t514 - t515;
-        let t518 = s_26 * t502;
-        let t519 = -t518;
-        let t520 = c_26 * t503;
-        let t522 = t519 - t520;
-        let t523 = t384 + t517;
-        let t524 = t381 + t504;
-        let t525 = t385 + t522;
-        let t526 = c_22 * t508;
-        let t527 = s_22 * t437;
-        let t529 = t526 - t527;
-        let t530 = t511 - t510;
-        let t531 = s_22 * t508;
-        let t532 = c_22 * t437;
-        let t533 = t531 + t532;
-        let t534 = c_22 * t523;
-        let t535 = s_22 * t524;
-        let t537 = t534 - t535;
-        let t538 = -t525;
-        let t539 = s_22 * t523;
-        let t540 = c_22 * t524;
-        let t541 = t539 + t540;
-        let t542 = -0.4331 * t533;
-        let t543 = -0.0203 * t533;
-        let t545 = -0.0203 * t530;
-        let t546 = -0.4331 * t529;
-        let t547 = t545 - t546;
-        let t548 = t537 + t542;
-        let t549 = t538 - t543;
-        let t550 = t541 + t547;
-        let t551 = t269 + t529;
-        let t552 = t270 + t530;
-        let t553 = t271 + t533;
-        let t554 = t308 + t548;
-        let t555 = t309 + t549;
-        let t556 = t310 + t550;
-        let t557 = c_15 * t551;
-        let t558 = s_15 * t552;
-        let t560 = t557 - t558;
-        let t561 = s_15 * t551;
-        let t562 = c_15 * t552;
-        let t563 = t561 + t562;
-        let t564 = c_15 * t554;
-        let t565 = s_15 * t555;
-        let t567 = t564 - t565;
-        let t568 = s_15 * t554;
-        let t569 = c_15 * t555;
-        let t570 = t568 + t569;
-        let t571 = -0.0934 * t563;
-        let t573 = -0.0934 * t560;
-        let t574 = 0.4318 * t553;
-        let t575 = t573 - t574;
-        let t576 = 0.4318 * t563;
-        let t577 = t567 - t571;
-        let t578 = t570 + t575;
-        let t579 = t556 + t576;
-        let t580 = t115 + t560;
-        let t581 = t116 + t563;
-        let t583 = t172 + t577;
-        let t584 = t173 + t578;
-        let t585 = t174 + t579;
-        let t586 = c_8 * t580;
-        let t587 = s_8 * t581;
-        let t589 = t586 - t587;
-        let t599 = s_8 * t583;
-        let t600 = -t599;
-        let t601 = c_8 * t584;
-        let t603 = t600 - t601;
-        let t605 = 0.2435 * t589;
-        let t608 = t603 - t605;
-        let t609 = t49 + t608;
-        [t609, t585, t556, t525, t504, t488]
+        let t446 = t437 + t441;
+        let t447 = t428 - t442;
+        let t448 = t440 + t445;
+        let t449 = t192 + t431;
+        let t450 = t195 - t419;
+        let t451 = t198 + t434;
+        let t452 = t234 - t446;
+        let t453 = t235 + t447;
+        let t454 = t236 + t448;
+        let t455 = c_11 * t449;
+        let t456 = s_11 * t450;
+        let t457 = t455 + t456;
+        let t458 = s_11 * t449;
+        let t459 = c_11 * t450;
+        let t460 = t458 - t459;
+        let t461 = c_11 * t452;
+        let t462 = s_11 * t453;
+        let t463 = t461 + t462;
+        let t464 = s_11 * t452;
+        let t465 = c_11 * t453;
+        let t466 = t464 - t465;
+        let t467 = 0.0934 * t460;
+        let t468 = 0.0934 * t457;
+        let t469 = 0.4318 * t451;
+        let t470 = t468 + t469;
+        let t471 = 0.4318 * t460;
+        let t472 = t463 + t467;
+        let t473 = t466 - t470;
+        let t474 = t454 - t471;
+        let t475 = t78 - t457;
+        let t476 = t81 + t460;
+        let t478 = t130 - t472;
+        let t479 = t131 + t473;
+        let t480 = t132 - t474;
+        let t481 = c_6 * t475;
+        let t482 = s_6 * t476;
+        let t483 = t481 + t482;
+        let t490 = s_6 * t478;
+        let t491 = c_6 * t479;
+        let t492 = t490 - t491;
+        let t494 = 0.2435 * t483;
+        let t496 = t492 + t494;
+        let t497 = t40 + t496;
+        [t497, t480, -t454, t428, -t413, t401]
+    }
+    /// The exact `(M(q), H(q, q̇))` in one body sharing the joints' trigonometry and rotations.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        let [_, q2, q3, q4, q5, q6] = *q;
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+        let (s_6, c_6) = libm::sincos(q2);
+        let (s_11, c_11) = libm::sincos(q3);
+        let (s_16, c_16) = libm::sincos(q4);
+        let (s_19, c_19) = libm::sincos(q5);
+        let (s_22, c_22) = libm::sincos(q6);
+        let t45 = s_19 * 0.0028799999999999997;
+        let t46 = c_19 * 0.0028799999999999997;
+        let t47 = c_19 * 0.00024216;
+        let t48 = s_19 * 0.00004;
+        let t49 = c_19 * t47;
+        let t50 = s_19 * t48;
+        let t51 = t49 + t50;
+        let t52 = s_19 * t47;
+        let t53 = c_19 * t48;
+        let t54 = t52 - t53;
+        let t56 = t51 - 0.00028216;
+        let t57 = 0.0003 + t51;
+        let t58 = 0.0015999999999999999 - t56;
+        let t59 = c_16 * t45;
+        let t60 = s_16 * t45;
+        let t61 = c_16 * t57;
+        let t62 = s_16 * 0.00064216;
+        let t63 = c_16 * t61;
+        let t64 = s_16 * t62;
+        let t65 = t63 + t64;
+        let t66 = s_16 * t61;
+        let t67 = c_16 * t62;
+        let t68 = t66 - t67;
+        let t69 = 0.00064216 + t57;
+        let t70 = t65 - t69;
+        let t71 = c_16 * t54;
+        let t72 = s_16 * t54;
+        let t76 = 0.0203 * t59;
+        let t81 = c_19 * 0.0024946559999999996;
+        let t82 = t65 + t81;
+        let t84 = 0.4331 * t59;
+        let t86 = c_19 * 0.00005846399999999999;
+        let t87 = t84 - t86;
+        let t88 = t71 + t87;
+        let t89 = 0.0203 * t60;
+        let t90 = t68 + t89;
+        let t93 = t59 * 0.0406;
+        let t94 = t58 - t93;
+        let t95 = 0.4331 * t60;
+        let t96 = t72 + t95;
+        let t97 = t81 - t93;
+        let t98 = t70 - t97;
+        let t99 = 0.29957502399999997 + t82;
+        let t100 = 0.010673638499999999 - t88;
+        let t101 = 0.004704000000000001 + t96;
+        let t102 = 0.313105249 - t98;
+        let t103 = 0.025374999999999998 - t59;
+        let t104 = 0.861795 + t46;
+        let t105 = c_11 * t103;
+        let t106 = s_11 * t104;
+        let t107 = t105 - t106;
+        let t108 = s_11 * t103;
+        let t109 = c_11 * t104;
+        let t110 = t108 + t109;
+        let t111 = c_11 * t99;
+        let t112 = s_11 * t100;
+        let t113 = t111 + t112;
+        let t114 = c_11 * t100;
+        let t115 = s_11 * t94;
+        let t116 = t114 + t115;
+        let t117 = c_11 * t113;
+        let t118 = s_11 * t116;
+        let t119 = t117 + t118;
+        let t120 = s_11 * t113;
+        let t121 = c_11 * t116;
+        let t122 = t120 - t121;
+        let t123 = t94 + t99;
+        let t124 = t119 - t123;
+        let t125 = c_11 * t90;
+        let t126 = s_11 * t101;
+        let t127 = t125 - t126;
+        let t128 = s_11 * t90;
+        let t129 = c_11 * t101;
+        let t130 = t128 + t129;
+        let t135 = 0.4318 * t107;
+        let t136 = 0.0934 * t60;
+        let t137 = t135 + t136;
+        let t139 = t60 * 0.1868;
+        let t140 = t119 - t139;
+        let t141 = 0.4318 * t110;
+        let t142 = t122 + t141;
+        let t144 = 0.0934 * t107;
+        let t145 = 0.4318 * t60;
+        let t146 = t144 + t145;
+        let t147 = t127 - t146;
+        let t148 = t137 + t137;
+        let t149 = t124 + t148;
+        let t150 = 0.0934 * t110;
+        let t151 = t130 - t150;
+        let t153 = t107 * 0.8636;
+        let t154 = t102 - t153;
+        let t155 = 1.601861202 - t140;
+        let t156 = 0.0070992 - t142;
+        let t157 = 0.23391146599999996 + t147;
+        let t158 = 0.0016703999999999998 + t151;
+        let t159 = 1.7481140020000001 + t154;
+        let t160 = 3.7955900000000002 - t107;
+        let t161 = 0.10439999999999999 - t110;
+        let t165 = s_6 * t160;
+        let t166 = c_6 * t161;
+        let t167 = t165 + t166;
+        let t168 = c_6 * t155;
+        let t169 = s_6 * t156;
+        let t170 = t168 - t169;
+        let t171 = c_6 * t156;
+        let t172 = s_6 * t149;
+        let t173 = t171 - t172;
+        let t174 = c_6 * t170;
+        let t175 = s_6 * t173;
+        let t176 = t174 - t175;
+        let t180 = t149 + t155;
+        let t181 = t176 - t180;
+        let t185 = s_6 * t157;
+        let t186 = c_6 * t158;
+        let t187 = t185 + t186;
+        let t191 = t60 * 0.487;
+        let t195 = 0.2435 * t167;
+        let t196 = t187 - t195;
+        let t197 = t181 + t191;
+        let t198 = 3.1534822649999996 + t197;
+        let t199 = t127 - t144;
+        let t200 = t102 - t135;
+        let t201 = c_6 * t110;
+        let t202 = s_6 * t107;
+        let t203 = t201 + t202;
+        let t210 = s_6 * t199;
+        let t211 = c_6 * t151;
+        let t212 = t210 + t211;
+        let t214 = 0.2435 * t203;
+        let t216 = t212 + t214;
+        let t217 = t71 + t84;
+        let t218 = t58 - t76;
+        let t219 = c_11 * t60;
+        let t220 = s_11 * t60;
+        let t221 = c_11 * t217;
+        let t222 = s_11 * t218;
+        let t223 = t221 - t222;
+        let t224 = s_11 * t217;
+        let t225 = c_11 * t218;
+        let t226 = t224 + t225;
+        let t227 = 0.0934 * t220;
+        let t228 = 0.0934 * t219;
+        let t229 = 0.4318 * t59;
+        let t230 = t228 - t229;
+        let t231 = 0.4318 * t220;
+        let t232 = t223 + t227;
+        let t233 = t226 - t230;
+        let t234 = t96 + t231;
+        let t235 = c_6 * t219;
+        let t236 = s_6 * t220;
+        let t237 = t235 - t236;
+        let t244 = s_6 * t232;
+        let t245 = c_6 * t233;
+        let t246 = t244 + t245;
+        let t248 = 0.2435 * t237;
+        let t250 = t246 + t248;
+        let t251 = c_16 * t46;
+        let t252 = s_16 * t46;
+        let t253 = c_16 * 0.00064216;
+        let t254 = 0.4331 * t252;
+        let t255 = 0.0203 * t252;
+        let t256 = s_19 * 0.00005846399999999999;
+        let t257 = 0.4331 * t251;
+        let t258 = t256 - t257;
+        let t259 = t62 + t254;
+        let t260 = t253 - t258;
+        let t261 = c_11 * t251;
+        let t262 = s_11 * t45;
+        let t263 = t261 - t262;
+        let t264 = s_11 * t251;
+        let t265 = c_11 * t45;
+        let t266 = t264 + t265;
+        let t267 = c_11 * t259;
+        let t268 = s_11 * t255;
+        let t269 = t267 + t268;
+        let t270 = s_11 * t259;
+        let t271 = c_11 * t255;
+        let t272 = t270 - t271;
+        let t273 = 0.0934 * t266;
+        let t274 = 0.0934 * t263;
+        let t275 = 0.4318 * t252;
+        let t276 = t274 + t275;
+        let t277 = 0.4318 * t266;
+        let t278 = t269 - t273;
+        let t279 = t272 + t276;
+        let t280 = t260 + t277;
+        let t281 = c_6 * t263;
+        let t282 = s_6 * t266;
+        let t283 = t281 - t282;
+        let t290 = s_6 * t278;
+        let t291 = c_6 * t279;
+        let t292 = t290 + t291;
+        let t294 = 0.2435 * t283;
+        let t296 = t292 - t294;
+        let t297 = c_19 * 0.00004;
+        let t298 = c_16 * t48;
+        let t299 = s_16 * t48;
+        let t300 = c_11 * t298;
+        let t301 = s_11 * t297;
+        let t302 = t300 + t301;
+        let t303 = s_11 * t298;
+        let t304 = c_11 * t297;
+        let t305 = t303 - t304;
+        let t309 = s_6 * t302;
+        let t310 = c_6 * t305;
+        let t311 = t309 + t310;
+        let t319 = qd1 * qd1;
+        let t321 = 0.2435 * t319;
+        let t322 = s_6 * 9.81;
+        let t323 = c_6 * 9.81;
+        let t324 = s_6 * qd1;
+        let t325 = c_6 * qd1;
+        let t326 = qd2 * t325;
+        let t327 = qd2 * t324;
+        let t328 = t325 * t325;
+        let t329 = qd2 * qd2;
+        let t330 = t328 + t329;
+        let t331 = t324 * t325;
+        let t332 = t324 * t324;
+        let t333 = t329 + t332;
+        let t337 = t328 + t332;
+        let t338 = 3.7955900000000002 * t330;
+        let t339 = 0.10439999999999999 * t331;
+        let t340 = t338 - t339;
+        let t341 = 3.7955900000000002 * t331;
+        let t342 = 0.10439999999999999 * t333;
+        let t343 = t341 - t342;
+        let t349 = 1.601861202 * t326;
+        let t350 = 0.0070992 * t327;
+        let t351 = t349 - t350;
+        let t352 = 0.0070992 * t326;
+        let t353 = 0.23391146599999996 * t326;
+        let t354 = 0.0016703999999999998 * t327;
+        let t355 = t353 - t354;
+        let t356 = 1.601861202 * t324;
+        let t357 = 0.0070992 * t325;
+        let t358 = 0.23391146599999996 * qd2;
+        let t359 = t356 + t357;
+        let t360 = t358 + t359;
+        let t361 = 0.0070992 * t324;
+        let t362 = 0.0016703999999999998 * qd2;
+        let t363 = t361 + t362;
+        let t364 = 0.23391146599999996 * t324;
+        let t365 = 0.0016703999999999998 * t325;
+        let t366 = 1.7481140020000001 * qd2;
+        let t367 = t364 + t365;
+        let t368 = t366 - t367;
+        let t369 = t325 * t368;
+        let t370 = qd2 * t363;
+        let t371 = t369 + t370;
+        let t372 = qd2 * t360;
+        let t373 = t324 * t368;
+        let t374 = t372 + t373;
+        let t375 = t324 * t363;
+        let t376 = t325 * t360;
+        let t377 = t375 - t376;
+        let t379 = t319 * 0.025421399999999997;
+        let t381 = t319 * 0.924226165;
+        let t383 = c_6 * 37.234737900000006;
+        let t385 = s_6 * 1.024164;
+        let t386 = t383 - t385;
+        let t387 = t351 - t371;
+        let t388 = t352 + t374;
+        let t389 = t355 + t377;
+        let t390 = t379 - t387;
+        let t391 = t381 + t388;
+        let t392 = t386 + t389;
+        let t393 = 0.4318 * t330;
+        let t394 = 0.4318 * t331;
+        let t395 = 0.8636 * t327;
+        let t396 = 0.0934 * t337;
+        let t397 = t395 - t396;
+        let t398 = t322 + t393;
+        let t399 = t323 - t394;
+        let t400 = t321 + t397;
+        let t401 = c_11 * t398;
+        let t402 = s_11 * t399;
+        let t403 = t401 + t402;
+        let t404 = s_11 * t398;
+        let t405 = c_11 * t399;
+        let t406 = t404 - t405;
+        let t407 = c_11 * t324;
+        let t408 = s_11 * t325;
+        let t409 = t407 + t408;
+        let t410 = s_11 * t324;
+        let t411 = c_11 * t325;
+        let t412 = t410 - t411;
+        let t413 = c_11 * t326;
+        let t414 = s_11 * t327;
+        let t415 = t413 - t414;
+        let t416 = s_11 * t326;
+        let t417 = c_11 * t327;
+        let t418 = t416 + t417;
+        let t419 = qd3 * t412;
+        let t420 = qd3 * t409;
+        let t421 = t415 - t419;
+        let t422 = t418 + t420;
+        let t423 = qd2 + qd3;
+        let t424 = t412 * t412;
+        let t425 = t423 * t423;
+        let t426 = t424 + t425;
+        let t427 = t409 * t412;
+        let t428 = t409 * t423;
+        let t430 = t409 * t409;
+        let t431 = t425 + t430;
+        let t432 = t412 * t423;
+        let t434 = t422 + t428;
+        let t435 = t421 - t432;
+        let t437 = 0.025374999999999998 * t426;
+        let t438 = 0.861795 * t427;
+        let t439 = t437 + t438;
+        let t440 = 0.025374999999999998 * t427;
+        let t441 = 0.861795 * t431;
+        let t442 = t440 + t441;
+        let t443 = 0.025374999999999998 * t434;
+        let t444 = 0.861795 * t435;
+        let t445 = t443 + t444;
+        let t446 = 0.29957502399999997 * t421;
+        let t447 = 0.010673638499999999 * t422;
+        let t448 = t446 + t447;
+        let t449 = 0.010673638499999999 * t421;
+        let t450 = 0.004704000000000001 * t422;
+        let t451 = 0.29957502399999997 * t409;
+        let t452 = 0.010673638499999999 * t412;
+        let t453 = t451 + t452;
+        let t454 = 0.010673638499999999 * t409;
+        let t455 = 0.004704000000000001 * t423;
+        let t456 = t454 + t455;
+        let t457 = 0.004704000000000001 * t412;
+        let t458 = 0.313105249 * t423;
+        let t459 = t457 + t458;
+        let t460 = t412 * t459;
+        let t461 = t423 * t456;
+        let t462 = t460 - t461;
+        let t463 = t423 * t453;
+        let t464 = t409 * t459;
+        let t465 = t463 - t464;
+        let t466 = t409 * t456;
+        let t467 = t412 * t453;
+        let t468 = t466 - t467;
+        let t469 = 0.861795 * t400;
+        let t470 = 0.025374999999999998 * t400;
+        let t471 = 0.025374999999999998 * t406;
+        let t472 = 0.861795 * t403;
+        let t473 = t471 + t472;
+        let t474 = t448 - t462;
+        let t475 = t449 - t465;
+        let t476 = t450 - t468;
+        let t477 = t469 - t474;
+        let t478 = t470 - t475;
+        let t479 = t473 - t476;
+        let t480 = 0.0203 * t426;
+        let t481 = 0.4331 * t427;
+        let t482 = t480 + t481;
+        let t483 = 0.0203 * t427;
+        let t484 = 0.4331 * t431;
+        let t485 = t483 + t484;
+        let t486 = 0.0203 * t434;
+        let t487 = 0.4331 * t435;
+        let t488 = t486 + t487;
+        let t489 = t403 - t482;
+        let t490 = t406 + t485;
+        let t491 = t400 - t488;
+        let t492 = c_16 * t489;
+        let t493 = s_16 * t491;
+        let t494 = t492 + t493;
+        let t495 = s_16 * t489;
+        let t496 = c_16 * t491;
+        let t497 = t495 - t496;
+        let t498 = c_16 * t409;
+        let t499 = s_16 * t423;
+        let t500 = t498 - t499;
+        let t501 = s_16 * t409;
+        let t502 = c_16 * t423;
+        let t503 = t501 + t502;
+        let t504 = c_16 * t421;
+        let t505 = s_16 * t421;
+        let t506 = qd4 * t503;
+        let t507 = qd4 * t500;
+        let t508 = t504 - t506;
+        let t509 = t505 + t507;
+        let t510 = qd4 - t412;
+        let t526 = 0.0003 * t508;
+        let t527 = 0.0015999999999999999 * t422;
+        let t528 = 0.0003 * t500;
+        let t529 = 0.0015999999999999999 * t510;
+        let t530 = t503 * t529;
+        let t531 = t510 * t528;
+        let t532 = t500 * t529;
+        let t533 = t531 - t532;
+        let t534 = t503 * t528;
+        let t535 = t526 - t530;
+        let t536 = t527 - t534;
+        let t537 = c_19 * t494;
+        let t538 = s_19 * t490;
+        let t539 = t537 - t538;
+        let t543 = c_19 * t500;
+        let t544 = s_19 * t510;
+        let t545 = t543 + t544;
+        let t546 = s_19 * t500;
+        let t547 = c_19 * t510;
+        let t548 = t546 - t547;
+        let t549 = c_19 * t508;
+        let t550 = s_19 * t422;
+        let t551 = t549 - t550;
+        let t552 = s_19 * t508;
+        let t553 = c_19 * t422;
+        let t554 = t552 + t553;
+        let t555 = qd5 * t548;
+        let t556 = qd5 * t545;
+        let t557 = t551 - t555;
+        let t558 = t554 + t556;
+        let t559 = qd5 + t503;
+        let t561 = t559 * t559;
+        let t563 = t545 * t548;
+        let t564 = t509 + t563;
+        let t568 = t545 * t545;
+        let t569 = t561 + t568;
+        let t570 = t548 * t559;
+        let t573 = t557 - t570;
+        let t575 = 0.0028799999999999997 * t564;
+        let t576 = 0.0028799999999999997 * t569;
+        let t577 = 0.0028799999999999997 * t573;
+        let t578 = 0.00024216 * t557;
+        let t579 = 0.00064216 * t509;
+        let t580 = 0.00024216 * t545;
+        let t581 = 0.00064216 * t559;
+        let t582 = t548 * t581;
+        let t583 = t559 * t580;
+        let t584 = t545 * t581;
+        let t585 = t583 - t584;
+        let t586 = t548 * t580;
+        let t587 = 0.0028799999999999997 * t497;
+        let t588 = 0.0028799999999999997 * t539;
+        let t589 = t578 - t582;
+        let t590 = t579 + t586;
+        let t591 = t587 + t589;
+        let t592 = t588 - t590;
+        let t599 = c_22 * t545;
+        let t600 = s_22 * t559;
+        let t601 = t599 - t600;
+        let t602 = s_22 * t545;
+        let t603 = c_22 * t559;
+        let t604 = t602 + t603;
+        let t615 = qd6 - t548;
+        let t631 = 0.00004 * t558;
+        let t632 = 0.00004 * t615;
+        let t633 = t604 * t632;
+        let t634 = t601 * t632;
+        let t635 = c_22 * t633;
+        let t636 = s_22 * t634;
+        let t637 = t635 - t636;
+        let t638 = s_22 * t633;
+        let t639 = c_22 * t634;
+        let t640 = t638 + t639;
+        let t641 = t591 - t637;
+        let t642 = t585 - t631;
+        let t643 = t592 - t640;
+        let t644 = c_19 * t575;
+        let t645 = s_19 * t576;
+        let t646 = t644 - t645;
+        let t647 = s_19 * t575;
+        let t648 = c_19 * t576;
+        let t649 = t647 + t648;
+        let t650 = c_19 * t641;
+        let t651 = s_19 * t642;
+        let t652 = t650 - t651;
+        let t653 = s_19 * t641;
+        let t654 = c_19 * t642;
+        let t655 = t653 + t654;
+        let t656 = t535 + t652;
+        let t657 = t533 + t643;
+        let t658 = t536 - t655;
+        let t659 = c_16 * t646;
+        let t660 = s_16 * t577;
+        let t661 = t659 - t660;
+        let t662 = s_16 * t646;
+        let t663 = c_16 * t577;
+        let t664 = t662 + t663;
+        let t665 = c_16 * t656;
+        let t666 = s_16 * t657;
+        let t667 = t665 - t666;
+        let t668 = s_16 * t656;
+        let t669 = c_16 * t657;
+        let t670 = t668 + t669;
+        let t671 = 0.4331 * t664;
+        let t672 = 0.0203 * t664;
+        let t673 = 0.0203 * t649;
+        let t674 = 0.4331 * t661;
+        let t675 = t673 - t674;
+        let t676 = t667 + t671;
+        let t677 = t658 + t672;
+        let t678 = t670 + t675;
+        let t679 = t439 + t661;
+        let t680 = t442 + t649;
+        let t681 = t445 + t664;
+        let t682 = t477 - t676;
+        let t683 = t478 - t677;
+        let t684 = t479 + t678;
+        let t685 = c_11 * t679;
+        let t686 = s_11 * t680;
+        let t687 = t685 - t686;
+        let t688 = s_11 * t679;
+        let t689 = c_11 * t680;
+        let t690 = t688 + t689;
+        let t691 = c_11 * t682;
+        let t692 = s_11 * t683;
+        let t693 = t691 + t692;
+        let t694 = s_11 * t682;
+        let t695 = c_11 * t683;
+        let t696 = t694 - t695;
+        let t697 = 0.0934 * t690;
+        let t698 = 0.0934 * t687;
+        let t699 = 0.4318 * t681;
+        let t700 = t698 + t699;
+        let t701 = 0.4318 * t690;
+        let t702 = t693 + t697;
+        let t703 = t696 - t700;
+        let t704 = t684 - t701;
+        let t705 = t340 - t687;
+        let t706 = t343 + t690;
+        let t708 = t390 - t702;
+        let t709 = t391 + t703;
+        let t710 = t392 + t704;
+        let t711 = c_6 * t705;
+        let t712 = s_6 * t706;
+        let t713 = t711 + t712;
+        let t720 = s_6 * t708;
+        let t721 = c_6 * t709;
+        let t722 = t720 - t721;
+        let t724 = 0.2435 * t713;
+        let t726 = t722 + t724;
+        (
+            [
+                [t198, -t196, -t216, t250, t296, -t311],
+                [-t196, t159, t200, -t234, t280, t299],
+                [-t216, t200, t102, -t96, t260, t299],
+                [t250, -t234, -t96, t58, 0.0, t297],
+                [t296, t280, t260, 0.0, 0.00064216, 0.0],
+                [-t311, t299, t299, t297, 0.0, 0.00004],
+            ],
+            [t726, -t710, -t684, -t658, -t643, -t631],
+        )
     }
 }
 /// The exact model in base parameters: the reference for validation and
@@ -5734,6 +6525,14 @@ pub mod full {
             + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q), h_vector(q, qd))
+    }
 }
 /// The simplified model with the base parameters given at run time, for adaptive
 /// control and identification. The terms kept are those selected for the file's
@@ -6855,6 +7654,15 @@ pub mod with_params {
             + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        p: &Params,
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q, p), h_vector(q, qd, p))
+    }
 }
 /// The simplified model in single precision, for controllers with an `f32` FPU.
 /// Its bounds add the rounding of `f32` evaluation to the simplification's.
@@ -6863,835 +7671,1416 @@ pub mod f32 {
     /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
     pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
         [
-            0.0507905456576882,
-            0.030737546855773828,
-            0.005742240237911817,
-            0.00012109078997541365,
-            0.000000009380762558745744,
-            0.00000000014929799009786206,
+            0.03969612112612043,
+            0.027561186934099702,
+            0.003809436919644963,
+            0.000000016046868387548036,
+            0.00000001455229317785551,
+            0.00000000022673910226030828,
         ],
         [
-            0.030737546855773828,
-            0.030245036692934404,
-            0.016799412014983413,
-            0.000000004993280245361795,
-            0.000000009611923052622667,
-            0.00000000004093651151184414,
+            0.027561186934099702,
+            0.021914555780235878,
+            0.010957210989057055,
+            0.0000000031068050635380585,
+            0.000000004414474337839845,
+            0.000000000030076652547729973,
         ],
         [
-            0.005742240237911817,
-            0.016799412014983413,
-            0.0002888715739818221,
-            0.000000001948205034549285,
-            0.000000002462632276730407,
-            0.00000000004093651151184414,
+            0.003809436919644963,
+            0.010957210989057055,
+            0.00000002883085444573832,
+            0.000000001468198752419209,
+            0.0000000015060878079634421,
+            0.000000000030076652547729973,
         ],
         [
-            0.00012109078997541365,
-            0.000000004993280245361795,
-            0.000000001948205034549285,
-            0.0000000016634910674313313,
+            0.000000016046868387548036,
+            0.0000000031068050635380585,
+            0.000000001468198752419209,
+            0.0000000004176413375021412,
             0.0,
-            0.000000000028896352455391257,
+            0.00000000001554861858504016,
         ],
         [
-            0.000000009380762558745744,
-            0.000000009611923052622667,
-            0.000000002462632276730407,
+            0.00000001455229317785551,
+            0.000000004414474337839845,
+            0.0000000015060878079634421,
             0.0,
-            0.00000000027060944403803994,
+            0.000000000012040288728054974,
             0.0,
         ],
         [
-            0.00000000014929799009786206,
-            0.00000000004093651151184414,
-            0.00000000004093651151184414,
-            0.000000000028896352455391257,
+            0.00000000022673910226030828,
+            0.000000000030076652547729973,
+            0.000000000030076652547729973,
+            0.00000000001554861858504016,
             0.0,
-            0.000000000016856200575435403,
+            0.0000000000010205898466972155,
         ],
     ];
     /// Bound on `|H_i − H_s,i|` (f32 evaluation) over the box.
     pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = [
-        1.0269480778246187,
-        2.639483460138112,
-        0.7104675854817499,
-        0.0018450225524167742,
-        0.006206042847185417,
-        0.00009749735391400667,
+        0.4090333188137921,
+        1.4700157249848778,
+        0.3362167516248923,
+        0.0000012584873193146327,
+        0.0000007541720642661179,
+        0.000000007917740801490512,
     ];
     /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
     pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = [
-        2.1274507929052646,
-        3.6777322741441147,
-        0.9909078697118938,
-        0.0033245825792084143,
-        0.006206330158372097,
-        0.00009750203596613453,
+        1.2972303983004672,
+        2.2657397712308254,
+        0.516632656513983,
+        0.0000016229231943549968,
+        0.000001105406231597875,
+        0.000000014442593136448673,
     ];
     /// `M_s(q)` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|M_ij − M_s,ij| ≤ MASS_MATRIX_ERROR_BOUND[i][j]`, f32 rounding included.
     #[inline]
     pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
         let [_, q2, q3, q4, q5, _] = *q;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-        let c_2q4 = c4 * c4 - s4 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-        let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-        let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_m_q5 = c5 * c3 + s5 * s3;
-        let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-        let c_q3_p_q5 = c5 * c3 - s5 * s3;
-        let s_q3_p_q5 = s5 * c3 + c5 * s3;
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let s_q2_m_q4_p_q5 = -s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let s_q2_p_q4_m_q5 = s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let s_q2_p_q4_p_q5 = s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-        let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_m_q4 = c_q2_p_q3 * c4 + s_q2_p_q3 * s4;
-        let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-        let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-        let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-        let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-        let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-        let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-        let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-        let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let c_q2_p_q3_p_q4 = c_q2_p_q3 * c4 - s_q2_p_q3 * s4;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let c_2q2 = c2 * c2 - s2 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-        let m1_1 = 2.5023391 + 0.3721231 * s3 + 0.8009306 * c_2q2
-            + 0.3721231 * s_2q2_p_q3 - 0.14978752 * c_2q2_p_2q3;
-        let m2_1 = 0.6903147 * s2 - 0.13405943 * c_q2_p_q3;
-        let m2_2 = 2.0612192 + 0.7442462 * s3;
-        let m3_1 = -0.13405943 * c_q2_p_q3;
-        let m3_2 = 0.31310526 + 0.3721231 * s3;
-        let m3_3 = 0.31357634 + 0.002494656 * c5 + 0.00010054 * c_2q4;
-        let m4_1 = -0.000310896 * s_q2_m_q4_m_q5 + 0.000310896 * s_q2_m_q4_p_q5
-            - 0.000310896 * s_q2_p_q4_m_q5 + 0.000310896 * s_q2_p_q4_p_q5
-            + 0.00020376 * c_q2_p_q3_m_q4_m_q5 + 0.000014616 * s_q2_p_q3_m_q4_m_q5
-            - 0.00020376 * c_q2_p_q3_m_q4_p_q5 - 0.000014616 * s_q2_p_q3_m_q4_p_q5
-            - 0.00005054 * c_q2_p_q3_m_2q5 + 0.00172108 * c_q2_p_q3
-            - 0.00005054 * c_q2_p_q3_p_2q5 + 0.000419904 * c_q2_p_q3_p_q4_m_q5
-            + 0.000014616 * s_q2_p_q3_p_q4_m_q5 - 0.000419904 * c_q2_p_q3_p_q4_p_q5
-            - 0.000014616 * s_q2_p_q3_p_q4_p_q5;
-        let m4_2 = -0.00005054 * c_q4_m_2q5 - 0.000623664 * c_q4_m_q5
-            + 0.000623664 * c_q4_p_q5 + 0.00005054 * c_q4_p_2q5
-            + 0.000310896 * s_q3_m_q4_m_q5 - 0.000310896 * s_q3_m_q4_p_q5
-            - 0.000310896 * s_q3_p_q4_m_q5 + 0.000310896 * s_q3_p_q4_p_q5;
-        let m4_3 = -0.00005054 * c_q4_m_2q5 - 0.000623664 * c_q4_m_q5
-            + 0.000623664 * c_q4_p_q5 + 0.00005054 * c_q4_p_2q5;
-        let m4_4 = 0.00174108 - 0.00010108 * c_2q5;
-        let m5_1 = -0.000310896 * s_q2_m_q4_m_q5 - 0.000310896 * s_q2_m_q4_p_q5
-            + 0.000310896 * s_q2_p_q4_m_q5 + 0.000310896 * s_q2_p_q4_p_q5
-            + 0.00020376 * c_q2_p_q3_m_q4_m_q5 + 0.000014616 * s_q2_p_q3_m_q4_m_q5
-            + 0.00032108 * c_q2_p_q3_m_q4 + 0.00020376 * c_q2_p_q3_m_q4_p_q5
-            + 0.000014616 * s_q2_p_q3_m_q4_p_q5 + 0.000216144 * c_q2_p_q3_m_q5
-            - 0.000216144 * c_q2_p_q3_p_q5 - 0.000419904 * c_q2_p_q3_p_q4_m_q5
-            - 0.000014616 * s_q2_p_q3_p_q4_m_q5 - 0.00032108 * c_q2_p_q3_p_q4
-            - 0.000419904 * c_q2_p_q3_p_q4_p_q5 - 0.000014616 * s_q2_p_q3_p_q4_p_q5;
-        let m5_2 = -0.000058464 * s5 + 0.000623664 * c_q4_m_q5 + 0.00064216 * c4
-            + 0.000623664 * c_q4_p_q5 + 0.000310896 * s_q3_m_q4_m_q5
-            + 0.000310896 * s_q3_m_q4_p_q5 - 0.000621792 * s_q3_m_q5
-            + 0.000621792 * s_q3_p_q5 + 0.000310896 * s_q3_p_q4_m_q5
-            + 0.000310896 * s_q3_p_q4_p_q5;
-        let m5_3 = -0.000058464 * s5 + 0.000623664 * c_q4_m_q5 + 0.00064216 * c4
-            + 0.000623664 * c_q4_p_q5;
-        let m5_5 = 0.00064216;
-        let m6_1 = -0.00001 * c_q2_p_q3_m_q4_m_q5 + 0.00001 * c_q2_p_q3_m_q4_p_q5
-            + 0.00002 * c_q2_p_q3_m_q5 + 0.00002 * c_q2_p_q3_p_q5
-            - 0.00001 * c_q2_p_q3_p_q4_m_q5 + 0.00001 * c_q2_p_q3_p_q4_p_q5;
-        let m6_2 = 0.00002 * c_q4_m_q5 - 0.00002 * c_q4_p_q5;
-        let m6_3 = 0.00002 * c_q4_m_q5 - 0.00002 * c_q4_p_q5;
-        let m6_4 = 0.00004 * c5;
-        let m6_6 = 0.00004;
+        let (s_6, c_6) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let t40 = s_19 * 0.00288;
+        let t41 = c_19 * 0.00288;
+        let t42 = c_19 * 0.00024216;
+        let t43 = s_19 * 0.00004;
+        let t44 = c_19 * t42;
+        let t45 = s_19 * t43;
+        let t46 = t44 + t45;
+        let t47 = s_19 * t42;
+        let t48 = c_19 * t43;
+        let t49 = t47 - t48;
+        let t51 = t46 - 0.00028216;
+        let t52 = 0.0003 + t46;
+        let t53 = 0.0016 - t51;
+        let t54 = c_16 * t40;
+        let t55 = s_16 * t40;
+        let t56 = c_16 * t52;
+        let t57 = s_16 * 0.00064216;
+        let t58 = c_16 * t56;
+        let t59 = s_16 * t57;
+        let t60 = t58 + t59;
+        let t61 = s_16 * t56;
+        let t62 = c_16 * t57;
+        let t63 = t61 - t62;
+        let t64 = 0.00064216 + t52;
+        let t65 = t60 - t64;
+        let t66 = c_16 * t49;
+        let t67 = s_16 * t49;
+        let t71 = 0.0203 * t54;
+        let t76 = c_19 * 0.002494656;
+        let t77 = t60 + t76;
+        let t79 = 0.4331 * t54;
+        let t81 = c_19 * 0.000058464;
+        let t82 = t79 - t81;
+        let t83 = t66 + t82;
+        let t84 = 0.0203 * t55;
+        let t85 = t63 + t84;
+        let t88 = t54 * 0.0406;
+        let t89 = t53 - t88;
+        let t90 = 0.4331 * t55;
+        let t91 = t67 + t90;
+        let t92 = t76 - t88;
+        let t93 = t65 - t92;
+        let t94 = 0.29957503 + t77;
+        let t95 = 0.004704 + t91;
+        let t96 = 0.31310526 - t93;
+        let t97 = 0.861795 + t41;
+        let t98 = c_11 * t54;
+        let t99 = s_11 * t97;
+        let t100 = t98 + t99;
+        let t101 = s_11 * t54;
+        let t102 = c_11 * t97;
+        let t103 = t101 - t102;
+        let t104 = c_11 * t94;
+        let t105 = s_11 * t83;
+        let t106 = t104 - t105;
+        let t107 = c_11 * t83;
+        let t108 = s_11 * t89;
+        let t109 = t107 - t108;
+        let t110 = c_11 * t106;
+        let t111 = s_11 * t109;
+        let t112 = t110 - t111;
+        let t113 = s_11 * t106;
+        let t114 = c_11 * t109;
+        let t115 = t113 + t114;
+        let t116 = t89 + t94;
+        let t117 = t112 - t116;
+        let t118 = c_11 * t85;
+        let t119 = s_11 * t95;
+        let t120 = t118 - t119;
+        let t121 = s_11 * t85;
+        let t122 = c_11 * t95;
+        let t123 = t121 + t122;
+        let t128 = 0.4318 * t100;
+        let t129 = 0.0934 * t55;
+        let t130 = t128 - t129;
+        let t132 = t55 * 0.1868;
+        let t133 = t112 - t132;
+        let t134 = 0.4318 * t103;
+        let t135 = t115 - t134;
+        let t137 = 0.0934 * t100;
+        let t138 = 0.4318 * t55;
+        let t139 = t137 - t138;
+        let t140 = t120 + t139;
+        let t141 = t130 + t130;
+        let t142 = t117 - t141;
+        let t143 = 0.0934 * t103;
+        let t144 = t123 + t143;
+        let t146 = t100 * 0.8636;
+        let t147 = t96 + t146;
+        let t148 = 1.6018612 - t133;
+        let t149 = 0.23391147 + t140;
+        let t150 = 1.748114 + t147;
+        let t151 = 3.79559 + t100;
+        let t155 = s_6 * t151;
+        let t156 = c_6 * t103;
+        let t157 = t155 + t156;
+        let t158 = c_6 * t148;
+        let t159 = s_6 * t135;
+        let t160 = t158 + t159;
+        let t161 = c_6 * t135;
+        let t162 = s_6 * t142;
+        let t163 = t161 + t162;
+        let t164 = c_6 * t160;
+        let t165 = s_6 * t163;
+        let t166 = t164 + t165;
+        let t170 = t142 + t148;
+        let t171 = t166 - t170;
+        let t175 = s_6 * t149;
+        let t176 = c_6 * t144;
+        let t177 = t175 + t176;
+        let t181 = t55 * 0.487;
+        let t185 = 0.2435 * t157;
+        let t186 = t177 - t185;
+        let t187 = t171 + t181;
+        let t188 = 3.1534822 + t187;
+        let t189 = t120 + t137;
+        let t190 = t96 + t128;
+        let t191 = s_6 * t100;
+        let t192 = t156 + t191;
+        let t197 = s_6 * t189;
+        let t198 = t176 + t197;
+        let t200 = 0.2435 * t192;
+        let t202 = t198 - t200;
+        let t203 = t66 + t79;
+        let t204 = t53 - t71;
+        let t205 = c_11 * t55;
+        let t206 = s_11 * t55;
+        let t207 = c_11 * t203;
+        let t208 = s_11 * t204;
+        let t209 = t207 - t208;
+        let t210 = s_11 * t203;
+        let t211 = c_11 * t204;
+        let t212 = t210 + t211;
+        let t213 = 0.0934 * t206;
+        let t214 = 0.0934 * t205;
+        let t215 = 0.4318 * t54;
+        let t216 = t214 - t215;
+        let t217 = 0.4318 * t206;
+        let t218 = t209 + t213;
+        let t219 = t212 - t216;
+        let t220 = t91 + t217;
+        let t221 = c_6 * t205;
+        let t222 = s_6 * t206;
+        let t223 = t221 - t222;
+        let t230 = s_6 * t218;
+        let t231 = c_6 * t219;
+        let t232 = t230 + t231;
+        let t234 = 0.2435 * t223;
+        let t236 = t232 + t234;
+        let t237 = c_16 * t41;
+        let t238 = s_16 * t41;
+        let t239 = c_16 * 0.00064216;
+        let t240 = 0.4331 * t238;
+        let t241 = 0.0203 * t238;
+        let t242 = s_19 * 0.000058464;
+        let t243 = 0.4331 * t237;
+        let t244 = t242 - t243;
+        let t245 = t57 + t240;
+        let t246 = t239 - t244;
+        let t247 = c_11 * t237;
+        let t248 = s_11 * t40;
+        let t249 = t247 - t248;
+        let t250 = s_11 * t237;
+        let t251 = c_11 * t40;
+        let t252 = t250 + t251;
+        let t253 = c_11 * t245;
+        let t254 = s_11 * t241;
+        let t255 = t253 + t254;
+        let t256 = s_11 * t245;
+        let t257 = c_11 * t241;
+        let t258 = t256 - t257;
+        let t259 = 0.0934 * t252;
+        let t260 = 0.0934 * t249;
+        let t261 = 0.4318 * t238;
+        let t262 = t260 + t261;
+        let t263 = 0.4318 * t252;
+        let t264 = t255 - t259;
+        let t265 = t258 + t262;
+        let t266 = t246 + t263;
+        let t267 = c_6 * t249;
+        let t268 = s_6 * t252;
+        let t269 = t267 - t268;
+        let t276 = s_6 * t264;
+        let t277 = c_6 * t265;
+        let t278 = t276 + t277;
+        let t280 = 0.2435 * t269;
+        let t282 = t278 - t280;
+        let t283 = c_19 * 0.00004;
+        let t284 = c_16 * t43;
+        let t285 = s_16 * t43;
+        let t286 = c_11 * t284;
+        let t287 = s_11 * t283;
+        let t288 = t286 + t287;
+        let t289 = s_11 * t284;
+        let t290 = c_11 * t283;
+        let t291 = t289 - t290;
+        let t295 = s_6 * t288;
+        let t296 = c_6 * t291;
+        let t297 = t295 + t296;
         [
-            [m1_1, m2_1, m3_1, m4_1, m5_1, m6_1],
-            [m2_1, m2_2, m3_2, m4_2, m5_2, m6_2],
-            [m3_1, m3_2, m3_3, m4_3, m5_3, m6_3],
-            [m4_1, m4_2, m4_3, m4_4, 0.0, m6_4],
-            [m5_1, m5_2, m5_3, 0.0, m5_5, 0.0],
-            [m6_1, m6_2, m6_3, m6_4, 0.0, m6_6],
+            [t188, -t186, -t202, t236, t282, -t297],
+            [-t186, t150, t190, -t220, t266, t285],
+            [-t202, t190, t96, -t91, t246, t285],
+            [t236, -t220, -t91, t53, 0.0, t283],
+            [t282, t266, t246, 0.0, 0.00064216, 0.0],
+            [-t297, t285, t285, t283, 0.0, 0.00004],
         ]
     }
     /// `H_s(q, q̇)` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`, f32 rounding included.
     #[inline]
     pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
-        let [_, q2, q3, q4, q5, _] = *q;
+        let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-        let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-        let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-        let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-        let s_2q4 = s4 * c4 + c4 * s4;
-        let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-        let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-        let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_m_q5 = c5 * c3 + s5 * s3;
-        let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-        let c_q3_p_q5 = c5 * c3 - s5 * s3;
-        let s_q3_p_q5 = s5 * c3 + c5 * s3;
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
-        let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
-        let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
-        let c_q2_p_q4_p_q5 = c_q4_p_q5 * c2 - s_q4_p_q5 * s2;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_m_q4 = c_q2_p_q3 * c4 + s_q2_p_q3 * s4;
-        let s_q2_p_q3_m_q4 = s_q2_p_q3 * c4 - c_q2_p_q3 * s4;
-        let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-        let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-        let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-        let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-        let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-        let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-        let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-        let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-        let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-        let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-        let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-        let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-        let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-        let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-        let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-        let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let c_q2_p_q3_p_q4 = c_q2_p_q3 * c4 - s_q2_p_q3 * s4;
-        let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-        let s_q2_p_q3_p_2q4 = s_q2_p_q3_p_q4 * c4 + c_q2_p_q3_p_q4 * s4;
-        let s_2q2 = s2 * c2 + c2 * s2;
-        let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
-        let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
-        let c_2q2_p_q3_m_q4_p_q5 = c_q2_p_q3_m_q4_p_q5 * c2 - s_q2_p_q3_m_q4_p_q5 * s2;
-        let s_2q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4_p_q5 * c2 + c_q2_p_q3_m_q4_p_q5 * s2;
-        let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-        let s_2q2_p_q3_m_q5 = s_q2_p_q3_m_q5 * c2 + c_q2_p_q3_m_q5 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-        let s_2q2_p_q3_p_q5 = s_q2_p_q3_p_q5 * c2 + c_q2_p_q3_p_q5 * s2;
-        let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-        let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-        let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-        let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-        let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3
-            - s_2q2_p_q3_m_q4_m_q5 * s3;
-        let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3
-            + c_2q2_p_q3_m_q4_m_q5 * s3;
-        let c_2q2_p_2q3_m_q4_p_q5 = c_2q2_p_q3_m_q4_p_q5 * c3
-            - s_2q2_p_q3_m_q4_p_q5 * s3;
-        let s_2q2_p_2q3_m_q4_p_q5 = s_2q2_p_q3_m_q4_p_q5 * c3
-            + c_2q2_p_q3_m_q4_p_q5 * s3;
-        let c_2q2_p_2q3_m_q5 = c_2q2_p_q3_m_q5 * c3 - s_2q2_p_q3_m_q5 * s3;
-        let s_2q2_p_2q3_m_q5 = s_2q2_p_q3_m_q5 * c3 + c_2q2_p_q3_m_q5 * s3;
-        let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-        let c_2q2_p_2q3_p_q5 = c_2q2_p_q3_p_q5 * c3 - s_2q2_p_q3_p_q5 * s3;
-        let s_2q2_p_2q3_p_q5 = s_2q2_p_q3_p_q5 * c3 + c_2q2_p_q3_p_q5 * s3;
-        let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3
-            - s_2q2_p_q3_p_q4_m_q5 * s3;
-        let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3
-            + c_2q2_p_q3_p_q4_m_q5 * s3;
-        let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3
-            - s_2q2_p_q3_p_q4_p_q5 * s3;
-        let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3
-            + c_2q2_p_q3_p_q4_p_q5 * s3;
-        let qd1_qd1 = qd1 * qd1;
-        let qd1_qd2 = qd1 * qd2;
-        let qd1_qd3 = qd1 * qd3;
-        let qd1_qd4 = qd1 * qd4;
-        let qd1_qd5 = qd1 * qd5;
-        let qd1_qd6 = qd1 * qd6;
-        let qd2_qd2 = qd2 * qd2;
-        let qd2_qd3 = qd2 * qd3;
-        let qd2_qd4 = qd2 * qd4;
-        let qd2_qd5 = qd2 * qd5;
-        let qd2_qd6 = qd2 * qd6;
-        let qd3_qd3 = qd3 * qd3;
-        let qd3_qd4 = qd3 * qd4;
-        let qd3_qd5 = qd3 * qd5;
-        let qd3_qd6 = qd3 * qd6;
-        let qd4_qd4 = qd4 * qd4;
-        let qd4_qd5 = qd4 * qd5;
-        let qd4_qd6 = qd4 * qd6;
-        let qd5_qd6 = qd5 * qd6;
-        let h1 = qd3_qd4 * (-0.0016 * s_q2_p_q3) + qd3_qd3 * 0.13405943 * s_q2_p_q3
-            + qd2_qd4 * (-0.0016 * s_q2_p_q3) + qd2_qd3 * 0.26811886 * s_q2_p_q3
-            + qd2_qd2 * (0.6903147 * c2 + 0.13405943 * s_q2_p_q3)
-            + qd1_qd3
-                * (0.3721231 * c3 + 0.3721231 * c_2q2_p_q3 + 0.29957503 * s_2q2_p_2q3)
-            + qd1_qd2
-                * (-1.6018612 * s_2q2 + 0.7442462 * c_2q2_p_q3
-                    + 0.29957503 * s_2q2_p_2q3);
-        let h2 = -37.234737 * c2 - 8.454209 * s_q2_p_q3 + qd3_qd3 * 0.3721231 * c3
-            + qd2_qd3 * 0.7442462 * c3
-            + qd1_qd1 * (0.8009306 * s_2q2 - 0.3721231 * c_2q2_p_q3);
-        let h3 = -8.454209 * s_q2_p_q3 + qd2_qd2 * (-0.3721231 * c3)
-            + qd1_qd1
-                * (-0.18606155 * c3 - 0.18606155 * c_2q2_p_q3
-                    - 0.14978752 * s_2q2_p_2q3);
-        let h4 = -0.0070632 * s_q2_p_q3_m_q4_m_q5 + 0.0070632 * s_q2_p_q3_m_q4_p_q5
-            + 0.0070632 * s_q2_p_q3_p_q4_m_q5 - 0.0070632 * s_q2_p_q3_p_q4_p_q5
-            + qd5_qd6 * (-0.00004 * s5) + qd4_qd5 * 0.00020216 * s_2q5
-            + qd3_qd6 * (0.00002 * s_q4_m_q5 - 0.00002 * s_q4_p_q5)
-            + qd3_qd5
-                * (-0.00010108 * s_q4_m_2q5 + 0.00064216 * s4 - 0.00010108 * s_q4_p_2q5)
-            + qd3_qd3
-                * (-0.000029232 * c_q4_m_q5 + 0.000029232 * c_q4_p_q5
-                    - 0.00002527 * s_2q4_m_2q5 + 0.00010054 * s_2q4
-                    - 0.00002527 * s_2q4_p_2q5)
-            + qd2_qd6 * (0.00002 * s_q4_m_q5 - 0.00002 * s_q4_p_q5)
-            + qd2_qd5
-                * (-0.00010108 * s_q4_m_2q5 + 0.00064216 * s4 - 0.00010108 * s_q4_p_2q5)
-            + qd2_qd3
-                * (-0.000058464 * c_q4_m_q5 + 0.000058464 * c_q4_p_q5
-                    - 0.00005054 * s_2q4_m_2q5 + 0.00020108 * s_2q4
-                    - 0.00005054 * s_2q4_p_2q5)
-            + qd2_qd2
-                * (-0.000029232 * c_q4_m_q5 + 0.000029232 * c_q4_p_q5
-                    - 0.00002527 * s_2q4_m_2q5 + 0.00010054 * s_2q4
-                    - 0.00002527 * s_2q4_p_2q5 - 0.000310896 * c_q3_m_q4_m_q5
-                    + 0.000310896 * c_q3_m_q4_p_q5 + 0.000310896 * c_q3_p_q4_m_q5
-                    - 0.000310896 * c_q3_p_q4_p_q5)
-            + qd1_qd5
-                * (0.00005054 * s_q2_p_q3_m_q4_m_2q5 - 0.00032108 * s_q2_p_q3_m_q4
-                    + 0.00005054 * s_q2_p_q3_m_q4_p_2q5 - 0.00010108 * s_q2_p_q3_m_2q5
-                    + 0.00010108 * s_q2_p_q3_p_2q5 + 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.00032108 * s_q2_p_q3_p_q4 + 0.00005054 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd3
-                * (-0.00010054 * s_q2_p_q3_m_2q4 - 0.00005054 * s_q2_p_q3_m_q4_m_2q5
-                    + 0.000029232 * c_q2_p_q3_m_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_m_q5
-                    - 0.000029232 * c_q2_p_q3_m_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_m_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_m_q4_p_2q5 + 0.00005054 * s_q2_p_q3_m_2q5
-                    - 0.00172108 * s_q2_p_q3 + 0.00005054 * s_q2_p_q3_p_2q5
-                    - 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    + 0.000029232 * c_q2_p_q3_p_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000029232 * c_q2_p_q3_p_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_p_2q5 - 0.00010054 * s_q2_p_q3_p_2q4)
-            + qd1_qd2
-                * (-0.000621792 * c_q2_m_q4_m_q5 + 0.000621792 * c_q2_m_q4_p_q5
-                    - 0.000621792 * c_q2_p_q4_m_q5 + 0.000621792 * c_q2_p_q4_p_q5
-                    - 0.00010054 * s_q2_p_q3_m_2q4 - 0.00005054 * s_q2_p_q3_m_q4_m_2q5
-                    + 0.000029232 * c_q2_p_q3_m_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_m_q5
-                    - 0.000029232 * c_q2_p_q3_m_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_m_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_m_q4_p_2q5 + 0.00005054 * s_q2_p_q3_m_2q5
-                    - 0.0016 * s_q2_p_q3 + 0.00005054 * s_q2_p_q3_p_2q5
-                    - 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    + 0.000029232 * c_q2_p_q3_p_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000029232 * c_q2_p_q3_p_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_p_2q5 - 0.00010054 * s_q2_p_q3_p_2q4)
-            + qd1_qd1
-                * (-0.000014616 * c_q4_m_q5 + 0.000216144 * s_q4_m_q5
-                    + 0.000014616 * c_q4_p_q5 - 0.000216144 * s_q4_p_q5
-                    + 0.000012635 * s_2q4_m_2q5 - 0.00005027 * s_2q4
-                    + 0.000012635 * s_2q4_p_2q5 - 0.000155448 * c_q3_m_q4_m_q5
-                    + 0.000155448 * c_q3_m_q4_p_q5 + 0.000155448 * c_q3_p_q4_m_q5
-                    - 0.000155448 * c_q3_p_q4_p_q5 - 0.000155448 * c_2q2_p_q3_m_q4_m_q5
-                    + 0.000155448 * c_2q2_p_q3_m_q4_p_q5
-                    + 0.000155448 * c_2q2_p_q3_p_q4_m_q5
-                    - 0.000155448 * c_2q2_p_q3_p_q4_p_q5
-                    + 0.000007308 * c_2q2_p_2q3_m_q4_m_q5
-                    - 0.000155916 * s_2q2_p_2q3_m_q4_m_q5
-                    - 0.000007308 * c_2q2_p_2q3_m_q4_p_q5
-                    + 0.000155916 * s_2q2_p_2q3_m_q4_p_q5
-                    - 0.000007308 * c_2q2_p_2q3_p_q4_m_q5
-                    + 0.000155916 * s_2q2_p_2q3_p_q4_m_q5
-                    + 0.000007308 * c_2q2_p_2q3_p_q4_p_q5
-                    - 0.000155916 * s_2q2_p_2q3_p_q4_p_q5);
-        let h5 = -0.0070632 * s_q2_p_q3_m_q4_m_q5 - 0.0070632 * s_q2_p_q3_m_q4_p_q5
-            + 0.0141264 * s_q2_p_q3_m_q5 - 0.0141264 * s_q2_p_q3_p_q5
-            - 0.0070632 * s_q2_p_q3_p_q4_m_q5 - 0.0070632 * s_q2_p_q3_p_q4_p_q5
-            + qd4_qd6 * 0.00004 * s5 + qd4_qd4 * (-0.00010108 * s_2q5)
-            + qd3_qd6 * (-0.00002 * s_q4_m_q5 - 0.00002 * s_q4_p_q5)
-            + qd3_qd4
-                * (0.00010108 * s_q4_m_2q5 - 0.00064216 * s4 + 0.00010108 * s_q4_p_2q5)
-            + qd3_qd3
-                * (0.001247328 * s5 + 0.00005054 * s_2q5 + 0.000029232 * c_q4_m_q5
-                    + 0.000029232 * c_q4_p_q5)
-            + qd2_qd6 * (-0.00002 * s_q4_m_q5 - 0.00002 * s_q4_p_q5)
-            + qd2_qd4
-                * (0.00010108 * s_q4_m_2q5 - 0.00064216 * s4 + 0.00010108 * s_q4_p_2q5)
-            + qd2_qd3
-                * (0.002494656 * s5 + 0.00010108 * s_2q5 + 0.000058464 * c_q4_m_q5
-                    + 0.000058464 * c_q4_p_q5)
-            + qd2_qd2
-                * (0.001247328 * s5 + 0.00005054 * s_2q5 + 0.000029232 * c_q4_m_q5
-                    + 0.000029232 * c_q4_p_q5 - 0.000310896 * c_q3_m_q4_m_q5
-                    - 0.000310896 * c_q3_m_q4_p_q5 + 0.000621792 * c_q3_m_q5
-                    - 0.000621792 * c_q3_p_q5 - 0.000310896 * c_q3_p_q4_m_q5
-                    - 0.000310896 * c_q3_p_q4_p_q5)
-            + qd1_qd6 * (-0.00002 * s_q2_p_q3_m_q5 + 0.00002 * s_q2_p_q3_p_q5)
-            + qd1_qd4
-                * (-0.00005054 * s_q2_p_q3_m_q4_m_2q5 + 0.00032108 * s_q2_p_q3_m_q4
-                    - 0.00005054 * s_q2_p_q3_m_q4_p_2q5 + 0.00010108 * s_q2_p_q3_m_2q5
-                    - 0.00010108 * s_q2_p_q3_p_2q5 - 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    + 0.00032108 * s_q2_p_q3_p_q4 - 0.00005054 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd3
-                * (-0.00005054 * s_q2_p_q3_m_q4_m_2q5 + 0.000029232 * c_q2_p_q3_m_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_m_q5 - 0.00032108 * s_q2_p_q3_m_q4
-                    + 0.000029232 * c_q2_p_q3_m_q4_p_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_p_q5
-                    - 0.00005054 * s_q2_p_q3_m_q4_p_2q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.000029232 * c_q2_p_q3_p_q4_m_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_m_q5 + 0.00032108 * s_q2_p_q3_p_q4
-                    - 0.000029232 * c_q2_p_q3_p_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd2
-                * (-0.000621792 * c_q2_m_q4_m_q5 - 0.000621792 * c_q2_m_q4_p_q5
-                    + 0.000621792 * c_q2_p_q4_m_q5 + 0.000621792 * c_q2_p_q4_p_q5
-                    - 0.00005054 * s_q2_p_q3_m_q4_m_2q5
-                    + 0.000029232 * c_q2_p_q3_m_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_m_q5 - 0.00032108 * s_q2_p_q3_m_q4
-                    + 0.000029232 * c_q2_p_q3_m_q4_p_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_p_q5
-                    - 0.00005054 * s_q2_p_q3_m_q4_p_2q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.000029232 * c_q2_p_q3_p_q4_m_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_m_q5 + 0.00032108 * s_q2_p_q3_p_q4
-                    - 0.000029232 * c_q2_p_q3_p_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd1
-                * (0.000623664 * s5 - 0.00002527 * s_2q5 + 0.000014616 * c_q4_m_q5
-                    - 0.000216144 * s_q4_m_q5 + 0.000014616 * c_q4_p_q5
-                    - 0.000216144 * s_q4_p_q5 - 0.000155448 * c_q3_m_q4_m_q5
-                    - 0.000155448 * c_q3_m_q4_p_q5 + 0.000310896 * c_q3_m_q5
-                    - 0.000310896 * c_q3_p_q5 - 0.000155448 * c_q3_p_q4_m_q5
-                    - 0.000155448 * c_q3_p_q4_p_q5 + 0.000310896 * c_2q2_p_q3_m_q5
-                    - 0.000310896 * c_2q2_p_q3_p_q5 - 0.000014616 * c_2q2_p_2q3_m_q5
-                    + 0.000311832 * s_2q2_p_2q3_m_q5 + 0.000014616 * c_2q2_p_2q3_p_q5
-                    - 0.000311832 * s_2q2_p_2q3_p_q5);
-        let h6 = qd4_qd5 * (-0.00004 * s5)
-            + qd3_qd5 * (0.00002 * s_q4_m_q5 + 0.00002 * s_q4_p_q5)
-            + qd3_qd4 * (-0.00002 * s_q4_m_q5 + 0.00002 * s_q4_p_q5)
-            + qd2_qd5 * (0.00002 * s_q4_m_q5 + 0.00002 * s_q4_p_q5)
-            + qd2_qd4 * (-0.00002 * s_q4_m_q5 + 0.00002 * s_q4_p_q5)
-            + qd1_qd5
-                * (-0.00001 * s_q2_p_q3_m_q4_m_q5 - 0.00001 * s_q2_p_q3_m_q4_p_q5
-                    + 0.00002 * s_q2_p_q3_m_q5 - 0.00002 * s_q2_p_q3_p_q5
-                    - 0.00001 * s_q2_p_q3_p_q4_m_q5 - 0.00001 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd4
-                * (-0.00001 * s_q2_p_q3_m_q4_m_q5 + 0.00001 * s_q2_p_q3_m_q4_p_q5
-                    + 0.00001 * s_q2_p_q3_p_q4_m_q5 - 0.00001 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd3
-                * (0.00001 * s_q2_p_q3_m_q4_m_q5 - 0.00001 * s_q2_p_q3_m_q4_p_q5
-                    - 0.00002 * s_q2_p_q3_m_q5 - 0.00002 * s_q2_p_q3_p_q5
-                    + 0.00001 * s_q2_p_q3_p_q4_m_q5 - 0.00001 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd2 * (-0.00002 * s_q2_p_q3_m_q5 - 0.00002 * s_q2_p_q3_p_q5);
-        [h1, h2, h3, h4, h5, h6]
+        let (s_6, c_6) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let (s_22, c_22) = libm::sincosf(q6);
+        let t33 = qd1 * qd1;
+        let t35 = 0.2435 * t33;
+        let t36 = s_6 * 9.81;
+        let t37 = c_6 * 9.81;
+        let t38 = s_6 * qd1;
+        let t39 = c_6 * qd1;
+        let t40 = qd2 * t39;
+        let t41 = qd2 * t38;
+        let t46 = t39 * t39;
+        let t47 = qd2 * qd2;
+        let t48 = t46 + t47;
+        let t49 = t38 * t39;
+        let t50 = t38 * t38;
+        let t55 = t46 + t50;
+        let t56 = 3.79559 * t48;
+        let t57 = 3.79559 * t49;
+        let t60 = t40 * 1.6018612;
+        let t61 = t40 * 0.23391147;
+        let t62 = t38 * 1.6018612;
+        let t63 = qd2 * 0.23391147;
+        let t64 = t62 + t63;
+        let t65 = t38 * 0.23391147;
+        let t66 = qd2 * 1.748114;
+        let t67 = t65 - t66;
+        let t68 = t39 * t67;
+        let t69 = qd2 * t64;
+        let t70 = t38 * t67;
+        let t71 = t69 - t70;
+        let t72 = t39 * t64;
+        let t74 = t33 * 0.92422616;
+        let t76 = c_6 * 37.234737;
+        let t77 = t60 + t68;
+        let t78 = t61 - t72;
+        let t79 = t71 + t74;
+        let t80 = t76 + t78;
+        let t81 = 0.4318 * t48;
+        let t82 = 0.4318 * t49;
+        let t84 = t41 * 0.8636;
+        let t85 = 0.0934 * t55;
+        let t86 = t84 - t85;
+        let t87 = t36 + t81;
+        let t88 = t37 - t82;
+        let t89 = t35 + t86;
+        let t90 = c_11 * t87;
+        let t91 = s_11 * t88;
+        let t92 = t90 + t91;
+        let t93 = s_11 * t87;
+        let t94 = c_11 * t88;
+        let t95 = t93 - t94;
+        let t96 = c_11 * t38;
+        let t97 = s_11 * t39;
+        let t98 = t96 + t97;
+        let t99 = s_11 * t38;
+        let t100 = c_11 * t39;
+        let t101 = t99 - t100;
+        let t102 = c_11 * t40;
+        let t103 = s_11 * t41;
+        let t104 = t102 - t103;
+        let t105 = s_11 * t40;
+        let t106 = c_11 * t41;
+        let t107 = t105 + t106;
+        let t108 = qd3 * t101;
+        let t109 = qd3 * t98;
+        let t110 = t104 - t108;
+        let t111 = t107 + t109;
+        let t112 = qd2 + qd3;
+        let t117 = t101 * t101;
+        let t118 = t112 * t112;
+        let t119 = t117 + t118;
+        let t120 = t98 * t101;
+        let t121 = t98 * t112;
+        let t123 = t98 * t98;
+        let t124 = t118 + t123;
+        let t125 = t101 * t112;
+        let t127 = t111 + t121;
+        let t128 = t110 - t125;
+        let t130 = 0.861795 * t120;
+        let t131 = 0.861795 * t124;
+        let t132 = 0.861795 * t128;
+        let t133 = t110 * 0.29957503;
+        let t134 = t111 * 0.004704;
+        let t135 = t98 * 0.29957503;
+        let t136 = t112 * 0.004704;
+        let t137 = t101 * 0.004704;
+        let t138 = t112 * 0.31310526;
+        let t139 = t137 + t138;
+        let t140 = t101 * t139;
+        let t141 = t112 * t136;
+        let t142 = t140 - t141;
+        let t143 = t112 * t135;
+        let t144 = t98 * t139;
+        let t145 = t143 - t144;
+        let t146 = t98 * t136;
+        let t147 = t101 * t135;
+        let t148 = t146 - t147;
+        let t149 = t89 * 0.861795;
+        let t150 = t92 * 0.861795;
+        let t151 = t133 - t142;
+        let t152 = t134 - t148;
+        let t153 = t149 - t151;
+        let t154 = t150 - t152;
+        let t155 = 0.0203 * t119;
+        let t156 = 0.4331 * t120;
+        let t157 = t155 + t156;
+        let t158 = 0.0203 * t120;
+        let t159 = 0.4331 * t124;
+        let t160 = t158 + t159;
+        let t161 = 0.0203 * t127;
+        let t162 = 0.4331 * t128;
+        let t163 = t161 + t162;
+        let t164 = t92 - t157;
+        let t165 = t95 + t160;
+        let t166 = t89 - t163;
+        let t167 = c_16 * t164;
+        let t168 = s_16 * t166;
+        let t169 = t167 + t168;
+        let t170 = s_16 * t164;
+        let t171 = c_16 * t166;
+        let t172 = t170 - t171;
+        let t173 = c_16 * t98;
+        let t174 = s_16 * t112;
+        let t175 = t173 - t174;
+        let t176 = s_16 * t98;
+        let t177 = c_16 * t112;
+        let t178 = t176 + t177;
+        let t179 = c_16 * t110;
+        let t180 = s_16 * t110;
+        let t181 = qd4 * t178;
+        let t182 = qd4 * t175;
+        let t183 = t179 - t181;
+        let t184 = t180 + t182;
+        let t185 = qd4 - t101;
+        let t203 = t183 * 0.0003;
+        let t204 = t111 * 0.0016;
+        let t205 = t175 * 0.0003;
+        let t206 = t185 * 0.0016;
+        let t207 = t178 * t206;
+        let t208 = t185 * t205;
+        let t209 = t175 * t206;
+        let t210 = t208 - t209;
+        let t211 = t178 * t205;
+        let t212 = t203 - t207;
+        let t213 = t204 - t211;
+        let t214 = c_19 * t169;
+        let t215 = s_19 * t165;
+        let t216 = t214 - t215;
+        let t220 = c_19 * t175;
+        let t221 = s_19 * t185;
+        let t222 = t220 + t221;
+        let t223 = s_19 * t175;
+        let t224 = c_19 * t185;
+        let t225 = t223 - t224;
+        let t226 = c_19 * t183;
+        let t227 = s_19 * t111;
+        let t228 = t226 - t227;
+        let t229 = s_19 * t183;
+        let t230 = c_19 * t111;
+        let t231 = t229 + t230;
+        let t232 = qd5 * t225;
+        let t233 = qd5 * t222;
+        let t234 = t228 - t232;
+        let t235 = t231 + t233;
+        let t236 = qd5 + t178;
+        let t241 = t236 * t236;
+        let t243 = t222 * t225;
+        let t244 = t184 + t243;
+        let t248 = t222 * t222;
+        let t249 = t241 + t248;
+        let t250 = t225 * t236;
+        let t253 = t234 - t250;
+        let t255 = 0.00288 * t244;
+        let t256 = 0.00288 * t249;
+        let t257 = 0.00288 * t253;
+        let t258 = t234 * 0.00024216;
+        let t259 = t184 * 0.00064216;
+        let t260 = t222 * 0.00024216;
+        let t261 = t236 * 0.00064216;
+        let t262 = t225 * t261;
+        let t263 = t236 * t260;
+        let t264 = t222 * t261;
+        let t265 = t263 - t264;
+        let t266 = t225 * t260;
+        let t267 = t172 * 0.00288;
+        let t268 = t216 * 0.00288;
+        let t269 = t258 - t262;
+        let t270 = t259 + t266;
+        let t271 = t267 + t269;
+        let t272 = t268 - t270;
+        let t279 = c_22 * t222;
+        let t280 = s_22 * t236;
+        let t281 = t279 - t280;
+        let t282 = s_22 * t222;
+        let t283 = c_22 * t236;
+        let t284 = t282 + t283;
+        let t295 = qd6 - t225;
+        let t312 = t235 * 0.00004;
+        let t313 = t295 * 0.00004;
+        let t314 = t284 * t313;
+        let t315 = t281 * t313;
+        let t316 = c_22 * t314;
+        let t317 = s_22 * t315;
+        let t318 = t316 - t317;
+        let t319 = s_22 * t314;
+        let t320 = c_22 * t315;
+        let t321 = t319 + t320;
+        let t322 = t271 - t318;
+        let t323 = t265 - t312;
+        let t324 = t272 - t321;
+        let t325 = c_19 * t255;
+        let t326 = s_19 * t256;
+        let t327 = t325 - t326;
+        let t328 = s_19 * t255;
+        let t329 = c_19 * t256;
+        let t330 = t328 + t329;
+        let t331 = c_19 * t322;
+        let t332 = s_19 * t323;
+        let t333 = t331 - t332;
+        let t334 = s_19 * t322;
+        let t335 = c_19 * t323;
+        let t336 = t334 + t335;
+        let t337 = t212 + t333;
+        let t338 = t210 + t324;
+        let t339 = t213 - t336;
+        let t340 = c_16 * t327;
+        let t341 = s_16 * t257;
+        let t342 = t340 - t341;
+        let t343 = s_16 * t327;
+        let t344 = c_16 * t257;
+        let t345 = t343 + t344;
+        let t346 = c_16 * t337;
+        let t347 = s_16 * t338;
+        let t348 = t346 - t347;
+        let t349 = s_16 * t337;
+        let t350 = c_16 * t338;
+        let t351 = t349 + t350;
+        let t352 = 0.4331 * t345;
+        let t353 = 0.0203 * t345;
+        let t354 = 0.0203 * t330;
+        let t355 = 0.4331 * t342;
+        let t356 = t354 - t355;
+        let t357 = t348 + t352;
+        let t358 = t339 + t353;
+        let t359 = t351 + t356;
+        let t360 = t130 + t342;
+        let t361 = t131 + t330;
+        let t362 = t132 + t345;
+        let t363 = t153 - t357;
+        let t364 = t145 - t358;
+        let t365 = t154 + t359;
+        let t366 = c_11 * t360;
+        let t367 = s_11 * t361;
+        let t368 = t366 - t367;
+        let t369 = s_11 * t360;
+        let t370 = c_11 * t361;
+        let t371 = t369 + t370;
+        let t372 = c_11 * t363;
+        let t373 = s_11 * t364;
+        let t374 = t372 + t373;
+        let t375 = s_11 * t363;
+        let t376 = c_11 * t364;
+        let t377 = t375 - t376;
+        let t378 = 0.0934 * t371;
+        let t379 = 0.0934 * t368;
+        let t380 = 0.4318 * t362;
+        let t381 = t379 + t380;
+        let t382 = 0.4318 * t371;
+        let t383 = t374 + t378;
+        let t384 = t377 - t381;
+        let t385 = t365 - t382;
+        let t386 = t56 - t368;
+        let t387 = t57 + t371;
+        let t389 = t77 + t383;
+        let t390 = t79 + t384;
+        let t391 = t80 + t385;
+        let t392 = c_6 * t386;
+        let t393 = s_6 * t387;
+        let t394 = t392 + t393;
+        let t401 = s_6 * t389;
+        let t402 = c_6 * t390;
+        let t403 = t401 + t402;
+        let t405 = 0.2435 * t394;
+        let t407 = t403 - t405;
+        [-t407, -t391, -t365, -t339, -t324, -t312]
     }
     /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included.
     #[inline]
     pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
-        let [_, q2, q3, q4, q5, _] = *q;
+        let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-        let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-        let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-        let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-        let c_2q4 = c4 * c4 - s4 * s4;
-        let s_2q4 = s4 * c4 + c4 * s4;
-        let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-        let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-        let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_m_q5 = c5 * c3 + s5 * s3;
-        let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-        let c_q3_p_q5 = c5 * c3 - s5 * s3;
-        let s_q3_p_q5 = s5 * c3 + c5 * s3;
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
-        let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
-        let s_q2_m_q4_p_q5 = -s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
-        let s_q2_p_q4_m_q5 = s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
-        let c_q2_p_q4_p_q5 = c_q4_p_q5 * c2 - s_q4_p_q5 * s2;
-        let s_q2_p_q4_p_q5 = s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_m_q4 = c_q2_p_q3 * c4 + s_q2_p_q3 * s4;
-        let s_q2_p_q3_m_q4 = s_q2_p_q3 * c4 - c_q2_p_q3 * s4;
-        let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-        let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-        let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-        let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-        let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-        let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-        let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-        let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-        let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-        let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-        let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-        let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-        let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-        let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-        let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-        let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let c_q2_p_q3_p_q4 = c_q2_p_q3 * c4 - s_q2_p_q3 * s4;
-        let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-        let s_q2_p_q3_p_2q4 = s_q2_p_q3_p_q4 * c4 + c_q2_p_q3_p_q4 * s4;
-        let c_2q2 = c2 * c2 - s2 * s2;
-        let s_2q2 = s2 * c2 + c2 * s2;
-        let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
-        let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
-        let c_2q2_p_q3_m_q4_p_q5 = c_q2_p_q3_m_q4_p_q5 * c2 - s_q2_p_q3_m_q4_p_q5 * s2;
-        let s_2q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4_p_q5 * c2 + c_q2_p_q3_m_q4_p_q5 * s2;
-        let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-        let s_2q2_p_q3_m_q5 = s_q2_p_q3_m_q5 * c2 + c_q2_p_q3_m_q5 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-        let s_2q2_p_q3_p_q5 = s_q2_p_q3_p_q5 * c2 + c_q2_p_q3_p_q5 * s2;
-        let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-        let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-        let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-        let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-        let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3
-            - s_2q2_p_q3_m_q4_m_q5 * s3;
-        let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3
-            + c_2q2_p_q3_m_q4_m_q5 * s3;
-        let c_2q2_p_2q3_m_q4_p_q5 = c_2q2_p_q3_m_q4_p_q5 * c3
-            - s_2q2_p_q3_m_q4_p_q5 * s3;
-        let s_2q2_p_2q3_m_q4_p_q5 = s_2q2_p_q3_m_q4_p_q5 * c3
-            + c_2q2_p_q3_m_q4_p_q5 * s3;
-        let c_2q2_p_2q3_m_q5 = c_2q2_p_q3_m_q5 * c3 - s_2q2_p_q3_m_q5 * s3;
-        let s_2q2_p_2q3_m_q5 = s_2q2_p_q3_m_q5 * c3 + c_2q2_p_q3_m_q5 * s3;
-        let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-        let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-        let c_2q2_p_2q3_p_q5 = c_2q2_p_q3_p_q5 * c3 - s_2q2_p_q3_p_q5 * s3;
-        let s_2q2_p_2q3_p_q5 = s_2q2_p_q3_p_q5 * c3 + c_2q2_p_q3_p_q5 * s3;
-        let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3
-            - s_2q2_p_q3_p_q4_m_q5 * s3;
-        let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3
-            + c_2q2_p_q3_p_q4_m_q5 * s3;
-        let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3
-            - s_2q2_p_q3_p_q4_p_q5 * s3;
-        let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3
-            + c_2q2_p_q3_p_q4_p_q5 * s3;
-        let qd1_qd1 = qd1 * qd1;
-        let qd1_qd2 = qd1 * qd2;
-        let qd1_qd3 = qd1 * qd3;
-        let qd1_qd4 = qd1 * qd4;
-        let qd1_qd5 = qd1 * qd5;
-        let qd1_qd6 = qd1 * qd6;
-        let qd2_qd2 = qd2 * qd2;
-        let qd2_qd3 = qd2 * qd3;
-        let qd2_qd4 = qd2 * qd4;
-        let qd2_qd5 = qd2 * qd5;
-        let qd2_qd6 = qd2 * qd6;
-        let qd3_qd3 = qd3 * qd3;
-        let qd3_qd4 = qd3 * qd4;
-        let qd3_qd5 = qd3 * qd5;
-        let qd3_qd6 = qd3 * qd6;
-        let qd4_qd4 = qd4 * qd4;
-        let qd4_qd5 = qd4 * qd5;
-        let qd4_qd6 = qd4 * qd6;
-        let qd5_qd6 = qd5 * qd6;
-        let m1_1 = 2.5023391 + 0.3721231 * s3 + 0.8009306 * c_2q2
-            + 0.3721231 * s_2q2_p_q3 - 0.14978752 * c_2q2_p_2q3;
-        let m2_1 = 0.6903147 * s2 - 0.13405943 * c_q2_p_q3;
-        let m2_2 = 2.0612192 + 0.7442462 * s3;
-        let m3_1 = -0.13405943 * c_q2_p_q3;
-        let m3_2 = 0.31310526 + 0.3721231 * s3;
-        let m3_3 = 0.31357634 + 0.002494656 * c5 + 0.00010054 * c_2q4;
-        let m4_1 = -0.000310896 * s_q2_m_q4_m_q5 + 0.000310896 * s_q2_m_q4_p_q5
-            - 0.000310896 * s_q2_p_q4_m_q5 + 0.000310896 * s_q2_p_q4_p_q5
-            + 0.00020376 * c_q2_p_q3_m_q4_m_q5 + 0.000014616 * s_q2_p_q3_m_q4_m_q5
-            - 0.00020376 * c_q2_p_q3_m_q4_p_q5 - 0.000014616 * s_q2_p_q3_m_q4_p_q5
-            - 0.00005054 * c_q2_p_q3_m_2q5 + 0.00172108 * c_q2_p_q3
-            - 0.00005054 * c_q2_p_q3_p_2q5 + 0.000419904 * c_q2_p_q3_p_q4_m_q5
-            + 0.000014616 * s_q2_p_q3_p_q4_m_q5 - 0.000419904 * c_q2_p_q3_p_q4_p_q5
-            - 0.000014616 * s_q2_p_q3_p_q4_p_q5;
-        let m4_2 = -0.00005054 * c_q4_m_2q5 - 0.000623664 * c_q4_m_q5
-            + 0.000623664 * c_q4_p_q5 + 0.00005054 * c_q4_p_2q5
-            + 0.000310896 * s_q3_m_q4_m_q5 - 0.000310896 * s_q3_m_q4_p_q5
-            - 0.000310896 * s_q3_p_q4_m_q5 + 0.000310896 * s_q3_p_q4_p_q5;
-        let m4_3 = -0.00005054 * c_q4_m_2q5 - 0.000623664 * c_q4_m_q5
-            + 0.000623664 * c_q4_p_q5 + 0.00005054 * c_q4_p_2q5;
-        let m4_4 = 0.00174108 - 0.00010108 * c_2q5;
-        let m5_1 = -0.000310896 * s_q2_m_q4_m_q5 - 0.000310896 * s_q2_m_q4_p_q5
-            + 0.000310896 * s_q2_p_q4_m_q5 + 0.000310896 * s_q2_p_q4_p_q5
-            + 0.00020376 * c_q2_p_q3_m_q4_m_q5 + 0.000014616 * s_q2_p_q3_m_q4_m_q5
-            + 0.00032108 * c_q2_p_q3_m_q4 + 0.00020376 * c_q2_p_q3_m_q4_p_q5
-            + 0.000014616 * s_q2_p_q3_m_q4_p_q5 + 0.000216144 * c_q2_p_q3_m_q5
-            - 0.000216144 * c_q2_p_q3_p_q5 - 0.000419904 * c_q2_p_q3_p_q4_m_q5
-            - 0.000014616 * s_q2_p_q3_p_q4_m_q5 - 0.00032108 * c_q2_p_q3_p_q4
-            - 0.000419904 * c_q2_p_q3_p_q4_p_q5 - 0.000014616 * s_q2_p_q3_p_q4_p_q5;
-        let m5_2 = -0.000058464 * s5 + 0.000623664 * c_q4_m_q5 + 0.00064216 * c4
-            + 0.000623664 * c_q4_p_q5 + 0.000310896 * s_q3_m_q4_m_q5
-            + 0.000310896 * s_q3_m_q4_p_q5 - 0.000621792 * s_q3_m_q5
-            + 0.000621792 * s_q3_p_q5 + 0.000310896 * s_q3_p_q4_m_q5
-            + 0.000310896 * s_q3_p_q4_p_q5;
-        let m5_3 = -0.000058464 * s5 + 0.000623664 * c_q4_m_q5 + 0.00064216 * c4
-            + 0.000623664 * c_q4_p_q5;
-        let m5_5 = 0.00064216;
-        let m6_1 = -0.00001 * c_q2_p_q3_m_q4_m_q5 + 0.00001 * c_q2_p_q3_m_q4_p_q5
-            + 0.00002 * c_q2_p_q3_m_q5 + 0.00002 * c_q2_p_q3_p_q5
-            - 0.00001 * c_q2_p_q3_p_q4_m_q5 + 0.00001 * c_q2_p_q3_p_q4_p_q5;
-        let m6_2 = 0.00002 * c_q4_m_q5 - 0.00002 * c_q4_p_q5;
-        let m6_3 = 0.00002 * c_q4_m_q5 - 0.00002 * c_q4_p_q5;
-        let m6_4 = 0.00004 * c5;
-        let m6_6 = 0.00004;
-        let h1 = qd3_qd4 * (-0.0016 * s_q2_p_q3) + qd3_qd3 * 0.13405943 * s_q2_p_q3
-            + qd2_qd4 * (-0.0016 * s_q2_p_q3) + qd2_qd3 * 0.26811886 * s_q2_p_q3
-            + qd2_qd2 * (0.6903147 * c2 + 0.13405943 * s_q2_p_q3)
-            + qd1_qd3
-                * (0.3721231 * c3 + 0.3721231 * c_2q2_p_q3 + 0.29957503 * s_2q2_p_2q3)
-            + qd1_qd2
-                * (-1.6018612 * s_2q2 + 0.7442462 * c_2q2_p_q3
-                    + 0.29957503 * s_2q2_p_2q3);
-        let h2 = -37.234737 * c2 - 8.454209 * s_q2_p_q3 + qd3_qd3 * 0.3721231 * c3
-            + qd2_qd3 * 0.7442462 * c3
-            + qd1_qd1 * (0.8009306 * s_2q2 - 0.3721231 * c_2q2_p_q3);
-        let h3 = -8.454209 * s_q2_p_q3 + qd2_qd2 * (-0.3721231 * c3)
-            + qd1_qd1
-                * (-0.18606155 * c3 - 0.18606155 * c_2q2_p_q3
-                    - 0.14978752 * s_2q2_p_2q3);
-        let h4 = -0.0070632 * s_q2_p_q3_m_q4_m_q5 + 0.0070632 * s_q2_p_q3_m_q4_p_q5
-            + 0.0070632 * s_q2_p_q3_p_q4_m_q5 - 0.0070632 * s_q2_p_q3_p_q4_p_q5
-            + qd5_qd6 * (-0.00004 * s5) + qd4_qd5 * 0.00020216 * s_2q5
-            + qd3_qd6 * (0.00002 * s_q4_m_q5 - 0.00002 * s_q4_p_q5)
-            + qd3_qd5
-                * (-0.00010108 * s_q4_m_2q5 + 0.00064216 * s4 - 0.00010108 * s_q4_p_2q5)
-            + qd3_qd3
-                * (-0.000029232 * c_q4_m_q5 + 0.000029232 * c_q4_p_q5
-                    - 0.00002527 * s_2q4_m_2q5 + 0.00010054 * s_2q4
-                    - 0.00002527 * s_2q4_p_2q5)
-            + qd2_qd6 * (0.00002 * s_q4_m_q5 - 0.00002 * s_q4_p_q5)
-            + qd2_qd5
-                * (-0.00010108 * s_q4_m_2q5 + 0.00064216 * s4 - 0.00010108 * s_q4_p_2q5)
-            + qd2_qd3
-                * (-0.000058464 * c_q4_m_q5 + 0.000058464 * c_q4_p_q5
-                    - 0.00005054 * s_2q4_m_2q5 + 0.00020108 * s_2q4
-                    - 0.00005054 * s_2q4_p_2q5)
-            + qd2_qd2
-                * (-0.000029232 * c_q4_m_q5 + 0.000029232 * c_q4_p_q5
-                    - 0.00002527 * s_2q4_m_2q5 + 0.00010054 * s_2q4
-                    - 0.00002527 * s_2q4_p_2q5 - 0.000310896 * c_q3_m_q4_m_q5
-                    + 0.000310896 * c_q3_m_q4_p_q5 + 0.000310896 * c_q3_p_q4_m_q5
-                    - 0.000310896 * c_q3_p_q4_p_q5)
-            + qd1_qd5
-                * (0.00005054 * s_q2_p_q3_m_q4_m_2q5 - 0.00032108 * s_q2_p_q3_m_q4
-                    + 0.00005054 * s_q2_p_q3_m_q4_p_2q5 - 0.00010108 * s_q2_p_q3_m_2q5
-                    + 0.00010108 * s_q2_p_q3_p_2q5 + 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.00032108 * s_q2_p_q3_p_q4 + 0.00005054 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd3
-                * (-0.00010054 * s_q2_p_q3_m_2q4 - 0.00005054 * s_q2_p_q3_m_q4_m_2q5
-                    + 0.000029232 * c_q2_p_q3_m_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_m_q5
-                    - 0.000029232 * c_q2_p_q3_m_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_m_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_m_q4_p_2q5 + 0.00005054 * s_q2_p_q3_m_2q5
-                    - 0.00172108 * s_q2_p_q3 + 0.00005054 * s_q2_p_q3_p_2q5
-                    - 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    + 0.000029232 * c_q2_p_q3_p_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000029232 * c_q2_p_q3_p_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_p_2q5 - 0.00010054 * s_q2_p_q3_p_2q4)
-            + qd1_qd2
-                * (-0.000621792 * c_q2_m_q4_m_q5 + 0.000621792 * c_q2_m_q4_p_q5
-                    - 0.000621792 * c_q2_p_q4_m_q5 + 0.000621792 * c_q2_p_q4_p_q5
-                    - 0.00010054 * s_q2_p_q3_m_2q4 - 0.00005054 * s_q2_p_q3_m_q4_m_2q5
-                    + 0.000029232 * c_q2_p_q3_m_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_m_q5
-                    - 0.000029232 * c_q2_p_q3_m_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_m_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_m_q4_p_2q5 + 0.00005054 * s_q2_p_q3_m_2q5
-                    - 0.0016 * s_q2_p_q3 + 0.00005054 * s_q2_p_q3_p_2q5
-                    - 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    + 0.000029232 * c_q2_p_q3_p_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000029232 * c_q2_p_q3_p_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_p_2q5 - 0.00010054 * s_q2_p_q3_p_2q4)
-            + qd1_qd1
-                * (-0.000014616 * c_q4_m_q5 + 0.000216144 * s_q4_m_q5
-                    + 0.000014616 * c_q4_p_q5 - 0.000216144 * s_q4_p_q5
-                    + 0.000012635 * s_2q4_m_2q5 - 0.00005027 * s_2q4
-                    + 0.000012635 * s_2q4_p_2q5 - 0.000155448 * c_q3_m_q4_m_q5
-                    + 0.000155448 * c_q3_m_q4_p_q5 + 0.000155448 * c_q3_p_q4_m_q5
-                    - 0.000155448 * c_q3_p_q4_p_q5 - 0.000155448 * c_2q2_p_q3_m_q4_m_q5
-                    + 0.000155448 * c_2q2_p_q3_m_q4_p_q5
-                    + 0.000155448 * c_2q2_p_q3_p_q4_m_q5
-                    - 0.000155448 * c_2q2_p_q3_p_q4_p_q5
-                    + 0.000007308 * c_2q2_p_2q3_m_q4_m_q5
-                    - 0.000155916 * s_2q2_p_2q3_m_q4_m_q5
-                    - 0.000007308 * c_2q2_p_2q3_m_q4_p_q5
-                    + 0.000155916 * s_2q2_p_2q3_m_q4_p_q5
-                    - 0.000007308 * c_2q2_p_2q3_p_q4_m_q5
-                    + 0.000155916 * s_2q2_p_2q3_p_q4_m_q5
-                    + 0.000007308 * c_2q2_p_2q3_p_q4_p_q5
-                    - 0.000155916 * s_2q2_p_2q3_p_q4_p_q5);
-        let h5 = -0.0070632 * s_q2_p_q3_m_q4_m_q5 - 0.0070632 * s_q2_p_q3_m_q4_p_q5
-            + 0.0141264 * s_q2_p_q3_m_q5 - 0.0141264 * s_q2_p_q3_p_q5
-            - 0.0070632 * s_q2_p_q3_p_q4_m_q5 - 0.0070632 * s_q2_p_q3_p_q4_p_q5
-            + qd4_qd6 * 0.00004 * s5 + qd4_qd4 * (-0.00010108 * s_2q5)
-            + qd3_qd6 * (-0.00002 * s_q4_m_q5 - 0.00002 * s_q4_p_q5)
-            + qd3_qd4
-                * (0.00010108 * s_q4_m_2q5 - 0.00064216 * s4 + 0.00010108 * s_q4_p_2q5)
-            + qd3_qd3
-                * (0.001247328 * s5 + 0.00005054 * s_2q5 + 0.000029232 * c_q4_m_q5
-                    + 0.000029232 * c_q4_p_q5)
-            + qd2_qd6 * (-0.00002 * s_q4_m_q5 - 0.00002 * s_q4_p_q5)
-            + qd2_qd4
-                * (0.00010108 * s_q4_m_2q5 - 0.00064216 * s4 + 0.00010108 * s_q4_p_2q5)
-            + qd2_qd3
-                * (0.002494656 * s5 + 0.00010108 * s_2q5 + 0.000058464 * c_q4_m_q5
-                    + 0.000058464 * c_q4_p_q5)
-            + qd2_qd2
-                * (0.001247328 * s5 + 0.00005054 * s_2q5 + 0.000029232 * c_q4_m_q5
-                    + 0.000029232 * c_q4_p_q5 - 0.000310896 * c_q3_m_q4_m_q5
-                    - 0.000310896 * c_q3_m_q4_p_q5 + 0.000621792 * c_q3_m_q5
-                    - 0.000621792 * c_q3_p_q5 - 0.000310896 * c_q3_p_q4_m_q5
-                    - 0.000310896 * c_q3_p_q4_p_q5)
-            + qd1_qd6 * (-0.00002 * s_q2_p_q3_m_q5 + 0.00002 * s_q2_p_q3_p_q5)
-            + qd1_qd4
-                * (-0.00005054 * s_q2_p_q3_m_q4_m_2q5 + 0.00032108 * s_q2_p_q3_m_q4
-                    - 0.00005054 * s_q2_p_q3_m_q4_p_2q5 + 0.00010108 * s_q2_p_q3_m_2q5
-                    - 0.00010108 * s_q2_p_q3_p_2q5 - 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    + 0.00032108 * s_q2_p_q3_p_q4 - 0.00005054 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd3
-                * (-0.00005054 * s_q2_p_q3_m_q4_m_2q5 + 0.000029232 * c_q2_p_q3_m_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_m_q5 - 0.00032108 * s_q2_p_q3_m_q4
-                    + 0.000029232 * c_q2_p_q3_m_q4_p_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_p_q5
-                    - 0.00005054 * s_q2_p_q3_m_q4_p_2q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.000029232 * c_q2_p_q3_p_q4_m_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_m_q5 + 0.00032108 * s_q2_p_q3_p_q4
-                    - 0.000029232 * c_q2_p_q3_p_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd2
-                * (-0.000621792 * c_q2_m_q4_m_q5 - 0.000621792 * c_q2_m_q4_p_q5
-                    + 0.000621792 * c_q2_p_q4_m_q5 + 0.000621792 * c_q2_p_q4_p_q5
-                    - 0.00005054 * s_q2_p_q3_m_q4_m_2q5
-                    + 0.000029232 * c_q2_p_q3_m_q4_m_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_m_q5 - 0.00032108 * s_q2_p_q3_m_q4
-                    + 0.000029232 * c_q2_p_q3_m_q4_p_q5
-                    - 0.000623664 * s_q2_p_q3_m_q4_p_q5
-                    - 0.00005054 * s_q2_p_q3_m_q4_p_2q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.000029232 * c_q2_p_q3_p_q4_m_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_m_q5 + 0.00032108 * s_q2_p_q3_p_q4
-                    - 0.000029232 * c_q2_p_q3_p_q4_p_q5
-                    + 0.000623664 * s_q2_p_q3_p_q4_p_q5
-                    + 0.00005054 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd1
-                * (0.000623664 * s5 - 0.00002527 * s_2q5 + 0.000014616 * c_q4_m_q5
-                    - 0.000216144 * s_q4_m_q5 + 0.000014616 * c_q4_p_q5
-                    - 0.000216144 * s_q4_p_q5 - 0.000155448 * c_q3_m_q4_m_q5
-                    - 0.000155448 * c_q3_m_q4_p_q5 + 0.000310896 * c_q3_m_q5
-                    - 0.000310896 * c_q3_p_q5 - 0.000155448 * c_q3_p_q4_m_q5
-                    - 0.000155448 * c_q3_p_q4_p_q5 + 0.000310896 * c_2q2_p_q3_m_q5
-                    - 0.000310896 * c_2q2_p_q3_p_q5 - 0.000014616 * c_2q2_p_2q3_m_q5
-                    + 0.000311832 * s_2q2_p_2q3_m_q5 + 0.000014616 * c_2q2_p_2q3_p_q5
-                    - 0.000311832 * s_2q2_p_2q3_p_q5);
-        let h6 = qd4_qd5 * (-0.00004 * s5)
-            + qd3_qd5 * (0.00002 * s_q4_m_q5 + 0.00002 * s_q4_p_q5)
-            + qd3_qd4 * (-0.00002 * s_q4_m_q5 + 0.00002 * s_q4_p_q5)
-            + qd2_qd5 * (0.00002 * s_q4_m_q5 + 0.00002 * s_q4_p_q5)
-            + qd2_qd4 * (-0.00002 * s_q4_m_q5 + 0.00002 * s_q4_p_q5)
-            + qd1_qd5
-                * (-0.00001 * s_q2_p_q3_m_q4_m_q5 - 0.00001 * s_q2_p_q3_m_q4_p_q5
-                    + 0.00002 * s_q2_p_q3_m_q5 - 0.00002 * s_q2_p_q3_p_q5
-                    - 0.00001 * s_q2_p_q3_p_q4_m_q5 - 0.00001 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd4
-                * (-0.00001 * s_q2_p_q3_m_q4_m_q5 + 0.00001 * s_q2_p_q3_m_q4_p_q5
-                    + 0.00001 * s_q2_p_q3_p_q4_m_q5 - 0.00001 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd3
-                * (0.00001 * s_q2_p_q3_m_q4_m_q5 - 0.00001 * s_q2_p_q3_m_q4_p_q5
-                    - 0.00002 * s_q2_p_q3_m_q5 - 0.00002 * s_q2_p_q3_p_q5
-                    + 0.00001 * s_q2_p_q3_p_q4_m_q5 - 0.00001 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd2 * (-0.00002 * s_q2_p_q3_m_q5 - 0.00002 * s_q2_p_q3_p_q5);
-        let tau1 = h1 + m1_1 * qdd1 + m2_1 * qdd2 + m3_1 * qdd3 + m4_1 * qdd4
-            + m5_1 * qdd5 + m6_1 * qdd6;
-        let tau2 = h2 + m2_1 * qdd1 + m2_2 * qdd2 + m3_2 * qdd3 + m4_2 * qdd4
-            + m5_2 * qdd5 + m6_2 * qdd6;
-        let tau3 = h3 + m3_1 * qdd1 + m3_2 * qdd2 + m3_3 * qdd3 + m4_3 * qdd4
-            + m5_3 * qdd5 + m6_3 * qdd6;
-        let tau4 = h4 + m4_1 * qdd1 + m4_2 * qdd2 + m4_3 * qdd3 + m4_4 * qdd4
-            + m6_4 * qdd6;
-        let tau5 = h5 + m5_1 * qdd1 + m5_2 * qdd2 + m5_3 * qdd3 + m5_5 * qdd5;
-        let tau6 = h6 + m6_1 * qdd1 + m6_2 * qdd2 + m6_3 * qdd3 + m6_4 * qdd4
-            + m6_6 * qdd6;
-        [tau1, tau2, tau3, tau4, tau5, tau6]
+        let (s_6, c_6) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let (s_22, c_22) = libm::sincosf(q6);
+        let t39 = qd1 * qd1;
+        let t40 = qdd1 * 3.1534822;
+        let t42 = 0.2435 * qdd1;
+        let t43 = 0.2435 * t39;
+        let t44 = c_6 * t42;
+        let t45 = s_6 * 9.81;
+        let t46 = t44 + t45;
+        let t47 = s_6 * t42;
+        let t48 = c_6 * 9.81;
+        let t49 = t47 - t48;
+        let t50 = s_6 * qd1;
+        let t51 = c_6 * qd1;
+        let t52 = s_6 * qdd1;
+        let t53 = c_6 * qdd1;
+        let t54 = qd2 * t51;
+        let t55 = qd2 * t50;
+        let t56 = t52 + t54;
+        let t57 = t53 - t55;
+        let t62 = t51 * t51;
+        let t63 = qd2 * qd2;
+        let t64 = t62 + t63;
+        let t65 = t50 * t51;
+        let t67 = qdd2 + t65;
+        let t68 = t50 * t50;
+        let t70 = t55 - t57;
+        let t72 = t62 + t68;
+        let t73 = 3.79559 * t64;
+        let t74 = 3.79559 * t67;
+        let t76 = t56 * 1.6018612;
+        let t77 = qdd2 * 0.23391147;
+        let t78 = t76 + t77;
+        let t79 = t56 * 0.23391147;
+        let t80 = qdd2 * 1.748114;
+        let t81 = t79 - t80;
+        let t82 = t50 * 1.6018612;
+        let t83 = qd2 * 0.23391147;
+        let t84 = t82 + t83;
+        let t85 = t50 * 0.23391147;
+        let t86 = qd2 * 1.748114;
+        let t87 = t85 - t86;
+        let t88 = t51 * t87;
+        let t89 = qd2 * t84;
+        let t90 = t50 * t87;
+        let t91 = t89 - t90;
+        let t92 = t51 * t84;
+        let t94 = t39 * 0.92422616;
+        let t95 = t49 * 3.79559;
+        let t96 = t78 + t88;
+        let t97 = t81 - t92;
+        let t98 = t91 + t94;
+        let t99 = t95 - t97;
+        let t100 = 0.4318 * t64;
+        let t101 = 0.0934 * t53;
+        let t102 = t100 - t101;
+        let t103 = 0.4318 * t67;
+        let t104 = 0.0934 * t52;
+        let t105 = t103 - t104;
+        let t106 = 0.4318 * t70;
+        let t107 = 0.0934 * t72;
+        let t108 = t106 - t107;
+        let t109 = t46 + t102;
+        let t110 = t49 + t105;
+        let t111 = t43 + t108;
+        let t112 = c_11 * t109;
+        let t113 = s_11 * t110;
+        let t114 = t112 - t113;
+        let t115 = s_11 * t109;
+        let t116 = c_11 * t110;
+        let t117 = t115 + t116;
+        let t118 = c_11 * t50;
+        let t119 = s_11 * t51;
+        let t120 = t118 + t119;
+        let t121 = s_11 * t50;
+        let t122 = c_11 * t51;
+        let t123 = t121 - t122;
+        let t124 = c_11 * t56;
+        let t125 = s_11 * t57;
+        let t126 = t124 + t125;
+        let t127 = s_11 * t56;
+        let t128 = c_11 * t57;
+        let t129 = t127 - t128;
+        let t130 = qd3 * t123;
+        let t131 = qd3 * t120;
+        let t132 = t126 - t130;
+        let t133 = t129 + t131;
+        let t134 = qdd2 + qdd3;
+        let t135 = qd2 + qd3;
+        let t140 = t123 * t123;
+        let t141 = t135 * t135;
+        let t142 = t140 + t141;
+        let t143 = t120 * t123;
+        let t144 = t134 + t143;
+        let t145 = t120 * t135;
+        let t147 = t134 - t143;
+        let t148 = t120 * t120;
+        let t149 = t141 + t148;
+        let t150 = t123 * t135;
+        let t152 = t133 + t145;
+        let t153 = t132 - t150;
+        let t155 = 0.861795 * t144;
+        let t156 = 0.861795 * t149;
+        let t157 = 0.861795 * t153;
+        let t158 = t132 * 0.29957503;
+        let t159 = t134 * 0.004704;
+        let t160 = t133 * 0.004704;
+        let t161 = t134 * 0.31310526;
+        let t162 = t160 + t161;
+        let t163 = t120 * 0.29957503;
+        let t164 = t135 * 0.004704;
+        let t165 = t123 * 0.004704;
+        let t166 = t135 * 0.31310526;
+        let t167 = t165 + t166;
+        let t168 = t123 * t167;
+        let t169 = t135 * t164;
+        let t170 = t168 - t169;
+        let t171 = t135 * t163;
+        let t172 = t120 * t167;
+        let t173 = t171 - t172;
+        let t174 = t120 * t164;
+        let t175 = t123 * t163;
+        let t176 = t174 - t175;
+        let t177 = t111 * 0.861795;
+        let t178 = t114 * 0.861795;
+        let t179 = t158 - t170;
+        let t180 = t159 - t173;
+        let t181 = t162 - t176;
+        let t182 = t177 - t179;
+        let t183 = t178 - t181;
+        let t184 = 0.0203 * t142;
+        let t185 = 0.4331 * t144;
+        let t186 = t184 + t185;
+        let t187 = 0.0203 * t147;
+        let t188 = 0.4331 * t149;
+        let t189 = t187 - t188;
+        let t190 = 0.0203 * t152;
+        let t191 = 0.4331 * t153;
+        let t192 = t190 + t191;
+        let t193 = t114 - t186;
+        let t194 = t117 - t189;
+        let t195 = t111 - t192;
+        let t196 = c_16 * t193;
+        let t197 = s_16 * t195;
+        let t198 = t196 + t197;
+        let t199 = s_16 * t193;
+        let t200 = c_16 * t195;
+        let t201 = t199 - t200;
+        let t202 = c_16 * t120;
+        let t203 = s_16 * t135;
+        let t204 = t202 - t203;
+        let t205 = s_16 * t120;
+        let t206 = c_16 * t135;
+        let t207 = t205 + t206;
+        let t208 = c_16 * t132;
+        let t209 = s_16 * t134;
+        let t210 = t208 - t209;
+        let t211 = s_16 * t132;
+        let t212 = c_16 * t134;
+        let t213 = t211 + t212;
+        let t214 = qd4 * t207;
+        let t215 = qd4 * t204;
+        let t216 = t210 - t214;
+        let t217 = t213 + t215;
+        let t218 = qdd4 - t133;
+        let t219 = qd4 - t123;
+        let t237 = t216 * 0.0003;
+        let t238 = t218 * 0.0016;
+        let t239 = t204 * 0.0003;
+        let t240 = t219 * 0.0016;
+        let t241 = t207 * t240;
+        let t242 = t219 * t239;
+        let t243 = t204 * t240;
+        let t244 = t242 - t243;
+        let t245 = t207 * t239;
+        let t246 = t237 - t241;
+        let t247 = t238 + t245;
+        let t248 = c_19 * t198;
+        let t249 = s_19 * t194;
+        let t250 = t248 - t249;
+        let t254 = c_19 * t204;
+        let t255 = s_19 * t219;
+        let t256 = t254 + t255;
+        let t257 = s_19 * t204;
+        let t258 = c_19 * t219;
+        let t259 = t257 - t258;
+        let t260 = c_19 * t216;
+        let t261 = s_19 * t218;
+        let t262 = t260 + t261;
+        let t263 = s_19 * t216;
+        let t264 = c_19 * t218;
+        let t265 = t263 - t264;
+        let t266 = qd5 * t259;
+        let t267 = qd5 * t256;
+        let t268 = t262 - t266;
+        let t269 = t265 + t267;
+        let t270 = qdd5 + t217;
+        let t271 = qd5 + t207;
+        let t276 = t271 * t271;
+        let t278 = t256 * t259;
+        let t279 = t270 + t278;
+        let t283 = t256 * t256;
+        let t284 = t276 + t283;
+        let t285 = t259 * t271;
+        let t288 = t268 - t285;
+        let t290 = 0.00288 * t279;
+        let t291 = 0.00288 * t284;
+        let t292 = 0.00288 * t288;
+        let t293 = t268 * 0.00024216;
+        let t294 = t270 * 0.00064216;
+        let t295 = t256 * 0.00024216;
+        let t296 = t271 * 0.00064216;
+        let t297 = t259 * t296;
+        let t298 = t271 * t295;
+        let t299 = t256 * t296;
+        let t300 = t298 - t299;
+        let t301 = t259 * t295;
+        let t302 = t201 * 0.00288;
+        let t303 = t250 * 0.00288;
+        let t304 = t293 - t297;
+        let t305 = t294 + t301;
+        let t306 = t302 + t304;
+        let t307 = t303 - t305;
+        let t314 = c_22 * t256;
+        let t315 = s_22 * t271;
+        let t316 = t314 - t315;
+        let t317 = s_22 * t256;
+        let t318 = c_22 * t271;
+        let t319 = t317 + t318;
+        let t330 = qdd6 - t269;
+        let t331 = qd6 - t259;
+        let t348 = t330 * 0.00004;
+        let t349 = t331 * 0.00004;
+        let t350 = t319 * t349;
+        let t351 = t316 * t349;
+        let t352 = c_22 * t350;
+        let t353 = s_22 * t351;
+        let t354 = t352 - t353;
+        let t355 = s_22 * t350;
+        let t356 = c_22 * t351;
+        let t357 = t355 + t356;
+        let t358 = t306 - t354;
+        let t359 = t300 + t348;
+        let t360 = t307 - t357;
+        let t361 = c_19 * t290;
+        let t362 = s_19 * t291;
+        let t363 = t361 - t362;
+        let t364 = s_19 * t290;
+        let t365 = c_19 * t291;
+        let t366 = t364 + t365;
+        let t367 = c_19 * t358;
+        let t368 = s_19 * t359;
+        let t369 = t367 - t368;
+        let t370 = s_19 * t358;
+        let t371 = c_19 * t359;
+        let t372 = t370 + t371;
+        let t373 = t246 + t369;
+        let t374 = t244 + t360;
+        let t375 = t247 + t372;
+        let t376 = c_16 * t363;
+        let t377 = s_16 * t292;
+        let t378 = t376 - t377;
+        let t379 = s_16 * t363;
+        let t380 = c_16 * t292;
+        let t381 = t379 + t380;
+        let t382 = c_16 * t373;
+        let t383 = s_16 * t374;
+        let t384 = t382 - t383;
+        let t385 = s_16 * t373;
+        let t386 = c_16 * t374;
+        let t387 = t385 + t386;
+        let t388 = 0.4331 * t381;
+        let t389 = 0.0203 * t381;
+        let t390 = 0.0203 * t366;
+        let t391 = 0.4331 * t378;
+        let t392 = t390 - t391;
+        let t393 = t384 + t388;
+        let t394 = t375 - t389;
+        let t395 = t387 + t392;
+        let t396 = t155 + t378;
+        let t397 = t156 + t366;
+        let t398 = t157 + t381;
+        let t399 = t182 - t393;
+        let t400 = t180 - t394;
+        let t401 = t183 + t395;
+        let t402 = c_11 * t396;
+        let t403 = s_11 * t397;
+        let t404 = t402 - t403;
+        let t405 = s_11 * t396;
+        let t406 = c_11 * t397;
+        let t407 = t405 + t406;
+        let t408 = c_11 * t399;
+        let t409 = s_11 * t400;
+        let t410 = t408 - t409;
+        let t411 = s_11 * t399;
+        let t412 = c_11 * t400;
+        let t413 = t411 + t412;
+        let t414 = 0.0934 * t407;
+        let t415 = 0.0934 * t404;
+        let t416 = 0.4318 * t398;
+        let t417 = t415 + t416;
+        let t418 = 0.4318 * t407;
+        let t419 = t410 + t414;
+        let t420 = t413 - t417;
+        let t421 = t401 - t418;
+        let t422 = t73 - t404;
+        let t423 = t74 + t407;
+        let t425 = t96 + t419;
+        let t426 = t98 + t420;
+        let t427 = t99 - t421;
+        let t428 = c_6 * t422;
+        let t429 = s_6 * t423;
+        let t430 = t428 + t429;
+        let t437 = s_6 * t425;
+        let t438 = c_6 * t426;
+        let t439 = t437 + t438;
+        let t441 = 0.2435 * t430;
+        let t443 = t439 - t441;
+        let t444 = t40 - t443;
+        [t444, t427, -t401, t375, -t360, t348]
+    }
+    /// `(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f32; 6],
+        qd: &[f32; 6],
+    ) -> ([[f32; 6]; 6], [f32; 6]) {
+        let [_, q2, q3, q4, q5, q6] = *q;
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+        let (s_6, c_6) = libm::sincosf(q2);
+        let (s_11, c_11) = libm::sincosf(q3);
+        let (s_16, c_16) = libm::sincosf(q4);
+        let (s_19, c_19) = libm::sincosf(q5);
+        let (s_22, c_22) = libm::sincosf(q6);
+        let t40 = s_19 * 0.00288;
+        let t41 = c_19 * 0.00288;
+        let t42 = c_19 * 0.00024216;
+        let t43 = s_19 * 0.00004;
+        let t44 = c_19 * t42;
+        let t45 = s_19 * t43;
+        let t46 = t44 + t45;
+        let t47 = s_19 * t42;
+        let t48 = c_19 * t43;
+        let t49 = t47 - t48;
+        let t51 = t46 - 0.00028216;
+        let t52 = 0.0003 + t46;
+        let t53 = 0.0016 - t51;
+        let t54 = c_16 * t40;
+        let t55 = s_16 * t40;
+        let t56 = c_16 * t52;
+        let t57 = s_16 * 0.00064216;
+        let t58 = c_16 * t56;
+        let t59 = s_16 * t57;
+        let t60 = t58 + t59;
+        let t61 = s_16 * t56;
+        let t62 = c_16 * t57;
+        let t63 = t61 - t62;
+        let t64 = 0.00064216 + t52;
+        let t65 = t60 - t64;
+        let t66 = c_16 * t49;
+        let t67 = s_16 * t49;
+        let t71 = 0.0203 * t54;
+        let t76 = c_19 * 0.002494656;
+        let t77 = t60 + t76;
+        let t79 = 0.4331 * t54;
+        let t81 = c_19 * 0.000058464;
+        let t82 = t79 - t81;
+        let t83 = t66 + t82;
+        let t84 = 0.0203 * t55;
+        let t85 = t63 + t84;
+        let t88 = t54 * 0.0406;
+        let t89 = t53 - t88;
+        let t90 = 0.4331 * t55;
+        let t91 = t67 + t90;
+        let t92 = t76 - t88;
+        let t93 = t65 - t92;
+        let t94 = 0.29957503 + t77;
+        let t95 = 0.004704 + t91;
+        let t96 = 0.31310526 - t93;
+        let t97 = 0.861795 + t41;
+        let t98 = c_11 * t54;
+        let t99 = s_11 * t97;
+        let t100 = t98 + t99;
+        let t101 = s_11 * t54;
+        let t102 = c_11 * t97;
+        let t103 = t101 - t102;
+        let t104 = c_11 * t94;
+        let t105 = s_11 * t83;
+        let t106 = t104 - t105;
+        let t107 = c_11 * t83;
+        let t108 = s_11 * t89;
+        let t109 = t107 - t108;
+        let t110 = c_11 * t106;
+        let t111 = s_11 * t109;
+        let t112 = t110 - t111;
+        let t113 = s_11 * t106;
+        let t114 = c_11 * t109;
+        let t115 = t113 + t114;
+        let t116 = t89 + t94;
+        let t117 = t112 - t116;
+        let t118 = c_11 * t85;
+        let t119 = s_11 * t95;
+        let t120 = t118 - t119;
+        let t121 = s_11 * t85;
+        let t122 = c_11 * t95;
+        let t123 = t121 + t122;
+        let t128 = 0.4318 * t100;
+        let t129 = 0.0934 * t55;
+        let t130 = t128 - t129;
+        let t132 = t55 * 0.1868;
+        let t133 = t112 - t132;
+        let t134 = 0.4318 * t103;
+        let t135 = t115 - t134;
+        let t137 = 0.0934 * t100;
+        let t138 = 0.4318 * t55;
+        let t139 = t137 - t138;
+        let t140 = t120 + t139;
+        let t141 = t130 + t130;
+        let t142 = t117 - t141;
+        let t143 = 0.0934 * t103;
+        let t144 = t123 + t143;
+        let t146 = t100 * 0.8636;
+        let t147 = t96 + t146;
+        let t148 = 1.6018612 - t133;
+        let t149 = 0.23391147 + t140;
+        let t150 = 1.748114 + t147;
+        let t151 = 3.79559 + t100;
+        let t155 = s_6 * t151;
+        let t156 = c_6 * t103;
+        let t157 = t155 + t156;
+        let t158 = c_6 * t148;
+        let t159 = s_6 * t135;
+        let t160 = t158 + t159;
+        let t161 = c_6 * t135;
+        let t162 = s_6 * t142;
+        let t163 = t161 + t162;
+        let t164 = c_6 * t160;
+        let t165 = s_6 * t163;
+        let t166 = t164 + t165;
+        let t170 = t142 + t148;
+        let t171 = t166 - t170;
+        let t175 = s_6 * t149;
+        let t176 = c_6 * t144;
+        let t177 = t175 + t176;
+        let t181 = t55 * 0.487;
+        let t185 = 0.2435 * t157;
+        let t186 = t177 - t185;
+        let t187 = t171 + t181;
+        let t188 = 3.1534822 + t187;
+        let t189 = t120 + t137;
+        let t190 = t96 + t128;
+        let t191 = s_6 * t100;
+        let t192 = t156 + t191;
+        let t197 = s_6 * t189;
+        let t198 = t176 + t197;
+        let t200 = 0.2435 * t192;
+        let t202 = t198 - t200;
+        let t203 = t66 + t79;
+        let t204 = t53 - t71;
+        let t205 = c_11 * t55;
+        let t206 = s_11 * t55;
+        let t207 = c_11 * t203;
+        let t208 = s_11 * t204;
+        let t209 = t207 - t208;
+        let t210 = s_11 * t203;
+        let t211 = c_11 * t204;
+        let t212 = t210 + t211;
+        let t213 = 0.0934 * t206;
+        let t214 = 0.0934 * t205;
+        let t215 = 0.4318 * t54;
+        let t216 = t214 - t215;
+        let t217 = 0.4318 * t206;
+        let t218 = t209 + t213;
+        let t219 = t212 - t216;
+        let t220 = t91 + t217;
+        let t221 = c_6 * t205;
+        let t222 = s_6 * t206;
+        let t223 = t221 - t222;
+        let t230 = s_6 * t218;
+        let t231 = c_6 * t219;
+        let t232 = t230 + t231;
+        let t234 = 0.2435 * t223;
+        let t236 = t232 + t234;
+        let t237 = c_16 * t41;
+        let t238 = s_16 * t41;
+        let t239 = c_16 * 0.00064216;
+        let t240 = 0.4331 * t238;
+        let t241 = 0.0203 * t238;
+        let t242 = s_19 * 0.000058464;
+        let t243 = 0.4331 * t237;
+        let t244 = t242 - t243;
+        let t245 = t57 + t240;
+        let t246 = t239 - t244;
+        let t247 = c_11 * t237;
+        let t248 = s_11 * t40;
+        let t249 = t247 - t248;
+        let t250 = s_11 * t237;
+        let t251 = c_11 * t40;
+        let t252 = t250 + t251;
+        let t253 = c_11 * t245;
+        let t254 = s_11 * t241;
+        let t255 = t253 + t254;
+        let t256 = s_11 * t245;
+        let t257 = c_11 * t241;
+        let t258 = t256 - t257;
+        let t259 = 0.0934 * t252;
+        let t260 = 0.0934 * t249;
+        let t261 = 0.4318 * t238;
+        let t262 = t260 + t261;
+        let t263 = 0.4318 * t252;
+        let t264 = t255 - t259;
+        let t265 = t258 + t262;
+        let t266 = t246 + t263;
+        let t267 = c_6 * t249;
+        let t268 = s_6 * t252;
+        let t269 = t267 - t268;
+        let t276 = s_6 * t264;
+        let t277 = c_6 * t265;
+        let t278 = t276 + t277;
+        let t280 = 0.2435 * t269;
+        let t282 = t278 - t280;
+        let t283 = c_19 * 0.00004;
+        let t284 = c_16 * t43;
+        let t285 = s_16 * t43;
+        let t286 = c_11 * t284;
+        let t287 = s_11 * t283;
+        let t288 = t286 + t287;
+        let t289 = s_11 * t284;
+        let t290 = c_11 * t283;
+        let t291 = t289 - t290;
+        let t295 = s_6 * t288;
+        let t296 = c_6 * t291;
+        let t297 = t295 + t296;
+        let t305 = qd1 * qd1;
+        let t307 = 0.2435 * t305;
+        let t308 = s_6 * 9.81;
+        let t309 = c_6 * 9.81;
+        let t310 = s_6 * qd1;
+        let t311 = c_6 * qd1;
+        let t312 = qd2 * t311;
+        let t313 = qd2 * t310;
+        let t314 = t311 * t311;
+        let t315 = qd2 * qd2;
+        let t316 = t314 + t315;
+        let t317 = t310 * t311;
+        let t318 = t310 * t310;
+        let t323 = t314 + t318;
+        let t324 = 3.79559 * t316;
+        let t325 = 3.79559 * t317;
+        let t328 = 1.6018612 * t312;
+        let t329 = 0.23391147 * t312;
+        let t330 = 1.6018612 * t310;
+        let t331 = 0.23391147 * qd2;
+        let t332 = t330 + t331;
+        let t333 = 0.23391147 * t310;
+        let t334 = 1.748114 * qd2;
+        let t335 = t333 - t334;
+        let t336 = t311 * t335;
+        let t337 = qd2 * t332;
+        let t338 = t310 * t335;
+        let t339 = t337 - t338;
+        let t340 = t311 * t332;
+        let t342 = t305 * 0.92422616;
+        let t344 = c_6 * 37.234737;
+        let t345 = t328 + t336;
+        let t346 = t329 - t340;
+        let t347 = t339 + t342;
+        let t348 = t344 + t346;
+        let t349 = 0.4318 * t316;
+        let t350 = 0.4318 * t317;
+        let t351 = 0.8636 * t313;
+        let t352 = 0.0934 * t323;
+        let t353 = t351 - t352;
+        let t354 = t308 + t349;
+        let t355 = t309 - t350;
+        let t356 = t307 + t353;
+        let t357 = c_11 * t354;
+        let t358 = s_11 * t355;
+        let t359 = t357 + t358;
+        let t360 = s_11 * t354;
+        let t361 = c_11 * t355;
+        let t362 = t360 - t361;
+        let t363 = c_11 * t310;
+        let t364 = s_11 * t311;
+        let t365 = t363 + t364;
+        let t366 = s_11 * t310;
+        let t367 = c_11 * t311;
+        let t368 = t366 - t367;
+        let t369 = c_11 * t312;
+        let t370 = s_11 * t313;
+        let t371 = t369 - t370;
+        let t372 = s_11 * t312;
+        let t373 = c_11 * t313;
+        let t374 = t372 + t373;
+        let t375 = qd3 * t368;
+        let t376 = qd3 * t365;
+        let t377 = t371 - t375;
+        let t378 = t374 + t376;
+        let t379 = qd2 + qd3;
+        let t380 = t368 * t368;
+        let t381 = t379 * t379;
+        let t382 = t380 + t381;
+        let t383 = t365 * t368;
+        let t384 = t365 * t379;
+        let t386 = t365 * t365;
+        let t387 = t381 + t386;
+        let t388 = t368 * t379;
+        let t390 = t378 + t384;
+        let t391 = t377 - t388;
+        let t393 = 0.861795 * t383;
+        let t394 = 0.861795 * t387;
+        let t395 = 0.861795 * t391;
+        let t396 = 0.29957503 * t377;
+        let t397 = 0.004704 * t378;
+        let t398 = 0.29957503 * t365;
+        let t399 = 0.004704 * t379;
+        let t400 = 0.004704 * t368;
+        let t401 = 0.31310526 * t379;
+        let t402 = t400 + t401;
+        let t403 = t368 * t402;
+        let t404 = t379 * t399;
+        let t405 = t403 - t404;
+        let t406 = t379 * t398;
+        let t407 = t365 * t402;
+        let t408 = t406 - t407;
+        let t409 = t365 * t399;
+        let t410 = t368 * t398;
+        let t411 = t409 - t410;
+        let t412 = 0.861795 * t356;
+        let t413 = 0.861795 * t359;
+        let t414 = t396 - t405;
+        let t415 = t397 - t411;
+        let t416 = t412 - t414;
+        let t417 = t413 - t415;
+        let t418 = 0.0203 * t382;
+        let t419 = 0.4331 * t383;
+        let t420 = t418 + t419;
+        let t421 = 0.0203 * t383;
+        let t422 = 0.4331 * t387;
+        let t423 = t421 + t422;
+        let t424 = 0.0203 * t390;
+        let t425 = 0.4331 * t391;
+        let t426 = t424 + t425;
+        let t427 = t359 - t420;
+        let t428 = t362 + t423;
+        let t429 = t356 - t426;
+        let t430 = c_16 * t427;
+        let t431 = s_16 * t429;
+        let t432 = t430 + t431;
+        let t433 = s_16 * t427;
+        let t434 = c_16 * t429;
+        let t435 = t433 - t434;
+        let t436 = c_16 * t365;
+        let t437 = s_16 * t379;
+        let t438 = t436 - t437;
+        let t439 = s_16 * t365;
+        let t440 = c_16 * t379;
+        let t441 = t439 + t440;
+        let t442 = c_16 * t377;
+        let t443 = s_16 * t377;
+        let t444 = qd4 * t441;
+        let t445 = qd4 * t438;
+        let t446 = t442 - t444;
+        let t447 = t443 + t445;
+        let t448 = qd4 - t368;
+        let t464 = 0.0003 * t446;
+        let t465 = 0.0016 * t378;
+        let t466 = 0.0003 * t438;
+        let t467 = 0.0016 * t448;
+        let t468 = t441 * t467;
+        let t469 = t448 * t466;
+        let t470 = t438 * t467;
+        let t471 = t469 - t470;
+        let t472 = t441 * t466;
+        let t473 = t464 - t468;
+        let t474 = t465 - t472;
+        let t475 = c_19 * t432;
+        let t476 = s_19 * t428;
+        let t477 = t475 - t476;
+        let t481 = c_19 * t438;
+        let t482 = s_19 * t448;
+        let t483 = t481 + t482;
+        let t484 = s_19 * t438;
+        let t485 = c_19 * t448;
+        let t486 = t484 - t485;
+        let t487 = c_19 * t446;
+        let t488 = s_19 * t378;
+        let t489 = t487 - t488;
+        let t490 = s_19 * t446;
+        let t491 = c_19 * t378;
+        let t492 = t490 + t491;
+        let t493 = qd5 * t486;
+        let t494 = qd5 * t483;
+        let t495 = t489 - t493;
+        let t496 = t492 + t494;
+        let t497 = qd5 + t441;
+        let t499 = t497 * t497;
+        let t501 = t483 * t486;
+        let t502 = t447 + t501;
+        let t506 = t483 * t483;
+        let t507 = t499 + t506;
+        let t508 = t486 * t497;
+        let t511 = t495 - t508;
+        let t513 = 0.00288 * t502;
+        let t514 = 0.00288 * t507;
+        let t515 = 0.00288 * t511;
+        let t516 = 0.00024216 * t495;
+        let t517 = 0.00064216 * t447;
+        let t518 = 0.00024216 * t483;
+        let t519 = 0.00064216 * t497;
+        let t520 = t486 * t519;
+        let t521 = t497 * t518;
+        let t522 = t483 * t519;
+        let t523 = t521 - t522;
+        let t524 = t486 * t518;
+        let t525 = 0.00288 * t435;
+        let t526 = 0.00288 * t477;
+        let t527 = t516 - t520;
+        let t528 = t517 + t524;
+        let t529 = t525 + t527;
+        let t530 = t526 - t528;
+        let t537 = c_22 * t483;
+        let t538 = s_22 * t497;
+        let t539 = t537 - t538;
+        let t540 = s_22 * t483;
+        let t541 = c_22 * t497;
+        let t542 = t540 + t541;
+        let t553 = qd6 - t486;
+        let t569 = 0.00004 * t496;
+        let t570 = 0.00004 * t553;
+        let t571 = t542 * t570;
+        let t572 = t539 * t570;
+        let t573 = c_22 * t571;
+        let t574 = s_22 * t572;
+        let t575 = t573 - t574;
+        let t576 = s_22 * t571;
+        let t577 = c_22 * t572;
+        let t578 = t576 + t577;
+        let t579 = t529 - t575;
+        let t580 = t523 - t569;
+        let t581 = t530 - t578;
+        let t582 = c_19 * t513;
+        let t583 = s_19 * t514;
+        let t584 = t582 - t583;
+        let t585 = s_19 * t513;
+        let t586 = c_19 * t514;
+        let t587 = t585 + t586;
+        let t588 = c_19 * t579;
+        let t589 = s_19 * t580;
+        let t590 = t588 - t589;
+        let t591 = s_19 * t579;
+        let t592 = c_19 * t580;
+        let t593 = t591 + t592;
+        let t594 = t473 + t590;
+        let t595 = t471 + t581;
+        let t596 = t474 - t593;
+        let t597 = c_16 * t584;
+        let t598 = s_16 * t515;
+        let t599 = t597 - t598;
+        let t600 = s_16 * t584;
+        let t601 = c_16 * t515;
+        let t602 = t600 + t601;
+        let t603 = c_16 * t594;
+        let t604 = s_16 * t595;
+        let t605 = t603 - t604;
+        let t606 = s_16 * t594;
+        let t607 = c_16 * t595;
+        let t608 = t606 + t607;
+        let t609 = 0.4331 * t602;
+        let t610 = 0.0203 * t602;
+        let t611 = 0.0203 * t587;
+        let t612 = 0.4331 * t599;
+        let t613 = t611 - t612;
+        let t614 = t605 + t609;
+        let t615 = t596 + t610;
+        let t616 = t608 + t613;
+        let t617 = t393 + t599;
+        let t618 = t394 + t587;
+        let t619 = t395 + t602;
+        let t620 = t416 - t614;
+        let t621 = t408 - t615;
+        let t622 = t417 + t616;
+        let t623 = c_11 * t617;
+        let t624 = s_11 * t618;
+        let t625 = t623 - t624;
+        let t626 = s_11 * t617;
+        let t627 = c_11 * t618;
+        let t628 = t626 + t627;
+        let t629 = c_11 * t620;
+        let t630 = s_11 * t621;
+        let t631 = t629 + t630;
+        let t632 = s_11 * t620;
+        let t633 = c_11 * t621;
+        let t634 = t632 - t633;
+        let t635 = 0.0934 * t628;
+        let t636 = 0.0934 * t625;
+        let t637 = 0.4318 * t619;
+        let t638 = t636 + t637;
+        let t639 = 0.4318 * t628;
+        let t640 = t631 + t635;
+        let t641 = t634 - t638;
+        let t642 = t622 - t639;
+        let t643 = t324 - t625;
+        let t644 = t325 + t628;
+        let t646 = t345 + t640;
+        let t647 = t347 + t641;
+        let t648 = t348 + t642;
+        let t649 = c_6 * t643;
+        let t650 = s_6 * t644;
+        let t651 = t649 + t650;
+        let t658 = s_6 * t646;
+        let t659 = c_6 * t647;
+        let t660 = t658 + t659;
+        let t662 = 0.2435 * t651;
+        let t664 = t660 - t662;
+        (
+            [
+                [t188, -t186, -t202, t236, t282, -t297],
+                [-t186, t150, t190, -t220, t266, t285],
+                [-t202, t190, t96, -t91, t246, t285],
+                [t236, -t220, -t91, t53, 0.0, t283],
+                [t282, t266, t246, 0.0, 0.00064216, 0.0],
+                [-t297, t285, t285, t283, 0.0, 0.00004],
+            ],
+            [-t664, -t648, -t622, -t596, -t581, -t569],
+        )
     }
 }

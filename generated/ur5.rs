@@ -3,15 +3,21 @@
 // generator:  dynsimp-codegen 0.1.0
 // simplified: k_t = 0.03, k_p = 0.01, g = max, over box `workspace`
 // terms:      M 424 -> 76, H 625 -> 72 (full -> simplified, harmonic form)
-// ops:        mass_matrix 130 mul, 90 add, 5 sincos (harmonic form)
-//             h_vector    179 mul, 126 add, 5 sincos (recursive form)
-//             torque      201 mul, 149 add, 5 sincos (recursive form)
-// exact ops:  mass_matrix 132 mul, 97 add, 5 sincos (recursive, mod exact)
-//             h_vector    190 mul, 135 add, 5 sincos
-//             torque      205 mul, 152 add, 5 sincos
+// ops:        mass_matrix 98 mul, 78 add, 5 sincos (recursive form)
+//             h_vector    170 mul, 112 add, 5 sincos (recursive form)
+//             torque      188 mul, 136 add, 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 268 mul, 190 add, 5 sincos
+// exact ops:  mass_matrix 98 mul, 79 add, 5 sincos (recursive, mod exact)
+//             h_vector    181 mul, 120 add, 5 sincos
+//             torque      192 mul, 139 add, 5 sincos
+//             mass_matrix_and_h_vector 279 mul, 199 add, 5 sincos
 // full ops:   mass_matrix 394 mul, 277 add, 5 sincos
 //             h_vector    1144 mul, 964 add, 5 sincos
 //             torque      1388 mul, 1180 add, 5 sincos
+// f32 ops:    mass_matrix 98 mul, 78 add, 5 sincos (recursive form)
+//             h_vector    170 mul, 112 add, 5 sincos (recursive form)
+//             torque      188 mul, 136 add, 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 268 mul, 190 add, 5 sincos
 // negligible parameters: M: XY2, YZ2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XY6, XZ6, YZ6, MX6, MY6; H: XY2, YZ2, MY2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6
 
 /// Robot name, as in its description file.
@@ -174,46 +180,11 @@ pub const BOX_ACCELERATION: [[f64; 2]; 6] = [
 /// Guaranteed bound on `|M_ij − M_s,ij|` over the box (exact arithmetic; evaluating in
 /// f64 adds rounding of order 1e-16 relative).
 pub const MASS_MATRIX_ERROR_BOUND: [[f64; 6]; 6] = [
-    [
-        0.08553675384004504,
-        0.03375713828863002,
-        0.005018661438854957,
-        0.00027287180477500163,
-        0.0000000000000000022768245622195593,
-        0.0,
-    ],
-    [
-        0.03375713828863002,
-        0.07580200354003994,
-        0.060856940632539935,
-        0.0024929524588399045,
-        0.0000000000000000007589415207398531,
-        0.0,
-    ],
-    [
-        0.005018661438854957,
-        0.060856940632539935,
-        0.0024929524588399045,
-        0.0024929524588399045,
-        0.0000000000000000007589415207398531,
-        0.0,
-    ],
-    [
-        0.00027287180477500163,
-        0.0024929524588399045,
-        0.0024929524588399045,
-        0.0000000000000000015178830414797062,
-        0.0000000000000000007589415207398531,
-        0.0,
-    ],
-    [
-        0.0000000000000000022768245622195593,
-        0.0000000000000000007589415207398531,
-        0.0000000000000000007589415207398531,
-        0.0000000000000000007589415207398531,
-        0.0,
-        0.0,
-    ],
+    [0.014597859881649905, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
 ];
 /// Guaranteed bound on `|H_i − H_s,i|` over the box.
@@ -238,95 +209,194 @@ pub const TORQUE_ERROR_BOUND: [f64; 6] = [
 #[inline]
 pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
-    let (s6, c6) = libm::sincos(q6);
-    let c_2q6 = c6 * c6 - s6 * s6;
-    let (s5, c5) = libm::sincos(q5);
-    let c_2q5 = c5 * c5 - s5 * s5;
-    let (s4, c4) = libm::sincos(q4);
-    let c_q4_m_q5 = c5 * c4 + s5 * s4;
-    let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-    let c_q4_p_q5 = c5 * c4 - s5 * s4;
-    let s_q4_p_q5 = s5 * c4 + c5 * s4;
-    let (s3, c3) = libm::sincos(q3);
-    let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-    let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-    let c_q3_p_q4 = c4 * c3 - s4 * s3;
-    let s_q3_p_q4 = s4 * c3 + c4 * s3;
-    let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-    let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-    let (s2, c2) = libm::sincos(q2);
-    let c_q2_m_q5 = c5 * c2 + s5 * s2;
-    let s_q2_m_q5 = -s5 * c2 + c5 * s2;
-    let c_q2_p_q5 = c5 * c2 - s5 * s2;
-    let s_q2_p_q5 = s5 * c2 + c5 * s2;
-    let s_q2_p_q3_m_q5 = s_q2_m_q5 * c3 + c_q2_m_q5 * s3;
-    let c_q2_p_q3 = c3 * c2 - s3 * s2;
-    let s_q2_p_q3 = s3 * c2 + c3 * s2;
-    let s_q2_p_q3_p_q5 = s_q2_p_q5 * c3 + c_q2_p_q5 * s3;
-    let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-    let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-    let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_p_q4_m_q5 * c5 + s_q2_p_q3_p_q4_m_q5 * s5;
-    let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-    let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-    let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-    let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-    let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_q4_p_q5 * c5 - s_q2_p_q3_p_q4_p_q5 * s5;
-    let c_2q2 = c2 * c2 - s2 * s2;
-    let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-    let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-    let c_2q2_p_q3_p_q4 = c_q2_p_q3_p_q4 * c2 - s_q2_p_q3_p_q4 * s2;
-    let s_2q2_p_q3_p_q4 = s_q2_p_q3_p_q4 * c2 + c_q2_p_q3_p_q4 * s2;
-    let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-    let s_2q2_p_2q3_p_q4 = s_2q2_p_q3_p_q4 * c3 + c_2q2_p_q3_p_q4 * s3;
-    let m1_1 = 1.1438661411999755 - 0.05918556107624999 * s4 + 0.671979410625 * c3
-        - 0.064127121625 * s_q3_p_q4 + 0.6914999520835016 * c_2q2
-        + 0.671979410625 * c_2q2_p_q3 - 0.06412712162499998 * s_2q2_p_q3_p_q4
-        + 0.28263854191092436 * c_2q2_p_2q3 - 0.05918556107624999 * s_2q2_p_2q3_p_q4;
-    let m2_1 = 0.3486808481250001 * s2 + 0.12616948429125024 * s_q2_p_q3
-        + 0.016433500478750057 * c_q2_p_q3_p_q4;
-    let m2_2 = 1.9662281379888498 - 0.11837112215249998 * s4 + 1.34395882125 * c3
-        - 0.12825424324999998 * s_q3_p_q4;
-    let m3_1 = 0.0068967069711375 * s_q2_p_q3_m_q5 + 0.12616948429125024 * s_q2_p_q3
-        + 0.0068967069711375 * s_q2_p_q3_p_q5 + 0.016433500478750057 * c_q2_p_q3_p_q4;
-    let m3_2 = 0.5681208338218499 - 0.11837112215249998 * s4 + 0.671979410625 * c3
-        - 0.06412712162499999 * s_q3_p_q4;
-    let m3_3 = 0.5839529312034999 - 0.013793413942275 * s_q4_m_q5
-        - 0.11837112215249998 * s4 + 0.013793413942275 * s_q4_p_q5;
-    let m4_1 = 0.0005902088178349755 * c_q2_p_q3_p_q4_m_2q5
-        + 0.00356537199841 * c_q2_p_q3_p_q4_m_q5 + 0.016433500478750057 * c_q2_p_q3_p_q4
-        - 0.0005902088178349755 * c_q2_p_q3_p_q4_p_2q5;
-    let m4_2 = 0.015832097381649993 - 0.0068967069711375 * s_q4_m_q5
-        - 0.05918556107624999 * s4 + 0.0068967069711375 * s_q4_p_q5
-        - 0.00747253145375 * s_q3_p_q4_m_q5 - 0.06412712162499999 * s_q3_p_q4
-        + 0.00747253145375 * s_q3_p_q4_p_q5;
-    let m4_3 = 0.015832097381649993 - 0.0068967069711375 * s_q4_m_q5
-        - 0.05918556107624999 * s4 + 0.0068967069711375 * s_q4_p_q5;
-    let m4_4 = 0.017144632204819946 - 0.001180417635669951 * c_2q5;
-    let m5_1 = 0.00747253145375 * s_q2_m_q5 - 0.00747253145375 * s_q2_p_q5
-        + 0.0068967069711375 * s_q2_p_q3_m_q5 - 0.0068967069711375 * s_q2_p_q3_p_q5
-        - 0.00027287180477499995 * c_q2_p_q3_p_q4_m_q5
-        - 0.0037271899588398995 * c_q2_p_q3_p_q4
-        - 0.00356537199841 * c_q2_p_q3_p_q4_p_q5;
-    let m5_2 = -0.003292500193635 * c5 + 0.0068967069711375 * s_q4_m_q5
-        + 0.0068967069711375 * s_q4_p_q5 + 0.00747253145375 * s_q3_p_q4_m_q5
-        + 0.00747253145375 * s_q3_p_q4_p_q5;
-    let m5_3 = -0.003292500193635 * c5 + 0.0068967069711375 * s_q4_m_q5
-        + 0.0068967069711375 * s_q4_p_q5;
-    let m5_4 = -0.003292500193635 * c5;
-    let m5_5 = 0.0037271899588399004 - 0.0000000000000000007589415207398531 * c_2q6;
-    let m6_1 = -0.00006605859375 * c_q2_p_q3_p_q4_m_q5
-        + 0.00006605859375 * c_q2_p_q3_p_q4_p_q5;
-    let m6_2 = 0.0001321171875 * c5;
-    let m6_3 = 0.0001321171875 * c5;
-    let m6_4 = 0.0001321171875 * c5;
-    let m6_6 = 0.0001321171875;
+    let (s_6, c_6) = libm::sincos(q2);
+    let (s_10, c_10) = libm::sincos(q3);
+    let (s_14, c_14) = libm::sincos(q4);
+    let (s_18, c_18) = libm::sincos(q5);
+    let (s_22, c_22) = libm::sincos(q6);
+    let t45 = c_22 * 0.0000000000000000015178830414797062;
+    let t46 = c_22 * t45;
+    let t47 = s_22 * t45;
+    let t48 = 0.0000000000000000015178830414797062 - t46;
+    let t50 = 0.002492952458839902 + t46;
+    let t51 = 0.0037271899588398995 + t48;
+    let t52 = s_18 * 0.0351648539;
+    let t53 = c_18 * 0.0351648539;
+    let t54 = c_18 * t50;
+    let t55 = s_18 * 0.0001321171875;
+    let t56 = c_18 * t54;
+    let t57 = s_18 * t55;
+    let t58 = t56 + t57;
+    let t59 = s_18 * t54;
+    let t60 = c_18 * t55;
+    let t61 = t59 - t60;
+    let t62 = 0.0001321171875 + t50;
+    let t63 = t58 - t62;
+    let t64 = c_18 * t47;
+    let t65 = s_18 * 0.003292500193635;
+    let t66 = t64 - t65;
+    let t67 = s_18 * t47;
+    let t68 = c_18 * 0.003292500193635;
+    let t69 = t67 + t68;
+    let t72 = c_18 * 0.003838243803185;
+    let t74 = c_18 * 0.00767648760637;
+    let t75 = t58 + t74;
+    let t76 = s_18 * 0.003838243803185;
+    let t77 = t61 + t76;
+    let t78 = t51 + t74;
+    let t79 = 0.016433500478750057 + t69;
+    let t80 = 0.015832097381649993 - t63;
+    let t81 = c_14 * t52;
+    let t82 = s_14 * 0.15088734499999998;
+    let t83 = t81 - t82;
+    let t84 = s_14 * t52;
+    let t85 = c_14 * 0.15088734499999998;
+    let t86 = t84 + t85;
+    let t87 = c_14 * t75;
+    let t88 = s_14 * t66;
+    let t89 = t87 - t88;
+    let t90 = c_14 * t66;
+    let t91 = s_14 * t78;
+    let t92 = t90 - t91;
+    let t93 = c_14 * t89;
+    let t94 = s_14 * t92;
+    let t95 = t93 - t94;
+    let t96 = s_14 * t89;
+    let t97 = c_14 * t92;
+    let t98 = t96 + t97;
+    let t99 = t75 + t78;
+    let t100 = t95 - t99;
+    let t101 = c_14 * t77;
+    let t102 = s_14 * t79;
+    let t103 = t101 - t102;
+    let t104 = s_14 * t77;
+    let t105 = c_14 * t79;
+    let t106 = t104 + t105;
+    let t108 = 0.39225 * t83;
+    let t109 = 0.39225 * t86;
+    let t110 = t98 - t109;
+    let t112 = c_18 * 0.013793413942275;
+    let t113 = t103 + t112;
+    let t115 = t83 * 0.7845;
+    let t116 = t100 - t115;
+    let t117 = t80 + t115;
+    let t118 = 0.5652770838218487 - t95;
+    let t119 = 0.12616948429125024 + t113;
+    let t120 = 0.5681208338218499 + t117;
+    let t121 = 1.5811280250000002 + t83;
+    let t122 = c_10 * t121;
+    let t123 = s_10 * t86;
+    let t124 = t122 - t123;
+    let t125 = s_10 * t121;
+    let t126 = c_10 * t86;
+    let t127 = t125 + t126;
+    let t128 = c_10 * t118;
+    let t129 = s_10 * t110;
+    let t130 = t128 + t129;
+    let t131 = c_10 * t110;
+    let t132 = s_10 * t116;
+    let t133 = t131 + t132;
+    let t134 = c_10 * t130;
+    let t135 = s_10 * t133;
+    let t136 = t134 + t135;
+    let t137 = s_10 * t130;
+    let t138 = c_10 * t133;
+    let t139 = t137 - t138;
+    let t140 = t116 + t118;
+    let t141 = t136 - t140;
+    let t142 = c_10 * t119;
+    let t143 = s_10 * t106;
+    let t144 = t142 - t143;
+    let t145 = s_10 * t119;
+    let t146 = c_10 * t106;
+    let t147 = t145 + t146;
+    let t149 = 0.425 * t124;
+    let t150 = 0.425 * t127;
+    let t151 = t139 + t150;
+    let t153 = c_18 * 0.0149450629075;
+    let t154 = t144 + t153;
+    let t156 = t124 * 0.85;
+    let t157 = t141 + t156;
+    let t158 = t120 + t156;
+    let t159 = 1.3829999041670031 + t136;
+    let t160 = 0.3486808481250001 + t154;
+    let t161 = 1.398107304167 + t158;
+    let t169 = c_6 * t159;
+    let t170 = s_6 * t151;
+    let t171 = t169 - t170;
+    let t172 = c_6 * t151;
+    let t173 = s_6 * t157;
+    let t174 = t172 + t173;
+    let t175 = c_6 * t171;
+    let t176 = s_6 * t174;
+    let t177 = t175 - t176;
+    let t181 = t157 - t159;
+    let t182 = t177 + t181;
+    let t186 = s_6 * t160;
+    let t187 = c_6 * t147;
+    let t188 = t186 + t187;
+    let t200 = 2.1180046351944015 + t182;
+    let t202 = t120 + t149;
+    let t209 = s_6 * t144;
+    let t210 = t187 + t209;
+    let t213 = t80 + t108;
+    let t216 = c_10 * t83;
+    let t217 = t123 - t216;
+    let t218 = c_10 * t103;
+    let t219 = t143 - t218;
+    let t220 = s_10 * t103;
+    let t221 = t146 + t220;
+    let t222 = 0.425 * t217;
+    let t223 = t213 - t222;
+    let t233 = s_6 * t219;
+    let t234 = c_6 * t221;
+    let t235 = t233 - t234;
+    let t238 = t51 + t72;
+    let t239 = c_14 * t53;
+    let t240 = s_14 * t53;
+    let t241 = s_14 * t238;
+    let t242 = t90 - t241;
+    let t243 = c_14 * t238;
+    let t244 = t88 + t243;
+    let t245 = s_18 * 0.013793413942275;
+    let t246 = 0.39225 * t240;
+    let t247 = t244 + t245;
+    let t248 = t69 - t246;
+    let t252 = s_10 * t239;
+    let t253 = c_10 * t240;
+    let t254 = t252 + t253;
+    let t255 = c_10 * t242;
+    let t256 = s_10 * t247;
+    let t257 = t255 - t256;
+    let t258 = s_10 * t242;
+    let t259 = c_10 * t247;
+    let t260 = t258 + t259;
+    let t261 = s_18 * 0.0149450629075;
+    let t262 = 0.425 * t254;
+    let t263 = t260 + t261;
+    let t264 = t248 - t262;
+    let t274 = s_6 * t257;
+    let t275 = c_6 * t263;
+    let t276 = t274 + t275;
+    let t281 = c_18 * 0.0001321171875;
+    let t282 = c_14 * t55;
+    let t283 = s_14 * t55;
+    let t284 = c_10 * t282;
+    let t285 = s_10 * t283;
+    let t286 = t284 - t285;
+    let t287 = s_10 * t282;
+    let t288 = c_10 * t283;
+    let t289 = t287 + t288;
+    let t293 = s_6 * t286;
+    let t294 = c_6 * t289;
+    let t295 = t293 + t294;
     [
-        [m1_1, m2_1, m3_1, m4_1, m5_1, m6_1],
-        [m2_1, m2_2, m3_2, m4_2, m5_2, m6_2],
-        [m3_1, m3_2, m3_3, m4_3, m5_3, m6_3],
-        [m4_1, m4_2, m4_3, m4_4, m5_4, m6_4],
-        [m5_1, m5_2, m5_3, m5_4, m5_5, 0.0],
-        [m6_1, m6_2, m6_3, m6_4, 0.0, m6_6],
+        [t200, t188, t210, -t235, -t276, -t295],
+        [t188, t161, t202, t223, -t264, t281],
+        [t210, t202, t120, t213, -t248, t281],
+        [-t235, t223, t213, t80, -t69, t281],
+        [-t276, -t264, -t248, -t69, t51, 0.0],
+        [-t295, t281, t281, t281, 0.0, 0.0001321171875],
     ]
 }
 /// The simplified centrifugal, Coriolis and gravity torques `H_s(q, q̇)`. Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`.
@@ -334,317 +404,294 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
 pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let (s_8, c_8) = libm::sincos(q2);
-    let (s_13, c_13) = libm::sincos(q3);
-    let (s_18, c_18) = libm::sincos(q4);
-    let (s_23, c_23) = libm::sincos(q5);
-    let (s_28, c_28) = libm::sincos(q6);
-    let t43 = s_8 * 9.81;
-    let t44 = c_8 * 9.81;
-    let t45 = s_8 * qd1;
-    let t46 = c_8 * qd1;
-    let t47 = qd2 * t46;
-    let t49 = qd2 * t45;
-    let t68 = t47 * -1.3829999041670031;
-    let t69 = t47 * 0.3486808481250001;
-    let t70 = t45 * -1.3829999041670031;
-    let t71 = qd2 * 0.3486808481250001;
-    let t72 = t70 + t71;
-    let t73 = t45 * 0.3486808481250001;
-    let t74 = qd2 * 1.398107304167;
-    let t75 = t73 + t74;
-    let t76 = t46 * t75;
-    let t77 = qd2 * t72;
-    let t78 = t45 * t75;
-    let t79 = t77 - t78;
-    let t80 = t46 * t72;
-    let t82 = t44 * -3.8663950000000007;
-    let t83 = t68 + t76;
-    let t84 = t69 - t80;
-    let t85 = t82 + t84;
-    let t86 = -0.425 * qd2;
-    let t87 = -0.425 * t46;
-    let t89 = t46 * t87;
-    let t90 = -t89;
-    let t91 = qd2 * t86;
-    let t92 = t90 - t91;
-    let t93 = t45 * t87;
-    let t95 = t45 * t86;
-    let t96 = -0.425 * t49;
-    let t98 = t43 + t92;
-    let t99 = t44 + t93;
-    let t100 = t95 + t96;
-    let t101 = c_13 * t98;
-    let t102 = s_13 * t99;
-    let t103 = t101 + t102;
-    let t104 = s_13 * t98;
-    let t106 = c_13 * t99;
-    let t107 = t106 - t104;
-    let t108 = c_13 * t45;
-    let t109 = s_13 * t46;
-    let t110 = t108 + t109;
-    let t111 = s_13 * t45;
-    let t113 = c_13 * t46;
-    let t114 = t113 - t111;
-    let t115 = c_13 * t47;
-    let t116 = s_13 * t49;
-    let t118 = t115 - t116;
-    let t119 = s_13 * t47;
-    let t120 = -t119;
-    let t121 = c_13 * t49;
-    let t123 = t120 - t121;
-    let t124 = qd3 * t114;
-    let t126 = qd3 * t110;
-    let t128 = t118 + t124;
-    let t129 = t123 - t126;
-    let t130 = qd2 + qd3;
-    let t135 = t129 * -1.5811280250000002;
-    let t137 = t130 * -1.5811280250000002;
-    let t138 = t114 * -1.5811280250000002;
-    let t140 = t114 * t138;
-    let t141 = -t140;
-    let t142 = t130 * t137;
-    let t143 = t141 - t142;
-    let t144 = t110 * t138;
-    let t146 = t110 * t137;
-    let t147 = t146 - t135;
-    let t148 = t128 * -0.5652770838218487;
-    let t149 = t128 * 0.12616948429125024;
-    let t150 = t110 * -0.5652770838218487;
-    let t151 = t130 * 0.12616948429125024;
-    let t152 = t150 + t151;
-    let t153 = t110 * 0.12616948429125024;
-    let t154 = t130 * 0.5681208338218499;
-    let t155 = t153 + t154;
-    let t156 = t114 * t155;
-    let t157 = t130 * t152;
-    let t158 = t110 * t155;
-    let t159 = t157 - t158;
-    let t160 = t114 * t152;
-    let t162 = t100 * -1.5811280250000002;
-    let t164 = t107 * -1.5811280250000002;
-    let t165 = t148 + t156;
-    let t166 = t149 - t160;
-    let t167 = t159 - t162;
-    let t168 = t164 + t166;
-    let t169 = -0.39225 * t130;
-    let t170 = -0.39225 * t114;
-    let t172 = t114 * t170;
-    let t173 = -t172;
-    let t174 = t130 * t169;
-    let t175 = t173 - t174;
-    let t176 = t110 * t170;
-    let t178 = t110 * t169;
-    let t179 = -0.39225 * t129;
-    let t181 = t100 - t179;
-    let t182 = t103 + t175;
-    let t183 = t107 + t176;
-    let t184 = t178 + t181;
-    let t185 = c_18 * t182;
-    let t186 = s_18 * t183;
-    let t187 = t185 + t186;
-    let t188 = s_18 * t182;
-    let t190 = c_18 * t183;
-    let t191 = t190 - t188;
-    let t192 = c_18 * t110;
-    let t193 = s_18 * t114;
-    let t194 = t192 + t193;
-    let t195 = s_18 * t110;
-    let t197 = c_18 * t114;
-    let t198 = t197 - t195;
-    let t199 = c_18 * t128;
-    let t200 = s_18 * t129;
-    let t201 = t199 + t200;
-    let t202 = s_18 * t128;
-    let t204 = c_18 * t129;
-    let t205 = t204 - t202;
-    let t206 = qd4 * t198;
-    let t208 = qd4 * t194;
-    let t210 = t201 + t206;
-    let t211 = t205 - t208;
-    let t212 = qd4 + t130;
-    let t216 = t210 * -0.15088734499999998;
-    let t217 = t212 * -0.15088734499999998;
-    let t219 = t194 * -0.15088734499999998;
-    let t220 = t198 * t219;
-    let t221 = t212 * t217;
-    let t222 = -t221;
-    let t223 = t194 * t219;
-    let t224 = t222 - t223;
-    let t225 = t198 * t217;
-    let t227 = t216 + t225;
-    let t228 = t211 * 0.016433500478750057;
-    let t229 = t212 * 0.016433500478750057;
-    let t230 = t198 * 0.016433500478750057;
-    let t231 = t212 * 0.015832097381649993;
-    let t232 = t230 + t231;
-    let t233 = t198 * t232;
-    let t234 = t212 * t229;
-    let t235 = t233 - t234;
-    let t236 = t194 * t232;
-    let t238 = t194 * t229;
-    let t239 = t184 * -0.15088734499999998;
-    let t240 = t187 * -0.15088734499999998;
-    let t242 = t228 + t238;
-    let t243 = t235 + t239;
-    let t244 = t242 - t240;
-    let t245 = 0.10915 * t198;
-    let t246 = 0.10915 * t194;
-    let t248 = t212 * t246;
-    let t250 = t212 * t245;
-    let t251 = t194 * t246;
-    let t252 = -t251;
-    let t253 = t198 * t245;
-    let t254 = t252 - t253;
-    let t255 = 0.10915 * t211;
-    let t256 = 0.10915 * t210;
-    let t258 = t187 + t255;
-    let t259 = t191 - t256;
-    let t260 = t248 + t258;
-    let t261 = t250 + t259;
-    let t262 = t184 + t254;
-    let t263 = c_23 * t260;
-    let t264 = s_23 * t262;
-    let t265 = t263 + t264;
-    let t271 = c_23 * t194;
-    let t272 = s_23 * t212;
-    let t273 = t271 + t272;
-    let t274 = s_23 * t194;
-    let t276 = c_23 * t212;
-    let t277 = t276 - t274;
-    let t278 = t195 - t197;
-    let t279 = c_23 * t210;
-    let t280 = s_23 * t210;
-    let t281 = -t280;
-    let t282 = t208 - t205;
-    let t283 = qd5 * t277;
-    let t285 = qd5 * t273;
-    let t287 = t279 + t283;
-    let t288 = t281 - t285;
-    let t289 = qd5 + t278;
-    let t294 = t282 * 0.0351648539;
-    let t296 = t287 * 0.0351648539;
-    let t297 = t289 * 0.0351648539;
-    let t299 = t273 * 0.0351648539;
-    let t300 = t277 * t299;
-    let t301 = t289 * t297;
-    let t302 = -t301;
-    let t303 = t273 * t299;
-    let t304 = t302 - t303;
-    let t305 = t277 * t297;
-    let t307 = t300 - t294;
-    let t308 = t296 + t305;
-    let t309 = t287 * 0.002492952458839902;
-    let t310 = t282 * -0.003292500193635;
-    let t311 = t288 * -0.003292500193635;
-    let t312 = t282 * 0.0037271899588398995;
-    let t313 = t311 + t312;
-    let t314 = t273 * 0.002492952458839902;
-    let t315 = t289 * -0.003292500193635;
-    let t316 = t277 * -0.003292500193635;
-    let t317 = t289 * 0.0037271899588398995;
-    let t318 = t316 + t317;
-    let t319 = t277 * t318;
-    let t320 = t289 * t315;
-    let t321 = t319 - t320;
-    let t322 = t289 * t314;
-    let t323 = t273 * t318;
-    let t324 = t322 - t323;
-    let t325 = t273 * t315;
-    let t326 = t277 * t314;
-    let t327 = t325 - t326;
-    let t328 = t261 * 0.0351648539;
-    let t330 = t265 * 0.0351648539;
-    let t332 = t309 + t321;
-    let t333 = t310 + t324;
-    let t334 = t313 + t327;
-    let t335 = t332 - t328;
-    let t336 = t334 - t330;
-    let t364 = c_28 * t273;
-    let t365 = s_28 * t289;
-    let t367 = t364 - t365;
-    let t368 = s_28 * t273;
-    let t369 = -t368;
-    let t370 = c_28 * t289;
-    let t372 = t369 - t370;
-    let t387 = qd6 + t277;
-    let t389 = t288 * 0.0001321171875;
-    let t390 = t387 * 0.0001321171875;
-    let t391 = t372 * t390;
-    let t392 = t367 * t390;
-    let t412 = c_28 * t391;
-    let t413 = s_28 * t392;
-    let t415 = t412 + t413;
-    let t416 = s_28 * t391;
-    let t418 = c_28 * t392;
-    let t420 = t418 - t416;
-    let t421 = t335 + t415;
-    let t422 = t333 + t389;
-    let t423 = t336 + t420;
-    let t424 = c_23 * t307;
-    let t425 = s_23 * t304;
-    let t427 = t424 - t425;
-    let t429 = s_23 * t307;
-    let t430 = c_23 * t304;
-    let t431 = t429 + t430;
-    let t432 = c_23 * t421;
-    let t433 = s_23 * t422;
-    let t435 = t432 - t433;
-    let t437 = s_23 * t421;
-    let t438 = c_23 * t422;
-    let t439 = t437 + t438;
-    let t440 = 0.10915 * t308;
-    let t442 = 0.10915 * t427;
-    let t443 = t435 + t440;
-    let t444 = t442 - t423;
-    let t445 = t220 + t427;
-    let t446 = t224 - t308;
-    let t447 = t227 + t431;
-    let t448 = t243 + t443;
-    let t449 = t444 - t236;
-    let t450 = t244 + t439;
-    let t451 = c_18 * t445;
-    let t452 = s_18 * t446;
-    let t454 = t451 - t452;
-    let t455 = s_18 * t445;
-    let t456 = c_18 * t446;
-    let t457 = t455 + t456;
-    let t458 = c_18 * t448;
-    let t459 = s_18 * t449;
-    let t461 = t458 - t459;
-    let t462 = s_18 * t448;
-    let t463 = c_18 * t449;
-    let t464 = t462 + t463;
-    let t465 = -0.39225 * t447;
-    let t467 = -0.39225 * t457;
-    let t468 = t464 - t465;
-    let t469 = t450 + t467;
-    let t470 = t143 + t454;
-    let t471 = t144 + t457;
-    let t472 = t147 + t447;
-    let t473 = t165 + t461;
-    let t474 = t167 + t468;
-    let t475 = t168 + t469;
-    let t480 = s_13 * t470;
-    let t481 = c_13 * t471;
-    let t482 = t480 + t481;
-    let t483 = c_13 * t473;
-    let t484 = s_13 * t474;
-    let t486 = t483 - t484;
-    let t487 = s_13 * t473;
-    let t488 = c_13 * t474;
-    let t489 = t487 + t488;
-    let t490 = -0.425 * t472;
-    let t492 = -0.425 * t482;
-    let t493 = t489 - t490;
-    let t494 = t475 + t492;
-    let t498 = t83 + t486;
-    let t499 = t79 + t493;
-    let t500 = t85 + t494;
-    let t514 = s_8 * t498;
-    let t515 = c_8 * t499;
-    let t516 = t514 + t515;
-    [t516, t500, t475, t450, t423, t389]
+    let (s_6, c_6) = libm::sincos(q2);
+    let (s_10, c_10) = libm::sincos(q3);
+    let (s_14, c_14) = libm::sincos(q4);
+    let (s_18, c_18) = libm::sincos(q5);
+    let (s_22, c_22) = libm::sincos(q6);
+    let t36 = s_6 * 9.81;
+    let t37 = c_6 * 9.81;
+    let t38 = s_6 * qd1;
+    let t39 = c_6 * qd1;
+    let t40 = qd2 * t39;
+    let t41 = qd2 * t38;
+    let t46 = t39 * t39;
+    let t47 = qd2 * qd2;
+    let t48 = t46 + t47;
+    let t49 = t38 * t39;
+    let t60 = t40 * 1.3829999041670031;
+    let t61 = t40 * 0.3486808481250001;
+    let t62 = t38 * 1.3829999041670031;
+    let t63 = qd2 * 0.3486808481250001;
+    let t64 = t62 - t63;
+    let t65 = t38 * 0.3486808481250001;
+    let t66 = qd2 * 1.398107304167;
+    let t67 = t65 + t66;
+    let t68 = t39 * t67;
+    let t69 = qd2 * t64;
+    let t70 = t38 * t67;
+    let t71 = t69 + t70;
+    let t72 = t39 * t64;
+    let t74 = c_6 * 37.92933495000001;
+    let t75 = t60 - t68;
+    let t76 = t61 + t72;
+    let t77 = t74 - t76;
+    let t78 = 0.425 * t48;
+    let t79 = 0.425 * t49;
+    let t81 = t41 * 0.85;
+    let t82 = t36 + t78;
+    let t83 = t37 - t79;
+    let t84 = c_10 * t82;
+    let t85 = s_10 * t83;
+    let t86 = t84 + t85;
+    let t87 = s_10 * t82;
+    let t88 = c_10 * t83;
+    let t89 = t87 - t88;
+    let t90 = c_10 * t38;
+    let t91 = s_10 * t39;
+    let t92 = t90 + t91;
+    let t93 = s_10 * t38;
+    let t94 = c_10 * t39;
+    let t95 = t93 - t94;
+    let t96 = c_10 * t40;
+    let t97 = s_10 * t41;
+    let t98 = t96 - t97;
+    let t99 = s_10 * t40;
+    let t100 = c_10 * t41;
+    let t101 = t99 + t100;
+    let t102 = qd3 * t95;
+    let t103 = qd3 * t92;
+    let t104 = t98 - t102;
+    let t105 = t101 + t103;
+    let t106 = qd2 + qd3;
+    let t111 = t95 * t95;
+    let t112 = t106 * t106;
+    let t113 = t111 + t112;
+    let t114 = t92 * t95;
+    let t115 = t92 * t106;
+    let t121 = t105 + t115;
+    let t124 = 1.5811280250000002 * t113;
+    let t125 = 1.5811280250000002 * t114;
+    let t126 = 1.5811280250000002 * t121;
+    let t127 = t104 * 0.5652770838218487;
+    let t128 = t104 * 0.12616948429125024;
+    let t129 = t92 * 0.5652770838218487;
+    let t130 = t106 * 0.12616948429125024;
+    let t131 = t129 - t130;
+    let t132 = t92 * 0.12616948429125024;
+    let t133 = t106 * 0.5681208338218499;
+    let t134 = t132 + t133;
+    let t135 = t95 * t134;
+    let t136 = t106 * t131;
+    let t137 = t92 * t134;
+    let t138 = t136 + t137;
+    let t139 = t95 * t131;
+    let t141 = t41 * 1.34395882125;
+    let t142 = t89 * 1.5811280250000002;
+    let t143 = t127 + t135;
+    let t144 = t128 - t139;
+    let t145 = t138 + t141;
+    let t146 = t142 + t144;
+    let t147 = 0.39225 * t113;
+    let t148 = 0.39225 * t114;
+    let t149 = 0.39225 * t121;
+    let t150 = t86 + t147;
+    let t151 = t89 - t148;
+    let t152 = t81 + t149;
+    let t153 = c_14 * t150;
+    let t154 = s_14 * t151;
+    let t155 = t153 - t154;
+    let t156 = s_14 * t150;
+    let t157 = c_14 * t151;
+    let t158 = t156 + t157;
+    let t159 = c_14 * t92;
+    let t160 = s_14 * t95;
+    let t161 = t159 - t160;
+    let t162 = s_14 * t92;
+    let t163 = c_14 * t95;
+    let t164 = t162 + t163;
+    let t165 = c_14 * t104;
+    let t166 = s_14 * t105;
+    let t167 = t165 - t166;
+    let t168 = s_14 * t104;
+    let t169 = c_14 * t105;
+    let t170 = t168 + t169;
+    let t171 = qd4 * t164;
+    let t172 = qd4 * t161;
+    let t173 = t167 - t171;
+    let t174 = t170 + t172;
+    let t175 = qd4 + t106;
+    let t179 = t164 * t164;
+    let t180 = t175 * t175;
+    let t182 = t161 * t164;
+    let t183 = t161 * t175;
+    let t184 = t174 - t183;
+    let t185 = t161 * t161;
+    let t186 = t180 + t185;
+    let t187 = t164 * t175;
+    let t188 = t173 + t187;
+    let t190 = t173 - t187;
+    let t191 = t179 + t185;
+    let t192 = 0.15088734499999998 * t182;
+    let t193 = 0.15088734499999998 * t186;
+    let t194 = 0.15088734499999998 * t190;
+    let t195 = t174 * 0.016433500478750057;
+    let t196 = t175 * 0.016433500478750057;
+    let t197 = t164 * 0.016433500478750057;
+    let t198 = t175 * 0.015832097381649993;
+    let t199 = t197 - t198;
+    let t200 = t164 * t199;
+    let t201 = t175 * t196;
+    let t202 = t200 - t201;
+    let t203 = t161 * t199;
+    let t204 = t161 * t196;
+    let t205 = t152 * 0.15088734499999998;
+    let t206 = t155 * 0.15088734499999998;
+    let t207 = t195 - t204;
+    let t208 = t202 + t205;
+    let t209 = t206 - t207;
+    let t210 = 0.10915 * t184;
+    let t211 = 0.10915 * t188;
+    let t212 = 0.10915 * t191;
+    let t213 = t155 - t210;
+    let t214 = t158 + t211;
+    let t215 = t152 + t212;
+    let t216 = c_18 * t213;
+    let t217 = s_18 * t215;
+    let t218 = t216 - t217;
+    let t222 = c_18 * t161;
+    let t223 = s_18 * t175;
+    let t224 = t222 + t223;
+    let t225 = s_18 * t161;
+    let t226 = c_18 * t175;
+    let t227 = t225 - t226;
+    let t228 = c_18 * t173;
+    let t229 = s_18 * t173;
+    let t230 = qd5 * t227;
+    let t231 = qd5 * t224;
+    let t232 = t228 - t230;
+    let t233 = t229 + t231;
+    let t234 = qd5 + t164;
+    let t240 = t234 * t234;
+    let t242 = t224 * t227;
+    let t243 = t174 + t242;
+    let t247 = t224 * t224;
+    let t248 = t240 + t247;
+    let t249 = t227 * t234;
+    let t252 = t232 - t249;
+    let t254 = 0.0351648539 * t243;
+    let t255 = 0.0351648539 * t248;
+    let t256 = 0.0351648539 * t252;
+    let t257 = t232 * 0.002492952458839902;
+    let t258 = t174 * 0.003292500193635;
+    let t259 = t233 * 0.003292500193635;
+    let t260 = t174 * 0.0037271899588398995;
+    let t261 = t259 + t260;
+    let t262 = t224 * 0.002492952458839902;
+    let t263 = t234 * 0.003292500193635;
+    let t264 = t227 * 0.003292500193635;
+    let t265 = t234 * 0.0037271899588398995;
+    let t266 = t264 + t265;
+    let t267 = t227 * t266;
+    let t268 = t234 * t263;
+    let t269 = t267 - t268;
+    let t270 = t234 * t262;
+    let t271 = t224 * t266;
+    let t272 = t270 - t271;
+    let t273 = t224 * t263;
+    let t274 = t227 * t262;
+    let t275 = t273 - t274;
+    let t276 = t214 * 0.0351648539;
+    let t277 = t218 * 0.0351648539;
+    let t278 = t257 - t269;
+    let t279 = t258 - t272;
+    let t280 = t261 - t275;
+    let t281 = t276 + t278;
+    let t282 = t277 - t280;
+    let t295 = c_22 * t224;
+    let t296 = s_22 * t234;
+    let t297 = t295 - t296;
+    let t298 = s_22 * t224;
+    let t299 = c_22 * t234;
+    let t300 = t298 + t299;
+    let t311 = qd6 - t227;
+    let t328 = t233 * 0.0001321171875;
+    let t329 = t311 * 0.0001321171875;
+    let t330 = t300 * t329;
+    let t331 = t297 * t329;
+    let t338 = c_22 * t330;
+    let t339 = s_22 * t331;
+    let t340 = t338 - t339;
+    let t341 = s_22 * t330;
+    let t342 = c_22 * t331;
+    let t343 = t341 + t342;
+    let t344 = t281 - t340;
+    let t345 = t279 + t328;
+    let t346 = t282 - t343;
+    let t347 = c_18 * t254;
+    let t348 = s_18 * t255;
+    let t349 = t347 - t348;
+    let t350 = s_18 * t254;
+    let t351 = c_18 * t255;
+    let t352 = t350 + t351;
+    let t353 = c_18 * t344;
+    let t354 = s_18 * t345;
+    let t355 = t353 + t354;
+    let t356 = s_18 * t344;
+    let t357 = c_18 * t345;
+    let t358 = t356 - t357;
+    let t360 = t252 * 0.003838243803185;
+    let t361 = 0.10915 * t349;
+    let t362 = t355 + t360;
+    let t363 = t346 - t361;
+    let t364 = t192 - t349;
+    let t365 = t193 - t256;
+    let t366 = t194 + t352;
+    let t367 = t208 + t362;
+    let t368 = t203 + t363;
+    let t369 = t209 + t358;
+    let t370 = c_14 * t364;
+    let t371 = s_14 * t365;
+    let t372 = t370 - t371;
+    let t373 = s_14 * t364;
+    let t374 = c_14 * t365;
+    let t375 = t373 + t374;
+    let t376 = c_14 * t367;
+    let t377 = s_14 * t368;
+    let t378 = t376 - t377;
+    let t379 = s_14 * t367;
+    let t380 = c_14 * t368;
+    let t381 = t379 + t380;
+    let t382 = 0.39225 * t366;
+    let t383 = 0.39225 * t375;
+    let t384 = t381 - t382;
+    let t385 = t369 - t383;
+    let t386 = t124 + t372;
+    let t387 = t125 + t375;
+    let t388 = t126 + t366;
+    let t389 = t143 - t378;
+    let t390 = t145 - t384;
+    let t391 = t146 + t385;
+    let t395 = s_10 * t386;
+    let t396 = c_10 * t387;
+    let t397 = t395 + t396;
+    let t398 = c_10 * t389;
+    let t399 = s_10 * t390;
+    let t400 = t398 - t399;
+    let t401 = s_10 * t389;
+    let t402 = c_10 * t390;
+    let t403 = t401 + t402;
+    let t404 = 0.425 * t388;
+    let t405 = 0.425 * t397;
+    let t406 = t403 + t404;
+    let t407 = t391 - t405;
+    let t411 = t75 + t400;
+    let t412 = t71 + t406;
+    let t413 = t77 - t407;
+    let t423 = s_6 * t411;
+    let t424 = c_6 * t412;
+    let t425 = t423 + t424;
+    [-t425, -t413, t391, t369, -t346, -t328]
 }
 /// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`.
 #[inline]
@@ -652,362 +699,819 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-    let (s_8, c_8) = libm::sincos(q2);
-    let (s_13, c_13) = libm::sincos(q3);
-    let (s_18, c_18) = libm::sincos(q4);
-    let (s_23, c_23) = libm::sincos(q5);
-    let (s_28, c_28) = libm::sincos(q6);
-    let t48 = qdd1 * 2.1180046351944015;
-    let t50 = s_8 * 9.81;
-    let t51 = c_8 * 9.81;
-    let t52 = s_8 * qd1;
-    let t53 = c_8 * qd1;
-    let t54 = s_8 * qdd1;
-    let t55 = c_8 * qdd1;
-    let t56 = qd2 * t53;
-    let t58 = qd2 * t52;
-    let t60 = t54 + t56;
-    let t61 = t55 - t58;
-    let t81 = t60 * -1.3829999041670031;
-    let t82 = qdd2 * 0.3486808481250001;
-    let t83 = t81 + t82;
-    let t84 = t60 * 0.3486808481250001;
-    let t85 = qdd2 * 1.398107304167;
+    let (s_6, c_6) = libm::sincos(q2);
+    let (s_10, c_10) = libm::sincos(q3);
+    let (s_14, c_14) = libm::sincos(q4);
+    let (s_18, c_18) = libm::sincos(q5);
+    let (s_22, c_22) = libm::sincos(q6);
+    let t41 = qdd1 * 2.1180046351944015;
+    let t43 = s_6 * 9.81;
+    let t44 = c_6 * 9.81;
+    let t45 = s_6 * qd1;
+    let t46 = c_6 * qd1;
+    let t47 = s_6 * qdd1;
+    let t48 = c_6 * qdd1;
+    let t49 = qd2 * t46;
+    let t50 = qd2 * t45;
+    let t51 = t47 + t49;
+    let t52 = t48 - t50;
+    let t57 = t46 * t46;
+    let t58 = qd2 * qd2;
+    let t59 = t57 + t58;
+    let t60 = t45 * t46;
+    let t62 = qdd2 + t60;
+    let t65 = t50 - t52;
+    let t71 = t51 * 1.3829999041670031;
+    let t72 = qdd2 * 0.3486808481250001;
+    let t73 = t71 - t72;
+    let t74 = t51 * 0.3486808481250001;
+    let t75 = qdd2 * 1.398107304167;
+    let t76 = t74 + t75;
+    let t77 = t45 * 1.3829999041670031;
+    let t78 = qd2 * 0.3486808481250001;
+    let t79 = t77 - t78;
+    let t80 = t45 * 0.3486808481250001;
+    let t81 = qd2 * 1.398107304167;
+    let t82 = t80 + t81;
+    let t83 = t46 * t82;
+    let t84 = qd2 * t79;
+    let t85 = t45 * t82;
     let t86 = t84 + t85;
-    let t87 = t52 * -1.3829999041670031;
-    let t88 = qd2 * 0.3486808481250001;
-    let t89 = t87 + t88;
-    let t90 = t52 * 0.3486808481250001;
-    let t91 = qd2 * 1.398107304167;
-    let t92 = t90 + t91;
-    let t93 = t53 * t92;
-    let t94 = qd2 * t89;
-    let t95 = t52 * t92;
-    let t96 = t94 - t95;
-    let t97 = t53 * t89;
-    let t99 = t51 * -3.8663950000000007;
-    let t100 = t83 + t93;
-    let t101 = t86 - t97;
-    let t102 = t99 + t101;
-    let t103 = -0.425 * qd2;
-    let t104 = -0.425 * t53;
-    let t106 = t53 * t104;
-    let t107 = -t106;
-    let t108 = qd2 * t103;
+    let t87 = t46 * t79;
+    let t89 = c_6 * 37.92933495000001;
+    let t90 = t73 - t83;
+    let t91 = t76 + t87;
+    let t92 = t89 - t91;
+    let t93 = 0.425 * t59;
+    let t94 = 0.425 * t62;
+    let t95 = 0.425 * t65;
+    let t96 = t43 + t93;
+    let t97 = t44 - t94;
+    let t98 = c_10 * t96;
+    let t99 = s_10 * t97;
+    let t100 = t98 + t99;
+    let t101 = s_10 * t96;
+    let t102 = c_10 * t97;
+    let t103 = t101 - t102;
+    let t104 = c_10 * t45;
+    let t105 = s_10 * t46;
+    let t106 = t104 + t105;
+    let t107 = s_10 * t45;
+    let t108 = c_10 * t46;
     let t109 = t107 - t108;
-    let t110 = t52 * t104;
-    let t112 = t52 * t103;
-    let t113 = -0.425 * qdd2;
-    let t114 = -0.425 * t61;
-    let t116 = t51 + t113;
-    let t117 = t50 + t109;
-    let t118 = t110 + t116;
-    let t119 = t112 - t114;
-    let t120 = c_13 * t117;
-    let t121 = s_13 * t118;
-    let t122 = t120 + t121;
-    let t123 = s_13 * t117;
-    let t125 = c_13 * t118;
-    let t126 = t125 - t123;
-    let t127 = c_13 * t52;
-    let t128 = s_13 * t53;
-    let t129 = t127 + t128;
-    let t130 = s_13 * t52;
-    let t132 = c_13 * t53;
-    let t133 = t132 - t130;
-    let t134 = c_13 * t60;
-    let t135 = s_13 * t61;
-    let t136 = t134 + t135;
-    let t137 = s_13 * t60;
-    let t139 = c_13 * t61;
-    let t140 = t139 - t137;
-    let t141 = qd3 * t133;
-    let t143 = qd3 * t129;
-    let t145 = t136 + t141;
-    let t146 = t140 - t143;
-    let t147 = qdd2 + qdd3;
-    let t148 = qd2 + qd3;
-    let t153 = t147 * -1.5811280250000002;
-    let t154 = t146 * -1.5811280250000002;
-    let t156 = t148 * -1.5811280250000002;
-    let t157 = t133 * -1.5811280250000002;
-    let t159 = t133 * t157;
-    let t160 = -t159;
-    let t161 = t148 * t156;
-    let t162 = t160 - t161;
-    let t163 = t129 * t157;
-    let t165 = t129 * t156;
-    let t166 = t153 + t163;
-    let t167 = t165 - t154;
-    let t168 = t145 * -0.5652770838218487;
-    let t169 = t147 * 0.12616948429125024;
-    let t170 = t168 + t169;
-    let t171 = t145 * 0.12616948429125024;
-    let t172 = t147 * 0.5681208338218499;
-    let t173 = t171 + t172;
-    let t174 = t129 * -0.5652770838218487;
-    let t175 = t148 * 0.12616948429125024;
-    let t176 = t174 + t175;
-    let t177 = t129 * 0.12616948429125024;
-    let t178 = t148 * 0.5681208338218499;
+    let t110 = c_10 * t51;
+    let t111 = s_10 * t52;
+    let t112 = t110 + t111;
+    let t113 = s_10 * t51;
+    let t114 = c_10 * t52;
+    let t115 = t113 - t114;
+    let t116 = qd3 * t109;
+    let t117 = qd3 * t106;
+    let t118 = t112 - t116;
+    let t119 = t115 + t117;
+    let t120 = qdd2 + qdd3;
+    let t121 = qd2 + qd3;
+    let t126 = t109 * t109;
+    let t127 = t121 * t121;
+    let t128 = t126 + t127;
+    let t129 = t106 * t109;
+    let t131 = t106 * t121;
+    let t133 = t120 - t129;
+    let t138 = t119 + t131;
+    let t141 = 1.5811280250000002 * t128;
+    let t142 = 1.5811280250000002 * t133;
+    let t143 = 1.5811280250000002 * t138;
+    let t144 = t118 * 0.5652770838218487;
+    let t145 = t120 * 0.12616948429125024;
+    let t146 = t144 - t145;
+    let t147 = t118 * 0.12616948429125024;
+    let t148 = t120 * 0.5681208338218499;
+    let t149 = t147 + t148;
+    let t150 = t106 * 0.5652770838218487;
+    let t151 = t121 * 0.12616948429125024;
+    let t152 = t150 - t151;
+    let t153 = t106 * 0.12616948429125024;
+    let t154 = t121 * 0.5681208338218499;
+    let t155 = t153 + t154;
+    let t156 = t109 * t155;
+    let t157 = t121 * t152;
+    let t158 = t106 * t155;
+    let t159 = t157 + t158;
+    let t160 = t109 * t152;
+    let t162 = t65 * 0.671979410625;
+    let t163 = t103 * 1.5811280250000002;
+    let t164 = t146 + t156;
+    let t165 = t149 - t160;
+    let t166 = t159 + t162;
+    let t167 = t163 + t165;
+    let t168 = 0.39225 * t128;
+    let t169 = 0.39225 * t133;
+    let t170 = 0.39225 * t138;
+    let t171 = t100 + t168;
+    let t172 = t103 + t169;
+    let t173 = t95 + t170;
+    let t174 = c_14 * t171;
+    let t175 = s_14 * t172;
+    let t176 = t174 - t175;
+    let t177 = s_14 * t171;
+    let t178 = c_14 * t172;
     let t179 = t177 + t178;
-    let t180 = t133 * t179;
-    let t181 = t148 * t176;
-    let t182 = t129 * t179;
-    let t183 = t181 - t182;
-    let t184 = t133 * t176;
-    let t186 = t119 * -1.5811280250000002;
-    let t188 = t126 * -1.5811280250000002;
-    let t189 = t170 + t180;
-    let t190 = t173 - t184;
-    let t191 = t183 - t186;
-    let t192 = t188 + t190;
-    let t193 = -0.39225 * t148;
-    let t194 = -0.39225 * t133;
-    let t196 = t133 * t194;
-    let t197 = -t196;
-    let t198 = t148 * t193;
-    let t199 = t197 - t198;
-    let t200 = t129 * t194;
-    let t202 = t129 * t193;
-    let t203 = -0.39225 * t147;
-    let t204 = -0.39225 * t146;
-    let t206 = t126 + t203;
-    let t207 = t119 - t204;
-    let t208 = t122 + t199;
-    let t209 = t200 + t206;
-    let t210 = t202 + t207;
-    let t211 = c_18 * t208;
-    let t212 = s_18 * t209;
-    let t213 = t211 + t212;
-    let t214 = s_18 * t208;
-    let t216 = c_18 * t209;
-    let t217 = t216 - t214;
-    let t218 = c_18 * t129;
-    let t219 = s_18 * t133;
-    let t220 = t218 + t219;
-    let t221 = s_18 * t129;
-    let t223 = c_18 * t133;
-    let t224 = t223 - t221;
-    let t225 = c_18 * t145;
-    let t226 = s_18 * t146;
-    let t227 = t225 + t226;
-    let t228 = s_18 * t145;
-    let t230 = c_18 * t146;
-    let t231 = t230 - t228;
-    let t232 = qd4 * t224;
-    let t234 = qd4 * t220;
-    let t236 = t227 + t232;
-    let t237 = t231 - t234;
-    let t238 = qdd4 + t147;
-    let t239 = qd4 + t148;
-    let t243 = t238 * -0.15088734499999998;
-    let t245 = t236 * -0.15088734499999998;
-    let t246 = t239 * -0.15088734499999998;
-    let t248 = t220 * -0.15088734499999998;
-    let t249 = t224 * t248;
-    let t250 = t239 * t246;
-    let t251 = -t250;
-    let t252 = t220 * t248;
-    let t253 = t251 - t252;
-    let t254 = t224 * t246;
-    let t256 = t249 - t243;
-    let t257 = t245 + t254;
-    let t258 = t238 * 0.016433500478750057;
-    let t259 = t237 * 0.016433500478750057;
-    let t260 = t238 * 0.015832097381649993;
-    let t261 = t259 + t260;
-    let t262 = t239 * 0.016433500478750057;
-    let t263 = t224 * 0.016433500478750057;
-    let t264 = t239 * 0.015832097381649993;
-    let t265 = t263 + t264;
-    let t266 = t224 * t265;
-    let t267 = t239 * t262;
-    let t268 = t266 - t267;
-    let t269 = t220 * t265;
-    let t271 = t220 * t262;
-    let t272 = t210 * -0.15088734499999998;
-    let t273 = t213 * -0.15088734499999998;
-    let t275 = t258 - t269;
-    let t276 = t261 + t271;
-    let t277 = t268 + t272;
-    let t278 = t276 - t273;
-    let t279 = 0.10915 * t224;
-    let t280 = 0.10915 * t220;
-    let t282 = t239 * t280;
-    let t284 = t239 * t279;
-    let t285 = t220 * t280;
-    let t286 = -t285;
-    let t287 = t224 * t279;
-    let t288 = t286 - t287;
-    let t289 = 0.10915 * t237;
-    let t290 = 0.10915 * t236;
-    let t292 = t213 + t289;
-    let t293 = t217 - t290;
-    let t294 = t282 + t292;
-    let t295 = t284 + t293;
-    let t296 = t210 + t288;
-    let t297 = c_23 * t294;
-    let t298 = s_23 * t296;
+    let t180 = c_14 * t106;
+    let t181 = s_14 * t109;
+    let t182 = t180 - t181;
+    let t183 = s_14 * t106;
+    let t184 = c_14 * t109;
+    let t185 = t183 + t184;
+    let t186 = c_14 * t118;
+    let t187 = s_14 * t119;
+    let t188 = t186 - t187;
+    let t189 = s_14 * t118;
+    let t190 = c_14 * t119;
+    let t191 = t189 + t190;
+    let t192 = qd4 * t185;
+    let t193 = qd4 * t182;
+    let t194 = t188 - t192;
+    let t195 = t191 + t193;
+    let t196 = qdd4 + t120;
+    let t197 = qd4 + t121;
+    let t201 = t185 * t185;
+    let t202 = t197 * t197;
+    let t204 = t182 * t185;
+    let t205 = t196 + t204;
+    let t206 = t182 * t197;
+    let t207 = t195 - t206;
+    let t209 = t182 * t182;
+    let t210 = t202 + t209;
+    let t211 = t185 * t197;
+    let t212 = t194 + t211;
+    let t214 = t194 - t211;
+    let t215 = t201 + t209;
+    let t216 = 0.15088734499999998 * t205;
+    let t217 = 0.15088734499999998 * t210;
+    let t218 = 0.15088734499999998 * t214;
+    let t219 = t196 * 0.016433500478750057;
+    let t220 = t195 * 0.016433500478750057;
+    let t221 = t196 * 0.015832097381649993;
+    let t222 = t220 - t221;
+    let t223 = t197 * 0.016433500478750057;
+    let t224 = t185 * 0.016433500478750057;
+    let t225 = t197 * 0.015832097381649993;
+    let t226 = t224 - t225;
+    let t227 = t185 * t226;
+    let t228 = t197 * t223;
+    let t229 = t227 - t228;
+    let t230 = t182 * t226;
+    let t231 = t182 * t223;
+    let t232 = t173 * 0.15088734499999998;
+    let t233 = t176 * 0.15088734499999998;
+    let t234 = t219 + t230;
+    let t235 = t222 - t231;
+    let t236 = t229 + t232;
+    let t237 = t233 - t235;
+    let t238 = 0.10915 * t207;
+    let t239 = 0.10915 * t212;
+    let t240 = 0.10915 * t215;
+    let t241 = t176 - t238;
+    let t242 = t179 + t239;
+    let t243 = t173 + t240;
+    let t244 = c_18 * t241;
+    let t245 = s_18 * t243;
+    let t246 = t244 - t245;
+    let t250 = c_18 * t182;
+    let t251 = s_18 * t197;
+    let t252 = t250 + t251;
+    let t253 = s_18 * t182;
+    let t254 = c_18 * t197;
+    let t255 = t253 - t254;
+    let t256 = c_18 * t194;
+    let t257 = s_18 * t196;
+    let t258 = t256 + t257;
+    let t259 = s_18 * t194;
+    let t260 = c_18 * t196;
+    let t261 = t259 - t260;
+    let t262 = qd5 * t255;
+    let t263 = qd5 * t252;
+    let t264 = t258 - t262;
+    let t265 = t261 + t263;
+    let t266 = qdd5 + t195;
+    let t267 = qd5 + t185;
+    let t273 = t267 * t267;
+    let t275 = t252 * t255;
+    let t276 = t266 + t275;
+    let t280 = t252 * t252;
+    let t281 = t273 + t280;
+    let t282 = t255 * t267;
+    let t285 = t264 - t282;
+    let t287 = 0.0351648539 * t276;
+    let t288 = 0.0351648539 * t281;
+    let t289 = 0.0351648539 * t285;
+    let t290 = t264 * 0.002492952458839902;
+    let t291 = t266 * 0.003292500193635;
+    let t292 = t265 * 0.003292500193635;
+    let t293 = t266 * 0.0037271899588398995;
+    let t294 = t292 + t293;
+    let t295 = t252 * 0.002492952458839902;
+    let t296 = t267 * 0.003292500193635;
+    let t297 = t255 * 0.003292500193635;
+    let t298 = t267 * 0.0037271899588398995;
     let t299 = t297 + t298;
-    let t305 = c_23 * t220;
-    let t306 = s_23 * t239;
-    let t307 = t305 + t306;
-    let t308 = s_23 * t220;
-    let t310 = c_23 * t239;
-    let t311 = t310 - t308;
-    let t312 = t221 - t223;
-    let t313 = c_23 * t236;
-    let t314 = s_23 * t238;
-    let t315 = t313 + t314;
-    let t316 = s_23 * t236;
-    let t318 = c_23 * t238;
-    let t319 = t318 - t316;
-    let t320 = t234 - t231;
-    let t321 = qd5 * t311;
-    let t323 = qd5 * t307;
-    let t325 = t315 + t321;
-    let t326 = t319 - t323;
-    let t327 = qdd5 + t320;
-    let t328 = qd5 + t312;
-    let t333 = t327 * 0.0351648539;
-    let t335 = t325 * 0.0351648539;
-    let t336 = t328 * 0.0351648539;
-    let t338 = t307 * 0.0351648539;
-    let t339 = t311 * t338;
-    let t340 = t328 * t336;
-    let t341 = -t340;
-    let t342 = t307 * t338;
-    let t343 = t341 - t342;
-    let t344 = t311 * t336;
-    let t346 = t339 - t333;
-    let t347 = t335 + t344;
-    let t348 = t325 * 0.002492952458839902;
-    let t349 = t327 * -0.003292500193635;
-    let t350 = t326 * -0.003292500193635;
-    let t351 = t327 * 0.0037271899588398995;
-    let t352 = t350 + t351;
-    let t353 = t307 * 0.002492952458839902;
-    let t354 = t328 * -0.003292500193635;
-    let t355 = t311 * -0.003292500193635;
-    let t356 = t328 * 0.0037271899588398995;
-    let t357 = t355 + t356;
-    let t358 = t311 * t357;
-    let t359 = t328 * t354;
-    let t360 = t358 - t359;
-    let t361 = t328 * t353;
-    let t362 = t307 * t357;
-    let t363 = t361 - t362;
-    let t364 = t307 * t354;
-    let t365 = t311 * t353;
-    let t366 = t364 - t365;
-    let t367 = t295 * 0.0351648539;
-    let t369 = t299 * 0.0351648539;
-    let t371 = t348 + t360;
-    let t372 = t349 + t363;
-    let t373 = t352 + t366;
-    let t374 = t371 - t367;
-    let t375 = t373 - t369;
-    let t403 = c_28 * t307;
-    let t404 = s_28 * t328;
-    let t406 = t403 - t404;
-    let t407 = s_28 * t307;
-    let t408 = -t407;
-    let t409 = c_28 * t328;
-    let t411 = t408 - t409;
-    let t412 = c_28 * t325;
-    let t413 = s_28 * t327;
-    let t415 = t412 - t413;
-    let t421 = qd6 * t411;
-    let t424 = t415 + t421;
-    let t426 = qdd6 + t326;
-    let t427 = qd6 + t311;
-    let t430 = t424 * 0.0000000000000000015178830414797062;
-    let t431 = t426 * 0.0001321171875;
-    let t432 = t406 * 0.0000000000000000015178830414797062;
-    let t433 = t427 * 0.0001321171875;
-    let t434 = t411 * t433;
-    let t435 = t427 * t432;
-    let t436 = t406 * t433;
-    let t437 = t435 - t436;
-    let t438 = t411 * t432;
-    let t440 = t430 + t434;
-    let t441 = t431 - t438;
-    let t460 = c_28 * t440;
-    let t461 = s_28 * t437;
-    let t463 = t460 - t461;
-    let t464 = s_28 * t440;
-    let t465 = -t464;
-    let t466 = c_28 * t437;
-    let t468 = t465 - t466;
-    let t469 = t374 + t463;
-    let t470 = t372 + t441;
-    let t471 = t375 + t468;
-    let t472 = c_23 * t346;
-    let t473 = s_23 * t343;
-    let t475 = t472 - t473;
-    let t477 = s_23 * t346;
-    let t478 = c_23 * t343;
-    let t479 = t477 + t478;
-    let t480 = c_23 * t469;
-    let t481 = s_23 * t470;
-    let t483 = t480 - t481;
-    let t485 = s_23 * t469;
-    let t486 = c_23 * t470;
-    let t487 = t485 + t486;
-    let t488 = 0.10915 * t347;
-    let t490 = 0.10915 * t475;
-    let t491 = t483 + t488;
-    let t492 = t490 - t471;
-    let t493 = t256 + t475;
-    let t494 = t253 - t347;
-    let t495 = t257 + t479;
-    let t496 = t277 + t491;
-    let t497 = t275 + t492;
-    let t498 = t278 + t487;
-    let t499 = c_18 * t493;
-    let t500 = s_18 * t494;
-    let t502 = t499 - t500;
-    let t503 = s_18 * t493;
-    let t504 = c_18 * t494;
-    let t505 = t503 + t504;
-    let t506 = c_18 * t496;
-    let t507 = s_18 * t497;
-    let t509 = t506 - t507;
-    let t510 = s_18 * t496;
-    let t511 = c_18 * t497;
-    let t512 = t510 + t511;
-    let t513 = -0.39225 * t495;
-    let t515 = -0.39225 * t505;
-    let t516 = t512 - t513;
-    let t517 = t498 + t515;
-    let t518 = t162 + t502;
-    let t519 = t166 + t505;
-    let t520 = t167 + t495;
-    let t521 = t189 + t509;
-    let t522 = t191 + t516;
-    let t523 = t192 + t517;
-    let t528 = s_13 * t518;
-    let t529 = c_13 * t519;
-    let t530 = t528 + t529;
-    let t531 = c_13 * t521;
-    let t532 = s_13 * t522;
-    let t534 = t531 - t532;
-    let t535 = s_13 * t521;
-    let t536 = c_13 * t522;
-    let t537 = t535 + t536;
-    let t538 = -0.425 * t520;
-    let t540 = -0.425 * t530;
-    let t541 = t537 - t538;
-    let t542 = t523 + t540;
-    let t546 = t100 + t534;
-    let t547 = t96 + t541;
-    let t548 = t102 + t542;
-    let t562 = s_8 * t546;
-    let t563 = c_8 * t547;
-    let t564 = t562 + t563;
-    let t570 = t48 + t564;
-    [t570, t548, t523, t498, t471, t441]
+    let t300 = t255 * t299;
+    let t301 = t267 * t296;
+    let t302 = t300 - t301;
+    let t303 = t267 * t295;
+    let t304 = t252 * t299;
+    let t305 = t303 - t304;
+    let t306 = t252 * t296;
+    let t307 = t255 * t295;
+    let t308 = t306 - t307;
+    let t309 = t242 * 0.0351648539;
+    let t310 = t246 * 0.0351648539;
+    let t311 = t290 - t302;
+    let t312 = t291 - t305;
+    let t313 = t294 - t308;
+    let t314 = t309 + t311;
+    let t315 = t310 - t313;
+    let t328 = c_22 * t252;
+    let t329 = s_22 * t267;
+    let t330 = t328 - t329;
+    let t331 = s_22 * t252;
+    let t332 = c_22 * t267;
+    let t333 = t331 + t332;
+    let t334 = c_22 * t264;
+    let t335 = s_22 * t266;
+    let t336 = t334 - t335;
+    let t340 = qd6 * t333;
+    let t342 = t336 - t340;
+    let t344 = qdd6 - t265;
+    let t345 = qd6 - t255;
+    let t363 = t342 * 0.0000000000000000015178830414797062;
+    let t364 = t344 * 0.0001321171875;
+    let t365 = t330 * 0.0000000000000000015178830414797062;
+    let t366 = t345 * 0.0001321171875;
+    let t367 = t333 * t366;
+    let t368 = t345 * t365;
+    let t369 = t330 * t366;
+    let t370 = t368 - t369;
+    let t371 = t333 * t365;
+    let t372 = t363 - t367;
+    let t373 = t364 + t371;
+    let t380 = c_22 * t372;
+    let t381 = s_22 * t370;
+    let t382 = t380 - t381;
+    let t383 = s_22 * t372;
+    let t384 = c_22 * t370;
+    let t385 = t383 + t384;
+    let t386 = t314 + t382;
+    let t387 = t312 - t373;
+    let t388 = t315 + t385;
+    let t389 = c_18 * t287;
+    let t390 = s_18 * t288;
+    let t391 = t389 - t390;
+    let t392 = s_18 * t287;
+    let t393 = c_18 * t288;
+    let t394 = t392 + t393;
+    let t395 = c_18 * t386;
+    let t396 = s_18 * t387;
+    let t397 = t395 + t396;
+    let t398 = s_18 * t386;
+    let t399 = c_18 * t387;
+    let t400 = t398 - t399;
+    let t402 = t285 * 0.003838243803185;
+    let t403 = 0.10915 * t391;
+    let t404 = t397 + t402;
+    let t405 = t388 - t403;
+    let t406 = t216 - t391;
+    let t407 = t217 - t289;
+    let t408 = t218 + t394;
+    let t409 = t236 + t404;
+    let t410 = t234 + t405;
+    let t411 = t237 + t400;
+    let t412 = c_14 * t406;
+    let t413 = s_14 * t407;
+    let t414 = t412 - t413;
+    let t415 = s_14 * t406;
+    let t416 = c_14 * t407;
+    let t417 = t415 + t416;
+    let t418 = c_14 * t409;
+    let t419 = s_14 * t410;
+    let t420 = t418 - t419;
+    let t421 = s_14 * t409;
+    let t422 = c_14 * t410;
+    let t423 = t421 + t422;
+    let t424 = 0.39225 * t408;
+    let t425 = 0.39225 * t417;
+    let t426 = t423 - t424;
+    let t427 = t411 - t425;
+    let t428 = t141 + t414;
+    let t429 = t142 - t417;
+    let t430 = t143 + t408;
+    let t431 = t164 - t420;
+    let t432 = t166 - t426;
+    let t433 = t167 + t427;
+    let t437 = s_10 * t428;
+    let t438 = c_10 * t429;
+    let t439 = t437 - t438;
+    let t440 = c_10 * t431;
+    let t441 = s_10 * t432;
+    let t442 = t440 - t441;
+    let t443 = s_10 * t431;
+    let t444 = c_10 * t432;
+    let t445 = t443 + t444;
+    let t446 = 0.425 * t430;
+    let t447 = 0.425 * t439;
+    let t448 = t445 + t446;
+    let t449 = t433 - t447;
+    let t453 = t90 + t442;
+    let t454 = t86 + t448;
+    let t455 = t92 - t449;
+    let t465 = s_6 * t453;
+    let t466 = c_6 * t454;
+    let t467 = t465 + t466;
+    let t472 = t41 - t467;
+    [t472, -t455, t433, t411, -t388, t373]
+}
+/// `(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.
+#[inline]
+pub fn mass_matrix_and_h_vector(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+) -> ([[f64; 6]; 6], [f64; 6]) {
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let (s_6, c_6) = libm::sincos(q2);
+    let (s_10, c_10) = libm::sincos(q3);
+    let (s_14, c_14) = libm::sincos(q4);
+    let (s_18, c_18) = libm::sincos(q5);
+    let (s_22, c_22) = libm::sincos(q6);
+    let t45 = c_22 * 0.0000000000000000015178830414797062;
+    let t46 = c_22 * t45;
+    let t47 = s_22 * t45;
+    let t48 = 0.0000000000000000015178830414797062 - t46;
+    let t50 = 0.002492952458839902 + t46;
+    let t51 = 0.0037271899588398995 + t48;
+    let t52 = s_18 * 0.0351648539;
+    let t53 = c_18 * 0.0351648539;
+    let t54 = c_18 * t50;
+    let t55 = s_18 * 0.0001321171875;
+    let t56 = c_18 * t54;
+    let t57 = s_18 * t55;
+    let t58 = t56 + t57;
+    let t59 = s_18 * t54;
+    let t60 = c_18 * t55;
+    let t61 = t59 - t60;
+    let t62 = 0.0001321171875 + t50;
+    let t63 = t58 - t62;
+    let t64 = c_18 * t47;
+    let t65 = s_18 * 0.003292500193635;
+    let t66 = t64 - t65;
+    let t67 = s_18 * t47;
+    let t68 = c_18 * 0.003292500193635;
+    let t69 = t67 + t68;
+    let t72 = c_18 * 0.003838243803185;
+    let t74 = c_18 * 0.00767648760637;
+    let t75 = t58 + t74;
+    let t76 = s_18 * 0.003838243803185;
+    let t77 = t61 + t76;
+    let t78 = t51 + t74;
+    let t79 = 0.016433500478750057 + t69;
+    let t80 = 0.015832097381649993 - t63;
+    let t81 = c_14 * t52;
+    let t82 = s_14 * 0.15088734499999998;
+    let t83 = t81 - t82;
+    let t84 = s_14 * t52;
+    let t85 = c_14 * 0.15088734499999998;
+    let t86 = t84 + t85;
+    let t87 = c_14 * t75;
+    let t88 = s_14 * t66;
+    let t89 = t87 - t88;
+    let t90 = c_14 * t66;
+    let t91 = s_14 * t78;
+    let t92 = t90 - t91;
+    let t93 = c_14 * t89;
+    let t94 = s_14 * t92;
+    let t95 = t93 - t94;
+    let t96 = s_14 * t89;
+    let t97 = c_14 * t92;
+    let t98 = t96 + t97;
+    let t99 = t75 + t78;
+    let t100 = t95 - t99;
+    let t101 = c_14 * t77;
+    let t102 = s_14 * t79;
+    let t103 = t101 - t102;
+    let t104 = s_14 * t77;
+    let t105 = c_14 * t79;
+    let t106 = t104 + t105;
+    let t108 = 0.39225 * t83;
+    let t109 = 0.39225 * t86;
+    let t110 = t98 - t109;
+    let t112 = c_18 * 0.013793413942275;
+    let t113 = t103 + t112;
+    let t115 = t83 * 0.7845;
+    let t116 = t100 - t115;
+    let t117 = t80 + t115;
+    let t118 = 0.5652770838218487 - t95;
+    let t119 = 0.12616948429125024 + t113;
+    let t120 = 0.5681208338218499 + t117;
+    let t121 = 1.5811280250000002 + t83;
+    let t122 = c_10 * t121;
+    let t123 = s_10 * t86;
+    let t124 = t122 - t123;
+    let t125 = s_10 * t121;
+    let t126 = c_10 * t86;
+    let t127 = t125 + t126;
+    let t128 = c_10 * t118;
+    let t129 = s_10 * t110;
+    let t130 = t128 + t129;
+    let t131 = c_10 * t110;
+    let t132 = s_10 * t116;
+    let t133 = t131 + t132;
+    let t134 = c_10 * t130;
+    let t135 = s_10 * t133;
+    let t136 = t134 + t135;
+    let t137 = s_10 * t130;
+    let t138 = c_10 * t133;
+    let t139 = t137 - t138;
+    let t140 = t116 + t118;
+    let t141 = t136 - t140;
+    let t142 = c_10 * t119;
+    let t143 = s_10 * t106;
+    let t144 = t142 - t143;
+    let t145 = s_10 * t119;
+    let t146 = c_10 * t106;
+    let t147 = t145 + t146;
+    let t149 = 0.425 * t124;
+    let t150 = 0.425 * t127;
+    let t151 = t139 + t150;
+    let t153 = c_18 * 0.0149450629075;
+    let t154 = t144 + t153;
+    let t156 = t124 * 0.85;
+    let t157 = t141 + t156;
+    let t158 = t120 + t156;
+    let t159 = 1.3829999041670031 + t136;
+    let t160 = 0.3486808481250001 + t154;
+    let t161 = 1.398107304167 + t158;
+    let t169 = c_6 * t159;
+    let t170 = s_6 * t151;
+    let t171 = t169 - t170;
+    let t172 = c_6 * t151;
+    let t173 = s_6 * t157;
+    let t174 = t172 + t173;
+    let t175 = c_6 * t171;
+    let t176 = s_6 * t174;
+    let t177 = t175 - t176;
+    let t181 = t157 - t159;
+    let t182 = t177 + t181;
+    let t186 = s_6 * t160;
+    let t187 = c_6 * t147;
+    let t188 = t186 + t187;
+    let t200 = 2.1180046351944015 + t182;
+    let t202 = t120 + t149;
+    let t209 = s_6 * t144;
+    let t210 = t187 + t209;
+    let t213 = t80 + t108;
+    let t216 = c_10 * t83;
+    let t217 = t123 - t216;
+    let t218 = c_10 * t103;
+    let t219 = t143 - t218;
+    let t220 = s_10 * t103;
+    let t221 = t146 + t220;
+    let t222 = 0.425 * t217;
+    let t223 = t213 - t222;
+    let t233 = s_6 * t219;
+    let t234 = c_6 * t221;
+    let t235 = t233 - t234;
+    let t238 = t51 + t72;
+    let t239 = c_14 * t53;
+    let t240 = s_14 * t53;
+    let t241 = s_14 * t238;
+    let t242 = t90 - t241;
+    let t243 = c_14 * t238;
+    let t244 = t88 + t243;
+    let t245 = s_18 * 0.013793413942275;
+    let t246 = 0.39225 * t240;
+    let t247 = t244 + t245;
+    let t248 = t69 - t246;
+    let t252 = s_10 * t239;
+    let t253 = c_10 * t240;
+    let t254 = t252 + t253;
+    let t255 = c_10 * t242;
+    let t256 = s_10 * t247;
+    let t257 = t255 - t256;
+    let t258 = s_10 * t242;
+    let t259 = c_10 * t247;
+    let t260 = t258 + t259;
+    let t261 = s_18 * 0.0149450629075;
+    let t262 = 0.425 * t254;
+    let t263 = t260 + t261;
+    let t264 = t248 - t262;
+    let t274 = s_6 * t257;
+    let t275 = c_6 * t263;
+    let t276 = t274 + t275;
+    let t281 = c_18 * 0.0001321171875;
+    let t282 = c_14 * t55;
+    let t283 = s_14 * t55;
+    let t284 = c_10 * t282;
+    let t285 = s_10 * t283;
+    let t286 = t284 - t285;
+    let t287 = s_10 * t282;
+    let t288 = c_10 * t283;
+    let t289 = t287 + t288;
+    let t293 = s_6 * t286;
+    let t294 = c_6 * t289;
+    let t295 = t293 + t294;
+    let t305 = s_6 * 9.81;
+    let t306 = c_6 * 9.81;
+    let t307 = s_6 * qd1;
+    let t308 = c_6 * qd1;
+    let t309 = qd2 * t308;
+    let t310 = qd2 * t307;
+    let t311 = t308 * t308;
+    let t312 = qd2 * qd2;
+    let t313 = t311 + t312;
+    let t314 = t307 * t308;
+    let t325 = 1.3829999041670031 * t309;
+    let t326 = 0.3486808481250001 * t309;
+    let t327 = 1.3829999041670031 * t307;
+    let t328 = 0.3486808481250001 * qd2;
+    let t329 = t327 - t328;
+    let t330 = 0.3486808481250001 * t307;
+    let t331 = 1.398107304167 * qd2;
+    let t332 = t330 + t331;
+    let t333 = t308 * t332;
+    let t334 = qd2 * t329;
+    let t335 = t307 * t332;
+    let t336 = t334 + t335;
+    let t337 = t308 * t329;
+    let t339 = c_6 * 37.92933495000001;
+    let t340 = t325 - t333;
+    let t341 = t326 + t337;
+    let t342 = t339 - t341;
+    let t343 = 0.425 * t313;
+    let t344 = 0.425 * t314;
+    let t345 = 0.85 * t310;
+    let t346 = t305 + t343;
+    let t347 = t306 - t344;
+    let t348 = c_10 * t346;
+    let t349 = s_10 * t347;
+    let t350 = t348 + t349;
+    let t351 = s_10 * t346;
+    let t352 = c_10 * t347;
+    let t353 = t351 - t352;
+    let t354 = c_10 * t307;
+    let t355 = s_10 * t308;
+    let t356 = t354 + t355;
+    let t357 = s_10 * t307;
+    let t358 = c_10 * t308;
+    let t359 = t357 - t358;
+    let t360 = c_10 * t309;
+    let t361 = s_10 * t310;
+    let t362 = t360 - t361;
+    let t363 = s_10 * t309;
+    let t364 = c_10 * t310;
+    let t365 = t363 + t364;
+    let t366 = qd3 * t359;
+    let t367 = qd3 * t356;
+    let t368 = t362 - t366;
+    let t369 = t365 + t367;
+    let t370 = qd2 + qd3;
+    let t371 = t359 * t359;
+    let t372 = t370 * t370;
+    let t373 = t371 + t372;
+    let t374 = t356 * t359;
+    let t375 = t356 * t370;
+    let t381 = t369 + t375;
+    let t384 = 1.5811280250000002 * t373;
+    let t385 = 1.5811280250000002 * t374;
+    let t386 = 1.5811280250000002 * t381;
+    let t387 = 0.5652770838218487 * t368;
+    let t388 = 0.12616948429125024 * t368;
+    let t389 = 0.5652770838218487 * t356;
+    let t390 = 0.12616948429125024 * t370;
+    let t391 = t389 - t390;
+    let t392 = 0.12616948429125024 * t356;
+    let t393 = 0.5681208338218499 * t370;
+    let t394 = t392 + t393;
+    let t395 = t359 * t394;
+    let t396 = t370 * t391;
+    let t397 = t356 * t394;
+    let t398 = t396 + t397;
+    let t399 = t359 * t391;
+    let t401 = t310 * 1.34395882125;
+    let t402 = 1.5811280250000002 * t353;
+    let t403 = t387 + t395;
+    let t404 = t388 - t399;
+    let t405 = t398 + t401;
+    let t406 = t402 + t404;
+    let t407 = 0.39225 * t373;
+    let t408 = 0.39225 * t374;
+    let t409 = 0.39225 * t381;
+    let t410 = t350 + t407;
+    let t411 = t353 - t408;
+    let t412 = t345 + t409;
+    let t413 = c_14 * t410;
+    let t414 = s_14 * t411;
+    let t415 = t413 - t414;
+    let t416 = s_14 * t410;
+    let t417 = c_14 * t411;
+    let t418 = t416 + t417;
+    let t419 = c_14 * t356;
+    let t420 = s_14 * t359;
+    let t421 = t419 - t420;
+    let t422 = s_14 * t356;
+    let t423 = c_14 * t359;
+    let t424 = t422 + t423;
+    let t425 = c_14 * t368;
+    let t426 = s_14 * t369;
+    let t427 = t425 - t426;
+    let t428 = s_14 * t368;
+    let t429 = c_14 * t369;
+    let t430 = t428 + t429;
+    let t431 = qd4 * t424;
+    let t432 = qd4 * t421;
+    let t433 = t427 - t431;
+    let t434 = t430 + t432;
+    let t435 = qd4 + t370;
+    let t436 = t424 * t424;
+    let t437 = t435 * t435;
+    let t439 = t421 * t424;
+    let t440 = t421 * t435;
+    let t441 = t434 - t440;
+    let t442 = t421 * t421;
+    let t443 = t437 + t442;
+    let t444 = t424 * t435;
+    let t445 = t433 + t444;
+    let t447 = t433 - t444;
+    let t448 = t436 + t442;
+    let t449 = 0.15088734499999998 * t439;
+    let t450 = 0.15088734499999998 * t443;
+    let t451 = 0.15088734499999998 * t447;
+    let t452 = 0.016433500478750057 * t434;
+    let t453 = 0.016433500478750057 * t435;
+    let t454 = 0.016433500478750057 * t424;
+    let t455 = 0.015832097381649993 * t435;
+    let t456 = t454 - t455;
+    let t457 = t424 * t456;
+    let t458 = t435 * t453;
+    let t459 = t457 - t458;
+    let t460 = t421 * t456;
+    let t461 = t421 * t453;
+    let t462 = 0.15088734499999998 * t412;
+    let t463 = 0.15088734499999998 * t415;
+    let t464 = t452 - t461;
+    let t465 = t459 + t462;
+    let t466 = t463 - t464;
+    let t467 = 0.10915 * t441;
+    let t468 = 0.10915 * t445;
+    let t469 = 0.10915 * t448;
+    let t470 = t415 - t467;
+    let t471 = t418 + t468;
+    let t472 = t412 + t469;
+    let t473 = c_18 * t470;
+    let t474 = s_18 * t472;
+    let t475 = t473 - t474;
+    let t479 = c_18 * t421;
+    let t480 = s_18 * t435;
+    let t481 = t479 + t480;
+    let t482 = s_18 * t421;
+    let t483 = c_18 * t435;
+    let t484 = t482 - t483;
+    let t485 = c_18 * t433;
+    let t486 = s_18 * t433;
+    let t487 = qd5 * t484;
+    let t488 = qd5 * t481;
+    let t489 = t485 - t487;
+    let t490 = t486 + t488;
+    let t491 = qd5 + t424;
+    let t493 = t491 * t491;
+    let t495 = t481 * t484;
+    let t496 = t434 + t495;
+    let t500 = t481 * t481;
+    let t501 = t493 + t500;
+    let t502 = t484 * t491;
+    let t505 = t489 - t502;
+    let t507 = 0.0351648539 * t496;
+    let t508 = 0.0351648539 * t501;
+    let t509 = 0.0351648539 * t505;
+    let t510 = 0.002492952458839902 * t489;
+    let t511 = 0.003292500193635 * t434;
+    let t512 = 0.003292500193635 * t490;
+    let t513 = 0.0037271899588398995 * t434;
+    let t514 = t512 + t513;
+    let t515 = 0.002492952458839902 * t481;
+    let t516 = 0.003292500193635 * t491;
+    let t517 = 0.003292500193635 * t484;
+    let t518 = 0.0037271899588398995 * t491;
+    let t519 = t517 + t518;
+    let t520 = t484 * t519;
+    let t521 = t491 * t516;
+    let t522 = t520 - t521;
+    let t523 = t491 * t515;
+    let t524 = t481 * t519;
+    let t525 = t523 - t524;
+    let t526 = t481 * t516;
+    let t527 = t484 * t515;
+    let t528 = t526 - t527;
+    let t529 = 0.0351648539 * t471;
+    let t530 = 0.0351648539 * t475;
+    let t531 = t510 - t522;
+    let t532 = t511 - t525;
+    let t533 = t514 - t528;
+    let t534 = t529 + t531;
+    let t535 = t530 - t533;
+    let t548 = c_22 * t481;
+    let t549 = s_22 * t491;
+    let t550 = t548 - t549;
+    let t551 = s_22 * t481;
+    let t552 = c_22 * t491;
+    let t553 = t551 + t552;
+    let t564 = qd6 - t484;
+    let t580 = 0.0001321171875 * t490;
+    let t581 = 0.0001321171875 * t564;
+    let t582 = t553 * t581;
+    let t583 = t550 * t581;
+    let t590 = c_22 * t582;
+    let t591 = s_22 * t583;
+    let t592 = t590 - t591;
+    let t593 = s_22 * t582;
+    let t594 = c_22 * t583;
+    let t595 = t593 + t594;
+    let t596 = t534 - t592;
+    let t597 = t532 + t580;
+    let t598 = t535 - t595;
+    let t599 = c_18 * t507;
+    let t600 = s_18 * t508;
+    let t601 = t599 - t600;
+    let t602 = s_18 * t507;
+    let t603 = c_18 * t508;
+    let t604 = t602 + t603;
+    let t605 = c_18 * t596;
+    let t606 = s_18 * t597;
+    let t607 = t605 + t606;
+    let t608 = s_18 * t596;
+    let t609 = c_18 * t597;
+    let t610 = t608 - t609;
+    let t611 = 0.003838243803185 * t505;
+    let t612 = 0.10915 * t601;
+    let t613 = t607 + t611;
+    let t614 = t598 - t612;
+    let t615 = t449 - t601;
+    let t616 = t450 - t509;
+    let t617 = t451 + t604;
+    let t618 = t465 + t613;
+    let t619 = t460 + t614;
+    let t620 = t466 + t610;
+    let t621 = c_14 * t615;
+    let t622 = s_14 * t616;
+    let t623 = t621 - t622;
+    let t624 = s_14 * t615;
+    let t625 = c_14 * t616;
+    let t626 = t624 + t625;
+    let t627 = c_14 * t618;
+    let t628 = s_14 * t619;
+    let t629 = t627 - t628;
+    let t630 = s_14 * t618;
+    let t631 = c_14 * t619;
+    let t632 = t630 + t631;
+    let t633 = 0.39225 * t617;
+    let t634 = 0.39225 * t626;
+    let t635 = t632 - t633;
+    let t636 = t620 - t634;
+    let t637 = t384 + t623;
+    let t638 = t385 + t626;
+    let t639 = t386 + t617;
+    let t640 = t403 - t629;
+    let t641 = t405 - t635;
+    let t642 = t406 + t636;
+    let t646 = s_10 * t637;
+    let t647 = c_10 * t638;
+    let t648 = t646 + t647;
+    let t649 = c_10 * t640;
+    let t650 = s_10 * t641;
+    let t651 = t649 - t650;
+    let t652 = s_10 * t640;
+    let t653 = c_10 * t641;
+    let t654 = t652 + t653;
+    let t655 = 0.425 * t639;
+    let t656 = 0.425 * t648;
+    let t657 = t654 + t655;
+    let t658 = t642 - t656;
+    let t662 = t340 + t651;
+    let t663 = t336 + t657;
+    let t664 = t342 - t658;
+    let t674 = s_6 * t662;
+    let t675 = c_6 * t663;
+    let t676 = t674 + t675;
+    (
+        [
+            [t200, t188, t210, -t235, -t276, -t295],
+            [t188, t161, t202, t223, -t264, t281],
+            [t210, t202, t120, t213, -t248, t281],
+            [-t235, t223, t213, t80, -t69, t281],
+            [-t276, -t264, -t248, -t69, t51, 0.0],
+            [-t295, t281, t281, t281, 0.0, 0.0001321171875],
+        ],
+        [-t676, -t664, t642, t620, -t598, -t580],
+    )
 }
 /// The simplified model in the paper's harmonic form, with its own bounds (the
 /// top-level functions may take the recursive form instead: see the header).
@@ -1670,6 +2174,14 @@ pub mod harmonic {
             + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q), h_vector(q, qd))
+    }
 }
 /// The exact model as customised recursive code: the fastest exact evaluation.
 pub mod exact {
@@ -1677,247 +2189,195 @@ pub mod exact {
     #[inline]
     pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let (s_8, c_8) = libm::sincos(q2);
-        let (s_13, c_13) = libm::sincos(q3);
-        let (s_18, c_18) = libm::sincos(q4);
-        let (s_23, c_23) = libm::sincos(q5);
-        let (s_28, c_28) = libm::sincos(q6);
-        let t55 = c_28 * 0.0000000000000000015178830414797062;
-        let t56 = s_28 * 0.0000000000000000015178830414797062;
-        let t58 = c_28 * t55;
-        let t59 = s_28 * t55;
-        let t61 = c_28 * t56;
-        let t63 = s_28 * t56;
-        let t67 = 0.002492952458839902 + t58;
-        let t68 = 0.0037271899588398995 + t63;
-        let t69 = s_23 * 0.0351648539;
-        let t71 = c_23 * 0.0351648539;
-        let t72 = c_23 * t67;
-        let t73 = s_23 * 0.0001321171875;
-        let t75 = c_23 * t59;
-        let t76 = -t75;
-        let t77 = s_23 * -0.003292500193635;
-        let t79 = t76 - t77;
-        let t82 = s_23 * t67;
-        let t83 = c_23 * 0.0001321171875;
-        let t84 = s_23 * t59;
-        let t86 = c_23 * -0.003292500193635;
-        let t87 = t86 - t84;
-        let t88 = c_23 * t72;
-        let t89 = s_23 * t73;
-        let t91 = t88 + t89;
-        let t92 = t77 - t76;
-        let t93 = s_23 * t72;
-        let t94 = c_23 * t73;
-        let t96 = t93 - t94;
-        let t97 = c_23 * t61;
-        let t98 = s_23 * 0.003292500193635;
-        let t100 = t97 - t98;
-        let t101 = s_23 * t61;
-        let t102 = c_23 * 0.003292500193635;
-        let t103 = t101 + t102;
-        let t109 = s_23 * t82;
-        let t110 = c_23 * t83;
-        let t111 = t109 + t110;
-        let t114 = 0.10915 * t71;
-        let t115 = -t114;
-        let t117 = t114 - t115;
-        let t118 = t91 + t117;
-        let t119 = 0.10915 * t69;
-        let t121 = t96 + t119;
-        let t122 = t68 + t117;
-        let t124 = 0.014597859881649904 + t118;
-        let t125 = 0.016433500478750057 + t103;
-        let t127 = 0.015832097381649993 + t111;
-        let t128 = c_18 * t69;
-        let t129 = -t128;
-        let t130 = s_18 * -0.15088734499999998;
-        let t132 = t129 - t130;
-        let t133 = s_18 * t69;
-        let t135 = c_18 * -0.15088734499999998;
-        let t136 = t135 - t133;
-        let t137 = c_18 * t124;
-        let t138 = s_18 * t100;
-        let t140 = t137 - t138;
-        let t141 = c_18 * t92;
-        let t142 = s_18 * t122;
-        let t144 = t141 - t142;
-        let t145 = c_18 * t121;
-        let t146 = s_18 * t125;
-        let t148 = t145 - t146;
-        let t149 = s_18 * t124;
-        let t150 = c_18 * t100;
-        let t151 = t149 + t150;
-        let t152 = s_18 * t92;
-        let t153 = c_18 * t122;
-        let t154 = t152 + t153;
-        let t155 = s_18 * t121;
-        let t156 = c_18 * t125;
-        let t157 = t155 + t156;
-        let t158 = c_18 * t140;
-        let t159 = s_18 * t144;
-        let t161 = t158 - t159;
-        let t162 = s_18 * t140;
-        let t163 = c_18 * t144;
-        let t164 = t162 + t163;
-        let t165 = c_18 * t151;
-        let t166 = s_18 * t154;
-        let t168 = t165 - t166;
-        let t169 = s_18 * t151;
-        let t170 = c_18 * t154;
-        let t171 = t169 + t170;
-        let t180 = -0.39225 * t132;
-        let t181 = -0.39225 * t136;
-        let t183 = t164 - t181;
-        let t184 = -0.39225 * t71;
-        let t186 = t148 - t184;
-        let t187 = t168 - t181;
-        let t189 = -t180;
-        let t191 = t180 - t189;
-        let t192 = t171 + t191;
-        let t194 = t127 + t191;
-        let t195 = -0.5652770838218487 + t161;
-        let t196 = 0.12616948429125024 + t186;
-        let t198 = 0.5681208338218499 + t194;
-        let t199 = -1.5811280250000002 + t132;
-        let t200 = c_13 * t199;
-        let t201 = s_13 * t136;
-        let t203 = t200 - t201;
-        let t204 = s_13 * t199;
-        let t205 = c_13 * t136;
-        let t206 = t204 + t205;
-        let t207 = c_13 * t195;
-        let t208 = s_13 * t187;
-        let t210 = t207 - t208;
-        let t211 = c_13 * t183;
-        let t212 = s_13 * t192;
-        let t214 = t211 - t212;
-        let t215 = c_13 * t196;
-        let t216 = s_13 * t157;
-        let t218 = t215 - t216;
-        let t219 = s_13 * t195;
-        let t220 = c_13 * t187;
-        let t221 = t219 + t220;
-        let t222 = s_13 * t183;
-        let t223 = c_13 * t192;
-        let t224 = t222 + t223;
-        let t225 = s_13 * t196;
-        let t226 = c_13 * t157;
-        let t227 = t225 + t226;
-        let t228 = c_13 * t210;
-        let t229 = s_13 * t214;
-        let t231 = t228 - t229;
-        let t232 = s_13 * t210;
-        let t233 = c_13 * t214;
-        let t234 = t232 + t233;
-        let t235 = c_13 * t221;
-        let t236 = s_13 * t224;
-        let t238 = t235 - t236;
-        let t239 = s_13 * t221;
-        let t240 = c_13 * t224;
-        let t241 = t239 + t240;
-        let t250 = -0.425 * t203;
-        let t251 = -0.425 * t206;
-        let t253 = t234 - t251;
-        let t254 = -0.425 * t71;
-        let t256 = t218 - t254;
-        let t257 = t238 - t251;
-        let t259 = -t250;
-        let t261 = t250 - t259;
-        let t262 = t241 + t261;
-        let t264 = t198 + t261;
-        let t265 = -1.3829999041670031 + t231;
-        let t266 = 0.3486808481250001 + t256;
-        let t268 = 1.398107304167 + t264;
-        let t293 = s_8 * t265;
-        let t294 = c_8 * t257;
-        let t295 = t293 + t294;
-        let t296 = s_8 * t253;
-        let t297 = c_8 * t262;
-        let t298 = t296 + t297;
-        let t299 = s_8 * t266;
-        let t300 = c_8 * t227;
-        let t301 = t299 + t300;
-        let t325 = s_8 * t295;
-        let t326 = c_8 * t298;
-        let t327 = t325 + t326;
-        let t344 = 2.1180046351944015 + t327;
-        let t351 = t133 - t135;
-        let t355 = s_13 * t351;
-        let t356 = t200 + t355;
-        let t357 = -0.425 * t356;
-        let t358 = t198 + t357;
-        let t369 = s_8 * t218;
-        let t370 = t300 + t369;
-        let t374 = c_18 * 0.15088734499999998;
-        let t375 = t133 + t374;
-        let t376 = s_18 * 0.15088734499999998;
-        let t377 = t376 - t128;
-        let t378 = -0.39225 * t377;
-        let t379 = t127 + t378;
-        let t384 = s_13 * t375;
-        let t385 = c_13 * t377;
-        let t386 = t384 + t385;
-        let t387 = c_13 * t148;
-        let t388 = t387 - t216;
-        let t389 = s_13 * t148;
-        let t390 = t226 + t389;
-        let t391 = -0.425 * t386;
-        let t392 = t379 + t391;
-        let t405 = s_8 * t388;
-        let t406 = c_8 * t390;
-        let t407 = t405 + t406;
-        let t411 = c_23 * -0.0351648539;
-        let t412 = s_23 * -0.0351648539;
-        let t413 = 0.10915 * t411;
-        let t414 = t413 - t68;
-        let t415 = c_18 * t411;
-        let t416 = s_18 * t411;
-        let t417 = c_18 * t79;
-        let t418 = s_18 * t414;
-        let t420 = t417 - t418;
-        let t421 = s_18 * t79;
-        let t422 = c_18 * t414;
-        let t423 = t421 + t422;
-        let t424 = -0.39225 * t412;
-        let t426 = -0.39225 * t416;
-        let t427 = t423 - t424;
-        let t428 = t87 + t426;
-        let t433 = s_13 * t415;
-        let t434 = c_13 * t416;
-        let t435 = t433 + t434;
-        let t436 = c_13 * t420;
-        let t437 = s_13 * t427;
-        let t439 = t436 - t437;
-        let t440 = s_13 * t420;
-        let t441 = c_13 * t427;
-        let t442 = t440 + t441;
-        let t443 = -0.425 * t412;
-        let t445 = -0.425 * t435;
-        let t446 = t442 - t443;
-        let t447 = t428 + t445;
-        let t461 = s_8 * t439;
-        let t462 = c_8 * t446;
-        let t463 = t461 + t462;
-        let t469 = c_18 * t73;
-        let t471 = s_18 * t73;
-        let t473 = c_13 * t469;
-        let t475 = s_13 * t471;
-        let t477 = t475 - t473;
-        let t478 = s_13 * t469;
-        let t479 = -t478;
-        let t480 = c_13 * t471;
-        let t482 = t479 - t480;
-        let t488 = s_8 * t477;
-        let t489 = c_8 * t482;
-        let t490 = t488 + t489;
+        let (s_6, c_6) = libm::sincos(q2);
+        let (s_10, c_10) = libm::sincos(q3);
+        let (s_14, c_14) = libm::sincos(q4);
+        let (s_18, c_18) = libm::sincos(q5);
+        let (s_22, c_22) = libm::sincos(q6);
+        let t46 = c_22 * 0.0000000000000000015178830414797062;
+        let t47 = c_22 * t46;
+        let t48 = s_22 * t46;
+        let t49 = 0.0000000000000000015178830414797062 - t47;
+        let t51 = 0.002492952458839902 + t47;
+        let t52 = 0.0037271899588398995 + t49;
+        let t53 = s_18 * 0.0351648539;
+        let t54 = c_18 * 0.0351648539;
+        let t55 = c_18 * t51;
+        let t56 = s_18 * 0.0001321171875;
+        let t57 = c_18 * t55;
+        let t58 = s_18 * t56;
+        let t59 = t57 + t58;
+        let t60 = s_18 * t55;
+        let t61 = c_18 * t56;
+        let t62 = t60 - t61;
+        let t63 = 0.0001321171875 + t51;
+        let t64 = t59 - t63;
+        let t65 = c_18 * t48;
+        let t66 = s_18 * 0.003292500193635;
+        let t67 = t65 - t66;
+        let t68 = s_18 * t48;
+        let t69 = c_18 * 0.003292500193635;
+        let t70 = t68 + t69;
+        let t73 = c_18 * 0.003838243803185;
+        let t75 = c_18 * 0.00767648760637;
+        let t76 = t59 + t75;
+        let t77 = s_18 * 0.003838243803185;
+        let t78 = t62 + t77;
+        let t79 = t52 + t75;
+        let t80 = 0.014597859881649904 + t76;
+        let t81 = 0.016433500478750057 + t70;
+        let t82 = 0.015832097381649993 - t64;
+        let t83 = c_14 * t53;
+        let t84 = s_14 * 0.15088734499999998;
+        let t85 = t83 - t84;
+        let t86 = s_14 * t53;
+        let t87 = c_14 * 0.15088734499999998;
+        let t88 = t86 + t87;
+        let t89 = c_14 * t80;
+        let t90 = s_14 * t67;
+        let t91 = t89 - t90;
+        let t92 = c_14 * t67;
+        let t93 = s_14 * t79;
+        let t94 = t92 - t93;
+        let t95 = c_14 * t91;
+        let t96 = s_14 * t94;
+        let t97 = t95 - t96;
+        let t98 = s_14 * t91;
+        let t99 = c_14 * t94;
+        let t100 = t98 + t99;
+        let t101 = t79 + t80;
+        let t102 = t97 - t101;
+        let t103 = c_14 * t78;
+        let t104 = s_14 * t81;
+        let t105 = t103 - t104;
+        let t106 = s_14 * t78;
+        let t107 = c_14 * t81;
+        let t108 = t106 + t107;
+        let t110 = 0.39225 * t85;
+        let t111 = 0.39225 * t88;
+        let t112 = t100 - t111;
+        let t114 = c_18 * 0.013793413942275;
+        let t115 = t105 + t114;
+        let t117 = t85 * 0.7845;
+        let t118 = t102 - t117;
+        let t119 = t82 + t117;
+        let t120 = 0.5652770838218487 - t97;
+        let t121 = 0.12616948429125024 + t115;
+        let t122 = 0.5681208338218499 + t119;
+        let t123 = 1.5811280250000002 + t85;
+        let t124 = c_10 * t123;
+        let t125 = s_10 * t88;
+        let t126 = t124 - t125;
+        let t127 = s_10 * t123;
+        let t128 = c_10 * t88;
+        let t129 = t127 + t128;
+        let t130 = c_10 * t120;
+        let t131 = s_10 * t112;
+        let t132 = t130 + t131;
+        let t133 = c_10 * t112;
+        let t134 = s_10 * t118;
+        let t135 = t133 + t134;
+        let t136 = c_10 * t132;
+        let t137 = s_10 * t135;
+        let t138 = t136 + t137;
+        let t139 = s_10 * t132;
+        let t140 = c_10 * t135;
+        let t141 = t139 - t140;
+        let t142 = t118 + t120;
+        let t143 = t138 - t142;
+        let t144 = c_10 * t121;
+        let t145 = s_10 * t108;
+        let t146 = t144 - t145;
+        let t147 = s_10 * t121;
+        let t148 = c_10 * t108;
+        let t149 = t147 + t148;
+        let t151 = 0.425 * t126;
+        let t152 = 0.425 * t129;
+        let t153 = t141 + t152;
+        let t155 = c_18 * 0.0149450629075;
+        let t156 = t146 + t155;
+        let t158 = t126 * 0.85;
+        let t159 = t143 + t158;
+        let t160 = t122 + t158;
+        let t161 = 1.3829999041670031 + t138;
+        let t162 = 0.3486808481250001 + t156;
+        let t163 = 1.398107304167 + t160;
+        let t171 = c_6 * t161;
+        let t172 = s_6 * t153;
+        let t173 = t171 - t172;
+        let t174 = c_6 * t153;
+        let t175 = s_6 * t159;
+        let t176 = t174 + t175;
+        let t177 = c_6 * t173;
+        let t178 = s_6 * t176;
+        let t179 = t177 - t178;
+        let t183 = t159 - t161;
+        let t184 = t179 + t183;
+        let t188 = s_6 * t162;
+        let t189 = c_6 * t149;
+        let t190 = t188 + t189;
+        let t202 = 2.1180046351944015 + t184;
+        let t204 = t122 + t151;
+        let t211 = s_6 * t146;
+        let t212 = t189 + t211;
+        let t215 = t82 + t110;
+        let t218 = c_10 * t85;
+        let t219 = t125 - t218;
+        let t220 = c_10 * t105;
+        let t221 = t145 - t220;
+        let t222 = s_10 * t105;
+        let t223 = t148 + t222;
+        let t224 = 0.425 * t219;
+        let t225 = t215 - t224;
+        let t235 = s_6 * t221;
+        let t236 = c_6 * t223;
+        let t237 = t235 - t236;
+        let t240 = t52 + t73;
+        let t241 = c_14 * t54;
+        let t242 = s_14 * t54;
+        let t243 = s_14 * t240;
+        let t244 = t92 - t243;
+        let t245 = c_14 * t240;
+        let t246 = t90 + t245;
+        let t247 = s_18 * 0.013793413942275;
+        let t248 = 0.39225 * t242;
+        let t249 = t246 + t247;
+        let t250 = t70 - t248;
+        let t254 = s_10 * t241;
+        let t255 = c_10 * t242;
+        let t256 = t254 + t255;
+        let t257 = c_10 * t244;
+        let t258 = s_10 * t249;
+        let t259 = t257 - t258;
+        let t260 = s_10 * t244;
+        let t261 = c_10 * t249;
+        let t262 = t260 + t261;
+        let t263 = s_18 * 0.0149450629075;
+        let t264 = 0.425 * t256;
+        let t265 = t262 + t263;
+        let t266 = t250 - t264;
+        let t276 = s_6 * t259;
+        let t277 = c_6 * t265;
+        let t278 = t276 + t277;
+        let t283 = c_18 * 0.0001321171875;
+        let t284 = c_14 * t56;
+        let t285 = s_14 * t56;
+        let t286 = c_10 * t284;
+        let t287 = s_10 * t285;
+        let t288 = t286 - t287;
+        let t289 = s_10 * t284;
+        let t290 = c_10 * t285;
+        let t291 = t289 + t290;
+        let t295 = s_6 * t288;
+        let t296 = c_6 * t291;
+        let t297 = t295 + t296;
         [
-            [t344, t301, t370, t407, t463, t490],
-            [t301, t268, t358, t392, t447, t83],
-            [t370, t358, t198, t379, t428, t83],
-            [t407, t392, t379, t127, t87, t83],
-            [t463, t447, t428, t87, t68, 0.0],
-            [t490, t83, t83, t83, 0.0, 0.0001321171875],
+            [t202, t190, t212, -t237, -t278, -t297],
+            [t190, t163, t204, t225, -t266, t283],
+            [t212, t204, t122, t215, -t250, t283],
+            [-t237, t225, t215, t82, -t70, t283],
+            [-t278, -t266, -t250, -t70, t52, 0.0],
+            [-t297, t283, t283, t283, 0.0, 0.0001321171875],
         ]
     }
     /// The exact `H(q, q̇)`, customised recursive form (Newton–Euler).
@@ -1925,337 +2385,313 @@ pub mod exact {
     pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_8, c_8) = libm::sincos(q2);
-        let (s_13, c_13) = libm::sincos(q3);
-        let (s_18, c_18) = libm::sincos(q4);
-        let (s_23, c_23) = libm::sincos(q5);
-        let (s_28, c_28) = libm::sincos(q6);
-        let t43 = s_8 * 9.81;
-        let t44 = c_8 * 9.81;
-        let t45 = s_8 * qd1;
-        let t46 = c_8 * qd1;
-        let t47 = qd2 * t46;
-        let t49 = qd2 * t45;
-        let t68 = t47 * -1.3829999041670031;
-        let t69 = t47 * 0.3486808481250001;
-        let t70 = t45 * -1.3829999041670031;
-        let t71 = qd2 * 0.3486808481250001;
-        let t72 = t70 + t71;
-        let t73 = t45 * 0.3486808481250001;
-        let t74 = qd2 * 1.398107304167;
-        let t75 = t73 + t74;
-        let t76 = t46 * t75;
-        let t77 = qd2 * t72;
-        let t78 = t45 * t75;
-        let t79 = t77 - t78;
-        let t80 = t46 * t72;
-        let t82 = t44 * -3.8663950000000007;
-        let t83 = t68 + t76;
-        let t84 = t69 - t80;
-        let t85 = t82 + t84;
-        let t86 = -0.425 * qd2;
-        let t87 = -0.425 * t46;
-        let t89 = t46 * t87;
-        let t90 = -t89;
-        let t91 = qd2 * t86;
-        let t92 = t90 - t91;
-        let t93 = t45 * t87;
-        let t95 = t45 * t86;
-        let t96 = -0.425 * t49;
-        let t98 = t43 + t92;
-        let t99 = t44 + t93;
-        let t100 = t95 + t96;
-        let t101 = c_13 * t98;
-        let t102 = s_13 * t99;
-        let t103 = t101 + t102;
-        let t104 = s_13 * t98;
-        let t106 = c_13 * t99;
-        let t107 = t106 - t104;
-        let t108 = c_13 * t45;
-        let t109 = s_13 * t46;
-        let t110 = t108 + t109;
-        let t111 = s_13 * t45;
-        let t113 = c_13 * t46;
-        let t114 = t113 - t111;
-        let t115 = c_13 * t47;
-        let t116 = s_13 * t49;
-        let t118 = t115 - t116;
-        let t119 = s_13 * t47;
-        let t120 = -t119;
-        let t121 = c_13 * t49;
-        let t123 = t120 - t121;
-        let t124 = qd3 * t114;
-        let t126 = qd3 * t110;
-        let t128 = t118 + t124;
-        let t129 = t123 - t126;
-        let t130 = qd2 + qd3;
-        let t135 = t129 * -1.5811280250000002;
-        let t137 = t130 * -1.5811280250000002;
-        let t138 = t114 * -1.5811280250000002;
-        let t140 = t114 * t138;
-        let t141 = -t140;
-        let t142 = t130 * t137;
-        let t143 = t141 - t142;
-        let t144 = t110 * t138;
-        let t146 = t110 * t137;
-        let t147 = t146 - t135;
-        let t148 = t128 * -0.5652770838218487;
-        let t149 = t128 * 0.12616948429125024;
-        let t150 = t110 * -0.5652770838218487;
-        let t151 = t130 * 0.12616948429125024;
-        let t152 = t150 + t151;
-        let t153 = t110 * 0.12616948429125024;
-        let t154 = t130 * 0.5681208338218499;
-        let t155 = t153 + t154;
-        let t156 = t114 * t155;
-        let t157 = t130 * t152;
-        let t158 = t110 * t155;
-        let t159 = t157 - t158;
-        let t160 = t114 * t152;
-        let t162 = t100 * -1.5811280250000002;
-        let t164 = t107 * -1.5811280250000002;
-        let t165 = t148 + t156;
-        let t166 = t149 - t160;
-        let t167 = t159 - t162;
-        let t168 = t164 + t166;
-        let t169 = -0.39225 * t130;
-        let t170 = -0.39225 * t114;
-        let t172 = t114 * t170;
-        let t173 = -t172;
-        let t174 = t130 * t169;
-        let t175 = t173 - t174;
-        let t176 = t110 * t170;
-        let t178 = t110 * t169;
-        let t179 = -0.39225 * t129;
-        let t181 = t100 - t179;
-        let t182 = t103 + t175;
-        let t183 = t107 + t176;
-        let t184 = t178 + t181;
-        let t185 = c_18 * t182;
-        let t186 = s_18 * t183;
-        let t187 = t185 + t186;
-        let t188 = s_18 * t182;
-        let t190 = c_18 * t183;
-        let t191 = t190 - t188;
-        let t192 = c_18 * t110;
-        let t193 = s_18 * t114;
-        let t194 = t192 + t193;
-        let t195 = s_18 * t110;
-        let t197 = c_18 * t114;
-        let t198 = t197 - t195;
-        let t199 = c_18 * t128;
-        let t200 = s_18 * t129;
-        let t201 = t199 + t200;
-        let t202 = s_18 * t128;
-        let t204 = c_18 * t129;
-        let t205 = t204 - t202;
-        let t206 = qd4 * t198;
-        let t208 = qd4 * t194;
-        let t210 = t201 + t206;
-        let t211 = t205 - t208;
-        let t212 = qd4 + t130;
-        let t217 = t210 * -0.15088734499999998;
-        let t218 = t212 * -0.15088734499999998;
-        let t220 = t194 * -0.15088734499999998;
-        let t221 = t198 * t220;
-        let t222 = t212 * t218;
-        let t223 = -t222;
-        let t224 = t194 * t220;
-        let t225 = t223 - t224;
-        let t226 = t198 * t218;
-        let t228 = t217 + t226;
-        let t229 = t210 * 0.014597859881649904;
-        let t230 = t211 * 0.016433500478750057;
-        let t231 = t194 * 0.014597859881649904;
-        let t232 = t212 * 0.016433500478750057;
-        let t233 = t198 * 0.016433500478750057;
-        let t234 = t212 * 0.015832097381649993;
-        let t235 = t233 + t234;
-        let t236 = t198 * t235;
-        let t237 = t212 * t232;
-        let t238 = t236 - t237;
-        let t239 = t212 * t231;
-        let t240 = t194 * t235;
-        let t241 = t239 - t240;
-        let t242 = t194 * t232;
-        let t243 = t198 * t231;
-        let t244 = t242 - t243;
-        let t245 = t184 * -0.15088734499999998;
-        let t246 = t187 * -0.15088734499999998;
-        let t248 = t229 + t238;
-        let t249 = t230 + t244;
-        let t250 = t245 + t248;
-        let t251 = t249 - t246;
-        let t252 = 0.10915 * t198;
-        let t253 = 0.10915 * t194;
-        let t255 = t212 * t253;
-        let t257 = t212 * t252;
-        let t258 = t194 * t253;
-        let t259 = -t258;
-        let t260 = t198 * t252;
-        let t261 = t259 - t260;
-        let t262 = 0.10915 * t211;
-        let t263 = 0.10915 * t210;
-        let t265 = t187 + t262;
-        let t266 = t191 - t263;
-        let t267 = t255 + t265;
-        let t268 = t257 + t266;
-        let t269 = t184 + t261;
-        let t270 = c_23 * t267;
-        let t271 = s_23 * t269;
-        let t272 = t270 + t271;
-        let t278 = c_23 * t194;
-        let t279 = s_23 * t212;
-        let t280 = t278 + t279;
-        let t281 = s_23 * t194;
-        let t283 = c_23 * t212;
-        let t284 = t283 - t281;
-        let t285 = t195 - t197;
-        let t286 = c_23 * t210;
-        let t287 = s_23 * t210;
-        let t288 = -t287;
-        let t289 = t208 - t205;
-        let t290 = qd5 * t284;
-        let t292 = qd5 * t280;
-        let t294 = t286 + t290;
-        let t295 = t288 - t292;
-        let t296 = qd5 + t285;
-        let t301 = t289 * 0.0351648539;
-        let t303 = t294 * 0.0351648539;
-        let t304 = t296 * 0.0351648539;
-        let t306 = t280 * 0.0351648539;
-        let t307 = t284 * t306;
-        let t308 = t296 * t304;
-        let t309 = -t308;
-        let t310 = t280 * t306;
+        let (s_6, c_6) = libm::sincos(q2);
+        let (s_10, c_10) = libm::sincos(q3);
+        let (s_14, c_14) = libm::sincos(q4);
+        let (s_18, c_18) = libm::sincos(q5);
+        let (s_22, c_22) = libm::sincos(q6);
+        let t36 = s_6 * 9.81;
+        let t37 = c_6 * 9.81;
+        let t38 = s_6 * qd1;
+        let t39 = c_6 * qd1;
+        let t40 = qd2 * t39;
+        let t41 = qd2 * t38;
+        let t46 = t39 * t39;
+        let t47 = qd2 * qd2;
+        let t48 = t46 + t47;
+        let t49 = t38 * t39;
+        let t60 = t40 * 1.3829999041670031;
+        let t61 = t40 * 0.3486808481250001;
+        let t62 = t38 * 1.3829999041670031;
+        let t63 = qd2 * 0.3486808481250001;
+        let t64 = t62 - t63;
+        let t65 = t38 * 0.3486808481250001;
+        let t66 = qd2 * 1.398107304167;
+        let t67 = t65 + t66;
+        let t68 = t39 * t67;
+        let t69 = qd2 * t64;
+        let t70 = t38 * t67;
+        let t71 = t69 + t70;
+        let t72 = t39 * t64;
+        let t74 = c_6 * 37.92933495000001;
+        let t75 = t60 - t68;
+        let t76 = t61 + t72;
+        let t77 = t74 - t76;
+        let t78 = 0.425 * t48;
+        let t79 = 0.425 * t49;
+        let t81 = t41 * 0.85;
+        let t82 = t36 + t78;
+        let t83 = t37 - t79;
+        let t84 = c_10 * t82;
+        let t85 = s_10 * t83;
+        let t86 = t84 + t85;
+        let t87 = s_10 * t82;
+        let t88 = c_10 * t83;
+        let t89 = t87 - t88;
+        let t90 = c_10 * t38;
+        let t91 = s_10 * t39;
+        let t92 = t90 + t91;
+        let t93 = s_10 * t38;
+        let t94 = c_10 * t39;
+        let t95 = t93 - t94;
+        let t96 = c_10 * t40;
+        let t97 = s_10 * t41;
+        let t98 = t96 - t97;
+        let t99 = s_10 * t40;
+        let t100 = c_10 * t41;
+        let t101 = t99 + t100;
+        let t102 = qd3 * t95;
+        let t103 = qd3 * t92;
+        let t104 = t98 - t102;
+        let t105 = t101 + t103;
+        let t106 = qd2 + qd3;
+        let t111 = t95 * t95;
+        let t112 = t106 * t106;
+        let t113 = t111 + t112;
+        let t114 = t92 * t95;
+        let t115 = t92 * t106;
+        let t121 = t105 + t115;
+        let t124 = 1.5811280250000002 * t113;
+        let t125 = 1.5811280250000002 * t114;
+        let t126 = 1.5811280250000002 * t121;
+        let t127 = t104 * 0.5652770838218487;
+        let t128 = t104 * 0.12616948429125024;
+        let t129 = t92 * 0.5652770838218487;
+        let t130 = t106 * 0.12616948429125024;
+        let t131 = t129 - t130;
+        let t132 = t92 * 0.12616948429125024;
+        let t133 = t106 * 0.5681208338218499;
+        let t134 = t132 + t133;
+        let t135 = t95 * t134;
+        let t136 = t106 * t131;
+        let t137 = t92 * t134;
+        let t138 = t136 + t137;
+        let t139 = t95 * t131;
+        let t141 = t41 * 1.34395882125;
+        let t142 = t89 * 1.5811280250000002;
+        let t143 = t127 + t135;
+        let t144 = t128 - t139;
+        let t145 = t138 + t141;
+        let t146 = t142 + t144;
+        let t147 = 0.39225 * t113;
+        let t148 = 0.39225 * t114;
+        let t149 = 0.39225 * t121;
+        let t150 = t86 + t147;
+        let t151 = t89 - t148;
+        let t152 = t81 + t149;
+        let t153 = c_14 * t150;
+        let t154 = s_14 * t151;
+        let t155 = t153 - t154;
+        let t156 = s_14 * t150;
+        let t157 = c_14 * t151;
+        let t158 = t156 + t157;
+        let t159 = c_14 * t92;
+        let t160 = s_14 * t95;
+        let t161 = t159 - t160;
+        let t162 = s_14 * t92;
+        let t163 = c_14 * t95;
+        let t164 = t162 + t163;
+        let t165 = c_14 * t104;
+        let t166 = s_14 * t105;
+        let t167 = t165 - t166;
+        let t168 = s_14 * t104;
+        let t169 = c_14 * t105;
+        let t170 = t168 + t169;
+        let t171 = qd4 * t164;
+        let t172 = qd4 * t161;
+        let t173 = t167 - t171;
+        let t174 = t170 + t172;
+        let t175 = qd4 + t106;
+        let t180 = t164 * t164;
+        let t181 = t175 * t175;
+        let t183 = t161 * t164;
+        let t184 = t161 * t175;
+        let t185 = t174 - t184;
+        let t186 = t161 * t161;
+        let t187 = t181 + t186;
+        let t188 = t164 * t175;
+        let t189 = t173 + t188;
+        let t191 = t173 - t188;
+        let t192 = t180 + t186;
+        let t193 = 0.15088734499999998 * t183;
+        let t194 = 0.15088734499999998 * t187;
+        let t195 = 0.15088734499999998 * t191;
+        let t196 = t173 * 0.014597859881649904;
+        let t197 = t174 * 0.016433500478750057;
+        let t198 = t161 * 0.014597859881649904;
+        let t199 = t175 * 0.016433500478750057;
+        let t200 = t164 * 0.016433500478750057;
+        let t201 = t175 * 0.015832097381649993;
+        let t202 = t200 - t201;
+        let t203 = t164 * t202;
+        let t204 = t175 * t199;
+        let t205 = t203 - t204;
+        let t206 = t175 * t198;
+        let t207 = t161 * t202;
+        let t208 = t206 + t207;
+        let t209 = t161 * t199;
+        let t210 = t164 * t198;
+        let t211 = t209 + t210;
+        let t212 = t152 * 0.15088734499999998;
+        let t213 = t155 * 0.15088734499999998;
+        let t214 = t196 + t205;
+        let t215 = t197 - t211;
+        let t216 = t212 + t214;
+        let t217 = t213 - t215;
+        let t218 = 0.10915 * t185;
+        let t219 = 0.10915 * t189;
+        let t220 = 0.10915 * t192;
+        let t221 = t155 - t218;
+        let t222 = t158 + t219;
+        let t223 = t152 + t220;
+        let t224 = c_18 * t221;
+        let t225 = s_18 * t223;
+        let t226 = t224 - t225;
+        let t230 = c_18 * t161;
+        let t231 = s_18 * t175;
+        let t232 = t230 + t231;
+        let t233 = s_18 * t161;
+        let t234 = c_18 * t175;
+        let t235 = t233 - t234;
+        let t236 = c_18 * t173;
+        let t237 = s_18 * t173;
+        let t238 = qd5 * t235;
+        let t239 = qd5 * t232;
+        let t240 = t236 - t238;
+        let t241 = t237 + t239;
+        let t242 = qd5 + t164;
+        let t248 = t242 * t242;
+        let t250 = t232 * t235;
+        let t251 = t174 + t250;
+        let t255 = t232 * t232;
+        let t256 = t248 + t255;
+        let t257 = t235 * t242;
+        let t260 = t240 - t257;
+        let t262 = 0.0351648539 * t251;
+        let t263 = 0.0351648539 * t256;
+        let t264 = 0.0351648539 * t260;
+        let t265 = t240 * 0.002492952458839902;
+        let t266 = t174 * 0.003292500193635;
+        let t267 = t241 * 0.003292500193635;
+        let t268 = t174 * 0.0037271899588398995;
+        let t269 = t267 + t268;
+        let t270 = t232 * 0.002492952458839902;
+        let t271 = t242 * 0.003292500193635;
+        let t272 = t235 * 0.003292500193635;
+        let t273 = t242 * 0.0037271899588398995;
+        let t274 = t272 + t273;
+        let t275 = t235 * t274;
+        let t276 = t242 * t271;
+        let t277 = t275 - t276;
+        let t278 = t242 * t270;
+        let t279 = t232 * t274;
+        let t280 = t278 - t279;
+        let t281 = t232 * t271;
+        let t282 = t235 * t270;
+        let t283 = t281 - t282;
+        let t284 = t222 * 0.0351648539;
+        let t285 = t226 * 0.0351648539;
+        let t286 = t265 - t277;
+        let t287 = t266 - t280;
+        let t288 = t269 - t283;
+        let t289 = t284 + t286;
+        let t290 = t285 - t288;
+        let t303 = c_22 * t232;
+        let t304 = s_22 * t242;
+        let t305 = t303 - t304;
+        let t306 = s_22 * t232;
+        let t307 = c_22 * t242;
+        let t308 = t306 + t307;
+        let t309 = c_22 * t240;
+        let t310 = s_22 * t174;
         let t311 = t309 - t310;
-        let t312 = t284 * t304;
-        let t314 = t307 - t301;
-        let t315 = t303 + t312;
-        let t316 = t294 * 0.002492952458839902;
-        let t317 = t289 * -0.003292500193635;
-        let t318 = t295 * -0.003292500193635;
-        let t319 = t289 * 0.0037271899588398995;
-        let t320 = t318 + t319;
-        let t321 = t280 * 0.002492952458839902;
-        let t322 = t296 * -0.003292500193635;
-        let t323 = t284 * -0.003292500193635;
-        let t324 = t296 * 0.0037271899588398995;
-        let t325 = t323 + t324;
-        let t326 = t284 * t325;
-        let t327 = t296 * t322;
-        let t328 = t326 - t327;
-        let t329 = t296 * t321;
-        let t330 = t280 * t325;
-        let t331 = t329 - t330;
-        let t332 = t280 * t322;
-        let t333 = t284 * t321;
-        let t334 = t332 - t333;
-        let t335 = t268 * 0.0351648539;
-        let t337 = t272 * 0.0351648539;
-        let t339 = t316 + t328;
-        let t340 = t317 + t331;
-        let t341 = t320 + t334;
-        let t342 = t339 - t335;
-        let t343 = t341 - t337;
-        let t371 = c_28 * t280;
-        let t372 = s_28 * t296;
-        let t374 = t371 - t372;
-        let t375 = s_28 * t280;
-        let t376 = -t375;
-        let t377 = c_28 * t296;
-        let t379 = t376 - t377;
-        let t380 = c_28 * t294;
-        let t381 = s_28 * t289;
-        let t383 = t380 - t381;
-        let t389 = qd6 * t379;
-        let t392 = t383 + t389;
-        let t394 = qd6 + t284;
-        let t397 = t392 * 0.0000000000000000015178830414797062;
-        let t398 = t295 * 0.0001321171875;
-        let t399 = t374 * 0.0000000000000000015178830414797062;
-        let t400 = t394 * 0.0001321171875;
-        let t401 = t379 * t400;
-        let t402 = t394 * t399;
-        let t403 = t374 * t400;
-        let t404 = t402 - t403;
-        let t405 = t379 * t399;
-        let t407 = t397 + t401;
-        let t408 = t398 - t405;
-        let t427 = c_28 * t407;
-        let t428 = s_28 * t404;
-        let t430 = t427 - t428;
-        let t431 = s_28 * t407;
-        let t432 = -t431;
-        let t433 = c_28 * t404;
-        let t435 = t432 - t433;
-        let t436 = t342 + t430;
-        let t437 = t340 + t408;
-        let t438 = t343 + t435;
-        let t439 = c_23 * t314;
-        let t440 = s_23 * t311;
-        let t442 = t439 - t440;
-        let t444 = s_23 * t314;
-        let t445 = c_23 * t311;
-        let t446 = t444 + t445;
-        let t447 = c_23 * t436;
-        let t448 = s_23 * t437;
-        let t450 = t447 - t448;
-        let t452 = s_23 * t436;
-        let t453 = c_23 * t437;
-        let t454 = t452 + t453;
-        let t455 = 0.10915 * t315;
-        let t457 = 0.10915 * t442;
-        let t458 = t450 + t455;
-        let t459 = t457 - t438;
-        let t460 = t221 + t442;
-        let t461 = t225 - t315;
-        let t462 = t228 + t446;
-        let t463 = t250 + t458;
-        let t464 = t241 + t459;
-        let t465 = t251 + t454;
-        let t466 = c_18 * t460;
-        let t467 = s_18 * t461;
-        let t469 = t466 - t467;
-        let t470 = s_18 * t460;
-        let t471 = c_18 * t461;
-        let t472 = t470 + t471;
-        let t473 = c_18 * t463;
-        let t474 = s_18 * t464;
-        let t476 = t473 - t474;
-        let t477 = s_18 * t463;
-        let t478 = c_18 * t464;
-        let t479 = t477 + t478;
-        let t480 = -0.39225 * t462;
-        let t482 = -0.39225 * t472;
-        let t483 = t479 - t480;
-        let t484 = t465 + t482;
-        let t485 = t143 + t469;
-        let t486 = t144 + t472;
-        let t487 = t147 + t462;
-        let t488 = t165 + t476;
-        let t489 = t167 + t483;
-        let t490 = t168 + t484;
-        let t495 = s_13 * t485;
-        let t496 = c_13 * t486;
-        let t497 = t495 + t496;
-        let t498 = c_13 * t488;
-        let t499 = s_13 * t489;
-        let t501 = t498 - t499;
-        let t502 = s_13 * t488;
-        let t503 = c_13 * t489;
-        let t504 = t502 + t503;
-        let t505 = -0.425 * t487;
-        let t507 = -0.425 * t497;
-        let t508 = t504 - t505;
-        let t509 = t490 + t507;
-        let t513 = t83 + t501;
-        let t514 = t79 + t508;
-        let t515 = t85 + t509;
-        let t529 = s_8 * t513;
-        let t530 = c_8 * t514;
-        let t531 = t529 + t530;
-        [t531, t515, t490, t465, t438, t408]
+        let t315 = qd6 * t308;
+        let t317 = t311 - t315;
+        let t319 = qd6 - t235;
+        let t337 = t317 * 0.0000000000000000015178830414797062;
+        let t338 = t241 * 0.0001321171875;
+        let t339 = t305 * 0.0000000000000000015178830414797062;
+        let t340 = t319 * 0.0001321171875;
+        let t341 = t308 * t340;
+        let t342 = t319 * t339;
+        let t343 = t305 * t340;
+        let t344 = t342 - t343;
+        let t345 = t308 * t339;
+        let t346 = t337 - t341;
+        let t347 = t338 - t345;
+        let t354 = c_22 * t346;
+        let t355 = s_22 * t344;
+        let t356 = t354 - t355;
+        let t357 = s_22 * t346;
+        let t358 = c_22 * t344;
+        let t359 = t357 + t358;
+        let t360 = t289 + t356;
+        let t361 = t287 + t347;
+        let t362 = t290 + t359;
+        let t363 = c_18 * t262;
+        let t364 = s_18 * t263;
+        let t365 = t363 - t364;
+        let t366 = s_18 * t262;
+        let t367 = c_18 * t263;
+        let t368 = t366 + t367;
+        let t369 = c_18 * t360;
+        let t370 = s_18 * t361;
+        let t371 = t369 + t370;
+        let t372 = s_18 * t360;
+        let t373 = c_18 * t361;
+        let t374 = t372 - t373;
+        let t376 = t260 * 0.003838243803185;
+        let t377 = 0.10915 * t365;
+        let t378 = t371 + t376;
+        let t379 = t362 - t377;
+        let t380 = t193 - t365;
+        let t381 = t194 - t264;
+        let t382 = t195 + t368;
+        let t383 = t216 + t378;
+        let t384 = t208 + t379;
+        let t385 = t217 + t374;
+        let t386 = c_14 * t380;
+        let t387 = s_14 * t381;
+        let t388 = t386 - t387;
+        let t389 = s_14 * t380;
+        let t390 = c_14 * t381;
+        let t391 = t389 + t390;
+        let t392 = c_14 * t383;
+        let t393 = s_14 * t384;
+        let t394 = t392 - t393;
+        let t395 = s_14 * t383;
+        let t396 = c_14 * t384;
+        let t397 = t395 + t396;
+        let t398 = 0.39225 * t382;
+        let t399 = 0.39225 * t391;
+        let t400 = t397 - t398;
+        let t401 = t385 - t399;
+        let t402 = t124 + t388;
+        let t403 = t125 + t391;
+        let t404 = t126 + t382;
+        let t405 = t143 - t394;
+        let t406 = t145 - t400;
+        let t407 = t146 + t401;
+        let t411 = s_10 * t402;
+        let t412 = c_10 * t403;
+        let t413 = t411 + t412;
+        let t414 = c_10 * t405;
+        let t415 = s_10 * t406;
+        let t416 = t414 - t415;
+        let t417 = s_10 * t405;
+        let t418 = c_10 * t406;
+        let t419 = t417 + t418;
+        let t420 = 0.425 * t404;
+        let t421 = 0.425 * t413;
+        let t422 = t419 + t420;
+        let t423 = t407 - t421;
+        let t427 = t75 + t416;
+        let t428 = t71 + t422;
+        let t429 = t77 - t423;
+        let t439 = s_6 * t427;
+        let t440 = c_6 * t428;
+        let t441 = t439 + t440;
+        [-t441, -t429, t407, t385, -t362, -t347]
     }
     /// The exact `Γ = M(q) q̈ + H(q, q̇)` in one Newton–Euler pass.
     #[inline]
@@ -2263,369 +2699,846 @@ pub mod exact {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s_8, c_8) = libm::sincos(q2);
-        let (s_13, c_13) = libm::sincos(q3);
-        let (s_18, c_18) = libm::sincos(q4);
-        let (s_23, c_23) = libm::sincos(q5);
-        let (s_28, c_28) = libm::sincos(q6);
-        let t48 = qdd1 * 2.1180046351944015;
-        let t50 = s_8 * 9.81;
-        let t51 = c_8 * 9.81;
-        let t52 = s_8 * qd1;
-        let t53 = c_8 * qd1;
-        let t54 = s_8 * qdd1;
-        let t55 = c_8 * qdd1;
-        let t56 = qd2 * t53;
-        let t58 = qd2 * t52;
-        let t60 = t54 + t56;
-        let t61 = t55 - t58;
-        let t81 = t60 * -1.3829999041670031;
-        let t82 = qdd2 * 0.3486808481250001;
-        let t83 = t81 + t82;
-        let t84 = t60 * 0.3486808481250001;
-        let t85 = qdd2 * 1.398107304167;
+        let (s_6, c_6) = libm::sincos(q2);
+        let (s_10, c_10) = libm::sincos(q3);
+        let (s_14, c_14) = libm::sincos(q4);
+        let (s_18, c_18) = libm::sincos(q5);
+        let (s_22, c_22) = libm::sincos(q6);
+        let t41 = qdd1 * 2.1180046351944015;
+        let t43 = s_6 * 9.81;
+        let t44 = c_6 * 9.81;
+        let t45 = s_6 * qd1;
+        let t46 = c_6 * qd1;
+        let t47 = s_6 * qdd1;
+        let t48 = c_6 * qdd1;
+        let t49 = qd2 * t46;
+        let t50 = qd2 * t45;
+        let t51 = t47 + t49;
+        let t52 = t48 - t50;
+        let t57 = t46 * t46;
+        let t58 = qd2 * qd2;
+        let t59 = t57 + t58;
+        let t60 = t45 * t46;
+        let t62 = qdd2 + t60;
+        let t65 = t50 - t52;
+        let t71 = t51 * 1.3829999041670031;
+        let t72 = qdd2 * 0.3486808481250001;
+        let t73 = t71 - t72;
+        let t74 = t51 * 0.3486808481250001;
+        let t75 = qdd2 * 1.398107304167;
+        let t76 = t74 + t75;
+        let t77 = t45 * 1.3829999041670031;
+        let t78 = qd2 * 0.3486808481250001;
+        let t79 = t77 - t78;
+        let t80 = t45 * 0.3486808481250001;
+        let t81 = qd2 * 1.398107304167;
+        let t82 = t80 + t81;
+        let t83 = t46 * t82;
+        let t84 = qd2 * t79;
+        let t85 = t45 * t82;
         let t86 = t84 + t85;
-        let t87 = t52 * -1.3829999041670031;
-        let t88 = qd2 * 0.3486808481250001;
-        let t89 = t87 + t88;
-        let t90 = t52 * 0.3486808481250001;
-        let t91 = qd2 * 1.398107304167;
-        let t92 = t90 + t91;
-        let t93 = t53 * t92;
-        let t94 = qd2 * t89;
-        let t95 = t52 * t92;
-        let t96 = t94 - t95;
-        let t97 = t53 * t89;
-        let t99 = t51 * -3.8663950000000007;
-        let t100 = t83 + t93;
-        let t101 = t86 - t97;
-        let t102 = t99 + t101;
-        let t103 = -0.425 * qd2;
-        let t104 = -0.425 * t53;
-        let t106 = t53 * t104;
-        let t107 = -t106;
-        let t108 = qd2 * t103;
+        let t87 = t46 * t79;
+        let t89 = c_6 * 37.92933495000001;
+        let t90 = t73 - t83;
+        let t91 = t76 + t87;
+        let t92 = t89 - t91;
+        let t93 = 0.425 * t59;
+        let t94 = 0.425 * t62;
+        let t95 = 0.425 * t65;
+        let t96 = t43 + t93;
+        let t97 = t44 - t94;
+        let t98 = c_10 * t96;
+        let t99 = s_10 * t97;
+        let t100 = t98 + t99;
+        let t101 = s_10 * t96;
+        let t102 = c_10 * t97;
+        let t103 = t101 - t102;
+        let t104 = c_10 * t45;
+        let t105 = s_10 * t46;
+        let t106 = t104 + t105;
+        let t107 = s_10 * t45;
+        let t108 = c_10 * t46;
         let t109 = t107 - t108;
-        let t110 = t52 * t104;
-        let t112 = t52 * t103;
-        let t113 = -0.425 * qdd2;
-        let t114 = -0.425 * t61;
-        let t116 = t51 + t113;
-        let t117 = t50 + t109;
-        let t118 = t110 + t116;
-        let t119 = t112 - t114;
-        let t120 = c_13 * t117;
-        let t121 = s_13 * t118;
-        let t122 = t120 + t121;
-        let t123 = s_13 * t117;
-        let t125 = c_13 * t118;
-        let t126 = t125 - t123;
-        let t127 = c_13 * t52;
-        let t128 = s_13 * t53;
-        let t129 = t127 + t128;
-        let t130 = s_13 * t52;
-        let t132 = c_13 * t53;
-        let t133 = t132 - t130;
-        let t134 = c_13 * t60;
-        let t135 = s_13 * t61;
-        let t136 = t134 + t135;
-        let t137 = s_13 * t60;
-        let t139 = c_13 * t61;
-        let t140 = t139 - t137;
-        let t141 = qd3 * t133;
-        let t143 = qd3 * t129;
-        let t145 = t136 + t141;
-        let t146 = t140 - t143;
-        let t147 = qdd2 + qdd3;
-        let t148 = qd2 + qd3;
-        let t153 = t147 * -1.5811280250000002;
-        let t154 = t146 * -1.5811280250000002;
-        let t156 = t148 * -1.5811280250000002;
-        let t157 = t133 * -1.5811280250000002;
-        let t159 = t133 * t157;
-        let t160 = -t159;
-        let t161 = t148 * t156;
-        let t162 = t160 - t161;
-        let t163 = t129 * t157;
-        let t165 = t129 * t156;
-        let t166 = t153 + t163;
-        let t167 = t165 - t154;
-        let t168 = t145 * -0.5652770838218487;
-        let t169 = t147 * 0.12616948429125024;
-        let t170 = t168 + t169;
-        let t171 = t145 * 0.12616948429125024;
-        let t172 = t147 * 0.5681208338218499;
-        let t173 = t171 + t172;
-        let t174 = t129 * -0.5652770838218487;
-        let t175 = t148 * 0.12616948429125024;
-        let t176 = t174 + t175;
-        let t177 = t129 * 0.12616948429125024;
-        let t178 = t148 * 0.5681208338218499;
+        let t110 = c_10 * t51;
+        let t111 = s_10 * t52;
+        let t112 = t110 + t111;
+        let t113 = s_10 * t51;
+        let t114 = c_10 * t52;
+        let t115 = t113 - t114;
+        let t116 = qd3 * t109;
+        let t117 = qd3 * t106;
+        let t118 = t112 - t116;
+        let t119 = t115 + t117;
+        let t120 = qdd2 + qdd3;
+        let t121 = qd2 + qd3;
+        let t126 = t109 * t109;
+        let t127 = t121 * t121;
+        let t128 = t126 + t127;
+        let t129 = t106 * t109;
+        let t131 = t106 * t121;
+        let t133 = t120 - t129;
+        let t138 = t119 + t131;
+        let t141 = 1.5811280250000002 * t128;
+        let t142 = 1.5811280250000002 * t133;
+        let t143 = 1.5811280250000002 * t138;
+        let t144 = t118 * 0.5652770838218487;
+        let t145 = t120 * 0.12616948429125024;
+        let t146 = t144 - t145;
+        let t147 = t118 * 0.12616948429125024;
+        let t148 = t120 * 0.5681208338218499;
+        let t149 = t147 + t148;
+        let t150 = t106 * 0.5652770838218487;
+        let t151 = t121 * 0.12616948429125024;
+        let t152 = t150 - t151;
+        let t153 = t106 * 0.12616948429125024;
+        let t154 = t121 * 0.5681208338218499;
+        let t155 = t153 + t154;
+        let t156 = t109 * t155;
+        let t157 = t121 * t152;
+        let t158 = t106 * t155;
+        let t159 = t157 + t158;
+        let t160 = t109 * t152;
+        let t162 = t65 * 0.671979410625;
+        let t163 = t103 * 1.5811280250000002;
+        let t164 = t146 + t156;
+        let t165 = t149 - t160;
+        let t166 = t159 + t162;
+        let t167 = t163 + t165;
+        let t168 = 0.39225 * t128;
+        let t169 = 0.39225 * t133;
+        let t170 = 0.39225 * t138;
+        let t171 = t100 + t168;
+        let t172 = t103 + t169;
+        let t173 = t95 + t170;
+        let t174 = c_14 * t171;
+        let t175 = s_14 * t172;
+        let t176 = t174 - t175;
+        let t177 = s_14 * t171;
+        let t178 = c_14 * t172;
         let t179 = t177 + t178;
-        let t180 = t133 * t179;
-        let t181 = t148 * t176;
-        let t182 = t129 * t179;
-        let t183 = t181 - t182;
-        let t184 = t133 * t176;
-        let t186 = t119 * -1.5811280250000002;
-        let t188 = t126 * -1.5811280250000002;
-        let t189 = t170 + t180;
-        let t190 = t173 - t184;
-        let t191 = t183 - t186;
-        let t192 = t188 + t190;
-        let t193 = -0.39225 * t148;
-        let t194 = -0.39225 * t133;
-        let t196 = t133 * t194;
-        let t197 = -t196;
-        let t198 = t148 * t193;
-        let t199 = t197 - t198;
-        let t200 = t129 * t194;
-        let t202 = t129 * t193;
-        let t203 = -0.39225 * t147;
-        let t204 = -0.39225 * t146;
-        let t206 = t126 + t203;
-        let t207 = t119 - t204;
-        let t208 = t122 + t199;
-        let t209 = t200 + t206;
-        let t210 = t202 + t207;
-        let t211 = c_18 * t208;
-        let t212 = s_18 * t209;
-        let t213 = t211 + t212;
-        let t214 = s_18 * t208;
-        let t216 = c_18 * t209;
-        let t217 = t216 - t214;
-        let t218 = c_18 * t129;
-        let t219 = s_18 * t133;
-        let t220 = t218 + t219;
-        let t221 = s_18 * t129;
-        let t223 = c_18 * t133;
-        let t224 = t223 - t221;
-        let t225 = c_18 * t145;
-        let t226 = s_18 * t146;
-        let t227 = t225 + t226;
-        let t228 = s_18 * t145;
-        let t230 = c_18 * t146;
-        let t231 = t230 - t228;
-        let t232 = qd4 * t224;
-        let t234 = qd4 * t220;
-        let t236 = t227 + t232;
-        let t237 = t231 - t234;
-        let t238 = qdd4 + t147;
-        let t239 = qd4 + t148;
-        let t244 = t238 * -0.15088734499999998;
-        let t246 = t236 * -0.15088734499999998;
-        let t247 = t239 * -0.15088734499999998;
-        let t249 = t220 * -0.15088734499999998;
-        let t250 = t224 * t249;
-        let t251 = t239 * t247;
-        let t252 = -t251;
-        let t253 = t220 * t249;
+        let t180 = c_14 * t106;
+        let t181 = s_14 * t109;
+        let t182 = t180 - t181;
+        let t183 = s_14 * t106;
+        let t184 = c_14 * t109;
+        let t185 = t183 + t184;
+        let t186 = c_14 * t118;
+        let t187 = s_14 * t119;
+        let t188 = t186 - t187;
+        let t189 = s_14 * t118;
+        let t190 = c_14 * t119;
+        let t191 = t189 + t190;
+        let t192 = qd4 * t185;
+        let t193 = qd4 * t182;
+        let t194 = t188 - t192;
+        let t195 = t191 + t193;
+        let t196 = qdd4 + t120;
+        let t197 = qd4 + t121;
+        let t202 = t185 * t185;
+        let t203 = t197 * t197;
+        let t205 = t182 * t185;
+        let t206 = t196 + t205;
+        let t207 = t182 * t197;
+        let t208 = t195 - t207;
+        let t210 = t182 * t182;
+        let t211 = t203 + t210;
+        let t212 = t185 * t197;
+        let t213 = t194 + t212;
+        let t215 = t194 - t212;
+        let t216 = t202 + t210;
+        let t217 = 0.15088734499999998 * t206;
+        let t218 = 0.15088734499999998 * t211;
+        let t219 = 0.15088734499999998 * t215;
+        let t220 = t194 * 0.014597859881649904;
+        let t221 = t196 * 0.016433500478750057;
+        let t222 = t195 * 0.016433500478750057;
+        let t223 = t196 * 0.015832097381649993;
+        let t224 = t222 - t223;
+        let t225 = t182 * 0.014597859881649904;
+        let t226 = t197 * 0.016433500478750057;
+        let t227 = t185 * 0.016433500478750057;
+        let t228 = t197 * 0.015832097381649993;
+        let t229 = t227 - t228;
+        let t230 = t185 * t229;
+        let t231 = t197 * t226;
+        let t232 = t230 - t231;
+        let t233 = t197 * t225;
+        let t234 = t182 * t229;
+        let t235 = t233 + t234;
+        let t236 = t182 * t226;
+        let t237 = t185 * t225;
+        let t238 = t236 + t237;
+        let t239 = t173 * 0.15088734499999998;
+        let t240 = t176 * 0.15088734499999998;
+        let t241 = t220 + t232;
+        let t242 = t221 + t235;
+        let t243 = t224 - t238;
+        let t244 = t239 + t241;
+        let t245 = t240 - t243;
+        let t246 = 0.10915 * t208;
+        let t247 = 0.10915 * t213;
+        let t248 = 0.10915 * t216;
+        let t249 = t176 - t246;
+        let t250 = t179 + t247;
+        let t251 = t173 + t248;
+        let t252 = c_18 * t249;
+        let t253 = s_18 * t251;
         let t254 = t252 - t253;
-        let t255 = t224 * t247;
-        let t257 = t250 - t244;
-        let t258 = t246 + t255;
-        let t259 = t236 * 0.014597859881649904;
-        let t260 = t238 * 0.016433500478750057;
-        let t261 = t237 * 0.016433500478750057;
-        let t262 = t238 * 0.015832097381649993;
-        let t263 = t261 + t262;
-        let t264 = t220 * 0.014597859881649904;
-        let t265 = t239 * 0.016433500478750057;
-        let t266 = t224 * 0.016433500478750057;
-        let t267 = t239 * 0.015832097381649993;
-        let t268 = t266 + t267;
-        let t269 = t224 * t268;
-        let t270 = t239 * t265;
-        let t271 = t269 - t270;
-        let t272 = t239 * t264;
-        let t273 = t220 * t268;
-        let t274 = t272 - t273;
-        let t275 = t220 * t265;
-        let t276 = t224 * t264;
-        let t277 = t275 - t276;
-        let t278 = t210 * -0.15088734499999998;
-        let t279 = t213 * -0.15088734499999998;
-        let t281 = t259 + t271;
-        let t282 = t260 + t274;
-        let t283 = t263 + t277;
-        let t284 = t278 + t281;
-        let t285 = t283 - t279;
-        let t286 = 0.10915 * t224;
-        let t287 = 0.10915 * t220;
-        let t289 = t239 * t287;
-        let t291 = t239 * t286;
-        let t292 = t220 * t287;
-        let t293 = -t292;
-        let t294 = t224 * t286;
-        let t295 = t293 - t294;
-        let t296 = 0.10915 * t237;
-        let t297 = 0.10915 * t236;
-        let t299 = t213 + t296;
-        let t300 = t217 - t297;
-        let t301 = t289 + t299;
-        let t302 = t291 + t300;
-        let t303 = t210 + t295;
-        let t304 = c_23 * t301;
-        let t305 = s_23 * t303;
-        let t306 = t304 + t305;
-        let t312 = c_23 * t220;
-        let t313 = s_23 * t239;
-        let t314 = t312 + t313;
-        let t315 = s_23 * t220;
-        let t317 = c_23 * t239;
-        let t318 = t317 - t315;
-        let t319 = t221 - t223;
-        let t320 = c_23 * t236;
-        let t321 = s_23 * t238;
-        let t322 = t320 + t321;
-        let t323 = s_23 * t236;
-        let t325 = c_23 * t238;
-        let t326 = t325 - t323;
-        let t327 = t234 - t231;
-        let t328 = qd5 * t318;
-        let t330 = qd5 * t314;
-        let t332 = t322 + t328;
-        let t333 = t326 - t330;
-        let t334 = qdd5 + t327;
-        let t335 = qd5 + t319;
-        let t340 = t334 * 0.0351648539;
-        let t342 = t332 * 0.0351648539;
-        let t343 = t335 * 0.0351648539;
-        let t345 = t314 * 0.0351648539;
-        let t346 = t318 * t345;
-        let t347 = t335 * t343;
-        let t348 = -t347;
-        let t349 = t314 * t345;
-        let t350 = t348 - t349;
-        let t351 = t318 * t343;
-        let t353 = t346 - t340;
-        let t354 = t342 + t351;
-        let t355 = t332 * 0.002492952458839902;
-        let t356 = t334 * -0.003292500193635;
-        let t357 = t333 * -0.003292500193635;
-        let t358 = t334 * 0.0037271899588398995;
-        let t359 = t357 + t358;
-        let t360 = t314 * 0.002492952458839902;
-        let t361 = t335 * -0.003292500193635;
-        let t362 = t318 * -0.003292500193635;
-        let t363 = t335 * 0.0037271899588398995;
-        let t364 = t362 + t363;
-        let t365 = t318 * t364;
-        let t366 = t335 * t361;
-        let t367 = t365 - t366;
-        let t368 = t335 * t360;
-        let t369 = t314 * t364;
-        let t370 = t368 - t369;
-        let t371 = t314 * t361;
-        let t372 = t318 * t360;
-        let t373 = t371 - t372;
-        let t374 = t302 * 0.0351648539;
-        let t376 = t306 * 0.0351648539;
-        let t378 = t355 + t367;
-        let t379 = t356 + t370;
-        let t380 = t359 + t373;
-        let t381 = t378 - t374;
-        let t382 = t380 - t376;
-        let t410 = c_28 * t314;
-        let t411 = s_28 * t335;
-        let t413 = t410 - t411;
-        let t414 = s_28 * t314;
-        let t415 = -t414;
-        let t416 = c_28 * t335;
-        let t418 = t415 - t416;
-        let t419 = c_28 * t332;
-        let t420 = s_28 * t334;
-        let t422 = t419 - t420;
-        let t428 = qd6 * t418;
-        let t431 = t422 + t428;
-        let t433 = qdd6 + t333;
-        let t434 = qd6 + t318;
-        let t437 = t431 * 0.0000000000000000015178830414797062;
-        let t438 = t433 * 0.0001321171875;
-        let t439 = t413 * 0.0000000000000000015178830414797062;
-        let t440 = t434 * 0.0001321171875;
-        let t441 = t418 * t440;
-        let t442 = t434 * t439;
-        let t443 = t413 * t440;
-        let t444 = t442 - t443;
-        let t445 = t418 * t439;
-        let t447 = t437 + t441;
-        let t448 = t438 - t445;
-        let t467 = c_28 * t447;
-        let t468 = s_28 * t444;
-        let t470 = t467 - t468;
-        let t471 = s_28 * t447;
-        let t472 = -t471;
-        let t473 = c_28 * t444;
-        let t475 = t472 - t473;
-        let t476 = t381 + t470;
-        let t477 = t379 + t448;
-        let t478 = t382 + t475;
-        let t479 = c_23 * t353;
-        let t480 = s_23 * t350;
-        let t482 = t479 - t480;
-        let t484 = s_23 * t353;
-        let t485 = c_23 * t350;
-        let t486 = t484 + t485;
-        let t487 = c_23 * t476;
-        let t488 = s_23 * t477;
-        let t490 = t487 - t488;
-        let t492 = s_23 * t476;
-        let t493 = c_23 * t477;
-        let t494 = t492 + t493;
-        let t495 = 0.10915 * t354;
-        let t497 = 0.10915 * t482;
-        let t498 = t490 + t495;
-        let t499 = t497 - t478;
-        let t500 = t257 + t482;
-        let t501 = t254 - t354;
-        let t502 = t258 + t486;
-        let t503 = t284 + t498;
-        let t504 = t282 + t499;
-        let t505 = t285 + t494;
-        let t506 = c_18 * t500;
-        let t507 = s_18 * t501;
-        let t509 = t506 - t507;
-        let t510 = s_18 * t500;
-        let t511 = c_18 * t501;
-        let t512 = t510 + t511;
-        let t513 = c_18 * t503;
-        let t514 = s_18 * t504;
-        let t516 = t513 - t514;
-        let t517 = s_18 * t503;
-        let t518 = c_18 * t504;
-        let t519 = t517 + t518;
-        let t520 = -0.39225 * t502;
-        let t522 = -0.39225 * t512;
-        let t523 = t519 - t520;
-        let t524 = t505 + t522;
-        let t525 = t162 + t509;
-        let t526 = t166 + t512;
-        let t527 = t167 + t502;
-        let t528 = t189 + t516;
-        let t529 = t191 + t523;
-        let t530 = t192 + t524;
-        let t535 = s_13 * t525;
-        let t536 = c_13 * t526;
-        let t537 = t535 + t536;
-        let t538 = c_13 * t528;
-        let t539 = s_13 * t529;
-        let t541 = t538 - t539;
-        let t542 = s_13 * t528;
-        let t543 = c_13 * t529;
-        let t544 = t542 + t543;
-        let t545 = -0.425 * t527;
-        let t547 = -0.425 * t537;
-        let t548 = t544 - t545;
-        let t549 = t530 + t547;
-        let t553 = t100 + t541;
-        let t554 = t96 + t548;
-        let t555 = t102 + t549;
-        let t569 = s_8 * t553;
-        let t570 = c_8 * t554;
-        let t571 = t569 + t570;
-        let t577 = t48 + t571;
-        [t577, t555, t530, t505, t478, t448]
+        let t258 = c_18 * t182;
+        let t259 = s_18 * t197;
+        let t260 = t258 + t259;
+        let t261 = s_18 * t182;
+        let t262 = c_18 * t197;
+        let t263 = t261 - t262;
+        let t264 = c_18 * t194;
+        let t265 = s_18 * t196;
+        let t266 = t264 + t265;
+        let t267 = s_18 * t194;
+        let t268 = c_18 * t196;
+        let t269 = t267 - t268;
+        let t270 = qd5 * t263;
+        let t271 = qd5 * t260;
+        let t272 = t266 - t270;
+        let t273 = t269 + t271;
+        let t274 = qdd5 + t195;
+        let t275 = qd5 + t185;
+        let t281 = t275 * t275;
+        let t283 = t260 * t263;
+        let t284 = t274 + t283;
+        let t288 = t260 * t260;
+        let t289 = t281 + t288;
+        let t290 = t263 * t275;
+        let t293 = t272 - t290;
+        let t295 = 0.0351648539 * t284;
+        let t296 = 0.0351648539 * t289;
+        let t297 = 0.0351648539 * t293;
+        let t298 = t272 * 0.002492952458839902;
+        let t299 = t274 * 0.003292500193635;
+        let t300 = t273 * 0.003292500193635;
+        let t301 = t274 * 0.0037271899588398995;
+        let t302 = t300 + t301;
+        let t303 = t260 * 0.002492952458839902;
+        let t304 = t275 * 0.003292500193635;
+        let t305 = t263 * 0.003292500193635;
+        let t306 = t275 * 0.0037271899588398995;
+        let t307 = t305 + t306;
+        let t308 = t263 * t307;
+        let t309 = t275 * t304;
+        let t310 = t308 - t309;
+        let t311 = t275 * t303;
+        let t312 = t260 * t307;
+        let t313 = t311 - t312;
+        let t314 = t260 * t304;
+        let t315 = t263 * t303;
+        let t316 = t314 - t315;
+        let t317 = t250 * 0.0351648539;
+        let t318 = t254 * 0.0351648539;
+        let t319 = t298 - t310;
+        let t320 = t299 - t313;
+        let t321 = t302 - t316;
+        let t322 = t317 + t319;
+        let t323 = t318 - t321;
+        let t336 = c_22 * t260;
+        let t337 = s_22 * t275;
+        let t338 = t336 - t337;
+        let t339 = s_22 * t260;
+        let t340 = c_22 * t275;
+        let t341 = t339 + t340;
+        let t342 = c_22 * t272;
+        let t343 = s_22 * t274;
+        let t344 = t342 - t343;
+        let t348 = qd6 * t341;
+        let t350 = t344 - t348;
+        let t352 = qdd6 - t273;
+        let t353 = qd6 - t263;
+        let t371 = t350 * 0.0000000000000000015178830414797062;
+        let t372 = t352 * 0.0001321171875;
+        let t373 = t338 * 0.0000000000000000015178830414797062;
+        let t374 = t353 * 0.0001321171875;
+        let t375 = t341 * t374;
+        let t376 = t353 * t373;
+        let t377 = t338 * t374;
+        let t378 = t376 - t377;
+        let t379 = t341 * t373;
+        let t380 = t371 - t375;
+        let t381 = t372 + t379;
+        let t388 = c_22 * t380;
+        let t389 = s_22 * t378;
+        let t390 = t388 - t389;
+        let t391 = s_22 * t380;
+        let t392 = c_22 * t378;
+        let t393 = t391 + t392;
+        let t394 = t322 + t390;
+        let t395 = t320 - t381;
+        let t396 = t323 + t393;
+        let t397 = c_18 * t295;
+        let t398 = s_18 * t296;
+        let t399 = t397 - t398;
+        let t400 = s_18 * t295;
+        let t401 = c_18 * t296;
+        let t402 = t400 + t401;
+        let t403 = c_18 * t394;
+        let t404 = s_18 * t395;
+        let t405 = t403 + t404;
+        let t406 = s_18 * t394;
+        let t407 = c_18 * t395;
+        let t408 = t406 - t407;
+        let t410 = t293 * 0.003838243803185;
+        let t411 = 0.10915 * t399;
+        let t412 = t405 + t410;
+        let t413 = t396 - t411;
+        let t414 = t217 - t399;
+        let t415 = t218 - t297;
+        let t416 = t219 + t402;
+        let t417 = t244 + t412;
+        let t418 = t242 + t413;
+        let t419 = t245 + t408;
+        let t420 = c_14 * t414;
+        let t421 = s_14 * t415;
+        let t422 = t420 - t421;
+        let t423 = s_14 * t414;
+        let t424 = c_14 * t415;
+        let t425 = t423 + t424;
+        let t426 = c_14 * t417;
+        let t427 = s_14 * t418;
+        let t428 = t426 - t427;
+        let t429 = s_14 * t417;
+        let t430 = c_14 * t418;
+        let t431 = t429 + t430;
+        let t432 = 0.39225 * t416;
+        let t433 = 0.39225 * t425;
+        let t434 = t431 - t432;
+        let t435 = t419 - t433;
+        let t436 = t141 + t422;
+        let t437 = t142 - t425;
+        let t438 = t143 + t416;
+        let t439 = t164 - t428;
+        let t440 = t166 - t434;
+        let t441 = t167 + t435;
+        let t445 = s_10 * t436;
+        let t446 = c_10 * t437;
+        let t447 = t445 - t446;
+        let t448 = c_10 * t439;
+        let t449 = s_10 * t440;
+        let t450 = t448 - t449;
+        let t451 = s_10 * t439;
+        let t452 = c_10 * t440;
+        let t453 = t451 + t452;
+        let t454 = 0.425 * t438;
+        let t455 = 0.425 * t447;
+        let t456 = t453 + t454;
+        let t457 = t441 - t455;
+        let t461 = t90 + t450;
+        let t462 = t86 + t456;
+        let t463 = t92 - t457;
+        let t473 = s_6 * t461;
+        let t474 = c_6 * t462;
+        let t475 = t473 + t474;
+        let t480 = t41 - t475;
+        [t480, -t463, t441, t419, -t396, t381]
+    }
+    /// The exact `(M(q), H(q, q̇))` in one body sharing the joints' trigonometry and rotations.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        let [_, q2, q3, q4, q5, q6] = *q;
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+        let (s_6, c_6) = libm::sincos(q2);
+        let (s_10, c_10) = libm::sincos(q3);
+        let (s_14, c_14) = libm::sincos(q4);
+        let (s_18, c_18) = libm::sincos(q5);
+        let (s_22, c_22) = libm::sincos(q6);
+        let t46 = c_22 * 0.0000000000000000015178830414797062;
+        let t47 = c_22 * t46;
+        let t48 = s_22 * t46;
+        let t49 = 0.0000000000000000015178830414797062 - t47;
+        let t51 = 0.002492952458839902 + t47;
+        let t52 = 0.0037271899588398995 + t49;
+        let t53 = s_18 * 0.0351648539;
+        let t54 = c_18 * 0.0351648539;
+        let t55 = c_18 * t51;
+        let t56 = s_18 * 0.0001321171875;
+        let t57 = c_18 * t55;
+        let t58 = s_18 * t56;
+        let t59 = t57 + t58;
+        let t60 = s_18 * t55;
+        let t61 = c_18 * t56;
+        let t62 = t60 - t61;
+        let t63 = 0.0001321171875 + t51;
+        let t64 = t59 - t63;
+        let t65 = c_18 * t48;
+        let t66 = s_18 * 0.003292500193635;
+        let t67 = t65 - t66;
+        let t68 = s_18 * t48;
+        let t69 = c_18 * 0.003292500193635;
+        let t70 = t68 + t69;
+        let t73 = c_18 * 0.003838243803185;
+        let t75 = c_18 * 0.00767648760637;
+        let t76 = t59 + t75;
+        let t77 = s_18 * 0.003838243803185;
+        let t78 = t62 + t77;
+        let t79 = t52 + t75;
+        let t80 = 0.014597859881649904 + t76;
+        let t81 = 0.016433500478750057 + t70;
+        let t82 = 0.015832097381649993 - t64;
+        let t83 = c_14 * t53;
+        let t84 = s_14 * 0.15088734499999998;
+        let t85 = t83 - t84;
+        let t86 = s_14 * t53;
+        let t87 = c_14 * 0.15088734499999998;
+        let t88 = t86 + t87;
+        let t89 = c_14 * t80;
+        let t90 = s_14 * t67;
+        let t91 = t89 - t90;
+        let t92 = c_14 * t67;
+        let t93 = s_14 * t79;
+        let t94 = t92 - t93;
+        let t95 = c_14 * t91;
+        let t96 = s_14 * t94;
+        let t97 = t95 - t96;
+        let t98 = s_14 * t91;
+        let t99 = c_14 * t94;
+        let t100 = t98 + t99;
+        let t101 = t79 + t80;
+        let t102 = t97 - t101;
+        let t103 = c_14 * t78;
+        let t104 = s_14 * t81;
+        let t105 = t103 - t104;
+        let t106 = s_14 * t78;
+        let t107 = c_14 * t81;
+        let t108 = t106 + t107;
+        let t110 = 0.39225 * t85;
+        let t111 = 0.39225 * t88;
+        let t112 = t100 - t111;
+        let t114 = c_18 * 0.013793413942275;
+        let t115 = t105 + t114;
+        let t117 = t85 * 0.7845;
+        let t118 = t102 - t117;
+        let t119 = t82 + t117;
+        let t120 = 0.5652770838218487 - t97;
+        let t121 = 0.12616948429125024 + t115;
+        let t122 = 0.5681208338218499 + t119;
+        let t123 = 1.5811280250000002 + t85;
+        let t124 = c_10 * t123;
+        let t125 = s_10 * t88;
+        let t126 = t124 - t125;
+        let t127 = s_10 * t123;
+        let t128 = c_10 * t88;
+        let t129 = t127 + t128;
+        let t130 = c_10 * t120;
+        let t131 = s_10 * t112;
+        let t132 = t130 + t131;
+        let t133 = c_10 * t112;
+        let t134 = s_10 * t118;
+        let t135 = t133 + t134;
+        let t136 = c_10 * t132;
+        let t137 = s_10 * t135;
+        let t138 = t136 + t137;
+        let t139 = s_10 * t132;
+        let t140 = c_10 * t135;
+        let t141 = t139 - t140;
+        let t142 = t118 + t120;
+        let t143 = t138 - t142;
+        let t144 = c_10 * t121;
+        let t145 = s_10 * t108;
+        let t146 = t144 - t145;
+        let t147 = s_10 * t121;
+        let t148 = c_10 * t108;
+        let t149 = t147 + t148;
+        let t151 = 0.425 * t126;
+        let t152 = 0.425 * t129;
+        let t153 = t141 + t152;
+        let t155 = c_18 * 0.0149450629075;
+        let t156 = t146 + t155;
+        let t158 = t126 * 0.85;
+        let t159 = t143 + t158;
+        let t160 = t122 + t158;
+        let t161 = 1.3829999041670031 + t138;
+        let t162 = 0.3486808481250001 + t156;
+        let t163 = 1.398107304167 + t160;
+        let t171 = c_6 * t161;
+        let t172 = s_6 * t153;
+        let t173 = t171 - t172;
+        let t174 = c_6 * t153;
+        let t175 = s_6 * t159;
+        let t176 = t174 + t175;
+        let t177 = c_6 * t173;
+        let t178 = s_6 * t176;
+        let t179 = t177 - t178;
+        let t183 = t159 - t161;
+        let t184 = t179 + t183;
+        let t188 = s_6 * t162;
+        let t189 = c_6 * t149;
+        let t190 = t188 + t189;
+        let t202 = 2.1180046351944015 + t184;
+        let t204 = t122 + t151;
+        let t211 = s_6 * t146;
+        let t212 = t189 + t211;
+        let t215 = t82 + t110;
+        let t218 = c_10 * t85;
+        let t219 = t125 - t218;
+        let t220 = c_10 * t105;
+        let t221 = t145 - t220;
+        let t222 = s_10 * t105;
+        let t223 = t148 + t222;
+        let t224 = 0.425 * t219;
+        let t225 = t215 - t224;
+        let t235 = s_6 * t221;
+        let t236 = c_6 * t223;
+        let t237 = t235 - t236;
+        let t240 = t52 + t73;
+        let t241 = c_14 * t54;
+        let t242 = s_14 * t54;
+        let t243 = s_14 * t240;
+        let t244 = t92 - t243;
+        let t245 = c_14 * t240;
+        let t246 = t90 + t245;
+        let t247 = s_18 * 0.013793413942275;
+        let t248 = 0.39225 * t242;
+        let t249 = t246 + t247;
+        let t250 = t70 - t248;
+        let t254 = s_10 * t241;
+        let t255 = c_10 * t242;
+        let t256 = t254 + t255;
+        let t257 = c_10 * t244;
+        let t258 = s_10 * t249;
+        let t259 = t257 - t258;
+        let t260 = s_10 * t244;
+        let t261 = c_10 * t249;
+        let t262 = t260 + t261;
+        let t263 = s_18 * 0.0149450629075;
+        let t264 = 0.425 * t256;
+        let t265 = t262 + t263;
+        let t266 = t250 - t264;
+        let t276 = s_6 * t259;
+        let t277 = c_6 * t265;
+        let t278 = t276 + t277;
+        let t283 = c_18 * 0.0001321171875;
+        let t284 = c_14 * t56;
+        let t285 = s_14 * t56;
+        let t286 = c_10 * t284;
+        let t287 = s_10 * t285;
+        let t288 = t286 - t287;
+        let t289 = s_10 * t284;
+        let t290 = c_10 * t285;
+        let t291 = t289 + t290;
+        let t295 = s_6 * t288;
+        let t296 = c_6 * t291;
+        let t297 = t295 + t296;
+        let t307 = s_6 * 9.81;
+        let t308 = c_6 * 9.81;
+        let t309 = s_6 * qd1;
+        let t310 = c_6 * qd1;
+        let t311 = qd2 * t310;
+        let t312 = qd2 * t309;
+        let t313 = t310 * t310;
+        let t314 = qd2 * qd2;
+        let t315 = t313 + t314;
+        let t316 = t309 * t310;
+        let t327 = 1.3829999041670031 * t311;
+        let t328 = 0.3486808481250001 * t311;
+        let t329 = 1.3829999041670031 * t309;
+        let t330 = 0.3486808481250001 * qd2;
+        let t331 = t329 - t330;
+        let t332 = 0.3486808481250001 * t309;
+        let t333 = 1.398107304167 * qd2;
+        let t334 = t332 + t333;
+        let t335 = t310 * t334;
+        let t336 = qd2 * t331;
+        let t337 = t309 * t334;
+        let t338 = t336 + t337;
+        let t339 = t310 * t331;
+        let t341 = c_6 * 37.92933495000001;
+        let t342 = t327 - t335;
+        let t343 = t328 + t339;
+        let t344 = t341 - t343;
+        let t345 = 0.425 * t315;
+        let t346 = 0.425 * t316;
+        let t347 = 0.85 * t312;
+        let t348 = t307 + t345;
+        let t349 = t308 - t346;
+        let t350 = c_10 * t348;
+        let t351 = s_10 * t349;
+        let t352 = t350 + t351;
+        let t353 = s_10 * t348;
+        let t354 = c_10 * t349;
+        let t355 = t353 - t354;
+        let t356 = c_10 * t309;
+        let t357 = s_10 * t310;
+        let t358 = t356 + t357;
+        let t359 = s_10 * t309;
+        let t360 = c_10 * t310;
+        let t361 = t359 - t360;
+        let t362 = c_10 * t311;
+        let t363 = s_10 * t312;
+        let t364 = t362 - t363;
+        let t365 = s_10 * t311;
+        let t366 = c_10 * t312;
+        let t367 = t365 + t366;
+        let t368 = qd3 * t361;
+        let t369 = qd3 * t358;
+        let t370 = t364 - t368;
+        let t371 = t367 + t369;
+        let t372 = qd2 + qd3;
+        let t373 = t361 * t361;
+        let t374 = t372 * t372;
+        let t375 = t373 + t374;
+        let t376 = t358 * t361;
+        let t377 = t358 * t372;
+        let t383 = t371 + t377;
+        let t386 = 1.5811280250000002 * t375;
+        let t387 = 1.5811280250000002 * t376;
+        let t388 = 1.5811280250000002 * t383;
+        let t389 = 0.5652770838218487 * t370;
+        let t390 = 0.12616948429125024 * t370;
+        let t391 = 0.5652770838218487 * t358;
+        let t392 = 0.12616948429125024 * t372;
+        let t393 = t391 - t392;
+        let t394 = 0.12616948429125024 * t358;
+        let t395 = 0.5681208338218499 * t372;
+        let t396 = t394 + t395;
+        let t397 = t361 * t396;
+        let t398 = t372 * t393;
+        let t399 = t358 * t396;
+        let t400 = t398 + t399;
+        let t401 = t361 * t393;
+        let t403 = t312 * 1.34395882125;
+        let t404 = 1.5811280250000002 * t355;
+        let t405 = t389 + t397;
+        let t406 = t390 - t401;
+        let t407 = t400 + t403;
+        let t408 = t404 + t406;
+        let t409 = 0.39225 * t375;
+        let t410 = 0.39225 * t376;
+        let t411 = 0.39225 * t383;
+        let t412 = t352 + t409;
+        let t413 = t355 - t410;
+        let t414 = t347 + t411;
+        let t415 = c_14 * t412;
+        let t416 = s_14 * t413;
+        let t417 = t415 - t416;
+        let t418 = s_14 * t412;
+        let t419 = c_14 * t413;
+        let t420 = t418 + t419;
+        let t421 = c_14 * t358;
+        let t422 = s_14 * t361;
+        let t423 = t421 - t422;
+        let t424 = s_14 * t358;
+        let t425 = c_14 * t361;
+        let t426 = t424 + t425;
+        let t427 = c_14 * t370;
+        let t428 = s_14 * t371;
+        let t429 = t427 - t428;
+        let t430 = s_14 * t370;
+        let t431 = c_14 * t371;
+        let t432 = t430 + t431;
+        let t433 = qd4 * t426;
+        let t434 = qd4 * t423;
+        let t435 = t429 - t433;
+        let t436 = t432 + t434;
+        let t437 = qd4 + t372;
+        let t438 = t426 * t426;
+        let t439 = t437 * t437;
+        let t441 = t423 * t426;
+        let t442 = t423 * t437;
+        let t443 = t436 - t442;
+        let t444 = t423 * t423;
+        let t445 = t439 + t444;
+        let t446 = t426 * t437;
+        let t447 = t435 + t446;
+        let t449 = t435 - t446;
+        let t450 = t438 + t444;
+        let t451 = 0.15088734499999998 * t441;
+        let t452 = 0.15088734499999998 * t445;
+        let t453 = 0.15088734499999998 * t449;
+        let t454 = 0.014597859881649904 * t435;
+        let t455 = 0.016433500478750057 * t436;
+        let t456 = 0.014597859881649904 * t423;
+        let t457 = 0.016433500478750057 * t437;
+        let t458 = 0.016433500478750057 * t426;
+        let t459 = 0.015832097381649993 * t437;
+        let t460 = t458 - t459;
+        let t461 = t426 * t460;
+        let t462 = t437 * t457;
+        let t463 = t461 - t462;
+        let t464 = t437 * t456;
+        let t465 = t423 * t460;
+        let t466 = t464 + t465;
+        let t467 = t423 * t457;
+        let t468 = t426 * t456;
+        let t469 = t467 + t468;
+        let t470 = 0.15088734499999998 * t414;
+        let t471 = 0.15088734499999998 * t417;
+        let t472 = t454 + t463;
+        let t473 = t455 - t469;
+        let t474 = t470 + t472;
+        let t475 = t471 - t473;
+        let t476 = 0.10915 * t443;
+        let t477 = 0.10915 * t447;
+        let t478 = 0.10915 * t450;
+        let t479 = t417 - t476;
+        let t480 = t420 + t477;
+        let t481 = t414 + t478;
+        let t482 = c_18 * t479;
+        let t483 = s_18 * t481;
+        let t484 = t482 - t483;
+        let t488 = c_18 * t423;
+        let t489 = s_18 * t437;
+        let t490 = t488 + t489;
+        let t491 = s_18 * t423;
+        let t492 = c_18 * t437;
+        let t493 = t491 - t492;
+        let t494 = c_18 * t435;
+        let t495 = s_18 * t435;
+        let t496 = qd5 * t493;
+        let t497 = qd5 * t490;
+        let t498 = t494 - t496;
+        let t499 = t495 + t497;
+        let t500 = qd5 + t426;
+        let t502 = t500 * t500;
+        let t504 = t490 * t493;
+        let t505 = t436 + t504;
+        let t509 = t490 * t490;
+        let t510 = t502 + t509;
+        let t511 = t493 * t500;
+        let t514 = t498 - t511;
+        let t516 = 0.0351648539 * t505;
+        let t517 = 0.0351648539 * t510;
+        let t518 = 0.0351648539 * t514;
+        let t519 = 0.002492952458839902 * t498;
+        let t520 = 0.003292500193635 * t436;
+        let t521 = 0.003292500193635 * t499;
+        let t522 = 0.0037271899588398995 * t436;
+        let t523 = t521 + t522;
+        let t524 = 0.002492952458839902 * t490;
+        let t525 = 0.003292500193635 * t500;
+        let t526 = 0.003292500193635 * t493;
+        let t527 = 0.0037271899588398995 * t500;
+        let t528 = t526 + t527;
+        let t529 = t493 * t528;
+        let t530 = t500 * t525;
+        let t531 = t529 - t530;
+        let t532 = t500 * t524;
+        let t533 = t490 * t528;
+        let t534 = t532 - t533;
+        let t535 = t490 * t525;
+        let t536 = t493 * t524;
+        let t537 = t535 - t536;
+        let t538 = 0.0351648539 * t480;
+        let t539 = 0.0351648539 * t484;
+        let t540 = t519 - t531;
+        let t541 = t520 - t534;
+        let t542 = t523 - t537;
+        let t543 = t538 + t540;
+        let t544 = t539 - t542;
+        let t557 = c_22 * t490;
+        let t558 = s_22 * t500;
+        let t559 = t557 - t558;
+        let t560 = s_22 * t490;
+        let t561 = c_22 * t500;
+        let t562 = t560 + t561;
+        let t563 = c_22 * t498;
+        let t564 = s_22 * t436;
+        let t565 = t563 - t564;
+        let t569 = qd6 * t562;
+        let t571 = t565 - t569;
+        let t573 = qd6 - t493;
+        let t589 = 0.0000000000000000015178830414797062 * t571;
+        let t590 = 0.0001321171875 * t499;
+        let t591 = 0.0000000000000000015178830414797062 * t559;
+        let t592 = 0.0001321171875 * t573;
+        let t593 = t562 * t592;
+        let t594 = t573 * t591;
+        let t595 = t559 * t592;
+        let t596 = t594 - t595;
+        let t597 = t562 * t591;
+        let t598 = t589 - t593;
+        let t599 = t590 - t597;
+        let t606 = c_22 * t598;
+        let t607 = s_22 * t596;
+        let t608 = t606 - t607;
+        let t609 = s_22 * t598;
+        let t610 = c_22 * t596;
+        let t611 = t609 + t610;
+        let t612 = t543 + t608;
+        let t613 = t541 + t599;
+        let t614 = t544 + t611;
+        let t615 = c_18 * t516;
+        let t616 = s_18 * t517;
+        let t617 = t615 - t616;
+        let t618 = s_18 * t516;
+        let t619 = c_18 * t517;
+        let t620 = t618 + t619;
+        let t621 = c_18 * t612;
+        let t622 = s_18 * t613;
+        let t623 = t621 + t622;
+        let t624 = s_18 * t612;
+        let t625 = c_18 * t613;
+        let t626 = t624 - t625;
+        let t627 = 0.003838243803185 * t514;
+        let t628 = 0.10915 * t617;
+        let t629 = t623 + t627;
+        let t630 = t614 - t628;
+        let t631 = t451 - t617;
+        let t632 = t452 - t518;
+        let t633 = t453 + t620;
+        let t634 = t474 + t629;
+        let t635 = t466 + t630;
+        let t636 = t475 + t626;
+        let t637 = c_14 * t631;
+        let t638 = s_14 * t632;
+        let t639 = t637 - t638;
+        let t640 = s_14 * t631;
+        let t641 = c_14 * t632;
+        let t642 = t640 + t641;
+        let t643 = c_14 * t634;
+        let t644 = s_14 * t635;
+        let t645 = t643 - t644;
+        let t646 = s_14 * t634;
+        let t647 = c_14 * t635;
+        let t648 = t646 + t647;
+        let t649 = 0.39225 * t633;
+        let t650 = 0.39225 * t642;
+        let t651 = t648 - t649;
+        let t652 = t636 - t650;
+        let t653 = t386 + t639;
+        let t654 = t387 + t642;
+        let t655 = t388 + t633;
+        let t656 = t405 - t645;
+        let t657 = t407 - t651;
+        let t658 = t408 + t652;
+        let t662 = s_10 * t653;
+        let t663 = c_10 * t654;
+        let t664 = t662 + t663;
+        let t665 = c_10 * t656;
+        let t666 = s_10 * t657;
+        let t667 = t665 - t666;
+        let t668 = s_10 * t656;
+        let t669 = c_10 * t657;
+        let t670 = t668 + t669;
+        let t671 = 0.425 * t655;
+        let t672 = 0.425 * t664;
+        let t673 = t670 + t671;
+        let t674 = t658 - t672;
+        let t678 = t342 + t667;
+        let t679 = t338 + t673;
+        let t680 = t344 - t674;
+        let t690 = s_6 * t678;
+        let t691 = c_6 * t679;
+        let t692 = t690 + t691;
+        (
+            [
+                [t202, t190, t212, -t237, -t278, -t297],
+                [t190, t163, t204, t225, -t266, t283],
+                [t212, t204, t122, t215, -t250, t283],
+                [-t237, t225, t215, t82, -t70, t283],
+                [-t278, -t266, -t250, -t70, t52, 0.0],
+                [-t297, t283, t283, t283, 0.0, 0.0001321171875],
+            ],
+            [-t692, -t680, t658, t636, -t614, -t599],
+        )
     }
 }
 /// The exact model in base parameters: the reference for validation and
@@ -5382,6 +6295,14 @@ pub mod full {
             + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q), h_vector(q, qd))
+    }
 }
 /// The simplified model with the base parameters given at run time, for adaptive
 /// control and identification. The terms kept are those selected for the file's
@@ -6170,6 +7091,15 @@ pub mod with_params {
             + m6_6 * qdd6;
         [tau1, tau2, tau3, tau4, tau5, tau6]
     }
+    /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        p: &Params,
+    ) -> ([[f64; 6]; 6], [f64; 6]) {
+        (mass_matrix(q, p), h_vector(q, qd, p))
+    }
 }
 /// The simplified model in single precision, for controllers with an `f32` FPU.
 /// Its bounds add the rounding of `f32` evaluation to the simplification's.
@@ -6178,353 +7108,559 @@ pub mod f32 {
     /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
     pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
         [
-            0.08554523772446126,
-            0.03375778895326243,
-            0.005018887403289577,
-            0.00027291005508053075,
-            0.00000007212231879031715,
-            0.00000000018293180901149552,
+            0.014620609728515584,
+            0.0000006543576944074549,
+            0.0000004431457752434474,
+            0.00000016327069795167322,
+            0.00000012183168874069226,
+            0.0000000008318111805003733,
         ],
         [
-            0.03375778895326243,
-            0.07580607187329667,
-            0.06085856782121687,
-            0.002493235446579331,
-            0.00000005013553861955903,
-            0.0000000000954426203853753,
+            0.0000006543576944074549,
+            0.000001662566866321214,
+            0.000000806642288685904,
+            0.0000002330547058211517,
+            0.00000005515458901438863,
+            0.00000000004809040746433593,
         ],
         [
-            0.005018887403289577,
-            0.06085856782121687,
-            0.0024937873414374568,
-            0.0024930540422259347,
-            0.000000019543115115167677,
-            0.0000000000954426203853753,
+            0.0000004431457752434474,
+            0.000000806642288685904,
+            0.00000014887091069405027,
+            0.00000005376371768980763,
+            0.000000014007214898899817,
+            0.00000000004809040746433593,
         ],
         [
-            0.00027291005508053075,
-            0.002493235446579331,
-            0.0024930540422259347,
-            0.000000016547724802777754,
-            0.0000000023785311521269643,
-            0.0000000000954426203853753,
+            0.00000016327069795167322,
+            0.0000002330547058211517,
+            0.00000005376371768980763,
+            0.000000005068223614342985,
+            0.0000000014754763792425993,
+            0.00000000004809040746433593,
         ],
         [
-            0.00000007212231879031715,
-            0.00000005013553861955903,
-            0.000000019543115115167677,
-            0.0000000023785311521269643,
-            0.0000000033656941867969813,
+            0.00000012183168874069226,
+            0.00000005515458901438863,
+            0.000000014007214898899817,
+            0.0000000014754763792425993,
+            0.00000000022927143446781353,
             0.0,
         ],
         [
-            0.00000000018293180901149552,
-            0.0000000000954426203853753,
-            0.0000000000954426203853753,
-            0.0000000000954426203853753,
+            0.0000000008318111805003733,
+            0.00000000004809040746433593,
+            0.00000000004809040746433593,
+            0.00000000004809040746433593,
             0.0,
-            0.00000000005567484529906017,
+            0.00000000000010535121792954947,
         ],
     ];
     /// Bound on `|H_i − H_s,i|` (f32 evaluation) over the box.
     pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = [
-        5.3375709587591365,
-        6.551178510311753,
-        1.6567744639964384,
-        0.36859985083002467,
-        0.02339923955155054,
-        0.000000025826030625130987,
+        0.43394474108386655,
+        0.07298343807254264,
+        0.07238376021099531,
+        0.07211127780756897,
+        0.000026209263715869772,
+        0.00000004124885274485406,
     ];
     /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
     pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = [
-        6.335422821838963,
-        7.944477915305861,
-        2.2336615182828847,
-        0.41067371154981247,
-        0.023400454923419654,
-        0.00000003067801607146689,
+        0.550952467083771,
+        0.07304119265400053,
+        0.07240628354718892,
+        0.07211671382424159,
+        0.000028503858481797655,
+        0.00000005727594839801244,
     ];
     /// `M_s(q)` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|M_ij − M_s,ij| ≤ MASS_MATRIX_ERROR_BOUND[i][j]`, f32 rounding included.
     #[inline]
     pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let (s6, c6) = libm::sincosf(q6);
-        let c_2q6 = c6 * c6 - s6 * s6;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4 = c4 * c3 - s4 * s3;
-        let s_q3_p_q4 = s4 * c3 + c4 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let c_q2_m_q5 = c5 * c2 + s5 * s2;
-        let s_q2_m_q5 = -s5 * c2 + c5 * s2;
-        let c_q2_p_q5 = c5 * c2 - s5 * s2;
-        let s_q2_p_q5 = s5 * c2 + c5 * s2;
-        let s_q2_p_q3_m_q5 = s_q2_m_q5 * c3 + c_q2_m_q5 * s3;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let s_q2_p_q3_p_q5 = s_q2_p_q5 * c3 + c_q2_p_q5 * s3;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_p_q4_m_q5 * c5 + s_q2_p_q3_p_q4_m_q5 * s5;
-        let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-        let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_q4_p_q5 * c5 - s_q2_p_q3_p_q4_p_q5 * s5;
-        let c_2q2 = c2 * c2 - s2 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_q3_p_q4 = c_q2_p_q3_p_q4 * c2 - s_q2_p_q3_p_q4 * s2;
-        let s_2q2_p_q3_p_q4 = s_q2_p_q3_p_q4 * c2 + c_q2_p_q3_p_q4 * s2;
-        let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-        let s_2q2_p_2q3_p_q4 = s_2q2_p_q3_p_q4 * c3 + c_2q2_p_q3_p_q4 * s3;
-        let m1_1 = 1.1438662 - 0.05918556 * s4 + 0.6719794 * c3 - 0.064127125 * s_q3_p_q4
-            + 0.69149995 * c_2q2 + 0.6719794 * c_2q2_p_q3 - 0.064127125 * s_2q2_p_q3_p_q4
-            + 0.28263855 * c_2q2_p_2q3 - 0.05918556 * s_2q2_p_2q3_p_q4;
-        let m2_1 = 0.34868085 * s2 + 0.12616949 * s_q2_p_q3 + 0.0164335 * c_q2_p_q3_p_q4;
-        let m2_2 = 1.9662281 - 0.11837112 * s4 + 1.3439589 * c3 - 0.12825425 * s_q3_p_q4;
-        let m3_1 = 0.0068967068 * s_q2_p_q3_m_q5 + 0.12616949 * s_q2_p_q3
-            + 0.0068967068 * s_q2_p_q3_p_q5 + 0.0164335 * c_q2_p_q3_p_q4;
-        let m3_2 = 0.56812084 - 0.11837112 * s4 + 0.6719794 * c3
-            - 0.064127125 * s_q3_p_q4;
-        let m3_3 = 0.5839529 - 0.0137934135 * s_q4_m_q5 - 0.11837112 * s4
-            + 0.0137934135 * s_q4_p_q5;
-        let m4_1 = 0.0005902088 * c_q2_p_q3_p_q4_m_2q5
-            + 0.003565372 * c_q2_p_q3_p_q4_m_q5 + 0.0164335 * c_q2_p_q3_p_q4
-            - 0.0005902088 * c_q2_p_q3_p_q4_p_2q5;
-        let m4_2 = 0.015832098 - 0.0068967068 * s_q4_m_q5 - 0.05918556 * s4
-            + 0.0068967068 * s_q4_p_q5 - 0.0074725314 * s_q3_p_q4_m_q5
-            - 0.064127125 * s_q3_p_q4 + 0.0074725314 * s_q3_p_q4_p_q5;
-        let m4_3 = 0.015832098 - 0.0068967068 * s_q4_m_q5 - 0.05918556 * s4
-            + 0.0068967068 * s_q4_p_q5;
-        let m4_4 = 0.017144632 - 0.0011804176 * c_2q5;
-        let m5_1 = 0.0074725314 * s_q2_m_q5 - 0.0074725314 * s_q2_p_q5
-            + 0.0068967068 * s_q2_p_q3_m_q5 - 0.0068967068 * s_q2_p_q3_p_q5
-            - 0.0002728718 * c_q2_p_q3_p_q4_m_q5 - 0.00372719 * c_q2_p_q3_p_q4
-            - 0.003565372 * c_q2_p_q3_p_q4_p_q5;
-        let m5_2 = -0.0032925003 * c5 + 0.0068967068 * s_q4_m_q5
-            + 0.0068967068 * s_q4_p_q5 + 0.0074725314 * s_q3_p_q4_m_q5
-            + 0.0074725314 * s_q3_p_q4_p_q5;
-        let m5_3 = -0.0032925003 * c5 + 0.0068967068 * s_q4_m_q5
-            + 0.0068967068 * s_q4_p_q5;
-        let m5_4 = -0.0032925003 * c5;
-        let m5_5 = 0.00372719 - 0.0000000000000000007589415 * c_2q6;
-        let m6_1 = -0.000066058594 * c_q2_p_q3_p_q4_m_q5
-            + 0.000066058594 * c_q2_p_q3_p_q4_p_q5;
-        let m6_2 = 0.00013211719 * c5;
-        let m6_3 = 0.00013211719 * c5;
-        let m6_4 = 0.00013211719 * c5;
-        let m6_6 = 0.00013211719;
+        let (s_6, c_6) = libm::sincosf(q2);
+        let (s_10, c_10) = libm::sincosf(q3);
+        let (s_14, c_14) = libm::sincosf(q4);
+        let (s_18, c_18) = libm::sincosf(q5);
+        let (s_22, c_22) = libm::sincosf(q6);
+        let t45 = c_22 * 0.000000000000000001517883;
+        let t46 = c_22 * t45;
+        let t47 = s_22 * t45;
+        let t48 = 0.000000000000000001517883 - t46;
+        let t50 = 0.0024929524 + t46;
+        let t51 = 0.00372719 + t48;
+        let t52 = s_18 * 0.035164855;
+        let t53 = c_18 * 0.035164855;
+        let t54 = c_18 * t50;
+        let t55 = s_18 * 0.00013211719;
+        let t56 = c_18 * t54;
+        let t57 = s_18 * t55;
+        let t58 = t56 + t57;
+        let t59 = s_18 * t54;
+        let t60 = c_18 * t55;
+        let t61 = t59 - t60;
+        let t62 = 0.00013211719 + t50;
+        let t63 = t58 - t62;
+        let t64 = c_18 * t47;
+        let t65 = s_18 * 0.0032925003;
+        let t66 = t64 - t65;
+        let t67 = s_18 * t47;
+        let t68 = c_18 * 0.0032925003;
+        let t69 = t67 + t68;
+        let t72 = c_18 * 0.003838244;
+        let t74 = c_18 * 0.007676488;
+        let t75 = t58 + t74;
+        let t76 = s_18 * 0.003838244;
+        let t77 = t61 + t76;
+        let t78 = t51 + t74;
+        let t79 = 0.0164335 + t69;
+        let t80 = 0.015832098 - t63;
+        let t81 = c_14 * t52;
+        let t82 = s_14 * 0.15088734;
+        let t83 = t81 - t82;
+        let t84 = s_14 * t52;
+        let t85 = c_14 * 0.15088734;
+        let t86 = t84 + t85;
+        let t87 = c_14 * t75;
+        let t88 = s_14 * t66;
+        let t89 = t87 - t88;
+        let t90 = c_14 * t66;
+        let t91 = s_14 * t78;
+        let t92 = t90 - t91;
+        let t93 = c_14 * t89;
+        let t94 = s_14 * t92;
+        let t95 = t93 - t94;
+        let t96 = s_14 * t89;
+        let t97 = c_14 * t92;
+        let t98 = t96 + t97;
+        let t99 = t75 + t78;
+        let t100 = t95 - t99;
+        let t101 = c_14 * t77;
+        let t102 = s_14 * t79;
+        let t103 = t101 - t102;
+        let t104 = s_14 * t77;
+        let t105 = c_14 * t79;
+        let t106 = t104 + t105;
+        let t108 = 0.39225 * t83;
+        let t109 = 0.39225 * t86;
+        let t110 = t98 - t109;
+        let t112 = c_18 * 0.0137934135;
+        let t113 = t103 + t112;
+        let t115 = t83 * 0.7845;
+        let t116 = t100 - t115;
+        let t117 = t80 + t115;
+        let t118 = 0.5652771 - t95;
+        let t119 = 0.12616949 + t113;
+        let t120 = 0.56812084 + t117;
+        let t121 = 1.581128 + t83;
+        let t122 = c_10 * t121;
+        let t123 = s_10 * t86;
+        let t124 = t122 - t123;
+        let t125 = s_10 * t121;
+        let t126 = c_10 * t86;
+        let t127 = t125 + t126;
+        let t128 = c_10 * t118;
+        let t129 = s_10 * t110;
+        let t130 = t128 + t129;
+        let t131 = c_10 * t110;
+        let t132 = s_10 * t116;
+        let t133 = t131 + t132;
+        let t134 = c_10 * t130;
+        let t135 = s_10 * t133;
+        let t136 = t134 + t135;
+        let t137 = s_10 * t130;
+        let t138 = c_10 * t133;
+        let t139 = t137 - t138;
+        let t140 = t116 + t118;
+        let t141 = t136 - t140;
+        let t142 = c_10 * t119;
+        let t143 = s_10 * t106;
+        let t144 = t142 - t143;
+        let t145 = s_10 * t119;
+        let t146 = c_10 * t106;
+        let t147 = t145 + t146;
+        let t149 = 0.425 * t124;
+        let t150 = 0.425 * t127;
+        let t151 = t139 + t150;
+        let t153 = c_18 * 0.014945063;
+        let t154 = t144 + t153;
+        let t156 = t124 * 0.85;
+        let t157 = t141 + t156;
+        let t158 = t120 + t156;
+        let t159 = 1.3829999 + t136;
+        let t160 = 0.34868085 + t154;
+        let t161 = 1.3981073 + t158;
+        let t169 = c_6 * t159;
+        let t170 = s_6 * t151;
+        let t171 = t169 - t170;
+        let t172 = c_6 * t151;
+        let t173 = s_6 * t157;
+        let t174 = t172 + t173;
+        let t175 = c_6 * t171;
+        let t176 = s_6 * t174;
+        let t177 = t175 - t176;
+        let t181 = t157 - t159;
+        let t182 = t177 + t181;
+        let t186 = s_6 * t160;
+        let t187 = c_6 * t147;
+        let t188 = t186 + t187;
+        let t200 = 2.1180046 + t182;
+        let t202 = t120 + t149;
+        let t209 = s_6 * t144;
+        let t210 = t187 + t209;
+        let t213 = t80 + t108;
+        let t216 = c_10 * t83;
+        let t217 = t123 - t216;
+        let t218 = c_10 * t103;
+        let t219 = t143 - t218;
+        let t220 = s_10 * t103;
+        let t221 = t146 + t220;
+        let t222 = 0.425 * t217;
+        let t223 = t213 - t222;
+        let t233 = s_6 * t219;
+        let t234 = c_6 * t221;
+        let t235 = t233 - t234;
+        let t238 = t51 + t72;
+        let t239 = c_14 * t53;
+        let t240 = s_14 * t53;
+        let t241 = s_14 * t238;
+        let t242 = t90 - t241;
+        let t243 = c_14 * t238;
+        let t244 = t88 + t243;
+        let t245 = s_18 * 0.0137934135;
+        let t246 = 0.39225 * t240;
+        let t247 = t244 + t245;
+        let t248 = t69 - t246;
+        let t252 = s_10 * t239;
+        let t253 = c_10 * t240;
+        let t254 = t252 + t253;
+        let t255 = c_10 * t242;
+        let t256 = s_10 * t247;
+        let t257 = t255 - t256;
+        let t258 = s_10 * t242;
+        let t259 = c_10 * t247;
+        let t260 = t258 + t259;
+        let t261 = s_18 * 0.014945063;
+        let t262 = 0.425 * t254;
+        let t263 = t260 + t261;
+        let t264 = t248 - t262;
+        let t274 = s_6 * t257;
+        let t275 = c_6 * t263;
+        let t276 = t274 + t275;
+        let t281 = c_18 * 0.00013211719;
+        let t282 = c_14 * t55;
+        let t283 = s_14 * t55;
+        let t284 = c_10 * t282;
+        let t285 = s_10 * t283;
+        let t286 = t284 - t285;
+        let t287 = s_10 * t282;
+        let t288 = c_10 * t283;
+        let t289 = t287 + t288;
+        let t293 = s_6 * t286;
+        let t294 = c_6 * t289;
+        let t295 = t293 + t294;
         [
-            [m1_1, m2_1, m3_1, m4_1, m5_1, m6_1],
-            [m2_1, m2_2, m3_2, m4_2, m5_2, m6_2],
-            [m3_1, m3_2, m3_3, m4_3, m5_3, m6_3],
-            [m4_1, m4_2, m4_3, m4_4, m5_4, m6_4],
-            [m5_1, m5_2, m5_3, m5_4, m5_5, 0.0],
-            [m6_1, m6_2, m6_3, m6_4, 0.0, m6_6],
+            [t200, t188, t210, -t235, -t276, -t295],
+            [t188, t161, t202, t223, -t264, t281],
+            [t210, t202, t120, t213, -t248, t281],
+            [-t235, t223, t213, t80, -t69, t281],
+            [-t276, -t264, -t248, -t69, t51, 0.0],
+            [-t295, t281, t281, t281, 0.0, 0.00013211719],
         ]
     }
     /// `H_s(q, q̇)` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`, f32 rounding included.
     #[inline]
     pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
-        let [_, q2, q3, q4, q5, _] = *q;
+        let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s5, c5) = libm::sincosf(q5);
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4 = c4 * c3 - s4 * s3;
-        let s_q3_p_q4 = s4 * c3 + c4 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let c_q2_m_q5 = c5 * c2 + s5 * s2;
-        let s_q2_m_q5 = -s5 * c2 + c5 * s2;
-        let c_q2_p_q5 = c5 * c2 - s5 * s2;
-        let s_q2_p_q5 = s5 * c2 + c5 * s2;
-        let c_q2_p_q3_m_q5 = c_q2_m_q5 * c3 - s_q2_m_q5 * s3;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_p_q5 = c_q2_p_q5 * c3 - s_q2_p_q5 * s3;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_p_q4_m_q5 * c5 - c_q2_p_q3_p_q4_m_q5 * s5;
-        let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-        let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_q4_p_q5 * c5 + c_q2_p_q3_p_q4_p_q5 * s5;
-        let s_2q2 = s2 * c2 + c2 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-        let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-        let c_2q2_p_q3_p_q4 = c_q2_p_q3_p_q4 * c2 - s_q2_p_q3_p_q4 * s2;
-        let s_2q2_p_q3_p_q4 = s_q2_p_q3_p_q4 * c2 + c_q2_p_q3_p_q4 * s2;
-        let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-        let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-        let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-        let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3
-            - s_2q2_p_q3_p_q4_m_q5 * s3;
-        let c_2q2_p_2q3_p_q4 = c_2q2_p_q3_p_q4 * c3 - s_2q2_p_q3_p_q4 * s3;
-        let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3
-            - s_2q2_p_q3_p_q4_p_q5 * s3;
-        let qd1_qd1 = qd1 * qd1;
-        let qd1_qd2 = qd1 * qd2;
-        let qd1_qd3 = qd1 * qd3;
-        let qd1_qd4 = qd1 * qd4;
-        let qd1_qd5 = qd1 * qd5;
-        let qd2_qd2 = qd2 * qd2;
-        let qd2_qd3 = qd2 * qd3;
-        let qd2_qd4 = qd2 * qd4;
-        let qd2_qd5 = qd2 * qd5;
-        let qd2_qd6 = qd2 * qd6;
-        let qd3_qd3 = qd3 * qd3;
-        let qd3_qd4 = qd3 * qd4;
-        let qd3_qd5 = qd3 * qd5;
-        let qd3_qd6 = qd3 * qd6;
-        let qd4_qd4 = qd4 * qd4;
-        let qd4_qd5 = qd4 * qd5;
-        let qd4_qd6 = qd4 * qd6;
-        let qd5_qd5 = qd5 * qd5;
-        let h1 = qd4_qd5 * 0.00372719 * s_q2_p_q3_p_q4
-            + qd4_qd4 * (-0.0164335 * s_q2_p_q3_p_q4)
-            + qd3_qd5 * 0.00372719 * s_q2_p_q3_p_q4
-            + qd3_qd4 * (-0.032867 * s_q2_p_q3_p_q4)
-            + qd3_qd3 * (0.12616949 * c_q2_p_q3 - 0.0164335 * s_q2_p_q3_p_q4)
-            + qd2_qd5 * 0.00372719 * s_q2_p_q3_p_q4
-            + qd2_qd4 * (-0.032867 * s_q2_p_q3_p_q4)
-            + qd2_qd3 * (0.25233898 * c_q2_p_q3 - 0.032867 * s_q2_p_q3_p_q4)
-            + qd2_qd2
-                * (0.34868085 * c2 + 0.12616949 * c_q2_p_q3 - 0.0164335 * s_q2_p_q3_p_q4)
-            + qd1_qd4
-                * (-0.064127125 * c_q3_p_q4 - 0.064127125 * c_2q2_p_q3_p_q4
-                    - 0.05918556 * c_2q2_p_2q3_p_q4)
-            + qd1_qd3
-                * (-0.6719794 * s3 - 0.064127125 * c_q3_p_q4 - 0.6719794 * s_2q2_p_q3
-                    - 0.064127125 * c_2q2_p_q3_p_q4 - 0.5652771 * s_2q2_p_2q3
-                    - 0.11837112 * c_2q2_p_2q3_p_q4)
-            + qd1_qd2
-                * (-1.3829999 * s_2q2 - 1.3439589 * s_2q2_p_q3
-                    - 0.12825425 * c_2q2_p_q3_p_q4 - 0.5652771 * s_2q2_p_2q3
-                    - 0.11837112 * c_2q2_p_2q3_p_q4);
-        let h2 = -37.929337 * c2 - 15.510866 * c_q2_p_q3 + 1.4802048 * s_q2_p_q3_p_q4
-            + qd4_qd4 * (-0.05918556 * c4 - 0.064127125 * c_q3_p_q4)
-            + qd3_qd4 * (-0.11837112 * c4 - 0.12825425 * c_q3_p_q4)
-            + qd3_qd3 * (-0.6719794 * s3 - 0.064127125 * c_q3_p_q4)
-            + qd2_qd4 * (-0.11837112 * c4 - 0.12825425 * c_q3_p_q4)
-            + qd2_qd3 * (-1.3439589 * s3 - 0.12825425 * c_q3_p_q4)
-            + qd1_qd5 * (-0.00372719 * s_q2_p_q3_p_q4)
-            + qd1_qd1
-                * (0.69149995 * s_2q2 + 0.6719794 * s_2q2_p_q3
-                    + 0.28263855 * s_2q2_p_2q3);
-        let h3 = -15.510866 * c_q2_p_q3 + 1.4802048 * s_q2_p_q3_p_q4
-            + qd5_qd5 * (-0.0068967068 * c_q4_m_q5 + 0.0068967068 * c_q4_p_q5)
-            + qd4_qd5 * (0.0137934135 * c_q4_m_q5 + 0.0137934135 * c_q4_p_q5)
-            + qd4_qd4
-                * (-0.0068967068 * c_q4_m_q5 - 0.05918556 * c4
-                    + 0.0068967068 * c_q4_p_q5)
-            + qd3_qd5 * (0.0137934135 * c_q4_m_q5 + 0.0137934135 * c_q4_p_q5)
-            + qd3_qd4
-                * (-0.0137934135 * c_q4_m_q5 - 0.11837112 * c4
-                    + 0.0137934135 * c_q4_p_q5)
-            + qd2_qd5 * (0.0137934135 * c_q4_m_q5 + 0.0137934135 * c_q4_p_q5)
-            + qd2_qd4
-                * (-0.0137934135 * c_q4_m_q5 - 0.11837112 * c4
-                    + 0.0137934135 * c_q4_p_q5)
-            + qd2_qd2 * (0.6719794 * s3 + 0.064127125 * c_q3_p_q4)
-            + qd1_qd5 * (-0.00372719 * s_q2_p_q3_p_q4)
-            + qd1_qd1
-                * (0.3359897 * s3 + 0.032063562 * c_q3_p_q4 + 0.3359897 * s_2q2_p_q3
-                    + 0.28263855 * s_2q2_p_2q3 + 0.05918556 * c_2q2_p_2q3_p_q4);
-        let h4 = 0.17248361 * s_q2_p_q3_p_q4_m_q5 + 1.4802048 * s_q2_p_q3_p_q4
-            - 0.17248361 * s_q2_p_q3_p_q4_p_q5
-            + qd3_qd3
-                * (0.0068967068 * c_q4_m_q5 + 0.05918556 * c4 - 0.0068967068 * c_q4_p_q5)
-            + qd2_qd3
-                * (0.0137934135 * c_q4_m_q5 + 0.11837112 * c4 - 0.0137934135 * c_q4_p_q5)
-            + qd2_qd2
-                * (0.0068967068 * c_q4_m_q5 + 0.05918556 * c4 - 0.0068967068 * c_q4_p_q5
-                    + 0.0074725314 * c_q3_p_q4_m_q5 + 0.064127125 * c_q3_p_q4
-                    - 0.0074725314 * c_q3_p_q4_p_q5)
-            + qd1_qd5
-                * (0.0032925003 * s_q2_p_q3_p_q4_m_q5 - 0.00372719 * s_q2_p_q3_p_q4
-                    - 0.0032925003 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd1
-                * (0.0034483534 * c_q4_m_q5 + 0.02959278 * c4 - 0.0034483534 * c_q4_p_q5
-                    + 0.0037362657 * c_q3_p_q4_m_q5 + 0.032063562 * c_q3_p_q4
-                    - 0.0037362657 * c_q3_p_q4_p_q5 + 0.032063562 * c_2q2_p_q3_p_q4
-                    + 0.02959278 * c_2q2_p_2q3_p_q4);
-        let h5 = -0.17248361 * s_q2_p_q3_p_q4_m_q5 - 0.17248361 * s_q2_p_q3_p_q4_p_q5
-            + qd4_qd6 * 0.00013211719 * s5 + qd4_qd4 * (-0.0011804176 * s_2q5)
-            + qd3_qd6 * 0.00013211719 * s5 + qd3_qd4 * (-0.0023608352 * s_2q5)
-            + qd3_qd3
-                * (-0.0011804176 * s_2q5 - 0.0068967068 * c_q4_m_q5
-                    - 0.0068967068 * c_q4_p_q5) + qd2_qd6 * 0.00013211719 * s5
-            + qd2_qd4 * (-0.0023608352 * s_2q5)
-            + qd2_qd3
-                * (-0.0023608352 * s_2q5 - 0.0137934135 * c_q4_m_q5
-                    - 0.0137934135 * c_q4_p_q5)
-            + qd2_qd2
-                * (-0.0011804176 * s_2q5 - 0.0068967068 * c_q4_m_q5
-                    - 0.0068967068 * c_q4_p_q5 - 0.0074725314 * c_q3_p_q4_m_q5
-                    - 0.0074725314 * c_q3_p_q4_p_q5)
-            + qd1_qd4
-                * (-0.0011804176 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.0032925003 * s_q2_p_q3_p_q4_m_q5 + 0.00372719 * s_q2_p_q3_p_q4
-                    + 0.0032925003 * s_q2_p_q3_p_q4_p_q5
-                    - 0.0011804176 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd3
-                * (0.0137934135 * c_q2_p_q3_m_q5 - 0.0137934135 * c_q2_p_q3_p_q5
-                    - 0.0011804176 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.0032925003 * s_q2_p_q3_p_q4_m_q5 + 0.00372719 * s_q2_p_q3_p_q4
-                    + 0.0032925003 * s_q2_p_q3_p_q4_p_q5
-                    - 0.0011804176 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd2
-                * (0.014945063 * c_q2_m_q5 - 0.014945063 * c_q2_p_q5
-                    + 0.0137934135 * c_q2_p_q3_m_q5 - 0.0137934135 * c_q2_p_q3_p_q5
-                    - 0.0011804176 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.0032925003 * s_q2_p_q3_p_q4_m_q5 + 0.00372719 * s_q2_p_q3_p_q4
-                    + 0.0032925003 * s_q2_p_q3_p_q4_p_q5
-                    - 0.0011804176 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd1
-                * (0.003838244 * s5 + 0.0005902088 * s_2q5 - 0.0034483534 * c_q4_m_q5
-                    - 0.0034483534 * c_q4_p_q5 - 0.0037362657 * c_q3_p_q4_m_q5
-                    - 0.0037362657 * c_q3_p_q4_p_q5 - 0.0037362657 * c_2q2_p_q3_p_q4_m_q5
-                    - 0.0037362657 * c_2q2_p_q3_p_q4_p_q5
-                    - 0.0034483534 * c_2q2_p_2q3_p_q4_m_q5
-                    - 0.0034483534 * c_2q2_p_2q3_p_q4_p_q5);
-        let h6 = qd4_qd5 * (-0.00013211719 * s5) + qd3_qd5 * (-0.00013211719 * s5)
-            + qd2_qd5 * (-0.00013211719 * s5)
-            + qd1_qd5
-                * (-0.000066058594 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000066058594 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd4
-                * (0.000066058594 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000066058594 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd3
-                * (0.000066058594 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000066058594 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd2
-                * (0.000066058594 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000066058594 * s_q2_p_q3_p_q4_p_q5);
-        [h1, h2, h3, h4, h5, h6]
+        let (s_6, c_6) = libm::sincosf(q2);
+        let (s_10, c_10) = libm::sincosf(q3);
+        let (s_14, c_14) = libm::sincosf(q4);
+        let (s_18, c_18) = libm::sincosf(q5);
+        let (s_22, c_22) = libm::sincosf(q6);
+        let t36 = s_6 * 9.81;
+        let t37 = c_6 * 9.81;
+        let t38 = s_6 * qd1;
+        let t39 = c_6 * qd1;
+        let t40 = qd2 * t39;
+        let t41 = qd2 * t38;
+        let t46 = t39 * t39;
+        let t47 = qd2 * qd2;
+        let t48 = t46 + t47;
+        let t49 = t38 * t39;
+        let t60 = t40 * 1.3829999;
+        let t61 = t40 * 0.34868085;
+        let t62 = t38 * 1.3829999;
+        let t63 = qd2 * 0.34868085;
+        let t64 = t62 - t63;
+        let t65 = t38 * 0.34868085;
+        let t66 = qd2 * 1.3981073;
+        let t67 = t65 + t66;
+        let t68 = t39 * t67;
+        let t69 = qd2 * t64;
+        let t70 = t38 * t67;
+        let t71 = t69 + t70;
+        let t72 = t39 * t64;
+        let t74 = c_6 * 37.929337;
+        let t75 = t60 - t68;
+        let t76 = t61 + t72;
+        let t77 = t74 - t76;
+        let t78 = 0.425 * t48;
+        let t79 = 0.425 * t49;
+        let t81 = t41 * 0.85;
+        let t82 = t36 + t78;
+        let t83 = t37 - t79;
+        let t84 = c_10 * t82;
+        let t85 = s_10 * t83;
+        let t86 = t84 + t85;
+        let t87 = s_10 * t82;
+        let t88 = c_10 * t83;
+        let t89 = t87 - t88;
+        let t90 = c_10 * t38;
+        let t91 = s_10 * t39;
+        let t92 = t90 + t91;
+        let t93 = s_10 * t38;
+        let t94 = c_10 * t39;
+        let t95 = t93 - t94;
+        let t96 = c_10 * t40;
+        let t97 = s_10 * t41;
+        let t98 = t96 - t97;
+        let t99 = s_10 * t40;
+        let t100 = c_10 * t41;
+        let t101 = t99 + t100;
+        let t102 = qd3 * t95;
+        let t103 = qd3 * t92;
+        let t104 = t98 - t102;
+        let t105 = t101 + t103;
+        let t106 = qd2 + qd3;
+        let t111 = t95 * t95;
+        let t112 = t106 * t106;
+        let t113 = t111 + t112;
+        let t114 = t92 * t95;
+        let t115 = t92 * t106;
+        let t121 = t105 + t115;
+        let t124 = 1.581128 * t113;
+        let t125 = 1.581128 * t114;
+        let t126 = 1.581128 * t121;
+        let t127 = t104 * 0.5652771;
+        let t128 = t104 * 0.12616949;
+        let t129 = t92 * 0.5652771;
+        let t130 = t106 * 0.12616949;
+        let t131 = t129 - t130;
+        let t132 = t92 * 0.12616949;
+        let t133 = t106 * 0.56812084;
+        let t134 = t132 + t133;
+        let t135 = t95 * t134;
+        let t136 = t106 * t131;
+        let t137 = t92 * t134;
+        let t138 = t136 + t137;
+        let t139 = t95 * t131;
+        let t141 = t41 * 1.3439589;
+        let t142 = t89 * 1.581128;
+        let t143 = t127 + t135;
+        let t144 = t128 - t139;
+        let t145 = t138 + t141;
+        let t146 = t142 + t144;
+        let t147 = 0.39225 * t113;
+        let t148 = 0.39225 * t114;
+        let t149 = 0.39225 * t121;
+        let t150 = t86 + t147;
+        let t151 = t89 - t148;
+        let t152 = t81 + t149;
+        let t153 = c_14 * t150;
+        let t154 = s_14 * t151;
+        let t155 = t153 - t154;
+        let t156 = s_14 * t150;
+        let t157 = c_14 * t151;
+        let t158 = t156 + t157;
+        let t159 = c_14 * t92;
+        let t160 = s_14 * t95;
+        let t161 = t159 - t160;
+        let t162 = s_14 * t92;
+        let t163 = c_14 * t95;
+        let t164 = t162 + t163;
+        let t165 = c_14 * t104;
+        let t166 = s_14 * t105;
+        let t167 = t165 - t166;
+        let t168 = s_14 * t104;
+        let t169 = c_14 * t105;
+        let t170 = t168 + t169;
+        let t171 = qd4 * t164;
+        let t172 = qd4 * t161;
+        let t173 = t167 - t171;
+        let t174 = t170 + t172;
+        let t175 = qd4 + t106;
+        let t179 = t164 * t164;
+        let t180 = t175 * t175;
+        let t182 = t161 * t164;
+        let t183 = t161 * t175;
+        let t184 = t174 - t183;
+        let t185 = t161 * t161;
+        let t186 = t180 + t185;
+        let t187 = t164 * t175;
+        let t188 = t173 + t187;
+        let t190 = t173 - t187;
+        let t191 = t179 + t185;
+        let t192 = 0.15088734 * t182;
+        let t193 = 0.15088734 * t186;
+        let t194 = 0.15088734 * t190;
+        let t195 = t174 * 0.0164335;
+        let t196 = t175 * 0.0164335;
+        let t197 = t164 * 0.0164335;
+        let t198 = t175 * 0.015832098;
+        let t199 = t197 - t198;
+        let t200 = t164 * t199;
+        let t201 = t175 * t196;
+        let t202 = t200 - t201;
+        let t203 = t161 * t199;
+        let t204 = t161 * t196;
+        let t205 = t152 * 0.15088734;
+        let t206 = t155 * 0.15088734;
+        let t207 = t195 - t204;
+        let t208 = t202 + t205;
+        let t209 = t206 - t207;
+        let t210 = 0.10915 * t184;
+        let t211 = 0.10915 * t188;
+        let t212 = 0.10915 * t191;
+        let t213 = t155 - t210;
+        let t214 = t158 + t211;
+        let t215 = t152 + t212;
+        let t216 = c_18 * t213;
+        let t217 = s_18 * t215;
+        let t218 = t216 - t217;
+        let t222 = c_18 * t161;
+        let t223 = s_18 * t175;
+        let t224 = t222 + t223;
+        let t225 = s_18 * t161;
+        let t226 = c_18 * t175;
+        let t227 = t225 - t226;
+        let t228 = c_18 * t173;
+        let t229 = s_18 * t173;
+        let t230 = qd5 * t227;
+        let t231 = qd5 * t224;
+        let t232 = t228 - t230;
+        let t233 = t229 + t231;
+        let t234 = qd5 + t164;
+        let t240 = t234 * t234;
+        let t242 = t224 * t227;
+        let t243 = t174 + t242;
+        let t247 = t224 * t224;
+        let t248 = t240 + t247;
+        let t249 = t227 * t234;
+        let t252 = t232 - t249;
+        let t254 = 0.035164855 * t243;
+        let t255 = 0.035164855 * t248;
+        let t256 = 0.035164855 * t252;
+        let t257 = t232 * 0.0024929524;
+        let t258 = t174 * 0.0032925003;
+        let t259 = t233 * 0.0032925003;
+        let t260 = t174 * 0.00372719;
+        let t261 = t259 + t260;
+        let t262 = t224 * 0.0024929524;
+        let t263 = t234 * 0.0032925003;
+        let t264 = t227 * 0.0032925003;
+        let t265 = t234 * 0.00372719;
+        let t266 = t264 + t265;
+        let t267 = t227 * t266;
+        let t268 = t234 * t263;
+        let t269 = t267 - t268;
+        let t270 = t234 * t262;
+        let t271 = t224 * t266;
+        let t272 = t270 - t271;
+        let t273 = t224 * t263;
+        let t274 = t227 * t262;
+        let t275 = t273 - t274;
+        let t276 = t214 * 0.035164855;
+        let t277 = t218 * 0.035164855;
+        let t278 = t257 - t269;
+        let t279 = t258 - t272;
+        let t280 = t261 - t275;
+        let t281 = t276 + t278;
+        let t282 = t277 - t280;
+        let t295 = c_22 * t224;
+        let t296 = s_22 * t234;
+        let t297 = t295 - t296;
+        let t298 = s_22 * t224;
+        let t299 = c_22 * t234;
+        let t300 = t298 + t299;
+        let t311 = qd6 - t227;
+        let t328 = t233 * 0.00013211719;
+        let t329 = t311 * 0.00013211719;
+        let t330 = t300 * t329;
+        let t331 = t297 * t329;
+        let t338 = c_22 * t330;
+        let t339 = s_22 * t331;
+        let t340 = t338 - t339;
+        let t341 = s_22 * t330;
+        let t342 = c_22 * t331;
+        let t343 = t341 + t342;
+        let t344 = t281 - t340;
+        let t345 = t279 + t328;
+        let t346 = t282 - t343;
+        let t347 = c_18 * t254;
+        let t348 = s_18 * t255;
+        let t349 = t347 - t348;
+        let t350 = s_18 * t254;
+        let t351 = c_18 * t255;
+        let t352 = t350 + t351;
+        let t353 = c_18 * t344;
+        let t354 = s_18 * t345;
+        let t355 = t353 + t354;
+        let t356 = s_18 * t344;
+        let t357 = c_18 * t345;
+        let t358 = t356 - t357;
+        let t360 = t252 * 0.003838244;
+        let t361 = 0.10915 * t349;
+        let t362 = t355 + t360;
+        let t363 = t346 - t361;
+        let t364 = t192 - t349;
+        let t365 = t193 - t256;
+        let t366 = t194 + t352;
+        let t367 = t208 + t362;
+        let t368 = t203 + t363;
+        let t369 = t209 + t358;
+        let t370 = c_14 * t364;
+        let t371 = s_14 * t365;
+        let t372 = t370 - t371;
+        let t373 = s_14 * t364;
+        let t374 = c_14 * t365;
+        let t375 = t373 + t374;
+        let t376 = c_14 * t367;
+        let t377 = s_14 * t368;
+        let t378 = t376 - t377;
+        let t379 = s_14 * t367;
+        let t380 = c_14 * t368;
+        let t381 = t379 + t380;
+        let t382 = 0.39225 * t366;
+        let t383 = 0.39225 * t375;
+        let t384 = t381 - t382;
+        let t385 = t369 - t383;
+        let t386 = t124 + t372;
+        let t387 = t125 + t375;
+        let t388 = t126 + t366;
+        let t389 = t143 - t378;
+        let t390 = t145 - t384;
+        let t391 = t146 + t385;
+        let t395 = s_10 * t386;
+        let t396 = c_10 * t387;
+        let t397 = t395 + t396;
+        let t398 = c_10 * t389;
+        let t399 = s_10 * t390;
+        let t400 = t398 - t399;
+        let t401 = s_10 * t389;
+        let t402 = c_10 * t390;
+        let t403 = t401 + t402;
+        let t404 = 0.425 * t388;
+        let t405 = 0.425 * t397;
+        let t406 = t403 + t404;
+        let t407 = t391 - t405;
+        let t411 = t75 + t400;
+        let t412 = t71 + t406;
+        let t413 = t77 - t407;
+        let t423 = s_6 * t411;
+        let t424 = c_6 * t412;
+        let t425 = t423 + t424;
+        [-t425, -t413, t391, t369, -t346, -t328]
     }
     /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included.
     #[inline]
@@ -6532,250 +7668,818 @@ pub mod f32 {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s6, c6) = libm::sincosf(q6);
-        let c_2q6 = c6 * c6 - s6 * s6;
-        let (s5, c5) = libm::sincosf(q5);
-        let c_2q5 = c5 * c5 - s5 * s5;
-        let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincosf(q4);
-        let c_q4_m_q5 = c5 * c4 + s5 * s4;
-        let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-        let c_q4_p_q5 = c5 * c4 - s5 * s4;
-        let s_q4_p_q5 = s5 * c4 + c5 * s4;
-        let (s3, c3) = libm::sincosf(q3);
-        let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-        let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-        let c_q3_p_q4 = c4 * c3 - s4 * s3;
-        let s_q3_p_q4 = s4 * c3 + c4 * s3;
-        let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-        let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincosf(q2);
-        let c_q2_m_q5 = c5 * c2 + s5 * s2;
-        let s_q2_m_q5 = -s5 * c2 + c5 * s2;
-        let c_q2_p_q5 = c5 * c2 - s5 * s2;
-        let s_q2_p_q5 = s5 * c2 + c5 * s2;
-        let c_q2_p_q3_m_q5 = c_q2_m_q5 * c3 - s_q2_m_q5 * s3;
-        let s_q2_p_q3_m_q5 = s_q2_m_q5 * c3 + c_q2_m_q5 * s3;
-        let c_q2_p_q3 = c3 * c2 - s3 * s2;
-        let s_q2_p_q3 = s3 * c2 + c3 * s2;
-        let c_q2_p_q3_p_q5 = c_q2_p_q5 * c3 - s_q2_p_q5 * s3;
-        let s_q2_p_q3_p_q5 = s_q2_p_q5 * c3 + c_q2_p_q5 * s3;
-        let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-        let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-        let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_p_q4_m_q5 * c5 + s_q2_p_q3_p_q4_m_q5 * s5;
-        let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_p_q4_m_q5 * c5 - c_q2_p_q3_p_q4_m_q5 * s5;
-        let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-        let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-        let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-        let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-        let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_q4_p_q5 * c5 - s_q2_p_q3_p_q4_p_q5 * s5;
-        let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_q4_p_q5 * c5 + c_q2_p_q3_p_q4_p_q5 * s5;
-        let c_2q2 = c2 * c2 - s2 * s2;
-        let s_2q2 = s2 * c2 + c2 * s2;
-        let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-        let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-        let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-        let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-        let c_2q2_p_q3_p_q4 = c_q2_p_q3_p_q4 * c2 - s_q2_p_q3_p_q4 * s2;
-        let s_2q2_p_q3_p_q4 = s_q2_p_q3_p_q4 * c2 + c_q2_p_q3_p_q4 * s2;
-        let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-        let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-        let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-        let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-        let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3
-            - s_2q2_p_q3_p_q4_m_q5 * s3;
-        let c_2q2_p_2q3_p_q4 = c_2q2_p_q3_p_q4 * c3 - s_2q2_p_q3_p_q4 * s3;
-        let s_2q2_p_2q3_p_q4 = s_2q2_p_q3_p_q4 * c3 + c_2q2_p_q3_p_q4 * s3;
-        let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3
-            - s_2q2_p_q3_p_q4_p_q5 * s3;
-        let qd1_qd1 = qd1 * qd1;
-        let qd1_qd2 = qd1 * qd2;
-        let qd1_qd3 = qd1 * qd3;
-        let qd1_qd4 = qd1 * qd4;
-        let qd1_qd5 = qd1 * qd5;
-        let qd2_qd2 = qd2 * qd2;
-        let qd2_qd3 = qd2 * qd3;
-        let qd2_qd4 = qd2 * qd4;
-        let qd2_qd5 = qd2 * qd5;
-        let qd2_qd6 = qd2 * qd6;
-        let qd3_qd3 = qd3 * qd3;
-        let qd3_qd4 = qd3 * qd4;
-        let qd3_qd5 = qd3 * qd5;
-        let qd3_qd6 = qd3 * qd6;
-        let qd4_qd4 = qd4 * qd4;
-        let qd4_qd5 = qd4 * qd5;
-        let qd4_qd6 = qd4 * qd6;
-        let qd5_qd5 = qd5 * qd5;
-        let m1_1 = 1.1438662 - 0.05918556 * s4 + 0.6719794 * c3 - 0.064127125 * s_q3_p_q4
-            + 0.69149995 * c_2q2 + 0.6719794 * c_2q2_p_q3 - 0.064127125 * s_2q2_p_q3_p_q4
-            + 0.28263855 * c_2q2_p_2q3 - 0.05918556 * s_2q2_p_2q3_p_q4;
-        let m2_1 = 0.34868085 * s2 + 0.12616949 * s_q2_p_q3 + 0.0164335 * c_q2_p_q3_p_q4;
-        let m2_2 = 1.9662281 - 0.11837112 * s4 + 1.3439589 * c3 - 0.12825425 * s_q3_p_q4;
-        let m3_1 = 0.0068967068 * s_q2_p_q3_m_q5 + 0.12616949 * s_q2_p_q3
-            + 0.0068967068 * s_q2_p_q3_p_q5 + 0.0164335 * c_q2_p_q3_p_q4;
-        let m3_2 = 0.56812084 - 0.11837112 * s4 + 0.6719794 * c3
-            - 0.064127125 * s_q3_p_q4;
-        let m3_3 = 0.5839529 - 0.0137934135 * s_q4_m_q5 - 0.11837112 * s4
-            + 0.0137934135 * s_q4_p_q5;
-        let m4_1 = 0.0005902088 * c_q2_p_q3_p_q4_m_2q5
-            + 0.003565372 * c_q2_p_q3_p_q4_m_q5 + 0.0164335 * c_q2_p_q3_p_q4
-            - 0.0005902088 * c_q2_p_q3_p_q4_p_2q5;
-        let m4_2 = 0.015832098 - 0.0068967068 * s_q4_m_q5 - 0.05918556 * s4
-            + 0.0068967068 * s_q4_p_q5 - 0.0074725314 * s_q3_p_q4_m_q5
-            - 0.064127125 * s_q3_p_q4 + 0.0074725314 * s_q3_p_q4_p_q5;
-        let m4_3 = 0.015832098 - 0.0068967068 * s_q4_m_q5 - 0.05918556 * s4
-            + 0.0068967068 * s_q4_p_q5;
-        let m4_4 = 0.017144632 - 0.0011804176 * c_2q5;
-        let m5_1 = 0.0074725314 * s_q2_m_q5 - 0.0074725314 * s_q2_p_q5
-            + 0.0068967068 * s_q2_p_q3_m_q5 - 0.0068967068 * s_q2_p_q3_p_q5
-            - 0.0002728718 * c_q2_p_q3_p_q4_m_q5 - 0.00372719 * c_q2_p_q3_p_q4
-            - 0.003565372 * c_q2_p_q3_p_q4_p_q5;
-        let m5_2 = -0.0032925003 * c5 + 0.0068967068 * s_q4_m_q5
-            + 0.0068967068 * s_q4_p_q5 + 0.0074725314 * s_q3_p_q4_m_q5
-            + 0.0074725314 * s_q3_p_q4_p_q5;
-        let m5_3 = -0.0032925003 * c5 + 0.0068967068 * s_q4_m_q5
-            + 0.0068967068 * s_q4_p_q5;
-        let m5_4 = -0.0032925003 * c5;
-        let m5_5 = 0.00372719 - 0.0000000000000000007589415 * c_2q6;
-        let m6_1 = -0.000066058594 * c_q2_p_q3_p_q4_m_q5
-            + 0.000066058594 * c_q2_p_q3_p_q4_p_q5;
-        let m6_2 = 0.00013211719 * c5;
-        let m6_3 = 0.00013211719 * c5;
-        let m6_4 = 0.00013211719 * c5;
-        let m6_6 = 0.00013211719;
-        let h1 = qd4_qd5 * 0.00372719 * s_q2_p_q3_p_q4
-            + qd4_qd4 * (-0.0164335 * s_q2_p_q3_p_q4)
-            + qd3_qd5 * 0.00372719 * s_q2_p_q3_p_q4
-            + qd3_qd4 * (-0.032867 * s_q2_p_q3_p_q4)
-            + qd3_qd3 * (0.12616949 * c_q2_p_q3 - 0.0164335 * s_q2_p_q3_p_q4)
-            + qd2_qd5 * 0.00372719 * s_q2_p_q3_p_q4
-            + qd2_qd4 * (-0.032867 * s_q2_p_q3_p_q4)
-            + qd2_qd3 * (0.25233898 * c_q2_p_q3 - 0.032867 * s_q2_p_q3_p_q4)
-            + qd2_qd2
-                * (0.34868085 * c2 + 0.12616949 * c_q2_p_q3 - 0.0164335 * s_q2_p_q3_p_q4)
-            + qd1_qd4
-                * (-0.064127125 * c_q3_p_q4 - 0.064127125 * c_2q2_p_q3_p_q4
-                    - 0.05918556 * c_2q2_p_2q3_p_q4)
-            + qd1_qd3
-                * (-0.6719794 * s3 - 0.064127125 * c_q3_p_q4 - 0.6719794 * s_2q2_p_q3
-                    - 0.064127125 * c_2q2_p_q3_p_q4 - 0.5652771 * s_2q2_p_2q3
-                    - 0.11837112 * c_2q2_p_2q3_p_q4)
-            + qd1_qd2
-                * (-1.3829999 * s_2q2 - 1.3439589 * s_2q2_p_q3
-                    - 0.12825425 * c_2q2_p_q3_p_q4 - 0.5652771 * s_2q2_p_2q3
-                    - 0.11837112 * c_2q2_p_2q3_p_q4);
-        let h2 = -37.929337 * c2 - 15.510866 * c_q2_p_q3 + 1.4802048 * s_q2_p_q3_p_q4
-            + qd4_qd4 * (-0.05918556 * c4 - 0.064127125 * c_q3_p_q4)
-            + qd3_qd4 * (-0.11837112 * c4 - 0.12825425 * c_q3_p_q4)
-            + qd3_qd3 * (-0.6719794 * s3 - 0.064127125 * c_q3_p_q4)
-            + qd2_qd4 * (-0.11837112 * c4 - 0.12825425 * c_q3_p_q4)
-            + qd2_qd3 * (-1.3439589 * s3 - 0.12825425 * c_q3_p_q4)
-            + qd1_qd5 * (-0.00372719 * s_q2_p_q3_p_q4)
-            + qd1_qd1
-                * (0.69149995 * s_2q2 + 0.6719794 * s_2q2_p_q3
-                    + 0.28263855 * s_2q2_p_2q3);
-        let h3 = -15.510866 * c_q2_p_q3 + 1.4802048 * s_q2_p_q3_p_q4
-            + qd5_qd5 * (-0.0068967068 * c_q4_m_q5 + 0.0068967068 * c_q4_p_q5)
-            + qd4_qd5 * (0.0137934135 * c_q4_m_q5 + 0.0137934135 * c_q4_p_q5)
-            + qd4_qd4
-                * (-0.0068967068 * c_q4_m_q5 - 0.05918556 * c4
-                    + 0.0068967068 * c_q4_p_q5)
-            + qd3_qd5 * (0.0137934135 * c_q4_m_q5 + 0.0137934135 * c_q4_p_q5)
-            + qd3_qd4
-                * (-0.0137934135 * c_q4_m_q5 - 0.11837112 * c4
-                    + 0.0137934135 * c_q4_p_q5)
-            + qd2_qd5 * (0.0137934135 * c_q4_m_q5 + 0.0137934135 * c_q4_p_q5)
-            + qd2_qd4
-                * (-0.0137934135 * c_q4_m_q5 - 0.11837112 * c4
-                    + 0.0137934135 * c_q4_p_q5)
-            + qd2_qd2 * (0.6719794 * s3 + 0.064127125 * c_q3_p_q4)
-            + qd1_qd5 * (-0.00372719 * s_q2_p_q3_p_q4)
-            + qd1_qd1
-                * (0.3359897 * s3 + 0.032063562 * c_q3_p_q4 + 0.3359897 * s_2q2_p_q3
-                    + 0.28263855 * s_2q2_p_2q3 + 0.05918556 * c_2q2_p_2q3_p_q4);
-        let h4 = 0.17248361 * s_q2_p_q3_p_q4_m_q5 + 1.4802048 * s_q2_p_q3_p_q4
-            - 0.17248361 * s_q2_p_q3_p_q4_p_q5
-            + qd3_qd3
-                * (0.0068967068 * c_q4_m_q5 + 0.05918556 * c4 - 0.0068967068 * c_q4_p_q5)
-            + qd2_qd3
-                * (0.0137934135 * c_q4_m_q5 + 0.11837112 * c4 - 0.0137934135 * c_q4_p_q5)
-            + qd2_qd2
-                * (0.0068967068 * c_q4_m_q5 + 0.05918556 * c4 - 0.0068967068 * c_q4_p_q5
-                    + 0.0074725314 * c_q3_p_q4_m_q5 + 0.064127125 * c_q3_p_q4
-                    - 0.0074725314 * c_q3_p_q4_p_q5)
-            + qd1_qd5
-                * (0.0032925003 * s_q2_p_q3_p_q4_m_q5 - 0.00372719 * s_q2_p_q3_p_q4
-                    - 0.0032925003 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd1
-                * (0.0034483534 * c_q4_m_q5 + 0.02959278 * c4 - 0.0034483534 * c_q4_p_q5
-                    + 0.0037362657 * c_q3_p_q4_m_q5 + 0.032063562 * c_q3_p_q4
-                    - 0.0037362657 * c_q3_p_q4_p_q5 + 0.032063562 * c_2q2_p_q3_p_q4
-                    + 0.02959278 * c_2q2_p_2q3_p_q4);
-        let h5 = -0.17248361 * s_q2_p_q3_p_q4_m_q5 - 0.17248361 * s_q2_p_q3_p_q4_p_q5
-            + qd4_qd6 * 0.00013211719 * s5 + qd4_qd4 * (-0.0011804176 * s_2q5)
-            + qd3_qd6 * 0.00013211719 * s5 + qd3_qd4 * (-0.0023608352 * s_2q5)
-            + qd3_qd3
-                * (-0.0011804176 * s_2q5 - 0.0068967068 * c_q4_m_q5
-                    - 0.0068967068 * c_q4_p_q5) + qd2_qd6 * 0.00013211719 * s5
-            + qd2_qd4 * (-0.0023608352 * s_2q5)
-            + qd2_qd3
-                * (-0.0023608352 * s_2q5 - 0.0137934135 * c_q4_m_q5
-                    - 0.0137934135 * c_q4_p_q5)
-            + qd2_qd2
-                * (-0.0011804176 * s_2q5 - 0.0068967068 * c_q4_m_q5
-                    - 0.0068967068 * c_q4_p_q5 - 0.0074725314 * c_q3_p_q4_m_q5
-                    - 0.0074725314 * c_q3_p_q4_p_q5)
-            + qd1_qd4
-                * (-0.0011804176 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.0032925003 * s_q2_p_q3_p_q4_m_q5 + 0.00372719 * s_q2_p_q3_p_q4
-                    + 0.0032925003 * s_q2_p_q3_p_q4_p_q5
-                    - 0.0011804176 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd3
-                * (0.0137934135 * c_q2_p_q3_m_q5 - 0.0137934135 * c_q2_p_q3_p_q5
-                    - 0.0011804176 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.0032925003 * s_q2_p_q3_p_q4_m_q5 + 0.00372719 * s_q2_p_q3_p_q4
-                    + 0.0032925003 * s_q2_p_q3_p_q4_p_q5
-                    - 0.0011804176 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd2
-                * (0.014945063 * c_q2_m_q5 - 0.014945063 * c_q2_p_q5
-                    + 0.0137934135 * c_q2_p_q3_m_q5 - 0.0137934135 * c_q2_p_q3_p_q5
-                    - 0.0011804176 * s_q2_p_q3_p_q4_m_2q5
-                    - 0.0032925003 * s_q2_p_q3_p_q4_m_q5 + 0.00372719 * s_q2_p_q3_p_q4
-                    + 0.0032925003 * s_q2_p_q3_p_q4_p_q5
-                    - 0.0011804176 * s_q2_p_q3_p_q4_p_2q5)
-            + qd1_qd1
-                * (0.003838244 * s5 + 0.0005902088 * s_2q5 - 0.0034483534 * c_q4_m_q5
-                    - 0.0034483534 * c_q4_p_q5 - 0.0037362657 * c_q3_p_q4_m_q5
-                    - 0.0037362657 * c_q3_p_q4_p_q5 - 0.0037362657 * c_2q2_p_q3_p_q4_m_q5
-                    - 0.0037362657 * c_2q2_p_q3_p_q4_p_q5
-                    - 0.0034483534 * c_2q2_p_2q3_p_q4_m_q5
-                    - 0.0034483534 * c_2q2_p_2q3_p_q4_p_q5);
-        let h6 = qd4_qd5 * (-0.00013211719 * s5) + qd3_qd5 * (-0.00013211719 * s5)
-            + qd2_qd5 * (-0.00013211719 * s5)
-            + qd1_qd5
-                * (-0.000066058594 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000066058594 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd4
-                * (0.000066058594 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000066058594 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd3
-                * (0.000066058594 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000066058594 * s_q2_p_q3_p_q4_p_q5)
-            + qd1_qd2
-                * (0.000066058594 * s_q2_p_q3_p_q4_m_q5
-                    - 0.000066058594 * s_q2_p_q3_p_q4_p_q5);
-        let tau1 = h1 + m1_1 * qdd1 + m2_1 * qdd2 + m3_1 * qdd3 + m4_1 * qdd4
-            + m5_1 * qdd5 + m6_1 * qdd6;
-        let tau2 = h2 + m2_1 * qdd1 + m2_2 * qdd2 + m3_2 * qdd3 + m4_2 * qdd4
-            + m5_2 * qdd5 + m6_2 * qdd6;
-        let tau3 = h3 + m3_1 * qdd1 + m3_2 * qdd2 + m3_3 * qdd3 + m4_3 * qdd4
-            + m5_3 * qdd5 + m6_3 * qdd6;
-        let tau4 = h4 + m4_1 * qdd1 + m4_2 * qdd2 + m4_3 * qdd3 + m4_4 * qdd4
-            + m5_4 * qdd5 + m6_4 * qdd6;
-        let tau5 = h5 + m5_1 * qdd1 + m5_2 * qdd2 + m5_3 * qdd3 + m5_4 * qdd4
-            + m5_5 * qdd5;
-        let tau6 = h6 + m6_1 * qdd1 + m6_2 * qdd2 + m6_3 * qdd3 + m6_4 * qdd4
-            + m6_6 * qdd6;
-        [tau1, tau2, tau3, tau4, tau5, tau6]
+        let (s_6, c_6) = libm::sincosf(q2);
+        let (s_10, c_10) = libm::sincosf(q3);
+        let (s_14, c_14) = libm::sincosf(q4);
+        let (s_18, c_18) = libm::sincosf(q5);
+        let (s_22, c_22) = libm::sincosf(q6);
+        let t41 = qdd1 * 2.1180046;
+        let t43 = s_6 * 9.81;
+        let t44 = c_6 * 9.81;
+        let t45 = s_6 * qd1;
+        let t46 = c_6 * qd1;
+        let t47 = s_6 * qdd1;
+        let t48 = c_6 * qdd1;
+        let t49 = qd2 * t46;
+        let t50 = qd2 * t45;
+        let t51 = t47 + t49;
+        let t52 = t48 - t50;
+        let t57 = t46 * t46;
+        let t58 = qd2 * qd2;
+        let t59 = t57 + t58;
+        let t60 = t45 * t46;
+        let t62 = qdd2 + t60;
+        let t65 = t50 - t52;
+        let t71 = t51 * 1.3829999;
+        let t72 = qdd2 * 0.34868085;
+        let t73 = t71 - t72;
+        let t74 = t51 * 0.34868085;
+        let t75 = qdd2 * 1.3981073;
+        let t76 = t74 + t75;
+        let t77 = t45 * 1.3829999;
+        let t78 = qd2 * 0.34868085;
+        let t79 = t77 - t78;
+        let t80 = t45 * 0.34868085;
+        let t81 = qd2 * 1.3981073;
+        let t82 = t80 + t81;
+        let t83 = t46 * t82;
+        let t84 = qd2 * t79;
+        let t85 = t45 * t82;
+        let t86 = t84 + t85;
+        let t87 = t46 * t79;
+        let t89 = c_6 * 37.929337;
+        let t90 = t73 - t83;
+        let t91 = t76 + t87;
+        let t92 = t89 - t91;
+        let t93 = 0.425 * t59;
+        let t94 = 0.425 * t62;
+        let t95 = 0.425 * t65;
+        let t96 = t43 + t93;
+        let t97 = t44 - t94;
+        let t98 = c_10 * t96;
+        let t99 = s_10 * t97;
+        let t100 = t98 + t99;
+        let t101 = s_10 * t96;
+        let t102 = c_10 * t97;
+        let t103 = t101 - t102;
+        let t104 = c_10 * t45;
+        let t105 = s_10 * t46;
+        let t106 = t104 + t105;
+        let t107 = s_10 * t45;
+        let t108 = c_10 * t46;
+        let t109 = t107 - t108;
+        let t110 = c_10 * t51;
+        let t111 = s_10 * t52;
+        let t112 = t110 + t111;
+        let t113 = s_10 * t51;
+        let t114 = c_10 * t52;
+        let t115 = t113 - t114;
+        let t116 = qd3 * t109;
+        let t117 = qd3 * t106;
+        let t118 = t112 - t116;
+        let t119 = t115 + t117;
+        let t120 = qdd2 + qdd3;
+        let t121 = qd2 + qd3;
+        let t126 = t109 * t109;
+        let t127 = t121 * t121;
+        let t128 = t126 + t127;
+        let t129 = t106 * t109;
+        let t131 = t106 * t121;
+        let t133 = t120 - t129;
+        let t138 = t119 + t131;
+        let t141 = 1.581128 * t128;
+        let t142 = 1.581128 * t133;
+        let t143 = 1.581128 * t138;
+        let t144 = t118 * 0.5652771;
+        let t145 = t120 * 0.12616949;
+        let t146 = t144 - t145;
+        let t147 = t118 * 0.12616949;
+        let t148 = t120 * 0.56812084;
+        let t149 = t147 + t148;
+        let t150 = t106 * 0.5652771;
+        let t151 = t121 * 0.12616949;
+        let t152 = t150 - t151;
+        let t153 = t106 * 0.12616949;
+        let t154 = t121 * 0.56812084;
+        let t155 = t153 + t154;
+        let t156 = t109 * t155;
+        let t157 = t121 * t152;
+        let t158 = t106 * t155;
+        let t159 = t157 + t158;
+        let t160 = t109 * t152;
+        let t162 = t65 * 0.6719794;
+        let t163 = t103 * 1.581128;
+        let t164 = t146 + t156;
+        let t165 = t149 - t160;
+        let t166 = t159 + t162;
+        let t167 = t163 + t165;
+        let t168 = 0.39225 * t128;
+        let t169 = 0.39225 * t133;
+        let t170 = 0.39225 * t138;
+        let t171 = t100 + t168;
+        let t172 = t103 + t169;
+        let t173 = t95 + t170;
+        let t174 = c_14 * t171;
+        let t175 = s_14 * t172;
+        let t176 = t174 - t175;
+        let t177 = s_14 * t171;
+        let t178 = c_14 * t172;
+        let t179 = t177 + t178;
+        let t180 = c_14 * t106;
+        let t181 = s_14 * t109;
+        let t182 = t180 - t181;
+        let t183 = s_14 * t106;
+        let t184 = c_14 * t109;
+        let t185 = t183 + t184;
+        let t186 = c_14 * t118;
+        let t187 = s_14 * t119;
+        let t188 = t186 - t187;
+        let t189 = s_14 * t118;
+        let t190 = c_14 * t119;
+        let t191 = t189 + t190;
+        let t192 = qd4 * t185;
+        let t193 = qd4 * t182;
+        let t194 = t188 - t192;
+        let t195 = t191 + t193;
+        let t196 = qdd4 + t120;
+        let t197 = qd4 + t121;
+        let t201 = t185 * t185;
+        let t202 = t197 * t197;
+        let t204 = t182 * t185;
+        let t205 = t196 + t204;
+        let t206 = t182 * t197;
+        let t207 = t195 - t206;
+        let t209 = t182 * t182;
+        let t210 = t202 + t209;
+        let t211 = t185 * t197;
+        let t212 = t194 + t211;
+        let t214 = t194 - t211;
+        let t215 = t201 + t209;
+        let t216 = 0.15088734 * t205;
+        let t217 = 0.15088734 * t210;
+        let t218 = 0.15088734 * t214;
+        let t219 = t196 * 0.0164335;
+        let t220 = t195 * 0.0164335;
+        let t221 = t196 * 0.015832098;
+        let t222 = t220 - t221;
+        let t223 = t197 * 0.0164335;
+        let t224 = t185 * 0.0164335;
+        let t225 = t197 * 0.015832098;
+        let t226 = t224 - t225;
+        let t227 = t185 * t226;
+        let t228 = t197 * t223;
+        let t229 = t227 - t228;
+        let t230 = t182 * t226;
+        let t231 = t182 * t223;
+        let t232 = t173 * 0.15088734;
+        let t233 = t176 * 0.15088734;
+        let t234 = t219 + t230;
+        let t235 = t222 - t231;
+        let t236 = t229 + t232;
+        let t237 = t233 - t235;
+        let t238 = 0.10915 * t207;
+        let t239 = 0.10915 * t212;
+        let t240 = 0.10915 * t215;
+        let t241 = t176 - t238;
+        let t242 = t179 + t239;
+        let t243 = t173 + t240;
+        let t244 = c_18 * t241;
+        let t245 = s_18 * t243;
+        let t246 = t244 - t245;
+        let t250 = c_18 * t182;
+        let t251 = s_18 * t197;
+        let t252 = t250 + t251;
+        let t253 = s_18 * t182;
+        let t254 = c_18 * t197;
+        let t255 = t253 - t254;
+        let t256 = c_18 * t194;
+        let t257 = s_18 * t196;
+        let t258 = t256 + t257;
+        let t259 = s_18 * t194;
+        let t260 = c_18 * t196;
+        let t261 = t259 - t260;
+        let t262 = qd5 * t255;
+        let t263 = qd5 * t252;
+        let t264 = t258 - t262;
+        let t265 = t261 + t263;
+        let t266 = qdd5 + t195;
+        let t267 = qd5 + t185;
+        let t273 = t267 * t267;
+        let t275 = t252 * t255;
+        let t276 = t266 + t275;
+        let t280 = t252 * t252;
+        let t281 = t273 + t280;
+        let t282 = t255 * t267;
+        let t285 = t264 - t282;
+        let t287 = 0.035164855 * t276;
+        let t288 = 0.035164855 * t281;
+        let t289 = 0.035164855 * t285;
+        let t290 = t264 * 0.0024929524;
+        let t291 = t266 * 0.0032925003;
+        let t292 = t265 * 0.0032925003;
+        let t293 = t266 * 0.00372719;
+        let t294 = t292 + t293;
+        let t295 = t252 * 0.0024929524;
+        let t296 = t267 * 0.0032925003;
+        let t297 = t255 * 0.0032925003;
+        let t298 = t267 * 0.00372719;
+        let t299 = t297 + t298;
+        let t300 = t255 * t299;
+        let t301 = t267 * t296;
+        let t302 = t300 - t301;
+        let t303 = t267 * t295;
+        let t304 = t252 * t299;
+        let t305 = t303 - t304;
+        let t306 = t252 * t296;
+        let t307 = t255 * t295;
+        let t308 = t306 - t307;
+        let t309 = t242 * 0.035164855;
+        let t310 = t246 * 0.035164855;
+        let t311 = t290 - t302;
+        let t312 = t291 - t305;
+        let t313 = t294 - t308;
+        let t314 = t309 + t311;
+        let t315 = t310 - t313;
+        let t328 = c_22 * t252;
+        let t329 = s_22 * t267;
+        let t330 = t328 - t329;
+        let t331 = s_22 * t252;
+        let t332 = c_22 * t267;
+        let t333 = t331 + t332;
+        let t334 = c_22 * t264;
+        let t335 = s_22 * t266;
+        let t336 = t334 - t335;
+        let t340 = qd6 * t333;
+        let t342 = t336 - t340;
+        let t344 = qdd6 - t265;
+        let t345 = qd6 - t255;
+        let t363 = t342 * 0.000000000000000001517883;
+        let t364 = t344 * 0.00013211719;
+        let t365 = t330 * 0.000000000000000001517883;
+        let t366 = t345 * 0.00013211719;
+        let t367 = t333 * t366;
+        let t368 = t345 * t365;
+        let t369 = t330 * t366;
+        let t370 = t368 - t369;
+        let t371 = t333 * t365;
+        let t372 = t363 - t367;
+        let t373 = t364 + t371;
+        let t380 = c_22 * t372;
+        let t381 = s_22 * t370;
+        let t382 = t380 - t381;
+        let t383 = s_22 * t372;
+        let t384 = c_22 * t370;
+        let t385 = t383 + t384;
+        let t386 = t314 + t382;
+        let t387 = t312 - t373;
+        let t388 = t315 + t385;
+        let t389 = c_18 * t287;
+        let t390 = s_18 * t288;
+        let t391 = t389 - t390;
+        let t392 = s_18 * t287;
+        let t393 = c_18 * t288;
+        let t394 = t392 + t393;
+        let t395 = c_18 * t386;
+        let t396 = s_18 * t387;
+        let t397 = t395 + t396;
+        let t398 = s_18 * t386;
+        let t399 = c_18 * t387;
+        let t400 = t398 - t399;
+        let t402 = t285 * 0.003838244;
+        let t403 = 0.10915 * t391;
+        let t404 = t397 + t402;
+        let t405 = t388 - t403;
+        let t406 = t216 - t391;
+        let t407 = t217 - t289;
+        let t408 = t218 + t394;
+        let t409 = t236 + t404;
+        let t410 = t234 + t405;
+        let t411 = t237 + t400;
+        let t412 = c_14 * t406;
+        let t413 = s_14 * t407;
+        let t414 = t412 - t413;
+        let t415 = s_14 * t406;
+        let t416 = c_14 * t407;
+        let t417 = t415 + t416;
+        let t418 = c_14 * t409;
+        let t419 = s_14 * t410;
+        let t420 = t418 - t419;
+        let t421 = s_14 * t409;
+        let t422 = c_14 * t410;
+        let t423 = t421 + t422;
+        let t424 = 0.39225 * t408;
+        let t425 = 0.39225 * t417;
+        let t426 = t423 - t424;
+        let t427 = t411 - t425;
+        let t428 = t141 + t414;
+        let t429 = t142 - t417;
+        let t430 = t143 + t408;
+        let t431 = t164 - t420;
+        let t432 = t166 - t426;
+        let t433 = t167 + t427;
+        let t437 = s_10 * t428;
+        let t438 = c_10 * t429;
+        let t439 = t437 - t438;
+        let t440 = c_10 * t431;
+        let t441 = s_10 * t432;
+        let t442 = t440 - t441;
+        let t443 = s_10 * t431;
+        let t444 = c_10 * t432;
+        let t445 = t443 + t444;
+        let t446 = 0.425 * t430;
+        let t447 = 0.425 * t439;
+        let t448 = t445 + t446;
+        let t449 = t433 - t447;
+        let t453 = t90 + t442;
+        let t454 = t86 + t448;
+        let t455 = t92 - t449;
+        let t465 = s_6 * t453;
+        let t466 = c_6 * t454;
+        let t467 = t465 + t466;
+        let t472 = t41 - t467;
+        [t472, -t455, t433, t411, -t388, t373]
+    }
+    /// `(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.
+    #[inline]
+    pub fn mass_matrix_and_h_vector(
+        q: &[f32; 6],
+        qd: &[f32; 6],
+    ) -> ([[f32; 6]; 6], [f32; 6]) {
+        let [_, q2, q3, q4, q5, q6] = *q;
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+        let (s_6, c_6) = libm::sincosf(q2);
+        let (s_10, c_10) = libm::sincosf(q3);
+        let (s_14, c_14) = libm::sincosf(q4);
+        let (s_18, c_18) = libm::sincosf(q5);
+        let (s_22, c_22) = libm::sincosf(q6);
+        let t45 = c_22 * 0.000000000000000001517883;
+        let t46 = c_22 * t45;
+        let t47 = s_22 * t45;
+        let t48 = 0.000000000000000001517883 - t46;
+        let t50 = 0.0024929524 + t46;
+        let t51 = 0.00372719 + t48;
+        let t52 = s_18 * 0.035164855;
+        let t53 = c_18 * 0.035164855;
+        let t54 = c_18 * t50;
+        let t55 = s_18 * 0.00013211719;
+        let t56 = c_18 * t54;
+        let t57 = s_18 * t55;
+        let t58 = t56 + t57;
+        let t59 = s_18 * t54;
+        let t60 = c_18 * t55;
+        let t61 = t59 - t60;
+        let t62 = 0.00013211719 + t50;
+        let t63 = t58 - t62;
+        let t64 = c_18 * t47;
+        let t65 = s_18 * 0.0032925003;
+        let t66 = t64 - t65;
+        let t67 = s_18 * t47;
+        let t68 = c_18 * 0.0032925003;
+        let t69 = t67 + t68;
+        let t72 = c_18 * 0.003838244;
+        let t74 = c_18 * 0.007676488;
+        let t75 = t58 + t74;
+        let t76 = s_18 * 0.003838244;
+        let t77 = t61 + t76;
+        let t78 = t51 + t74;
+        let t79 = 0.0164335 + t69;
+        let t80 = 0.015832098 - t63;
+        let t81 = c_14 * t52;
+        let t82 = s_14 * 0.15088734;
+        let t83 = t81 - t82;
+        let t84 = s_14 * t52;
+        let t85 = c_14 * 0.15088734;
+        let t86 = t84 + t85;
+        let t87 = c_14 * t75;
+        let t88 = s_14 * t66;
+        let t89 = t87 - t88;
+        let t90 = c_14 * t66;
+        let t91 = s_14 * t78;
+        let t92 = t90 - t91;
+        let t93 = c_14 * t89;
+        let t94 = s_14 * t92;
+        let t95 = t93 - t94;
+        let t96 = s_14 * t89;
+        let t97 = c_14 * t92;
+        let t98 = t96 + t97;
+        let t99 = t75 + t78;
+        let t100 = t95 - t99;
+        let t101 = c_14 * t77;
+        let t102 = s_14 * t79;
+        let t103 = t101 - t102;
+        let t104 = s_14 * t77;
+        let t105 = c_14 * t79;
+        let t106 = t104 + t105;
+        let t108 = 0.39225 * t83;
+        let t109 = 0.39225 * t86;
+        let t110 = t98 - t109;
+        let t112 = c_18 * 0.0137934135;
+        let t113 = t103 + t112;
+        let t115 = t83 * 0.7845;
+        let t116 = t100 - t115;
+        let t117 = t80 + t115;
+        let t118 = 0.5652771 - t95;
+        let t119 = 0.12616949 + t113;
+        let t120 = 0.56812084 + t117;
+        let t121 = 1.581128 + t83;
+        let t122 = c_10 * t121;
+        let t123 = s_10 * t86;
+        let t124 = t122 - t123;
+        let t125 = s_10 * t121;
+        let t126 = c_10 * t86;
+        let t127 = t125 + t126;
+        let t128 = c_10 * t118;
+        let t129 = s_10 * t110;
+        let t130 = t128 + t129;
+        let t131 = c_10 * t110;
+        let t132 = s_10 * t116;
+        let t133 = t131 + t132;
+        let t134 = c_10 * t130;
+        let t135 = s_10 * t133;
+        let t136 = t134 + t135;
+        let t137 = s_10 * t130;
+        let t138 = c_10 * t133;
+        let t139 = t137 - t138;
+        let t140 = t116 + t118;
+        let t141 = t136 - t140;
+        let t142 = c_10 * t119;
+        let t143 = s_10 * t106;
+        let t144 = t142 - t143;
+        let t145 = s_10 * t119;
+        let t146 = c_10 * t106;
+        let t147 = t145 + t146;
+        let t149 = 0.425 * t124;
+        let t150 = 0.425 * t127;
+        let t151 = t139 + t150;
+        let t153 = c_18 * 0.014945063;
+        let t154 = t144 + t153;
+        let t156 = t124 * 0.85;
+        let t157 = t141 + t156;
+        let t158 = t120 + t156;
+        let t159 = 1.3829999 + t136;
+        let t160 = 0.34868085 + t154;
+        let t161 = 1.3981073 + t158;
+        let t169 = c_6 * t159;
+        let t170 = s_6 * t151;
+        let t171 = t169 - t170;
+        let t172 = c_6 * t151;
+        let t173 = s_6 * t157;
+        let t174 = t172 + t173;
+        let t175 = c_6 * t171;
+        let t176 = s_6 * t174;
+        let t177 = t175 - t176;
+        let t181 = t157 - t159;
+        let t182 = t177 + t181;
+        let t186 = s_6 * t160;
+        let t187 = c_6 * t147;
+        let t188 = t186 + t187;
+        let t200 = 2.1180046 + t182;
+        let t202 = t120 + t149;
+        let t209 = s_6 * t144;
+        let t210 = t187 + t209;
+        let t213 = t80 + t108;
+        let t216 = c_10 * t83;
+        let t217 = t123 - t216;
+        let t218 = c_10 * t103;
+        let t219 = t143 - t218;
+        let t220 = s_10 * t103;
+        let t221 = t146 + t220;
+        let t222 = 0.425 * t217;
+        let t223 = t213 - t222;
+        let t233 = s_6 * t219;
+        let t234 = c_6 * t221;
+        let t235 = t233 - t234;
+        let t238 = t51 + t72;
+        let t239 = c_14 * t53;
+        let t240 = s_14 * t53;
+        let t241 = s_14 * t238;
+        let t242 = t90 - t241;
+        let t243 = c_14 * t238;
+        let t244 = t88 + t243;
+        let t245 = s_18 * 0.0137934135;
+        let t246 = 0.39225 * t240;
+        let t247 = t244 + t245;
+        let t248 = t69 - t246;
+        let t252 = s_10 * t239;
+        let t253 = c_10 * t240;
+        let t254 = t252 + t253;
+        let t255 = c_10 * t242;
+        let t256 = s_10 * t247;
+        let t257 = t255 - t256;
+        let t258 = s_10 * t242;
+        let t259 = c_10 * t247;
+        let t260 = t258 + t259;
+        let t261 = s_18 * 0.014945063;
+        let t262 = 0.425 * t254;
+        let t263 = t260 + t261;
+        let t264 = t248 - t262;
+        let t274 = s_6 * t257;
+        let t275 = c_6 * t263;
+        let t276 = t274 + t275;
+        let t281 = c_18 * 0.00013211719;
+        let t282 = c_14 * t55;
+        let t283 = s_14 * t55;
+        let t284 = c_10 * t282;
+        let t285 = s_10 * t283;
+        let t286 = t284 - t285;
+        let t287 = s_10 * t282;
+        let t288 = c_10 * t283;
+        let t289 = t287 + t288;
+        let t293 = s_6 * t286;
+        let t294 = c_6 * t289;
+        let t295 = t293 + t294;
+        let t305 = s_6 * 9.81;
+        let t306 = c_6 * 9.81;
+        let t307 = s_6 * qd1;
+        let t308 = c_6 * qd1;
+        let t309 = qd2 * t308;
+        let t310 = qd2 * t307;
+        let t311 = t308 * t308;
+        let t312 = qd2 * qd2;
+        let t313 = t311 + t312;
+        let t314 = t307 * t308;
+        let t325 = 1.3829999 * t309;
+        let t326 = 0.34868085 * t309;
+        let t327 = 1.3829999 * t307;
+        let t328 = 0.34868085 * qd2;
+        let t329 = t327 - t328;
+        let t330 = 0.34868085 * t307;
+        let t331 = 1.3981073 * qd2;
+        let t332 = t330 + t331;
+        let t333 = t308 * t332;
+        let t334 = qd2 * t329;
+        let t335 = t307 * t332;
+        let t336 = t334 + t335;
+        let t337 = t308 * t329;
+        let t339 = c_6 * 37.929337;
+        let t340 = t325 - t333;
+        let t341 = t326 + t337;
+        let t342 = t339 - t341;
+        let t343 = 0.425 * t313;
+        let t344 = 0.425 * t314;
+        let t345 = 0.85 * t310;
+        let t346 = t305 + t343;
+        let t347 = t306 - t344;
+        let t348 = c_10 * t346;
+        let t349 = s_10 * t347;
+        let t350 = t348 + t349;
+        let t351 = s_10 * t346;
+        let t352 = c_10 * t347;
+        let t353 = t351 - t352;
+        let t354 = c_10 * t307;
+        let t355 = s_10 * t308;
+        let t356 = t354 + t355;
+        let t357 = s_10 * t307;
+        let t358 = c_10 * t308;
+        let t359 = t357 - t358;
+        let t360 = c_10 * t309;
+        let t361 = s_10 * t310;
+        let t362 = t360 - t361;
+        let t363 = s_10 * t309;
+        let t364 = c_10 * t310;
+        let t365 = t363 + t364;
+        let t366 = qd3 * t359;
+        let t367 = qd3 * t356;
+        let t368 = t362 - t366;
+        let t369 = t365 + t367;
+        let t370 = qd2 + qd3;
+        let t371 = t359 * t359;
+        let t372 = t370 * t370;
+        let t373 = t371 + t372;
+        let t374 = t356 * t359;
+        let t375 = t356 * t370;
+        let t381 = t369 + t375;
+        let t384 = 1.581128 * t373;
+        let t385 = 1.581128 * t374;
+        let t386 = 1.581128 * t381;
+        let t387 = 0.5652771 * t368;
+        let t388 = 0.12616949 * t368;
+        let t389 = 0.5652771 * t356;
+        let t390 = 0.12616949 * t370;
+        let t391 = t389 - t390;
+        let t392 = 0.12616949 * t356;
+        let t393 = 0.56812084 * t370;
+        let t394 = t392 + t393;
+        let t395 = t359 * t394;
+        let t396 = t370 * t391;
+        let t397 = t356 * t394;
+        let t398 = t396 + t397;
+        let t399 = t359 * t391;
+        let t401 = t310 * 1.3439589;
+        let t402 = 1.581128 * t353;
+        let t403 = t387 + t395;
+        let t404 = t388 - t399;
+        let t405 = t398 + t401;
+        let t406 = t402 + t404;
+        let t407 = 0.39225 * t373;
+        let t408 = 0.39225 * t374;
+        let t409 = 0.39225 * t381;
+        let t410 = t350 + t407;
+        let t411 = t353 - t408;
+        let t412 = t345 + t409;
+        let t413 = c_14 * t410;
+        let t414 = s_14 * t411;
+        let t415 = t413 - t414;
+        let t416 = s_14 * t410;
+        let t417 = c_14 * t411;
+        let t418 = t416 + t417;
+        let t419 = c_14 * t356;
+        let t420 = s_14 * t359;
+        let t421 = t419 - t420;
+        let t422 = s_14 * t356;
+        let t423 = c_14 * t359;
+        let t424 = t422 + t423;
+        let t425 = c_14 * t368;
+        let t426 = s_14 * t369;
+        let t427 = t425 - t426;
+        let t428 = s_14 * t368;
+        let t429 = c_14 * t369;
+        let t430 = t428 + t429;
+        let t431 = qd4 * t424;
+        let t432 = qd4 * t421;
+        let t433 = t427 - t431;
+        let t434 = t430 + t432;
+        let t435 = qd4 + t370;
+        let t436 = t424 * t424;
+        let t437 = t435 * t435;
+        let t439 = t421 * t424;
+        let t440 = t421 * t435;
+        let t441 = t434 - t440;
+        let t442 = t421 * t421;
+        let t443 = t437 + t442;
+        let t444 = t424 * t435;
+        let t445 = t433 + t444;
+        let t447 = t433 - t444;
+        let t448 = t436 + t442;
+        let t449 = 0.15088734 * t439;
+        let t450 = 0.15088734 * t443;
+        let t451 = 0.15088734 * t447;
+        let t452 = 0.0164335 * t434;
+        let t453 = 0.0164335 * t435;
+        let t454 = 0.0164335 * t424;
+        let t455 = 0.015832098 * t435;
+        let t456 = t454 - t455;
+        let t457 = t424 * t456;
+        let t458 = t435 * t453;
+        let t459 = t457 - t458;
+        let t460 = t421 * t456;
+        let t461 = t421 * t453;
+        let t462 = 0.15088734 * t412;
+        let t463 = 0.15088734 * t415;
+        let t464 = t452 - t461;
+        let t465 = t459 + t462;
+        let t466 = t463 - t464;
+        let t467 = 0.10915 * t441;
+        let t468 = 0.10915 * t445;
+        let t469 = 0.10915 * t448;
+        let t470 = t415 - t467;
+        let t471 = t418 + t468;
+        let t472 = t412 + t469;
+        let t473 = c_18 * t470;
+        let t474 = s_18 * t472;
+        let t475 = t473 - t474;
+        let t479 = c_18 * t421;
+        let t480 = s_18 * t435;
+        let t481 = t479 + t480;
+        let t482 = s_18 * t421;
+        let t483 = c_18 * t435;
+        let t484 = t482 - t483;
+        let t485 = c_18 * t433;
+        let t486 = s_18 * t433;
+        let t487 = qd5 * t484;
+        let t488 = qd5 * t481;
+        let t489 = t485 - t487;
+        let t490 = t486 + t488;
+        let t491 = qd5 + t424;
+        let t493 = t491 * t491;
+        let t495 = t481 * t484;
+        let t496 = t434 + t495;
+        let t500 = t481 * t481;
+        let t501 = t493 + t500;
+        let t502 = t484 * t491;
+        let t505 = t489 - t502;
+        let t507 = 0.035164855 * t496;
+        let t508 = 0.035164855 * t501;
+        let t509 = 0.035164855 * t505;
+        let t510 = 0.0024929524 * t489;
+        let t511 = 0.0032925003 * t434;
+        let t512 = 0.0032925003 * t490;
+        let t513 = 0.00372719 * t434;
+        let t514 = t512 + t513;
+        let t515 = 0.0024929524 * t481;
+        let t516 = 0.0032925003 * t491;
+        let t517 = 0.0032925003 * t484;
+        let t518 = 0.00372719 * t491;
+        let t519 = t517 + t518;
+        let t520 = t484 * t519;
+        let t521 = t491 * t516;
+        let t522 = t520 - t521;
+        let t523 = t491 * t515;
+        let t524 = t481 * t519;
+        let t525 = t523 - t524;
+        let t526 = t481 * t516;
+        let t527 = t484 * t515;
+        let t528 = t526 - t527;
+        let t529 = 0.035164855 * t471;
+        let t530 = 0.035164855 * t475;
+        let t531 = t510 - t522;
+        let t532 = t511 - t525;
+        let t533 = t514 - t528;
+        let t534 = t529 + t531;
+        let t535 = t530 - t533;
+        let t548 = c_22 * t481;
+        let t549 = s_22 * t491;
+        let t550 = t548 - t549;
+        let t551 = s_22 * t481;
+        let t552 = c_22 * t491;
+        let t553 = t551 + t552;
+        let t564 = qd6 - t484;
+        let t580 = 0.00013211719 * t490;
+        let t581 = 0.00013211719 * t564;
+        let t582 = t553 * t581;
+        let t583 = t550 * t581;
+        let t590 = c_22 * t582;
+        let t591 = s_22 * t583;
+        let t592 = t590 - t591;
+        let t593 = s_22 * t582;
+        let t594 = c_22 * t583;
+        let t595 = t593 + t594;
+        let t596 = t534 - t592;
+        let t597 = t532 + t580;
+        let t598 = t535 - t595;
+        let t599 = c_18 * t507;
+        let t600 = s_18 * t508;
+        let t601 = t599 - t600;
+        let t602 = s_18 * t507;
+        let t603 = c_18 * t508;
+        let t604 = t602 + t603;
+        let t605 = c_18 * t596;
+        let t606 = s_18 * t597;
+        let t607 = t605 + t606;
+        let t608 = s_18 * t596;
+        let t609 = c_18 * t597;
+        let t610 = t608 - t609;
+        let t611 = 0.003838244 * t505;
+        let t612 = 0.10915 * t601;
+        let t613 = t607 + t611;
+        let t614 = t598 - t612;
+        let t615 = t449 - t601;
+        let t616 = t450 - t509;
+        let t617 = t451 + t604;
+        let t618 = t465 + t613;
+        let t619 = t460 + t614;
+        let t620 = t466 + t610;
+        let t621 = c_14 * t615;
+        let t622 = s_14 * t616;
+        let t623 = t621 - t622;
+        let t624 = s_14 * t615;
+        let t625 = c_14 * t616;
+        let t626 = t624 + t625;
+        let t627 = c_14 * t618;
+        let t628 = s_14 * t619;
+        let t629 = t627 - t628;
+        let t630 = s_14 * t618;
+        let t631 = c_14 * t619;
+        let t632 = t630 + t631;
+        let t633 = 0.39225 * t617;
+        let t634 = 0.39225 * t626;
+        let t635 = t632 - t633;
+        let t636 = t620 - t634;
+        let t637 = t384 + t623;
+        let t638 = t385 + t626;
+        let t639 = t386 + t617;
+        let t640 = t403 - t629;
+        let t641 = t405 - t635;
+        let t642 = t406 + t636;
+        let t646 = s_10 * t637;
+        let t647 = c_10 * t638;
+        let t648 = t646 + t647;
+        let t649 = c_10 * t640;
+        let t650 = s_10 * t641;
+        let t651 = t649 - t650;
+        let t652 = s_10 * t640;
+        let t653 = c_10 * t641;
+        let t654 = t652 + t653;
+        let t655 = 0.425 * t639;
+        let t656 = 0.425 * t648;
+        let t657 = t654 + t655;
+        let t658 = t642 - t656;
+        let t662 = t340 + t651;
+        let t663 = t336 + t657;
+        let t664 = t342 - t658;
+        let t674 = s_6 * t662;
+        let t675 = c_6 * t663;
+        let t676 = t674 + t675;
+        (
+            [
+                [t200, t188, t210, -t235, -t276, -t295],
+                [t188, t161, t202, t223, -t264, t281],
+                [t210, t202, t120, t213, -t248, t281],
+                [-t235, t223, t213, t80, -t69, t281],
+                [-t276, -t264, -t248, -t69, t51, 0.0],
+                [-t295, t281, t281, t281, 0.0, 0.00013211719],
+            ],
+            [-t676, -t664, t642, t620, -t598, -t580],
+        )
     }
 }

@@ -31,6 +31,7 @@ struct Functions {
     mass_matrix: fn(&Vector) -> Matrix,
     h_vector: fn(&Vector, &Vector) -> Vector,
     torque: fn(&Vector, &Vector, &Vector) -> Vector,
+    mass_matrix_and_h_vector: fn(&Vector, &Vector) -> (Matrix, Vector),
 }
 
 /// The same in single precision.
@@ -39,6 +40,7 @@ struct Functions32 {
     mass_matrix: fn(&Vector32) -> Matrix32,
     h_vector: fn(&Vector32, &Vector32) -> Vector32,
     torque: fn(&Vector32, &Vector32, &Vector32) -> Vector32,
+    mass_matrix_and_h_vector: fn(&Vector32, &Vector32) -> (Matrix32, Vector32),
 }
 
 /// The emitted bounds of a simplified form.
@@ -73,6 +75,7 @@ macro_rules! functions {
             mass_matrix: f::mass_matrix,
             h_vector: f::h_vector,
             torque: f::torque,
+            mass_matrix_and_h_vector: f::mass_matrix_and_h_vector,
         }
     }};
 }
@@ -107,6 +110,7 @@ macro_rules! module {
                 mass_matrix: g::f32::mass_matrix,
                 h_vector: g::f32::h_vector,
                 torque: g::f32::torque,
+                mass_matrix_and_h_vector: g::f32::mass_matrix_and_h_vector,
             },
             single_bounds: bounds!(dynsimp::$m::f32),
         }
@@ -493,27 +497,105 @@ fn consistent(module: &Module, form: &str, f: Functions, seed: u64) {
     }
 }
 
+/// In single precision the forms may differ per function (see the header), so `Γ_s` is held
+/// to `M_s q̈ + H_s` within the sum of their f32 bounds.
 fn consistent_f32(module: &Module, seed: u64) {
     let mut rng = StdRng::seed_from_u64(seed);
     let f = module.single;
+    let b = &module.single_bounds;
     for k in 0..2000 {
         let at = where_at(k);
         let q = draw_f32(&mut rng, &module.box_position, at);
         let qd = draw_f32(&mut rng, &module.box_velocity, at);
         let qdd = draw_f32(&mut rng, &module.box_acceleration, at);
-        let name = format!(
-            "{}: f32 at q = {q:?}, qd = {qd:?}, qdd = {qdd:?}",
-            module.file
-        );
-        // f32 rounding of the sum itself: relative 1e-4 of what is summed
-        check_consistent(
-            &name,
-            &widen_matrix(&(f.mass_matrix)(&q)),
-            &widen(&(f.h_vector)(&q, &qd)),
-            &widen(&(f.torque)(&q, &qd, &qdd)),
-            &widen(&qdd),
-            1e-4,
-        );
+        let m = widen_matrix(&(f.mass_matrix)(&q));
+        let h = widen(&(f.h_vector)(&q, &qd));
+        let t = widen(&(f.torque)(&q, &qd, &qdd));
+        let qdd = widen(&qdd);
+        for i in 0..N {
+            let sum = h[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>();
+            let allowed = b.tau[i]
+                + b.h[i]
+                + (0..N).map(|j| b.m[i][j] * qdd[j].abs()).sum::<f64>()
+                + 1e-12 * (sum.abs() + t[i].abs() + 1.0);
+            assert!(
+                (t[i] - sum).abs() <= allowed,
+                "{}: f32 tau{} = {} vs M q̈ + H = {sum}, allowed {allowed}",
+                module.file,
+                i + 1,
+                t[i]
+            );
+        }
+    }
+}
+
+/// `mass_matrix_and_h_vector` is `(mass_matrix, h_vector)`: the fused body shares nodes, so
+/// the two may round differently, by no more than a few units in the last place.
+fn fused_is_the_pair(module: &Module, form: &str, f: Functions, seed: u64) {
+    let mut rng = StdRng::seed_from_u64(seed);
+    for k in 0..1000 {
+        let at = where_at(k);
+        let q = draw(&mut rng, &module.box_position, at);
+        let qd = draw(&mut rng, &module.box_velocity, at);
+        let (m, h) = (f.mass_matrix_and_h_vector)(&q, &qd);
+        let (m1, h1) = ((f.mass_matrix)(&q), (f.h_vector)(&q, &qd));
+        let scale = m1
+            .iter()
+            .flatten()
+            .chain(&h1)
+            .fold(1.0f64, |a, x| a.max(x.abs()));
+        for (a, b) in m
+            .iter()
+            .flatten()
+            .chain(&h)
+            .zip(m1.iter().flatten().chain(&h1))
+        {
+            assert!(
+                (a - b).abs() <= 1e-12 * scale,
+                "{} {form}: fused {a} vs separate {b} at q = {q:?}, qd = {qd:?}",
+                module.file
+            );
+        }
+    }
+}
+
+fn fused_is_the_pair_f32(module: &Module, seed: u64) {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let f = module.single;
+    for k in 0..1000 {
+        let at = where_at(k);
+        let q = draw_f32(&mut rng, &module.box_position, at);
+        let qd = draw_f32(&mut rng, &module.box_velocity, at);
+        let (m, h) = (f.mass_matrix_and_h_vector)(&q, &qd);
+        let (m1, h1) = ((f.mass_matrix)(&q), (f.h_vector)(&q, &qd));
+        let scale = m1
+            .iter()
+            .flatten()
+            .chain(&h1)
+            .fold(1.0f32, |a, x| a.max(x.abs()));
+        for (a, b) in m
+            .iter()
+            .flatten()
+            .chain(&h)
+            .zip(m1.iter().flatten().chain(&h1))
+        {
+            assert!(
+                (a - b).abs() <= 1e-5 * scale,
+                "{} f32: fused {a} vs separate {b} at q = {q:?}, qd = {qd:?}",
+                module.file
+            );
+        }
+    }
+}
+
+#[test]
+fn fused_mass_matrix_and_h_vector_is_the_pair() {
+    for (m, seed) in [(kr500(), 100), (puma560(), 200)] {
+        fused_is_the_pair(&m, "top-level", m.top, seed);
+        fused_is_the_pair(&m, "harmonic", m.harmonic, seed + 1);
+        fused_is_the_pair(&m, "exact", m.exact, seed + 2);
+        fused_is_the_pair(&m, "full", m.full, seed + 3);
+        fused_is_the_pair_f32(&m, seed + 4);
     }
 }
 

@@ -7,7 +7,7 @@ use proc_macro2::TokenStream;
 use quote::quote;
 
 use super::functions::collect_vars;
-use super::graph::Graph;
+use super::graph::{Graph, Id};
 use super::ir::{ident, Block, Expr, Float, Ops};
 use super::recursive::Recursive;
 use crate::interval::Interval;
@@ -50,8 +50,23 @@ pub struct Function {
     pub form: &'static str,
     pub code: TokenStream,
     pub ops: Ops,
-    /// Bound per output entry (M: full matrix row-major; H, Γ: per joint).
+    /// Bound per output entry in exact arithmetic (M: full matrix row-major; H, Γ: per
+    /// joint): what the form's simplification costs, and what `auto` compares.
     pub bounds: Vec<f64>,
+    /// What rounding adds per entry (zero for f64, whose rounding is of order 1e-16
+    /// relative; the f32 forms' own analysis otherwise).
+    pub rounding: Vec<f64>,
+}
+
+impl Function {
+    /// The bound the emitted code states: simplification plus rounding.
+    pub fn stated_bounds(&self) -> Vec<f64> {
+        self.bounds
+            .iter()
+            .zip(&self.rounding)
+            .map(|(b, r)| b + r)
+            .collect()
+    }
 }
 
 fn args(
@@ -129,12 +144,79 @@ fn removed_bound(
     difference_range(bx, pieces, values)
 }
 
-/// The recursive functions `mass_matrix`, `h_vector`, `torque` with the given parameters
-/// removed (none: the exact model).
+/// The recursive functions `mass_matrix`, `h_vector`, `torque` and the fused
+/// `mass_matrix_and_h_vector` with the given parameters removed (none: the exact model).
 pub struct RecursiveSet {
     pub mass_matrix: Function,
     pub h_vector: Function,
     pub torque: Function,
+    pub mass_matrix_and_h_vector: Function,
+}
+
+/// Worst absolute error of the single-precision `sincosf` the emitted code calls, with
+/// margin over the error measured by `tests/sincos_kernel.rs`.
+pub const F32_SINCOS_ERROR: f64 = 3.0e-7;
+
+/// One graph lowered to a function body: statements, output expressions, the signature and
+/// argument destructuring, operation count and the rounding bound of each output.
+struct Lowered {
+    stmts: TokenStream,
+    outs: Vec<TokenStream>,
+    sig: TokenStream,
+    destructure: TokenStream,
+    ops: Ops,
+    rounding: Vec<f64>,
+}
+
+fn lower(
+    g: &Graph,
+    outputs: &[Id],
+    arg_names: &[&str],
+    dof: usize,
+    float: Float,
+    state_box: &StateBox,
+) -> Lowered {
+    let (block, outs) = g.lower(outputs);
+    let used = used_names(&block, &outs);
+    let (sig, destructure) = args(arg_names, dof, &used, float);
+    // f64 bounds are stated for exact arithmetic (rounding is of order 1e-16 relative);
+    // single precision adds its rounding to every bound
+    let rounding = match float {
+        Float::F64 => vec![0.0; outputs.len()],
+        Float::F32 => {
+            let range = |name: &str| -> Interval { input_range(state_box, name) };
+            g.rounding_bound(float, &range, F32_SINCOS_ERROR, outputs)
+                .into_iter()
+                .map(|e| e * 1.01)
+                .collect()
+        }
+    };
+    Lowered {
+        stmts: block.tokens(float),
+        outs: outs.iter().map(|e| e.tokens(float)).collect(),
+        sig,
+        destructure,
+        ops: block.ops(),
+        rounding,
+    }
+}
+
+/// The box range of an argument `q3`, `qd3` or `qdd3`.
+fn input_range(state_box: &StateBox, name: &str) -> Interval {
+    let digits = name.trim_start_matches(|c: char| c.is_ascii_alphabetic());
+    let prefix = &name[..name.len() - digits.len()];
+    let r = digits
+        .parse::<usize>()
+        .ok()
+        .and_then(|j| j.checked_sub(1))
+        .and_then(|j| match prefix {
+            "q" => state_box.position.get(j),
+            "qd" => state_box.velocity.get(j),
+            "qdd" => state_box.acceleration.get(j),
+            _ => None,
+        });
+    r.and_then(|r| Interval::new(r.lo, r.hi))
+        .unwrap_or(Interval::ENTIRE)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -145,7 +227,7 @@ pub fn recursive_set(
     state_box: &StateBox,
     remove_negligible: bool,
     float: Float,
-    docs: [&str; 3],
+    docs: [&str; 4],
 ) -> RecursiveSet {
     let dof = s.dof;
     let none = BTreeSet::new();
@@ -161,115 +243,142 @@ pub fn recursive_set(
     let bx = BoxIntervals::new(&base.model.chain, state_box);
     let f = float.ty();
     let n = proc_macro2::Literal::usize_unsuffixed(dof);
-
-    // M by composite rigid bodies
-    let rec = Recursive {
+    let with = |removed: &BTreeSet<ParamId>| Recursive {
         robot,
-        values: values_without(base, &rm_m),
+        values: values_without(base, removed),
     };
-    let mut g = Graph::default();
-    let lower = rec.crba(&mut g);
-    let (block, outs) = g.lower(&lower);
-    let used = used_names(&block, &outs);
-    let (sig, destr) = args(&["q"], dof, &used, float);
-    let stmts = block.tokens(float);
-    let entry = |i: usize, j: usize| outs[i.max(j) * (i.max(j) + 1) / 2 + i.min(j)].tokens(float);
-    let rows = (0..dof).map(|i| {
-        let cols = (0..dof).map(|j| entry(i, j));
-        quote!([#(#cols),*])
-    });
-    let doc = format!(" {}", docs[0]);
-    let m_code = quote! {
-        #[doc = #doc]
-        #[inline]
-        pub fn mass_matrix(#sig) -> [[#f; #n]; #n] {
-            #destr
-            #stmts
-            [#(#rows),*]
-        }
+    let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
+    let m_rows = |outs: &[TokenStream]| -> Vec<TokenStream> {
+        (0..dof)
+            .map(|i| {
+                let cols = (0..dof).map(|j| &outs[tri(i, j)]);
+                quote!([#(#cols),*])
+            })
+            .collect()
     };
-    let m_bounds: Vec<f64> = (0..dof)
+    // bounds of the removed parameters, exact arithmetic
+    let m_removed: Vec<f64> = (0..dof)
         .flat_map(|i| (0..dof).map(move |j| (i, j)))
         .map(|(i, j)| removed_bound(&bx, &s.m_entry(i, j).compressed, &rm_m, &base.values).norm())
         .collect();
-    let mass_matrix = Function {
-        form: "recursive",
-        code: m_code,
-        ops: block.ops(),
-        bounds: m_bounds.clone(),
-    };
-
-    // H and Γ by Newton–Euler
-    let nef = |removed: &BTreeSet<ParamId>, with_acc: bool| {
-        let rec = Recursive {
-            robot,
-            values: values_without(base, removed),
-        };
-        let mut g = Graph::default();
-        let tau = rec.newton_euler(&mut g, with_acc);
-        g.lower(&tau)
-    };
-    let (block, outs) = nef(&rm_h, false);
-    let used = used_names(&block, &outs);
-    let (sig, destr) = args(&["q", "qd"], dof, &used, float);
-    let stmts = block.tokens(float);
-    let items = outs.iter().map(|e| e.tokens(float));
-    let doc = format!(" {}", docs[1]);
-    let h_code = quote! {
-        #[doc = #doc]
-        #[inline]
-        pub fn h_vector(#sig) -> [#f; #n] {
-            #destr
-            #stmts
-            [#(#items),*]
-        }
-    };
-    let h_bounds: Vec<f64> =
+    let h_removed: Vec<f64> =
         s.h.iter()
             .map(|c| removed_bound(&bx, &c.compressed, &rm_h, &base.values).norm())
             .collect();
-    let h_vector = Function {
-        form: "recursive",
-        code: h_code,
-        ops: block.ops(),
-        bounds: h_bounds,
-    };
-
-    let (block, outs) = nef(&rm_tau, true);
-    let used = used_names(&block, &outs);
-    let (sig, destr) = args(&["q", "qd", "qdd"], dof, &used, float);
-    let stmts = block.tokens(float);
-    let items = outs.iter().map(|e| e.tokens(float));
-    let doc = format!(" {}", docs[2]);
-    let t_code = quote! {
-        #[doc = #doc]
-        #[inline]
-        pub fn torque(#sig) -> [#f; #n] {
-            #destr
-            #stmts
-            [#(#items),*]
-        }
-    };
-    let qdd: Vec<Interval> = bx.qdd.clone();
-    let t_bounds: Vec<f64> = (0..dof)
+    let t_removed: Vec<f64> = (0..dof)
         .map(|i| {
             let mut e = removed_bound(&bx, &s.h[i].compressed, &rm_tau, &base.values);
-            for (j, a) in qdd.iter().enumerate() {
+            for (j, a) in bx.qdd.iter().enumerate() {
                 e += removed_bound(&bx, &s.m_entry(i, j).compressed, &rm_tau, &base.values) * *a;
             }
             e.norm()
         })
         .collect();
+    let m_full = |rounding: &[f64]| -> Vec<f64> {
+        (0..dof * dof)
+            .map(|k| rounding[tri(k / dof, k % dof)])
+            .collect()
+    };
+
+    // M by composite rigid bodies
+    let mut g = Graph::default();
+    let m_out = with(&rm_m).crba(&mut g);
+    let l = lower(&g, &m_out, &["q"], dof, float, state_box);
+    let (sig, destr, stmts, rows) = (&l.sig, &l.destructure, &l.stmts, m_rows(&l.outs));
+    let doc = format!(" {}", docs[0]);
+    let mass_matrix = Function {
+        form: "recursive",
+        code: quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn mass_matrix(#sig) -> [[#f; #n]; #n] {
+                #destr
+                #stmts
+                [#(#rows),*]
+            }
+        },
+        ops: l.ops,
+        bounds: m_removed.clone(),
+        rounding: m_full(&l.rounding),
+    };
+
+    // H and Γ by Newton–Euler
+    let mut g = Graph::default();
+    let h_out = with(&rm_h).newton_euler(&mut g, false);
+    let l = lower(&g, &h_out, &["q", "qd"], dof, float, state_box);
+    let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
+    let doc = format!(" {}", docs[1]);
+    let h_vector = Function {
+        form: "recursive",
+        code: quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn h_vector(#sig) -> [#f; #n] {
+                #destr
+                #stmts
+                [#(#items),*]
+            }
+        },
+        ops: l.ops,
+        bounds: h_removed.clone(),
+        rounding: l.rounding.clone(),
+    };
+
+    let mut g = Graph::default();
+    let t_out = with(&rm_tau).newton_euler(&mut g, true);
+    let l = lower(&g, &t_out, &["q", "qd", "qdd"], dof, float, state_box);
+    let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
+    let doc = format!(" {}", docs[2]);
     let torque = Function {
         form: "recursive",
-        code: t_code,
-        ops: block.ops(),
-        bounds: t_bounds,
+        code: quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn torque(#sig) -> [#f; #n] {
+                #destr
+                #stmts
+                [#(#items),*]
+            }
+        },
+        ops: l.ops,
+        bounds: t_removed,
+        rounding: l.rounding.clone(),
+    };
+
+    // M and H in one body: the joints' sines, cosines and rotations are shared
+    let mut g = Graph::default();
+    let mut both = with(&rm_m).crba(&mut g);
+    both.extend(with(&rm_h).newton_euler(&mut g, false));
+    let l = lower(&g, &both, &["q", "qd"], dof, float, state_box);
+    let nm = m_out.len();
+    let (sig, destr, stmts) = (&l.sig, &l.destructure, &l.stmts);
+    let rows = m_rows(&l.outs[..nm]);
+    let items = &l.outs[nm..];
+    let doc = format!(" {}", docs[3]);
+    let mut fused_bounds = m_removed;
+    fused_bounds.extend(&h_removed);
+    let mut fused_rounding = m_full(&l.rounding[..nm]);
+    fused_rounding.extend(&l.rounding[nm..]);
+    let mass_matrix_and_h_vector = Function {
+        form: "recursive",
+        code: quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn mass_matrix_and_h_vector(#sig) -> ([[#f; #n]; #n], [#f; #n]) {
+                #destr
+                #stmts
+                ([#(#rows),*], [#(#items),*])
+            }
+        },
+        ops: l.ops,
+        bounds: fused_bounds,
+        rounding: fused_rounding,
     };
     RecursiveSet {
         mass_matrix,
         h_vector,
         torque,
+        mass_matrix_and_h_vector,
     }
 }
 

@@ -1,40 +1,58 @@
 //! A scalar expression graph with constant folding and hash-consing (common subexpressions
 //! shared), for the customised recursive form; lowered to the emitter's [`Block`].
-
-// Index loops over 3-vectors and matrices read like the formulas they implement.
-#![allow(clippy::needless_range_loop)]
+//!
+//! A reference ([`Id`]) is a node together with a sign, so a negation costs nothing: it
+//! travels with the reference until an addition absorbs it (`a + (−b)` is `a − b`) or a
+//! product multiplies it in. Nodes are stored sign-free (`Sub` oriented by node index,
+//! constants by magnitude), which is what lets `x − y` and `y − x` share one node.
 
 use std::collections::HashMap;
 
-use super::ir::{var, Block, Expr, Stmt};
+use super::ir::{var, Block, Expr, Float, Stmt};
+use crate::interval::Interval;
 
+/// A signed reference to a node: `node << 1 | negated`.
 pub type Id = usize;
+
+fn node_of(id: Id) -> usize {
+    id >> 1
+}
+
+fn is_negated(id: Id) -> bool {
+    id & 1 == 1
+}
+
+fn reference(node: usize, negated: bool) -> Id {
+    node << 1 | usize::from(negated)
+}
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 enum Node {
-    /// The bits of an f64 constant.
+    /// The bits of a non-negative f64 constant.
     Const(u64),
     Input(usize),
     /// `sin`/`cos` of node `.0`, computed together.
-    Sin(Id),
-    Cos(Id),
-    Add(Id, Id),
-    Sub(Id, Id),
-    Mul(Id, Id),
-    Neg(Id),
+    Sin(usize),
+    Cos(usize),
+    /// Node + node, ordered.
+    Add(usize, usize),
+    /// Node − node, the smaller index first.
+    Sub(usize, usize),
+    /// Node · node, ordered.
+    Mul(usize, usize),
 }
 
 #[derive(Debug, Default)]
 pub struct Graph {
     nodes: Vec<Node>,
-    index: HashMap<Node, Id>,
+    index: HashMap<Node, usize>,
     inputs: Vec<String>,
 }
 
 // Guards compare floats with `==` on purpose: a float literal pattern reads as a typo.
 #[allow(clippy::redundant_guards)]
 impl Graph {
-    fn intern(&mut self, n: Node) -> Id {
+    fn intern(&mut self, n: Node) -> usize {
         if let Some(&id) = self.index.get(&n) {
             return id;
         }
@@ -51,17 +69,19 @@ impl Graph {
                 self.inputs.len() - 1
             }
         };
-        self.intern(Node::Input(k))
+        reference(self.intern(Node::Input(k)), false)
     }
 
     pub fn constant(&mut self, x: f64) -> Id {
         // −0 and 0 are one constant
         let x = if x == 0.0 { 0.0 } else { x };
-        self.intern(Node::Const(x.to_bits()))
+        let n = self.intern(Node::Const(x.abs().to_bits()));
+        reference(n, x < 0.0)
     }
 
     pub fn value(&self, id: Id) -> Option<f64> {
-        match self.nodes[id] {
+        match self.nodes[node_of(id)] {
+            Node::Const(b) if is_negated(id) => Some(-f64::from_bits(b)),
             Node::Const(b) => Some(f64::from_bits(b)),
             _ => None,
         }
@@ -71,6 +91,13 @@ impl Graph {
         self.constant(0.0)
     }
 
+    pub fn neg(&mut self, a: Id) -> Id {
+        match self.value(a) {
+            Some(x) => self.constant(-x),
+            None => a ^ 1,
+        }
+    }
+
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         match (self.value(a), self.value(b)) {
             (Some(x), Some(y)) => return self.constant(x + y),
@@ -78,41 +105,104 @@ impl Graph {
             (_, Some(y)) if y == 0.0 => return a,
             _ => {}
         }
-        if let Node::Neg(nb) = self.nodes[b] {
-            return self.sub(a, nb);
+        if let Some(r) = self.cancel(a, b) {
+            return r;
         }
-        if let Node::Neg(na) = self.nodes[a] {
-            return self.sub(b, na);
+        let (na, nb) = (node_of(a), node_of(b));
+        match (is_negated(a), is_negated(b)) {
+            (false, false) => reference(self.intern(Node::Add(na.min(nb), na.max(nb))), false),
+            (true, true) => reference(self.intern(Node::Add(na.min(nb), na.max(nb))), true),
+            (false, true) => self.difference(na, nb),
+            (true, false) => self.difference(nb, na),
         }
-        let (a, b) = (a.min(b), a.max(b));
-        self.intern(Node::Add(a, b))
     }
 
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
-        match (self.value(a), self.value(b)) {
-            (Some(x), Some(y)) => return self.constant(x - y),
-            (_, Some(y)) if y == 0.0 => return a,
-            (Some(x), _) if x == 0.0 => return self.neg(b),
-            _ => {}
-        }
-        if a == b {
-            return self.zero();
-        }
-        if let Node::Neg(nb) = self.nodes[b] {
-            return self.add(a, nb);
-        }
-        self.intern(Node::Sub(a, b))
+        let nb = self.neg(b);
+        self.add(a, nb)
     }
 
-    pub fn neg(&mut self, a: Id) -> Id {
-        if let Some(x) = self.value(a) {
-            return self.constant(-x);
+    /// Node `x` − node `y`.
+    fn difference(&mut self, x: usize, y: usize) -> Id {
+        if x == y {
+            return self.zero();
         }
-        match self.nodes[a] {
-            Node::Neg(x) => x,
-            Node::Sub(x, y) => self.intern(Node::Sub(y, x)),
-            _ => self.intern(Node::Neg(a)),
+        if x < y {
+            reference(self.intern(Node::Sub(x, y)), false)
+        } else {
+            reference(self.intern(Node::Sub(y, x)), true)
         }
+    }
+
+    /// `coef · node` read off a reference: a product by a constant is its coefficient and
+    /// factor, anything else has coefficient ±1.
+    fn scaled(&self, node: usize, negated: bool) -> (f64, usize) {
+        let sign = if negated { -1.0 } else { 1.0 };
+        if let Node::Mul(u, v) = self.nodes[node] {
+            match (self.nodes[u], self.nodes[v]) {
+                (Node::Const(k), _) => return (sign * f64::from_bits(k), v),
+                (_, Node::Const(k)) => return (sign * f64::from_bits(k), u),
+                _ => {}
+            }
+        }
+        (sign, node)
+    }
+
+    /// The scaled nodes a reference sums, one level deep.
+    fn summands(&self, id: Id) -> Vec<(f64, usize)> {
+        let neg = is_negated(id);
+        match self.nodes[node_of(id)] {
+            Node::Add(x, y) => vec![self.scaled(x, neg), self.scaled(y, neg)],
+            Node::Sub(x, y) => vec![self.scaled(x, neg), self.scaled(y, !neg)],
+            _ => vec![self.scaled(node_of(id), neg)],
+        }
+    }
+
+    /// `coef · node` without creating anything: `Some` if it is free (±1) or already a node.
+    fn existing_scaled(&self, coef: f64, node: usize) -> Option<Id> {
+        if coef.abs() == 1.0 {
+            return Some(reference(node, coef < 0.0));
+        }
+        let k = *self.index.get(&Node::Const(coef.abs().to_bits()))?;
+        let p = *self.index.get(&Node::Mul(k.min(node), k.max(node)))?;
+        Some(reference(p, coef < 0.0))
+    }
+
+    /// `a + b` when summands of the two combine (`x − (x + y)` is `−y`, `2x + 3x` is `5x`),
+    /// rebuilt from what is left if that costs no more than the one addition it replaces;
+    /// `None` otherwise.
+    fn cancel(&mut self, a: Id, b: Id) -> Option<Id> {
+        let mut left = self.summands(a);
+        let mut combined = false;
+        for (k, n) in self.summands(b) {
+            match left.iter().position(|&(_, m)| m == n) {
+                Some(i) => {
+                    left[i].0 += k;
+                    if left[i].0 == 0.0 {
+                        left.remove(i);
+                    }
+                    combined = true;
+                }
+                None => left.push((k, n)),
+            }
+        }
+        if !combined || left.len() > 2 {
+            return None;
+        }
+        let new_products = left
+            .iter()
+            .filter(|&&(k, n)| self.existing_scaled(k, n).is_none())
+            .count();
+        if left.len().saturating_sub(1) + new_products > 1 {
+            return None;
+        }
+        let mut sum = self.zero();
+        for (k, n) in left {
+            let kc = self.constant(k);
+            let term = self.mul(kc, reference(n, false));
+            sum = self.add(sum, term);
+        }
+        Some(sum)
     }
 
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
@@ -125,17 +215,26 @@ impl Graph {
             (_, Some(y)) if y == -1.0 => return self.neg(a),
             _ => {}
         }
-        // pull negations out so that `(−x)·y` and `x·(−y)` share `x·y`
-        if let Node::Neg(x) = self.nodes[a] {
-            let p = self.mul(x, b);
-            return self.neg(p);
+        let negated = is_negated(a) != is_negated(b);
+        let (na, nb) = (node_of(a), node_of(b));
+        // k·(k'·x) is (k k')·x: one product, not two
+        let folded = match (self.nodes[na], self.nodes[nb]) {
+            (Node::Const(k), other) | (other, Node::Const(k)) => match other {
+                Node::Mul(u, v) => match (self.nodes[u], self.nodes[v]) {
+                    (Node::Const(k2), _) => Some((f64::from_bits(k) * f64::from_bits(k2), v)),
+                    (_, Node::Const(k2)) => Some((f64::from_bits(k) * f64::from_bits(k2), u)),
+                    _ => None,
+                },
+                _ => None,
+            },
+            _ => None,
+        };
+        if let Some((k, x)) = folded {
+            let kn = node_of(self.constant(k));
+            let p = self.intern(Node::Mul(kn.min(x), kn.max(x)));
+            return reference(p, negated);
         }
-        if let Node::Neg(y) = self.nodes[b] {
-            let p = self.mul(a, y);
-            return self.neg(p);
-        }
-        let (a, b) = (a.min(b), a.max(b));
-        self.intern(Node::Mul(a, b))
+        reference(self.intern(Node::Mul(na.min(nb), na.max(nb))), negated)
     }
 
     /// `(sin x, cos x)`.
@@ -143,7 +242,10 @@ impl Graph {
         if let Some(v) = self.value(x) {
             return (self.constant(v.sin()), self.constant(v.cos()));
         }
-        (self.intern(Node::Sin(x)), self.intern(Node::Cos(x)))
+        let n = node_of(x);
+        let (s, c) = (self.intern(Node::Sin(n)), self.intern(Node::Cos(n)));
+        // sin(−x) = −sin x, cos(−x) = cos x
+        (reference(s, is_negated(x)), reference(c, false))
     }
 
     /// Evaluates `outputs` numerically with the inputs given by name (missing ones are 0):
@@ -159,24 +261,33 @@ impl Graph {
                 Node::Add(a, b) => v[a] + v[b],
                 Node::Sub(a, b) => v[a] - v[b],
                 Node::Mul(a, b) => v[a] * v[b],
-                Node::Neg(a) => -v[a],
             };
         }
-        outputs.iter().map(|&o| v[o]).collect()
+        outputs
+            .iter()
+            .map(|&o| {
+                let x = v[node_of(o)];
+                if is_negated(o) {
+                    -x
+                } else {
+                    x
+                }
+            })
+            .collect()
     }
 
     /// Lowers the nodes the outputs need to statements; returns the block and the output
     /// expressions (a constant output is a literal).
     pub fn lower(&self, outputs: &[Id]) -> (Block, Vec<Expr>) {
         let mut needed = vec![false; self.nodes.len()];
-        let mut stack: Vec<Id> = outputs.to_vec();
+        let mut stack: Vec<usize> = outputs.iter().map(|&o| node_of(o)).collect();
         while let Some(id) = stack.pop() {
             if needed[id] {
                 continue;
             }
             needed[id] = true;
             match self.nodes[id] {
-                Node::Sin(x) | Node::Cos(x) | Node::Neg(x) => stack.push(x),
+                Node::Sin(x) | Node::Cos(x) => stack.push(x),
                 Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => {
                     stack.push(a);
                     stack.push(b);
@@ -184,7 +295,7 @@ impl Graph {
                 Node::Const(_) | Node::Input(_) => {}
             }
         }
-        let name = |id: Id| -> String {
+        let name = |id: usize| -> String {
             match self.nodes[id] {
                 Node::Input(k) => self.inputs[k].clone(),
                 Node::Sin(x) => format!("s_{x}"),
@@ -192,7 +303,7 @@ impl Graph {
                 _ => format!("t{id}"),
             }
         };
-        let operand = |id: Id| -> Expr {
+        let operand = |id: usize| -> Expr {
             match self.nodes[id] {
                 Node::Const(b) => Expr::Lit(f64::from_bits(b)),
                 _ => var(&name(id)),
@@ -225,11 +336,71 @@ impl Graph {
                     &name(id),
                     Expr::Sum(vec![(false, operand(a)), (true, operand(b))]),
                 ),
-                Node::Neg(a) => block.let_(&name(id), Expr::Sum(vec![(true, operand(a))])),
                 Node::Mul(a, b) => block.let_(&name(id), Expr::Prod(vec![operand(a), operand(b)])),
             }
         }
-        let outs = outputs.iter().map(|&id| operand(id)).collect();
+        let outs = outputs
+            .iter()
+            .map(|&o| match (self.value(o), is_negated(o)) {
+                (Some(x), _) => Expr::Lit(x),
+                (None, true) => Expr::Sum(vec![(true, operand(node_of(o)))]),
+                (None, false) => operand(node_of(o)),
+            })
+            .collect();
         (block, outs)
+    }
+}
+
+impl Graph {
+    /// Worst-case absolute error of evaluating `outputs` in `float` arithmetic, over the input
+    /// ranges `inputs`: a forward error analysis node by node, with the magnitudes of the
+    /// exact intermediate values from interval arithmetic. Each operation rounds once (unit
+    /// roundoff `u`), each literal is rounded to `float`, and each sine or cosine carries
+    /// `trig_error` absolute on top of its argument's error (both have slope ≤ 1).
+    pub fn rounding_bound(
+        &self,
+        float: Float,
+        inputs: &dyn Fn(&str) -> Interval,
+        trig_error: f64,
+        outputs: &[Id],
+    ) -> Vec<f64> {
+        let u = match float {
+            Float::F64 => f64::EPSILON / 2.0,
+            Float::F32 => f64::from(f32::EPSILON) / 2.0,
+        };
+        let mut range = vec![Interval::ZERO; self.nodes.len()];
+        let mut err = vec![0.0f64; self.nodes.len()];
+        for (id, n) in self.nodes.iter().enumerate() {
+            let (r, e) = match *n {
+                Node::Const(b) => {
+                    let x = f64::from_bits(b);
+                    let rounded = match float {
+                        Float::F64 => x,
+                        Float::F32 => f64::from(x as f32),
+                    };
+                    (Interval::point(x), (x - rounded).abs())
+                }
+                Node::Input(k) => (inputs(&self.inputs[k]), 0.0),
+                Node::Sin(x) => (range[x].sin(), err[x] + trig_error),
+                Node::Cos(x) => (range[x].cos(), err[x] + trig_error),
+                Node::Add(a, b) | Node::Sub(a, b) => {
+                    let r = if matches!(n, Node::Add(..)) {
+                        range[a] + range[b]
+                    } else {
+                        range[a] - range[b]
+                    };
+                    let e = err[a] + err[b];
+                    (r, e + u * (r.mag() + e))
+                }
+                Node::Mul(a, b) => {
+                    let (ma, mb) = (range[a].mag(), range[b].mag());
+                    let e = ma * err[b] + mb * err[a] + err[a] * err[b];
+                    (range[a] * range[b], e + u * (ma + err[a]) * (mb + err[b]))
+                }
+            };
+            range[id] = r;
+            err[id] = e;
+        }
+        outputs.iter().map(|&o| err[node_of(o)]).collect()
     }
 }

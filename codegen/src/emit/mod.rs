@@ -47,6 +47,26 @@ pub struct OpReport {
     pub mass_matrix: Ops,
     pub h_vector: Ops,
     pub torque: Ops,
+    pub mass_matrix_and_h_vector: Ops,
+}
+
+/// `mass_matrix_and_h_vector` as the pair of the module's own two functions, for forms with
+/// nothing to share between them.
+fn fused_by_calls(float: Float, dof: usize, with_params: bool) -> TokenStream {
+    let f = float.ty();
+    let n = usize_lit(dof);
+    let (pa, pc) = if with_params {
+        (quote!(, p: &Params), quote!(, p))
+    } else {
+        (quote!(), quote!())
+    };
+    quote! {
+        /// `(mass_matrix(q), h_vector(q, qd))`, with their bounds.
+        #[inline]
+        pub fn mass_matrix_and_h_vector(q: &[#f; #n], qd: &[#f; #n] #pa) -> ([[#f; #n]; #n], [#f; #n]) {
+            (mass_matrix(q #pc), h_vector(q, qd #pc))
+        }
+    }
 }
 
 /// The emitted module and what was counted while emitting it.
@@ -65,6 +85,9 @@ pub struct Emitted {
     pub harmonic_bounds: [Vec<f64>; 3],
     /// Operations of the full harmonic functions (`mod full`).
     pub full_ops: Option<OpReport>,
+    /// Forms and operations of `mod f32`, when emitted.
+    pub f32_forms: [&'static str; 3],
+    pub f32_ops: Option<OpReport>,
 }
 
 struct Variant<'a> {
@@ -280,14 +303,46 @@ impl Variant<'_> {
         let (m, mo) = self.mass_matrix(float, docs[0]);
         let (h, ho) = self.h_vector(float, docs[1]);
         let (t, to) = self.torque(float, docs[2]);
+        let fused = fused_by_calls(float, self.dof, self.runtime.is_some());
+        let mut mho = mo;
+        mho += ho;
         (
-            quote!(#m #h #t),
+            quote!(#m #h #t #fused),
             OpReport {
                 mass_matrix: mo,
                 h_vector: ho,
                 torque: to,
+                mass_matrix_and_h_vector: mho,
             },
         )
+    }
+
+    /// The three functions as candidates of the harmonic form, with their bounds in exact
+    /// arithmetic and what rounding adds.
+    fn functions(
+        &self,
+        float: Float,
+        docs: [&str; 3],
+        bounds: [Vec<f64>; 3],
+        rounding: [Vec<f64>; 3],
+    ) -> [forms::Function; 3] {
+        let (m, mo) = self.mass_matrix(float, docs[0]);
+        let (h, ho) = self.h_vector(float, docs[1]);
+        let (t, to) = self.torque(float, docs[2]);
+        let [bm, bh, bt] = bounds;
+        let [rm, rh, rt] = rounding;
+        let function = |code, ops, bounds, rounding| forms::Function {
+            form: "harmonic",
+            code,
+            ops,
+            bounds,
+            rounding,
+        };
+        [
+            function(m, mo, bm, rm),
+            function(h, ho, bh, rh),
+            function(t, to, bt, rt),
+        ]
     }
 }
 
@@ -356,6 +411,52 @@ fn f32_allowance(base: &BaseModel, bx: &StateBox, forms: &[HarmonicForm]) -> Vec
         .collect()
 }
 
+/// The top-level candidates by `form`: harmonic, recursive, or per function the cheaper one
+/// within the harmonic form's bounds.
+fn pick_forms(
+    form: forms::Form,
+    harmonic: &[forms::Function; 3],
+    recursive: &forms::RecursiveSet,
+) -> [forms::Function; 3] {
+    let r = [
+        &recursive.mass_matrix,
+        &recursive.h_vector,
+        &recursive.torque,
+    ];
+    std::array::from_fn(|k| match form {
+        forms::Form::Harmonic => harmonic[k].clone(),
+        forms::Form::Recursive => r[k].clone(),
+        forms::Form::Auto => forms::choose(&[&harmonic[k], r[k]], &harmonic[k].bounds).clone(),
+    })
+}
+
+/// The fused `mass_matrix_and_h_vector`: one recursive body when both functions took the
+/// recursive form, otherwise the two calls.
+fn fused_of(
+    chosen: &[forms::Function; 3],
+    recursive: &forms::RecursiveSet,
+    float: Float,
+    dof: usize,
+) -> forms::Function {
+    if chosen[0].form == "recursive" && chosen[1].form == "recursive" {
+        recursive.mass_matrix_and_h_vector.clone()
+    } else {
+        let mut ops = chosen[0].ops;
+        ops += chosen[1].ops;
+        let mut bounds = chosen[0].bounds.clone();
+        bounds.extend(&chosen[1].bounds);
+        let mut rounding = chosen[0].rounding.clone();
+        rounding.extend(&chosen[1].rounding);
+        forms::Function {
+            form: chosen[0].form,
+            code: fused_by_calls(float, dof, false),
+            ops,
+            bounds,
+            rounding,
+        }
+    }
+}
+
 /// Renders the module for `robot`.
 pub fn emit(
     robot: &Robot,
@@ -387,32 +488,15 @@ pub fn emit(
         format!("The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over {box_doc}, `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`."),
     ];
     // the harmonic form, and the recursive forms (negligible parameters removed, and exact)
-    let harmonic = {
-        let (m, mo) = simplified.mass_matrix(Float::F64, &docs[0]);
-        let (h, ho) = simplified.h_vector(Float::F64, &docs[1]);
-        let (t, to) = simplified.torque(Float::F64, &docs[2]);
-        let flat_m: Vec<f64> = m_bound.iter().flatten().copied().collect();
-        [
-            forms::Function {
-                form: "harmonic",
-                code: m,
-                ops: mo,
-                bounds: flat_m,
-            },
-            forms::Function {
-                form: "harmonic",
-                code: h,
-                ops: ho,
-                bounds: h_bound.clone(),
-            },
-            forms::Function {
-                form: "harmonic",
-                code: t,
-                ops: to,
-                bounds: s.tau_bounds.clone(),
-            },
-        ]
-    };
+    let flat_m: Vec<f64> = m_bound.iter().flatten().copied().collect();
+    let zeros = |n: usize| vec![0.0; n];
+    let harmonic = simplified.functions(
+        Float::F64,
+        [&docs[0], &docs[1], &docs[2]],
+        [flat_m, h_bound.clone(), s.tau_bounds.clone()],
+        [zeros(dof * dof), zeros(dof), zeros(dof)],
+    );
+    let fused_doc = format!("`(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.");
     let reduced = forms::recursive_set(
         robot,
         base,
@@ -420,49 +504,49 @@ pub fn emit(
         state_box,
         true,
         Float::F64,
-        [&docs[0], &docs[1], &docs[2]],
+        [&docs[0], &docs[1], &docs[2], &fused_doc],
     );
     let exact_docs = [
         "The exact inertia matrix `M(q)`, customised recursive form (composite rigid bodies).",
         "The exact `H(q, q̇)`, customised recursive form (Newton–Euler).",
         "The exact `Γ = M(q) q̈ + H(q, q̇)` in one Newton–Euler pass.",
+        "The exact `(M(q), H(q, q̇))` in one body sharing the joints' trigonometry and rotations.",
     ];
     let exact = forms::recursive_set(robot, base, s, state_box, false, Float::F64, exact_docs);
-    let pick = |h: &forms::Function, r: &forms::Function| -> forms::Function {
-        match options.form {
-            forms::Form::Harmonic => h.clone(),
-            forms::Form::Recursive => r.clone(),
-            forms::Form::Auto => forms::choose(&[h, r], &h.bounds).clone(),
-        }
-    };
-    let chosen = [
-        pick(&harmonic[0], &reduced.mass_matrix),
-        pick(&harmonic[1], &reduced.h_vector),
-        pick(&harmonic[2], &reduced.torque),
-    ];
+    let chosen = pick_forms(options.form, &harmonic, &reduced);
+    let fused = fused_of(&chosen, &reduced, Float::F64, dof);
     let simplified_ops = OpReport {
         mass_matrix: chosen[0].ops,
         h_vector: chosen[1].ops,
         torque: chosen[2].ops,
+        mass_matrix_and_h_vector: fused.ops,
     };
     let forms_used = [chosen[0].form, chosen[1].form, chosen[2].form];
     let chosen_m_bound: Vec<Vec<f64>> = chosen[0].bounds.chunks(dof).map(|r| r.to_vec()).collect();
     let chosen_h_bound: Vec<f64> = chosen[1].bounds.clone();
     let chosen_tau_bound: Vec<f64> = chosen[2].bounds.clone();
-    let (c0, c1, c2) = (&chosen[0].code, &chosen[1].code, &chosen[2].code);
-    let simplified_fns = quote!(#c0 #c1 #c2);
-    let (e0, e1, e2) = (
+    let (c0, c1, c2, c3) = (
+        &chosen[0].code,
+        &chosen[1].code,
+        &chosen[2].code,
+        &fused.code,
+    );
+    let simplified_fns = quote!(#c0 #c1 #c2 #c3);
+    let (e0, e1, e2, e3) = (
         &exact.mass_matrix.code,
         &exact.h_vector.code,
         &exact.torque.code,
+        &exact.mass_matrix_and_h_vector.code,
     );
     let exact_ops = OpReport {
         mass_matrix: exact.mass_matrix.ops,
         h_vector: exact.h_vector.ops,
         torque: exact.torque.ops,
+        mass_matrix_and_h_vector: exact.mass_matrix_and_h_vector.ops,
     };
     let harmonic_mod = {
         let (h0, h1, h2) = (&harmonic[0].code, &harmonic[1].code, &harmonic[2].code);
+        let h3 = fused_by_calls(Float::F64, dof, false);
         let (mb, hb, tb) = (
             f64_matrix(&m_bound),
             f64_array(&h_bound),
@@ -479,14 +563,14 @@ pub fn emit(
                 pub const H_VECTOR_ERROR_BOUND: [f64; #n] = #hb;
                 /// Bound on `|Γ_i − Γ_s,i|` over the box for this form.
                 pub const TORQUE_ERROR_BOUND: [f64; #n] = #tb;
-                #h0 #h1 #h2
+                #h0 #h1 #h2 #h3
             }
         }
     };
     let exact_mod = quote! {
         /// The exact model as customised recursive code: the fastest exact evaluation.
         pub mod exact {
-            #e0 #e1 #e2
+            #e0 #e1 #e2 #e3
         }
     };
 
@@ -572,18 +656,14 @@ pub fn emit(
         }
     };
 
+    let mut f32_forms = ["harmonic"; 3];
+    let mut f32_ops = None;
     let f32_mod = if options.f32 {
         let am = f32_allowance(base, state_box, &simplified.m);
         let ah = f32_allowance(base, state_box, &simplified.h);
-        let m32: Vec<Vec<f64>> = (0..dof)
-            .map(|i| {
-                (0..dof)
-                    .map(|j| m_bound[i][j] + am[i.max(j) * (i.max(j) + 1) / 2 + i.min(j)])
-                    .collect()
-            })
-            .collect();
-        let h32: Vec<f64> = h_bound.iter().zip(&ah).map(|(a, b)| a + b).collect();
-        let t32: Vec<f64> = (0..dof)
+        let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
+        let round_m: Vec<f64> = (0..dof * dof).map(|k| am[tri(k / dof, k % dof)]).collect();
+        let round_t: Vec<f64> = (0..dof)
             .map(|i| {
                 let qdd_max = |j: usize| {
                     state_box.acceleration[j]
@@ -591,10 +671,8 @@ pub fn emit(
                         .abs()
                         .max(state_box.acceleration[j].hi.abs())
                 };
-                let extra: f64 = (0..dof)
-                    .map(|j| am[i.max(j) * (i.max(j) + 1) / 2 + i.min(j)] * qdd_max(j))
-                    .sum();
-                s.tau_bounds[i] + ah[i] + extra * 1.01
+                let extra: f64 = (0..dof).map(|j| am[tri(i, j)] * qdd_max(j)).sum();
+                ah[i] + extra * 1.01
             })
             .collect();
         let docs32 = [
@@ -602,7 +680,45 @@ pub fn emit(
             format!("`H_s(q, q̇)` in single precision; over {box_doc}, `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`, f32 rounding included."),
             format!("`Γ_s` in single precision; over {box_doc}, `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included."),
         ];
-        let (fns, _) = simplified.all(Float::F32, [&docs32[0], &docs32[1], &docs32[2]]);
+        let flat_m: Vec<f64> = m_bound.iter().flatten().copied().collect();
+        let harmonic32 = simplified.functions(
+            Float::F32,
+            [&docs32[0], &docs32[1], &docs32[2]],
+            [flat_m, h_bound.clone(), s.tau_bounds.clone()],
+            [round_m, ah, round_t],
+        );
+        let fused_doc32 = format!("`(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.");
+        let reduced32 = forms::recursive_set(
+            robot,
+            base,
+            s,
+            state_box,
+            true,
+            Float::F32,
+            [&docs32[0], &docs32[1], &docs32[2], &fused_doc32],
+        );
+        let chosen32 = pick_forms(options.form, &harmonic32, &reduced32);
+        let fused32 = fused_of(&chosen32, &reduced32, Float::F32, dof);
+        let (c0, c1, c2, c3) = (
+            &chosen32[0].code,
+            &chosen32[1].code,
+            &chosen32[2].code,
+            &fused32.code,
+        );
+        let fns = quote!(#c0 #c1 #c2 #c3);
+        let m32: Vec<Vec<f64>> = chosen32[0]
+            .stated_bounds()
+            .chunks(dof)
+            .map(|r| r.to_vec())
+            .collect();
+        let (h32, t32) = (chosen32[1].stated_bounds(), chosen32[2].stated_bounds());
+        f32_forms = [chosen32[0].form, chosen32[1].form, chosen32[2].form];
+        f32_ops = Some(OpReport {
+            mass_matrix: chosen32[0].ops,
+            h_vector: chosen32[1].ops,
+            torque: chosen32[2].ops,
+            mass_matrix_and_h_vector: fused32.ops,
+        });
         let (mb, hb, tb) = (f64_matrix(&m32), f64_array(&h32), f64_array(&t32));
         quote! {
             /// The simplified model in single precision, for controllers with an `f32` FPU.
@@ -707,6 +823,7 @@ pub fn emit(
         forms_used,
         &exact_ops,
         full_ops.as_ref(),
+        f32_ops.as_ref().map(|o| (o, f32_forms)),
     );
     Emitted {
         code: format!("{header}\n{body}"),
@@ -724,6 +841,8 @@ pub fn emit(
             harmonic[2].bounds.clone(),
         ],
         full_ops,
+        f32_forms,
+        f32_ops,
     }
 }
 
@@ -737,6 +856,7 @@ fn header(
     forms: [&str; 3],
     exact_ops: &OpReport,
     full_ops: Option<&OpReport>,
+    f32: Option<(&OpReport, [&str; 3])>,
 ) -> String {
     use sha2::Digest;
     let digest = sha2::Sha256::digest(robot_file);
@@ -801,6 +921,10 @@ fn header(
             fmt_ops(&ops.torque),
             forms[2]
         ),
+        format!(
+            "//             mass_matrix_and_h_vector {}",
+            fmt_ops(&ops.mass_matrix_and_h_vector)
+        ),
     ];
     lines.push(format!(
         "// exact ops:  mass_matrix {} (recursive, mod exact)",
@@ -814,6 +938,10 @@ fn header(
         "//             torque      {}",
         fmt_ops(&exact_ops.torque)
     ));
+    lines.push(format!(
+        "//             mass_matrix_and_h_vector {}",
+        fmt_ops(&exact_ops.mass_matrix_and_h_vector)
+    ));
     if let Some(f) = full_ops {
         lines.push(format!(
             "// full ops:   mass_matrix {}",
@@ -824,6 +952,27 @@ fn header(
             fmt_ops(&f.h_vector)
         ));
         lines.push(format!("//             torque      {}", fmt_ops(&f.torque)));
+    }
+    if let Some((o, forms)) = f32 {
+        lines.push(format!(
+            "// f32 ops:    mass_matrix {} ({} form)",
+            fmt_ops(&o.mass_matrix),
+            forms[0]
+        ));
+        lines.push(format!(
+            "//             h_vector    {} ({} form)",
+            fmt_ops(&o.h_vector),
+            forms[1]
+        ));
+        lines.push(format!(
+            "//             torque      {} ({} form)",
+            fmt_ops(&o.torque),
+            forms[2]
+        ));
+        lines.push(format!(
+            "//             mass_matrix_and_h_vector {}",
+            fmt_ops(&o.mass_matrix_and_h_vector)
+        ));
     }
     lines.push(format!(
         "// negligible parameters: M: {}; H: {}",

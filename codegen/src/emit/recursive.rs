@@ -60,6 +60,69 @@ fn mat_mul(g: &mut Graph, a: &M3, b: &M3) -> M3 {
     out
 }
 
+/// `U = S(ω̇) + S(ω)S(ω)`, so that `U v = ω̇ × v + ω × (ω × v)`. Built whole, it costs only
+/// the entries some product reads (the graph emits what the outputs need), and the products
+/// `ω_a ω_b` are shared between `U P` (the next origin) and `U MS` (this link's force).
+fn u_matrix(g: &mut Graph, w: V3, wd: V3) -> M3 {
+    let mut u = [[0; 3]; 3];
+    for a in 0..3 {
+        for b in 0..3 {
+            u[a][b] = if a == b {
+                let (j, k) = ((a + 1) % 3, (a + 2) % 3);
+                let wj = g.mul(w[j], w[j]);
+                let wk = g.mul(w[k], w[k]);
+                let s = g.add(wj, wk);
+                g.neg(s)
+            } else {
+                let (lo, hi) = (a.min(b), a.max(b));
+                let ww = g.mul(w[lo], w[hi]);
+                // S(ω̇)_ab = ∓ω̇_k: minus for (0,1), (1,2), (2,0)
+                let k = 3 - a - b;
+                let minus = (a + 1) % 3 == b;
+                let s = if minus { g.neg(wd[k]) } else { wd[k] };
+                g.add(ww, s)
+            };
+        }
+    }
+    u
+}
+
+/// `Rz(θ) J Rz(θ)ᵀ` of a symmetric `J`: six entries, the trace kept (`xx + yy` is invariant).
+fn rotate_z_symmetric(g: &mut Graph, c: Id, s: Id, j: &M3) -> M3 {
+    let (xx, xy, xz, yy, yz, zz) = (j[0][0], j[0][1], j[0][2], j[1][1], j[1][2], j[2][2]);
+    let lin = |g: &mut Graph, a: Id, x: Id, b: Id, y: Id, minus: bool| {
+        let p = g.mul(a, x);
+        let q = g.mul(b, y);
+        if minus {
+            g.sub(p, q)
+        } else {
+            g.add(p, q)
+        }
+    };
+    let a = lin(g, c, xx, s, xy, true);
+    let b = lin(g, c, xy, s, yy, true);
+    let rxx = lin(g, c, a, s, b, true);
+    let rxy = lin(g, s, a, c, b, false);
+    let trace = g.add(xx, yy);
+    let ryy = g.sub(trace, rxx);
+    let rxz = lin(g, c, xz, s, yz, true);
+    let ryz = lin(g, s, xz, c, yz, false);
+    [[rxx, rxy, rxz], [rxy, ryy, ryz], [rxz, ryz, zz]]
+}
+
+/// `F J Fᵀ` of a symmetric `J`, upper triangle computed and mirrored.
+fn congruence_symmetric(g: &mut Graph, f: &M3, j: &M3) -> M3 {
+    let fj = mat_mul(g, f, j);
+    let mut out = [[0; 3]; 3];
+    for a in 0..3 {
+        for b in a..3 {
+            out[a][b] = dot(g, fj[a], f[b]);
+            out[b][a] = out[a][b];
+        }
+    }
+    out
+}
+
 fn rotation(g: &mut Graph, axis: usize, c: Id, s: Id) -> M3 {
     let (o, z) = (g.constant(1.0), g.zero());
     let ns = g.neg(s);
@@ -78,7 +141,12 @@ fn fixed_cos_sin(g: &mut Graph, angle: f64) -> (Id, Id) {
 /// One frame: rotation and origin relative to its antecedent, in graph nodes.
 struct FrameNodes {
     joint: Option<(usize, JointKind)>,
+    /// `fixed · Rz(θ)` for a revolute joint, `fixed` otherwise.
     rot: M3,
+    /// The constant part of the rotation (the placement before the joint).
+    fixed: M3,
+    /// `(cos θ, sin θ)` of a revolute joint.
+    joint_cos_sin: Option<(Id, Id)>,
     origin: V3,
 }
 
@@ -136,6 +204,8 @@ impl Recursive<'_> {
                 JointKind::Fixed => None,
                 k => Some((j, k)),
             };
+            let fixed = rot;
+            let mut joint_cos_sin = None;
             match frame.kind {
                 JointKind::Revolute => {
                     let q = g.input(&format!("q{}", j + 1));
@@ -160,6 +230,7 @@ impl Recursive<'_> {
                     };
                     let r = rotation(g, 2, c, s);
                     rot = mat_mul(g, &rot, &r);
+                    joint_cos_sin = Some((c, s));
                 }
                 JointKind::Prismatic => {
                     let q = g.input(&format!("q{}", j + 1));
@@ -174,7 +245,13 @@ impl Recursive<'_> {
             if joint.is_some() {
                 j += 1;
             }
-            out.push(FrameNodes { joint, rot, origin });
+            out.push(FrameNodes {
+                joint,
+                rot,
+                fixed,
+                joint_cos_sin,
+                origin,
+            });
         }
         out
     }
@@ -223,12 +300,10 @@ impl Recursive<'_> {
         ];
         let mut forces: Vec<(V3, V3)> = Vec::new();
         for f in &frames {
-            // v̇_j = Rᵀ(v̇ + ω̇ × P + ω × (ω × P)), ω_j = Rᵀω (+ q̇ z), ω̇_j = Rᵀω̇ (+ q̈ z + ω_j' × q̇ z)
-            let wxp = cross(g, w, f.origin);
-            let wxwxp = cross(g, w, wxp);
-            let wdxp = cross(g, wd, f.origin);
-            let acc = v_add(g, vd, wdxp);
-            let acc = v_add(g, acc, wxwxp);
+            // v̇_j = Rᵀ(v̇ + U P), ω_j = Rᵀω (+ q̇ z), ω̇_j = Rᵀω̇ (+ q̈ z + ω_j' × q̇ z)
+            let u = u_matrix(g, w, wd);
+            let up = mat_vec(g, &u, f.origin);
+            let acc = v_add(g, vd, up);
             vd = mat_t_vec(g, &f.rot, acc);
             w = mat_t_vec(g, &f.rot, w);
             wd = mat_t_vec(g, &f.rot, wd);
@@ -258,13 +333,11 @@ impl Recursive<'_> {
                     JointKind::Fixed => {}
                 }
                 let i = self.inertia(g, j);
-                // F = M v̇ + ω̇ × MS + ω × (ω × MS); N = J ω̇ + ω × (J ω) + MS × v̇
+                // F = M v̇ + U MS; N = J ω̇ + ω × (J ω) + MS × v̇
                 let mvd = [g.mul(i.m, vd[0]), g.mul(i.m, vd[1]), g.mul(i.m, vd[2])];
-                let a = cross(g, wd, i.ms);
-                let b0 = cross(g, w, i.ms);
-                let b = cross(g, w, b0);
-                let f1 = v_add(g, mvd, a);
-                let force = v_add(g, f1, b);
+                let u = u_matrix(g, w, wd);
+                let ums = mat_vec(g, &u, i.ms);
+                let force = v_add(g, mvd, ums);
                 let jwd = mat_vec(g, &i.j, wd);
                 let jw = mat_vec(g, &i.j, w);
                 let wjw = cross(g, w, jw);
@@ -324,20 +397,20 @@ impl Recursive<'_> {
             let child = comp[k];
             let (r, p) = (frames[k].rot, frames[k].origin);
             let h = mat_vec(g, &r, child.ms);
-            // R J Rᵀ
-            let rj = mat_mul(g, &r, &child.j);
-            let rt = [
-                [r[0][0], r[1][0], r[2][0]],
-                [r[0][1], r[1][1], r[2][1]],
-                [r[0][2], r[1][2], r[2][2]],
-            ];
-            let jr = mat_mul(g, &rj, &rt);
-            // J_O = J_A − m S(p)S(p) − S(p)S(h) − S(h)S(p)
+            // R J Rᵀ = F (Rz J Rzᵀ) Fᵀ: the joint's rotation in closed form, then the
+            // constant placement (a signed permutation for quarter turns: free)
+            let jz = match frames[k].joint_cos_sin {
+                Some((c, s)) => rotate_z_symmetric(g, c, s, &child.j),
+                None => child.j,
+            };
+            let jr = congruence_symmetric(g, &frames[k].fixed, &jz);
+            // J_O = J_A − m S(p)S(p) − S(p)S(h) − S(h)S(p), symmetric like J_A
             let mut jo = jr;
             for a in 0..3 {
-                for b in 0..3 {
+                for b in a..3 {
                     let term = self.shift_term(g, a, b, p, h, child.m);
                     jo[a][b] = g.add(jo[a][b], term);
+                    jo[b][a] = jo[a][b];
                 }
             }
             let mp = [
