@@ -20,6 +20,164 @@
 //             mass_matrix_and_h_vector 357 mul, 264 add, 5 sincos
 // negligible parameters: M: XY2, YZ2, MY2, XY3R, XY4, XZ5, YZ5, MX5, YZ6, MY6; H: XY2, YZ2, MY2, XY3R, XZ3, YZ3, XY4, XZ4, YZ4, MX4, XZ5, YZ5, MX5, YZ6, MY6
 
+/// Branch-free `sin`/`cos` for the joint angles (falls back to `libm` far outside
+/// any joint range).
+#[allow(dead_code)]
+mod kernel {
+    /// `(sin x, cos x)` in double precision, without branches on the quadrant.
+    ///
+    /// For `|x| < 2^20`, computed inline to within about one ulp of the exact values (plus an
+    /// absolute term below `1e-26` from the reduction, which only shows next to the zeros of sin
+    /// and cos); for larger `|x|`, infinities and NaN, the result of `libm::sincos`.
+    /// 20 multiplications and 24 additions on the inline path.
+    #[inline]
+    pub(crate) fn sincos(x: f64) -> (f64, f64) {
+        if x.to_bits() & !(1 << 63) >= INLINE_LIMIT {
+            return libm::sincos(x);
+        }
+        sincos_inline(x)
+    }
+    /// `sincos` of every element: one range check for all of them, then the same branch-free
+    /// evaluation element by element, which the compiler can vectorise across elements.
+    #[inline]
+    pub(crate) fn sincos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        let largest = x.iter().fold(0, |m, v| m.max(v.to_bits() & !(1 << 63)));
+        let pairs = s.iter_mut().zip(c.iter_mut()).zip(x.iter());
+        if largest < INLINE_LIMIT {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincos_inline(xi);
+            }
+        } else {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincos(xi);
+            }
+        }
+        (s, c)
+    }
+    /// |x| < 2^20 (these bits) keeps |k| ≤ 667 544 < 2^20, what the exact products k·P1 and k·P2
+    /// of the reduction need. Comparing the bits of |x| also sends infinities and NaN to libm, in
+    /// one test.
+    const INLINE_LIMIT: u64 = 0x4130_0000_0000_0000;
+    /// `sincos` for `|x| < 2^20`.
+    #[inline(always)]
+    fn sincos_inline(x: f64) -> (f64, f64) {
+        const SIGN: u64 = 1 << 63;
+        const SHIFT: f64 = 6_755_399_441_055_744.0;
+        const P1: f64 = 1.570_796_326_734_125_6;
+        const P2: f64 = 6.077_094_383_272_197e-11;
+        const P3: f64 = 6.123_233_995_736_766e-17;
+        const S0: f64 = -0.166_666_666_666_666_3;
+        const S1: f64 = 0.008_333_333_333_321_84;
+        const S2: f64 = -0.000_198_412_698_293_585_28;
+        const S3: f64 = 2.755_731_353_851_444_6e-6;
+        const S4: f64 = -2.505_073_438_935_199_4e-8;
+        const S5: f64 = 1.589_543_329_972_092_4e-10;
+        const C1: f64 = 0.041_666_666_666_666_595;
+        const C2: f64 = -0.001_388_888_888_887_334_2;
+        const C3: f64 = 2.480_158_728_900_208e-5;
+        const C4: f64 = -2.755_731_421_703_885_5e-7;
+        const C5: f64 = 2.087_570_539_602_728e-9;
+        const C6: f64 = -1.135_874_923_975_874_2e-11;
+        let shifted = x * core::f64::consts::FRAC_2_PI + SHIFT;
+        let k = shifted - SHIFT;
+        let q = shifted.to_bits();
+        let t = (x - k * P1) - k * P2;
+        let p = k * P3;
+        let r = t - p;
+        let d = (t - r) - p;
+        let z = r * r;
+        let z2 = z * z;
+        let ps = (S0 + S1 * z) + z2 * ((S2 + S3 * z) + z2 * (S4 + S5 * z));
+        let pc = (C1 + C2 * z) + z2 * ((C3 + C4 * z) + z2 * (C5 + C6 * z));
+        let s = r + (d + (r * z) * ps);
+        let hz = 0.5 * z;
+        let w = 1.0 - hz;
+        let c = w + (((1.0 - w) - hz) + z2 * pc);
+        let sb = s.to_bits() | (r.to_bits() & SIGN);
+        let cb = c.to_bits();
+        let swap = 0u64.wrapping_sub(q & 1);
+        let exchange = (sb ^ cb) & swap;
+        let flip = q << 62;
+        let sin_x = (sb ^ exchange) ^ (flip & SIGN);
+        let cos_x = (cb ^ exchange) ^ (flip.wrapping_add(1 << 62) & SIGN);
+        (f64::from_bits(sin_x), f64::from_bits(cos_x))
+    }
+    /// `(sin x, cos x)` in single precision, computed in `f32` only (a Cortex-M4F has no
+    /// double-precision hardware), without branches on the quadrant.
+    ///
+    /// For `|x| < 2^14`, computed inline to within about one ulp of the exact values (plus an
+    /// absolute term below `4e-10` from the reduction, which only shows next to the zeros of sin
+    /// and cos); for larger `|x|`, infinities and NaN, the result of `libm::sincosf`.
+    /// 14 multiplications and 18 additions on the inline path.
+    #[inline]
+    pub(crate) fn sincosf(x: f32) -> (f32, f32) {
+        if x.to_bits() & !(1 << 31) >= INLINE_LIMIT_F32 {
+            return libm::sincosf(x);
+        }
+        sincosf_inline(x)
+    }
+    /// `sincosf` of every element, as `sincos_all`.
+    #[inline]
+    pub(crate) fn sincosf_all<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        let largest = x.iter().fold(0, |m, v| m.max(v.to_bits() & !(1 << 31)));
+        let pairs = s.iter_mut().zip(c.iter_mut()).zip(x.iter());
+        if largest < INLINE_LIMIT_F32 {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincosf_inline(xi);
+            }
+        } else {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincosf(xi);
+            }
+        }
+        (s, c)
+    }
+    /// |x| < 2^14 (these bits) keeps |k| ≤ 10 431 < 2^14, what the exact products k·P1 and k·P2
+    /// need.
+    const INLINE_LIMIT_F32: u32 = 0x4680_0000;
+    /// `sincosf` for `|x| < 2^14`.
+    #[inline(always)]
+    fn sincosf_inline(x: f32) -> (f32, f32) {
+        const SIGN: u32 = 1 << 31;
+        const SHIFT: f32 = 12_582_912.0;
+        const P1: f32 = 1.570_312_5;
+        const P2: f32 = 4.835_128_8e-4;
+        const P3: f32 = 3.139_164_7e-7;
+        const S0: f32 = -0.166_666_54;
+        const S1: f32 = 8.332_106e-3;
+        const S2: f32 = -1.950_778_7e-4;
+        const C1: f32 = 4.166_664_6e-2;
+        const C2: f32 = -1.388_730_7e-3;
+        const C3: f32 = 2.443_184_2e-5;
+        let shifted = x * core::f32::consts::FRAC_2_PI + SHIFT;
+        let k = shifted - SHIFT;
+        let q = shifted.to_bits();
+        let t = (x - k * P1) - k * P2;
+        let p = k * P3;
+        let r = t - p;
+        let d = (t - r) - p;
+        let z = r * r;
+        let z2 = z * z;
+        let ps = (S0 + S1 * z) + z2 * S2;
+        let pc = (C1 + C2 * z) + z2 * C3;
+        let s = r + (d + (r * z) * ps);
+        let hz = 0.5 * z;
+        let w = 1.0 - hz;
+        let c = w + (((1.0 - w) - hz) + z2 * pc);
+        let sb = s.to_bits() | (r.to_bits() & SIGN);
+        let cb = c.to_bits();
+        let swap = 0u32.wrapping_sub(q & 1);
+        let exchange = (sb ^ cb) & swap;
+        let flip = q << 30;
+        let sin_x = (sb ^ exchange) ^ (flip & SIGN);
+        let cos_x = (cb ^ exchange) ^ (flip.wrapping_add(1 << 30) & SIGN);
+        (f32::from_bits(sin_x), f32::from_bits(cos_x))
+    }
+}
 /// Robot name, as in its description file.
 pub const ROBOT: &str = "kuka_kr500_2mt";
 /// Number of joints.
@@ -198,11 +356,13 @@ pub const TORQUE_ERROR_BOUND: [f64; 6] = [
 #[inline]
 pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
-    let (s_7, c_7) = libm::sincos(q2);
-    let (s_11, c_11) = libm::sincos(q3);
-    let (s_16, c_16) = libm::sincos(q4);
-    let (s_19, c_19) = libm::sincos(q5);
-    let (s_23, c_23) = libm::sincos(q6);
+    let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t54 = s_23 * 3.0;
     let t55 = c_23 * 3.0;
     let t56 = s_23 * 40.5;
@@ -467,11 +627,13 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
 pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let (s_7, c_7) = libm::sincos(q2);
-    let (s_11, c_11) = libm::sincos(q3);
-    let (s_16, c_16) = libm::sincos(q4);
-    let (s_19, c_19) = libm::sincos(q5);
-    let (s_23, c_23) = libm::sincos(q6);
+    let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t35 = qd1 * qd1;
     let t37 = 0.5 * t35;
     let t38 = c_7 * t37;
@@ -851,11 +1013,13 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-    let (s_7, c_7) = libm::sincos(q2);
-    let (s_11, c_11) = libm::sincos(q3);
-    let (s_16, c_16) = libm::sincos(q4);
-    let (s_19, c_19) = libm::sincos(q5);
-    let (s_23, c_23) = libm::sincos(q6);
+    let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t41 = qd1 * qd1;
     let t42 = qdd1 * 2244.40025;
     let t44 = 0.5 * t41;
@@ -1318,11 +1482,13 @@ pub fn mass_matrix_and_h_vector(
 ) -> ([[f64; 6]; 6], [f64; 6]) {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let (s_7, c_7) = libm::sincos(q2);
-    let (s_11, c_11) = libm::sincos(q3);
-    let (s_16, c_16) = libm::sincos(q4);
-    let (s_19, c_19) = libm::sincos(q5);
-    let (s_23, c_23) = libm::sincos(q6);
+    let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t54 = s_23 * 3.0;
     let t55 = c_23 * 3.0;
     let t56 = s_23 * 40.5;
@@ -1959,6 +2125,8 @@ pub fn mass_matrix_and_h_vector(
 /// The simplified model in the paper's harmonic form, with its own bounds (the
 /// top-level functions may take the recursive form instead: see the header).
 pub mod harmonic {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// Bound on `|M_ij − M_s,ij|` over the box for this form.
     pub const MASS_MATRIX_ERROR_BOUND: [[f64; 6]; 6] = [
         [
@@ -2018,10 +2186,15 @@ pub mod harmonic {
     #[inline]
     pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let (s6, c6) = libm::sincos(q6);
+        let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q6 = c6 * c6 - s6 * s6;
         let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
         let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
         let c_q5_m_q6 = c6 * c5 + s6 * s5;
@@ -2036,7 +2209,6 @@ pub mod harmonic {
         let s_2q5 = s5 * c5 + c5 * s5;
         let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
         let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
@@ -2094,7 +2266,6 @@ pub mod harmonic {
         let s_2q4_p_q5_p_2q6 = s_q4_p_q5_p_2q6 * c4 + c_q4_p_q5_p_2q6 * s4;
         let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
         let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
@@ -2140,7 +2311,6 @@ pub mod harmonic {
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
         let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let s_q2_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
         let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
         let s_q2_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c2 + c_q4_p_q5_m_q6 * s2;
@@ -2746,10 +2916,15 @@ pub mod harmonic {
     pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s6, c6) = libm::sincos(q6);
+        let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q6 = c6 * c6 - s6 * s6;
         let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
         let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
         let s_q5_m_q6 = -s6 * c5 + c6 * s5;
@@ -2762,7 +2937,6 @@ pub mod harmonic {
         let s_2q5 = s5 * c5 + c5 * s5;
         let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
         let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
@@ -2816,7 +2990,6 @@ pub mod harmonic {
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
         let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
         let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
         let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -2829,7 +3002,6 @@ pub mod harmonic {
         let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
         let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
         let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
         let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
@@ -4873,10 +5045,15 @@ pub mod harmonic {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s6, c6) = libm::sincos(q6);
+        let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q6 = c6 * c6 - s6 * s6;
         let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
         let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
         let c_q5_m_q6 = c6 * c5 + s6 * s5;
@@ -4891,7 +5068,6 @@ pub mod harmonic {
         let s_2q5 = s5 * c5 + c5 * s5;
         let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
         let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
@@ -4958,7 +5134,6 @@ pub mod harmonic {
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
         let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
         let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
         let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
@@ -5007,7 +5182,6 @@ pub mod harmonic {
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
         let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let s_q2_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
         let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
@@ -7404,15 +7578,19 @@ pub mod harmonic {
 }
 /// The exact model as customised recursive code: the fastest exact evaluation.
 pub mod exact {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// The exact inertia matrix `M(q)`, customised recursive form (composite rigid bodies).
     #[inline]
     pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let (s_7, c_7) = libm::sincos(q2);
-        let (s_11, c_11) = libm::sincos(q3);
-        let (s_16, c_16) = libm::sincos(q4);
-        let (s_19, c_19) = libm::sincos(q5);
-        let (s_23, c_23) = libm::sincos(q6);
+        let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t59 = s_23 * 3.0;
         let t60 = c_23 * 3.0;
         let t61 = s_23 * 40.5;
@@ -7686,11 +7864,13 @@ pub mod exact {
     pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_7, c_7) = libm::sincos(q2);
-        let (s_11, c_11) = libm::sincos(q3);
-        let (s_16, c_16) = libm::sincos(q4);
-        let (s_19, c_19) = libm::sincos(q5);
-        let (s_23, c_23) = libm::sincos(q6);
+        let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t35 = qd1 * qd1;
         let t37 = 0.5 * t35;
         let t38 = c_7 * t37;
@@ -8156,11 +8336,13 @@ pub mod exact {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s_7, c_7) = libm::sincos(q2);
-        let (s_11, c_11) = libm::sincos(q3);
-        let (s_16, c_16) = libm::sincos(q4);
-        let (s_19, c_19) = libm::sincos(q5);
-        let (s_23, c_23) = libm::sincos(q6);
+        let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t41 = qd1 * qd1;
         let t42 = qdd1 * 2244.40025;
         let t44 = 0.5 * t41;
@@ -8665,11 +8847,13 @@ pub mod exact {
     ) -> ([[f64; 6]; 6], [f64; 6]) {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_7, c_7) = libm::sincos(q2);
-        let (s_11, c_11) = libm::sincos(q3);
-        let (s_16, c_16) = libm::sincos(q4);
-        let (s_19, c_19) = libm::sincos(q5);
-        let (s_23, c_23) = libm::sincos(q6);
+        let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t59 = s_23 * 3.0;
         let t60 = c_23 * 3.0;
         let t61 = s_23 * 40.5;
@@ -9402,14 +9586,21 @@ pub mod exact {
 /// The exact model in base parameters: the reference for validation and
 /// firmware tests.
 pub mod full {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// The full, exact inertia matrix `M(q)` (no term dropped).
     #[inline]
     pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let (s6, c6) = libm::sincos(q6);
+        let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q6 = c6 * c6 - s6 * s6;
         let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
         let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
         let c_q5_m_q6 = c6 * c5 + s6 * s5;
@@ -9428,7 +9619,6 @@ pub mod full {
         let s_2q5_p_q6 = s_q5_p_q6 * c5 + c_q5_p_q6 * s5;
         let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
         let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
         let c_q4_m_2q5_m_q6 = c_2q5_p_q6 * c4 + s_2q5_p_q6 * s4;
@@ -9511,7 +9701,6 @@ pub mod full {
         let c_2q4_p_2q5_p_q6 = c_q4_p_2q5_p_q6 * c4 - s_q4_p_2q5_p_q6 * s4;
         let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
         let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
         let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
@@ -9560,7 +9749,6 @@ pub mod full {
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
         let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let s_q2_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
         let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
         let s_q2_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c2 + c_q4_p_q5_m_q6 * s2;
@@ -11188,10 +11376,15 @@ pub mod full {
     pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s6, c6) = libm::sincos(q6);
+        let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q6 = c6 * c6 - s6 * s6;
         let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
         let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
         let c_q5_m_q6 = c6 * c5 + s6 * s5;
@@ -11210,7 +11403,6 @@ pub mod full {
         let s_2q5_p_q6 = s_q5_p_q6 * c5 + c_q5_p_q6 * s5;
         let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
         let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
         let c_q4_m_2q5_m_q6 = c_2q5_p_q6 * c4 + s_2q5_p_q6 * s4;
@@ -11293,7 +11485,6 @@ pub mod full {
         let s_2q4_p_2q5_p_q6 = s_q4_p_2q5_p_q6 * c4 + c_q4_p_2q5_p_q6 * s4;
         let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
         let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
         let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
@@ -11342,7 +11533,6 @@ pub mod full {
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
         let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c2 + s_q4_p_q5_p_q6 * s2;
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
         let c_q2_m_q4_m_q5_p_q6 = c_q4_p_q5_m_q6 * c2 + s_q4_p_q5_m_q6 * s2;
@@ -18445,10 +18635,15 @@ pub mod full {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s6, c6) = libm::sincos(q6);
+        let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q6 = c6 * c6 - s6 * s6;
         let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
         let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
         let c_q5_m_q6 = c6 * c5 + s6 * s5;
@@ -18467,7 +18662,6 @@ pub mod full {
         let s_2q5_p_q6 = s_q5_p_q6 * c5 + c_q5_p_q6 * s5;
         let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
         let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
         let c_q4_m_2q5_m_q6 = c_2q5_p_q6 * c4 + s_2q5_p_q6 * s4;
@@ -18558,7 +18752,6 @@ pub mod full {
         let s_2q4_p_2q5_p_q6 = s_q4_p_2q5_p_q6 * c4 + c_q4_p_2q5_p_q6 * s4;
         let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
         let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
         let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
@@ -18607,7 +18800,6 @@ pub mod full {
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
         let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c2 + s_q4_p_q5_p_q6 * s2;
         let s_q2_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
@@ -26554,6 +26746,8 @@ pub mod full {
 /// control and identification. The terms kept are those selected for the file's
 /// values; the error bounds hold for those values only.
 pub mod with_params {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct Params {
@@ -26745,10 +26939,15 @@ pub mod with_params {
             mx6: p_mx6,
             ..
         } = *p;
-        let (s6, c6) = libm::sincos(q6);
+        let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q6 = c6 * c6 - s6 * s6;
         let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
         let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
         let c_q5_m_q6 = c6 * c5 + s6 * s5;
@@ -26763,7 +26962,6 @@ pub mod with_params {
         let s_2q5 = s5 * c5 + c5 * s5;
         let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
         let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
@@ -26821,7 +27019,6 @@ pub mod with_params {
         let s_2q4_p_q5_p_2q6 = s_q4_p_q5_p_2q6 * c4 + c_q4_p_q5_p_2q6 * s4;
         let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
         let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
@@ -26867,7 +27064,6 @@ pub mod with_params {
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
         let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let s_q2_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
         let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
         let s_q2_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c2 + c_q4_p_q5_m_q6 * s2;
@@ -27658,10 +27854,15 @@ pub mod with_params {
             mx6: p_mx6,
             ..
         } = *p;
-        let (s6, c6) = libm::sincos(q6);
+        let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q6 = c6 * c6 - s6 * s6;
         let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
         let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
         let s_q5_m_q6 = -s6 * c5 + c6 * s5;
@@ -27674,7 +27875,6 @@ pub mod with_params {
         let s_2q5 = s5 * c5 + c5 * s5;
         let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
         let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
@@ -27728,7 +27928,6 @@ pub mod with_params {
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
         let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
         let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
         let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -27741,7 +27940,6 @@ pub mod with_params {
         let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
         let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
         let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
         let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
@@ -30452,10 +30650,15 @@ pub mod with_params {
             mx6: p_mx6,
             ..
         } = *p;
-        let (s6, c6) = libm::sincos(q6);
+        let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q6 = c6 * c6 - s6 * s6;
         let s_2q6 = s6 * c6 + c6 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
         let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
         let c_q5_m_q6 = c6 * c5 + s6 * s5;
@@ -30470,7 +30673,6 @@ pub mod with_params {
         let s_2q5 = s5 * c5 + c5 * s5;
         let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
         let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
@@ -30537,7 +30739,6 @@ pub mod with_params {
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
         let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
         let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
         let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
@@ -30586,7 +30787,6 @@ pub mod with_params {
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
         let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let s_q2_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c2 + c_q4_p_q5_p_q6 * s2;
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
         let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
@@ -33787,6 +33987,8 @@ pub mod with_params {
 /// The simplified model in single precision, for controllers with an `f32` FPU.
 /// Its bounds add the rounding of `f32` evaluation to the simplification's.
 pub mod f32 {
+    #[allow(unused_imports)]
+    use super::kernel;
     pub use super::DOF;
     /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
     pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
@@ -33861,11 +34063,13 @@ pub mod f32 {
     #[inline]
     pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let (s_7, c_7) = libm::sincosf(q2);
-        let (s_11, c_11) = libm::sincosf(q3);
-        let (s_16, c_16) = libm::sincosf(q4);
-        let (s_19, c_19) = libm::sincosf(q5);
-        let (s_23, c_23) = libm::sincosf(q6);
+        let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t54 = s_23 * 3.0;
         let t55 = c_23 * 3.0;
         let t56 = s_23 * 40.5;
@@ -34130,11 +34334,13 @@ pub mod f32 {
     pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_7, c_7) = libm::sincosf(q2);
-        let (s_11, c_11) = libm::sincosf(q3);
-        let (s_16, c_16) = libm::sincosf(q4);
-        let (s_19, c_19) = libm::sincosf(q5);
-        let (s_23, c_23) = libm::sincosf(q6);
+        let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t35 = qd1 * qd1;
         let t37 = 0.5 * t35;
         let t38 = c_7 * t37;
@@ -34514,11 +34720,13 @@ pub mod f32 {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s_7, c_7) = libm::sincosf(q2);
-        let (s_11, c_11) = libm::sincosf(q3);
-        let (s_16, c_16) = libm::sincosf(q4);
-        let (s_19, c_19) = libm::sincosf(q5);
-        let (s_23, c_23) = libm::sincosf(q6);
+        let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t41 = qd1 * qd1;
         let t42 = qdd1 * 2244.4001;
         let t44 = 0.5 * t41;
@@ -34981,11 +35189,13 @@ pub mod f32 {
     ) -> ([[f32; 6]; 6], [f32; 6]) {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_7, c_7) = libm::sincosf(q2);
-        let (s_11, c_11) = libm::sincosf(q3);
-        let (s_16, c_16) = libm::sincosf(q4);
-        let (s_19, c_19) = libm::sincosf(q5);
-        let (s_23, c_23) = libm::sincosf(q6);
+        let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t54 = s_23 * 3.0;
         let t55 = c_23 * 3.0;
         let t56 = s_23 * 40.5;

@@ -20,6 +20,164 @@
 //             mass_matrix_and_h_vector 390 mul, 282 add, 6 sincos
 // negligible parameters: M: MY2R, XY3, YZ3, MY3, XY4R, XY5, XZ6, YZ6, MX6, YZ7, MY7; H: MY2R, XY3, YZ3, MY3, XY4R, XZ4, YZ4, XY5, XZ5, YZ5, MX5, XZ6, YZ6, MX6, YZ7, MY7
 
+/// Branch-free `sin`/`cos` for the joint angles (falls back to `libm` far outside
+/// any joint range).
+#[allow(dead_code)]
+mod kernel {
+    /// `(sin x, cos x)` in double precision, without branches on the quadrant.
+    ///
+    /// For `|x| < 2^20`, computed inline to within about one ulp of the exact values (plus an
+    /// absolute term below `1e-26` from the reduction, which only shows next to the zeros of sin
+    /// and cos); for larger `|x|`, infinities and NaN, the result of `libm::sincos`.
+    /// 20 multiplications and 24 additions on the inline path.
+    #[inline]
+    pub(crate) fn sincos(x: f64) -> (f64, f64) {
+        if x.to_bits() & !(1 << 63) >= INLINE_LIMIT {
+            return libm::sincos(x);
+        }
+        sincos_inline(x)
+    }
+    /// `sincos` of every element: one range check for all of them, then the same branch-free
+    /// evaluation element by element, which the compiler can vectorise across elements.
+    #[inline]
+    pub(crate) fn sincos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        let largest = x.iter().fold(0, |m, v| m.max(v.to_bits() & !(1 << 63)));
+        let pairs = s.iter_mut().zip(c.iter_mut()).zip(x.iter());
+        if largest < INLINE_LIMIT {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincos_inline(xi);
+            }
+        } else {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincos(xi);
+            }
+        }
+        (s, c)
+    }
+    /// |x| < 2^20 (these bits) keeps |k| ≤ 667 544 < 2^20, what the exact products k·P1 and k·P2
+    /// of the reduction need. Comparing the bits of |x| also sends infinities and NaN to libm, in
+    /// one test.
+    const INLINE_LIMIT: u64 = 0x4130_0000_0000_0000;
+    /// `sincos` for `|x| < 2^20`.
+    #[inline(always)]
+    fn sincos_inline(x: f64) -> (f64, f64) {
+        const SIGN: u64 = 1 << 63;
+        const SHIFT: f64 = 6_755_399_441_055_744.0;
+        const P1: f64 = 1.570_796_326_734_125_6;
+        const P2: f64 = 6.077_094_383_272_197e-11;
+        const P3: f64 = 6.123_233_995_736_766e-17;
+        const S0: f64 = -0.166_666_666_666_666_3;
+        const S1: f64 = 0.008_333_333_333_321_84;
+        const S2: f64 = -0.000_198_412_698_293_585_28;
+        const S3: f64 = 2.755_731_353_851_444_6e-6;
+        const S4: f64 = -2.505_073_438_935_199_4e-8;
+        const S5: f64 = 1.589_543_329_972_092_4e-10;
+        const C1: f64 = 0.041_666_666_666_666_595;
+        const C2: f64 = -0.001_388_888_888_887_334_2;
+        const C3: f64 = 2.480_158_728_900_208e-5;
+        const C4: f64 = -2.755_731_421_703_885_5e-7;
+        const C5: f64 = 2.087_570_539_602_728e-9;
+        const C6: f64 = -1.135_874_923_975_874_2e-11;
+        let shifted = x * core::f64::consts::FRAC_2_PI + SHIFT;
+        let k = shifted - SHIFT;
+        let q = shifted.to_bits();
+        let t = (x - k * P1) - k * P2;
+        let p = k * P3;
+        let r = t - p;
+        let d = (t - r) - p;
+        let z = r * r;
+        let z2 = z * z;
+        let ps = (S0 + S1 * z) + z2 * ((S2 + S3 * z) + z2 * (S4 + S5 * z));
+        let pc = (C1 + C2 * z) + z2 * ((C3 + C4 * z) + z2 * (C5 + C6 * z));
+        let s = r + (d + (r * z) * ps);
+        let hz = 0.5 * z;
+        let w = 1.0 - hz;
+        let c = w + (((1.0 - w) - hz) + z2 * pc);
+        let sb = s.to_bits() | (r.to_bits() & SIGN);
+        let cb = c.to_bits();
+        let swap = 0u64.wrapping_sub(q & 1);
+        let exchange = (sb ^ cb) & swap;
+        let flip = q << 62;
+        let sin_x = (sb ^ exchange) ^ (flip & SIGN);
+        let cos_x = (cb ^ exchange) ^ (flip.wrapping_add(1 << 62) & SIGN);
+        (f64::from_bits(sin_x), f64::from_bits(cos_x))
+    }
+    /// `(sin x, cos x)` in single precision, computed in `f32` only (a Cortex-M4F has no
+    /// double-precision hardware), without branches on the quadrant.
+    ///
+    /// For `|x| < 2^14`, computed inline to within about one ulp of the exact values (plus an
+    /// absolute term below `4e-10` from the reduction, which only shows next to the zeros of sin
+    /// and cos); for larger `|x|`, infinities and NaN, the result of `libm::sincosf`.
+    /// 14 multiplications and 18 additions on the inline path.
+    #[inline]
+    pub(crate) fn sincosf(x: f32) -> (f32, f32) {
+        if x.to_bits() & !(1 << 31) >= INLINE_LIMIT_F32 {
+            return libm::sincosf(x);
+        }
+        sincosf_inline(x)
+    }
+    /// `sincosf` of every element, as `sincos_all`.
+    #[inline]
+    pub(crate) fn sincosf_all<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        let largest = x.iter().fold(0, |m, v| m.max(v.to_bits() & !(1 << 31)));
+        let pairs = s.iter_mut().zip(c.iter_mut()).zip(x.iter());
+        if largest < INLINE_LIMIT_F32 {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincosf_inline(xi);
+            }
+        } else {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincosf(xi);
+            }
+        }
+        (s, c)
+    }
+    /// |x| < 2^14 (these bits) keeps |k| ≤ 10 431 < 2^14, what the exact products k·P1 and k·P2
+    /// need.
+    const INLINE_LIMIT_F32: u32 = 0x4680_0000;
+    /// `sincosf` for `|x| < 2^14`.
+    #[inline(always)]
+    fn sincosf_inline(x: f32) -> (f32, f32) {
+        const SIGN: u32 = 1 << 31;
+        const SHIFT: f32 = 12_582_912.0;
+        const P1: f32 = 1.570_312_5;
+        const P2: f32 = 4.835_128_8e-4;
+        const P3: f32 = 3.139_164_7e-7;
+        const S0: f32 = -0.166_666_54;
+        const S1: f32 = 8.332_106e-3;
+        const S2: f32 = -1.950_778_7e-4;
+        const C1: f32 = 4.166_664_6e-2;
+        const C2: f32 = -1.388_730_7e-3;
+        const C3: f32 = 2.443_184_2e-5;
+        let shifted = x * core::f32::consts::FRAC_2_PI + SHIFT;
+        let k = shifted - SHIFT;
+        let q = shifted.to_bits();
+        let t = (x - k * P1) - k * P2;
+        let p = k * P3;
+        let r = t - p;
+        let d = (t - r) - p;
+        let z = r * r;
+        let z2 = z * z;
+        let ps = (S0 + S1 * z) + z2 * S2;
+        let pc = (C1 + C2 * z) + z2 * C3;
+        let s = r + (d + (r * z) * ps);
+        let hz = 0.5 * z;
+        let w = 1.0 - hz;
+        let c = w + (((1.0 - w) - hz) + z2 * pc);
+        let sb = s.to_bits() | (r.to_bits() & SIGN);
+        let cb = c.to_bits();
+        let swap = 0u32.wrapping_sub(q & 1);
+        let exchange = (sb ^ cb) & swap;
+        let flip = q << 30;
+        let sin_x = (sb ^ exchange) ^ (flip & SIGN);
+        let cos_x = (cb ^ exchange) ^ (flip.wrapping_add(1 << 30) & SIGN);
+        (f32::from_bits(sin_x), f32::from_bits(cos_x))
+    }
+}
 /// Robot name, as in its description file.
 pub const ROBOT: &str = "kuka_kr500_2mt_track";
 /// Number of joints.
@@ -228,12 +386,14 @@ pub const TORQUE_ERROR_BOUND: [f64; 7] = [
 #[inline]
 pub fn mass_matrix(q: &[f64; 7]) -> [[f64; 7]; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
-    let (s_4, c_4) = libm::sincos(q2);
-    let (s_8, c_8) = libm::sincos(q3);
-    let (s_12, c_12) = libm::sincos(q4);
-    let (s_17, c_17) = libm::sincos(q5);
-    let (s_20, c_20) = libm::sincos(q6);
-    let (s_24, c_24) = libm::sincos(q7);
+    let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
     let t57 = s_24 * 3.0;
     let t58 = c_24 * 3.0;
     let t59 = s_24 * 40.5;
@@ -535,12 +695,14 @@ pub fn mass_matrix(q: &[f64; 7]) -> [[f64; 7]; 7] {
 pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
     let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-    let (s_4, c_4) = libm::sincos(q2);
-    let (s_8, c_8) = libm::sincos(q3);
-    let (s_12, c_12) = libm::sincos(q4);
-    let (s_17, c_17) = libm::sincos(q5);
-    let (s_20, c_20) = libm::sincos(q6);
-    let (s_24, c_24) = libm::sincos(q7);
+    let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
     let t41 = qd2 * qd2;
     let t42 = 795.0 * t41;
     let t45 = 0.5 * t41;
@@ -935,12 +1097,14 @@ pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [f64; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
     let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
-    let (s_4, c_4) = libm::sincos(q2);
-    let (s_8, c_8) = libm::sincos(q3);
-    let (s_12, c_12) = libm::sincos(q4);
-    let (s_17, c_17) = libm::sincos(q5);
-    let (s_20, c_20) = libm::sincos(q6);
-    let (s_24, c_24) = libm::sincos(q7);
+    let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
     let t46 = qdd1 * 3210.0;
     let t47 = s_4 * qdd1;
     let t48 = c_4 * qdd1;
@@ -1428,12 +1592,14 @@ pub fn mass_matrix_and_h_vector(
 ) -> ([[f64; 7]; 7], [f64; 7]) {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
     let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-    let (s_4, c_4) = libm::sincos(q2);
-    let (s_8, c_8) = libm::sincos(q3);
-    let (s_12, c_12) = libm::sincos(q4);
-    let (s_17, c_17) = libm::sincos(q5);
-    let (s_20, c_20) = libm::sincos(q6);
-    let (s_24, c_24) = libm::sincos(q7);
+    let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
     let t57 = s_24 * 3.0;
     let t58 = c_24 * 3.0;
     let t59 = s_24 * 40.5;
@@ -2122,6 +2288,8 @@ pub fn mass_matrix_and_h_vector(
 /// The simplified model in the paper's harmonic form, with its own bounds (the
 /// top-level functions may take the recursive form instead: see the header).
 pub mod harmonic {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// Bound on `|M_ij − M_s,ij|` over the box for this form.
     pub const MASS_MATRIX_ERROR_BOUND: [[f64; 7]; 7] = [
         [
@@ -2204,10 +2372,16 @@ pub mod harmonic {
     #[inline]
     pub fn mass_matrix(q: &[f64; 7]) -> [[f64; 7]; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
-        let (s7, c7) = libm::sincos(q7);
+        let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q7,
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q7 = c7 * c7 - s7 * s7;
         let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincos(q6);
         let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
         let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
         let c_q6_m_q7 = c7 * c6 + s7 * s6;
@@ -2222,7 +2396,6 @@ pub mod harmonic {
         let s_2q6 = s6 * c6 + c6 * s6;
         let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
         let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
         let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
@@ -2280,7 +2453,6 @@ pub mod harmonic {
         let s_2q5_p_q6_p_2q7 = s_q5_p_q6_p_2q7 * c5 + c_q5_p_q6_p_2q7 * s5;
         let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_q5_m_q6_m_q7 = c_q5_p_q6_p_q7 * c4 + s_q5_p_q6_p_q7 * s4;
         let s_q4_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
         let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
@@ -2326,7 +2498,6 @@ pub mod harmonic {
         let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
         let c_q4_p_q5_p_q6_p_q7 = c_q5_p_q6_p_q7 * c4 - s_q5_p_q6_p_q7 * s4;
         let s_q4_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let s_q3_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c3 + c_q5_p_q6_p_q7 * s3;
         let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
         let s_q3_m_q5_m_q6_p_q7 = -s_q5_p_q6_m_q7 * c3 + c_q5_p_q6_m_q7 * s3;
@@ -2642,7 +2813,6 @@ pub mod harmonic {
         let s_2q3_p_q4 = s_q3_p_q4 * c3 + c_q3_p_q4 * s3;
         let c_2q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c3 - s_q3_p_q4_p_q6 * s3;
         let c_2q3_p_2q4 = c_2q3_p_q4 * c4 - s_2q3_p_q4 * s4;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = c_q3_p_q4_p_q5_p_q6_p_q7 * c2
             + s_q3_p_q4_p_q5_p_q6_p_q7 * s2;
         let c_q2_m_q3_m_q4_m_q5_m_q6 = c_q3_p_q4_p_q5_p_q6 * c2
@@ -3115,10 +3285,16 @@ pub mod harmonic {
     pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-        let (s7, c7) = libm::sincos(q7);
+        let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q7,
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q7 = c7 * c7 - s7 * s7;
         let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincos(q6);
         let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
         let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
         let s_q6_m_q7 = -s7 * c6 + c7 * s6;
@@ -3131,7 +3307,6 @@ pub mod harmonic {
         let s_2q6 = s6 * c6 + c6 * s6;
         let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
         let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
         let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
@@ -3185,7 +3360,6 @@ pub mod harmonic {
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
         let c_2q5_p_2q6_p_2q7 = c_q5_p_2q6_p_2q7 * c5 - s_q5_p_2q6_p_2q7 * s5;
         let s_2q5_p_2q6_p_2q7 = s_q5_p_2q6_p_2q7 * c5 + c_q5_p_2q6_p_2q7 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
         let s_q4_m_q5_m_q6 = -s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
         let c_q4_m_q5_p_q6 = c_q5_m_q6 * c4 + s_q5_m_q6 * s4;
@@ -3198,7 +3372,6 @@ pub mod harmonic {
         let s_q4_p_q5_m_q6 = s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
         let c_q4_p_q5_p_q6 = c_q5_p_q6 * c4 - s_q5_p_q6 * s4;
         let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
         let c_q3_m_q5_p_q6 = c_q5_m_q6 * c3 + s_q5_m_q6 * s3;
         let c_q3_p_q5_m_q6 = c_q5_m_q6 * c3 - s_q5_m_q6 * s3;
@@ -3547,7 +3720,6 @@ pub mod harmonic {
         let c_2q3_p_2q4_p_q5 = c_2q3_p_2q4 * c5 - s_2q3_p_2q4 * s5;
         let s_2q3_p_2q4_p_q5 = s_2q3_p_2q4 * c5 + c_2q3_p_2q4 * s5;
         let s_2q3_p_2q4_p_2q5 = s_2q3_p_2q4_p_q5 * c5 + c_2q3_p_2q4_p_q5 * s5;
-        let (s2, c2) = libm::sincos(q2);
         let s_q2_m_q3_m_q4_m_q5_m_q6 = -s_q3_p_q4_p_q5_p_q6 * c2
             + c_q3_p_q4_p_q5_p_q6 * s2;
         let s_q2_m_q3_m_q4_m_q5_p_q6 = -s_q3_p_q4_p_q5_m_q6 * c2
@@ -5427,10 +5599,16 @@ pub mod harmonic {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
-        let (s7, c7) = libm::sincos(q7);
+        let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q7,
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q7 = c7 * c7 - s7 * s7;
         let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincos(q6);
         let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
         let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
         let c_q6_m_q7 = c7 * c6 + s7 * s6;
@@ -5445,7 +5623,6 @@ pub mod harmonic {
         let s_2q6 = s6 * c6 + c6 * s6;
         let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
         let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
         let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
@@ -5512,7 +5689,6 @@ pub mod harmonic {
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
         let c_2q5_p_2q6_p_2q7 = c_q5_p_2q6_p_2q7 * c5 - s_q5_p_2q6_p_2q7 * s5;
         let s_2q5_p_2q6_p_2q7 = s_q5_p_2q6_p_2q7 * c5 + c_q5_p_2q6_p_2q7 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_q5_m_q6_m_q7 = c_q5_p_q6_p_q7 * c4 + s_q5_p_q6_p_q7 * s4;
         let s_q4_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
         let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
@@ -5561,7 +5737,6 @@ pub mod harmonic {
         let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
         let c_q4_p_q5_p_q6_p_q7 = c_q5_p_q6_p_q7 * c4 - s_q5_p_q6_p_q7 * s4;
         let s_q4_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let s_q3_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c3 + c_q5_p_q6_p_q7 * s3;
         let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
         let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
@@ -5968,7 +6143,6 @@ pub mod harmonic {
         let c_2q3_p_2q4_p_q5 = c_2q3_p_2q4 * c5 - s_2q3_p_2q4 * s5;
         let s_2q3_p_2q4_p_q5 = s_2q3_p_2q4 * c5 + c_2q3_p_2q4 * s5;
         let s_2q3_p_2q4_p_2q5 = s_2q3_p_2q4_p_q5 * c5 + c_2q3_p_2q4_p_q5 * s5;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = c_q3_p_q4_p_q5_p_q6_p_q7 * c2
             + s_q3_p_q4_p_q5_p_q6_p_q7 * s2;
         let c_q2_m_q3_m_q4_m_q5_m_q6 = c_q3_p_q4_p_q5_p_q6 * c2
@@ -8308,16 +8482,20 @@ pub mod harmonic {
 }
 /// The exact model as customised recursive code: the fastest exact evaluation.
 pub mod exact {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// The exact inertia matrix `M(q)`, customised recursive form (composite rigid bodies).
     #[inline]
     pub fn mass_matrix(q: &[f64; 7]) -> [[f64; 7]; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
-        let (s_4, c_4) = libm::sincos(q2);
-        let (s_8, c_8) = libm::sincos(q3);
-        let (s_12, c_12) = libm::sincos(q4);
-        let (s_17, c_17) = libm::sincos(q5);
-        let (s_20, c_20) = libm::sincos(q6);
-        let (s_24, c_24) = libm::sincos(q7);
+        let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+            q7,
+        ]);
         let t63 = s_24 * 3.0;
         let t64 = c_24 * 3.0;
         let t65 = s_24 * 40.5;
@@ -8630,12 +8808,14 @@ pub mod exact {
     pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-        let (s_4, c_4) = libm::sincos(q2);
-        let (s_8, c_8) = libm::sincos(q3);
-        let (s_12, c_12) = libm::sincos(q4);
-        let (s_17, c_17) = libm::sincos(q5);
-        let (s_20, c_20) = libm::sincos(q6);
-        let (s_24, c_24) = libm::sincos(q7);
+        let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+            q7,
+        ]);
         let t42 = qd2 * qd2;
         let t43 = 795.0 * t42;
         let t44 = 68.5 * t42;
@@ -9124,12 +9304,14 @@ pub mod exact {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
-        let (s_4, c_4) = libm::sincos(q2);
-        let (s_8, c_8) = libm::sincos(q3);
-        let (s_12, c_12) = libm::sincos(q4);
-        let (s_17, c_17) = libm::sincos(q5);
-        let (s_20, c_20) = libm::sincos(q6);
-        let (s_24, c_24) = libm::sincos(q7);
+        let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+            q7,
+        ]);
         let t46 = qdd1 * 3210.0;
         let t47 = s_4 * qdd1;
         let t48 = c_4 * qdd1;
@@ -9672,12 +9854,14 @@ pub mod exact {
     ) -> ([[f64; 7]; 7], [f64; 7]) {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-        let (s_4, c_4) = libm::sincos(q2);
-        let (s_8, c_8) = libm::sincos(q3);
-        let (s_12, c_12) = libm::sincos(q4);
-        let (s_17, c_17) = libm::sincos(q5);
-        let (s_20, c_20) = libm::sincos(q6);
-        let (s_24, c_24) = libm::sincos(q7);
+        let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+            q7,
+        ]);
         let t63 = s_24 * 3.0;
         let t64 = c_24 * 3.0;
         let t65 = s_24 * 40.5;
@@ -10472,14 +10656,22 @@ pub mod exact {
 /// The exact model in base parameters: the reference for validation and
 /// firmware tests.
 pub mod full {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// The full, exact inertia matrix `M(q)` (no term dropped).
     #[inline]
     pub fn mass_matrix(q: &[f64; 7]) -> [[f64; 7]; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
-        let (s7, c7) = libm::sincos(q7);
+        let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q7,
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q7 = c7 * c7 - s7 * s7;
         let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincos(q6);
         let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
         let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
         let c_q6_m_q7 = c7 * c6 + s7 * s6;
@@ -10498,7 +10690,6 @@ pub mod full {
         let s_2q6_p_q7 = s_q6_p_q7 * c6 + c_q6_p_q7 * s6;
         let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
         let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
         let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
         let c_q5_m_2q6_m_q7 = c_2q6_p_q7 * c5 + s_2q6_p_q7 * s5;
@@ -10581,7 +10772,6 @@ pub mod full {
         let c_2q5_p_2q6_p_q7 = c_q5_p_2q6_p_q7 * c5 - s_q5_p_2q6_p_q7 * s5;
         let c_2q5_p_2q6_p_2q7 = c_q5_p_2q6_p_2q7 * c5 - s_q5_p_2q6_p_2q7 * s5;
         let s_2q5_p_2q6_p_2q7 = s_q5_p_2q6_p_2q7 * c5 + c_q5_p_2q6_p_2q7 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_q5_m_q6_m_q7 = c_q5_p_q6_p_q7 * c4 + s_q5_p_q6_p_q7 * s4;
         let s_q4_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
         let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
@@ -10630,7 +10820,6 @@ pub mod full {
         let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
         let c_q4_p_q5_p_q6_p_q7 = c_q5_p_q6_p_q7 * c4 - s_q5_p_q6_p_q7 * s4;
         let s_q4_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let s_q3_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c3 + c_q5_p_q6_p_q7 * s3;
         let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
         let s_q3_m_q5_m_q6_p_q7 = -s_q5_p_q6_m_q7 * c3 + c_q5_p_q6_m_q7 * s3;
@@ -11483,7 +11672,6 @@ pub mod full {
             - s_2q3_p_2q4_p_q5_p_2q6_p_2q7 * s5;
         let s_2q3_p_2q4_p_2q5_p_2q6_p_2q7 = s_2q3_p_2q4_p_q5_p_2q6_p_2q7 * c5
             + c_2q3_p_2q4_p_q5_p_2q6_p_2q7 * s5;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = c_q3_p_q4_p_q5_p_q6_p_q7 * c2
             + s_q3_p_q4_p_q5_p_q6_p_q7 * s2;
         let c_q2_m_q3_m_q4_m_q5_m_q6 = c_q3_p_q4_p_q5_p_q6 * c2
@@ -12562,10 +12750,16 @@ pub mod full {
     pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-        let (s7, c7) = libm::sincos(q7);
+        let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q7,
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q7 = c7 * c7 - s7 * s7;
         let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincos(q6);
         let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
         let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
         let c_q6_m_q7 = c7 * c6 + s7 * s6;
@@ -12584,7 +12778,6 @@ pub mod full {
         let s_2q6_p_q7 = s_q6_p_q7 * c6 + c_q6_p_q7 * s6;
         let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
         let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
         let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
         let c_q5_m_2q6_m_q7 = c_2q6_p_q7 * c5 + s_2q6_p_q7 * s5;
@@ -12667,7 +12860,6 @@ pub mod full {
         let s_2q5_p_2q6_p_q7 = s_q5_p_2q6_p_q7 * c5 + c_q5_p_2q6_p_q7 * s5;
         let c_2q5_p_2q6_p_2q7 = c_q5_p_2q6_p_2q7 * c5 - s_q5_p_2q6_p_2q7 * s5;
         let s_2q5_p_2q6_p_2q7 = s_q5_p_2q6_p_2q7 * c5 + c_q5_p_2q6_p_2q7 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_q5_m_q6_m_q7 = c_q5_p_q6_p_q7 * c4 + s_q5_p_q6_p_q7 * s4;
         let s_q4_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
         let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
@@ -12716,7 +12908,6 @@ pub mod full {
         let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
         let c_q4_p_q5_p_q6_p_q7 = c_q5_p_q6_p_q7 * c4 - s_q5_p_q6_p_q7 * s4;
         let s_q4_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q5_m_q6_m_q7 = c_q5_p_q6_p_q7 * c3 + s_q5_p_q6_p_q7 * s3;
         let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
         let c_q3_m_q5_m_q6_p_q7 = c_q5_p_q6_m_q7 * c3 + s_q5_p_q6_m_q7 * s3;
@@ -13569,7 +13760,6 @@ pub mod full {
             - s_2q3_p_2q4_p_q5_p_2q6_p_2q7 * s5;
         let s_2q3_p_2q4_p_2q5_p_2q6_p_2q7 = s_2q3_p_2q4_p_q5_p_2q6_p_2q7 * c5
             + c_2q3_p_2q4_p_q5_p_2q6_p_2q7 * s5;
-        let (s2, c2) = libm::sincos(q2);
         let s_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = -s_q3_p_q4_p_q5_p_q6_p_q7 * c2
             + c_q3_p_q4_p_q5_p_q6_p_q7 * s2;
         let s_q2_m_q3_m_q4_m_q5_m_q6 = -s_q3_p_q4_p_q5_p_q6 * c2
@@ -20672,10 +20862,16 @@ pub mod full {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
-        let (s7, c7) = libm::sincos(q7);
+        let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q7,
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q7 = c7 * c7 - s7 * s7;
         let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincos(q6);
         let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
         let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
         let c_q6_m_q7 = c7 * c6 + s7 * s6;
@@ -20694,7 +20890,6 @@ pub mod full {
         let s_2q6_p_q7 = s_q6_p_q7 * c6 + c_q6_p_q7 * s6;
         let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
         let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
         let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
         let c_q5_m_2q6_m_q7 = c_2q6_p_q7 * c5 + s_2q6_p_q7 * s5;
@@ -20785,7 +20980,6 @@ pub mod full {
         let s_2q5_p_2q6_p_q7 = s_q5_p_2q6_p_q7 * c5 + c_q5_p_2q6_p_q7 * s5;
         let c_2q5_p_2q6_p_2q7 = c_q5_p_2q6_p_2q7 * c5 - s_q5_p_2q6_p_2q7 * s5;
         let s_2q5_p_2q6_p_2q7 = s_q5_p_2q6_p_2q7 * c5 + c_q5_p_2q6_p_2q7 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_q5_m_q6_m_q7 = c_q5_p_q6_p_q7 * c4 + s_q5_p_q6_p_q7 * s4;
         let s_q4_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
         let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
@@ -20834,7 +21028,6 @@ pub mod full {
         let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
         let c_q4_p_q5_p_q6_p_q7 = c_q5_p_q6_p_q7 * c4 - s_q5_p_q6_p_q7 * s4;
         let s_q4_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q5_m_q6_m_q7 = c_q5_p_q6_p_q7 * c3 + s_q5_p_q6_p_q7 * s3;
         let s_q3_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c3 + c_q5_p_q6_p_q7 * s3;
         let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
@@ -21751,7 +21944,6 @@ pub mod full {
             - s_2q3_p_2q4_p_q5_p_2q6_p_2q7 * s5;
         let s_2q3_p_2q4_p_2q5_p_2q6_p_2q7 = s_2q3_p_2q4_p_q5_p_2q6_p_2q7 * c5
             + c_2q3_p_2q4_p_q5_p_2q6_p_2q7 * s5;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = c_q3_p_q4_p_q5_p_q6_p_q7 * c2
             + s_q3_p_q4_p_q5_p_q6_p_q7 * s2;
         let s_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = -s_q3_p_q4_p_q5_p_q6_p_q7 * c2
@@ -29918,6 +30110,8 @@ pub mod full {
 /// control and identification. The terms kept are those selected for the file's
 /// values; the error bounds hold for those values only.
 pub mod with_params {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct Params {
@@ -30123,10 +30317,16 @@ pub mod with_params {
             mx7: p_mx7,
             ..
         } = *p;
-        let (s7, c7) = libm::sincos(q7);
+        let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q7,
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q7 = c7 * c7 - s7 * s7;
         let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincos(q6);
         let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
         let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
         let c_q6_m_q7 = c7 * c6 + s7 * s6;
@@ -30141,7 +30341,6 @@ pub mod with_params {
         let s_2q6 = s6 * c6 + c6 * s6;
         let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
         let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
         let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
@@ -30199,7 +30398,6 @@ pub mod with_params {
         let s_2q5_p_q6_p_2q7 = s_q5_p_q6_p_2q7 * c5 + c_q5_p_q6_p_2q7 * s5;
         let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_q5_m_q6_m_q7 = c_q5_p_q6_p_q7 * c4 + s_q5_p_q6_p_q7 * s4;
         let s_q4_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
         let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
@@ -30245,7 +30443,6 @@ pub mod with_params {
         let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
         let c_q4_p_q5_p_q6_p_q7 = c_q5_p_q6_p_q7 * c4 - s_q5_p_q6_p_q7 * s4;
         let s_q4_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let s_q3_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c3 + c_q5_p_q6_p_q7 * s3;
         let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
         let s_q3_m_q5_m_q6_p_q7 = -s_q5_p_q6_m_q7 * c3 + c_q5_p_q6_m_q7 * s3;
@@ -30561,7 +30758,6 @@ pub mod with_params {
         let s_2q3_p_q4 = s_q3_p_q4 * c3 + c_q3_p_q4 * s3;
         let c_2q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c3 - s_q3_p_q4_p_q6 * s3;
         let c_2q3_p_2q4 = c_2q3_p_q4 * c4 - s_2q3_p_q4 * s4;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = c_q3_p_q4_p_q5_p_q6_p_q7 * c2
             + s_q3_p_q4_p_q5_p_q6_p_q7 * s2;
         let c_q2_m_q3_m_q4_m_q5_m_q6 = c_q3_p_q4_p_q5_p_q6 * c2
@@ -31244,10 +31440,16 @@ pub mod with_params {
             mx7: p_mx7,
             ..
         } = *p;
-        let (s7, c7) = libm::sincos(q7);
+        let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q7,
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q7 = c7 * c7 - s7 * s7;
         let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincos(q6);
         let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
         let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
         let s_q6_m_q7 = -s7 * c6 + c7 * s6;
@@ -31260,7 +31462,6 @@ pub mod with_params {
         let s_2q6 = s6 * c6 + c6 * s6;
         let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
         let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
         let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
@@ -31314,7 +31515,6 @@ pub mod with_params {
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
         let c_2q5_p_2q6_p_2q7 = c_q5_p_2q6_p_2q7 * c5 - s_q5_p_2q6_p_2q7 * s5;
         let s_2q5_p_2q6_p_2q7 = s_q5_p_2q6_p_2q7 * c5 + c_q5_p_2q6_p_2q7 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
         let s_q4_m_q5_m_q6 = -s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
         let c_q4_m_q5_p_q6 = c_q5_m_q6 * c4 + s_q5_m_q6 * s4;
@@ -31327,7 +31527,6 @@ pub mod with_params {
         let s_q4_p_q5_m_q6 = s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
         let c_q4_p_q5_p_q6 = c_q5_p_q6 * c4 - s_q5_p_q6 * s4;
         let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
         let c_q3_m_q5_p_q6 = c_q5_m_q6 * c3 + s_q5_m_q6 * s3;
         let c_q3_p_q5_m_q6 = c_q5_m_q6 * c3 - s_q5_m_q6 * s3;
@@ -31676,7 +31875,6 @@ pub mod with_params {
         let c_2q3_p_2q4_p_q5 = c_2q3_p_2q4 * c5 - s_2q3_p_2q4 * s5;
         let s_2q3_p_2q4_p_q5 = s_2q3_p_2q4 * c5 + c_2q3_p_2q4 * s5;
         let s_2q3_p_2q4_p_2q5 = s_2q3_p_2q4_p_q5 * c5 + c_2q3_p_2q4_p_q5 * s5;
-        let (s2, c2) = libm::sincos(q2);
         let s_q2_m_q3_m_q4_m_q5_m_q6 = -s_q3_p_q4_p_q5_p_q6 * c2
             + c_q3_p_q4_p_q5_p_q6 * s2;
         let s_q2_m_q3_m_q4_m_q5_p_q6 = -s_q3_p_q4_p_q5_m_q6 * c2
@@ -34261,10 +34459,16 @@ pub mod with_params {
             mx7: p_mx7,
             ..
         } = *p;
-        let (s7, c7) = libm::sincos(q7);
+        let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
+            q7,
+            q6,
+            q5,
+            q4,
+            q3,
+            q2,
+        ]);
         let c_2q7 = c7 * c7 - s7 * s7;
         let s_2q7 = s7 * c7 + c7 * s7;
-        let (s6, c6) = libm::sincos(q6);
         let c_q6_m_2q7 = c_2q7 * c6 + s_2q7 * s6;
         let s_q6_m_2q7 = -s_2q7 * c6 + c_2q7 * s6;
         let c_q6_m_q7 = c7 * c6 + s7 * s6;
@@ -34279,7 +34483,6 @@ pub mod with_params {
         let s_2q6 = s6 * c6 + c6 * s6;
         let c_2q6_p_2q7 = c_q6_p_2q7 * c6 - s_q6_p_2q7 * s6;
         let s_2q6_p_2q7 = s_q6_p_2q7 * c6 + c_q6_p_2q7 * s6;
-        let (s5, c5) = libm::sincos(q5);
         let c_q5_m_2q6_m_2q7 = c_2q6_p_2q7 * c5 + s_2q6_p_2q7 * s5;
         let s_q5_m_2q6_m_2q7 = -s_2q6_p_2q7 * c5 + c_2q6_p_2q7 * s5;
         let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
@@ -34346,7 +34549,6 @@ pub mod with_params {
         let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
         let c_2q5_p_2q6_p_2q7 = c_q5_p_2q6_p_2q7 * c5 - s_q5_p_2q6_p_2q7 * s5;
         let s_2q5_p_2q6_p_2q7 = s_q5_p_2q6_p_2q7 * c5 + c_q5_p_2q6_p_2q7 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_q5_m_q6_m_q7 = c_q5_p_q6_p_q7 * c4 + s_q5_p_q6_p_q7 * s4;
         let s_q4_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
         let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
@@ -34395,7 +34597,6 @@ pub mod with_params {
         let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
         let c_q4_p_q5_p_q6_p_q7 = c_q5_p_q6_p_q7 * c4 - s_q5_p_q6_p_q7 * s4;
         let s_q4_p_q5_p_q6_p_q7 = s_q5_p_q6_p_q7 * c4 + c_q5_p_q6_p_q7 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let s_q3_m_q5_m_q6_m_q7 = -s_q5_p_q6_p_q7 * c3 + c_q5_p_q6_p_q7 * s3;
         let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
         let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
@@ -34802,7 +35003,6 @@ pub mod with_params {
         let c_2q3_p_2q4_p_q5 = c_2q3_p_2q4 * c5 - s_2q3_p_2q4 * s5;
         let s_2q3_p_2q4_p_q5 = s_2q3_p_2q4 * c5 + c_2q3_p_2q4 * s5;
         let s_2q3_p_2q4_p_2q5 = s_2q3_p_2q4_p_q5 * c5 + c_2q3_p_2q4_p_q5 * s5;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = c_q3_p_q4_p_q5_p_q6_p_q7 * c2
             + s_q3_p_q4_p_q5_p_q6_p_q7 * s2;
         let c_q2_m_q3_m_q4_m_q5_m_q6 = c_q3_p_q4_p_q5_p_q6 * c2
@@ -38006,6 +38206,8 @@ pub mod with_params {
 /// The simplified model in single precision, for controllers with an `f32` FPU.
 /// Its bounds add the rounding of `f32` evaluation to the simplification's.
 pub mod f32 {
+    #[allow(unused_imports)]
+    use super::kernel;
     pub use super::DOF;
     /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
     pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
@@ -38097,12 +38299,14 @@ pub mod f32 {
     #[inline]
     pub fn mass_matrix(q: &[f32; 7]) -> [[f32; 7]; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
-        let (s_4, c_4) = libm::sincosf(q2);
-        let (s_8, c_8) = libm::sincosf(q3);
-        let (s_12, c_12) = libm::sincosf(q4);
-        let (s_17, c_17) = libm::sincosf(q5);
-        let (s_20, c_20) = libm::sincosf(q6);
-        let (s_24, c_24) = libm::sincosf(q7);
+        let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+            q7,
+        ]);
         let t57 = s_24 * 3.0;
         let t58 = c_24 * 3.0;
         let t59 = s_24 * 40.5;
@@ -38404,12 +38608,14 @@ pub mod f32 {
     pub fn h_vector(q: &[f32; 7], qd: &[f32; 7]) -> [f32; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-        let (s_4, c_4) = libm::sincosf(q2);
-        let (s_8, c_8) = libm::sincosf(q3);
-        let (s_12, c_12) = libm::sincosf(q4);
-        let (s_17, c_17) = libm::sincosf(q5);
-        let (s_20, c_20) = libm::sincosf(q6);
-        let (s_24, c_24) = libm::sincosf(q7);
+        let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+            q7,
+        ]);
         let t41 = qd2 * qd2;
         let t42 = 795.0 * t41;
         let t45 = 0.5 * t41;
@@ -38804,12 +39010,14 @@ pub mod f32 {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
-        let (s_4, c_4) = libm::sincosf(q2);
-        let (s_8, c_8) = libm::sincosf(q3);
-        let (s_12, c_12) = libm::sincosf(q4);
-        let (s_17, c_17) = libm::sincosf(q5);
-        let (s_20, c_20) = libm::sincosf(q6);
-        let (s_24, c_24) = libm::sincosf(q7);
+        let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+            q7,
+        ]);
         let t46 = qdd1 * 3210.0;
         let t47 = s_4 * qdd1;
         let t48 = c_4 * qdd1;
@@ -39297,12 +39505,14 @@ pub mod f32 {
     ) -> ([[f32; 7]; 7], [f32; 7]) {
         let [_, q2, q3, q4, q5, q6, q7] = *q;
         let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-        let (s_4, c_4) = libm::sincosf(q2);
-        let (s_8, c_8) = libm::sincosf(q3);
-        let (s_12, c_12) = libm::sincosf(q4);
-        let (s_17, c_17) = libm::sincosf(q5);
-        let (s_20, c_20) = libm::sincosf(q6);
-        let (s_24, c_24) = libm::sincosf(q7);
+        let ([s_4, s_8, s_12, s_17, s_20, s_24], [c_4, c_8, c_12, c_17, c_20, c_24]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+            q7,
+        ]);
         let t57 = s_24 * 3.0;
         let t58 = c_24 * 3.0;
         let t59 = s_24 * 40.5;

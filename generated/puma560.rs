@@ -20,6 +20,164 @@
 //             mass_matrix_and_h_vector 283 mul, 198 add, 5 sincos
 // negligible parameters: M: XY2, YZ2, MY2, XY3R, XZ3, MX3R, XY4, XZ4, YZ4, MX4, MY4R, XY5, XZ5, YZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6; H: XY2, YZ2, MY2, XY3R, XZ3, MX3R, XY4, XZ4, YZ4, MX4, MY4R, XY5, XZ5, YZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6
 
+/// Branch-free `sin`/`cos` for the joint angles (falls back to `libm` far outside
+/// any joint range).
+#[allow(dead_code)]
+mod kernel {
+    /// `(sin x, cos x)` in double precision, without branches on the quadrant.
+    ///
+    /// For `|x| < 2^20`, computed inline to within about one ulp of the exact values (plus an
+    /// absolute term below `1e-26` from the reduction, which only shows next to the zeros of sin
+    /// and cos); for larger `|x|`, infinities and NaN, the result of `libm::sincos`.
+    /// 20 multiplications and 24 additions on the inline path.
+    #[inline]
+    pub(crate) fn sincos(x: f64) -> (f64, f64) {
+        if x.to_bits() & !(1 << 63) >= INLINE_LIMIT {
+            return libm::sincos(x);
+        }
+        sincos_inline(x)
+    }
+    /// `sincos` of every element: one range check for all of them, then the same branch-free
+    /// evaluation element by element, which the compiler can vectorise across elements.
+    #[inline]
+    pub(crate) fn sincos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        let largest = x.iter().fold(0, |m, v| m.max(v.to_bits() & !(1 << 63)));
+        let pairs = s.iter_mut().zip(c.iter_mut()).zip(x.iter());
+        if largest < INLINE_LIMIT {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincos_inline(xi);
+            }
+        } else {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincos(xi);
+            }
+        }
+        (s, c)
+    }
+    /// |x| < 2^20 (these bits) keeps |k| ≤ 667 544 < 2^20, what the exact products k·P1 and k·P2
+    /// of the reduction need. Comparing the bits of |x| also sends infinities and NaN to libm, in
+    /// one test.
+    const INLINE_LIMIT: u64 = 0x4130_0000_0000_0000;
+    /// `sincos` for `|x| < 2^20`.
+    #[inline(always)]
+    fn sincos_inline(x: f64) -> (f64, f64) {
+        const SIGN: u64 = 1 << 63;
+        const SHIFT: f64 = 6_755_399_441_055_744.0;
+        const P1: f64 = 1.570_796_326_734_125_6;
+        const P2: f64 = 6.077_094_383_272_197e-11;
+        const P3: f64 = 6.123_233_995_736_766e-17;
+        const S0: f64 = -0.166_666_666_666_666_3;
+        const S1: f64 = 0.008_333_333_333_321_84;
+        const S2: f64 = -0.000_198_412_698_293_585_28;
+        const S3: f64 = 2.755_731_353_851_444_6e-6;
+        const S4: f64 = -2.505_073_438_935_199_4e-8;
+        const S5: f64 = 1.589_543_329_972_092_4e-10;
+        const C1: f64 = 0.041_666_666_666_666_595;
+        const C2: f64 = -0.001_388_888_888_887_334_2;
+        const C3: f64 = 2.480_158_728_900_208e-5;
+        const C4: f64 = -2.755_731_421_703_885_5e-7;
+        const C5: f64 = 2.087_570_539_602_728e-9;
+        const C6: f64 = -1.135_874_923_975_874_2e-11;
+        let shifted = x * core::f64::consts::FRAC_2_PI + SHIFT;
+        let k = shifted - SHIFT;
+        let q = shifted.to_bits();
+        let t = (x - k * P1) - k * P2;
+        let p = k * P3;
+        let r = t - p;
+        let d = (t - r) - p;
+        let z = r * r;
+        let z2 = z * z;
+        let ps = (S0 + S1 * z) + z2 * ((S2 + S3 * z) + z2 * (S4 + S5 * z));
+        let pc = (C1 + C2 * z) + z2 * ((C3 + C4 * z) + z2 * (C5 + C6 * z));
+        let s = r + (d + (r * z) * ps);
+        let hz = 0.5 * z;
+        let w = 1.0 - hz;
+        let c = w + (((1.0 - w) - hz) + z2 * pc);
+        let sb = s.to_bits() | (r.to_bits() & SIGN);
+        let cb = c.to_bits();
+        let swap = 0u64.wrapping_sub(q & 1);
+        let exchange = (sb ^ cb) & swap;
+        let flip = q << 62;
+        let sin_x = (sb ^ exchange) ^ (flip & SIGN);
+        let cos_x = (cb ^ exchange) ^ (flip.wrapping_add(1 << 62) & SIGN);
+        (f64::from_bits(sin_x), f64::from_bits(cos_x))
+    }
+    /// `(sin x, cos x)` in single precision, computed in `f32` only (a Cortex-M4F has no
+    /// double-precision hardware), without branches on the quadrant.
+    ///
+    /// For `|x| < 2^14`, computed inline to within about one ulp of the exact values (plus an
+    /// absolute term below `4e-10` from the reduction, which only shows next to the zeros of sin
+    /// and cos); for larger `|x|`, infinities and NaN, the result of `libm::sincosf`.
+    /// 14 multiplications and 18 additions on the inline path.
+    #[inline]
+    pub(crate) fn sincosf(x: f32) -> (f32, f32) {
+        if x.to_bits() & !(1 << 31) >= INLINE_LIMIT_F32 {
+            return libm::sincosf(x);
+        }
+        sincosf_inline(x)
+    }
+    /// `sincosf` of every element, as `sincos_all`.
+    #[inline]
+    pub(crate) fn sincosf_all<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        let largest = x.iter().fold(0, |m, v| m.max(v.to_bits() & !(1 << 31)));
+        let pairs = s.iter_mut().zip(c.iter_mut()).zip(x.iter());
+        if largest < INLINE_LIMIT_F32 {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincosf_inline(xi);
+            }
+        } else {
+            for ((si, ci), &xi) in pairs {
+                (*si, *ci) = sincosf(xi);
+            }
+        }
+        (s, c)
+    }
+    /// |x| < 2^14 (these bits) keeps |k| ≤ 10 431 < 2^14, what the exact products k·P1 and k·P2
+    /// need.
+    const INLINE_LIMIT_F32: u32 = 0x4680_0000;
+    /// `sincosf` for `|x| < 2^14`.
+    #[inline(always)]
+    fn sincosf_inline(x: f32) -> (f32, f32) {
+        const SIGN: u32 = 1 << 31;
+        const SHIFT: f32 = 12_582_912.0;
+        const P1: f32 = 1.570_312_5;
+        const P2: f32 = 4.835_128_8e-4;
+        const P3: f32 = 3.139_164_7e-7;
+        const S0: f32 = -0.166_666_54;
+        const S1: f32 = 8.332_106e-3;
+        const S2: f32 = -1.950_778_7e-4;
+        const C1: f32 = 4.166_664_6e-2;
+        const C2: f32 = -1.388_730_7e-3;
+        const C3: f32 = 2.443_184_2e-5;
+        let shifted = x * core::f32::consts::FRAC_2_PI + SHIFT;
+        let k = shifted - SHIFT;
+        let q = shifted.to_bits();
+        let t = (x - k * P1) - k * P2;
+        let p = k * P3;
+        let r = t - p;
+        let d = (t - r) - p;
+        let z = r * r;
+        let z2 = z * z;
+        let ps = (S0 + S1 * z) + z2 * S2;
+        let pc = (C1 + C2 * z) + z2 * C3;
+        let s = r + (d + (r * z) * ps);
+        let hz = 0.5 * z;
+        let w = 1.0 - hz;
+        let c = w + (((1.0 - w) - hz) + z2 * pc);
+        let sb = s.to_bits() | (r.to_bits() & SIGN);
+        let cb = c.to_bits();
+        let swap = 0u32.wrapping_sub(q & 1);
+        let exchange = (sb ^ cb) & swap;
+        let flip = q << 30;
+        let sin_x = (sb ^ exchange) ^ (flip & SIGN);
+        let cos_x = (cb ^ exchange) ^ (flip.wrapping_add(1 << 30) & SIGN);
+        (f32::from_bits(sin_x), f32::from_bits(cos_x))
+    }
+}
 /// Robot name, as in its description file.
 pub const ROBOT: &str = "puma560";
 /// Number of joints.
@@ -215,10 +373,12 @@ pub const TORQUE_ERROR_BOUND: [f64; 6] = [
 #[inline]
 pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let [_, q2, q3, q4, q5, _] = *q;
-    let (s_6, c_6) = libm::sincos(q2);
-    let (s_11, c_11) = libm::sincos(q3);
-    let (s_16, c_16) = libm::sincos(q4);
-    let (s_19, c_19) = libm::sincos(q5);
+    let ([s_6, s_11, s_16, s_19], [c_6, c_11, c_16, c_19]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+    ]);
     let t40 = s_19 * 0.0028799999999999997;
     let t41 = c_19 * 0.0028799999999999997;
     let t42 = c_19 * 0.00024216;
@@ -432,11 +592,13 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
 pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let (s_6, c_6) = libm::sincos(q2);
-    let (s_11, c_11) = libm::sincos(q3);
-    let (s_16, c_16) = libm::sincos(q4);
-    let (s_19, c_19) = libm::sincos(q5);
-    let (s_22, c_22) = libm::sincos(q6);
+    let ([s_6, s_11, s_16, s_19, s_22], [c_6, c_11, c_16, c_19, c_22]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t33 = qd1 * qd1;
     let t35 = 0.2435 * t33;
     let t36 = s_6 * 9.81;
@@ -727,11 +889,13 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-    let (s_6, c_6) = libm::sincos(q2);
-    let (s_11, c_11) = libm::sincos(q3);
-    let (s_16, c_16) = libm::sincos(q4);
-    let (s_19, c_19) = libm::sincos(q5);
-    let (s_22, c_22) = libm::sincos(q6);
+    let ([s_6, s_11, s_16, s_19, s_22], [c_6, c_11, c_16, c_19, c_22]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t39 = qd1 * qd1;
     let t40 = qdd1 * 3.1534822649999996;
     let t42 = 0.2435 * qdd1;
@@ -1059,11 +1223,13 @@ pub fn mass_matrix_and_h_vector(
 ) -> ([[f64; 6]; 6], [f64; 6]) {
     let [_, q2, q3, q4, q5, q6] = *q;
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let (s_6, c_6) = libm::sincos(q2);
-    let (s_11, c_11) = libm::sincos(q3);
-    let (s_16, c_16) = libm::sincos(q4);
-    let (s_19, c_19) = libm::sincos(q5);
-    let (s_22, c_22) = libm::sincos(q6);
+    let ([s_6, s_11, s_16, s_19, s_22], [c_6, c_11, c_16, c_19, c_22]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
     let t40 = s_19 * 0.0028799999999999997;
     let t41 = c_19 * 0.0028799999999999997;
     let t42 = c_19 * 0.00024216;
@@ -1560,6 +1726,8 @@ pub fn mass_matrix_and_h_vector(
 /// The simplified model in the paper's harmonic form, with its own bounds (the
 /// top-level functions may take the recursive form instead: see the header).
 pub mod harmonic {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// Bound on `|M_ij − M_s,ij|` over the box for this form.
     pub const MASS_MATRIX_ERROR_BOUND: [[f64; 6]; 6] = [
         [
@@ -1605,10 +1773,9 @@ pub mod harmonic {
     #[inline]
     pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         let [_, q2, q3, q4, q5, _] = *q;
-        let (s5, c5) = libm::sincos(q5);
+        let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincos_all([q5, q4, q3, q2]);
         let c_2q5 = c5 * c5 - s5 * s5;
         let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
         let c_q4_m_q5 = c5 * c4 + s5 * s4;
         let s_q4_m_q5 = -s5 * c4 + c5 * s4;
@@ -1616,7 +1783,6 @@ pub mod harmonic {
         let s_q4_p_q5 = s5 * c4 + c5 * s4;
         let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
         let c_2q4 = c4 * c4 - s4 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
         let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -1629,7 +1795,6 @@ pub mod harmonic {
         let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
         let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
         let s_q2_m_q4_p_q5 = -s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
         let s_q2_p_q4_m_q5 = s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
@@ -1729,10 +1894,9 @@ pub mod harmonic {
     pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, _] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s5, c5) = libm::sincos(q5);
+        let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincos_all([q5, q4, q3, q2]);
         let c_2q5 = c5 * c5 - s5 * s5;
         let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
         let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
         let c_q4_m_q5 = c5 * c4 + s5 * s4;
@@ -1744,7 +1908,6 @@ pub mod harmonic {
         let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
         let s_2q4 = s4 * c4 + c4 * s4;
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
         let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -1757,7 +1920,6 @@ pub mod harmonic {
         let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
         let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
         let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
         let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
@@ -2059,10 +2221,9 @@ pub mod harmonic {
         let [_, q2, q3, q4, q5, _] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s5, c5) = libm::sincos(q5);
+        let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincos_all([q5, q4, q3, q2]);
         let c_2q5 = c5 * c5 - s5 * s5;
         let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
         let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
         let c_q4_m_q5 = c5 * c4 + s5 * s4;
@@ -2075,7 +2236,6 @@ pub mod harmonic {
         let c_2q4 = c4 * c4 - s4 * s4;
         let s_2q4 = s4 * c4 + c4 * s4;
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
         let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -2088,7 +2248,6 @@ pub mod harmonic {
         let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
         let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
         let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
         let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
@@ -2471,14 +2630,18 @@ pub mod harmonic {
 }
 /// The exact model as customised recursive code: the fastest exact evaluation.
 pub mod exact {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// The exact inertia matrix `M(q)`, customised recursive form (composite rigid bodies).
     #[inline]
     pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         let [_, q2, q3, q4, q5, _] = *q;
-        let (s_6, c_6) = libm::sincos(q2);
-        let (s_11, c_11) = libm::sincos(q3);
-        let (s_16, c_16) = libm::sincos(q4);
-        let (s_19, c_19) = libm::sincos(q5);
+        let ([s_6, s_11, s_16, s_19], [c_6, c_11, c_16, c_19]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+        ]);
         let t45 = s_19 * 0.0028799999999999997;
         let t46 = c_19 * 0.0028799999999999997;
         let t47 = c_19 * 0.00024216;
@@ -2699,11 +2862,13 @@ pub mod exact {
     pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_6, c_6) = libm::sincos(q2);
-        let (s_11, c_11) = libm::sincos(q3);
-        let (s_16, c_16) = libm::sincos(q4);
-        let (s_19, c_19) = libm::sincos(q5);
-        let (s_22, c_22) = libm::sincos(q6);
+        let ([s_6, s_11, s_16, s_19, s_22], [c_6, c_11, c_16, c_19, c_22]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t33 = qd1 * qd1;
         let t35 = 0.2435 * t33;
         let t36 = s_6 * 9.81;
@@ -3038,11 +3203,13 @@ pub mod exact {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s_6, c_6) = libm::sincos(q2);
-        let (s_11, c_11) = libm::sincos(q3);
-        let (s_16, c_16) = libm::sincos(q4);
-        let (s_19, c_19) = libm::sincos(q5);
-        let (s_22, c_22) = libm::sincos(q6);
+        let ([s_6, s_11, s_16, s_19, s_22], [c_6, c_11, c_16, c_19, c_22]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t39 = qd1 * qd1;
         let t40 = qdd1 * 3.1534822649999996;
         let t42 = 0.2435 * qdd1;
@@ -3417,11 +3584,13 @@ pub mod exact {
     ) -> ([[f64; 6]; 6], [f64; 6]) {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_6, c_6) = libm::sincos(q2);
-        let (s_11, c_11) = libm::sincos(q3);
-        let (s_16, c_16) = libm::sincos(q4);
-        let (s_19, c_19) = libm::sincos(q5);
-        let (s_22, c_22) = libm::sincos(q6);
+        let ([s_6, s_11, s_16, s_19, s_22], [c_6, c_11, c_16, c_19, c_22]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t45 = s_19 * 0.0028799999999999997;
         let t46 = c_19 * 0.0028799999999999997;
         let t47 = c_19 * 0.00024216;
@@ -3970,14 +4139,15 @@ pub mod exact {
 /// The exact model in base parameters: the reference for validation and
 /// firmware tests.
 pub mod full {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// The full, exact inertia matrix `M(q)` (no term dropped).
     #[inline]
     pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         let [_, q2, q3, q4, q5, _] = *q;
-        let (s5, c5) = libm::sincos(q5);
+        let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincos_all([q5, q4, q3, q2]);
         let c_2q5 = c5 * c5 - s5 * s5;
         let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
         let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
         let c_q4_m_q5 = c5 * c4 + s5 * s4;
@@ -3989,7 +4159,6 @@ pub mod full {
         let c_2q4_m_2q5 = c_q4_m_2q5 * c4 - s_q4_m_2q5 * s4;
         let c_2q4 = c4 * c4 - s4 * s4;
         let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
         let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -4002,7 +4171,6 @@ pub mod full {
         let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
         let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
         let s_q2_m_q4_p_q5 = -s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
         let s_q2_p_q4_m_q5 = s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
@@ -4285,10 +4453,9 @@ pub mod full {
     pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, _] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s5, c5) = libm::sincos(q5);
+        let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincos_all([q5, q4, q3, q2]);
         let c_2q5 = c5 * c5 - s5 * s5;
         let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
         let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
         let c_q4_m_q5 = c5 * c4 + s5 * s4;
@@ -4300,7 +4467,6 @@ pub mod full {
         let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
         let s_2q4 = s4 * c4 + c4 * s4;
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
         let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -4313,7 +4479,6 @@ pub mod full {
         let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
         let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
         let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
         let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
@@ -5311,10 +5476,9 @@ pub mod full {
         let [_, q2, q3, q4, q5, _] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s5, c5) = libm::sincos(q5);
+        let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincos_all([q5, q4, q3, q2]);
         let c_2q5 = c5 * c5 - s5 * s5;
         let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
         let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
         let c_q4_m_q5 = c5 * c4 + s5 * s4;
@@ -5329,7 +5493,6 @@ pub mod full {
         let s_2q4 = s4 * c4 + c4 * s4;
         let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
         let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -5342,7 +5505,6 @@ pub mod full {
         let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
         let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
         let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
         let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
@@ -6538,6 +6700,8 @@ pub mod full {
 /// control and identification. The terms kept are those selected for the file's
 /// values; the error bounds hold for those values only.
 pub mod with_params {
+    #[allow(unused_imports)]
+    use super::kernel;
     /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
     #[derive(Debug, Clone, Copy, PartialEq)]
     pub struct Params {
@@ -6718,10 +6882,9 @@ pub mod with_params {
             zz6: p_zz6,
             ..
         } = *p;
-        let (s5, c5) = libm::sincos(q5);
+        let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincos_all([q5, q4, q3, q2]);
         let c_2q5 = c5 * c5 - s5 * s5;
         let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
         let c_q4_m_q5 = c5 * c4 + s5 * s4;
         let s_q4_m_q5 = -s5 * c4 + c5 * s4;
@@ -6729,7 +6892,6 @@ pub mod with_params {
         let s_q4_p_q5 = s5 * c4 + c5 * s4;
         let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
         let c_2q4 = c4 * c4 - s4 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
         let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -6742,7 +6904,6 @@ pub mod with_params {
         let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
         let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
         let s_q2_m_q4_p_q5 = -s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
         let s_q2_p_q4_m_q5 = s_q4_m_q5 * c2 + c_q4_m_q5 * s2;
@@ -6857,10 +7018,9 @@ pub mod with_params {
             zz6: p_zz6,
             ..
         } = *p;
-        let (s5, c5) = libm::sincos(q5);
+        let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincos_all([q5, q4, q3, q2]);
         let c_2q5 = c5 * c5 - s5 * s5;
         let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
         let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
         let c_q4_m_q5 = c5 * c4 + s5 * s4;
@@ -6872,7 +7032,6 @@ pub mod with_params {
         let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
         let s_2q4 = s4 * c4 + c4 * s4;
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
         let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -6885,7 +7044,6 @@ pub mod with_params {
         let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
         let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
         let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
         let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
@@ -7229,10 +7387,9 @@ pub mod with_params {
             zz6: p_zz6,
             ..
         } = *p;
-        let (s5, c5) = libm::sincos(q5);
+        let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincos_all([q5, q4, q3, q2]);
         let c_2q5 = c5 * c5 - s5 * s5;
         let s_2q5 = s5 * c5 + c5 * s5;
-        let (s4, c4) = libm::sincos(q4);
         let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
         let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
         let c_q4_m_q5 = c5 * c4 + s5 * s4;
@@ -7245,7 +7402,6 @@ pub mod with_params {
         let c_2q4 = c4 * c4 - s4 * s4;
         let s_2q4 = s4 * c4 + c4 * s4;
         let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-        let (s3, c3) = libm::sincos(q3);
         let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
         let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
         let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -7258,7 +7414,6 @@ pub mod with_params {
         let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
         let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
         let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-        let (s2, c2) = libm::sincos(q2);
         let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
         let s_q2_m_q4_m_q5 = -s_q4_p_q5 * c2 + c_q4_p_q5 * s2;
         let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
@@ -7667,6 +7822,8 @@ pub mod with_params {
 /// The simplified model in single precision, for controllers with an `f32` FPU.
 /// Its bounds add the rounding of `f32` evaluation to the simplification's.
 pub mod f32 {
+    #[allow(unused_imports)]
+    use super::kernel;
     pub use super::DOF;
     /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
     pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
@@ -7741,10 +7898,12 @@ pub mod f32 {
     #[inline]
     pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
         let [_, q2, q3, q4, q5, _] = *q;
-        let (s_6, c_6) = libm::sincosf(q2);
-        let (s_11, c_11) = libm::sincosf(q3);
-        let (s_16, c_16) = libm::sincosf(q4);
-        let (s_19, c_19) = libm::sincosf(q5);
+        let ([s_6, s_11, s_16, s_19], [c_6, c_11, c_16, c_19]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+        ]);
         let t40 = s_19 * 0.00288;
         let t41 = c_19 * 0.00288;
         let t42 = c_19 * 0.00024216;
@@ -7958,11 +8117,13 @@ pub mod f32 {
     pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_6, c_6) = libm::sincosf(q2);
-        let (s_11, c_11) = libm::sincosf(q3);
-        let (s_16, c_16) = libm::sincosf(q4);
-        let (s_19, c_19) = libm::sincosf(q5);
-        let (s_22, c_22) = libm::sincosf(q6);
+        let ([s_6, s_11, s_16, s_19, s_22], [c_6, c_11, c_16, c_19, c_22]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t33 = qd1 * qd1;
         let t35 = 0.2435 * t33;
         let t36 = s_6 * 9.81;
@@ -8253,11 +8414,13 @@ pub mod f32 {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
-        let (s_6, c_6) = libm::sincosf(q2);
-        let (s_11, c_11) = libm::sincosf(q3);
-        let (s_16, c_16) = libm::sincosf(q4);
-        let (s_19, c_19) = libm::sincosf(q5);
-        let (s_22, c_22) = libm::sincosf(q6);
+        let ([s_6, s_11, s_16, s_19, s_22], [c_6, c_11, c_16, c_19, c_22]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t39 = qd1 * qd1;
         let t40 = qdd1 * 3.1534822;
         let t42 = 0.2435 * qdd1;
@@ -8585,11 +8748,13 @@ pub mod f32 {
     ) -> ([[f32; 6]; 6], [f32; 6]) {
         let [_, q2, q3, q4, q5, q6] = *q;
         let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let (s_6, c_6) = libm::sincosf(q2);
-        let (s_11, c_11) = libm::sincosf(q3);
-        let (s_16, c_16) = libm::sincosf(q4);
-        let (s_19, c_19) = libm::sincosf(q5);
-        let (s_22, c_22) = libm::sincosf(q6);
+        let ([s_6, s_11, s_16, s_19, s_22], [c_6, c_11, c_16, c_19, c_22]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
         let t40 = s_19 * 0.00288;
         let t41 = c_19 * 0.00288;
         let t42 = c_19 * 0.00024216;

@@ -140,6 +140,8 @@ fn generated_code_is_self_describing() {
             "pub fn mass_matrix(",
             "pub fn h_vector(",
             "pub fn torque(",
+            "pub fn mass_matrix_and_h_vector(",
+            "mod kernel",
             "pub mod exact",
             "pub mod harmonic",
             "pub mod f32",
@@ -154,12 +156,20 @@ fn generated_code_is_self_describing() {
             .collect::<Vec<_>>()
             .join("\n");
         for forbidden in [
-            "std::", "alloc::", "Vec<", "Box<", "for ", "while ", "loop ", "panic!", ".unwrap(",
-            ".expect(", "unsafe",
+            "std::", "alloc::", "Vec<", "Box<", "panic!", ".unwrap(", ".expect(", "unsafe",
         ] {
             assert!(
                 !code.contains(forbidden),
-                "{name}: `{forbidden}` in straight-line no_std code"
+                "{name}: `{forbidden}` in no_std code"
+            );
+        }
+        // the model functions are straight-line; only the sine/cosine kernel loops, over the
+        // joints, with iterators
+        let kernel_end = code.find("pub const ROBOT").unwrap_or(0);
+        for forbidden in ["for ", "while ", "loop "] {
+            assert!(
+                !code[kernel_end..].contains(forbidden),
+                "{name}: `{forbidden}` in straight-line code"
             );
         }
     }

@@ -311,11 +311,11 @@ impl Graph {
         };
         let mut block = Block::default();
         let mut sincos_done = vec![false; self.nodes.len()];
-        for id in 0..self.nodes.len() {
+        for (id, &node) in self.nodes.iter().enumerate() {
             if !needed[id] {
                 continue;
             }
-            match self.nodes[id] {
+            match node {
                 Node::Const(_) | Node::Input(_) => {}
                 Node::Sin(x) | Node::Cos(x) => {
                     if !sincos_done[x] {

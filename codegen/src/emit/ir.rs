@@ -221,23 +221,93 @@ impl Block {
         o
     }
 
+    /// Where the joints' sines and cosines can be computed together: the index of the first
+    /// `SinCos` and the `Let`s its angles need, moved before it (an angle such as `q + offset`
+    /// defined later from inputs only). `None` when some angle depends on other statements.
+    fn sincos_group(&self) -> Option<(usize, Vec<usize>)> {
+        let at: Vec<usize> = (0..self.stmts.len())
+            .filter(|&i| matches!(self.stmts[i], Stmt::SinCos { .. }))
+            .collect();
+        let first = *at.first()?;
+        if at.len() < 2 {
+            return None;
+        }
+        let defined: std::collections::HashMap<&str, usize> = self
+            .stmts
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| match s {
+                Stmt::Let { name, .. } => Some((name.as_str(), i)),
+                Stmt::SinCos { .. } => None,
+            })
+            .collect();
+        let mut hoisted = Vec::new();
+        for &i in &at {
+            let Stmt::SinCos { angle, .. } = &self.stmts[i] else {
+                continue;
+            };
+            match defined.get(angle.as_str()) {
+                None => {}
+                Some(&d) if d < first => {}
+                Some(&d) => {
+                    let Stmt::Let { expr, .. } = &self.stmts[d] else {
+                        return None;
+                    };
+                    let mut vars = std::collections::BTreeSet::new();
+                    super::functions::collect_vars(expr, &mut vars);
+                    if vars.iter().any(|v| defined.contains_key(v.as_str())) {
+                        return None;
+                    }
+                    hoisted.push(d);
+                }
+            }
+        }
+        hoisted.sort_unstable();
+        Some((first, hoisted))
+    }
+
     pub fn tokens(&self, float: Float) -> TokenStream {
         let mut out = TokenStream::new();
-        let sincos = match float {
-            Float::F64 => quote!(libm::sincos),
-            Float::F32 => quote!(libm::sincosf),
+        let (single, all) = match float {
+            Float::F64 => (quote!(kernel::sincos), quote!(kernel::sincos_all)),
+            Float::F32 => (quote!(kernel::sincosf), quote!(kernel::sincosf_all)),
         };
-        for s in &self.stmts {
+        let let_tokens = |name: &str, expr: &Expr| {
+            let n = ident(name);
+            let e = expr.tokens(float);
+            quote!(let #n = #e;)
+        };
+        // all joints' sines and cosines in one call: one range check, and a loop the
+        // compiler can vectorise
+        let group = self.sincos_group();
+        for (i, s) in self.stmts.iter().enumerate() {
+            if let Some((first, hoisted)) = &group {
+                if i == *first {
+                    for &h in hoisted {
+                        if let Stmt::Let { name, expr } = &self.stmts[h] {
+                            out.extend(let_tokens(name, expr));
+                        }
+                    }
+                    let (mut sins, mut coss, mut angles) = (Vec::new(), Vec::new(), Vec::new());
+                    for s in &self.stmts {
+                        if let Stmt::SinCos { sin, cos, angle } = s {
+                            sins.push(ident(sin));
+                            coss.push(ident(cos));
+                            angles.push(ident(angle));
+                        }
+                    }
+                    out.extend(quote!(let ([#(#sins),*], [#(#coss),*]) = #all([#(#angles),*]);));
+                }
+                if matches!(s, Stmt::SinCos { .. }) || hoisted.contains(&i) {
+                    continue;
+                }
+            }
             out.extend(match s {
                 Stmt::SinCos { sin, cos, angle } => {
                     let (s, c, a) = (ident(sin), ident(cos), ident(angle));
-                    quote!(let (#s, #c) = #sincos(#a);)
+                    quote!(let (#s, #c) = #single(#a);)
                 }
-                Stmt::Let { name, expr } => {
-                    let n = ident(name);
-                    let e = expr.tokens(float);
-                    quote!(let #n = #e;)
-                }
+                Stmt::Let { name, expr } => let_tokens(name, expr),
             });
         }
         out

@@ -411,6 +411,26 @@ fn f32_allowance(base: &BaseModel, bx: &StateBox, forms: &[HarmonicForm]) -> Vec
         .collect()
 }
 
+/// The sine/cosine kernel every function calls (`sincos_kernel.rs`, tested on its own by
+/// `tests/sincos_kernel.rs`), as a private module of the generated file.
+fn kernel_module() -> TokenStream {
+    const KERNEL: &str = include_str!("sincos_kernel.rs");
+    let file: syn::File = match syn::parse_file(KERNEL) {
+        Ok(f) => f,
+        // a source file of this crate, compiled and tested as Rust
+        Err(e) => unreachable!("sincos_kernel.rs does not parse: {e}"),
+    };
+    let items = file.items;
+    quote! {
+        /// Branch-free `sin`/`cos` for the joint angles (falls back to `libm` far outside
+        /// any joint range).
+        #[allow(dead_code)]
+        mod kernel {
+            #(#items)*
+        }
+    }
+}
+
 /// The top-level candidates by `form`: harmonic, recursive, or per function the cheaper one
 /// within the harmonic form's bounds.
 fn pick_forms(
@@ -496,7 +516,7 @@ pub fn emit(
         [flat_m, h_bound.clone(), s.tau_bounds.clone()],
         [zeros(dof * dof), zeros(dof), zeros(dof)],
     );
-    let fused_doc = format!("`(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.");
+    let fused_doc = "`(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.";
     let reduced = forms::recursive_set(
         robot,
         base,
@@ -504,7 +524,7 @@ pub fn emit(
         state_box,
         true,
         Float::F64,
-        [&docs[0], &docs[1], &docs[2], &fused_doc],
+        [&docs[0], &docs[1], &docs[2], fused_doc],
     );
     let exact_docs = [
         "The exact inertia matrix `M(q)`, customised recursive form (composite rigid bodies).",
@@ -557,6 +577,8 @@ pub fn emit(
             /// The simplified model in the paper's harmonic form, with its own bounds (the
             /// top-level functions may take the recursive form instead: see the header).
             pub mod harmonic {
+                #[allow(unused_imports)]
+                use super::kernel;
                 /// Bound on `|M_ij − M_s,ij|` over the box for this form.
                 pub const MASS_MATRIX_ERROR_BOUND: [[f64; #n]; #n] = #mb;
                 /// Bound on `|H_i − H_s,i|` over the box for this form.
@@ -570,6 +592,8 @@ pub fn emit(
     let exact_mod = quote! {
         /// The exact model as customised recursive code: the fastest exact evaluation.
         pub mod exact {
+                #[allow(unused_imports)]
+                use super::kernel;
             #e0 #e1 #e2 #e3
         }
     };
@@ -593,6 +617,8 @@ pub fn emit(
                 /// The exact model in base parameters: the reference for validation and
                 /// firmware tests.
                 pub mod full {
+                #[allow(unused_imports)]
+                use super::kernel;
                     #fns
                 }
             },
@@ -638,6 +664,8 @@ pub fn emit(
             /// control and identification. The terms kept are those selected for the file's
             /// values; the error bounds hold for those values only.
             pub mod with_params {
+                #[allow(unused_imports)]
+                use super::kernel;
                 /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
                 #[derive(Debug, Clone, Copy, PartialEq)]
                 pub struct Params {
@@ -687,7 +715,7 @@ pub fn emit(
             [flat_m, h_bound.clone(), s.tau_bounds.clone()],
             [round_m, ah, round_t],
         );
-        let fused_doc32 = format!("`(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.");
+        let fused_doc32 = "`(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.";
         let reduced32 = forms::recursive_set(
             robot,
             base,
@@ -695,7 +723,7 @@ pub fn emit(
             state_box,
             true,
             Float::F32,
-            [&docs32[0], &docs32[1], &docs32[2], &fused_doc32],
+            [&docs32[0], &docs32[1], &docs32[2], fused_doc32],
         );
         let chosen32 = pick_forms(options.form, &harmonic32, &reduced32);
         let fused32 = fused_of(&chosen32, &reduced32, Float::F32, dof);
@@ -724,6 +752,8 @@ pub fn emit(
             /// The simplified model in single precision, for controllers with an `f32` FPU.
             /// Its bounds add the rounding of `f32` evaluation to the simplification's.
             pub mod f32 {
+                #[allow(unused_imports)]
+                use super::kernel;
                 pub use super::DOF;
                 /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
                 pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = #mb;
@@ -769,7 +799,9 @@ pub fn emit(
     let kt = s.thresholds.kt;
     let kp = s.thresholds.kp;
     let g = s.thresholds.g.to_string();
+    let kernel = kernel_module();
     let items = quote! {
+        #kernel
         /// Robot name, as in its description file.
         pub const ROBOT: &str = #robot_name;
         /// Number of joints.
