@@ -89,8 +89,7 @@ macro_rules! form {
             black_box($($path)::+::torque(&x.q, &x.qd, &x.qdd));
         }));
         $c.mass_matrix_and_h_vector.push(case($label, |x| {
-            black_box($($path)::+::mass_matrix(&x.q));
-            black_box($($path)::+::h_vector(&x.q, &x.qd));
+            black_box($($path)::+::mass_matrix_and_h_vector(&x.q, &x.qd));
         }));
     };
 }
@@ -159,6 +158,9 @@ fn kr500(c: &mut Criterion) {
     }));
     cases.torque.push(case("f32", |x| {
         black_box(g::f32::torque(&x.q32, &x.qd32, &x.qdd32));
+    }));
+    cases.mass_matrix_and_h_vector.push(case("f32", |x| {
+        black_box(g::f32::mass_matrix_and_h_vector(&x.q32, &x.qd32));
     }));
     cases.mass_matrix.push(case("with_params", move |x| {
         black_box(g::with_params::mass_matrix(&x.q, black_box(&p)));

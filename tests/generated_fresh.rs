@@ -156,17 +156,25 @@ fn generated_code_is_self_describing() {
             .collect::<Vec<_>>()
             .join("\n");
         for forbidden in [
-            "std::", "alloc::", "Vec<", "Box<", "panic!", ".unwrap(", ".expect(", "unsafe",
+            "std::", "alloc::", "Vec<", "Box<", "panic!", ".unwrap(", ".expect(",
         ] {
             assert!(
                 !code.contains(forbidden),
                 "{name}: `{forbidden}` in no_std code"
             );
         }
-        // the model functions are straight-line; only the sine/cosine kernel loops, over the
-        // joints, with iterators
+        // the model functions are straight-line and safe; only the kernel loops (over the
+        // joints, with iterators) and calls the FMA intrinsic (where the build targets FMA)
         let kernel_end = code.find("pub const ROBOT").unwrap_or(0);
-        for forbidden in ["for ", "while ", "loop "] {
+        let kernel = &code[..kernel_end];
+        assert_eq!(
+            kernel.matches("unsafe").count(),
+            kernel
+                .matches(r#"#[cfg(all(target_arch = "x86_64", target_feature = "fma"))]"#)
+                .count(),
+            "{name}: an `unsafe` in the kernel that is not the FMA intrinsic under its cfg"
+        );
+        for forbidden in ["for ", "while ", "loop ", "unsafe"] {
             assert!(
                 !code[kernel_end..].contains(forbidden),
                 "{name}: `{forbidden}` in straight-line code"

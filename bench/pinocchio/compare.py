@@ -91,9 +91,10 @@ def parse_header_ops(path):
             else:
                 label = None
                 continue
-            m2 = re.match(r"\s*(\w+)\s+(\d+)\s*mul,\s*(\d+)\s*add(?:,\s*(\d+)\s*sincos)?", rest)
+            m2 = re.match(r"\s*(\w+)\s+(\d+)\s*mul,\s*(\d+)\s*add(?:\s*\((\d+) pairs as fma\))?(?:,\s*(\d+)\s*sincos)?", rest)
             if m2:
-                ops[(label, m2.group(1))] = (int(m2.group(2)), int(m2.group(3)), int(m2.group(4) or 0))
+                ops[(label, m2.group(1))] = (int(m2.group(2)), int(m2.group(3)), int(m2.group(5) or 0),
+                                             int(m2.group(4) or 0))
     return ops
 
 
@@ -221,8 +222,10 @@ def main() -> int:
     if hdr_ops:
         lines.append("dynsimp generated code, operations (from the generated module's header):")
         lines.append("")
-        rows = [[lab, fn, str(m), str(a), str(s), str(m + a)] for (lab, fn), (m, a, s) in hdr_ops.items()]
-        lines.append(md_table(["header line", "function", "mul", "add", "sincos", "mul+add"], rows))
+        rows = [[lab, fn, str(m), str(a), str(s), str(m + a), str(f), str(m + a - f)]
+                for (lab, fn), (m, a, s, f) in hdr_ops.items()]
+        lines.append(md_table(["header line", "function", "mul", "add", "sincos", "mul+add", "as fma",
+                               "instructions (fma build)"], rows))
         lines.append("")
 
     # ratios

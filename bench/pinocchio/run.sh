@@ -6,6 +6,8 @@
 #   NO_CRITERION=1 bench/pinocchio/run.sh  Pinocchio only (no `cargo bench`)
 #
 # Other knobs (environment): ROBOT (robot file, default robots/kuka_kr500_2mt.toml),
+# RUST_NATIVE (RUSTFLAGS of the criterion build, default "-C target-cpu=native" like the C
+# side's -march=native), NATIVE_TARGET (its target directory, default target/native),
 # STATES (1024), NCHECK (16 states checked against `dynsimp eval`), SECONDS_PER_FN (2, for the
 # C++ timing of each function), CRITERION_ARGS (default "--warm-up-time 1 --measurement-time 3"),
 # PYTHON (python3, >= 3.11), PIN_SPEC / EIGEN_SPEC / CASADI_SPEC (pip requirement specifiers).
@@ -30,6 +32,8 @@ EIGEN_SPEC="${EIGEN_SPEC:-cmeel-eigen==3.4.1}"
 CASADI_SPEC="${CASADI_SPEC:-casadi==3.8.2}"
 NO_CASADI="${NO_CASADI:-}"
 NO_CRITERION="${NO_CRITERION:-}"
+RUST_NATIVE="${RUST_NATIVE:--C target-cpu=native}"
+NATIVE_TARGET="${NATIVE_TARGET:-$ROOT/target/native}"
 
 CXX="${CXX:-g++}"
 CC="${CC:-gcc}"
@@ -167,13 +171,17 @@ CRIT_OPTS=(--since "$STAMP")
 if [[ -n "$NO_CRITERION" ]]; then
   CRIT_OPTS=(--no-criterion)
 else
-  say "dynsimp criterion benchmark: cargo bench --bench generated -- $CRITERION_ARGS $ROBOT_NAME"
+  say "dynsimp criterion benchmark: cargo bench --bench generated -- $CRITERION_ARGS $ROBOT_NAME (RUSTFLAGS=$RUST_NATIVE)"
   touch "$STAMP"
   # The generated modules are large; rustc has overflowed its default stack on them at -O3
   # (its own advice: RUST_MIN_STACK=16777216).
   export RUST_MIN_STACK="${RUST_MIN_STACK:-67108864}"
   # shellcheck disable=SC2086  # CRITERION_ARGS is a list of words
-  if ! cargo bench --bench generated -- $CRITERION_ARGS "$ROBOT_NAME" 2>&1 | tee "$BUILD/criterion.log" \
+  # The same target as the C side (-march=native): the generated code's fused multiply-adds
+  # and AVX encodings are on only when the build targets them. Its own target directory keeps
+  # the default build's cache intact.
+  if ! RUSTFLAGS="$RUST_NATIVE" CARGO_TARGET_DIR="$NATIVE_TARGET" \
+       cargo bench --bench generated -- $CRITERION_ARGS "$ROBOT_NAME" 2>&1 | tee "$BUILD/criterion.log" \
        | grep -E 'time:|^[[:alnum:]_]+/[^ ]+'; then
     echo "run.sh: cargo bench --bench generated failed or printed nothing (see $BUILD/criterion.log);" \
          "the table shows Pinocchio alone" >&2
@@ -185,5 +193,5 @@ CPU="$(grep -m1 'model name' /proc/cpuinfo 2>/dev/null | cut -d: -f2- | sed 's/^
 MACHINE="$(nproc) cores, ${CPU:-unknown CPU}, $("$CXX" --version | head -n1), $(rustc --version)"
 say "Results"
 "$PY" "$HERE/compare.py" --build-dir "$BUILD" --robot "$ROBOT_NAME" \
-  --criterion-dir "$ROOT/target/criterion" "${CRIT_OPTS[@]}" \
+  --criterion-dir "$NATIVE_TARGET/criterion" "${CRIT_OPTS[@]}" \
   --generated "$ROOT/generated/$ROBOT_NAME.rs" --machine "$MACHINE"

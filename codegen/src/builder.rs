@@ -109,6 +109,16 @@ impl Builder {
         self
     }
 
+    /// Fused multiply-adds in the recursive form (default: on). They take effect only where
+    /// the crate is built for FMA (`-C target-cpu=native` or `-C target-feature=+fma` on
+    /// x86-64), through one `unsafe` intrinsic call in the generated `kernel` module; turn
+    /// them off for a crate under `#![forbid(unsafe_code)]` built that way, or for results
+    /// bit-identical across targets.
+    pub fn fma(mut self, yes: bool) -> Builder {
+        self.options.fma = yes;
+        self
+    }
+
     /// The form of the top-level functions (default: auto).
     pub fn form(mut self, form: crate::emit::Form) -> Builder {
         self.options.form = form;

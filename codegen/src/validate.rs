@@ -656,6 +656,7 @@ fn sweep_point(
                 full: false,
                 f32: false,
                 form: Form::Harmonic,
+                fma: false,
             },
         );
         let o = &emitted.simplified_ops;

@@ -36,6 +36,10 @@ pub struct Args {
     /// Do not emit the single-precision functions (`mod f32`).
     #[arg(long)]
     pub no_f32: bool,
+    /// Write `a * b + c` instead of fused multiply-adds (which are used only where the build
+    /// targets FMA, through one `unsafe` intrinsic call).
+    #[arg(long)]
+    pub no_fma: bool,
     /// Write nothing: fail unless every file in DIR already holds the bytes it would get.
     #[arg(long)]
     pub check: bool,
@@ -53,6 +57,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
             .g(args.boxes.g)
             .split(args.boxes.split)
             .single_precision(!args.no_f32)
+            .fma(!args.no_fma)
             .cargo_metadata(false);
         // without --no-full the builder's own rule decides (as in build.rs)
         if args.no_full {

@@ -174,9 +174,10 @@ fn lower(
     arg_names: &[&str],
     dof: usize,
     float: Float,
+    fma: bool,
     state_box: &StateBox,
 ) -> Lowered {
-    let (block, outs) = g.lower(outputs);
+    let (block, outs) = g.lower(outputs, fma);
     let used = used_names(&block, &outs);
     let (sig, destructure) = args(arg_names, dof, &used, float);
     // f64 bounds are stated for exact arithmetic (rounding is of order 1e-16 relative);
@@ -227,6 +228,7 @@ pub fn recursive_set(
     state_box: &StateBox,
     remove_negligible: bool,
     float: Float,
+    fma: bool,
     docs: [&str; 4],
 ) -> RecursiveSet {
     let dof = s.dof;
@@ -239,8 +241,33 @@ pub fn recursive_set(
     } else {
         (none.clone(), none.clone())
     };
-    let rm_tau: BTreeSet<ParamId> = rm_m.intersection(&rm_h).copied().collect();
     let bx = BoxIntervals::new(&base.model.chain, state_box);
+    let torque_removed = |removed: &BTreeSet<ParamId>| -> Vec<f64> {
+        (0..dof)
+            .map(|i| {
+                let mut e = removed_bound(&bx, &s.h[i].compressed, removed, &base.values);
+                for (j, a) in bx.qdd.iter().enumerate() {
+                    e +=
+                        removed_bound(&bx, &s.m_entry(i, j).compressed, removed, &base.values) * *a;
+                }
+                e.norm()
+            })
+            .collect()
+    };
+    // Γ in one pass drops what both M and H may drop, and then, one by one, each parameter
+    // only one of them may drop, while Γ's bound stays within the harmonic form's
+    let mut rm_tau: BTreeSet<ParamId> = rm_m.intersection(&rm_h).copied().collect();
+    for &p in rm_m.symmetric_difference(&rm_h) {
+        let mut with_p = rm_tau.clone();
+        with_p.insert(p);
+        let within = torque_removed(&with_p)
+            .iter()
+            .zip(&s.tau_bounds)
+            .all(|(b, r)| b <= r);
+        if within {
+            rm_tau = with_p;
+        }
+    }
     let f = float.ty();
     let n = proc_macro2::Literal::usize_unsuffixed(dof);
     let with = |removed: &BTreeSet<ParamId>| Recursive {
@@ -265,15 +292,7 @@ pub fn recursive_set(
         s.h.iter()
             .map(|c| removed_bound(&bx, &c.compressed, &rm_h, &base.values).norm())
             .collect();
-    let t_removed: Vec<f64> = (0..dof)
-        .map(|i| {
-            let mut e = removed_bound(&bx, &s.h[i].compressed, &rm_tau, &base.values);
-            for (j, a) in bx.qdd.iter().enumerate() {
-                e += removed_bound(&bx, &s.m_entry(i, j).compressed, &rm_tau, &base.values) * *a;
-            }
-            e.norm()
-        })
-        .collect();
+    let t_removed = torque_removed(&rm_tau);
     let m_full = |rounding: &[f64]| -> Vec<f64> {
         (0..dof * dof)
             .map(|k| rounding[tri(k / dof, k % dof)])
@@ -283,7 +302,7 @@ pub fn recursive_set(
     // M by composite rigid bodies
     let mut g = Graph::default();
     let m_out = with(&rm_m).crba(&mut g);
-    let l = lower(&g, &m_out, &["q"], dof, float, state_box);
+    let l = lower(&g, &m_out, &["q"], dof, float, fma, state_box);
     let (sig, destr, stmts, rows) = (&l.sig, &l.destructure, &l.stmts, m_rows(&l.outs));
     let doc = format!(" {}", docs[0]);
     let mass_matrix = Function {
@@ -305,7 +324,7 @@ pub fn recursive_set(
     // H and Γ by Newton–Euler
     let mut g = Graph::default();
     let h_out = with(&rm_h).newton_euler(&mut g, false);
-    let l = lower(&g, &h_out, &["q", "qd"], dof, float, state_box);
+    let l = lower(&g, &h_out, &["q", "qd"], dof, float, fma, state_box);
     let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
     let doc = format!(" {}", docs[1]);
     let h_vector = Function {
@@ -326,7 +345,7 @@ pub fn recursive_set(
 
     let mut g = Graph::default();
     let t_out = with(&rm_tau).newton_euler(&mut g, true);
-    let l = lower(&g, &t_out, &["q", "qd", "qdd"], dof, float, state_box);
+    let l = lower(&g, &t_out, &["q", "qd", "qdd"], dof, float, fma, state_box);
     let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
     let doc = format!(" {}", docs[2]);
     let torque = Function {
@@ -349,7 +368,7 @@ pub fn recursive_set(
     let mut g = Graph::default();
     let mut both = with(&rm_m).crba(&mut g);
     both.extend(with(&rm_h).newton_euler(&mut g, false));
-    let l = lower(&g, &both, &["q", "qd"], dof, float, state_box);
+    let l = lower(&g, &both, &["q", "qd"], dof, float, fma, state_box);
     let nm = m_out.len();
     let (sig, destr, stmts) = (&l.sig, &l.destructure, &l.stmts);
     let rows = m_rows(&l.outs[..nm]);

@@ -296,5 +296,6 @@ pub fn collect_vars(e: &Expr, into: &mut BTreeSet<String>) {
         }
         Expr::Sum(items) => items.iter().for_each(|(_, x)| collect_vars(x, into)),
         Expr::Prod(items) => items.iter().for_each(|x| collect_vars(x, into)),
+        Expr::MulAdd { abc, .. } => abc.iter().for_each(|x| collect_vars(x, into)),
     }
 }

@@ -276,23 +276,97 @@ impl Graph {
             .collect()
     }
 
-    /// Lowers the nodes the outputs need to statements; returns the block and the output
-    /// expressions (a constant output is a literal).
-    pub fn lower(&self, outputs: &[Id]) -> (Block, Vec<Expr>) {
-        let mut needed = vec![false; self.nodes.len()];
-        let mut stack: Vec<usize> = outputs.iter().map(|&o| node_of(o)).collect();
-        while let Some(id) = stack.pop() {
-            if needed[id] {
+    /// Which product each sum fuses (`fma`), and which products are still computed on their
+    /// own. A product read only by sums is fused into every one of them (recomputing `a·b`
+    /// inside each fused multiply-add costs nothing, and drops the multiplication); a sum of
+    /// two such products fuses the one ready later (the other is computed meanwhile).
+    fn fusable_products(&self, order: &[usize], outputs: &[Id]) -> (Vec<Option<usize>>, Vec<bool>) {
+        let n_nodes = self.nodes.len();
+        // uses other than as a term of a sum
+        let mut other_uses = vec![0u32; n_nodes];
+        for &o in outputs {
+            other_uses[node_of(o)] += 1;
+        }
+        for &n in order {
+            match self.nodes[n] {
+                Node::Sin(x) | Node::Cos(x) => other_uses[x] += 1,
+                Node::Mul(a, b) => {
+                    other_uses[a] += 1;
+                    other_uses[b] += 1;
+                }
+                Node::Add(a, b) | Node::Sub(a, b) if a == b => other_uses[a] += 2,
+                _ => {}
+            }
+        }
+        let product_of_sums =
+            |m: usize| matches!(self.nodes[m], Node::Mul(..)) && other_uses[m] == 0;
+        let mut memo = Vec::new();
+        let mut fuse = vec![None; n_nodes];
+        let mut computed = vec![true; n_nodes];
+        for &m in order {
+            if product_of_sums(m) {
+                computed[m] = false;
+            }
+        }
+        for &n in order {
+            let (Node::Add(a, b) | Node::Sub(a, b)) = self.nodes[n] else {
+                continue;
+            };
+            if a == b {
                 continue;
             }
-            needed[id] = true;
-            match self.nodes[id] {
-                Node::Sin(x) | Node::Cos(x) => stack.push(x),
-                Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => {
-                    stack.push(a);
-                    stack.push(b);
+            let pick = match (product_of_sums(a), product_of_sums(b)) {
+                (true, true) => {
+                    if self.ready_time(&mut memo, a) > self.ready_time(&mut memo, b) {
+                        Some(a)
+                    } else {
+                        Some(b)
+                    }
                 }
-                Node::Const(_) | Node::Input(_) => {}
+                (true, false) => Some(a),
+                (false, true) => Some(b),
+                (false, false) => None,
+            };
+            fuse[n] = pick;
+            // the term not fused is read as a value
+            for t in [a, b] {
+                if Some(t) != pick {
+                    computed[t] = true;
+                }
+            }
+        }
+        (fuse, computed)
+    }
+
+    /// Lowers the nodes the outputs need to statements; returns the block and the output
+    /// expressions (a constant output is a literal). With `fma`, products are fused into the
+    /// sums that read them (see `fusable_products`).
+    pub fn lower(&self, outputs: &[Id], fma: bool) -> (Block, Vec<Expr>) {
+        // Depth-first post-order from the outputs: each value is computed close to its first
+        // use, which keeps fewer values live at once than the order of construction does
+        // (fewer register spills in the compiled code).
+        let mut order: Vec<usize> = Vec::new();
+        let mut visited = vec![false; self.nodes.len()];
+        for &o in outputs {
+            let mut stack: Vec<(usize, bool)> = vec![(node_of(o), false)];
+            while let Some((id, expanded)) = stack.pop() {
+                if expanded {
+                    order.push(id);
+                    continue;
+                }
+                if visited[id] {
+                    continue;
+                }
+                visited[id] = true;
+                stack.push((id, true));
+                match self.nodes[id] {
+                    Node::Sin(x) | Node::Cos(x) => stack.push((x, false)),
+                    Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => {
+                        stack.push((b, false));
+                        stack.push((a, false));
+                    }
+                    Node::Const(_) | Node::Input(_) => {}
+                }
             }
         }
         let name = |id: usize| -> String {
@@ -309,13 +383,38 @@ impl Graph {
                 _ => var(&name(id)),
             }
         };
+        let (fuse, computed) = if fma {
+            self.fusable_products(&order, outputs)
+        } else {
+            (vec![None; self.nodes.len()], vec![true; self.nodes.len()])
+        };
+        // `x ± a·b` or `a·b − x` as one fused multiply-add
+        let fused = |p: usize, other: usize, product_first: bool, subtract: bool| -> Expr {
+            let Node::Mul(x, y) = self.nodes[p] else {
+                unreachable!("only products are absorbed")
+            };
+            Expr::MulAdd {
+                abc: Box::new([operand(x), operand(y), operand(other)]),
+                negate_product: subtract && !product_first,
+                negate_addend: subtract && product_first,
+            }
+        };
         let mut block = Block::default();
         let mut sincos_done = vec![false; self.nodes.len()];
-        for (id, &node) in self.nodes.iter().enumerate() {
-            if !needed[id] {
+        for &id in &order {
+            if !computed[id] {
                 continue;
             }
-            match node {
+            match self.nodes[id] {
+                Node::Add(a, b) | Node::Sub(a, b) if fuse[id].is_some() => {
+                    let subtract = matches!(self.nodes[id], Node::Sub(..));
+                    let e = if fuse[id] == Some(b) {
+                        fused(b, a, false, subtract)
+                    } else {
+                        fused(a, b, true, subtract)
+                    };
+                    block.let_(&name(id), e);
+                }
                 Node::Const(_) | Node::Input(_) => {}
                 Node::Sin(x) | Node::Cos(x) => {
                     if !sincos_done[x] {
@@ -402,5 +501,32 @@ impl Graph {
             err[id] = e;
         }
         outputs.iter().map(|&o| err[node_of(o)]).collect()
+    }
+}
+
+/// Cycles until a node's value is ready, roughly as a current x86-64 core sees it: which of
+/// two products to fuse into their sum.
+const LATENCY_MUL: u32 = 4;
+const LATENCY_ADD: u32 = 3;
+const LATENCY_SINCOS: u32 = 40;
+
+impl Graph {
+    fn ready_time(&self, memo: &mut Vec<Option<u32>>, n: usize) -> u32 {
+        if memo.len() < self.nodes.len() {
+            memo.resize(self.nodes.len(), None);
+        }
+        if let Some(t) = memo[n] {
+            return t;
+        }
+        let t = match self.nodes[n] {
+            Node::Const(_) | Node::Input(_) => 0,
+            Node::Sin(x) | Node::Cos(x) => self.ready_time(memo, x) + LATENCY_SINCOS,
+            Node::Add(a, b) | Node::Sub(a, b) => {
+                self.ready_time(memo, a).max(self.ready_time(memo, b)) + LATENCY_ADD
+            }
+            Node::Mul(a, b) => self.ready_time(memo, a).max(self.ready_time(memo, b)) + LATENCY_MUL,
+        };
+        memo[n] = Some(t);
+        t
     }
 }

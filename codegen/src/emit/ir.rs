@@ -35,6 +35,13 @@ pub enum Expr {
     /// `Σ ± e`, the bool true for a subtracted item.
     Sum(Vec<(bool, Expr)>),
     Prod(Vec<Expr>),
+    /// `±a·b ± c` as one fused multiply-add (`kernel::mul_add`); the signs cost nothing
+    /// (x86 has all four forms).
+    MulAdd {
+        abc: Box<[Expr; 3]>,
+        negate_product: bool,
+        negate_addend: bool,
+    },
 }
 
 /// Operation counts of emitted code.
@@ -43,6 +50,8 @@ pub struct Ops {
     pub mul: usize,
     pub add: usize,
     pub trig: usize,
+    /// Of the multiplications and additions, pairs written as one fused multiply-add.
+    pub fma: usize,
 }
 
 impl std::ops::AddAssign for Ops {
@@ -50,6 +59,7 @@ impl std::ops::AddAssign for Ops {
         self.mul += o.mul;
         self.add += o.add;
         self.trig += o.trig;
+        self.fma += o.fma;
     }
 }
 
@@ -102,6 +112,18 @@ impl Expr {
                 }
                 o
             }
+            Expr::MulAdd { abc, .. } => {
+                let mut o = Ops {
+                    mul: 1,
+                    add: 1,
+                    fma: 1,
+                    ..Ops::default()
+                };
+                for e in abc.iter() {
+                    o += e.ops();
+                }
+                o
+            }
         }
     }
 
@@ -129,6 +151,20 @@ impl Expr {
                     });
                 }
                 out
+            }
+            Expr::MulAdd {
+                abc,
+                negate_product,
+                negate_addend,
+            } => {
+                let [a, b, c] = [&abc[0], &abc[1], &abc[2]].map(|e| e.tokens(float));
+                let f = match float {
+                    Float::F64 => quote!(kernel::mul_add),
+                    Float::F32 => quote!(kernel::mul_addf),
+                };
+                let a = if *negate_product { quote!(-#a) } else { a };
+                let c = if *negate_addend { quote!(-#c) } else { c };
+                quote!(#f(#a, #b, #c))
             }
             Expr::Prod(items) => {
                 let mut out = TokenStream::new();

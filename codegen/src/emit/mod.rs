@@ -29,6 +29,9 @@ pub struct EmitOptions {
     pub f32: bool,
     /// The form of the top-level functions.
     pub form: forms::Form,
+    /// Write a product that only one sum reads as `kernel::mul_add` (one fused multiply-add
+    /// where the build targets FMA, `a * b + c` elsewhere).
+    pub fma: bool,
 }
 
 impl Default for EmitOptions {
@@ -37,6 +40,7 @@ impl Default for EmitOptions {
             full: true,
             f32: true,
             form: forms::Form::Auto,
+            fma: true,
         }
     }
 }
@@ -524,6 +528,7 @@ pub fn emit(
         state_box,
         true,
         Float::F64,
+        options.fma,
         [&docs[0], &docs[1], &docs[2], fused_doc],
     );
     let exact_docs = [
@@ -532,7 +537,16 @@ pub fn emit(
         "The exact `Γ = M(q) q̈ + H(q, q̇)` in one Newton–Euler pass.",
         "The exact `(M(q), H(q, q̇))` in one body sharing the joints' trigonometry and rotations.",
     ];
-    let exact = forms::recursive_set(robot, base, s, state_box, false, Float::F64, exact_docs);
+    let exact = forms::recursive_set(
+        robot,
+        base,
+        s,
+        state_box,
+        false,
+        Float::F64,
+        options.fma,
+        exact_docs,
+    );
     let chosen = pick_forms(options.form, &harmonic, &reduced);
     let fused = fused_of(&chosen, &reduced, Float::F64, dof);
     let simplified_ops = OpReport {
@@ -723,6 +737,7 @@ pub fn emit(
             state_box,
             true,
             Float::F32,
+            options.fma,
             [&docs32[0], &docs32[1], &docs32[2], fused_doc32],
         );
         let chosen32 = pick_forms(options.form, &harmonic32, &reduced32);
@@ -914,7 +929,14 @@ fn header(
                 .join(", ")
         }
     };
-    let fmt_ops = |o: &Ops| format!("{} mul, {} add, {} sincos", o.mul, o.add, o.trig);
+    let fmt_ops = |o: &Ops| {
+        let fused = if o.fma > 0 {
+            format!(" ({} pairs as fma)", o.fma)
+        } else {
+            String::new()
+        };
+        format!("{} mul, {} add{fused}, {} sincos", o.mul, o.add, o.trig)
+    };
     let file_name = robot
         .source
         .file_name()
