@@ -902,7 +902,7 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
     let t481 = t89 - t475;
     [t505, -t497, t481, -t459, -t433, t415, t387]
 }
-/// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`.
+/// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`. Parameters dropped: MY2R, XY3, YZ3, MY3, XY4R, XZ4, YZ4, XY5, XZ5, YZ5, MX5, XZ6, YZ6, MX6, YZ7, MY7.
 #[inline]
 pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [f64; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
@@ -37508,7 +37508,7 @@ pub mod f32 {
         let t481 = t89 - t475;
         [t505, -t497, t481, -t459, -t433, t415, t387]
     }
-    /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included.
+    /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included. Parameters dropped: MY2R, XY3, YZ3, MY3, XY4R, XZ4, YZ4, XY5, XZ5, YZ5, MX5, XZ6, YZ6, MX6, YZ7, MY7.
     #[inline]
     pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
         let [_, q2, q3, q4, q5, q6, q7] = *q;

@@ -835,7 +835,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let t474 = t82 - t468;
     [-t490, t474, -t452, -t426, t408, t380]
 }
-/// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`.
+/// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`. Parameters dropped: XY2, YZ2, MY2, XY3R, XZ3, YZ3, XY4, XZ4, YZ4, MX4, XZ5, YZ5, MX5, YZ6, MY6.
 #[inline]
 pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
@@ -35583,7 +35583,7 @@ pub mod f32 {
         let t474 = t82 - t468;
         [-t490, t474, -t452, -t426, t408, t380]
     }
-    /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included.
+    /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included. Parameters dropped: XY2, YZ2, MY2, XY3R, XZ3, YZ3, XY4, XZ4, YZ4, MX4, XZ5, YZ5, MX5, YZ6, MY6.
     #[inline]
     pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;

@@ -734,7 +734,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let t413 = t77 - t407;
     [-t425, -t413, t391, t369, -t346, -t328]
 }
-/// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`.
+/// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`. Parameters dropped: XY2, YZ2, MY2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6.
 #[inline]
 pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
@@ -6894,7 +6894,7 @@ pub mod f32 {
         let t413 = t77 - t407;
         [-t425, -t413, t391, t369, -t346, -t328]
     }
-    /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included.
+    /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included. Parameters dropped: XY2, YZ2, MY2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6.
     #[inline]
     pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;

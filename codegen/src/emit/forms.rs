@@ -254,8 +254,9 @@ pub fn recursive_set(
             })
             .collect()
     };
-    // Γ in one pass drops what both M and H may drop, and then, one by one, each parameter
-    // only one of them may drop, while Γ's bound stays within the harmonic form's
+    // Γ in one pass drops what both M and H may drop (step 3 found them negligible in both),
+    // and then, one by one, each parameter negligible in one of them, as long as Γ's bound
+    // stays within the harmonic form's (what `k_t`, `k_p` asked for)
     let mut rm_tau: BTreeSet<ParamId> = rm_m.intersection(&rm_h).copied().collect();
     for &p in rm_m.symmetric_difference(&rm_h) {
         let mut with_p = rm_tau.clone();
@@ -347,7 +348,12 @@ pub fn recursive_set(
     let t_out = with(&rm_tau).newton_euler(&mut g, true);
     let l = lower(&g, &t_out, &["q", "qd", "qdd"], dof, float, fma, state_box);
     let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
-    let doc = format!(" {}", docs[2]);
+    let dropped: Vec<String> = rm_tau.iter().map(|&id| base.param_name(id)).collect();
+    let doc = if dropped.is_empty() {
+        format!(" {}", docs[2])
+    } else {
+        format!(" {} Parameters dropped: {}.", docs[2], dropped.join(", "))
+    };
     let torque = Function {
         form: "recursive",
         code: quote! {
