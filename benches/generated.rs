@@ -5,9 +5,13 @@
 //! not speed: it allocates).
 //!
 //! Each call takes the next of 1024 random states of the robot's workspace box. Every case is
-//! called through the same boxed closure, so that small overhead is common to all.
+//! called through the same boxed closure, so that small overhead is common to all. The
+//! `mass_matrix+h_vector` group times each module's `mass_matrix_and_h_vector` (one body in
+//! the recursive forms, the two calls in the harmonic ones).
 //!
-//! `cargo bench --bench generated -- --warm-up-time 1 --measurement-time 3`
+//! `cargo bench --bench generated -- --warm-up-time 1 --measurement-time 3`; add
+//! `RUSTFLAGS="-C target-cpu=native"` for the generated code's fused multiply-adds (as
+//! `bench/pinocchio/run.sh` does).
 
 #[path = "../tests/common/reference.rs"]
 mod reference;
