@@ -63,7 +63,7 @@ fn write_probe() -> PathBuf {
     let dir = probe_dir();
     std::fs::create_dir_all(dir.join("src")).expect("probe directory");
     let lock = std::fs::read_to_string(root().join("Cargo.lock")).expect("Cargo.lock");
-    // the workspace's libm, so that the probe builds offline from the same sources
+    // the workspace's libm, so that the probe builds from the same sources
     let version = lock
         .split("[[package]]")
         .find(|p| p.contains("name = \"libm\""))
@@ -121,7 +121,7 @@ fn fma_build_uses_fma_and_agrees() {
     let dir = write_probe();
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(&cargo)
-        .args(["build", "--release", "--offline", "--quiet"])
+        .args(["build", "--release", "--quiet"])
         .current_dir(&dir)
         .env("RUSTFLAGS", "-C target-feature=+fma")
         .env("CARGO_TARGET_DIR", dir.join("target"))
