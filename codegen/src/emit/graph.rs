@@ -347,8 +347,12 @@ impl Graph {
         // (fewer register spills in the compiled code).
         let mut order: Vec<usize> = Vec::new();
         let mut visited = vec![false; self.nodes.len()];
-        for &o in outputs {
-            let mut stack: Vec<(usize, bool)> = vec![(node_of(o), false)];
+        let mut memo = Vec::new();
+        // the outputs at the end of the longest chains first, so that the rest fills in
+        let mut roots: Vec<usize> = outputs.iter().map(|&o| node_of(o)).collect();
+        roots.sort_by_key(|&r| std::cmp::Reverse(self.ready_time(&mut memo, r)));
+        for &root in &roots {
+            let mut stack: Vec<(usize, bool)> = vec![(root, false)];
             while let Some((id, expanded)) = stack.pop() {
                 if expanded {
                     order.push(id);
@@ -362,8 +366,16 @@ impl Graph {
                 match self.nodes[id] {
                     Node::Sin(x) | Node::Cos(x) => stack.push((x, false)),
                     Node::Add(a, b) | Node::Sub(a, b) | Node::Mul(a, b) => {
-                        stack.push((b, false));
-                        stack.push((a, false));
+                        // the deeper operand first (Sethi–Ullman): the shallow one is then
+                        // computed just before the operation, not held across the other
+                        let (first, second) =
+                            if self.ready_time(&mut memo, a) >= self.ready_time(&mut memo, b) {
+                                (a, b)
+                            } else {
+                                (b, a)
+                            };
+                        stack.push((second, false));
+                        stack.push((first, false));
                     }
                     Node::Const(_) | Node::Input(_) => {}
                 }
