@@ -156,6 +156,15 @@ fn check64(name: &str, (ws, wc): (Worst, Worst)) {
     );
 }
 
+/// The f32 forms' rounding analysis charges each `sincosf` `F32_SINCOS_ERROR` against the
+/// exact value: what these tests hold the kernel to (against the rounded f64 value, plus the
+/// half ulp of that rounding) must not exceed it.
+#[test]
+fn f32_error_charged_by_the_rounding_analysis_covers_the_kernel() {
+    let half_ulp_below_one = f64::from(f32::EPSILON) / 2.0;
+    assert!(ABS_F32 + half_ulp_below_one <= dynsimp_codegen::emit::F32_SINCOS_ERROR);
+}
+
 fn check32(name: &str, (ws, wc): (Worst, Worst)) {
     ws.check(&format!("f32 sin, {name}"), ABS_F32, ULPS_F32);
     wc.check(&format!("f32 cos, {name}"), ABS_F32, ULPS_F32);

@@ -154,7 +154,7 @@ pub struct RecursiveSet {
 }
 
 /// Worst absolute error of the single-precision `sincosf` the emitted code calls, with
-/// margin over the error measured by `tests/sincos_kernel.rs`.
+/// margin over what `tests/sincos_kernel.rs` holds the kernel to.
 pub const F32_SINCOS_ERROR: f64 = 3.0e-7;
 
 /// One graph lowered to a function body: statements, output expressions, the signature and

@@ -16,7 +16,7 @@ use crate::params::BaseModel;
 use crate::robot::{Robot, StateBox};
 use crate::simplify::Simplified;
 use crate::symbolic::Mono;
-pub use forms::Form;
+pub use forms::{Form, F32_SINCOS_ERROR};
 use functions::{body, eliminate_dead, magnitude, Params, Wanted};
 use ir::{ident, Float, Ops};
 
