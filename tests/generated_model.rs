@@ -530,72 +530,77 @@ fn consistent_f32(module: &Module, seed: u64) {
 }
 
 /// `mass_matrix_and_h_vector` is `(mass_matrix, h_vector)`: the fused body shares nodes, so
-/// the two may round differently, by no more than a few units in the last place.
-fn fused_is_the_pair(module: &Module, form: &str, f: Functions, seed: u64) {
-    let mut rng = StdRng::seed_from_u64(seed);
+/// the two may round differently, by no more than `tol` relative to the largest entry.
+/// `values(k)` gives the fused and the separate results at the k-th state, flattened.
+fn fused_is_the_pair(what: &str, tol: f64, values: impl Fn(usize) -> (Vec<f64>, Vec<f64>)) {
     for k in 0..1000 {
-        let at = where_at(k);
-        let q = draw(&mut rng, &module.box_position, at);
-        let qd = draw(&mut rng, &module.box_velocity, at);
-        let (m, h) = (f.mass_matrix_and_h_vector)(&q, &qd);
-        let (m1, h1) = ((f.mass_matrix)(&q), (f.h_vector)(&q, &qd));
-        let scale = m1
-            .iter()
-            .flatten()
-            .chain(&h1)
-            .fold(1.0f64, |a, x| a.max(x.abs()));
-        for (a, b) in m
-            .iter()
-            .flatten()
-            .chain(&h)
-            .zip(m1.iter().flatten().chain(&h1))
-        {
+        let (fused, separate) = values(k);
+        assert_eq!(fused.len(), separate.len());
+        let scale = separate.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+        for (a, b) in fused.iter().zip(&separate) {
             assert!(
-                (a - b).abs() <= 1e-12 * scale,
-                "{} {form}: fused {a} vs separate {b} at q = {q:?}, qd = {qd:?}",
-                module.file
+                (a - b).abs() <= tol * scale,
+                "{what}: fused {a} vs separate {b} at state {k}"
             );
         }
     }
 }
 
-fn fused_is_the_pair_f32(module: &Module, seed: u64) {
+fn flat(m: &Matrix, h: &Vector) -> Vec<f64> {
+    m.iter().flatten().chain(h).copied().collect()
+}
+
+fn fused_f64(module: &Module, form: &str, f: Functions, seed: u64) {
+    let mut rng = StdRng::seed_from_u64(seed);
+    let states: Vec<(Vector, Vector)> = (0..1000)
+        .map(|k| {
+            let at = where_at(k);
+            let q = draw(&mut rng, &module.box_position, at);
+            (q, draw(&mut rng, &module.box_velocity, at))
+        })
+        .collect();
+    fused_is_the_pair(&format!("{} {form}", module.file), 1e-12, |k| {
+        let (q, qd) = &states[k];
+        let (m, h) = (f.mass_matrix_and_h_vector)(q, qd);
+        (
+            flat(&m, &h),
+            flat(&(f.mass_matrix)(q), &(f.h_vector)(q, qd)),
+        )
+    });
+}
+
+fn fused_f32(module: &Module, seed: u64) {
     let mut rng = StdRng::seed_from_u64(seed);
     let f = module.single;
-    for k in 0..1000 {
-        let at = where_at(k);
-        let q = draw_f32(&mut rng, &module.box_position, at);
-        let qd = draw_f32(&mut rng, &module.box_velocity, at);
-        let (m, h) = (f.mass_matrix_and_h_vector)(&q, &qd);
-        let (m1, h1) = ((f.mass_matrix)(&q), (f.h_vector)(&q, &qd));
-        let scale = m1
-            .iter()
-            .flatten()
-            .chain(&h1)
-            .fold(1.0f32, |a, x| a.max(x.abs()));
-        for (a, b) in m
-            .iter()
-            .flatten()
-            .chain(&h)
-            .zip(m1.iter().flatten().chain(&h1))
-        {
-            assert!(
-                (a - b).abs() <= 1e-5 * scale,
-                "{} f32: fused {a} vs separate {b} at q = {q:?}, qd = {qd:?}",
-                module.file
-            );
-        }
-    }
+    let states: Vec<(Vector32, Vector32)> = (0..1000)
+        .map(|k| {
+            let at = where_at(k);
+            let q = draw_f32(&mut rng, &module.box_position, at);
+            (q, draw_f32(&mut rng, &module.box_velocity, at))
+        })
+        .collect();
+    fused_is_the_pair(&format!("{} f32", module.file), 1e-5, |k| {
+        let (q, qd) = &states[k];
+        let (m, h) = (f.mass_matrix_and_h_vector)(q, qd);
+        let separate = (
+            widen_matrix(&(f.mass_matrix)(q)),
+            widen(&(f.h_vector)(q, qd)),
+        );
+        (
+            flat(&widen_matrix(&m), &widen(&h)),
+            flat(&separate.0, &separate.1),
+        )
+    });
 }
 
 #[test]
 fn fused_mass_matrix_and_h_vector_is_the_pair() {
     for (m, seed) in [(kr500(), 100), (puma560(), 200)] {
-        fused_is_the_pair(&m, "top-level", m.top, seed);
-        fused_is_the_pair(&m, "harmonic", m.harmonic, seed + 1);
-        fused_is_the_pair(&m, "exact", m.exact, seed + 2);
-        fused_is_the_pair(&m, "full", m.full, seed + 3);
-        fused_is_the_pair_f32(&m, seed + 4);
+        fused_f64(&m, "top-level", m.top, seed);
+        fused_f64(&m, "harmonic", m.harmonic, seed + 1);
+        fused_f64(&m, "exact", m.exact, seed + 2);
+        fused_f64(&m, "full", m.full, seed + 3);
+        fused_f32(&m, seed + 4);
     }
 }
 

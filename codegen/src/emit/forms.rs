@@ -258,15 +258,14 @@ pub fn recursive_set(
     // and then, one by one, each parameter negligible in one of them, as long as Γ's bound
     // stays within the harmonic form's (what `k_t`, `k_p` asked for)
     let mut rm_tau: BTreeSet<ParamId> = rm_m.intersection(&rm_h).copied().collect();
+    let mut t_removed = torque_removed(&rm_tau);
     for &p in rm_m.symmetric_difference(&rm_h) {
         let mut with_p = rm_tau.clone();
         with_p.insert(p);
-        let within = torque_removed(&with_p)
-            .iter()
-            .zip(&s.tau_bounds)
-            .all(|(b, r)| b <= r);
-        if within {
+        let bounds = torque_removed(&with_p);
+        if bounds.iter().zip(&s.tau_bounds).all(|(b, r)| b <= r) {
             rm_tau = with_p;
+            t_removed = bounds;
         }
     }
     let f = float.ty();
@@ -293,7 +292,6 @@ pub fn recursive_set(
         s.h.iter()
             .map(|c| removed_bound(&bx, &c.compressed, &rm_h, &base.values).norm())
             .collect();
-    let t_removed = torque_removed(&rm_tau);
     let m_full = |rounding: &[f64]| -> Vec<f64> {
         (0..dof * dof)
             .map(|k| rounding[tri(k / dof, k % dof)])

@@ -280,7 +280,12 @@ impl Graph {
     /// own. A product read only by sums is fused into every one of them (recomputing `a·b`
     /// inside each fused multiply-add costs nothing, and drops the multiplication); a sum of
     /// two such products fuses the one ready later (the other is computed meanwhile).
-    fn fusable_products(&self, order: &[usize], outputs: &[Id]) -> (Vec<Option<usize>>, Vec<bool>) {
+    fn fusable_products(
+        &self,
+        order: &[usize],
+        outputs: &[Id],
+        memo: &mut Vec<Option<u32>>,
+    ) -> (Vec<Option<usize>>, Vec<bool>) {
         let n_nodes = self.nodes.len();
         // uses other than as a term of a sum
         let mut other_uses = vec![0u32; n_nodes];
@@ -300,7 +305,6 @@ impl Graph {
         }
         let product_of_sums =
             |m: usize| matches!(self.nodes[m], Node::Mul(..)) && other_uses[m] == 0;
-        let mut memo = Vec::new();
         let mut fuse = vec![None; n_nodes];
         let mut computed = vec![true; n_nodes];
         for &m in order {
@@ -317,7 +321,7 @@ impl Graph {
             }
             let pick = match (product_of_sums(a), product_of_sums(b)) {
                 (true, true) => {
-                    if self.ready_time(&mut memo, a) > self.ready_time(&mut memo, b) {
+                    if self.ready_time(memo, a) > self.ready_time(memo, b) {
                         Some(a)
                     } else {
                         Some(b)
@@ -396,7 +400,7 @@ impl Graph {
             }
         };
         let (fuse, computed) = if fma {
-            self.fusable_products(&order, outputs)
+            self.fusable_products(&order, outputs, &mut memo)
         } else {
             (vec![None; self.nodes.len()], vec![true; self.nodes.len()])
         };
