@@ -38,21 +38,60 @@ mod kernel {
         sincos_inline(x)
     }
     /// `sincos` of every element: one range check for all of them, then the same branch-free
-    /// evaluation element by element, which the compiler can vectorise across elements.
+    /// evaluation of all elements side by side.
     #[inline]
     pub(crate) fn sincos_all<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        let largest = x.iter().fold(0, |m, v| m.max(v.to_bits() & !(1 << 63)));
+        if largest >= INLINE_LIMIT {
+            return sincos_each(x);
+        }
+        sincos_lanes(x)
+    }
+    /// `sincos_inline` of every element, four at a time in 256-bit registers: the compiler does
+    /// not vectorise the fused scalar form by itself.
+    #[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx2"))]
+    #[inline(always)]
+    fn sincos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
         let mut s = [0.0; N];
         let mut c = [0.0; N];
-        let largest = x.iter().fold(0, |m, v| m.max(v.to_bits() & !(1 << 63)));
-        let pairs = s.iter_mut().zip(c.iter_mut()).zip(x.iter());
-        if largest < INLINE_LIMIT {
-            for ((si, ci), &xi) in pairs {
-                (*si, *ci) = sincos_inline(xi);
+        for ((xs, ss), cs) in x.chunks(4).zip(s.chunks_mut(4)).zip(c.chunks_mut(4)) {
+            let mut lanes = [0.0; 4];
+            for (lane, &xi) in lanes.iter_mut().zip(xs) {
+                *lane = xi;
             }
-        } else {
-            for ((si, ci), &xi) in pairs {
-                (*si, *ci) = sincos(xi);
+            let (sv, cv) = sincos_x4(lanes);
+            for ((si, ci), (&a, &b)) in ss
+                .iter_mut()
+                .zip(cs.iter_mut())
+                .zip(sv.iter().zip(&cv))
+            {
+                (*si, *ci) = (a, b);
             }
+        }
+        (s, c)
+    }
+    /// `sincos_inline` of every element, in a loop the compiler vectorises.
+    #[cfg(
+        not(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx2"))
+    )]
+    #[inline(always)]
+    fn sincos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        for ((si, ci), &xi) in s.iter_mut().zip(c.iter_mut()).zip(x.iter()) {
+            (*si, *ci) = sincos_inline(xi);
+        }
+        (s, c)
+    }
+    /// `sincos_all` with an element out of the inline range: kept out of line, so that the common
+    /// path carries none of its code or registers.
+    #[cold]
+    #[inline(never)]
+    fn sincos_each<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        for ((si, ci), &xi) in s.iter_mut().zip(c.iter_mut()).zip(x.iter()) {
+            (*si, *ci) = sincos(xi);
         }
         (s, c)
     }
@@ -60,41 +99,53 @@ mod kernel {
     /// of the reduction need. Comparing the bits of |x| also sends infinities and NaN to libm, in
     /// one test.
     const INLINE_LIMIT: u64 = 0x4130_0000_0000_0000;
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    const P1: f64 = 1.570_796_326_734_125_6;
+    const P2: f64 = 6.077_094_383_272_197e-11;
+    const P3: f64 = 6.123_233_995_736_766e-17;
+    const S0: f64 = -0.166_666_666_666_666_3;
+    const S1: f64 = 0.008_333_333_333_321_84;
+    const S2: f64 = -0.000_198_412_698_293_585_28;
+    const S3: f64 = 2.755_731_353_851_444_6e-6;
+    const S4: f64 = -2.505_073_438_935_199_4e-8;
+    const S5: f64 = 1.589_543_329_972_092_4e-10;
+    const C1: f64 = 0.041_666_666_666_666_595;
+    const C2: f64 = -0.001_388_888_888_887_334_2;
+    const C3: f64 = 2.480_158_728_900_208e-5;
+    const C4: f64 = -2.755_731_421_703_885_5e-7;
+    const C5: f64 = 2.087_570_539_602_728e-9;
+    const C6: f64 = -1.135_874_923_975_874_2e-11;
+    const SIGN: u64 = 1 << 63;
     /// `sincos` for `|x| < 2^20`.
+    ///
+    /// Written with `mul_add`: where the CPU fuses, that is four roundings fewer on the way to r
+    /// and one instruction per polynomial step; elsewhere `mul_add(a, b, c)` is `a * b + c`, the
+    /// bits of the plain expressions. Fused, x·2/π is exact before the shift rounds it, and
+    /// x − k·P1 and t − k·P2 stay exact. `sincos_x4` is the same sequence, four lanes wide.
     #[inline(always)]
     fn sincos_inline(x: f64) -> (f64, f64) {
-        const SIGN: u64 = 1 << 63;
-        const SHIFT: f64 = 6_755_399_441_055_744.0;
-        const P1: f64 = 1.570_796_326_734_125_6;
-        const P2: f64 = 6.077_094_383_272_197e-11;
-        const P3: f64 = 6.123_233_995_736_766e-17;
-        const S0: f64 = -0.166_666_666_666_666_3;
-        const S1: f64 = 0.008_333_333_333_321_84;
-        const S2: f64 = -0.000_198_412_698_293_585_28;
-        const S3: f64 = 2.755_731_353_851_444_6e-6;
-        const S4: f64 = -2.505_073_438_935_199_4e-8;
-        const S5: f64 = 1.589_543_329_972_092_4e-10;
-        const C1: f64 = 0.041_666_666_666_666_595;
-        const C2: f64 = -0.001_388_888_888_887_334_2;
-        const C3: f64 = 2.480_158_728_900_208e-5;
-        const C4: f64 = -2.755_731_421_703_885_5e-7;
-        const C5: f64 = 2.087_570_539_602_728e-9;
-        const C6: f64 = -1.135_874_923_975_874_2e-11;
-        let shifted = x * core::f64::consts::FRAC_2_PI + SHIFT;
+        let shifted = mul_add(x, core::f64::consts::FRAC_2_PI, SHIFT);
         let k = shifted - SHIFT;
         let q = shifted.to_bits();
-        let t = (x - k * P1) - k * P2;
-        let p = k * P3;
-        let r = t - p;
-        let d = (t - r) - p;
+        let t = mul_add(-k, P2, mul_add(-k, P1, x));
+        let r = mul_add(-k, P3, t);
+        let d = mul_add(-k, P3, t - r);
         let z = r * r;
         let z2 = z * z;
-        let ps = (S0 + S1 * z) + z2 * ((S2 + S3 * z) + z2 * (S4 + S5 * z));
-        let pc = (C1 + C2 * z) + z2 * ((C3 + C4 * z) + z2 * (C5 + C6 * z));
-        let s = r + (d + (r * z) * ps);
+        let ps = mul_add(
+            z2,
+            mul_add(z2, mul_add(S5, z, S4), mul_add(S3, z, S2)),
+            mul_add(S1, z, S0),
+        );
+        let pc = mul_add(
+            z2,
+            mul_add(z2, mul_add(C6, z, C5), mul_add(C4, z, C3)),
+            mul_add(C2, z, C1),
+        );
+        let s = r + mul_add(r * z, ps, d);
         let hz = 0.5 * z;
         let w = 1.0 - hz;
-        let c = w + (((1.0 - w) - hz) + z2 * pc);
+        let c = w + mul_add(z2, pc, (1.0 - w) - hz);
         let sb = s.to_bits() | (r.to_bits() & SIGN);
         let cb = c.to_bits();
         let swap = 0u64.wrapping_sub(q & 1);
@@ -103,6 +154,66 @@ mod kernel {
         let sin_x = (sb ^ exchange) ^ (flip & SIGN);
         let cos_x = (cb ^ exchange) ^ (flip.wrapping_add(1 << 62) & SIGN);
         (f64::from_bits(sin_x), f64::from_bits(cos_x))
+    }
+    /// `sincos_inline` of four values at once, operation for operation (so lane by lane the same
+    /// bits as the scalar form in the same build). The intrinsics need AVX2 and FMA, which the
+    /// `cfg` checks at compile time; that makes the `unsafe` block sound.
+    #[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx2"))]
+    #[inline(always)]
+    fn sincos_x4(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
+        use core::arch::x86_64::*;
+        unsafe {
+            let all = |a: f64| _mm256_set1_pd(a);
+            let fma = |a, b, c| _mm256_fmadd_pd(a, b, c);
+            let fnma = |k, b, c| _mm256_fnmadd_pd(k, b, c);
+            let x = _mm256_loadu_pd(x.as_ptr());
+            let shifted = fma(x, all(core::f64::consts::FRAC_2_PI), all(SHIFT));
+            let k = _mm256_sub_pd(shifted, all(SHIFT));
+            let t = fnma(k, all(P2), fnma(k, all(P1), x));
+            let r = fnma(k, all(P3), t);
+            let d = fnma(k, all(P3), _mm256_sub_pd(t, r));
+            let z = _mm256_mul_pd(r, r);
+            let z2 = _mm256_mul_pd(z, z);
+            let ps = fma(
+                z2,
+                fma(z2, fma(all(S5), z, all(S4)), fma(all(S3), z, all(S2))),
+                fma(all(S1), z, all(S0)),
+            );
+            let pc = fma(
+                z2,
+                fma(z2, fma(all(C6), z, all(C5)), fma(all(C4), z, all(C3))),
+                fma(all(C2), z, all(C1)),
+            );
+            let s = _mm256_add_pd(r, fma(_mm256_mul_pd(r, z), ps, d));
+            let hz = _mm256_mul_pd(all(0.5), z);
+            let w = _mm256_sub_pd(all(1.0), hz);
+            let tail = _mm256_sub_pd(_mm256_sub_pd(all(1.0), w), hz);
+            let c = _mm256_add_pd(w, fma(z2, pc, tail));
+            let sign = _mm256_set1_epi64x(SIGN as i64);
+            let bits = |v| _mm256_castpd_si256(v);
+            let sb = _mm256_or_si256(bits(s), _mm256_and_si256(bits(r), sign));
+            let cb = bits(c);
+            let q = bits(shifted);
+            let swap = _mm256_sub_epi64(
+                _mm256_setzero_si256(),
+                _mm256_and_si256(q, _mm256_set1_epi64x(1)),
+            );
+            let exchange = _mm256_and_si256(_mm256_xor_si256(sb, cb), swap);
+            let flip = _mm256_slli_epi64::<62>(q);
+            let flip_cos = _mm256_add_epi64(flip, _mm256_set1_epi64x(1 << 62));
+            let sin_x = _mm256_xor_si256(
+                _mm256_xor_si256(sb, exchange),
+                _mm256_and_si256(flip, sign),
+            );
+            let cos_x = _mm256_xor_si256(
+                _mm256_xor_si256(cb, exchange),
+                _mm256_and_si256(flip_cos, sign),
+            );
+            let (mut sin_out, mut cos_out) = ([0.0; 4], [0.0; 4]);
+            _mm256_storeu_pd(sin_out.as_mut_ptr(), _mm256_castsi256_pd(sin_x));
+            _mm256_storeu_pd(cos_out.as_mut_ptr(), _mm256_castsi256_pd(cos_x));
+            (sin_out, cos_out)
+        }
     }
     /// `(sin x, cos x)` in single precision, computed in `f32` only (a Cortex-M4F has no
     /// double-precision hardware), without branches on the quadrant.
@@ -121,61 +232,148 @@ mod kernel {
     /// `sincosf` of every element, as `sincos_all`.
     #[inline]
     pub(crate) fn sincosf_all<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
+        let largest = x.iter().fold(0, |m, v| m.max(v.to_bits() & !(1 << 31)));
+        if largest >= INLINE_LIMIT_F32 {
+            return sincosf_each(x);
+        }
+        sincosf_lanes(x)
+    }
+    /// `sincosf_inline` of every element, eight at a time in 256-bit registers.
+    #[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx2"))]
+    #[inline(always)]
+    fn sincosf_lanes<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
         let mut s = [0.0; N];
         let mut c = [0.0; N];
-        let largest = x.iter().fold(0, |m, v| m.max(v.to_bits() & !(1 << 31)));
-        let pairs = s.iter_mut().zip(c.iter_mut()).zip(x.iter());
-        if largest < INLINE_LIMIT_F32 {
-            for ((si, ci), &xi) in pairs {
-                (*si, *ci) = sincosf_inline(xi);
+        for ((xs, ss), cs) in x.chunks(8).zip(s.chunks_mut(8)).zip(c.chunks_mut(8)) {
+            let mut lanes = [0.0; 8];
+            for (lane, &xi) in lanes.iter_mut().zip(xs) {
+                *lane = xi;
             }
-        } else {
-            for ((si, ci), &xi) in pairs {
-                (*si, *ci) = sincosf(xi);
+            let (sv, cv) = sincosf_x8(lanes);
+            for ((si, ci), (&a, &b)) in ss
+                .iter_mut()
+                .zip(cs.iter_mut())
+                .zip(sv.iter().zip(&cv))
+            {
+                (*si, *ci) = (a, b);
             }
+        }
+        (s, c)
+    }
+    /// `sincosf_inline` of every element, in a loop.
+    #[cfg(
+        not(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx2"))
+    )]
+    #[inline(always)]
+    fn sincosf_lanes<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        for ((si, ci), &xi) in s.iter_mut().zip(c.iter_mut()).zip(x.iter()) {
+            (*si, *ci) = sincosf_inline(xi);
+        }
+        (s, c)
+    }
+    /// `sincosf_all` with an element out of the inline range, out of line as `sincos_each`.
+    #[cold]
+    #[inline(never)]
+    fn sincosf_each<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
+        let mut s = [0.0; N];
+        let mut c = [0.0; N];
+        for ((si, ci), &xi) in s.iter_mut().zip(c.iter_mut()).zip(x.iter()) {
+            (*si, *ci) = sincosf(xi);
         }
         (s, c)
     }
     /// |x| < 2^14 (these bits) keeps |k| ≤ 10 431 < 2^14, what the exact products k·P1 and k·P2
     /// need.
     const INLINE_LIMIT_F32: u32 = 0x4680_0000;
-    /// `sincosf` for `|x| < 2^14`.
+    const SIGN_F32: u32 = 1 << 31;
+    const SHIFT_F32: f32 = 12_582_912.0;
+    const P1_F32: f32 = 1.570_312_5;
+    const P2_F32: f32 = 4.835_128_8e-4;
+    const P3_F32: f32 = 3.139_164_7e-7;
+    const S0_F32: f32 = -0.166_666_54;
+    const S1_F32: f32 = 8.332_106e-3;
+    const S2_F32: f32 = -1.950_778_7e-4;
+    const C1_F32: f32 = 4.166_664_6e-2;
+    const C2_F32: f32 = -1.388_730_7e-3;
+    const C3_F32: f32 = 2.443_184_2e-5;
+    /// `sincosf` for `|x| < 2^14`: the evaluation of `sincos_inline`, for the reasons given
+    /// there, in `f32`.
     #[inline(always)]
     fn sincosf_inline(x: f32) -> (f32, f32) {
-        const SIGN: u32 = 1 << 31;
-        const SHIFT: f32 = 12_582_912.0;
-        const P1: f32 = 1.570_312_5;
-        const P2: f32 = 4.835_128_8e-4;
-        const P3: f32 = 3.139_164_7e-7;
-        const S0: f32 = -0.166_666_54;
-        const S1: f32 = 8.332_106e-3;
-        const S2: f32 = -1.950_778_7e-4;
-        const C1: f32 = 4.166_664_6e-2;
-        const C2: f32 = -1.388_730_7e-3;
-        const C3: f32 = 2.443_184_2e-5;
-        let shifted = x * core::f32::consts::FRAC_2_PI + SHIFT;
-        let k = shifted - SHIFT;
+        let shifted = mul_addf(x, core::f32::consts::FRAC_2_PI, SHIFT_F32);
+        let k = shifted - SHIFT_F32;
         let q = shifted.to_bits();
-        let t = (x - k * P1) - k * P2;
-        let p = k * P3;
-        let r = t - p;
-        let d = (t - r) - p;
+        let t = mul_addf(-k, P2_F32, mul_addf(-k, P1_F32, x));
+        let r = mul_addf(-k, P3_F32, t);
+        let d = mul_addf(-k, P3_F32, t - r);
         let z = r * r;
         let z2 = z * z;
-        let ps = (S0 + S1 * z) + z2 * S2;
-        let pc = (C1 + C2 * z) + z2 * C3;
-        let s = r + (d + (r * z) * ps);
+        let ps = mul_addf(z2, S2_F32, mul_addf(S1_F32, z, S0_F32));
+        let pc = mul_addf(z2, C3_F32, mul_addf(C2_F32, z, C1_F32));
+        let s = r + mul_addf(r * z, ps, d);
         let hz = 0.5 * z;
         let w = 1.0 - hz;
-        let c = w + (((1.0 - w) - hz) + z2 * pc);
-        let sb = s.to_bits() | (r.to_bits() & SIGN);
+        let c = w + mul_addf(z2, pc, (1.0 - w) - hz);
+        let sb = s.to_bits() | (r.to_bits() & SIGN_F32);
         let cb = c.to_bits();
         let swap = 0u32.wrapping_sub(q & 1);
         let exchange = (sb ^ cb) & swap;
         let flip = q << 30;
-        let sin_x = (sb ^ exchange) ^ (flip & SIGN);
-        let cos_x = (cb ^ exchange) ^ (flip.wrapping_add(1 << 30) & SIGN);
+        let sin_x = (sb ^ exchange) ^ (flip & SIGN_F32);
+        let cos_x = (cb ^ exchange) ^ (flip.wrapping_add(1 << 30) & SIGN_F32);
         (f32::from_bits(sin_x), f32::from_bits(cos_x))
+    }
+    /// `sincosf_inline` of eight values at once, operation for operation, as `sincos_x4`.
+    #[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx2"))]
+    #[inline(always)]
+    fn sincosf_x8(x: [f32; 8]) -> ([f32; 8], [f32; 8]) {
+        use core::arch::x86_64::*;
+        unsafe {
+            let all = |a: f32| _mm256_set1_ps(a);
+            let fma = |a, b, c| _mm256_fmadd_ps(a, b, c);
+            let fnma = |k, b, c| _mm256_fnmadd_ps(k, b, c);
+            let x = _mm256_loadu_ps(x.as_ptr());
+            let shifted = fma(x, all(core::f32::consts::FRAC_2_PI), all(SHIFT_F32));
+            let k = _mm256_sub_ps(shifted, all(SHIFT_F32));
+            let t = fnma(k, all(P2_F32), fnma(k, all(P1_F32), x));
+            let r = fnma(k, all(P3_F32), t);
+            let d = fnma(k, all(P3_F32), _mm256_sub_ps(t, r));
+            let z = _mm256_mul_ps(r, r);
+            let z2 = _mm256_mul_ps(z, z);
+            let ps = fma(z2, all(S2_F32), fma(all(S1_F32), z, all(S0_F32)));
+            let pc = fma(z2, all(C3_F32), fma(all(C2_F32), z, all(C1_F32)));
+            let s = _mm256_add_ps(r, fma(_mm256_mul_ps(r, z), ps, d));
+            let hz = _mm256_mul_ps(all(0.5), z);
+            let w = _mm256_sub_ps(all(1.0), hz);
+            let tail = _mm256_sub_ps(_mm256_sub_ps(all(1.0), w), hz);
+            let c = _mm256_add_ps(w, fma(z2, pc, tail));
+            let sign = _mm256_set1_epi32(SIGN_F32 as i32);
+            let bits = |v| _mm256_castps_si256(v);
+            let sb = _mm256_or_si256(bits(s), _mm256_and_si256(bits(r), sign));
+            let cb = bits(c);
+            let q = bits(shifted);
+            let swap = _mm256_sub_epi32(
+                _mm256_setzero_si256(),
+                _mm256_and_si256(q, _mm256_set1_epi32(1)),
+            );
+            let exchange = _mm256_and_si256(_mm256_xor_si256(sb, cb), swap);
+            let flip = _mm256_slli_epi32::<30>(q);
+            let flip_cos = _mm256_add_epi32(flip, _mm256_set1_epi32(1 << 30));
+            let sin_x = _mm256_xor_si256(
+                _mm256_xor_si256(sb, exchange),
+                _mm256_and_si256(flip, sign),
+            );
+            let cos_x = _mm256_xor_si256(
+                _mm256_xor_si256(cb, exchange),
+                _mm256_and_si256(flip_cos, sign),
+            );
+            let (mut sin_out, mut cos_out) = ([0.0; 8], [0.0; 8]);
+            _mm256_storeu_ps(sin_out.as_mut_ptr(), _mm256_castsi256_ps(sin_x));
+            _mm256_storeu_ps(cos_out.as_mut_ptr(), _mm256_castsi256_ps(cos_x));
+            (sin_out, cos_out)
+        }
     }
     /// `a·b + c`, rounded once where the build targets a CPU with fused multiply-add (x86-64
     /// with the `fma` target feature, e.g. `-C target-cpu=native` on any x86-64 since 2013), and
@@ -580,7 +778,6 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
 #[inline]
 pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
         q2,
         q3,
@@ -588,6 +785,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         q5,
         q6,
     ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let t45 = c_7 * qd1;
     let t46 = qd2 * t45;
     let t101 = s_11 * t46;
@@ -839,8 +1037,6 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
 #[inline]
 pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
     let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
         q2,
         q3,
@@ -848,6 +1044,8 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
         q5,
         q6,
     ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
     let t53 = c_7 * qd1;
     let t54 = s_7 * qdd1;
     let t58 = kernel::mul_add(qd2, t53, t54);
@@ -1120,7 +1318,6 @@ pub fn mass_matrix_and_h_vector(
     qd: &[f64; 6],
 ) -> ([[f64; 6]; 6], [f64; 6]) {
     let [_, q2, q3, q4, q5, q6] = *q;
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
         q2,
         q3,
@@ -1128,6 +1325,7 @@ pub fn mass_matrix_and_h_vector(
         q5,
         q6,
     ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let t404 = c_7 * qd1;
     let t405 = qd2 * t404;
     let t455 = s_11 * t405;
@@ -7226,7 +7424,6 @@ pub mod exact {
     #[inline]
     pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
             q2,
             q3,
@@ -7234,6 +7431,7 @@ pub mod exact {
             q5,
             q6,
         ]);
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let t45 = c_7 * qd1;
         let t46 = qd2 * t45;
         let t130 = s_11 * t46;
@@ -7544,8 +7742,6 @@ pub mod exact {
     #[inline]
     pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
         let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
             q2,
             q3,
@@ -7553,6 +7749,8 @@ pub mod exact {
             q5,
             q6,
         ]);
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+        let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
         let t53 = c_7 * qd1;
         let t54 = s_7 * qdd1;
         let t58 = kernel::mul_add(qd2, t53, t54);
@@ -7890,7 +8088,6 @@ pub mod exact {
         qd: &[f64; 6],
     ) -> ([[f64; 6]; 6], [f64; 6]) {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincos_all([
             q2,
             q3,
@@ -7898,6 +8095,7 @@ pub mod exact {
             q5,
             q6,
         ]);
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let t421 = c_7 * qd1;
         let t422 = qd2 * t421;
         let t498 = s_11 * t422;
@@ -33074,7 +33272,6 @@ pub mod f32 {
     #[inline]
     pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincosf_all([
             q2,
             q3,
@@ -33082,6 +33279,7 @@ pub mod f32 {
             q5,
             q6,
         ]);
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let t45 = c_7 * qd1;
         let t46 = qd2 * t45;
         let t101 = s_11 * t46;
@@ -33333,8 +33531,6 @@ pub mod f32 {
     #[inline]
     pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-        let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
         let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincosf_all([
             q2,
             q3,
@@ -33342,6 +33538,8 @@ pub mod f32 {
             q5,
             q6,
         ]);
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+        let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
         let t53 = c_7 * qd1;
         let t54 = s_7 * qdd1;
         let t58 = kernel::mul_addf(qd2, t53, t54);
@@ -33614,7 +33812,6 @@ pub mod f32 {
         qd: &[f32; 6],
     ) -> ([[f32; 6]; 6], [f32; 6]) {
         let [_, q2, q3, q4, q5, q6] = *q;
-        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let ([s_7, s_11, s_16, s_19, s_23], [c_7, c_11, c_16, c_19, c_23]) = kernel::sincosf_all([
             q2,
             q3,
@@ -33622,6 +33819,7 @@ pub mod f32 {
             q5,
             q6,
         ]);
+        let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
         let t404 = c_7 * qd1;
         let t405 = qd2 * t404;
         let t455 = s_11 * t405;

@@ -1,14 +1,16 @@
-//! The fused multiply-add path of the generated code (`kernel::mul_add`, compiled only when
-//! the build targets FMA, as with `-C target-cpu=native`): built, used, and equal to the
-//! default build's results.
+//! The fused multiply-add path of the generated code (`kernel::mul_add`, and `sincos_all`
+//! four lanes at a time, compiled only when the build targets FMA and AVX2, as with
+//! `-C target-cpu=native`): built, used, and equal to the default build's results.
 //!
 //! How: a throw-away binary under `CARGO_TARGET_TMPDIR` `include!`s `generated/puma560.rs`
 //! (byte-identical to what the build script writes, see `generated_fresh`) and is built with
-//! `RUSTFLAGS="-C target-feature=+fma"`. Its machine code must contain FMA instructions, and
-//! the values it prints for every function of the top level and of `mod exact` at fixed
-//! states must equal this test process's (built without FMA) to rounding: a product fused
-//! into the sum that reads it rounds once instead of twice. Skipped (with a message) on a
-//! host without FMA.
+//! `RUSTFLAGS="-C target-feature=+fma,+avx2"`. Its machine code must contain FMA instructions,
+//! scalar and 256-bit, and the values it prints for every function of the top level and of
+//! `mod exact` at fixed states must equal this test process's (built without FMA) to
+//! rounding: a product fused into the sum that reads it rounds once instead of twice. It also
+//! prints the kernel's `sincos_all` and scalar `sincos` of the same angles: the lanes must be
+//! the scalar form's bits, and both within an ulp of std's sin and cos. Skipped (with a
+//! message) on a host without FMA and AVX2.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -22,6 +24,8 @@ fn probe_dir() -> PathBuf {
 }
 
 const STATES: usize = 200;
+/// Sets of seven angles for the kernel check (two lanes of four, the second one short).
+const ANGLE_SETS: usize = 20_000;
 
 /// The same deterministic states in the probe and here.
 mod here {
@@ -80,11 +84,26 @@ fn write_probe() -> PathBuf {
     .expect("probe Cargo.toml");
     let generated = root().join("generated/puma560.rs");
     let state = root().join("tests/fma_build_state.rs");
+    let kernel = root().join("codegen/src/emit/sincos_kernel.rs");
     let main = format!(
         r#"#![allow(dead_code, unused_imports)]
 mod g {{ include!({generated:?}); }}
+#[path = {kernel:?}]
+mod kernel;
 include!({state:?});
 fn main() {{
+    for k in 0..{ANGLE_SETS} {{
+        let x = angles(k);
+        let (s, c) = kernel::sincos_all(x);
+        let scalar: Vec<String> = x.iter().map(|&v| {{ let (s, c) = kernel::sincos(v); format!("{{:x}} {{:x}}", s.to_bits(), c.to_bits()) }}).collect();
+        let all: Vec<String> = s.iter().zip(&c).map(|(s, c)| format!("{{:x}} {{:x}}", s.to_bits(), c.to_bits())).collect();
+        println!("kernel {{}} | {{}}", all.join(" "), scalar.join(" "));
+        let x = x.map(|v| v as f32);
+        let (s, c) = kernel::sincosf_all(x);
+        let scalar: Vec<String> = x.iter().map(|&v| {{ let (s, c) = kernel::sincosf(v); format!("{{:x}} {{:x}}", s.to_bits(), c.to_bits()) }}).collect();
+        let all: Vec<String> = s.iter().zip(&c).map(|(s, c)| format!("{{:x}} {{:x}}", s.to_bits(), c.to_bits())).collect();
+        println!("kernelf {{}} | {{}}", all.join(" "), scalar.join(" "));
+    }}
     for k in 0..{STATES} {{
         let (q, qd, qdd) = state(k);
         let mut out: Vec<f64> = Vec::new();
@@ -111,11 +130,12 @@ fn main() {{
 #[test]
 fn fma_build_uses_fma_and_agrees() {
     #[cfg(target_arch = "x86_64")]
-    let has_fma = std::arch::is_x86_feature_detected!("fma");
+    let has_fma =
+        std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2");
     #[cfg(not(target_arch = "x86_64"))]
     let has_fma = false;
     if !has_fma {
-        eprintln!("skipped: this host has no x86-64 FMA");
+        eprintln!("skipped: this host has no x86-64 FMA and AVX2");
         return;
     }
     let dir = write_probe();
@@ -123,7 +143,7 @@ fn fma_build_uses_fma_and_agrees() {
     let status = Command::new(&cargo)
         .args(["build", "--release", "--quiet"])
         .current_dir(&dir)
-        .env("RUSTFLAGS", "-C target-feature=+fma")
+        .env("RUSTFLAGS", "-C target-feature=+fma,+avx2")
         .env("CARGO_TARGET_DIR", dir.join("target"))
         .env_remove("CARGO_ENCODED_RUSTFLAGS")
         .status()
@@ -145,10 +165,20 @@ fn fma_build_uses_fma_and_agrees() {
         fmas > 100,
         "only {fmas} FMA instructions: mul_add did not compile to FMA"
     );
+    let wide = text
+        .lines()
+        .filter(|l| l.contains("vfmadd") && l.contains("%ymm"))
+        .count();
+    assert!(
+        wide > 0,
+        "no 256-bit FMA instruction: sincos_all did not take its AVX2 form"
+    );
     let out = Command::new(&exe).output().expect("the probe runs");
     assert!(out.status.success(), "the probe failed");
     let stdout = String::from_utf8(out.stdout).expect("utf-8");
-    let lines: Vec<&str> = stdout.lines().collect();
+    let (kernel_lines, lines): (Vec<&str>, Vec<&str>) =
+        stdout.lines().partition(|l| l.starts_with("kernel"));
+    check_kernel(&kernel_lines);
     assert_eq!(lines.len(), STATES);
     let mut worst = 0.0f64;
     let mut differing = 0usize;
@@ -170,4 +200,64 @@ fn fma_build_uses_fma_and_agrees() {
     eprintln!("FMA vs default build: {differing} values differ, worst {worst:.2e} relative");
     // with ~60 % of the products fused, some results must round differently
     assert!(differing > 0, "no value differs: the probe did not use FMA");
+}
+
+/// The probe's `sincos_all` and `sincosf_all` lanes against its scalar `sincos` and
+/// `sincosf` (the same bits) and against std (within one ulp of the reference plus the
+/// reduction's absolute term, as in `codegen/tests/sincos_kernel.rs`; in `f32` the reference
+/// is std's `f64` value rounded to `f32`).
+fn check_kernel(lines: &[&str]) {
+    assert_eq!(lines.len(), 2 * ANGLE_SETS);
+    let ulp = |v: f64, f32: bool| {
+        if f32 {
+            let a = (v as f32).abs().max(f32::MIN_POSITIVE);
+            f64::from(f32::from_bits(a.to_bits() + 1) - a)
+        } else {
+            let a = v.abs().max(f64::MIN_POSITIVE);
+            f64::from_bits(a.to_bits() + 1) - a
+        }
+    };
+    let mut worst = [0.0f64; 2];
+    for (n, line) in lines.iter().enumerate() {
+        let k = n / 2;
+        let f32 = line.starts_with("kernelf ");
+        let (all, scalar) = line
+            .split_once(' ')
+            .and_then(|(_, rest)| rest.split_once(" | "))
+            .expect("two halves");
+        assert_eq!(
+            all, scalar,
+            "set {k}: the array form differs from the scalar form"
+        );
+        let value = |w: &str| {
+            let b = u64::from_str_radix(w, 16).expect("hex bits");
+            if f32 {
+                f64::from(f32::from_bits(b as u32))
+            } else {
+                f64::from_bits(b)
+            }
+        };
+        let words: Vec<f64> = all.split(' ').map(value).collect();
+        for (&x, sc) in here::angles(k).iter().zip(words.chunks(2)) {
+            let (x, tiny) = if f32 {
+                (f64::from(x as f32), 1e-9)
+            } else {
+                (x, 1e-25)
+            };
+            for (got, exact) in [(sc[0], x.sin()), (sc[1], x.cos())] {
+                let want = if f32 { f64::from(exact as f32) } else { exact };
+                let err = (got - want).abs();
+                let w = &mut worst[usize::from(f32)];
+                *w = w.max(err / ulp(want, f32));
+                assert!(
+                    err <= ulp(want, f32) + tiny,
+                    "sin/cos of {x:e} (f32: {f32}): {got:e} against std {want:e}"
+                );
+            }
+        }
+    }
+    eprintln!(
+        "FMA build kernel: {ANGLE_SETS} × 7 angles, worst {:.3} ulp (f64), {:.3} ulp (f32) against std",
+        worst[0], worst[1]
+    );
 }

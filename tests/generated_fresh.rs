@@ -167,13 +167,17 @@ fn generated_code_is_self_describing() {
         // joints, with iterators) and calls the FMA intrinsic (where the build targets FMA)
         let kernel_end = code.find("pub const ROBOT").unwrap_or(0);
         let kernel = &code[..kernel_end];
-        assert_eq!(
-            kernel.matches("unsafe").count(),
-            kernel
-                .matches(r#"#[cfg(all(target_arch = "x86_64", target_feature = "fma"))]"#)
-                .count(),
-            "{name}: an `unsafe` in the kernel that is not the FMA intrinsic under its cfg"
-        );
+        // every `unsafe` is under a `cfg` that compiles it only where the CPU has what its
+        // intrinsics need: the nearest `cfg` before it, on its function or on its block
+        for (at, _) in kernel.match_indices("unsafe") {
+            let cfg = kernel[..at].rfind("#[cfg(").unwrap_or(0);
+            assert!(
+                kernel[cfg..]
+                    .starts_with(r#"#[cfg(all(target_arch = "x86_64", target_feature = "fma""#)
+                    && kernel[cfg..at].matches(" fn ").count() <= 1,
+                "{name}: an `unsafe` in the kernel outside the FMA code under its cfg"
+            );
+        }
         for forbidden in ["for ", "while ", "loop ", "unsafe"] {
             assert!(
                 !code[kernel_end..].contains(forbidden),

@@ -388,3 +388,48 @@ fn f32_special_values() {
         measure32([below, -below, below.next_down(), -below.next_down()]),
     );
 }
+
+/// `sincos_all` and `sincosf_all` give each element the bits of the scalar kernel, whatever
+/// the length (the AVX2 form works in lanes of four or eight, with a short last one) and
+/// with an element beyond the inline range among them (the out-of-line path). In a build
+/// with FMA and AVX2 (tests/fma_build.rs runs the same comparison there) the arrays take the
+/// vector form.
+#[test]
+fn arrays_equal_the_scalar_kernel_element_by_element() {
+    fn check<const N: usize>(rng: &mut StdRng) {
+        for round in 0..2000 {
+            let mut x: [f64; N] = core::array::from_fn(|_| rng.gen_range(-50.0..50.0));
+            if round % 10 == 0 {
+                x[round % N] = 1e9 * rng.gen_range(-1.0..1.0);
+            }
+            let (s, c) = kernel::sincos_all(x);
+            for i in 0..N {
+                let (si, ci) = kernel::sincos(x[i]);
+                assert_eq!(
+                    (s[i].to_bits(), c[i].to_bits()),
+                    (si.to_bits(), ci.to_bits()),
+                    "{x:?}"
+                );
+            }
+            let mut xf: [f32; N] = x.map(|v| v as f32);
+            if round % 10 == 5 {
+                xf[round % N] = 1e6;
+            }
+            let (s, c) = kernel::sincosf_all(xf);
+            for i in 0..N {
+                let (si, ci) = kernel::sincosf(xf[i]);
+                assert_eq!(
+                    (s[i].to_bits(), c[i].to_bits()),
+                    (si.to_bits(), ci.to_bits()),
+                    "{xf:?}"
+                );
+            }
+        }
+    }
+    let mut rng = StdRng::seed_from_u64(41);
+    check::<1>(&mut rng);
+    check::<4>(&mut rng);
+    check::<5>(&mut rng);
+    check::<7>(&mut rng);
+    check::<9>(&mut rng);
+}

@@ -69,21 +69,22 @@ impl Function {
     }
 }
 
+/// The signature and, argument by argument, the `let [..] = *arg;` that names its elements.
 fn args(
     names: &[&str],
     dof: usize,
     used: &BTreeSet<String>,
     float: Float,
-) -> (TokenStream, TokenStream) {
+) -> (TokenStream, Vec<TokenStream>) {
     let f = float.ty();
     let n = proc_macro2::Literal::usize_unsuffixed(dof);
     let mut sig = Vec::new();
-    let mut destructure = TokenStream::new();
+    let mut destructures = Vec::new();
     for a in names {
         let arg = ident(a);
         sig.push(quote!(#arg: &[#f; #n]));
         let vars: Vec<String> = (1..=dof).map(|i| format!("{a}{i}")).collect();
-        if vars.iter().any(|v| used.contains(v)) {
+        destructures.push(if vars.iter().any(|v| used.contains(v)) {
             let pats = vars.iter().map(|v| {
                 if used.contains(v) {
                     let i = ident(v);
@@ -92,12 +93,12 @@ fn args(
                     quote!(_)
                 }
             });
-            destructure.extend(quote!(let [#(#pats),*] = *#arg;));
+            quote!(let [#(#pats),*] = *#arg;)
         } else {
-            destructure.extend(quote!(let _ = #arg;));
-        }
+            quote!(let _ = #arg;)
+        });
     }
-    (quote!(#(#sig),*), destructure)
+    (quote!(#(#sig),*), destructures)
 }
 
 fn used_names(block: &Block, outs: &[Expr]) -> BTreeSet<String> {
@@ -179,7 +180,12 @@ fn lower(
 ) -> Lowered {
     let (block, outs) = g.lower(outputs, fma);
     let used = used_names(&block, &outs);
-    let (sig, destructure) = args(arg_names, dof, &used, float);
+    let (sig, mut destructures) = args(arg_names, dof, &used, float);
+    // q first, which the sines and cosines read; the velocities and accelerations after
+    // them, so that their loads do not live across the trigonometry in registers or on the
+    // stack
+    let later: TokenStream = destructures.drain(1..).collect();
+    let destructure: TokenStream = destructures.into_iter().collect();
     // f64 bounds are stated for exact arithmetic (rounding is of order 1e-16 relative);
     // single precision adds its rounding to every bound
     let rounding = match float {
@@ -193,7 +199,7 @@ fn lower(
         }
     };
     Lowered {
-        stmts: block.tokens(float),
+        stmts: block.tokens_with(float, later),
         outs: outs.iter().map(|e| e.tokens(float)).collect(),
         sig,
         destructure,

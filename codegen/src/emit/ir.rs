@@ -303,7 +303,14 @@ impl Block {
     }
 
     pub fn tokens(&self, float: Float) -> TokenStream {
+        self.tokens_with(float, TokenStream::new())
+    }
+
+    /// The statements, with `after_trig` placed right after the joints' sines and cosines
+    /// (at the start when they are not computed together).
+    pub fn tokens_with(&self, float: Float, after_trig: TokenStream) -> TokenStream {
         let mut out = TokenStream::new();
+        let mut after_trig = Some(after_trig);
         let (single, all) = match float {
             Float::F64 => (quote!(kernel::sincos), quote!(kernel::sincos_all)),
             Float::F32 => (quote!(kernel::sincosf), quote!(kernel::sincosf_all)),
@@ -316,6 +323,10 @@ impl Block {
         // all joints' sines and cosines in one call: one range check, and a loop the
         // compiler can vectorise
         let group = self.sincos_group();
+        if !matches!(group, Some((0, _))) {
+            // statements before the trigonometry may read any argument
+            out.extend(after_trig.take());
+        }
         for (i, s) in self.stmts.iter().enumerate() {
             if let Some((first, hoisted)) = &group {
                 if i == *first {
@@ -333,6 +344,7 @@ impl Block {
                         }
                     }
                     out.extend(quote!(let ([#(#sins),*], [#(#coss),*]) = #all([#(#angles),*]);));
+                    out.extend(after_trig.take());
                 }
                 if matches!(s, Stmt::SinCos { .. }) || hoisted.contains(&i) {
                     continue;
