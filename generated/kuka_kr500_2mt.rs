@@ -375,33 +375,39 @@ mod kernel {
             (sin_out, cos_out)
         }
     }
-    /// `a·b + c`, rounded once where the build targets a CPU with fused multiply-add (x86-64
-    /// with the `fma` target feature, e.g. `-C target-cpu=native` on any x86-64 since 2013), and
-    /// as `a * b + c` everywhere else. Rust does not contract `a * b + c` on its own, and
-    /// `f64::mul_add` is not in `core`; the intrinsic's one requirement, the CPU feature, is
-    /// what the `cfg` checks at compile time, which makes the `unsafe` block sound.
+    /// `a·b + c`, rounded once: the build targets a CPU with fused multiply-add (x86-64 with the
+    /// `fma` target feature, e.g. `-C target-cpu=native` on any x86-64 since 2013). Rust does
+    /// not contract `a * b + c` on its own, and `f64::mul_add` is not in `core`; the intrinsic's
+    /// one requirement, the CPU feature, is what the `cfg` checks at compile time, which makes
+    /// the `unsafe` block sound.
+    #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
     #[inline(always)]
     pub(crate) fn mul_add(a: f64, b: f64, c: f64) -> f64 {
-        #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
-        {
-            use core::arch::x86_64::{_mm_cvtsd_f64, _mm_fmadd_sd, _mm_set_sd};
-            unsafe {
-                _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(a), _mm_set_sd(b), _mm_set_sd(c)))
-            }
+        use core::arch::x86_64::{_mm_cvtsd_f64, _mm_fmadd_sd, _mm_set_sd};
+        unsafe {
+            _mm_cvtsd_f64(_mm_fmadd_sd(_mm_set_sd(a), _mm_set_sd(b), _mm_set_sd(c)))
         }
-        #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))] { a * b + c }
     }
-    /// `a·b + c` in single precision, as `mul_add`.
+    /// `a·b + c`, on a target without fused multiply-add.
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))]
+    #[inline(always)]
+    pub(crate) fn mul_add(a: f64, b: f64, c: f64) -> f64 {
+        a * b + c
+    }
+    /// `a·b + c` in single precision, rounded once, as `mul_add`.
+    #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
     #[inline(always)]
     pub(crate) fn mul_addf(a: f32, b: f32, c: f32) -> f32 {
-        #[cfg(all(target_arch = "x86_64", target_feature = "fma"))]
-        {
-            use core::arch::x86_64::{_mm_cvtss_f32, _mm_fmadd_ss, _mm_set_ss};
-            unsafe {
-                _mm_cvtss_f32(_mm_fmadd_ss(_mm_set_ss(a), _mm_set_ss(b), _mm_set_ss(c)))
-            }
+        use core::arch::x86_64::{_mm_cvtss_f32, _mm_fmadd_ss, _mm_set_ss};
+        unsafe {
+            _mm_cvtss_f32(_mm_fmadd_ss(_mm_set_ss(a), _mm_set_ss(b), _mm_set_ss(c)))
         }
-        #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))] { a * b + c }
+    }
+    /// `a·b + c` in single precision, on a target without fused multiply-add.
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "fma")))]
+    #[inline(always)]
+    pub(crate) fn mul_addf(a: f32, b: f32, c: f32) -> f32 {
+        a * b + c
     }
 }
 /// Robot name, as in its description file.

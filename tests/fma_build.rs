@@ -19,8 +19,8 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn probe_dir() -> PathBuf {
-    Path::new(env!("CARGO_TARGET_TMPDIR")).join("fma_probe")
+fn probe_dir(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_TARGET_TMPDIR")).join(name)
 }
 
 const STATES: usize = 200;
@@ -63,8 +63,11 @@ fn values(k: usize) -> Vec<f64> {
     out
 }
 
-fn write_probe() -> PathBuf {
-    let dir = probe_dir();
+/// The probe crate `name`: `generated` included as `g`, printing the values of `values` at
+/// every state; with `kernel_check`, also the kernel's source as `kernel` and its lines for
+/// `check_kernel`, and without, `#![forbid(unsafe_code)]` on top.
+fn write_probe(name: &str, generated: &Path, kernel_check: bool) -> PathBuf {
+    let dir = probe_dir(name);
     std::fs::create_dir_all(dir.join("src")).expect("probe directory");
     let lock = std::fs::read_to_string(root().join("Cargo.lock")).expect("Cargo.lock");
     // the workspace's libm, so that the probe builds from the same sources
@@ -77,22 +80,19 @@ fn write_probe() -> PathBuf {
     std::fs::write(
         dir.join("Cargo.toml"),
         format!(
-            "[package]\nname = \"fma_probe\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n\
+            "[package]\nname = \"{name}\"\nversion = \"0.0.0\"\nedition = \"2021\"\npublish = false\n\n\
              [dependencies]\nlibm = \"={version}\"\n\n[workspace]\n"
         ),
     )
     .expect("probe Cargo.toml");
-    let generated = root().join("generated/puma560.rs");
     let state = root().join("tests/fma_build_state.rs");
     let kernel = root().join("codegen/src/emit/sincos_kernel.rs");
-    let main = format!(
-        r#"#![allow(dead_code, unused_imports)]
-mod g {{ include!({generated:?}); }}
-#[path = {kernel:?}]
-mod kernel;
-include!({state:?});
-fn main() {{
-    for k in 0..{ANGLE_SETS} {{
+    let (header, kernel_mod, kernel_lines) = if kernel_check {
+        (
+            String::new(),
+            format!("#[path = {kernel:?}]\nmod kernel;"),
+            format!(
+                r#"    for k in 0..{ANGLE_SETS} {{
         let x = angles(k);
         let (s, c) = kernel::sincos_all(x);
         let scalar: Vec<String> = x.iter().map(|&v| {{ let (s, c) = kernel::sincos(v); format!("{{:x}} {{:x}}", s.to_bits(), c.to_bits()) }}).collect();
@@ -103,7 +103,24 @@ fn main() {{
         let scalar: Vec<String> = x.iter().map(|&v| {{ let (s, c) = kernel::sincosf(v); format!("{{:x}} {{:x}}", s.to_bits(), c.to_bits()) }}).collect();
         let all: Vec<String> = s.iter().zip(&c).map(|(s, c)| format!("{{:x}} {{:x}}", s.to_bits(), c.to_bits())).collect();
         println!("kernelf {{}} | {{}}", all.join(" "), scalar.join(" "));
-    }}
+    }}"#
+            ),
+        )
+    } else {
+        (
+            "#![forbid(unsafe_code)]".to_string(),
+            String::new(),
+            String::new(),
+        )
+    };
+    let main = format!(
+        r#"{header}
+#![allow(dead_code, unused_imports)]
+mod g {{ include!({generated:?}); }}
+{kernel_mod}
+include!({state:?});
+fn main() {{
+{kernel_lines}
     for k in 0..{STATES} {{
         let (q, qd, qdd) = state(k);
         let mut out: Vec<f64> = Vec::new();
@@ -127,18 +144,8 @@ fn main() {{
     dir
 }
 
-#[test]
-fn fma_build_uses_fma_and_agrees() {
-    #[cfg(target_arch = "x86_64")]
-    let has_fma =
-        std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2");
-    #[cfg(not(target_arch = "x86_64"))]
-    let has_fma = false;
-    if !has_fma {
-        eprintln!("skipped: this host has no x86-64 FMA and AVX2");
-        return;
-    }
-    let dir = write_probe();
+/// The probe built for FMA and AVX2, in its own target directory: its executable.
+fn build_probe(dir: PathBuf) -> PathBuf {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let status = Command::new(&cargo)
         .args(["build", "--release", "--quiet"])
@@ -148,8 +155,46 @@ fn fma_build_uses_fma_and_agrees() {
         .env_remove("CARGO_ENCODED_RUSTFLAGS")
         .status()
         .expect("cargo runs");
-    assert!(status.success(), "the FMA probe does not build");
-    let exe = dir.join("target/release/fma_probe");
+    let name = dir.file_name().expect("a name").to_owned();
+    assert!(status.success(), "the probe {name:?} does not build");
+    dir.join("target/release").join(name)
+}
+
+fn host_has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    let yes =
+        std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    let yes = false;
+    if !yes {
+        eprintln!("skipped: this host has no x86-64 FMA and AVX2");
+    }
+    yes
+}
+
+/// The probe's lines of model values, parsed.
+fn probe_values(exe: &Path) -> (Vec<Vec<f64>>, String) {
+    let out = Command::new(exe).output().expect("the probe runs");
+    assert!(out.status.success(), "the probe failed");
+    let stdout = String::from_utf8(out.stdout).expect("utf-8");
+    let values = stdout
+        .lines()
+        .filter(|l| !l.starts_with("kernel"))
+        .map(|l| l.split(' ').map(|x| x.parse().expect("a number")).collect())
+        .collect();
+    (values, stdout)
+}
+
+#[test]
+fn fma_build_uses_fma_and_agrees() {
+    if !host_has_fma() {
+        return;
+    }
+    let exe = build_probe(write_probe(
+        "fma_probe",
+        &root().join("generated/puma560.rs"),
+        true,
+    ));
     let asm = Command::new("objdump")
         .args(["-d", "--no-show-raw-insn"])
         .arg(&exe)
@@ -173,20 +218,13 @@ fn fma_build_uses_fma_and_agrees() {
         wide > 0,
         "no 256-bit FMA instruction: sincos_all did not take its AVX2 form"
     );
-    let out = Command::new(&exe).output().expect("the probe runs");
-    assert!(out.status.success(), "the probe failed");
-    let stdout = String::from_utf8(out.stdout).expect("utf-8");
-    let (kernel_lines, lines): (Vec<&str>, Vec<&str>) =
-        stdout.lines().partition(|l| l.starts_with("kernel"));
+    let (lines, stdout) = probe_values(&exe);
+    let kernel_lines: Vec<&str> = stdout.lines().filter(|l| l.starts_with("kernel")).collect();
     check_kernel(&kernel_lines);
     assert_eq!(lines.len(), STATES);
     let mut worst = 0.0f64;
     let mut differing = 0usize;
-    for (k, line) in lines.iter().enumerate() {
-        let fma: Vec<f64> = line
-            .split(' ')
-            .map(|x| x.parse().expect("a number"))
-            .collect();
+    for (k, fma) in lines.iter().enumerate() {
         let plain = values(k);
         assert_eq!(fma.len(), plain.len());
         let scale = plain.iter().fold(1.0f64, |a, x| a.max(x.abs()));
@@ -200,6 +238,39 @@ fn fma_build_uses_fma_and_agrees() {
     eprintln!("FMA vs default build: {differing} values differ, worst {worst:.2e} relative");
     // with ~60 % of the products fused, some results must round differently
     assert!(differing > 0, "no value differs: the probe did not use FMA");
+}
+
+/// `Builder::fma(false)` output built for FMA and AVX2 under `#![forbid(unsafe_code)]`: it
+/// compiles (no `unsafe` left, intrinsics or not), and every value is the default build's,
+/// bit for bit (nothing fused, the portable kernel).
+#[test]
+fn no_fma_output_is_safe_and_the_same_bits_in_an_fma_build() {
+    if !host_has_fma() {
+        return;
+    }
+    let generated = dynsimp_codegen::Builder::new(root().join("robots/puma560.toml"))
+        .cargo_metadata(false)
+        .fma(false)
+        .generate_code()
+        .expect("puma560 generates");
+    let dir = probe_dir("no_fma_probe");
+    std::fs::create_dir_all(&dir).expect("probe directory");
+    let file = dir.join("puma560_no_fma.rs");
+    std::fs::write(&file, &generated.emitted.code).expect("generated file");
+    let exe = build_probe(write_probe("no_fma_probe", &file, false));
+    let (lines, _) = probe_values(&exe);
+    assert_eq!(lines.len(), STATES);
+    for (k, line) in lines.iter().enumerate() {
+        let plain = values(k);
+        assert_eq!(line.len(), plain.len());
+        for (a, b) in line.iter().zip(&plain) {
+            assert_eq!(
+                a.to_bits(),
+                b.to_bits(),
+                "state {k}: {a:e} against the default {b:e}"
+            );
+        }
+    }
 }
 
 /// The probe's `sincos_all` and `sincosf_all` lanes against its scalar `sincos` and

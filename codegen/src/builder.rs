@@ -109,11 +109,13 @@ impl Builder {
         self
     }
 
-    /// Fused multiply-adds in the recursive form (default: on). They take effect only where
-    /// the crate is built for FMA (`-C target-cpu=native` or `-C target-feature=+fma` on
-    /// x86-64), through one `unsafe` intrinsic call in the generated `kernel` module; turn
-    /// them off for a crate under `#![forbid(unsafe_code)]` built that way, or for results
-    /// bit-identical across targets.
+    /// Fused multiply-adds (default: on), in the recursive form and in the sine/cosine
+    /// kernel, which then also works four joints at a time in AVX2 registers. They take
+    /// effect only where the crate is built for FMA and AVX2 (`-C target-cpu=native`, or
+    /// `-C target-feature=+fma,+avx2`, on x86-64), through intrinsics in `unsafe` blocks of
+    /// the generated `kernel` module. Off, the module has no intrinsics and no `unsafe` (for
+    /// a crate under `#![forbid(unsafe_code)]`), and its results are the same bits on every
+    /// target.
     pub fn fma(mut self, yes: bool) -> Builder {
         self.options.fma = yes;
         self

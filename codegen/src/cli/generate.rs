@@ -36,8 +36,8 @@ pub struct Args {
     /// Do not emit the single-precision functions (`mod f32`).
     #[arg(long)]
     pub no_f32: bool,
-    /// Write `a * b + c` instead of fused multiply-adds (which are used only where the build
-    /// targets FMA, through one `unsafe` intrinsic call).
+    /// Write `a * b + c` instead of fused multiply-adds, and a kernel without intrinsics or
+    /// `unsafe` (fused multiply-adds are used only where the build targets FMA and AVX2).
     #[arg(long)]
     pub no_fma: bool,
     /// Write nothing: fail unless every file in DIR already holds the bytes it would get.

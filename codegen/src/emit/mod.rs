@@ -9,7 +9,7 @@ pub mod recursive;
 mod trig;
 
 use proc_macro2::{Ident, TokenStream};
-use quote::quote;
+use quote::{quote, ToTokens};
 
 use crate::harmonic::HarmonicForm;
 use crate::params::BaseModel;
@@ -30,7 +30,8 @@ pub struct EmitOptions {
     /// The form of the top-level functions.
     pub form: forms::Form,
     /// Write a product that only one sum reads as `kernel::mul_add` (one fused multiply-add
-    /// where the build targets FMA, `a * b + c` elsewhere).
+    /// where the build targets FMA, `a * b + c` elsewhere), and emit the kernel's FMA and
+    /// AVX2 code; off, the kernel's portable code only.
     pub fma: bool,
 }
 
@@ -416,15 +417,24 @@ fn f32_allowance(base: &BaseModel, bx: &StateBox, forms: &[HarmonicForm]) -> Vec
 }
 
 /// The sine/cosine kernel every function calls (`sincos_kernel.rs`, tested on its own by
-/// `tests/sincos_kernel.rs`), as a private module of the generated file.
-fn kernel_module() -> TokenStream {
+/// `tests/sincos_kernel.rs`), as a private module of the generated file. Without `fma`, only
+/// its portable items: no intrinsics and no `unsafe`, the same bits on every target.
+fn kernel_module(fma: bool) -> TokenStream {
     const KERNEL: &str = include_str!("sincos_kernel.rs");
     let file: syn::File = match syn::parse_file(KERNEL) {
         Ok(f) => f,
         // a source file of this crate, compiled and tested as Rust
         Err(e) => unreachable!("sincos_kernel.rs does not parse: {e}"),
     };
-    let items = file.items;
+    let mut items = file.items;
+    if !fma {
+        items.retain(|item| !fma_only(item));
+        for item in &mut items {
+            if let syn::Item::Fn(f) = item {
+                f.attrs.retain(|a| !a.path().is_ident("cfg"));
+            }
+        }
+    }
     quote! {
         /// Branch-free `sin`/`cos` for the joint angles (falls back to `libm` far outside
         /// any joint range).
@@ -433,6 +443,20 @@ fn kernel_module() -> TokenStream {
             #(#items)*
         }
     }
+}
+
+/// Whether a kernel item is compiled only for FMA targets (`cfg(all(target_arch =
+/// "x86_64", target_feature = "fma", …))`); its portable counterpart has `cfg(not(…))`.
+fn fma_only(item: &syn::Item) -> bool {
+    let syn::Item::Fn(f) = item else {
+        return false;
+    };
+    f.attrs.iter().any(|a| {
+        let text = a.meta.to_token_stream().to_string();
+        a.path().is_ident("cfg")
+            && text.contains("target_feature = \"fma\"")
+            && !text.contains("not (")
+    })
 }
 
 /// The top-level candidates by `form`: harmonic, recursive, or per function the cheaper one
@@ -814,7 +838,7 @@ pub fn emit(
     let kt = s.thresholds.kt;
     let kp = s.thresholds.kp;
     let g = s.thresholds.g.to_string();
-    let kernel = kernel_module();
+    let kernel = kernel_module(options.fma);
     let items = quote! {
         #kernel
         /// Robot name, as in its description file.
