@@ -43,14 +43,18 @@ fn check(robot: &Robot, states: usize, seed: u64) {
         let out = rec.newton_euler(&mut gh, false);
         (gh, out)
     };
+    // what the emitter lowers: the same graphs with their sums re-associated
+    let (g_m, m_lower) = g.reassociated(&m_lower);
+    let (g_t, tau) = g.reassociated(&tau);
+    let h = h.0.reassociated(&h.1);
     let n = robot.dof();
     let mut rng = StdRng::seed_from_u64(seed);
     for _ in 0..states {
         let (q, qd, qdd) = random_state(robot, &mut rng);
         let inp = inputs(&q, &qd, &qdd);
         let get = |name: &str| inp.get(name).copied().unwrap_or(0.0);
-        let m = g.eval(&get, &m_lower);
-        let t = g.eval(&get, &tau);
+        let m = g_m.eval(&get, &m_lower);
+        let t = g_t.eval(&get, &tau);
         let hv = h.0.eval(&get, &h.1);
         let m_ref = reference::crba(robot, &q);
         let lower_ref: Vec<f64> = (0..n)
@@ -65,6 +69,42 @@ fn check(robot: &Robot, states: usize, seed: u64) {
             "{}: M {e_m:e} tau {e_t:e} H {e_h:e}",
             robot.name
         );
+    }
+}
+
+/// Re-associating the sums shortens the longest dependency chain of the KR500's Newton–Euler
+/// code (in the latency model the lowering uses) and never lengthens one: each sum adds its
+/// terms in the order they are ready.
+#[test]
+fn reassociated_sums_shorten_the_critical_path() {
+    for (file, shorter) in [
+        ("../robots/kuka_kr500_2mt.toml", true),
+        ("../robots/puma560.toml", false),
+    ] {
+        let robot = load(Path::new(file)).unwrap();
+        let base = base_model(&robot, Model::derive(&robot).unwrap()).unwrap();
+        let rec = Recursive {
+            robot: &robot,
+            values: base.values.clone(),
+        };
+        for with_acceleration in [false, true] {
+            let mut g = Graph::default();
+            let out = rec.newton_euler(&mut g, with_acceleration);
+            let (r, r_out) = g.reassociated(&out);
+            let (before, after) = (g.latency(&out), r.latency(&r_out));
+            eprintln!(
+                "{}: Newton–Euler latency {before} → {after} cycles",
+                robot.name
+            );
+            assert!(after <= before, "{}: {before} → {after}", robot.name);
+            if shorter {
+                assert!(after < before, "{}: {before} → {after}", robot.name);
+            }
+        }
+        let mut g = Graph::default();
+        let out = rec.crba(&mut g);
+        let (r, r_out) = g.reassociated(&out);
+        assert!(r.latency(&r_out) <= g.latency(&out), "{}: CRBA", robot.name);
     }
 }
 

@@ -55,7 +55,9 @@ def criterion_results(root, robot, since):
         est_path = os.path.join(dirpath, "estimates.json")
         if since is not None and os.path.getmtime(est_path) < since:
             continue
-        ns = load(est_path)["mean"]["point_estimate"]
+        # the median, like the C++ side's median of rounds: robust to the bursts of other
+        # jobs on a shared machine, which pull a mean up
+        ns = load(est_path)["median"]["point_estimate"]
         bench_json = os.path.join(dirpath, "benchmark.json")
         if os.path.exists(bench_json):
             b = load(bench_json)
@@ -176,7 +178,7 @@ def main() -> int:
         return v
 
     if crit:
-        lines.append("dynsimp, criterion (mean ns per call):")
+        lines.append("dynsimp, criterion (median ns per call):")
         lines.append("")
         rows = []
         for form in forms:

@@ -178,6 +178,8 @@ fn lower(
     fma: bool,
     state_box: &StateBox,
 ) -> Lowered {
+    let (reassociated, outputs) = g.reassociated(outputs);
+    let (g, outputs) = (&reassociated, &outputs[..]);
     let (block, outs) = g.lower(outputs, fma);
     let used = used_names(&block, &outs);
     let (sig, mut destructures) = args(arg_names, dof, &used, float);

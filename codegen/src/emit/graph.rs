@@ -6,6 +6,8 @@
 //! product multiplies it in. Nodes are stored sign-free (`Sub` oriented by node index,
 //! constants by magnitude), which is what lets `x − y` and `y − x` share one node.
 
+mod reassociate;
+
 use std::collections::HashMap;
 
 use super::ir::{var, Block, Expr, Float, Stmt};
@@ -527,6 +529,17 @@ const LATENCY_ADD: u32 = 3;
 const LATENCY_SINCOS: u32 = 40;
 
 impl Graph {
+    /// The latest ready time of `outputs` in the latency model of `ready_time`: the length
+    /// of the longest dependency chain, in cycles of a typical x86-64 core.
+    pub fn latency(&self, outputs: &[Id]) -> u32 {
+        let mut memo = Vec::new();
+        outputs
+            .iter()
+            .map(|&o| self.ready_time(&mut memo, node_of(o)))
+            .max()
+            .unwrap_or(0)
+    }
+
     fn ready_time(&self, memo: &mut Vec<Option<u32>>, n: usize) -> u32 {
         if memo.len() < self.nodes.len() {
             memo.resize(self.nodes.len(), None);
