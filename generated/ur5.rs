@@ -52,23 +52,7 @@ mod kernel {
     #[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx2"))]
     #[inline(always)]
     fn sincos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-        let mut s = [0.0; N];
-        let mut c = [0.0; N];
-        for ((xs, ss), cs) in x.chunks(4).zip(s.chunks_mut(4)).zip(c.chunks_mut(4)) {
-            let mut lanes = [0.0; 4];
-            for (lane, &xi) in lanes.iter_mut().zip(xs) {
-                *lane = xi;
-            }
-            let (sv, cv) = sincos_x4(lanes);
-            for ((si, ci), (&a, &b)) in ss
-                .iter_mut()
-                .zip(cs.iter_mut())
-                .zip(sv.iter().zip(&cv))
-            {
-                (*si, *ci) = (a, b);
-            }
-        }
-        (s, c)
+        in_groups(x, sincos_x4)
     }
     /// `sincos_inline` of every element, in a loop the compiler vectorises.
     #[cfg(
@@ -76,24 +60,52 @@ mod kernel {
     )]
     #[inline(always)]
     fn sincos_lanes<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-        let mut s = [0.0; N];
-        let mut c = [0.0; N];
-        for ((si, ci), &xi) in s.iter_mut().zip(c.iter_mut()).zip(x.iter()) {
-            (*si, *ci) = sincos_inline(xi);
-        }
-        (s, c)
+        each(x, sincos_inline)
     }
     /// `sincos_all` with an element out of the inline range: kept out of line, so that the common
     /// path carries none of its code or registers.
     #[cold]
     #[inline(never)]
     fn sincos_each<const N: usize>(x: [f64; N]) -> ([f64; N], [f64; N]) {
-        let mut s = [0.0; N];
-        let mut c = [0.0; N];
-        for ((si, ci), &xi) in s.iter_mut().zip(c.iter_mut()).zip(x.iter()) {
-            (*si, *ci) = sincos(xi);
+        each(x, sincos)
+    }
+    /// `f` of every element, its two results in two arrays.
+    #[inline(always)]
+    fn each<T: Copy + Default, const N: usize>(
+        x: [T; N],
+        f: impl Fn(T) -> (T, T),
+    ) -> ([T; N], [T; N]) {
+        let mut a = [T::default(); N];
+        let mut b = [T::default(); N];
+        for ((ai, bi), &xi) in a.iter_mut().zip(b.iter_mut()).zip(x.iter()) {
+            (*ai, *bi) = f(xi);
         }
-        (s, c)
+        (a, b)
+    }
+    /// `f` of every element, `L` elements at a time (the last group padded with zeros).
+    #[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx2"))]
+    #[inline(always)]
+    fn in_groups<T: Copy + Default, const N: usize, const L: usize>(
+        x: [T; N],
+        f: impl Fn([T; L]) -> ([T; L], [T; L]),
+    ) -> ([T; N], [T; N]) {
+        let mut a = [T::default(); N];
+        let mut b = [T::default(); N];
+        for ((xs, as_), bs) in x.chunks(L).zip(a.chunks_mut(L)).zip(b.chunks_mut(L)) {
+            let mut group = [T::default(); L];
+            for (g, &xi) in group.iter_mut().zip(xs) {
+                *g = xi;
+            }
+            let (ga, gb) = f(group);
+            for ((ai, bi), (&u, &v)) in as_
+                .iter_mut()
+                .zip(bs.iter_mut())
+                .zip(ga.iter().zip(&gb))
+            {
+                (*ai, *bi) = (u, v);
+            }
+        }
+        (a, b)
     }
     /// |x| < 2^20 (these bits) keeps |k| ≤ 667 544 < 2^20, what the exact products k·P1 and k·P2
     /// of the reduction need. Comparing the bits of |x| also sends infinities and NaN to libm, in
@@ -242,23 +254,7 @@ mod kernel {
     #[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx2"))]
     #[inline(always)]
     fn sincosf_lanes<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
-        let mut s = [0.0; N];
-        let mut c = [0.0; N];
-        for ((xs, ss), cs) in x.chunks(8).zip(s.chunks_mut(8)).zip(c.chunks_mut(8)) {
-            let mut lanes = [0.0; 8];
-            for (lane, &xi) in lanes.iter_mut().zip(xs) {
-                *lane = xi;
-            }
-            let (sv, cv) = sincosf_x8(lanes);
-            for ((si, ci), (&a, &b)) in ss
-                .iter_mut()
-                .zip(cs.iter_mut())
-                .zip(sv.iter().zip(&cv))
-            {
-                (*si, *ci) = (a, b);
-            }
-        }
-        (s, c)
+        in_groups(x, sincosf_x8)
     }
     /// `sincosf_inline` of every element, in a loop.
     #[cfg(
@@ -266,23 +262,13 @@ mod kernel {
     )]
     #[inline(always)]
     fn sincosf_lanes<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
-        let mut s = [0.0; N];
-        let mut c = [0.0; N];
-        for ((si, ci), &xi) in s.iter_mut().zip(c.iter_mut()).zip(x.iter()) {
-            (*si, *ci) = sincosf_inline(xi);
-        }
-        (s, c)
+        each(x, sincosf_inline)
     }
     /// `sincosf_all` with an element out of the inline range, out of line as `sincos_each`.
     #[cold]
     #[inline(never)]
     fn sincosf_each<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
-        let mut s = [0.0; N];
-        let mut c = [0.0; N];
-        for ((si, ci), &xi) in s.iter_mut().zip(c.iter_mut()).zip(x.iter()) {
-            (*si, *ci) = sincosf(xi);
-        }
-        (s, c)
+        each(x, sincosf)
     }
     /// |x| < 2^14 (these bits) keeps |k| ≤ 10 431 < 2^14, what the exact products k·P1 and k·P2
     /// need.
