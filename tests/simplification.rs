@@ -19,10 +19,121 @@ fn kr500() -> (Robot, BaseModel) {
     (robot, base)
 }
 
+/// The paper's figures, retyped as the project's test data (each table names its source).
 fn paper() -> serde_json::Value {
-    let text = std::fs::read_to_string("../../shared/seed/paper_figures.json")
-        .expect("../shared/seed/paper_figures.json beside the repository");
-    serde_json::from_str(&text).unwrap()
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/paper.toml");
+    let text = std::fs::read_to_string(path).expect("tests/data/paper.toml");
+    toml::from_str(&text).expect("tests/data/paper.toml is TOML")
+}
+
+/// A list of numbers of the test data.
+fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("{v} is not a list"))
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// A lower-triangle matrix of the test data, row by row.
+fn triangle(v: &serde_json::Value) -> Vec<Vec<f64>> {
+    v.as_array().unwrap().iter().map(numbers).collect()
+}
+
+/// The KR500 file writes Tables VI (lengths), II (workspace) and VII (`fsw_test`) as the
+/// paper gives them (Table II in degrees there, radians here).
+#[test]
+fn kr500_file_holds_tables_ii_vi_and_vii() {
+    let (robot, _) = kr500();
+    let figures = paper();
+    let lengths = figures["lengths_table_vi"].as_object().unwrap();
+    assert_eq!(robot.lengths.len(), lengths.len(), "{:?}", robot.lengths);
+    for (name, want) in lengths {
+        let got = robot.lengths[name.as_str()];
+        assert_eq!(got, want.as_f64().unwrap(), "length {name}");
+    }
+    let deg = std::f64::consts::PI / 180.0;
+    let close = |got: f64, want: f64, what: &str| {
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs().max(1.0),
+            "{what}: {got} vs {want}"
+        )
+    };
+    let table_ii = &figures["workspace_table_ii"];
+    let ws = &robot.workspace;
+    for (j, row) in table_ii["position_deg"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+    {
+        let r = numbers(row);
+        close(ws.position[j].lo, r[0] * deg, &format!("q{} low", j + 1));
+        close(ws.position[j].hi, r[1] * deg, &format!("q{} high", j + 1));
+    }
+    for (key, ranges) in [
+        ("velocity_deg_s", &ws.velocity),
+        ("acceleration_deg_s2", &ws.acceleration),
+    ] {
+        for (j, v) in numbers(&table_ii[key]).into_iter().enumerate() {
+            close(ranges[j].lo, -v * deg, key);
+            close(ranges[j].hi, v * deg, key);
+        }
+    }
+    let table_vii = &figures["fsw_test_table_vii"];
+    let fsw = robot.state_box(Some("fsw_test")).expect("box fsw_test");
+    for (key, ranges) in [
+        ("position_rad", &fsw.position),
+        ("velocity_rad_s", &fsw.velocity),
+        ("acceleration_rad_s2", &fsw.acceleration),
+    ] {
+        for (j, row) in table_vii[key].as_array().unwrap().iter().enumerate() {
+            let r = numbers(row);
+            assert_eq!(
+                (ranges[j].lo, ranges[j].hi),
+                (r[0], r[1]),
+                "{key} of joint {}",
+                j + 1
+            );
+        }
+    }
+}
+
+/// The report's comparison column quotes Section IV: its copy in the library and the test
+/// data are two transcriptions of the same figures, and they must agree.
+#[test]
+fn the_reports_paper_column_is_section_iv() {
+    let figures = paper();
+    let quoted = dynsimp_codegen::report::markdown::paper_figures("kuka_kr500_2mt", 6)
+        .expect("the KR500 has the paper's figures");
+    assert!(dynsimp_codegen::report::markdown::paper_figures("puma560", 6).is_none());
+    assert_eq!((quoted.kt, quoted.kp), (0.03, 0.01));
+    let counts = &figures["term_counts"]["simplified_kt3_kp1"];
+    let as_usize = |m: Vec<Vec<f64>>| -> Vec<Vec<usize>> {
+        m.into_iter()
+            .map(|row| row.into_iter().map(|x| x as usize).collect())
+            .collect()
+    };
+    assert_eq!(quoted.terms_m_after, as_usize(triangle(&counts["M"])));
+    let h: Vec<usize> = numbers(&counts["H"])
+        .into_iter()
+        .map(|x| x as usize)
+        .collect();
+    assert_eq!(quoted.terms_h_after, h);
+    assert_eq!(
+        quoted.terms_m_total,
+        quoted.terms_m_after.iter().flatten().sum::<usize>()
+    );
+    assert_eq!(quoted.terms_h_total, h.iter().sum::<usize>());
+    let rms = &figures["rms_error_percent_section_iv"];
+    assert_eq!(quoted.rms_m, triangle(&rms["M"]));
+    assert_eq!(quoted.rms_h, numbers(&rms["H"]));
+    assert_eq!(quoted.rms_tau, numbers(&rms["torque"]));
+    let global = |key: &str| rms["global"][key].as_f64().unwrap();
+    assert_eq!(
+        (quoted.global_m, quoted.global_h, quoted.global_tau),
+        (global("M"), global("H"), global("torque"))
+    );
 }
 
 fn th(kt: f64, kp: f64) -> Thresholds {
@@ -38,7 +149,7 @@ fn id(base: &BaseModel, name: &str) -> u16 {
 #[test]
 fn compressed_term_counts_are_the_papers() {
     let (_, base) = kr500();
-    let before = &paper()["term_counts"]["before"];
+    let before = &paper()["term_counts"]["harmonic_form"];
     let counts: Vec<usize> = base
         .model
         .components()
@@ -64,8 +175,9 @@ fn compressed_term_counts_are_the_papers() {
         .collect();
     assert_eq!(&counts[..21], &want_m[..], "M term counts");
     assert_eq!(&counts[21..], &want_h[..], "H term counts");
-    assert_eq!(counts[..21].iter().sum::<usize>(), 995);
-    assert_eq!(counts[21..].iter().sum::<usize>(), 1976);
+    let total = |key: &str| before[key].as_u64().unwrap() as usize;
+    assert_eq!(counts[..21].iter().sum::<usize>(), total("M_total"));
+    assert_eq!(counts[21..].iter().sum::<usize>(), total("H_total"));
 }
 
 /// Eq. (15): 4 constants and 6 harmonics whose amplitudes are the paper's closed forms, at
@@ -142,7 +254,7 @@ fn m44_has_the_structure_of_eq_15() {
 fn tables_iii_and_iv_as_relations() {
     let (robot, base) = kr500();
     let figures = paper();
-    let m44 = &figures["M44_example"];
+    let m44 = &figures["m44"];
     let s = simplify(&base, &robot.workspace, "workspace", th(0.05, 0.15));
     let c = s.component("M44").unwrap();
     let harmonic = |k: &[i32]| c.outcomes.iter().find(|o| o.term.k == k).unwrap();
@@ -151,16 +263,16 @@ fn tables_iii_and_iv_as_relations() {
     let t6 = harmonic(&[0, 0, 0, 0, 2, 2]);
     let t10 = harmonic(&[0, 0, 0, 0, 2, 0]);
     assert!(
-        (t8.ratio * 100.0 - m44["table_III_ratio_percent"]["T8"].as_f64().unwrap()).abs() < 0.01
+        (t8.ratio * 100.0 - m44["ratio_percent_table_iii"]["T8"].as_f64().unwrap()).abs() < 0.01
     );
     assert!(
-        (t6.ratio * 100.0 - m44["table_III_ratio_percent"]["T6"].as_f64().unwrap()).abs() < 0.05
+        (t6.ratio * 100.0 - m44["ratio_percent_table_iii"]["T6"].as_f64().unwrap()).abs() < 0.05
     );
     assert_eq!(t10.ratio, 1.0);
     assert!(!t8.kept, "a term at 2.3 % is removed at k_t = 5 %");
     assert!(t6.kept, "a term at 16.8 % is kept at k_t = 5 %");
     // Table IV: the norms of T10 with one parameter zeroed, and e_p
-    let table = &m44["table_IV_T10_norm_with_P_zero"];
+    let table = &m44["t10_norm_without_table_iv"];
     assert!((t10.norm - table["none"].as_f64().unwrap()).abs() < 1e-3);
     for test in &t10.parameter_tests {
         let name = base.param_name(test.param);
@@ -170,7 +282,7 @@ fn tables_iii_and_iv_as_relations() {
             "{name}: {} vs {want}",
             test.norm_without
         );
-        let e = m44["table_IV_e_p_percent"][name.as_str()].as_f64().unwrap();
+        let e = m44["e_p_percent_table_iv"][name.as_str()].as_f64().unwrap();
         assert!((test.e_p * 100.0 - e).abs() < 0.01, "{name}: e_p");
     }
     let xy5 = t10
@@ -195,7 +307,7 @@ fn tables_iii_and_iv_as_relations() {
     assert!(!xy5_5.removed, "e_p = 12.96 % is kept at k_p = 5 %");
     // the intervals of Section III.B
     let interval = |v: &serde_json::Value| (v[0].as_f64().unwrap(), v[1].as_f64().unwrap());
-    let (lo, hi) = interval(&m44["compressed_interval"]);
+    let (lo, hi) = interval(&m44["harmonic_interval"]);
     let ci = s5.component("M44").unwrap().compressed_interval;
     assert!(
         (ci.lo() - lo).abs() < 0.01 && (ci.hi() - hi).abs() < 0.01,

@@ -13,7 +13,7 @@ pub struct BoxArgs {
     /// The map g of Eq. (16): max (the paper's), sum or rms of the varying terms' norms.
     #[arg(long, default_value = "max")]
     pub g: Reference,
-    /// What one term of H holds: paper (DESIGN.md's rule, the default) or velocity (one term
+    /// What one term of H holds: paper (the rule of docs/design.md, the default) or velocity (one term
     /// per frequency and velocity monomial, which lets small couplings go).
     #[arg(long, default_value = "paper")]
     pub split: dynsimp_codegen::harmonic::Split,

@@ -1,7 +1,7 @@
 //! Step 1 of the paper: rewrite a component exactly as constants and harmonics.
 //!
 //! `Σ_k [A_k cos(k·q) + B_k sin(k·q)]`, `k` an integer vector with its first non-zero entry
-//! positive (k and −k identified). Term counting follows DESIGN.md: a frequency with both a
+//! positive (k and −k identified). Term counting follows docs/design.md: a frequency with both a
 //! cosine and a sine part is one term `R_k cos(k·q − φ_k)` holding all its parameters and
 //! velocity monomials; a frequency with one part only, and the constant, give one term per
 //! parameter × velocity monomial.
@@ -56,7 +56,7 @@ type Key = (Vec<i32>, Mono, ParamId);
 /// What one term of `H` holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Split {
-    /// DESIGN.md's rule, which reproduces the paper's counts: a frequency with both parts is
+    /// The rule of docs/design.md, which reproduces the paper's counts: a frequency with both parts is
     /// one term with all its parameters and velocity monomials.
     #[default]
     Paper,
