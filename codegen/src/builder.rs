@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use crate::emit::{emit, EmitOptions, Emitted};
 use crate::error::Error;
 use crate::harmonic::Split;
-use crate::pipeline::{check_fraction, derive_base_model, state_box};
+use crate::pipeline::{check_fraction, check_magnitudes, derive_base_model, state_box};
 use crate::robot;
 use crate::simplify::{simplify, Reference, Thresholds};
 
@@ -144,9 +144,8 @@ impl Builder {
     pub fn generate_code(&self) -> Result<Generated, Error> {
         let kt = check_fraction(&self.robot, "kt", self.kt)?;
         let kp = check_fraction(&self.robot, "kp", self.kp)?;
-        let bytes = std::fs::read(&self.robot).map_err(|e| Error::read(&self.robot, e))?;
-        let text = String::from_utf8(bytes.clone())
-            .map_err(|_| Error::input(&self.robot, "(file)", "not UTF-8 text"))?;
+        let text = robot::read_text(&self.robot, "file", robot::MAX_DESCRIPTION_BYTES)?;
+        let bytes = text.as_bytes();
         let robot = robot::parse_str(&text, &self.robot)?;
         let base = derive_base_model(&robot)?;
         let (label, state_box) = state_box(&robot, self.box_name.as_deref(), "box")?;
@@ -161,13 +160,14 @@ impl Builder {
                 split: self.split,
             },
         );
+        check_magnitudes(&robot, &base, &s)?;
         // the full model's size decides whether `mod full` is worth emitting
         let full_terms: usize = s.components().map(|c| c.compressed.len()).sum();
         let mut options = self.options;
         options.full = self
             .full_model
             .unwrap_or(full_terms <= FULL_MODEL_TERM_LIMIT);
-        let emitted = emit(&robot, &bytes, &base, &s, state_box, options);
+        let emitted = emit(&robot, bytes, &base, &s, state_box, options);
         Ok(Generated {
             name: robot.name.clone(),
             emitted,

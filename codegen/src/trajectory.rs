@@ -151,9 +151,7 @@ impl Trajectory {
 
     /// Reads a CSV file; with `dof = Some(n)` the file must have `n` joints.
     pub fn read_csv(path: &Path, dof: Option<usize>) -> Result<Trajectory, Error> {
-        let bytes = std::fs::read(path).map_err(|e| Error::read(path, e))?;
-        let text =
-            String::from_utf8(bytes).map_err(|_| Error::input(path, "(file)", "not UTF-8 text"))?;
+        let text = crate::robot::read_text(path, "file", crate::robot::MAX_DATA_BYTES)?;
         Trajectory::parse_csv(&text, path, dof)
     }
 

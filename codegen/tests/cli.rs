@@ -1,17 +1,14 @@
 //! The `dynsimp` binary: `model` (text, `--component`, `--json`), `eval`, and its errors.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod support;
+
+use std::path::PathBuf;
+
+use support::*;
 
 use dynsimp_codegen::params::BaseModel;
 use dynsimp_codegen::pipeline::load_base_model;
 use serde_json::Value;
-
-fn robot_file(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../robots")
-        .join(name)
-}
 
 fn kr500_path() -> PathBuf {
     robot_file("kuka_kr500_2mt.toml")
@@ -19,77 +16,6 @@ fn kr500_path() -> PathBuf {
 
 fn kr500() -> BaseModel {
     load_base_model(&kr500_path()).expect("the KR500 loads").1
-}
-
-fn dynsimp(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_dynsimp"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8(o.stdout.clone()).expect("UTF-8 output")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8(o.stderr.clone()).expect("UTF-8 errors")
-}
-
-/// Runs successfully and returns standard output.
-#[track_caller]
-fn ok(args: &[&str]) -> String {
-    let o = dynsimp(args);
-    assert!(
-        o.status.success(),
-        "dynsimp {args:?} failed: {}",
-        stderr(&o)
-    );
-    stdout(&o)
-}
-
-/// Fails with exit code 1, a one-line `error: …` message and no panic; returns the message.
-#[track_caller]
-fn fails(args: &[&str]) -> String {
-    let o = dynsimp(args);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(1), "dynsimp {args:?}: {err}");
-    assert!(err.starts_with("error: "), "{err}");
-    assert!(!err.contains("panicked"), "{err}");
-    assert!(stdout(&o).is_empty(), "nothing on stdout on error");
-    err
-}
-
-/// A scratch directory for one test, removed when dropped.
-struct Scratch(PathBuf);
-
-impl std::ops::Deref for Scratch {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn scratch(name: &str) -> Scratch {
-    let dir = std::env::temp_dir().join(format!("dynsimp-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    Scratch(dir)
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
 }
 
 /// Number of terms, `[[M11], [M21, M22], …]` and `[H1, …]`, from the library.

@@ -897,8 +897,8 @@ fn error_overflowing_inertial_values() {
             "mass = 2.0\ncom = [0.1, 0.0, 0.0]",
             "mass = 1e300\ncom = [1e300, 0.0, 0.0]",
         ),
-        "links[1]",
-        "not finite",
+        "links[1].mass",
+        "1e300 is beyond the largest accepted magnitude 1e6 kg",
     );
 }
 

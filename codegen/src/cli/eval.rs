@@ -8,7 +8,7 @@ use dynsimp_codegen::model::Evaluator;
 use dynsimp_codegen::pipeline::load_base_model;
 use dynsimp_codegen::Error;
 
-use super::emit_json;
+use dynsimp_codegen::robot::{read_text, MAX_DATA_BYTES};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -47,7 +47,10 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let (_, base) = load_base_model(&args.robot)?;
     let dof = base.model.dof();
     let evaluator = base.model.evaluator();
-    let mut results = Vec::with_capacity(states.len());
+    // first every state is checked (and evaluated once, for overflow), so that an error
+    // leaves standard output empty; then the results are evaluated again and streamed, so
+    // that memory does not grow with the number of states
+    let mut inputs = Vec::with_capacity(states.len());
     for (k, state) in states.iter().enumerate() {
         let vector = |field: &str, v: &Option<Vec<f64>>| -> Result<Vec<f64>, Error> {
             match v {
@@ -67,13 +70,21 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
                 "the model overflows at this state (a value is not finite)",
             ));
         }
-        results.push(e);
+        inputs.push([q, qd, qdd]);
     }
-    emit_json(out, &results)
+    let results = inputs
+        .iter()
+        .map(|[q, qd, qdd]| evaluate(&evaluator, &base.values, q, qd, qdd));
+    let mut writer = std::io::BufWriter::new(out);
+    let mut json = serde_json::Serializer::pretty(&mut writer);
+    serde::Serializer::collect_seq(&mut json, results)
+        .map_err(|e| Error::Output(std::io::Error::other(e)))?;
+    writer.write_all(b"\n").map_err(Error::Output)?;
+    writer.flush().map_err(Error::Output)
 }
 
 fn read_states(path: &Path) -> Result<Vec<State>, Error> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::read(path, e))?;
+    let text = read_text(path, "file", MAX_DATA_BYTES)?;
     serde_json::from_str(&text).map_err(|e| Error::json(path, e))
 }
 

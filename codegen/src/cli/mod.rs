@@ -72,6 +72,10 @@ impl Command {
 
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Err(e) = stdout_open() {
+        let _ = writeln!(std::io::stderr(), "error: {e}");
+        return ExitCode::FAILURE;
+    }
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     let result = cli
@@ -88,6 +92,27 @@ pub fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// A closed standard output (`dynsimp model R >&-`) would lose the output with exit 0: the
+/// Rust runtime reopens a closed descriptor 1 on `/dev/null` before `main`. It does so
+/// read-write, while a shell's `> /dev/null` opens it write-only, which tells the two apart
+/// (Linux, through `/proc`; elsewhere nothing is checked).
+fn stdout_open() -> Result<(), Error> {
+    let reopened = std::fs::read_link("/proc/self/fd/1")
+        .is_ok_and(|target| target == std::path::Path::new("/dev/null"))
+        && std::fs::read_to_string("/proc/self/fdinfo/1").is_ok_and(|info| {
+            info.lines()
+                .find_map(|l| l.strip_prefix("flags:"))
+                .and_then(|f| u32::from_str_radix(f.trim(), 8).ok())
+                .is_some_and(|flags| flags & 0o3 == 0o2) // O_ACCMODE == O_RDWR
+        });
+    if reopened {
+        return Err(Error::Output(std::io::Error::other(
+            "standard output is closed",
+        )));
+    }
+    Ok(())
 }
 
 /// Writes `text` to `out`, as an [`Error::Output`] on failure.

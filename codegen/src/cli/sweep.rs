@@ -63,6 +63,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
                     split: args.boxes.split,
                 },
             );
+            dynsimp_codegen::pipeline::check_magnitudes(&robot, &base, &s)?;
             let r = summary(&robot.name, &base, &s);
             rows.push(Row {
                 kt,

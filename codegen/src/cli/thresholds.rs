@@ -46,6 +46,7 @@ pub fn run_simplification(
             split: args.split,
         },
     );
+    dynsimp_codegen::pipeline::check_magnitudes(&robot, &base, &s)?;
     Ok((robot, base, s))
 }
 

@@ -16,6 +16,7 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
 
 use super::error::RobotError;
+use super::limits::{self, read_text, Quantity, MAX_DESCRIPTION_BYTES};
 use super::types::{
     Constant, DhRow, Elementary, Frame, Inertials, JointKind, LinkInertia, NamedConstant, Range,
     Robot, StateBox,
@@ -39,8 +40,7 @@ pub fn load(path: &Path) -> Result<Robot, RobotError> {
              dynsimp_codegen::robot::load_urdf with the accelerations",
         ));
     }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| RobotError::new(path, "file", format!("cannot read the file: {e}")))?;
+    let text = read_text(path, "file", MAX_DESCRIPTION_BYTES)?;
     parse_str(&text, path)
 }
 
@@ -78,8 +78,7 @@ pub fn inputs(path: &Path) -> Result<Vec<std::path::PathBuf>, RobotError> {
     {
         return Ok(files);
     }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| RobotError::new(path, "file", format!("cannot read the file: {e}")))?;
+    let text = read_text(path, "file", MAX_DESCRIPTION_BYTES)?;
     let table: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&text, path, &e))?;
     if let Some(f) = table
         .get("urdf")
@@ -105,8 +104,7 @@ pub fn load_urdf(
     tip: Option<&str>,
     acceleration: &[Range],
 ) -> Result<Robot, RobotError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| RobotError::new(path, "file", format!("cannot read the file: {e}")))?;
+    let text = read_text(path, "file", MAX_DESCRIPTION_BYTES)?;
     let chain = urdf::read_chain(
         &text,
         path,
@@ -117,6 +115,7 @@ pub fn load_urdf(
         },
         &BTreeMap::new(),
     )?;
+    limits::joint_count(chain.limits.len()).map_err(|r| RobotError::new(path, "robot", r))?;
     let name = module_name_from(&chain.robot_name);
     validate::module_name(&name).map_err(|r| RobotError::new(path, "robot.name", r))?;
     validate::count(
@@ -128,8 +127,8 @@ pub fn load_urdf(
     .map_err(|r| RobotError::new(path, "acceleration", r))?;
     for (i, r) in acceleration.iter().enumerate() {
         let field = format!("acceleration[{i}]");
-        let check = validate::finite(r.lo)
-            .and(validate::finite(r.hi))
+        let check = limits::within(r.lo, Quantity::Acceleration)
+            .and(limits::within(r.hi, Quantity::Acceleration))
             .and(validate::ordered_range(r.lo, r.hi));
         check.map_err(|reason| RobotError::new(path, field, reason))?;
     }
@@ -529,6 +528,12 @@ impl<'a> Builder<'a> {
         Ok(x)
     }
 
+    /// `x` (SI) finite and within the limit of `q`.
+    fn within(&self, field: &str, x: f64, q: Quantity) -> Result<f64, RobotError> {
+        self.at(field, limits::within(x, q))?;
+        Ok(x)
+    }
+
     fn robot(mut self, raw: RawRobot) -> Result<Robot, RobotError> {
         self.at("name", validate::module_name(&raw.name))?;
         self.angle_unit = self.at("angle_unit", angle_unit(&raw.angle_unit))?;
@@ -541,6 +546,7 @@ impl<'a> Builder<'a> {
             .map(|f| f.kind)
             .filter(|k| *k != JointKind::Fixed)
             .collect();
+        self.at("frames", limits::joint_count(kinds.len()))?;
         let workspace = self.state_box("workspace", &raw.workspace, &kinds)?;
         let mut boxes = BTreeMap::new();
         for (name, b) in &raw.boxes {
@@ -590,8 +596,7 @@ impl<'a> Builder<'a> {
             return Err(self.err("urdf.file", "the file name is empty"));
         }
         let path = urdf_path(self.file, &raw.urdf.file);
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| self.err("urdf.file", format!("cannot read {}: {e}", path.display())))?;
+        let text = read_text(&path, "file", MAX_DESCRIPTION_BYTES)?;
         let chain = urdf::read_chain(
             &text,
             &path,
@@ -602,6 +607,7 @@ impl<'a> Builder<'a> {
             },
             &checks,
         )?;
+        self.at("urdf", limits::joint_count(chain.limits.len()))?;
         let workspace = self.urdf_box("workspace", &raw.workspace, &chain.limits)?;
         let mut boxes = BTreeMap::new();
         for (name, b) in &raw.boxes {
@@ -674,7 +680,7 @@ impl<'a> Builder<'a> {
         };
         let mut out = [0.0; 3];
         for (i, (o, v)) in out.iter_mut().zip([x, y, z]).enumerate() {
-            *o = positive_zero(self.finite(&format!("gravity[{i}]"), *v)?);
+            *o = positive_zero(self.within(&format!("gravity[{i}]"), *v, Quantity::Gravity)?);
         }
         Ok(out)
     }
@@ -685,7 +691,8 @@ impl<'a> Builder<'a> {
             let field = format!("lengths.{name}");
             self.at(&field, validate::identifier(name))?;
             let v = self.finite(&field, *v)?;
-            out.insert(name.clone(), positive_zero(v * self.length_scale));
+            let v = self.within(&field, v * self.length_scale, Quantity::Length)?;
+            out.insert(name.clone(), positive_zero(v));
         }
         Ok(out)
     }
@@ -693,7 +700,8 @@ impl<'a> Builder<'a> {
     /// A DH angle (alpha, theta), SI.
     fn angle(&self, field: &str, x: Option<f64>) -> Result<Constant, RobotError> {
         let x = self.finite(field, x.unwrap_or(0.0))?;
-        Ok(Constant::number(to_radians(x, self.angle_unit)))
+        let x = self.within(field, to_radians(x, self.angle_unit), Quantity::Angle)?;
+        Ok(Constant::number(x))
     }
 
     /// A DH length (d, r), SI, keeping the name of a named length.
@@ -702,7 +710,8 @@ impl<'a> Builder<'a> {
             None => Ok(Constant::number(0.0)),
             Some(RawLength::Number(v)) => {
                 let v = self.finite(field, *v)?;
-                Ok(Constant::number(positive_zero(v * self.length_scale)))
+                let v = self.within(field, v * self.length_scale, Quantity::Length)?;
+                Ok(Constant::number(positive_zero(v)))
             }
             Some(RawLength::Name(s)) => {
                 let (sign, name) = self.at(field, parse_length_name(s))?;
@@ -890,6 +899,9 @@ impl<'a> Builder<'a> {
             let lo = self.bound(lo, *kind, unit);
             // Conversion is monotone up to rounding; keep lo <= hi exactly.
             let hi = self.bound(hi, *kind, unit).max(lo);
+            let q = range_quantity(key, *kind);
+            self.within(&field, lo, q)?;
+            self.within(&field, hi, q)?;
             out.push(Range { lo, hi });
         }
         Ok(out)
@@ -927,7 +939,8 @@ impl<'a> Builder<'a> {
                     return Err(self.err("base_parameters", "the table is empty"));
                 }
                 for (name, v) in base {
-                    self.finite(&format!("base_parameters.{name}"), *v)?;
+                    let field = format!("base_parameters.{name}");
+                    self.within(&field, *v, Quantity::BaseParameter)?;
                 }
                 Ok(Inertials::Base(
                     base.iter()
@@ -992,7 +1005,7 @@ impl<'a> Builder<'a> {
             (true, false) => self.urdf_link(&field, l)?,
         };
         li.ia = ia;
-        self.at(&field, validate::finite_inertia(&li))?;
+        self.at(&field, validate::inertia_magnitudes(&li))?;
         self.at(&field, validate::first_moments_need_mass(&li))?;
         let check = match l.inertia_check.as_deref() {
             None | Some("physical") => InertiaCheck::Physical,
@@ -1023,7 +1036,16 @@ impl<'a> Builder<'a> {
                      YZ ZZ MX MY MZ M)",
                 ));
             };
-            *out = self.finite(&at, *x)?;
+            let q = match *key {
+                "M" => Quantity::Mass,
+                "MX" | "MY" | "MZ" => Quantity::FirstMoment,
+                _ => Quantity::Inertia,
+            };
+            // first moments are checked in SI below, after the length unit
+            *out = match q {
+                Quantity::FirstMoment => self.finite(&at, *x)?,
+                _ => self.within(&at, *x, q)?,
+            };
         }
         let [xx, xy, xz, yy, yz, zz, mx, my, mz, m] = v;
         self.at(&format!("{field}.M"), validate::mass(m))?;
@@ -1052,7 +1074,11 @@ impl<'a> Builder<'a> {
                 "missing: a URDF-style link needs mass, com and inertia_com",
             )
         };
-        let m = self.finite(&at("mass"), l.mass.ok_or_else(|| missing("mass"))?)?;
+        let m = self.within(
+            &at("mass"),
+            l.mass.ok_or_else(|| missing("mass"))?,
+            Quantity::Mass,
+        )?;
         self.at(&at("mass"), validate::mass(m))?;
         let com = l.com.as_ref().ok_or_else(|| missing("com"))?;
         let [cx, cy, cz] = com[..] else {
@@ -1063,14 +1089,17 @@ impl<'a> Builder<'a> {
         };
         let mut c = [0.0; 3];
         for (k, (o, v)) in c.iter_mut().zip([cx, cy, cz]).enumerate() {
-            *o = self.finite(&format!("{field}.com[{k}]"), v)? * self.length_scale;
+            let v = self.finite(&format!("{field}.com[{k}]"), v)? * self.length_scale;
+            *o = self.within(&format!("{field}.com[{k}]"), v, Quantity::Length)?;
         }
         let [cx, cy, cz] = c;
         let i = l
             .inertia_com
             .as_ref()
             .ok_or_else(|| missing("inertia_com"))?;
-        let ic = |key: &str, v: f64| self.finite(&format!("{field}.inertia_com.{key}"), v);
+        let ic = |key: &str, v: f64| {
+            self.within(&format!("{field}.inertia_com.{key}"), v, Quantity::Inertia)
+        };
         let (ixx, iyy, izz) = (ic("xx", i.xx)?, ic("yy", i.yy)?, ic("zz", i.zz)?);
         let (ixy, ixz, iyz) = (ic("xy", i.xy)?, ic("xz", i.xz)?, ic("yz", i.yz)?);
         Ok(LinkInertia {
@@ -1086,6 +1115,16 @@ impl<'a> Builder<'a> {
             m,
             ia: 0.0,
         })
+    }
+}
+
+/// What a range of a box holds: `key` is `position`, `velocity` or `acceleration`.
+fn range_quantity(key: &str, kind: JointKind) -> Quantity {
+    match (key, kind) {
+        ("velocity", _) => Quantity::Velocity,
+        ("acceleration", _) => Quantity::Acceleration,
+        (_, JointKind::Prismatic) => Quantity::Length,
+        _ => Quantity::Angle,
     }
 }
 

@@ -3,10 +3,12 @@
 
 mod error;
 mod file;
+mod limits;
 mod types;
 mod urdf;
 mod validate;
 
 pub use error::RobotError;
 pub use file::{inputs, load, load_urdf, parse_str};
+pub use limits::{read_text, Quantity, MAX_DATA_BYTES, MAX_DESCRIPTION_BYTES, MAX_JOINTS};
 pub use types::*;

@@ -30,6 +30,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::Path;
 
 use super::error::RobotError;
+use super::limits::{self, Quantity};
 use super::types::{Constant, Elementary, Frame, JointKind, LinkInertia, NamedConstant};
 use super::validate::{self, InertiaCheck};
 
@@ -330,10 +331,23 @@ impl<'d, 'input> Parser<'d, 'input> {
             }),
             Some(o) => {
                 let field = format!("{field}.origin");
-                Ok(Origin {
-                    xyz: self.vec3(o, &field, "xyz", [0.0; 3])?,
-                    rpy: self.vec3(o, &field, "rpy", [0.0; 3])?,
-                })
+                let xyz = self.vec3(o, &field, "xyz", [0.0; 3])?;
+                let rpy = self.vec3(o, &field, "rpy", [0.0; 3])?;
+                for x in xyz {
+                    self.at(
+                        o,
+                        &format!("{field}.xyz"),
+                        limits::within(x, Quantity::Length),
+                    )?;
+                }
+                for x in rpy {
+                    self.at(
+                        o,
+                        &format!("{field}.rpy"),
+                        limits::within(x, Quantity::Angle),
+                    )?;
+                }
+                Ok(Origin { xyz, rpy })
             }
         }
     }
@@ -354,6 +368,11 @@ impl<'d, 'input> Parser<'d, 'input> {
                 };
                 let mass = self.attr_number(m, &format!("{field}.mass"), "value")?;
                 self.at(m, &format!("{field}.mass"), validate::mass(mass))?;
+                self.at(
+                    m,
+                    &format!("{field}.mass"),
+                    limits::within(mass, Quantity::Mass),
+                )?;
                 let Some(t) = self.child(i, "inertia") else {
                     return Err(self.err(
                         i,
@@ -368,6 +387,11 @@ impl<'d, 'input> Parser<'d, 'input> {
                     .zip(["ixx", "ixy", "ixz", "iyy", "iyz", "izz"])
                 {
                     *v = self.attr_number(t, &f, key)?;
+                    self.at(
+                        t,
+                        &format!("{f}.{key}"),
+                        limits::within(*v, Quantity::Inertia),
+                    )?;
                 }
                 Some(Inertial {
                     origin,
@@ -447,6 +471,20 @@ impl<'d, 'input> Parser<'d, 'input> {
             velocity = self.optional_number(l, &f, "velocity")?;
             if let Some(v) = velocity {
                 self.at(l, &format!("{f}.velocity"), validate::symmetric_bound(v))?;
+                self.at(
+                    l,
+                    &format!("{f}.velocity"),
+                    limits::within(v, Quantity::Velocity),
+                )?;
+            }
+            let position = match kind {
+                Kind::Prismatic => Quantity::Length,
+                _ => Quantity::Angle,
+            };
+            for (key, x) in [("lower", lower), ("upper", upper)] {
+                if let Some(x) = x {
+                    self.at(l, &format!("{f}.{key}"), limits::within(x, position))?;
+                }
             }
             // URDF: a missing bound of a revolute or prismatic joint is 0
             if lower.is_some() || upper.is_some() {
@@ -1035,7 +1073,7 @@ fn build_chain(
             let com = to_frame.then(&pose).then(&origin_pose(&inertial.origin));
             add_body(&mut total, &com, inertial.mass, &inertial.inertia);
         }
-        validate::finite_inertia(&total).map_err(|reason| {
+        validate::inertia_magnitudes(&total).map_err(|reason| {
             RobotError::new(
                 file,
                 format!("link[{}].inertial", tree.links[child].name),

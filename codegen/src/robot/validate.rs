@@ -111,13 +111,22 @@ pub(super) fn rotor_inertia(ia: f64) -> Result<(), String> {
     }
 }
 
-/// Every parameter of a link is finite (after unit conversion or the parallel-axis theorem).
-pub(super) fn finite_inertia(l: &LinkInertia) -> Result<(), String> {
-    if l.as_array().iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err("inertial values out of range: a converted parameter is not finite".to_string())
+/// Every parameter of a link is finite and within its limit (after unit conversion or the
+/// parallel-axis theorem), naming the first one that is not.
+pub(super) fn inertia_magnitudes(l: &LinkInertia) -> Result<(), String> {
+    use super::limits::{within, Quantity};
+    let names = [
+        "XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M", "Ia",
+    ];
+    for (k, (x, name)) in l.as_array().iter().zip(names).enumerate() {
+        let q = match k {
+            6..=8 => Quantity::FirstMoment,
+            9 => Quantity::Mass,
+            _ => Quantity::Inertia,
+        };
+        within(*x, q).map_err(|reason| format!("{name} (converted): {reason}"))?;
     }
+    Ok(())
 }
 
 /// A massless link has no first moments.

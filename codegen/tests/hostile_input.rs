@@ -1,0 +1,231 @@
+//! Inputs that used to crash, hang or fool the generator (issue 18), each with the exit
+//! code, the message and the absence of output files it must give now.
+
+mod support;
+
+use std::path::Path;
+
+use support::*;
+
+/// A two-joint robot whose mass, length and velocity limit are given (in the file's units:
+/// kg, m, deg/s); everything else is ordinary.
+fn two_joints(mass: &str, length: &str, velocity: &str) -> String {
+    format!(
+        r#"name = "two"
+angle_unit = "deg"
+length_unit = "m"
+gravity = [0.0, 0.0, -9.81]
+
+[[frames]]
+name = "1"
+type = "revolute"
+
+[[frames]]
+name = "2"
+type = "revolute"
+alpha = 90.0
+d = {length}
+
+[workspace]
+position = [[-170, 170], [-120, 120]]
+velocity = [{velocity}, 100]
+acceleration = [300, 300]
+
+[[links]]
+mass = 2.0
+com = [0.1, 0.0, 0.0]
+inertia_com = {{ xx = 0.01, yy = 0.02, zz = 0.02 }}
+
+[[links]]
+mass = {mass}
+com = [0.2, 0.0, 0.01]
+inertia_com = {{ xx = 0.01, yy = 0.02, zz = 0.02 }}
+"#
+    )
+}
+
+/// Every command that reads a robot fails on `robot` with a message containing `expect`,
+/// and `generate` and `report` leave their output directories absent.
+#[track_caller]
+fn rejected_everywhere(dir: &Path, robot: &Path, expect: &str) {
+    let out = dir.join("out");
+    let report = dir.join("report");
+    let runs: [Vec<&str>; 4] = [
+        vec!["model", s(robot)],
+        vec!["simplify", s(robot)],
+        vec!["generate", s(robot), "--out-dir", s(&out)],
+        vec![
+            "report",
+            s(robot),
+            "--out",
+            s(&report),
+            "--duration",
+            "0.1",
+            "--no-sweep",
+        ],
+    ];
+    for args in &runs {
+        let o = dynsimp(args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "dynsimp {args:?}: {err}");
+        let last = err.lines().last().unwrap_or("");
+        assert!(
+            last.starts_with("error: ") && last.contains(expect),
+            "dynsimp {args:?}: {err}"
+        );
+        assert!(!err.contains("panicked") && !err.contains("NaN"), "{err}");
+        assert!(stdout(&o).is_empty());
+    }
+    assert!(!out.exists(), "generate wrote {}", out.display());
+    assert!(!report.exists(), "report wrote {}", report.display());
+}
+
+#[test]
+fn huge_masses_are_rejected_with_their_field() {
+    let dir = scratch("huge-mass");
+    for mass in ["1e40", "1e308"] {
+        let robot = write(&dir, "two.toml", &two_joints(mass, "0.5", "100"));
+        rejected_everywhere(
+            &dir,
+            &robot,
+            "two.toml: links[1].mass: 1e40 is beyond the largest accepted magnitude"
+                .replace("1e40", mass)
+                .as_str(),
+        );
+    }
+}
+
+#[test]
+fn huge_lengths_and_velocities_are_rejected_with_their_field() {
+    let dir = scratch("huge-length");
+    let robot = write(&dir, "two.toml", &two_joints("1e300", "1e10", "100"));
+    rejected_everywhere(&dir, &robot, "two.toml: frames[1].d: 1e10 is beyond");
+    let robot = write(&dir, "two.toml", &two_joints("3.0", "0.5", "1e200"));
+    rejected_everywhere(&dir, &robot, "two.toml: workspace.velocity[0]: ");
+}
+
+#[test]
+fn the_largest_accepted_values_give_finite_bounds_and_a_module() {
+    // at the limits (1e3 m, 1e6 kg, 1e4 rad/s ≈ 5.7e5 deg/s) everything stays finite
+    let dir = scratch("at-limits");
+    let robot = write(&dir, "two.toml", &two_joints("1e6", "1e3", "5.7e5"));
+    let text = ok(&["simplify", s(&robot)]);
+    assert!(!text.contains("inf") && !text.contains("NaN"), "{text}");
+    // serde_json writes a non-finite number as null
+    let json = ok(&["simplify", s(&robot), "--json"]);
+    assert!(!json.contains("null"), "{json}");
+    let out = dir.join("out");
+    ok(&["generate", s(&robot), "--out-dir", s(&out)]);
+    let code = std::fs::read_to_string(out.join("two.rs")).unwrap();
+    // (a non-finite constant cannot even be written: the emitter would have panicked)
+    assert!(code.contains("pub const TORQUE_ERROR_BOUND"));
+}
+
+#[test]
+fn too_many_joints_are_rejected_before_any_work() {
+    let dir = scratch("many-joints");
+    let n = dynsimp_codegen::robot::MAX_JOINTS + 1;
+    let mut text = "name = \"many\"\nangle_unit = \"deg\"\nlength_unit = \"m\"\n\
+                    gravity = [0.0, 0.0, -9.81]\n"
+        .to_string();
+    for j in 0..n {
+        text += &format!("[[frames]]\nname = \"{j}\"\ntype = \"revolute\"\nalpha = 90\nd = 0.3\n");
+    }
+    let row = |x: &str| vec![x; n].join(", ");
+    text += &format!(
+        "[workspace]\nposition = [{}]\nvelocity = [{}]\nacceleration = [{}]\n",
+        row("[-90, 90]"),
+        row("60"),
+        row("100")
+    );
+    for _ in 0..n {
+        text += "[[links]]\nmass = 1.0\ncom = [0.1, 0, 0]\ninertia_com = { xx = 0.01, yy = 0.01, zz = 0.01 }\n";
+    }
+    let robot = write(&dir, "many.toml", &text);
+    let start = std::time::Instant::now();
+    rejected_everywhere(
+        &dir,
+        &robot,
+        &format!(
+            "many.toml: frames: {n} joints: at most {} are supported",
+            n - 1
+        ),
+    );
+    assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
+}
+
+#[cfg(unix)]
+#[test]
+fn fifos_and_devices_are_not_read() {
+    let dir = scratch("fifo");
+    let fifo = dir.join("robot.toml");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .expect("mkfifo runs");
+    assert!(made.success());
+    let err = fails(&["model", s(&fifo)]);
+    assert!(
+        err.contains("robot.toml: file: not a regular file (a FIFO)"),
+        "{err}"
+    );
+    let err = fails(&["model", "/dev/zero"]);
+    assert!(
+        err.contains("/dev/zero: file: not a regular file (a device)"),
+        "{err}"
+    );
+    // the URDF a robot names, and the states of eval, are checked the same way
+    let urdf = write(
+        &dir,
+        "r.toml",
+        "name = \"r\"\nangle_unit = \"rad\"\nlength_unit = \"m\"\ngravity = [0, 0, -9.81]\n\
+         [urdf]\nfile = \"robot.toml\"\n[workspace]\nacceleration = [1]\n",
+    );
+    let err = fails(&["model", s(&urdf)]);
+    assert!(
+        err.contains("robot.toml: file: not a regular file (a FIFO)"),
+        "{err}"
+    );
+    let puma = robot_file("puma560.toml");
+    let err = fails(&["eval", s(&puma), "--states", s(&fifo)]);
+    assert!(err.contains("not a regular file (a FIFO)"), "{err}");
+}
+
+#[test]
+fn an_oversized_input_is_rejected() {
+    let dir = scratch("oversized");
+    let big = dir.join("big.toml");
+    let file = std::fs::File::create(&big).unwrap();
+    file.set_len(dynsimp_codegen::robot::MAX_DESCRIPTION_BYTES + 1)
+        .unwrap();
+    let err = fails(&["model", s(&big)]);
+    assert!(err.contains("beyond the limit of 16777216 bytes"), "{err}");
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_closed_stdout_is_an_error() {
+    let puma = robot_file("puma560.toml");
+    let o = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "'{}' model '{}' >&-",
+            env!("CARGO_BIN_EXE_dynsimp"),
+            s(&puma)
+        ))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("error: cannot write the output: standard output is closed"));
+    // writing to /dev/null on purpose is fine
+    let o = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "'{}' model '{}' > /dev/null",
+            env!("CARGO_BIN_EXE_dynsimp"),
+            s(&puma)
+        ))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+}
