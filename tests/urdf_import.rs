@@ -881,3 +881,148 @@ fn parse_str_resolves_the_urdf_beside_the_file() {
     let inputs = dynsimp_codegen::robot::inputs(&dir.join("arm.toml")).unwrap();
     assert_eq!(inputs, [dir.join("arm.toml"), dir.join("arm.urdf")]);
 }
+
+// ---------------------------------------------------------------------------------------
+// Nothing silent (issue 18): misspellings inside the elements that are read, placeholder
+// limits, whole field paths, and a reader linear in the number of links.
+
+#[test]
+fn error_misspelled_element_in_a_joint() {
+    // `<orgin>` used to leave the joint's origin at identity
+    let text = features_urdf().replacen("<origin xyz=\"0 0 0.4\"", "<orgin xyz=\"0 0 0.4\"", 1);
+    assert_ne!(text, features_urdf(), "the test edits the URDF");
+    let e = error_with(&text, URDF_OK);
+    assert!(
+        e.field.starts_with("joint[") && e.field.ends_with("].orgin"),
+        "{e}"
+    );
+    expect(
+        &e,
+        "arm.urdf",
+        &e.field.clone(),
+        "unknown element <orgin> in <joint>",
+    );
+    assert!(
+        e.reason.contains("origin, parent, child, axis, limit"),
+        "{e}"
+    );
+}
+
+#[test]
+fn error_misspelled_limit_attribute() {
+    // `lowr` used to make the lower limit 0: a box without the negative angles
+    let text = features_urdf().replacen("<limit lower=\"-2\"", "<limit lowr=\"-2\"", 1);
+    let e = error_with(&text, URDF_OK);
+    expect(
+        &e,
+        "arm.urdf",
+        "joint[j1].limit.lowr",
+        "unknown attribute of <limit>",
+    );
+    assert!(e.reason.contains("lower, upper, velocity, effort"), "{e}");
+}
+
+#[test]
+fn error_misspelled_axis_attribute_and_whole_paths() {
+    // `xzy` used to leave the axis at its default, x
+    let text = features_urdf().replacen("<axis xyz=\"0 1 0\"/>", "<axis xzy=\"0 1 0\"/>", 1);
+    expect(
+        &error_with(&text, URDF_OK),
+        "arm.urdf",
+        "joint[j2].axis.xzy",
+        "unknown attribute of <axis>",
+    );
+    let text = features_urdf().replacen("<axis xyz=\"0 1 0\"/>", "<axis xyz=\"0 one 0\"/>", 1);
+    expect(
+        &error_with(&text, URDF_OK),
+        "arm.urdf",
+        "joint[j2].axis.xyz",
+        "\"one\" is not a number",
+    );
+}
+
+#[test]
+fn error_misspelled_inertial_parts() {
+    let text = features_urdf().replacen("<mass value=", "<mass valeu=", 1);
+    let e = error_with(&text, URDF_OK);
+    assert!(e.field.ends_with(".inertial.mass.valeu"), "{e}");
+    let text = features_urdf().replacen("<inertial>", "<inertial><centre/>", 1);
+    let e = error_with(&text, URDF_OK);
+    assert!(e.field.ends_with(".inertial.centre"), "{e}");
+    expect(
+        &e,
+        "arm.urdf",
+        &e.field.clone(),
+        "unknown element <centre> in <inertial>",
+    );
+    // what is not read stays ignored, misspelled or not
+    let text = features_urdf().replacen("<box size=", "<bx sise=", 1);
+    load(&write_robot(&scratch("ignored_visual"), &text, URDF_OK)).expect("visuals are not read");
+}
+
+#[test]
+fn error_placeholder_zero_limits() {
+    // lower = upper = velocity = 0 used to give a one-point box
+    let text = features_urdf().replacen(
+        "<limit lower=\"-2\" upper=\"2.5\" velocity=\"3\"",
+        "<limit lower=\"0\" upper=\"0\" velocity=\"3\"",
+        1,
+    );
+    let e = error_with(&text, URDF_OK);
+    expect(
+        &e,
+        "arm.toml",
+        "workspace.position",
+        "lower = upper = 0 (placeholder limits?)",
+    );
+    assert!(e.reason.contains("j1") && e.reason.contains("give the position ranges here"));
+    let text = features_urdf().replacen("velocity=\"3\"", "velocity=\"0\"", 1);
+    let e = error_with(&text, URDF_OK);
+    expect(&e, "arm.toml", "workspace.velocity", "the velocity limit 0");
+    // the robot file's own ranges are the fix
+    let fixed = URDF_OK.replace(
+        "[workspace]\n",
+        "[workspace]\nposition = [[-2, 2], [-2, 2], [-0.3, 0.4], [-3, 3]]\n\
+         velocity = [3, 3, 0.5, 4]\n",
+    );
+    load(&write_robot(&scratch("placeholder_fixed"), &text, &fixed)).expect("the file's ranges");
+}
+
+#[test]
+fn the_reader_is_linear_in_the_number_of_links() {
+    // one moving joint, then 100 000 links fixed to each other: used to take over 120 s
+    let n = 100_000;
+    let mut text = String::from("<robot name=\"long\">\n<link name=\"base\"/>\n");
+    let inertial = "<inertial><mass value=\"0.001\"/><inertia ixx=\"1e-6\" ixy=\"0\" ixz=\"0\" \
+                    iyy=\"1e-6\" iyz=\"0\" izz=\"1e-6\"/></inertial>";
+    for i in 0..n {
+        // an inertial on every 1000th link keeps the file below the input limit
+        let body = if i % 1000 == 0 { inertial } else { "" };
+        text += &format!("<link name=\"l{i}\">{body}</link>\n");
+    }
+    text += "<joint name=\"j\" type=\"revolute\"><parent link=\"base\"/><child link=\"l0\"/>\
+             <axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" velocity=\"1\"/></joint>\n";
+    for i in 1..n {
+        text += &format!(
+            "<joint name=\"f{i}\" type=\"fixed\"><parent link=\"l{}\"/><child link=\"l{i}\"/>\
+             <origin xyz=\"0.00001 0 0\"/></joint>\n",
+            i - 1
+        );
+    }
+    text += "</robot>\n";
+    let dir = scratch("linear");
+    let extra = "[urdf]\nfile = \"arm.urdf\"\n[workspace]\nacceleration = [1]\n";
+    let start = std::time::Instant::now();
+    let robot = load(&write_robot(&dir, &text, extra)).expect("a long URDF loads");
+    let took = start.elapsed();
+    assert_eq!(robot.dof(), 1);
+    let Inertials::Standard(links) = &robot.inertials else {
+        panic!()
+    };
+    assert!(
+        (links[0].m - 0.001 * (n / 1000) as f64).abs() < 1e-9,
+        "{}",
+        links[0].m
+    );
+    assert!(took.as_secs_f64() < 10.0, "{took:?} for {n} links");
+}

@@ -183,7 +183,8 @@ fn fifos_and_devices_are_not_read() {
     );
     let err = fails(&["model", s(&urdf)]);
     assert!(
-        err.contains("robot.toml: file: not a regular file (a FIFO)"),
+        err.contains("r.toml: urdf.file: cannot read")
+            && err.contains("not a regular file (a FIFO)"),
         "{err}"
     );
     let puma = robot_file("puma560.toml");

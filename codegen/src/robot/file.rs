@@ -179,7 +179,17 @@ fn limit_positions(
                 lo: -std::f64::consts::PI,
                 hi: std::f64::consts::PI,
             }),
-            (false, Some(lo), Some(hi)) => Ok(Range { lo, hi }),
+            (false, Some(lo), Some(hi)) if lo < hi => Ok(Range { lo, hi }),
+            (false, Some(lo), Some(_)) => Err(RobotError::new(
+                file,
+                field,
+                format!(
+                    "the URDF gives joint `{}` the position limits lower = upper = {lo} \
+                     (placeholder limits?): the box would be one point and the simplification \
+                     would hold only there; give the position ranges here",
+                    l.name
+                ),
+            )),
             _ => Err(RobotError::new(
                 file,
                 field,
@@ -201,7 +211,17 @@ fn limit_velocities(
     limits
         .iter()
         .map(|l| match l.velocity {
-            Some(v) => Ok(Range { lo: -v, hi: v }),
+            Some(v) if v > 0.0 => Ok(Range { lo: -v, hi: v }),
+            Some(_) => Err(RobotError::new(
+                file,
+                field,
+                format!(
+                    "the URDF gives joint `{}` the velocity limit 0 (a placeholder?): the box \
+                     would have no velocity and the simplification would drop every velocity \
+                     term; give the velocity ranges here",
+                    l.name
+                ),
+            )),
             None => Err(RobotError::new(
                 file,
                 field,
@@ -596,7 +616,12 @@ impl<'a> Builder<'a> {
             return Err(self.err("urdf.file", "the file name is empty"));
         }
         let path = urdf_path(self.file, &raw.urdf.file);
-        let text = read_text(&path, "file", MAX_DESCRIPTION_BYTES)?;
+        let text = read_text(&path, "file", MAX_DESCRIPTION_BYTES).map_err(|e| {
+            self.err(
+                "urdf.file",
+                format!("cannot read {}: {}", path.display(), e.reason),
+            )
+        })?;
         let chain = urdf::read_chain(
             &text,
             &path,

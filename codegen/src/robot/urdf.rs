@@ -131,10 +131,15 @@ pub(crate) fn read_chain(
             format!("malformed XML: {e}"),
         )
     })?;
-    let p = Parser { doc: &doc, file };
+    let p = Parser {
+        doc: &doc,
+        file,
+        line_starts: line_starts(text),
+    };
     let (robot_name, links, joints) = p.robot()?;
+    let link_names: BTreeSet<&str> = links.iter().map(|l| l.name.as_str()).collect();
     for name in checks.keys() {
-        if !links.iter().any(|l| &l.name == name) {
+        if !link_names.contains(name.as_str()) {
             return Err(RobotError::new(
                 tip_source.file,
                 format!("urdf.inertia_check.{name}"),
@@ -160,11 +165,103 @@ pub(crate) fn read_chain(
 struct Parser<'d, 'input> {
     doc: &'d roxmltree::Document<'input>,
     file: &'d Path,
+    /// The byte offset of every line's start, for line numbers in logarithmic time
+    /// (`roxmltree`'s own `text_pos_at` scans the text, quadratic over a whole file).
+    line_starts: Vec<usize>,
 }
+
+/// The byte offsets at which the lines of `text` start.
+fn line_starts(text: &str) -> Vec<usize> {
+    std::iter::once(0)
+        .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+        .collect()
+}
+
+/// What each element that is read may contain; anything else in it is a misspelling (an
+/// `<orgin>` would silently leave the origin at identity), except namespaced extensions.
+const SCHEMA: &[(&str, &[&str], &[&str])] = &[
+    // (element, attributes, child elements)
+    (
+        "joint",
+        &["name", "type"],
+        &[
+            "origin",
+            "parent",
+            "child",
+            "axis",
+            "limit",
+            "mimic",
+            "dynamics",
+            "calibration",
+            "safety_controller",
+        ],
+    ),
+    ("link", &["name"], &["inertial", "visual", "collision"]),
+    ("inertial", &[], &["origin", "mass", "inertia"]),
+    ("origin", &["xyz", "rpy"], &[]),
+    ("axis", &["xyz"], &[]),
+    ("limit", &["lower", "upper", "velocity", "effort"], &[]),
+    ("mass", &["value"], &[]),
+    ("inertia", &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"], &[]),
+    ("parent", &["link"], &[]),
+    ("child", &["link"], &[]),
+    ("mimic", &["joint", "multiplier", "offset"], &[]),
+];
 
 impl<'d, 'input> Parser<'d, 'input> {
     fn line(&self, node: roxmltree::Node) -> u32 {
-        self.doc.text_pos_at(node.range().start).row
+        let at = node.range().start;
+        self.line_starts.partition_point(|&s| s <= at) as u32
+    }
+
+    /// `node` (an element of [`SCHEMA`]) has only the attributes and child elements the
+    /// format defines; `field` is its path (`joint[j1].axis`).
+    fn known_parts(&self, node: roxmltree::Node, field: &str) -> Result<(), RobotError> {
+        let tag = node.tag_name().name();
+        let Some((_, attrs, children)) = SCHEMA.iter().find(|(t, _, _)| *t == tag) else {
+            return Ok(());
+        };
+        for a in node.attributes() {
+            if a.namespace().is_none() && !attrs.contains(&a.name()) {
+                return Err(self.err(
+                    node,
+                    format!("{field}.{}", a.name()),
+                    &format!(
+                        "unknown attribute of <{tag}> (a misspelling?): <{tag}> takes {}",
+                        list_or_none(attrs)
+                    ),
+                ));
+            }
+        }
+        for c in node.children().filter(|c| c.is_element()) {
+            let name = c.tag_name().name();
+            if c.tag_name().namespace().is_none() && !children.contains(&name) {
+                return Err(self.err(
+                    c,
+                    format!("{field}.{name}"),
+                    &format!(
+                        "unknown element <{name}> in <{tag}> (a misspelling?): <{tag}> contains \
+                         {}",
+                        list_or_none(children)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// A [`SCHEMA`] child of `parent` (read or not), checked for unknown parts.
+    fn checked_child<'a>(
+        &self,
+        parent: roxmltree::Node<'a, 'input>,
+        tag: &str,
+        field: &str,
+    ) -> Result<Option<roxmltree::Node<'a, 'input>>, RobotError> {
+        let Some(c) = self.child(parent, tag) else {
+            return Ok(None);
+        };
+        self.known_parts(c, &format!("{field}.{tag}"))?;
+        Ok(Some(c))
     }
 
     fn err(&self, node: roxmltree::Node, field: impl Into<String>, reason: &str) -> RobotError {
@@ -203,11 +300,13 @@ impl<'d, 'input> Parser<'d, 'input> {
         let name = root.attribute("name").unwrap_or("").to_string();
         let mut links: Vec<Link> = Vec::new();
         let mut joints: Vec<Joint> = Vec::new();
+        let mut link_names = BTreeSet::new();
+        let mut joint_names = BTreeSet::new();
         for node in root.children().filter(|n| n.is_element()) {
             match node.tag_name().name() {
                 "link" => {
                     let link = self.link(node)?;
-                    if links.iter().any(|l| l.name == link.name) {
+                    if !link_names.insert(link.name.clone()) {
                         return Err(self.err(
                             node,
                             format!("link[{}]", link.name),
@@ -218,7 +317,7 @@ impl<'d, 'input> Parser<'d, 'input> {
                 }
                 "joint" => {
                     let joint = self.joint(node)?;
-                    if joints.iter().any(|j| j.name == joint.name) {
+                    if !joint_names.insert(joint.name.clone()) {
                         return Err(self.err(
                             node,
                             format!("joint[{}]", joint.name),
@@ -324,7 +423,7 @@ impl<'d, 'input> Parser<'d, 'input> {
     }
 
     fn origin(&self, parent: roxmltree::Node, field: &str) -> Result<Origin, RobotError> {
-        match self.child(parent, "origin") {
+        match self.checked_child(parent, "origin", field)? {
             None => Ok(Origin {
                 xyz: [0.0; 3],
                 rpy: [0.0; 3],
@@ -354,12 +453,13 @@ impl<'d, 'input> Parser<'d, 'input> {
 
     fn link(&self, node: roxmltree::Node) -> Result<Link, RobotError> {
         let name = self.name_of(node, "link")?;
+        self.known_parts(node, &format!("link[{name}]"))?;
         let field = format!("link[{name}].inertial");
-        let inertial = match self.child(node, "inertial") {
+        let inertial = match self.checked_child(node, "inertial", &format!("link[{name}]"))? {
             None => None,
             Some(i) => {
                 let origin = self.origin(i, &field)?;
-                let Some(m) = self.child(i, "mass") else {
+                let Some(m) = self.checked_child(i, "mass", &field)? else {
                     return Err(self.err(
                         i,
                         format!("{field}.mass"),
@@ -373,7 +473,7 @@ impl<'d, 'input> Parser<'d, 'input> {
                     &format!("{field}.mass"),
                     limits::within(mass, Quantity::Mass),
                 )?;
-                let Some(t) = self.child(i, "inertia") else {
+                let Some(t) = self.checked_child(i, "inertia", &field)? else {
                     return Err(self.err(
                         i,
                         format!("{field}.inertia"),
@@ -410,6 +510,10 @@ impl<'d, 'input> Parser<'d, 'input> {
     fn joint(&self, node: roxmltree::Node) -> Result<Joint, RobotError> {
         let name = self.name_of(node, "joint")?;
         let field = format!("joint[{name}]");
+        self.known_parts(node, &field)?;
+        for tag in ["parent", "child", "mimic"] {
+            self.checked_child(node, tag, &field)?;
+        }
         let kind = match node.attribute("type") {
             Some("revolute") => Kind::Revolute,
             Some("continuous") => Kind::Continuous,
@@ -449,9 +553,9 @@ impl<'d, 'input> Parser<'d, 'input> {
         let parent = link_of("parent")?;
         let child = link_of("child")?;
         let origin = self.origin(node, &field)?;
-        let axis = match self.child(node, "axis") {
+        let axis = match self.checked_child(node, "axis", &field)? {
             None => [1.0, 0.0, 0.0], // the URDF default
-            Some(a) => self.vec3(a, &field, "xyz", [1.0, 0.0, 0.0])?,
+            Some(a) => self.vec3(a, &format!("{field}.axis"), "xyz", [1.0, 0.0, 0.0])?,
         };
         let norm = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
         if kind != Kind::Fixed && norm <= 1e-9 {
@@ -464,7 +568,7 @@ impl<'d, 'input> Parser<'d, 'input> {
             axis
         };
         let (mut lower, mut upper, mut velocity) = (None, None, None);
-        if let Some(l) = self.child(node, "limit") {
+        if let Some(l) = self.checked_child(node, "limit", &field)? {
             let f = format!("{field}.limit");
             lower = self.optional_number(l, &f, "lower")?;
             upper = self.optional_number(l, &f, "upper")?;
@@ -533,6 +637,8 @@ struct Tree<'a> {
     /// Joint index → (parent link, child link) indices.
     ends: Vec<(usize, usize)>,
     root: usize,
+    /// Link name → index.
+    index: BTreeMap<&'a str, usize>,
 }
 
 impl<'a> Tree<'a> {
@@ -608,6 +714,7 @@ impl<'a> Tree<'a> {
             child_joints,
             ends,
             root,
+            index,
         };
         // every link reachable from the root (a loop elsewhere leaves some unreachable)
         let mut seen = vec![false; links.len()];
@@ -630,7 +737,7 @@ impl<'a> Tree<'a> {
     }
 
     fn link_index(&self, name: &str) -> Option<usize> {
-        self.links.iter().position(|l| l.name == name)
+        self.index.get(name).copied()
     }
 
     fn tip(&self, tip: Option<&str>, source: &TipSource<'_>) -> Result<usize, RobotError> {
@@ -719,6 +826,14 @@ impl<'a> Tree<'a> {
 
 // ---------------------------------------------------------------------------------------
 // Geometry: frames, placements, inertials.
+
+fn list_or_none(items: &[&str]) -> String {
+    if items.is_empty() {
+        "none".to_string()
+    } else {
+        items.join(", ")
+    }
+}
 
 fn is_quarter_turn(x: f64) -> Option<f64> {
     let k = (x / FRAC_PI_2).round();
