@@ -19,6 +19,13 @@
 //             torque      232 mul, 169 add (152 pairs as fma), 5 sincos (recursive form)
 //             mass_matrix_and_h_vector 362 mul, 262 add (223 pairs as fma), 5 sincos
 // negligible parameters: M: XY2, YZ2, MY2, XY3R, XY4, XZ5, YZ5, MX5, YZ6, MY6; H: XY2, YZ2, MY2, XY3R, XZ3, YZ3, XY4, XZ4, YZ4, MX4, XZ5, YZ5, MX5, YZ6, MY6
+// adjusted: joint[joint_1].origin.rpy[0]: 3.14159265359 taken as the quarter turn 3.141592653589793 (2 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// adjusted: joint[joint_2].origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// adjusted: joint[joint_3].origin.rpy[2]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// adjusted: joint[joint_4].origin.rpy[0]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// adjusted: joint[joint_5].origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// adjusted: joint[joint_6].origin.rpy[0]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// adjusted: joint[joint_6].origin.rpy[1]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 
 /// Branch-free `sin`/`cos` for the joint angles (falls back to `libm` far outside
 /// any joint range).

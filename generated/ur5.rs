@@ -19,6 +19,12 @@
 //             torque      184 mul, 131 add (119 pairs as fma), 5 sincos (recursive form)
 //             mass_matrix_and_h_vector 276 mul, 188 add (164 pairs as fma), 5 sincos
 // negligible parameters: M: XY2, YZ2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XY6, XZ6, YZ6, MX6, MY6; H: XY2, YZ2, MY2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6
+// adjusted: link[shoulder_link].inertial.origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// adjusted: joint[shoulder_lift_joint].origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// adjusted: link[wrist_1_link].inertial.origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// adjusted: joint[wrist_2_joint].origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// adjusted: link[wrist_2_link].inertial.origin.rpy[0]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// adjusted: joint[wrist_3_joint].origin.rpy[0]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 
 /// Branch-free `sin`/`cos` for the joint angles (falls back to `libm` far outside
 /// any joint range).

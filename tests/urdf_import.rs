@@ -347,11 +347,17 @@ fn features() -> (Vec<L>, Vec<J>) {
 
 const GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
+thread_local! {
+    /// Whether [`direct`] reads angles within 1e-5 of a quarter turn as the quarter turn,
+    /// as the importer does by default (`snap_quarter_turns`).
+    static SNAP: std::cell::Cell<bool> = const { std::cell::Cell::new(true) };
+}
+
 fn rpy_rotation(rpy: &[f64; 3]) -> Matrix3<f64> {
     // as the importer documents: within 1e-5 rad of a quarter turn is the quarter turn
     let snap = |x: f64| {
         let k = (x / std::f64::consts::FRAC_PI_2).round();
-        if (x - k * std::f64::consts::FRAC_PI_2).abs() < 1e-5 {
+        if SNAP.get() && (x - k * std::f64::consts::FRAC_PI_2).abs() < 1e-5 {
             k * std::f64::consts::FRAC_PI_2
         } else {
             x
@@ -660,7 +666,7 @@ fn error_branch_with_a_moving_joint() {
         &error_with(&text, URDF_OK),
         "arm.urdf",
         "joint[to_camera]",
-        "not a serial chain to that tip",
+        "not on the chain from the root",
     );
 }
 
@@ -1025,4 +1031,319 @@ fn the_reader_is_linear_in_the_number_of_links() {
         links[0].m
     );
     assert!(took.as_secs_f64() < 10.0, "{took:?} for {n} links");
+}
+
+// ---------------------------------------------------------------------------------------
+// Freezing and locking joints: a torso lift, a left arm with a mimic gripper, a right arm.
+
+/// `tests/data/two_arms_gripper.urdf`: the chain is the left arm (l1, l2, l3 to `tcp`); the
+/// torso lift, the gripper (finger_r mimics finger_l) and the right arm are made rigid by
+/// `tests/data/two_arms_gripper.toml`.
+fn two_arms() -> (Vec<L>, Vec<J>) {
+    let body = |name: &'static str, m: f64, c: [f64; 3]| L {
+        name,
+        inertial: Some((
+            c,
+            [0.2, -0.1, 0.3],
+            m,
+            [0.02, 0.001, -0.002, 0.03, 0.0015, 0.025],
+        )),
+    };
+    let links = vec![
+        L {
+            name: "base",
+            inertial: None,
+        },
+        body("torso", 20.0, [0.0, 0.0, 0.2]),
+        body("lift", 8.0, [0.01, 0.0, 0.05]),
+        body("l1", 3.0, [0.0, 0.02, 0.07]),
+        body("l2", 2.5, [0.15, 0.0, 0.01]),
+        body("l3", 1.5, [0.05, 0.01, 0.0]),
+        L {
+            name: "tcp",
+            inertial: None,
+        },
+        body("finger_l", 0.1, [0.02, 0.0, 0.0]),
+        body("finger_r", 0.1, [0.02, 0.0, 0.0]),
+        body("r1", 3.0, [0.0, -0.02, 0.07]),
+        body("r2", 2.5, [0.0, 0.0, 0.2]),
+    ];
+    let j = |name, kind, parent, child, xyz, rpy, axis| J {
+        name,
+        kind,
+        parent,
+        child,
+        xyz,
+        rpy,
+        axis,
+    };
+    let z = [0.0, 0.0, 1.0];
+    let joints = vec![
+        j(
+            "torso_fixed",
+            "fixed",
+            "base",
+            "torso",
+            [0.0, 0.0, 0.3],
+            [0.0; 3],
+            z,
+        ),
+        j(
+            "torso_lift",
+            "prismatic",
+            "torso",
+            "lift",
+            [0.0, 0.0, 0.5],
+            [0.0; 3],
+            z,
+        ),
+        j(
+            "l1",
+            "revolute",
+            "lift",
+            "l1",
+            [0.0, 0.2, 0.1],
+            [0.3, 0.0, 0.0],
+            z,
+        ),
+        j(
+            "l2",
+            "revolute",
+            "l1",
+            "l2",
+            [0.0, 0.0, 0.15],
+            [0.0; 3],
+            [0.0, 1.0, 0.0],
+        ),
+        j(
+            "l3",
+            "revolute",
+            "l2",
+            "l3",
+            [0.3, 0.0, 0.0],
+            [0.0, 0.0, 0.4],
+            [0.0, 1.0, 0.0],
+        ),
+        j(
+            "tcp_joint",
+            "fixed",
+            "l3",
+            "tcp",
+            [0.1, 0.0, 0.0],
+            [0.0; 3],
+            z,
+        ),
+        j(
+            "finger_l",
+            "prismatic",
+            "l3",
+            "finger_l",
+            [0.12, 0.01, 0.0],
+            [0.0; 3],
+            [0.0, 1.0, 0.0],
+        ),
+        j(
+            "finger_r",
+            "prismatic",
+            "l3",
+            "finger_r",
+            [0.12, -0.01, 0.0],
+            [0.0; 3],
+            [0.0, -1.0, 0.0],
+        ),
+        j(
+            "r1",
+            "revolute",
+            "lift",
+            "r1",
+            [0.0, -0.2, 0.1],
+            [-0.3, 0.0, 0.0],
+            z,
+        ),
+        j(
+            "r2",
+            "revolute",
+            "r1",
+            "r2",
+            [0.0, 0.0, 0.15],
+            [0.0; 3],
+            [1.0, 0.0, 0.0],
+        ),
+    ];
+    (links, joints)
+}
+
+fn two_arms_urdf() -> String {
+    let (links, joints) = two_arms();
+    urdf_text(&links, &joints).replacen(
+        "<child link=\"finger_r\"/>",
+        "<child link=\"finger_r\"/>\n    <mimic joint=\"finger_l\" multiplier=\"-1\" offset=\"0.01\"/>",
+        1,
+    )
+}
+
+fn data() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data")
+}
+
+#[test]
+fn frozen_gripper_and_second_arm_equal_the_locked_full_tree() {
+    let text = two_arms_urdf();
+    // the checked-in file (which bench/pinocchio reads) is this test's URDF; rewrite it with
+    // `DYNSIMP_WRITE_TEST_DATA=1 cargo test --release -p dynsimp-codegen --test urdf_import`
+    if std::env::var_os("DYNSIMP_WRITE_TEST_DATA").is_some() {
+        std::fs::write(data().join("two_arms_gripper.urdf"), &text).unwrap();
+    }
+    let file = std::fs::read_to_string(data().join("two_arms_gripper.urdf")).unwrap();
+    assert_eq!(file, text, "tests/data/two_arms_gripper.urdf is stale");
+    let robot = load(&data().join("two_arms_gripper.toml")).expect("frozen joints import");
+    assert_eq!(robot.dof(), 3);
+    let names: Vec<&str> = robot.joints().map(|f| f.name.as_str()).collect();
+    assert_eq!(names, ["l1", "l2", "l3"]);
+    // the locks of the TOML (torso_lift = 0.1 m, finger_l = 0.02 m, r1 = 0.7 rad), and the
+    // mimic finger at -1 * 0.02 + 0.01
+    let (links, joints) = two_arms();
+    let moving: Vec<&J> = joints.iter().filter(|j| j.kind != "fixed").collect();
+    let lock = |name: &str| match name {
+        "torso_lift" => 0.1,
+        "finger_l" => 0.02,
+        "finger_r" => -0.01,
+        "r1" => 0.7,
+        _ => 0.0,
+    };
+    let chain: Vec<usize> = ["l1", "l2", "l3"]
+        .iter()
+        .map(|n| moving.iter().position(|j| j.name == *n).unwrap())
+        .collect();
+    let model = Model::derive(&robot).unwrap();
+    let evaluator = model.evaluator();
+    let values = standard_values(&robot);
+    let mut rng = StdRng::seed_from_u64(18);
+    for _ in 0..200 {
+        let (q, qd, _) = random_state(&robot, &mut rng);
+        // the full tree with every other joint at its lock position
+        let mut full: Vec<f64> = moving.iter().map(|j| lock(j.name)).collect();
+        for (k, &i) in chain.iter().enumerate() {
+            full[i] = q[k];
+        }
+        let (m_full, g_full) = direct(&links, &joints, &full);
+        let m_direct = DMatrix::from_fn(3, 3, |a, b| m_full[(chain[a], chain[b])]);
+        let g_direct: Vec<f64> = chain.iter().map(|&i| g_full[i]).collect();
+        let m_ref = reference::crba(&robot, &q);
+        let g_ref = reference::gravity_vector(&robot, &q);
+        let err = relative_difference(&flat_ref(&m_direct), &flat_ref(&m_ref))
+            .max(relative_difference(&g_direct, g_ref.as_slice()));
+        assert!(
+            err < 1e-9,
+            "frozen import vs locked tree: {err:e} at q = {q:?}"
+        );
+        let (m, h) = evaluator.eval(&q, &qd, &values);
+        let h_ref = reference::h_vector(&robot, &q, &qd);
+        let err = relative_difference(&flat(&m), &flat_ref(&m_ref))
+            .max(relative_difference(&h, h_ref.as_slice()));
+        assert!(err < 1e-9, "symbolic vs reference: {err:e}");
+    }
+}
+
+#[test]
+fn error_lists_every_moving_joint_off_the_chain_with_the_line_to_add() {
+    let extra = "[urdf]\nfile = \"arm.urdf\"\ntip = \"tcp\"\nlock = { torso_lift = 0.1 }\n\
+                 [workspace]\nacceleration = [5, 5, 5]\n";
+    let e = error_with(&two_arms_urdf(), extra);
+    expect(
+        &e,
+        "arm.urdf",
+        "joint[finger_l]",
+        "4 moving joint(s) not on the chain",
+    );
+    assert!(
+        e.reason
+            .contains("`freeze = [\"finger_l\", \"finger_r\", \"r1\", \"r2\"]`"),
+        "{e}"
+    );
+    // the line it says, added, is the fix
+    let fixed = extra.replace(
+        "lock = {",
+        "freeze = [\"finger_l\", \"finger_r\", \"r1\", \"r2\"]\nlock = {",
+    );
+    let dir = scratch("freeze_fix");
+    let robot = load(&write_robot(&dir, &two_arms_urdf(), &fixed)).expect("the fix works");
+    assert_eq!(robot.dof(), 3);
+}
+
+#[test]
+fn error_mimic_joint_with_a_moving_leader_or_unknown_frozen_joint() {
+    let base = "[urdf]\nfile = \"arm.urdf\"\ntip = \"tcp\"\n\
+                [workspace]\nacceleration = [5, 5, 5]\n";
+    let with =
+        |freeze: &str| base.replace("tip = \"tcp\"\n", &format!("tip = \"tcp\"\n{freeze}\n"));
+    // the gripper frozen without its leader
+    let e = error_with(
+        &two_arms_urdf(),
+        &with("freeze = [\"torso_lift\", \"finger_r\", \"r1\", \"r2\"]"),
+    );
+    assert!(e.reason.contains("`finger_l` (line"), "{e}");
+    let e = error_with(
+        &two_arms_urdf(),
+        &with("freeze = [\"torso_lift\", \"finger_r\", \"r1\", \"r2\", \"nope\"]"),
+    );
+    expect(&e, "arm.toml", "urdf.freeze[nope]", "has no joint `nope`");
+    let e = error_with(&two_arms_urdf(), &with("freeze = [\"tcp_joint\"]"));
+    expect(
+        &e,
+        "arm.toml",
+        "urdf.freeze[tcp_joint]",
+        "already fixed in the URDF",
+    );
+}
+
+#[test]
+fn snapping_is_reported_and_off_keeps_the_urdf_as_written() {
+    let (links, joints) = features();
+    let text = urdf_text(&links, &joints);
+    let on = load(&write_robot(&scratch("snap_on"), &text, URDF_OK)).unwrap();
+    let snapped: Vec<String> = on.notes.iter().map(|n| n.to_string()).collect();
+    assert!(
+        snapped.iter().any(|n| n.starts_with("adjusted: joint[j2].origin.rpy[0]: 1.5708 taken as the quarter turn 1.5707963267948966")),
+        "{snapped:?}"
+    );
+    let off_toml = URDF_OK.replace(
+        "tip = \"tcp\"\n",
+        "tip = \"tcp\"\nsnap_quarter_turns = false\n",
+    );
+    let off = load(&write_robot(&scratch("snap_off"), &text, &off_toml)).unwrap();
+    assert!(
+        off.notes.iter().all(|n| !n.text.contains("quarter turn")),
+        "{:?}",
+        off.notes
+    );
+    let mut rng = StdRng::seed_from_u64(1857);
+    let mut largest_snap_effect = 0.0f64;
+    SNAP.set(false);
+    for _ in 0..100 {
+        let (q, _, _) = random_state(&off, &mut rng);
+        let (m_direct, g_direct) = direct(&links, &joints, &q);
+        let exact =
+            relative_difference(&flat_ref(&m_direct), &flat_ref(&reference::crba(&off, &q))).max(
+                relative_difference(
+                    g_direct.as_slice(),
+                    reference::gravity_vector(&off, &q).as_slice(),
+                ),
+            );
+        assert!(
+            exact < 1e-9,
+            "snapping off vs the URDF as written: {exact:e}"
+        );
+        let snapped =
+            relative_difference(&flat_ref(&m_direct), &flat_ref(&reference::crba(&on, &q))).max(
+                relative_difference(
+                    g_direct.as_slice(),
+                    reference::gravity_vector(&on, &q).as_slice(),
+                ),
+            );
+        largest_snap_effect = largest_snap_effect.max(snapped);
+    }
+    SNAP.set(true);
+    // 1.5708 is 3.7e-6 from pi/2: snapping changes the model by about that, relatively
+    assert!(largest_snap_effect > 1e-7, "{largest_snap_effect:e}");
 }

@@ -187,6 +187,15 @@ fn summary_text(robot: &Robot, base: &BaseModel) -> String {
         short(g[1]),
         short(g[2])
     );
+    if !robot.notes.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nnotes (values the loader changed or finds implausible):"
+        );
+        for n in &robot.notes {
+            let _ = writeln!(s, "  {n}");
+        }
+    }
     let source = match robot.inertials {
         Inertials::Standard(_) => "computed from the standard parameters",
         Inertials::Base(_) => "as given in [base_parameters]",
@@ -349,6 +358,8 @@ struct ModelJson {
     /// Every row of the DH table, fixed frames (σ = 2) included, as Table I of the paper.
     joints: Vec<JointJson>,
     gravity: [f64; 3],
+    /// Values the loader changed (snapped quarter turns, URDF defaults) and warnings.
+    notes: Vec<dynsimp_codegen::robot::Note>,
     #[serde(skip_serializing_if = "Option::is_none")]
     standard_parameters: Option<Ordered>,
     base_parameters: Ordered,
@@ -395,6 +406,7 @@ fn model_json(robot: &Robot, base: &BaseModel, component: Option<&Component>) ->
         dof: base.model.dof(),
         joints,
         gravity: robot.gravity,
+        notes: robot.notes.clone(),
         standard_parameters,
         base_parameters: Ordered(
             base.params

@@ -21,7 +21,7 @@ use super::types::{
     Constant, DhRow, Elementary, Frame, Inertials, JointKind, LinkInertia, NamedConstant, Range,
     Robot, StateBox,
 };
-use super::urdf::{self, JointLimits, TipSource};
+use super::urdf::{self, JointLimits, ReadOptions, TipSource};
 use super::validate::{self, InertiaCheck};
 
 /// Reads and validates the robot description at `path`: a robot TOML, whose chain is a DH
@@ -105,16 +105,18 @@ pub fn load_urdf(
     acceleration: &[Range],
 ) -> Result<Robot, RobotError> {
     let text = read_text(path, "file", MAX_DESCRIPTION_BYTES)?;
-    let chain = urdf::read_chain(
-        &text,
-        path,
+    let options = ReadOptions {
         tip,
-        TipSource {
+        source: TipSource {
             file: path,
             field: "tip",
         },
-        &BTreeMap::new(),
-    )?;
+        checks: &BTreeMap::new(),
+        snap: true,
+        freeze: &BTreeMap::new(),
+        units: (1.0, 1.0),
+    };
+    let chain = urdf::read_chain(&text, path, &options)?;
     limits::joint_count(chain.limits.len()).map_err(|r| RobotError::new(path, "robot", r))?;
     let name = module_name_from(&chain.robot_name);
     validate::module_name(&name).map_err(|r| RobotError::new(path, "robot.name", r))?;
@@ -147,6 +149,7 @@ pub fn load_urdf(
         },
         boxes: BTreeMap::new(),
         inertials: Inertials::Standard(chain.inertias),
+        notes: chain.notes,
     })
 }
 
@@ -350,6 +353,18 @@ struct RawUrdf {
     tip: Option<String>,
     #[serde(default)]
     inertia_check: BTreeMap<String, String>,
+    /// Joints made rigid at position 0.
+    #[serde(default)]
+    freeze: Vec<String>,
+    /// Joints made rigid at a position (file units).
+    #[serde(default)]
+    lock: BTreeMap<String, f64>,
+    #[serde(default = "yes")]
+    snap_quarter_turns: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// A box of a URDF robot: positions and velocities default to the URDF's limits.
@@ -590,6 +605,7 @@ impl<'a> Builder<'a> {
             workspace,
             boxes,
             inertials,
+            notes: Vec::new(),
         })
     }
 
@@ -622,16 +638,19 @@ impl<'a> Builder<'a> {
                 format!("cannot read {}: {}", path.display(), e.reason),
             )
         })?;
-        let chain = urdf::read_chain(
-            &text,
-            &path,
-            raw.urdf.tip.as_deref(),
-            TipSource {
+        let freeze = self.frozen_joints(&raw.urdf)?;
+        let options = ReadOptions {
+            tip: raw.urdf.tip.as_deref(),
+            source: TipSource {
                 file: self.file,
                 field: "urdf.tip",
             },
-            &checks,
-        )?;
+            checks: &checks,
+            snap: raw.urdf.snap_quarter_turns,
+            freeze: &freeze,
+            units: (to_radians(1.0, self.angle_unit), self.length_scale),
+        };
+        let chain = urdf::read_chain(&text, &path, &options)?;
         self.at("urdf", limits::joint_count(chain.limits.len()))?;
         let workspace = self.urdf_box("workspace", &raw.workspace, &chain.limits)?;
         let mut boxes = BTreeMap::new();
@@ -655,7 +674,27 @@ impl<'a> Builder<'a> {
             workspace,
             boxes,
             inertials: Inertials::Standard(chain.inertias),
+            notes: chain.notes,
         })
+    }
+
+    /// The joints `[urdf]` makes rigid (`freeze`, `lock`), with their lock positions in the
+    /// file's units.
+    fn frozen_joints(&self, raw: &RawUrdf) -> Result<BTreeMap<String, f64>, RobotError> {
+        let mut out = BTreeMap::new();
+        for (k, name) in raw.freeze.iter().enumerate() {
+            if out.insert(name.clone(), 0.0).is_some() {
+                return Err(self.err(format!("urdf.freeze[{k}]"), format!("`{name}` twice")));
+            }
+        }
+        for (name, x) in &raw.lock {
+            let field = format!("urdf.lock.{name}");
+            let x = self.finite(&field, *x)?;
+            if out.insert(name.clone(), x).is_some() {
+                return Err(self.err(field, format!("`{name}` is also in urdf.freeze")));
+            }
+        }
+        Ok(out)
     }
 
     /// A box of a URDF robot: the file's ranges (in its units), or the URDF's limits (SI).

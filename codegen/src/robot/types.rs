@@ -155,6 +155,36 @@ pub enum Inertials {
     Base(BTreeMap<String, f64>),
 }
 
+/// Something the loader did to a value on the user's behalf, or a value it finds
+/// implausible: never silent, it is printed by `model` (text and `--json`), written into the
+/// generated module's header, and warnings go to standard error.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Note {
+    pub kind: NoteKind,
+    /// Where: `joint[j2].origin.rpy`, `workspace.position[1]`.
+    pub field: String,
+    pub text: String,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NoteKind {
+    /// A value the loader changed or supplied (a quarter turn snapped, a URDF default).
+    Adjusted,
+    /// A value that is valid but likely a unit mistake (degrees in a `rad` file).
+    Warning,
+}
+
+impl std::fmt::Display for Note {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let kind = match self.kind {
+            NoteKind::Adjusted => "adjusted",
+            NoteKind::Warning => "warning",
+        };
+        write!(f, "{kind}: {}: {}", self.field, self.text)
+    }
+}
+
 /// A parsed and validated robot description.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
@@ -172,6 +202,8 @@ pub struct Robot {
     /// Further named boxes (`fsw_test`, Table VII).
     pub boxes: BTreeMap<String, StateBox>,
     pub inertials: Inertials,
+    /// What the loader changed on the user's behalf, and plausibility warnings.
+    pub notes: Vec<Note>,
 }
 
 impl Robot {

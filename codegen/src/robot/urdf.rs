@@ -25,13 +25,16 @@
 //! Everything the file says that cannot be modelled is an error naming the element
 //! (`joint[elbow].axis`, `link[forearm].inertial`) and the line.
 
+use std::cell::RefCell;
 use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::Path;
 
 use super::error::RobotError;
 use super::limits::{self, Quantity};
-use super::types::{Constant, Elementary, Frame, JointKind, LinkInertia, NamedConstant};
+use super::types::{
+    Constant, Elementary, Frame, JointKind, LinkInertia, NamedConstant, Note, NoteKind,
+};
 use super::validate::{self, InertiaCheck};
 
 /// Angles (and axis directions) this close to a quarter turn are taken as the quarter turn.
@@ -59,6 +62,24 @@ pub(crate) struct UrdfChain {
     pub inertias: Vec<LinkInertia>,
     /// One per moving frame, in chain order.
     pub limits: Vec<JointLimits>,
+    /// Values the reader changed or supplied (snapped quarter turns, URDF defaults, locks).
+    pub notes: Vec<Note>,
+}
+
+/// How to read a URDF: the robot TOML's `[urdf]` keys other than `file`.
+pub(crate) struct ReadOptions<'a> {
+    /// The tip link (`None`: the only leaf).
+    pub tip: Option<&'a str>,
+    /// Where the options come from, for their errors (`urdf.tip`, `urdf.freeze`).
+    pub source: TipSource<'a>,
+    /// How strictly each link's inertia is checked (by link name; physical when absent).
+    pub checks: &'a BTreeMap<String, InertiaCheck>,
+    /// Take angles and axes within [`SNAP_RADIANS`] of a quarter turn as the quarter turn.
+    pub snap: bool,
+    /// Joints made rigid, with the position each is locked at, in the robot file's units.
+    pub freeze: &'a BTreeMap<String, f64>,
+    /// Radians per angle unit and metres per length unit of the robot file.
+    pub units: (f64, f64),
 }
 
 /// Where the tip was named (the robot TOML's `urdf.tip`, or an argument), for its errors.
@@ -74,6 +95,16 @@ type Vec3 = [f64; 3];
 struct Origin {
     xyz: Vec3,
     rpy: Vec3,
+    /// Motions after the rotation: a frozen joint's motion at its lock position.
+    after: Vec<Elementary>,
+}
+
+/// `<mimic joint multiplier offset>`: `q = multiplier · q_leader + offset`.
+#[derive(Debug, Clone)]
+struct Mimic {
+    leader: String,
+    multiplier: f64,
+    offset: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -111,17 +142,15 @@ struct Joint {
     lower: Option<f64>,
     upper: Option<f64>,
     velocity: Option<f64>,
+    mimic: Option<Mimic>,
 }
 
-/// Reads the chain from the root link to `tip` (or to the only leaf) of the URDF `text`
-/// read from `file`. `checks` says how strictly each link's inertia is checked (by link
-/// name; [`InertiaCheck::Physical`] when absent).
+/// Reads the chain from the root link to the tip (or to the only leaf) of the URDF `text`
+/// read from `file`, as `options` say.
 pub(crate) fn read_chain(
     text: &str,
     file: &Path,
-    tip: Option<&str>,
-    tip_source: TipSource<'_>,
-    checks: &BTreeMap<String, InertiaCheck>,
+    options: &ReadOptions<'_>,
 ) -> Result<UrdfChain, RobotError> {
     let doc = roxmltree::Document::parse(text).map_err(|e| {
         let pos = e.pos();
@@ -135,28 +164,154 @@ pub(crate) fn read_chain(
         doc: &doc,
         file,
         line_starts: line_starts(text),
+        snap: options.snap,
+        notes: RefCell::new(Vec::new()),
     };
-    let (robot_name, links, joints) = p.robot()?;
+    let (robot_name, links, mut joints) = p.robot()?;
     let link_names: BTreeSet<&str> = links.iter().map(|l| l.name.as_str()).collect();
-    for name in checks.keys() {
+    for name in options.checks.keys() {
         if !link_names.contains(name.as_str()) {
             return Err(RobotError::new(
-                tip_source.file,
+                options.source.file,
                 format!("urdf.inertia_check.{name}"),
                 format!("the URDF has no link `{name}`"),
             ));
         }
     }
+    let mut notes = p.notes.into_inner();
+    freeze(file, &mut joints, options, &mut notes)?;
     let tree = Tree::new(file, &links, &joints)?;
-    let tip = tree.tip(tip, &tip_source)?;
+    let tip = tree.tip(options.tip, &options.source)?;
     let path = tree.path_to(tip);
     tree.check_branches(&path, tip)?;
-    build_chain(file, &tree, &path, tip, checks).map(|(frames, inertias, limits)| UrdfChain {
+    check_mimics(file, &joints)?;
+    let (frames, inertias, limits) = build_chain(file, &tree, &path, tip, options.checks)?;
+    Ok(UrdfChain {
         robot_name,
         frames,
         inertias,
         limits,
+        notes,
     })
+}
+
+/// Makes the joints `options.freeze` names rigid at their lock positions: each becomes a
+/// fixed joint whose origin ends with the joint's motion there (about or along its axis,
+/// exactly: the axis alignment, the motion along z, the alignment undone). A frozen mimic
+/// joint follows its leader's lock position.
+fn freeze(
+    file: &Path,
+    joints: &mut [Joint],
+    options: &ReadOptions<'_>,
+    notes: &mut Vec<Note>,
+) -> Result<(), RobotError> {
+    let index: BTreeMap<String, usize> = joints
+        .iter()
+        .enumerate()
+        .map(|(k, j)| (j.name.clone(), k))
+        .collect();
+    // a lock position in SI, by the joint's kind
+    let si = |k: usize, x: f64| match joints[k].kind {
+        Kind::Prismatic => x * options.units.1,
+        _ => x * options.units.0,
+    };
+    let mut locks = Vec::new();
+    for (name, own) in options.freeze {
+        let field = format!("urdf.freeze[{name}]");
+        let Some(&k) = index.get(name) else {
+            return Err(RobotError::new(
+                options.source.file,
+                field,
+                format!("the URDF {} has no joint `{name}`", file.display()),
+            ));
+        };
+        let own = si(k, *own);
+        let j = &joints[k];
+        if j.kind == Kind::Fixed {
+            return Err(RobotError::new(
+                options.source.file,
+                field,
+                format!(
+                    "joint `{name}` is already fixed in the URDF (line {}): remove it here",
+                    j.line
+                ),
+            ));
+        }
+        let q = match &j.mimic {
+            Some(m) => {
+                let leader = match (options.freeze.get(&m.leader), index.get(&m.leader)) {
+                    (Some(x), Some(&l)) => si(l, *x),
+                    _ => 0.0,
+                };
+                let q = m.multiplier * leader + m.offset;
+                if q != own && own != 0.0 {
+                    return Err(RobotError::new(
+                        options.source.file,
+                        field,
+                        format!(
+                            "joint `{name}` mimics `{}`: its lock position is {} * {leader} + \
+                             {} = {q}, not {own}; lock the leader instead",
+                            m.leader, m.multiplier, m.offset
+                        ),
+                    ));
+                }
+                q
+            }
+            None => own,
+        };
+        locks.push((k, q));
+    }
+    for (k, q) in locks {
+        let j = &mut joints[k];
+        if q != 0.0 {
+            let alignment = axis_alignment(&j.axis);
+            let motion = match j.kind {
+                Kind::Prismatic => Elementary::TransZ(length(q)),
+                _ => Elementary::RotZ(Constant::number(q)),
+            };
+            j.origin.after = alignment.clone();
+            j.origin.after.push(motion);
+            j.origin.after.extend(undo(&alignment));
+        }
+        if j.mimic.is_some() && q != 0.0 {
+            notes.push(Note {
+                kind: NoteKind::Adjusted,
+                field: format!("joint[{}]", j.name),
+                text: format!("frozen at its mimic position {q} (multiplier * leader + offset)"),
+            });
+        }
+        j.kind = Kind::Fixed;
+    }
+    Ok(())
+}
+
+/// A moving mimic joint couples two joints, which a chain of independent joints cannot
+/// model; a frozen one must follow a frozen leader.
+fn check_mimics(file: &Path, joints: &[Joint]) -> Result<(), RobotError> {
+    let kinds: BTreeMap<&str, Kind> = joints.iter().map(|j| (j.name.as_str(), j.kind)).collect();
+    for j in joints {
+        let Some(m) = &j.mimic else { continue };
+        let reason = match kinds.get(m.leader.as_str()) {
+            _ if j.kind != Kind::Fixed => format!(
+                "a mimic joint couples two joints, which a serial chain of independent joints \
+                 cannot model: make it and its leader rigid, in the robot TOML's [urdf]: \
+                 `freeze = [{:?}, {:?}]` (line {})",
+                j.name, m.leader, j.line
+            ),
+            None => format!("mimics `{}`, which is no joint (line {})", m.leader, j.line),
+            Some(k) if *k != Kind::Fixed => format!(
+                "frozen, but it mimics `{}`, which moves: freeze `{}` too (line {})",
+                m.leader, m.leader, j.line
+            ),
+            Some(_) => continue,
+        };
+        return Err(RobotError::new(
+            file,
+            format!("joint[{}].mimic", j.name),
+            reason,
+        ));
+    }
+    Ok(())
 }
 
 // ---------------------------------------------------------------------------------------
@@ -168,6 +323,10 @@ struct Parser<'d, 'input> {
     /// The byte offset of every line's start, for line numbers in logarithmic time
     /// (`roxmltree`'s own `text_pos_at` scans the text, quadratic over a whole file).
     line_starts: Vec<usize>,
+    /// Snap quarter turns ([`ReadOptions::snap`]).
+    snap: bool,
+    /// What the reader changed or supplied, in file order.
+    notes: RefCell<Vec<Note>>,
 }
 
 /// The byte offsets at which the lines of `text` start.
@@ -262,6 +421,32 @@ impl<'d, 'input> Parser<'d, 'input> {
         };
         self.known_parts(c, &format!("{field}.{tag}"))?;
         Ok(Some(c))
+    }
+
+    fn note(&self, field: String, text: String) {
+        self.notes.borrow_mut().push(Note {
+            kind: NoteKind::Adjusted,
+            field,
+            text,
+        });
+    }
+
+    /// `x`, or (when snapping) the quarter turn within [`SNAP_RADIANS`] of it, noted.
+    fn snapped(&self, x: f64, field: &str) -> f64 {
+        match is_quarter_turn(x) {
+            Some(q) if self.snap && q != x => {
+                self.note(
+                    field.to_string(),
+                    format!(
+                        "{x} taken as the quarter turn {q} ({} pi/2; urdf.snap_quarter_turns = \
+                         false keeps the value as written)",
+                        (q / FRAC_PI_2).round()
+                    ),
+                );
+                q
+            }
+            _ => x,
+        }
     }
 
     fn err(&self, node: roxmltree::Node, field: impl Into<String>, reason: &str) -> RobotError {
@@ -427,6 +612,7 @@ impl<'d, 'input> Parser<'d, 'input> {
             None => Ok(Origin {
                 xyz: [0.0; 3],
                 rpy: [0.0; 3],
+                after: Vec::new(),
             }),
             Some(o) => {
                 let field = format!("{field}.origin");
@@ -446,7 +632,15 @@ impl<'d, 'input> Parser<'d, 'input> {
                         limits::within(x, Quantity::Angle),
                     )?;
                 }
-                Ok(Origin { xyz, rpy })
+                let mut rpy = rpy;
+                for (k, x) in rpy.iter_mut().enumerate() {
+                    *x = self.snapped(*x, &format!("{field}.rpy[{k}]"));
+                }
+                Ok(Origin {
+                    xyz,
+                    rpy,
+                    after: Vec::new(),
+                })
             }
         }
     }
@@ -554,7 +748,15 @@ impl<'d, 'input> Parser<'d, 'input> {
         let child = link_of("child")?;
         let origin = self.origin(node, &field)?;
         let axis = match self.checked_child(node, "axis", &field)? {
-            None => [1.0, 0.0, 0.0], // the URDF default
+            None => {
+                if kind != Kind::Fixed {
+                    self.note(
+                        format!("{field}.axis"),
+                        "no <axis>: the URDF default 1 0 0 (x)".to_string(),
+                    );
+                }
+                [1.0, 0.0, 0.0]
+            }
             Some(a) => self.vec3(a, &format!("{field}.axis"), "xyz", [1.0, 0.0, 0.0])?,
         };
         let norm = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
@@ -566,6 +768,22 @@ impl<'d, 'input> Parser<'d, 'input> {
             axis.map(|x| x / norm)
         } else {
             axis
+        };
+        let axis = match coordinate_axis(&axis) {
+            Some(exact) if self.snap && kind != Kind::Fixed => {
+                if exact != axis {
+                    self.note(
+                        format!("{field}.axis.xyz"),
+                        format!(
+                            "{} {} {} taken as the coordinate axis {} {} {} (within 1e-5 rad; \
+                             urdf.snap_quarter_turns = false keeps it as written)",
+                            axis[0], axis[1], axis[2], exact[0], exact[1], exact[2]
+                        ),
+                    );
+                }
+                exact
+            }
+            _ => axis,
         };
         let (mut lower, mut upper, mut velocity) = (None, None, None);
         if let Some(l) = self.checked_child(node, "limit", &field)? {
@@ -591,6 +809,13 @@ impl<'d, 'input> Parser<'d, 'input> {
                 }
             }
             // URDF: a missing bound of a revolute or prismatic joint is 0
+            if lower.is_some() != upper.is_some() {
+                let missing = if lower.is_none() { "lower" } else { "upper" };
+                self.note(
+                    format!("{f}.{missing}"),
+                    "missing: the URDF default 0".to_string(),
+                );
+            }
             if lower.is_some() || upper.is_some() {
                 let (lo, hi) = (lower.unwrap_or(0.0), upper.unwrap_or(0.0));
                 self.at(l, &f, validate::ordered_range(lo, hi))?;
@@ -598,16 +823,21 @@ impl<'d, 'input> Parser<'d, 'input> {
                 upper = Some(hi);
             }
         }
-        if kind != Kind::Fixed {
-            if let Some(m) = self.child(node, "mimic") {
-                return Err(self.err(
-                    m,
-                    format!("{field}.mimic"),
-                    "a mimic joint couples two joints, which a serial chain of independent joints \
-                     cannot model",
-                ));
+        let mimic = match self.child(node, "mimic") {
+            None => None,
+            Some(m) => {
+                let f = format!("{field}.mimic");
+                let leader = match m.attribute("joint") {
+                    Some(l) if !l.is_empty() => l.to_string(),
+                    _ => return Err(self.err(m, format!("{f}.joint"), "missing attribute")),
+                };
+                Some(Mimic {
+                    leader,
+                    multiplier: self.optional_number(m, &f, "multiplier")?.unwrap_or(1.0),
+                    offset: self.optional_number(m, &f, "offset")?.unwrap_or(0.0),
+                })
             }
-        }
+        };
         Ok(Joint {
             name,
             line: self.line(node),
@@ -619,6 +849,7 @@ impl<'d, 'input> Parser<'d, 'input> {
             lower,
             upper,
             velocity,
+            mimic,
         })
     }
 }
@@ -792,23 +1023,36 @@ impl<'a> Tree<'a> {
     }
 
     /// No moving joint off the path: side branches (and links beyond the tip) must be
-    /// rigidly attached, since a serial chain cannot carry another moving joint.
+    /// rigidly attached, since a serial chain cannot carry another moving joint. One error
+    /// lists them all, with the `freeze` line that makes them rigid.
     fn check_branches(&self, path: &[usize], tip: usize) -> Result<(), RobotError> {
         let on_path: BTreeSet<usize> = path.iter().copied().collect();
-        for (k, j) in self.joints.iter().enumerate() {
-            if j.kind != Kind::Fixed && !on_path.contains(&k) {
-                return Err(RobotError::new(
-                    self.file,
-                    format!("joint[{}]", j.name),
-                    format!(
-                        "a moving joint that is not on the chain from the root `{}` to the tip \
-                         `{}`: the tree is not a serial chain to that tip (a branch or a part \
-                         beyond the tip moves); choose another tip, or make the joint fixed \
-                         (line {})",
-                        self.links[self.root].name, self.links[tip].name, j.line
-                    ),
-                ));
-            }
+        let off: Vec<&Joint> = (0..self.joints.len())
+            .filter(|k| self.joints[*k].kind != Kind::Fixed && !on_path.contains(k))
+            .map(|k| &self.joints[k])
+            .collect();
+        if !off.is_empty() {
+            let listed: Vec<String> = off
+                .iter()
+                .map(|j| format!("`{}` (line {})", j.name, j.line))
+                .collect();
+            let quoted: Vec<String> = off.iter().map(|j| format!("{:?}", j.name)).collect();
+            return Err(RobotError::new(
+                self.file,
+                format!("joint[{}]", off[0].name),
+                format!(
+                    "{} moving joint(s) not on the chain from the root `{}` to the tip `{}`: \
+                     {}; a serial chain cannot carry them. Make them rigid: add to the robot \
+                     TOML's [urdf] `freeze = [{}]` (merged with its freeze list, if any; or \
+                     `lock = {{ NAME = POSITION }}` for a position other than 0), or choose \
+                     another tip",
+                    off.len(),
+                    self.links[self.root].name,
+                    self.links[tip].name,
+                    listed.join(", "),
+                    quoted.join(", ")
+                ),
+            ));
         }
         if !path.iter().any(|&k| self.joints[k].kind != Kind::Fixed) {
             return Err(RobotError::new(
@@ -848,9 +1092,16 @@ fn is_quarter_turn(x: f64) -> Option<f64> {
     })
 }
 
-/// `x`, or the quarter turn it is within [`SNAP_RADIANS`] of.
-fn snap_angle(x: f64) -> f64 {
-    is_quarter_turn(x).unwrap_or(x)
+/// The coordinate axis (±x, ±y, ±z) within [`SNAP_RADIANS`] of the unit `axis`, if any.
+fn coordinate_axis(axis: &Vec3) -> Option<Vec3> {
+    let snap = SNAP_RADIANS.sin();
+    (0..3).find_map(|k| {
+        let mut exact = [0.0; 3];
+        exact[k] = axis[k].signum();
+        (0..3)
+            .all(|i| (axis[i] - exact[i]).abs() < snap)
+            .then_some(exact)
+    })
 }
 
 /// `(cos, sin)`, exact for quarter turns.
@@ -973,7 +1224,6 @@ fn length(x: f64) -> Constant {
 }
 
 fn angle(x: f64) -> Constant {
-    let x = snap_angle(x);
     Constant::number(if x == 0.0 { 0.0 } else { x })
 }
 
@@ -991,6 +1241,7 @@ fn origin_motions(o: &Origin) -> Vec<Elementary> {
     ]
     .into_iter()
     .filter(|e| !constant_of(e).is_zero())
+    .chain(o.after.iter().cloned())
     .collect()
 }
 
@@ -1006,14 +1257,13 @@ fn constant_of(e: &Elementary) -> &Constant {
 }
 
 /// The fixed rotation taking local z to the unit `axis`: quarter turns for a coordinate
-/// axis (within [`SNAP_RADIANS`]), else `RotZ(φ), RotY(θ)` with θ the angle from z and φ
-/// the azimuth.
+/// axis (exactly: the reader has snapped those within [`SNAP_RADIANS`] unless told not
+/// to), else `RotZ(φ), RotY(θ)` with θ the angle from z and φ the azimuth.
 fn axis_alignment(axis: &Vec3) -> Vec<Elementary> {
-    let snap = SNAP_RADIANS.sin();
     let near = |k: usize, sign: f64| {
         (0..3).all(|i| {
             let want = if i == k { sign } else { 0.0 };
-            (axis[i] - want).abs() < snap
+            axis[i] == want
         })
     };
     let q = |x: f64| Constant::number(x);
