@@ -199,12 +199,8 @@ impl Builder {
     }
 }
 
-/// Writes through a temporary file in the same directory, then renames over `path`.
+/// Writes `path` atomically (a synced temporary file renamed over it): see
+/// [`crate::output`].
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    let tmp = path.with_extension(format!("rs.tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(|e| Error::write(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::write(path, e)
-    })
+    crate::output::write_file(path, bytes)
 }

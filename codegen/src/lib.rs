@@ -7,6 +7,7 @@ pub mod error;
 pub mod harmonic;
 pub mod interval;
 pub mod model;
+pub mod output;
 pub mod params;
 pub mod pipeline;
 pub mod report;

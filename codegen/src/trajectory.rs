@@ -306,21 +306,7 @@ fn parse_header(names: &[&str], dof: Option<usize>) -> Result<usize, String> {
     Ok(n)
 }
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`, so that no
-/// reader sees half a file.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
-    name.push(format!(".tmp{}", std::process::id()));
-    let tmp = path.with_file_name(name);
-    std::fs::write(&tmp, bytes).map_err(|e| Error::write(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::write(path, e)
-    })
-}
+pub use crate::builder::write_atomically;
 
 /// How to synthesize a motion.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -230,3 +230,75 @@ fn a_closed_stdout_is_an_error() {
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
 }
+
+/// The names in `dir`, sorted.
+fn listing(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn generate_writes_every_module_or_none() {
+    let dir = scratch("generate-atomic");
+    let good = write(&dir, "two.toml", &two_joints("3.0", "0.5", "100"));
+    let other = write(
+        &dir,
+        "three.toml",
+        &two_joints("3.0", "0.4", "90").replace("name = \"two\"", "name = \"three\""),
+    );
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("keep.txt"), "other work").unwrap();
+    // the second module's name is taken by a directory: neither module is written
+    std::fs::create_dir_all(out.join("three.rs")).unwrap();
+    let err = fails(&["generate", s(&good), s(&other), "--out-dir", s(&out)]);
+    assert!(
+        err.contains("three.rs: cannot write the file: a directory has this name"),
+        "{err}"
+    );
+    assert_eq!(listing(&out), ["keep.txt", "three.rs"]);
+    std::fs::remove_dir(out.join("three.rs")).unwrap();
+    ok(&["generate", s(&good), s(&other), "--out-dir", s(&out)]);
+    assert_eq!(listing(&out), ["keep.txt", "three.rs", "two.rs"]);
+}
+
+#[test]
+fn report_replaces_its_directory_as_a_whole() {
+    let dir = scratch("report-atomic");
+    let robot = write(&dir, "two.toml", &two_joints("3.0", "0.5", "100"));
+    let out = dir.join("report");
+    let args = [
+        "report",
+        s(&robot),
+        "--out",
+        s(&out),
+        "--duration",
+        "0.2",
+        "--no-sweep",
+    ];
+    let o = dynsimp(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let written = listing(&out);
+    assert_eq!(
+        written,
+        ["h.svg", "m.svg", "report.json", "report.md", "tau.svg"]
+    );
+    // a second run leaves exactly its own files, and no temporary names beside them
+    std::fs::write(out.join("stale.svg"), "<svg/>").unwrap();
+    assert!(dynsimp(&args).status.success());
+    assert_eq!(listing(&out), written);
+    assert_eq!(listing(&dir), ["report", "two.toml"]);
+    // a directory with other work in it is not replaced
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let o = dynsimp(&args);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("holds `notes.txt`, which is not part of a report"));
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+}

@@ -7,7 +7,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use dynsimp_codegen::builder::write_atomically;
+use dynsimp_codegen::output::write_files;
 use dynsimp_codegen::{Builder, Error};
 
 use super::emit;
@@ -81,9 +81,6 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         }
         modules.push((robot.clone(), generated.name, generated.emitted.code));
     }
-    if !args.check {
-        std::fs::create_dir_all(&args.out_dir).map_err(|e| Error::write(&args.out_dir, e))?;
-    }
     let mut stale = Vec::new();
     let mut report = String::new();
     for (_, name, code) in &modules {
@@ -95,13 +92,20 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
                 stale.push(path.display().to_string());
             }
         } else {
-            write_atomically(&path, code.as_bytes())?;
             report.push_str(&format!(
                 "wrote {} ({} bytes)\n",
                 path.display(),
                 code.len()
             ));
         }
+    }
+    if !args.check {
+        // every module of the run or none
+        let files: Vec<(String, Vec<u8>)> = modules
+            .iter()
+            .map(|(_, name, code)| (format!("{name}.rs"), code.clone().into_bytes()))
+            .collect();
+        write_files(&args.out_dir, &files)?;
     }
     if !stale.is_empty() {
         return Err(Error::input(

@@ -10,13 +10,13 @@ use dynsimp_codegen::report::markdown::{paper_figures, PlotLink, Report, Traject
 use dynsimp_codegen::report::plots::{components_svg, pct, tradeoff_svg, Layout};
 use dynsimp_codegen::report::summary::summary;
 use dynsimp_codegen::robot::JointKind;
-use dynsimp_codegen::trajectory::{
-    describe, synthesize, validation_box, write_atomically, Trajectory,
-};
+use dynsimp_codegen::trajectory::{describe, synthesize, validation_box, Trajectory};
 use dynsimp_codegen::validate::{evaluate_with, sweep, FullValues, SweepOptions, Validation};
 use dynsimp_codegen::Error;
 
 use super::emit;
+use dynsimp_codegen::output::replace_dir;
+
 use super::thresholds::{check_fraction, chosen_box, run_simplification, BoxArgs};
 use super::trajectory::SynthesisArgs;
 
@@ -235,11 +235,14 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     files.push(("report.md".to_string(), report.markdown()));
 
     progress(start, &format!("writing {}", args.out.display()));
-    std::fs::create_dir_all(&args.out).map_err(|e| Error::write(&args.out, e))?;
-    // the plots first and report.md last: a reader never finds a report without its plots
-    for (name, text) in &files {
-        write_atomically(&args.out.join(name), text.as_bytes())?;
-    }
+    // the whole directory or nothing: a reader never finds a report without its plots, or
+    // the plots of another run
+    let files: Vec<(String, Vec<u8>)> = files
+        .into_iter()
+        .map(|(n, t)| (n, t.into_bytes()))
+        .collect();
+    check_report_dir(&args.out)?;
+    replace_dir(&args.out, &files)?;
     progress(start, "done");
 
     let v = &report.validation;
@@ -276,4 +279,27 @@ fn mean_period(traj: &Trajectory) -> f64 {
     } else {
         0.0
     }
+}
+
+/// `report --out DIR` replaces DIR as a whole: refuse a directory that holds anything but a
+/// report (report.md, report.json, SVG plots), so that `--out .` cannot remove other work.
+fn check_report_dir(dir: &Path) -> Result<(), Error> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(()); // absent (or unreadable: the swap reports that)
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let report_file = name == "report.md" || name == "report.json" || name.ends_with(".svg");
+        if !report_file {
+            return Err(Error::input(
+                dir,
+                "--out",
+                format!(
+                    "the directory holds `{name}`, which is not part of a report; the report \
+                     replaces the whole directory, so give an empty or a report directory"
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

@@ -1,0 +1,178 @@
+//! Writing output files all or nothing: a reader (or the next build) finds either the old
+//! files or the new ones, never half a file or a mix of two runs, and nothing is left behind
+//! on an error or on SIGINT/SIGTERM.
+//!
+//! Every file is first written under a temporary name (ending in [`TEMP_SUFFIX`], which
+//! `.gitignore` covers) and synced to disk; only when all are complete are they renamed into
+//! place, and the directory is synced so that the renames survive a crash. A directory of
+//! files (`report --out`) is staged as a whole temporary directory and swapped in.
+
+use std::ffi::OsString;
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use crate::error::Error;
+
+/// What every temporary name ends with (followed by the process id).
+pub const TEMP_SUFFIX: &str = ".dynsimp-tmp";
+
+/// Writes `bytes` to `path` atomically.
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let name = path.file_name().unwrap_or_default().to_string_lossy();
+    write_files(dir, &[(name.into_owned(), bytes.to_vec())])
+}
+
+/// Writes the files `(name, bytes)` into `dir` (created if missing): all of them, or on any
+/// error none (the old files stay as they were).
+pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
+    if !dir.as_os_str().is_empty() {
+        std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
+    }
+    let guard = Interrupt::watch()?;
+    let mut staged = Staged::default();
+    for (name, bytes) in files {
+        let path = dir.join(name);
+        let tmp = temp_name(&path);
+        staged.paths.push(tmp.clone());
+        write_synced(&tmp, bytes)?;
+        guard.check()?;
+    }
+    // a rename can still fail where a directory has the file's name: find out before any
+    for (name, _) in files {
+        let path = dir.join(name);
+        if path.is_dir() {
+            return Err(Error::write(
+                &path,
+                std::io::Error::other("a directory has this name"),
+            ));
+        }
+    }
+    for ((name, _), tmp) in files.iter().zip(&staged.paths) {
+        let path = dir.join(name);
+        std::fs::rename(tmp, &path).map_err(|e| Error::write(&path, e))?;
+    }
+    staged.paths.clear();
+    sync_dir(dir);
+    Ok(())
+}
+
+/// Replaces the directory `dir` by one holding exactly `files`: staged in a temporary
+/// directory beside it, then swapped in (the old one renamed away and removed).
+pub fn replace_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
+    let tmp = temp_name(dir);
+    let mut staged = Staged::default();
+    staged.dirs.push(tmp.clone());
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).map_err(|e| Error::write(&tmp, e))?;
+    let guard = Interrupt::watch()?;
+    for (name, bytes) in files {
+        write_synced(&tmp.join(name), bytes)?;
+        guard.check()?;
+    }
+    sync_dir(&tmp);
+    let old = {
+        let mut n = temp_name(dir).into_os_string();
+        n.push("-old");
+        PathBuf::from(n)
+    };
+    if dir.exists() {
+        std::fs::rename(dir, &old).map_err(|e| Error::write(dir, e))?;
+        staged.dirs.push(old.clone());
+    }
+    if let Err(e) = std::fs::rename(&tmp, dir) {
+        // put the old directory back
+        let _ = std::fs::rename(&old, dir);
+        return Err(Error::write(dir, e));
+    }
+    staged.dirs.retain(|d| *d != tmp);
+    sync_dir(dir.parent().unwrap_or(Path::new(".")));
+    Ok(())
+}
+
+/// `.NAME.dynsimp-tmpPID` beside `path`.
+fn temp_name(path: &Path) -> PathBuf {
+    let mut name = OsString::from(".");
+    name.push(path.file_name().unwrap_or_default());
+    name.push(format!("{TEMP_SUFFIX}{}", std::process::id()));
+    path.with_file_name(name)
+}
+
+fn write_synced(path: &Path, bytes: &[u8]) -> Result<(), Error> {
+    let mut f = File::create(path).map_err(|e| Error::write(path, e))?;
+    f.write_all(bytes).map_err(|e| Error::write(path, e))?;
+    f.sync_all().map_err(|e| Error::write(path, e))
+}
+
+/// Syncs a directory's entries (the renames); not every platform can, so failure is ignored.
+fn sync_dir(dir: &Path) {
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    if let Ok(d) = File::open(dir) {
+        let _ = d.sync_all();
+    }
+}
+
+/// Temporary files and directories removed when dropped unless committed (emptied).
+#[derive(Default)]
+struct Staged {
+    paths: Vec<PathBuf>,
+    dirs: Vec<PathBuf>,
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        for p in &self.paths {
+            let _ = std::fs::remove_file(p);
+        }
+        for d in &self.dirs {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}
+
+/// SIGINT and SIGTERM turned into a flag while files are staged, so that the staging can
+/// stop and remove what it wrote instead of dying half-way; the default action is restored
+/// when dropped.
+struct Interrupt {
+    flag: Arc<AtomicBool>,
+    ids: Vec<signal_hook::SigId>,
+}
+
+impl Interrupt {
+    fn watch() -> Result<Interrupt, Error> {
+        let flag = Arc::new(AtomicBool::new(false));
+        let mut ids = Vec::new();
+        for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+            let id = signal_hook::flag::register(sig, Arc::clone(&flag))
+                .map_err(|e| Error::Output(std::io::Error::other(e)))?;
+            ids.push(id);
+        }
+        Ok(Interrupt { flag, ids })
+    }
+
+    fn check(&self) -> Result<(), Error> {
+        if self.flag.load(Ordering::SeqCst) {
+            Err(Error::Output(std::io::Error::new(
+                std::io::ErrorKind::Interrupted,
+                "interrupted: nothing was written",
+            )))
+        } else {
+            Ok(())
+        }
+    }
+}
+
+impl Drop for Interrupt {
+    fn drop(&mut self) {
+        for id in self.ids.drain(..) {
+            signal_hook::low_level::unregister(id);
+        }
+    }
+}
