@@ -48,6 +48,9 @@ pub struct Generated {
     /// The robot's name: the module's file is `<name>.rs`.
     pub name: String,
     pub emitted: Emitted,
+    /// What the loader changed on the user's behalf, and plausibility warnings (also in the
+    /// module's header).
+    pub notes: Vec<robot::Note>,
 }
 
 impl Builder {
@@ -171,6 +174,7 @@ impl Builder {
         Ok(Generated {
             name: robot.name.clone(),
             emitted,
+            notes: robot.notes.clone(),
         })
     }
 
@@ -193,6 +197,13 @@ impl Builder {
                 })?,
         };
         let generated = self.generate_code()?;
+        if self.cargo_metadata {
+            for n in &generated.notes {
+                if n.kind == robot::NoteKind::Warning {
+                    println!("cargo:warning={}: {n}", self.robot.display());
+                }
+            }
+        }
         let path = dir.join(format!("{}.rs", generated.name));
         write_atomically(&path, generated.emitted.code.as_bytes())?;
         Ok(path)

@@ -302,3 +302,63 @@ fn report_replaces_its_directory_as_a_whole() {
         "mine"
     );
 }
+
+#[test]
+fn likely_unit_mistakes_are_warned_about_and_recorded() {
+    let dir = scratch("warnings");
+    let text = two_joints("3.0", "0.5", "100")
+        .replace("gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, 0.0, -981]")
+        .replace("angle_unit = \"deg\"", "angle_unit = \"rad\"")
+        .replace("alpha = 90.0", "alpha = 1.5707963267948966")
+        .replace("velocity = [100, 100]", "velocity = [2, 2]")
+        .replace("acceleration = [300, 300]", "acceleration = [5, 5]");
+    let robot = write(&dir, "two.toml", &text);
+    let o = dynsimp(&["model", s(&robot)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    let gravity = "gravity: |g| = 981 m/s^2, far from 9.81 (a unit mistake?)";
+    let degrees = "workspace.position[0]: [-170, 170] rad reaches beyond a turn";
+    assert!(
+        err.contains(&format!("warning: {}: {gravity}", s(&robot))),
+        "{err}"
+    );
+    assert!(err.contains(degrees), "{err}");
+    assert!(stdout(&o).contains(&format!("warning: {gravity}")));
+    let out = dir.join("out");
+    let o = dynsimp(&["generate", s(&robot), "--out-dir", s(&out)]);
+    assert!(stderr(&o).contains(gravity));
+    let code = std::fs::read_to_string(out.join("two.rs")).unwrap();
+    assert!(code.contains(&format!("// warning: {gravity}")));
+    assert!(code.contains(&format!("// warning: {degrees}")));
+}
+
+#[test]
+fn rust_keywords_are_not_robot_names() {
+    let dir = scratch("keyword");
+    for name in ["Self", "self", "crate", "async"] {
+        let text = two_joints("3.0", "0.5", "100").replace("\"two\"", &format!("\"{name}\""));
+        let robot = write(&dir, "k.toml", &text);
+        let err = fails(&["model", s(&robot)]);
+        assert!(
+            err.contains(&format!(
+                "k.toml: name: \"{name}\" cannot be a Rust module name"
+            )),
+            "{err}"
+        );
+    }
+}
+
+#[test]
+fn a_file_name_cannot_leave_the_header_comment() {
+    let dir = scratch("injection");
+    let robot = write(
+        &dir,
+        "two\npub fn injected() {}\n.toml",
+        &two_joints("3.0", "0.5", "100"),
+    );
+    let out = dir.join("out");
+    ok(&["generate", s(&robot), "--out-dir", s(&out)]);
+    let code = std::fs::read_to_string(out.join("two.rs")).unwrap();
+    assert!(code.contains("(two\\npub fn injected() {}\\n.toml, sha256"));
+    assert!(!code.lines().any(|l| l.starts_with("pub fn injected")));
+}

@@ -44,7 +44,8 @@ struct Evaluated {
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     // read the states first: a typo in their file should not wait for the derivation
     let states = read_states(&args.states)?;
-    let (_, base) = load_base_model(&args.robot)?;
+    let (robot, base) = load_base_model(&args.robot)?;
+    super::print_warnings(&args.robot, &robot.notes);
     let dof = base.model.dof();
     let evaluator = base.model.evaluator();
     // first every state is checked (and evaluated once, for overflow), so that an error

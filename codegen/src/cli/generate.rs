@@ -67,6 +67,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
             builder = builder.state_box(name);
         }
         let generated = builder.generate_code()?;
+        super::print_warnings(robot, &generated.notes);
         if let Some((other, _, _)) = modules.iter().find(|(_, n, _)| *n == generated.name) {
             return Err(Error::input(
                 robot,

@@ -115,6 +115,22 @@ fn stdout_open() -> Result<(), Error> {
     Ok(())
 }
 
+/// Prints a robot's plausibility warnings on standard error (a closed standard error is no
+/// reason to fail).
+pub fn print_warnings(file: &std::path::Path, notes: &[dynsimp_codegen::robot::Note]) {
+    for n in notes {
+        if n.kind == dynsimp_codegen::robot::NoteKind::Warning {
+            let _ = writeln!(
+                std::io::stderr(),
+                "warning: {}: {}: {}",
+                file.display(),
+                n.field,
+                n.text
+            );
+        }
+    }
+}
+
 /// Writes `text` to `out`, as an [`Error::Output`] on failure.
 pub fn emit(out: &mut dyn Write, text: &str) -> Result<(), Error> {
     out.write_all(text.as_bytes()).map_err(Error::Output)

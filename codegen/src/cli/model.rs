@@ -28,6 +28,7 @@ pub struct Args {
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let (robot, base) = load_base_model(&args.robot)?;
+    super::print_warnings(&args.robot, &robot.notes);
     let component = match &args.component {
         Some(name) => Some(find_component(&robot, &base, name)?),
         None => None,

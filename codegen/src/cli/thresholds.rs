@@ -34,6 +34,7 @@ pub fn run_simplification(
     let kt = check_fraction(robot_path, "--kt", kt)?;
     let kp = check_fraction(robot_path, "--kp", kp)?;
     let (robot, base) = load_base_model(robot_path)?;
+    super::print_warnings(robot_path, &robot.notes);
     let (name, state_box) = chosen_box(&robot, args.box_name.as_deref())?;
     let s = simplify(
         &base,

@@ -596,7 +596,7 @@ impl<'a> Builder<'a> {
             boxes.insert(name.clone(), self.state_box(&field, b, &kinds)?);
         }
         let inertials = self.inertials(&raw.links, &raw.base_parameters, kinds.len())?;
-        Ok(Robot {
+        let mut robot = Robot {
             name: raw.name,
             source: self.file.to_path_buf(),
             gravity,
@@ -606,7 +606,10 @@ impl<'a> Builder<'a> {
             boxes,
             inertials,
             notes: Vec::new(),
-        })
+        };
+        let warnings = super::plausibility::warnings(&robot);
+        robot.notes.extend(warnings);
+        Ok(robot)
     }
 
     fn urdf_robot(mut self, raw: RawUrdfRobot) -> Result<Robot, RobotError> {
@@ -665,7 +668,7 @@ impl<'a> Builder<'a> {
             self.at(&field, validate::identifier(name))?;
             boxes.insert(name.clone(), self.urdf_box(&field, b, &chain.limits)?);
         }
-        Ok(Robot {
+        let mut robot = Robot {
             name: raw.name,
             source: self.file.to_path_buf(),
             gravity,
@@ -675,7 +678,10 @@ impl<'a> Builder<'a> {
             boxes,
             inertials: Inertials::Standard(chain.inertias),
             notes: chain.notes,
-        })
+        };
+        let warnings = super::plausibility::warnings(&robot);
+        robot.notes.extend(warnings);
+        Ok(robot)
     }
 
     /// The joints `[urdf]` makes rigid (`freeze`, `lock`), with their lock positions in the

@@ -14,9 +14,10 @@ use std::path::Path;
 use super::error::RobotError;
 
 /// The most joints a robot may have. The harmonic form grows steeply with the number of
-/// joints (README, "Pipeline time per robot"): 7 joints take seconds, 10 several minutes and
-/// gigabytes, so the limit is checked before the symbolic stage starts.
-pub const MAX_JOINTS: usize = 8;
+/// joints (README, "Pipeline time per robot"): 7 joints take seconds, a general 8-joint
+/// chain 96 s and 0.3 GB, 10 joints minutes and gigabytes; so the limit is checked before
+/// the symbolic stage starts.
+pub const MAX_JOINTS: usize = 7;
 
 /// The largest robot TOML or URDF read, in bytes (real URDFs are well below 1 MB).
 pub const MAX_DESCRIPTION_BYTES: u64 = 16 << 20;

@@ -4,6 +4,7 @@
 mod error;
 mod file;
 mod limits;
+mod plausibility;
 mod types;
 mod urdf;
 mod validate;
