@@ -714,3 +714,27 @@ with_params_is_harmonic!(
     9
 );
 with_params_is_harmonic!(puma560_with_params_at_file_values_is_harmonic, puma560, 10);
+
+#[test]
+fn in_box_says_where_the_bounds_hold() {
+    use dynsimp::kuka_kr500_2mt as kr500;
+    let lo = |b: &[[f64; 2]; 6]| -> [f64; 6] { std::array::from_fn(|i| b[i][0]) };
+    let hi = |b: &[[f64; 2]; 6]| -> [f64; 6] { std::array::from_fn(|i| b[i][1]) };
+    let (q, qd, qdd) = (
+        lo(&kr500::BOX_POSITION),
+        hi(&kr500::BOX_VELOCITY),
+        lo(&kr500::BOX_ACCELERATION),
+    );
+    // the corners are inside (closed box)
+    assert!(kr500::in_box_q(&q) && kr500::in_box_q_qd(&q, &qd) && kr500::in_box(&q, &qd, &qdd));
+    // just outside in one coordinate of each
+    let mut out = qd;
+    out[3] = f64::from_bits(out[3].to_bits() + 1);
+    assert!(kr500::in_box_q(&q) && !kr500::in_box_q_qd(&q, &out) && !kr500::in_box(&q, &out, &qdd));
+    let mut out = qdd;
+    out[5] *= 2.0;
+    assert!(kr500::in_box_q_qd(&q, &qd) && !kr500::in_box(&q, &qd, &out));
+    let mut out = q;
+    out[0] = f64::NAN;
+    assert!(!kr500::in_box_q(&out) && !kr500::in_box(&out, &qd, &qdd));
+}

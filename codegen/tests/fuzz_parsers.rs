@@ -232,7 +232,12 @@ fn long_fuzz_run() {
     };
     time("urdf", &|| fuzz_urdf(cases, seed));
     time("robot toml", &|| fuzz_robot_toml(cases, seed));
-    time("states json (1/20 of the cases)", &|| {
-        fuzz_states(cases / 20, seed)
-    });
+    // through the binary, so 1/20 of the cases
+    let start = std::time::Instant::now();
+    fuzz_states(cases / 20, seed);
+    println!(
+        "states json: {} cases in {:.1} s",
+        cases / 20,
+        start.elapsed().as_secs_f64()
+    );
 }

@@ -866,12 +866,32 @@ pub fn emit(
         /// Joint acceleration range of the box.
         pub const BOX_ACCELERATION: [[f64; 2]; #dof_l] = #ba;
         /// Guaranteed bound on `|M_ij − M_s,ij|` over the box (exact arithmetic; evaluating in
-        /// f64 adds rounding of order 1e-16 relative).
+        /// f64 adds rounding of order 1e-16 relative): it holds where `in_box_q(q)`.
         pub const MASS_MATRIX_ERROR_BOUND: [[f64; #dof_l]; #dof_l] = #mb;
-        /// Guaranteed bound on `|H_i − H_s,i|` over the box.
+        /// Guaranteed bound on `|H_i − H_s,i|` over the box: it holds where `in_box_q_qd(q, qd)`.
         pub const H_VECTOR_ERROR_BOUND: [f64; #dof_l] = #hb;
-        /// Guaranteed bound on `|Γ_i − Γ_s,i|` over the box, accelerations included.
+        /// Guaranteed bound on `|Γ_i − Γ_s,i|` over the box, accelerations included: it holds
+        /// where `in_box(q, qd, qdd)`.
         pub const TORQUE_ERROR_BOUND: [f64; #dof_l] = #tb;
+        /// Whether `q` lies in `BOX_POSITION`, where `MASS_MATRIX_ERROR_BOUND` holds (false
+        /// for a NaN). Outside the box no bound holds: at twice its velocities the error of
+        /// `H` can be several times its bound.
+        pub fn in_box_q(q: &[f64; #dof_l]) -> bool {
+            within(q, &BOX_POSITION)
+        }
+        /// Whether `q`, `qd` lie in `BOX_POSITION`, `BOX_VELOCITY`, where
+        /// `H_VECTOR_ERROR_BOUND` holds.
+        pub fn in_box_q_qd(q: &[f64; #dof_l], qd: &[f64; #dof_l]) -> bool {
+            within(q, &BOX_POSITION) && within(qd, &BOX_VELOCITY)
+        }
+        /// Whether the state lies in the box (`BOX_POSITION`, `BOX_VELOCITY`,
+        /// `BOX_ACCELERATION`), where every bound, `TORQUE_ERROR_BOUND` included, holds.
+        pub fn in_box(q: &[f64; #dof_l], qd: &[f64; #dof_l], qdd: &[f64; #dof_l]) -> bool {
+            in_box_q_qd(q, qd) && within(qdd, &BOX_ACCELERATION)
+        }
+        fn within(x: &[f64; #dof_l], range: &[[f64; 2]; #dof_l]) -> bool {
+            x.iter().zip(range).all(|(v, r)| *v >= r[0] && *v <= r[1])
+        }
         #simplified_fns
         #harmonic_mod
         #exact_mod

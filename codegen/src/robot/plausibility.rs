@@ -7,6 +7,9 @@ use std::f64::consts::TAU;
 
 use super::types::{Elementary, JointKind, Note, NoteKind, Robot};
 
+/// Angles beyond a turn by more than this (rad) are likely degrees; a file's `±6.28318530718`
+/// (a turn, rounded up) is not.
+const TURN_SLACK: f64 = 1e-3;
 /// Lengths beyond this (m) are likely millimetres.
 const LONGEST_PLAUSIBLE_LENGTH: f64 = 20.0;
 /// Gravity magnitudes (m/s²) outside this range (other than 0) are likely a unit mistake.
@@ -39,7 +42,7 @@ pub(super) fn warnings(robot: &Robot) -> Vec<Note> {
         for e in &f.placement {
             match e {
                 Elementary::RotX(c) | Elementary::RotY(c) | Elementary::RotZ(c)
-                    if c.value.abs() > TAU =>
+                    if c.value.abs() > TAU + TURN_SLACK =>
                 {
                     warn(
                         field.clone(),
@@ -69,7 +72,9 @@ pub(super) fn warnings(robot: &Robot) -> Vec<Note> {
         .chain(robot.boxes.iter().map(|(n, b)| (format!("boxes.{n}"), b)));
     for (name, b) in boxes {
         for (i, (f, r)) in robot.joints().zip(&b.position).enumerate() {
-            if f.kind == JointKind::Revolute && (r.lo < -TAU || r.hi > TAU) {
+            if f.kind == JointKind::Revolute
+                && (r.lo < -TAU - TURN_SLACK || r.hi > TAU + TURN_SLACK)
+            {
                 warn(
                     format!("{name}.position[{i}]"),
                     format!(

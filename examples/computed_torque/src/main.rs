@@ -47,12 +47,6 @@ fn desired(t: f64) -> (Vector, Vector, Vector) {
     (q, qd, qdd)
 }
 
-fn inside(x: &Vector, range: &[[f64; 2]; DOF]) -> bool {
-    x.iter()
-        .zip(range)
-        .all(|(v, [lo, hi])| (lo..=hi).contains(&v))
-}
-
 /// `τ = M_s(q) a + H_s(q, q̇)` and the commanded acceleration `a`.
 fn control(q: &Vector, qd: &Vector, desired: &(Vector, Vector, Vector)) -> (Vector, Vector) {
     let (q_d, qd_d, qdd_d) = desired;
@@ -103,7 +97,8 @@ fn main() -> ExitCode {
         let qd: Vector = std::array::from_fn(|i| d.1[i] - 0.005);
         let (tau, a) = control(&q, &qd, &d);
         let bound = model_error_bound(&a);
-        let in_box = inside(&q, &kr500::BOX_POSITION) && inside(&qd, &kr500::BOX_VELOCITY);
+        // the bound of `M_s a + H_s` needs q, q̇ in the box (`a` enters it as a factor)
+        let in_box = kr500::in_box_q_qd(&q, &qd);
         println!(
             "\nt = {t:.1} s{}",
             if in_box {
@@ -134,7 +129,7 @@ fn main() -> ExitCode {
         }
         // the same control law in one call, `torque(q, q̇, a)`: with `a` in the box, its own
         // (often tighter) bound TORQUE_ERROR_BOUND holds
-        if in_box && inside(&a, &kr500::BOX_ACCELERATION) {
+        if kr500::in_box(&q, &qd, &a) {
             let direct = kr500::torque(&q, &qd, &a);
             let error: Vector = std::array::from_fn(|i| (exact[i] - direct[i]).abs());
             row("torque(q, q̇, a)", &direct);
