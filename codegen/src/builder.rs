@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use crate::emit::{emit, EmitOptions, Emitted};
 use crate::error::Error;
 use crate::harmonic::Split;
-use crate::pipeline::{check_fraction, derive_base_model, state_box};
+use crate::pipeline::{check_fraction, check_magnitudes, derive_base_model, state_box};
 use crate::robot;
 use crate::simplify::{simplify, Reference, Thresholds};
 
@@ -48,6 +48,9 @@ pub struct Generated {
     /// The robot's name: the module's file is `<name>.rs`.
     pub name: String,
     pub emitted: Emitted,
+    /// What the loader changed on the user's behalf, and plausibility warnings (also in the
+    /// module's header).
+    pub notes: Vec<robot::Note>,
 }
 
 impl Builder {
@@ -144,9 +147,8 @@ impl Builder {
     pub fn generate_code(&self) -> Result<Generated, Error> {
         let kt = check_fraction(&self.robot, "kt", self.kt)?;
         let kp = check_fraction(&self.robot, "kp", self.kp)?;
-        let bytes = std::fs::read(&self.robot).map_err(|e| Error::read(&self.robot, e))?;
-        let text = String::from_utf8(bytes.clone())
-            .map_err(|_| Error::input(&self.robot, "(file)", "not UTF-8 text"))?;
+        let text = robot::read_text(&self.robot, "file", robot::MAX_DESCRIPTION_BYTES)?;
+        let bytes = text.as_bytes();
         let robot = robot::parse_str(&text, &self.robot)?;
         let base = derive_base_model(&robot)?;
         let (label, state_box) = state_box(&robot, self.box_name.as_deref(), "box")?;
@@ -161,16 +163,18 @@ impl Builder {
                 split: self.split,
             },
         );
+        check_magnitudes(&robot, &base, &s)?;
         // the full model's size decides whether `mod full` is worth emitting
         let full_terms: usize = s.components().map(|c| c.compressed.len()).sum();
         let mut options = self.options;
         options.full = self
             .full_model
             .unwrap_or(full_terms <= FULL_MODEL_TERM_LIMIT);
-        let emitted = emit(&robot, &bytes, &base, &s, state_box, options);
+        let emitted = emit(&robot, bytes, &base, &s, state_box, options);
         Ok(Generated {
             name: robot.name.clone(),
             emitted,
+            notes: robot.notes.clone(),
         })
     }
 
@@ -193,18 +197,21 @@ impl Builder {
                 })?,
         };
         let generated = self.generate_code()?;
+        if self.cargo_metadata {
+            for n in &generated.notes {
+                if n.kind == robot::NoteKind::Warning {
+                    println!("cargo:warning={}: {n}", self.robot.display());
+                }
+            }
+        }
         let path = dir.join(format!("{}.rs", generated.name));
         write_atomically(&path, generated.emitted.code.as_bytes())?;
         Ok(path)
     }
 }
 
-/// Writes through a temporary file in the same directory, then renames over `path`.
+/// Writes `path` atomically (a synced temporary file renamed over it): see
+/// [`crate::output`].
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    let tmp = path.with_extension(format!("rs.tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(|e| Error::write(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::write(path, e)
-    })
+    crate::output::write_file(path, bytes)
 }

@@ -151,9 +151,7 @@ impl Trajectory {
 
     /// Reads a CSV file; with `dof = Some(n)` the file must have `n` joints.
     pub fn read_csv(path: &Path, dof: Option<usize>) -> Result<Trajectory, Error> {
-        let bytes = std::fs::read(path).map_err(|e| Error::read(path, e))?;
-        let text =
-            String::from_utf8(bytes).map_err(|_| Error::input(path, "(file)", "not UTF-8 text"))?;
+        let text = crate::robot::read_text(path, "file", crate::robot::MAX_DATA_BYTES)?;
         Trajectory::parse_csv(&text, path, dof)
     }
 
@@ -308,21 +306,7 @@ fn parse_header(names: &[&str], dof: Option<usize>) -> Result<usize, String> {
     Ok(n)
 }
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`, so that no
-/// reader sees half a file.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    let mut name = path
-        .file_name()
-        .map(|n| n.to_os_string())
-        .unwrap_or_default();
-    name.push(format!(".tmp{}", std::process::id()));
-    let tmp = path.with_file_name(name);
-    std::fs::write(&tmp, bytes).map_err(|e| Error::write(&tmp, e))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::write(path, e)
-    })
-}
+pub use crate::builder::write_atomically;
 
 /// How to synthesize a motion.
 #[derive(Debug, Clone, Copy, PartialEq)]

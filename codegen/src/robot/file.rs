@@ -16,11 +16,12 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
 
 use super::error::RobotError;
+use super::limits::{self, read_text, Quantity, MAX_DESCRIPTION_BYTES};
 use super::types::{
     Constant, DhRow, Elementary, Frame, Inertials, JointKind, LinkInertia, NamedConstant, Range,
     Robot, StateBox,
 };
-use super::urdf::{self, JointLimits, TipSource};
+use super::urdf::{self, JointLimits, ReadOptions, TipSource};
 use super::validate::{self, InertiaCheck};
 
 /// Reads and validates the robot description at `path`: a robot TOML, whose chain is a DH
@@ -39,8 +40,7 @@ pub fn load(path: &Path) -> Result<Robot, RobotError> {
              dynsimp_codegen::robot::load_urdf with the accelerations",
         ));
     }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| RobotError::new(path, "file", format!("cannot read the file: {e}")))?;
+    let text = read_text(path, "file", MAX_DESCRIPTION_BYTES)?;
     parse_str(&text, path)
 }
 
@@ -78,8 +78,7 @@ pub fn inputs(path: &Path) -> Result<Vec<std::path::PathBuf>, RobotError> {
     {
         return Ok(files);
     }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| RobotError::new(path, "file", format!("cannot read the file: {e}")))?;
+    let text = read_text(path, "file", MAX_DESCRIPTION_BYTES)?;
     let table: toml::Table = toml::from_str(&text).map_err(|e| toml_error(&text, path, &e))?;
     if let Some(f) = table
         .get("urdf")
@@ -105,18 +104,20 @@ pub fn load_urdf(
     tip: Option<&str>,
     acceleration: &[Range],
 ) -> Result<Robot, RobotError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| RobotError::new(path, "file", format!("cannot read the file: {e}")))?;
-    let chain = urdf::read_chain(
-        &text,
-        path,
+    let text = read_text(path, "file", MAX_DESCRIPTION_BYTES)?;
+    let options = ReadOptions {
         tip,
-        TipSource {
+        source: TipSource {
             file: path,
             field: "tip",
         },
-        &BTreeMap::new(),
-    )?;
+        checks: &BTreeMap::new(),
+        snap: true,
+        freeze: &BTreeMap::new(),
+        units: (1.0, 1.0),
+    };
+    let chain = urdf::read_chain(&text, path, &options)?;
+    limits::joint_count(chain.limits.len()).map_err(|r| RobotError::new(path, "robot", r))?;
     let name = module_name_from(&chain.robot_name);
     validate::module_name(&name).map_err(|r| RobotError::new(path, "robot.name", r))?;
     validate::count(
@@ -128,8 +129,8 @@ pub fn load_urdf(
     .map_err(|r| RobotError::new(path, "acceleration", r))?;
     for (i, r) in acceleration.iter().enumerate() {
         let field = format!("acceleration[{i}]");
-        let check = validate::finite(r.lo)
-            .and(validate::finite(r.hi))
+        let check = limits::within(r.lo, Quantity::Acceleration)
+            .and(limits::within(r.hi, Quantity::Acceleration))
             .and(validate::ordered_range(r.lo, r.hi));
         check.map_err(|reason| RobotError::new(path, field, reason))?;
     }
@@ -148,6 +149,7 @@ pub fn load_urdf(
         },
         boxes: BTreeMap::new(),
         inertials: Inertials::Standard(chain.inertias),
+        notes: chain.notes,
     })
 }
 
@@ -180,7 +182,17 @@ fn limit_positions(
                 lo: -std::f64::consts::PI,
                 hi: std::f64::consts::PI,
             }),
-            (false, Some(lo), Some(hi)) => Ok(Range { lo, hi }),
+            (false, Some(lo), Some(hi)) if lo < hi => Ok(Range { lo, hi }),
+            (false, Some(lo), Some(_)) => Err(RobotError::new(
+                file,
+                field,
+                format!(
+                    "the URDF gives joint `{}` the position limits lower = upper = {lo} \
+                     (placeholder limits?): the box would be one point and the simplification \
+                     would hold only there; give the position ranges here",
+                    l.name
+                ),
+            )),
             _ => Err(RobotError::new(
                 file,
                 field,
@@ -202,7 +214,17 @@ fn limit_velocities(
     limits
         .iter()
         .map(|l| match l.velocity {
-            Some(v) => Ok(Range { lo: -v, hi: v }),
+            Some(v) if v > 0.0 => Ok(Range { lo: -v, hi: v }),
+            Some(_) => Err(RobotError::new(
+                file,
+                field,
+                format!(
+                    "the URDF gives joint `{}` the velocity limit 0 (a placeholder?): the box \
+                     would have no velocity and the simplification would drop every velocity \
+                     term; give the velocity ranges here",
+                    l.name
+                ),
+            )),
             None => Err(RobotError::new(
                 file,
                 field,
@@ -331,6 +353,18 @@ struct RawUrdf {
     tip: Option<String>,
     #[serde(default)]
     inertia_check: BTreeMap<String, String>,
+    /// Joints made rigid at position 0.
+    #[serde(default)]
+    freeze: Vec<String>,
+    /// Joints made rigid at a position (file units).
+    #[serde(default)]
+    lock: BTreeMap<String, f64>,
+    #[serde(default = "yes")]
+    snap_quarter_turns: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// A box of a URDF robot: positions and velocities default to the URDF's limits.
@@ -529,6 +563,12 @@ impl<'a> Builder<'a> {
         Ok(x)
     }
 
+    /// `x` (SI) finite and within the limit of `q`.
+    fn within(&self, field: &str, x: f64, q: Quantity) -> Result<f64, RobotError> {
+        self.at(field, limits::within(x, q))?;
+        Ok(x)
+    }
+
     fn robot(mut self, raw: RawRobot) -> Result<Robot, RobotError> {
         self.at("name", validate::module_name(&raw.name))?;
         self.angle_unit = self.at("angle_unit", angle_unit(&raw.angle_unit))?;
@@ -541,6 +581,7 @@ impl<'a> Builder<'a> {
             .map(|f| f.kind)
             .filter(|k| *k != JointKind::Fixed)
             .collect();
+        self.at("frames", limits::joint_count(kinds.len()))?;
         let workspace = self.state_box("workspace", &raw.workspace, &kinds)?;
         let mut boxes = BTreeMap::new();
         for (name, b) in &raw.boxes {
@@ -555,7 +596,7 @@ impl<'a> Builder<'a> {
             boxes.insert(name.clone(), self.state_box(&field, b, &kinds)?);
         }
         let inertials = self.inertials(&raw.links, &raw.base_parameters, kinds.len())?;
-        Ok(Robot {
+        let mut robot = Robot {
             name: raw.name,
             source: self.file.to_path_buf(),
             gravity,
@@ -564,7 +605,11 @@ impl<'a> Builder<'a> {
             workspace,
             boxes,
             inertials,
-        })
+            notes: Vec::new(),
+        };
+        let warnings = super::plausibility::warnings(&robot);
+        robot.notes.extend(warnings);
+        Ok(robot)
     }
 
     fn urdf_robot(mut self, raw: RawUrdfRobot) -> Result<Robot, RobotError> {
@@ -590,18 +635,26 @@ impl<'a> Builder<'a> {
             return Err(self.err("urdf.file", "the file name is empty"));
         }
         let path = urdf_path(self.file, &raw.urdf.file);
-        let text = std::fs::read_to_string(&path)
-            .map_err(|e| self.err("urdf.file", format!("cannot read {}: {e}", path.display())))?;
-        let chain = urdf::read_chain(
-            &text,
-            &path,
-            raw.urdf.tip.as_deref(),
-            TipSource {
+        let text = read_text(&path, "file", MAX_DESCRIPTION_BYTES).map_err(|e| {
+            self.err(
+                "urdf.file",
+                format!("cannot read {}: {}", path.display(), e.reason),
+            )
+        })?;
+        let freeze = self.frozen_joints(&raw.urdf)?;
+        let options = ReadOptions {
+            tip: raw.urdf.tip.as_deref(),
+            source: TipSource {
                 file: self.file,
                 field: "urdf.tip",
             },
-            &checks,
-        )?;
+            checks: &checks,
+            snap: raw.urdf.snap_quarter_turns,
+            freeze: &freeze,
+            units: (to_radians(1.0, self.angle_unit), self.length_scale),
+        };
+        let chain = urdf::read_chain(&text, &path, &options)?;
+        self.at("urdf", limits::joint_count(chain.limits.len()))?;
         let workspace = self.urdf_box("workspace", &raw.workspace, &chain.limits)?;
         let mut boxes = BTreeMap::new();
         for (name, b) in &raw.boxes {
@@ -615,7 +668,7 @@ impl<'a> Builder<'a> {
             self.at(&field, validate::identifier(name))?;
             boxes.insert(name.clone(), self.urdf_box(&field, b, &chain.limits)?);
         }
-        Ok(Robot {
+        let mut robot = Robot {
             name: raw.name,
             source: self.file.to_path_buf(),
             gravity,
@@ -624,7 +677,30 @@ impl<'a> Builder<'a> {
             workspace,
             boxes,
             inertials: Inertials::Standard(chain.inertias),
-        })
+            notes: chain.notes,
+        };
+        let warnings = super::plausibility::warnings(&robot);
+        robot.notes.extend(warnings);
+        Ok(robot)
+    }
+
+    /// The joints `[urdf]` makes rigid (`freeze`, `lock`), with their lock positions in the
+    /// file's units.
+    fn frozen_joints(&self, raw: &RawUrdf) -> Result<BTreeMap<String, f64>, RobotError> {
+        let mut out = BTreeMap::new();
+        for (k, name) in raw.freeze.iter().enumerate() {
+            if out.insert(name.clone(), 0.0).is_some() {
+                return Err(self.err(format!("urdf.freeze[{k}]"), format!("`{name}` twice")));
+            }
+        }
+        for (name, x) in &raw.lock {
+            let field = format!("urdf.lock.{name}");
+            let x = self.finite(&field, *x)?;
+            if out.insert(name.clone(), x).is_some() {
+                return Err(self.err(field, format!("`{name}` is also in urdf.freeze")));
+            }
+        }
+        Ok(out)
     }
 
     /// A box of a URDF robot: the file's ranges (in its units), or the URDF's limits (SI).
@@ -674,7 +750,7 @@ impl<'a> Builder<'a> {
         };
         let mut out = [0.0; 3];
         for (i, (o, v)) in out.iter_mut().zip([x, y, z]).enumerate() {
-            *o = positive_zero(self.finite(&format!("gravity[{i}]"), *v)?);
+            *o = positive_zero(self.within(&format!("gravity[{i}]"), *v, Quantity::Gravity)?);
         }
         Ok(out)
     }
@@ -685,7 +761,8 @@ impl<'a> Builder<'a> {
             let field = format!("lengths.{name}");
             self.at(&field, validate::identifier(name))?;
             let v = self.finite(&field, *v)?;
-            out.insert(name.clone(), positive_zero(v * self.length_scale));
+            let v = self.within(&field, v * self.length_scale, Quantity::Length)?;
+            out.insert(name.clone(), positive_zero(v));
         }
         Ok(out)
     }
@@ -693,7 +770,8 @@ impl<'a> Builder<'a> {
     /// A DH angle (alpha, theta), SI.
     fn angle(&self, field: &str, x: Option<f64>) -> Result<Constant, RobotError> {
         let x = self.finite(field, x.unwrap_or(0.0))?;
-        Ok(Constant::number(to_radians(x, self.angle_unit)))
+        let x = self.within(field, to_radians(x, self.angle_unit), Quantity::Angle)?;
+        Ok(Constant::number(x))
     }
 
     /// A DH length (d, r), SI, keeping the name of a named length.
@@ -702,7 +780,8 @@ impl<'a> Builder<'a> {
             None => Ok(Constant::number(0.0)),
             Some(RawLength::Number(v)) => {
                 let v = self.finite(field, *v)?;
-                Ok(Constant::number(positive_zero(v * self.length_scale)))
+                let v = self.within(field, v * self.length_scale, Quantity::Length)?;
+                Ok(Constant::number(positive_zero(v)))
             }
             Some(RawLength::Name(s)) => {
                 let (sign, name) = self.at(field, parse_length_name(s))?;
@@ -890,6 +969,9 @@ impl<'a> Builder<'a> {
             let lo = self.bound(lo, *kind, unit);
             // Conversion is monotone up to rounding; keep lo <= hi exactly.
             let hi = self.bound(hi, *kind, unit).max(lo);
+            let q = range_quantity(key, *kind);
+            self.within(&field, lo, q)?;
+            self.within(&field, hi, q)?;
             out.push(Range { lo, hi });
         }
         Ok(out)
@@ -927,7 +1009,8 @@ impl<'a> Builder<'a> {
                     return Err(self.err("base_parameters", "the table is empty"));
                 }
                 for (name, v) in base {
-                    self.finite(&format!("base_parameters.{name}"), *v)?;
+                    let field = format!("base_parameters.{name}");
+                    self.within(&field, *v, Quantity::BaseParameter)?;
                 }
                 Ok(Inertials::Base(
                     base.iter()
@@ -992,7 +1075,7 @@ impl<'a> Builder<'a> {
             (true, false) => self.urdf_link(&field, l)?,
         };
         li.ia = ia;
-        self.at(&field, validate::finite_inertia(&li))?;
+        self.at(&field, validate::inertia_magnitudes(&li))?;
         self.at(&field, validate::first_moments_need_mass(&li))?;
         let check = match l.inertia_check.as_deref() {
             None | Some("physical") => InertiaCheck::Physical,
@@ -1023,7 +1106,16 @@ impl<'a> Builder<'a> {
                      YZ ZZ MX MY MZ M)",
                 ));
             };
-            *out = self.finite(&at, *x)?;
+            let q = match *key {
+                "M" => Quantity::Mass,
+                "MX" | "MY" | "MZ" => Quantity::FirstMoment,
+                _ => Quantity::Inertia,
+            };
+            // first moments are checked in SI below, after the length unit
+            *out = match q {
+                Quantity::FirstMoment => self.finite(&at, *x)?,
+                _ => self.within(&at, *x, q)?,
+            };
         }
         let [xx, xy, xz, yy, yz, zz, mx, my, mz, m] = v;
         self.at(&format!("{field}.M"), validate::mass(m))?;
@@ -1052,7 +1144,11 @@ impl<'a> Builder<'a> {
                 "missing: a URDF-style link needs mass, com and inertia_com",
             )
         };
-        let m = self.finite(&at("mass"), l.mass.ok_or_else(|| missing("mass"))?)?;
+        let m = self.within(
+            &at("mass"),
+            l.mass.ok_or_else(|| missing("mass"))?,
+            Quantity::Mass,
+        )?;
         self.at(&at("mass"), validate::mass(m))?;
         let com = l.com.as_ref().ok_or_else(|| missing("com"))?;
         let [cx, cy, cz] = com[..] else {
@@ -1063,14 +1159,17 @@ impl<'a> Builder<'a> {
         };
         let mut c = [0.0; 3];
         for (k, (o, v)) in c.iter_mut().zip([cx, cy, cz]).enumerate() {
-            *o = self.finite(&format!("{field}.com[{k}]"), v)? * self.length_scale;
+            let v = self.finite(&format!("{field}.com[{k}]"), v)? * self.length_scale;
+            *o = self.within(&format!("{field}.com[{k}]"), v, Quantity::Length)?;
         }
         let [cx, cy, cz] = c;
         let i = l
             .inertia_com
             .as_ref()
             .ok_or_else(|| missing("inertia_com"))?;
-        let ic = |key: &str, v: f64| self.finite(&format!("{field}.inertia_com.{key}"), v);
+        let ic = |key: &str, v: f64| {
+            self.within(&format!("{field}.inertia_com.{key}"), v, Quantity::Inertia)
+        };
         let (ixx, iyy, izz) = (ic("xx", i.xx)?, ic("yy", i.yy)?, ic("zz", i.zz)?);
         let (ixy, ixz, iyz) = (ic("xy", i.xy)?, ic("xz", i.xz)?, ic("yz", i.yz)?);
         Ok(LinkInertia {
@@ -1086,6 +1185,16 @@ impl<'a> Builder<'a> {
             m,
             ia: 0.0,
         })
+    }
+}
+
+/// What a range of a box holds: `key` is `position`, `velocity` or `acceleration`.
+fn range_quantity(key: &str, kind: JointKind) -> Quantity {
+    match (key, kind) {
+        ("velocity", _) => Quantity::Velocity,
+        ("acceleration", _) => Quantity::Acceleration,
+        (_, JointKind::Prismatic) => Quantity::Length,
+        _ => Quantity::Angle,
     }
 }
 
