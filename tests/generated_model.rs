@@ -222,7 +222,7 @@ fn matches_reference(module: &Module, form: &str, f: Functions, seed: u64) {
         let tau = (f.torque)(&q, &qd, &qdd);
         let m_ref = reference::crba(&robot, &q);
         let h_ref = reference::h_vector(&robot, &q, &qd);
-        let tau_ref = reference::rnea(&robot, &q, &qd, &qdd);
+        let tau_ref = reference::torque(&robot, &q, &qd, &qdd);
         let m_flat: Vec<f64> = m.iter().flatten().copied().collect();
         let m_ref_flat: Vec<f64> = (0..N)
             .flat_map(|i| (0..N).map(move |j| (i, j)))
@@ -456,23 +456,39 @@ fn f32_inputs_stay_in_the_box() {
 // (d) the three functions agree with each other
 // ------------------------------------------------------------------------------------------
 
-/// `|τ_i − (M q̈ + H)_i| ≤ tol · (Σ_j |M_ij q̈_j| + |H_i|)`: relative to the size of what is
+/// `|τ_i − (M q̈ + H + F_fr)_i| ≤ tol · (Σ_j |M_ij q̈_j| + |H_i|)`: relative to the size of what is
 /// summed, so that a torque near zero by cancellation is not held to an impossible 1e-12.
-fn check_consistent(what: &str, m: &Matrix, h: &Vector, tau: &Vector, qdd: &Vector, tol: f64) {
+fn check_consistent(
+    what: &str,
+    m: &Matrix,
+    h: &Vector,
+    tau: &Vector,
+    qdd: &Vector,
+    friction: &[f64],
+    tol: f64,
+) {
     for i in 0..N {
         assert_eq!(
             m[i],
             std::array::from_fn::<f64, N, _>(|j| m[j][i]),
             "{what}: M not symmetric"
         );
-        let sum: f64 = h[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>();
-        let scale: f64 = h[i].abs() + (0..N).map(|j| (m[i][j] * qdd[j]).abs()).sum::<f64>();
+        let sum: f64 = h[i] + friction[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>();
+        let scale: f64 =
+            h[i].abs() + friction[i].abs() + (0..N).map(|j| (m[i][j] * qdd[j]).abs()).sum::<f64>();
         assert!(
             (tau[i] - sum).abs() <= tol * scale.max(f64::MIN_POSITIVE),
             "{what}: tau[{i}] = {} but (M qdd + H)[{i}] = {sum}",
             tau[i]
         );
     }
+}
+
+/// The robot file's friction at `qd` (every term: the robots tested keep all their friction
+/// terms, `NEGLIGIBLE_PARAMETERS_FRICTION` is empty).
+fn file_friction(module: &Module, qd: &[f64]) -> Vec<f64> {
+    let robot = dynsimp_codegen::robot::load(Path::new(module.file)).expect("the robot loads");
+    reference::friction(&robot, qd).as_slice().to_vec()
 }
 
 fn consistent(module: &Module, form: &str, f: Functions, seed: u64) {
@@ -492,6 +508,7 @@ fn consistent(module: &Module, form: &str, f: Functions, seed: u64) {
             &(f.h_vector)(&q, &qd),
             &(f.torque)(&q, &qd, &qdd),
             &qdd,
+            &file_friction(module, &qd),
             1e-12,
         );
     }
@@ -511,9 +528,10 @@ fn consistent_f32(module: &Module, seed: u64) {
         let m = widen_matrix(&(f.mass_matrix)(&q));
         let h = widen(&(f.h_vector)(&q, &qd));
         let t = widen(&(f.torque)(&q, &qd, &qdd));
+        let fr = file_friction(module, &widen(&qd));
         let qdd = widen(&qdd);
         for i in 0..N {
-            let sum = h[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>();
+            let sum = h[i] + fr[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>();
             let allowed = b.tau[i]
                 + b.h[i]
                 + (0..N).map(|j| b.m[i][j] * qdd[j].abs()).sum::<f64>()
@@ -623,8 +641,9 @@ fn consistent_within_bounds(module: &Module, f: Functions, b: &Bounds, seed: u64
         let m = (f.mass_matrix)(&q);
         let h = (f.h_vector)(&q, &qd);
         let t = (f.torque)(&q, &qd, &qdd);
+        let fr = file_friction(module, &qd);
         for i in 0..m.len() {
-            let sum = h[i] + (0..m.len()).map(|j| m[i][j] * qdd[j]).sum::<f64>();
+            let sum = h[i] + fr[i] + (0..m.len()).map(|j| m[i][j] * qdd[j]).sum::<f64>();
             let allowed = b.tau[i]
                 + b.h[i]
                 + (0..m.len()).map(|j| b.m[i][j] * qdd[j].abs()).sum::<f64>()
@@ -714,3 +733,69 @@ with_params_is_harmonic!(
     9
 );
 with_params_is_harmonic!(puma560_with_params_at_file_values_is_harmonic, puma560, 10);
+
+// ------------------------------------------------------------------------------------------
+// joint friction (PUMA 560: its file gives FV, FS, OFF for every joint)
+// ------------------------------------------------------------------------------------------
+
+#[test]
+fn puma560_friction_is_the_files_with_sign_of_zero_zero() {
+    use dynsimp::puma560 as g;
+    let module = puma560();
+    let robot = dynsimp_codegen::robot::load(Path::new(module.file)).expect("the robot loads");
+    // at rest only the offsets remain: sign(0) = 0, also for −0.0
+    let offsets: Vec<f64> = robot.friction.iter().map(|f| f.offset).collect();
+    assert_eq!(g::exact::friction(&[0.0; N]).to_vec(), offsets);
+    assert_eq!(g::exact::friction(&[-0.0; N]).to_vec(), offsets);
+    assert_eq!(g::friction(&[0.0; N]).to_vec(), offsets);
+    let mut rng = StdRng::seed_from_u64(31);
+    let p = g::with_params::Params::FILE;
+    for k in 0..2000 {
+        let qd = draw(&mut rng, &module.box_velocity, where_at(k));
+        let reference = reference::friction(&robot, &qd);
+        let exact = g::exact::friction(&qd);
+        assert!(relative_difference(&exact, reference.as_slice()) <= 1e-15);
+        for (i, b) in g::FRICTION_ERROR_BOUND.iter().enumerate() {
+            let top = g::friction(&qd);
+            assert!((top[i] - reference[i]).abs() <= b + 1e-12 * (1.0 + reference[i].abs()));
+        }
+        let run_time = g::with_params::friction(&qd, &p);
+        assert!(relative_difference(&run_time, &g::friction(&qd)) <= 1e-15);
+        let qd32 = qd.map(|x| x as f32);
+        let single = widen(&g::f32::friction(&qd32));
+        let reference32 = reference::friction(&robot, &widen(&qd32));
+        for i in 0..N {
+            let e = (single[i] - reference32[i]).abs();
+            assert!(
+                e <= g::f32::FRICTION_ERROR_BOUND[i],
+                "f32 friction {i}: error {e:e} above its bound {:e}",
+                g::f32::FRICTION_ERROR_BOUND[i]
+            );
+        }
+    }
+    // the Coulomb term flips with the velocity's sign
+    let up = g::exact::friction(&[1e-9; N]);
+    let down = g::exact::friction(&[-1e-9; N]);
+    for (i, f) in robot.friction.iter().enumerate() {
+        assert!((up[i] - down[i] - 2.0 * f.coulomb).abs() <= 1e-6);
+    }
+}
+
+#[test]
+fn puma560_torque_includes_friction() {
+    use dynsimp::puma560 as g;
+    let mut rng = StdRng::seed_from_u64(32);
+    let module = puma560();
+    for k in 0..500 {
+        let at = where_at(k);
+        let q = draw(&mut rng, &module.box_position, at);
+        let qd = draw(&mut rng, &module.box_velocity, at);
+        let qdd = draw(&mut rng, &module.box_acceleration, at);
+        let rigid = g::exact::rigid_body_torque(&q, &qd, &qdd);
+        let fr = g::exact::friction(&qd);
+        let tau = g::exact::torque(&q, &qd, &qdd);
+        for i in 0..N {
+            assert_eq!(tau[i], rigid[i] + fr[i]);
+        }
+    }
+}

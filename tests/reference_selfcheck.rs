@@ -386,6 +386,7 @@ fn robot(gravity: [f64; 3], frames: Vec<Frame>, links: Vec<LinkInertia>) -> Robo
         },
         boxes: BTreeMap::new(),
         inertials: Inertials::Standard(links),
+        friction: vec![Default::default(); n],
     }
 }
 

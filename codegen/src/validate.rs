@@ -229,13 +229,21 @@ pub fn eval_forms(base: &BaseModel, forms: &[&HarmonicForm], traj: &Trajectory) 
         .collect()
 }
 
-/// `Γ_i(t) = Σ_j M_ij(t) q̈_j(t) + H_i(t)` from `M` (lower triangle) and `H` values.
-fn torque(dof: usize, m: &[Vec<f64>], h: &[Vec<f64>], traj: &Trajectory) -> Vec<Vec<f64>> {
+/// `Γ_i(t) = Σ_j M_ij(t) q̈_j(t) + H_i(t) + F_fr,i(q̇(t))` from `M` (lower triangle) and `H`
+/// values and the friction.
+fn torque(
+    dof: usize,
+    m: &[Vec<f64>],
+    h: &[Vec<f64>],
+    traj: &Trajectory,
+    friction: &dyn Fn(&[f64]) -> Vec<f64>,
+) -> Vec<Vec<f64>> {
+    let fr: Vec<Vec<f64>> = (0..traj.len()).map(|t| friction(&traj.qd[t])).collect();
     (0..dof)
         .map(|i| {
             (0..traj.len())
                 .map(|t| {
-                    let mut x = h[i][t];
+                    let mut x = h[i][t] + fr[t][i];
                     for j in 0..dof {
                         x += m[lower(i, j)][t] * traj.qdd[t][j];
                     }
@@ -284,8 +292,10 @@ pub fn evaluate_with(
     let nm = n * (n + 1) / 2;
     let (fm, fh) = full.values.split_at(nm);
     let (sm, sh) = simp.split_at(nm);
-    let tf = torque(n, fm, fh, traj);
-    let ts = torque(n, sm, sh, traj);
+    let tf = torque(n, fm, fh, traj, &|qd| base.friction_torque(qd));
+    let ts = torque(n, sm, sh, traj, &|qd| {
+        crate::simplify::friction::simplified_torque(base, s, qd)
+    });
     let series = |names: &[String], f: &[Vec<f64>], g: &[Vec<f64>]| -> Vec<Series> {
         names
             .iter()

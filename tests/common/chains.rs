@@ -97,6 +97,7 @@ pub fn random_chain_with(seed: u64, kinds: &[JointKind]) -> Robot {
         },
         boxes: BTreeMap::new(),
         inertials: Inertials::Standard(inertias),
+        friction: vec![Default::default(); dof],
     }
 }
 

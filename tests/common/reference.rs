@@ -352,3 +352,21 @@ pub fn potential_energy(robot: &Robot, q: &[f64]) -> f64 {
         .map(|(pose, l)| -g.dot(&(l.m * origin_of(pose) + rotation_of(pose) * first_moment(l))))
         .sum()
 }
+
+/// Joint friction of Eq. (1), `FV q̇ + FS sign(q̇) + OFF` per joint, from the robot file's
+/// values, with `sign(0) = 0` (the convention dynsimp documents: no Coulomb torque at rest).
+pub fn friction(robot: &Robot, qd: &[f64]) -> DVector<f64> {
+    check_len(robot, "qd", qd);
+    DVector::from_iterator(
+        qd.len(),
+        robot.friction.iter().zip(qd).map(|(f, &v)| {
+            let s = if v == 0.0 { 0.0 } else { v.signum() };
+            f.viscous * v + f.coulomb * s + f.offset
+        }),
+    )
+}
+
+/// The whole rigid-body-plus-friction torque `M q̈ + H + F_fr`.
+pub fn torque(robot: &Robot, q: &[f64], qd: &[f64], qdd: &[f64]) -> DVector<f64> {
+    rnea(robot, q, qd, qdd) + friction(robot, qd)
+}

@@ -38,6 +38,10 @@ struct Evaluated {
     m: Vec<Vec<f64>>,
     #[serde(rename = "H")]
     h: Vec<f64>,
+    /// Joint friction `F_fr(q̇)`, for a robot with friction.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    friction: Option<Vec<f64>>,
+    /// `M q̈ + H + F_fr`.
     tau: Vec<f64>,
 }
 
@@ -58,7 +62,12 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         let q = check_length(&args.states, k, "q", &state.q, dof)?;
         let qd = vector("qd", &state.qd)?;
         let qdd = vector("qdd", &state.qdd)?;
-        let e = evaluate(&evaluator, &base.values, &q, &qd, &qdd);
+        let mut e = evaluate(&evaluator, &base.values, &q, &qd, &qdd);
+        if !base.friction.is_empty() {
+            let f = base.friction_torque(&qd);
+            e.tau.iter_mut().zip(&f).for_each(|(t, x)| *t += x);
+            e.friction = Some(f);
+        }
         let finite = e.m.iter().flatten().chain(&e.h).chain(&e.tau);
         if !finite.into_iter().all(|x| x.is_finite()) {
             return Err(Error::input(
@@ -110,5 +119,10 @@ fn evaluate(
         .zip(&h)
         .map(|(row, hi)| hi + row.iter().zip(qdd).map(|(a, b)| a * b).sum::<f64>())
         .collect();
-    Evaluated { m, h, tau }
+    Evaluated {
+        m,
+        h,
+        friction: None,
+        tau,
+    }
 }

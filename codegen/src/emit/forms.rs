@@ -258,6 +258,10 @@ pub fn recursive_set(
                     e +=
                         removed_bound(&bx, &s.m_entry(i, j).compressed, removed, &base.values) * *a;
                 }
+                // the friction terms the simplification dropped (`torque` adds `friction`)
+                if let Some(f) = s.friction.get(i) {
+                    e += f.error;
+                }
                 e.norm()
             })
             .collect()

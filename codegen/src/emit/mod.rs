@@ -2,6 +2,7 @@
 //! of flat, straight-line functions, rendered with syn/quote/prettyplease.
 
 mod forms;
+mod friction;
 mod functions;
 pub mod graph;
 pub mod ir;
@@ -17,6 +18,7 @@ use crate::robot::{Robot, StateBox};
 use crate::simplify::Simplified;
 use crate::symbolic::Mono;
 pub use forms::{Form, F32_SINCOS_ERROR};
+use friction::Friction;
 use functions::{body, eliminate_dead, magnitude, Params, Wanted};
 use ir::{ident, Float, Ops};
 
@@ -304,10 +306,18 @@ impl Variant<'_> {
         (code, ops)
     }
 
-    fn all(&self, float: Float, docs: [&str; 3]) -> (TokenStream, OpReport) {
+    /// The four functions; `wrap` turns the rigid-body `torque` into the module's (friction
+    /// added, when the robot has friction).
+    fn all(
+        &self,
+        float: Float,
+        docs: [&str; 3],
+        wrap: &dyn Fn(&TokenStream) -> TokenStream,
+    ) -> (TokenStream, OpReport) {
         let (m, mo) = self.mass_matrix(float, docs[0]);
         let (h, ho) = self.h_vector(float, docs[1]);
         let (t, to) = self.torque(float, docs[2]);
+        let t = wrap(&t);
         let fused = fused_by_calls(float, self.dof, self.runtime.is_some());
         let mut mho = mo;
         mho += ho;
@@ -589,7 +599,11 @@ pub fn emit(
         &chosen[2].code,
         &fused.code,
     );
-    let simplified_fns = quote!(#c0 #c1 #c2 #c3);
+    // friction: `friction(qd)` in every module, which `torque` adds to the rigid-body torque
+    let fr = Friction::new(base, s);
+    let c2 = &fr.wrap(c2, dof, Float::F64, false);
+    let friction_fn = fr.function(dof, Float::F64, false, true);
+    let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn);
     let (e0, e1, e2, e3) = (
         &exact.mass_matrix.code,
         &exact.h_vector.code,
@@ -604,6 +618,8 @@ pub fn emit(
     };
     let harmonic_mod = {
         let (h0, h1, h2) = (&harmonic[0].code, &harmonic[1].code, &harmonic[2].code);
+        let h2 = &fr.wrap(h2, dof, Float::F64, false);
+        let hf = fr.function(dof, Float::F64, false, true);
         let h3 = fused_by_calls(Float::F64, dof, false);
         let (mb, hb, tb) = (
             f64_matrix(&m_bound),
@@ -623,16 +639,18 @@ pub fn emit(
                 pub const H_VECTOR_ERROR_BOUND: [f64; #n] = #hb;
                 /// Bound on `|Γ_i − Γ_s,i|` over the box for this form.
                 pub const TORQUE_ERROR_BOUND: [f64; #n] = #tb;
-                #h0 #h1 #h2 #h3
+                #h0 #h1 #h2 #h3 #hf
             }
         }
     };
+    let e2 = &fr.wrap(e2, dof, Float::F64, false);
+    let ef = fr.function(dof, Float::F64, false, false);
     let exact_mod = quote! {
         /// The exact model as customised recursive code: the fastest exact evaluation.
         pub mod exact {
                 #[allow(unused_imports)]
                 use super::kernel;
-            #e0 #e1 #e2 #e3
+            #e0 #e1 #e2 #e3 #ef
         }
     };
 
@@ -649,7 +667,9 @@ pub fn emit(
             "The full, exact `H(q, q̇)`.",
             "The full, exact `Γ = M(q) q̈ + H(q, q̇)`.",
         ];
-        let (fns, ops) = full.all(Float::F64, fdocs);
+        let (fns, ops) = full.all(Float::F64, fdocs, &|t| fr.wrap(t, dof, Float::F64, false));
+        let ff = fr.function(dof, Float::F64, false, false);
+        let fns = quote!(#fns #ff);
         (
             quote! {
                 /// The exact model in base parameters: the reference for validation and
@@ -683,18 +703,16 @@ pub fn emit(
             "`H_s(q, q̇)` with the base parameters read from `p`.",
             "`Γ_s` with the base parameters read from `p`.",
         ];
-        let (fns, _) = variant.all(Float::F64, pdocs);
-        let fields: Vec<Ident> = base
-            .params
-            .iter()
-            .map(|p| ident(&p.name.to_lowercase()))
-            .collect();
-        let docs: Vec<String> = base
-            .params
-            .iter()
-            .map(|p| format!(" `{}`", p.name))
-            .collect();
-        let vals = base.params.iter().map(|p| Float::F64.lit_signed(p.value));
+        let (fns, _) = variant.all(Float::F64, pdocs, &|t| fr.wrap(t, dof, Float::F64, true));
+        let pf = fr.function(dof, Float::F64, true, true);
+        let fns = quote!(#fns #pf);
+        let all_names = base.all_parameter_names();
+        let fields: Vec<Ident> = all_names.iter().map(|p| ident(&p.to_lowercase())).collect();
+        let docs: Vec<String> = all_names.iter().map(|p| format!(" `{p}`")).collect();
+        let vals = base
+            .all_parameter_values()
+            .into_iter()
+            .map(|v| Float::F64.lit_signed(v));
         let idx = (0..fields.len()).map(proc_macro2::Literal::usize_unsuffixed);
         let np = usize_lit(fields.len());
         quote! {
@@ -772,13 +790,32 @@ pub fn emit(
             &chosen32[2].code,
             &fused32.code,
         );
-        let fns = quote!(#c0 #c1 #c2 #c3);
+        let c2 = &fr.wrap(c2, dof, Float::F32, false);
+        let f32_friction = fr.function(dof, Float::F32, false, true);
+        let fns = quote!(#c0 #c1 #c2 #c3 #f32_friction);
         let m32: Vec<Vec<f64>> = chosen32[0]
             .stated_bounds()
             .chunks(dof)
             .map(|r| r.to_vec())
             .collect();
-        let (h32, t32) = (chosen32[1].stated_bounds(), chosen32[2].stated_bounds());
+        let (h32, mut t32) = (chosen32[1].stated_bounds(), chosen32[2].stated_bounds());
+        let fr32 = fr.f32_bounds(state_box);
+        let torque_max = fr.rigid_torque_max(s, state_box);
+        if fr.is_modelled() {
+            for (i, t) in t32.iter_mut().enumerate() {
+                // the friction's bound and rounding, and the rounding of the final sum
+                *t += fr32[i] + f64::from(f32::EPSILON) * (torque_max[i] + fr.max(i, state_box));
+            }
+        }
+        let fb32 = f64_array(&fr32);
+        let fb32_item = if fr.is_modelled() {
+            quote! {
+                /// Bound on `|F_fr,i − F_fr,s,i|` (f32 evaluation) over the box.
+                pub const FRICTION_ERROR_BOUND: [f64; super::DOF] = #fb32;
+            }
+        } else {
+            quote!()
+        };
         f32_forms = [chosen32[0].form, chosen32[1].form, chosen32[2].form];
         f32_ops = Some(OpReport {
             mass_matrix: chosen32[0].ops,
@@ -800,6 +837,7 @@ pub fn emit(
                 pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = #hb;
                 /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
                 pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = #tb;
+                #fb32_item
                 #fns
             }
         }
@@ -807,8 +845,9 @@ pub fn emit(
         quote!()
     };
 
-    let names: Vec<String> = base.params.iter().map(|p| p.name.clone()).collect();
-    let values: Vec<f64> = base.params.iter().map(|p| p.value).collect();
+    let names = base.all_parameter_names();
+    let values = base.all_parameter_values();
+    let friction_consts = fr.constants();
     let np = usize_lit(names.len());
     let dof_l = usize_lit(dof);
     let value_lits = f64_array(&values);
@@ -872,6 +911,7 @@ pub fn emit(
         pub const H_VECTOR_ERROR_BOUND: [f64; #dof_l] = #hb;
         /// Guaranteed bound on `|Γ_i − Γ_s,i|` over the box, accelerations included.
         pub const TORQUE_ERROR_BOUND: [f64; #dof_l] = #tb;
+        #friction_consts
         #simplified_fns
         #harmonic_mod
         #exact_mod
@@ -1057,5 +1097,13 @@ fn header(
         names(&s.negligible_m),
         names(&s.negligible_h)
     ));
+    if !base.friction.is_empty() {
+        let dropped = if s.negligible_friction.is_empty() {
+            "none".to_string()
+        } else {
+            s.negligible_friction.join(", ")
+        };
+        lines.push(format!("// negligible friction parameters: {dropped}"));
+    }
     lines.join("\n") + "\n"
 }

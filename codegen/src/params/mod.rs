@@ -27,11 +27,69 @@ pub struct BaseParameter {
     pub value: f64,
 }
 
+/// One friction parameter of Eq. (1)'s `F_fr`: joint `joint`'s `FV`, `FS` or `OFF`. The
+/// friction is linear in them with regressors `q̇_j`, `sign(q̇_j)` and 1, which no rigid-body
+/// column has, so each is a base parameter of its own (SYMORO's `FVj`, `FSj`, `OFFj`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FrictionParameter {
+    /// `FV3`, `FS3`, `OFF3`.
+    pub name: String,
+    /// 0-based joint.
+    pub joint: usize,
+    pub kind: FrictionKind,
+    pub value: f64,
+}
+
+/// Which coefficient of `FV q̇ + FS sign(q̇) + OFF`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrictionKind {
+    Viscous,
+    Coulomb,
+    Offset,
+}
+
+impl FrictionKind {
+    pub const ALL: [FrictionKind; 3] = [
+        FrictionKind::Viscous,
+        FrictionKind::Coulomb,
+        FrictionKind::Offset,
+    ];
+}
+
+/// `sign(x)` as the model reads it: `0` at `x = 0` (a joint at rest carries no Coulomb
+/// torque in the model; the true static friction anywhere in `[−FS, FS]` is not a
+/// function of `q̇`), and 0 for NaN.
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+impl FrictionParameter {
+    /// The term `value · regressor(q̇_j)`.
+    pub fn torque(&self, qd: &[f64]) -> f64 {
+        let v = qd[self.joint];
+        self.value
+            * match self.kind {
+                FrictionKind::Viscous => v,
+                FrictionKind::Coulomb => sign(v),
+                FrictionKind::Offset => 1.0,
+            }
+    }
+}
+
 /// The model in base parameters.
 #[derive(Debug, Clone)]
 pub struct BaseModel {
     pub model: Model,
     pub params: Vec<BaseParameter>,
+    /// Friction parameters, `FV1 FS1 OFF1 FV2 …`, when the robot file gives friction (empty
+    /// otherwise).
+    pub friction: Vec<FrictionParameter>,
     /// Value of every parameter id for evaluating `model` (zero for eliminated ones).
     pub values: Vec<f64>,
     /// Standard values by id when the robot file gave them.
@@ -47,6 +105,31 @@ pub enum ParamsError {
 }
 
 impl BaseModel {
+    /// `F_fr(q̇)` per joint (zeros without friction).
+    pub fn friction_torque(&self, qd: &[f64]) -> Vec<f64> {
+        let mut f = vec![0.0; self.model.dof()];
+        for p in &self.friction {
+            f[p.joint] += p.torque(qd);
+        }
+        f
+    }
+
+    /// Names of all base parameters: the inertial ones, then the friction ones.
+    pub fn all_parameter_names(&self) -> Vec<String> {
+        let inertial = self.params.iter().map(|p| p.name.clone());
+        inertial
+            .chain(self.friction.iter().map(|p| p.name.clone()))
+            .collect()
+    }
+
+    /// Their values, in the same order.
+    pub fn all_parameter_values(&self) -> Vec<f64> {
+        let inertial = self.params.iter().map(|p| p.value);
+        inertial
+            .chain(self.friction.iter().map(|p| p.value))
+            .collect()
+    }
+
     pub fn param_name(&self, id: ParamId) -> String {
         self.params
             .iter()
@@ -212,9 +295,29 @@ pub fn base_model_with(
             h,
         },
         params,
+        friction: friction_parameters(robot),
         values,
         standard_values: std_values,
     })
+}
+
+/// `FVj FSj OFFj` of every joint when the file gives any friction.
+fn friction_parameters(robot: &Robot) -> Vec<FrictionParameter> {
+    if !robot.models_friction() {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    for (j, f) in robot.friction.iter().enumerate() {
+        for (k, (kind, value)) in FrictionKind::ALL.iter().zip(f.as_array()).enumerate() {
+            out.push(FrictionParameter {
+                name: format!("{}{}", crate::robot::friction::SYMBOLS[k], j + 1),
+                joint: j,
+                kind: *kind,
+                value,
+            });
+        }
+    }
+    out
 }
 
 /// Folds each dependent column into the kept ones it is a combination of.

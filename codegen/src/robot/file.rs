@@ -16,9 +16,10 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
 
 use super::error::RobotError;
+use super::friction::{self, RawFriction};
 use super::types::{
-    Constant, DhRow, Elementary, Frame, Inertials, JointKind, LinkInertia, NamedConstant, Range,
-    Robot, StateBox,
+    Constant, DhRow, Elementary, Frame, Inertials, JointFriction, JointKind, LinkInertia,
+    NamedConstant, Range, Robot, StateBox,
 };
 use super::urdf::{self, JointLimits, TipSource};
 use super::validate::{self, InertiaCheck};
@@ -148,6 +149,7 @@ pub fn load_urdf(
         },
         boxes: BTreeMap::new(),
         inertials: Inertials::Standard(chain.inertias),
+        friction: chain.friction,
     })
 }
 
@@ -238,6 +240,7 @@ struct RawRobot {
     boxes: BTreeMap<String, RawBox>,
     links: Option<Vec<RawLink>>,
     base_parameters: Option<BTreeMap<String, f64>>,
+    friction: Option<RawFriction>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -322,6 +325,7 @@ struct RawUrdfRobot {
     workspace: RawUrdfBox,
     #[serde(default)]
     boxes: BTreeMap<String, RawUrdfBox>,
+    friction: Option<RawFriction>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -554,7 +558,18 @@ impl<'a> Builder<'a> {
             self.at(&field, validate::identifier(name))?;
             boxes.insert(name.clone(), self.state_box(&field, b, &kinds)?);
         }
-        let inertials = self.inertials(&raw.links, &raw.base_parameters, kinds.len())?;
+        let dof = kinds.len();
+        // identified friction values in [base_parameters] are friction, not inertials
+        let (base, base_friction) = match &raw.base_parameters {
+            Some(b) => {
+                let (inertial, f) =
+                    friction::split_base(self.file, b, dof, raw.friction.is_some())?;
+                (Some(inertial), f)
+            }
+            None => (None, vec![JointFriction::default(); dof]),
+        };
+        let inertials = self.inertials(&raw.links, &base, dof)?;
+        let friction = friction::from_table(self.file, raw.friction.as_ref(), base_friction)?;
         Ok(Robot {
             name: raw.name,
             source: self.file.to_path_buf(),
@@ -564,6 +579,7 @@ impl<'a> Builder<'a> {
             workspace,
             boxes,
             inertials,
+            friction,
         })
     }
 
@@ -615,6 +631,8 @@ impl<'a> Builder<'a> {
             self.at(&field, validate::identifier(name))?;
             boxes.insert(name.clone(), self.urdf_box(&field, b, &chain.limits)?);
         }
+        // the file's arrays override the URDF's <dynamics>
+        let friction = friction::from_table(self.file, raw.friction.as_ref(), chain.friction)?;
         Ok(Robot {
             name: raw.name,
             source: self.file.to_path_buf(),
@@ -624,6 +642,7 @@ impl<'a> Builder<'a> {
             workspace,
             boxes,
             inertials: Inertials::Standard(chain.inertias),
+            friction,
         })
     }
 

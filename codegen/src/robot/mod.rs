@@ -3,6 +3,7 @@
 
 mod error;
 mod file;
+pub mod friction;
 mod types;
 mod urdf;
 mod validate;

@@ -155,6 +155,30 @@ pub enum Inertials {
     Base(BTreeMap<String, f64>),
 }
 
+/// Joint friction of one joint, SI (N·m or N for a prismatic joint):
+/// `F_fr = FV q̇ + FS sign(q̇) + OFF`, SYMORO's viscous `FV`, Coulomb (dry, *frottement sec*)
+/// `FS` and offset `OFF`, with `sign(0) = 0`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct JointFriction {
+    /// Viscous coefficient `FV` (N·m·s/rad, or N·s/m).
+    pub viscous: f64,
+    /// Coulomb coefficient `FS` (N·m, or N).
+    pub coulomb: f64,
+    /// Constant offset `OFF` (N·m, or N).
+    pub offset: f64,
+}
+
+impl JointFriction {
+    /// `[FV, FS, OFF]`.
+    pub fn as_array(&self) -> [f64; 3] {
+        [self.viscous, self.coulomb, self.offset]
+    }
+
+    pub fn is_zero(&self) -> bool {
+        self.as_array().iter().all(|&x| x == 0.0)
+    }
+}
+
 /// A parsed and validated robot description.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
@@ -172,9 +196,16 @@ pub struct Robot {
     /// Further named boxes (`fsw_test`, Table VII).
     pub boxes: BTreeMap<String, StateBox>,
     pub inertials: Inertials,
+    /// Joint friction, one per joint (all zero when the file gives none).
+    pub friction: Vec<JointFriction>,
 }
 
 impl Robot {
+    /// Whether the model includes friction: only if the file gives a non-zero value.
+    pub fn models_friction(&self) -> bool {
+        self.friction.iter().any(|f| !f.is_zero())
+    }
+
     /// Number of joints (frames that are not fixed).
     pub fn dof(&self) -> usize {
         self.frames

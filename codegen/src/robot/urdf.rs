@@ -30,7 +30,9 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use std::path::Path;
 
 use super::error::RobotError;
-use super::types::{Constant, Elementary, Frame, JointKind, LinkInertia, NamedConstant};
+use super::types::{
+    Constant, Elementary, Frame, JointFriction, JointKind, LinkInertia, NamedConstant,
+};
 use super::validate::{self, InertiaCheck};
 
 /// Angles (and axis directions) this close to a quarter turn are taken as the quarter turn.
@@ -58,6 +60,8 @@ pub(crate) struct UrdfChain {
     pub inertias: Vec<LinkInertia>,
     /// One per moving frame, in chain order.
     pub limits: Vec<JointLimits>,
+    /// One per moving frame: `<dynamics damping>` as `FV`, `friction` as `FS` (0 if absent).
+    pub friction: Vec<JointFriction>,
 }
 
 /// Where the tip was named (the robot TOML's `urdf.tip`, or an argument), for its errors.
@@ -110,6 +114,8 @@ struct Joint {
     lower: Option<f64>,
     upper: Option<f64>,
     velocity: Option<f64>,
+    /// `<dynamics damping friction>`.
+    friction: JointFriction,
 }
 
 /// Reads the chain from the root link to `tip` (or to the only leaf) of the URDF `text`
@@ -145,11 +151,14 @@ pub(crate) fn read_chain(
     let tip = tree.tip(tip, &tip_source)?;
     let path = tree.path_to(tip);
     tree.check_branches(&path, tip)?;
-    build_chain(file, &tree, &path, tip, checks).map(|(frames, inertias, limits)| UrdfChain {
-        robot_name,
-        frames,
-        inertias,
-        limits,
+    build_chain(file, &tree, &path, tip, checks).map(|(frames, inertias, limits, friction)| {
+        UrdfChain {
+            robot_name,
+            frames,
+            inertias,
+            limits,
+            friction,
+        }
     })
 }
 
@@ -466,6 +475,25 @@ impl<'d, 'input> Parser<'d, 'input> {
                 ));
             }
         }
+        let mut friction = JointFriction::default();
+        if let Some(d) = self.child(node, "dynamics") {
+            let f = format!("{field}.dynamics");
+            for (attr, slot) in [
+                ("damping", &mut friction.viscous),
+                ("friction", &mut friction.coulomb),
+            ] {
+                if let Some(v) = self.optional_number(d, &f, attr)? {
+                    if v < 0.0 {
+                        return Err(self.err(
+                            d,
+                            format!("{f}.{attr}"),
+                            &format!("a dissipative coefficient must be >= 0, got {v}"),
+                        ));
+                    }
+                    *slot = v + 0.0;
+                }
+            }
+        }
         Ok(Joint {
             name,
             line: self.line(node),
@@ -477,6 +505,7 @@ impl<'d, 'input> Parser<'d, 'input> {
             lower,
             upper,
             velocity,
+            friction,
         })
     }
 }
@@ -904,7 +933,12 @@ fn origin_pose(o: &Origin) -> Pose {
     Pose::of_elementaries(&origin_motions(o))
 }
 
-type Built = (Vec<Frame>, Vec<LinkInertia>, Vec<JointLimits>);
+type Built = (
+    Vec<Frame>,
+    Vec<LinkInertia>,
+    Vec<JointLimits>,
+    Vec<JointFriction>,
+);
 
 fn build_chain(
     file: &Path,
@@ -916,6 +950,7 @@ fn build_chain(
     let joints = tree.joints;
     let mut frames = Vec::new();
     let mut limits = Vec::new();
+    let mut friction = Vec::new();
     // placement accumulated since the last moving joint, and that joint's alignment
     let mut pending: Vec<Elementary> = Vec::new();
     let mut alignment: Vec<Elementary> = Vec::new();
@@ -951,6 +986,7 @@ fn build_chain(
             upper: j.upper,
             velocity: j.velocity,
         });
+        friction.push(j.friction);
         body_joints.push(k);
     }
     let ends_fixed = path.last().is_some_and(|&k| joints[k].kind == Kind::Fixed);
@@ -1044,7 +1080,7 @@ fn build_chain(
         })?;
         inertias.push(total);
     }
-    Ok((frames, inertias, limits))
+    Ok((frames, inertias, limits, friction))
 }
 
 /// Adds a body of mass `m` and inertia `i` (about its centre of mass, in its own axes) whose

@@ -2,6 +2,7 @@
 //! terms) and the guaranteed bound on what they cost.
 
 pub mod enclose;
+pub mod friction;
 
 use std::collections::BTreeSet;
 
@@ -118,7 +119,11 @@ pub struct Simplified {
     pub h: Vec<Component>,
     pub negligible_m: Vec<ParamId>,
     pub negligible_h: Vec<ParamId>,
-    /// Bound on `|Γ_i − Γ_s,i|` with the box's accelerations.
+    /// Friction per joint (empty when the robot has none).
+    pub friction: Vec<friction::FrictionComponent>,
+    /// Friction parameters whose term was dropped (names).
+    pub negligible_friction: Vec<String>,
+    /// Bound on `|Γ_i − Γ_s,i|` with the box's accelerations, friction included.
     pub tau_bounds: Vec<f64>,
 }
 
@@ -138,7 +143,7 @@ impl Simplified {
     }
 }
 
-fn reference_value(g: Reference, norms: &[f64]) -> f64 {
+pub(crate) fn reference_value(g: Reference, norms: &[f64]) -> f64 {
     match g {
         Reference::Max => norms.iter().copied().fold(0.0, f64::max),
         Reference::Sum => norms.iter().sum(),
@@ -152,7 +157,7 @@ fn reference_value(g: Reference, norms: &[f64]) -> f64 {
     }
 }
 
-fn ratio(norm: f64, g: f64) -> f64 {
+pub(crate) fn ratio(norm: f64, g: f64) -> f64 {
     if g > 0.0 {
         norm / g
     } else if norm == 0.0 {
@@ -347,6 +352,16 @@ pub fn simplify(
         full.difference(&kept).copied().collect()
     };
     let dof = h.len();
+    let qd: Vec<Interval> = state_box
+        .velocity
+        .iter()
+        .map(|r| Interval::new(r.lo, r.hi).unwrap_or(Interval::ENTIRE))
+        .collect();
+    let friction = friction::simplify_friction(&base.friction, &h, &bx, &qd, th);
+    let negligible_friction = friction
+        .iter()
+        .flat_map(|c| c.terms.iter().filter(|t| !t.kept).map(|t| t.name.clone()))
+        .collect();
     let mut s = Simplified {
         thresholds: th,
         box_name: box_name.to_string(),
@@ -355,11 +370,16 @@ pub fn simplify(
         negligible_h: negligible(&h),
         m,
         h,
+        friction,
+        negligible_friction,
         tau_bounds: Vec::new(),
     };
     s.tau_bounds = (0..dof)
         .map(|i| {
             let mut e = s.h[i].error;
+            if let Some(f) = s.friction.get(i) {
+                e += f.error;
+            }
             for j in 0..dof {
                 e += s.m_entry(i, j).error * bx.qdd[j];
             }
