@@ -799,3 +799,134 @@ fn puma560_torque_includes_friction() {
         }
     }
 }
+
+// ------------------------------------------------------------------------------------------
+// gravity G(q) and the Coriolis matrix C(q, q̇)
+// ------------------------------------------------------------------------------------------
+
+/// `M(q + t q̇)`'s derivative in t at 0 by the five-point central difference of the numeric
+/// reference's CRBA: `Ṁ` along the motion, independent of the symbolic engine.
+fn m_dot(robot: &dynsimp_codegen::robot::Robot, q: &Vector, qd: &Vector) -> Matrix {
+    let h = 1e-3;
+    let at = |t: f64| {
+        reference::crba(
+            robot,
+            &std::array::from_fn::<f64, N, _>(|i| q[i] + t * qd[i]),
+        )
+    };
+    let (a, b, c, d) = (at(2.0 * h), at(h), at(-h), at(-2.0 * h));
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            (-a[(i, j)] + 8.0 * b[(i, j)] - 8.0 * c[(i, j)] + d[(i, j)]) / (12.0 * h)
+        })
+    })
+}
+
+macro_rules! gravity_and_coriolis {
+    ($test:ident, $bounds_test:ident, $m:ident, $seed:expr) => {
+        #[test]
+        fn $test() {
+            use dynsimp::$m as g;
+            let module = module!($m);
+            let robot = dynsimp_codegen::robot::load(Path::new(module.file)).expect("loads");
+            let mut rng = StdRng::seed_from_u64($seed);
+            let (mut worst_g, mut worst_h, mut worst_skew): (f64, f64, f64) = (0.0, 0.0, 0.0);
+            for k in 0..300 {
+                let at = where_at(k);
+                let q = draw(&mut rng, &module.box_position, at);
+                let qd = draw(&mut rng, &module.box_velocity, at);
+                let grav = g::full::gravity(&q);
+                let e = relative_difference(&grav, reference::gravity_vector(&robot, &q).as_slice());
+                assert!(e <= 1e-9, "{}: G vs reference {e:e} at {q:?}", module.file);
+                worst_g = worst_g.max(e);
+                // C q̇ + G = H
+                let c = g::full::coriolis_matrix(&q, &qd);
+                let h: Vec<f64> = (0..N)
+                    .map(|i| grav[i] + (0..N).map(|j| c[i][j] * qd[j]).sum::<f64>())
+                    .collect();
+                let e = relative_difference(&h, reference::h_vector(&robot, &q, &qd).as_slice());
+                assert!(e <= 1e-9, "{}: C qd + G vs reference H {e:e}", module.file);
+                worst_h = worst_h.max(e);
+                // Ṁ − 2C skew-symmetric
+                let md = m_dot(&robot, &q, &qd);
+                let scale = (0..N)
+                    .flat_map(|i| (0..N).map(move |j| (i, j)))
+                    .map(|(i, j)| md[i][j].abs().max(2.0 * c[i][j].abs()))
+                    .fold(0.0, f64::max);
+                for i in 0..N {
+                    for j in 0..N {
+                        let s = (md[i][j] - 2.0 * c[i][j]) + (md[j][i] - 2.0 * c[j][i]);
+                        let e = s.abs() / scale.max(f64::MIN_POSITIVE);
+                        assert!(e <= 1e-9, "{}: (Ṁ − 2C) not skew at ({i},{j}): {e:e}", module.file);
+                        worst_skew = worst_skew.max(e);
+                    }
+                }
+            }
+            eprintln!(
+                "{}: G vs reference {worst_g:e}, C qd + G vs H {worst_h:e}, skew(Ṁ − 2C) {worst_skew:e}",
+                module.file
+            );
+        }
+
+        /// The simplified G and C (top level, f32, with_params) within their bounds at 10^5
+        /// states of the box.
+        #[test]
+        fn $bounds_test() {
+            use dynsimp::$m as g;
+            let module = module!($m);
+            let mut rng = StdRng::seed_from_u64($seed + 100);
+            let p = g::with_params::Params::FILE;
+            let (mut worst_g, mut worst_c, mut worst_g32): (f64, f64, f64) = (0.0, 0.0, 0.0);
+            let ratio = |e: f64, b: f64| if b > 0.0 { e / b } else { 0.0 };
+            for k in 0..100_000 {
+                let at = where_at(k);
+                let q = draw(&mut rng, &module.box_position, at);
+                let qd = draw(&mut rng, &module.box_velocity, at);
+                let (gf, gs) = (g::full::gravity(&q), g::gravity(&q));
+                let (cf, cs) = (g::full::coriolis_matrix(&q, &qd), g::coriolis_matrix(&q, &qd));
+                let q32 = q.map(|x| x as f32);
+                let g32 = widen(&g::f32::gravity(&q32));
+                let gf32 = g::full::gravity(&widen(&q32));
+                for i in 0..N {
+                    let e = (gf[i] - gs[i]).abs();
+                    let b = g::GRAVITY_ERROR_BOUND[i];
+                    assert!(e <= b + 1e-12 * (1.0 + gf[i].abs()), "{}: G{} error {e} > {b}", module.file, i + 1);
+                    worst_g = worst_g.max(ratio(e, b));
+                    let e32 = (gf32[i] - g32[i]).abs();
+                    let b32 = g::f32::GRAVITY_ERROR_BOUND[i];
+                    assert!(e32 <= b32 + 1e-12 * (1.0 + gf32[i].abs()), "{}: f32 G{} error {e32} > {b32}", module.file, i + 1);
+                    worst_g32 = worst_g32.max(ratio(e32, b32));
+                    for j in 0..N {
+                        let e = (cf[i][j] - cs[i][j]).abs();
+                        let b = g::CORIOLIS_ERROR_BOUND[i][j];
+                        assert!(e <= b + 1e-12 * (1.0 + cf[i][j].abs()), "{}: C{}{} error {e} > {b}", module.file, i + 1, j + 1);
+                        worst_c = worst_c.max(ratio(e, b));
+                    }
+                }
+                if k % 100 == 0 {
+                    assert!(relative_difference(&g::with_params::gravity(&q, &p), &gs) <= 1e-12);
+                    let cp = g::with_params::coriolis_matrix(&q, &qd, &p);
+                    let flat = |m: &Matrix| m.iter().flatten().copied().collect::<Vec<f64>>();
+                    assert!(relative_difference(&flat(&cp), &flat(&cs)) <= 1e-12);
+                }
+            }
+            eprintln!(
+                "{}: worst error / bound over 1e5 states: G {worst_g:.3}, C {worst_c:.3}, f32 G {worst_g32:.3}",
+                module.file
+            );
+        }
+    };
+}
+
+gravity_and_coriolis!(
+    kr500_gravity_and_coriolis_match_reference,
+    kr500_gravity_and_coriolis_within_bounds,
+    kuka_kr500_2mt,
+    40
+);
+gravity_and_coriolis!(
+    puma560_gravity_and_coriolis_match_reference,
+    puma560_gravity_and_coriolis_within_bounds,
+    puma560,
+    41
+);

@@ -1,6 +1,7 @@
 //! Code emission: the simplified (and optionally the full) model as a `no_std` Rust module
 //! of flat, straight-line functions, rendered with syn/quote/prettyplease.
 
+mod christoffel;
 mod forms;
 mod friction;
 mod functions;
@@ -525,6 +526,7 @@ pub fn emit(
     options: EmitOptions,
 ) -> Emitted {
     let dof = s.dof;
+    let dof_l0 = usize_lit(dof);
     let simplified = Variant {
         m: s.m.iter().map(|c| c.simplified.clone()).collect(),
         h: s.h.iter().map(|c| c.simplified.clone()).collect(),
@@ -603,7 +605,64 @@ pub fn emit(
     let fr = Friction::new(base, s);
     let c2 = &fr.wrap(c2, dof, Float::F64, false);
     let friction_fn = fr.function(dof, Float::F64, false, true);
-    let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn);
+    // G(q) and C(q, q̇), harmonic form: simplified at the top level, all terms in `exact`
+    let g_s: Vec<HarmonicForm> = s.gravity.iter().map(|c| c.simplified.clone()).collect();
+    let c_s: Vec<HarmonicForm> = s.coriolis.iter().map(|c| c.simplified.clone()).collect();
+    let g_full: Vec<HarmonicForm> = s.gravity.iter().map(|c| c.compressed.clone()).collect();
+    let c_full: Vec<HarmonicForm> = s.coriolis.iter().map(|c| c.compressed.clone()).collect();
+    let g_bound: Vec<f64> = s.gravity.iter().map(|c| c.error_bound()).collect();
+    let c_bound: Vec<Vec<f64>> = s
+        .coriolis
+        .chunks(dof)
+        .map(|r| r.iter().map(|c| c.error_bound()).collect())
+        .collect();
+    // C's harmonic form grows with the model: for a model too large for `mod full` it is left
+    // out (G, which holds no velocity, stays small)
+    let with_c = options.full;
+    let christoffel =
+        |v: &Variant, g: &[HarmonicForm], c: &[HarmonicForm], float, docs: [&str; 2]| {
+            let (gf, _) = v.gravity(g, float, docs[0]);
+            if !with_c {
+                return gf;
+            }
+            let (cf, _) = v.coriolis(c, float, docs[1]);
+            quote!(#gf #cf)
+        };
+    let top_gc = christoffel(
+        &simplified,
+        &g_s,
+        &c_s,
+        Float::F64,
+        [
+            &format!("The simplified gravity torques `G_s(q)` (`H` at `q̇ = 0`: gravity compensation). Over {box_doc}, `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]`."),
+            &format!("The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over {box_doc}, `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`."),
+        ],
+    );
+    let exact_gc = christoffel(
+        &simplified,
+        &g_full,
+        &c_full,
+        Float::F64,
+        [
+            "The exact gravity torques `G(q) = H(q, 0)`.",
+            "The exact Coriolis/centrifugal matrix `C(q, q̇)`: `C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k`, so that `C q̇ + G = H` and `Ṁ − 2C` is skew-symmetric.",
+        ],
+    );
+    let (gb, cb) = (f64_array(&g_bound), f64_matrix(&c_bound));
+    let gc_consts = quote! {
+        /// Guaranteed bound on `|G_i − G_s,i|` over the box.
+        pub const GRAVITY_ERROR_BOUND: [f64; #dof_l0] = #gb;
+    };
+    let gc_consts = if with_c {
+        quote! {
+            #gc_consts
+            /// Guaranteed bound on `|C_ij − C_s,ij|` over the box.
+            pub const CORIOLIS_ERROR_BOUND: [[f64; #dof_l0]; #dof_l0] = #cb;
+        }
+    } else {
+        gc_consts
+    };
+    let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn #gc_consts #top_gc);
     let (e0, e1, e2, e3) = (
         &exact.mass_matrix.code,
         &exact.h_vector.code,
@@ -669,7 +728,8 @@ pub fn emit(
         ];
         let (fns, ops) = full.all(Float::F64, fdocs, &|t| fr.wrap(t, dof, Float::F64, false));
         let ff = fr.function(dof, Float::F64, false, false);
-        let fns = quote!(#fns #ff);
+        // the exact G and C in harmonic form, as large as the full model: only with it
+        let fns = quote!(#fns #ff #exact_gc);
         (
             quote! {
                 /// The exact model in base parameters: the reference for validation and
@@ -705,7 +765,17 @@ pub fn emit(
         ];
         let (fns, _) = variant.all(Float::F64, pdocs, &|t| fr.wrap(t, dof, Float::F64, true));
         let pf = fr.function(dof, Float::F64, true, true);
-        let fns = quote!(#fns #pf);
+        let pgc = christoffel(
+            &variant,
+            &g_s,
+            &c_s,
+            Float::F64,
+            [
+                "`G_s(q)` with the base parameters read from `p`.",
+                "`C_s(q, q̇)` with the base parameters read from `p`.",
+            ],
+        );
+        let fns = quote!(#fns #pf #pgc);
         let all_names = base.all_parameter_names();
         let fields: Vec<Ident> = all_names.iter().map(|p| ident(&p.to_lowercase())).collect();
         let docs: Vec<String> = all_names.iter().map(|p| format!(" `{p}`")).collect();
@@ -792,7 +862,40 @@ pub fn emit(
         );
         let c2 = &fr.wrap(c2, dof, Float::F32, false);
         let f32_friction = fr.function(dof, Float::F32, false, true);
-        let fns = quote!(#c0 #c1 #c2 #c3 #f32_friction);
+        let gc32 = christoffel(
+            &simplified,
+            &g_s,
+            &c_s,
+            Float::F32,
+            [
+                "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included.",
+                "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.",
+            ],
+        );
+        let ag = f32_allowance(base, state_box, &g_s);
+        let ac = f32_allowance(base, state_box, &c_s);
+        let g32: Vec<f64> = g_bound.iter().zip(&ag).map(|(b, r)| b + r).collect();
+        let c32: Vec<Vec<f64>> = c_bound
+            .iter()
+            .flatten()
+            .zip(&ac)
+            .map(|(b, r)| b + r)
+            .collect::<Vec<f64>>()
+            .chunks(dof)
+            .map(|r| r.to_vec())
+            .collect();
+        let (gb32, cb32) = (f64_array(&g32), f64_matrix(&c32));
+        let fns = quote!(#c0 #c1 #c2 #c3 #f32_friction
+            /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
+            pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = #gb32;
+            #gc32);
+        let fns = if with_c {
+            quote!(#fns
+                /// Bound on `|C_ij − C_s,ij|` (f32 evaluation) over the box.
+                pub const CORIOLIS_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = #cb32;)
+        } else {
+            fns
+        };
         let m32: Vec<Vec<f64>> = chosen32[0]
             .stated_bounds()
             .chunks(dof)

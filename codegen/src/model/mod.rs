@@ -1,6 +1,7 @@
 //! The symbolic dynamic model `M(q) q̈ + H(q, q̇) = Γ`, linear in the inertial parameters.
 
 pub mod chain;
+pub mod christoffel;
 pub mod lagrange;
 pub mod standard;
 

@@ -119,6 +119,10 @@ pub struct Simplified {
     pub h: Vec<Component>,
     pub negligible_m: Vec<ParamId>,
     pub negligible_h: Vec<ParamId>,
+    /// The gravity vector `G(q) = H(q, 0)`, per joint.
+    pub gravity: Vec<Component>,
+    /// The Coriolis/centrifugal matrix `C(q, q̇)` (Christoffel symbols), row-major.
+    pub coriolis: Vec<Component>,
     /// Friction per joint (empty when the robot has none).
     pub friction: Vec<friction::FrictionComponent>,
     /// Friction parameters whose term was dropped (names).
@@ -352,6 +356,34 @@ pub fn simplify(
         full.difference(&kept).copied().collect()
     };
     let dof = h.len();
+    // G and C are simplified as components of their own, over the same box
+    let each = |name: String, poly: &crate::symbolic::Poly| {
+        simplify_component(
+            name,
+            (poly.len(), bx.expanded(poly, values)),
+            compress_split(poly, chain, th.split),
+            &bx,
+            values,
+            th,
+        )
+    };
+    let g_polys = crate::model::christoffel::gravity(chain, &base.model.h);
+    let gravity = g_polys
+        .iter()
+        .enumerate()
+        .map(|(i, p)| each(format!("G{}", i + 1), p))
+        .collect();
+    let c_polys = crate::model::christoffel::coriolis(chain, &base.model.m);
+    let coriolis = c_polys
+        .iter()
+        .enumerate()
+        .flat_map(|(i, row)| {
+            row.iter()
+                .enumerate()
+                .map(move |(j, p)| (format!("C{}{}", i + 1, j + 1), p))
+        })
+        .map(|(name, p)| each(name, p))
+        .collect();
     let qd: Vec<Interval> = state_box
         .velocity
         .iter()
@@ -370,6 +402,8 @@ pub fn simplify(
         negligible_h: negligible(&h),
         m,
         h,
+        gravity,
+        coriolis,
         friction,
         negligible_friction,
         tau_bounds: Vec::new(),
