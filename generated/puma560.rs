@@ -2399,6 +2399,85 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
         [h31, h32, h33, h34, h35, 0.0],
     ]
 }
+/// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). No guaranteed bound on `|q̈ − q̈_s|` is stated: it needs a lower bound on the smallest eigenvalue of `M` over the box, which is not computed.
+#[inline]
+pub fn forward_dynamics(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    tau: &[f64; 6],
+) -> Option<[f64; 6]> {
+    let (m, h) = mass_matrix_and_h_vector(q, qd);
+    let fr = friction(qd);
+    let r1 = tau[0] - h[0] - fr[0];
+    let r2 = tau[1] - h[1] - fr[1];
+    let r3 = tau[2] - h[2] - fr[2];
+    let r4 = tau[3] - h[3] - fr[3];
+    let r5 = tau[4] - h[4] - fr[4];
+    let r6 = tau[5] - h[5] - fr[5];
+    let d1 = m[0][0];
+    if !(d1 > 0.0) {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = m[1][0] * inv_d1;
+    let l3_1 = m[2][0] * inv_d1;
+    let l4_1 = m[3][0] * inv_d1;
+    let l5_1 = m[4][0] * inv_d1;
+    let l6_1 = m[5][0] * inv_d1;
+    let d2 = m[1][1] - l2_1 * l2_1 * d1;
+    if !(d2 > 0.0) {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let l3_2 = (m[2][1] - l3_1 * l2_1 * d1) * inv_d2;
+    let l4_2 = (m[3][1] - l4_1 * l2_1 * d1) * inv_d2;
+    let l5_2 = (m[4][1] - l5_1 * l2_1 * d1) * inv_d2;
+    let l6_2 = (m[5][1] - l6_1 * l2_1 * d1) * inv_d2;
+    let d3 = m[2][2] - l3_1 * l3_1 * d1 - l3_2 * l3_2 * d2;
+    if !(d3 > 0.0) {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let l4_3 = (m[3][2] - l4_1 * l3_1 * d1 - l4_2 * l3_2 * d2) * inv_d3;
+    let l5_3 = (m[4][2] - l5_1 * l3_1 * d1 - l5_2 * l3_2 * d2) * inv_d3;
+    let l6_3 = (m[5][2] - l6_1 * l3_1 * d1 - l6_2 * l3_2 * d2) * inv_d3;
+    let d4 = m[3][3] - l4_1 * l4_1 * d1 - l4_2 * l4_2 * d2 - l4_3 * l4_3 * d3;
+    if !(d4 > 0.0) {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let l5_4 = (m[4][3] - l5_1 * l4_1 * d1 - l5_2 * l4_2 * d2 - l5_3 * l4_3 * d3)
+        * inv_d4;
+    let l6_4 = (m[5][3] - l6_1 * l4_1 * d1 - l6_2 * l4_2 * d2 - l6_3 * l4_3 * d3)
+        * inv_d4;
+    let d5 = m[4][4] - l5_1 * l5_1 * d1 - l5_2 * l5_2 * d2 - l5_3 * l5_3 * d3
+        - l5_4 * l5_4 * d4;
+    if !(d5 > 0.0) {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let l6_5 = (m[5][4] - l6_1 * l5_1 * d1 - l6_2 * l5_2 * d2 - l6_3 * l5_3 * d3
+        - l6_4 * l5_4 * d4) * inv_d5;
+    let d6 = m[5][5] - l6_1 * l6_1 * d1 - l6_2 * l6_2 * d2 - l6_3 * l6_3 * d3
+        - l6_4 * l6_4 * d4 - l6_5 * l6_5 * d5;
+    if !(d6 > 0.0) {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let y1 = r1;
+    let y2 = r2 - l2_1 * y1;
+    let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+    let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+    let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+    let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+    let x6 = y6 * inv_d6;
+    let x5 = y5 * inv_d5 - l6_5 * x6;
+    let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6;
+    let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6;
+    let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
+    let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
+    Some([x1, x2, x3, x4, x5, x6])
+}
 /// The simplified model in the paper's harmonic form, with its own bounds (the
 /// top-level functions may take the recursive form instead: see the header).
 pub mod harmonic {
@@ -4378,6 +4457,85 @@ pub mod exact {
             0.43 * qd5 + 0.85 * sign(qd5) - 0.19,
             0.22 * qd6 + 0.55 * sign(qd6) - 0.25,
         ]
+    }
+    /// Forward dynamics of the exact model, `q̈ = M⁻¹ (Γ − H − F_fr)`, by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (NaN input, or `M` not numerically positive definite).
+    #[inline]
+    pub fn forward_dynamics(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        tau: &[f64; 6],
+    ) -> Option<[f64; 6]> {
+        let (m, h) = mass_matrix_and_h_vector(q, qd);
+        let fr = friction(qd);
+        let r1 = tau[0] - h[0] - fr[0];
+        let r2 = tau[1] - h[1] - fr[1];
+        let r3 = tau[2] - h[2] - fr[2];
+        let r4 = tau[3] - h[3] - fr[3];
+        let r5 = tau[4] - h[4] - fr[4];
+        let r6 = tau[5] - h[5] - fr[5];
+        let d1 = m[0][0];
+        if !(d1 > 0.0) {
+            return None;
+        }
+        let inv_d1 = 1.0 / d1;
+        let l2_1 = m[1][0] * inv_d1;
+        let l3_1 = m[2][0] * inv_d1;
+        let l4_1 = m[3][0] * inv_d1;
+        let l5_1 = m[4][0] * inv_d1;
+        let l6_1 = m[5][0] * inv_d1;
+        let d2 = m[1][1] - l2_1 * l2_1 * d1;
+        if !(d2 > 0.0) {
+            return None;
+        }
+        let inv_d2 = 1.0 / d2;
+        let l3_2 = (m[2][1] - l3_1 * l2_1 * d1) * inv_d2;
+        let l4_2 = (m[3][1] - l4_1 * l2_1 * d1) * inv_d2;
+        let l5_2 = (m[4][1] - l5_1 * l2_1 * d1) * inv_d2;
+        let l6_2 = (m[5][1] - l6_1 * l2_1 * d1) * inv_d2;
+        let d3 = m[2][2] - l3_1 * l3_1 * d1 - l3_2 * l3_2 * d2;
+        if !(d3 > 0.0) {
+            return None;
+        }
+        let inv_d3 = 1.0 / d3;
+        let l4_3 = (m[3][2] - l4_1 * l3_1 * d1 - l4_2 * l3_2 * d2) * inv_d3;
+        let l5_3 = (m[4][2] - l5_1 * l3_1 * d1 - l5_2 * l3_2 * d2) * inv_d3;
+        let l6_3 = (m[5][2] - l6_1 * l3_1 * d1 - l6_2 * l3_2 * d2) * inv_d3;
+        let d4 = m[3][3] - l4_1 * l4_1 * d1 - l4_2 * l4_2 * d2 - l4_3 * l4_3 * d3;
+        if !(d4 > 0.0) {
+            return None;
+        }
+        let inv_d4 = 1.0 / d4;
+        let l5_4 = (m[4][3] - l5_1 * l4_1 * d1 - l5_2 * l4_2 * d2 - l5_3 * l4_3 * d3)
+            * inv_d4;
+        let l6_4 = (m[5][3] - l6_1 * l4_1 * d1 - l6_2 * l4_2 * d2 - l6_3 * l4_3 * d3)
+            * inv_d4;
+        let d5 = m[4][4] - l5_1 * l5_1 * d1 - l5_2 * l5_2 * d2 - l5_3 * l5_3 * d3
+            - l5_4 * l5_4 * d4;
+        if !(d5 > 0.0) {
+            return None;
+        }
+        let inv_d5 = 1.0 / d5;
+        let l6_5 = (m[5][4] - l6_1 * l5_1 * d1 - l6_2 * l5_2 * d2 - l6_3 * l5_3 * d3
+            - l6_4 * l5_4 * d4) * inv_d5;
+        let d6 = m[5][5] - l6_1 * l6_1 * d1 - l6_2 * l6_2 * d2 - l6_3 * l6_3 * d3
+            - l6_4 * l6_4 * d4 - l6_5 * l6_5 * d5;
+        if !(d6 > 0.0) {
+            return None;
+        }
+        let inv_d6 = 1.0 / d6;
+        let y1 = r1;
+        let y2 = r2 - l2_1 * y1;
+        let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+        let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+        let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+        let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+        let x6 = y6 * inv_d6;
+        let x5 = y5 * inv_d5 - l6_5 * x6;
+        let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6;
+        let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6;
+        let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
+        let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
+        Some([x1, x2, x3, x4, x5, x6])
     }
 }
 /// The exact model in base parameters: the reference for validation and
@@ -10733,6 +10891,86 @@ pub mod with_params {
             [h31, h32, h33, h34, h35, 0.0],
         ]
     }
+    /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). No guaranteed bound on `|q̈ − q̈_s|` is stated: it needs a lower bound on the smallest eigenvalue of `M` over the box, which is not computed.
+    #[inline]
+    pub fn forward_dynamics(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        tau: &[f64; 6],
+        p: &Params,
+    ) -> Option<[f64; 6]> {
+        let (m, h) = mass_matrix_and_h_vector(q, qd, p);
+        let fr = friction(qd, p);
+        let r1 = tau[0] - h[0] - fr[0];
+        let r2 = tau[1] - h[1] - fr[1];
+        let r3 = tau[2] - h[2] - fr[2];
+        let r4 = tau[3] - h[3] - fr[3];
+        let r5 = tau[4] - h[4] - fr[4];
+        let r6 = tau[5] - h[5] - fr[5];
+        let d1 = m[0][0];
+        if !(d1 > 0.0) {
+            return None;
+        }
+        let inv_d1 = 1.0 / d1;
+        let l2_1 = m[1][0] * inv_d1;
+        let l3_1 = m[2][0] * inv_d1;
+        let l4_1 = m[3][0] * inv_d1;
+        let l5_1 = m[4][0] * inv_d1;
+        let l6_1 = m[5][0] * inv_d1;
+        let d2 = m[1][1] - l2_1 * l2_1 * d1;
+        if !(d2 > 0.0) {
+            return None;
+        }
+        let inv_d2 = 1.0 / d2;
+        let l3_2 = (m[2][1] - l3_1 * l2_1 * d1) * inv_d2;
+        let l4_2 = (m[3][1] - l4_1 * l2_1 * d1) * inv_d2;
+        let l5_2 = (m[4][1] - l5_1 * l2_1 * d1) * inv_d2;
+        let l6_2 = (m[5][1] - l6_1 * l2_1 * d1) * inv_d2;
+        let d3 = m[2][2] - l3_1 * l3_1 * d1 - l3_2 * l3_2 * d2;
+        if !(d3 > 0.0) {
+            return None;
+        }
+        let inv_d3 = 1.0 / d3;
+        let l4_3 = (m[3][2] - l4_1 * l3_1 * d1 - l4_2 * l3_2 * d2) * inv_d3;
+        let l5_3 = (m[4][2] - l5_1 * l3_1 * d1 - l5_2 * l3_2 * d2) * inv_d3;
+        let l6_3 = (m[5][2] - l6_1 * l3_1 * d1 - l6_2 * l3_2 * d2) * inv_d3;
+        let d4 = m[3][3] - l4_1 * l4_1 * d1 - l4_2 * l4_2 * d2 - l4_3 * l4_3 * d3;
+        if !(d4 > 0.0) {
+            return None;
+        }
+        let inv_d4 = 1.0 / d4;
+        let l5_4 = (m[4][3] - l5_1 * l4_1 * d1 - l5_2 * l4_2 * d2 - l5_3 * l4_3 * d3)
+            * inv_d4;
+        let l6_4 = (m[5][3] - l6_1 * l4_1 * d1 - l6_2 * l4_2 * d2 - l6_3 * l4_3 * d3)
+            * inv_d4;
+        let d5 = m[4][4] - l5_1 * l5_1 * d1 - l5_2 * l5_2 * d2 - l5_3 * l5_3 * d3
+            - l5_4 * l5_4 * d4;
+        if !(d5 > 0.0) {
+            return None;
+        }
+        let inv_d5 = 1.0 / d5;
+        let l6_5 = (m[5][4] - l6_1 * l5_1 * d1 - l6_2 * l5_2 * d2 - l6_3 * l5_3 * d3
+            - l6_4 * l5_4 * d4) * inv_d5;
+        let d6 = m[5][5] - l6_1 * l6_1 * d1 - l6_2 * l6_2 * d2 - l6_3 * l6_3 * d3
+            - l6_4 * l6_4 * d4 - l6_5 * l6_5 * d5;
+        if !(d6 > 0.0) {
+            return None;
+        }
+        let inv_d6 = 1.0 / d6;
+        let y1 = r1;
+        let y2 = r2 - l2_1 * y1;
+        let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+        let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+        let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+        let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+        let x6 = y6 * inv_d6;
+        let x5 = y5 * inv_d5 - l6_5 * x6;
+        let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6;
+        let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6;
+        let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
+        let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
+        Some([x1, x2, x3, x4, x5, x6])
+    }
 }
 /// The simplified model in single precision, for controllers with an `f32` FPU.
 /// Its bounds add the rounding of `f32` evaluation to the simplification's.
@@ -12481,6 +12719,85 @@ pub mod f32 {
             [h25, h26, h27, h28, 0.0, h30],
             [h31, h32, h33, h34, h35, 0.0],
         ]
+    }
+    /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). No guaranteed bound on `|q̈ − q̈_s|` is stated: it needs a lower bound on the smallest eigenvalue of `M` over the box, which is not computed.
+    #[inline]
+    pub fn forward_dynamics(
+        q: &[f32; 6],
+        qd: &[f32; 6],
+        tau: &[f32; 6],
+    ) -> Option<[f32; 6]> {
+        let (m, h) = mass_matrix_and_h_vector(q, qd);
+        let fr = friction(qd);
+        let r1 = tau[0] - h[0] - fr[0];
+        let r2 = tau[1] - h[1] - fr[1];
+        let r3 = tau[2] - h[2] - fr[2];
+        let r4 = tau[3] - h[3] - fr[3];
+        let r5 = tau[4] - h[4] - fr[4];
+        let r6 = tau[5] - h[5] - fr[5];
+        let d1 = m[0][0];
+        if !(d1 > 0.0) {
+            return None;
+        }
+        let inv_d1 = 1.0 / d1;
+        let l2_1 = m[1][0] * inv_d1;
+        let l3_1 = m[2][0] * inv_d1;
+        let l4_1 = m[3][0] * inv_d1;
+        let l5_1 = m[4][0] * inv_d1;
+        let l6_1 = m[5][0] * inv_d1;
+        let d2 = m[1][1] - l2_1 * l2_1 * d1;
+        if !(d2 > 0.0) {
+            return None;
+        }
+        let inv_d2 = 1.0 / d2;
+        let l3_2 = (m[2][1] - l3_1 * l2_1 * d1) * inv_d2;
+        let l4_2 = (m[3][1] - l4_1 * l2_1 * d1) * inv_d2;
+        let l5_2 = (m[4][1] - l5_1 * l2_1 * d1) * inv_d2;
+        let l6_2 = (m[5][1] - l6_1 * l2_1 * d1) * inv_d2;
+        let d3 = m[2][2] - l3_1 * l3_1 * d1 - l3_2 * l3_2 * d2;
+        if !(d3 > 0.0) {
+            return None;
+        }
+        let inv_d3 = 1.0 / d3;
+        let l4_3 = (m[3][2] - l4_1 * l3_1 * d1 - l4_2 * l3_2 * d2) * inv_d3;
+        let l5_3 = (m[4][2] - l5_1 * l3_1 * d1 - l5_2 * l3_2 * d2) * inv_d3;
+        let l6_3 = (m[5][2] - l6_1 * l3_1 * d1 - l6_2 * l3_2 * d2) * inv_d3;
+        let d4 = m[3][3] - l4_1 * l4_1 * d1 - l4_2 * l4_2 * d2 - l4_3 * l4_3 * d3;
+        if !(d4 > 0.0) {
+            return None;
+        }
+        let inv_d4 = 1.0 / d4;
+        let l5_4 = (m[4][3] - l5_1 * l4_1 * d1 - l5_2 * l4_2 * d2 - l5_3 * l4_3 * d3)
+            * inv_d4;
+        let l6_4 = (m[5][3] - l6_1 * l4_1 * d1 - l6_2 * l4_2 * d2 - l6_3 * l4_3 * d3)
+            * inv_d4;
+        let d5 = m[4][4] - l5_1 * l5_1 * d1 - l5_2 * l5_2 * d2 - l5_3 * l5_3 * d3
+            - l5_4 * l5_4 * d4;
+        if !(d5 > 0.0) {
+            return None;
+        }
+        let inv_d5 = 1.0 / d5;
+        let l6_5 = (m[5][4] - l6_1 * l5_1 * d1 - l6_2 * l5_2 * d2 - l6_3 * l5_3 * d3
+            - l6_4 * l5_4 * d4) * inv_d5;
+        let d6 = m[5][5] - l6_1 * l6_1 * d1 - l6_2 * l6_2 * d2 - l6_3 * l6_3 * d3
+            - l6_4 * l6_4 * d4 - l6_5 * l6_5 * d5;
+        if !(d6 > 0.0) {
+            return None;
+        }
+        let inv_d6 = 1.0 / d6;
+        let y1 = r1;
+        let y2 = r2 - l2_1 * y1;
+        let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+        let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+        let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+        let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+        let x6 = y6 * inv_d6;
+        let x5 = y5 * inv_d5 - l6_5 * x6;
+        let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6;
+        let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6;
+        let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
+        let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
+        Some([x1, x2, x3, x4, x5, x6])
     }
     /// Bound on `|C_ij − C_s,ij|` (f32 evaluation) over the box.
     pub const CORIOLIS_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [

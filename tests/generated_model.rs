@@ -930,3 +930,96 @@ gravity_and_coriolis!(
     puma560,
     41
 );
+
+// ------------------------------------------------------------------------------------------
+// forward dynamics
+// ------------------------------------------------------------------------------------------
+
+/// `M⁻¹ (Γ − H − F_fr)` by nalgebra's Cholesky of the numeric reference's `M`.
+fn reference_forward(
+    robot: &dynsimp_codegen::robot::Robot,
+    q: &Vector,
+    qd: &Vector,
+    tau: &Vector,
+) -> Vec<f64> {
+    let m = reference::crba(robot, q);
+    let rhs = nalgebra::DVector::from_column_slice(tau)
+        - reference::h_vector(robot, q, qd)
+        - reference::friction(robot, qd);
+    m.cholesky()
+        .expect("M is positive definite")
+        .solve(&rhs)
+        .as_slice()
+        .to_vec()
+}
+
+macro_rules! forward_dynamics {
+    ($test:ident, $m:ident, $seed:expr) => {
+        #[test]
+        fn $test() {
+            use dynsimp::$m as g;
+            let module = module!($m);
+            let robot = dynsimp_codegen::robot::load(Path::new(module.file)).expect("loads");
+            let mut rng = StdRng::seed_from_u64($seed);
+            let (mut worst_exact, mut worst_trip, mut worst_simplified): (f64, f64, f64) =
+                (0.0, 0.0, 0.0);
+            let p = g::with_params::Params::FILE;
+            for k in 0..1000 {
+                let at = where_at(k);
+                let q = draw(&mut rng, &module.box_position, at);
+                let qd = draw(&mut rng, &module.box_velocity, at);
+                let qdd = draw(&mut rng, &module.box_acceleration, at);
+                let tau = g::exact::torque(&q, &qd, &qdd);
+                // the exact model's forward dynamics against the reference's M, H, friction
+                let fd = g::exact::forward_dynamics(&q, &qd, &tau).expect("M is positive definite");
+                let e = relative_difference(&fd, &reference_forward(&robot, &q, &qd, &tau));
+                assert!(e <= 1e-9, "{}: exact forward dynamics vs reference {e:e}", module.file);
+                worst_exact = worst_exact.max(e);
+                // and it inverts the torque
+                let e = relative_difference(&fd, &qdd);
+                assert!(e <= 1e-9, "{}: forward_dynamics(torque(q̈)) ≠ q̈: {e:e}", module.file);
+                worst_trip = worst_trip.max(e);
+                // the simplified one solves M_s q̈ = Γ − H_s − F_fr,s of its own module
+                let fs = g::forward_dynamics(&q, &qd, &tau).expect("M_s is positive definite");
+                let (ms, hs) = g::mass_matrix_and_h_vector(&q, &qd);
+                let m = nalgebra::DMatrix::from_fn(N, N, |i, j| ms[i][j]);
+                let friction = file_friction(&module, &qd);
+                let rhs = nalgebra::DVector::from_fn(N, |i, _| tau[i] - hs[i] - friction[i]);
+                let want = m.cholesky().expect("M_s positive definite").solve(&rhs);
+                let e = relative_difference(&fs, want.as_slice());
+                assert!(e <= 1e-9, "{}: simplified forward dynamics vs its M_s, H_s: {e:e}", module.file);
+                worst_simplified = worst_simplified.max(e);
+                if k % 10 == 0 {
+                    let fp = g::with_params::forward_dynamics(&q, &qd, &tau, &p).expect("PD");
+                    let fh = {
+                        let (mh, hh) = g::with_params::mass_matrix_and_h_vector(&q, &qd, &p);
+                        let m = nalgebra::DMatrix::from_fn(N, N, |i, j| mh[i][j]);
+                        let rhs = nalgebra::DVector::from_fn(N, |i, _| tau[i] - hh[i] - friction[i]);
+                        m.cholesky().expect("PD").solve(&rhs)
+                    };
+                    assert!(relative_difference(&fp, fh.as_slice()) <= 1e-9);
+                    let f32 = g::f32::forward_dynamics(
+                        &q.map(|x| x as f32),
+                        &qd.map(|x| x as f32),
+                        &tau.map(|x| x as f32),
+                    )
+                    .expect("PD in f32");
+                    let e = relative_difference(&widen(&f32), &fs);
+                    assert!(e <= 1e-2, "{}: f32 forward dynamics far off: {e:e}", module.file);
+                }
+            }
+            // NaN input: `None`, no panic
+            let mut q = [0.1; N];
+            q[1] = f64::NAN;
+            assert_eq!(g::forward_dynamics(&q, &[0.0; N], &[0.0; N]), None);
+            assert_eq!(g::exact::forward_dynamics(&q, &[0.0; N], &[0.0; N]), None);
+            eprintln!(
+                "{}: forward dynamics: exact vs reference {worst_exact:e}, round trip {worst_trip:e}, simplified vs its own M_s {worst_simplified:e}",
+                module.file
+            );
+        }
+    };
+}
+
+forward_dynamics!(kr500_forward_dynamics, kuka_kr500_2mt, 50);
+forward_dynamics!(puma560_forward_dynamics, puma560, 51);

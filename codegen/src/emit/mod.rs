@@ -3,6 +3,7 @@
 
 mod christoffel;
 mod forms;
+mod forward;
 mod friction;
 mod functions;
 pub mod graph;
@@ -662,7 +663,12 @@ pub fn emit(
     } else {
         gc_consts
     };
-    let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn #gc_consts #top_gc);
+    let fd_doc = "Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). No guaranteed bound on `|q̈ − q̈_s|` is stated: it needs a lower bound on the smallest eigenvalue of `M` over the box, which is not computed.";
+    let fd = |float, runtime| {
+        forward::forward_dynamics_fn(dof, float, runtime, fr.is_modelled(), fd_doc)
+    };
+    let top_fd = fd(Float::F64, false);
+    let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn #gc_consts #top_gc #top_fd);
     let (e0, e1, e2, e3) = (
         &exact.mass_matrix.code,
         &exact.h_vector.code,
@@ -704,12 +710,19 @@ pub fn emit(
     };
     let e2 = &fr.wrap(e2, dof, Float::F64, false);
     let ef = fr.function(dof, Float::F64, false, false);
+    let exact_fd = forward::forward_dynamics_fn(
+        dof,
+        Float::F64,
+        false,
+        fr.is_modelled(),
+        "Forward dynamics of the exact model, `q̈ = M⁻¹ (Γ − H − F_fr)`, by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (NaN input, or `M` not numerically positive definite).",
+    );
     let exact_mod = quote! {
         /// The exact model as customised recursive code: the fastest exact evaluation.
         pub mod exact {
                 #[allow(unused_imports)]
                 use super::kernel;
-            #e0 #e1 #e2 #e3 #ef
+            #e0 #e1 #e2 #e3 #ef #exact_fd
         }
     };
 
@@ -775,7 +788,8 @@ pub fn emit(
                 "`C_s(q, q̇)` with the base parameters read from `p`.",
             ],
         );
-        let fns = quote!(#fns #pf #pgc);
+        let pfd = fd(Float::F64, true);
+        let fns = quote!(#fns #pf #pgc #pfd);
         let all_names = base.all_parameter_names();
         let fields: Vec<Ident> = all_names.iter().map(|p| ident(&p.to_lowercase())).collect();
         let docs: Vec<String> = all_names.iter().map(|p| format!(" `{p}`")).collect();
@@ -872,6 +886,7 @@ pub fn emit(
                 "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.",
             ],
         );
+        let fd32 = fd(Float::F32, false);
         let ag = f32_allowance(base, state_box, &g_s);
         let ac = f32_allowance(base, state_box, &c_s);
         let g32: Vec<f64> = g_bound.iter().zip(&ag).map(|(b, r)| b + r).collect();
@@ -888,7 +903,7 @@ pub fn emit(
         let fns = quote!(#c0 #c1 #c2 #c3 #f32_friction
             /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
             pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = #gb32;
-            #gc32);
+            #gc32 #fd32);
         let fns = if with_c {
             quote!(#fns
                 /// Bound on `|C_ij − C_s,ij|` (f32 evaluation) over the box.

@@ -1,0 +1,106 @@
+//! Forward dynamics `q̈ = M⁻¹ (Γ − H − F_fr)` as straight-line code: the module's own `M`
+//! and `H`, an unrolled LDLᵀ factorisation of `M` and the two triangular solves. No loop,
+//! no index computed at run time, no panic: a pivot that is not positive (a matrix that is
+//! not numerically positive definite, or NaN in the input) returns `None`.
+
+use proc_macro2::TokenStream;
+use quote::{format_ident, quote};
+
+use super::ir::Float;
+
+/// `forward_dynamics(q, qd, tau [, p]) -> Option<[f; n]>` calling the module's
+/// `mass_matrix_and_h_vector` (and `friction` when the robot has it).
+pub fn forward_dynamics_fn(
+    dof: usize,
+    float: Float,
+    runtime: bool,
+    friction: bool,
+    doc: &str,
+) -> TokenStream {
+    let f = float.ty();
+    let n = super::usize_lit(dof);
+    let zero = float.lit(0.0);
+    let one = float.lit(1.0);
+    let (pa, pc) = if runtime {
+        (quote!(, p: &Params), quote!(, p))
+    } else {
+        (quote!(), quote!())
+    };
+    let idx = |i: usize| proc_macro2::Literal::usize_unsuffixed(i);
+    let l = |i: usize, j: usize| format_ident!("l{}_{}", i + 1, j + 1);
+    let d = |j: usize| format_ident!("d{}", j + 1);
+    let inv = |j: usize| format_ident!("inv_d{}", j + 1);
+    let mut body = Vec::new();
+    // the right-hand side
+    for i in 0..dof {
+        let r = format_ident!("r{}", i + 1);
+        let k = idx(i);
+        let fr = if friction { quote!(- fr[#k]) } else { quote!() };
+        body.push(quote!(let #r = tau[#k] - h[#k] #fr;));
+    }
+    // M = L D Lᵀ, column by column
+    for j in 0..dof {
+        let (dj, ij, jj) = (d(j), inv(j), idx(j));
+        let sub = (0..j).map(|k| {
+            let (ljk, dk) = (l(j, k), d(k));
+            quote!(- #ljk * #ljk * #dk)
+        });
+        body.push(quote! {
+            let #dj = m[#jj][#jj] #(#sub)*;
+            if !(#dj > #zero) {
+                return None;
+            }
+            let #ij = #one / #dj;
+        });
+        for i in j + 1..dof {
+            let (lij, ii) = (l(i, j), idx(i));
+            let sub = (0..j).map(|k| {
+                let (lik, ljk, dk) = (l(i, k), l(j, k), d(k));
+                quote!(- #lik * #ljk * #dk)
+            });
+            body.push(if j == 0 {
+                quote!(let #lij = m[#ii][#jj] * #ij;)
+            } else {
+                quote!(let #lij = (m[#ii][#jj] #(#sub)*) * #ij;)
+            });
+        }
+    }
+    // L y = r, then Lᵀ x = D⁻¹ y
+    for i in 0..dof {
+        let (y, r) = (format_ident!("y{}", i + 1), format_ident!("r{}", i + 1));
+        let sub = (0..i).map(|k| {
+            let (lik, yk) = (l(i, k), format_ident!("y{}", k + 1));
+            quote!(- #lik * #yk)
+        });
+        body.push(quote!(let #y = #r #(#sub)*;));
+    }
+    for i in (0..dof).rev() {
+        let (x, y, ii) = (
+            format_ident!("x{}", i + 1),
+            format_ident!("y{}", i + 1),
+            inv(i),
+        );
+        let sub = (i + 1..dof).map(|k| {
+            let (lki, xk) = (l(k, i), format_ident!("x{}", k + 1));
+            quote!(- #lki * #xk)
+        });
+        body.push(quote!(let #x = #y * #ii #(#sub)*;));
+    }
+    let xs = (1..=dof).map(|i| format_ident!("x{i}"));
+    let fr_call = if friction {
+        quote!(let fr = friction(qd #pc);)
+    } else {
+        quote!()
+    };
+    let doc = format!(" {doc}");
+    quote! {
+        #[doc = #doc]
+        #[inline]
+        pub fn forward_dynamics(q: &[#f; #n], qd: &[#f; #n], tau: &[#f; #n] #pa) -> Option<[#f; #n]> {
+            let (m, h) = mass_matrix_and_h_vector(q, qd #pc);
+            #fr_call
+            #(#body)*
+            Some([#(#xs),*])
+        }
+    }
+}
