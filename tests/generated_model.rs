@@ -222,7 +222,7 @@ fn matches_reference(module: &Module, form: &str, f: Functions, seed: u64) {
         let tau = (f.torque)(&q, &qd, &qdd);
         let m_ref = reference::crba(&robot, &q);
         let h_ref = reference::h_vector(&robot, &q, &qd);
-        let tau_ref = reference::rnea(&robot, &q, &qd, &qdd);
+        let tau_ref = reference::torque(&robot, &q, &qd, &qdd);
         let m_flat: Vec<f64> = m.iter().flatten().copied().collect();
         let m_ref_flat: Vec<f64> = (0..N)
             .flat_map(|i| (0..N).map(move |j| (i, j)))
@@ -456,23 +456,39 @@ fn f32_inputs_stay_in_the_box() {
 // (d) the three functions agree with each other
 // ------------------------------------------------------------------------------------------
 
-/// `|τ_i − (M q̈ + H)_i| ≤ tol · (Σ_j |M_ij q̈_j| + |H_i|)`: relative to the size of what is
+/// `|τ_i − (M q̈ + H + F_fr)_i| ≤ tol · (Σ_j |M_ij q̈_j| + |H_i|)`: relative to the size of what is
 /// summed, so that a torque near zero by cancellation is not held to an impossible 1e-12.
-fn check_consistent(what: &str, m: &Matrix, h: &Vector, tau: &Vector, qdd: &Vector, tol: f64) {
+fn check_consistent(
+    what: &str,
+    m: &Matrix,
+    h: &Vector,
+    tau: &Vector,
+    qdd: &Vector,
+    friction: &[f64],
+    tol: f64,
+) {
     for i in 0..N {
         assert_eq!(
             m[i],
             std::array::from_fn::<f64, N, _>(|j| m[j][i]),
             "{what}: M not symmetric"
         );
-        let sum: f64 = h[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>();
-        let scale: f64 = h[i].abs() + (0..N).map(|j| (m[i][j] * qdd[j]).abs()).sum::<f64>();
+        let sum: f64 = h[i] + friction[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>();
+        let scale: f64 =
+            h[i].abs() + friction[i].abs() + (0..N).map(|j| (m[i][j] * qdd[j]).abs()).sum::<f64>();
         assert!(
             (tau[i] - sum).abs() <= tol * scale.max(f64::MIN_POSITIVE),
             "{what}: tau[{i}] = {} but (M qdd + H)[{i}] = {sum}",
             tau[i]
         );
     }
+}
+
+/// The robot file's friction at `qd` (every term: the robots tested keep all their friction
+/// terms, `NEGLIGIBLE_PARAMETERS_FRICTION` is empty).
+fn file_friction(module: &Module, qd: &[f64]) -> Vec<f64> {
+    let robot = dynsimp_codegen::robot::load(Path::new(module.file)).expect("the robot loads");
+    reference::friction(&robot, qd).as_slice().to_vec()
 }
 
 fn consistent(module: &Module, form: &str, f: Functions, seed: u64) {
@@ -492,6 +508,7 @@ fn consistent(module: &Module, form: &str, f: Functions, seed: u64) {
             &(f.h_vector)(&q, &qd),
             &(f.torque)(&q, &qd, &qdd),
             &qdd,
+            &file_friction(module, &qd),
             1e-12,
         );
     }
@@ -511,9 +528,10 @@ fn consistent_f32(module: &Module, seed: u64) {
         let m = widen_matrix(&(f.mass_matrix)(&q));
         let h = widen(&(f.h_vector)(&q, &qd));
         let t = widen(&(f.torque)(&q, &qd, &qdd));
+        let fr = file_friction(module, &widen(&qd));
         let qdd = widen(&qdd);
         for i in 0..N {
-            let sum = h[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>();
+            let sum = h[i] + fr[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>();
             let allowed = b.tau[i]
                 + b.h[i]
                 + (0..N).map(|j| b.m[i][j] * qdd[j].abs()).sum::<f64>()
@@ -623,8 +641,9 @@ fn consistent_within_bounds(module: &Module, f: Functions, b: &Bounds, seed: u64
         let m = (f.mass_matrix)(&q);
         let h = (f.h_vector)(&q, &qd);
         let t = (f.torque)(&q, &qd, &qdd);
+        let fr = file_friction(module, &qd);
         for i in 0..m.len() {
-            let sum = h[i] + (0..m.len()).map(|j| m[i][j] * qdd[j]).sum::<f64>();
+            let sum = h[i] + fr[i] + (0..m.len()).map(|j| m[i][j] * qdd[j]).sum::<f64>();
             let allowed = b.tau[i]
                 + b.h[i]
                 + (0..m.len()).map(|j| b.m[i][j] * qdd[j].abs()).sum::<f64>()
@@ -738,3 +757,292 @@ fn in_box_says_where_the_bounds_hold() {
     out[0] = f64::NAN;
     assert!(!kr500::in_box_q(&out) && !kr500::in_box(&out, &qd, &qdd));
 }
+// ------------------------------------------------------------------------------------------
+// joint friction (PUMA 560: its file gives FV, FS, OFF for every joint)
+// ------------------------------------------------------------------------------------------
+
+#[test]
+fn puma560_friction_is_the_files_with_sign_of_zero_zero() {
+    use dynsimp::puma560 as g;
+    let module = puma560();
+    let robot = dynsimp_codegen::robot::load(Path::new(module.file)).expect("the robot loads");
+    // at rest only the offsets remain: sign(0) = 0, also for −0.0
+    let offsets: Vec<f64> = robot.friction.iter().map(|f| f.offset).collect();
+    assert_eq!(g::exact::friction(&[0.0; N]).to_vec(), offsets);
+    assert_eq!(g::exact::friction(&[-0.0; N]).to_vec(), offsets);
+    assert_eq!(g::friction(&[0.0; N]).to_vec(), offsets);
+    let mut rng = StdRng::seed_from_u64(31);
+    let p = g::with_params::Params::FILE;
+    for k in 0..2000 {
+        let qd = draw(&mut rng, &module.box_velocity, where_at(k));
+        let reference = reference::friction(&robot, &qd);
+        let exact = g::exact::friction(&qd);
+        assert!(relative_difference(&exact, reference.as_slice()) <= 1e-15);
+        for (i, b) in g::FRICTION_ERROR_BOUND.iter().enumerate() {
+            let top = g::friction(&qd);
+            assert!((top[i] - reference[i]).abs() <= b + 1e-12 * (1.0 + reference[i].abs()));
+        }
+        let run_time = g::with_params::friction(&qd, &p);
+        assert!(relative_difference(&run_time, &g::friction(&qd)) <= 1e-15);
+        let qd32 = qd.map(|x| x as f32);
+        let single = widen(&g::f32::friction(&qd32));
+        let reference32 = reference::friction(&robot, &widen(&qd32));
+        for i in 0..N {
+            let e = (single[i] - reference32[i]).abs();
+            assert!(
+                e <= g::f32::FRICTION_ERROR_BOUND[i],
+                "f32 friction {i}: error {e:e} above its bound {:e}",
+                g::f32::FRICTION_ERROR_BOUND[i]
+            );
+        }
+    }
+    // the Coulomb term flips with the velocity's sign
+    let up = g::exact::friction(&[1e-9; N]);
+    let down = g::exact::friction(&[-1e-9; N]);
+    for (i, f) in robot.friction.iter().enumerate() {
+        assert!((up[i] - down[i] - 2.0 * f.coulomb).abs() <= 1e-6);
+    }
+}
+
+#[test]
+fn puma560_torque_includes_friction() {
+    use dynsimp::puma560 as g;
+    let mut rng = StdRng::seed_from_u64(32);
+    let module = puma560();
+    for k in 0..500 {
+        let at = where_at(k);
+        let q = draw(&mut rng, &module.box_position, at);
+        let qd = draw(&mut rng, &module.box_velocity, at);
+        let qdd = draw(&mut rng, &module.box_acceleration, at);
+        let rigid = g::exact::rigid_body_torque(&q, &qd, &qdd);
+        let fr = g::exact::friction(&qd);
+        let tau = g::exact::torque(&q, &qd, &qdd);
+        for i in 0..N {
+            assert_eq!(tau[i], rigid[i] + fr[i]);
+        }
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// gravity G(q) and the Coriolis matrix C(q, q̇)
+// ------------------------------------------------------------------------------------------
+
+/// `M(q + t q̇)`'s derivative in t at 0 by the five-point central difference of the numeric
+/// reference's CRBA: `Ṁ` along the motion, independent of the symbolic engine.
+fn m_dot(robot: &dynsimp_codegen::robot::Robot, q: &Vector, qd: &Vector) -> Matrix {
+    let h = 1e-3;
+    let at = |t: f64| {
+        reference::crba(
+            robot,
+            &std::array::from_fn::<f64, N, _>(|i| q[i] + t * qd[i]),
+        )
+    };
+    let (a, b, c, d) = (at(2.0 * h), at(h), at(-h), at(-2.0 * h));
+    std::array::from_fn(|i| {
+        std::array::from_fn(|j| {
+            (-a[(i, j)] + 8.0 * b[(i, j)] - 8.0 * c[(i, j)] + d[(i, j)]) / (12.0 * h)
+        })
+    })
+}
+
+macro_rules! gravity_and_coriolis {
+    ($test:ident, $bounds_test:ident, $m:ident, $seed:expr) => {
+        #[test]
+        fn $test() {
+            use dynsimp::$m as g;
+            let module = module!($m);
+            let robot = dynsimp_codegen::robot::load(Path::new(module.file)).expect("loads");
+            let mut rng = StdRng::seed_from_u64($seed);
+            let (mut worst_g, mut worst_h, mut worst_skew): (f64, f64, f64) = (0.0, 0.0, 0.0);
+            for k in 0..300 {
+                let at = where_at(k);
+                let q = draw(&mut rng, &module.box_position, at);
+                let qd = draw(&mut rng, &module.box_velocity, at);
+                let grav = g::full::gravity(&q);
+                let e = relative_difference(&grav, reference::gravity_vector(&robot, &q).as_slice());
+                assert!(e <= 1e-9, "{}: G vs reference {e:e} at {q:?}", module.file);
+                worst_g = worst_g.max(e);
+                // C q̇ + G = H
+                let c = g::full::coriolis_matrix(&q, &qd);
+                let h: Vec<f64> = (0..N)
+                    .map(|i| grav[i] + (0..N).map(|j| c[i][j] * qd[j]).sum::<f64>())
+                    .collect();
+                let e = relative_difference(&h, reference::h_vector(&robot, &q, &qd).as_slice());
+                assert!(e <= 1e-9, "{}: C qd + G vs reference H {e:e}", module.file);
+                worst_h = worst_h.max(e);
+                // Ṁ − 2C skew-symmetric
+                let md = m_dot(&robot, &q, &qd);
+                let scale = (0..N)
+                    .flat_map(|i| (0..N).map(move |j| (i, j)))
+                    .map(|(i, j)| md[i][j].abs().max(2.0 * c[i][j].abs()))
+                    .fold(0.0, f64::max);
+                for i in 0..N {
+                    for j in 0..N {
+                        let s = (md[i][j] - 2.0 * c[i][j]) + (md[j][i] - 2.0 * c[j][i]);
+                        let e = s.abs() / scale.max(f64::MIN_POSITIVE);
+                        assert!(e <= 1e-9, "{}: (Ṁ − 2C) not skew at ({i},{j}): {e:e}", module.file);
+                        worst_skew = worst_skew.max(e);
+                    }
+                }
+            }
+            eprintln!(
+                "{}: G vs reference {worst_g:e}, C qd + G vs H {worst_h:e}, skew(Ṁ − 2C) {worst_skew:e}",
+                module.file
+            );
+        }
+
+        /// The simplified G and C (top level, f32, with_params) within their bounds at 10^5
+        /// states of the box.
+        #[test]
+        fn $bounds_test() {
+            use dynsimp::$m as g;
+            let module = module!($m);
+            let mut rng = StdRng::seed_from_u64($seed + 100);
+            let p = g::with_params::Params::FILE;
+            let (mut worst_g, mut worst_c, mut worst_g32): (f64, f64, f64) = (0.0, 0.0, 0.0);
+            let ratio = |e: f64, b: f64| if b > 0.0 { e / b } else { 0.0 };
+            for k in 0..100_000 {
+                let at = where_at(k);
+                let q = draw(&mut rng, &module.box_position, at);
+                let qd = draw(&mut rng, &module.box_velocity, at);
+                let (gf, gs) = (g::full::gravity(&q), g::gravity(&q));
+                let (cf, cs) = (g::full::coriolis_matrix(&q, &qd), g::coriolis_matrix(&q, &qd));
+                let q32 = q.map(|x| x as f32);
+                let g32 = widen(&g::f32::gravity(&q32));
+                let gf32 = g::full::gravity(&widen(&q32));
+                for i in 0..N {
+                    let e = (gf[i] - gs[i]).abs();
+                    let b = g::GRAVITY_ERROR_BOUND[i];
+                    assert!(e <= b + 1e-12 * (1.0 + gf[i].abs()), "{}: G{} error {e} > {b}", module.file, i + 1);
+                    worst_g = worst_g.max(ratio(e, b));
+                    let e32 = (gf32[i] - g32[i]).abs();
+                    let b32 = g::f32::GRAVITY_ERROR_BOUND[i];
+                    assert!(e32 <= b32 + 1e-12 * (1.0 + gf32[i].abs()), "{}: f32 G{} error {e32} > {b32}", module.file, i + 1);
+                    worst_g32 = worst_g32.max(ratio(e32, b32));
+                    for j in 0..N {
+                        let e = (cf[i][j] - cs[i][j]).abs();
+                        let b = g::CORIOLIS_ERROR_BOUND[i][j];
+                        assert!(e <= b + 1e-12 * (1.0 + cf[i][j].abs()), "{}: C{}{} error {e} > {b}", module.file, i + 1, j + 1);
+                        worst_c = worst_c.max(ratio(e, b));
+                    }
+                }
+                if k % 100 == 0 {
+                    assert!(relative_difference(&g::with_params::gravity(&q, &p), &gs) <= 1e-12);
+                    let cp = g::with_params::coriolis_matrix(&q, &qd, &p);
+                    let flat = |m: &Matrix| m.iter().flatten().copied().collect::<Vec<f64>>();
+                    assert!(relative_difference(&flat(&cp), &flat(&cs)) <= 1e-12);
+                }
+            }
+            eprintln!(
+                "{}: worst error / bound over 1e5 states: G {worst_g:.3}, C {worst_c:.3}, f32 G {worst_g32:.3}",
+                module.file
+            );
+        }
+    };
+}
+
+gravity_and_coriolis!(
+    kr500_gravity_and_coriolis_match_reference,
+    kr500_gravity_and_coriolis_within_bounds,
+    kuka_kr500_2mt,
+    40
+);
+gravity_and_coriolis!(
+    puma560_gravity_and_coriolis_match_reference,
+    puma560_gravity_and_coriolis_within_bounds,
+    puma560,
+    41
+);
+
+// ------------------------------------------------------------------------------------------
+// forward dynamics
+// ------------------------------------------------------------------------------------------
+
+/// `M⁻¹ (Γ − H − F_fr)` by nalgebra's Cholesky of the numeric reference's `M`.
+fn reference_forward(
+    robot: &dynsimp_codegen::robot::Robot,
+    q: &Vector,
+    qd: &Vector,
+    tau: &Vector,
+) -> Vec<f64> {
+    let m = reference::crba(robot, q);
+    let rhs = nalgebra::DVector::from_column_slice(tau)
+        - reference::h_vector(robot, q, qd)
+        - reference::friction(robot, qd);
+    m.cholesky()
+        .expect("M is positive definite")
+        .solve(&rhs)
+        .as_slice()
+        .to_vec()
+}
+
+macro_rules! forward_dynamics {
+    ($test:ident, $m:ident, $seed:expr) => {
+        #[test]
+        fn $test() {
+            use dynsimp::$m as g;
+            let module = module!($m);
+            let robot = dynsimp_codegen::robot::load(Path::new(module.file)).expect("loads");
+            let mut rng = StdRng::seed_from_u64($seed);
+            let (mut worst_exact, mut worst_trip, mut worst_simplified): (f64, f64, f64) =
+                (0.0, 0.0, 0.0);
+            let p = g::with_params::Params::FILE;
+            for k in 0..1000 {
+                let at = where_at(k);
+                let q = draw(&mut rng, &module.box_position, at);
+                let qd = draw(&mut rng, &module.box_velocity, at);
+                let qdd = draw(&mut rng, &module.box_acceleration, at);
+                let tau = g::exact::torque(&q, &qd, &qdd);
+                // the exact model's forward dynamics against the reference's M, H, friction
+                let fd = g::exact::forward_dynamics(&q, &qd, &tau).expect("M is positive definite");
+                let e = relative_difference(&fd, &reference_forward(&robot, &q, &qd, &tau));
+                assert!(e <= 1e-9, "{}: exact forward dynamics vs reference {e:e}", module.file);
+                worst_exact = worst_exact.max(e);
+                // and it inverts the torque
+                let e = relative_difference(&fd, &qdd);
+                assert!(e <= 1e-9, "{}: forward_dynamics(torque(q̈)) ≠ q̈: {e:e}", module.file);
+                worst_trip = worst_trip.max(e);
+                // the simplified one solves M_s q̈ = Γ − H_s − F_fr,s of its own module
+                let fs = g::forward_dynamics(&q, &qd, &tau).expect("M_s is positive definite");
+                let (ms, hs) = g::mass_matrix_and_h_vector(&q, &qd);
+                let m = nalgebra::DMatrix::from_fn(N, N, |i, j| ms[i][j]);
+                let friction = file_friction(&module, &qd);
+                let rhs = nalgebra::DVector::from_fn(N, |i, _| tau[i] - hs[i] - friction[i]);
+                let want = m.cholesky().expect("M_s positive definite").solve(&rhs);
+                let e = relative_difference(&fs, want.as_slice());
+                assert!(e <= 1e-9, "{}: simplified forward dynamics vs its M_s, H_s: {e:e}", module.file);
+                worst_simplified = worst_simplified.max(e);
+                if k % 10 == 0 {
+                    let fp = g::with_params::forward_dynamics(&q, &qd, &tau, &p).expect("PD");
+                    let fh = {
+                        let (mh, hh) = g::with_params::mass_matrix_and_h_vector(&q, &qd, &p);
+                        let m = nalgebra::DMatrix::from_fn(N, N, |i, j| mh[i][j]);
+                        let rhs = nalgebra::DVector::from_fn(N, |i, _| tau[i] - hh[i] - friction[i]);
+                        m.cholesky().expect("PD").solve(&rhs)
+                    };
+                    assert!(relative_difference(&fp, fh.as_slice()) <= 1e-9);
+                    let f32 = g::f32::forward_dynamics(
+                        &q.map(|x| x as f32),
+                        &qd.map(|x| x as f32),
+                        &tau.map(|x| x as f32),
+                    )
+                    .expect("PD in f32");
+                    let e = relative_difference(&widen(&f32), &fs);
+                    assert!(e <= 1e-2, "{}: f32 forward dynamics far off: {e:e}", module.file);
+                }
+            }
+            // NaN input: `None`, no panic
+            let mut q = [0.1; N];
+            q[1] = f64::NAN;
+            assert_eq!(g::forward_dynamics(&q, &[0.0; N], &[0.0; N]), None);
+            assert_eq!(g::exact::forward_dynamics(&q, &[0.0; N], &[0.0; N]), None);
+            eprintln!(
+                "{}: forward dynamics: exact vs reference {worst_exact:e}, round trip {worst_trip:e}, simplified vs its own M_s {worst_simplified:e}",
+                module.file
+            );
+        }
+    };
+}
+
+forward_dynamics!(kr500_forward_dynamics, kuka_kr500_2mt, 50);
+forward_dynamics!(puma560_forward_dynamics, puma560, 51);

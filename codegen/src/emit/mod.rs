@@ -1,7 +1,10 @@
 //! Code emission: the simplified (and optionally the full) model as a `no_std` Rust module
 //! of flat, straight-line functions, rendered with syn/quote/prettyplease.
 
+mod christoffel;
 mod forms;
+mod forward;
+mod friction;
 mod functions;
 pub mod graph;
 pub mod ir;
@@ -17,6 +20,7 @@ use crate::robot::{Robot, StateBox};
 use crate::simplify::Simplified;
 use crate::symbolic::Mono;
 pub use forms::{Form, F32_SINCOS_ERROR};
+use friction::Friction;
 use functions::{body, eliminate_dead, magnitude, Params, Wanted};
 use ir::{ident, Float, Ops};
 
@@ -304,10 +308,18 @@ impl Variant<'_> {
         (code, ops)
     }
 
-    fn all(&self, float: Float, docs: [&str; 3]) -> (TokenStream, OpReport) {
+    /// The four functions; `wrap` turns the rigid-body `torque` into the module's (friction
+    /// added, when the robot has friction).
+    fn all(
+        &self,
+        float: Float,
+        docs: [&str; 3],
+        wrap: &dyn Fn(&TokenStream) -> TokenStream,
+    ) -> (TokenStream, OpReport) {
         let (m, mo) = self.mass_matrix(float, docs[0]);
         let (h, ho) = self.h_vector(float, docs[1]);
         let (t, to) = self.torque(float, docs[2]);
+        let t = wrap(&t);
         let fused = fused_by_calls(float, self.dof, self.runtime.is_some());
         let mut mho = mo;
         mho += ho;
@@ -515,6 +527,7 @@ pub fn emit(
     options: EmitOptions,
 ) -> Emitted {
     let dof = s.dof;
+    let dof_l0 = usize_lit(dof);
     let simplified = Variant {
         m: s.m.iter().map(|c| c.simplified.clone()).collect(),
         h: s.h.iter().map(|c| c.simplified.clone()).collect(),
@@ -589,7 +602,73 @@ pub fn emit(
         &chosen[2].code,
         &fused.code,
     );
-    let simplified_fns = quote!(#c0 #c1 #c2 #c3);
+    // friction: `friction(qd)` in every module, which `torque` adds to the rigid-body torque
+    let fr = Friction::new(base, s);
+    let c2 = &fr.wrap(c2, dof, Float::F64, false);
+    let friction_fn = fr.function(dof, Float::F64, false, true);
+    // G(q) and C(q, q̇), harmonic form: simplified at the top level, all terms in `exact`
+    let g_s: Vec<HarmonicForm> = s.gravity.iter().map(|c| c.simplified.clone()).collect();
+    let c_s: Vec<HarmonicForm> = s.coriolis.iter().map(|c| c.simplified.clone()).collect();
+    let g_full: Vec<HarmonicForm> = s.gravity.iter().map(|c| c.compressed.clone()).collect();
+    let c_full: Vec<HarmonicForm> = s.coriolis.iter().map(|c| c.compressed.clone()).collect();
+    let g_bound: Vec<f64> = s.gravity.iter().map(|c| c.error_bound()).collect();
+    let c_bound: Vec<Vec<f64>> = s
+        .coriolis
+        .chunks(dof)
+        .map(|r| r.iter().map(|c| c.error_bound()).collect())
+        .collect();
+    // C's harmonic form grows with the model: for a model too large for `mod full` it is left
+    // out (G, which holds no velocity, stays small)
+    let with_c = options.full;
+    let christoffel =
+        |v: &Variant, g: &[HarmonicForm], c: &[HarmonicForm], float, docs: [&str; 2]| {
+            let (gf, _) = v.gravity(g, float, docs[0]);
+            if !with_c {
+                return gf;
+            }
+            let (cf, _) = v.coriolis(c, float, docs[1]);
+            quote!(#gf #cf)
+        };
+    let top_gc = christoffel(
+        &simplified,
+        &g_s,
+        &c_s,
+        Float::F64,
+        [
+            &format!("The simplified gravity torques `G_s(q)` (`H` at `q̇ = 0`: gravity compensation). Over {box_doc}, `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]`."),
+            &format!("The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over {box_doc}, `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`."),
+        ],
+    );
+    let exact_gc = christoffel(
+        &simplified,
+        &g_full,
+        &c_full,
+        Float::F64,
+        [
+            "The exact gravity torques `G(q) = H(q, 0)`.",
+            "The exact Coriolis/centrifugal matrix `C(q, q̇)`: `C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k`, so that `C q̇ + G = H` and `Ṁ − 2C` is skew-symmetric.",
+        ],
+    );
+    let (gb, cb) = (f64_array(&g_bound), f64_matrix(&c_bound));
+    let gc_consts = quote! {
+        /// Guaranteed bound on `|G_i − G_s,i|` over the box.
+        pub const GRAVITY_ERROR_BOUND: [f64; #dof_l0] = #gb;
+    };
+    let gc_consts = if with_c {
+        quote! {
+            #gc_consts
+            /// Guaranteed bound on `|C_ij − C_s,ij|` over the box.
+            pub const CORIOLIS_ERROR_BOUND: [[f64; #dof_l0]; #dof_l0] = #cb;
+        }
+    } else {
+        gc_consts
+    };
+    let fd_doc = "Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). No guaranteed bound on `|q̈ − q̈_s|` is stated: it needs a lower bound on the smallest eigenvalue of `M` over the box, which is not computed.";
+    let fd = |float, runtime| {
+        forward::forward_dynamics_fn(dof, float, runtime, fr.is_modelled(), fd_doc)
+    };
+    let top_fd = fd(Float::F64, false);
+    let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn #gc_consts #top_gc #top_fd);
     let (e0, e1, e2, e3) = (
         &exact.mass_matrix.code,
         &exact.h_vector.code,
@@ -604,6 +683,8 @@ pub fn emit(
     };
     let harmonic_mod = {
         let (h0, h1, h2) = (&harmonic[0].code, &harmonic[1].code, &harmonic[2].code);
+        let h2 = &fr.wrap(h2, dof, Float::F64, false);
+        let hf = fr.function(dof, Float::F64, false, true);
         let h3 = fused_by_calls(Float::F64, dof, false);
         let (mb, hb, tb) = (
             f64_matrix(&m_bound),
@@ -623,16 +704,25 @@ pub fn emit(
                 pub const H_VECTOR_ERROR_BOUND: [f64; #n] = #hb;
                 /// Bound on `|Γ_i − Γ_s,i|` over the box for this form.
                 pub const TORQUE_ERROR_BOUND: [f64; #n] = #tb;
-                #h0 #h1 #h2 #h3
+                #h0 #h1 #h2 #h3 #hf
             }
         }
     };
+    let e2 = &fr.wrap(e2, dof, Float::F64, false);
+    let ef = fr.function(dof, Float::F64, false, false);
+    let exact_fd = forward::forward_dynamics_fn(
+        dof,
+        Float::F64,
+        false,
+        fr.is_modelled(),
+        "Forward dynamics of the exact model, `q̈ = M⁻¹ (Γ − H − F_fr)`, by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (NaN input, or `M` not numerically positive definite).",
+    );
     let exact_mod = quote! {
         /// The exact model as customised recursive code: the fastest exact evaluation.
         pub mod exact {
                 #[allow(unused_imports)]
                 use super::kernel;
-            #e0 #e1 #e2 #e3
+            #e0 #e1 #e2 #e3 #ef #exact_fd
         }
     };
 
@@ -649,7 +739,10 @@ pub fn emit(
             "The full, exact `H(q, q̇)`.",
             "The full, exact `Γ = M(q) q̈ + H(q, q̇)`.",
         ];
-        let (fns, ops) = full.all(Float::F64, fdocs);
+        let (fns, ops) = full.all(Float::F64, fdocs, &|t| fr.wrap(t, dof, Float::F64, false));
+        let ff = fr.function(dof, Float::F64, false, false);
+        // the exact G and C in harmonic form, as large as the full model: only with it
+        let fns = quote!(#fns #ff #exact_gc);
         (
             quote! {
                 /// The exact model in base parameters: the reference for validation and
@@ -683,18 +776,27 @@ pub fn emit(
             "`H_s(q, q̇)` with the base parameters read from `p`.",
             "`Γ_s` with the base parameters read from `p`.",
         ];
-        let (fns, _) = variant.all(Float::F64, pdocs);
-        let fields: Vec<Ident> = base
-            .params
-            .iter()
-            .map(|p| ident(&p.name.to_lowercase()))
-            .collect();
-        let docs: Vec<String> = base
-            .params
-            .iter()
-            .map(|p| format!(" `{}`", p.name))
-            .collect();
-        let vals = base.params.iter().map(|p| Float::F64.lit_signed(p.value));
+        let (fns, _) = variant.all(Float::F64, pdocs, &|t| fr.wrap(t, dof, Float::F64, true));
+        let pf = fr.function(dof, Float::F64, true, true);
+        let pgc = christoffel(
+            &variant,
+            &g_s,
+            &c_s,
+            Float::F64,
+            [
+                "`G_s(q)` with the base parameters read from `p`.",
+                "`C_s(q, q̇)` with the base parameters read from `p`.",
+            ],
+        );
+        let pfd = fd(Float::F64, true);
+        let fns = quote!(#fns #pf #pgc #pfd);
+        let all_names = base.all_parameter_names();
+        let fields: Vec<Ident> = all_names.iter().map(|p| ident(&p.to_lowercase())).collect();
+        let docs: Vec<String> = all_names.iter().map(|p| format!(" `{p}`")).collect();
+        let vals = base
+            .all_parameter_values()
+            .into_iter()
+            .map(|v| Float::F64.lit_signed(v));
         let idx = (0..fields.len()).map(proc_macro2::Literal::usize_unsuffixed);
         let np = usize_lit(fields.len());
         quote! {
@@ -772,13 +874,66 @@ pub fn emit(
             &chosen32[2].code,
             &fused32.code,
         );
-        let fns = quote!(#c0 #c1 #c2 #c3);
+        let c2 = &fr.wrap(c2, dof, Float::F32, false);
+        let f32_friction = fr.function(dof, Float::F32, false, true);
+        let gc32 = christoffel(
+            &simplified,
+            &g_s,
+            &c_s,
+            Float::F32,
+            [
+                "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included.",
+                "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.",
+            ],
+        );
+        let fd32 = fd(Float::F32, false);
+        let ag = f32_allowance(base, state_box, &g_s);
+        let ac = f32_allowance(base, state_box, &c_s);
+        let g32: Vec<f64> = g_bound.iter().zip(&ag).map(|(b, r)| b + r).collect();
+        let c32: Vec<Vec<f64>> = c_bound
+            .iter()
+            .flatten()
+            .zip(&ac)
+            .map(|(b, r)| b + r)
+            .collect::<Vec<f64>>()
+            .chunks(dof)
+            .map(|r| r.to_vec())
+            .collect();
+        let (gb32, cb32) = (f64_array(&g32), f64_matrix(&c32));
+        let fns = quote!(#c0 #c1 #c2 #c3 #f32_friction
+            /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
+            pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = #gb32;
+            #gc32 #fd32);
+        let fns = if with_c {
+            quote!(#fns
+                /// Bound on `|C_ij − C_s,ij|` (f32 evaluation) over the box.
+                pub const CORIOLIS_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = #cb32;)
+        } else {
+            fns
+        };
         let m32: Vec<Vec<f64>> = chosen32[0]
             .stated_bounds()
             .chunks(dof)
             .map(|r| r.to_vec())
             .collect();
-        let (h32, t32) = (chosen32[1].stated_bounds(), chosen32[2].stated_bounds());
+        let (h32, mut t32) = (chosen32[1].stated_bounds(), chosen32[2].stated_bounds());
+        let fr32 = fr.f32_bounds(state_box);
+        let torque_max = fr.rigid_torque_max(s, state_box);
+        if fr.is_modelled() {
+            for (i, t) in t32.iter_mut().enumerate() {
+                // the friction's bound and rounding, and the rounding of the final sum
+                *t += fr32[i] + f64::from(f32::EPSILON) * (torque_max[i] + fr.max(i, state_box));
+            }
+        }
+        let fb32 = f64_array(&fr32);
+        let fb32_item = if fr.is_modelled() {
+            quote! {
+                /// Bound on `|F_fr,i − F_fr,s,i|` (f32 evaluation) over the box.
+                pub const FRICTION_ERROR_BOUND: [f64; super::DOF] = #fb32;
+            }
+        } else {
+            quote!()
+        };
         f32_forms = [chosen32[0].form, chosen32[1].form, chosen32[2].form];
         f32_ops = Some(OpReport {
             mass_matrix: chosen32[0].ops,
@@ -800,6 +955,7 @@ pub fn emit(
                 pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = #hb;
                 /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
                 pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = #tb;
+                #fb32_item
                 #fns
             }
         }
@@ -807,8 +963,9 @@ pub fn emit(
         quote!()
     };
 
-    let names: Vec<String> = base.params.iter().map(|p| p.name.clone()).collect();
-    let values: Vec<f64> = base.params.iter().map(|p| p.value).collect();
+    let names = base.all_parameter_names();
+    let values = base.all_parameter_values();
+    let friction_consts = fr.constants();
     let np = usize_lit(names.len());
     let dof_l = usize_lit(dof);
     let value_lits = f64_array(&values);
@@ -892,6 +1049,7 @@ pub fn emit(
         fn within(x: &[f64; #dof_l], range: &[[f64; 2]; #dof_l]) -> bool {
             x.iter().zip(range).all(|(v, r)| *v >= r[0] && *v <= r[1])
         }
+        #friction_consts
         #simplified_fns
         #harmonic_mod
         #exact_mod
@@ -1088,6 +1246,14 @@ fn header(
             .iter()
             .map(|n| format!("// {}", comment_text(&n.to_string()))),
     );
+    if !base.friction.is_empty() {
+        let dropped = if s.negligible_friction.is_empty() {
+            "none".to_string()
+        } else {
+            s.negligible_friction.join(", ")
+        };
+        lines.push(format!("// negligible friction parameters: {dropped}"));
+    }
     lines.join("\n") + "\n"
 }
 

@@ -17,9 +17,10 @@ use serde::Deserialize;
 
 use super::error::RobotError;
 use super::limits::{self, read_text, Quantity, MAX_DESCRIPTION_BYTES};
+use super::friction::{self, RawFriction};
 use super::types::{
-    Constant, DhRow, Elementary, Frame, Inertials, JointKind, LinkInertia, NamedConstant, Range,
-    Robot, StateBox,
+    Constant, DhRow, Elementary, Frame, Inertials, JointFriction, JointKind, LinkInertia,
+    NamedConstant, Range, Robot, StateBox,
 };
 use super::urdf::{self, JointLimits, ReadOptions, TipSource};
 use super::validate::{self, InertiaCheck};
@@ -150,6 +151,7 @@ pub fn load_urdf(
         boxes: BTreeMap::new(),
         inertials: Inertials::Standard(chain.inertias),
         notes: chain.notes,
+        friction: chain.friction,
     })
 }
 
@@ -260,6 +262,7 @@ struct RawRobot {
     boxes: BTreeMap<String, RawBox>,
     links: Option<Vec<RawLink>>,
     base_parameters: Option<BTreeMap<String, f64>>,
+    friction: Option<RawFriction>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -344,6 +347,7 @@ struct RawUrdfRobot {
     workspace: RawUrdfBox,
     #[serde(default)]
     boxes: BTreeMap<String, RawUrdfBox>,
+    friction: Option<RawFriction>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -595,7 +599,18 @@ impl<'a> Builder<'a> {
             self.at(&field, validate::identifier(name))?;
             boxes.insert(name.clone(), self.state_box(&field, b, &kinds)?);
         }
-        let inertials = self.inertials(&raw.links, &raw.base_parameters, kinds.len())?;
+        let dof = kinds.len();
+        // identified friction values in [base_parameters] are friction, not inertials
+        let (base, base_friction) = match &raw.base_parameters {
+            Some(b) => {
+                let (inertial, f) =
+                    friction::split_base(self.file, b, dof, raw.friction.is_some())?;
+                (Some(inertial), f)
+            }
+            None => (None, vec![JointFriction::default(); dof]),
+        };
+        let inertials = self.inertials(&raw.links, &base, dof)?;
+        let friction = friction::from_table(self.file, raw.friction.as_ref(), base_friction)?;
         let mut robot = Robot {
             name: raw.name,
             source: self.file.to_path_buf(),
@@ -605,6 +620,7 @@ impl<'a> Builder<'a> {
             workspace,
             boxes,
             inertials,
+            friction,
             notes: Vec::new(),
         };
         let warnings = super::plausibility::warnings(&robot);
@@ -668,6 +684,8 @@ impl<'a> Builder<'a> {
             self.at(&field, validate::identifier(name))?;
             boxes.insert(name.clone(), self.urdf_box(&field, b, &chain.limits)?);
         }
+        // the file's arrays override the URDF's <dynamics>
+        let friction = friction::from_table(self.file, raw.friction.as_ref(), chain.friction)?;
         let mut robot = Robot {
             name: raw.name,
             source: self.file.to_path_buf(),
@@ -677,6 +695,7 @@ impl<'a> Builder<'a> {
             workspace,
             boxes,
             inertials: Inertials::Standard(chain.inertias),
+            friction,
             notes: chain.notes,
         };
         let warnings = super::plausibility::warnings(&robot);

@@ -5,6 +5,7 @@ mod error;
 mod file;
 mod limits;
 mod plausibility;
+pub mod friction;
 mod types;
 mod urdf;
 mod validate;

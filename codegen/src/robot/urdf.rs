@@ -33,7 +33,8 @@ use std::path::Path;
 use super::error::RobotError;
 use super::limits::{self, Quantity};
 use super::types::{
-    Constant, Elementary, Frame, JointKind, LinkInertia, NamedConstant, Note, NoteKind,
+    Constant, Elementary, Frame, JointFriction, JointKind, LinkInertia, NamedConstant, Note,
+    NoteKind,
 };
 use super::validate::{self, InertiaCheck};
 
@@ -64,6 +65,8 @@ pub(crate) struct UrdfChain {
     pub limits: Vec<JointLimits>,
     /// Values the reader changed or supplied (snapped quarter turns, URDF defaults, locks).
     pub notes: Vec<Note>,
+    /// One per moving frame: `<dynamics damping>` as `FV`, `friction` as `FS` (0 if absent).
+    pub friction: Vec<JointFriction>,
 }
 
 /// How to read a URDF: the robot TOML's `[urdf]` keys other than `file`.
@@ -143,6 +146,8 @@ struct Joint {
     upper: Option<f64>,
     velocity: Option<f64>,
     mimic: Option<Mimic>,
+    /// `<dynamics damping friction>`.
+    friction: JointFriction,
 }
 
 /// Reads the chain from the root link to the tip (or to the only leaf) of the URDF `text`
@@ -185,13 +190,15 @@ pub(crate) fn read_chain(
     let path = tree.path_to(tip);
     tree.check_branches(&path, tip)?;
     check_mimics(file, &joints)?;
-    let (frames, inertias, limits) = build_chain(file, &tree, &path, tip, options.checks)?;
+    let (frames, inertias, limits, friction) =
+        build_chain(file, &tree, &path, tip, options.checks)?;
     Ok(UrdfChain {
         robot_name,
         frames,
         inertias,
         limits,
         notes,
+        friction,
     })
 }
 
@@ -838,6 +845,25 @@ impl<'d, 'input> Parser<'d, 'input> {
                 })
             }
         };
+        let mut friction = JointFriction::default();
+        if let Some(d) = self.child(node, "dynamics") {
+            let f = format!("{field}.dynamics");
+            for (attr, slot) in [
+                ("damping", &mut friction.viscous),
+                ("friction", &mut friction.coulomb),
+            ] {
+                if let Some(v) = self.optional_number(d, &f, attr)? {
+                    if v < 0.0 {
+                        return Err(self.err(
+                            d,
+                            format!("{f}.{attr}"),
+                            &format!("a dissipative coefficient must be >= 0, got {v}"),
+                        ));
+                    }
+                    *slot = v + 0.0;
+                }
+            }
+        }
         Ok(Joint {
             name,
             line: self.line(node),
@@ -850,6 +876,7 @@ impl<'d, 'input> Parser<'d, 'input> {
             upper,
             velocity,
             mimic,
+            friction,
         })
     }
 }
@@ -1307,7 +1334,12 @@ fn origin_pose(o: &Origin) -> Pose {
     Pose::of_elementaries(&origin_motions(o))
 }
 
-type Built = (Vec<Frame>, Vec<LinkInertia>, Vec<JointLimits>);
+type Built = (
+    Vec<Frame>,
+    Vec<LinkInertia>,
+    Vec<JointLimits>,
+    Vec<JointFriction>,
+);
 
 fn build_chain(
     file: &Path,
@@ -1319,6 +1351,7 @@ fn build_chain(
     let joints = tree.joints;
     let mut frames = Vec::new();
     let mut limits = Vec::new();
+    let mut friction = Vec::new();
     // placement accumulated since the last moving joint, and that joint's alignment
     let mut pending: Vec<Elementary> = Vec::new();
     let mut alignment: Vec<Elementary> = Vec::new();
@@ -1354,6 +1387,7 @@ fn build_chain(
             upper: j.upper,
             velocity: j.velocity,
         });
+        friction.push(j.friction);
         body_joints.push(k);
     }
     let ends_fixed = path.last().is_some_and(|&k| joints[k].kind == Kind::Fixed);
@@ -1447,7 +1481,7 @@ fn build_chain(
         })?;
         inertias.push(total);
     }
-    Ok((frames, inertias, limits))
+    Ok((frames, inertias, limits, friction))
 }
 
 /// Adds a body of mass `m` and inertia `i` (about its centre of mass, in its own axes) whose

@@ -2,6 +2,7 @@
 //! terms) and the guaranteed bound on what they cost.
 
 pub mod enclose;
+pub mod friction;
 
 use std::collections::BTreeSet;
 
@@ -118,7 +119,15 @@ pub struct Simplified {
     pub h: Vec<Component>,
     pub negligible_m: Vec<ParamId>,
     pub negligible_h: Vec<ParamId>,
-    /// Bound on `|Γ_i − Γ_s,i|` with the box's accelerations.
+    /// The gravity vector `G(q) = H(q, 0)`, per joint.
+    pub gravity: Vec<Component>,
+    /// The Coriolis/centrifugal matrix `C(q, q̇)` (Christoffel symbols), row-major.
+    pub coriolis: Vec<Component>,
+    /// Friction per joint (empty when the robot has none).
+    pub friction: Vec<friction::FrictionComponent>,
+    /// Friction parameters whose term was dropped (names).
+    pub negligible_friction: Vec<String>,
+    /// Bound on `|Γ_i − Γ_s,i|` with the box's accelerations, friction included.
     pub tau_bounds: Vec<f64>,
 }
 
@@ -138,7 +147,7 @@ impl Simplified {
     }
 }
 
-fn reference_value(g: Reference, norms: &[f64]) -> f64 {
+pub(crate) fn reference_value(g: Reference, norms: &[f64]) -> f64 {
     match g {
         Reference::Max => norms.iter().copied().fold(0.0, f64::max),
         Reference::Sum => norms.iter().sum(),
@@ -152,7 +161,7 @@ fn reference_value(g: Reference, norms: &[f64]) -> f64 {
     }
 }
 
-fn ratio(norm: f64, g: f64) -> f64 {
+pub(crate) fn ratio(norm: f64, g: f64) -> f64 {
     if g > 0.0 {
         norm / g
     } else if norm == 0.0 {
@@ -347,6 +356,44 @@ pub fn simplify(
         full.difference(&kept).copied().collect()
     };
     let dof = h.len();
+    // G and C are simplified as components of their own, over the same box
+    let each = |name: String, poly: &crate::symbolic::Poly| {
+        simplify_component(
+            name,
+            (poly.len(), bx.expanded(poly, values)),
+            compress_split(poly, chain, th.split),
+            &bx,
+            values,
+            th,
+        )
+    };
+    let g_polys = crate::model::christoffel::gravity(chain, &base.model.h);
+    let gravity = g_polys
+        .iter()
+        .enumerate()
+        .map(|(i, p)| each(format!("G{}", i + 1), p))
+        .collect();
+    let c_polys = crate::model::christoffel::coriolis(chain, &base.model.m);
+    let coriolis = c_polys
+        .iter()
+        .enumerate()
+        .flat_map(|(i, row)| {
+            row.iter()
+                .enumerate()
+                .map(move |(j, p)| (format!("C{}{}", i + 1, j + 1), p))
+        })
+        .map(|(name, p)| each(name, p))
+        .collect();
+    let qd: Vec<Interval> = state_box
+        .velocity
+        .iter()
+        .map(|r| Interval::new(r.lo, r.hi).unwrap_or(Interval::ENTIRE))
+        .collect();
+    let friction = friction::simplify_friction(&base.friction, &h, &bx, &qd, th);
+    let negligible_friction = friction
+        .iter()
+        .flat_map(|c| c.terms.iter().filter(|t| !t.kept).map(|t| t.name.clone()))
+        .collect();
     let mut s = Simplified {
         thresholds: th,
         box_name: box_name.to_string(),
@@ -355,11 +402,18 @@ pub fn simplify(
         negligible_h: negligible(&h),
         m,
         h,
+        gravity,
+        coriolis,
+        friction,
+        negligible_friction,
         tau_bounds: Vec::new(),
     };
     s.tau_bounds = (0..dof)
         .map(|i| {
             let mut e = s.h[i].error;
+            if let Some(f) = s.friction.get(i) {
+                e += f.error;
+            }
             for j in 0..dof {
                 e += s.m_entry(i, j).error * bx.qdd[j];
             }
