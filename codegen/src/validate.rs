@@ -426,31 +426,38 @@ impl Validation {
         state_box: &StateBox,
         traj: &Trajectory,
     ) -> Validation {
+        let m: Vec<f64> = s.m.iter().map(|c| c.error_bound()).collect();
+        let h: Vec<f64> = s.h.iter().map(|c| c.error_bound()).collect();
+        Validation::with_bounds(e, [&m, &h, &s.tau_bounds], state_box, traj)
+    }
+
+    /// The errors of `e` against the bounds of the form it evaluated (`M` lower triangle,
+    /// `H`, `Γ`), guaranteed over `state_box`.
+    pub fn with_bounds(
+        e: &Evaluation,
+        bounds: [&[f64]; 3],
+        state_box: &StateBox,
+        traj: &Trajectory,
+    ) -> Validation {
         let inside = traj.inclusion(state_box);
         let (pm, ph, pt) = (
             inside.positions_inside(),
             inside.velocities_inside(),
             inside.all_inside(),
         );
+        let errors = |series: &[Series], bounds: &[f64], applies: bool| -> Vec<ComponentErrors> {
+            series
+                .iter()
+                .zip(bounds)
+                .map(|(x, &b)| component_errors(x, &traj.t, b, applies))
+                .collect()
+        };
         Validation {
             samples: traj.len(),
             duration: traj.duration(),
-            m: e.m
-                .iter()
-                .zip(&s.m)
-                .map(|(x, c)| component_errors(x, &traj.t, c.error_bound(), pm))
-                .collect(),
-            h: e.h
-                .iter()
-                .zip(&s.h)
-                .map(|(x, c)| component_errors(x, &traj.t, c.error_bound(), ph))
-                .collect(),
-            tau: e
-                .tau
-                .iter()
-                .zip(&s.tau_bounds)
-                .map(|(x, &b)| component_errors(x, &traj.t, b, pt))
-                .collect(),
+            m: errors(&e.m, bounds[0], pm),
+            h: errors(&e.h, bounds[1], ph),
+            tau: errors(&e.tau, bounds[2], pt),
             global: global_errors(e),
             inside_box: inside,
         }

@@ -501,6 +501,9 @@ fn report_runs_end_to_end_and_agrees_with_the_library() {
         "m.svg",
         "h.svg",
         "tau.svg",
+        "top_m.svg",
+        "top_h.svg",
+        "top_tau.svg",
         "tradeoff.svg",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
@@ -572,8 +575,49 @@ fn report_runs_end_to_end_and_agrees_with_the_library() {
         .unwrap();
     assert_eq!(num(&same["global"]["tau"]), v.global.tau);
 
+    // every emitted form, the top level first: the forms and operations of the module the
+    // builder emits, exact at rounding level, every bound holding along the motion
+    let emitted = dynsimp_codegen::Builder::new(KR500)
+        .cargo_metadata(false)
+        .generate_code()
+        .unwrap()
+        .emitted;
+    let forms = json["forms"].as_array().unwrap();
+    let names: Vec<&str> = forms.iter().map(|f| f["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["top level", "exact", "harmonic"]);
+    assert_eq!(
+        forms[0]["forms"],
+        serde_json::json!(emitted.forms.map(|f| f.to_string()))
+    );
+    assert_eq!(
+        forms[0]["ops"][2],
+        emitted.simplified_ops.torque.total(),
+        "top-level torque operations"
+    );
+    for f in forms {
+        for part in ["M", "H", "tau"] {
+            for c in f["validation"][part].as_array().unwrap() {
+                let (e, b, x) = (num(&c["max_error"]), num(&c["bound"]), num(&c["max_value"]));
+                assert!(e <= b + 1e-9 * x, "{}: {}: {e} > {b}", f["name"], c["name"]);
+                if f["name"] == "exact" {
+                    assert!(e <= 1e-12 * x.max(1.0), "exact {}: {e}", c["name"]);
+                }
+            }
+        }
+    }
+    // the top level (negligible parameters dropped from the recursive form) is closer than
+    // the harmonic form on this motion, as its bounds say
+    assert!(
+        num(&forms[0]["validation"]["global"]["tau"])
+            < num(&forms[2]["validation"]["global"]["tau"])
+    );
+
     // and report.md prints those numbers
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        md.contains("| form | recursive | recursive | recursive |"),
+        "at a glance: the top level's form"
+    );
     let p = dynsimp_codegen::report::markdown::percent;
     assert!(
         md.contains(&format!(
@@ -591,6 +635,8 @@ fn report_runs_end_to_end_and_agrees_with_the_library() {
         "## Largest error on the trajectory next to the guaranteed bound",
         "## Choosing k_t and k_p: the trade-off",
         "## Formulas",
+        "## Every emitted form along the trajectory",
+        "](top_tau.svg)",
         "](m.svg)",
         "](tradeoff.svg)",
         "paper",

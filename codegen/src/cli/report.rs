@@ -6,6 +6,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use dynsimp_codegen::emit::{emit as emit_module, EmitOptions};
+use dynsimp_codegen::report::forms::{top_level_evaluation, validate_forms};
 use dynsimp_codegen::report::markdown::{paper_figures, PlotLink, Report, TrajectoryInfo};
 use dynsimp_codegen::report::plots::{components_svg, pct, tradeoff_svg, Layout};
 use dynsimp_codegen::report::summary::summary;
@@ -142,6 +144,17 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let full = FullValues::new(&base, &s, &traj);
     let evaluation = evaluate_with(&full, &base, &s, &traj);
     let validation = Validation::new(&evaluation, &s, state_box, &traj);
+    progress(start, "emitting the module and validating every form");
+    let bytes = std::fs::read(&args.robot).map_err(|e| Error::read(&args.robot, e))?;
+    // `mod full` and `mod f32` change nothing of the forms validated here
+    let options = EmitOptions {
+        full: false,
+        f32: false,
+        ..EmitOptions::default()
+    };
+    let emitted = emit_module(&robot, &bytes, &base, &s, state_box, options);
+    let top = top_level_evaluation(&emitted, &evaluation, &traj);
+    let forms = validate_forms(&emitted, &top, &evaluation, &validation, state_box, &traj);
 
     let sweep_result = if args.no_sweep {
         None
@@ -173,39 +186,41 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let mut files: Vec<(String, String)> = Vec::new();
     let mut plots = Vec::new();
     let n = s.dof;
+    // the top-level functions first (what a controller runs), then the paper's harmonic form
     let figures = [
-        (
-            "m.svg",
-            "Inertia matrix M(q)",
-            &evaluation.m,
-            Layout::Triangle(n),
-            mu,
-        ),
-        (
-            "h.svg",
-            "Centrifugal, Coriolis and gravity torques H(q, q̇)",
-            &evaluation.h,
-            Layout::Grid(3),
-            hu,
-        ),
-        (
-            "tau.svg",
-            "Joint torques Γ = M(q) q̈ + H(q, q̇)",
-            &evaluation.tau,
-            Layout::Grid(3),
-            hu,
-        ),
-    ];
+        ("top_", "top-level functions", &top),
+        ("", "harmonic form", &evaluation),
+    ]
+    .into_iter()
+    .flat_map(|(prefix, form, e)| {
+        [
+            ("m", "Inertia matrix M(q)", &e.m, Layout::Triangle(n), mu),
+            (
+                "h",
+                "Centrifugal, Coriolis and gravity torques H(q, q̇)",
+                &e.h,
+                Layout::Grid(3),
+                hu,
+            ),
+            ("tau", "Joint torques Γ", &e.tau, Layout::Grid(3), hu),
+        ]
+        .map(|(file, title, series, layout, unit)| {
+            (
+                format!("{prefix}{file}.svg"),
+                format!("{title}, {form}"),
+                series,
+                layout,
+                unit,
+            )
+        })
+    });
     for (file, title, series, layout, unit) in figures {
         let full_title = format!("{title} along the trajectory, {}", robot.name);
         files.push((
-            file.to_string(),
+            file.clone(),
             components_svg(&full_title, &traj.t, series, layout, unit)?,
         ));
-        plots.push(PlotLink {
-            title: title.to_string(),
-            file: file.to_string(),
-        });
+        plots.push(PlotLink { title, file });
     }
     if let Some(sw) = &sweep_result {
         files.push((
@@ -228,6 +243,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         sweep: sweep_result,
         plots,
         paper: paper_figures(&robot.name, robot.dof()),
+        forms,
     };
     let json = serde_json::to_string_pretty(&report)
         .map_err(|e| Error::Output(std::io::Error::other(e)))?;
@@ -251,8 +267,15 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         box_name,
         report.trajectory.description
     );
+    if let Some(top) = report.forms.first() {
+        let g = &top.validation.global;
+        text.push_str(&format!(
+            "top level ({} / {} / {} form): global e_RMS M {:.2} %, H {:.2} %, tau {:.2} %\n",
+            top.forms[0], top.forms[1], top.forms[2], g.m, g.h, g.tau
+        ));
+    }
     text.push_str(&format!(
-        "global e_RMS: M {:.2} %, H {:.2} %, tau {:.2} %\n",
+        "harmonic form: global e_RMS: M {:.2} %, H {:.2} %, tau {:.2} %\n",
         v.global.m, v.global.h, v.global.tau
     ));
     text.push_str(&format!(

@@ -2,6 +2,7 @@
 //! between forms.
 
 use std::collections::BTreeSet;
+use std::sync::Arc;
 
 use proc_macro2::TokenStream;
 use quote::quote;
@@ -56,6 +57,43 @@ pub struct Function {
     /// What rounding adds per entry (zero for f64, whose rounding is of order 1e-16
     /// relative; the f32 forms' own analysis otherwise).
     pub rounding: Vec<f64>,
+    /// The expression graph the recursive form's code is lowered from (`None` for the
+    /// harmonic form): what the emitted function computes, for validation without compiling.
+    pub graph: Option<Arc<GraphFn>>,
+}
+
+/// A recursive function's (re-associated) expression graph and its outputs, in the order of
+/// the function's results (`M`: lower triangle, row by row).
+#[derive(Debug, Clone)]
+pub struct GraphFn {
+    pub graph: Graph,
+    pub outputs: Vec<Id>,
+}
+
+impl GraphFn {
+    /// The outputs at one state (`qd`, `qdd` may be shorter than the joints: missing ones are 0).
+    pub fn eval(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Vec<f64> {
+        let at = |v: &[f64], j: &str| -> f64 {
+            j.parse::<usize>()
+                .ok()
+                .and_then(|j| j.checked_sub(1))
+                .and_then(|j| v.get(j))
+                .copied()
+                .unwrap_or(0.0)
+        };
+        let input = |name: &str| -> f64 {
+            if let Some(j) = name.strip_prefix("qdd") {
+                at(qdd, j)
+            } else if let Some(j) = name.strip_prefix("qd") {
+                at(qd, j)
+            } else if let Some(j) = name.strip_prefix('q') {
+                at(q, j)
+            } else {
+                0.0
+            }
+        };
+        self.graph.eval(&input, &self.outputs)
+    }
 }
 
 impl Function {
@@ -167,6 +205,7 @@ struct Lowered {
     destructure: TokenStream,
     ops: Ops,
     rounding: Vec<f64>,
+    graph: Arc<GraphFn>,
 }
 
 fn lower(
@@ -207,6 +246,10 @@ fn lower(
         destructure,
         ops: block.ops(),
         rounding,
+        graph: Arc::new(GraphFn {
+            graph: g.clone(),
+            outputs: outputs.to_vec(),
+        }),
     }
 }
 
@@ -326,6 +369,7 @@ pub fn recursive_set(
         ops: l.ops,
         bounds: m_removed.clone(),
         rounding: m_full(&l.rounding),
+        graph: Some(l.graph.clone()),
     };
 
     // H and Γ by Newton–Euler
@@ -348,6 +392,7 @@ pub fn recursive_set(
         ops: l.ops,
         bounds: h_removed.clone(),
         rounding: l.rounding.clone(),
+        graph: Some(l.graph.clone()),
     };
 
     let mut g = Graph::default();
@@ -374,6 +419,7 @@ pub fn recursive_set(
         ops: l.ops,
         bounds: t_removed,
         rounding: l.rounding.clone(),
+        graph: Some(l.graph.clone()),
     };
 
     // M and H in one body: the joints' sines, cosines and rotations are shared
@@ -404,6 +450,7 @@ pub fn recursive_set(
         ops: l.ops,
         bounds: fused_bounds,
         rounding: fused_rounding,
+        graph: Some(l.graph.clone()),
     };
     RecursiveSet {
         mass_matrix,

@@ -44,7 +44,7 @@ enum Node {
     Mul(usize, usize),
 }
 
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Clone)]
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, usize>,

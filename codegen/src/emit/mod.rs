@@ -16,7 +16,7 @@ use crate::params::BaseModel;
 use crate::robot::{Robot, StateBox};
 use crate::simplify::Simplified;
 use crate::symbolic::Mono;
-pub use forms::{Form, F32_SINCOS_ERROR};
+pub use forms::{Form, GraphFn, F32_SINCOS_ERROR};
 use functions::{body, eliminate_dead, magnitude, Params, Wanted};
 use ir::{ident, Float, Ops};
 
@@ -88,11 +88,18 @@ pub struct Emitted {
     /// which `k_t`, `k_p` asked for.
     pub bounds: [Vec<f64>; 3],
     pub harmonic_bounds: [Vec<f64>; 3],
+    /// Operations of the simplified harmonic functions (`mod harmonic`).
+    pub harmonic_ops: OpReport,
     /// Operations of the full harmonic functions (`mod full`).
     pub full_ops: Option<OpReport>,
     /// Forms and operations of `mod f32`, when emitted.
     pub f32_forms: [&'static str; 3],
     pub f32_ops: Option<OpReport>,
+    /// What the top-level `mass_matrix`, `h_vector`, `torque` compute, where they took the
+    /// recursive form (`None`: the harmonic form, the simplified model's own), and the same
+    /// of `mod exact`: for validation without compiling.
+    pub top_graphs: [Option<std::sync::Arc<GraphFn>>; 3],
+    pub exact_graphs: [Option<std::sync::Arc<GraphFn>>; 3],
 }
 
 struct Variant<'a> {
@@ -342,6 +349,7 @@ impl Variant<'_> {
             ops,
             bounds,
             rounding,
+            graph: None,
         };
         [
             function(m, mo, bm, rm),
@@ -501,6 +509,7 @@ fn fused_of(
             ops,
             bounds,
             rounding,
+            graph: None,
         }
     }
 }
@@ -911,9 +920,29 @@ pub fn emit(
             harmonic[1].bounds.clone(),
             harmonic[2].bounds.clone(),
         ],
+        harmonic_ops: OpReport {
+            mass_matrix: harmonic[0].ops,
+            h_vector: harmonic[1].ops,
+            torque: harmonic[2].ops,
+            mass_matrix_and_h_vector: {
+                let mut o = harmonic[0].ops;
+                o += harmonic[1].ops;
+                o
+            },
+        },
         full_ops,
         f32_forms,
         f32_ops,
+        top_graphs: [
+            chosen[0].graph.clone(),
+            chosen[1].graph.clone(),
+            chosen[2].graph.clone(),
+        ],
+        exact_graphs: [
+            exact.mass_matrix.graph.clone(),
+            exact.h_vector.graph.clone(),
+            exact.torque.graph.clone(),
+        ],
     }
 }
 

@@ -9,6 +9,8 @@
 
 use serde::Serialize;
 
+use super::forms::FormValidation;
+
 use super::layout::{rows_of, short, side_by_side, triangle};
 use super::plots::pct;
 use super::summary::Summary;
@@ -109,6 +111,9 @@ pub struct Report {
     pub sweep: Option<Sweep>,
     pub plots: Vec<PlotLink>,
     pub paper: Option<PaperFigures>,
+    /// Every emitted form validated along the same trajectory, the top level first (empty:
+    /// only the harmonic form's `validation`).
+    pub forms: Vec<FormValidation>,
 }
 
 /// A percentage as the paper prints it: two decimals, `0` for an exact zero.
@@ -233,6 +238,7 @@ impl Report {
             md.push_str(&format!("Reproduce with `{c}`.\n\n"));
         }
         md.push_str(&self.glance());
+        md.push_str(&forms_section(&self.forms));
         md.push_str(&self.trajectory_section());
         md.push_str(&self.plots_section());
         md.push_str(&self.terms_section());
@@ -251,6 +257,9 @@ impl Report {
         let v = &self.validation;
         let t = &s.terms.totals;
         let mut md = String::from("## At a glance\n\n");
+        if let Some(top) = self.forms.first() {
+            md.push_str(&top_level_glance(top));
+        }
         let paper = self.paper.as_ref();
         let same = paper.is_some_and(|p| p.kt == s.kt && p.kp == s.kp);
         if let Some(p) = paper {
@@ -531,6 +540,105 @@ impl Report {
         );
         md
     }
+}
+
+/// What the generated top-level functions are and how close they are, before the paper's
+/// comparison (which is of the harmonic form).
+fn top_level_glance(top: &FormValidation) -> String {
+    let v = &top.validation;
+    let worst = |cs: &[ComponentErrors]| {
+        cs.iter()
+            .filter(|c| c.bound > 0.0)
+            .map(|c| c.max_error / c.bound)
+            .fold(0.0, f64::max)
+    };
+    let mut md = String::from(
+        "The generated top-level functions (`mass_matrix`, `h_vector`, `torque`: what a \
+         controller compiles):\n\n| | M | H | Γ |\n| --- | ---: | ---: | ---: |\n",
+    );
+    md.push_str(&format!(
+        "| form | {} | {} | {} |\n",
+        top.forms[0], top.forms[1], top.forms[2]
+    ));
+    md.push_str(&format!(
+        "| operations (mul + add) | {} | {} | {} |\n",
+        top.ops[0], top.ops[1], top.ops[2]
+    ));
+    md.push_str(&format!(
+        "| global e_RMS | **{} %** | **{} %** | **{} %** |\n",
+        percent(v.global.m),
+        percent(v.global.h),
+        percent(v.global.tau)
+    ));
+    md.push_str(&format!(
+        "| largest guaranteed bound | {} | {} | {} |\n",
+        short(v.m.iter().map(|c| c.bound).fold(0.0, f64::max)),
+        short(v.h.iter().map(|c| c.bound).fold(0.0, f64::max)),
+        short(v.tau.iter().map(|c| c.bound).fold(0.0, f64::max))
+    ));
+    md.push_str(&format!(
+        "| largest error seen / bound | {:.3} | {:.3} | {:.3} |\n\n",
+        worst(&v.m),
+        worst(&v.h),
+        worst(&v.tau)
+    ));
+    md.push_str(
+        "The paper's comparison, below, is of the simplified model in the paper's harmonic \
+         form (`mod harmonic`):\n\n",
+    );
+    md
+}
+
+/// Every emitted form side by side: operations, global RMS errors, and per joint the largest
+/// error of Γ on the trajectory next to its guaranteed bound.
+fn forms_section(forms: &[FormValidation]) -> String {
+    if forms.is_empty() {
+        return String::new();
+    }
+    let mut md = String::from(
+        "## Every emitted form along the trajectory\n\n\
+         Each form is evaluated as emitted (the recursive form through the expression graph \
+         its code is lowered from) and compared with the full model. `exact` must show zero \
+         error up to rounding: it checks the comparison itself.\n\n\
+         | form | M, H, Γ in | ops M / H / Γ | e_RMS M | e_RMS H | e_RMS Γ | bounds hold |\n\
+         | --- | --- | --- | ---: | ---: | ---: | :---: |\n",
+    );
+    for f in forms {
+        let v = &f.validation;
+        let all: Vec<ComponentErrors> = v.m.iter().chain(&v.h).chain(&v.tau).cloned().collect();
+        md.push_str(&format!(
+            "| {} | {} | {} / {} / {} | {} % | {} % | {} % | {} |\n",
+            f.name,
+            f.forms.join(", "),
+            f.ops[0],
+            f.ops[1],
+            f.ops[2],
+            percent(v.global.m),
+            percent(v.global.h),
+            percent(v.global.tau),
+            summarise_holds(&all)
+        ));
+    }
+    md.push_str("\nLargest |Γ_i − Γ_s,i| on the trajectory ≤ the guaranteed bound (N·m for revolute joints):\n\n| i |");
+    for f in forms {
+        md.push_str(&format!(" {} | bound |", f.name));
+    }
+    md.push_str("\n| ---: |");
+    for _ in forms {
+        md.push_str(" ---: | ---: |");
+    }
+    md.push('\n');
+    let n = forms[0].validation.tau.len();
+    for i in 0..n {
+        md.push_str(&format!("| {} |", i + 1));
+        for f in forms {
+            let c = &f.validation.tau[i];
+            md.push_str(&format!(" {} | {} |", short(c.max_error), short(c.bound)));
+        }
+        md.push('\n');
+    }
+    md.push('\n');
+    md
 }
 
 fn summarise_holds(cs: &[ComponentErrors]) -> String {

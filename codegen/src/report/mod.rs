@@ -2,6 +2,7 @@
 //! simplification that the command line prints and other tools read.
 
 pub mod explain;
+pub mod forms;
 pub mod layout;
 pub mod markdown;
 pub mod plots;
