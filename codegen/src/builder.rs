@@ -16,7 +16,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::emit::{emit, EmitOptions, Emitted};
+use crate::emit::budget::check;
+use crate::emit::{emit_with_budget, EmitOptions, Emitted, ErrorBudget};
 use crate::error::Error;
 use crate::harmonic::Split;
 use crate::pipeline::{check_fraction, derive_base_model, state_box};
@@ -40,6 +41,7 @@ pub struct Builder {
     full_model: Option<bool>,
     out_dir: Option<PathBuf>,
     cargo_metadata: bool,
+    budget: Option<ErrorBudget>,
 }
 
 /// What [`Builder::generate_code`] produced.
@@ -65,6 +67,7 @@ impl Builder {
             full_model: None,
             out_dir: None,
             cargo_metadata: true,
+            budget: None,
         }
     }
 
@@ -127,6 +130,15 @@ impl Builder {
         self
     }
 
+    /// Prune the recursive form to an error budget over the box: `torque` becomes the
+    /// cheapest code found whose bound is proven within it, per joint (and `mass_matrix`,
+    /// `h_vector` too where the budget gives theirs). E.g. `"1%".parse()?`: 1 % of each
+    /// joint's largest |Γ_i| over the box; `"20"`: 20 N·m (N) at every joint.
+    pub fn error_budget(mut self, budget: impl Into<ErrorBudget>) -> Builder {
+        self.budget = Some(budget.into());
+        self
+    }
+
     /// Where to write (default: `$OUT_DIR`).
     pub fn out_dir(mut self, dir: impl AsRef<Path>) -> Builder {
         self.out_dir = Some(dir.as_ref().to_path_buf());
@@ -167,7 +179,21 @@ impl Builder {
         options.full = self
             .full_model
             .unwrap_or(full_terms <= FULL_MODEL_TERM_LIMIT);
-        let emitted = emit(&robot, &bytes, &base, &s, state_box, options);
+        if let Some(b) = &self.budget {
+            let amounts = [Some(&b.torque), b.mass_matrix.as_ref(), b.h_vector.as_ref()];
+            for a in amounts.into_iter().flatten() {
+                check(a, robot.dof()).map_err(|e| Error::input(&self.robot, "budget", &e))?;
+            }
+        }
+        let emitted = emit_with_budget(
+            &robot,
+            &bytes,
+            &base,
+            &s,
+            state_box,
+            options,
+            self.budget.as_ref(),
+        );
         Ok(Generated {
             name: robot.name.clone(),
             emitted,

@@ -103,7 +103,8 @@ fn add_down(a: f64, b: f64) -> f64 {
     let (s, e) = add_err(a, b);
     down(s, e)
 }
-fn add_up(a: f64, b: f64) -> f64 {
+/// `a + b` rounded toward +inf (an upper bound of the exact sum).
+pub fn add_up(a: f64, b: f64) -> f64 {
     let (s, e) = add_err(a, b);
     up(s, e)
 }
@@ -111,7 +112,8 @@ fn mul_down(a: f64, b: f64) -> f64 {
     let (p, e) = mul_err(a, b);
     down(p, e)
 }
-fn mul_up(a: f64, b: f64) -> f64 {
+/// `a · b` rounded toward +inf.
+pub fn mul_up(a: f64, b: f64) -> f64 {
     let (p, e) = mul_err(a, b);
     up(p, e)
 }

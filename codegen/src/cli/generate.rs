@@ -11,7 +11,7 @@ use dynsimp_codegen::builder::write_atomically;
 use dynsimp_codegen::{Builder, Error};
 
 use super::emit;
-use super::thresholds::{check_fraction, BoxArgs};
+use super::thresholds::{check_fraction, BoxArgs, BudgetArgs};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -29,6 +29,8 @@ pub struct Args {
     pub kp: f64,
     #[command(flatten)]
     pub boxes: BoxArgs,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
     /// Do not emit the full harmonic model (`mod full`; by default it is emitted unless it
     /// has more than dynsimp_codegen::builder::FULL_MODEL_TERM_LIMIT terms).
     #[arg(long)]
@@ -65,6 +67,9 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         }
         if let Some(name) = &args.boxes.box_name {
             builder = builder.state_box(name);
+        }
+        if let Some(b) = args.budget.error_budget() {
+            builder = builder.error_budget(b);
         }
         let generated = builder.generate_code()?;
         if let Some((other, _, _)) = modules.iter().find(|(_, n, _)| *n == generated.name) {

@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use dynsimp_codegen::emit::{emit as emit_module, EmitOptions};
+use dynsimp_codegen::emit::{emit_with_budget as emit_module, EmitOptions};
 use dynsimp_codegen::report::forms::{top_level_evaluation, validate_forms};
 use dynsimp_codegen::report::markdown::{paper_figures, PlotLink, Report, TrajectoryInfo};
 use dynsimp_codegen::report::plots::{components_svg, pct, tradeoff_svg, Layout};
@@ -19,7 +19,8 @@ use dynsimp_codegen::validate::{evaluate_with, sweep, FullValues, SweepOptions, 
 use dynsimp_codegen::Error;
 
 use super::emit;
-use super::thresholds::{check_fraction, chosen_box, run_simplification, BoxArgs};
+use super::simplify::check_budget;
+use super::thresholds::{check_fraction, chosen_box, run_simplification, BoxArgs, BudgetArgs};
 use super::trajectory::SynthesisArgs;
 
 #[derive(Debug, clap::Args)]
@@ -34,6 +35,8 @@ pub struct Args {
     pub kp: f64,
     #[command(flatten)]
     pub boxes: BoxArgs,
+    #[command(flatten)]
+    pub budget: BudgetArgs,
     /// Validate along this trajectory (CSV: t,q1..qn,qd1..qdn,qdd1..qddn, radians) instead
     /// of the synthesized motion (inside the robot's `fsw_test` box and the simplification
     /// box, if it has that box; inside the simplification box otherwise).
@@ -85,6 +88,15 @@ fn command_line(args: &Args) -> String {
     }
     if let Some(t) = &args.trajectory {
         c.push_str(&format!(" --trajectory {}", t.display()));
+    }
+    for (flag, b) in [
+        ("budget", &args.budget.budget),
+        ("budget-m", &args.budget.budget_m),
+        ("budget-h", &args.budget.budget_h),
+    ] {
+        if let Some(b) = b {
+            c.push_str(&format!(" --{flag} {}", b.arg()));
+        }
     }
     c.push_str(&format!(" --out {}", args.out.display()));
     c
@@ -152,7 +164,19 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         f32: false,
         ..EmitOptions::default()
     };
-    let emitted = emit_module(&robot, &bytes, &base, &s, state_box, options);
+    let budget = args.budget.error_budget();
+    if let Some(b) = &budget {
+        check_budget(&args.robot, &robot, b)?;
+    }
+    let emitted = emit_module(
+        &robot,
+        &bytes,
+        &base,
+        &s,
+        state_box,
+        options,
+        budget.as_ref(),
+    );
     let top = top_level_evaluation(&emitted, &evaluation, &traj);
     let forms = validate_forms(&emitted, &top, &evaluation, &validation, state_box, &traj);
 

@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use dynsimp_codegen::emit::{Amount, ErrorBudget};
 use dynsimp_codegen::params::BaseModel;
 use dynsimp_codegen::pipeline::load_base_model;
 use dynsimp_codegen::robot::Robot;
@@ -23,6 +24,33 @@ pub struct BoxArgs {
 }
 
 pub use dynsimp_codegen::pipeline::check_fraction;
+
+/// The error budget of the recursive form (`generate`, `simplify`, `report`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct BudgetArgs {
+    /// Error budget of `torque`, proven over the box: a percentage of each joint's largest
+    /// |Γ_i| (`1%`), N·m (N) at every joint (`20`), or per joint (`20,20,10,5,2,1`). The
+    /// recursive form is pruned to the cheapest code found within it.
+    #[arg(long, value_name = "BUDGET")]
+    pub budget: Option<Amount>,
+    /// Error budget of `mass_matrix` (a percentage of each entry's largest |M_ij|, or kg·m²);
+    /// without it `mass_matrix` is emitted as without a budget.
+    #[arg(long, value_name = "BUDGET", requires = "budget")]
+    pub budget_m: Option<Amount>,
+    /// Error budget of `h_vector`, as `--budget`.
+    #[arg(long, value_name = "BUDGET", requires = "budget")]
+    pub budget_h: Option<Amount>,
+}
+
+impl BudgetArgs {
+    pub fn error_budget(&self) -> Option<ErrorBudget> {
+        self.budget.clone().map(|torque| ErrorBudget {
+            torque,
+            mass_matrix: self.budget_m.clone(),
+            h_vector: self.budget_h.clone(),
+        })
+    }
+}
 
 /// Loads the robot and its base model and simplifies it over the chosen box.
 pub fn run_simplification(

@@ -7,6 +7,9 @@ use std::sync::Arc;
 use proc_macro2::TokenStream;
 use quote::quote;
 
+use super::budget::{
+    largest_magnitudes, prune_to, resolve, Amount, BudgetResult, Enclosure, ErrorBudget,
+};
 use super::functions::collect_vars;
 use super::graph::{Graph, Id};
 use super::ir::{ident, Block, Expr, Float, Ops};
@@ -190,6 +193,146 @@ pub struct RecursiveSet {
     pub h_vector: Function,
     pub torque: Function,
     pub mass_matrix_and_h_vector: Function,
+    /// What each function with a budget reached (`mass_matrix`, `h_vector`, `torque` order).
+    pub budget: Vec<BudgetResult>,
+}
+
+impl RecursiveSet {
+    /// The budget of function `k` (`mass_matrix`, `h_vector`, `torque`) in the layout of its
+    /// bounds (M: the full matrix, row-major), if it has one.
+    pub fn budget_of(&self, k: usize) -> Option<Vec<f64>> {
+        let name = ["mass_matrix", "h_vector", "torque"][k];
+        let b = self.budget.iter().find(|b| b.function == name)?;
+        if k > 0 {
+            return Some(b.budget.clone());
+        }
+        let dof = self.h_vector.bounds.len();
+        let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
+        Some(
+            (0..dof * dof)
+                .map(|e| b.budget[tri(e / dof, e % dof)])
+                .collect(),
+        )
+    }
+}
+
+/// One exact recursive function pruned to a budget: the pruned graph, its outputs and
+/// bounds, and what was reached.
+struct Budgeted {
+    graph: Graph,
+    outputs: Vec<Id>,
+    bounds: Vec<f64>,
+    result: BudgetResult,
+}
+
+/// How one function is built and what dropping parameters costs it: the graph of the
+/// recursion with a set of parameters zeroed, the bound per output of zeroing them (from the
+/// harmonic form, frequency by frequency), and the parameters worth trying.
+struct Moves<'a> {
+    build: &'a dyn Fn(&BTreeSet<ParamId>) -> (Graph, Vec<Id>),
+    param_bound: &'a dyn Fn(&BTreeSet<ParamId>) -> Vec<f64>,
+    params: Vec<ParamId>,
+}
+
+/// The enclosure of the pruning's node values (see the measurements in the README).
+const ENCLOSURE: Enclosure = if option_env!("DYNSIMP_INTERVAL").is_some() {
+    Enclosure::Interval
+} else {
+    Enclosure::Affine
+};
+
+/// Shares of the budget the parameter step may take before the pruning gets the rest; the
+/// cheapest result is kept.
+const PARAMETER_SHARES: [f64; 3] = [0.0, 0.5, 1.0];
+
+/// One function pruned to `amount`: whole parameters dropped first while their bound fits in a
+/// share of the budget, then the recursion's nodes pruned within what is left. The two bounds
+/// add up (triangle inequality: exact → parameters dropped → pruned).
+#[allow(clippy::too_many_arguments)]
+fn budgeted(
+    name: &str,
+    moves: &Moves,
+    amount: &Amount,
+    joint_of: &dyn Fn(usize) -> usize,
+    arg_names: &[&str],
+    dof: usize,
+    fma: bool,
+    state_box: &StateBox,
+) -> Budgeted {
+    let (g, outs) = (moves.build)(&BTreeSet::new());
+    let want = resolve(
+        amount,
+        &|| largest_magnitudes(&g, &outs, state_box),
+        outs.len(),
+        joint_of,
+    );
+    let range = |name: &str| -> Interval { input_range(state_box, name) };
+    let ops = |g: &Graph, o: &[Id]| lower(g, o, arg_names, dof, Float::F64, fma, state_box).ops;
+    let exact_operations = ops(&g, &outs).total();
+    let mut best: Option<(usize, Budgeted)> = None;
+    // the parameters cheapest alone first: the share of the budget each takes on its own
+    let cost = |p: ParamId| -> f64 {
+        let b = (moves.param_bound)(&BTreeSet::from([p]));
+        b.iter()
+            .zip(&want)
+            .map(|(x, w)| if *x == 0.0 { 0.0 } else { x / w })
+            .fold(0.0, f64::max)
+    };
+    let mut params: Vec<(f64, ParamId)> = moves.params.iter().map(|&p| (cost(p), p)).collect();
+    params.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    for share in PARAMETER_SHARES {
+        let cap: Vec<f64> = want.iter().map(|w| w * share).collect();
+        let mut dropped = BTreeSet::new();
+        let mut param_bounds = vec![0.0; outs.len()];
+        for &(_, p) in &params {
+            let mut with_p = dropped.clone();
+            with_p.insert(p);
+            let b = (moves.param_bound)(&with_p);
+            if b.iter().zip(&cap).all(|(x, c)| x <= c) {
+                dropped = with_p;
+                param_bounds = b;
+            }
+        }
+        let left: Vec<f64> = want
+            .iter()
+            .zip(&param_bounds)
+            .map(|(w, b)| (w - b).max(0.0))
+            .collect();
+        let (g1, o1) = (moves.build)(&dropped);
+        let (graph, outputs, pruned, removed) = prune_to(&g1, &o1, &range, &left, ENCLOSURE);
+        let bounds: Vec<f64> = param_bounds
+            .iter()
+            .zip(&pruned)
+            .map(|(a, b)| crate::interval::add_up(*a, *b))
+            .collect();
+        let total = ops(&graph, &outputs).total();
+        if best.as_ref().is_some_and(|(t, _)| *t <= total) {
+            continue;
+        }
+        let result = BudgetResult {
+            function: name.to_string(),
+            asked: amount.to_string(),
+            budget: want.clone(),
+            bound: bounds.clone(),
+            operations: total,
+            exact_operations,
+            removed,
+            parameters_dropped: dropped.len(),
+        };
+        best = Some((
+            total,
+            Budgeted {
+                graph,
+                outputs,
+                bounds,
+                result,
+            },
+        ));
+    }
+    match best {
+        Some((_, b)) => b,
+        None => unreachable!("PARAMETER_SHARES is not empty"),
+    }
 }
 
 /// Worst absolute error of the single-precision `sincosf` the emitted code calls, with
@@ -281,6 +424,7 @@ pub fn recursive_set(
     float: Float,
     fma: bool,
     docs: [&str; 4],
+    budget: Option<&ErrorBudget>,
 ) -> RecursiveSet {
     let dof = s.dof;
     let none = BTreeSet::new();
@@ -349,9 +493,49 @@ pub fn recursive_set(
             .collect()
     };
 
+    let mut results = Vec::new();
+    // the lower triangle's entry k is on row `row_of(k)`
+    let row_of = |k: usize| (0..dof).find(|&i| k < (i + 1) * (i + 2) / 2).unwrap_or(0);
+    let joint = |k: usize| k;
+    let exact_graph = |build: &dyn Fn(&mut Graph) -> Vec<Id>| {
+        let mut g = Graph::default();
+        let out = build(&mut g);
+        (g, out)
+    };
+
     // M by composite rigid bodies
-    let mut g = Graph::default();
-    let m_out = with(&rm_m).crba(&mut g);
+    let (g, m_out, m_removed) = match budget.and_then(|b| b.mass_matrix.as_ref()) {
+        Some(a) => {
+            let moves = Moves {
+                build: &|p| exact_graph(&|g| with(p).crba(g)),
+                param_bound: &|p| {
+                    (0..dof)
+                        .flat_map(|i| (0..=i).map(move |j| (i, j)))
+                        .map(|(i, j)| {
+                            removed_bound(&bx, &s.m_entry(i, j).compressed, p, &base.values).norm()
+                        })
+                        .collect()
+                },
+                params: s.negligible_m.clone(),
+            };
+            let b = budgeted(
+                "mass_matrix",
+                &moves,
+                a,
+                &row_of,
+                &["q"],
+                dof,
+                fma,
+                state_box,
+            );
+            results.push(b.result);
+            (b.graph, b.outputs, m_full(&b.bounds))
+        }
+        None => {
+            let (g, out) = exact_graph(&|g| with(&rm_m).crba(g));
+            (g, out, m_removed)
+        }
+    };
     let l = lower(&g, &m_out, &["q"], dof, float, fma, state_box);
     let (sig, destr, stmts, rows) = (&l.sig, &l.destructure, &l.stmts, m_rows(&l.outs));
     let doc = format!(" {}", docs[0]);
@@ -372,9 +556,38 @@ pub fn recursive_set(
         graph: Some(l.graph.clone()),
     };
 
+    let g_m = g;
+
     // H and Γ by Newton–Euler
-    let mut g = Graph::default();
-    let h_out = with(&rm_h).newton_euler(&mut g, false);
+    let (g, h_out, h_removed) = match budget.and_then(|b| b.h_vector.as_ref()) {
+        Some(a) => {
+            let moves = Moves {
+                build: &|p| exact_graph(&|g| with(p).newton_euler(g, false)),
+                param_bound: &|p| {
+                    s.h.iter()
+                        .map(|c| removed_bound(&bx, &c.compressed, p, &base.values).norm())
+                        .collect()
+                },
+                params: s.negligible_h.clone(),
+            };
+            let b = budgeted(
+                "h_vector",
+                &moves,
+                a,
+                &joint,
+                &["q", "qd"],
+                dof,
+                fma,
+                state_box,
+            );
+            results.push(b.result);
+            (b.graph, b.outputs, b.bounds)
+        }
+        None => {
+            let (g, out) = exact_graph(&|g| with(&rm_h).newton_euler(g, false));
+            (g, out, h_removed)
+        }
+    };
     let l = lower(&g, &h_out, &["q", "qd"], dof, float, fma, state_box);
     let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
     let doc = format!(" {}", docs[1]);
@@ -395,16 +608,50 @@ pub fn recursive_set(
         graph: Some(l.graph.clone()),
     };
 
-    let mut g = Graph::default();
-    let t_out = with(&rm_tau).newton_euler(&mut g, true);
-    let l = lower(&g, &t_out, &["q", "qd", "qdd"], dof, float, fma, state_box);
-    let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
-    let dropped: Vec<String> = rm_tau.iter().map(|&id| base.param_name(id)).collect();
-    let doc = if dropped.is_empty() {
-        format!(" {}", docs[2])
-    } else {
-        format!(" {} Parameters dropped: {}.", docs[2], dropped.join(", "))
+    let g_h = g;
+    let args_t = ["q", "qd", "qdd"];
+    let (g, t_out, t_removed, doc) = match budget {
+        Some(b) => {
+            // every base parameter is a move, those step 3 found negligible first
+            let mut params: Vec<ParamId> = s
+                .negligible_m
+                .iter()
+                .chain(&s.negligible_h)
+                .copied()
+                .collect();
+            params.extend(base.params.iter().map(|p| p.id));
+            let mut seen = BTreeSet::new();
+            params.retain(|p| seen.insert(*p));
+            let moves = Moves {
+                build: &|p| exact_graph(&|g| with(p).newton_euler(g, true)),
+                param_bound: &torque_removed,
+                params,
+            };
+            let b = budgeted(
+                "torque", &moves, &b.torque, &joint, &args_t, dof, fma, state_box,
+            );
+            let doc = format!(
+                " {} Pruned to an error budget ({}): {} parameters dropped and {} nodes of the \
+                 Newton–Euler pass removed, each proven negligible by interval analysis over \
+                 the box.",
+                docs[2], b.result.asked, b.result.parameters_dropped, b.result.removed
+            );
+            results.push(b.result);
+            (b.graph, b.outputs, b.bounds, doc)
+        }
+        None => {
+            let (g, out) = exact_graph(&|g| with(&rm_tau).newton_euler(g, true));
+            let dropped: Vec<String> = rm_tau.iter().map(|&id| base.param_name(id)).collect();
+            let doc = if dropped.is_empty() {
+                format!(" {}", docs[2])
+            } else {
+                format!(" {} Parameters dropped: {}.", docs[2], dropped.join(", "))
+            };
+            (g, out, t_removed, doc)
+        }
     };
+    let l = lower(&g, &t_out, &args_t, dof, float, fma, state_box);
+    let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
     let torque = Function {
         form: "recursive",
         code: quote! {
@@ -424,8 +671,17 @@ pub fn recursive_set(
 
     // M and H in one body: the joints' sines, cosines and rotations are shared
     let mut g = Graph::default();
-    let mut both = with(&rm_m).crba(&mut g);
-    both.extend(with(&rm_h).newton_euler(&mut g, false));
+    let mut both = if budget.is_some_and(|b| b.mass_matrix.is_some() || b.h_vector.is_some()) {
+        // the two (pruned) graphs copied into one, which shares what they have in common
+        g_m.copied_into(&mut g, &m_out)
+    } else {
+        with(&rm_m).crba(&mut g)
+    };
+    if budget.is_some_and(|b| b.mass_matrix.is_some() || b.h_vector.is_some()) {
+        both.extend(g_h.copied_into(&mut g, &h_out));
+    } else {
+        both.extend(with(&rm_h).newton_euler(&mut g, false));
+    }
     let l = lower(&g, &both, &["q", "qd"], dof, float, fma, state_box);
     let nm = m_out.len();
     let (sig, destr, stmts) = (&l.sig, &l.destructure, &l.stmts);
@@ -457,6 +713,7 @@ pub fn recursive_set(
         h_vector,
         torque,
         mass_matrix_and_h_vector,
+        budget: results,
     }
 }
 

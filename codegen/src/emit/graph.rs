@@ -6,7 +6,11 @@
 //! product multiplies it in. Nodes are stored sign-free (`Sub` oriented by node index,
 //! constants by magnitude), which is what lets `x − y` and `y − x` share one node.
 
+mod affine;
+mod prune;
 mod reassociate;
+
+pub use prune::Pruning;
 
 use std::collections::HashMap;
 

@@ -1,6 +1,7 @@
 //! Code emission: the simplified (and optionally the full) model as a `no_std` Rust module
 //! of flat, straight-line functions, rendered with syn/quote/prettyplease.
 
+pub mod budget;
 mod forms;
 mod functions;
 pub mod graph;
@@ -16,6 +17,7 @@ use crate::params::BaseModel;
 use crate::robot::{Robot, StateBox};
 use crate::simplify::Simplified;
 use crate::symbolic::Mono;
+pub use budget::{Amount, BudgetResult, ErrorBudget};
 pub use forms::{Form, GraphFn, F32_SINCOS_ERROR};
 use functions::{body, eliminate_dead, magnitude, Params, Wanted};
 use ir::{ident, Float, Ops};
@@ -100,6 +102,8 @@ pub struct Emitted {
     /// of `mod exact`: for validation without compiling.
     pub top_graphs: [Option<std::sync::Arc<GraphFn>>; 3],
     pub exact_graphs: [Option<std::sync::Arc<GraphFn>>; 3],
+    /// What the functions with an error budget reached (empty without a budget).
+    pub budget: Vec<BudgetResult>,
 }
 
 struct Variant<'a> {
@@ -479,10 +483,15 @@ fn pick_forms(
         &recursive.h_vector,
         &recursive.torque,
     ];
-    std::array::from_fn(|k| match form {
-        forms::Form::Harmonic => harmonic[k].clone(),
-        forms::Form::Recursive => r[k].clone(),
-        forms::Form::Auto => forms::choose(&[&harmonic[k], r[k]], &harmonic[k].bounds).clone(),
+    std::array::from_fn(|k| match (form, recursive.budget_of(k)) {
+        (forms::Form::Harmonic, _) => harmonic[k].clone(),
+        (forms::Form::Recursive, _) => r[k].clone(),
+        // within a budget: the pruned function (within it by construction), or the harmonic
+        // form where it is cheaper and within it too
+        (forms::Form::Auto, Some(budget)) => forms::choose(&[r[k], &harmonic[k]], &budget).clone(),
+        (forms::Form::Auto, None) => {
+            forms::choose(&[&harmonic[k], r[k]], &harmonic[k].bounds).clone()
+        }
     })
 }
 
@@ -522,6 +531,21 @@ pub fn emit(
     s: &Simplified,
     state_box: &StateBox,
     options: EmitOptions,
+) -> Emitted {
+    emit_with_budget(robot, robot_file, base, s, state_box, options, None)
+}
+
+/// As [`emit`], the recursive form pruned to `budget` (see [`budget`]): the top-level
+/// `torque` (and `mass_matrix`, `h_vector` where the budget gives theirs) is the cheapest
+/// code found whose bound over the box is proven within it.
+pub fn emit_with_budget(
+    robot: &Robot,
+    robot_file: &[u8],
+    base: &BaseModel,
+    s: &Simplified,
+    state_box: &StateBox,
+    options: EmitOptions,
+    budget: Option<&ErrorBudget>,
 ) -> Emitted {
     let dof = s.dof;
     let simplified = Variant {
@@ -563,6 +587,7 @@ pub fn emit(
         Float::F64,
         options.fma,
         [&docs[0], &docs[1], &docs[2], fused_doc],
+        budget,
     );
     let exact_docs = [
         "The exact inertia matrix `M(q)`, customised recursive form (composite rigid bodies).",
@@ -579,6 +604,7 @@ pub fn emit(
         Float::F64,
         options.fma,
         exact_docs,
+        None,
     );
     let chosen = pick_forms(options.form, &harmonic, &reduced);
     let fused = fused_of(&chosen, &reduced, Float::F64, dof);
@@ -772,6 +798,7 @@ pub fn emit(
             Float::F32,
             options.fma,
             [&docs32[0], &docs32[1], &docs32[2], fused_doc32],
+            budget,
         );
         let chosen32 = pick_forms(options.form, &harmonic32, &reduced32);
         let fused32 = fused_of(&chosen32, &reduced32, Float::F32, dof);
@@ -894,7 +921,7 @@ pub fn emit(
         Err(e) => unreachable!("emitted tokens do not parse: {e}"),
     };
     let body = prettyplease::unparse(&file);
-    let header = header(
+    let mut header = header(
         robot,
         robot_file,
         base,
@@ -905,6 +932,7 @@ pub fn emit(
         full_ops.as_ref(),
         f32_ops.as_ref().map(|o| (o, f32_forms)),
     );
+    header.push_str(&budget_header(&reduced.budget));
     Emitted {
         code: format!("{header}\n{body}"),
         simplified_ops,
@@ -943,7 +971,32 @@ pub fn emit(
             exact.h_vector.graph.clone(),
             exact.torque.graph.clone(),
         ],
+        budget: reduced.budget.clone(),
     }
+}
+
+/// Per function with a budget: the budget, the bound reached and the operations.
+fn budget_header(results: &[BudgetResult]) -> String {
+    let list = |v: &[f64]| {
+        let items: Vec<String> = v.iter().map(|x| format!("{x:.4e}")).collect();
+        format!("[{}]", items.join(", "))
+    };
+    results
+        .iter()
+        .map(|b| {
+            format!(
+                "// budget:     {} within {}: budget {}\n//             bound reached {}\n//             {} ops (exact {}), {} parameters dropped, {} nodes removed\n",
+                b.function,
+                b.asked,
+                list(&b.budget),
+                list(&b.bound),
+                b.operations,
+                b.exact_operations,
+                b.parameters_dropped,
+                b.removed
+            )
+        })
+        .collect()
 }
 
 #[allow(clippy::too_many_arguments)]
