@@ -113,11 +113,13 @@ pub struct BudgetResult {
     pub parameters_dropped: usize,
 }
 
-/// Small deterministic generator for the sampled magnitudes (xorshift64*).
-struct Rng(u64);
+/// Small deterministic generator for the sampled magnitudes (xorshift64*; the seed must not
+/// be 0), also what the budget tests draw their million states with.
+pub struct Rng(pub u64);
 
 impl Rng {
-    fn unit(&mut self) -> f64 {
+    /// Uniform in `[0, 1)`.
+    pub fn unit(&mut self) -> f64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;

@@ -225,11 +225,14 @@ struct Budgeted {
     result: BudgetResult,
 }
 
+/// The graph of a recursion with a set of parameters zeroed, and its outputs.
+type BuildWithout<'a> = dyn Fn(&BTreeSet<ParamId>) -> (Graph, Vec<Id>) + 'a;
+
 /// How one function is built and what dropping parameters costs it: the graph of the
 /// recursion with a set of parameters zeroed, the bound per output of zeroing them (from the
 /// harmonic form, frequency by frequency), and the parameters worth trying.
 struct Moves<'a> {
-    build: &'a dyn Fn(&BTreeSet<ParamId>) -> (Graph, Vec<Id>),
+    build: &'a BuildWithout<'a>,
     param_bound: &'a dyn Fn(&BTreeSet<ParamId>) -> Vec<f64>,
     params: Vec<ParamId>,
 }
