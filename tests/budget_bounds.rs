@@ -12,6 +12,12 @@ use dynsimp::budget_variants::{kr500_0_1pct, kr500_1pct, kr500_5pct};
 use dynsimp::kuka_kr500_2mt as kr500;
 use dynsimp_codegen::emit::budget::Rng;
 
+const N: usize = 6;
+const STATES: usize = 1_000_000;
+
+type Vector = [f64; N];
+type Torque = fn(&Vector, &Vector, &Vector) -> Vector;
+
 /// A million states must be drawn in milliseconds, not in the time of a cryptographic
 /// generator: the generator's own xorshift.
 struct Fast(Rng);
