@@ -175,6 +175,17 @@ fn kr500(c: &mut Criterion) {
     cases.torque.push(case("with_params", move |x| {
         black_box(g::with_params::torque(&x.q, &x.qd, &x.qdd, black_box(&p)));
     }));
+    // the recursive form pruned to error budgets (fractions of each joint's largest |Γ_i|)
+    use dynsimp::budget_variants as b;
+    cases.torque.push(case("budget_0.1%", |x| {
+        black_box(b::kr500_0_1pct::torque(&x.q, &x.qd, &x.qdd));
+    }));
+    cases.torque.push(case("budget_1%", |x| {
+        black_box(b::kr500_1pct::torque(&x.q, &x.qd, &x.qdd));
+    }));
+    cases.torque.push(case("budget_5%", |x| {
+        black_box(b::kr500_5pct::torque(&x.q, &x.qd, &x.qdd));
+    }));
     run(c, "kuka_kr500_2mt", &s, cases);
 }
 
