@@ -181,3 +181,79 @@ fn malformed_budgets_are_refused() {
         .to_string();
     assert!(err.contains("budget") && err.contains("6 joints"), "{err}");
 }
+
+/// Affine arithmetic against plain intervals on the KR500's Newton–Euler graph: the affine
+/// enclosure (intersected with the interval one) is never wider, and contains the node values
+/// at sampled states; prints how much tighter it is.
+#[test]
+fn affine_enclosures_are_sound_and_never_looser() {
+    use dynsimp_codegen::emit::graph::Graph;
+    use dynsimp_codegen::emit::recursive::Recursive;
+    use dynsimp_codegen::interval::Interval;
+    let robot = load(Path::new(KR500)).unwrap();
+    let base = dynsimp_codegen::params::base_model(
+        &robot,
+        dynsimp_codegen::model::Model::derive(&robot).unwrap(),
+    )
+    .unwrap();
+    let rec = Recursive {
+        robot: &robot,
+        values: base.values.clone(),
+    };
+    let mut g = Graph::default();
+    let out = rec.newton_euler(&mut g, true);
+    let b = &robot.workspace;
+    let range = |name: &str| -> Interval {
+        let digits = name.trim_start_matches(|c: char| c.is_ascii_alphabetic());
+        let j: usize = digits.parse::<usize>().unwrap() - 1;
+        let r = match &name[..name.len() - digits.len()] {
+            "q" => b.position[j],
+            "qd" => b.velocity[j],
+            _ => b.acceleration[j],
+        };
+        Interval::new(r.lo, r.hi).unwrap()
+    };
+    let intervals = g.ranges(&range);
+    let affine = g.affine_ranges(&intervals);
+    let (mut tighter, mut sum_i, mut sum_a) = (0, 0.0, 0.0);
+    for (i, a) in intervals.iter().zip(&affine) {
+        assert!(i.contains_interval(*a), "{a:?} not inside {i:?}");
+        if a.width() < i.width() {
+            tighter += 1;
+        }
+        sum_i += i.mag();
+        sum_a += a.mag();
+    }
+    eprintln!(
+        "KR500 Newton–Euler graph: {} nodes, affine tighter at {tighter}, Σ mag affine / interval = {:.3}",
+        intervals.len(),
+        sum_a / sum_i
+    );
+    // every node's value at sampled states lies in its affine enclosure (up to the
+    // rounding of evaluating it)
+    let mut rng = StdRng::seed_from_u64(5);
+    assert_eq!(out.len(), 6);
+    for k in 0..2000 {
+        let v = k % 4 == 0;
+        let (q, qd, qdd) = (
+            draw(&mut rng, &b.position, v),
+            draw(&mut rng, &b.velocity, v),
+            draw(&mut rng, &b.acceleration, v),
+        );
+        let values = g.node_values(&|name: &str| {
+            let digits = name.trim_start_matches(|c: char| c.is_ascii_alphabetic());
+            let j: usize = digits.parse::<usize>().unwrap() - 1;
+            match &name[..name.len() - digits.len()] {
+                "q" => q[j],
+                "qd" => qd[j],
+                _ => qdd[j],
+            }
+        });
+        for (n, (x, a)) in values.iter().zip(&affine).enumerate() {
+            assert!(
+                a.contains(*x) || (x - a.lo().clamp(*x, a.hi())).abs() <= 1e-9 * x.abs(),
+                "node {n}: {x} outside {a:?}"
+            );
+        }
+    }
+}

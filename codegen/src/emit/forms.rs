@@ -237,12 +237,11 @@ struct Moves<'a> {
     params: Vec<ParamId>,
 }
 
-/// The enclosure of the pruning's node values (see the measurements in the README).
-const ENCLOSURE: Enclosure = if option_env!("DYNSIMP_INTERVAL").is_some() {
-    Enclosure::Interval
-} else {
-    Enclosure::Affine
-};
+/// The enclosure of the pruning's node values: affine arithmetic intersected with the
+/// intervals (never looser than either). Measured on the KR500 at budgets 0.1 %, 1 %, 5 %:
+/// the same operations as intervals alone, the pruning's looseness being in how a removed
+/// value travels through the rotations rather than in the nodes' ranges.
+const ENCLOSURE: Enclosure = Enclosure::Affine;
 
 /// Shares of the budget the parameter step may take before the pruning gets the rest; the
 /// cheapest result is kept.

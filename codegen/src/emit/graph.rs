@@ -254,9 +254,8 @@ impl Graph {
         (reference(s, is_negated(x)), reference(c, false))
     }
 
-    /// Evaluates `outputs` numerically with the inputs given by name (missing ones are 0):
-    /// how tests check the recursion before any code is compiled.
-    pub fn eval(&self, inputs: &dyn Fn(&str) -> f64, outputs: &[Id]) -> Vec<f64> {
+    /// Every node's value with the inputs given by name (for tests of the enclosures).
+    pub fn node_values(&self, inputs: &dyn Fn(&str) -> f64) -> Vec<f64> {
         let mut v = vec![0.0; self.nodes.len()];
         for (id, n) in self.nodes.iter().enumerate() {
             v[id] = match *n {
@@ -269,6 +268,13 @@ impl Graph {
                 Node::Mul(a, b) => v[a] * v[b],
             };
         }
+        v
+    }
+
+    /// Evaluates `outputs` numerically with the inputs given by name (missing ones are 0):
+    /// how tests check the recursion before any code is compiled.
+    pub fn eval(&self, inputs: &dyn Fn(&str) -> f64, outputs: &[Id]) -> Vec<f64> {
+        let v = self.node_values(inputs);
         outputs
             .iter()
             .map(|&o| {
