@@ -4,6 +4,9 @@
 //! bounds at sampled states of the box against the exact graph (tests/budget_bounds.rs does
 //! the same at a million states on the compiled code).
 
+// Index loops over joints and functions read like the checks they make.
+#![allow(clippy::needless_range_loop)]
+
 use std::path::Path;
 
 use dynsimp_codegen::emit::{Amount, BudgetResult, Emitted, ErrorBudget};
