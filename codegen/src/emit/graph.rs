@@ -6,7 +6,11 @@
 //! product multiplies it in. Nodes are stored sign-free (`Sub` oriented by node index,
 //! constants by magnitude), which is what lets `x − y` and `y − x` share one node.
 
+mod affine;
+mod prune;
 mod reassociate;
+
+pub use prune::Pruning;
 
 use std::collections::HashMap;
 
@@ -44,7 +48,7 @@ enum Node {
     Mul(usize, usize),
 }
 
-#[derive(Debug, Default)]
+#[derive(Debug, Default, Clone)]
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, usize>,
@@ -250,9 +254,8 @@ impl Graph {
         (reference(s, is_negated(x)), reference(c, false))
     }
 
-    /// Evaluates `outputs` numerically with the inputs given by name (missing ones are 0):
-    /// how tests check the recursion before any code is compiled.
-    pub fn eval(&self, inputs: &dyn Fn(&str) -> f64, outputs: &[Id]) -> Vec<f64> {
+    /// Every node's value with the inputs given by name (for tests of the enclosures).
+    pub fn node_values(&self, inputs: &dyn Fn(&str) -> f64) -> Vec<f64> {
         let mut v = vec![0.0; self.nodes.len()];
         for (id, n) in self.nodes.iter().enumerate() {
             v[id] = match *n {
@@ -265,6 +268,13 @@ impl Graph {
                 Node::Mul(a, b) => v[a] * v[b],
             };
         }
+        v
+    }
+
+    /// Evaluates `outputs` numerically with the inputs given by name (missing ones are 0):
+    /// how tests check the recursion before any code is compiled.
+    pub fn eval(&self, inputs: &dyn Fn(&str) -> f64, outputs: &[Id]) -> Vec<f64> {
+        let v = self.node_values(inputs);
         outputs
             .iter()
             .map(|&o| {

@@ -1,6 +1,7 @@
 //! Code emission: the simplified (and optionally the full) model as a `no_std` Rust module
 //! of flat, straight-line functions, rendered with syn/quote/prettyplease.
 
+pub mod budget;
 mod christoffel;
 mod forms;
 mod forward;
@@ -19,7 +20,8 @@ use crate::params::BaseModel;
 use crate::robot::{Robot, StateBox};
 use crate::simplify::Simplified;
 use crate::symbolic::Mono;
-pub use forms::{Form, F32_SINCOS_ERROR};
+pub use budget::{Amount, BudgetResult, ErrorBudget};
+pub use forms::{Form, GraphFn, F32_SINCOS_ERROR};
 use friction::Friction;
 use functions::{body, eliminate_dead, magnitude, Params, Wanted};
 use ir::{ident, Float, Ops};
@@ -92,11 +94,20 @@ pub struct Emitted {
     /// which `k_t`, `k_p` asked for.
     pub bounds: [Vec<f64>; 3],
     pub harmonic_bounds: [Vec<f64>; 3],
+    /// Operations of the simplified harmonic functions (`mod harmonic`).
+    pub harmonic_ops: OpReport,
     /// Operations of the full harmonic functions (`mod full`).
     pub full_ops: Option<OpReport>,
     /// Forms and operations of `mod f32`, when emitted.
     pub f32_forms: [&'static str; 3],
     pub f32_ops: Option<OpReport>,
+    /// What the top-level `mass_matrix`, `h_vector`, `torque` compute, where they took the
+    /// recursive form (`None`: the harmonic form, the simplified model's own), and the same
+    /// of `mod exact`: for validation without compiling.
+    pub top_graphs: [Option<std::sync::Arc<GraphFn>>; 3],
+    pub exact_graphs: [Option<std::sync::Arc<GraphFn>>; 3],
+    /// What the functions with an error budget reached (empty without a budget).
+    pub budget: Vec<BudgetResult>,
 }
 
 struct Variant<'a> {
@@ -354,6 +365,7 @@ impl Variant<'_> {
             ops,
             bounds,
             rounding,
+            graph: None,
         };
         [
             function(m, mo, bm, rm),
@@ -483,10 +495,15 @@ fn pick_forms(
         &recursive.h_vector,
         &recursive.torque,
     ];
-    std::array::from_fn(|k| match form {
-        forms::Form::Harmonic => harmonic[k].clone(),
-        forms::Form::Recursive => r[k].clone(),
-        forms::Form::Auto => forms::choose(&[&harmonic[k], r[k]], &harmonic[k].bounds).clone(),
+    std::array::from_fn(|k| match (form, recursive.budget_of(k)) {
+        (forms::Form::Harmonic, _) => harmonic[k].clone(),
+        (forms::Form::Recursive, _) => r[k].clone(),
+        // within a budget: the pruned function (within it by construction), or the harmonic
+        // form where it is cheaper and within it too
+        (forms::Form::Auto, Some(budget)) => forms::choose(&[r[k], &harmonic[k]], &budget).clone(),
+        (forms::Form::Auto, None) => {
+            forms::choose(&[&harmonic[k], r[k]], &harmonic[k].bounds).clone()
+        }
     })
 }
 
@@ -513,6 +530,7 @@ fn fused_of(
             ops,
             bounds,
             rounding,
+            graph: None,
         }
     }
 }
@@ -525,6 +543,21 @@ pub fn emit(
     s: &Simplified,
     state_box: &StateBox,
     options: EmitOptions,
+) -> Emitted {
+    emit_with_budget(robot, robot_file, base, s, state_box, options, None)
+}
+
+/// As [`emit`], the recursive form pruned to `budget` (see [`budget`]): the top-level
+/// `torque` (and `mass_matrix`, `h_vector` where the budget gives theirs) is the cheapest
+/// code found whose bound over the box is proven within it.
+pub fn emit_with_budget(
+    robot: &Robot,
+    robot_file: &[u8],
+    base: &BaseModel,
+    s: &Simplified,
+    state_box: &StateBox,
+    options: EmitOptions,
+    budget: Option<&ErrorBudget>,
 ) -> Emitted {
     let dof = s.dof;
     let dof_l0 = usize_lit(dof);
@@ -567,6 +600,7 @@ pub fn emit(
         Float::F64,
         options.fma,
         [&docs[0], &docs[1], &docs[2], fused_doc],
+        budget,
     );
     let exact_docs = [
         "The exact inertia matrix `M(q)`, customised recursive form (composite rigid bodies).",
@@ -583,6 +617,7 @@ pub fn emit(
         Float::F64,
         options.fma,
         exact_docs,
+        None,
     );
     let chosen = pick_forms(options.form, &harmonic, &reduced);
     let fused = fused_of(&chosen, &reduced, Float::F64, dof);
@@ -865,6 +900,7 @@ pub fn emit(
             Float::F32,
             options.fma,
             [&docs32[0], &docs32[1], &docs32[2], fused_doc32],
+            budget,
         );
         let chosen32 = pick_forms(options.form, &harmonic32, &reduced32);
         let fused32 = fused_of(&chosen32, &reduced32, Float::F32, dof);
@@ -1063,7 +1099,7 @@ pub fn emit(
         Err(e) => unreachable!("emitted tokens do not parse: {e}"),
     };
     let body = prettyplease::unparse(&file);
-    let header = header(
+    let mut header = header(
         robot,
         robot_file,
         base,
@@ -1074,6 +1110,7 @@ pub fn emit(
         full_ops.as_ref(),
         f32_ops.as_ref().map(|o| (o, f32_forms)),
     );
+    header.push_str(&budget_header(&reduced.budget));
     Emitted {
         code: format!("{header}\n{body}"),
         simplified_ops,
@@ -1089,10 +1126,55 @@ pub fn emit(
             harmonic[1].bounds.clone(),
             harmonic[2].bounds.clone(),
         ],
+        harmonic_ops: OpReport {
+            mass_matrix: harmonic[0].ops,
+            h_vector: harmonic[1].ops,
+            torque: harmonic[2].ops,
+            mass_matrix_and_h_vector: {
+                let mut o = harmonic[0].ops;
+                o += harmonic[1].ops;
+                o
+            },
+        },
         full_ops,
         f32_forms,
         f32_ops,
+        top_graphs: [
+            chosen[0].graph.clone(),
+            chosen[1].graph.clone(),
+            chosen[2].graph.clone(),
+        ],
+        exact_graphs: [
+            exact.mass_matrix.graph.clone(),
+            exact.h_vector.graph.clone(),
+            exact.torque.graph.clone(),
+        ],
+        budget: reduced.budget.clone(),
     }
+}
+
+/// Per function with a budget: the budget, the bound reached and the operations.
+fn budget_header(results: &[BudgetResult]) -> String {
+    let list = |v: &[f64]| {
+        let items: Vec<String> = v.iter().map(|x| format!("{x:.4e}")).collect();
+        format!("[{}]", items.join(", "))
+    };
+    results
+        .iter()
+        .map(|b| {
+            format!(
+                "// budget:     {} within {}: budget {}\n//             bound reached {}\n//             {} ops (exact {}), {} parameters dropped, {} nodes removed\n",
+                b.function,
+                b.asked,
+                list(&b.budget),
+                list(&b.bound),
+                b.operations,
+                b.exact_operations,
+                b.parameters_dropped,
+                b.removed
+            )
+        })
+        .collect()
 }
 
 #[allow(clippy::too_many_arguments)]
