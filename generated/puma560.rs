@@ -597,7 +597,7 @@ pub const BOX_ACCELERATION: [[f64; 2]; 6] = [
     [-34.90658503988659, 34.90658503988659],
 ];
 /// Guaranteed bound on `|M_ij − M_s,ij|` over the box (exact arithmetic; evaluating in
-/// f64 adds rounding of order 1e-16 relative).
+/// f64 adds rounding of order 1e-16 relative): it holds where `in_box_q(q)`.
 pub const MASS_MATRIX_ERROR_BOUND: [[f64; 6]; 6] = [
     [0.03968668850000001, 0.027559787500000005, 0.0038087875000000007, 0.0, 0.0, 0.0],
     [0.027559787500000005, 0.021913850000000006, 0.010956925000000003, 0.0, 0.0, 0.0],
@@ -606,7 +606,7 @@ pub const MASS_MATRIX_ERROR_BOUND: [[f64; 6]; 6] = [
     [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
 ];
-/// Guaranteed bound on `|H_i − H_s,i|` over the box.
+/// Guaranteed bound on `|H_i − H_s,i|` over the box: it holds where `in_box_q_qd(q, qd)`.
 pub const H_VECTOR_ERROR_BOUND: [f64; 6] = [
     0.40881022291954555,
     1.4699176631918909,
@@ -615,7 +615,8 @@ pub const H_VECTOR_ERROR_BOUND: [f64; 6] = [
     0.0,
     0.0,
 ];
-/// Guaranteed bound on `|Γ_i − Γ_s,i|` over the box, accelerations included.
+/// Guaranteed bound on `|Γ_i − Γ_s,i|` over the box, accelerations included: it holds
+/// where `in_box(q, qd, qdd)`.
 pub const TORQUE_ERROR_BOUND: [f64; 6] = [
     1.296856796897692,
     2.2655865874551666,
@@ -624,6 +625,25 @@ pub const TORQUE_ERROR_BOUND: [f64; 6] = [
     0.0,
     0.0,
 ];
+/// Whether `q` lies in `BOX_POSITION`, where `MASS_MATRIX_ERROR_BOUND` holds (false
+/// for a NaN). Outside the box no bound holds: at twice its velocities the error of
+/// `H` can be several times its bound.
+pub fn in_box_q(q: &[f64; 6]) -> bool {
+    within(q, &BOX_POSITION)
+}
+/// Whether `q`, `qd` lie in `BOX_POSITION`, `BOX_VELOCITY`, where
+/// `H_VECTOR_ERROR_BOUND` holds.
+pub fn in_box_q_qd(q: &[f64; 6], qd: &[f64; 6]) -> bool {
+    within(q, &BOX_POSITION) && within(qd, &BOX_VELOCITY)
+}
+/// Whether the state lies in the box (`BOX_POSITION`, `BOX_VELOCITY`,
+/// `BOX_ACCELERATION`), where every bound, `TORQUE_ERROR_BOUND` included, holds.
+pub fn in_box(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> bool {
+    in_box_q_qd(q, qd) && within(qdd, &BOX_ACCELERATION)
+}
+fn within(x: &[f64; 6], range: &[[f64; 2]; 6]) -> bool {
+    x.iter().zip(range).all(|(v, r)| *v >= r[0] && *v <= r[1])
+}
 /// Guaranteed bound on `|F_fr,i − F_fr,s,i|` (joint friction) over the box.
 pub const FRICTION_ERROR_BOUND: [f64; 6] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
 /// Friction parameters whose term the simplification dropped.
