@@ -22,6 +22,22 @@ import pinocchio as pin
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
+def pinocchio_urdf(urdf):
+    """The URDF with each link that shares a joint's name renamed (`l1` -> `l1_link`):
+    legal URDF, but buildReducedModel then finds two frames of that name and stops. Link
+    names do not enter the dynamics."""
+    import re
+    text = open(urdf).read()
+    joints = set(re.findall(r'<joint\s+name="([^"]+)"', text))
+    links = set(re.findall(r'<link\s+name="([^"]+)"', text))
+    for name in sorted(joints & links):
+        text = re.sub(r'(<link\s+name=|link=)"%s"' % re.escape(name), r'\1"%s_link"' % name, text)
+    fd, path = tempfile.mkstemp(suffix=".urdf")
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    return path
+
+
 def main():
     robot_toml = sys.argv[1] if len(sys.argv) > 1 else os.path.join(
         ROOT, "tests", "data", "two_arms_gripper.toml")
@@ -32,7 +48,7 @@ def main():
     locks = {name: 0.0 for name in spec["urdf"].get("freeze", [])}
     locks.update(spec["urdf"].get("lock", {}))
 
-    model = pin.buildModelFromUrdf(urdf)
+    model = pin.buildModelFromUrdf(pinocchio_urdf(urdf))
     # Pinocchio's URDF parser treats a mimic joint as an independent one: lock it at
     # multiplier * leader + offset, as dynsimp does
     import xml.etree.ElementTree as ET

@@ -16,8 +16,8 @@ use serde::de::{self, Deserializer, SeqAccess, Visitor};
 use serde::Deserialize;
 
 use super::error::RobotError;
-use super::limits::{self, read_text, Quantity, MAX_DESCRIPTION_BYTES};
 use super::friction::{self, RawFriction};
+use super::limits::{self, read_text, Quantity, MAX_DESCRIPTION_BYTES};
 use super::types::{
     Constant, DhRow, Elementary, Frame, Inertials, JointFriction, JointKind, LinkInertia,
     NamedConstant, Range, Robot, StateBox,

@@ -3,9 +3,9 @@
 
 mod error;
 mod file;
+pub mod friction;
 mod limits;
 mod plausibility;
-pub mod friction;
 mod types;
 mod urdf;
 mod validate;
