@@ -107,14 +107,16 @@ fn signatures(code: &str) -> Vec<(String, String, String, String)> {
 }
 
 /// Qualifies the names a signature uses: `&Params` → `&dynsimp::robot::module::Params`,
-/// `[f32; DOF]` → `[f32; dynsimp::robot::module::DOF]`, `super::DOF` → `dynsimp::robot::DOF`.
+/// `[f32; DOF]` → `[f32; dynsimp::robot::module::DOF]`, `super::DOF` → `dynsimp::robot::DOF`;
+/// the prelude's `Option` stays as it is.
 fn qualify(ty: &str, robot: &str, module_path: &str) -> String {
     let ty = ty.replace("super::", &format!("dynsimp::{robot}::"));
     let mut out = String::new();
     let mut previous = ' ';
-    for c in ty.chars() {
+    for (i, c) in ty.char_indices() {
         let in_path = previous.is_alphanumeric() || previous == '_' || previous == ':';
-        if c.is_ascii_uppercase() && !in_path {
+        let prelude = ty[i..].starts_with("Option<");
+        if c.is_ascii_uppercase() && !in_path && !prelude {
             out.push_str(module_path);
             out.push_str("::");
         }
