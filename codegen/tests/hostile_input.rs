@@ -285,7 +285,16 @@ fn report_replaces_its_directory_as_a_whole() {
     let written = listing(&out);
     assert_eq!(
         written,
-        ["h.svg", "m.svg", "report.json", "report.md", "tau.svg"]
+        [
+            "h.svg",
+            "m.svg",
+            "report.json",
+            "report.md",
+            "tau.svg",
+            "top_h.svg",
+            "top_m.svg",
+            "top_tau.svg"
+        ]
     );
     // a second run leaves exactly its own files, and no temporary names beside them
     std::fs::write(out.join("stale.svg"), "<svg/>").unwrap();
