@@ -7,7 +7,10 @@
 //! Each call takes the next of 1024 random states of the robot's workspace box. Every case is
 //! called through the same boxed closure, so that small overhead is common to all. The
 //! `mass_matrix+h_vector` group times each module's `mass_matrix_and_h_vector` (one body in
-//! the recursive forms, the two calls in the harmonic ones).
+//! the recursive forms, the two calls in the harmonic ones). For the KR500, `gravity` and
+//! `forward_dynamics` are timed too, the latter at each state's torque `τ = M q̈ + H` of the
+//! exact model (`exact::torque`), as `bench/pinocchio` times Pinocchio's `aba` at the torque
+//! of the exact model.
 //!
 //! `cargo bench --bench generated -- --warm-up-time 1 --measurement-time 3`; add
 //! `RUSTFLAGS="-C target-cpu=native"` for the generated code's fused multiply-adds (as
@@ -31,27 +34,37 @@ struct State {
     q: [f64; N],
     qd: [f64; N],
     qdd: [f64; N],
+    /// the torque that gives `qdd` at `(q, qd)`: the input of `forward_dynamics`
+    tau: [f64; N],
     q32: [f32; N],
     qd32: [f32; N],
     qdd32: [f32; N],
+    tau32: [f32; N],
 }
 
 type Range = [[f64; 2]; N];
 
-fn states(position: &Range, velocity: &Range, acceleration: &Range) -> Vec<State> {
+/// A module's `torque(q, qd, qdd)`.
+type Torque = fn(&[f64; N], &[f64; N], &[f64; N]) -> [f64; N];
+
+/// `STATES` states drawn from the box, each with the torque `torque` gives it.
+fn states(position: &Range, velocity: &Range, acceleration: &Range, torque: Torque) -> Vec<State> {
     let mut rng = StdRng::seed_from_u64(42);
     let mut draw =
         |r: &Range| -> [f64; N] { std::array::from_fn(|i| rng.gen_range(r[i][0]..=r[i][1])) };
     (0..STATES)
         .map(|_| {
             let (q, qd, qdd) = (draw(position), draw(velocity), draw(acceleration));
+            let tau = torque(&q, &qd, &qdd);
             State {
                 q,
                 qd,
                 qdd,
+                tau,
                 q32: q.map(|x| x as f32),
                 qd32: qd.map(|x| x as f32),
                 qdd32: qdd.map(|x| x as f32),
+                tau32: tau.map(|x| x as f32),
             }
         })
         .collect()
@@ -74,6 +87,8 @@ struct Cases<'a> {
     h_vector: Vec<Case<'a>>,
     torque: Vec<Case<'a>>,
     mass_matrix_and_h_vector: Vec<Case<'a>>,
+    gravity: Vec<Case<'a>>,
+    forward_dynamics: Vec<Case<'a>>,
 }
 
 fn case<'a>(label: &'static str, f: impl Fn(&State) + 'a) -> Case<'a> {
@@ -133,7 +148,12 @@ fn run(c: &mut Criterion, name: &str, states: &[State], cases: Cases) {
         ("h_vector", cases.h_vector),
         ("torque", cases.torque),
         ("mass_matrix+h_vector", cases.mass_matrix_and_h_vector),
+        ("gravity", cases.gravity),
+        ("forward_dynamics", cases.forward_dynamics),
     ] {
+        if cases.is_empty() {
+            continue; // a function not benchmarked for this robot: no empty group
+        }
         let mut group = c.benchmark_group(format!("{name}/{function}"));
         for (label, f) in &cases {
             group.bench_function(*label, |b| {
@@ -151,7 +171,12 @@ fn run(c: &mut Criterion, name: &str, states: &[State], cases: Cases) {
 fn kr500(c: &mut Criterion) {
     use dynsimp::kuka_kr500_2mt as g;
     let robot = robot("kuka_kr500_2mt.toml");
-    let s = states(&g::BOX_POSITION, &g::BOX_VELOCITY, &g::BOX_ACCELERATION);
+    let s = states(
+        &g::BOX_POSITION,
+        &g::BOX_VELOCITY,
+        &g::BOX_ACCELERATION,
+        g::exact::torque,
+    );
     let mut cases = common_cases!(kuka_kr500_2mt, &robot);
     let p = g::with_params::Params::FILE;
     cases.mass_matrix.push(case("f32", |x| {
@@ -175,6 +200,37 @@ fn kr500(c: &mut Criterion) {
     cases.torque.push(case("with_params", move |x| {
         black_box(g::with_params::torque(&x.q, &x.qd, &x.qdd, black_box(&p)));
     }));
+    // G(q): the simplified model, and the exact one as `full` (`exact` has no `gravity`)
+    cases.gravity.push(case("simplified", |x| {
+        black_box(g::gravity(&x.q));
+    }));
+    cases.gravity.push(case("f32", |x| {
+        black_box(g::f32::gravity(&x.q32));
+    }));
+    cases.gravity.push(case("with_params", move |x| {
+        black_box(g::with_params::gravity(&x.q, black_box(&p)));
+    }));
+    cases.gravity.push(case("full", |x| {
+        black_box(g::full::gravity(&x.q));
+    }));
+    // q̈ = M⁻¹ (τ − H) at the state's torque (the KR500 has no friction)
+    cases.forward_dynamics.push(case("simplified", |x| {
+        black_box(g::forward_dynamics(&x.q, &x.qd, &x.tau));
+    }));
+    cases.forward_dynamics.push(case("exact", |x| {
+        black_box(g::exact::forward_dynamics(&x.q, &x.qd, &x.tau));
+    }));
+    cases.forward_dynamics.push(case("f32", |x| {
+        black_box(g::f32::forward_dynamics(&x.q32, &x.qd32, &x.tau32));
+    }));
+    cases.forward_dynamics.push(case("with_params", move |x| {
+        black_box(g::with_params::forward_dynamics(
+            &x.q,
+            &x.qd,
+            &x.tau,
+            black_box(&p),
+        ));
+    }));
     // the recursive form pruned to error budgets (fractions of each joint's largest |Γ_i|)
     use dynsimp::budget_variants as b;
     cases.torque.push(case("budget_0.1%", |x| {
@@ -192,7 +248,12 @@ fn kr500(c: &mut Criterion) {
 fn puma560(c: &mut Criterion) {
     use dynsimp::puma560 as g;
     let robot = robot("puma560.toml");
-    let s = states(&g::BOX_POSITION, &g::BOX_VELOCITY, &g::BOX_ACCELERATION);
+    let s = states(
+        &g::BOX_POSITION,
+        &g::BOX_VELOCITY,
+        &g::BOX_ACCELERATION,
+        g::exact::torque,
+    );
     let cases = common_cases!(puma560, &robot);
     run(c, "puma560", &s, cases);
 }

@@ -2498,6 +2498,585 @@ pub fn forward_dynamics(
     let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
     Some([x1, x2, x3, x4, x5, x6])
 }
+/// How `external_wrench` solved `Jᵀ F = r`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WrenchStatus {
+    /// `J Jᵀ` (or `Jᵀ J` below six axes) was factorised as it is: the estimate is the
+    /// exact (six axes), least-squares (more) or least-norm (fewer) solution.
+    Regular,
+    /// Close to a singular configuration (a pivot below `WRENCH_MIN_PIVOT` times the
+    /// trace): the estimate is damped least squares, biased along the singular
+    /// directions; `bound` covers only the simplification's share of the error.
+    Damped,
+    /// No estimate (NaN or infinite input): `wrench` is zero and `bound` infinite.
+    Invalid,
+}
+/// The wrench `F = [force; moment]` (base frame, at the tool frame's origin) that the
+/// robot applies to its environment, estimated from measured joint torques.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WrenchEstimate<F> {
+    /// The estimate: force (N) first, then moment (N·m).
+    pub wrench: [F; 6],
+    /// Bound on each component's error caused by the simplified model (the torque
+    /// bound of the module that estimated it, through the estimator's linear map);
+    /// valid where that torque bound is, inside the box (`in_box`).
+    pub bound: [f64; 6],
+    /// Regular, damped near a singularity, or invalid.
+    pub status: WrenchStatus,
+}
+/// The geometric Jacobian `J(q)` of the tool frame (the last frame of the chain), in the base frame: `[v; ω] = J q̇`, the linear velocity of the tool frame's origin in rows 0–2, the angular velocity in rows 3–5 (Pinocchio's `LOCAL_WORLD_ALIGNED`). Exact.
+#[inline]
+pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
+    let [q1, q2, q3, q4, q5, _] = *q;
+    let ([s_0, s_6, s_18, s_75, s_81], [c_0, c_6, c_18, c_75, c_81]) = kernel::sincos_all([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+    ]);
+    let t9 = s_0 * c_6;
+    let t21 = t9 * c_18;
+    let t22 = s_0 * s_6;
+    let t24 = kernel::mul_add(-s_18, t22, t21);
+    let t15 = c_0 * 0.1501;
+    let t16 = kernel::mul_add(0.4318, t9, t15);
+    let t31 = kernel::mul_add(-0.0203, t24, t16);
+    let t27 = t9 * s_18;
+    let t29 = kernel::mul_add(c_18, t22, t27);
+    let t32 = kernel::mul_add(0.4331, t29, t31);
+    let t65 = kernel::mul_add(c_0, 0.2435, -t32);
+    let t66 = s_0 * t65;
+    let t47 = c_0 * c_6;
+    let t52 = c_18 * t47;
+    let t53 = c_0 * s_6;
+    let t55 = kernel::mul_add(-s_18, t53, t52);
+    let t50 = s_0 * 0.1501;
+    let t51 = kernel::mul_add(0.4318, t47, -t50);
+    let t61 = kernel::mul_add(-0.0203, t55, t51);
+    let t57 = s_18 * t47;
+    let t59 = kernel::mul_add(c_18, t53, t57);
+    let t62 = kernel::mul_add(0.4331, t59, t61);
+    let t67 = kernel::mul_add(s_0, 0.2435, t62);
+    let t69 = kernel::mul_add(-c_0, t67, t66);
+    let t70 = t16 - t32;
+    let t71 = s_0 * t70;
+    let t72 = t51 - t62;
+    let t74 = kernel::mul_add(c_0, t72, t71);
+    let t85 = s_0 * s_75;
+    let t86 = kernel::mul_add(t55, c_75, -t85);
+    let t88 = t59 * c_81;
+    let t89 = kernel::mul_add(s_81, t86, t88);
+    let t94 = c_0 * s_75;
+    let t95 = kernel::mul_add(t24, c_75, t94);
+    let t97 = t29 * c_81;
+    let t98 = kernel::mul_add(s_81, t95, t97);
+    let t34 = s_6 * c_18;
+    let t36 = kernel::mul_add(c_6, s_18, t34);
+    let t37 = 0.0203 * t36;
+    let t38 = s_6 * s_18;
+    let t40 = kernel::mul_add(-c_6, c_18, t38);
+    let t42 = kernel::mul_add(-0.4331, t40, t37);
+    let t43 = kernel::mul_add(0.4318, s_6, -t42);
+    let t44 = c_0 * t43;
+    let t63 = s_0 * t43;
+    let t45 = c_0 * t42;
+    let t64 = s_0 * t42;
+    let t79 = s_0 * c_75;
+    let t80 = kernel::mul_add(t55, s_75, t79);
+    let t91 = c_0 * c_75;
+    let t92 = kernel::mul_add(t24, s_75, -t91);
+    let t101 = t36 * c_75;
+    let t103 = t40 * c_81;
+    let t104 = kernel::mul_add(s_81, t101, t103);
+    let t100 = t36 * s_75;
+    [
+        [-t32, -t44, t45, 0.0, 0.0, 0.0],
+        [t62, -t63, t64, 0.0, 0.0, 0.0],
+        [0.0, t69, t74, 0.0, 0.0, 0.0],
+        [0.0, -s_0, -s_0, t59, -t80, t89],
+        [0.0, c_0, c_0, t29, -t92, t98],
+        [1.0, 0.0, 0.0, -t40, t100, -t104],
+    ]
+}
+/// The geometric Jacobian of the tool frame with both parts in the tool frame's own axes (Pinocchio's `LOCAL`): `[R 0; 0 R]ᵀ J(q)`, `R` the tool frame's orientation. Exact.
+#[inline]
+pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
+    let [q1, q2, q3, q4, q5, q6] = *q;
+    let ([s_0, s_6, s_18, s_39, s_36, s_33], [c_0, c_6, c_18, c_39, c_36, c_33]) = kernel::sincos_all([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let t42 = c_0 * c_6;
+    let t43 = c_18 * t42;
+    let t44 = c_0 * s_6;
+    let t46 = kernel::mul_add(-s_18, t44, t43);
+    let t48 = s_0 * s_39;
+    let t49 = kernel::mul_add(c_39, t46, -t48);
+    let t51 = s_18 * t42;
+    let t53 = kernel::mul_add(c_18, t44, t51);
+    let t54 = s_36 * t53;
+    let t55 = kernel::mul_add(c_36, t49, -t54);
+    let t58 = s_0 * c_39;
+    let t59 = kernel::mul_add(s_39, t46, t58);
+    let t60 = s_33 * t59;
+    let t61 = kernel::mul_add(c_33, t55, -t60);
+    let t86 = s_6 * c_18;
+    let t88 = kernel::mul_add(c_6, s_18, t86);
+    let t107 = 0.0203 * t88;
+    let t91 = s_6 * s_18;
+    let t93 = kernel::mul_add(-c_6, c_18, t91);
+    let t109 = kernel::mul_add(-0.4331, t93, t107);
+    let t110 = kernel::mul_add(0.4318, s_6, -t109);
+    let t111 = c_0 * t110;
+    let t9 = s_0 * c_6;
+    let t21 = t9 * c_18;
+    let t22 = s_0 * s_6;
+    let t24 = kernel::mul_add(-s_18, t22, t21);
+    let t15 = c_0 * 0.1501;
+    let t16 = kernel::mul_add(0.4318, t9, t15);
+    let t31 = kernel::mul_add(-0.0203, t24, t16);
+    let t27 = t9 * s_18;
+    let t29 = kernel::mul_add(c_18, t22, t27);
+    let t32 = kernel::mul_add(0.4331, t29, t31);
+    let t100 = kernel::mul_add(c_0, 0.2435, -t32);
+    let t101 = s_0 * t100;
+    let t66 = s_0 * 0.1501;
+    let t67 = kernel::mul_add(0.4318, t42, -t66);
+    let t70 = kernel::mul_add(-0.0203, t46, t67);
+    let t71 = kernel::mul_add(0.4331, t53, t70);
+    let t102 = kernel::mul_add(s_0, 0.2435, t71);
+    let t104 = kernel::mul_add(-c_0, t102, t101);
+    let t89 = c_39 * t88;
+    let t94 = s_36 * t93;
+    let t95 = kernel::mul_add(c_36, t89, -t94);
+    let t97 = s_39 * t88;
+    let t98 = s_33 * t97;
+    let t99 = kernel::mul_add(c_33, t95, -t98);
+    let t105 = t99 * t104;
+    let t115 = kernel::mul_add(t61, t111, t105);
+    let t73 = c_0 * s_39;
+    let t74 = kernel::mul_add(t24, c_39, t73);
+    let t76 = t29 * s_36;
+    let t77 = kernel::mul_add(c_36, t74, -t76);
+    let t80 = c_0 * c_39;
+    let t81 = kernel::mul_add(t24, s_39, -t80);
+    let t82 = s_33 * t81;
+    let t83 = kernel::mul_add(c_33, t77, -t82);
+    let t113 = s_0 * t110;
+    let t116 = kernel::mul_add(t83, t113, t115);
+    let t123 = c_0 * t109;
+    let t117 = t16 - t32;
+    let t118 = s_0 * t117;
+    let t119 = t67 - t71;
+    let t121 = kernel::mul_add(c_0, t119, t118);
+    let t122 = t99 * t121;
+    let t127 = kernel::mul_add(-t61, t123, t122);
+    let t125 = s_0 * t109;
+    let t128 = kernel::mul_add(t83, t125, -t127);
+    let t130 = c_33 * t59;
+    let t131 = kernel::mul_add(s_33, t55, t130);
+    let t139 = c_33 * t97;
+    let t140 = kernel::mul_add(s_33, t95, t139);
+    let t141 = t104 * t140;
+    let t144 = kernel::mul_add(t111, t131, t141);
+    let t134 = c_33 * t81;
+    let t135 = kernel::mul_add(s_33, t77, t134);
+    let t145 = kernel::mul_add(t113, t135, t144);
+    let t146 = t121 * t140;
+    let t149 = kernel::mul_add(-t123, t131, t146);
+    let t150 = kernel::mul_add(t125, t135, -t149);
+    let t176 = t93 * t99;
+    let t179 = kernel::mul_add(t53, t61, t176);
+    let t180 = kernel::mul_add(t29, t83, t179);
+    let t181 = t97 * t99;
+    let t184 = kernel::mul_add(t59, t61, t181);
+    let t185 = kernel::mul_add(t81, t83, t184);
+    let t152 = c_36 * t53;
+    let t153 = kernel::mul_add(s_36, t49, t152);
+    let t161 = c_36 * t93;
+    let t162 = kernel::mul_add(s_36, t89, t161);
+    let t186 = t99 * t162;
+    let t189 = kernel::mul_add(t61, t153, t186);
+    let t156 = t29 * c_36;
+    let t157 = kernel::mul_add(s_36, t74, t156);
+    let t190 = kernel::mul_add(t83, t157, t189);
+    let t194 = t93 * t140;
+    let t197 = kernel::mul_add(t53, t131, t194);
+    let t198 = kernel::mul_add(t29, t135, t197);
+    let t199 = t97 * t140;
+    let t202 = kernel::mul_add(t59, t131, t199);
+    let t203 = kernel::mul_add(t81, t135, t202);
+    let t204 = t140 * t162;
+    let t207 = kernel::mul_add(t131, t153, t204);
+    let t208 = kernel::mul_add(t135, t157, t207);
+    let t62 = t32 * t61;
+    let t85 = kernel::mul_add(-t71, t83, t62);
+    let t132 = t32 * t131;
+    let t137 = kernel::mul_add(-t71, t135, t132);
+    let t173 = s_0 * t61;
+    let t175 = kernel::mul_add(-c_0, t83, t173);
+    let t191 = s_0 * t131;
+    let t193 = kernel::mul_add(-c_0, t135, t191);
+    let t164 = t111 * t153;
+    let t166 = kernel::mul_add(t113, t157, t164);
+    let t167 = kernel::mul_add(t104, t162, t166);
+    let t169 = t123 * t153;
+    let t171 = kernel::mul_add(t125, t157, t169);
+    let t172 = kernel::mul_add(t121, t162, -t171);
+    let t212 = t93 * t162;
+    let t215 = kernel::mul_add(t53, t153, t212);
+    let t216 = kernel::mul_add(t29, t157, t215);
+    let t217 = t97 * t162;
+    let t220 = kernel::mul_add(t59, t153, t217);
+    let t221 = kernel::mul_add(t81, t157, t220);
+    let t222 = t162 * t162;
+    let t225 = kernel::mul_add(t153, t153, t222);
+    let t226 = kernel::mul_add(t157, t157, t225);
+    let t154 = t32 * t153;
+    let t159 = kernel::mul_add(-t71, t157, t154);
+    let t209 = s_0 * t153;
+    let t211 = kernel::mul_add(-c_0, t157, t209);
+    [
+        [-t85, -t116, t128, 0.0, 0.0, 0.0],
+        [t137, t145, -t150, 0.0, 0.0, 0.0],
+        [-t159, -t167, -t172, 0.0, 0.0, 0.0],
+        [-t99, -t175, -t175, t180, -t185, t190],
+        [t140, t193, t193, -t198, t203, -t208],
+        [-t162, -t211, -t211, t216, -t221, t226],
+    ]
+}
+/// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =
+/// [force; moment] (base frame, at the tool frame's origin) to its environment, the
+/// last term of `Γ = M q̈ + H + F_fr + Jᵀ F`.
+#[inline]
+pub fn wrench_torque(q: &[f64; 6], f: &[f64; 6]) -> [f64; 6] {
+    let j = jacobian(q);
+    [
+        j[0][0] * f[0] + j[1][0] * f[1] + j[2][0] * f[2] + j[3][0] * f[3]
+            + j[4][0] * f[4] + j[5][0] * f[5],
+        j[0][1] * f[0] + j[1][1] * f[1] + j[2][1] * f[2] + j[3][1] * f[3]
+            + j[4][1] * f[4] + j[5][1] * f[5],
+        j[0][2] * f[0] + j[1][2] * f[1] + j[2][2] * f[2] + j[3][2] * f[3]
+            + j[4][2] * f[4] + j[5][2] * f[5],
+        j[0][3] * f[0] + j[1][3] * f[1] + j[2][3] * f[2] + j[3][3] * f[3]
+            + j[4][3] * f[4] + j[5][3] * f[5],
+        j[0][4] * f[0] + j[1][4] * f[1] + j[2][4] * f[2] + j[3][4] * f[3]
+            + j[4][4] * f[4] + j[5][4] * f[5],
+        j[0][5] * f[0] + j[1][5] * f[1] + j[2][5] * f[2] + j[3][5] * f[3]
+            + j[4][5] * f[4] + j[5][5] * f[5],
+    ]
+}
+/// Relative pivot of `J Jᵀ` (`Jᵀ J` below six axes) under which the estimate is damped: pivot / trace < 0.000000000001.
+pub const WRENCH_MIN_PIVOT: f64 = 0.000000000001;
+/// The damping of a near-singular estimate: `λ² = 0.000001 · trace / k` added to the diagonal.
+pub const WRENCH_DAMPING: f64 = 0.000001;
+/// The wrench `F` with `Jᵀ F = r` for a torque residual `r` (see `external_wrench`),
+/// with the bound `|P| model_bound` of the error a torque error within `model_bound`
+/// causes (`P` the estimator's linear map) and how it was solved.
+pub fn wrench_from_residual(
+    j: &[[f64; 6]; 6],
+    r: &[f64; 6],
+    model_bound: &[f64; 6],
+) -> WrenchEstimate<f64> {
+    let a1_1 = j[0][0] * j[0][0] + j[0][1] * j[0][1] + j[0][2] * j[0][2]
+        + j[0][3] * j[0][3] + j[0][4] * j[0][4] + j[0][5] * j[0][5];
+    let a2_1 = j[1][0] * j[0][0] + j[1][1] * j[0][1] + j[1][2] * j[0][2]
+        + j[1][3] * j[0][3] + j[1][4] * j[0][4] + j[1][5] * j[0][5];
+    let a2_2 = j[1][0] * j[1][0] + j[1][1] * j[1][1] + j[1][2] * j[1][2]
+        + j[1][3] * j[1][3] + j[1][4] * j[1][4] + j[1][5] * j[1][5];
+    let a3_1 = j[2][0] * j[0][0] + j[2][1] * j[0][1] + j[2][2] * j[0][2]
+        + j[2][3] * j[0][3] + j[2][4] * j[0][4] + j[2][5] * j[0][5];
+    let a3_2 = j[2][0] * j[1][0] + j[2][1] * j[1][1] + j[2][2] * j[1][2]
+        + j[2][3] * j[1][3] + j[2][4] * j[1][4] + j[2][5] * j[1][5];
+    let a3_3 = j[2][0] * j[2][0] + j[2][1] * j[2][1] + j[2][2] * j[2][2]
+        + j[2][3] * j[2][3] + j[2][4] * j[2][4] + j[2][5] * j[2][5];
+    let a4_1 = j[3][0] * j[0][0] + j[3][1] * j[0][1] + j[3][2] * j[0][2]
+        + j[3][3] * j[0][3] + j[3][4] * j[0][4] + j[3][5] * j[0][5];
+    let a4_2 = j[3][0] * j[1][0] + j[3][1] * j[1][1] + j[3][2] * j[1][2]
+        + j[3][3] * j[1][3] + j[3][4] * j[1][4] + j[3][5] * j[1][5];
+    let a4_3 = j[3][0] * j[2][0] + j[3][1] * j[2][1] + j[3][2] * j[2][2]
+        + j[3][3] * j[2][3] + j[3][4] * j[2][4] + j[3][5] * j[2][5];
+    let a4_4 = j[3][0] * j[3][0] + j[3][1] * j[3][1] + j[3][2] * j[3][2]
+        + j[3][3] * j[3][3] + j[3][4] * j[3][4] + j[3][5] * j[3][5];
+    let a5_1 = j[4][0] * j[0][0] + j[4][1] * j[0][1] + j[4][2] * j[0][2]
+        + j[4][3] * j[0][3] + j[4][4] * j[0][4] + j[4][5] * j[0][5];
+    let a5_2 = j[4][0] * j[1][0] + j[4][1] * j[1][1] + j[4][2] * j[1][2]
+        + j[4][3] * j[1][3] + j[4][4] * j[1][4] + j[4][5] * j[1][5];
+    let a5_3 = j[4][0] * j[2][0] + j[4][1] * j[2][1] + j[4][2] * j[2][2]
+        + j[4][3] * j[2][3] + j[4][4] * j[2][4] + j[4][5] * j[2][5];
+    let a5_4 = j[4][0] * j[3][0] + j[4][1] * j[3][1] + j[4][2] * j[3][2]
+        + j[4][3] * j[3][3] + j[4][4] * j[3][4] + j[4][5] * j[3][5];
+    let a5_5 = j[4][0] * j[4][0] + j[4][1] * j[4][1] + j[4][2] * j[4][2]
+        + j[4][3] * j[4][3] + j[4][4] * j[4][4] + j[4][5] * j[4][5];
+    let a6_1 = j[5][0] * j[0][0] + j[5][1] * j[0][1] + j[5][2] * j[0][2]
+        + j[5][3] * j[0][3] + j[5][4] * j[0][4] + j[5][5] * j[0][5];
+    let a6_2 = j[5][0] * j[1][0] + j[5][1] * j[1][1] + j[5][2] * j[1][2]
+        + j[5][3] * j[1][3] + j[5][4] * j[1][4] + j[5][5] * j[1][5];
+    let a6_3 = j[5][0] * j[2][0] + j[5][1] * j[2][1] + j[5][2] * j[2][2]
+        + j[5][3] * j[2][3] + j[5][4] * j[2][4] + j[5][5] * j[2][5];
+    let a6_4 = j[5][0] * j[3][0] + j[5][1] * j[3][1] + j[5][2] * j[3][2]
+        + j[5][3] * j[3][3] + j[5][4] * j[3][4] + j[5][5] * j[3][5];
+    let a6_5 = j[5][0] * j[4][0] + j[5][1] * j[4][1] + j[5][2] * j[4][2]
+        + j[5][3] * j[4][3] + j[5][4] * j[4][4] + j[5][5] * j[4][5];
+    let a6_6 = j[5][0] * j[5][0] + j[5][1] * j[5][1] + j[5][2] * j[5][2]
+        + j[5][3] * j[5][3] + j[5][4] * j[5][4] + j[5][5] * j[5][5];
+    let a = [
+        [a1_1, a2_1, a3_1, a4_1, a5_1, a6_1],
+        [a2_1, a2_2, a3_2, a4_2, a5_2, a6_2],
+        [a3_1, a3_2, a3_3, a4_3, a5_3, a6_3],
+        [a4_1, a4_2, a4_3, a4_4, a5_4, a6_4],
+        [a5_1, a5_2, a5_3, a5_4, a5_5, a6_5],
+        [a6_1, a6_2, a6_3, a6_4, a6_5, a6_6],
+    ];
+    let trace = a1_1 + a2_2 + a3_3 + a4_4 + a5_5 + a6_6;
+    let (p, status) = match wrench_map(&a, j, 0.0, WRENCH_MIN_PIVOT * trace) {
+        Some(p) => (p, WrenchStatus::Regular),
+        None => {
+            match wrench_map(&a, j, WRENCH_DAMPING * trace / 6.0, 0.0) {
+                Some(p) => (p, WrenchStatus::Damped),
+                None => {
+                    return WrenchEstimate {
+                        wrench: [0.0; 6],
+                        bound: [f64::INFINITY; 6],
+                        status: WrenchStatus::Invalid,
+                    };
+                }
+            }
+        }
+    };
+    fn abs(x: f64) -> f64 {
+        f64::from_bits(x.to_bits() & !(1u64 << 63))
+    }
+    WrenchEstimate {
+        wrench: [
+            p[0][0] * r[0] + p[0][1] * r[1] + p[0][2] * r[2] + p[0][3] * r[3]
+                + p[0][4] * r[4] + p[0][5] * r[5],
+            p[1][0] * r[0] + p[1][1] * r[1] + p[1][2] * r[2] + p[1][3] * r[3]
+                + p[1][4] * r[4] + p[1][5] * r[5],
+            p[2][0] * r[0] + p[2][1] * r[1] + p[2][2] * r[2] + p[2][3] * r[3]
+                + p[2][4] * r[4] + p[2][5] * r[5],
+            p[3][0] * r[0] + p[3][1] * r[1] + p[3][2] * r[2] + p[3][3] * r[3]
+                + p[3][4] * r[4] + p[3][5] * r[5],
+            p[4][0] * r[0] + p[4][1] * r[1] + p[4][2] * r[2] + p[4][3] * r[3]
+                + p[4][4] * r[4] + p[4][5] * r[5],
+            p[5][0] * r[0] + p[5][1] * r[1] + p[5][2] * r[2] + p[5][3] * r[3]
+                + p[5][4] * r[4] + p[5][5] * r[5],
+        ],
+        bound: [
+            abs(p[0][0]) * model_bound[0] + abs(p[0][1]) * model_bound[1]
+                + abs(p[0][2]) * model_bound[2] + abs(p[0][3]) * model_bound[3]
+                + abs(p[0][4]) * model_bound[4] + abs(p[0][5]) * model_bound[5],
+            abs(p[1][0]) * model_bound[0] + abs(p[1][1]) * model_bound[1]
+                + abs(p[1][2]) * model_bound[2] + abs(p[1][3]) * model_bound[3]
+                + abs(p[1][4]) * model_bound[4] + abs(p[1][5]) * model_bound[5],
+            abs(p[2][0]) * model_bound[0] + abs(p[2][1]) * model_bound[1]
+                + abs(p[2][2]) * model_bound[2] + abs(p[2][3]) * model_bound[3]
+                + abs(p[2][4]) * model_bound[4] + abs(p[2][5]) * model_bound[5],
+            abs(p[3][0]) * model_bound[0] + abs(p[3][1]) * model_bound[1]
+                + abs(p[3][2]) * model_bound[2] + abs(p[3][3]) * model_bound[3]
+                + abs(p[3][4]) * model_bound[4] + abs(p[3][5]) * model_bound[5],
+            abs(p[4][0]) * model_bound[0] + abs(p[4][1]) * model_bound[1]
+                + abs(p[4][2]) * model_bound[2] + abs(p[4][3]) * model_bound[3]
+                + abs(p[4][4]) * model_bound[4] + abs(p[4][5]) * model_bound[5],
+            abs(p[5][0]) * model_bound[0] + abs(p[5][1]) * model_bound[1]
+                + abs(p[5][2]) * model_bound[2] + abs(p[5][3]) * model_bound[3]
+                + abs(p[5][4]) * model_bound[4] + abs(p[5][5]) * model_bound[5],
+        ],
+        status,
+    }
+}
+/// The estimator's linear map `P` (6 × n, `F = P r`) from `A = a + shift·1`, or
+/// `None` when a pivot of `A` is not above `min_pivot` (NaN included).
+#[inline]
+fn wrench_map(
+    a: &[[f64; 6]; 6],
+    j: &[[f64; 6]; 6],
+    shift: f64,
+    min_pivot: f64,
+) -> Option<[[f64; 6]; 6]> {
+    let d1 = a[0][0] + shift;
+    if !(d1 > min_pivot) {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = a[1][0] * inv_d1;
+    let l3_1 = a[2][0] * inv_d1;
+    let l4_1 = a[3][0] * inv_d1;
+    let l5_1 = a[4][0] * inv_d1;
+    let l6_1 = a[5][0] * inv_d1;
+    let d2 = a[1][1] + shift - l2_1 * l2_1 * d1;
+    if !(d2 > min_pivot) {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let l3_2 = (a[2][1] - l3_1 * l2_1 * d1) * inv_d2;
+    let l4_2 = (a[3][1] - l4_1 * l2_1 * d1) * inv_d2;
+    let l5_2 = (a[4][1] - l5_1 * l2_1 * d1) * inv_d2;
+    let l6_2 = (a[5][1] - l6_1 * l2_1 * d1) * inv_d2;
+    let d3 = a[2][2] + shift - l3_1 * l3_1 * d1 - l3_2 * l3_2 * d2;
+    if !(d3 > min_pivot) {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let l4_3 = (a[3][2] - l4_1 * l3_1 * d1 - l4_2 * l3_2 * d2) * inv_d3;
+    let l5_3 = (a[4][2] - l5_1 * l3_1 * d1 - l5_2 * l3_2 * d2) * inv_d3;
+    let l6_3 = (a[5][2] - l6_1 * l3_1 * d1 - l6_2 * l3_2 * d2) * inv_d3;
+    let d4 = a[3][3] + shift - l4_1 * l4_1 * d1 - l4_2 * l4_2 * d2 - l4_3 * l4_3 * d3;
+    if !(d4 > min_pivot) {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let l5_4 = (a[4][3] - l5_1 * l4_1 * d1 - l5_2 * l4_2 * d2 - l5_3 * l4_3 * d3)
+        * inv_d4;
+    let l6_4 = (a[5][3] - l6_1 * l4_1 * d1 - l6_2 * l4_2 * d2 - l6_3 * l4_3 * d3)
+        * inv_d4;
+    let d5 = a[4][4] + shift - l5_1 * l5_1 * d1 - l5_2 * l5_2 * d2 - l5_3 * l5_3 * d3
+        - l5_4 * l5_4 * d4;
+    if !(d5 > min_pivot) {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let l6_5 = (a[5][4] - l6_1 * l5_1 * d1 - l6_2 * l5_2 * d2 - l6_3 * l5_3 * d3
+        - l6_4 * l5_4 * d4) * inv_d5;
+    let d6 = a[5][5] + shift - l6_1 * l6_1 * d1 - l6_2 * l6_2 * d2 - l6_3 * l6_3 * d3
+        - l6_4 * l6_4 * d4 - l6_5 * l6_5 * d5;
+    if !(d6 > min_pivot) {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let y1_1 = j[0][0];
+    let y1_2 = j[1][0] - l2_1 * y1_1;
+    let y1_3 = j[2][0] - l3_1 * y1_1 - l3_2 * y1_2;
+    let y1_4 = j[3][0] - l4_1 * y1_1 - l4_2 * y1_2 - l4_3 * y1_3;
+    let y1_5 = j[4][0] - l5_1 * y1_1 - l5_2 * y1_2 - l5_3 * y1_3 - l5_4 * y1_4;
+    let y1_6 = j[5][0] - l6_1 * y1_1 - l6_2 * y1_2 - l6_3 * y1_3 - l6_4 * y1_4
+        - l6_5 * y1_5;
+    let x1_6 = y1_6 * inv_d6;
+    let x1_5 = y1_5 * inv_d5 - l6_5 * x1_6;
+    let x1_4 = y1_4 * inv_d4 - l5_4 * x1_5 - l6_4 * x1_6;
+    let x1_3 = y1_3 * inv_d3 - l4_3 * x1_4 - l5_3 * x1_5 - l6_3 * x1_6;
+    let x1_2 = y1_2 * inv_d2 - l3_2 * x1_3 - l4_2 * x1_4 - l5_2 * x1_5 - l6_2 * x1_6;
+    let x1_1 = y1_1 * inv_d1 - l2_1 * x1_2 - l3_1 * x1_3 - l4_1 * x1_4 - l5_1 * x1_5
+        - l6_1 * x1_6;
+    let y2_1 = j[0][1];
+    let y2_2 = j[1][1] - l2_1 * y2_1;
+    let y2_3 = j[2][1] - l3_1 * y2_1 - l3_2 * y2_2;
+    let y2_4 = j[3][1] - l4_1 * y2_1 - l4_2 * y2_2 - l4_3 * y2_3;
+    let y2_5 = j[4][1] - l5_1 * y2_1 - l5_2 * y2_2 - l5_3 * y2_3 - l5_4 * y2_4;
+    let y2_6 = j[5][1] - l6_1 * y2_1 - l6_2 * y2_2 - l6_3 * y2_3 - l6_4 * y2_4
+        - l6_5 * y2_5;
+    let x2_6 = y2_6 * inv_d6;
+    let x2_5 = y2_5 * inv_d5 - l6_5 * x2_6;
+    let x2_4 = y2_4 * inv_d4 - l5_4 * x2_5 - l6_4 * x2_6;
+    let x2_3 = y2_3 * inv_d3 - l4_3 * x2_4 - l5_3 * x2_5 - l6_3 * x2_6;
+    let x2_2 = y2_2 * inv_d2 - l3_2 * x2_3 - l4_2 * x2_4 - l5_2 * x2_5 - l6_2 * x2_6;
+    let x2_1 = y2_1 * inv_d1 - l2_1 * x2_2 - l3_1 * x2_3 - l4_1 * x2_4 - l5_1 * x2_5
+        - l6_1 * x2_6;
+    let y3_1 = j[0][2];
+    let y3_2 = j[1][2] - l2_1 * y3_1;
+    let y3_3 = j[2][2] - l3_1 * y3_1 - l3_2 * y3_2;
+    let y3_4 = j[3][2] - l4_1 * y3_1 - l4_2 * y3_2 - l4_3 * y3_3;
+    let y3_5 = j[4][2] - l5_1 * y3_1 - l5_2 * y3_2 - l5_3 * y3_3 - l5_4 * y3_4;
+    let y3_6 = j[5][2] - l6_1 * y3_1 - l6_2 * y3_2 - l6_3 * y3_3 - l6_4 * y3_4
+        - l6_5 * y3_5;
+    let x3_6 = y3_6 * inv_d6;
+    let x3_5 = y3_5 * inv_d5 - l6_5 * x3_6;
+    let x3_4 = y3_4 * inv_d4 - l5_4 * x3_5 - l6_4 * x3_6;
+    let x3_3 = y3_3 * inv_d3 - l4_3 * x3_4 - l5_3 * x3_5 - l6_3 * x3_6;
+    let x3_2 = y3_2 * inv_d2 - l3_2 * x3_3 - l4_2 * x3_4 - l5_2 * x3_5 - l6_2 * x3_6;
+    let x3_1 = y3_1 * inv_d1 - l2_1 * x3_2 - l3_1 * x3_3 - l4_1 * x3_4 - l5_1 * x3_5
+        - l6_1 * x3_6;
+    let y4_1 = j[0][3];
+    let y4_2 = j[1][3] - l2_1 * y4_1;
+    let y4_3 = j[2][3] - l3_1 * y4_1 - l3_2 * y4_2;
+    let y4_4 = j[3][3] - l4_1 * y4_1 - l4_2 * y4_2 - l4_3 * y4_3;
+    let y4_5 = j[4][3] - l5_1 * y4_1 - l5_2 * y4_2 - l5_3 * y4_3 - l5_4 * y4_4;
+    let y4_6 = j[5][3] - l6_1 * y4_1 - l6_2 * y4_2 - l6_3 * y4_3 - l6_4 * y4_4
+        - l6_5 * y4_5;
+    let x4_6 = y4_6 * inv_d6;
+    let x4_5 = y4_5 * inv_d5 - l6_5 * x4_6;
+    let x4_4 = y4_4 * inv_d4 - l5_4 * x4_5 - l6_4 * x4_6;
+    let x4_3 = y4_3 * inv_d3 - l4_3 * x4_4 - l5_3 * x4_5 - l6_3 * x4_6;
+    let x4_2 = y4_2 * inv_d2 - l3_2 * x4_3 - l4_2 * x4_4 - l5_2 * x4_5 - l6_2 * x4_6;
+    let x4_1 = y4_1 * inv_d1 - l2_1 * x4_2 - l3_1 * x4_3 - l4_1 * x4_4 - l5_1 * x4_5
+        - l6_1 * x4_6;
+    let y5_1 = j[0][4];
+    let y5_2 = j[1][4] - l2_1 * y5_1;
+    let y5_3 = j[2][4] - l3_1 * y5_1 - l3_2 * y5_2;
+    let y5_4 = j[3][4] - l4_1 * y5_1 - l4_2 * y5_2 - l4_3 * y5_3;
+    let y5_5 = j[4][4] - l5_1 * y5_1 - l5_2 * y5_2 - l5_3 * y5_3 - l5_4 * y5_4;
+    let y5_6 = j[5][4] - l6_1 * y5_1 - l6_2 * y5_2 - l6_3 * y5_3 - l6_4 * y5_4
+        - l6_5 * y5_5;
+    let x5_6 = y5_6 * inv_d6;
+    let x5_5 = y5_5 * inv_d5 - l6_5 * x5_6;
+    let x5_4 = y5_4 * inv_d4 - l5_4 * x5_5 - l6_4 * x5_6;
+    let x5_3 = y5_3 * inv_d3 - l4_3 * x5_4 - l5_3 * x5_5 - l6_3 * x5_6;
+    let x5_2 = y5_2 * inv_d2 - l3_2 * x5_3 - l4_2 * x5_4 - l5_2 * x5_5 - l6_2 * x5_6;
+    let x5_1 = y5_1 * inv_d1 - l2_1 * x5_2 - l3_1 * x5_3 - l4_1 * x5_4 - l5_1 * x5_5
+        - l6_1 * x5_6;
+    let y6_1 = j[0][5];
+    let y6_2 = j[1][5] - l2_1 * y6_1;
+    let y6_3 = j[2][5] - l3_1 * y6_1 - l3_2 * y6_2;
+    let y6_4 = j[3][5] - l4_1 * y6_1 - l4_2 * y6_2 - l4_3 * y6_3;
+    let y6_5 = j[4][5] - l5_1 * y6_1 - l5_2 * y6_2 - l5_3 * y6_3 - l5_4 * y6_4;
+    let y6_6 = j[5][5] - l6_1 * y6_1 - l6_2 * y6_2 - l6_3 * y6_3 - l6_4 * y6_4
+        - l6_5 * y6_5;
+    let x6_6 = y6_6 * inv_d6;
+    let x6_5 = y6_5 * inv_d5 - l6_5 * x6_6;
+    let x6_4 = y6_4 * inv_d4 - l5_4 * x6_5 - l6_4 * x6_6;
+    let x6_3 = y6_3 * inv_d3 - l4_3 * x6_4 - l5_3 * x6_5 - l6_3 * x6_6;
+    let x6_2 = y6_2 * inv_d2 - l3_2 * x6_3 - l4_2 * x6_4 - l5_2 * x6_5 - l6_2 * x6_6;
+    let x6_1 = y6_1 * inv_d1 - l2_1 * x6_2 - l3_1 * x6_3 - l4_1 * x6_4 - l5_1 * x6_5
+        - l6_1 * x6_6;
+    Some([
+        [x1_1, x2_1, x3_1, x4_1, x5_1, x6_1],
+        [x1_2, x2_2, x3_2, x4_2, x5_2, x6_2],
+        [x1_3, x2_3, x3_3, x4_3, x5_3, x6_3],
+        [x1_4, x2_4, x3_4, x4_4, x5_4, x6_4],
+        [x1_5, x2_5, x3_5, x4_5, x5_5, x6_5],
+        [x1_6, x2_6, x3_6, x4_6, x5_6, x6_6],
+    ])
+}
+/// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+/// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+#[inline]
+pub fn torque_with_wrench(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    qdd: &[f64; 6],
+    f: &[f64; 6],
+) -> [f64; 6] {
+    let t = torque(q, qd, qdd);
+    let w = wrench_torque(q, f);
+    [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+}
+/// The wrench the robot applies to its environment, from measured joint torques (the
+/// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+/// squares for more, least norm for fewer; damped near a singularity (`status`). The
+/// bound is this module's torque bound carried through the estimator.
+#[inline]
+pub fn external_wrench(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    qdd: &[f64; 6],
+    tau_measured: &[f64; 6],
+) -> WrenchEstimate<f64> {
+    let t = torque(q, qd, qdd);
+    let r = [
+        tau_measured[0] - t[0],
+        tau_measured[1] - t[1],
+        tau_measured[2] - t[2],
+        tau_measured[3] - t[3],
+        tau_measured[4] - t[4],
+        tau_measured[5] - t[5],
+    ];
+    wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
+}
 /// The simplified model in the paper's harmonic form, with its own bounds (the
 /// top-level functions may take the recursive form instead: see the header).
 pub mod harmonic {
@@ -3434,6 +4013,41 @@ pub mod harmonic {
             0.43 * qd5 + 0.85 * sign(qd5) - 0.19,
             0.22 * qd6 + 0.55 * sign(qd6) - 0.25,
         ]
+    }
+    /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+    /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+    #[inline]
+    pub fn torque_with_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        f: &[f64; 6],
+    ) -> [f64; 6] {
+        let t = torque(q, qd, qdd);
+        let w = super::wrench_torque(q, f);
+        [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+    }
+    /// The wrench the robot applies to its environment, from measured joint torques (the
+    /// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+    /// squares for more, least norm for fewer; damped near a singularity (`status`). The
+    /// bound is this module's torque bound carried through the estimator.
+    #[inline]
+    pub fn external_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        tau_measured: &[f64; 6],
+    ) -> super::WrenchEstimate<f64> {
+        let t = torque(q, qd, qdd);
+        let r = [
+            tau_measured[0] - t[0],
+            tau_measured[1] - t[1],
+            tau_measured[2] - t[2],
+            tau_measured[3] - t[3],
+            tau_measured[4] - t[4],
+            tau_measured[5] - t[5],
+        ];
+        super::wrench_from_residual(&super::jacobian(q), &r, &TORQUE_ERROR_BOUND)
     }
 }
 /// The exact model as customised recursive code: the fastest exact evaluation.
@@ -4556,6 +5170,41 @@ pub mod exact {
         let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
         let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
         Some([x1, x2, x3, x4, x5, x6])
+    }
+    /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+    /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+    #[inline]
+    pub fn torque_with_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        f: &[f64; 6],
+    ) -> [f64; 6] {
+        let t = torque(q, qd, qdd);
+        let w = super::wrench_torque(q, f);
+        [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+    }
+    /// The wrench the robot applies to its environment, from measured joint torques (the
+    /// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+    /// squares for more, least norm for fewer; damped near a singularity (`status`). The
+    /// bound is this module's torque bound carried through the estimator.
+    #[inline]
+    pub fn external_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        tau_measured: &[f64; 6],
+    ) -> super::WrenchEstimate<f64> {
+        let t = torque(q, qd, qdd);
+        let r = [
+            tau_measured[0] - t[0],
+            tau_measured[1] - t[1],
+            tau_measured[2] - t[2],
+            tau_measured[3] - t[3],
+            tau_measured[4] - t[4],
+            tau_measured[5] - t[5],
+        ];
+        super::wrench_from_residual(&super::jacobian(q), &r, &[0.0; 6])
     }
 }
 /// The exact model in base parameters: the reference for validation and
@@ -8729,6 +9378,41 @@ pub mod full {
             [h31, h32, h33, h34, h35, 0.0],
         ]
     }
+    /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+    /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+    #[inline]
+    pub fn torque_with_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        f: &[f64; 6],
+    ) -> [f64; 6] {
+        let t = torque(q, qd, qdd);
+        let w = super::wrench_torque(q, f);
+        [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+    }
+    /// The wrench the robot applies to its environment, from measured joint torques (the
+    /// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+    /// squares for more, least norm for fewer; damped near a singularity (`status`). The
+    /// bound is this module's torque bound carried through the estimator.
+    #[inline]
+    pub fn external_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        tau_measured: &[f64; 6],
+    ) -> super::WrenchEstimate<f64> {
+        let t = torque(q, qd, qdd);
+        let r = [
+            tau_measured[0] - t[0],
+            tau_measured[1] - t[1],
+            tau_measured[2] - t[2],
+            tau_measured[3] - t[3],
+            tau_measured[4] - t[4],
+            tau_measured[5] - t[5],
+        ];
+        super::wrench_from_residual(&super::jacobian(q), &r, &[0.0; 6])
+    }
 }
 /// The simplified model with the base parameters given at run time, for adaptive
 /// control and identification. The terms kept are those selected for the file's
@@ -10991,6 +11675,47 @@ pub mod with_params {
         let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
         Some([x1, x2, x3, x4, x5, x6])
     }
+    /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+    /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+    #[inline]
+    pub fn torque_with_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        f: &[f64; 6],
+        p: &Params,
+    ) -> [f64; 6] {
+        let t = torque(q, qd, qdd, p);
+        let w = super::wrench_torque(q, f);
+        [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+    }
+    /// The wrench the robot applies to its environment, from measured joint torques (the
+    /// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+    /// squares for more, least norm for fewer; damped near a singularity (`status`). The
+    /// bound is this module's torque bound carried through the estimator.
+    #[inline]
+    pub fn external_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        tau_measured: &[f64; 6],
+        p: &Params,
+    ) -> super::WrenchEstimate<f64> {
+        let t = torque(q, qd, qdd, p);
+        let r = [
+            tau_measured[0] - t[0],
+            tau_measured[1] - t[1],
+            tau_measured[2] - t[2],
+            tau_measured[3] - t[3],
+            tau_measured[4] - t[4],
+            tau_measured[5] - t[5],
+        ];
+        super::wrench_from_residual(
+            &super::jacobian(q),
+            &r,
+            &super::harmonic::TORQUE_ERROR_BOUND,
+        )
+    }
 }
 /// The simplified model in single precision, for controllers with an `f32` FPU.
 /// Its bounds add the rounding of `f32` evaluation to the simplification's.
@@ -12016,6 +12741,578 @@ pub mod f32 {
             0.43 * qd5 + 0.85 * sign(qd5) - 0.19,
             0.22 * qd6 + 0.55 * sign(qd6) - 0.25,
         ]
+    }
+    /// The geometric Jacobian `J(q)` of the tool frame (the last frame of the chain), in the base frame: `[v; ω] = J q̇`, the linear velocity of the tool frame's origin in rows 0–2, the angular velocity in rows 3–5 (Pinocchio's `LOCAL_WORLD_ALIGNED`). Exact.
+    #[inline]
+    pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
+        let [q1, q2, q3, q4, q5, _] = *q;
+        let ([s_0, s_6, s_18, s_75, s_81], [c_0, c_6, c_18, c_75, c_81]) = kernel::sincosf_all([
+            q1,
+            q2,
+            q3,
+            q4,
+            q5,
+        ]);
+        let t9 = s_0 * c_6;
+        let t21 = t9 * c_18;
+        let t22 = s_0 * s_6;
+        let t24 = kernel::mul_addf(-s_18, t22, t21);
+        let t15 = c_0 * 0.1501;
+        let t16 = kernel::mul_addf(0.4318, t9, t15);
+        let t31 = kernel::mul_addf(-0.0203, t24, t16);
+        let t27 = t9 * s_18;
+        let t29 = kernel::mul_addf(c_18, t22, t27);
+        let t32 = kernel::mul_addf(0.4331, t29, t31);
+        let t65 = kernel::mul_addf(c_0, 0.2435, -t32);
+        let t66 = s_0 * t65;
+        let t47 = c_0 * c_6;
+        let t52 = c_18 * t47;
+        let t53 = c_0 * s_6;
+        let t55 = kernel::mul_addf(-s_18, t53, t52);
+        let t50 = s_0 * 0.1501;
+        let t51 = kernel::mul_addf(0.4318, t47, -t50);
+        let t61 = kernel::mul_addf(-0.0203, t55, t51);
+        let t57 = s_18 * t47;
+        let t59 = kernel::mul_addf(c_18, t53, t57);
+        let t62 = kernel::mul_addf(0.4331, t59, t61);
+        let t67 = kernel::mul_addf(s_0, 0.2435, t62);
+        let t69 = kernel::mul_addf(-c_0, t67, t66);
+        let t70 = t16 - t32;
+        let t71 = s_0 * t70;
+        let t72 = t51 - t62;
+        let t74 = kernel::mul_addf(c_0, t72, t71);
+        let t85 = s_0 * s_75;
+        let t86 = kernel::mul_addf(t55, c_75, -t85);
+        let t88 = t59 * c_81;
+        let t89 = kernel::mul_addf(s_81, t86, t88);
+        let t94 = c_0 * s_75;
+        let t95 = kernel::mul_addf(t24, c_75, t94);
+        let t97 = t29 * c_81;
+        let t98 = kernel::mul_addf(s_81, t95, t97);
+        let t34 = s_6 * c_18;
+        let t36 = kernel::mul_addf(c_6, s_18, t34);
+        let t37 = 0.0203 * t36;
+        let t38 = s_6 * s_18;
+        let t40 = kernel::mul_addf(-c_6, c_18, t38);
+        let t42 = kernel::mul_addf(-0.4331, t40, t37);
+        let t43 = kernel::mul_addf(0.4318, s_6, -t42);
+        let t44 = c_0 * t43;
+        let t63 = s_0 * t43;
+        let t45 = c_0 * t42;
+        let t64 = s_0 * t42;
+        let t79 = s_0 * c_75;
+        let t80 = kernel::mul_addf(t55, s_75, t79);
+        let t91 = c_0 * c_75;
+        let t92 = kernel::mul_addf(t24, s_75, -t91);
+        let t101 = t36 * c_75;
+        let t103 = t40 * c_81;
+        let t104 = kernel::mul_addf(s_81, t101, t103);
+        let t100 = t36 * s_75;
+        [
+            [-t32, -t44, t45, 0.0, 0.0, 0.0],
+            [t62, -t63, t64, 0.0, 0.0, 0.0],
+            [0.0, t69, t74, 0.0, 0.0, 0.0],
+            [0.0, -s_0, -s_0, t59, -t80, t89],
+            [0.0, c_0, c_0, t29, -t92, t98],
+            [1.0, 0.0, 0.0, -t40, t100, -t104],
+        ]
+    }
+    /// The geometric Jacobian of the tool frame with both parts in the tool frame's own axes (Pinocchio's `LOCAL`): `[R 0; 0 R]ᵀ J(q)`, `R` the tool frame's orientation. Exact.
+    #[inline]
+    pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
+        let [q1, q2, q3, q4, q5, q6] = *q;
+        let ([s_0, s_6, s_18, s_39, s_36, s_33], [c_0, c_6, c_18, c_39, c_36, c_33]) = kernel::sincosf_all([
+            q1,
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
+        let t42 = c_0 * c_6;
+        let t43 = c_18 * t42;
+        let t44 = c_0 * s_6;
+        let t46 = kernel::mul_addf(-s_18, t44, t43);
+        let t48 = s_0 * s_39;
+        let t49 = kernel::mul_addf(c_39, t46, -t48);
+        let t51 = s_18 * t42;
+        let t53 = kernel::mul_addf(c_18, t44, t51);
+        let t54 = s_36 * t53;
+        let t55 = kernel::mul_addf(c_36, t49, -t54);
+        let t58 = s_0 * c_39;
+        let t59 = kernel::mul_addf(s_39, t46, t58);
+        let t60 = s_33 * t59;
+        let t61 = kernel::mul_addf(c_33, t55, -t60);
+        let t86 = s_6 * c_18;
+        let t88 = kernel::mul_addf(c_6, s_18, t86);
+        let t107 = 0.0203 * t88;
+        let t91 = s_6 * s_18;
+        let t93 = kernel::mul_addf(-c_6, c_18, t91);
+        let t109 = kernel::mul_addf(-0.4331, t93, t107);
+        let t110 = kernel::mul_addf(0.4318, s_6, -t109);
+        let t111 = c_0 * t110;
+        let t9 = s_0 * c_6;
+        let t21 = t9 * c_18;
+        let t22 = s_0 * s_6;
+        let t24 = kernel::mul_addf(-s_18, t22, t21);
+        let t15 = c_0 * 0.1501;
+        let t16 = kernel::mul_addf(0.4318, t9, t15);
+        let t31 = kernel::mul_addf(-0.0203, t24, t16);
+        let t27 = t9 * s_18;
+        let t29 = kernel::mul_addf(c_18, t22, t27);
+        let t32 = kernel::mul_addf(0.4331, t29, t31);
+        let t100 = kernel::mul_addf(c_0, 0.2435, -t32);
+        let t101 = s_0 * t100;
+        let t66 = s_0 * 0.1501;
+        let t67 = kernel::mul_addf(0.4318, t42, -t66);
+        let t70 = kernel::mul_addf(-0.0203, t46, t67);
+        let t71 = kernel::mul_addf(0.4331, t53, t70);
+        let t102 = kernel::mul_addf(s_0, 0.2435, t71);
+        let t104 = kernel::mul_addf(-c_0, t102, t101);
+        let t89 = c_39 * t88;
+        let t94 = s_36 * t93;
+        let t95 = kernel::mul_addf(c_36, t89, -t94);
+        let t97 = s_39 * t88;
+        let t98 = s_33 * t97;
+        let t99 = kernel::mul_addf(c_33, t95, -t98);
+        let t105 = t99 * t104;
+        let t115 = kernel::mul_addf(t61, t111, t105);
+        let t73 = c_0 * s_39;
+        let t74 = kernel::mul_addf(t24, c_39, t73);
+        let t76 = t29 * s_36;
+        let t77 = kernel::mul_addf(c_36, t74, -t76);
+        let t80 = c_0 * c_39;
+        let t81 = kernel::mul_addf(t24, s_39, -t80);
+        let t82 = s_33 * t81;
+        let t83 = kernel::mul_addf(c_33, t77, -t82);
+        let t113 = s_0 * t110;
+        let t116 = kernel::mul_addf(t83, t113, t115);
+        let t123 = c_0 * t109;
+        let t117 = t16 - t32;
+        let t118 = s_0 * t117;
+        let t119 = t67 - t71;
+        let t121 = kernel::mul_addf(c_0, t119, t118);
+        let t122 = t99 * t121;
+        let t127 = kernel::mul_addf(-t61, t123, t122);
+        let t125 = s_0 * t109;
+        let t128 = kernel::mul_addf(t83, t125, -t127);
+        let t130 = c_33 * t59;
+        let t131 = kernel::mul_addf(s_33, t55, t130);
+        let t139 = c_33 * t97;
+        let t140 = kernel::mul_addf(s_33, t95, t139);
+        let t141 = t104 * t140;
+        let t144 = kernel::mul_addf(t111, t131, t141);
+        let t134 = c_33 * t81;
+        let t135 = kernel::mul_addf(s_33, t77, t134);
+        let t145 = kernel::mul_addf(t113, t135, t144);
+        let t146 = t121 * t140;
+        let t149 = kernel::mul_addf(-t123, t131, t146);
+        let t150 = kernel::mul_addf(t125, t135, -t149);
+        let t176 = t93 * t99;
+        let t179 = kernel::mul_addf(t53, t61, t176);
+        let t180 = kernel::mul_addf(t29, t83, t179);
+        let t181 = t97 * t99;
+        let t184 = kernel::mul_addf(t59, t61, t181);
+        let t185 = kernel::mul_addf(t81, t83, t184);
+        let t152 = c_36 * t53;
+        let t153 = kernel::mul_addf(s_36, t49, t152);
+        let t161 = c_36 * t93;
+        let t162 = kernel::mul_addf(s_36, t89, t161);
+        let t186 = t99 * t162;
+        let t189 = kernel::mul_addf(t61, t153, t186);
+        let t156 = t29 * c_36;
+        let t157 = kernel::mul_addf(s_36, t74, t156);
+        let t190 = kernel::mul_addf(t83, t157, t189);
+        let t194 = t93 * t140;
+        let t197 = kernel::mul_addf(t53, t131, t194);
+        let t198 = kernel::mul_addf(t29, t135, t197);
+        let t199 = t97 * t140;
+        let t202 = kernel::mul_addf(t59, t131, t199);
+        let t203 = kernel::mul_addf(t81, t135, t202);
+        let t204 = t140 * t162;
+        let t207 = kernel::mul_addf(t131, t153, t204);
+        let t208 = kernel::mul_addf(t135, t157, t207);
+        let t62 = t32 * t61;
+        let t85 = kernel::mul_addf(-t71, t83, t62);
+        let t132 = t32 * t131;
+        let t137 = kernel::mul_addf(-t71, t135, t132);
+        let t173 = s_0 * t61;
+        let t175 = kernel::mul_addf(-c_0, t83, t173);
+        let t191 = s_0 * t131;
+        let t193 = kernel::mul_addf(-c_0, t135, t191);
+        let t164 = t111 * t153;
+        let t166 = kernel::mul_addf(t113, t157, t164);
+        let t167 = kernel::mul_addf(t104, t162, t166);
+        let t169 = t123 * t153;
+        let t171 = kernel::mul_addf(t125, t157, t169);
+        let t172 = kernel::mul_addf(t121, t162, -t171);
+        let t212 = t93 * t162;
+        let t215 = kernel::mul_addf(t53, t153, t212);
+        let t216 = kernel::mul_addf(t29, t157, t215);
+        let t217 = t97 * t162;
+        let t220 = kernel::mul_addf(t59, t153, t217);
+        let t221 = kernel::mul_addf(t81, t157, t220);
+        let t222 = t162 * t162;
+        let t225 = kernel::mul_addf(t153, t153, t222);
+        let t226 = kernel::mul_addf(t157, t157, t225);
+        let t154 = t32 * t153;
+        let t159 = kernel::mul_addf(-t71, t157, t154);
+        let t209 = s_0 * t153;
+        let t211 = kernel::mul_addf(-c_0, t157, t209);
+        [
+            [-t85, -t116, t128, 0.0, 0.0, 0.0],
+            [t137, t145, -t150, 0.0, 0.0, 0.0],
+            [-t159, -t167, -t172, 0.0, 0.0, 0.0],
+            [-t99, -t175, -t175, t180, -t185, t190],
+            [t140, t193, t193, -t198, t203, -t208],
+            [-t162, -t211, -t211, t216, -t221, t226],
+        ]
+    }
+    /// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =
+    /// [force; moment] (base frame, at the tool frame's origin) to its environment, the
+    /// last term of `Γ = M q̈ + H + F_fr + Jᵀ F`.
+    #[inline]
+    pub fn wrench_torque(q: &[f32; 6], f: &[f32; 6]) -> [f32; 6] {
+        let j = jacobian(q);
+        [
+            j[0][0] * f[0] + j[1][0] * f[1] + j[2][0] * f[2] + j[3][0] * f[3]
+                + j[4][0] * f[4] + j[5][0] * f[5],
+            j[0][1] * f[0] + j[1][1] * f[1] + j[2][1] * f[2] + j[3][1] * f[3]
+                + j[4][1] * f[4] + j[5][1] * f[5],
+            j[0][2] * f[0] + j[1][2] * f[1] + j[2][2] * f[2] + j[3][2] * f[3]
+                + j[4][2] * f[4] + j[5][2] * f[5],
+            j[0][3] * f[0] + j[1][3] * f[1] + j[2][3] * f[2] + j[3][3] * f[3]
+                + j[4][3] * f[4] + j[5][3] * f[5],
+            j[0][4] * f[0] + j[1][4] * f[1] + j[2][4] * f[2] + j[3][4] * f[3]
+                + j[4][4] * f[4] + j[5][4] * f[5],
+            j[0][5] * f[0] + j[1][5] * f[1] + j[2][5] * f[2] + j[3][5] * f[3]
+                + j[4][5] * f[4] + j[5][5] * f[5],
+        ]
+    }
+    /// Relative pivot of `J Jᵀ` (`Jᵀ J` below six axes) under which the estimate is damped: pivot / trace < 0.000001.
+    pub const WRENCH_MIN_PIVOT: f32 = 0.000001;
+    /// The damping of a near-singular estimate: `λ² = 0.0001 · trace / k` added to the diagonal.
+    pub const WRENCH_DAMPING: f32 = 0.0001;
+    /// The wrench `F` with `Jᵀ F = r` for a torque residual `r` (see `external_wrench`),
+    /// with the bound `|P| model_bound` of the error a torque error within `model_bound`
+    /// causes (`P` the estimator's linear map) and how it was solved.
+    pub fn wrench_from_residual(
+        j: &[[f32; 6]; 6],
+        r: &[f32; 6],
+        model_bound: &[f64; 6],
+    ) -> super::WrenchEstimate<f32> {
+        let a1_1 = j[0][0] * j[0][0] + j[0][1] * j[0][1] + j[0][2] * j[0][2]
+            + j[0][3] * j[0][3] + j[0][4] * j[0][4] + j[0][5] * j[0][5];
+        let a2_1 = j[1][0] * j[0][0] + j[1][1] * j[0][1] + j[1][2] * j[0][2]
+            + j[1][3] * j[0][3] + j[1][4] * j[0][4] + j[1][5] * j[0][5];
+        let a2_2 = j[1][0] * j[1][0] + j[1][1] * j[1][1] + j[1][2] * j[1][2]
+            + j[1][3] * j[1][3] + j[1][4] * j[1][4] + j[1][5] * j[1][5];
+        let a3_1 = j[2][0] * j[0][0] + j[2][1] * j[0][1] + j[2][2] * j[0][2]
+            + j[2][3] * j[0][3] + j[2][4] * j[0][4] + j[2][5] * j[0][5];
+        let a3_2 = j[2][0] * j[1][0] + j[2][1] * j[1][1] + j[2][2] * j[1][2]
+            + j[2][3] * j[1][3] + j[2][4] * j[1][4] + j[2][5] * j[1][5];
+        let a3_3 = j[2][0] * j[2][0] + j[2][1] * j[2][1] + j[2][2] * j[2][2]
+            + j[2][3] * j[2][3] + j[2][4] * j[2][4] + j[2][5] * j[2][5];
+        let a4_1 = j[3][0] * j[0][0] + j[3][1] * j[0][1] + j[3][2] * j[0][2]
+            + j[3][3] * j[0][3] + j[3][4] * j[0][4] + j[3][5] * j[0][5];
+        let a4_2 = j[3][0] * j[1][0] + j[3][1] * j[1][1] + j[3][2] * j[1][2]
+            + j[3][3] * j[1][3] + j[3][4] * j[1][4] + j[3][5] * j[1][5];
+        let a4_3 = j[3][0] * j[2][0] + j[3][1] * j[2][1] + j[3][2] * j[2][2]
+            + j[3][3] * j[2][3] + j[3][4] * j[2][4] + j[3][5] * j[2][5];
+        let a4_4 = j[3][0] * j[3][0] + j[3][1] * j[3][1] + j[3][2] * j[3][2]
+            + j[3][3] * j[3][3] + j[3][4] * j[3][4] + j[3][5] * j[3][5];
+        let a5_1 = j[4][0] * j[0][0] + j[4][1] * j[0][1] + j[4][2] * j[0][2]
+            + j[4][3] * j[0][3] + j[4][4] * j[0][4] + j[4][5] * j[0][5];
+        let a5_2 = j[4][0] * j[1][0] + j[4][1] * j[1][1] + j[4][2] * j[1][2]
+            + j[4][3] * j[1][3] + j[4][4] * j[1][4] + j[4][5] * j[1][5];
+        let a5_3 = j[4][0] * j[2][0] + j[4][1] * j[2][1] + j[4][2] * j[2][2]
+            + j[4][3] * j[2][3] + j[4][4] * j[2][4] + j[4][5] * j[2][5];
+        let a5_4 = j[4][0] * j[3][0] + j[4][1] * j[3][1] + j[4][2] * j[3][2]
+            + j[4][3] * j[3][3] + j[4][4] * j[3][4] + j[4][5] * j[3][5];
+        let a5_5 = j[4][0] * j[4][0] + j[4][1] * j[4][1] + j[4][2] * j[4][2]
+            + j[4][3] * j[4][3] + j[4][4] * j[4][4] + j[4][5] * j[4][5];
+        let a6_1 = j[5][0] * j[0][0] + j[5][1] * j[0][1] + j[5][2] * j[0][2]
+            + j[5][3] * j[0][3] + j[5][4] * j[0][4] + j[5][5] * j[0][5];
+        let a6_2 = j[5][0] * j[1][0] + j[5][1] * j[1][1] + j[5][2] * j[1][2]
+            + j[5][3] * j[1][3] + j[5][4] * j[1][4] + j[5][5] * j[1][5];
+        let a6_3 = j[5][0] * j[2][0] + j[5][1] * j[2][1] + j[5][2] * j[2][2]
+            + j[5][3] * j[2][3] + j[5][4] * j[2][4] + j[5][5] * j[2][5];
+        let a6_4 = j[5][0] * j[3][0] + j[5][1] * j[3][1] + j[5][2] * j[3][2]
+            + j[5][3] * j[3][3] + j[5][4] * j[3][4] + j[5][5] * j[3][5];
+        let a6_5 = j[5][0] * j[4][0] + j[5][1] * j[4][1] + j[5][2] * j[4][2]
+            + j[5][3] * j[4][3] + j[5][4] * j[4][4] + j[5][5] * j[4][5];
+        let a6_6 = j[5][0] * j[5][0] + j[5][1] * j[5][1] + j[5][2] * j[5][2]
+            + j[5][3] * j[5][3] + j[5][4] * j[5][4] + j[5][5] * j[5][5];
+        let a = [
+            [a1_1, a2_1, a3_1, a4_1, a5_1, a6_1],
+            [a2_1, a2_2, a3_2, a4_2, a5_2, a6_2],
+            [a3_1, a3_2, a3_3, a4_3, a5_3, a6_3],
+            [a4_1, a4_2, a4_3, a4_4, a5_4, a6_4],
+            [a5_1, a5_2, a5_3, a5_4, a5_5, a6_5],
+            [a6_1, a6_2, a6_3, a6_4, a6_5, a6_6],
+        ];
+        let trace = a1_1 + a2_2 + a3_3 + a4_4 + a5_5 + a6_6;
+        let (p, status) = match wrench_map(&a, j, 0.0, WRENCH_MIN_PIVOT * trace) {
+            Some(p) => (p, super::WrenchStatus::Regular),
+            None => {
+                match wrench_map(&a, j, WRENCH_DAMPING * trace / 6.0, 0.0) {
+                    Some(p) => (p, super::WrenchStatus::Damped),
+                    None => {
+                        return super::WrenchEstimate {
+                            wrench: [0.0; 6],
+                            bound: [f64::INFINITY; 6],
+                            status: super::WrenchStatus::Invalid,
+                        };
+                    }
+                }
+            }
+        };
+        fn abs(x: f64) -> f64 {
+            f64::from_bits(x.to_bits() & !(1u64 << 63))
+        }
+        super::WrenchEstimate {
+            wrench: [
+                p[0][0] * r[0] + p[0][1] * r[1] + p[0][2] * r[2] + p[0][3] * r[3]
+                    + p[0][4] * r[4] + p[0][5] * r[5],
+                p[1][0] * r[0] + p[1][1] * r[1] + p[1][2] * r[2] + p[1][3] * r[3]
+                    + p[1][4] * r[4] + p[1][5] * r[5],
+                p[2][0] * r[0] + p[2][1] * r[1] + p[2][2] * r[2] + p[2][3] * r[3]
+                    + p[2][4] * r[4] + p[2][5] * r[5],
+                p[3][0] * r[0] + p[3][1] * r[1] + p[3][2] * r[2] + p[3][3] * r[3]
+                    + p[3][4] * r[4] + p[3][5] * r[5],
+                p[4][0] * r[0] + p[4][1] * r[1] + p[4][2] * r[2] + p[4][3] * r[3]
+                    + p[4][4] * r[4] + p[4][5] * r[5],
+                p[5][0] * r[0] + p[5][1] * r[1] + p[5][2] * r[2] + p[5][3] * r[3]
+                    + p[5][4] * r[4] + p[5][5] * r[5],
+            ],
+            bound: [
+                abs(p[0][0] as f64) * model_bound[0]
+                    + abs(p[0][1] as f64) * model_bound[1]
+                    + abs(p[0][2] as f64) * model_bound[2]
+                    + abs(p[0][3] as f64) * model_bound[3]
+                    + abs(p[0][4] as f64) * model_bound[4]
+                    + abs(p[0][5] as f64) * model_bound[5],
+                abs(p[1][0] as f64) * model_bound[0]
+                    + abs(p[1][1] as f64) * model_bound[1]
+                    + abs(p[1][2] as f64) * model_bound[2]
+                    + abs(p[1][3] as f64) * model_bound[3]
+                    + abs(p[1][4] as f64) * model_bound[4]
+                    + abs(p[1][5] as f64) * model_bound[5],
+                abs(p[2][0] as f64) * model_bound[0]
+                    + abs(p[2][1] as f64) * model_bound[1]
+                    + abs(p[2][2] as f64) * model_bound[2]
+                    + abs(p[2][3] as f64) * model_bound[3]
+                    + abs(p[2][4] as f64) * model_bound[4]
+                    + abs(p[2][5] as f64) * model_bound[5],
+                abs(p[3][0] as f64) * model_bound[0]
+                    + abs(p[3][1] as f64) * model_bound[1]
+                    + abs(p[3][2] as f64) * model_bound[2]
+                    + abs(p[3][3] as f64) * model_bound[3]
+                    + abs(p[3][4] as f64) * model_bound[4]
+                    + abs(p[3][5] as f64) * model_bound[5],
+                abs(p[4][0] as f64) * model_bound[0]
+                    + abs(p[4][1] as f64) * model_bound[1]
+                    + abs(p[4][2] as f64) * model_bound[2]
+                    + abs(p[4][3] as f64) * model_bound[3]
+                    + abs(p[4][4] as f64) * model_bound[4]
+                    + abs(p[4][5] as f64) * model_bound[5],
+                abs(p[5][0] as f64) * model_bound[0]
+                    + abs(p[5][1] as f64) * model_bound[1]
+                    + abs(p[5][2] as f64) * model_bound[2]
+                    + abs(p[5][3] as f64) * model_bound[3]
+                    + abs(p[5][4] as f64) * model_bound[4]
+                    + abs(p[5][5] as f64) * model_bound[5],
+            ],
+            status,
+        }
+    }
+    /// The estimator's linear map `P` (6 × n, `F = P r`) from `A = a + shift·1`, or
+    /// `None` when a pivot of `A` is not above `min_pivot` (NaN included).
+    #[inline]
+    fn wrench_map(
+        a: &[[f32; 6]; 6],
+        j: &[[f32; 6]; 6],
+        shift: f32,
+        min_pivot: f32,
+    ) -> Option<[[f32; 6]; 6]> {
+        let d1 = a[0][0] + shift;
+        if !(d1 > min_pivot) {
+            return None;
+        }
+        let inv_d1 = 1.0 / d1;
+        let l2_1 = a[1][0] * inv_d1;
+        let l3_1 = a[2][0] * inv_d1;
+        let l4_1 = a[3][0] * inv_d1;
+        let l5_1 = a[4][0] * inv_d1;
+        let l6_1 = a[5][0] * inv_d1;
+        let d2 = a[1][1] + shift - l2_1 * l2_1 * d1;
+        if !(d2 > min_pivot) {
+            return None;
+        }
+        let inv_d2 = 1.0 / d2;
+        let l3_2 = (a[2][1] - l3_1 * l2_1 * d1) * inv_d2;
+        let l4_2 = (a[3][1] - l4_1 * l2_1 * d1) * inv_d2;
+        let l5_2 = (a[4][1] - l5_1 * l2_1 * d1) * inv_d2;
+        let l6_2 = (a[5][1] - l6_1 * l2_1 * d1) * inv_d2;
+        let d3 = a[2][2] + shift - l3_1 * l3_1 * d1 - l3_2 * l3_2 * d2;
+        if !(d3 > min_pivot) {
+            return None;
+        }
+        let inv_d3 = 1.0 / d3;
+        let l4_3 = (a[3][2] - l4_1 * l3_1 * d1 - l4_2 * l3_2 * d2) * inv_d3;
+        let l5_3 = (a[4][2] - l5_1 * l3_1 * d1 - l5_2 * l3_2 * d2) * inv_d3;
+        let l6_3 = (a[5][2] - l6_1 * l3_1 * d1 - l6_2 * l3_2 * d2) * inv_d3;
+        let d4 = a[3][3] + shift - l4_1 * l4_1 * d1 - l4_2 * l4_2 * d2
+            - l4_3 * l4_3 * d3;
+        if !(d4 > min_pivot) {
+            return None;
+        }
+        let inv_d4 = 1.0 / d4;
+        let l5_4 = (a[4][3] - l5_1 * l4_1 * d1 - l5_2 * l4_2 * d2 - l5_3 * l4_3 * d3)
+            * inv_d4;
+        let l6_4 = (a[5][3] - l6_1 * l4_1 * d1 - l6_2 * l4_2 * d2 - l6_3 * l4_3 * d3)
+            * inv_d4;
+        let d5 = a[4][4] + shift - l5_1 * l5_1 * d1 - l5_2 * l5_2 * d2 - l5_3 * l5_3 * d3
+            - l5_4 * l5_4 * d4;
+        if !(d5 > min_pivot) {
+            return None;
+        }
+        let inv_d5 = 1.0 / d5;
+        let l6_5 = (a[5][4] - l6_1 * l5_1 * d1 - l6_2 * l5_2 * d2 - l6_3 * l5_3 * d3
+            - l6_4 * l5_4 * d4) * inv_d5;
+        let d6 = a[5][5] + shift - l6_1 * l6_1 * d1 - l6_2 * l6_2 * d2 - l6_3 * l6_3 * d3
+            - l6_4 * l6_4 * d4 - l6_5 * l6_5 * d5;
+        if !(d6 > min_pivot) {
+            return None;
+        }
+        let inv_d6 = 1.0 / d6;
+        let y1_1 = j[0][0];
+        let y1_2 = j[1][0] - l2_1 * y1_1;
+        let y1_3 = j[2][0] - l3_1 * y1_1 - l3_2 * y1_2;
+        let y1_4 = j[3][0] - l4_1 * y1_1 - l4_2 * y1_2 - l4_3 * y1_3;
+        let y1_5 = j[4][0] - l5_1 * y1_1 - l5_2 * y1_2 - l5_3 * y1_3 - l5_4 * y1_4;
+        let y1_6 = j[5][0] - l6_1 * y1_1 - l6_2 * y1_2 - l6_3 * y1_3 - l6_4 * y1_4
+            - l6_5 * y1_5;
+        let x1_6 = y1_6 * inv_d6;
+        let x1_5 = y1_5 * inv_d5 - l6_5 * x1_6;
+        let x1_4 = y1_4 * inv_d4 - l5_4 * x1_5 - l6_4 * x1_6;
+        let x1_3 = y1_3 * inv_d3 - l4_3 * x1_4 - l5_3 * x1_5 - l6_3 * x1_6;
+        let x1_2 = y1_2 * inv_d2 - l3_2 * x1_3 - l4_2 * x1_4 - l5_2 * x1_5 - l6_2 * x1_6;
+        let x1_1 = y1_1 * inv_d1 - l2_1 * x1_2 - l3_1 * x1_3 - l4_1 * x1_4 - l5_1 * x1_5
+            - l6_1 * x1_6;
+        let y2_1 = j[0][1];
+        let y2_2 = j[1][1] - l2_1 * y2_1;
+        let y2_3 = j[2][1] - l3_1 * y2_1 - l3_2 * y2_2;
+        let y2_4 = j[3][1] - l4_1 * y2_1 - l4_2 * y2_2 - l4_3 * y2_3;
+        let y2_5 = j[4][1] - l5_1 * y2_1 - l5_2 * y2_2 - l5_3 * y2_3 - l5_4 * y2_4;
+        let y2_6 = j[5][1] - l6_1 * y2_1 - l6_2 * y2_2 - l6_3 * y2_3 - l6_4 * y2_4
+            - l6_5 * y2_5;
+        let x2_6 = y2_6 * inv_d6;
+        let x2_5 = y2_5 * inv_d5 - l6_5 * x2_6;
+        let x2_4 = y2_4 * inv_d4 - l5_4 * x2_5 - l6_4 * x2_6;
+        let x2_3 = y2_3 * inv_d3 - l4_3 * x2_4 - l5_3 * x2_5 - l6_3 * x2_6;
+        let x2_2 = y2_2 * inv_d2 - l3_2 * x2_3 - l4_2 * x2_4 - l5_2 * x2_5 - l6_2 * x2_6;
+        let x2_1 = y2_1 * inv_d1 - l2_1 * x2_2 - l3_1 * x2_3 - l4_1 * x2_4 - l5_1 * x2_5
+            - l6_1 * x2_6;
+        let y3_1 = j[0][2];
+        let y3_2 = j[1][2] - l2_1 * y3_1;
+        let y3_3 = j[2][2] - l3_1 * y3_1 - l3_2 * y3_2;
+        let y3_4 = j[3][2] - l4_1 * y3_1 - l4_2 * y3_2 - l4_3 * y3_3;
+        let y3_5 = j[4][2] - l5_1 * y3_1 - l5_2 * y3_2 - l5_3 * y3_3 - l5_4 * y3_4;
+        let y3_6 = j[5][2] - l6_1 * y3_1 - l6_2 * y3_2 - l6_3 * y3_3 - l6_4 * y3_4
+            - l6_5 * y3_5;
+        let x3_6 = y3_6 * inv_d6;
+        let x3_5 = y3_5 * inv_d5 - l6_5 * x3_6;
+        let x3_4 = y3_4 * inv_d4 - l5_4 * x3_5 - l6_4 * x3_6;
+        let x3_3 = y3_3 * inv_d3 - l4_3 * x3_4 - l5_3 * x3_5 - l6_3 * x3_6;
+        let x3_2 = y3_2 * inv_d2 - l3_2 * x3_3 - l4_2 * x3_4 - l5_2 * x3_5 - l6_2 * x3_6;
+        let x3_1 = y3_1 * inv_d1 - l2_1 * x3_2 - l3_1 * x3_3 - l4_1 * x3_4 - l5_1 * x3_5
+            - l6_1 * x3_6;
+        let y4_1 = j[0][3];
+        let y4_2 = j[1][3] - l2_1 * y4_1;
+        let y4_3 = j[2][3] - l3_1 * y4_1 - l3_2 * y4_2;
+        let y4_4 = j[3][3] - l4_1 * y4_1 - l4_2 * y4_2 - l4_3 * y4_3;
+        let y4_5 = j[4][3] - l5_1 * y4_1 - l5_2 * y4_2 - l5_3 * y4_3 - l5_4 * y4_4;
+        let y4_6 = j[5][3] - l6_1 * y4_1 - l6_2 * y4_2 - l6_3 * y4_3 - l6_4 * y4_4
+            - l6_5 * y4_5;
+        let x4_6 = y4_6 * inv_d6;
+        let x4_5 = y4_5 * inv_d5 - l6_5 * x4_6;
+        let x4_4 = y4_4 * inv_d4 - l5_4 * x4_5 - l6_4 * x4_6;
+        let x4_3 = y4_3 * inv_d3 - l4_3 * x4_4 - l5_3 * x4_5 - l6_3 * x4_6;
+        let x4_2 = y4_2 * inv_d2 - l3_2 * x4_3 - l4_2 * x4_4 - l5_2 * x4_5 - l6_2 * x4_6;
+        let x4_1 = y4_1 * inv_d1 - l2_1 * x4_2 - l3_1 * x4_3 - l4_1 * x4_4 - l5_1 * x4_5
+            - l6_1 * x4_6;
+        let y5_1 = j[0][4];
+        let y5_2 = j[1][4] - l2_1 * y5_1;
+        let y5_3 = j[2][4] - l3_1 * y5_1 - l3_2 * y5_2;
+        let y5_4 = j[3][4] - l4_1 * y5_1 - l4_2 * y5_2 - l4_3 * y5_3;
+        let y5_5 = j[4][4] - l5_1 * y5_1 - l5_2 * y5_2 - l5_3 * y5_3 - l5_4 * y5_4;
+        let y5_6 = j[5][4] - l6_1 * y5_1 - l6_2 * y5_2 - l6_3 * y5_3 - l6_4 * y5_4
+            - l6_5 * y5_5;
+        let x5_6 = y5_6 * inv_d6;
+        let x5_5 = y5_5 * inv_d5 - l6_5 * x5_6;
+        let x5_4 = y5_4 * inv_d4 - l5_4 * x5_5 - l6_4 * x5_6;
+        let x5_3 = y5_3 * inv_d3 - l4_3 * x5_4 - l5_3 * x5_5 - l6_3 * x5_6;
+        let x5_2 = y5_2 * inv_d2 - l3_2 * x5_3 - l4_2 * x5_4 - l5_2 * x5_5 - l6_2 * x5_6;
+        let x5_1 = y5_1 * inv_d1 - l2_1 * x5_2 - l3_1 * x5_3 - l4_1 * x5_4 - l5_1 * x5_5
+            - l6_1 * x5_6;
+        let y6_1 = j[0][5];
+        let y6_2 = j[1][5] - l2_1 * y6_1;
+        let y6_3 = j[2][5] - l3_1 * y6_1 - l3_2 * y6_2;
+        let y6_4 = j[3][5] - l4_1 * y6_1 - l4_2 * y6_2 - l4_3 * y6_3;
+        let y6_5 = j[4][5] - l5_1 * y6_1 - l5_2 * y6_2 - l5_3 * y6_3 - l5_4 * y6_4;
+        let y6_6 = j[5][5] - l6_1 * y6_1 - l6_2 * y6_2 - l6_3 * y6_3 - l6_4 * y6_4
+            - l6_5 * y6_5;
+        let x6_6 = y6_6 * inv_d6;
+        let x6_5 = y6_5 * inv_d5 - l6_5 * x6_6;
+        let x6_4 = y6_4 * inv_d4 - l5_4 * x6_5 - l6_4 * x6_6;
+        let x6_3 = y6_3 * inv_d3 - l4_3 * x6_4 - l5_3 * x6_5 - l6_3 * x6_6;
+        let x6_2 = y6_2 * inv_d2 - l3_2 * x6_3 - l4_2 * x6_4 - l5_2 * x6_5 - l6_2 * x6_6;
+        let x6_1 = y6_1 * inv_d1 - l2_1 * x6_2 - l3_1 * x6_3 - l4_1 * x6_4 - l5_1 * x6_5
+            - l6_1 * x6_6;
+        Some([
+            [x1_1, x2_1, x3_1, x4_1, x5_1, x6_1],
+            [x1_2, x2_2, x3_2, x4_2, x5_2, x6_2],
+            [x1_3, x2_3, x3_3, x4_3, x5_3, x6_3],
+            [x1_4, x2_4, x3_4, x4_4, x5_4, x6_4],
+            [x1_5, x2_5, x3_5, x4_5, x5_5, x6_5],
+            [x1_6, x2_6, x3_6, x4_6, x5_6, x6_6],
+        ])
+    }
+    /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+    /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+    #[inline]
+    pub fn torque_with_wrench(
+        q: &[f32; 6],
+        qd: &[f32; 6],
+        qdd: &[f32; 6],
+        f: &[f32; 6],
+    ) -> [f32; 6] {
+        let t = torque(q, qd, qdd);
+        let w = wrench_torque(q, f);
+        [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+    }
+    /// The wrench the robot applies to its environment, from measured joint torques (the
+    /// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+    /// squares for more, least norm for fewer; damped near a singularity (`status`). The
+    /// bound is this module's torque bound carried through the estimator.
+    #[inline]
+    pub fn external_wrench(
+        q: &[f32; 6],
+        qd: &[f32; 6],
+        qdd: &[f32; 6],
+        tau_measured: &[f32; 6],
+    ) -> super::WrenchEstimate<f32> {
+        let t = torque(q, qd, qdd);
+        let r = [
+            tau_measured[0] - t[0],
+            tau_measured[1] - t[1],
+            tau_measured[2] - t[2],
+            tau_measured[3] - t[3],
+            tau_measured[4] - t[4],
+            tau_measured[5] - t[5],
+        ];
+        wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
     }
     /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
     pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = [

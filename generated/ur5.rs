@@ -2097,6 +2097,658 @@ pub fn forward_dynamics(
     let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
     Some([x1, x2, x3, x4, x5, x6])
 }
+/// How `external_wrench` solved `Jᵀ F = r`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WrenchStatus {
+    /// `J Jᵀ` (or `Jᵀ J` below six axes) was factorised as it is: the estimate is the
+    /// exact (six axes), least-squares (more) or least-norm (fewer) solution.
+    Regular,
+    /// Close to a singular configuration (a pivot below `WRENCH_MIN_PIVOT` times the
+    /// trace): the estimate is damped least squares, biased along the singular
+    /// directions; `bound` covers only the simplification's share of the error.
+    Damped,
+    /// No estimate (NaN or infinite input): `wrench` is zero and `bound` infinite.
+    Invalid,
+}
+/// The wrench `F = [force; moment]` (base frame, at the tool frame's origin) that the
+/// robot applies to its environment, estimated from measured joint torques.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WrenchEstimate<F> {
+    /// The estimate: force (N) first, then moment (N·m).
+    pub wrench: [F; 6],
+    /// Bound on each component's error caused by the simplified model (the torque
+    /// bound of the module that estimated it, through the estimator's linear map);
+    /// valid where that torque bound is, inside the box (`in_box`).
+    pub bound: [f64; 6],
+    /// Regular, damped near a singularity, or invalid.
+    pub status: WrenchStatus,
+}
+/// The geometric Jacobian `J(q)` of the tool frame (the last frame of the chain), in the base frame: `[v; ω] = J q̇`, the linear velocity of the tool frame's origin in rows 0–2, the angular velocity in rows 3–5 (Pinocchio's `LOCAL_WORLD_ALIGNED`). Exact.
+#[inline]
+pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
+    let [q1, q2, q3, q4, q5, _] = *q;
+    let ([s_1, s_4, s_10, s_23, s_35], [c_1, c_4, c_10, c_23, c_35]) = kernel::sincos_all([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+    ]);
+    let t7 = s_1 * c_4;
+    let t13 = t7 * c_10;
+    let t14 = s_1 * s_4;
+    let t16 = kernel::mul_add(-s_10, t14, t13);
+    let t38 = t16 * c_23;
+    let t27 = t7 * s_10;
+    let t29 = kernel::mul_add(c_10, t14, t27);
+    let t40 = kernel::mul_add(-s_23, t29, t38);
+    let t42 = c_1 * c_35;
+    let t43 = kernel::mul_add(s_35, t40, t42);
+    let t26 = t16 * s_23;
+    let t31 = kernel::mul_add(c_23, t29, t26);
+    let t8 = 0.425 * t7;
+    let t18 = kernel::mul_add(0.39225, t16, t8);
+    let t21 = kernel::mul_add(c_1, 0.10915, t18);
+    let t33 = kernel::mul_add(-0.09465, t31, t21);
+    let t45 = kernel::mul_add(0.0823, t43, t33);
+    let t75 = t21 - t45;
+    let t49 = s_4 * c_10;
+    let t51 = kernel::mul_add(c_4, s_10, t49);
+    let t54 = s_23 * t51;
+    let t55 = s_4 * s_10;
+    let t57 = kernel::mul_add(-c_4, c_10, t55);
+    let t59 = kernel::mul_add(c_23, t57, t54);
+    let t62 = c_23 * t51;
+    let t64 = kernel::mul_add(-s_23, t57, t62);
+    let t65 = s_35 * t64;
+    let t48 = kernel::mul_add(-0.425, s_4, 0.089159);
+    let t53 = kernel::mul_add(-0.39225, t51, t48);
+    let t61 = kernel::mul_add(0.09465, t59, t53);
+    let t67 = kernel::mul_add(-0.0823, t65, t61);
+    let t72 = t53 - t67;
+    let t74 = t31 * t72;
+    let t77 = kernel::mul_add(t59, t75, t74);
+    let t80 = t33 - t45;
+    let t78 = t61 - t67;
+    let t79 = t43 * t78;
+    let t82 = kernel::mul_add(t65, t80, t79);
+    let t83 = c_1 * c_4;
+    let t85 = c_10 * t83;
+    let t86 = c_1 * s_4;
+    let t88 = kernel::mul_add(-s_10, t86, t85);
+    let t101 = c_23 * t88;
+    let t94 = s_10 * t83;
+    let t96 = kernel::mul_add(c_10, t86, t94);
+    let t103 = kernel::mul_add(-s_23, t96, t101);
+    let t105 = s_1 * c_35;
+    let t106 = kernel::mul_add(s_35, t103, -t105);
+    let t93 = s_23 * t88;
+    let t98 = kernel::mul_add(c_23, t96, t93);
+    let t84 = 0.425 * t83;
+    let t90 = kernel::mul_add(0.39225, t88, t84);
+    let t92 = kernel::mul_add(-s_1, 0.10915, t90);
+    let t100 = kernel::mul_add(-0.09465, t98, t92);
+    let t108 = kernel::mul_add(0.0823, t106, t100);
+    let t112 = t92 - t108;
+    let t114 = t72 * t98;
+    let t115 = kernel::mul_add(t59, t112, t114);
+    let t116 = t100 - t108;
+    let t118 = t78 * t106;
+    let t119 = kernel::mul_add(t65, t116, t118);
+    let t124 = kernel::mul_add(0.425, t7, -t45);
+    let t125 = s_1 * t124;
+    let t126 = kernel::mul_add(0.425, t83, -t108);
+    let t128 = kernel::mul_add(c_1, t126, t125);
+    let t129 = t18 - t45;
+    let t130 = s_1 * t129;
+    let t131 = t90 - t108;
+    let t133 = kernel::mul_add(c_1, t131, t130);
+    let t134 = t75 * t98;
+    let t136 = kernel::mul_add(-t31, t112, t134);
+    let t137 = t80 * t106;
+    let t139 = kernel::mul_add(-t43, t116, t137);
+    let t121 = s_1 * t45;
+    let t123 = kernel::mul_add(c_1, t108, t121);
+    let t68 = 0.089159 - t67;
+    let t69 = c_1 * t68;
+    let t70 = t48 - t67;
+    let t71 = c_1 * t70;
+    let t73 = c_1 * t72;
+    let t109 = s_1 * t68;
+    let t110 = s_1 * t70;
+    let t111 = s_1 * t72;
+    [
+        [t45, t69, t71, t73, -t77, t82],
+        [-t108, t109, t110, t111, t115, -t119],
+        [0.0, -t123, t128, t133, t136, -t139],
+        [0.0, s_1, s_1, s_1, t98, -t106],
+        [0.0, -c_1, -c_1, -c_1, t31, -t43],
+        [1.0, 0.0, 0.0, 0.0, t59, -t65],
+    ]
+}
+/// The geometric Jacobian of the tool frame with both parts in the tool frame's own axes (Pinocchio's `LOCAL`): `[R 0; 0 R]ᵀ J(q)`, `R` the tool frame's orientation. Exact.
+#[inline]
+pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
+    let [q1, q2, q3, q4, q5, q6] = *q;
+    let ([s_12, s_15, s_9, s_6, s_3, s_0], [c_12, c_15, c_9, c_6, c_3, c_0]) = kernel::sincos_all([
+        q1,
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let t39 = s_12 * c_15;
+    let t42 = c_9 * t39;
+    let t43 = s_12 * s_15;
+    let t45 = kernel::mul_add(-s_9, t43, t42);
+    let t61 = c_6 * t45;
+    let t53 = s_9 * t39;
+    let t55 = kernel::mul_add(c_9, t43, t53);
+    let t63 = kernel::mul_add(-s_6, t55, t61);
+    let t65 = c_3 * c_12;
+    let t66 = kernel::mul_add(s_3, t63, t65);
+    let t52 = s_6 * t45;
+    let t57 = kernel::mul_add(c_6, t55, t52);
+    let t40 = 0.425 * t39;
+    let t47 = kernel::mul_add(0.39225, t45, t40);
+    let t50 = kernel::mul_add(c_12, 0.10915, t47);
+    let t59 = kernel::mul_add(-0.09465, t57, t50);
+    let t68 = kernel::mul_add(0.0823, t66, t59);
+    let t153 = t50 - t68;
+    let t18 = c_12 * c_15;
+    let t19 = c_9 * t18;
+    let t20 = c_12 * s_15;
+    let t22 = kernel::mul_add(-s_9, t20, t19);
+    let t33 = s_6 * t22;
+    let t24 = s_9 * t18;
+    let t26 = kernel::mul_add(c_9, t20, t24);
+    let t35 = kernel::mul_add(c_6, t26, t33);
+    let t154 = t35 * t153;
+    let t23 = c_6 * t22;
+    let t28 = kernel::mul_add(-s_6, t26, t23);
+    let t84 = c_3 * s_12;
+    let t85 = kernel::mul_add(s_3, t28, -t84);
+    let t76 = t18 * 0.425;
+    let t78 = kernel::mul_add(t22, 0.39225, t76);
+    let t80 = kernel::mul_add(-s_12, 0.10915, t78);
+    let t82 = kernel::mul_add(-t35, 0.09465, t80);
+    let t87 = kernel::mul_add(0.0823, t85, t82);
+    let t155 = t80 - t87;
+    let t157 = kernel::mul_add(-t57, t155, t154);
+    let t90 = c_9 * s_15;
+    let t92 = kernel::mul_add(s_9, c_15, t90);
+    let t93 = c_6 * t92;
+    let t94 = s_9 * s_15;
+    let t96 = kernel::mul_add(-c_9, c_15, t94);
+    let t98 = kernel::mul_add(-s_6, t96, t93);
+    let t99 = c_3 * t98;
+    let t101 = s_6 * t92;
+    let t103 = kernel::mul_add(c_6, t96, t101);
+    let t104 = s_0 * t103;
+    let t105 = kernel::mul_add(c_0, t99, -t104);
+    let t158 = t105 * t157;
+    let t117 = s_3 * t98;
+    let t112 = kernel::mul_add(-s_15, 0.425, 0.089159);
+    let t114 = kernel::mul_add(-0.39225, t92, t112);
+    let t116 = kernel::mul_add(0.09465, t103, t114);
+    let t119 = kernel::mul_add(-0.0823, t117, t116);
+    let t146 = t114 - t119;
+    let t159 = t57 * t146;
+    let t161 = kernel::mul_add(t103, t153, t159);
+    let t30 = s_3 * s_12;
+    let t31 = kernel::mul_add(c_3, t28, t30);
+    let t36 = s_0 * t35;
+    let t37 = kernel::mul_add(c_0, t31, -t36);
+    let t167 = kernel::mul_add(-t37, t161, t158);
+    let t164 = t35 * t146;
+    let t165 = kernel::mul_add(t103, t155, t164);
+    let t71 = s_3 * c_12;
+    let t72 = kernel::mul_add(c_3, t63, -t71);
+    let t74 = s_0 * t57;
+    let t75 = kernel::mul_add(c_0, t72, -t74);
+    let t168 = kernel::mul_add(t75, t165, t167);
+    let t169 = t59 - t68;
+    let t170 = t85 * t169;
+    let t171 = t82 - t87;
+    let t173 = kernel::mul_add(-t66, t171, t170);
+    let t174 = t105 * t173;
+    let t175 = t116 - t119;
+    let t176 = t66 * t175;
+    let t178 = kernel::mul_add(t117, t169, t176);
+    let t184 = kernel::mul_add(-t37, t178, t174);
+    let t181 = t85 * t175;
+    let t182 = kernel::mul_add(t117, t171, t181);
+    let t185 = kernel::mul_add(t75, t182, t184);
+    let t196 = c_0 * t103;
+    let t197 = kernel::mul_add(s_0, t99, t196);
+    let t213 = t157 * t197;
+    let t187 = c_0 * t35;
+    let t188 = kernel::mul_add(s_0, t31, t187);
+    let t216 = kernel::mul_add(-t161, t188, t213);
+    let t191 = c_0 * t57;
+    let t192 = kernel::mul_add(s_0, t72, t191);
+    let t217 = kernel::mul_add(t165, t192, t216);
+    let t218 = t173 * t197;
+    let t221 = kernel::mul_add(-t178, t188, t218);
+    let t222 = kernel::mul_add(t182, t192, t221);
+    let t241 = t117 * t157;
+    let t244 = kernel::mul_add(-t85, t161, t241);
+    let t245 = kernel::mul_add(t66, t165, t244);
+    let t246 = t117 * t173;
+    let t249 = kernel::mul_add(-t85, t178, t246);
+    let t250 = kernel::mul_add(t66, t182, t249);
+    let t127 = kernel::mul_add(0.425, t39, -t68);
+    let t128 = s_12 * t127;
+    let t129 = kernel::mul_add(t18, 0.425, -t87);
+    let t131 = kernel::mul_add(c_12, t129, t128);
+    let t133 = t112 - t119;
+    let t134 = c_12 * t133;
+    let t135 = t37 * t134;
+    let t136 = s_12 * t133;
+    let t138 = kernel::mul_add(t75, t136, t135);
+    let t139 = kernel::mul_add(t105, t131, t138);
+    let t140 = t47 - t68;
+    let t141 = s_12 * t140;
+    let t142 = t78 - t87;
+    let t144 = kernel::mul_add(c_12, t142, t141);
+    let t147 = c_12 * t146;
+    let t148 = t37 * t147;
+    let t149 = s_12 * t146;
+    let t151 = kernel::mul_add(t75, t149, t148);
+    let t152 = kernel::mul_add(t105, t144, t151);
+    let t204 = t134 * t188;
+    let t206 = kernel::mul_add(t136, t192, t204);
+    let t207 = kernel::mul_add(t131, t197, t206);
+    let t209 = t147 * t188;
+    let t211 = kernel::mul_add(t149, t192, t209);
+    let t212 = kernel::mul_add(t144, t197, t211);
+    let t232 = t85 * t134;
+    let t234 = kernel::mul_add(t66, t136, t232);
+    let t235 = kernel::mul_add(t117, t131, t234);
+    let t237 = t85 * t147;
+    let t239 = kernel::mul_add(t66, t149, t237);
+    let t240 = kernel::mul_add(t117, t144, t239);
+    let t106 = s_12 * t68;
+    let t108 = kernel::mul_add(c_12, t87, t106);
+    let t120 = 0.089159 - t119;
+    let t121 = c_12 * t120;
+    let t122 = t37 * t121;
+    let t123 = s_12 * t120;
+    let t125 = kernel::mul_add(t75, t123, t122);
+    let t126 = kernel::mul_add(t105, t108, -t125);
+    let t199 = t121 * t188;
+    let t201 = kernel::mul_add(t123, t192, t199);
+    let t202 = kernel::mul_add(t108, t197, -t201);
+    let t227 = t85 * t121;
+    let t229 = kernel::mul_add(t66, t123, t227);
+    let t230 = kernel::mul_add(t108, t117, -t229);
+    let t254 = t103 * t105;
+    let t257 = kernel::mul_add(t35, t37, t254);
+    let t258 = kernel::mul_add(t57, t75, t257);
+    let t259 = t105 * t117;
+    let t262 = kernel::mul_add(t37, t85, t259);
+    let t263 = kernel::mul_add(t66, t75, t262);
+    let t267 = t103 * t197;
+    let t270 = kernel::mul_add(t35, t188, t267);
+    let t271 = kernel::mul_add(t57, t192, t270);
+    let t272 = t117 * t197;
+    let t275 = kernel::mul_add(t85, t188, t272);
+    let t276 = kernel::mul_add(t66, t192, t275);
+    let t69 = t37 * t68;
+    let t89 = kernel::mul_add(-t75, t87, t69);
+    let t189 = t68 * t188;
+    let t194 = kernel::mul_add(-t87, t192, t189);
+    let t223 = t68 * t85;
+    let t225 = kernel::mul_add(-t66, t87, t223);
+    let t251 = s_12 * t37;
+    let t253 = kernel::mul_add(-c_12, t75, t251);
+    let t264 = s_12 * t188;
+    let t266 = kernel::mul_add(-c_12, t192, t264);
+    let t280 = t103 * t117;
+    let t283 = kernel::mul_add(t35, t85, t280);
+    let t284 = kernel::mul_add(t57, t66, t283);
+    let t285 = t117 * t117;
+    let t288 = kernel::mul_add(t85, t85, t285);
+    let t289 = kernel::mul_add(t66, t66, t288);
+    let t277 = s_12 * t85;
+    let t279 = kernel::mul_add(-c_12, t66, t277);
+    [
+        [t89, -t126, t139, t152, t168, -t185],
+        [-t194, t202, -t207, -t212, -t217, t222],
+        [-t225, t230, -t235, -t240, -t245, t250],
+        [t105, t253, t253, t253, t258, -t263],
+        [-t197, -t266, -t266, -t266, -t271, t276],
+        [-t117, -t279, -t279, -t279, -t284, t289],
+    ]
+}
+/// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =
+/// [force; moment] (base frame, at the tool frame's origin) to its environment, the
+/// last term of `Γ = M q̈ + H + F_fr + Jᵀ F`.
+#[inline]
+pub fn wrench_torque(q: &[f64; 6], f: &[f64; 6]) -> [f64; 6] {
+    let j = jacobian(q);
+    [
+        j[0][0] * f[0] + j[1][0] * f[1] + j[2][0] * f[2] + j[3][0] * f[3]
+            + j[4][0] * f[4] + j[5][0] * f[5],
+        j[0][1] * f[0] + j[1][1] * f[1] + j[2][1] * f[2] + j[3][1] * f[3]
+            + j[4][1] * f[4] + j[5][1] * f[5],
+        j[0][2] * f[0] + j[1][2] * f[1] + j[2][2] * f[2] + j[3][2] * f[3]
+            + j[4][2] * f[4] + j[5][2] * f[5],
+        j[0][3] * f[0] + j[1][3] * f[1] + j[2][3] * f[2] + j[3][3] * f[3]
+            + j[4][3] * f[4] + j[5][3] * f[5],
+        j[0][4] * f[0] + j[1][4] * f[1] + j[2][4] * f[2] + j[3][4] * f[3]
+            + j[4][4] * f[4] + j[5][4] * f[5],
+        j[0][5] * f[0] + j[1][5] * f[1] + j[2][5] * f[2] + j[3][5] * f[3]
+            + j[4][5] * f[4] + j[5][5] * f[5],
+    ]
+}
+/// Relative pivot of `J Jᵀ` (`Jᵀ J` below six axes) under which the estimate is damped: pivot / trace < 0.000000000001.
+pub const WRENCH_MIN_PIVOT: f64 = 0.000000000001;
+/// The damping of a near-singular estimate: `λ² = 0.000001 · trace / k` added to the diagonal.
+pub const WRENCH_DAMPING: f64 = 0.000001;
+/// The wrench `F` with `Jᵀ F = r` for a torque residual `r` (see `external_wrench`),
+/// with the bound `|P| model_bound` of the error a torque error within `model_bound`
+/// causes (`P` the estimator's linear map) and how it was solved.
+pub fn wrench_from_residual(
+    j: &[[f64; 6]; 6],
+    r: &[f64; 6],
+    model_bound: &[f64; 6],
+) -> WrenchEstimate<f64> {
+    let a1_1 = j[0][0] * j[0][0] + j[0][1] * j[0][1] + j[0][2] * j[0][2]
+        + j[0][3] * j[0][3] + j[0][4] * j[0][4] + j[0][5] * j[0][5];
+    let a2_1 = j[1][0] * j[0][0] + j[1][1] * j[0][1] + j[1][2] * j[0][2]
+        + j[1][3] * j[0][3] + j[1][4] * j[0][4] + j[1][5] * j[0][5];
+    let a2_2 = j[1][0] * j[1][0] + j[1][1] * j[1][1] + j[1][2] * j[1][2]
+        + j[1][3] * j[1][3] + j[1][4] * j[1][4] + j[1][5] * j[1][5];
+    let a3_1 = j[2][0] * j[0][0] + j[2][1] * j[0][1] + j[2][2] * j[0][2]
+        + j[2][3] * j[0][3] + j[2][4] * j[0][4] + j[2][5] * j[0][5];
+    let a3_2 = j[2][0] * j[1][0] + j[2][1] * j[1][1] + j[2][2] * j[1][2]
+        + j[2][3] * j[1][3] + j[2][4] * j[1][4] + j[2][5] * j[1][5];
+    let a3_3 = j[2][0] * j[2][0] + j[2][1] * j[2][1] + j[2][2] * j[2][2]
+        + j[2][3] * j[2][3] + j[2][4] * j[2][4] + j[2][5] * j[2][5];
+    let a4_1 = j[3][0] * j[0][0] + j[3][1] * j[0][1] + j[3][2] * j[0][2]
+        + j[3][3] * j[0][3] + j[3][4] * j[0][4] + j[3][5] * j[0][5];
+    let a4_2 = j[3][0] * j[1][0] + j[3][1] * j[1][1] + j[3][2] * j[1][2]
+        + j[3][3] * j[1][3] + j[3][4] * j[1][4] + j[3][5] * j[1][5];
+    let a4_3 = j[3][0] * j[2][0] + j[3][1] * j[2][1] + j[3][2] * j[2][2]
+        + j[3][3] * j[2][3] + j[3][4] * j[2][4] + j[3][5] * j[2][5];
+    let a4_4 = j[3][0] * j[3][0] + j[3][1] * j[3][1] + j[3][2] * j[3][2]
+        + j[3][3] * j[3][3] + j[3][4] * j[3][4] + j[3][5] * j[3][5];
+    let a5_1 = j[4][0] * j[0][0] + j[4][1] * j[0][1] + j[4][2] * j[0][2]
+        + j[4][3] * j[0][3] + j[4][4] * j[0][4] + j[4][5] * j[0][5];
+    let a5_2 = j[4][0] * j[1][0] + j[4][1] * j[1][1] + j[4][2] * j[1][2]
+        + j[4][3] * j[1][3] + j[4][4] * j[1][4] + j[4][5] * j[1][5];
+    let a5_3 = j[4][0] * j[2][0] + j[4][1] * j[2][1] + j[4][2] * j[2][2]
+        + j[4][3] * j[2][3] + j[4][4] * j[2][4] + j[4][5] * j[2][5];
+    let a5_4 = j[4][0] * j[3][0] + j[4][1] * j[3][1] + j[4][2] * j[3][2]
+        + j[4][3] * j[3][3] + j[4][4] * j[3][4] + j[4][5] * j[3][5];
+    let a5_5 = j[4][0] * j[4][0] + j[4][1] * j[4][1] + j[4][2] * j[4][2]
+        + j[4][3] * j[4][3] + j[4][4] * j[4][4] + j[4][5] * j[4][5];
+    let a6_1 = j[5][0] * j[0][0] + j[5][1] * j[0][1] + j[5][2] * j[0][2]
+        + j[5][3] * j[0][3] + j[5][4] * j[0][4] + j[5][5] * j[0][5];
+    let a6_2 = j[5][0] * j[1][0] + j[5][1] * j[1][1] + j[5][2] * j[1][2]
+        + j[5][3] * j[1][3] + j[5][4] * j[1][4] + j[5][5] * j[1][5];
+    let a6_3 = j[5][0] * j[2][0] + j[5][1] * j[2][1] + j[5][2] * j[2][2]
+        + j[5][3] * j[2][3] + j[5][4] * j[2][4] + j[5][5] * j[2][5];
+    let a6_4 = j[5][0] * j[3][0] + j[5][1] * j[3][1] + j[5][2] * j[3][2]
+        + j[5][3] * j[3][3] + j[5][4] * j[3][4] + j[5][5] * j[3][5];
+    let a6_5 = j[5][0] * j[4][0] + j[5][1] * j[4][1] + j[5][2] * j[4][2]
+        + j[5][3] * j[4][3] + j[5][4] * j[4][4] + j[5][5] * j[4][5];
+    let a6_6 = j[5][0] * j[5][0] + j[5][1] * j[5][1] + j[5][2] * j[5][2]
+        + j[5][3] * j[5][3] + j[5][4] * j[5][4] + j[5][5] * j[5][5];
+    let a = [
+        [a1_1, a2_1, a3_1, a4_1, a5_1, a6_1],
+        [a2_1, a2_2, a3_2, a4_2, a5_2, a6_2],
+        [a3_1, a3_2, a3_3, a4_3, a5_3, a6_3],
+        [a4_1, a4_2, a4_3, a4_4, a5_4, a6_4],
+        [a5_1, a5_2, a5_3, a5_4, a5_5, a6_5],
+        [a6_1, a6_2, a6_3, a6_4, a6_5, a6_6],
+    ];
+    let trace = a1_1 + a2_2 + a3_3 + a4_4 + a5_5 + a6_6;
+    let (p, status) = match wrench_map(&a, j, 0.0, WRENCH_MIN_PIVOT * trace) {
+        Some(p) => (p, WrenchStatus::Regular),
+        None => {
+            match wrench_map(&a, j, WRENCH_DAMPING * trace / 6.0, 0.0) {
+                Some(p) => (p, WrenchStatus::Damped),
+                None => {
+                    return WrenchEstimate {
+                        wrench: [0.0; 6],
+                        bound: [f64::INFINITY; 6],
+                        status: WrenchStatus::Invalid,
+                    };
+                }
+            }
+        }
+    };
+    fn abs(x: f64) -> f64 {
+        f64::from_bits(x.to_bits() & !(1u64 << 63))
+    }
+    WrenchEstimate {
+        wrench: [
+            p[0][0] * r[0] + p[0][1] * r[1] + p[0][2] * r[2] + p[0][3] * r[3]
+                + p[0][4] * r[4] + p[0][5] * r[5],
+            p[1][0] * r[0] + p[1][1] * r[1] + p[1][2] * r[2] + p[1][3] * r[3]
+                + p[1][4] * r[4] + p[1][5] * r[5],
+            p[2][0] * r[0] + p[2][1] * r[1] + p[2][2] * r[2] + p[2][3] * r[3]
+                + p[2][4] * r[4] + p[2][5] * r[5],
+            p[3][0] * r[0] + p[3][1] * r[1] + p[3][2] * r[2] + p[3][3] * r[3]
+                + p[3][4] * r[4] + p[3][5] * r[5],
+            p[4][0] * r[0] + p[4][1] * r[1] + p[4][2] * r[2] + p[4][3] * r[3]
+                + p[4][4] * r[4] + p[4][5] * r[5],
+            p[5][0] * r[0] + p[5][1] * r[1] + p[5][2] * r[2] + p[5][3] * r[3]
+                + p[5][4] * r[4] + p[5][5] * r[5],
+        ],
+        bound: [
+            abs(p[0][0]) * model_bound[0] + abs(p[0][1]) * model_bound[1]
+                + abs(p[0][2]) * model_bound[2] + abs(p[0][3]) * model_bound[3]
+                + abs(p[0][4]) * model_bound[4] + abs(p[0][5]) * model_bound[5],
+            abs(p[1][0]) * model_bound[0] + abs(p[1][1]) * model_bound[1]
+                + abs(p[1][2]) * model_bound[2] + abs(p[1][3]) * model_bound[3]
+                + abs(p[1][4]) * model_bound[4] + abs(p[1][5]) * model_bound[5],
+            abs(p[2][0]) * model_bound[0] + abs(p[2][1]) * model_bound[1]
+                + abs(p[2][2]) * model_bound[2] + abs(p[2][3]) * model_bound[3]
+                + abs(p[2][4]) * model_bound[4] + abs(p[2][5]) * model_bound[5],
+            abs(p[3][0]) * model_bound[0] + abs(p[3][1]) * model_bound[1]
+                + abs(p[3][2]) * model_bound[2] + abs(p[3][3]) * model_bound[3]
+                + abs(p[3][4]) * model_bound[4] + abs(p[3][5]) * model_bound[5],
+            abs(p[4][0]) * model_bound[0] + abs(p[4][1]) * model_bound[1]
+                + abs(p[4][2]) * model_bound[2] + abs(p[4][3]) * model_bound[3]
+                + abs(p[4][4]) * model_bound[4] + abs(p[4][5]) * model_bound[5],
+            abs(p[5][0]) * model_bound[0] + abs(p[5][1]) * model_bound[1]
+                + abs(p[5][2]) * model_bound[2] + abs(p[5][3]) * model_bound[3]
+                + abs(p[5][4]) * model_bound[4] + abs(p[5][5]) * model_bound[5],
+        ],
+        status,
+    }
+}
+/// The estimator's linear map `P` (6 × n, `F = P r`) from `A = a + shift·1`, or
+/// `None` when a pivot of `A` is not above `min_pivot` (NaN included).
+#[inline]
+fn wrench_map(
+    a: &[[f64; 6]; 6],
+    j: &[[f64; 6]; 6],
+    shift: f64,
+    min_pivot: f64,
+) -> Option<[[f64; 6]; 6]> {
+    let d1 = a[0][0] + shift;
+    if !(d1 > min_pivot) {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = a[1][0] * inv_d1;
+    let l3_1 = a[2][0] * inv_d1;
+    let l4_1 = a[3][0] * inv_d1;
+    let l5_1 = a[4][0] * inv_d1;
+    let l6_1 = a[5][0] * inv_d1;
+    let d2 = a[1][1] + shift - l2_1 * l2_1 * d1;
+    if !(d2 > min_pivot) {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let l3_2 = (a[2][1] - l3_1 * l2_1 * d1) * inv_d2;
+    let l4_2 = (a[3][1] - l4_1 * l2_1 * d1) * inv_d2;
+    let l5_2 = (a[4][1] - l5_1 * l2_1 * d1) * inv_d2;
+    let l6_2 = (a[5][1] - l6_1 * l2_1 * d1) * inv_d2;
+    let d3 = a[2][2] + shift - l3_1 * l3_1 * d1 - l3_2 * l3_2 * d2;
+    if !(d3 > min_pivot) {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let l4_3 = (a[3][2] - l4_1 * l3_1 * d1 - l4_2 * l3_2 * d2) * inv_d3;
+    let l5_3 = (a[4][2] - l5_1 * l3_1 * d1 - l5_2 * l3_2 * d2) * inv_d3;
+    let l6_3 = (a[5][2] - l6_1 * l3_1 * d1 - l6_2 * l3_2 * d2) * inv_d3;
+    let d4 = a[3][3] + shift - l4_1 * l4_1 * d1 - l4_2 * l4_2 * d2 - l4_3 * l4_3 * d3;
+    if !(d4 > min_pivot) {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let l5_4 = (a[4][3] - l5_1 * l4_1 * d1 - l5_2 * l4_2 * d2 - l5_3 * l4_3 * d3)
+        * inv_d4;
+    let l6_4 = (a[5][3] - l6_1 * l4_1 * d1 - l6_2 * l4_2 * d2 - l6_3 * l4_3 * d3)
+        * inv_d4;
+    let d5 = a[4][4] + shift - l5_1 * l5_1 * d1 - l5_2 * l5_2 * d2 - l5_3 * l5_3 * d3
+        - l5_4 * l5_4 * d4;
+    if !(d5 > min_pivot) {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let l6_5 = (a[5][4] - l6_1 * l5_1 * d1 - l6_2 * l5_2 * d2 - l6_3 * l5_3 * d3
+        - l6_4 * l5_4 * d4) * inv_d5;
+    let d6 = a[5][5] + shift - l6_1 * l6_1 * d1 - l6_2 * l6_2 * d2 - l6_3 * l6_3 * d3
+        - l6_4 * l6_4 * d4 - l6_5 * l6_5 * d5;
+    if !(d6 > min_pivot) {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let y1_1 = j[0][0];
+    let y1_2 = j[1][0] - l2_1 * y1_1;
+    let y1_3 = j[2][0] - l3_1 * y1_1 - l3_2 * y1_2;
+    let y1_4 = j[3][0] - l4_1 * y1_1 - l4_2 * y1_2 - l4_3 * y1_3;
+    let y1_5 = j[4][0] - l5_1 * y1_1 - l5_2 * y1_2 - l5_3 * y1_3 - l5_4 * y1_4;
+    let y1_6 = j[5][0] - l6_1 * y1_1 - l6_2 * y1_2 - l6_3 * y1_3 - l6_4 * y1_4
+        - l6_5 * y1_5;
+    let x1_6 = y1_6 * inv_d6;
+    let x1_5 = y1_5 * inv_d5 - l6_5 * x1_6;
+    let x1_4 = y1_4 * inv_d4 - l5_4 * x1_5 - l6_4 * x1_6;
+    let x1_3 = y1_3 * inv_d3 - l4_3 * x1_4 - l5_3 * x1_5 - l6_3 * x1_6;
+    let x1_2 = y1_2 * inv_d2 - l3_2 * x1_3 - l4_2 * x1_4 - l5_2 * x1_5 - l6_2 * x1_6;
+    let x1_1 = y1_1 * inv_d1 - l2_1 * x1_2 - l3_1 * x1_3 - l4_1 * x1_4 - l5_1 * x1_5
+        - l6_1 * x1_6;
+    let y2_1 = j[0][1];
+    let y2_2 = j[1][1] - l2_1 * y2_1;
+    let y2_3 = j[2][1] - l3_1 * y2_1 - l3_2 * y2_2;
+    let y2_4 = j[3][1] - l4_1 * y2_1 - l4_2 * y2_2 - l4_3 * y2_3;
+    let y2_5 = j[4][1] - l5_1 * y2_1 - l5_2 * y2_2 - l5_3 * y2_3 - l5_4 * y2_4;
+    let y2_6 = j[5][1] - l6_1 * y2_1 - l6_2 * y2_2 - l6_3 * y2_3 - l6_4 * y2_4
+        - l6_5 * y2_5;
+    let x2_6 = y2_6 * inv_d6;
+    let x2_5 = y2_5 * inv_d5 - l6_5 * x2_6;
+    let x2_4 = y2_4 * inv_d4 - l5_4 * x2_5 - l6_4 * x2_6;
+    let x2_3 = y2_3 * inv_d3 - l4_3 * x2_4 - l5_3 * x2_5 - l6_3 * x2_6;
+    let x2_2 = y2_2 * inv_d2 - l3_2 * x2_3 - l4_2 * x2_4 - l5_2 * x2_5 - l6_2 * x2_6;
+    let x2_1 = y2_1 * inv_d1 - l2_1 * x2_2 - l3_1 * x2_3 - l4_1 * x2_4 - l5_1 * x2_5
+        - l6_1 * x2_6;
+    let y3_1 = j[0][2];
+    let y3_2 = j[1][2] - l2_1 * y3_1;
+    let y3_3 = j[2][2] - l3_1 * y3_1 - l3_2 * y3_2;
+    let y3_4 = j[3][2] - l4_1 * y3_1 - l4_2 * y3_2 - l4_3 * y3_3;
+    let y3_5 = j[4][2] - l5_1 * y3_1 - l5_2 * y3_2 - l5_3 * y3_3 - l5_4 * y3_4;
+    let y3_6 = j[5][2] - l6_1 * y3_1 - l6_2 * y3_2 - l6_3 * y3_3 - l6_4 * y3_4
+        - l6_5 * y3_5;
+    let x3_6 = y3_6 * inv_d6;
+    let x3_5 = y3_5 * inv_d5 - l6_5 * x3_6;
+    let x3_4 = y3_4 * inv_d4 - l5_4 * x3_5 - l6_4 * x3_6;
+    let x3_3 = y3_3 * inv_d3 - l4_3 * x3_4 - l5_3 * x3_5 - l6_3 * x3_6;
+    let x3_2 = y3_2 * inv_d2 - l3_2 * x3_3 - l4_2 * x3_4 - l5_2 * x3_5 - l6_2 * x3_6;
+    let x3_1 = y3_1 * inv_d1 - l2_1 * x3_2 - l3_1 * x3_3 - l4_1 * x3_4 - l5_1 * x3_5
+        - l6_1 * x3_6;
+    let y4_1 = j[0][3];
+    let y4_2 = j[1][3] - l2_1 * y4_1;
+    let y4_3 = j[2][3] - l3_1 * y4_1 - l3_2 * y4_2;
+    let y4_4 = j[3][3] - l4_1 * y4_1 - l4_2 * y4_2 - l4_3 * y4_3;
+    let y4_5 = j[4][3] - l5_1 * y4_1 - l5_2 * y4_2 - l5_3 * y4_3 - l5_4 * y4_4;
+    let y4_6 = j[5][3] - l6_1 * y4_1 - l6_2 * y4_2 - l6_3 * y4_3 - l6_4 * y4_4
+        - l6_5 * y4_5;
+    let x4_6 = y4_6 * inv_d6;
+    let x4_5 = y4_5 * inv_d5 - l6_5 * x4_6;
+    let x4_4 = y4_4 * inv_d4 - l5_4 * x4_5 - l6_4 * x4_6;
+    let x4_3 = y4_3 * inv_d3 - l4_3 * x4_4 - l5_3 * x4_5 - l6_3 * x4_6;
+    let x4_2 = y4_2 * inv_d2 - l3_2 * x4_3 - l4_2 * x4_4 - l5_2 * x4_5 - l6_2 * x4_6;
+    let x4_1 = y4_1 * inv_d1 - l2_1 * x4_2 - l3_1 * x4_3 - l4_1 * x4_4 - l5_1 * x4_5
+        - l6_1 * x4_6;
+    let y5_1 = j[0][4];
+    let y5_2 = j[1][4] - l2_1 * y5_1;
+    let y5_3 = j[2][4] - l3_1 * y5_1 - l3_2 * y5_2;
+    let y5_4 = j[3][4] - l4_1 * y5_1 - l4_2 * y5_2 - l4_3 * y5_3;
+    let y5_5 = j[4][4] - l5_1 * y5_1 - l5_2 * y5_2 - l5_3 * y5_3 - l5_4 * y5_4;
+    let y5_6 = j[5][4] - l6_1 * y5_1 - l6_2 * y5_2 - l6_3 * y5_3 - l6_4 * y5_4
+        - l6_5 * y5_5;
+    let x5_6 = y5_6 * inv_d6;
+    let x5_5 = y5_5 * inv_d5 - l6_5 * x5_6;
+    let x5_4 = y5_4 * inv_d4 - l5_4 * x5_5 - l6_4 * x5_6;
+    let x5_3 = y5_3 * inv_d3 - l4_3 * x5_4 - l5_3 * x5_5 - l6_3 * x5_6;
+    let x5_2 = y5_2 * inv_d2 - l3_2 * x5_3 - l4_2 * x5_4 - l5_2 * x5_5 - l6_2 * x5_6;
+    let x5_1 = y5_1 * inv_d1 - l2_1 * x5_2 - l3_1 * x5_3 - l4_1 * x5_4 - l5_1 * x5_5
+        - l6_1 * x5_6;
+    let y6_1 = j[0][5];
+    let y6_2 = j[1][5] - l2_1 * y6_1;
+    let y6_3 = j[2][5] - l3_1 * y6_1 - l3_2 * y6_2;
+    let y6_4 = j[3][5] - l4_1 * y6_1 - l4_2 * y6_2 - l4_3 * y6_3;
+    let y6_5 = j[4][5] - l5_1 * y6_1 - l5_2 * y6_2 - l5_3 * y6_3 - l5_4 * y6_4;
+    let y6_6 = j[5][5] - l6_1 * y6_1 - l6_2 * y6_2 - l6_3 * y6_3 - l6_4 * y6_4
+        - l6_5 * y6_5;
+    let x6_6 = y6_6 * inv_d6;
+    let x6_5 = y6_5 * inv_d5 - l6_5 * x6_6;
+    let x6_4 = y6_4 * inv_d4 - l5_4 * x6_5 - l6_4 * x6_6;
+    let x6_3 = y6_3 * inv_d3 - l4_3 * x6_4 - l5_3 * x6_5 - l6_3 * x6_6;
+    let x6_2 = y6_2 * inv_d2 - l3_2 * x6_3 - l4_2 * x6_4 - l5_2 * x6_5 - l6_2 * x6_6;
+    let x6_1 = y6_1 * inv_d1 - l2_1 * x6_2 - l3_1 * x6_3 - l4_1 * x6_4 - l5_1 * x6_5
+        - l6_1 * x6_6;
+    Some([
+        [x1_1, x2_1, x3_1, x4_1, x5_1, x6_1],
+        [x1_2, x2_2, x3_2, x4_2, x5_2, x6_2],
+        [x1_3, x2_3, x3_3, x4_3, x5_3, x6_3],
+        [x1_4, x2_4, x3_4, x4_4, x5_4, x6_4],
+        [x1_5, x2_5, x3_5, x4_5, x5_5, x6_5],
+        [x1_6, x2_6, x3_6, x4_6, x5_6, x6_6],
+    ])
+}
+/// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+/// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+#[inline]
+pub fn torque_with_wrench(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    qdd: &[f64; 6],
+    f: &[f64; 6],
+) -> [f64; 6] {
+    let t = torque(q, qd, qdd);
+    let w = wrench_torque(q, f);
+    [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+}
+/// The wrench the robot applies to its environment, from measured joint torques (the
+/// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+/// squares for more, least norm for fewer; damped near a singularity (`status`). The
+/// bound is this module's torque bound carried through the estimator.
+#[inline]
+pub fn external_wrench(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    qdd: &[f64; 6],
+    tau_measured: &[f64; 6],
+) -> WrenchEstimate<f64> {
+    let t = torque(q, qd, qdd);
+    let r = [
+        tau_measured[0] - t[0],
+        tau_measured[1] - t[1],
+        tau_measured[2] - t[2],
+        tau_measured[3] - t[3],
+        tau_measured[4] - t[4],
+        tau_measured[5] - t[5],
+    ];
+    wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
+}
 /// The simplified model in the paper's harmonic form, with its own bounds (the
 /// top-level functions may take the recursive form instead: see the header).
 pub mod harmonic {
@@ -2768,6 +3420,41 @@ pub mod harmonic {
         qd: &[f64; 6],
     ) -> ([[f64; 6]; 6], [f64; 6]) {
         (mass_matrix(q), h_vector(q, qd))
+    }
+    /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+    /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+    #[inline]
+    pub fn torque_with_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        f: &[f64; 6],
+    ) -> [f64; 6] {
+        let t = torque(q, qd, qdd);
+        let w = super::wrench_torque(q, f);
+        [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+    }
+    /// The wrench the robot applies to its environment, from measured joint torques (the
+    /// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+    /// squares for more, least norm for fewer; damped near a singularity (`status`). The
+    /// bound is this module's torque bound carried through the estimator.
+    #[inline]
+    pub fn external_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        tau_measured: &[f64; 6],
+    ) -> super::WrenchEstimate<f64> {
+        let t = torque(q, qd, qdd);
+        let r = [
+            tau_measured[0] - t[0],
+            tau_measured[1] - t[1],
+            tau_measured[2] - t[2],
+            tau_measured[3] - t[3],
+            tau_measured[4] - t[4],
+            tau_measured[5] - t[5],
+        ];
+        super::wrench_from_residual(&super::jacobian(q), &r, &TORQUE_ERROR_BOUND)
     }
 }
 /// The exact model as customised recursive code: the fastest exact evaluation.
@@ -3758,6 +4445,41 @@ pub mod exact {
         let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
         let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
         Some([x1, x2, x3, x4, x5, x6])
+    }
+    /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+    /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+    #[inline]
+    pub fn torque_with_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        f: &[f64; 6],
+    ) -> [f64; 6] {
+        let t = torque(q, qd, qdd);
+        let w = super::wrench_torque(q, f);
+        [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+    }
+    /// The wrench the robot applies to its environment, from measured joint torques (the
+    /// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+    /// squares for more, least norm for fewer; damped near a singularity (`status`). The
+    /// bound is this module's torque bound carried through the estimator.
+    #[inline]
+    pub fn external_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        tau_measured: &[f64; 6],
+    ) -> super::WrenchEstimate<f64> {
+        let t = torque(q, qd, qdd);
+        let r = [
+            tau_measured[0] - t[0],
+            tau_measured[1] - t[1],
+            tau_measured[2] - t[2],
+            tau_measured[3] - t[3],
+            tau_measured[4] - t[4],
+            tau_measured[5] - t[5],
+        ];
+        super::wrench_from_residual(&super::jacobian(q), &r, &[0.0; 6])
     }
 }
 /// The exact model in base parameters: the reference for validation and
@@ -8290,6 +9012,41 @@ pub mod full {
             [h31, h32, h33, h34, h35, 0.0],
         ]
     }
+    /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+    /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+    #[inline]
+    pub fn torque_with_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        f: &[f64; 6],
+    ) -> [f64; 6] {
+        let t = torque(q, qd, qdd);
+        let w = super::wrench_torque(q, f);
+        [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+    }
+    /// The wrench the robot applies to its environment, from measured joint torques (the
+    /// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+    /// squares for more, least norm for fewer; damped near a singularity (`status`). The
+    /// bound is this module's torque bound carried through the estimator.
+    #[inline]
+    pub fn external_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        tau_measured: &[f64; 6],
+    ) -> super::WrenchEstimate<f64> {
+        let t = torque(q, qd, qdd);
+        let r = [
+            tau_measured[0] - t[0],
+            tau_measured[1] - t[1],
+            tau_measured[2] - t[2],
+            tau_measured[3] - t[3],
+            tau_measured[4] - t[4],
+            tau_measured[5] - t[5],
+        ];
+        super::wrench_from_residual(&super::jacobian(q), &r, &[0.0; 6])
+    }
 }
 /// The simplified model with the base parameters given at run time, for adaptive
 /// control and identification. The terms kept are those selected for the file's
@@ -9669,6 +10426,47 @@ pub mod with_params {
         let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
         Some([x1, x2, x3, x4, x5, x6])
     }
+    /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+    /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+    #[inline]
+    pub fn torque_with_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        f: &[f64; 6],
+        p: &Params,
+    ) -> [f64; 6] {
+        let t = torque(q, qd, qdd, p);
+        let w = super::wrench_torque(q, f);
+        [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+    }
+    /// The wrench the robot applies to its environment, from measured joint torques (the
+    /// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+    /// squares for more, least norm for fewer; damped near a singularity (`status`). The
+    /// bound is this module's torque bound carried through the estimator.
+    #[inline]
+    pub fn external_wrench(
+        q: &[f64; 6],
+        qd: &[f64; 6],
+        qdd: &[f64; 6],
+        tau_measured: &[f64; 6],
+        p: &Params,
+    ) -> super::WrenchEstimate<f64> {
+        let t = torque(q, qd, qdd, p);
+        let r = [
+            tau_measured[0] - t[0],
+            tau_measured[1] - t[1],
+            tau_measured[2] - t[2],
+            tau_measured[3] - t[3],
+            tau_measured[4] - t[4],
+            tau_measured[5] - t[5],
+        ];
+        super::wrench_from_residual(
+            &super::jacobian(q),
+            &r,
+            &super::harmonic::TORQUE_ERROR_BOUND,
+        )
+    }
 }
 /// The simplified model in single precision, for controllers with an `f32` FPU.
 /// Its bounds add the rounding of `f32` evaluation to the simplification's.
@@ -10616,6 +11414,651 @@ pub mod f32 {
             ],
             [t461, t508, -t493, -t477, -t401, t359],
         )
+    }
+    /// The geometric Jacobian `J(q)` of the tool frame (the last frame of the chain), in the base frame: `[v; ω] = J q̇`, the linear velocity of the tool frame's origin in rows 0–2, the angular velocity in rows 3–5 (Pinocchio's `LOCAL_WORLD_ALIGNED`). Exact.
+    #[inline]
+    pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
+        let [q1, q2, q3, q4, q5, _] = *q;
+        let ([s_1, s_4, s_10, s_23, s_35], [c_1, c_4, c_10, c_23, c_35]) = kernel::sincosf_all([
+            q1,
+            q2,
+            q3,
+            q4,
+            q5,
+        ]);
+        let t7 = s_1 * c_4;
+        let t13 = t7 * c_10;
+        let t14 = s_1 * s_4;
+        let t16 = kernel::mul_addf(-s_10, t14, t13);
+        let t38 = t16 * c_23;
+        let t27 = t7 * s_10;
+        let t29 = kernel::mul_addf(c_10, t14, t27);
+        let t40 = kernel::mul_addf(-s_23, t29, t38);
+        let t42 = c_1 * c_35;
+        let t43 = kernel::mul_addf(s_35, t40, t42);
+        let t26 = t16 * s_23;
+        let t31 = kernel::mul_addf(c_23, t29, t26);
+        let t8 = 0.425 * t7;
+        let t18 = kernel::mul_addf(0.39225, t16, t8);
+        let t21 = kernel::mul_addf(c_1, 0.10915, t18);
+        let t33 = kernel::mul_addf(-0.09465, t31, t21);
+        let t45 = kernel::mul_addf(0.0823, t43, t33);
+        let t75 = t21 - t45;
+        let t49 = s_4 * c_10;
+        let t51 = kernel::mul_addf(c_4, s_10, t49);
+        let t54 = s_23 * t51;
+        let t55 = s_4 * s_10;
+        let t57 = kernel::mul_addf(-c_4, c_10, t55);
+        let t59 = kernel::mul_addf(c_23, t57, t54);
+        let t62 = c_23 * t51;
+        let t64 = kernel::mul_addf(-s_23, t57, t62);
+        let t65 = s_35 * t64;
+        let t48 = kernel::mul_addf(-0.425, s_4, 0.089159);
+        let t53 = kernel::mul_addf(-0.39225, t51, t48);
+        let t61 = kernel::mul_addf(0.09465, t59, t53);
+        let t67 = kernel::mul_addf(-0.0823, t65, t61);
+        let t72 = t53 - t67;
+        let t74 = t31 * t72;
+        let t77 = kernel::mul_addf(t59, t75, t74);
+        let t80 = t33 - t45;
+        let t78 = t61 - t67;
+        let t79 = t43 * t78;
+        let t82 = kernel::mul_addf(t65, t80, t79);
+        let t83 = c_1 * c_4;
+        let t85 = c_10 * t83;
+        let t86 = c_1 * s_4;
+        let t88 = kernel::mul_addf(-s_10, t86, t85);
+        let t101 = c_23 * t88;
+        let t94 = s_10 * t83;
+        let t96 = kernel::mul_addf(c_10, t86, t94);
+        let t103 = kernel::mul_addf(-s_23, t96, t101);
+        let t105 = s_1 * c_35;
+        let t106 = kernel::mul_addf(s_35, t103, -t105);
+        let t93 = s_23 * t88;
+        let t98 = kernel::mul_addf(c_23, t96, t93);
+        let t84 = 0.425 * t83;
+        let t90 = kernel::mul_addf(0.39225, t88, t84);
+        let t92 = kernel::mul_addf(-s_1, 0.10915, t90);
+        let t100 = kernel::mul_addf(-0.09465, t98, t92);
+        let t108 = kernel::mul_addf(0.0823, t106, t100);
+        let t112 = t92 - t108;
+        let t114 = t72 * t98;
+        let t115 = kernel::mul_addf(t59, t112, t114);
+        let t116 = t100 - t108;
+        let t118 = t78 * t106;
+        let t119 = kernel::mul_addf(t65, t116, t118);
+        let t124 = kernel::mul_addf(0.425, t7, -t45);
+        let t125 = s_1 * t124;
+        let t126 = kernel::mul_addf(0.425, t83, -t108);
+        let t128 = kernel::mul_addf(c_1, t126, t125);
+        let t129 = t18 - t45;
+        let t130 = s_1 * t129;
+        let t131 = t90 - t108;
+        let t133 = kernel::mul_addf(c_1, t131, t130);
+        let t134 = t75 * t98;
+        let t136 = kernel::mul_addf(-t31, t112, t134);
+        let t137 = t80 * t106;
+        let t139 = kernel::mul_addf(-t43, t116, t137);
+        let t121 = s_1 * t45;
+        let t123 = kernel::mul_addf(c_1, t108, t121);
+        let t68 = 0.089159 - t67;
+        let t69 = c_1 * t68;
+        let t70 = t48 - t67;
+        let t71 = c_1 * t70;
+        let t73 = c_1 * t72;
+        let t109 = s_1 * t68;
+        let t110 = s_1 * t70;
+        let t111 = s_1 * t72;
+        [
+            [t45, t69, t71, t73, -t77, t82],
+            [-t108, t109, t110, t111, t115, -t119],
+            [0.0, -t123, t128, t133, t136, -t139],
+            [0.0, s_1, s_1, s_1, t98, -t106],
+            [0.0, -c_1, -c_1, -c_1, t31, -t43],
+            [1.0, 0.0, 0.0, 0.0, t59, -t65],
+        ]
+    }
+    /// The geometric Jacobian of the tool frame with both parts in the tool frame's own axes (Pinocchio's `LOCAL`): `[R 0; 0 R]ᵀ J(q)`, `R` the tool frame's orientation. Exact.
+    #[inline]
+    pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
+        let [q1, q2, q3, q4, q5, q6] = *q;
+        let ([s_12, s_15, s_9, s_6, s_3, s_0], [c_12, c_15, c_9, c_6, c_3, c_0]) = kernel::sincosf_all([
+            q1,
+            q2,
+            q3,
+            q4,
+            q5,
+            q6,
+        ]);
+        let t39 = s_12 * c_15;
+        let t42 = c_9 * t39;
+        let t43 = s_12 * s_15;
+        let t45 = kernel::mul_addf(-s_9, t43, t42);
+        let t61 = c_6 * t45;
+        let t53 = s_9 * t39;
+        let t55 = kernel::mul_addf(c_9, t43, t53);
+        let t63 = kernel::mul_addf(-s_6, t55, t61);
+        let t65 = c_3 * c_12;
+        let t66 = kernel::mul_addf(s_3, t63, t65);
+        let t52 = s_6 * t45;
+        let t57 = kernel::mul_addf(c_6, t55, t52);
+        let t40 = 0.425 * t39;
+        let t47 = kernel::mul_addf(0.39225, t45, t40);
+        let t50 = kernel::mul_addf(c_12, 0.10915, t47);
+        let t59 = kernel::mul_addf(-0.09465, t57, t50);
+        let t68 = kernel::mul_addf(0.0823, t66, t59);
+        let t153 = t50 - t68;
+        let t18 = c_12 * c_15;
+        let t19 = c_9 * t18;
+        let t20 = c_12 * s_15;
+        let t22 = kernel::mul_addf(-s_9, t20, t19);
+        let t33 = s_6 * t22;
+        let t24 = s_9 * t18;
+        let t26 = kernel::mul_addf(c_9, t20, t24);
+        let t35 = kernel::mul_addf(c_6, t26, t33);
+        let t154 = t35 * t153;
+        let t23 = c_6 * t22;
+        let t28 = kernel::mul_addf(-s_6, t26, t23);
+        let t84 = c_3 * s_12;
+        let t85 = kernel::mul_addf(s_3, t28, -t84);
+        let t76 = t18 * 0.425;
+        let t78 = kernel::mul_addf(t22, 0.39225, t76);
+        let t80 = kernel::mul_addf(-s_12, 0.10915, t78);
+        let t82 = kernel::mul_addf(-t35, 0.09465, t80);
+        let t87 = kernel::mul_addf(0.0823, t85, t82);
+        let t155 = t80 - t87;
+        let t157 = kernel::mul_addf(-t57, t155, t154);
+        let t90 = c_9 * s_15;
+        let t92 = kernel::mul_addf(s_9, c_15, t90);
+        let t93 = c_6 * t92;
+        let t94 = s_9 * s_15;
+        let t96 = kernel::mul_addf(-c_9, c_15, t94);
+        let t98 = kernel::mul_addf(-s_6, t96, t93);
+        let t99 = c_3 * t98;
+        let t101 = s_6 * t92;
+        let t103 = kernel::mul_addf(c_6, t96, t101);
+        let t104 = s_0 * t103;
+        let t105 = kernel::mul_addf(c_0, t99, -t104);
+        let t158 = t105 * t157;
+        let t117 = s_3 * t98;
+        let t112 = kernel::mul_addf(-s_15, 0.425, 0.089159);
+        let t114 = kernel::mul_addf(-0.39225, t92, t112);
+        let t116 = kernel::mul_addf(0.09465, t103, t114);
+        let t119 = kernel::mul_addf(-0.0823, t117, t116);
+        let t146 = t114 - t119;
+        let t159 = t57 * t146;
+        let t161 = kernel::mul_addf(t103, t153, t159);
+        let t30 = s_3 * s_12;
+        let t31 = kernel::mul_addf(c_3, t28, t30);
+        let t36 = s_0 * t35;
+        let t37 = kernel::mul_addf(c_0, t31, -t36);
+        let t167 = kernel::mul_addf(-t37, t161, t158);
+        let t164 = t35 * t146;
+        let t165 = kernel::mul_addf(t103, t155, t164);
+        let t71 = s_3 * c_12;
+        let t72 = kernel::mul_addf(c_3, t63, -t71);
+        let t74 = s_0 * t57;
+        let t75 = kernel::mul_addf(c_0, t72, -t74);
+        let t168 = kernel::mul_addf(t75, t165, t167);
+        let t169 = t59 - t68;
+        let t170 = t85 * t169;
+        let t171 = t82 - t87;
+        let t173 = kernel::mul_addf(-t66, t171, t170);
+        let t174 = t105 * t173;
+        let t175 = t116 - t119;
+        let t176 = t66 * t175;
+        let t178 = kernel::mul_addf(t117, t169, t176);
+        let t184 = kernel::mul_addf(-t37, t178, t174);
+        let t181 = t85 * t175;
+        let t182 = kernel::mul_addf(t117, t171, t181);
+        let t185 = kernel::mul_addf(t75, t182, t184);
+        let t196 = c_0 * t103;
+        let t197 = kernel::mul_addf(s_0, t99, t196);
+        let t213 = t157 * t197;
+        let t187 = c_0 * t35;
+        let t188 = kernel::mul_addf(s_0, t31, t187);
+        let t216 = kernel::mul_addf(-t161, t188, t213);
+        let t191 = c_0 * t57;
+        let t192 = kernel::mul_addf(s_0, t72, t191);
+        let t217 = kernel::mul_addf(t165, t192, t216);
+        let t218 = t173 * t197;
+        let t221 = kernel::mul_addf(-t178, t188, t218);
+        let t222 = kernel::mul_addf(t182, t192, t221);
+        let t241 = t117 * t157;
+        let t244 = kernel::mul_addf(-t85, t161, t241);
+        let t245 = kernel::mul_addf(t66, t165, t244);
+        let t246 = t117 * t173;
+        let t249 = kernel::mul_addf(-t85, t178, t246);
+        let t250 = kernel::mul_addf(t66, t182, t249);
+        let t127 = kernel::mul_addf(0.425, t39, -t68);
+        let t128 = s_12 * t127;
+        let t129 = kernel::mul_addf(t18, 0.425, -t87);
+        let t131 = kernel::mul_addf(c_12, t129, t128);
+        let t133 = t112 - t119;
+        let t134 = c_12 * t133;
+        let t135 = t37 * t134;
+        let t136 = s_12 * t133;
+        let t138 = kernel::mul_addf(t75, t136, t135);
+        let t139 = kernel::mul_addf(t105, t131, t138);
+        let t140 = t47 - t68;
+        let t141 = s_12 * t140;
+        let t142 = t78 - t87;
+        let t144 = kernel::mul_addf(c_12, t142, t141);
+        let t147 = c_12 * t146;
+        let t148 = t37 * t147;
+        let t149 = s_12 * t146;
+        let t151 = kernel::mul_addf(t75, t149, t148);
+        let t152 = kernel::mul_addf(t105, t144, t151);
+        let t204 = t134 * t188;
+        let t206 = kernel::mul_addf(t136, t192, t204);
+        let t207 = kernel::mul_addf(t131, t197, t206);
+        let t209 = t147 * t188;
+        let t211 = kernel::mul_addf(t149, t192, t209);
+        let t212 = kernel::mul_addf(t144, t197, t211);
+        let t232 = t85 * t134;
+        let t234 = kernel::mul_addf(t66, t136, t232);
+        let t235 = kernel::mul_addf(t117, t131, t234);
+        let t237 = t85 * t147;
+        let t239 = kernel::mul_addf(t66, t149, t237);
+        let t240 = kernel::mul_addf(t117, t144, t239);
+        let t106 = s_12 * t68;
+        let t108 = kernel::mul_addf(c_12, t87, t106);
+        let t120 = 0.089159 - t119;
+        let t121 = c_12 * t120;
+        let t122 = t37 * t121;
+        let t123 = s_12 * t120;
+        let t125 = kernel::mul_addf(t75, t123, t122);
+        let t126 = kernel::mul_addf(t105, t108, -t125);
+        let t199 = t121 * t188;
+        let t201 = kernel::mul_addf(t123, t192, t199);
+        let t202 = kernel::mul_addf(t108, t197, -t201);
+        let t227 = t85 * t121;
+        let t229 = kernel::mul_addf(t66, t123, t227);
+        let t230 = kernel::mul_addf(t108, t117, -t229);
+        let t254 = t103 * t105;
+        let t257 = kernel::mul_addf(t35, t37, t254);
+        let t258 = kernel::mul_addf(t57, t75, t257);
+        let t259 = t105 * t117;
+        let t262 = kernel::mul_addf(t37, t85, t259);
+        let t263 = kernel::mul_addf(t66, t75, t262);
+        let t267 = t103 * t197;
+        let t270 = kernel::mul_addf(t35, t188, t267);
+        let t271 = kernel::mul_addf(t57, t192, t270);
+        let t272 = t117 * t197;
+        let t275 = kernel::mul_addf(t85, t188, t272);
+        let t276 = kernel::mul_addf(t66, t192, t275);
+        let t69 = t37 * t68;
+        let t89 = kernel::mul_addf(-t75, t87, t69);
+        let t189 = t68 * t188;
+        let t194 = kernel::mul_addf(-t87, t192, t189);
+        let t223 = t68 * t85;
+        let t225 = kernel::mul_addf(-t66, t87, t223);
+        let t251 = s_12 * t37;
+        let t253 = kernel::mul_addf(-c_12, t75, t251);
+        let t264 = s_12 * t188;
+        let t266 = kernel::mul_addf(-c_12, t192, t264);
+        let t280 = t103 * t117;
+        let t283 = kernel::mul_addf(t35, t85, t280);
+        let t284 = kernel::mul_addf(t57, t66, t283);
+        let t285 = t117 * t117;
+        let t288 = kernel::mul_addf(t85, t85, t285);
+        let t289 = kernel::mul_addf(t66, t66, t288);
+        let t277 = s_12 * t85;
+        let t279 = kernel::mul_addf(-c_12, t66, t277);
+        [
+            [t89, -t126, t139, t152, t168, -t185],
+            [-t194, t202, -t207, -t212, -t217, t222],
+            [-t225, t230, -t235, -t240, -t245, t250],
+            [t105, t253, t253, t253, t258, -t263],
+            [-t197, -t266, -t266, -t266, -t271, t276],
+            [-t117, -t279, -t279, -t279, -t284, t289],
+        ]
+    }
+    /// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =
+    /// [force; moment] (base frame, at the tool frame's origin) to its environment, the
+    /// last term of `Γ = M q̈ + H + F_fr + Jᵀ F`.
+    #[inline]
+    pub fn wrench_torque(q: &[f32; 6], f: &[f32; 6]) -> [f32; 6] {
+        let j = jacobian(q);
+        [
+            j[0][0] * f[0] + j[1][0] * f[1] + j[2][0] * f[2] + j[3][0] * f[3]
+                + j[4][0] * f[4] + j[5][0] * f[5],
+            j[0][1] * f[0] + j[1][1] * f[1] + j[2][1] * f[2] + j[3][1] * f[3]
+                + j[4][1] * f[4] + j[5][1] * f[5],
+            j[0][2] * f[0] + j[1][2] * f[1] + j[2][2] * f[2] + j[3][2] * f[3]
+                + j[4][2] * f[4] + j[5][2] * f[5],
+            j[0][3] * f[0] + j[1][3] * f[1] + j[2][3] * f[2] + j[3][3] * f[3]
+                + j[4][3] * f[4] + j[5][3] * f[5],
+            j[0][4] * f[0] + j[1][4] * f[1] + j[2][4] * f[2] + j[3][4] * f[3]
+                + j[4][4] * f[4] + j[5][4] * f[5],
+            j[0][5] * f[0] + j[1][5] * f[1] + j[2][5] * f[2] + j[3][5] * f[3]
+                + j[4][5] * f[4] + j[5][5] * f[5],
+        ]
+    }
+    /// Relative pivot of `J Jᵀ` (`Jᵀ J` below six axes) under which the estimate is damped: pivot / trace < 0.000001.
+    pub const WRENCH_MIN_PIVOT: f32 = 0.000001;
+    /// The damping of a near-singular estimate: `λ² = 0.0001 · trace / k` added to the diagonal.
+    pub const WRENCH_DAMPING: f32 = 0.0001;
+    /// The wrench `F` with `Jᵀ F = r` for a torque residual `r` (see `external_wrench`),
+    /// with the bound `|P| model_bound` of the error a torque error within `model_bound`
+    /// causes (`P` the estimator's linear map) and how it was solved.
+    pub fn wrench_from_residual(
+        j: &[[f32; 6]; 6],
+        r: &[f32; 6],
+        model_bound: &[f64; 6],
+    ) -> super::WrenchEstimate<f32> {
+        let a1_1 = j[0][0] * j[0][0] + j[0][1] * j[0][1] + j[0][2] * j[0][2]
+            + j[0][3] * j[0][3] + j[0][4] * j[0][4] + j[0][5] * j[0][5];
+        let a2_1 = j[1][0] * j[0][0] + j[1][1] * j[0][1] + j[1][2] * j[0][2]
+            + j[1][3] * j[0][3] + j[1][4] * j[0][4] + j[1][5] * j[0][5];
+        let a2_2 = j[1][0] * j[1][0] + j[1][1] * j[1][1] + j[1][2] * j[1][2]
+            + j[1][3] * j[1][3] + j[1][4] * j[1][4] + j[1][5] * j[1][5];
+        let a3_1 = j[2][0] * j[0][0] + j[2][1] * j[0][1] + j[2][2] * j[0][2]
+            + j[2][3] * j[0][3] + j[2][4] * j[0][4] + j[2][5] * j[0][5];
+        let a3_2 = j[2][0] * j[1][0] + j[2][1] * j[1][1] + j[2][2] * j[1][2]
+            + j[2][3] * j[1][3] + j[2][4] * j[1][4] + j[2][5] * j[1][5];
+        let a3_3 = j[2][0] * j[2][0] + j[2][1] * j[2][1] + j[2][2] * j[2][2]
+            + j[2][3] * j[2][3] + j[2][4] * j[2][4] + j[2][5] * j[2][5];
+        let a4_1 = j[3][0] * j[0][0] + j[3][1] * j[0][1] + j[3][2] * j[0][2]
+            + j[3][3] * j[0][3] + j[3][4] * j[0][4] + j[3][5] * j[0][5];
+        let a4_2 = j[3][0] * j[1][0] + j[3][1] * j[1][1] + j[3][2] * j[1][2]
+            + j[3][3] * j[1][3] + j[3][4] * j[1][4] + j[3][5] * j[1][5];
+        let a4_3 = j[3][0] * j[2][0] + j[3][1] * j[2][1] + j[3][2] * j[2][2]
+            + j[3][3] * j[2][3] + j[3][4] * j[2][4] + j[3][5] * j[2][5];
+        let a4_4 = j[3][0] * j[3][0] + j[3][1] * j[3][1] + j[3][2] * j[3][2]
+            + j[3][3] * j[3][3] + j[3][4] * j[3][4] + j[3][5] * j[3][5];
+        let a5_1 = j[4][0] * j[0][0] + j[4][1] * j[0][1] + j[4][2] * j[0][2]
+            + j[4][3] * j[0][3] + j[4][4] * j[0][4] + j[4][5] * j[0][5];
+        let a5_2 = j[4][0] * j[1][0] + j[4][1] * j[1][1] + j[4][2] * j[1][2]
+            + j[4][3] * j[1][3] + j[4][4] * j[1][4] + j[4][5] * j[1][5];
+        let a5_3 = j[4][0] * j[2][0] + j[4][1] * j[2][1] + j[4][2] * j[2][2]
+            + j[4][3] * j[2][3] + j[4][4] * j[2][4] + j[4][5] * j[2][5];
+        let a5_4 = j[4][0] * j[3][0] + j[4][1] * j[3][1] + j[4][2] * j[3][2]
+            + j[4][3] * j[3][3] + j[4][4] * j[3][4] + j[4][5] * j[3][5];
+        let a5_5 = j[4][0] * j[4][0] + j[4][1] * j[4][1] + j[4][2] * j[4][2]
+            + j[4][3] * j[4][3] + j[4][4] * j[4][4] + j[4][5] * j[4][5];
+        let a6_1 = j[5][0] * j[0][0] + j[5][1] * j[0][1] + j[5][2] * j[0][2]
+            + j[5][3] * j[0][3] + j[5][4] * j[0][4] + j[5][5] * j[0][5];
+        let a6_2 = j[5][0] * j[1][0] + j[5][1] * j[1][1] + j[5][2] * j[1][2]
+            + j[5][3] * j[1][3] + j[5][4] * j[1][4] + j[5][5] * j[1][5];
+        let a6_3 = j[5][0] * j[2][0] + j[5][1] * j[2][1] + j[5][2] * j[2][2]
+            + j[5][3] * j[2][3] + j[5][4] * j[2][4] + j[5][5] * j[2][5];
+        let a6_4 = j[5][0] * j[3][0] + j[5][1] * j[3][1] + j[5][2] * j[3][2]
+            + j[5][3] * j[3][3] + j[5][4] * j[3][4] + j[5][5] * j[3][5];
+        let a6_5 = j[5][0] * j[4][0] + j[5][1] * j[4][1] + j[5][2] * j[4][2]
+            + j[5][3] * j[4][3] + j[5][4] * j[4][4] + j[5][5] * j[4][5];
+        let a6_6 = j[5][0] * j[5][0] + j[5][1] * j[5][1] + j[5][2] * j[5][2]
+            + j[5][3] * j[5][3] + j[5][4] * j[5][4] + j[5][5] * j[5][5];
+        let a = [
+            [a1_1, a2_1, a3_1, a4_1, a5_1, a6_1],
+            [a2_1, a2_2, a3_2, a4_2, a5_2, a6_2],
+            [a3_1, a3_2, a3_3, a4_3, a5_3, a6_3],
+            [a4_1, a4_2, a4_3, a4_4, a5_4, a6_4],
+            [a5_1, a5_2, a5_3, a5_4, a5_5, a6_5],
+            [a6_1, a6_2, a6_3, a6_4, a6_5, a6_6],
+        ];
+        let trace = a1_1 + a2_2 + a3_3 + a4_4 + a5_5 + a6_6;
+        let (p, status) = match wrench_map(&a, j, 0.0, WRENCH_MIN_PIVOT * trace) {
+            Some(p) => (p, super::WrenchStatus::Regular),
+            None => {
+                match wrench_map(&a, j, WRENCH_DAMPING * trace / 6.0, 0.0) {
+                    Some(p) => (p, super::WrenchStatus::Damped),
+                    None => {
+                        return super::WrenchEstimate {
+                            wrench: [0.0; 6],
+                            bound: [f64::INFINITY; 6],
+                            status: super::WrenchStatus::Invalid,
+                        };
+                    }
+                }
+            }
+        };
+        fn abs(x: f64) -> f64 {
+            f64::from_bits(x.to_bits() & !(1u64 << 63))
+        }
+        super::WrenchEstimate {
+            wrench: [
+                p[0][0] * r[0] + p[0][1] * r[1] + p[0][2] * r[2] + p[0][3] * r[3]
+                    + p[0][4] * r[4] + p[0][5] * r[5],
+                p[1][0] * r[0] + p[1][1] * r[1] + p[1][2] * r[2] + p[1][3] * r[3]
+                    + p[1][4] * r[4] + p[1][5] * r[5],
+                p[2][0] * r[0] + p[2][1] * r[1] + p[2][2] * r[2] + p[2][3] * r[3]
+                    + p[2][4] * r[4] + p[2][5] * r[5],
+                p[3][0] * r[0] + p[3][1] * r[1] + p[3][2] * r[2] + p[3][3] * r[3]
+                    + p[3][4] * r[4] + p[3][5] * r[5],
+                p[4][0] * r[0] + p[4][1] * r[1] + p[4][2] * r[2] + p[4][3] * r[3]
+                    + p[4][4] * r[4] + p[4][5] * r[5],
+                p[5][0] * r[0] + p[5][1] * r[1] + p[5][2] * r[2] + p[5][3] * r[3]
+                    + p[5][4] * r[4] + p[5][5] * r[5],
+            ],
+            bound: [
+                abs(p[0][0] as f64) * model_bound[0]
+                    + abs(p[0][1] as f64) * model_bound[1]
+                    + abs(p[0][2] as f64) * model_bound[2]
+                    + abs(p[0][3] as f64) * model_bound[3]
+                    + abs(p[0][4] as f64) * model_bound[4]
+                    + abs(p[0][5] as f64) * model_bound[5],
+                abs(p[1][0] as f64) * model_bound[0]
+                    + abs(p[1][1] as f64) * model_bound[1]
+                    + abs(p[1][2] as f64) * model_bound[2]
+                    + abs(p[1][3] as f64) * model_bound[3]
+                    + abs(p[1][4] as f64) * model_bound[4]
+                    + abs(p[1][5] as f64) * model_bound[5],
+                abs(p[2][0] as f64) * model_bound[0]
+                    + abs(p[2][1] as f64) * model_bound[1]
+                    + abs(p[2][2] as f64) * model_bound[2]
+                    + abs(p[2][3] as f64) * model_bound[3]
+                    + abs(p[2][4] as f64) * model_bound[4]
+                    + abs(p[2][5] as f64) * model_bound[5],
+                abs(p[3][0] as f64) * model_bound[0]
+                    + abs(p[3][1] as f64) * model_bound[1]
+                    + abs(p[3][2] as f64) * model_bound[2]
+                    + abs(p[3][3] as f64) * model_bound[3]
+                    + abs(p[3][4] as f64) * model_bound[4]
+                    + abs(p[3][5] as f64) * model_bound[5],
+                abs(p[4][0] as f64) * model_bound[0]
+                    + abs(p[4][1] as f64) * model_bound[1]
+                    + abs(p[4][2] as f64) * model_bound[2]
+                    + abs(p[4][3] as f64) * model_bound[3]
+                    + abs(p[4][4] as f64) * model_bound[4]
+                    + abs(p[4][5] as f64) * model_bound[5],
+                abs(p[5][0] as f64) * model_bound[0]
+                    + abs(p[5][1] as f64) * model_bound[1]
+                    + abs(p[5][2] as f64) * model_bound[2]
+                    + abs(p[5][3] as f64) * model_bound[3]
+                    + abs(p[5][4] as f64) * model_bound[4]
+                    + abs(p[5][5] as f64) * model_bound[5],
+            ],
+            status,
+        }
+    }
+    /// The estimator's linear map `P` (6 × n, `F = P r`) from `A = a + shift·1`, or
+    /// `None` when a pivot of `A` is not above `min_pivot` (NaN included).
+    #[inline]
+    fn wrench_map(
+        a: &[[f32; 6]; 6],
+        j: &[[f32; 6]; 6],
+        shift: f32,
+        min_pivot: f32,
+    ) -> Option<[[f32; 6]; 6]> {
+        let d1 = a[0][0] + shift;
+        if !(d1 > min_pivot) {
+            return None;
+        }
+        let inv_d1 = 1.0 / d1;
+        let l2_1 = a[1][0] * inv_d1;
+        let l3_1 = a[2][0] * inv_d1;
+        let l4_1 = a[3][0] * inv_d1;
+        let l5_1 = a[4][0] * inv_d1;
+        let l6_1 = a[5][0] * inv_d1;
+        let d2 = a[1][1] + shift - l2_1 * l2_1 * d1;
+        if !(d2 > min_pivot) {
+            return None;
+        }
+        let inv_d2 = 1.0 / d2;
+        let l3_2 = (a[2][1] - l3_1 * l2_1 * d1) * inv_d2;
+        let l4_2 = (a[3][1] - l4_1 * l2_1 * d1) * inv_d2;
+        let l5_2 = (a[4][1] - l5_1 * l2_1 * d1) * inv_d2;
+        let l6_2 = (a[5][1] - l6_1 * l2_1 * d1) * inv_d2;
+        let d3 = a[2][2] + shift - l3_1 * l3_1 * d1 - l3_2 * l3_2 * d2;
+        if !(d3 > min_pivot) {
+            return None;
+        }
+        let inv_d3 = 1.0 / d3;
+        let l4_3 = (a[3][2] - l4_1 * l3_1 * d1 - l4_2 * l3_2 * d2) * inv_d3;
+        let l5_3 = (a[4][2] - l5_1 * l3_1 * d1 - l5_2 * l3_2 * d2) * inv_d3;
+        let l6_3 = (a[5][2] - l6_1 * l3_1 * d1 - l6_2 * l3_2 * d2) * inv_d3;
+        let d4 = a[3][3] + shift - l4_1 * l4_1 * d1 - l4_2 * l4_2 * d2
+            - l4_3 * l4_3 * d3;
+        if !(d4 > min_pivot) {
+            return None;
+        }
+        let inv_d4 = 1.0 / d4;
+        let l5_4 = (a[4][3] - l5_1 * l4_1 * d1 - l5_2 * l4_2 * d2 - l5_3 * l4_3 * d3)
+            * inv_d4;
+        let l6_4 = (a[5][3] - l6_1 * l4_1 * d1 - l6_2 * l4_2 * d2 - l6_3 * l4_3 * d3)
+            * inv_d4;
+        let d5 = a[4][4] + shift - l5_1 * l5_1 * d1 - l5_2 * l5_2 * d2 - l5_3 * l5_3 * d3
+            - l5_4 * l5_4 * d4;
+        if !(d5 > min_pivot) {
+            return None;
+        }
+        let inv_d5 = 1.0 / d5;
+        let l6_5 = (a[5][4] - l6_1 * l5_1 * d1 - l6_2 * l5_2 * d2 - l6_3 * l5_3 * d3
+            - l6_4 * l5_4 * d4) * inv_d5;
+        let d6 = a[5][5] + shift - l6_1 * l6_1 * d1 - l6_2 * l6_2 * d2 - l6_3 * l6_3 * d3
+            - l6_4 * l6_4 * d4 - l6_5 * l6_5 * d5;
+        if !(d6 > min_pivot) {
+            return None;
+        }
+        let inv_d6 = 1.0 / d6;
+        let y1_1 = j[0][0];
+        let y1_2 = j[1][0] - l2_1 * y1_1;
+        let y1_3 = j[2][0] - l3_1 * y1_1 - l3_2 * y1_2;
+        let y1_4 = j[3][0] - l4_1 * y1_1 - l4_2 * y1_2 - l4_3 * y1_3;
+        let y1_5 = j[4][0] - l5_1 * y1_1 - l5_2 * y1_2 - l5_3 * y1_3 - l5_4 * y1_4;
+        let y1_6 = j[5][0] - l6_1 * y1_1 - l6_2 * y1_2 - l6_3 * y1_3 - l6_4 * y1_4
+            - l6_5 * y1_5;
+        let x1_6 = y1_6 * inv_d6;
+        let x1_5 = y1_5 * inv_d5 - l6_5 * x1_6;
+        let x1_4 = y1_4 * inv_d4 - l5_4 * x1_5 - l6_4 * x1_6;
+        let x1_3 = y1_3 * inv_d3 - l4_3 * x1_4 - l5_3 * x1_5 - l6_3 * x1_6;
+        let x1_2 = y1_2 * inv_d2 - l3_2 * x1_3 - l4_2 * x1_4 - l5_2 * x1_5 - l6_2 * x1_6;
+        let x1_1 = y1_1 * inv_d1 - l2_1 * x1_2 - l3_1 * x1_3 - l4_1 * x1_4 - l5_1 * x1_5
+            - l6_1 * x1_6;
+        let y2_1 = j[0][1];
+        let y2_2 = j[1][1] - l2_1 * y2_1;
+        let y2_3 = j[2][1] - l3_1 * y2_1 - l3_2 * y2_2;
+        let y2_4 = j[3][1] - l4_1 * y2_1 - l4_2 * y2_2 - l4_3 * y2_3;
+        let y2_5 = j[4][1] - l5_1 * y2_1 - l5_2 * y2_2 - l5_3 * y2_3 - l5_4 * y2_4;
+        let y2_6 = j[5][1] - l6_1 * y2_1 - l6_2 * y2_2 - l6_3 * y2_3 - l6_4 * y2_4
+            - l6_5 * y2_5;
+        let x2_6 = y2_6 * inv_d6;
+        let x2_5 = y2_5 * inv_d5 - l6_5 * x2_6;
+        let x2_4 = y2_4 * inv_d4 - l5_4 * x2_5 - l6_4 * x2_6;
+        let x2_3 = y2_3 * inv_d3 - l4_3 * x2_4 - l5_3 * x2_5 - l6_3 * x2_6;
+        let x2_2 = y2_2 * inv_d2 - l3_2 * x2_3 - l4_2 * x2_4 - l5_2 * x2_5 - l6_2 * x2_6;
+        let x2_1 = y2_1 * inv_d1 - l2_1 * x2_2 - l3_1 * x2_3 - l4_1 * x2_4 - l5_1 * x2_5
+            - l6_1 * x2_6;
+        let y3_1 = j[0][2];
+        let y3_2 = j[1][2] - l2_1 * y3_1;
+        let y3_3 = j[2][2] - l3_1 * y3_1 - l3_2 * y3_2;
+        let y3_4 = j[3][2] - l4_1 * y3_1 - l4_2 * y3_2 - l4_3 * y3_3;
+        let y3_5 = j[4][2] - l5_1 * y3_1 - l5_2 * y3_2 - l5_3 * y3_3 - l5_4 * y3_4;
+        let y3_6 = j[5][2] - l6_1 * y3_1 - l6_2 * y3_2 - l6_3 * y3_3 - l6_4 * y3_4
+            - l6_5 * y3_5;
+        let x3_6 = y3_6 * inv_d6;
+        let x3_5 = y3_5 * inv_d5 - l6_5 * x3_6;
+        let x3_4 = y3_4 * inv_d4 - l5_4 * x3_5 - l6_4 * x3_6;
+        let x3_3 = y3_3 * inv_d3 - l4_3 * x3_4 - l5_3 * x3_5 - l6_3 * x3_6;
+        let x3_2 = y3_2 * inv_d2 - l3_2 * x3_3 - l4_2 * x3_4 - l5_2 * x3_5 - l6_2 * x3_6;
+        let x3_1 = y3_1 * inv_d1 - l2_1 * x3_2 - l3_1 * x3_3 - l4_1 * x3_4 - l5_1 * x3_5
+            - l6_1 * x3_6;
+        let y4_1 = j[0][3];
+        let y4_2 = j[1][3] - l2_1 * y4_1;
+        let y4_3 = j[2][3] - l3_1 * y4_1 - l3_2 * y4_2;
+        let y4_4 = j[3][3] - l4_1 * y4_1 - l4_2 * y4_2 - l4_3 * y4_3;
+        let y4_5 = j[4][3] - l5_1 * y4_1 - l5_2 * y4_2 - l5_3 * y4_3 - l5_4 * y4_4;
+        let y4_6 = j[5][3] - l6_1 * y4_1 - l6_2 * y4_2 - l6_3 * y4_3 - l6_4 * y4_4
+            - l6_5 * y4_5;
+        let x4_6 = y4_6 * inv_d6;
+        let x4_5 = y4_5 * inv_d5 - l6_5 * x4_6;
+        let x4_4 = y4_4 * inv_d4 - l5_4 * x4_5 - l6_4 * x4_6;
+        let x4_3 = y4_3 * inv_d3 - l4_3 * x4_4 - l5_3 * x4_5 - l6_3 * x4_6;
+        let x4_2 = y4_2 * inv_d2 - l3_2 * x4_3 - l4_2 * x4_4 - l5_2 * x4_5 - l6_2 * x4_6;
+        let x4_1 = y4_1 * inv_d1 - l2_1 * x4_2 - l3_1 * x4_3 - l4_1 * x4_4 - l5_1 * x4_5
+            - l6_1 * x4_6;
+        let y5_1 = j[0][4];
+        let y5_2 = j[1][4] - l2_1 * y5_1;
+        let y5_3 = j[2][4] - l3_1 * y5_1 - l3_2 * y5_2;
+        let y5_4 = j[3][4] - l4_1 * y5_1 - l4_2 * y5_2 - l4_3 * y5_3;
+        let y5_5 = j[4][4] - l5_1 * y5_1 - l5_2 * y5_2 - l5_3 * y5_3 - l5_4 * y5_4;
+        let y5_6 = j[5][4] - l6_1 * y5_1 - l6_2 * y5_2 - l6_3 * y5_3 - l6_4 * y5_4
+            - l6_5 * y5_5;
+        let x5_6 = y5_6 * inv_d6;
+        let x5_5 = y5_5 * inv_d5 - l6_5 * x5_6;
+        let x5_4 = y5_4 * inv_d4 - l5_4 * x5_5 - l6_4 * x5_6;
+        let x5_3 = y5_3 * inv_d3 - l4_3 * x5_4 - l5_3 * x5_5 - l6_3 * x5_6;
+        let x5_2 = y5_2 * inv_d2 - l3_2 * x5_3 - l4_2 * x5_4 - l5_2 * x5_5 - l6_2 * x5_6;
+        let x5_1 = y5_1 * inv_d1 - l2_1 * x5_2 - l3_1 * x5_3 - l4_1 * x5_4 - l5_1 * x5_5
+            - l6_1 * x5_6;
+        let y6_1 = j[0][5];
+        let y6_2 = j[1][5] - l2_1 * y6_1;
+        let y6_3 = j[2][5] - l3_1 * y6_1 - l3_2 * y6_2;
+        let y6_4 = j[3][5] - l4_1 * y6_1 - l4_2 * y6_2 - l4_3 * y6_3;
+        let y6_5 = j[4][5] - l5_1 * y6_1 - l5_2 * y6_2 - l5_3 * y6_3 - l5_4 * y6_4;
+        let y6_6 = j[5][5] - l6_1 * y6_1 - l6_2 * y6_2 - l6_3 * y6_3 - l6_4 * y6_4
+            - l6_5 * y6_5;
+        let x6_6 = y6_6 * inv_d6;
+        let x6_5 = y6_5 * inv_d5 - l6_5 * x6_6;
+        let x6_4 = y6_4 * inv_d4 - l5_4 * x6_5 - l6_4 * x6_6;
+        let x6_3 = y6_3 * inv_d3 - l4_3 * x6_4 - l5_3 * x6_5 - l6_3 * x6_6;
+        let x6_2 = y6_2 * inv_d2 - l3_2 * x6_3 - l4_2 * x6_4 - l5_2 * x6_5 - l6_2 * x6_6;
+        let x6_1 = y6_1 * inv_d1 - l2_1 * x6_2 - l3_1 * x6_3 - l4_1 * x6_4 - l5_1 * x6_5
+            - l6_1 * x6_6;
+        Some([
+            [x1_1, x2_1, x3_1, x4_1, x5_1, x6_1],
+            [x1_2, x2_2, x3_2, x4_2, x5_2, x6_2],
+            [x1_3, x2_3, x3_3, x4_3, x5_3, x6_3],
+            [x1_4, x2_4, x3_4, x4_4, x5_4, x6_4],
+            [x1_5, x2_5, x3_5, x4_5, x5_5, x6_5],
+            [x1_6, x2_6, x3_6, x4_6, x5_6, x6_6],
+        ])
+    }
+    /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
+    /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
+    #[inline]
+    pub fn torque_with_wrench(
+        q: &[f32; 6],
+        qd: &[f32; 6],
+        qdd: &[f32; 6],
+        f: &[f32; 6],
+    ) -> [f32; 6] {
+        let t = torque(q, qd, qdd);
+        let w = wrench_torque(q, f);
+        [t[0] + w[0], t[1] + w[1], t[2] + w[2], t[3] + w[3], t[4] + w[4], t[5] + w[5]]
+    }
+    /// The wrench the robot applies to its environment, from measured joint torques (the
+    /// paper's Eq. 18): `F = J⁻ᵀ (Γ_measured − torque(q, q̇, q̈))` for six axes, least
+    /// squares for more, least norm for fewer; damped near a singularity (`status`). The
+    /// bound is this module's torque bound carried through the estimator.
+    #[inline]
+    pub fn external_wrench(
+        q: &[f32; 6],
+        qd: &[f32; 6],
+        qdd: &[f32; 6],
+        tau_measured: &[f32; 6],
+    ) -> super::WrenchEstimate<f32> {
+        let t = torque(q, qd, qdd);
+        let r = [
+            tau_measured[0] - t[0],
+            tau_measured[1] - t[1],
+            tau_measured[2] - t[2],
+            tau_measured[3] - t[3],
+            tau_measured[4] - t[4],
+            tau_measured[5] - t[5],
+        ];
+        wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
     }
     /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
     pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = [

@@ -134,14 +134,12 @@ build = {build:?}
 path = "lib.rs"
 
 [build-dependencies]
-dynsimp-codegen = {{ path = {codegen:?} }}
+dynsimp-codegen = {{ path = {codegen:?}, default-features = false }}
 
-# as in tests/no_std_build.rs, whose target dir this shares (dynsimp-codegen is built once)
+# the build script runs the generator unoptimised (cargo's default), which compiles fastest:
+# this build only has to generate one PUMA and fail on the second file
 [profile.release]
 debug = false
-panic = "abort"
-[profile.release.build-override]
-opt-level = 2
 
 [workspace]
 "#,
@@ -155,7 +153,7 @@ opt-level = 2
     std::fs::write(dir.join("robots/a_good.toml"), puma560()).unwrap();
     std::fs::write(dir.join("robots/b_broken.toml"), broken_puma560()).unwrap();
 
-    let target = Path::new(env!("CARGO_TARGET_TMPDIR")).join("no_std_probe/target");
+    let target = Path::new(env!("CARGO_TARGET_TMPDIR")).join("build_script/target");
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let output = Command::new(cargo)
         .args(["build", "--release", "--manifest-path"])

@@ -1,17 +1,19 @@
 //! The root package builds as `no_std`, and the generated functions have no panicking path.
 //!
-//! How: a throw-away crate under `CARGO_TARGET_TMPDIR` depends on `dynsimp` the way a firmware
-//! crate would, is itself `#![no_std]`, defines its own `#[panic_handler]`, and exports one
-//! `#[no_mangle] extern "C"` wrapper per generated function (every `pub fn` of every robot's
-//! module and submodules, read from the generated source). It is built in release as an
-//! `rlib`:
+//! How: a throw-away crate under `CARGO_TARGET_TMPDIR` compiles the root package's `src/lib.rs`
+//! as its module `dynsimp` (with `OUT_DIR` pointing at the modules this test's own build script
+//! run generated, so the generator is neither built nor run again), depends on `libm` as the
+//! root package does, is itself `#![no_std]`, defines its own `#[panic_handler]`, and exports
+//! one `#[no_mangle] extern "C"` wrapper per generated function (every `pub fn` of every
+//! robot's module and submodules, read from the generated source). It is built in release as
+//! an `rlib`:
 //!
 //! - `no_std`: were `std` anywhere in the dependency graph, the crate's `#[panic_handler]`
 //!   would be a second `panic_impl` lang item and the build would fail;
 //! - no panicking path: every panic in Rust goes through `core` (`core::panicking::*`,
 //!   `panic_bounds_check`, `unwrap_failed`, `slice_*_fail`, …), which is not in the rlib, so a
 //!   panicking path shows as a reference to such a symbol. `nm` lists the rlib's undefined
-//!   symbols: none may be one. Then, from `objdump -t -dr` of the probe's and libm's object
+//!   symbols: none may be one. Then, from `objdump -t -r` of the probe's and libm's object
 //!   files, the code reachable from the wrappers (the generated functions, libm's `sincos`,
 //!   `rem_pio2`, …) is followed through its relocations: no reachable symbol may be a panic
 //!   (libm has panicking paths, in functions the generated code does not call).
@@ -186,7 +188,7 @@ fn write(path: &Path, text: &str) {
 /// Writes the probe crate and builds it in release; returns its rlib and libm's.
 fn build_probe() -> Probe {
     let dir = probe_dir();
-    let manifest = format!(
+    let manifest = String::from(
         r#"# written by tests/no_std_build.rs
 [package]
 name = "no-std-probe"
@@ -199,20 +201,17 @@ path = "lib.rs"
 crate-type = ["rlib"]
 
 [dependencies]
-dynsimp = {{ path = {root:?} }}
+# the root package's only dependency
+libm = "0.2"
 
 [profile.release]
 debug = false
 # as firmware is built; and so that the C wrappers need no abort-on-unwind guard
 # (`panic_cannot_unwind`) around the Rust calls they make
 panic = "abort"
-# the generator runs inside dynsimp's build script
-[profile.release.build-override]
-opt-level = 2
 
 [workspace]
 "#,
-        root = root().display().to_string()
     );
     let mut lib = String::from(
         "//! Written by tests/no_std_build.rs: the generated functions behind C symbols.\n\
@@ -220,6 +219,11 @@ opt-level = 2
          // Would be a duplicate `panic_impl` lang item if std were linked in.\n\
          #[panic_handler]\nfn on_panic(_: &core::panic::PanicInfo) -> ! {\n    loop {}\n}\n\n",
     );
+    // the root package's library, as a module: its `#![no_std]` is the probe's own
+    lib.push_str(&format!(
+        "#[path = {:?}]\n#[allow(unused_attributes, clippy::all)]\npub mod dynsimp;\n\n",
+        root().join("src/lib.rs").display().to_string()
+    ));
     for w in wrappers() {
         lib.push_str(&w.source);
         lib.push('\n');
@@ -243,6 +247,8 @@ opt-level = 2
         .arg("--target-dir")
         .arg(dir.join("target"))
         .env_remove("CARGO_TARGET_DIR")
+        // read by `src/lib.rs`'s `include!(concat!(env!("OUT_DIR"), …))`
+        .env("OUT_DIR", env!("OUT_DIR"))
         .env_remove("RUSTFLAGS")
         .env_remove("CARGO_ENCODED_RUSTFLAGS")
         .output()
@@ -292,7 +298,7 @@ struct Probe {
 /// The code of the object files of some rlibs, as a graph: one node per code section (with
 /// `-ffunction-sections`, one per function; functions LLVM merged are aliases in one section),
 /// its edges the symbols its relocations name (calls, addresses taken), read from
-/// `objdump -t` (which section defines a symbol) and `objdump -dr` (relocations by section).
+/// `objdump -t` (which section defines a symbol) and `objdump -r` (relocations by section).
 #[derive(Default)]
 struct Code {
     /// code section → the sections or undefined symbols it refers to
@@ -335,25 +341,29 @@ impl Code {
                 *entry = (*entry).max(bytes.unwrap_or(0));
             }
         }
+        // the relocation records of each code section (`objdump -r`: what `-dr` would show
+        // between the instructions, without disassembling megabytes of code)
         let mut current: Option<String> = None;
-        for line in objdump("-dr").lines() {
-            // `Disassembly of section .text._ZN4libm4math6sincos6sincos17h…E:`
+        for line in objdump("-r").lines() {
+            // `RELOCATION RECORDS FOR [.text._ZN4libm4math6sincos6sincos17h…E]:`
             if let Some(section) = line
-                .strip_prefix("Disassembly of section ")
-                .and_then(|l| l.strip_suffix(':'))
+                .strip_prefix("RELOCATION RECORDS FOR [")
+                .and_then(|l| l.strip_suffix("]:"))
             {
-                current = Some(section.to_string());
-                self.edges.entry(section.to_string()).or_default();
+                current = section.starts_with(".text").then(|| section.to_string());
+                if let Some(section) = &current {
+                    self.edges.entry(section.clone()).or_default();
+                }
                 continue;
             }
-            // `      1c: R_X86_64_PLT32\t_ZN4libm…E-0x4`
+            // `0000000000000013 R_X86_64_PLT32    _ZN4libm…E-0x0000000000000004`
             let mut tokens = line.split_whitespace();
             let (Some(offset), Some(kind), Some(target)) =
                 (tokens.next(), tokens.next(), tokens.next())
             else {
                 continue;
             };
-            if !offset.ends_with(':') || !kind.starts_with("R_") {
+            if !offset.chars().all(|c| c.is_ascii_hexdigit()) || !kind.starts_with("R_") {
                 continue;
             }
             let target = target.split(['+', '-']).next().unwrap_or(target);

@@ -1,9 +1,13 @@
 #!/usr/bin/env python3
-"""Check that Pinocchio and dynsimp agree on M and H, and print the timing table.
+"""Check that Pinocchio and dynsimp agree on M, H, G and forward dynamics, and print the
+timing table.
 
 Inputs (all in BUILD_DIR, written by run.sh):
-  dynsimp_eval.json   `dynsimp eval ROBOT --states states.json` (exact symbolic model)
-  pin_check.json      M, H, tau from Pinocchio C++ at the same states (timing.cpp)
+  dynsimp_eval.json   `dynsimp eval ROBOT --states states.json` (exact symbolic model; the
+                      states carry a torque, so it has `forward_dynamics` besides M, H, G)
+  states.json         those states (their qdd: forward dynamics at tau = M qdd + H gives it back)
+  pin_check.json      M, H, tau, G, forward_dynamics (aba at the state's torque) from Pinocchio
+                      C++ at the same states (timing.cpp)
   casadi_check.json   the same from the CasADi-generated C (optional)
   pin_timing.json     Pinocchio C++ ns per call (timing.cpp)
   casadi_timing.json  CasADi-generated C ns per call (optional)
@@ -27,13 +31,16 @@ def load(path):
         return json.load(f)
 
 
-def max_rel_diff(ref, other):
+def flat(x):
+    return [v for row in x for v in (row if isinstance(row, list) else [row])]
+
+
+def max_rel_diff(ref, other, keys=("M", "H")):
     """Largest |a - b| / max|ref| over states (per state and quantity), and largest |a - b|."""
     worst_rel, worst_abs = 0.0, 0.0
-    for key in ("M", "H"):
+    for key in keys:
         for r, o in zip(ref, other):
-            a = [x for row in r[key] for x in (row if isinstance(row, list) else [row])]
-            b = [x for row in o[key] for x in (row if isinstance(row, list) else [row])]
+            a, b = flat(r[key]), flat(o[key])
             if len(a) != len(b):
                 raise SystemExit(f"compare.py: {key} sizes differ ({len(a)} vs {len(b)})")
             scale = max(abs(x) for x in a) or 1.0
@@ -134,16 +141,47 @@ def main() -> int:
     if os.path.exists(os.path.join(b, "casadi_check.json")):
         checks.append(("Pinocchio via CasADi C", "casadi_check.json"))
     print(f"\n== Agreement with `dynsimp eval` (exact model) at {len(dyn)} states, tolerance {args.tolerance:g} relative ==")
+    # Pinocchio's aba knows no friction: with friction, dynsimp's forward dynamics
+    # M⁻¹ (tau − H − F_fr) is not what aba(q, q̇, tau) computes, so it is not compared.
+    friction = any(any(x != 0.0 for x in st.get("friction") or []) for st in dyn)
+    quantities = [("M and H", ("M", "H"), "M+H"), ("G", ("G",), "G"),
+                  ("forward dynamics vs aba", ("forward_dynamics",), "forward_dynamics")]
     results["agreement"] = {}
     for name, file in checks:
         other = load(os.path.join(b, file))
         n = min(len(dyn), len(other))
-        rel, ab = max_rel_diff(dyn[:n], other[:n])
-        passed = rel <= args.tolerance
-        ok &= passed
-        results["agreement"][name] = {"states": n, "max_rel": rel, "max_abs": ab, "passed": passed}
-        print(f"  {name:24s} max |diff| / max|entry| over M and H: {rel:.3e}   (max |diff| {ab:.3e})   "
-              f"{'OK' if passed else 'FAILED'}")
+        entry = {"states": n}
+        for label, keys, tag in quantities:
+            missing = [k for k in keys if any(k not in st for st in dyn[:n] + other[:n])]
+            if tag == "forward_dynamics" and friction:
+                print(f"  {name:24s} {label}: not compared (the robot has friction, aba has none)")
+                entry[tag] = {"skipped": "friction"}
+                continue
+            if missing or n == 0:
+                why = f"no {', '.join(missing)} in {file} or dynsimp_eval.json" if missing else "no state"
+                print(f"  {name:24s} {label}: not compared ({why})")
+                entry[tag] = {"skipped": why}
+                if tag == "M+H":
+                    ok = False  # M and H were always checked: their absence is a failure
+                continue
+            rel, ab = max_rel_diff(dyn[:n], other[:n], keys)
+            passed = rel <= args.tolerance
+            ok &= passed
+            entry[tag] = {"max_rel": rel, "max_abs": ab, "passed": passed}
+            if tag == "M+H":  # the keys of earlier results.json files
+                entry.update({"max_rel": rel, "max_abs": ab, "passed": passed})
+            print(f"  {name:24s} {label + ':':25s} max |diff| / max|entry| {rel:.3e}   (max |diff| {ab:.3e})   "
+                  f"{'OK' if passed else 'FAILED'}")
+        results["agreement"][name] = entry
+    # Not a check, a reading aid: the torque of each state is M qdd + H of the same exact
+    # model, so its forward dynamics should give the state's qdd back.
+    states_json = os.path.join(b, "states.json")
+    if os.path.exists(states_json) and not friction and all("forward_dynamics" in st for st in dyn):
+        sts = load(states_json)[: len(dyn)]
+        rel = max((max(abs(x - y) for x, y in zip(st["qdd"], d["forward_dynamics"]))
+                   / (max(abs(x) for x in st["qdd"]) or 1.0)) for st, d in zip(sts, dyn)) if sts else 0.0
+        results["agreement"]["dynsimp forward_dynamics vs the states' qdd"] = {"max_rel": rel}
+        print(f"  (dynsimp eval's forward_dynamics at tau = M qdd + H gives qdd back to {rel:.1e} relative)")
 
     # --- 2. timings ---------------------------------------------------------------------
     pin = load(os.path.join(b, "pin_timing.json"))["ns_per_call"]
@@ -167,7 +205,7 @@ def main() -> int:
             forms.append(form)
     order = {"simplified": 0, "simplified_f32": 1, "with_params": 2, "full": 9}
     forms.sort(key=lambda f: (order.get(f, 5) if not f.startswith("numeric") else 20, f))
-    funcs = ["mass_matrix", "h_vector", "mass_matrix+h_vector", "torque"]
+    funcs = ["mass_matrix", "h_vector", "mass_matrix+h_vector", "torque", "gravity", "forward_dynamics"]
     extra_funcs = sorted({f for (f, _form) in crit} - set(funcs))
     funcs += extra_funcs
 
@@ -211,13 +249,18 @@ def main() -> int:
         o = cas_ops.get(name)
         return f"{o['operations']} ({o['sin_cos']} sin/cos)" if o else "—"
 
-    rows = [["C++ (`crba` LOCAL convention)", t(pin, "crba"), t(pin, "nle"), t(pin, "crba+nle"), t(pin, "rnea"), "—"],
-            ["C++ (`crba` WORLD convention)", t(pin, "crba_world"), "—", "—", "—", "—"]]
+    rows = [["C++ (`crba`, `aba` LOCAL convention)", t(pin, "crba"), t(pin, "nle"), t(pin, "crba+nle"),
+             t(pin, "rnea"), t(pin, "aba"), t(pin, "gravity"), "—"],
+            ["C++ (`crba`, `aba` WORLD convention)", t(pin, "crba_world"), "—", "—", "—", t(pin, "aba_world"),
+             "—", "—"]]
     if cas:
-        rows.append(["CasADi-generated C (`crba`+`nle` in one function)", t(cas, "casadi_crba"), "—",
-                     t(cas, "casadi_crba+nle"), t(cas, "casadi_rnea"),
-                     f"crba {ops('pin_crba')}; crba+nle {ops('pin_crba_nle')}; rnea {ops('pin_rnea')}"])
-    lines.append(md_table(["variant", "crba", "nle", "crba+nle", "rnea", "operations"], rows))
+        rows.append(["CasADi-generated C (`crba`+`nle` in one function; `aba` LOCAL)", t(cas, "casadi_crba"), "—",
+                     t(cas, "casadi_crba+nle"), t(cas, "casadi_rnea"), t(cas, "casadi_aba"),
+                     t(cas, "casadi_gravity"),
+                     f"crba {ops('pin_crba')}; crba+nle {ops('pin_crba_nle')}; rnea {ops('pin_rnea')}; "
+                     f"aba {ops('pin_aba')}; gravity {ops('pin_gravity')}"])
+    lines.append(md_table(["variant", "crba", "nle", "crba+nle", "rnea", "aba", "computeGeneralizedGravity",
+                           "operations"], rows))
     lines.append("")
 
     # operations of dynsimp's generated code (its header)
@@ -234,9 +277,11 @@ def main() -> int:
     if crit:
         lines.append("Ratios, Pinocchio / dynsimp (> 1: dynsimp faster):")
         lines.append("")
-        header = ["dynsimp form", "C++ crba+nle / M+H", "C++ rnea / torque", "C++ crba / M", "C++ nle / H"]
+        header = ["dynsimp form", "C++ crba+nle / M+H", "C++ rnea / torque", "C++ crba / M", "C++ nle / H",
+                  "C++ aba / forward_dynamics", "C++ gravity / gravity"]
         if cas:
-            header += ["CasADi crba+nle / M+H", "CasADi rnea / torque"]
+            header += ["CasADi crba+nle / M+H", "CasADi rnea / torque", "CasADi aba / forward_dynamics",
+                       "CasADi gravity / gravity"]
         rows = []
         ratios = {}
 
@@ -250,15 +295,36 @@ def main() -> int:
                 "cpp_rnea/torque": ratio(pm(pin, "rnea"), crit.get(("torque", form))),
                 "cpp_crba/M": ratio(pm(pin, "crba"), crit.get(("mass_matrix", form))),
                 "cpp_nle/H": ratio(pm(pin, "nle"), crit.get(("h_vector", form))),
+                "cpp_aba/forward_dynamics": ratio(pm(pin, "aba"), crit.get(("forward_dynamics", form))),
+                "cpp_gravity/gravity": ratio(pm(pin, "gravity"), crit.get(("gravity", form))),
             }
             if cas:
                 r["casadi_crba+nle/M+H"] = ratio(pm(cas, "casadi_crba+nle"), mh(form))
                 r["casadi_rnea/torque"] = ratio(pm(cas, "casadi_rnea"), crit.get(("torque", form)))
+                r["casadi_aba/forward_dynamics"] = ratio(pm(cas, "casadi_aba"), crit.get(("forward_dynamics", form)))
+                r["casadi_gravity/gravity"] = ratio(pm(cas, "casadi_gravity"), crit.get(("gravity", form)))
             ratios[form] = r
             rows.append([form] + [fmt(v, 2) for v in r.values()])
         results["ratios"] = ratios
         lines.append(md_table(header, rows))
         lines.append("")
+
+        # The speed targets against the CasADi-generated C (medians; a reading, not a check)
+        if cas:
+            targets = [("forward dynamics, simplified (top level)", "simplified", "casadi_aba/forward_dynamics", 2.0),
+                       ("forward dynamics, exact", "exact", "casadi_aba/forward_dynamics", 1.0),
+                       ("gravity, simplified (top level)", "simplified", "casadi_gravity/gravity", 2.0)]
+            rows = []
+            results["targets"] = {}
+            for label, form, key, want in targets:
+                v = ratios.get(form, {}).get(key)
+                verdict = "—" if v is None else ("met" if v >= want else "NOT met")
+                results["targets"][label] = {"ratio": v, "wanted": want, "met": None if v is None else v >= want}
+                rows.append([label, f"≥ {want:g}×", fmt(v, 2), verdict])
+            lines.append("Targets, CasADi-generated C / dynsimp (medians):")
+            lines.append("")
+            lines.append(md_table(["dynsimp function", "wanted", "ratio", "verdict"], rows))
+            lines.append("")
 
     table = "\n".join(lines)
     print("\n== Timings ==" + (f" ({args.machine})" if args.machine else "") + "\n")
@@ -269,7 +335,8 @@ def main() -> int:
         json.dump(results, f, indent=2)
     print(f"(written: {os.path.join(b, 'table.md')}, {os.path.join(b, 'results.json')})")
     if not ok:
-        print("compare.py: Pinocchio and dynsimp DISAGREE beyond the tolerance", file=sys.stderr)
+        print("compare.py: Pinocchio and dynsimp DISAGREE beyond the tolerance (or M, H were not compared)",
+              file=sys.stderr)
         return 1
     return 0
 

@@ -2,6 +2,9 @@
 // casadi::SX for the robot of model.txt and writes C code (CasADi's code generator) for
 //   pin_crba_nle(q, v) -> (M [nq x nq, dense, both triangles], nle [nq])   one function
 //   pin_rnea(q, v, a)  -> tau [nq]
+//   pin_crba(q)        -> M                                               (M alone)
+//   pin_aba(q, v, tau) -> ddq [nq]      forward dynamics (aba, LOCAL convention, the default)
+//   pin_gravity(q)     -> g [nq]        computeGeneralizedGravity
 // into OUT_DIR/pin_casadi.c (+ .h), and prints the operation counts as JSON.
 //
 // Usage: gen_casadi MODEL.txt OUT_DIR
@@ -11,6 +14,7 @@
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/algorithm/aba.hpp>
 
 #include <casadi/casadi.hpp>
 #include <casadi/config.h>
@@ -60,7 +64,8 @@ int main(int argc, char ** argv) {
   ADData ad_data(ad_model);
 
   const casadi::SX q = casadi::SX::sym("q", nq), v = casadi::SX::sym("v", nq), a = casadi::SX::sym("a", nq);
-  const ADVector q_ad = to_eigen(q), v_ad = to_eigen(v), a_ad = to_eigen(a);
+  const casadi::SX tau_in = casadi::SX::sym("tau", nq);
+  const ADVector q_ad = to_eigen(q), v_ad = to_eigen(v), a_ad = to_eigen(a), tau_in_ad = to_eigen(tau_in);
 
   pin::crba(ad_model, ad_data, q_ad);
   Eigen::Matrix<ADScalar, Eigen::Dynamic, Eigen::Dynamic> M_ad = ad_data.M;
@@ -68,11 +73,15 @@ int main(int argc, char ** argv) {
     for (int j = 0; j < i; ++j) M_ad(i, j) = M_ad(j, i);
   const ADVector nle_ad = pin::nonLinearEffects(ad_model, ad_data, q_ad, v_ad);
   const ADVector tau_ad = pin::rnea(ad_model, ad_data, q_ad, v_ad, a_ad);
+  const ADVector ddq_ad = pin::aba(ad_model, ad_data, q_ad, v_ad, tau_in_ad);
+  const ADVector g_ad = pin::computeGeneralizedGravity(ad_model, ad_data, q_ad);
 
-  casadi::SX M(nq, nq), nle(nq, 1), tau(nq, 1);
+  casadi::SX M(nq, nq), nle(nq, 1), tau(nq, 1), ddq(nq, 1), g(nq, 1);
   pin::casadi::copy(M_ad, M);
   pin::casadi::copy(nle_ad, nle);
   pin::casadi::copy(tau_ad, tau);
+  pin::casadi::copy(ddq_ad, ddq);
+  pin::casadi::copy(g_ad, g);
 
   const casadi::Dict opts{{"cse", true}};
   const casadi::Function crba_nle("pin_crba_nle", {q, v}, {casadi::SX::densify(M), casadi::SX::densify(nle)},
@@ -80,17 +89,24 @@ int main(int argc, char ** argv) {
   const casadi::Function rnea("pin_rnea", {q, v, a}, {casadi::SX::densify(tau)}, {"q", "v", "a"}, {"tau"}, opts);
   // M alone too, for the crba row of the table.
   const casadi::Function crba("pin_crba", {q}, {casadi::SX::densify(M)}, {"q"}, {"M"}, opts);
+  const casadi::Function aba("pin_aba", {q, v, tau_in}, {casadi::SX::densify(ddq)}, {"q", "v", "tau"}, {"ddq"},
+                             opts);
+  const casadi::Function gravity("pin_gravity", {q}, {casadi::SX::densify(g)}, {"q"}, {"g"}, opts);
 
   casadi::CodeGenerator cg("pin_casadi.c", casadi::Dict{{"with_header", true}});
   cg.add(crba_nle);
   cg.add(rnea);
   cg.add(crba);
+  cg.add(aba);
+  cg.add(gravity);
   cg.generate(out_dir + "/");
 
   std::printf("{\n  \"casadi_version\": \"%s\",\n  \"functions\": {\n", CASADI_VERSION_STRING);
   print_counts(crba_nle, false);
   print_counts(rnea, false);
-  print_counts(crba, true);
+  print_counts(crba, false);
+  print_counts(aba, false);
+  print_counts(gravity, true);
   std::printf("  }\n}\n");
   return 0;
 }

@@ -11,15 +11,25 @@ standard inertial parameters) and the robot file's [workspace] box, and writes i
                     (Khalil modified DH; standard parameters about O_j in frame j,
                     XY = -int xy dm, i.e. tensor entries)
   states.txt        N states drawn uniformly from the workspace box, one per line:
-                    q[nq] qd[nq] qdd[nq]   (radians, rad/s, rad/s^2)
-  states.json       the same states in dynsimp's `eval --states` format (first NCHECK only)
+                    q[nq] qd[nq] qdd[nq] tau[nq]   (radians, rad/s, rad/s^2, N m)
+  states.json       the same states in dynsimp's `eval --states` format (first NCHECK only),
+                    with their `tau`, so that `eval` prints `forward_dynamics` as well
+
+The torque of each state is the inverse dynamics of the state, tau = M(q) qdd + H(q, qd), of
+dynsimp's exact symbolic model (`dynsimp eval` on all N states, the `tau` it prints): a
+torque the robot actually needs, so forward dynamics at (q, qd, tau) gives back about qdd.
+The same numbers (repr, round-tripping) go to states.txt, which the timing programs read,
+and to states.json, which `dynsimp eval` reads for the agreement check: both sides solve
+for the same tau.
 
 Only the standard library is used (tomllib needs Python >= 3.11).
 """
 import argparse
 import json
 import math
+import os
 import random
+import subprocess
 import sys
 import tomllib
 
@@ -32,6 +42,8 @@ def main() -> int:
     ap.add_argument("--n", type=int, default=1024, help="number of timing states")
     ap.add_argument("--ncheck", type=int, default=16, help="states checked against dynsimp eval")
     ap.add_argument("--seed", type=int, default=20140708)
+    ap.add_argument("--dynsimp", required=True,
+                    help="the dynsimp binary: its `eval` gives each state's torque M qdd + H")
     args = ap.parse_args()
 
     with open(args.model_json) as f:
@@ -92,13 +104,34 @@ def main() -> int:
         qd = [rng.uniform(a, b) for a, b in vbox]
         qdd = [rng.uniform(a, b) for a, b in abox]
         states.append((q, qd, qdd))
+    taus = inverse_dynamics(args.dynsimp, args.robot, args.out_dir, states, nq)
     with open(f"{args.out_dir}/states.txt", "w") as f:
-        for q, qd, qdd in states:
-            f.write(" ".join(repr(x) for x in q + qd + qdd) + "\n")
+        for (q, qd, qdd), tau in zip(states, taus):
+            f.write(" ".join(repr(x) for x in q + qd + qdd + tau) + "\n")
     with open(f"{args.out_dir}/states.json", "w") as f:
-        json.dump([{"q": q, "qd": qd, "qdd": qdd} for q, qd, qdd in states[: args.ncheck]], f)
+        json.dump([{"q": q, "qd": qd, "qdd": qdd, "tau": tau}
+                   for (q, qd, qdd), tau in zip(states[: args.ncheck], taus)], f)
     print(f"prepare.py: {nq} joints, {args.n} states ({args.ncheck} checked) -> {args.out_dir}")
     return 0
+
+
+def inverse_dynamics(dynsimp, robot, out_dir, states, nq):
+    """tau = M qdd + H of dynsimp's exact model at every state (`dynsimp eval`), as floats."""
+    path = os.path.join(out_dir, "states_all.json")
+    with open(path, "w") as f:
+        json.dump([{"q": q, "qd": qd, "qdd": qdd} for q, qd, qdd in states], f)
+    run = subprocess.run([dynsimp, "eval", robot, "--states", path], capture_output=True, text=True)
+    if run.returncode != 0:
+        sys.exit(f"prepare.py: `{dynsimp} eval` failed (exit {run.returncode}):\n{run.stderr}")
+    out = json.loads(run.stdout)
+    if len(out) != len(states):
+        sys.exit(f"prepare.py: `dynsimp eval` returned {len(out)} results for {len(states)} states")
+    taus = [[float(x) for x in r["tau"]] for r in out]
+    bad = [k for k, t in enumerate(taus) if len(t) != nq or not all(math.isfinite(x) for x in t)]
+    if bad:
+        sys.exit(f"prepare.py: `dynsimp eval` gave no finite torque of {nq} joints at state {bad[0]}")
+    os.remove(path)
+    return taus
 
 
 if __name__ == "__main__":

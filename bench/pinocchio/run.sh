@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # dynsimp vs Pinocchio, side by side in one run (by hand; not part of CI). See README.md.
+# Last, eq1.py checks the rest of Eq. (1) (G, C, the tool Jacobian, friction, forward
+# dynamics) against Pinocchio's Python bindings.
 #
 #   bench/pinocchio/run.sh                 everything: Pinocchio C++, the CasADi variant, dynsimp's criterion bench
 #   NO_CASADI=1 bench/pinocchio/run.sh     without the CasADi-generated variant
@@ -98,7 +100,7 @@ DYNSIMP="$ROOT/target/release/dynsimp"
 mv "$BUILD/model.json.tmp" "$BUILD/model.json"
 ROBOT_NAME="$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["robot"])' "$BUILD/model.json")"
 "$PY" "$HERE/prepare.py" --model-json "$BUILD/model.json" --robot "$ROBOT" --out-dir "$BUILD" \
-  --n "$STATES" --ncheck "$NCHECK"
+  --n "$STATES" --ncheck "$NCHECK" --dynsimp "$DYNSIMP"
 
 # --- 3. Pinocchio C++ ---------------------------------------------------------------------
 say "Pinocchio C++ timing program ($CXX ${OPT[*]})"
@@ -195,3 +197,7 @@ say "Results"
 "$PY" "$HERE/compare.py" --build-dir "$BUILD" --robot "$ROBOT_NAME" \
   --criterion-dir "$NATIVE_TARGET/criterion" "${CRIT_OPTS[@]}" \
   --generated "$ROOT/generated/$ROBOT_NAME.rs" --machine "$MACHINE"
+
+# --- 8. the rest of Eq. (1): G, C, the tool Jacobian, friction, forward dynamics -------------
+say "Eq. (1) beyond M and H (eq1.py: G, C, J, friction, forward dynamics vs Pinocchio in Python)"
+"$PY" "$HERE/eq1.py" --dynsimp "$DYNSIMP" --robot "$ROBOT" --work-dir "$BUILD/eq1"

@@ -1,5 +1,6 @@
-// Shared by timing.cpp and timing_casadi.cpp: the states (states.txt, written by prepare.py)
-// and ns per call of a function over all of them.
+// Shared by timing.cpp and timing_casadi.cpp: the states (states.txt, written by prepare.py:
+// q, v, a and the torque tau = M a + H of dynsimp's exact model, nq numbers each, one state a
+// line) and ns per call of a function over all of them.
 #pragma once
 
 #include <Eigen/Core>
@@ -13,7 +14,7 @@
 #include <string>
 #include <vector>
 
-struct State { Eigen::VectorXd q, v, a; };
+struct State { Eigen::VectorXd q, v, a, tau; };
 
 static std::vector<State> read_states(const std::string & path, int nq) {
   std::ifstream in(path);
@@ -23,10 +24,11 @@ static std::vector<State> read_states(const std::string & path, int nq) {
   while (std::getline(in, line)) {
     if (line.empty()) continue;
     std::istringstream ls(line);
-    State s{Eigen::VectorXd(nq), Eigen::VectorXd(nq), Eigen::VectorXd(nq)};
+    State s{Eigen::VectorXd(nq), Eigen::VectorXd(nq), Eigen::VectorXd(nq), Eigen::VectorXd(nq)};
     for (int i = 0; i < nq; ++i) ls >> s.q[i];
     for (int i = 0; i < nq; ++i) ls >> s.v[i];
     for (int i = 0; i < nq; ++i) ls >> s.a[i];
+    for (int i = 0; i < nq; ++i) ls >> s.tau[i];
     if (!ls) { std::fprintf(stderr, "bench: %s: bad state line\n", path.c_str()); std::exit(2); }
     states.push_back(s);
   }

@@ -1,9 +1,10 @@
 // Pinocchio timing program for dynsimp's comparison (bench/pinocchio/run.sh).
 //
 // Builds a pinocchio::Model from model.txt (Khalil modified DH + standard inertial parameters,
-// written by prepare.py), times crba / nonLinearEffects / crba + nonLinearEffects / rnea over
-// the states of states.txt, prints the timings as JSON on stdout and writes M, H, tau at the
-// first NCHECK states into a JSON file for the agreement check with `dynsimp eval`.
+// written by prepare.py), times crba / nonLinearEffects / crba + nonLinearEffects / rnea /
+// aba / computeGeneralizedGravity over the states of states.txt, prints the timings as JSON on
+// stdout and writes M, H, tau, G and aba's acceleration (at the state's torque) at the first
+// NCHECK states into a JSON file for the agreement check with `dynsimp eval`.
 //
 // Usage: timing MODEL.txt STATES.txt CHECK_OUT.json NCHECK [SECONDS_PER_FUNCTION]
 //
@@ -13,6 +14,7 @@
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
+#include <pinocchio/algorithm/aba.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -40,6 +42,9 @@ static void write_check(const char * path, const pin::Model & model, pin::Data &
     fill_lower(M);
     const Eigen::VectorXd H = pin::nonLinearEffects(model, data, s.q, s.v);
     const Eigen::VectorXd tau = pin::rnea(model, data, s.q, s.v, s.a);
+    const Eigen::VectorXd G = pin::computeGeneralizedGravity(model, data, s.q);
+    // forward dynamics at the state's torque (dynsimp eval's `forward_dynamics` of that tau)
+    const Eigen::VectorXd ddq = pin::aba(model, data, s.q, s.v, s.tau);
     out << (k ? ",\n" : "\n") << "{\"M\": [";
     for (int i = 0; i < nq; ++i) {
       out << (i ? ", " : "") << "[";
@@ -50,6 +55,10 @@ static void write_check(const char * path, const pin::Model & model, pin::Data &
     for (int i = 0; i < nq; ++i) out << (i ? ", " : "") << H[i];
     out << "], \"tau\": [";
     for (int i = 0; i < nq; ++i) out << (i ? ", " : "") << tau[i];
+    out << "], \"G\": [";
+    for (int i = 0; i < nq; ++i) out << (i ? ", " : "") << G[i];
+    out << "], \"forward_dynamics\": [";
+    for (int i = 0; i < nq; ++i) out << (i ? ", " : "") << ddq[i];
     out << "]}";
   }
   out << "\n]\n";
@@ -95,6 +104,13 @@ int main(int argc, char ** argv) {
     return data.M(nq - 1, 0) + pin::nonLinearEffects(model, data, s.q, s.v)[0]; }));
   report("rnea", time_it(states, seconds, [&](const State & s) {
     return pin::rnea(model, data, s.q, s.v, s.a)[0]; }));
+  // forward dynamics, with the default (LOCAL) and the WORLD convention, as crba
+  report("aba", time_it(states, seconds, [&](const State & s) {
+    return pin::aba(model, data, s.q, s.v, s.tau)[0]; }));
+  report("aba_world", time_it(states, seconds, [&](const State & s) {
+    return pin::aba(model, data, s.q, s.v, s.tau, pin::Convention::WORLD)[0]; }));
+  report("gravity", time_it(states, seconds, [&](const State & s) {
+    return pin::computeGeneralizedGravity(model, data, s.q)[0]; }));
   std::printf("\n  }\n}\n");
   return 0;
 }

@@ -34,11 +34,13 @@ pub enum Error {
         source: std::io::Error,
     },
     /// An input file is not valid JSON or does not have the expected shape.
-    #[error("{}: {}: {source}", path.display(), json_problem(source))]
+    #[error("{}: {problem}: {detail}", path.display())]
     Json {
         path: PathBuf,
-        #[source]
-        source: serde_json::Error,
+        /// `"invalid JSON"` or `"unexpected JSON content"`.
+        problem: &'static str,
+        /// The parser's message, with line and column.
+        detail: String,
     },
     /// An input file (other than a robot description) is well-formed but a value in it is
     /// wrong: the file, the field (`states[2].qd`) and the reason.
@@ -77,10 +79,18 @@ impl Error {
         }
     }
 
-    pub fn json(path: &Path, source: serde_json::Error) -> Error {
+    /// A JSON parser's error on `path`; `content` tells a value of the wrong shape from text
+    /// that is not JSON at all. (The JSON parser is the command line's: the library does not
+    /// depend on it.)
+    pub fn json(path: &Path, content: bool, detail: impl std::fmt::Display) -> Error {
         Error::Json {
             path: path.to_path_buf(),
-            source,
+            problem: if content {
+                "unexpected JSON content"
+            } else {
+                "invalid JSON"
+            },
+            detail: detail.to_string(),
         }
     }
 
@@ -90,12 +100,5 @@ impl Error {
             field: field.into(),
             reason: reason.into(),
         }
-    }
-}
-
-fn json_problem(e: &serde_json::Error) -> &'static str {
-    match e.classify() {
-        serde_json::error::Category::Data => "unexpected JSON content",
-        _ => "invalid JSON",
     }
 }

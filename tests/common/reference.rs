@@ -370,3 +370,53 @@ pub fn friction(robot: &Robot, qd: &[f64]) -> DVector<f64> {
 pub fn torque(robot: &Robot, q: &[f64], qd: &[f64], qdd: &[f64]) -> DVector<f64> {
     rnea(robot, q, qd, qdd) + friction(robot, qd)
 }
+
+/// The pose of the last frame of the chain (the tool frame) in the base frame, as a 4×4
+/// homogeneous matrix: every frame's placement and joint composed.
+pub fn tool_pose(robot: &Robot, q: &[f64]) -> Matrix4<f64> {
+    check_len(robot, "q", q);
+    let mut t = Matrix4::identity();
+    let mut joint = 0;
+    for frame in &robot.frames {
+        for e in &frame.placement {
+            t *= homogeneous(e);
+        }
+        if frame.kind != JointKind::Fixed {
+            t *= joint_homogeneous(frame, q[joint]);
+            joint += 1;
+        }
+    }
+    t
+}
+
+/// The tool frame's geometric Jacobian (6 × n, linear rows first, base frame) by five-point
+/// central differences of [`tool_pose`] in each joint: the linear part is `∂p/∂q_j`, the
+/// angular part the axial vector of `(∂R/∂q_j) Rᵀ`. It shares nothing with the joint-axis
+/// construction (`z_j × (p − p_j)`) the generator uses; its error is of order 1e-12.
+pub fn tool_jacobian(robot: &Robot, q: &[f64]) -> DMatrix<f64> {
+    let n = robot.dof();
+    let step = 1e-3;
+    let r0 = rotation_of(&tool_pose(robot, q));
+    let mut jac = DMatrix::zeros(6, n);
+    for j in 0..n {
+        let at = |t: f64| {
+            let mut qt = q.to_vec();
+            qt[j] += t;
+            tool_pose(robot, &qt)
+        };
+        let (a, b, c, d) = (at(2.0 * step), at(step), at(-step), at(-2.0 * step));
+        let dt = (-a + 8.0 * b - 8.0 * c + d) / (12.0 * step);
+        let dp = origin_of(&dt);
+        let s = rotation_of(&dt) * r0.transpose();
+        let w = Vector3::new(
+            s[(2, 1)] - s[(1, 2)],
+            s[(0, 2)] - s[(2, 0)],
+            s[(1, 0)] - s[(0, 1)],
+        ) / 2.0;
+        for a in 0..3 {
+            jac[(a, j)] = dp[a];
+            jac[(a + 3, j)] = w[a];
+        }
+    }
+    jac
+}

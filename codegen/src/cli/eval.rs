@@ -1,11 +1,17 @@
 //! `dynsimp eval ROBOT --states FILE.json`: M, H and τ of the full symbolic model (in base
-//! parameters) at given states, the interface other tools cross-check the model through.
+//! parameters) at given states, with gravity, the Coriolis matrix, the tool Jacobian and,
+//! where a state gives joint torques, forward dynamics: the interface other tools
+//! cross-check the model through.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use dynsimp_codegen::model::Evaluator;
+use dynsimp_codegen::emit::tool_jacobian_at;
+use dynsimp_codegen::model::{christoffel, Evaluator};
+use dynsimp_codegen::params::BaseModel;
 use dynsimp_codegen::pipeline::load_base_model;
+use dynsimp_codegen::robot::Robot;
+use dynsimp_codegen::symbolic::Compiled;
 use dynsimp_codegen::Error;
 
 use dynsimp_codegen::robot::{read_text, MAX_DATA_BYTES};
@@ -29,6 +35,9 @@ struct State {
     qd: Option<Vec<f64>>,
     #[serde(default)]
     qdd: Option<Vec<f64>>,
+    /// Joint torques: when given, forward dynamics `M⁻¹ (tau − H − F_fr)` is printed too.
+    #[serde(default)]
+    tau: Option<Vec<f64>>,
 }
 
 /// The model at one state.
@@ -43,6 +52,21 @@ struct Evaluated {
     friction: Option<Vec<f64>>,
     /// `M q̈ + H + F_fr`.
     tau: Vec<f64>,
+    /// Gravity `G(q) = H(q, 0)`.
+    #[serde(rename = "G")]
+    g: Vec<f64>,
+    /// The Coriolis/centrifugal matrix of Christoffel symbols, `C q̇ + G = H`.
+    #[serde(rename = "C")]
+    c: Vec<Vec<f64>>,
+    /// The tool frame's geometric Jacobian, linear rows first, base frame.
+    #[serde(rename = "J")]
+    j: Vec<Vec<f64>>,
+    /// The same with both parts in the tool frame's axes.
+    #[serde(rename = "J_tool")]
+    j_tool: Vec<Vec<f64>>,
+    /// `M⁻¹ (tau − H − F_fr)` for the state's `tau` (absent without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    forward_dynamics: Option<Vec<f64>>,
 }
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
@@ -51,7 +75,15 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let (robot, base) = load_base_model(&args.robot)?;
     super::print_warnings(&args.robot, &robot.notes);
     let dof = base.model.dof();
-    let evaluator = base.model.evaluator();
+    let context = Context {
+        robot: &robot,
+        base: &base,
+        evaluator: base.model.evaluator(),
+        coriolis: christoffel::coriolis(&base.model.chain, &base.model.m)
+            .iter()
+            .map(|row| row.iter().map(Compiled::new).collect())
+            .collect(),
+    };
     // first every state is checked (and evaluated once, for overflow), so that an error
     // leaves standard output empty; then the results are evaluated again and streamed, so
     // that memory does not grow with the number of states
@@ -66,13 +98,14 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         let q = check_length(&args.states, k, "q", &state.q, dof)?;
         let qd = vector("qd", &state.qd)?;
         let qdd = vector("qdd", &state.qdd)?;
-        let mut e = evaluate(&evaluator, &base.values, &q, &qd, &qdd);
-        if !base.friction.is_empty() {
-            let f = base.friction_torque(&qd);
-            e.tau.iter_mut().zip(&f).for_each(|(t, x)| *t += x);
-            e.friction = Some(f);
-        }
-        let finite = e.m.iter().flatten().chain(&e.h).chain(&e.tau);
+        let tau = match &state.tau {
+            None => None,
+            Some(t) => Some(check_length(&args.states, k, "tau", t, dof)?),
+        };
+        let input = Input { q, qd, qdd, tau };
+        let e = context.evaluate(&input);
+        let finite = e.m.iter().chain(&e.c).chain(&e.j).flatten();
+        let finite = finite.chain(&e.h).chain(&e.tau).chain(&e.g);
         if !finite.into_iter().all(|x| x.is_finite()) {
             return Err(Error::input(
                 &args.states,
@@ -80,11 +113,9 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
                 "the model overflows at this state (a value is not finite)",
             ));
         }
-        inputs.push([q, qd, qdd]);
+        inputs.push(input);
     }
-    let results = inputs
-        .iter()
-        .map(|[q, qd, qdd]| evaluate(&evaluator, &base.values, q, qd, qdd));
+    let results = inputs.iter().map(|input| context.evaluate(input));
     let mut writer = std::io::BufWriter::new(out);
     let mut json = serde_json::Serializer::pretty(&mut writer);
     serde::Serializer::collect_seq(&mut json, results)
@@ -93,9 +124,94 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     writer.flush().map_err(Error::Output)
 }
 
+/// One checked state.
+struct Input {
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    qdd: Vec<f64>,
+    tau: Option<Vec<f64>>,
+}
+
+/// The model prepared for evaluation at many states.
+struct Context<'a> {
+    robot: &'a Robot,
+    base: &'a BaseModel,
+    evaluator: Evaluator<'a>,
+    coriolis: Vec<Vec<Compiled>>,
+}
+
+impl Context<'_> {
+    fn evaluate(&self, s: &Input) -> Evaluated {
+        let values = &self.base.values;
+        let dof = s.q.len();
+        let (m, h) = self.evaluator.eval(&s.q, &s.qd, values);
+        let (_, g) = self.evaluator.eval(&s.q, &vec![0.0; dof], values);
+        let slots = self.base.model.chain.slot_values(&s.q, &s.qd);
+        let c = self
+            .coriolis
+            .iter()
+            .map(|row| row.iter().map(|p| p.eval(&slots, values)).collect())
+            .collect();
+        let friction = if self.base.friction.is_empty() {
+            None
+        } else {
+            Some(self.base.friction_torque(&s.qd))
+        };
+        let fr = |i: usize| friction.as_ref().map_or(0.0, |f| f[i]);
+        let tau = (0..dof)
+            .map(|i| h[i] + fr(i) + (0..dof).map(|k| m[i][k] * s.qdd[k]).sum::<f64>())
+            .collect();
+        let forward_dynamics = s.tau.as_ref().and_then(|t| {
+            let rhs: Vec<f64> = (0..dof).map(|i| t[i] - h[i] - fr(i)).collect();
+            solve_spd(&m, &rhs)
+        });
+        Evaluated {
+            j: tool_jacobian_at(self.robot, &s.q, false),
+            j_tool: tool_jacobian_at(self.robot, &s.q, true),
+            m,
+            h,
+            friction,
+            tau,
+            g,
+            c,
+            forward_dynamics,
+        }
+    }
+}
+
+/// `M x = b` by Cholesky; `None` when `M` is not numerically positive definite.
+fn solve_spd(m: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
+    let n = b.len();
+    let mut l = vec![vec![0.0; n]; n];
+    for j in 0..n {
+        let d = m[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
+        // NaN fails too
+        if d.is_nan() || d <= 0.0 {
+            return None;
+        }
+        l[j][j] = d.sqrt();
+        for i in j + 1..n {
+            let s = m[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
+            l[i][j] = s / l[j][j];
+        }
+    }
+    let mut y = vec![0.0; n];
+    for i in 0..n {
+        y[i] = (b[i] - (0..i).map(|k| l[i][k] * y[k]).sum::<f64>()) / l[i][i];
+    }
+    let mut x = vec![0.0; n];
+    for i in (0..n).rev() {
+        x[i] = (y[i] - (i + 1..n).map(|k| l[k][i] * x[k]).sum::<f64>()) / l[i][i];
+    }
+    Some(x)
+}
+
 fn read_states(path: &Path) -> Result<Vec<State>, Error> {
     let text = read_text(path, "file", MAX_DATA_BYTES)?;
-    serde_json::from_str(&text).map_err(|e| Error::json(path, e))
+    serde_json::from_str(&text).map_err(|e| {
+        let content = e.classify() == serde_json::error::Category::Data;
+        Error::json(path, content, e)
+    })
 }
 
 fn check_length(
@@ -116,25 +232,4 @@ fn check_length(
         ));
     }
     Ok(v.to_vec())
-}
-
-fn evaluate(
-    evaluator: &Evaluator,
-    values: &[f64],
-    q: &[f64],
-    qd: &[f64],
-    qdd: &[f64],
-) -> Evaluated {
-    let (m, h) = evaluator.eval(q, qd, values);
-    let tau = m
-        .iter()
-        .zip(&h)
-        .map(|(row, hi)| hi + row.iter().zip(qdd).map(|(a, b)| a * b).sum::<f64>())
-        .collect();
-    Evaluated {
-        m,
-        h,
-        friction: None,
-        tau,
-    }
 }

@@ -343,17 +343,17 @@ pub const F32_SINCOS_ERROR: f64 = 3.0e-7;
 
 /// One graph lowered to a function body: statements, output expressions, the signature and
 /// argument destructuring, operation count and the rounding bound of each output.
-struct Lowered {
-    stmts: TokenStream,
-    outs: Vec<TokenStream>,
-    sig: TokenStream,
-    destructure: TokenStream,
-    ops: Ops,
-    rounding: Vec<f64>,
+pub(super) struct Lowered {
+    pub(super) stmts: TokenStream,
+    pub(super) outs: Vec<TokenStream>,
+    pub(super) sig: TokenStream,
+    pub(super) destructure: TokenStream,
+    pub(super) ops: Ops,
+    pub(super) rounding: Vec<f64>,
     graph: Arc<GraphFn>,
 }
 
-fn lower(
+pub(super) fn lower(
     g: &Graph,
     outputs: &[Id],
     arg_names: &[&str],

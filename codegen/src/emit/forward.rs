@@ -20,7 +20,6 @@ pub fn forward_dynamics_fn(
     let f = float.ty();
     let n = super::usize_lit(dof);
     let zero = float.lit(0.0);
-    let one = float.lit(1.0);
     let (pa, pc) = if runtime {
         (quote!(, p: &Params), quote!(, p))
     } else {
@@ -28,7 +27,6 @@ pub fn forward_dynamics_fn(
     };
     let idx = |i: usize| proc_macro2::Literal::usize_unsuffixed(i);
     let l = |i: usize, j: usize| format_ident!("l{}_{}", i + 1, j + 1);
-    let d = |j: usize| format_ident!("d{}", j + 1);
     let inv = |j: usize| format_ident!("inv_d{}", j + 1);
     let mut body = Vec::new();
     // the right-hand side
@@ -38,33 +36,7 @@ pub fn forward_dynamics_fn(
         let fr = if friction { quote!(- fr[#k]) } else { quote!() };
         body.push(quote!(let #r = tau[#k] - h[#k] #fr;));
     }
-    // M = L D Lᵀ, column by column
-    for j in 0..dof {
-        let (dj, ij, jj) = (d(j), inv(j), idx(j));
-        let sub = (0..j).map(|k| {
-            let (ljk, dk) = (l(j, k), d(k));
-            quote!(- #ljk * #ljk * #dk)
-        });
-        body.push(quote! {
-            let #dj = m[#jj][#jj] #(#sub)*;
-            if !(#dj > #zero) {
-                return None;
-            }
-            let #ij = #one / #dj;
-        });
-        for i in j + 1..dof {
-            let (lij, ii) = (l(i, j), idx(i));
-            let sub = (0..j).map(|k| {
-                let (lik, ljk, dk) = (l(i, k), l(j, k), d(k));
-                quote!(- #lik * #ljk * #dk)
-            });
-            body.push(if j == 0 {
-                quote!(let #lij = m[#ii][#jj] * #ij;)
-            } else {
-                quote!(let #lij = (m[#ii][#jj] #(#sub)*) * #ij;)
-            });
-        }
-    }
+    body.extend(ldlt_factor(dof, float, &quote!(m), &quote!(), &zero));
     // L y = r, then Lᵀ x = D⁻¹ y
     for i in 0..dof {
         let (y, r) = (format_ident!("y{}", i + 1), format_ident!("r{}", i + 1));
@@ -103,4 +75,50 @@ pub fn forward_dynamics_fn(
             Some([#(#xs),*])
         }
     }
+}
+
+/// The unrolled factorisation `a + shift·1 = L D Lᵀ` of the symmetric `dim × dim` matrix
+/// named `a` (read from its lower triangle), column by column, as statements binding
+/// `d{j}`, `inv_d{j}` and `l{i}_{j}` (1-based); a pivot not above `min_pivot` (NaN
+/// included) returns `None` from the enclosing function. `shift` is `+ x` or empty.
+pub(super) fn ldlt_factor(
+    dim: usize,
+    float: Float,
+    a: &TokenStream,
+    shift: &TokenStream,
+    min_pivot: &TokenStream,
+) -> Vec<TokenStream> {
+    let one = float.lit(1.0);
+    let idx = |i: usize| proc_macro2::Literal::usize_unsuffixed(i);
+    let l = |i: usize, j: usize| format_ident!("l{}_{}", i + 1, j + 1);
+    let d = |j: usize| format_ident!("d{}", j + 1);
+    let inv = |j: usize| format_ident!("inv_d{}", j + 1);
+    let mut body = Vec::new();
+    for j in 0..dim {
+        let (dj, ij, jj) = (d(j), inv(j), idx(j));
+        let sub = (0..j).map(|k| {
+            let (ljk, dk) = (l(j, k), d(k));
+            quote!(- #ljk * #ljk * #dk)
+        });
+        body.push(quote! {
+            let #dj = #a[#jj][#jj] #shift #(#sub)*;
+            if !(#dj > #min_pivot) {
+                return None;
+            }
+            let #ij = #one / #dj;
+        });
+        for i in j + 1..dim {
+            let (lij, ii) = (l(i, j), idx(i));
+            let sub = (0..j).map(|k| {
+                let (lik, ljk, dk) = (l(i, k), l(j, k), d(k));
+                quote!(- #lik * #ljk * #dk)
+            });
+            body.push(if j == 0 {
+                quote!(let #lij = #a[#ii][#jj] * #ij;)
+            } else {
+                quote!(let #lij = (#a[#ii][#jj] #(#sub)*) * #ij;)
+            });
+        }
+    }
+    body
 }

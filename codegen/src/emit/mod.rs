@@ -11,6 +11,7 @@ pub mod graph;
 pub mod ir;
 pub mod recursive;
 mod trig;
+mod wrench;
 
 use proc_macro2::{Ident, TokenStream};
 use quote::{quote, ToTokens};
@@ -25,6 +26,7 @@ pub use forms::{Form, GraphFn, F32_SINCOS_ERROR};
 use friction::Friction;
 use functions::{body, eliminate_dead, magnitude, Params, Wanted};
 use ir::{ident, Float, Ops};
+pub use wrench::tool_jacobian_at;
 
 /// Which optional parts to emit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -703,7 +705,25 @@ pub fn emit_with_budget(
         forward::forward_dynamics_fn(dof, float, runtime, fr.is_modelled(), fd_doc)
     };
     let top_fd = fd(Float::F64, false);
-    let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn #gc_consts #top_gc #top_fd);
+    // J(q), Jᵀ F and the wrench estimate: kinematics, the same in every f64 module
+    let (jacobian_fns, _) = wrench::jacobian_fns(robot, Float::F64, options.fma, state_box);
+    let wrench_types = wrench::types();
+    let solver = wrench::solver_fns(dof, Float::F64);
+    let n_l = usize_lit(dof);
+    let wrench_in = |runtime: bool, bound: TokenStream| {
+        let (jac, estimate) = (quote!(super::), quote!(super::WrenchEstimate));
+        wrench::module_fns(dof, Float::F64, runtime, jac, estimate, bound)
+    };
+    let top_wrench = wrench::module_fns(
+        dof,
+        Float::F64,
+        false,
+        quote!(),
+        quote!(WrenchEstimate),
+        quote!(TORQUE_ERROR_BOUND),
+    );
+    let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn #gc_consts #top_gc #top_fd
+        #wrench_types #jacobian_fns #solver #top_wrench);
     let (e0, e1, e2, e3) = (
         &exact.mass_matrix.code,
         &exact.h_vector.code,
@@ -717,6 +737,7 @@ pub fn emit_with_budget(
         mass_matrix_and_h_vector: exact.mass_matrix_and_h_vector.ops,
     };
     let harmonic_mod = {
+        let harmonic_wrench = wrench_in(false, quote!(TORQUE_ERROR_BOUND));
         let (h0, h1, h2) = (&harmonic[0].code, &harmonic[1].code, &harmonic[2].code);
         let h2 = &fr.wrap(h2, dof, Float::F64, false);
         let hf = fr.function(dof, Float::F64, false, true);
@@ -739,7 +760,7 @@ pub fn emit_with_budget(
                 pub const H_VECTOR_ERROR_BOUND: [f64; #n] = #hb;
                 /// Bound on `|Γ_i − Γ_s,i|` over the box for this form.
                 pub const TORQUE_ERROR_BOUND: [f64; #n] = #tb;
-                #h0 #h1 #h2 #h3 #hf
+                #h0 #h1 #h2 #h3 #hf #harmonic_wrench
             }
         }
     };
@@ -752,12 +773,14 @@ pub fn emit_with_budget(
         fr.is_modelled(),
         "Forward dynamics of the exact model, `q̈ = M⁻¹ (Γ − H − F_fr)`, by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (NaN input, or `M` not numerically positive definite).",
     );
+    // the exact model: no simplification error to carry into the wrench
+    let exact_wrench = wrench_in(false, quote!([0.0; #n_l]));
     let exact_mod = quote! {
         /// The exact model as customised recursive code: the fastest exact evaluation.
         pub mod exact {
                 #[allow(unused_imports)]
                 use super::kernel;
-            #e0 #e1 #e2 #e3 #ef #exact_fd
+            #e0 #e1 #e2 #e3 #ef #exact_fd #exact_wrench
         }
     };
 
@@ -777,7 +800,8 @@ pub fn emit_with_budget(
         let (fns, ops) = full.all(Float::F64, fdocs, &|t| fr.wrap(t, dof, Float::F64, false));
         let ff = fr.function(dof, Float::F64, false, false);
         // the exact G and C in harmonic form, as large as the full model: only with it
-        let fns = quote!(#fns #ff #exact_gc);
+        let full_wrench = wrench_in(false, quote!([0.0; #n_l]));
+        let fns = quote!(#fns #ff #exact_gc #full_wrench);
         (
             quote! {
                 /// The exact model in base parameters: the reference for validation and
@@ -824,7 +848,9 @@ pub fn emit_with_budget(
             ],
         );
         let pfd = fd(Float::F64, true);
-        let fns = quote!(#fns #pf #pgc #pfd);
+        // the harmonic form's structure: its bound, for the file's values
+        let pw = wrench_in(true, quote!(super::harmonic::TORQUE_ERROR_BOUND));
+        let fns = quote!(#fns #pf #pgc #pfd #pw);
         let all_names = base.all_parameter_names();
         let fields: Vec<Ident> = all_names.iter().map(|p| ident(&p.to_lowercase())).collect();
         let docs: Vec<String> = all_names.iter().map(|p| format!(" `{p}`")).collect();
@@ -936,7 +962,17 @@ pub fn emit_with_budget(
             .map(|r| r.to_vec())
             .collect();
         let (gb32, cb32) = (f64_array(&g32), f64_matrix(&c32));
-        let fns = quote!(#c0 #c1 #c2 #c3 #f32_friction
+        let (jacobian32, _) = wrench::jacobian_fns(robot, Float::F32, options.fma, state_box);
+        let solver32 = wrench::solver_fns(dof, Float::F32);
+        let wrench32 = wrench::module_fns(
+            dof,
+            Float::F32,
+            false,
+            quote!(),
+            quote!(super::WrenchEstimate),
+            quote!(TORQUE_ERROR_BOUND),
+        );
+        let fns = quote!(#c0 #c1 #c2 #c3 #f32_friction #jacobian32 #solver32 #wrench32
             /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
             pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = #gb32;
             #gc32 #fd32);

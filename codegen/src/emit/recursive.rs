@@ -479,6 +479,59 @@ impl Recursive<'_> {
             .collect()
     }
 
+    /// The geometric Jacobian `J(q)` (6 × n, row by row: the linear rows first, then the
+    /// angular ones) of the last frame of the chain (the tool frame), so that
+    /// `[v; ω] = J q̇` for the tool's origin. `in_tool_frame` false: both parts in the base
+    /// frame (Pinocchio's `LOCAL_WORLD_ALIGNED`); true: both in the tool frame (`LOCAL`).
+    /// Column j of a revolute joint is `[z_j × (p_tool − p_j); z_j]`, of a prismatic one
+    /// `[z_j; 0]`, with `z_j`, `p_j` the axis and origin of frame j in the base frame.
+    pub fn jacobian(&self, g: &mut Graph, in_tool_frame: bool) -> Vec<Id> {
+        let frames = self.frames(g);
+        let n = self.robot.dof();
+        let (one, zero) = (g.constant(1.0), g.zero());
+        let mut rot = [[one, zero, zero], [zero, one, zero], [zero, zero, one]];
+        let mut origin = [zero; 3];
+        let mut axes: Vec<(JointKind, V3, V3)> = Vec::new();
+        for f in &frames {
+            let step = mat_vec(g, &rot, f.origin);
+            origin = v_add(g, origin, step);
+            rot = mat_mul(g, &rot, &f.rot);
+            if let Some((_, kind)) = f.joint {
+                // a joint turns or slides along its own frame's z: the axis after the joint
+                axes.push((kind, [rot[0][2], rot[1][2], rot[2][2]], origin));
+            }
+        }
+        let mut linear = vec![[zero; 3]; n];
+        let mut angular = vec![[zero; 3]; n];
+        for (j, (kind, z, p)) in axes.into_iter().enumerate() {
+            match kind {
+                JointKind::Prismatic => linear[j] = z,
+                _ => {
+                    let arm = [
+                        g.sub(origin[0], p[0]),
+                        g.sub(origin[1], p[1]),
+                        g.sub(origin[2], p[2]),
+                    ];
+                    linear[j] = cross(g, z, arm);
+                    angular[j] = z;
+                }
+            }
+        }
+        if in_tool_frame {
+            for j in 0..n {
+                linear[j] = mat_t_vec(g, &rot, linear[j]);
+                angular[j] = mat_t_vec(g, &rot, angular[j]);
+            }
+        }
+        let mut out = Vec::with_capacity(6 * n);
+        for part in [&linear, &angular] {
+            for a in 0..3 {
+                out.extend(part.iter().map(|col| col[a]));
+            }
+        }
+        out
+    }
+
     /// Entry (a, b) of `−m S(p)S(p) − S(p)S(h) − S(h)S(p)`.
     fn shift_term(&self, g: &mut Graph, a: usize, b: usize, p: V3, h: V3, m: Id) -> Id {
         // S(x)S(y) = y xᵀ − (x·y) 1

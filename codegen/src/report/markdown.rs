@@ -12,7 +12,6 @@ use serde::Serialize;
 use super::forms::FormValidation;
 
 use super::layout::{rows_of, short, side_by_side, triangle};
-use super::plots::pct;
 use super::summary::Summary;
 use crate::validate::{ComponentErrors, Sweep, Validation};
 
@@ -740,3 +739,9 @@ guaranteed bound = |[x − x_s]| over the box (interval enclosure, rounded outwa
 ‖·‖_F is the Frobenius norm (every entry of the symmetric M, so an off-diagonal entry counts \
 twice). The full model is the exact harmonic form of the symbolic model (step 1 of the paper, \
 no term dropped); the simplified one is what steps 2 and 3 keep.\n";
+
+/// A fraction as a percentage without float noise (`0.03` → `3`).
+pub fn pct(k: f64) -> String {
+    let p = (k * 100.0 * 1e6).round() / 1e6;
+    format!("{p}")
+}

@@ -5,5 +5,6 @@ pub mod explain;
 pub mod forms;
 pub mod layout;
 pub mod markdown;
+#[cfg(feature = "plots")]
 pub mod plots;
 pub mod summary;

@@ -9,6 +9,8 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+pub use super::markdown::pct;
+
 use crate::error::Error;
 use crate::validate::{Series, Sweep};
 
@@ -357,10 +359,4 @@ pub fn tradeoff_svg(sweep: &Sweep, chosen: Option<(f64, f64)>) -> Result<String,
         root.present().map_err(plot_error)?;
     }
     Ok(svg)
-}
-
-/// A fraction as a percentage without float noise (`0.03` → `3`).
-pub fn pct(k: f64) -> String {
-    let p = (k * 100.0 * 1e6).round() / 1e6;
-    format!("{p}")
 }
