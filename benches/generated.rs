@@ -200,9 +200,12 @@ fn kr500(c: &mut Criterion) {
     cases.torque.push(case("with_params", move |x| {
         black_box(g::with_params::torque(&x.q, &x.qd, &x.qdd, black_box(&p)));
     }));
-    // G(q): the simplified model, and the exact one as `full` (`exact` has no `gravity`)
+    // G(q): the simplified model; the exact one recursive (`exact`) and harmonic (`full`)
     cases.gravity.push(case("simplified", |x| {
         black_box(g::gravity(&x.q));
+    }));
+    cases.gravity.push(case("exact", |x| {
+        black_box(g::exact::gravity(&x.q));
     }));
     cases.gravity.push(case("f32", |x| {
         black_box(g::f32::gravity(&x.q32));

@@ -1585,8 +1585,8 @@ pub fn friction(qd: &[f64; 6]) -> [f64; 6] {
 /// Guaranteed bound on `|G_i − G_s,i|` over the box.
 pub const GRAVITY_ERROR_BOUND: [f64; 6] = [
     0.0,
-    1.3295983500000013,
-    0.3054343500000002,
+    1.2730927500000004,
+    0.24892875000000003,
     0.0,
     0.0,
     0.0,
@@ -1635,35 +1635,43 @@ pub const CORIOLIS_ERROR_BOUND: [[f64; 6]; 6] = [
     ],
     [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
 ];
-/// The simplified gravity torques `G_s(q)` (`H` at `q̇ = 0`: gravity compensation). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]`.
+/// The simplified gravity torques `G_s(q)` (`H` at `q̇ = 0`: gravity compensation). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]`. Parameters dropped: MY2, MX3R.
 #[inline]
 pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, _] = *q;
-    let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincos_all([q2, q3, q4, q5]);
-    let c_q2_p_q3 = c2 * c3 - s2 * s3;
-    let s_q2_p_q3 = s2 * c3 + c2 * s3;
-    let c_q2_p_q3_m_q4 = c_q2_p_q3 * c4 + s_q2_p_q3 * s4;
-    let s_q2_p_q3_m_q4 = s_q2_p_q3 * c4 - c_q2_p_q3 * s4;
-    let s_q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4 * c5 - c_q2_p_q3_m_q4 * s5;
-    let s_q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4 * c5 + c_q2_p_q3_m_q4 * s5;
-    let c_q2_p_q3_m_q5 = c_q2_p_q3 * c5 + s_q2_p_q3 * s5;
-    let s_q2_p_q3_m_q5 = s_q2_p_q3 * c5 - c_q2_p_q3 * s5;
-    let c_q2_p_q3_p_q5 = c_q2_p_q3 * c5 - s_q2_p_q3 * s5;
-    let s_q2_p_q3_p_q5 = s_q2_p_q3 * c5 + c_q2_p_q3 * s5;
-    let s_q2_p_q3_p_q4_m_q5 = s_q2_p_q3_m_q5 * c4 + c_q2_p_q3_m_q5 * s4;
-    let s_q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q5 * c4 + c_q2_p_q3_p_q5 * s4;
-    let h2 = -37.234737900000006 * c2 - 8.45420895 * s_q2_p_q3;
-    let h3 = -8.45420895 * s_q2_p_q3;
-    let h4 = -0.0070631999999999995 * s_q2_p_q3_m_q4_m_q5
-        + 0.0070631999999999995 * s_q2_p_q3_m_q4_p_q5
-        + 0.0070631999999999995 * s_q2_p_q3_p_q4_m_q5
-        - 0.0070631999999999995 * s_q2_p_q3_p_q4_p_q5;
-    let h5 = -0.0070631999999999995 * s_q2_p_q3_m_q4_m_q5
-        - 0.0070631999999999995 * s_q2_p_q3_m_q4_p_q5
-        + 0.014126399999999999 * s_q2_p_q3_m_q5 - 0.014126399999999999 * s_q2_p_q3_p_q5
-        - 0.0070631999999999995 * s_q2_p_q3_p_q4_m_q5
-        - 0.0070631999999999995 * s_q2_p_q3_p_q4_p_q5;
-    [0.0, h2, h3, h4, h5, 0.0]
+    let ([s_0, s_3, s_6, s_9], [c_0, c_3, c_6, c_9]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+    ]);
+    let t13 = s_0 * 9.81;
+    let t14 = c_3 * t13;
+    let t15 = c_0 * 9.81;
+    let t17 = kernel::mul_add(s_3, t15, t14);
+    let t23 = c_6 * t17;
+    let t25 = s_3 * t13;
+    let t27 = kernel::mul_add(-c_3, t15, t25);
+    let t28 = s_9 * t27;
+    let t29 = kernel::mul_add(c_9, t23, -t28);
+    let t30 = 0.0028799999999999997 * t29;
+    let t18 = s_6 * t17;
+    let t20 = t18 * 0.0028799999999999997;
+    let t21 = c_9 * t20;
+    let t22 = c_6 * t21;
+    let t32 = kernel::mul_add(-s_6, t30, t22);
+    let t34 = s_9 * t20;
+    let t35 = s_3 * t34;
+    let t36 = kernel::mul_add(c_3, t32, -t35);
+    let t37 = s_0 * t36;
+    let t39 = c_3 * t34;
+    let t40 = kernel::mul_add(s_3, t32, t39);
+    let t42 = kernel::mul_add(c_0, t40, t37);
+    let t46 = t17 * 0.861795;
+    let t49 = kernel::mul_add(s_6, t21, t46);
+    let t50 = kernel::mul_add(c_6, t30, t49);
+    let t51 = kernel::mul_add(c_0, 37.234737900000006, t50);
+    [t42, -t51, -t50, t34, -t30, 0.0]
 }
 /// The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`.
 #[inline]
@@ -2419,7 +2427,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
         [h31, h32, h33, h34, h35, 0.0],
     ]
 }
-/// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). No guaranteed bound on `|q̈ − q̈_s|` is stated: it needs a lower bound on the smallest eigenvalue of `M` over the box, which is not computed.
+/// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
 #[inline]
 pub fn forward_dynamics(
     q: &[f64; 6],
@@ -2497,6 +2505,433 @@ pub fn forward_dynamics(
     let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
     let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
     Some([x1, x2, x3, x4, x5, x6])
+}
+/// `forward_dynamics`, and a guaranteed bound on `|q̈_i − q̈_s,i|` (the exact model's
+/// acceleration under the same torques) for `(q, q̇)` in the box (`in_box_q_qd`),
+/// computed at the state from the bounds of `M`, `H` (and friction) and `M_s⁻¹`: see
+/// the crate's design notes. The bound is for exact arithmetic (the solve's own
+/// rounding, of order `cond(M)·1e-16` relative, comes on top), and infinite where
+/// the simplification's error in `M` is too large against `M_s` to prove one.
+/// `None` when a pivot is not positive, as `forward_dynamics`.
+pub fn forward_dynamics_with_bound(
+    q: &[f64; 6],
+    qd: &[f64; 6],
+    tau: &[f64; 6],
+) -> Option<([f64; 6], [f64; 6])> {
+    fn abs(x: f64) -> f64 {
+        f64::from_bits(x.to_bits() & !(1u64 << 63))
+    }
+    let (m, h) = mass_matrix_and_h_vector(q, qd);
+    let fr = friction(qd);
+    let r1 = tau[0] - h[0] - fr[0];
+    let r2 = tau[1] - h[1] - fr[1];
+    let r3 = tau[2] - h[2] - fr[2];
+    let r4 = tau[3] - h[3] - fr[3];
+    let r5 = tau[4] - h[4] - fr[4];
+    let r6 = tau[5] - h[5] - fr[5];
+    let d1 = m[0][0];
+    if !(d1 > 0.0) {
+        return None;
+    }
+    let inv_d1 = 1.0 / d1;
+    let l2_1 = m[1][0] * inv_d1;
+    let l3_1 = m[2][0] * inv_d1;
+    let l4_1 = m[3][0] * inv_d1;
+    let l5_1 = m[4][0] * inv_d1;
+    let l6_1 = m[5][0] * inv_d1;
+    let d2 = m[1][1] - l2_1 * l2_1 * d1;
+    if !(d2 > 0.0) {
+        return None;
+    }
+    let inv_d2 = 1.0 / d2;
+    let l3_2 = (m[2][1] - l3_1 * l2_1 * d1) * inv_d2;
+    let l4_2 = (m[3][1] - l4_1 * l2_1 * d1) * inv_d2;
+    let l5_2 = (m[4][1] - l5_1 * l2_1 * d1) * inv_d2;
+    let l6_2 = (m[5][1] - l6_1 * l2_1 * d1) * inv_d2;
+    let d3 = m[2][2] - l3_1 * l3_1 * d1 - l3_2 * l3_2 * d2;
+    if !(d3 > 0.0) {
+        return None;
+    }
+    let inv_d3 = 1.0 / d3;
+    let l4_3 = (m[3][2] - l4_1 * l3_1 * d1 - l4_2 * l3_2 * d2) * inv_d3;
+    let l5_3 = (m[4][2] - l5_1 * l3_1 * d1 - l5_2 * l3_2 * d2) * inv_d3;
+    let l6_3 = (m[5][2] - l6_1 * l3_1 * d1 - l6_2 * l3_2 * d2) * inv_d3;
+    let d4 = m[3][3] - l4_1 * l4_1 * d1 - l4_2 * l4_2 * d2 - l4_3 * l4_3 * d3;
+    if !(d4 > 0.0) {
+        return None;
+    }
+    let inv_d4 = 1.0 / d4;
+    let l5_4 = (m[4][3] - l5_1 * l4_1 * d1 - l5_2 * l4_2 * d2 - l5_3 * l4_3 * d3)
+        * inv_d4;
+    let l6_4 = (m[5][3] - l6_1 * l4_1 * d1 - l6_2 * l4_2 * d2 - l6_3 * l4_3 * d3)
+        * inv_d4;
+    let d5 = m[4][4] - l5_1 * l5_1 * d1 - l5_2 * l5_2 * d2 - l5_3 * l5_3 * d3
+        - l5_4 * l5_4 * d4;
+    if !(d5 > 0.0) {
+        return None;
+    }
+    let inv_d5 = 1.0 / d5;
+    let l6_5 = (m[5][4] - l6_1 * l5_1 * d1 - l6_2 * l5_2 * d2 - l6_3 * l5_3 * d3
+        - l6_4 * l5_4 * d4) * inv_d5;
+    let d6 = m[5][5] - l6_1 * l6_1 * d1 - l6_2 * l6_2 * d2 - l6_3 * l6_3 * d3
+        - l6_4 * l6_4 * d4 - l6_5 * l6_5 * d5;
+    if !(d6 > 0.0) {
+        return None;
+    }
+    let inv_d6 = 1.0 / d6;
+    let y1 = r1;
+    let y2 = r2 - l2_1 * y1;
+    let y3 = r3 - l3_1 * y1 - l3_2 * y2;
+    let y4 = r4 - l4_1 * y1 - l4_2 * y2 - l4_3 * y3;
+    let y5 = r5 - l5_1 * y1 - l5_2 * y2 - l5_3 * y3 - l5_4 * y4;
+    let y6 = r6 - l6_1 * y1 - l6_2 * y2 - l6_3 * y3 - l6_4 * y4 - l6_5 * y5;
+    let x6 = y6 * inv_d6;
+    let x5 = y5 * inv_d5 - l6_5 * x6;
+    let x4 = y4 * inv_d4 - l5_4 * x5 - l6_4 * x6;
+    let x3 = y3 * inv_d3 - l4_3 * x4 - l5_3 * x5 - l6_3 * x6;
+    let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
+    let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
+    let yinv1_1 = 1.0;
+    let yinv1_2 = 0.0 - l2_1 * yinv1_1;
+    let yinv1_3 = 0.0 - l3_1 * yinv1_1 - l3_2 * yinv1_2;
+    let yinv1_4 = 0.0 - l4_1 * yinv1_1 - l4_2 * yinv1_2 - l4_3 * yinv1_3;
+    let yinv1_5 = 0.0 - l5_1 * yinv1_1 - l5_2 * yinv1_2 - l5_3 * yinv1_3
+        - l5_4 * yinv1_4;
+    let yinv1_6 = 0.0 - l6_1 * yinv1_1 - l6_2 * yinv1_2 - l6_3 * yinv1_3 - l6_4 * yinv1_4
+        - l6_5 * yinv1_5;
+    let xinv1_6 = yinv1_6 * inv_d6;
+    let xinv1_5 = yinv1_5 * inv_d5 - l6_5 * xinv1_6;
+    let xinv1_4 = yinv1_4 * inv_d4 - l5_4 * xinv1_5 - l6_4 * xinv1_6;
+    let xinv1_3 = yinv1_3 * inv_d3 - l4_3 * xinv1_4 - l5_3 * xinv1_5 - l6_3 * xinv1_6;
+    let xinv1_2 = yinv1_2 * inv_d2 - l3_2 * xinv1_3 - l4_2 * xinv1_4 - l5_2 * xinv1_5
+        - l6_2 * xinv1_6;
+    let xinv1_1 = yinv1_1 * inv_d1 - l2_1 * xinv1_2 - l3_1 * xinv1_3 - l4_1 * xinv1_4
+        - l5_1 * xinv1_5 - l6_1 * xinv1_6;
+    let yinv2_1 = 0.0;
+    let yinv2_2 = 1.0 - l2_1 * yinv2_1;
+    let yinv2_3 = 0.0 - l3_1 * yinv2_1 - l3_2 * yinv2_2;
+    let yinv2_4 = 0.0 - l4_1 * yinv2_1 - l4_2 * yinv2_2 - l4_3 * yinv2_3;
+    let yinv2_5 = 0.0 - l5_1 * yinv2_1 - l5_2 * yinv2_2 - l5_3 * yinv2_3
+        - l5_4 * yinv2_4;
+    let yinv2_6 = 0.0 - l6_1 * yinv2_1 - l6_2 * yinv2_2 - l6_3 * yinv2_3 - l6_4 * yinv2_4
+        - l6_5 * yinv2_5;
+    let xinv2_6 = yinv2_6 * inv_d6;
+    let xinv2_5 = yinv2_5 * inv_d5 - l6_5 * xinv2_6;
+    let xinv2_4 = yinv2_4 * inv_d4 - l5_4 * xinv2_5 - l6_4 * xinv2_6;
+    let xinv2_3 = yinv2_3 * inv_d3 - l4_3 * xinv2_4 - l5_3 * xinv2_5 - l6_3 * xinv2_6;
+    let xinv2_2 = yinv2_2 * inv_d2 - l3_2 * xinv2_3 - l4_2 * xinv2_4 - l5_2 * xinv2_5
+        - l6_2 * xinv2_6;
+    let xinv2_1 = yinv2_1 * inv_d1 - l2_1 * xinv2_2 - l3_1 * xinv2_3 - l4_1 * xinv2_4
+        - l5_1 * xinv2_5 - l6_1 * xinv2_6;
+    let yinv3_1 = 0.0;
+    let yinv3_2 = 0.0 - l2_1 * yinv3_1;
+    let yinv3_3 = 1.0 - l3_1 * yinv3_1 - l3_2 * yinv3_2;
+    let yinv3_4 = 0.0 - l4_1 * yinv3_1 - l4_2 * yinv3_2 - l4_3 * yinv3_3;
+    let yinv3_5 = 0.0 - l5_1 * yinv3_1 - l5_2 * yinv3_2 - l5_3 * yinv3_3
+        - l5_4 * yinv3_4;
+    let yinv3_6 = 0.0 - l6_1 * yinv3_1 - l6_2 * yinv3_2 - l6_3 * yinv3_3 - l6_4 * yinv3_4
+        - l6_5 * yinv3_5;
+    let xinv3_6 = yinv3_6 * inv_d6;
+    let xinv3_5 = yinv3_5 * inv_d5 - l6_5 * xinv3_6;
+    let xinv3_4 = yinv3_4 * inv_d4 - l5_4 * xinv3_5 - l6_4 * xinv3_6;
+    let xinv3_3 = yinv3_3 * inv_d3 - l4_3 * xinv3_4 - l5_3 * xinv3_5 - l6_3 * xinv3_6;
+    let xinv3_2 = yinv3_2 * inv_d2 - l3_2 * xinv3_3 - l4_2 * xinv3_4 - l5_2 * xinv3_5
+        - l6_2 * xinv3_6;
+    let xinv3_1 = yinv3_1 * inv_d1 - l2_1 * xinv3_2 - l3_1 * xinv3_3 - l4_1 * xinv3_4
+        - l5_1 * xinv3_5 - l6_1 * xinv3_6;
+    let yinv4_1 = 0.0;
+    let yinv4_2 = 0.0 - l2_1 * yinv4_1;
+    let yinv4_3 = 0.0 - l3_1 * yinv4_1 - l3_2 * yinv4_2;
+    let yinv4_4 = 1.0 - l4_1 * yinv4_1 - l4_2 * yinv4_2 - l4_3 * yinv4_3;
+    let yinv4_5 = 0.0 - l5_1 * yinv4_1 - l5_2 * yinv4_2 - l5_3 * yinv4_3
+        - l5_4 * yinv4_4;
+    let yinv4_6 = 0.0 - l6_1 * yinv4_1 - l6_2 * yinv4_2 - l6_3 * yinv4_3 - l6_4 * yinv4_4
+        - l6_5 * yinv4_5;
+    let xinv4_6 = yinv4_6 * inv_d6;
+    let xinv4_5 = yinv4_5 * inv_d5 - l6_5 * xinv4_6;
+    let xinv4_4 = yinv4_4 * inv_d4 - l5_4 * xinv4_5 - l6_4 * xinv4_6;
+    let xinv4_3 = yinv4_3 * inv_d3 - l4_3 * xinv4_4 - l5_3 * xinv4_5 - l6_3 * xinv4_6;
+    let xinv4_2 = yinv4_2 * inv_d2 - l3_2 * xinv4_3 - l4_2 * xinv4_4 - l5_2 * xinv4_5
+        - l6_2 * xinv4_6;
+    let xinv4_1 = yinv4_1 * inv_d1 - l2_1 * xinv4_2 - l3_1 * xinv4_3 - l4_1 * xinv4_4
+        - l5_1 * xinv4_5 - l6_1 * xinv4_6;
+    let yinv5_1 = 0.0;
+    let yinv5_2 = 0.0 - l2_1 * yinv5_1;
+    let yinv5_3 = 0.0 - l3_1 * yinv5_1 - l3_2 * yinv5_2;
+    let yinv5_4 = 0.0 - l4_1 * yinv5_1 - l4_2 * yinv5_2 - l4_3 * yinv5_3;
+    let yinv5_5 = 1.0 - l5_1 * yinv5_1 - l5_2 * yinv5_2 - l5_3 * yinv5_3
+        - l5_4 * yinv5_4;
+    let yinv5_6 = 0.0 - l6_1 * yinv5_1 - l6_2 * yinv5_2 - l6_3 * yinv5_3 - l6_4 * yinv5_4
+        - l6_5 * yinv5_5;
+    let xinv5_6 = yinv5_6 * inv_d6;
+    let xinv5_5 = yinv5_5 * inv_d5 - l6_5 * xinv5_6;
+    let xinv5_4 = yinv5_4 * inv_d4 - l5_4 * xinv5_5 - l6_4 * xinv5_6;
+    let xinv5_3 = yinv5_3 * inv_d3 - l4_3 * xinv5_4 - l5_3 * xinv5_5 - l6_3 * xinv5_6;
+    let xinv5_2 = yinv5_2 * inv_d2 - l3_2 * xinv5_3 - l4_2 * xinv5_4 - l5_2 * xinv5_5
+        - l6_2 * xinv5_6;
+    let xinv5_1 = yinv5_1 * inv_d1 - l2_1 * xinv5_2 - l3_1 * xinv5_3 - l4_1 * xinv5_4
+        - l5_1 * xinv5_5 - l6_1 * xinv5_6;
+    let yinv6_1 = 0.0;
+    let yinv6_2 = 0.0 - l2_1 * yinv6_1;
+    let yinv6_3 = 0.0 - l3_1 * yinv6_1 - l3_2 * yinv6_2;
+    let yinv6_4 = 0.0 - l4_1 * yinv6_1 - l4_2 * yinv6_2 - l4_3 * yinv6_3;
+    let yinv6_5 = 0.0 - l5_1 * yinv6_1 - l5_2 * yinv6_2 - l5_3 * yinv6_3
+        - l5_4 * yinv6_4;
+    let yinv6_6 = 1.0 - l6_1 * yinv6_1 - l6_2 * yinv6_2 - l6_3 * yinv6_3 - l6_4 * yinv6_4
+        - l6_5 * yinv6_5;
+    let xinv6_6 = yinv6_6 * inv_d6;
+    let xinv6_5 = yinv6_5 * inv_d5 - l6_5 * xinv6_6;
+    let xinv6_4 = yinv6_4 * inv_d4 - l5_4 * xinv6_5 - l6_4 * xinv6_6;
+    let xinv6_3 = yinv6_3 * inv_d3 - l4_3 * xinv6_4 - l5_3 * xinv6_5 - l6_3 * xinv6_6;
+    let xinv6_2 = yinv6_2 * inv_d2 - l3_2 * xinv6_3 - l4_2 * xinv6_4 - l5_2 * xinv6_5
+        - l6_2 * xinv6_6;
+    let xinv6_1 = yinv6_1 * inv_d1 - l2_1 * xinv6_2 - l3_1 * xinv6_3 - l4_1 * xinv6_4
+        - l5_1 * xinv6_5 - l6_1 * xinv6_6;
+    let a1_1 = abs(xinv1_1);
+    let a1_2 = abs(xinv2_1);
+    let a1_3 = abs(xinv3_1);
+    let a1_4 = abs(xinv4_1);
+    let a1_5 = abs(xinv5_1);
+    let a1_6 = abs(xinv6_1);
+    let a2_1 = abs(xinv1_2);
+    let a2_2 = abs(xinv2_2);
+    let a2_3 = abs(xinv3_2);
+    let a2_4 = abs(xinv4_2);
+    let a2_5 = abs(xinv5_2);
+    let a2_6 = abs(xinv6_2);
+    let a3_1 = abs(xinv1_3);
+    let a3_2 = abs(xinv2_3);
+    let a3_3 = abs(xinv3_3);
+    let a3_4 = abs(xinv4_3);
+    let a3_5 = abs(xinv5_3);
+    let a3_6 = abs(xinv6_3);
+    let a4_1 = abs(xinv1_4);
+    let a4_2 = abs(xinv2_4);
+    let a4_3 = abs(xinv3_4);
+    let a4_4 = abs(xinv4_4);
+    let a4_5 = abs(xinv5_4);
+    let a4_6 = abs(xinv6_4);
+    let a5_1 = abs(xinv1_5);
+    let a5_2 = abs(xinv2_5);
+    let a5_3 = abs(xinv3_5);
+    let a5_4 = abs(xinv4_5);
+    let a5_5 = abs(xinv5_5);
+    let a5_6 = abs(xinv6_5);
+    let a6_1 = abs(xinv1_6);
+    let a6_2 = abs(xinv2_6);
+    let a6_3 = abs(xinv3_6);
+    let a6_4 = abs(xinv4_6);
+    let a6_5 = abs(xinv5_6);
+    let a6_6 = abs(xinv6_6);
+    let e1 = H_VECTOR_ERROR_BOUND[0] + FRICTION_ERROR_BOUND[0]
+        + MASS_MATRIX_ERROR_BOUND[0][0] * abs(x1)
+        + MASS_MATRIX_ERROR_BOUND[0][1] * abs(x2)
+        + MASS_MATRIX_ERROR_BOUND[0][2] * abs(x3)
+        + MASS_MATRIX_ERROR_BOUND[0][3] * abs(x4)
+        + MASS_MATRIX_ERROR_BOUND[0][4] * abs(x5)
+        + MASS_MATRIX_ERROR_BOUND[0][5] * abs(x6);
+    let e2 = H_VECTOR_ERROR_BOUND[1] + FRICTION_ERROR_BOUND[1]
+        + MASS_MATRIX_ERROR_BOUND[1][0] * abs(x1)
+        + MASS_MATRIX_ERROR_BOUND[1][1] * abs(x2)
+        + MASS_MATRIX_ERROR_BOUND[1][2] * abs(x3)
+        + MASS_MATRIX_ERROR_BOUND[1][3] * abs(x4)
+        + MASS_MATRIX_ERROR_BOUND[1][4] * abs(x5)
+        + MASS_MATRIX_ERROR_BOUND[1][5] * abs(x6);
+    let e3 = H_VECTOR_ERROR_BOUND[2] + FRICTION_ERROR_BOUND[2]
+        + MASS_MATRIX_ERROR_BOUND[2][0] * abs(x1)
+        + MASS_MATRIX_ERROR_BOUND[2][1] * abs(x2)
+        + MASS_MATRIX_ERROR_BOUND[2][2] * abs(x3)
+        + MASS_MATRIX_ERROR_BOUND[2][3] * abs(x4)
+        + MASS_MATRIX_ERROR_BOUND[2][4] * abs(x5)
+        + MASS_MATRIX_ERROR_BOUND[2][5] * abs(x6);
+    let e4 = H_VECTOR_ERROR_BOUND[3] + FRICTION_ERROR_BOUND[3]
+        + MASS_MATRIX_ERROR_BOUND[3][0] * abs(x1)
+        + MASS_MATRIX_ERROR_BOUND[3][1] * abs(x2)
+        + MASS_MATRIX_ERROR_BOUND[3][2] * abs(x3)
+        + MASS_MATRIX_ERROR_BOUND[3][3] * abs(x4)
+        + MASS_MATRIX_ERROR_BOUND[3][4] * abs(x5)
+        + MASS_MATRIX_ERROR_BOUND[3][5] * abs(x6);
+    let e5 = H_VECTOR_ERROR_BOUND[4] + FRICTION_ERROR_BOUND[4]
+        + MASS_MATRIX_ERROR_BOUND[4][0] * abs(x1)
+        + MASS_MATRIX_ERROR_BOUND[4][1] * abs(x2)
+        + MASS_MATRIX_ERROR_BOUND[4][2] * abs(x3)
+        + MASS_MATRIX_ERROR_BOUND[4][3] * abs(x4)
+        + MASS_MATRIX_ERROR_BOUND[4][4] * abs(x5)
+        + MASS_MATRIX_ERROR_BOUND[4][5] * abs(x6);
+    let e6 = H_VECTOR_ERROR_BOUND[5] + FRICTION_ERROR_BOUND[5]
+        + MASS_MATRIX_ERROR_BOUND[5][0] * abs(x1)
+        + MASS_MATRIX_ERROR_BOUND[5][1] * abs(x2)
+        + MASS_MATRIX_ERROR_BOUND[5][2] * abs(x3)
+        + MASS_MATRIX_ERROR_BOUND[5][3] * abs(x4)
+        + MASS_MATRIX_ERROR_BOUND[5][4] * abs(x5)
+        + MASS_MATRIX_ERROR_BOUND[5][5] * abs(x6);
+    let u1 = a1_1 * e1 + a1_2 * e2 + a1_3 * e3 + a1_4 * e4 + a1_5 * e5 + a1_6 * e6;
+    let g1 = a1_1
+        * (MASS_MATRIX_ERROR_BOUND[0][0] + MASS_MATRIX_ERROR_BOUND[0][1]
+            + MASS_MATRIX_ERROR_BOUND[0][2] + MASS_MATRIX_ERROR_BOUND[0][3]
+            + MASS_MATRIX_ERROR_BOUND[0][4] + MASS_MATRIX_ERROR_BOUND[0][5])
+        + a1_2
+            * (MASS_MATRIX_ERROR_BOUND[1][0] + MASS_MATRIX_ERROR_BOUND[1][1]
+                + MASS_MATRIX_ERROR_BOUND[1][2] + MASS_MATRIX_ERROR_BOUND[1][3]
+                + MASS_MATRIX_ERROR_BOUND[1][4] + MASS_MATRIX_ERROR_BOUND[1][5])
+        + a1_3
+            * (MASS_MATRIX_ERROR_BOUND[2][0] + MASS_MATRIX_ERROR_BOUND[2][1]
+                + MASS_MATRIX_ERROR_BOUND[2][2] + MASS_MATRIX_ERROR_BOUND[2][3]
+                + MASS_MATRIX_ERROR_BOUND[2][4] + MASS_MATRIX_ERROR_BOUND[2][5])
+        + a1_4
+            * (MASS_MATRIX_ERROR_BOUND[3][0] + MASS_MATRIX_ERROR_BOUND[3][1]
+                + MASS_MATRIX_ERROR_BOUND[3][2] + MASS_MATRIX_ERROR_BOUND[3][3]
+                + MASS_MATRIX_ERROR_BOUND[3][4] + MASS_MATRIX_ERROR_BOUND[3][5])
+        + a1_5
+            * (MASS_MATRIX_ERROR_BOUND[4][0] + MASS_MATRIX_ERROR_BOUND[4][1]
+                + MASS_MATRIX_ERROR_BOUND[4][2] + MASS_MATRIX_ERROR_BOUND[4][3]
+                + MASS_MATRIX_ERROR_BOUND[4][4] + MASS_MATRIX_ERROR_BOUND[4][5])
+        + a1_6
+            * (MASS_MATRIX_ERROR_BOUND[5][0] + MASS_MATRIX_ERROR_BOUND[5][1]
+                + MASS_MATRIX_ERROR_BOUND[5][2] + MASS_MATRIX_ERROR_BOUND[5][3]
+                + MASS_MATRIX_ERROR_BOUND[5][4] + MASS_MATRIX_ERROR_BOUND[5][5]);
+    let u2 = a2_1 * e1 + a2_2 * e2 + a2_3 * e3 + a2_4 * e4 + a2_5 * e5 + a2_6 * e6;
+    let g2 = a2_1
+        * (MASS_MATRIX_ERROR_BOUND[0][0] + MASS_MATRIX_ERROR_BOUND[0][1]
+            + MASS_MATRIX_ERROR_BOUND[0][2] + MASS_MATRIX_ERROR_BOUND[0][3]
+            + MASS_MATRIX_ERROR_BOUND[0][4] + MASS_MATRIX_ERROR_BOUND[0][5])
+        + a2_2
+            * (MASS_MATRIX_ERROR_BOUND[1][0] + MASS_MATRIX_ERROR_BOUND[1][1]
+                + MASS_MATRIX_ERROR_BOUND[1][2] + MASS_MATRIX_ERROR_BOUND[1][3]
+                + MASS_MATRIX_ERROR_BOUND[1][4] + MASS_MATRIX_ERROR_BOUND[1][5])
+        + a2_3
+            * (MASS_MATRIX_ERROR_BOUND[2][0] + MASS_MATRIX_ERROR_BOUND[2][1]
+                + MASS_MATRIX_ERROR_BOUND[2][2] + MASS_MATRIX_ERROR_BOUND[2][3]
+                + MASS_MATRIX_ERROR_BOUND[2][4] + MASS_MATRIX_ERROR_BOUND[2][5])
+        + a2_4
+            * (MASS_MATRIX_ERROR_BOUND[3][0] + MASS_MATRIX_ERROR_BOUND[3][1]
+                + MASS_MATRIX_ERROR_BOUND[3][2] + MASS_MATRIX_ERROR_BOUND[3][3]
+                + MASS_MATRIX_ERROR_BOUND[3][4] + MASS_MATRIX_ERROR_BOUND[3][5])
+        + a2_5
+            * (MASS_MATRIX_ERROR_BOUND[4][0] + MASS_MATRIX_ERROR_BOUND[4][1]
+                + MASS_MATRIX_ERROR_BOUND[4][2] + MASS_MATRIX_ERROR_BOUND[4][3]
+                + MASS_MATRIX_ERROR_BOUND[4][4] + MASS_MATRIX_ERROR_BOUND[4][5])
+        + a2_6
+            * (MASS_MATRIX_ERROR_BOUND[5][0] + MASS_MATRIX_ERROR_BOUND[5][1]
+                + MASS_MATRIX_ERROR_BOUND[5][2] + MASS_MATRIX_ERROR_BOUND[5][3]
+                + MASS_MATRIX_ERROR_BOUND[5][4] + MASS_MATRIX_ERROR_BOUND[5][5]);
+    let u3 = a3_1 * e1 + a3_2 * e2 + a3_3 * e3 + a3_4 * e4 + a3_5 * e5 + a3_6 * e6;
+    let g3 = a3_1
+        * (MASS_MATRIX_ERROR_BOUND[0][0] + MASS_MATRIX_ERROR_BOUND[0][1]
+            + MASS_MATRIX_ERROR_BOUND[0][2] + MASS_MATRIX_ERROR_BOUND[0][3]
+            + MASS_MATRIX_ERROR_BOUND[0][4] + MASS_MATRIX_ERROR_BOUND[0][5])
+        + a3_2
+            * (MASS_MATRIX_ERROR_BOUND[1][0] + MASS_MATRIX_ERROR_BOUND[1][1]
+                + MASS_MATRIX_ERROR_BOUND[1][2] + MASS_MATRIX_ERROR_BOUND[1][3]
+                + MASS_MATRIX_ERROR_BOUND[1][4] + MASS_MATRIX_ERROR_BOUND[1][5])
+        + a3_3
+            * (MASS_MATRIX_ERROR_BOUND[2][0] + MASS_MATRIX_ERROR_BOUND[2][1]
+                + MASS_MATRIX_ERROR_BOUND[2][2] + MASS_MATRIX_ERROR_BOUND[2][3]
+                + MASS_MATRIX_ERROR_BOUND[2][4] + MASS_MATRIX_ERROR_BOUND[2][5])
+        + a3_4
+            * (MASS_MATRIX_ERROR_BOUND[3][0] + MASS_MATRIX_ERROR_BOUND[3][1]
+                + MASS_MATRIX_ERROR_BOUND[3][2] + MASS_MATRIX_ERROR_BOUND[3][3]
+                + MASS_MATRIX_ERROR_BOUND[3][4] + MASS_MATRIX_ERROR_BOUND[3][5])
+        + a3_5
+            * (MASS_MATRIX_ERROR_BOUND[4][0] + MASS_MATRIX_ERROR_BOUND[4][1]
+                + MASS_MATRIX_ERROR_BOUND[4][2] + MASS_MATRIX_ERROR_BOUND[4][3]
+                + MASS_MATRIX_ERROR_BOUND[4][4] + MASS_MATRIX_ERROR_BOUND[4][5])
+        + a3_6
+            * (MASS_MATRIX_ERROR_BOUND[5][0] + MASS_MATRIX_ERROR_BOUND[5][1]
+                + MASS_MATRIX_ERROR_BOUND[5][2] + MASS_MATRIX_ERROR_BOUND[5][3]
+                + MASS_MATRIX_ERROR_BOUND[5][4] + MASS_MATRIX_ERROR_BOUND[5][5]);
+    let u4 = a4_1 * e1 + a4_2 * e2 + a4_3 * e3 + a4_4 * e4 + a4_5 * e5 + a4_6 * e6;
+    let g4 = a4_1
+        * (MASS_MATRIX_ERROR_BOUND[0][0] + MASS_MATRIX_ERROR_BOUND[0][1]
+            + MASS_MATRIX_ERROR_BOUND[0][2] + MASS_MATRIX_ERROR_BOUND[0][3]
+            + MASS_MATRIX_ERROR_BOUND[0][4] + MASS_MATRIX_ERROR_BOUND[0][5])
+        + a4_2
+            * (MASS_MATRIX_ERROR_BOUND[1][0] + MASS_MATRIX_ERROR_BOUND[1][1]
+                + MASS_MATRIX_ERROR_BOUND[1][2] + MASS_MATRIX_ERROR_BOUND[1][3]
+                + MASS_MATRIX_ERROR_BOUND[1][4] + MASS_MATRIX_ERROR_BOUND[1][5])
+        + a4_3
+            * (MASS_MATRIX_ERROR_BOUND[2][0] + MASS_MATRIX_ERROR_BOUND[2][1]
+                + MASS_MATRIX_ERROR_BOUND[2][2] + MASS_MATRIX_ERROR_BOUND[2][3]
+                + MASS_MATRIX_ERROR_BOUND[2][4] + MASS_MATRIX_ERROR_BOUND[2][5])
+        + a4_4
+            * (MASS_MATRIX_ERROR_BOUND[3][0] + MASS_MATRIX_ERROR_BOUND[3][1]
+                + MASS_MATRIX_ERROR_BOUND[3][2] + MASS_MATRIX_ERROR_BOUND[3][3]
+                + MASS_MATRIX_ERROR_BOUND[3][4] + MASS_MATRIX_ERROR_BOUND[3][5])
+        + a4_5
+            * (MASS_MATRIX_ERROR_BOUND[4][0] + MASS_MATRIX_ERROR_BOUND[4][1]
+                + MASS_MATRIX_ERROR_BOUND[4][2] + MASS_MATRIX_ERROR_BOUND[4][3]
+                + MASS_MATRIX_ERROR_BOUND[4][4] + MASS_MATRIX_ERROR_BOUND[4][5])
+        + a4_6
+            * (MASS_MATRIX_ERROR_BOUND[5][0] + MASS_MATRIX_ERROR_BOUND[5][1]
+                + MASS_MATRIX_ERROR_BOUND[5][2] + MASS_MATRIX_ERROR_BOUND[5][3]
+                + MASS_MATRIX_ERROR_BOUND[5][4] + MASS_MATRIX_ERROR_BOUND[5][5]);
+    let u5 = a5_1 * e1 + a5_2 * e2 + a5_3 * e3 + a5_4 * e4 + a5_5 * e5 + a5_6 * e6;
+    let g5 = a5_1
+        * (MASS_MATRIX_ERROR_BOUND[0][0] + MASS_MATRIX_ERROR_BOUND[0][1]
+            + MASS_MATRIX_ERROR_BOUND[0][2] + MASS_MATRIX_ERROR_BOUND[0][3]
+            + MASS_MATRIX_ERROR_BOUND[0][4] + MASS_MATRIX_ERROR_BOUND[0][5])
+        + a5_2
+            * (MASS_MATRIX_ERROR_BOUND[1][0] + MASS_MATRIX_ERROR_BOUND[1][1]
+                + MASS_MATRIX_ERROR_BOUND[1][2] + MASS_MATRIX_ERROR_BOUND[1][3]
+                + MASS_MATRIX_ERROR_BOUND[1][4] + MASS_MATRIX_ERROR_BOUND[1][5])
+        + a5_3
+            * (MASS_MATRIX_ERROR_BOUND[2][0] + MASS_MATRIX_ERROR_BOUND[2][1]
+                + MASS_MATRIX_ERROR_BOUND[2][2] + MASS_MATRIX_ERROR_BOUND[2][3]
+                + MASS_MATRIX_ERROR_BOUND[2][4] + MASS_MATRIX_ERROR_BOUND[2][5])
+        + a5_4
+            * (MASS_MATRIX_ERROR_BOUND[3][0] + MASS_MATRIX_ERROR_BOUND[3][1]
+                + MASS_MATRIX_ERROR_BOUND[3][2] + MASS_MATRIX_ERROR_BOUND[3][3]
+                + MASS_MATRIX_ERROR_BOUND[3][4] + MASS_MATRIX_ERROR_BOUND[3][5])
+        + a5_5
+            * (MASS_MATRIX_ERROR_BOUND[4][0] + MASS_MATRIX_ERROR_BOUND[4][1]
+                + MASS_MATRIX_ERROR_BOUND[4][2] + MASS_MATRIX_ERROR_BOUND[4][3]
+                + MASS_MATRIX_ERROR_BOUND[4][4] + MASS_MATRIX_ERROR_BOUND[4][5])
+        + a5_6
+            * (MASS_MATRIX_ERROR_BOUND[5][0] + MASS_MATRIX_ERROR_BOUND[5][1]
+                + MASS_MATRIX_ERROR_BOUND[5][2] + MASS_MATRIX_ERROR_BOUND[5][3]
+                + MASS_MATRIX_ERROR_BOUND[5][4] + MASS_MATRIX_ERROR_BOUND[5][5]);
+    let u6 = a6_1 * e1 + a6_2 * e2 + a6_3 * e3 + a6_4 * e4 + a6_5 * e5 + a6_6 * e6;
+    let g6 = a6_1
+        * (MASS_MATRIX_ERROR_BOUND[0][0] + MASS_MATRIX_ERROR_BOUND[0][1]
+            + MASS_MATRIX_ERROR_BOUND[0][2] + MASS_MATRIX_ERROR_BOUND[0][3]
+            + MASS_MATRIX_ERROR_BOUND[0][4] + MASS_MATRIX_ERROR_BOUND[0][5])
+        + a6_2
+            * (MASS_MATRIX_ERROR_BOUND[1][0] + MASS_MATRIX_ERROR_BOUND[1][1]
+                + MASS_MATRIX_ERROR_BOUND[1][2] + MASS_MATRIX_ERROR_BOUND[1][3]
+                + MASS_MATRIX_ERROR_BOUND[1][4] + MASS_MATRIX_ERROR_BOUND[1][5])
+        + a6_3
+            * (MASS_MATRIX_ERROR_BOUND[2][0] + MASS_MATRIX_ERROR_BOUND[2][1]
+                + MASS_MATRIX_ERROR_BOUND[2][2] + MASS_MATRIX_ERROR_BOUND[2][3]
+                + MASS_MATRIX_ERROR_BOUND[2][4] + MASS_MATRIX_ERROR_BOUND[2][5])
+        + a6_4
+            * (MASS_MATRIX_ERROR_BOUND[3][0] + MASS_MATRIX_ERROR_BOUND[3][1]
+                + MASS_MATRIX_ERROR_BOUND[3][2] + MASS_MATRIX_ERROR_BOUND[3][3]
+                + MASS_MATRIX_ERROR_BOUND[3][4] + MASS_MATRIX_ERROR_BOUND[3][5])
+        + a6_5
+            * (MASS_MATRIX_ERROR_BOUND[4][0] + MASS_MATRIX_ERROR_BOUND[4][1]
+                + MASS_MATRIX_ERROR_BOUND[4][2] + MASS_MATRIX_ERROR_BOUND[4][3]
+                + MASS_MATRIX_ERROR_BOUND[4][4] + MASS_MATRIX_ERROR_BOUND[4][5])
+        + a6_6
+            * (MASS_MATRIX_ERROR_BOUND[5][0] + MASS_MATRIX_ERROR_BOUND[5][1]
+                + MASS_MATRIX_ERROR_BOUND[5][2] + MASS_MATRIX_ERROR_BOUND[5][3]
+                + MASS_MATRIX_ERROR_BOUND[5][4] + MASS_MATRIX_ERROR_BOUND[5][5]);
+    let qdd = [x1, x2, x3, x4, x5, x6];
+    let g_max = g1.max(g2).max(g3).max(g4).max(g5).max(g6);
+    if !(g_max < 1.0) {
+        return Some((qdd, [f64::INFINITY; 6]));
+    }
+    let d_max = (u1.max(u2).max(u3).max(u4).max(u5).max(u6)) / (1.0 - g_max);
+    Some((
+        qdd,
+        [
+            u1 + g1 * d_max,
+            u2 + g2 * d_max,
+            u3 + g3 * d_max,
+            u4 + g4 * d_max,
+            u5 + g5 * d_max,
+            u6 + g6 * d_max,
+        ],
+    ))
 }
 /// How `external_wrench` solved `Jᵀ F = r`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -4014,6 +4449,46 @@ pub mod harmonic {
             0.22 * qd6 + 0.55 * sign(qd6) - 0.25,
         ]
     }
+    /// Bound on `|G_i − G_s,i|` over the box for this form.
+    pub const GRAVITY_ERROR_BOUND: [f64; 6] = [
+        0.0,
+        1.3295983500000013,
+        0.3054343500000002,
+        0.0,
+        0.0,
+        0.0,
+    ];
+    /// The simplified gravity torques `G_s(q)` (`H` at `q̇ = 0`: gravity compensation). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]`.
+    #[inline]
+    pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
+        let [_, q2, q3, q4, q5, _] = *q;
+        let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincos_all([q2, q3, q4, q5]);
+        let c_q2_p_q3 = c2 * c3 - s2 * s3;
+        let s_q2_p_q3 = s2 * c3 + c2 * s3;
+        let c_q2_p_q3_m_q4 = c_q2_p_q3 * c4 + s_q2_p_q3 * s4;
+        let s_q2_p_q3_m_q4 = s_q2_p_q3 * c4 - c_q2_p_q3 * s4;
+        let s_q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4 * c5 - c_q2_p_q3_m_q4 * s5;
+        let s_q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4 * c5 + c_q2_p_q3_m_q4 * s5;
+        let c_q2_p_q3_m_q5 = c_q2_p_q3 * c5 + s_q2_p_q3 * s5;
+        let s_q2_p_q3_m_q5 = s_q2_p_q3 * c5 - c_q2_p_q3 * s5;
+        let c_q2_p_q3_p_q5 = c_q2_p_q3 * c5 - s_q2_p_q3 * s5;
+        let s_q2_p_q3_p_q5 = s_q2_p_q3 * c5 + c_q2_p_q3 * s5;
+        let s_q2_p_q3_p_q4_m_q5 = s_q2_p_q3_m_q5 * c4 + c_q2_p_q3_m_q5 * s4;
+        let s_q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q5 * c4 + c_q2_p_q3_p_q5 * s4;
+        let h2 = -37.234737900000006 * c2 - 8.45420895 * s_q2_p_q3;
+        let h3 = -8.45420895 * s_q2_p_q3;
+        let h4 = -0.0070631999999999995 * s_q2_p_q3_m_q4_m_q5
+            + 0.0070631999999999995 * s_q2_p_q3_m_q4_p_q5
+            + 0.0070631999999999995 * s_q2_p_q3_p_q4_m_q5
+            - 0.0070631999999999995 * s_q2_p_q3_p_q4_p_q5;
+        let h5 = -0.0070631999999999995 * s_q2_p_q3_m_q4_m_q5
+            - 0.0070631999999999995 * s_q2_p_q3_m_q4_p_q5
+            + 0.014126399999999999 * s_q2_p_q3_m_q5
+            - 0.014126399999999999 * s_q2_p_q3_p_q5
+            - 0.0070631999999999995 * s_q2_p_q3_p_q4_m_q5
+            - 0.0070631999999999995 * s_q2_p_q3_p_q4_p_q5;
+        [0.0, h2, h3, h4, h5, 0.0]
+    }
     /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
     /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
     #[inline]
@@ -5170,6 +5645,47 @@ pub mod exact {
         let x2 = y2 * inv_d2 - l3_2 * x3 - l4_2 * x4 - l5_2 * x5 - l6_2 * x6;
         let x1 = y1 * inv_d1 - l2_1 * x2 - l3_1 * x3 - l4_1 * x4 - l5_1 * x5 - l6_1 * x6;
         Some([x1, x2, x3, x4, x5, x6])
+    }
+    /// The exact gravity torques `G(q) = Γ(q, 0, 0)`, customised recursive form (Newton–Euler at rest).
+    #[inline]
+    pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
+        let [_, q2, q3, q4, q5, _] = *q;
+        let ([s_0, s_3, s_6, s_9], [c_0, c_3, c_6, c_9]) = kernel::sincos_all([
+            q2,
+            q3,
+            q4,
+            q5,
+        ]);
+        let t13 = s_0 * 9.81;
+        let t14 = c_3 * t13;
+        let t15 = c_0 * 9.81;
+        let t17 = kernel::mul_add(s_3, t15, t14);
+        let t23 = c_6 * t17;
+        let t25 = s_3 * t13;
+        let t27 = kernel::mul_add(-c_3, t15, t25);
+        let t28 = s_9 * t27;
+        let t29 = kernel::mul_add(c_9, t23, -t28);
+        let t30 = 0.0028799999999999997 * t29;
+        let t18 = s_6 * t17;
+        let t20 = t18 * 0.0028799999999999997;
+        let t21 = c_9 * t20;
+        let t22 = c_6 * t21;
+        let t32 = kernel::mul_add(-s_6, t30, t22);
+        let t34 = s_9 * t20;
+        let t35 = s_3 * t34;
+        let t36 = kernel::mul_add(c_3, t32, -t35);
+        let t37 = s_0 * t36;
+        let t39 = c_3 * t34;
+        let t40 = kernel::mul_add(s_3, t32, t39);
+        let t42 = kernel::mul_add(c_0, t40, t37);
+        let t48 = t27 * 0.025374999999999998;
+        let t53 = kernel::mul_add(t17, 0.861795, t48);
+        let t54 = kernel::mul_add(s_6, t21, t53);
+        let t55 = kernel::mul_add(c_6, t30, t54);
+        let t44 = c_0 * 37.234737900000006;
+        let t56 = kernel::mul_add(-s_0, 1.024164, t44);
+        let t57 = t55 + t56;
+        [t42, -t57, -t55, t34, -t30, 0.0]
     }
     /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus
     /// `wrench_torque(q, f)` for the wrench `f` the robot applies to its environment.
@@ -11595,7 +12111,7 @@ pub mod with_params {
             [h31, h32, h33, h34, h35, 0.0],
         ]
     }
-    /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). No guaranteed bound on `|q̈ − q̈_s|` is stated: it needs a lower bound on the smallest eigenvalue of `M` over the box, which is not computed.
+    /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
     #[inline]
     pub fn forward_dynamics(
         q: &[f64; 6],
@@ -13316,38 +13832,50 @@ pub mod f32 {
     }
     /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
     pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = [
-        0.0,
-        1.3296451086524685,
-        0.3054419842451638,
-        0.00000004592270230728163,
-        0.00000010545215636592192,
+        0.0000012365120973649612,
+        1.273127636727828,
+        0.2489463345847426,
+        0.00000009220125318201535,
+        0.00000017068296871362199,
         0.0,
     ];
-    /// `G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included.
+    /// `G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included. Parameters dropped: MY2, MX3R.
     #[inline]
     pub fn gravity(q: &[f32; 6]) -> [f32; 6] {
         let [_, q2, q3, q4, q5, _] = *q;
-        let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincosf_all([q2, q3, q4, q5]);
-        let c_q2_p_q3 = c2 * c3 - s2 * s3;
-        let s_q2_p_q3 = s2 * c3 + c2 * s3;
-        let c_q2_p_q3_m_q4 = c_q2_p_q3 * c4 + s_q2_p_q3 * s4;
-        let s_q2_p_q3_m_q4 = s_q2_p_q3 * c4 - c_q2_p_q3 * s4;
-        let s_q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4 * c5 - c_q2_p_q3_m_q4 * s5;
-        let s_q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4 * c5 + c_q2_p_q3_m_q4 * s5;
-        let c_q2_p_q3_m_q5 = c_q2_p_q3 * c5 + s_q2_p_q3 * s5;
-        let s_q2_p_q3_m_q5 = s_q2_p_q3 * c5 - c_q2_p_q3 * s5;
-        let c_q2_p_q3_p_q5 = c_q2_p_q3 * c5 - s_q2_p_q3 * s5;
-        let s_q2_p_q3_p_q5 = s_q2_p_q3 * c5 + c_q2_p_q3 * s5;
-        let s_q2_p_q3_p_q4_m_q5 = s_q2_p_q3_m_q5 * c4 + c_q2_p_q3_m_q5 * s4;
-        let s_q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q5 * c4 + c_q2_p_q3_p_q5 * s4;
-        let h2 = -37.234737 * c2 - 8.454209 * s_q2_p_q3;
-        let h3 = -8.454209 * s_q2_p_q3;
-        let h4 = -0.0070632 * s_q2_p_q3_m_q4_m_q5 + 0.0070632 * s_q2_p_q3_m_q4_p_q5
-            + 0.0070632 * s_q2_p_q3_p_q4_m_q5 - 0.0070632 * s_q2_p_q3_p_q4_p_q5;
-        let h5 = -0.0070632 * s_q2_p_q3_m_q4_m_q5 - 0.0070632 * s_q2_p_q3_m_q4_p_q5
-            + 0.0141264 * s_q2_p_q3_m_q5 - 0.0141264 * s_q2_p_q3_p_q5
-            - 0.0070632 * s_q2_p_q3_p_q4_m_q5 - 0.0070632 * s_q2_p_q3_p_q4_p_q5;
-        [0.0, h2, h3, h4, h5, 0.0]
+        let ([s_0, s_3, s_6, s_9], [c_0, c_3, c_6, c_9]) = kernel::sincosf_all([
+            q2,
+            q3,
+            q4,
+            q5,
+        ]);
+        let t13 = s_0 * 9.81;
+        let t14 = c_3 * t13;
+        let t15 = c_0 * 9.81;
+        let t17 = kernel::mul_addf(s_3, t15, t14);
+        let t23 = c_6 * t17;
+        let t25 = s_3 * t13;
+        let t27 = kernel::mul_addf(-c_3, t15, t25);
+        let t28 = s_9 * t27;
+        let t29 = kernel::mul_addf(c_9, t23, -t28);
+        let t30 = 0.00288 * t29;
+        let t18 = s_6 * t17;
+        let t20 = t18 * 0.00288;
+        let t21 = c_9 * t20;
+        let t22 = c_6 * t21;
+        let t32 = kernel::mul_addf(-s_6, t30, t22);
+        let t34 = s_9 * t20;
+        let t35 = s_3 * t34;
+        let t36 = kernel::mul_addf(c_3, t32, -t35);
+        let t37 = s_0 * t36;
+        let t39 = c_3 * t34;
+        let t40 = kernel::mul_addf(s_3, t32, t39);
+        let t42 = kernel::mul_addf(c_0, t40, t37);
+        let t46 = t17 * 0.861795;
+        let t49 = kernel::mul_addf(s_6, t21, t46);
+        let t50 = kernel::mul_addf(c_6, t30, t49);
+        let t51 = kernel::mul_addf(c_0, 37.234737, t50);
+        [t42, -t51, -t50, t34, -t30, 0.0]
     }
     /// `C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.
     #[inline]
@@ -14037,7 +14565,7 @@ pub mod f32 {
             [h31, h32, h33, h34, h35, 0.0],
         ]
     }
-    /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). No guaranteed bound on `|q̈ − q̈_s|` is stated: it needs a lower bound on the smallest eigenvalue of `M` over the box, which is not computed.
+    /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
     #[inline]
     pub fn forward_dynamics(
         q: &[f32; 6],

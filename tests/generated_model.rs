@@ -927,7 +927,13 @@ macro_rules! gravity_and_coriolis {
                     }
                 }
                 if k % 100 == 0 {
-                    assert!(relative_difference(&g::with_params::gravity(&q, &p), &gs) <= 1e-12);
+                    // with_params is the harmonic form with run-time parameters
+                    let gh = g::harmonic::gravity(&q);
+                    assert!(relative_difference(&g::with_params::gravity(&q, &p), &gh) <= 1e-12);
+                    for i in 0..N {
+                        let b = g::harmonic::GRAVITY_ERROR_BOUND[i];
+                        assert!((gf[i] - gh[i]).abs() <= b + 1e-12 * (1.0 + gf[i].abs()));
+                    }
                     let cp = g::with_params::coriolis_matrix(&q, &qd, &p);
                     let flat = |m: &Matrix| m.iter().flatten().copied().collect::<Vec<f64>>();
                     assert!(relative_difference(&flat(&cp), &flat(&cs)) <= 1e-12);
@@ -1046,3 +1052,49 @@ macro_rules! forward_dynamics {
 
 forward_dynamics!(kr500_forward_dynamics, kuka_kr500_2mt, 50);
 forward_dynamics!(puma560_forward_dynamics, puma560, 51);
+
+/// `forward_dynamics_with_bound`: the same `q̈_s` as `forward_dynamics`, and the exact
+/// model's acceleration under the same torques within the bound at 10⁵ states of the box
+/// (torques from the exact model at a box acceleration, so of the size a controller sends).
+macro_rules! forward_dynamics_bound {
+    ($test:ident, $m:ident, $seed:expr) => {
+        #[test]
+        fn $test() {
+            use dynsimp::$m as g;
+            let module = module!($m);
+            let mut rng = StdRng::seed_from_u64($seed);
+            let (mut worst, mut proven) = (0.0_f64, 0);
+            let states = 100_000;
+            for k in 0..states {
+                let at = where_at(k);
+                let q = draw(&mut rng, &module.box_position, at);
+                let qd = draw(&mut rng, &module.box_velocity, at);
+                let qdd = draw(&mut rng, &module.box_acceleration, at);
+                let tau = g::exact::torque(&q, &qd, &qdd);
+                let (fs, bound) = g::forward_dynamics_with_bound(&q, &qd, &tau).expect("PD");
+                assert_eq!(Some(fs), g::forward_dynamics(&q, &qd, &tau));
+                if bound.iter().any(|b| b.is_infinite()) {
+                    continue;
+                }
+                proven += 1;
+                let exact = g::exact::forward_dynamics(&q, &qd, &tau).expect("PD");
+                for i in 0..N {
+                    let e = (exact[i] - fs[i]).abs();
+                    let slack = 1e-9 * (1.0 + exact[i].abs());
+                    assert!(e <= bound[i] + slack, "{}: q̈{} error {e} > bound {} at {q:?}", module.file, i + 1, bound[i]);
+                    if bound[i] > slack {
+                        worst = worst.max(e / bound[i]);
+                    }
+                }
+            }
+            assert!(proven > 0, "{}: no state with a finite bound", module.file);
+            eprintln!(
+                "{}: forward dynamics bound finite at {proven} of {states} states; worst error / bound {worst:.3}",
+                module.file
+            );
+        }
+    };
+}
+
+forward_dynamics_bound!(kr500_forward_dynamics_within_bound, kuka_kr500_2mt, 60);
+forward_dynamics_bound!(puma560_forward_dynamics_within_bound, puma560, 61);

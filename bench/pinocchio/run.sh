@@ -162,7 +162,7 @@ if [[ -z "$NO_CASADI" ]]; then
   cat "$BUILD/casadi_timing.json"
 fi
 
-# --- 5. the same M and H? ------------------------------------------------------------------
+# --- 5. the same M, H, G and forward dynamics? --------------------------------------------
 say "dynsimp eval at the first $NCHECK states (exact symbolic model)"
 "$DYNSIMP" eval "$ROBOT" --states "$BUILD/states.json" > "$BUILD/dynsimp_eval.json.tmp"
 mv "$BUILD/dynsimp_eval.json.tmp" "$BUILD/dynsimp_eval.json"

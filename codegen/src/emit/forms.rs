@@ -193,6 +193,8 @@ pub struct RecursiveSet {
     pub h_vector: Function,
     pub torque: Function,
     pub mass_matrix_and_h_vector: Function,
+    /// `G(q)` by Newton–Euler at rest.
+    pub gravity: Function,
     /// What each function with a budget reached (`mass_matrix`, `h_vector`, `torque` order).
     pub budget: Vec<BudgetResult>,
 }
@@ -425,7 +427,7 @@ pub fn recursive_set(
     remove_negligible: bool,
     float: Float,
     fma: bool,
-    docs: [&str; 4],
+    docs: [&str; 5],
     budget: Option<&ErrorBudget>,
 ) -> RecursiveSet {
     let dof = s.dof;
@@ -675,6 +677,56 @@ pub fn recursive_set(
         graph: Some(l.graph.clone()),
     };
 
+    // G(q) = Γ(q, 0, 0): each parameter negligible in H dropped as long as G's bound stays
+    // within the harmonic form's (what `k_t`, `k_p` asked for)
+    let g_removed = |removed: &BTreeSet<ParamId>| -> Vec<f64> {
+        s.gravity
+            .iter()
+            .map(|c| removed_bound(&bx, &c.compressed, removed, &base.values).norm())
+            .collect()
+    };
+    let g_requested: Vec<f64> = s.gravity.iter().map(|c| c.error_bound()).collect();
+    let mut rm_g = BTreeSet::new();
+    let mut gravity_bounds = vec![0.0; dof];
+    for &p in &rm_h {
+        // a parameter G does not hold (an inertia tensor entry) is not a move
+        if g_removed(&BTreeSet::from([p])).iter().all(|&b| b == 0.0) {
+            continue;
+        }
+        let mut with_p = rm_g.clone();
+        with_p.insert(p);
+        let bounds = g_removed(&with_p);
+        if bounds.iter().zip(&g_requested).all(|(b, r)| b <= r) {
+            rm_g = with_p;
+            gravity_bounds = bounds;
+        }
+    }
+    let (g, g_out) = exact_graph(&|g| with(&rm_g).gravity(g));
+    let l = lower(&g, &g_out, &["q"], dof, float, fma, state_box);
+    let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
+    let dropped: Vec<String> = rm_g.iter().map(|&id| base.param_name(id)).collect();
+    let doc = if dropped.is_empty() {
+        format!(" {}", docs[4])
+    } else {
+        format!(" {} Parameters dropped: {}.", docs[4], dropped.join(", "))
+    };
+    let gravity = Function {
+        form: "recursive",
+        code: quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn gravity(#sig) -> [#f; #n] {
+                #destr
+                #stmts
+                [#(#items),*]
+            }
+        },
+        ops: l.ops,
+        bounds: gravity_bounds,
+        rounding: l.rounding.clone(),
+        graph: Some(l.graph.clone()),
+    };
+
     // M and H in one body: the joints' sines, cosines and rotations are shared
     let mut g = Graph::default();
     let mut both = if budget.is_some_and(|b| b.mass_matrix.is_some() || b.h_vector.is_some()) {
@@ -719,6 +771,7 @@ pub fn recursive_set(
         h_vector,
         torque,
         mass_matrix_and_h_vector,
+        gravity,
         budget: results,
     }
 }

@@ -3,7 +3,7 @@
 //! no index computed at run time, no panic: a pivot that is not positive (a matrix that is
 //! not numerically positive definite, or NaN in the input) returns `None`.
 
-use proc_macro2::TokenStream;
+use proc_macro2::{Ident, TokenStream};
 use quote::{format_ident, quote};
 
 use super::ir::Float;
@@ -26,8 +26,6 @@ pub fn forward_dynamics_fn(
         (quote!(), quote!())
     };
     let idx = |i: usize| proc_macro2::Literal::usize_unsuffixed(i);
-    let l = |i: usize, j: usize| format_ident!("l{}_{}", i + 1, j + 1);
-    let inv = |j: usize| format_ident!("inv_d{}", j + 1);
     let mut body = Vec::new();
     // the right-hand side
     for i in 0..dof {
@@ -38,27 +36,13 @@ pub fn forward_dynamics_fn(
     }
     body.extend(ldlt_factor(dof, float, &quote!(m), &quote!(), &zero));
     // L y = r, then Lᵀ x = D⁻¹ y
-    for i in 0..dof {
-        let (y, r) = (format_ident!("y{}", i + 1), format_ident!("r{}", i + 1));
-        let sub = (0..i).map(|k| {
-            let (lik, yk) = (l(i, k), format_ident!("y{}", k + 1));
-            quote!(- #lik * #yk)
-        });
-        body.push(quote!(let #y = #r #(#sub)*;));
-    }
-    for i in (0..dof).rev() {
-        let (x, y, ii) = (
-            format_ident!("x{}", i + 1),
-            format_ident!("y{}", i + 1),
-            inv(i),
-        );
-        let sub = (i + 1..dof).map(|k| {
-            let (lki, xk) = (l(k, i), format_ident!("x{}", k + 1));
-            quote!(- #lki * #xk)
-        });
-        body.push(quote!(let #x = #y * #ii #(#sub)*;));
-    }
-    let xs = (1..=dof).map(|i| format_ident!("x{i}"));
+    let r: Vec<TokenStream> = (1..=dof)
+        .map(|i| {
+            let r = format_ident!("r{i}");
+            quote!(#r)
+        })
+        .collect();
+    let xs = ldlt_solve(dof, &r, "", &mut body);
     let fr_call = if friction {
         quote!(let fr = friction(qd #pc);)
     } else {
@@ -121,4 +105,35 @@ pub(super) fn ldlt_factor(
         }
     }
     body
+}
+
+/// The two triangular solves `L y = rhs`, `Lᵀ x = D⁻¹ y` after [`ldlt_factor`], appended to
+/// `body` as statements binding `y{tag}{i}` and `x{tag}{i}` (1-based); returns the `x`.
+pub(super) fn ldlt_solve(
+    dim: usize,
+    rhs: &[TokenStream],
+    tag: &str,
+    body: &mut Vec<TokenStream>,
+) -> Vec<Ident> {
+    let l = |i: usize, j: usize| format_ident!("l{}_{}", i + 1, j + 1);
+    let inv = |j: usize| format_ident!("inv_d{}", j + 1);
+    let y = |i: usize| format_ident!("y{}{}", tag, i + 1);
+    let x = |i: usize| format_ident!("x{}{}", tag, i + 1);
+    for (i, r) in rhs.iter().enumerate().take(dim) {
+        let yi = y(i);
+        let sub = (0..i).map(|p| {
+            let (lip, yp) = (l(i, p), y(p));
+            quote!(- #lip * #yp)
+        });
+        body.push(quote!(let #yi = #r #(#sub)*;));
+    }
+    for i in (0..dim).rev() {
+        let (xi, yi, ii) = (x(i), y(i), inv(i));
+        let sub = (i + 1..dim).map(|p| {
+            let (lpi, xp) = (l(p, i), x(p));
+            quote!(- #lpi * #xp)
+        });
+        body.push(quote!(let #xi = #yi * #ii #(#sub)*;));
+    }
+    (0..dim).map(x).collect()
 }

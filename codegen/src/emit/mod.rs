@@ -5,6 +5,7 @@ pub mod budget;
 mod christoffel;
 mod forms;
 mod forward;
+mod forward_bound;
 mod friction;
 mod functions;
 pub mod graph;
@@ -592,6 +593,7 @@ pub fn emit_with_budget(
         [flat_m, h_bound.clone(), s.tau_bounds.clone()],
         [zeros(dof * dof), zeros(dof), zeros(dof)],
     );
+    let gravity_doc = format!("The simplified gravity torques `G_s(q)` (`H` at `q̇ = 0`: gravity compensation). Over {box_doc}, `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]`.");
     let fused_doc = "`(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.";
     let reduced = forms::recursive_set(
         robot,
@@ -601,7 +603,7 @@ pub fn emit_with_budget(
         true,
         Float::F64,
         options.fma,
-        [&docs[0], &docs[1], &docs[2], fused_doc],
+        [&docs[0], &docs[1], &docs[2], fused_doc, &gravity_doc],
         budget,
     );
     let exact_docs = [
@@ -609,6 +611,7 @@ pub fn emit_with_budget(
         "The exact `H(q, q̇)`, customised recursive form (Newton–Euler).",
         "The exact `Γ = M(q) q̈ + H(q, q̇)` in one Newton–Euler pass.",
         "The exact `(M(q), H(q, q̇))` in one body sharing the joints' trigonometry and rotations.",
+        "The exact gravity torques `G(q) = Γ(q, 0, 0)`, customised recursive form (Newton–Euler at rest).",
     ];
     let exact = forms::recursive_set(
         robot,
@@ -666,16 +669,48 @@ pub fn emit_with_budget(
             let (cf, _) = v.coriolis(c, float, docs[1]);
             quote!(#gf #cf)
         };
-    let top_gc = christoffel(
-        &simplified,
-        &g_s,
-        &c_s,
-        Float::F64,
-        [
-            &format!("The simplified gravity torques `G_s(q)` (`H` at `q̇ = 0`: gravity compensation). Over {box_doc}, `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]`."),
-            &format!("The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over {box_doc}, `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`."),
-        ],
-    );
+    let coriolis_doc = format!("The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over {box_doc}, `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`.");
+    // G: the harmonic form or Newton–Euler at rest, chosen like M, H and Γ
+    let (harmonic_g, harmonic_g_ops) = simplified.gravity(&g_s, Float::F64, &gravity_doc);
+    let recursive_g = match options.form {
+        forms::Form::Harmonic => false,
+        forms::Form::Recursive => true,
+        forms::Form::Auto => {
+            let cost = |o: &Ops| o.total() + 10 * o.trig;
+            let within = reduced
+                .gravity
+                .bounds
+                .iter()
+                .zip(&g_bound)
+                .all(|(b, r)| b <= r);
+            within && cost(&reduced.gravity.ops) < cost(&harmonic_g_ops)
+        }
+    };
+    // the harmonic G stays in `mod harmonic`, with its own bound
+    let harmonic_g_items = {
+        let b = f64_array(&g_bound);
+        quote! {
+            /// Bound on `|G_i − G_s,i|` over the box for this form.
+            pub const GRAVITY_ERROR_BOUND: [f64; #dof_l0] = #b;
+            #harmonic_g
+        }
+    };
+    let g_bound = if recursive_g {
+        reduced.gravity.bounds.clone()
+    } else {
+        g_bound
+    };
+    let top_g = if recursive_g {
+        reduced.gravity.code.clone()
+    } else {
+        simplified.gravity(&g_s, Float::F64, &gravity_doc).0
+    };
+    let top_c = if with_c {
+        simplified.coriolis(&c_s, Float::F64, &coriolis_doc).0
+    } else {
+        quote!()
+    };
+    let top_gc = quote!(#top_g #top_c);
     let exact_gc = christoffel(
         &simplified,
         &g_full,
@@ -700,7 +735,7 @@ pub fn emit_with_budget(
     } else {
         gc_consts
     };
-    let fd_doc = "Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). No guaranteed bound on `|q̈ − q̈_s|` is stated: it needs a lower bound on the smallest eigenvalue of `M` over the box, which is not computed.";
+    let fd_doc = "Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.";
     let fd = |float, runtime| {
         forward::forward_dynamics_fn(dof, float, runtime, fr.is_modelled(), fd_doc)
     };
@@ -722,7 +757,8 @@ pub fn emit_with_budget(
         quote!(WrenchEstimate),
         quote!(TORQUE_ERROR_BOUND),
     );
-    let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn #gc_consts #top_gc #top_fd
+    let top_fd_bound = forward_bound::forward_dynamics_with_bound_fn(dof, fr.is_modelled());
+    let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn #gc_consts #top_gc #top_fd #top_fd_bound
         #wrench_types #jacobian_fns #solver #top_wrench);
     let (e0, e1, e2, e3) = (
         &exact.mass_matrix.code,
@@ -760,7 +796,7 @@ pub fn emit_with_budget(
                 pub const H_VECTOR_ERROR_BOUND: [f64; #n] = #hb;
                 /// Bound on `|Γ_i − Γ_s,i|` over the box for this form.
                 pub const TORQUE_ERROR_BOUND: [f64; #n] = #tb;
-                #h0 #h1 #h2 #h3 #hf #harmonic_wrench
+                #h0 #h1 #h2 #h3 #hf #harmonic_g_items #harmonic_wrench
             }
         }
     };
@@ -775,12 +811,13 @@ pub fn emit_with_budget(
     );
     // the exact model: no simplification error to carry into the wrench
     let exact_wrench = wrench_in(false, quote!([0.0; #n_l]));
+    let exact_gravity = &exact.gravity.code;
     let exact_mod = quote! {
         /// The exact model as customised recursive code: the fastest exact evaluation.
         pub mod exact {
                 #[allow(unused_imports)]
                 use super::kernel;
-            #e0 #e1 #e2 #e3 #ef #exact_fd #exact_wrench
+            #e0 #e1 #e2 #e3 #ef #exact_fd #exact_gravity #exact_wrench
         }
     };
 
@@ -925,7 +962,7 @@ pub fn emit_with_budget(
             true,
             Float::F32,
             options.fma,
-            [&docs32[0], &docs32[1], &docs32[2], fused_doc32],
+            [&docs32[0], &docs32[1], &docs32[2], fused_doc32, "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included."],
             budget,
         );
         let chosen32 = pick_forms(options.form, &harmonic32, &reduced32);
@@ -948,10 +985,26 @@ pub fn emit_with_budget(
                 "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.",
             ],
         );
+        // the top level's G in the recursive form: f32 takes it too, with its rounding
+        let gc32 = if recursive_g {
+            let g32 = &reduced32.gravity.code;
+            let c32 = if with_c {
+                simplified.coriolis(&c_s, Float::F32, "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.").0
+            } else {
+                quote!()
+            };
+            quote!(#g32 #c32)
+        } else {
+            gc32
+        };
         let fd32 = fd(Float::F32, false);
         let ag = f32_allowance(base, state_box, &g_s);
         let ac = f32_allowance(base, state_box, &c_s);
-        let g32: Vec<f64> = g_bound.iter().zip(&ag).map(|(b, r)| b + r).collect();
+        let g32: Vec<f64> = if recursive_g {
+            reduced32.gravity.stated_bounds()
+        } else {
+            g_bound.iter().zip(&ag).map(|(b, r)| b + r).collect()
+        };
         let c32: Vec<Vec<f64>> = c_bound
             .iter()
             .flatten()

@@ -274,13 +274,36 @@ impl Recursive<'_> {
         }
     }
 
-    /// `Γ(q, q̇, q̈)` by Newton–Euler; `with_velocity`/`with_acceleration` false drop those
-    /// inputs (for `H = Γ(q, q̇, 0)`).
+    /// `Γ(q, q̇, q̈)` by Newton–Euler; `with_acceleration` false drops `q̈` (for
+    /// `H = Γ(q, q̇, 0)`).
     pub fn newton_euler(&self, g: &mut Graph, with_acceleration: bool) -> Vec<Id> {
+        self.newton_euler_at(g, true, with_acceleration)
+    }
+
+    /// The gravity torques `G(q) = Γ(q, 0, 0)`: Newton–Euler at rest, where the velocity
+    /// terms fold away.
+    pub fn gravity(&self, g: &mut Graph) -> Vec<Id> {
+        self.newton_euler_at(g, false, false)
+    }
+
+    fn newton_euler_at(
+        &self,
+        g: &mut Graph,
+        with_velocity: bool,
+        with_acceleration: bool,
+    ) -> Vec<Id> {
         let frames = self.frames(g);
         let n = self.robot.dof();
         let zero = g.zero();
-        let qd: Vec<Id> = (0..n).map(|j| g.input(&format!("qd{}", j + 1))).collect();
+        let qd: Vec<Id> = (0..n)
+            .map(|j| {
+                if with_velocity {
+                    g.input(&format!("qd{}", j + 1))
+                } else {
+                    zero
+                }
+            })
+            .collect();
         let qdd: Vec<Id> = (0..n)
             .map(|j| {
                 if with_acceleration {

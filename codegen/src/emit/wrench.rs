@@ -19,7 +19,7 @@ use proc_macro2::{Ident, Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use super::forms;
-use super::forward::ldlt_factor;
+use super::forward::{ldlt_factor, ldlt_solve};
 use super::graph::Graph;
 use super::ir::{Float, Ops};
 use super::recursive::Recursive;
@@ -273,29 +273,11 @@ pub(super) fn solver_fns(dof: usize, float: Float) -> TokenStream {
 /// solve per column of `J`) or `P = J A⁻¹` (fewer: `A⁻¹` column by column).
 fn wrench_map_body(dof: usize, k: usize, float: Float, by_rows: bool) -> TokenStream {
     let one = float.lit(1.0);
-    let l = |i: usize, m: usize| format_ident!("l{}_{}", i + 1, m + 1);
-    let inv = |m: usize| format_ident!("inv_d{}", m + 1);
     let mut body = ldlt_factor(k, float, &quote!(a), &quote!(+ shift), &quote!(min_pivot));
     // one solve of A x = rhs per column, `x{c}_{i}`
     let solve = |c: usize, rhs: &dyn Fn(usize) -> TokenStream, body: &mut Vec<TokenStream>| {
-        let y = |i: usize| format_ident!("y{}_{}", c + 1, i + 1);
-        let x = |i: usize| format_ident!("x{}_{}", c + 1, i + 1);
-        for i in 0..k {
-            let (yi, r) = (y(i), rhs(i));
-            let sub = (0..i).map(|p| {
-                let (lip, yp) = (l(i, p), y(p));
-                quote!(- #lip * #yp)
-            });
-            body.push(quote!(let #yi = #r #(#sub)*;));
-        }
-        for i in (0..k).rev() {
-            let (xi, yi, ii) = (x(i), y(i), inv(i));
-            let sub = (i + 1..k).map(|p| {
-                let (lpi, xp) = (l(p, i), x(p));
-                quote!(- #lpi * #xp)
-            });
-            body.push(quote!(let #xi = #yi * #ii #(#sub)*;));
-        }
+        let rhs: Vec<TokenStream> = (0..k).map(rhs).collect();
+        ldlt_solve(k, &rhs, &format!("{}_", c + 1), body);
     };
     let x = |c: usize, i: usize| -> Ident { format_ident!("x{}_{}", c + 1, i + 1) };
     let rows: Vec<TokenStream> = if by_rows {
