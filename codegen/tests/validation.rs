@@ -612,6 +612,31 @@ fn report_runs_end_to_end_and_agrees_with_the_library() {
             < num(&forms[2]["validation"]["global"]["tau"])
     );
 
+    // the rest of Eq. (1): every largest error within the bound the top level states, the
+    // gravity's bound the module's constant, forward dynamics proven at every sample
+    let eq1 = &json["eq1"];
+    let list = |key: &str| -> Vec<f64> { eq1[key].as_array().unwrap().iter().map(num).collect() };
+    assert_eq!(list("gravity_bound"), emitted.gravity_bound);
+    assert_eq!(eq1["gravity_ops"], emitted.gravity_ops.total());
+    for (error, bound) in [
+        ("gravity_max_error", "gravity_bound"),
+        ("forward_max_error", "forward_max_bound"),
+        ("wrench_max_error", "wrench_max_bound"),
+    ] {
+        for (e, b) in list(error).iter().zip(list(bound)) {
+            assert!(*e <= b * (1.0 + 1e-9) + 1e-9, "{error}: {e} > {bound} {b}");
+        }
+    }
+    assert_eq!(
+        eq1["forward_proven"], 8334,
+        "the forward-dynamics bound is finite everywhere"
+    );
+    assert!(eq1["wrench_regular"].as_u64().unwrap() > 8000);
+    assert!(
+        list("forward_max_error").iter().any(|&e| e > 0.0),
+        "a real error is measured"
+    );
+
     // and report.md prints those numbers
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
@@ -636,6 +661,7 @@ fn report_runs_end_to_end_and_agrees_with_the_library() {
         "## Choosing k_t and k_p: the trade-off",
         "## Formulas",
         "## Every emitted form along the trajectory",
+        "## The rest of Eq. (1): gravity, forward dynamics, the wrench",
         "](top_tau.svg)",
         "](m.svg)",
         "](tradeoff.svg)",

@@ -10,6 +10,7 @@ use dynsimp_codegen::emit::tool_jacobian_at;
 use dynsimp_codegen::model::{christoffel, Evaluator};
 use dynsimp_codegen::params::BaseModel;
 use dynsimp_codegen::pipeline::load_base_model;
+use dynsimp_codegen::report::eq1::solve_spd;
 use dynsimp_codegen::robot::Robot;
 use dynsimp_codegen::symbolic::Compiled;
 use dynsimp_codegen::Error;
@@ -177,33 +178,6 @@ impl Context<'_> {
             forward_dynamics,
         }
     }
-}
-
-/// `M x = b` by Cholesky; `None` when `M` is not numerically positive definite.
-fn solve_spd(m: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
-    let n = b.len();
-    let mut l = vec![vec![0.0; n]; n];
-    for j in 0..n {
-        let d = m[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
-        // NaN fails too
-        if d.is_nan() || d <= 0.0 {
-            return None;
-        }
-        l[j][j] = d.sqrt();
-        for i in j + 1..n {
-            let s = m[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>();
-            l[i][j] = s / l[j][j];
-        }
-    }
-    let mut y = vec![0.0; n];
-    for i in 0..n {
-        y[i] = (b[i] - (0..i).map(|k| l[i][k] * y[k]).sum::<f64>()) / l[i][i];
-    }
-    let mut x = vec![0.0; n];
-    for i in (0..n).rev() {
-        x[i] = (y[i] - (i + 1..n).map(|k| l[k][i] * x[k]).sum::<f64>()) / l[i][i];
-    }
-    Some(x)
 }
 
 fn read_states(path: &Path) -> Result<Vec<State>, Error> {

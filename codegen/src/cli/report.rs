@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use dynsimp_codegen::emit::{emit_with_budget as emit_module, EmitOptions};
+use dynsimp_codegen::report::eq1::validate_eq1;
 use dynsimp_codegen::report::forms::{top_level_evaluation, validate_forms};
 use dynsimp_codegen::report::markdown::{paper_figures, PlotLink, Report, TrajectoryInfo};
 use dynsimp_codegen::report::plots::{components_svg, pct, tradeoff_svg, Layout};
@@ -179,6 +180,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     );
     let top = top_level_evaluation(&emitted, &evaluation, &traj);
     let forms = validate_forms(&emitted, &top, &evaluation, &validation, state_box, &traj);
+    let eq1 = validate_eq1(&robot, &base, &s, &emitted, &top, &traj);
 
     let sweep_result = if args.no_sweep {
         None
@@ -268,6 +270,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         plots,
         paper: paper_figures(&robot.name, robot.dof()),
         forms,
+        eq1: Some(eq1),
     };
     let json = serde_json::to_string_pretty(&report)
         .map_err(|e| Error::Output(std::io::Error::other(e)))?;

@@ -111,6 +111,13 @@ pub struct Emitted {
     pub exact_graphs: [Option<std::sync::Arc<GraphFn>>; 3],
     /// What the functions with an error budget reached (empty without a budget).
     pub budget: Vec<BudgetResult>,
+    /// The top-level `gravity`: its graph where it took the recursive form (`None`: the
+    /// simplified harmonic form), its bound and operations.
+    pub gravity_graph: Option<std::sync::Arc<GraphFn>>,
+    pub gravity_bound: Vec<f64>,
+    pub gravity_ops: Ops,
+    /// Operations of `jacobian` (base frame).
+    pub jacobian_ops: Ops,
 }
 
 struct Variant<'a> {
@@ -741,7 +748,8 @@ pub fn emit_with_budget(
     };
     let top_fd = fd(Float::F64, false);
     // J(q), Jᵀ F and the wrench estimate: kinematics, the same in every f64 module
-    let (jacobian_fns, _) = wrench::jacobian_fns(robot, Float::F64, options.fma, state_box);
+    let (jacobian_fns, jacobian_ops) =
+        wrench::jacobian_fns(robot, Float::F64, options.fma, state_box);
     let wrench_types = wrench::types();
     let solver = wrench::solver_fns(dof, Float::F64);
     let n_l = usize_lit(dof);
@@ -1239,6 +1247,18 @@ pub fn emit_with_budget(
             exact.torque.graph.clone(),
         ],
         budget: reduced.budget.clone(),
+        gravity_graph: if recursive_g {
+            reduced.gravity.graph.clone()
+        } else {
+            None
+        },
+        gravity_bound: g_bound,
+        gravity_ops: if recursive_g {
+            reduced.gravity.ops
+        } else {
+            harmonic_g_ops
+        },
+        jacobian_ops: jacobian_ops[0],
     }
 }
 

@@ -113,6 +113,9 @@ pub struct Report {
     /// Every emitted form validated along the same trajectory, the top level first (empty:
     /// only the harmonic form's `validation`).
     pub forms: Vec<FormValidation>,
+    /// Gravity, forward dynamics and the wrench estimate of the top level along the same
+    /// trajectory.
+    pub eq1: Option<super::eq1::Eq1Validation>,
 }
 
 /// A percentage as the paper prints it: two decimals, `0` for an exact zero.
@@ -244,6 +247,9 @@ impl Report {
         md.push_str(&self.negligible_section());
         md.push_str(&self.rms_section(n));
         md.push_str(&self.bounds_section(n));
+        if let Some(e) = &self.eq1 {
+            md.push_str(&super::eq1::section(e));
+        }
         if let Some(sw) = &self.sweep {
             md.push_str(&tradeoff_section(sw, s.kt, s.kp, &self.plots));
         }
