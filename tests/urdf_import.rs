@@ -1347,3 +1347,113 @@ fn snapping_is_reported_and_off_keeps_the_urdf_as_written() {
     // 1.5708 is 3.7e-6 from pi/2: snapping changes the model by about that, relatively
     assert!(largest_snap_effect > 1e-7, "{largest_snap_effect:e}");
 }
+
+/// A URDF handed over without a robot file has the same options as `[urdf]`: locks (the
+/// two-arm robot equals its TOML import), snapping off (the URDF as written, no snapping
+/// note), an unknown joint to lock named in the error, and the plausibility warnings.
+#[test]
+fn a_bare_urdf_takes_every_option_of_the_urdf_table() {
+    use dynsimp_codegen::robot::{load_urdf_with, UrdfOptions};
+    let acc = vec![Range { lo: -5.0, hi: 5.0 }; 3];
+    let lock: std::collections::BTreeMap<String, f64> = [
+        ("finger_r", 0.0),
+        ("r2", 0.0),
+        ("torso_lift", 0.1),
+        ("finger_l", 0.02),
+        ("r1", 0.7),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v))
+    .collect();
+    let path = data().join("two_arms_gripper.urdf");
+    let options = UrdfOptions {
+        tip: Some("tcp"),
+        acceleration: &acc,
+        lock: lock.clone(),
+        ..UrdfOptions::default()
+    };
+    let bare = load_urdf_with(&path, &options).expect("the frozen URDF imports");
+    let via_toml = load(&data().join("two_arms_gripper.toml")).unwrap();
+    assert_eq!(bare.frames, via_toml.frames);
+    assert_eq!(bare.inertials, via_toml.inertials);
+    assert_eq!(bare.workspace.position, via_toml.workspace.position);
+
+    // without the locks the second arm is off the chain, and the error says what to lock
+    let e = load_urdf_with(
+        &path,
+        &UrdfOptions {
+            tip: Some("tcp"),
+            acceleration: &acc,
+            ..UrdfOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("freeze"), "{e}");
+    let mut typo = lock.clone();
+    typo.insert("r9".to_string(), 0.0);
+    let e = load_urdf_with(
+        &path,
+        &UrdfOptions {
+            lock: typo,
+            ..options.clone()
+        },
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("r9"), "{e}");
+
+    // snapping: on by default and reported, off keeps the file as written
+    let (links, joints) = features();
+    let dir = scratch("bare_snap");
+    let arm = dir.join("arm.urdf");
+    std::fs::write(&arm, urdf_text(&links, &joints)).unwrap();
+    let acc4 = vec![Range { lo: -5.0, hi: 5.0 }; 4];
+    let snap = |on: bool| {
+        load_urdf_with(
+            &arm,
+            &UrdfOptions {
+                tip: Some("tcp"),
+                acceleration: &acc4,
+                snap_quarter_turns: on,
+                ..UrdfOptions::default()
+            },
+        )
+        .unwrap()
+    };
+    let (on, off) = (snap(true), snap(false));
+    assert!(
+        on.notes.iter().any(|n| n.text.contains("quarter turn")),
+        "{:?}",
+        on.notes
+    );
+    assert!(
+        off.notes.iter().all(|n| !n.text.contains("quarter turn")),
+        "{:?}",
+        off.notes
+    );
+    assert_ne!(on.frames, off.frames);
+    let via_toml_off = load(&write_robot(
+        &dir,
+        &urdf_text(&links, &joints),
+        &URDF_OK.replace(
+            "tip = \"tcp\"\n",
+            "tip = \"tcp\"\nsnap_quarter_turns = false\n",
+        ),
+    ))
+    .unwrap();
+    assert_eq!(off.frames, via_toml_off.frames);
+
+    // plausibility: a 50 m link is worth a warning, as through a robot file
+    let mut long = joints.clone();
+    let j = long
+        .iter_mut()
+        .find(|j| j.kind == "revolute")
+        .expect("a revolute joint");
+    j.xyz = [0.0, 0.0, 50.0];
+    std::fs::write(&arm, urdf_text(&links, &long)).unwrap();
+    let warned = snap(true);
+    assert!(
+        warned.notes.iter().any(|n| n.text.contains("50")),
+        "no plausibility warning: {:?}",
+        warned.notes
+    );
+}

@@ -51,11 +51,42 @@ pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error>
             ));
         }
     }
-    for ((name, _), tmp) in files.iter().zip(&staged.paths) {
+    // the files being replaced are kept (hard links) until every rename is done, so that a
+    // rename failing half-way puts them back: the directory holds the old set or the new
+    let temps = staged.paths.clone();
+    let mut replaced: Vec<(PathBuf, Option<PathBuf>)> = Vec::new();
+    for (name, _) in files {
         let path = dir.join(name);
-        std::fs::rename(tmp, &path).map_err(|e| Error::write(&path, e))?;
+        let backup = if path.is_file() {
+            let mut b = temp_name(&path).into_os_string();
+            b.push("-old");
+            let b = PathBuf::from(b);
+            let _ = std::fs::remove_file(&b);
+            std::fs::hard_link(&path, &b).map_err(|e| Error::write(&b, e))?;
+            staged.paths.push(b.clone());
+            Some(b)
+        } else {
+            None
+        };
+        replaced.push((path, backup));
     }
-    staged.paths.clear();
+    for (k, tmp) in temps.iter().enumerate() {
+        let path = &replaced[k].0;
+        if let Err(e) = std::fs::rename(tmp, path) {
+            for (done, backup) in &replaced[..k] {
+                match backup {
+                    Some(b) => {
+                        let _ = std::fs::rename(b, done);
+                    }
+                    None => {
+                        let _ = std::fs::remove_file(done);
+                    }
+                }
+            }
+            return Err(Error::write(path, e));
+        }
+    }
+    // committed: the temporary files are renamed away, the backups go with `staged`
     sync_dir(dir);
     Ok(())
 }

@@ -371,3 +371,81 @@ fn a_file_name_cannot_leave_the_header_comment() {
     assert!(code.contains("(two\\npub fn injected() {}\\n.toml, sha256"));
     assert!(!code.lines().any(|l| l.starts_with("pub fn injected")));
 }
+
+/// SIGTERM at any moment of a `generate` run leaves the output directory with every old
+/// module or every new one, and no temporary file: a real signal, sent at fractions of the
+/// run's own duration so that it lands in the derivation, the emission and the writing.
+#[test]
+fn sigterm_during_generate_leaves_the_old_modules_or_all_new_ones() {
+    let dir = scratch("generate-sigterm");
+    let robots = ["puma560.toml", "kuka_kr500_2mt.toml", "ur5.toml"].map(robot_file);
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    let mut args: Vec<String> = vec!["generate".into()];
+    args.extend(robots.iter().map(|p| s(p).to_string()));
+    args.extend(["--out-dir".to_string(), s(&out).to_string()]);
+    let modules = ["puma560.rs", "kuka_kr500_2mt.rs", "ur5.rs"];
+    let old = |name: &str| format!("// the old {name}\n");
+    let reset = || {
+        for m in modules {
+            std::fs::write(out.join(m), old(m)).unwrap();
+        }
+    };
+    // the new modules, and how long a whole run takes here
+    reset();
+    let start = std::time::Instant::now();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_dynsimp"))
+        .args(&args)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let whole = start.elapsed();
+    let new: Vec<Vec<u8>> = modules
+        .iter()
+        .map(|m| std::fs::read(out.join(m)).unwrap())
+        .collect();
+    let mut interrupted = 0;
+    for fraction in [0.05, 0.2, 0.4, 0.6, 0.8, 0.9, 0.95, 0.99] {
+        reset();
+        let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_dynsimp"))
+            .args(&args)
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(whole.mul_f64(fraction));
+        let _ = std::process::Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status();
+        let status = child.wait().unwrap();
+        if !status.success() {
+            interrupted += 1;
+        }
+        let names = listing(&out);
+        assert!(
+            names.iter().all(|n| !n.contains("dynsimp-tmp")),
+            "temporary files left at {fraction} of the run: {names:?}"
+        );
+        let now: Vec<Vec<u8>> = modules
+            .iter()
+            .map(|m| std::fs::read(out.join(m)).unwrap())
+            .collect();
+        let all_old = modules
+            .iter()
+            .zip(&now)
+            .all(|(m, b)| *b == old(m).into_bytes());
+        assert!(
+            all_old || now == new,
+            "a mix of old and new modules after SIGTERM at {fraction} of the run ({status})"
+        );
+        // a signal after the last rename (while exiting) may still end the process
+        assert!(
+            !status.success() || now == new,
+            "success ({status}) without the new files"
+        );
+    }
+    assert!(
+        interrupted > 0,
+        "no run was interrupted: the test sent its signals too late"
+    );
+}

@@ -105,6 +105,48 @@ pub fn load_urdf(
     tip: Option<&str>,
     acceleration: &[Range],
 ) -> Result<Robot, RobotError> {
+    load_urdf_with(
+        path,
+        &UrdfOptions {
+            tip,
+            acceleration,
+            ..UrdfOptions::default()
+        },
+    )
+}
+
+/// How [`load_urdf_with`] reads a URDF given without a robot file: the same choices as the
+/// robot file's `[urdf]` table.
+#[derive(Debug, Clone)]
+pub struct UrdfOptions<'a> {
+    /// The tip link (`None`: the only leaf).
+    pub tip: Option<&'a str>,
+    /// One acceleration range per moving joint (SI), which a URDF does not give.
+    pub acceleration: &'a [Range],
+    /// Joints made rigid, by name, each with the position it is locked at (SI; `freeze` of
+    /// the robot file is a lock at 0).
+    pub lock: BTreeMap<String, f64>,
+    /// Take values within 1e-5 of a quarter turn as the quarter turn (reported as a note);
+    /// `false` keeps the URDF as written.
+    pub snap_quarter_turns: bool,
+}
+
+impl Default for UrdfOptions<'_> {
+    fn default() -> Self {
+        UrdfOptions {
+            tip: None,
+            acceleration: &[],
+            lock: BTreeMap::new(),
+            snap_quarter_turns: true,
+        }
+    }
+}
+
+/// [`load_urdf`] with every option of the robot file's `[urdf]` table. Like a robot file's
+/// robot, the result carries the reader's notes (snapping, defaults) and the plausibility
+/// warnings in `notes`.
+pub fn load_urdf_with(path: &Path, urdf: &UrdfOptions) -> Result<Robot, RobotError> {
+    let (tip, acceleration) = (urdf.tip, urdf.acceleration);
     let text = read_text(path, "file", MAX_DESCRIPTION_BYTES)?;
     let options = ReadOptions {
         tip,
@@ -113,8 +155,8 @@ pub fn load_urdf(
             field: "tip",
         },
         checks: &BTreeMap::new(),
-        snap: true,
-        freeze: &BTreeMap::new(),
+        snap: urdf.snap_quarter_turns,
+        freeze: &urdf.lock,
         units: (1.0, 1.0),
     };
     let chain = urdf::read_chain(&text, path, &options)?;
@@ -137,7 +179,7 @@ pub fn load_urdf(
     }
     let position = limit_positions(path, "position", &chain.limits)?;
     let velocity = limit_velocities(path, "velocity", &chain.limits)?;
-    Ok(Robot {
+    let mut robot = Robot {
         name,
         source: path.to_path_buf(),
         gravity: [0.0, 0.0, -9.81],
@@ -152,7 +194,10 @@ pub fn load_urdf(
         inertials: Inertials::Standard(chain.inertias),
         notes: chain.notes,
         friction: chain.friction,
-    })
+    };
+    let warnings = super::plausibility::warnings(&robot);
+    robot.notes.extend(warnings);
+    Ok(robot)
 }
 
 /// `<robot name="ur5-arm">` → `ur5_arm`.

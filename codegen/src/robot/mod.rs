@@ -11,6 +11,6 @@ mod urdf;
 mod validate;
 
 pub use error::RobotError;
-pub use file::{inputs, load, load_urdf, parse_str};
+pub use file::{inputs, load, load_urdf, load_urdf_with, parse_str, UrdfOptions};
 pub use limits::{read_text, Quantity, MAX_DATA_BYTES, MAX_DESCRIPTION_BYTES, MAX_JOINTS};
 pub use types::*;
