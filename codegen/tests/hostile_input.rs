@@ -449,3 +449,20 @@ fn sigterm_during_generate_leaves_the_old_modules_or_all_new_ones() {
         "no run was interrupted: the test sent its signals too late"
     );
 }
+
+/// Friction coefficients have a magnitude limit like every other quantity, in the robot
+/// file's `[friction]` table and in a URDF's `<dynamics>`.
+#[test]
+fn huge_friction_is_refused_with_its_field() {
+    let dir = scratch("huge-friction");
+    let text = two_joints("3.0", "0.5", "100") + "\n[friction]\nFV = [1e300, 0.0]\n";
+    let robot = write(&dir, "two.toml", &text);
+    rejected_everywhere(
+        &dir,
+        &robot,
+        "friction.FV[0]: 1e300 is beyond the largest accepted magnitude",
+    );
+    // just inside the limit is accepted
+    let text = two_joints("3.0", "0.5", "100") + "\n[friction]\nFV = [1e7, 0.0]\n";
+    ok(&["model", s(&write(&dir, "ok.toml", &text))]);
+}

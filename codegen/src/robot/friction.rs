@@ -54,7 +54,8 @@ pub(super) fn from_table(
             .map_err(|r| RobotError::new(file, &field, r))?;
         for (j, &v) in values.iter().enumerate() {
             let at = format!("{field}[{j}]");
-            validate::finite(v).map_err(|r| RobotError::new(file, &at, r))?;
+            super::limits::within(v, super::limits::Quantity::Friction)
+                .map_err(|r| RobotError::new(file, &at, r))?;
             if k < 2 && v < 0.0 {
                 return Err(RobotError::new(
                     file,

@@ -47,6 +47,8 @@ pub enum Quantity {
     Gravity,
     /// An identified base-parameter value (kg m², kg m or kg).
     BaseParameter,
+    /// A joint friction coefficient: viscous (N m s/rad, N s/m), Coulomb or offset (N m, N).
+    Friction,
 }
 
 impl Quantity {
@@ -62,6 +64,7 @@ impl Quantity {
             Quantity::Acceleration => (1e6, "per s^2"),
             Quantity::Gravity => (1e3, "m/s^2"),
             Quantity::BaseParameter => (1e12, "SI"),
+            Quantity::Friction => (1e7, "N m (s/rad)"),
         }
     }
 }

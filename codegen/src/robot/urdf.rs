@@ -853,6 +853,9 @@ impl<'d, 'input> Parser<'d, 'input> {
                 ("friction", &mut friction.coulomb),
             ] {
                 if let Some(v) = self.optional_number(d, &f, attr)? {
+                    if let Err(reason) = limits::within(v, Quantity::Friction) {
+                        return Err(self.err(d, format!("{f}.{attr}"), &reason));
+                    }
                     if v < 0.0 {
                         return Err(self.err(
                             d,
