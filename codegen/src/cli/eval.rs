@@ -6,12 +6,11 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use dynsimp_codegen::emit::tool_jacobian_at;
+use dynsimp_codegen::emit::ToolJacobian;
 use dynsimp_codegen::model::{christoffel, Evaluator};
 use dynsimp_codegen::params::BaseModel;
 use dynsimp_codegen::pipeline::load_base_model;
 use dynsimp_codegen::report::eq1::solve_spd;
-use dynsimp_codegen::robot::Robot;
 use dynsimp_codegen::symbolic::Compiled;
 use dynsimp_codegen::Error;
 
@@ -77,7 +76,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     super::print_warnings(&args.robot, &robot.notes);
     let dof = base.model.dof();
     let context = Context {
-        robot: &robot,
+        jacobian: ToolJacobian::new(&robot),
         base: &base,
         evaluator: base.model.evaluator(),
         coriolis: christoffel::coriolis(&base.model.chain, &base.model.m)
@@ -135,7 +134,7 @@ struct Input {
 
 /// The model prepared for evaluation at many states.
 struct Context<'a> {
-    robot: &'a Robot,
+    jacobian: ToolJacobian,
     base: &'a BaseModel,
     evaluator: Evaluator<'a>,
     coriolis: Vec<Vec<Compiled>>,
@@ -167,8 +166,8 @@ impl Context<'_> {
             solve_spd(&m, &rhs)
         });
         Evaluated {
-            j: tool_jacobian_at(self.robot, &s.q, false),
-            j_tool: tool_jacobian_at(self.robot, &s.q, true),
+            j: self.jacobian.at(&s.q, false),
+            j_tool: self.jacobian.at(&s.q, true),
             m,
             h,
             friction,

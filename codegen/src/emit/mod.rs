@@ -27,7 +27,7 @@ pub use forms::{Form, GraphFn, F32_SINCOS_ERROR};
 use friction::Friction;
 use functions::{body, eliminate_dead, magnitude, Params, Wanted};
 use ir::{ident, Float, Ops};
-pub use wrench::tool_jacobian_at;
+pub use wrench::ToolJacobian;
 
 /// Which optional parts to emit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -375,19 +375,41 @@ pub(super) fn module_fns(
     }
 }
 
-/// The tool Jacobian at `q` (6 rows, linear first; base frame, or the tool frame's axes),
-/// evaluated from the graph the generated `jacobian` is emitted from: what `dynsimp eval`
-/// prints for other tools to cross-check.
-pub fn tool_jacobian_at(robot: &Robot, q: &[f64], in_tool_frame: bool) -> Vec<Vec<f64>> {
-    let mut g = Graph::default();
-    let recursive = Recursive {
-        robot,
-        values: Vec::new(),
-    };
-    let outputs = recursive.jacobian(&mut g, in_tool_frame);
-    let f = forms::GraphFn { graph: g, outputs };
-    let flat = f.eval(q, &[], &[]);
-    flat.chunks(robot.dof().max(1))
-        .map(<[f64]>::to_vec)
-        .collect()
+/// The tool Jacobian's graphs (base frame and tool frame), built once, for numeric
+/// evaluation at many states: what `dynsimp eval` prints and the report validates, from the
+/// graphs the generated `jacobian` and `jacobian_tool_frame` are emitted from.
+pub struct ToolJacobian {
+    dof: usize,
+    base: forms::GraphFn,
+    tool: forms::GraphFn,
+}
+
+impl ToolJacobian {
+    pub fn new(robot: &Robot) -> ToolJacobian {
+        let recursive = Recursive {
+            robot,
+            values: Vec::new(),
+        };
+        let graph = |in_tool_frame: bool| {
+            let mut g = Graph::default();
+            let outputs = recursive.jacobian(&mut g, in_tool_frame);
+            forms::GraphFn { graph: g, outputs }
+        };
+        ToolJacobian {
+            dof: robot.dof(),
+            base: graph(false),
+            tool: graph(true),
+        }
+    }
+
+    /// `J(q)`, 6 rows, linear first; in the base frame, or in the tool frame's axes.
+    pub fn at(&self, q: &[f64], in_tool_frame: bool) -> Vec<Vec<f64>> {
+        let f = if in_tool_frame {
+            &self.tool
+        } else {
+            &self.base
+        };
+        let flat = f.eval(q, &[], &[]);
+        flat.chunks(self.dof.max(1)).map(<[f64]>::to_vec).collect()
+    }
 }

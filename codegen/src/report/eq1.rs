@@ -9,7 +9,7 @@
 
 use serde::Serialize;
 
-use crate::emit::{tool_jacobian_at, Emitted};
+use crate::emit::{Emitted, ToolJacobian};
 use crate::harmonic::HarmonicForm;
 use crate::params::BaseModel;
 use crate::robot::Robot;
@@ -40,14 +40,14 @@ pub struct Eq1Validation {
     pub jacobian_ops: usize,
 }
 
-/// `a x = b` for a symmetric positive definite `a` (Cholesky); `None` if it is not.
-pub fn solve_spd(a: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
-    let n = b.len();
+/// `L` with `a = L Lᵀ` (Cholesky), or `None` when a pivot `L_jj²` (the LDLᵀ pivot) is not
+/// above `min_pivot` (NaN included).
+fn cholesky(a: &[Vec<f64>], min_pivot: f64) -> Option<Vec<Vec<f64>>> {
+    let n = a.len();
     let mut l = vec![vec![0.0; n]; n];
     for j in 0..n {
         let d = a[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
-        // NaN fails too
-        if d.is_nan() || d <= 0.0 {
+        if d.is_nan() || d <= min_pivot {
             return None;
         }
         l[j][j] = d.sqrt();
@@ -56,6 +56,12 @@ pub fn solve_spd(a: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
             l[i][j] = s / l[j][j];
         }
     }
+    Some(l)
+}
+
+/// `L Lᵀ x = b`.
+fn solve_factored(l: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
+    let n = b.len();
     let mut y = vec![0.0; n];
     for i in 0..n {
         y[i] = (b[i] - (0..i).map(|k| l[i][k] * y[k]).sum::<f64>()) / l[i][i];
@@ -64,7 +70,12 @@ pub fn solve_spd(a: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
     for i in (0..n).rev() {
         x[i] = (y[i] - (i + 1..n).map(|k| l[k][i] * x[k]).sum::<f64>()) / l[i][i];
     }
-    Some(x)
+    x
+}
+
+/// `a x = b` for a symmetric positive definite `a`; `None` if it is not.
+pub fn solve_spd(a: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
+    cholesky(a, 0.0).map(|l| solve_factored(&l, b))
 }
 
 fn lower(i: usize, j: usize) -> usize {
@@ -72,21 +83,15 @@ fn lower(i: usize, j: usize) -> usize {
     i * (i + 1) / 2 + j
 }
 
-/// The inverse of a symmetric positive definite matrix, column by column.
-fn inverse_spd(a: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
-    let n = a.len();
-    let columns: Option<Vec<Vec<f64>>> = (0..n)
+/// The inverse of a factored matrix, column by column (symmetric, so also row by row).
+fn inverse_factored(l: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let n = l.len();
+    (0..n)
         .map(|c| {
             let e: Vec<f64> = (0..n).map(|i| f64::from(u8::from(i == c))).collect();
-            solve_spd(a, &e)
+            solve_factored(l, &e)
         })
-        .collect();
-    let columns = columns?;
-    Some(
-        (0..n)
-            .map(|i| (0..n).map(|c| columns[c][i]).collect())
-            .collect(),
-    )
+        .collect()
 }
 
 /// The bound of `forward_dynamics_with_bound` at one state (`m_bound` row-major).
@@ -119,73 +124,40 @@ fn forward_bound(x: &[Vec<f64>], qdd_s: &[f64], m_bound: &[f64], rhs_bound: &[f6
 }
 
 /// The estimator's map `P` (6 × n, `F = P r`) at a Jacobian, as `external_wrench` builds it
-/// without damping; `None` where it would damp.
+/// without damping: `A⁻¹ J` with `A = J Jᵀ` from six axes up, `J A⁻¹` with `A = Jᵀ J` below;
+/// `None` where a pivot of `A` is below 1e-12 of its trace (`WRENCH_MIN_PIVOT`: it would damp).
 fn wrench_map(j: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
     let n = j.first().map_or(0, Vec::len);
-    if n >= 6 {
-        let a: Vec<Vec<f64>> = (0..6)
-            .map(|r| {
-                (0..6)
-                    .map(|s| (0..n).map(|c| j[r][c] * j[s][c]).sum())
-                    .collect()
-            })
-            .collect();
-        let trace: f64 = (0..6).map(|i| a[i][i]).sum();
-        if !well_conditioned(&a, trace) {
-            return None;
+    let by_rows = n >= 6;
+    let k = n.min(6);
+    // entry (r, s) of A: rows r, s of J (six axes up) or its columns r, s (below)
+    let entry = |r: usize, s: usize| -> f64 {
+        if by_rows {
+            (0..n).map(|c| j[r][c] * j[s][c]).sum()
+        } else {
+            (0..6).map(|m| j[m][r] * j[m][s]).sum()
         }
-        // P = A⁻¹ J
-        let inv = inverse_spd(&a)?;
-        Some(
-            (0..6)
-                .map(|r| {
-                    (0..n)
-                        .map(|c| (0..6).map(|k| inv[r][k] * j[k][c]).sum())
-                        .collect()
-                })
-                .collect(),
-        )
-    } else {
-        let a: Vec<Vec<f64>> = (0..n)
+    };
+    let a: Vec<Vec<f64>> = (0..k)
+        .map(|r| (0..k).map(|s| entry(r, s)).collect())
+        .collect();
+    let trace: f64 = (0..k).map(|i| a[i][i]).sum();
+    let inv = inverse_factored(&cholesky(&a, 1e-12 * trace)?);
+    Some(
+        (0..6)
             .map(|r| {
                 (0..n)
-                    .map(|s| (0..6).map(|k| j[k][r] * j[k][s]).sum())
+                    .map(|c| {
+                        if by_rows {
+                            (0..6).map(|m| inv[r][m] * j[m][c]).sum()
+                        } else {
+                            (0..k).map(|m| j[r][m] * inv[m][c]).sum()
+                        }
+                    })
                     .collect()
             })
-            .collect();
-        let trace: f64 = (0..n).map(|i| a[i][i]).sum();
-        if !well_conditioned(&a, trace) {
-            return None;
-        }
-        // P = J A⁻¹
-        let inv = inverse_spd(&a)?;
-        Some(
-            (0..6)
-                .map(|r| {
-                    (0..n)
-                        .map(|c| (0..n).map(|k| j[r][k] * inv[k][c]).sum())
-                        .collect()
-                })
-                .collect(),
-        )
-    }
-}
-
-/// Every LDLᵀ pivot of `a` above 1e-12 of its trace (the emitted `WRENCH_MIN_PIVOT`).
-fn well_conditioned(a: &[Vec<f64>], trace: f64) -> bool {
-    let n = a.len();
-    let mut l = vec![vec![0.0; n]; n];
-    let mut d = vec![0.0; n];
-    for j in 0..n {
-        d[j] = a[j][j] - (0..j).map(|k| l[j][k] * l[j][k] * d[k]).sum::<f64>();
-        if d[j].is_nan() || d[j] <= 1e-12 * trace {
-            return false;
-        }
-        for i in j + 1..n {
-            l[i][j] = (a[i][j] - (0..j).map(|k| l[i][k] * l[j][k] * d[k]).sum::<f64>()) / d[j];
-        }
-    }
-    true
+            .collect(),
+    )
 }
 
 fn max_into(acc: &mut [f64], values: impl Iterator<Item = f64>) {
@@ -240,6 +212,7 @@ pub fn validate_eq1(
     let mut wrench_max_error = vec![0.0; 6];
     let mut wrench_max_bound = vec![0.0; 6];
     let mut wrench_regular = 0;
+    let jacobian = ToolJacobian::new(robot);
     for t in 0..samples {
         let matrix = |series: &dyn Fn(usize) -> f64| -> Vec<Vec<f64>> {
             (0..n)
@@ -253,7 +226,8 @@ pub fn validate_eq1(
         let rhs: Vec<f64> = (0..n)
             .map(|i| top.tau[i].full[t] - top.h[i].simplified[t] - friction[i])
             .collect();
-        if let (Some(qdd_s), Some(x)) = (solve_spd(&m_s, &rhs), inverse_spd(&m_s)) {
+        if let Some(l) = cholesky(&m_s, 0.0) {
+            let (qdd_s, x) = (solve_factored(&l, &rhs), inverse_factored(&l));
             max_into(
                 &mut forward_max_error,
                 (0..n).map(|i| (traj.qdd[t][i] - qdd_s[i]).abs()),
@@ -265,7 +239,7 @@ pub fn validate_eq1(
             }
         }
         // no contact: the residual is the simplification's torque error alone
-        let jac = tool_jacobian_at(robot, &traj.q[t], false);
+        let jac = jacobian.at(&traj.q[t], false);
         if let Some(p) = wrench_map(&jac) {
             wrench_regular += 1;
             let r: Vec<f64> = (0..n)
