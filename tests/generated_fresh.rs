@@ -62,64 +62,108 @@ fn every_robot_has_a_module() {
     );
 }
 
-#[test]
-fn generated_dir_is_up_to_date() {
-    let mut stale = Vec::new();
-    for name in modules() {
-        let path = root().join("generated").join(format!("{name}.rs"));
-        match std::fs::read_to_string(&path) {
-            Ok(checked_in) if checked_in == built(&name) => {}
-            _ => stale.push(format!(
-                "generated/{name}.rs is not up to date, run `{REFRESH}`"
-            )),
-        }
-    }
-    assert!(stale.is_empty(), "{}", stale.join("\n"));
+/// What the generator writes for each robot of `robots/`: its files under
+/// `generated/<name>/` and the kernel beside them.
+/// Generated once for all the tests of this file (it takes seconds per robot).
+fn expected() -> &'static [(String, dynsimp_codegen::emit::Files, String)] {
+    static EXPECTED: std::sync::OnceLock<Vec<(String, dynsimp_codegen::emit::Files, String)>> =
+        std::sync::OnceLock::new();
+    EXPECTED.get_or_init(|| {
+        robot_files()
+            .iter()
+            .map(|file| {
+                let g = Builder::new(file)
+                    .cargo_metadata(false)
+                    .generate_code()
+                    .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+                (g.name, g.emitted.files, g.emitted.code)
+            })
+            .collect()
+    })
 }
 
 #[test]
-fn generated_dir_has_no_stray_file() {
-    let modules = modules();
-    let mut stray = Vec::new();
-    for entry in std::fs::read_dir(root().join("generated")).expect("generated/ is readable") {
+fn generated_dir_is_up_to_date() {
+    let generated = root().join("generated");
+    let mut stale = Vec::new();
+    let mut known: Vec<PathBuf> = Vec::new();
+    for (name, files, _) in expected() {
+        let dir = generated.join(&name);
+        known.push(dir.clone());
+        for (file, text) in &files.files {
+            let path = dir.join(file);
+            if std::fs::read_to_string(&path).ok().as_deref() != Some(text.as_str()) {
+                stale.push(format!("generated/{name}/{file}"));
+            }
+        }
+        // nothing else in the robot's folder
+        for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+            let file = entry.file_name().to_string_lossy().into_owned();
+            if !files.files.iter().any(|(f, _)| *f == file) {
+                stale.push(format!("generated/{name}/{file} (no module writes it)"));
+            }
+        }
+        let kernel = generated.join(&files.kernel.0);
+        if std::fs::read_to_string(&kernel).ok().as_deref() != Some(files.kernel.1.as_str()) {
+            stale.push(format!("generated/{}", files.kernel.0));
+        }
+        known.push(kernel);
+    }
+    for entry in std::fs::read_dir(&generated).expect("generated/ is readable") {
         let path = entry.expect("generated/ entry").path();
-        let name = path.file_stem().unwrap_or_default().to_string_lossy();
-        let known =
-            path.extension().is_some_and(|x| x == "rs") && modules.iter().any(|n| *n == name);
-        if !known {
-            stray.push(path.display().to_string());
+        if !known.contains(&path) {
+            stale.push(format!(
+                "{} (no robot of robots/ generates it)",
+                path.display()
+            ));
         }
     }
     assert!(
-        stray.is_empty(),
-        "{}: no robot of robots/ generates it; remove it and run `{REFRESH}`",
-        stray.join(", ")
+        stale.is_empty(),
+        "not up to date, run `{REFRESH}`:\n{}",
+        stale.join("\n")
     );
 }
 
 #[test]
+fn the_single_file_holds_every_file_byte_for_byte() {
+    for (name, files, _) in expected() {
+        let single = built(name);
+        for (file, text) in &files.files[1..] {
+            let module = file.trim_end_matches(".rs");
+            assert!(
+                single.contains(&format!("pub mod {module} {{\n{text}}}\n")),
+                "{name}: OUT_DIR/{name}.rs does not hold generated/{name}/{file} as `pub mod {module}`"
+            );
+        }
+        assert!(
+            single.contains(&format!("mod kernel {{\n{}}}\n", files.kernel.1)),
+            "{name}: OUT_DIR/{name}.rs does not hold the kernel"
+        );
+        // the top level: mod.rs up to its declarations of the files
+        let top = &files.files[0].1;
+        let top = &top[..top.find("#[path = ").expect("mod.rs declares the kernel")];
+        assert!(single.starts_with(top), "{name}: the top level differs");
+    }
+}
+
+#[test]
 fn generation_is_deterministic() {
-    for file in robot_files() {
-        let first = Builder::new(&file)
+    for (file, (name, _, first)) in robot_files().iter().zip(expected()) {
+        let second = Builder::new(file)
             .cargo_metadata(false)
             .generate_code()
             .unwrap();
-        let second = Builder::new(&file)
-            .cargo_metadata(false)
-            .generate_code()
-            .unwrap();
-        assert_eq!(
-            first.emitted.code,
-            second.emitted.code,
+        assert!(
+            *first == second.emitted.code,
             "{}: two runs gave different bytes",
             file.display()
         );
         // and the build script's output is those bytes too
         assert!(
-            built(&first.name) == first.emitted.code,
-            "{}: OUT_DIR/{}.rs differs from Builder::generate_code()",
-            file.display(),
-            first.name
+            built(name) == *first,
+            "{}: OUT_DIR/{name}.rs differs from Builder::generate_code()",
+            file.display()
         );
     }
 }
@@ -132,9 +176,11 @@ fn generated_code_is_self_describing() {
             code.starts_with("// @generated"),
             "{name}: no @generated header"
         );
+        // inner attributes are fine inside `pub mod x { … }`, not at the top of the file
+        let top_level = &code[..code.find("\nmod kernel {").unwrap_or(code.len())];
         assert!(
-            !code.contains("#!["),
-            "{name}: an inner attribute breaks include!"
+            !top_level.contains("#!["),
+            "{name}: an inner attribute at the top level breaks include!"
         );
         for item in [
             "pub fn mass_matrix(",
@@ -165,8 +211,12 @@ fn generated_code_is_self_describing() {
         }
         // the model functions are straight-line and safe; only the kernel loops (over the
         // joints, with iterators) and calls the FMA intrinsic (where the build targets FMA)
-        let kernel_end = code.find("pub const ROBOT").unwrap_or(0);
-        let kernel = &code[..kernel_end];
+        let kernel_start = code.find("\nmod kernel {").expect("the kernel module");
+        let kernel_end = kernel_start
+            + code[kernel_start..]
+                .find("\npub mod constants {")
+                .expect("the constants after the kernel");
+        let kernel = &code[kernel_start..kernel_end];
         // every `unsafe` is under a `cfg` that compiles it only where the CPU has what its
         // intrinsics need: the nearest `cfg` before it, on its function or on its block
         for (at, _) in kernel.match_indices("unsafe") {
@@ -180,7 +230,8 @@ fn generated_code_is_self_describing() {
         }
         for forbidden in ["for ", "while ", "loop ", "unsafe"] {
             assert!(
-                !code[kernel_end..].contains(forbidden),
+                !code[..kernel_start].contains(forbidden)
+                    && !code[kernel_end..].contains(forbidden),
                 "{name}: `{forbidden}` in straight-line code"
             );
         }

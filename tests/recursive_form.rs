@@ -31,10 +31,7 @@ fn inputs(q: &[f64], qd: &[f64], qdd: &[f64]) -> HashMap<String, f64> {
 /// reference on the standard parameters: the regrouping is exact.
 fn check(robot: &Robot, states: usize, seed: u64) {
     let base = base_model(robot, Model::derive(robot).unwrap()).unwrap();
-    let rec = Recursive {
-        robot,
-        values: base.values.clone(),
-    };
+    let rec = Recursive::new(robot, base.values.clone());
     let mut g = Graph::default();
     let m_lower = rec.crba(&mut g);
     let tau = rec.newton_euler(&mut g, true);
@@ -83,10 +80,7 @@ fn reassociated_sums_shorten_the_critical_path() {
     ] {
         let robot = load(Path::new(file)).unwrap();
         let base = base_model(&robot, Model::derive(&robot).unwrap()).unwrap();
-        let rec = Recursive {
-            robot: &robot,
-            values: base.values.clone(),
-        };
+        let rec = Recursive::new(&robot, base.values.clone());
         for with_acceleration in [false, true] {
             let mut g = Graph::default();
             let out = rec.newton_euler(&mut g, with_acceleration);

@@ -388,6 +388,7 @@ fn robot(gravity: [f64; 3], frames: Vec<Frame>, links: Vec<LinkInertia>) -> Robo
         inertials: Inertials::Standard(links),
         notes: Vec::new(),
         friction: vec![Default::default(); n],
+        inputs: Vec::new(),
     }
 }
 

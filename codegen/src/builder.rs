@@ -53,6 +53,8 @@ pub struct Generated {
     /// What the loader changed on the user's behalf, and plausibility warnings (also in the
     /// module's header).
     pub notes: Vec<robot::Note>,
+    /// The files read, with their digests (also in the module's header).
+    pub inputs: Vec<robot::InputFile>,
 }
 
 impl Builder {
@@ -159,9 +161,8 @@ impl Builder {
     pub fn generate_code(&self) -> Result<Generated, Error> {
         let kt = check_fraction(&self.robot, "kt", self.kt)?;
         let kp = check_fraction(&self.robot, "kp", self.kp)?;
-        let text = robot::read_text(&self.robot, "file", robot::MAX_DESCRIPTION_BYTES)?;
-        let bytes = text.as_bytes();
-        let robot = robot::parse_str(&text, &self.robot)?;
+        // the loader the command line uses: the same errors for a `.urdf` or a missing file
+        let robot = robot::load(&self.robot)?;
         let base = derive_base_model(&robot)?;
         let (label, state_box) = state_box(&robot, self.box_name.as_deref(), "box")?;
         let s = simplify(
@@ -188,19 +189,12 @@ impl Builder {
                 check(a, robot.dof()).map_err(|e| Error::input(&self.robot, "budget", &e))?;
             }
         }
-        let emitted = emit_with_budget(
-            &robot,
-            bytes,
-            &base,
-            &s,
-            state_box,
-            options,
-            self.budget.as_ref(),
-        );
+        let emitted = emit_with_budget(&robot, &base, &s, state_box, options, self.budget.as_ref());
         Ok(Generated {
             name: robot.name.clone(),
             emitted,
             notes: robot.notes.clone(),
+            inputs: robot.inputs.clone(),
         })
     }
 
@@ -224,6 +218,10 @@ impl Builder {
         };
         let generated = self.generate_code()?;
         if self.cargo_metadata {
+            // the URDF a robot file references is an input too
+            for input in generated.inputs.iter().skip(1) {
+                println!("cargo:rerun-if-changed={}", input.path.display());
+            }
             for n in &generated.notes {
                 if n.kind == robot::NoteKind::Warning {
                     println!("cargo:warning={}: {n}", self.robot.display());

@@ -36,6 +36,12 @@ pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error>
     let mut staged = Staged::default();
     for (name, bytes) in files {
         let path = dir.join(name);
+        // a name may hold a directory (`robot/mod.rs`)
+        if let Some(parent) = path.parent() {
+            if parent != dir {
+                std::fs::create_dir_all(parent).map_err(|e| Error::write(parent, e))?;
+            }
+        }
         let tmp = temp_name(&path);
         staged.paths.push(tmp.clone());
         write_synced(&tmp, bytes)?;

@@ -665,7 +665,6 @@ fn sweep_point(
     let ops = options.ops.then(|| {
         let emitted = emit(
             robot,
-            &[],
             base,
             &s,
             state_box,

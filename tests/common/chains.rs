@@ -99,6 +99,7 @@ pub fn random_chain_with(seed: u64, kinds: &[JointKind]) -> Robot {
         inertials: Inertials::Standard(inertias),
         notes: Vec::new(),
         friction: vec![Default::default(); dof],
+        inputs: Vec::new(),
     }
 }
 

@@ -15,7 +15,8 @@ use super::thresholds::{check_fraction, BoxArgs, BudgetArgs};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The robot descriptions (TOML); each gives `<out-dir>/<robot name>.rs`.
+    /// The robot descriptions (TOML or URDF); each gives `<out-dir>/<robot name>/`, one file
+    /// per module (`mod.rs` the top level), and the kernel they share `<out-dir>/kernel.rs`.
     #[arg(required = true)]
     pub robots: Vec<PathBuf>,
     /// Where to write the modules.
@@ -49,7 +50,7 @@ pub struct Args {
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     // generate everything before writing anything: an error leaves DIR as it was
-    let mut modules: Vec<(PathBuf, String, String)> = Vec::new();
+    let mut modules: Vec<(PathBuf, String, dynsimp_codegen::emit::Files)> = Vec::new();
     for robot in &args.robots {
         let kt = check_fraction(robot, "--kt", args.kt)?;
         let kp = check_fraction(robot, "--kp", args.kp)?;
@@ -78,40 +79,85 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
                 robot,
                 "name",
                 format!(
-                    "the robot `{}` is also the robot of {}: both would be written to {}.rs",
+                    "the robot `{}` is also the robot of {}: both would be written to {}/",
                     generated.name,
                     other.display(),
                     generated.name
                 ),
             ));
         }
-        modules.push((robot.clone(), generated.name, generated.emitted.code));
+        modules.push((robot.clone(), generated.name, generated.emitted.files));
+    }
+    // `<robot>/<module>.rs` for every robot, and the kernel(s) they share beside them
+    let mut files: Vec<(String, String)> = Vec::new();
+    for (_, name, f) in &modules {
+        for (file, text) in &f.files {
+            files.push((format!("{name}/{file}"), text.clone()));
+        }
+        if !files.iter().any(|(n, _)| *n == f.kernel.0) {
+            files.push(f.kernel.clone());
+        }
     }
     let mut stale = Vec::new();
     let mut report = String::new();
-    for (_, name, code) in &modules {
-        let path = args.out_dir.join(format!("{name}.rs"));
+    for (file, text) in &files {
+        let path = args.out_dir.join(file);
         if args.check {
-            if std::fs::read(&path).ok().as_deref() == Some(code.as_bytes()) {
+            if std::fs::read(&path).ok().as_deref() == Some(text.as_bytes()) {
                 report.push_str(&format!("{}: up to date\n", path.display()));
             } else {
                 stale.push(path.display().to_string());
             }
-        } else {
-            report.push_str(&format!(
-                "wrote {} ({} bytes)\n",
-                path.display(),
-                code.len()
-            ));
         }
     }
-    if !args.check {
-        // every module of the run or none
-        let files: Vec<(String, Vec<u8>)> = modules
+    // files of a robot directory that this run would not write (a module no longer emitted)
+    let leftovers: Vec<PathBuf> = modules
+        .iter()
+        .flat_map(|(_, name, f)| {
+            let dir = args.out_dir.join(name);
+            let keep: Vec<String> = f.files.iter().map(|(n, _)| n.clone()).collect();
+            std::fs::read_dir(&dir)
+                .into_iter()
+                .flatten()
+                .flatten()
+                .map(|e| e.path())
+                .filter(move |p| {
+                    let n = p
+                        .file_name()
+                        .unwrap_or_default()
+                        .to_string_lossy()
+                        .to_string();
+                    p.extension().is_some_and(|x| x == "rs") && !keep.contains(&n)
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    if args.check {
+        stale.extend(
+            leftovers
+                .iter()
+                .map(|p| format!("{} (not generated)", p.display())),
+        );
+    } else {
+        // every file of the run or none
+        let bytes: Vec<(String, Vec<u8>)> = files
             .iter()
-            .map(|(_, name, code)| (format!("{name}.rs"), code.clone().into_bytes()))
+            .map(|(n, t)| (n.clone(), t.clone().into_bytes()))
             .collect();
-        write_files(&args.out_dir, &files)?;
+        write_files(&args.out_dir, &bytes)?;
+        for p in &leftovers {
+            std::fs::remove_file(p).map_err(|e| dynsimp_codegen::Error::write(p, e))?;
+            report.push_str(&format!("removed {}\n", p.display()));
+        }
+        for (_, name, f) in &modules {
+            let total: usize = f.files.iter().map(|(_, t)| t.len()).sum();
+            report.push_str(&format!(
+                "wrote {} ({} files, {} bytes)\n",
+                args.out_dir.join(name).display(),
+                f.files.len(),
+                total
+            ));
+        }
     }
     if !stale.is_empty() {
         return Err(Error::input(

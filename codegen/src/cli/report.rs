@@ -158,7 +158,6 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let evaluation = evaluate_with(&full, &base, &s, &traj);
     let validation = Validation::new(&evaluation, &s, state_box, &traj);
     progress(start, "emitting the module and validating every form");
-    let bytes = std::fs::read(&args.robot).map_err(|e| Error::read(&args.robot, e))?;
     // `mod full` and `mod f32` change nothing of the forms validated here
     let options = EmitOptions {
         full: false,
@@ -169,15 +168,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     if let Some(b) = &budget {
         check_budget(&args.robot, &robot, b)?;
     }
-    let emitted = emit_module(
-        &robot,
-        &bytes,
-        &base,
-        &s,
-        state_box,
-        options,
-        budget.as_ref(),
-    );
+    let emitted = emit_module(&robot, &base, &s, state_box, options, budget.as_ref());
     let top = top_level_evaluation(&emitted, &evaluation, &traj);
     let forms = validate_forms(&emitted, &top, &evaluation, &validation, state_box, &traj);
     let eq1 = validate_eq1(&robot, &base, &s, &emitted, &top, &traj);

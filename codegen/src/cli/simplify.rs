@@ -112,12 +112,11 @@ pub fn budget_results(
     budget: &ErrorBudget,
 ) -> Result<Vec<BudgetResult>, Error> {
     check_budget(path, robot, budget)?;
-    let bytes = std::fs::read(path).map_err(|e| Error::read(path, e))?;
     let (_, state_box) = chosen_box(robot, box_name)?;
     let options = EmitOptions {
         full: false,
         f32: false,
         ..EmitOptions::default()
     };
-    Ok(emit_with_budget(robot, &bytes, base, s, state_box, options, Some(budget)).budget)
+    Ok(emit_with_budget(robot, base, s, state_box, options, Some(budget)).budget)
 }

@@ -34,6 +34,16 @@ pub enum Form {
     Auto,
 }
 
+impl std::fmt::Display for Form {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Form::Harmonic => "harmonic",
+            Form::Recursive => "recursive",
+            Form::Auto => "auto",
+        })
+    }
+}
+
 impl std::str::FromStr for Form {
     type Err = String;
     fn from_str(s: &str) -> Result<Form, String> {
@@ -157,6 +167,13 @@ fn used_names(block: &Block, outs: &[Expr]) -> BTreeSet<String> {
 }
 
 /// The parameter vector of the recursive form: base values, negligible ones zeroed.
+/// The name of every standard parameter, its base parameter's where it is one (`XX6R`).
+pub(super) fn parameter_names(base: &BaseModel) -> Vec<String> {
+    (0..base.values.len())
+        .map(|id| base.param_name(id as ParamId))
+        .collect()
+}
+
 fn values_without(base: &BaseModel, removed: &BTreeSet<ParamId>) -> Vec<f64> {
     let mut v = base.values.clone();
     for &id in removed {
@@ -473,9 +490,9 @@ pub fn recursive_set(
     }
     let f = float.ty();
     let n = proc_macro2::Literal::usize_unsuffixed(dof);
-    let with = |removed: &BTreeSet<ParamId>| Recursive {
-        robot,
-        values: values_without(base, removed),
+    let names = parameter_names(base);
+    let with = |removed: &BTreeSet<ParamId>| {
+        Recursive::named(robot, values_without(base, removed), names.clone())
     };
     let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
     let m_rows = |outs: &[TokenStream]| -> Vec<TokenStream> {

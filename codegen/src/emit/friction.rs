@@ -16,6 +16,9 @@ fn coefficient(p: &FrictionParameter, float: Float, runtime: bool) -> (bool, Tok
     if runtime {
         let local = ident(&format!("p_{}", p.name.to_lowercase()));
         (false, quote!(#local))
+    } else if let Some(name) = super::constants::leaf(&p.name, p.value) {
+        let name = ident(&name);
+        (false, quote!(#name))
     } else {
         (p.value < 0.0, float.lit(p.value.abs()))
     }

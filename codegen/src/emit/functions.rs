@@ -15,6 +15,13 @@ pub enum Params<'a> {
     Baked(&'a [f64]),
     /// Read at run time from variables named `names[id]`.
     Runtime(&'a [Option<String>]),
+    /// Baked in, but by name: each coefficient is a constant of the module's table
+    /// (`emit::constants`) combining the parameters `names[id]` with values `values[id]`;
+    /// without a table being collected, as `Baked`.
+    Named {
+        values: &'a [f64],
+        names: &'a [String],
+    },
 }
 
 /// A coefficient: a linear form in run-time parameters (`Some(id)`) plus a number (`None`).
@@ -34,8 +41,68 @@ impl Lin {
         self.0.values().map(|v| v.abs()).sum()
     }
 
+    /// The coefficient as one named constant: the parameter itself (`XX6R`, `-XX6R`) or a
+    /// combination (`0.5 * XX6R - 1.3 * MX5R`) registered in the table, evaluated in the
+    /// order it is written so that the compiled constant is the value the generator used.
+    fn named(&self, values: &[f64], names: &[String]) -> Option<(bool, Expr)> {
+        use super::constants;
+        let terms: Vec<(Option<ParamId>, f64)> = self
+            .0
+            .iter()
+            .filter(|(_, &c)| c != 0.0)
+            .map(|(&k, &c)| (k, c))
+            .collect();
+        let leaf = |id: ParamId| {
+            let i = usize::from(id);
+            constants::leaf(&names[i], values[i])
+        };
+        if let [(Some(id), c)] = terms[..] {
+            if c.abs() == 1.0 {
+                return Some((c < 0.0, var(&leaf(id)?)));
+            }
+        }
+        // the sign of the first term goes to the product: `c` and `−c` are one constant
+        let flip = terms.first().is_some_and(|&(_, c)| c < 0.0);
+        let terms: Vec<(Option<ParamId>, f64)> = terms
+            .into_iter()
+            .map(|(k, c)| (k, if flip { -c } else { c }))
+            .collect();
+        let mut def = String::new();
+        let mut value = 0.0;
+        for (k, &(key, c)) in terms.iter().enumerate() {
+            let (text, v) = match key {
+                Some(id) if c.abs() == 1.0 => (leaf(id)?, values[usize::from(id)]),
+                Some(id) => (
+                    format!("{} * {}", constants::literal(c.abs()), leaf(id)?),
+                    c.abs() * values[usize::from(id)],
+                ),
+                None => (constants::literal(c.abs()), c.abs()),
+            };
+            let signed = if c < 0.0 { -v } else { v };
+            match (k, c < 0.0) {
+                (0, false) => def.push_str(&text),
+                (0, true) => def.push_str(&format!("-{text}")),
+                (_, false) => def.push_str(&format!(" + {text}")),
+                (_, true) => def.push_str(&format!(" - {text}")),
+            }
+            value = if k == 0 { signed } else { value + signed };
+        }
+        Some((flip, var(&constants::combined(def, value)?)))
+    }
+
     /// `self · x` as sum items (`x` absent: the coefficient alone).
     fn times(&self, x: Option<Expr>, names: &Params) -> Vec<(bool, Expr)> {
+        if let Params::Named { values, names: n } = names {
+            if self.is_zero() {
+                return Vec::new();
+            }
+            if let Some((neg, k)) = self.named(values, n) {
+                return match x {
+                    None => vec![(neg, k)],
+                    Some(x) => vec![(neg, Expr::Prod(vec![k, x]))],
+                };
+            }
+        }
         let mut items: Vec<(bool, Expr)> = Vec::new();
         for (key, &v) in &self.0 {
             let base = match (key, names) {
@@ -80,6 +147,10 @@ fn fold(form: &HarmonicForm, params: &Params) -> Folded {
             let (key, v) = match params {
                 Params::Baked(values) => (None, values[usize::from(p.param)]),
                 Params::Runtime(_) => (Some(p.param), 1.0),
+                // a parameter that is zero is absent from the structure, not a name
+                Params::Named { values, .. } if values[usize::from(p.param)] == 0.0 => continue,
+                Params::Named { .. } if super::constants::active() => (Some(p.param), 1.0),
+                Params::Named { values, .. } => (None, values[usize::from(p.param)]),
             };
             let entry = f.by_factor.entry(p.factor).or_default();
             if constant {

@@ -36,6 +36,9 @@ fn reference(node: usize, negated: bool) -> Id {
 enum Node {
     /// The bits of a non-negative f64 constant.
     Const(u64),
+    /// A named constant (a parameter, a length) or a combination of constants: entry `.0`
+    /// of `Graph::consts`. The code refers to it by name (see `emit::constants`).
+    Named(usize),
     Input(usize),
     /// `sin`/`cos` of node `.0`, computed together.
     Sin(usize),
@@ -48,11 +51,31 @@ enum Node {
     Mul(usize, usize),
 }
 
+/// What a named constant is: a value with a name, or the sum or product of two constants
+/// (signed references to `Const` or `Named` nodes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+enum ConstDef {
+    Leaf(usize),
+    Add(Id, Id),
+    Mul(Id, Id),
+}
+
+#[derive(Debug, Clone, Copy)]
+struct NamedConst {
+    def: ConstDef,
+    value: f64,
+}
+
 #[derive(Debug, Default, Clone)]
 pub struct Graph {
     nodes: Vec<Node>,
     index: HashMap<Node, usize>,
     inputs: Vec<String>,
+    consts: Vec<NamedConst>,
+    const_index: HashMap<ConstDef, usize>,
+    const_names: Vec<String>,
+    /// What a node is, for the names of the emitted code (`w3_z`, `tau2`).
+    labels: HashMap<usize, String>,
 }
 
 // Guards compare floats with `==` on purpose: a float literal pattern reads as a typo.
@@ -85,12 +108,198 @@ impl Graph {
         reference(n, x < 0.0)
     }
 
+    /// The value of a literal constant (not of a named one: those fold only into other
+    /// named constants, so that the code keeps their names).
     pub fn value(&self, id: Id) -> Option<f64> {
         match self.nodes[node_of(id)] {
             Node::Const(b) if is_negated(id) => Some(-f64::from_bits(b)),
             Node::Const(b) => Some(f64::from_bits(b)),
             _ => None,
         }
+    }
+
+    /// A named value (a parameter, a length); zero is the literal zero, which folds (a
+    /// parameter set to zero is structurally absent).
+    pub fn named(&mut self, name: &str, value: f64) -> Id {
+        if value == 0.0 {
+            return self.zero();
+        }
+        let k = match self.const_names.iter().position(|n| n == name) {
+            Some(k) => k,
+            None => {
+                self.const_names.push(name.to_string());
+                self.const_names.len() - 1
+            }
+        };
+        self.named_node(ConstDef::Leaf(k), value)
+    }
+
+    fn named_node(&mut self, def: ConstDef, value: f64) -> Id {
+        let k = match self.const_index.get(&def) {
+            Some(&k) => k,
+            None => {
+                self.consts.push(NamedConst { def, value });
+                self.const_index.insert(def, self.consts.len() - 1);
+                self.consts.len() - 1
+            }
+        };
+        reference(self.intern(Node::Named(k)), false)
+    }
+
+    /// The value of a node that is a constant, literal or named.
+    fn node_constant(&self, n: usize) -> Option<f64> {
+        match self.nodes[n] {
+            Node::Const(b) => Some(f64::from_bits(b)),
+            Node::Named(k) => Some(self.consts[k].value),
+            _ => None,
+        }
+    }
+
+    fn is_constant(&self, n: usize) -> bool {
+        matches!(self.nodes[n], Node::Const(_) | Node::Named(_))
+    }
+
+    /// The value of a reference to a constant, literal or named.
+    pub fn constant_value(&self, id: Id) -> Option<f64> {
+        let v = self.node_constant(node_of(id))?;
+        Some(if is_negated(id) { -v } else { v })
+    }
+
+    /// `a + b` of two constants, one of them named: a named combination.
+    fn constant_sum(&mut self, a: Id, b: Id) -> Id {
+        let (va, vb) = (self.constant_value(a), self.constant_value(b));
+        let (Some(va), Some(vb)) = (va, vb) else {
+            unreachable!("only constants are combined")
+        };
+        if a == b ^ 1 {
+            return self.zero();
+        }
+        // x + x is 2x, as it was when the values were numbers (shared with 2x elsewhere)
+        if a == b {
+            let two = self.constant(2.0);
+            return self.constant_product(two, a);
+        }
+        // −x − y is −(x + y): one combination for both signs
+        if is_negated(a) && is_negated(b) {
+            let s = self.constant_sum(a ^ 1, b ^ 1);
+            return s ^ 1;
+        }
+        let (x, y) = (a.min(b), a.max(b));
+        self.named_node(ConstDef::Add(x, y), va + vb)
+    }
+
+    /// `a · b` of two constants, one of them named: a named combination.
+    fn constant_product(&mut self, a: Id, b: Id) -> Id {
+        let negated = is_negated(a) != is_negated(b);
+        let (na, nb) = (node_of(a), node_of(b));
+        let (Some(va), Some(vb)) = (self.node_constant(na), self.node_constant(nb)) else {
+            unreachable!("only constants are combined")
+        };
+        let (x, y) = (na.min(nb), na.max(nb));
+        let p = self.named_node(
+            ConstDef::Mul(reference(x, false), reference(y, false)),
+            va * vb,
+        );
+        if negated {
+            p ^ 1
+        } else {
+            p
+        }
+    }
+
+    /// Names the node `id` refers to (`w3_z`): the emitted code calls it that. An input, a
+    /// constant or a node named already keeps its name.
+    pub fn label(&mut self, id: Id, name: &str) {
+        let n = node_of(id);
+        if matches!(self.nodes[n], Node::Add(..) | Node::Sub(..) | Node::Mul(..)) {
+            self.labels.entry(n).or_insert_with(|| name.to_string());
+        }
+    }
+
+    /// Labels `v` component-wise: `{name}_x`, `_y`, `_z`.
+    pub fn label3(&mut self, v: &[Id; 3], name: &str) {
+        for (x, axis) in v.iter().zip(["x", "y", "z"]) {
+            self.label(*x, &format!("{name}_{axis}"));
+        }
+    }
+
+    /// The label of node `n` of `self`, given to `to` in `target` (copies of a graph keep
+    /// the names).
+    fn carry_label(&self, n: usize, target: &mut Graph, to: Id) {
+        if let Some(name) = self.labels.get(&n) {
+            target.label(to, name);
+        }
+    }
+
+    /// The constant node `n` of `self` rebuilt in `target`, names and combinations kept.
+    fn copy_constant(&self, n: usize, target: &mut Graph) -> Id {
+        match self.nodes[n] {
+            Node::Const(b) => target.constant(f64::from_bits(b)),
+            Node::Named(k) => {
+                let c = self.consts[k];
+                let signed = |g: &Graph, t: &mut Graph, id: Id| {
+                    let r = g.copy_constant(node_of(id), t);
+                    if is_negated(id) {
+                        t.neg(r)
+                    } else {
+                        r
+                    }
+                };
+                match c.def {
+                    ConstDef::Leaf(i) => target.named(&self.const_names[i], c.value),
+                    ConstDef::Add(a, b) => {
+                        let (a, b) = (signed(self, target, a), signed(self, target, b));
+                        target.add(a, b)
+                    }
+                    ConstDef::Mul(a, b) => {
+                        let (a, b) = (signed(self, target, a), signed(self, target, b));
+                        target.mul(a, b)
+                    }
+                }
+            }
+            _ => unreachable!("copy_constant of a constant node only"),
+        }
+    }
+
+    /// The Rust text of named constant `k`: its table placeholder, registering it (and what
+    /// it combines); `None` outside a table collection.
+    fn constant_symbol(&self, k: usize) -> Option<String> {
+        let c = self.consts[k];
+        match c.def {
+            ConstDef::Leaf(i) => super::constants::leaf(&self.const_names[i], c.value),
+            ConstDef::Add(a, b) => {
+                let (ta, tb) = (self.constant_term(a)?, self.constant_term(b)?);
+                // a sum and a product read the same either way round: one order, so that
+                // the same combination from two graphs is one constant
+                let (ta, tb) = match (ta.starts_with('-'), tb.starts_with('-')) {
+                    (true, false) => (tb, ta),
+                    (false, true) => (ta, tb),
+                    _ if tb < ta => (tb, ta),
+                    _ => (ta, tb),
+                };
+                let def = match tb.strip_prefix('-') {
+                    Some(rest) => format!("{ta} - {rest}"),
+                    None => format!("{ta} + {tb}"),
+                };
+                super::constants::combined(def, c.value)
+            }
+            ConstDef::Mul(a, b) => {
+                let (ta, tb) = (self.constant_term(a)?, self.constant_term(b)?);
+                let (ta, tb) = if tb < ta { (tb, ta) } else { (ta, tb) };
+                super::constants::combined(format!("{ta} * {tb}"), c.value)
+            }
+        }
+    }
+
+    /// A signed reference to a constant as a term of a definition (`-__K3`, `0.5`).
+    fn constant_term(&self, id: Id) -> Option<String> {
+        let n = node_of(id);
+        let t = match self.nodes[n] {
+            Node::Const(b) => super::constants::literal(f64::from_bits(b)),
+            Node::Named(k) => self.constant_symbol(k)?,
+            _ => return None,
+        };
+        Some(if is_negated(id) { format!("-{t}") } else { t })
     }
 
     pub fn zero(&mut self) -> Id {
@@ -110,6 +319,9 @@ impl Graph {
             (Some(x), _) if x == 0.0 => return b,
             (_, Some(y)) if y == 0.0 => return a,
             _ => {}
+        }
+        if self.is_constant(node_of(a)) && self.is_constant(node_of(b)) {
+            return self.constant_sum(a, b);
         }
         if let Some(r) = self.cancel(a, b) {
             return r;
@@ -140,22 +352,24 @@ impl Graph {
         }
     }
 
-    /// `coef · node` read off a reference: a product by a constant is its coefficient and
-    /// factor, anything else has coefficient ±1.
-    fn scaled(&self, node: usize, negated: bool) -> (f64, usize) {
-        let sign = if negated { -1.0 } else { 1.0 };
+    /// `coef · node` read off a reference: a product by a constant (literal or named) is
+    /// its coefficient and factor, anything else has coefficient ±1. The coefficient is a
+    /// signed reference to a constant node.
+    fn scaled(&mut self, node: usize, negated: bool) -> (Id, usize) {
         if let Node::Mul(u, v) = self.nodes[node] {
-            match (self.nodes[u], self.nodes[v]) {
-                (Node::Const(k), _) => return (sign * f64::from_bits(k), v),
-                (_, Node::Const(k)) => return (sign * f64::from_bits(k), u),
-                _ => {}
+            if self.is_constant(u) {
+                return (reference(u, negated), v);
+            }
+            if self.is_constant(v) {
+                return (reference(v, negated), u);
             }
         }
-        (sign, node)
+        let one = self.constant(1.0);
+        (if negated { one ^ 1 } else { one }, node)
     }
 
     /// The scaled nodes a reference sums, one level deep.
-    fn summands(&self, id: Id) -> Vec<(f64, usize)> {
+    fn summands(&mut self, id: Id) -> Vec<(Id, usize)> {
         let neg = is_negated(id);
         match self.nodes[node_of(id)] {
             Node::Add(x, y) => vec![self.scaled(x, neg), self.scaled(y, neg)],
@@ -165,13 +379,13 @@ impl Graph {
     }
 
     /// `coef · node` without creating anything: `Some` if it is free (±1) or already a node.
-    fn existing_scaled(&self, coef: f64, node: usize) -> Option<Id> {
-        if coef.abs() == 1.0 {
-            return Some(reference(node, coef < 0.0));
+    fn existing_scaled(&self, coef: Id, node: usize) -> Option<Id> {
+        if self.value(coef).is_some_and(|c| c.abs() == 1.0) {
+            return Some(reference(node, is_negated(coef)));
         }
-        let k = *self.index.get(&Node::Const(coef.abs().to_bits()))?;
+        let k = node_of(coef);
         let p = *self.index.get(&Node::Mul(k.min(node), k.max(node)))?;
-        Some(reference(p, coef < 0.0))
+        Some(reference(p, is_negated(coef)))
     }
 
     /// `a + b` when summands of the two combine (`x − (x + y)` is `−y`, `2x + 3x` is `5x`),
@@ -183,8 +397,8 @@ impl Graph {
         for (k, n) in self.summands(b) {
             match left.iter().position(|&(_, m)| m == n) {
                 Some(i) => {
-                    left[i].0 += k;
-                    if left[i].0 == 0.0 {
+                    left[i].0 = self.add(left[i].0, k);
+                    if self.value(left[i].0) == Some(0.0) {
                         left.remove(i);
                     }
                     combined = true;
@@ -204,8 +418,7 @@ impl Graph {
         }
         let mut sum = self.zero();
         for (k, n) in left {
-            let kc = self.constant(k);
-            let term = self.mul(kc, reference(n, false));
+            let term = self.mul(k, reference(n, false));
             sum = self.add(sum, term);
         }
         Some(sum)
@@ -221,31 +434,37 @@ impl Graph {
             (_, Some(y)) if y == -1.0 => return self.neg(a),
             _ => {}
         }
-        let negated = is_negated(a) != is_negated(b);
         let (na, nb) = (node_of(a), node_of(b));
+        if self.is_constant(na) && self.is_constant(nb) {
+            return self.constant_product(a, b);
+        }
+        let negated = is_negated(a) != is_negated(b);
         // k·(k'·x) is (k k')·x: one product, not two
-        let folded = match (self.nodes[na], self.nodes[nb]) {
-            (Node::Const(k), other) | (other, Node::Const(k)) => match other {
-                Node::Mul(u, v) => match (self.nodes[u], self.nodes[v]) {
-                    (Node::Const(k2), _) => Some((f64::from_bits(k) * f64::from_bits(k2), v)),
-                    (_, Node::Const(k2)) => Some((f64::from_bits(k) * f64::from_bits(k2), u)),
-                    _ => None,
-                },
-                _ => None,
-            },
+        let folded = match (self.is_constant(na), self.is_constant(nb)) {
+            (true, false) => Some((na, nb)),
+            (false, true) => Some((nb, na)),
             _ => None,
-        };
-        if let Some((k, x)) = folded {
-            let kn = node_of(self.constant(k));
+        }
+        .and_then(|(k, other)| match self.nodes[other] {
+            Node::Mul(u, v) if self.is_constant(u) => Some((k, u, v)),
+            Node::Mul(u, v) if self.is_constant(v) => Some((k, v, u)),
+            _ => None,
+        });
+        if let Some((k, k2, x)) = folded {
+            let kk = self.mul(reference(k, false), reference(k2, false));
+            if self.value(kk) == Some(0.0) {
+                return self.zero();
+            }
+            let kn = node_of(kk);
             let p = self.intern(Node::Mul(kn.min(x), kn.max(x)));
-            return reference(p, negated);
+            return reference(p, negated != is_negated(kk));
         }
         reference(self.intern(Node::Mul(na.min(nb), na.max(nb))), negated)
     }
 
     /// `(sin x, cos x)`.
     pub fn sin_cos(&mut self, x: Id) -> (Id, Id) {
-        if let Some(v) = self.value(x) {
+        if let Some(v) = self.constant_value(x) {
             return (self.constant(v.sin()), self.constant(v.cos()));
         }
         let n = node_of(x);
@@ -260,6 +479,7 @@ impl Graph {
         for (id, n) in self.nodes.iter().enumerate() {
             v[id] = match *n {
                 Node::Const(b) => f64::from_bits(b),
+                Node::Named(k) => self.consts[k].value,
                 Node::Input(k) => inputs(&self.inputs[k]),
                 Node::Sin(x) => v[x].sin(),
                 Node::Cos(x) => v[x].cos(),
@@ -393,28 +613,33 @@ impl Graph {
                         stack.push((second, false));
                         stack.push((first, false));
                     }
-                    Node::Const(_) | Node::Input(_) => {}
+                    Node::Const(_) | Node::Named(_) | Node::Input(_) => {}
                 }
             }
         }
+        let (fuse, computed) = if fma {
+            self.fusable_products(&order, outputs, &mut memo)
+        } else {
+            (vec![None; self.nodes.len()], vec![true; self.nodes.len()])
+        };
+        let names = self.statement_names(&order, &computed);
         let name = |id: usize| -> String {
             match self.nodes[id] {
                 Node::Input(k) => self.inputs[k].clone(),
-                Node::Sin(x) => format!("s_{x}"),
-                Node::Cos(x) => format!("c_{x}"),
-                _ => format!("t{id}"),
+                Node::Sin(x) => self.sin_cos_names(x, &names).0,
+                Node::Cos(x) => self.sin_cos_names(x, &names).1,
+                _ => names.get(&id).cloned().unwrap_or_else(|| format!("t{id}")),
             }
         };
         let operand = |id: usize| -> Expr {
             match self.nodes[id] {
                 Node::Const(b) => Expr::Lit(f64::from_bits(b)),
+                Node::Named(k) => match self.constant_symbol(k) {
+                    Some(symbol) => var(&symbol),
+                    None => Expr::Lit(self.consts[k].value),
+                },
                 _ => var(&name(id)),
             }
-        };
-        let (fuse, computed) = if fma {
-            self.fusable_products(&order, outputs, &mut memo)
-        } else {
-            (vec![None; self.nodes.len()], vec![true; self.nodes.len()])
         };
         // `x ± a·b` or `a·b − x` as one fused multiply-add
         let fused = |p: usize, other: usize, product_first: bool, subtract: bool| -> Expr {
@@ -443,14 +668,15 @@ impl Graph {
                     };
                     block.let_(&name(id), e);
                 }
-                Node::Const(_) | Node::Input(_) => {}
+                Node::Const(_) | Node::Named(_) | Node::Input(_) => {}
                 Node::Sin(x) | Node::Cos(x) => {
                     if !sincos_done[x] {
                         sincos_done[x] = true;
-                        // an angle that is a sum (q + offset) was bound earlier as `t{x}`
+                        // an angle that is a sum (q + offset) was bound earlier
+                        let (sin, cos) = self.sin_cos_names(x, &names);
                         block.stmts.push(Stmt::SinCos {
-                            sin: format!("s_{x}"),
-                            cos: format!("c_{x}"),
+                            sin,
+                            cos,
                             angle: name(x),
                         });
                     }
@@ -476,6 +702,95 @@ impl Graph {
             .collect();
         (block, outs)
     }
+
+    /// The joint whose angle node `x` is (`q6`, or `q6 + offset`): `"6"`.
+    fn joint_of_angle(&self, x: usize) -> Option<String> {
+        let joint = |n: usize| match self.nodes[n] {
+            Node::Input(k) => self.inputs[k].strip_prefix('q').map(str::to_string),
+            _ => None,
+        };
+        match self.nodes[x] {
+            Node::Input(_) => joint(x),
+            Node::Add(a, b) | Node::Sub(a, b) if self.is_constant(a) => joint(b),
+            Node::Add(a, b) | Node::Sub(a, b) if self.is_constant(b) => joint(a),
+            _ => None,
+        }
+    }
+
+    /// `s6`, `c6` for joint 6's angle, as the harmonic form calls them.
+    fn sin_cos_names(&self, x: usize, names: &HashMap<usize, String>) -> (String, String) {
+        match self.joint_of_angle(x) {
+            Some(j) => (format!("s{j}"), format!("c{j}")),
+            None => {
+                let base = names.get(&x).cloned().unwrap_or_else(|| format!("a{x}"));
+                (format!("sin_{base}"), format!("cos_{base}"))
+            }
+        }
+    }
+
+    /// The names of the statements `order` computes: a labelled node by its label (`w3_z`),
+    /// any other by the labelled statement it leads to and its rank there (`w3_z_2`). Both
+    /// depend only on the structure of the computation, so an added or folded node renames
+    /// nothing outside its own group.
+    fn statement_names(&self, order: &[usize], computed: &[bool]) -> HashMap<usize, String> {
+        let mut names = HashMap::new();
+        let mut taken = std::collections::HashSet::new();
+        // sines and cosines keep their joint's names
+        for &n in order {
+            if let Node::Sin(x) | Node::Cos(x) = self.nodes[n] {
+                if let Some(j) = self.joint_of_angle(x) {
+                    taken.insert(format!("s{j}"));
+                    taken.insert(format!("c{j}"));
+                }
+            }
+        }
+        let mut unique = |base: String| -> String {
+            let mut name = base.clone();
+            let mut k = 2;
+            while !taken.insert(name.clone()) {
+                name = format!("{base}_v{k}");
+                k += 1;
+            }
+            name
+        };
+        let statements: Vec<usize> = order
+            .iter()
+            .copied()
+            .filter(|&n| {
+                computed[n]
+                    && matches!(self.nodes[n], Node::Add(..) | Node::Sub(..) | Node::Mul(..))
+            })
+            .collect();
+        let mut waiting: Vec<usize> = Vec::new();
+        for &n in &statements {
+            match self.labels.get(&n) {
+                Some(label) => {
+                    let label = unique(label.clone());
+                    for (k, &w) in waiting.iter().enumerate() {
+                        names.insert(w, unique(format!("{label}_{}", k + 1)));
+                    }
+                    waiting.clear();
+                    names.insert(n, label);
+                }
+                None => waiting.push(n),
+            }
+        }
+        for (k, &w) in waiting.iter().enumerate() {
+            names.insert(w, unique(format!("tail_{}", k + 1)));
+        }
+        names
+    }
+
+    /// Names the outputs (`tau3`, `m4_2`), over any label they had: what the emitted code
+    /// returns reads as what it is.
+    pub fn label_outputs(&mut self, outputs: &[Id], names: &[String]) {
+        for (&o, name) in outputs.iter().zip(names) {
+            let n = node_of(o);
+            if matches!(self.nodes[n], Node::Add(..) | Node::Sub(..) | Node::Mul(..)) {
+                self.labels.insert(n, name.clone());
+            }
+        }
+    }
 }
 
 impl Graph {
@@ -499,8 +814,8 @@ impl Graph {
         let mut err = vec![0.0f64; self.nodes.len()];
         for (id, n) in self.nodes.iter().enumerate() {
             let (r, e) = match *n {
-                Node::Const(b) => {
-                    let x = f64::from_bits(b);
+                Node::Const(_) | Node::Named(_) => {
+                    let x = self.node_constant(id).unwrap_or(0.0);
                     let rounded = match float {
                         Float::F64 => x,
                         Float::F32 => f64::from(x as f32),
@@ -558,7 +873,7 @@ impl Graph {
             return t;
         }
         let t = match self.nodes[n] {
-            Node::Const(_) | Node::Input(_) => 0,
+            Node::Const(_) | Node::Named(_) | Node::Input(_) => 0,
             Node::Sin(x) | Node::Cos(x) => self.ready_time(memo, x) + LATENCY_SINCOS,
             Node::Add(a, b) | Node::Sub(a, b) => {
                 self.ready_time(memo, a).max(self.ready_time(memo, b)) + LATENCY_ADD

@@ -1,8 +1,10 @@
 //! Code emission: the simplified (and optionally the full) model as a `no_std` Rust module
 //! of flat, straight-line functions, rendered with syn/quote/prettyplease.
 
+mod assemble;
 pub mod budget;
 mod christoffel;
+pub mod constants;
 mod forms;
 mod forward;
 mod forward_bound;
@@ -22,8 +24,11 @@ use crate::params::BaseModel;
 use crate::robot::{Robot, StateBox};
 use crate::simplify::Simplified;
 use crate::symbolic::Mono;
+use assemble::Module;
 pub use budget::{Amount, BudgetResult, ErrorBudget};
 pub use forms::{Form, GraphFn, F32_SINCOS_ERROR};
+
+pub use assemble::Files;
 use friction::Friction;
 use functions::{body, eliminate_dead, magnitude, Params, Wanted};
 use ir::{ident, Float, Ops};
@@ -86,7 +91,10 @@ fn fused_by_calls(float: Float, dof: usize, with_params: bool) -> TokenStream {
 /// The emitted module and what was counted while emitting it.
 #[derive(Debug, Clone)]
 pub struct Emitted {
+    /// The module in one file, for `include!`.
     pub code: String,
+    /// The same as files (`generated/<robot>/`), each text as it appears in `code`.
+    pub files: assemble::Files,
     /// Operations of the top-level (simplified) functions, in the chosen forms.
     pub simplified_ops: OpReport,
     /// The form of `mass_matrix`, `h_vector`, `torque`: `harmonic` or `recursive`.
@@ -127,6 +135,8 @@ struct Variant<'a> {
     dof: usize,
     /// `Some(names)`: parameters read at run time from `p: &Params`.
     runtime: Option<Vec<Option<String>>>,
+    /// Every standard parameter's name, for the constants table.
+    names: Vec<String>,
 }
 
 fn usize_lit(n: usize) -> proc_macro2::Literal {
@@ -173,7 +183,10 @@ impl Variant<'_> {
     fn params(&self) -> Params<'_> {
         match &self.runtime {
             Some(names) => Params::Runtime(names),
-            None => Params::Baked(&self.base.values),
+            None => Params::Named {
+                values: &self.base.values,
+                names: &self.names,
+            },
         }
     }
 
@@ -450,10 +463,10 @@ fn f32_allowance(base: &BaseModel, bx: &StateBox, forms: &[HarmonicForm]) -> Vec
         .collect()
 }
 
-/// The sine/cosine kernel every function calls (`sincos_kernel.rs`, tested on its own by
-/// `tests/sincos_kernel.rs`), as a private module of the generated file. Without `fma`, only
-/// its portable items: no intrinsics and no `unsafe`, the same bits on every target.
-fn kernel_module(fma: bool) -> TokenStream {
+/// The items of the sine/cosine kernel every function calls (`sincos_kernel.rs`, tested on
+/// its own by `tests/sincos_kernel.rs`). Without `fma`, only its portable items: no
+/// intrinsics and no `unsafe`, the same bits on every target.
+fn kernel_items(fma: bool) -> Vec<syn::Item> {
     const KERNEL: &str = include_str!("sincos_kernel.rs");
     let file: syn::File = match syn::parse_file(KERNEL) {
         Ok(f) => f,
@@ -469,14 +482,7 @@ fn kernel_module(fma: bool) -> TokenStream {
             }
         }
     }
-    quote! {
-        /// Branch-free `sin`/`cos` for the joint angles (falls back to `libm` far outside
-        /// any joint range).
-        #[allow(dead_code)]
-        mod kernel {
-            #(#items)*
-        }
-    }
+    items
 }
 
 /// Whether a kernel item is compiled only for FMA targets (`cfg(all(target_arch =
@@ -548,13 +554,12 @@ fn fused_of(
 /// Renders the module for `robot`.
 pub fn emit(
     robot: &Robot,
-    robot_file: &[u8],
     base: &BaseModel,
     s: &Simplified,
     state_box: &StateBox,
     options: EmitOptions,
 ) -> Emitted {
-    emit_with_budget(robot, robot_file, base, s, state_box, options, None)
+    emit_with_budget(robot, base, s, state_box, options, None)
 }
 
 /// As [`emit`], the recursive form pruned to `budget` (see [`budget`]): the top-level
@@ -562,7 +567,6 @@ pub fn emit(
 /// code found whose bound over the box is proven within it.
 pub fn emit_with_budget(
     robot: &Robot,
-    robot_file: &[u8],
     base: &BaseModel,
     s: &Simplified,
     state_box: &StateBox,
@@ -571,12 +575,22 @@ pub fn emit_with_budget(
 ) -> Emitted {
     let dof = s.dof;
     let dof_l0 = usize_lit(dof);
+    // every name the code reads is written once, in the module's constants table
+    let collect = constants::Collect::start();
+    for (name, value) in base
+        .all_parameter_names()
+        .iter()
+        .zip(base.all_parameter_values())
+    {
+        constants::leaf(name, value);
+    }
     let simplified = Variant {
         m: s.m.iter().map(|c| c.simplified.clone()).collect(),
         h: s.h.iter().map(|c| c.simplified.clone()).collect(),
         base,
         dof,
         runtime: None,
+        names: forms::parameter_names(base),
     };
     let m_bound: Vec<Vec<f64>> = (0..dof)
         .map(|i| (0..dof).map(|j| s.m_entry(i, j).error_bound()).collect())
@@ -792,12 +806,10 @@ pub fn emit_with_budget(
             f64_array(&s.tau_bounds),
         );
         let n = usize_lit(dof);
-        quote! {
-            /// The simplified model in the paper's harmonic form, with its own bounds (the
-            /// top-level functions may take the recursive form instead: see the header).
-            pub mod harmonic {
-                #[allow(unused_imports)]
-                use super::kernel;
+        Module::f64(
+            "harmonic",
+            "The simplified model in the paper's harmonic form, with its own bounds (the\ntop-level functions may take the recursive form instead: see the header).",
+            quote! {
                 /// Bound on `|M_ij − M_s,ij|` over the box for this form.
                 pub const MASS_MATRIX_ERROR_BOUND: [[f64; #n]; #n] = #mb;
                 /// Bound on `|H_i − H_s,i|` over the box for this form.
@@ -805,8 +817,8 @@ pub fn emit_with_budget(
                 /// Bound on `|Γ_i − Γ_s,i|` over the box for this form.
                 pub const TORQUE_ERROR_BOUND: [f64; #n] = #tb;
                 #h0 #h1 #h2 #h3 #hf #harmonic_g_items #harmonic_wrench
-            }
-        }
+            },
+        )
     };
     let e2 = &fr.wrap(e2, dof, Float::F64, false);
     let ef = fr.function(dof, Float::F64, false, false);
@@ -820,14 +832,11 @@ pub fn emit_with_budget(
     // the exact model: no simplification error to carry into the wrench
     let exact_wrench = wrench_in(false, quote!([0.0; #n_l]));
     let exact_gravity = &exact.gravity.code;
-    let exact_mod = quote! {
-        /// The exact model as customised recursive code: the fastest exact evaluation.
-        pub mod exact {
-                #[allow(unused_imports)]
-                use super::kernel;
-            #e0 #e1 #e2 #e3 #ef #exact_fd #exact_gravity #exact_wrench
-        }
-    };
+    let exact_mod = Module::f64(
+        "exact",
+        "The exact model as customised recursive code: the fastest exact evaluation.",
+        quote!(#e0 #e1 #e2 #e3 #ef #exact_fd #exact_gravity #exact_wrench),
+    );
 
     let (full_mod, full_ops) = if options.full {
         let full = Variant {
@@ -836,6 +845,7 @@ pub fn emit_with_budget(
             base,
             dof,
             runtime: None,
+            names: forms::parameter_names(base),
         };
         let fdocs = [
             "The full, exact inertia matrix `M(q)` (no term dropped).",
@@ -848,19 +858,15 @@ pub fn emit_with_budget(
         let full_wrench = wrench_in(false, quote!([0.0; #n_l]));
         let fns = quote!(#fns #ff #exact_gc #full_wrench);
         (
-            quote! {
-                /// The exact model in base parameters: the reference for validation and
-                /// firmware tests.
-                pub mod full {
-                #[allow(unused_imports)]
-                use super::kernel;
-                    #fns
-                }
-            },
+            Some(Module::f64(
+                "full",
+                "The exact model in base parameters: the reference for validation and\nfirmware tests.",
+                fns,
+            )),
             Some(ops),
         )
     } else {
-        (quote!(), None)
+        (None, None)
     };
 
     let params_mod = {
@@ -874,6 +880,7 @@ pub fn emit_with_budget(
             base,
             dof,
             runtime: Some(runtime),
+            names: forms::parameter_names(base),
         };
         let pdocs = [
             "`M_s(q)` with the base parameters read from `p` (the structure simplified for the file's values).",
@@ -899,19 +906,17 @@ pub fn emit_with_budget(
         let all_names = base.all_parameter_names();
         let fields: Vec<Ident> = all_names.iter().map(|p| ident(&p.to_lowercase())).collect();
         let docs: Vec<String> = all_names.iter().map(|p| format!(" `{p}`")).collect();
-        let vals = base
-            .all_parameter_values()
-            .into_iter()
-            .map(|v| Float::F64.lit_signed(v));
+        // the values by name: the constants table holds them
+        let vals = all_names.iter().map(|p| {
+            let name = ident(p);
+            quote!(#name)
+        });
         let idx = (0..fields.len()).map(proc_macro2::Literal::usize_unsuffixed);
         let np = usize_lit(fields.len());
-        quote! {
-            /// The simplified model with the base parameters given at run time, for adaptive
-            /// control and identification. The terms kept are those selected for the file's
-            /// values; the error bounds hold for those values only.
-            pub mod with_params {
-                #[allow(unused_imports)]
-                use super::kernel;
+        Module::f64(
+            "with_params",
+            "The simplified model with the base parameters given at run time, for adaptive\ncontrol and identification. The terms kept are those selected for the file's\nvalues; the error bounds hold for those values only.",
+            quote! {
                 /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
                 #[derive(Debug, Clone, Copy, PartialEq)]
                 pub struct Params {
@@ -926,8 +931,8 @@ pub fn emit_with_budget(
                     }
                 }
                 #fns
-            }
-        }
+            },
+        )
     };
 
     let mut f32_forms = ["harmonic"; 3];
@@ -1075,12 +1080,11 @@ pub fn emit_with_budget(
             mass_matrix_and_h_vector: fused32.ops,
         });
         let (mb, hb, tb) = (f64_matrix(&m32), f64_array(&h32), f64_array(&t32));
-        quote! {
-            /// The simplified model in single precision, for controllers with an `f32` FPU.
-            /// Its bounds add the rounding of `f32` evaluation to the simplification's.
-            pub mod f32 {
-                #[allow(unused_imports)]
-                use super::kernel;
+        Some(Module {
+            name: "f32",
+            doc: "The simplified model in single precision, for controllers with an `f32` FPU.\nIts bounds add the rounding of `f32` evaluation to the simplification's.",
+            float: Float::F32,
+            items: quote! {
                 pub use super::DOF;
                 /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
                 pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = #mb;
@@ -1090,18 +1094,18 @@ pub fn emit_with_budget(
                 pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = #tb;
                 #fb32_item
                 #fns
-            }
-        }
+            },
+        })
     } else {
-        quote!()
+        None
     };
 
     let names = base.all_parameter_names();
-    let values = base.all_parameter_values();
     let friction_consts = fr.constants();
     let np = usize_lit(names.len());
     let dof_l = usize_lit(dof);
-    let value_lits = f64_array(&values);
+    let value_names = names.iter().map(|n| ident(n));
+    let value_lits = quote!([#(#value_names),*]);
     let neg_m: Vec<String> = s
         .negligible_m
         .iter()
@@ -1128,16 +1132,14 @@ pub fn emit_with_budget(
     let kt = s.thresholds.kt;
     let kp = s.thresholds.kp;
     let g = s.thresholds.g.to_string();
-    let kernel = kernel_module(options.fma);
     let items = quote! {
-        #kernel
         /// Robot name, as in its description file.
         pub const ROBOT: &str = #robot_name;
         /// Number of joints.
         pub const DOF: usize = #dof_l;
         /// Names of the base inertial parameters the model is written in.
         pub const BASE_PARAMETER_NAMES: [&str; #np] = [#(#names),*];
-        /// Their values, baked into the functions below.
+        /// Their values (the constants table `constants` holds them by name).
         pub const BASE_PARAMETER_VALUES: [f64; #np] = #value_lits;
         /// Parameters no kept term of `M_s` holds (step 3).
         pub const NEGLIGIBLE_PARAMETERS_M: [&str; #nm] = [#(#neg_m),*];
@@ -1184,21 +1186,15 @@ pub fn emit_with_budget(
         }
         #friction_consts
         #simplified_fns
-        #harmonic_mod
-        #exact_mod
-        #full_mod
-        #params_mod
-        #f32_mod
     };
-    let file: syn::File = match syn::parse2(items) {
-        Ok(f) => f,
-        // the tokens are built here from identifiers and literals only
-        Err(e) => unreachable!("emitted tokens do not parse: {e}"),
-    };
-    let body = prettyplease::unparse(&file);
+    let mut modules = vec![harmonic_mod, exact_mod];
+    modules.extend(full_mod);
+    modules.push(params_mod);
+    modules.extend(f32_mod);
     let mut header = header(
         robot,
-        robot_file,
+        &options,
+        budget,
         base,
         s,
         &simplified_ops,
@@ -1208,8 +1204,10 @@ pub fn emit_with_budget(
         f32_ops.as_ref().map(|o| (o, f32_forms)),
     );
     header.push_str(&budget_header(&reduced.budget));
+    let files = assemble::assemble(collect, &header, items, modules, options.fma, &names);
     Emitted {
-        code: format!("{header}\n{body}"),
+        code: files.single.clone(),
+        files,
         simplified_ops,
         forms: forms_used,
         exact_ops,
@@ -1289,7 +1287,8 @@ fn budget_header(results: &[BudgetResult]) -> String {
 #[allow(clippy::too_many_arguments)]
 fn header(
     robot: &Robot,
-    robot_file: &[u8],
+    options: &EmitOptions,
+    budget: Option<&ErrorBudget>,
     base: &BaseModel,
     s: &Simplified,
     ops: &OpReport,
@@ -1298,9 +1297,6 @@ fn header(
     full_ops: Option<&OpReport>,
     f32: Option<(&OpReport, [&str; 3])>,
 ) -> String {
-    use sha2::Digest;
-    let digest = sha2::Sha256::digest(robot_file);
-    let hash: String = digest.iter().map(|b| format!("{b:02x}")).collect();
     let count = |cs: &[crate::simplify::Component], simplified: bool| -> usize {
         cs.iter()
             .map(|c| {
@@ -1330,26 +1326,56 @@ fn header(
         };
         format!("{} mul, {} add{fused}, {} sincos", o.mul, o.add, o.trig)
     };
-    let file_name = robot
-        .source
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
     let mut lines = vec![
         "// @generated by dynsimp-codegen: do not edit; regenerate instead.".to_string(),
-        format!(
-            "// robot:      {} ({}, sha256 {hash})",
-            robot.name,
-            comment_text(&file_name)
-        ),
+        format!("// robot:      {}", robot.name),
+    ];
+    for (k, input) in robot.inputs.iter().enumerate() {
+        lines.push(format!(
+            "// {}{} sha256 {}",
+            if k == 0 {
+                "inputs:     "
+            } else {
+                "            "
+            },
+            comment_text(&shown_path(&input.path)),
+            input.sha256
+        ));
+    }
+    let budget_text = match budget {
+        None => "none".to_string(),
+        Some(b) => {
+            let mut t = format!("torque {}", b.torque);
+            if let Some(m) = &b.mass_matrix {
+                t.push_str(&format!(", mass_matrix {m}"));
+            }
+            if let Some(h) = &b.h_vector {
+                t.push_str(&format!(", h_vector {h}"));
+            }
+            t
+        }
+    };
+    let on = |x: bool| if x { "on" } else { "off" };
+    lines.extend([
         format!(
             "// generator:  dynsimp-codegen {}",
             env!("CARGO_PKG_VERSION")
         ),
         format!(
-            "// simplified: k_t = {}, k_p = {}, g = {}, over box `{}`",
-            s.thresholds.kt, s.thresholds.kp, s.thresholds.g, s.box_name
+            "// options:    k_t = {}, k_p = {}, g = {}, split = {}, box = {}, form = {}, fma = {}, full = {}, f32 = {}, budget = {}",
+            s.thresholds.kt,
+            s.thresholds.kp,
+            s.thresholds.g,
+            s.thresholds.split,
+            s.box_name,
+            options.form,
+            on(options.fma),
+            on(options.full),
+            on(options.f32),
+            budget_text
         ),
+        format!("// regenerate: {}", regenerate_command(robot, options, budget, s)),
+
         format!(
             "// terms:      M {} -> {}, H {} -> {} (full -> simplified, harmonic form)",
             count(&s.m, false),
@@ -1376,7 +1402,7 @@ fn header(
             "//             mass_matrix_and_h_vector {}",
             fmt_ops(&ops.mass_matrix_and_h_vector)
         ),
-    ];
+    ]);
     lines.push(format!(
         "// exact ops:  mass_matrix {} (recursive, mod exact)",
         fmt_ops(&exact_ops.mass_matrix)
@@ -1450,6 +1476,66 @@ fn header(
 
 /// Input text made safe for a `//` comment: control characters (a newline would end the
 /// comment and let the text become code) written as escapes.
+/// `path` relative to the working directory where it is under it (build scripts run in
+/// their package's folder), so that the header does not name the machine's folders.
+fn shown_path(path: &std::path::Path) -> String {
+    let relative = std::env::current_dir()
+        .ok()
+        .and_then(|cwd| path.strip_prefix(cwd).ok().map(|p| p.to_path_buf()));
+    relative
+        .unwrap_or_else(|| path.to_path_buf())
+        .display()
+        .to_string()
+}
+
+/// The `dynsimp generate` command that writes this module again, every option spelled out.
+fn regenerate_command(
+    robot: &Robot,
+    options: &EmitOptions,
+    budget: Option<&ErrorBudget>,
+    s: &Simplified,
+) -> String {
+    let file = robot
+        .inputs
+        .first()
+        .map(|i| i.path.as_path())
+        .unwrap_or(&robot.source);
+    let mut cmd = format!(
+        "dynsimp generate {} --kt {} --kp {} --g {} --split {}",
+        comment_text(&shown_path(file)),
+        s.thresholds.kt,
+        s.thresholds.kp,
+        s.thresholds.g,
+        s.thresholds.split
+    );
+    if s.box_name != "workspace" {
+        cmd.push_str(&format!(" --box {}", s.box_name));
+    }
+    if options.form != Form::Auto {
+        cmd.push_str(&format!(" --form {}", options.form));
+    }
+    if let Some(b) = budget {
+        cmd.push_str(&format!(" --budget {}", b.torque));
+        if let Some(m) = &b.mass_matrix {
+            cmd.push_str(&format!(" --budget-m {m}"));
+        }
+        if let Some(h) = &b.h_vector {
+            cmd.push_str(&format!(" --budget-h {h}"));
+        }
+    }
+    for (off, flag) in [
+        (!options.full, " --no-full"),
+        (!options.f32, " --no-f32"),
+        (!options.fma, " --no-fma"),
+    ] {
+        if off {
+            cmd.push_str(flag);
+        }
+    }
+    cmd.push_str(" --out-dir <the folder that holds this robot's folder>");
+    cmd
+}
+
 fn comment_text(text: &str) -> String {
     text.chars()
         .flat_map(|c| {

@@ -87,6 +87,16 @@ fn u_matrix(g: &mut Graph, w: V3, wd: V3) -> M3 {
     u
 }
 
+/// Labels the distinct entries of a 3 × 3 matrix `{name}_xy`.
+fn label_matrix(g: &mut Graph, m: &M3, name: &str) {
+    let axis = ["x", "y", "z"];
+    for a in 0..3 {
+        for b in 0..3 {
+            g.label(m[a][b], &format!("{name}_{}{}", axis[a], axis[b]));
+        }
+    }
+}
+
 /// `Rz(θ) J Rz(θ)ᵀ` of a symmetric `J`: six entries, the trace kept (`xx + yy` is invariant).
 fn rotate_z_symmetric(g: &mut Graph, c: Id, s: Id, j: &M3) -> M3 {
     let (xx, xy, xz, yy, yz, zz) = (j[0][0], j[0][1], j[0][2], j[1][1], j[1][2], j[2][2]);
@@ -163,9 +173,105 @@ pub struct Recursive<'a> {
     pub robot: &'a Robot,
     /// Parameter values by standard id (base values at kept ids, zero elsewhere).
     pub values: Vec<f64>,
+    /// Their names by standard id (`XX6R`), for the constants table (lengths and gravity
+    /// are named too); `None`: all values are literals.
+    pub names: Option<Vec<String>>,
 }
 
-impl Recursive<'_> {
+/// An upper-case Rust identifier made of `text` (`L1x` → `L1X`, `panda_joint1` →
+/// `PANDA_JOINT1`).
+fn constant_name(text: &str) -> String {
+    let mut s: String = text
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() {
+                c.to_ascii_uppercase()
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if s.is_empty() || s.starts_with(|c: char| c.is_ascii_digit()) {
+        s.insert(0, 'L');
+    }
+    s
+}
+
+impl<'a> Recursive<'a> {
+    /// The recursion on `values` (by standard id), written as literals.
+    pub fn new(robot: &'a Robot, values: Vec<f64>) -> Recursive<'a> {
+        Recursive {
+            robot,
+            values,
+            names: None,
+        }
+    }
+
+    /// The recursion with parameters, lengths and gravity by name: `names[id]` is standard
+    /// parameter `id`'s.
+    pub fn named(robot: &'a Robot, values: Vec<f64>, names: Vec<String>) -> Recursive<'a> {
+        Recursive {
+            robot,
+            values,
+            names: Some(names),
+        }
+    }
+
+    /// The name of the length `c` of frame `frame`'s placement along `axis`: the file's own
+    /// name where it gave one (`L34`), else made of the field and the frame (`D3`, `R4` for
+    /// a DH row, `P3_Y` for a URDF origin). Lengths get an `L_` prefix when they would clash
+    /// with a parameter's name.
+    fn length_name(
+        &self,
+        frame: &crate::robot::Frame,
+        axis: usize,
+        c: &crate::robot::Constant,
+    ) -> String {
+        let name = match (&c.symbol, &frame.dh) {
+            (Some(sym), _) => constant_name(&sym.name),
+            (None, Some(_)) if axis == 0 => format!("D{}", constant_name(&frame.name)),
+            (None, Some(_)) if axis == 2 => format!("R{}", constant_name(&frame.name)),
+            _ => format!("P{}_{}", constant_name(&frame.name), ["X", "Y", "Z"][axis]),
+        };
+        if self.names.iter().flatten().any(|n| *n == name) {
+            format!("L_{name}")
+        } else {
+            name
+        }
+    }
+
+    /// How the labels call frame `k`: its file name when short (`3`, `t`), else its rank.
+    fn tag(&self, k: usize) -> String {
+        let name = &self.robot.frames[k].name;
+        if name.len() <= 3 && name.chars().all(|c| c.is_ascii_alphanumeric()) {
+            name.to_ascii_lowercase()
+        } else {
+            (k + 1).to_string()
+        }
+    }
+
+    /// A length of the geometry as a graph node: named when names are on.
+    fn length(
+        &self,
+        g: &mut Graph,
+        frame: &crate::robot::Frame,
+        axis: usize,
+        c: &crate::robot::Constant,
+    ) -> Id {
+        if self.names.is_none() {
+            return g.constant(c.value);
+        }
+        let name = self.length_name(frame, axis, c);
+        // the table holds the magnitude the file wrote; the sign is the file's too
+        match &c.symbol {
+            Some(sym) if sym.sign < 0.0 => {
+                let x = g.named(&name, -c.value);
+                g.neg(x)
+            }
+            _ => g.named(&name, c.value),
+        }
+    }
+
     fn frames(&self, g: &mut Graph) -> Vec<FrameNodes> {
         let mut out = Vec::new();
         let mut j = 0;
@@ -194,7 +300,7 @@ impl Recursive<'_> {
                             _ => 2,
                         };
                         let mut step = [g.zero(); 3];
-                        step[axis] = g.constant(c.value);
+                        step[axis] = self.length(g, frame, axis, c);
                         let d = mat_vec(g, &rot, step);
                         origin = v_add(g, origin, d);
                     }
@@ -257,7 +363,13 @@ impl Recursive<'_> {
     }
 
     fn inertia(&self, g: &mut Graph, link: usize) -> Inertia {
-        let mut p = |k: Kind| g.constant(self.values[usize::from(standard::id(link, k))]);
+        let mut p = |k: Kind| {
+            let id = usize::from(standard::id(link, k));
+            match self.names.as_ref().and_then(|n| n.get(id)) {
+                Some(name) => g.named(name, self.values[id]),
+                None => g.constant(self.values[id]),
+            }
+        };
         let (xx, xy, xz, yy, yz, zz) = (
             p(Kind::XX),
             p(Kind::XY),
@@ -316,13 +428,18 @@ impl Recursive<'_> {
         let gravity = self.robot.gravity;
         let mut w = [zero; 3];
         let mut wd = [zero; 3];
-        let mut vd = [
-            g.constant(-gravity[0]),
-            g.constant(-gravity[1]),
-            g.constant(-gravity[2]),
-        ];
+        let mut vd = [zero; 3];
+        for (a, axis) in ["X", "Y", "Z"].into_iter().enumerate() {
+            let gk = if self.names.is_none() {
+                g.constant(gravity[a])
+            } else {
+                g.named(&format!("GRAVITY_{axis}"), gravity[a])
+            };
+            vd[a] = g.neg(gk);
+        }
         let mut forces: Vec<(V3, V3)> = Vec::new();
-        for f in &frames {
+        for (k, f) in frames.iter().enumerate() {
+            let tag = self.tag(k);
             // v̇_j = Rᵀ(v̇ + U P), ω_j = Rᵀω (+ q̇ z), ω̇_j = Rᵀω̇ (+ q̈ z + ω_j' × q̇ z)
             let u = u_matrix(g, w, wd);
             let up = mat_vec(g, &u, f.origin);
@@ -355,10 +472,16 @@ impl Recursive<'_> {
                     }
                     JointKind::Fixed => {}
                 }
+            }
+            g.label3(&w, &format!("w{tag}"));
+            g.label3(&wd, &format!("wd{tag}"));
+            g.label3(&vd, &format!("vd{tag}"));
+            if let Some((j, _)) = f.joint {
                 let i = self.inertia(g, j);
                 // F = M v̇ + U MS; N = J ω̇ + ω × (J ω) + MS × v̇
                 let mvd = [g.mul(i.m, vd[0]), g.mul(i.m, vd[1]), g.mul(i.m, vd[2])];
                 let u = u_matrix(g, w, wd);
+                label_matrix(g, &u, &format!("u{tag}"));
                 let ums = mat_vec(g, &u, i.ms);
                 let force = v_add(g, mvd, ums);
                 let jwd = mat_vec(g, &i.j, wd);
@@ -367,6 +490,8 @@ impl Recursive<'_> {
                 let msv = cross(g, i.ms, vd);
                 let n1 = v_add(g, jwd, wjw);
                 let moment = v_add(g, n1, msv);
+                g.label3(&force, &format!("fi{tag}"));
+                g.label3(&moment, &format!("ni{tag}"));
                 forces.push((force, moment));
             } else {
                 forces.push(([zero; 3], [zero; 3]));
@@ -380,6 +505,9 @@ impl Recursive<'_> {
             let (force, moment) = forces[k];
             let fj = v_add(g, force, f_next);
             let nj = v_add(g, moment, n_next);
+            let tag = self.tag(k);
+            g.label3(&fj, &format!("f{tag}"));
+            g.label3(&nj, &format!("n{tag}"));
             if let Some((j, kind)) = f.joint {
                 let i = self.inertia(g, j);
                 let rotor = g.mul(i.ia, qdd[j]);
@@ -395,6 +523,13 @@ impl Recursive<'_> {
             n_next = v_add(g, rn, pxf);
             f_next = rf;
         }
+        let out = match (with_velocity, with_acceleration) {
+            (true, true) => "tau",
+            (true, false) => "h",
+            _ => "g",
+        };
+        let names: Vec<String> = (1..=n).map(|j| format!("{out}{j}")).collect();
+        g.label_outputs(&tau, &names);
         tau
     }
 
@@ -451,6 +586,10 @@ impl Recursive<'_> {
             }
             let pms = v_add(g, parent.ms, ms);
             let pm = g.add(parent.m, child.m);
+            let tag = self.tag(k - 1);
+            label_matrix(g, &pj, &format!("jc{tag}"));
+            g.label3(&pms, &format!("msc{tag}"));
+            g.label(pm, &format!("mc{tag}"));
             comp[k - 1] = Inertia {
                 j: pj,
                 ms: pms,
@@ -488,6 +627,10 @@ impl Recursive<'_> {
                 let pxf = cross(g, p, rf);
                 force = rf;
                 moment = v_add(g, rn, pxf);
+                // the wrench of column i's unit acceleration, in frame kk − 1
+                let tag = format!("{}_{}", i + 1, self.tag(kk - 1));
+                g.label3(&force, &format!("fm{tag}"));
+                g.label3(&moment, &format!("nm{tag}"));
                 if let Some((j, jk)) = frames[kk - 1].joint {
                     m[i][j] = match jk {
                         JointKind::Prismatic => force[2],
@@ -496,10 +639,15 @@ impl Recursive<'_> {
                 }
             }
         }
-        (0..n)
-            .flat_map(|i| (0..=i).map(move |j| (i, j)))
-            .map(|(i, j)| m[i][j])
-            .collect()
+        let pairs: Vec<(usize, usize)> =
+            (0..n).flat_map(|i| (0..=i).map(move |j| (i, j))).collect();
+        let out: Vec<Id> = pairs.iter().map(|&(i, j)| m[i][j]).collect();
+        let names: Vec<String> = pairs
+            .iter()
+            .map(|&(i, j)| format!("m{}_{}", i + 1, j + 1))
+            .collect();
+        g.label_outputs(&out, &names);
+        out
     }
 
     /// The geometric Jacobian `J(q)` (6 × n, row by row: the linear rows first, then the
@@ -519,9 +667,12 @@ impl Recursive<'_> {
             let step = mat_vec(g, &rot, f.origin);
             origin = v_add(g, origin, step);
             rot = mat_mul(g, &rot, &f.rot);
-            if let Some((_, kind)) = f.joint {
+            if let Some((j, kind)) = f.joint {
                 // a joint turns or slides along its own frame's z: the axis after the joint
-                axes.push((kind, [rot[0][2], rot[1][2], rot[2][2]], origin));
+                let z = [rot[0][2], rot[1][2], rot[2][2]];
+                g.label3(&z, &format!("z{}", j + 1));
+                g.label3(&origin, &format!("p{}", j + 1));
+                axes.push((kind, z, origin));
             }
         }
         let mut linear = vec![[zero; 3]; n];
@@ -552,6 +703,10 @@ impl Recursive<'_> {
                 out.extend(part.iter().map(|col| col[a]));
             }
         }
+        let names: Vec<String> = (0..6)
+            .flat_map(|r| (0..n).map(move |c| format!("j{}_{}", r + 1, c + 1)))
+            .collect();
+        g.label_outputs(&out, &names);
         out
     }
 

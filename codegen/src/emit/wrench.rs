@@ -92,10 +92,8 @@ pub(super) fn jacobian_fns(
     let dof = robot.dof();
     let f = float.ty();
     let n = usize_lit(dof);
-    let recursive = Recursive {
-        robot,
-        values: Vec::new(),
-    };
+    // kinematics only: the lengths by name, no parameter
+    let recursive = Recursive::named(robot, Vec::new(), Vec::new());
     let mut code = TokenStream::new();
     let mut ops = [Ops::default(); 2];
     let kinds = [
@@ -386,10 +384,7 @@ pub struct ToolJacobian {
 
 impl ToolJacobian {
     pub fn new(robot: &Robot) -> ToolJacobian {
-        let recursive = Recursive {
-            robot,
-            values: Vec::new(),
-        };
+        let recursive = Recursive::new(robot, Vec::new());
         let graph = |in_tool_frame: bool| {
             let mut g = Graph::default();
             let outputs = recursive.jacobian(&mut g, in_tool_frame);

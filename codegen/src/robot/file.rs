@@ -19,8 +19,8 @@ use super::error::RobotError;
 use super::friction::{self, RawFriction};
 use super::limits::{self, read_text, Quantity, MAX_DESCRIPTION_BYTES};
 use super::types::{
-    Constant, DhRow, Elementary, Frame, Inertials, JointFriction, JointKind, LinkInertia,
-    NamedConstant, Range, Robot, StateBox,
+    Constant, DhRow, Elementary, Frame, Inertials, InputFile, JointFriction, JointKind,
+    LinkInertia, NamedConstant, Range, Robot, StateBox,
 };
 use super::urdf::{self, JointLimits, ReadOptions, TipSource};
 use super::validate::{self, InertiaCheck};
@@ -63,10 +63,14 @@ pub fn parse_str(text: &str, file: &Path) -> Result<Robot, RobotError> {
             }
         }
         let raw: RawUrdfRobot = toml::from_str(text).map_err(|e| toml_error(text, file, &e))?;
-        return Builder::new(file).urdf_robot(raw);
+        let mut robot = Builder::new(file).urdf_robot(raw)?;
+        robot.inputs.insert(0, InputFile::of(file, text));
+        return Ok(robot);
     }
     let raw: RawRobot = toml::from_str(text).map_err(|e| toml_error(text, file, &e))?;
-    Builder::new(file).robot(raw)
+    let mut robot = Builder::new(file).robot(raw)?;
+    robot.inputs.insert(0, InputFile::of(file, text));
+    Ok(robot)
 }
 
 /// The files a robot description reads: the TOML itself and, for `[urdf]`, the URDF (for
@@ -194,6 +198,7 @@ pub fn load_urdf_with(path: &Path, urdf: &UrdfOptions) -> Result<Robot, RobotErr
         inertials: Inertials::Standard(chain.inertias),
         notes: chain.notes,
         friction: chain.friction,
+        inputs: vec![InputFile::of(path, &text)],
     };
     let warnings = super::plausibility::warnings(&robot);
     robot.notes.extend(warnings);
@@ -667,6 +672,7 @@ impl<'a> Builder<'a> {
             inertials,
             friction,
             notes: Vec::new(),
+            inputs: Vec::new(),
         };
         let warnings = super::plausibility::warnings(&robot);
         robot.notes.extend(warnings);
@@ -742,6 +748,7 @@ impl<'a> Builder<'a> {
             inertials: Inertials::Standard(chain.inertias),
             friction,
             notes: chain.notes,
+            inputs: vec![InputFile::of(&path, &text)],
         };
         let warnings = super::plausibility::warnings(&robot);
         robot.notes.extend(warnings);

@@ -230,6 +230,30 @@ pub struct Robot {
     pub notes: Vec<Note>,
     /// Joint friction, one per joint (all zero when the file gives none).
     pub friction: Vec<JointFriction>,
+    /// Every file the description was read from (the robot file first, then a URDF it
+    /// references), with the digest of the bytes read: what the generated header records
+    /// and what a build script reruns on.
+    pub inputs: Vec<InputFile>,
+}
+
+/// A file read to build a [`Robot`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InputFile {
+    pub path: PathBuf,
+    /// SHA-256 of the bytes read, in lower-case hex.
+    pub sha256: String,
+}
+
+impl InputFile {
+    /// `path` and the digest of `text`, its contents as read.
+    pub fn of(path: &std::path::Path, text: &str) -> InputFile {
+        use sha2::Digest;
+        let digest = sha2::Sha256::digest(text.as_bytes());
+        InputFile {
+            path: path.to_path_buf(),
+            sha256: digest.iter().map(|b| format!("{b:02x}")).collect(),
+        }
+    }
 }
 
 impl Robot {

@@ -122,7 +122,9 @@ impl Graph {
         for (id, n) in self.nodes.iter().enumerate() {
             let f = match (*n, symbol[id]) {
                 (_, Some(k)) => Affine::symbol(ranges[id], k, count),
-                (Node::Const(b), _) => Affine::constant(f64::from_bits(b), count),
+                (Node::Const(_) | Node::Named(_), _) => {
+                    Affine::constant(self.node_constant(id).unwrap_or(0.0), count)
+                }
                 (Node::Add(a, b), _) => forms[a].add(&forms[b], 1.0),
                 (Node::Sub(a, b), _) => forms[a].add(&forms[b], -1.0),
                 (Node::Mul(a, b), _) => forms[a].mul(&forms[b]),

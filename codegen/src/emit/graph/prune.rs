@@ -39,6 +39,7 @@ impl Graph {
         for (id, n) in self.nodes.iter().enumerate() {
             r[id] = match *n {
                 Node::Const(b) => Interval::point(f64::from_bits(b)),
+                Node::Named(k) => Interval::point(self.consts[k].value),
                 Node::Input(k) => inputs(&self.inputs[k]),
                 Node::Sin(x) => r[x].sin(),
                 Node::Cos(x) => r[x].cos(),
@@ -73,7 +74,7 @@ impl Graph {
         let mut e = vec![0.0f64; self.nodes.len()];
         for (id, n) in self.nodes.iter().enumerate() {
             let propagated = match *n {
-                Node::Const(_) | Node::Input(_) => 0.0,
+                Node::Const(_) | Node::Named(_) | Node::Input(_) => 0.0,
                 Node::Sin(x) | Node::Cos(x) => e[x],
                 Node::Add(a, b) | Node::Sub(a, b) => add_up(e[a], e[b]),
                 Node::Mul(a, b) => {
@@ -123,7 +124,7 @@ impl Graph {
                     stack.push(a);
                     stack.push(b);
                 }
-                Node::Const(_) | Node::Input(_) => {}
+                Node::Const(_) | Node::Named(_) | Node::Input(_) => {}
             }
         }
         count
@@ -135,8 +136,8 @@ impl Graph {
     fn candidate(&self, n: usize) -> bool {
         match self.nodes[n] {
             Node::Add(..) | Node::Sub(..) | Node::Mul(..) => true,
-            Node::Const(b) => {
-                let x = f64::from_bits(b);
+            Node::Const(_) | Node::Named(_) => {
+                let x = self.node_constant(n).unwrap_or(0.0);
                 x != 0.0 && x != 1.0
             }
             Node::Input(k) => self.inputs[k].starts_with("qd"),
@@ -164,7 +165,7 @@ impl Graph {
                     s[a] += w * (ranges[b].mag() + err[b]);
                     s[b] += w * (ranges[a].mag() + err[a]);
                 }
-                Node::Const(_) | Node::Input(_) => {}
+                Node::Const(_) | Node::Named(_) | Node::Input(_) => {}
             }
         }
         s
@@ -263,7 +264,7 @@ impl Graph {
                 target.zero()
             } else {
                 match *n {
-                    Node::Const(b) => target.constant(f64::from_bits(b)),
+                    Node::Const(_) | Node::Named(_) => self.copy_constant(id, target),
                     Node::Input(k) => target.input(&self.inputs[k]),
                     Node::Sin(x) => target.sin_cos(map[x]).0,
                     Node::Cos(x) => target.sin_cos(map[x]).1,
@@ -272,6 +273,7 @@ impl Graph {
                     Node::Mul(a, b) => target.mul(map[a], map[b]),
                 }
             };
+            self.carry_label(id, target, r);
             map.push(r);
         }
         outputs

@@ -25,7 +25,7 @@ impl Graph {
                     uses[a] += 1;
                     uses[b] += 1;
                 }
-                Node::Const(_) | Node::Input(_) => {}
+                Node::Const(_) | Node::Named(_) | Node::Input(_) => {}
             }
         }
         let mut rebuild = Rebuild {
@@ -66,7 +66,7 @@ impl Graph {
                     stack.push((a, false));
                     stack.push((b, false));
                 }
-                Node::Const(_) | Node::Input(_) => {}
+                Node::Const(_) | Node::Named(_) | Node::Input(_) => {}
             }
         }
         order
@@ -96,7 +96,7 @@ impl Rebuild<'_> {
             return id;
         }
         let id = match self.old.nodes[n] {
-            Node::Const(bits) => self.new.constant(f64::from_bits(bits)),
+            Node::Const(_) | Node::Named(_) => self.old.copy_constant(n, &mut self.new),
             Node::Input(k) => self.new.input(&self.old.inputs[k]),
             Node::Sin(x) | Node::Cos(x) => {
                 let angle = self.node(x);
@@ -113,6 +113,7 @@ impl Rebuild<'_> {
             }
             Node::Add(..) | Node::Sub(..) => self.sum(n),
         };
+        self.old.carry_label(n, &mut self.new, id);
         self.map[n] = Some(id);
         id
     }
