@@ -6,7 +6,8 @@
 //! fails the build with that error's message (file, field, reason) and leaves no output at
 //! all; every file is written to a temporary file and renamed.
 //!
-//! `generated/` holds a copy of the same bytes, refreshed with
+//! `generated/` holds the same code split into one file per module (each file's text is in
+//! the module written here byte for byte), refreshed with
 //! `cargo run --release -p dynsimp-codegen --bin dynsimp -- generate robots/*.toml --out-dir generated`
 //! (the `generated_fresh` test checks it).
 
@@ -48,6 +49,10 @@ fn generate_all(robots_dir: &Path) -> Result<Vec<Module>, String> {
             .cargo_metadata(false)
             .generate_code()
             .map_err(|e| e.to_string())?;
+        // a URDF the robot file names is an input too
+        for input in &generated.inputs {
+            println!("cargo:rerun-if-changed={}", input.path.display());
+        }
         if let Some(other) = modules.iter().find(|m| m.name == generated.name) {
             return Err(format!(
                 "{}: name: the robot `{}` is already defined by {}; robot names must be unique \

@@ -34,7 +34,8 @@
 //!
 //! A controller crate that wants its own robot file or thresholds calls
 //! `dynsimp_codegen::Builder` from its own `build.rs` instead (see `examples/computed_torque`).
-//! The same code is checked in under `generated/` for review.
+//! The same code is checked in under `generated/` for review, one folder per robot and one
+//! file per module (`generated/kuka_kr500_2mt/mod.rs`, …).
 
 #![no_std]
 

@@ -2,7 +2,7 @@
 //! four lanes at a time, compiled only when the build targets FMA and AVX2, as with
 //! `-C target-cpu=native`): built, used, and equal to the default build's results.
 //!
-//! How: a throw-away binary under `CARGO_TARGET_TMPDIR` `include!`s `generated/puma560.rs`
+//! How: a throw-away binary under `CARGO_TARGET_TMPDIR` reads `generated/puma560/` as a module
 //! (byte-identical to what the build script writes, see `generated_fresh`) and is built with
 //! `RUSTFLAGS="-C target-feature=+fma,+avx2"`. Its machine code must contain FMA instructions,
 //! scalar and 256-bit, and the values it prints for every function of the top level and of
@@ -116,7 +116,8 @@ fn write_probe(name: &str, generated: &Path, kernel_check: bool) -> PathBuf {
     let main = format!(
         r#"{header}
 #![allow(dead_code, unused_imports)]
-mod g {{ include!({generated:?}); }}
+#[path = {generated:?}]
+mod g;
 {kernel_mod}
 include!({state:?});
 fn main() {{
@@ -192,7 +193,7 @@ fn fma_build_uses_fma_and_agrees() {
     }
     let exe = build_probe(write_probe(
         "fma_probe",
-        &root().join("generated/puma560.rs"),
+        &root().join("generated/puma560/mod.rs"),
         true,
     ));
     let asm = Command::new("objdump")

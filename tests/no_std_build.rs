@@ -62,12 +62,18 @@ fn robots() -> Vec<String> {
 
 /// Every `pub fn` of a generated module, top level and one submodule deep, as
 /// `(submodule, name, parameters, result type)`, read from the prettyplease-formatted source
-/// (so that the probe covers whatever the emitter emits).
+/// (so that the probe covers whatever the emitter emits). The single file is the top level,
+/// then `mod kernel { … }` and each `pub mod NAME { … }` in turn, each module's text (its
+/// file in `generated/`) at the left margin.
 fn signatures(code: &str) -> Vec<(String, String, String, String)> {
     let mut out = Vec::new();
     let mut module = String::new();
     let mut lines = code.lines();
     while let Some(line) = lines.next() {
+        if line == "mod kernel {" {
+            module = "kernel".to_string();
+            continue;
+        }
         if let Some(name) = line
             .strip_prefix("pub mod ")
             .and_then(|l| l.strip_suffix(" {"))
@@ -75,15 +81,10 @@ fn signatures(code: &str) -> Vec<(String, String, String, String)> {
             module = name.to_string();
             continue;
         }
-        if line == "}" {
-            module.clear();
+        if module == "kernel" || !line.starts_with("pub fn ") {
             continue;
         }
-        let trimmed = line.trim_start();
-        let depth = (line.len() - trimmed.len()) / 4;
-        if !trimmed.starts_with("pub fn ") || depth != usize::from(!module.is_empty()) {
-            continue;
-        }
+        let trimmed = line;
         // a long signature spans lines: up to the body's `{`
         let mut signature = trimmed.to_string();
         while !signature.ends_with('{') {

@@ -196,7 +196,7 @@ MACHINE="$(nproc) cores, ${CPU:-unknown CPU}, $("$CXX" --version | head -n1), $(
 say "Results"
 "$PY" "$HERE/compare.py" --build-dir "$BUILD" --robot "$ROBOT_NAME" \
   --criterion-dir "$NATIVE_TARGET/criterion" "${CRIT_OPTS[@]}" \
-  --generated "$ROOT/generated/$ROBOT_NAME.rs" --machine "$MACHINE"
+  --generated "$ROOT/generated/$ROBOT_NAME/mod.rs" --machine "$MACHINE"
 
 # --- 8. the rest of Eq. (1): G, C, the tool Jacobian, friction, forward dynamics -------------
 say "Eq. (1) beyond M and H (eq1.py: G, C, J, friction, forward dynamics vs Pinocchio in Python)"

@@ -33,15 +33,31 @@ pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error>
         std::fs::create_dir_all(dir).map_err(|e| Error::write(dir, e))?;
     }
     let guard = Interrupt::watch()?;
+    // a name may hold a folder (`robot/mod.rs`): one taken by a file is found before anything
+    // is written, and the folders are made before the first file
+    for (name, _) in files {
+        let path = dir.join(name);
+        let mut at = path.parent();
+        while let Some(p) = at.filter(|p| *p != dir && p.starts_with(dir)) {
+            if p.exists() && !p.is_dir() {
+                return Err(Error::write(
+                    p,
+                    std::io::Error::other(
+                        "a file has this name, where a folder of the output goes",
+                    ),
+                ));
+            }
+            at = p.parent();
+        }
+    }
+    for (name, _) in files {
+        if let Some(parent) = dir.join(name).parent() {
+            std::fs::create_dir_all(parent).map_err(|e| Error::write(parent, e))?;
+        }
+    }
     let mut staged = Staged::default();
     for (name, bytes) in files {
         let path = dir.join(name);
-        // a name may hold a directory (`robot/mod.rs`)
-        if let Some(parent) = path.parent() {
-            if parent != dir {
-                std::fs::create_dir_all(parent).map_err(|e| Error::write(parent, e))?;
-            }
-        }
         let tmp = temp_name(&path);
         staged.paths.push(tmp.clone());
         write_synced(&tmp, bytes)?;

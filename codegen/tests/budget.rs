@@ -199,10 +199,7 @@ fn affine_enclosures_are_sound_and_never_looser() {
         dynsimp_codegen::model::Model::derive(&robot).unwrap(),
     )
     .unwrap();
-    let rec = Recursive {
-        robot: &robot,
-        values: base.values.clone(),
-    };
+    let rec = Recursive::new(&robot, base.values.clone());
     let mut g = Graph::default();
     let out = rec.newton_euler(&mut g, true);
     let b = &robot.workspace;

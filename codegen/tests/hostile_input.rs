@@ -116,7 +116,7 @@ fn the_largest_accepted_values_give_finite_bounds_and_a_module() {
     assert!(!json.contains("null"), "{json}");
     let out = dir.join("out");
     ok(&["generate", s(&robot), "--out-dir", s(&out)]);
-    let code = std::fs::read_to_string(out.join("two.rs")).unwrap();
+    let code = std::fs::read_to_string(out.join("two/mod.rs")).unwrap();
     // (a non-finite constant cannot even be written: the emitter would have panicked)
     assert!(code.contains("pub const TORQUE_ERROR_BOUND"));
 }
@@ -253,17 +253,20 @@ fn generate_writes_every_module_or_none() {
     let out = dir.join("out");
     std::fs::create_dir_all(&out).unwrap();
     std::fs::write(out.join("keep.txt"), "other work").unwrap();
-    // the second module's name is taken by a directory: neither module is written
-    std::fs::create_dir_all(out.join("three.rs")).unwrap();
+    // the second module's folder is taken by a file: neither module is written
+    std::fs::write(out.join("three"), "not a folder").unwrap();
     let err = fails(&["generate", s(&good), s(&other), "--out-dir", s(&out)]);
     assert!(
-        err.contains("three.rs: cannot write the file: a directory has this name"),
+        err.contains(
+            "three: cannot write the file: a file has this name, where a folder of the output goes"
+        ),
         "{err}"
     );
-    assert_eq!(listing(&out), ["keep.txt", "three.rs"]);
-    std::fs::remove_dir(out.join("three.rs")).unwrap();
+    assert_eq!(listing(&out), ["keep.txt", "three"]);
+    std::fs::remove_file(out.join("three")).unwrap();
     ok(&["generate", s(&good), s(&other), "--out-dir", s(&out)]);
-    assert_eq!(listing(&out), ["keep.txt", "three.rs", "two.rs"]);
+    assert_eq!(listing(&out), ["keep.txt", "kernel.rs", "three", "two"]);
+    assert!(listing(&out.join("two")).contains(&"mod.rs".to_string()));
 }
 
 #[test]
@@ -336,7 +339,7 @@ fn likely_unit_mistakes_are_warned_about_and_recorded() {
     let out = dir.join("out");
     let o = dynsimp(&["generate", s(&robot), "--out-dir", s(&out)]);
     assert!(stderr(&o).contains(gravity));
-    let code = std::fs::read_to_string(out.join("two.rs")).unwrap();
+    let code = std::fs::read_to_string(out.join("two/mod.rs")).unwrap();
     assert!(code.contains(&format!("// warning: {gravity}")));
     assert!(code.contains(&format!("// warning: {degrees}")));
 }
@@ -367,8 +370,8 @@ fn a_file_name_cannot_leave_the_header_comment() {
     );
     let out = dir.join("out");
     ok(&["generate", s(&robot), "--out-dir", s(&out)]);
-    let code = std::fs::read_to_string(out.join("two.rs")).unwrap();
-    assert!(code.contains("(two\\npub fn injected() {}\\n.toml, sha256"));
+    let code = std::fs::read_to_string(out.join("two/mod.rs")).unwrap();
+    assert!(code.contains("two\\npub fn injected() {}\\n.toml sha256"));
     assert!(!code.lines().any(|l| l.starts_with("pub fn injected")));
 }
 
@@ -384,10 +387,11 @@ fn sigterm_during_generate_leaves_the_old_modules_or_all_new_ones() {
     let mut args: Vec<String> = vec!["generate".into()];
     args.extend(robots.iter().map(|p| s(p).to_string()));
     args.extend(["--out-dir".to_string(), s(&out).to_string()]);
-    let modules = ["puma560.rs", "kuka_kr500_2mt.rs", "ur5.rs"];
+    let modules = ["puma560/mod.rs", "kuka_kr500_2mt/mod.rs", "ur5/mod.rs"];
     let old = |name: &str| format!("// the old {name}\n");
     let reset = || {
         for m in modules {
+            std::fs::create_dir_all(out.join(m).parent().unwrap()).unwrap();
             std::fs::write(out.join(m), old(m)).unwrap();
         }
     };
@@ -421,7 +425,10 @@ fn sigterm_during_generate_leaves_the_old_modules_or_all_new_ones() {
         if !status.success() {
             interrupted += 1;
         }
-        let names = listing(&out);
+        let mut names = listing(&out);
+        for m in modules {
+            names.extend(listing(out.join(m).parent().unwrap()));
+        }
         assert!(
             names.iter().all(|n| !n.contains("dynsimp-tmp")),
             "temporary files left at {fraction} of the run: {names:?}"

@@ -6,6 +6,8 @@
 //! becomes `pub mod exact { … }` around it, so that what a reviewer reads in `generated/` is
 //! what the build compiles.
 
+use std::collections::BTreeSet;
+
 use proc_macro2::TokenStream;
 use quote::quote;
 
@@ -119,16 +121,31 @@ pub(super) fn assemble(
     let mut texts: Vec<&str> = vec![&top_raw];
     texts.extend(raw.iter().map(String::as_str));
     let table = constants::finish(collect, &texts);
-    let constants_text = constants_file(&table, parameters);
+    // the top level's combinations are the shared table; a module's own ones stay in its
+    // file, so that a change in one module's structure renames nothing in another's
+    let shared = table.combinations_in(&top_raw);
+    let constants_text = constants_file(&table, &shared, parameters);
     let mut files = vec![(
         "constants.rs".to_string(),
         format!("{MARK}{constants_text}"),
     )];
     for (m, text) in modules.iter().zip(&raw) {
+        let own: BTreeSet<usize> = table
+            .combinations_in(text)
+            .difference(&shared)
+            .copied()
+            .collect();
+        let own = definitions(&table.combinations(&own), m.float == Float::F32);
         let resolved = table.resolve(text);
         let resolved = match m.float {
-            Float::F32 => with_f32_table(&resolved, &table.used_in(text)),
-            Float::F64 => resolved,
+            Float::F32 => with_f32_table(&resolved, &own, &table.used_in(text)),
+            Float::F64 if own.is_empty() => resolved,
+            Float::F64 => after_docs(
+                &resolved,
+                &format!(
+                    "// the constants only this module reads (the others: `constants`)\n{own}"
+                ),
+            ),
         };
         files.push((format!("{}.rs", m.name), format!("{MARK}{resolved}")));
     }
@@ -155,8 +172,9 @@ pub(super) fn assemble(
     }
 }
 
-/// `constants.rs`: the named values, then the constants combined from them.
-fn constants_file(table: &Table, parameters: &[String]) -> String {
+/// `constants.rs`: the named values, then the constants combined from them that the top
+/// level reads.
+fn constants_file(table: &Table, shared: &BTreeSet<usize>, parameters: &[String]) -> String {
     let doc = inner_doc(
         "The values the functions of this module read, each written once: the base parameters\n(SI units), the lengths of the geometry (m), gravity (m/s², base frame), and the\nconstants the generator combined from them, which the compiler evaluates.",
     );
@@ -175,40 +193,60 @@ fn constants_file(table: &Table, parameters: &[String]) -> String {
             pub const #n: f64 = #v;
         }
     });
-    let combined = table.combinations().into_iter().map(|(name, def)| {
-        let n = ident(&name);
-        let e: syn::Expr = match syn::parse_str(&def) {
+    let combined = definitions(&table.combinations(shared), true);
+    let text = render(quote! {
+        #doc
+        #(#leaves)*
+    });
+    format!("{text}{combined}")
+}
+
+/// `const K3: f64 = M6 * L34;` for each `(name, definition)`, formatted.
+fn definitions(defs: &[(String, String)], public: bool) -> String {
+    if defs.is_empty() {
+        return String::new();
+    }
+    let items = defs.iter().map(|(name, def)| {
+        let n = ident(name);
+        let e: syn::Expr = match syn::parse_str(def) {
             Ok(e) => e,
             // definitions are written by the emitter from names, literals and + − ·
             Err(e) => unreachable!("constant definition `{def}` does not parse: {e}"),
         };
-        quote!(pub const #n: f64 = #e;)
+        if public {
+            quote!(pub const #n: f64 = #e;)
+        } else {
+            quote!(const #n: f64 = #e;)
+        }
     });
-    render(quote! {
-        #doc
-        #(#leaves)*
-        #(#combined)*
-    })
+    render(quote!(#(#items)*))
 }
 
-/// The `f32` module's text with its table: the constants it reads, rounded once from the
-/// double-precision table (as the rounding bound assumes), after the module's own docs.
-fn with_f32_table(text: &str, used: &[String]) -> String {
-    if used.is_empty() {
-        return text.to_string();
-    }
-    let mut table = String::from(
-        "// the constants this module reads, rounded once from the double-precision table\n",
-    );
-    for name in used {
-        table.push_str(&format!(
-            "const {name}: f32 = super::constants::{name} as f32;\n"
-        ));
-    }
+/// `text` with `insert` after its leading inner doc comment.
+fn after_docs(text: &str, insert: &str) -> String {
     let at = text
         .lines()
         .take_while(|l| l.starts_with("//!"))
         .map(|l| l.len() + 1)
         .sum::<usize>();
-    format!("{}{table}{}", &text[..at], &text[at..])
+    format!("{}{insert}{}", &text[..at], &text[at..])
+}
+
+/// The `f32` module's text with its table: the constants it reads, rounded once from the
+/// double-precision values (as the rounding bound assumes), after the module's own docs.
+/// `own` defines, in double precision, the combinations the top level does not read.
+fn with_f32_table(text: &str, own: &str, used: &[String]) -> String {
+    if used.is_empty() {
+        return text.to_string();
+    }
+    let mut table = String::from(
+        "// the constants this module reads, rounded once from their double-precision values\n",
+    );
+    for name in used {
+        table.push_str(&format!("const {name}: f32 = c64::{name} as f32;\n"));
+    }
+    table.push_str("/// The double-precision values of the constants this module reads.\nmod c64 {\n    pub use super::super::constants::*;\n");
+    table.push_str(own);
+    table.push_str("}\n");
+    after_docs(text, &table)
 }

@@ -19,7 +19,7 @@
 //! the value as a literal.
 
 use std::cell::RefCell;
-use std::collections::HashMap;
+use std::collections::{BTreeSet, HashMap};
 
 /// A registered constant.
 #[derive(Debug, Clone)]
@@ -214,8 +214,8 @@ impl Table {
         out
     }
 
-    /// The names `text` (already resolved or not) reads, leaves and combinations, in table
-    /// order: what an `f32` module declares in single precision.
+    /// The names `text` reads directly (it must still hold placeholders), leaves and
+    /// combinations, in table order: what an `f32` module declares in single precision.
     pub fn used_in(&self, text: &str) -> Vec<String> {
         let mut used = vec![false; self.entries.len()];
         for k in placeholders_in(text) {
@@ -228,16 +228,30 @@ impl Table {
             .collect()
     }
 
+    /// The combinations `text` reads (it must still hold placeholders), with every
+    /// combination their definitions read, by entry index.
+    pub fn combinations_in(&self, text: &str) -> BTreeSet<usize> {
+        let mut set = BTreeSet::new();
+        let mut todo: Vec<usize> = placeholders_in(text);
+        while let Some(k) = todo.pop() {
+            if self.entries[k].leaf.is_none() && set.insert(k) {
+                todo.extend(placeholders_in(&self.entries[k].definition));
+            }
+        }
+        set
+    }
+
     /// Leaves in registration order, then the combinations by number.
     fn order(&self) -> Vec<usize> {
         let leaves = (0..self.entries.len()).filter(|&k| self.entries[k].leaf.is_some());
         leaves.chain(self.combined_order.iter().copied()).collect()
     }
 
-    /// The combined constants, `(name, definition with names)`, in number order.
-    pub fn combinations(&self) -> Vec<(String, String)> {
+    /// The combinations of `set`, `(name, definition with names)`, in number order.
+    pub fn combinations(&self, set: &BTreeSet<usize>) -> Vec<(String, String)> {
         self.combined_order
             .iter()
+            .filter(|k| set.contains(k))
             .filter_map(|&k| {
                 let name = self.names[k].clone()?;
                 Some((name, self.resolve(&self.entries[k].definition)))
@@ -271,8 +285,10 @@ mod tests {
         let text = format!("let x = {b} * q1; let y = {m6} * q2;");
         let t = finish(c, &[&text]);
         assert_eq!(t.resolve(&text), "let x = K1 * q1; let y = M6 * q2;");
+        let all = t.combinations_in(&text);
+        assert_eq!(all.len(), 2);
         assert_eq!(
-            t.combinations(),
+            t.combinations(&all),
             vec![
                 ("K1".to_string(), "K2 + M6".to_string()),
                 ("K2".to_string(), "M6 * L5".to_string())
