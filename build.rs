@@ -89,9 +89,9 @@ fn index(modules: &[Module]) -> String {
             text,
             "\n/// The dynamic model of `robots/{file}`: `M_s(q)`, `H_s(q, q̇)` and `Γ_s`, simplified with\n\
              /// `k_t = 3 %`, `k_p = 1 %` over the workspace box, with the guaranteed bounds of the\n\
-             /// simplification; the exact model is in `{name}::full`, single precision in\n\
+             /// simplification; the exact model is in `{name}::exact`, single precision in\n\
              /// `{name}::f32`.\n\
-             #[allow(clippy::all)] // generated: literal constants, long straight-line functions\n\
+             #[allow(clippy::all)] // generated: long straight-line functions\n\
              pub mod {name} {{\n    include!(concat!(env!(\"OUT_DIR\"), \"/{name}.rs\"));\n}}\n",
             file = file.display(),
             name = m.name,

@@ -5,17 +5,28 @@
 //! `k_p = 1 %` over the robot's workspace box). A module holds, for the model
 //! `M(q) q̈ + H(q, q̇) = Γ` written in the robot's base inertial parameters:
 //!
-//! - `mass_matrix(q)`, `h_vector(q, qd)` and `torque(q, qd, qdd)`: the simplified `M_s`,
-//!   `H_s` and `Γ_s = M_s q̈ + H_s`;
-//! - `MASS_MATRIX_ERROR_BOUND`, `H_VECTOR_ERROR_BOUND`, `TORQUE_ERROR_BOUND`: guaranteed
-//!   bounds on `|M − M_s|`, `|H − H_s|`, `|Γ − Γ_s|` over the box `BOX_POSITION`,
-//!   `BOX_VELOCITY`, `BOX_ACCELERATION`;
-//! - `full::…`: the exact model, the same three functions with no term dropped;
-//! - `f32::…`: the simplified model in single precision, with bounds that include its rounding;
+//! - `mass_matrix(q)`, `h_vector(q, qd)`, `torque(q, qd, qdd)` and the fused
+//!   `mass_matrix_and_h_vector(q, qd)`: the simplified `M_s`, `H_s` and `Γ_s`; `friction(qd)`,
+//!   `gravity(q)`, `coriolis_matrix(q, qd)` (where the model is small enough for `full`),
+//!   `forward_dynamics(q, qd, tau)` and `forward_dynamics_with_bound`, the tool Jacobian
+//!   (`jacobian(q)`, `jacobian_tool_frame(q)`), `wrench_torque`, `torque_with_wrench` and
+//!   `external_wrench`;
+//! - `MASS_MATRIX_ERROR_BOUND`, `H_VECTOR_ERROR_BOUND`, `TORQUE_ERROR_BOUND` (and the bounds
+//!   of the other functions): guaranteed bounds on `|M − M_s|`, `|H − H_s|`, `|Γ − Γ_s|` over
+//!   the box `BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`;
+//! - `exact::…`: the exact model as customised recursive code; `harmonic::…`: the simplified
+//!   model in the paper's harmonic form; `with_params::…`: the simplified structure with the
+//!   base parameters given at run time; `f32::…`: the simplified model in single precision,
+//!   with bounds that include its rounding; `constants::…`: the parameter values, lengths and
+//!   the constants combined from them, which the functions read by name;
+//! - `full::…`: the exact model in harmonic form, emitted only while it has at most
+//!   `dynsimp_codegen::pipeline::FULL_MODEL_TERM_LIMIT` terms (not for the Franka Panda);
 //! - `DOF`, `BASE_PARAMETER_NAMES`, `BASE_PARAMETER_VALUES`, the negligible parameters and the
 //!   thresholds used.
 //!
-//! No heap, no loops, no panicking path: sines and cosines come from `libm`.
+//! No heap and no panicking path; the model functions are straight-line code. The only loops
+//! are the sine/cosine kernel's, over the joints (it computes them inline, falling back to
+//! `libm` only far outside any joint range, beyond 2^20 rad).
 //!
 //! ```
 //! use dynsimp::kuka_kr500_2mt as kr500;
@@ -24,12 +35,25 @@
 //! let qd = [0.2, -0.1, 0.3, 0.5, -0.2, 0.4];
 //! let qdd = [0.5, 0.1, -0.3, 0.2, 0.6, -0.4];
 //! let tau = kr500::torque(&q, &qd, &qdd);
-//! let exact = kr500::full::torque(&q, &qd, &qdd);
+//! let exact = kr500::exact::torque(&q, &qd, &qdd);
 //! for i in 0..kr500::DOF {
 //!     // the guaranteed bound of the simplification, plus the rounding of both evaluations
 //!     let rounding = 1e-12 * (tau[i].abs() + exact[i].abs() + 1.0);
 //!     assert!((tau[i] - exact[i]).abs() <= kr500::TORQUE_ERROR_BOUND[i] + rounding);
 //! }
+//! ```
+//!
+//! Every module promised above exists (this fails to compile otherwise):
+//!
+//! ```
+//! use dynsimp::{franka_panda, kuka_kr500_2mt as kr500};
+//! let q = [0.0; 6];
+//! let _ = (kr500::exact::mass_matrix(&q), kr500::harmonic::mass_matrix(&q));
+//! let _ = (kr500::full::mass_matrix(&q), kr500::f32::mass_matrix(&[0.0f32; 6]));
+//! let _ = kr500::with_params::mass_matrix(&q, &kr500::with_params::Params::FILE);
+//! let _ = (kr500::constants::ZZ1R, kr500::gravity(&q), kr500::jacobian(&q));
+//! let _ = kr500::coriolis_matrix(&q, &q);
+//! let _ = franka_panda::exact::mass_matrix(&[0.0; 7]);
 //! ```
 //!
 //! A controller crate that wants its own robot file or thresholds calls

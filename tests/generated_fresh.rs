@@ -88,7 +88,7 @@ fn generated_dir_is_up_to_date() {
     let mut stale = Vec::new();
     let mut known: Vec<PathBuf> = Vec::new();
     for (name, files, _) in expected() {
-        let dir = generated.join(&name);
+        let dir = generated.join(name);
         known.push(dir.clone());
         for (file, text) in &files.files {
             let path = dir.join(file);

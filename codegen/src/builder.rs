@@ -16,90 +16,67 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::emit::budget::check;
-use crate::emit::{emit_with_budget, EmitOptions, Emitted, ErrorBudget};
+use crate::emit::{ErrorBudget, Form};
 use crate::error::Error;
 use crate::harmonic::Split;
-use crate::pipeline::{check_fraction, check_magnitudes, derive_base_model, state_box};
+pub use crate::pipeline::{Generated, Options, FULL_MODEL_TERM_LIMIT};
 use crate::robot;
-use crate::simplify::{simplify, Reference, Thresholds};
+use crate::simplify::Reference;
 
-/// Above this many harmonic terms the full model is not emitted unless asked for.
-pub const FULL_MODEL_TERM_LIMIT: usize = 20_000;
-
-/// Configures one generation.
+/// Configures one generation: the [`Options`] (their defaults documented there) and where
+/// the module goes.
 #[derive(Debug, Clone)]
 pub struct Builder {
     robot: PathBuf,
-    kt: f64,
-    kp: f64,
-    g: Reference,
-    split: Split,
-    box_name: Option<String>,
-    options: EmitOptions,
-    /// `None`: decided by the size of the full model.
-    full_model: Option<bool>,
+    options: Options,
     out_dir: Option<PathBuf>,
     cargo_metadata: bool,
-    budget: Option<ErrorBudget>,
-}
-
-/// What [`Builder::generate_code`] produced.
-#[derive(Debug, Clone)]
-pub struct Generated {
-    /// The robot's name: the module's file is `<name>.rs`.
-    pub name: String,
-    pub emitted: Emitted,
-    /// What the loader changed on the user's behalf, and plausibility warnings (also in the
-    /// module's header).
-    pub notes: Vec<robot::Note>,
-    /// The files read, with their digests (also in the module's header).
-    pub inputs: Vec<robot::InputFile>,
 }
 
 impl Builder {
-    /// Defaults: `k_t = 3 %`, `k_p = 1 %` (the paper's Section IV choice), `g = max`, the
-    /// workspace box, the full model and the `f32` variant emitted too.
+    /// The robot file at `robot` with the default [`Options`].
     pub fn new(robot: impl AsRef<Path>) -> Builder {
         Builder {
             robot: robot.as_ref().to_path_buf(),
-            kt: 0.03,
-            kp: 0.01,
-            g: Reference::Max,
-            split: Split::Paper,
-            box_name: None,
-            options: EmitOptions::default(),
-            full_model: None,
+            options: Options::default(),
             out_dir: None,
             cargo_metadata: true,
-            budget: None,
         }
     }
 
+    /// All the options at once.
+    pub fn options(mut self, options: Options) -> Builder {
+        self.options = options;
+        self
+    }
+
+    /// Step 2 threshold `k_t` (Eq. 16), a fraction: 0.03 is 3 %.
     pub fn kt(mut self, kt: f64) -> Builder {
-        self.kt = kt;
+        self.options.kt = kt;
         self
     }
 
+    /// Step 3 threshold `k_p` (Eq. 17), a fraction.
     pub fn kp(mut self, kp: f64) -> Builder {
-        self.kp = kp;
+        self.options.kp = kp;
         self
     }
 
+    /// The map `g` of Eq. (16) (default: max).
     pub fn g(mut self, g: Reference) -> Builder {
-        self.g = g;
+        self.options.g = g;
         self
     }
 
     /// What one term of `H` holds (see [`Split`]).
     pub fn split(mut self, split: Split) -> Builder {
-        self.split = split;
+        self.options.split = split;
         self
     }
 
     /// Simplify over a named box of the robot file instead of its workspace.
     pub fn state_box(mut self, name: impl Into<String>) -> Builder {
-        self.box_name = Some(name.into());
+        self.options.box_name = Some(name.into());
         self
     }
 
@@ -107,7 +84,7 @@ impl Builder {
     /// at most [`FULL_MODEL_TERM_LIMIT`] terms: beyond that its code is too large to compile
     /// comfortably, and `mod exact` (recursive) is the exact model anyway.
     pub fn full_model(mut self, yes: bool) -> Builder {
-        self.full_model = Some(yes);
+        self.options.full = Some(yes);
         self
     }
 
@@ -130,7 +107,7 @@ impl Builder {
     }
 
     /// The form of the top-level functions (default: auto).
-    pub fn form(mut self, form: crate::emit::Form) -> Builder {
+    pub fn form(mut self, form: Form) -> Builder {
         self.options.form = form;
         self
     }
@@ -140,7 +117,7 @@ impl Builder {
     /// `h_vector` too where the budget gives theirs). E.g. `"1%".parse()?`: 1 % of each
     /// joint's largest |Γ_i| over the box; `"20"`: 20 N·m (N) at every joint.
     pub fn error_budget(mut self, budget: impl Into<ErrorBudget>) -> Builder {
-        self.budget = Some(budget.into());
+        self.options.budget = Some(budget.into());
         self
     }
 
@@ -159,43 +136,7 @@ impl Builder {
 
     /// Runs the pipeline and returns the module's source without writing it.
     pub fn generate_code(&self) -> Result<Generated, Error> {
-        let kt = check_fraction(&self.robot, "kt", self.kt)?;
-        let kp = check_fraction(&self.robot, "kp", self.kp)?;
-        // the loader the command line uses: the same errors for a `.urdf` or a missing file
-        let robot = robot::load(&self.robot)?;
-        let base = derive_base_model(&robot)?;
-        let (label, state_box) = state_box(&robot, self.box_name.as_deref(), "box")?;
-        let s = simplify(
-            &base,
-            state_box,
-            &label,
-            Thresholds {
-                kt,
-                kp,
-                g: self.g,
-                split: self.split,
-            },
-        );
-        check_magnitudes(&robot, &base, &s)?;
-        // the full model's size decides whether `mod full` is worth emitting
-        let full_terms: usize = s.components().map(|c| c.compressed.len()).sum();
-        let mut options = self.options;
-        options.full = self
-            .full_model
-            .unwrap_or(full_terms <= FULL_MODEL_TERM_LIMIT);
-        if let Some(b) = &self.budget {
-            let amounts = [Some(&b.torque), b.mass_matrix.as_ref(), b.h_vector.as_ref()];
-            for a in amounts.into_iter().flatten() {
-                check(a, robot.dof()).map_err(|e| Error::input(&self.robot, "budget", &e))?;
-            }
-        }
-        let emitted = emit_with_budget(&robot, &base, &s, state_box, options, self.budget.as_ref());
-        Ok(Generated {
-            name: robot.name.clone(),
-            emitted,
-            notes: robot.notes.clone(),
-            inputs: robot.inputs.clone(),
-        })
+        crate::pipeline::generate(&self.robot, &self.options, ["Builder::kt", "Builder::kp"])
     }
 
     /// Generates `<out_dir>/<robot name>.rs`, written to a temporary file and renamed so
@@ -208,12 +149,9 @@ impl Builder {
             Some(d) => d.clone(),
             None => std::env::var_os("OUT_DIR")
                 .map(PathBuf::from)
-                .ok_or_else(|| {
-                    Error::input(
-                        &self.robot,
-                        "OUT_DIR",
-                        "not set: call from a build script or give out_dir()",
-                    )
+                .ok_or_else(|| Error::Environment {
+                    variable: "OUT_DIR",
+                    reason: "not set: call from a build script or give Builder::out_dir".into(),
                 })?,
         };
         let generated = self.generate_code()?;

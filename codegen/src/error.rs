@@ -57,6 +57,17 @@ pub enum Error {
         name: String,
         valid: Vec<String>,
     },
+    /// An option of the generation (a threshold, a budget) is out of its range: the option
+    /// as the caller named it (`--kt`, `Builder::kt`) and the reason. Not the robot file's
+    /// fault.
+    #[error("option {option}: {reason}")]
+    Option { option: String, reason: String },
+    /// The environment lacks what the call needs (`OUT_DIR` outside a build script).
+    #[error("environment variable {variable}: {reason}")]
+    Environment {
+        variable: &'static str,
+        reason: String,
+    },
     /// Writing the tool's output failed (standard output closed, disk full).
     #[error("cannot write the output: {0}")]
     Output(#[source] std::io::Error),
@@ -91,6 +102,13 @@ impl Error {
                 "invalid JSON"
             },
             detail: detail.to_string(),
+        }
+    }
+
+    pub fn option(option: impl Into<String>, reason: impl Into<String>) -> Error {
+        Error::Option {
+            option: option.into(),
+            reason: reason.into(),
         }
     }
 

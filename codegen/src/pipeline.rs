@@ -1,12 +1,177 @@
-//! The stages chained for callers that start from a file: load → derive → base parameters.
+//! The pipeline, assembled once for the `Builder`, the command line and `build.rs`: load →
+//! derive → base parameters → box → simplify → emit, with every choice in one [`Options`]
+//! value and one set of defaults.
 
 use std::path::Path;
 
+use crate::emit::budget::check;
+use crate::emit::{emit_with_budget, EmitOptions, Emitted, ErrorBudget, Form};
 use crate::error::Error;
+use crate::harmonic::Split;
 use crate::model::Model;
 use crate::params::{base_model, BaseModel};
 use crate::robot::{self, Robot};
-use crate::simplify::Simplified;
+use crate::simplify::{simplify, Reference, Simplified, Thresholds};
+
+/// Above this many harmonic terms the full model is not emitted unless asked for.
+pub const FULL_MODEL_TERM_LIMIT: usize = 20_000;
+
+/// Every choice of a generation, with the defaults `generate` uses: `k_t = 3 %`,
+/// `k_p = 1 %` (the paper's Section IV choice; its Section III figures use 5 % and 5 %),
+/// `g = max`, the paper's split of `H`, the workspace box, `auto` forms, fused
+/// multiply-adds, the `f32` module, the full model when it has at most
+/// [`FULL_MODEL_TERM_LIMIT`] terms, no error budget.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// Step 2 threshold `k_t` (Eq. 16), a fraction in [0, 1).
+    pub kt: f64,
+    /// Step 3 threshold `k_p` (Eq. 17), a fraction in [0, 1).
+    pub kp: f64,
+    /// The map `g` of Eq. (16).
+    pub g: Reference,
+    /// What one term of `H` holds.
+    pub split: Split,
+    /// A named box of the robot file; `None`: the workspace.
+    pub box_name: Option<String>,
+    /// The form of the top-level functions.
+    pub form: Form,
+    /// Fused multiply-adds and the kernel's FMA code.
+    pub fma: bool,
+    /// Emit `mod f32`.
+    pub f32: bool,
+    /// Emit `mod full`; `None`: when it has at most [`FULL_MODEL_TERM_LIMIT`] terms.
+    pub full: Option<bool>,
+    /// Prune the recursive form to this error budget.
+    pub budget: Option<ErrorBudget>,
+}
+
+impl Options {
+    pub const DEFAULT_KT: f64 = 0.03;
+    pub const DEFAULT_KP: f64 = 0.01;
+
+    /// The thresholds, checked: an error names the option as `names` gives it (`--kt`,
+    /// `Builder::kt`).
+    pub fn thresholds(&self, names: [&str; 2]) -> Result<Thresholds, Error> {
+        Ok(Thresholds {
+            kt: check_fraction_option(names[0], self.kt)?,
+            kp: check_fraction_option(names[1], self.kp)?,
+            g: self.g,
+            split: self.split,
+        })
+    }
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            kt: Options::DEFAULT_KT,
+            kp: Options::DEFAULT_KP,
+            g: Reference::Max,
+            split: Split::Paper,
+            box_name: None,
+            form: Form::Auto,
+            fma: true,
+            f32: true,
+            full: None,
+            budget: None,
+        }
+    }
+}
+
+/// A threshold as an option: a fraction in [0, 1).
+pub fn check_fraction_option(option: &str, k: f64) -> Result<f64, Error> {
+    if k.is_finite() && (0.0..1.0).contains(&k) {
+        Ok(k)
+    } else {
+        Err(Error::option(
+            option,
+            format!("{k} is not a fraction in [0, 1) (5 % is 0.05)"),
+        ))
+    }
+}
+
+/// A robot simplified over its box: what every later use reads.
+#[derive(Debug, Clone)]
+pub struct Simplification {
+    pub robot: Robot,
+    pub base: BaseModel,
+    /// The simplification, its box inside (`state_box`, `box_name`).
+    pub simplified: Simplified,
+}
+
+/// Load → derive → base parameters → box → simplify, with the magnitudes checked.
+/// `names` are the threshold options as the caller spells them, for errors.
+pub fn simplify_file(
+    path: &Path,
+    options: &Options,
+    names: [&str; 2],
+) -> Result<Simplification, Error> {
+    let thresholds = options.thresholds(names)?;
+    let robot = robot::load(path)?;
+    let base = derive_base_model(&robot)?;
+    let (label, state_box) = state_box(&robot, options.box_name.as_deref(), "box")?;
+    let simplified = simplify(&base, state_box, &label, thresholds);
+    check_magnitudes(&robot, &base, &simplified)?;
+    Ok(Simplification {
+        robot,
+        base,
+        simplified,
+    })
+}
+
+/// What [`generate`] produced.
+#[derive(Debug, Clone)]
+pub struct Generated {
+    /// The robot's name: its module's name.
+    pub name: String,
+    pub emitted: Emitted,
+    /// What the loader changed on the user's behalf, and plausibility warnings (also in the
+    /// module's header).
+    pub notes: Vec<robot::Note>,
+    /// The files read, with their digests (also in the module's header).
+    pub inputs: Vec<robot::InputFile>,
+}
+
+/// The whole pipeline: the robot file at `path` to its generated module.
+pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Generated, Error> {
+    let dof_check = |robot: &Robot| -> Result<(), Error> {
+        if let Some(b) = &options.budget {
+            let amounts = [Some(&b.torque), b.mass_matrix.as_ref(), b.h_vector.as_ref()];
+            for a in amounts.into_iter().flatten() {
+                check(a, robot.dof()).map_err(|e| Error::option("budget", e))?;
+            }
+        }
+        Ok(())
+    };
+    let Simplification {
+        robot,
+        base,
+        simplified: s,
+    } = simplify_file(path, options, names)?;
+    dof_check(&robot)?;
+    // the full model's size decides whether `mod full` is worth emitting
+    let full_terms: usize = s.components().map(|c| c.compressed.len()).sum();
+    let emit_options = EmitOptions {
+        full: options.full.unwrap_or(full_terms <= FULL_MODEL_TERM_LIMIT),
+        f32: options.f32,
+        form: options.form,
+        fma: options.fma,
+    };
+    let emitted = emit_with_budget(
+        &robot,
+        &base,
+        &s,
+        &s.state_box,
+        emit_options,
+        options.budget.as_ref(),
+    );
+    Ok(Generated {
+        name: robot.name.clone(),
+        emitted,
+        notes: robot.notes.clone(),
+        inputs: robot.inputs.clone(),
+    })
+}
 
 /// Derives the symbolic model of `robot` and rewrites it in base parameters.
 pub fn derive_base_model(robot: &Robot) -> Result<BaseModel, Error> {

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use dynsimp_codegen::report::explain::explain;
 use dynsimp_codegen::Error;
 
-use super::thresholds::{run_simplification, BoxArgs};
+use super::thresholds::{run_simplification, BoxArgs, ThresholdArgs};
 use super::{emit, emit_json};
 
 #[derive(Debug, clap::Args)]
@@ -16,10 +16,8 @@ pub struct Args {
     pub robot: PathBuf,
     /// The component: M44 (M45 is M54) or H3.
     pub component: String,
-    #[arg(long, default_value_t = 0.05)]
-    pub kt: f64,
-    #[arg(long, default_value_t = 0.05)]
-    pub kp: f64,
+    #[command(flatten)]
+    pub thresholds: ThresholdArgs,
     #[command(flatten)]
     pub boxes: BoxArgs,
     #[arg(long)]
@@ -48,7 +46,7 @@ fn canonical_name(name: &str, dof: usize) -> Option<String> {
 }
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
-    let (_, base, s) = run_simplification(&args.robot, args.kt, args.kp, &args.boxes)?;
+    let (_, base, s) = run_simplification(&args.robot, &args.thresholds, &args.boxes)?;
     let component = canonical_name(&args.component, s.dof)
         .and_then(|n| s.component(&n))
         .ok_or_else(|| {

@@ -7,11 +7,13 @@
 use std::io::Write;
 use std::path::PathBuf;
 
+use dynsimp_codegen::emit::Form;
 use dynsimp_codegen::output::write_files;
-use dynsimp_codegen::{Builder, Error};
+use dynsimp_codegen::pipeline::{generate, Options};
+use dynsimp_codegen::Error;
 
 use super::emit;
-use super::thresholds::{check_fraction, BoxArgs, BudgetArgs};
+use super::thresholds::{BoxArgs, BudgetArgs, ThresholdArgs};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -22,18 +24,18 @@ pub struct Args {
     /// Where to write the modules.
     #[arg(long, value_name = "DIR")]
     pub out_dir: PathBuf,
-    /// Step 2 threshold k_t (Eq. 16), a fraction: 0.03 is 3 %.
-    #[arg(long, default_value_t = 0.03)]
-    pub kt: f64,
-    /// Step 3 threshold k_p (Eq. 17), a fraction.
-    #[arg(long, default_value_t = 0.01)]
-    pub kp: f64,
+    #[command(flatten)]
+    pub thresholds: ThresholdArgs,
     #[command(flatten)]
     pub boxes: BoxArgs,
     #[command(flatten)]
     pub budget: BudgetArgs,
+    /// The form of the top-level functions: harmonic, recursive, or auto (per function, the
+    /// fewest operations within the harmonic form's bounds).
+    #[arg(long, default_value = "auto")]
+    pub form: Form,
     /// Do not emit the full harmonic model (`mod full`; by default it is emitted unless it
-    /// has more than dynsimp_codegen::builder::FULL_MODEL_TERM_LIMIT terms).
+    /// has more than dynsimp_codegen::pipeline::FULL_MODEL_TERM_LIMIT terms).
     #[arg(long)]
     pub no_full: bool,
     /// Do not emit the single-precision functions (`mod f32`).
@@ -52,27 +54,16 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     // generate everything before writing anything: an error leaves DIR as it was
     let mut modules: Vec<(PathBuf, String, dynsimp_codegen::emit::Files)> = Vec::new();
     for robot in &args.robots {
-        let kt = check_fraction(robot, "--kt", args.kt)?;
-        let kp = check_fraction(robot, "--kp", args.kp)?;
-        let mut builder = Builder::new(robot)
-            .kt(kt)
-            .kp(kp)
-            .g(args.boxes.g)
-            .split(args.boxes.split)
-            .single_precision(!args.no_f32)
-            .fma(!args.no_fma)
-            .cargo_metadata(false);
-        // without --no-full the builder's own rule decides (as in build.rs)
-        if args.no_full {
-            builder = builder.full_model(false);
-        }
-        if let Some(name) = &args.boxes.box_name {
-            builder = builder.state_box(name);
-        }
-        if let Some(b) = args.budget.error_budget() {
-            builder = builder.error_budget(b);
-        }
-        let generated = builder.generate_code()?;
+        let options = Options {
+            f32: !args.no_f32,
+            fma: !args.no_fma,
+            form: args.form,
+            // without --no-full the pipeline's own rule decides (as in build.rs)
+            full: args.no_full.then_some(false),
+            budget: args.budget.error_budget(),
+            ..args.thresholds.options(&args.boxes)
+        };
+        let generated = generate(robot, &options, ["--kt", "--kp"])?;
         super::print_warnings(robot, &generated.notes);
         if let Some((other, _, _)) = modules.iter().find(|(_, n, _)| *n == generated.name) {
             return Err(Error::input(

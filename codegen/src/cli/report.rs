@@ -21,19 +21,15 @@ use super::emit;
 use dynsimp_codegen::output::replace_dir;
 
 use super::simplify::check_budget;
-use super::thresholds::{check_fraction, chosen_box, run_simplification, BoxArgs, BudgetArgs};
+use super::thresholds::{check_fraction, run_simplification, BoxArgs, BudgetArgs, ThresholdArgs};
 use super::trajectory::SynthesisArgs;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The robot description (TOML).
     pub robot: PathBuf,
-    /// Step 2 threshold k_t (Eq. 16), a fraction: 0.03 is 3 % (the paper's Section IV).
-    #[arg(long, default_value_t = 0.03)]
-    pub kt: f64,
-    /// Step 3 threshold k_p (Eq. 17), a fraction.
-    #[arg(long, default_value_t = 0.01)]
-    pub kp: f64,
+    #[command(flatten)]
+    pub thresholds: ThresholdArgs,
     #[command(flatten)]
     pub boxes: BoxArgs,
     #[command(flatten)]
@@ -75,8 +71,8 @@ fn command_line(args: &Args) -> String {
     let mut c = format!(
         "dynsimp report {} --kt {} --kp {}",
         args.robot.display(),
-        args.kt,
-        args.kp
+        args.thresholds.kt,
+        args.thresholds.kp
     );
     if let Some(b) = &args.boxes.box_name {
         c.push_str(&format!(" --box {b}"));
@@ -113,8 +109,9 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         start,
         &format!("deriving and simplifying {}", args.robot.display()),
     );
-    let (robot, base, s) = run_simplification(&args.robot, args.kt, args.kp, &args.boxes)?;
-    let (box_name, state_box) = chosen_box(&robot, args.boxes.box_name.as_deref())?;
+    let (robot, base, s) = run_simplification(&args.robot, &args.thresholds, &args.boxes)?;
+    // the box travels with the simplification
+    let (box_name, state_box) = (s.box_name.clone(), &s.state_box);
 
     let (traj, info) = match &args.trajectory {
         Some(path) => {
@@ -242,7 +239,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     if let Some(sw) = &sweep_result {
         files.push((
             "tradeoff.svg".to_string(),
-            tradeoff_svg(sw, Some((args.kt, args.kp)))?,
+            tradeoff_svg(sw, Some((args.thresholds.kt, args.thresholds.kp)))?,
         ));
         plots.push(PlotLink {
             title: "Trade-off: cost against global e_RMS(Γ)".to_string(),
@@ -283,8 +280,8 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let mut text = format!(
         "{}: k_t = {} %, k_p = {} %, box {}; trajectory: {}\n",
         robot.name,
-        pct(args.kt),
-        pct(args.kp),
+        pct(args.thresholds.kt),
+        pct(args.thresholds.kp),
         box_name,
         report.trajectory.description
     );

@@ -12,19 +12,15 @@ use dynsimp_codegen::robot::Robot;
 use dynsimp_codegen::simplify::Simplified;
 use dynsimp_codegen::Error;
 
-use super::thresholds::{chosen_box, run_simplification, BoxArgs, BudgetArgs};
+use super::thresholds::{chosen_box, run_simplification, BoxArgs, BudgetArgs, ThresholdArgs};
 use super::{emit, emit_json};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// The robot description (TOML).
     pub robot: PathBuf,
-    /// Step 2 threshold k_t (Eq. 16), a fraction: 0.05 is 5 %.
-    #[arg(long, default_value_t = 0.05)]
-    pub kt: f64,
-    /// Step 3 threshold k_p (Eq. 17), a fraction.
-    #[arg(long, default_value_t = 0.05)]
-    pub kp: f64,
+    #[command(flatten)]
+    pub thresholds: ThresholdArgs,
     #[command(flatten)]
     pub boxes: BoxArgs,
     #[command(flatten)]
@@ -43,7 +39,7 @@ struct WithBudget<'a> {
 }
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
-    let (robot, base, s) = run_simplification(&args.robot, args.kt, args.kp, &args.boxes)?;
+    let (robot, base, s) = run_simplification(&args.robot, &args.thresholds, &args.boxes)?;
     let report = summary(&robot.name, &base, &s);
     let budget = match args.budget.error_budget() {
         Some(b) => budget_results(

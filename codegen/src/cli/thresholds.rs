@@ -4,9 +4,9 @@ use std::path::Path;
 
 use dynsimp_codegen::emit::{Amount, ErrorBudget};
 use dynsimp_codegen::params::BaseModel;
-use dynsimp_codegen::pipeline::load_base_model;
+use dynsimp_codegen::pipeline::{simplify_file, Options, Simplification};
 use dynsimp_codegen::robot::Robot;
-use dynsimp_codegen::simplify::{simplify, Reference, Simplified, Thresholds};
+use dynsimp_codegen::simplify::{Reference, Simplified};
 use dynsimp_codegen::Error;
 
 #[derive(Debug, Clone, clap::Args)]
@@ -24,6 +24,34 @@ pub struct BoxArgs {
 }
 
 pub use dynsimp_codegen::pipeline::check_fraction;
+
+/// The thresholds of steps 2 and 3, declared once for every subcommand that simplifies, with
+/// the defaults of `dynsimp_codegen::pipeline::Options` (what `generate` emits). The paper's
+/// Section III figures: `--kt 0.05 --kp 0.05`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ThresholdArgs {
+    /// Step 2 threshold k_t (Eq. 16), a fraction: 0.03 is 3 % (the paper's Section IV; its
+    /// Section III uses 0.05).
+    #[arg(long, default_value_t = Options::DEFAULT_KT)]
+    pub kt: f64,
+    /// Step 3 threshold k_p (Eq. 17), a fraction (Section IV: 0.01; Section III: 0.05).
+    #[arg(long, default_value_t = Options::DEFAULT_KP)]
+    pub kp: f64,
+}
+
+impl ThresholdArgs {
+    /// The options of the pipeline these arguments and `boxes` describe.
+    pub fn options(&self, boxes: &BoxArgs) -> Options {
+        Options {
+            kt: self.kt,
+            kp: self.kp,
+            g: boxes.g,
+            split: boxes.split,
+            box_name: boxes.box_name.clone(),
+            ..Options::default()
+        }
+    }
+}
 
 /// The error budget of the recursive form (`generate`, `simplify`, `report`).
 #[derive(Debug, Clone, clap::Args)]
@@ -52,31 +80,20 @@ impl BudgetArgs {
     }
 }
 
-/// Loads the robot and its base model and simplifies it over the chosen box.
+/// Loads the robot and its base model and simplifies it over the chosen box: the pipeline's
+/// own stages, with the options as `--kt`, `--kp` and `--box` name them.
 pub fn run_simplification(
     robot_path: &Path,
-    kt: f64,
-    kp: f64,
+    thresholds: &ThresholdArgs,
     args: &BoxArgs,
 ) -> Result<(Robot, BaseModel, Simplified), Error> {
-    let kt = check_fraction(robot_path, "--kt", kt)?;
-    let kp = check_fraction(robot_path, "--kp", kp)?;
-    let (robot, base) = load_base_model(robot_path)?;
+    let Simplification {
+        robot,
+        base,
+        simplified,
+    } = simplify_file(robot_path, &thresholds.options(args), ["--kt", "--kp"])?;
     super::print_warnings(robot_path, &robot.notes);
-    let (name, state_box) = chosen_box(&robot, args.box_name.as_deref())?;
-    let s = simplify(
-        &base,
-        state_box,
-        &name,
-        Thresholds {
-            kt,
-            kp,
-            g: args.g,
-            split: args.split,
-        },
-    );
-    dynsimp_codegen::pipeline::check_magnitudes(&robot, &base, &s)?;
-    Ok((robot, base, s))
+    Ok((robot, base, simplified))
 }
 
 /// The chosen box, or an error naming `--box`.

@@ -113,6 +113,8 @@ impl Component {
 pub struct Simplified {
     pub thresholds: Thresholds,
     pub box_name: String,
+    /// The box itself: the bounds hold over it.
+    pub state_box: StateBox,
     pub dof: usize,
     /// `M` lower triangle row by row (`M11, M21, M22, …`).
     pub m: Vec<Component>,
@@ -397,6 +399,7 @@ pub fn simplify(
     let mut s = Simplified {
         thresholds: th,
         box_name: box_name.to_string(),
+        state_box: state_box.clone(),
         dof,
         negligible_m: negligible(&m),
         negligible_h: negligible(&h),
