@@ -79,7 +79,7 @@ impl Symbols<'_> {
 /// A number as a coefficient for the expected polynomial: only the value is compared (the
 /// model's fingerprint of L5 is a random field element).
 fn number(x: f64) -> Poly {
-    Poly::coef(Coef::new(x, dynsimp_codegen::symbolic::modp::from_f64(x)))
+    Poly::coef(Coef::new(x, dynsimp_codegen::test_support::from_f64(x)))
 }
 
 /// Eq. (12) term by term, with `s6`, `c6` the given polynomials:

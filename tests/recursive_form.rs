@@ -9,11 +9,11 @@ use std::path::Path;
 
 use common::chains::random_chain_with;
 use common::{random_state, reference, relative_difference};
-use dynsimp_codegen::emit::graph::Graph;
-use dynsimp_codegen::emit::recursive::Recursive;
 use dynsimp_codegen::model::Model;
 use dynsimp_codegen::params::base_model;
 use dynsimp_codegen::robot::{load, JointKind, Robot};
+use dynsimp_codegen::test_support::Graph;
+use dynsimp_codegen::test_support::Recursive;
 use rand::rngs::StdRng;
 use rand::SeedableRng;
 

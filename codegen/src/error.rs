@@ -16,7 +16,9 @@ pub enum Error {
     /// The robot has too many joints for the symbolic engine.
     #[error("{}: {source}", file.display())]
     TooManyVariables {
+        /// The robot file.
         file: PathBuf,
+        /// The symbolic engine's error.
         #[source]
         source: TooManyVariables,
     },
@@ -27,15 +29,18 @@ pub enum Error {
     /// A file could not be read or written.
     #[error("{}: cannot {action} the file: {source}", path.display())]
     Io {
+        /// The file.
         path: PathBuf,
         /// `"read"`, `"write"`, …
         action: &'static str,
+        /// The I/O error.
         #[source]
         source: std::io::Error,
     },
     /// An input file is not valid JSON or does not have the expected shape.
     #[error("{}: {problem}: {detail}", path.display())]
     Json {
+        /// The file.
         path: PathBuf,
         /// `"invalid JSON"` or `"unexpected JSON content"`.
         problem: &'static str,
@@ -46,26 +51,39 @@ pub enum Error {
     /// wrong: the file, the field (`states[2].qd`) and the reason.
     #[error("{}: {field}: {reason}", file.display())]
     Input {
+        /// The file.
         file: PathBuf,
+        /// The field, a dotted path (`states[2].qd`).
         field: String,
+        /// Why the value is wrong.
         reason: String,
     },
     /// A model component name that the robot does not have.
     #[error("{robot}: no component `{name}`; the components are {}", valid.join(", "))]
     UnknownComponent {
+        /// The robot's name.
         robot: String,
+        /// The name asked for.
         name: String,
+        /// The robot's component names.
         valid: Vec<String>,
     },
     /// An option of the generation (a threshold, a budget) is out of its range: the option
     /// as the caller named it (`--kt`, `Builder::kt`) and the reason. Not the robot file's
     /// fault.
     #[error("option {option}: {reason}")]
-    Option { option: String, reason: String },
+    Option {
+        /// The option as the caller named it.
+        option: String,
+        /// Why the value is out of range.
+        reason: String,
+    },
     /// The environment lacks what the call needs (`OUT_DIR` outside a build script).
     #[error("environment variable {variable}: {reason}")]
     Environment {
+        /// The variable's name.
         variable: &'static str,
+        /// What is missing or wrong.
         reason: String,
     },
     /// Writing the tool's output failed (standard output closed, disk full).
@@ -74,6 +92,7 @@ pub enum Error {
 }
 
 impl Error {
+    /// A failure to read `path`.
     pub fn read(path: &Path, source: std::io::Error) -> Error {
         Error::Io {
             path: path.to_path_buf(),
@@ -82,6 +101,7 @@ impl Error {
         }
     }
 
+    /// A failure to write `path`.
     pub fn write(path: &Path, source: std::io::Error) -> Error {
         Error::Io {
             path: path.to_path_buf(),
@@ -105,6 +125,7 @@ impl Error {
         }
     }
 
+    /// An option out of its range: `option` as the caller named it, and why.
     pub fn option(option: impl Into<String>, reason: impl Into<String>) -> Error {
         Error::Option {
             option: option.into(),
@@ -112,6 +133,7 @@ impl Error {
         }
     }
 
+    /// A wrong value at `field` of the input `file`.
     pub fn input(file: &Path, field: impl Into<String>, reason: impl Into<String>) -> Error {
         Error::Input {
             file: file.to_path_buf(),

@@ -1,5 +1,15 @@
 //! dynsimp-codegen: derive a serial robot's symbolic dynamic model, simplify it by interval
 //! analysis over its workspace, and emit `no_std` Rust for the simplified model.
+//!
+//! A controller crate's `build.rs` needs [`Builder`] (or [`pipeline::generate`] with
+//! [`pipeline::Options`]) and [`Error`]; the stages' results are in [`robot`] (the validated
+//! description and its loader), [`model`], [`params`] (base parameters), [`simplify`] and
+//! [`emit`] (the generated module, [`emit::Emitted`]); [`report`], [`validate`] and
+//! [`trajectory`] are what `dynsimp report` is made of. Without its default features
+//! (`default-features = false`) the crate builds only what generation needs: no command
+//! line, no plots.
+
+#![warn(missing_docs)]
 
 pub mod builder;
 pub mod emit;
@@ -18,3 +28,13 @@ pub mod trajectory;
 pub mod validate;
 pub use builder::Builder;
 pub use error::Error;
+
+/// Internals that the crate's own integration tests reach (the recursive form's expression
+/// graph, the modular arithmetic of the exact coefficients): not part of the API, and free to
+/// change in any release.
+#[doc(hidden)]
+pub mod test_support {
+    pub use crate::emit::graph::{Graph, Id};
+    pub use crate::emit::recursive::Recursive;
+    pub use crate::symbolic::modp::from_f64;
+}

@@ -46,7 +46,9 @@ pub struct Options {
 }
 
 impl Options {
+    /// The default `k_t`: 3 %.
     pub const DEFAULT_KT: f64 = 0.03;
+    /// The default `k_p`: 1 %.
     pub const DEFAULT_KP: f64 = 0.01;
 
     /// The thresholds, checked: an error names the option as `names` gives it (`--kt`,
@@ -93,7 +95,9 @@ pub fn check_fraction_option(option: &str, k: f64) -> Result<f64, Error> {
 /// A robot simplified over its box: what every later use reads.
 #[derive(Debug, Clone)]
 pub struct Simplification {
+    /// The robot as loaded.
     pub robot: Robot,
+    /// Its model in base parameters.
     pub base: BaseModel,
     /// The simplification, its box inside (`state_box`, `box_name`).
     pub simplified: Simplified,
@@ -124,6 +128,7 @@ pub fn simplify_file(
 pub struct Generated {
     /// The robot's name: its module's name.
     pub name: String,
+    /// The emitted module and its operation counts.
     pub emitted: Emitted,
     /// What the loader changed on the user's behalf, and plausibility warnings (also in the
     /// module's header).

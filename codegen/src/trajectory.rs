@@ -36,9 +36,13 @@ use crate::robot::{Range, StateBox};
 /// A sampled joint trajectory; `q[i]`, `qd[i]`, `qdd[i]` are the joint vectors at `t[i]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
+    /// Sample times (s), strictly increasing.
     pub t: Vec<f64>,
+    /// Joint positions (rad or m), per sample.
     pub q: Vec<Vec<f64>>,
+    /// Joint velocities (rad/s or m/s), per sample.
     pub qd: Vec<Vec<f64>>,
+    /// Joint accelerations (rad/s² or m/s²), per sample.
     pub qdd: Vec<Vec<f64>>,
 }
 
@@ -47,10 +51,13 @@ pub struct Trajectory {
 pub struct Violation {
     /// 0-based sample index.
     pub sample: usize,
+    /// Time of the sample (s).
     pub t: f64,
     /// 1-based joint number.
     pub joint: usize,
+    /// The value outside the range.
     pub value: f64,
+    /// The range `[lo, hi]` it leaves.
     pub range: [f64; 2],
 }
 
@@ -58,12 +65,16 @@ pub struct Violation {
 /// if any).
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Inclusion {
+    /// The first sample whose position leaves the box.
     pub position: Option<Violation>,
+    /// The first sample whose velocity leaves the box.
     pub velocity: Option<Violation>,
+    /// The first sample whose acceleration leaves the box.
     pub acceleration: Option<Violation>,
 }
 
 impl Inclusion {
+    /// Positions inside (what a bound on `M` needs).
     pub fn positions_inside(&self) -> bool {
         self.position.is_none()
     }
@@ -114,6 +125,7 @@ impl Trajectory {
         self.t.len()
     }
 
+    /// Whether there are no samples.
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
@@ -342,6 +354,7 @@ pub const MAX_SAMPLES: usize = 10_000_000;
 /// Amplitudes and phases of one joint's Fourier series.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointSeries {
+    /// The centre `c_j` (rad or m).
     pub centre: f64,
     /// `a_k` for `k = 1..=K`.
     pub amplitude: Vec<f64>,
@@ -354,6 +367,7 @@ pub struct JointSeries {
 pub struct FourierMotion {
     /// Base pulsation `ω = 2π / T` (rad/s).
     pub omega: f64,
+    /// One series per joint.
     pub joints: Vec<JointSeries>,
 }
 

@@ -31,7 +31,9 @@ use crate::trajectory::{Inclusion, Trajectory};
 /// Running sums `Σ w (x − x_s)²` and `Σ w x²` of an RMS error.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct ErrorSums {
+    /// `Σ w (x − x_s)²`.
     pub error: f64,
+    /// `Σ w x²`.
     pub reference: f64,
 }
 
@@ -73,17 +75,24 @@ pub fn rms_error_percent(full: &[f64], simplified: &[f64]) -> f64 {
 /// One component along the trajectory, full and simplified.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
+    /// Component name (`M21`, `H3`, `tau1`).
     pub name: String,
+    /// Full model's value at every sample.
     pub full: Vec<f64>,
+    /// Simplified model's value at every sample.
     pub simplified: Vec<f64>,
 }
 
 /// `M` (lower triangle, `M11, M21, M22, …`), `H` and `Γ` along a trajectory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Evaluation {
+    /// Number of joints.
     pub dof: usize,
+    /// `M` lower triangle, row by row.
     pub m: Vec<Series>,
+    /// `H_1 … H_n`.
     pub h: Vec<Series>,
+    /// `Γ_1 … Γ_n`, friction included.
     pub tau: Vec<Series>,
 }
 
@@ -99,7 +108,7 @@ fn lower(i: usize, j: usize) -> usize {
 /// so that the form's value is `Σ monomial · (A cos(k·q) + B sin(k·q))`. It is the same sum
 /// as [`HarmonicForm::eval`], regrouped.
 #[derive(Debug, Clone, PartialEq)]
-pub struct CompiledForms {
+pub(crate) struct CompiledForms {
     /// Sparse `k` of every distinct frequency: `(joint, k_joint)`.
     freqs: Vec<Vec<(usize, f64)>>,
     /// Sparse exponents of every distinct monomial: `(slot, exponent)`.
@@ -108,6 +117,7 @@ pub struct CompiledForms {
 }
 
 impl CompiledForms {
+    /// Compiles `forms` with the parameter values `values` (indexed by parameter id).
     pub fn new(forms: &[&HarmonicForm], values: &[f64]) -> CompiledForms {
         use std::collections::BTreeMap;
         let mut freq_ids: BTreeMap<Vec<i32>, u32> = BTreeMap::new();
@@ -191,7 +201,7 @@ impl CompiledForms {
 
 /// Per-thread work space of [`CompiledForms::eval_into`].
 #[derive(Debug, Clone, Default)]
-pub struct Scratch {
+pub(crate) struct Scratch {
     sin: Vec<f64>,
     cos: Vec<f64>,
     mono: Vec<f64>,
@@ -257,13 +267,16 @@ fn torque(
 /// The full model's `M` and `H` values along a trajectory (shared by every point of a sweep).
 #[derive(Debug, Clone, PartialEq)]
 pub struct FullValues {
+    /// Number of joints.
     pub dof: usize,
+    /// Component names (`M11, M21, …, H1, …`), in the order of `values`.
     pub names: Vec<String>,
     /// `M` lower triangle then `H`, `values[c][t]`.
     pub values: Vec<Vec<f64>>,
 }
 
 impl FullValues {
+    /// The full `M` and `H` of `s` (its components' compressed forms) along `traj`.
     pub fn new(base: &BaseModel, s: &Simplified, traj: &Trajectory) -> FullValues {
         let forms: Vec<&HarmonicForm> = s.components().map(|c| &c.compressed).collect();
         FullValues {
@@ -325,6 +338,7 @@ pub const ROUNDING: f64 = 1e-9;
 /// One component's errors along the trajectory.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ComponentErrors {
+    /// Component name.
     pub name: String,
     /// `e_RMS` (%).
     pub rms_error_percent: f64,
@@ -349,24 +363,32 @@ pub struct ComponentErrors {
 /// The global RMS errors (%) of `M`, `H` and `Γ`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Global {
+    /// `e_RMS` of `M` (Frobenius).
     #[serde(rename = "M")]
     pub m: f64,
+    /// `e_RMS` of `H`.
     #[serde(rename = "H")]
     pub h: f64,
+    /// `e_RMS` of `Γ`.
     pub tau: f64,
 }
 
 /// Everything measured along one trajectory.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Validation {
+    /// Number of samples.
     pub samples: usize,
+    /// Duration of the trajectory (s).
     pub duration: f64,
     /// `M` lower triangle (`M11, M21, M22, …`).
     #[serde(rename = "M")]
     pub m: Vec<ComponentErrors>,
+    /// `H_1 … H_n`.
     #[serde(rename = "H")]
     pub h: Vec<ComponentErrors>,
+    /// `Γ_1 … Γ_n`.
     pub tau: Vec<ComponentErrors>,
+    /// Global RMS errors of `M`, `H` and `Γ`.
     pub global: Global,
     /// Where the trajectory leaves the simplification box, if it does.
     pub inside_box: Inclusion,
@@ -490,34 +512,47 @@ pub fn validate(
 /// whose cost the thresholds change): `mul + add`, and the sines and cosines of `Γ_s`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct OpCounts {
+    /// `M_s`.
     pub mass_matrix: usize,
+    /// `H_s`.
     pub h_vector: usize,
+    /// `Γ_s`.
     pub torque: usize,
+    /// Sines and cosines evaluated by `Γ_s`.
     pub torque_trig: usize,
 }
 
 /// Term totals of a simplified model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct TermTotals {
+    /// Terms of `M_s` (lower triangle).
     #[serde(rename = "M")]
     pub m: usize,
+    /// Terms of `H_s`.
     #[serde(rename = "H")]
     pub h: usize,
+    /// `m + h`.
     pub total: usize,
 }
 
 /// One `(k_t, k_p)` of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SweepPoint {
+    /// `k_t` (a fraction: 0.01 is 1 %).
     pub kt: f64,
+    /// `k_p` (a fraction).
     pub kp: f64,
+    /// Term totals of the simplified model.
     pub terms: TermTotals,
     /// Operation counts of the emitted code, when the sweep counted them.
     pub ops: Option<OpCounts>,
+    /// Global RMS errors (%) along the trajectory.
     pub global: Global,
     /// The largest guaranteed bound on `|Γ_i − Γ_s,i|`.
     pub max_tau_bound: f64,
+    /// Parameters of `M` that no kept term of `M_s` holds (names).
     pub negligible_m: Vec<String>,
+    /// Parameters of `H` that no kept term of `H_s` holds (names).
     pub negligible_h: Vec<String>,
     /// On the Pareto front of (cost, global `e_RMS(Γ)`).
     pub pareto: bool,
@@ -534,9 +569,13 @@ impl SweepPoint {
 /// What a sweep runs over.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepOptions {
+    /// The `k_t` values (fractions).
     pub kt: Vec<f64>,
+    /// The `k_p` values (fractions).
     pub kp: Vec<f64>,
+    /// The reference `g` of Eq. (16).
     pub g: Reference,
+    /// What one term of `H` holds.
     pub split: Split,
     /// Also emit each simplified model and count its operations.
     pub ops: bool,
@@ -561,6 +600,7 @@ pub struct Sweep {
     /// `"ops"` (operations of `Γ_s` emitted in harmonic form) or `"terms"` (term total of `M`
     /// and `H`).
     pub cost: &'static str,
+    /// One per `(k_t, k_p)`.
     pub points: Vec<SweepPoint>,
 }
 

@@ -190,9 +190,9 @@ fn malformed_budgets_are_refused() {
 /// at sampled states; prints how much tighter it is.
 #[test]
 fn affine_enclosures_are_sound_and_never_looser() {
-    use dynsimp_codegen::emit::graph::Graph;
-    use dynsimp_codegen::emit::recursive::Recursive;
     use dynsimp_codegen::interval::Interval;
+    use dynsimp_codegen::test_support::Graph;
+    use dynsimp_codegen::test_support::Recursive;
     let robot = load(Path::new(KR500)).unwrap();
     let base = dynsimp_codegen::params::base_model(
         &robot,

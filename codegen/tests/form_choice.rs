@@ -1,7 +1,7 @@
 //! `form = auto` never picks a function whose guaranteed bound exceeds what the thresholds
 //! asked for (the harmonic form's bound), and picks the cheaper form.
 
-use dynsimp_codegen::emit::Form;
+use dynsimp_codegen::emit::{Form, FunctionForm};
 use dynsimp_codegen::Builder;
 
 #[test]
@@ -50,7 +50,7 @@ fn auto_never_exceeds_the_requested_bound() {
                     "auto is never costlier than harmonic"
                 );
             }
-            assert_eq!(harmonic.emitted.forms, ["harmonic"; 3]);
+            assert_eq!(harmonic.emitted.forms, [FunctionForm::Harmonic; 3]);
         }
     }
 }
@@ -62,7 +62,7 @@ fn recursive_form_is_reported_in_the_header() {
         .cargo_metadata(false)
         .generate_code()
         .unwrap();
-    assert_eq!(g.emitted.forms, ["recursive"; 3]);
+    assert_eq!(g.emitted.forms, [FunctionForm::Recursive; 3]);
     assert!(g.emitted.code.contains("(recursive form)"));
     // the exact recursive torque is one Newton–Euler pass: cheaper than M q̈ + H from M and H
     let e = &g.emitted.exact_ops;

@@ -12,7 +12,9 @@ use crate::robot::StateBox;
 /// (one for every output, or one per joint).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Amount {
+    /// A fraction of each output's largest magnitude over the box (`1%` is 0.01).
     Fraction(f64),
+    /// N·m (N, kg·m² for `M`) per output, or one value for all.
     Absolute(Vec<f64>),
 }
 
@@ -71,8 +73,11 @@ impl std::fmt::Display for Amount {
 /// as without a budget when theirs is not given).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ErrorBudget {
+    /// The budget of `torque`.
     pub torque: Amount,
+    /// The budget of `mass_matrix`; `None`: emitted as without a budget.
     pub mass_matrix: Option<Amount>,
+    /// The budget of `h_vector`; `None`: emitted as without a budget.
     pub h_vector: Option<Amount>,
 }
 
@@ -106,6 +111,7 @@ pub struct BudgetResult {
     pub bound: Vec<f64>,
     /// Operations (mul + add) of the emitted function, and of the exact one.
     pub operations: usize,
+    /// Operations (mul + add) of the exact recursive function.
     pub exact_operations: usize,
     /// Nodes of the recursion replaced by zero.
     pub removed: usize,
@@ -210,6 +216,7 @@ pub fn resolve(
 /// How the nodes' values are enclosed over the box.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Enclosure {
+    /// Interval arithmetic.
     Interval,
     /// Affine arithmetic intersected with the intervals.
     Affine,

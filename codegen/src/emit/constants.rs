@@ -51,6 +51,7 @@ fn placeholder(k: usize) -> String {
 pub struct Collect(());
 
 impl Collect {
+    /// Starts a collection on this thread (replacing any unfinished one).
     pub fn start() -> Collect {
         ACTIVE.with(|a| *a.borrow_mut() = Some(Registry::default()));
         Collect(())

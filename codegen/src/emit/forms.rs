@@ -10,9 +10,8 @@ use quote::quote;
 use super::budget::{
     largest_magnitudes, prune_to, resolve, Amount, BudgetResult, Enclosure, ErrorBudget,
 };
-use super::functions::collect_vars;
 use super::graph::{Graph, Id};
-use super::ir::{ident, Block, Expr, Float, Ops};
+use super::ir::{collect_vars, ident, Block, Expr, Float, Ops};
 use super::recursive::Recursive;
 use crate::interval::Interval;
 use crate::params::BaseModel;
@@ -58,10 +57,28 @@ impl std::str::FromStr for Form {
     }
 }
 
+/// The form an emitted function takes (what [`Form::Auto`] chose).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FunctionForm {
+    /// The paper's harmonic form (a sum of trigonometric terms).
+    Harmonic,
+    /// Customised recursive code (composite rigid bodies, Newton–Euler).
+    Recursive,
+}
+
+impl std::fmt::Display for FunctionForm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            FunctionForm::Harmonic => "harmonic",
+            FunctionForm::Recursive => "recursive",
+        })
+    }
+}
+
 /// One emitted function of some form: its code, operation count and bounds.
 #[derive(Debug, Clone)]
 pub struct Function {
-    pub form: &'static str,
+    pub form: FunctionForm,
     pub code: TokenStream,
     pub ops: Ops,
     /// Bound per output entry in exact arithmetic (M: full matrix row-major; H, Γ: per
@@ -79,8 +96,8 @@ pub struct Function {
 /// the function's results (`M`: lower triangle, row by row).
 #[derive(Debug, Clone)]
 pub struct GraphFn {
-    pub graph: Graph,
-    pub outputs: Vec<Id>,
+    pub(crate) graph: Graph,
+    pub(crate) outputs: Vec<Id>,
 }
 
 impl GraphFn {
@@ -372,6 +389,37 @@ pub(super) struct Lowered {
     graph: Arc<GraphFn>,
 }
 
+/// A function of the recursive form: `pub fn name(…) -> ret { …; result }` from the lowered
+/// graph `l`, with its bounds (exact arithmetic) and what rounding adds.
+fn recursive_function(
+    name: &str,
+    ret: TokenStream,
+    result: TokenStream,
+    l: &Lowered,
+    doc: &str,
+    bounds: Vec<f64>,
+    rounding: Vec<f64>,
+) -> Function {
+    let (sig, destructure, stmts) = (&l.sig, &l.destructure, &l.stmts);
+    let (name, doc) = (ident(name), format!(" {doc}"));
+    Function {
+        form: FunctionForm::Recursive,
+        code: quote! {
+            #[doc = #doc]
+            #[inline]
+            pub fn #name(#sig) -> #ret {
+                #destructure
+                #stmts
+                #result
+            }
+        },
+        ops: l.ops,
+        bounds,
+        rounding,
+        graph: Some(l.graph.clone()),
+    }
+}
+
 pub(super) fn lower(
     g: &Graph,
     outputs: &[Id],
@@ -562,24 +610,16 @@ pub fn recursive_set(
         }
     };
     let l = lower(&g, &m_out, &["q"], dof, float, fma, state_box);
-    let (sig, destr, stmts, rows) = (&l.sig, &l.destructure, &l.stmts, m_rows(&l.outs));
-    let doc = format!(" {}", docs[0]);
-    let mass_matrix = Function {
-        form: "recursive",
-        code: quote! {
-            #[doc = #doc]
-            #[inline]
-            pub fn mass_matrix(#sig) -> [[#f; #n]; #n] {
-                #destr
-                #stmts
-                [#(#rows),*]
-            }
-        },
-        ops: l.ops,
-        bounds: m_removed.clone(),
-        rounding: m_full(&l.rounding),
-        graph: Some(l.graph.clone()),
-    };
+    let rows = m_rows(&l.outs);
+    let mass_matrix = recursive_function(
+        "mass_matrix",
+        quote!([[#f; #n]; #n]),
+        quote!([#(#rows),*]),
+        &l,
+        docs[0],
+        m_removed.clone(),
+        m_full(&l.rounding),
+    );
 
     let g_m = g;
 
@@ -614,24 +654,16 @@ pub fn recursive_set(
         }
     };
     let l = lower(&g, &h_out, &["q", "qd"], dof, float, fma, state_box);
-    let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
-    let doc = format!(" {}", docs[1]);
-    let h_vector = Function {
-        form: "recursive",
-        code: quote! {
-            #[doc = #doc]
-            #[inline]
-            pub fn h_vector(#sig) -> [#f; #n] {
-                #destr
-                #stmts
-                [#(#items),*]
-            }
-        },
-        ops: l.ops,
-        bounds: h_removed.clone(),
-        rounding: l.rounding.clone(),
-        graph: Some(l.graph.clone()),
-    };
+    let items = &l.outs;
+    let h_vector = recursive_function(
+        "h_vector",
+        quote!([#f; #n]),
+        quote!([#(#items),*]),
+        &l,
+        docs[1],
+        h_removed.clone(),
+        l.rounding.clone(),
+    );
 
     let g_h = g;
     let args_t = ["q", "qd", "qdd"];
@@ -656,7 +688,7 @@ pub fn recursive_set(
                 "torque", &moves, &b.torque, &joint, &args_t, dof, fma, state_box,
             );
             let doc = format!(
-                " {} Pruned to an error budget ({}): {} parameters dropped and {} nodes of the \
+                "{} Pruned to an error budget ({}): {} parameters dropped and {} nodes of the \
                  Newton–Euler pass removed, each proven negligible by interval analysis over \
                  the box.",
                 docs[2], b.result.asked, b.result.parameters_dropped, b.result.removed
@@ -668,31 +700,24 @@ pub fn recursive_set(
             let (g, out) = exact_graph(&|g| with(&rm_tau).newton_euler(g, true));
             let dropped: Vec<String> = rm_tau.iter().map(|&id| base.param_name(id)).collect();
             let doc = if dropped.is_empty() {
-                format!(" {}", docs[2])
+                docs[2].to_string()
             } else {
-                format!(" {} Parameters dropped: {}.", docs[2], dropped.join(", "))
+                format!("{} Parameters dropped: {}.", docs[2], dropped.join(", "))
             };
             (g, out, t_removed, doc)
         }
     };
     let l = lower(&g, &t_out, &args_t, dof, float, fma, state_box);
-    let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
-    let torque = Function {
-        form: "recursive",
-        code: quote! {
-            #[doc = #doc]
-            #[inline]
-            pub fn torque(#sig) -> [#f; #n] {
-                #destr
-                #stmts
-                [#(#items),*]
-            }
-        },
-        ops: l.ops,
-        bounds: t_removed,
-        rounding: l.rounding.clone(),
-        graph: Some(l.graph.clone()),
-    };
+    let items = &l.outs;
+    let torque = recursive_function(
+        "torque",
+        quote!([#f; #n]),
+        quote!([#(#items),*]),
+        &l,
+        &doc,
+        t_removed,
+        l.rounding.clone(),
+    );
 
     // G(q) = Γ(q, 0, 0): each parameter negligible in H dropped as long as G's bound stays
     // within the harmonic form's (what `k_t`, `k_p` asked for)
@@ -720,29 +745,22 @@ pub fn recursive_set(
     }
     let (g, g_out) = exact_graph(&|g| with(&rm_g).gravity(g));
     let l = lower(&g, &g_out, &["q"], dof, float, fma, state_box);
-    let (sig, destr, stmts, items) = (&l.sig, &l.destructure, &l.stmts, &l.outs);
+    let items = &l.outs;
     let dropped: Vec<String> = rm_g.iter().map(|&id| base.param_name(id)).collect();
     let doc = if dropped.is_empty() {
-        format!(" {}", docs[4])
+        docs[4].to_string()
     } else {
-        format!(" {} Parameters dropped: {}.", docs[4], dropped.join(", "))
+        format!("{} Parameters dropped: {}.", docs[4], dropped.join(", "))
     };
-    let gravity = Function {
-        form: "recursive",
-        code: quote! {
-            #[doc = #doc]
-            #[inline]
-            pub fn gravity(#sig) -> [#f; #n] {
-                #destr
-                #stmts
-                [#(#items),*]
-            }
-        },
-        ops: l.ops,
-        bounds: gravity_bounds,
-        rounding: l.rounding.clone(),
-        graph: Some(l.graph.clone()),
-    };
+    let gravity = recursive_function(
+        "gravity",
+        quote!([#f; #n]),
+        quote!([#(#items),*]),
+        &l,
+        &doc,
+        gravity_bounds,
+        l.rounding.clone(),
+    );
 
     // M and H in one body: the joints' sines, cosines and rotations are shared
     let mut g = Graph::default();
@@ -759,30 +777,21 @@ pub fn recursive_set(
     }
     let l = lower(&g, &both, &["q", "qd"], dof, float, fma, state_box);
     let nm = m_out.len();
-    let (sig, destr, stmts) = (&l.sig, &l.destructure, &l.stmts);
     let rows = m_rows(&l.outs[..nm]);
     let items = &l.outs[nm..];
-    let doc = format!(" {}", docs[3]);
     let mut fused_bounds = m_removed;
     fused_bounds.extend(&h_removed);
     let mut fused_rounding = m_full(&l.rounding[..nm]);
     fused_rounding.extend(&l.rounding[nm..]);
-    let mass_matrix_and_h_vector = Function {
-        form: "recursive",
-        code: quote! {
-            #[doc = #doc]
-            #[inline]
-            pub fn mass_matrix_and_h_vector(#sig) -> ([[#f; #n]; #n], [#f; #n]) {
-                #destr
-                #stmts
-                ([#(#rows),*], [#(#items),*])
-            }
-        },
-        ops: l.ops,
-        bounds: fused_bounds,
-        rounding: fused_rounding,
-        graph: Some(l.graph.clone()),
-    };
+    let mass_matrix_and_h_vector = recursive_function(
+        "mass_matrix_and_h_vector",
+        quote!(([[#f; #n]; #n], [#f; #n])),
+        quote!(([#(#rows),*], [#(#items),*])),
+        &l,
+        docs[3],
+        fused_bounds,
+        fused_rounding,
+    );
     RecursiveSet {
         mass_matrix,
         h_vector,

@@ -2,7 +2,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use super::ir::{scaled, var, Block, Expr, Stmt};
+use super::ir::{collect_vars, scaled, var, Block, Expr, Stmt};
 use super::trig;
 use crate::harmonic::HarmonicForm;
 use crate::model::Chain;
@@ -357,16 +357,4 @@ pub fn eliminate_dead(block: &mut Block, keep: &[String]) -> BTreeSet<String> {
     kept.reverse();
     block.stmts = kept;
     live
-}
-
-pub fn collect_vars(e: &Expr, into: &mut BTreeSet<String>) {
-    match e {
-        Expr::Lit(_) => {}
-        Expr::Var(v) => {
-            into.insert(v.clone());
-        }
-        Expr::Sum(items) => items.iter().for_each(|(_, x)| collect_vars(x, into)),
-        Expr::Prod(items) => items.iter().for_each(|x| collect_vars(x, into)),
-        Expr::MulAdd { abc, .. } => abc.iter().for_each(|x| collect_vars(x, into)),
-    }
 }

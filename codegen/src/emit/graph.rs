@@ -10,8 +10,6 @@ mod affine;
 mod prune;
 mod reassociate;
 
-pub use prune::Pruning;
-
 use std::collections::HashMap;
 
 use super::ir::{var, Block, Expr, Float, Stmt};
@@ -66,6 +64,7 @@ struct NamedConst {
     value: f64,
 }
 
+/// The expression graph of one or more outputs (see the module's docs).
 #[derive(Debug, Default, Clone)]
 pub struct Graph {
     nodes: Vec<Node>,
@@ -90,6 +89,7 @@ impl Graph {
         self.nodes.len() - 1
     }
 
+    /// The input variable `name` (`q3`, `qd1`).
     pub fn input(&mut self, name: &str) -> Id {
         let k = match self.inputs.iter().position(|n| n == name) {
             Some(k) => k,
@@ -101,6 +101,7 @@ impl Graph {
         reference(self.intern(Node::Input(k)), false)
     }
 
+    /// The literal `x`.
     pub fn constant(&mut self, x: f64) -> Id {
         // −0 and 0 are one constant
         let x = if x == 0.0 { 0.0 } else { x };
@@ -302,10 +303,12 @@ impl Graph {
         Some(if is_negated(id) { format!("-{t}") } else { t })
     }
 
+    /// The literal 0.
     pub fn zero(&mut self) -> Id {
         self.constant(0.0)
     }
 
+    /// `−a` (free: the sign travels with the reference).
     pub fn neg(&mut self, a: Id) -> Id {
         match self.value(a) {
             Some(x) => self.constant(-x),
@@ -313,6 +316,7 @@ impl Graph {
         }
     }
 
+    /// `a + b`, folded and shared.
     pub fn add(&mut self, a: Id, b: Id) -> Id {
         match (self.value(a), self.value(b)) {
             (Some(x), Some(y)) => return self.constant(x + y),
@@ -335,6 +339,7 @@ impl Graph {
         }
     }
 
+    /// `a − b`.
     pub fn sub(&mut self, a: Id, b: Id) -> Id {
         let nb = self.neg(b);
         self.add(a, nb)
@@ -424,6 +429,7 @@ impl Graph {
         Some(sum)
     }
 
+    /// `a · b`, folded and shared.
     pub fn mul(&mut self, a: Id, b: Id) -> Id {
         match (self.value(a), self.value(b)) {
             (Some(x), Some(y)) => return self.constant(x * y),

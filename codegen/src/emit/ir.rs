@@ -6,11 +6,14 @@ use quote::quote;
 /// Floating-point type of the emitted code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Float {
+    /// Double precision.
     F64,
+    /// Single precision.
     F32,
 }
 
 impl Float {
+    /// The Rust type.
     pub fn ty(self) -> TokenStream {
         match self {
             Float::F64 => quote!(f64),
@@ -18,6 +21,7 @@ impl Float {
         }
     }
 
+    /// `x` as a literal of this type.
     pub fn lit(self, x: f64) -> TokenStream {
         // `Display` of a float is the shortest string that reads back to the same value
         let l = match self {
@@ -47,8 +51,11 @@ pub enum Expr {
 /// Operation counts of emitted code.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Ops {
+    /// Multiplications.
     pub mul: usize,
+    /// Additions and subtractions (a negation counts as one).
     pub add: usize,
+    /// Sine–cosine pairs.
     pub trig: usize,
     /// Of the multiplications and additions, pairs written as one fused multiply-add.
     pub fma: usize,
@@ -64,6 +71,7 @@ impl std::ops::AddAssign for Ops {
 }
 
 impl Ops {
+    /// Multiplications and additions.
     pub fn total(&self) -> usize {
         self.mul + self.add
     }
@@ -81,6 +89,19 @@ pub fn scaled(coef: f64, e: Expr) -> Option<(bool, Expr)> {
         Some((coef < 0.0, e))
     } else {
         Some((coef < 0.0, Expr::Prod(vec![Expr::Lit(coef.abs()), e])))
+    }
+}
+
+/// Adds the names `e` reads to `into`.
+pub fn collect_vars(e: &Expr, into: &mut std::collections::BTreeSet<String>) {
+    match e {
+        Expr::Lit(_) => {}
+        Expr::Var(v) => {
+            into.insert(v.clone());
+        }
+        Expr::Sum(items) => items.iter().for_each(|(_, x)| collect_vars(x, into)),
+        Expr::Prod(items) => items.iter().for_each(|x| collect_vars(x, into)),
+        Expr::MulAdd { abc, .. } => abc.iter().for_each(|x| collect_vars(x, into)),
     }
 }
 
@@ -290,7 +311,7 @@ impl Block {
                         return None;
                     };
                     let mut vars = std::collections::BTreeSet::new();
-                    super::functions::collect_vars(expr, &mut vars);
+                    collect_vars(expr, &mut vars);
                     if vars.iter().any(|v| defined.contains_key(v.as_str())) {
                         return None;
                     }

@@ -10,9 +10,9 @@ mod forward;
 mod forward_bound;
 mod friction;
 mod functions;
-pub mod graph;
-pub mod ir;
-pub mod recursive;
+pub(crate) mod graph;
+pub(crate) mod ir;
+pub(crate) mod recursive;
 mod trig;
 mod wrench;
 
@@ -26,12 +26,13 @@ use crate::simplify::Simplified;
 use crate::symbolic::Mono;
 use assemble::Module;
 pub use budget::{Amount, BudgetResult, ErrorBudget};
-pub use forms::{Form, GraphFn, F32_SINCOS_ERROR};
+pub use forms::{Form, FunctionForm, GraphFn, F32_SINCOS_ERROR};
 
 pub use assemble::Files;
 use friction::Friction;
 use functions::{body, eliminate_dead, magnitude, Params, Wanted};
-use ir::{ident, Float, Ops};
+use ir::ident;
+pub use ir::{Float, Ops};
 pub use wrench::ToolJacobian;
 
 /// Which optional parts to emit.
@@ -63,9 +64,13 @@ impl Default for EmitOptions {
 /// Operation counts of the emitted functions.
 #[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
 pub struct OpReport {
+    /// Of `mass_matrix`.
     pub mass_matrix: Ops,
+    /// Of `h_vector`.
     pub h_vector: Ops,
+    /// Of `torque`.
     pub torque: Ops,
+    /// Of `mass_matrix_and_h_vector`.
     pub mass_matrix_and_h_vector: Ops,
 }
 
@@ -98,31 +103,36 @@ pub struct Emitted {
     /// Operations of the top-level (simplified) functions, in the chosen forms.
     pub simplified_ops: OpReport,
     /// The form of `mass_matrix`, `h_vector`, `torque`: `harmonic` or `recursive`.
-    pub forms: [&'static str; 3],
+    pub forms: [FunctionForm; 3],
     /// Operations of the exact recursive functions (`mod exact`).
     pub exact_ops: OpReport,
     /// Bounds of the top-level functions (M row-major, H, Γ) and of the harmonic form's,
     /// which `k_t`, `k_p` asked for.
     pub bounds: [Vec<f64>; 3],
+    /// The same of `mod harmonic`.
     pub harmonic_bounds: [Vec<f64>; 3],
     /// Operations of the simplified harmonic functions (`mod harmonic`).
     pub harmonic_ops: OpReport,
     /// Operations of the full harmonic functions (`mod full`).
     pub full_ops: Option<OpReport>,
     /// Forms and operations of `mod f32`, when emitted.
-    pub f32_forms: [&'static str; 3],
+    pub f32_forms: [FunctionForm; 3],
+    /// Operations of `mod f32`'s functions, when emitted.
     pub f32_ops: Option<OpReport>,
     /// What the top-level `mass_matrix`, `h_vector`, `torque` compute, where they took the
     /// recursive form (`None`: the harmonic form, the simplified model's own), and the same
     /// of `mod exact`: for validation without compiling.
     pub top_graphs: [Option<std::sync::Arc<GraphFn>>; 3],
+    /// The same of `mod exact`.
     pub exact_graphs: [Option<std::sync::Arc<GraphFn>>; 3],
     /// What the functions with an error budget reached (empty without a budget).
     pub budget: Vec<BudgetResult>,
     /// The top-level `gravity`: its graph where it took the recursive form (`None`: the
     /// simplified harmonic form), its bound and operations.
     pub gravity_graph: Option<std::sync::Arc<GraphFn>>,
+    /// The top-level `gravity`'s bound per joint.
     pub gravity_bound: Vec<f64>,
+    /// The top-level `gravity`'s operations.
     pub gravity_ops: Ops,
     /// Operations of `jacobian` (base frame).
     pub jacobian_ops: Ops,
@@ -383,7 +393,7 @@ impl Variant<'_> {
         let [bm, bh, bt] = bounds;
         let [rm, rh, rt] = rounding;
         let function = |code, ops, bounds, rounding| forms::Function {
-            form: "harmonic",
+            form: FunctionForm::Harmonic,
             code,
             ops,
             bounds,
@@ -531,7 +541,7 @@ fn fused_of(
     float: Float,
     dof: usize,
 ) -> forms::Function {
-    if chosen[0].form == "recursive" && chosen[1].form == "recursive" {
+    if chosen[0].form == FunctionForm::Recursive && chosen[1].form == FunctionForm::Recursive {
         recursive.mass_matrix_and_h_vector.clone()
     } else {
         let mut ops = chosen[0].ops;
@@ -935,7 +945,7 @@ pub fn emit_with_budget(
         )
     };
 
-    let mut f32_forms = ["harmonic"; 3];
+    let mut f32_forms = [FunctionForm::Harmonic; 3];
     let mut f32_ops = None;
     let f32_mod = if options.f32 {
         let am = f32_allowance(base, state_box, &simplified.m);
@@ -1292,10 +1302,10 @@ fn header(
     base: &BaseModel,
     s: &Simplified,
     ops: &OpReport,
-    forms: [&str; 3],
+    forms: [FunctionForm; 3],
     exact_ops: &OpReport,
     full_ops: Option<&OpReport>,
-    f32: Option<(&OpReport, [&str; 3])>,
+    f32: Option<(&OpReport, [FunctionForm; 3])>,
 ) -> String {
     let count = |cs: &[crate::simplify::Component], simplified: bool| -> usize {
         cs.iter()

@@ -169,7 +169,9 @@ struct Inertia {
     ia: Id,
 }
 
+/// The customised recursive computations of one robot.
 pub struct Recursive<'a> {
+    /// The robot.
     pub robot: &'a Robot,
     /// Parameter values by standard id (base values at kept ids, zero elsewhere).
     pub values: Vec<f64>,

@@ -383,6 +383,7 @@ pub struct ToolJacobian {
 }
 
 impl ToolJacobian {
+    /// The two Jacobians of `robot`'s tool frame.
     pub fn new(robot: &Robot) -> ToolJacobian {
         let recursive = Recursive::new(robot, Vec::new());
         let graph = |in_tool_frame: bool| {

@@ -17,6 +17,7 @@ use crate::symbolic::{Coef, Mono, ParamId, Poly};
 /// One parameter × velocity (and prismatic-position) monomial of a term.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Piece {
+    /// The inertial parameter.
     pub param: ParamId,
     /// The polynomial factor in `q̇` (and prismatic `q`), without parameter.
     pub factor: Mono,
@@ -26,6 +27,7 @@ pub struct Piece {
     pub sin: Coef,
 }
 
+/// How a term is formed (see the module's doc).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum TermKind {
     /// `k = 0`.
@@ -38,16 +40,22 @@ pub enum TermKind {
     Sine,
 }
 
+/// One term: the pieces at one frequency `k`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Term {
+    /// How the term is formed.
     pub kind: TermKind,
+    /// The frequency: one integer per joint (0 for a prismatic joint), first non-zero entry
+    /// positive.
     pub k: Vec<i32>,
+    /// Its pieces; the term is their sum.
     pub pieces: Vec<Piece>,
 }
 
 /// A component in harmonic form.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct HarmonicForm {
+    /// The terms; the component is their sum.
     pub terms: Vec<Term>,
 }
 
@@ -209,6 +217,8 @@ impl Term {
         self.k.iter().zip(q).map(|(&k, &x)| f64::from(k) * x).sum()
     }
 
+    /// Value at positions `q`, slot values `slots` ([`Chain::slot_values`]) and parameter
+    /// values `params` (by id).
     pub fn eval(&self, q: &[f64], slots: &[f64], params: &[f64]) -> f64 {
         let a = self.angle(q);
         let (s, c) = a.sin_cos();
@@ -222,6 +232,7 @@ impl Term {
             .sum()
     }
 
+    /// The distinct parameters of the pieces, sorted.
     pub fn params(&self) -> Vec<ParamId> {
         let mut v: Vec<ParamId> = self.pieces.iter().map(|p| p.param).collect();
         v.sort_unstable();
@@ -236,10 +247,12 @@ impl HarmonicForm {
         self.terms.iter().map(|t| t.eval(q, slots, params)).sum()
     }
 
+    /// Number of terms.
     pub fn len(&self) -> usize {
         self.terms.len()
     }
 
+    /// Whether there are no terms.
     pub fn is_empty(&self) -> bool {
         self.terms.is_empty()
     }

@@ -17,9 +17,11 @@ use crate::symbolic::{modp, Coef, Poly, Ring, TooManyVariables, Vars};
 /// A joint of the chain as the model sees it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointVars {
+    /// How the joint moves.
     pub kind: JointKind,
     /// Sine slot (revolute; its cosine is the next slot) or position slot (prismatic).
     pub position_slot: usize,
+    /// Slot of the velocity `q̇_j`.
     pub velocity_slot: usize,
 }
 
@@ -37,19 +39,29 @@ pub struct FrameGeometry {
     pub dh: Option<DhPolys>,
 }
 
+/// A frame's DH row as polynomials.
 #[derive(Debug, Clone)]
 pub struct DhPolys {
+    /// `cos α`.
     pub cos_alpha: Poly,
+    /// `sin α`.
     pub sin_alpha: Poly,
+    /// `d` (m).
     pub d: Poly,
+    /// `r` (m).
     pub r: Poly,
 }
 
+/// The robot's geometry as polynomials, and the variables they are written in.
 #[derive(Debug, Clone)]
 pub struct Chain {
+    /// The variables.
     pub vars: Vars,
+    /// The sine/cosine pairs of `vars`, for products in canonical form.
     pub ring: Ring,
+    /// One per joint (moving frame), in chain order.
     pub joints: Vec<JointVars>,
+    /// One per frame, base outwards.
     pub frames: Vec<FrameGeometry>,
     /// Gravity in the base frame, as polynomials in the gravity constant(s).
     pub gravity: Vec3,
@@ -133,6 +145,7 @@ impl Builder {
 }
 
 impl Chain {
+    /// The chain of `robot`.
     pub fn new(robot: &Robot) -> Result<Chain, TooManyVariables> {
         let mut b = Builder {
             vars: Vars::new(),

@@ -11,8 +11,10 @@ use crate::symbolic::linalg::{add3, cross3, dot3, mat_t_vec, vec_mat, zero3, Vec
 use crate::symbolic::{Poly, Ring};
 
 /// Twice the kinetic energy and the potential energy of the chain, in standard parameters.
-pub struct Energies {
+pub(crate) struct Energies {
+    /// `2T = q̇ᵀ M q̇`.
     pub twice_kinetic: Poly,
+    /// `U`.
     pub potential: Poly,
 }
 
@@ -20,7 +22,8 @@ fn weighted(ring: &Ring, a: &Poly, b: &Poly, param: Poly, k: f64) -> Poly {
     ring.mul(&ring.mul(a, b), &param).scale(k)
 }
 
-pub fn energies(chain: &Chain) -> Energies {
+/// The energies of `chain`.
+pub(crate) fn energies(chain: &Chain) -> Energies {
     let ring = &chain.ring;
     let mut omega = zero3();
     let mut vel = zero3();

@@ -12,6 +12,7 @@ pub use chain::Chain;
 /// `M` and `H` of a robot, in Khalil's standard parameters (ids from [`standard::id`]).
 #[derive(Debug, Clone)]
 pub struct Model {
+    /// The geometry and the variables `m` and `h` are written in.
     pub chain: Chain,
     /// Full symmetric inertia matrix.
     pub m: Vec<Vec<Poly>>,
@@ -20,6 +21,7 @@ pub struct Model {
 }
 
 impl Model {
+    /// The model of `robot`.
     pub fn derive(robot: &Robot) -> Result<Model, TooManyVariables> {
         let chain = Chain::new(robot)?;
         let e = lagrange::energies(&chain);
@@ -28,6 +30,7 @@ impl Model {
         Ok(Model { chain, m, h })
     }
 
+    /// Number of joints.
     pub fn dof(&self) -> usize {
         self.h.len()
     }
@@ -74,6 +77,7 @@ pub struct Evaluator<'a> {
 }
 
 impl Evaluator<'_> {
+    /// Numeric `M`, `H` at a state, as [`Model::eval`].
     pub fn eval(&self, q: &[f64], qd: &[f64], params: &[f64]) -> (Vec<Vec<f64>>, Vec<f64>) {
         let slots = self.chain.slot_values(q, qd);
         let m = self

@@ -6,21 +6,33 @@ use crate::symbolic::ParamId;
 pub const KINDS: [&str; 11] = [
     "XX", "XY", "XZ", "YY", "YZ", "ZZ", "MX", "MY", "MZ", "M", "Ia",
 ];
+/// Number of standard parameters of a link.
 pub const PER_LINK: usize = KINDS.len();
 
 /// Index of a kind in [`KINDS`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
+    /// `XX` (kg·m²).
     XX = 0,
+    /// `XY` (kg·m²).
     XY = 1,
+    /// `XZ` (kg·m²).
     XZ = 2,
+    /// `YY` (kg·m²).
     YY = 3,
+    /// `YZ` (kg·m²).
     YZ = 4,
+    /// `ZZ` (kg·m²).
     ZZ = 5,
+    /// `MX`: mass times the x of the centre of mass (kg·m).
     MX = 6,
+    /// `MY`: mass times the y of the centre of mass (kg·m).
     MY = 7,
+    /// `MZ`: mass times the z of the centre of mass (kg·m).
     MZ = 8,
+    /// `M`: mass (kg).
     M = 9,
+    /// `Ia`: rotor inertia of the joint's actuator.
     Ia = 10,
 }
 
@@ -29,10 +41,12 @@ pub fn id(link: usize, kind: Kind) -> ParamId {
     (link * PER_LINK + kind as usize) as ParamId
 }
 
-pub fn link_of(id: ParamId) -> usize {
+/// The link (0-based) of parameter `id`.
+pub(crate) fn link_of(id: ParamId) -> usize {
     usize::from(id) / PER_LINK
 }
 
+/// The index in [`KINDS`] of parameter `id`'s kind.
 pub fn kind_index(id: ParamId) -> usize {
     usize::from(id) % PER_LINK
 }

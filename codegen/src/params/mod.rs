@@ -24,6 +24,7 @@ pub struct BaseParameter {
     pub id: ParamId,
     /// Its definition as a linear form in standard parameters (geometric coefficients).
     pub relation: Poly,
+    /// Its value (SI).
     pub value: f64,
 }
 
@@ -36,19 +37,25 @@ pub struct FrictionParameter {
     pub name: String,
     /// 0-based joint.
     pub joint: usize,
+    /// Which coefficient.
     pub kind: FrictionKind,
+    /// Its value (SI).
     pub value: f64,
 }
 
 /// Which coefficient of `FV q̇ + FS sign(q̇) + OFF`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FrictionKind {
+    /// `FV`, the coefficient of `q̇`.
     Viscous,
+    /// `FS`, the coefficient of `sign(q̇)`.
     Coulomb,
+    /// `OFF`, the constant term.
     Offset,
 }
 
 impl FrictionKind {
+    /// The three kinds, in the order `FV, FS, OFF`.
     pub const ALL: [FrictionKind; 3] = [
         FrictionKind::Viscous,
         FrictionKind::Coulomb,
@@ -85,7 +92,9 @@ impl FrictionParameter {
 /// The model in base parameters.
 #[derive(Debug, Clone)]
 pub struct BaseModel {
+    /// The standard model with the eliminated parameters' terms deleted (see the module's doc).
     pub model: Model,
+    /// The base parameters.
     pub params: Vec<BaseParameter>,
     /// Friction parameters, `FV1 FS1 OFF1 FV2 …`, when the robot file gives friction (empty
     /// otherwise).
@@ -96,12 +105,20 @@ pub struct BaseModel {
     pub standard_values: Option<Vec<f64>>,
 }
 
+/// Why the base parameters cannot be found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ParamsError {
+    /// The robot file's base-parameter values do not match the base parameters.
     #[error(transparent)]
     Robot(#[from] RobotError),
+    /// The rank analysis found dependencies the regrouping rules do not cover.
     #[error("{robot}: the rank analysis found dependencies the regrouping rules do not cover, among {params:?}; this structure is not supported yet")]
-    Ungrouped { robot: String, params: Vec<String> },
+    Ungrouped {
+        /// The robot's name.
+        robot: String,
+        /// The standard parameters involved (names).
+        params: Vec<String>,
+    },
 }
 
 impl BaseModel {
@@ -130,6 +147,7 @@ impl BaseModel {
             .collect()
     }
 
+    /// The name of parameter `id`: its base name if it is one, else its standard name.
     pub fn param_name(&self, id: ParamId) -> String {
         self.params
             .iter()

@@ -20,23 +20,31 @@ use crate::validate::{eval_forms, Evaluation};
 /// Largest errors and bounds along the trajectory, per joint (wrench: per component).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Eq1Validation {
+    /// Number of samples.
     pub samples: usize,
     /// `recursive` or `harmonic`.
     pub gravity_form: &'static str,
+    /// Operations (mul + add) of the emitted `gravity`.
     pub gravity_ops: usize,
+    /// `max_t |G_i − G_s,i|` (N·m or N).
     pub gravity_max_error: Vec<f64>,
+    /// The guaranteed bound on `|G_i − G_s,i|` the emitted `gravity` states.
     pub gravity_bound: Vec<f64>,
     /// `max_t |q̈(t) − q̈_s(t)|` under the exact model's torques, and the largest bound
     /// `forward_dynamics_with_bound` states along the way.
     pub forward_max_error: Vec<f64>,
+    /// The largest finite bound on `|q̈ − q̈_s|`.
     pub forward_max_bound: Vec<f64>,
     /// Samples where that bound is finite.
     pub forward_proven: usize,
     /// The wrench estimated from the exact model's torques (no contact: all error), and the
     /// largest bound `external_wrench` states, at the samples solved without damping.
     pub wrench_max_error: Vec<f64>,
+    /// The largest bound, per component (N, N·m).
     pub wrench_max_bound: Vec<f64>,
+    /// Samples solved without damping.
     pub wrench_regular: usize,
+    /// Operations (mul + add) of the emitted `jacobian`.
     pub jacobian_ops: usize,
 }
 

@@ -11,26 +11,36 @@ use crate::params::BaseModel;
 use crate::simplify::{Component, Simplified};
 use crate::symbolic::VarKind;
 
+/// A form's term count and interval over the box.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Span {
+    /// Number of terms.
     pub terms: usize,
+    /// Enclosure `[lo, hi]` over the box.
     pub interval: [f64; 2],
 }
 
+/// Eq. (17) for one parameter of a kept term.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct ParameterTestJson {
+    /// Parameter name.
     pub parameter: String,
+    /// Norm of the term without the parameter over the box.
     pub norm_without: f64,
+    /// `|norm_without − norm| / norm`.
     pub e_p: f64,
+    /// `e_p ≤ k_p`: the parameter is removed from the term.
     pub removed: bool,
 }
 
+/// One compressed term and what the simplification did with it.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct TermJson {
     /// `constant` (k = 0) or `harmonic`.
     pub kind: &'static str,
     /// `R cos(k·q − φ)` for a frequency with both parts, `cos` / `sin` for one part only.
     pub form: &'static str,
+    /// The frequency `k`, one integer per joint.
     pub harmonic: Vec<i32>,
     /// 1-based velocity products `[l, m]` in the term (H only; none for gravity).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -38,35 +48,56 @@ pub struct TermJson {
     /// Whether the term holds a gravity (velocity-free) part (H only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub gravity: Option<bool>,
+    /// Names of the term's parameters.
     pub parameters: Vec<String>,
+    /// Enclosure `[lo, hi]` over the box.
     pub interval: [f64; 2],
+    /// `max |x|` over `interval`.
     pub norm: f64,
+    /// `norm / g` (Eq. 16).
     pub ratio: f64,
+    /// `ratio > k_t`.
     pub kept: bool,
+    /// Eq. (17) for each parameter; empty for a dropped term.
     pub parameter_tests: Vec<ParameterTestJson>,
 }
 
+/// The simplified component.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct SimplifiedJson {
+    /// Number of terms.
     pub terms: usize,
+    /// Enclosure `[lo, hi]` over the box.
     pub interval: [f64; 2],
+    /// Guaranteed bound on `|full − simplified|` over the box.
     pub error_bound: f64,
 }
 
+/// Every term of one component and what the simplification did with it.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Explanation {
+    /// Component name (`M21`, `H3`).
     pub component: String,
+    /// Name of the box.
     #[serde(rename = "box")]
     pub box_name: String,
+    /// `k_t` (a fraction: 0.01 is 1 %).
     pub kt: f64,
+    /// `k_p` (a fraction).
     pub kp: f64,
+    /// The map `g` (`max`, `sum` or `rms`).
     pub g: String,
     /// The value the terms' norms are compared with (Eq. 16).
     pub g_value: f64,
+    /// The expanded polynomial.
     pub expanded: Span,
+    /// The exact harmonic form (step 1).
     pub compressed: Span,
+    /// One per compressed term, in order.
     pub terms: Vec<TermJson>,
+    /// The simplified component.
     pub simplified: SimplifiedJson,
+    /// Parameters negligible in `M` or in `H`, whichever holds the component (names).
     pub negligible_parameters: Vec<String>,
 }
 
@@ -91,6 +122,7 @@ fn velocity_pair(chain: &Chain, p: &Piece) -> Option<[usize; 2]> {
     }
 }
 
+/// The explanation of component `c` of `s`.
 pub fn explain(base: &BaseModel, s: &Simplified, c: &Component) -> Explanation {
     let chain = &base.model.chain;
     let is_h = c.name.starts_with('H');
@@ -194,6 +226,7 @@ fn frequency(k: &[i32]) -> String {
 }
 
 impl Explanation {
+    /// The explanation as text for the terminal.
     pub fn text(&self) -> String {
         let iv = |i: [f64; 2]| format!("[{}, {}]", short(i[0]), short(i[1]));
         let mut out = vec![

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
-use crate::emit::{Emitted, GraphFn};
+use crate::emit::{Emitted, FunctionForm, GraphFn};
 use crate::robot::StateBox;
 use crate::trajectory::Trajectory;
 use crate::validate::{Evaluation, Series, Validation};
@@ -22,6 +22,7 @@ pub struct FormValidation {
     pub forms: [String; 3],
     /// Operations (mul + add) of `mass_matrix`, `h_vector`, `torque`.
     pub ops: [usize; 3],
+    /// The form's errors along the trajectory.
     pub validation: Validation,
 }
 
@@ -101,7 +102,7 @@ pub fn validate_forms(
     );
     let ops =
         |o: &crate::emit::OpReport| [o.mass_matrix.total(), o.h_vector.total(), o.torque.total()];
-    let names = |f: [&str; 3]| f.map(str::to_string);
+    let names = |f: [FunctionForm; 3]| f.map(|x| x.to_string());
     vec![
         FormValidation {
             name: "top level".into(),
@@ -111,13 +112,13 @@ pub fn validate_forms(
         },
         FormValidation {
             name: "exact".into(),
-            forms: names(["recursive"; 3]),
+            forms: names([FunctionForm::Recursive; 3]),
             ops: ops(&emitted.exact_ops),
             validation: exact_v,
         },
         FormValidation {
             name: "harmonic".into(),
-            forms: names(["harmonic"; 3]),
+            forms: names([FunctionForm::Harmonic; 3]),
             ops: ops(&emitted.harmonic_ops),
             validation: harmonic_validation.clone(),
         },

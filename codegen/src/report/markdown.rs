@@ -25,7 +25,9 @@ pub struct TrajectoryInfo {
     /// The box a synthesized motion stays in.
     #[serde(rename = "box")]
     pub box_label: Option<String>,
+    /// Number of samples.
     pub samples: usize,
+    /// Duration (s).
     pub duration: f64,
     /// Mean sampling period (s).
     pub sample_period: f64,
@@ -34,6 +36,7 @@ pub struct TrajectoryInfo {
 /// A plot written beside the report.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PlotLink {
+    /// Plot title.
     pub title: String,
     /// File name relative to the report.
     pub file: String,
@@ -43,17 +46,29 @@ pub struct PlotLink {
 /// friction-stir-welding trajectory and its own, unpublished, inertial parameters).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PaperFigures {
+    /// `k_t` (a fraction).
     pub kt: f64,
+    /// `k_p` (a fraction).
     pub kp: f64,
+    /// Terms of `M_s` per entry, lower triangle by rows.
     pub terms_m_after: Vec<Vec<usize>>,
+    /// Terms of `H_s` per entry.
     pub terms_h_after: Vec<usize>,
+    /// Total terms of `M_s`.
     pub terms_m_total: usize,
+    /// Total terms of `H_s`.
     pub terms_h_total: usize,
+    /// `e_RMS` (%) of every `M_ij`, lower triangle by rows.
     pub rms_m: Vec<Vec<f64>>,
+    /// `e_RMS` (%) of every `H_i`.
     pub rms_h: Vec<f64>,
+    /// `e_RMS` (%) of every `Γ_i`.
     pub rms_tau: Vec<f64>,
+    /// Global `e_RMS(M)` (%).
     pub global_m: f64,
+    /// Global `e_RMS(H)` (%).
     pub global_h: f64,
+    /// Global `e_RMS(Γ)` (%).
     pub global_tau: f64,
 }
 
@@ -98,6 +113,7 @@ pub fn paper_figures(robot: &str, dof: usize) -> Option<PaperFigures> {
 /// Everything in `report.md` (and `report.json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
+    /// Robot name.
     pub robot: String,
     /// What one term of `H` holds (`paper` or `velocity`).
     pub split: String,
@@ -105,10 +121,15 @@ pub struct Report {
     pub command: Option<String>,
     /// Term counts, negligible parameters and bounds (`dynsimp simplify`'s result).
     pub summary: Summary,
+    /// Where the trajectory came from.
     pub trajectory: TrajectoryInfo,
+    /// The simplified model's errors along the trajectory, in harmonic form.
     pub validation: Validation,
+    /// The `k_t, k_p` sweep, if run.
     pub sweep: Option<Sweep>,
+    /// The plots written beside the report.
     pub plots: Vec<PlotLink>,
+    /// The paper's figures, when the robot is the KR500 it studies.
     pub paper: Option<PaperFigures>,
     /// Every emitted form validated along the same trajectory, the top level first (empty:
     /// only the harmonic form's `validation`).

@@ -7,60 +7,86 @@ use super::layout::{rows_of, short, side_by_side, triangle};
 use crate::params::BaseModel;
 use crate::simplify::Simplified;
 
+/// A count before and after the simplification.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Counts<T> {
+    /// In the compressed (harmonic) form.
     pub before: T,
+    /// In the simplified form.
     pub after: T,
 }
 
+/// Term counts of `M` and `H`.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Terms {
+    /// Per entry of `M`, lower triangle by rows.
     #[serde(rename = "M")]
     pub m: Counts<Vec<Vec<usize>>>,
+    /// Per entry of `H`.
     #[serde(rename = "H")]
     pub h: Counts<Vec<usize>>,
+    /// Totals over `M` and over `H`.
     pub totals: TermTotals,
 }
 
+/// Term totals of `M` and `H`.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct TermTotals {
+    /// Total over `M` (lower triangle).
     #[serde(rename = "M")]
     pub m: Counts<usize>,
+    /// Total over `H`.
     #[serde(rename = "H")]
     pub h: Counts<usize>,
 }
 
+/// One value for `M` and one for `H`.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct ByPart<M, H> {
+    /// For `M`.
     #[serde(rename = "M")]
     pub m: M,
+    /// For `H`.
     #[serde(rename = "H")]
     pub h: H,
 }
 
+/// Guaranteed error bounds over the box.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Bounds {
+    /// On `|M_ij − M_s,ij|`, lower triangle by rows.
     #[serde(rename = "M")]
     pub m: Vec<Vec<f64>>,
+    /// On `|H_i − H_s,i|`.
     #[serde(rename = "H")]
     pub h: Vec<f64>,
+    /// On `|Γ_i − Γ_s,i|`, with the box's accelerations, friction included.
     pub tau: Vec<f64>,
 }
 
 /// Everything `dynsimp simplify` reports.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Summary {
+    /// Robot name.
     pub robot: String,
+    /// Name of the box.
     #[serde(rename = "box")]
     pub box_name: String,
+    /// `k_t` (a fraction: 0.01 is 1 %).
     pub kt: f64,
+    /// `k_p` (a fraction).
     pub kp: f64,
+    /// The map `g` (`max`, `sum` or `rms`).
     pub g: String,
+    /// Term counts before → after.
     pub terms: Terms,
+    /// Negligible parameters of `M` and of `H` (names).
     pub negligible_parameters: ByPart<Vec<String>, Vec<String>>,
+    /// Guaranteed error bounds over the box.
     pub error_bounds: Bounds,
 }
 
+/// The summary of `s`, the simplified model of the robot named `robot`.
 pub fn summary(robot: &str, base: &BaseModel, s: &Simplified) -> Summary {
     let n = s.dof;
     let m_before: Vec<usize> = s.m.iter().map(|c| c.compressed.len()).collect();

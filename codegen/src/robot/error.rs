@@ -1,3 +1,5 @@
+//! The error of a robot description that fails to load or validate.
+
 use std::path::PathBuf;
 
 /// What is wrong with a robot description: the file, the field (a dotted path such as
@@ -5,12 +7,16 @@ use std::path::PathBuf;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{}: {field}: {reason}", file.display())]
 pub struct RobotError {
+    /// The description file.
     pub file: PathBuf,
+    /// The field, a dotted path (`frames[3].alpha`).
     pub field: String,
+    /// Why the value is wrong.
     pub reason: String,
 }
 
 impl RobotError {
+    /// An error at `field` of `file`.
     pub fn new(
         file: impl Into<PathBuf>,
         field: impl Into<String>,

@@ -21,18 +21,21 @@ pub struct Constant {
 /// A reference to a named length (`[lengths]` table) with the sign it was used with.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NamedConstant {
+    /// The length's name in the `[lengths]` table.
     pub name: String,
     /// +1.0 or −1.0.
     pub sign: f64,
 }
 
 impl Constant {
+    /// An unnamed value (SI).
     pub fn number(value: f64) -> Self {
         Constant {
             value,
             symbol: None,
         }
     }
+    /// Whether the value is exactly 0.
     pub fn is_zero(&self) -> bool {
         self.value == 0.0
     }
@@ -41,11 +44,17 @@ impl Constant {
 /// One elementary fixed motion of a joint's placement, applied left to right.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Elementary {
+    /// Rotation about x by the angle (rad).
     RotX(Constant),
+    /// Rotation about y by the angle (rad).
     RotY(Constant),
+    /// Rotation about z by the angle (rad).
     RotZ(Constant),
+    /// Translation along x by the length (m).
     TransX(Constant),
+    /// Translation along y by the length (m).
     TransY(Constant),
+    /// Translation along z by the length (m).
     TransZ(Constant),
 }
 
@@ -77,9 +86,13 @@ impl JointKind {
 /// For a revolute joint `theta` is the offset added to q; for a prismatic one `r` is.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DhRow {
+    /// `α` (rad).
     pub alpha: Constant,
+    /// `d` (m).
     pub d: Constant,
+    /// `θ` (rad).
     pub theta: Constant,
+    /// `r` (m).
     pub r: Constant,
 }
 
@@ -88,6 +101,7 @@ pub struct DhRow {
 pub struct Frame {
     /// The file's label for the frame (`"1"`, `"t"`).
     pub name: String,
+    /// How the joint moves.
     pub kind: JointKind,
     /// Khalil's μ: 1 if the joint is motorised.
     pub actuated: bool,
@@ -105,15 +119,20 @@ pub struct Frame {
 /// A closed range `[lo, hi]` in SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Range {
+    /// Lower end.
     pub lo: f64,
+    /// Upper end.
     pub hi: f64,
 }
 
 /// Ranges of joint positions, velocities and accelerations, one per joint (Table II).
 #[derive(Debug, Clone, PartialEq)]
 pub struct StateBox {
+    /// Joint positions (rad or m).
     pub position: Vec<Range>,
+    /// Joint velocities (rad/s or m/s).
     pub velocity: Vec<Range>,
+    /// Joint accelerations (rad/s² or m/s²).
     pub acceleration: Vec<Range>,
 }
 
@@ -121,15 +140,25 @@ pub struct StateBox {
 /// frame. The inertia tensor is `[[XX, XY, XZ], [XY, YY, YZ], [XZ, YZ, ZZ]]`.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LinkInertia {
+    /// `XX` (kg·m²).
     pub xx: f64,
+    /// `XY` (kg·m²).
     pub xy: f64,
+    /// `XZ` (kg·m²).
     pub xz: f64,
+    /// `YY` (kg·m²).
     pub yy: f64,
+    /// `YZ` (kg·m²).
     pub yz: f64,
+    /// `ZZ` (kg·m²).
     pub zz: f64,
+    /// `MX`: mass times the x of the centre of mass (kg·m).
     pub mx: f64,
+    /// `MY`: mass times the y of the centre of mass (kg·m).
     pub my: f64,
+    /// `MZ`: mass times the z of the centre of mass (kg·m).
     pub mz: f64,
+    /// `M`: mass (kg).
     pub m: f64,
     /// Rotor inertia of the joint's actuator, seen at the joint.
     pub ia: f64,
@@ -160,12 +189,15 @@ pub enum Inertials {
 /// generated module's header, and warnings go to standard error.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Note {
+    /// Whether a value was changed or looks wrong.
     pub kind: NoteKind,
     /// Where: `joint[j2].origin.rpy`, `workspace.position[1]`.
     pub field: String,
+    /// What was done or found.
     pub text: String,
 }
 
+/// What a [`Note`] reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum NoteKind {
@@ -204,6 +236,7 @@ impl JointFriction {
         [self.viscous, self.coulomb, self.offset]
     }
 
+    /// Whether all three coefficients are 0.
     pub fn is_zero(&self) -> bool {
         self.as_array().iter().all(|&x| x == 0.0)
     }
@@ -212,6 +245,7 @@ impl JointFriction {
 /// A parsed and validated robot description.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Robot {
+    /// The robot's name.
     pub name: String,
     /// The file it was read from (for error messages of later stages).
     pub source: PathBuf,
@@ -225,6 +259,7 @@ pub struct Robot {
     pub workspace: StateBox,
     /// Further named boxes (`fsw_test`, Table VII).
     pub boxes: BTreeMap<String, StateBox>,
+    /// The inertial values.
     pub inertials: Inertials,
     /// What the loader changed on the user's behalf, and plausibility warnings.
     pub notes: Vec<Note>,
@@ -239,6 +274,7 @@ pub struct Robot {
 /// A file read to build a [`Robot`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct InputFile {
+    /// The file's path.
     pub path: PathBuf,
     /// SHA-256 of the bytes read, in lower-case hex.
     pub sha256: String,

@@ -13,9 +13,12 @@ use crate::symbolic::{Mono, Poly};
 /// The box as intervals: joint positions, and every polynomial slot (velocities, prismatic
 /// positions, and revolute sines/cosines for the expanded form).
 #[derive(Debug, Clone)]
-pub struct BoxIntervals {
+pub(crate) struct BoxIntervals {
+    /// Joint position ranges (rad or m).
     pub q: Vec<Interval>,
+    /// Joint acceleration ranges (rad/s² or m/s²).
     pub qdd: Vec<Interval>,
+    /// Range of every polynomial slot, by slot.
     pub slots: Vec<Interval>,
 }
 
@@ -24,6 +27,7 @@ fn range(r: &crate::robot::Range) -> Interval {
 }
 
 impl BoxIntervals {
+    /// The box `b` over the variables of `chain` (an unbounded range is the entire line).
     pub fn new(chain: &Chain, b: &StateBox) -> BoxIntervals {
         let q: Vec<Interval> = b.position.iter().map(range).collect();
         let qd: Vec<Interval> = b.velocity.iter().map(range).collect();
@@ -108,7 +112,7 @@ fn intersect(a: Interval, b: Interval) -> Interval {
 
 /// Enclosure of the sum of `pieces` at frequency `k` (pieces sharing a velocity monomial
 /// are combined first, so that each monomial's harmonic is exact).
-pub fn pieces_range<'a>(
+pub(crate) fn pieces_range<'a>(
     bx: &BoxIntervals,
     k: &[i32],
     pieces: impl IntoIterator<Item = &'a Piece>,
@@ -133,13 +137,14 @@ pub fn pieces_range<'a>(
         .sum()
 }
 
-pub fn term_range(bx: &BoxIntervals, t: &Term, params: &[f64]) -> Interval {
+/// Enclosure of a term over the box.
+pub(crate) fn term_range(bx: &BoxIntervals, t: &Term, params: &[f64]) -> Interval {
     pieces_range(bx, &t.k, &t.pieces, params)
 }
 
 /// Whether a term varies over the box (a harmonic of a joint that moves, or a monomial in a
 /// velocity that is not fixed).
-pub fn term_varies(bx: &BoxIntervals, t: &Term) -> bool {
+pub(crate) fn term_varies(bx: &BoxIntervals, t: &Term) -> bool {
     let angle_varies =
         t.k.iter()
             .zip(&bx.q)

@@ -14,25 +14,33 @@ use crate::params::{FrictionKind, FrictionParameter};
 pub struct FrictionTerm {
     /// Index into `BaseModel::friction`.
     pub index: usize,
+    /// Parameter name.
     pub name: String,
+    /// Enclosure of the term over the box's velocities.
     pub interval: Interval,
+    /// `max |x|` over `interval`.
     pub norm: f64,
+    /// `norm / g` (Eq. (16)).
     pub ratio: f64,
+    /// `ratio > k_t`.
     pub kept: bool,
 }
 
 /// The friction of one joint over the box.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrictionComponent {
+    /// Joint index (0-based).
     pub joint: usize,
     /// The reference: `g` over `H_j`'s varying terms and the varying friction terms.
     pub g: f64,
+    /// One per friction parameter of the joint.
     pub terms: Vec<FrictionTerm>,
     /// Enclosure of `F_fr,j − F_fr,s,j` (the dropped terms) over the box.
     pub error: Interval,
 }
 
 impl FrictionComponent {
+    /// Guaranteed bound on `|F_fr,j − F_fr,s,j|` over the box.
     pub fn error_bound(&self) -> f64 {
         self.error.norm()
     }
@@ -57,7 +65,7 @@ fn term_range(qd: Interval, p: &FrictionParameter) -> Interval {
 
 /// Simplifies the friction of every joint; `h` are the simplified `H` components, whose
 /// varying terms set the reference.
-pub fn simplify_friction(
+pub(crate) fn simplify_friction(
     friction: &[FrictionParameter],
     h: &[Component],
     bx: &BoxIntervals,

@@ -19,7 +19,9 @@ pub enum Reference {
     /// The largest norm of the varying terms (the paper's choice).
     #[default]
     Max,
+    /// The sum of the norms of the varying terms.
     Sum,
+    /// The RMS of the norms of the varying terms.
     Rms,
 }
 
@@ -45,10 +47,15 @@ impl std::fmt::Display for Reference {
     }
 }
 
+/// The thresholds of Eqs. (16) and (17), and how terms are formed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Thresholds {
+    /// `k_t` of Eq. (16) (a fraction: 0.01 is 1 %): a term is kept when its norm over `g`
+    /// exceeds it.
     pub kt: f64,
+    /// `k_p` of Eq. (17) (a fraction): a kept term loses a parameter whose `e_p` is at most it.
     pub kp: f64,
+    /// The reference `g` of Eq. (16).
     pub g: Reference,
     /// What one term of `H` holds (the paper's rule by default).
     pub split: Split,
@@ -69,33 +76,54 @@ impl Thresholds {
 /// Eq. (17) for one parameter of a kept term.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParameterTest {
+    /// The parameter tested.
     pub param: ParamId,
+    /// Norm of the term without `param` over the box.
     pub norm_without: f64,
+    /// `|norm_without − norm| / norm` (0 for a term of norm 0).
     pub e_p: f64,
+    /// `e_p ≤ k_p`: the parameter is removed from the term.
     pub removed: bool,
 }
 
 /// One term of the compressed component and what the simplification did with it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TermOutcome {
+    /// The compressed term.
     pub term: Term,
+    /// Enclosure of the term over the box.
     pub interval: Interval,
+    /// `max |x|` over `interval`.
     pub norm: f64,
+    /// `norm / g` (Eq. (16)).
     pub ratio: f64,
+    /// `ratio > k_t`.
     pub kept: bool,
+    /// Eq. (17) for each parameter of the term; empty for a dropped term.
     pub parameter_tests: Vec<ParameterTest>,
 }
 
+/// One component (`M_ij`, `H_i`, `G_i` or `C_ij`) through steps 1–3.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Component {
+    /// Component name (`M21`, `H3`, `G1`, `C12`).
     pub name: String,
+    /// Terms of the expanded polynomial.
     pub expanded_terms: usize,
+    /// The paper's "before" interval: the expanded polynomial with every factor occurrence an
+    /// independent interval.
     pub expanded_interval: Interval,
+    /// The exact harmonic form (step 1).
     pub compressed: HarmonicForm,
+    /// Sum of the enclosures of the compressed terms.
     pub compressed_interval: Interval,
+    /// The reference `g` of Eq. (16): over the varying terms, or over all terms if none varies.
     pub g: f64,
+    /// One per compressed term, in order.
     pub outcomes: Vec<TermOutcome>,
+    /// The kept terms without their removed parameters.
     pub simplified: HarmonicForm,
+    /// Sum of the enclosures of the simplified terms.
     pub simplified_interval: Interval,
     /// Enclosure of `full − simplified` over the box.
     pub error: Interval,
@@ -111,15 +139,21 @@ impl Component {
 /// The simplified model of a robot over one box.
 #[derive(Debug, Clone)]
 pub struct Simplified {
+    /// The thresholds it was simplified with.
     pub thresholds: Thresholds,
+    /// Name of the box.
     pub box_name: String,
     /// The box itself: the bounds hold over it.
     pub state_box: StateBox,
+    /// Number of joints.
     pub dof: usize,
     /// `M` lower triangle row by row (`M11, M21, M22, …`).
     pub m: Vec<Component>,
+    /// `H_1 … H_n`.
     pub h: Vec<Component>,
+    /// Parameters of the full `M` that no term of the simplified `M` holds.
     pub negligible_m: Vec<ParamId>,
+    /// Parameters of the full `H` that no term of the simplified `H` holds.
     pub negligible_h: Vec<ParamId>,
     /// The gravity vector `G(q) = H(q, 0)`, per joint.
     pub gravity: Vec<Component>,
@@ -140,10 +174,12 @@ impl Simplified {
         &self.m[i * (i + 1) / 2 + j]
     }
 
+    /// The components of `M` (lower triangle) then of `H`.
     pub fn components(&self) -> impl Iterator<Item = &Component> {
         self.m.iter().chain(self.h.iter())
     }
 
+    /// The `M` or `H` component named `name` (`M21`, `H3`).
     pub fn component(&self, name: &str) -> Option<&Component> {
         self.components().find(|c| c.name == name)
     }
@@ -283,7 +319,7 @@ fn simplify_component(
 
 /// Enclosure of the sum of the dropped pieces, grouped by frequency so that each
 /// frequency's range is exact.
-pub fn difference_range(
+pub(crate) fn difference_range(
     bx: &BoxIntervals,
     mut dropped: Vec<(Vec<i32>, Piece)>,
     values: &[f64],

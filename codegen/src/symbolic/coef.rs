@@ -10,6 +10,7 @@
 
 use super::modp;
 
+/// A coefficient: its value and its exact image in `F_p` (see the module's doc).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coef {
     /// The numeric value (f64, round-off possible).
@@ -27,10 +28,12 @@ impl Coef {
         }
     }
 
+    /// From a value and its image in `F_p`.
     pub fn new(value: f64, image: u64) -> Coef {
         Coef { value, image }
     }
 
+    /// Whether the coefficient is exactly zero (its image is 0).
     pub fn is_zero(&self) -> bool {
         self.image == 0
     }

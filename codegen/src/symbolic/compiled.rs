@@ -3,6 +3,7 @@
 
 use super::poly::Poly;
 
+/// A [`Poly`] flattened for repeated numeric evaluation.
 #[derive(Debug, Clone, Default)]
 pub struct Compiled {
     coefs: Vec<f64>,
@@ -14,6 +15,7 @@ pub struct Compiled {
 }
 
 impl Compiled {
+    /// Flattens `p`.
     pub fn new(p: &Poly) -> Compiled {
         let mut c = Compiled::default();
         for (m, coef) in p.terms() {

@@ -2,13 +2,17 @@
 
 use super::poly::{Poly, Ring};
 
+/// A 3-vector of polynomials.
 pub type Vec3 = [Poly; 3];
+/// A 3×3 matrix of polynomials, `m[row][column]`.
 pub type Mat3 = [[Poly; 3]; 3];
 
+/// The zero vector.
 pub fn zero3() -> Vec3 {
     [Poly::zero(), Poly::zero(), Poly::zero()]
 }
 
+/// The identity matrix.
 pub fn identity3() -> Mat3 {
     let one = || Poly::constant(1.0);
     [
@@ -18,16 +22,19 @@ pub fn identity3() -> Mat3 {
     ]
 }
 
+/// `a + b`
 pub fn add3(a: &Vec3, b: &Vec3) -> Vec3 {
     [a[0].add(&b[0]), a[1].add(&b[1]), a[2].add(&b[2])]
 }
 
+/// `a · b`
 pub fn dot3(ring: &Ring, a: &Vec3, b: &Vec3) -> Poly {
     ring.mul(&a[0], &b[0])
         .add(&ring.mul(&a[1], &b[1]))
         .add(&ring.mul(&a[2], &b[2]))
 }
 
+/// `a × b`
 pub fn cross3(ring: &Ring, a: &Vec3, b: &Vec3) -> Vec3 {
     [
         ring.mul(&a[1], &b[2]).sub(&ring.mul(&a[2], &b[1])),

@@ -6,8 +6,8 @@
 
 mod coef;
 mod compiled;
-pub mod linalg;
-pub mod modp;
+pub(crate) mod linalg;
+pub(crate) mod modp;
 mod mono;
 mod poly;
 mod print;

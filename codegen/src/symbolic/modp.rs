@@ -7,8 +7,10 @@
 
 use super::{Poly, VarKind, Vars};
 
+/// The prime `p = 2⁶¹ − 1`.
 pub const P: u64 = (1 << 61) - 1;
 
+/// `a + b` mod `p`, for `a, b < p`.
 pub fn add(a: u64, b: u64) -> u64 {
     let s = a + b;
     if s >= P {
@@ -18,10 +20,12 @@ pub fn add(a: u64, b: u64) -> u64 {
     }
 }
 
+/// `a − b` mod `p`, for `a, b < p`.
 pub fn sub(a: u64, b: u64) -> u64 {
     add(a, P - b)
 }
 
+/// `a · b` mod `p`, for `a, b < p`.
 pub fn mul(a: u64, b: u64) -> u64 {
     let w = u128::from(a) * u128::from(b);
     let lo = (w as u64) & P;
@@ -29,6 +33,7 @@ pub fn mul(a: u64, b: u64) -> u64 {
     add(lo, hi)
 }
 
+/// `a^e` mod `p`.
 pub fn pow(mut a: u64, mut e: u64) -> u64 {
     let mut r = 1;
     while e > 0 {
@@ -41,6 +46,7 @@ pub fn pow(mut a: u64, mut e: u64) -> u64 {
     r
 }
 
+/// The inverse of a non-zero `a` mod `p`.
 pub fn inv(a: u64) -> u64 {
     pow(a, P - 2)
 }
@@ -69,9 +75,11 @@ pub fn from_f64(x: f64) -> u64 {
 pub struct Rng(u64);
 
 impl Rng {
+    /// A generator seeded with `seed`.
     pub fn new(seed: u64) -> Rng {
         Rng(seed)
     }
+    /// The next pseudo-random element of `F_p`.
     pub fn element(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;

@@ -6,6 +6,7 @@ pub const MAX_SLOTS: usize = 48;
 /// Index of an inertial parameter in a model's parameter table; `NONE` for a geometric
 /// monomial. Model expressions are linear in the parameters, so a monomial holds at most one.
 pub type ParamId = u16;
+/// The parameter id of a monomial without parameter.
 pub const NONE: ParamId = u16::MAX;
 
 /// `coefficient × param × Π var_slot^exps[slot]`, without the coefficient.
@@ -13,7 +14,9 @@ pub const NONE: ParamId = u16::MAX;
 /// Ordered parameter first, so that the terms of a polynomial group by parameter.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Mono {
+    /// The parameter, or [`NONE`].
     pub param: ParamId,
+    /// Exponent of every variable, by slot.
     pub exps: [u8; MAX_SLOTS],
 }
 
@@ -31,17 +34,20 @@ impl std::fmt::Debug for Mono {
 }
 
 impl Mono {
+    /// The monomial `1`.
     pub const ONE: Mono = Mono {
         param: NONE,
         exps: [0; MAX_SLOTS],
     };
 
+    /// The variable at `slot`.
     pub fn var(slot: usize) -> Mono {
         let mut m = Mono::ONE;
         m.exps[slot] = 1;
         m
     }
 
+    /// The parameter `id` alone.
     pub fn param(id: ParamId) -> Mono {
         Mono {
             param: id,
@@ -49,6 +55,7 @@ impl Mono {
         }
     }
 
+    /// Whether the monomial holds a parameter.
     pub fn has_param(&self) -> bool {
         self.param != NONE
     }

@@ -17,7 +17,8 @@ pub struct Ring {
 }
 
 impl Ring {
-    pub fn new(sine_slots: &[usize]) -> Ring {
+    /// The ring whose sine/cosine pairs are at `sine_slots` (each cosine one slot after its sine).
+    pub(crate) fn new(sine_slots: &[usize]) -> Ring {
         let mut is_cos = vec![false; MAX_SLOTS];
         for &s in sine_slots {
             is_cos[s + 1] = true;
@@ -42,6 +43,7 @@ impl Ring {
         }
     }
 
+    /// `a · b`.
     pub fn mul(&self, a: &Poly, b: &Poly) -> Poly {
         let mut out = Vec::with_capacity(a.terms.len() * b.terms.len());
         for (ma, ca) in &a.terms {
@@ -80,6 +82,7 @@ impl Ring {
     }
 }
 
+/// A polynomial in canonical form (see the module's doc).
 #[derive(Clone, PartialEq, Default)]
 pub struct Poly {
     terms: Vec<(Mono, Coef)>,
@@ -92,6 +95,7 @@ impl std::fmt::Debug for Poly {
 }
 
 impl Poly {
+    /// The zero polynomial.
     pub fn zero() -> Poly {
         Poly { terms: Vec::new() }
     }
@@ -106,10 +110,12 @@ impl Poly {
         Poly::from_terms(vec![(Mono::ONE, c)])
     }
 
+    /// The variable at `slot`.
     pub fn var(slot: usize) -> Poly {
         Poly::from_terms(vec![(Mono::var(slot), Coef::exact(1.0))])
     }
 
+    /// The parameter `id`.
     pub fn param(id: ParamId) -> Poly {
         Poly::from_terms(vec![(Mono::param(id), Coef::exact(1.0))])
     }
@@ -128,32 +134,39 @@ impl Poly {
         Poly { terms: merged }
     }
 
+    /// The terms `(monomial, coefficient)`, in canonical order.
     pub fn terms(&self) -> &[(Mono, Coef)] {
         &self.terms
     }
 
+    /// Whether it is the zero polynomial.
     pub fn is_zero(&self) -> bool {
         self.terms.is_empty()
     }
 
+    /// Number of terms.
     pub fn len(&self) -> usize {
         self.terms.len()
     }
 
+    /// Whether there are no terms (same as [`Poly::is_zero`]).
     pub fn is_empty(&self) -> bool {
         self.terms.is_empty()
     }
 
+    /// `self + other`.
     pub fn add(&self, other: &Poly) -> Poly {
         let mut t = self.terms.clone();
         t.extend_from_slice(&other.terms);
         Poly::from_terms(t)
     }
 
+    /// `self − other`.
     pub fn sub(&self, other: &Poly) -> Poly {
         self.add(&other.neg())
     }
 
+    /// `−self`.
     pub fn neg(&self) -> Poly {
         self.scale(-1.0)
     }
@@ -163,6 +176,7 @@ impl Poly {
         self.scale_by(Coef::exact(k))
     }
 
+    /// Times a coefficient.
     pub fn scale_by(&self, k: Coef) -> Poly {
         if k.is_zero() {
             return Poly::zero();

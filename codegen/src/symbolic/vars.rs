@@ -20,8 +20,10 @@ pub enum VarKind {
     JointVel(usize),
 }
 
+/// One variable: what it stands for and its printed name.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Var {
+    /// What the variable stands for.
     pub kind: VarKind,
     /// Printed name: `s3`, `c3`, `qd2`, `q7`.
     pub name: String,
@@ -39,22 +41,27 @@ pub struct Vars {
 }
 
 impl Vars {
+    /// An empty table.
     pub fn new() -> Self {
         Vars::default()
     }
 
+    /// Number of variables (slots in use).
     pub fn len(&self) -> usize {
         self.vars.len()
     }
 
+    /// Whether there are no variables.
     pub fn is_empty(&self) -> bool {
         self.vars.is_empty()
     }
 
+    /// The variable at `slot`.
     pub fn get(&self, slot: usize) -> &Var {
         &self.vars[slot]
     }
 
+    /// Every variable with its slot, in slot order.
     pub fn iter(&self) -> impl Iterator<Item = (usize, &Var)> {
         self.vars.iter().enumerate()
     }
@@ -84,6 +91,7 @@ impl Vars {
         Ok(s)
     }
 
+    /// Adds the position `q_j` of prismatic joint `j` (0-based); returns its slot.
     pub fn add_joint_position(&mut self, joint: usize) -> Result<usize, TooManyVariables> {
         self.push(Var {
             kind: VarKind::JointPos(joint),
@@ -91,6 +99,7 @@ impl Vars {
         })
     }
 
+    /// Adds the velocity `q̇_j` of joint `j` (0-based); returns its slot.
     pub fn add_joint_velocity(&mut self, joint: usize) -> Result<usize, TooManyVariables> {
         self.push(Var {
             kind: VarKind::JointVel(joint),
