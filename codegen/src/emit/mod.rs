@@ -776,11 +776,6 @@ pub fn emit_with_budget(
         wrench::jacobian_fns(robot, Float::F64, options.fma, state_box);
     let wrench_types = wrench::types();
     let solver = wrench::solver_fns(dof, Float::F64);
-    let n_l = usize_lit(dof);
-    let wrench_in = |runtime: bool, bound: TokenStream| {
-        let (jac, estimate) = (quote!(super::), quote!(super::WrenchEstimate));
-        wrench::module_fns(dof, Float::F64, runtime, jac, estimate, bound)
-    };
     let top_wrench = wrench::module_fns(
         dof,
         Float::F64,
@@ -792,326 +787,37 @@ pub fn emit_with_budget(
     let top_fd_bound = forward_bound::forward_dynamics_with_bound_fn(dof, fr.is_modelled());
     let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn #gc_consts #top_gc #top_fd #top_fd_bound
         #wrench_types #jacobian_fns #solver #top_wrench);
-    let (e0, e1, e2, e3) = (
-        &exact.mass_matrix.code,
-        &exact.h_vector.code,
-        &exact.torque.code,
-        &exact.mass_matrix_and_h_vector.code,
-    );
     let exact_ops = OpReport {
         mass_matrix: exact.mass_matrix.ops,
         h_vector: exact.h_vector.ops,
         torque: exact.torque.ops,
         mass_matrix_and_h_vector: exact.mass_matrix_and_h_vector.ops,
     };
-    let harmonic_mod = {
-        let harmonic_wrench = wrench_in(false, quote!(TORQUE_ERROR_BOUND));
-        let (h0, h1, h2) = (&harmonic[0].code, &harmonic[1].code, &harmonic[2].code);
-        let h2 = &fr.wrap(h2, dof, Float::F64, false);
-        let hf = fr.function(dof, Float::F64, false, true);
-        let h3 = fused_by_calls(Float::F64, dof, false);
-        let (mb, hb, tb) = (
-            f64_matrix(&m_bound),
-            f64_array(&h_bound),
-            f64_array(&s.tau_bounds),
-        );
-        let n = usize_lit(dof);
-        Module::f64(
-            "harmonic",
-            "The simplified model in the paper's harmonic form, with its own bounds (the\ntop-level functions may take the recursive form instead: see the header).",
-            quote! {
-                /// Bound on `|M_ij − M_s,ij|` over the box for this form.
-                pub const MASS_MATRIX_ERROR_BOUND: [[f64; #n]; #n] = #mb;
-                /// Bound on `|H_i − H_s,i|` over the box for this form.
-                pub const H_VECTOR_ERROR_BOUND: [f64; #n] = #hb;
-                /// Bound on `|Γ_i − Γ_s,i|` over the box for this form.
-                pub const TORQUE_ERROR_BOUND: [f64; #n] = #tb;
-                #h0 #h1 #h2 #h3 #hf #harmonic_g_items #harmonic_wrench
-            },
-        )
-    };
-    let e2 = &fr.wrap(e2, dof, Float::F64, false);
-    let ef = fr.function(dof, Float::F64, false, false);
-    let exact_fd = forward::forward_dynamics_fn(
+    let sh = Shared {
+        robot,
+        base,
+        s,
+        state_box,
+        options,
+        budget,
         dof,
-        Float::F64,
-        false,
-        fr.is_modelled(),
-        "Forward dynamics of the exact model, `q̈ = M⁻¹ (Γ − H − F_fr)`, by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (NaN input, or `M` not numerically positive definite).",
-    );
-    // the exact model: no simplification error to carry into the wrench
-    let exact_wrench = wrench_in(false, quote!([0.0; #n_l]));
-    let exact_gravity = &exact.gravity.code;
-    let exact_mod = Module::f64(
-        "exact",
-        "The exact model as customised recursive code: the fastest exact evaluation.",
-        quote!(#e0 #e1 #e2 #e3 #ef #exact_fd #exact_gravity #exact_wrench),
-    );
-
-    let (full_mod, full_ops) = if options.full {
-        let full = Variant {
-            m: s.m.iter().map(|c| c.compressed.clone()).collect(),
-            h: s.h.iter().map(|c| c.compressed.clone()).collect(),
-            base,
-            dof,
-            runtime: None,
-            names: forms::parameter_names(base),
-        };
-        let fdocs = [
-            "The full, exact inertia matrix `M(q)` (no term dropped).",
-            "The full, exact `H(q, q̇)`.",
-            "The full, exact `Γ = M(q) q̈ + H(q, q̇)`.",
-        ];
-        let (fns, ops) = full.all(Float::F64, fdocs, &|t| fr.wrap(t, dof, Float::F64, false));
-        let ff = fr.function(dof, Float::F64, false, false);
-        // the exact G and C in harmonic form, as large as the full model: only with it
-        let full_wrench = wrench_in(false, quote!([0.0; #n_l]));
-        let fns = quote!(#fns #ff #exact_gc #full_wrench);
-        (
-            Some(Module::f64(
-                "full",
-                "The exact model in base parameters: the reference for validation and\nfirmware tests.",
-                fns,
-            )),
-            Some(ops),
-        )
-    } else {
-        (None, None)
+        fr,
+        simplified,
+        box_doc,
+        m_bound,
+        h_bound,
+        c_bound,
+        g_s,
+        c_s,
+        with_c,
     };
-
-    let params_mod = {
-        let mut runtime = vec![None; base.values.len()];
-        for p in &base.params {
-            runtime[usize::from(p.id)] = Some(format!("p_{}", p.name.to_lowercase()));
-        }
-        let variant = Variant {
-            m: simplified.m.clone(),
-            h: simplified.h.clone(),
-            base,
-            dof,
-            runtime: Some(runtime),
-            names: forms::parameter_names(base),
-        };
-        let pdocs = [
-            "`M_s(q)` with the base parameters read from `p` (the structure simplified for the file's values).",
-            "`H_s(q, q̇)` with the base parameters read from `p`.",
-            "`Γ_s` with the base parameters read from `p`.",
-        ];
-        let (fns, _) = variant.all(Float::F64, pdocs, &|t| fr.wrap(t, dof, Float::F64, true));
-        let pf = fr.function(dof, Float::F64, true, true);
-        let pgc = christoffel(
-            &variant,
-            &g_s,
-            &c_s,
-            Float::F64,
-            [
-                "`G_s(q)` with the base parameters read from `p`.",
-                "`C_s(q, q̇)` with the base parameters read from `p`.",
-            ],
-        );
-        let pfd = fd(Float::F64, true);
-        // the harmonic form's structure: its bound, for the file's values
-        let pw = wrench_in(true, quote!(super::harmonic::TORQUE_ERROR_BOUND));
-        let fns = quote!(#fns #pf #pgc #pfd #pw);
-        let all_names = base.all_parameter_names();
-        let fields: Vec<Ident> = all_names.iter().map(|p| ident(&p.to_lowercase())).collect();
-        let docs: Vec<String> = all_names.iter().map(|p| format!(" `{p}`")).collect();
-        // the values by name: the constants table holds them
-        let vals = all_names.iter().map(|p| {
-            let name = ident(p);
-            quote!(#name)
-        });
-        let idx = (0..fields.len()).map(proc_macro2::Literal::usize_unsuffixed);
-        let np = usize_lit(fields.len());
-        Module::f64(
-            "with_params",
-            "The simplified model with the base parameters given at run time, for adaptive\ncontrol and identification. The terms kept are those selected for the file's\nvalues; the error bounds hold for those values only.",
-            quote! {
-                /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
-                #[derive(Debug, Clone, Copy, PartialEq)]
-                pub struct Params {
-                    #(#[doc = #docs] pub #fields: f64,)*
-                }
-                impl Params {
-                    /// The values of the robot file.
-                    pub const FILE: Params = Params { #(#fields: #vals,)* };
-                    /// From values in the order of `BASE_PARAMETER_NAMES`.
-                    pub const fn from_array(v: [f64; #np]) -> Params {
-                        Params { #(#fields: v[#idx],)* }
-                    }
-                }
-                #fns
-            },
-        )
-    };
-
-    let mut f32_forms = [FunctionForm::Harmonic; 3];
-    let mut f32_ops = None;
-    let f32_mod = if options.f32 {
-        let am = f32_allowance(base, state_box, &simplified.m);
-        let ah = f32_allowance(base, state_box, &simplified.h);
-        let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
-        let round_m: Vec<f64> = (0..dof * dof).map(|k| am[tri(k / dof, k % dof)]).collect();
-        let round_t: Vec<f64> = (0..dof)
-            .map(|i| {
-                let qdd_max = |j: usize| {
-                    state_box.acceleration[j]
-                        .lo
-                        .abs()
-                        .max(state_box.acceleration[j].hi.abs())
-                };
-                let extra: f64 = (0..dof).map(|j| am[tri(i, j)] * qdd_max(j)).sum();
-                ah[i] + extra * 1.01
-            })
-            .collect();
-        let docs32 = [
-            format!("`M_s(q)` in single precision; over {box_doc}, `|M_ij − M_s,ij| ≤ MASS_MATRIX_ERROR_BOUND[i][j]`, f32 rounding included."),
-            format!("`H_s(q, q̇)` in single precision; over {box_doc}, `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`, f32 rounding included."),
-            format!("`Γ_s` in single precision; over {box_doc}, `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included."),
-        ];
-        let flat_m: Vec<f64> = m_bound.iter().flatten().copied().collect();
-        let harmonic32 = simplified.functions(
-            Float::F32,
-            [&docs32[0], &docs32[1], &docs32[2]],
-            [flat_m, h_bound.clone(), s.tau_bounds.clone()],
-            [round_m, ah, round_t],
-        );
-        let fused_doc32 = "`(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.";
-        let reduced32 = forms::recursive_set(
-            robot,
-            base,
-            s,
-            state_box,
-            true,
-            Float::F32,
-            options.fma,
-            [&docs32[0], &docs32[1], &docs32[2], fused_doc32, "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included."],
-            budget,
-        );
-        let chosen32 = pick_forms(options.form, &harmonic32, &reduced32);
-        let fused32 = fused_of(&chosen32, &reduced32, Float::F32, dof);
-        let (c0, c1, c2, c3) = (
-            &chosen32[0].code,
-            &chosen32[1].code,
-            &chosen32[2].code,
-            &fused32.code,
-        );
-        let c2 = &fr.wrap(c2, dof, Float::F32, false);
-        let f32_friction = fr.function(dof, Float::F32, false, true);
-        let gc32 = christoffel(
-            &simplified,
-            &g_s,
-            &c_s,
-            Float::F32,
-            [
-                "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included.",
-                "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.",
-            ],
-        );
-        // the top level's G in the recursive form: f32 takes it too, with its rounding
-        let gc32 = if recursive_g {
-            let g32 = &reduced32.gravity.code;
-            let c32 = if with_c {
-                simplified.coriolis(&c_s, Float::F32, "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.").0
-            } else {
-                quote!()
-            };
-            quote!(#g32 #c32)
-        } else {
-            gc32
-        };
-        let fd32 = fd(Float::F32, false);
-        let ag = f32_allowance(base, state_box, &g_s);
-        let ac = f32_allowance(base, state_box, &c_s);
-        let g32: Vec<f64> = if recursive_g {
-            reduced32.gravity.stated_bounds()
-        } else {
-            g_bound.iter().zip(&ag).map(|(b, r)| b + r).collect()
-        };
-        let c32: Vec<Vec<f64>> = c_bound
-            .iter()
-            .flatten()
-            .zip(&ac)
-            .map(|(b, r)| b + r)
-            .collect::<Vec<f64>>()
-            .chunks(dof)
-            .map(|r| r.to_vec())
-            .collect();
-        let (gb32, cb32) = (f64_array(&g32), f64_matrix(&c32));
-        let (jacobian32, _) = wrench::jacobian_fns(robot, Float::F32, options.fma, state_box);
-        let solver32 = wrench::solver_fns(dof, Float::F32);
-        let wrench32 = wrench::module_fns(
-            dof,
-            Float::F32,
-            false,
-            quote!(),
-            quote!(super::WrenchEstimate),
-            quote!(TORQUE_ERROR_BOUND),
-        );
-        let fns = quote!(#c0 #c1 #c2 #c3 #f32_friction #jacobian32 #solver32 #wrench32
-            /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
-            pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = #gb32;
-            #gc32 #fd32);
-        let fns = if with_c {
-            quote!(#fns
-                /// Bound on `|C_ij − C_s,ij|` (f32 evaluation) over the box.
-                pub const CORIOLIS_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = #cb32;)
-        } else {
-            fns
-        };
-        let m32: Vec<Vec<f64>> = chosen32[0]
-            .stated_bounds()
-            .chunks(dof)
-            .map(|r| r.to_vec())
-            .collect();
-        let (h32, mut t32) = (chosen32[1].stated_bounds(), chosen32[2].stated_bounds());
-        let fr32 = fr.f32_bounds(state_box);
-        let torque_max = fr.rigid_torque_max(s, state_box);
-        if fr.is_modelled() {
-            for (i, t) in t32.iter_mut().enumerate() {
-                // the friction's bound and rounding, and the rounding of the final sum
-                *t += fr32[i] + f64::from(f32::EPSILON) * (torque_max[i] + fr.max(i, state_box));
-            }
-        }
-        let fb32 = f64_array(&fr32);
-        let fb32_item = if fr.is_modelled() {
-            quote! {
-                /// Bound on `|F_fr,i − F_fr,s,i|` (f32 evaluation) over the box.
-                pub const FRICTION_ERROR_BOUND: [f64; super::DOF] = #fb32;
-            }
-        } else {
-            quote!()
-        };
-        f32_forms = [chosen32[0].form, chosen32[1].form, chosen32[2].form];
-        f32_ops = Some(OpReport {
-            mass_matrix: chosen32[0].ops,
-            h_vector: chosen32[1].ops,
-            torque: chosen32[2].ops,
-            mass_matrix_and_h_vector: fused32.ops,
-        });
-        let (mb, hb, tb) = (f64_matrix(&m32), f64_array(&h32), f64_array(&t32));
-        Some(Module {
-            name: "f32",
-            doc: "The simplified model in single precision, for controllers with an `f32` FPU.\nIts bounds add the rounding of `f32` evaluation to the simplification's.",
-            float: Float::F32,
-            items: quote! {
-                pub use super::DOF;
-                /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
-                pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = #mb;
-                /// Bound on `|H_i − H_s,i|` (f32 evaluation) over the box.
-                pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = #hb;
-                /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
-                pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = #tb;
-                #fb32_item
-                #fns
-            },
-        })
-    } else {
-        None
-    };
-
+    let harmonic_mod = harmonic_module(&sh, &harmonic, harmonic_g_items);
+    let exact_mod = exact_module(&sh, &exact);
+    let (full_mod, full_ops) = full_module(&sh, exact_gc);
+    let params_mod = with_params_module(&sh);
+    let (f32_mod, f32_forms, f32_ops) = f32_module(&sh, recursive_g, &g_bound);
     let names = base.all_parameter_names();
-    let friction_consts = fr.constants();
+    let friction_consts = sh.fr.constants();
     let np = usize_lit(names.len());
     let dof_l = usize_lit(dof);
     let value_names = names.iter().map(|n| ident(n));
@@ -1557,4 +1263,418 @@ fn comment_text(text: &str) -> String {
             escaped
         })
         .collect()
+}
+
+/// What every submodule's emission reads: the inputs, the friction, the simplified model's
+/// harmonic variant, the harmonic bounds and the `G`, `C` forms.
+struct Shared<'a> {
+    robot: &'a Robot,
+    base: &'a BaseModel,
+    s: &'a Simplified,
+    state_box: &'a StateBox,
+    options: EmitOptions,
+    budget: Option<&'a ErrorBudget>,
+    dof: usize,
+    fr: Friction<'a>,
+    simplified: Variant<'a>,
+    box_doc: String,
+    m_bound: Vec<Vec<f64>>,
+    h_bound: Vec<f64>,
+    c_bound: Vec<Vec<f64>>,
+    g_s: Vec<HarmonicForm>,
+    c_s: Vec<HarmonicForm>,
+    /// Whether `C` is emitted (it grows with the model: only with `mod full`).
+    with_c: bool,
+}
+
+impl Shared<'_> {
+    /// `gravity` and (with `C`) `coriolis_matrix` of `g`, `c` in variant `v`.
+    fn christoffel(
+        &self,
+        v: &Variant,
+        g: &[HarmonicForm],
+        c: &[HarmonicForm],
+        float: Float,
+        docs: [&str; 2],
+    ) -> TokenStream {
+        let (gf, _) = v.gravity(g, float, docs[0]);
+        if !self.with_c {
+            return gf;
+        }
+        let (cf, _) = v.coriolis(c, float, docs[1]);
+        quote!(#gf #cf)
+    }
+
+    /// `forward_dynamics` of a module's own model.
+    fn forward_dynamics(&self, float: Float, runtime: bool) -> TokenStream {
+        let doc = "Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.";
+        forward::forward_dynamics_fn(self.dof, float, runtime, self.fr.is_modelled(), doc)
+    }
+
+    /// `wrench_torque`, `torque_with_wrench` and `external_wrench` of an f64 submodule, with
+    /// its own torque bound `bound`.
+    fn wrench_in(&self, runtime: bool, bound: TokenStream) -> TokenStream {
+        let (jac, estimate) = (quote!(super::), quote!(super::WrenchEstimate));
+        wrench::module_fns(self.dof, Float::F64, runtime, jac, estimate, bound)
+    }
+}
+
+/// `mod harmonic`: the simplified model in the paper's form, with its own bounds.
+fn harmonic_module(
+    sh: &Shared,
+    harmonic: &[forms::Function; 3],
+    harmonic_g_items: TokenStream,
+) -> Module {
+    let (s, dof, fr) = (sh.s, sh.dof, &sh.fr);
+    let (m_bound, h_bound) = (&sh.m_bound, &sh.h_bound);
+    let wrench_in = |runtime: bool, bound: TokenStream| sh.wrench_in(runtime, bound);
+    let harmonic_wrench = wrench_in(false, quote!(TORQUE_ERROR_BOUND));
+    let (h0, h1, h2) = (&harmonic[0].code, &harmonic[1].code, &harmonic[2].code);
+    let h2 = &fr.wrap(h2, dof, Float::F64, false);
+    let hf = fr.function(dof, Float::F64, false, true);
+    let h3 = fused_by_calls(Float::F64, dof, false);
+    let (mb, hb, tb) = (
+        f64_matrix(&m_bound),
+        f64_array(&h_bound),
+        f64_array(&s.tau_bounds),
+    );
+    let n = usize_lit(dof);
+    Module::f64(
+            "harmonic",
+            "The simplified model in the paper's harmonic form, with its own bounds (the\ntop-level functions may take the recursive form instead: see the header).",
+            quote! {
+                /// Bound on `|M_ij − M_s,ij|` over the box for this form.
+                pub const MASS_MATRIX_ERROR_BOUND: [[f64; #n]; #n] = #mb;
+                /// Bound on `|H_i − H_s,i|` over the box for this form.
+                pub const H_VECTOR_ERROR_BOUND: [f64; #n] = #hb;
+                /// Bound on `|Γ_i − Γ_s,i|` over the box for this form.
+                pub const TORQUE_ERROR_BOUND: [f64; #n] = #tb;
+                #h0 #h1 #h2 #h3 #hf #harmonic_g_items #harmonic_wrench
+            },
+        )
+}
+
+/// `mod exact`: the exact model, customised recursive code.
+fn exact_module(sh: &Shared, exact: &forms::RecursiveSet) -> Module {
+    let (dof, fr) = (sh.dof, &sh.fr);
+    let n_l = usize_lit(dof);
+    let (e0, e1, e2, e3) = (
+        &exact.mass_matrix.code,
+        &exact.h_vector.code,
+        &exact.torque.code,
+        &exact.mass_matrix_and_h_vector.code,
+    );
+    let e2 = &fr.wrap(e2, dof, Float::F64, false);
+    let ef = fr.function(dof, Float::F64, false, false);
+    let exact_fd = forward::forward_dynamics_fn(
+        dof,
+        Float::F64,
+        false,
+        fr.is_modelled(),
+        "Forward dynamics of the exact model, `q̈ = M⁻¹ (Γ − H − F_fr)`, by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (NaN input, or `M` not numerically positive definite).",
+    );
+    // the exact model: no simplification error to carry into the wrench
+    let exact_wrench = sh.wrench_in(false, quote!([0.0; #n_l]));
+    let exact_gravity = &exact.gravity.code;
+    Module::f64(
+        "exact",
+        "The exact model as customised recursive code: the fastest exact evaluation.",
+        quote!(#e0 #e1 #e2 #e3 #ef #exact_fd #exact_gravity #exact_wrench),
+    )
+}
+
+/// `mod full`: the exact model in harmonic form (when the options ask for it), and its
+/// operations.
+fn full_module(sh: &Shared, exact_gc: TokenStream) -> (Option<Module>, Option<OpReport>) {
+    let (s, base, options, dof, fr) = (sh.s, sh.base, sh.options, sh.dof, &sh.fr);
+    let n_l = usize_lit(dof);
+    if options.full {
+        let full = Variant {
+            m: s.m.iter().map(|c| c.compressed.clone()).collect(),
+            h: s.h.iter().map(|c| c.compressed.clone()).collect(),
+            base,
+            dof,
+            runtime: None,
+            names: forms::parameter_names(base),
+        };
+        let fdocs = [
+            "The full, exact inertia matrix `M(q)` (no term dropped).",
+            "The full, exact `H(q, q̇)`.",
+            "The full, exact `Γ = M(q) q̈ + H(q, q̇)`.",
+        ];
+        let (fns, ops) = full.all(Float::F64, fdocs, &|t| fr.wrap(t, dof, Float::F64, false));
+        let ff = fr.function(dof, Float::F64, false, false);
+        // the exact G and C in harmonic form, as large as the full model: only with it
+        let full_wrench = sh.wrench_in(false, quote!([0.0; #n_l]));
+        let fns = quote!(#fns #ff #exact_gc #full_wrench);
+        (
+            Some(Module::f64(
+                "full",
+                "The exact model in base parameters: the reference for validation and\nfirmware tests.",
+                fns,
+            )),
+            Some(ops),
+        )
+    } else {
+        (None, None)
+    }
+}
+
+/// `mod with_params`: the simplified structure with the base parameters given at run time.
+fn with_params_module(sh: &Shared) -> Module {
+    let (base, dof, fr, simplified) = (sh.base, sh.dof, &sh.fr, &sh.simplified);
+    let (g_s, c_s) = (&sh.g_s, &sh.c_s);
+    let christoffel =
+        |v: &Variant, g: &[HarmonicForm], c: &[HarmonicForm], float, docs: [&str; 2]| {
+            sh.christoffel(v, g, c, float, docs)
+        };
+    let fd = |float, runtime| sh.forward_dynamics(float, runtime);
+    let wrench_in = |runtime: bool, bound: TokenStream| sh.wrench_in(runtime, bound);
+    let mut runtime = vec![None; base.values.len()];
+    for p in &base.params {
+        runtime[usize::from(p.id)] = Some(format!("p_{}", p.name.to_lowercase()));
+    }
+    let variant = Variant {
+        m: simplified.m.clone(),
+        h: simplified.h.clone(),
+        base,
+        dof,
+        runtime: Some(runtime),
+        names: forms::parameter_names(base),
+    };
+    let pdocs = [
+            "`M_s(q)` with the base parameters read from `p` (the structure simplified for the file's values).",
+            "`H_s(q, q̇)` with the base parameters read from `p`.",
+            "`Γ_s` with the base parameters read from `p`.",
+        ];
+    let (fns, _) = variant.all(Float::F64, pdocs, &|t| fr.wrap(t, dof, Float::F64, true));
+    let pf = fr.function(dof, Float::F64, true, true);
+    let pgc = christoffel(
+        &variant,
+        &g_s,
+        &c_s,
+        Float::F64,
+        [
+            "`G_s(q)` with the base parameters read from `p`.",
+            "`C_s(q, q̇)` with the base parameters read from `p`.",
+        ],
+    );
+    let pfd = fd(Float::F64, true);
+    // the harmonic form's structure: its bound, for the file's values
+    let pw = wrench_in(true, quote!(super::harmonic::TORQUE_ERROR_BOUND));
+    let fns = quote!(#fns #pf #pgc #pfd #pw);
+    let all_names = base.all_parameter_names();
+    let fields: Vec<Ident> = all_names.iter().map(|p| ident(&p.to_lowercase())).collect();
+    let docs: Vec<String> = all_names.iter().map(|p| format!(" `{p}`")).collect();
+    // the values by name: the constants table holds them
+    let vals = all_names.iter().map(|p| {
+        let name = ident(p);
+        quote!(#name)
+    });
+    let idx = (0..fields.len()).map(proc_macro2::Literal::usize_unsuffixed);
+    let np = usize_lit(fields.len());
+    Module::f64(
+            "with_params",
+            "The simplified model with the base parameters given at run time, for adaptive\ncontrol and identification. The terms kept are those selected for the file's\nvalues; the error bounds hold for those values only.",
+            quote! {
+                /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
+                #[derive(Debug, Clone, Copy, PartialEq)]
+                pub struct Params {
+                    #(#[doc = #docs] pub #fields: f64,)*
+                }
+                impl Params {
+                    /// The values of the robot file.
+                    pub const FILE: Params = Params { #(#fields: #vals,)* };
+                    /// From values in the order of `BASE_PARAMETER_NAMES`.
+                    pub const fn from_array(v: [f64; #np]) -> Params {
+                        Params { #(#fields: v[#idx],)* }
+                    }
+                }
+                #fns
+            },
+        )
+}
+
+/// `mod f32`: the simplified model in single precision (when the options ask for it), its
+/// forms and operations.
+fn f32_module(
+    sh: &Shared,
+    recursive_g: bool,
+    g_bound: &[f64],
+) -> (Option<Module>, [FunctionForm; 3], Option<OpReport>) {
+    let (robot, base, s, state_box, options, budget) =
+        (sh.robot, sh.base, sh.s, sh.state_box, sh.options, sh.budget);
+    let (dof, fr, simplified) = (sh.dof, &sh.fr, &sh.simplified);
+    let (m_bound, h_bound, c_bound) = (&sh.m_bound, &sh.h_bound, &sh.c_bound);
+    let (g_s, c_s, with_c, box_doc) = (&sh.g_s, &sh.c_s, sh.with_c, &sh.box_doc);
+    let christoffel =
+        |v: &Variant, g: &[HarmonicForm], c: &[HarmonicForm], float, docs: [&str; 2]| {
+            sh.christoffel(v, g, c, float, docs)
+        };
+    let fd = |float, runtime| sh.forward_dynamics(float, runtime);
+    let mut f32_forms = [FunctionForm::Harmonic; 3];
+    let mut f32_ops = None;
+    let module = if options.f32 {
+        let am = f32_allowance(base, state_box, &simplified.m);
+        let ah = f32_allowance(base, state_box, &simplified.h);
+        let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
+        let round_m: Vec<f64> = (0..dof * dof).map(|k| am[tri(k / dof, k % dof)]).collect();
+        let round_t: Vec<f64> = (0..dof)
+            .map(|i| {
+                let qdd_max = |j: usize| {
+                    state_box.acceleration[j]
+                        .lo
+                        .abs()
+                        .max(state_box.acceleration[j].hi.abs())
+                };
+                let extra: f64 = (0..dof).map(|j| am[tri(i, j)] * qdd_max(j)).sum();
+                ah[i] + extra * 1.01
+            })
+            .collect();
+        let docs32 = [
+            format!("`M_s(q)` in single precision; over {box_doc}, `|M_ij − M_s,ij| ≤ MASS_MATRIX_ERROR_BOUND[i][j]`, f32 rounding included."),
+            format!("`H_s(q, q̇)` in single precision; over {box_doc}, `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`, f32 rounding included."),
+            format!("`Γ_s` in single precision; over {box_doc}, `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included."),
+        ];
+        let flat_m: Vec<f64> = m_bound.iter().flatten().copied().collect();
+        let harmonic32 = simplified.functions(
+            Float::F32,
+            [&docs32[0], &docs32[1], &docs32[2]],
+            [flat_m, h_bound.clone(), s.tau_bounds.clone()],
+            [round_m, ah, round_t],
+        );
+        let fused_doc32 = "`(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.";
+        let reduced32 = forms::recursive_set(
+            robot,
+            base,
+            s,
+            state_box,
+            true,
+            Float::F32,
+            options.fma,
+            [&docs32[0], &docs32[1], &docs32[2], fused_doc32, "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included."],
+            budget,
+        );
+        let chosen32 = pick_forms(options.form, &harmonic32, &reduced32);
+        let fused32 = fused_of(&chosen32, &reduced32, Float::F32, dof);
+        let (c0, c1, c2, c3) = (
+            &chosen32[0].code,
+            &chosen32[1].code,
+            &chosen32[2].code,
+            &fused32.code,
+        );
+        let c2 = &fr.wrap(c2, dof, Float::F32, false);
+        let f32_friction = fr.function(dof, Float::F32, false, true);
+        let gc32 = christoffel(
+            &simplified,
+            &g_s,
+            &c_s,
+            Float::F32,
+            [
+                "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included.",
+                "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.",
+            ],
+        );
+        // the top level's G in the recursive form: f32 takes it too, with its rounding
+        let gc32 = if recursive_g {
+            let g32 = &reduced32.gravity.code;
+            let c32 = if with_c {
+                simplified.coriolis(&c_s, Float::F32, "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.").0
+            } else {
+                quote!()
+            };
+            quote!(#g32 #c32)
+        } else {
+            gc32
+        };
+        let fd32 = fd(Float::F32, false);
+        let ag = f32_allowance(base, state_box, &g_s);
+        let ac = f32_allowance(base, state_box, &c_s);
+        let g32: Vec<f64> = if recursive_g {
+            reduced32.gravity.stated_bounds()
+        } else {
+            g_bound.iter().zip(&ag).map(|(b, r)| b + r).collect()
+        };
+        let c32: Vec<Vec<f64>> = c_bound
+            .iter()
+            .flatten()
+            .zip(&ac)
+            .map(|(b, r)| b + r)
+            .collect::<Vec<f64>>()
+            .chunks(dof)
+            .map(|r| r.to_vec())
+            .collect();
+        let (gb32, cb32) = (f64_array(&g32), f64_matrix(&c32));
+        let (jacobian32, _) = wrench::jacobian_fns(robot, Float::F32, options.fma, state_box);
+        let solver32 = wrench::solver_fns(dof, Float::F32);
+        let wrench32 = wrench::module_fns(
+            dof,
+            Float::F32,
+            false,
+            quote!(),
+            quote!(super::WrenchEstimate),
+            quote!(TORQUE_ERROR_BOUND),
+        );
+        let fns = quote!(#c0 #c1 #c2 #c3 #f32_friction #jacobian32 #solver32 #wrench32
+            /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
+            pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = #gb32;
+            #gc32 #fd32);
+        let fns = if with_c {
+            quote!(#fns
+                /// Bound on `|C_ij − C_s,ij|` (f32 evaluation) over the box.
+                pub const CORIOLIS_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = #cb32;)
+        } else {
+            fns
+        };
+        let m32: Vec<Vec<f64>> = chosen32[0]
+            .stated_bounds()
+            .chunks(dof)
+            .map(|r| r.to_vec())
+            .collect();
+        let (h32, mut t32) = (chosen32[1].stated_bounds(), chosen32[2].stated_bounds());
+        let fr32 = fr.f32_bounds(state_box);
+        let torque_max = fr.rigid_torque_max(s, state_box);
+        if fr.is_modelled() {
+            for (i, t) in t32.iter_mut().enumerate() {
+                // the friction's bound and rounding, and the rounding of the final sum
+                *t += fr32[i] + f64::from(f32::EPSILON) * (torque_max[i] + fr.max(i, state_box));
+            }
+        }
+        let fb32 = f64_array(&fr32);
+        let fb32_item = if fr.is_modelled() {
+            quote! {
+                /// Bound on `|F_fr,i − F_fr,s,i|` (f32 evaluation) over the box.
+                pub const FRICTION_ERROR_BOUND: [f64; super::DOF] = #fb32;
+            }
+        } else {
+            quote!()
+        };
+        f32_forms = [chosen32[0].form, chosen32[1].form, chosen32[2].form];
+        f32_ops = Some(OpReport {
+            mass_matrix: chosen32[0].ops,
+            h_vector: chosen32[1].ops,
+            torque: chosen32[2].ops,
+            mass_matrix_and_h_vector: fused32.ops,
+        });
+        let (mb, hb, tb) = (f64_matrix(&m32), f64_array(&h32), f64_array(&t32));
+        Some(Module {
+            name: "f32",
+            doc: "The simplified model in single precision, for controllers with an `f32` FPU.\nIts bounds add the rounding of `f32` evaluation to the simplification's.",
+            float: Float::F32,
+            items: quote! {
+                pub use super::DOF;
+                /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
+                pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = #mb;
+                /// Bound on `|H_i − H_s,i|` (f32 evaluation) over the box.
+                pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = #hb;
+                /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
+                pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = #tb;
+                #fb32_item
+                #fns
+            },
+        })
+    } else {
+        None
+    };
+    (module, f32_forms, f32_ops)
 }
