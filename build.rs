@@ -14,7 +14,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use dynsimp_codegen::builder::write_atomically;
+use dynsimp_codegen::output::write_file as write_atomically;
 use dynsimp_codegen::Builder;
 
 /// One robot's module, ready to be written.

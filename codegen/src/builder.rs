@@ -167,13 +167,7 @@ impl Builder {
             }
         }
         let path = dir.join(format!("{}.rs", generated.name));
-        write_atomically(&path, generated.emitted.code.as_bytes())?;
+        crate::output::write_file(&path, generated.emitted.code.as_bytes())?;
         Ok(path)
     }
-}
-
-/// Writes `path` atomically (a synced temporary file renamed over it): see
-/// [`crate::output`].
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    crate::output::write_file(path, bytes)
 }

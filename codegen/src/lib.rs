@@ -27,7 +27,11 @@ pub mod symbolic;
 pub mod trajectory;
 pub mod validate;
 pub use builder::Builder;
+pub use emit::{Amount, ErrorBudget, Form};
 pub use error::Error;
+pub use harmonic::Split;
+pub use pipeline::Options;
+pub use simplify::Reference;
 
 /// Internals that the crate's own integration tests reach (the recursive form's expression
 /// graph, the modular arithmetic of the exact coefficients): not part of the API, and free to

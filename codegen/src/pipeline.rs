@@ -113,7 +113,7 @@ pub fn simplify_file(
     let thresholds = options.thresholds(names)?;
     let robot = robot::load(path)?;
     let base = derive_base_model(&robot)?;
-    let (label, state_box) = state_box(&robot, options.box_name.as_deref(), "box")?;
+    let (label, state_box) = named_box(&robot, options.box_name.as_deref(), "box")?;
     let simplified = simplify(&base, state_box, &label, thresholds);
     check_magnitudes(&robot, &base, &simplified)?;
     Ok(Simplification {
@@ -209,7 +209,7 @@ pub fn check_fraction(file: &Path, flag: &str, k: f64) -> Result<f64, Error> {
 
 /// The box named `name` (`None`: the workspace), or an error naming `field` and listing the
 /// robot's boxes.
-pub fn state_box<'a>(
+pub fn named_box<'a>(
     robot: &'a Robot,
     name: Option<&str>,
     field: &str,

@@ -318,7 +318,7 @@ fn parse_header(names: &[&str], dof: Option<usize>) -> Result<usize, String> {
     Ok(n)
 }
 
-pub use crate::builder::write_atomically;
+use crate::output::write_file as write_atomically;
 
 /// How to synthesize a motion.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -4,10 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use dynsimp_codegen::emit::Files;
-use dynsimp_codegen::pipeline::{derive_base_model, state_box};
-use dynsimp_codegen::robot::load;
-use dynsimp_codegen::simplify::{simplify, Simplified, Thresholds};
-use dynsimp_codegen::Builder;
+use dynsimp_codegen::pipeline::simplify_file;
+use dynsimp_codegen::{Builder, Options};
 
 const KR500: &str = "../robots/kuka_kr500_2mt.toml";
 
@@ -52,10 +50,10 @@ fn heavier_tool(text: String) -> String {
 /// What the top-level functions hold of the simplification, values aside: the parameters
 /// dropped and the terms kept of `G` and `C` (the harmonic parts of the top level).
 fn top_level_structure(robot: &Path) -> Vec<String> {
-    let robot = load(robot).unwrap();
-    let base = derive_base_model(&robot).unwrap();
-    let (label, bx) = state_box(&robot, None, "box").unwrap();
-    let s: Simplified = simplify(&base, bx, &label, Thresholds::paper(0.03, 0.01));
+    // the Builder's defaults, through the same pipeline
+    let s = simplify_file(robot, &Options::default(), ["kt", "kp"])
+        .unwrap()
+        .simplified;
     let mut out = vec![
         format!("negligible M {:?}", s.negligible_m),
         format!("negligible H {:?}", s.negligible_h),

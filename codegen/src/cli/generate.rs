@@ -32,7 +32,7 @@ pub struct Args {
     pub budget: BudgetArgs,
     /// The form of the top-level functions: harmonic, recursive, or auto (per function, the
     /// fewest operations within the harmonic form's bounds).
-    #[arg(long, default_value = "auto")]
+    #[arg(long, default_value_t = Options::default().form)]
     pub form: Form,
     /// Do not emit the full harmonic model (`mod full`; by default it is emitted unless it
     /// has more than dynsimp_codegen::pipeline::FULL_MODEL_TERM_LIMIT terms).

@@ -12,11 +12,11 @@ use dynsimp_codegen::Error;
 #[derive(Debug, Clone, clap::Args)]
 pub struct BoxArgs {
     /// The map g of Eq. (16): max (the paper's), sum or rms of the varying terms' norms.
-    #[arg(long, default_value = "max")]
+    #[arg(long, default_value_t = Options::default().g)]
     pub g: Reference,
     /// What one term of H holds: paper (the rule of docs/design.md, the default) or velocity (one term
     /// per frequency and velocity monomial, which lets small couplings go).
-    #[arg(long, default_value = "paper")]
+    #[arg(long, default_value_t = Options::default().split)]
     pub split: dynsimp_codegen::harmonic::Split,
     /// A named box of the robot file (default: the workspace box).
     #[arg(long = "box", value_name = "NAME")]
@@ -101,5 +101,5 @@ pub fn chosen_box<'a>(
     robot: &'a Robot,
     name: Option<&str>,
 ) -> Result<(String, &'a dynsimp_codegen::robot::StateBox), Error> {
-    dynsimp_codegen::pipeline::state_box(robot, name, "--box")
+    dynsimp_codegen::pipeline::named_box(robot, name, "--box")
 }

@@ -1334,8 +1334,8 @@ fn harmonic_module(
     let hf = fr.function(dof, Float::F64, false, true);
     let h3 = fused_by_calls(Float::F64, dof, false);
     let (mb, hb, tb) = (
-        f64_matrix(&m_bound),
-        f64_array(&h_bound),
+        f64_matrix(m_bound),
+        f64_array(h_bound),
         f64_array(&s.tau_bounds),
     );
     let n = usize_lit(dof);
@@ -1451,8 +1451,8 @@ fn with_params_module(sh: &Shared) -> Module {
     let pf = fr.function(dof, Float::F64, true, true);
     let pgc = christoffel(
         &variant,
-        &g_s,
-        &c_s,
+        g_s,
+        c_s,
         Float::F64,
         [
             "`G_s(q)` with the base parameters read from `p`.",
@@ -1566,9 +1566,9 @@ fn f32_module(
         let c2 = &fr.wrap(c2, dof, Float::F32, false);
         let f32_friction = fr.function(dof, Float::F32, false, true);
         let gc32 = christoffel(
-            &simplified,
-            &g_s,
-            &c_s,
+            simplified,
+            g_s,
+            c_s,
             Float::F32,
             [
                 "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included.",
@@ -1579,7 +1579,7 @@ fn f32_module(
         let gc32 = if recursive_g {
             let g32 = &reduced32.gravity.code;
             let c32 = if with_c {
-                simplified.coriolis(&c_s, Float::F32, "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.").0
+                simplified.coriolis(c_s, Float::F32, "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.").0
             } else {
                 quote!()
             };
@@ -1588,8 +1588,8 @@ fn f32_module(
             gc32
         };
         let fd32 = fd(Float::F32, false);
-        let ag = f32_allowance(base, state_box, &g_s);
-        let ac = f32_allowance(base, state_box, &c_s);
+        let ag = f32_allowance(base, state_box, g_s);
+        let ac = f32_allowance(base, state_box, c_s);
         let g32: Vec<f64> = if recursive_g {
             reduced32.gravity.stated_bounds()
         } else {

@@ -636,7 +636,7 @@ impl<'a> Builder<'a> {
             .filter(|k| *k != JointKind::Fixed)
             .collect();
         self.at("frames", limits::joint_count(kinds.len()))?;
-        let workspace = self.state_box("workspace", &raw.workspace, &kinds)?;
+        let workspace = self.read_box("workspace", &raw.workspace, &kinds)?;
         let mut boxes = BTreeMap::new();
         for (name, b) in &raw.boxes {
             let field = format!("boxes.{name}");
@@ -647,7 +647,7 @@ impl<'a> Builder<'a> {
                 ));
             }
             self.at(&field, validate::identifier(name))?;
-            boxes.insert(name.clone(), self.state_box(&field, b, &kinds)?);
+            boxes.insert(name.clone(), self.read_box(&field, b, &kinds)?);
         }
         let dof = kinds.len();
         // identified friction values in [base_parameters] are friction, not inertials
@@ -978,7 +978,7 @@ impl<'a> Builder<'a> {
         }
     }
 
-    fn state_box(
+    fn read_box(
         &self,
         prefix: &str,
         raw: &RawBox,
