@@ -1,20 +1,16 @@
 //! The generator as a library: the `Builder` and the command line are one pipeline with one
 //! set of defaults, and give the same bytes and the same errors.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use dynsimp_codegen::pipeline::Options;
 use dynsimp_codegen::{Builder, Error};
 
-const PUMA: &str = "../robots/puma560.toml";
+mod support;
+use support::scratch;
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dynsimp-library-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+const PUMA: &str = "../robots/puma560.toml";
 
 /// `dynsimp ARGS`: (success, stderr).
 fn cli(args: &[&str]) -> (bool, String) {

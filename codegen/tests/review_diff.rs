@@ -9,13 +9,8 @@ use dynsimp_codegen::{Builder, Options};
 
 const KR500: &str = "../robots/kuka_kr500_2mt.toml";
 
-/// A scratch folder of this test binary.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dynsimp-review-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod support;
+use support::scratch;
 
 fn files(robot: &Path) -> Files {
     Builder::new(robot)

@@ -159,8 +159,9 @@ pub fn finish(collect: Collect, texts: &[&str]) -> Table {
     table
 }
 
-/// The entry indices of the placeholders in `text`, in order of appearance.
-fn placeholders_in(text: &str) -> Vec<usize> {
+/// The placeholders of `text`, in order of appearance: where each starts and ends, and its
+/// entry index.
+fn scan(text: &str) -> Vec<(usize, usize, Option<usize>)> {
     let mut out = Vec::new();
     let bytes = text.as_bytes();
     let mut at = 0;
@@ -171,12 +172,15 @@ fn placeholders_in(text: &str) -> Vec<usize> {
                 .iter()
                 .take_while(|b| b.is_ascii_digit())
                 .count();
-        if let Ok(k) = text[start..end].parse() {
-            out.push(k);
-        }
-        at = end.max(start);
+        out.push((at + p, end, text[start..end].parse().ok()));
+        at = end;
     }
     out
+}
+
+/// The entry indices of the placeholders in `text`, in order of appearance.
+fn placeholders_in(text: &str) -> Vec<usize> {
+    scan(text).into_iter().filter_map(|(_, _, k)| k).collect()
 }
 
 impl Table {
@@ -191,23 +195,12 @@ impl Table {
     /// `text` with every placeholder replaced by its name.
     pub fn resolve(&self, text: &str) -> String {
         let mut out = String::with_capacity(text.len());
-        let bytes = text.as_bytes();
         let mut at = 0;
-        while let Some(p) = text[at..].find("__K") {
-            let start = at + p + 3;
-            let end = start
-                + bytes[start..]
-                    .iter()
-                    .take_while(|b| b.is_ascii_digit())
-                    .count();
-            out.push_str(&text[at..at + p]);
-            match text[start..end]
-                .parse::<usize>()
-                .ok()
-                .and_then(|k| self.names.get(k).cloned().flatten())
-            {
+        for (start, end, k) in scan(text) {
+            out.push_str(&text[at..start]);
+            match k.and_then(|k| self.names.get(k).cloned().flatten()) {
                 Some(name) => out.push_str(&name),
-                None => out.push_str(&text[at + p..end]),
+                None => out.push_str(&text[start..end]),
             }
             at = end;
         }
