@@ -139,21 +139,17 @@ pub struct Generated {
 
 /// The whole pipeline: the robot file at `path` to its generated module.
 pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Generated, Error> {
-    let dof_check = |robot: &Robot| -> Result<(), Error> {
-        if let Some(b) = &options.budget {
-            let amounts = [Some(&b.torque), b.mass_matrix.as_ref(), b.h_vector.as_ref()];
-            for a in amounts.into_iter().flatten() {
-                check(a, robot.dof()).map_err(|e| Error::option("budget", e))?;
-            }
-        }
-        Ok(())
-    };
     let Simplification {
         robot,
         base,
         simplified: s,
     } = simplify_file(path, options, names)?;
-    dof_check(&robot)?;
+    if let Some(b) = &options.budget {
+        let amounts = [Some(&b.torque), b.mass_matrix.as_ref(), b.h_vector.as_ref()];
+        for a in amounts.into_iter().flatten() {
+            check(a, robot.dof()).map_err(|e| Error::option("budget", e))?;
+        }
+    }
     // the full model's size decides whether `mod full` is worth emitting
     let full_terms: usize = s.components().map(|c| c.compressed.len()).sum();
     let emit_options = EmitOptions {
@@ -192,19 +188,6 @@ pub fn load_base_model(path: &Path) -> Result<(Robot, BaseModel), Error> {
     let robot = robot::load(path)?;
     let base = derive_base_model(&robot)?;
     Ok((robot, base))
-}
-
-/// A threshold (`k_t`, `k_p`) as given by a user: a fraction in [0, 1).
-pub fn check_fraction(file: &Path, flag: &str, k: f64) -> Result<f64, Error> {
-    if k.is_finite() && (0.0..1.0).contains(&k) {
-        Ok(k)
-    } else {
-        Err(Error::input(
-            file,
-            flag,
-            format!("{k} is not a fraction in [0, 1) (5 % is 0.05)"),
-        ))
-    }
 }
 
 /// The box named `name` (`None`: the workspace), or an error naming `field` and listing the

@@ -21,7 +21,9 @@ use super::emit;
 use dynsimp_codegen::output::replace_dir;
 
 use super::simplify::check_budget;
-use super::thresholds::{check_fraction, run_simplification, BoxArgs, BudgetArgs, ThresholdArgs};
+use super::thresholds::{
+    check_fraction_option, run_simplification, BoxArgs, BudgetArgs, ThresholdArgs,
+};
 use super::trajectory::SynthesisArgs;
 
 #[derive(Debug, clap::Args)]
@@ -102,7 +104,7 @@ fn command_line(args: &Args) -> String {
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let start = Instant::now();
     for &k in args.sweep_kt.iter().chain(&args.sweep_kp) {
-        check_fraction(&args.robot, "--sweep-kt/--sweep-kp", k)?;
+        check_fraction_option("--sweep-kt/--sweep-kp", k)?;
     }
     let spec = args.synthesis.spec(&args.robot)?;
     progress(

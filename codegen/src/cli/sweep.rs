@@ -10,7 +10,7 @@ use dynsimp_codegen::simplify::{simplify, Thresholds};
 use dynsimp_codegen::Error;
 use serde::Serialize;
 
-use super::thresholds::{check_fraction, chosen_box, BoxArgs};
+use super::thresholds::{check_fraction_option, chosen_box, BoxArgs};
 use super::{emit, emit_json};
 
 #[derive(Debug, clap::Args)]
@@ -42,10 +42,10 @@ struct Row {
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     for &k in &args.kt {
-        check_fraction(&args.robot, "--kt", k)?;
+        check_fraction_option("--kt", k)?;
     }
     for &k in &args.kp {
-        check_fraction(&args.robot, "--kp", k)?;
+        check_fraction_option("--kp", k)?;
     }
     let (robot, base) = load_base_model(&args.robot)?;
     let (name, state_box) = chosen_box(&robot, args.boxes.box_name.as_deref())?;

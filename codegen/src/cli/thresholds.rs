@@ -23,7 +23,7 @@ pub struct BoxArgs {
     pub box_name: Option<String>,
 }
 
-pub use dynsimp_codegen::pipeline::check_fraction;
+pub use dynsimp_codegen::pipeline::check_fraction_option;
 
 /// The thresholds of steps 2 and 3, declared once for every subcommand that simplifies, with
 /// the defaults of `dynsimp_codegen::pipeline::Options` (what `generate` emits). The paper's
