@@ -3407,6 +3407,2691 @@ pub fn external_wrench(
     ];
     wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
 }
+/// The parameters `χ` of `Γ = W χ`, the columns of `regressor`: the base parameters,
+/// then `FV`, `FS`, `OFF` of every joint.
+pub const REGRESSOR_PARAMETER_NAMES: [&str; 64] = [
+    "ZZ1R",
+    "XX2R",
+    "XY2",
+    "XZ2",
+    "YZ2",
+    "ZZ2R",
+    "MX2",
+    "MY2R",
+    "XX3R",
+    "XY3R",
+    "XZ3",
+    "YZ3",
+    "ZZ3R",
+    "MX3R",
+    "MY3R",
+    "XX4R",
+    "XY4R",
+    "XZ4",
+    "YZ4",
+    "ZZ4R",
+    "MX4R",
+    "MY4R",
+    "XX5R",
+    "XY5",
+    "XZ5",
+    "YZ5",
+    "ZZ5R",
+    "MX5",
+    "MY5R",
+    "XX6R",
+    "XY6R",
+    "XZ6",
+    "YZ6",
+    "ZZ6R",
+    "MX6R",
+    "MY6R",
+    "XX7R",
+    "XY7",
+    "XZ7",
+    "YZ7",
+    "ZZ7",
+    "MX7",
+    "MY7",
+    "FV1",
+    "FS1",
+    "OFF1",
+    "FV2",
+    "FS2",
+    "OFF2",
+    "FV3",
+    "FS3",
+    "OFF3",
+    "FV4",
+    "FS4",
+    "OFF4",
+    "FV5",
+    "FS5",
+    "OFF5",
+    "FV6",
+    "FS6",
+    "OFF6",
+    "FV7",
+    "FS7",
+    "OFF7",
+];
+/// Their values in this model (zero for friction the robot file does not give).
+pub const REGRESSOR_PARAMETER_VALUES: [f64; 64] = [
+    ZZ1R,
+    XX2R,
+    XY2,
+    XZ2,
+    YZ2,
+    ZZ2R,
+    MX2,
+    MY2R,
+    XX3R,
+    XY3R,
+    XZ3,
+    YZ3,
+    ZZ3R,
+    MX3R,
+    MY3R,
+    XX4R,
+    XY4R,
+    XZ4,
+    YZ4,
+    ZZ4R,
+    MX4R,
+    MY4R,
+    XX5R,
+    XY5,
+    XZ5,
+    YZ5,
+    ZZ5R,
+    MX5,
+    MY5R,
+    XX6R,
+    XY6R,
+    XZ6,
+    YZ6,
+    ZZ6R,
+    MX6R,
+    MY6R,
+    XX7R,
+    XY7,
+    XZ7,
+    YZ7,
+    ZZ7,
+    MX7,
+    MY7,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+];
+/// The columns `regressor_reduced` keeps, as indices into `REGRESSOR_PARAMETER_NAMES`.
+pub const REDUCED_REGRESSOR_COLUMNS: [usize; 59] = [
+    0, 1, 3, 5, 6, 7, 8, 10, 12, 13, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27,
+    28, 29, 30, 31, 32, 33, 34, 35, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48,
+    49, 50, 51, 52, 53, 54, 55, 56, 57, 58, 59, 60, 61, 62, 63,
+];
+/// The names of the columns `regressor_reduced` keeps.
+pub const REDUCED_REGRESSOR_PARAMETER_NAMES: [&str; 59] = [
+    "ZZ1R",
+    "XX2R",
+    "XZ2",
+    "ZZ2R",
+    "MX2",
+    "MY2R",
+    "XX3R",
+    "XZ3",
+    "ZZ3R",
+    "MX3R",
+    "XX4R",
+    "XY4R",
+    "XZ4",
+    "YZ4",
+    "ZZ4R",
+    "MX4R",
+    "MY4R",
+    "XX5R",
+    "XY5",
+    "XZ5",
+    "YZ5",
+    "ZZ5R",
+    "MX5",
+    "MY5R",
+    "XX6R",
+    "XY6R",
+    "XZ6",
+    "YZ6",
+    "ZZ6R",
+    "MX6R",
+    "MY6R",
+    "XX7R",
+    "XY7",
+    "XZ7",
+    "YZ7",
+    "ZZ7",
+    "MX7",
+    "MY7",
+    "FV1",
+    "FS1",
+    "OFF1",
+    "FV2",
+    "FS2",
+    "OFF2",
+    "FV3",
+    "FS3",
+    "OFF3",
+    "FV4",
+    "FS4",
+    "OFF4",
+    "FV5",
+    "FS5",
+    "OFF5",
+    "FV6",
+    "FS6",
+    "OFF6",
+    "FV7",
+    "FS7",
+    "OFF7",
+];
+/// The regressor `W(q, q̇, q̈)` of the exact model: `torque` of `exact` is `Σ_c W[i][c] χ[c]` with `χ = REGRESSOR_PARAMETER_VALUES` (the base parameters, then `FV`, `FS`, `OFF` of every joint; `sign(0) = 0`). Exact (kinematics only: no parameter value enters it).
+#[inline]
+#[allow(unused_variables)]
+pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 64]; 7] {
+    #[inline(always)]
+    fn sign(x: f64) -> f64 {
+        if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
+    }
+    let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s2, s3, s4, s5, s6, s7], [c2, c3, c4, c5, c6, c7]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
+    let w2_y = c2 * qd1;
+    let w2_4_1 = qd2 * w2_y;
+    let w2_4 = qdd1 * s2;
+    let wd2_x = w2_4 + w2_4_1;
+    let w2_x_1 = qdd2 * c3;
+    let w2_x_2 = kernel::mul_add(wd2_x, s3, w2_x_1);
+    let w2_x = s2 * qd1;
+    let w3_x_1 = qd2 * s3;
+    let w3_x = kernel::mul_add(w2_x, c3, -w3_x_1);
+    let wd3_y = kernel::mul_add(w3_x, qd3, w2_x_2);
+    let w3_z = w2_y + qd3;
+    let w2_7_1 = w3_x * w3_z;
+    let w2_7_2 = w2_7_1 + wd3_y;
+    let w2_7_3 = w2_x * w2_x;
+    let w2_7_4 = qd2 * qd2;
+    let w2_7_5 = kernel::mul_add(w2_x, w2_x, w2_7_4);
+    let w2_7 = c2 * GRAVITY_Z;
+    let vd3_z = kernel::mul_add(D3, w2_7_5, w2_7);
+    let w2_2_1 = kernel::mul_add(w2_7_2, A4, vd3_z);
+    let w2_2 = w2_y * w2_x;
+    let w2_8_1 = qdd2 - w2_2;
+    let w2_8 = s2 * GRAVITY_Z;
+    let w3_15_1 = kernel::mul_add(w2_8_1, D3, w2_8);
+    let w3_15_2 = c3 * w3_15_1;
+    let w3_15_3 = w2_4_1 + wd2_x;
+    let w3_15_4 = w3_15_3 * D3;
+    let w3_15 = kernel::mul_add(s3, w3_15_4, w3_15_2);
+    let w3_y_1 = qd2 * c3;
+    let w3_y = kernel::mul_add(w2_x, s3, w3_y_1);
+    let w4_22_1 = w3_y * w3_y;
+    let w4_22_2 = w3_z * w3_z;
+    let w4_22_3 = kernel::mul_add(w3_y, w3_y, w4_22_2);
+    let w4_22_4 = kernel::mul_add(-w4_22_3, A4, w3_15);
+    let w4_22_5 = c4 * w4_22_4;
+    let w4_22 = kernel::mul_add(-s4, w2_2_1, w4_22_5);
+    let w4_20 = wd3_y - qdd4;
+    let w4_x_1 = w3_z * s4;
+    let w4_x = kernel::mul_add(w3_x, c4, -w4_x_1);
+    let w4_y_1 = w3_z * c4;
+    let w4_y = kernel::mul_add(w3_x, s4, w4_y_1);
+    let w4_16 = w4_x * w4_y;
+    let w4_z_1 = w4_16 - w4_20;
+    let w4_z_2 = w4_y * w4_y;
+    let w4_z = w3_y - qd4;
+    let wd3_x_1 = w4_z * w4_z;
+    let wd3_x_2 = kernel::mul_add(w4_y, w4_y, wd3_x_1);
+    let wd3_x_3 = A4 * wd3_x_2;
+    let wd3_x_4 = kernel::mul_add(-w4_z_1, D5, wd3_x_3);
+    let wd3_x_5 = w4_22 + wd3_x_4;
+    let wd3_x_6 = c5 * wd3_x_5;
+    let wd3_x_7 = qdd2 * s3;
+    let wd3_x_8 = kernel::mul_add(wd2_x, c3, -wd3_x_7);
+    let wd3_x = kernel::mul_add(w3_y, qd3, -wd3_x_8);
+    let w2_5_1 = qd2 * w2_x;
+    let w2_5 = qdd1 * c2;
+    let wd2_y = w2_5_1 - w2_5;
+    let w3_13 = wd2_y - qdd3;
+    let wd4_x_1 = w3_13 * s4;
+    let wd4_x_2 = kernel::mul_add(-w4_y, qd4, wd4_x_1);
+    let wd4_x = kernel::mul_add(wd3_x, c4, -wd4_x_2);
+    let w3_14_1 = w4_y * w4_z;
+    let w3_14_2 = wd4_x - w3_14_1;
+    let w3_14_3 = s3 * w3_15_1;
+    let w3_14 = kernel::mul_add(-c3, w3_15_4, w3_14_3);
+    let w3_9 = w3_x * w3_y;
+    let vd4_z_1 = w3_9 + w3_13;
+    let vd4_z = kernel::mul_add(vd4_z_1, A4, w3_14);
+    let wd4_y_1 = kernel::mul_add(w3_14_2, D5, vd4_z);
+    let wd4_y_2 = w3_13 * c4;
+    let wd4_y_3 = kernel::mul_add(-w4_x, qd4, wd4_y_2);
+    let wd4_y = kernel::mul_add(wd3_x, s4, wd4_y_3);
+    let w5_29_1 = w4_x * w4_z;
+    let w5_29_2 = w5_29_1 + wd4_y;
+    let w5_29_3 = kernel::mul_add(w5_29_2, A4, -wd4_y_1);
+    let w5_29 = kernel::mul_add(s5, w5_29_3, wd3_x_6);
+    let w4_21_1 = s4 * w4_22_4;
+    let w4_21 = kernel::mul_add(c4, w2_2_1, w4_21_1);
+    let vd5_z_1 = w4_16 + w4_20;
+    let vd5_z_2 = kernel::mul_add(w4_x, w4_x, wd3_x_1);
+    let vd5_z_3 = vd5_z_2 * D5;
+    let vd5_z_4 = kernel::mul_add(vd5_z_1, A4, -vd5_z_3);
+    let vd5_z = w4_21 - vd5_z_4;
+    let w6_36_1 = vd5_z * s6;
+    let w6_36 = kernel::mul_add(w5_29, c6, -w6_36_1);
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_add(w4_x, c5, -w5_x_1);
+    let w5_z = w4_y + qd5;
+    let w6_y_1 = w5_z * c6;
+    let w6_y = kernel::mul_add(w5_x, s6, w6_y_1);
+    let w5_y_1 = w6_y * w6_y;
+    let w5_y_2 = w4_z * c5;
+    let w5_y = kernel::mul_add(w4_x, s5, w5_y_2);
+    let w6_z = w5_y - qd6;
+    let wd5_x_1 = w6_z * w6_z;
+    let wd5_x_2 = kernel::mul_add(w6_y, w6_y, wd5_x_1);
+    let wd5_x_3 = kernel::mul_add(-wd5_x_2, A7, w6_36);
+    let wd5_x_4 = w4_20 * s5;
+    let wd5_x_5 = kernel::mul_add(w5_y, qd5, wd5_x_4);
+    let wd5_x = kernel::mul_add(wd4_x, c5, wd5_x_5);
+    let w6_x_1 = w5_z * s6;
+    let w6_x = kernel::mul_add(w5_x, c6, -w6_x_1);
+    let w5_27 = wd4_y - qdd5;
+    let wd6_y_1 = w5_27 * c6;
+    let wd6_y_2 = kernel::mul_add(-w6_x, qd6, wd6_y_1);
+    let wd6_y = kernel::mul_add(wd5_x, s6, wd6_y_2);
+    let w5_28_1 = w6_x * w6_z;
+    let w5_28_2 = w5_28_1 + wd6_y;
+    let w5_28_3 = s5 * wd3_x_5;
+    let w5_28 = kernel::mul_add(-c5, w5_29_3, w5_28_3);
+    let w7_42_1 = kernel::mul_add(w5_28_2, A7, w5_28);
+    let w7_42_2 = c7 * w7_42_1;
+    let w7_42 = kernel::mul_add(s7, wd5_x_3, -w7_42_2);
+    let w6_35_1 = s2 * c3;
+    let w6_35_2 = c2 * s4;
+    let w6_35_3 = kernel::mul_add(w6_35_1, c4, -w6_35_2);
+    let w6_35_4 = s2 * s3;
+    let w6_35_5 = w6_35_4 * s5;
+    let w6_35_6 = kernel::mul_add(w6_35_3, c5, -w6_35_5);
+    let w6_35_7 = c2 * c4;
+    let w6_35_8 = kernel::mul_add(w6_35_1, s4, w6_35_7);
+    let w6_35_9 = w6_35_8 * c6;
+    let w6_35_10 = kernel::mul_add(w6_35_6, s6, w6_35_9);
+    let w6_35_11 = vd5_z * c6;
+    let w6_35 = kernel::mul_add(w5_29, s6, w6_35_11);
+    let wd5_y_1 = w4_20 * c5;
+    let wd5_y_2 = kernel::mul_add(w5_x, qd5, wd5_y_1);
+    let wd5_y = kernel::mul_add(wd4_x, s5, -wd5_y_2);
+    let w6_34 = wd5_y + qdd6;
+    let w6_30 = w6_x * w6_y;
+    let vd7_z_1 = w6_30 - w6_34;
+    let vd7_z = kernel::mul_add(vd7_z_1, A7, w6_35);
+    let wd6_x_1 = w6_35_8 * s6;
+    let wd6_x_2 = kernel::mul_add(w6_35_6, c6, -wd6_x_1);
+    let wd6_x_3 = w6_35_4 * c5;
+    let wd6_x_4 = kernel::mul_add(w6_35_3, s5, wd6_x_3);
+    let wd6_x_5 = wd6_x_4 * c7;
+    let wd6_x_6 = kernel::mul_add(wd6_x_2, s7, -wd6_x_5);
+    let wd6_x_7 = w5_27 * s6;
+    let wd6_x_8 = kernel::mul_add(-w6_y, qd6, wd6_x_7);
+    let wd6_x = kernel::mul_add(wd5_x, c6, -wd6_x_8);
+    let w7_x_1 = w6_z * s7;
+    let w7_x = kernel::mul_add(w6_x, c7, w7_x_1);
+    let wd7_y_1 = w6_34 * c7;
+    let wd7_y_2 = kernel::mul_add(w7_x, qd7, wd7_y_1);
+    let wd7_y = kernel::mul_add(wd6_x, s7, -wd7_y_2);
+    let w7_z = w6_y - qd7;
+    let w7_41_1 = w7_x * w7_z;
+    let w7_41_2 = w7_41_1 + wd7_y;
+    let w7_41_3 = s2 * D3;
+    let w7_41_4 = c3 * w7_41_3;
+    let w7_41_5 = kernel::mul_add(c2, A4, w7_41_4);
+    let w7_41_6 = kernel::mul_add(w6_35_3, D5, w7_41_5);
+    let w7_41_7 = kernel::mul_add(w6_35_8, A4, -w7_41_6);
+    let w7_41_8 = s3 * w7_41_3;
+    let w7_41_9 = w7_41_8 * c4;
+    let w7_41_10 = w6_35_4 * A4;
+    let w7_41_11 = kernel::mul_add(-s4, w7_41_10, w7_41_9);
+    let w7_41_12 = kernel::mul_add(w6_35_4, D5, w7_41_11);
+    let w7_41_13 = c5 * w7_41_12;
+    let w7_41_14 = kernel::mul_add(-s5, w7_41_7, w7_41_13);
+    let w7_41_15 = w7_41_8 * s4;
+    let w7_41_16 = kernel::mul_add(c4, w7_41_10, w7_41_15);
+    let w7_41_17 = w7_41_10 - w7_41_16;
+    let w7_41_18 = w7_41_17 * c6;
+    let w7_41_19 = kernel::mul_add(w7_41_14, s6, -w7_41_18);
+    let w7_41_20 = kernel::mul_add(wd6_x_4, A7, w7_41_19);
+    let w7_41 = wd6_y + qdd7;
+    let w7_y_1 = w6_z * c7;
+    let w7_y = kernel::mul_add(w6_x, s7, -w7_y_1);
+    let w7_37 = w7_x * w7_y;
+    let w1_42_1 = w7_37 - w7_41;
+    let w1_42_2 = w7_41_17 * s6;
+    let w1_42_3 = kernel::mul_add(w7_41_14, c6, w1_42_2);
+    let w1_42_4 = s5 * w7_41_12;
+    let w1_42_5 = kernel::mul_add(c5, w7_41_7, w1_42_4);
+    let w1_42_6 = kernel::mul_add(-w6_35_10, A7, w1_42_5);
+    let w1_42_7 = c7 * w1_42_6;
+    let w1_42_8 = kernel::mul_add(w1_42_3, s7, -w1_42_7);
+    let w1_42_9 = w7_y * w7_y;
+    let w1_42_10 = w7_z * w7_z;
+    let w1_42_11 = kernel::mul_add(w7_y, w7_y, w1_42_10);
+    let w1_42_12 = s7 * w1_42_6;
+    let w1_42_13 = kernel::mul_add(w1_42_3, c7, w1_42_12);
+    let w1_42_14 = w1_42_11 * w1_42_13;
+    let w1_42_15 = kernel::mul_add(-w1_42_1, w1_42_8, w1_42_14);
+    let w1_42_16 = kernel::mul_add(w7_41_2, w7_41_20, -w1_42_15);
+    let w1_42_17 = kernel::mul_add(wd6_x_6, vd7_z, -w1_42_16);
+    let w1_42 = kernel::mul_add(w6_35_10, w7_42, -w1_42_17);
+    let w7_43_1 = s7 * w7_42_1;
+    let w7_43 = kernel::mul_add(c7, wd5_x_3, w7_43_1);
+    let wd7_x_1 = wd6_x_4 * s7;
+    let wd7_x_2 = kernel::mul_add(wd6_x_2, c7, wd7_x_1);
+    let wd7_x_3 = w6_34 * s7;
+    let wd7_x_4 = kernel::mul_add(w7_y, qd7, wd7_x_3);
+    let wd7_x = kernel::mul_add(wd6_x, c7, wd7_x_4);
+    let w1_43_1 = w7_y * w7_z;
+    let w1_43_2 = wd7_x - w1_43_1;
+    let w1_43_3 = w7_37 + w7_41;
+    let w1_43_4 = kernel::mul_add(w7_x, w7_x, w1_42_10);
+    let w1_43_5 = w1_42_8 * w1_43_4;
+    let w1_43_6 = kernel::mul_add(w1_43_3, w1_42_13, -w1_43_5);
+    let w1_43_7 = kernel::mul_add(w1_43_2, w7_41_20, -w1_43_6);
+    let w1_43_8 = kernel::mul_add(wd7_x_2, vd7_z, -w1_43_7);
+    let w1_43 = kernel::mul_add(w6_35_10, w7_43, -w1_43_8);
+    let w2_42_1 = s3 * c4;
+    let w2_42_2 = c3 * s5;
+    let w2_42_3 = kernel::mul_add(c5, w2_42_1, w2_42_2);
+    let w2_42_4 = s3 * s4;
+    let w2_42_5 = c6 * w2_42_4;
+    let w2_42_6 = kernel::mul_add(s6, w2_42_3, w2_42_5);
+    let w2_42_7 = s6 * w2_42_4;
+    let w2_42_8 = kernel::mul_add(c6, w2_42_3, -w2_42_7);
+    let w2_42_9 = c3 * c5;
+    let w2_42_10 = kernel::mul_add(s5, w2_42_1, -w2_42_9);
+    let w2_42_11 = c7 * w2_42_10;
+    let w2_42_12 = kernel::mul_add(s7, w2_42_8, -w2_42_11);
+    let w2_42_13 = c3 * D3;
+    let w2_42_14 = c4 * w2_42_13;
+    let w2_42_15 = c3 * A4;
+    let w2_42_16 = kernel::mul_add(-s4, w2_42_15, w2_42_14);
+    let w2_42_17 = kernel::mul_add(c3, D5, w2_42_16);
+    let w2_42_18 = c5 * w2_42_17;
+    let w2_42_19 = s3 * D3;
+    let w2_42_20 = kernel::mul_add(D5, w2_42_1, w2_42_19);
+    let w2_42_21 = kernel::mul_add(A4, w2_42_4, -w2_42_20);
+    let w2_42_22 = kernel::mul_add(s5, w2_42_21, w2_42_18);
+    let w2_42_23 = s4 * w2_42_13;
+    let w2_42_24 = kernel::mul_add(c4, w2_42_15, w2_42_23);
+    let w2_42_25 = w2_42_15 - w2_42_24;
+    let w2_42_26 = c6 * w2_42_25;
+    let w2_42_27 = kernel::mul_add(s6, w2_42_22, -w2_42_26);
+    let w2_42_28 = kernel::mul_add(-A7, w2_42_10, w2_42_27);
+    let w2_42_29 = s6 * w2_42_25;
+    let w2_42_30 = kernel::mul_add(c6, w2_42_22, w2_42_29);
+    let w2_42_31 = s5 * w2_42_17;
+    let w2_42_32 = kernel::mul_add(-c5, w2_42_21, w2_42_31);
+    let w2_42_33 = kernel::mul_add(A7, w2_42_6, w2_42_32);
+    let w2_42_34 = c7 * w2_42_33;
+    let w2_42_35 = kernel::mul_add(s7, w2_42_30, -w2_42_34);
+    let w2_42_36 = s7 * w2_42_33;
+    let w2_42_37 = kernel::mul_add(c7, w2_42_30, w2_42_36);
+    let w2_42_38 = w1_42_11 * w2_42_37;
+    let w2_42_39 = kernel::mul_add(-w1_42_1, w2_42_35, w2_42_38);
+    let w2_42_40 = kernel::mul_add(w7_41_2, w2_42_28, -w2_42_39);
+    let w2_42_41 = kernel::mul_add(vd7_z, w2_42_12, w2_42_40);
+    let w2_42 = kernel::mul_add(w7_42, w2_42_6, -w2_42_41);
+    let w2_43_1 = s7 * w2_42_10;
+    let w2_43_2 = kernel::mul_add(c7, w2_42_8, w2_43_1);
+    let w2_43_3 = w1_43_4 * w2_42_35;
+    let w2_43_4 = kernel::mul_add(w1_43_3, w2_42_37, -w2_43_3);
+    let w2_43_5 = kernel::mul_add(w1_43_2, w2_42_28, -w2_43_4);
+    let w2_43_6 = kernel::mul_add(vd7_z, w2_43_2, w2_43_5);
+    let w2_43 = kernel::mul_add(w7_43, w2_42_6, -w2_43_6);
+    let w3_42_1 = s4 * c5;
+    let w3_42_2 = c4 * c6;
+    let w3_42_3 = kernel::mul_add(s6, w3_42_1, -w3_42_2);
+    let w3_42_4 = c4 * s6;
+    let w3_42_5 = kernel::mul_add(c6, w3_42_1, w3_42_4);
+    let w3_42_6 = s4 * s5;
+    let w3_42_7 = c7 * w3_42_6;
+    let w3_42_8 = kernel::mul_add(s7, w3_42_5, -w3_42_7);
+    let w3_42_9 = kernel::mul_add(-s4, D5, A4);
+    let w3_42_10 = kernel::mul_add(c4, A4, -w3_42_9);
+    let w3_42_11 = s5 * w3_42_10;
+    let w3_42_12 = s6 * w3_42_11;
+    let w3_42_13 = kernel::mul_add(A7, w3_42_6, w3_42_12);
+    let w3_42_14 = c6 * w3_42_11;
+    let w3_42_15 = s7 * w3_42_14;
+    let w3_42_16 = c5 * w3_42_10;
+    let w3_42_17 = kernel::mul_add(A7, w3_42_3, w3_42_16);
+    let w3_42_18 = kernel::mul_add(c7, w3_42_17, w3_42_15);
+    let w3_42_19 = c7 * w3_42_14;
+    let w3_42_20 = kernel::mul_add(-s7, w3_42_17, w3_42_19);
+    let w3_42_21 = w1_42_11 * w3_42_20;
+    let w3_42_22 = kernel::mul_add(-w1_42_1, w3_42_18, w3_42_21);
+    let w3_42_23 = kernel::mul_add(w7_41_2, w3_42_13, -w3_42_22);
+    let w3_42_24 = kernel::mul_add(vd7_z, w3_42_8, -w3_42_23);
+    let w3_42 = kernel::mul_add(w7_42, w3_42_3, -w3_42_24);
+    let w3_43_1 = s7 * w3_42_6;
+    let w3_43_2 = kernel::mul_add(c7, w3_42_5, w3_43_1);
+    let w3_43_3 = w1_43_4 * w3_42_18;
+    let w3_43_4 = kernel::mul_add(w1_43_3, w3_42_20, -w3_43_3);
+    let w3_43_5 = kernel::mul_add(w1_43_2, w3_42_13, -w3_43_4);
+    let w3_43_6 = kernel::mul_add(vd7_z, w3_43_2, -w3_43_5);
+    let w3_43 = kernel::mul_add(w7_43, w3_42_3, -w3_43_6);
+    let w4_42_1 = s5 * s6;
+    let w4_42_2 = s5 * c6;
+    let w4_42_3 = c5 * c7;
+    let w4_42_4 = kernel::mul_add(s7, w4_42_2, w4_42_3);
+    let w4_42_5 = c5 * D5;
+    let w4_42_6 = A4 * c6;
+    let w4_42_7 = kernel::mul_add(s6, w4_42_5, -w4_42_6);
+    let w4_42_8 = kernel::mul_add(c5, A7, w4_42_7);
+    let w4_42_9 = A4 * s6;
+    let w4_42_10 = kernel::mul_add(c6, w4_42_5, w4_42_9);
+    let w4_42_11 = s7 * w4_42_10;
+    let w4_42_12 = s5 * D5;
+    let w4_42_13 = kernel::mul_add(A7, w4_42_1, w4_42_12);
+    let w4_42_14 = kernel::mul_add(-c7, w4_42_13, w4_42_11);
+    let w4_42_15 = c7 * w4_42_10;
+    let w4_42_16 = kernel::mul_add(s7, w4_42_13, w4_42_15);
+    let w4_42_17 = w1_42_11 * w4_42_16;
+    let w4_42_18 = kernel::mul_add(-w1_42_1, w4_42_14, w4_42_17);
+    let w4_42_19 = kernel::mul_add(w7_41_2, w4_42_8, -w4_42_18);
+    let w4_42_20 = kernel::mul_add(vd7_z, w4_42_4, w4_42_19);
+    let w4_42 = kernel::mul_add(w7_42, w4_42_1, -w4_42_20);
+    let w4_43_1 = c5 * s7;
+    let w4_43_2 = kernel::mul_add(c7, w4_42_2, -w4_43_1);
+    let w4_43_3 = w1_43_4 * w4_42_14;
+    let w4_43_4 = kernel::mul_add(w1_43_3, w4_42_16, -w4_43_3);
+    let w4_43_5 = kernel::mul_add(w1_43_2, w4_42_8, -w4_43_4);
+    let w4_43_6 = kernel::mul_add(vd7_z, w4_43_2, w4_43_5);
+    let w4_43 = kernel::mul_add(w7_43, w4_42_1, -w4_43_6);
+    let w5_42_1 = s6 * s7;
+    let w5_42_2 = c6 * A7;
+    let w5_42_3 = c7 * w5_42_2;
+    let w5_42_4 = s7 * w5_42_2;
+    let w5_42_5 = w1_42_11 * w5_42_4;
+    let w5_42_6 = kernel::mul_add(w1_42_1, w5_42_3, w5_42_5);
+    let w5_42_7 = kernel::mul_add(vd7_z, w5_42_1, w5_42_6);
+    let w5_42 = kernel::mul_add(c6, w7_42, w5_42_7);
+    let w5_43_1 = s6 * c7;
+    let w5_43_2 = w1_43_4 * w5_42_3;
+    let w5_43_3 = kernel::mul_add(w1_43_3, w5_42_4, w5_43_2);
+    let w5_43_4 = kernel::mul_add(vd7_z, w5_43_1, w5_43_3);
+    let w5_43 = kernel::mul_add(c6, w7_43, w5_43_4);
+    let w6_42_1 = w7_41_2 * A7;
+    let w6_42 = kernel::mul_add(c7, vd7_z, w6_42_1);
+    let w6_43_1 = w1_43_2 * A7;
+    let w6_43 = kernel::mul_add(s7, vd7_z, -w6_43_1);
+    let w1_35_1 = wd5_x_2 * w1_42_3;
+    let w1_35_2 = kernel::mul_add(-vd7_z_1, w7_41_19, w1_35_1);
+    let w1_35_3 = kernel::mul_add(w1_42_5, w5_28_2, -w1_35_2);
+    let w1_35_4 = kernel::mul_add(w5_28, w6_35_10, -w1_35_3);
+    let w1_35 = kernel::mul_add(wd6_x_4, w6_35, -w1_35_4);
+    let w1_36_1 = w6_y * w6_z;
+    let w1_36_2 = wd6_x - w1_36_1;
+    let w1_36_3 = w6_30 + w6_34;
+    let w1_36_4 = kernel::mul_add(w6_x, w6_x, wd5_x_1);
+    let w1_36_5 = w7_41_19 * w1_36_4;
+    let w1_36_6 = kernel::mul_add(w1_36_3, w1_42_3, -w1_36_5);
+    let w1_36_7 = kernel::mul_add(w1_42_5, w1_36_2, -w1_36_6);
+    let w1_36_8 = kernel::mul_add(w5_28, wd6_x_2, -w1_36_7);
+    let w1_36 = kernel::mul_add(wd6_x_4, w6_36, -w1_36_8);
+    let w7_38 = kernel::mul_add(-w7_x, w7_x, w1_42_9);
+    let w1_38_1 = w6_35_10 * w7_38;
+    let w1_38_2 = kernel::mul_add(wd7_x_2, w7_41_2, w1_38_1);
+    let w1_38 = kernel::mul_add(wd6_x_6, w1_43_2, w1_38_2);
+    let w2_35_1 = wd5_x_2 * w2_42_30;
+    let w2_35_2 = kernel::mul_add(-vd7_z_1, w2_42_27, w2_35_1);
+    let w2_35_3 = kernel::mul_add(w5_28_2, w2_42_32, -w2_35_2);
+    let w2_35_4 = kernel::mul_add(w5_28, w2_42_6, w2_35_3);
+    let w2_35 = kernel::mul_add(w6_35, w2_42_10, -w2_35_4);
+    let w2_36_1 = w1_36_4 * w2_42_27;
+    let w2_36_2 = kernel::mul_add(w1_36_3, w2_42_30, -w2_36_1);
+    let w2_36_3 = kernel::mul_add(w1_36_2, w2_42_32, -w2_36_2);
+    let w2_36_4 = kernel::mul_add(w5_28, w2_42_8, w2_36_3);
+    let w2_36 = kernel::mul_add(w6_36, w2_42_10, -w2_36_4);
+    let w2_38_1 = w7_38 * w2_42_6;
+    let w2_38_2 = kernel::mul_add(w7_41_2, w2_43_2, w2_38_1);
+    let w2_38 = kernel::mul_add(w1_43_2, w2_42_12, w2_38_2);
+    let w3_35_1 = wd5_x_2 * w3_42_14;
+    let w3_35_2 = kernel::mul_add(-vd7_z_1, w3_42_12, w3_35_1);
+    let w3_35_3 = kernel::mul_add(w5_28_2, w3_42_16, w3_35_2);
+    let w3_35_4 = kernel::mul_add(w5_28, w3_42_3, w3_35_3);
+    let w3_35 = kernel::mul_add(w6_35, w3_42_6, -w3_35_4);
+    let w3_36_1 = w1_36_4 * w3_42_12;
+    let w3_36_2 = kernel::mul_add(w1_36_3, w3_42_14, -w3_36_1);
+    let w3_36_3 = kernel::mul_add(w1_36_2, w3_42_16, w3_36_2);
+    let w3_36_4 = kernel::mul_add(w5_28, w3_42_5, w3_36_3);
+    let w3_36 = kernel::mul_add(w6_36, w3_42_6, -w3_36_4);
+    let w3_38_1 = w7_38 * w3_42_3;
+    let w3_38_2 = kernel::mul_add(w7_41_2, w3_43_2, w3_38_1);
+    let w3_38 = kernel::mul_add(w1_43_2, w3_42_8, w3_38_2);
+    let w4_35_1 = wd5_x_2 * w4_42_10;
+    let w4_35_2 = kernel::mul_add(-vd7_z_1, w4_42_7, w4_35_1);
+    let w4_35_3 = kernel::mul_add(w5_28_2, w4_42_12, -w4_35_2);
+    let w4_35_4 = kernel::mul_add(w5_28, w4_42_1, w4_35_3);
+    let w4_35 = kernel::mul_add(c5, w6_35, w4_35_4);
+    let w4_36_1 = w1_36_4 * w4_42_7;
+    let w4_36_2 = kernel::mul_add(w1_36_3, w4_42_10, -w4_36_1);
+    let w4_36_3 = kernel::mul_add(w1_36_2, w4_42_12, -w4_36_2);
+    let w4_36_4 = kernel::mul_add(w5_28, w4_42_2, w4_36_3);
+    let w4_36 = kernel::mul_add(c5, w6_36, w4_36_4);
+    let w4_38_1 = w7_38 * w4_42_1;
+    let w4_38_2 = kernel::mul_add(w7_41_2, w4_43_2, w4_38_1);
+    let w4_38 = kernel::mul_add(w1_43_2, w4_42_4, w4_38_2);
+    let w5_38_1 = c6 * w7_38;
+    let w5_38_2 = kernel::mul_add(-w7_41_2, w5_43_1, w5_38_1);
+    let w5_38 = kernel::mul_add(w1_43_2, w5_42_1, -w5_38_2);
+    let w7_39 = wd7_x + w1_43_1;
+    let w1_39_1 = kernel::mul_add(w7_x, w7_x, -w1_42_10);
+    let w1_39_2 = wd6_x_6 * w1_39_1;
+    let w1_39_3 = kernel::mul_add(wd7_x_2, w1_42_1, -w1_39_2);
+    let w1_39 = kernel::mul_add(w6_35_10, w7_39, -w1_39_3);
+    let w7_40 = w7_41_1 - wd7_y;
+    let w1_40_1 = kernel::mul_add(w7_y, w7_y, -w1_42_10);
+    let w1_40_2 = wd7_x_2 * w1_40_1;
+    let w1_40_3 = kernel::mul_add(-wd6_x_6, w1_43_3, w1_40_2);
+    let w1_40 = kernel::mul_add(w6_35_10, w7_40, w1_40_3);
+    let w2_39_1 = w1_39_1 * w2_42_12;
+    let w2_39_2 = kernel::mul_add(w1_42_1, w2_43_2, -w2_39_1);
+    let w2_39 = kernel::mul_add(w7_39, w2_42_6, -w2_39_2);
+    let w2_40_1 = w1_40_1 * w2_43_2;
+    let w2_40_2 = kernel::mul_add(-w1_43_3, w2_42_12, w2_40_1);
+    let w2_40 = kernel::mul_add(w7_40, w2_42_6, w2_40_2);
+    let w3_39_1 = w1_39_1 * w3_42_8;
+    let w3_39_2 = kernel::mul_add(w1_42_1, w3_43_2, -w3_39_1);
+    let w3_39 = kernel::mul_add(w7_39, w3_42_3, -w3_39_2);
+    let w3_40_1 = w1_40_1 * w3_43_2;
+    let w3_40_2 = kernel::mul_add(-w1_43_3, w3_42_8, w3_40_1);
+    let w3_40 = kernel::mul_add(w7_40, w3_42_3, w3_40_2);
+    let w4_39_1 = w1_39_1 * w4_42_4;
+    let w4_39_2 = kernel::mul_add(w1_42_1, w4_43_2, -w4_39_1);
+    let w4_39 = kernel::mul_add(w7_39, w4_42_1, -w4_39_2);
+    let w4_40_1 = w1_40_1 * w4_43_2;
+    let w4_40_2 = kernel::mul_add(-w1_43_3, w4_42_4, w4_40_1);
+    let w4_40 = kernel::mul_add(w7_40, w4_42_1, w4_40_2);
+    let w5_39_1 = w1_39_1 * w5_42_1;
+    let w5_39_2 = kernel::mul_add(w1_42_1, w5_43_1, -w5_39_1);
+    let w5_39 = kernel::mul_add(c6, w7_39, w5_39_2);
+    let w5_40_1 = w1_40_1 * w5_43_1;
+    let w5_40_2 = kernel::mul_add(-w1_43_3, w5_42_1, w5_40_1);
+    let w5_40 = kernel::mul_add(c6, w7_40, -w5_40_2);
+    let w6_38_1 = s7 * w7_41_2;
+    let w6_38 = kernel::mul_add(-c7, w1_43_2, w6_38_1);
+    let w1_37_1 = w6_35_10 * w7_37;
+    let w1_37_2 = kernel::mul_add(-w7_41_1, wd6_x_6, w1_37_1);
+    let w1_37 = kernel::mul_add(wd7_x, wd7_x_2, w1_37_2);
+    let w2_37_1 = w7_37 * w2_42_6;
+    let w2_37_2 = kernel::mul_add(-w7_41_1, w2_42_12, w2_37_1);
+    let w2_37 = kernel::mul_add(wd7_x, w2_43_2, w2_37_2);
+    let w3_37_1 = w7_37 * w3_42_3;
+    let w3_37_2 = kernel::mul_add(-w7_41_1, w3_42_8, w3_37_1);
+    let w3_37 = kernel::mul_add(wd7_x, w3_43_2, w3_37_2);
+    let w4_37_1 = w7_37 * w4_42_1;
+    let w4_37_2 = kernel::mul_add(-w7_41_1, w4_42_4, w4_37_1);
+    let w4_37 = kernel::mul_add(wd7_x, w4_43_2, w4_37_2);
+    let w5_37_1 = c6 * w7_37;
+    let w5_37_2 = kernel::mul_add(w7_41_1, w5_42_1, w5_37_1);
+    let w5_37 = kernel::mul_add(wd7_x, w5_43_1, -w5_37_2);
+    let w6_37_1 = c7 * w7_41_1;
+    let w6_37 = kernel::mul_add(s7, wd7_x, w6_37_1);
+    let w5_23_1 = w5_x * w5_z;
+    let w5_23_2 = w5_23_1 - wd5_y;
+    let w5_23 = w5_x * w5_y;
+    let w1_28_1 = w5_23 + w5_27;
+    let w1_28_2 = w5_y * w5_y;
+    let w1_28_3 = w5_z * w5_z;
+    let w1_28_4 = kernel::mul_add(w5_y, w5_y, w1_28_3);
+    let w1_28_5 = w1_28_4 * w7_41_14;
+    let w1_28_6 = kernel::mul_add(-w1_28_1, w1_42_5, w1_28_5);
+    let w1_28_7 = kernel::mul_add(w5_23_2, w7_41_17, w1_28_6);
+    let w1_28_8 = kernel::mul_add(wd6_x_4, vd5_z, -w1_28_7);
+    let w1_28 = kernel::mul_add(w6_35_8, w5_28, -w1_28_8);
+    let w1_29_1 = w5_y * w5_z;
+    let w1_29_2 = wd5_x + w1_29_1;
+    let w1_29_3 = w5_23 - w5_27;
+    let w1_29_4 = kernel::mul_add(w5_x, w5_x, w1_28_3);
+    let w1_29_5 = w1_42_5 * w1_29_4;
+    let w1_29_6 = kernel::mul_add(w1_29_3, w7_41_14, -w1_29_5);
+    let w1_29_7 = kernel::mul_add(w1_29_2, w7_41_17, -w1_29_6);
+    let w1_29_8 = kernel::mul_add(w6_35_6, vd5_z, w1_29_7);
+    let w1_29 = kernel::mul_add(w6_35_8, w5_29, -w1_29_8);
+    let w6_31 = kernel::mul_add(-w6_x, w6_x, w5_y_1);
+    let w1_31_1 = wd6_x_4 * w6_31;
+    let w1_31_2 = kernel::mul_add(wd6_x_2, w5_28_2, w1_31_1);
+    let w1_31 = kernel::mul_add(w6_35_10, w1_36_2, w1_31_2);
+    let w1_41_1 = wd7_x_2 * w1_43_1;
+    let w1_41_2 = kernel::mul_add(w6_35_10, w7_41, -w1_41_1);
+    let w1_41 = kernel::mul_add(w7_41_1, wd6_x_6, w1_41_2);
+    let w2_28_1 = w1_28_4 * w2_42_22;
+    let w2_28_2 = kernel::mul_add(-w1_28_1, w2_42_32, w2_28_1);
+    let w2_28_3 = kernel::mul_add(w5_23_2, w2_42_25, w2_28_2);
+    let w2_28_4 = kernel::mul_add(vd5_z, w2_42_10, w2_28_3);
+    let w2_28 = kernel::mul_add(w5_28, w2_42_4, -w2_28_4);
+    let w2_29_1 = w1_29_4 * w2_42_32;
+    let w2_29_2 = kernel::mul_add(w1_29_3, w2_42_22, -w2_29_1);
+    let w2_29_3 = kernel::mul_add(w1_29_2, w2_42_25, -w2_29_2);
+    let w2_29_4 = kernel::mul_add(vd5_z, w2_42_3, -w2_29_3);
+    let w2_29 = kernel::mul_add(w5_29, w2_42_4, -w2_29_4);
+    let w2_31_1 = w6_31 * w2_42_10;
+    let w2_31_2 = kernel::mul_add(w5_28_2, w2_42_8, w2_31_1);
+    let w2_31 = kernel::mul_add(w1_36_2, w2_42_6, w2_31_2);
+    let w2_41_1 = w1_43_1 * w2_43_2;
+    let w2_41_2 = kernel::mul_add(w7_41, w2_42_6, -w2_41_1);
+    let w2_41 = kernel::mul_add(w7_41_1, w2_42_12, w2_41_2);
+    let w3_28_1 = w1_28_4 * w3_42_11;
+    let w3_28_2 = kernel::mul_add(w1_28_1, w3_42_16, w3_28_1);
+    let w3_28_3 = kernel::mul_add(vd5_z, w3_42_6, -w3_28_2);
+    let w3_28 = kernel::mul_add(c4, w5_28, w3_28_3);
+    let w3_29_1 = w1_29_4 * w3_42_16;
+    let w3_29_2 = kernel::mul_add(w1_29_3, w3_42_11, w3_29_1);
+    let w3_29_3 = kernel::mul_add(vd5_z, w3_42_1, -w3_29_2);
+    let w3_29 = kernel::mul_add(c4, w5_29, w3_29_3);
+    let w3_31_1 = w6_31 * w3_42_6;
+    let w3_31_2 = kernel::mul_add(w5_28_2, w3_42_5, w3_31_1);
+    let w3_31 = kernel::mul_add(w1_36_2, w3_42_3, w3_31_2);
+    let w3_41_1 = w1_43_1 * w3_43_2;
+    let w3_41_2 = kernel::mul_add(w7_41, w3_42_3, -w3_41_1);
+    let w3_41 = kernel::mul_add(w7_41_1, w3_42_8, w3_41_2);
+    let w4_31_1 = c5 * w6_31;
+    let w4_31_2 = kernel::mul_add(-w5_28_2, w4_42_2, w4_31_1);
+    let w4_31 = kernel::mul_add(w1_36_2, w4_42_1, -w4_31_2);
+    let w4_41_1 = w1_43_1 * w4_43_2;
+    let w4_41_2 = kernel::mul_add(w7_41, w4_42_1, -w4_41_1);
+    let w4_41 = kernel::mul_add(w7_41_1, w4_42_4, w4_41_2);
+    let w5_41_1 = w1_43_1 * w5_43_1;
+    let w5_41_2 = kernel::mul_add(c6, w7_41, w5_41_1);
+    let w5_41 = kernel::mul_add(w7_41_1, w5_42_1, -w5_41_2);
+    let w6_39_1 = c7 * w1_39_1;
+    let w6_39 = kernel::mul_add(s7, w1_42_1, w6_39_1);
+    let w6_40_1 = s7 * w1_40_1;
+    let w6_40 = kernel::mul_add(c7, w1_43_3, w6_40_1);
+    let w6_32 = wd6_x + w1_36_1;
+    let w1_32_1 = kernel::mul_add(w6_x, w6_x, -wd5_x_1);
+    let w1_32_2 = w6_35_10 * w1_32_1;
+    let w1_32_3 = kernel::mul_add(wd6_x_2, vd7_z_1, -w1_32_2);
+    let w1_32 = kernel::mul_add(wd6_x_4, w6_32, -w1_32_3);
+    let w6_33 = w5_28_1 - wd6_y;
+    let w1_33_1 = kernel::mul_add(w6_y, w6_y, -wd5_x_1);
+    let w1_33_2 = wd6_x_2 * w1_33_1;
+    let w1_33_3 = kernel::mul_add(-w6_35_10, w1_36_3, w1_33_2);
+    let w1_33 = kernel::mul_add(wd6_x_4, w6_33, w1_33_3);
+    let w2_32_1 = w1_32_1 * w2_42_6;
+    let w2_32_2 = kernel::mul_add(vd7_z_1, w2_42_8, -w2_32_1);
+    let w2_32 = kernel::mul_add(w6_32, w2_42_10, -w2_32_2);
+    let w2_33_1 = w1_33_1 * w2_42_8;
+    let w2_33_2 = kernel::mul_add(-w1_36_3, w2_42_6, w2_33_1);
+    let w2_33 = kernel::mul_add(w6_33, w2_42_10, w2_33_2);
+    let w3_32_1 = w1_32_1 * w3_42_3;
+    let w3_32_2 = kernel::mul_add(vd7_z_1, w3_42_5, -w3_32_1);
+    let w3_32 = kernel::mul_add(w6_32, w3_42_6, -w3_32_2);
+    let w3_33_1 = w1_33_1 * w3_42_5;
+    let w3_33_2 = kernel::mul_add(-w1_36_3, w3_42_3, w3_33_1);
+    let w3_33 = kernel::mul_add(w6_33, w3_42_6, w3_33_2);
+    let w4_32_1 = w1_32_1 * w4_42_1;
+    let w4_32_2 = kernel::mul_add(vd7_z_1, w4_42_2, -w4_32_1);
+    let w4_32 = kernel::mul_add(c5, w6_32, w4_32_2);
+    let w4_33_1 = w1_33_1 * w4_42_2;
+    let w4_33_2 = kernel::mul_add(-w1_36_3, w4_42_1, w4_33_1);
+    let w4_33 = kernel::mul_add(c5, w6_33, -w4_33_2);
+    let w5_31_1 = s6 * w5_28_2;
+    let w5_31 = kernel::mul_add(-c6, w1_36_2, w5_31_1);
+    let w5_35 = w5_28 * c6;
+    let w5_36 = w5_28 * s6;
+    let w6_41 = kernel::mul_add(s7, w1_43_1, w6_37_1);
+    let w1_30_1 = wd6_x_4 * w6_30;
+    let w1_30_2 = kernel::mul_add(-w5_28_1, w6_35_10, w1_30_1);
+    let w1_30 = kernel::mul_add(wd6_x, wd6_x_2, w1_30_2);
+    let w2_30_1 = w6_30 * w2_42_10;
+    let w2_30_2 = kernel::mul_add(-w5_28_1, w2_42_6, w2_30_1);
+    let w2_30 = kernel::mul_add(wd6_x, w2_42_8, w2_30_2);
+    let w3_30_1 = w6_30 * w3_42_6;
+    let w3_30_2 = kernel::mul_add(-w5_28_1, w3_42_3, w3_30_1);
+    let w3_30 = kernel::mul_add(wd6_x, w3_42_5, w3_30_2);
+    let w4_30_1 = c5 * w6_30;
+    let w4_30_2 = kernel::mul_add(w5_28_1, w4_42_1, w4_30_1);
+    let w4_30 = kernel::mul_add(wd6_x, w4_42_2, -w4_30_2);
+    let w5_30_1 = c6 * w5_28_1;
+    let w5_30 = kernel::mul_add(s6, wd6_x, w5_30_1);
+    let w5_24 = kernel::mul_add(-w5_x, w5_x, w1_28_2);
+    let w1_24_1 = w6_35_8 * w5_24;
+    let w1_24_2 = kernel::mul_add(w6_35_6, w5_23_2, w1_24_1);
+    let w1_24 = kernel::mul_add(wd6_x_4, w1_29_2, -w1_24_2);
+    let w1_34_1 = wd6_x_2 * w1_36_1;
+    let w1_34_2 = kernel::mul_add(wd6_x_4, w6_34, -w1_34_1);
+    let w1_34 = kernel::mul_add(w5_28_1, w6_35_10, w1_34_2);
+    let w2_24_1 = w5_24 * w2_42_4;
+    let w2_24_2 = kernel::mul_add(w5_23_2, w2_42_3, w2_24_1);
+    let w2_24 = kernel::mul_add(w1_29_2, w2_42_10, -w2_24_2);
+    let w2_34_1 = w1_36_1 * w2_42_8;
+    let w2_34_2 = kernel::mul_add(w6_34, w2_42_10, -w2_34_1);
+    let w2_34 = kernel::mul_add(w5_28_1, w2_42_6, w2_34_2);
+    let w3_24_1 = c4 * w5_24;
+    let w3_24_2 = kernel::mul_add(-w5_23_2, w3_42_1, w3_24_1);
+    let w3_24 = kernel::mul_add(w1_29_2, w3_42_6, w3_24_2);
+    let w3_34_1 = w1_36_1 * w3_42_5;
+    let w3_34_2 = kernel::mul_add(w6_34, w3_42_6, -w3_34_1);
+    let w3_34 = kernel::mul_add(w5_28_1, w3_42_3, w3_34_2);
+    let w4_28_1 = w1_28_4 * w4_42_5;
+    let w4_28_2 = kernel::mul_add(-w1_28_1, w4_42_12, w4_28_1);
+    let w4_28_3 = kernel::mul_add(A4, w5_23_2, w4_28_2);
+    let w4_28 = kernel::mul_add(c5, vd5_z, -w4_28_3);
+    let w4_29_1 = w1_29_4 * w4_42_12;
+    let w4_29_2 = kernel::mul_add(w1_29_3, w4_42_5, -w4_29_1);
+    let w4_29_3 = kernel::mul_add(A4, w1_29_2, -w4_29_2);
+    let w4_29 = kernel::mul_add(s5, vd5_z, -w4_29_3);
+    let w4_34_1 = w1_36_1 * w4_42_2;
+    let w4_34_2 = kernel::mul_add(c5, w6_34, w4_34_1);
+    let w4_34 = kernel::mul_add(w5_28_1, w4_42_1, -w4_34_2);
+    let w5_32_1 = c6 * w1_32_1;
+    let w5_32 = kernel::mul_add(s6, vd7_z_1, w5_32_1);
+    let w5_33_1 = s6 * w1_33_1;
+    let w5_33 = kernel::mul_add(c6, w1_36_3, w5_33_1);
+    let w1_21_1 = wd3_x_2 * w7_41_11;
+    let w1_21_2 = kernel::mul_add(-vd5_z_1, w7_41_16, w1_21_1);
+    let w1_21_3 = kernel::mul_add(w6_35_8, vd4_z, w1_21_2);
+    let w1_21_4 = kernel::mul_add(w5_29_2, w7_41_5, w1_21_3);
+    let w1_21 = kernel::mul_add(w6_35_4, w4_21, -w1_21_4);
+    let w1_22_1 = w7_41_16 * vd5_z_2;
+    let w1_22_2 = kernel::mul_add(w4_z_1, w7_41_11, -w1_22_1);
+    let w1_22_3 = kernel::mul_add(w6_35_3, vd4_z, w1_22_2);
+    let w1_22_4 = kernel::mul_add(w3_14_2, w7_41_5, w1_22_3);
+    let w1_22 = kernel::mul_add(w6_35_4, w4_22, -w1_22_4);
+    let w5_25 = wd5_x - w1_29_1;
+    let w1_25_1 = kernel::mul_add(w5_x, w5_x, -w1_28_3);
+    let w1_25_2 = wd6_x_4 * w1_25_1;
+    let w1_25_3 = kernel::mul_add(w6_35_6, w1_28_1, -w1_25_2);
+    let w1_25 = kernel::mul_add(w6_35_8, w5_25, w1_25_3);
+    let w5_26 = w5_23_1 + wd5_y;
+    let w1_26_1 = kernel::mul_add(w5_y, w5_y, -w1_28_3);
+    let w1_26_2 = w6_35_6 * w1_26_1;
+    let w1_26_3 = kernel::mul_add(-wd6_x_4, w1_29_3, w1_26_2);
+    let w1_26 = kernel::mul_add(w6_35_8, w5_26, w1_26_3);
+    let w2_21_1 = wd3_x_2 * w2_42_16;
+    let w2_21_2 = kernel::mul_add(-vd5_z_1, w2_42_24, w2_21_1);
+    let w2_21_3 = kernel::mul_add(vd4_z, w2_42_4, -w2_21_2);
+    let w2_21_4 = kernel::mul_add(w5_29_2, w2_42_19, w2_21_3);
+    let w2_21 = kernel::mul_add(c3, w4_21, w2_21_4);
+    let w2_22_1 = vd5_z_2 * w2_42_24;
+    let w2_22_2 = kernel::mul_add(w4_z_1, w2_42_16, -w2_22_1);
+    let w2_22_3 = kernel::mul_add(vd4_z, w2_42_1, -w2_22_2);
+    let w2_22_4 = kernel::mul_add(w3_14_2, w2_42_19, w2_22_3);
+    let w2_22 = kernel::mul_add(c3, w4_22, w2_22_4);
+    let w2_25_1 = w1_25_1 * w2_42_10;
+    let w2_25_2 = kernel::mul_add(w1_28_1, w2_42_3, -w2_25_1);
+    let w2_25 = kernel::mul_add(w5_25, w2_42_4, w2_25_2);
+    let w2_26_1 = w1_26_1 * w2_42_3;
+    let w2_26_2 = kernel::mul_add(-w1_29_3, w2_42_10, w2_26_1);
+    let w2_26 = kernel::mul_add(w5_26, w2_42_4, w2_26_2);
+    let w3_25_1 = w1_25_1 * w3_42_6;
+    let w3_25_2 = kernel::mul_add(w1_28_1, w3_42_1, -w3_25_1);
+    let w3_25 = kernel::mul_add(c4, w5_25, -w3_25_2);
+    let w3_26_1 = w1_26_1 * w3_42_1;
+    let w3_26_2 = kernel::mul_add(-w1_29_3, w3_42_6, w3_26_1);
+    let w3_26 = kernel::mul_add(c4, w5_26, -w3_26_2);
+    let w4_24_1 = s5 * w5_23_2;
+    let w4_24 = kernel::mul_add(c5, w1_29_2, w4_24_1);
+    let w5_34 = kernel::mul_add(s6, w1_36_1, w5_30_1);
+    let w1_23_1 = w6_35_8 * w5_23;
+    let w1_23_2 = kernel::mul_add(-w5_23_1, wd6_x_4, w1_23_1);
+    let w1_23 = kernel::mul_add(wd5_x, w6_35_6, -w1_23_2);
+    let w2_23_1 = w5_23 * w2_42_4;
+    let w2_23_2 = kernel::mul_add(-w5_23_1, w2_42_10, w2_23_1);
+    let w2_23 = kernel::mul_add(wd5_x, w2_42_3, -w2_23_2);
+    let w3_23_1 = c4 * w5_23;
+    let w3_23_2 = kernel::mul_add(w5_23_1, w3_42_6, w3_23_1);
+    let w3_23 = kernel::mul_add(wd5_x, w3_42_1, w3_23_2);
+    let w4_23_1 = c5 * w5_23_1;
+    let w4_23 = kernel::mul_add(s5, wd5_x, -w4_23_1);
+    let w4_17 = kernel::mul_add(-w4_x, w4_x, w4_z_2);
+    let w1_17_1 = w6_35_4 * w4_17;
+    let w1_17_2 = kernel::mul_add(w6_35_3, w5_29_2, w1_17_1);
+    let w1_17 = kernel::mul_add(w6_35_8, w3_14_2, w1_17_2);
+    let w1_27_1 = w6_35_6 * w1_29_1;
+    let w1_27_2 = kernel::mul_add(w6_35_8, w5_27, w1_27_1);
+    let w1_27 = kernel::mul_add(w5_23_1, wd6_x_4, -w1_27_2);
+    let w2_17_1 = c3 * w4_17;
+    let w2_17_2 = kernel::mul_add(-w5_29_2, w2_42_1, w2_17_1);
+    let w2_17 = kernel::mul_add(w3_14_2, w2_42_4, -w2_17_2);
+    let w2_27_1 = w1_29_1 * w2_42_3;
+    let w2_27_2 = kernel::mul_add(w5_27, w2_42_4, w2_27_1);
+    let w2_27 = kernel::mul_add(w5_23_1, w2_42_10, -w2_27_2);
+    let w3_27_1 = w1_29_1 * w3_42_1;
+    let w3_27_2 = kernel::mul_add(c4, w5_27, -w3_27_1);
+    let w3_27 = kernel::mul_add(w5_23_1, w3_42_6, w3_27_2);
+    let w4_25_1 = c5 * w1_25_1;
+    let w4_25 = kernel::mul_add(s5, w1_28_1, w4_25_1);
+    let w4_26_1 = s5 * w1_26_1;
+    let w4_26 = kernel::mul_add(c5, w1_29_3, w4_26_1);
+    let w4_18 = wd4_x + w3_14_1;
+    let w1_18_1 = kernel::mul_add(w4_x, w4_x, -wd3_x_1);
+    let w1_18_2 = w6_35_8 * w1_18_1;
+    let w1_18_3 = kernel::mul_add(w6_35_3, vd5_z_1, -w1_18_2);
+    let w1_18 = kernel::mul_add(w6_35_4, w4_18, -w1_18_3);
+    let w4_19 = w5_29_1 - wd4_y;
+    let w1_19_1 = kernel::mul_add(w4_y, w4_y, -wd3_x_1);
+    let w1_19_2 = w6_35_3 * w1_19_1;
+    let w1_19_3 = kernel::mul_add(-w6_35_8, w4_z_1, w1_19_2);
+    let w1_19 = kernel::mul_add(w6_35_4, w4_19, w1_19_3);
+    let w2_18_1 = w1_18_1 * w2_42_4;
+    let w2_18_2 = kernel::mul_add(vd5_z_1, w2_42_1, -w2_18_1);
+    let w2_18 = kernel::mul_add(c3, w4_18, w2_18_2);
+    let w2_19_1 = w1_19_1 * w2_42_1;
+    let w2_19_2 = kernel::mul_add(-w4_z_1, w2_42_4, w2_19_1);
+    let w2_19 = kernel::mul_add(c3, w4_19, -w2_19_2);
+    let w3_17_1 = s4 * w5_29_2;
+    let w3_17 = kernel::mul_add(-c4, w3_14_2, w3_17_1);
+    let w3_21_1 = c4 * vd4_z;
+    let w3_21 = kernel::mul_add(w5_29_2, A4, w3_21_1);
+    let w3_22_1 = s4 * vd4_z;
+    let w3_22 = kernel::mul_add(-w3_14_2, A4, w3_22_1);
+    let w4_27 = kernel::mul_add(s5, w1_29_1, w4_23_1);
+    let w1_16_1 = w6_35_4 * w4_16;
+    let w1_16_2 = kernel::mul_add(-w5_29_1, w6_35_8, w1_16_1);
+    let w1_16 = kernel::mul_add(wd4_x, w6_35_3, w1_16_2);
+    let w2_16_1 = c3 * w4_16;
+    let w2_16_2 = kernel::mul_add(w5_29_1, w2_42_4, w2_16_1);
+    let w2_16 = kernel::mul_add(wd4_x, w2_42_1, -w2_16_2);
+    let w3_16_1 = c4 * w5_29_1;
+    let w3_16 = kernel::mul_add(s4, wd4_x, w3_16_1);
+    let w3_10 = kernel::mul_add(-w3_x, w3_x, w4_22_1);
+    let w1_10_1 = c2 * w3_10;
+    let w1_10_2 = kernel::mul_add(w6_35_1, w2_7_2, w1_10_1);
+    let w1_10_3 = w3_y * w3_z;
+    let w1_10_4 = wd3_x + w1_10_3;
+    let w1_10 = kernel::mul_add(w6_35_4, w1_10_4, -w1_10_2);
+    let w1_20_1 = w6_35_3 * w3_14_1;
+    let w1_20_2 = kernel::mul_add(w6_35_4, w4_20, w1_20_1);
+    let w1_20 = kernel::mul_add(w5_29_1, w6_35_8, -w1_20_2);
+    let w2_20_1 = w3_14_1 * w2_42_1;
+    let w2_20_2 = kernel::mul_add(c3, w4_20, -w2_20_1);
+    let w2_20 = kernel::mul_add(w5_29_1, w2_42_4, w2_20_2);
+    let w3_18_1 = c4 * w1_18_1;
+    let w3_18 = kernel::mul_add(s4, vd5_z_1, w3_18_1);
+    let w3_19_1 = s4 * w1_19_1;
+    let w3_19 = kernel::mul_add(c4, w4_z_1, w3_19_1);
+    let w1_14_1 = w6_35_4 * vd3_z;
+    let w1_14_2 = kernel::mul_add(-w4_22_3, w7_41_8, w1_14_1);
+    let w1_14_3 = kernel::mul_add(vd4_z_1, w7_41_4, -w1_14_2);
+    let w1_14 = kernel::mul_add(c2, w3_14, w1_14_3);
+    let w1_15_1 = w6_35_1 * vd3_z;
+    let w1_15_2 = w3_9 - w3_13;
+    let w1_15_3 = kernel::mul_add(-w1_15_2, w7_41_8, w1_15_1);
+    let w1_15_4 = kernel::mul_add(w3_x, w3_x, w4_22_2);
+    let w1_15_5 = kernel::mul_add(w7_41_4, w1_15_4, -w1_15_3);
+    let w1_15 = kernel::mul_add(c2, w3_15, w1_15_5);
+    let w3_11 = wd3_x - w1_10_3;
+    let w1_11_1 = w6_35_1 * vd4_z_1;
+    let w1_11_2 = kernel::mul_add(w3_x, w3_x, -w4_22_2);
+    let w1_11_3 = kernel::mul_add(-w6_35_4, w1_11_2, w1_11_1);
+    let w1_11 = kernel::mul_add(c2, w3_11, w1_11_3);
+    let w3_12 = w2_7_1 - wd3_y;
+    let w1_12_1 = kernel::mul_add(w3_y, w3_y, -w4_22_2);
+    let w1_12_2 = w6_35_1 * w1_12_1;
+    let w1_12_3 = kernel::mul_add(-w6_35_4, w1_15_2, w1_12_2);
+    let w1_12 = kernel::mul_add(c2, w3_12, w1_12_3);
+    let w2_10_1 = s3 * w2_7_2;
+    let w2_10 = kernel::mul_add(c3, w1_10_4, w2_10_1);
+    let w3_20 = kernel::mul_add(s4, w3_14_1, w3_16_1);
+    let w1_9_1 = c2 * w3_9;
+    let w1_9_2 = kernel::mul_add(-w2_7_1, w6_35_4, w1_9_1);
+    let w1_9 = kernel::mul_add(wd3_x, w6_35_1, -w1_9_2);
+    let w2_9_1 = c3 * w2_7_1;
+    let w2_9 = kernel::mul_add(s3, wd3_x, -w2_9_1);
+    let w2_14_1 = c3 * vd3_z;
+    let w2_14_2 = kernel::mul_add(-w4_22_3, w2_42_13, w2_14_1);
+    let w2_14 = kernel::mul_add(vd4_z_1, w2_42_19, w2_14_2);
+    let w2_15_1 = s3 * vd3_z;
+    let w2_15_2 = kernel::mul_add(w1_15_2, w2_42_13, w2_15_1);
+    let w2_15 = kernel::mul_add(w1_15_4, w2_42_19, -w2_15_2);
+    let w1_13_1 = c2 * w3_13;
+    let w1_13_2 = kernel::mul_add(w6_35_1, w1_10_3, w1_13_1);
+    let w1_13 = kernel::mul_add(w2_7_1, w6_35_4, -w1_13_2);
+    let w2_11_1 = s3 * vd4_z_1;
+    let w2_11 = kernel::mul_add(c3, w1_11_2, w2_11_1);
+    let w2_12_1 = s3 * w1_12_1;
+    let w2_12 = kernel::mul_add(c3, w1_15_2, w2_12_1);
+    let w2_13 = kernel::mul_add(s3, w1_10_3, w2_9_1);
+    let w1_3_1 = w2_5_1 + wd2_y;
+    let w1_3_2 = s2 * w1_3_1;
+    let w1_3 = kernel::mul_add(-c2, w3_15_3, w1_3_2);
+    let w1_2_1 = c2 * w2_5_1;
+    let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
+    let w1_4_1 = qdd2 + w2_2;
+    let w1_4_2 = s2 * w1_4_1;
+    let w1_4_3 = kernel::mul_add(-w2_x, w2_x, w2_7_4);
+    let w1_4 = kernel::mul_add(c2, w1_4_3, w1_4_2);
+    let w1_5_1 = kernel::mul_add(-w2_y, w2_y, w2_7_4);
+    let w1_5_2 = s2 * w1_5_1;
+    let w1_5 = kernel::mul_add(-c2, w2_8_1, w1_5_2);
+    let w1_6 = kernel::mul_add(-s2, w2_4_1, w1_2_1);
+    let w2_3 = kernel::mul_add(-w2_y, w2_y, w2_7_3);
+    [
+        [
+            qdd1,
+            w1_2,
+            -w1_3,
+            -w1_4,
+            w1_5,
+            -w1_6,
+            0.0,
+            0.0,
+            -w1_9,
+            w1_10,
+            w1_11,
+            -w1_12,
+            w1_13,
+            -w1_14,
+            -w1_15,
+            -w1_16,
+            w1_17,
+            -w1_18,
+            -w1_19,
+            -w1_20,
+            w1_21,
+            w1_22,
+            -w1_23,
+            w1_24,
+            w1_25,
+            -w1_26,
+            w1_27,
+            -w1_28,
+            -w1_29,
+            -w1_30,
+            w1_31,
+            -w1_32,
+            -w1_33,
+            -w1_34,
+            w1_35,
+            w1_36,
+            -w1_37,
+            w1_38,
+            -w1_39,
+            -w1_40,
+            -w1_41,
+            w1_42,
+            w1_43,
+            qd1,
+            sign(qd1),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            -w2_2,
+            w2_3,
+            -w2_4,
+            -w2_5,
+            qdd2,
+            w2_7,
+            -w2_8,
+            w2_9,
+            w2_10,
+            -w2_11,
+            w2_12,
+            w2_13,
+            w2_14,
+            w2_15,
+            w2_16,
+            -w2_17,
+            -w2_18,
+            -w2_19,
+            w2_20,
+            w2_21,
+            w2_22,
+            w2_23,
+            -w2_24,
+            -w2_25,
+            w2_26,
+            -w2_27,
+            w2_28,
+            w2_29,
+            w2_30,
+            -w2_31,
+            w2_32,
+            w2_33,
+            w2_34,
+            -w2_35,
+            -w2_36,
+            w2_37,
+            -w2_38,
+            w2_39,
+            w2_40,
+            w2_41,
+            -w2_42,
+            -w2_43,
+            0.0,
+            0.0,
+            0.0,
+            qd2,
+            sign(qd2),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w3_9,
+            -w3_10,
+            w3_11,
+            -w3_12,
+            -w3_13,
+            -w3_14,
+            -w3_15,
+            w3_16,
+            -w3_17,
+            -w3_18,
+            w3_19,
+            -w3_20,
+            -w3_21,
+            w3_22,
+            w3_23,
+            -w3_24,
+            w3_25,
+            -w3_26,
+            -w3_27,
+            -w3_28,
+            -w3_29,
+            w3_30,
+            -w3_31,
+            w3_32,
+            w3_33,
+            w3_34,
+            -w3_35,
+            -w3_36,
+            w3_37,
+            -w3_38,
+            w3_39,
+            w3_40,
+            w3_41,
+            -w3_42,
+            -w3_43,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd3,
+            sign(qd3),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w4_16,
+            -w4_17,
+            w4_18,
+            w4_19,
+            -w4_20,
+            -w4_21,
+            -w4_22,
+            -w4_23,
+            -w4_24,
+            w4_25,
+            -w4_26,
+            -w4_27,
+            -w4_28,
+            w4_29,
+            -w4_30,
+            w4_31,
+            w4_32,
+            w4_33,
+            -w4_34,
+            -w4_35,
+            -w4_36,
+            -w4_37,
+            w4_38,
+            -w4_39,
+            -w4_40,
+            -w4_41,
+            w4_42,
+            w4_43,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd4,
+            sign(qd4),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w5_23,
+            -w5_24,
+            w5_25,
+            -w5_26,
+            -w5_27,
+            -w5_28,
+            -w5_29,
+            w5_30,
+            -w5_31,
+            -w5_32,
+            w5_33,
+            -w5_34,
+            -w5_35,
+            w5_36,
+            w5_37,
+            -w5_38,
+            -w5_39,
+            -w5_40,
+            w5_41,
+            w5_42,
+            w5_43,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd5,
+            sign(qd5),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w6_30,
+            -w6_31,
+            w6_32,
+            w6_33,
+            w6_34,
+            -w6_35,
+            -w6_36,
+            w6_37,
+            -w6_38,
+            -w6_39,
+            w6_40,
+            -w6_41,
+            -w6_42,
+            w6_43,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd6,
+            sign(qd6),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w7_37,
+            -w7_38,
+            w7_39,
+            w7_40,
+            w7_41,
+            -w7_42,
+            -w7_43,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd7,
+            sign(qd7),
+            1.0,
+        ],
+    ]
+}
+/// The stacked `regressor` of many samples, without allocating: sample `k`'s `DOF` rows go to `out[k * DOF..(k + 1) * DOF]`. Fills as many samples as `q`, `qd`, `qdd` and `out` (in whole blocks of `DOF` rows) all hold, and returns that number.
+pub fn regressor_stacked(
+    q: &[[f64; 7]],
+    qd: &[[f64; 7]],
+    qdd: &[[f64; 7]],
+    out: &mut [[f64; 64]],
+) -> usize {
+    let mut filled = 0;
+    let states = q.iter().zip(qd).zip(qdd);
+    for (block, ((q, qd), qdd)) in out.chunks_exact_mut(7).zip(states) {
+        for (row, w) in block.iter_mut().zip(regressor(q, qd, qdd)) {
+            *row = w;
+        }
+        filled += 1;
+    }
+    filled
+}
+/// The reduced regressor: `regressor` without the columns of the parameters the simplification found negligible for the torque (`REDUCED_REGRESSOR_COLUMNS` lists the columns kept, as indices into `REGRESSOR_PARAMETER_NAMES`). What identification of the reduced parameter set fits.
+#[inline]
+#[allow(unused_variables)]
+pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 59]; 7] {
+    #[inline(always)]
+    fn sign(x: f64) -> f64 {
+        if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
+    }
+    let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s2, s3, s4, s5, s6, s7], [c2, c3, c4, c5, c6, c7]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
+    let w2_y = c2 * qd1;
+    let w2_3_1 = qd2 * w2_y;
+    let w2_3 = qdd1 * s2;
+    let wd2_x = w2_3 + w2_3_1;
+    let w2_x_1 = qdd2 * c3;
+    let w2_x_2 = kernel::mul_add(wd2_x, s3, w2_x_1);
+    let w2_x = s2 * qd1;
+    let w3_x_1 = qd2 * s3;
+    let w3_x = kernel::mul_add(w2_x, c3, -w3_x_1);
+    let wd3_y = kernel::mul_add(w3_x, qd3, w2_x_2);
+    let w3_z = w2_y + qd3;
+    let w2_5_1 = w3_x * w3_z;
+    let w2_5_2 = w2_5_1 + wd3_y;
+    let w2_5_3 = qd2 * qd2;
+    let w2_5_4 = kernel::mul_add(w2_x, w2_x, w2_5_3);
+    let w2_5 = c2 * GRAVITY_Z;
+    let vd3_z = kernel::mul_add(D3, w2_5_4, w2_5);
+    let w2_2_1 = kernel::mul_add(A4, w2_5_2, vd3_z);
+    let w2_2 = w2_y * w2_x;
+    let w2_6_1 = qdd2 - w2_2;
+    let w2_6 = s2 * GRAVITY_Z;
+    let w3_y_1 = kernel::mul_add(D3, w2_6_1, w2_6);
+    let w3_y_2 = c3 * w3_y_1;
+    let w3_y_3 = w2_3_1 + wd2_x;
+    let w3_y_4 = D3 * w3_y_3;
+    let w3_y_5 = kernel::mul_add(s3, w3_y_4, w3_y_2);
+    let w3_y_6 = qd2 * c3;
+    let w3_y = kernel::mul_add(w2_x, s3, w3_y_6);
+    let w4_17_1 = w3_z * w3_z;
+    let w4_17_2 = kernel::mul_add(w3_y, w3_y, w4_17_1);
+    let w4_17_3 = kernel::mul_add(w4_17_2, A4, -w3_y_5);
+    let w4_17_4 = c4 * w4_17_3;
+    let w4_17 = kernel::mul_add(s4, w2_2_1, w4_17_4);
+    let w4_15 = qdd4 - wd3_y;
+    let w4_x_1 = w3_z * s4;
+    let w4_x = kernel::mul_add(w3_x, c4, -w4_x_1);
+    let w4_y_1 = w3_z * c4;
+    let w4_y = kernel::mul_add(w3_x, s4, w4_y_1);
+    let w4_11 = w4_x * w4_y;
+    let w4_z_1 = w4_11 + w4_15;
+    let w4_z_2 = w4_y * w4_y;
+    let w4_z = w3_y - qd4;
+    let wd3_x_1 = w4_z * w4_z;
+    let wd3_x_2 = kernel::mul_add(w4_y, w4_y, wd3_x_1);
+    let wd3_x_3 = A4 * wd3_x_2;
+    let wd3_x_4 = kernel::mul_add(-w4_z_1, D5, wd3_x_3);
+    let wd3_x_5 = w4_17 - wd3_x_4;
+    let wd3_x_6 = c5 * wd3_x_5;
+    let wd3_x_7 = qdd2 * s3;
+    let wd3_x_8 = kernel::mul_add(wd2_x, c3, -wd3_x_7);
+    let wd3_x = kernel::mul_add(w3_y, qd3, -wd3_x_8);
+    let w3_9_1 = qd2 * w2_x;
+    let w3_9_2 = kernel::mul_add(qdd1, c2, qdd3);
+    let w3_9 = w3_9_1 - w3_9_2;
+    let wd4_x_1 = w3_9 * s4;
+    let wd4_x_2 = kernel::mul_add(-w4_y, qd4, wd4_x_1);
+    let wd4_x = kernel::mul_add(wd3_x, c4, -wd4_x_2);
+    let w3_10_1 = w4_y * w4_z;
+    let w3_10_2 = wd4_x - w3_10_1;
+    let w3_10_3 = s3 * w3_y_1;
+    let w3_10 = kernel::mul_add(-c3, w3_y_4, w3_10_3);
+    let w3_7 = w3_x * w3_y;
+    let vd4_z_1 = w3_7 + w3_9;
+    let vd4_z = kernel::mul_add(vd4_z_1, A4, w3_10);
+    let wd4_y_1 = kernel::mul_add(w3_10_2, D5, vd4_z);
+    let wd4_y_2 = w3_9 * c4;
+    let wd4_y_3 = kernel::mul_add(-w4_x, qd4, wd4_y_2);
+    let wd4_y = kernel::mul_add(wd3_x, s4, wd4_y_3);
+    let w5_24_1 = w4_x * w4_z;
+    let w5_24_2 = w5_24_1 + wd4_y;
+    let w5_24_3 = kernel::mul_add(w5_24_2, A4, -wd4_y_1);
+    let w5_24 = kernel::mul_add(-s5, w5_24_3, wd3_x_6);
+    let w4_16_1 = s4 * w4_17_3;
+    let w4_16 = kernel::mul_add(-c4, w2_2_1, w4_16_1);
+    let vd5_z_1 = w4_11 - w4_15;
+    let vd5_z_2 = kernel::mul_add(w4_x, w4_x, wd3_x_1);
+    let vd5_z_3 = vd5_z_2 * D5;
+    let vd5_z_4 = kernel::mul_add(vd5_z_1, A4, -vd5_z_3);
+    let vd5_z = w4_16 + vd5_z_4;
+    let w6_31_1 = vd5_z * s6;
+    let w6_31 = kernel::mul_add(w5_24, c6, -w6_31_1);
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_add(w4_x, c5, -w5_x_1);
+    let w5_z = w4_y + qd5;
+    let w6_y_1 = w5_z * c6;
+    let w6_y = kernel::mul_add(w5_x, s6, w6_y_1);
+    let w5_y_1 = w6_y * w6_y;
+    let w5_y_2 = w4_z * c5;
+    let w5_y = kernel::mul_add(w4_x, s5, w5_y_2);
+    let w6_z = w5_y - qd6;
+    let wd5_x_1 = w6_z * w6_z;
+    let wd5_x_2 = kernel::mul_add(w6_y, w6_y, wd5_x_1);
+    let wd5_x_3 = kernel::mul_add(wd5_x_2, A7, w6_31);
+    let wd5_x_4 = w4_15 * s5;
+    let wd5_x_5 = kernel::mul_add(-w5_y, qd5, wd5_x_4);
+    let wd5_x = kernel::mul_add(wd4_x, c5, -wd5_x_5);
+    let w6_x_1 = w5_z * s6;
+    let w6_x = kernel::mul_add(w5_x, c6, -w6_x_1);
+    let w5_22 = wd4_y - qdd5;
+    let wd6_y_1 = w5_22 * c6;
+    let wd6_y_2 = kernel::mul_add(-w6_x, qd6, wd6_y_1);
+    let wd6_y = kernel::mul_add(wd5_x, s6, wd6_y_2);
+    let w5_23_1 = w6_x * w6_z;
+    let w5_23_2 = w5_23_1 + wd6_y;
+    let w5_23_3 = s5 * wd3_x_5;
+    let w5_23 = kernel::mul_add(c5, w5_24_3, w5_23_3);
+    let w7_37_1 = kernel::mul_add(-w5_23_2, A7, w5_23);
+    let w7_37_2 = c7 * w7_37_1;
+    let w7_37 = kernel::mul_add(s7, wd5_x_3, -w7_37_2);
+    let w6_30_1 = s2 * c3;
+    let w6_30_2 = c2 * s4;
+    let w6_30_3 = kernel::mul_add(w6_30_1, c4, -w6_30_2);
+    let w6_30_4 = s2 * s3;
+    let w6_30_5 = w6_30_4 * s5;
+    let w6_30_6 = kernel::mul_add(w6_30_3, c5, -w6_30_5);
+    let w6_30_7 = c2 * c4;
+    let w6_30_8 = kernel::mul_add(w6_30_1, s4, w6_30_7);
+    let w6_30_9 = w6_30_8 * c6;
+    let w6_30_10 = kernel::mul_add(w6_30_6, s6, w6_30_9);
+    let w6_30_11 = vd5_z * c6;
+    let w6_30 = kernel::mul_add(w5_24, s6, w6_30_11);
+    let wd5_y_1 = w4_15 * c5;
+    let wd5_y_2 = kernel::mul_add(-w5_x, qd5, wd5_y_1);
+    let wd5_y = kernel::mul_add(wd4_x, s5, wd5_y_2);
+    let w6_29 = wd5_y + qdd6;
+    let w6_25 = w6_x * w6_y;
+    let vd7_z_1 = w6_25 - w6_29;
+    let vd7_z = kernel::mul_add(-vd7_z_1, A7, w6_30);
+    let wd6_x_1 = w6_30_8 * s6;
+    let wd6_x_2 = kernel::mul_add(w6_30_6, c6, -wd6_x_1);
+    let wd6_x_3 = w6_30_4 * c5;
+    let wd6_x_4 = kernel::mul_add(w6_30_3, s5, wd6_x_3);
+    let wd6_x_5 = wd6_x_4 * c7;
+    let wd6_x_6 = kernel::mul_add(wd6_x_2, s7, -wd6_x_5);
+    let wd6_x_7 = w5_22 * s6;
+    let wd6_x_8 = kernel::mul_add(-w6_y, qd6, wd6_x_7);
+    let wd6_x = kernel::mul_add(wd5_x, c6, -wd6_x_8);
+    let w7_x_1 = w6_z * s7;
+    let w7_x = kernel::mul_add(w6_x, c7, w7_x_1);
+    let wd7_y_1 = w6_29 * c7;
+    let wd7_y_2 = kernel::mul_add(w7_x, qd7, wd7_y_1);
+    let wd7_y = kernel::mul_add(wd6_x, s7, -wd7_y_2);
+    let w7_z = w6_y - qd7;
+    let w7_36_1 = w7_x * w7_z;
+    let w7_36_2 = w7_36_1 + wd7_y;
+    let w7_36_3 = s2 * D3;
+    let w7_36_4 = c3 * w7_36_3;
+    let w7_36_5 = kernel::mul_add(c2, A4, w7_36_4);
+    let w7_36_6 = kernel::mul_add(w6_30_3, D5, w7_36_5);
+    let w7_36_7 = kernel::mul_add(w6_30_8, A4, -w7_36_6);
+    let w7_36_8 = s3 * w7_36_3;
+    let w7_36_9 = w7_36_8 * c4;
+    let w7_36_10 = w6_30_4 * A4;
+    let w7_36_11 = kernel::mul_add(-s4, w7_36_10, w7_36_9);
+    let w7_36_12 = kernel::mul_add(w6_30_4, D5, w7_36_11);
+    let w7_36_13 = c5 * w7_36_12;
+    let w7_36_14 = kernel::mul_add(-s5, w7_36_7, w7_36_13);
+    let w7_36_15 = w7_36_8 * s4;
+    let w7_36_16 = kernel::mul_add(c4, w7_36_10, w7_36_15);
+    let w7_36_17 = w7_36_10 - w7_36_16;
+    let w7_36_18 = w7_36_17 * c6;
+    let w7_36_19 = kernel::mul_add(w7_36_14, s6, -w7_36_18);
+    let w7_36_20 = kernel::mul_add(wd6_x_4, A7, w7_36_19);
+    let w7_36 = wd6_y + qdd7;
+    let w7_y_1 = w6_z * c7;
+    let w7_y = kernel::mul_add(w6_x, s7, -w7_y_1);
+    let w7_32 = w7_x * w7_y;
+    let w1_37_1 = w7_32 - w7_36;
+    let w1_37_2 = w7_36_17 * s6;
+    let w1_37_3 = kernel::mul_add(w7_36_14, c6, w1_37_2);
+    let w1_37_4 = s5 * w7_36_12;
+    let w1_37_5 = kernel::mul_add(c5, w7_36_7, w1_37_4);
+    let w1_37_6 = kernel::mul_add(-w6_30_10, A7, w1_37_5);
+    let w1_37_7 = c7 * w1_37_6;
+    let w1_37_8 = kernel::mul_add(w1_37_3, s7, -w1_37_7);
+    let w1_37_9 = w7_y * w7_y;
+    let w1_37_10 = w7_z * w7_z;
+    let w1_37_11 = kernel::mul_add(w7_y, w7_y, w1_37_10);
+    let w1_37_12 = s7 * w1_37_6;
+    let w1_37_13 = kernel::mul_add(w1_37_3, c7, w1_37_12);
+    let w1_37_14 = w1_37_11 * w1_37_13;
+    let w1_37_15 = kernel::mul_add(-w1_37_1, w1_37_8, w1_37_14);
+    let w1_37_16 = kernel::mul_add(w7_36_2, w7_36_20, -w1_37_15);
+    let w1_37_17 = kernel::mul_add(wd6_x_6, vd7_z, w1_37_16);
+    let w1_37 = kernel::mul_add(w6_30_10, w7_37, -w1_37_17);
+    let w7_38_1 = s7 * w7_37_1;
+    let w7_38 = kernel::mul_add(c7, wd5_x_3, w7_38_1);
+    let wd7_x_1 = wd6_x_4 * s7;
+    let wd7_x_2 = kernel::mul_add(wd6_x_2, c7, wd7_x_1);
+    let wd7_x_3 = w6_29 * s7;
+    let wd7_x_4 = kernel::mul_add(w7_y, qd7, wd7_x_3);
+    let wd7_x = kernel::mul_add(wd6_x, c7, wd7_x_4);
+    let w1_38_1 = w7_y * w7_z;
+    let w1_38_2 = wd7_x - w1_38_1;
+    let w1_38_3 = w7_32 + w7_36;
+    let w1_38_4 = kernel::mul_add(w7_x, w7_x, w1_37_10);
+    let w1_38_5 = w1_37_8 * w1_38_4;
+    let w1_38_6 = kernel::mul_add(w1_38_3, w1_37_13, -w1_38_5);
+    let w1_38_7 = kernel::mul_add(w1_38_2, w7_36_20, -w1_38_6);
+    let w1_38_8 = kernel::mul_add(wd7_x_2, vd7_z, w1_38_7);
+    let w1_38 = kernel::mul_add(w6_30_10, w7_38, -w1_38_8);
+    let w2_37_1 = s3 * c4;
+    let w2_37_2 = c3 * s5;
+    let w2_37_3 = kernel::mul_add(c5, w2_37_1, w2_37_2);
+    let w2_37_4 = s3 * s4;
+    let w2_37_5 = c6 * w2_37_4;
+    let w2_37_6 = kernel::mul_add(s6, w2_37_3, w2_37_5);
+    let w2_37_7 = s6 * w2_37_4;
+    let w2_37_8 = kernel::mul_add(c6, w2_37_3, -w2_37_7);
+    let w2_37_9 = c3 * c5;
+    let w2_37_10 = kernel::mul_add(s5, w2_37_1, -w2_37_9);
+    let w2_37_11 = c7 * w2_37_10;
+    let w2_37_12 = kernel::mul_add(s7, w2_37_8, -w2_37_11);
+    let w2_37_13 = c3 * D3;
+    let w2_37_14 = c4 * w2_37_13;
+    let w2_37_15 = c3 * A4;
+    let w2_37_16 = kernel::mul_add(-s4, w2_37_15, w2_37_14);
+    let w2_37_17 = kernel::mul_add(c3, D5, w2_37_16);
+    let w2_37_18 = c5 * w2_37_17;
+    let w2_37_19 = s3 * D3;
+    let w2_37_20 = kernel::mul_add(D5, w2_37_1, w2_37_19);
+    let w2_37_21 = kernel::mul_add(A4, w2_37_4, -w2_37_20);
+    let w2_37_22 = kernel::mul_add(s5, w2_37_21, w2_37_18);
+    let w2_37_23 = s4 * w2_37_13;
+    let w2_37_24 = kernel::mul_add(c4, w2_37_15, w2_37_23);
+    let w2_37_25 = w2_37_15 - w2_37_24;
+    let w2_37_26 = c6 * w2_37_25;
+    let w2_37_27 = kernel::mul_add(s6, w2_37_22, -w2_37_26);
+    let w2_37_28 = kernel::mul_add(-A7, w2_37_10, w2_37_27);
+    let w2_37_29 = s6 * w2_37_25;
+    let w2_37_30 = kernel::mul_add(c6, w2_37_22, w2_37_29);
+    let w2_37_31 = s5 * w2_37_17;
+    let w2_37_32 = kernel::mul_add(-c5, w2_37_21, w2_37_31);
+    let w2_37_33 = kernel::mul_add(A7, w2_37_6, w2_37_32);
+    let w2_37_34 = c7 * w2_37_33;
+    let w2_37_35 = kernel::mul_add(s7, w2_37_30, -w2_37_34);
+    let w2_37_36 = s7 * w2_37_33;
+    let w2_37_37 = kernel::mul_add(c7, w2_37_30, w2_37_36);
+    let w2_37_38 = w1_37_11 * w2_37_37;
+    let w2_37_39 = kernel::mul_add(-w1_37_1, w2_37_35, w2_37_38);
+    let w2_37_40 = kernel::mul_add(w7_36_2, w2_37_28, -w2_37_39);
+    let w2_37_41 = kernel::mul_add(vd7_z, w2_37_12, -w2_37_40);
+    let w2_37 = kernel::mul_add(w7_37, w2_37_6, -w2_37_41);
+    let w2_38_1 = s7 * w2_37_10;
+    let w2_38_2 = kernel::mul_add(c7, w2_37_8, w2_38_1);
+    let w2_38_3 = w1_38_4 * w2_37_35;
+    let w2_38_4 = kernel::mul_add(w1_38_3, w2_37_37, -w2_38_3);
+    let w2_38_5 = kernel::mul_add(w1_38_2, w2_37_28, -w2_38_4);
+    let w2_38_6 = kernel::mul_add(vd7_z, w2_38_2, -w2_38_5);
+    let w2_38 = kernel::mul_add(w7_38, w2_37_6, -w2_38_6);
+    let w3_37_1 = s4 * c5;
+    let w3_37_2 = c4 * c6;
+    let w3_37_3 = kernel::mul_add(s6, w3_37_1, -w3_37_2);
+    let w3_37_4 = c4 * s6;
+    let w3_37_5 = kernel::mul_add(c6, w3_37_1, w3_37_4);
+    let w3_37_6 = s4 * s5;
+    let w3_37_7 = c7 * w3_37_6;
+    let w3_37_8 = kernel::mul_add(s7, w3_37_5, -w3_37_7);
+    let w3_37_9 = kernel::mul_add(-s4, D5, A4);
+    let w3_37_10 = kernel::mul_add(c4, A4, -w3_37_9);
+    let w3_37_11 = s5 * w3_37_10;
+    let w3_37_12 = s6 * w3_37_11;
+    let w3_37_13 = kernel::mul_add(A7, w3_37_6, w3_37_12);
+    let w3_37_14 = c6 * w3_37_11;
+    let w3_37_15 = s7 * w3_37_14;
+    let w3_37_16 = c5 * w3_37_10;
+    let w3_37_17 = kernel::mul_add(A7, w3_37_3, w3_37_16);
+    let w3_37_18 = kernel::mul_add(c7, w3_37_17, w3_37_15);
+    let w3_37_19 = c7 * w3_37_14;
+    let w3_37_20 = kernel::mul_add(-s7, w3_37_17, w3_37_19);
+    let w3_37_21 = w1_37_11 * w3_37_20;
+    let w3_37_22 = kernel::mul_add(-w1_37_1, w3_37_18, w3_37_21);
+    let w3_37_23 = kernel::mul_add(w7_36_2, w3_37_13, -w3_37_22);
+    let w3_37_24 = kernel::mul_add(vd7_z, w3_37_8, w3_37_23);
+    let w3_37 = kernel::mul_add(w7_37, w3_37_3, -w3_37_24);
+    let w3_38_1 = s7 * w3_37_6;
+    let w3_38_2 = kernel::mul_add(c7, w3_37_5, w3_38_1);
+    let w3_38_3 = w1_38_4 * w3_37_18;
+    let w3_38_4 = kernel::mul_add(w1_38_3, w3_37_20, -w3_38_3);
+    let w3_38_5 = kernel::mul_add(w1_38_2, w3_37_13, -w3_38_4);
+    let w3_38_6 = kernel::mul_add(vd7_z, w3_38_2, w3_38_5);
+    let w3_38 = kernel::mul_add(w7_38, w3_37_3, -w3_38_6);
+    let w4_37_1 = s5 * s6;
+    let w4_37_2 = s5 * c6;
+    let w4_37_3 = c5 * c7;
+    let w4_37_4 = kernel::mul_add(s7, w4_37_2, w4_37_3);
+    let w4_37_5 = c5 * D5;
+    let w4_37_6 = A4 * c6;
+    let w4_37_7 = kernel::mul_add(s6, w4_37_5, -w4_37_6);
+    let w4_37_8 = kernel::mul_add(c5, A7, w4_37_7);
+    let w4_37_9 = A4 * s6;
+    let w4_37_10 = kernel::mul_add(c6, w4_37_5, w4_37_9);
+    let w4_37_11 = s7 * w4_37_10;
+    let w4_37_12 = s5 * D5;
+    let w4_37_13 = kernel::mul_add(A7, w4_37_1, w4_37_12);
+    let w4_37_14 = kernel::mul_add(-c7, w4_37_13, w4_37_11);
+    let w4_37_15 = c7 * w4_37_10;
+    let w4_37_16 = kernel::mul_add(s7, w4_37_13, w4_37_15);
+    let w4_37_17 = w1_37_11 * w4_37_16;
+    let w4_37_18 = kernel::mul_add(-w1_37_1, w4_37_14, w4_37_17);
+    let w4_37_19 = kernel::mul_add(w7_36_2, w4_37_8, -w4_37_18);
+    let w4_37_20 = kernel::mul_add(vd7_z, w4_37_4, -w4_37_19);
+    let w4_37 = kernel::mul_add(w7_37, w4_37_1, -w4_37_20);
+    let w4_38_1 = c5 * s7;
+    let w4_38_2 = kernel::mul_add(c7, w4_37_2, -w4_38_1);
+    let w4_38_3 = w1_38_4 * w4_37_14;
+    let w4_38_4 = kernel::mul_add(w1_38_3, w4_37_16, -w4_38_3);
+    let w4_38_5 = kernel::mul_add(w1_38_2, w4_37_8, -w4_38_4);
+    let w4_38_6 = kernel::mul_add(vd7_z, w4_38_2, -w4_38_5);
+    let w4_38 = kernel::mul_add(w7_38, w4_37_1, -w4_38_6);
+    let w5_37_1 = s6 * s7;
+    let w5_37_2 = c6 * A7;
+    let w5_37_3 = c7 * w5_37_2;
+    let w5_37_4 = s7 * w5_37_2;
+    let w5_37_5 = w1_37_11 * w5_37_4;
+    let w5_37_6 = kernel::mul_add(w1_37_1, w5_37_3, w5_37_5);
+    let w5_37_7 = kernel::mul_add(vd7_z, w5_37_1, -w5_37_6);
+    let w5_37 = kernel::mul_add(c6, w7_37, w5_37_7);
+    let w5_38_1 = s6 * c7;
+    let w5_38_2 = w1_38_4 * w5_37_3;
+    let w5_38_3 = kernel::mul_add(w1_38_3, w5_37_4, w5_38_2);
+    let w5_38_4 = kernel::mul_add(vd7_z, w5_38_1, -w5_38_3);
+    let w5_38 = kernel::mul_add(c6, w7_38, w5_38_4);
+    let w6_37_1 = w7_36_2 * A7;
+    let w6_37 = kernel::mul_add(c7, vd7_z, -w6_37_1);
+    let w6_38_1 = w1_38_2 * A7;
+    let w6_38 = kernel::mul_add(s7, vd7_z, w6_38_1);
+    let w1_30_1 = wd5_x_2 * w1_37_3;
+    let w1_30_2 = kernel::mul_add(-vd7_z_1, w7_36_19, w1_30_1);
+    let w1_30_3 = kernel::mul_add(w1_37_5, w5_23_2, -w1_30_2);
+    let w1_30_4 = kernel::mul_add(w5_23, w6_30_10, w1_30_3);
+    let w1_30 = kernel::mul_add(wd6_x_4, w6_30, -w1_30_4);
+    let w1_31_1 = w6_y * w6_z;
+    let w1_31_2 = wd6_x - w1_31_1;
+    let w1_31_3 = w6_25 + w6_29;
+    let w1_31_4 = kernel::mul_add(w6_x, w6_x, wd5_x_1);
+    let w1_31_5 = w7_36_19 * w1_31_4;
+    let w1_31_6 = kernel::mul_add(w1_31_3, w1_37_3, -w1_31_5);
+    let w1_31_7 = kernel::mul_add(w1_37_5, w1_31_2, -w1_31_6);
+    let w1_31_8 = kernel::mul_add(w5_23, wd6_x_2, w1_31_7);
+    let w1_31 = kernel::mul_add(wd6_x_4, w6_31, -w1_31_8);
+    let w7_33 = kernel::mul_add(-w7_x, w7_x, w1_37_9);
+    let w1_33_1 = w6_30_10 * w7_33;
+    let w1_33_2 = kernel::mul_add(wd7_x_2, w7_36_2, w1_33_1);
+    let w1_33 = kernel::mul_add(wd6_x_6, w1_38_2, w1_33_2);
+    let w2_30_1 = wd5_x_2 * w2_37_30;
+    let w2_30_2 = kernel::mul_add(-vd7_z_1, w2_37_27, w2_30_1);
+    let w2_30_3 = kernel::mul_add(w5_23_2, w2_37_32, -w2_30_2);
+    let w2_30_4 = kernel::mul_add(w5_23, w2_37_6, -w2_30_3);
+    let w2_30 = kernel::mul_add(w6_30, w2_37_10, -w2_30_4);
+    let w2_31_1 = w1_31_4 * w2_37_27;
+    let w2_31_2 = kernel::mul_add(w1_31_3, w2_37_30, -w2_31_1);
+    let w2_31_3 = kernel::mul_add(w1_31_2, w2_37_32, -w2_31_2);
+    let w2_31_4 = kernel::mul_add(w5_23, w2_37_8, -w2_31_3);
+    let w2_31 = kernel::mul_add(w6_31, w2_37_10, -w2_31_4);
+    let w2_33_1 = w7_33 * w2_37_6;
+    let w2_33_2 = kernel::mul_add(w7_36_2, w2_38_2, w2_33_1);
+    let w2_33 = kernel::mul_add(w1_38_2, w2_37_12, w2_33_2);
+    let w3_30_1 = wd5_x_2 * w3_37_14;
+    let w3_30_2 = kernel::mul_add(-vd7_z_1, w3_37_12, w3_30_1);
+    let w3_30_3 = kernel::mul_add(w5_23_2, w3_37_16, w3_30_2);
+    let w3_30_4 = kernel::mul_add(w5_23, w3_37_3, -w3_30_3);
+    let w3_30 = kernel::mul_add(w6_30, w3_37_6, -w3_30_4);
+    let w3_31_1 = w1_31_4 * w3_37_12;
+    let w3_31_2 = kernel::mul_add(w1_31_3, w3_37_14, -w3_31_1);
+    let w3_31_3 = kernel::mul_add(w1_31_2, w3_37_16, w3_31_2);
+    let w3_31_4 = kernel::mul_add(w5_23, w3_37_5, -w3_31_3);
+    let w3_31 = kernel::mul_add(w6_31, w3_37_6, -w3_31_4);
+    let w3_33_1 = w7_33 * w3_37_3;
+    let w3_33_2 = kernel::mul_add(w7_36_2, w3_38_2, w3_33_1);
+    let w3_33 = kernel::mul_add(w1_38_2, w3_37_8, w3_33_2);
+    let w4_30_1 = wd5_x_2 * w4_37_10;
+    let w4_30_2 = kernel::mul_add(-vd7_z_1, w4_37_7, w4_30_1);
+    let w4_30_3 = kernel::mul_add(w5_23_2, w4_37_12, -w4_30_2);
+    let w4_30_4 = kernel::mul_add(w5_23, w4_37_1, -w4_30_3);
+    let w4_30 = kernel::mul_add(c5, w6_30, w4_30_4);
+    let w4_31_1 = w1_31_4 * w4_37_7;
+    let w4_31_2 = kernel::mul_add(w1_31_3, w4_37_10, -w4_31_1);
+    let w4_31_3 = kernel::mul_add(w1_31_2, w4_37_12, -w4_31_2);
+    let w4_31_4 = kernel::mul_add(w5_23, w4_37_2, -w4_31_3);
+    let w4_31 = kernel::mul_add(c5, w6_31, w4_31_4);
+    let w4_33_1 = w7_33 * w4_37_1;
+    let w4_33_2 = kernel::mul_add(w7_36_2, w4_38_2, w4_33_1);
+    let w4_33 = kernel::mul_add(w1_38_2, w4_37_4, w4_33_2);
+    let w5_33_1 = c6 * w7_33;
+    let w5_33_2 = kernel::mul_add(-w7_36_2, w5_38_1, w5_33_1);
+    let w5_33 = kernel::mul_add(w1_38_2, w5_37_1, -w5_33_2);
+    let w7_34 = wd7_x + w1_38_1;
+    let w1_34_1 = kernel::mul_add(w7_x, w7_x, -w1_37_10);
+    let w1_34_2 = wd6_x_6 * w1_34_1;
+    let w1_34_3 = kernel::mul_add(wd7_x_2, w1_37_1, -w1_34_2);
+    let w1_34 = kernel::mul_add(w6_30_10, w7_34, -w1_34_3);
+    let w7_35 = w7_36_1 - wd7_y;
+    let w1_35_1 = kernel::mul_add(w7_y, w7_y, -w1_37_10);
+    let w1_35_2 = wd7_x_2 * w1_35_1;
+    let w1_35_3 = kernel::mul_add(-wd6_x_6, w1_38_3, w1_35_2);
+    let w1_35 = kernel::mul_add(w6_30_10, w7_35, w1_35_3);
+    let w2_34_1 = w1_34_1 * w2_37_12;
+    let w2_34_2 = kernel::mul_add(w1_37_1, w2_38_2, -w2_34_1);
+    let w2_34 = kernel::mul_add(w7_34, w2_37_6, -w2_34_2);
+    let w2_35_1 = w1_35_1 * w2_38_2;
+    let w2_35_2 = kernel::mul_add(-w1_38_3, w2_37_12, w2_35_1);
+    let w2_35 = kernel::mul_add(w7_35, w2_37_6, w2_35_2);
+    let w3_34_1 = w1_34_1 * w3_37_8;
+    let w3_34_2 = kernel::mul_add(w1_37_1, w3_38_2, -w3_34_1);
+    let w3_34 = kernel::mul_add(w7_34, w3_37_3, -w3_34_2);
+    let w3_35_1 = w1_35_1 * w3_38_2;
+    let w3_35_2 = kernel::mul_add(-w1_38_3, w3_37_8, w3_35_1);
+    let w3_35 = kernel::mul_add(w7_35, w3_37_3, w3_35_2);
+    let w4_34_1 = w1_34_1 * w4_37_4;
+    let w4_34_2 = kernel::mul_add(w1_37_1, w4_38_2, -w4_34_1);
+    let w4_34 = kernel::mul_add(w7_34, w4_37_1, -w4_34_2);
+    let w4_35_1 = w1_35_1 * w4_38_2;
+    let w4_35_2 = kernel::mul_add(-w1_38_3, w4_37_4, w4_35_1);
+    let w4_35 = kernel::mul_add(w7_35, w4_37_1, w4_35_2);
+    let w5_34_1 = w1_34_1 * w5_37_1;
+    let w5_34_2 = kernel::mul_add(w1_37_1, w5_38_1, -w5_34_1);
+    let w5_34 = kernel::mul_add(c6, w7_34, w5_34_2);
+    let w5_35_1 = w1_35_1 * w5_38_1;
+    let w5_35_2 = kernel::mul_add(-w1_38_3, w5_37_1, w5_35_1);
+    let w5_35 = kernel::mul_add(c6, w7_35, -w5_35_2);
+    let w6_33_1 = s7 * w7_36_2;
+    let w6_33 = kernel::mul_add(-c7, w1_38_2, w6_33_1);
+    let w1_32_1 = w6_30_10 * w7_32;
+    let w1_32_2 = kernel::mul_add(-w7_36_1, wd6_x_6, w1_32_1);
+    let w1_32 = kernel::mul_add(wd7_x, wd7_x_2, w1_32_2);
+    let w2_32_1 = w7_32 * w2_37_6;
+    let w2_32_2 = kernel::mul_add(-w7_36_1, w2_37_12, w2_32_1);
+    let w2_32 = kernel::mul_add(wd7_x, w2_38_2, w2_32_2);
+    let w3_32_1 = w7_32 * w3_37_3;
+    let w3_32_2 = kernel::mul_add(-w7_36_1, w3_37_8, w3_32_1);
+    let w3_32 = kernel::mul_add(wd7_x, w3_38_2, w3_32_2);
+    let w4_32_1 = w7_32 * w4_37_1;
+    let w4_32_2 = kernel::mul_add(-w7_36_1, w4_37_4, w4_32_1);
+    let w4_32 = kernel::mul_add(wd7_x, w4_38_2, w4_32_2);
+    let w5_32_1 = c6 * w7_32;
+    let w5_32_2 = kernel::mul_add(w7_36_1, w5_37_1, w5_32_1);
+    let w5_32 = kernel::mul_add(wd7_x, w5_38_1, -w5_32_2);
+    let w6_32_1 = c7 * w7_36_1;
+    let w6_32 = kernel::mul_add(s7, wd7_x, w6_32_1);
+    let w5_18_1 = w5_x * w5_z;
+    let w5_18_2 = w5_18_1 - wd5_y;
+    let w5_18 = w5_x * w5_y;
+    let w1_23_1 = w5_18 + w5_22;
+    let w1_23_2 = w5_y * w5_y;
+    let w1_23_3 = w5_z * w5_z;
+    let w1_23_4 = kernel::mul_add(w5_y, w5_y, w1_23_3);
+    let w1_23_5 = w1_23_4 * w7_36_14;
+    let w1_23_6 = kernel::mul_add(-w1_23_1, w1_37_5, w1_23_5);
+    let w1_23_7 = kernel::mul_add(w5_18_2, w7_36_17, w1_23_6);
+    let w1_23_8 = kernel::mul_add(wd6_x_4, vd5_z, w1_23_7);
+    let w1_23 = kernel::mul_add(w6_30_8, w5_23, -w1_23_8);
+    let w1_24_1 = w5_y * w5_z;
+    let w1_24_2 = wd5_x + w1_24_1;
+    let w1_24_3 = w5_18 - w5_22;
+    let w1_24_4 = kernel::mul_add(w5_x, w5_x, w1_23_3);
+    let w1_24_5 = w1_37_5 * w1_24_4;
+    let w1_24_6 = kernel::mul_add(w1_24_3, w7_36_14, -w1_24_5);
+    let w1_24_7 = kernel::mul_add(w1_24_2, w7_36_17, -w1_24_6);
+    let w1_24_8 = kernel::mul_add(w6_30_6, vd5_z, -w1_24_7);
+    let w1_24 = kernel::mul_add(w6_30_8, w5_24, -w1_24_8);
+    let w6_26 = kernel::mul_add(-w6_x, w6_x, w5_y_1);
+    let w1_26_1 = wd6_x_4 * w6_26;
+    let w1_26_2 = kernel::mul_add(wd6_x_2, w5_23_2, w1_26_1);
+    let w1_26 = kernel::mul_add(w6_30_10, w1_31_2, w1_26_2);
+    let w1_36_1 = wd7_x_2 * w1_38_1;
+    let w1_36_2 = kernel::mul_add(w6_30_10, w7_36, -w1_36_1);
+    let w1_36 = kernel::mul_add(w7_36_1, wd6_x_6, w1_36_2);
+    let w2_23_1 = w1_23_4 * w2_37_22;
+    let w2_23_2 = kernel::mul_add(-w1_23_1, w2_37_32, w2_23_1);
+    let w2_23_3 = kernel::mul_add(w5_18_2, w2_37_25, w2_23_2);
+    let w2_23_4 = kernel::mul_add(vd5_z, w2_37_10, -w2_23_3);
+    let w2_23 = kernel::mul_add(w5_23, w2_37_4, -w2_23_4);
+    let w2_24_1 = w1_24_4 * w2_37_32;
+    let w2_24_2 = kernel::mul_add(w1_24_3, w2_37_22, -w2_24_1);
+    let w2_24_3 = kernel::mul_add(w1_24_2, w2_37_25, -w2_24_2);
+    let w2_24_4 = kernel::mul_add(vd5_z, w2_37_3, w2_24_3);
+    let w2_24 = kernel::mul_add(w5_24, w2_37_4, -w2_24_4);
+    let w2_26_1 = w6_26 * w2_37_10;
+    let w2_26_2 = kernel::mul_add(w5_23_2, w2_37_8, w2_26_1);
+    let w2_26 = kernel::mul_add(w1_31_2, w2_37_6, w2_26_2);
+    let w2_36_1 = w1_38_1 * w2_38_2;
+    let w2_36_2 = kernel::mul_add(w7_36, w2_37_6, -w2_36_1);
+    let w2_36 = kernel::mul_add(w7_36_1, w2_37_12, w2_36_2);
+    let w3_23_1 = w1_23_4 * w3_37_11;
+    let w3_23_2 = kernel::mul_add(w1_23_1, w3_37_16, w3_23_1);
+    let w3_23_3 = kernel::mul_add(vd5_z, w3_37_6, w3_23_2);
+    let w3_23 = kernel::mul_add(c4, w5_23, w3_23_3);
+    let w3_24_1 = w1_24_4 * w3_37_16;
+    let w3_24_2 = kernel::mul_add(w1_24_3, w3_37_11, w3_24_1);
+    let w3_24_3 = kernel::mul_add(vd5_z, w3_37_1, w3_24_2);
+    let w3_24 = kernel::mul_add(c4, w5_24, w3_24_3);
+    let w3_26_1 = w6_26 * w3_37_6;
+    let w3_26_2 = kernel::mul_add(w5_23_2, w3_37_5, w3_26_1);
+    let w3_26 = kernel::mul_add(w1_31_2, w3_37_3, w3_26_2);
+    let w3_36_1 = w1_38_1 * w3_38_2;
+    let w3_36_2 = kernel::mul_add(w7_36, w3_37_3, -w3_36_1);
+    let w3_36 = kernel::mul_add(w7_36_1, w3_37_8, w3_36_2);
+    let w4_26_1 = c5 * w6_26;
+    let w4_26_2 = kernel::mul_add(-w5_23_2, w4_37_2, w4_26_1);
+    let w4_26 = kernel::mul_add(w1_31_2, w4_37_1, -w4_26_2);
+    let w4_36_1 = w1_38_1 * w4_38_2;
+    let w4_36_2 = kernel::mul_add(w7_36, w4_37_1, -w4_36_1);
+    let w4_36 = kernel::mul_add(w7_36_1, w4_37_4, w4_36_2);
+    let w5_36_1 = w1_38_1 * w5_38_1;
+    let w5_36_2 = kernel::mul_add(c6, w7_36, w5_36_1);
+    let w5_36 = kernel::mul_add(w7_36_1, w5_37_1, -w5_36_2);
+    let w6_34_1 = c7 * w1_34_1;
+    let w6_34 = kernel::mul_add(s7, w1_37_1, w6_34_1);
+    let w6_35_1 = s7 * w1_35_1;
+    let w6_35 = kernel::mul_add(c7, w1_38_3, w6_35_1);
+    let w6_27 = wd6_x + w1_31_1;
+    let w1_27_1 = kernel::mul_add(w6_x, w6_x, -wd5_x_1);
+    let w1_27_2 = w6_30_10 * w1_27_1;
+    let w1_27_3 = kernel::mul_add(wd6_x_2, vd7_z_1, -w1_27_2);
+    let w1_27 = kernel::mul_add(wd6_x_4, w6_27, -w1_27_3);
+    let w6_28 = w5_23_1 - wd6_y;
+    let w1_28_1 = kernel::mul_add(w6_y, w6_y, -wd5_x_1);
+    let w1_28_2 = wd6_x_2 * w1_28_1;
+    let w1_28_3 = kernel::mul_add(-w6_30_10, w1_31_3, w1_28_2);
+    let w1_28 = kernel::mul_add(wd6_x_4, w6_28, w1_28_3);
+    let w2_27_1 = w1_27_1 * w2_37_6;
+    let w2_27_2 = kernel::mul_add(vd7_z_1, w2_37_8, -w2_27_1);
+    let w2_27 = kernel::mul_add(w6_27, w2_37_10, -w2_27_2);
+    let w2_28_1 = w1_28_1 * w2_37_8;
+    let w2_28_2 = kernel::mul_add(-w1_31_3, w2_37_6, w2_28_1);
+    let w2_28 = kernel::mul_add(w6_28, w2_37_10, w2_28_2);
+    let w3_27_1 = w1_27_1 * w3_37_3;
+    let w3_27_2 = kernel::mul_add(vd7_z_1, w3_37_5, -w3_27_1);
+    let w3_27 = kernel::mul_add(w6_27, w3_37_6, -w3_27_2);
+    let w3_28_1 = w1_28_1 * w3_37_5;
+    let w3_28_2 = kernel::mul_add(-w1_31_3, w3_37_3, w3_28_1);
+    let w3_28 = kernel::mul_add(w6_28, w3_37_6, w3_28_2);
+    let w4_27_1 = w1_27_1 * w4_37_1;
+    let w4_27_2 = kernel::mul_add(vd7_z_1, w4_37_2, -w4_27_1);
+    let w4_27 = kernel::mul_add(c5, w6_27, w4_27_2);
+    let w4_28_1 = w1_28_1 * w4_37_2;
+    let w4_28_2 = kernel::mul_add(-w1_31_3, w4_37_1, w4_28_1);
+    let w4_28 = kernel::mul_add(c5, w6_28, -w4_28_2);
+    let w5_26_1 = s6 * w5_23_2;
+    let w5_26 = kernel::mul_add(-c6, w1_31_2, w5_26_1);
+    let w5_30 = w5_23 * c6;
+    let w5_31 = w5_23 * s6;
+    let w6_36 = kernel::mul_add(s7, w1_38_1, w6_32_1);
+    let w1_25_1 = wd6_x_4 * w6_25;
+    let w1_25_2 = kernel::mul_add(-w5_23_1, w6_30_10, w1_25_1);
+    let w1_25 = kernel::mul_add(wd6_x, wd6_x_2, w1_25_2);
+    let w2_25_1 = w6_25 * w2_37_10;
+    let w2_25_2 = kernel::mul_add(-w5_23_1, w2_37_6, w2_25_1);
+    let w2_25 = kernel::mul_add(wd6_x, w2_37_8, w2_25_2);
+    let w3_25_1 = w6_25 * w3_37_6;
+    let w3_25_2 = kernel::mul_add(-w5_23_1, w3_37_3, w3_25_1);
+    let w3_25 = kernel::mul_add(wd6_x, w3_37_5, w3_25_2);
+    let w4_25_1 = c5 * w6_25;
+    let w4_25_2 = kernel::mul_add(w5_23_1, w4_37_1, w4_25_1);
+    let w4_25 = kernel::mul_add(wd6_x, w4_37_2, -w4_25_2);
+    let w5_25_1 = c6 * w5_23_1;
+    let w5_25 = kernel::mul_add(s6, wd6_x, w5_25_1);
+    let w5_19 = kernel::mul_add(-w5_x, w5_x, w1_23_2);
+    let w1_19_1 = w6_30_8 * w5_19;
+    let w1_19_2 = kernel::mul_add(w6_30_6, w5_18_2, w1_19_1);
+    let w1_19 = kernel::mul_add(wd6_x_4, w1_24_2, -w1_19_2);
+    let w1_29_1 = wd6_x_2 * w1_31_1;
+    let w1_29_2 = kernel::mul_add(wd6_x_4, w6_29, -w1_29_1);
+    let w1_29 = kernel::mul_add(w5_23_1, w6_30_10, w1_29_2);
+    let w2_19_1 = w5_19 * w2_37_4;
+    let w2_19_2 = kernel::mul_add(w5_18_2, w2_37_3, w2_19_1);
+    let w2_19 = kernel::mul_add(w1_24_2, w2_37_10, -w2_19_2);
+    let w2_29_1 = w1_31_1 * w2_37_8;
+    let w2_29_2 = kernel::mul_add(w6_29, w2_37_10, -w2_29_1);
+    let w2_29 = kernel::mul_add(w5_23_1, w2_37_6, w2_29_2);
+    let w3_19_1 = c4 * w5_19;
+    let w3_19_2 = kernel::mul_add(-w5_18_2, w3_37_1, w3_19_1);
+    let w3_19 = kernel::mul_add(w1_24_2, w3_37_6, w3_19_2);
+    let w3_29_1 = w1_31_1 * w3_37_5;
+    let w3_29_2 = kernel::mul_add(w6_29, w3_37_6, -w3_29_1);
+    let w3_29 = kernel::mul_add(w5_23_1, w3_37_3, w3_29_2);
+    let w4_23_1 = w1_23_4 * w4_37_5;
+    let w4_23_2 = kernel::mul_add(-w1_23_1, w4_37_12, w4_23_1);
+    let w4_23_3 = kernel::mul_add(A4, w5_18_2, w4_23_2);
+    let w4_23 = kernel::mul_add(c5, vd5_z, w4_23_3);
+    let w4_24_1 = w1_24_4 * w4_37_12;
+    let w4_24_2 = kernel::mul_add(w1_24_3, w4_37_5, -w4_24_1);
+    let w4_24_3 = kernel::mul_add(A4, w1_24_2, -w4_24_2);
+    let w4_24 = kernel::mul_add(s5, vd5_z, w4_24_3);
+    let w4_29_1 = w1_31_1 * w4_37_2;
+    let w4_29_2 = kernel::mul_add(c5, w6_29, w4_29_1);
+    let w4_29 = kernel::mul_add(w5_23_1, w4_37_1, -w4_29_2);
+    let w5_27_1 = c6 * w1_27_1;
+    let w5_27 = kernel::mul_add(s6, vd7_z_1, w5_27_1);
+    let w5_28_1 = s6 * w1_28_1;
+    let w5_28 = kernel::mul_add(c6, w1_31_3, w5_28_1);
+    let w1_16_1 = wd3_x_2 * w7_36_11;
+    let w1_16_2 = kernel::mul_add(-vd5_z_1, w7_36_16, w1_16_1);
+    let w1_16_3 = kernel::mul_add(w6_30_8, vd4_z, w1_16_2);
+    let w1_16_4 = kernel::mul_add(w5_24_2, w7_36_5, w1_16_3);
+    let w1_16 = kernel::mul_add(w6_30_4, w4_16, w1_16_4);
+    let w1_17_1 = w7_36_16 * vd5_z_2;
+    let w1_17_2 = kernel::mul_add(w4_z_1, w7_36_11, -w1_17_1);
+    let w1_17_3 = kernel::mul_add(w6_30_3, vd4_z, w1_17_2);
+    let w1_17_4 = kernel::mul_add(w3_10_2, w7_36_5, w1_17_3);
+    let w1_17 = kernel::mul_add(w6_30_4, w4_17, w1_17_4);
+    let w5_20 = wd5_x - w1_24_1;
+    let w1_20_1 = kernel::mul_add(w5_x, w5_x, -w1_23_3);
+    let w1_20_2 = wd6_x_4 * w1_20_1;
+    let w1_20_3 = kernel::mul_add(w6_30_6, w1_23_1, -w1_20_2);
+    let w1_20 = kernel::mul_add(w6_30_8, w5_20, w1_20_3);
+    let w5_21 = w5_18_1 + wd5_y;
+    let w1_21_1 = kernel::mul_add(w5_y, w5_y, -w1_23_3);
+    let w1_21_2 = w6_30_6 * w1_21_1;
+    let w1_21_3 = kernel::mul_add(-wd6_x_4, w1_24_3, w1_21_2);
+    let w1_21 = kernel::mul_add(w6_30_8, w5_21, w1_21_3);
+    let w2_16_1 = wd3_x_2 * w2_37_16;
+    let w2_16_2 = kernel::mul_add(-vd5_z_1, w2_37_24, w2_16_1);
+    let w2_16_3 = kernel::mul_add(vd4_z, w2_37_4, -w2_16_2);
+    let w2_16_4 = kernel::mul_add(w5_24_2, w2_37_19, w2_16_3);
+    let w2_16 = kernel::mul_add(c3, w4_16, -w2_16_4);
+    let w2_17_1 = vd5_z_2 * w2_37_24;
+    let w2_17_2 = kernel::mul_add(w4_z_1, w2_37_16, -w2_17_1);
+    let w2_17_3 = kernel::mul_add(vd4_z, w2_37_1, -w2_17_2);
+    let w2_17_4 = kernel::mul_add(w3_10_2, w2_37_19, w2_17_3);
+    let w2_17 = kernel::mul_add(c3, w4_17, -w2_17_4);
+    let w2_20_1 = w1_20_1 * w2_37_10;
+    let w2_20_2 = kernel::mul_add(w1_23_1, w2_37_3, -w2_20_1);
+    let w2_20 = kernel::mul_add(w5_20, w2_37_4, w2_20_2);
+    let w2_21_1 = w1_21_1 * w2_37_3;
+    let w2_21_2 = kernel::mul_add(-w1_24_3, w2_37_10, w2_21_1);
+    let w2_21 = kernel::mul_add(w5_21, w2_37_4, w2_21_2);
+    let w3_20_1 = w1_20_1 * w3_37_6;
+    let w3_20_2 = kernel::mul_add(w1_23_1, w3_37_1, -w3_20_1);
+    let w3_20 = kernel::mul_add(c4, w5_20, -w3_20_2);
+    let w3_21_1 = w1_21_1 * w3_37_1;
+    let w3_21_2 = kernel::mul_add(-w1_24_3, w3_37_6, w3_21_1);
+    let w3_21 = kernel::mul_add(c4, w5_21, -w3_21_2);
+    let w4_19_1 = s5 * w5_18_2;
+    let w4_19 = kernel::mul_add(c5, w1_24_2, w4_19_1);
+    let w5_29 = kernel::mul_add(s6, w1_31_1, w5_25_1);
+    let w1_18_1 = w6_30_8 * w5_18;
+    let w1_18_2 = kernel::mul_add(-w5_18_1, wd6_x_4, w1_18_1);
+    let w1_18 = kernel::mul_add(wd5_x, w6_30_6, -w1_18_2);
+    let w2_18_1 = w5_18 * w2_37_4;
+    let w2_18_2 = kernel::mul_add(-w5_18_1, w2_37_10, w2_18_1);
+    let w2_18 = kernel::mul_add(wd5_x, w2_37_3, -w2_18_2);
+    let w3_18_1 = c4 * w5_18;
+    let w3_18_2 = kernel::mul_add(w5_18_1, w3_37_6, w3_18_1);
+    let w3_18 = kernel::mul_add(wd5_x, w3_37_1, w3_18_2);
+    let w4_18_1 = c5 * w5_18_1;
+    let w4_18 = kernel::mul_add(s5, wd5_x, -w4_18_1);
+    let w4_12 = kernel::mul_add(-w4_x, w4_x, w4_z_2);
+    let w1_12_1 = w6_30_4 * w4_12;
+    let w1_12_2 = kernel::mul_add(w6_30_3, w5_24_2, w1_12_1);
+    let w1_12 = kernel::mul_add(w6_30_8, w3_10_2, w1_12_2);
+    let w1_22_1 = w6_30_6 * w1_24_1;
+    let w1_22_2 = kernel::mul_add(w6_30_8, w5_22, w1_22_1);
+    let w1_22 = kernel::mul_add(w5_18_1, wd6_x_4, -w1_22_2);
+    let w2_12_1 = c3 * w4_12;
+    let w2_12_2 = kernel::mul_add(-w5_24_2, w2_37_1, w2_12_1);
+    let w2_12 = kernel::mul_add(w3_10_2, w2_37_4, -w2_12_2);
+    let w2_22_1 = w1_24_1 * w2_37_3;
+    let w2_22_2 = kernel::mul_add(w5_22, w2_37_4, w2_22_1);
+    let w2_22 = kernel::mul_add(w5_18_1, w2_37_10, -w2_22_2);
+    let w3_22_1 = w1_24_1 * w3_37_1;
+    let w3_22_2 = kernel::mul_add(c4, w5_22, -w3_22_1);
+    let w3_22 = kernel::mul_add(w5_18_1, w3_37_6, w3_22_2);
+    let w4_20_1 = c5 * w1_20_1;
+    let w4_20 = kernel::mul_add(s5, w1_23_1, w4_20_1);
+    let w4_21_1 = s5 * w1_21_1;
+    let w4_21 = kernel::mul_add(c5, w1_24_3, w4_21_1);
+    let w4_13 = wd4_x + w3_10_1;
+    let w1_13_1 = kernel::mul_add(w4_x, w4_x, -wd3_x_1);
+    let w1_13_2 = w6_30_8 * w1_13_1;
+    let w1_13_3 = kernel::mul_add(w6_30_3, vd5_z_1, -w1_13_2);
+    let w1_13 = kernel::mul_add(w6_30_4, w4_13, -w1_13_3);
+    let w4_14 = w5_24_1 - wd4_y;
+    let w1_14_1 = kernel::mul_add(w4_y, w4_y, -wd3_x_1);
+    let w1_14_2 = w6_30_3 * w1_14_1;
+    let w1_14_3 = kernel::mul_add(-w6_30_8, w4_z_1, w1_14_2);
+    let w1_14 = kernel::mul_add(w6_30_4, w4_14, w1_14_3);
+    let w2_13_1 = w1_13_1 * w2_37_4;
+    let w2_13_2 = kernel::mul_add(vd5_z_1, w2_37_1, -w2_13_1);
+    let w2_13 = kernel::mul_add(c3, w4_13, w2_13_2);
+    let w2_14_1 = w1_14_1 * w2_37_1;
+    let w2_14_2 = kernel::mul_add(-w4_z_1, w2_37_4, w2_14_1);
+    let w2_14 = kernel::mul_add(c3, w4_14, -w2_14_2);
+    let w3_12_1 = s4 * w5_24_2;
+    let w3_12 = kernel::mul_add(-c4, w3_10_2, w3_12_1);
+    let w3_16_1 = c4 * vd4_z;
+    let w3_16 = kernel::mul_add(w5_24_2, A4, w3_16_1);
+    let w3_17_1 = s4 * vd4_z;
+    let w3_17 = kernel::mul_add(-w3_10_2, A4, w3_17_1);
+    let w4_22 = kernel::mul_add(s5, w1_24_1, w4_18_1);
+    let w1_11_1 = w6_30_4 * w4_11;
+    let w1_11_2 = kernel::mul_add(-w5_24_1, w6_30_8, w1_11_1);
+    let w1_11 = kernel::mul_add(wd4_x, w6_30_3, w1_11_2);
+    let w2_11_1 = c3 * w4_11;
+    let w2_11_2 = kernel::mul_add(w5_24_1, w2_37_4, w2_11_1);
+    let w2_11 = kernel::mul_add(wd4_x, w2_37_1, -w2_11_2);
+    let w3_11_1 = c4 * w5_24_1;
+    let w3_11 = kernel::mul_add(s4, wd4_x, w3_11_1);
+    let w1_15_1 = w6_30_3 * w3_10_1;
+    let w1_15_2 = kernel::mul_add(w6_30_4, w4_15, -w1_15_1);
+    let w1_15 = kernel::mul_add(w5_24_1, w6_30_8, w1_15_2);
+    let w2_15_1 = w3_10_1 * w2_37_1;
+    let w2_15_2 = kernel::mul_add(c3, w4_15, w2_15_1);
+    let w2_15 = kernel::mul_add(w5_24_1, w2_37_4, -w2_15_2);
+    let w3_13_1 = c4 * w1_13_1;
+    let w3_13 = kernel::mul_add(s4, vd5_z_1, w3_13_1);
+    let w3_14_1 = s4 * w1_14_1;
+    let w3_14 = kernel::mul_add(c4, w4_z_1, w3_14_1);
+    let w1_10_1 = w6_30_4 * vd3_z;
+    let w1_10_2 = kernel::mul_add(-w4_17_2, w7_36_8, w1_10_1);
+    let w1_10_3 = kernel::mul_add(vd4_z_1, w7_36_4, -w1_10_2);
+    let w1_10 = kernel::mul_add(c2, w3_10, w1_10_3);
+    let w3_8_1 = w3_y * w3_z;
+    let w3_8 = wd3_x - w3_8_1;
+    let w1_8_1 = w6_30_1 * vd4_z_1;
+    let w1_8_2 = kernel::mul_add(-w3_x, w3_x, w4_17_1);
+    let w1_8_3 = kernel::mul_add(w6_30_4, w1_8_2, w1_8_1);
+    let w1_8 = kernel::mul_add(c2, w3_8, w1_8_3);
+    let w3_15 = kernel::mul_add(s4, w3_10_1, w3_11_1);
+    let w1_7_1 = c2 * w3_7;
+    let w1_7_2 = kernel::mul_add(-w2_5_1, w6_30_4, w1_7_1);
+    let w1_7 = kernel::mul_add(wd3_x, w6_30_1, -w1_7_2);
+    let w2_7_1 = c3 * w2_5_1;
+    let w2_7 = kernel::mul_add(s3, wd3_x, -w2_7_1);
+    let w2_10_1 = c3 * vd3_z;
+    let w2_10_2 = kernel::mul_add(-w4_17_2, w2_37_13, w2_10_1);
+    let w2_10 = kernel::mul_add(vd4_z_1, w2_37_19, w2_10_2);
+    let w1_9_1 = c2 * w3_9;
+    let w1_9_2 = kernel::mul_add(w6_30_1, w3_8_1, w1_9_1);
+    let w1_9 = kernel::mul_add(w2_5_1, w6_30_4, -w1_9_2);
+    let w2_8_1 = s3 * vd4_z_1;
+    let w2_8 = kernel::mul_add(-c3, w1_8_2, w2_8_1);
+    let w2_9 = kernel::mul_add(s3, w3_8_1, w2_7_1);
+    let w1_2_1 = c2 * w3_9_1;
+    let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
+    let w1_3_1 = qdd2 + w2_2;
+    let w1_3_2 = s2 * w1_3_1;
+    let w1_3_3 = kernel::mul_add(-w2_x, w2_x, w2_5_3);
+    let w1_3 = kernel::mul_add(c2, w1_3_3, w1_3_2);
+    let w1_4 = kernel::mul_add(-s2, w2_3_1, w1_2_1);
+    [
+        [
+            qdd1,
+            w1_2,
+            -w1_3,
+            -w1_4,
+            0.0,
+            0.0,
+            -w1_7,
+            w1_8,
+            w1_9,
+            -w1_10,
+            -w1_11,
+            w1_12,
+            -w1_13,
+            -w1_14,
+            -w1_15,
+            -w1_16,
+            -w1_17,
+            -w1_18,
+            w1_19,
+            w1_20,
+            -w1_21,
+            w1_22,
+            w1_23,
+            w1_24,
+            -w1_25,
+            w1_26,
+            -w1_27,
+            -w1_28,
+            -w1_29,
+            -w1_30,
+            -w1_31,
+            -w1_32,
+            w1_33,
+            -w1_34,
+            -w1_35,
+            -w1_36,
+            -w1_37,
+            -w1_38,
+            qd1,
+            sign(qd1),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            -w2_2,
+            -w2_3,
+            qdd2,
+            w2_5,
+            -w2_6,
+            w2_7,
+            -w2_8,
+            w2_9,
+            w2_10,
+            w2_11,
+            -w2_12,
+            -w2_13,
+            -w2_14,
+            w2_15,
+            -w2_16,
+            -w2_17,
+            w2_18,
+            -w2_19,
+            -w2_20,
+            w2_21,
+            -w2_22,
+            -w2_23,
+            -w2_24,
+            w2_25,
+            -w2_26,
+            w2_27,
+            w2_28,
+            w2_29,
+            w2_30,
+            w2_31,
+            w2_32,
+            -w2_33,
+            w2_34,
+            w2_35,
+            w2_36,
+            w2_37,
+            w2_38,
+            0.0,
+            0.0,
+            0.0,
+            qd2,
+            sign(qd2),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w3_7,
+            w3_8,
+            -w3_9,
+            -w3_10,
+            w3_11,
+            -w3_12,
+            -w3_13,
+            w3_14,
+            -w3_15,
+            -w3_16,
+            w3_17,
+            w3_18,
+            -w3_19,
+            w3_20,
+            -w3_21,
+            -w3_22,
+            w3_23,
+            w3_24,
+            w3_25,
+            -w3_26,
+            w3_27,
+            w3_28,
+            w3_29,
+            w3_30,
+            w3_31,
+            w3_32,
+            -w3_33,
+            w3_34,
+            w3_35,
+            w3_36,
+            w3_37,
+            w3_38,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd3,
+            sign(qd3),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w4_11,
+            -w4_12,
+            w4_13,
+            w4_14,
+            w4_15,
+            w4_16,
+            w4_17,
+            -w4_18,
+            -w4_19,
+            w4_20,
+            -w4_21,
+            -w4_22,
+            w4_23,
+            -w4_24,
+            -w4_25,
+            w4_26,
+            w4_27,
+            w4_28,
+            -w4_29,
+            w4_30,
+            w4_31,
+            -w4_32,
+            w4_33,
+            -w4_34,
+            -w4_35,
+            -w4_36,
+            -w4_37,
+            -w4_38,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd4,
+            sign(qd4),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w5_18,
+            -w5_19,
+            w5_20,
+            -w5_21,
+            -w5_22,
+            w5_23,
+            w5_24,
+            w5_25,
+            -w5_26,
+            -w5_27,
+            w5_28,
+            -w5_29,
+            w5_30,
+            -w5_31,
+            w5_32,
+            -w5_33,
+            -w5_34,
+            -w5_35,
+            w5_36,
+            -w5_37,
+            -w5_38,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd5,
+            sign(qd5),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w6_25,
+            -w6_26,
+            w6_27,
+            w6_28,
+            w6_29,
+            w6_30,
+            w6_31,
+            w6_32,
+            -w6_33,
+            -w6_34,
+            w6_35,
+            -w6_36,
+            w6_37,
+            -w6_38,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd6,
+            sign(qd6),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w7_32,
+            -w7_33,
+            w7_34,
+            w7_35,
+            w7_36,
+            w7_37,
+            w7_38,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd7,
+            sign(qd7),
+            1.0,
+        ],
+    ]
+}
+/// The stacked `regressor_reduced` of many samples, without allocating: sample `k`'s `DOF` rows go to `out[k * DOF..(k + 1) * DOF]`. Fills as many samples as `q`, `qd`, `qdd` and `out` (in whole blocks of `DOF` rows) all hold, and returns that number.
+pub fn regressor_reduced_stacked(
+    q: &[[f64; 7]],
+    qd: &[[f64; 7]],
+    qdd: &[[f64; 7]],
+    out: &mut [[f64; 59]],
+) -> usize {
+    let mut filled = 0;
+    let states = q.iter().zip(qd).zip(qdd);
+    for (block, ((q, qd), qdd)) in out.chunks_exact_mut(7).zip(states) {
+        for (row, w) in block.iter_mut().zip(regressor_reduced(q, qd, qdd)) {
+            *row = w;
+        }
+        filled += 1;
+    }
+    filled
+}
 
 #[path = "../kernel.rs"]
 mod kernel;

@@ -7465,6 +7465,2028 @@ pub fn external_wrench(
     ];
     wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
 }
+/// The parameters `χ` of `Γ = W χ`, the columns of `regressor`: the base parameters,
+/// then `FV`, `FS`, `OFF` of every joint.
+pub const REGRESSOR_PARAMETER_NAMES: [&str; 60] = [
+    "M1R",
+    "ZZ2R",
+    "MX2R",
+    "MY2R",
+    "XX3R",
+    "XY3",
+    "XZ3R",
+    "YZ3",
+    "ZZ3R",
+    "MX3R",
+    "MY3",
+    "XX4R",
+    "XY4R",
+    "XZ4",
+    "YZ4",
+    "ZZ4R",
+    "MX4R",
+    "MY4R",
+    "XX5R",
+    "XY5",
+    "XZ5",
+    "YZ5",
+    "ZZ5R",
+    "MX5",
+    "MY5R",
+    "XX6R",
+    "XY6",
+    "XZ6",
+    "YZ6",
+    "ZZ6R",
+    "MX6",
+    "MY6R",
+    "XX7R",
+    "XY7",
+    "XZ7",
+    "YZ7",
+    "ZZ7",
+    "MX7",
+    "MY7",
+    "FV1",
+    "FS1",
+    "OFF1",
+    "FV2",
+    "FS2",
+    "OFF2",
+    "FV3",
+    "FS3",
+    "OFF3",
+    "FV4",
+    "FS4",
+    "OFF4",
+    "FV5",
+    "FS5",
+    "OFF5",
+    "FV6",
+    "FS6",
+    "OFF6",
+    "FV7",
+    "FS7",
+    "OFF7",
+];
+/// Their values in this model (zero for friction the robot file does not give).
+pub const REGRESSOR_PARAMETER_VALUES: [f64; 60] = [
+    M1R,
+    ZZ2R,
+    MX2R,
+    MY2R,
+    XX3R,
+    XY3,
+    XZ3R,
+    YZ3,
+    ZZ3R,
+    MX3R,
+    MY3,
+    XX4R,
+    XY4R,
+    XZ4,
+    YZ4,
+    ZZ4R,
+    MX4R,
+    MY4R,
+    XX5R,
+    XY5,
+    XZ5,
+    YZ5,
+    ZZ5R,
+    MX5,
+    MY5R,
+    XX6R,
+    XY6,
+    XZ6,
+    YZ6,
+    ZZ6R,
+    MX6,
+    MY6R,
+    XX7R,
+    XY7,
+    XZ7,
+    YZ7,
+    ZZ7,
+    MX7,
+    MY7,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+];
+/// The columns `regressor_reduced` keeps, as indices into `REGRESSOR_PARAMETER_NAMES`.
+pub const REDUCED_REGRESSOR_COLUMNS: [usize; 49] = [
+    0, 1, 2, 4, 6, 8, 9, 11, 13, 14, 15, 16, 17, 18, 20, 21, 22, 23, 24, 25, 26, 29, 31,
+    32, 33, 34, 36, 37, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53, 54,
+    55, 56, 57, 58, 59,
+];
+/// The names of the columns `regressor_reduced` keeps.
+pub const REDUCED_REGRESSOR_PARAMETER_NAMES: [&str; 49] = [
+    "M1R",
+    "ZZ2R",
+    "MX2R",
+    "XX3R",
+    "XZ3R",
+    "ZZ3R",
+    "MX3R",
+    "XX4R",
+    "XZ4",
+    "YZ4",
+    "ZZ4R",
+    "MX4R",
+    "MY4R",
+    "XX5R",
+    "XZ5",
+    "YZ5",
+    "ZZ5R",
+    "MX5",
+    "MY5R",
+    "XX6R",
+    "XY6",
+    "ZZ6R",
+    "MY6R",
+    "XX7R",
+    "XY7",
+    "XZ7",
+    "ZZ7",
+    "MX7",
+    "FV1",
+    "FS1",
+    "OFF1",
+    "FV2",
+    "FS2",
+    "OFF2",
+    "FV3",
+    "FS3",
+    "OFF3",
+    "FV4",
+    "FS4",
+    "OFF4",
+    "FV5",
+    "FS5",
+    "OFF5",
+    "FV6",
+    "FS6",
+    "OFF6",
+    "FV7",
+    "FS7",
+    "OFF7",
+];
+/// The regressor `W(q, q̇, q̈)` of the exact model: `torque` of `exact` is `Σ_c W[i][c] χ[c]` with `χ = REGRESSOR_PARAMETER_VALUES` (the base parameters, then `FV`, `FS`, `OFF` of every joint; `sign(0) = 0`). Exact (kinematics only: no parameter value enters it).
+#[inline]
+#[allow(unused_variables)]
+pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 60]; 7] {
+    #[inline(always)]
+    fn sign(x: f64) -> f64 {
+        if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
+    }
+    let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s3, s4, s2, s5, s6, s7], [c3, c4, c2, c5, c6, c7]) = kernel::sincos_all([
+        q3,
+        q4,
+        q2,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
+    let w3_y = qd2 * c3;
+    let w3_7_1 = qd3 * w3_y;
+    let w3_7 = qdd2 * s3;
+    let wd3_x = w3_7_1 + w3_7;
+    let w3_x_1 = wd3_x * c4;
+    let w3_x = qd2 * s3;
+    let w3_8_1 = qd3 * w3_x;
+    let w3_8 = qdd2 * c3;
+    let wd3_y = w3_8_1 - w3_8;
+    let w4_x_1 = kernel::mul_add(-wd3_y, s4, w3_x_1);
+    let w4_x_2 = w3_x * s4;
+    let w4_x = kernel::mul_add(-w3_y, c4, w4_x_2);
+    let wd4_y = kernel::mul_add(qd4, w4_x, -w4_x_1);
+    let w4_z = qd3 + qd4;
+    let w2_3_1 = w4_x * w4_z;
+    let w2_3_2 = wd4_y + w2_3_1;
+    let w2_3_3 = w3_8_1 + wd3_y;
+    let w2_3 = qdd1 * c2;
+    let vd3_z = kernel::mul_add(-qdd2, L1X, w2_3);
+    let vd4_z = kernel::mul_add(w2_3_3, L2, vd3_z);
+    let w4_y_1 = kernel::mul_add(w2_3_2, D4, vd4_z);
+    let w4_y_2 = wd3_x * s4;
+    let w4_y_3 = kernel::mul_add(wd3_y, c4, w4_y_2);
+    let w4_y_4 = w3_x * c4;
+    let w4_y = kernel::mul_add(w3_y, s4, w4_y_4);
+    let wd4_x = kernel::mul_add(qd4, w4_y, w4_y_3);
+    let w2_4_1 = w4_z * w4_y;
+    let w2_4_2 = wd4_x + w2_4_1;
+    let w2_4_3 = kernel::mul_add(w2_4_2, L34, w4_y_1);
+    let w2_4_4 = w3_y * w3_y;
+    let w2_4_5 = qd3 * qd3;
+    let w2_4_6 = kernel::mul_add(w3_y, w3_y, w2_4_5);
+    let w2_4 = qdd1 * s2;
+    let w3_11_1 = qd2 * qd2;
+    let w3_11_2 = kernel::mul_add(w3_11_1, L1X, w2_4);
+    let w3_11_3 = s3 * GRAVITY_Z;
+    let w3_11 = kernel::mul_add(c3, w3_11_2, -w3_11_3);
+    let w3_5_1 = kernel::mul_add(w2_4_6, L2, w3_11);
+    let w3_5_2 = s4 * w3_5_1;
+    let w3_5 = w3_x * w3_y;
+    let w3_10_1 = qdd3 + w3_5;
+    let w3_10_2 = c3 * GRAVITY_Z;
+    let w3_10 = kernel::mul_add(s3, w3_11_2, w3_10_2);
+    let w4_18_1 = kernel::mul_add(w3_10_1, L2, w3_10);
+    let w4_18 = kernel::mul_add(c4, w4_18_1, w3_5_2);
+    let w4_12_1 = w4_y * w4_y;
+    let w4_12_2 = w4_z * w4_z;
+    let w4_12_3 = kernel::mul_add(w4_y, w4_y, w4_12_2);
+    let w4_12_4 = w4_12_3 * D4;
+    let w4_12 = w4_x * w4_y;
+    let w4_16 = qdd3 + qdd4;
+    let w5_25_1 = w4_16 - w4_12;
+    let w5_25_2 = kernel::mul_add(w5_25_1, L34, w4_12_4);
+    let w5_25_3 = w4_18 + w5_25_2;
+    let w5_25_4 = c5 * w5_25_3;
+    let w5_25 = kernel::mul_add(-s5, w2_4_3, w5_25_4);
+    let w4_17_1 = c4 * w3_5_1;
+    let w4_17 = kernel::mul_add(-s4, w4_18_1, w4_17_1);
+    let vd5_z_1 = w4_16 + w4_12;
+    let vd5_z_2 = vd5_z_1 * D4;
+    let vd5_z_3 = kernel::mul_add(w4_x, w4_x, w4_12_2);
+    let vd5_z_4 = kernel::mul_add(-vd5_z_3, L34, vd5_z_2);
+    let vd5_z = w4_17 - vd5_z_4;
+    let w6_32_1 = s6 * vd5_z;
+    let w6_32 = kernel::mul_add(c6, w5_25, w6_32_1);
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_add(w4_x, c5, w5_x_1);
+    let wd5_y_1 = w4_16 * c5;
+    let wd5_y_2 = kernel::mul_add(-qd5, w5_x, wd5_y_1);
+    let wd5_y = kernel::mul_add(wd4_x, s5, -wd5_y_2);
+    let w6_30 = wd5_y - qdd6;
+    let w5_z = w4_y - qd5;
+    let w6_x_1 = w5_z * s6;
+    let w6_x = kernel::mul_add(w5_x, c6, w6_x_1);
+    let w6_y_1 = w5_z * c6;
+    let w6_y = kernel::mul_add(w5_x, s6, -w6_y_1);
+    let w6_26 = w6_x * w6_y;
+    let w5_y_1 = w6_30 - w6_26;
+    let w5_y_2 = kernel::mul_add(-w5_y_1, L5, w6_32);
+    let w5_y_3 = w4_z * c5;
+    let w5_y = kernel::mul_add(w4_x, s5, -w5_y_3);
+    let wd5_x_1 = w4_16 * s5;
+    let wd5_x_2 = kernel::mul_add(-qd5, w5_y, wd5_x_1);
+    let wd5_x = kernel::mul_add(wd4_x, c5, wd5_x_2);
+    let w5_23 = wd4_y + qdd5;
+    let wd6_x_1 = w5_23 * s6;
+    let wd6_x_2 = kernel::mul_add(qd6, w6_y, wd6_x_1);
+    let wd6_x = kernel::mul_add(wd5_x, c6, -wd6_x_2);
+    let w6_z = w5_y - qd6;
+    let w5_24_1 = w6_z * w6_y;
+    let w5_24_2 = wd6_x + w5_24_1;
+    let w5_24_3 = s5 * w5_25_3;
+    let w5_24 = kernel::mul_add(c5, w2_4_3, w5_24_3);
+    let w7_38_1 = kernel::mul_add(w5_24_2, L5, w5_24);
+    let w7_38_2 = s7 * w7_38_1;
+    let w7_38 = kernel::mul_add(c7, w5_y_2, -w7_38_2);
+    let w6_31_1 = s5 * s6;
+    let w6_31_2 = c6 * vd5_z;
+    let w6_31 = kernel::mul_add(s6, w5_25, -w6_31_2);
+    let vd7_z_1 = w6_z * w6_z;
+    let vd7_z_2 = kernel::mul_add(w6_x, w6_x, vd7_z_1);
+    let vd7_z = kernel::mul_add(-vd7_z_2, L5, w6_31);
+    let w7_x_1 = s5 * c6;
+    let w7_x_2 = c5 * s7;
+    let w7_x_3 = kernel::mul_add(c7, w7_x_1, w7_x_2);
+    let w7_x_4 = vd7_z * w7_x_3;
+    let w7_x_5 = kernel::mul_add(-w7_38, w6_31_1, w7_x_4);
+    let w7_x_6 = w6_z * c7;
+    let w7_x = kernel::mul_add(w6_x, s7, w7_x_6);
+    let wd7_y_1 = w6_30 * s7;
+    let wd7_y_2 = kernel::mul_add(qd7, w7_x, wd7_y_1);
+    let wd7_y = kernel::mul_add(wd6_x, c7, -wd7_y_2);
+    let w7_z = w6_y + qd7;
+    let wd6_y_1 = w7_x * w7_z;
+    let wd6_y_2 = wd7_y - wd6_y_1;
+    let wd6_y_3 = c4 * L2;
+    let wd6_y_4 = L34 + wd6_y_3;
+    let wd6_y_5 = c5 * wd6_y_4;
+    let wd6_y_6 = s4 * L2;
+    let wd6_y_7 = D4 + wd6_y_6;
+    let wd6_y_8 = c6 * wd6_y_7;
+    let wd6_y_9 = kernel::mul_add(s6, wd6_y_5, wd6_y_8);
+    let wd6_y_10 = w5_23 * c6;
+    let wd6_y_11 = kernel::mul_add(qd6, w6_x, wd6_y_10);
+    let wd6_y = kernel::mul_add(wd5_x, s6, wd6_y_11);
+    let w7_37 = wd6_y + qdd7;
+    let w7_y_1 = w6_z * s7;
+    let w7_y = kernel::mul_add(w6_x, c7, -w7_y_1);
+    let w7_33 = w7_x * w7_y;
+    let w3_38_1 = w7_37 + w7_33;
+    let w3_38_2 = s6 * wd6_y_7;
+    let w3_38_3 = kernel::mul_add(c6, wd6_y_5, -w3_38_2);
+    let w3_38_4 = kernel::mul_add(c5, L5, w3_38_3);
+    let w3_38_5 = s5 * wd6_y_4;
+    let w3_38_6 = kernel::mul_add(L5, w7_x_1, w3_38_5);
+    let w3_38_7 = s7 * w3_38_6;
+    let w3_38_8 = kernel::mul_add(c7, w3_38_4, -w3_38_7);
+    let w3_38_9 = w7_y * w7_y;
+    let w3_38_10 = w7_z * w7_z;
+    let w3_38_11 = kernel::mul_add(w7_y, w7_y, w3_38_10);
+    let w3_38_12 = c7 * w3_38_6;
+    let w3_38_13 = kernel::mul_add(s7, w3_38_4, w3_38_12);
+    let w3_38_14 = w3_38_11 * w3_38_13;
+    let w3_38_15 = kernel::mul_add(-w3_38_1, w3_38_8, w3_38_14);
+    let w3_38_16 = kernel::mul_add(wd6_y_2, wd6_y_9, w3_38_15);
+    let w3_38 = w7_x_5 + w3_38_16;
+    let w7_39_1 = c7 * w7_38_1;
+    let w7_39 = kernel::mul_add(s7, w5_y_2, w7_39_1);
+    let wd7_x_1 = c5 * c7;
+    let wd7_x_2 = kernel::mul_add(s7, w7_x_1, -wd7_x_1);
+    let wd7_x_3 = vd7_z * wd7_x_2;
+    let wd7_x_4 = kernel::mul_add(-w7_39, w6_31_1, wd7_x_3);
+    let wd7_x_5 = w6_30 * c7;
+    let wd7_x_6 = kernel::mul_add(qd7, w7_y, wd7_x_5);
+    let wd7_x = kernel::mul_add(wd6_x, s7, wd7_x_6);
+    let w3_39_1 = w7_z * w7_y;
+    let w3_39_2 = wd7_x + w3_39_1;
+    let w3_39_3 = w7_37 - w7_33;
+    let w3_39_4 = kernel::mul_add(w7_x, w7_x, w3_38_10);
+    let w3_39_5 = w3_39_4 * w3_38_8;
+    let w3_39_6 = kernel::mul_add(w3_39_3, w3_38_13, w3_39_5);
+    let w3_39_7 = kernel::mul_add(w3_39_2, wd6_y_9, -w3_39_6);
+    let w3_39 = wd7_x_4 + w3_39_7;
+    let w4_38_1 = c5 * L34;
+    let w4_38_2 = c6 * D4;
+    let w4_38_3 = kernel::mul_add(s6, w4_38_1, w4_38_2);
+    let w4_38_4 = s6 * D4;
+    let w4_38_5 = kernel::mul_add(c6, w4_38_1, -w4_38_4);
+    let w4_38_6 = kernel::mul_add(c5, L5, w4_38_5);
+    let w4_38_7 = s5 * L34;
+    let w4_38_8 = kernel::mul_add(L5, w7_x_1, w4_38_7);
+    let w4_38_9 = s7 * w4_38_8;
+    let w4_38_10 = kernel::mul_add(c7, w4_38_6, -w4_38_9);
+    let w4_38_11 = c7 * w4_38_8;
+    let w4_38_12 = kernel::mul_add(s7, w4_38_6, w4_38_11);
+    let w4_38_13 = w3_38_11 * w4_38_12;
+    let w4_38_14 = kernel::mul_add(-w3_38_1, w4_38_10, w4_38_13);
+    let w4_38_15 = kernel::mul_add(wd6_y_2, w4_38_3, w4_38_14);
+    let w4_38 = w7_x_5 + w4_38_15;
+    let w4_39_1 = w3_39_4 * w4_38_10;
+    let w4_39_2 = kernel::mul_add(w3_39_3, w4_38_12, w4_39_1);
+    let w4_39_3 = kernel::mul_add(w3_39_2, w4_38_3, -w4_39_2);
+    let w4_39 = wd7_x_4 + w4_39_3;
+    let w2_38_1 = s3 * s4;
+    let w2_38_2 = kernel::mul_add(-c3, c4, w2_38_1);
+    let w2_38_3 = c5 * w2_38_2;
+    let w2_38_4 = s3 * c4;
+    let w2_38_5 = kernel::mul_add(c3, s4, w2_38_4);
+    let w2_38_6 = c6 * w2_38_5;
+    let w2_38_7 = kernel::mul_add(s6, w2_38_3, -w2_38_6);
+    let w2_38_8 = s6 * w2_38_5;
+    let w2_38_9 = kernel::mul_add(c6, w2_38_3, w2_38_8);
+    let w2_38_10 = s5 * w2_38_2;
+    let w2_38_11 = s7 * w2_38_10;
+    let w2_38_12 = kernel::mul_add(c7, w2_38_9, -w2_38_11);
+    let w2_38_13 = kernel::mul_add(c3, L2, L1X);
+    let w2_38_14 = kernel::mul_add(-w2_38_2, L34, w2_38_13);
+    let w2_38_15 = kernel::mul_add(w2_38_5, D4, w2_38_14);
+    let w2_38_16 = s5 * w2_38_15;
+    let w2_38_17 = s6 * w2_38_16;
+    let w2_38_18 = c6 * w2_38_16;
+    let w2_38_19 = kernel::mul_add(-w2_38_10, L5, w2_38_18);
+    let w2_38_20 = c5 * w2_38_15;
+    let w2_38_21 = kernel::mul_add(-w2_38_9, L5, w2_38_20);
+    let w2_38_22 = s7 * w2_38_21;
+    let w2_38_23 = kernel::mul_add(c7, w2_38_19, w2_38_22);
+    let w2_38_24 = c7 * w2_38_21;
+    let w2_38_25 = kernel::mul_add(s7, w2_38_19, -w2_38_24);
+    let w2_38_26 = w3_38_11 * w2_38_25;
+    let w2_38_27 = kernel::mul_add(-w3_38_1, w2_38_23, w2_38_26);
+    let w2_38_28 = kernel::mul_add(wd6_y_2, w2_38_17, w2_38_27);
+    let w2_38_29 = kernel::mul_add(w2_38_12, vd7_z, w2_38_28);
+    let w2_38 = kernel::mul_add(w2_38_7, w7_38, -w2_38_29);
+    let w2_39_1 = c7 * w2_38_10;
+    let w2_39_2 = kernel::mul_add(s7, w2_38_9, w2_39_1);
+    let w2_39_3 = w3_39_4 * w2_38_23;
+    let w2_39_4 = kernel::mul_add(w3_39_3, w2_38_25, w2_39_3);
+    let w2_39_5 = kernel::mul_add(w3_39_2, w2_38_17, -w2_39_4);
+    let w2_39_6 = kernel::mul_add(w2_39_2, vd7_z, w2_39_5);
+    let w2_39 = kernel::mul_add(w2_38_7, w7_39, -w2_39_6);
+    let w5_38_1 = s6 * c7;
+    let w5_38_2 = s6 * L5;
+    let w5_38_3 = s7 * w5_38_2;
+    let w5_38_4 = c7 * w5_38_2;
+    let w5_38_5 = w3_38_11 * w5_38_4;
+    let w5_38_6 = kernel::mul_add(w3_38_1, w5_38_3, w5_38_5);
+    let w5_38_7 = kernel::mul_add(vd7_z, w5_38_1, w5_38_6);
+    let w5_38 = kernel::mul_add(c6, w7_38, w5_38_7);
+    let w5_39_1 = s6 * s7;
+    let w5_39_2 = w3_39_4 * w5_38_3;
+    let w5_39_3 = kernel::mul_add(w3_39_3, w5_38_4, -w5_39_2);
+    let w5_39_4 = kernel::mul_add(vd7_z, w5_39_1, -w5_39_3);
+    let w5_39 = kernel::mul_add(c6, w7_39, w5_39_4);
+    let w3_31_1 = w5_24 * w6_31_1;
+    let w3_31_2 = kernel::mul_add(c5, w6_31, w3_31_1);
+    let w3_31_3 = w6_x * w6_z;
+    let w3_31_4 = wd6_y - w3_31_3;
+    let w3_31_5 = w6_30 + w6_26;
+    let w3_31_6 = w6_y * w6_y;
+    let w3_31_7 = kernel::mul_add(w6_y, w6_y, vd7_z_1);
+    let w3_31_8 = w3_31_7 * w3_38_3;
+    let w3_31_9 = kernel::mul_add(-w3_31_5, wd6_y_9, w3_31_8);
+    let w3_31_10 = kernel::mul_add(w3_31_4, w3_38_5, w3_31_9);
+    let w3_31 = w3_31_2 + w3_31_10;
+    let w3_32_1 = w5_24 * w7_x_1;
+    let w3_32_2 = kernel::mul_add(c5, w6_32, w3_32_1);
+    let w3_32_3 = vd7_z_2 * wd6_y_9;
+    let w3_32_4 = kernel::mul_add(w5_y_1, w3_38_3, w3_32_3);
+    let w3_32_5 = kernel::mul_add(w5_24_2, w3_38_5, -w3_32_4);
+    let w3_32 = w3_32_2 + w3_32_5;
+    let w4_31_1 = w3_31_7 * w4_38_5;
+    let w4_31_2 = kernel::mul_add(-w3_31_5, w4_38_3, w4_31_1);
+    let w4_31_3 = kernel::mul_add(w3_31_4, w4_38_7, w4_31_2);
+    let w4_31 = w3_31_2 + w4_31_3;
+    let w4_32_1 = vd7_z_2 * w4_38_3;
+    let w4_32_2 = kernel::mul_add(w5_y_1, w4_38_5, w4_32_1);
+    let w4_32_3 = kernel::mul_add(w5_24_2, w4_38_7, -w4_32_2);
+    let w4_32 = w3_32_2 + w4_32_3;
+    let w6_38_1 = c7 * L5;
+    let w6_38_2 = s7 * L5;
+    let w6_38_3 = w3_38_11 * w6_38_2;
+    let w6_38_4 = kernel::mul_add(-w3_38_1, w6_38_1, w6_38_3);
+    let w6_38 = kernel::mul_add(s7, vd7_z, w6_38_4);
+    let w6_39_1 = w3_39_4 * w6_38_1;
+    let w6_39_2 = kernel::mul_add(w3_39_3, w6_38_2, w6_39_1);
+    let w6_39 = kernel::mul_add(c7, vd7_z, w6_39_2);
+    let w2_31_1 = w3_31_7 * w2_38_18;
+    let w2_31_2 = kernel::mul_add(-w3_31_5, w2_38_17, w2_31_1);
+    let w2_31_3 = kernel::mul_add(w3_31_4, w2_38_20, -w2_31_2);
+    let w2_31_4 = kernel::mul_add(w5_24, w2_38_7, -w2_31_3);
+    let w2_31 = kernel::mul_add(w2_38_10, w6_31, -w2_31_4);
+    let w2_32_1 = vd7_z_2 * w2_38_17;
+    let w2_32_2 = kernel::mul_add(w5_y_1, w2_38_18, w2_32_1);
+    let w2_32_3 = kernel::mul_add(w5_24_2, w2_38_20, w2_32_2);
+    let w2_32_4 = kernel::mul_add(w5_24, w2_38_9, -w2_32_3);
+    let w2_32 = kernel::mul_add(w2_38_10, w6_32, -w2_32_4);
+    let w7_34 = kernel::mul_add(-w7_x, w7_x, w3_38_9);
+    let w2_34_1 = w2_38_7 * w7_34;
+    let w2_34_2 = kernel::mul_add(-wd6_y_2, w2_39_2, w2_34_1);
+    let w2_34 = kernel::mul_add(w3_39_2, w2_38_12, -w2_34_2);
+    let w4_34_1 = w7_34 * w6_31_1;
+    let w4_34_2 = kernel::mul_add(-wd6_y_2, wd7_x_2, w4_34_1);
+    let w4_34 = kernel::mul_add(w3_39_2, w7_x_3, -w4_34_2);
+    let w5_34_1 = c6 * w7_34;
+    let w5_34_2 = kernel::mul_add(wd6_y_2, w5_39_1, w5_34_1);
+    let w5_34 = kernel::mul_add(w3_39_2, w5_38_1, w5_34_2);
+    let w1_38_1 = s2 * c3;
+    let w1_38_2 = w1_38_1 * s4;
+    let w1_38_3 = s2 * s3;
+    let w1_38_4 = kernel::mul_add(w1_38_3, c4, w1_38_2);
+    let w1_38_5 = c2 * s5;
+    let w1_38_6 = kernel::mul_add(w1_38_4, c5, -w1_38_5);
+    let w1_38_7 = w1_38_1 * c4;
+    let w1_38_8 = kernel::mul_add(-w1_38_3, s4, w1_38_7);
+    let w1_38_9 = w1_38_8 * c6;
+    let w1_38_10 = kernel::mul_add(w1_38_6, s6, -w1_38_9);
+    let w1_38_11 = w1_38_8 * s6;
+    let w1_38_12 = kernel::mul_add(w1_38_6, c6, w1_38_11);
+    let w1_38_13 = c2 * c5;
+    let w1_38_14 = kernel::mul_add(w1_38_4, s5, w1_38_13);
+    let w1_38_15 = w1_38_14 * s7;
+    let w1_38_16 = kernel::mul_add(w1_38_12, c7, -w1_38_15);
+    let w1_38_17 = w1_38_14 * c7;
+    let w1_38_18 = kernel::mul_add(w1_38_12, s7, w1_38_17);
+    let w1_38_19 = w3_38_11 * w1_38_18;
+    let w1_38_20 = kernel::mul_add(-w3_38_1, w1_38_16, w1_38_19);
+    let w1_38 = kernel::mul_add(w1_38_10, wd6_y_2, w1_38_20);
+    let w1_39_1 = w1_38_16 * w3_39_4;
+    let w1_39_2 = kernel::mul_add(w1_38_18, w3_39_3, w1_39_1);
+    let w1_39 = kernel::mul_add(w1_38_10, w3_39_2, -w1_39_2);
+    let w7_35 = wd7_x - w3_39_1;
+    let w2_35_1 = kernel::mul_add(-w7_x, w7_x, w3_38_10);
+    let w2_35_2 = w2_38_12 * w2_35_1;
+    let w2_35_3 = kernel::mul_add(w3_38_1, w2_39_2, w2_35_2);
+    let w2_35 = kernel::mul_add(w2_38_7, w7_35, w2_35_3);
+    let w7_36 = wd7_y + wd6_y_1;
+    let w2_36_1 = kernel::mul_add(w7_y, w7_y, -w3_38_10);
+    let w2_36_2 = w2_39_2 * w2_36_1;
+    let w2_36_3 = kernel::mul_add(w3_39_3, w2_38_12, w2_36_2);
+    let w2_36 = kernel::mul_add(w2_38_7, w7_36, w2_36_3);
+    let w4_35_1 = w2_35_1 * w7_x_3;
+    let w4_35_2 = kernel::mul_add(w3_38_1, wd7_x_2, w4_35_1);
+    let w4_35 = kernel::mul_add(w7_35, w6_31_1, w4_35_2);
+    let w4_36_1 = w2_36_1 * wd7_x_2;
+    let w4_36_2 = kernel::mul_add(w3_39_3, w7_x_3, w4_36_1);
+    let w4_36 = kernel::mul_add(w7_36, w6_31_1, w4_36_2);
+    let w5_35_1 = w2_35_1 * w5_38_1;
+    let w5_35_2 = kernel::mul_add(w3_38_1, w5_39_1, w5_35_1);
+    let w5_35 = kernel::mul_add(c6, w7_35, -w5_35_2);
+    let w5_36_1 = w2_36_1 * w5_39_1;
+    let w5_36_2 = kernel::mul_add(w3_39_3, w5_38_1, w5_36_1);
+    let w5_36 = kernel::mul_add(c6, w7_36, -w5_36_2);
+    let w6_34_1 = c7 * wd6_y_2;
+    let w6_34 = kernel::mul_add(-s7, w3_39_2, w6_34_1);
+    let w2_33_1 = w7_33 * w2_38_7;
+    let w2_33_2 = kernel::mul_add(-wd6_y_1, w2_38_12, w2_33_1);
+    let w2_33 = kernel::mul_add(wd7_x, w2_39_2, -w2_33_2);
+    let w4_33_1 = w7_33 * w6_31_1;
+    let w4_33_2 = kernel::mul_add(-wd6_y_1, w7_x_3, w4_33_1);
+    let w4_33 = kernel::mul_add(wd7_x, wd7_x_2, -w4_33_2);
+    let w5_33_1 = c6 * w7_33;
+    let w5_33_2 = kernel::mul_add(wd6_y_1, w5_38_1, w5_33_1);
+    let w5_33 = kernel::mul_add(wd7_x, w5_39_1, w5_33_2);
+    let w6_33_1 = s7 * wd6_y_1;
+    let w6_33 = kernel::mul_add(c7, wd7_x, -w6_33_1);
+    let w5_19 = w5_x * w5_y;
+    let w2_24_1 = w5_23 - w5_19;
+    let w2_24_2 = w5_y * w5_y;
+    let w2_24_3 = w5_z * w5_z;
+    let w2_24_4 = kernel::mul_add(w5_y, w5_y, w2_24_3);
+    let w2_24_5 = w2_24_4 * w2_38_16;
+    let w2_24_6 = kernel::mul_add(-w2_24_1, w2_38_20, w2_24_5);
+    let w2_24_7 = kernel::mul_add(w2_38_10, vd5_z, w2_24_6);
+    let w2_24 = kernel::mul_add(w2_38_5, w5_24, -w2_24_7);
+    let w2_25_1 = w5_23 + w5_19;
+    let w2_25_2 = kernel::mul_add(w5_x, w5_x, w2_24_3);
+    let w2_25_3 = w2_25_2 * w2_38_20;
+    let w2_25_4 = kernel::mul_add(w2_25_1, w2_38_16, w2_25_3);
+    let w2_25_5 = kernel::mul_add(w2_38_3, vd5_z, w2_25_4);
+    let w2_25 = kernel::mul_add(w2_38_5, w5_25, -w2_25_5);
+    let w6_27 = kernel::mul_add(-w6_x, w6_x, w3_31_6);
+    let w2_27_1 = w2_38_10 * w6_27;
+    let w2_27_2 = kernel::mul_add(-w3_31_4, w2_38_9, w2_27_1);
+    let w2_27 = kernel::mul_add(w5_24_2, w2_38_7, -w2_27_2);
+    let w2_37_1 = w3_39_1 * w2_39_2;
+    let w2_37_2 = kernel::mul_add(w7_37, w2_38_7, w2_37_1);
+    let w2_37 = kernel::mul_add(wd6_y_1, w2_38_12, -w2_37_2);
+    let w4_27_1 = c5 * w6_27;
+    let w4_27_2 = kernel::mul_add(w3_31_4, w7_x_1, w4_27_1);
+    let w4_27 = kernel::mul_add(w5_24_2, w6_31_1, w4_27_2);
+    let w4_37_1 = w3_39_1 * wd7_x_2;
+    let w4_37_2 = kernel::mul_add(w7_37, w6_31_1, w4_37_1);
+    let w4_37 = kernel::mul_add(wd6_y_1, w7_x_3, -w4_37_2);
+    let w5_37_1 = w3_39_1 * w5_39_1;
+    let w5_37_2 = kernel::mul_add(c6, w7_37, -w5_37_1);
+    let w5_37 = kernel::mul_add(wd6_y_1, w5_38_1, w5_37_2);
+    let w6_35_1 = s7 * w2_35_1;
+    let w6_35 = kernel::mul_add(c7, w3_38_1, -w6_35_1);
+    let w6_36_1 = c7 * w2_36_1;
+    let w6_36 = kernel::mul_add(-s7, w3_39_3, w6_36_1);
+    let w1_31_1 = w3_31_7 * w1_38_12;
+    let w1_31_2 = kernel::mul_add(-w3_31_5, w1_38_10, w1_31_1);
+    let w1_31 = kernel::mul_add(w1_38_14, w3_31_4, w1_31_2);
+    let w1_32_1 = w1_38_10 * vd7_z_2;
+    let w1_32_2 = kernel::mul_add(w1_38_12, w5_y_1, w1_32_1);
+    let w1_32 = kernel::mul_add(w1_38_14, w5_24_2, -w1_32_2);
+    let w6_28 = wd6_x - w5_24_1;
+    let w2_28_1 = kernel::mul_add(-w6_x, w6_x, vd7_z_1);
+    let w2_28_2 = w2_38_7 * w2_28_1;
+    let w2_28_3 = kernel::mul_add(w3_31_5, w2_38_9, w2_28_2);
+    let w2_28 = kernel::mul_add(w2_38_10, w6_28, w2_28_3);
+    let w6_29 = wd6_y + w3_31_3;
+    let w2_29_1 = kernel::mul_add(w6_y, w6_y, -vd7_z_1);
+    let w2_29_2 = w2_38_9 * w2_29_1;
+    let w2_29_3 = kernel::mul_add(w5_y_1, w2_38_7, w2_29_2);
+    let w2_29 = kernel::mul_add(w2_38_10, w6_29, w2_29_3);
+    let w4_28_1 = w2_28_1 * w6_31_1;
+    let w4_28_2 = kernel::mul_add(w3_31_5, w7_x_1, w4_28_1);
+    let w4_28 = kernel::mul_add(c5, w6_28, -w4_28_2);
+    let w4_29_1 = w2_29_1 * w7_x_1;
+    let w4_29_2 = kernel::mul_add(w5_y_1, w6_31_1, w4_29_1);
+    let w4_29 = kernel::mul_add(c5, w6_29, -w4_29_2);
+    let w5_27_1 = s6 * w3_31_4;
+    let w5_27 = kernel::mul_add(-c6, w5_24_2, w5_27_1);
+    let w5_31 = c6 * w5_24;
+    let w5_32 = s6 * w5_24;
+    let w6_37 = kernel::mul_add(c7, w3_39_1, w6_33_1);
+    let w2_26_1 = w6_26 * w2_38_10;
+    let w2_26_2 = kernel::mul_add(-w3_31_3, w2_38_7, w2_26_1);
+    let w2_26 = kernel::mul_add(wd6_x, w2_38_9, -w2_26_2);
+    let w4_26_1 = c5 * w6_26;
+    let w4_26_2 = kernel::mul_add(w3_31_3, w6_31_1, w4_26_1);
+    let w4_26 = kernel::mul_add(wd6_x, w7_x_1, w4_26_2);
+    let w5_26_1 = c6 * w3_31_3;
+    let w5_26 = kernel::mul_add(s6, wd6_x, -w5_26_1);
+    let w5_20_1 = w5_x * w5_z;
+    let w5_20_2 = wd5_y - w5_20_1;
+    let w5_20 = kernel::mul_add(-w5_x, w5_x, w2_24_2);
+    let w2_20_1 = w2_38_5 * w5_20;
+    let w2_20_2 = kernel::mul_add(-w5_20_2, w2_38_3, w2_20_1);
+    let w2_20_3 = w5_z * w5_y;
+    let w2_20_4 = wd5_x + w2_20_3;
+    let w2_20 = kernel::mul_add(w2_20_4, w2_38_10, -w2_20_2);
+    let w2_30_1 = w5_24_1 * w2_38_9;
+    let w2_30_2 = kernel::mul_add(w6_30, w2_38_10, w2_30_1);
+    let w2_30 = kernel::mul_add(w3_31_3, w2_38_7, -w2_30_2);
+    let w3_24_1 = w2_24_4 * wd6_y_5;
+    let w3_24_2 = kernel::mul_add(w2_24_1, w3_38_5, w3_24_1);
+    let w3_24_3 = kernel::mul_add(w5_20_2, wd6_y_7, -w3_24_2);
+    let w3_24 = kernel::mul_add(c5, vd5_z, w3_24_3);
+    let w3_25_1 = w2_25_2 * w3_38_5;
+    let w3_25_2 = kernel::mul_add(w2_25_1, wd6_y_5, -w3_25_1);
+    let w3_25_3 = kernel::mul_add(w2_20_4, wd6_y_7, -w3_25_2);
+    let w3_25 = kernel::mul_add(s5, vd5_z, -w3_25_3);
+    let w4_30_1 = w5_24_1 * w7_x_1;
+    let w4_30_2 = kernel::mul_add(c5, w6_30, -w4_30_1);
+    let w4_30 = kernel::mul_add(w3_31_3, w6_31_1, w4_30_2);
+    let w4_24_1 = w2_24_4 * w4_38_1;
+    let w4_24_2 = kernel::mul_add(w2_24_1, w4_38_7, w4_24_1);
+    let w4_24_3 = kernel::mul_add(w5_20_2, D4, -w4_24_2);
+    let w4_24 = kernel::mul_add(c5, vd5_z, w4_24_3);
+    let w4_25_1 = w2_25_2 * w4_38_7;
+    let w4_25_2 = kernel::mul_add(w2_25_1, w4_38_1, -w4_25_1);
+    let w4_25_3 = kernel::mul_add(w2_20_4, D4, -w4_25_2);
+    let w4_25 = kernel::mul_add(s5, vd5_z, -w4_25_3);
+    let w5_28_1 = c6 * w2_28_1;
+    let w5_28 = kernel::mul_add(s6, w3_31_5, -w5_28_1);
+    let w5_29_1 = s6 * w2_29_1;
+    let w5_29 = kernel::mul_add(-c6, w5_y_1, w5_29_1);
+    let w1_24_1 = w2_24_4 * w1_38_6;
+    let w1_24_2 = kernel::mul_add(w2_24_1, w1_38_14, w1_24_1);
+    let w1_24 = kernel::mul_add(w1_38_8, w5_20_2, w1_24_2);
+    let w1_25_1 = w1_38_14 * w2_25_2;
+    let w1_25_2 = kernel::mul_add(w1_38_6, w2_25_1, -w1_25_1);
+    let w1_25 = kernel::mul_add(w1_38_8, w2_20_4, w1_25_2);
+    let w5_21 = wd5_x - w2_20_3;
+    let w2_21_1 = kernel::mul_add(-w5_x, w5_x, w2_24_3);
+    let w2_21_2 = w2_38_10 * w2_21_1;
+    let w2_21_3 = kernel::mul_add(w2_24_1, w2_38_3, -w2_21_2);
+    let w2_21 = kernel::mul_add(w2_38_5, w5_21, -w2_21_3);
+    let w5_22 = wd5_y + w5_20_1;
+    let w2_22_1 = kernel::mul_add(w5_y, w5_y, -w2_24_3);
+    let w2_22_2 = w2_38_3 * w2_22_1;
+    let w2_22_3 = kernel::mul_add(-w2_25_1, w2_38_10, w2_22_2);
+    let w2_22 = kernel::mul_add(w2_38_5, w5_22, w2_22_3);
+    let w4_20_1 = s5 * w5_20_2;
+    let w4_20 = kernel::mul_add(-c5, w2_20_4, w4_20_1);
+    let w5_30 = kernel::mul_add(s6, w5_24_1, w5_26_1);
+    let w2_19_1 = w5_19 * w2_38_5;
+    let w2_19_2 = kernel::mul_add(-w5_20_1, w2_38_10, w2_19_1);
+    let w2_19 = kernel::mul_add(wd5_x, w2_38_3, -w2_19_2);
+    let w4_19_1 = c5 * w5_20_1;
+    let w4_19 = kernel::mul_add(s5, wd5_x, -w4_19_1);
+    let w2_23_1 = w2_20_3 * w2_38_3;
+    let w2_23_2 = kernel::mul_add(w5_23, w2_38_5, -w2_23_1);
+    let w2_23 = kernel::mul_add(w5_20_1, w2_38_10, w2_23_2);
+    let w4_21_1 = c5 * w2_21_1;
+    let w4_21 = kernel::mul_add(s5, w2_24_1, w4_21_1);
+    let w4_22_1 = s5 * w2_22_1;
+    let w4_22 = kernel::mul_add(c5, w2_25_1, w4_22_1);
+    let w1_17_1 = w4_12_3 * w1_38_4;
+    let w1_17_2 = kernel::mul_add(-vd5_z_1, w1_38_8, w1_17_1);
+    let w1_17 = kernel::mul_add(c2, w2_3_2, w1_17_2);
+    let w1_18_1 = w1_38_4 * w5_25_1;
+    let w1_18_2 = kernel::mul_add(w1_38_8, vd5_z_3, w1_18_1);
+    let w1_18 = kernel::mul_add(c2, w2_4_2, w1_18_2);
+    let w2_13_1 = w2_3_2 * w2_38_2;
+    let w2_13 = kernel::mul_add(-w2_4_2, w2_38_5, w2_13_1);
+    let w2_17_1 = w2_38_5 * vd4_z;
+    let w2_17 = kernel::mul_add(w2_3_2, w2_38_13, w2_17_1);
+    let w2_18_1 = w2_38_2 * vd4_z;
+    let w2_18 = kernel::mul_add(-w2_4_2, w2_38_13, w2_18_1);
+    let w4_23 = kernel::mul_add(s5, w2_20_3, w4_19_1);
+    let w2_12_1 = w2_3_1 * w2_38_5;
+    let w2_12 = kernel::mul_add(wd4_x, w2_38_2, w2_12_1);
+    let w3_17_1 = w4_12_3 * wd6_y_3;
+    let w3_17_2 = kernel::mul_add(vd5_z_1, wd6_y_6, w3_17_1);
+    let w3_17 = w4_17 - w3_17_2;
+    let w3_18_1 = w5_25_1 * wd6_y_3;
+    let w3_18_2 = kernel::mul_add(-vd5_z_3, wd6_y_6, w3_18_1);
+    let w3_18 = w4_18 + w3_18_2;
+    let w2_14_1 = vd5_z_1 * w2_38_2;
+    let w2_14_2 = kernel::mul_add(-w4_x, w4_x, w4_12_2);
+    let w2_14 = kernel::mul_add(w2_38_5, w2_14_2, w2_14_1);
+    let w2_15_1 = kernel::mul_add(w4_y, w4_y, -w4_12_2);
+    let w2_15_2 = w2_38_2 * w2_15_1;
+    let w2_15 = kernel::mul_add(w5_25_1, w2_38_5, w2_15_2);
+    let w4_14 = wd4_x - w2_4_1;
+    let w4_15 = wd4_y - w2_3_1;
+    let w2_16 = kernel::mul_add(-w2_4_1, w2_38_2, w2_12_1);
+    let w1_10_1 = w2_4_6 * w1_38_1;
+    let w1_10_2 = kernel::mul_add(w3_10_1, w1_38_3, w1_10_1);
+    let w1_10 = kernel::mul_add(c2, w2_3_3, w1_10_2);
+    let w1_11_1 = w3_7_1 + wd3_x;
+    let w1_11_2 = qdd3 - w3_5;
+    let w1_11_3 = w1_38_1 * w1_11_2;
+    let w1_11_4 = kernel::mul_add(w3_x, w3_x, w2_4_5);
+    let w1_11_5 = kernel::mul_add(-w1_38_3, w1_11_4, w1_11_3);
+    let w1_11 = kernel::mul_add(c2, w1_11_1, w1_11_5);
+    let w2_6_1 = s3 * w2_3_3;
+    let w2_6 = kernel::mul_add(-c3, w1_11_1, w2_6_1);
+    let w2_10_1 = c3 * vd3_z;
+    let w2_10 = kernel::mul_add(w2_3_3, L1X, w2_10_1);
+    let w2_11_1 = s3 * vd3_z;
+    let w2_11 = kernel::mul_add(-w1_11_1, L1X, w2_11_1);
+    let w2_5_1 = c3 * w3_8_1;
+    let w2_5 = kernel::mul_add(s3, wd3_x, w2_5_1);
+    let w2_7_1 = s3 * w3_10_1;
+    let w2_7_2 = kernel::mul_add(-w3_x, w3_x, w2_4_5);
+    let w2_7 = kernel::mul_add(c3, w2_7_2, w2_7_1);
+    let w2_8_1 = kernel::mul_add(w3_y, w3_y, -w2_4_5);
+    let w2_8_2 = s3 * w2_8_1;
+    let w2_8 = kernel::mul_add(c3, w1_11_2, w2_8_2);
+    let w4_13 = kernel::mul_add(-w4_x, w4_x, w4_12_1);
+    let w2_9 = kernel::mul_add(-s3, w3_7_1, w2_5_1);
+    let w3_6 = kernel::mul_add(-w3_x, w3_x, w2_4_4);
+    let w1_3_1 = s2 * w3_11_1;
+    let w1_3 = kernel::mul_add(-c2, qdd2, w1_3_1);
+    let w1_4_1 = s2 * qdd2;
+    let w1_4 = kernel::mul_add(c2, w3_11_1, w1_4_1);
+    [
+        [
+            qdd1,
+            0.0,
+            w1_3,
+            w1_4,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w1_10,
+            w1_11,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w1_17,
+            -w1_18,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w1_24,
+            -w1_25,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w1_31,
+            -w1_32,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w1_38,
+            w1_39,
+            qd1,
+            sign(qd1),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            qdd2,
+            -w2_3,
+            w2_4,
+            w2_5,
+            -w2_6,
+            w2_7,
+            w2_8,
+            -w2_9,
+            -w2_10,
+            w2_11,
+            w2_12,
+            -w2_13,
+            -w2_14,
+            -w2_15,
+            -w2_16,
+            w2_17,
+            -w2_18,
+            w2_19,
+            -w2_20,
+            w2_21,
+            -w2_22,
+            -w2_23,
+            w2_24,
+            w2_25,
+            w2_26,
+            -w2_27,
+            w2_28,
+            -w2_29,
+            -w2_30,
+            w2_31,
+            w2_32,
+            w2_33,
+            w2_34,
+            -w2_35,
+            -w2_36,
+            -w2_37,
+            w2_38,
+            -w2_39,
+            0.0,
+            0.0,
+            0.0,
+            qd2,
+            sign(qd2),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w3_5,
+            -w3_6,
+            w3_7,
+            w3_8,
+            qdd3,
+            w3_10,
+            w3_11,
+            -w4_12,
+            -w4_13,
+            -w4_14,
+            w4_15,
+            w4_16,
+            w3_17,
+            -w3_18,
+            w4_19,
+            -w4_20,
+            -w4_21,
+            -w4_22,
+            w4_23,
+            w3_24,
+            -w3_25,
+            w4_26,
+            -w4_27,
+            -w4_28,
+            w4_29,
+            -w4_30,
+            -w3_31,
+            -w3_32,
+            w4_33,
+            w4_34,
+            -w4_35,
+            -w4_36,
+            -w4_37,
+            -w3_38,
+            w3_39,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd3,
+            sign(qd3),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w4_12,
+            -w4_13,
+            -w4_14,
+            w4_15,
+            w4_16,
+            w4_17,
+            -w4_18,
+            w4_19,
+            -w4_20,
+            -w4_21,
+            -w4_22,
+            w4_23,
+            w4_24,
+            -w4_25,
+            w4_26,
+            -w4_27,
+            -w4_28,
+            w4_29,
+            -w4_30,
+            -w4_31,
+            -w4_32,
+            w4_33,
+            w4_34,
+            -w4_35,
+            -w4_36,
+            -w4_37,
+            -w4_38,
+            w4_39,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd4,
+            sign(qd4),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w5_19,
+            -w5_20,
+            -w5_21,
+            w5_22,
+            w5_23,
+            -w5_24,
+            -w5_25,
+            -w5_26,
+            w5_27,
+            -w5_28,
+            w5_29,
+            -w5_30,
+            -w5_31,
+            w5_32,
+            -w5_33,
+            -w5_34,
+            -w5_35,
+            -w5_36,
+            w5_37,
+            w5_38,
+            -w5_39,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd5,
+            sign(qd5),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w6_26,
+            -w6_27,
+            -w6_28,
+            w6_29,
+            -w6_30,
+            -w6_31,
+            -w6_32,
+            -w6_33,
+            -w6_34,
+            w6_35,
+            w6_36,
+            -w6_37,
+            -w6_38,
+            -w6_39,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd6,
+            sign(qd6),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w7_33,
+            -w7_34,
+            -w7_35,
+            -w7_36,
+            w7_37,
+            w7_38,
+            -w7_39,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd7,
+            sign(qd7),
+            1.0,
+        ],
+    ]
+}
+/// The stacked `regressor` of many samples, without allocating: sample `k`'s `DOF` rows go to `out[k * DOF..(k + 1) * DOF]`. Fills as many samples as `q`, `qd`, `qdd` and `out` (in whole blocks of `DOF` rows) all hold, and returns that number.
+pub fn regressor_stacked(
+    q: &[[f64; 7]],
+    qd: &[[f64; 7]],
+    qdd: &[[f64; 7]],
+    out: &mut [[f64; 60]],
+) -> usize {
+    let mut filled = 0;
+    let states = q.iter().zip(qd).zip(qdd);
+    for (block, ((q, qd), qdd)) in out.chunks_exact_mut(7).zip(states) {
+        for (row, w) in block.iter_mut().zip(regressor(q, qd, qdd)) {
+            *row = w;
+        }
+        filled += 1;
+    }
+    filled
+}
+/// The reduced regressor: `regressor` without the columns of the parameters the simplification found negligible for the torque (`REDUCED_REGRESSOR_COLUMNS` lists the columns kept, as indices into `REGRESSOR_PARAMETER_NAMES`). What identification of the reduced parameter set fits.
+#[inline]
+#[allow(unused_variables)]
+pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 49]; 7] {
+    #[inline(always)]
+    fn sign(x: f64) -> f64 {
+        if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
+    }
+    let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s3, s4, s2, s5, s6, s7], [c3, c4, c2, c5, c6, c7]) = kernel::sincos_all([
+        q3,
+        q4,
+        q2,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
+    let w3_y = qd2 * c3;
+    let w3_5_1 = qd3 * w3_y;
+    let w3_5 = qdd2 * s3;
+    let wd3_x = w3_5 + w3_5_1;
+    let w3_x_1 = c4 * wd3_x;
+    let w3_x = qd2 * s3;
+    let wd3_y_1 = qd3 * w3_x;
+    let wd3_y = kernel::mul_add(-qdd2, c3, wd3_y_1);
+    let w4_x_1 = kernel::mul_add(-wd3_y, s4, w3_x_1);
+    let w4_x_2 = w3_x * s4;
+    let w4_x = kernel::mul_add(-w3_y, c4, w4_x_2);
+    let wd4_y = kernel::mul_add(qd4, w4_x, -w4_x_1);
+    let w4_z = qd3 + qd4;
+    let w2_3_1 = w4_x * w4_z;
+    let w2_3_2 = wd4_y + w2_3_1;
+    let w2_3_3 = wd3_y_1 + wd3_y;
+    let w2_3 = qdd1 * c2;
+    let vd3_z = kernel::mul_add(-qdd2, L1X, w2_3);
+    let vd4_z = kernel::mul_add(w2_3_3, L2, vd3_z);
+    let w4_y_1 = kernel::mul_add(w2_3_2, D4, vd4_z);
+    let w4_y_2 = s4 * wd3_x;
+    let w4_y_3 = kernel::mul_add(wd3_y, c4, w4_y_2);
+    let w4_y_4 = w3_x * c4;
+    let w4_y = kernel::mul_add(w3_y, s4, w4_y_4);
+    let wd4_x = kernel::mul_add(qd4, w4_y, w4_y_3);
+    let w3_4_1 = w4_z * w4_y;
+    let w3_4_2 = wd4_x + w3_4_1;
+    let w3_4_3 = kernel::mul_add(w3_4_2, L34, w4_y_1);
+    let w3_4_4 = qd3 * qd3;
+    let w3_4_5 = kernel::mul_add(w3_y, w3_y, w3_4_4);
+    let w3_4_6 = qd2 * qd2;
+    let w3_4_7 = w3_4_6 * L1X;
+    let w3_4_8 = kernel::mul_add(qdd1, s2, w3_4_7);
+    let w3_4_9 = s3 * GRAVITY_Z;
+    let w3_4_10 = kernel::mul_add(c3, w3_4_8, -w3_4_9);
+    let w3_4_11 = kernel::mul_add(w3_4_5, L2, w3_4_10);
+    let w3_4_12 = s4 * w3_4_11;
+    let w3_4 = w3_x * w3_y;
+    let w3_7_1 = qdd3 + w3_4;
+    let w3_7_2 = c3 * GRAVITY_Z;
+    let w3_7 = kernel::mul_add(s3, w3_4_8, w3_7_2);
+    let w4_13_1 = kernel::mul_add(w3_7_1, L2, w3_7);
+    let w4_13 = kernel::mul_add(c4, w4_13_1, w3_4_12);
+    let w4_8_1 = w4_z * w4_z;
+    let w4_8_2 = kernel::mul_add(w4_y, w4_y, w4_8_1);
+    let w4_8_3 = w4_8_2 * D4;
+    let w4_8 = w4_x * w4_y;
+    let w4_11 = qdd3 + qdd4;
+    let w5_19_1 = w4_11 - w4_8;
+    let w5_19_2 = kernel::mul_add(w5_19_1, L34, w4_8_3);
+    let w5_19_3 = w4_13 + w5_19_2;
+    let w5_19_4 = c5 * w5_19_3;
+    let w5_19 = kernel::mul_add(-s5, w3_4_3, w5_19_4);
+    let w4_12_1 = c4 * w3_4_11;
+    let w4_12 = kernel::mul_add(-s4, w4_13_1, w4_12_1);
+    let vd5_z_1 = w4_11 + w4_8;
+    let vd5_z_2 = vd5_z_1 * D4;
+    let vd5_z_3 = kernel::mul_add(w4_x, w4_x, w4_8_1);
+    let vd5_z_4 = kernel::mul_add(-vd5_z_3, L34, vd5_z_2);
+    let vd5_z = w4_12 - vd5_z_4;
+    let w6_23_1 = s6 * vd5_z;
+    let w6_23 = kernel::mul_add(c6, w5_19, w6_23_1);
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_add(w4_x, c5, w5_x_1);
+    let wd5_y_1 = w4_11 * c5;
+    let wd5_y_2 = kernel::mul_add(-qd5, w5_x, wd5_y_1);
+    let wd5_y = kernel::mul_add(wd4_x, s5, -wd5_y_2);
+    let w6_22 = wd5_y - qdd6;
+    let w5_z = w4_y - qd5;
+    let w6_y_1 = w5_z * c6;
+    let w6_y = kernel::mul_add(w5_x, s6, -w6_y_1);
+    let w6_x_1 = w5_z * s6;
+    let w6_x = kernel::mul_add(w5_x, c6, w6_x_1);
+    let w6_20 = w6_y * w6_x;
+    let w5_y_1 = w6_22 - w6_20;
+    let w5_y_2 = kernel::mul_add(-w5_y_1, L5, w6_23);
+    let w5_y_3 = w4_z * c5;
+    let w5_y = kernel::mul_add(w4_x, s5, -w5_y_3);
+    let wd5_x_1 = w4_11 * s5;
+    let wd5_x_2 = kernel::mul_add(-qd5, w5_y, wd5_x_1);
+    let wd5_x = kernel::mul_add(wd4_x, c5, wd5_x_2);
+    let w5_17 = wd4_y + qdd5;
+    let wd6_x_1 = w5_17 * s6;
+    let wd6_x_2 = kernel::mul_add(qd6, w6_y, wd6_x_1);
+    let wd6_x = kernel::mul_add(wd5_x, c6, -wd6_x_2);
+    let w6_z = w5_y - qd6;
+    let w5_18_1 = w6_y * w6_z;
+    let w5_18_2 = wd6_x + w5_18_1;
+    let w5_18_3 = s5 * w5_19_3;
+    let w5_18 = kernel::mul_add(c5, w3_4_3, w5_18_3);
+    let w7_28_1 = kernel::mul_add(w5_18_2, L5, w5_18);
+    let w7_28_2 = s7 * w7_28_1;
+    let w7_28 = kernel::mul_add(c7, w5_y_2, -w7_28_2);
+    let vd7_z_1 = s5 * s6;
+    let vd7_z_2 = w6_x * w6_x;
+    let vd7_z_3 = w6_z * w6_z;
+    let vd7_z_4 = kernel::mul_add(w6_x, w6_x, vd7_z_3);
+    let vd7_z_5 = c6 * vd5_z;
+    let vd7_z_6 = kernel::mul_add(vd7_z_4, L5, vd7_z_5);
+    let vd7_z = kernel::mul_add(s6, w5_19, -vd7_z_6);
+    let w7_x_1 = s5 * c6;
+    let w7_x_2 = c5 * s7;
+    let w7_x_3 = kernel::mul_add(c7, w7_x_1, w7_x_2);
+    let w7_x_4 = vd7_z * w7_x_3;
+    let w7_x_5 = kernel::mul_add(-w7_28, vd7_z_1, w7_x_4);
+    let w7_x_6 = w6_z * c7;
+    let w7_x = kernel::mul_add(w6_x, s7, w7_x_6);
+    let w7_z_1 = w6_22 * s7;
+    let w7_z_2 = kernel::mul_add(qd7, w7_x, w7_z_1);
+    let w7_z_3 = kernel::mul_add(wd6_x, c7, -w7_z_2);
+    let w7_z = w6_y + qd7;
+    let wd6_y_1 = w7_x * w7_z;
+    let wd6_y_2 = wd6_y_1 - w7_z_3;
+    let wd6_y_3 = c4 * L2;
+    let wd6_y_4 = L34 + wd6_y_3;
+    let wd6_y_5 = c5 * wd6_y_4;
+    let wd6_y_6 = s4 * L2;
+    let wd6_y_7 = D4 + wd6_y_6;
+    let wd6_y_8 = c6 * wd6_y_7;
+    let wd6_y_9 = kernel::mul_add(s6, wd6_y_5, wd6_y_8);
+    let wd6_y_10 = w5_17 * c6;
+    let wd6_y_11 = kernel::mul_add(qd6, w6_x, wd6_y_10);
+    let wd6_y = kernel::mul_add(wd5_x, s6, wd6_y_11);
+    let w7_27 = qdd7 + wd6_y;
+    let w7_y_1 = w6_z * s7;
+    let w7_y = kernel::mul_add(w6_x, c7, -w7_y_1);
+    let w7_24 = w7_x * w7_y;
+    let w3_28_1 = w7_27 + w7_24;
+    let w3_28_2 = s6 * wd6_y_7;
+    let w3_28_3 = kernel::mul_add(c6, wd6_y_5, -w3_28_2);
+    let w3_28_4 = kernel::mul_add(c5, L5, w3_28_3);
+    let w3_28_5 = s5 * wd6_y_4;
+    let w3_28_6 = kernel::mul_add(L5, w7_x_1, w3_28_5);
+    let w3_28_7 = s7 * w3_28_6;
+    let w3_28_8 = kernel::mul_add(c7, w3_28_4, -w3_28_7);
+    let w3_28_9 = w7_y * w7_y;
+    let w3_28_10 = w7_z * w7_z;
+    let w3_28_11 = kernel::mul_add(w7_y, w7_y, w3_28_10);
+    let w3_28_12 = c7 * w3_28_6;
+    let w3_28_13 = kernel::mul_add(s7, w3_28_4, w3_28_12);
+    let w3_28_14 = w3_28_11 * w3_28_13;
+    let w3_28_15 = kernel::mul_add(-w3_28_1, w3_28_8, w3_28_14);
+    let w3_28_16 = kernel::mul_add(wd6_y_2, wd6_y_9, -w3_28_15);
+    let w3_28 = w7_x_5 - w3_28_16;
+    let w4_28_1 = c5 * L34;
+    let w4_28_2 = c6 * D4;
+    let w4_28_3 = kernel::mul_add(s6, w4_28_1, w4_28_2);
+    let w4_28_4 = s6 * D4;
+    let w4_28_5 = kernel::mul_add(c6, w4_28_1, -w4_28_4);
+    let w4_28_6 = kernel::mul_add(c5, L5, w4_28_5);
+    let w4_28_7 = s5 * L34;
+    let w4_28_8 = kernel::mul_add(L5, w7_x_1, w4_28_7);
+    let w4_28_9 = s7 * w4_28_8;
+    let w4_28_10 = kernel::mul_add(c7, w4_28_6, -w4_28_9);
+    let w4_28_11 = c7 * w4_28_8;
+    let w4_28_12 = kernel::mul_add(s7, w4_28_6, w4_28_11);
+    let w4_28_13 = w3_28_11 * w4_28_12;
+    let w4_28_14 = kernel::mul_add(-w3_28_1, w4_28_10, w4_28_13);
+    let w4_28_15 = kernel::mul_add(wd6_y_2, w4_28_3, -w4_28_14);
+    let w4_28 = w7_x_5 - w4_28_15;
+    let w2_28_1 = s3 * s4;
+    let w2_28_2 = kernel::mul_add(-c3, c4, w2_28_1);
+    let w2_28_3 = c5 * w2_28_2;
+    let w2_28_4 = s3 * c4;
+    let w2_28_5 = kernel::mul_add(c3, s4, w2_28_4);
+    let w2_28_6 = c6 * w2_28_5;
+    let w2_28_7 = kernel::mul_add(s6, w2_28_3, -w2_28_6);
+    let w2_28_8 = s6 * w2_28_5;
+    let w2_28_9 = kernel::mul_add(c6, w2_28_3, w2_28_8);
+    let w2_28_10 = s5 * w2_28_2;
+    let w2_28_11 = s7 * w2_28_10;
+    let w2_28_12 = kernel::mul_add(c7, w2_28_9, -w2_28_11);
+    let w2_28_13 = kernel::mul_add(c3, L2, L1X);
+    let w2_28_14 = kernel::mul_add(-w2_28_2, L34, w2_28_13);
+    let w2_28_15 = kernel::mul_add(w2_28_5, D4, w2_28_14);
+    let w2_28_16 = s5 * w2_28_15;
+    let w2_28_17 = s6 * w2_28_16;
+    let w2_28_18 = c6 * w2_28_16;
+    let w2_28_19 = kernel::mul_add(-w2_28_10, L5, w2_28_18);
+    let w2_28_20 = c5 * w2_28_15;
+    let w2_28_21 = kernel::mul_add(-w2_28_9, L5, w2_28_20);
+    let w2_28_22 = s7 * w2_28_21;
+    let w2_28_23 = kernel::mul_add(c7, w2_28_19, w2_28_22);
+    let w2_28_24 = c7 * w2_28_21;
+    let w2_28_25 = kernel::mul_add(s7, w2_28_19, -w2_28_24);
+    let w2_28_26 = w3_28_11 * w2_28_25;
+    let w2_28_27 = kernel::mul_add(-w3_28_1, w2_28_23, w2_28_26);
+    let w2_28_28 = kernel::mul_add(wd6_y_2, w2_28_17, -w2_28_27);
+    let w2_28_29 = kernel::mul_add(w2_28_12, vd7_z, -w2_28_28);
+    let w2_28 = kernel::mul_add(w2_28_7, w7_28, -w2_28_29);
+    let w5_28_1 = s6 * c7;
+    let w5_28_2 = s6 * L5;
+    let w5_28_3 = s7 * w5_28_2;
+    let w5_28_4 = c7 * w5_28_2;
+    let w5_28_5 = w3_28_11 * w5_28_4;
+    let w5_28_6 = kernel::mul_add(w3_28_1, w5_28_3, w5_28_5);
+    let w5_28_7 = kernel::mul_add(vd7_z, w5_28_1, w5_28_6);
+    let w5_28 = kernel::mul_add(c6, w7_28, w5_28_7);
+    let w3_23_1 = w5_18 * w7_x_1;
+    let w3_23_2 = kernel::mul_add(c5, w6_23, w3_23_1);
+    let w3_23_3 = vd7_z_4 * wd6_y_9;
+    let w3_23_4 = kernel::mul_add(w5_y_1, w3_28_3, w3_23_3);
+    let w3_23_5 = kernel::mul_add(w5_18_2, w3_28_5, -w3_23_4);
+    let w3_23 = w3_23_2 + w3_23_5;
+    let w4_23_1 = vd7_z_4 * w4_28_3;
+    let w4_23_2 = kernel::mul_add(w5_y_1, w4_28_5, w4_23_1);
+    let w4_23_3 = kernel::mul_add(w5_18_2, w4_28_7, -w4_23_2);
+    let w4_23 = w3_23_2 + w4_23_3;
+    let w2_23_1 = vd7_z_4 * w2_28_17;
+    let w2_23_2 = kernel::mul_add(w5_y_1, w2_28_18, w2_23_1);
+    let w2_23_3 = kernel::mul_add(w5_18_2, w2_28_20, w2_23_2);
+    let w2_23_4 = kernel::mul_add(w5_18, w2_28_9, -w2_23_3);
+    let w2_23 = kernel::mul_add(w2_28_10, w6_23, -w2_23_4);
+    let w7_25_1 = c7 * w2_28_10;
+    let w7_25_2 = kernel::mul_add(s7, w2_28_9, w7_25_1);
+    let w7_25 = kernel::mul_add(-w7_x, w7_x, w3_28_9);
+    let wd7_x_1 = w2_28_7 * w7_25;
+    let wd7_x_2 = kernel::mul_add(wd6_y_2, w7_25_2, wd7_x_1);
+    let wd7_x_3 = w6_22 * c7;
+    let wd7_x_4 = kernel::mul_add(qd7, w7_y, wd7_x_3);
+    let wd7_x = kernel::mul_add(wd6_x, s7, wd7_x_4);
+    let w2_25_1 = w7_z * w7_y;
+    let w2_25_2 = wd7_x + w2_25_1;
+    let w2_25 = kernel::mul_add(w2_28_12, w2_25_2, -wd7_x_2);
+    let w4_25_1 = c5 * c7;
+    let w4_25_2 = kernel::mul_add(s7, w7_x_1, -w4_25_1);
+    let w4_25_3 = w7_25 * vd7_z_1;
+    let w4_25_4 = kernel::mul_add(wd6_y_2, w4_25_2, w4_25_3);
+    let w4_25 = kernel::mul_add(w2_25_2, w7_x_3, -w4_25_4);
+    let w5_25_1 = s6 * s7;
+    let w5_25_2 = c6 * w7_25;
+    let w5_25_3 = kernel::mul_add(-wd6_y_2, w5_25_1, w5_25_2);
+    let w5_25 = kernel::mul_add(w2_25_2, w5_28_1, w5_25_3);
+    let w6_28_1 = c7 * L5;
+    let w6_28_2 = s7 * L5;
+    let w6_28_3 = w3_28_11 * w6_28_2;
+    let w6_28_4 = kernel::mul_add(-w3_28_1, w6_28_1, w6_28_3);
+    let w6_28 = kernel::mul_add(s7, vd7_z, w6_28_4);
+    let w1_28_1 = s2 * c3;
+    let w1_28_2 = w1_28_1 * s4;
+    let w1_28_3 = s2 * s3;
+    let w1_28_4 = kernel::mul_add(w1_28_3, c4, w1_28_2);
+    let w1_28_5 = c2 * s5;
+    let w1_28_6 = kernel::mul_add(w1_28_4, c5, -w1_28_5);
+    let w1_28_7 = w1_28_1 * c4;
+    let w1_28_8 = kernel::mul_add(-w1_28_3, s4, w1_28_7);
+    let w1_28_9 = w1_28_8 * c6;
+    let w1_28_10 = kernel::mul_add(w1_28_6, s6, -w1_28_9);
+    let w1_28_11 = w1_28_8 * s6;
+    let w1_28_12 = kernel::mul_add(w1_28_6, c6, w1_28_11);
+    let w1_28_13 = c2 * c5;
+    let w1_28_14 = kernel::mul_add(w1_28_4, s5, w1_28_13);
+    let w1_28_15 = w1_28_14 * s7;
+    let w1_28_16 = kernel::mul_add(w1_28_12, c7, -w1_28_15);
+    let w1_28_17 = w1_28_14 * c7;
+    let w1_28_18 = kernel::mul_add(w1_28_12, s7, w1_28_17);
+    let w1_28_19 = w3_28_11 * w1_28_18;
+    let w1_28_20 = kernel::mul_add(-w3_28_1, w1_28_16, w1_28_19);
+    let w1_28 = kernel::mul_add(w1_28_10, wd6_y_2, -w1_28_20);
+    let w7_26 = wd7_x - w2_25_1;
+    let w2_26_1 = kernel::mul_add(-w7_x, w7_x, w3_28_10);
+    let w2_26_2 = w2_28_12 * w2_26_1;
+    let w2_26_3 = kernel::mul_add(w3_28_1, w7_25_2, w2_26_2);
+    let w2_26 = kernel::mul_add(w2_28_7, w7_26, w2_26_3);
+    let w4_26_1 = w2_26_1 * w7_x_3;
+    let w4_26_2 = kernel::mul_add(w3_28_1, w4_25_2, w4_26_1);
+    let w4_26 = kernel::mul_add(w7_26, vd7_z_1, w4_26_2);
+    let w5_26_1 = w2_26_1 * w5_28_1;
+    let w5_26_2 = kernel::mul_add(w3_28_1, w5_25_1, w5_26_1);
+    let w5_26 = kernel::mul_add(c6, w7_26, -w5_26_2);
+    let w6_25_1 = c7 * wd6_y_2;
+    let w6_25 = kernel::mul_add(s7, w2_25_2, w6_25_1);
+    let w2_24_1 = w7_24 * w2_28_7;
+    let w2_24_2 = kernel::mul_add(-wd6_y_1, w2_28_12, w2_24_1);
+    let w2_24 = kernel::mul_add(wd7_x, w7_25_2, -w2_24_2);
+    let w4_24_1 = w7_24 * vd7_z_1;
+    let w4_24_2 = kernel::mul_add(-wd6_y_1, w7_x_3, w4_24_1);
+    let w4_24 = kernel::mul_add(wd7_x, w4_25_2, -w4_24_2);
+    let w5_24_1 = c6 * w7_24;
+    let w5_24_2 = kernel::mul_add(wd6_y_1, w5_28_1, w5_24_1);
+    let w5_24 = kernel::mul_add(wd7_x, w5_25_1, w5_24_2);
+    let w6_24_1 = s7 * wd6_y_1;
+    let w6_24 = kernel::mul_add(c7, wd7_x, -w6_24_1);
+    let w5_14 = w5_x * w5_y;
+    let w2_18_1 = w5_17 - w5_14;
+    let w2_18_2 = w5_z * w5_z;
+    let w2_18_3 = kernel::mul_add(w5_y, w5_y, w2_18_2);
+    let w2_18_4 = w2_18_3 * w2_28_16;
+    let w2_18_5 = kernel::mul_add(-w2_18_1, w2_28_20, w2_18_4);
+    let w2_18_6 = kernel::mul_add(w2_28_10, vd5_z, w2_18_5);
+    let w2_18 = kernel::mul_add(w2_28_5, w5_18, -w2_18_6);
+    let w2_19_1 = w5_17 + w5_14;
+    let w2_19_2 = kernel::mul_add(w5_x, w5_x, w2_18_2);
+    let w2_19_3 = w2_19_2 * w2_28_20;
+    let w2_19_4 = kernel::mul_add(w2_19_1, w2_28_16, w2_19_3);
+    let w2_19_5 = kernel::mul_add(w2_28_3, vd5_z, w2_19_4);
+    let w2_19 = kernel::mul_add(w2_28_5, w5_19, -w2_19_5);
+    let w6_21_1 = w6_z * w6_x;
+    let w6_21_2 = wd6_y - w6_21_1;
+    let w6_21 = kernel::mul_add(-w6_y, w6_y, vd7_z_2);
+    let w2_21_1 = w2_28_10 * w6_21;
+    let w2_21_2 = kernel::mul_add(w2_28_9, w6_21_2, w2_21_1);
+    let w2_21 = kernel::mul_add(w5_18_2, w2_28_7, w2_21_2);
+    let w2_27_1 = w7_25_2 * w2_25_1;
+    let w2_27_2 = kernel::mul_add(w7_27, w2_28_7, w2_27_1);
+    let w2_27 = kernel::mul_add(wd6_y_1, w2_28_12, -w2_27_2);
+    let w4_21_1 = c5 * w6_21;
+    let w4_21_2 = kernel::mul_add(-w6_21_2, w7_x_1, w4_21_1);
+    let w4_21 = kernel::mul_add(w5_18_2, vd7_z_1, -w4_21_2);
+    let w4_27_1 = w2_25_1 * w4_25_2;
+    let w4_27_2 = kernel::mul_add(w7_27, vd7_z_1, w4_27_1);
+    let w4_27 = kernel::mul_add(wd6_y_1, w7_x_3, -w4_27_2);
+    let w5_27_1 = w2_25_1 * w5_25_1;
+    let w5_27_2 = kernel::mul_add(c6, w7_27, -w5_27_1);
+    let w5_27 = kernel::mul_add(wd6_y_1, w5_28_1, w5_27_2);
+    let w6_26_1 = s7 * w2_26_1;
+    let w6_26 = kernel::mul_add(c7, w3_28_1, -w6_26_1);
+    let w1_23_1 = vd7_z_4 * w1_28_10;
+    let w1_23_2 = kernel::mul_add(w5_y_1, w1_28_12, w1_23_1);
+    let w1_23 = kernel::mul_add(w1_28_14, w5_18_2, -w1_23_2);
+    let w5_21_1 = s6 * w6_21_2;
+    let w5_21 = kernel::mul_add(-c6, w5_18_2, w5_21_1);
+    let w5_23 = s6 * w5_18;
+    let w6_27 = kernel::mul_add(c7, w2_25_1, w6_24_1);
+    let w2_20_1 = w6_20 * w2_28_10;
+    let w2_20_2 = kernel::mul_add(-w6_21_1, w2_28_7, w2_20_1);
+    let w2_20 = kernel::mul_add(wd6_x, w2_28_9, -w2_20_2);
+    let w4_20_1 = c5 * w6_20;
+    let w4_20_2 = kernel::mul_add(w6_21_1, vd7_z_1, w4_20_1);
+    let w4_20 = kernel::mul_add(wd6_x, w7_x_1, w4_20_2);
+    let w5_20_1 = c6 * w6_21_1;
+    let w5_20 = kernel::mul_add(s6, wd6_x, -w5_20_1);
+    let w2_22_1 = w5_18_1 * w2_28_9;
+    let w2_22_2 = kernel::mul_add(w6_22, w2_28_10, w2_22_1);
+    let w2_22 = kernel::mul_add(w6_21_1, w2_28_7, -w2_22_2);
+    let w3_18_1 = w5_x * w5_z;
+    let w3_18_2 = wd5_y - w3_18_1;
+    let w3_18_3 = w2_18_3 * wd6_y_5;
+    let w3_18_4 = kernel::mul_add(w2_18_1, w3_28_5, w3_18_3);
+    let w3_18_5 = kernel::mul_add(w3_18_2, wd6_y_7, -w3_18_4);
+    let w3_18 = kernel::mul_add(c5, vd5_z, w3_18_5);
+    let w3_19_1 = w5_z * w5_y;
+    let w3_19_2 = wd5_x + w3_19_1;
+    let w3_19_3 = w2_19_2 * w3_28_5;
+    let w3_19_4 = kernel::mul_add(w2_19_1, wd6_y_5, -w3_19_3);
+    let w3_19_5 = kernel::mul_add(w3_19_2, wd6_y_7, -w3_19_4);
+    let w3_19 = kernel::mul_add(s5, vd5_z, -w3_19_5);
+    let w4_22_1 = w5_18_1 * w7_x_1;
+    let w4_22_2 = kernel::mul_add(c5, w6_22, -w4_22_1);
+    let w4_22 = kernel::mul_add(w6_21_1, vd7_z_1, w4_22_2);
+    let w4_18_1 = w2_18_3 * w4_28_1;
+    let w4_18_2 = kernel::mul_add(w2_18_1, w4_28_7, w4_18_1);
+    let w4_18_3 = kernel::mul_add(w3_18_2, D4, -w4_18_2);
+    let w4_18 = kernel::mul_add(c5, vd5_z, w4_18_3);
+    let w4_19_1 = w2_19_2 * w4_28_7;
+    let w4_19_2 = kernel::mul_add(w2_19_1, w4_28_1, -w4_19_1);
+    let w4_19_3 = kernel::mul_add(w3_19_2, D4, -w4_19_2);
+    let w4_19 = kernel::mul_add(s5, vd5_z, -w4_19_3);
+    let w1_18_1 = w2_18_3 * w1_28_6;
+    let w1_18_2 = kernel::mul_add(w2_18_1, w1_28_14, w1_18_1);
+    let w1_18 = kernel::mul_add(w1_28_8, w3_18_2, w1_18_2);
+    let w1_19_1 = w1_28_14 * w2_19_2;
+    let w1_19_2 = kernel::mul_add(w1_28_6, w2_19_1, -w1_19_1);
+    let w1_19 = kernel::mul_add(w1_28_8, w3_19_2, w1_19_2);
+    let w5_15 = wd5_x - w3_19_1;
+    let w2_15_1 = kernel::mul_add(-w5_x, w5_x, w2_18_2);
+    let w2_15_2 = w2_28_10 * w2_15_1;
+    let w2_15_3 = kernel::mul_add(w2_18_1, w2_28_3, -w2_15_2);
+    let w2_15 = kernel::mul_add(w2_28_5, w5_15, -w2_15_3);
+    let w5_16 = wd5_y + w3_18_1;
+    let w2_16_1 = kernel::mul_add(w5_y, w5_y, -w2_18_2);
+    let w2_16_2 = w2_28_3 * w2_16_1;
+    let w2_16_3 = kernel::mul_add(-w2_19_1, w2_28_10, w2_16_2);
+    let w2_16 = kernel::mul_add(w2_28_5, w5_16, w2_16_3);
+    let w5_22 = kernel::mul_add(s6, w5_18_1, w5_20_1);
+    let w2_14_1 = w5_14 * w2_28_5;
+    let w2_14_2 = kernel::mul_add(-w3_18_1, w2_28_10, w2_14_1);
+    let w2_14 = kernel::mul_add(wd5_x, w2_28_3, -w2_14_2);
+    let w4_14_1 = c5 * w3_18_1;
+    let w4_14 = kernel::mul_add(s5, wd5_x, -w4_14_1);
+    let w2_17_1 = w3_19_1 * w2_28_3;
+    let w2_17_2 = kernel::mul_add(w5_17, w2_28_5, -w2_17_1);
+    let w2_17 = kernel::mul_add(w3_18_1, w2_28_10, w2_17_2);
+    let w4_15_1 = c5 * w2_15_1;
+    let w4_15 = kernel::mul_add(s5, w2_18_1, w4_15_1);
+    let w4_16_1 = s5 * w2_16_1;
+    let w4_16 = kernel::mul_add(c5, w2_19_1, w4_16_1);
+    let w1_12_1 = w4_8_2 * w1_28_4;
+    let w1_12_2 = kernel::mul_add(-vd5_z_1, w1_28_8, w1_12_1);
+    let w1_12 = kernel::mul_add(c2, w2_3_2, w1_12_2);
+    let w1_13_1 = w1_28_4 * w5_19_1;
+    let w1_13_2 = kernel::mul_add(w1_28_8, vd5_z_3, w1_13_1);
+    let w1_13 = kernel::mul_add(c2, w3_4_2, w1_13_2);
+    let w2_12_1 = w2_28_5 * vd4_z;
+    let w2_12 = kernel::mul_add(w2_3_2, w2_28_13, w2_12_1);
+    let w2_13_1 = w2_28_2 * vd4_z;
+    let w2_13 = kernel::mul_add(-w3_4_2, w2_28_13, w2_13_1);
+    let w4_17 = kernel::mul_add(s5, w3_19_1, w4_14_1);
+    let w2_8_1 = w2_3_1 * w2_28_5;
+    let w2_8 = kernel::mul_add(wd4_x, w2_28_2, w2_8_1);
+    let w3_12_1 = w4_8_2 * wd6_y_3;
+    let w3_12_2 = kernel::mul_add(vd5_z_1, wd6_y_6, w3_12_1);
+    let w3_12 = w4_12 - w3_12_2;
+    let w3_13_1 = w5_19_1 * wd6_y_3;
+    let w3_13_2 = kernel::mul_add(-vd5_z_3, wd6_y_6, w3_13_1);
+    let w3_13 = w4_13 + w3_13_2;
+    let w2_9_1 = vd5_z_1 * w2_28_2;
+    let w2_9_2 = kernel::mul_add(-w4_x, w4_x, w4_8_1);
+    let w2_9 = kernel::mul_add(w2_28_5, w2_9_2, w2_9_1);
+    let w2_10_1 = kernel::mul_add(w4_y, w4_y, -w4_8_1);
+    let w2_10_2 = w2_28_2 * w2_10_1;
+    let w2_10 = kernel::mul_add(w5_19_1, w2_28_5, w2_10_2);
+    let w4_9 = wd4_x - w3_4_1;
+    let w4_10 = wd4_y - w2_3_1;
+    let w2_11 = kernel::mul_add(-w3_4_1, w2_28_2, w2_8_1);
+    let w1_7_1 = w3_4_5 * w1_28_1;
+    let w1_7_2 = kernel::mul_add(w3_7_1, w1_28_3, w1_7_1);
+    let w1_7 = kernel::mul_add(c2, w2_3_3, w1_7_2);
+    let w2_7_1 = c3 * vd3_z;
+    let w2_7 = kernel::mul_add(w2_3_3, L1X, w2_7_1);
+    let w2_4_1 = c3 * wd3_y_1;
+    let w2_4 = kernel::mul_add(s3, wd3_x, w2_4_1);
+    let w2_5_1 = s3 * w3_7_1;
+    let w2_5_2 = kernel::mul_add(-w3_x, w3_x, w3_4_4);
+    let w2_5 = kernel::mul_add(c3, w2_5_2, w2_5_1);
+    let w2_6 = kernel::mul_add(-s3, w3_5_1, w2_4_1);
+    let w1_3_1 = s2 * w3_4_6;
+    let w1_3 = kernel::mul_add(-c2, qdd2, w1_3_1);
+    [
+        [
+            qdd1,
+            0.0,
+            w1_3,
+            0.0,
+            0.0,
+            0.0,
+            w1_7,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w1_12,
+            -w1_13,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w1_18,
+            -w1_19,
+            0.0,
+            0.0,
+            0.0,
+            -w1_23,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w1_28,
+            qd1,
+            sign(qd1),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            qdd2,
+            -w2_3,
+            w2_4,
+            w2_5,
+            -w2_6,
+            -w2_7,
+            w2_8,
+            -w2_9,
+            -w2_10,
+            -w2_11,
+            w2_12,
+            -w2_13,
+            w2_14,
+            w2_15,
+            -w2_16,
+            -w2_17,
+            w2_18,
+            w2_19,
+            w2_20,
+            -w2_21,
+            -w2_22,
+            w2_23,
+            w2_24,
+            w2_25,
+            -w2_26,
+            -w2_27,
+            w2_28,
+            0.0,
+            0.0,
+            0.0,
+            qd2,
+            sign(qd2),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            -w3_4,
+            w3_5,
+            qdd3,
+            w3_7,
+            -w4_8,
+            -w4_9,
+            w4_10,
+            w4_11,
+            w3_12,
+            -w3_13,
+            w4_14,
+            -w4_15,
+            -w4_16,
+            w4_17,
+            w3_18,
+            -w3_19,
+            w4_20,
+            -w4_21,
+            -w4_22,
+            -w3_23,
+            w4_24,
+            w4_25,
+            -w4_26,
+            -w4_27,
+            -w3_28,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd3,
+            sign(qd3),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w4_8,
+            -w4_9,
+            w4_10,
+            w4_11,
+            w4_12,
+            -w4_13,
+            w4_14,
+            -w4_15,
+            -w4_16,
+            w4_17,
+            w4_18,
+            -w4_19,
+            w4_20,
+            -w4_21,
+            -w4_22,
+            -w4_23,
+            w4_24,
+            w4_25,
+            -w4_26,
+            -w4_27,
+            -w4_28,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd4,
+            sign(qd4),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w5_14,
+            -w5_15,
+            w5_16,
+            w5_17,
+            -w5_18,
+            -w5_19,
+            -w5_20,
+            w5_21,
+            -w5_22,
+            w5_23,
+            -w5_24,
+            -w5_25,
+            -w5_26,
+            w5_27,
+            w5_28,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd5,
+            sign(qd5),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w6_20,
+            w6_21,
+            -w6_22,
+            -w6_23,
+            -w6_24,
+            w6_25,
+            w6_26,
+            -w6_27,
+            -w6_28,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd6,
+            sign(qd6),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w7_24,
+            -w7_25,
+            -w7_26,
+            w7_27,
+            w7_28,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd7,
+            sign(qd7),
+            1.0,
+        ],
+    ]
+}
+/// The stacked `regressor_reduced` of many samples, without allocating: sample `k`'s `DOF` rows go to `out[k * DOF..(k + 1) * DOF]`. Fills as many samples as `q`, `qd`, `qdd` and `out` (in whole blocks of `DOF` rows) all hold, and returns that number.
+pub fn regressor_reduced_stacked(
+    q: &[[f64; 7]],
+    qd: &[[f64; 7]],
+    qdd: &[[f64; 7]],
+    out: &mut [[f64; 49]],
+) -> usize {
+    let mut filled = 0;
+    let states = q.iter().zip(qd).zip(qdd);
+    for (block, ((q, qd), qdd)) in out.chunks_exact_mut(7).zip(states) {
+        for (row, w) in block.iter_mut().zip(regressor_reduced(q, qd, qdd)) {
+            *row = w;
+        }
+        filled += 1;
+    }
+    filled
+}
 
 #[path = "../kernel.rs"]
 mod kernel;

@@ -6565,6 +6565,1731 @@ pub fn external_wrench(
     ];
     wrench_from_residual(&jacobian(q), &r, &TORQUE_ERROR_BOUND)
 }
+/// The parameters `χ` of `Γ = W χ`, the columns of `regressor`: the base parameters,
+/// then `FV`, `FS`, `OFF` of every joint.
+pub const REGRESSOR_PARAMETER_NAMES: [&str; 54] = [
+    "ZZ1R",
+    "XX2R",
+    "XY2",
+    "XZ2R",
+    "YZ2",
+    "ZZ2R",
+    "MX2R",
+    "MY2",
+    "XX3R",
+    "XY3R",
+    "XZ3",
+    "YZ3",
+    "ZZ3R",
+    "MX3R",
+    "MY3R",
+    "XX4R",
+    "XY4",
+    "XZ4",
+    "YZ4",
+    "ZZ4R",
+    "MX4",
+    "MY4R",
+    "XX5R",
+    "XY5",
+    "XZ5",
+    "YZ5",
+    "ZZ5R",
+    "MX5",
+    "MY5R",
+    "XX6R",
+    "XY6",
+    "XZ6",
+    "YZ6",
+    "ZZ6",
+    "MX6",
+    "MY6",
+    "FV1",
+    "FS1",
+    "OFF1",
+    "FV2",
+    "FS2",
+    "OFF2",
+    "FV3",
+    "FS3",
+    "OFF3",
+    "FV4",
+    "FS4",
+    "OFF4",
+    "FV5",
+    "FS5",
+    "OFF5",
+    "FV6",
+    "FS6",
+    "OFF6",
+];
+/// Their values in this model (zero for friction the robot file does not give).
+pub const REGRESSOR_PARAMETER_VALUES: [f64; 54] = [
+    ZZ1R,
+    XX2R,
+    XY2,
+    XZ2R,
+    YZ2,
+    ZZ2R,
+    MX2R,
+    MY2,
+    XX3R,
+    XY3R,
+    XZ3,
+    YZ3,
+    ZZ3R,
+    MX3R,
+    MY3R,
+    XX4R,
+    XY4,
+    XZ4,
+    YZ4,
+    ZZ4R,
+    MX4,
+    MY4R,
+    XX5R,
+    XY5,
+    XZ5,
+    YZ5,
+    ZZ5R,
+    MX5,
+    MY5R,
+    XX6R,
+    XY6,
+    XZ6,
+    YZ6,
+    ZZ6,
+    MX6,
+    MY6,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+    0.0,
+];
+/// The columns `regressor_reduced` keeps, as indices into `REGRESSOR_PARAMETER_NAMES`.
+pub const REDUCED_REGRESSOR_COLUMNS: [usize; 44] = [
+    0, 1, 3, 5, 6, 8, 10, 11, 12, 13, 14, 15, 17, 18, 19, 20, 21, 22, 23, 26, 28, 29, 30,
+    31, 33, 34, 36, 37, 38, 39, 40, 41, 42, 43, 44, 45, 46, 47, 48, 49, 50, 51, 52, 53,
+];
+/// The names of the columns `regressor_reduced` keeps.
+pub const REDUCED_REGRESSOR_PARAMETER_NAMES: [&str; 44] = [
+    "ZZ1R",
+    "XX2R",
+    "XZ2R",
+    "ZZ2R",
+    "MX2R",
+    "XX3R",
+    "XZ3",
+    "YZ3",
+    "ZZ3R",
+    "MX3R",
+    "MY3R",
+    "XX4R",
+    "XZ4",
+    "YZ4",
+    "ZZ4R",
+    "MX4",
+    "MY4R",
+    "XX5R",
+    "XY5",
+    "ZZ5R",
+    "MY5R",
+    "XX6R",
+    "XY6",
+    "XZ6",
+    "ZZ6",
+    "MX6",
+    "FV1",
+    "FS1",
+    "OFF1",
+    "FV2",
+    "FS2",
+    "OFF2",
+    "FV3",
+    "FS3",
+    "OFF3",
+    "FV4",
+    "FS4",
+    "OFF4",
+    "FV5",
+    "FS5",
+    "OFF5",
+    "FV6",
+    "FS6",
+    "OFF6",
+];
+/// The regressor `W(q, q̇, q̈)` of the exact model: `torque` of `exact` is `Σ_c W[i][c] χ[c]` with `χ = REGRESSOR_PARAMETER_VALUES` (the base parameters, then `FV`, `FS`, `OFF` of every joint; `sign(0) = 0`). Exact (kinematics only: no parameter value enters it).
+#[inline]
+#[allow(unused_variables)]
+pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] {
+    #[inline(always)]
+    fn sign(x: f64) -> f64 {
+        if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
+    }
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
+    let w2_y = c2 * qd1;
+    let w2_4_1 = qd2 * w2_y;
+    let w2_4 = qdd1 * s2;
+    let wd2_x = w2_4 + w2_4_1;
+    let w2_x_1 = wd2_x * c3;
+    let w2_x = s2 * qd1;
+    let w2_5_1 = qd2 * w2_x;
+    let w2_5 = qdd1 * c2;
+    let wd2_y = w2_5_1 - w2_5;
+    let w3_x_1 = kernel::mul_add(-wd2_y, s3, w2_x_1);
+    let w3_x_2 = w2_x * s3;
+    let w3_x = kernel::mul_add(-w2_y, c3, w3_x_2);
+    let wd3_y = kernel::mul_add(qd3, w3_x, -w3_x_1);
+    let w3_z = qd2 + qd3;
+    let vd2_z_1 = w3_x * w3_z;
+    let vd2_z_2 = vd2_z_1 + wd3_y;
+    let vd2_z_3 = w2_5_1 + wd2_y;
+    let vd2_z = qdd1 * URDF_LENGTH_5E_1;
+    let vd3_z = kernel::mul_add(-vd2_z_3, URDF_LENGTH_1_3E0, vd2_z);
+    let w3_y_1 = kernel::mul_add(-vd2_z_2, URDF_LENGTH_5_5E_2, vd3_z);
+    let w3_y_2 = wd2_x * s3;
+    let w3_y_3 = kernel::mul_add(wd2_y, c3, w3_y_2);
+    let w3_y_4 = w2_x * c3;
+    let w3_y = kernel::mul_add(w2_y, s3, w3_y_4);
+    let wd3_x = kernel::mul_add(qd3, w3_y, w3_y_3);
+    let w2_8_1 = w3_y * w3_z;
+    let w2_8_2 = wd3_x + w2_8_1;
+    let w2_8_3 = kernel::mul_add(w2_8_2, URDF_LENGTH_1_025E0, -w3_y_1);
+    let w2_8_4 = qd2 * qd2;
+    let w2_8_5 = kernel::mul_add(w2_y, w2_y, w2_8_4);
+    let w2_8_6 = qd1 * qd1;
+    let w2_8_7 = URDF_LENGTH_5E_1 * w2_8_6;
+    let w2_8_8 = c2 * w2_8_7;
+    let w2_8 = kernel::mul_add(-s2, GRAVITY_Z, w2_8_8);
+    let w2_2_1 = kernel::mul_add(URDF_LENGTH_1_3E0, w2_8_5, w2_8);
+    let w2_2_2 = s3 * w2_2_1;
+    let w2_2 = w2_y * w2_x;
+    let w2_7_1 = qdd2 + w2_2;
+    let w2_7_2 = s2 * w2_8_7;
+    let w2_7 = kernel::mul_add(c2, GRAVITY_Z, w2_7_2);
+    let w3_15_1 = kernel::mul_add(w2_7_1, URDF_LENGTH_1_3E0, w2_7);
+    let w3_15 = kernel::mul_add(c3, w3_15_1, w2_2_2);
+    let w3_9_1 = w3_z * w3_z;
+    let w3_9_2 = kernel::mul_add(w3_y, w3_y, w3_9_1);
+    let w3_9_3 = URDF_LENGTH_5_5E_2 * w3_9_2;
+    let w3_9 = w3_y * w3_x;
+    let w3_13 = qdd2 + qdd3;
+    let w4_22_1 = w3_13 - w3_9;
+    let w4_22_2 = kernel::mul_add(w4_22_1, URDF_LENGTH_1_025E0, w3_9_3);
+    let w4_22_3 = w3_15 + w4_22_2;
+    let w4_22_4 = c4 * w4_22_3;
+    let w4_22 = kernel::mul_add(-s4, w2_8_3, w4_22_4);
+    let w3_14_1 = c3 * w2_2_1;
+    let w3_14 = kernel::mul_add(-s3, w3_15_1, w3_14_1);
+    let vd4_z_1 = w3_13 + w3_9;
+    let vd4_z_2 = vd4_z_1 * URDF_LENGTH_5_5E_2;
+    let vd4_z_3 = w3_x * w3_x;
+    let vd4_z_4 = kernel::mul_add(w3_x, w3_x, w3_9_1);
+    let vd4_z_5 = kernel::mul_add(-URDF_LENGTH_1_025E0, vd4_z_4, vd4_z_2);
+    let vd4_z = w3_14 - vd4_z_5;
+    let w5_29_1 = vd4_z * s5;
+    let w5_29 = kernel::mul_add(w4_22, c5, w5_29_1);
+    let w4_x_1 = w3_z * s4;
+    let w4_x = kernel::mul_add(w3_x, c4, w4_x_1);
+    let wd4_y_1 = w3_13 * c4;
+    let wd4_y_2 = kernel::mul_add(-w4_x, qd4, wd4_y_1);
+    let wd4_y = kernel::mul_add(wd3_x, s4, -wd4_y_2);
+    let w5_27 = wd4_y - qdd5;
+    let w4_z = w3_y - qd4;
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_add(w4_x, c5, w5_x_1);
+    let w5_y_1 = w4_z * c5;
+    let w5_y = kernel::mul_add(w4_x, s5, -w5_y_1);
+    let w5_23 = w5_x * w5_y;
+    let w4_y_1 = w5_23 - w5_27;
+    let w4_y_2 = kernel::mul_add(w4_y_1, URDF_LENGTH_2_35E_1, w5_29);
+    let w4_y_3 = w3_z * c4;
+    let w4_y = kernel::mul_add(w3_x, s4, -w4_y_3);
+    let wd4_x_1 = w3_13 * s4;
+    let wd4_x_2 = kernel::mul_add(-w4_y, qd4, wd4_x_1);
+    let wd4_x = kernel::mul_add(wd3_x, c4, wd4_x_2);
+    let w4_20 = wd3_y + qdd4;
+    let wd5_x_1 = w4_20 * s5;
+    let wd5_x_2 = kernel::mul_add(w5_y, qd5, wd5_x_1);
+    let wd5_x = kernel::mul_add(wd4_x, c5, -wd5_x_2);
+    let w5_z = w4_y - qd5;
+    let w4_21_1 = w5_y * w5_z;
+    let w4_21_2 = wd5_x + w4_21_1;
+    let w4_21_3 = s4 * w4_22_3;
+    let w4_21 = kernel::mul_add(c4, w2_8_3, w4_21_3);
+    let w6_35_1 = kernel::mul_add(w4_21_2, URDF_LENGTH_2_35E_1, w4_21);
+    let w6_35_2 = s6 * w6_35_1;
+    let w6_35 = kernel::mul_add(c6, w4_y_2, -w6_35_2);
+    let w5_28_1 = s4 * s5;
+    let w5_28_2 = vd4_z * c5;
+    let w5_28 = kernel::mul_add(w4_22, s5, -w5_28_2);
+    let vd6_z_1 = w5_z * w5_z;
+    let vd6_z_2 = kernel::mul_add(w5_x, w5_x, vd6_z_1);
+    let vd6_z = kernel::mul_add(-vd6_z_2, URDF_LENGTH_2_35E_1, w5_28);
+    let w6_x_1 = s4 * c5;
+    let w6_x_2 = c4 * s6;
+    let w6_x_3 = kernel::mul_add(c6, w6_x_1, w6_x_2);
+    let w6_x_4 = vd6_z * w6_x_3;
+    let w6_x_5 = kernel::mul_add(-w6_35, w5_28_1, w6_x_4);
+    let w6_x_6 = w5_z * c6;
+    let w6_x = kernel::mul_add(w5_x, s6, w6_x_6);
+    let wd6_y_1 = w5_27 * s6;
+    let wd6_y_2 = kernel::mul_add(w6_x, qd6, wd6_y_1);
+    let wd6_y = kernel::mul_add(wd5_x, c6, -wd6_y_2);
+    let w6_z = w5_y + qd6;
+    let wd5_y_1 = w6_x * w6_z;
+    let wd5_y_2 = wd5_y_1 - wd6_y;
+    let wd5_y_3 = c3 * URDF_LENGTH_1_3E0;
+    let wd5_y_4 = URDF_LENGTH_1_025E0 + wd5_y_3;
+    let wd5_y_5 = c4 * wd5_y_4;
+    let wd5_y_6 = s3 * URDF_LENGTH_1_3E0;
+    let wd5_y_7 = URDF_LENGTH_5_5E_2 + wd5_y_6;
+    let wd5_y_8 = c5 * wd5_y_7;
+    let wd5_y_9 = kernel::mul_add(s5, wd5_y_5, wd5_y_8);
+    let wd5_y_10 = w4_20 * c5;
+    let wd5_y_11 = kernel::mul_add(w5_x, qd5, wd5_y_10);
+    let wd5_y = kernel::mul_add(wd4_x, s5, wd5_y_11);
+    let w6_34 = wd5_y + qdd6;
+    let w6_y_1 = w5_z * s6;
+    let w6_y = kernel::mul_add(w5_x, c6, -w6_y_1);
+    let w6_30 = w6_x * w6_y;
+    let w2_35_1 = w6_30 + w6_34;
+    let w2_35_2 = s5 * wd5_y_7;
+    let w2_35_3 = kernel::mul_add(c5, wd5_y_5, -w2_35_2);
+    let w2_35_4 = kernel::mul_add(c4, URDF_LENGTH_2_35E_1, w2_35_3);
+    let w2_35_5 = s4 * wd5_y_4;
+    let w2_35_6 = kernel::mul_add(URDF_LENGTH_2_35E_1, w6_x_1, w2_35_5);
+    let w2_35_7 = s6 * w2_35_6;
+    let w2_35_8 = kernel::mul_add(c6, w2_35_4, -w2_35_7);
+    let w2_35_9 = w6_y * w6_y;
+    let w2_35_10 = w6_z * w6_z;
+    let w2_35_11 = kernel::mul_add(w6_y, w6_y, w2_35_10);
+    let w2_35_12 = c6 * w2_35_6;
+    let w2_35_13 = kernel::mul_add(s6, w2_35_4, w2_35_12);
+    let w2_35_14 = w2_35_11 * w2_35_13;
+    let w2_35_15 = kernel::mul_add(-w2_35_1, w2_35_8, w2_35_14);
+    let w2_35_16 = kernel::mul_add(wd5_y_2, wd5_y_9, -w2_35_15);
+    let w2_35 = w6_x_5 - w2_35_16;
+    let w6_36_1 = c6 * w6_35_1;
+    let w6_36 = kernel::mul_add(s6, w4_y_2, w6_36_1);
+    let wd6_x_1 = c4 * c6;
+    let wd6_x_2 = kernel::mul_add(s6, w6_x_1, -wd6_x_1);
+    let wd6_x_3 = vd6_z * wd6_x_2;
+    let wd6_x_4 = kernel::mul_add(-w6_36, w5_28_1, wd6_x_3);
+    let wd6_x_5 = w5_27 * c6;
+    let wd6_x_6 = kernel::mul_add(w6_y, qd6, wd6_x_5);
+    let wd6_x = kernel::mul_add(wd5_x, s6, wd6_x_6);
+    let w2_36_1 = w6_y * w6_z;
+    let w2_36_2 = wd6_x + w2_36_1;
+    let w2_36_3 = w6_30 - w6_34;
+    let w2_36_4 = kernel::mul_add(w6_x, w6_x, w2_35_10);
+    let w2_36_5 = w2_36_4 * w2_35_8;
+    let w2_36_6 = kernel::mul_add(w2_36_3, w2_35_13, -w2_36_5);
+    let w2_36_7 = kernel::mul_add(w2_36_2, wd5_y_9, w2_36_6);
+    let w2_36 = wd6_x_4 + w2_36_7;
+    let w3_35_1 = c4 * URDF_LENGTH_1_025E0;
+    let w3_35_2 = URDF_LENGTH_5_5E_2 * c5;
+    let w3_35_3 = kernel::mul_add(s5, w3_35_1, w3_35_2);
+    let w3_35_4 = URDF_LENGTH_5_5E_2 * s5;
+    let w3_35_5 = kernel::mul_add(c5, w3_35_1, -w3_35_4);
+    let w3_35_6 = kernel::mul_add(c4, URDF_LENGTH_2_35E_1, w3_35_5);
+    let w3_35_7 = s4 * URDF_LENGTH_1_025E0;
+    let w3_35_8 = kernel::mul_add(URDF_LENGTH_2_35E_1, w6_x_1, w3_35_7);
+    let w3_35_9 = s6 * w3_35_8;
+    let w3_35_10 = kernel::mul_add(c6, w3_35_6, -w3_35_9);
+    let w3_35_11 = c6 * w3_35_8;
+    let w3_35_12 = kernel::mul_add(s6, w3_35_6, w3_35_11);
+    let w3_35_13 = w2_35_11 * w3_35_12;
+    let w3_35_14 = kernel::mul_add(-w2_35_1, w3_35_10, w3_35_13);
+    let w3_35_15 = kernel::mul_add(wd5_y_2, w3_35_3, -w3_35_14);
+    let w3_35 = w6_x_5 - w3_35_15;
+    let w3_36_1 = w2_36_4 * w3_35_10;
+    let w3_36_2 = kernel::mul_add(w2_36_3, w3_35_12, -w3_36_1);
+    let w3_36_3 = kernel::mul_add(w2_36_2, w3_35_3, w3_36_2);
+    let w3_36 = wd6_x_4 + w3_36_3;
+    let w1_35_1 = s2 * s3;
+    let w1_35_2 = kernel::mul_add(-c2, c3, w1_35_1);
+    let w1_35_3 = w1_35_2 * c4;
+    let w1_35_4 = s2 * c3;
+    let w1_35_5 = kernel::mul_add(c2, s3, w1_35_4);
+    let w1_35_6 = w1_35_5 * c5;
+    let w1_35_7 = kernel::mul_add(w1_35_3, s5, -w1_35_6);
+    let w1_35_8 = w1_35_5 * s5;
+    let w1_35_9 = kernel::mul_add(w1_35_3, c5, w1_35_8);
+    let w1_35_10 = w1_35_2 * s4;
+    let w1_35_11 = w1_35_10 * s6;
+    let w1_35_12 = kernel::mul_add(w1_35_9, c6, -w1_35_11);
+    let w1_35_13 = kernel::mul_add(c2, URDF_LENGTH_1_3E0, URDF_LENGTH_5E_1);
+    let w1_35_14 = kernel::mul_add(-w1_35_2, URDF_LENGTH_1_025E0, w1_35_13);
+    let w1_35_15 = kernel::mul_add(w1_35_5, URDF_LENGTH_5_5E_2, w1_35_14);
+    let w1_35_16 = s4 * w1_35_15;
+    let w1_35_17 = w1_35_16 * s5;
+    let w1_35_18 = w1_35_16 * c5;
+    let w1_35_19 = kernel::mul_add(-w1_35_10, URDF_LENGTH_2_35E_1, w1_35_18);
+    let w1_35_20 = c4 * w1_35_15;
+    let w1_35_21 = kernel::mul_add(-w1_35_9, URDF_LENGTH_2_35E_1, w1_35_20);
+    let w1_35_22 = s6 * w1_35_21;
+    let w1_35_23 = kernel::mul_add(c6, w1_35_19, w1_35_22);
+    let w1_35_24 = c6 * w1_35_21;
+    let w1_35_25 = kernel::mul_add(s6, w1_35_19, -w1_35_24);
+    let w1_35_26 = w2_35_11 * w1_35_25;
+    let w1_35_27 = kernel::mul_add(-w2_35_1, w1_35_23, w1_35_26);
+    let w1_35_28 = kernel::mul_add(w1_35_17, wd5_y_2, -w1_35_27);
+    let w1_35_29 = kernel::mul_add(w1_35_12, vd6_z, -w1_35_28);
+    let w1_35 = kernel::mul_add(w1_35_7, w6_35, -w1_35_29);
+    let w1_36_1 = w1_35_10 * c6;
+    let w1_36_2 = kernel::mul_add(w1_35_9, s6, w1_36_1);
+    let w1_36_3 = w1_35_23 * w2_36_4;
+    let w1_36_4 = kernel::mul_add(w2_36_3, w1_35_25, -w1_36_3);
+    let w1_36_5 = kernel::mul_add(w1_35_17, w2_36_2, w1_36_4);
+    let w1_36_6 = kernel::mul_add(w1_36_2, vd6_z, w1_36_5);
+    let w1_36 = kernel::mul_add(w1_35_7, w6_36, -w1_36_6);
+    let w4_35_1 = s5 * c6;
+    let w4_35_2 = s5 * URDF_LENGTH_2_35E_1;
+    let w4_35_3 = s6 * w4_35_2;
+    let w4_35_4 = c6 * w4_35_2;
+    let w4_35_5 = w2_35_11 * w4_35_4;
+    let w4_35_6 = kernel::mul_add(w2_35_1, w4_35_3, w4_35_5);
+    let w4_35_7 = kernel::mul_add(vd6_z, w4_35_1, w4_35_6);
+    let w4_35 = kernel::mul_add(c5, w6_35, w4_35_7);
+    let w4_36_1 = s5 * s6;
+    let w4_36_2 = w2_36_4 * w4_35_3;
+    let w4_36_3 = kernel::mul_add(w2_36_3, w4_35_4, w4_36_2);
+    let w4_36_4 = kernel::mul_add(vd6_z, w4_36_1, w4_36_3);
+    let w4_36 = kernel::mul_add(c5, w6_36, w4_36_4);
+    let w2_28_1 = w4_21 * w5_28_1;
+    let w2_28_2 = kernel::mul_add(c4, w5_28, w2_28_1);
+    let w2_28_3 = w5_x * w5_z;
+    let w2_28_4 = w2_28_3 - wd5_y;
+    let w2_28_5 = w5_23 + w5_27;
+    let w2_28_6 = w5_y * w5_y;
+    let w2_28_7 = kernel::mul_add(w5_y, w5_y, vd6_z_1);
+    let w2_28_8 = w2_28_7 * w2_35_3;
+    let w2_28_9 = kernel::mul_add(-w2_28_5, wd5_y_9, w2_28_8);
+    let w2_28_10 = kernel::mul_add(w2_28_4, w2_35_5, -w2_28_9);
+    let w2_28 = w2_28_2 - w2_28_10;
+    let w2_29_1 = w4_21 * w6_x_1;
+    let w2_29_2 = kernel::mul_add(c4, w5_29, w2_29_1);
+    let w2_29_3 = vd6_z_2 * wd5_y_9;
+    let w2_29_4 = kernel::mul_add(w4_y_1, w2_35_3, -w2_29_3);
+    let w2_29_5 = kernel::mul_add(w4_21_2, w2_35_5, w2_29_4);
+    let w2_29 = w2_29_2 + w2_29_5;
+    let w3_28_1 = w2_28_7 * w3_35_5;
+    let w3_28_2 = kernel::mul_add(-w2_28_5, w3_35_3, w3_28_1);
+    let w3_28_3 = kernel::mul_add(w2_28_4, w3_35_7, -w3_28_2);
+    let w3_28 = w2_28_2 - w3_28_3;
+    let w3_29_1 = vd6_z_2 * w3_35_3;
+    let w3_29_2 = kernel::mul_add(w4_y_1, w3_35_5, -w3_29_1);
+    let w3_29_3 = kernel::mul_add(w4_21_2, w3_35_7, w3_29_2);
+    let w3_29 = w2_29_2 + w3_29_3;
+    let w5_35_1 = c6 * URDF_LENGTH_2_35E_1;
+    let w5_35_2 = s6 * URDF_LENGTH_2_35E_1;
+    let w5_35_3 = w2_35_11 * w5_35_2;
+    let w5_35_4 = kernel::mul_add(-w2_35_1, w5_35_1, w5_35_3);
+    let w5_35 = kernel::mul_add(s6, vd6_z, w5_35_4);
+    let w5_36_1 = w2_36_4 * w5_35_1;
+    let w5_36_2 = kernel::mul_add(w2_36_3, w5_35_2, -w5_36_1);
+    let w5_36 = kernel::mul_add(c6, vd6_z, -w5_36_2);
+    let w1_28_1 = w2_28_7 * w1_35_18;
+    let w1_28_2 = kernel::mul_add(-w2_28_5, w1_35_17, w1_28_1);
+    let w1_28_3 = kernel::mul_add(w1_35_20, w2_28_4, w1_28_2);
+    let w1_28_4 = kernel::mul_add(w4_21, w1_35_7, w1_28_3);
+    let w1_28 = kernel::mul_add(w1_35_10, w5_28, -w1_28_4);
+    let w1_29_1 = w1_35_17 * vd6_z_2;
+    let w1_29_2 = kernel::mul_add(w4_y_1, w1_35_18, -w1_29_1);
+    let w1_29_3 = kernel::mul_add(w1_35_20, w4_21_2, -w1_29_2);
+    let w1_29_4 = kernel::mul_add(w4_21, w1_35_9, -w1_29_3);
+    let w1_29 = kernel::mul_add(w1_35_10, w5_29, -w1_29_4);
+    let w6_31 = kernel::mul_add(-w6_x, w6_x, w2_35_9);
+    let w1_31_1 = w1_35_7 * w6_31;
+    let w1_31_2 = kernel::mul_add(w1_36_2, wd5_y_2, w1_31_1);
+    let w1_31 = kernel::mul_add(w1_35_12, w2_36_2, -w1_31_2);
+    let w3_31_1 = w6_31 * w5_28_1;
+    let w3_31_2 = kernel::mul_add(wd5_y_2, wd6_x_2, w3_31_1);
+    let w3_31 = kernel::mul_add(w2_36_2, w6_x_3, -w3_31_2);
+    let w4_31_1 = c5 * w6_31;
+    let w4_31_2 = kernel::mul_add(-wd5_y_2, w4_36_1, w4_31_1);
+    let w4_31 = kernel::mul_add(w2_36_2, w4_35_1, w4_31_2);
+    let w6_32 = wd6_x - w2_36_1;
+    let w1_32_1 = kernel::mul_add(w6_x, w6_x, -w2_35_10);
+    let w1_32_2 = w1_35_12 * w1_32_1;
+    let w1_32_3 = kernel::mul_add(w1_36_2, w2_35_1, -w1_32_2);
+    let w1_32 = kernel::mul_add(w1_35_7, w6_32, w1_32_3);
+    let w6_33 = wd5_y_1 + wd6_y;
+    let w1_33_1 = kernel::mul_add(w6_y, w6_y, -w2_35_10);
+    let w1_33_2 = w1_36_2 * w1_33_1;
+    let w1_33_3 = kernel::mul_add(-w1_35_12, w2_36_3, w1_33_2);
+    let w1_33 = kernel::mul_add(w1_35_7, w6_33, w1_33_3);
+    let w3_32_1 = w1_32_1 * w6_x_3;
+    let w3_32_2 = kernel::mul_add(w2_35_1, wd6_x_2, -w3_32_1);
+    let w3_32 = kernel::mul_add(w6_32, w5_28_1, w3_32_2);
+    let w3_33_1 = w1_33_1 * wd6_x_2;
+    let w3_33_2 = kernel::mul_add(-w2_36_3, w6_x_3, w3_33_1);
+    let w3_33 = kernel::mul_add(w6_33, w5_28_1, w3_33_2);
+    let w4_32_1 = w1_32_1 * w4_35_1;
+    let w4_32_2 = kernel::mul_add(w2_35_1, w4_36_1, -w4_32_1);
+    let w4_32 = kernel::mul_add(c5, w6_32, -w4_32_2);
+    let w4_33_1 = w1_33_1 * w4_36_1;
+    let w4_33_2 = kernel::mul_add(-w2_36_3, w4_35_1, w4_33_1);
+    let w4_33 = kernel::mul_add(c5, w6_33, -w4_33_2);
+    let w5_31_1 = c6 * wd5_y_2;
+    let w5_31 = kernel::mul_add(s6, w2_36_2, w5_31_1);
+    let w1_30_1 = w1_35_7 * w6_30;
+    let w1_30_2 = kernel::mul_add(-wd5_y_1, w1_35_12, w1_30_1);
+    let w1_30 = kernel::mul_add(wd6_x, w1_36_2, -w1_30_2);
+    let w3_30_1 = w6_30 * w5_28_1;
+    let w3_30_2 = kernel::mul_add(-wd5_y_1, w6_x_3, w3_30_1);
+    let w3_30 = kernel::mul_add(wd6_x, wd6_x_2, -w3_30_2);
+    let w4_30_1 = c5 * w6_30;
+    let w4_30_2 = kernel::mul_add(wd5_y_1, w4_35_1, w4_30_1);
+    let w4_30 = kernel::mul_add(wd6_x, w4_36_1, w4_30_2);
+    let w5_30_1 = s6 * wd5_y_1;
+    let w5_30 = kernel::mul_add(c6, wd6_x, -w5_30_1);
+    let w4_16 = w4_x * w4_y;
+    let w1_21_1 = w4_16 - w4_20;
+    let w1_21_2 = w4_y * w4_y;
+    let w1_21_3 = w4_z * w4_z;
+    let w1_21_4 = kernel::mul_add(w4_y, w4_y, w1_21_3);
+    let w1_21_5 = w1_21_4 * w1_35_16;
+    let w1_21_6 = kernel::mul_add(w1_21_1, w1_35_20, w1_21_5);
+    let w1_21_7 = kernel::mul_add(w1_35_10, vd4_z, w1_21_6);
+    let w1_21 = kernel::mul_add(w1_35_5, w4_21, -w1_21_7);
+    let w1_22_1 = w4_16 + w4_20;
+    let w1_22_2 = kernel::mul_add(w4_x, w4_x, w1_21_3);
+    let w1_22_3 = w1_35_20 * w1_22_2;
+    let w1_22_4 = kernel::mul_add(w1_22_1, w1_35_16, w1_22_3);
+    let w1_22_5 = kernel::mul_add(w1_35_3, vd4_z, w1_22_4);
+    let w1_22 = kernel::mul_add(w1_35_5, w4_22, -w1_22_5);
+    let w5_24 = kernel::mul_add(-w5_x, w5_x, w2_28_6);
+    let w1_24_1 = w1_35_10 * w5_24;
+    let w1_24_2 = kernel::mul_add(w1_35_9, w2_28_4, w1_24_1);
+    let w1_24 = kernel::mul_add(w1_35_7, w4_21_2, -w1_24_2);
+    let w1_34_1 = w1_36_2 * w2_36_1;
+    let w1_34_2 = kernel::mul_add(w1_35_7, w6_34, w1_34_1);
+    let w1_34 = kernel::mul_add(wd5_y_1, w1_35_12, -w1_34_2);
+    let w3_24_1 = c4 * w5_24;
+    let w3_24_2 = kernel::mul_add(-w2_28_4, w6_x_1, w3_24_1);
+    let w3_24 = kernel::mul_add(w4_21_2, w5_28_1, w3_24_2);
+    let w3_34_1 = w2_36_1 * wd6_x_2;
+    let w3_34_2 = kernel::mul_add(w6_34, w5_28_1, w3_34_1);
+    let w3_34 = kernel::mul_add(wd5_y_1, w6_x_3, -w3_34_2);
+    let w4_34_1 = w2_36_1 * w4_36_1;
+    let w4_34_2 = kernel::mul_add(c5, w6_34, -w4_34_1);
+    let w4_34 = kernel::mul_add(wd5_y_1, w4_35_1, w4_34_2);
+    let w5_32_1 = s6 * w1_32_1;
+    let w5_32 = kernel::mul_add(c6, w2_35_1, w5_32_1);
+    let w5_33_1 = c6 * w1_33_1;
+    let w5_33 = kernel::mul_add(s6, w2_36_3, w5_33_1);
+    let w5_25 = wd5_x - w4_21_1;
+    let w1_25_1 = kernel::mul_add(w5_x, w5_x, -vd6_z_1);
+    let w1_25_2 = w1_35_7 * w1_25_1;
+    let w1_25_3 = kernel::mul_add(w1_35_9, w2_28_5, -w1_25_2);
+    let w1_25 = kernel::mul_add(w1_35_10, w5_25, w1_25_3);
+    let w5_26 = w2_28_3 + wd5_y;
+    let w1_26_1 = kernel::mul_add(w5_y, w5_y, -vd6_z_1);
+    let w1_26_2 = w1_35_9 * w1_26_1;
+    let w1_26_3 = kernel::mul_add(-w1_35_7, w4_y_1, w1_26_2);
+    let w1_26 = kernel::mul_add(w1_35_10, w5_26, w1_26_3);
+    let w3_25_1 = w1_25_1 * w5_28_1;
+    let w3_25_2 = kernel::mul_add(w2_28_5, w6_x_1, -w3_25_1);
+    let w3_25 = kernel::mul_add(c4, w5_25, -w3_25_2);
+    let w3_26_1 = w1_26_1 * w6_x_1;
+    let w3_26_2 = kernel::mul_add(-w4_y_1, w5_28_1, w3_26_1);
+    let w3_26 = kernel::mul_add(c4, w5_26, -w3_26_2);
+    let w4_24_1 = s5 * w2_28_4;
+    let w4_24 = kernel::mul_add(c5, w4_21_2, w4_24_1);
+    let w4_28 = w4_21 * c5;
+    let w4_29 = w4_21 * s5;
+    let w5_34 = kernel::mul_add(c6, w2_36_1, w5_30_1);
+    let w1_23_1 = w1_35_10 * w5_23;
+    let w1_23_2 = kernel::mul_add(-w2_28_3, w1_35_7, w1_23_1);
+    let w1_23 = kernel::mul_add(wd5_x, w1_35_9, -w1_23_2);
+    let w3_23_1 = c4 * w5_23;
+    let w3_23_2 = kernel::mul_add(w2_28_3, w5_28_1, w3_23_1);
+    let w3_23 = kernel::mul_add(wd5_x, w6_x_1, w3_23_2);
+    let w4_23_1 = c5 * w2_28_3;
+    let w4_23 = kernel::mul_add(s5, wd5_x, -w4_23_1);
+    let w4_17_1 = w4_x * w4_z;
+    let w4_17_2 = w4_17_1 - wd4_y;
+    let w4_17 = kernel::mul_add(-w4_x, w4_x, w1_21_2);
+    let w1_17_1 = w1_35_5 * w4_17;
+    let w1_17_2 = kernel::mul_add(w1_35_3, w4_17_2, w1_17_1);
+    let w1_17_3 = w4_y * w4_z;
+    let w1_17_4 = wd4_x + w1_17_3;
+    let w1_17 = kernel::mul_add(w1_35_10, w1_17_4, -w1_17_2);
+    let w1_27_1 = w1_35_9 * w4_21_1;
+    let w1_27_2 = kernel::mul_add(w1_35_10, w5_27, w1_27_1);
+    let w1_27 = kernel::mul_add(w2_28_3, w1_35_7, -w1_27_2);
+    let w2_21_1 = w1_21_4 * wd5_y_5;
+    let w2_21_2 = kernel::mul_add(-w1_21_1, w2_35_5, w2_21_1);
+    let w2_21_3 = kernel::mul_add(w4_17_2, wd5_y_7, w2_21_2);
+    let w2_21 = kernel::mul_add(c4, vd4_z, -w2_21_3);
+    let w2_22_1 = w1_22_2 * w2_35_5;
+    let w2_22_2 = kernel::mul_add(w1_22_1, wd5_y_5, -w2_22_1);
+    let w2_22_3 = kernel::mul_add(w1_17_4, wd5_y_7, -w2_22_2);
+    let w2_22 = kernel::mul_add(s4, vd4_z, -w2_22_3);
+    let w3_27_1 = w4_21_1 * w6_x_1;
+    let w3_27_2 = kernel::mul_add(c4, w5_27, -w3_27_1);
+    let w3_27 = kernel::mul_add(w2_28_3, w5_28_1, w3_27_2);
+    let w3_21_1 = w1_21_4 * w3_35_1;
+    let w3_21_2 = kernel::mul_add(-w1_21_1, w3_35_7, w3_21_1);
+    let w3_21_3 = kernel::mul_add(w4_17_2, URDF_LENGTH_5_5E_2, w3_21_2);
+    let w3_21 = kernel::mul_add(c4, vd4_z, -w3_21_3);
+    let w3_22_1 = w1_22_2 * w3_35_7;
+    let w3_22_2 = kernel::mul_add(w1_22_1, w3_35_1, -w3_22_1);
+    let w3_22_3 = kernel::mul_add(w1_17_4, URDF_LENGTH_5_5E_2, -w3_22_2);
+    let w3_22 = kernel::mul_add(s4, vd4_z, -w3_22_3);
+    let w4_25_1 = c5 * w1_25_1;
+    let w4_25 = kernel::mul_add(s5, w2_28_5, w4_25_1);
+    let w4_26_1 = s5 * w1_26_1;
+    let w4_26 = kernel::mul_add(c5, w4_y_1, w4_26_1);
+    let w4_18 = wd4_x - w1_17_3;
+    let w1_18_1 = kernel::mul_add(w4_x, w4_x, -w1_21_3);
+    let w1_18_2 = w1_35_10 * w1_18_1;
+    let w1_18_3 = kernel::mul_add(w1_35_3, w1_21_1, -w1_18_2);
+    let w1_18 = kernel::mul_add(w1_35_5, w4_18, w1_18_3);
+    let w4_19 = w4_17_1 + wd4_y;
+    let w1_19_1 = kernel::mul_add(w4_y, w4_y, -w1_21_3);
+    let w1_19_2 = w1_35_3 * w1_19_1;
+    let w1_19_3 = kernel::mul_add(-w1_35_10, w1_22_1, w1_19_2);
+    let w1_19 = kernel::mul_add(w1_35_5, w4_19, w1_19_3);
+    let w3_17_1 = s4 * w4_17_2;
+    let w3_17 = kernel::mul_add(c4, w1_17_4, w3_17_1);
+    let w4_27 = kernel::mul_add(s5, w4_21_1, w4_23_1);
+    let w1_16_1 = w1_35_5 * w4_16;
+    let w1_16_2 = kernel::mul_add(-w4_17_1, w1_35_10, w1_16_1);
+    let w1_16 = kernel::mul_add(wd4_x, w1_35_3, -w1_16_2);
+    let w3_16_1 = c4 * w4_17_1;
+    let w3_16 = kernel::mul_add(s4, wd4_x, -w3_16_1);
+    let w1_20_1 = w1_35_3 * w1_17_3;
+    let w1_20_2 = kernel::mul_add(w1_35_5, w4_20, -w1_20_1);
+    let w1_20 = kernel::mul_add(w4_17_1, w1_35_10, w1_20_2);
+    let w3_18_1 = c4 * w1_18_1;
+    let w3_18 = kernel::mul_add(s4, w1_21_1, w3_18_1);
+    let w3_19_1 = s4 * w1_19_1;
+    let w3_19 = kernel::mul_add(c4, w1_22_1, w3_19_1);
+    let w1_10_1 = w1_35_2 * vd2_z_2;
+    let w1_10 = kernel::mul_add(-w1_35_5, w2_8_2, w1_10_1);
+    let w1_14_1 = w1_35_5 * vd3_z;
+    let w1_14 = kernel::mul_add(-vd2_z_2, w1_35_13, w1_14_1);
+    let w1_15_1 = w1_35_2 * vd3_z;
+    let w1_15 = kernel::mul_add(w2_8_2, w1_35_13, w1_15_1);
+    let w3_20 = kernel::mul_add(s4, w1_17_3, w3_16_1);
+    let w1_9_1 = vd2_z_1 * w1_35_5;
+    let w1_9 = kernel::mul_add(wd3_x, w1_35_2, w1_9_1);
+    let w2_14_1 = w3_9_2 * wd5_y_3;
+    let w2_14_2 = kernel::mul_add(vd4_z_1, wd5_y_6, w2_14_1);
+    let w2_14 = w3_14 - w2_14_2;
+    let w2_15_1 = w4_22_1 * wd5_y_3;
+    let w2_15_2 = kernel::mul_add(-vd4_z_4, wd5_y_6, w2_15_1);
+    let w2_15 = w3_15 + w2_15_2;
+    let w1_11_1 = w1_35_2 * vd4_z_1;
+    let w1_11_2 = kernel::mul_add(-w3_x, w3_x, w3_9_1);
+    let w1_11 = kernel::mul_add(w1_35_5, w1_11_2, w1_11_1);
+    let w1_12_1 = kernel::mul_add(-w3_y, w3_y, w3_9_1);
+    let w1_12_2 = w1_35_2 * w1_12_1;
+    let w1_12 = kernel::mul_add(-w1_35_5, w4_22_1, w1_12_2);
+    let w3_11 = wd3_x - w2_8_1;
+    let w3_12 = vd2_z_1 - wd3_y;
+    let w1_13 = kernel::mul_add(-w1_35_2, w2_8_1, w1_9_1);
+    let w1_3_1 = s2 * vd2_z_3;
+    let w1_3_2 = w2_4_1 + wd2_x;
+    let w1_3 = kernel::mul_add(-c2, w1_3_2, w1_3_1);
+    let w1_7_1 = c2 * vd2_z;
+    let w1_7 = kernel::mul_add(-vd2_z_3, URDF_LENGTH_5E_1, w1_7_1);
+    let w1_8_1 = s2 * vd2_z;
+    let w1_8 = kernel::mul_add(w1_3_2, URDF_LENGTH_5E_1, w1_8_1);
+    let w1_2_1 = c2 * w2_5_1;
+    let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
+    let w1_4_1 = s2 * w2_7_1;
+    let w1_4_2 = w2_x * w2_x;
+    let w1_4_3 = kernel::mul_add(-w2_x, w2_x, w2_8_4);
+    let w1_4 = kernel::mul_add(c2, w1_4_3, w1_4_1);
+    let w1_5_1 = kernel::mul_add(-w2_y, w2_y, w2_8_4);
+    let w1_5_2 = s2 * w1_5_1;
+    let w1_5_3 = qdd2 - w2_2;
+    let w1_5 = kernel::mul_add(-c2, w1_5_3, w1_5_2);
+    let w3_10 = kernel::mul_add(-w3_y, w3_y, vd4_z_3);
+    let w1_6 = kernel::mul_add(-s2, w2_4_1, w1_2_1);
+    let w2_3 = kernel::mul_add(-w2_y, w2_y, w1_4_2);
+    [
+        [
+            qdd1,
+            w1_2,
+            -w1_3,
+            w1_4,
+            -w1_5,
+            -w1_6,
+            w1_7,
+            -w1_8,
+            w1_9,
+            -w1_10,
+            -w1_11,
+            w1_12,
+            -w1_13,
+            -w1_14,
+            w1_15,
+            w1_16,
+            -w1_17,
+            w1_18,
+            -w1_19,
+            -w1_20,
+            w1_21,
+            w1_22,
+            w1_23,
+            -w1_24,
+            w1_25,
+            -w1_26,
+            -w1_27,
+            w1_28,
+            w1_29,
+            w1_30,
+            w1_31,
+            -w1_32,
+            -w1_33,
+            -w1_34,
+            w1_35,
+            -w1_36,
+            qd1,
+            sign(qd1),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            -w2_2,
+            w2_3,
+            w2_4,
+            w2_5,
+            qdd2,
+            w2_7,
+            w2_8,
+            -w3_9,
+            w3_10,
+            -w3_11,
+            -w3_12,
+            w3_13,
+            w2_14,
+            -w2_15,
+            w3_16,
+            w3_17,
+            w3_18,
+            -w3_19,
+            w3_20,
+            w2_21,
+            -w2_22,
+            w3_23,
+            -w3_24,
+            -w3_25,
+            w3_26,
+            -w3_27,
+            -w2_28,
+            -w2_29,
+            w3_30,
+            w3_31,
+            -w3_32,
+            -w3_33,
+            -w3_34,
+            -w2_35,
+            w2_36,
+            0.0,
+            0.0,
+            0.0,
+            qd2,
+            sign(qd2),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w3_9,
+            w3_10,
+            -w3_11,
+            -w3_12,
+            w3_13,
+            w3_14,
+            -w3_15,
+            w3_16,
+            w3_17,
+            w3_18,
+            -w3_19,
+            w3_20,
+            w3_21,
+            -w3_22,
+            w3_23,
+            -w3_24,
+            -w3_25,
+            w3_26,
+            -w3_27,
+            -w3_28,
+            -w3_29,
+            w3_30,
+            w3_31,
+            -w3_32,
+            -w3_33,
+            -w3_34,
+            -w3_35,
+            w3_36,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd3,
+            sign(qd3),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w4_16,
+            -w4_17,
+            -w4_18,
+            w4_19,
+            w4_20,
+            -w4_21,
+            -w4_22,
+            -w4_23,
+            -w4_24,
+            -w4_25,
+            w4_26,
+            -w4_27,
+            -w4_28,
+            w4_29,
+            -w4_30,
+            -w4_31,
+            -w4_32,
+            -w4_33,
+            w4_34,
+            w4_35,
+            -w4_36,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd4,
+            sign(qd4),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w5_23,
+            -w5_24,
+            -w5_25,
+            w5_26,
+            -w5_27,
+            -w5_28,
+            -w5_29,
+            -w5_30,
+            w5_31,
+            w5_32,
+            w5_33,
+            -w5_34,
+            -w5_35,
+            -w5_36,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd5,
+            sign(qd5),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w6_30,
+            -w6_31,
+            -w6_32,
+            -w6_33,
+            w6_34,
+            w6_35,
+            -w6_36,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd6,
+            sign(qd6),
+            1.0,
+        ],
+    ]
+}
+/// The stacked `regressor` of many samples, without allocating: sample `k`'s `DOF` rows go to `out[k * DOF..(k + 1) * DOF]`. Fills as many samples as `q`, `qd`, `qdd` and `out` (in whole blocks of `DOF` rows) all hold, and returns that number.
+pub fn regressor_stacked(
+    q: &[[f64; 6]],
+    qd: &[[f64; 6]],
+    qdd: &[[f64; 6]],
+    out: &mut [[f64; 54]],
+) -> usize {
+    let mut filled = 0;
+    let states = q.iter().zip(qd).zip(qdd);
+    for (block, ((q, qd), qdd)) in out.chunks_exact_mut(6).zip(states) {
+        for (row, w) in block.iter_mut().zip(regressor(q, qd, qdd)) {
+            *row = w;
+        }
+        filled += 1;
+    }
+    filled
+}
+/// The reduced regressor: `regressor` without the columns of the parameters the simplification found negligible for the torque (`REDUCED_REGRESSOR_COLUMNS` lists the columns kept, as indices into `REGRESSOR_PARAMETER_NAMES`). What identification of the reduced parameter set fits.
+#[inline]
+#[allow(unused_variables)]
+pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 44]; 6] {
+    #[inline(always)]
+    fn sign(x: f64) -> f64 {
+        if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 }
+    }
+    let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
+    let w2_y = c2 * qd1;
+    let w2_3_1 = qd2 * w2_y;
+    let w2_3 = qdd1 * s2;
+    let wd2_x = w2_3 + w2_3_1;
+    let w2_x_1 = wd2_x * c3;
+    let w2_x = s2 * qd1;
+    let wd2_y_1 = qd2 * w2_x;
+    let wd2_y = kernel::mul_add(-qdd1, c2, wd2_y_1);
+    let w3_x_1 = kernel::mul_add(-wd2_y, s3, w2_x_1);
+    let w3_x_2 = w2_x * s3;
+    let w3_x = kernel::mul_add(-w2_y, c3, w3_x_2);
+    let wd3_y = kernel::mul_add(qd3, w3_x, -w3_x_1);
+    let w3_z = qd2 + qd3;
+    let vd2_z_1 = w3_x * w3_z;
+    let vd2_z_2 = vd2_z_1 + wd3_y;
+    let vd2_z_3 = wd2_y_1 + wd2_y;
+    let vd2_z = qdd1 * URDF_LENGTH_5E_1;
+    let vd3_z = kernel::mul_add(-vd2_z_3, URDF_LENGTH_1_3E0, vd2_z);
+    let w3_y_1 = kernel::mul_add(-vd2_z_2, URDF_LENGTH_5_5E_2, vd3_z);
+    let w3_y_2 = wd2_x * s3;
+    let w3_y_3 = kernel::mul_add(wd2_y, c3, w3_y_2);
+    let w3_y_4 = w2_x * c3;
+    let w3_y = kernel::mul_add(w2_y, s3, w3_y_4);
+    let wd3_x = kernel::mul_add(qd3, w3_y, w3_y_3);
+    let w2_2_1 = w3_y * w3_z;
+    let w2_2_2 = wd3_x + w2_2_1;
+    let w2_2_3 = kernel::mul_add(w2_2_2, URDF_LENGTH_1_025E0, -w3_y_1);
+    let w2_2_4 = qd2 * qd2;
+    let w2_2_5 = kernel::mul_add(w2_y, w2_y, w2_2_4);
+    let w2_2_6 = qd1 * qd1;
+    let w2_2_7 = URDF_LENGTH_5E_1 * w2_2_6;
+    let w2_2_8 = c2 * w2_2_7;
+    let w2_2_9 = kernel::mul_add(-s2, GRAVITY_Z, w2_2_8);
+    let w2_2_10 = kernel::mul_add(URDF_LENGTH_1_3E0, w2_2_5, w2_2_9);
+    let w2_2_11 = s3 * w2_2_10;
+    let w2_2 = w2_y * w2_x;
+    let w2_5_1 = qdd2 + w2_2;
+    let w2_5_2 = s2 * w2_2_7;
+    let w2_5 = kernel::mul_add(c2, GRAVITY_Z, w2_5_2);
+    let w3_11_1 = kernel::mul_add(w2_5_1, URDF_LENGTH_1_3E0, w2_5);
+    let w3_11 = kernel::mul_add(c3, w3_11_1, w2_2_11);
+    let w3_6_1 = w3_z * w3_z;
+    let w3_6_2 = kernel::mul_add(w3_y, w3_y, w3_6_1);
+    let w3_6_3 = URDF_LENGTH_5_5E_2 * w3_6_2;
+    let w3_6 = w3_y * w3_x;
+    let w3_9 = qdd2 + qdd3;
+    let w4_17_1 = w3_9 - w3_6;
+    let w4_17_2 = kernel::mul_add(w4_17_1, URDF_LENGTH_1_025E0, w3_6_3);
+    let w4_17_3 = w3_11 + w4_17_2;
+    let w4_17_4 = c4 * w4_17_3;
+    let w4_17 = kernel::mul_add(-s4, w2_2_3, w4_17_4);
+    let w3_10_1 = c3 * w2_2_10;
+    let w3_10 = kernel::mul_add(-s3, w3_11_1, w3_10_1);
+    let vd4_z_1 = w3_9 + w3_6;
+    let vd4_z_2 = vd4_z_1 * URDF_LENGTH_5_5E_2;
+    let vd4_z_3 = kernel::mul_add(w3_x, w3_x, w3_6_1);
+    let vd4_z_4 = kernel::mul_add(-URDF_LENGTH_1_025E0, vd4_z_3, vd4_z_2);
+    let vd4_z = w3_10 - vd4_z_4;
+    let w5_21_1 = vd4_z * s5;
+    let w5_21 = kernel::mul_add(w4_17, c5, w5_21_1);
+    let w4_x_1 = w3_z * s4;
+    let w4_x = kernel::mul_add(w3_x, c4, w4_x_1);
+    let wd4_y_1 = w3_9 * c4;
+    let wd4_y_2 = kernel::mul_add(-w4_x, qd4, wd4_y_1);
+    let wd4_y = kernel::mul_add(wd3_x, s4, -wd4_y_2);
+    let w5_20 = wd4_y - qdd5;
+    let w4_z = w3_y - qd4;
+    let w5_x_1 = w4_z * s5;
+    let w5_x = kernel::mul_add(w4_x, c5, w5_x_1);
+    let w5_y_1 = w4_z * c5;
+    let w5_y = kernel::mul_add(w4_x, s5, -w5_y_1);
+    let w5_18 = w5_x * w5_y;
+    let w4_y_1 = w5_18 - w5_20;
+    let w4_y_2 = kernel::mul_add(w4_y_1, URDF_LENGTH_2_35E_1, w5_21);
+    let w4_y_3 = w3_z * c4;
+    let w4_y = kernel::mul_add(w3_x, s4, -w4_y_3);
+    let wd4_x_1 = w3_9 * s4;
+    let wd4_x_2 = kernel::mul_add(-w4_y, qd4, wd4_x_1);
+    let wd4_x = kernel::mul_add(wd3_x, c4, wd4_x_2);
+    let w4_15 = wd3_y + qdd4;
+    let wd5_x_1 = w4_15 * s5;
+    let wd5_x_2 = kernel::mul_add(w5_y, qd5, wd5_x_1);
+    let wd5_x = kernel::mul_add(wd4_x, c5, -wd5_x_2);
+    let w5_z = w4_y - qd5;
+    let w4_16_1 = w5_y * w5_z;
+    let w4_16_2 = wd5_x + w4_16_1;
+    let w4_16_3 = s4 * w4_17_3;
+    let w4_16 = kernel::mul_add(c4, w2_2_3, w4_16_3);
+    let w6_26_1 = kernel::mul_add(w4_16_2, URDF_LENGTH_2_35E_1, w4_16);
+    let w6_26_2 = s6 * w6_26_1;
+    let w6_26 = kernel::mul_add(c6, w4_y_2, -w6_26_2);
+    let vd6_z_1 = s4 * s5;
+    let vd6_z_2 = w5_z * w5_z;
+    let vd6_z_3 = kernel::mul_add(w5_x, w5_x, vd6_z_2);
+    let vd6_z_4 = vd4_z * c5;
+    let vd6_z_5 = kernel::mul_add(vd6_z_3, URDF_LENGTH_2_35E_1, vd6_z_4);
+    let vd6_z = kernel::mul_add(w4_17, s5, -vd6_z_5);
+    let w6_x_1 = s4 * c5;
+    let w6_x_2 = c4 * s6;
+    let w6_x_3 = kernel::mul_add(c6, w6_x_1, w6_x_2);
+    let w6_x_4 = vd6_z * w6_x_3;
+    let w6_x_5 = kernel::mul_add(-w6_26, vd6_z_1, w6_x_4);
+    let w6_x_6 = w5_z * c6;
+    let w6_x = kernel::mul_add(w5_x, s6, w6_x_6);
+    let w6_z_1 = w5_20 * s6;
+    let w6_z_2 = kernel::mul_add(w6_x, qd6, w6_z_1);
+    let w6_z_3 = kernel::mul_add(wd5_x, c6, -w6_z_2);
+    let w6_z = w5_y + qd6;
+    let wd5_y_1 = w6_x * w6_z;
+    let wd5_y_2 = wd5_y_1 - w6_z_3;
+    let wd5_y_3 = c3 * URDF_LENGTH_1_3E0;
+    let wd5_y_4 = URDF_LENGTH_1_025E0 + wd5_y_3;
+    let wd5_y_5 = c4 * wd5_y_4;
+    let wd5_y_6 = s3 * URDF_LENGTH_1_3E0;
+    let wd5_y_7 = URDF_LENGTH_5_5E_2 + wd5_y_6;
+    let wd5_y_8 = c5 * wd5_y_7;
+    let wd5_y_9 = kernel::mul_add(s5, wd5_y_5, wd5_y_8);
+    let wd5_y_10 = w4_15 * c5;
+    let wd5_y_11 = kernel::mul_add(w5_x, qd5, wd5_y_10);
+    let wd5_y = kernel::mul_add(wd4_x, s5, wd5_y_11);
+    let w6_25 = wd5_y + qdd6;
+    let w6_y_1 = w5_z * s6;
+    let w6_y = kernel::mul_add(w5_x, c6, -w6_y_1);
+    let w6_22 = w6_x * w6_y;
+    let w2_26_1 = w6_22 + w6_25;
+    let w2_26_2 = s5 * wd5_y_7;
+    let w2_26_3 = kernel::mul_add(c5, wd5_y_5, -w2_26_2);
+    let w2_26_4 = kernel::mul_add(c4, URDF_LENGTH_2_35E_1, w2_26_3);
+    let w2_26_5 = s4 * wd5_y_4;
+    let w2_26_6 = kernel::mul_add(URDF_LENGTH_2_35E_1, w6_x_1, w2_26_5);
+    let w2_26_7 = s6 * w2_26_6;
+    let w2_26_8 = kernel::mul_add(c6, w2_26_4, -w2_26_7);
+    let w2_26_9 = w6_y * w6_y;
+    let w2_26_10 = w6_z * w6_z;
+    let w2_26_11 = kernel::mul_add(w6_y, w6_y, w2_26_10);
+    let w2_26_12 = c6 * w2_26_6;
+    let w2_26_13 = kernel::mul_add(s6, w2_26_4, w2_26_12);
+    let w2_26_14 = w2_26_11 * w2_26_13;
+    let w2_26_15 = kernel::mul_add(-w2_26_1, w2_26_8, w2_26_14);
+    let w2_26_16 = kernel::mul_add(wd5_y_2, wd5_y_9, -w2_26_15);
+    let w2_26 = w6_x_5 - w2_26_16;
+    let w3_26_1 = c4 * URDF_LENGTH_1_025E0;
+    let w3_26_2 = URDF_LENGTH_5_5E_2 * c5;
+    let w3_26_3 = kernel::mul_add(s5, w3_26_1, w3_26_2);
+    let w3_26_4 = URDF_LENGTH_5_5E_2 * s5;
+    let w3_26_5 = kernel::mul_add(c5, w3_26_1, -w3_26_4);
+    let w3_26_6 = kernel::mul_add(c4, URDF_LENGTH_2_35E_1, w3_26_5);
+    let w3_26_7 = s4 * URDF_LENGTH_1_025E0;
+    let w3_26_8 = kernel::mul_add(URDF_LENGTH_2_35E_1, w6_x_1, w3_26_7);
+    let w3_26_9 = s6 * w3_26_8;
+    let w3_26_10 = kernel::mul_add(c6, w3_26_6, -w3_26_9);
+    let w3_26_11 = c6 * w3_26_8;
+    let w3_26_12 = kernel::mul_add(s6, w3_26_6, w3_26_11);
+    let w3_26_13 = w2_26_11 * w3_26_12;
+    let w3_26_14 = kernel::mul_add(-w2_26_1, w3_26_10, w3_26_13);
+    let w3_26_15 = kernel::mul_add(wd5_y_2, w3_26_3, -w3_26_14);
+    let w3_26 = w6_x_5 - w3_26_15;
+    let w1_26_1 = s2 * s3;
+    let w1_26_2 = kernel::mul_add(-c2, c3, w1_26_1);
+    let w1_26_3 = w1_26_2 * c4;
+    let w1_26_4 = s2 * c3;
+    let w1_26_5 = kernel::mul_add(c2, s3, w1_26_4);
+    let w1_26_6 = w1_26_5 * c5;
+    let w1_26_7 = kernel::mul_add(w1_26_3, s5, -w1_26_6);
+    let w1_26_8 = w1_26_5 * s5;
+    let w1_26_9 = kernel::mul_add(w1_26_3, c5, w1_26_8);
+    let w1_26_10 = w1_26_2 * s4;
+    let w1_26_11 = w1_26_10 * s6;
+    let w1_26_12 = kernel::mul_add(w1_26_9, c6, -w1_26_11);
+    let w1_26_13 = kernel::mul_add(c2, URDF_LENGTH_1_3E0, URDF_LENGTH_5E_1);
+    let w1_26_14 = kernel::mul_add(-w1_26_2, URDF_LENGTH_1_025E0, w1_26_13);
+    let w1_26_15 = kernel::mul_add(w1_26_5, URDF_LENGTH_5_5E_2, w1_26_14);
+    let w1_26_16 = s4 * w1_26_15;
+    let w1_26_17 = w1_26_16 * s5;
+    let w1_26_18 = w1_26_16 * c5;
+    let w1_26_19 = kernel::mul_add(-w1_26_10, URDF_LENGTH_2_35E_1, w1_26_18);
+    let w1_26_20 = c4 * w1_26_15;
+    let w1_26_21 = kernel::mul_add(-w1_26_9, URDF_LENGTH_2_35E_1, w1_26_20);
+    let w1_26_22 = s6 * w1_26_21;
+    let w1_26_23 = kernel::mul_add(c6, w1_26_19, w1_26_22);
+    let w1_26_24 = c6 * w1_26_21;
+    let w1_26_25 = kernel::mul_add(s6, w1_26_19, -w1_26_24);
+    let w1_26_26 = w2_26_11 * w1_26_25;
+    let w1_26_27 = kernel::mul_add(-w2_26_1, w1_26_23, w1_26_26);
+    let w1_26_28 = kernel::mul_add(w1_26_17, wd5_y_2, -w1_26_27);
+    let w1_26_29 = kernel::mul_add(w1_26_12, vd6_z, -w1_26_28);
+    let w1_26 = kernel::mul_add(w1_26_7, w6_26, -w1_26_29);
+    let w4_26_1 = s5 * c6;
+    let w4_26_2 = s5 * URDF_LENGTH_2_35E_1;
+    let w4_26_3 = s6 * w4_26_2;
+    let w4_26_4 = c6 * w4_26_2;
+    let w4_26_5 = w2_26_11 * w4_26_4;
+    let w4_26_6 = kernel::mul_add(w2_26_1, w4_26_3, w4_26_5);
+    let w4_26_7 = kernel::mul_add(vd6_z, w4_26_1, w4_26_6);
+    let w4_26 = kernel::mul_add(c5, w6_26, w4_26_7);
+    let w2_21_1 = w4_16 * w6_x_1;
+    let w2_21_2 = kernel::mul_add(c4, w5_21, w2_21_1);
+    let w2_21_3 = vd6_z_3 * wd5_y_9;
+    let w2_21_4 = kernel::mul_add(w4_y_1, w2_26_3, -w2_21_3);
+    let w2_21_5 = kernel::mul_add(w4_16_2, w2_26_5, w2_21_4);
+    let w2_21 = w2_21_2 + w2_21_5;
+    let w3_21_1 = vd6_z_3 * w3_26_3;
+    let w3_21_2 = kernel::mul_add(w4_y_1, w3_26_5, -w3_21_1);
+    let w3_21_3 = kernel::mul_add(w4_16_2, w3_26_7, w3_21_2);
+    let w3_21 = w2_21_2 + w3_21_3;
+    let w1_21_1 = vd6_z_3 * w1_26_17;
+    let w1_21_2 = kernel::mul_add(w4_y_1, w1_26_18, -w1_21_1);
+    let w1_21_3 = kernel::mul_add(w1_26_20, w4_16_2, -w1_21_2);
+    let w1_21_4 = kernel::mul_add(w4_16, w1_26_9, -w1_21_3);
+    let w1_21 = kernel::mul_add(w1_26_10, w5_21, -w1_21_4);
+    let w6_23_1 = w1_26_10 * c6;
+    let w6_23_2 = kernel::mul_add(w1_26_9, s6, w6_23_1);
+    let w6_23 = kernel::mul_add(-w6_x, w6_x, w2_26_9);
+    let wd6_x_1 = w1_26_7 * w6_23;
+    let wd6_x_2 = kernel::mul_add(w6_23_2, wd5_y_2, wd6_x_1);
+    let wd6_x_3 = w5_20 * c6;
+    let wd6_x_4 = kernel::mul_add(w6_y, qd6, wd6_x_3);
+    let wd6_x = kernel::mul_add(wd5_x, s6, wd6_x_4);
+    let w1_23_1 = w6_y * w6_z;
+    let w1_23_2 = wd6_x + w1_23_1;
+    let w1_23 = kernel::mul_add(w1_26_12, w1_23_2, -wd6_x_2);
+    let w3_23_1 = c4 * c6;
+    let w3_23_2 = kernel::mul_add(s6, w6_x_1, -w3_23_1);
+    let w3_23_3 = w6_23 * vd6_z_1;
+    let w3_23_4 = kernel::mul_add(wd5_y_2, w3_23_2, w3_23_3);
+    let w3_23 = kernel::mul_add(w1_23_2, w6_x_3, -w3_23_4);
+    let w4_23_1 = s5 * s6;
+    let w4_23_2 = c5 * w6_23;
+    let w4_23_3 = kernel::mul_add(-wd5_y_2, w4_23_1, w4_23_2);
+    let w4_23 = kernel::mul_add(w1_23_2, w4_26_1, w4_23_3);
+    let w5_26_1 = c6 * URDF_LENGTH_2_35E_1;
+    let w5_26_2 = s6 * URDF_LENGTH_2_35E_1;
+    let w5_26_3 = w2_26_11 * w5_26_2;
+    let w5_26_4 = kernel::mul_add(-w2_26_1, w5_26_1, w5_26_3);
+    let w5_26 = kernel::mul_add(s6, vd6_z, w5_26_4);
+    let w6_24 = wd6_x - w1_23_1;
+    let w1_24_1 = kernel::mul_add(w6_x, w6_x, -w2_26_10);
+    let w1_24_2 = w1_26_12 * w1_24_1;
+    let w1_24_3 = kernel::mul_add(w6_23_2, w2_26_1, -w1_24_2);
+    let w1_24 = kernel::mul_add(w1_26_7, w6_24, w1_24_3);
+    let w3_24_1 = w1_24_1 * w6_x_3;
+    let w3_24_2 = kernel::mul_add(w2_26_1, w3_23_2, -w3_24_1);
+    let w3_24 = kernel::mul_add(w6_24, vd6_z_1, w3_24_2);
+    let w4_24_1 = w1_24_1 * w4_26_1;
+    let w4_24_2 = kernel::mul_add(w2_26_1, w4_23_1, -w4_24_1);
+    let w4_24 = kernel::mul_add(c5, w6_24, -w4_24_2);
+    let w5_23_1 = c6 * wd5_y_2;
+    let w5_23 = kernel::mul_add(s6, w1_23_2, w5_23_1);
+    let w1_22_1 = w1_26_7 * w6_22;
+    let w1_22_2 = kernel::mul_add(-wd5_y_1, w1_26_12, w1_22_1);
+    let w1_22 = kernel::mul_add(wd6_x, w6_23_2, -w1_22_2);
+    let w3_22_1 = w6_22 * vd6_z_1;
+    let w3_22_2 = kernel::mul_add(-wd5_y_1, w6_x_3, w3_22_1);
+    let w3_22 = kernel::mul_add(wd6_x, w3_23_2, -w3_22_2);
+    let w4_22_1 = c5 * w6_22;
+    let w4_22_2 = kernel::mul_add(wd5_y_1, w4_26_1, w4_22_1);
+    let w4_22 = kernel::mul_add(wd6_x, w4_23_1, w4_22_2);
+    let w5_22_1 = s6 * wd5_y_1;
+    let w5_22 = kernel::mul_add(c6, wd6_x, -w5_22_1);
+    let w4_12 = w4_x * w4_y;
+    let w1_16_1 = w4_12 - w4_15;
+    let w1_16_2 = w4_z * w4_z;
+    let w1_16_3 = kernel::mul_add(w4_y, w4_y, w1_16_2);
+    let w1_16_4 = w1_16_3 * w1_26_16;
+    let w1_16_5 = kernel::mul_add(w1_16_1, w1_26_20, w1_16_4);
+    let w1_16_6 = kernel::mul_add(w1_26_10, vd4_z, w1_16_5);
+    let w1_16 = kernel::mul_add(w1_26_5, w4_16, -w1_16_6);
+    let w1_17_1 = w4_12 + w4_15;
+    let w1_17_2 = kernel::mul_add(w4_x, w4_x, w1_16_2);
+    let w1_17_3 = w1_26_20 * w1_17_2;
+    let w1_17_4 = kernel::mul_add(w1_17_1, w1_26_16, w1_17_3);
+    let w1_17_5 = kernel::mul_add(w1_26_3, vd4_z, w1_17_4);
+    let w1_17 = kernel::mul_add(w1_26_5, w4_17, -w1_17_5);
+    let w5_19_1 = w5_x * w5_z;
+    let w5_19_2 = w5_19_1 - wd5_y;
+    let w5_19_3 = w5_y * w5_y;
+    let w5_19 = kernel::mul_add(-w5_x, w5_x, w5_19_3);
+    let w1_19_1 = w1_26_10 * w5_19;
+    let w1_19_2 = kernel::mul_add(w1_26_9, w5_19_2, w1_19_1);
+    let w1_19 = kernel::mul_add(w1_26_7, w4_16_2, -w1_19_2);
+    let w1_25_1 = w6_23_2 * w1_23_1;
+    let w1_25_2 = kernel::mul_add(w1_26_7, w6_25, w1_25_1);
+    let w1_25 = kernel::mul_add(wd5_y_1, w1_26_12, -w1_25_2);
+    let w3_19_1 = c4 * w5_19;
+    let w3_19_2 = kernel::mul_add(-w5_19_2, w6_x_1, w3_19_1);
+    let w3_19 = kernel::mul_add(w4_16_2, vd6_z_1, w3_19_2);
+    let w3_25_1 = w1_23_1 * w3_23_2;
+    let w3_25_2 = kernel::mul_add(w6_25, vd6_z_1, w3_25_1);
+    let w3_25 = kernel::mul_add(wd5_y_1, w6_x_3, -w3_25_2);
+    let w4_25_1 = w1_23_1 * w4_23_1;
+    let w4_25_2 = kernel::mul_add(c5, w6_25, -w4_25_1);
+    let w4_25 = kernel::mul_add(wd5_y_1, w4_26_1, w4_25_2);
+    let w5_24_1 = s6 * w1_24_1;
+    let w5_24 = kernel::mul_add(c6, w2_26_1, w5_24_1);
+    let w4_19_1 = s5 * w5_19_2;
+    let w4_19 = kernel::mul_add(c5, w4_16_2, w4_19_1);
+    let w4_21 = w4_16 * s5;
+    let w5_25 = kernel::mul_add(c6, w1_23_1, w5_22_1);
+    let w1_18_1 = w1_26_10 * w5_18;
+    let w1_18_2 = kernel::mul_add(-w5_19_1, w1_26_7, w1_18_1);
+    let w1_18 = kernel::mul_add(wd5_x, w1_26_9, -w1_18_2);
+    let w3_18_1 = c4 * w5_18;
+    let w3_18_2 = kernel::mul_add(w5_19_1, vd6_z_1, w3_18_1);
+    let w3_18 = kernel::mul_add(wd5_x, w6_x_1, w3_18_2);
+    let w4_18_1 = c5 * w5_19_1;
+    let w4_18 = kernel::mul_add(s5, wd5_x, -w4_18_1);
+    let w1_20_1 = w1_26_9 * w4_16_1;
+    let w1_20_2 = kernel::mul_add(w1_26_10, w5_20, w1_20_1);
+    let w1_20 = kernel::mul_add(w5_19_1, w1_26_7, -w1_20_2);
+    let w2_16_1 = w4_x * w4_z;
+    let w2_16_2 = w2_16_1 - wd4_y;
+    let w2_16_3 = w1_16_3 * wd5_y_5;
+    let w2_16_4 = kernel::mul_add(-w1_16_1, w2_26_5, w2_16_3);
+    let w2_16_5 = kernel::mul_add(w2_16_2, wd5_y_7, w2_16_4);
+    let w2_16 = kernel::mul_add(c4, vd4_z, -w2_16_5);
+    let w2_17_1 = w4_y * w4_z;
+    let w2_17_2 = wd4_x + w2_17_1;
+    let w2_17_3 = w1_17_2 * w2_26_5;
+    let w2_17_4 = kernel::mul_add(w1_17_1, wd5_y_5, -w2_17_3);
+    let w2_17_5 = kernel::mul_add(wd5_y_7, w2_17_2, -w2_17_4);
+    let w2_17 = kernel::mul_add(s4, vd4_z, -w2_17_5);
+    let w3_20_1 = w4_16_1 * w6_x_1;
+    let w3_20_2 = kernel::mul_add(c4, w5_20, -w3_20_1);
+    let w3_20 = kernel::mul_add(w5_19_1, vd6_z_1, w3_20_2);
+    let w3_16_1 = w1_16_3 * w3_26_1;
+    let w3_16_2 = kernel::mul_add(-w1_16_1, w3_26_7, w3_16_1);
+    let w3_16_3 = kernel::mul_add(URDF_LENGTH_5_5E_2, w2_16_2, w3_16_2);
+    let w3_16 = kernel::mul_add(c4, vd4_z, -w3_16_3);
+    let w3_17_1 = w1_17_2 * w3_26_7;
+    let w3_17_2 = kernel::mul_add(w1_17_1, w3_26_1, -w3_17_1);
+    let w3_17_3 = kernel::mul_add(URDF_LENGTH_5_5E_2, w2_17_2, -w3_17_2);
+    let w3_17 = kernel::mul_add(s4, vd4_z, -w3_17_3);
+    let w4_13 = wd4_x - w2_17_1;
+    let w1_13_1 = kernel::mul_add(-w4_x, w4_x, w1_16_2);
+    let w1_13_2 = w1_26_10 * w1_13_1;
+    let w1_13_3 = kernel::mul_add(w1_26_3, w1_16_1, w1_13_2);
+    let w1_13 = kernel::mul_add(w1_26_5, w4_13, w1_13_3);
+    let w4_14 = w2_16_1 + wd4_y;
+    let w1_14_1 = kernel::mul_add(-w4_y, w4_y, w1_16_2);
+    let w1_14_2 = w1_26_3 * w1_14_1;
+    let w1_14_3 = kernel::mul_add(w1_26_10, w1_17_1, w1_14_2);
+    let w1_14 = kernel::mul_add(w1_26_5, w4_14, -w1_14_3);
+    let w4_20 = kernel::mul_add(s5, w4_16_1, w4_18_1);
+    let w1_12_1 = w1_26_5 * w4_12;
+    let w1_12_2 = kernel::mul_add(-w2_16_1, w1_26_10, w1_12_1);
+    let w1_12 = kernel::mul_add(wd4_x, w1_26_3, -w1_12_2);
+    let w3_12_1 = c4 * w2_16_1;
+    let w3_12 = kernel::mul_add(s4, wd4_x, -w3_12_1);
+    let w1_15_1 = w1_26_3 * w2_17_1;
+    let w1_15_2 = kernel::mul_add(w1_26_5, w4_15, -w1_15_1);
+    let w1_15 = kernel::mul_add(w2_16_1, w1_26_10, w1_15_2);
+    let w3_13_1 = c4 * w1_13_1;
+    let w3_13 = kernel::mul_add(s4, w1_16_1, -w3_13_1);
+    let w3_14_1 = s4 * w1_14_1;
+    let w3_14 = kernel::mul_add(-c4, w1_17_1, w3_14_1);
+    let w1_10_1 = w1_26_5 * vd3_z;
+    let w1_10 = kernel::mul_add(-vd2_z_2, w1_26_13, w1_10_1);
+    let w1_11_1 = w1_26_2 * vd3_z;
+    let w1_11 = kernel::mul_add(w1_26_13, w2_2_2, w1_11_1);
+    let w3_15 = kernel::mul_add(s4, w2_17_1, w3_12_1);
+    let w1_6_1 = vd2_z_1 * w1_26_5;
+    let w1_6 = kernel::mul_add(wd3_x, w1_26_2, w1_6_1);
+    let w2_10_1 = w3_6_2 * wd5_y_3;
+    let w2_10_2 = kernel::mul_add(vd4_z_1, wd5_y_6, w2_10_1);
+    let w2_10 = w3_10 - w2_10_2;
+    let w2_11_1 = w4_17_1 * wd5_y_3;
+    let w2_11_2 = kernel::mul_add(-vd4_z_3, wd5_y_6, w2_11_1);
+    let w2_11 = w3_11 + w2_11_2;
+    let w1_7_1 = w1_26_2 * vd4_z_1;
+    let w1_7_2 = kernel::mul_add(-w3_x, w3_x, w3_6_1);
+    let w1_7 = kernel::mul_add(w1_26_5, w1_7_2, w1_7_1);
+    let w1_8_1 = kernel::mul_add(-w3_y, w3_y, w3_6_1);
+    let w1_8_2 = w1_26_2 * w1_8_1;
+    let w1_8 = kernel::mul_add(-w1_26_5, w4_17_1, w1_8_2);
+    let w3_7 = wd3_x - w2_2_1;
+    let w3_8 = vd2_z_1 - wd3_y;
+    let w1_9 = kernel::mul_add(-w1_26_2, w2_2_1, w1_6_1);
+    let w1_5_1 = c2 * vd2_z;
+    let w1_5 = kernel::mul_add(-URDF_LENGTH_5E_1, vd2_z_3, w1_5_1);
+    let w1_2_1 = c2 * wd2_y_1;
+    let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
+    let w1_3_1 = s2 * w2_5_1;
+    let w1_3_2 = kernel::mul_add(-w2_x, w2_x, w2_2_4);
+    let w1_3 = kernel::mul_add(c2, w1_3_2, w1_3_1);
+    let w1_4 = kernel::mul_add(-s2, w2_3_1, w1_2_1);
+    [
+        [
+            qdd1,
+            w1_2,
+            w1_3,
+            -w1_4,
+            w1_5,
+            w1_6,
+            -w1_7,
+            w1_8,
+            -w1_9,
+            -w1_10,
+            w1_11,
+            w1_12,
+            w1_13,
+            -w1_14,
+            -w1_15,
+            w1_16,
+            w1_17,
+            w1_18,
+            -w1_19,
+            -w1_20,
+            w1_21,
+            w1_22,
+            w1_23,
+            -w1_24,
+            -w1_25,
+            w1_26,
+            qd1,
+            sign(qd1),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            -w2_2,
+            w2_3,
+            qdd2,
+            w2_5,
+            -w3_6,
+            -w3_7,
+            -w3_8,
+            w3_9,
+            w2_10,
+            -w2_11,
+            w3_12,
+            w3_13,
+            w3_14,
+            w3_15,
+            w2_16,
+            -w2_17,
+            w3_18,
+            -w3_19,
+            -w3_20,
+            -w2_21,
+            w3_22,
+            w3_23,
+            -w3_24,
+            -w3_25,
+            -w2_26,
+            0.0,
+            0.0,
+            0.0,
+            qd2,
+            sign(qd2),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w3_6,
+            -w3_7,
+            -w3_8,
+            w3_9,
+            w3_10,
+            -w3_11,
+            w3_12,
+            w3_13,
+            w3_14,
+            w3_15,
+            w3_16,
+            -w3_17,
+            w3_18,
+            -w3_19,
+            -w3_20,
+            -w3_21,
+            w3_22,
+            w3_23,
+            -w3_24,
+            -w3_25,
+            -w3_26,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd3,
+            sign(qd3),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w4_12,
+            -w4_13,
+            w4_14,
+            w4_15,
+            -w4_16,
+            -w4_17,
+            -w4_18,
+            -w4_19,
+            -w4_20,
+            w4_21,
+            -w4_22,
+            -w4_23,
+            -w4_24,
+            w4_25,
+            w4_26,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd4,
+            sign(qd4),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            w5_18,
+            -w5_19,
+            -w5_20,
+            -w5_21,
+            -w5_22,
+            w5_23,
+            w5_24,
+            -w5_25,
+            -w5_26,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd5,
+            sign(qd5),
+            1.0,
+            0.0,
+            0.0,
+            0.0,
+        ],
+        [
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            -w6_22,
+            -w6_23,
+            -w6_24,
+            w6_25,
+            w6_26,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            qd6,
+            sign(qd6),
+            1.0,
+        ],
+    ]
+}
+/// The stacked `regressor_reduced` of many samples, without allocating: sample `k`'s `DOF` rows go to `out[k * DOF..(k + 1) * DOF]`. Fills as many samples as `q`, `qd`, `qdd` and `out` (in whole blocks of `DOF` rows) all hold, and returns that number.
+pub fn regressor_reduced_stacked(
+    q: &[[f64; 6]],
+    qd: &[[f64; 6]],
+    qdd: &[[f64; 6]],
+    out: &mut [[f64; 44]],
+) -> usize {
+    let mut filled = 0;
+    let states = q.iter().zip(qd).zip(qdd);
+    for (block, ((q, qd), qdd)) in out.chunks_exact_mut(6).zip(states) {
+        for (row, w) in block.iter_mut().zip(regressor_reduced(q, qd, qdd)) {
+            *row = w;
+        }
+        filled += 1;
+    }
+    filled
+}
 
 #[path = "../kernel.rs"]
 mod kernel;

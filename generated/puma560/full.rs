@@ -2,47 +2,47 @@
 //! The exact model in base parameters: the reference for validation and
 //! firmware tests.
 // the constants only this module reads (the others: `constants`)
-const K52: f64 = 0.4318000000000001 * MY3R;
-const K54: f64 = 0.8636 * MY3R;
-const K56: f64 = 0.8662 * MY5R;
-const K58: f64 = ZZ4R + 0.5 * XX5R + 0.5 * ZZ6;
-const K59: f64 = 2.0 * YZ3 - 0.3002 * MY3R;
-const K60: f64 = 9.81 * MX2R;
-const K61: f64 = 9.81 * MY3R;
-const K62: f64 = 2.4525 * MY5R;
-const K63: f64 = XX5R - ZZ6;
-const K64: f64 = XX4R + 0.5 * XX5R - ZZ5R + 0.5 * ZZ6;
-const K65: f64 = 4.905 * MY5R;
-const K68: f64 = ZZ1R + 0.5 * XX2R + 0.5 * XX3R + 0.25 * XX4R + 0.5 * ZZ4R + 0.375 * XX5R
+const K53: f64 = 0.4318000000000001 * MY3R;
+const K55: f64 = 0.8636 * MY3R;
+const K57: f64 = 0.8662 * MY5R;
+const K59: f64 = ZZ4R + 0.5 * XX5R + 0.5 * ZZ6;
+const K60: f64 = 2.0 * YZ3 - 0.3002 * MY3R;
+const K61: f64 = 9.81 * MX2R;
+const K62: f64 = 9.81 * MY3R;
+const K63: f64 = 2.4525 * MY5R;
+const K64: f64 = XX5R - ZZ6;
+const K65: f64 = XX4R + 0.5 * XX5R - ZZ5R + 0.5 * ZZ6;
+const K66: f64 = 4.905 * MY5R;
+const K69: f64 = ZZ1R + 0.5 * XX2R + 0.5 * XX3R + 0.25 * XX4R + 0.5 * ZZ4R + 0.375 * XX5R
     + 0.25 * ZZ5R + 0.375 * ZZ6;
-const K69: f64 = 0.43309999999999993 * MY5R;
-const K70: f64 = 0.1501 * MY5R;
-const K71: f64 = 0.21590000000000004 * MY5R;
-const K72: f64 = 0.4318000000000001 * MX3R;
-const K73: f64 = 0.4318 * MX3R;
-const K74: f64 = 0.03125 * XX5R - 0.03125 * ZZ6;
-const K75: f64 = 0.125 * XX4R + 0.0625 * XX5R - 0.125 * ZZ5R + 0.0625 * ZZ6;
-const K76: f64 = 0.5 * XX3R + 0.25 * XX4R - 0.5 * ZZ4R - 0.125 * XX5R + 0.25 * ZZ5R
+const K70: f64 = 0.43309999999999993 * MY5R;
+const K71: f64 = 0.1501 * MY5R;
+const K72: f64 = 0.21590000000000004 * MY5R;
+const K73: f64 = 0.4318000000000001 * MX3R;
+const K74: f64 = 0.4318 * MX3R;
+const K75: f64 = 0.03125 * XX5R - 0.03125 * ZZ6;
+const K76: f64 = 0.125 * XX4R + 0.0625 * XX5R - 0.125 * ZZ5R + 0.0625 * ZZ6;
+const K77: f64 = 0.5 * XX3R + 0.25 * XX4R - 0.5 * ZZ4R - 0.125 * XX5R + 0.25 * ZZ5R
     - 0.125 * ZZ6;
-const K77: f64 = YZ2 - 0.2435 * MY2;
-const K78: f64 = 0.1501 * MX3R;
-const K79: f64 = 0.07075 * MY5R;
-const K80: f64 = ZZ2R + ZZ3R + 0.5 * XX4R + 0.25 * XX5R + 0.5 * ZZ5R + 0.25 * ZZ6;
-const K81: f64 = 0.4318 * MY5R;
-const K82: f64 = 0.8636 * MX3R;
-const K83: f64 = ZZ3R + 0.5 * XX4R + 0.25 * XX5R + 0.5 * ZZ5R + 0.25 * ZZ6;
-const K84: f64 = 0.14149999999999996 * MY5R;
-const K85: f64 = 0.2916 * MY5R;
-const K86: f64 = 0.3002 * MX3R;
-const K87: f64 = 0.375 * XX5R - 0.375 * ZZ6;
-const K88: f64 = 2.0 * XY3R;
-const K89: f64 = XX3R + 0.5 * XX4R - ZZ4R - 0.25 * XX5R + 0.5 * ZZ5R - 0.25 * ZZ6;
-const K90: f64 = 2.0 * XY2;
-const K91: f64 = 9.81 * MY2;
-const K92: f64 = 9.81 * MX3R;
-const K93: f64 = 0.21590000000000004 * MX3R;
-const K94: f64 = 0.2159 * MX3R;
-const K95: f64 = 0.5 * ZZ4R + 0.25 * XX5R + 0.25 * ZZ6;
+const K78: f64 = YZ2 - 0.2435 * MY2;
+const K79: f64 = 0.1501 * MX3R;
+const K80: f64 = 0.07075 * MY5R;
+const K81: f64 = ZZ2R + ZZ3R + 0.5 * XX4R + 0.25 * XX5R + 0.5 * ZZ5R + 0.25 * ZZ6;
+const K82: f64 = 0.4318 * MY5R;
+const K83: f64 = 0.8636 * MX3R;
+const K84: f64 = ZZ3R + 0.5 * XX4R + 0.25 * XX5R + 0.5 * ZZ5R + 0.25 * ZZ6;
+const K85: f64 = 0.14149999999999996 * MY5R;
+const K86: f64 = 0.2916 * MY5R;
+const K87: f64 = 0.3002 * MX3R;
+const K88: f64 = 0.375 * XX5R - 0.375 * ZZ6;
+const K89: f64 = 2.0 * XY3R;
+const K90: f64 = XX3R + 0.5 * XX4R - ZZ4R - 0.25 * XX5R + 0.5 * ZZ5R - 0.25 * ZZ6;
+const K91: f64 = 2.0 * XY2;
+const K92: f64 = 9.81 * MY2;
+const K93: f64 = 9.81 * MX3R;
+const K94: f64 = 0.21590000000000004 * MX3R;
+const K95: f64 = 0.2159 * MX3R;
+const K96: f64 = 0.5 * ZZ4R + 0.25 * XX5R + 0.25 * ZZ6;
 #[allow(unused_imports)]
 use super::kernel;
 #[allow(unused_imports)]
@@ -179,68 +179,68 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let c_2q2_p_2q3_p_2q4 = c_2q2_p_2q3_p_q4 * c4 - s_2q2_p_2q3_p_q4 * s4;
     let c_2q2_p_2q3_p_2q4_p_2q5 = c_2q2_p_2q3_p_q4_p_2q5 * c4
         - s_2q2_p_2q3_p_q4_p_2q5 * s4;
-    let m1_1_part0 = K68 - K69 * c5 - K20 * c_2q5 - K70 * c_q4_m_q5
-        - K40 * s_q4_m_q5 + K70 * c_q4_p_q5 + K40 * s_q4_p_q5
+    let m1_1_part0 = K69 - K70 * c5 - K20 * c_2q5 - K71 * c_q4_m_q5
+        - K40 * s_q4_m_q5 + K71 * c_q4_p_q5 + K40 * s_q4_p_q5
         + K48 * c_2q4_m_2q5 + K26 * c_2q4 + K48 * c_2q4_p_2q5
-        + K36 * s_q3_m_q4_m_q5 - K36 * s_q3_m_q4_p_q5 - K71 * s_q3_m_q5
-        + K72 * c3 - K52 * s3 - K71 * s_q3_p_q5 + K36 * s_q3_p_q4_m_q5
+        + K36 * s_q3_m_q4_m_q5 - K36 * s_q3_m_q4_p_q5 - K72 * s_q3_m_q5
+        + K73 * c3 - K53 * s3 - K72 * s_q3_p_q5 + K36 * s_q3_p_q4_m_q5
         - K36 * s_q3_p_q4_p_q5 - K14 * c_2q2 + XY2 * s_2q2
         + K19 * s_2q2_p_q3_m_q4_m_q5 - K19 * s_2q2_p_q3_m_q4_p_q5
-        - K43 * s_2q2_p_q3_m_q5 + K73 * c_2q2_p_q3 - K15 * s_2q2_p_q3
+        - K43 * s_2q2_p_q3_m_q5 + K74 * c_2q2_p_q3 - K15 * s_2q2_p_q3
         - K43 * s_2q2_p_q3_p_q5 + K19 * s_2q2_p_q3_p_q4_m_q5
-        - K19 * s_2q2_p_q3_p_q4_p_q5 - K74 * c_2q2_p_2q3_m_2q4_m_2q5
-        - K75 * c_2q2_p_2q3_m_2q4 - K74 * c_2q2_p_2q3_m_2q4_p_2q5
+        - K19 * s_2q2_p_q3_p_q4_p_q5 - K75 * c_2q2_p_2q3_m_2q4_m_2q5
+        - K76 * c_2q2_p_2q3_m_2q4 - K75 * c_2q2_p_2q3_m_2q4_p_2q5
         + K20 * c_2q2_p_2q3_m_q4_m_2q5;
     let m1_1 = m1_1_part0 - K37 * c_2q2_p_2q3_m_q4_m_q5
         - K21 * s_2q2_p_2q3_m_q4_m_q5 + K37 * c_2q2_p_2q3_m_q4_p_q5
         + K21 * s_2q2_p_2q3_m_q4_p_q5 - K20 * c_2q2_p_2q3_m_q4_p_2q5
         - K49 * c_2q2_p_2q3_m_2q5 + K38 * c_2q2_p_2q3_m_q5
-        + K40 * s_2q2_p_2q3_m_q5 - K76 * c_2q2_p_2q3 + XY3R * s_2q2_p_2q3
+        + K40 * s_2q2_p_2q3_m_q5 - K77 * c_2q2_p_2q3 + XY3R * s_2q2_p_2q3
         + K38 * c_2q2_p_2q3_p_q5 + K40 * s_2q2_p_2q3_p_q5
         - K49 * c_2q2_p_2q3_p_2q5 + K20 * c_2q2_p_2q3_p_q4_m_2q5
         - K37 * c_2q2_p_2q3_p_q4_m_q5 - K21 * s_2q2_p_2q3_p_q4_m_q5
         + K37 * c_2q2_p_2q3_p_q4_p_q5 + K21 * s_2q2_p_2q3_p_q4_p_q5
-        - K20 * c_2q2_p_2q3_p_q4_p_2q5 - K74 * c_2q2_p_2q3_p_2q4_m_2q5
-        - K75 * c_2q2_p_2q3_p_2q4 - K74 * c_2q2_p_2q3_p_2q4_p_2q5;
-    let m2_1 = K19 * s_q2_m_q4_m_q5 - K19 * s_q2_m_q4_p_q5 - K77 * c2 - K17 * s2
+        - K20 * c_2q2_p_2q3_p_q4_p_2q5 - K75 * c_2q2_p_2q3_p_2q4_m_2q5
+        - K76 * c_2q2_p_2q3_p_2q4 - K75 * c_2q2_p_2q3_p_2q4_p_2q5;
+    let m2_1 = K19 * s_q2_m_q4_m_q5 - K19 * s_q2_m_q4_p_q5 - K78 * c2 - K17 * s2
         - K19 * s_q2_p_q4_m_q5 + K19 * s_q2_p_q4_p_q5 - K48 * c_q2_p_q3_m_2q4_m_2q5
         - K26 * c_q2_p_q3_m_2q4 - K48 * c_q2_p_q3_m_2q4_p_2q5
         + K20 * c_q2_p_q3_m_q4_m_2q5 - K25 * c_q2_p_q3_m_q4_m_q5
         - K21 * s_q2_p_q3_m_q4_m_q5 + K25 * c_q2_p_q3_m_q4_p_q5
         + K21 * s_q2_p_q3_m_q4_p_q5 - K20 * c_q2_p_q3_m_q4_p_2q5
-        + K29 * c_q2_p_q3_m_q5 - K16 * c_q2_p_q3 + K78 * s_q2_p_q3
+        + K29 * c_q2_p_q3_m_q5 - K16 * c_q2_p_q3 + K79 * s_q2_p_q3
         + K29 * c_q2_p_q3_p_q5 - K20 * c_q2_p_q3_p_q4_m_2q5
-        + K79 * c_q2_p_q3_p_q4_m_q5 + K21 * s_q2_p_q3_p_q4_m_q5
-        - K79 * c_q2_p_q3_p_q4_p_q5 - K21 * s_q2_p_q3_p_q4_p_q5
+        + K80 * c_q2_p_q3_p_q4_m_q5 + K21 * s_q2_p_q3_p_q4_m_q5
+        - K80 * c_q2_p_q3_p_q4_p_q5 - K21 * s_q2_p_q3_p_q4_p_q5
         + K20 * c_q2_p_q3_p_q4_p_2q5 + K48 * c_q2_p_q3_p_2q4_m_2q5
         + K26 * c_q2_p_q3_p_2q4 + K48 * c_q2_p_q3_p_2q4_p_2q5;
-    let m2_2 = K80 - K56 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
+    let m2_2 = K81 - K57 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
         + K42 * s_q4_p_q5 - K20 * c_2q4_m_2q5 - K41 * c_2q4 - K20 * c_2q4_p_2q5
-        + K43 * s_q3_m_q4_m_q5 - K43 * s_q3_m_q4_p_q5 - K81 * s_q3_m_q5
-        + K82 * c3 - K54 * s3 - K81 * s_q3_p_q5 + K43 * s_q3_p_q4_m_q5
+        + K43 * s_q3_m_q4_m_q5 - K43 * s_q3_m_q4_p_q5 - K82 * s_q3_m_q5
+        + K83 * c3 - K55 * s3 - K82 * s_q3_p_q5 + K43 * s_q3_p_q4_m_q5
         - K43 * s_q3_p_q4_p_q5;
     let m3_1 = -K48 * c_q2_p_q3_m_2q4_m_2q5 - K26 * c_q2_p_q3_m_2q4
         - K48 * c_q2_p_q3_m_2q4_p_2q5 + K20 * c_q2_p_q3_m_q4_m_2q5
         - K25 * c_q2_p_q3_m_q4_m_q5 - K21 * s_q2_p_q3_m_q4_m_q5
         + K25 * c_q2_p_q3_m_q4_p_q5 + K21 * s_q2_p_q3_m_q4_p_q5
         - K20 * c_q2_p_q3_m_q4_p_2q5 + K29 * c_q2_p_q3_m_q5 - K16 * c_q2_p_q3
-        + K78 * s_q2_p_q3 + K29 * c_q2_p_q3_p_q5 - K20 * c_q2_p_q3_p_q4_m_2q5
-        + K79 * c_q2_p_q3_p_q4_m_q5 + K21 * s_q2_p_q3_p_q4_m_q5
-        - K79 * c_q2_p_q3_p_q4_p_q5 - K21 * s_q2_p_q3_p_q4_p_q5
+        + K79 * s_q2_p_q3 + K29 * c_q2_p_q3_p_q5 - K20 * c_q2_p_q3_p_q4_m_2q5
+        + K80 * c_q2_p_q3_p_q4_m_q5 + K21 * s_q2_p_q3_p_q4_m_q5
+        - K80 * c_q2_p_q3_p_q4_p_q5 - K21 * s_q2_p_q3_p_q4_p_q5
         + K20 * c_q2_p_q3_p_q4_p_2q5 + K48 * c_q2_p_q3_p_2q4_m_2q5
         + K26 * c_q2_p_q3_p_2q4 + K48 * c_q2_p_q3_p_2q4_p_2q5;
-    let m3_2 = K83 - K56 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
+    let m3_2 = K84 - K57 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
         + K42 * s_q4_p_q5 - K20 * c_2q4_m_2q5 - K41 * c_2q4 - K20 * c_2q4_p_2q5
         + K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5 - K43 * s_q3_m_q5
-        + K73 * c3 - K15 * s3 - K43 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5
+        + K74 * c3 - K15 * s3 - K43 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5
         - K19 * s_q3_p_q4_p_q5;
-    let m3_3 = K83 - K56 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
+    let m3_3 = K84 - K57 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
         + K42 * s_q4_p_q5 - K20 * c_2q4_m_2q5 - K41 * c_2q4 - K20 * c_2q4_p_2q5;
     let m4_1 = K19 * s_q2_m_q4_m_q5 - K19 * s_q2_m_q4_p_q5 + K19 * s_q2_p_q4_m_q5
         - K19 * s_q2_p_q4_p_q5 + K20 * c_q2_p_q3_m_q4_m_2q5
         - K22 * c_q2_p_q3_m_q4_m_q5 - K21 * s_q2_p_q3_m_q4_m_q5
         + K22 * c_q2_p_q3_m_q4_p_q5 + K21 * s_q2_p_q3_m_q4_p_q5
-        - K20 * c_q2_p_q3_m_q4_p_2q5 - K24 * c_q2_p_q3_m_2q5 + K58 * c_q2_p_q3
+        - K20 * c_q2_p_q3_m_q4_p_2q5 - K24 * c_q2_p_q3_m_2q5 + K59 * c_q2_p_q3
         - K24 * c_q2_p_q3_p_2q5 + K20 * c_q2_p_q3_p_q4_m_2q5
         - K25 * c_q2_p_q3_p_q4_m_q5 - K21 * s_q2_p_q3_p_q4_m_q5
         + K25 * c_q2_p_q3_p_q4_p_q5 + K21 * s_q2_p_q3_p_q4_p_q5
@@ -250,7 +250,7 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         + K19 * s_q3_p_q4_m_q5 - K19 * s_q3_p_q4_p_q5;
     let m4_3 = -K24 * c_q4_m_2q5 + K38 * c_q4_m_q5 - K38 * c_q4_p_q5
         + K24 * c_q4_p_2q5;
-    let m4_4 = K58 - K46 * c_2q5;
+    let m4_4 = K59 - K46 * c_2q5;
     let m5_1 = K19 * s_q2_m_q4_m_q5 + K19 * s_q2_m_q4_p_q5 - K19 * s_q2_p_q4_m_q5
         - K19 * s_q2_p_q4_p_q5 - K22 * c_q2_p_q3_m_q4_m_q5
         - K21 * s_q2_p_q3_m_q4_m_q5 + K39 * c_q2_p_q3_m_q4
@@ -450,13 +450,13 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         + qd4_qd5
             * (-K43 * c_q2_m_q4_m_q5 - K43 * c_q2_m_q4_p_q5 - K43 * c_q2_p_q4_m_q5
                 - K43 * c_q2_p_q4_p_q5 + K24 * s_q2_p_q3_m_q4_m_2q5
-                + K40 * c_q2_p_q3_m_q4_m_q5 - K84 * s_q2_p_q3_m_q4_m_q5
+                + K40 * c_q2_p_q3_m_q4_m_q5 - K85 * s_q2_p_q3_m_q4_m_q5
                 + K39 * s_q2_p_q3_m_q4 + K40 * c_q2_p_q3_m_q4_p_q5
-                - K84 * s_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_2q5
+                - K85 * s_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_2q5
                 - K46 * s_q2_p_q3_m_2q5 + K46 * s_q2_p_q3_p_2q5
                 + K24 * s_q2_p_q3_p_q4_m_2q5 + K40 * c_q2_p_q3_p_q4_m_q5
-                - K85 * s_q2_p_q3_p_q4_m_q5 + K39 * s_q2_p_q3_p_q4
-                + K40 * c_q2_p_q3_p_q4_p_q5 - K85 * s_q2_p_q3_p_q4_p_q5
+                - K86 * s_q2_p_q3_p_q4_m_q5 + K39 * s_q2_p_q3_p_q4
+                + K40 * c_q2_p_q3_p_q4_p_q5 - K86 * s_q2_p_q3_p_q4_p_q5
                 + K24 * s_q2_p_q3_p_q4_p_2q5)
         + qd4_qd4
             * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
@@ -475,8 +475,8 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
             * (-K20 * s_q2_p_q3_m_2q4_m_2q5 + K20 * s_q2_p_q3_m_2q4_p_2q5
                 + K24 * s_q2_p_q3_m_q4_m_2q5 - K29 * s_q2_p_q3_m_q4_m_q5
                 - K39 * s_q2_p_q3_m_q4 - K29 * s_q2_p_q3_m_q4_p_q5
-                + K24 * s_q2_p_q3_m_q4_p_2q5 + K70 * s_q2_p_q3_m_q5
-                - K70 * s_q2_p_q3_p_q5 - K24 * s_q2_p_q3_p_q4_m_2q5
+                + K24 * s_q2_p_q3_m_q4_p_2q5 + K71 * s_q2_p_q3_m_q5
+                - K71 * s_q2_p_q3_p_q5 - K24 * s_q2_p_q3_p_q4_m_2q5
                 - K29 * s_q2_p_q3_p_q4_m_q5 + K39 * s_q2_p_q3_p_q4
                 - K29 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
                 + K20 * s_q2_p_q3_p_2q4_m_2q5 - K20 * s_q2_p_q3_p_2q4_p_2q5)
@@ -484,7 +484,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
             * (-K20 * s_q2_p_q3_m_2q4_m_2q5 - K41 * s_q2_p_q3_m_2q4
                 - K20 * s_q2_p_q3_m_2q4_p_2q5 - K29 * s_q2_p_q3_m_q4_m_q5
                 + K29 * s_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_2q5
-                - K58 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
+                - K59 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
                 + K29 * s_q2_p_q3_p_q4_m_q5 - K29 * s_q2_p_q3_p_q4_p_q5
                 - K20 * s_q2_p_q3_p_2q4_m_2q5 - K41 * s_q2_p_q3_p_2q4
                 - K20 * s_q2_p_q3_p_2q4_p_2q5)
@@ -494,7 +494,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 - K21 * c_q2_p_q3_m_q4_m_q5 + K25 * s_q2_p_q3_m_q4_m_q5
                 + K21 * c_q2_p_q3_m_q4_p_q5 - K25 * s_q2_p_q3_m_q4_p_q5
                 + K20 * s_q2_p_q3_m_q4_p_2q5 - K29 * s_q2_p_q3_m_q5
-                + K78 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
+                + K79 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K22 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K22 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
@@ -508,8 +508,8 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
             * (-K20 * s_q2_p_q3_m_2q4_m_2q5 + K20 * s_q2_p_q3_m_2q4_p_2q5
                 + K24 * s_q2_p_q3_m_q4_m_2q5 - K29 * s_q2_p_q3_m_q4_m_q5
                 - K39 * s_q2_p_q3_m_q4 - K29 * s_q2_p_q3_m_q4_p_q5
-                + K24 * s_q2_p_q3_m_q4_p_2q5 + K70 * s_q2_p_q3_m_q5
-                - K70 * s_q2_p_q3_p_q5 - K24 * s_q2_p_q3_p_q4_m_2q5
+                + K24 * s_q2_p_q3_m_q4_p_2q5 + K71 * s_q2_p_q3_m_q5
+                - K71 * s_q2_p_q3_p_q5 - K24 * s_q2_p_q3_p_q4_m_2q5
                 - K29 * s_q2_p_q3_p_q4_m_q5 + K39 * s_q2_p_q3_p_q4
                 - K29 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
                 + K20 * s_q2_p_q3_p_2q4_m_2q5 - K20 * s_q2_p_q3_p_2q4_p_2q5)
@@ -517,41 +517,41 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
             * (-K20 * s_q2_p_q3_m_2q4_m_2q5 - K41 * s_q2_p_q3_m_2q4
                 - K20 * s_q2_p_q3_m_2q4_p_2q5 - K29 * s_q2_p_q3_m_q4_m_q5
                 + K29 * s_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_2q5
-                - K58 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
+                - K59 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
                 + K29 * s_q2_p_q3_p_q4_m_q5 - K29 * s_q2_p_q3_p_q4_p_q5
                 - K20 * s_q2_p_q3_p_2q4_m_2q5 - K41 * s_q2_p_q3_p_2q4
                 - K20 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2_qd3
             * (K20 * s_q2_p_q3_m_2q4_m_2q5 + K41 * s_q2_p_q3_m_2q4
                 + K20 * s_q2_p_q3_m_2q4_p_2q5 - K24 * s_q2_p_q3_m_q4_m_2q5
-                - K40 * c_q2_p_q3_m_q4_m_q5 + K85 * s_q2_p_q3_m_q4_m_q5
-                + K40 * c_q2_p_q3_m_q4_p_q5 - K85 * s_q2_p_q3_m_q4_p_q5
-                + K24 * s_q2_p_q3_m_q4_p_2q5 - K70 * s_q2_p_q3_m_q5
-                + K86 * c_q2_p_q3 + K59 * s_q2_p_q3 - K70 * s_q2_p_q3_p_q5
+                - K40 * c_q2_p_q3_m_q4_m_q5 + K86 * s_q2_p_q3_m_q4_m_q5
+                + K40 * c_q2_p_q3_m_q4_p_q5 - K86 * s_q2_p_q3_m_q4_p_q5
+                + K24 * s_q2_p_q3_m_q4_p_2q5 - K71 * s_q2_p_q3_m_q5
+                + K87 * c_q2_p_q3 + K60 * s_q2_p_q3 - K71 * s_q2_p_q3_p_q5
                 + K24 * s_q2_p_q3_p_q4_m_2q5 + K40 * c_q2_p_q3_p_q4_m_q5
-                - K84 * s_q2_p_q3_p_q4_m_q5 - K40 * c_q2_p_q3_p_q4_p_q5
-                + K84 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
+                - K85 * s_q2_p_q3_p_q4_m_q5 - K40 * c_q2_p_q3_p_q4_p_q5
+                + K85 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
                 - K20 * s_q2_p_q3_p_2q4_m_2q5 - K41 * s_q2_p_q3_p_2q4
                 - K20 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2_qd2
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 - K17 * c2 + K77 * s2
+            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 - K17 * c2 + K78 * s2
                 - K19 * c_q2_p_q4_m_q5 + K19 * c_q2_p_q4_p_q5
                 + K48 * s_q2_p_q3_m_2q4_m_2q5 + K26 * s_q2_p_q3_m_2q4
                 + K48 * s_q2_p_q3_m_2q4_p_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
                 - K21 * c_q2_p_q3_m_q4_m_q5 + K25 * s_q2_p_q3_m_q4_m_q5
                 + K21 * c_q2_p_q3_m_q4_p_q5 - K25 * s_q2_p_q3_m_q4_p_q5
                 + K20 * s_q2_p_q3_m_q4_p_2q5 - K29 * s_q2_p_q3_m_q5
-                + K78 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
+                + K79 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K22 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K22 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
                 - K48 * s_q2_p_q3_p_2q4_m_2q5 - K26 * s_q2_p_q3_p_2q4
                 - K48 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1_qd5
-            * (K69 * s5 + K24 * s_2q5 + K40 * c_q4_m_q5 - K70 * s_q4_m_q5
-                + K40 * c_q4_p_q5 - K70 * s_q4_p_q5 + K20 * s_2q4_m_2q5
+            * (K70 * s5 + K24 * s_2q5 + K40 * c_q4_m_q5 - K71 * s_q4_m_q5
+                + K40 * c_q4_p_q5 - K71 * s_q4_p_q5 + K20 * s_2q4_m_2q5
                 - K20 * s_2q4_p_2q5 - K36 * c_q3_m_q4_m_q5 - K36 * c_q3_m_q4_p_q5
-                + K71 * c_q3_m_q5 - K71 * c_q3_p_q5 - K36 * c_q3_p_q4_m_q5
+                + K72 * c_q3_m_q5 - K72 * c_q3_p_q5 - K36 * c_q3_p_q4_m_q5
                 - K36 * c_q3_p_q4_p_q5 - K19 * c_2q2_p_q3_m_q4_m_q5
                 - K19 * c_2q2_p_q3_m_q4_p_q5 + K43 * c_2q2_p_q3_m_q5
                 - K43 * c_2q2_p_q3_p_q5 - K19 * c_2q2_p_q3_p_q4_m_q5
@@ -559,17 +559,17 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 + K48 * s_2q2_p_2q3_m_2q4_p_2q5 + K24 * s_2q2_p_2q3_m_q4_m_2q5
                 + K21 * c_2q2_p_2q3_m_q4_m_q5 - K37 * s_2q2_p_2q3_m_q4_m_q5
                 + K21 * c_2q2_p_2q3_m_q4_p_q5 - K37 * s_2q2_p_2q3_m_q4_p_q5
-                + K24 * s_2q2_p_2q3_m_q4_p_2q5 - K87 * s_2q2_p_2q3_m_2q5
+                + K24 * s_2q2_p_2q3_m_q4_p_2q5 - K88 * s_2q2_p_2q3_m_2q5
                 - K40 * c_2q2_p_2q3_m_q5 + K38 * s_2q2_p_2q3_m_q5
                 + K40 * c_2q2_p_2q3_p_q5 - K38 * s_2q2_p_2q3_p_q5
-                + K87 * s_2q2_p_2q3_p_2q5 + K24 * s_2q2_p_2q3_p_q4_m_2q5
+                + K88 * s_2q2_p_2q3_p_2q5 + K24 * s_2q2_p_2q3_p_q4_m_2q5
                 + K21 * c_2q2_p_2q3_p_q4_m_q5 - K37 * s_2q2_p_2q3_p_q4_m_q5
                 + K21 * c_2q2_p_2q3_p_q4_p_q5 - K37 * s_2q2_p_2q3_p_q4_p_q5
                 + K24 * s_2q2_p_2q3_p_q4_p_2q5 - K48 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K48 * s_2q2_p_2q3_p_2q4_p_2q5)
         + qd1_qd4
-            * (-K40 * c_q4_m_q5 + K70 * s_q4_m_q5 + K40 * c_q4_p_q5
-                - K70 * s_q4_p_q5 - K20 * s_2q4_m_2q5 - K41 * s_2q4
+            * (-K40 * c_q4_m_q5 + K71 * s_q4_m_q5 + K40 * c_q4_p_q5
+                - K71 * s_q4_p_q5 - K20 * s_2q4_m_2q5 - K41 * s_2q4
                 - K20 * s_2q4_p_2q5 - K36 * c_q3_m_q4_m_q5 + K36 * c_q3_m_q4_p_q5
                 + K36 * c_q3_p_q4_m_q5 - K36 * c_q3_p_q4_p_q5
                 - K19 * c_2q2_p_q3_m_q4_m_q5 + K19 * c_2q2_p_q3_m_q4_p_q5
@@ -584,47 +584,47 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 + K20 * s_2q2_p_2q3_p_q4_p_2q5 + K48 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K26 * s_2q2_p_2q3_p_2q4 + K48 * s_2q2_p_2q3_p_2q4_p_2q5)
         + qd1_qd3
-            * (K36 * c_q3_m_q4_m_q5 - K36 * c_q3_m_q4_p_q5 - K71 * c_q3_m_q5
-                - K52 * c3 - K72 * s3 - K71 * c_q3_p_q5 + K36 * c_q3_p_q4_m_q5
+            * (K36 * c_q3_m_q4_m_q5 - K36 * c_q3_m_q4_p_q5 - K72 * c_q3_m_q5
+                - K53 * c3 - K73 * s3 - K72 * c_q3_p_q5 + K36 * c_q3_p_q4_m_q5
                 - K36 * c_q3_p_q4_p_q5 + K19 * c_2q2_p_q3_m_q4_m_q5
                 - K19 * c_2q2_p_q3_m_q4_p_q5 - K43 * c_2q2_p_q3_m_q5
-                - K15 * c_2q2_p_q3 - K73 * s_2q2_p_q3 - K43 * c_2q2_p_q3_p_q5
+                - K15 * c_2q2_p_q3 - K74 * s_2q2_p_q3 - K43 * c_2q2_p_q3_p_q5
                 + K19 * c_2q2_p_q3_p_q4_m_q5 - K19 * c_2q2_p_q3_p_q4_p_q5
                 + K48 * s_2q2_p_2q3_m_2q4_m_2q5 + K26 * s_2q2_p_2q3_m_2q4
                 + K48 * s_2q2_p_2q3_m_2q4_p_2q5 - K24 * s_2q2_p_2q3_m_q4_m_2q5
                 - K40 * c_2q2_p_2q3_m_q4_m_q5 + K38 * s_2q2_p_2q3_m_q4_m_q5
                 + K40 * c_2q2_p_2q3_m_q4_p_q5 - K38 * s_2q2_p_2q3_m_q4_p_q5
-                + K24 * s_2q2_p_2q3_m_q4_p_2q5 + K87 * s_2q2_p_2q3_m_2q5
+                + K24 * s_2q2_p_2q3_m_q4_p_2q5 + K88 * s_2q2_p_2q3_m_2q5
                 + K42 * c_2q2_p_2q3_m_q5 - K44 * s_2q2_p_2q3_m_q5
-                + K88 * c_2q2_p_2q3 + K89 * s_2q2_p_2q3 + K42 * c_2q2_p_2q3_p_q5
-                - K44 * s_2q2_p_2q3_p_q5 + K87 * s_2q2_p_2q3_p_2q5
+                + K89 * c_2q2_p_2q3 + K90 * s_2q2_p_2q3 + K42 * c_2q2_p_2q3_p_q5
+                - K44 * s_2q2_p_2q3_p_q5 + K88 * s_2q2_p_2q3_p_2q5
                 - K24 * s_2q2_p_2q3_p_q4_m_2q5 - K40 * c_2q2_p_2q3_p_q4_m_q5
                 + K38 * s_2q2_p_2q3_p_q4_m_q5 + K40 * c_2q2_p_2q3_p_q4_p_q5
                 - K38 * s_2q2_p_2q3_p_q4_p_q5 + K24 * s_2q2_p_2q3_p_q4_p_2q5
                 + K48 * s_2q2_p_2q3_p_2q4_m_2q5 + K26 * s_2q2_p_2q3_p_2q4
                 + K48 * s_2q2_p_2q3_p_2q4_p_2q5)
         + qd1_qd2
-            * (K90 * c_2q2 + XX2R * s_2q2 + K43 * c_2q2_p_q3_m_q4_m_q5
-                - K43 * c_2q2_p_q3_m_q4_p_q5 - K81 * c_2q2_p_q3_m_q5
-                - K54 * c_2q2_p_q3 - K82 * s_2q2_p_q3 - K81 * c_2q2_p_q3_p_q5
+            * (K91 * c_2q2 + XX2R * s_2q2 + K43 * c_2q2_p_q3_m_q4_m_q5
+                - K43 * c_2q2_p_q3_m_q4_p_q5 - K82 * c_2q2_p_q3_m_q5
+                - K55 * c_2q2_p_q3 - K83 * s_2q2_p_q3 - K82 * c_2q2_p_q3_p_q5
                 + K43 * c_2q2_p_q3_p_q4_m_q5 - K43 * c_2q2_p_q3_p_q4_p_q5
                 + K48 * s_2q2_p_2q3_m_2q4_m_2q5 + K26 * s_2q2_p_2q3_m_2q4
                 + K48 * s_2q2_p_2q3_m_2q4_p_2q5 - K24 * s_2q2_p_2q3_m_q4_m_2q5
                 - K40 * c_2q2_p_2q3_m_q4_m_q5 + K38 * s_2q2_p_2q3_m_q4_m_q5
                 + K40 * c_2q2_p_2q3_m_q4_p_q5 - K38 * s_2q2_p_2q3_m_q4_p_q5
-                + K24 * s_2q2_p_2q3_m_q4_p_2q5 + K87 * s_2q2_p_2q3_m_2q5
+                + K24 * s_2q2_p_2q3_m_q4_p_2q5 + K88 * s_2q2_p_2q3_m_2q5
                 + K42 * c_2q2_p_2q3_m_q5 - K44 * s_2q2_p_2q3_m_q5
-                + K88 * c_2q2_p_2q3 + K89 * s_2q2_p_2q3 + K42 * c_2q2_p_2q3_p_q5
-                - K44 * s_2q2_p_2q3_p_q5 + K87 * s_2q2_p_2q3_p_2q5
+                + K89 * c_2q2_p_2q3 + K90 * s_2q2_p_2q3 + K42 * c_2q2_p_2q3_p_q5
+                - K44 * s_2q2_p_2q3_p_q5 + K88 * s_2q2_p_2q3_p_2q5
                 - K24 * s_2q2_p_2q3_p_q4_m_2q5 - K40 * c_2q2_p_2q3_p_q4_m_q5
                 + K38 * s_2q2_p_2q3_p_q4_m_q5 + K40 * c_2q2_p_2q3_p_q4_p_q5
                 - K38 * s_2q2_p_2q3_p_q4_p_q5 + K24 * s_2q2_p_2q3_p_q4_p_2q5
                 + K48 * s_2q2_p_2q3_p_2q4_m_2q5 + K26 * s_2q2_p_2q3_p_2q4
                 + K48 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h2 = -K60 * c2 + K91 * s2 - K62 * s_q2_p_q3_m_q4_m_q5
-        + K62 * s_q2_p_q3_m_q4_p_q5 + K65 * s_q2_p_q3_m_q5 - K92 * c_q2_p_q3
-        + K61 * s_q2_p_q3 + K65 * s_q2_p_q3_p_q5 - K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5 + qd5_qd6 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
+    let h2 = -K61 * c2 + K92 * s2 - K63 * s_q2_p_q3_m_q4_m_q5
+        + K63 * s_q2_p_q3_m_q4_p_q5 + K66 * s_q2_p_q3_m_q5 - K93 * c_q2_p_q3
+        + K62 * s_q2_p_q3 + K66 * s_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5 + qd5_qd6 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
         + qd5_qd5
             * (K42 * c5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5
                 + K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
@@ -639,32 +639,32 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 - K24 * s_q4_p_2q5 + K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5
                 + K19 * c_q3_p_q4_m_q5 - K19 * c_q3_p_q4_p_q5)
         + qd3_qd5
-            * (K56 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
+            * (K57 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
                 - K24 * s_2q4_m_2q5 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
-                - K43 * c_q3_m_q4_p_q5 + K81 * c_q3_m_q5 - K81 * c_q3_p_q5
+                - K43 * c_q3_m_q4_p_q5 + K82 * c_q3_m_q5 - K82 * c_q3_p_q5
                 - K43 * c_q3_p_q4_m_q5 - K43 * c_q3_p_q4_p_q5)
         + qd3_qd4
             * (-K42 * c_q4_m_q5 + K42 * c_q4_p_q5 + K24 * s_2q4_m_2q5
-                + K64 * s_2q4 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
+                + K65 * s_2q4 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
                 + K43 * c_q3_m_q4_p_q5 + K43 * c_q3_p_q4_m_q5
                 - K43 * c_q3_p_q4_p_q5)
         + qd3_qd3
             * (K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
-                - K15 * c3 - K73 * s3 - K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5
+                - K15 * c3 - K74 * s3 - K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5
                 - K19 * c_q3_p_q4_p_q5)
         + qd2_qd5
-            * (K56 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
+            * (K57 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
                 - K24 * s_2q4_m_2q5 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
-                - K43 * c_q3_m_q4_p_q5 + K81 * c_q3_m_q5 - K81 * c_q3_p_q5
+                - K43 * c_q3_m_q4_p_q5 + K82 * c_q3_m_q5 - K82 * c_q3_p_q5
                 - K43 * c_q3_p_q4_m_q5 - K43 * c_q3_p_q4_p_q5)
         + qd2_qd4
             * (-K42 * c_q4_m_q5 + K42 * c_q4_p_q5 + K24 * s_2q4_m_2q5
-                + K64 * s_2q4 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
+                + K65 * s_2q4 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
                 + K43 * c_q3_m_q4_p_q5 + K43 * c_q3_p_q4_m_q5
                 - K43 * c_q3_p_q4_p_q5)
         + qd2_qd3
-            * (K43 * c_q3_m_q4_m_q5 - K43 * c_q3_m_q4_p_q5 - K81 * c_q3_m_q5
-                - K54 * c3 - K82 * s3 - K81 * c_q3_p_q5 + K43 * c_q3_p_q4_m_q5
+            * (K43 * c_q3_m_q4_m_q5 - K43 * c_q3_m_q4_p_q5 - K82 * c_q3_m_q5
+                - K55 * c3 - K83 * s3 - K82 * c_q3_p_q5 + K43 * c_q3_p_q4_m_q5
                 - K43 * c_q3_p_q4_p_q5)
         + qd1_qd6
             * (-K34 * s_q2_p_q3_m_q4_m_q5 + K34 * s_q2_p_q3_m_q4_p_q5
@@ -689,7 +689,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 + K24 * s_q2_p_q3_m_q4_m_2q5 + K40 * c_q2_p_q3_m_q4_m_q5
                 - K38 * s_q2_p_q3_m_q4_m_q5 - K40 * c_q2_p_q3_m_q4_p_q5
                 + K38 * s_q2_p_q3_m_q4_p_q5 - K24 * s_q2_p_q3_m_q4_p_2q5
-                - K24 * s_q2_p_q3_m_2q5 + K58 * s_q2_p_q3 - K24 * s_q2_p_q3_p_2q5
+                - K24 * s_q2_p_q3_m_2q5 + K59 * s_q2_p_q3 - K24 * s_q2_p_q3_p_2q5
                 + K24 * s_q2_p_q3_p_q4_m_2q5 + K40 * c_q2_p_q3_p_q4_m_q5
                 - K38 * s_q2_p_q3_p_q4_m_q5 - K40 * c_q2_p_q3_p_q4_p_q5
                 + K38 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
@@ -698,25 +698,25 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         + qd1_qd1
             * (-XY2 * c_2q2 - K14 * s_2q2 - K19 * c_2q2_p_q3_m_q4_m_q5
                 + K19 * c_2q2_p_q3_m_q4_p_q5 + K43 * c_2q2_p_q3_m_q5
-                + K15 * c_2q2_p_q3 + K73 * s_2q2_p_q3 + K43 * c_2q2_p_q3_p_q5
+                + K15 * c_2q2_p_q3 + K74 * s_2q2_p_q3 + K43 * c_2q2_p_q3_p_q5
                 - K19 * c_2q2_p_q3_p_q4_m_q5 + K19 * c_2q2_p_q3_p_q4_p_q5
-                - K74 * s_2q2_p_2q3_m_2q4_m_2q5 - K75 * s_2q2_p_2q3_m_2q4
-                - K74 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
+                - K75 * s_2q2_p_2q3_m_2q4_m_2q5 - K76 * s_2q2_p_2q3_m_2q4
+                - K75 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
                 + K21 * c_2q2_p_2q3_m_q4_m_q5 - K37 * s_2q2_p_2q3_m_q4_m_q5
                 - K21 * c_2q2_p_2q3_m_q4_p_q5 + K37 * s_2q2_p_2q3_m_q4_p_q5
                 - K20 * s_2q2_p_2q3_m_q4_p_2q5 - K49 * s_2q2_p_2q3_m_2q5
                 - K40 * c_2q2_p_2q3_m_q5 + K38 * s_2q2_p_2q3_m_q5
-                - XY3R * c_2q2_p_2q3 - K76 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
+                - XY3R * c_2q2_p_2q3 - K77 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
                 + K38 * s_2q2_p_2q3_p_q5 - K49 * s_2q2_p_2q3_p_2q5
                 + K20 * s_2q2_p_2q3_p_q4_m_2q5 + K21 * c_2q2_p_2q3_p_q4_m_q5
                 - K37 * s_2q2_p_2q3_p_q4_m_q5 - K21 * c_2q2_p_2q3_p_q4_p_q5
                 + K37 * s_2q2_p_2q3_p_q4_p_q5 - K20 * s_2q2_p_2q3_p_q4_p_2q5
-                - K74 * s_2q2_p_2q3_p_2q4_m_2q5 - K75 * s_2q2_p_2q3_p_2q4
-                - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h3 = -K62 * s_q2_p_q3_m_q4_m_q5 + K62 * s_q2_p_q3_m_q4_p_q5
-        + K65 * s_q2_p_q3_m_q5 - K92 * c_q2_p_q3 + K61 * s_q2_p_q3
-        + K65 * s_q2_p_q3_p_q5 - K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5 + qd5_qd6 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
+                - K75 * s_2q2_p_2q3_p_2q4_m_2q5 - K76 * s_2q2_p_2q3_p_2q4
+                - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
+    let h3 = -K63 * s_q2_p_q3_m_q4_m_q5 + K63 * s_q2_p_q3_m_q4_p_q5
+        + K66 * s_q2_p_q3_m_q5 - K93 * c_q2_p_q3 + K62 * s_q2_p_q3
+        + K66 * s_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5 + qd5_qd6 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
         + qd5_qd5 * (K42 * c5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5)
         + qd4_qd6 * (-K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
         + qd4_qd5
@@ -726,20 +726,20 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
             * (K24 * s_q4_m_2q5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5
                 - K24 * s_q4_p_2q5)
         + qd3_qd5
-            * (K56 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
+            * (K57 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
                 - K24 * s_2q4_m_2q5 + K24 * s_2q4_p_2q5)
         + qd3_qd4
             * (-K42 * c_q4_m_q5 + K42 * c_q4_p_q5 + K24 * s_2q4_m_2q5
-                + K64 * s_2q4 + K24 * s_2q4_p_2q5)
+                + K65 * s_2q4 + K24 * s_2q4_p_2q5)
         + qd2_qd5
-            * (K56 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
+            * (K57 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
                 - K24 * s_2q4_m_2q5 + K24 * s_2q4_p_2q5)
         + qd2_qd4
             * (-K42 * c_q4_m_q5 + K42 * c_q4_p_q5 + K24 * s_2q4_m_2q5
-                + K64 * s_2q4 + K24 * s_2q4_p_2q5)
+                + K65 * s_2q4 + K24 * s_2q4_p_2q5)
         + qd2_qd2
             * (-K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5 + K43 * c_q3_m_q5
-                + K15 * c3 + K73 * s3 + K43 * c_q3_p_q5 - K19 * c_q3_p_q4_m_q5
+                + K15 * c3 + K74 * s3 + K43 * c_q3_p_q5 - K19 * c_q3_p_q4_m_q5
                 + K19 * c_q3_p_q4_p_q5)
         + qd1_qd6
             * (-K34 * s_q2_p_q3_m_q4_m_q5 + K34 * s_q2_p_q3_m_q4_p_q5
@@ -761,7 +761,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 + K40 * c_q2_p_q3_m_q4_m_q5 - K38 * s_q2_p_q3_m_q4_m_q5
                 - K40 * c_q2_p_q3_m_q4_p_q5 + K38 * s_q2_p_q3_m_q4_p_q5
                 - K24 * s_q2_p_q3_m_q4_p_2q5 - K24 * s_q2_p_q3_m_2q5
-                + K58 * s_q2_p_q3 - K24 * s_q2_p_q3_p_2q5
+                + K59 * s_q2_p_q3 - K24 * s_q2_p_q3_p_2q5
                 + K24 * s_q2_p_q3_p_q4_m_2q5 + K40 * c_q2_p_q3_p_q4_m_q5
                 - K38 * s_q2_p_q3_p_q4_m_q5 - K40 * c_q2_p_q3_p_q4_p_q5
                 + K38 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
@@ -769,27 +769,27 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 - K20 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1_qd1
             * (-K30 * c_q3_m_q4_m_q5 + K30 * c_q3_m_q4_p_q5 + K36 * c_q3_m_q5
-                + K11 * c3 + K93 * s3 + K36 * c_q3_p_q5 - K30 * c_q3_p_q4_m_q5
+                + K11 * c3 + K94 * s3 + K36 * c_q3_p_q5 - K30 * c_q3_p_q4_m_q5
                 + K30 * c_q3_p_q4_p_q5 - K31 * c_2q2_p_q3_m_q4_m_q5
                 + K31 * c_2q2_p_q3_m_q4_p_q5 + K19 * c_2q2_p_q3_m_q5
-                + K12 * c_2q2_p_q3 + K94 * s_2q2_p_q3 + K19 * c_2q2_p_q3_p_q5
+                + K12 * c_2q2_p_q3 + K95 * s_2q2_p_q3 + K19 * c_2q2_p_q3_p_q5
                 - K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
-                - K74 * s_2q2_p_2q3_m_2q4_m_2q5 - K75 * s_2q2_p_2q3_m_2q4
-                - K74 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
+                - K75 * s_2q2_p_2q3_m_2q4_m_2q5 - K76 * s_2q2_p_2q3_m_2q4
+                - K75 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
                 + K21 * c_2q2_p_2q3_m_q4_m_q5 - K37 * s_2q2_p_2q3_m_q4_m_q5
                 - K21 * c_2q2_p_2q3_m_q4_p_q5 + K37 * s_2q2_p_2q3_m_q4_p_q5
                 - K20 * s_2q2_p_2q3_m_q4_p_2q5 - K49 * s_2q2_p_2q3_m_2q5
                 - K40 * c_2q2_p_2q3_m_q5 + K38 * s_2q2_p_2q3_m_q5
-                - XY3R * c_2q2_p_2q3 - K76 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
+                - XY3R * c_2q2_p_2q3 - K77 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
                 + K38 * s_2q2_p_2q3_p_q5 - K49 * s_2q2_p_2q3_p_2q5
                 + K20 * s_2q2_p_2q3_p_q4_m_2q5 + K21 * c_2q2_p_2q3_p_q4_m_q5
                 - K37 * s_2q2_p_2q3_p_q4_m_q5 - K21 * c_2q2_p_2q3_p_q4_p_q5
                 + K37 * s_2q2_p_2q3_p_q4_p_q5 - K20 * s_2q2_p_2q3_p_q4_p_2q5
-                - K74 * s_2q2_p_2q3_p_2q4_m_2q5 - K75 * s_2q2_p_2q3_p_2q4
-                - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h4 = K62 * s_q2_p_q3_m_q4_m_q5 - K62 * s_q2_p_q3_m_q4_p_q5
-        - K62 * s_q2_p_q3_p_q4_m_q5 + K62 * s_q2_p_q3_p_q4_p_q5
-        + qd5_qd6 * (-ZZ6 * s5) + qd4_qd5 * K63 * s_2q5
+                - K75 * s_2q2_p_2q3_p_2q4_m_2q5 - K76 * s_2q2_p_2q3_p_2q4
+                - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
+    let h4 = K63 * s_q2_p_q3_m_q4_m_q5 - K63 * s_q2_p_q3_m_q4_p_q5
+        - K63 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_p_q5
+        + qd5_qd6 * (-ZZ6 * s5) + qd4_qd5 * K64 * s_2q5
         + qd3_qd6 * (K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd3_qd5 * (-K46 * s_q4_m_2q5 + ZZ5R * s4 - K46 * s_q4_p_2q5)
         + qd3_qd3
@@ -799,7 +799,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         + qd2_qd5 * (-K46 * s_q4_m_2q5 + ZZ5R * s4 - K46 * s_q4_p_2q5)
         + qd2_qd3
             * (K42 * c_q4_m_q5 - K42 * c_q4_p_q5 - K24 * s_2q4_m_2q5
-                - K64 * s_2q4 - K24 * s_2q4_p_2q5)
+                - K65 * s_2q4 - K24 * s_2q4_p_2q5)
         + qd2_qd2
             * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K20 * s_2q4_m_2q5
                 - K41 * s_2q4 - K20 * s_2q4_p_2q5 + K19 * c_q3_m_q4_m_q5
@@ -819,7 +819,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 - K40 * c_q2_p_q3_m_q4_m_q5 + K38 * s_q2_p_q3_m_q4_m_q5
                 + K40 * c_q2_p_q3_m_q4_p_q5 - K38 * s_q2_p_q3_m_q4_p_q5
                 + K24 * s_q2_p_q3_m_q4_p_2q5 + K24 * s_q2_p_q3_m_2q5
-                - K58 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
+                - K59 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
                 - K24 * s_q2_p_q3_p_q4_m_2q5 - K40 * c_q2_p_q3_p_q4_m_q5
                 + K38 * s_q2_p_q3_p_q4_m_q5 + K40 * c_q2_p_q3_p_q4_p_q5
                 - K38 * s_q2_p_q3_p_q4_p_q5 + K24 * s_q2_p_q3_p_q4_p_2q5
@@ -832,7 +832,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 - K24 * s_q2_p_q3_m_q4_m_2q5 - K40 * c_q2_p_q3_m_q4_m_q5
                 + K38 * s_q2_p_q3_m_q4_m_q5 + K40 * c_q2_p_q3_m_q4_p_q5
                 - K38 * s_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_2q5
-                + K24 * s_q2_p_q3_m_2q5 - K58 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
+                + K24 * s_q2_p_q3_m_2q5 - K59 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
                 - K24 * s_q2_p_q3_p_q4_m_2q5 - K40 * c_q2_p_q3_p_q4_m_q5
                 + K38 * s_q2_p_q3_p_q4_m_q5 + K40 * c_q2_p_q3_p_q4_p_q5
                 - K38 * s_q2_p_q3_p_q4_p_q5 + K24 * s_q2_p_q3_p_q4_p_2q5
@@ -845,18 +845,18 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 - K30 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_p_q5
                 + K31 * c_2q2_p_q3_m_q4_m_q5 - K31 * c_2q2_p_q3_m_q4_p_q5
                 - K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
-                + K74 * s_2q2_p_2q3_m_2q4_m_2q5 + K75 * s_2q2_p_2q3_m_2q4
-                + K74 * s_2q2_p_2q3_m_2q4_p_2q5 - K48 * s_2q2_p_2q3_m_q4_m_2q5
+                + K75 * s_2q2_p_2q3_m_2q4_m_2q5 + K76 * s_2q2_p_2q3_m_2q4
+                + K75 * s_2q2_p_2q3_m_2q4_p_2q5 - K48 * s_2q2_p_2q3_m_q4_m_2q5
                 - K32 * c_2q2_p_2q3_m_q4_m_q5 + K33 * s_2q2_p_2q3_m_q4_m_q5
                 + K32 * c_2q2_p_2q3_m_q4_p_q5 - K33 * s_2q2_p_2q3_m_q4_p_q5
                 + K48 * s_2q2_p_2q3_m_q4_p_2q5 + K48 * s_2q2_p_2q3_p_q4_m_2q5
                 + K32 * c_2q2_p_2q3_p_q4_m_q5 - K33 * s_2q2_p_2q3_p_q4_m_q5
                 - K32 * c_2q2_p_2q3_p_q4_p_q5 + K33 * s_2q2_p_2q3_p_q4_p_q5
-                - K48 * s_2q2_p_2q3_p_q4_p_2q5 - K74 * s_2q2_p_2q3_p_2q4_m_2q5
-                - K75 * s_2q2_p_2q3_p_2q4 - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h5 = K62 * s_q2_p_q3_m_q4_m_q5 + K62 * s_q2_p_q3_m_q4_p_q5
-        - K65 * s_q2_p_q3_m_q5 + K65 * s_q2_p_q3_p_q5 + K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5 + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K46 * s_2q5)
+                - K48 * s_2q2_p_2q3_p_q4_p_2q5 - K75 * s_2q2_p_2q3_p_2q4_m_2q5
+                - K76 * s_2q2_p_2q3_p_2q4 - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
+    let h5 = K63 * s_q2_p_q3_m_q4_m_q5 + K63 * s_q2_p_q3_m_q4_p_q5
+        - K66 * s_q2_p_q3_m_q5 + K66 * s_q2_p_q3_p_q5 + K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5 + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K46 * s_2q5)
         + qd3_qd6 * (-K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd3_qd4 * (K46 * s_q4_m_2q5 - ZZ5R * s4 + K46 * s_q4_p_2q5)
         + qd3_qd3
@@ -865,7 +865,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         + qd2_qd6 * (-K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd2_qd4 * (K46 * s_q4_m_2q5 - ZZ5R * s4 + K46 * s_q4_p_2q5)
         + qd2_qd3
-            * (-K56 * s5 + K46 * s_2q5 - K42 * c_q4_m_q5 - K42 * c_q4_p_q5
+            * (-K57 * s5 + K46 * s_2q5 - K42 * c_q4_m_q5 - K42 * c_q4_p_q5
                 + K24 * s_2q4_m_2q5 - K24 * s_2q4_p_2q5)
         + qd2_qd2
             * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5
@@ -911,8 +911,8 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 + K30 * c_q3_p_q4_p_q5 + K31 * c_2q2_p_q3_m_q4_m_q5
                 + K31 * c_2q2_p_q3_m_q4_p_q5 - K19 * c_2q2_p_q3_m_q5
                 + K19 * c_2q2_p_q3_p_q5 + K31 * c_2q2_p_q3_p_q4_m_q5
-                + K31 * c_2q2_p_q3_p_q4_p_q5 + K74 * s_2q2_p_2q3_m_2q4_m_2q5
-                - K74 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
+                + K31 * c_2q2_p_q3_p_q4_p_q5 + K75 * s_2q2_p_2q3_m_2q4_m_2q5
+                - K75 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
                 - K32 * c_2q2_p_2q3_m_q4_m_q5 + K33 * s_2q2_p_2q3_m_q4_m_q5
                 - K32 * c_2q2_p_2q3_m_q4_p_q5 + K33 * s_2q2_p_2q3_m_q4_p_q5
                 - K20 * s_2q2_p_2q3_m_q4_p_2q5 + K49 * s_2q2_p_2q3_m_2q5
@@ -921,8 +921,8 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 - K49 * s_2q2_p_2q3_p_2q5 - K20 * s_2q2_p_2q3_p_q4_m_2q5
                 - K32 * c_2q2_p_2q3_p_q4_m_q5 + K33 * s_2q2_p_2q3_p_q4_m_q5
                 - K32 * c_2q2_p_2q3_p_q4_p_q5 + K33 * s_2q2_p_2q3_p_q4_p_q5
-                - K20 * s_2q2_p_2q3_p_q4_p_2q5 + K74 * s_2q2_p_2q3_p_2q4_m_2q5
-                - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
+                - K20 * s_2q2_p_2q3_p_q4_p_2q5 + K75 * s_2q2_p_2q3_p_2q4_m_2q5
+                - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h6 = qd4_qd5 * (-ZZ6 * s5) + qd3_qd5 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
         + qd3_qd4 * (-K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
         + qd2_qd5 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
@@ -1123,68 +1123,68 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
     let qd4_qd6 = qd4 * qd6;
     let qd5_qd5 = qd5 * qd5;
     let qd5_qd6 = qd5 * qd6;
-    let m1_1_part0 = K68 - K69 * c5 - K20 * c_2q5 - K70 * c_q4_m_q5
-        - K40 * s_q4_m_q5 + K70 * c_q4_p_q5 + K40 * s_q4_p_q5
+    let m1_1_part0 = K69 - K70 * c5 - K20 * c_2q5 - K71 * c_q4_m_q5
+        - K40 * s_q4_m_q5 + K71 * c_q4_p_q5 + K40 * s_q4_p_q5
         + K48 * c_2q4_m_2q5 + K26 * c_2q4 + K48 * c_2q4_p_2q5
-        + K36 * s_q3_m_q4_m_q5 - K36 * s_q3_m_q4_p_q5 - K71 * s_q3_m_q5
-        + K72 * c3 - K52 * s3 - K71 * s_q3_p_q5 + K36 * s_q3_p_q4_m_q5
+        + K36 * s_q3_m_q4_m_q5 - K36 * s_q3_m_q4_p_q5 - K72 * s_q3_m_q5
+        + K73 * c3 - K53 * s3 - K72 * s_q3_p_q5 + K36 * s_q3_p_q4_m_q5
         - K36 * s_q3_p_q4_p_q5 - K14 * c_2q2 + XY2 * s_2q2
         + K19 * s_2q2_p_q3_m_q4_m_q5 - K19 * s_2q2_p_q3_m_q4_p_q5
-        - K43 * s_2q2_p_q3_m_q5 + K73 * c_2q2_p_q3 - K15 * s_2q2_p_q3
+        - K43 * s_2q2_p_q3_m_q5 + K74 * c_2q2_p_q3 - K15 * s_2q2_p_q3
         - K43 * s_2q2_p_q3_p_q5 + K19 * s_2q2_p_q3_p_q4_m_q5
-        - K19 * s_2q2_p_q3_p_q4_p_q5 - K74 * c_2q2_p_2q3_m_2q4_m_2q5
-        - K75 * c_2q2_p_2q3_m_2q4 - K74 * c_2q2_p_2q3_m_2q4_p_2q5
+        - K19 * s_2q2_p_q3_p_q4_p_q5 - K75 * c_2q2_p_2q3_m_2q4_m_2q5
+        - K76 * c_2q2_p_2q3_m_2q4 - K75 * c_2q2_p_2q3_m_2q4_p_2q5
         + K20 * c_2q2_p_2q3_m_q4_m_2q5;
     let m1_1 = m1_1_part0 - K37 * c_2q2_p_2q3_m_q4_m_q5
         - K21 * s_2q2_p_2q3_m_q4_m_q5 + K37 * c_2q2_p_2q3_m_q4_p_q5
         + K21 * s_2q2_p_2q3_m_q4_p_q5 - K20 * c_2q2_p_2q3_m_q4_p_2q5
         - K49 * c_2q2_p_2q3_m_2q5 + K38 * c_2q2_p_2q3_m_q5
-        + K40 * s_2q2_p_2q3_m_q5 - K76 * c_2q2_p_2q3 + XY3R * s_2q2_p_2q3
+        + K40 * s_2q2_p_2q3_m_q5 - K77 * c_2q2_p_2q3 + XY3R * s_2q2_p_2q3
         + K38 * c_2q2_p_2q3_p_q5 + K40 * s_2q2_p_2q3_p_q5
         - K49 * c_2q2_p_2q3_p_2q5 + K20 * c_2q2_p_2q3_p_q4_m_2q5
         - K37 * c_2q2_p_2q3_p_q4_m_q5 - K21 * s_2q2_p_2q3_p_q4_m_q5
         + K37 * c_2q2_p_2q3_p_q4_p_q5 + K21 * s_2q2_p_2q3_p_q4_p_q5
-        - K20 * c_2q2_p_2q3_p_q4_p_2q5 - K74 * c_2q2_p_2q3_p_2q4_m_2q5
-        - K75 * c_2q2_p_2q3_p_2q4 - K74 * c_2q2_p_2q3_p_2q4_p_2q5;
-    let m2_1 = K19 * s_q2_m_q4_m_q5 - K19 * s_q2_m_q4_p_q5 - K77 * c2 - K17 * s2
+        - K20 * c_2q2_p_2q3_p_q4_p_2q5 - K75 * c_2q2_p_2q3_p_2q4_m_2q5
+        - K76 * c_2q2_p_2q3_p_2q4 - K75 * c_2q2_p_2q3_p_2q4_p_2q5;
+    let m2_1 = K19 * s_q2_m_q4_m_q5 - K19 * s_q2_m_q4_p_q5 - K78 * c2 - K17 * s2
         - K19 * s_q2_p_q4_m_q5 + K19 * s_q2_p_q4_p_q5 - K48 * c_q2_p_q3_m_2q4_m_2q5
         - K26 * c_q2_p_q3_m_2q4 - K48 * c_q2_p_q3_m_2q4_p_2q5
         + K20 * c_q2_p_q3_m_q4_m_2q5 - K25 * c_q2_p_q3_m_q4_m_q5
         - K21 * s_q2_p_q3_m_q4_m_q5 + K25 * c_q2_p_q3_m_q4_p_q5
         + K21 * s_q2_p_q3_m_q4_p_q5 - K20 * c_q2_p_q3_m_q4_p_2q5
-        + K29 * c_q2_p_q3_m_q5 - K16 * c_q2_p_q3 + K78 * s_q2_p_q3
+        + K29 * c_q2_p_q3_m_q5 - K16 * c_q2_p_q3 + K79 * s_q2_p_q3
         + K29 * c_q2_p_q3_p_q5 - K20 * c_q2_p_q3_p_q4_m_2q5
-        + K79 * c_q2_p_q3_p_q4_m_q5 + K21 * s_q2_p_q3_p_q4_m_q5
-        - K79 * c_q2_p_q3_p_q4_p_q5 - K21 * s_q2_p_q3_p_q4_p_q5
+        + K80 * c_q2_p_q3_p_q4_m_q5 + K21 * s_q2_p_q3_p_q4_m_q5
+        - K80 * c_q2_p_q3_p_q4_p_q5 - K21 * s_q2_p_q3_p_q4_p_q5
         + K20 * c_q2_p_q3_p_q4_p_2q5 + K48 * c_q2_p_q3_p_2q4_m_2q5
         + K26 * c_q2_p_q3_p_2q4 + K48 * c_q2_p_q3_p_2q4_p_2q5;
-    let m2_2 = K80 - K56 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
+    let m2_2 = K81 - K57 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
         + K42 * s_q4_p_q5 - K20 * c_2q4_m_2q5 - K41 * c_2q4 - K20 * c_2q4_p_2q5
-        + K43 * s_q3_m_q4_m_q5 - K43 * s_q3_m_q4_p_q5 - K81 * s_q3_m_q5
-        + K82 * c3 - K54 * s3 - K81 * s_q3_p_q5 + K43 * s_q3_p_q4_m_q5
+        + K43 * s_q3_m_q4_m_q5 - K43 * s_q3_m_q4_p_q5 - K82 * s_q3_m_q5
+        + K83 * c3 - K55 * s3 - K82 * s_q3_p_q5 + K43 * s_q3_p_q4_m_q5
         - K43 * s_q3_p_q4_p_q5;
     let m3_1 = -K48 * c_q2_p_q3_m_2q4_m_2q5 - K26 * c_q2_p_q3_m_2q4
         - K48 * c_q2_p_q3_m_2q4_p_2q5 + K20 * c_q2_p_q3_m_q4_m_2q5
         - K25 * c_q2_p_q3_m_q4_m_q5 - K21 * s_q2_p_q3_m_q4_m_q5
         + K25 * c_q2_p_q3_m_q4_p_q5 + K21 * s_q2_p_q3_m_q4_p_q5
         - K20 * c_q2_p_q3_m_q4_p_2q5 + K29 * c_q2_p_q3_m_q5 - K16 * c_q2_p_q3
-        + K78 * s_q2_p_q3 + K29 * c_q2_p_q3_p_q5 - K20 * c_q2_p_q3_p_q4_m_2q5
-        + K79 * c_q2_p_q3_p_q4_m_q5 + K21 * s_q2_p_q3_p_q4_m_q5
-        - K79 * c_q2_p_q3_p_q4_p_q5 - K21 * s_q2_p_q3_p_q4_p_q5
+        + K79 * s_q2_p_q3 + K29 * c_q2_p_q3_p_q5 - K20 * c_q2_p_q3_p_q4_m_2q5
+        + K80 * c_q2_p_q3_p_q4_m_q5 + K21 * s_q2_p_q3_p_q4_m_q5
+        - K80 * c_q2_p_q3_p_q4_p_q5 - K21 * s_q2_p_q3_p_q4_p_q5
         + K20 * c_q2_p_q3_p_q4_p_2q5 + K48 * c_q2_p_q3_p_2q4_m_2q5
         + K26 * c_q2_p_q3_p_2q4 + K48 * c_q2_p_q3_p_2q4_p_2q5;
-    let m3_2 = K83 - K56 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
+    let m3_2 = K84 - K57 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
         + K42 * s_q4_p_q5 - K20 * c_2q4_m_2q5 - K41 * c_2q4 - K20 * c_2q4_p_2q5
         + K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5 - K43 * s_q3_m_q5
-        + K73 * c3 - K15 * s3 - K43 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5
+        + K74 * c3 - K15 * s3 - K43 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5
         - K19 * s_q3_p_q4_p_q5;
-    let m3_3 = K83 - K56 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
+    let m3_3 = K84 - K57 * c5 + K24 * c_2q5 - K42 * s_q4_m_q5
         + K42 * s_q4_p_q5 - K20 * c_2q4_m_2q5 - K41 * c_2q4 - K20 * c_2q4_p_2q5;
     let m4_1 = K19 * s_q2_m_q4_m_q5 - K19 * s_q2_m_q4_p_q5 + K19 * s_q2_p_q4_m_q5
         - K19 * s_q2_p_q4_p_q5 + K20 * c_q2_p_q3_m_q4_m_2q5
         - K22 * c_q2_p_q3_m_q4_m_q5 - K21 * s_q2_p_q3_m_q4_m_q5
         + K22 * c_q2_p_q3_m_q4_p_q5 + K21 * s_q2_p_q3_m_q4_p_q5
-        - K20 * c_q2_p_q3_m_q4_p_2q5 - K24 * c_q2_p_q3_m_2q5 + K58 * c_q2_p_q3
+        - K20 * c_q2_p_q3_m_q4_p_2q5 - K24 * c_q2_p_q3_m_2q5 + K59 * c_q2_p_q3
         - K24 * c_q2_p_q3_p_2q5 + K20 * c_q2_p_q3_p_q4_m_2q5
         - K25 * c_q2_p_q3_p_q4_m_q5 - K21 * s_q2_p_q3_p_q4_m_q5
         + K25 * c_q2_p_q3_p_q4_p_q5 + K21 * s_q2_p_q3_p_q4_p_q5
@@ -1194,7 +1194,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
         + K19 * s_q3_p_q4_m_q5 - K19 * s_q3_p_q4_p_q5;
     let m4_3 = -K24 * c_q4_m_2q5 + K38 * c_q4_m_q5 - K38 * c_q4_p_q5
         + K24 * c_q4_p_2q5;
-    let m4_4 = K58 - K46 * c_2q5;
+    let m4_4 = K59 - K46 * c_2q5;
     let m5_1 = K19 * s_q2_m_q4_m_q5 + K19 * s_q2_m_q4_p_q5 - K19 * s_q2_p_q4_m_q5
         - K19 * s_q2_p_q4_p_q5 - K22 * c_q2_p_q3_m_q4_m_q5
         - K21 * s_q2_p_q3_m_q4_m_q5 + K39 * c_q2_p_q3_m_q4
@@ -1232,13 +1232,13 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
         + qd4_qd5
             * (-K43 * c_q2_m_q4_m_q5 - K43 * c_q2_m_q4_p_q5 - K43 * c_q2_p_q4_m_q5
                 - K43 * c_q2_p_q4_p_q5 + K24 * s_q2_p_q3_m_q4_m_2q5
-                + K40 * c_q2_p_q3_m_q4_m_q5 - K84 * s_q2_p_q3_m_q4_m_q5
+                + K40 * c_q2_p_q3_m_q4_m_q5 - K85 * s_q2_p_q3_m_q4_m_q5
                 + K39 * s_q2_p_q3_m_q4 + K40 * c_q2_p_q3_m_q4_p_q5
-                - K84 * s_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_2q5
+                - K85 * s_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_2q5
                 - K46 * s_q2_p_q3_m_2q5 + K46 * s_q2_p_q3_p_2q5
                 + K24 * s_q2_p_q3_p_q4_m_2q5 + K40 * c_q2_p_q3_p_q4_m_q5
-                - K85 * s_q2_p_q3_p_q4_m_q5 + K39 * s_q2_p_q3_p_q4
-                + K40 * c_q2_p_q3_p_q4_p_q5 - K85 * s_q2_p_q3_p_q4_p_q5
+                - K86 * s_q2_p_q3_p_q4_m_q5 + K39 * s_q2_p_q3_p_q4
+                + K40 * c_q2_p_q3_p_q4_p_q5 - K86 * s_q2_p_q3_p_q4_p_q5
                 + K24 * s_q2_p_q3_p_q4_p_2q5)
         + qd4_qd4
             * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
@@ -1257,8 +1257,8 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
             * (-K20 * s_q2_p_q3_m_2q4_m_2q5 + K20 * s_q2_p_q3_m_2q4_p_2q5
                 + K24 * s_q2_p_q3_m_q4_m_2q5 - K29 * s_q2_p_q3_m_q4_m_q5
                 - K39 * s_q2_p_q3_m_q4 - K29 * s_q2_p_q3_m_q4_p_q5
-                + K24 * s_q2_p_q3_m_q4_p_2q5 + K70 * s_q2_p_q3_m_q5
-                - K70 * s_q2_p_q3_p_q5 - K24 * s_q2_p_q3_p_q4_m_2q5
+                + K24 * s_q2_p_q3_m_q4_p_2q5 + K71 * s_q2_p_q3_m_q5
+                - K71 * s_q2_p_q3_p_q5 - K24 * s_q2_p_q3_p_q4_m_2q5
                 - K29 * s_q2_p_q3_p_q4_m_q5 + K39 * s_q2_p_q3_p_q4
                 - K29 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
                 + K20 * s_q2_p_q3_p_2q4_m_2q5 - K20 * s_q2_p_q3_p_2q4_p_2q5)
@@ -1266,7 +1266,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
             * (-K20 * s_q2_p_q3_m_2q4_m_2q5 - K41 * s_q2_p_q3_m_2q4
                 - K20 * s_q2_p_q3_m_2q4_p_2q5 - K29 * s_q2_p_q3_m_q4_m_q5
                 + K29 * s_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_2q5
-                - K58 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
+                - K59 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
                 + K29 * s_q2_p_q3_p_q4_m_q5 - K29 * s_q2_p_q3_p_q4_p_q5
                 - K20 * s_q2_p_q3_p_2q4_m_2q5 - K41 * s_q2_p_q3_p_2q4
                 - K20 * s_q2_p_q3_p_2q4_p_2q5)
@@ -1276,7 +1276,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 - K21 * c_q2_p_q3_m_q4_m_q5 + K25 * s_q2_p_q3_m_q4_m_q5
                 + K21 * c_q2_p_q3_m_q4_p_q5 - K25 * s_q2_p_q3_m_q4_p_q5
                 + K20 * s_q2_p_q3_m_q4_p_2q5 - K29 * s_q2_p_q3_m_q5
-                + K78 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
+                + K79 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K22 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K22 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
@@ -1290,8 +1290,8 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
             * (-K20 * s_q2_p_q3_m_2q4_m_2q5 + K20 * s_q2_p_q3_m_2q4_p_2q5
                 + K24 * s_q2_p_q3_m_q4_m_2q5 - K29 * s_q2_p_q3_m_q4_m_q5
                 - K39 * s_q2_p_q3_m_q4 - K29 * s_q2_p_q3_m_q4_p_q5
-                + K24 * s_q2_p_q3_m_q4_p_2q5 + K70 * s_q2_p_q3_m_q5
-                - K70 * s_q2_p_q3_p_q5 - K24 * s_q2_p_q3_p_q4_m_2q5
+                + K24 * s_q2_p_q3_m_q4_p_2q5 + K71 * s_q2_p_q3_m_q5
+                - K71 * s_q2_p_q3_p_q5 - K24 * s_q2_p_q3_p_q4_m_2q5
                 - K29 * s_q2_p_q3_p_q4_m_q5 + K39 * s_q2_p_q3_p_q4
                 - K29 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
                 + K20 * s_q2_p_q3_p_2q4_m_2q5 - K20 * s_q2_p_q3_p_2q4_p_2q5)
@@ -1299,41 +1299,41 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
             * (-K20 * s_q2_p_q3_m_2q4_m_2q5 - K41 * s_q2_p_q3_m_2q4
                 - K20 * s_q2_p_q3_m_2q4_p_2q5 - K29 * s_q2_p_q3_m_q4_m_q5
                 + K29 * s_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_2q5
-                - K58 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
+                - K59 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
                 + K29 * s_q2_p_q3_p_q4_m_q5 - K29 * s_q2_p_q3_p_q4_p_q5
                 - K20 * s_q2_p_q3_p_2q4_m_2q5 - K41 * s_q2_p_q3_p_2q4
                 - K20 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2_qd3
             * (K20 * s_q2_p_q3_m_2q4_m_2q5 + K41 * s_q2_p_q3_m_2q4
                 + K20 * s_q2_p_q3_m_2q4_p_2q5 - K24 * s_q2_p_q3_m_q4_m_2q5
-                - K40 * c_q2_p_q3_m_q4_m_q5 + K85 * s_q2_p_q3_m_q4_m_q5
-                + K40 * c_q2_p_q3_m_q4_p_q5 - K85 * s_q2_p_q3_m_q4_p_q5
-                + K24 * s_q2_p_q3_m_q4_p_2q5 - K70 * s_q2_p_q3_m_q5
-                + K86 * c_q2_p_q3 + K59 * s_q2_p_q3 - K70 * s_q2_p_q3_p_q5
+                - K40 * c_q2_p_q3_m_q4_m_q5 + K86 * s_q2_p_q3_m_q4_m_q5
+                + K40 * c_q2_p_q3_m_q4_p_q5 - K86 * s_q2_p_q3_m_q4_p_q5
+                + K24 * s_q2_p_q3_m_q4_p_2q5 - K71 * s_q2_p_q3_m_q5
+                + K87 * c_q2_p_q3 + K60 * s_q2_p_q3 - K71 * s_q2_p_q3_p_q5
                 + K24 * s_q2_p_q3_p_q4_m_2q5 + K40 * c_q2_p_q3_p_q4_m_q5
-                - K84 * s_q2_p_q3_p_q4_m_q5 - K40 * c_q2_p_q3_p_q4_p_q5
-                + K84 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
+                - K85 * s_q2_p_q3_p_q4_m_q5 - K40 * c_q2_p_q3_p_q4_p_q5
+                + K85 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
                 - K20 * s_q2_p_q3_p_2q4_m_2q5 - K41 * s_q2_p_q3_p_2q4
                 - K20 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2_qd2
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 - K17 * c2 + K77 * s2
+            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 - K17 * c2 + K78 * s2
                 - K19 * c_q2_p_q4_m_q5 + K19 * c_q2_p_q4_p_q5
                 + K48 * s_q2_p_q3_m_2q4_m_2q5 + K26 * s_q2_p_q3_m_2q4
                 + K48 * s_q2_p_q3_m_2q4_p_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
                 - K21 * c_q2_p_q3_m_q4_m_q5 + K25 * s_q2_p_q3_m_q4_m_q5
                 + K21 * c_q2_p_q3_m_q4_p_q5 - K25 * s_q2_p_q3_m_q4_p_q5
                 + K20 * s_q2_p_q3_m_q4_p_2q5 - K29 * s_q2_p_q3_m_q5
-                + K78 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
+                + K79 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K22 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K22 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
                 - K48 * s_q2_p_q3_p_2q4_m_2q5 - K26 * s_q2_p_q3_p_2q4
                 - K48 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1_qd5
-            * (K69 * s5 + K24 * s_2q5 + K40 * c_q4_m_q5 - K70 * s_q4_m_q5
-                + K40 * c_q4_p_q5 - K70 * s_q4_p_q5 + K20 * s_2q4_m_2q5
+            * (K70 * s5 + K24 * s_2q5 + K40 * c_q4_m_q5 - K71 * s_q4_m_q5
+                + K40 * c_q4_p_q5 - K71 * s_q4_p_q5 + K20 * s_2q4_m_2q5
                 - K20 * s_2q4_p_2q5 - K36 * c_q3_m_q4_m_q5 - K36 * c_q3_m_q4_p_q5
-                + K71 * c_q3_m_q5 - K71 * c_q3_p_q5 - K36 * c_q3_p_q4_m_q5
+                + K72 * c_q3_m_q5 - K72 * c_q3_p_q5 - K36 * c_q3_p_q4_m_q5
                 - K36 * c_q3_p_q4_p_q5 - K19 * c_2q2_p_q3_m_q4_m_q5
                 - K19 * c_2q2_p_q3_m_q4_p_q5 + K43 * c_2q2_p_q3_m_q5
                 - K43 * c_2q2_p_q3_p_q5 - K19 * c_2q2_p_q3_p_q4_m_q5
@@ -1341,17 +1341,17 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 + K48 * s_2q2_p_2q3_m_2q4_p_2q5 + K24 * s_2q2_p_2q3_m_q4_m_2q5
                 + K21 * c_2q2_p_2q3_m_q4_m_q5 - K37 * s_2q2_p_2q3_m_q4_m_q5
                 + K21 * c_2q2_p_2q3_m_q4_p_q5 - K37 * s_2q2_p_2q3_m_q4_p_q5
-                + K24 * s_2q2_p_2q3_m_q4_p_2q5 - K87 * s_2q2_p_2q3_m_2q5
+                + K24 * s_2q2_p_2q3_m_q4_p_2q5 - K88 * s_2q2_p_2q3_m_2q5
                 - K40 * c_2q2_p_2q3_m_q5 + K38 * s_2q2_p_2q3_m_q5
                 + K40 * c_2q2_p_2q3_p_q5 - K38 * s_2q2_p_2q3_p_q5
-                + K87 * s_2q2_p_2q3_p_2q5 + K24 * s_2q2_p_2q3_p_q4_m_2q5
+                + K88 * s_2q2_p_2q3_p_2q5 + K24 * s_2q2_p_2q3_p_q4_m_2q5
                 + K21 * c_2q2_p_2q3_p_q4_m_q5 - K37 * s_2q2_p_2q3_p_q4_m_q5
                 + K21 * c_2q2_p_2q3_p_q4_p_q5 - K37 * s_2q2_p_2q3_p_q4_p_q5
                 + K24 * s_2q2_p_2q3_p_q4_p_2q5 - K48 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K48 * s_2q2_p_2q3_p_2q4_p_2q5)
         + qd1_qd4
-            * (-K40 * c_q4_m_q5 + K70 * s_q4_m_q5 + K40 * c_q4_p_q5
-                - K70 * s_q4_p_q5 - K20 * s_2q4_m_2q5 - K41 * s_2q4
+            * (-K40 * c_q4_m_q5 + K71 * s_q4_m_q5 + K40 * c_q4_p_q5
+                - K71 * s_q4_p_q5 - K20 * s_2q4_m_2q5 - K41 * s_2q4
                 - K20 * s_2q4_p_2q5 - K36 * c_q3_m_q4_m_q5 + K36 * c_q3_m_q4_p_q5
                 + K36 * c_q3_p_q4_m_q5 - K36 * c_q3_p_q4_p_q5
                 - K19 * c_2q2_p_q3_m_q4_m_q5 + K19 * c_2q2_p_q3_m_q4_p_q5
@@ -1366,47 +1366,47 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 + K20 * s_2q2_p_2q3_p_q4_p_2q5 + K48 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K26 * s_2q2_p_2q3_p_2q4 + K48 * s_2q2_p_2q3_p_2q4_p_2q5)
         + qd1_qd3
-            * (K36 * c_q3_m_q4_m_q5 - K36 * c_q3_m_q4_p_q5 - K71 * c_q3_m_q5
-                - K52 * c3 - K72 * s3 - K71 * c_q3_p_q5 + K36 * c_q3_p_q4_m_q5
+            * (K36 * c_q3_m_q4_m_q5 - K36 * c_q3_m_q4_p_q5 - K72 * c_q3_m_q5
+                - K53 * c3 - K73 * s3 - K72 * c_q3_p_q5 + K36 * c_q3_p_q4_m_q5
                 - K36 * c_q3_p_q4_p_q5 + K19 * c_2q2_p_q3_m_q4_m_q5
                 - K19 * c_2q2_p_q3_m_q4_p_q5 - K43 * c_2q2_p_q3_m_q5
-                - K15 * c_2q2_p_q3 - K73 * s_2q2_p_q3 - K43 * c_2q2_p_q3_p_q5
+                - K15 * c_2q2_p_q3 - K74 * s_2q2_p_q3 - K43 * c_2q2_p_q3_p_q5
                 + K19 * c_2q2_p_q3_p_q4_m_q5 - K19 * c_2q2_p_q3_p_q4_p_q5
                 + K48 * s_2q2_p_2q3_m_2q4_m_2q5 + K26 * s_2q2_p_2q3_m_2q4
                 + K48 * s_2q2_p_2q3_m_2q4_p_2q5 - K24 * s_2q2_p_2q3_m_q4_m_2q5
                 - K40 * c_2q2_p_2q3_m_q4_m_q5 + K38 * s_2q2_p_2q3_m_q4_m_q5
                 + K40 * c_2q2_p_2q3_m_q4_p_q5 - K38 * s_2q2_p_2q3_m_q4_p_q5
-                + K24 * s_2q2_p_2q3_m_q4_p_2q5 + K87 * s_2q2_p_2q3_m_2q5
+                + K24 * s_2q2_p_2q3_m_q4_p_2q5 + K88 * s_2q2_p_2q3_m_2q5
                 + K42 * c_2q2_p_2q3_m_q5 - K44 * s_2q2_p_2q3_m_q5
-                + K88 * c_2q2_p_2q3 + K89 * s_2q2_p_2q3 + K42 * c_2q2_p_2q3_p_q5
-                - K44 * s_2q2_p_2q3_p_q5 + K87 * s_2q2_p_2q3_p_2q5
+                + K89 * c_2q2_p_2q3 + K90 * s_2q2_p_2q3 + K42 * c_2q2_p_2q3_p_q5
+                - K44 * s_2q2_p_2q3_p_q5 + K88 * s_2q2_p_2q3_p_2q5
                 - K24 * s_2q2_p_2q3_p_q4_m_2q5 - K40 * c_2q2_p_2q3_p_q4_m_q5
                 + K38 * s_2q2_p_2q3_p_q4_m_q5 + K40 * c_2q2_p_2q3_p_q4_p_q5
                 - K38 * s_2q2_p_2q3_p_q4_p_q5 + K24 * s_2q2_p_2q3_p_q4_p_2q5
                 + K48 * s_2q2_p_2q3_p_2q4_m_2q5 + K26 * s_2q2_p_2q3_p_2q4
                 + K48 * s_2q2_p_2q3_p_2q4_p_2q5)
         + qd1_qd2
-            * (K90 * c_2q2 + XX2R * s_2q2 + K43 * c_2q2_p_q3_m_q4_m_q5
-                - K43 * c_2q2_p_q3_m_q4_p_q5 - K81 * c_2q2_p_q3_m_q5
-                - K54 * c_2q2_p_q3 - K82 * s_2q2_p_q3 - K81 * c_2q2_p_q3_p_q5
+            * (K91 * c_2q2 + XX2R * s_2q2 + K43 * c_2q2_p_q3_m_q4_m_q5
+                - K43 * c_2q2_p_q3_m_q4_p_q5 - K82 * c_2q2_p_q3_m_q5
+                - K55 * c_2q2_p_q3 - K83 * s_2q2_p_q3 - K82 * c_2q2_p_q3_p_q5
                 + K43 * c_2q2_p_q3_p_q4_m_q5 - K43 * c_2q2_p_q3_p_q4_p_q5
                 + K48 * s_2q2_p_2q3_m_2q4_m_2q5 + K26 * s_2q2_p_2q3_m_2q4
                 + K48 * s_2q2_p_2q3_m_2q4_p_2q5 - K24 * s_2q2_p_2q3_m_q4_m_2q5
                 - K40 * c_2q2_p_2q3_m_q4_m_q5 + K38 * s_2q2_p_2q3_m_q4_m_q5
                 + K40 * c_2q2_p_2q3_m_q4_p_q5 - K38 * s_2q2_p_2q3_m_q4_p_q5
-                + K24 * s_2q2_p_2q3_m_q4_p_2q5 + K87 * s_2q2_p_2q3_m_2q5
+                + K24 * s_2q2_p_2q3_m_q4_p_2q5 + K88 * s_2q2_p_2q3_m_2q5
                 + K42 * c_2q2_p_2q3_m_q5 - K44 * s_2q2_p_2q3_m_q5
-                + K88 * c_2q2_p_2q3 + K89 * s_2q2_p_2q3 + K42 * c_2q2_p_2q3_p_q5
-                - K44 * s_2q2_p_2q3_p_q5 + K87 * s_2q2_p_2q3_p_2q5
+                + K89 * c_2q2_p_2q3 + K90 * s_2q2_p_2q3 + K42 * c_2q2_p_2q3_p_q5
+                - K44 * s_2q2_p_2q3_p_q5 + K88 * s_2q2_p_2q3_p_2q5
                 - K24 * s_2q2_p_2q3_p_q4_m_2q5 - K40 * c_2q2_p_2q3_p_q4_m_q5
                 + K38 * s_2q2_p_2q3_p_q4_m_q5 + K40 * c_2q2_p_2q3_p_q4_p_q5
                 - K38 * s_2q2_p_2q3_p_q4_p_q5 + K24 * s_2q2_p_2q3_p_q4_p_2q5
                 + K48 * s_2q2_p_2q3_p_2q4_m_2q5 + K26 * s_2q2_p_2q3_p_2q4
                 + K48 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h2 = -K60 * c2 + K91 * s2 - K62 * s_q2_p_q3_m_q4_m_q5
-        + K62 * s_q2_p_q3_m_q4_p_q5 + K65 * s_q2_p_q3_m_q5 - K92 * c_q2_p_q3
-        + K61 * s_q2_p_q3 + K65 * s_q2_p_q3_p_q5 - K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5 + qd5_qd6 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
+    let h2 = -K61 * c2 + K92 * s2 - K63 * s_q2_p_q3_m_q4_m_q5
+        + K63 * s_q2_p_q3_m_q4_p_q5 + K66 * s_q2_p_q3_m_q5 - K93 * c_q2_p_q3
+        + K62 * s_q2_p_q3 + K66 * s_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5 + qd5_qd6 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
         + qd5_qd5
             * (K42 * c5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5
                 + K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
@@ -1421,32 +1421,32 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 - K24 * s_q4_p_2q5 + K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5
                 + K19 * c_q3_p_q4_m_q5 - K19 * c_q3_p_q4_p_q5)
         + qd3_qd5
-            * (K56 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
+            * (K57 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
                 - K24 * s_2q4_m_2q5 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
-                - K43 * c_q3_m_q4_p_q5 + K81 * c_q3_m_q5 - K81 * c_q3_p_q5
+                - K43 * c_q3_m_q4_p_q5 + K82 * c_q3_m_q5 - K82 * c_q3_p_q5
                 - K43 * c_q3_p_q4_m_q5 - K43 * c_q3_p_q4_p_q5)
         + qd3_qd4
             * (-K42 * c_q4_m_q5 + K42 * c_q4_p_q5 + K24 * s_2q4_m_2q5
-                + K64 * s_2q4 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
+                + K65 * s_2q4 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
                 + K43 * c_q3_m_q4_p_q5 + K43 * c_q3_p_q4_m_q5
                 - K43 * c_q3_p_q4_p_q5)
         + qd3_qd3
             * (K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
-                - K15 * c3 - K73 * s3 - K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5
+                - K15 * c3 - K74 * s3 - K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5
                 - K19 * c_q3_p_q4_p_q5)
         + qd2_qd5
-            * (K56 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
+            * (K57 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
                 - K24 * s_2q4_m_2q5 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
-                - K43 * c_q3_m_q4_p_q5 + K81 * c_q3_m_q5 - K81 * c_q3_p_q5
+                - K43 * c_q3_m_q4_p_q5 + K82 * c_q3_m_q5 - K82 * c_q3_p_q5
                 - K43 * c_q3_p_q4_m_q5 - K43 * c_q3_p_q4_p_q5)
         + qd2_qd4
             * (-K42 * c_q4_m_q5 + K42 * c_q4_p_q5 + K24 * s_2q4_m_2q5
-                + K64 * s_2q4 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
+                + K65 * s_2q4 + K24 * s_2q4_p_2q5 - K43 * c_q3_m_q4_m_q5
                 + K43 * c_q3_m_q4_p_q5 + K43 * c_q3_p_q4_m_q5
                 - K43 * c_q3_p_q4_p_q5)
         + qd2_qd3
-            * (K43 * c_q3_m_q4_m_q5 - K43 * c_q3_m_q4_p_q5 - K81 * c_q3_m_q5
-                - K54 * c3 - K82 * s3 - K81 * c_q3_p_q5 + K43 * c_q3_p_q4_m_q5
+            * (K43 * c_q3_m_q4_m_q5 - K43 * c_q3_m_q4_p_q5 - K82 * c_q3_m_q5
+                - K55 * c3 - K83 * s3 - K82 * c_q3_p_q5 + K43 * c_q3_p_q4_m_q5
                 - K43 * c_q3_p_q4_p_q5)
         + qd1_qd6
             * (-K34 * s_q2_p_q3_m_q4_m_q5 + K34 * s_q2_p_q3_m_q4_p_q5
@@ -1471,7 +1471,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 + K24 * s_q2_p_q3_m_q4_m_2q5 + K40 * c_q2_p_q3_m_q4_m_q5
                 - K38 * s_q2_p_q3_m_q4_m_q5 - K40 * c_q2_p_q3_m_q4_p_q5
                 + K38 * s_q2_p_q3_m_q4_p_q5 - K24 * s_q2_p_q3_m_q4_p_2q5
-                - K24 * s_q2_p_q3_m_2q5 + K58 * s_q2_p_q3 - K24 * s_q2_p_q3_p_2q5
+                - K24 * s_q2_p_q3_m_2q5 + K59 * s_q2_p_q3 - K24 * s_q2_p_q3_p_2q5
                 + K24 * s_q2_p_q3_p_q4_m_2q5 + K40 * c_q2_p_q3_p_q4_m_q5
                 - K38 * s_q2_p_q3_p_q4_m_q5 - K40 * c_q2_p_q3_p_q4_p_q5
                 + K38 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
@@ -1480,25 +1480,25 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
         + qd1_qd1
             * (-XY2 * c_2q2 - K14 * s_2q2 - K19 * c_2q2_p_q3_m_q4_m_q5
                 + K19 * c_2q2_p_q3_m_q4_p_q5 + K43 * c_2q2_p_q3_m_q5
-                + K15 * c_2q2_p_q3 + K73 * s_2q2_p_q3 + K43 * c_2q2_p_q3_p_q5
+                + K15 * c_2q2_p_q3 + K74 * s_2q2_p_q3 + K43 * c_2q2_p_q3_p_q5
                 - K19 * c_2q2_p_q3_p_q4_m_q5 + K19 * c_2q2_p_q3_p_q4_p_q5
-                - K74 * s_2q2_p_2q3_m_2q4_m_2q5 - K75 * s_2q2_p_2q3_m_2q4
-                - K74 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
+                - K75 * s_2q2_p_2q3_m_2q4_m_2q5 - K76 * s_2q2_p_2q3_m_2q4
+                - K75 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
                 + K21 * c_2q2_p_2q3_m_q4_m_q5 - K37 * s_2q2_p_2q3_m_q4_m_q5
                 - K21 * c_2q2_p_2q3_m_q4_p_q5 + K37 * s_2q2_p_2q3_m_q4_p_q5
                 - K20 * s_2q2_p_2q3_m_q4_p_2q5 - K49 * s_2q2_p_2q3_m_2q5
                 - K40 * c_2q2_p_2q3_m_q5 + K38 * s_2q2_p_2q3_m_q5
-                - XY3R * c_2q2_p_2q3 - K76 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
+                - XY3R * c_2q2_p_2q3 - K77 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
                 + K38 * s_2q2_p_2q3_p_q5 - K49 * s_2q2_p_2q3_p_2q5
                 + K20 * s_2q2_p_2q3_p_q4_m_2q5 + K21 * c_2q2_p_2q3_p_q4_m_q5
                 - K37 * s_2q2_p_2q3_p_q4_m_q5 - K21 * c_2q2_p_2q3_p_q4_p_q5
                 + K37 * s_2q2_p_2q3_p_q4_p_q5 - K20 * s_2q2_p_2q3_p_q4_p_2q5
-                - K74 * s_2q2_p_2q3_p_2q4_m_2q5 - K75 * s_2q2_p_2q3_p_2q4
-                - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h3 = -K62 * s_q2_p_q3_m_q4_m_q5 + K62 * s_q2_p_q3_m_q4_p_q5
-        + K65 * s_q2_p_q3_m_q5 - K92 * c_q2_p_q3 + K61 * s_q2_p_q3
-        + K65 * s_q2_p_q3_p_q5 - K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5 + qd5_qd6 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
+                - K75 * s_2q2_p_2q3_p_2q4_m_2q5 - K76 * s_2q2_p_2q3_p_2q4
+                - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
+    let h3 = -K63 * s_q2_p_q3_m_q4_m_q5 + K63 * s_q2_p_q3_m_q4_p_q5
+        + K66 * s_q2_p_q3_m_q5 - K93 * c_q2_p_q3 + K62 * s_q2_p_q3
+        + K66 * s_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5 + qd5_qd6 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
         + qd5_qd5 * (K42 * c5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5)
         + qd4_qd6 * (-K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
         + qd4_qd5
@@ -1508,20 +1508,20 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
             * (K24 * s_q4_m_2q5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5
                 - K24 * s_q4_p_2q5)
         + qd3_qd5
-            * (K56 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
+            * (K57 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
                 - K24 * s_2q4_m_2q5 + K24 * s_2q4_p_2q5)
         + qd3_qd4
             * (-K42 * c_q4_m_q5 + K42 * c_q4_p_q5 + K24 * s_2q4_m_2q5
-                + K64 * s_2q4 + K24 * s_2q4_p_2q5)
+                + K65 * s_2q4 + K24 * s_2q4_p_2q5)
         + qd2_qd5
-            * (K56 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
+            * (K57 * s5 - K46 * s_2q5 + K42 * c_q4_m_q5 + K42 * c_q4_p_q5
                 - K24 * s_2q4_m_2q5 + K24 * s_2q4_p_2q5)
         + qd2_qd4
             * (-K42 * c_q4_m_q5 + K42 * c_q4_p_q5 + K24 * s_2q4_m_2q5
-                + K64 * s_2q4 + K24 * s_2q4_p_2q5)
+                + K65 * s_2q4 + K24 * s_2q4_p_2q5)
         + qd2_qd2
             * (-K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5 + K43 * c_q3_m_q5
-                + K15 * c3 + K73 * s3 + K43 * c_q3_p_q5 - K19 * c_q3_p_q4_m_q5
+                + K15 * c3 + K74 * s3 + K43 * c_q3_p_q5 - K19 * c_q3_p_q4_m_q5
                 + K19 * c_q3_p_q4_p_q5)
         + qd1_qd6
             * (-K34 * s_q2_p_q3_m_q4_m_q5 + K34 * s_q2_p_q3_m_q4_p_q5
@@ -1543,7 +1543,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 + K40 * c_q2_p_q3_m_q4_m_q5 - K38 * s_q2_p_q3_m_q4_m_q5
                 - K40 * c_q2_p_q3_m_q4_p_q5 + K38 * s_q2_p_q3_m_q4_p_q5
                 - K24 * s_q2_p_q3_m_q4_p_2q5 - K24 * s_q2_p_q3_m_2q5
-                + K58 * s_q2_p_q3 - K24 * s_q2_p_q3_p_2q5
+                + K59 * s_q2_p_q3 - K24 * s_q2_p_q3_p_2q5
                 + K24 * s_q2_p_q3_p_q4_m_2q5 + K40 * c_q2_p_q3_p_q4_m_q5
                 - K38 * s_q2_p_q3_p_q4_m_q5 - K40 * c_q2_p_q3_p_q4_p_q5
                 + K38 * s_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_2q5
@@ -1551,27 +1551,27 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 - K20 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1_qd1
             * (-K30 * c_q3_m_q4_m_q5 + K30 * c_q3_m_q4_p_q5 + K36 * c_q3_m_q5
-                + K11 * c3 + K93 * s3 + K36 * c_q3_p_q5 - K30 * c_q3_p_q4_m_q5
+                + K11 * c3 + K94 * s3 + K36 * c_q3_p_q5 - K30 * c_q3_p_q4_m_q5
                 + K30 * c_q3_p_q4_p_q5 - K31 * c_2q2_p_q3_m_q4_m_q5
                 + K31 * c_2q2_p_q3_m_q4_p_q5 + K19 * c_2q2_p_q3_m_q5
-                + K12 * c_2q2_p_q3 + K94 * s_2q2_p_q3 + K19 * c_2q2_p_q3_p_q5
+                + K12 * c_2q2_p_q3 + K95 * s_2q2_p_q3 + K19 * c_2q2_p_q3_p_q5
                 - K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
-                - K74 * s_2q2_p_2q3_m_2q4_m_2q5 - K75 * s_2q2_p_2q3_m_2q4
-                - K74 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
+                - K75 * s_2q2_p_2q3_m_2q4_m_2q5 - K76 * s_2q2_p_2q3_m_2q4
+                - K75 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
                 + K21 * c_2q2_p_2q3_m_q4_m_q5 - K37 * s_2q2_p_2q3_m_q4_m_q5
                 - K21 * c_2q2_p_2q3_m_q4_p_q5 + K37 * s_2q2_p_2q3_m_q4_p_q5
                 - K20 * s_2q2_p_2q3_m_q4_p_2q5 - K49 * s_2q2_p_2q3_m_2q5
                 - K40 * c_2q2_p_2q3_m_q5 + K38 * s_2q2_p_2q3_m_q5
-                - XY3R * c_2q2_p_2q3 - K76 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
+                - XY3R * c_2q2_p_2q3 - K77 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
                 + K38 * s_2q2_p_2q3_p_q5 - K49 * s_2q2_p_2q3_p_2q5
                 + K20 * s_2q2_p_2q3_p_q4_m_2q5 + K21 * c_2q2_p_2q3_p_q4_m_q5
                 - K37 * s_2q2_p_2q3_p_q4_m_q5 - K21 * c_2q2_p_2q3_p_q4_p_q5
                 + K37 * s_2q2_p_2q3_p_q4_p_q5 - K20 * s_2q2_p_2q3_p_q4_p_2q5
-                - K74 * s_2q2_p_2q3_p_2q4_m_2q5 - K75 * s_2q2_p_2q3_p_2q4
-                - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h4 = K62 * s_q2_p_q3_m_q4_m_q5 - K62 * s_q2_p_q3_m_q4_p_q5
-        - K62 * s_q2_p_q3_p_q4_m_q5 + K62 * s_q2_p_q3_p_q4_p_q5
-        + qd5_qd6 * (-ZZ6 * s5) + qd4_qd5 * K63 * s_2q5
+                - K75 * s_2q2_p_2q3_p_2q4_m_2q5 - K76 * s_2q2_p_2q3_p_2q4
+                - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
+    let h4 = K63 * s_q2_p_q3_m_q4_m_q5 - K63 * s_q2_p_q3_m_q4_p_q5
+        - K63 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_p_q5
+        + qd5_qd6 * (-ZZ6 * s5) + qd4_qd5 * K64 * s_2q5
         + qd3_qd6 * (K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd3_qd5 * (-K46 * s_q4_m_2q5 + ZZ5R * s4 - K46 * s_q4_p_2q5)
         + qd3_qd3
@@ -1581,7 +1581,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
         + qd2_qd5 * (-K46 * s_q4_m_2q5 + ZZ5R * s4 - K46 * s_q4_p_2q5)
         + qd2_qd3
             * (K42 * c_q4_m_q5 - K42 * c_q4_p_q5 - K24 * s_2q4_m_2q5
-                - K64 * s_2q4 - K24 * s_2q4_p_2q5)
+                - K65 * s_2q4 - K24 * s_2q4_p_2q5)
         + qd2_qd2
             * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K20 * s_2q4_m_2q5
                 - K41 * s_2q4 - K20 * s_2q4_p_2q5 + K19 * c_q3_m_q4_m_q5
@@ -1601,7 +1601,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 - K40 * c_q2_p_q3_m_q4_m_q5 + K38 * s_q2_p_q3_m_q4_m_q5
                 + K40 * c_q2_p_q3_m_q4_p_q5 - K38 * s_q2_p_q3_m_q4_p_q5
                 + K24 * s_q2_p_q3_m_q4_p_2q5 + K24 * s_q2_p_q3_m_2q5
-                - K58 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
+                - K59 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
                 - K24 * s_q2_p_q3_p_q4_m_2q5 - K40 * c_q2_p_q3_p_q4_m_q5
                 + K38 * s_q2_p_q3_p_q4_m_q5 + K40 * c_q2_p_q3_p_q4_p_q5
                 - K38 * s_q2_p_q3_p_q4_p_q5 + K24 * s_q2_p_q3_p_q4_p_2q5
@@ -1614,7 +1614,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 - K24 * s_q2_p_q3_m_q4_m_2q5 - K40 * c_q2_p_q3_m_q4_m_q5
                 + K38 * s_q2_p_q3_m_q4_m_q5 + K40 * c_q2_p_q3_m_q4_p_q5
                 - K38 * s_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_2q5
-                + K24 * s_q2_p_q3_m_2q5 - K58 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
+                + K24 * s_q2_p_q3_m_2q5 - K59 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
                 - K24 * s_q2_p_q3_p_q4_m_2q5 - K40 * c_q2_p_q3_p_q4_m_q5
                 + K38 * s_q2_p_q3_p_q4_m_q5 + K40 * c_q2_p_q3_p_q4_p_q5
                 - K38 * s_q2_p_q3_p_q4_p_q5 + K24 * s_q2_p_q3_p_q4_p_2q5
@@ -1627,18 +1627,18 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 - K30 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_p_q5
                 + K31 * c_2q2_p_q3_m_q4_m_q5 - K31 * c_2q2_p_q3_m_q4_p_q5
                 - K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
-                + K74 * s_2q2_p_2q3_m_2q4_m_2q5 + K75 * s_2q2_p_2q3_m_2q4
-                + K74 * s_2q2_p_2q3_m_2q4_p_2q5 - K48 * s_2q2_p_2q3_m_q4_m_2q5
+                + K75 * s_2q2_p_2q3_m_2q4_m_2q5 + K76 * s_2q2_p_2q3_m_2q4
+                + K75 * s_2q2_p_2q3_m_2q4_p_2q5 - K48 * s_2q2_p_2q3_m_q4_m_2q5
                 - K32 * c_2q2_p_2q3_m_q4_m_q5 + K33 * s_2q2_p_2q3_m_q4_m_q5
                 + K32 * c_2q2_p_2q3_m_q4_p_q5 - K33 * s_2q2_p_2q3_m_q4_p_q5
                 + K48 * s_2q2_p_2q3_m_q4_p_2q5 + K48 * s_2q2_p_2q3_p_q4_m_2q5
                 + K32 * c_2q2_p_2q3_p_q4_m_q5 - K33 * s_2q2_p_2q3_p_q4_m_q5
                 - K32 * c_2q2_p_2q3_p_q4_p_q5 + K33 * s_2q2_p_2q3_p_q4_p_q5
-                - K48 * s_2q2_p_2q3_p_q4_p_2q5 - K74 * s_2q2_p_2q3_p_2q4_m_2q5
-                - K75 * s_2q2_p_2q3_p_2q4 - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h5 = K62 * s_q2_p_q3_m_q4_m_q5 + K62 * s_q2_p_q3_m_q4_p_q5
-        - K65 * s_q2_p_q3_m_q5 + K65 * s_q2_p_q3_p_q5 + K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5 + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K46 * s_2q5)
+                - K48 * s_2q2_p_2q3_p_q4_p_2q5 - K75 * s_2q2_p_2q3_p_2q4_m_2q5
+                - K76 * s_2q2_p_2q3_p_2q4 - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
+    let h5 = K63 * s_q2_p_q3_m_q4_m_q5 + K63 * s_q2_p_q3_m_q4_p_q5
+        - K66 * s_q2_p_q3_m_q5 + K66 * s_q2_p_q3_p_q5 + K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5 + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K46 * s_2q5)
         + qd3_qd6 * (-K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd3_qd4 * (K46 * s_q4_m_2q5 - ZZ5R * s4 + K46 * s_q4_p_2q5)
         + qd3_qd3
@@ -1647,7 +1647,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
         + qd2_qd6 * (-K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd2_qd4 * (K46 * s_q4_m_2q5 - ZZ5R * s4 + K46 * s_q4_p_2q5)
         + qd2_qd3
-            * (-K56 * s5 + K46 * s_2q5 - K42 * c_q4_m_q5 - K42 * c_q4_p_q5
+            * (-K57 * s5 + K46 * s_2q5 - K42 * c_q4_m_q5 - K42 * c_q4_p_q5
                 + K24 * s_2q4_m_2q5 - K24 * s_2q4_p_2q5)
         + qd2_qd2
             * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5
@@ -1693,8 +1693,8 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 + K30 * c_q3_p_q4_p_q5 + K31 * c_2q2_p_q3_m_q4_m_q5
                 + K31 * c_2q2_p_q3_m_q4_p_q5 - K19 * c_2q2_p_q3_m_q5
                 + K19 * c_2q2_p_q3_p_q5 + K31 * c_2q2_p_q3_p_q4_m_q5
-                + K31 * c_2q2_p_q3_p_q4_p_q5 + K74 * s_2q2_p_2q3_m_2q4_m_2q5
-                - K74 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
+                + K31 * c_2q2_p_q3_p_q4_p_q5 + K75 * s_2q2_p_2q3_m_2q4_m_2q5
+                - K75 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
                 - K32 * c_2q2_p_2q3_m_q4_m_q5 + K33 * s_2q2_p_2q3_m_q4_m_q5
                 - K32 * c_2q2_p_2q3_m_q4_p_q5 + K33 * s_2q2_p_2q3_m_q4_p_q5
                 - K20 * s_2q2_p_2q3_m_q4_p_2q5 + K49 * s_2q2_p_2q3_m_2q5
@@ -1703,8 +1703,8 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 - K49 * s_2q2_p_2q3_p_2q5 - K20 * s_2q2_p_2q3_p_q4_m_2q5
                 - K32 * c_2q2_p_2q3_p_q4_m_q5 + K33 * s_2q2_p_2q3_p_q4_m_q5
                 - K32 * c_2q2_p_2q3_p_q4_p_q5 + K33 * s_2q2_p_2q3_p_q4_p_q5
-                - K20 * s_2q2_p_2q3_p_q4_p_2q5 + K74 * s_2q2_p_2q3_p_2q4_m_2q5
-                - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
+                - K20 * s_2q2_p_2q3_p_q4_p_2q5 + K75 * s_2q2_p_2q3_p_2q4_m_2q5
+                - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h6 = qd4_qd5 * (-ZZ6 * s5) + qd3_qd5 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
         + qd3_qd4 * (-K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
         + qd2_qd5 * (K47 * s_q4_m_q5 + K47 * s_q4_p_q5)
@@ -1786,19 +1786,19 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let s_q2_p_q3_p_q5 = s_q2_p_q3 * c5 + c_q2_p_q3 * s5;
     let s_q2_p_q3_p_q4_m_q5 = s_q2_p_q3_m_q5 * c4 + c_q2_p_q3_m_q5 * s4;
     let s_q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q5 * c4 + c_q2_p_q3_p_q5 * s4;
-    let h2 = -K60 * c2 + K91 * s2 - K62 * s_q2_p_q3_m_q4_m_q5
-        + K62 * s_q2_p_q3_m_q4_p_q5 + K65 * s_q2_p_q3_m_q5 - K92 * c_q2_p_q3
-        + K61 * s_q2_p_q3 + K65 * s_q2_p_q3_p_q5 - K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5;
-    let h3 = -K62 * s_q2_p_q3_m_q4_m_q5 + K62 * s_q2_p_q3_m_q4_p_q5
-        + K65 * s_q2_p_q3_m_q5 - K92 * c_q2_p_q3 + K61 * s_q2_p_q3
-        + K65 * s_q2_p_q3_p_q5 - K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5;
-    let h4 = K62 * s_q2_p_q3_m_q4_m_q5 - K62 * s_q2_p_q3_m_q4_p_q5
-        - K62 * s_q2_p_q3_p_q4_m_q5 + K62 * s_q2_p_q3_p_q4_p_q5;
-    let h5 = K62 * s_q2_p_q3_m_q4_m_q5 + K62 * s_q2_p_q3_m_q4_p_q5
-        - K65 * s_q2_p_q3_m_q5 + K65 * s_q2_p_q3_p_q5 + K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5;
+    let h2 = -K61 * c2 + K92 * s2 - K63 * s_q2_p_q3_m_q4_m_q5
+        + K63 * s_q2_p_q3_m_q4_p_q5 + K66 * s_q2_p_q3_m_q5 - K93 * c_q2_p_q3
+        + K62 * s_q2_p_q3 + K66 * s_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5;
+    let h3 = -K63 * s_q2_p_q3_m_q4_m_q5 + K63 * s_q2_p_q3_m_q4_p_q5
+        + K66 * s_q2_p_q3_m_q5 - K93 * c_q2_p_q3 + K62 * s_q2_p_q3
+        + K66 * s_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5;
+    let h4 = K63 * s_q2_p_q3_m_q4_m_q5 - K63 * s_q2_p_q3_m_q4_p_q5
+        - K63 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_p_q5;
+    let h5 = K63 * s_q2_p_q3_m_q4_m_q5 + K63 * s_q2_p_q3_m_q4_p_q5
+        - K66 * s_q2_p_q3_m_q5 + K66 * s_q2_p_q3_p_q5 + K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5;
     [0.0, h2, h3, h4, h5, 0.0]
 }
 /// The exact Coriolis/centrifugal matrix `C(q, q̇)`: `C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k`, so that `C q̇ + G = H` and `Ṁ − 2C` is skew-symmetric.
@@ -1942,8 +1942,8 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
             - K30 * c_q3_p_q4_p_q5 - K31 * c_2q2_p_q3_m_q4_m_q5
             - K31 * c_2q2_p_q3_m_q4_p_q5 + K19 * c_2q2_p_q3_m_q5
             - K19 * c_2q2_p_q3_p_q5 - K31 * c_2q2_p_q3_p_q4_m_q5
-            - K31 * c_2q2_p_q3_p_q4_p_q5 - K74 * s_2q2_p_2q3_m_2q4_m_2q5
-            + K74 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
+            - K31 * c_2q2_p_q3_p_q4_p_q5 - K75 * s_2q2_p_2q3_m_2q4_m_2q5
+            + K75 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
             + K32 * c_2q2_p_2q3_m_q4_m_q5 - K33 * s_2q2_p_2q3_m_q4_m_q5
             + K32 * c_2q2_p_2q3_m_q4_p_q5 - K33 * s_2q2_p_2q3_m_q4_p_q5
             + K20 * s_2q2_p_2q3_m_q4_p_2q5 - K49 * s_2q2_p_2q3_m_2q5
@@ -1952,8 +1952,8 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
             + K49 * s_2q2_p_2q3_p_2q5 + K20 * s_2q2_p_2q3_p_q4_m_2q5
             + K32 * c_2q2_p_2q3_p_q4_m_q5 - K33 * s_2q2_p_2q3_p_q4_m_q5
             + K32 * c_2q2_p_2q3_p_q4_p_q5 - K33 * s_2q2_p_2q3_p_q4_p_q5
-            + K20 * s_2q2_p_2q3_p_q4_p_2q5 - K74 * s_2q2_p_2q3_p_2q4_m_2q5
-            + K74 * s_2q2_p_2q3_p_2q4_p_2q5)
+            + K20 * s_2q2_p_2q3_p_q4_p_2q5 - K75 * s_2q2_p_2q3_p_2q4_m_2q5
+            + K75 * s_2q2_p_2q3_p_2q4_p_2q5)
         + qd4
             * (-K21 * c_q4_m_q5 + K29 * s_q4_m_q5 + K21 * c_q4_p_q5
                 - K29 * s_q4_p_q5 - K48 * s_2q4_m_2q5 - K26 * s_2q4
@@ -1961,53 +1961,53 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 + K30 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_p_q5
                 - K31 * c_2q2_p_q3_m_q4_m_q5 + K31 * c_2q2_p_q3_m_q4_p_q5
                 + K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
-                - K74 * s_2q2_p_2q3_m_2q4_m_2q5 - K75 * s_2q2_p_2q3_m_2q4
-                - K74 * s_2q2_p_2q3_m_2q4_p_2q5 + K48 * s_2q2_p_2q3_m_q4_m_2q5
+                - K75 * s_2q2_p_2q3_m_2q4_m_2q5 - K76 * s_2q2_p_2q3_m_2q4
+                - K75 * s_2q2_p_2q3_m_2q4_p_2q5 + K48 * s_2q2_p_2q3_m_q4_m_2q5
                 + K32 * c_2q2_p_2q3_m_q4_m_q5 - K33 * s_2q2_p_2q3_m_q4_m_q5
                 - K32 * c_2q2_p_2q3_m_q4_p_q5 + K33 * s_2q2_p_2q3_m_q4_p_q5
                 - K48 * s_2q2_p_2q3_m_q4_p_2q5 - K48 * s_2q2_p_2q3_p_q4_m_2q5
                 - K32 * c_2q2_p_2q3_p_q4_m_q5 + K33 * s_2q2_p_2q3_p_q4_m_q5
                 + K32 * c_2q2_p_2q3_p_q4_p_q5 - K33 * s_2q2_p_2q3_p_q4_p_q5
-                + K48 * s_2q2_p_2q3_p_q4_p_2q5 + K74 * s_2q2_p_2q3_p_2q4_m_2q5
-                + K75 * s_2q2_p_2q3_p_2q4 + K74 * s_2q2_p_2q3_p_2q4_p_2q5)
+                + K48 * s_2q2_p_2q3_p_q4_p_2q5 + K75 * s_2q2_p_2q3_p_2q4_m_2q5
+                + K76 * s_2q2_p_2q3_p_2q4 + K75 * s_2q2_p_2q3_p_2q4_p_2q5)
         + qd3
             * (K30 * c_q3_m_q4_m_q5 - K30 * c_q3_m_q4_p_q5 - K36 * c_q3_m_q5
-                - K11 * c3 - K93 * s3 - K36 * c_q3_p_q5 + K30 * c_q3_p_q4_m_q5
+                - K11 * c3 - K94 * s3 - K36 * c_q3_p_q5 + K30 * c_q3_p_q4_m_q5
                 - K30 * c_q3_p_q4_p_q5 + K31 * c_2q2_p_q3_m_q4_m_q5
                 - K31 * c_2q2_p_q3_m_q4_p_q5 - K19 * c_2q2_p_q3_m_q5
-                - K12 * c_2q2_p_q3 - K94 * s_2q2_p_q3 - K19 * c_2q2_p_q3_p_q5
+                - K12 * c_2q2_p_q3 - K95 * s_2q2_p_q3 - K19 * c_2q2_p_q3_p_q5
                 + K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
-                + K74 * s_2q2_p_2q3_m_2q4_m_2q5 + K75 * s_2q2_p_2q3_m_2q4
-                + K74 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
+                + K75 * s_2q2_p_2q3_m_2q4_m_2q5 + K76 * s_2q2_p_2q3_m_2q4
+                + K75 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
                 - K21 * c_2q2_p_2q3_m_q4_m_q5 + K37 * s_2q2_p_2q3_m_q4_m_q5
                 + K21 * c_2q2_p_2q3_m_q4_p_q5 - K37 * s_2q2_p_2q3_m_q4_p_q5
                 + K20 * s_2q2_p_2q3_m_q4_p_2q5 + K49 * s_2q2_p_2q3_m_2q5
                 + K40 * c_2q2_p_2q3_m_q5 - K38 * s_2q2_p_2q3_m_q5
-                + XY3R * c_2q2_p_2q3 + K76 * s_2q2_p_2q3 + K40 * c_2q2_p_2q3_p_q5
+                + XY3R * c_2q2_p_2q3 + K77 * s_2q2_p_2q3 + K40 * c_2q2_p_2q3_p_q5
                 - K38 * s_2q2_p_2q3_p_q5 + K49 * s_2q2_p_2q3_p_2q5
                 - K20 * s_2q2_p_2q3_p_q4_m_2q5 - K21 * c_2q2_p_2q3_p_q4_m_q5
                 + K37 * s_2q2_p_2q3_p_q4_m_q5 + K21 * c_2q2_p_2q3_p_q4_p_q5
                 - K37 * s_2q2_p_2q3_p_q4_p_q5 + K20 * s_2q2_p_2q3_p_q4_p_2q5
-                + K74 * s_2q2_p_2q3_p_2q4_m_2q5 + K75 * s_2q2_p_2q3_p_2q4
-                + K74 * s_2q2_p_2q3_p_2q4_p_2q5)
+                + K75 * s_2q2_p_2q3_p_2q4_m_2q5 + K76 * s_2q2_p_2q3_p_2q4
+                + K75 * s_2q2_p_2q3_p_2q4_p_2q5)
         + qd2
             * (XY2 * c_2q2 + K14 * s_2q2 + K19 * c_2q2_p_q3_m_q4_m_q5
                 - K19 * c_2q2_p_q3_m_q4_p_q5 - K43 * c_2q2_p_q3_m_q5
-                - K15 * c_2q2_p_q3 - K73 * s_2q2_p_q3 - K43 * c_2q2_p_q3_p_q5
+                - K15 * c_2q2_p_q3 - K74 * s_2q2_p_q3 - K43 * c_2q2_p_q3_p_q5
                 + K19 * c_2q2_p_q3_p_q4_m_q5 - K19 * c_2q2_p_q3_p_q4_p_q5
-                + K74 * s_2q2_p_2q3_m_2q4_m_2q5 + K75 * s_2q2_p_2q3_m_2q4
-                + K74 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
+                + K75 * s_2q2_p_2q3_m_2q4_m_2q5 + K76 * s_2q2_p_2q3_m_2q4
+                + K75 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
                 - K21 * c_2q2_p_2q3_m_q4_m_q5 + K37 * s_2q2_p_2q3_m_q4_m_q5
                 + K21 * c_2q2_p_2q3_m_q4_p_q5 - K37 * s_2q2_p_2q3_m_q4_p_q5
                 + K20 * s_2q2_p_2q3_m_q4_p_2q5 + K49 * s_2q2_p_2q3_m_2q5
                 + K40 * c_2q2_p_2q3_m_q5 - K38 * s_2q2_p_2q3_m_q5
-                + XY3R * c_2q2_p_2q3 + K76 * s_2q2_p_2q3 + K40 * c_2q2_p_2q3_p_q5
+                + XY3R * c_2q2_p_2q3 + K77 * s_2q2_p_2q3 + K40 * c_2q2_p_2q3_p_q5
                 - K38 * s_2q2_p_2q3_p_q5 + K49 * s_2q2_p_2q3_p_2q5
                 - K20 * s_2q2_p_2q3_p_q4_m_2q5 - K21 * c_2q2_p_2q3_p_q4_m_q5
                 + K37 * s_2q2_p_2q3_p_q4_m_q5 + K21 * c_2q2_p_2q3_p_q4_p_q5
                 - K37 * s_2q2_p_2q3_p_q4_p_q5 + K20 * s_2q2_p_2q3_p_q4_p_2q5
-                + K74 * s_2q2_p_2q3_p_2q4_m_2q5 + K75 * s_2q2_p_2q3_p_2q4
-                + K74 * s_2q2_p_2q3_p_2q4_p_2q5);
+                + K75 * s_2q2_p_2q3_p_2q4_m_2q5 + K76 * s_2q2_p_2q3_p_2q4
+                + K75 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h2 = qd6
         * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
             - K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
@@ -2025,7 +2025,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
             * (-K48 * s_q2_p_q3_m_2q4_m_2q5 - K26 * s_q2_p_q3_m_2q4
                 - K48 * s_q2_p_q3_m_2q4_p_2q5 - K27 * s_q2_p_q3_m_q4_m_q5
                 + K27 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_2q5
-                - K95 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                - K96 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
                 + K27 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4_p_q5
                 - K48 * s_q2_p_q3_p_2q4_m_2q5 - K26 * s_q2_p_q3_p_2q4
                 - K48 * s_q2_p_q3_p_2q4_p_2q5)
@@ -2035,21 +2035,21 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K21 * c_q2_p_q3_m_q4_m_q5 + K25 * s_q2_p_q3_m_q4_m_q5
                 + K21 * c_q2_p_q3_m_q4_p_q5 - K25 * s_q2_p_q3_m_q4_p_q5
                 + K20 * s_q2_p_q3_m_q4_p_2q5 - K29 * s_q2_p_q3_m_q5
-                + K78 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
+                + K79 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K22 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K22 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
                 - K48 * s_q2_p_q3_p_2q4_m_2q5 - K26 * s_q2_p_q3_p_2q4
                 - K48 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 - K17 * c2 + K77 * s2
+            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 - K17 * c2 + K78 * s2
                 - K19 * c_q2_p_q4_m_q5 + K19 * c_q2_p_q4_p_q5
                 + K48 * s_q2_p_q3_m_2q4_m_2q5 + K26 * s_q2_p_q3_m_2q4
                 + K48 * s_q2_p_q3_m_2q4_p_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
                 - K21 * c_q2_p_q3_m_q4_m_q5 + K25 * s_q2_p_q3_m_q4_m_q5
                 + K21 * c_q2_p_q3_m_q4_p_q5 - K25 * s_q2_p_q3_m_q4_p_q5
                 + K20 * s_q2_p_q3_m_q4_p_2q5 - K29 * s_q2_p_q3_m_q5
-                + K78 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
+                + K79 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K22 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K22 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
@@ -2058,21 +2058,21 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
         + qd1
             * (XY2 * c_2q2 + K14 * s_2q2 + K19 * c_2q2_p_q3_m_q4_m_q5
                 - K19 * c_2q2_p_q3_m_q4_p_q5 - K43 * c_2q2_p_q3_m_q5
-                - K15 * c_2q2_p_q3 - K73 * s_2q2_p_q3 - K43 * c_2q2_p_q3_p_q5
+                - K15 * c_2q2_p_q3 - K74 * s_2q2_p_q3 - K43 * c_2q2_p_q3_p_q5
                 + K19 * c_2q2_p_q3_p_q4_m_q5 - K19 * c_2q2_p_q3_p_q4_p_q5
-                + K74 * s_2q2_p_2q3_m_2q4_m_2q5 + K75 * s_2q2_p_2q3_m_2q4
-                + K74 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
+                + K75 * s_2q2_p_2q3_m_2q4_m_2q5 + K76 * s_2q2_p_2q3_m_2q4
+                + K75 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
                 - K21 * c_2q2_p_2q3_m_q4_m_q5 + K37 * s_2q2_p_2q3_m_q4_m_q5
                 + K21 * c_2q2_p_2q3_m_q4_p_q5 - K37 * s_2q2_p_2q3_m_q4_p_q5
                 + K20 * s_2q2_p_2q3_m_q4_p_2q5 + K49 * s_2q2_p_2q3_m_2q5
                 + K40 * c_2q2_p_2q3_m_q5 - K38 * s_2q2_p_2q3_m_q5
-                + XY3R * c_2q2_p_2q3 + K76 * s_2q2_p_2q3 + K40 * c_2q2_p_2q3_p_q5
+                + XY3R * c_2q2_p_2q3 + K77 * s_2q2_p_2q3 + K40 * c_2q2_p_2q3_p_q5
                 - K38 * s_2q2_p_2q3_p_q5 + K49 * s_2q2_p_2q3_p_2q5
                 - K20 * s_2q2_p_2q3_p_q4_m_2q5 - K21 * c_2q2_p_2q3_p_q4_m_q5
                 + K37 * s_2q2_p_2q3_p_q4_m_q5 + K21 * c_2q2_p_2q3_p_q4_p_q5
                 - K37 * s_2q2_p_2q3_p_q4_p_q5 + K20 * s_2q2_p_2q3_p_q4_p_2q5
-                + K74 * s_2q2_p_2q3_p_2q4_m_2q5 + K75 * s_2q2_p_2q3_p_2q4
-                + K74 * s_2q2_p_2q3_p_2q4_p_2q5);
+                + K75 * s_2q2_p_2q3_p_2q4_m_2q5 + K76 * s_2q2_p_2q3_p_2q4
+                + K75 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h3 = qd6
         * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
             - K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
@@ -2090,7 +2090,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
             * (-K48 * s_q2_p_q3_m_2q4_m_2q5 - K26 * s_q2_p_q3_m_2q4
                 - K48 * s_q2_p_q3_m_2q4_p_2q5 - K27 * s_q2_p_q3_m_q4_m_q5
                 + K27 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_2q5
-                - K95 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                - K96 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
                 + K27 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4_p_q5
                 - K48 * s_q2_p_q3_p_2q4_m_2q5 - K26 * s_q2_p_q3_p_2q4
                 - K48 * s_q2_p_q3_p_2q4_p_2q5)
@@ -2100,7 +2100,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K21 * c_q2_p_q3_m_q4_m_q5 + K25 * s_q2_p_q3_m_q4_m_q5
                 + K21 * c_q2_p_q3_m_q4_p_q5 - K25 * s_q2_p_q3_m_q4_p_q5
                 + K20 * s_q2_p_q3_m_q4_p_2q5 - K29 * s_q2_p_q3_m_q5
-                + K78 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
+                + K79 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K22 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K22 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
@@ -2112,7 +2112,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K21 * c_q2_p_q3_m_q4_m_q5 + K25 * s_q2_p_q3_m_q4_m_q5
                 + K21 * c_q2_p_q3_m_q4_p_q5 - K25 * s_q2_p_q3_m_q4_p_q5
                 + K20 * s_q2_p_q3_m_q4_p_2q5 - K29 * s_q2_p_q3_m_q5
-                + K78 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
+                + K79 * c_q2_p_q3 + K16 * s_q2_p_q3 - K29 * s_q2_p_q3_p_q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K22 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K22 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
@@ -2120,24 +2120,24 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K48 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
             * (K30 * c_q3_m_q4_m_q5 - K30 * c_q3_m_q4_p_q5 - K36 * c_q3_m_q5
-                - K11 * c3 - K93 * s3 - K36 * c_q3_p_q5 + K30 * c_q3_p_q4_m_q5
+                - K11 * c3 - K94 * s3 - K36 * c_q3_p_q5 + K30 * c_q3_p_q4_m_q5
                 - K30 * c_q3_p_q4_p_q5 + K31 * c_2q2_p_q3_m_q4_m_q5
                 - K31 * c_2q2_p_q3_m_q4_p_q5 - K19 * c_2q2_p_q3_m_q5
-                - K12 * c_2q2_p_q3 - K94 * s_2q2_p_q3 - K19 * c_2q2_p_q3_p_q5
+                - K12 * c_2q2_p_q3 - K95 * s_2q2_p_q3 - K19 * c_2q2_p_q3_p_q5
                 + K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
-                + K74 * s_2q2_p_2q3_m_2q4_m_2q5 + K75 * s_2q2_p_2q3_m_2q4
-                + K74 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
+                + K75 * s_2q2_p_2q3_m_2q4_m_2q5 + K76 * s_2q2_p_2q3_m_2q4
+                + K75 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
                 - K21 * c_2q2_p_2q3_m_q4_m_q5 + K37 * s_2q2_p_2q3_m_q4_m_q5
                 + K21 * c_2q2_p_2q3_m_q4_p_q5 - K37 * s_2q2_p_2q3_m_q4_p_q5
                 + K20 * s_2q2_p_2q3_m_q4_p_2q5 + K49 * s_2q2_p_2q3_m_2q5
                 + K40 * c_2q2_p_2q3_m_q5 - K38 * s_2q2_p_2q3_m_q5
-                + XY3R * c_2q2_p_2q3 + K76 * s_2q2_p_2q3 + K40 * c_2q2_p_2q3_p_q5
+                + XY3R * c_2q2_p_2q3 + K77 * s_2q2_p_2q3 + K40 * c_2q2_p_2q3_p_q5
                 - K38 * s_2q2_p_2q3_p_q5 + K49 * s_2q2_p_2q3_p_2q5
                 - K20 * s_2q2_p_2q3_p_q4_m_2q5 - K21 * c_2q2_p_2q3_p_q4_m_q5
                 + K37 * s_2q2_p_2q3_p_q4_m_q5 + K21 * c_2q2_p_2q3_p_q4_p_q5
                 - K37 * s_2q2_p_2q3_p_q4_p_q5 + K20 * s_2q2_p_2q3_p_q4_p_2q5
-                + K74 * s_2q2_p_2q3_p_2q4_m_2q5 + K75 * s_2q2_p_2q3_p_2q4
-                + K74 * s_2q2_p_2q3_p_2q4_p_2q5);
+                + K75 * s_2q2_p_2q3_p_2q4_m_2q5 + K76 * s_2q2_p_2q3_p_2q4
+                + K75 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h4 = qd6
         * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
             + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5)
@@ -2165,7 +2165,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
             * (-K48 * s_q2_p_q3_m_2q4_m_2q5 - K26 * s_q2_p_q3_m_2q4
                 - K48 * s_q2_p_q3_m_2q4_p_2q5 - K27 * s_q2_p_q3_m_q4_m_q5
                 + K27 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_2q5
-                - K95 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                - K96 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
                 + K27 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4_p_q5
                 - K48 * s_q2_p_q3_p_2q4_m_2q5 - K26 * s_q2_p_q3_p_2q4
                 - K48 * s_q2_p_q3_p_2q4_p_2q5)
@@ -2173,7 +2173,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
             * (-K48 * s_q2_p_q3_m_2q4_m_2q5 - K26 * s_q2_p_q3_m_2q4
                 - K48 * s_q2_p_q3_m_2q4_p_2q5 - K27 * s_q2_p_q3_m_q4_m_q5
                 + K27 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_2q5
-                - K95 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                - K96 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
                 + K27 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4_p_q5
                 - K48 * s_q2_p_q3_p_2q4_m_2q5 - K26 * s_q2_p_q3_p_2q4
                 - K48 * s_q2_p_q3_p_2q4_p_2q5)
@@ -2184,15 +2184,15 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 + K30 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_p_q5
                 - K31 * c_2q2_p_q3_m_q4_m_q5 + K31 * c_2q2_p_q3_m_q4_p_q5
                 + K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
-                - K74 * s_2q2_p_2q3_m_2q4_m_2q5 - K75 * s_2q2_p_2q3_m_2q4
-                - K74 * s_2q2_p_2q3_m_2q4_p_2q5 + K48 * s_2q2_p_2q3_m_q4_m_2q5
+                - K75 * s_2q2_p_2q3_m_2q4_m_2q5 - K76 * s_2q2_p_2q3_m_2q4
+                - K75 * s_2q2_p_2q3_m_2q4_p_2q5 + K48 * s_2q2_p_2q3_m_q4_m_2q5
                 + K32 * c_2q2_p_2q3_m_q4_m_q5 - K33 * s_2q2_p_2q3_m_q4_m_q5
                 - K32 * c_2q2_p_2q3_m_q4_p_q5 + K33 * s_2q2_p_2q3_m_q4_p_q5
                 - K48 * s_2q2_p_2q3_m_q4_p_2q5 - K48 * s_2q2_p_2q3_p_q4_m_2q5
                 - K32 * c_2q2_p_2q3_p_q4_m_q5 + K33 * s_2q2_p_2q3_p_q4_m_q5
                 + K32 * c_2q2_p_2q3_p_q4_p_q5 - K33 * s_2q2_p_2q3_p_q4_p_q5
-                + K48 * s_2q2_p_2q3_p_q4_p_2q5 + K74 * s_2q2_p_2q3_p_2q4_m_2q5
-                + K75 * s_2q2_p_2q3_p_2q4 + K74 * s_2q2_p_2q3_p_2q4_p_2q5);
+                + K48 * s_2q2_p_2q3_p_q4_p_2q5 + K75 * s_2q2_p_2q3_p_2q4_m_2q5
+                + K76 * s_2q2_p_2q3_p_2q4 + K75 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h5 = qd6
         * (-K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
             + K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
@@ -2242,8 +2242,8 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K30 * c_q3_p_q4_p_q5 - K31 * c_2q2_p_q3_m_q4_m_q5
                 - K31 * c_2q2_p_q3_m_q4_p_q5 + K19 * c_2q2_p_q3_m_q5
                 - K19 * c_2q2_p_q3_p_q5 - K31 * c_2q2_p_q3_p_q4_m_q5
-                - K31 * c_2q2_p_q3_p_q4_p_q5 - K74 * s_2q2_p_2q3_m_2q4_m_2q5
-                + K74 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
+                - K31 * c_2q2_p_q3_p_q4_p_q5 - K75 * s_2q2_p_2q3_m_2q4_m_2q5
+                + K75 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
                 + K32 * c_2q2_p_2q3_m_q4_m_q5 - K33 * s_2q2_p_2q3_m_q4_m_q5
                 + K32 * c_2q2_p_2q3_m_q4_p_q5 - K33 * s_2q2_p_2q3_m_q4_p_q5
                 + K20 * s_2q2_p_2q3_m_q4_p_2q5 - K49 * s_2q2_p_2q3_m_2q5
@@ -2252,8 +2252,8 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 + K49 * s_2q2_p_2q3_p_2q5 + K20 * s_2q2_p_2q3_p_q4_m_2q5
                 + K32 * c_2q2_p_2q3_p_q4_m_q5 - K33 * s_2q2_p_2q3_p_q4_m_q5
                 + K32 * c_2q2_p_2q3_p_q4_p_q5 - K33 * s_2q2_p_2q3_p_q4_p_q5
-                + K20 * s_2q2_p_2q3_p_q4_p_2q5 - K74 * s_2q2_p_2q3_p_2q4_m_2q5
-                + K74 * s_2q2_p_2q3_p_2q4_p_2q5);
+                + K20 * s_2q2_p_2q3_p_q4_p_2q5 - K75 * s_2q2_p_2q3_p_2q4_m_2q5
+                + K75 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h6 = qd5
         * (-K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
             + K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
@@ -2292,7 +2292,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 + K20 * s_q2_p_q3_m_q4_m_2q5 + K21 * c_q2_p_q3_m_q4_m_q5
                 - K37 * s_q2_p_q3_m_q4_m_q5 - K21 * c_q2_p_q3_m_q4_p_q5
                 + K37 * s_q2_p_q3_m_q4_p_q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_2q5 + K95 * s_q2_p_q3 - K20 * s_q2_p_q3_p_2q5
+                - K20 * s_q2_p_q3_m_2q5 + K96 * s_q2_p_q3 - K20 * s_q2_p_q3_p_2q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K37 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K37 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
@@ -2301,21 +2301,21 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
         + qd1
             * (-XY2 * c_2q2 - K14 * s_2q2 - K19 * c_2q2_p_q3_m_q4_m_q5
                 + K19 * c_2q2_p_q3_m_q4_p_q5 + K43 * c_2q2_p_q3_m_q5
-                + K15 * c_2q2_p_q3 + K73 * s_2q2_p_q3 + K43 * c_2q2_p_q3_p_q5
+                + K15 * c_2q2_p_q3 + K74 * s_2q2_p_q3 + K43 * c_2q2_p_q3_p_q5
                 - K19 * c_2q2_p_q3_p_q4_m_q5 + K19 * c_2q2_p_q3_p_q4_p_q5
-                - K74 * s_2q2_p_2q3_m_2q4_m_2q5 - K75 * s_2q2_p_2q3_m_2q4
-                - K74 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
+                - K75 * s_2q2_p_2q3_m_2q4_m_2q5 - K76 * s_2q2_p_2q3_m_2q4
+                - K75 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
                 + K21 * c_2q2_p_2q3_m_q4_m_q5 - K37 * s_2q2_p_2q3_m_q4_m_q5
                 - K21 * c_2q2_p_2q3_m_q4_p_q5 + K37 * s_2q2_p_2q3_m_q4_p_q5
                 - K20 * s_2q2_p_2q3_m_q4_p_2q5 - K49 * s_2q2_p_2q3_m_2q5
                 - K40 * c_2q2_p_2q3_m_q5 + K38 * s_2q2_p_2q3_m_q5
-                - XY3R * c_2q2_p_2q3 - K76 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
+                - XY3R * c_2q2_p_2q3 - K77 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
                 + K38 * s_2q2_p_2q3_p_q5 - K49 * s_2q2_p_2q3_p_2q5
                 + K20 * s_2q2_p_2q3_p_q4_m_2q5 + K21 * c_2q2_p_2q3_p_q4_m_q5
                 - K37 * s_2q2_p_2q3_p_q4_m_q5 - K21 * c_2q2_p_2q3_p_q4_p_q5
                 + K37 * s_2q2_p_2q3_p_q4_p_q5 - K20 * s_2q2_p_2q3_p_q4_p_2q5
-                - K74 * s_2q2_p_2q3_p_2q4_m_2q5 - K75 * s_2q2_p_2q3_p_2q4
-                - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
+                - K75 * s_2q2_p_2q3_p_2q4_m_2q5 - K76 * s_2q2_p_2q3_p_2q4
+                - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h8 = qd5
         * (K44 * s5 - K24 * s_2q5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
             - K20 * s_2q4_m_2q5 + K20 * s_2q4_p_2q5 - K19 * c_q3_m_q4_m_q5
@@ -2328,7 +2328,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K19 * c_q3_p_q4_p_q5)
         + qd3
             * (K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
-                - K15 * c3 - K73 * s3 - K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5
+                - K15 * c3 - K74 * s3 - K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5
                 - K19 * c_q3_p_q4_p_q5);
     let h9 = qd5
         * (K44 * s5 - K24 * s_2q5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
@@ -2342,11 +2342,11 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K19 * c_q3_p_q4_p_q5)
         + qd3
             * (K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
-                - K15 * c3 - K73 * s3 - K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5
+                - K15 * c3 - K74 * s3 - K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5
                 - K19 * c_q3_p_q4_p_q5)
         + qd2
             * (K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
-                - K15 * c3 - K73 * s3 - K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5
+                - K15 * c3 - K74 * s3 - K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5
                 - K19 * c_q3_p_q4_p_q5);
     let h10 = qd6 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
         + qd5
@@ -2374,7 +2374,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 + K20 * s_q2_p_q3_m_q4_m_2q5 + K21 * c_q2_p_q3_m_q4_m_q5
                 - K37 * s_q2_p_q3_m_q4_m_q5 - K21 * c_q2_p_q3_m_q4_p_q5
                 + K37 * s_q2_p_q3_m_q4_p_q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_2q5 + K95 * s_q2_p_q3 - K20 * s_q2_p_q3_p_2q5
+                - K20 * s_q2_p_q3_m_2q5 + K96 * s_q2_p_q3 - K20 * s_q2_p_q3_p_2q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K37 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K37 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
@@ -2437,7 +2437,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 + K21 * c_q2_p_q3_m_q4_m_q5 - K37 * s_q2_p_q3_m_q4_m_q5
                 - K21 * c_q2_p_q3_m_q4_p_q5 + K37 * s_q2_p_q3_m_q4_p_q5
                 - K20 * s_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_2q5
-                + K95 * s_q2_p_q3 - K20 * s_q2_p_q3_p_2q5
+                + K96 * s_q2_p_q3 - K20 * s_q2_p_q3_p_2q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K37 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K37 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
@@ -2445,24 +2445,24 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K48 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
             * (-K30 * c_q3_m_q4_m_q5 + K30 * c_q3_m_q4_p_q5 + K36 * c_q3_m_q5
-                + K11 * c3 + K93 * s3 + K36 * c_q3_p_q5 - K30 * c_q3_p_q4_m_q5
+                + K11 * c3 + K94 * s3 + K36 * c_q3_p_q5 - K30 * c_q3_p_q4_m_q5
                 + K30 * c_q3_p_q4_p_q5 - K31 * c_2q2_p_q3_m_q4_m_q5
                 + K31 * c_2q2_p_q3_m_q4_p_q5 + K19 * c_2q2_p_q3_m_q5
-                + K12 * c_2q2_p_q3 + K94 * s_2q2_p_q3 + K19 * c_2q2_p_q3_p_q5
+                + K12 * c_2q2_p_q3 + K95 * s_2q2_p_q3 + K19 * c_2q2_p_q3_p_q5
                 - K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
-                - K74 * s_2q2_p_2q3_m_2q4_m_2q5 - K75 * s_2q2_p_2q3_m_2q4
-                - K74 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
+                - K75 * s_2q2_p_2q3_m_2q4_m_2q5 - K76 * s_2q2_p_2q3_m_2q4
+                - K75 * s_2q2_p_2q3_m_2q4_p_2q5 + K20 * s_2q2_p_2q3_m_q4_m_2q5
                 + K21 * c_2q2_p_2q3_m_q4_m_q5 - K37 * s_2q2_p_2q3_m_q4_m_q5
                 - K21 * c_2q2_p_2q3_m_q4_p_q5 + K37 * s_2q2_p_2q3_m_q4_p_q5
                 - K20 * s_2q2_p_2q3_m_q4_p_2q5 - K49 * s_2q2_p_2q3_m_2q5
                 - K40 * c_2q2_p_2q3_m_q5 + K38 * s_2q2_p_2q3_m_q5
-                - XY3R * c_2q2_p_2q3 - K76 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
+                - XY3R * c_2q2_p_2q3 - K77 * s_2q2_p_2q3 - K40 * c_2q2_p_2q3_p_q5
                 + K38 * s_2q2_p_2q3_p_q5 - K49 * s_2q2_p_2q3_p_2q5
                 + K20 * s_2q2_p_2q3_p_q4_m_2q5 + K21 * c_2q2_p_2q3_p_q4_m_q5
                 - K37 * s_2q2_p_2q3_p_q4_m_q5 - K21 * c_2q2_p_2q3_p_q4_p_q5
                 + K37 * s_2q2_p_2q3_p_q4_p_q5 - K20 * s_2q2_p_2q3_p_q4_p_2q5
-                - K74 * s_2q2_p_2q3_p_2q4_m_2q5 - K75 * s_2q2_p_2q3_p_2q4
-                - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
+                - K75 * s_2q2_p_2q3_p_2q4_m_2q5 - K76 * s_2q2_p_2q3_p_2q4
+                - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h14 = qd5
         * (K44 * s5 - K24 * s_2q5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
             - K20 * s_2q4_m_2q5 + K20 * s_2q4_p_2q5)
@@ -2471,7 +2471,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 + K41 * s_2q4 + K20 * s_2q4_p_2q5)
         + qd2
             * (-K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5 + K43 * c_q3_m_q5
-                + K15 * c3 + K73 * s3 + K43 * c_q3_p_q5 - K19 * c_q3_p_q4_m_q5
+                + K15 * c3 + K74 * s3 + K43 * c_q3_p_q5 - K19 * c_q3_p_q4_m_q5
                 + K19 * c_q3_p_q4_p_q5);
     let h15 = qd5
         * (K44 * s5 - K24 * s_2q5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
@@ -2498,7 +2498,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 + K21 * c_q2_p_q3_m_q4_m_q5 - K37 * s_q2_p_q3_m_q4_m_q5
                 - K21 * c_q2_p_q3_m_q4_p_q5 + K37 * s_q2_p_q3_m_q4_p_q5
                 - K20 * s_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_2q5
-                + K95 * s_q2_p_q3 - K20 * s_q2_p_q3_p_2q5
+                + K96 * s_q2_p_q3 - K20 * s_q2_p_q3_p_2q5
                 + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K37 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K37 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5
@@ -2545,7 +2545,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K21 * c_q2_p_q3_m_q4_m_q5 + K37 * s_q2_p_q3_m_q4_m_q5
                 + K21 * c_q2_p_q3_m_q4_p_q5 - K37 * s_q2_p_q3_m_q4_p_q5
                 + K20 * s_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_2q5
-                - K95 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                - K96 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
                 - K20 * s_q2_p_q3_p_q4_m_2q5 - K21 * c_q2_p_q3_p_q4_m_q5
                 + K37 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
                 - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
@@ -2558,7 +2558,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K20 * s_q2_p_q3_m_q4_m_2q5 - K21 * c_q2_p_q3_m_q4_m_q5
                 + K37 * s_q2_p_q3_m_q4_m_q5 + K21 * c_q2_p_q3_m_q4_p_q5
                 - K37 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K95 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                + K20 * s_q2_p_q3_m_2q5 - K96 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
                 - K20 * s_q2_p_q3_p_q4_m_2q5 - K21 * c_q2_p_q3_p_q4_m_q5
                 + K37 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
                 - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
@@ -2571,15 +2571,15 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K30 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_p_q5
                 + K31 * c_2q2_p_q3_m_q4_m_q5 - K31 * c_2q2_p_q3_m_q4_p_q5
                 - K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
-                + K74 * s_2q2_p_2q3_m_2q4_m_2q5 + K75 * s_2q2_p_2q3_m_2q4
-                + K74 * s_2q2_p_2q3_m_2q4_p_2q5 - K48 * s_2q2_p_2q3_m_q4_m_2q5
+                + K75 * s_2q2_p_2q3_m_2q4_m_2q5 + K76 * s_2q2_p_2q3_m_2q4
+                + K75 * s_2q2_p_2q3_m_2q4_p_2q5 - K48 * s_2q2_p_2q3_m_q4_m_2q5
                 - K32 * c_2q2_p_2q3_m_q4_m_q5 + K33 * s_2q2_p_2q3_m_q4_m_q5
                 + K32 * c_2q2_p_2q3_m_q4_p_q5 - K33 * s_2q2_p_2q3_m_q4_p_q5
                 + K48 * s_2q2_p_2q3_m_q4_p_2q5 + K48 * s_2q2_p_2q3_p_q4_m_2q5
                 + K32 * c_2q2_p_2q3_p_q4_m_q5 - K33 * s_2q2_p_2q3_p_q4_m_q5
                 - K32 * c_2q2_p_2q3_p_q4_p_q5 + K33 * s_2q2_p_2q3_p_q4_p_q5
-                - K48 * s_2q2_p_2q3_p_q4_p_2q5 - K74 * s_2q2_p_2q3_p_2q4_m_2q5
-                - K75 * s_2q2_p_2q3_p_2q4 - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
+                - K48 * s_2q2_p_2q3_p_q4_p_2q5 - K75 * s_2q2_p_2q3_p_2q4_m_2q5
+                - K76 * s_2q2_p_2q3_p_2q4 - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h20 = qd6 * (K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
         + qd5 * (-K24 * s_q4_m_2q5 + K39 * s4 - K24 * s_q4_p_2q5)
         + qd3
@@ -2597,7 +2597,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K20 * s_q2_p_q3_m_q4_m_2q5 - K21 * c_q2_p_q3_m_q4_m_q5
                 + K37 * s_q2_p_q3_m_q4_m_q5 + K21 * c_q2_p_q3_m_q4_p_q5
                 - K37 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K95 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                + K20 * s_q2_p_q3_m_2q5 - K96 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
                 - K20 * s_q2_p_q3_p_q4_m_2q5 - K21 * c_q2_p_q3_p_q4_m_q5
                 + K37 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
                 - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
@@ -2617,7 +2617,7 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K21 * c_q2_p_q3_m_q4_m_q5 + K37 * s_q2_p_q3_m_q4_m_q5
                 + K21 * c_q2_p_q3_m_q4_p_q5 - K37 * s_q2_p_q3_m_q4_p_q5
                 + K20 * s_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_2q5
-                - K95 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                - K96 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
                 - K20 * s_q2_p_q3_p_q4_m_2q5 - K21 * c_q2_p_q3_p_q4_m_q5
                 + K37 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
                 - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
@@ -2676,8 +2676,8 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 + K30 * c_q3_p_q4_p_q5 + K31 * c_2q2_p_q3_m_q4_m_q5
                 + K31 * c_2q2_p_q3_m_q4_p_q5 - K19 * c_2q2_p_q3_m_q5
                 + K19 * c_2q2_p_q3_p_q5 + K31 * c_2q2_p_q3_p_q4_m_q5
-                + K31 * c_2q2_p_q3_p_q4_p_q5 + K74 * s_2q2_p_2q3_m_2q4_m_2q5
-                - K74 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
+                + K31 * c_2q2_p_q3_p_q4_p_q5 + K75 * s_2q2_p_2q3_m_2q4_m_2q5
+                - K75 * s_2q2_p_2q3_m_2q4_p_2q5 - K20 * s_2q2_p_2q3_m_q4_m_2q5
                 - K32 * c_2q2_p_2q3_m_q4_m_q5 + K33 * s_2q2_p_2q3_m_q4_m_q5
                 - K32 * c_2q2_p_2q3_m_q4_p_q5 + K33 * s_2q2_p_2q3_m_q4_p_q5
                 - K20 * s_2q2_p_2q3_m_q4_p_2q5 + K49 * s_2q2_p_2q3_m_2q5
@@ -2686,8 +2686,8 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K49 * s_2q2_p_2q3_p_2q5 - K20 * s_2q2_p_2q3_p_q4_m_2q5
                 - K32 * c_2q2_p_2q3_p_q4_m_q5 + K33 * s_2q2_p_2q3_p_q4_m_q5
                 - K32 * c_2q2_p_2q3_p_q4_p_q5 + K33 * s_2q2_p_2q3_p_q4_p_q5
-                - K20 * s_2q2_p_2q3_p_q4_p_2q5 + K74 * s_2q2_p_2q3_p_2q4_m_2q5
-                - K74 * s_2q2_p_2q3_p_2q4_p_2q5);
+                - K20 * s_2q2_p_2q3_p_q4_p_2q5 + K75 * s_2q2_p_2q3_p_2q4_m_2q5
+                - K75 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h26 = qd6 * (-K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
         + qd4 * (K24 * s_q4_m_2q5 - K39 * s4 + K24 * s_q4_p_2q5)
         + qd3

@@ -2,21 +2,21 @@
 //! The simplified model in the paper's harmonic form, with its own bounds (the
 //! top-level functions may take the recursive form instead: see the header).
 // the constants only this module reads (the others: `constants`)
-const K51: f64 = ZZ1R + 0.5 * XX2R + 0.5 * XX3R;
-const K52: f64 = 0.4318000000000001 * MY3R;
-const K53: f64 = ZZ2R + ZZ3R;
-const K54: f64 = 0.8636 * MY3R;
-const K55: f64 = ZZ3R + 0.5 * XX4R + 0.5 * ZZ5R;
-const K56: f64 = 0.8662 * MY5R;
-const K57: f64 = ZZ4R + 0.5 * XX5R;
-const K58: f64 = ZZ4R + 0.5 * XX5R + 0.5 * ZZ6;
-const K59: f64 = 2.0 * YZ3 - 0.3002 * MY3R;
-const K60: f64 = 9.81 * MX2R;
-const K61: f64 = 9.81 * MY3R;
-const K62: f64 = 2.4525 * MY5R;
-const K63: f64 = XX5R - ZZ6;
-const K64: f64 = XX4R + 0.5 * XX5R - ZZ5R + 0.5 * ZZ6;
-const K65: f64 = 4.905 * MY5R;
+const K52: f64 = ZZ1R + 0.5 * XX2R + 0.5 * XX3R;
+const K53: f64 = 0.4318000000000001 * MY3R;
+const K54: f64 = ZZ2R + ZZ3R;
+const K55: f64 = 0.8636 * MY3R;
+const K56: f64 = ZZ3R + 0.5 * XX4R + 0.5 * ZZ5R;
+const K57: f64 = 0.8662 * MY5R;
+const K58: f64 = ZZ4R + 0.5 * XX5R;
+const K59: f64 = ZZ4R + 0.5 * XX5R + 0.5 * ZZ6;
+const K60: f64 = 2.0 * YZ3 - 0.3002 * MY3R;
+const K61: f64 = 9.81 * MX2R;
+const K62: f64 = 9.81 * MY3R;
+const K63: f64 = 2.4525 * MY5R;
+const K64: f64 = XX5R - ZZ6;
+const K65: f64 = XX4R + 0.5 * XX5R - ZZ5R + 0.5 * ZZ6;
+const K66: f64 = 4.905 * MY5R;
 #[allow(unused_imports)]
 use super::kernel;
 #[allow(unused_imports)]
@@ -107,17 +107,17 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
     let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
     let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-    let m1_1 = K51 - K52 * s3 - K14 * c_2q2 - K15 * s_2q2_p_q3
+    let m1_1 = K52 - K53 * s3 - K14 * c_2q2 - K15 * s_2q2_p_q3
         - K13 * c_2q2_p_2q3;
     let m2_1 = -K17 * s2 - K16 * c_q2_p_q3;
-    let m2_2 = K53 - K54 * s3;
+    let m2_2 = K54 - K55 * s3;
     let m3_1 = -K16 * c_q2_p_q3;
     let m3_2 = ZZ3R - K15 * s3;
-    let m3_3 = K55 - K56 * c5 - K41 * c_2q4;
+    let m3_3 = K56 - K57 * c5 - K41 * c_2q4;
     let m4_1 = K19 * s_q2_m_q4_m_q5 - K19 * s_q2_m_q4_p_q5 + K19 * s_q2_p_q4_m_q5
         - K19 * s_q2_p_q4_p_q5 - K22 * c_q2_p_q3_m_q4_m_q5
         - K21 * s_q2_p_q3_m_q4_m_q5 + K22 * c_q2_p_q3_m_q4_p_q5
-        + K21 * s_q2_p_q3_m_q4_p_q5 - K24 * c_q2_p_q3_m_2q5 + K57 * c_q2_p_q3
+        + K21 * s_q2_p_q3_m_q4_p_q5 - K24 * c_q2_p_q3_m_2q5 + K58 * c_q2_p_q3
         - K24 * c_q2_p_q3_p_2q5 - K25 * c_q2_p_q3_p_q4_m_q5
         - K21 * s_q2_p_q3_p_q4_m_q5 + K25 * c_q2_p_q3_p_q4_p_q5
         + K21 * s_q2_p_q3_p_q4_p_q5;
@@ -126,7 +126,7 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
         + K19 * s_q3_p_q4_m_q5 - K19 * s_q3_p_q4_p_q5;
     let m4_3 = -K24 * c_q4_m_2q5 + K38 * c_q4_m_q5 - K38 * c_q4_p_q5
         + K24 * c_q4_p_2q5;
-    let m4_4 = K58 - K46 * c_2q5;
+    let m4_4 = K59 - K46 * c_2q5;
     let m5_1 = K19 * s_q2_m_q4_m_q5 + K19 * s_q2_m_q4_p_q5 - K19 * s_q2_p_q4_m_q5
         - K19 * s_q2_p_q4_p_q5 - K22 * c_q2_p_q3_m_q4_m_q5
         - K21 * s_q2_p_q3_m_q4_m_q5 + K39 * c_q2_p_q3_m_q4
@@ -266,17 +266,17 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let qd4_qd6 = qd4 * qd6;
     let qd5_qd6 = qd5 * qd6;
     let h1 = qd3_qd4 * (-ZZ4R * s_q2_p_q3) + qd3_qd3 * K16 * s_q2_p_q3
-        + qd2_qd4 * (-ZZ4R * s_q2_p_q3) + qd2_qd3 * K59 * s_q2_p_q3
+        + qd2_qd4 * (-ZZ4R * s_q2_p_q3) + qd2_qd3 * K60 * s_q2_p_q3
         + qd2_qd2 * (-K17 * c2 + K16 * s_q2_p_q3)
-        + qd1_qd3 * (-K52 * c3 - K15 * c_2q2_p_q3 + XX3R * s_2q2_p_2q3)
-        + qd1_qd2 * (XX2R * s_2q2 - K54 * c_2q2_p_q3 + XX3R * s_2q2_p_2q3);
-    let h2 = -K60 * c2 + K61 * s_q2_p_q3 + qd3_qd3 * (-K15 * c3)
-        + qd2_qd3 * (-K54 * c3) + qd1_qd1 * (-K14 * s_2q2 + K15 * c_2q2_p_q3);
-    let h3 = K61 * s_q2_p_q3 + qd2_qd2 * K15 * c3
+        + qd1_qd3 * (-K53 * c3 - K15 * c_2q2_p_q3 + XX3R * s_2q2_p_2q3)
+        + qd1_qd2 * (XX2R * s_2q2 - K55 * c_2q2_p_q3 + XX3R * s_2q2_p_2q3);
+    let h2 = -K61 * c2 + K62 * s_q2_p_q3 + qd3_qd3 * (-K15 * c3)
+        + qd2_qd3 * (-K55 * c3) + qd1_qd1 * (-K14 * s_2q2 + K15 * c_2q2_p_q3);
+    let h3 = K62 * s_q2_p_q3 + qd2_qd2 * K15 * c3
         + qd1_qd1 * (K11 * c3 + K12 * c_2q2_p_q3 - K13 * s_2q2_p_2q3);
-    let h4 = K62 * s_q2_p_q3_m_q4_m_q5 - K62 * s_q2_p_q3_m_q4_p_q5
-        - K62 * s_q2_p_q3_p_q4_m_q5 + K62 * s_q2_p_q3_p_q4_p_q5
-        + qd5_qd6 * (-ZZ6 * s5) + qd4_qd5 * K63 * s_2q5
+    let h4 = K63 * s_q2_p_q3_m_q4_m_q5 - K63 * s_q2_p_q3_m_q4_p_q5
+        - K63 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_p_q5
+        + qd5_qd6 * (-ZZ6 * s5) + qd4_qd5 * K64 * s_2q5
         + qd3_qd6 * (K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd3_qd5 * (-K46 * s_q4_m_2q5 + ZZ5R * s4 - K46 * s_q4_p_2q5)
         + qd3_qd3
@@ -286,7 +286,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         + qd2_qd5 * (-K46 * s_q4_m_2q5 + ZZ5R * s4 - K46 * s_q4_p_2q5)
         + qd2_qd3
             * (K42 * c_q4_m_q5 - K42 * c_q4_p_q5 - K24 * s_2q4_m_2q5
-                - K64 * s_2q4 - K24 * s_2q4_p_2q5)
+                - K65 * s_2q4 - K24 * s_2q4_p_2q5)
         + qd2_qd2
             * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K20 * s_2q4_m_2q5
                 - K41 * s_2q4 - K20 * s_2q4_p_2q5 + K19 * c_q3_m_q4_m_q5
@@ -302,7 +302,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 - K40 * c_q2_p_q3_m_q4_m_q5 + K38 * s_q2_p_q3_m_q4_m_q5
                 + K40 * c_q2_p_q3_m_q4_p_q5 - K38 * s_q2_p_q3_m_q4_p_q5
                 + K24 * s_q2_p_q3_m_q4_p_2q5 + K24 * s_q2_p_q3_m_2q5
-                - K57 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
+                - K58 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
                 - K24 * s_q2_p_q3_p_q4_m_2q5 - K40 * c_q2_p_q3_p_q4_m_q5
                 + K38 * s_q2_p_q3_p_q4_m_q5 + K40 * c_q2_p_q3_p_q4_p_q5
                 - K38 * s_q2_p_q3_p_q4_p_q5 + K24 * s_q2_p_q3_p_q4_p_2q5
@@ -329,15 +329,15 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 + K32 * c_2q2_p_2q3_m_q4_p_q5 - K33 * s_2q2_p_2q3_m_q4_p_q5
                 + K32 * c_2q2_p_2q3_p_q4_m_q5 - K33 * s_2q2_p_2q3_p_q4_m_q5
                 - K32 * c_2q2_p_2q3_p_q4_p_q5 + K33 * s_2q2_p_2q3_p_q4_p_q5);
-    let h5 = K62 * s_q2_p_q3_m_q4_m_q5 + K62 * s_q2_p_q3_m_q4_p_q5
-        - K65 * s_q2_p_q3_m_q5 + K65 * s_q2_p_q3_p_q5 + K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5 + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K46 * s_2q5)
+    let h5 = K63 * s_q2_p_q3_m_q4_m_q5 + K63 * s_q2_p_q3_m_q4_p_q5
+        - K66 * s_q2_p_q3_m_q5 + K66 * s_q2_p_q3_p_q5 + K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5 + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K46 * s_2q5)
         + qd3_qd6 * (-K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd3_qd4 * (K46 * s_q4_m_2q5 - ZZ5R * s4 + K46 * s_q4_p_2q5)
         + qd3_qd3 * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5)
         + qd2_qd6 * (-K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd2_qd4 * (K46 * s_q4_m_2q5 - ZZ5R * s4 + K46 * s_q4_p_2q5)
-        + qd2_qd3 * (-K56 * s5 + K46 * s_2q5 - K42 * c_q4_m_q5 - K42 * c_q4_p_q5)
+        + qd2_qd3 * (-K57 * s5 + K46 * s_2q5 - K42 * c_q4_m_q5 - K42 * c_q4_p_q5)
         + qd2_qd2
             * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5
                 + K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
@@ -510,17 +510,17 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
     let qd4_qd5 = qd4 * qd5;
     let qd4_qd6 = qd4 * qd6;
     let qd5_qd6 = qd5 * qd6;
-    let m1_1 = K51 - K52 * s3 - K14 * c_2q2 - K15 * s_2q2_p_q3
+    let m1_1 = K52 - K53 * s3 - K14 * c_2q2 - K15 * s_2q2_p_q3
         - K13 * c_2q2_p_2q3;
     let m2_1 = -K17 * s2 - K16 * c_q2_p_q3;
-    let m2_2 = K53 - K54 * s3;
+    let m2_2 = K54 - K55 * s3;
     let m3_1 = -K16 * c_q2_p_q3;
     let m3_2 = ZZ3R - K15 * s3;
-    let m3_3 = K55 - K56 * c5 - K41 * c_2q4;
+    let m3_3 = K56 - K57 * c5 - K41 * c_2q4;
     let m4_1 = K19 * s_q2_m_q4_m_q5 - K19 * s_q2_m_q4_p_q5 + K19 * s_q2_p_q4_m_q5
         - K19 * s_q2_p_q4_p_q5 - K22 * c_q2_p_q3_m_q4_m_q5
         - K21 * s_q2_p_q3_m_q4_m_q5 + K22 * c_q2_p_q3_m_q4_p_q5
-        + K21 * s_q2_p_q3_m_q4_p_q5 - K24 * c_q2_p_q3_m_2q5 + K57 * c_q2_p_q3
+        + K21 * s_q2_p_q3_m_q4_p_q5 - K24 * c_q2_p_q3_m_2q5 + K58 * c_q2_p_q3
         - K24 * c_q2_p_q3_p_2q5 - K25 * c_q2_p_q3_p_q4_m_q5
         - K21 * s_q2_p_q3_p_q4_m_q5 + K25 * c_q2_p_q3_p_q4_p_q5
         + K21 * s_q2_p_q3_p_q4_p_q5;
@@ -529,7 +529,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
         + K19 * s_q3_p_q4_m_q5 - K19 * s_q3_p_q4_p_q5;
     let m4_3 = -K24 * c_q4_m_2q5 + K38 * c_q4_m_q5 - K38 * c_q4_p_q5
         + K24 * c_q4_p_2q5;
-    let m4_4 = K58 - K46 * c_2q5;
+    let m4_4 = K59 - K46 * c_2q5;
     let m5_1 = K19 * s_q2_m_q4_m_q5 + K19 * s_q2_m_q4_p_q5 - K19 * s_q2_p_q4_m_q5
         - K19 * s_q2_p_q4_p_q5 - K22 * c_q2_p_q3_m_q4_m_q5
         - K21 * s_q2_p_q3_m_q4_m_q5 + K39 * c_q2_p_q3_m_q4
@@ -550,17 +550,17 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
     let m6_4 = ZZ6 * c5;
     let m6_6 = ZZ6;
     let h1 = qd3_qd4 * (-ZZ4R * s_q2_p_q3) + qd3_qd3 * K16 * s_q2_p_q3
-        + qd2_qd4 * (-ZZ4R * s_q2_p_q3) + qd2_qd3 * K59 * s_q2_p_q3
+        + qd2_qd4 * (-ZZ4R * s_q2_p_q3) + qd2_qd3 * K60 * s_q2_p_q3
         + qd2_qd2 * (-K17 * c2 + K16 * s_q2_p_q3)
-        + qd1_qd3 * (-K52 * c3 - K15 * c_2q2_p_q3 + XX3R * s_2q2_p_2q3)
-        + qd1_qd2 * (XX2R * s_2q2 - K54 * c_2q2_p_q3 + XX3R * s_2q2_p_2q3);
-    let h2 = -K60 * c2 + K61 * s_q2_p_q3 + qd3_qd3 * (-K15 * c3)
-        + qd2_qd3 * (-K54 * c3) + qd1_qd1 * (-K14 * s_2q2 + K15 * c_2q2_p_q3);
-    let h3 = K61 * s_q2_p_q3 + qd2_qd2 * K15 * c3
+        + qd1_qd3 * (-K53 * c3 - K15 * c_2q2_p_q3 + XX3R * s_2q2_p_2q3)
+        + qd1_qd2 * (XX2R * s_2q2 - K55 * c_2q2_p_q3 + XX3R * s_2q2_p_2q3);
+    let h2 = -K61 * c2 + K62 * s_q2_p_q3 + qd3_qd3 * (-K15 * c3)
+        + qd2_qd3 * (-K55 * c3) + qd1_qd1 * (-K14 * s_2q2 + K15 * c_2q2_p_q3);
+    let h3 = K62 * s_q2_p_q3 + qd2_qd2 * K15 * c3
         + qd1_qd1 * (K11 * c3 + K12 * c_2q2_p_q3 - K13 * s_2q2_p_2q3);
-    let h4 = K62 * s_q2_p_q3_m_q4_m_q5 - K62 * s_q2_p_q3_m_q4_p_q5
-        - K62 * s_q2_p_q3_p_q4_m_q5 + K62 * s_q2_p_q3_p_q4_p_q5
-        + qd5_qd6 * (-ZZ6 * s5) + qd4_qd5 * K63 * s_2q5
+    let h4 = K63 * s_q2_p_q3_m_q4_m_q5 - K63 * s_q2_p_q3_m_q4_p_q5
+        - K63 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_p_q5
+        + qd5_qd6 * (-ZZ6 * s5) + qd4_qd5 * K64 * s_2q5
         + qd3_qd6 * (K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd3_qd5 * (-K46 * s_q4_m_2q5 + ZZ5R * s4 - K46 * s_q4_p_2q5)
         + qd3_qd3
@@ -570,7 +570,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
         + qd2_qd5 * (-K46 * s_q4_m_2q5 + ZZ5R * s4 - K46 * s_q4_p_2q5)
         + qd2_qd3
             * (K42 * c_q4_m_q5 - K42 * c_q4_p_q5 - K24 * s_2q4_m_2q5
-                - K64 * s_2q4 - K24 * s_2q4_p_2q5)
+                - K65 * s_2q4 - K24 * s_2q4_p_2q5)
         + qd2_qd2
             * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K20 * s_2q4_m_2q5
                 - K41 * s_2q4 - K20 * s_2q4_p_2q5 + K19 * c_q3_m_q4_m_q5
@@ -586,7 +586,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 - K40 * c_q2_p_q3_m_q4_m_q5 + K38 * s_q2_p_q3_m_q4_m_q5
                 + K40 * c_q2_p_q3_m_q4_p_q5 - K38 * s_q2_p_q3_m_q4_p_q5
                 + K24 * s_q2_p_q3_m_q4_p_2q5 + K24 * s_q2_p_q3_m_2q5
-                - K57 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
+                - K58 * s_q2_p_q3 + K24 * s_q2_p_q3_p_2q5
                 - K24 * s_q2_p_q3_p_q4_m_2q5 - K40 * c_q2_p_q3_p_q4_m_q5
                 + K38 * s_q2_p_q3_p_q4_m_q5 + K40 * c_q2_p_q3_p_q4_p_q5
                 - K38 * s_q2_p_q3_p_q4_p_q5 + K24 * s_q2_p_q3_p_q4_p_2q5
@@ -613,15 +613,15 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
                 + K32 * c_2q2_p_2q3_m_q4_p_q5 - K33 * s_2q2_p_2q3_m_q4_p_q5
                 + K32 * c_2q2_p_2q3_p_q4_m_q5 - K33 * s_2q2_p_2q3_p_q4_m_q5
                 - K32 * c_2q2_p_2q3_p_q4_p_q5 + K33 * s_2q2_p_2q3_p_q4_p_q5);
-    let h5 = K62 * s_q2_p_q3_m_q4_m_q5 + K62 * s_q2_p_q3_m_q4_p_q5
-        - K65 * s_q2_p_q3_m_q5 + K65 * s_q2_p_q3_p_q5 + K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5 + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K46 * s_2q5)
+    let h5 = K63 * s_q2_p_q3_m_q4_m_q5 + K63 * s_q2_p_q3_m_q4_p_q5
+        - K66 * s_q2_p_q3_m_q5 + K66 * s_q2_p_q3_p_q5 + K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5 + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K46 * s_2q5)
         + qd3_qd6 * (-K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd3_qd4 * (K46 * s_q4_m_2q5 - ZZ5R * s4 + K46 * s_q4_p_2q5)
         + qd3_qd3 * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5)
         + qd2_qd6 * (-K47 * s_q4_m_q5 - K47 * s_q4_p_q5)
         + qd2_qd4 * (K46 * s_q4_m_2q5 - ZZ5R * s4 + K46 * s_q4_p_2q5)
-        + qd2_qd3 * (-K56 * s5 + K46 * s_2q5 - K42 * c_q4_m_q5 - K42 * c_q4_p_q5)
+        + qd2_qd3 * (-K57 * s5 + K46 * s_2q5 - K42 * c_q4_m_q5 - K42 * c_q4_p_q5)
         + qd2_qd2
             * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5
                 + K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
@@ -745,13 +745,13 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let s_q2_p_q3_p_q5 = s_q2_p_q3 * c5 + c_q2_p_q3 * s5;
     let s_q2_p_q3_p_q4_m_q5 = s_q2_p_q3_m_q5 * c4 + c_q2_p_q3_m_q5 * s4;
     let s_q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q5 * c4 + c_q2_p_q3_p_q5 * s4;
-    let h2 = -K60 * c2 + K61 * s_q2_p_q3;
-    let h3 = K61 * s_q2_p_q3;
-    let h4 = K62 * s_q2_p_q3_m_q4_m_q5 - K62 * s_q2_p_q3_m_q4_p_q5
-        - K62 * s_q2_p_q3_p_q4_m_q5 + K62 * s_q2_p_q3_p_q4_p_q5;
-    let h5 = K62 * s_q2_p_q3_m_q4_m_q5 + K62 * s_q2_p_q3_m_q4_p_q5
-        - K65 * s_q2_p_q3_m_q5 + K65 * s_q2_p_q3_p_q5 + K62 * s_q2_p_q3_p_q4_m_q5
-        + K62 * s_q2_p_q3_p_q4_p_q5;
+    let h2 = -K61 * c2 + K62 * s_q2_p_q3;
+    let h3 = K62 * s_q2_p_q3;
+    let h4 = K63 * s_q2_p_q3_m_q4_m_q5 - K63 * s_q2_p_q3_m_q4_p_q5
+        - K63 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_p_q5;
+    let h5 = K63 * s_q2_p_q3_m_q4_m_q5 + K63 * s_q2_p_q3_m_q4_p_q5
+        - K66 * s_q2_p_q3_m_q5 + K66 * s_q2_p_q3_p_q5 + K63 * s_q2_p_q3_p_q4_m_q5
+        + K63 * s_q2_p_q3_p_q4_p_q5;
     [0.0, h2, h3, h4, h5, 0.0]
 }
 /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus

@@ -13,6 +13,7 @@ mod functions;
 pub(crate) mod graph;
 pub(crate) mod ir;
 pub(crate) mod recursive;
+pub mod regressor;
 mod trig;
 mod wrench;
 
@@ -136,6 +137,8 @@ pub struct Emitted {
     pub gravity_ops: Ops,
     /// Operations of `jacobian` (base frame).
     pub jacobian_ops: Ops,
+    /// Operations of `regressor` and `regressor_reduced`.
+    pub regressor_ops: regressor::RegressorOps,
 }
 
 struct Variant<'a> {
@@ -785,8 +788,10 @@ pub fn emit_with_budget(
         quote!(TORQUE_ERROR_BOUND),
     );
     let top_fd_bound = forward_bound::forward_dynamics_with_bound_fn(dof, fr.is_modelled());
+    let (regressor_items, regressor_ops) =
+        regressor::regressor_items(robot, base, s, options.fma, state_box);
     let simplified_fns = quote!(#c0 #c1 #c2 #c3 #friction_fn #gc_consts #top_gc #top_fd #top_fd_bound
-        #wrench_types #jacobian_fns #solver #top_wrench);
+        #wrench_types #jacobian_fns #solver #top_wrench #regressor_items);
     let exact_ops = OpReport {
         mass_matrix: exact.mass_matrix.ops,
         h_vector: exact.h_vector.ops,
@@ -973,6 +978,7 @@ pub fn emit_with_budget(
             harmonic_g_ops
         },
         jacobian_ops: jacobian_ops[0],
+        regressor_ops,
     }
 }
 

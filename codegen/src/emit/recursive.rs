@@ -14,6 +14,7 @@ use super::graph::{Graph, Id};
 use crate::model::chain::quarter_turn;
 use crate::model::standard::{self, Kind};
 use crate::robot::{Elementary, JointKind, Robot};
+use crate::symbolic::ParamId;
 
 type V3 = [Id; 3];
 type M3 = [[Id; 3]; 3];
@@ -146,6 +147,35 @@ fn rotation(g: &mut Graph, axis: usize, c: Id, s: Id) -> M3 {
 fn fixed_cos_sin(g: &mut Graph, angle: f64) -> (Id, Id) {
     let (c, s) = quarter_turn(angle).unwrap_or((angle.cos(), angle.sin()));
     (g.constant(c), g.constant(s))
+}
+
+/// The wrench `(F, N)` about a link's origin, in its frame, of a unit value of its
+/// parameter of kind `kind_index` (Khalil's order; not `Ia`): `F = M v̇ + U MS`,
+/// `N = J ω̇ + ω × (J ω) + MS × v̇` with all other parameters zero.
+fn unit_wrench(g: &mut Graph, kind_index: usize, w: V3, wd: V3, vd: V3, u: &M3) -> (V3, V3) {
+    let zero = g.zero();
+    let one = g.constant(1.0);
+    match kind_index {
+        // XX XY XZ YY YZ ZZ: the inertia tensor with a one at (a, b) and (b, a)
+        0..=5 => {
+            let (a, b) = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)][kind_index];
+            let mut j = [[zero; 3]; 3];
+            j[a][b] = one;
+            j[b][a] = one;
+            let jwd = mat_vec(g, &j, wd);
+            let jw = mat_vec(g, &j, w);
+            let wjw = cross(g, w, jw);
+            ([zero; 3], v_add(g, jwd, wjw))
+        }
+        // MX MY MZ
+        6..=8 => {
+            let mut ms = [zero; 3];
+            ms[kind_index - 6] = one;
+            (mat_vec(g, u, ms), cross(g, ms, vd))
+        }
+        // M
+        _ => (vd, [zero; 3]),
+    }
 }
 
 /// One frame: rotation and origin relative to its antecedent, in graph nodes.
@@ -427,6 +457,79 @@ impl<'a> Recursive<'a> {
                 }
             })
             .collect();
+        let mut forces: Vec<(V3, V3)> = Vec::new();
+        self.forward_pass(g, &frames, &qd, &qdd, &mut |g, k, f, w, wd, vd| {
+            let tag = self.tag(k);
+            if let Some((j, _)) = f.joint {
+                let i = self.inertia(g, j);
+                // F = M v̇ + U MS; N = J ω̇ + ω × (J ω) + MS × v̇
+                let mvd = [g.mul(i.m, vd[0]), g.mul(i.m, vd[1]), g.mul(i.m, vd[2])];
+                let u = u_matrix(g, w, wd);
+                label_matrix(g, &u, &format!("u{tag}"));
+                let ums = mat_vec(g, &u, i.ms);
+                let force = v_add(g, mvd, ums);
+                let jwd = mat_vec(g, &i.j, wd);
+                let jw = mat_vec(g, &i.j, w);
+                let wjw = cross(g, w, jw);
+                let msv = cross(g, i.ms, vd);
+                let n1 = v_add(g, jwd, wjw);
+                let moment = v_add(g, n1, msv);
+                g.label3(&force, &format!("fi{tag}"));
+                g.label3(&moment, &format!("ni{tag}"));
+                forces.push((force, moment));
+            } else {
+                forces.push(([zero; 3], [zero; 3]));
+            }
+        });
+        // backward: f_j = F_j + R f_{j+1}, n_j = N_j + R n_{j+1} + P × (R f_{j+1})
+        let mut tau = vec![zero; n];
+        let mut f_next = [zero; 3];
+        let mut n_next = [zero; 3];
+        for (k, f) in frames.iter().enumerate().rev() {
+            let (force, moment) = forces[k];
+            let fj = v_add(g, force, f_next);
+            let nj = v_add(g, moment, n_next);
+            let tag = self.tag(k);
+            g.label3(&fj, &format!("f{tag}"));
+            g.label3(&nj, &format!("n{tag}"));
+            if let Some((j, kind)) = f.joint {
+                let i = self.inertia(g, j);
+                let rotor = g.mul(i.ia, qdd[j]);
+                let along = match kind {
+                    JointKind::Prismatic => fj[2],
+                    _ => nj[2],
+                };
+                tau[j] = g.add(along, rotor);
+            }
+            let rf = mat_vec(g, &f.rot, fj);
+            let rn = mat_vec(g, &f.rot, nj);
+            let pxf = cross(g, f.origin, rf);
+            n_next = v_add(g, rn, pxf);
+            f_next = rf;
+        }
+        let out = match (with_velocity, with_acceleration) {
+            (true, true) => "tau",
+            (true, false) => "h",
+            _ => "g",
+        };
+        let names: Vec<String> = (1..=n).map(|j| format!("{out}{j}")).collect();
+        g.label_outputs(&tau, &names);
+        tau
+    }
+
+    /// The forward pass of Newton–Euler: each frame's `ω`, `ω̇` and `v̇` (gravity included, in
+    /// the frame's own axes), handed to `per_frame` frame by frame, in the order the
+    /// recursion builds them (so that the nodes it creates come in the same order too).
+    #[allow(clippy::type_complexity)]
+    fn forward_pass(
+        &self,
+        g: &mut Graph,
+        frames: &[FrameNodes],
+        qd: &[Id],
+        qdd: &[Id],
+        per_frame: &mut dyn FnMut(&mut Graph, usize, &FrameNodes, V3, V3, V3),
+    ) {
+        let zero = g.zero();
         let gravity = self.robot.gravity;
         let mut w = [zero; 3];
         let mut wd = [zero; 3];
@@ -439,7 +542,6 @@ impl<'a> Recursive<'a> {
             };
             vd[a] = g.neg(gk);
         }
-        let mut forces: Vec<(V3, V3)> = Vec::new();
         for (k, f) in frames.iter().enumerate() {
             let tag = self.tag(k);
             // v̇_j = Rᵀ(v̇ + U P), ω_j = Rᵀω (+ q̇ z), ω̇_j = Rᵀω̇ (+ q̈ z + ω_j' × q̇ z)
@@ -478,61 +580,69 @@ impl<'a> Recursive<'a> {
             g.label3(&w, &format!("w{tag}"));
             g.label3(&wd, &format!("wd{tag}"));
             g.label3(&vd, &format!("vd{tag}"));
-            if let Some((j, _)) = f.joint {
-                let i = self.inertia(g, j);
-                // F = M v̇ + U MS; N = J ω̇ + ω × (J ω) + MS × v̇
-                let mvd = [g.mul(i.m, vd[0]), g.mul(i.m, vd[1]), g.mul(i.m, vd[2])];
-                let u = u_matrix(g, w, wd);
-                label_matrix(g, &u, &format!("u{tag}"));
-                let ums = mat_vec(g, &u, i.ms);
-                let force = v_add(g, mvd, ums);
-                let jwd = mat_vec(g, &i.j, wd);
-                let jw = mat_vec(g, &i.j, w);
-                let wjw = cross(g, w, jw);
-                let msv = cross(g, i.ms, vd);
-                let n1 = v_add(g, jwd, wjw);
-                let moment = v_add(g, n1, msv);
-                g.label3(&force, &format!("fi{tag}"));
-                g.label3(&moment, &format!("ni{tag}"));
-                forces.push((force, moment));
-            } else {
-                forces.push(([zero; 3], [zero; 3]));
+            per_frame(g, k, f, w, wd, vd);
+        }
+    }
+
+    /// The rigid-body regressor: `Γ = W χ` column by column, for the standard parameters
+    /// `columns` (ids), as `dof × columns.len()` outputs, row by row. Joint `i`'s torque from
+    /// link `j`'s wrench `(F_j, N_j)` about `O_j` is `a · N_j + b · F_j`, where `(a, b)` is
+    /// joint `i`'s unit twist (angular part, velocity of `O_j`) in frame `j`'s axes, and each
+    /// wrench is linear in link `j`'s ten parameters; so only the joint twists are carried
+    /// from frame to frame, never a column (Khalil's regressor by Newton–Euler, carried
+    /// forward instead of backward).
+    pub fn regressor(&self, g: &mut Graph, columns: &[ParamId]) -> Vec<Id> {
+        let frames = self.frames(g);
+        let n = self.robot.dof();
+        let (zero, one) = (g.zero(), g.constant(1.0));
+        let qd: Vec<Id> = (0..n).map(|j| g.input(&format!("qd{}", j + 1))).collect();
+        let qdd: Vec<Id> = (0..n).map(|j| g.input(&format!("qdd{}", j + 1))).collect();
+        let mut kinematics = vec![None; frames.len()];
+        self.forward_pass(g, &frames, &qd, &qdd, &mut |_, k, _, w, wd, vd| {
+            kinematics[k] = Some((w, wd, vd));
+        });
+        let mut out = vec![vec![zero; columns.len()]; n];
+        // (joint, angular part, linear part) of every joint met so far, in the current frame
+        let mut twists: Vec<(usize, V3, V3)> = Vec::new();
+        for (k, f) in frames.iter().enumerate() {
+            for (_, a, b) in twists.iter_mut() {
+                let arm = cross(g, *a, f.origin);
+                let moved = v_add(g, *b, arm);
+                *a = mat_t_vec(g, &f.rot, *a);
+                *b = mat_t_vec(g, &f.rot, moved);
+            }
+            let (Some((j, kind)), Some((w, wd, vd))) = (f.joint, kinematics[k]) else {
+                continue;
+            };
+            let axis = [zero, zero, one];
+            twists.push(match kind {
+                JointKind::Prismatic => (j, [zero; 3], axis),
+                _ => (j, axis, [zero; 3]),
+            });
+            let u = u_matrix(g, w, wd);
+            for (c, &id) in columns.iter().enumerate() {
+                if standard::link_of(id) != j {
+                    continue;
+                }
+                let kind_index = standard::kind_index(id);
+                if kind_index == Kind::Ia as usize {
+                    out[j][c] = qdd[j];
+                    continue;
+                }
+                let (force, moment) = unit_wrench(g, kind_index, w, wd, vd, &u);
+                for &(i, a, b) in &twists {
+                    let along_n = dot(g, a, moment);
+                    let along_f = dot(g, b, force);
+                    out[i][c] = g.add(along_n, along_f);
+                }
             }
         }
-        // backward: f_j = F_j + R f_{j+1}, n_j = N_j + R n_{j+1} + P × (R f_{j+1})
-        let mut tau = vec![zero; n];
-        let mut f_next = [zero; 3];
-        let mut n_next = [zero; 3];
-        for (k, f) in frames.iter().enumerate().rev() {
-            let (force, moment) = forces[k];
-            let fj = v_add(g, force, f_next);
-            let nj = v_add(g, moment, n_next);
-            let tag = self.tag(k);
-            g.label3(&fj, &format!("f{tag}"));
-            g.label3(&nj, &format!("n{tag}"));
-            if let Some((j, kind)) = f.joint {
-                let i = self.inertia(g, j);
-                let rotor = g.mul(i.ia, qdd[j]);
-                let along = match kind {
-                    JointKind::Prismatic => fj[2],
-                    _ => nj[2],
-                };
-                tau[j] = g.add(along, rotor);
-            }
-            let rf = mat_vec(g, &f.rot, fj);
-            let rn = mat_vec(g, &f.rot, nj);
-            let pxf = cross(g, f.origin, rf);
-            n_next = v_add(g, rn, pxf);
-            f_next = rf;
-        }
-        let out = match (with_velocity, with_acceleration) {
-            (true, true) => "tau",
-            (true, false) => "h",
-            _ => "g",
-        };
-        let names: Vec<String> = (1..=n).map(|j| format!("{out}{j}")).collect();
-        g.label_outputs(&tau, &names);
-        tau
+        let flat: Vec<Id> = out.into_iter().flatten().collect();
+        let names: Vec<String> = (0..n)
+            .flat_map(|i| (0..columns.len()).map(move |c| format!("w{}_{}", i + 1, c + 1)))
+            .collect();
+        g.label_outputs(&flat, &names);
+        flat
     }
 
     /// `M(q)` (lower triangle, row by row) by the composite-rigid-body algorithm.
