@@ -6,7 +6,7 @@
 //!   stays within its emitted bounds over the box, in `f64` and, with the `f32` rounding
 //!   included in its own bounds, in `f32`;
 //! - `torque` is `mass_matrix · q̈ + h_vector`, and `M` is symmetric;
-//! - `with_params` at the file's values is the harmonic simplified model.
+//! - `with_params` is the exact model, at the file's values and at others (`W χ`).
 
 #[path = "common/mod.rs"]
 mod common;
@@ -684,10 +684,10 @@ fn puma560_other_forms_torque_is_m_qdd_plus_h() {
 }
 
 // ------------------------------------------------------------------------------------------
-// the run-time parameter variant, at the file's values, is the harmonic simplified model
+// the run-time parameter variant is the exact model, at the file's values and at others
 // ------------------------------------------------------------------------------------------
 
-macro_rules! with_params_is_harmonic {
+macro_rules! with_params_is_exact {
     ($test:ident, $m:ident, $seed:expr) => {
         #[test]
         fn $test() {
@@ -701,24 +701,94 @@ macro_rules! with_params_is_harmonic {
                 let q = draw(&mut rng, &module.box_position, at);
                 let qd = draw(&mut rng, &module.box_velocity, at);
                 let qdd = draw(&mut rng, &module.box_acceleration, at);
-                let pairs: [(&str, Vec<f64>, Vec<f64>); 3] = [
+                // other values: every parameter scaled by a factor in [0.5, 1.5]
+                let scaled: Vec<f64> = g::BASE_PARAMETER_VALUES
+                    .iter()
+                    .map(|v| v * rng.gen_range(0.5..1.5))
+                    .collect();
+                let other = g::with_params::Params::from_array(scaled.clone().try_into().unwrap());
+                // χ of the regressor by name: the scaled values, zero friction the file lacks
+                let chi: Vec<f64> = g::REGRESSOR_PARAMETER_NAMES
+                    .iter()
+                    .map(|name| {
+                        g::BASE_PARAMETER_NAMES
+                            .iter()
+                            .position(|n| n == name)
+                            .map_or(0.0, |i| scaled[i])
+                    })
+                    .collect();
+                let w = g::regressor(&q, &qd, &qdd);
+                let w_chi: Vec<f64> = w
+                    .iter()
+                    .map(|row| row.iter().zip(&chi).map(|(a, b)| a * b).sum())
+                    .collect();
+                let (m, h) = g::with_params::mass_matrix_and_h_vector(&q, &qd, &other);
+                let m_qdd_h: Vec<f64> = (0..N)
+                    .map(|i| h[i] + (0..N).map(|j| m[i][j] * qdd[j]).sum::<f64>())
+                    .collect();
+                let t_other = g::with_params::torque(&q, &qd, &qdd, &other);
+                // friction by hand, from the scaled values of FVi, FSi, OFFi (sign(0) = 0)
+                let coefficient = |kind: &str, i: usize| -> f64 {
+                    let name = format!("{kind}{}", i + 1);
+                    g::REGRESSOR_PARAMETER_NAMES
+                        .iter()
+                        .position(|n| *n == name)
+                        .map_or(0.0, |c| chi[c])
+                };
+                let fr_other: Vec<f64> = (0..N)
+                    .map(|i| {
+                        let sign = if qd[i] == 0.0 { 0.0 } else { qd[i].signum() };
+                        coefficient("FV", i) * qd[i]
+                            + coefficient("FS", i) * sign
+                            + coefficient("OFF", i)
+                    })
+                    .collect();
+                let rigid: Vec<f64> = (0..N).map(|i| t_other[i] - fr_other[i]).collect();
+                let pairs: [(&str, Vec<f64>, Vec<f64>); 6] = [
                     (
                         "mass_matrix",
-                        g::with_params::mass_matrix(&q, &p).iter().flatten().copied().collect(),
-                        g::harmonic::mass_matrix(&q).iter().flatten().copied().collect(),
+                        g::with_params::mass_matrix(&q, &p)
+                            .iter()
+                            .flatten()
+                            .copied()
+                            .collect(),
+                        g::exact::mass_matrix(&q)
+                            .iter()
+                            .flatten()
+                            .copied()
+                            .collect(),
                     ),
-                    ("h_vector", g::with_params::h_vector(&q, &qd, &p).to_vec(), g::harmonic::h_vector(&q, &qd).to_vec()),
+                    (
+                        "h_vector",
+                        g::with_params::h_vector(&q, &qd, &p).to_vec(),
+                        g::exact::h_vector(&q, &qd).to_vec(),
+                    ),
                     (
                         "torque",
                         g::with_params::torque(&q, &qd, &qdd, &p).to_vec(),
-                        g::harmonic::torque(&q, &qd, &qdd).to_vec(),
+                        g::exact::torque(&q, &qd, &qdd).to_vec(),
+                    ),
+                    (
+                        "torque at other values, against W χ",
+                        t_other.to_vec(),
+                        w_chi,
+                    ),
+                    (
+                        "M q̈ + H at other values, against torque − friction",
+                        m_qdd_h,
+                        rigid,
+                    ),
+                    (
+                        "h_vector at other values, against the fused function",
+                        g::with_params::h_vector(&q, &qd, &other).to_vec(),
+                        h.to_vec(),
                     ),
                 ];
-                for (what, run_time, baked) in pairs {
-                    let e = relative_difference(&run_time, &baked);
+                for (what, run_time, want) in pairs {
+                    let e = relative_difference(&run_time, &want);
                     assert!(
                         e <= 1e-12,
-                        "{}: with_params::{what} differs from harmonic::{what} by {e:e} at q = {q:?}, qd = {qd:?}",
+                        "{}: with_params {what}: {e:e} at q = {q:?}, qd = {qd:?}",
                         module.file
                     );
                 }
@@ -727,12 +797,8 @@ macro_rules! with_params_is_harmonic {
     };
 }
 
-with_params_is_harmonic!(
-    kr500_with_params_at_file_values_is_harmonic,
-    kuka_kr500_2mt,
-    9
-);
-with_params_is_harmonic!(puma560_with_params_at_file_values_is_harmonic, puma560, 10);
+with_params_is_exact!(kr500_with_params_is_exact, kuka_kr500_2mt, 9);
+with_params_is_exact!(puma560_with_params_is_exact, puma560, 10);
 
 #[test]
 fn in_box_says_where_the_bounds_hold() {

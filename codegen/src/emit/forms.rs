@@ -386,6 +386,8 @@ pub(super) struct Lowered {
     pub(super) destructure: TokenStream,
     pub(super) ops: Ops,
     pub(super) rounding: Vec<f64>,
+    /// The variables the body reads (arguments' elements and other inputs).
+    pub(super) used: BTreeSet<String>,
     graph: Arc<GraphFn>,
 }
 
@@ -458,6 +460,7 @@ pub(super) fn lower(
         destructure,
         ops: block.ops(),
         rounding,
+        used,
         graph: Arc::new(GraphFn {
             graph: g.clone(),
             outputs: outputs.to_vec(),

@@ -14,6 +14,7 @@ pub(crate) mod graph;
 pub(crate) mod ir;
 pub(crate) mod recursive;
 pub mod regressor;
+mod runtime;
 mod trig;
 mod wrench;
 
@@ -1453,8 +1454,9 @@ fn with_params_module(sh: &Shared) -> Module {
             "`H_s(q, q̇)` with the base parameters read from `p`.",
             "`Γ_s` with the base parameters read from `p`.",
         ];
-    let (fns, _) = variant.all(Float::F64, pdocs, &|t| fr.wrap(t, dof, Float::F64, true));
-    let pf = fr.function(dof, Float::F64, true, true);
+    let fns = with_params_model(sh, &variant, pdocs);
+    // every friction term: with other values than the file's no term is known to be small
+    let pf = fr.function(dof, Float::F64, true, false);
     let pgc = christoffel(
         &variant,
         g_s,
@@ -1481,7 +1483,7 @@ fn with_params_module(sh: &Shared) -> Module {
     let np = usize_lit(fields.len());
     Module::f64(
             "with_params",
-            "The simplified model with the base parameters given at run time, for adaptive\ncontrol and identification. The terms kept are those selected for the file's\nvalues; the error bounds hold for those values only.",
+            "The model with the base parameters given at run time, for adaptive control and\nidentification. `mass_matrix`, `h_vector`, `torque` and `mass_matrix_and_h_vector`\nin the recursive form are the exact model for any parameter values; in the harmonic\nform (and `gravity`, `coriolis_matrix`) they keep the terms selected for the file's\nvalues, and their error bounds hold for those values only. Each function's doc says\nwhich form it is.",
             quote! {
                 /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
                 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -1499,6 +1501,52 @@ fn with_params_module(sh: &Shared) -> Module {
                 #fns
             },
         )
+}
+
+/// `with_params`' `M`, `H`, `Γ` and the fused pair: per function, the recursive form with
+/// the parameters read at run time (exact for any values) where it costs no more operations
+/// than the harmonic form of the simplified structure (`auto`), else the harmonic form;
+/// `form = harmonic` keeps the harmonic form.
+fn with_params_model(sh: &Shared, variant: &Variant, pdocs: [&str; 3]) -> TokenStream {
+    let (dof, fr) = (sh.dof, &sh.fr);
+    let exact = "Recursive form: the exact model (nothing removed) for any values of `p`.";
+    let harmonic = "Harmonic form: the terms selected for the file's values.";
+    let rdocs = [
+        format!("`M(q)` with the base parameters read from `p`. {exact}"),
+        format!("`H(q, q̇)` with the base parameters read from `p`. {exact}"),
+        format!("`Γ` with the base parameters read from `p`. {exact}"),
+        format!("`(mass_matrix(q, p), h_vector(q, qd, p))` in one body. {exact}"),
+    ];
+    let r = runtime::runtime_fns(
+        sh.robot,
+        sh.base,
+        sh.options.fma,
+        sh.state_box,
+        [&rdocs[0], &rdocs[1], &rdocs[2], &rdocs[3]],
+    );
+    let hdocs: Vec<String> = pdocs.iter().map(|d| format!("{d} {harmonic}")).collect();
+    let (hm, hmo) = variant.mass_matrix(Float::F64, &hdocs[0]);
+    let (hh, hho) = variant.h_vector(Float::F64, &hdocs[1]);
+    let (ht, hto) = variant.torque(Float::F64, &hdocs[2]);
+    let cost = |o: &Ops| o.total() + 10 * o.trig;
+    let recursive_allowed = sh.options.form != forms::Form::Harmonic;
+    let pick = |rec: &runtime::RuntimeFn, h: &TokenStream, ho: &Ops| -> (TokenStream, bool) {
+        if recursive_allowed && cost(&rec.ops) <= cost(ho) {
+            (rec.code.clone(), true)
+        } else {
+            (h.clone(), false)
+        }
+    };
+    let (m, m_rec) = pick(&r.mass_matrix, &hm, &hmo);
+    let (h, h_rec) = pick(&r.h_vector, &hh, &hho);
+    let (t, _) = pick(&r.torque, &ht, &hto);
+    let t = fr.wrap(&t, dof, Float::F64, true);
+    let fused = if m_rec && h_rec {
+        r.mass_matrix_and_h_vector.code
+    } else {
+        fused_by_calls(Float::F64, dof, true)
+    };
+    quote!(#m #h #t #fused)
 }
 
 /// `mod f32`: the simplified model in single precision (when the options ask for it), its

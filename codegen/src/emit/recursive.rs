@@ -208,6 +208,10 @@ pub struct Recursive<'a> {
     /// Their names by standard id (`XX6R`), for the constants table (lengths and gravity
     /// are named too); `None`: all values are literals.
     pub names: Option<Vec<String>>,
+    /// `Some(inputs)`: the parameters are read at run time, standard parameter `id` from the
+    /// input `inputs[id]` (`None`: structurally zero, an eliminated parameter); `values` is
+    /// then unused.
+    pub runtime: Option<Vec<Option<String>>>,
 }
 
 /// An upper-case Rust identifier made of `text` (`L1x` → `L1X`, `panda_joint1` →
@@ -236,6 +240,7 @@ impl<'a> Recursive<'a> {
             robot,
             values,
             names: None,
+            runtime: None,
         }
     }
 
@@ -246,6 +251,23 @@ impl<'a> Recursive<'a> {
             robot,
             values,
             names: Some(names),
+            runtime: None,
+        }
+    }
+
+    /// The recursion with the parameters read at run time: standard parameter `id` from the
+    /// input `inputs[id]`, structurally zero where that is `None`; lengths and gravity by
+    /// name (`names` as in [`Recursive::named`], so that the lengths are named alike).
+    pub fn with_runtime_parameters(
+        robot: &'a Robot,
+        names: Vec<String>,
+        inputs: Vec<Option<String>>,
+    ) -> Recursive<'a> {
+        Recursive {
+            robot,
+            values: Vec::new(),
+            names: Some(names),
+            runtime: Some(inputs),
         }
     }
 
@@ -397,6 +419,12 @@ impl<'a> Recursive<'a> {
     fn inertia(&self, g: &mut Graph, link: usize) -> Inertia {
         let mut p = |k: Kind| {
             let id = usize::from(standard::id(link, k));
+            if let Some(inputs) = &self.runtime {
+                return match inputs.get(id).and_then(Option::as_ref) {
+                    Some(name) => g.input(name),
+                    None => g.zero(),
+                };
+            }
             match self.names.as_ref().and_then(|n| n.get(id)) {
                 Some(name) => g.named(name, self.values[id]),
                 None => g.constant(self.values[id]),
