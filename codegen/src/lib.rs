@@ -15,6 +15,8 @@ pub mod builder;
 pub mod emit;
 pub mod error;
 pub mod harmonic;
+#[cfg(feature = "identify")]
+pub mod identify;
 pub mod interval;
 pub mod model;
 pub mod output;

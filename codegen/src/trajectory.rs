@@ -469,13 +469,34 @@ impl FourierMotion {
                 amplitude,
                 phase,
             };
-            let [bp, bv, ba] = bounds_of(&series, omega);
-            let s = fit(half, bp).min(fit(vmax, bv)).min(fit(amax, ba)) * MARGIN;
-            let s = if s.is_finite() { s } else { 0.0 };
-            series.amplitude.iter_mut().for_each(|x| *x *= s);
+            fit_series(&mut series, omega, half, vmax, amax);
             joints.push(series);
         }
         Ok(FourierMotion { omega, joints })
+    }
+
+    /// Scales each joint's amplitudes by the largest factor for which the motion stays inside
+    /// `state_box` (as [`FourierMotion::inside`] does, about the middle of each position
+    /// range): what an optimiser of the motion's shape calls after each change. The box must
+    /// be one `inside` accepts (velocity and acceleration ranges that contain 0).
+    pub fn fit_into(&mut self, state_box: &StateBox) {
+        let omega = self.omega;
+        for (j, series) in self.joints.iter_mut().enumerate() {
+            let (p, v, a) = (
+                &state_box.position[j],
+                &state_box.velocity[j],
+                &state_box.acceleration[j],
+            );
+            series.centre = 0.5 * (p.lo + p.hi);
+            let symmetric = |r: &Range| (-r.lo).min(r.hi).max(0.0);
+            fit_series(
+                series,
+                omega,
+                0.5 * (p.hi - p.lo),
+                symmetric(v),
+                symmetric(a),
+            );
+        }
     }
 
     /// `[Σ|a_k|, Σ k ω |a_k|, Σ k² ω² |a_k|]` of joint `j` (0-based): guaranteed bounds on
@@ -526,6 +547,14 @@ impl FourierMotion {
         }
         Ok(traj)
     }
+}
+
+/// Scales `series`' amplitudes so that its three bounds fit the half-widths given.
+fn fit_series(series: &mut JointSeries, omega: f64, half: f64, vmax: f64, amax: f64) {
+    let [bp, bv, ba] = bounds_of(series, omega);
+    let s = fit(half, bp).min(fit(vmax, bv)).min(fit(amax, ba)) * MARGIN;
+    let s = if s.is_finite() { s } else { 0.0 };
+    series.amplitude.iter_mut().for_each(|x| *x *= s);
 }
 
 fn bounds_of(s: &JointSeries, omega: f64) -> [f64; 3] {

@@ -8,9 +8,11 @@
 mod eval;
 mod explain;
 mod generate;
+mod identify;
 mod model;
 mod report;
 mod simplify;
+mod simulate;
 mod sweep;
 mod thresholds;
 mod trajectory;
@@ -51,8 +53,15 @@ pub enum Command {
     /// and the k_t, k_p trade-off with its Pareto front.
     Report(report::Args),
     /// Write a smooth periodic motion inside a box as CSV (t, q, qd, qdd), e.g. to feed
-    /// `report --trajectory`.
+    /// `report --trajectory`; with --exciting, one optimised for identification.
     Trajectory(trajectory::Args),
+    /// Identify the base and friction parameters from measured positions and torques
+    /// (IDIM-WLS): values, %σ, condition number, residuals; optionally the robot file with
+    /// the identified values.
+    Identify(identify::Args),
+    /// Simulate measurements (positions, torques with noise) of a robot with this file's
+    /// parameters along a motion, as `identify --data` reads them.
+    Simulate(simulate::Args),
 }
 
 impl Command {
@@ -66,6 +75,8 @@ impl Command {
             Command::Generate(args) => generate::run(args, out),
             Command::Report(args) => report::run(args, out),
             Command::Trajectory(args) => trajectory::run(args, out),
+            Command::Identify(args) => identify::run(args, out),
+            Command::Simulate(args) => simulate::run(args, out),
         }
     }
 }

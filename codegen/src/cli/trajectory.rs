@@ -1,13 +1,16 @@
-//! `dynsimp trajectory ROBOT [--box NAME --period 0.0012 --duration 10] --out FILE.csv`: a
-//! smooth periodic motion inside a box (a finite Fourier series, see
-//! `dynsimp_codegen::trajectory`), as CSV `t,q1..qn,qd1..qdn,qdd1..qddn` in radians.
+//! `dynsimp trajectory ROBOT [--box NAME --period 0.0012 --duration 10] [--exciting] --out
+//! FILE.csv`: a smooth periodic motion inside a box (a finite Fourier series, see
+//! `dynsimp_codegen::trajectory`), as CSV `t,q1..qn,qd1..qdn,qdd1..qddn` in radians; with
+//! `--exciting`, the one whose stacked regressor is best conditioned
+//! (`dynsimp_codegen::identify::excitation`), to run on the robot for identification.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use dynsimp_codegen::robot;
-use dynsimp_codegen::trajectory::{synthesize, validation_box, Synthesis};
-use dynsimp_codegen::Error;
+use dynsimp_codegen::emit::regressor::Regressor;
+use dynsimp_codegen::identify::excitation::{exciting_motion, ExcitationOptions};
+use dynsimp_codegen::trajectory::{synthesize, validation_box, Synthesis, Trajectory};
+use dynsimp_codegen::{pipeline, Error};
 
 use super::emit;
 use super::thresholds::chosen_box;
@@ -84,11 +87,19 @@ pub struct Args {
     pub robot: PathBuf,
     /// The box to stay inside: a named box of the robot file or `workspace` (default: the
     /// motion `dynsimp report` validates with: `fsw_test` within the workspace if the robot
-    /// has that box, else the workspace).
+    /// has that box, else the workspace; with --exciting, the workspace).
     #[arg(long = "box", value_name = "NAME")]
     pub box_name: Option<String>,
     #[command(flatten)]
     pub synthesis: SynthesisArgs,
+    /// Optimise the motion for identification: the Fourier coefficients that minimise the
+    /// condition number of the stacked regressor (columns scaled to unit norm), by a (1+1)
+    /// evolution strategy started from the seeded motion; the motion stays inside the box.
+    #[arg(long)]
+    pub exciting: bool,
+    /// With --exciting: candidate motions to evaluate.
+    #[arg(long, value_name = "N", default_value_t = ExcitationOptions::default().evaluations)]
+    pub evaluations: usize,
     /// The CSV file to write (default: standard output).
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
@@ -96,15 +107,21 @@ pub struct Args {
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let spec = args.synthesis.spec(&args.robot)?;
-    let robot = robot::load(&args.robot)?;
+    let (robot, base) = pipeline::load_base_model(&args.robot)?;
     let (label, b) = match &args.box_name {
         Some(name) => {
             let (label, b) = chosen_box(&robot, Some(name))?;
             (label, b.clone())
         }
+        // identification wants all the motion the robot may make
+        None if args.exciting => ("workspace".to_string(), robot.workspace.clone()),
         None => validation_box(&robot, &robot.workspace, "workspace"),
     };
-    let traj = synthesize(&b, &spec, &robot.source, &label)?;
+    let traj = if args.exciting {
+        exciting(args, &robot, &base, &b, &spec, &label)?
+    } else {
+        synthesize(&b, &spec, &robot.source, &label)?
+    };
     match &args.out {
         Some(path) => {
             traj.write_csv(path)?;
@@ -119,4 +136,31 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         }
         None => emit(out, &traj.to_csv()),
     }
+}
+
+/// The exciting motion, sampled; its condition number before and after on standard error.
+fn exciting(
+    args: &Args,
+    robot: &dynsimp_codegen::robot::Robot,
+    base: &dynsimp_codegen::params::BaseModel,
+    b: &dynsimp_codegen::robot::StateBox,
+    spec: &Synthesis,
+    label: &str,
+) -> Result<Trajectory, Error> {
+    let regressor = Regressor::new(robot, base);
+    let options = ExcitationOptions {
+        evaluations: args.evaluations,
+        ..ExcitationOptions::default()
+    };
+    let e = exciting_motion(&regressor, b, spec, &robot.source, label, &options)?;
+    let _ = writeln!(
+        std::io::stderr(),
+        "exciting motion: condition number of the column-scaled regressor {:.4e} \
+         (seeded start {:.4e}) after {} candidates, {} columns",
+        e.condition_number,
+        e.initial_condition_number,
+        e.evaluations,
+        regressor.columns.names.len()
+    );
+    e.motion.sample(spec.sample_period, spec.duration)
 }

@@ -361,3 +361,33 @@ pub(super) fn regressor_items(
         },
     )
 }
+
+/// The exact model's torque `M q̈ + H + F_fr` for numeric evaluation, from the Newton–Euler
+/// graph the emitted `exact::torque` is lowered from (a computation independent of the
+/// regressor's): what simulated measurements are made of.
+pub struct ExactTorque {
+    graph: GraphFn,
+    base: BaseModel,
+}
+
+impl ExactTorque {
+    /// The exact torque of `robot` at the values of `base`.
+    pub fn new(robot: &Robot, base: &BaseModel) -> ExactTorque {
+        let recursive = Recursive::new(robot, base.values.clone());
+        let mut graph = Graph::default();
+        let outputs = recursive.newton_euler(&mut graph, true);
+        ExactTorque {
+            graph: GraphFn { graph, outputs },
+            base: base.clone(),
+        }
+    }
+
+    /// `Γ(q, q̇, q̈)` into `out` (one value per joint; `out` shorter: truncated).
+    pub fn eval_into(&self, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
+        let rigid = self.graph.eval(q, qd, qdd);
+        let friction = self.base.friction_torque(qd);
+        for ((o, r), f) in out.iter_mut().zip(rigid).zip(friction) {
+            *o = r + f;
+        }
+    }
+}

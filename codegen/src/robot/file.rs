@@ -50,14 +50,15 @@ pub fn load(path: &Path) -> Result<Robot, RobotError> {
 pub fn parse_str(text: &str, file: &Path) -> Result<Robot, RobotError> {
     let table: toml::Table = toml::from_str(text).map_err(|e| toml_error(text, file, &e))?;
     if table.contains_key("urdf") {
-        for key in ["frames", "lengths", "links", "base_parameters"] {
+        for key in ["frames", "lengths", "links"] {
             if table.contains_key(key) {
                 return Err(RobotError::new(
                     file,
                     key,
                     format!(
                         "a robot with [urdf] takes its chain and inertials from the URDF: remove \
-                         `{key}` (give either [[frames]] and [[links]], or [urdf])"
+                         `{key}` (give either [[frames]] and [[links]], or [urdf]; identified \
+                         values go in [base_parameters])"
                     ),
                 ));
             }
@@ -398,6 +399,8 @@ struct RawUrdfRobot {
     #[serde(default)]
     boxes: BTreeMap<String, RawUrdfBox>,
     friction: Option<RawFriction>,
+    /// Identified values that replace the URDF's inertials (and friction).
+    base_parameters: Option<BTreeMap<String, f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -735,8 +738,21 @@ impl<'a> Builder<'a> {
             self.at(&field, validate::identifier(name))?;
             boxes.insert(name.clone(), self.urdf_box(&field, b, &chain.limits)?);
         }
-        // the file's arrays override the URDF's <dynamics>
-        let friction = friction::from_table(self.file, raw.friction.as_ref(), chain.friction)?;
+        // identified values replace the URDF's inertials and <dynamics>; else the file's
+        // friction arrays override the URDF's <dynamics>
+        let (inertials, friction) = match &raw.base_parameters {
+            Some(b) => {
+                let dof = chain.friction.len();
+                let (inertial, f) =
+                    friction::split_base(self.file, b, dof, raw.friction.is_some())?;
+                let inertials = self.inertials(&None, &Some(inertial), dof)?;
+                (inertials, friction::from_table(self.file, None, f)?)
+            }
+            None => (
+                Inertials::Standard(chain.inertias),
+                friction::from_table(self.file, raw.friction.as_ref(), chain.friction)?,
+            ),
+        };
         let mut robot = Robot {
             name: raw.name,
             source: self.file.to_path_buf(),
@@ -745,7 +761,7 @@ impl<'a> Builder<'a> {
             frames: chain.frames,
             workspace,
             boxes,
-            inertials: Inertials::Standard(chain.inertias),
+            inertials,
             friction,
             notes: chain.notes,
             inputs: vec![InputFile::of(&path, &text)],
