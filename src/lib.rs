@@ -10,13 +10,14 @@
 //!   `gravity(q)`, `coriolis_matrix(q, qd)` (where the model is small enough for `full`),
 //!   `forward_dynamics(q, qd, tau)` and `forward_dynamics_with_bound`, the tool Jacobian
 //!   (`jacobian(q)`, `jacobian_tool_frame(q)`), `wrench_torque`, `torque_with_wrench` and
-//!   `external_wrench`;
+//!   `external_wrench`; `regressor(q, qd, qdd)` (`Γ = W χ`, `χ = REGRESSOR_PARAMETER_VALUES`),
+//!   `regressor_reduced` and their stacked forms, for identification;
 //! - `MASS_MATRIX_ERROR_BOUND`, `H_VECTOR_ERROR_BOUND`, `TORQUE_ERROR_BOUND` (and the bounds
 //!   of the other functions): guaranteed bounds on `|M − M_s|`, `|H − H_s|`, `|Γ − Γ_s|` over
 //!   the box `BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`;
 //! - `exact::…`: the exact model as customised recursive code; `harmonic::…`: the simplified
-//!   model in the paper's harmonic form; `with_params::…`: the simplified structure with the
-//!   base parameters given at run time; `f32::…`: the simplified model in single precision,
+//!   model in the paper's harmonic form; `with_params::…`: the model with the base and
+//!   friction parameters given at run time (the exact recursive form, for any values); `f32::…`: the simplified model in single precision,
 //!   with bounds that include its rounding; `constants::…`: the parameter values, lengths and
 //!   the constants combined from them, which the functions read by name;
 //! - `full::…`: the exact model in harmonic form, emitted only while it has at most

@@ -167,6 +167,20 @@ fn main() {
     let (traj, cond) = motion(&robot, &regressor, duration, 2014);
     let (check, _) = motion(&robot, &regressor, 20.0, 7);
     println!("exciting motion: {duration} s at 1.2 ms, column-scaled condition number {cond:.1}");
+    let exact = ExactTorque::new(&robot, &base);
+    let mut t = vec![0.0; robot.dof()];
+    let mut sum = vec![0.0; robot.dof()];
+    for s in 0..check.len() {
+        exact.eval_into(&check.q[s], &check.qd[s], &check.qdd[s], &mut t);
+        for (a, x) in sum.iter_mut().zip(&t) {
+            *a += x * x / check.len() as f64;
+        }
+    }
+    let rms: Vec<String> = sum.iter().map(|x| format!("{:.0}", x.sqrt())).collect();
+    println!(
+        "check motion (20 s, another seed): torque RMS per joint {} N·m",
+        rms.join(", ")
+    );
     println!(
         "\n| seed | set | cond (scaled) | median %σ of kept | max |error|/σ | median error of kept (%) | prediction RMS (N·m) |"
     );

@@ -18,6 +18,8 @@
 //             torque      327 mul, 251 add (230 pairs as fma), 6 sincos (recursive form)
 //             mass_matrix_and_h_vector 532 mul, 400 add (351 pairs as fma), 6 sincos
 // negligible parameters: M: XY2, YZ2, XY3R, YZ3, MY3R; H: XY2, YZ2, MX2, XY3R, YZ3, MY3R, YZ4, XZ6, YZ6
+// with_params ops: mass_matrix_and_h_vector 570 mul, 442 add (386 pairs as fma), 6 sincos (recursive form), torque 366 mul, 288 add (265 pairs as fma), 6 sincos (recursive form, friction aside)
+// regressor ops: regressor 724 mul, 498 add (448 pairs as fma), 6 sincos, regressor_reduced 696 mul, 476 add (431 pairs as fma), 6 sincos
 
 #[allow(unused_imports)]
 use constants::*;

@@ -21,6 +21,8 @@
 //             torque      232 mul, 169 add (152 pairs as fma), 5 sincos (recursive form)
 //             mass_matrix_and_h_vector 363 mul, 262 add (223 pairs as fma), 5 sincos
 // negligible parameters: M: XY2, YZ2, MY2, XY3R, XY4, XZ5, YZ5, MX5, YZ6, MY6; H: XY2, YZ2, MY2, XY3R, XZ3, YZ3, XY4, XZ4, YZ4, MX4, XZ5, YZ5, MX5, YZ6, MY6
+// with_params ops: mass_matrix_and_h_vector 448 mul, 350 add (302 pairs as fma), 5 sincos (recursive form), torque 312 mul, 245 add (225 pairs as fma), 5 sincos (recursive form, friction aside)
+// regressor ops: regressor 433 mul, 302 add (250 pairs as fma), 5 sincos, regressor_reduced 345 mul, 234 add (194 pairs as fma), 5 sincos
 
 #[allow(unused_imports)]
 use constants::*;

@@ -21,6 +21,8 @@
 //             torque      246 mul, 180 add (163 pairs as fma), 6 sincos (recursive form)
 //             mass_matrix_and_h_vector 396 mul, 280 add (240 pairs as fma), 6 sincos
 // negligible parameters: M: MY2R, XY3, YZ3, MY3, XY4R, XY5, XZ6, YZ6, MX6, YZ7, MY7; H: MY2R, XY3, YZ3, MY3, XY4R, XZ4, YZ4, XY5, XZ5, YZ5, MX5, XZ6, YZ6, MX6, YZ7, MY7
+// with_params ops: mass_matrix_and_h_vector 486 mul, 373 add (322 pairs as fma), 6 sincos (recursive form), torque 333 mul, 263 add (241 pairs as fma), 6 sincos (recursive form, friction aside)
+// regressor ops: regressor 488 mul, 335 add (283 pairs as fma), 6 sincos, regressor_reduced 388 mul, 259 add (219 pairs as fma), 6 sincos
 
 #[allow(unused_imports)]
 use constants::*;

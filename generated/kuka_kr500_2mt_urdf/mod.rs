@@ -29,6 +29,8 @@
 // adjusted: joint[joint_5].origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // adjusted: joint[joint_6].origin.rpy[0]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // adjusted: joint[joint_6].origin.rpy[1]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// with_params ops: mass_matrix_and_h_vector 448 mul, 350 add (302 pairs as fma), 5 sincos (recursive form), torque 312 mul, 245 add (225 pairs as fma), 5 sincos (recursive form, friction aside)
+// regressor ops: regressor 433 mul, 302 add (250 pairs as fma), 5 sincos, regressor_reduced 345 mul, 234 add (194 pairs as fma), 5 sincos
 
 #[allow(unused_imports)]
 use constants::*;

@@ -22,6 +22,8 @@
 //             mass_matrix_and_h_vector 291 mul, 196 add (170 pairs as fma), 5 sincos
 // negligible parameters: M: XY2, YZ2, MY2, XY3R, XZ3, MX3R, XY4, XZ4, YZ4, MX4, MY4R, XY5, XZ5, YZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6; H: XY2, YZ2, MY2, XY3R, XZ3, MX3R, XY4, XZ4, YZ4, MX4, MY4R, XY5, XZ5, YZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6
 // negligible friction parameters: none
+// with_params ops: mass_matrix_and_h_vector 477 mul, 373 add (324 pairs as fma), 5 sincos (recursive form), torque 321 mul, 251 add (232 pairs as fma), 5 sincos (recursive form, friction aside)
+// regressor ops: regressor 436 mul, 303 add (251 pairs as fma), 5 sincos, regressor_reduced 215 mul, 134 add (111 pairs as fma), 5 sincos
 
 #[allow(unused_imports)]
 use constants::*;

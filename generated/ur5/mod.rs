@@ -28,6 +28,8 @@
 // adjusted: joint[wrist_2_joint].origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // adjusted: link[wrist_2_link].inertial.origin.rpy[0]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // adjusted: joint[wrist_3_joint].origin.rpy[0]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
+// with_params ops: mass_matrix_and_h_vector 439 mul, 339 add (295 pairs as fma), 5 sincos (recursive form), torque 309 mul, 242 add (224 pairs as fma), 5 sincos (recursive form, friction aside)
+// regressor ops: regressor 347 mul, 250 add (191 pairs as fma), 5 sincos, regressor_reduced 192 mul, 123 add (97 pairs as fma), 5 sincos
 
 #[allow(unused_imports)]
 use constants::*;

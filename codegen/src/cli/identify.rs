@@ -77,16 +77,22 @@ struct Report<'a> {
 }
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
-    let options = args.thresholds.options(&args.boxes);
-    let s = pipeline::simplify_file(&args.robot, &options, ["--kt", "--kp"])?;
-    let (robot, base) = (&s.robot, &s.base);
+    // the simplification only says which parameters the reduced set leaves out
+    let (robot, base, simplified) = if args.reduced {
+        let options = args.thresholds.options(&args.boxes);
+        let s = pipeline::simplify_file(&args.robot, &options, ["--kt", "--kp"])?;
+        (s.robot, s.base, Some(s.simplified))
+    } else {
+        let (robot, base) = pipeline::load_base_model(&args.robot)?;
+        (robot, base, None)
+    };
+    let (robot, base) = (&robot, &base);
     let regressor = Regressor::new(robot, base);
     let cols = &regressor.columns;
     let nb = cols.names.len();
-    let keep: Vec<usize> = if args.reduced {
-        cols.reduced(&s.simplified)
-    } else {
-        (0..nb).collect()
+    let keep: Vec<usize> = match &simplified {
+        Some(s) => cols.reduced(s),
+        None => (0..nb).collect(),
     };
     let names: Vec<String> = keep.iter().map(|&c| cols.names[c].clone()).collect();
     let dof = robot.dof();
