@@ -10,7 +10,9 @@
 //! the recursive forms, the two calls in the harmonic ones). For the KR500, `gravity` and
 //! `forward_dynamics` are timed too, the latter at each state's torque `τ = M q̈ + H` of the
 //! exact model (`exact::torque`), as `bench/pinocchio` times Pinocchio's `aba` at the torque
-//! of the exact model.
+//! of the exact model. The `regressor` group times the top level's regressor `W(q, q̇, q̈)`
+//! (`exact`: `regressor`, every column; `reduced`: `regressor_reduced`), which
+//! `bench/pinocchio` sets beside Pinocchio's `computeJointTorqueRegressor`.
 //!
 //! `cargo bench --bench generated -- --warm-up-time 1 --measurement-time 3`; add
 //! `RUSTFLAGS="-C target-cpu=native"` for the generated code's fused multiply-adds (as
@@ -89,6 +91,7 @@ struct Cases<'a> {
     mass_matrix_and_h_vector: Vec<Case<'a>>,
     gravity: Vec<Case<'a>>,
     forward_dynamics: Vec<Case<'a>>,
+    regressor: Vec<Case<'a>>,
 }
 
 fn case<'a>(label: &'static str, f: impl Fn(&State) + 'a) -> Case<'a> {
@@ -113,8 +116,8 @@ macro_rules! form {
     };
 }
 
-/// The forms every module has: simplified (top level and harmonic), exact, full; and the
-/// numeric reference.
+/// The forms every module has: simplified (top level and harmonic), exact, full; the
+/// numeric reference; and the top level's regressors.
 macro_rules! common_cases {
     ($m:ident, $robot:expr) => {{
         use dynsimp::$m as g;
@@ -138,6 +141,13 @@ macro_rules! common_cases {
                 black_box(reference::crba(robot, &x.q));
                 black_box(reference::h_vector(robot, &x.q, &x.qd));
             }));
+        // W(q, q̇, q̈): the exact regressor (every column) and the reduced one
+        c.regressor.push(case("exact", |x| {
+            black_box(g::regressor(&x.q, &x.qd, &x.qdd));
+        }));
+        c.regressor.push(case("reduced", |x| {
+            black_box(g::regressor_reduced(&x.q, &x.qd, &x.qdd));
+        }));
         c
     }};
 }
@@ -150,6 +160,7 @@ fn run(c: &mut Criterion, name: &str, states: &[State], cases: Cases) {
         ("mass_matrix+h_vector", cases.mass_matrix_and_h_vector),
         ("gravity", cases.gravity),
         ("forward_dynamics", cases.forward_dynamics),
+        ("regressor", cases.regressor),
     ] {
         if cases.is_empty() {
             continue; // a function not benchmarked for this robot: no empty group

@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
-"""Check that Pinocchio and dynsimp agree on M, H, G and forward dynamics, and print the
-timing table.
+"""Check that Pinocchio and dynsimp agree on M, H, G, forward dynamics and the regressor's
+torque, and print the timing table.
 
 Inputs (all in BUILD_DIR, written by run.sh):
   dynsimp_eval.json   `dynsimp eval ROBOT --states states.json` (exact symbolic model; the
-                      states carry a torque, so it has `forward_dynamics` besides M, H, G)
+                      states carry a torque, so it has `forward_dynamics` besides M, H, G; and
+                      the regressor W with its parameter values W_values)
   states.json         those states (their qdd: forward dynamics at tau = M qdd + H gives it back)
-  pin_check.json      M, H, tau, G, forward_dynamics (aba at the state's torque) from Pinocchio
-                      C++ at the same states (timing.cpp)
+  pin_check.json      M, H, tau, G, forward_dynamics (aba at the state's torque) and Y_pi
+                      (computeJointTorqueRegressor times the bodies' dynamic parameters) from
+                      Pinocchio C++ at the same states (timing.cpp)
   casadi_check.json   the same from the CasADi-generated C (optional)
   pin_timing.json     Pinocchio C++ ns per call (timing.cpp)
   casadi_timing.json  CasADi-generated C ns per call (optional)
@@ -173,6 +175,45 @@ def main() -> int:
             print(f"  {name:24s} {label + ':':25s} max |diff| / max|entry| {rel:.3e}   (max |diff| {ab:.3e})   "
                   f"{'OK' if passed else 'FAILED'}")
         results["agreement"][name] = entry
+    # The regressors' torques: Pinocchio C++'s Y pi against rnea + friction of dynsimp (its
+    # `tau`), and dynsimp's W chi against Pinocchio C++'s rnea + dynsimp's friction. (Their
+    # column spaces are compared in eq1.py, with numpy.)
+    pin_check = load(os.path.join(b, "pin_check.json"))
+    n = min(len(dyn), len(pin_check))
+
+    def fric(st):
+        return st.get("friction") or [0.0] * len(st["tau"])
+
+    def rel_vec(ref, got):
+        scale = max(abs(x) for x in ref) or 1.0
+        d = max(abs(x - y) for x, y in zip(ref, got))
+        return d / scale, d
+
+    regressor_checks = []
+    if n and all("Y_pi" in st for st in pin_check[:n]):
+        regressor_checks.append((
+            "Pinocchio C++", "regressor Y pi vs tau:",
+            [(rel_vec([t - f for t, f in zip(d["tau"], fric(d))], p["Y_pi"])) for d, p in zip(dyn, pin_check)]))
+    else:
+        print(f"  {'Pinocchio C++':24s} regressor: not compared (no Y_pi in pin_check.json)")
+    if n and all("W" in st and "W_values" in st for st in dyn[:n]):
+        def w_chi(d):
+            return [sum(w * c for w, c in zip(row, d["W_values"])) for row in d["W"]]
+        regressor_checks.append((
+            "dynsimp eval", "W chi vs rnea + friction:",
+            [rel_vec([t + f for t, f in zip(p["tau"], fric(d))], w_chi(d)) for d, p in zip(dyn, pin_check)]))
+    else:
+        print(f"  {'dynsimp eval':24s} regressor: not compared (no W, W_values in dynsimp_eval.json)")
+        ok = False
+    for name, label, per_state in regressor_checks:
+        rel = max(r for r, _ in per_state[:n])
+        ab = max(a for _, a in per_state[:n])
+        passed = rel <= args.tolerance
+        ok &= passed
+        results["agreement"].setdefault(name, {})["regressor"] = {"max_rel": rel, "max_abs": ab, "passed": passed}
+        print(f"  {name:24s} {label:25s} max |diff| / max|entry| {rel:.3e}   (max |diff| {ab:.3e})   "
+              f"{'OK' if passed else 'FAILED'}")
+
     # Not a check, a reading aid: the torque of each state is M qdd + H of the same exact
     # model, so its forward dynamics should give the state's qdd back.
     states_json = os.path.join(b, "states.json")
@@ -203,9 +244,10 @@ def main() -> int:
     for (_f, form) in crit:
         if form not in forms:
             forms.append(form)
-    order = {"simplified": 0, "simplified_f32": 1, "with_params": 2, "full": 9}
+    order = {"simplified": 0, "simplified_f32": 1, "with_params": 2, "full": 9, "reduced": 10}
     forms.sort(key=lambda f: (order.get(f, 5) if not f.startswith("numeric") else 20, f))
-    funcs = ["mass_matrix", "h_vector", "mass_matrix+h_vector", "torque", "gravity", "forward_dynamics"]
+    funcs = ["mass_matrix", "h_vector", "mass_matrix+h_vector", "torque", "gravity", "forward_dynamics",
+             "regressor"]
     extra_funcs = sorted({f for (f, _form) in crit} - set(funcs))
     funcs += extra_funcs
 
@@ -250,17 +292,17 @@ def main() -> int:
         return f"{o['operations']} ({o['sin_cos']} sin/cos)" if o else "—"
 
     rows = [["C++ (`crba`, `aba` LOCAL convention)", t(pin, "crba"), t(pin, "nle"), t(pin, "crba+nle"),
-             t(pin, "rnea"), t(pin, "aba"), t(pin, "gravity"), "—"],
+             t(pin, "rnea"), t(pin, "aba"), t(pin, "gravity"), t(pin, "regressor"), "—"],
             ["C++ (`crba`, `aba` WORLD convention)", t(pin, "crba_world"), "—", "—", "—", t(pin, "aba_world"),
-             "—", "—"]]
+             "—", "—", "—"]]
     if cas:
         rows.append(["CasADi-generated C (`crba`+`nle` in one function; `aba` LOCAL)", t(cas, "casadi_crba"), "—",
                      t(cas, "casadi_crba+nle"), t(cas, "casadi_rnea"), t(cas, "casadi_aba"),
-                     t(cas, "casadi_gravity"),
+                     t(cas, "casadi_gravity"), "—",
                      f"crba {ops('pin_crba')}; crba+nle {ops('pin_crba_nle')}; rnea {ops('pin_rnea')}; "
                      f"aba {ops('pin_aba')}; gravity {ops('pin_gravity')}"])
     lines.append(md_table(["variant", "crba", "nle", "crba+nle", "rnea", "aba", "computeGeneralizedGravity",
-                           "operations"], rows))
+                           "computeJointTorqueRegressor", "operations"], rows))
     lines.append("")
 
     # operations of dynsimp's generated code (its header)
@@ -278,7 +320,7 @@ def main() -> int:
         lines.append("Ratios, Pinocchio / dynsimp (> 1: dynsimp faster):")
         lines.append("")
         header = ["dynsimp form", "C++ crba+nle / M+H", "C++ rnea / torque", "C++ crba / M", "C++ nle / H",
-                  "C++ aba / forward_dynamics", "C++ gravity / gravity"]
+                  "C++ aba / forward_dynamics", "C++ gravity / gravity", "C++ regressor / regressor"]
         if cas:
             header += ["CasADi crba+nle / M+H", "CasADi rnea / torque", "CasADi aba / forward_dynamics",
                        "CasADi gravity / gravity"]
@@ -297,6 +339,7 @@ def main() -> int:
                 "cpp_nle/H": ratio(pm(pin, "nle"), crit.get(("h_vector", form))),
                 "cpp_aba/forward_dynamics": ratio(pm(pin, "aba"), crit.get(("forward_dynamics", form))),
                 "cpp_gravity/gravity": ratio(pm(pin, "gravity"), crit.get(("gravity", form))),
+                "cpp_regressor/regressor": ratio(pm(pin, "regressor"), crit.get(("regressor", form))),
             }
             if cas:
                 r["casadi_crba+nle/M+H"] = ratio(pm(cas, "casadi_crba+nle"), mh(form))
@@ -309,13 +352,28 @@ def main() -> int:
         lines.append(md_table(header, rows))
         lines.append("")
 
+        # The regressor's target, against Pinocchio C++ (medians; a reading, not a check):
+        # `regressor` (every column) at least 5x computeJointTorqueRegressor
+        rows = []
+        results["targets"] = {}
+        for label, form, want in [("regressor (exact, every column)", "exact", 5.0),
+                                  ("regressor_reduced", "reduced", None)]:
+            v = ratios.get(form, {}).get("cpp_regressor/regressor")
+            met = None if (v is None or want is None) else v >= want
+            verdict = "—" if met is None else ("met" if met else f"NOT met ({v / want:.2f} of it)")
+            results["targets"][label] = {"ratio": v, "wanted": want, "met": met}
+            rows.append([label, f"≥ {want:g}×" if want else "(reading)", fmt(v, 2), verdict])
+        lines.append("Target, Pinocchio C++ computeJointTorqueRegressor / dynsimp (medians):")
+        lines.append("")
+        lines.append(md_table(["dynsimp function", "wanted", "ratio", "verdict"], rows))
+        lines.append("")
+
         # The speed targets against the CasADi-generated C (medians; a reading, not a check)
         if cas:
             targets = [("forward dynamics, simplified (top level)", "simplified", "casadi_aba/forward_dynamics", 2.0),
                        ("forward dynamics, exact", "exact", "casadi_aba/forward_dynamics", 1.0),
                        ("gravity, simplified (top level)", "simplified", "casadi_gravity/gravity", 2.0)]
             rows = []
-            results["targets"] = {}
             for label, form, key, want in targets:
                 v = ratios.get(form, {}).get(key)
                 verdict = "—" if v is None else ("met" if v >= want else "NOT met")

@@ -36,8 +36,18 @@ venv made with `python3 -m venv V && V/bin/pip install pin==4.1.0`; Python >= 3.
      J         pin.computeFrameJacobian(..., LOCAL_WORLD_ALIGNED), 6 x n, linear rows first
      J_tool    the same, LOCAL
      forward_dynamics  pin.aba(q, qd, tau - F(qd))
-   and, as properties: C qd + G = H (dynsimp), Mdot - 2C skew-symmetric for both C's
-   (Mdot = sum_k dM/dq_k qd_k from Pinocchio's derivatives; measure max|N + N^T| / max|Mdot|),
+     W         the regressor of `eval` (columns W_columns, values W_values): W chi against
+               pin.rnea + F(qd); its friction columns against qd_j, sign(qd_j), 1 in row j (and
+               times their chi against F(qd) when the robot has friction)
+   and, over all states stacked, the column spaces of W's inertial columns (W_rigid) and of
+   Y = pin.computeJointTorqueRegressor (plus a column qdd_j e_j per joint with armature,
+   which rnea adds and Y leaves out): least squares Y ~ W_rigid K and W_rigid ~ Y L, the
+   residual of each column relative to its norm (zero columns of Y skipped), and the ranks of
+   Y, W_rigid and [Y W_rigid], which must agree. Frames need not match: a change of frame
+   only regroups the parameters. Pinocchio alone: Y pi = rnea, pi = toDynamicParameters of
+   every body (+ armature qdd). Further properties: C qd + G = H (dynsimp), Mdot - 2C
+   skew-symmetric for both C's (Mdot = sum_k dM/dq_k qd_k from Pinocchio's derivatives;
+   measure max|N + N^T| / max|Mdot|),
    aba(q, qd, tau - F) = qdd' (Pinocchio alone). Prints one row per check with the worst
    state; exits 1 if any exceeds 1e-9 (2 on a usage or setup error). For a failed check it
    tries the usual convention slips (rows swapped, other reference frame, transpose, sign)
@@ -48,6 +58,7 @@ import argparse
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 import tomllib
@@ -412,6 +423,74 @@ def slips(ref, got, alt):
     return None
 
 
+# ------------------------------------------------------------------------------------------
+# The regressor
+
+FRICTION_COLUMN = re.compile(r"^(FV|FS|OFF)([0-9]+)$")
+
+
+def pinocchio_parameters(model):
+    """Pinocchio's standard dynamic parameters, 10 per body in its order (m, m c, I about
+    the joint frame's origin: xx, xy, yy, xz, yz, zz): Y pi = rnea without armature."""
+    return np.concatenate([np.array(model.inertias[i].toDynamicParameters())
+                           for i in range(1, model.njoints)])
+
+
+def pinocchio_regressor(model, data, qp, qd, qdd):
+    """computeJointTorqueRegressor (a copy: it returns data's matrix), with one column
+    qdd_j e_j per joint of non-zero armature (rotor inertia), which rnea adds and the
+    regressor leaves out."""
+    y = np.array(pin.computeJointTorqueRegressor(model, data, qp, qd, qdd), copy=True)
+    arm = np.array(model.armature, float)
+    extra = [np.eye(len(qdd))[:, j] * qdd[j] for j in range(len(qdd)) if arm[j] != 0.0]
+    return np.column_stack([y] + extra) if extra else y
+
+
+def normalised_columns(a):
+    """The non-zero columns of a, each scaled to unit norm (zero: below 1e-12 of the largest
+    column's norm), and their norms."""
+    norms = np.linalg.norm(a, axis=0)
+    keep = norms > 1e-12 * max(norms.max(initial=0.0), 1e-300)
+    return a[:, keep] / norms[keep], norms
+
+
+def span_residual(a, b):
+    """How far the columns of a are from the span of b's: least squares a ~ b X (b's columns
+    normalised first, so that their scales do not matter), and per column of a,
+    |a_c - b X_c| / |a_c|. Returns (worst over a's non-zero columns, that column,
+    number of zero columns of a)."""
+    bn, _ = normalised_columns(b)
+    x, *_ = np.linalg.lstsq(bn, a, rcond=None)
+    r = np.linalg.norm(a - bn @ x, axis=0)
+    norms = np.linalg.norm(a, axis=0)
+    nonzero = norms > 1e-12 * max(norms.max(initial=0.0), 1e-300)
+    if not np.any(nonzero):
+        return 0.0, None, int(len(norms))
+    ratio = np.where(nonzero, r / np.where(nonzero, norms, 1.0), 0.0)
+    worst = int(np.argmax(ratio))
+    return float(ratio[worst]), worst, int(np.sum(~nonzero))
+
+
+def numeric_rank(a, tol=1e-10):
+    """Rank of a with its columns normalised: singular values above tol of the largest."""
+    an, _ = normalised_columns(a)
+    if an.size == 0:
+        return 0
+    sv = np.linalg.svd(an, compute_uv=False)
+    return int(np.sum(sv > tol * sv[0]))
+
+
+def friction_block(names, qd):
+    """What W's friction columns should be at q_dot: row j has q_dot_j, sign(q_dot_j), 1 in
+    joint j's FV, FS, OFF columns, zeros elsewhere."""
+    out = np.zeros((len(qd), len(names)))
+    for c, name in enumerate(names):
+        m = FRICTION_COLUMN.match(name)
+        j = int(m.group(2)) - 1
+        out[j, c] = {"FV": qd[j], "FS": np.sign(qd[j]), "OFF": 1.0}[m.group(1)]
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -521,6 +600,19 @@ def run(args):
                scale, sym)
 
     has_friction = robot.friction is not None
+    # the regressor: Pinocchio's Y and dynsimp's W of every state, stacked
+    pi_pin = pinocchio_parameters(model)
+    armature = np.array(model.armature, float)
+    y_rows, w_rows = [], []
+    regressor_shapes = None
+    w_names = results[0].get("W_columns") if results else None
+    w_missing = w_names is None or any("W" not in e or e.get("W_columns") != w_names for e in results)
+    if not w_missing:
+        fric_cols = [c for c, nm in enumerate(w_names) if FRICTION_COLUMN.match(nm)]
+        rigid_cols = [c for c, nm in enumerate(w_names) if not FRICTION_COLUMN.match(nm)]
+        fric_names = [w_names[c] for c in fric_cols]
+        if len(fric_cols) != 3 * n:
+            raise SetupError(f"dynsimp's W has {len(fric_cols)} friction columns, want 3 x {n}")
     for k, (s, e) in enumerate(zip(states, results)):
         q, qd, qdd, tau = s["q"], s["qd"], s["qdd"], s["tau"]
         qp = robot.pin_q(q)
@@ -573,6 +665,46 @@ def run(args):
                  k, mdot, arr("C"))
         skew("Mdot - 2C skew (Pinocchio)", "the same for computeCoriolisMatrix", k, mdot, c_pin)
         compare("aba = qdd'", "Pinocchio alone: aba(q, qd, rnea(q, qd, qdd')) = qdd'", k, s["qdd2"], fd)
+        # the regressor
+        y = pinocchio_regressor(model, data, qp, qd, qdd)
+        rnea = np.array(pin.rnea(model, data, qp, qd, qdd))
+        compare("Y pi = rnea (Pinocchio)", "computeJointTorqueRegressor x toDynamicParameters"
+                + (" + armature qdd" if np.any(armature != 0) else ""), k, rnea,
+                y[:, :len(pi_pin)] @ pi_pin + armature * qdd)
+        if w_missing:
+            continue
+        w = np.array(e["W"], float)
+        chi = np.array(e["W_values"], float)
+        if w.shape != (n, len(w_names)) or chi.shape != (len(w_names),):
+            raise SetupError(f"state {k}: W is {w.shape}, W_values {chi.shape}, for {len(w_names)} columns")
+        compare("W chi = tau", "dynsimp's W x W_values vs pin.rnea + friction", k, tau_ref, w @ chi)
+        compare("W friction columns", "d_ij (qd_j, sign qd_j, 1) in FVj, FSj, OFFj", k,
+                friction_block(fric_names, qd), w[:, fric_cols])
+        if has_friction:
+            compare("W friction x chi", "W's friction columns x W_values vs F(qd) by hand", k, fr,
+                    w[:, fric_cols] @ chi[fric_cols])
+        y_rows.append(y)
+        w_rows.append(w[:, rigid_cols])
+
+    # the column spaces of the stacked regressors: Y ~ W_rigid K and W_rigid ~ Y L
+    if w_missing:
+        record("Y in span(W_rigid)", "W, W_columns absent in dynsimp's output", None, math.inf)
+    elif y_rows:
+        y_all, w_all = np.vstack(y_rows), np.vstack(w_rows)
+        ry, rw, rboth = numeric_rank(y_all), numeric_rank(w_all), numeric_rank(np.hstack([y_all, w_all]))
+        regressor_shapes = {"Y": list(y_all.shape), "W_rigid": list(w_all.shape),
+                            "rank_Y": ry, "rank_W_rigid": rw, "rank_Y_W": rboth}
+        v, c, zeros = span_residual(y_all, w_all)
+        record("Y in span(W_rigid)", f"{y_all.shape[0]}x{y_all.shape[1]} Y = W K; worst of "
+               f"{y_all.shape[1] - zeros} cols ({zeros} zero)", None, v)
+        v, c, zeros = span_residual(w_all, y_all)
+        worst_name = "" if c is None else f", worst {w_names[rigid_cols[c]]}"
+        record("W_rigid in span(Y)", f"{w_all.shape[0]}x{w_all.shape[1]} W_rigid = Y L{worst_name}",
+               None, v)
+        # equal column spaces: rank Y = rank W_rigid = rank [Y W_rigid] (information only)
+        rank_ok = ry == rw == rboth
+        record("ranks Y, W_rigid, [Y W]", f"{ry}, {rw} (of {w_all.shape[1]} columns), {rboth}",
+               None, 0.0 if rank_ok else math.inf)
 
     for name, what, value, _ in robot.extra_checks:
         rows[name] = [float(value), None, None, None, what, None]
@@ -606,7 +738,8 @@ def run(args):
                     "slip": slip})
     with open(os.path.join(work, "eq1.json"), "w") as f:
         json.dump({"robot": mj["robot"], "file": args.robot, "n": args.n, "seed": args.seed,
-                   "tolerance": TOL, "rows": out}, f, indent=1)
+                   "tolerance": TOL, "rows": out,
+                   "regressor": regressor_shapes}, f, indent=1)
     if failed:
         print(f"  FAILED beyond {TOL:g}: {', '.join(failed)} (states and outputs in {work})")
         return 1

@@ -2,9 +2,10 @@
 //
 // Builds a pinocchio::Model from model.txt (Khalil modified DH + standard inertial parameters,
 // written by prepare.py), times crba / nonLinearEffects / crba + nonLinearEffects / rnea /
-// aba / computeGeneralizedGravity over the states of states.txt, prints the timings as JSON on
-// stdout and writes M, H, tau, G and aba's acceleration (at the state's torque) at the first
-// NCHECK states into a JSON file for the agreement check with `dynsimp eval`.
+// aba / computeGeneralizedGravity / computeJointTorqueRegressor over the states of states.txt,
+// prints the timings as JSON on stdout and writes M, H, tau, G, aba's acceleration (at the
+// state's torque) and the regressor's torque Y pi at the first NCHECK states into a JSON file
+// for the agreement check with `dynsimp eval`.
 //
 // Usage: timing MODEL.txt STATES.txt CHECK_OUT.json NCHECK [SECONDS_PER_FUNCTION]
 //
@@ -15,6 +16,7 @@
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/regressor.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -32,6 +34,10 @@ static void fill_lower(Eigen::MatrixXd & M) {
 static void write_check(const char * path, const pin::Model & model, pin::Data & data,
                         const std::vector<State> & states, int ncheck) {
   const int nq = model.nq;
+  // Pinocchio's standard dynamic parameters, 10 per body: tau = Y(q, v, a) pi
+  Eigen::VectorXd pi(10 * (model.njoints - 1));
+  for (pin::JointIndex i = 1; i < (pin::JointIndex)model.njoints; ++i)
+    pi.segment<10>(10 * (i - 1)) = model.inertias[i].toDynamicParameters();
   std::ofstream out(path);
   out.precision(17);
   out << "[";
@@ -45,6 +51,7 @@ static void write_check(const char * path, const pin::Model & model, pin::Data &
     const Eigen::VectorXd G = pin::computeGeneralizedGravity(model, data, s.q);
     // forward dynamics at the state's torque (dynsimp eval's `forward_dynamics` of that tau)
     const Eigen::VectorXd ddq = pin::aba(model, data, s.q, s.v, s.tau);
+    const Eigen::VectorXd y_pi = pin::computeJointTorqueRegressor(model, data, s.q, s.v, s.a) * pi;
     out << (k ? ",\n" : "\n") << "{\"M\": [";
     for (int i = 0; i < nq; ++i) {
       out << (i ? ", " : "") << "[";
@@ -59,6 +66,8 @@ static void write_check(const char * path, const pin::Model & model, pin::Data &
     for (int i = 0; i < nq; ++i) out << (i ? ", " : "") << G[i];
     out << "], \"forward_dynamics\": [";
     for (int i = 0; i < nq; ++i) out << (i ? ", " : "") << ddq[i];
+    out << "], \"Y_pi\": [";
+    for (int i = 0; i < nq; ++i) out << (i ? ", " : "") << y_pi[i];
     out << "]}";
   }
   out << "\n]\n";
@@ -111,6 +120,10 @@ int main(int argc, char ** argv) {
     return pin::aba(model, data, s.q, s.v, s.tau, pin::Convention::WORLD)[0]; }));
   report("gravity", time_it(states, seconds, [&](const State & s) {
     return pin::computeGeneralizedGravity(model, data, s.q)[0]; }));
+  // the joint torque regressor Y (nq x 10 nq, into data.jointTorqueRegressor)
+  const int ny = 10 * (model.njoints - 1);
+  report("regressor", time_it(states, seconds, [&](const State & s) {
+    return pin::computeJointTorqueRegressor(model, data, s.q, s.v, s.a)(nq - 1, ny - 1); }));
   std::printf("\n  }\n}\n");
   return 0;
 }

@@ -1,11 +1,12 @@
 //! `dynsimp eval ROBOT --states FILE.json`: M, H and τ of the full symbolic model (in base
-//! parameters) at given states, with gravity, the Coriolis matrix, the tool Jacobian and,
-//! where a state gives joint torques, forward dynamics: the interface other tools
-//! cross-check the model through.
+//! parameters) at given states, with gravity, the Coriolis matrix, the tool Jacobian, the
+//! regressor `W` of `Γ = W χ` and, where a state gives joint torques, forward dynamics: the
+//! interface other tools cross-check the model through.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use dynsimp_codegen::emit::regressor::Regressor;
 use dynsimp_codegen::emit::ToolJacobian;
 use dynsimp_codegen::model::{christoffel, Evaluator};
 use dynsimp_codegen::params::BaseModel;
@@ -42,7 +43,7 @@ struct State {
 
 /// The model at one state.
 #[derive(Debug, serde::Serialize)]
-struct Evaluated {
+struct Evaluated<'a> {
     #[serde(rename = "M")]
     m: Vec<Vec<f64>>,
     #[serde(rename = "H")]
@@ -67,6 +68,18 @@ struct Evaluated {
     /// `M⁻¹ (tau − H − F_fr)` for the state's `tau` (absent without one).
     #[serde(skip_serializing_if = "Option::is_none")]
     forward_dynamics: Option<Vec<f64>>,
+    /// The names of the regressor's columns, `χ`: the base parameters, then `FVj`, `FSj`,
+    /// `OFFj` of every joint (the same at every state).
+    #[serde(rename = "W_columns")]
+    w_columns: &'a [String],
+    /// The values of those parameters in the robot file (zero for friction it does not
+    /// give): `W χ = tau`.
+    #[serde(rename = "W_values")]
+    w_values: &'a [f64],
+    /// The regressor `W(q, q̇, q̈)`, one row per joint, one column per entry of `W_columns`
+    /// (`sign(0) = 0` in the Coulomb columns).
+    #[serde(rename = "W")]
+    w: Vec<Vec<f64>>,
 }
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
@@ -77,6 +90,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let dof = base.model.dof();
     let context = Context {
         jacobian: ToolJacobian::new(&robot),
+        regressor: Regressor::new(&robot, &base),
         base: &base,
         evaluator: base.model.evaluator(),
         coriolis: christoffel::coriolis(&base.model.chain, &base.model.m)
@@ -104,7 +118,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         };
         let input = Input { q, qd, qdd, tau };
         let e = context.evaluate(&input);
-        let finite = e.m.iter().chain(&e.c).chain(&e.j).flatten();
+        let finite = e.m.iter().chain(&e.c).chain(&e.j).chain(&e.w).flatten();
         let finite = finite.chain(&e.h).chain(&e.tau).chain(&e.g);
         if !finite.into_iter().all(|x| x.is_finite()) {
             return Err(Error::input(
@@ -135,13 +149,14 @@ struct Input {
 /// The model prepared for evaluation at many states.
 struct Context<'a> {
     jacobian: ToolJacobian,
+    regressor: Regressor,
     base: &'a BaseModel,
     evaluator: Evaluator<'a>,
     coriolis: Vec<Vec<Compiled>>,
 }
 
 impl Context<'_> {
-    fn evaluate(&self, s: &Input) -> Evaluated {
+    fn evaluate(&self, s: &Input) -> Evaluated<'_> {
         let values = &self.base.values;
         let dof = s.q.len();
         let (m, h) = self.evaluator.eval(&s.q, &s.qd, values);
@@ -165,7 +180,14 @@ impl Context<'_> {
             let rhs: Vec<f64> = (0..dof).map(|i| t[i] - h[i] - fr(i)).collect();
             solve_spd(&m, &rhs)
         });
+        let columns = &self.regressor.columns;
+        let nb = columns.names.len();
+        let mut w = vec![0.0; dof * nb];
+        self.regressor.eval_into(&s.q, &s.qd, &s.qdd, &mut w);
         Evaluated {
+            w_columns: &columns.names,
+            w_values: &columns.values,
+            w: w.chunks(nb.max(1)).map(<[f64]>::to_vec).collect(),
             j: self.jacobian.at(&s.q, false),
             j_tool: self.jacobian.at(&s.q, true),
             m,

@@ -1013,7 +1013,6 @@ fn budget_header(results: &[BudgetResult]) -> String {
         .collect()
 }
 
-#[allow(clippy::too_many_arguments)]
 /// An operation count as the header writes it.
 fn fmt_ops(o: &Ops) -> String {
     let fused = if o.fma > 0 {
@@ -1024,6 +1023,7 @@ fn fmt_ops(o: &Ops) -> String {
     format!("{} mul, {} add{fused}, {} sincos", o.mul, o.add, o.trig)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn header(
     robot: &Robot,
     options: &EmitOptions,
