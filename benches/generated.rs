@@ -208,6 +208,15 @@ fn kr500(c: &mut Criterion) {
     cases.h_vector.push(case("with_params", move |x| {
         black_box(g::with_params::h_vector(&x.q, &x.qd, black_box(&p)));
     }));
+    cases
+        .mass_matrix_and_h_vector
+        .push(case("with_params", move |x| {
+            black_box(g::with_params::mass_matrix_and_h_vector(
+                &x.q,
+                &x.qd,
+                black_box(&p),
+            ));
+        }));
     cases.torque.push(case("with_params", move |x| {
         black_box(g::with_params::torque(&x.q, &x.qd, &x.qdd, black_box(&p)));
     }));

@@ -228,10 +228,28 @@ fn generated_code_is_self_describing() {
                 "{name}: an `unsafe` in the kernel outside the FMA code under its cfg"
             );
         }
+        // the stacked regressors loop over the samples they are given, with iterators that
+        // cannot index out of bounds; they are cut out of the straight-line check
+        let mut straight = format!("{}{}", &code[..kernel_start], &code[kernel_end..]);
+        for stacked in ["fn regressor_stacked(", "fn regressor_reduced_stacked("] {
+            let start = straight
+                .find(stacked)
+                .unwrap_or_else(|| panic!("{name}: no `{stacked}`"));
+            let end = start + straight[start..].find("\n}\n").expect("the function's end");
+            let body = straight[start..end].to_string();
+            // over the samples, and over one sample's rows
+            assert_eq!(body.matches("for ").count(), 2, "{name}: {stacked} loops");
+            assert!(
+                body.contains(".chunks_exact_mut("),
+                "{name}: {stacked} by whole blocks"
+            );
+            let after_signature = &body[body.find(") -> usize {").expect("signature")..];
+            assert!(!after_signature.contains('['), "{name}: {stacked} indexes");
+            straight.replace_range(start..end, "");
+        }
         for forbidden in ["for ", "while ", "loop ", "unsafe"] {
             assert!(
-                !code[..kernel_start].contains(forbidden)
-                    && !code[kernel_end..].contains(forbidden),
+                !straight.contains(forbidden),
                 "{name}: `{forbidden}` in straight-line code"
             );
         }

@@ -102,8 +102,10 @@ def parse_header_ops(path):
             else:
                 label = None
                 continue
-            m2 = re.match(r"\s*(\w+)\s+(\d+)\s*mul,\s*(\d+)\s*add(?:\s*\((\d+) pairs as fma\))?(?:,\s*(\d+)\s*sincos)?", rest)
-            if m2:
+            # one function a line, or several on one line ("regressor ops: regressor 433 mul,
+            # ..., regressor_reduced 345 mul, ...")
+            for m2 in re.finditer(r"(\w+)\s+(\d+)\s*mul,\s*(\d+)\s*add(?:\s*\((\d+) pairs as fma\))?"
+                                  r"(?:,\s*(\d+)\s*sincos)?", rest):
                 ops[(label, m2.group(1))] = (int(m2.group(2)), int(m2.group(3)), int(m2.group(5) or 0),
                                              int(m2.group(4) or 0))
     return ops

@@ -668,8 +668,8 @@ def run(args):
         # the regressor
         y = pinocchio_regressor(model, data, qp, qd, qdd)
         rnea = np.array(pin.rnea(model, data, qp, qd, qdd))
-        compare("Y pi = rnea (Pinocchio)", "computeJointTorqueRegressor x toDynamicParameters"
-                + (" + armature qdd" if np.any(armature != 0) else ""), k, rnea,
+        compare("Y pi = rnea (Pinocchio)", "computeJointTorqueRegressor x pi"
+                + (" + armature qdd" if np.any(armature != 0) else " (toDynamicParameters)"), k, rnea,
                 y[:, :len(pi_pin)] @ pi_pin + armature * qdd)
         if w_missing:
             continue

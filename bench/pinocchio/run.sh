@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # dynsimp vs Pinocchio, side by side in one run (by hand; not part of CI). See README.md.
 # Last, eq1.py checks the rest of Eq. (1) (G, C, the tool Jacobian, friction, forward
-# dynamics) against Pinocchio's Python bindings.
+# dynamics, the regressor W against computeJointTorqueRegressor) against Pinocchio's Python
+# bindings.
 #
 #   bench/pinocchio/run.sh                 everything: Pinocchio C++, the CasADi variant, dynsimp's criterion bench
 #   NO_CASADI=1 bench/pinocchio/run.sh     without the CasADi-generated variant
@@ -198,6 +199,6 @@ say "Results"
   --criterion-dir "$NATIVE_TARGET/criterion" "${CRIT_OPTS[@]}" \
   --generated "$ROOT/generated/$ROBOT_NAME/mod.rs" --machine "$MACHINE"
 
-# --- 8. the rest of Eq. (1): G, C, the tool Jacobian, friction, forward dynamics -------------
-say "Eq. (1) beyond M and H (eq1.py: G, C, J, friction, forward dynamics vs Pinocchio in Python)"
+# --- 8. the rest of Eq. (1): G, C, the tool Jacobian, friction, forward dynamics, regressor --
+say "Eq. (1) beyond M and H (eq1.py: G, C, J, friction, forward dynamics, regressor vs Pinocchio in Python)"
 "$PY" "$HERE/eq1.py" --dynsimp "$DYNSIMP" --robot "$ROBOT" --work-dir "$BUILD/eq1"

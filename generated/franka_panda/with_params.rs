@@ -199,6 +199,14 @@ impl Params {
 #[inline]
 pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
+        q7,
+        q6,
+        q5,
+        q4,
+        q3,
+        q2,
+    ]);
     let Params {
         zz1r: p_zz1r,
         xx2r: p_xx2r,
@@ -243,14 +251,6 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
         my7: p_my7,
         ..
     } = *p;
-    let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
-        q7,
-        q6,
-        q5,
-        q4,
-        q3,
-        q2,
-    ]);
     let jc6_xx_1 = c7 * p_xx7r;
     let jc6_xx_2 = kernel::mul_add(-s7, p_xy7, jc6_xx_1);
     let jc6_xx_3 = c7 * p_xy7;
@@ -516,6 +516,15 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
 #[inline]
 pub fn h_vector(q: &[f64; 7], qd: &[f64; 7], p: &Params) -> [f64; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s2, s3, s4, s5, s6, s7], [c2, c3, c4, c5, c6, c7]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let Params {
         xx2r: p_xx2r,
         xy2: p_xy2,
@@ -561,15 +570,6 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7], p: &Params) -> [f64; 7] {
         my7: p_my7,
         ..
     } = *p;
-    let ([s2, s3, s4, s5, s6, s7], [c2, c3, c4, c5, c6, c7]) = kernel::sincos_all([
-        q2,
-        q3,
-        q4,
-        q5,
-        q6,
-        q7,
-    ]);
-    let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let w2_x = s2 * qd1;
     let w3_y_1 = qd2 * c3;
     let w3_y = kernel::mul_add(w2_x, s3, w3_y_1);
@@ -951,6 +951,16 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7], p: &Params) -> [f64; 7] {
 #[inline]
 pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7], p: &Params) -> [f64; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s2, s3, s4, s5, s6, s7], [c2, c3, c4, c5, c6, c7]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
     let Params {
         zz1r: p_zz1r,
         xx2r: p_xx2r,
@@ -997,16 +1007,6 @@ pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7], p: &Params) -> [f64; 
         my7: p_my7,
         ..
     } = *p;
-    let ([s2, s3, s4, s5, s6, s7], [c2, c3, c4, c5, c6, c7]) = kernel::sincos_all([
-        q2,
-        q3,
-        q4,
-        q5,
-        q6,
-        q7,
-    ]);
-    let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
     let w2_y = c2 * qd1;
     let u2_yz = qdd1 * s2;
     let wd2_x = kernel::mul_add(qd2, w2_y, u2_yz);
@@ -1406,6 +1406,15 @@ pub fn mass_matrix_and_h_vector(
     p: &Params,
 ) -> ([[f64; 7]; 7], [f64; 7]) {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s2, s3, s4, s5, s6, s7], [c2, c3, c4, c5, c6, c7]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let Params {
         zz1r: p_zz1r,
         xx2r: p_xx2r,
@@ -1452,15 +1461,6 @@ pub fn mass_matrix_and_h_vector(
         my7: p_my7,
         ..
     } = *p;
-    let ([s2, s3, s4, s5, s6, s7], [c2, c3, c4, c5, c6, c7]) = kernel::sincos_all([
-        q2,
-        q3,
-        q4,
-        q5,
-        q6,
-        q7,
-    ]);
-    let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let w2_x = s2 * qd1;
     let w3_y_1 = c3 * qd2;
     let w3_y = kernel::mul_add(s3, w2_x, w3_y_1);

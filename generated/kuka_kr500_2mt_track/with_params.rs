@@ -183,6 +183,14 @@ impl Params {
 #[inline]
 pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
+        q7,
+        q6,
+        q5,
+        q4,
+        q3,
+        q2,
+    ]);
     let Params {
         m1r: p_m1r,
         zz2r: p_zz2r,
@@ -225,14 +233,6 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
         my7: p_my7,
         ..
     } = *p;
-    let ([s7, s6, s5, s4, s3, s2], [c7, c6, c5, c4, c3, c2]) = kernel::sincos_all([
-        q7,
-        q6,
-        q5,
-        q4,
-        q3,
-        q2,
-    ]);
     let jc6_xx_1 = s7 * p_xx7r;
     let jc6_xx_2 = kernel::mul_add(c7, p_xy7, jc6_xx_1);
     let jc6_xx_3 = s7 * p_xy7;
@@ -457,6 +457,15 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
 #[inline]
 pub fn h_vector(q: &[f64; 7], qd: &[f64; 7], p: &Params) -> [f64; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s3, s4, s5, s6, s7, s2], [c3, c4, c5, c6, c7, c2]) = kernel::sincos_all([
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+        q2,
+    ]);
+    let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let Params {
         mx2r: p_mx2r,
         my2r: p_my2r,
@@ -497,15 +506,6 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7], p: &Params) -> [f64; 7] {
         my7: p_my7,
         ..
     } = *p;
-    let ([s3, s4, s5, s6, s7, s2], [c3, c4, c5, c6, c7, c2]) = kernel::sincos_all([
-        q3,
-        q4,
-        q5,
-        q6,
-        q7,
-        q2,
-    ]);
-    let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let w3_x = qd2 * s3;
     let w3_y_1 = w3_x * c4;
     let w3_y = qd2 * c3;
@@ -839,6 +839,16 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7], p: &Params) -> [f64; 7] {
 #[inline]
 pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7], p: &Params) -> [f64; 7] {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s3, s4, s2, s5, s6, s7], [c3, c4, c2, c5, c6, c7]) = kernel::sincos_all([
+        q3,
+        q4,
+        q2,
+        q5,
+        q6,
+        q7,
+    ]);
+    let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
     let Params {
         m1r: p_m1r,
         zz2r: p_zz2r,
@@ -881,16 +891,6 @@ pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7], p: &Params) -> [f64; 
         my7: p_my7,
         ..
     } = *p;
-    let ([s3, s4, s2, s5, s6, s7], [c3, c4, c2, c5, c6, c7]) = kernel::sincos_all([
-        q3,
-        q4,
-        q2,
-        q5,
-        q6,
-        q7,
-    ]);
-    let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
-    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
     let w3_y = qd2 * c3;
     let u3_yz = qdd2 * s3;
     let wd3_x = kernel::mul_add(w3_y, qd3, u3_yz);
@@ -1256,6 +1256,15 @@ pub fn mass_matrix_and_h_vector(
     p: &Params,
 ) -> ([[f64; 7]; 7], [f64; 7]) {
     let [_, q2, q3, q4, q5, q6, q7] = *q;
+    let ([s3, s4, s5, s6, s7, s2], [c3, c4, c5, c6, c7, c2]) = kernel::sincos_all([
+        q3,
+        q4,
+        q5,
+        q6,
+        q7,
+        q2,
+    ]);
+    let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let Params {
         m1r: p_m1r,
         zz2r: p_zz2r,
@@ -1298,15 +1307,6 @@ pub fn mass_matrix_and_h_vector(
         my7: p_my7,
         ..
     } = *p;
-    let ([s3, s4, s5, s6, s7, s2], [c3, c4, c5, c6, c7, c2]) = kernel::sincos_all([
-        q3,
-        q4,
-        q5,
-        q6,
-        q7,
-        q2,
-    ]);
-    let [_, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let w3_x = s3 * qd2;
     let w3_y_1 = c4 * w3_x;
     let w3_y = c3 * qd2;

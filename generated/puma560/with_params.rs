@@ -245,6 +245,13 @@ impl Params {
 #[inline]
 pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
+        q6,
+        q5,
+        q4,
+        q3,
+        q2,
+    ]);
     let Params {
         zz1r: p_zz1r,
         xx2r: p_xx2r,
@@ -284,13 +291,6 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
         my6: p_my6,
         ..
     } = *p;
-    let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
-        q6,
-        q5,
-        q4,
-        q3,
-        q2,
-    ]);
     let jc5_xx_1 = c6 * p_xx6r;
     let jc5_xx_2 = kernel::mul_add(-s6, p_xy6, jc5_xx_1);
     let jc5_xx_3 = c6 * p_xy6;
@@ -513,6 +513,14 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
 #[inline]
 pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let Params {
         xx2r: p_xx2r,
         xy2: p_xy2,
@@ -551,14 +559,6 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
         my6: p_my6,
         ..
     } = *p;
-    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincos_all([
-        q2,
-        q3,
-        q4,
-        q5,
-        q6,
-    ]);
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let w2_x = s2 * qd1;
     let w2_y_1 = w2_x * s3;
     let w2_y = c2 * qd1;
@@ -887,6 +887,15 @@ pub fn rigid_body_torque(
     p: &Params,
 ) -> [f64; 6] {
     let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
+    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
     let Params {
         zz1r: p_zz1r,
         xx2r: p_xx2r,
@@ -926,15 +935,6 @@ pub fn rigid_body_torque(
         my6: p_my6,
         ..
     } = *p;
-    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincos_all([
-        q2,
-        q3,
-        q4,
-        q5,
-        q6,
-    ]);
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
     let w2_y = c2 * qd1;
     let u2_yz = qdd1 * s2;
     let wd2_x = kernel::mul_add(qd2, w2_y, u2_yz);
@@ -1293,6 +1293,14 @@ pub fn mass_matrix_and_h_vector(
     p: &Params,
 ) -> ([[f64; 6]; 6], [f64; 6]) {
     let [_, q2, q3, q4, q5, q6] = *q;
+    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincos_all([
+        q2,
+        q3,
+        q4,
+        q5,
+        q6,
+    ]);
+    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let Params {
         zz1r: p_zz1r,
         xx2r: p_xx2r,
@@ -1332,14 +1340,6 @@ pub fn mass_matrix_and_h_vector(
         my6: p_my6,
         ..
     } = *p;
-    let ([s2, s3, s4, s5, s6], [c2, c3, c4, c5, c6]) = kernel::sincos_all([
-        q2,
-        q3,
-        q4,
-        q5,
-        q6,
-    ]);
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let w2_x = s2 * qd1;
     let w2_y_1 = s3 * w2_x;
     let w2_y = c2 * qd1;

@@ -386,8 +386,6 @@ pub(super) struct Lowered {
     pub(super) destructure: TokenStream,
     pub(super) ops: Ops,
     pub(super) rounding: Vec<f64>,
-    /// The variables the body reads (arguments' elements and other inputs).
-    pub(super) used: BTreeSet<String>,
     graph: Arc<GraphFn>,
 }
 
@@ -431,15 +429,34 @@ pub(super) fn lower(
     fma: bool,
     state_box: &StateBox,
 ) -> Lowered {
+    lower_reading(g, outputs, arg_names, dof, float, fma, state_box, &|_| {
+        TokenStream::new()
+    })
+}
+
+/// [`lower`], with more reads after the trigonometry: `read(used)` gives the statements
+/// that bind the other inputs the body uses (`with_params`' parameters).
+#[allow(clippy::too_many_arguments)]
+pub(super) fn lower_reading(
+    g: &Graph,
+    outputs: &[Id],
+    arg_names: &[&str],
+    dof: usize,
+    float: Float,
+    fma: bool,
+    state_box: &StateBox,
+    read: &dyn Fn(&BTreeSet<String>) -> TokenStream,
+) -> Lowered {
     let (reassociated, outputs) = g.reassociated(outputs);
     let (g, outputs) = (&reassociated, &outputs[..]);
     let (block, outs) = g.lower(outputs, fma);
     let used = used_names(&block, &outs);
     let (sig, mut destructures) = args(arg_names, dof, &used, float);
-    // q first, which the sines and cosines read; the velocities and accelerations after
-    // them, so that their loads do not live across the trigonometry in registers or on the
-    // stack
-    let later: TokenStream = destructures.drain(1..).collect();
+    // q first, which the sines and cosines read; the velocities and accelerations (and any
+    // other input) after them, so that their loads do not live across the trigonometry in
+    // registers or on the stack
+    let mut later: TokenStream = destructures.drain(1..).collect();
+    later.extend(read(&used));
     let destructure: TokenStream = destructures.into_iter().collect();
     // f64 bounds are stated for exact arithmetic (rounding is of order 1e-16 relative);
     // single precision adds its rounding to every bound
@@ -460,7 +477,6 @@ pub(super) fn lower(
         destructure,
         ops: block.ops(),
         rounding,
-        used,
         graph: Arc::new(GraphFn {
             graph: g.clone(),
             outputs: outputs.to_vec(),

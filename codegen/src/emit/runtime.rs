@@ -86,9 +86,9 @@ pub(super) fn runtime_fns(
                     doc: &str| {
         let mut g = Graph::default();
         let (outputs, split) = build(&mut g);
-        let l = forms::lower(&g, &outputs, args, dof, Float::F64, fma, state_box);
+        let read = |used: &std::collections::BTreeSet<String>| read_params(base, used);
+        let l = forms::lower_reading(&g, &outputs, args, dof, Float::F64, fma, state_box, &read);
         let (sig, destructure, stmts) = (&l.sig, &l.destructure, &l.stmts);
-        let params = read_params(base, &l.used);
         let body = result(&l.outs, split);
         let (name, doc) = (ident(name), format!(" {doc}"));
         RuntimeFn {
@@ -97,7 +97,6 @@ pub(super) fn runtime_fns(
                 #[inline]
                 pub fn #name(#sig, p: &Params) -> #ret {
                     #destructure
-                    #params
                     #stmts
                     #body
                 }
