@@ -202,10 +202,12 @@ fn text_report(
     );
     for k in 0..id.names.len() {
         let pct = id.relative_std_percent[k];
-        let pct = if pct.is_finite() {
+        let pct = if !pct.is_finite() {
+            "inf".to_string()
+        } else if pct >= 0.01 {
             format!("{pct:.3}")
         } else {
-            "inf".to_string()
+            format!("{pct:.1e}")
         };
         let _ = writeln!(
             t,
