@@ -237,11 +237,14 @@ fn generated_code_is_self_describing() {
                 .unwrap_or_else(|| panic!("{name}: no `{stacked}`"));
             let end = start + straight[start..].find("\n}\n").expect("the function's end");
             let body = straight[start..end].to_string();
-            // over the samples, and over one sample's rows
-            assert_eq!(body.matches("for ").count(), 2, "{name}: {stacked} loops");
+            assert_eq!(
+                body.matches("for ").count(),
+                1,
+                "{name}: {stacked} loops once"
+            );
             assert!(
-                body.contains(".chunks_exact_mut("),
-                "{name}: {stacked} by whole blocks"
+                body.contains(".iter_mut().zip("),
+                "{name}: {stacked} by iterators"
             );
             let after_signature = &body[body.find(") -> usize {").expect("signature")..];
             assert!(!after_signature.contains('['), "{name}: {stacked} indexes");

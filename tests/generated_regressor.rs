@@ -2,7 +2,7 @@
 //! (`dynsimp::<robot>::regressor…`): `W χ` with `χ = REGRESSOR_PARAMETER_VALUES` is the
 //! exact model's torque (friction included) and the independent reference's; the reduced
 //! regressor is `W` without the columns of the negligible parameters; the stacked forms fill
-//! exactly the rows they say.
+//! exactly the blocks they say.
 
 #[path = "common/mod.rs"]
 mod common;
@@ -76,30 +76,26 @@ macro_rules! regressor_checks {
                 );
             }
 
-            // stacked: room for 7 of 50 samples plus a partial block, which stays untouched
-            let mut out = vec![[f64::NAN; NB]; 7 * N + 1];
-            assert_eq!(m::regressor_stacked(&qs, &qds, &qdds, &mut out), 7);
+            // stacked: room for 7 of 50 samples, then as many samples as states
+            let mut blocks = vec![[[f64::NAN; NB]; N]; 7];
+            assert_eq!(m::regressor_stacked(&qs, &qds, &qdds, &mut blocks), 7);
             for s in 0..7 {
-                let w = m::regressor(&qs[s], &qds[s], &qdds[s]);
-                for i in 0..N {
-                    assert_eq!(out[s * N + i], w[i], "sample {s}, row {i}");
-                }
+                assert_eq!(
+                    blocks[s],
+                    m::regressor(&qs[s], &qds[s], &qdds[s]),
+                    "sample {s}"
+                );
             }
-            assert!(
-                out[7 * N].iter().all(|x| x.is_nan()),
-                "the partial block was written"
-            );
-            // fewer states than room: as many samples as states
-            let mut out = vec![[0.0; NR]; samples * N];
+            let mut blocks = vec![[[0.0; NR]; N]; samples];
             assert_eq!(
-                m::regressor_reduced_stacked(&qs[..3], &qds, &qdds, &mut out),
+                m::regressor_reduced_stacked(&qs[..3], &qds, &qdds, &mut blocks),
                 3
             );
-            assert_eq!(
-                out[2 * N + 1],
-                m::regressor_reduced(&qs[2], &qds[2], &qdds[2])[1]
-            );
-            assert!(out[3 * N..].iter().all(|row| row.iter().all(|&x| x == 0.0)));
+            assert_eq!(blocks[2], m::regressor_reduced(&qs[2], &qds[2], &qdds[2]));
+            assert!(blocks[3..].iter().flatten().flatten().all(|&x| x == 0.0));
+            // the blocks are the stacked matrix, row-major: sample k's row i is row k·DOF + i
+            let flat: &[[f64; NR]] = blocks.as_flattened();
+            assert_eq!(flat[2 * N + 1], blocks[2][1]);
         }
     };
 }

@@ -3564,19 +3564,17 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
         ],
     ]
 }
-/// The stacked `regressor` of many samples, without allocating: sample `k`'s `DOF` rows go to `out[k * DOF..(k + 1) * DOF]`. Fills as many samples as `q`, `qd`, `qdd` and `out` (in whole blocks of `DOF` rows) all hold, and returns that number.
+/// The stacked `regressor` of many samples, without allocating: sample `k`'s `DOF` rows go to `blocks[k]` (the blocks lie one after the other in memory: the stacked matrix, row-major). Fills as many samples as `q`, `qd`, `qdd` and `blocks` all hold, and returns that number.
 pub fn regressor_stacked(
     q: &[[f64; 6]],
     qd: &[[f64; 6]],
     qdd: &[[f64; 6]],
-    out: &mut [[f64; 54]],
+    blocks: &mut [[[f64; 54]; 6]],
 ) -> usize {
     let mut filled = 0;
     let states = q.iter().zip(qd).zip(qdd);
-    for (block, ((q, qd), qdd)) in out.chunks_exact_mut(6).zip(states) {
-        for (row, w) in block.iter_mut().zip(regressor(q, qd, qdd)) {
-            *row = w;
-        }
+    for (block, ((q, qd), qdd)) in blocks.iter_mut().zip(states) {
+        *block = regressor(q, qd, qdd);
         filled += 1;
     }
     filled
@@ -4054,19 +4052,17 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
         ],
     ]
 }
-/// The stacked `regressor_reduced` of many samples, without allocating: sample `k`'s `DOF` rows go to `out[k * DOF..(k + 1) * DOF]`. Fills as many samples as `q`, `qd`, `qdd` and `out` (in whole blocks of `DOF` rows) all hold, and returns that number.
+/// The stacked `regressor_reduced` of many samples, without allocating: sample `k`'s `DOF` rows go to `blocks[k]` (the blocks lie one after the other in memory: the stacked matrix, row-major). Fills as many samples as `q`, `qd`, `qdd` and `blocks` all hold, and returns that number.
 pub fn regressor_reduced_stacked(
     q: &[[f64; 6]],
     qd: &[[f64; 6]],
     qdd: &[[f64; 6]],
-    out: &mut [[f64; 37]],
+    blocks: &mut [[[f64; 37]; 6]],
 ) -> usize {
     let mut filled = 0;
     let states = q.iter().zip(qd).zip(qdd);
-    for (block, ((q, qd), qdd)) in out.chunks_exact_mut(6).zip(states) {
-        for (row, w) in block.iter_mut().zip(regressor_reduced(q, qd, qdd)) {
-            *row = w;
-        }
+    for (block, ((q, qd), qdd)) in blocks.iter_mut().zip(states) {
+        *block = regressor_reduced(q, qd, qdd);
         filled += 1;
     }
     filled

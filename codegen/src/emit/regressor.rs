@@ -246,8 +246,9 @@ fn function(
     let doc = format!(" {doc}");
     let stacked_doc = format!(
         " The stacked `{name}` of many samples, without allocating: sample `k`'s `DOF` rows \
-         go to `out[k * DOF..(k + 1) * DOF]`. Fills as many samples as `q`, `qd`, `qdd` and \
-         `out` (in whole blocks of `DOF` rows) all hold, and returns that number."
+         go to `blocks[k]` (the blocks lie one after the other in memory: the stacked matrix, \
+         row-major). Fills as many samples as `q`, `qd`, `qdd` and `blocks` all hold, and \
+         returns that number."
     );
     let code = quote! {
         #[doc = #doc]
@@ -264,14 +265,12 @@ fn function(
             q: &[[f64; #n]],
             qd: &[[f64; #n]],
             qdd: &[[f64; #n]],
-            out: &mut [[f64; #nb_l]],
+            blocks: &mut [[[f64; #nb_l]; #n]],
         ) -> usize {
             let mut filled = 0;
             let states = q.iter().zip(qd).zip(qdd);
-            for (block, ((q, qd), qdd)) in out.chunks_exact_mut(#n).zip(states) {
-                for (row, w) in block.iter_mut().zip(#fn_name(q, qd, qdd)) {
-                    *row = w;
-                }
+            for (block, ((q, qd), qdd)) in blocks.iter_mut().zip(states) {
+                *block = #fn_name(q, qd, qdd);
                 filled += 1;
             }
             filled
