@@ -2,8 +2,9 @@
 //! drifts between criterion's groups (a shared VM): each round times every case once over the
 //! same 1024 random states of the KR500's workspace, in turn, and the ratios are taken between
 //! the per-round medians. Cases: `with_params` (the base parameters read at run time) against
-//! `exact` (the same recursive model with them baked in), and `regressor` against
-//! `exact::torque`.
+//! `exact` (the same recursive model with them baked in); `regressor`, the top-level `torque`
+//! (negligible parameters removed) and the `torque` pruned to error budgets of 0.1 %, 1 % and
+//! 5 % (`dynsimp::budget_variants`) against `exact::torque`.
 //!
 //! `RUSTFLAGS="-C target-cpu=native" cargo bench --bench interleaved [-- ROUNDS]`
 
@@ -105,7 +106,16 @@ fn main() {
     for ((name, _), m) in cases.iter().zip(&medians) {
         println!("  {name:<40} {m:8.1}");
     }
-    for (a, b) in [(1, 0), (3, 2), (5, 4), (6, 4)] {
+    for (a, b) in [
+        (1, 0),
+        (3, 2),
+        (5, 4),
+        (6, 4),
+        (7, 4),
+        (8, 4),
+        (9, 4),
+        (10, 4),
+    ] {
         println!(
             "  {} / {}: {:.3}",
             cases[a].0,

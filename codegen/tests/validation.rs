@@ -505,6 +505,7 @@ fn report_runs_end_to_end_and_agrees_with_the_library() {
         "top_h.svg",
         "top_tau.svg",
         "tradeoff.svg",
+        "budget_tradeoff.svg",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
@@ -546,6 +547,34 @@ fn report_runs_end_to_end_and_agrees_with_the_library() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     let num = |x: &serde_json::Value| x.as_f64().unwrap();
+
+    // the top level's trade-off: budget 0 is the exact recursion (same operations, no
+    // error), a larger budget never costs more, and every error stays within its bound
+    let sweep = &json["budget_sweep"];
+    let points = sweep["points"].as_array().expect("budget sweep points");
+    let budgets: Vec<&str> = points
+        .iter()
+        .map(|p| p["budget"].as_str().unwrap())
+        .collect();
+    assert_eq!(budgets, ["0%", "0.1%", "0.5%", "1%", "2%", "5%"]);
+    let ops: Vec<f64> = points.iter().map(|p| num(&p["operations"])).collect();
+    assert_eq!(ops[0], num(&sweep["exact_operations"]), "budget 0 is exact");
+    assert!(num(&points[0]["e_rms_percent"]) < 1e-9);
+    assert!(ops.windows(2).all(|w| w[1] <= w[0]), "{ops:?}");
+    assert!(ops[3] < ops[0], "1 % saves operations: {ops:?}");
+    for p in points {
+        for r in p["error_over_bound"].as_array().unwrap() {
+            assert!(
+                num(r) <= 1.0 + 1e-9,
+                "{}: error over bound {r}",
+                p["budget"]
+            );
+        }
+    }
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Choosing an error budget: the top level's trade-off"));
+    let budget_svg = std::fs::read_to_string(out.join("budget_tradeoff.svg")).unwrap();
+    assert!(budget_svg.contains("exact recursive form") && budget_svg.contains("0.5%"));
     let g = &json["validation"]["global"];
     assert_eq!(num(&g["M"]), v.global.m);
     assert_eq!(num(&g["H"]), v.global.h);

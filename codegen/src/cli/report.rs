@@ -7,10 +7,13 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use dynsimp_codegen::emit::{emit_with_budget as emit_module, EmitOptions};
+use dynsimp_codegen::report::budget_sweep::{budget_sweep, DEFAULT_BUDGETS};
 use dynsimp_codegen::report::eq1::validate_eq1;
 use dynsimp_codegen::report::forms::{top_level_evaluation, validate_forms};
 use dynsimp_codegen::report::markdown::{paper_figures, PlotLink, Report, TrajectoryInfo};
-use dynsimp_codegen::report::plots::{components_svg, pct, tradeoff_svg, Layout};
+use dynsimp_codegen::report::plots::{
+    budget_tradeoff_svg, components_svg, pct, tradeoff_svg, Layout,
+};
 use dynsimp_codegen::report::summary::summary;
 use dynsimp_codegen::robot::JointKind;
 use dynsimp_codegen::trajectory::{describe, synthesize, validation_box, Trajectory};
@@ -52,7 +55,11 @@ pub struct Args {
     /// Values of k_p of the trade-off sweep, comma-separated fractions.
     #[arg(long, value_delimiter = ',', default_values_t = [0.01, 0.03, 0.05])]
     pub sweep_kp: Vec<f64>,
-    /// Leave out the trade-off sweep.
+    /// Error budgets of the top level's trade-off, comma-separated (`torque` emitted and
+    /// validated at each).
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_BUDGETS.map(String::from))]
+    pub budget_sweep: Vec<String>,
+    /// Leave out both trade-off sweeps (k_t, k_p and the budgets).
     #[arg(long)]
     pub no_sweep: bool,
     /// Measure the sweep's cost in terms instead of emitted operations (faster).
@@ -172,6 +179,27 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let forms = validate_forms(&emitted, &top, &evaluation, &validation, state_box, &traj);
     let eq1 = validate_eq1(&robot, &base, &s, &emitted, &top, &traj);
 
+    let budgets = if args.no_sweep || args.budget_sweep.is_empty() {
+        None
+    } else {
+        progress(
+            start,
+            &format!(
+                "emitting torque at {} error budgets",
+                args.budget_sweep.len()
+            ),
+        );
+        Some(budget_sweep(
+            &robot,
+            &base,
+            &s,
+            &evaluation,
+            &traj,
+            &args.budget_sweep,
+            "--budget-sweep",
+        )?)
+    };
+
     let sweep_result = if args.no_sweep {
         None
     } else {
@@ -238,6 +266,14 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         ));
         plots.push(PlotLink { title, file });
     }
+    if let Some(b) = &budgets {
+        files.push(("budget_tradeoff.svg".to_string(), budget_tradeoff_svg(b)?));
+        plots.push(PlotLink {
+            title: "Top level: operations of torque against global e_RMS(Γ), per error budget"
+                .to_string(),
+            file: "budget_tradeoff.svg".to_string(),
+        });
+    }
     if let Some(sw) = &sweep_result {
         files.push((
             "tradeoff.svg".to_string(),
@@ -261,6 +297,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         paper: paper_figures(&robot.name, robot.dof()),
         forms,
         eq1: Some(eq1),
+        budget_sweep: budgets,
     };
     let json = serde_json::to_string_pretty(&report)
         .map_err(|e| Error::Output(std::io::Error::other(e)))?;

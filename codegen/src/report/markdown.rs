@@ -137,6 +137,9 @@ pub struct Report {
     /// Gravity, forward dynamics and the wrench estimate of the top level along the same
     /// trajectory.
     pub eq1: Option<super::eq1::Eq1Validation>,
+    /// The top level's `torque` at a series of error budgets, validated along the same
+    /// trajectory (the top level's trade-off), if run.
+    pub budget_sweep: Option<super::budget_sweep::BudgetSweep>,
 }
 
 /// A percentage as the paper prints it: two decimals, `0` for an exact zero.
@@ -270,6 +273,9 @@ impl Report {
         md.push_str(&self.bounds_section(n));
         if let Some(e) = &self.eq1 {
             md.push_str(&super::eq1::section(e));
+        }
+        if let Some(b) = &self.budget_sweep {
+            md.push_str(&budget_section(b, &self.plots));
         }
         if let Some(sw) = &self.sweep {
             md.push_str(&tradeoff_section(sw, s.kt, s.kp, &self.plots));
@@ -688,6 +694,39 @@ fn capitalise(s: &str) -> String {
         Some(f) => f.to_uppercase().chain(c).collect(),
         None => String::new(),
     }
+}
+
+fn budget_section(b: &super::budget_sweep::BudgetSweep, plots: &[PlotLink]) -> String {
+    let mut md = String::from("## Choosing an error budget: the top level's trade-off\n\n");
+    md.push_str(&format!(
+        "`torque` pruned to each error budget (`generate --budget B`: a percentage of each \
+         joint's largest |Γ_i| over the box), each validated along the same trajectory. The \
+         exact recursive `torque` has {} operations. The bound is guaranteed over the box; \
+         the largest error along the trajectory over it must stay at or below 1.\n\n",
+        b.exact_operations
+    ));
+    md.push_str(
+        "| budget | operations of `torque` | of exact | largest bound (N·m) | global e_RMS(Γ) | \
+         largest error / bound |\n| --- | ---: | ---: | ---: | ---: | ---: |\n",
+    );
+    for p in &b.points {
+        let bound = p.bound.iter().fold(0.0f64, |a, &x| a.max(x));
+        let ratio = p.error_over_bound.iter().fold(0.0f64, |a, &x| a.max(x));
+        md.push_str(&format!(
+            "| {} | {} | {:.0} % | {:.4} | {:.3} % | {:.3} |\n",
+            p.budget,
+            p.operations,
+            100.0 * p.operations as f64 / b.exact_operations.max(1) as f64,
+            bound,
+            p.e_rms_percent,
+            ratio
+        ));
+    }
+    md.push('\n');
+    for p in plots.iter().filter(|p| p.file.contains("budget_tradeoff")) {
+        md.push_str(&format!("![{}]({})\n\n", p.title, p.file));
+    }
+    md
 }
 
 fn tradeoff_section(sw: &Sweep, kt: f64, kp: f64, plots: &[PlotLink]) -> String {

@@ -1,6 +1,7 @@
 //! Reports on any stage: the paper's matrix layout, and the structured (JSON) results of the
 //! simplification that the command line prints and other tools read.
 
+pub mod budget_sweep;
 pub mod eq1;
 pub mod explain;
 pub mod forms;

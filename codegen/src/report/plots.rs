@@ -214,6 +214,93 @@ fn display_name(name: &str) -> String {
     }
 }
 
+/// The top level's trade-off: each error budget as a point (global `e_RMS(Γ)`, operations of
+/// `torque`), joined in the order of the budgets, each labelled with its budget; the exact
+/// recursive form's operations as a line.
+pub fn budget_tradeoff_svg(b: &crate::report::budget_sweep::BudgetSweep) -> Result<String, Error> {
+    let pts: Vec<(f64, f64)> = b
+        .points
+        .iter()
+        .map(|p| (p.e_rms_percent, p.operations as f64))
+        .collect();
+    let x1 = pts
+        .iter()
+        .map(|p| p.0)
+        .filter(|x| x.is_finite())
+        .fold(0.0f64, f64::max);
+    let x1 = if x1 > 0.0 { 1.15 * x1 } else { 1.0 };
+    let y1 = pts
+        .iter()
+        .map(|p| p.1)
+        .fold(b.exact_operations as f64, f64::max)
+        * 1.1;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 600)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                "Choosing an error budget: operations of torque against its RMS error",
+                (FONT, 20).into_font(),
+            )
+            .margin(16)
+            .x_label_area_size(50)
+            .y_label_area_size(70)
+            .build_cartesian_2d(0.0..x1, 0.0..y1)
+            .map_err(plot_error)?;
+        chart
+            .configure_mesh()
+            .x_desc("global e_RMS(Γ) along the trajectory (%)")
+            .y_desc("operations of torque (multiplications + additions)")
+            .x_label_formatter(&|x| tick(*x))
+            .y_label_formatter(&|y| format!("{y:.0}"))
+            .label_style((FONT, 13))
+            .axis_desc_style((FONT, 15))
+            .light_line_style(WHITE)
+            .bold_line_style(RGBColor(232, 232, 232))
+            .draw()
+            .map_err(plot_error)?;
+        let exact = b.exact_operations as f64;
+        chart
+            .draw_series(LineSeries::new(
+                vec![(0.0, exact), (x1, exact)],
+                GREY.stroke_width(1),
+            ))
+            .map_err(plot_error)?
+            .label("exact recursive form")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], GREY.stroke_width(1)));
+        chart
+            .draw_series(LineSeries::new(pts.clone(), SIMPLIFIED.stroke_width(2)))
+            .map_err(plot_error)?
+            .label("torque at each budget")
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], SIMPLIFIED.stroke_width(2))
+            });
+        chart
+            .draw_series(
+                pts.iter()
+                    .map(|&xy| Circle::new(xy, 5, SIMPLIFIED.filled())),
+            )
+            .map_err(plot_error)?;
+        let label_style = (FONT, 12).into_font().color(&BLACK);
+        chart
+            .draw_series(b.points.iter().zip(&pts).map(|(p, &xy)| {
+                EmptyElement::at(xy) + Text::new(p.budget.clone(), (8, -16), label_style.clone())
+            }))
+            .map_err(plot_error)?;
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(GREY)
+            .label_font((FONT, 13))
+            .draw()
+            .map_err(plot_error)?;
+        root.present().map_err(plot_error)?;
+    }
+    Ok(svg)
+}
+
 /// The sweep's trade-off: every `(k_t, k_p)` as a point (cost, global `e_RMS(Γ)`), the
 /// Pareto front in red and joined, `chosen` (the report's `k_t, k_p`) ringed.
 pub fn tradeoff_svg(sweep: &Sweep, chosen: Option<(f64, f64)>) -> Result<String, Error> {
