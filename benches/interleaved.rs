@@ -86,6 +86,30 @@ fn main() {
                 black_box(g::regressor(q, qd, qdd));
             }),
         ),
+        (
+            "torque (top level)",
+            Box::new(|q, qd, qdd| {
+                black_box(g::torque(q, qd, qdd));
+            }),
+        ),
+        (
+            "torque, budget 0.1 %",
+            Box::new(|q, qd, qdd| {
+                black_box(dynsimp::budget_variants::kr500_0_1pct::torque(q, qd, qdd));
+            }),
+        ),
+        (
+            "torque, budget 1 %",
+            Box::new(|q, qd, qdd| {
+                black_box(dynsimp::budget_variants::kr500_1pct::torque(q, qd, qdd));
+            }),
+        ),
+        (
+            "torque, budget 5 %",
+            Box::new(|q, qd, qdd| {
+                black_box(dynsimp::budget_variants::kr500_5pct::torque(q, qd, qdd));
+            }),
+        ),
     ];
     let mut times: Vec<Vec<f64>> = vec![Vec::with_capacity(rounds); cases.len()];
     for _ in 0..rounds {
