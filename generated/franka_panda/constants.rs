@@ -100,8 +100,6 @@ pub const D3: f64 = 0.316;
 pub const GRAVITY_Z: f64 = -9.81;
 /// A length of the geometry.
 pub const DF: f64 = 0.107;
-/// A length of the geometry.
-pub const D1: f64 = 0.333;
 pub const K1: f64 = 2.0 * A7;
 pub const K2: f64 = ZZ6R + XX7R;
 pub const K3: f64 = 2.0 * D5;

@@ -44,7 +44,6 @@ const A4: f32 = c64::A4 as f32;
 const D3: f32 = c64::D3 as f32;
 const GRAVITY_Z: f32 = c64::GRAVITY_Z as f32;
 const DF: f32 = c64::DF as f32;
-const D1: f32 = c64::D1 as f32;
 const K1: f32 = c64::K1 as f32;
 const K2: f32 = c64::K2 as f32;
 const K3: f32 = c64::K3 as f32;
@@ -127,7 +126,7 @@ pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
 ];
 /// Bound on `|H_i − H_s,i|` (f32 evaluation) over the box.
 pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = [
-    0.645046383393106,
+    0.6450338905948289,
     0.7623739912190353,
     0.5956948299030979,
     0.11415603959982222,
@@ -137,7 +136,7 @@ pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = [
 ];
 /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
 pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = [
-    1.3418420836169023,
+    1.3418283946456409,
     1.2509880354509495,
     0.9820006153753931,
     0.21553912603672357,
@@ -427,7 +426,7 @@ pub fn h_vector(q: &[f32; 7], qd: &[f32; 7]) -> [f32; 7] {
     let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let w2_x = s2 * qd1;
     let w3_y_1 = qd2 * c3;
-    let w3_y = kernel::mul_addf(w2_x, s3, w3_y_1);
+    let w3_y = kernel::mul_addf(s3, w2_x, w3_y_1);
     let w2_y = c2 * qd1;
     let wd2_x = qd2 * w2_y;
     let wd3_x_1 = wd2_x * c3;
@@ -436,7 +435,7 @@ pub fn h_vector(q: &[f32; 7], qd: &[f32; 7]) -> [f32; 7] {
     let w3_x_1 = wd2_y * c4;
     let w3_x_2 = kernel::mul_addf(wd3_x, s4, -w3_x_1);
     let w3_x_3 = qd2 * s3;
-    let w3_x = kernel::mul_addf(w2_x, c3, -w3_x_3);
+    let w3_x = kernel::mul_addf(c3, w2_x, -w3_x_3);
     let w3_z = w2_y + qd3;
     let w4_x_1 = w3_z * s4;
     let w4_x = kernel::mul_addf(w3_x, c4, -w4_x_1);
@@ -711,46 +710,41 @@ pub fn h_vector(q: &[f32; 7], qd: &[f32; 7]) -> [f32; 7] {
     let f4_z_2 = kernel::mul_addf(-MY4R, u4_zy, f4_z_1);
     let f4_z = n4_x_2 - f4_z_2;
     let f3_y = kernel::mul_addf(u3_yx, MX3R, f4_z);
-    let h4_1 = c3 * f3_y;
-    let h4_2 = kernel::mul_addf(s3, f3_x, h4_1);
-    let h4_3 = qd2 * ZZ2R;
-    let h4_4 = kernel::mul_addf(w2_x, XZ2, -h4_3);
-    let h4_5 = wd2_x * XX2R;
-    let h4_6 = kernel::mul_addf(-w2_y, h4_4, h4_5);
-    let h4_7 = kernel::mul_addf(D3, h4_2, -h4_6);
-    let h4_8 = kernel::mul_addf(c3, n3_x, h4_7);
-    let h4_9 = c4 * f4_y;
-    let h4_10 = kernel::mul_addf(s4, f4_x, h4_9);
-    let h4_11 = XZ3 * w3_z;
-    let h4_12 = kernel::mul_addf(XX3R, w3_x, -h4_11);
-    let h4_13 = w3_z * h4_12;
-    let h4_14 = kernel::mul_addf(w3_x, n3_x_4, h4_13);
-    let h4_15 = kernel::mul_addf(vd3_z, MX3R, -h4_14);
-    let h4_16 = kernel::mul_addf(A4, h4_10, h4_15);
-    let h4_17 = wd3_y * ZZ4R;
-    let h4_18 = kernel::mul_addf(-w4_x, u6_yy_1, h4_17);
-    let h4_19 = kernel::mul_addf(XZ4, wd4_x, -h4_18);
-    let h4_20 = kernel::mul_addf(w4_y, h5_6, -h4_19);
-    let h4_21 = kernel::mul_addf(vd4_y, MX4R, -h4_20);
-    let h4_22 = kernel::mul_addf(MY4R, vd4_x, h4_21);
-    let h4_23 = kernel::mul_addf(A4, f5_z, h4_22);
-    let h4_24 = kernel::mul_addf(c5, n5_y, h4_23);
-    let h4_25 = kernel::mul_addf(D5, f4_x_2, h4_24);
-    let h4 = kernel::mul_addf(s5, n5_x, -h4_25);
-    let n3_y = h4 + h4_16;
-    let n2_x = kernel::mul_addf(s3, n3_y, -h4_8);
+    let ni2_x_1 = c3 * f3_y;
+    let ni2_x_2 = kernel::mul_addf(s3, f3_x, ni2_x_1);
+    let ni2_x = wd2_x * XX2R;
+    let h4_1 = kernel::mul_addf(-D3, ni2_x_2, ni2_x);
+    let h4_2 = kernel::mul_addf(c3, n3_x, -h4_1);
+    let h4_3 = c4 * f4_y;
+    let h4_4 = kernel::mul_addf(s4, f4_x, h4_3);
+    let h4_5 = XZ3 * w3_z;
+    let h4_6 = kernel::mul_addf(XX3R, w3_x, -h4_5);
+    let h4_7 = w3_z * h4_6;
+    let h4_8 = kernel::mul_addf(w3_x, n3_x_4, h4_7);
+    let h4_9 = kernel::mul_addf(vd3_z, MX3R, -h4_8);
+    let h4_10 = kernel::mul_addf(A4, h4_4, h4_9);
+    let h4_11 = wd3_y * ZZ4R;
+    let h4_12 = kernel::mul_addf(-w4_x, u6_yy_1, h4_11);
+    let h4_13 = kernel::mul_addf(XZ4, wd4_x, -h4_12);
+    let h4_14 = kernel::mul_addf(w4_y, h5_6, -h4_13);
+    let h4_15 = kernel::mul_addf(vd4_y, MX4R, -h4_14);
+    let h4_16 = kernel::mul_addf(MY4R, vd4_x, h4_15);
+    let h4_17 = kernel::mul_addf(A4, f5_z, h4_16);
+    let h4_18 = kernel::mul_addf(c5, n5_y, h4_17);
+    let h4_19 = kernel::mul_addf(D5, f4_x_2, h4_18);
+    let h4 = kernel::mul_addf(s5, n5_x, -h4_19);
+    let n3_y = h4 + h4_10;
+    let n2_x = kernel::mul_addf(s3, n3_y, -h4_2);
     let h3_1 = wd2_y * ZZ3R;
     let h3_2 = kernel::mul_addf(wd3_x, XZ3, h3_1);
-    let h3_3 = kernel::mul_addf(w3_y, h4_12, -h3_2);
+    let h3_3 = kernel::mul_addf(w3_y, h4_6, -h3_2);
     let h3_4 = kernel::mul_addf(vd3_y, MX3R, -h3_3);
     let h3_5 = kernel::mul_addf(A4, f4_z, h3_4);
     let h3_6 = kernel::mul_addf(c4, n4_y, h3_5);
     let h3 = kernel::mul_addf(s4, n4_x, -h3_6);
     let n2_y_1 = qd2 * XZ2;
     let n2_y_2 = kernel::mul_addf(XX2R, w2_x, -n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_addf(w2_x, h4_4, n2_y_3);
-    let n2_y = h3 + n2_y_4;
+    let n2_y = kernel::mul_addf(qd2, n2_y_2, h3);
     let h1_1 = c2 * n2_y;
     let h1 = kernel::mul_addf(s2, n2_x, h1_1);
     let h2_1 = s3 * f3_y;
@@ -784,7 +778,7 @@ pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
     let w2_x_2 = kernel::mul_addf(wd2_x, s3, w2_x_1);
     let w2_x = s2 * qd1;
     let w3_x_1 = qd2 * s3;
-    let w3_x = kernel::mul_addf(w2_x, c3, -w3_x_1);
+    let w3_x = kernel::mul_addf(c3, w2_x, -w3_x_1);
     let wd3_y = kernel::mul_addf(qd3, w3_x, w2_x_2);
     let w3_z = w2_y + qd3;
     let u3_zx = kernel::mul_addf(w3_x, w3_z, wd3_y);
@@ -801,7 +795,7 @@ pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
     let w3_y_1 = D3 * u2_zy;
     let w3_y_2 = kernel::mul_addf(s3, w3_y_1, u2_zy_2);
     let w3_y_3 = qd2 * c3;
-    let w3_y = kernel::mul_addf(w2_x, s3, w3_y_3);
+    let w3_y = kernel::mul_addf(s3, w2_x, w3_y_3);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_1);
     let vd4_x_1 = kernel::mul_addf(A4, u3_xx, -w3_y_2);
@@ -1076,33 +1070,30 @@ pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
     let tau4_2 = kernel::mul_addf(s3, f3_x, tau4_1);
     let tau4_3 = qdd2 * XZ2;
     let tau4_4 = kernel::mul_addf(wd2_x, XX2R, -tau4_3);
-    let tau4_5 = qd2 * ZZ2R;
-    let tau4_6 = kernel::mul_addf(XZ2, w2_x, -tau4_5);
-    let tau4_7 = kernel::mul_addf(w2_y, tau4_6, -tau4_4);
-    let tau4_8 = kernel::mul_addf(D3, tau4_2, tau4_7);
-    let tau4_9 = kernel::mul_addf(c3, n3_x, tau4_8);
-    let tau4_10 = c4 * f4_y;
-    let tau4_11 = kernel::mul_addf(s4, f4_x, tau4_10);
-    let tau4_12 = XZ3 * w3_z;
-    let tau4_13 = kernel::mul_addf(XX3R, w3_x, -tau4_12);
-    let tau4_14 = w3_z * tau4_13;
-    let tau4_15 = kernel::mul_addf(w3_x, n3_x_2, tau4_14);
-    let tau4_16 = kernel::mul_addf(vd3_z, MX3R, -tau4_15);
-    let tau4_17 = kernel::mul_addf(A4, tau4_11, tau4_16);
-    let tau4_18 = w4_x * u6_xy_1;
-    let tau4_19 = kernel::mul_addf(wd4_z, ZZ4R, tau4_18);
-    let tau4_20 = kernel::mul_addf(XZ4, wd4_x, tau4_19);
-    let tau4_21 = kernel::mul_addf(w4_y, tau5_6, -tau4_20);
-    let tau4_22 = kernel::mul_addf(vd4_y, MX4R, -tau4_21);
-    let tau4_23 = kernel::mul_addf(MY4R, vd4_x, tau4_22);
-    let tau4_24 = kernel::mul_addf(A4, f5_z, tau4_23);
-    let tau4_25 = kernel::mul_addf(c5, n5_y, tau4_24);
-    let tau4_26 = kernel::mul_addf(D5, f4_x_2, tau4_25);
-    let tau4 = kernel::mul_addf(s5, n5_x, -tau4_26);
-    let n3_y = tau4 + tau4_17;
-    let n2_x = kernel::mul_addf(s3, n3_y, -tau4_9);
+    let tau4_5 = kernel::mul_addf(D3, tau4_2, -tau4_4);
+    let tau4_6 = kernel::mul_addf(c3, n3_x, tau4_5);
+    let tau4_7 = c4 * f4_y;
+    let tau4_8 = kernel::mul_addf(s4, f4_x, tau4_7);
+    let tau4_9 = XZ3 * w3_z;
+    let tau4_10 = kernel::mul_addf(XX3R, w3_x, -tau4_9);
+    let tau4_11 = w3_z * tau4_10;
+    let tau4_12 = kernel::mul_addf(w3_x, n3_x_2, tau4_11);
+    let tau4_13 = kernel::mul_addf(vd3_z, MX3R, -tau4_12);
+    let tau4_14 = kernel::mul_addf(A4, tau4_8, tau4_13);
+    let tau4_15 = w4_x * u6_xy_1;
+    let tau4_16 = kernel::mul_addf(wd4_z, ZZ4R, tau4_15);
+    let tau4_17 = kernel::mul_addf(XZ4, wd4_x, tau4_16);
+    let tau4_18 = kernel::mul_addf(w4_y, tau5_6, -tau4_17);
+    let tau4_19 = kernel::mul_addf(vd4_y, MX4R, -tau4_18);
+    let tau4_20 = kernel::mul_addf(MY4R, vd4_x, tau4_19);
+    let tau4_21 = kernel::mul_addf(A4, f5_z, tau4_20);
+    let tau4_22 = kernel::mul_addf(c5, n5_y, tau4_21);
+    let tau4_23 = kernel::mul_addf(D5, f4_x_2, tau4_22);
+    let tau4 = kernel::mul_addf(s5, n5_x, -tau4_23);
+    let n3_y = tau4 + tau4_14;
+    let n2_x = kernel::mul_addf(s3, n3_y, -tau4_6);
     let tau3_1 = wd3_z * ZZ3R;
-    let tau3_2 = kernel::mul_addf(-w3_y, tau4_13, tau3_1);
+    let tau3_2 = kernel::mul_addf(-w3_y, tau4_10, tau3_1);
     let tau3_3 = kernel::mul_addf(wd3_x, XZ3, -tau3_2);
     let tau3_4 = kernel::mul_addf(vd3_y, MX3R, -tau3_3);
     let tau3_5 = kernel::mul_addf(A4, f4_z, tau3_4);
@@ -1110,9 +1101,7 @@ pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
     let tau3 = kernel::mul_addf(s4, n4_x, -tau3_6);
     let n2_y_1 = qd2 * XZ2;
     let n2_y_2 = kernel::mul_addf(XX2R, w2_x, -n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_addf(w2_x, tau4_6, n2_y_3);
-    let n2_y = tau3 + n2_y_4;
+    let n2_y = kernel::mul_addf(qd2, n2_y_2, tau3);
     let ni1_z = qdd1 * ZZ1R;
     let tau1_1 = kernel::mul_addf(c2, n2_y, ni1_z);
     let tau1 = kernel::mul_addf(s2, n2_x, tau1_1);
@@ -1429,46 +1418,41 @@ pub fn mass_matrix_and_h_vector(
     let f4_z_2 = kernel::mul_addf(-MY4R, u4_zy, f4_z_1);
     let f4_z = n4_x_2 - f4_z_2;
     let f3_y = kernel::mul_addf(MX3R, u3_yx, f4_z);
-    let h4_1 = c3 * f3_y;
-    let h4_2 = kernel::mul_addf(s3, f3_x, h4_1);
-    let h4_3 = ZZ2R * qd2;
-    let h4_4 = kernel::mul_addf(XZ2, w2_x, -h4_3);
-    let h4_5 = XX2R * wd2_x;
-    let h4_6 = kernel::mul_addf(-w2_y, h4_4, h4_5);
-    let h4_7 = kernel::mul_addf(D3, h4_2, -h4_6);
-    let h4_8 = kernel::mul_addf(c3, n3_x, h4_7);
-    let h4_9 = c4 * f4_y;
-    let h4_10 = kernel::mul_addf(s4, f4_x, h4_9);
-    let h4_11 = XZ3 * w3_z;
-    let h4_12 = kernel::mul_addf(XX3R, w3_x, -h4_11);
-    let h4_13 = w3_z * h4_12;
-    let h4_14 = kernel::mul_addf(w3_x, n3_x_4, h4_13);
-    let h4_15 = kernel::mul_addf(MX3R, vd3_z, -h4_14);
-    let h4_16 = kernel::mul_addf(A4, h4_10, h4_15);
-    let h4_17 = ZZ4R * wd3_y;
-    let h4_18 = kernel::mul_addf(-w4_x, u6_yy_1, h4_17);
-    let h4_19 = kernel::mul_addf(XZ4, wd4_x, -h4_18);
-    let h4_20 = kernel::mul_addf(w4_y, h5_6, -h4_19);
-    let h4_21 = kernel::mul_addf(MX4R, vd4_y, -h4_20);
-    let h4_22 = kernel::mul_addf(MY4R, vd4_x, h4_21);
-    let h4_23 = kernel::mul_addf(A4, f5_z, h4_22);
-    let h4_24 = kernel::mul_addf(c5, n5_y, h4_23);
-    let h4_25 = kernel::mul_addf(D5, f4_x_2, h4_24);
-    let h4 = kernel::mul_addf(s5, n5_x, -h4_25);
-    let n3_y = h4 + h4_16;
-    let n2_x = kernel::mul_addf(s3, n3_y, -h4_8);
+    let ni2_x_1 = c3 * f3_y;
+    let ni2_x_2 = kernel::mul_addf(s3, f3_x, ni2_x_1);
+    let ni2_x = XX2R * wd2_x;
+    let h4_1 = kernel::mul_addf(-D3, ni2_x_2, ni2_x);
+    let h4_2 = kernel::mul_addf(c3, n3_x, -h4_1);
+    let h4_3 = c4 * f4_y;
+    let h4_4 = kernel::mul_addf(s4, f4_x, h4_3);
+    let h4_5 = XZ3 * w3_z;
+    let h4_6 = kernel::mul_addf(XX3R, w3_x, -h4_5);
+    let h4_7 = w3_z * h4_6;
+    let h4_8 = kernel::mul_addf(w3_x, n3_x_4, h4_7);
+    let h4_9 = kernel::mul_addf(MX3R, vd3_z, -h4_8);
+    let h4_10 = kernel::mul_addf(A4, h4_4, h4_9);
+    let h4_11 = ZZ4R * wd3_y;
+    let h4_12 = kernel::mul_addf(-w4_x, u6_yy_1, h4_11);
+    let h4_13 = kernel::mul_addf(XZ4, wd4_x, -h4_12);
+    let h4_14 = kernel::mul_addf(w4_y, h5_6, -h4_13);
+    let h4_15 = kernel::mul_addf(MX4R, vd4_y, -h4_14);
+    let h4_16 = kernel::mul_addf(MY4R, vd4_x, h4_15);
+    let h4_17 = kernel::mul_addf(A4, f5_z, h4_16);
+    let h4_18 = kernel::mul_addf(c5, n5_y, h4_17);
+    let h4_19 = kernel::mul_addf(D5, f4_x_2, h4_18);
+    let h4 = kernel::mul_addf(s5, n5_x, -h4_19);
+    let n3_y = h4 + h4_10;
+    let n2_x = kernel::mul_addf(s3, n3_y, -h4_2);
     let h3_1 = ZZ3R * wd2_y;
     let h3_2 = kernel::mul_addf(XZ3, wd3_x, h3_1);
-    let h3_3 = kernel::mul_addf(w3_y, h4_12, -h3_2);
+    let h3_3 = kernel::mul_addf(w3_y, h4_6, -h3_2);
     let h3_4 = kernel::mul_addf(MX3R, vd3_y, -h3_3);
     let h3_5 = kernel::mul_addf(A4, f4_z, h3_4);
     let h3_6 = kernel::mul_addf(c4, n4_y, h3_5);
     let h3 = kernel::mul_addf(s4, n4_x, -h3_6);
     let n2_y_1 = XZ2 * qd2;
     let n2_y_2 = kernel::mul_addf(XX2R, w2_x, -n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_addf(w2_x, h4_4, n2_y_3);
-    let n2_y = h3 + n2_y_4;
+    let n2_y = kernel::mul_addf(qd2, n2_y_2, h3);
     let h1_1 = c2 * n2_y;
     let h1 = kernel::mul_addf(s2, n2_x, h1_1);
     let h2_1 = s3 * f3_y;
@@ -1767,11 +1751,11 @@ pub fn jacobian(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let p4_y = kernel::mul_addf(A4, j5_3_3, p3_y);
     let p5_y_1 = kernel::mul_addf(-A4, j5_4_2, p4_y);
     let p5_y = kernel::mul_addf(D5, j5_5, -p5_y_1);
-    let p7_y = kernel::mul_addf(-A7, p3_y_2, p5_y);
-    let j5_7_1 = j5_5 * c6;
-    let j5_7 = kernel::mul_addf(s6, j5_5_2, j5_7_1);
-    let j1_1 = kernel::mul_addf(-DF, j5_7, p7_y);
-    let j6_4_1 = kernel::mul_addf(D3, j5_3, j1_1);
+    let j5_7_1 = kernel::mul_addf(-A7, p3_y_2, p5_y);
+    let j5_7_2 = j5_5 * c6;
+    let j5_7 = kernel::mul_addf(s6, j5_5_2, j5_7_2);
+    let j1_1 = kernel::mul_addf(DF, j5_7, -j5_7_1);
+    let j6_4_1 = kernel::mul_addf(D3, j5_3, -j1_1);
     let j6_4_2 = s2 * c3;
     let j6_4_3 = c2 * s4;
     let j6_4_4 = kernel::mul_addf(c4, j6_4_2, -j6_4_3);
@@ -1782,23 +1766,23 @@ pub fn jacobian(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j6_5 = kernel::mul_addf(s4, j6_4_2, j6_5_3);
     let p3_z_1 = s6 * j6_5;
     let p3_z_2 = kernel::mul_addf(c6, j6_5_2, -p3_z_1);
-    let p3_z = kernel::mul_addf(D3, c2, D1);
+    let p3_z = D3 * c2;
     let p4_z = kernel::mul_addf(-A4, j6_4_2, p3_z);
     let p5_z_1 = kernel::mul_addf(A4, j6_4_4, p4_z);
     let p5_z = kernel::mul_addf(D5, j6_5, p5_z_1);
-    let p7_z = kernel::mul_addf(-A7, p3_z_2, p5_z);
-    let j6_7_1 = c6 * j6_5;
-    let j6_7 = kernel::mul_addf(s6, j6_5_2, j6_7_1);
-    let j1_3_1 = kernel::mul_addf(-DF, j6_7, p7_z);
-    let j1_3_2 = p3_z - j1_3_1;
+    let j6_7_1 = kernel::mul_addf(-A7, p3_z_2, p5_z);
+    let j6_7_2 = c6 * j6_5;
+    let j6_7 = kernel::mul_addf(s6, j6_5_2, j6_7_2);
+    let j1_3_1 = kernel::mul_addf(DF, j6_7, -j6_7_1);
+    let j1_3_2 = kernel::mul_addf(D3, c2, j1_3_1);
     let j1_3_3 = j5_3 * j1_3_2;
     let j1_3 = kernel::mul_addf(-c2, j6_4_1, j1_3_3);
-    let j1_4_1 = p4_y + j1_1;
-    let j1_4_2 = p4_z - j1_3_1;
+    let j1_4_1 = p4_y - j1_1;
+    let j1_4_2 = p4_z + j1_3_1;
     let j1_4_3 = j5_4 * j1_4_2;
     let j1_4 = kernel::mul_addf(j6_4, j1_4_1, j1_4_3);
-    let j1_5_1 = p5_y - j1_1;
-    let j1_5_2 = p5_z - j1_3_1;
+    let j1_5_1 = p5_y + j1_1;
+    let j1_5_2 = p5_z + j1_3_1;
     let j1_5_3 = j5_5 * j1_5_2;
     let j1_5 = kernel::mul_addf(-j6_5, j1_5_1, j1_5_3);
     let j6_6_1 = c5 * j6_4;
@@ -1807,10 +1791,6 @@ pub fn jacobian(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j5_6 = kernel::mul_addf(j5_4_2, s5, j5_6_1);
     let j1_6_1 = j1_5_2 * j5_6;
     let j1_6 = kernel::mul_addf(-j1_5_1, j6_6, j1_6_1);
-    let j1_7_1 = p7_y - j1_1;
-    let j1_7_2 = p7_z - j1_3_1;
-    let j1_7_3 = j5_7 * j1_7_2;
-    let j1_7 = kernel::mul_addf(-j6_7, j1_7_1, j1_7_3);
     let j4_3_1 = c1 * c2;
     let j4_3_2 = s1 * s3;
     let j4_3_3 = kernel::mul_addf(c3, j4_3_1, -j4_3_2);
@@ -1829,26 +1809,23 @@ pub fn jacobian(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let p4_x = kernel::mul_addf(A4, j4_3_3, p3_x);
     let p5_x_1 = kernel::mul_addf(-A4, j4_4_2, p4_x);
     let p5_x = kernel::mul_addf(D5, j4_5, -p5_x_1);
-    let p7_x = kernel::mul_addf(-A7, p3_x_2, p5_x);
-    let j4_7_1 = c6 * j4_5;
-    let j4_7 = kernel::mul_addf(s6, j4_5_2, j4_7_1);
-    let j2_1 = kernel::mul_addf(-DF, j4_7, p7_x);
-    let j2_3_1 = kernel::mul_addf(D3, j4_3, j2_1);
+    let j4_7_1 = kernel::mul_addf(-A7, p3_x_2, p5_x);
+    let j4_7_2 = c6 * j4_5;
+    let j4_7 = kernel::mul_addf(s6, j4_5_2, j4_7_2);
+    let j2_1 = kernel::mul_addf(DF, j4_7, -j4_7_1);
+    let j2_3_1 = kernel::mul_addf(D3, j4_3, -j2_1);
     let j2_3_2 = j1_3_2 * j4_3;
     let j2_3 = kernel::mul_addf(c2, j2_3_1, -j2_3_2);
-    let j2_4_1 = p4_x + j2_1;
+    let j2_4_1 = p4_x - j2_1;
     let j2_4_2 = j1_4_2 * j4_4;
     let j2_4 = kernel::mul_addf(j6_4, j2_4_1, j2_4_2);
-    let j2_5_1 = p5_x - j2_1;
+    let j2_5_1 = p5_x + j2_1;
     let j2_5_2 = j1_5_2 * j4_5;
     let j2_5 = kernel::mul_addf(j6_5, j2_5_1, -j2_5_2);
     let j4_6_1 = c5 * j4_4;
     let j4_6 = kernel::mul_addf(s5, j4_4_2, j4_6_1);
     let j2_6_1 = j1_5_2 * j4_6;
     let j2_6 = kernel::mul_addf(j6_6, j2_5_1, -j2_6_1);
-    let j2_7_1 = p7_x - j2_1;
-    let j2_7_2 = j1_7_2 * j4_7;
-    let j2_7 = kernel::mul_addf(j6_7, j2_7_1, -j2_7_2);
     let j3_3_1 = j6_4_1 * j4_3;
     let j3_3 = kernel::mul_addf(-j5_3, j2_3_1, j3_3_1);
     let j3_4_1 = j1_4_1 * j4_4;
@@ -1857,17 +1834,14 @@ pub fn jacobian(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j3_5 = kernel::mul_addf(-j5_5, j2_5_1, j3_5_1);
     let j3_6_1 = j1_5_1 * j4_6;
     let j3_6 = kernel::mul_addf(-j5_6, j2_5_1, j3_6_1);
-    let j3_7_1 = j1_7_1 * j4_7;
-    let j3_7 = kernel::mul_addf(-j5_7, j2_7_1, j3_7_1);
     let j3_2_1 = s1 * j1_1;
     let j3_2 = kernel::mul_addf(c1, j2_1, j3_2_1);
-    let j1_2_1 = D1 - j1_3_1;
-    let j1_2 = c1 * j1_2_1;
-    let j2_2 = s1 * j1_2_1;
+    let j1_2 = c1 * j1_3_1;
+    let j2_2 = s1 * j1_3_1;
     [
-        [j1_1, -j1_2, -j1_3, -j1_4, j1_5, -j1_6, -j1_7],
-        [-j2_1, -j2_2, -j2_3, j2_4, j2_5, -j2_6, -j2_7],
-        [0.0, j3_2, -j3_3, -j3_4, -j3_5, j3_6, j3_7],
+        [-j1_1, -j1_2, -j1_3, -j1_4, j1_5, -j1_6, 0.0],
+        [j2_1, -j2_2, -j2_3, j2_4, j2_5, -j2_6, 0.0],
+        [0.0, -j3_2, -j3_3, -j3_4, -j3_5, j3_6, 0.0],
         [0.0, -s1, j4_3, j4_4, -j4_5, j4_6, j4_7],
         [0.0, c1, j5_3, j5_4, -j5_5, j5_6, j5_7],
         [1.0, 0.0, c2, -j6_4, j6_5, -j6_6, -j6_7],
@@ -1904,11 +1878,11 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let p4_y = kernel::mul_addf(A4, z3_y_3, p3_y);
     let p5_y_1 = kernel::mul_addf(-A4, z4_y_2, p4_y);
     let p5_y = kernel::mul_addf(D5, z5_y, -p5_y_1);
-    let p7_y = kernel::mul_addf(-A7, p3_y_2, p5_y);
-    let z7_y_1 = c6 * z5_y;
-    let z7_y = kernel::mul_addf(s6, z5_y_2, z7_y_1);
-    let z3_x_1 = kernel::mul_addf(-DF, z7_y, p7_y);
-    let z3_x_2 = kernel::mul_addf(D3, z3_y, z3_x_1);
+    let z7_y_1 = kernel::mul_addf(-A7, p3_y_2, p5_y);
+    let z7_y_2 = c6 * z5_y;
+    let z7_y = kernel::mul_addf(s6, z5_y_2, z7_y_2);
+    let z3_x_1 = kernel::mul_addf(DF, z7_y, -z7_y_1);
+    let z3_x_2 = kernel::mul_addf(D3, z3_y, -z3_x_1);
     let z3_x = c1 * s2;
     let z4_x_1 = z3_x * z3_x_2;
     let z4_x_2 = c1 * c2;
@@ -1928,11 +1902,11 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let p4_x = kernel::mul_addf(z4_x_4, A4, p3_x);
     let p5_x_1 = kernel::mul_addf(-z4_x_6, A4, p4_x);
     let p5_x = kernel::mul_addf(z5_x, D5, -p5_x_1);
-    let p7_x = kernel::mul_addf(-p3_x_2, A7, p5_x);
-    let z7_x_1 = c6 * z5_x;
-    let z7_x = kernel::mul_addf(s6, z5_x_2, z7_x_1);
-    let z4_z_1 = kernel::mul_addf(-DF, z7_x, p7_x);
-    let z4_z_2 = kernel::mul_addf(z3_x, D3, z4_z_1);
+    let z7_x_1 = kernel::mul_addf(-p3_x_2, A7, p5_x);
+    let z7_x_2 = c6 * z5_x;
+    let z7_x = kernel::mul_addf(s6, z5_x_2, z7_x_2);
+    let z4_z_1 = kernel::mul_addf(DF, z7_x, -z7_x_1);
+    let z4_z_2 = kernel::mul_addf(z3_x, D3, -z4_z_1);
     let z4_z_3 = kernel::mul_addf(-z3_y, z4_z_2, z4_x_1);
     let z4_z_4 = c3 * s2;
     let z4_z_5 = s4 * c2;
@@ -1949,15 +1923,15 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j4_1_1 = s7 * z6_z;
     let j4_1 = kernel::mul_addf(c7, z6_z_2, j4_1_1);
     let p3_z_1 = j4_1 * z4_z_3;
-    let p3_z = kernel::mul_addf(c2, D3, D1);
+    let p3_z = c2 * D3;
     let p4_z = kernel::mul_addf(-A4, z4_z_4, p3_z);
     let p5_z_1 = kernel::mul_addf(A4, z4_z_6, p4_z);
     let p5_z = kernel::mul_addf(D5, z5_z, p5_z_1);
-    let p7_z = kernel::mul_addf(-A7, z6_z_2, p5_z);
-    let j6_1_1 = c6 * z5_z;
-    let j6_1 = kernel::mul_addf(s6, z5_z_2, j6_1_1);
-    let z6_x_1 = kernel::mul_addf(-DF, j6_1, p7_z);
-    let z6_x_2 = p3_z - z6_x_1;
+    let j6_1_1 = kernel::mul_addf(-A7, z6_z_2, p5_z);
+    let j6_1_2 = c6 * z5_z;
+    let j6_1 = kernel::mul_addf(s6, z5_z_2, j6_1_2);
+    let z6_x_1 = kernel::mul_addf(DF, j6_1, -j6_1_1);
+    let z6_x_2 = kernel::mul_addf(c2, D3, z6_x_1);
     let z6_x_3 = z3_y * z6_x_2;
     let z6_x_4 = kernel::mul_addf(-c2, z3_x_2, z6_x_3);
     let z6_x_5 = c5 * z4_x;
@@ -1972,24 +1946,24 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j1_3_1 = s7 * z6_y;
     let j1_3_2 = kernel::mul_addf(c7, p3_y_2, j1_3_1);
     let j1_3 = kernel::mul_addf(j1_3_2, z6_y_5, -z6_y_3);
-    let j1_4_1 = p4_y + z3_x_1;
+    let j1_4_1 = p4_y - z3_x_1;
     let j1_4_2 = z4_x * j1_4_1;
-    let j1_4_3 = p4_x + z4_z_1;
+    let j1_4_3 = p4_x - z4_z_1;
     let j1_4_4 = kernel::mul_addf(-z4_y, j1_4_3, j1_4_2);
     let j1_4_5 = j4_1 * j1_4_4;
-    let j1_4_6 = p4_z - z6_x_1;
+    let j1_4_6 = p4_z + z6_x_1;
     let j1_4_7 = z4_y * j1_4_6;
     let j1_4_8 = kernel::mul_addf(z4_z, j1_4_1, j1_4_7);
     let j1_4_9 = kernel::mul_addf(-z6_y_2, j1_4_8, j1_4_5);
     let j1_4_10 = z4_x * j1_4_6;
     let j1_4_11 = kernel::mul_addf(z4_z, j1_4_3, j1_4_10);
     let j1_4 = kernel::mul_addf(j1_3_2, j1_4_11, j1_4_9);
-    let j1_5_1 = p5_y - z3_x_1;
+    let j1_5_1 = p5_y + z3_x_1;
     let j1_5_2 = z5_x * j1_5_1;
-    let j1_5_3 = p5_x - z4_z_1;
+    let j1_5_3 = p5_x + z4_z_1;
     let j1_5_4 = kernel::mul_addf(-z5_y, j1_5_3, j1_5_2);
     let j1_5_5 = j4_1 * j1_5_4;
-    let j1_5_6 = p5_z - z6_x_1;
+    let j1_5_6 = p5_z + z6_x_1;
     let j1_5_7 = z5_y * j1_5_6;
     let j1_5_8 = kernel::mul_addf(-z5_z, j1_5_1, j1_5_7);
     let j1_5_9 = kernel::mul_addf(z6_y_2, j1_5_8, j1_5_5);
@@ -2005,18 +1979,6 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j1_6_7 = z6_x * j1_5_6;
     let j1_6_8 = kernel::mul_addf(z6_z, j1_5_3, -j1_6_7);
     let j1_6 = kernel::mul_addf(j1_3_2, j1_6_8, j1_6_6);
-    let j1_7_1 = p7_y - z3_x_1;
-    let j1_7_2 = z7_x * j1_7_1;
-    let j1_7_3 = p7_x - z4_z_1;
-    let j1_7_4 = kernel::mul_addf(-z7_y, j1_7_3, j1_7_2);
-    let j1_7_5 = j4_1 * j1_7_4;
-    let j1_7_6 = p7_z - z6_x_1;
-    let j1_7_7 = z7_y * j1_7_6;
-    let j1_7_8 = kernel::mul_addf(-j6_1, j1_7_1, j1_7_7);
-    let j1_7_9 = kernel::mul_addf(z6_y_2, j1_7_8, j1_7_5);
-    let j1_7_10 = z7_x * j1_7_6;
-    let j1_7_11 = kernel::mul_addf(j6_1, j1_7_3, -j1_7_10);
-    let j1_7 = kernel::mul_addf(j1_3_2, j1_7_11, j1_7_9);
     let j5_1_1 = c7 * z6_z;
     let j5_1 = kernel::mul_addf(s7, z6_z_2, -j5_1_1);
     let j2_3_1 = z4_z_3 * j5_1;
@@ -2035,38 +1997,28 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j2_6_1 = j1_6_2 * j5_1;
     let j2_6_2 = kernel::mul_addf(j1_6_5, j2_3_3, j2_6_1);
     let j2_6 = kernel::mul_addf(j1_6_8, j2_3_6, j2_6_2);
-    let j2_7_1 = j1_7_4 * j5_1;
-    let j2_7_2 = kernel::mul_addf(j1_7_8, j2_3_3, j2_7_1);
-    let j2_7 = kernel::mul_addf(j1_7_11, j2_3_6, j2_7_2);
     let j3_3_1 = j6_1 * z4_z_3;
     let j3_3_2 = kernel::mul_addf(-z7_x, z6_x_4, j3_3_1);
     let j3_3 = kernel::mul_addf(z7_y, z6_y_5, -j3_3_2);
     let j3_4_1 = j6_1 * j1_4_4;
     let j3_4_2 = kernel::mul_addf(-z7_x, j1_4_8, j3_4_1);
     let j3_4 = kernel::mul_addf(z7_y, j1_4_11, j3_4_2);
-    let j3_5_1 = j6_1 * j1_5_4;
-    let j3_5_2 = kernel::mul_addf(z7_x, j1_5_8, j3_5_1);
-    let j3_5 = kernel::mul_addf(z7_y, j1_5_11, j3_5_2);
     let j3_6_1 = j6_1 * j1_6_2;
     let j3_6_2 = kernel::mul_addf(z7_x, j1_6_5, j3_6_1);
     let j3_6 = kernel::mul_addf(z7_y, j1_6_8, j3_6_2);
-    let j3_7_1 = j6_1 * j1_7_4;
-    let j3_7_2 = kernel::mul_addf(z7_x, j1_7_8, j3_7_1);
-    let j3_7 = kernel::mul_addf(z7_y, j1_7_11, j3_7_2);
     let j1_2_1 = s1 * z3_x_1;
     let j1_2_2 = kernel::mul_addf(c1, z4_z_1, j1_2_1);
-    let j1_2_3 = D1 - z6_x_1;
-    let j1_2_4 = c1 * j1_2_3;
-    let j1_2_5 = z6_y_2 * j1_2_4;
-    let j1_2_6 = s1 * j1_2_3;
-    let j1_2_7 = kernel::mul_addf(j1_3_2, j1_2_6, j1_2_5);
-    let j1_2 = kernel::mul_addf(j4_1, j1_2_2, j1_2_7);
-    let j2_2_1 = j1_2_4 * j2_3_3;
-    let j2_2_2 = kernel::mul_addf(j1_2_6, j2_3_6, j2_2_1);
-    let j2_2 = kernel::mul_addf(j1_2_2, j5_1, j2_2_2);
-    let j3_2_1 = z7_x * j1_2_4;
-    let j3_2_2 = kernel::mul_addf(z7_y, j1_2_6, j3_2_1);
-    let j3_2 = kernel::mul_addf(j1_2_2, j6_1, j3_2_2);
+    let j1_2_3 = c1 * z6_x_1;
+    let j1_2_4 = z6_y_2 * j1_2_3;
+    let j1_2_5 = s1 * z6_x_1;
+    let j1_2_6 = kernel::mul_addf(j1_3_2, j1_2_5, j1_2_4);
+    let j1_2 = kernel::mul_addf(j4_1, j1_2_2, -j1_2_6);
+    let j2_2_1 = j1_2_3 * j2_3_3;
+    let j2_2_2 = kernel::mul_addf(j1_2_5, j2_3_6, j2_2_1);
+    let j2_2 = kernel::mul_addf(j1_2_2, j5_1, -j2_2_2);
+    let j3_2_1 = z7_x * j1_2_3;
+    let j3_2_2 = kernel::mul_addf(z7_y, j1_2_5, j3_2_1);
+    let j3_2 = kernel::mul_addf(j1_2_2, j6_1, -j3_2_2);
     let j1_1_1 = z6_y_2 * z3_x_1;
     let j1_1 = kernel::mul_addf(-j1_3_2, z4_z_1, j1_1_1);
     let j2_1_1 = z3_x_1 * j2_3_3;
@@ -2085,9 +2037,6 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j4_6_1 = z6_z * j4_1;
     let j4_6_2 = kernel::mul_addf(z6_x, z6_y_2, j4_6_1);
     let j4_6 = kernel::mul_addf(z6_y, j1_3_2, j4_6_2);
-    let j4_7_1 = j4_1 * j6_1;
-    let j4_7_2 = kernel::mul_addf(z6_y_2, z7_x, j4_7_1);
-    let j4_7 = kernel::mul_addf(z7_y, j1_3_2, j4_7_2);
     let j5_3_1 = c2 * j5_1;
     let j5_3_2 = kernel::mul_addf(-z3_x, j2_3_3, j5_3_1);
     let j5_3 = kernel::mul_addf(z3_y, j2_3_6, -j5_3_2);
@@ -2100,9 +2049,6 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j5_6_1 = z6_z * j5_1;
     let j5_6_2 = kernel::mul_addf(z6_x, j2_3_3, j5_6_1);
     let j5_6 = kernel::mul_addf(z6_y, j2_3_6, j5_6_2);
-    let j5_7_1 = j6_1 * j5_1;
-    let j5_7_2 = kernel::mul_addf(z7_x, j2_3_3, j5_7_1);
-    let j5_7 = kernel::mul_addf(z7_y, j2_3_6, j5_7_2);
     let j4_2_1 = s1 * z6_y_2;
     let j4_2 = kernel::mul_addf(-c1, j1_3_2, j4_2_1);
     let j5_2_1 = s1 * j2_3_3;
@@ -2116,21 +2062,18 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j6_5_1 = z5_z * j6_1;
     let j6_5_2 = kernel::mul_addf(z5_x, z7_x, j6_5_1);
     let j6_5 = kernel::mul_addf(z5_y, z7_y, j6_5_2);
-    let j6_6_1 = z6_z * j6_1;
-    let j6_6_2 = kernel::mul_addf(z6_x, z7_x, j6_6_1);
-    let j6_6 = kernel::mul_addf(z7_y, z6_y, j6_6_2);
     let j6_7_1 = j6_1 * j6_1;
     let j6_7_2 = kernel::mul_addf(z7_x, z7_x, j6_7_1);
     let j6_7 = kernel::mul_addf(z7_y, z7_y, j6_7_2);
     let j6_2_1 = s1 * z7_x;
     let j6_2 = kernel::mul_addf(-c1, z7_y, j6_2_1);
     [
-        [j1_1, -j1_2, -j1_3, j1_4, j1_5, -j1_6, -j1_7],
-        [-j2_1, j2_2, j2_3, -j2_4, -j2_5, j2_6, j2_7],
-        [j3_1, -j3_2, -j3_3, j3_4, j3_5, -j3_6, -j3_7],
-        [-j4_1, -j4_2, j4_3, j4_4, -j4_5, j4_6, j4_7],
-        [j5_1, j5_2, -j5_3, -j5_4, j5_5, -j5_6, -j5_7],
-        [-j6_1, -j6_2, j6_3, j6_4, -j6_5, j6_6, j6_7],
+        [-j1_1, j1_2, -j1_3, j1_4, j1_5, -j1_6, 0.0],
+        [j2_1, -j2_2, j2_3, -j2_4, -j2_5, j2_6, 0.0],
+        [-j3_1, j3_2, -j3_3, j3_4, 0.0, -j3_6, 0.0],
+        [-j4_1, -j4_2, j4_3, j4_4, -j4_5, j4_6, 0.0],
+        [j5_1, j5_2, -j5_3, -j5_4, j5_5, -j5_6, 0.0],
+        [-j6_1, -j6_2, j6_3, j6_4, -j6_5, 0.0, j6_7],
     ]
 }
 /// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =

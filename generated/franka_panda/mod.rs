@@ -6,20 +6,20 @@
 // regenerate: dynsimp generate robots/franka_panda.toml --kt 0.03 --kp 0.01 --g max --split paper --no-full --out-dir <the folder that holds this robot's folder>
 // terms:      M 10574 -> 835, H 41213 -> 2142 (full -> simplified, harmonic form)
 // ops:        mass_matrix 213 mul, 163 add (131 pairs as fma), 6 sincos (recursive form)
-//             h_vector    319 mul, 237 add (220 pairs as fma), 6 sincos (recursive form)
-//             torque      327 mul, 251 add (230 pairs as fma), 6 sincos (recursive form)
-//             mass_matrix_and_h_vector 532 mul, 400 add (351 pairs as fma), 6 sincos
+//             h_vector    315 mul, 234 add (218 pairs as fma), 6 sincos (recursive form)
+//             torque      323 mul, 248 add (228 pairs as fma), 6 sincos (recursive form)
+//             mass_matrix_and_h_vector 528 mul, 397 add (349 pairs as fma), 6 sincos
 // exact ops:  mass_matrix 213 mul, 168 add (131 pairs as fma), 6 sincos (recursive, mod exact)
-//             h_vector    357 mul, 273 add (255 pairs as fma), 6 sincos
-//             torque      366 mul, 288 add (265 pairs as fma), 6 sincos
-//             mass_matrix_and_h_vector 570 mul, 441 add (386 pairs as fma), 6 sincos
+//             h_vector    352 mul, 269 add (251 pairs as fma), 6 sincos
+//             torque      361 mul, 284 add (261 pairs as fma), 6 sincos
+//             mass_matrix_and_h_vector 565 mul, 437 add (382 pairs as fma), 6 sincos
 // f32 ops:    mass_matrix 213 mul, 163 add (131 pairs as fma), 6 sincos (recursive form)
-//             h_vector    319 mul, 237 add (220 pairs as fma), 6 sincos (recursive form)
-//             torque      327 mul, 251 add (230 pairs as fma), 6 sincos (recursive form)
-//             mass_matrix_and_h_vector 532 mul, 400 add (351 pairs as fma), 6 sincos
+//             h_vector    315 mul, 234 add (218 pairs as fma), 6 sincos (recursive form)
+//             torque      323 mul, 248 add (228 pairs as fma), 6 sincos (recursive form)
+//             mass_matrix_and_h_vector 528 mul, 397 add (349 pairs as fma), 6 sincos
 // negligible parameters: M: XY2, YZ2, XY3R, YZ3, MY3R; H: XY2, YZ2, MX2, XY3R, YZ3, MY3R, YZ4, XZ6, YZ6
-// with_params ops: mass_matrix_and_h_vector 570 mul, 442 add (386 pairs as fma), 6 sincos (recursive form), torque 366 mul, 288 add (265 pairs as fma), 6 sincos (recursive form, friction aside)
-// regressor ops: regressor 724 mul, 498 add (448 pairs as fma), 6 sincos, regressor_reduced 696 mul, 476 add (431 pairs as fma), 6 sincos
+// with_params ops: mass_matrix_and_h_vector 565 mul, 438 add (382 pairs as fma), 6 sincos (recursive form), torque 361 mul, 284 add (261 pairs as fma), 6 sincos (recursive form, friction aside)
+// regressor ops: regressor 724 mul, 497 add (449 pairs as fma), 6 sincos, regressor_reduced 696 mul, 475 add (432 pairs as fma), 6 sincos
 
 #[allow(unused_imports)]
 use constants::*;
@@ -518,7 +518,7 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
     let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let w2_x = s2 * qd1;
     let w3_y_1 = qd2 * c3;
-    let w3_y = kernel::mul_add(w2_x, s3, w3_y_1);
+    let w3_y = kernel::mul_add(s3, w2_x, w3_y_1);
     let w2_y = c2 * qd1;
     let wd2_x = qd2 * w2_y;
     let wd3_x_1 = wd2_x * c3;
@@ -527,7 +527,7 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
     let w3_x_1 = wd2_y * c4;
     let w3_x_2 = kernel::mul_add(wd3_x, s4, -w3_x_1);
     let w3_x_3 = qd2 * s3;
-    let w3_x = kernel::mul_add(w2_x, c3, -w3_x_3);
+    let w3_x = kernel::mul_add(c3, w2_x, -w3_x_3);
     let w3_z = w2_y + qd3;
     let w4_x_1 = w3_z * s4;
     let w4_x = kernel::mul_add(w3_x, c4, -w4_x_1);
@@ -802,46 +802,41 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
     let f4_z_2 = kernel::mul_add(-MY4R, u4_zy, f4_z_1);
     let f4_z = n4_x_2 - f4_z_2;
     let f3_y = kernel::mul_add(u3_yx, MX3R, f4_z);
-    let h4_1 = c3 * f3_y;
-    let h4_2 = kernel::mul_add(s3, f3_x, h4_1);
-    let h4_3 = qd2 * ZZ2R;
-    let h4_4 = kernel::mul_add(w2_x, XZ2, -h4_3);
-    let h4_5 = wd2_x * XX2R;
-    let h4_6 = kernel::mul_add(-w2_y, h4_4, h4_5);
-    let h4_7 = kernel::mul_add(D3, h4_2, -h4_6);
-    let h4_8 = kernel::mul_add(c3, n3_x, h4_7);
-    let h4_9 = c4 * f4_y;
-    let h4_10 = kernel::mul_add(s4, f4_x, h4_9);
-    let h4_11 = XZ3 * w3_z;
-    let h4_12 = kernel::mul_add(XX3R, w3_x, -h4_11);
-    let h4_13 = w3_z * h4_12;
-    let h4_14 = kernel::mul_add(w3_x, n3_x_4, h4_13);
-    let h4_15 = kernel::mul_add(vd3_z, MX3R, -h4_14);
-    let h4_16 = kernel::mul_add(A4, h4_10, h4_15);
-    let h4_17 = wd3_y * ZZ4R;
-    let h4_18 = kernel::mul_add(-w4_x, u6_yy_1, h4_17);
-    let h4_19 = kernel::mul_add(XZ4, wd4_x, -h4_18);
-    let h4_20 = kernel::mul_add(w4_y, h5_6, -h4_19);
-    let h4_21 = kernel::mul_add(vd4_y, MX4R, -h4_20);
-    let h4_22 = kernel::mul_add(MY4R, vd4_x, h4_21);
-    let h4_23 = kernel::mul_add(A4, f5_z, h4_22);
-    let h4_24 = kernel::mul_add(c5, n5_y, h4_23);
-    let h4_25 = kernel::mul_add(D5, f4_x_2, h4_24);
-    let h4 = kernel::mul_add(s5, n5_x, -h4_25);
-    let n3_y = h4 + h4_16;
-    let n2_x = kernel::mul_add(s3, n3_y, -h4_8);
+    let ni2_x_1 = c3 * f3_y;
+    let ni2_x_2 = kernel::mul_add(s3, f3_x, ni2_x_1);
+    let ni2_x = wd2_x * XX2R;
+    let h4_1 = kernel::mul_add(-D3, ni2_x_2, ni2_x);
+    let h4_2 = kernel::mul_add(c3, n3_x, -h4_1);
+    let h4_3 = c4 * f4_y;
+    let h4_4 = kernel::mul_add(s4, f4_x, h4_3);
+    let h4_5 = XZ3 * w3_z;
+    let h4_6 = kernel::mul_add(XX3R, w3_x, -h4_5);
+    let h4_7 = w3_z * h4_6;
+    let h4_8 = kernel::mul_add(w3_x, n3_x_4, h4_7);
+    let h4_9 = kernel::mul_add(vd3_z, MX3R, -h4_8);
+    let h4_10 = kernel::mul_add(A4, h4_4, h4_9);
+    let h4_11 = wd3_y * ZZ4R;
+    let h4_12 = kernel::mul_add(-w4_x, u6_yy_1, h4_11);
+    let h4_13 = kernel::mul_add(XZ4, wd4_x, -h4_12);
+    let h4_14 = kernel::mul_add(w4_y, h5_6, -h4_13);
+    let h4_15 = kernel::mul_add(vd4_y, MX4R, -h4_14);
+    let h4_16 = kernel::mul_add(MY4R, vd4_x, h4_15);
+    let h4_17 = kernel::mul_add(A4, f5_z, h4_16);
+    let h4_18 = kernel::mul_add(c5, n5_y, h4_17);
+    let h4_19 = kernel::mul_add(D5, f4_x_2, h4_18);
+    let h4 = kernel::mul_add(s5, n5_x, -h4_19);
+    let n3_y = h4 + h4_10;
+    let n2_x = kernel::mul_add(s3, n3_y, -h4_2);
     let h3_1 = wd2_y * ZZ3R;
     let h3_2 = kernel::mul_add(wd3_x, XZ3, h3_1);
-    let h3_3 = kernel::mul_add(w3_y, h4_12, -h3_2);
+    let h3_3 = kernel::mul_add(w3_y, h4_6, -h3_2);
     let h3_4 = kernel::mul_add(vd3_y, MX3R, -h3_3);
     let h3_5 = kernel::mul_add(A4, f4_z, h3_4);
     let h3_6 = kernel::mul_add(c4, n4_y, h3_5);
     let h3 = kernel::mul_add(s4, n4_x, -h3_6);
     let n2_y_1 = qd2 * XZ2;
     let n2_y_2 = kernel::mul_add(XX2R, w2_x, -n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_add(w2_x, h4_4, n2_y_3);
-    let n2_y = h3 + n2_y_4;
+    let n2_y = kernel::mul_add(qd2, n2_y_2, h3);
     let h1_1 = c2 * n2_y;
     let h1 = kernel::mul_add(s2, n2_x, h1_1);
     let h2_1 = s3 * f3_y;
@@ -875,7 +870,7 @@ pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [f64; 7] {
     let w2_x_2 = kernel::mul_add(wd2_x, s3, w2_x_1);
     let w2_x = s2 * qd1;
     let w3_x_1 = qd2 * s3;
-    let w3_x = kernel::mul_add(w2_x, c3, -w3_x_1);
+    let w3_x = kernel::mul_add(c3, w2_x, -w3_x_1);
     let wd3_y = kernel::mul_add(qd3, w3_x, w2_x_2);
     let w3_z = w2_y + qd3;
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
@@ -892,7 +887,7 @@ pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [f64; 7] {
     let w3_y_1 = D3 * u2_zy;
     let w3_y_2 = kernel::mul_add(s3, w3_y_1, u2_zy_2);
     let w3_y_3 = qd2 * c3;
-    let w3_y = kernel::mul_add(w2_x, s3, w3_y_3);
+    let w3_y = kernel::mul_add(s3, w2_x, w3_y_3);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
     let vd4_x_1 = kernel::mul_add(A4, u3_xx, -w3_y_2);
@@ -1167,33 +1162,30 @@ pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [f64; 7] {
     let tau4_2 = kernel::mul_add(s3, f3_x, tau4_1);
     let tau4_3 = qdd2 * XZ2;
     let tau4_4 = kernel::mul_add(wd2_x, XX2R, -tau4_3);
-    let tau4_5 = qd2 * ZZ2R;
-    let tau4_6 = kernel::mul_add(XZ2, w2_x, -tau4_5);
-    let tau4_7 = kernel::mul_add(w2_y, tau4_6, -tau4_4);
-    let tau4_8 = kernel::mul_add(D3, tau4_2, tau4_7);
-    let tau4_9 = kernel::mul_add(c3, n3_x, tau4_8);
-    let tau4_10 = c4 * f4_y;
-    let tau4_11 = kernel::mul_add(s4, f4_x, tau4_10);
-    let tau4_12 = XZ3 * w3_z;
-    let tau4_13 = kernel::mul_add(XX3R, w3_x, -tau4_12);
-    let tau4_14 = w3_z * tau4_13;
-    let tau4_15 = kernel::mul_add(w3_x, n3_x_2, tau4_14);
-    let tau4_16 = kernel::mul_add(vd3_z, MX3R, -tau4_15);
-    let tau4_17 = kernel::mul_add(A4, tau4_11, tau4_16);
-    let tau4_18 = w4_x * u6_xy_1;
-    let tau4_19 = kernel::mul_add(wd4_z, ZZ4R, tau4_18);
-    let tau4_20 = kernel::mul_add(XZ4, wd4_x, tau4_19);
-    let tau4_21 = kernel::mul_add(w4_y, tau5_6, -tau4_20);
-    let tau4_22 = kernel::mul_add(vd4_y, MX4R, -tau4_21);
-    let tau4_23 = kernel::mul_add(MY4R, vd4_x, tau4_22);
-    let tau4_24 = kernel::mul_add(A4, f5_z, tau4_23);
-    let tau4_25 = kernel::mul_add(c5, n5_y, tau4_24);
-    let tau4_26 = kernel::mul_add(D5, f4_x_2, tau4_25);
-    let tau4 = kernel::mul_add(s5, n5_x, -tau4_26);
-    let n3_y = tau4 + tau4_17;
-    let n2_x = kernel::mul_add(s3, n3_y, -tau4_9);
+    let tau4_5 = kernel::mul_add(D3, tau4_2, -tau4_4);
+    let tau4_6 = kernel::mul_add(c3, n3_x, tau4_5);
+    let tau4_7 = c4 * f4_y;
+    let tau4_8 = kernel::mul_add(s4, f4_x, tau4_7);
+    let tau4_9 = XZ3 * w3_z;
+    let tau4_10 = kernel::mul_add(XX3R, w3_x, -tau4_9);
+    let tau4_11 = w3_z * tau4_10;
+    let tau4_12 = kernel::mul_add(w3_x, n3_x_2, tau4_11);
+    let tau4_13 = kernel::mul_add(vd3_z, MX3R, -tau4_12);
+    let tau4_14 = kernel::mul_add(A4, tau4_8, tau4_13);
+    let tau4_15 = w4_x * u6_xy_1;
+    let tau4_16 = kernel::mul_add(wd4_z, ZZ4R, tau4_15);
+    let tau4_17 = kernel::mul_add(XZ4, wd4_x, tau4_16);
+    let tau4_18 = kernel::mul_add(w4_y, tau5_6, -tau4_17);
+    let tau4_19 = kernel::mul_add(vd4_y, MX4R, -tau4_18);
+    let tau4_20 = kernel::mul_add(MY4R, vd4_x, tau4_19);
+    let tau4_21 = kernel::mul_add(A4, f5_z, tau4_20);
+    let tau4_22 = kernel::mul_add(c5, n5_y, tau4_21);
+    let tau4_23 = kernel::mul_add(D5, f4_x_2, tau4_22);
+    let tau4 = kernel::mul_add(s5, n5_x, -tau4_23);
+    let n3_y = tau4 + tau4_14;
+    let n2_x = kernel::mul_add(s3, n3_y, -tau4_6);
     let tau3_1 = wd3_z * ZZ3R;
-    let tau3_2 = kernel::mul_add(-w3_y, tau4_13, tau3_1);
+    let tau3_2 = kernel::mul_add(-w3_y, tau4_10, tau3_1);
     let tau3_3 = kernel::mul_add(wd3_x, XZ3, -tau3_2);
     let tau3_4 = kernel::mul_add(vd3_y, MX3R, -tau3_3);
     let tau3_5 = kernel::mul_add(A4, f4_z, tau3_4);
@@ -1201,9 +1193,7 @@ pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [f64; 7] {
     let tau3 = kernel::mul_add(s4, n4_x, -tau3_6);
     let n2_y_1 = qd2 * XZ2;
     let n2_y_2 = kernel::mul_add(XX2R, w2_x, -n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_add(w2_x, tau4_6, n2_y_3);
-    let n2_y = tau3 + n2_y_4;
+    let n2_y = kernel::mul_add(qd2, n2_y_2, tau3);
     let ni1_z = qdd1 * ZZ1R;
     let tau1_1 = kernel::mul_add(c2, n2_y, ni1_z);
     let tau1 = kernel::mul_add(s2, n2_x, tau1_1);
@@ -1520,46 +1510,41 @@ pub fn mass_matrix_and_h_vector(
     let f4_z_2 = kernel::mul_add(-MY4R, u4_zy, f4_z_1);
     let f4_z = n4_x_2 - f4_z_2;
     let f3_y = kernel::mul_add(MX3R, u3_yx, f4_z);
-    let h4_1 = c3 * f3_y;
-    let h4_2 = kernel::mul_add(s3, f3_x, h4_1);
-    let h4_3 = ZZ2R * qd2;
-    let h4_4 = kernel::mul_add(XZ2, w2_x, -h4_3);
-    let h4_5 = XX2R * wd2_x;
-    let h4_6 = kernel::mul_add(-w2_y, h4_4, h4_5);
-    let h4_7 = kernel::mul_add(D3, h4_2, -h4_6);
-    let h4_8 = kernel::mul_add(c3, n3_x, h4_7);
-    let h4_9 = c4 * f4_y;
-    let h4_10 = kernel::mul_add(s4, f4_x, h4_9);
-    let h4_11 = XZ3 * w3_z;
-    let h4_12 = kernel::mul_add(XX3R, w3_x, -h4_11);
-    let h4_13 = w3_z * h4_12;
-    let h4_14 = kernel::mul_add(w3_x, n3_x_4, h4_13);
-    let h4_15 = kernel::mul_add(MX3R, vd3_z, -h4_14);
-    let h4_16 = kernel::mul_add(A4, h4_10, h4_15);
-    let h4_17 = ZZ4R * wd3_y;
-    let h4_18 = kernel::mul_add(-w4_x, u6_yy_1, h4_17);
-    let h4_19 = kernel::mul_add(XZ4, wd4_x, -h4_18);
-    let h4_20 = kernel::mul_add(w4_y, h5_6, -h4_19);
-    let h4_21 = kernel::mul_add(MX4R, vd4_y, -h4_20);
-    let h4_22 = kernel::mul_add(MY4R, vd4_x, h4_21);
-    let h4_23 = kernel::mul_add(A4, f5_z, h4_22);
-    let h4_24 = kernel::mul_add(c5, n5_y, h4_23);
-    let h4_25 = kernel::mul_add(D5, f4_x_2, h4_24);
-    let h4 = kernel::mul_add(s5, n5_x, -h4_25);
-    let n3_y = h4 + h4_16;
-    let n2_x = kernel::mul_add(s3, n3_y, -h4_8);
+    let ni2_x_1 = c3 * f3_y;
+    let ni2_x_2 = kernel::mul_add(s3, f3_x, ni2_x_1);
+    let ni2_x = XX2R * wd2_x;
+    let h4_1 = kernel::mul_add(-D3, ni2_x_2, ni2_x);
+    let h4_2 = kernel::mul_add(c3, n3_x, -h4_1);
+    let h4_3 = c4 * f4_y;
+    let h4_4 = kernel::mul_add(s4, f4_x, h4_3);
+    let h4_5 = XZ3 * w3_z;
+    let h4_6 = kernel::mul_add(XX3R, w3_x, -h4_5);
+    let h4_7 = w3_z * h4_6;
+    let h4_8 = kernel::mul_add(w3_x, n3_x_4, h4_7);
+    let h4_9 = kernel::mul_add(MX3R, vd3_z, -h4_8);
+    let h4_10 = kernel::mul_add(A4, h4_4, h4_9);
+    let h4_11 = ZZ4R * wd3_y;
+    let h4_12 = kernel::mul_add(-w4_x, u6_yy_1, h4_11);
+    let h4_13 = kernel::mul_add(XZ4, wd4_x, -h4_12);
+    let h4_14 = kernel::mul_add(w4_y, h5_6, -h4_13);
+    let h4_15 = kernel::mul_add(MX4R, vd4_y, -h4_14);
+    let h4_16 = kernel::mul_add(MY4R, vd4_x, h4_15);
+    let h4_17 = kernel::mul_add(A4, f5_z, h4_16);
+    let h4_18 = kernel::mul_add(c5, n5_y, h4_17);
+    let h4_19 = kernel::mul_add(D5, f4_x_2, h4_18);
+    let h4 = kernel::mul_add(s5, n5_x, -h4_19);
+    let n3_y = h4 + h4_10;
+    let n2_x = kernel::mul_add(s3, n3_y, -h4_2);
     let h3_1 = ZZ3R * wd2_y;
     let h3_2 = kernel::mul_add(XZ3, wd3_x, h3_1);
-    let h3_3 = kernel::mul_add(w3_y, h4_12, -h3_2);
+    let h3_3 = kernel::mul_add(w3_y, h4_6, -h3_2);
     let h3_4 = kernel::mul_add(MX3R, vd3_y, -h3_3);
     let h3_5 = kernel::mul_add(A4, f4_z, h3_4);
     let h3_6 = kernel::mul_add(c4, n4_y, h3_5);
     let h3 = kernel::mul_add(s4, n4_x, -h3_6);
     let n2_y_1 = XZ2 * qd2;
     let n2_y_2 = kernel::mul_add(XX2R, w2_x, -n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_add(w2_x, h4_4, n2_y_3);
-    let n2_y = h3 + n2_y_4;
+    let n2_y = kernel::mul_add(qd2, n2_y_2, h3);
     let h1_1 = c2 * n2_y;
     let h1 = kernel::mul_add(s2, n2_x, h1_1);
     let h2_1 = s3 * f3_y;
@@ -2685,11 +2670,11 @@ pub fn jacobian(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let p4_y = kernel::mul_add(A4, j5_3_3, p3_y);
     let p5_y_1 = kernel::mul_add(-A4, j5_4_2, p4_y);
     let p5_y = kernel::mul_add(D5, j5_5, -p5_y_1);
-    let p7_y = kernel::mul_add(-A7, p3_y_2, p5_y);
-    let j5_7_1 = j5_5 * c6;
-    let j5_7 = kernel::mul_add(s6, j5_5_2, j5_7_1);
-    let j1_1 = kernel::mul_add(-DF, j5_7, p7_y);
-    let j6_4_1 = kernel::mul_add(D3, j5_3, j1_1);
+    let j5_7_1 = kernel::mul_add(-A7, p3_y_2, p5_y);
+    let j5_7_2 = j5_5 * c6;
+    let j5_7 = kernel::mul_add(s6, j5_5_2, j5_7_2);
+    let j1_1 = kernel::mul_add(DF, j5_7, -j5_7_1);
+    let j6_4_1 = kernel::mul_add(D3, j5_3, -j1_1);
     let j6_4_2 = s2 * c3;
     let j6_4_3 = c2 * s4;
     let j6_4_4 = kernel::mul_add(c4, j6_4_2, -j6_4_3);
@@ -2700,23 +2685,23 @@ pub fn jacobian(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j6_5 = kernel::mul_add(s4, j6_4_2, j6_5_3);
     let p3_z_1 = s6 * j6_5;
     let p3_z_2 = kernel::mul_add(c6, j6_5_2, -p3_z_1);
-    let p3_z = kernel::mul_add(D3, c2, D1);
+    let p3_z = D3 * c2;
     let p4_z = kernel::mul_add(-A4, j6_4_2, p3_z);
     let p5_z_1 = kernel::mul_add(A4, j6_4_4, p4_z);
     let p5_z = kernel::mul_add(D5, j6_5, p5_z_1);
-    let p7_z = kernel::mul_add(-A7, p3_z_2, p5_z);
-    let j6_7_1 = c6 * j6_5;
-    let j6_7 = kernel::mul_add(s6, j6_5_2, j6_7_1);
-    let j1_3_1 = kernel::mul_add(-DF, j6_7, p7_z);
-    let j1_3_2 = p3_z - j1_3_1;
+    let j6_7_1 = kernel::mul_add(-A7, p3_z_2, p5_z);
+    let j6_7_2 = c6 * j6_5;
+    let j6_7 = kernel::mul_add(s6, j6_5_2, j6_7_2);
+    let j1_3_1 = kernel::mul_add(DF, j6_7, -j6_7_1);
+    let j1_3_2 = kernel::mul_add(D3, c2, j1_3_1);
     let j1_3_3 = j5_3 * j1_3_2;
     let j1_3 = kernel::mul_add(-c2, j6_4_1, j1_3_3);
-    let j1_4_1 = p4_y + j1_1;
-    let j1_4_2 = p4_z - j1_3_1;
+    let j1_4_1 = p4_y - j1_1;
+    let j1_4_2 = p4_z + j1_3_1;
     let j1_4_3 = j5_4 * j1_4_2;
     let j1_4 = kernel::mul_add(j6_4, j1_4_1, j1_4_3);
-    let j1_5_1 = p5_y - j1_1;
-    let j1_5_2 = p5_z - j1_3_1;
+    let j1_5_1 = p5_y + j1_1;
+    let j1_5_2 = p5_z + j1_3_1;
     let j1_5_3 = j5_5 * j1_5_2;
     let j1_5 = kernel::mul_add(-j6_5, j1_5_1, j1_5_3);
     let j6_6_1 = c5 * j6_4;
@@ -2725,10 +2710,6 @@ pub fn jacobian(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j5_6 = kernel::mul_add(j5_4_2, s5, j5_6_1);
     let j1_6_1 = j1_5_2 * j5_6;
     let j1_6 = kernel::mul_add(-j1_5_1, j6_6, j1_6_1);
-    let j1_7_1 = p7_y - j1_1;
-    let j1_7_2 = p7_z - j1_3_1;
-    let j1_7_3 = j5_7 * j1_7_2;
-    let j1_7 = kernel::mul_add(-j6_7, j1_7_1, j1_7_3);
     let j4_3_1 = c1 * c2;
     let j4_3_2 = s1 * s3;
     let j4_3_3 = kernel::mul_add(c3, j4_3_1, -j4_3_2);
@@ -2747,26 +2728,23 @@ pub fn jacobian(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let p4_x = kernel::mul_add(A4, j4_3_3, p3_x);
     let p5_x_1 = kernel::mul_add(-A4, j4_4_2, p4_x);
     let p5_x = kernel::mul_add(D5, j4_5, -p5_x_1);
-    let p7_x = kernel::mul_add(-A7, p3_x_2, p5_x);
-    let j4_7_1 = c6 * j4_5;
-    let j4_7 = kernel::mul_add(s6, j4_5_2, j4_7_1);
-    let j2_1 = kernel::mul_add(-DF, j4_7, p7_x);
-    let j2_3_1 = kernel::mul_add(D3, j4_3, j2_1);
+    let j4_7_1 = kernel::mul_add(-A7, p3_x_2, p5_x);
+    let j4_7_2 = c6 * j4_5;
+    let j4_7 = kernel::mul_add(s6, j4_5_2, j4_7_2);
+    let j2_1 = kernel::mul_add(DF, j4_7, -j4_7_1);
+    let j2_3_1 = kernel::mul_add(D3, j4_3, -j2_1);
     let j2_3_2 = j1_3_2 * j4_3;
     let j2_3 = kernel::mul_add(c2, j2_3_1, -j2_3_2);
-    let j2_4_1 = p4_x + j2_1;
+    let j2_4_1 = p4_x - j2_1;
     let j2_4_2 = j1_4_2 * j4_4;
     let j2_4 = kernel::mul_add(j6_4, j2_4_1, j2_4_2);
-    let j2_5_1 = p5_x - j2_1;
+    let j2_5_1 = p5_x + j2_1;
     let j2_5_2 = j1_5_2 * j4_5;
     let j2_5 = kernel::mul_add(j6_5, j2_5_1, -j2_5_2);
     let j4_6_1 = c5 * j4_4;
     let j4_6 = kernel::mul_add(s5, j4_4_2, j4_6_1);
     let j2_6_1 = j1_5_2 * j4_6;
     let j2_6 = kernel::mul_add(j6_6, j2_5_1, -j2_6_1);
-    let j2_7_1 = p7_x - j2_1;
-    let j2_7_2 = j1_7_2 * j4_7;
-    let j2_7 = kernel::mul_add(j6_7, j2_7_1, -j2_7_2);
     let j3_3_1 = j6_4_1 * j4_3;
     let j3_3 = kernel::mul_add(-j5_3, j2_3_1, j3_3_1);
     let j3_4_1 = j1_4_1 * j4_4;
@@ -2775,17 +2753,14 @@ pub fn jacobian(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j3_5 = kernel::mul_add(-j5_5, j2_5_1, j3_5_1);
     let j3_6_1 = j1_5_1 * j4_6;
     let j3_6 = kernel::mul_add(-j5_6, j2_5_1, j3_6_1);
-    let j3_7_1 = j1_7_1 * j4_7;
-    let j3_7 = kernel::mul_add(-j5_7, j2_7_1, j3_7_1);
     let j3_2_1 = s1 * j1_1;
     let j3_2 = kernel::mul_add(c1, j2_1, j3_2_1);
-    let j1_2_1 = D1 - j1_3_1;
-    let j1_2 = c1 * j1_2_1;
-    let j2_2 = s1 * j1_2_1;
+    let j1_2 = c1 * j1_3_1;
+    let j2_2 = s1 * j1_3_1;
     [
-        [j1_1, -j1_2, -j1_3, -j1_4, j1_5, -j1_6, -j1_7],
-        [-j2_1, -j2_2, -j2_3, j2_4, j2_5, -j2_6, -j2_7],
-        [0.0, j3_2, -j3_3, -j3_4, -j3_5, j3_6, j3_7],
+        [-j1_1, -j1_2, -j1_3, -j1_4, j1_5, -j1_6, 0.0],
+        [j2_1, -j2_2, -j2_3, j2_4, j2_5, -j2_6, 0.0],
+        [0.0, -j3_2, -j3_3, -j3_4, -j3_5, j3_6, 0.0],
         [0.0, -s1, j4_3, j4_4, -j4_5, j4_6, j4_7],
         [0.0, c1, j5_3, j5_4, -j5_5, j5_6, j5_7],
         [1.0, 0.0, c2, -j6_4, j6_5, -j6_6, -j6_7],
@@ -2822,11 +2797,11 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let p4_y = kernel::mul_add(A4, z3_y_3, p3_y);
     let p5_y_1 = kernel::mul_add(-A4, z4_y_2, p4_y);
     let p5_y = kernel::mul_add(D5, z5_y, -p5_y_1);
-    let p7_y = kernel::mul_add(-A7, p3_y_2, p5_y);
-    let z7_y_1 = c6 * z5_y;
-    let z7_y = kernel::mul_add(s6, z5_y_2, z7_y_1);
-    let z3_x_1 = kernel::mul_add(-DF, z7_y, p7_y);
-    let z3_x_2 = kernel::mul_add(D3, z3_y, z3_x_1);
+    let z7_y_1 = kernel::mul_add(-A7, p3_y_2, p5_y);
+    let z7_y_2 = c6 * z5_y;
+    let z7_y = kernel::mul_add(s6, z5_y_2, z7_y_2);
+    let z3_x_1 = kernel::mul_add(DF, z7_y, -z7_y_1);
+    let z3_x_2 = kernel::mul_add(D3, z3_y, -z3_x_1);
     let z3_x = c1 * s2;
     let z4_x_1 = z3_x * z3_x_2;
     let z4_x_2 = c1 * c2;
@@ -2846,11 +2821,11 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let p4_x = kernel::mul_add(z4_x_4, A4, p3_x);
     let p5_x_1 = kernel::mul_add(-z4_x_6, A4, p4_x);
     let p5_x = kernel::mul_add(z5_x, D5, -p5_x_1);
-    let p7_x = kernel::mul_add(-p3_x_2, A7, p5_x);
-    let z7_x_1 = c6 * z5_x;
-    let z7_x = kernel::mul_add(s6, z5_x_2, z7_x_1);
-    let z4_z_1 = kernel::mul_add(-DF, z7_x, p7_x);
-    let z4_z_2 = kernel::mul_add(z3_x, D3, z4_z_1);
+    let z7_x_1 = kernel::mul_add(-p3_x_2, A7, p5_x);
+    let z7_x_2 = c6 * z5_x;
+    let z7_x = kernel::mul_add(s6, z5_x_2, z7_x_2);
+    let z4_z_1 = kernel::mul_add(DF, z7_x, -z7_x_1);
+    let z4_z_2 = kernel::mul_add(z3_x, D3, -z4_z_1);
     let z4_z_3 = kernel::mul_add(-z3_y, z4_z_2, z4_x_1);
     let z4_z_4 = c3 * s2;
     let z4_z_5 = s4 * c2;
@@ -2867,15 +2842,15 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j4_1_1 = s7 * z6_z;
     let j4_1 = kernel::mul_add(c7, z6_z_2, j4_1_1);
     let p3_z_1 = j4_1 * z4_z_3;
-    let p3_z = kernel::mul_add(c2, D3, D1);
+    let p3_z = c2 * D3;
     let p4_z = kernel::mul_add(-A4, z4_z_4, p3_z);
     let p5_z_1 = kernel::mul_add(A4, z4_z_6, p4_z);
     let p5_z = kernel::mul_add(D5, z5_z, p5_z_1);
-    let p7_z = kernel::mul_add(-A7, z6_z_2, p5_z);
-    let j6_1_1 = c6 * z5_z;
-    let j6_1 = kernel::mul_add(s6, z5_z_2, j6_1_1);
-    let z6_x_1 = kernel::mul_add(-DF, j6_1, p7_z);
-    let z6_x_2 = p3_z - z6_x_1;
+    let j6_1_1 = kernel::mul_add(-A7, z6_z_2, p5_z);
+    let j6_1_2 = c6 * z5_z;
+    let j6_1 = kernel::mul_add(s6, z5_z_2, j6_1_2);
+    let z6_x_1 = kernel::mul_add(DF, j6_1, -j6_1_1);
+    let z6_x_2 = kernel::mul_add(c2, D3, z6_x_1);
     let z6_x_3 = z3_y * z6_x_2;
     let z6_x_4 = kernel::mul_add(-c2, z3_x_2, z6_x_3);
     let z6_x_5 = c5 * z4_x;
@@ -2890,24 +2865,24 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j1_3_1 = s7 * z6_y;
     let j1_3_2 = kernel::mul_add(c7, p3_y_2, j1_3_1);
     let j1_3 = kernel::mul_add(j1_3_2, z6_y_5, -z6_y_3);
-    let j1_4_1 = p4_y + z3_x_1;
+    let j1_4_1 = p4_y - z3_x_1;
     let j1_4_2 = z4_x * j1_4_1;
-    let j1_4_3 = p4_x + z4_z_1;
+    let j1_4_3 = p4_x - z4_z_1;
     let j1_4_4 = kernel::mul_add(-z4_y, j1_4_3, j1_4_2);
     let j1_4_5 = j4_1 * j1_4_4;
-    let j1_4_6 = p4_z - z6_x_1;
+    let j1_4_6 = p4_z + z6_x_1;
     let j1_4_7 = z4_y * j1_4_6;
     let j1_4_8 = kernel::mul_add(z4_z, j1_4_1, j1_4_7);
     let j1_4_9 = kernel::mul_add(-z6_y_2, j1_4_8, j1_4_5);
     let j1_4_10 = z4_x * j1_4_6;
     let j1_4_11 = kernel::mul_add(z4_z, j1_4_3, j1_4_10);
     let j1_4 = kernel::mul_add(j1_3_2, j1_4_11, j1_4_9);
-    let j1_5_1 = p5_y - z3_x_1;
+    let j1_5_1 = p5_y + z3_x_1;
     let j1_5_2 = z5_x * j1_5_1;
-    let j1_5_3 = p5_x - z4_z_1;
+    let j1_5_3 = p5_x + z4_z_1;
     let j1_5_4 = kernel::mul_add(-z5_y, j1_5_3, j1_5_2);
     let j1_5_5 = j4_1 * j1_5_4;
-    let j1_5_6 = p5_z - z6_x_1;
+    let j1_5_6 = p5_z + z6_x_1;
     let j1_5_7 = z5_y * j1_5_6;
     let j1_5_8 = kernel::mul_add(-z5_z, j1_5_1, j1_5_7);
     let j1_5_9 = kernel::mul_add(z6_y_2, j1_5_8, j1_5_5);
@@ -2923,18 +2898,6 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j1_6_7 = z6_x * j1_5_6;
     let j1_6_8 = kernel::mul_add(z6_z, j1_5_3, -j1_6_7);
     let j1_6 = kernel::mul_add(j1_3_2, j1_6_8, j1_6_6);
-    let j1_7_1 = p7_y - z3_x_1;
-    let j1_7_2 = z7_x * j1_7_1;
-    let j1_7_3 = p7_x - z4_z_1;
-    let j1_7_4 = kernel::mul_add(-z7_y, j1_7_3, j1_7_2);
-    let j1_7_5 = j4_1 * j1_7_4;
-    let j1_7_6 = p7_z - z6_x_1;
-    let j1_7_7 = z7_y * j1_7_6;
-    let j1_7_8 = kernel::mul_add(-j6_1, j1_7_1, j1_7_7);
-    let j1_7_9 = kernel::mul_add(z6_y_2, j1_7_8, j1_7_5);
-    let j1_7_10 = z7_x * j1_7_6;
-    let j1_7_11 = kernel::mul_add(j6_1, j1_7_3, -j1_7_10);
-    let j1_7 = kernel::mul_add(j1_3_2, j1_7_11, j1_7_9);
     let j5_1_1 = c7 * z6_z;
     let j5_1 = kernel::mul_add(s7, z6_z_2, -j5_1_1);
     let j2_3_1 = z4_z_3 * j5_1;
@@ -2953,38 +2916,28 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j2_6_1 = j1_6_2 * j5_1;
     let j2_6_2 = kernel::mul_add(j1_6_5, j2_3_3, j2_6_1);
     let j2_6 = kernel::mul_add(j1_6_8, j2_3_6, j2_6_2);
-    let j2_7_1 = j1_7_4 * j5_1;
-    let j2_7_2 = kernel::mul_add(j1_7_8, j2_3_3, j2_7_1);
-    let j2_7 = kernel::mul_add(j1_7_11, j2_3_6, j2_7_2);
     let j3_3_1 = j6_1 * z4_z_3;
     let j3_3_2 = kernel::mul_add(-z7_x, z6_x_4, j3_3_1);
     let j3_3 = kernel::mul_add(z7_y, z6_y_5, -j3_3_2);
     let j3_4_1 = j6_1 * j1_4_4;
     let j3_4_2 = kernel::mul_add(-z7_x, j1_4_8, j3_4_1);
     let j3_4 = kernel::mul_add(z7_y, j1_4_11, j3_4_2);
-    let j3_5_1 = j6_1 * j1_5_4;
-    let j3_5_2 = kernel::mul_add(z7_x, j1_5_8, j3_5_1);
-    let j3_5 = kernel::mul_add(z7_y, j1_5_11, j3_5_2);
     let j3_6_1 = j6_1 * j1_6_2;
     let j3_6_2 = kernel::mul_add(z7_x, j1_6_5, j3_6_1);
     let j3_6 = kernel::mul_add(z7_y, j1_6_8, j3_6_2);
-    let j3_7_1 = j6_1 * j1_7_4;
-    let j3_7_2 = kernel::mul_add(z7_x, j1_7_8, j3_7_1);
-    let j3_7 = kernel::mul_add(z7_y, j1_7_11, j3_7_2);
     let j1_2_1 = s1 * z3_x_1;
     let j1_2_2 = kernel::mul_add(c1, z4_z_1, j1_2_1);
-    let j1_2_3 = D1 - z6_x_1;
-    let j1_2_4 = c1 * j1_2_3;
-    let j1_2_5 = z6_y_2 * j1_2_4;
-    let j1_2_6 = s1 * j1_2_3;
-    let j1_2_7 = kernel::mul_add(j1_3_2, j1_2_6, j1_2_5);
-    let j1_2 = kernel::mul_add(j4_1, j1_2_2, j1_2_7);
-    let j2_2_1 = j1_2_4 * j2_3_3;
-    let j2_2_2 = kernel::mul_add(j1_2_6, j2_3_6, j2_2_1);
-    let j2_2 = kernel::mul_add(j1_2_2, j5_1, j2_2_2);
-    let j3_2_1 = z7_x * j1_2_4;
-    let j3_2_2 = kernel::mul_add(z7_y, j1_2_6, j3_2_1);
-    let j3_2 = kernel::mul_add(j1_2_2, j6_1, j3_2_2);
+    let j1_2_3 = c1 * z6_x_1;
+    let j1_2_4 = z6_y_2 * j1_2_3;
+    let j1_2_5 = s1 * z6_x_1;
+    let j1_2_6 = kernel::mul_add(j1_3_2, j1_2_5, j1_2_4);
+    let j1_2 = kernel::mul_add(j4_1, j1_2_2, -j1_2_6);
+    let j2_2_1 = j1_2_3 * j2_3_3;
+    let j2_2_2 = kernel::mul_add(j1_2_5, j2_3_6, j2_2_1);
+    let j2_2 = kernel::mul_add(j1_2_2, j5_1, -j2_2_2);
+    let j3_2_1 = z7_x * j1_2_3;
+    let j3_2_2 = kernel::mul_add(z7_y, j1_2_5, j3_2_1);
+    let j3_2 = kernel::mul_add(j1_2_2, j6_1, -j3_2_2);
     let j1_1_1 = z6_y_2 * z3_x_1;
     let j1_1 = kernel::mul_add(-j1_3_2, z4_z_1, j1_1_1);
     let j2_1_1 = z3_x_1 * j2_3_3;
@@ -3003,9 +2956,6 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j4_6_1 = z6_z * j4_1;
     let j4_6_2 = kernel::mul_add(z6_x, z6_y_2, j4_6_1);
     let j4_6 = kernel::mul_add(z6_y, j1_3_2, j4_6_2);
-    let j4_7_1 = j4_1 * j6_1;
-    let j4_7_2 = kernel::mul_add(z6_y_2, z7_x, j4_7_1);
-    let j4_7 = kernel::mul_add(z7_y, j1_3_2, j4_7_2);
     let j5_3_1 = c2 * j5_1;
     let j5_3_2 = kernel::mul_add(-z3_x, j2_3_3, j5_3_1);
     let j5_3 = kernel::mul_add(z3_y, j2_3_6, -j5_3_2);
@@ -3018,9 +2968,6 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j5_6_1 = z6_z * j5_1;
     let j5_6_2 = kernel::mul_add(z6_x, j2_3_3, j5_6_1);
     let j5_6 = kernel::mul_add(z6_y, j2_3_6, j5_6_2);
-    let j5_7_1 = j6_1 * j5_1;
-    let j5_7_2 = kernel::mul_add(z7_x, j2_3_3, j5_7_1);
-    let j5_7 = kernel::mul_add(z7_y, j2_3_6, j5_7_2);
     let j4_2_1 = s1 * z6_y_2;
     let j4_2 = kernel::mul_add(-c1, j1_3_2, j4_2_1);
     let j5_2_1 = s1 * j2_3_3;
@@ -3034,21 +2981,18 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j6_5_1 = z5_z * j6_1;
     let j6_5_2 = kernel::mul_add(z5_x, z7_x, j6_5_1);
     let j6_5 = kernel::mul_add(z5_y, z7_y, j6_5_2);
-    let j6_6_1 = z6_z * j6_1;
-    let j6_6_2 = kernel::mul_add(z6_x, z7_x, j6_6_1);
-    let j6_6 = kernel::mul_add(z7_y, z6_y, j6_6_2);
     let j6_7_1 = j6_1 * j6_1;
     let j6_7_2 = kernel::mul_add(z7_x, z7_x, j6_7_1);
     let j6_7 = kernel::mul_add(z7_y, z7_y, j6_7_2);
     let j6_2_1 = s1 * z7_x;
     let j6_2 = kernel::mul_add(-c1, z7_y, j6_2_1);
     [
-        [j1_1, -j1_2, -j1_3, j1_4, j1_5, -j1_6, -j1_7],
-        [-j2_1, j2_2, j2_3, -j2_4, -j2_5, j2_6, j2_7],
-        [j3_1, -j3_2, -j3_3, j3_4, j3_5, -j3_6, -j3_7],
-        [-j4_1, -j4_2, j4_3, j4_4, -j4_5, j4_6, j4_7],
-        [j5_1, j5_2, -j5_3, -j5_4, j5_5, -j5_6, -j5_7],
-        [-j6_1, -j6_2, j6_3, j6_4, -j6_5, j6_6, j6_7],
+        [-j1_1, j1_2, -j1_3, j1_4, j1_5, -j1_6, 0.0],
+        [j2_1, -j2_2, j2_3, -j2_4, -j2_5, j2_6, 0.0],
+        [-j3_1, j3_2, -j3_3, j3_4, 0.0, -j3_6, 0.0],
+        [-j4_1, -j4_2, j4_3, j4_4, -j4_5, j4_6, 0.0],
+        [j5_1, j5_2, -j5_3, -j5_4, j5_5, -j5_6, 0.0],
+        [-j6_1, -j6_2, j6_3, j6_4, -j6_5, 0.0, j6_7],
     ]
 }
 /// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =
@@ -3632,9 +3576,8 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 64]; 7] 
     let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
     let w2_y = c2 * qd1;
-    let w2_4_1 = qd2 * w2_y;
     let w2_4 = qdd1 * s2;
-    let wd2_x = w2_4 + w2_4_1;
+    let wd2_x = kernel::mul_add(qd2, w2_y, w2_4);
     let w2_x_1 = qdd2 * c3;
     let w2_x_2 = kernel::mul_add(wd2_x, s3, w2_x_1);
     let w2_x = s2 * qd1;
@@ -3655,7 +3598,7 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 64]; 7] 
     let w2_8 = s2 * GRAVITY_Z;
     let w3_15_1 = kernel::mul_add(w2_8_1, D3, w2_8);
     let w3_15_2 = c3 * w3_15_1;
-    let w3_15_3 = w2_4_1 + wd2_x;
+    let w3_15_3 = kernel::mul_add(qd2, w2_y, wd2_x);
     let w3_15_4 = w3_15_3 * D3;
     let w3_15 = kernel::mul_add(s3, w3_15_4, w3_15_2);
     let w3_y_1 = qd2 * c3;
@@ -4403,7 +4346,6 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 64]; 7] 
     let w1_5_1 = kernel::mul_add(-w2_y, w2_y, w2_7_4);
     let w1_5_2 = s2 * w1_5_1;
     let w1_5 = kernel::mul_add(-c2, w2_8_1, w1_5_2);
-    let w1_6 = kernel::mul_add(-s2, w2_4_1, w1_2_1);
     let w2_3 = kernel::mul_add(-w2_y, w2_y, w2_7_3);
     [
         [
@@ -4412,7 +4354,7 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 64]; 7] 
             -w1_3,
             -w1_4,
             w1_5,
-            -w1_6,
+            0.0,
             0.0,
             0.0,
             -w1_9,
@@ -4905,9 +4847,8 @@ pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 
     let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
     let w2_y = c2 * qd1;
-    let w2_3_1 = qd2 * w2_y;
     let w2_3 = qdd1 * s2;
-    let wd2_x = w2_3 + w2_3_1;
+    let wd2_x = kernel::mul_add(qd2, w2_y, w2_3);
     let w2_x_1 = qdd2 * c3;
     let w2_x_2 = kernel::mul_add(wd2_x, s3, w2_x_1);
     let w2_x = s2 * qd1;
@@ -4927,7 +4868,7 @@ pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 
     let w2_6 = s2 * GRAVITY_Z;
     let w3_y_1 = kernel::mul_add(D3, w2_6_1, w2_6);
     let w3_y_2 = c3 * w3_y_1;
-    let w3_y_3 = w2_3_1 + wd2_x;
+    let w3_y_3 = kernel::mul_add(qd2, w2_y, wd2_x);
     let w3_y_4 = D3 * w3_y_3;
     let w3_y_5 = kernel::mul_add(s3, w3_y_4, w3_y_2);
     let w3_y_6 = qd2 * c3;
@@ -5644,13 +5585,12 @@ pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 
     let w1_3_2 = s2 * w1_3_1;
     let w1_3_3 = kernel::mul_add(-w2_x, w2_x, w2_5_3);
     let w1_3 = kernel::mul_add(c2, w1_3_3, w1_3_2);
-    let w1_4 = kernel::mul_add(-s2, w2_3_1, w1_2_1);
     [
         [
             qdd1,
             w1_2,
             -w1_3,
-            -w1_4,
+            0.0,
             0.0,
             0.0,
             -w1_7,

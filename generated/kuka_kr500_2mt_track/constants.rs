@@ -94,8 +94,6 @@ pub const L1X: f64 = 0.5;
 pub const GRAVITY_Z: f64 = -9.81;
 /// A length of the geometry.
 pub const LTZ: f64 = 0.435;
-/// A length of the geometry.
-pub const L1Z: f64 = 1.045;
 pub const K1: f64 = K231 + XZ7;
 pub const K2: f64 = ZZ6R + XX7R;
 pub const K3: f64 = 2.0 * L34;

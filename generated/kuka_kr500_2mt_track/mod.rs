@@ -6,23 +6,23 @@
 // regenerate: dynsimp generate robots/kuka_kr500_2mt_track.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir <the folder that holds this robot's folder>
 // terms:      M 1315 -> 477, H 2047 -> 426 (full -> simplified, harmonic form)
 // ops:        mass_matrix 167 mul, 123 add (97 pairs as fma), 6 sincos (recursive form)
-//             h_vector    229 mul, 157 add (143 pairs as fma), 6 sincos (recursive form)
-//             torque      246 mul, 180 add (163 pairs as fma), 6 sincos (recursive form)
-//             mass_matrix_and_h_vector 396 mul, 280 add (240 pairs as fma), 6 sincos
+//             h_vector    222 mul, 152 add (138 pairs as fma), 6 sincos (recursive form)
+//             torque      239 mul, 175 add (158 pairs as fma), 6 sincos (recursive form)
+//             mass_matrix_and_h_vector 389 mul, 275 add (235 pairs as fma), 6 sincos
 // exact ops:  mass_matrix 171 mul, 130 add (100 pairs as fma), 6 sincos (recursive, mod exact)
-//             h_vector    278 mul, 203 add (187 pairs as fma), 6 sincos
-//             torque      303 mul, 234 add (213 pairs as fma), 6 sincos
-//             mass_matrix_and_h_vector 449 mul, 333 add (287 pairs as fma), 6 sincos
+//             h_vector    268 mul, 195 add (179 pairs as fma), 6 sincos
+//             torque      293 mul, 226 add (205 pairs as fma), 6 sincos
+//             mass_matrix_and_h_vector 439 mul, 325 add (279 pairs as fma), 6 sincos
 // full ops:   mass_matrix 3213 mul, 2496 add, 6 sincos
 //             h_vector    11052 mul, 10263 add, 6 sincos
 //             torque      13030 mul, 12134 add, 6 sincos
 // f32 ops:    mass_matrix 167 mul, 123 add (97 pairs as fma), 6 sincos (recursive form)
-//             h_vector    229 mul, 157 add (143 pairs as fma), 6 sincos (recursive form)
-//             torque      246 mul, 180 add (163 pairs as fma), 6 sincos (recursive form)
-//             mass_matrix_and_h_vector 396 mul, 280 add (240 pairs as fma), 6 sincos
+//             h_vector    222 mul, 152 add (138 pairs as fma), 6 sincos (recursive form)
+//             torque      239 mul, 175 add (158 pairs as fma), 6 sincos (recursive form)
+//             mass_matrix_and_h_vector 389 mul, 275 add (235 pairs as fma), 6 sincos
 // negligible parameters: M: MY2R, XY3, YZ3, MY3, XY4R, XY5, XZ6, YZ6, MX6, YZ7, MY7; H: MY2R, XY3, YZ3, MY3, XY4R, XZ4, YZ4, XY5, XZ5, YZ5, MX5, XZ6, YZ6, MX6, YZ7, MY7
-// with_params ops: mass_matrix_and_h_vector 486 mul, 373 add (322 pairs as fma), 6 sincos (recursive form), torque 333 mul, 263 add (241 pairs as fma), 6 sincos (recursive form, friction aside)
-// regressor ops: regressor 488 mul, 335 add (283 pairs as fma), 6 sincos, regressor_reduced 388 mul, 259 add (219 pairs as fma), 6 sincos
+// with_params ops: mass_matrix_and_h_vector 476 mul, 365 add (314 pairs as fma), 6 sincos (recursive form), torque 323 mul, 255 add (233 pairs as fma), 6 sincos (recursive form, friction aside)
+// regressor ops: regressor 488 mul, 333 add (285 pairs as fma), 6 sincos, regressor_reduced 387 mul, 257 add (220 pairs as fma), 6 sincos
 
 #[allow(unused_imports)]
 use constants::*;
@@ -550,17 +550,15 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
     let u4_zx_1 = c5 * f5_y;
     let u4_zx_2 = kernel::mul_add(s5, f5_x, u4_zx_1);
     let u4_zx_3 = w4_x * XX4R;
-    let u4_zx_4 = w4_z * ZZ4R;
-    let u4_zx_5 = wd3_y * K8;
-    let u4_zx_6 = kernel::mul_add(w4_x, u4_zx_4, -u4_zx_5);
-    let u4_zx_7 = kernel::mul_add(w4_z, u4_zx_3, -u4_zx_6);
-    let u4_zx_8 = kernel::mul_add(u4_zx_2, D4, u4_zx_7);
-    let u4_zx_9 = w6_x * XY6;
-    let u4_zx_10 = w6_z * ZZ6R;
-    let u4_zx_11 = w6_y * u4_zx_10;
-    let u4_zx_12 = kernel::mul_add(w6_z, u4_zx_9, u4_zx_11);
-    let u4_zx_13 = kernel::mul_add(wd6_x, XX6R, -u4_zx_12);
-    let u4_zx_14 = kernel::mul_add(wd6_y, XY6, u4_zx_13);
+    let u4_zx_4 = wd3_y * K8;
+    let u4_zx_5 = kernel::mul_add(w4_z, u4_zx_3, u4_zx_4);
+    let u4_zx_6 = kernel::mul_add(u4_zx_2, D4, u4_zx_5);
+    let u4_zx_7 = w6_x * XY6;
+    let u4_zx_8 = w6_z * ZZ6R;
+    let u4_zx_9 = w6_y * u4_zx_8;
+    let u4_zx_10 = kernel::mul_add(w6_z, u4_zx_7, u4_zx_9);
+    let u4_zx_11 = kernel::mul_add(wd6_x, XX6R, -u4_zx_10);
+    let u4_zx_12 = kernel::mul_add(wd6_y, XY6, u4_zx_11);
     let u4_zx = kernel::mul_add(w4_z, w4_x, wd4_y);
     let vd4_z = wd3_y * K6;
     let u4_zy_1 = kernel::mul_add(u4_zx, D4, vd4_z);
@@ -587,7 +585,7 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
     let vd5_y_3 = vd4_x + vd5_y_2;
     let vd5_y_4 = s5 * vd5_y_3;
     let vd5_y = kernel::mul_add(c5, u3_xx_1, vd5_y_4);
-    let wd7_x_1 = kernel::mul_add(MY6R, vd5_y, u4_zx_14);
+    let wd7_x_1 = kernel::mul_add(MY6R, vd5_y, u4_zx_12);
     let wd7_x_2 = kernel::mul_add(u6_zy_2, L5, wd7_x_1);
     let wd7_x_3 = wd5_y * c7;
     let wd7_x_4 = kernel::mul_add(w7_y, qd7, wd7_x_3);
@@ -638,54 +636,49 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
     let h7 = kernel::mul_add(MX7, vd7_y, -h7_4);
     let n6_y_1 = w6_x * XX6R;
     let n6_y_2 = kernel::mul_add(-w6_y, XY6, n6_y_1);
-    let n6_y_3 = w6_x * u4_zx_10;
+    let n6_y_3 = w6_x * u4_zx_8;
     let n6_y_4 = kernel::mul_add(w6_z, n6_y_2, -n6_y_3);
     let n6_y_5 = kernel::mul_add(wd6_x, XY6, n6_y_4);
     let n6_y = h7 + n6_y_5;
     let h5 = kernel::mul_add(c6, n6_y, vd6_x_5);
-    let n4_y = h5 - u4_zx_8;
-    let n5_x_1 = qd3 * ZZ3R;
-    let n5_x_2 = kernel::mul_add(w3_x, XZ3R, n5_x_1);
-    let n5_x_3 = wd3_x * XX3R;
-    let n5_x_4 = kernel::mul_add(w3_y, n5_x_2, n5_x_3);
-    let n5_x_5 = kernel::mul_add(c4, n4_y, -n5_x_4);
-    let n5_x_6 = w5_z * ZZ5R;
-    let n5_x_7 = w5_y * n5_x_6;
-    let n5_x_8 = kernel::mul_add(wd5_x, XX5R, n5_x_7);
-    let n5_x_9 = kernel::mul_add(MY5R, vd5_z, -n5_x_8);
-    let n5_x_10 = kernel::mul_add(c6, n6_x, n5_x_9);
-    let n5_x = kernel::mul_add(s6, n6_y, -n5_x_10);
+    let n4_y = h5 - u4_zx_6;
+    let ni3_x = wd3_x * XX3R;
+    let n5_x_1 = kernel::mul_add(-c4, n4_y, ni3_x);
+    let n5_x_2 = w5_z * ZZ5R;
+    let n5_x_3 = w5_y * n5_x_2;
+    let n5_x_4 = kernel::mul_add(wd5_x, XX5R, n5_x_3);
+    let n5_x_5 = kernel::mul_add(MY5R, vd5_z, -n5_x_4);
+    let n5_x_6 = kernel::mul_add(c6, n6_x, n5_x_5);
+    let n5_x = kernel::mul_add(s6, n6_y, -n5_x_6);
     let h6_1 = wd5_y * ZZ6R;
-    let h6_2 = kernel::mul_add(-w6_x, u4_zx_9, h6_1);
+    let h6_2 = kernel::mul_add(-w6_x, u4_zx_7, h6_1);
     let h6_3 = kernel::mul_add(w6_y, n6_y_2, -h6_2);
     let h6_4 = kernel::mul_add(MY6R, vd6_x, -h6_3);
     let h6_5 = kernel::mul_add(u6_xy_1, L5, h6_4);
     let h6_6 = kernel::mul_add(c7, ni7_x, -h6_5);
     let h6 = kernel::mul_add(s7, ni7_y, -h6_6);
-    let n5_y_1 = w5_x * n5_x_6;
+    let n5_y_1 = w5_x * n5_x_2;
     let n5_y_2 = kernel::mul_add(w5_z, vd6_x_1, -n5_y_1);
     let n5_y = h6 + n5_y_2;
     let n4_x_1 = wd3_y * K9;
-    let n4_x_2 = kernel::mul_add(-w4_y, u4_zx_4, n4_x_1);
-    let n4_x_3 = kernel::mul_add(wd4_x, XX4R, -n4_x_2);
-    let n4_x_4 = kernel::mul_add(s5, n5_y, n4_x_3);
-    let n4_x_5 = kernel::mul_add(u4_zx_2, L34, -n4_x_4);
-    let n4_x = kernel::mul_add(c5, n5_x, -n4_x_5);
-    let n3_x = kernel::mul_add(s4, n4_x, -n5_x_5);
+    let n4_x_2 = kernel::mul_add(wd4_x, XX4R, -n4_x_1);
+    let n4_x_3 = kernel::mul_add(s5, n5_y, n4_x_2);
+    let n4_x_4 = kernel::mul_add(u4_zx_2, L34, -n4_x_3);
+    let n4_x = kernel::mul_add(c5, n5_x, -n4_x_4);
+    let n3_x = kernel::mul_add(s4, n4_x, n5_x_1);
     let f4_z_1 = MX4R * u4_zx;
     let f4_z_2 = kernel::mul_add(MY4R, u4_zy, f4_z_1);
     let f4_z = u4_zx_2 + f4_z_2;
     let f3_z = kernel::mul_add(wd3_y, K10, -f4_z);
-    let n3_y_1 = f3_z * L1X;
-    let n3_y_2 = kernel::mul_add(s3, n3_x, -n3_y_1);
-    let n3_y_3 = qd3 * XZ3R;
-    let n3_y_4 = kernel::mul_add(w3_x, XX3R, n3_y_3);
-    let n3_y_5 = qd3 * n3_y_4;
-    let n3_y_6 = kernel::mul_add(-w3_x, n5_x_2, n3_y_5);
-    let n3_y_7 = kernel::mul_add(f4_z, L2, n3_y_6);
-    let n3_y_8 = kernel::mul_add(s4, n4_y, -n3_y_7);
-    let n3_y = kernel::mul_add(c4, n4_x, n3_y_8);
-    let h2 = kernel::mul_add(c3, n3_y, -n3_y_2);
+    let ni3_y_1 = f3_z * L1X;
+    let ni3_y_2 = kernel::mul_add(s3, n3_x, -ni3_y_1);
+    let ni3_y_3 = qd3 * XZ3R;
+    let ni3_y_4 = kernel::mul_add(w3_x, XX3R, ni3_y_3);
+    let ni3_y = qd3 * ni3_y_4;
+    let n3_y_1 = kernel::mul_add(f4_z, L2, ni3_y);
+    let n3_y_2 = kernel::mul_add(s4, n4_y, -n3_y_1);
+    let n3_y = kernel::mul_add(c4, n4_x, n3_y_2);
+    let h2 = kernel::mul_add(c3, n3_y, -ni3_y_2);
     let f4_x_1 = s5 * f5_y;
     let f4_x_2 = kernel::mul_add(c5, f5_x, -f4_x_1);
     let f4_x_3 = MY4R * u4_xy;
@@ -711,7 +704,7 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7]) -> [f64; 7] {
     let h1 = kernel::mul_add(s2, f2_x, h1_1);
     let h4_1 = MX3R * vd3_y;
     let h4_2 = kernel::mul_add(wd3_x, XZ3R, h4_1);
-    let h4_3 = kernel::mul_add(w3_y, n3_y_4, -h4_2);
+    let h4_3 = kernel::mul_add(w3_y, ni3_y_4, -h4_2);
     let h4_4 = kernel::mul_add(f3_y_2, L2, -h4_3);
     let h4_5 = w4_y * u4_zx_3;
     let h4_6 = kernel::mul_add(-MX4R, vd4_y, h4_5);
@@ -904,11 +897,9 @@ pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [f64; 7] {
     let n5_y_2 = w5_x * n5_x_1;
     let n5_y_3 = kernel::mul_add(w5_z, n5_y_1, -n5_y_2);
     let n5_y = tau6 + n5_y_3;
-    let f6_x_1 = w4_z * ZZ4R;
-    let f6_x_2 = w4_y * f6_x_1;
-    let f6_x_3 = kernel::mul_add(MY4R, vd4_z, -f6_x_2);
-    let f6_x_4 = kernel::mul_add(wd4_x, XX4R, -f6_x_3);
-    let f6_x_5 = kernel::mul_add(s5, n5_y, f6_x_4);
+    let f6_x_1 = wd4_x * XX4R;
+    let f6_x_2 = kernel::mul_add(-MY4R, vd4_z, f6_x_1);
+    let f6_x_3 = kernel::mul_add(s5, n5_y, f6_x_2);
     let f6_x = kernel::mul_add(MY6R, u6_xy, -tau6_2);
     let u7_zx = kernel::mul_add(-w7_z, w7_x, wd7_y);
     let fi6_y = MY6R * u6_yy;
@@ -924,26 +915,22 @@ pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [f64; 7] {
     let f5_y = wd7_y_2 - f5_y_1;
     let n4_x_1 = c5 * f5_y;
     let n4_x_2 = kernel::mul_add(s5, f5_x, n4_x_1);
-    let n4_x_3 = kernel::mul_add(n4_x_2, L34, -f6_x_5);
+    let n4_x_3 = kernel::mul_add(n4_x_2, L34, -f6_x_3);
     let n4_x = kernel::mul_add(c5, n5_x, -n4_x_3);
     let tau5_1 = w4_x * XX4R;
-    let tau5_2 = w4_x * f6_x_1;
-    let tau5_3 = kernel::mul_add(w4_z, tau5_1, -tau5_2);
-    let tau5_4 = kernel::mul_add(MX4R, vd4_z, tau5_3);
-    let tau5_5 = kernel::mul_add(n4_x_2, D4, tau5_4);
-    let tau5_6 = w5_y * n5_y_1;
-    let tau5_7 = kernel::mul_add(wd5_z, ZZ5R, tau5_6);
-    let tau5_8 = kernel::mul_add(MY5R, vd5_x, -tau5_7);
-    let tau5_9 = kernel::mul_add(s6, n6_x, -tau5_8);
-    let tau5 = kernel::mul_add(c6, n6_y, tau5_9);
-    let n4_y = tau5 - tau5_5;
+    let tau5_2 = w4_z * tau5_1;
+    let tau5_3 = kernel::mul_add(MX4R, vd4_z, tau5_2);
+    let tau5_4 = kernel::mul_add(n4_x_2, D4, tau5_3);
+    let tau5_5 = w5_y * n5_y_1;
+    let tau5_6 = kernel::mul_add(wd5_z, ZZ5R, tau5_5);
+    let tau5_7 = kernel::mul_add(MY5R, vd5_x, -tau5_6);
+    let tau5_8 = kernel::mul_add(s6, n6_x, -tau5_7);
+    let tau5 = kernel::mul_add(c6, n6_y, tau5_8);
+    let n4_y = tau5 - tau5_4;
     let n3_x_1 = qdd3 * XZ3R;
     let n3_x_2 = kernel::mul_add(wd3_x, XX3R, n3_x_1);
-    let n3_x_3 = qd3 * ZZ3R;
-    let n3_x_4 = kernel::mul_add(w3_x, XZ3R, n3_x_3);
-    let n3_x_5 = kernel::mul_add(w3_y, n3_x_4, n3_x_2);
-    let n3_x_6 = kernel::mul_add(c4, n4_y, -n3_x_5);
-    let n3_x = kernel::mul_add(s4, n4_x, -n3_x_6);
+    let n3_x_3 = kernel::mul_add(c4, n4_y, -n3_x_2);
+    let n3_x = kernel::mul_add(s4, n4_x, -n3_x_3);
     let f4_z_1 = MX4R * u4_zx;
     let f4_z_2 = kernel::mul_add(MY4R, u4_zy, f4_z_1);
     let f4_z = n4_x_2 + f4_z_2;
@@ -956,10 +943,9 @@ pub fn torque(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [f64; 7] {
     let n3_y_6 = kernel::mul_add(w3_x, XX3R, n3_y_5);
     let n3_y_7 = MX3R * vd3_z;
     let n3_y_8 = kernel::mul_add(qd3, n3_y_6, -n3_y_7);
-    let n3_y_9 = kernel::mul_add(w3_x, n3_x_4, -n3_y_8);
-    let n3_y_10 = kernel::mul_add(f4_z, L2, -n3_y_9);
-    let n3_y_11 = kernel::mul_add(s4, n4_y, -n3_y_10);
-    let n3_y = kernel::mul_add(c4, n4_x, n3_y_11);
+    let n3_y_9 = kernel::mul_add(f4_z, L2, n3_y_8);
+    let n3_y_10 = kernel::mul_add(s4, n4_y, -n3_y_9);
+    let n3_y = kernel::mul_add(c4, n4_x, n3_y_10);
     let tau2 = kernel::mul_add(c3, n3_y, -n3_y_4);
     let f4_x_1 = s5 * f5_y;
     let f4_x_2 = kernel::mul_add(c5, f5_x, -f4_x_1);
@@ -1090,17 +1076,15 @@ pub fn mass_matrix_and_h_vector(
     let u4_zx_1 = c5 * f5_y;
     let u4_zx_2 = kernel::mul_add(s5, f5_x, u4_zx_1);
     let u4_zx_3 = XX4R * w4_x;
-    let u4_zx_4 = ZZ4R * w4_z;
-    let u4_zx_5 = wd3_y * K8;
-    let u4_zx_6 = kernel::mul_add(w4_x, u4_zx_4, -u4_zx_5);
-    let u4_zx_7 = kernel::mul_add(w4_z, u4_zx_3, -u4_zx_6);
-    let u4_zx_8 = kernel::mul_add(D4, u4_zx_2, u4_zx_7);
-    let u4_zx_9 = XY6 * w6_x;
-    let u4_zx_10 = ZZ6R * w6_z;
-    let u4_zx_11 = w6_y * u4_zx_10;
-    let u4_zx_12 = kernel::mul_add(w6_z, u4_zx_9, u4_zx_11);
-    let u4_zx_13 = kernel::mul_add(XX6R, wd6_x, -u4_zx_12);
-    let u4_zx_14 = kernel::mul_add(XY6, wd6_y, u4_zx_13);
+    let u4_zx_4 = wd3_y * K8;
+    let u4_zx_5 = kernel::mul_add(w4_z, u4_zx_3, u4_zx_4);
+    let u4_zx_6 = kernel::mul_add(D4, u4_zx_2, u4_zx_5);
+    let u4_zx_7 = XY6 * w6_x;
+    let u4_zx_8 = ZZ6R * w6_z;
+    let u4_zx_9 = w6_y * u4_zx_8;
+    let u4_zx_10 = kernel::mul_add(w6_z, u4_zx_7, u4_zx_9);
+    let u4_zx_11 = kernel::mul_add(XX6R, wd6_x, -u4_zx_10);
+    let u4_zx_12 = kernel::mul_add(XY6, wd6_y, u4_zx_11);
     let u4_zx = kernel::mul_add(w4_z, w4_x, wd4_y);
     let vd4_z = K6 * wd3_y;
     let u4_zy_1 = kernel::mul_add(D4, u4_zx, vd4_z);
@@ -1127,7 +1111,7 @@ pub fn mass_matrix_and_h_vector(
     let vd5_y_3 = vd4_x + vd5_y_2;
     let vd5_y_4 = s5 * vd5_y_3;
     let vd5_y = kernel::mul_add(c5, u3_xx_1, vd5_y_4);
-    let wd7_x_1 = kernel::mul_add(MY6R, vd5_y, u4_zx_14);
+    let wd7_x_1 = kernel::mul_add(MY6R, vd5_y, u4_zx_12);
     let wd7_x_2 = kernel::mul_add(L5, u6_zy_2, wd7_x_1);
     let wd7_x_3 = c7 * wd5_y;
     let wd7_x_4 = kernel::mul_add(w7_y, qd7, wd7_x_3);
@@ -1178,54 +1162,49 @@ pub fn mass_matrix_and_h_vector(
     let h7 = kernel::mul_add(MX7, vd7_y, -h7_4);
     let n6_y_1 = XX6R * w6_x;
     let n6_y_2 = kernel::mul_add(-XY6, w6_y, n6_y_1);
-    let n6_y_3 = w6_x * u4_zx_10;
+    let n6_y_3 = w6_x * u4_zx_8;
     let n6_y_4 = kernel::mul_add(w6_z, n6_y_2, -n6_y_3);
     let n6_y_5 = kernel::mul_add(XY6, wd6_x, n6_y_4);
     let n6_y = h7 + n6_y_5;
     let h5 = kernel::mul_add(c6, n6_y, vd6_x_5);
-    let n4_y = h5 - u4_zx_8;
-    let n5_x_1 = ZZ3R * qd3;
-    let n5_x_2 = kernel::mul_add(XZ3R, w3_x, n5_x_1);
-    let n5_x_3 = XX3R * wd3_x;
-    let n5_x_4 = kernel::mul_add(w3_y, n5_x_2, n5_x_3);
-    let n5_x_5 = kernel::mul_add(c4, n4_y, -n5_x_4);
-    let n5_x_6 = ZZ5R * w5_z;
-    let n5_x_7 = w5_y * n5_x_6;
-    let n5_x_8 = kernel::mul_add(XX5R, wd5_x, n5_x_7);
-    let n5_x_9 = kernel::mul_add(MY5R, vd5_z, -n5_x_8);
-    let n5_x_10 = kernel::mul_add(c6, n6_x, n5_x_9);
-    let n5_x = kernel::mul_add(s6, n6_y, -n5_x_10);
+    let n4_y = h5 - u4_zx_6;
+    let ni3_x = XX3R * wd3_x;
+    let n5_x_1 = kernel::mul_add(-c4, n4_y, ni3_x);
+    let n5_x_2 = ZZ5R * w5_z;
+    let n5_x_3 = w5_y * n5_x_2;
+    let n5_x_4 = kernel::mul_add(XX5R, wd5_x, n5_x_3);
+    let n5_x_5 = kernel::mul_add(MY5R, vd5_z, -n5_x_4);
+    let n5_x_6 = kernel::mul_add(c6, n6_x, n5_x_5);
+    let n5_x = kernel::mul_add(s6, n6_y, -n5_x_6);
     let h6_1 = ZZ6R * wd5_y;
-    let h6_2 = kernel::mul_add(-w6_x, u4_zx_9, h6_1);
+    let h6_2 = kernel::mul_add(-w6_x, u4_zx_7, h6_1);
     let h6_3 = kernel::mul_add(w6_y, n6_y_2, -h6_2);
     let h6_4 = kernel::mul_add(MY6R, vd6_x, -h6_3);
     let h6_5 = kernel::mul_add(L5, u6_xy_1, h6_4);
     let h6_6 = kernel::mul_add(c7, ni7_x, -h6_5);
     let h6 = kernel::mul_add(s7, ni7_y, -h6_6);
-    let n5_y_1 = w5_x * n5_x_6;
+    let n5_y_1 = w5_x * n5_x_2;
     let n5_y_2 = kernel::mul_add(w5_z, vd6_x_1, -n5_y_1);
     let n5_y = h6 + n5_y_2;
     let n4_x_1 = wd3_y * K9;
-    let n4_x_2 = kernel::mul_add(-w4_y, u4_zx_4, n4_x_1);
-    let n4_x_3 = kernel::mul_add(XX4R, wd4_x, -n4_x_2);
-    let n4_x_4 = kernel::mul_add(s5, n5_y, n4_x_3);
-    let n4_x_5 = kernel::mul_add(L34, u4_zx_2, -n4_x_4);
-    let n4_x = kernel::mul_add(c5, n5_x, -n4_x_5);
-    let n3_x = kernel::mul_add(s4, n4_x, -n5_x_5);
+    let n4_x_2 = kernel::mul_add(XX4R, wd4_x, -n4_x_1);
+    let n4_x_3 = kernel::mul_add(s5, n5_y, n4_x_2);
+    let n4_x_4 = kernel::mul_add(L34, u4_zx_2, -n4_x_3);
+    let n4_x = kernel::mul_add(c5, n5_x, -n4_x_4);
+    let n3_x = kernel::mul_add(s4, n4_x, n5_x_1);
     let f4_z_1 = MX4R * u4_zx;
     let f4_z_2 = kernel::mul_add(MY4R, u4_zy, f4_z_1);
     let f4_z = u4_zx_2 + f4_z_2;
     let f3_z = kernel::mul_add(wd3_y, K10, -f4_z);
-    let n3_y_1 = L1X * f3_z;
-    let n3_y_2 = kernel::mul_add(s3, n3_x, -n3_y_1);
-    let n3_y_3 = XZ3R * qd3;
-    let n3_y_4 = kernel::mul_add(XX3R, w3_x, n3_y_3);
-    let n3_y_5 = qd3 * n3_y_4;
-    let n3_y_6 = kernel::mul_add(-w3_x, n5_x_2, n3_y_5);
-    let n3_y_7 = kernel::mul_add(L2, f4_z, n3_y_6);
-    let n3_y_8 = kernel::mul_add(s4, n4_y, -n3_y_7);
-    let n3_y = kernel::mul_add(c4, n4_x, n3_y_8);
-    let h2 = kernel::mul_add(c3, n3_y, -n3_y_2);
+    let ni3_y_1 = L1X * f3_z;
+    let ni3_y_2 = kernel::mul_add(s3, n3_x, -ni3_y_1);
+    let ni3_y_3 = XZ3R * qd3;
+    let ni3_y_4 = kernel::mul_add(XX3R, w3_x, ni3_y_3);
+    let ni3_y = qd3 * ni3_y_4;
+    let n3_y_1 = kernel::mul_add(L2, f4_z, ni3_y);
+    let n3_y_2 = kernel::mul_add(s4, n4_y, -n3_y_1);
+    let n3_y = kernel::mul_add(c4, n4_x, n3_y_2);
+    let h2 = kernel::mul_add(c3, n3_y, -ni3_y_2);
     let f4_x_1 = s5 * f5_y;
     let f4_x_2 = kernel::mul_add(c5, f5_x, -f4_x_1);
     let f4_x_3 = MY4R * u4_xy;
@@ -1251,7 +1230,7 @@ pub fn mass_matrix_and_h_vector(
     let h1 = kernel::mul_add(s2, f2_x, h1_1);
     let h4_1 = MX3R * vd3_y;
     let h4_2 = kernel::mul_add(XZ3R, wd3_x, h4_1);
-    let h4_3 = kernel::mul_add(w3_y, n3_y_4, -h4_2);
+    let h4_3 = kernel::mul_add(w3_y, ni3_y_4, -h4_2);
     let h4_4 = kernel::mul_add(L2, f3_y_2, -h4_3);
     let h4_5 = w4_y * u4_zx_3;
     let h4_6 = kernel::mul_add(-MX4R, vd4_y, h4_5);
@@ -1558,13 +1537,13 @@ pub fn gravity(q: &[f64; 7]) -> [f64; 7] {
     let vd3_y_1 = s4 * vd3_x;
     let vd3_y = c3 * GRAVITY_Z;
     let vd4_x = kernel::mul_add(-c4, vd3_y, vd3_y_1);
-    let vd5_x = c5 * vd4_x;
+    let vd5_x = vd4_x * c5;
     let vd4_y_1 = c4 * vd3_x;
     let vd4_y = kernel::mul_add(s4, vd3_y, vd4_y_1);
     let vd6_y_1 = vd4_y * c6;
     let vd6_y = kernel::mul_add(s6, vd5_x, -vd6_y_1);
     let ni7_y = vd6_y * MX7;
-    let vd5_y = s5 * vd4_x;
+    let vd5_y = vd4_x * s5;
     let ni6_x = vd5_y * MY6R;
     let n6_x = kernel::mul_add(c7, ni7_y, ni6_x);
     let ni5_x = vd4_y * MY5R;
@@ -1577,23 +1556,15 @@ pub fn gravity(q: &[f64; 7]) -> [f64; 7] {
     let n5_x = kernel::mul_add(s6, g7, -vd6_x_1);
     let ni6_z = MY6R * vd6_x;
     let g6 = kernel::mul_add(s7, ni7_y, ni6_z);
-    let n4_x_1 = s5 * g6;
-    let n4_x = kernel::mul_add(c5, n5_x, n4_x_1);
-    let ni5_z = MY5R * vd5_x;
-    let g5_1 = kernel::mul_add(-s6, n6_x, ni5_z);
-    let g5 = kernel::mul_add(c6, g7, -g5_1);
-    let n3_x_1 = c4 * g5;
-    let n3_x = kernel::mul_add(s4, n4_x, -n3_x_1);
-    let n3_y_1 = s3 * n3_x;
-    let n3_y_2 = s4 * g5;
-    let n3_y = kernel::mul_add(c4, n4_x, n3_y_2);
-    let g2 = kernel::mul_add(-c3, n3_y, n3_y_1);
     let g4_1 = vd4_y * MX4R;
     let g4_2 = kernel::mul_add(-vd4_x, MY4R, g4_1);
     let g4_3 = kernel::mul_add(c5, g6, -g4_2);
     let g4 = kernel::mul_add(s5, n5_x, -g4_3);
     let g3 = kernel::mul_add(c3, K11, -g4);
-    [0.0, -g2, g3, -g4, -g5, g6, -g7]
+    let ni5_z = MY5R * vd5_x;
+    let g5_1 = kernel::mul_add(-s6, n6_x, ni5_z);
+    let g5 = kernel::mul_add(c6, g7, -g5_1);
+    [0.0, 0.0, g3, -g4, -g5, g6, -g7]
 }
 /// The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`.
 #[inline]
@@ -6815,33 +6786,29 @@ pub fn jacobian(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let p4_y = kernel::mul_add(-L2, j5_5_1, p3_y);
     let p5_y_1 = kernel::mul_add(-D4, j5_5_4, p4_y);
     let p5_y = kernel::mul_add(L34, j5_5, -p5_y_1);
-    let p7_y = kernel::mul_add(-L5, j5_7, p5_y);
-    let j6_5_1 = kernel::mul_add(-j5_7, LTZ, p7_y);
-    let j6_5_2 = p5_y - j6_5_1;
-    let j6_5_3 = s3 * c4;
-    let j6_5 = kernel::mul_add(c3, s4, j6_5_3);
+    let j6_5_1 = kernel::mul_add(-L5, j5_7, p5_y);
+    let j6_5_2 = kernel::mul_add(j5_7, LTZ, -j6_5_1);
+    let j6_5_3 = p5_y + j6_5_2;
+    let j6_5_4 = s3 * c4;
+    let j6_5 = kernel::mul_add(c3, s4, j6_5_4);
     let j6_7_1 = s3 * s4;
     let j6_7_2 = kernel::mul_add(-c3, c4, j6_7_1);
     let j6_7_3 = c5 * j6_7_2;
     let j6_7_4 = c6 * j6_5;
     let j6_7 = kernel::mul_add(s6, j6_7_3, -j6_7_4);
-    let p4_z = kernel::mul_add(-L2, s3, L1Z);
-    let p5_z_1 = kernel::mul_add(-D4, j6_7_2, p4_z);
-    let p5_z = kernel::mul_add(L34, j6_5, -p5_z_1);
-    let p7_z = kernel::mul_add(-L5, j6_7, p5_z);
-    let j1_5_1 = kernel::mul_add(-LTZ, j6_7, p7_z);
-    let j1_5_2 = p5_z - j1_5_1;
-    let j1_5_3 = j5_5 * j1_5_2;
-    let j1_5 = kernel::mul_add(-j6_5, j6_5_2, j1_5_3);
+    let p4_z = L2 * s3;
+    let p5_z_1 = kernel::mul_add(D4, j6_7_2, p4_z);
+    let p5_z = kernel::mul_add(L34, j6_5, p5_z_1);
+    let j1_5_1 = kernel::mul_add(-L5, j6_7, p5_z);
+    let j1_5_2 = kernel::mul_add(LTZ, j6_7, -j1_5_1);
+    let j1_5_3 = p5_z + j1_5_2;
+    let j1_5_4 = j5_5 * j1_5_3;
+    let j1_5 = kernel::mul_add(-j6_5, j6_5_3, j1_5_4);
     let j6_6 = s5 * j6_7_2;
     let j5_6_1 = c2 * c5;
     let j5_6 = kernel::mul_add(j5_5_4, s5, j5_6_1);
-    let j1_6_1 = j1_5_2 * j5_6;
-    let j1_6 = kernel::mul_add(-j6_5_2, j6_6, j1_6_1);
-    let j1_7_1 = p7_y - j6_5_1;
-    let j1_7_2 = p7_z - j1_5_1;
-    let j1_7_3 = j5_7 * j1_7_2;
-    let j1_7 = kernel::mul_add(-j6_7, j1_7_1, j1_7_3);
+    let j1_6_1 = j1_5_3 * j5_6;
+    let j1_6 = kernel::mul_add(-j6_5_3, j6_6, j1_6_1);
     let j4_5_1 = c2 * c3;
     let j4_5_2 = s4 * j4_5_1;
     let j4_5_3 = c2 * s3;
@@ -6856,43 +6823,37 @@ pub fn jacobian(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let p4_x = kernel::mul_add(L2, j4_5_1, p3_x);
     let p5_x_1 = kernel::mul_add(D4, j4_5_4, p4_x);
     let p5_x = kernel::mul_add(L34, j4_5, p5_x_1);
-    let p7_x = kernel::mul_add(-L5, j4_7, p5_x);
-    let j2_2 = kernel::mul_add(-LTZ, j4_7, p7_x);
-    let j2_5_1 = p5_x - j2_2;
-    let j2_5_2 = j1_5_2 * j4_5;
+    let j2_2_1 = kernel::mul_add(-L5, j4_7, p5_x);
+    let j2_2 = kernel::mul_add(LTZ, j4_7, -j2_2_1);
+    let j2_5_1 = p5_x + j2_2;
+    let j2_5_2 = j1_5_3 * j4_5;
     let j2_5 = kernel::mul_add(j6_5, j2_5_1, -j2_5_2);
     let j4_6_1 = s2 * c5;
     let j4_6 = kernel::mul_add(s5, j4_5_4, -j4_6_1);
-    let j2_6_1 = j1_5_2 * j4_6;
+    let j2_6_1 = j1_5_3 * j4_6;
     let j2_6 = kernel::mul_add(j6_6, j2_5_1, -j2_6_1);
-    let j2_7_1 = p7_x - j2_2;
-    let j2_7_2 = j1_7_2 * j4_7;
-    let j2_7 = kernel::mul_add(j6_7, j2_7_1, -j2_7_2);
-    let j3_3_1 = p3_y + j6_5_1;
+    let j3_3_1 = p3_y - j6_5_2;
     let j3_3_2 = s2 * j3_3_1;
-    let j3_3_3 = kernel::mul_add(c2, L1X, -j2_2);
+    let j3_3_3 = kernel::mul_add(c2, L1X, j2_2);
     let j3_3 = kernel::mul_add(-c2, j3_3_3, j3_3_2);
-    let j3_4_1 = p4_y + j6_5_1;
+    let j3_4_1 = p4_y - j6_5_2;
     let j3_4_2 = s2 * j3_4_1;
-    let j3_4_3 = p4_x - j2_2;
+    let j3_4_3 = p4_x + j2_2;
     let j3_4 = kernel::mul_add(-c2, j3_4_3, j3_4_2);
-    let j3_5_1 = j6_5_2 * j4_5;
+    let j3_5_1 = j6_5_3 * j4_5;
     let j3_5 = kernel::mul_add(-j5_5, j2_5_1, j3_5_1);
-    let j3_6_1 = j6_5_2 * j4_6;
+    let j3_6_1 = j6_5_3 * j4_6;
     let j3_6 = kernel::mul_add(-j5_6, j2_5_1, j3_6_1);
-    let j3_7_1 = j1_7_1 * j4_7;
-    let j3_7 = kernel::mul_add(-j5_7, j2_7_1, j3_7_1);
-    let j1_2 = q1 + j6_5_1;
-    let j1_3_1 = L1Z + j1_5_1;
-    let j1_3 = c2 * j1_3_1;
-    let j1_4_1 = p4_z + j1_5_1;
+    let j1_2 = q1 - j6_5_2;
+    let j1_4_1 = kernel::mul_add(L2, s3, j1_5_2);
     let j1_4 = c2 * j1_4_1;
-    let j2_3 = s2 * j1_3_1;
     let j2_4 = s2 * j1_4_1;
+    let j1_3 = c2 * j1_5_2;
+    let j2_3 = s2 * j1_5_2;
     [
-        [0.0, -j1_2, -j1_3, -j1_4, j1_5, j1_6, -j1_7],
-        [1.0, -j2_2, j2_3, j2_4, -j2_5, -j2_6, j2_7],
-        [0.0, 0.0, -j3_3, -j3_4, -j3_5, -j3_6, j3_7],
+        [0.0, -j1_2, j1_3, j1_4, j1_5, j1_6, 0.0],
+        [1.0, j2_2, -j2_3, -j2_4, -j2_5, -j2_6, 0.0],
+        [0.0, 0.0, -j3_3, -j3_4, -j3_5, -j3_6, 0.0],
         [0.0, 0.0, s2, s2, -j4_5, -j4_6, j4_7],
         [0.0, 0.0, c2, c2, j5_5, j5_6, -j5_7],
         [0.0, -1.0, 0.0, 0.0, j6_5, j6_6, -j6_7],
@@ -6924,58 +6885,58 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let p4_y = kernel::mul_add(-z5_y_1, L2, p3_y);
     let p5_y_1 = kernel::mul_add(-z5_y_4, D4, p4_y);
     let p5_y = kernel::mul_add(z5_y, L34, -p5_y_1);
-    let p7_y = kernel::mul_add(-L5, j3_1, p5_y);
-    let z5_x_1 = kernel::mul_add(-j3_1, LTZ, p7_y);
-    let z5_x_2 = p5_y - z5_x_1;
-    let z5_x_3 = c2 * c3;
-    let z5_x_4 = c4 * z5_x_3;
-    let z5_x_5 = c2 * s3;
-    let z5_x = kernel::mul_add(-s4, z5_x_5, z5_x_4);
-    let z7_x_1 = z5_x * z5_x_2;
-    let z7_x_2 = s4 * z5_x_3;
-    let z7_x_3 = kernel::mul_add(c4, z5_x_5, z7_x_2);
+    let z5_x_1 = kernel::mul_add(-L5, j3_1, p5_y);
+    let z5_x_2 = kernel::mul_add(j3_1, LTZ, -z5_x_1);
+    let z5_x_3 = p5_y + z5_x_2;
+    let z5_x_4 = c2 * c3;
+    let z5_x_5 = c4 * z5_x_4;
+    let z5_x_6 = c2 * s3;
+    let z5_x = kernel::mul_add(-s4, z5_x_6, z5_x_5);
+    let z7_x_1 = z5_x * z5_x_3;
+    let z7_x_2 = s4 * z5_x_4;
+    let z7_x_3 = kernel::mul_add(c4, z5_x_6, z7_x_2);
     let z7_x_4 = s5 * s2;
     let z7_x_5 = kernel::mul_add(c5, z7_x_3, z7_x_4);
     let z7_x_6 = c6 * z5_x;
     let z7_x = kernel::mul_add(s6, z7_x_5, -z7_x_6);
     let p3_x = c2 * L1X;
-    let p4_x = kernel::mul_add(z5_x_3, L2, p3_x);
+    let p4_x = kernel::mul_add(z5_x_4, L2, p3_x);
     let p5_x_1 = kernel::mul_add(z7_x_3, D4, p4_x);
     let p5_x = kernel::mul_add(z5_x, L34, p5_x_1);
-    let p7_x = kernel::mul_add(-L5, z7_x, p5_x);
-    let z5_z_1 = kernel::mul_add(-LTZ, z7_x, p7_x);
-    let z5_z_2 = p5_x - z5_z_1;
-    let z5_z_3 = kernel::mul_add(-z5_y, z5_z_2, z7_x_1);
-    let z5_z_4 = s4 * s3;
-    let z5_z_5 = kernel::mul_add(-c4, c3, z5_z_4);
-    let z5_z_6 = c5 * z5_z_5;
-    let z5_z_7 = c4 * s3;
-    let z5_z = kernel::mul_add(s4, c3, z5_z_7);
+    let z5_z_1 = kernel::mul_add(-L5, z7_x, p5_x);
+    let z5_z_2 = kernel::mul_add(LTZ, z7_x, -z5_z_1);
+    let z5_z_3 = p5_x + z5_z_2;
+    let z5_z_4 = kernel::mul_add(-z5_y, z5_z_3, z7_x_1);
+    let z5_z_5 = s4 * s3;
+    let z5_z_6 = kernel::mul_add(-c4, c3, z5_z_5);
+    let z5_z_7 = c5 * z5_z_6;
+    let z5_z_8 = c4 * s3;
+    let z5_z = kernel::mul_add(s4, c3, z5_z_8);
     let z6_z_1 = s6 * z5_z;
-    let z6_z_2 = kernel::mul_add(c6, z5_z_6, z6_z_1);
-    let z6_z = s5 * z5_z_5;
+    let z6_z_2 = kernel::mul_add(c6, z5_z_7, z6_z_1);
+    let z6_z = s5 * z5_z_6;
     let j4_2_1 = c7 * z6_z;
     let j4_2 = kernel::mul_add(s7, z6_z_2, j4_2_1);
-    let j6_2_1 = j4_2 * z5_z_3;
+    let j6_2_1 = j4_2 * z5_z_4;
     let j6_2_2 = c6 * z5_z;
-    let j6_2 = kernel::mul_add(s6, z5_z_6, -j6_2_2);
-    let p4_z = kernel::mul_add(-s3, L2, L1Z);
-    let p5_z_1 = kernel::mul_add(-D4, z5_z_5, p4_z);
-    let p5_z = kernel::mul_add(L34, z5_z, -p5_z_1);
-    let p7_z = kernel::mul_add(-L5, j6_2, p5_z);
-    let z6_x_1 = kernel::mul_add(-LTZ, j6_2, p7_z);
-    let z6_x_2 = p5_z - z6_x_1;
-    let z6_x_3 = z5_y * z6_x_2;
-    let z6_x_4 = kernel::mul_add(-z5_z, z5_x_2, z6_x_3);
-    let z6_x_5 = s6 * z5_x;
-    let z6_x_6 = kernel::mul_add(c6, z7_x_5, z6_x_5);
-    let z6_x_7 = c5 * s2;
-    let z6_x = kernel::mul_add(s5, z7_x_3, -z6_x_7);
+    let j6_2 = kernel::mul_add(s6, z5_z_7, -j6_2_2);
+    let p4_z = s3 * L2;
+    let p5_z_1 = kernel::mul_add(D4, z5_z_6, p4_z);
+    let p5_z = kernel::mul_add(L34, z5_z, p5_z_1);
+    let z6_x_1 = kernel::mul_add(-L5, j6_2, p5_z);
+    let z6_x_2 = kernel::mul_add(LTZ, j6_2, -z6_x_1);
+    let z6_x_3 = p5_z + z6_x_2;
+    let z6_x_4 = z5_y * z6_x_3;
+    let z6_x_5 = kernel::mul_add(-z5_z, z5_x_3, z6_x_4);
+    let z6_x_6 = s6 * z5_x;
+    let z6_x_7 = kernel::mul_add(c6, z7_x_5, z6_x_6);
+    let z6_x_8 = c5 * s2;
+    let z6_x = kernel::mul_add(s5, z7_x_3, -z6_x_8);
     let z6_y_1 = c7 * z6_x;
-    let z6_y_2 = kernel::mul_add(s7, z6_x_6, z6_y_1);
-    let z6_y_3 = kernel::mul_add(z6_y_2, z6_x_4, j6_2_1);
-    let z6_y_4 = z5_x * z6_x_2;
-    let z6_y_5 = kernel::mul_add(z5_z, z5_z_2, -z6_y_4);
+    let z6_y_2 = kernel::mul_add(s7, z6_x_7, z6_y_1);
+    let z6_y_3 = kernel::mul_add(z6_y_2, z6_x_5, j6_2_1);
+    let z6_y_4 = z5_x * z6_x_3;
+    let z6_y_5 = kernel::mul_add(z5_z, z5_z_3, -z6_y_4);
     let z6_y_6 = s6 * z5_y;
     let z6_y_7 = kernel::mul_add(c6, z5_y_6, z6_y_6);
     let z6_y_8 = c5 * c2;
@@ -6983,108 +6944,77 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j1_1_1 = c7 * z6_y;
     let j1_1 = kernel::mul_add(s7, z6_y_7, j1_1_1);
     let j1_5 = kernel::mul_add(j1_1, z6_y_5, z6_y_3);
-    let j1_6_1 = z6_x * z5_x_2;
-    let j1_6_2 = kernel::mul_add(-z6_y, z5_z_2, j1_6_1);
+    let j1_6_1 = z6_x * z5_x_3;
+    let j1_6_2 = kernel::mul_add(-z6_y, z5_z_3, j1_6_1);
     let j1_6_3 = j4_2 * j1_6_2;
-    let j1_6_4 = z6_y * z6_x_2;
-    let j1_6_5 = kernel::mul_add(-z6_z, z5_x_2, j1_6_4);
+    let j1_6_4 = z6_y * z6_x_3;
+    let j1_6_5 = kernel::mul_add(-z6_z, z5_x_3, j1_6_4);
     let j1_6_6 = kernel::mul_add(z6_y_2, j1_6_5, j1_6_3);
-    let j1_6_7 = z6_x * z6_x_2;
-    let j1_6_8 = kernel::mul_add(z6_z, z5_z_2, -j1_6_7);
+    let j1_6_7 = z6_x * z6_x_3;
+    let j1_6_8 = kernel::mul_add(z6_z, z5_z_3, -j1_6_7);
     let j1_6 = kernel::mul_add(j1_1, j1_6_8, j1_6_6);
-    let j1_7_1 = p7_y - z5_x_1;
-    let j1_7_2 = z7_x * j1_7_1;
-    let j1_7_3 = p7_x - z5_z_1;
-    let j1_7_4 = kernel::mul_add(-j3_1, j1_7_3, j1_7_2);
-    let j1_7_5 = j4_2 * j1_7_4;
-    let j1_7_6 = p7_z - z6_x_1;
-    let j1_7_7 = j3_1 * j1_7_6;
-    let j1_7_8 = kernel::mul_add(-j6_2, j1_7_1, j1_7_7);
-    let j1_7_9 = kernel::mul_add(z6_y_2, j1_7_8, j1_7_5);
-    let j1_7_10 = z7_x * j1_7_6;
-    let j1_7_11 = kernel::mul_add(j6_2, j1_7_3, -j1_7_10);
-    let j1_7 = kernel::mul_add(j1_1, j1_7_11, j1_7_9);
     let j5_2_1 = s7 * z6_z;
     let j5_2 = kernel::mul_add(c7, z6_z_2, -j5_2_1);
-    let j2_1_1 = z5_z_3 * j5_2;
+    let j2_1_1 = z5_z_4 * j5_2;
     let j2_1_2 = s7 * z6_x;
-    let j2_1_3 = kernel::mul_add(c7, z6_x_6, -j2_1_2);
-    let j2_1_4 = kernel::mul_add(z6_x_4, j2_1_3, j2_1_1);
+    let j2_1_3 = kernel::mul_add(c7, z6_x_7, -j2_1_2);
+    let j2_1_4 = kernel::mul_add(z6_x_5, j2_1_3, j2_1_1);
     let j2_1_5 = s7 * z6_y;
     let j2_1 = kernel::mul_add(c7, z6_y_7, -j2_1_5);
     let j2_5 = kernel::mul_add(z6_y_5, j2_1, j2_1_4);
     let j2_6_1 = j1_6_2 * j5_2;
     let j2_6_2 = kernel::mul_add(j1_6_5, j2_1_3, j2_6_1);
     let j2_6 = kernel::mul_add(j1_6_8, j2_1, j2_6_2);
-    let j2_7_1 = j1_7_4 * j5_2;
-    let j2_7_2 = kernel::mul_add(j1_7_8, j2_1_3, j2_7_1);
-    let j2_7 = kernel::mul_add(j1_7_11, j2_1, j2_7_2);
-    let j3_5_1 = j6_2 * z5_z_3;
-    let j3_5_2 = kernel::mul_add(z7_x, z6_x_4, j3_5_1);
-    let j3_5 = kernel::mul_add(j3_1, z6_y_5, j3_5_2);
-    let j3_6_1 = j6_2 * j1_6_2;
-    let j3_6_2 = kernel::mul_add(z7_x, j1_6_5, j3_6_1);
-    let j3_6 = kernel::mul_add(j3_1, j1_6_8, j3_6_2);
-    let j3_7_1 = j6_2 * j1_7_4;
-    let j3_7_2 = kernel::mul_add(z7_x, j1_7_8, j3_7_1);
-    let j3_7 = kernel::mul_add(j3_1, j1_7_11, j3_7_2);
-    let j1_3_1 = p3_y + z5_x_1;
+    let j1_3_1 = p3_y - z5_x_2;
     let j1_3_2 = s2 * j1_3_1;
-    let j1_3_3 = kernel::mul_add(c2, L1X, -z5_z_1);
+    let j1_3_3 = kernel::mul_add(c2, L1X, z5_z_2);
     let j1_3_4 = kernel::mul_add(-c2, j1_3_3, j1_3_2);
-    let j1_3_5 = L1Z + z6_x_1;
-    let j1_3_6 = c2 * j1_3_5;
-    let j1_3_7 = z6_y_2 * j1_3_6;
-    let j1_3_8 = s2 * j1_3_5;
-    let j1_3_9 = kernel::mul_add(j1_1, j1_3_8, j1_3_7);
-    let j1_3 = kernel::mul_add(j4_2, j1_3_4, -j1_3_9);
-    let j1_4_1 = p4_y + z5_x_1;
+    let j1_3_5 = c2 * z6_x_2;
+    let j1_3_6 = z6_y_2 * j1_3_5;
+    let j1_3_7 = s2 * z6_x_2;
+    let j1_3_8 = kernel::mul_add(j1_1, j1_3_7, j1_3_6);
+    let j1_3 = kernel::mul_add(j4_2, j1_3_4, j1_3_8);
+    let j1_4_1 = p4_y - z5_x_2;
     let j1_4_2 = s2 * j1_4_1;
-    let j1_4_3 = p4_x - z5_z_1;
+    let j1_4_3 = p4_x + z5_z_2;
     let j1_4_4 = kernel::mul_add(-c2, j1_4_3, j1_4_2);
-    let j1_4_5 = p4_z + z6_x_1;
+    let j1_4_5 = kernel::mul_add(s3, L2, z6_x_2);
     let j1_4_6 = c2 * j1_4_5;
     let j1_4_7 = z6_y_2 * j1_4_6;
     let j1_4_8 = s2 * j1_4_5;
     let j1_4_9 = kernel::mul_add(j1_1, j1_4_8, j1_4_7);
-    let j1_4 = kernel::mul_add(j4_2, j1_4_4, -j1_4_9);
-    let j2_3_1 = j1_3_6 * j2_1_3;
-    let j2_3_2 = kernel::mul_add(j1_3_8, j2_1, j2_3_1);
-    let j2_3 = kernel::mul_add(j1_3_4, j5_2, -j2_3_2);
+    let j1_4 = kernel::mul_add(j4_2, j1_4_4, j1_4_9);
+    let j2_3_1 = j1_3_5 * j2_1_3;
+    let j2_3_2 = kernel::mul_add(j1_3_7, j2_1, j2_3_1);
+    let j2_3 = kernel::mul_add(j1_3_4, j5_2, j2_3_2);
     let j2_4_1 = j1_4_6 * j2_1_3;
     let j2_4_2 = kernel::mul_add(j1_4_8, j2_1, j2_4_1);
-    let j2_4 = kernel::mul_add(j1_4_4, j5_2, -j2_4_2);
-    let j3_3_1 = z7_x * j1_3_6;
-    let j3_3_2 = kernel::mul_add(j3_1, j1_3_8, j3_3_1);
-    let j3_3 = kernel::mul_add(j1_3_4, j6_2, -j3_3_2);
+    let j2_4 = kernel::mul_add(j1_4_4, j5_2, j2_4_2);
+    let j3_3_1 = z7_x * j1_3_5;
+    let j3_3_2 = kernel::mul_add(j3_1, j1_3_7, j3_3_1);
+    let j3_3 = kernel::mul_add(j1_3_4, j6_2, j3_3_2);
     let j3_4_1 = z7_x * j1_4_6;
     let j3_4_2 = kernel::mul_add(j3_1, j1_4_8, j3_4_1);
-    let j3_4 = kernel::mul_add(j6_2, j1_4_4, -j3_4_2);
-    let j1_2_1 = q1 + z5_x_1;
-    let j1_2_2 = j1_1 * z5_z_1;
-    let j1_2 = kernel::mul_add(z6_y_2, j1_2_1, -j1_2_2);
-    let j2_2_1 = z5_z_1 * j2_1;
-    let j2_2 = kernel::mul_add(j1_2_1, j2_1_3, -j2_2_1);
-    let j3_2_1 = j3_1 * z5_z_1;
-    let j3_2 = kernel::mul_add(j1_2_1, z7_x, -j3_2_1);
+    let j3_4 = kernel::mul_add(j6_2, j1_4_4, j3_4_2);
+    let j1_2_1 = q1 - z5_x_2;
+    let j1_2_2 = j1_1 * z5_z_2;
+    let j1_2 = kernel::mul_add(z6_y_2, j1_2_1, j1_2_2);
+    let j2_2_1 = z5_z_2 * j2_1;
+    let j2_2 = kernel::mul_add(j1_2_1, j2_1_3, j2_2_1);
+    let j3_2_1 = j3_1 * z5_z_2;
+    let j3_2 = kernel::mul_add(j1_2_1, z7_x, j3_2_1);
     let j4_5_1 = z5_z * j4_2;
     let j4_5_2 = kernel::mul_add(z5_x, z6_y_2, j4_5_1);
     let j4_5 = kernel::mul_add(z5_y, j1_1, j4_5_2);
     let j4_6_1 = z6_z * j4_2;
     let j4_6_2 = kernel::mul_add(z6_x, z6_y_2, j4_6_1);
     let j4_6 = kernel::mul_add(z6_y, j1_1, j4_6_2);
-    let j4_7_1 = j4_2 * j6_2;
-    let j4_7_2 = kernel::mul_add(z6_y_2, z7_x, j4_7_1);
-    let j4_7 = kernel::mul_add(j1_1, j3_1, j4_7_2);
     let j5_5_1 = z5_z * j5_2;
     let j5_5_2 = kernel::mul_add(z5_x, j2_1_3, j5_5_1);
     let j5_5 = kernel::mul_add(z5_y, j2_1, j5_5_2);
     let j5_6_1 = z6_z * j5_2;
     let j5_6_2 = kernel::mul_add(z6_x, j2_1_3, j5_6_1);
     let j5_6 = kernel::mul_add(z6_y, j2_1, j5_6_2);
-    let j5_7_1 = j6_2 * j5_2;
-    let j5_7_2 = kernel::mul_add(z7_x, j2_1_3, j5_7_1);
-    let j5_7 = kernel::mul_add(j3_1, j2_1, j5_7_2);
     let j4_4_1 = s2 * z6_y_2;
     let j4_4 = kernel::mul_add(-c2, j1_1, j4_4_1);
     let j5_4_1 = s2 * j2_1_3;
@@ -7092,21 +7022,18 @@ pub fn jacobian_tool_frame(q: &[f64; 7]) -> [[f64; 7]; 6] {
     let j6_5_1 = z5_z * j6_2;
     let j6_5_2 = kernel::mul_add(z5_x, z7_x, j6_5_1);
     let j6_5 = kernel::mul_add(z5_y, j3_1, j6_5_2);
-    let j6_6_1 = z6_z * j6_2;
-    let j6_6_2 = kernel::mul_add(z6_x, z7_x, j6_6_1);
-    let j6_6 = kernel::mul_add(z6_y, j3_1, j6_6_2);
     let j6_7_1 = j6_2 * j6_2;
     let j6_7_2 = kernel::mul_add(z7_x, z7_x, j6_7_1);
     let j6_7 = kernel::mul_add(j3_1, j3_1, j6_7_2);
     let j6_4_1 = s2 * z7_x;
     let j6_4 = kernel::mul_add(-c2, j3_1, j6_4_1);
     [
-        [j1_1, j1_2, -j1_3, -j1_4, -j1_5, -j1_6, j1_7],
-        [j2_1, j2_2, -j2_3, -j2_4, -j2_5, -j2_6, j2_7],
-        [-j3_1, -j3_2, j3_3, j3_4, j3_5, j3_6, -j3_7],
-        [0.0, -j4_2, -j4_4, -j4_4, j4_5, j4_6, -j4_7],
-        [0.0, -j5_2, -j5_4, -j5_4, j5_5, j5_6, -j5_7],
-        [0.0, j6_2, j6_4, j6_4, -j6_5, -j6_6, j6_7],
+        [j1_1, j1_2, -j1_3, -j1_4, -j1_5, -j1_6, 0.0],
+        [j2_1, j2_2, -j2_3, -j2_4, -j2_5, -j2_6, 0.0],
+        [-j3_1, -j3_2, j3_3, j3_4, 0.0, 0.0, 0.0],
+        [0.0, -j4_2, -j4_4, -j4_4, j4_5, j4_6, 0.0],
+        [0.0, -j5_2, -j5_4, -j5_4, j5_5, j5_6, 0.0],
+        [0.0, j6_2, j6_4, j6_4, -j6_5, 0.0, j6_7],
     ]
 }
 /// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =
@@ -7672,9 +7599,8 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 60]; 7] 
     let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
     let w3_y = qd2 * c3;
-    let w3_7_1 = qd3 * w3_y;
     let w3_7 = qdd2 * s3;
-    let wd3_x = w3_7_1 + w3_7;
+    let wd3_x = kernel::mul_add(qd3, w3_y, w3_7);
     let w3_x_1 = wd3_x * c4;
     let w3_x = qd2 * s3;
     let w3_8_1 = qd3 * w3_x;
@@ -7697,18 +7623,17 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 60]; 7] 
     let w4_y_4 = w3_x * c4;
     let w4_y = kernel::mul_add(w3_y, s4, w4_y_4);
     let wd4_x = kernel::mul_add(qd4, w4_y, w4_y_3);
-    let w2_4_1 = w4_z * w4_y;
-    let w2_4_2 = wd4_x + w2_4_1;
-    let w2_4_3 = kernel::mul_add(w2_4_2, L34, w4_y_1);
-    let w2_4_4 = w3_y * w3_y;
-    let w2_4_5 = qd3 * qd3;
-    let w2_4_6 = kernel::mul_add(w3_y, w3_y, w2_4_5);
+    let w2_4_1 = kernel::mul_add(w4_z, w4_y, wd4_x);
+    let w2_4_2 = kernel::mul_add(w2_4_1, L34, w4_y_1);
+    let w2_4_3 = w3_y * w3_y;
+    let w2_4_4 = qd3 * qd3;
+    let w2_4_5 = kernel::mul_add(w3_y, w3_y, w2_4_4);
     let w2_4 = qdd1 * s2;
     let w3_11_1 = qd2 * qd2;
     let w3_11_2 = kernel::mul_add(w3_11_1, L1X, w2_4);
     let w3_11_3 = s3 * GRAVITY_Z;
     let w3_11 = kernel::mul_add(c3, w3_11_2, -w3_11_3);
-    let w3_5_1 = kernel::mul_add(w2_4_6, L2, w3_11);
+    let w3_5_1 = kernel::mul_add(w2_4_5, L2, w3_11);
     let w3_5_2 = s4 * w3_5_1;
     let w3_5 = w3_x * w3_y;
     let w3_10_1 = qdd3 + w3_5;
@@ -7726,7 +7651,7 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 60]; 7] 
     let w5_25_2 = kernel::mul_add(w5_25_1, L34, w4_12_4);
     let w5_25_3 = w4_18 + w5_25_2;
     let w5_25_4 = c5 * w5_25_3;
-    let w5_25 = kernel::mul_add(-s5, w2_4_3, w5_25_4);
+    let w5_25 = kernel::mul_add(-s5, w2_4_2, w5_25_4);
     let w4_17_1 = c4 * w3_5_1;
     let w4_17 = kernel::mul_add(-s4, w4_18_1, w4_17_1);
     let vd5_z_1 = w4_16 + w4_12;
@@ -7763,7 +7688,7 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 60]; 7] 
     let w5_24_1 = w6_z * w6_y;
     let w5_24_2 = wd6_x + w5_24_1;
     let w5_24_3 = s5 * w5_25_3;
-    let w5_24 = kernel::mul_add(c5, w2_4_3, w5_24_3);
+    let w5_24 = kernel::mul_add(c5, w2_4_2, w5_24_3);
     let w7_38_1 = kernel::mul_add(w5_24_2, L5, w5_24);
     let w7_38_2 = s7 * w7_38_1;
     let w7_38 = kernel::mul_add(c7, w5_y_2, -w7_38_2);
@@ -8156,13 +8081,13 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 60]; 7] 
     let w1_17 = kernel::mul_add(c2, w2_3_2, w1_17_2);
     let w1_18_1 = w1_38_4 * w5_25_1;
     let w1_18_2 = kernel::mul_add(w1_38_8, vd5_z_3, w1_18_1);
-    let w1_18 = kernel::mul_add(c2, w2_4_2, w1_18_2);
+    let w1_18 = kernel::mul_add(c2, w2_4_1, w1_18_2);
     let w2_13_1 = w2_3_2 * w2_38_2;
-    let w2_13 = kernel::mul_add(-w2_4_2, w2_38_5, w2_13_1);
+    let w2_13 = kernel::mul_add(-w2_4_1, w2_38_5, w2_13_1);
     let w2_17_1 = w2_38_5 * vd4_z;
     let w2_17 = kernel::mul_add(w2_3_2, w2_38_13, w2_17_1);
     let w2_18_1 = w2_38_2 * vd4_z;
-    let w2_18 = kernel::mul_add(-w2_4_2, w2_38_13, w2_18_1);
+    let w2_18 = kernel::mul_add(-w2_4_1, w2_38_13, w2_18_1);
     let w4_23 = kernel::mul_add(s5, w2_20_3, w4_19_1);
     let w2_12_1 = w2_3_1 * w2_38_5;
     let w2_12 = kernel::mul_add(wd4_x, w2_38_2, w2_12_1);
@@ -8178,16 +8103,15 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 60]; 7] 
     let w2_15_1 = kernel::mul_add(w4_y, w4_y, -w4_12_2);
     let w2_15_2 = w2_38_2 * w2_15_1;
     let w2_15 = kernel::mul_add(w5_25_1, w2_38_5, w2_15_2);
-    let w4_14 = wd4_x - w2_4_1;
+    let w4_14 = kernel::mul_add(-w4_z, w4_y, wd4_x);
     let w4_15 = wd4_y - w2_3_1;
-    let w2_16 = kernel::mul_add(-w2_4_1, w2_38_2, w2_12_1);
-    let w1_10_1 = w2_4_6 * w1_38_1;
+    let w1_10_1 = w2_4_5 * w1_38_1;
     let w1_10_2 = kernel::mul_add(w3_10_1, w1_38_3, w1_10_1);
     let w1_10 = kernel::mul_add(c2, w2_3_3, w1_10_2);
-    let w1_11_1 = w3_7_1 + wd3_x;
+    let w1_11_1 = kernel::mul_add(qd3, w3_y, wd3_x);
     let w1_11_2 = qdd3 - w3_5;
     let w1_11_3 = w1_38_1 * w1_11_2;
-    let w1_11_4 = kernel::mul_add(w3_x, w3_x, w2_4_5);
+    let w1_11_4 = kernel::mul_add(w3_x, w3_x, w2_4_4);
     let w1_11_5 = kernel::mul_add(-w1_38_3, w1_11_4, w1_11_3);
     let w1_11 = kernel::mul_add(c2, w1_11_1, w1_11_5);
     let w2_6_1 = s3 * w2_3_3;
@@ -8199,14 +8123,13 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 60]; 7] 
     let w2_5_1 = c3 * w3_8_1;
     let w2_5 = kernel::mul_add(s3, wd3_x, w2_5_1);
     let w2_7_1 = s3 * w3_10_1;
-    let w2_7_2 = kernel::mul_add(-w3_x, w3_x, w2_4_5);
+    let w2_7_2 = kernel::mul_add(-w3_x, w3_x, w2_4_4);
     let w2_7 = kernel::mul_add(c3, w2_7_2, w2_7_1);
-    let w2_8_1 = kernel::mul_add(w3_y, w3_y, -w2_4_5);
+    let w2_8_1 = kernel::mul_add(w3_y, w3_y, -w2_4_4);
     let w2_8_2 = s3 * w2_8_1;
     let w2_8 = kernel::mul_add(c3, w1_11_2, w2_8_2);
     let w4_13 = kernel::mul_add(-w4_x, w4_x, w4_12_1);
-    let w2_9 = kernel::mul_add(-s3, w3_7_1, w2_5_1);
-    let w3_6 = kernel::mul_add(-w3_x, w3_x, w2_4_4);
+    let w3_6 = kernel::mul_add(-w3_x, w3_x, w2_4_3);
     let w1_3_1 = s2 * w3_11_1;
     let w1_3 = kernel::mul_add(-c2, qdd2, w1_3_1);
     let w1_4_1 = s2 * qdd2;
@@ -8283,14 +8206,14 @@ pub fn regressor(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 60]; 7] 
             -w2_6,
             w2_7,
             w2_8,
-            -w2_9,
+            0.0,
             -w2_10,
             w2_11,
             w2_12,
             -w2_13,
             -w2_14,
             -w2_15,
-            -w2_16,
+            0.0,
             w2_17,
             -w2_18,
             w2_19,
@@ -8683,9 +8606,8 @@ pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 
     let [qd1, qd2, qd3, qd4, qd5, qd6, qd7] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6, qdd7] = *qdd;
     let w3_y = qd2 * c3;
-    let w3_5_1 = qd3 * w3_y;
     let w3_5 = qdd2 * s3;
-    let wd3_x = w3_5 + w3_5_1;
+    let wd3_x = kernel::mul_add(qd3, w3_y, w3_5);
     let w3_x_1 = c4 * wd3_x;
     let w3_x = qd2 * s3;
     let wd3_y_1 = qd3 * w3_x;
@@ -8707,24 +8629,23 @@ pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 
     let w4_y_4 = w3_x * c4;
     let w4_y = kernel::mul_add(w3_y, s4, w4_y_4);
     let wd4_x = kernel::mul_add(qd4, w4_y, w4_y_3);
-    let w3_4_1 = w4_z * w4_y;
-    let w3_4_2 = wd4_x + w3_4_1;
-    let w3_4_3 = kernel::mul_add(w3_4_2, L34, w4_y_1);
-    let w3_4_4 = qd3 * qd3;
-    let w3_4_5 = kernel::mul_add(w3_y, w3_y, w3_4_4);
-    let w3_4_6 = qd2 * qd2;
-    let w3_4_7 = w3_4_6 * L1X;
-    let w3_4_8 = kernel::mul_add(qdd1, s2, w3_4_7);
-    let w3_4_9 = s3 * GRAVITY_Z;
-    let w3_4_10 = kernel::mul_add(c3, w3_4_8, -w3_4_9);
-    let w3_4_11 = kernel::mul_add(w3_4_5, L2, w3_4_10);
-    let w3_4_12 = s4 * w3_4_11;
+    let w3_4_1 = kernel::mul_add(w4_z, w4_y, wd4_x);
+    let w3_4_2 = kernel::mul_add(w3_4_1, L34, w4_y_1);
+    let w3_4_3 = qd3 * qd3;
+    let w3_4_4 = kernel::mul_add(w3_y, w3_y, w3_4_3);
+    let w3_4_5 = qd2 * qd2;
+    let w3_4_6 = w3_4_5 * L1X;
+    let w3_4_7 = kernel::mul_add(qdd1, s2, w3_4_6);
+    let w3_4_8 = s3 * GRAVITY_Z;
+    let w3_4_9 = kernel::mul_add(c3, w3_4_7, -w3_4_8);
+    let w3_4_10 = kernel::mul_add(w3_4_4, L2, w3_4_9);
+    let w3_4_11 = s4 * w3_4_10;
     let w3_4 = w3_x * w3_y;
     let w3_7_1 = qdd3 + w3_4;
     let w3_7_2 = c3 * GRAVITY_Z;
-    let w3_7 = kernel::mul_add(s3, w3_4_8, w3_7_2);
+    let w3_7 = kernel::mul_add(s3, w3_4_7, w3_7_2);
     let w4_13_1 = kernel::mul_add(w3_7_1, L2, w3_7);
-    let w4_13 = kernel::mul_add(c4, w4_13_1, w3_4_12);
+    let w4_13 = kernel::mul_add(c4, w4_13_1, w3_4_11);
     let w4_8_1 = w4_z * w4_z;
     let w4_8_2 = kernel::mul_add(w4_y, w4_y, w4_8_1);
     let w4_8_3 = w4_8_2 * D4;
@@ -8734,8 +8655,8 @@ pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 
     let w5_19_2 = kernel::mul_add(w5_19_1, L34, w4_8_3);
     let w5_19_3 = w4_13 + w5_19_2;
     let w5_19_4 = c5 * w5_19_3;
-    let w5_19 = kernel::mul_add(-s5, w3_4_3, w5_19_4);
-    let w4_12_1 = c4 * w3_4_11;
+    let w5_19 = kernel::mul_add(-s5, w3_4_2, w5_19_4);
+    let w4_12_1 = c4 * w3_4_10;
     let w4_12 = kernel::mul_add(-s4, w4_13_1, w4_12_1);
     let vd5_z_1 = w4_11 + w4_8;
     let vd5_z_2 = vd5_z_1 * D4;
@@ -8771,7 +8692,7 @@ pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 
     let w5_18_1 = w6_y * w6_z;
     let w5_18_2 = wd6_x + w5_18_1;
     let w5_18_3 = s5 * w5_19_3;
-    let w5_18 = kernel::mul_add(c5, w3_4_3, w5_18_3);
+    let w5_18 = kernel::mul_add(c5, w3_4_2, w5_18_3);
     let w7_28_1 = kernel::mul_add(w5_18_2, L5, w5_18);
     let w7_28_2 = s7 * w7_28_1;
     let w7_28 = kernel::mul_add(c7, w5_y_2, -w7_28_2);
@@ -9074,11 +8995,11 @@ pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 
     let w1_12 = kernel::mul_add(c2, w2_3_2, w1_12_2);
     let w1_13_1 = w1_28_4 * w5_19_1;
     let w1_13_2 = kernel::mul_add(w1_28_8, vd5_z_3, w1_13_1);
-    let w1_13 = kernel::mul_add(c2, w3_4_2, w1_13_2);
+    let w1_13 = kernel::mul_add(c2, w3_4_1, w1_13_2);
     let w2_12_1 = w2_28_5 * vd4_z;
     let w2_12 = kernel::mul_add(w2_3_2, w2_28_13, w2_12_1);
     let w2_13_1 = w2_28_2 * vd4_z;
-    let w2_13 = kernel::mul_add(-w3_4_2, w2_28_13, w2_13_1);
+    let w2_13 = kernel::mul_add(-w3_4_1, w2_28_13, w2_13_1);
     let w4_17 = kernel::mul_add(s5, w3_19_1, w4_14_1);
     let w2_8_1 = w2_3_1 * w2_28_5;
     let w2_8 = kernel::mul_add(wd4_x, w2_28_2, w2_8_1);
@@ -9094,10 +9015,9 @@ pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 
     let w2_10_1 = kernel::mul_add(w4_y, w4_y, -w4_8_1);
     let w2_10_2 = w2_28_2 * w2_10_1;
     let w2_10 = kernel::mul_add(w5_19_1, w2_28_5, w2_10_2);
-    let w4_9 = wd4_x - w3_4_1;
+    let w4_9 = kernel::mul_add(-w4_z, w4_y, wd4_x);
     let w4_10 = wd4_y - w2_3_1;
-    let w2_11 = kernel::mul_add(-w3_4_1, w2_28_2, w2_8_1);
-    let w1_7_1 = w3_4_5 * w1_28_1;
+    let w1_7_1 = w3_4_4 * w1_28_1;
     let w1_7_2 = kernel::mul_add(w3_7_1, w1_28_3, w1_7_1);
     let w1_7 = kernel::mul_add(c2, w2_3_3, w1_7_2);
     let w2_7_1 = c3 * vd3_z;
@@ -9105,10 +9025,9 @@ pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 
     let w2_4_1 = c3 * wd3_y_1;
     let w2_4 = kernel::mul_add(s3, wd3_x, w2_4_1);
     let w2_5_1 = s3 * w3_7_1;
-    let w2_5_2 = kernel::mul_add(-w3_x, w3_x, w3_4_4);
+    let w2_5_2 = kernel::mul_add(-w3_x, w3_x, w3_4_3);
     let w2_5 = kernel::mul_add(c3, w2_5_2, w2_5_1);
-    let w2_6 = kernel::mul_add(-s3, w3_5_1, w2_4_1);
-    let w1_3_1 = s2 * w3_4_6;
+    let w1_3_1 = s2 * w3_4_5;
     let w1_3 = kernel::mul_add(-c2, qdd2, w1_3_1);
     [
         [
@@ -9168,12 +9087,12 @@ pub fn regressor_reduced(q: &[f64; 7], qd: &[f64; 7], qdd: &[f64; 7]) -> [[f64; 
             -w2_3,
             w2_4,
             w2_5,
-            -w2_6,
+            0.0,
             -w2_7,
             w2_8,
             -w2_9,
             -w2_10,
-            -w2_11,
+            0.0,
             w2_12,
             -w2_13,
             w2_14,

@@ -88,8 +88,6 @@ pub const URDF_LENGTH_5E_1: f64 = 0.5;
 pub const GRAVITY_Z: f64 = -9.81;
 /// A length of the geometry.
 pub const URDF_LENGTH_4_35E_1: f64 = 0.435;
-/// A length of the geometry.
-pub const URDF_LENGTH_1_045E0: f64 = 1.045;
 pub const K1: f64 = XX5R + XX6R;
 pub const K2: f64 = K233 + XZ6;
 pub const K3: f64 = 2.0 * URDF_LENGTH_1_025E0;

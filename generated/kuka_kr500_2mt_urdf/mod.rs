@@ -7,20 +7,20 @@
 // regenerate: dynsimp generate robots/kuka_kr500_2mt_urdf.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir <the folder that holds this robot's folder>
 // terms:      M 995 -> 375, H 1976 -> 405 (full -> simplified, harmonic form)
 // ops:        mass_matrix 143 mul, 111 add (86 pairs as fma), 5 sincos (recursive form)
-//             h_vector    220 mul, 151 add (137 pairs as fma), 5 sincos (recursive form)
-//             torque      232 mul, 169 add (152 pairs as fma), 5 sincos (recursive form)
-//             mass_matrix_and_h_vector 363 mul, 262 add (223 pairs as fma), 5 sincos
+//             h_vector    213 mul, 146 add (132 pairs as fma), 5 sincos (recursive form)
+//             torque      225 mul, 164 add (147 pairs as fma), 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 356 mul, 257 add (218 pairs as fma), 5 sincos
 // exact ops:  mass_matrix 146 mul, 117 add (89 pairs as fma), 5 sincos (recursive, mod exact)
-//             h_vector    265 mul, 193 add (178 pairs as fma), 5 sincos
-//             torque      282 mul, 216 add (197 pairs as fma), 5 sincos
-//             mass_matrix_and_h_vector 411 mul, 310 add (267 pairs as fma), 5 sincos
+//             h_vector    255 mul, 185 add (170 pairs as fma), 5 sincos
+//             torque      272 mul, 208 add (189 pairs as fma), 5 sincos
+//             mass_matrix_and_h_vector 401 mul, 302 add (259 pairs as fma), 5 sincos
 // full ops:   mass_matrix 2703 mul, 2058 add, 5 sincos
 //             h_vector    9877 mul, 9158 add, 5 sincos
 //             torque      11372 mul, 10603 add, 5 sincos
 // f32 ops:    mass_matrix 143 mul, 111 add (86 pairs as fma), 5 sincos (recursive form)
-//             h_vector    220 mul, 151 add (137 pairs as fma), 5 sincos (recursive form)
-//             torque      232 mul, 169 add (152 pairs as fma), 5 sincos (recursive form)
-//             mass_matrix_and_h_vector 363 mul, 262 add (223 pairs as fma), 5 sincos
+//             h_vector    213 mul, 146 add (132 pairs as fma), 5 sincos (recursive form)
+//             torque      225 mul, 164 add (147 pairs as fma), 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 356 mul, 257 add (218 pairs as fma), 5 sincos
 // negligible parameters: M: XY2, YZ2, MY2, XY3R, XY4, XZ5, YZ5, MX5, YZ6, MY6; H: XY2, YZ2, MY2, XY3R, XZ3, YZ3, XY4, XZ4, YZ4, MX4, XZ5, YZ5, MX5, YZ6, MY6
 // adjusted: joint[joint_1].origin.rpy[0]: 3.14159265359 taken as the quarter turn 3.141592653589793 (2 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // adjusted: joint[joint_2].origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
@@ -29,8 +29,8 @@
 // adjusted: joint[joint_5].origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // adjusted: joint[joint_6].origin.rpy[0]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // adjusted: joint[joint_6].origin.rpy[1]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
-// with_params ops: mass_matrix_and_h_vector 448 mul, 350 add (302 pairs as fma), 5 sincos (recursive form), torque 312 mul, 245 add (225 pairs as fma), 5 sincos (recursive form, friction aside)
-// regressor ops: regressor 433 mul, 302 add (250 pairs as fma), 5 sincos, regressor_reduced 345 mul, 234 add (194 pairs as fma), 5 sincos
+// with_params ops: mass_matrix_and_h_vector 438 mul, 342 add (294 pairs as fma), 5 sincos (recursive form), torque 302 mul, 237 add (217 pairs as fma), 5 sincos (recursive form, friction aside)
+// regressor ops: regressor 433 mul, 300 add (252 pairs as fma), 5 sincos, regressor_reduced 344 mul, 232 add (195 pairs as fma), 5 sincos
 
 #[allow(unused_imports)]
 use constants::*;
@@ -429,7 +429,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     ]);
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let w2_x = s2 * qd1;
-    let w2_y_1 = w2_x * c3;
+    let w2_y_1 = c3 * w2_x;
     let w2_y = c2 * qd1;
     let w3_y = kernel::mul_add(w2_y, s3, w2_y_1);
     let wd2_x = qd2 * w2_y;
@@ -438,10 +438,10 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let wd3_x_1 = kernel::mul_add(c3, wd2_y, wd2_y_1);
     let wd3_x = kernel::mul_add(qd3, w3_y, wd3_x_1);
     let w3_x_1 = wd3_x * c4;
-    let w3_x_2 = w2_x * s3;
+    let w3_x_2 = s3 * w2_x;
     let w3_x = kernel::mul_add(-w2_y, c3, w3_x_2);
     let w3_z = qd2 + qd3;
-    let w4_y_1 = w3_z * c4;
+    let w4_y_1 = c4 * w3_z;
     let w4_y = kernel::mul_add(s4, w3_x, -w4_y_1);
     let wd4_x = kernel::mul_add(-qd4, w4_y, w3_x_1);
     let wd3_y_1 = wd2_x * c3;
@@ -449,7 +449,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let wd3_y = kernel::mul_add(qd3, w3_x, -wd3_y_2);
     let w4_x_1 = s5 * wd3_y;
     let w4_x_2 = kernel::mul_add(wd4_x, c5, -w4_x_1);
-    let w4_x_3 = w3_z * s4;
+    let w4_x_3 = s4 * w3_z;
     let w4_x = kernel::mul_add(c4, w3_x, w4_x_3);
     let w4_z = w3_y - qd4;
     let w5_y_1 = w4_z * c5;
@@ -500,18 +500,16 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let u3_zx_1 = c4 * f4_y;
     let u3_zx_2 = kernel::mul_add(s4, f4_x, -u3_zx_1);
     let u3_zx_3 = XX3R * w3_x;
-    let u3_zx_4 = w3_z * ZZ3R;
-    let u3_zx_5 = wd2_y * K8;
-    let u3_zx_6 = kernel::mul_add(u3_zx_4, w3_x, -u3_zx_5);
-    let u3_zx_7 = kernel::mul_add(w3_z, u3_zx_3, -u3_zx_6);
-    let u3_zx_8 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx_2, -u3_zx_7);
-    let u3_zx_9 = w5_x * XY5;
-    let u3_zx_10 = w5_z * ZZ5R;
-    let u3_zx_11 = w5_y * u3_zx_10;
-    let u3_zx_12 = kernel::mul_add(w5_z, u3_zx_9, u3_zx_11);
-    let u3_zx_13 = kernel::mul_add(wd5_x, XX5R, -u3_zx_12);
-    let u3_zx_14 = kernel::mul_add(wd5_y, XY5, u3_zx_13);
-    let u3_zx = kernel::mul_add(w3_z, w3_x, wd3_y);
+    let u3_zx_4 = wd2_y * K8;
+    let u3_zx_5 = kernel::mul_add(w3_z, u3_zx_3, u3_zx_4);
+    let u3_zx_6 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx_2, -u3_zx_5);
+    let u3_zx_7 = w5_x * XY5;
+    let u3_zx_8 = w5_z * ZZ5R;
+    let u3_zx_9 = w5_y * u3_zx_8;
+    let u3_zx_10 = kernel::mul_add(w5_z, u3_zx_7, u3_zx_9);
+    let u3_zx_11 = kernel::mul_add(wd5_x, XX5R, -u3_zx_10);
+    let u3_zx_12 = kernel::mul_add(wd5_y, XY5, u3_zx_11);
+    let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
     let vd3_z = wd2_y * K6;
     let u3_zy_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx, vd3_z);
     let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
@@ -537,7 +535,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let vd4_y_3 = vd3_x + vd4_y_2;
     let vd4_y_4 = s4 * vd4_y_3;
     let vd4_y = kernel::mul_add(c4, u2_xx_1, vd4_y_4);
-    let wd6_x_1 = kernel::mul_add(vd4_y, MY5R, u3_zx_14);
+    let wd6_x_1 = kernel::mul_add(vd4_y, MY5R, u3_zx_12);
     let wd6_x_2 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_zy_2, wd6_x_1);
     let wd6_x_3 = c6 * wd4_y;
     let wd6_x_4 = kernel::mul_add(qd6, w6_y, wd6_x_3);
@@ -588,54 +586,49 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let h6 = kernel::mul_add(MX6, vd6_y, -h6_4);
     let n5_y_1 = XX5R * w5_x;
     let n5_y_2 = kernel::mul_add(-w5_y, XY5, n5_y_1);
-    let n5_y_3 = w5_x * u3_zx_10;
+    let n5_y_3 = w5_x * u3_zx_8;
     let n5_y_4 = kernel::mul_add(w5_z, n5_y_2, -n5_y_3);
     let n5_y_5 = kernel::mul_add(wd5_x, XY5, n5_y_4);
     let n5_y = h6 + n5_y_5;
     let h4 = kernel::mul_add(c5, n5_y, vd5_x_5);
-    let n3_y = h4 + u3_zx_8;
-    let n4_x_1 = qd2 * ZZ2R;
-    let n4_x_2 = kernel::mul_add(w2_x, XZ2R, n4_x_1);
-    let n4_x_3 = wd2_x * XX2R;
-    let n4_x_4 = kernel::mul_add(w2_y, n4_x_2, n4_x_3);
-    let n4_x_5 = kernel::mul_add(c3, n3_y, -n4_x_4);
-    let n4_x_6 = w4_z * ZZ4R;
-    let n4_x_7 = w4_y * n4_x_6;
-    let n4_x_8 = kernel::mul_add(wd4_x, XX4R, n4_x_7);
-    let n4_x_9 = kernel::mul_add(vd4_z, MY4R, -n4_x_8);
-    let n4_x_10 = kernel::mul_add(c5, n5_x, n4_x_9);
-    let n4_x = kernel::mul_add(s5, n5_y, -n4_x_10);
+    let n3_y = h4 + u3_zx_6;
+    let ni2_x = wd2_x * XX2R;
+    let n4_x_1 = kernel::mul_add(-c3, n3_y, ni2_x);
+    let n4_x_2 = w4_z * ZZ4R;
+    let n4_x_3 = w4_y * n4_x_2;
+    let n4_x_4 = kernel::mul_add(wd4_x, XX4R, n4_x_3);
+    let n4_x_5 = kernel::mul_add(vd4_z, MY4R, -n4_x_4);
+    let n4_x_6 = kernel::mul_add(c5, n5_x, n4_x_5);
+    let n4_x = kernel::mul_add(s5, n5_y, -n4_x_6);
     let h5_1 = ZZ5R * wd4_y;
-    let h5_2 = kernel::mul_add(-w5_x, u3_zx_9, h5_1);
+    let h5_2 = kernel::mul_add(-w5_x, u3_zx_7, h5_1);
     let h5_3 = kernel::mul_add(w5_y, n5_y_2, -h5_2);
     let h5_4 = kernel::mul_add(MY5R, vd5_x, -h5_3);
     let h5_5 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_xy_1, h5_4);
     let h5_6 = kernel::mul_add(c6, ni6_x, -h5_5);
     let h5 = kernel::mul_add(s6, ni6_y, -h5_6);
-    let n4_y_1 = n4_x_6 * w4_x;
+    let n4_y_1 = n4_x_2 * w4_x;
     let n4_y_2 = kernel::mul_add(w4_z, vd5_x_1, -n4_y_1);
     let n4_y = h5 + n4_y_2;
     let n3_x_1 = wd2_y * K9;
-    let n3_x_2 = kernel::mul_add(-w3_y, u3_zx_4, n3_x_1);
-    let n3_x_3 = kernel::mul_add(wd3_x, XX3R, -n3_x_2);
-    let n3_x_4 = kernel::mul_add(s4, n4_y, n3_x_3);
-    let n3_x_5 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zx_2, n3_x_4);
-    let n3_x = kernel::mul_add(c4, n4_x, n3_x_5);
-    let n2_x = kernel::mul_add(s3, n3_x, -n4_x_5);
+    let n3_x_2 = kernel::mul_add(wd3_x, XX3R, -n3_x_1);
+    let n3_x_3 = kernel::mul_add(s4, n4_y, n3_x_2);
+    let n3_x_4 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zx_2, n3_x_3);
+    let n3_x = kernel::mul_add(c4, n4_x, n3_x_4);
+    let n2_x = kernel::mul_add(s3, n3_x, n4_x_1);
     let f3_z_1 = u3_zx * MX3R;
     let f3_z_2 = kernel::mul_add(MY3R, u3_zy, f3_z_1);
     let f3_z = u3_zx_2 - f3_z_2;
     let f2_z = kernel::mul_add(wd2_y, K10, f3_z);
-    let n2_y_1 = URDF_LENGTH_5E_1 * f2_z;
-    let n2_y_2 = kernel::mul_add(s2, n2_x, -n2_y_1);
-    let n2_y_3 = qd2 * XZ2R;
-    let n2_y_4 = kernel::mul_add(XX2R, w2_x, n2_y_3);
-    let n2_y_5 = qd2 * n2_y_4;
-    let n2_y_6 = kernel::mul_add(-w2_x, n4_x_2, n2_y_5);
-    let n2_y_7 = kernel::mul_add(URDF_LENGTH_1_3E0, f3_z, -n2_y_6);
-    let n2_y_8 = kernel::mul_add(s3, n3_y, n2_y_7);
-    let n2_y = kernel::mul_add(c3, n3_x, n2_y_8);
-    let h1 = kernel::mul_add(c2, n2_y, -n2_y_2);
+    let ni2_y_1 = URDF_LENGTH_5E_1 * f2_z;
+    let ni2_y_2 = kernel::mul_add(s2, n2_x, -ni2_y_1);
+    let ni2_y_3 = qd2 * XZ2R;
+    let ni2_y_4 = kernel::mul_add(XX2R, w2_x, ni2_y_3);
+    let ni2_y = qd2 * ni2_y_4;
+    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_1_3E0, f3_z, ni2_y);
+    let n2_y_2 = kernel::mul_add(s3, n3_y, -n2_y_1);
+    let n2_y = kernel::mul_add(c3, n3_x, n2_y_2);
+    let h1 = kernel::mul_add(c2, n2_y, -ni2_y_2);
     let f3_x_1 = s4 * f4_y;
     let f3_x_2 = kernel::mul_add(c4, f4_x, f3_x_1);
     let f3_x_3 = MY3R * u3_xy;
@@ -652,7 +645,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let h3_2 = kernel::mul_add(c3, f3_x, -h3_1);
     let h3_3 = vd2_y * MX2R;
     let h3_4 = kernel::mul_add(wd2_x, XZ2R, h3_3);
-    let h3_5 = kernel::mul_add(w2_y, n2_y_4, -h3_4);
+    let h3_5 = kernel::mul_add(w2_y, ni2_y_4, -h3_4);
     let h3_6 = kernel::mul_add(URDF_LENGTH_1_3E0, h3_2, h3_5);
     let h3_7 = w3_y * u3_zx_3;
     let h3_8 = kernel::mul_add(-vd3_y, MX3R, h3_7);
@@ -683,20 +676,20 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let w2_x_1 = wd2_x * c3;
     let w2_x = s2 * qd1;
     let u2_xz = qdd1 * c2;
-    let wd2_y = kernel::mul_add(qd2, w2_x, -u2_xz);
-    let w3_x_1 = kernel::mul_add(-s3, wd2_y, w2_x_1);
-    let w3_x_2 = w2_x * s3;
+    let wd2_y = kernel::mul_add(-qd2, w2_x, u2_xz);
+    let w3_x_1 = kernel::mul_add(s3, wd2_y, w2_x_1);
+    let w3_x_2 = s3 * w2_x;
     let w3_x = kernel::mul_add(-w2_y, c3, w3_x_2);
     let wd3_y = kernel::mul_add(qd3, w3_x, -w3_x_1);
     let w3_z = qd2 + qd3;
-    let u3_zx = kernel::mul_add(w3_z, w3_x, wd3_y);
-    let u2_zx = kernel::mul_add(qd2, w2_x, wd2_y);
+    let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
+    let u2_zx = kernel::mul_add(qd2, w2_x, -wd2_y);
     let vd2_z = qdd1 * URDF_LENGTH_5E_1;
     let vd3_z = kernel::mul_add(-URDF_LENGTH_1_3E0, u2_zx, vd2_z);
     let w3_y_1 = kernel::mul_add(-URDF_LENGTH_5_5E_2, u3_zx, vd3_z);
     let w3_y_2 = wd2_x * s3;
-    let w3_y_3 = kernel::mul_add(c3, wd2_y, w3_y_2);
-    let w3_y_4 = w2_x * c3;
+    let w3_y_3 = kernel::mul_add(-c3, wd2_y, w3_y_2);
+    let w3_y_4 = c3 * w2_x;
     let w3_y = kernel::mul_add(w2_y, s3, w3_y_4);
     let wd3_x = kernel::mul_add(qd3, w3_y, w3_y_3);
     let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
@@ -732,7 +725,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let vd4_z = vd3_y - vd4_z_1;
     let vd5_x_1 = vd4_z * s5;
     let vd5_x = kernel::mul_add(c5, vd4_x, vd5_x_1);
-    let w4_x_1 = w3_z * s4;
+    let w4_x_1 = s4 * w3_z;
     let w4_x = kernel::mul_add(c4, w3_x, w4_x_1);
     let w4_z = w3_y - qd4;
     let w5_y_1 = w4_z * c5;
@@ -744,7 +737,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let wd5_z = kernel::mul_add(wd3_x, s4, wd5_z_2);
     let u5_xy = kernel::mul_add(-w5_y, w5_x, wd5_z);
     let w4_y_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_xy, vd5_x);
-    let w4_y_2 = w3_z * c4;
+    let w4_y_2 = c4 * w3_z;
     let w4_y = kernel::mul_add(s4, w3_x, -w4_y_2);
     let wd4_x_1 = s4 * wd3_z;
     let wd4_x_2 = kernel::mul_add(-qd4, w4_y, wd4_x_1);
@@ -842,11 +835,9 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let n4_y_2 = n4_x_1 * w4_x;
     let n4_y_3 = kernel::mul_add(w4_z, n4_y_1, -n4_y_2);
     let n4_y = tau5 + n4_y_3;
-    let f5_x_1 = w3_z * ZZ3R;
-    let f5_x_2 = w3_y * f5_x_1;
-    let f5_x_3 = kernel::mul_add(vd3_z, MY3R, f5_x_2);
-    let f5_x_4 = kernel::mul_add(wd3_x, XX3R, f5_x_3);
-    let f5_x_5 = kernel::mul_add(s4, n4_y, f5_x_4);
+    let f5_x_1 = wd3_x * XX3R;
+    let f5_x_2 = kernel::mul_add(vd3_z, MY3R, f5_x_1);
+    let f5_x_3 = kernel::mul_add(s4, n4_y, f5_x_2);
     let f5_x = kernel::mul_add(-MY5R, u5_xy, tau5_2);
     let u6_zx = kernel::mul_add(-w6_x, w6_z, wd6_y);
     let fi5_y = MY5R * u5_yy;
@@ -862,26 +853,22 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let f4_y = wd6_y_2 - f4_y_1;
     let n3_x_1 = c4 * f4_y;
     let n3_x_2 = kernel::mul_add(s4, f4_x, -n3_x_1);
-    let n3_x_3 = kernel::mul_add(URDF_LENGTH_1_025E0, n3_x_2, f5_x_5);
+    let n3_x_3 = kernel::mul_add(URDF_LENGTH_1_025E0, n3_x_2, f5_x_3);
     let n3_x = kernel::mul_add(c4, n4_x, n3_x_3);
     let tau4_1 = XX3R * w3_x;
-    let tau4_2 = f5_x_1 * w3_x;
-    let tau4_3 = kernel::mul_add(w3_z, tau4_1, -tau4_2);
-    let tau4_4 = kernel::mul_add(vd3_z, MX3R, -tau4_3);
-    let tau4_5 = kernel::mul_add(URDF_LENGTH_5_5E_2, n3_x_2, tau4_4);
-    let tau4_6 = w4_y * n4_y_1;
-    let tau4_7 = kernel::mul_add(ZZ4R, wd4_z, tau4_6);
-    let tau4_8 = kernel::mul_add(MY4R, vd4_x, -tau4_7);
-    let tau4_9 = kernel::mul_add(s5, n5_x, -tau4_8);
-    let tau4 = kernel::mul_add(c5, n5_y, tau4_9);
-    let n3_y = tau4 + tau4_5;
+    let tau4_2 = w3_z * tau4_1;
+    let tau4_3 = kernel::mul_add(-vd3_z, MX3R, tau4_2);
+    let tau4_4 = kernel::mul_add(URDF_LENGTH_5_5E_2, n3_x_2, -tau4_3);
+    let tau4_5 = w4_y * n4_y_1;
+    let tau4_6 = kernel::mul_add(ZZ4R, wd4_z, tau4_5);
+    let tau4_7 = kernel::mul_add(MY4R, vd4_x, -tau4_6);
+    let tau4_8 = kernel::mul_add(s5, n5_x, -tau4_7);
+    let tau4 = kernel::mul_add(c5, n5_y, tau4_8);
+    let n3_y = tau4 + tau4_4;
     let n2_x_1 = qdd2 * XZ2R;
     let n2_x_2 = kernel::mul_add(wd2_x, XX2R, n2_x_1);
-    let n2_x_3 = qd2 * ZZ2R;
-    let n2_x_4 = kernel::mul_add(XZ2R, w2_x, n2_x_3);
-    let n2_x_5 = kernel::mul_add(w2_y, n2_x_4, n2_x_2);
-    let n2_x_6 = kernel::mul_add(c3, n3_y, -n2_x_5);
-    let n2_x = kernel::mul_add(s3, n3_x, -n2_x_6);
+    let n2_x_3 = kernel::mul_add(c3, n3_y, -n2_x_2);
+    let n2_x = kernel::mul_add(s3, n3_x, -n2_x_3);
     let f3_z_1 = u3_zx * MX3R;
     let f3_z_2 = kernel::mul_add(MY3R, u3_zy, f3_z_1);
     let f3_z = n3_x_2 - f3_z_2;
@@ -893,10 +880,9 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let n2_y_4 = kernel::mul_add(XX2R, w2_x, n2_y_3);
     let n2_y_5 = qdd1 * K11;
     let n2_y_6 = kernel::mul_add(qd2, n2_y_4, n2_y_5);
-    let n2_y_7 = kernel::mul_add(w2_x, n2_x_4, -n2_y_6);
-    let n2_y_8 = kernel::mul_add(URDF_LENGTH_1_3E0, f3_z, n2_y_7);
-    let n2_y_9 = kernel::mul_add(s3, n3_y, n2_y_8);
-    let n2_y = kernel::mul_add(c3, n3_x, n2_y_9);
+    let n2_y_7 = kernel::mul_add(URDF_LENGTH_1_3E0, f3_z, -n2_y_6);
+    let n2_y_8 = kernel::mul_add(s3, n3_y, n2_y_7);
+    let n2_y = kernel::mul_add(c3, n3_x, n2_y_8);
     let tau1 = kernel::mul_add(c2, n2_y, -n2_y_2);
     let f3_x_1 = s4 * f4_y;
     let f3_x_2 = kernel::mul_add(c4, f4_x, f3_x_1);
@@ -917,7 +903,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let tau3_5 = kernel::mul_add(wd2_x, XZ2R, tau3_4);
     let tau3_6 = kernel::mul_add(w2_y, n2_y_4, -tau3_5);
     let tau3_7 = kernel::mul_add(URDF_LENGTH_1_3E0, tau3_2, tau3_6);
-    let tau3_8 = ZZ3R * wd3_z;
+    let tau3_8 = wd3_z * ZZ3R;
     let tau3_9 = kernel::mul_add(-w3_y, tau4_1, tau3_8);
     let tau3_10 = kernel::mul_add(vd3_y, MX3R, tau3_9);
     let tau3_11 = kernel::mul_add(MY3R, vd3_x, -tau3_10);
@@ -1015,18 +1001,16 @@ pub fn mass_matrix_and_h_vector(
     let u3_zx_1 = c4 * f4_y;
     let u3_zx_2 = kernel::mul_add(s4, f4_x, -u3_zx_1);
     let u3_zx_3 = XX3R * w3_x;
-    let u3_zx_4 = ZZ3R * w3_z;
-    let u3_zx_5 = wd2_y * K8;
-    let u3_zx_6 = kernel::mul_add(u3_zx_4, w3_x, -u3_zx_5);
-    let u3_zx_7 = kernel::mul_add(w3_z, u3_zx_3, -u3_zx_6);
-    let u3_zx_8 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx_2, -u3_zx_7);
-    let u3_zx_9 = XY5 * w5_x;
-    let u3_zx_10 = ZZ5R * w5_z;
-    let u3_zx_11 = w5_y * u3_zx_10;
-    let u3_zx_12 = kernel::mul_add(w5_z, u3_zx_9, u3_zx_11);
-    let u3_zx_13 = kernel::mul_add(XX5R, wd5_x, -u3_zx_12);
-    let u3_zx_14 = kernel::mul_add(XY5, wd5_y, u3_zx_13);
-    let u3_zx = kernel::mul_add(w3_z, w3_x, wd3_y);
+    let u3_zx_4 = wd2_y * K8;
+    let u3_zx_5 = kernel::mul_add(w3_z, u3_zx_3, u3_zx_4);
+    let u3_zx_6 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx_2, -u3_zx_5);
+    let u3_zx_7 = XY5 * w5_x;
+    let u3_zx_8 = ZZ5R * w5_z;
+    let u3_zx_9 = w5_y * u3_zx_8;
+    let u3_zx_10 = kernel::mul_add(w5_z, u3_zx_7, u3_zx_9);
+    let u3_zx_11 = kernel::mul_add(XX5R, wd5_x, -u3_zx_10);
+    let u3_zx_12 = kernel::mul_add(XY5, wd5_y, u3_zx_11);
+    let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
     let vd3_z = K6 * wd2_y;
     let u3_zy_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx, vd3_z);
     let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
@@ -1052,7 +1036,7 @@ pub fn mass_matrix_and_h_vector(
     let vd4_y_3 = vd3_x + vd4_y_2;
     let vd4_y_4 = s4 * vd4_y_3;
     let vd4_y = kernel::mul_add(c4, u2_xx_1, vd4_y_4);
-    let wd6_x_1 = kernel::mul_add(MY5R, vd4_y, u3_zx_14);
+    let wd6_x_1 = kernel::mul_add(MY5R, vd4_y, u3_zx_12);
     let wd6_x_2 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_zy_2, wd6_x_1);
     let wd6_x_3 = c6 * wd4_y;
     let wd6_x_4 = kernel::mul_add(qd6, w6_y, wd6_x_3);
@@ -1103,54 +1087,49 @@ pub fn mass_matrix_and_h_vector(
     let h6 = kernel::mul_add(MX6, vd6_y, -h6_4);
     let n5_y_1 = XX5R * w5_x;
     let n5_y_2 = kernel::mul_add(-XY5, w5_y, n5_y_1);
-    let n5_y_3 = w5_x * u3_zx_10;
+    let n5_y_3 = w5_x * u3_zx_8;
     let n5_y_4 = kernel::mul_add(w5_z, n5_y_2, -n5_y_3);
     let n5_y_5 = kernel::mul_add(XY5, wd5_x, n5_y_4);
     let n5_y = h6 + n5_y_5;
     let h4 = kernel::mul_add(c5, n5_y, vd5_x_5);
-    let n3_y = h4 + u3_zx_8;
-    let n4_x_1 = ZZ2R * qd2;
-    let n4_x_2 = kernel::mul_add(XZ2R, w2_x, n4_x_1);
-    let n4_x_3 = XX2R * wd2_x;
-    let n4_x_4 = kernel::mul_add(w2_y, n4_x_2, n4_x_3);
-    let n4_x_5 = kernel::mul_add(c3, n3_y, -n4_x_4);
-    let n4_x_6 = ZZ4R * w4_z;
-    let n4_x_7 = w4_y * n4_x_6;
-    let n4_x_8 = kernel::mul_add(XX4R, wd4_x, n4_x_7);
-    let n4_x_9 = kernel::mul_add(MY4R, vd4_z, -n4_x_8);
-    let n4_x_10 = kernel::mul_add(c5, n5_x, n4_x_9);
-    let n4_x = kernel::mul_add(s5, n5_y, -n4_x_10);
+    let n3_y = h4 + u3_zx_6;
+    let ni2_x = XX2R * wd2_x;
+    let n4_x_1 = kernel::mul_add(-c3, n3_y, ni2_x);
+    let n4_x_2 = ZZ4R * w4_z;
+    let n4_x_3 = w4_y * n4_x_2;
+    let n4_x_4 = kernel::mul_add(XX4R, wd4_x, n4_x_3);
+    let n4_x_5 = kernel::mul_add(MY4R, vd4_z, -n4_x_4);
+    let n4_x_6 = kernel::mul_add(c5, n5_x, n4_x_5);
+    let n4_x = kernel::mul_add(s5, n5_y, -n4_x_6);
     let h5_1 = ZZ5R * wd4_y;
-    let h5_2 = kernel::mul_add(-w5_x, u3_zx_9, h5_1);
+    let h5_2 = kernel::mul_add(-w5_x, u3_zx_7, h5_1);
     let h5_3 = kernel::mul_add(w5_y, n5_y_2, -h5_2);
     let h5_4 = kernel::mul_add(MY5R, vd5_x, -h5_3);
     let h5_5 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_xy_1, h5_4);
     let h5_6 = kernel::mul_add(c6, ni6_x, -h5_5);
     let h5 = kernel::mul_add(s6, ni6_y, -h5_6);
-    let n4_y_1 = n4_x_6 * w4_x;
+    let n4_y_1 = n4_x_2 * w4_x;
     let n4_y_2 = kernel::mul_add(w4_z, vd5_x_1, -n4_y_1);
     let n4_y = h5 + n4_y_2;
     let n3_x_1 = wd2_y * K9;
-    let n3_x_2 = kernel::mul_add(-w3_y, u3_zx_4, n3_x_1);
-    let n3_x_3 = kernel::mul_add(XX3R, wd3_x, -n3_x_2);
-    let n3_x_4 = kernel::mul_add(s4, n4_y, n3_x_3);
-    let n3_x_5 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zx_2, n3_x_4);
-    let n3_x = kernel::mul_add(c4, n4_x, n3_x_5);
-    let n2_x = kernel::mul_add(s3, n3_x, -n4_x_5);
+    let n3_x_2 = kernel::mul_add(XX3R, wd3_x, -n3_x_1);
+    let n3_x_3 = kernel::mul_add(s4, n4_y, n3_x_2);
+    let n3_x_4 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zx_2, n3_x_3);
+    let n3_x = kernel::mul_add(c4, n4_x, n3_x_4);
+    let n2_x = kernel::mul_add(s3, n3_x, n4_x_1);
     let f3_z_1 = MX3R * u3_zx;
     let f3_z_2 = kernel::mul_add(MY3R, u3_zy, f3_z_1);
     let f3_z = u3_zx_2 - f3_z_2;
     let f2_z = kernel::mul_add(wd2_y, K10, f3_z);
-    let n2_y_1 = URDF_LENGTH_5E_1 * f2_z;
-    let n2_y_2 = kernel::mul_add(s2, n2_x, -n2_y_1);
-    let n2_y_3 = XZ2R * qd2;
-    let n2_y_4 = kernel::mul_add(XX2R, w2_x, n2_y_3);
-    let n2_y_5 = qd2 * n2_y_4;
-    let n2_y_6 = kernel::mul_add(-w2_x, n4_x_2, n2_y_5);
-    let n2_y_7 = kernel::mul_add(URDF_LENGTH_1_3E0, f3_z, -n2_y_6);
-    let n2_y_8 = kernel::mul_add(s3, n3_y, n2_y_7);
-    let n2_y = kernel::mul_add(c3, n3_x, n2_y_8);
-    let h1 = kernel::mul_add(c2, n2_y, -n2_y_2);
+    let ni2_y_1 = URDF_LENGTH_5E_1 * f2_z;
+    let ni2_y_2 = kernel::mul_add(s2, n2_x, -ni2_y_1);
+    let ni2_y_3 = XZ2R * qd2;
+    let ni2_y_4 = kernel::mul_add(XX2R, w2_x, ni2_y_3);
+    let ni2_y = qd2 * ni2_y_4;
+    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_1_3E0, f3_z, ni2_y);
+    let n2_y_2 = kernel::mul_add(s3, n3_y, -n2_y_1);
+    let n2_y = kernel::mul_add(c3, n3_x, n2_y_2);
+    let h1 = kernel::mul_add(c2, n2_y, -ni2_y_2);
     let f3_x_1 = s4 * f4_y;
     let f3_x_2 = kernel::mul_add(c4, f4_x, f3_x_1);
     let f3_x_3 = MY3R * u3_xy;
@@ -1167,7 +1146,7 @@ pub fn mass_matrix_and_h_vector(
     let h3_2 = kernel::mul_add(c3, f3_x, -h3_1);
     let h3_3 = MX2R * vd2_y;
     let h3_4 = kernel::mul_add(XZ2R, wd2_x, h3_3);
-    let h3_5 = kernel::mul_add(w2_y, n2_y_4, -h3_4);
+    let h3_5 = kernel::mul_add(w2_y, ni2_y_4, -h3_4);
     let h3_6 = kernel::mul_add(URDF_LENGTH_1_3E0, h3_2, h3_5);
     let h3_7 = w3_y * u3_zx_3;
     let h3_8 = kernel::mul_add(-MX3R, vd3_y, h3_7);
@@ -1432,13 +1411,13 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let vd2_y_1 = s3 * vd2_x;
     let vd2_y = c2 * GRAVITY_Z;
     let vd3_x = kernel::mul_add(-c3, vd2_y, vd2_y_1);
-    let vd4_x = c4 * vd3_x;
+    let vd4_x = vd3_x * c4;
     let vd3_y_1 = c3 * vd2_x;
     let vd3_y = kernel::mul_add(s3, vd2_y, vd3_y_1);
     let vd5_y_1 = vd3_y * c5;
     let vd5_y = kernel::mul_add(s5, vd4_x, -vd5_y_1);
     let ni6_y = vd5_y * MX6;
-    let vd4_y = s4 * vd3_x;
+    let vd4_y = vd3_x * s4;
     let ni5_x = vd4_y * MY5R;
     let n5_x = kernel::mul_add(c6, ni6_y, ni5_x);
     let ni4_x = vd3_y * MY4R;
@@ -1451,23 +1430,15 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let n4_x = kernel::mul_add(s5, g6, -vd5_x_1);
     let ni5_z = MY5R * vd5_x;
     let g5 = kernel::mul_add(s6, ni6_y, ni5_z);
-    let n3_x_1 = s4 * g5;
-    let n3_x = kernel::mul_add(c4, n4_x, n3_x_1);
-    let ni4_z = MY4R * vd4_x;
-    let g4_1 = kernel::mul_add(-s5, n5_x, ni4_z);
-    let g4 = kernel::mul_add(c5, g6, -g4_1);
-    let n2_x_1 = c3 * g4;
-    let n2_x = kernel::mul_add(s3, n3_x, -n2_x_1);
-    let n2_y_1 = s2 * n2_x;
-    let n2_y_2 = s3 * g4;
-    let n2_y = kernel::mul_add(c3, n3_x, n2_y_2);
-    let g1 = kernel::mul_add(-c2, n2_y, n2_y_1);
     let g3_1 = vd3_y * MX3R;
     let g3_2 = kernel::mul_add(-vd3_x, MY3R, g3_1);
     let g3_3 = kernel::mul_add(c4, g5, -g3_2);
     let g3 = kernel::mul_add(s4, n4_x, -g3_3);
     let g2 = kernel::mul_add(c2, K12, -g3);
-    [-g1, g2, -g3, -g4, g5, -g6]
+    let ni4_z = MY4R * vd4_x;
+    let g4_1 = kernel::mul_add(-s5, n5_x, ni4_z);
+    let g4 = kernel::mul_add(c5, g6, -g4_1);
+    [0.0, g2, -g3, -g4, g5, -g6]
 }
 /// The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`.
 #[inline]
@@ -5948,9 +5919,9 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let p3_y = kernel::mul_add(URDF_LENGTH_1_3E0, j5_4_1, p2_y);
     let p4_y_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, j5_4_4, p3_y);
     let p4_y = kernel::mul_add(URDF_LENGTH_1_025E0, j5_4, p4_y_1);
-    let p6_y = kernel::mul_add(-URDF_LENGTH_2_35E_1, j5_6, p4_y);
-    let j1_1 = kernel::mul_add(-j5_6, URDF_LENGTH_4_35E_1, p6_y);
-    let j6_4_1 = p4_y - j1_1;
+    let j1_1_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, j5_6, p4_y);
+    let j1_1 = kernel::mul_add(j5_6, URDF_LENGTH_4_35E_1, -j1_1_1);
+    let j6_4_1 = p4_y + j1_1;
     let j6_4_2 = s2 * c3;
     let j6_4 = kernel::mul_add(c2, s3, j6_4_2);
     let j6_6_1 = s2 * s3;
@@ -5958,23 +5929,19 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j6_6_3 = c4 * j6_6_2;
     let j6_6_4 = c5 * j6_4;
     let j6_6 = kernel::mul_add(s5, j6_6_3, -j6_6_4);
-    let p3_z = kernel::mul_add(-URDF_LENGTH_1_3E0, s2, URDF_LENGTH_1_045E0);
-    let p4_z_1 = kernel::mul_add(-URDF_LENGTH_5_5E_2, j6_6_2, p3_z);
-    let p4_z = kernel::mul_add(URDF_LENGTH_1_025E0, j6_4, -p4_z_1);
-    let p6_z = kernel::mul_add(-URDF_LENGTH_2_35E_1, j6_6, p4_z);
-    let j1_4_1 = kernel::mul_add(-URDF_LENGTH_4_35E_1, j6_6, p6_z);
-    let j1_4_2 = p4_z - j1_4_1;
-    let j1_4_3 = j5_4 * j1_4_2;
-    let j1_4 = kernel::mul_add(-j6_4, j6_4_1, j1_4_3);
+    let p3_z = URDF_LENGTH_1_3E0 * s2;
+    let p4_z_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, j6_6_2, p3_z);
+    let p4_z = kernel::mul_add(URDF_LENGTH_1_025E0, j6_4, p4_z_1);
+    let j1_4_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, j6_6, p4_z);
+    let j1_4_2 = kernel::mul_add(URDF_LENGTH_4_35E_1, j6_6, -j1_4_1);
+    let j1_4_3 = p4_z + j1_4_2;
+    let j1_4_4 = j5_4 * j1_4_3;
+    let j1_4 = kernel::mul_add(-j6_4, j6_4_1, j1_4_4);
     let j6_5 = s4 * j6_6_2;
     let j5_5_1 = c1 * c4;
     let j5_5 = kernel::mul_add(j5_4_4, s4, j5_5_1);
-    let j1_5_1 = j1_4_2 * j5_5;
+    let j1_5_1 = j1_4_3 * j5_5;
     let j1_5 = kernel::mul_add(-j6_4_1, j6_5, j1_5_1);
-    let j1_6_1 = p6_y - j1_1;
-    let j1_6_2 = p6_z - j1_4_1;
-    let j1_6_3 = j5_6 * j1_6_2;
-    let j1_6 = kernel::mul_add(-j6_6, j1_6_1, j1_6_3);
     let j4_4_1 = c1 * c2;
     let j4_4_2 = s3 * j4_4_1;
     let j4_4_3 = c1 * s2;
@@ -5989,42 +5956,36 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let p3_x = kernel::mul_add(URDF_LENGTH_1_3E0, j4_4_1, p2_x);
     let p4_x_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, j4_4_4, p3_x);
     let p4_x = kernel::mul_add(URDF_LENGTH_1_025E0, j4_4, p4_x_1);
-    let p6_x = kernel::mul_add(-URDF_LENGTH_2_35E_1, j4_6, p4_x);
-    let j2_1 = kernel::mul_add(-URDF_LENGTH_4_35E_1, j4_6, p6_x);
-    let j2_4_1 = p4_x - j2_1;
-    let j2_4_2 = j1_4_2 * j4_4;
+    let j2_1_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, j4_6, p4_x);
+    let j2_1 = kernel::mul_add(URDF_LENGTH_4_35E_1, j4_6, -j2_1_1);
+    let j2_4_1 = p4_x + j2_1;
+    let j2_4_2 = j1_4_3 * j4_4;
     let j2_4 = kernel::mul_add(j6_4, j2_4_1, -j2_4_2);
     let j4_5_1 = s1 * c4;
     let j4_5 = kernel::mul_add(s4, j4_4_4, -j4_5_1);
-    let j2_5_1 = j1_4_2 * j4_5;
+    let j2_5_1 = j1_4_3 * j4_5;
     let j2_5 = kernel::mul_add(j6_5, j2_4_1, -j2_5_1);
-    let j2_6_1 = p6_x - j2_1;
-    let j2_6_2 = j1_6_2 * j4_6;
-    let j2_6 = kernel::mul_add(j6_6, j2_6_1, -j2_6_2);
-    let j3_2_1 = kernel::mul_add(s1, URDF_LENGTH_5E_1, -j1_1);
+    let j3_2_1 = kernel::mul_add(s1, URDF_LENGTH_5E_1, j1_1);
     let j3_2_2 = s1 * j3_2_1;
-    let j3_2_3 = kernel::mul_add(c1, URDF_LENGTH_5E_1, -j2_1);
+    let j3_2_3 = kernel::mul_add(c1, URDF_LENGTH_5E_1, j2_1);
     let j3_2 = kernel::mul_add(c1, j3_2_3, j3_2_2);
-    let j3_3_1 = p3_y - j1_1;
+    let j3_3_1 = p3_y + j1_1;
     let j3_3_2 = s1 * j3_3_1;
-    let j3_3_3 = p3_x - j2_1;
+    let j3_3_3 = p3_x + j2_1;
     let j3_3 = kernel::mul_add(c1, j3_3_3, j3_3_2);
     let j3_4_1 = j6_4_1 * j4_4;
     let j3_4 = kernel::mul_add(-j5_4, j2_4_1, j3_4_1);
     let j3_5_1 = j6_4_1 * j4_5;
     let j3_5 = kernel::mul_add(-j5_5, j2_4_1, j3_5_1);
-    let j3_6_1 = j1_6_1 * j4_6;
-    let j3_6 = kernel::mul_add(-j5_6, j2_6_1, j3_6_1);
-    let j1_2_1 = URDF_LENGTH_1_045E0 + j1_4_1;
-    let j1_2 = c1 * j1_2_1;
-    let j1_3_1 = p3_z + j1_4_1;
+    let j1_3_1 = kernel::mul_add(URDF_LENGTH_1_3E0, s2, j1_4_2);
     let j1_3 = c1 * j1_3_1;
-    let j2_2 = s1 * j1_2_1;
     let j2_3 = s1 * j1_3_1;
+    let j1_2 = c1 * j1_4_2;
+    let j2_2 = s1 * j1_4_2;
     [
-        [-j1_1, -j1_2, -j1_3, j1_4, j1_5, -j1_6],
-        [-j2_1, j2_2, j2_3, -j2_4, -j2_5, j2_6],
-        [0.0, j3_2, j3_3, -j3_4, -j3_5, j3_6],
+        [j1_1, j1_2, j1_3, j1_4, j1_5, 0.0],
+        [j2_1, -j2_2, -j2_3, -j2_4, -j2_5, 0.0],
+        [0.0, j3_2, j3_3, -j3_4, -j3_5, 0.0],
         [0.0, s1, s1, -j4_4, -j4_5, j4_6],
         [0.0, c1, c1, j5_4, j5_5, -j5_6],
         [-1.0, 0.0, 0.0, j6_4, j6_5, -j6_6],
@@ -6056,58 +6017,58 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let p3_y = kernel::mul_add(URDF_LENGTH_1_3E0, z4_y_1, p2_y);
     let p4_y_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, z4_y_4, p3_y);
     let p4_y = kernel::mul_add(URDF_LENGTH_1_025E0, z4_y, p4_y_1);
-    let p6_y = kernel::mul_add(-URDF_LENGTH_2_35E_1, z6_y, p4_y);
-    let z4_x_1 = kernel::mul_add(-z6_y, URDF_LENGTH_4_35E_1, p6_y);
-    let z4_x_2 = p4_y - z4_x_1;
-    let z4_x_3 = c1 * c2;
-    let z4_x_4 = c3 * z4_x_3;
-    let z4_x_5 = c1 * s2;
-    let z4_x = kernel::mul_add(-s3, z4_x_5, z4_x_4);
-    let z6_x_1 = z4_x * z4_x_2;
-    let z6_x_2 = s3 * z4_x_3;
-    let z6_x_3 = kernel::mul_add(c3, z4_x_5, z6_x_2);
+    let z4_x_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, z6_y, p4_y);
+    let z4_x_2 = kernel::mul_add(z6_y, URDF_LENGTH_4_35E_1, -z4_x_1);
+    let z4_x_3 = p4_y + z4_x_2;
+    let z4_x_4 = c1 * c2;
+    let z4_x_5 = c3 * z4_x_4;
+    let z4_x_6 = c1 * s2;
+    let z4_x = kernel::mul_add(-s3, z4_x_6, z4_x_5);
+    let z6_x_1 = z4_x * z4_x_3;
+    let z6_x_2 = s3 * z4_x_4;
+    let z6_x_3 = kernel::mul_add(c3, z4_x_6, z6_x_2);
     let z6_x_4 = s4 * s1;
     let z6_x_5 = kernel::mul_add(c4, z6_x_3, z6_x_4);
     let z6_x_6 = c5 * z4_x;
     let z6_x = kernel::mul_add(s5, z6_x_5, -z6_x_6);
     let p2_x = c1 * URDF_LENGTH_5E_1;
-    let p3_x = kernel::mul_add(z4_x_3, URDF_LENGTH_1_3E0, p2_x);
+    let p3_x = kernel::mul_add(z4_x_4, URDF_LENGTH_1_3E0, p2_x);
     let p4_x_1 = kernel::mul_add(z6_x_3, URDF_LENGTH_5_5E_2, p3_x);
     let p4_x = kernel::mul_add(z4_x, URDF_LENGTH_1_025E0, p4_x_1);
-    let p6_x = kernel::mul_add(-URDF_LENGTH_2_35E_1, z6_x, p4_x);
-    let z4_z_1 = kernel::mul_add(-URDF_LENGTH_4_35E_1, z6_x, p6_x);
-    let z4_z_2 = p4_x - z4_z_1;
-    let z4_z_3 = kernel::mul_add(-z4_y, z4_z_2, z6_x_1);
-    let z4_z_4 = s3 * s2;
-    let z4_z_5 = kernel::mul_add(-c3, c2, z4_z_4);
-    let z4_z_6 = c4 * z4_z_5;
-    let z4_z_7 = c3 * s2;
-    let z4_z = kernel::mul_add(s3, c2, z4_z_7);
+    let z4_z_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, z6_x, p4_x);
+    let z4_z_2 = kernel::mul_add(URDF_LENGTH_4_35E_1, z6_x, -z4_z_1);
+    let z4_z_3 = p4_x + z4_z_2;
+    let z4_z_4 = kernel::mul_add(-z4_y, z4_z_3, z6_x_1);
+    let z4_z_5 = s3 * s2;
+    let z4_z_6 = kernel::mul_add(-c3, c2, z4_z_5);
+    let z4_z_7 = c4 * z4_z_6;
+    let z4_z_8 = c3 * s2;
+    let z4_z = kernel::mul_add(s3, c2, z4_z_8);
     let z5_z_1 = s5 * z4_z;
-    let z5_z_2 = kernel::mul_add(c5, z4_z_6, z5_z_1);
-    let z5_z = s4 * z4_z_5;
+    let z5_z_2 = kernel::mul_add(c5, z4_z_7, z5_z_1);
+    let z5_z = s4 * z4_z_6;
     let j4_1_1 = c6 * z5_z;
     let j4_1 = kernel::mul_add(s6, z5_z_2, j4_1_1);
-    let j6_1_1 = j4_1 * z4_z_3;
+    let j6_1_1 = j4_1 * z4_z_4;
     let j6_1_2 = c5 * z4_z;
-    let j6_1 = kernel::mul_add(s5, z4_z_6, -j6_1_2);
-    let p3_z = kernel::mul_add(-s2, URDF_LENGTH_1_3E0, URDF_LENGTH_1_045E0);
-    let p4_z_1 = kernel::mul_add(-URDF_LENGTH_5_5E_2, z4_z_5, p3_z);
-    let p4_z = kernel::mul_add(URDF_LENGTH_1_025E0, z4_z, -p4_z_1);
-    let p6_z = kernel::mul_add(-URDF_LENGTH_2_35E_1, j6_1, p4_z);
-    let z5_x_1 = kernel::mul_add(-URDF_LENGTH_4_35E_1, j6_1, p6_z);
-    let z5_x_2 = p4_z - z5_x_1;
-    let z5_x_3 = z4_y * z5_x_2;
-    let z5_x_4 = kernel::mul_add(-z4_z, z4_x_2, z5_x_3);
-    let z5_x_5 = s5 * z4_x;
-    let z5_x_6 = kernel::mul_add(c5, z6_x_5, z5_x_5);
-    let z5_x_7 = c4 * s1;
-    let z5_x = kernel::mul_add(s4, z6_x_3, -z5_x_7);
+    let j6_1 = kernel::mul_add(s5, z4_z_7, -j6_1_2);
+    let p3_z = s2 * URDF_LENGTH_1_3E0;
+    let p4_z_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, z4_z_6, p3_z);
+    let p4_z = kernel::mul_add(URDF_LENGTH_1_025E0, z4_z, p4_z_1);
+    let z5_x_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, j6_1, p4_z);
+    let z5_x_2 = kernel::mul_add(URDF_LENGTH_4_35E_1, j6_1, -z5_x_1);
+    let z5_x_3 = p4_z + z5_x_2;
+    let z5_x_4 = z4_y * z5_x_3;
+    let z5_x_5 = kernel::mul_add(-z4_z, z4_x_3, z5_x_4);
+    let z5_x_6 = s5 * z4_x;
+    let z5_x_7 = kernel::mul_add(c5, z6_x_5, z5_x_6);
+    let z5_x_8 = c4 * s1;
+    let z5_x = kernel::mul_add(s4, z6_x_3, -z5_x_8);
     let z5_y_1 = c6 * z5_x;
-    let z5_y_2 = kernel::mul_add(s6, z5_x_6, z5_y_1);
-    let z5_y_3 = kernel::mul_add(z5_y_2, z5_x_4, j6_1_1);
-    let z5_y_4 = z4_x * z5_x_2;
-    let z5_y_5 = kernel::mul_add(z4_z, z4_z_2, -z5_y_4);
+    let z5_y_2 = kernel::mul_add(s6, z5_x_7, z5_y_1);
+    let z5_y_3 = kernel::mul_add(z5_y_2, z5_x_5, j6_1_1);
+    let z5_y_4 = z4_x * z5_x_3;
+    let z5_y_5 = kernel::mul_add(z4_z, z4_z_3, -z5_y_4);
     let z5_y_6 = s5 * z4_y;
     let z5_y_7 = kernel::mul_add(c5, z4_y_6, z5_y_6);
     let z5_y_8 = c4 * c1;
@@ -6115,107 +6076,76 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j1_4_1 = c6 * z5_y;
     let j1_4_2 = kernel::mul_add(s6, z5_y_7, j1_4_1);
     let j1_4 = kernel::mul_add(j1_4_2, z5_y_5, z5_y_3);
-    let j1_5_1 = z5_x * z4_x_2;
-    let j1_5_2 = kernel::mul_add(-z5_y, z4_z_2, j1_5_1);
+    let j1_5_1 = z5_x * z4_x_3;
+    let j1_5_2 = kernel::mul_add(-z5_y, z4_z_3, j1_5_1);
     let j1_5_3 = j4_1 * j1_5_2;
-    let j1_5_4 = z5_y * z5_x_2;
-    let j1_5_5 = kernel::mul_add(-z5_z, z4_x_2, j1_5_4);
+    let j1_5_4 = z5_y * z5_x_3;
+    let j1_5_5 = kernel::mul_add(-z5_z, z4_x_3, j1_5_4);
     let j1_5_6 = kernel::mul_add(z5_y_2, j1_5_5, j1_5_3);
-    let j1_5_7 = z5_x * z5_x_2;
-    let j1_5_8 = kernel::mul_add(z5_z, z4_z_2, -j1_5_7);
+    let j1_5_7 = z5_x * z5_x_3;
+    let j1_5_8 = kernel::mul_add(z5_z, z4_z_3, -j1_5_7);
     let j1_5 = kernel::mul_add(j1_4_2, j1_5_8, j1_5_6);
-    let j1_6_1 = p6_y - z4_x_1;
-    let j1_6_2 = z6_x * j1_6_1;
-    let j1_6_3 = p6_x - z4_z_1;
-    let j1_6_4 = kernel::mul_add(-z6_y, j1_6_3, j1_6_2);
-    let j1_6_5 = j4_1 * j1_6_4;
-    let j1_6_6 = p6_z - z5_x_1;
-    let j1_6_7 = z6_y * j1_6_6;
-    let j1_6_8 = kernel::mul_add(-j6_1, j1_6_1, j1_6_7);
-    let j1_6_9 = kernel::mul_add(z5_y_2, j1_6_8, j1_6_5);
-    let j1_6_10 = z6_x * j1_6_6;
-    let j1_6_11 = kernel::mul_add(j6_1, j1_6_3, -j1_6_10);
-    let j1_6 = kernel::mul_add(j1_4_2, j1_6_11, j1_6_9);
     let j5_1_1 = s6 * z5_z;
     let j5_1 = kernel::mul_add(c6, z5_z_2, -j5_1_1);
-    let j2_4_1 = z4_z_3 * j5_1;
+    let j2_4_1 = z4_z_4 * j5_1;
     let j2_4_2 = s6 * z5_x;
-    let j2_4_3 = kernel::mul_add(c6, z5_x_6, -j2_4_2);
-    let j2_4_4 = kernel::mul_add(z5_x_4, j2_4_3, j2_4_1);
+    let j2_4_3 = kernel::mul_add(c6, z5_x_7, -j2_4_2);
+    let j2_4_4 = kernel::mul_add(z5_x_5, j2_4_3, j2_4_1);
     let j2_4_5 = s6 * z5_y;
     let j2_4_6 = kernel::mul_add(c6, z5_y_7, -j2_4_5);
     let j2_4 = kernel::mul_add(z5_y_5, j2_4_6, j2_4_4);
     let j2_5_1 = j1_5_2 * j5_1;
     let j2_5_2 = kernel::mul_add(j1_5_5, j2_4_3, j2_5_1);
     let j2_5 = kernel::mul_add(j1_5_8, j2_4_6, j2_5_2);
-    let j2_6_1 = j1_6_4 * j5_1;
-    let j2_6_2 = kernel::mul_add(j1_6_8, j2_4_3, j2_6_1);
-    let j2_6 = kernel::mul_add(j1_6_11, j2_4_6, j2_6_2);
-    let j3_4_1 = j6_1 * z4_z_3;
-    let j3_4_2 = kernel::mul_add(z6_x, z5_x_4, j3_4_1);
-    let j3_4 = kernel::mul_add(z6_y, z5_y_5, j3_4_2);
-    let j3_5_1 = j6_1 * j1_5_2;
-    let j3_5_2 = kernel::mul_add(z6_x, j1_5_5, j3_5_1);
-    let j3_5 = kernel::mul_add(z6_y, j1_5_8, j3_5_2);
-    let j3_6_1 = j6_1 * j1_6_4;
-    let j3_6_2 = kernel::mul_add(z6_x, j1_6_8, j3_6_1);
-    let j3_6 = kernel::mul_add(z6_y, j1_6_11, j3_6_2);
-    let j1_2_1 = kernel::mul_add(s1, URDF_LENGTH_5E_1, -z4_x_1);
+    let j1_2_1 = kernel::mul_add(s1, URDF_LENGTH_5E_1, z4_x_2);
     let j1_2_2 = s1 * j1_2_1;
-    let j1_2_3 = kernel::mul_add(c1, URDF_LENGTH_5E_1, -z4_z_1);
+    let j1_2_3 = kernel::mul_add(c1, URDF_LENGTH_5E_1, z4_z_2);
     let j1_2_4 = kernel::mul_add(c1, j1_2_3, j1_2_2);
-    let j1_2_5 = URDF_LENGTH_1_045E0 + z5_x_1;
-    let j1_2_6 = c1 * j1_2_5;
-    let j1_2_7 = z5_y_2 * j1_2_6;
-    let j1_2_8 = s1 * j1_2_5;
-    let j1_2_9 = kernel::mul_add(j1_4_2, j1_2_8, j1_2_7);
-    let j1_2 = kernel::mul_add(j4_1, j1_2_4, j1_2_9);
-    let j1_3_1 = p3_y - z4_x_1;
+    let j1_2_5 = c1 * z5_x_2;
+    let j1_2_6 = z5_y_2 * j1_2_5;
+    let j1_2_7 = s1 * z5_x_2;
+    let j1_2_8 = kernel::mul_add(j1_4_2, j1_2_7, j1_2_6);
+    let j1_2 = kernel::mul_add(j4_1, j1_2_4, -j1_2_8);
+    let j1_3_1 = p3_y + z4_x_2;
     let j1_3_2 = s1 * j1_3_1;
-    let j1_3_3 = p3_x - z4_z_1;
+    let j1_3_3 = p3_x + z4_z_2;
     let j1_3_4 = kernel::mul_add(c1, j1_3_3, j1_3_2);
-    let j1_3_5 = p3_z + z5_x_1;
+    let j1_3_5 = kernel::mul_add(s2, URDF_LENGTH_1_3E0, z5_x_2);
     let j1_3_6 = c1 * j1_3_5;
     let j1_3_7 = z5_y_2 * j1_3_6;
     let j1_3_8 = s1 * j1_3_5;
     let j1_3_9 = kernel::mul_add(j1_4_2, j1_3_8, j1_3_7);
-    let j1_3 = kernel::mul_add(j4_1, j1_3_4, j1_3_9);
-    let j2_2_1 = j1_2_6 * j2_4_3;
-    let j2_2_2 = kernel::mul_add(j1_2_8, j2_4_6, j2_2_1);
-    let j2_2 = kernel::mul_add(j1_2_4, j5_1, j2_2_2);
+    let j1_3 = kernel::mul_add(j4_1, j1_3_4, -j1_3_9);
+    let j2_2_1 = j1_2_5 * j2_4_3;
+    let j2_2_2 = kernel::mul_add(j1_2_7, j2_4_6, j2_2_1);
+    let j2_2 = kernel::mul_add(j1_2_4, j5_1, -j2_2_2);
     let j2_3_1 = j1_3_6 * j2_4_3;
     let j2_3_2 = kernel::mul_add(j1_3_8, j2_4_6, j2_3_1);
-    let j2_3 = kernel::mul_add(j1_3_4, j5_1, j2_3_2);
-    let j3_2_1 = z6_x * j1_2_6;
-    let j3_2_2 = kernel::mul_add(z6_y, j1_2_8, j3_2_1);
-    let j3_2 = kernel::mul_add(j1_2_4, j6_1, j3_2_2);
+    let j2_3 = kernel::mul_add(j1_3_4, j5_1, -j2_3_2);
+    let j3_2_1 = z6_x * j1_2_5;
+    let j3_2_2 = kernel::mul_add(z6_y, j1_2_7, j3_2_1);
+    let j3_2 = kernel::mul_add(j1_2_4, j6_1, -j3_2_2);
     let j3_3_1 = z6_x * j1_3_6;
     let j3_3_2 = kernel::mul_add(z6_y, j1_3_8, j3_3_1);
-    let j3_3 = kernel::mul_add(j6_1, j1_3_4, j3_3_2);
-    let j1_1_1 = z5_y_2 * z4_x_1;
-    let j1_1 = kernel::mul_add(-j1_4_2, z4_z_1, j1_1_1);
-    let j2_1_1 = z4_x_1 * j2_4_3;
-    let j2_1 = kernel::mul_add(-z4_z_1, j2_4_6, j2_1_1);
-    let j3_1_1 = z4_x_1 * z6_x;
-    let j3_1 = kernel::mul_add(-z6_y, z4_z_1, j3_1_1);
+    let j3_3 = kernel::mul_add(j6_1, j1_3_4, -j3_3_2);
+    let j1_1_1 = z5_y_2 * z4_x_2;
+    let j1_1 = kernel::mul_add(-j1_4_2, z4_z_2, j1_1_1);
+    let j2_1_1 = z4_x_2 * j2_4_3;
+    let j2_1 = kernel::mul_add(-z4_z_2, j2_4_6, j2_1_1);
+    let j3_1_1 = z4_x_2 * z6_x;
+    let j3_1 = kernel::mul_add(-z6_y, z4_z_2, j3_1_1);
     let j4_4_1 = z4_z * j4_1;
     let j4_4_2 = kernel::mul_add(z4_x, z5_y_2, j4_4_1);
     let j4_4 = kernel::mul_add(z4_y, j1_4_2, j4_4_2);
     let j4_5_1 = z5_z * j4_1;
     let j4_5_2 = kernel::mul_add(z5_x, z5_y_2, j4_5_1);
     let j4_5 = kernel::mul_add(z5_y, j1_4_2, j4_5_2);
-    let j4_6_1 = j4_1 * j6_1;
-    let j4_6_2 = kernel::mul_add(z5_y_2, z6_x, j4_6_1);
-    let j4_6 = kernel::mul_add(z6_y, j1_4_2, j4_6_2);
     let j5_4_1 = z4_z * j5_1;
     let j5_4_2 = kernel::mul_add(z4_x, j2_4_3, j5_4_1);
     let j5_4 = kernel::mul_add(z4_y, j2_4_6, j5_4_2);
     let j5_5_1 = z5_z * j5_1;
     let j5_5_2 = kernel::mul_add(z5_x, j2_4_3, j5_5_1);
     let j5_5 = kernel::mul_add(z5_y, j2_4_6, j5_5_2);
-    let j5_6_1 = j6_1 * j5_1;
-    let j5_6_2 = kernel::mul_add(z6_x, j2_4_3, j5_6_1);
-    let j5_6 = kernel::mul_add(z6_y, j2_4_6, j5_6_2);
     let j4_3_1 = s1 * z5_y_2;
     let j4_3 = kernel::mul_add(-c1, j1_4_2, j4_3_1);
     let j5_3_1 = s1 * j2_4_3;
@@ -6223,21 +6153,18 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j6_4_1 = z4_z * j6_1;
     let j6_4_2 = kernel::mul_add(z4_x, z6_x, j6_4_1);
     let j6_4 = kernel::mul_add(z4_y, z6_y, j6_4_2);
-    let j6_5_1 = z5_z * j6_1;
-    let j6_5_2 = kernel::mul_add(z5_x, z6_x, j6_5_1);
-    let j6_5 = kernel::mul_add(z6_y, z5_y, j6_5_2);
     let j6_6_1 = j6_1 * j6_1;
     let j6_6_2 = kernel::mul_add(z6_x, z6_x, j6_6_1);
     let j6_6 = kernel::mul_add(z6_y, z6_y, j6_6_2);
     let j6_3_1 = s1 * z6_x;
     let j6_3 = kernel::mul_add(-c1, z6_y, j6_3_1);
     [
-        [j1_1, j1_2, j1_3, -j1_4, -j1_5, j1_6],
-        [j2_1, j2_2, j2_3, -j2_4, -j2_5, j2_6],
-        [-j3_1, -j3_2, -j3_3, j3_4, j3_5, -j3_6],
-        [-j4_1, -j4_3, -j4_3, j4_4, j4_5, -j4_6],
-        [-j5_1, -j5_3, -j5_3, j5_4, j5_5, -j5_6],
-        [j6_1, j6_3, j6_3, -j6_4, -j6_5, j6_6],
+        [-j1_1, j1_2, j1_3, -j1_4, -j1_5, 0.0],
+        [-j2_1, j2_2, j2_3, -j2_4, -j2_5, 0.0],
+        [j3_1, -j3_2, -j3_3, 0.0, 0.0, 0.0],
+        [-j4_1, -j4_3, -j4_3, j4_4, j4_5, 0.0],
+        [-j5_1, -j5_3, -j5_3, j5_4, j5_5, 0.0],
+        [j6_1, j6_3, j6_3, -j6_4, 0.0, j6_6],
     ]
 }
 /// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =
@@ -6753,9 +6680,8 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
     let w2_y = c2 * qd1;
-    let w2_4_1 = qd2 * w2_y;
     let w2_4 = qdd1 * s2;
-    let wd2_x = w2_4 + w2_4_1;
+    let wd2_x = kernel::mul_add(qd2, w2_y, w2_4);
     let w2_x_1 = wd2_x * c3;
     let w2_x = s2 * qd1;
     let w2_5_1 = qd2 * w2_x;
@@ -6777,20 +6703,19 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w3_y_4 = w2_x * c3;
     let w3_y = kernel::mul_add(w2_y, s3, w3_y_4);
     let wd3_x = kernel::mul_add(qd3, w3_y, w3_y_3);
-    let w2_8_1 = w3_y * w3_z;
-    let w2_8_2 = wd3_x + w2_8_1;
-    let w2_8_3 = kernel::mul_add(w2_8_2, URDF_LENGTH_1_025E0, -w3_y_1);
-    let w2_8_4 = qd2 * qd2;
-    let w2_8_5 = kernel::mul_add(w2_y, w2_y, w2_8_4);
-    let w2_8_6 = qd1 * qd1;
-    let w2_8_7 = URDF_LENGTH_5E_1 * w2_8_6;
-    let w2_8_8 = c2 * w2_8_7;
-    let w2_8 = kernel::mul_add(-s2, GRAVITY_Z, w2_8_8);
-    let w2_2_1 = kernel::mul_add(URDF_LENGTH_1_3E0, w2_8_5, w2_8);
+    let w2_8_1 = kernel::mul_add(w3_y, w3_z, wd3_x);
+    let w2_8_2 = kernel::mul_add(w2_8_1, URDF_LENGTH_1_025E0, -w3_y_1);
+    let w2_8_3 = qd2 * qd2;
+    let w2_8_4 = kernel::mul_add(w2_y, w2_y, w2_8_3);
+    let w2_8_5 = qd1 * qd1;
+    let w2_8_6 = URDF_LENGTH_5E_1 * w2_8_5;
+    let w2_8_7 = c2 * w2_8_6;
+    let w2_8 = kernel::mul_add(-s2, GRAVITY_Z, w2_8_7);
+    let w2_2_1 = kernel::mul_add(URDF_LENGTH_1_3E0, w2_8_4, w2_8);
     let w2_2_2 = s3 * w2_2_1;
     let w2_2 = w2_y * w2_x;
     let w2_7_1 = qdd2 + w2_2;
-    let w2_7_2 = s2 * w2_8_7;
+    let w2_7_2 = s2 * w2_8_6;
     let w2_7 = kernel::mul_add(c2, GRAVITY_Z, w2_7_2);
     let w3_15_1 = kernel::mul_add(w2_7_1, URDF_LENGTH_1_3E0, w2_7);
     let w3_15 = kernel::mul_add(c3, w3_15_1, w2_2_2);
@@ -6803,7 +6728,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w4_22_2 = kernel::mul_add(w4_22_1, URDF_LENGTH_1_025E0, w3_9_3);
     let w4_22_3 = w3_15 + w4_22_2;
     let w4_22_4 = c4 * w4_22_3;
-    let w4_22 = kernel::mul_add(-s4, w2_8_3, w4_22_4);
+    let w4_22 = kernel::mul_add(-s4, w2_8_2, w4_22_4);
     let w3_14_1 = c3 * w2_2_1;
     let w3_14 = kernel::mul_add(-s3, w3_15_1, w3_14_1);
     let vd4_z_1 = w3_13 + w3_9;
@@ -6841,7 +6766,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w4_21_1 = w5_y * w5_z;
     let w4_21_2 = wd5_x + w4_21_1;
     let w4_21_3 = s4 * w4_22_3;
-    let w4_21 = kernel::mul_add(c4, w2_8_3, w4_21_3);
+    let w4_21 = kernel::mul_add(c4, w2_8_2, w4_21_3);
     let w6_35_1 = kernel::mul_add(w4_21_2, URDF_LENGTH_2_35E_1, w4_21);
     let w6_35_2 = s6 * w6_35_1;
     let w6_35 = kernel::mul_add(c6, w4_y_2, -w6_35_2);
@@ -7194,11 +7119,11 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w3_19_1 = s4 * w1_19_1;
     let w3_19 = kernel::mul_add(c4, w1_22_1, w3_19_1);
     let w1_10_1 = w1_35_2 * vd2_z_2;
-    let w1_10 = kernel::mul_add(-w1_35_5, w2_8_2, w1_10_1);
+    let w1_10 = kernel::mul_add(-w1_35_5, w2_8_1, w1_10_1);
     let w1_14_1 = w1_35_5 * vd3_z;
     let w1_14 = kernel::mul_add(-vd2_z_2, w1_35_13, w1_14_1);
     let w1_15_1 = w1_35_2 * vd3_z;
-    let w1_15 = kernel::mul_add(w2_8_2, w1_35_13, w1_15_1);
+    let w1_15 = kernel::mul_add(w2_8_1, w1_35_13, w1_15_1);
     let w3_20 = kernel::mul_add(s4, w1_17_3, w3_16_1);
     let w1_9_1 = vd2_z_1 * w1_35_5;
     let w1_9 = kernel::mul_add(wd3_x, w1_35_2, w1_9_1);
@@ -7214,11 +7139,10 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_12_1 = kernel::mul_add(-w3_y, w3_y, w3_9_1);
     let w1_12_2 = w1_35_2 * w1_12_1;
     let w1_12 = kernel::mul_add(-w1_35_5, w4_22_1, w1_12_2);
-    let w3_11 = wd3_x - w2_8_1;
+    let w3_11 = kernel::mul_add(-w3_y, w3_z, wd3_x);
     let w3_12 = vd2_z_1 - wd3_y;
-    let w1_13 = kernel::mul_add(-w1_35_2, w2_8_1, w1_9_1);
     let w1_3_1 = s2 * vd2_z_3;
-    let w1_3_2 = w2_4_1 + wd2_x;
+    let w1_3_2 = kernel::mul_add(qd2, w2_y, wd2_x);
     let w1_3 = kernel::mul_add(-c2, w1_3_2, w1_3_1);
     let w1_7_1 = c2 * vd2_z;
     let w1_7 = kernel::mul_add(-vd2_z_3, URDF_LENGTH_5E_1, w1_7_1);
@@ -7228,14 +7152,13 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
     let w1_4_1 = s2 * w2_7_1;
     let w1_4_2 = w2_x * w2_x;
-    let w1_4_3 = kernel::mul_add(-w2_x, w2_x, w2_8_4);
+    let w1_4_3 = kernel::mul_add(-w2_x, w2_x, w2_8_3);
     let w1_4 = kernel::mul_add(c2, w1_4_3, w1_4_1);
-    let w1_5_1 = kernel::mul_add(-w2_y, w2_y, w2_8_4);
+    let w1_5_1 = kernel::mul_add(-w2_y, w2_y, w2_8_3);
     let w1_5_2 = s2 * w1_5_1;
     let w1_5_3 = qdd2 - w2_2;
     let w1_5 = kernel::mul_add(-c2, w1_5_3, w1_5_2);
     let w3_10 = kernel::mul_add(-w3_y, w3_y, vd4_z_3);
-    let w1_6 = kernel::mul_add(-s2, w2_4_1, w1_2_1);
     let w2_3 = kernel::mul_add(-w2_y, w2_y, w1_4_2);
     [
         [
@@ -7244,14 +7167,14 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
             -w1_3,
             w1_4,
             -w1_5,
-            -w1_6,
+            0.0,
             w1_7,
             -w1_8,
             w1_9,
             -w1_10,
             -w1_11,
             w1_12,
-            -w1_13,
+            0.0,
             -w1_14,
             w1_15,
             w1_16,
@@ -7610,9 +7533,8 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
     let w2_y = c2 * qd1;
-    let w2_3_1 = qd2 * w2_y;
     let w2_3 = qdd1 * s2;
-    let wd2_x = w2_3 + w2_3_1;
+    let wd2_x = kernel::mul_add(qd2, w2_y, w2_3);
     let w2_x_1 = wd2_x * c3;
     let w2_x = s2 * qd1;
     let wd2_y_1 = qd2 * w2_x;
@@ -7633,23 +7555,22 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w3_y_4 = w2_x * c3;
     let w3_y = kernel::mul_add(w2_y, s3, w3_y_4);
     let wd3_x = kernel::mul_add(qd3, w3_y, w3_y_3);
-    let w2_2_1 = w3_y * w3_z;
-    let w2_2_2 = wd3_x + w2_2_1;
-    let w2_2_3 = kernel::mul_add(w2_2_2, URDF_LENGTH_1_025E0, -w3_y_1);
-    let w2_2_4 = qd2 * qd2;
-    let w2_2_5 = kernel::mul_add(w2_y, w2_y, w2_2_4);
-    let w2_2_6 = qd1 * qd1;
-    let w2_2_7 = URDF_LENGTH_5E_1 * w2_2_6;
-    let w2_2_8 = c2 * w2_2_7;
-    let w2_2_9 = kernel::mul_add(-s2, GRAVITY_Z, w2_2_8);
-    let w2_2_10 = kernel::mul_add(URDF_LENGTH_1_3E0, w2_2_5, w2_2_9);
-    let w2_2_11 = s3 * w2_2_10;
+    let w2_2_1 = kernel::mul_add(w3_y, w3_z, wd3_x);
+    let w2_2_2 = kernel::mul_add(w2_2_1, URDF_LENGTH_1_025E0, -w3_y_1);
+    let w2_2_3 = qd2 * qd2;
+    let w2_2_4 = kernel::mul_add(w2_y, w2_y, w2_2_3);
+    let w2_2_5 = qd1 * qd1;
+    let w2_2_6 = URDF_LENGTH_5E_1 * w2_2_5;
+    let w2_2_7 = c2 * w2_2_6;
+    let w2_2_8 = kernel::mul_add(-s2, GRAVITY_Z, w2_2_7);
+    let w2_2_9 = kernel::mul_add(URDF_LENGTH_1_3E0, w2_2_4, w2_2_8);
+    let w2_2_10 = s3 * w2_2_9;
     let w2_2 = w2_y * w2_x;
     let w2_5_1 = qdd2 + w2_2;
-    let w2_5_2 = s2 * w2_2_7;
+    let w2_5_2 = s2 * w2_2_6;
     let w2_5 = kernel::mul_add(c2, GRAVITY_Z, w2_5_2);
     let w3_11_1 = kernel::mul_add(w2_5_1, URDF_LENGTH_1_3E0, w2_5);
-    let w3_11 = kernel::mul_add(c3, w3_11_1, w2_2_11);
+    let w3_11 = kernel::mul_add(c3, w3_11_1, w2_2_10);
     let w3_6_1 = w3_z * w3_z;
     let w3_6_2 = kernel::mul_add(w3_y, w3_y, w3_6_1);
     let w3_6_3 = URDF_LENGTH_5_5E_2 * w3_6_2;
@@ -7659,8 +7580,8 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w4_17_2 = kernel::mul_add(w4_17_1, URDF_LENGTH_1_025E0, w3_6_3);
     let w4_17_3 = w3_11 + w4_17_2;
     let w4_17_4 = c4 * w4_17_3;
-    let w4_17 = kernel::mul_add(-s4, w2_2_3, w4_17_4);
-    let w3_10_1 = c3 * w2_2_10;
+    let w4_17 = kernel::mul_add(-s4, w2_2_2, w4_17_4);
+    let w3_10_1 = c3 * w2_2_9;
     let w3_10 = kernel::mul_add(-s3, w3_11_1, w3_10_1);
     let vd4_z_1 = w3_9 + w3_6;
     let vd4_z_2 = vd4_z_1 * URDF_LENGTH_5_5E_2;
@@ -7696,7 +7617,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w4_16_1 = w5_y * w5_z;
     let w4_16_2 = wd5_x + w4_16_1;
     let w4_16_3 = s4 * w4_17_3;
-    let w4_16 = kernel::mul_add(c4, w2_2_3, w4_16_3);
+    let w4_16 = kernel::mul_add(c4, w2_2_2, w4_16_3);
     let w6_26_1 = kernel::mul_add(w4_16_2, URDF_LENGTH_2_35E_1, w4_16);
     let w6_26_2 = s6 * w6_26_1;
     let w6_26 = kernel::mul_add(c6, w4_y_2, -w6_26_2);
@@ -7967,7 +7888,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w1_10_1 = w1_26_5 * vd3_z;
     let w1_10 = kernel::mul_add(-vd2_z_2, w1_26_13, w1_10_1);
     let w1_11_1 = w1_26_2 * vd3_z;
-    let w1_11 = kernel::mul_add(w1_26_13, w2_2_2, w1_11_1);
+    let w1_11 = kernel::mul_add(w1_26_13, w2_2_1, w1_11_1);
     let w3_15 = kernel::mul_add(s4, w2_17_1, w3_12_1);
     let w1_6_1 = vd2_z_1 * w1_26_5;
     let w1_6 = kernel::mul_add(wd3_x, w1_26_2, w1_6_1);
@@ -7983,28 +7904,26 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w1_8_1 = kernel::mul_add(-w3_y, w3_y, w3_6_1);
     let w1_8_2 = w1_26_2 * w1_8_1;
     let w1_8 = kernel::mul_add(-w1_26_5, w4_17_1, w1_8_2);
-    let w3_7 = wd3_x - w2_2_1;
+    let w3_7 = kernel::mul_add(-w3_y, w3_z, wd3_x);
     let w3_8 = vd2_z_1 - wd3_y;
-    let w1_9 = kernel::mul_add(-w1_26_2, w2_2_1, w1_6_1);
     let w1_5_1 = c2 * vd2_z;
     let w1_5 = kernel::mul_add(-URDF_LENGTH_5E_1, vd2_z_3, w1_5_1);
     let w1_2_1 = c2 * wd2_y_1;
     let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
     let w1_3_1 = s2 * w2_5_1;
-    let w1_3_2 = kernel::mul_add(-w2_x, w2_x, w2_2_4);
+    let w1_3_2 = kernel::mul_add(-w2_x, w2_x, w2_2_3);
     let w1_3 = kernel::mul_add(c2, w1_3_2, w1_3_1);
-    let w1_4 = kernel::mul_add(-s2, w2_3_1, w1_2_1);
     [
         [
             qdd1,
             w1_2,
             w1_3,
-            -w1_4,
+            0.0,
             w1_5,
             w1_6,
             -w1_7,
             w1_8,
-            -w1_9,
+            0.0,
             -w1_10,
             w1_11,
             w1_12,

@@ -151,7 +151,7 @@ pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
 ];
 /// Bound on `|H_i − H_s,i|` (f32 evaluation) over the box.
 pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = [
-    0.409034863046808,
+    0.4089843379532709,
     1.470022823862922,
     0.3362209057635979,
     0.0000012426676206748426,
@@ -160,7 +160,7 @@ pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = [
 ];
 /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
 pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = [
-    1.2972546498802136,
+    1.297202595210592,
     2.265780848839132,
     0.5166520099905688,
     0.000003076390100283313,
@@ -339,13 +339,13 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     ]);
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let w2_x = s2 * qd1;
-    let w2_y_1 = w2_x * c3;
+    let w2_y_1 = c3 * w2_x;
     let w2_y = c2 * qd1;
     let w3_x = kernel::mul_addf(w2_y, s3, w2_y_1);
     let w3_z = qd2 + qd3;
     let w4_x_1 = w3_z * s4;
     let w4_x = kernel::mul_addf(c4, w3_x, -w4_x_1);
-    let w3_y_1 = w2_x * s3;
+    let w3_y_1 = s3 * w2_x;
     let w3_y = kernel::mul_addf(-w2_y, c3, w3_y_1);
     let w4_z = w3_y - qd4;
     let w5_y_1 = w4_z * c5;
@@ -388,22 +388,19 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let u3_yy_1 = w3_z * w3_z;
     let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_yy_1);
     let f3_y = kernel::mul_addf(MY3R, u3_yy, -f4_z);
-    let w6_y_1 = c3 * f3_y;
-    let w6_y_2 = kernel::mul_addf(s3, f3_x, w6_y_1);
-    let w6_y_3 = qd2 * ZZ2R;
-    let w6_y_4 = kernel::mul_addf(w2_x, XZ2R, -w6_y_3);
-    let w6_y_5 = wd2_x * XX2R;
-    let w6_y_6 = kernel::mul_addf(-w2_y, w6_y_4, w6_y_5);
-    let w6_y_7 = kernel::mul_addf(D3, w6_y_2, w6_y_6);
-    let w6_y_8 = w5_z * ZZ5R;
-    let w6_y_9 = w5_y * w6_y_8;
-    let w6_y_10 = kernel::mul_addf(wd5_x, XX5R, w6_y_9);
-    let w6_y_11 = w5_z * c6;
-    let w6_y = kernel::mul_addf(s6, w5_x, w6_y_11);
+    let ni2_x_1 = c3 * f3_y;
+    let ni2_x_2 = kernel::mul_addf(s3, f3_x, ni2_x_1);
+    let ni2_x = wd2_x * XX2R;
+    let w6_y_1 = kernel::mul_addf(D3, ni2_x_2, ni2_x);
+    let w6_y_2 = w5_z * ZZ5R;
+    let w6_y_3 = w5_y * w6_y_2;
+    let w6_y_4 = kernel::mul_addf(wd5_x, XX5R, w6_y_3);
+    let w6_y_5 = w5_z * c6;
+    let w6_y = kernel::mul_addf(s6, w5_x, w6_y_5);
     let w6_z = w5_y - qd6;
     let ni6_x_1 = w6_z * ZZ6;
     let ni6_x = w6_y * ni6_x_1;
-    let w6_x_1 = kernel::mul_addf(c6, ni6_x, -w6_y_10);
+    let w6_x_1 = kernel::mul_addf(c6, ni6_x, -w6_y_4);
     let w6_x_2 = w5_z * s6;
     let w6_x = kernel::mul_addf(c6, w5_x, -w6_x_2);
     let ni6_y = ni6_x_1 * w6_x;
@@ -439,7 +436,7 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let wd5_y = kernel::mul_addf(qd5, w5_x, -wd5_y_2);
     let h6 = ZZ6 * wd5_y;
     let n5_y_1 = XX5R * w5_x;
-    let n5_y_2 = w6_y_8 * w5_x;
+    let n5_y_2 = w6_y_2 * w5_x;
     let n5_y_3 = kernel::mul_addf(w5_z, n5_y_1, -n5_y_2);
     let n5_y = h6 - n5_y_3;
     let h4_1 = XX4R * w4_x;
@@ -447,16 +444,13 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let h4_3 = kernel::mul_addf(-w4_y, h4_1, h4_2);
     let h4_4 = kernel::mul_addf(c5, n5_y, h4_3);
     let h4 = kernel::mul_addf(s5, n5_x, -h4_4);
-    let n3_y_1 = c4 * fi5_z;
-    let n3_y_2 = kernel::mul_addf(s4, f4_x, n3_y_1);
-    let n3_y_3 = w3_z * ZZ3R;
-    let n3_y_4 = kernel::mul_addf(w3_y, YZ3, n3_y_3);
-    let n3_y_5 = XX3R * w3_x;
-    let n3_y_6 = w3_z * n3_y_5;
-    let n3_y_7 = kernel::mul_addf(-n3_y_4, w3_x, n3_y_6);
-    let n3_y_8 = kernel::mul_addf(A3, n3_y_2, -n3_y_7);
-    let n3_y = h4 - n3_y_8;
-    let n4_x_1 = kernel::mul_addf(s3, n3_y, -w6_y_7);
+    let ni3_y_1 = c4 * fi5_z;
+    let ni3_y_2 = kernel::mul_addf(s4, f4_x, ni3_y_1);
+    let ni3_y_3 = XX3R * w3_x;
+    let ni3_y = w3_z * ni3_y_3;
+    let n3_y_1 = kernel::mul_addf(-A3, ni3_y_2, ni3_y);
+    let n3_y = h4 + n3_y_1;
+    let n4_x_1 = kernel::mul_addf(s3, n3_y, -w6_y_1);
     let n4_x_2 = w4_z * ZZ4R;
     let n4_x_3 = w4_y * n4_x_2;
     let n4_x_4 = kernel::mul_addf(wd4_x, XX4R, -n4_x_3);
@@ -478,40 +472,38 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let n4_y_1 = n4_x_2 * w4_x;
     let n4_y_2 = kernel::mul_addf(w4_z, h4_1, -n4_y_1);
     let n4_y = h5 - n4_y_2;
-    let n3_x_1 = YZ3 * w3_z;
+    let n3_x_1 = w3_z * YZ3;
     let n3_x_2 = w3_z * n3_x_1;
     let n3_x_3 = kernel::mul_addf(vd3_z, MY3R, -n3_x_2);
     let n3_x_4 = kernel::mul_addf(wd3_x, XX3R, n3_x_3);
-    let n3_x_5 = kernel::mul_addf(w3_y, n3_y_4, n3_x_4);
-    let n3_x_6 = kernel::mul_addf(D4, n3_y_2, -n3_x_5);
-    let n3_x_7 = kernel::mul_addf(s4, n4_y, -n3_x_6);
-    let n3_x = kernel::mul_addf(c4, n4_x, -n3_x_7);
+    let n3_x_5 = kernel::mul_addf(D4, ni3_y_2, -n3_x_4);
+    let n3_x_6 = kernel::mul_addf(s4, n4_y, -n3_x_5);
+    let n3_x = kernel::mul_addf(c4, n4_x, -n3_x_6);
     let n2_x = kernel::mul_addf(c3, n3_x, -n4_x_1);
     let f2_x_1 = s3 * f3_y;
     let f2_x_2 = kernel::mul_addf(c3, f3_x, -f2_x_1);
     let f2_x = kernel::mul_addf(u2_xx, MX2R, f2_x_2);
     let f2_y_1 = c2 * f2_x;
-    let f2_y = kernel::mul_addf(-u2_xy, MX2R, w6_y_2);
+    let f2_y = kernel::mul_addf(-u2_xy, MX2R, ni2_x_2);
     let f1_x = kernel::mul_addf(-s2, f2_y, f2_y_1);
     let f3_z_1 = D2 * f1_x;
     let f3_z_2 = kernel::mul_addf(s2, n2_x, f3_z_1);
-    let f3_z = kernel::mul_addf(MY3R, u3_zy, n3_y_2);
+    let f3_z = kernel::mul_addf(MY3R, u3_zy, ni3_y_2);
     let n2_y_1 = qd2 * XZ2R;
     let n2_y_2 = kernel::mul_addf(XX2R, w2_x, -n2_y_1);
     let n2_y_3 = u1_xx * K9;
     let n2_y_4 = kernel::mul_addf(qd2, n2_y_2, -n2_y_3);
-    let n2_y_5 = kernel::mul_addf(w2_x, w6_y_4, n2_y_4);
-    let n2_y_6 = kernel::mul_addf(A2, f3_z, n2_y_5);
-    let n2_y_7 = kernel::mul_addf(D3, f2_x_2, -n2_y_6);
-    let n2_y_8 = kernel::mul_addf(c3, n3_y, -n2_y_7);
-    let n2_y = kernel::mul_addf(s3, n3_x, n2_y_8);
+    let n2_y_5 = kernel::mul_addf(A2, f3_z, n2_y_4);
+    let n2_y_6 = kernel::mul_addf(D3, f2_x_2, -n2_y_5);
+    let n2_y_7 = kernel::mul_addf(c3, n3_y, -n2_y_6);
+    let n2_y = kernel::mul_addf(s3, n3_x, n2_y_7);
     let h1 = kernel::mul_addf(c2, n2_y, f3_z_2);
     let h3_1 = c2 * K10;
     let h3_2 = kernel::mul_addf(-wd2_x, XZ2R, h3_1);
     let h3_3 = kernel::mul_addf(w2_y, n2_y_2, -h3_2);
-    let h3_4 = kernel::mul_addf(A2, w6_y_2, h3_3);
+    let h3_4 = kernel::mul_addf(A2, ni2_x_2, h3_3);
     let h3_5 = n3_x_1 * w3_x;
-    let h3_6 = kernel::mul_addf(-w3_y, n3_y_5, h3_5);
+    let h3_6 = kernel::mul_addf(-w3_y, ni3_y_3, h3_5);
     let h3_7 = kernel::mul_addf(YZ3, wd3_y, -h3_6);
     let h3_8 = kernel::mul_addf(MY3R, vd3_x, -h3_7);
     let h3_9 = kernel::mul_addf(A3, f4_z, h3_8);
@@ -542,10 +534,10 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let u2_xz = qdd1 * c2;
     let wd2_y = kernel::mul_addf(qd2, w2_x, -u2_xz);
     let w3_y_1 = kernel::mul_addf(-s3, wd2_y, w2_x_1);
-    let w3_y_2 = w2_x * s3;
+    let w3_y_2 = s3 * w2_x;
     let w3_y = kernel::mul_addf(-w2_y, c3, w3_y_2);
     let wd3_x = kernel::mul_addf(qd3, w3_y, -w3_y_1);
-    let w3_x_1 = w2_x * c3;
+    let w3_x_1 = c3 * w2_x;
     let w3_x = kernel::mul_addf(w2_y, s3, w3_x_1);
     let w3_z = qd2 + qd3;
     let w4_y_1 = w3_z * c4;
@@ -643,17 +635,14 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let fi5_z = MY5R * u5_zy;
     let vd4_x_1 = c4 * fi5_z;
     let vd4_x_2 = kernel::mul_addf(s4, f4_x, vd4_x_1);
-    let vd4_x_3 = w3_z * ZZ3R;
-    let vd4_x_4 = kernel::mul_addf(w3_y, YZ3, vd4_x_3);
-    let vd4_x_5 = YZ3 * w3_z;
-    let vd4_x_6 = w3_z * vd4_x_5;
-    let vd4_x_7 = kernel::mul_addf(w3_y, vd4_x_4, -vd4_x_6);
-    let vd4_x_8 = kernel::mul_addf(vd3_z, MY3R, -vd4_x_7);
-    let vd4_x_9 = kernel::mul_addf(wd3_x, XX3R, -vd4_x_8);
-    let vd4_x_10 = kernel::mul_addf(D4, vd4_x_2, -vd4_x_9);
-    let vd4_x_11 = kernel::mul_addf(c4, n4_x, -vd4_x_10);
-    let vd4_x_12 = c4 * vd4_y_2;
-    let vd4_x = kernel::mul_addf(s4, u2_xx_1, vd4_x_12);
+    let vd4_x_3 = w3_z * YZ3;
+    let vd4_x_4 = w3_z * vd4_x_3;
+    let vd4_x_5 = kernel::mul_addf(vd3_z, MY3R, vd4_x_4);
+    let vd4_x_6 = kernel::mul_addf(wd3_x, XX3R, -vd4_x_5);
+    let vd4_x_7 = kernel::mul_addf(D4, vd4_x_2, -vd4_x_6);
+    let vd4_x_8 = kernel::mul_addf(c4, n4_x, -vd4_x_7);
+    let vd4_x_9 = c4 * vd4_y_2;
+    let vd4_x = kernel::mul_addf(s4, u2_xx_1, vd4_x_9);
     let u3_yx_1 = s3 * u2_yx_5;
     let u3_yx_2 = kernel::mul_addf(c3, vd3_x_2, u3_yx_1);
     let u3_yx = kernel::mul_addf(-w3_y, w3_x, wd3_z);
@@ -671,7 +660,7 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let n4_y_2 = n4_x_1 * w4_x;
     let n4_y_3 = kernel::mul_addf(w4_z, n4_y_1, -n4_y_2);
     let n4_y = tau5 + n4_y_3;
-    let n3_x = kernel::mul_addf(s4, n4_y, -vd4_x_11);
+    let n3_x = kernel::mul_addf(s4, n4_y, -vd4_x_8);
     let f3_x_1 = s4 * fi5_z;
     let f3_x_2 = kernel::mul_addf(c4, f4_x, -f3_x_1);
     let f3_x = kernel::mul_addf(MY3R, u3_xy, -f3_x_2);
@@ -682,21 +671,17 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let tau4_2 = kernel::mul_addf(s3, f3_x, tau4_1);
     let tau4_3 = qdd2 * XZ2R;
     let tau4_4 = kernel::mul_addf(wd2_x, XX2R, -tau4_3);
-    let tau4_5 = qd2 * ZZ2R;
-    let tau4_6 = kernel::mul_addf(XZ2R, w2_x, -tau4_5);
-    let tau4_7 = kernel::mul_addf(w2_y, tau4_6, -tau4_4);
-    let tau4_8 = kernel::mul_addf(D3, tau4_2, -tau4_7);
-    let tau4_9 = w4_y * n4_y_1;
-    let tau4_10 = kernel::mul_addf(ZZ4R, wd4_z, -tau4_9);
-    let tau4_11 = kernel::mul_addf(c5, n5_y, -tau4_10);
-    let tau4 = kernel::mul_addf(s5, n5_x, -tau4_11);
+    let tau4_5 = kernel::mul_addf(D3, tau4_2, tau4_4);
+    let tau4_6 = w4_y * n4_y_1;
+    let tau4_7 = kernel::mul_addf(ZZ4R, wd4_z, -tau4_6);
+    let tau4_8 = kernel::mul_addf(c5, n5_y, -tau4_7);
+    let tau4 = kernel::mul_addf(s5, n5_x, -tau4_8);
     let n3_y_1 = XX3R * w3_x;
     let n3_y_2 = YZ3 * wd3_z;
     let n3_y_3 = kernel::mul_addf(-w3_z, n3_y_1, n3_y_2);
-    let n3_y_4 = kernel::mul_addf(vd4_x_4, w3_x, n3_y_3);
-    let n3_y_5 = kernel::mul_addf(A3, vd4_x_2, n3_y_4);
-    let n3_y = tau4 + n3_y_5;
-    let n2_x_1 = kernel::mul_addf(s3, n3_y, tau4_8);
+    let n3_y_4 = kernel::mul_addf(A3, vd4_x_2, n3_y_3);
+    let n3_y = tau4 + n3_y_4;
+    let n2_x_1 = kernel::mul_addf(s3, n3_y, tau4_5);
     let n2_x = kernel::mul_addf(c3, n3_x, n2_x_1);
     let f2_x_1 = s3 * f3_y;
     let f2_x_2 = kernel::mul_addf(c3, f3_x, -f2_x_1);
@@ -712,14 +697,13 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let n2_y_2 = kernel::mul_addf(XX2R, w2_x, -n2_y_1);
     let n2_y_3 = u1_xx * K9;
     let n2_y_4 = kernel::mul_addf(qd2, n2_y_2, -n2_y_3);
-    let n2_y_5 = kernel::mul_addf(w2_x, tau4_6, n2_y_4);
-    let n2_y_6 = kernel::mul_addf(A2, f3_z, n2_y_5);
-    let n2_y_7 = kernel::mul_addf(D3, f2_x_2, -n2_y_6);
-    let n2_y_8 = kernel::mul_addf(c3, n3_y, n2_y_7);
-    let n2_y = kernel::mul_addf(s3, n3_x, -n2_y_8);
+    let n2_y_5 = kernel::mul_addf(A2, f3_z, n2_y_4);
+    let n2_y_6 = kernel::mul_addf(D3, f2_x_2, -n2_y_5);
+    let n2_y_7 = kernel::mul_addf(c3, n3_y, n2_y_6);
+    let n2_y = kernel::mul_addf(s3, n3_x, -n2_y_7);
     let tau1 = kernel::mul_addf(c2, n2_y, f3_z_2);
-    let tau3_1 = ZZ3R * wd3_z;
-    let tau3_2 = kernel::mul_addf(-vd4_x_5, w3_x, tau3_1);
+    let tau3_1 = wd3_z * ZZ3R;
+    let tau3_2 = kernel::mul_addf(-vd4_x_3, w3_x, tau3_1);
     let tau3_3 = kernel::mul_addf(w3_y, n3_y_1, tau3_2);
     let tau3_4 = kernel::mul_addf(YZ3, wd3_y, tau3_3);
     let tau3_5 = kernel::mul_addf(MY3R, vd3_x, tau3_4);
@@ -808,22 +792,19 @@ pub fn mass_matrix_and_h_vector(
     let u3_yy_1 = w3_z * w3_z;
     let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_yy_1);
     let f3_y = kernel::mul_addf(MY3R, u3_yy, -f4_z);
-    let w6_y_1 = c3 * f3_y;
-    let w6_y_2 = kernel::mul_addf(s3, f3_x, w6_y_1);
-    let w6_y_3 = ZZ2R * qd2;
-    let w6_y_4 = kernel::mul_addf(XZ2R, w2_x, -w6_y_3);
-    let w6_y_5 = XX2R * wd2_x;
-    let w6_y_6 = kernel::mul_addf(-w2_y, w6_y_4, w6_y_5);
-    let w6_y_7 = kernel::mul_addf(D3, w6_y_2, w6_y_6);
-    let w6_y_8 = ZZ5R * w5_z;
-    let w6_y_9 = w5_y * w6_y_8;
-    let w6_y_10 = kernel::mul_addf(XX5R, wd5_x, w6_y_9);
-    let w6_y_11 = w5_z * c6;
-    let w6_y = kernel::mul_addf(s6, w5_x, w6_y_11);
+    let ni2_x_1 = c3 * f3_y;
+    let ni2_x_2 = kernel::mul_addf(s3, f3_x, ni2_x_1);
+    let ni2_x = XX2R * wd2_x;
+    let w6_y_1 = kernel::mul_addf(D3, ni2_x_2, ni2_x);
+    let w6_y_2 = ZZ5R * w5_z;
+    let w6_y_3 = w5_y * w6_y_2;
+    let w6_y_4 = kernel::mul_addf(XX5R, wd5_x, w6_y_3);
+    let w6_y_5 = w5_z * c6;
+    let w6_y = kernel::mul_addf(s6, w5_x, w6_y_5);
     let w6_z = w5_y - qd6;
     let ni6_x_1 = ZZ6 * w6_z;
     let ni6_x = w6_y * ni6_x_1;
-    let w6_x_1 = kernel::mul_addf(c6, ni6_x, -w6_y_10);
+    let w6_x_1 = kernel::mul_addf(c6, ni6_x, -w6_y_4);
     let w6_x_2 = w5_z * s6;
     let w6_x = kernel::mul_addf(c6, w5_x, -w6_x_2);
     let ni6_y = ni6_x_1 * w6_x;
@@ -859,7 +840,7 @@ pub fn mass_matrix_and_h_vector(
     let wd5_y = kernel::mul_addf(qd5, w5_x, -wd5_y_2);
     let h6 = ZZ6 * wd5_y;
     let n5_y_1 = XX5R * w5_x;
-    let n5_y_2 = w6_y_8 * w5_x;
+    let n5_y_2 = w6_y_2 * w5_x;
     let n5_y_3 = kernel::mul_addf(w5_z, n5_y_1, -n5_y_2);
     let n5_y = h6 - n5_y_3;
     let h4_1 = XX4R * w4_x;
@@ -867,16 +848,13 @@ pub fn mass_matrix_and_h_vector(
     let h4_3 = kernel::mul_addf(-w4_y, h4_1, h4_2);
     let h4_4 = kernel::mul_addf(c5, n5_y, h4_3);
     let h4 = kernel::mul_addf(s5, n5_x, -h4_4);
-    let n3_y_1 = c4 * fi5_z;
-    let n3_y_2 = kernel::mul_addf(s4, f4_x, n3_y_1);
-    let n3_y_3 = ZZ3R * w3_z;
-    let n3_y_4 = kernel::mul_addf(YZ3, w3_y, n3_y_3);
-    let n3_y_5 = XX3R * w3_x;
-    let n3_y_6 = w3_z * n3_y_5;
-    let n3_y_7 = kernel::mul_addf(-n3_y_4, w3_x, n3_y_6);
-    let n3_y_8 = kernel::mul_addf(A3, n3_y_2, -n3_y_7);
-    let n3_y = h4 - n3_y_8;
-    let n4_x_1 = kernel::mul_addf(s3, n3_y, -w6_y_7);
+    let ni3_y_1 = c4 * fi5_z;
+    let ni3_y_2 = kernel::mul_addf(s4, f4_x, ni3_y_1);
+    let ni3_y_3 = XX3R * w3_x;
+    let ni3_y = w3_z * ni3_y_3;
+    let n3_y_1 = kernel::mul_addf(-A3, ni3_y_2, ni3_y);
+    let n3_y = h4 + n3_y_1;
+    let n4_x_1 = kernel::mul_addf(s3, n3_y, -w6_y_1);
     let n4_x_2 = ZZ4R * w4_z;
     let n4_x_3 = w4_y * n4_x_2;
     let n4_x_4 = kernel::mul_addf(XX4R, wd4_x, -n4_x_3);
@@ -902,36 +880,34 @@ pub fn mass_matrix_and_h_vector(
     let n3_x_2 = w3_z * n3_x_1;
     let n3_x_3 = kernel::mul_addf(MY3R, vd3_z, -n3_x_2);
     let n3_x_4 = kernel::mul_addf(XX3R, wd3_x, n3_x_3);
-    let n3_x_5 = kernel::mul_addf(w3_y, n3_y_4, n3_x_4);
-    let n3_x_6 = kernel::mul_addf(D4, n3_y_2, -n3_x_5);
-    let n3_x_7 = kernel::mul_addf(s4, n4_y, -n3_x_6);
-    let n3_x = kernel::mul_addf(c4, n4_x, -n3_x_7);
+    let n3_x_5 = kernel::mul_addf(D4, ni3_y_2, -n3_x_4);
+    let n3_x_6 = kernel::mul_addf(s4, n4_y, -n3_x_5);
+    let n3_x = kernel::mul_addf(c4, n4_x, -n3_x_6);
     let n2_x = kernel::mul_addf(c3, n3_x, -n4_x_1);
     let f2_x_1 = s3 * f3_y;
     let f2_x_2 = kernel::mul_addf(c3, f3_x, -f2_x_1);
     let f2_x = kernel::mul_addf(MX2R, u2_xx, f2_x_2);
     let f2_y_1 = c2 * f2_x;
-    let f2_y = kernel::mul_addf(-MX2R, u2_xy, w6_y_2);
+    let f2_y = kernel::mul_addf(-MX2R, u2_xy, ni2_x_2);
     let f1_x = kernel::mul_addf(-s2, f2_y, f2_y_1);
     let f3_z_1 = D2 * f1_x;
     let f3_z_2 = kernel::mul_addf(s2, n2_x, f3_z_1);
-    let f3_z = kernel::mul_addf(MY3R, u3_zy, n3_y_2);
+    let f3_z = kernel::mul_addf(MY3R, u3_zy, ni3_y_2);
     let n2_y_1 = XZ2R * qd2;
     let n2_y_2 = kernel::mul_addf(XX2R, w2_x, -n2_y_1);
     let n2_y_3 = u1_xx * K9;
     let n2_y_4 = kernel::mul_addf(qd2, n2_y_2, -n2_y_3);
-    let n2_y_5 = kernel::mul_addf(w2_x, w6_y_4, n2_y_4);
-    let n2_y_6 = kernel::mul_addf(A2, f3_z, n2_y_5);
-    let n2_y_7 = kernel::mul_addf(D3, f2_x_2, -n2_y_6);
-    let n2_y_8 = kernel::mul_addf(c3, n3_y, -n2_y_7);
-    let n2_y = kernel::mul_addf(s3, n3_x, n2_y_8);
+    let n2_y_5 = kernel::mul_addf(A2, f3_z, n2_y_4);
+    let n2_y_6 = kernel::mul_addf(D3, f2_x_2, -n2_y_5);
+    let n2_y_7 = kernel::mul_addf(c3, n3_y, -n2_y_6);
+    let n2_y = kernel::mul_addf(s3, n3_x, n2_y_7);
     let h1 = kernel::mul_addf(c2, n2_y, f3_z_2);
     let h3_1 = c2 * K10;
     let h3_2 = kernel::mul_addf(-XZ2R, wd2_x, h3_1);
     let h3_3 = kernel::mul_addf(w2_y, n2_y_2, -h3_2);
-    let h3_4 = kernel::mul_addf(A2, w6_y_2, h3_3);
+    let h3_4 = kernel::mul_addf(A2, ni2_x_2, h3_3);
     let h3_5 = n3_x_1 * w3_x;
-    let h3_6 = kernel::mul_addf(-w3_y, n3_y_5, h3_5);
+    let h3_6 = kernel::mul_addf(-w3_y, ni3_y_3, h3_5);
     let h3_7 = kernel::mul_addf(YZ3, wd3_y, -h3_6);
     let h3_8 = kernel::mul_addf(MY3R, vd3_x, -h3_7);
     let h3_9 = kernel::mul_addf(A3, f4_z, h3_8);
@@ -1277,24 +1253,12 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j4_5_1 = z5_z * j4_1;
     let j4_5_2 = kernel::mul_addf(z5_x, z4_z_2, j4_5_1);
     let j4_5 = kernel::mul_addf(z5_y, j1_2_2, j4_5_2);
-    let z6_x_1 = c5 * z4_x;
-    let z6_x = kernel::mul_addf(s5, z4_x_6, z6_x_1);
-    let j6_1_1 = c5 * z4_z;
-    let j6_1 = kernel::mul_addf(s5, z5_z_3, j6_1_1);
-    let z6_y_1 = j4_1 * j6_1;
-    let z6_y_2 = kernel::mul_addf(z4_z_2, z6_x, z6_y_1);
-    let z6_y_3 = z4_y * c5;
-    let z6_y = kernel::mul_addf(s5, z5_y_4, z6_y_3);
-    let j4_6 = kernel::mul_addf(j1_2_2, z6_y, z6_y_2);
     let j5_4_1 = z4_z * j5_1;
     let j5_4_2 = kernel::mul_addf(z4_x, j5_1_2, j5_4_1);
     let j5_4 = kernel::mul_addf(z4_y, j2_2_4, j5_4_2);
     let j5_5_1 = z5_z * j5_1;
     let j5_5_2 = kernel::mul_addf(z5_x, j5_1_2, j5_5_1);
     let j5_5 = kernel::mul_addf(z5_y, j2_2_4, j5_5_2);
-    let j5_6_1 = j5_1 * j6_1;
-    let j5_6_2 = kernel::mul_addf(j5_1_2, z6_x, j5_6_1);
-    let j5_6 = kernel::mul_addf(j2_2_4, z6_y, j5_6_2);
     let j1_1_1 = p4_y * z4_z_2;
     let j1_1 = kernel::mul_addf(-p4_x, j1_2_2, j1_1_1);
     let j2_1_1 = p4_y * j5_1_2;
@@ -1303,18 +1267,21 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j4_3 = kernel::mul_addf(-c1, j1_2_2, j4_3_1);
     let j5_3_1 = s1 * j5_1_2;
     let j5_3 = kernel::mul_addf(-c1, j2_2_4, j5_3_1);
-    let j3_2_1 = p3_y_1 * z6_x;
-    let j3_2_2 = kernel::mul_addf(j1_2_3, z6_y, j3_2_1);
-    let j3_2 = kernel::mul_addf(z5_z_2, j6_1, j3_2_2);
+    let j6_1_1 = c5 * z4_z;
+    let j6_1 = kernel::mul_addf(s5, z5_z_3, j6_1_1);
+    let z6_x_1 = c5 * z4_x;
+    let z6_x = kernel::mul_addf(s5, z4_x_6, z6_x_1);
+    let z6_y_1 = p3_y_1 * z6_x;
+    let z6_y_2 = z4_y * c5;
+    let z6_y = kernel::mul_addf(s5, z5_y_4, z6_y_2);
+    let j3_2_1 = kernel::mul_addf(j1_2_3, z6_y, z6_y_1);
+    let j3_2 = kernel::mul_addf(z5_z_2, j6_1, j3_2_1);
     let j3_3_1 = j1_3_1 * z6_x;
     let j3_3_2 = kernel::mul_addf(j1_3_8, z6_y, j3_3_1);
     let j3_3 = kernel::mul_addf(j1_3_5, j6_1, -j3_3_2);
     let j6_4_1 = z4_z * j6_1;
     let j6_4_2 = kernel::mul_addf(z4_x, z6_x, j6_4_1);
     let j6_4 = kernel::mul_addf(z4_y, z6_y, j6_4_2);
-    let j6_5_1 = z5_z * j6_1;
-    let j6_5_2 = kernel::mul_addf(z5_x, z6_x, j6_5_1);
-    let j6_5 = kernel::mul_addf(z5_y, z6_y, j6_5_2);
     let j6_6_1 = j6_1 * j6_1;
     let j6_6_2 = kernel::mul_addf(z6_x, z6_x, j6_6_1);
     let j6_6 = kernel::mul_addf(z6_y, z6_y, j6_6_2);
@@ -1326,9 +1293,9 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
         [-j1_1, -j1_2, j1_3, 0.0, 0.0, 0.0],
         [j2_1, j2_2, -j2_3, 0.0, 0.0, 0.0],
         [-j3_1, -j3_2, -j3_3, 0.0, 0.0, 0.0],
-        [-j4_1, -j4_3, -j4_3, j4_4, -j4_5, j4_6],
-        [j5_1, j5_3, j5_3, -j5_4, j5_5, -j5_6],
-        [-j6_1, -j6_3, -j6_3, j6_4, -j6_5, j6_6],
+        [-j4_1, -j4_3, -j4_3, j4_4, -j4_5, 0.0],
+        [j5_1, j5_3, j5_3, -j5_4, j5_5, 0.0],
+        [-j6_1, -j6_3, -j6_3, j6_4, 0.0, j6_6],
     ]
 }
 /// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =
@@ -1672,7 +1639,7 @@ pub fn external_wrench(
 }
 /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
 pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = [
-    0.0000012365120973649612,
+    0.0,
     1.273127636727828,
     0.2489463345847426,
     0.00000009220125318201535,
@@ -1688,29 +1655,21 @@ pub fn gravity(q: &[f32; 6]) -> [f32; 6] {
     let vd2_y_1 = c3 * vd2_x;
     let vd2_y = c2 * GRAVITY_Z;
     let vd3_x = kernel::mul_addf(s3, vd2_y, vd2_y_1);
-    let vd4_x = c4 * vd3_x;
+    let vd4_x = vd3_x * c4;
     let vd3_y_1 = s3 * vd2_x;
     let vd3_y = kernel::mul_addf(-c3, vd2_y, vd3_y_1);
     let vd5_x_1 = s5 * vd3_y;
     let vd5_x = kernel::mul_addf(c5, vd4_x, -vd5_x_1);
     let g5 = MY5R * vd5_x;
-    let vd4_y = s4 * vd3_x;
+    let vd4_y = vd3_x * s4;
     let ni5_x = vd4_y * MY5R;
     let n4_x = c5 * ni5_x;
-    let n3_x_1 = c4 * n4_x;
-    let n3_x = kernel::mul_addf(-s4, g5, n3_x_1);
-    let g4 = s5 * ni5_x;
-    let n2_x_1 = s3 * g4;
-    let n2_x = kernel::mul_addf(c3, n3_x, -n2_x_1);
-    let n2_y_1 = s2 * n2_x;
-    let n2_y_2 = c3 * g4;
-    let n2_y = kernel::mul_addf(s3, n3_x, n2_y_2);
-    let g1 = kernel::mul_addf(c2, n2_y, n2_y_1);
     let ni3_z = vd3_x * MY3R;
     let g3_1 = kernel::mul_addf(s4, n4_x, ni3_z);
     let g3 = kernel::mul_addf(c4, g5, g3_1);
     let g2 = kernel::mul_addf(c2, K10, -g3);
-    [g1, g2, -g3, g4, -g5, 0.0]
+    let g4 = s5 * ni5_x;
+    [0.0, g2, -g3, g4, -g5, 0.0]
 }
 /// `C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.
 #[inline]

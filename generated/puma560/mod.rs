@@ -6,24 +6,24 @@
 // regenerate: dynsimp generate robots/puma560.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir <the folder that holds this robot's folder>
 // terms:      M 960 -> 87, H 1976 -> 125 (full -> simplified, harmonic form)
 // ops:        mass_matrix 119 mul, 85 add (68 pairs as fma), 4 sincos (recursive form)
-//             h_vector    172 mul, 111 add (102 pairs as fma), 5 sincos (recursive form)
-//             torque      188 mul, 132 add (121 pairs as fma), 5 sincos (recursive form)
-//             mass_matrix_and_h_vector 291 mul, 196 add (170 pairs as fma), 5 sincos
+//             h_vector    164 mul, 105 add (96 pairs as fma), 5 sincos (recursive form)
+//             torque      180 mul, 126 add (115 pairs as fma), 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 283 mul, 190 add (164 pairs as fma), 5 sincos
 // exact ops:  mass_matrix 120 mul, 90 add (70 pairs as fma), 4 sincos (recursive, mod exact)
-//             h_vector    195 mul, 133 add (118 pairs as fma), 5 sincos
-//             torque      213 mul, 156 add (139 pairs as fma), 5 sincos
-//             mass_matrix_and_h_vector 315 mul, 223 add (188 pairs as fma), 5 sincos
+//             h_vector    186 mul, 126 add (111 pairs as fma), 5 sincos
+//             torque      204 mul, 149 add (132 pairs as fma), 5 sincos
+//             mass_matrix_and_h_vector 306 mul, 216 add (181 pairs as fma), 5 sincos
 // full ops:   mass_matrix 459 mul, 335 add, 4 sincos
 //             h_vector    1328 mul, 1145 add, 4 sincos
 //             torque      1615 mul, 1405 add, 4 sincos
 // f32 ops:    mass_matrix 119 mul, 85 add (68 pairs as fma), 4 sincos (recursive form)
-//             h_vector    172 mul, 111 add (102 pairs as fma), 5 sincos (recursive form)
-//             torque      188 mul, 132 add (121 pairs as fma), 5 sincos (recursive form)
-//             mass_matrix_and_h_vector 291 mul, 196 add (170 pairs as fma), 5 sincos
+//             h_vector    164 mul, 105 add (96 pairs as fma), 5 sincos (recursive form)
+//             torque      180 mul, 126 add (115 pairs as fma), 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 283 mul, 190 add (164 pairs as fma), 5 sincos
 // negligible parameters: M: XY2, YZ2, MY2, XY3R, XZ3, MX3R, XY4, XZ4, YZ4, MX4, MY4R, XY5, XZ5, YZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6; H: XY2, YZ2, MY2, XY3R, XZ3, MX3R, XY4, XZ4, YZ4, MX4, MY4R, XY5, XZ5, YZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6
 // negligible friction parameters: none
-// with_params ops: mass_matrix_and_h_vector 477 mul, 373 add (324 pairs as fma), 5 sincos (recursive form), torque 321 mul, 251 add (232 pairs as fma), 5 sincos (recursive form, friction aside)
-// regressor ops: regressor 436 mul, 303 add (251 pairs as fma), 5 sincos, regressor_reduced 215 mul, 134 add (111 pairs as fma), 5 sincos
+// with_params ops: mass_matrix_and_h_vector 467 mul, 365 add (316 pairs as fma), 5 sincos (recursive form), torque 311 mul, 243 add (224 pairs as fma), 5 sincos (recursive form, friction aside)
+// regressor ops: regressor 436 mul, 301 add (253 pairs as fma), 5 sincos, regressor_reduced 213 mul, 132 add (111 pairs as fma), 5 sincos
 
 #[allow(unused_imports)]
 use constants::*;
@@ -441,13 +441,13 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     ]);
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let w2_x = s2 * qd1;
-    let w2_y_1 = w2_x * c3;
+    let w2_y_1 = c3 * w2_x;
     let w2_y = c2 * qd1;
     let w3_x = kernel::mul_add(w2_y, s3, w2_y_1);
     let w3_z = qd2 + qd3;
     let w4_x_1 = w3_z * s4;
     let w4_x = kernel::mul_add(c4, w3_x, -w4_x_1);
-    let w3_y_1 = w2_x * s3;
+    let w3_y_1 = s3 * w2_x;
     let w3_y = kernel::mul_add(-w2_y, c3, w3_y_1);
     let w4_z = w3_y - qd4;
     let w5_y_1 = w4_z * c5;
@@ -490,22 +490,19 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let u3_yy_1 = w3_z * w3_z;
     let u3_yy = kernel::mul_add(w3_x, w3_x, u3_yy_1);
     let f3_y = kernel::mul_add(MY3R, u3_yy, -f4_z);
-    let w6_y_1 = c3 * f3_y;
-    let w6_y_2 = kernel::mul_add(s3, f3_x, w6_y_1);
-    let w6_y_3 = qd2 * ZZ2R;
-    let w6_y_4 = kernel::mul_add(w2_x, XZ2R, -w6_y_3);
-    let w6_y_5 = wd2_x * XX2R;
-    let w6_y_6 = kernel::mul_add(-w2_y, w6_y_4, w6_y_5);
-    let w6_y_7 = kernel::mul_add(D3, w6_y_2, w6_y_6);
-    let w6_y_8 = w5_z * ZZ5R;
-    let w6_y_9 = w5_y * w6_y_8;
-    let w6_y_10 = kernel::mul_add(wd5_x, XX5R, w6_y_9);
-    let w6_y_11 = w5_z * c6;
-    let w6_y = kernel::mul_add(s6, w5_x, w6_y_11);
+    let ni2_x_1 = c3 * f3_y;
+    let ni2_x_2 = kernel::mul_add(s3, f3_x, ni2_x_1);
+    let ni2_x = wd2_x * XX2R;
+    let w6_y_1 = kernel::mul_add(D3, ni2_x_2, ni2_x);
+    let w6_y_2 = w5_z * ZZ5R;
+    let w6_y_3 = w5_y * w6_y_2;
+    let w6_y_4 = kernel::mul_add(wd5_x, XX5R, w6_y_3);
+    let w6_y_5 = w5_z * c6;
+    let w6_y = kernel::mul_add(s6, w5_x, w6_y_5);
     let w6_z = w5_y - qd6;
     let ni6_x_1 = w6_z * ZZ6;
     let ni6_x = w6_y * ni6_x_1;
-    let w6_x_1 = kernel::mul_add(c6, ni6_x, -w6_y_10);
+    let w6_x_1 = kernel::mul_add(c6, ni6_x, -w6_y_4);
     let w6_x_2 = w5_z * s6;
     let w6_x = kernel::mul_add(c6, w5_x, -w6_x_2);
     let ni6_y = ni6_x_1 * w6_x;
@@ -541,7 +538,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let wd5_y = kernel::mul_add(qd5, w5_x, -wd5_y_2);
     let h6 = ZZ6 * wd5_y;
     let n5_y_1 = XX5R * w5_x;
-    let n5_y_2 = w6_y_8 * w5_x;
+    let n5_y_2 = w6_y_2 * w5_x;
     let n5_y_3 = kernel::mul_add(w5_z, n5_y_1, -n5_y_2);
     let n5_y = h6 - n5_y_3;
     let h4_1 = XX4R * w4_x;
@@ -549,16 +546,13 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let h4_3 = kernel::mul_add(-w4_y, h4_1, h4_2);
     let h4_4 = kernel::mul_add(c5, n5_y, h4_3);
     let h4 = kernel::mul_add(s5, n5_x, -h4_4);
-    let n3_y_1 = c4 * fi5_z;
-    let n3_y_2 = kernel::mul_add(s4, f4_x, n3_y_1);
-    let n3_y_3 = w3_z * ZZ3R;
-    let n3_y_4 = kernel::mul_add(w3_y, YZ3, n3_y_3);
-    let n3_y_5 = XX3R * w3_x;
-    let n3_y_6 = w3_z * n3_y_5;
-    let n3_y_7 = kernel::mul_add(-n3_y_4, w3_x, n3_y_6);
-    let n3_y_8 = kernel::mul_add(A3, n3_y_2, -n3_y_7);
-    let n3_y = h4 - n3_y_8;
-    let n4_x_1 = kernel::mul_add(s3, n3_y, -w6_y_7);
+    let ni3_y_1 = c4 * fi5_z;
+    let ni3_y_2 = kernel::mul_add(s4, f4_x, ni3_y_1);
+    let ni3_y_3 = XX3R * w3_x;
+    let ni3_y = w3_z * ni3_y_3;
+    let n3_y_1 = kernel::mul_add(-A3, ni3_y_2, ni3_y);
+    let n3_y = h4 + n3_y_1;
+    let n4_x_1 = kernel::mul_add(s3, n3_y, -w6_y_1);
     let n4_x_2 = w4_z * ZZ4R;
     let n4_x_3 = w4_y * n4_x_2;
     let n4_x_4 = kernel::mul_add(wd4_x, XX4R, -n4_x_3);
@@ -580,40 +574,38 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let n4_y_1 = n4_x_2 * w4_x;
     let n4_y_2 = kernel::mul_add(w4_z, h4_1, -n4_y_1);
     let n4_y = h5 - n4_y_2;
-    let n3_x_1 = YZ3 * w3_z;
+    let n3_x_1 = w3_z * YZ3;
     let n3_x_2 = w3_z * n3_x_1;
     let n3_x_3 = kernel::mul_add(vd3_z, MY3R, -n3_x_2);
     let n3_x_4 = kernel::mul_add(wd3_x, XX3R, n3_x_3);
-    let n3_x_5 = kernel::mul_add(w3_y, n3_y_4, n3_x_4);
-    let n3_x_6 = kernel::mul_add(D4, n3_y_2, -n3_x_5);
-    let n3_x_7 = kernel::mul_add(s4, n4_y, -n3_x_6);
-    let n3_x = kernel::mul_add(c4, n4_x, -n3_x_7);
+    let n3_x_5 = kernel::mul_add(D4, ni3_y_2, -n3_x_4);
+    let n3_x_6 = kernel::mul_add(s4, n4_y, -n3_x_5);
+    let n3_x = kernel::mul_add(c4, n4_x, -n3_x_6);
     let n2_x = kernel::mul_add(c3, n3_x, -n4_x_1);
     let f2_x_1 = s3 * f3_y;
     let f2_x_2 = kernel::mul_add(c3, f3_x, -f2_x_1);
     let f2_x = kernel::mul_add(u2_xx, MX2R, f2_x_2);
     let f2_y_1 = c2 * f2_x;
-    let f2_y = kernel::mul_add(-u2_xy, MX2R, w6_y_2);
+    let f2_y = kernel::mul_add(-u2_xy, MX2R, ni2_x_2);
     let f1_x = kernel::mul_add(-s2, f2_y, f2_y_1);
     let f3_z_1 = D2 * f1_x;
     let f3_z_2 = kernel::mul_add(s2, n2_x, f3_z_1);
-    let f3_z = kernel::mul_add(MY3R, u3_zy, n3_y_2);
+    let f3_z = kernel::mul_add(MY3R, u3_zy, ni3_y_2);
     let n2_y_1 = qd2 * XZ2R;
     let n2_y_2 = kernel::mul_add(XX2R, w2_x, -n2_y_1);
     let n2_y_3 = u1_xx * K9;
     let n2_y_4 = kernel::mul_add(qd2, n2_y_2, -n2_y_3);
-    let n2_y_5 = kernel::mul_add(w2_x, w6_y_4, n2_y_4);
-    let n2_y_6 = kernel::mul_add(A2, f3_z, n2_y_5);
-    let n2_y_7 = kernel::mul_add(D3, f2_x_2, -n2_y_6);
-    let n2_y_8 = kernel::mul_add(c3, n3_y, -n2_y_7);
-    let n2_y = kernel::mul_add(s3, n3_x, n2_y_8);
+    let n2_y_5 = kernel::mul_add(A2, f3_z, n2_y_4);
+    let n2_y_6 = kernel::mul_add(D3, f2_x_2, -n2_y_5);
+    let n2_y_7 = kernel::mul_add(c3, n3_y, -n2_y_6);
+    let n2_y = kernel::mul_add(s3, n3_x, n2_y_7);
     let h1 = kernel::mul_add(c2, n2_y, f3_z_2);
     let h3_1 = c2 * K10;
     let h3_2 = kernel::mul_add(-wd2_x, XZ2R, h3_1);
     let h3_3 = kernel::mul_add(w2_y, n2_y_2, -h3_2);
-    let h3_4 = kernel::mul_add(A2, w6_y_2, h3_3);
+    let h3_4 = kernel::mul_add(A2, ni2_x_2, h3_3);
     let h3_5 = n3_x_1 * w3_x;
-    let h3_6 = kernel::mul_add(-w3_y, n3_y_5, h3_5);
+    let h3_6 = kernel::mul_add(-w3_y, ni3_y_3, h3_5);
     let h3_7 = kernel::mul_add(YZ3, wd3_y, -h3_6);
     let h3_8 = kernel::mul_add(MY3R, vd3_x, -h3_7);
     let h3_9 = kernel::mul_add(A3, f4_z, h3_8);
@@ -644,10 +636,10 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
     let u2_xz = qdd1 * c2;
     let wd2_y = kernel::mul_add(qd2, w2_x, -u2_xz);
     let w3_y_1 = kernel::mul_add(-s3, wd2_y, w2_x_1);
-    let w3_y_2 = w2_x * s3;
+    let w3_y_2 = s3 * w2_x;
     let w3_y = kernel::mul_add(-w2_y, c3, w3_y_2);
     let wd3_x = kernel::mul_add(qd3, w3_y, -w3_y_1);
-    let w3_x_1 = w2_x * c3;
+    let w3_x_1 = c3 * w2_x;
     let w3_x = kernel::mul_add(w2_y, s3, w3_x_1);
     let w3_z = qd2 + qd3;
     let w4_y_1 = w3_z * c4;
@@ -745,17 +737,14 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
     let fi5_z = MY5R * u5_zy;
     let vd4_x_1 = c4 * fi5_z;
     let vd4_x_2 = kernel::mul_add(s4, f4_x, vd4_x_1);
-    let vd4_x_3 = w3_z * ZZ3R;
-    let vd4_x_4 = kernel::mul_add(w3_y, YZ3, vd4_x_3);
-    let vd4_x_5 = YZ3 * w3_z;
-    let vd4_x_6 = w3_z * vd4_x_5;
-    let vd4_x_7 = kernel::mul_add(w3_y, vd4_x_4, -vd4_x_6);
-    let vd4_x_8 = kernel::mul_add(vd3_z, MY3R, -vd4_x_7);
-    let vd4_x_9 = kernel::mul_add(wd3_x, XX3R, -vd4_x_8);
-    let vd4_x_10 = kernel::mul_add(D4, vd4_x_2, -vd4_x_9);
-    let vd4_x_11 = kernel::mul_add(c4, n4_x, -vd4_x_10);
-    let vd4_x_12 = c4 * vd4_y_2;
-    let vd4_x = kernel::mul_add(s4, u2_xx_1, vd4_x_12);
+    let vd4_x_3 = w3_z * YZ3;
+    let vd4_x_4 = w3_z * vd4_x_3;
+    let vd4_x_5 = kernel::mul_add(vd3_z, MY3R, vd4_x_4);
+    let vd4_x_6 = kernel::mul_add(wd3_x, XX3R, -vd4_x_5);
+    let vd4_x_7 = kernel::mul_add(D4, vd4_x_2, -vd4_x_6);
+    let vd4_x_8 = kernel::mul_add(c4, n4_x, -vd4_x_7);
+    let vd4_x_9 = c4 * vd4_y_2;
+    let vd4_x = kernel::mul_add(s4, u2_xx_1, vd4_x_9);
     let u3_yx_1 = s3 * u2_yx_5;
     let u3_yx_2 = kernel::mul_add(c3, vd3_x_2, u3_yx_1);
     let u3_yx = kernel::mul_add(-w3_y, w3_x, wd3_z);
@@ -773,7 +762,7 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
     let n4_y_2 = n4_x_1 * w4_x;
     let n4_y_3 = kernel::mul_add(w4_z, n4_y_1, -n4_y_2);
     let n4_y = tau5 + n4_y_3;
-    let n3_x = kernel::mul_add(s4, n4_y, -vd4_x_11);
+    let n3_x = kernel::mul_add(s4, n4_y, -vd4_x_8);
     let f3_x_1 = s4 * fi5_z;
     let f3_x_2 = kernel::mul_add(c4, f4_x, -f3_x_1);
     let f3_x = kernel::mul_add(MY3R, u3_xy, -f3_x_2);
@@ -784,21 +773,17 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
     let tau4_2 = kernel::mul_add(s3, f3_x, tau4_1);
     let tau4_3 = qdd2 * XZ2R;
     let tau4_4 = kernel::mul_add(wd2_x, XX2R, -tau4_3);
-    let tau4_5 = qd2 * ZZ2R;
-    let tau4_6 = kernel::mul_add(XZ2R, w2_x, -tau4_5);
-    let tau4_7 = kernel::mul_add(w2_y, tau4_6, -tau4_4);
-    let tau4_8 = kernel::mul_add(D3, tau4_2, -tau4_7);
-    let tau4_9 = w4_y * n4_y_1;
-    let tau4_10 = kernel::mul_add(ZZ4R, wd4_z, -tau4_9);
-    let tau4_11 = kernel::mul_add(c5, n5_y, -tau4_10);
-    let tau4 = kernel::mul_add(s5, n5_x, -tau4_11);
+    let tau4_5 = kernel::mul_add(D3, tau4_2, tau4_4);
+    let tau4_6 = w4_y * n4_y_1;
+    let tau4_7 = kernel::mul_add(ZZ4R, wd4_z, -tau4_6);
+    let tau4_8 = kernel::mul_add(c5, n5_y, -tau4_7);
+    let tau4 = kernel::mul_add(s5, n5_x, -tau4_8);
     let n3_y_1 = XX3R * w3_x;
     let n3_y_2 = YZ3 * wd3_z;
     let n3_y_3 = kernel::mul_add(-w3_z, n3_y_1, n3_y_2);
-    let n3_y_4 = kernel::mul_add(vd4_x_4, w3_x, n3_y_3);
-    let n3_y_5 = kernel::mul_add(A3, vd4_x_2, n3_y_4);
-    let n3_y = tau4 + n3_y_5;
-    let n2_x_1 = kernel::mul_add(s3, n3_y, tau4_8);
+    let n3_y_4 = kernel::mul_add(A3, vd4_x_2, n3_y_3);
+    let n3_y = tau4 + n3_y_4;
+    let n2_x_1 = kernel::mul_add(s3, n3_y, tau4_5);
     let n2_x = kernel::mul_add(c3, n3_x, n2_x_1);
     let f2_x_1 = s3 * f3_y;
     let f2_x_2 = kernel::mul_add(c3, f3_x, -f2_x_1);
@@ -814,14 +799,13 @@ pub fn rigid_body_torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6
     let n2_y_2 = kernel::mul_add(XX2R, w2_x, -n2_y_1);
     let n2_y_3 = u1_xx * K9;
     let n2_y_4 = kernel::mul_add(qd2, n2_y_2, -n2_y_3);
-    let n2_y_5 = kernel::mul_add(w2_x, tau4_6, n2_y_4);
-    let n2_y_6 = kernel::mul_add(A2, f3_z, n2_y_5);
-    let n2_y_7 = kernel::mul_add(D3, f2_x_2, -n2_y_6);
-    let n2_y_8 = kernel::mul_add(c3, n3_y, n2_y_7);
-    let n2_y = kernel::mul_add(s3, n3_x, -n2_y_8);
+    let n2_y_5 = kernel::mul_add(A2, f3_z, n2_y_4);
+    let n2_y_6 = kernel::mul_add(D3, f2_x_2, -n2_y_5);
+    let n2_y_7 = kernel::mul_add(c3, n3_y, n2_y_6);
+    let n2_y = kernel::mul_add(s3, n3_x, -n2_y_7);
     let tau1 = kernel::mul_add(c2, n2_y, f3_z_2);
-    let tau3_1 = ZZ3R * wd3_z;
-    let tau3_2 = kernel::mul_add(-vd4_x_5, w3_x, tau3_1);
+    let tau3_1 = wd3_z * ZZ3R;
+    let tau3_2 = kernel::mul_add(-vd4_x_3, w3_x, tau3_1);
     let tau3_3 = kernel::mul_add(w3_y, n3_y_1, tau3_2);
     let tau3_4 = kernel::mul_add(YZ3, wd3_y, tau3_3);
     let tau3_5 = kernel::mul_add(MY3R, vd3_x, tau3_4);
@@ -910,22 +894,19 @@ pub fn mass_matrix_and_h_vector(
     let u3_yy_1 = w3_z * w3_z;
     let u3_yy = kernel::mul_add(w3_x, w3_x, u3_yy_1);
     let f3_y = kernel::mul_add(MY3R, u3_yy, -f4_z);
-    let w6_y_1 = c3 * f3_y;
-    let w6_y_2 = kernel::mul_add(s3, f3_x, w6_y_1);
-    let w6_y_3 = ZZ2R * qd2;
-    let w6_y_4 = kernel::mul_add(XZ2R, w2_x, -w6_y_3);
-    let w6_y_5 = XX2R * wd2_x;
-    let w6_y_6 = kernel::mul_add(-w2_y, w6_y_4, w6_y_5);
-    let w6_y_7 = kernel::mul_add(D3, w6_y_2, w6_y_6);
-    let w6_y_8 = ZZ5R * w5_z;
-    let w6_y_9 = w5_y * w6_y_8;
-    let w6_y_10 = kernel::mul_add(XX5R, wd5_x, w6_y_9);
-    let w6_y_11 = w5_z * c6;
-    let w6_y = kernel::mul_add(s6, w5_x, w6_y_11);
+    let ni2_x_1 = c3 * f3_y;
+    let ni2_x_2 = kernel::mul_add(s3, f3_x, ni2_x_1);
+    let ni2_x = XX2R * wd2_x;
+    let w6_y_1 = kernel::mul_add(D3, ni2_x_2, ni2_x);
+    let w6_y_2 = ZZ5R * w5_z;
+    let w6_y_3 = w5_y * w6_y_2;
+    let w6_y_4 = kernel::mul_add(XX5R, wd5_x, w6_y_3);
+    let w6_y_5 = w5_z * c6;
+    let w6_y = kernel::mul_add(s6, w5_x, w6_y_5);
     let w6_z = w5_y - qd6;
     let ni6_x_1 = ZZ6 * w6_z;
     let ni6_x = w6_y * ni6_x_1;
-    let w6_x_1 = kernel::mul_add(c6, ni6_x, -w6_y_10);
+    let w6_x_1 = kernel::mul_add(c6, ni6_x, -w6_y_4);
     let w6_x_2 = w5_z * s6;
     let w6_x = kernel::mul_add(c6, w5_x, -w6_x_2);
     let ni6_y = ni6_x_1 * w6_x;
@@ -961,7 +942,7 @@ pub fn mass_matrix_and_h_vector(
     let wd5_y = kernel::mul_add(qd5, w5_x, -wd5_y_2);
     let h6 = ZZ6 * wd5_y;
     let n5_y_1 = XX5R * w5_x;
-    let n5_y_2 = w6_y_8 * w5_x;
+    let n5_y_2 = w6_y_2 * w5_x;
     let n5_y_3 = kernel::mul_add(w5_z, n5_y_1, -n5_y_2);
     let n5_y = h6 - n5_y_3;
     let h4_1 = XX4R * w4_x;
@@ -969,16 +950,13 @@ pub fn mass_matrix_and_h_vector(
     let h4_3 = kernel::mul_add(-w4_y, h4_1, h4_2);
     let h4_4 = kernel::mul_add(c5, n5_y, h4_3);
     let h4 = kernel::mul_add(s5, n5_x, -h4_4);
-    let n3_y_1 = c4 * fi5_z;
-    let n3_y_2 = kernel::mul_add(s4, f4_x, n3_y_1);
-    let n3_y_3 = ZZ3R * w3_z;
-    let n3_y_4 = kernel::mul_add(YZ3, w3_y, n3_y_3);
-    let n3_y_5 = XX3R * w3_x;
-    let n3_y_6 = w3_z * n3_y_5;
-    let n3_y_7 = kernel::mul_add(-n3_y_4, w3_x, n3_y_6);
-    let n3_y_8 = kernel::mul_add(A3, n3_y_2, -n3_y_7);
-    let n3_y = h4 - n3_y_8;
-    let n4_x_1 = kernel::mul_add(s3, n3_y, -w6_y_7);
+    let ni3_y_1 = c4 * fi5_z;
+    let ni3_y_2 = kernel::mul_add(s4, f4_x, ni3_y_1);
+    let ni3_y_3 = XX3R * w3_x;
+    let ni3_y = w3_z * ni3_y_3;
+    let n3_y_1 = kernel::mul_add(-A3, ni3_y_2, ni3_y);
+    let n3_y = h4 + n3_y_1;
+    let n4_x_1 = kernel::mul_add(s3, n3_y, -w6_y_1);
     let n4_x_2 = ZZ4R * w4_z;
     let n4_x_3 = w4_y * n4_x_2;
     let n4_x_4 = kernel::mul_add(XX4R, wd4_x, -n4_x_3);
@@ -1004,36 +982,34 @@ pub fn mass_matrix_and_h_vector(
     let n3_x_2 = w3_z * n3_x_1;
     let n3_x_3 = kernel::mul_add(MY3R, vd3_z, -n3_x_2);
     let n3_x_4 = kernel::mul_add(XX3R, wd3_x, n3_x_3);
-    let n3_x_5 = kernel::mul_add(w3_y, n3_y_4, n3_x_4);
-    let n3_x_6 = kernel::mul_add(D4, n3_y_2, -n3_x_5);
-    let n3_x_7 = kernel::mul_add(s4, n4_y, -n3_x_6);
-    let n3_x = kernel::mul_add(c4, n4_x, -n3_x_7);
+    let n3_x_5 = kernel::mul_add(D4, ni3_y_2, -n3_x_4);
+    let n3_x_6 = kernel::mul_add(s4, n4_y, -n3_x_5);
+    let n3_x = kernel::mul_add(c4, n4_x, -n3_x_6);
     let n2_x = kernel::mul_add(c3, n3_x, -n4_x_1);
     let f2_x_1 = s3 * f3_y;
     let f2_x_2 = kernel::mul_add(c3, f3_x, -f2_x_1);
     let f2_x = kernel::mul_add(MX2R, u2_xx, f2_x_2);
     let f2_y_1 = c2 * f2_x;
-    let f2_y = kernel::mul_add(-MX2R, u2_xy, w6_y_2);
+    let f2_y = kernel::mul_add(-MX2R, u2_xy, ni2_x_2);
     let f1_x = kernel::mul_add(-s2, f2_y, f2_y_1);
     let f3_z_1 = D2 * f1_x;
     let f3_z_2 = kernel::mul_add(s2, n2_x, f3_z_1);
-    let f3_z = kernel::mul_add(MY3R, u3_zy, n3_y_2);
+    let f3_z = kernel::mul_add(MY3R, u3_zy, ni3_y_2);
     let n2_y_1 = XZ2R * qd2;
     let n2_y_2 = kernel::mul_add(XX2R, w2_x, -n2_y_1);
     let n2_y_3 = u1_xx * K9;
     let n2_y_4 = kernel::mul_add(qd2, n2_y_2, -n2_y_3);
-    let n2_y_5 = kernel::mul_add(w2_x, w6_y_4, n2_y_4);
-    let n2_y_6 = kernel::mul_add(A2, f3_z, n2_y_5);
-    let n2_y_7 = kernel::mul_add(D3, f2_x_2, -n2_y_6);
-    let n2_y_8 = kernel::mul_add(c3, n3_y, -n2_y_7);
-    let n2_y = kernel::mul_add(s3, n3_x, n2_y_8);
+    let n2_y_5 = kernel::mul_add(A2, f3_z, n2_y_4);
+    let n2_y_6 = kernel::mul_add(D3, f2_x_2, -n2_y_5);
+    let n2_y_7 = kernel::mul_add(c3, n3_y, -n2_y_6);
+    let n2_y = kernel::mul_add(s3, n3_x, n2_y_7);
     let h1 = kernel::mul_add(c2, n2_y, f3_z_2);
     let h3_1 = c2 * K10;
     let h3_2 = kernel::mul_add(-XZ2R, wd2_x, h3_1);
     let h3_3 = kernel::mul_add(w2_y, n2_y_2, -h3_2);
-    let h3_4 = kernel::mul_add(A2, w6_y_2, h3_3);
+    let h3_4 = kernel::mul_add(A2, ni2_x_2, h3_3);
     let h3_5 = n3_x_1 * w3_x;
-    let h3_6 = kernel::mul_add(-w3_y, n3_y_5, h3_5);
+    let h3_6 = kernel::mul_add(-w3_y, ni3_y_3, h3_5);
     let h3_7 = kernel::mul_add(YZ3, wd3_y, -h3_6);
     let h3_8 = kernel::mul_add(MY3R, vd3_x, -h3_7);
     let h3_9 = kernel::mul_add(A3, f4_z, h3_8);
@@ -1269,29 +1245,21 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let vd2_y_1 = c3 * vd2_x;
     let vd2_y = c2 * GRAVITY_Z;
     let vd3_x = kernel::mul_add(s3, vd2_y, vd2_y_1);
-    let vd4_x = c4 * vd3_x;
+    let vd4_x = vd3_x * c4;
     let vd3_y_1 = s3 * vd2_x;
     let vd3_y = kernel::mul_add(-c3, vd2_y, vd3_y_1);
     let vd5_x_1 = s5 * vd3_y;
     let vd5_x = kernel::mul_add(c5, vd4_x, -vd5_x_1);
     let g5 = MY5R * vd5_x;
-    let vd4_y = s4 * vd3_x;
+    let vd4_y = vd3_x * s4;
     let ni5_x = vd4_y * MY5R;
     let n4_x = c5 * ni5_x;
-    let n3_x_1 = c4 * n4_x;
-    let n3_x = kernel::mul_add(-s4, g5, n3_x_1);
-    let g4 = s5 * ni5_x;
-    let n2_x_1 = s3 * g4;
-    let n2_x = kernel::mul_add(c3, n3_x, -n2_x_1);
-    let n2_y_1 = s2 * n2_x;
-    let n2_y_2 = c3 * g4;
-    let n2_y = kernel::mul_add(s3, n3_x, n2_y_2);
-    let g1 = kernel::mul_add(c2, n2_y, n2_y_1);
     let ni3_z = vd3_x * MY3R;
     let g3_1 = kernel::mul_add(s4, n4_x, ni3_z);
     let g3 = kernel::mul_add(c4, g5, g3_1);
     let g2 = kernel::mul_add(c2, K10, -g3);
-    [g1, g2, -g3, g4, -g5, 0.0]
+    let g4 = s5 * ni5_x;
+    [0.0, g2, -g3, g4, -g5, 0.0]
 }
 /// The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`.
 #[inline]
@@ -2538,24 +2506,12 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j4_5_1 = z5_z * j4_1;
     let j4_5_2 = kernel::mul_add(z5_x, z4_z_2, j4_5_1);
     let j4_5 = kernel::mul_add(z5_y, j1_2_2, j4_5_2);
-    let z6_x_1 = c5 * z4_x;
-    let z6_x = kernel::mul_add(s5, z4_x_6, z6_x_1);
-    let j6_1_1 = c5 * z4_z;
-    let j6_1 = kernel::mul_add(s5, z5_z_3, j6_1_1);
-    let z6_y_1 = j4_1 * j6_1;
-    let z6_y_2 = kernel::mul_add(z4_z_2, z6_x, z6_y_1);
-    let z6_y_3 = z4_y * c5;
-    let z6_y = kernel::mul_add(s5, z5_y_4, z6_y_3);
-    let j4_6 = kernel::mul_add(j1_2_2, z6_y, z6_y_2);
     let j5_4_1 = z4_z * j5_1;
     let j5_4_2 = kernel::mul_add(z4_x, j5_1_2, j5_4_1);
     let j5_4 = kernel::mul_add(z4_y, j2_2_4, j5_4_2);
     let j5_5_1 = z5_z * j5_1;
     let j5_5_2 = kernel::mul_add(z5_x, j5_1_2, j5_5_1);
     let j5_5 = kernel::mul_add(z5_y, j2_2_4, j5_5_2);
-    let j5_6_1 = j5_1 * j6_1;
-    let j5_6_2 = kernel::mul_add(j5_1_2, z6_x, j5_6_1);
-    let j5_6 = kernel::mul_add(j2_2_4, z6_y, j5_6_2);
     let j1_1_1 = p4_y * z4_z_2;
     let j1_1 = kernel::mul_add(-p4_x, j1_2_2, j1_1_1);
     let j2_1_1 = p4_y * j5_1_2;
@@ -2564,18 +2520,21 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j4_3 = kernel::mul_add(-c1, j1_2_2, j4_3_1);
     let j5_3_1 = s1 * j5_1_2;
     let j5_3 = kernel::mul_add(-c1, j2_2_4, j5_3_1);
-    let j3_2_1 = p3_y_1 * z6_x;
-    let j3_2_2 = kernel::mul_add(j1_2_3, z6_y, j3_2_1);
-    let j3_2 = kernel::mul_add(z5_z_2, j6_1, j3_2_2);
+    let j6_1_1 = c5 * z4_z;
+    let j6_1 = kernel::mul_add(s5, z5_z_3, j6_1_1);
+    let z6_x_1 = c5 * z4_x;
+    let z6_x = kernel::mul_add(s5, z4_x_6, z6_x_1);
+    let z6_y_1 = p3_y_1 * z6_x;
+    let z6_y_2 = z4_y * c5;
+    let z6_y = kernel::mul_add(s5, z5_y_4, z6_y_2);
+    let j3_2_1 = kernel::mul_add(j1_2_3, z6_y, z6_y_1);
+    let j3_2 = kernel::mul_add(z5_z_2, j6_1, j3_2_1);
     let j3_3_1 = j1_3_1 * z6_x;
     let j3_3_2 = kernel::mul_add(j1_3_8, z6_y, j3_3_1);
     let j3_3 = kernel::mul_add(j1_3_5, j6_1, -j3_3_2);
     let j6_4_1 = z4_z * j6_1;
     let j6_4_2 = kernel::mul_add(z4_x, z6_x, j6_4_1);
     let j6_4 = kernel::mul_add(z4_y, z6_y, j6_4_2);
-    let j6_5_1 = z5_z * j6_1;
-    let j6_5_2 = kernel::mul_add(z5_x, z6_x, j6_5_1);
-    let j6_5 = kernel::mul_add(z5_y, z6_y, j6_5_2);
     let j6_6_1 = j6_1 * j6_1;
     let j6_6_2 = kernel::mul_add(z6_x, z6_x, j6_6_1);
     let j6_6 = kernel::mul_add(z6_y, z6_y, j6_6_2);
@@ -2587,9 +2546,9 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
         [-j1_1, -j1_2, j1_3, 0.0, 0.0, 0.0],
         [j2_1, j2_2, -j2_3, 0.0, 0.0, 0.0],
         [-j3_1, -j3_2, -j3_3, 0.0, 0.0, 0.0],
-        [-j4_1, -j4_3, -j4_3, j4_4, -j4_5, j4_6],
-        [j5_1, j5_3, j5_3, -j5_4, j5_5, -j5_6],
-        [-j6_1, -j6_3, -j6_3, j6_4, -j6_5, j6_6],
+        [-j4_1, -j4_3, -j4_3, j4_4, -j4_5, 0.0],
+        [j5_1, j5_3, j5_3, -j5_4, j5_5, 0.0],
+        [-j6_1, -j6_3, -j6_3, j6_4, 0.0, j6_6],
     ]
 }
 /// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =
@@ -3094,9 +3053,8 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
     let w2_y = c2 * qd1;
-    let w2_4_1 = qd2 * w2_y;
     let w2_4 = qdd1 * s2;
-    let wd2_x = w2_4 + w2_4_1;
+    let wd2_x = kernel::mul_add(qd2, w2_y, w2_4);
     let w2_x_1 = wd2_x * s3;
     let w2_x = s2 * qd1;
     let w2_5_1 = qd2 * w2_x;
@@ -3122,20 +3080,19 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w3_y_4 = w2_x * s3;
     let w3_y = kernel::mul_add(-w2_y, c3, w3_y_4);
     let wd3_x = kernel::mul_add(qd3, w3_y, -w3_y_3);
-    let w2_8_1 = w3_y * w3_z;
-    let w2_8_2 = wd3_x + w2_8_1;
-    let w2_8_3 = kernel::mul_add(w2_8_2, D4, w3_y_1);
-    let w2_8_4 = qd2 * qd2;
-    let w2_8_5 = kernel::mul_add(w2_y, w2_y, w2_8_4);
-    let w2_8_6 = qdd1 * D2;
-    let w2_8_7 = c2 * w2_8_6;
-    let w2_8 = kernel::mul_add(-s2, GRAVITY_Z, w2_8_7);
+    let w2_8_1 = kernel::mul_add(w3_y, w3_z, wd3_x);
+    let w2_8_2 = kernel::mul_add(w2_8_1, D4, w3_y_1);
+    let w2_8_3 = qd2 * qd2;
+    let w2_8_4 = kernel::mul_add(w2_y, w2_y, w2_8_3);
+    let w2_8_5 = qdd1 * D2;
+    let w2_8_6 = c2 * w2_8_5;
+    let w2_8 = kernel::mul_add(-s2, GRAVITY_Z, w2_8_6);
     let w2_2_1 = kernel::mul_add(-w2_5, D3, w2_8);
-    let w2_2_2 = kernel::mul_add(w2_8_5, A2, w2_2_1);
+    let w2_2_2 = kernel::mul_add(w2_8_4, A2, w2_2_1);
     let w2_2_3 = c3 * w2_2_2;
     let w2_2 = w2_y * w2_x;
     let w2_7_1 = qdd2 + w2_2;
-    let w2_7_2 = s2 * w2_8_6;
+    let w2_7_2 = s2 * w2_8_5;
     let w2_7 = kernel::mul_add(c2, GRAVITY_Z, w2_7_2);
     let w3_15_1 = kernel::mul_add(-w2_4, D3, w2_7);
     let w3_15_2 = kernel::mul_add(w2_7_1, A2, w3_15_1);
@@ -3149,7 +3106,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w4_22_2 = kernel::mul_add(w4_22_1, D4, w3_9_3);
     let w4_22_3 = w3_15 - w4_22_2;
     let w4_22_4 = c4 * w4_22_3;
-    let w4_22 = kernel::mul_add(s4, w2_8_3, w4_22_4);
+    let w4_22 = kernel::mul_add(s4, w2_8_2, w4_22_4);
     let w3_14_1 = s3 * w2_2_2;
     let w3_14 = kernel::mul_add(c3, w3_15_2, w3_14_1);
     let vd4_z_1 = w3_13 - w3_9;
@@ -3161,7 +3118,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w5_29_1 = vd4_z * s5;
     let w5_29 = kernel::mul_add(w4_22, c5, -w5_29_1);
     let w4_21_1 = s4 * w4_22_3;
-    let w4_21 = kernel::mul_add(-c4, w2_8_3, w4_21_1);
+    let w4_21 = kernel::mul_add(-c4, w2_8_2, w4_21_1);
     let w6_35_1 = w4_21 * c6;
     let w6_35 = kernel::mul_add(w5_29, s6, w6_35_1);
     let w5_28_1 = s4 * s5;
@@ -3530,7 +3487,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w3_19_1 = s4 * w1_19_1;
     let w3_19 = kernel::mul_add(c4, w1_22_1, w3_19_1);
     let w1_10_1 = w1_35_2 * vd2_z_2;
-    let w1_10 = kernel::mul_add(-w1_35_5, w2_8_2, w1_10_1);
+    let w1_10 = kernel::mul_add(-w1_35_5, w2_8_1, w1_10_1);
     let w1_14_1 = w3_9_2 * w1_35_19;
     let w1_14_2 = kernel::mul_add(vd4_z_1, w1_35_23, w1_14_1);
     let w1_14_3 = kernel::mul_add(w1_35_5, vd3_z, -w1_14_2);
@@ -3538,7 +3495,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_15_1 = w4_22_1 * w1_35_19;
     let w1_15_2 = kernel::mul_add(-w1_35_23, vd4_z_4, w1_15_1);
     let w1_15_3 = kernel::mul_add(w1_35_2, vd3_z, -w1_15_2);
-    let w1_15 = kernel::mul_add(w2_8_2, w1_35_13, w1_15_3);
+    let w1_15 = kernel::mul_add(w2_8_1, w1_35_13, w1_15_3);
     let w3_20 = kernel::mul_add(s4, w1_22_6, w3_16_1);
     let w1_9_1 = vd2_z_1 * w1_35_5;
     let w1_9 = kernel::mul_add(wd3_x, w1_35_2, w1_9_1);
@@ -3554,32 +3511,30 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_12_1 = kernel::mul_add(-w3_y, w3_y, w3_9_1);
     let w1_12_2 = w1_35_2 * w1_12_1;
     let w1_12 = kernel::mul_add(w1_35_5, w4_22_1, w1_12_2);
-    let w3_11 = wd3_x - w2_8_1;
+    let w3_11 = kernel::mul_add(-w3_y, w3_z, wd3_x);
     let w3_12 = vd2_z_1 - wd3_y;
-    let w1_13 = kernel::mul_add(-w1_35_2, w2_8_1, w1_9_1);
     let w1_3_1 = s2 * vd2_z_3;
-    let w1_3_2 = w2_4_1 + wd2_x;
+    let w1_3_2 = kernel::mul_add(qd2, w2_y, wd2_x);
     let w1_3 = kernel::mul_add(-c2, w1_3_2, w1_3_1);
     let w1_7_1 = c2 * D2;
     let w1_7_2 = c2 * vd2_z;
-    let w1_7_3 = kernel::mul_add(-w2_8_5, w1_7_1, w1_7_2);
+    let w1_7_3 = kernel::mul_add(-w2_8_4, w1_7_1, w1_7_2);
     let w1_7_4 = s2 * D2;
     let w1_7 = kernel::mul_add(w2_7_1, w1_7_4, -w1_7_3);
     let w1_8_1 = qdd2 - w2_2;
     let w1_8_2 = s2 * vd2_z;
     let w1_8_3 = kernel::mul_add(w1_8_1, w1_7_1, w1_8_2);
-    let w1_8_4 = kernel::mul_add(w2_x, w2_x, w2_8_4);
+    let w1_8_4 = kernel::mul_add(w2_x, w2_x, w2_8_3);
     let w1_8 = kernel::mul_add(w1_7_4, w1_8_4, -w1_8_3);
     let w1_2_1 = c2 * w2_5_1;
     let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
     let w1_4_1 = s2 * w2_7_1;
-    let w1_4_2 = kernel::mul_add(-w2_x, w2_x, w2_8_4);
+    let w1_4_2 = kernel::mul_add(-w2_x, w2_x, w2_8_3);
     let w1_4 = kernel::mul_add(c2, w1_4_2, w1_4_1);
-    let w1_5_1 = kernel::mul_add(-w2_y, w2_y, w2_8_4);
+    let w1_5_1 = kernel::mul_add(-w2_y, w2_y, w2_8_3);
     let w1_5_2 = s2 * w1_5_1;
     let w1_5 = kernel::mul_add(-c2, w1_8_1, w1_5_2);
     let w3_10 = kernel::mul_add(-w3_y, w3_y, vd4_z_3);
-    let w1_6 = kernel::mul_add(-s2, w2_4_1, w1_2_1);
     let w2_3 = kernel::mul_add(-w2_y, w2_y, vd2_z_4);
     [
         [
@@ -3588,14 +3543,14 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
             -w1_3,
             -w1_4,
             w1_5,
-            -w1_6,
+            0.0,
             w1_7,
             -w1_8,
             -w1_9,
             -w1_10,
             -w1_11,
             w1_12,
-            w1_13,
+            0.0,
             -w1_14,
             w1_15,
             -w1_16,
@@ -3954,9 +3909,8 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
     let w2_y = c2 * qd1;
-    let w2_3_1 = qd2 * w2_y;
     let w2_3 = qdd1 * s2;
-    let wd2_x = w2_3 + w2_3_1;
+    let wd2_x = kernel::mul_add(qd2, w2_y, w2_3);
     let w2_x_1 = wd2_x * s3;
     let w2_x = s2 * qd1;
     let wd2_y_1 = qd2 * w2_x;
@@ -3982,24 +3936,23 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w3_y_4 = w2_x * s3;
     let w3_y = kernel::mul_add(-w2_y, c3, w3_y_4);
     let wd3_x = kernel::mul_add(qd3, w3_y, -w3_y_3);
-    let w2_2_1 = w3_y * w3_z;
-    let w2_2_2 = wd3_x + w2_2_1;
-    let w2_2_3 = kernel::mul_add(w2_2_2, D4, w3_y_1);
-    let w2_2_4 = qd2 * qd2;
-    let w2_2_5 = kernel::mul_add(w2_y, w2_y, w2_2_4);
-    let w2_2_6 = qdd1 * D2;
-    let w2_2_7 = c2 * w2_2_6;
-    let w2_2_8 = kernel::mul_add(-s2, GRAVITY_Z, w2_2_7);
-    let w2_2_9 = kernel::mul_add(wd2_y_2, D3, -w2_2_8);
-    let w2_2_10 = kernel::mul_add(w2_2_5, A2, -w2_2_9);
-    let w2_2_11 = c3 * w2_2_10;
+    let w2_2_1 = kernel::mul_add(w3_y, w3_z, wd3_x);
+    let w2_2_2 = kernel::mul_add(w2_2_1, D4, w3_y_1);
+    let w2_2_3 = qd2 * qd2;
+    let w2_2_4 = kernel::mul_add(w2_y, w2_y, w2_2_3);
+    let w2_2_5 = qdd1 * D2;
+    let w2_2_6 = c2 * w2_2_5;
+    let w2_2_7 = kernel::mul_add(-s2, GRAVITY_Z, w2_2_6);
+    let w2_2_8 = kernel::mul_add(wd2_y_2, D3, -w2_2_7);
+    let w2_2_9 = kernel::mul_add(w2_2_4, A2, -w2_2_8);
+    let w2_2_10 = c3 * w2_2_9;
     let w2_2 = w2_y * w2_x;
     let w2_5_1 = qdd2 + w2_2;
-    let w2_5_2 = s2 * w2_2_6;
+    let w2_5_2 = s2 * w2_2_5;
     let w2_5 = kernel::mul_add(c2, GRAVITY_Z, w2_5_2);
     let w3_9_1 = kernel::mul_add(-w2_3, D3, w2_5);
     let w3_9_2 = kernel::mul_add(w2_5_1, A2, w3_9_1);
-    let w3_9 = kernel::mul_add(-s3, w3_9_2, w2_2_11);
+    let w3_9 = kernel::mul_add(-s3, w3_9_2, w2_2_10);
     let w3_6_1 = w3_z * w3_z;
     let w3_6_2 = kernel::mul_add(w3_y, w3_y, w3_6_1);
     let w3_6_3 = A3 * w3_6_2;
@@ -4009,8 +3962,8 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let vd4_x_2 = kernel::mul_add(vd4_x_1, D4, w3_6_3);
     let vd4_x_3 = w3_9 - vd4_x_2;
     let vd4_x_4 = c4 * vd4_x_3;
-    let vd4_x = kernel::mul_add(s4, w2_2_3, vd4_x_4);
-    let vd4_z_1 = s3 * w2_2_10;
+    let vd4_x = kernel::mul_add(s4, w2_2_2, vd4_x_4);
+    let vd4_z_1 = s3 * w2_2_9;
     let vd4_z_2 = kernel::mul_add(c3, w3_9_2, vd4_z_1);
     let vd4_z_3 = w3_8 - w3_6;
     let vd4_z_4 = kernel::mul_add(A3, vd4_z_3, -vd4_z_2);
@@ -4019,7 +3972,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w5_14_1 = s5 * vd4_z;
     let w5_14 = kernel::mul_add(c5, vd4_x, -w5_14_1);
     let vd4_y_1 = s4 * vd4_x_3;
-    let vd4_y = kernel::mul_add(-c4, w2_2_3, vd4_y_1);
+    let vd4_y = kernel::mul_add(-c4, w2_2_2, vd4_y_1);
     let w4_y_1 = s4 * c5;
     let w4_y_2 = vd4_y * w4_y_1;
     let w4_y_3 = kernel::mul_add(c4, w5_14, w4_y_2);
@@ -4168,7 +4121,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w1_9_1 = vd4_x_1 * w1_14_15;
     let w1_9_2 = kernel::mul_add(-vd4_z_5, w1_14_21, w1_9_1);
     let w1_9_3 = kernel::mul_add(w1_14_2, vd3_z, -w1_9_2);
-    let w1_9 = kernel::mul_add(w2_2_2, w1_14_9, w1_9_3);
+    let w1_9 = kernel::mul_add(w2_2_1, w1_14_9, w1_9_3);
     let w3_11 = kernel::mul_add(s4, w1_11_1, w3_10_1);
     let w1_6_1 = vd2_z_1 * w1_14_6;
     let w1_6 = kernel::mul_add(wd3_x, w1_14_2, w1_6_1);
@@ -4179,28 +4132,26 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w1_7_2 = w1_14_2 * w1_7_1;
     let w1_7 = kernel::mul_add(-w1_14_6, vd4_x_1, w1_7_2);
     let w3_7 = vd2_z_1 - wd3_y;
-    let w1_8 = kernel::mul_add(-w1_14_2, w2_2_1, w1_6_1);
     let w1_5_1 = c2 * D2;
     let w1_5_2 = c2 * vd2_z;
-    let w1_5_3 = kernel::mul_add(-w2_2_5, w1_5_1, w1_5_2);
+    let w1_5_3 = kernel::mul_add(-w2_2_4, w1_5_1, w1_5_2);
     let w1_5_4 = s2 * D2;
     let w1_5 = kernel::mul_add(w2_5_1, w1_5_4, -w1_5_3);
     let w1_2_1 = c2 * wd2_y_1;
     let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
     let w1_3_1 = s2 * w2_5_1;
-    let w1_3_2 = kernel::mul_add(-w2_x, w2_x, w2_2_4);
+    let w1_3_2 = kernel::mul_add(-w2_x, w2_x, w2_2_3);
     let w1_3 = kernel::mul_add(c2, w1_3_2, w1_3_1);
-    let w1_4 = kernel::mul_add(-s2, w2_3_1, w1_2_1);
     [
         [
             qdd1,
             w1_2,
             -w1_3,
-            -w1_4,
+            0.0,
             w1_5,
             -w1_6,
             -w1_7,
-            w1_8,
+            0.0,
             w1_9,
             -w1_10,
             -w1_11,

@@ -25,7 +25,6 @@ const URDF_LENGTH_4_25E_1: f32 = c64::URDF_LENGTH_4_25E_1 as f32;
 const GRAVITY_Z: f32 = c64::GRAVITY_Z as f32;
 const URDF_LENGTH_9_465E_2: f32 = c64::URDF_LENGTH_9_465E_2 as f32;
 const URDF_LENGTH_8_23E_2: f32 = c64::URDF_LENGTH_8_23E_2 as f32;
-const URDF_LENGTH_8_9159E_2: f32 = c64::URDF_LENGTH_8_9159E_2 as f32;
 const K1: f32 = c64::K1 as f32;
 const K2: f32 = c64::K2 as f32;
 const K3: f32 = c64::K3 as f32;
@@ -67,10 +66,6 @@ const K38: f32 = c64::K38 as f32;
 const K39: f32 = c64::K39 as f32;
 const K40: f32 = c64::K40 as f32;
 const K41: f32 = c64::K41 as f32;
-const K42: f32 = c64::K42 as f32;
-const K43: f32 = c64::K43 as f32;
-const K44: f32 = c64::K44 as f32;
-const K45: f32 = c64::K45 as f32;
 /// The double-precision values of the constants this module reads.
 mod c64 {
     pub use super::super::constants::*;
@@ -131,16 +126,16 @@ pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
 ];
 /// Bound on `|H_i − H_s,i|` (f32 evaluation) over the box.
 pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = [
-    0.433934078088968,
-    0.07298179278752982,
-    0.07238722733339928,
-    0.07211178290214228,
-    0.00002603374054608841,
+    0.43347423766577936,
+    0.0729717194645164,
+    0.07237773215228267,
+    0.07210257679194824,
+    0.00002385398332657804,
     0.00000004124885274485406,
 ];
 /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
 pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = [
-    0.5509185844128528,
+    0.5504757262925176,
     0.07304289513332739,
     0.07241175112151557,
     0.07211732968140654,
@@ -299,73 +294,71 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
         q6,
     ]);
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let w2_x = s2 * qd1;
-    let w2_y_1 = w2_x * s3;
     let w2_y = c2 * qd1;
-    let w3_y = kernel::mul_addf(-w2_y, c3, w2_y_1);
+    let u2_xx_1 = qd2 * qd2;
+    let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_1);
+    let vd2_x = s2 * GRAVITY_Z;
+    let w2_x_1 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
+    let w2_x = s2 * qd1;
+    let u2_xy = w2_y * w2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let w3_y_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
+    let w3_y_2 = s3 * w3_y_1;
+    let w3_y_3 = kernel::mul_addf(c3, w2_x_1, w3_y_2);
+    let w3_y_4 = s3 * w2_x;
+    let w3_y = kernel::mul_addf(-w2_y, c3, w3_y_4);
+    let w3_z = qd2 + qd3;
+    let u3_xx_1 = w3_z * w3_z;
+    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_1);
+    let vd3_y_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xx, -w3_y_3);
+    let vd3_y_2 = s4 * vd3_y_1;
+    let vd3_y_3 = c3 * w3_y_1;
+    let vd3_y = kernel::mul_addf(s3, w2_x_1, -vd3_y_3);
+    let w3_x_1 = c3 * w2_x;
+    let w3_x = kernel::mul_addf(w2_y, s3, w3_x_1);
+    let u3_xy = w3_y * w3_x;
+    let vd4_y_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
+    let vd4_y = kernel::mul_addf(-c4, vd4_y_1, vd3_y_2);
+    let w4_x_1 = c4 * w3_x;
+    let w4_x = kernel::mul_addf(-w3_y, s4, w4_x_1);
+    let w4_z = qd4 + w3_z;
+    let w5_y_1 = w4_z * c5;
+    let w5_y = kernel::mul_addf(s5, w4_x, -w5_y_1);
+    let w4_y_1 = s4 * w3_x;
+    let w4_y = kernel::mul_addf(w3_y, c4, w4_y_1);
+    let w5_z = w4_y + qd5;
+    let wd2_x_1 = w5_z * ZZ5R;
+    let wd2_x_2 = kernel::mul_addf(w5_y, YZ5R, -wd2_x_1);
+    let wd2_x_3 = YZ5R * w5_z;
+    let wd2_x_4 = w5_z * wd2_x_3;
+    let wd2_x_5 = kernel::mul_addf(w5_y, wd2_x_2, -wd2_x_4);
+    let wd2_x_6 = kernel::mul_addf(vd4_y, MY5R, wd2_x_5);
     let wd2_x = qd2 * w2_y;
     let wd2_y_1 = wd2_x * c3;
     let wd2_y = qd2 * w2_x;
     let wd3_x_1 = kernel::mul_addf(-s3, wd2_y, wd2_y_1);
     let wd3_x = kernel::mul_addf(qd3, w3_y, -wd3_x_1);
-    let w3_x_1 = wd3_x * c4;
-    let w3_x_2 = w2_x * c3;
-    let w3_x = kernel::mul_addf(w2_y, s3, w3_x_2);
-    let wd3_y_1 = wd2_x * s3;
-    let wd3_y_2 = kernel::mul_addf(c3, wd2_y, wd3_y_1);
-    let wd3_y = kernel::mul_addf(qd3, w3_x, wd3_y_2);
-    let w4_y_1 = kernel::mul_addf(s4, wd3_y, w3_x_1);
-    let w4_y_2 = w3_x * s4;
-    let w4_y = kernel::mul_addf(w3_y, c4, w4_y_2);
-    let wd4_x = kernel::mul_addf(w4_y, qd4, w4_y_1);
-    let w4_x_1 = w3_x * c4;
-    let w4_x = kernel::mul_addf(-w3_y, s4, w4_x_1);
-    let w3_z = qd2 + qd3;
-    let w4_z = w3_z + qd4;
-    let w5_y_1 = w4_z * c5;
-    let w5_y = kernel::mul_addf(s5, w4_x, -w5_y_1);
+    let wd3_y_1 = wd3_x * c4;
+    let wd3_y_2 = wd2_x * s3;
+    let wd3_y_3 = kernel::mul_addf(c3, wd2_y, wd3_y_2);
+    let wd3_y = kernel::mul_addf(qd3, w3_x, wd3_y_3);
+    let wd4_x_1 = kernel::mul_addf(s4, wd3_y, wd3_y_1);
+    let wd4_x = kernel::mul_addf(qd4, w4_y, wd4_x_1);
     let wd5_x_1 = qd5 * w5_y;
     let wd5_x = kernel::mul_addf(c5, wd4_x, wd5_x_1);
-    let w5_z = w4_y + qd5;
-    let w5_x_1 = w5_z * ZZ5R;
-    let w5_x_2 = kernel::mul_addf(w5_y, YZ5R, -w5_x_1);
-    let w5_x_3 = YZ5R * w5_z;
-    let w5_x_4 = w5_z * w5_x_3;
-    let w5_x_5 = kernel::mul_addf(w5_y, w5_x_2, -w5_x_4);
-    let w5_x_6 = kernel::mul_addf(wd5_x, XX5R, -w5_x_5);
-    let w5_x_7 = w4_z * s5;
-    let w5_x = kernel::mul_addf(c5, w4_x, w5_x_7);
+    let w5_x_1 = kernel::mul_addf(wd5_x, XX5R, -wd2_x_6);
+    let w5_x_2 = w4_z * s5;
+    let w5_x = kernel::mul_addf(c5, w4_x, w5_x_2);
     let w6_y_1 = w5_z * c6;
     let w6_y = kernel::mul_addf(s6, w5_x, w6_y_1);
     let w6_z = w5_y - qd6;
     let ni6_x_1 = w6_z * ZZ6;
     let ni6_x = w6_y * ni6_x_1;
-    let w6_x_1 = kernel::mul_addf(c6, ni6_x, -w5_x_6);
+    let w6_x_1 = kernel::mul_addf(c6, ni6_x, -w5_x_1);
     let w6_x_2 = w5_z * s6;
     let w6_x = kernel::mul_addf(c6, w5_x, -w6_x_2);
     let ni6_y = ni6_x_1 * w6_x;
-    let u4_yz_1 = kernel::mul_addf(s6, ni6_y, -w6_x_1);
-    let u4_yz = kernel::mul_addf(-w4_y, w4_z, wd4_x);
-    let u2_xx_1 = qd2 * qd2;
-    let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_1);
-    let vd2_x = s2 * GRAVITY_Z;
-    let u2_xy_1 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
-    let u2_xy = w2_y * w2_x;
-    let vd2_y = c2 * GRAVITY_Z;
-    let u3_xx_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
-    let u3_xx_2 = s3 * u3_xx_1;
-    let u3_xx_3 = kernel::mul_addf(c3, u2_xy_1, u3_xx_2);
-    let u3_xx_4 = w3_z * w3_z;
-    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_4);
-    let vd3_y_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xx, -u3_xx_3);
-    let vd3_y_2 = s4 * vd3_y_1;
-    let vd3_y_3 = c3 * u3_xx_1;
-    let vd3_y = kernel::mul_addf(s3, u2_xy_1, -vd3_y_3);
-    let u3_xy = w3_y * w3_x;
-    let vd5_z_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
-    let vd5_z_2 = kernel::mul_addf(-c4, vd5_z_1, vd3_y_2);
-    let vd5_z = kernel::mul_addf(URDF_LENGTH_1_0915E_1, u4_yz, -vd5_z_2);
-    let n5_x = kernel::mul_addf(vd5_z, MY5R, u4_yz_1);
+    let n5_x = kernel::mul_addf(s6, ni6_y, -w6_x_1);
     let wd5_y_1 = qd5 * w5_x;
     let wd5_y = kernel::mul_addf(s5, wd4_x, -wd5_y_1);
     let h6 = ZZ6 * wd5_y;
@@ -375,83 +368,68 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let wd4_y = kernel::mul_addf(qd4, w4_x, -wd4_y_3);
     let n5_y_1 = YZ5R * wd4_y;
     let n5_y_2 = kernel::mul_addf(w5_z, wd4_y_1, n5_y_1);
-    let n5_y_3 = kernel::mul_addf(w5_x_2, w5_x, n5_y_2);
+    let n5_y_3 = kernel::mul_addf(wd2_x_2, w5_x, n5_y_2);
     let n5_y = h6 + n5_y_3;
     let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
-    let u3_zx = kernel::mul_addf(w3_x, w3_z, wd3_y);
+    let u3_zx = kernel::mul_addf(w3_z, w3_x, wd3_y);
     let vd3_z = wd2_y * K4;
     let vd4_z = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
-    let n4_x_1 = w4_z * ZZ4R;
-    let n4_x_2 = kernel::mul_addf(w4_y, YZ4R, -n4_x_1);
-    let n4_x_3 = YZ4R * w4_z;
-    let n4_x_4 = w4_z * n4_x_3;
-    let n4_x_5 = kernel::mul_addf(w4_y, n4_x_2, -n4_x_4);
-    let n4_x_6 = kernel::mul_addf(vd4_z, MY4R, -n4_x_5);
-    let n4_x_7 = kernel::mul_addf(u5_zy, K5, n4_x_6);
-    let n4_x_8 = kernel::mul_addf(s5, n5_y, n4_x_7);
-    let n4_x = kernel::mul_addf(c5, n5_x, n4_x_8);
-    let vd4_x_1 = c4 * vd3_y_1;
-    let vd4_x = kernel::mul_addf(s4, vd5_z_1, vd4_x_1);
-    let u4_xz = kernel::mul_addf(-w4_z, w4_x, wd4_y);
-    let u4_zz_1 = kernel::mul_addf(-URDF_LENGTH_1_0915E_1, u4_xz, vd4_x);
-    let u4_zz_2 = w4_y * w4_y;
-    let u4_zz = kernel::mul_addf(w4_x, w4_x, u4_zz_2);
+    let n4_x_1 = w4_z * YZ4R;
+    let n4_x_2 = w4_z * n4_x_1;
+    let n4_x_3 = kernel::mul_addf(vd4_z, MY4R, n4_x_2);
+    let n4_x_4 = kernel::mul_addf(u5_zy, K5, n4_x_3);
+    let n4_x_5 = kernel::mul_addf(s5, n5_y, n4_x_4);
+    let n4_x = kernel::mul_addf(c5, n5_x, n4_x_5);
+    let vd4_x_1 = wd2_x_3 * w5_x;
+    let vd4_x_2 = kernel::mul_addf(ZZ5R, wd4_y, vd4_x_1);
+    let vd4_x_3 = kernel::mul_addf(w5_y, wd4_y_1, vd4_x_2);
+    let vd4_x_4 = kernel::mul_addf(YZ5R, wd5_y, vd4_x_3);
+    let vd4_x_5 = kernel::mul_addf(s6, ni6_x, -vd4_x_4);
+    let vd4_x_6 = kernel::mul_addf(c6, ni6_y, vd4_x_5);
+    let vd4_x_7 = c4 * vd3_y_1;
+    let vd4_x = kernel::mul_addf(s4, vd4_y_1, vd4_x_7);
+    let u4_zz_1 = w4_y * w4_y;
+    let u4_zz = kernel::mul_addf(w4_x, w4_x, u4_zz_1);
     let vd5_x_1 = kernel::mul_addf(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
     let vd5_x_2 = s5 * vd5_x_1;
-    let vd5_x = kernel::mul_addf(c5, u4_zz_1, -vd5_x_2);
-    let h5_1 = w5_x_3 * w5_x;
-    let h5_2 = kernel::mul_addf(ZZ5R, wd4_y, h5_1);
-    let h5_3 = kernel::mul_addf(w5_y, wd4_y_1, h5_2);
-    let h5_4 = kernel::mul_addf(YZ5R, wd5_y, h5_3);
-    let h5_5 = kernel::mul_addf(s6, ni6_x, -h5_4);
-    let h5_6 = kernel::mul_addf(c6, ni6_y, h5_5);
-    let h5 = kernel::mul_addf(MY5R, vd5_x, h5_6);
+    let vd5_x = kernel::mul_addf(c5, vd4_x, -vd5_x_2);
+    let h5 = kernel::mul_addf(MY5R, vd5_x, vd4_x_6);
     let u5_xy = kernel::mul_addf(w5_y, w5_x, wd4_y);
     let fi5_x = MY5R * u5_xy;
     let u5_yy_1 = c5 * fi5_x;
     let u5_yy_2 = w5_z * w5_z;
     let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
     let fi5_y = MY5R * u5_yy;
-    let ni4_y_1 = kernel::mul_addf(-s5, fi5_y, u5_yy_1);
-    let ni4_y = n4_x_2 * w4_x;
-    let n4_y_1 = kernel::mul_addf(-URDF_LENGTH_1_0915E_1, ni4_y_1, ni4_y);
-    let n4_y = h5 + n4_y_1;
-    let n3_x_1 = wd3_x * XX3R;
-    let n3_x_2 = w3_z * ZZ3R;
-    let n3_x_3 = kernel::mul_addf(w3_x, XZ3R, n3_x_2);
-    let n3_x_4 = kernel::mul_addf(w3_y, n3_x_3, n3_x_1);
-    let n3_x_5 = kernel::mul_addf(s4, n4_y, n3_x_4);
-    let n3_x = kernel::mul_addf(c4, n4_x, n3_x_5);
-    let u4_zy_1 = qd2 * ZZ2R;
-    let u4_zy_2 = kernel::mul_addf(w2_x, XZ2R, u4_zy_1);
-    let u4_zy_3 = wd2_x * XX2R;
-    let u4_zy_4 = kernel::mul_addf(w2_y, u4_zy_2, u4_zy_3);
-    let u4_zy_5 = kernel::mul_addf(c3, n3_x, -u4_zy_4);
-    let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
+    let n4_y_1 = kernel::mul_addf(-s5, fi5_y, u5_yy_1);
+    let n4_y = kernel::mul_addf(-URDF_LENGTH_1_0915E_1, n4_y_1, h5);
+    let ni3_x = wd3_x * XX3R;
+    let n3_x_1 = kernel::mul_addf(s4, n4_y, ni3_x);
+    let n3_x = kernel::mul_addf(c4, n4_x, n3_x_1);
+    let ni2_x = wd2_x * XX2R;
+    let u4_zy_1 = kernel::mul_addf(-c3, n3_x, ni2_x);
+    let u4_zy = kernel::mul_addf(w4_z, w4_y, wd4_x);
     let fi4_z = MY4R * u4_zy;
     let f4_z_1 = kernel::mul_addf(s5, fi5_x, fi4_z);
     let f4_z = kernel::mul_addf(c5, fi5_y, f4_z_1);
-    let n3_y_1 = XZ3R * w3_z;
+    let n3_y_1 = w3_z * XZ3R;
     let n3_y_2 = kernel::mul_addf(XX3R, w3_x, n3_y_1);
     let n3_y_3 = wd2_y * K9;
     let n3_y_4 = kernel::mul_addf(w3_z, n3_y_2, n3_y_3);
-    let n3_y_5 = kernel::mul_addf(w3_x, n3_x_3, -n3_y_4);
-    let n3_y_6 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f4_z, n3_y_5);
-    let n3_y_7 = kernel::mul_addf(c4, n4_y, -n3_y_6);
-    let n3_y = kernel::mul_addf(s4, n4_x, -n3_y_7);
-    let n2_x = kernel::mul_addf(s3, n3_y, -u4_zy_5);
+    let n3_y_5 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
+    let n3_y_6 = kernel::mul_addf(c4, n4_y, -n3_y_5);
+    let n3_y = kernel::mul_addf(s4, n4_x, -n3_y_6);
+    let n2_x = kernel::mul_addf(s3, n3_y, u4_zy_1);
     let f3_z_1 = s2 * n2_x;
     let f3_z = kernel::mul_addf(-u3_zx, MX3R, f4_z);
-    let n2_y_1 = qd2 * XZ2R;
-    let n2_y_2 = kernel::mul_addf(XX2R, w2_x, n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_addf(-w2_x, u4_zy_2, n2_y_3);
-    let n2_y_5 = kernel::mul_addf(URDF_LENGTH_4_25E_1, f3_z, -n2_y_4);
-    let n2_y_6 = kernel::mul_addf(s3, n3_x, n2_y_5);
-    let n2_y = kernel::mul_addf(c3, n3_y, n2_y_6);
+    let ni2_y_1 = qd2 * XZ2R;
+    let ni2_y_2 = kernel::mul_addf(XX2R, w2_x, ni2_y_1);
+    let ni2_y = qd2 * ni2_y_2;
+    let n2_y_1 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, f3_z, ni2_y);
+    let n2_y_2 = kernel::mul_addf(s3, n3_x, -n2_y_1);
+    let n2_y = kernel::mul_addf(c3, n3_y, n2_y_2);
     let h1 = kernel::mul_addf(-c2, n2_y, f3_z_1);
     let u4_xy = w4_y * w4_x;
-    let f4_x = kernel::mul_addf(MY4R, u4_xy, ni4_y_1);
+    let f4_x = kernel::mul_addf(MY4R, u4_xy, n4_y_1);
     let u4_yy_1 = w4_z * w4_z;
     let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
     let fi4_y = MY4R * u4_yy;
@@ -462,23 +440,21 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let fi3_x = u3_xx * MX3R;
     let f3_x_1 = kernel::mul_addf(-s4, f4_y, fi3_x);
     let f3_x = kernel::mul_addf(c4, f4_x, f3_x_1);
-    let h4_1 = s3 * f3_x;
-    let h4_2 = kernel::mul_addf(c3, f3_y, h4_1);
-    let h4_3 = wd3_x * XZ3R;
-    let h4_4 = kernel::mul_addf(-w3_y, n3_y_2, h4_3);
-    let h4_5 = kernel::mul_addf(vd3_y, MX3R, -h4_4);
-    let h4_6 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f3_y_2, h4_5);
-    let h4_7 = n4_x_3 * w4_x;
-    let h4_8 = kernel::mul_addf(YZ4R, wd4_y, -h4_7);
-    let h4_9 = kernel::mul_addf(MY4R, vd4_x, h4_8);
-    let h4_10 = kernel::mul_addf(c5, n5_y, -h4_9);
-    let h4 = kernel::mul_addf(s5, n5_x, -h4_10);
-    let h3 = h4 - h4_6;
+    let ni4_z_1 = s3 * f3_x;
+    let ni4_z_2 = kernel::mul_addf(c3, f3_y, ni4_z_1);
+    let ni4_z_3 = wd3_x * XZ3R;
+    let ni4_z_4 = kernel::mul_addf(-w3_y, n3_y_2, ni4_z_3);
+    let ni4_z_5 = kernel::mul_addf(vd3_y, MX3R, -ni4_z_4);
+    let ni4_z_6 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f3_y_2, ni4_z_5);
+    let ni4_z = MY4R * vd4_x;
+    let h4_1 = kernel::mul_addf(-c5, n5_y, ni4_z);
+    let h4 = kernel::mul_addf(s5, n5_x, h4_1);
+    let h3 = h4 - ni4_z_6;
     let h2_1 = c2 * K10;
     let h2_2 = kernel::mul_addf(-wd2_x, XZ2R, h2_1);
-    let h2_3 = kernel::mul_addf(w2_y, n2_y_2, h2_2);
+    let h2_3 = kernel::mul_addf(w2_y, ni2_y_2, h2_2);
     let h2_4 = h3 + h2_3;
-    let h2 = kernel::mul_addf(URDF_LENGTH_4_25E_1, h4_2, -h2_4);
+    let h2 = kernel::mul_addf(URDF_LENGTH_4_25E_1, ni4_z_2, -h2_4);
     [h1, h2, -h3, -h4, -h5, h6]
 }
 /// `Γ_s` in single precision; over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included. Parameters dropped: XY2, YZ2, MY2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6.
@@ -502,12 +478,12 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let u2_xz = qdd1 * c2;
     let wd2_y = kernel::mul_addf(-qd2, w2_x, u2_xz);
     let w3_y_1 = kernel::mul_addf(s3, wd2_y, w2_x_1);
-    let w3_y_2 = w2_x * s3;
+    let w3_y_2 = s3 * w2_x;
     let w3_y = kernel::mul_addf(-w2_y, c3, w3_y_2);
     let wd3_x = kernel::mul_addf(qd3, w3_y, -w3_y_1);
-    let w3_x_1 = w2_x * c3;
+    let w3_x_1 = c3 * w2_x;
     let w3_x = kernel::mul_addf(w2_y, s3, w3_x_1);
-    let w4_x_1 = w3_x * c4;
+    let w4_x_1 = c4 * w3_x;
     let w4_x = kernel::mul_addf(-w3_y, s4, w4_x_1);
     let wd3_y_1 = qd4 * w4_x;
     let wd3_y_2 = kernel::mul_addf(wd3_x, s4, -wd3_y_1);
@@ -516,7 +492,7 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let wd3_y = kernel::mul_addf(qd3, w3_x, wd3_y_4);
     let wd4_y = kernel::mul_addf(c4, wd3_y, -wd3_y_2);
     let w3_z = qd2 + qd3;
-    let w4_z = w3_z + qd4;
+    let w4_z = qd4 + w3_z;
     let u4_xz = kernel::mul_addf(-w4_z, w4_x, wd4_y);
     let u2_xx_1 = qd2 * qd2;
     let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_1);
@@ -538,11 +514,11 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let vd4_x_1 = kernel::mul_addf(-URDF_LENGTH_3_9225E_1, u3_yx, vd3_y);
     let vd4_x = kernel::mul_addf(s4, vd4_x_1, vd3_y_2);
     let u3_zx_1 = kernel::mul_addf(-URDF_LENGTH_1_0915E_1, u4_xz, vd4_x);
-    let u3_zx = kernel::mul_addf(w3_x, w3_z, wd3_y);
+    let u3_zx = kernel::mul_addf(w3_z, w3_x, wd3_y);
     let u2_zx = kernel::mul_addf(qd2, w2_x, -wd2_y);
     let vd3_z = URDF_LENGTH_4_25E_1 * u2_zx;
     let vd4_z = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
-    let w4_y_1 = w3_x * s4;
+    let w4_y_1 = s4 * w3_x;
     let w4_y = kernel::mul_addf(w3_y, c4, w4_y_1);
     let u4_zz_1 = w4_y * w4_y;
     let u4_zz = kernel::mul_addf(w4_x, w4_x, u4_zz_1);
@@ -570,7 +546,7 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let w6_x = kernel::mul_addf(c6, w5_x, -w6_x_2);
     let ni6_y = ni6_x_1 * w6_x;
     let wd4_x_1 = kernel::mul_addf(c6, ni6_y, w6_x_1);
-    let wd4_x_2 = w4_y * qd4;
+    let wd4_x_2 = qd4 * w4_y;
     let wd4_x_3 = kernel::mul_addf(wd3_x, c4, wd4_x_2);
     let wd4_x = kernel::mul_addf(s4, wd3_y, wd4_x_3);
     let wd4_z = wd3_z + qdd4;
@@ -584,31 +560,25 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let u5_yy_1 = w5_z * w5_z;
     let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_1);
     let fi5_y = MY5R * u5_yy;
-    let n4_y_1 = s5 * fi5_y;
-    let n4_y_2 = kernel::mul_addf(c5, fi5_x, -n4_y_1);
-    let n4_y_3 = w4_z * ZZ4R;
-    let n4_y_4 = kernel::mul_addf(w4_y, YZ4R, -n4_y_3);
-    let n4_y_5 = YZ4R * wd4_z;
-    let n4_y_6 = kernel::mul_addf(n4_y_4, w4_x, n4_y_5);
-    let n4_y_7 = kernel::mul_addf(URDF_LENGTH_1_0915E_1, n4_y_2, -n4_y_6);
-    let n4_y = tau5 - n4_y_7;
-    let wd5_x_1 = w3_z * ZZ3R;
-    let wd5_x_2 = kernel::mul_addf(XZ3R, w3_x, wd5_x_1);
-    let wd5_x_3 = wd3_z * XZ3R;
-    let wd5_x_4 = kernel::mul_addf(-w3_y, wd5_x_2, wd5_x_3);
-    let wd5_x_5 = kernel::mul_addf(wd3_x, XX3R, -wd5_x_4);
-    let wd5_x_6 = kernel::mul_addf(s4, n4_y, wd5_x_5);
-    let wd5_x_7 = w5_z * ZZ5R;
-    let wd5_x_8 = kernel::mul_addf(w5_y, YZ5R, -wd5_x_7);
-    let wd5_x_9 = w5_z * w6_y_1;
-    let wd5_x_10 = kernel::mul_addf(w5_y, wd5_x_8, -wd5_x_9);
-    let wd5_x_11 = kernel::mul_addf(c6, ni6_x, wd5_x_10);
-    let wd5_x_12 = kernel::mul_addf(s6, ni6_y, -wd5_x_11);
-    let wd5_x_13 = s5 * wd4_z;
-    let wd5_x_14 = kernel::mul_addf(-qd5, w5_y, wd5_x_13);
-    let wd5_x = kernel::mul_addf(c5, wd4_x, -wd5_x_14);
-    let u4_yz_1 = kernel::mul_addf(wd5_x, XX5R, wd5_x_12);
-    let u4_yz = kernel::mul_addf(-w4_y, w4_z, wd4_x);
+    let ni4_y_1 = s5 * fi5_y;
+    let ni4_y_2 = kernel::mul_addf(c5, fi5_x, -ni4_y_1);
+    let ni4_y = YZ4R * wd4_z;
+    let n4_y_1 = kernel::mul_addf(-URDF_LENGTH_1_0915E_1, ni4_y_2, ni4_y);
+    let n4_y = tau5 + n4_y_1;
+    let wd5_x_1 = wd3_z * XZ3R;
+    let wd5_x_2 = kernel::mul_addf(wd3_x, XX3R, -wd5_x_1);
+    let wd5_x_3 = kernel::mul_addf(s4, n4_y, wd5_x_2);
+    let wd5_x_4 = w5_z * ZZ5R;
+    let wd5_x_5 = kernel::mul_addf(w5_y, YZ5R, -wd5_x_4);
+    let wd5_x_6 = w5_z * w6_y_1;
+    let wd5_x_7 = kernel::mul_addf(w5_y, wd5_x_5, -wd5_x_6);
+    let wd5_x_8 = kernel::mul_addf(c6, ni6_x, wd5_x_7);
+    let wd5_x_9 = kernel::mul_addf(s6, ni6_y, -wd5_x_8);
+    let wd5_x_10 = s5 * wd4_z;
+    let wd5_x_11 = kernel::mul_addf(-qd5, w5_y, wd5_x_10);
+    let wd5_x = kernel::mul_addf(c5, wd4_x, -wd5_x_11);
+    let u4_yz_1 = kernel::mul_addf(wd5_x, XX5R, wd5_x_9);
+    let u4_yz = kernel::mul_addf(-w4_z, w4_y, wd4_x);
     let vd5_z_1 = s4 * vd3_y_1;
     let vd5_z_2 = kernel::mul_addf(-c4, vd4_x_1, vd5_z_1);
     let vd5_z = kernel::mul_addf(URDF_LENGTH_1_0915E_1, u4_yz, -vd5_z_2);
@@ -616,25 +586,21 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let wd6_z = qdd6 + wd5_y;
     let tau6 = ZZ6 * wd6_z;
     let n5_y_1 = w5_z * w5_y_1;
-    let n5_y_2 = kernel::mul_addf(wd5_x_8, w5_x, n5_y_1);
+    let n5_y_2 = kernel::mul_addf(wd5_x_5, w5_x, n5_y_1);
     let n5_y_3 = kernel::mul_addf(YZ5R, wd5_z, n5_y_2);
     let n5_y = tau6 + n5_y_3;
     let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
-    let n4_x_1 = YZ4R * w4_z;
+    let n4_x_1 = w4_z * YZ4R;
     let n4_x_2 = w4_z * n4_x_1;
-    let n4_x_3 = kernel::mul_addf(w4_y, n4_y_4, -n4_x_2);
-    let n4_x_4 = kernel::mul_addf(vd4_z, MY4R, -n4_x_3);
-    let n4_x_5 = kernel::mul_addf(u5_zy, K5, n4_x_4);
-    let n4_x_6 = kernel::mul_addf(s5, n5_y, n4_x_5);
-    let n4_x = kernel::mul_addf(c5, n5_x, n4_x_6);
-    let n3_x = kernel::mul_addf(c4, n4_x, wd5_x_6);
+    let n4_x_3 = kernel::mul_addf(vd4_z, MY4R, n4_x_2);
+    let n4_x_4 = kernel::mul_addf(u5_zy, K5, n4_x_3);
+    let n4_x_5 = kernel::mul_addf(s5, n5_y, n4_x_4);
+    let n4_x = kernel::mul_addf(c5, n5_x, n4_x_5);
+    let n3_x = kernel::mul_addf(c4, n4_x, wd5_x_3);
     let u4_zy_1 = qdd2 * XZ2R;
     let u4_zy_2 = kernel::mul_addf(wd2_x, XX2R, u4_zy_1);
-    let u4_zy_3 = qd2 * ZZ2R;
-    let u4_zy_4 = kernel::mul_addf(XZ2R, w2_x, u4_zy_3);
-    let u4_zy_5 = kernel::mul_addf(w2_y, u4_zy_4, u4_zy_2);
-    let u4_zy_6 = kernel::mul_addf(c3, n3_x, -u4_zy_5);
-    let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
+    let u4_zy_3 = kernel::mul_addf(c3, n3_x, -u4_zy_2);
+    let u4_zy = kernel::mul_addf(w4_z, w4_y, wd4_x);
     let fi4_z = MY4R * u4_zy;
     let f4_z_1 = kernel::mul_addf(c5, fi5_y, fi4_z);
     let f4_z = kernel::mul_addf(s5, fi5_x, f4_z_1);
@@ -642,24 +608,22 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let n3_y_2 = kernel::mul_addf(XX3R, w3_x, n3_y_1);
     let n3_y_3 = u2_zx * K11;
     let n3_y_4 = kernel::mul_addf(w3_z, n3_y_2, n3_y_3);
-    let n3_y_5 = kernel::mul_addf(w3_x, wd5_x_2, -n3_y_4);
-    let n3_y_6 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f4_z, n3_y_5);
-    let n3_y_7 = kernel::mul_addf(c4, n4_y, -n3_y_6);
-    let n3_y = kernel::mul_addf(s4, n4_x, -n3_y_7);
-    let n2_x = kernel::mul_addf(s3, n3_y, -u4_zy_6);
+    let n3_y_5 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
+    let n3_y_6 = kernel::mul_addf(c4, n4_y, -n3_y_5);
+    let n3_y = kernel::mul_addf(s4, n4_x, -n3_y_6);
+    let n2_x = kernel::mul_addf(s3, n3_y, -u4_zy_3);
     let ni1_z = qdd1 * ZZ1R;
     let f3_z_1 = kernel::mul_addf(s2, n2_x, ni1_z);
     let f3_z = kernel::mul_addf(-u3_zx, MX3R, f4_z);
-    let n2_y_1 = qd2 * XZ2R;
-    let n2_y_2 = kernel::mul_addf(XX2R, w2_x, n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_addf(-w2_x, u4_zy_4, n2_y_3);
-    let n2_y_5 = kernel::mul_addf(URDF_LENGTH_4_25E_1, f3_z, -n2_y_4);
-    let n2_y_6 = kernel::mul_addf(s3, n3_x, n2_y_5);
-    let n2_y = kernel::mul_addf(c3, n3_y, n2_y_6);
+    let ni2_y_1 = qd2 * XZ2R;
+    let ni2_y_2 = kernel::mul_addf(XX2R, w2_x, ni2_y_1);
+    let ni2_y = qd2 * ni2_y_2;
+    let n2_y_1 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, f3_z, ni2_y);
+    let n2_y_2 = kernel::mul_addf(s3, n3_x, -n2_y_1);
+    let n2_y = kernel::mul_addf(c3, n3_y, n2_y_2);
     let tau1 = kernel::mul_addf(c2, n2_y, -f3_z_1);
     let u4_xy = kernel::mul_addf(w4_y, w4_x, wd4_z);
-    let f4_x = kernel::mul_addf(MY4R, u4_xy, n4_y_2);
+    let f4_x = kernel::mul_addf(MY4R, u4_xy, ni4_y_2);
     let u4_yy_1 = w4_z * w4_z;
     let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
     let fi4_y = MY4R * u4_yy;
@@ -677,7 +641,7 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let tau4_5 = kernel::mul_addf(wd3_x, XZ3R, -tau4_4);
     let tau4_6 = kernel::mul_addf(vd3_y, MX3R, -tau4_5);
     let tau4_7 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f3_y_2, tau4_6);
-    let tau4_8 = ZZ4R * wd4_z;
+    let tau4_8 = wd4_z * ZZ4R;
     let tau4_9 = kernel::mul_addf(n4_x_1, w4_x, tau4_8);
     let tau4_10 = kernel::mul_addf(YZ4R, wd4_y, -tau4_9);
     let tau4_11 = kernel::mul_addf(MY4R, vd4_x, tau4_10);
@@ -687,7 +651,7 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let tau2_1 = qdd2 * ZZ2R;
     let tau2_2 = kernel::mul_addf(c2, K10, -tau2_1);
     let tau2_3 = kernel::mul_addf(wd2_x, XZ2R, -tau2_2);
-    let tau2_4 = kernel::mul_addf(w2_y, n2_y_2, -tau2_3);
+    let tau2_4 = kernel::mul_addf(w2_y, ni2_y_2, -tau2_3);
     let tau2_5 = tau3 + tau2_4;
     let tau2 = kernel::mul_addf(URDF_LENGTH_4_25E_1, tau4_2, -tau2_5);
     [-tau1, tau2, -tau3, -tau4, -tau5, tau6]
@@ -707,73 +671,71 @@ pub fn mass_matrix_and_h_vector(
         q6,
     ]);
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let w2_x = s2 * qd1;
-    let w2_y_1 = s3 * w2_x;
     let w2_y = c2 * qd1;
-    let w3_y = kernel::mul_addf(-c3, w2_y, w2_y_1);
+    let u2_xx_1 = qd2 * qd2;
+    let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_1);
+    let vd2_x = s2 * GRAVITY_Z;
+    let w2_x_1 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
+    let w2_x = s2 * qd1;
+    let u2_xy = w2_y * w2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let w3_y_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
+    let w3_y_2 = s3 * w3_y_1;
+    let w3_y_3 = kernel::mul_addf(c3, w2_x_1, w3_y_2);
+    let w3_y_4 = s3 * w2_x;
+    let w3_y = kernel::mul_addf(-c3, w2_y, w3_y_4);
+    let w3_z = qd2 + qd3;
+    let u3_xx_1 = w3_z * w3_z;
+    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_1);
+    let vd3_y_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xx, -w3_y_3);
+    let vd3_y_2 = s4 * vd3_y_1;
+    let vd3_y_3 = c3 * w3_y_1;
+    let vd3_y = kernel::mul_addf(s3, w2_x_1, -vd3_y_3);
+    let w3_x_1 = c3 * w2_x;
+    let w3_x = kernel::mul_addf(s3, w2_y, w3_x_1);
+    let u3_xy = w3_y * w3_x;
+    let vd4_y_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
+    let vd4_y = kernel::mul_addf(-c4, vd4_y_1, vd3_y_2);
+    let w4_x_1 = c4 * w3_x;
+    let w4_x = kernel::mul_addf(-s4, w3_y, w4_x_1);
+    let w4_z = qd4 + w3_z;
+    let w5_y_1 = c5 * w4_z;
+    let w5_y = kernel::mul_addf(s5, w4_x, -w5_y_1);
+    let w4_y_1 = s4 * w3_x;
+    let w4_y = kernel::mul_addf(c4, w3_y, w4_y_1);
+    let w5_z = w4_y + qd5;
+    let wd2_x_1 = ZZ5R * w5_z;
+    let wd2_x_2 = kernel::mul_addf(YZ5R, w5_y, -wd2_x_1);
+    let wd2_x_3 = YZ5R * w5_z;
+    let wd2_x_4 = w5_z * wd2_x_3;
+    let wd2_x_5 = kernel::mul_addf(w5_y, wd2_x_2, -wd2_x_4);
+    let wd2_x_6 = kernel::mul_addf(MY5R, vd4_y, wd2_x_5);
     let wd2_x = qd2 * w2_y;
     let wd2_y_1 = c3 * wd2_x;
     let wd2_y = qd2 * w2_x;
     let wd3_x_1 = kernel::mul_addf(-s3, wd2_y, wd2_y_1);
     let wd3_x = kernel::mul_addf(qd3, w3_y, -wd3_x_1);
-    let w3_x_1 = c4 * wd3_x;
-    let w3_x_2 = c3 * w2_x;
-    let w3_x = kernel::mul_addf(s3, w2_y, w3_x_2);
-    let wd3_y_1 = s3 * wd2_x;
-    let wd3_y_2 = kernel::mul_addf(c3, wd2_y, wd3_y_1);
-    let wd3_y = kernel::mul_addf(qd3, w3_x, wd3_y_2);
-    let w4_y_1 = kernel::mul_addf(s4, wd3_y, w3_x_1);
-    let w4_y_2 = s4 * w3_x;
-    let w4_y = kernel::mul_addf(c4, w3_y, w4_y_2);
-    let wd4_x = kernel::mul_addf(w4_y, qd4, w4_y_1);
-    let w4_x_1 = c4 * w3_x;
-    let w4_x = kernel::mul_addf(-s4, w3_y, w4_x_1);
-    let w3_z = qd2 + qd3;
-    let w4_z = w3_z + qd4;
-    let w5_y_1 = c5 * w4_z;
-    let w5_y = kernel::mul_addf(s5, w4_x, -w5_y_1);
+    let wd3_y_1 = c4 * wd3_x;
+    let wd3_y_2 = s3 * wd2_x;
+    let wd3_y_3 = kernel::mul_addf(c3, wd2_y, wd3_y_2);
+    let wd3_y = kernel::mul_addf(qd3, w3_x, wd3_y_3);
+    let wd4_x_1 = kernel::mul_addf(s4, wd3_y, wd3_y_1);
+    let wd4_x = kernel::mul_addf(qd4, w4_y, wd4_x_1);
     let wd5_x_1 = qd5 * w5_y;
     let wd5_x = kernel::mul_addf(c5, wd4_x, wd5_x_1);
-    let w5_z = w4_y + qd5;
-    let w5_x_1 = ZZ5R * w5_z;
-    let w5_x_2 = kernel::mul_addf(YZ5R, w5_y, -w5_x_1);
-    let w5_x_3 = YZ5R * w5_z;
-    let w5_x_4 = w5_z * w5_x_3;
-    let w5_x_5 = kernel::mul_addf(w5_y, w5_x_2, -w5_x_4);
-    let w5_x_6 = kernel::mul_addf(XX5R, wd5_x, -w5_x_5);
-    let w5_x_7 = s5 * w4_z;
-    let w5_x = kernel::mul_addf(c5, w4_x, w5_x_7);
+    let w5_x_1 = kernel::mul_addf(XX5R, wd5_x, -wd2_x_6);
+    let w5_x_2 = s5 * w4_z;
+    let w5_x = kernel::mul_addf(c5, w4_x, w5_x_2);
     let w6_y_1 = c6 * w5_z;
     let w6_y = kernel::mul_addf(s6, w5_x, w6_y_1);
     let w6_z = w5_y - qd6;
     let ni6_x_1 = ZZ6 * w6_z;
     let ni6_x = w6_y * ni6_x_1;
-    let w6_x_1 = kernel::mul_addf(c6, ni6_x, -w5_x_6);
+    let w6_x_1 = kernel::mul_addf(c6, ni6_x, -w5_x_1);
     let w6_x_2 = s6 * w5_z;
     let w6_x = kernel::mul_addf(c6, w5_x, -w6_x_2);
     let ni6_y = ni6_x_1 * w6_x;
-    let u4_yz_1 = kernel::mul_addf(s6, ni6_y, -w6_x_1);
-    let u4_yz = kernel::mul_addf(-w4_y, w4_z, wd4_x);
-    let u2_xx_1 = qd2 * qd2;
-    let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_1);
-    let vd2_x = s2 * GRAVITY_Z;
-    let u2_xy_1 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
-    let u2_xy = w2_y * w2_x;
-    let vd2_y = c2 * GRAVITY_Z;
-    let u3_xx_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
-    let u3_xx_2 = s3 * u3_xx_1;
-    let u3_xx_3 = kernel::mul_addf(c3, u2_xy_1, u3_xx_2);
-    let u3_xx_4 = w3_z * w3_z;
-    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_4);
-    let vd3_y_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xx, -u3_xx_3);
-    let vd3_y_2 = s4 * vd3_y_1;
-    let vd3_y_3 = c3 * u3_xx_1;
-    let vd3_y = kernel::mul_addf(s3, u2_xy_1, -vd3_y_3);
-    let u3_xy = w3_y * w3_x;
-    let vd5_z_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
-    let vd5_z_2 = kernel::mul_addf(-c4, vd5_z_1, vd3_y_2);
-    let vd5_z = kernel::mul_addf(URDF_LENGTH_1_0915E_1, u4_yz, -vd5_z_2);
-    let n5_x = kernel::mul_addf(MY5R, vd5_z, u4_yz_1);
+    let n5_x = kernel::mul_addf(s6, ni6_y, -w6_x_1);
     let wd5_y_1 = qd5 * w5_x;
     let wd5_y = kernel::mul_addf(s5, wd4_x, -wd5_y_1);
     let h6 = ZZ6 * wd5_y;
@@ -783,59 +745,46 @@ pub fn mass_matrix_and_h_vector(
     let wd4_y = kernel::mul_addf(qd4, w4_x, -wd4_y_3);
     let n5_y_1 = YZ5R * wd4_y;
     let n5_y_2 = kernel::mul_addf(w5_z, wd4_y_1, n5_y_1);
-    let n5_y_3 = kernel::mul_addf(w5_x_2, w5_x, n5_y_2);
+    let n5_y_3 = kernel::mul_addf(wd2_x_2, w5_x, n5_y_2);
     let n5_y = h6 + n5_y_3;
     let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
-    let u3_zx = kernel::mul_addf(w3_x, w3_z, wd3_y);
+    let u3_zx = kernel::mul_addf(w3_z, w3_x, wd3_y);
     let vd3_z = K4 * wd2_y;
     let vd4_z = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
-    let n4_x_1 = ZZ4R * w4_z;
-    let n4_x_2 = kernel::mul_addf(YZ4R, w4_y, -n4_x_1);
-    let n4_x_3 = YZ4R * w4_z;
-    let n4_x_4 = w4_z * n4_x_3;
-    let n4_x_5 = kernel::mul_addf(w4_y, n4_x_2, -n4_x_4);
-    let n4_x_6 = kernel::mul_addf(MY4R, vd4_z, -n4_x_5);
-    let n4_x_7 = kernel::mul_addf(K5, u5_zy, n4_x_6);
-    let n4_x_8 = kernel::mul_addf(s5, n5_y, n4_x_7);
-    let n4_x = kernel::mul_addf(c5, n5_x, n4_x_8);
-    let vd4_x_1 = c4 * vd3_y_1;
-    let vd4_x = kernel::mul_addf(s4, vd5_z_1, vd4_x_1);
-    let u4_xz = kernel::mul_addf(-w4_z, w4_x, wd4_y);
-    let u4_zz_1 = kernel::mul_addf(-URDF_LENGTH_1_0915E_1, u4_xz, vd4_x);
-    let u4_zz_2 = w4_y * w4_y;
-    let u4_zz = kernel::mul_addf(w4_x, w4_x, u4_zz_2);
+    let n4_x_1 = YZ4R * w4_z;
+    let n4_x_2 = w4_z * n4_x_1;
+    let n4_x_3 = kernel::mul_addf(MY4R, vd4_z, n4_x_2);
+    let n4_x_4 = kernel::mul_addf(K5, u5_zy, n4_x_3);
+    let n4_x_5 = kernel::mul_addf(s5, n5_y, n4_x_4);
+    let n4_x = kernel::mul_addf(c5, n5_x, n4_x_5);
+    let vd4_x_1 = wd2_x_3 * w5_x;
+    let vd4_x_2 = kernel::mul_addf(ZZ5R, wd4_y, vd4_x_1);
+    let vd4_x_3 = kernel::mul_addf(w5_y, wd4_y_1, vd4_x_2);
+    let vd4_x_4 = kernel::mul_addf(YZ5R, wd5_y, vd4_x_3);
+    let vd4_x_5 = kernel::mul_addf(s6, ni6_x, -vd4_x_4);
+    let vd4_x_6 = kernel::mul_addf(c6, ni6_y, vd4_x_5);
+    let vd4_x_7 = c4 * vd3_y_1;
+    let vd4_x = kernel::mul_addf(s4, vd4_y_1, vd4_x_7);
+    let u4_zz_1 = w4_y * w4_y;
+    let u4_zz = kernel::mul_addf(w4_x, w4_x, u4_zz_1);
     let vd5_x_1 = kernel::mul_addf(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
     let vd5_x_2 = s5 * vd5_x_1;
-    let vd5_x = kernel::mul_addf(c5, u4_zz_1, -vd5_x_2);
-    let h5_1 = w5_x_3 * w5_x;
-    let h5_2 = kernel::mul_addf(ZZ5R, wd4_y, h5_1);
-    let h5_3 = kernel::mul_addf(w5_y, wd4_y_1, h5_2);
-    let h5_4 = kernel::mul_addf(YZ5R, wd5_y, h5_3);
-    let h5_5 = kernel::mul_addf(s6, ni6_x, -h5_4);
-    let h5_6 = kernel::mul_addf(c6, ni6_y, h5_5);
-    let h5 = kernel::mul_addf(MY5R, vd5_x, h5_6);
+    let vd5_x = kernel::mul_addf(c5, vd4_x, -vd5_x_2);
+    let h5 = kernel::mul_addf(MY5R, vd5_x, vd4_x_6);
     let u5_xy = kernel::mul_addf(w5_y, w5_x, wd4_y);
     let fi5_x = MY5R * u5_xy;
     let u5_yy_1 = c5 * fi5_x;
     let u5_yy_2 = w5_z * w5_z;
     let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
     let fi5_y = MY5R * u5_yy;
-    let ni4_y_1 = kernel::mul_addf(-s5, fi5_y, u5_yy_1);
-    let ni4_y = n4_x_2 * w4_x;
-    let n4_y_1 = kernel::mul_addf(-URDF_LENGTH_1_0915E_1, ni4_y_1, ni4_y);
-    let n4_y = h5 + n4_y_1;
-    let n3_x_1 = XX3R * wd3_x;
-    let n3_x_2 = ZZ3R * w3_z;
-    let n3_x_3 = kernel::mul_addf(XZ3R, w3_x, n3_x_2);
-    let n3_x_4 = kernel::mul_addf(w3_y, n3_x_3, n3_x_1);
-    let n3_x_5 = kernel::mul_addf(s4, n4_y, n3_x_4);
-    let n3_x = kernel::mul_addf(c4, n4_x, n3_x_5);
-    let u4_zy_1 = ZZ2R * qd2;
-    let u4_zy_2 = kernel::mul_addf(XZ2R, w2_x, u4_zy_1);
-    let u4_zy_3 = XX2R * wd2_x;
-    let u4_zy_4 = kernel::mul_addf(w2_y, u4_zy_2, u4_zy_3);
-    let u4_zy_5 = kernel::mul_addf(c3, n3_x, -u4_zy_4);
-    let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
+    let n4_y_1 = kernel::mul_addf(-s5, fi5_y, u5_yy_1);
+    let n4_y = kernel::mul_addf(-URDF_LENGTH_1_0915E_1, n4_y_1, h5);
+    let ni3_x = XX3R * wd3_x;
+    let n3_x_1 = kernel::mul_addf(s4, n4_y, ni3_x);
+    let n3_x = kernel::mul_addf(c4, n4_x, n3_x_1);
+    let ni2_x = XX2R * wd2_x;
+    let u4_zy_1 = kernel::mul_addf(-c3, n3_x, ni2_x);
+    let u4_zy = kernel::mul_addf(w4_z, w4_y, wd4_x);
     let fi4_z = MY4R * u4_zy;
     let f4_z_1 = kernel::mul_addf(s5, fi5_x, fi4_z);
     let f4_z = kernel::mul_addf(c5, fi5_y, f4_z_1);
@@ -843,20 +792,18 @@ pub fn mass_matrix_and_h_vector(
     let n3_y_2 = kernel::mul_addf(XX3R, w3_x, n3_y_1);
     let n3_y_3 = wd2_y * K9;
     let n3_y_4 = kernel::mul_addf(w3_z, n3_y_2, n3_y_3);
-    let n3_y_5 = kernel::mul_addf(w3_x, n3_x_3, -n3_y_4);
-    let n3_y_6 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f4_z, n3_y_5);
-    let n3_y_7 = kernel::mul_addf(c4, n4_y, -n3_y_6);
-    let n3_y = kernel::mul_addf(s4, n4_x, -n3_y_7);
-    let n2_x = kernel::mul_addf(s3, n3_y, -u4_zy_5);
+    let n3_y_5 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
+    let n3_y_6 = kernel::mul_addf(c4, n4_y, -n3_y_5);
+    let n3_y = kernel::mul_addf(s4, n4_x, -n3_y_6);
+    let n2_x = kernel::mul_addf(s3, n3_y, u4_zy_1);
     let f3_z_1 = s2 * n2_x;
     let f3_z = kernel::mul_addf(-MX3R, u3_zx, f4_z);
-    let n2_y_1 = XZ2R * qd2;
-    let n2_y_2 = kernel::mul_addf(XX2R, w2_x, n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_addf(-w2_x, u4_zy_2, n2_y_3);
-    let n2_y_5 = kernel::mul_addf(URDF_LENGTH_4_25E_1, f3_z, -n2_y_4);
-    let n2_y_6 = kernel::mul_addf(s3, n3_x, n2_y_5);
-    let n2_y = kernel::mul_addf(c3, n3_y, n2_y_6);
+    let ni2_y_1 = XZ2R * qd2;
+    let ni2_y_2 = kernel::mul_addf(XX2R, w2_x, ni2_y_1);
+    let ni2_y = qd2 * ni2_y_2;
+    let n2_y_1 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, f3_z, ni2_y);
+    let n2_y_2 = kernel::mul_addf(s3, n3_x, -n2_y_1);
+    let n2_y = kernel::mul_addf(c3, n3_y, n2_y_2);
     let h1 = kernel::mul_addf(-c2, n2_y, f3_z_1);
     let jc5_xx_1 = c6 * XX6R;
     let jc5_xx = kernel::mul_addf(c6, jc5_xx_1, XX5R);
@@ -915,7 +862,7 @@ pub fn mass_matrix_and_h_vector(
     let m1_1_5 = kernel::mul_addf(s2, jc2_yy, m1_1_4);
     let m1_1 = kernel::mul_addf(s2, m1_1_5, -m1_1_3);
     let u4_xy = w4_y * w4_x;
-    let f4_x = kernel::mul_addf(MY4R, u4_xy, ni4_y_1);
+    let f4_x = kernel::mul_addf(MY4R, u4_xy, n4_y_1);
     let u4_yy_1 = w4_z * w4_z;
     let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
     let fi4_y = MY4R * u4_yy;
@@ -926,23 +873,21 @@ pub fn mass_matrix_and_h_vector(
     let fi3_x = MX3R * u3_xx;
     let f3_x_1 = kernel::mul_addf(-s4, f4_y, fi3_x);
     let f3_x = kernel::mul_addf(c4, f4_x, f3_x_1);
-    let h4_1 = s3 * f3_x;
-    let h4_2 = kernel::mul_addf(c3, f3_y, h4_1);
-    let h4_3 = XZ3R * wd3_x;
-    let h4_4 = kernel::mul_addf(-w3_y, n3_y_2, h4_3);
-    let h4_5 = kernel::mul_addf(MX3R, vd3_y, -h4_4);
-    let h4_6 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f3_y_2, h4_5);
-    let h4_7 = n4_x_3 * w4_x;
-    let h4_8 = kernel::mul_addf(YZ4R, wd4_y, -h4_7);
-    let h4_9 = kernel::mul_addf(MY4R, vd4_x, h4_8);
-    let h4_10 = kernel::mul_addf(c5, n5_y, -h4_9);
-    let h4 = kernel::mul_addf(s5, n5_x, -h4_10);
-    let h3 = h4 - h4_6;
+    let ni4_z_1 = s3 * f3_x;
+    let ni4_z_2 = kernel::mul_addf(c3, f3_y, ni4_z_1);
+    let ni4_z_3 = XZ3R * wd3_x;
+    let ni4_z_4 = kernel::mul_addf(-w3_y, n3_y_2, ni4_z_3);
+    let ni4_z_5 = kernel::mul_addf(MX3R, vd3_y, -ni4_z_4);
+    let ni4_z_6 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f3_y_2, ni4_z_5);
+    let ni4_z = MY4R * vd4_x;
+    let h4_1 = kernel::mul_addf(-c5, n5_y, ni4_z);
+    let h4 = kernel::mul_addf(s5, n5_x, h4_1);
+    let h3 = h4 - ni4_z_6;
     let h2_1 = c2 * K10;
     let h2_2 = kernel::mul_addf(-XZ2R, wd2_x, h2_1);
-    let h2_3 = kernel::mul_addf(w2_y, n2_y_2, h2_2);
+    let h2_3 = kernel::mul_addf(w2_y, ni2_y_2, h2_2);
     let h2_4 = h3 + h2_3;
-    let h2 = kernel::mul_addf(URDF_LENGTH_4_25E_1, h4_2, -h2_4);
+    let h2 = kernel::mul_addf(URDF_LENGTH_4_25E_1, ni4_z_2, -h2_4);
     let jc4_xz_1 = s5 * K5;
     let jc4_xz_2 = kernel::mul_addf(c5, nm6_4_x, -jc4_xz_1);
     let jc4_xz = kernel::mul_addf(s5, nm6_4_x_1, -jc4_xz_2);
@@ -1045,8 +990,8 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let p3_y = URDF_LENGTH_4_25E_1 * j5_6_1;
     let p4_y = kernel::mul_addf(URDF_LENGTH_3_9225E_1, j5_6_4, p3_y);
     let p5_y = kernel::mul_addf(c1, URDF_LENGTH_1_0915E_1, p4_y);
-    let p6_y = kernel::mul_addf(-URDF_LENGTH_9_465E_2, j5_5, p5_y);
-    let j1_1 = kernel::mul_addf(URDF_LENGTH_8_23E_2, j5_6, p6_y);
+    let j1_1_1 = kernel::mul_addf(-URDF_LENGTH_9_465E_2, j5_5, p5_y);
+    let j1_1 = kernel::mul_addf(URDF_LENGTH_8_23E_2, j5_6, j1_1_1);
     let j6_5_1 = p5_y - j1_1;
     let j6_5_2 = s2 * c3;
     let j6_5_3 = kernel::mul_addf(c2, s3, j6_5_2);
@@ -1057,17 +1002,13 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j6_6_1 = c4 * j6_5_3;
     let j6_6_2 = kernel::mul_addf(-s4, j6_5_6, j6_6_1);
     let j6_6 = s5 * j6_6_2;
-    let p3_z = kernel::mul_addf(-URDF_LENGTH_4_25E_1, s2, URDF_LENGTH_8_9159E_2);
-    let p4_z = kernel::mul_addf(-URDF_LENGTH_3_9225E_1, j6_5_3, p3_z);
-    let p6_z = kernel::mul_addf(URDF_LENGTH_9_465E_2, j6_5, p4_z);
-    let j1_5_1 = kernel::mul_addf(-URDF_LENGTH_8_23E_2, j6_6, p6_z);
-    let j1_5_2 = p4_z - j1_5_1;
-    let j1_5_3 = j5_5 * j1_5_2;
-    let j1_5 = kernel::mul_addf(j6_5, j6_5_1, j1_5_3);
-    let j1_6_1 = p6_y - j1_1;
-    let j1_6_2 = p6_z - j1_5_1;
-    let j1_6_3 = j5_6 * j1_6_2;
-    let j1_6 = kernel::mul_addf(j6_6, j1_6_1, j1_6_3);
+    let p3_z = URDF_LENGTH_4_25E_1 * s2;
+    let p4_z = kernel::mul_addf(URDF_LENGTH_3_9225E_1, j6_5_3, p3_z);
+    let j1_5_1 = kernel::mul_addf(-URDF_LENGTH_9_465E_2, j6_5, p4_z);
+    let j1_5_2 = kernel::mul_addf(URDF_LENGTH_8_23E_2, j6_6, j1_5_1);
+    let j1_5_3 = p4_z - j1_5_2;
+    let j1_5_4 = j5_5 * j1_5_3;
+    let j1_5 = kernel::mul_addf(-j6_5, j6_5_1, j1_5_4);
     let j4_6_1 = c1 * c2;
     let j4_6_2 = c3 * j4_6_1;
     let j4_6_3 = c1 * s2;
@@ -1083,14 +1024,11 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let p3_x = URDF_LENGTH_4_25E_1 * j4_6_1;
     let p4_x = kernel::mul_addf(URDF_LENGTH_3_9225E_1, j4_6_4, p3_x);
     let p5_x = kernel::mul_addf(-s1, URDF_LENGTH_1_0915E_1, p4_x);
-    let p6_x = kernel::mul_addf(-URDF_LENGTH_9_465E_2, j4_5, p5_x);
-    let j2_1 = kernel::mul_addf(URDF_LENGTH_8_23E_2, j4_6, p6_x);
+    let j2_1_1 = kernel::mul_addf(-URDF_LENGTH_9_465E_2, j4_5, p5_x);
+    let j2_1 = kernel::mul_addf(URDF_LENGTH_8_23E_2, j4_6, j2_1_1);
     let j2_5_1 = p5_x - j2_1;
-    let j2_5_2 = j1_5_2 * j4_5;
-    let j2_5 = kernel::mul_addf(j6_5, j2_5_1, j2_5_2);
-    let j2_6_1 = p6_x - j2_1;
-    let j2_6_2 = j1_6_2 * j4_6;
-    let j2_6 = kernel::mul_addf(j6_6, j2_6_1, j2_6_2);
+    let j2_5_2 = j1_5_3 * j4_5;
+    let j2_5 = kernel::mul_addf(j6_5, j2_5_1, -j2_5_2);
     let j3_3_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, j5_6_1, -j1_1);
     let j3_3_2 = s1 * j3_3_1;
     let j3_3_3 = kernel::mul_addf(URDF_LENGTH_4_25E_1, j4_6_1, -j2_1);
@@ -1101,22 +1039,19 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j3_4 = kernel::mul_addf(c1, j3_4_3, j3_4_2);
     let j3_5_1 = j6_5_1 * j4_5;
     let j3_5 = kernel::mul_addf(-j5_5, j2_5_1, j3_5_1);
-    let j3_6_1 = j1_6_1 * j4_6;
-    let j3_6 = kernel::mul_addf(-j5_6, j2_6_1, j3_6_1);
     let j3_2_1 = s1 * j1_1;
     let j3_2 = kernel::mul_addf(c1, j2_1, j3_2_1);
-    let j1_2_1 = URDF_LENGTH_8_9159E_2 - j1_5_1;
-    let j1_2 = c1 * j1_2_1;
-    let j1_3_1 = p3_z - j1_5_1;
+    let j1_3_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, s2, -j1_5_2);
     let j1_3 = c1 * j1_3_1;
-    let j1_4 = c1 * j1_5_2;
-    let j2_2 = s1 * j1_2_1;
+    let j1_4 = c1 * j1_5_3;
     let j2_3 = s1 * j1_3_1;
-    let j2_4 = s1 * j1_5_2;
+    let j2_4 = s1 * j1_5_3;
+    let j1_2 = c1 * j1_5_2;
+    let j2_2 = s1 * j1_5_2;
     [
-        [j1_1, j1_2, j1_3, j1_4, -j1_5, j1_6],
-        [-j2_1, j2_2, j2_3, j2_4, j2_5, -j2_6],
-        [0.0, -j3_2, j3_3, j3_4, j3_5, -j3_6],
+        [j1_1, j1_2, -j1_3, -j1_4, j1_5, 0.0],
+        [-j2_1, j2_2, -j2_3, -j2_4, j2_5, 0.0],
+        [0.0, -j3_2, j3_3, j3_4, j3_5, 0.0],
         [0.0, s1, s1, s1, j4_5, -j4_6],
         [0.0, -c1, -c1, -c1, j5_5, -j5_6],
         [1.0, 0.0, 0.0, 0.0, j6_5, -j6_6],
@@ -1149,173 +1084,142 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let p3_y = URDF_LENGTH_4_25E_1 * z6_y_1;
     let p4_y = kernel::mul_addf(URDF_LENGTH_3_9225E_1, z6_y_4, p3_y);
     let p5_y = kernel::mul_addf(c1, URDF_LENGTH_1_0915E_1, p4_y);
-    let p6_y = kernel::mul_addf(-URDF_LENGTH_9_465E_2, z5_y, p5_y);
-    let z5_x_1 = kernel::mul_addf(URDF_LENGTH_8_23E_2, z6_y, p6_y);
-    let z5_x_2 = p5_y - z5_x_1;
-    let z5_x_3 = c1 * c2;
-    let z5_x_4 = c3 * z5_x_3;
-    let z5_x_5 = c1 * s2;
-    let z5_x_6 = kernel::mul_addf(-s3, z5_x_5, z5_x_4);
-    let z5_x_7 = s4 * z5_x_6;
-    let z5_x_8 = s3 * z5_x_3;
-    let z5_x_9 = kernel::mul_addf(c3, z5_x_5, z5_x_8);
-    let z5_x = kernel::mul_addf(c4, z5_x_9, z5_x_7);
-    let z6_x_1 = z5_x * z5_x_2;
-    let z6_x_2 = c4 * z5_x_6;
-    let z6_x_3 = kernel::mul_addf(-s4, z5_x_9, z6_x_2);
+    let z5_x_1 = kernel::mul_addf(-URDF_LENGTH_9_465E_2, z5_y, p5_y);
+    let z5_x_2 = kernel::mul_addf(URDF_LENGTH_8_23E_2, z6_y, z5_x_1);
+    let z5_x_3 = p5_y - z5_x_2;
+    let z5_x_4 = c1 * c2;
+    let z5_x_5 = c3 * z5_x_4;
+    let z5_x_6 = c1 * s2;
+    let z5_x_7 = kernel::mul_addf(-s3, z5_x_6, z5_x_5);
+    let z5_x_8 = s4 * z5_x_7;
+    let z5_x_9 = s3 * z5_x_4;
+    let z5_x_10 = kernel::mul_addf(c3, z5_x_6, z5_x_9);
+    let z5_x = kernel::mul_addf(c4, z5_x_10, z5_x_8);
+    let z6_x_1 = z5_x * z5_x_3;
+    let z6_x_2 = c4 * z5_x_7;
+    let z6_x_3 = kernel::mul_addf(-s4, z5_x_10, z6_x_2);
     let z6_x_4 = c5 * s1;
     let z6_x = kernel::mul_addf(s5, z6_x_3, -z6_x_4);
-    let p3_x = z5_x_3 * URDF_LENGTH_4_25E_1;
-    let p4_x = kernel::mul_addf(z5_x_6, URDF_LENGTH_3_9225E_1, p3_x);
+    let p3_x = z5_x_4 * URDF_LENGTH_4_25E_1;
+    let p4_x = kernel::mul_addf(z5_x_7, URDF_LENGTH_3_9225E_1, p3_x);
     let p5_x = kernel::mul_addf(-s1, URDF_LENGTH_1_0915E_1, p4_x);
-    let p6_x = kernel::mul_addf(-z5_x, URDF_LENGTH_9_465E_2, p5_x);
-    let z5_z_1 = kernel::mul_addf(URDF_LENGTH_8_23E_2, z6_x, p6_x);
-    let z5_z_2 = p5_x - z5_z_1;
-    let z5_z_3 = kernel::mul_addf(-z5_y, z5_z_2, z6_x_1);
-    let z5_z_4 = c3 * s2;
-    let z5_z_5 = kernel::mul_addf(s3, c2, z5_z_4);
-    let z5_z_6 = c4 * z5_z_5;
-    let z5_z_7 = s3 * s2;
-    let z5_z_8 = kernel::mul_addf(-c3, c2, z5_z_7);
-    let z5_z_9 = kernel::mul_addf(-s4, z5_z_8, z5_z_6);
-    let z5_z_10 = c5 * z5_z_9;
-    let z5_z_11 = s4 * z5_z_5;
-    let z5_z = kernel::mul_addf(c4, z5_z_8, z5_z_11);
+    let z5_z_1 = kernel::mul_addf(-z5_x, URDF_LENGTH_9_465E_2, p5_x);
+    let z5_z_2 = kernel::mul_addf(URDF_LENGTH_8_23E_2, z6_x, z5_z_1);
+    let z5_z_3 = p5_x - z5_z_2;
+    let z5_z_4 = kernel::mul_addf(-z5_y, z5_z_3, z6_x_1);
+    let z5_z_5 = c3 * s2;
+    let z5_z_6 = kernel::mul_addf(s3, c2, z5_z_5);
+    let z5_z_7 = c4 * z5_z_6;
+    let z5_z_8 = s3 * s2;
+    let z5_z_9 = kernel::mul_addf(-c3, c2, z5_z_8);
+    let z5_z_10 = kernel::mul_addf(-s4, z5_z_9, z5_z_7);
+    let z5_z_11 = c5 * z5_z_10;
+    let z5_z_12 = s4 * z5_z_6;
+    let z5_z = kernel::mul_addf(c4, z5_z_9, z5_z_12);
     let j4_1_1 = s6 * z5_z;
-    let j4_1 = kernel::mul_addf(c6, z5_z_10, -j4_1_1);
-    let j6_1_1 = j4_1 * z5_z_3;
-    let j6_1 = s5 * z5_z_9;
-    let p3_z = kernel::mul_addf(-s2, URDF_LENGTH_4_25E_1, URDF_LENGTH_8_9159E_2);
-    let p4_z = kernel::mul_addf(-URDF_LENGTH_3_9225E_1, z5_z_5, p3_z);
-    let p6_z = kernel::mul_addf(URDF_LENGTH_9_465E_2, z5_z, p4_z);
-    let j1_5_1 = kernel::mul_addf(-URDF_LENGTH_8_23E_2, j6_1, p6_z);
-    let j1_5_2 = p4_z - j1_5_1;
-    let j1_5_3 = z5_y * j1_5_2;
-    let j1_5_4 = kernel::mul_addf(z5_z, z5_x_2, j1_5_3);
-    let j1_5_5 = s5 * s1;
-    let j1_5_6 = kernel::mul_addf(c5, z6_x_3, j1_5_5);
-    let j1_5_7 = s6 * z5_x;
-    let j1_5_8 = kernel::mul_addf(c6, j1_5_6, -j1_5_7);
-    let j1_5_9 = kernel::mul_addf(-j1_5_8, j1_5_4, j6_1_1);
-    let j1_5_10 = z5_x * j1_5_2;
-    let j1_5_11 = kernel::mul_addf(z5_z, z5_z_2, j1_5_10);
-    let j1_5_12 = s5 * c1;
-    let j1_5_13 = kernel::mul_addf(c5, z6_y_8, -j1_5_12);
-    let j1_5_14 = s6 * z5_y;
-    let j1_5_15 = kernel::mul_addf(c6, j1_5_13, -j1_5_14);
-    let j1_5 = kernel::mul_addf(j1_5_15, j1_5_11, j1_5_9);
-    let j1_6_1 = p6_y - z5_x_1;
-    let j1_6_2 = z6_x * j1_6_1;
-    let j1_6_3 = p6_x - z5_z_1;
-    let j1_6_4 = kernel::mul_addf(-z6_y, j1_6_3, j1_6_2);
-    let j1_6_5 = j4_1 * j1_6_4;
-    let j1_6_6 = p6_z - j1_5_1;
-    let j1_6_7 = z6_y * j1_6_6;
-    let j1_6_8 = kernel::mul_addf(j6_1, j1_6_1, j1_6_7);
-    let j1_6_9 = kernel::mul_addf(-j1_5_8, j1_6_8, j1_6_5);
-    let j1_6_10 = z6_x * j1_6_6;
-    let j1_6_11 = kernel::mul_addf(j6_1, j1_6_3, j1_6_10);
-    let j1_6 = kernel::mul_addf(j1_5_15, j1_6_11, j1_6_9);
+    let j4_1 = kernel::mul_addf(c6, z5_z_11, -j4_1_1);
+    let j6_1_1 = j4_1 * z5_z_4;
+    let j6_1 = s5 * z5_z_10;
+    let p3_z = s2 * URDF_LENGTH_4_25E_1;
+    let p4_z = kernel::mul_addf(URDF_LENGTH_3_9225E_1, z5_z_6, p3_z);
+    let j1_5_1 = kernel::mul_addf(-URDF_LENGTH_9_465E_2, z5_z, p4_z);
+    let j1_5_2 = kernel::mul_addf(URDF_LENGTH_8_23E_2, j6_1, j1_5_1);
+    let j1_5_3 = p4_z - j1_5_2;
+    let j1_5_4 = z5_y * j1_5_3;
+    let j1_5_5 = kernel::mul_addf(-z5_z, z5_x_3, j1_5_4);
+    let j1_5_6 = s5 * s1;
+    let j1_5_7 = kernel::mul_addf(c5, z6_x_3, j1_5_6);
+    let j1_5_8 = s6 * z5_x;
+    let j1_5_9 = kernel::mul_addf(c6, j1_5_7, -j1_5_8);
+    let j1_5_10 = kernel::mul_addf(j1_5_9, j1_5_5, j6_1_1);
+    let j1_5_11 = z5_x * j1_5_3;
+    let j1_5_12 = kernel::mul_addf(z5_z, z5_z_3, -j1_5_11);
+    let j1_5_13 = s5 * c1;
+    let j1_5_14 = kernel::mul_addf(c5, z6_y_8, -j1_5_13);
+    let j1_5_15 = s6 * z5_y;
+    let j1_5_16 = kernel::mul_addf(c6, j1_5_14, -j1_5_15);
+    let j1_5 = kernel::mul_addf(j1_5_16, j1_5_12, j1_5_10);
     let j5_1_1 = c6 * z5_z;
-    let j5_1 = kernel::mul_addf(s6, z5_z_10, j5_1_1);
-    let j2_5_1 = z5_z_3 * j5_1;
+    let j5_1 = kernel::mul_addf(s6, z5_z_11, j5_1_1);
+    let j2_5_1 = z5_z_4 * j5_1;
     let j2_5_2 = c6 * z5_x;
-    let j2_5_3 = kernel::mul_addf(s6, j1_5_6, j2_5_2);
-    let j2_5_4 = kernel::mul_addf(-j1_5_4, j2_5_3, j2_5_1);
+    let j2_5_3 = kernel::mul_addf(s6, j1_5_7, j2_5_2);
+    let j2_5_4 = kernel::mul_addf(j1_5_5, j2_5_3, j2_5_1);
     let j2_5_5 = c6 * z5_y;
-    let j2_5_6 = kernel::mul_addf(s6, j1_5_13, j2_5_5);
-    let j2_5 = kernel::mul_addf(j1_5_11, j2_5_6, j2_5_4);
-    let j2_6_1 = j1_6_4 * j5_1;
-    let j2_6_2 = kernel::mul_addf(-j1_6_8, j2_5_3, j2_6_1);
-    let j2_6 = kernel::mul_addf(j1_6_11, j2_5_6, j2_6_2);
-    let j3_5_1 = j6_1 * z5_z_3;
-    let j3_5_2 = kernel::mul_addf(-z6_x, j1_5_4, j3_5_1);
-    let j3_5 = kernel::mul_addf(z6_y, j1_5_11, j3_5_2);
-    let j3_6_1 = j6_1 * j1_6_4;
-    let j3_6_2 = kernel::mul_addf(-z6_x, j1_6_8, j3_6_1);
-    let j3_6 = kernel::mul_addf(z6_y, j1_6_11, j3_6_2);
-    let j1_3_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, z6_y_1, -z5_x_1);
+    let j2_5_6 = kernel::mul_addf(s6, j1_5_14, j2_5_5);
+    let j2_5 = kernel::mul_addf(j1_5_12, j2_5_6, j2_5_4);
+    let j1_3_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, z6_y_1, -z5_x_2);
     let j1_3_2 = s1 * j1_3_1;
-    let j1_3_3 = kernel::mul_addf(z5_x_3, URDF_LENGTH_4_25E_1, -z5_z_1);
+    let j1_3_3 = kernel::mul_addf(z5_x_4, URDF_LENGTH_4_25E_1, -z5_z_2);
     let j1_3_4 = kernel::mul_addf(c1, j1_3_3, j1_3_2);
-    let j1_3_5 = p3_z - j1_5_1;
+    let j1_3_5 = kernel::mul_addf(s2, URDF_LENGTH_4_25E_1, -j1_5_2);
     let j1_3_6 = c1 * j1_3_5;
-    let j1_3_7 = j1_5_8 * j1_3_6;
+    let j1_3_7 = j1_5_9 * j1_3_6;
     let j1_3_8 = s1 * j1_3_5;
-    let j1_3_9 = kernel::mul_addf(j1_5_15, j1_3_8, j1_3_7);
-    let j1_3 = kernel::mul_addf(j4_1, j1_3_4, j1_3_9);
-    let j1_4_1 = p4_y - z5_x_1;
+    let j1_3_9 = kernel::mul_addf(j1_5_16, j1_3_8, j1_3_7);
+    let j1_3 = kernel::mul_addf(j4_1, j1_3_4, -j1_3_9);
+    let j1_4_1 = p4_y - z5_x_2;
     let j1_4_2 = s1 * j1_4_1;
-    let j1_4_3 = p4_x - z5_z_1;
+    let j1_4_3 = p4_x - z5_z_2;
     let j1_4_4 = kernel::mul_addf(c1, j1_4_3, j1_4_2);
-    let j1_4_5 = c1 * j1_5_2;
-    let j1_4_6 = j1_5_8 * j1_4_5;
-    let j1_4_7 = s1 * j1_5_2;
-    let j1_4_8 = kernel::mul_addf(j1_5_15, j1_4_7, j1_4_6);
-    let j1_4 = kernel::mul_addf(j4_1, j1_4_4, j1_4_8);
+    let j1_4_5 = c1 * j1_5_3;
+    let j1_4_6 = j1_5_9 * j1_4_5;
+    let j1_4_7 = s1 * j1_5_3;
+    let j1_4_8 = kernel::mul_addf(j1_5_16, j1_4_7, j1_4_6);
+    let j1_4 = kernel::mul_addf(j4_1, j1_4_4, -j1_4_8);
     let j2_3_1 = j1_3_6 * j2_5_3;
     let j2_3_2 = kernel::mul_addf(j1_3_8, j2_5_6, j2_3_1);
-    let j2_3 = kernel::mul_addf(j1_3_4, j5_1, j2_3_2);
+    let j2_3 = kernel::mul_addf(j1_3_4, j5_1, -j2_3_2);
     let j2_4_1 = j1_4_5 * j2_5_3;
     let j2_4_2 = kernel::mul_addf(j1_4_7, j2_5_6, j2_4_1);
-    let j2_4 = kernel::mul_addf(j1_4_4, j5_1, j2_4_2);
+    let j2_4 = kernel::mul_addf(j1_4_4, j5_1, -j2_4_2);
     let j3_3_1 = z6_x * j1_3_6;
     let j3_3_2 = kernel::mul_addf(z6_y, j1_3_8, j3_3_1);
-    let j3_3 = kernel::mul_addf(j6_1, j1_3_4, j3_3_2);
+    let j3_3 = kernel::mul_addf(j6_1, j1_3_4, -j3_3_2);
     let j3_4_1 = z6_x * j1_4_5;
     let j3_4_2 = kernel::mul_addf(z6_y, j1_4_7, j3_4_1);
-    let j3_4 = kernel::mul_addf(j6_1, j1_4_4, j3_4_2);
-    let j1_2_1 = s1 * z5_x_1;
-    let j1_2_2 = kernel::mul_addf(c1, z5_z_1, j1_2_1);
-    let j1_2_3 = URDF_LENGTH_8_9159E_2 - j1_5_1;
-    let j1_2_4 = c1 * j1_2_3;
-    let j1_2_5 = j1_5_8 * j1_2_4;
-    let j1_2_6 = s1 * j1_2_3;
-    let j1_2_7 = kernel::mul_addf(j1_5_15, j1_2_6, j1_2_5);
-    let j1_2 = kernel::mul_addf(j4_1, j1_2_2, -j1_2_7);
-    let j2_2_1 = j1_2_4 * j2_5_3;
-    let j2_2_2 = kernel::mul_addf(j1_2_6, j2_5_6, j2_2_1);
+    let j3_4 = kernel::mul_addf(j6_1, j1_4_4, -j3_4_2);
+    let j1_2_1 = s1 * z5_x_2;
+    let j1_2_2 = kernel::mul_addf(c1, z5_z_2, j1_2_1);
+    let j1_2_3 = c1 * j1_5_2;
+    let j1_2_4 = j1_5_9 * j1_2_3;
+    let j1_2_5 = s1 * j1_5_2;
+    let j1_2_6 = kernel::mul_addf(j1_5_16, j1_2_5, j1_2_4);
+    let j1_2 = kernel::mul_addf(j4_1, j1_2_2, -j1_2_6);
+    let j2_2_1 = j1_2_3 * j2_5_3;
+    let j2_2_2 = kernel::mul_addf(j1_2_5, j2_5_6, j2_2_1);
     let j2_2 = kernel::mul_addf(j1_2_2, j5_1, -j2_2_2);
-    let j3_2_1 = z6_x * j1_2_4;
-    let j3_2_2 = kernel::mul_addf(z6_y, j1_2_6, j3_2_1);
+    let j3_2_1 = z6_x * j1_2_3;
+    let j3_2_2 = kernel::mul_addf(z6_y, j1_2_5, j3_2_1);
     let j3_2 = kernel::mul_addf(j1_2_2, j6_1, -j3_2_2);
     let j4_5_1 = z5_z * j4_1;
-    let j4_5_2 = kernel::mul_addf(z5_x, j1_5_8, j4_5_1);
-    let j4_5 = kernel::mul_addf(z5_y, j1_5_15, j4_5_2);
-    let j4_6_1 = j4_1 * j6_1;
-    let j4_6_2 = kernel::mul_addf(j1_5_8, z6_x, j4_6_1);
-    let j4_6 = kernel::mul_addf(z6_y, j1_5_15, j4_6_2);
+    let j4_5_2 = kernel::mul_addf(z5_x, j1_5_9, j4_5_1);
+    let j4_5 = kernel::mul_addf(z5_y, j1_5_16, j4_5_2);
     let j5_5_1 = z5_z * j5_1;
     let j5_5_2 = kernel::mul_addf(z5_x, j2_5_3, j5_5_1);
     let j5_5 = kernel::mul_addf(z5_y, j2_5_6, j5_5_2);
-    let j5_6_1 = j6_1 * j5_1;
-    let j5_6_2 = kernel::mul_addf(z6_x, j2_5_3, j5_6_1);
-    let j5_6 = kernel::mul_addf(z6_y, j2_5_6, j5_6_2);
-    let j1_1_1 = j1_5_8 * z5_x_1;
-    let j1_1 = kernel::mul_addf(-j1_5_15, z5_z_1, j1_1_1);
-    let j2_1_1 = z5_x_1 * j2_5_3;
-    let j2_1 = kernel::mul_addf(-z5_z_1, j2_5_6, j2_1_1);
-    let j3_1_1 = z5_x_1 * z6_x;
-    let j3_1 = kernel::mul_addf(-z6_y, z5_z_1, j3_1_1);
-    let j4_4_1 = s1 * j1_5_8;
-    let j4_4 = kernel::mul_addf(-c1, j1_5_15, j4_4_1);
+    let j1_1_1 = j1_5_9 * z5_x_2;
+    let j1_1 = kernel::mul_addf(-j1_5_16, z5_z_2, j1_1_1);
+    let j2_1_1 = z5_x_2 * j2_5_3;
+    let j2_1 = kernel::mul_addf(-z5_z_2, j2_5_6, j2_1_1);
+    let j3_1_1 = z5_x_2 * z6_x;
+    let j3_1 = kernel::mul_addf(-z6_y, z5_z_2, j3_1_1);
+    let j4_4_1 = s1 * j1_5_9;
+    let j4_4 = kernel::mul_addf(-c1, j1_5_16, j4_4_1);
     let j5_4_1 = s1 * j2_5_3;
     let j5_4 = kernel::mul_addf(-c1, j2_5_6, j5_4_1);
-    let j6_5_1 = z5_z * j6_1;
-    let j6_5_2 = kernel::mul_addf(z5_x, z6_x, j6_5_1);
-    let j6_5 = kernel::mul_addf(z5_y, z6_y, j6_5_2);
     let j6_6_1 = j6_1 * j6_1;
     let j6_6_2 = kernel::mul_addf(z6_x, z6_x, j6_6_1);
     let j6_6 = kernel::mul_addf(z6_y, z6_y, j6_6_2);
     let j6_4_1 = s1 * z6_x;
     let j6_4 = kernel::mul_addf(-c1, z6_y, j6_4_1);
     [
-        [j1_1, -j1_2, j1_3, j1_4, j1_5, -j1_6],
-        [-j2_1, j2_2, -j2_3, -j2_4, -j2_5, j2_6],
-        [-j3_1, j3_2, -j3_3, -j3_4, -j3_5, j3_6],
-        [j4_1, j4_4, j4_4, j4_4, j4_5, -j4_6],
-        [-j5_1, -j5_4, -j5_4, -j5_4, -j5_5, j5_6],
-        [-j6_1, -j6_4, -j6_4, -j6_4, -j6_5, j6_6],
+        [j1_1, -j1_2, j1_3, j1_4, j1_5, 0.0],
+        [-j2_1, j2_2, -j2_3, -j2_4, -j2_5, 0.0],
+        [-j3_1, j3_2, -j3_3, -j3_4, 0.0, 0.0],
+        [j4_1, j4_4, j4_4, j4_4, j4_5, 0.0],
+        [-j5_1, -j5_4, -j5_4, -j5_4, -j5_5, 0.0],
+        [-j6_1, -j6_4, -j6_4, -j6_4, 0.0, j6_6],
     ]
 }
 /// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =
@@ -1660,10 +1564,10 @@ pub fn external_wrench(
 /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
 pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = [
     0.0,
-    0.34503995427489903,
-    0.34498767426749855,
-    0.0000027469196004281797,
-    0.0000004776477474695302,
+    0.00006114381385174033,
+    0.00004116361011481917,
+    0.000010775702515541451,
+    0.000002373764113959482,
     0.0,
 ];
 /// `G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included.
@@ -1671,18 +1575,24 @@ pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = [
 pub fn gravity(q: &[f32; 6]) -> [f32; 6] {
     let [_, q2, q3, q4, q5, _] = *q;
     let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincosf_all([q2, q3, q4, q5]);
-    let c_q2_p_q3 = c2 * c3 - s2 * s3;
-    let s_q2_p_q3 = s2 * c3 + c2 * s3;
-    let c_q2_p_q3_p_q4 = c_q2_p_q3 * c4 - s_q2_p_q3 * s4;
-    let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
-    let s_q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4 * c5 - c_q2_p_q3_p_q4 * s5;
-    let s_q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4 * c5 + c_q2_p_q3_p_q4 * s5;
-    let h2 = K12 * c2 + K13 * c_q2_p_q3 - K14 * s_q2_p_q3_p_q4;
-    let h3 = K13 * c_q2_p_q3 - K14 * s_q2_p_q3_p_q4;
-    let h4 = K15 * s_q2_p_q3_p_q4_m_q5 - K14 * s_q2_p_q3_p_q4
-        - K15 * s_q2_p_q3_p_q4_p_q5;
-    let h5 = -K15 * s_q2_p_q3_p_q4_m_q5 - K15 * s_q2_p_q3_p_q4_p_q5;
-    [0.0, h2, h3, h4, h5, 0.0]
+    let vd2_x = s2 * GRAVITY_Z;
+    let vd2_y_1 = c3 * vd2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_x = kernel::mul_addf(s3, vd2_y, vd2_y_1);
+    let vd3_y_1 = s4 * vd3_x;
+    let vd3_y_2 = s3 * vd2_x;
+    let vd3_y = kernel::mul_addf(-c3, vd2_y, vd3_y_2);
+    let vd4_y = kernel::mul_addf(vd3_y, c4, vd3_y_1);
+    let ni5_x = vd4_y * MY5R;
+    let vd4_x_1 = c4 * vd3_x;
+    let vd4_x = kernel::mul_addf(-vd3_y, s4, vd4_x_1);
+    let ni4_z = vd4_x * MY4R;
+    let g4 = kernel::mul_addf(-s5, ni5_x, ni4_z);
+    let g3 = kernel::mul_addf(vd3_y, MX3R, g4);
+    let g2 = kernel::mul_addf(c2, K10, -g3);
+    let vd5_x = vd4_x * c5;
+    let g5 = MY5R * vd5_x;
+    [0.0, -g2, g3, g4, g5, 0.0]
 }
 /// `C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.
 #[inline]
@@ -1750,234 +1660,234 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_2q2_p_2q3_p_2q4_p_2q5 = s_2q2_p_2q3_p_2q4_p_q5 * c5
         + c_2q2_p_2q3_p_2q4_p_q5 * s5;
     let h1 = qd4
-        * (K16 * c_q3_p_q4 + K17 * c_2q2_p_q3_p_q4 + K18 * c_2q2_p_2q3_p_q4)
+        * (K12 * c_q3_p_q4 + K13 * c_2q2_p_q3_p_q4 + K14 * c_2q2_p_2q3_p_q4)
         + qd3
-            * (K19 * s3 + K16 * c_q3_p_q4 + K20 * s_2q2_p_q3
-                + K17 * c_2q2_p_q3_p_q4 + K21 * s_2q2_p_2q3
-                + K22 * c_2q2_p_2q3_p_q4)
+            * (K15 * s3 + K12 * c_q3_p_q4 + K16 * s_2q2_p_q3
+                + K13 * c_2q2_p_q3_p_q4 + K17 * s_2q2_p_2q3
+                + K18 * c_2q2_p_2q3_p_q4)
         + qd2
-            * (K23 * s_2q2 + K24 * s_2q2_p_q3 + K25 * c_2q2_p_q3_p_q4
-                + K21 * s_2q2_p_2q3 + K22 * c_2q2_p_2q3_p_q4);
-    let h2 = qd5 * K26 * s_q2_p_q3_p_q4 + qd4 * (-YZ4R * s_q2_p_q3_p_q4)
+            * (K19 * s_2q2 + K20 * s_2q2_p_q3 + K21 * c_2q2_p_q3_p_q4
+                + K17 * s_2q2_p_2q3 + K18 * c_2q2_p_2q3_p_q4);
+    let h2 = qd5 * K22 * s_q2_p_q3_p_q4 + qd4 * (-YZ4R * s_q2_p_q3_p_q4)
         + qd3 * (XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
         + qd2 * (XZ2R * c2 + XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
         + qd1
-            * (K23 * s_2q2 + K24 * s_2q2_p_q3 + K25 * c_2q2_p_q3_p_q4
-                + K21 * s_2q2_p_2q3 + K22 * c_2q2_p_2q3_p_q4);
-    let h3 = qd5 * (K27 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4)
-        + qd4 * (K28 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
+            * (K19 * s_2q2 + K20 * s_2q2_p_q3 + K21 * c_2q2_p_q3_p_q4
+                + K17 * s_2q2_p_2q3 + K18 * c_2q2_p_2q3_p_q4);
+    let h3 = qd5 * (K23 * s_q2_p_q3_p_q4_m_q5 + K22 * s_q2_p_q3_p_q4)
+        + qd4 * (K24 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
         + qd3
-            * (K29 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
-                + K28 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
+            * (K25 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
+                + K24 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
         + qd2
-            * (K29 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
-                + K28 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
+            * (K25 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
+                + K24 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
         + qd1
-            * (K19 * s3 + K16 * c_q3_p_q4 + K20 * s_2q2_p_q3
-                + K17 * c_2q2_p_q3_p_q4 + K21 * s_2q2_p_2q3
-                + K22 * c_2q2_p_2q3_p_q4);
-    let h4 = qd6 * (-K30 * s_q2_p_q3_p_q4_p_q5)
+            * (K15 * s3 + K12 * c_q3_p_q4 + K16 * s_2q2_p_q3
+                + K13 * c_2q2_p_q3_p_q4 + K17 * s_2q2_p_2q3
+                + K18 * c_2q2_p_2q3_p_q4);
+    let h4 = qd6 * (-K26 * s_q2_p_q3_p_q4_p_q5)
         + qd5
-            * (K31 * s_q2_p_q3_p_q4_m_2q5 + K27 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 + K27 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd4
-            * (-K31 * s_q2_p_q3_p_q4_m_2q5 + K28 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                - YZ4R * s_q2_p_q3_p_q4 + K28 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (-K31 * s_q2_p_q3_p_q4_m_2q5 + K28 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                - YZ4R * s_q2_p_q3_p_q4 + K28 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd2
-            * (-K31 * s_q2_p_q3_p_q4_m_2q5 + K28 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                - YZ4R * s_q2_p_q3_p_q4 + K28 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd1
-            * (-K33 * c_q4_m_q5 + K18 * c4 + K33 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K16 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5
-                - K35 * c_2q2_p_q3_p_q4_m_q5 + K17 * c_2q2_p_q3_p_q4
-                + K35 * c_2q2_p_q3_p_q4_p_q5 - K33 * c_2q2_p_2q3_p_q4_m_q5
-                + K18 * c_2q2_p_2q3_p_q4 + K33 * c_2q2_p_2q3_p_q4_p_q5
-                - K36 * s_2q2_p_2q3_p_2q4_m_q5 + K37 * s_2q2_p_2q3_p_2q4
-                + K36 * s_2q2_p_2q3_p_2q4_p_q5);
+            * (-K29 * c_q4_m_q5 + K14 * c4 + K29 * c_q4_p_q5
+                - K30 * c_q3_p_q4_m_q5 + K12 * c_q3_p_q4 + K30 * c_q3_p_q4_p_q5
+                - K31 * c_2q2_p_q3_p_q4_m_q5 + K13 * c_2q2_p_q3_p_q4
+                + K31 * c_2q2_p_q3_p_q4_p_q5 - K29 * c_2q2_p_2q3_p_q4_m_q5
+                + K14 * c_2q2_p_2q3_p_q4 + K29 * c_2q2_p_2q3_p_q4_p_q5
+                - K32 * s_2q2_p_2q3_p_2q4_m_q5 + K33 * s_2q2_p_2q3_p_2q4
+                + K32 * s_2q2_p_2q3_p_2q4_p_q5);
     let h5 = qd5
-        * (-K38 * c_q2_m_q5 - K38 * c_q2_p_q5 - K29 * c_q2_p_q3_m_q5
-            - K29 * c_q2_p_q3_p_q5 - K32 * s_q2_p_q3_p_q4_m_q5
-            - K28 * s_q2_p_q3_p_q4_p_q5)
+        * (-K34 * c_q2_m_q5 - K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
+            - K25 * c_q2_p_q3_p_q5 - K28 * s_q2_p_q3_p_q4_m_q5
+            - K24 * s_q2_p_q3_p_q4_p_q5)
         + qd4
-            * (K31 * s_q2_p_q3_p_q4_m_2q5 + K27 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 + K27 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (K31 * s_q2_p_q3_p_q4_m_2q5 + K27 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 + K27 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd2
-            * (K31 * s_q2_p_q3_p_q4_m_2q5 + K27 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 + K27 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd1
-            * (-K39 * s5 - K31 * s_2q5 + K33 * c_q4_m_q5 + K33 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5
-                + K35 * c_2q2_p_q3_p_q4_m_q5 + K35 * c_2q2_p_q3_p_q4_p_q5
-                + K33 * c_2q2_p_2q3_p_q4_m_q5 + K33 * c_2q2_p_2q3_p_q4_p_q5
-                - K40 * s_2q2_p_2q3_p_2q4_m_2q5 + K41 * s_2q2_p_2q3_p_2q4_m_q5
-                + K41 * s_2q2_p_2q3_p_2q4_p_q5 + K40 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h6 = qd5 * (-K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd4 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd3 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd2 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
+            * (-K35 * s5 - K27 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
+                + K30 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_p_q5
+                + K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
+                + K29 * c_2q2_p_2q3_p_q4_m_q5 + K29 * c_2q2_p_2q3_p_q4_p_q5
+                - K36 * s_2q2_p_2q3_p_2q4_m_2q5 + K37 * s_2q2_p_2q3_p_2q4_m_q5
+                + K37 * s_2q2_p_2q3_p_2q4_p_q5 + K36 * s_2q2_p_2q3_p_2q4_p_2q5);
+    let h6 = qd5 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd4 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd3 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd2 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
     let h7 = qd1
-        * (-K23 * s_2q2 - K24 * s_2q2_p_q3 - K25 * c_2q2_p_q3_p_q4
-            - K21 * s_2q2_p_2q3 - K22 * c_2q2_p_2q3_p_q4);
-    let h8 = qd5 * (K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
+        * (-K19 * s_2q2 - K20 * s_2q2_p_q3 - K21 * c_2q2_p_q3_p_q4
+            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
+    let h8 = qd5 * (K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (K22 * c4 - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4
-                + K38 * c_q3_p_q4_p_q5)
+            * (K18 * c4 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (K24 * s3 - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4
-                + K38 * c_q3_p_q4_p_q5);
-    let h9 = qd4 * (K22 * c4 + K42 * c_q3_p_q4)
-        + qd3 * (K24 * s3 + K42 * c_q3_p_q4)
-        + qd2 * (K24 * s3 + K42 * c_q3_p_q4);
+            * (K20 * s3 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5);
+    let h9 = qd4 * (K18 * c4 + K38 * c_q3_p_q4)
+        + qd3 * (K20 * s3 + K38 * c_q3_p_q4)
+        + qd2 * (K20 * s3 + K38 * c_q3_p_q4);
     let h10 = qd5
-        * (K29 * c_q4_m_q5 + K29 * c_q4_p_q5 + K38 * c_q3_p_q4_m_q5
-            + K38 * c_q3_p_q4_p_q5)
+        * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
+            + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
         + qd2
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5);
-    let h11 = qd6 * (-K43 * s5)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5);
+    let h11 = qd6 * (-K39 * s5)
         + qd5
-            * (-YZ5R * s5 - K29 * c_q4_m_q5 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
+            * (-YZ5R * s5 - K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
+            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
+            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd2
-            * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
+            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd1
-            * (-K38 * c_q2_m_q5 + K38 * c_q2_p_q5 - K29 * c_q2_p_q3_m_q5
-                + K29 * c_q2_p_q3_p_q5 - K36 * s_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4 + K36 * s_q2_p_q3_p_q4_p_q5);
-    let h12 = qd5 * (-K43 * s5)
-        + qd1 * (-K30 * s_q2_p_q3_p_q4_m_q5 + K30 * s_q2_p_q3_p_q4_p_q5);
+            * (-K34 * c_q2_m_q5 + K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
+                + K25 * c_q2_p_q3_p_q5 - K32 * s_q2_p_q3_p_q4_m_q5
+                - K22 * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5);
+    let h12 = qd5 * (-K39 * s5)
+        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
     let h13 = qd1
-        * (-K19 * s3 - K16 * c_q3_p_q4 - K20 * s_2q2_p_q3 - K17 * c_2q2_p_q3_p_q4
-            - K21 * s_2q2_p_2q3 - K22 * c_2q2_p_2q3_p_q4);
-    let h14 = qd4 * K22 * c4 + qd2 * (-K24 * s3 - K42 * c_q3_p_q4);
-    let h15 = qd5 * (K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd4 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5);
-    let h16 = qd5 * (K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd4 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5)
-        + qd3 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5)
-        + qd2 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5);
-    let h17 = qd6 * (-K43 * s5)
-        + qd5 * (-YZ5R * s5 - K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd4 * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd3 * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd2 * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
+        * (-K15 * s3 - K12 * c_q3_p_q4 - K16 * s_2q2_p_q3 - K13 * c_2q2_p_q3_p_q4
+            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
+    let h14 = qd4 * K18 * c4 + qd2 * (-K20 * s3 - K38 * c_q3_p_q4);
+    let h15 = qd5 * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
+    let h16 = qd5 * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd3 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd2 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
+    let h17 = qd6 * (-K39 * s5)
+        + qd5 * (-YZ5R * s5 - K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd3 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd2 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
         + qd1
-            * (-K29 * c_q2_p_q3_m_q5 + K29 * c_q2_p_q3_p_q5
-                - K36 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4
-                + K36 * s_q2_p_q3_p_q4_p_q5);
-    let h18 = qd5 * (-K43 * s5)
-        + qd1 * (-K30 * s_q2_p_q3_p_q4_m_q5 + K30 * s_q2_p_q3_p_q4_p_q5);
-    let h19 = qd6 * (-K30 * s_q2_p_q3_p_q4_m_q5 + K30 * s_q2_p_q3_p_q4_p_q5)
+            * (-K25 * c_q2_p_q3_m_q5 + K25 * c_q2_p_q3_p_q5
+                - K32 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4
+                + K32 * s_q2_p_q3_p_q4_p_q5);
+    let h18 = qd5 * (-K39 * s5)
+        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
+    let h19 = qd6 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5)
         + qd5
-            * (-K36 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4
-                + K36 * s_q2_p_q3_p_q4_p_q5)
+            * (-K32 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4
+                + K32 * s_q2_p_q3_p_q4_p_q5)
         + qd1
-            * (K33 * c_q4_m_q5 - K18 * c4 - K33 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5
-                + K35 * c_2q2_p_q3_p_q4_m_q5 - K17 * c_2q2_p_q3_p_q4
-                - K35 * c_2q2_p_q3_p_q4_p_q5 + K33 * c_2q2_p_2q3_p_q4_m_q5
-                - K18 * c_2q2_p_2q3_p_q4 - K33 * c_2q2_p_2q3_p_q4_p_q5
-                + K36 * s_2q2_p_2q3_p_2q4_m_q5 - K37 * s_2q2_p_2q3_p_2q4
-                - K36 * s_2q2_p_2q3_p_2q4_p_q5);
-    let h20 = qd3 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5)
+            * (K29 * c_q4_m_q5 - K14 * c4 - K29 * c_q4_p_q5
+                + K30 * c_q3_p_q4_m_q5 - K12 * c_q3_p_q4 - K30 * c_q3_p_q4_p_q5
+                + K31 * c_2q2_p_q3_p_q4_m_q5 - K13 * c_2q2_p_q3_p_q4
+                - K31 * c_2q2_p_q3_p_q4_p_q5 + K29 * c_2q2_p_2q3_p_q4_m_q5
+                - K14 * c_2q2_p_2q3_p_q4 - K29 * c_2q2_p_2q3_p_q4_p_q5
+                + K32 * s_2q2_p_2q3_p_2q4_m_q5 - K33 * s_2q2_p_2q3_p_2q4
+                - K32 * s_2q2_p_2q3_p_2q4_p_q5);
+    let h20 = qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
         + qd2
-            * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 - K42 * c_q3_p_q4 - K38 * c_q3_p_q4_p_q5);
-    let h21 = qd3 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5)
-        + qd2 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5);
-    let h22 = qd5 * K44 * s_2q5;
-    let h23 = qd6 * (-K43 * s5) + qd5 * (-YZ5R * s5) + qd4 * K44 * s_2q5
-        + qd3 * K44 * s_2q5 + qd2 * K44 * s_2q5
+            * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5);
+    let h21 = qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
+        + qd2 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5);
+    let h22 = qd5 * K40 * s_2q5;
+    let h23 = qd6 * (-K39 * s5) + qd5 * (-YZ5R * s5) + qd4 * K40 * s_2q5
+        + qd3 * K40 * s_2q5 + qd2 * K40 * s_2q5
         + qd1
-            * (K31 * s_q2_p_q3_p_q4_m_2q5 - K36 * s_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4 + K36 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd5 * (-K43 * s5)
-        + qd1 * (-K30 * s_q2_p_q3_p_q4_m_q5 + K30 * s_q2_p_q3_p_q4_p_q5);
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 - K32 * s_q2_p_q3_p_q4_m_q5
+                - K22 * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5);
+    let h24 = qd5 * (-K39 * s5)
+        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
     let h25 = qd4
-        * (-K31 * s_q2_p_q3_p_q4_m_2q5 + K36 * s_q2_p_q3_p_q4_m_q5
-            + K26 * s_q2_p_q3_p_q4 - K36 * s_q2_p_q3_p_q4_p_q5
-            - K31 * s_q2_p_q3_p_q4_p_2q5)
+        * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
+            + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
+            - K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (K29 * c_q2_p_q3_m_q5 - K29 * c_q2_p_q3_p_q5
-                - K31 * s_q2_p_q3_p_q4_m_2q5 + K36 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 - K36 * s_q2_p_q3_p_q4_p_q5
-                - K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K25 * c_q2_p_q3_m_q5 - K25 * c_q2_p_q3_p_q5
+                - K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
+                - K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd2
-            * (K38 * c_q2_m_q5 - K38 * c_q2_p_q5 + K29 * c_q2_p_q3_m_q5
-                - K29 * c_q2_p_q3_p_q5 - K31 * s_q2_p_q3_p_q4_m_2q5
-                + K36 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4
-                - K36 * s_q2_p_q3_p_q4_p_q5 - K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K34 * c_q2_m_q5 - K34 * c_q2_p_q5 + K25 * c_q2_p_q3_m_q5
+                - K25 * c_q2_p_q3_p_q5 - K27 * s_q2_p_q3_p_q4_m_2q5
+                + K32 * s_q2_p_q3_p_q4_m_q5 + K22 * s_q2_p_q3_p_q4
+                - K32 * s_q2_p_q3_p_q4_p_q5 - K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd1
-            * (K39 * s5 + K31 * s_2q5 - K33 * c_q4_m_q5 - K33 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5
-                - K35 * c_2q2_p_q3_p_q4_m_q5 - K35 * c_2q2_p_q3_p_q4_p_q5
-                - K33 * c_2q2_p_2q3_p_q4_m_q5 - K33 * c_2q2_p_2q3_p_q4_p_q5
-                - K41 * s_2q2_p_2q3_p_2q4_m_q5 - K41 * s_2q2_p_2q3_p_2q4_p_q5);
-    let h26 = qd4 * (-K44 * s_2q5)
-        + qd3 * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
+            * (K35 * s5 + K27 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5
+                - K30 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_p_q5
+                - K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
+                - K29 * c_2q2_p_2q3_p_q4_m_q5 - K29 * c_2q2_p_2q3_p_q4_p_q5
+                - K37 * s_2q2_p_2q3_p_2q4_m_q5 - K37 * s_2q2_p_2q3_p_2q4_p_q5);
+    let h26 = qd4 * (-K40 * s_2q5)
+        + qd3 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
         + qd2
-            * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4_p_q5)
+            * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5)
         + qd1
-            * (K38 * c_q2_m_q5 - K38 * c_q2_p_q5 + K29 * c_q2_p_q3_m_q5
-                - K29 * c_q2_p_q3_p_q5 - K31 * s_q2_p_q3_p_q4_m_2q5
-                + K36 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4
-                - K36 * s_q2_p_q3_p_q4_p_q5 - K31 * s_q2_p_q3_p_q4_p_2q5);
-    let h27 = qd4 * (-K44 * s_2q5)
-        + qd3 * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
-        + qd2 * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
+            * (K34 * c_q2_m_q5 - K34 * c_q2_p_q5 + K25 * c_q2_p_q3_m_q5
+                - K25 * c_q2_p_q3_p_q5 - K27 * s_q2_p_q3_p_q4_m_2q5
+                + K32 * s_q2_p_q3_p_q4_m_q5 + K22 * s_q2_p_q3_p_q4
+                - K32 * s_q2_p_q3_p_q4_p_q5 - K27 * s_q2_p_q3_p_q4_p_2q5);
+    let h27 = qd4 * (-K40 * s_2q5)
+        + qd3 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
+        + qd2 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
         + qd1
-            * (K29 * c_q2_p_q3_m_q5 - K29 * c_q2_p_q3_p_q5
-                - K31 * s_q2_p_q3_p_q4_m_2q5 + K36 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 - K36 * s_q2_p_q3_p_q4_p_q5
-                - K31 * s_q2_p_q3_p_q4_p_2q5);
-    let h28 = qd4 * (-K44 * s_2q5) + qd3 * (-K44 * s_2q5) + qd2 * (-K44 * s_2q5)
+            * (K25 * c_q2_p_q3_m_q5 - K25 * c_q2_p_q3_p_q5
+                - K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
+                - K27 * s_q2_p_q3_p_q4_p_2q5);
+    let h28 = qd4 * (-K40 * s_2q5) + qd3 * (-K40 * s_2q5) + qd2 * (-K40 * s_2q5)
         + qd1
-            * (-K31 * s_q2_p_q3_p_q4_m_2q5 + K36 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 - K36 * s_q2_p_q3_p_q4_p_q5
-                - K31 * s_q2_p_q3_p_q4_p_2q5);
-    let h29 = qd6 * K45 * s_2q6;
-    let h30 = qd4 * K43 * s5 + qd3 * K43 * s5 + qd2 * K43 * s5
-        + qd1 * (K30 * s_q2_p_q3_p_q4_m_q5 + K30 * s_q2_p_q3_p_q4_p_q5);
-    let h31 = qd5 * (-K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd4 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd3 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd2 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
-    let h32 = qd5 * (-K43 * s5)
-        + qd1 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
-    let h33 = qd5 * (-K43 * s5)
-        + qd1 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
-    let h34 = qd5 * (-K43 * s5)
-        + qd1 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
-    let h35 = qd4 * (-K43 * s5) + qd3 * (-K43 * s5) + qd2 * (-K43 * s5)
-        + qd1 * (-K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
+            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
+                - K27 * s_q2_p_q3_p_q4_p_2q5);
+    let h29 = qd6 * K41 * s_2q6;
+    let h30 = qd4 * K39 * s5 + qd3 * K39 * s5 + qd2 * K39 * s5
+        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
+    let h31 = qd5 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd4 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd3 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd2 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
+    let h32 = qd5 * (-K39 * s5)
+        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
+    let h33 = qd5 * (-K39 * s5)
+        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
+    let h34 = qd5 * (-K39 * s5)
+        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
+    let h35 = qd4 * (-K39 * s5) + qd3 * (-K39 * s5) + qd2 * (-K39 * s5)
+        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
     [
         [h1, h2, h3, h4, h5, h6],
         [h7, h8, h9, h10, h11, h12],

@@ -2,16 +2,20 @@
 //! The exact model in base parameters: the reference for validation and
 //! firmware tests.
 // the constants only this module reads (the others: `constants`)
-const K47: f64 = 0.42499999999999993 * MX3R;
-const K48: f64 = 0.4250000000000001 * MY4R;
-const K50: f64 = 0.7845 * MY4R;
-const K51: f64 = 0.85 * MX3R;
-const K52: f64 = 0.85 * MY4R;
-const K54: f64 = 0.39225 * MY5R;
-const K56: f64 = ZZ5R + 0.5 * XX6R;
-const K57: f64 = 2.0 * YZ4R;
-const K58: f64 = 2.0 * XZ3R;
-const K59: f64 = 0.8499999999999999 * MY4R;
+const K43: f64 = 0.42499999999999993 * MX3R;
+const K44: f64 = 0.4250000000000001 * MY4R;
+const K46: f64 = 0.7845 * MY4R;
+const K47: f64 = 0.85 * MX3R;
+const K48: f64 = 0.85 * MY4R;
+const K50: f64 = 0.39225 * MY5R;
+const K52: f64 = ZZ5R + 0.5 * XX6R;
+const K53: f64 = 2.0 * YZ4R;
+const K54: f64 = 2.0 * XZ3R;
+const K55: f64 = 0.8499999999999999 * MY4R;
+const K56: f64 = 9.81 * MX2R;
+const K57: f64 = 9.81 * MX3R;
+const K58: f64 = 9.81 * MY4R;
+const K59: f64 = 4.905 * MY5R;
 const K61: f64 = 0.425 * MY5R;
 const K62: f64 = ZZ1R + 0.5 * XX2R + 0.5 * XX3R + 0.5 * XX4R + 0.25 * XX5R + 0.5 * ZZ5R
     + 0.375 * XX6R + 0.25 * ZZ6;
@@ -206,76 +210,76 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let c_2q2_p_2q3_p_2q4_p_2q5_p_2q6 = c_2q2_p_2q3_p_2q4_p_q5_p_2q6 * c5
         - s_2q2_p_2q3_p_2q4_p_q5_p_2q6 * s5;
     let m1_1_part0 = K62 - K63 * c_2q6 + K64 * c5 + K65 * c_2q5_m_2q6
-        + K66 * c_2q5 + K65 * c_2q5_p_2q6 - K29 * s_q4_m_q5 + K22 * s4
-        + K29 * s_q4_p_q5 - K47 * c3 - K67 * s_q3_p_q4_m_q5 + K48 * s_q3_p_q4
-        + K67 * s_q3_p_q4_p_q5 - K23 * c_2q2 - K24 * c_2q2_p_q3
-        - K68 * s_2q2_p_q3_p_q4_m_q5 + K25 * s_2q2_p_q3_p_q4
-        + K68 * s_2q2_p_q3_p_q4_p_q5 - K21 * c_2q2_p_2q3
-        - K29 * s_2q2_p_2q3_p_q4_m_q5 + K22 * s_2q2_p_2q3_p_q4
-        + K29 * s_2q2_p_2q3_p_q4_p_q5 - K69 * c_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+        + K66 * c_2q5 + K65 * c_2q5_p_2q6 - K25 * s_q4_m_q5 + K18 * s4
+        + K25 * s_q4_p_q5 - K43 * c3 - K67 * s_q3_p_q4_m_q5 + K44 * s_q3_p_q4
+        + K67 * s_q3_p_q4_p_q5 - K19 * c_2q2 - K20 * c_2q2_p_q3
+        - K68 * s_2q2_p_q3_p_q4_m_q5 + K21 * s_2q2_p_q3_p_q4
+        + K68 * s_2q2_p_q3_p_q4_p_q5 - K17 * c_2q2_p_2q3
+        - K25 * s_2q2_p_2q3_p_q4_m_q5 + K18 * s_2q2_p_2q3_p_q4
+        + K25 * s_2q2_p_2q3_p_q4_p_q5 - K69 * c_2q2_p_2q3_p_2q4_m_2q5_m_2q6
         - K70 * c_2q2_p_2q3_p_2q4_m_2q5 - K69 * c_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-        + K63 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * c_2q2_p_2q3_p_2q4_m_q5
+        + K63 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * c_2q2_p_2q3_p_2q4_m_q5
         - K63 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6 - K71 * c_2q2_p_2q3_p_2q4_m_2q6
         - K72 * c_2q2_p_2q3_p_2q4 - K71 * c_2q2_p_2q3_p_2q4_p_2q6
         + K63 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6;
-    let m1_1 = m1_1_part0 - K36 * c_2q2_p_2q3_p_2q4_p_q5
+    let m1_1 = m1_1_part0 - K32 * c_2q2_p_2q3_p_2q4_p_q5
         - K63 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6 - K69 * c_2q2_p_2q3_p_2q4_p_2q5_m_2q6
         - K70 * c_2q2_p_2q3_p_2q4_p_2q5 - K69 * c_2q2_p_2q3_p_2q4_p_2q5_p_2q6;
-    let m2_1 = K38 * s_q2_m_q5 + XZ2R * s2 + K38 * s_q2_p_q5 + K29 * s_q2_p_q3_m_q5
-        + XZ3R * s_q2_p_q3 + K29 * s_q2_p_q3_p_q5
+    let m2_1 = K34 * s_q2_m_q5 + XZ2R * s2 + K34 * s_q2_p_q5 + K25 * s_q2_p_q3_m_q5
+        + XZ3R * s_q2_p_q3 + K25 * s_q2_p_q3_p_q5
         + K65 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5
         + K65 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K63 * c_q2_p_q3_p_q4_m_q5_m_2q6
-        - K28 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
+        - K24 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
         + YZ4R * c_q2_p_q3_p_q4 + K63 * c_q2_p_q3_p_q4_p_q5_m_2q6
-        - K32 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
+        - K28 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
         - K65 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * c_q2_p_q3_p_q4_p_2q5
         - K65 * c_q2_p_q3_p_q4_p_2q5_p_2q6;
     let m2_2 = K73 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
-        - K63 * c_2q5_p_2q6 - K54 * s_q4_m_q5 + K50 * s4 + K54 * s_q4_p_q5
-        - K51 * c3 - K61 * s_q3_p_q4_m_q5 + K52 * s_q3_p_q4
+        - K63 * c_2q5_p_2q6 - K50 * s_q4_m_q5 + K46 * s4 + K50 * s_q4_p_q5
+        - K47 * c3 - K61 * s_q3_p_q4_m_q5 + K48 * s_q3_p_q4
         + K61 * s_q3_p_q4_p_q5;
-    let m3_1 = K29 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K29 * s_q2_p_q3_p_q5
+    let m3_1 = K25 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K25 * s_q2_p_q3_p_q5
         + K65 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5
         + K65 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K63 * c_q2_p_q3_p_q4_m_q5_m_2q6
-        - K28 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
+        - K24 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
         + YZ4R * c_q2_p_q3_p_q4 + K63 * c_q2_p_q3_p_q4_p_q5_m_2q6
-        - K32 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
+        - K28 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
         - K65 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * c_q2_p_q3_p_q4_p_2q5
         - K65 * c_q2_p_q3_p_q4_p_2q5_p_2q6;
     let m3_2 = K76 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
-        - K63 * c_2q5_p_2q6 - K54 * s_q4_m_q5 + K50 * s4 + K54 * s_q4_p_q5
-        - K24 * c3 - K38 * s_q3_p_q4_m_q5 + K42 * s_q3_p_q4
-        + K38 * s_q3_p_q4_p_q5;
+        - K63 * c_2q5_p_2q6 - K50 * s_q4_m_q5 + K46 * s4 + K50 * s_q4_p_q5
+        - K20 * c3 - K34 * s_q3_p_q4_m_q5 + K38 * s_q3_p_q4
+        + K34 * s_q3_p_q4_p_q5;
     let m3_3 = K76 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
-        - K63 * c_2q5_p_2q6 - K54 * s_q4_m_q5 + K50 * s4 + K54 * s_q4_p_q5;
+        - K63 * c_2q5_p_2q6 - K50 * s_q4_m_q5 + K46 * s4 + K50 * s_q4_p_q5;
     let m4_1 = K65 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5
         + K65 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K63 * c_q2_p_q3_p_q4_m_q5_m_2q6
-        - K28 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
+        - K24 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
         + YZ4R * c_q2_p_q3_p_q4 + K63 * c_q2_p_q3_p_q4_p_q5_m_2q6
-        - K32 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
+        - K28 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
         - K65 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * c_q2_p_q3_p_q4_p_2q5
         - K65 * c_q2_p_q3_p_q4_p_2q5_p_2q6;
     let m4_2 = K77 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
-        - K63 * c_2q5_p_2q6 - K29 * s_q4_m_q5 + K22 * s4 + K29 * s_q4_p_q5
-        - K38 * s_q3_p_q4_m_q5 + K42 * s_q3_p_q4 + K38 * s_q3_p_q4_p_q5;
+        - K63 * c_2q5_p_2q6 - K25 * s_q4_m_q5 + K18 * s4 + K25 * s_q4_p_q5
+        - K34 * s_q3_p_q4_m_q5 + K38 * s_q3_p_q4 + K34 * s_q3_p_q4_p_q5;
     let m4_3 = K77 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
-        - K63 * c_2q5_p_2q6 - K29 * s_q4_m_q5 + K22 * s4 + K29 * s_q4_p_q5;
+        - K63 * c_2q5_p_2q6 - K25 * s_q4_m_q5 + K18 * s4 + K25 * s_q4_p_q5;
     let m4_4 = K77 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
         - K63 * c_2q5_p_2q6;
-    let m5_1 = K38 * s_q2_m_q5 - K38 * s_q2_p_q5 + K29 * s_q2_p_q3_m_q5
-        - K29 * s_q2_p_q3_p_q5 - K63 * c_q2_p_q3_p_q4_m_q5_m_2q6
-        - K32 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
-        + K74 * c_q2_p_q3_p_q4_m_2q6 - K56 * c_q2_p_q3_p_q4
+    let m5_1 = K34 * s_q2_m_q5 - K34 * s_q2_p_q5 + K25 * s_q2_p_q3_m_q5
+        - K25 * s_q2_p_q3_p_q5 - K63 * c_q2_p_q3_p_q4_m_q5_m_2q6
+        - K28 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
+        + K74 * c_q2_p_q3_p_q4_m_2q6 - K52 * c_q2_p_q3_p_q4
         + K74 * c_q2_p_q3_p_q4_p_2q6 - K63 * c_q2_p_q3_p_q4_p_q5_m_2q6
-        + K28 * c_q2_p_q3_p_q4_p_q5 + K63 * c_q2_p_q3_p_q4_p_q5_p_2q6;
+        + K24 * c_q2_p_q3_p_q4_p_q5 + K63 * c_q2_p_q3_p_q4_p_q5_p_2q6;
     let m5_2 = -K74 * c_q5_m_2q6 + YZ5R * c5 + K74 * c_q5_p_2q6
-        + K29 * s_q4_m_q5 + K29 * s_q4_p_q5 + K38 * s_q3_p_q4_m_q5
-        + K38 * s_q3_p_q4_p_q5;
+        + K25 * s_q4_m_q5 + K25 * s_q4_p_q5 + K34 * s_q3_p_q4_m_q5
+        + K34 * s_q3_p_q4_p_q5;
     let m5_3 = -K74 * c_q5_m_2q6 + YZ5R * c5 + K74 * c_q5_p_2q6
-        + K29 * s_q4_m_q5 + K29 * s_q4_p_q5;
+        + K25 * s_q4_m_q5 + K25 * s_q4_p_q5;
     let m5_4 = -K74 * c_q5_m_2q6 + YZ5R * c5 + K74 * c_q5_p_2q6;
-    let m5_5 = K56 - K45 * c_2q6;
-    let m6_1 = -K43 * c_q2_p_q3_p_q4_m_q5 + K43 * c_q2_p_q3_p_q4_p_q5;
+    let m5_5 = K52 - K41 * c_2q6;
+    let m6_1 = -K39 * c_q2_p_q3_p_q4_m_q5 + K39 * c_q2_p_q3_p_q4_p_q5;
     let m6_2 = ZZ6 * c5;
     let m6_3 = ZZ6 * c5;
     let m6_4 = ZZ6 * c5;
@@ -474,50 +478,50 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let qd5_qd5 = qd5 * qd5;
     let qd5_qd6 = qd5 * qd6;
     let h1 = qd5_qd6
-        * (-K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K43 * s_q2_p_q3_p_q4_m_q5
-            - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K45 * s_q2_p_q3_p_q4_m_2q6
-            - K45 * s_q2_p_q3_p_q4_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - K43 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+        * (-K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K39 * s_q2_p_q3_p_q4_m_q5
+            - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K41 * s_q2_p_q3_p_q4_m_2q6
+            - K41 * s_q2_p_q3_p_q4_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
+            - K39 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd5_qd5
-            * (-K38 * c_q2_m_q5 - K38 * c_q2_p_q5 - K29 * c_q2_p_q3_m_q5
-                - K29 * c_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K32 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K28 * s_q2_p_q3_p_q4_p_q5
+            * (-K34 * c_q2_m_q5 - K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
+                - K25 * c_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K28 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6
+                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K24 * s_q2_p_q3_p_q4_p_q5
                 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd4_qd5
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_m_2q5
                 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K78 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_2q6 + K56 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_2q6 + K52 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_2q6 + K78 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd4_qd4
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3_qd5
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_m_2q5
                 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K78 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_2q6 + K56 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_2q6 + K52 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_2q6 + K78 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
@@ -525,32 +529,32 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_m_2q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K79 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K57 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K53 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K80 * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3_qd3
-            * (K29 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
+            * (K25 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2_qd5
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_m_2q5
                 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K78 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_2q6 + K56 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_2q6 + K52 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_2q6 + K78 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
@@ -558,29 +562,29 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_m_2q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K79 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K57 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K53 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K80 * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2_qd3
-            * (K54 * c_q2_p_q3_m_q5 + K58 * c_q2_p_q3 + K54 * c_q2_p_q3_p_q5
+            * (K50 * c_q2_p_q3_m_q5 + K54 * c_q2_p_q3 + K50 * c_q2_p_q3_p_q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_m_2q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K79 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K57 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K53 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K80 * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2_qd2
-            * (K38 * c_q2_m_q5 + XZ2R * c2 + K38 * c_q2_p_q5 + K29 * c_q2_p_q3_m_q5
-                + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
+            * (K34 * c_q2_m_q5 + XZ2R * c2 + K34 * c_q2_p_q5 + K25 * c_q2_p_q3_m_q5
+                + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
@@ -597,26 +601,26 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd1_qd5
             * (-K64 * s5 - K63 * s_2q5_m_2q6 - K75 * s_2q5
-                - K63 * s_2q5_p_2q6 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
+                - K63 * s_2q5_p_2q6 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
                 + K67 * c_q3_p_q4_m_q5 + K67 * c_q3_p_q4_p_q5
                 + K68 * c_2q2_p_q3_p_q4_m_q5 + K68 * c_2q2_p_q3_p_q4_p_q5
-                + K29 * c_2q2_p_2q3_p_q4_m_q5 + K29 * c_2q2_p_2q3_p_q4_p_q5
+                + K25 * c_2q2_p_2q3_p_q4_m_q5 + K25 * c_2q2_p_2q3_p_q4_p_q5
                 - K65 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K66 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K65 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_m_q5
+                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_m_q5
                 - K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_p_q5
+                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_p_q5
                 + K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K66 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd1_qd4
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K67 * c_q3_p_q4_m_q5 + K48 * c_q3_p_q4 + K67 * c_q3_p_q4_p_q5
-                - K68 * c_2q2_p_q3_p_q4_m_q5 + K25 * c_2q2_p_q3_p_q4
-                + K68 * c_2q2_p_q3_p_q4_p_q5 - K29 * c_2q2_p_2q3_p_q4_m_q5
-                + K22 * c_2q2_p_2q3_p_q4 + K29 * c_2q2_p_2q3_p_q4_p_q5
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K67 * c_q3_p_q4_m_q5 + K44 * c_q3_p_q4 + K67 * c_q3_p_q4_p_q5
+                - K68 * c_2q2_p_q3_p_q4_m_q5 + K21 * c_2q2_p_q3_p_q4
+                + K68 * c_2q2_p_q3_p_q4_p_q5 - K25 * c_2q2_p_2q3_p_q4_m_q5
+                + K18 * c_2q2_p_2q3_p_q4 + K25 * c_2q2_p_2q3_p_q4_p_q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K66 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
@@ -630,12 +634,12 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 + K66 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd1_qd3
-            * (K47 * s3 - K67 * c_q3_p_q4_m_q5 + K48 * c_q3_p_q4
-                + K67 * c_q3_p_q4_p_q5 + K24 * s_2q2_p_q3
-                - K68 * c_2q2_p_q3_p_q4_m_q5 + K25 * c_2q2_p_q3_p_q4
+            * (K43 * s3 - K67 * c_q3_p_q4_m_q5 + K44 * c_q3_p_q4
+                + K67 * c_q3_p_q4_p_q5 + K20 * s_2q2_p_q3
+                - K68 * c_2q2_p_q3_p_q4_m_q5 + K21 * c_2q2_p_q3_p_q4
                 + K68 * c_2q2_p_q3_p_q4_p_q5 + XX3R * s_2q2_p_2q3
-                - K54 * c_2q2_p_2q3_p_q4_m_q5 + K50 * c_2q2_p_2q3_p_q4
-                + K54 * c_2q2_p_2q3_p_q4_p_q5 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+                - K50 * c_2q2_p_2q3_p_q4_m_q5 + K46 * c_2q2_p_2q3_p_q4
+                + K50 * c_2q2_p_2q3_p_q4_p_q5 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K66 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
                 - K74 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - YZ5R * s_2q2_p_2q3_p_2q4_m_q5
@@ -648,10 +652,10 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 + K66 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd1_qd2
-            * (XX2R * s_2q2 + K51 * s_2q2_p_q3 - K83 * c_2q2_p_q3_p_q4_m_q5
-                + K59 * c_2q2_p_q3_p_q4 + K83 * c_2q2_p_q3_p_q4_p_q5
-                + XX3R * s_2q2_p_2q3 - K54 * c_2q2_p_2q3_p_q4_m_q5
-                + K50 * c_2q2_p_2q3_p_q4 + K54 * c_2q2_p_2q3_p_q4_p_q5
+            * (XX2R * s_2q2 + K47 * s_2q2_p_q3 - K83 * c_2q2_p_q3_p_q4_m_q5
+                + K55 * c_2q2_p_q3_p_q4 + K83 * c_2q2_p_q3_p_q4_p_q5
+                + XX3R * s_2q2_p_2q3 - K50 * c_2q2_p_2q3_p_q4_m_q5
+                + K46 * c_2q2_p_2q3_p_q4 + K50 * c_2q2_p_2q3_p_q4_p_q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K66 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
@@ -664,157 +668,157 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K66 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h2 = K12 * c2 + K13 * c_q2_p_q3 + K15 * s_q2_p_q3_p_q4_m_q5
-        - K14 * s_q2_p_q3_p_q4 - K15 * s_q2_p_q3_p_q4_p_q5
-        + qd5_qd6 * (-K45 * s_q5_m_2q6 - ZZ6 * s5 - K45 * s_q5_p_2q6)
+    let h2 = K56 * c2 + K57 * c_q2_p_q3 + K59 * s_q2_p_q3_p_q4_m_q5
+        - K58 * s_q2_p_q3_p_q4 - K59 * s_q2_p_q3_p_q4_p_q5
+        + qd5_qd6 * (-K41 * s_q5_m_2q6 - ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd5_qd5
-            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K29 * c_q4_m_q5
-                + K29 * c_q4_p_q5 - K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
-        + qd4_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K25 * c_q4_m_q5
+                + K25 * c_q4_p_q5 - K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
+        + qd4_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd4_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
                 + K61 * c_q3_p_q4_p_q5)
         + qd4_qd4
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5)
-        + qd3_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
+        + qd3_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd3_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
                 + K61 * c_q3_p_q4_p_q5)
         + qd3_qd4
-            * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5
-                - K61 * c_q3_p_q4_m_q5 + K52 * c_q3_p_q4 + K61 * c_q3_p_q4_p_q5)
+            * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5
+                - K61 * c_q3_p_q4_m_q5 + K48 * c_q3_p_q4 + K61 * c_q3_p_q4_p_q5)
         + qd3_qd3
-            * (K24 * s3 - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4
-                + K38 * c_q3_p_q4_p_q5)
-        + qd2_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+            * (K20 * s3 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5)
+        + qd2_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd2_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
                 + K61 * c_q3_p_q4_p_q5)
         + qd2_qd4
-            * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5
-                - K61 * c_q3_p_q4_m_q5 + K52 * c_q3_p_q4 + K61 * c_q3_p_q4_p_q5)
+            * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5
+                - K61 * c_q3_p_q4_m_q5 + K48 * c_q3_p_q4 + K61 * c_q3_p_q4_p_q5)
         + qd2_qd3
-            * (K51 * s3 - K61 * c_q3_p_q4_m_q5 + K52 * c_q3_p_q4
+            * (K47 * s3 - K61 * c_q3_p_q4_m_q5 + K48 * c_q3_p_q4
                 + K61 * c_q3_p_q4_p_q5)
         + qd1_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd5
-            * (-K61 * c_q2_m_q5 + K61 * c_q2_p_q5 - K54 * c_q2_p_q3_m_q5
-                + K54 * c_q2_p_q3_p_q5 + K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            * (-K61 * c_q2_m_q5 + K61 * c_q2_p_q5 - K50 * c_q2_p_q3_m_q5
+                + K50 * c_q2_p_q3_p_q5 + K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6
                 + K75 * s_q2_p_q3_p_q4_m_2q5 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_m_2q6
-                - K56 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
+                - K52 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd1
-            * (-K23 * s_2q2 - K24 * s_2q2_p_q3 + K68 * c_2q2_p_q3_p_q4_m_q5
-                - K25 * c_2q2_p_q3_p_q4 - K68 * c_2q2_p_q3_p_q4_p_q5
-                - K21 * s_2q2_p_2q3 + K29 * c_2q2_p_2q3_p_q4_m_q5
-                - K22 * c_2q2_p_2q3_p_q4 - K29 * c_2q2_p_2q3_p_q4_p_q5
+            * (-K19 * s_2q2 - K20 * s_2q2_p_q3 + K68 * c_2q2_p_q3_p_q4_m_q5
+                - K21 * c_2q2_p_q3_p_q4 - K68 * c_2q2_p_q3_p_q4_p_q5
+                - K17 * s_2q2_p_2q3 + K25 * c_2q2_p_2q3_p_q4_m_q5
+                - K18 * c_2q2_p_2q3_p_q4 - K25 * c_2q2_p_2q3_p_q4_p_q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_m_q5
+                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_m_q5
                 - K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 - K71 * s_2q2_p_2q3_p_2q4_m_2q6 - K72 * s_2q2_p_2q3_p_2q4
                 - K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_p_q5
+                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_p_q5
                 - K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h3 = K13 * c_q2_p_q3 + K15 * s_q2_p_q3_p_q4_m_q5 - K14 * s_q2_p_q3_p_q4
-        - K15 * s_q2_p_q3_p_q4_p_q5
-        + qd5_qd6 * (-K45 * s_q5_m_2q6 - ZZ6 * s5 - K45 * s_q5_p_2q6)
+    let h3 = K57 * c_q2_p_q3 + K59 * s_q2_p_q3_p_q4_m_q5 - K58 * s_q2_p_q3_p_q4
+        - K59 * s_q2_p_q3_p_q4_p_q5
+        + qd5_qd6 * (-K41 * s_q5_m_2q6 - ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd5_qd5
-            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K29 * c_q4_m_q5
-                + K29 * c_q4_p_q5)
-        + qd4_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K25 * c_q4_m_q5
+                + K25 * c_q4_p_q5)
+        + qd4_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd4_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd4_qd4 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5)
-        + qd3_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd4_qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd3_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd3_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd3_qd4 * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5)
-        + qd2_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd3_qd4 * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5)
+        + qd2_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd2_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd2_qd4 * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5)
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd2_qd4 * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5)
         + qd2_qd2
-            * (-K24 * s3 + K38 * c_q3_p_q4_m_q5 - K42 * c_q3_p_q4
-                - K38 * c_q3_p_q4_p_q5)
+            * (-K20 * s3 + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4
+                - K34 * c_q3_p_q4_p_q5)
         + qd1_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd5
-            * (-K54 * c_q2_p_q3_m_q5 + K54 * c_q2_p_q3_p_q5
+            * (-K50 * c_q2_p_q3_m_q5 + K50 * c_q2_p_q3_p_q5
                 + K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_m_2q5
                 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_m_2q6
-                - K56 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
+                - K52 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd1
-            * (-K19 * s3 + K34 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4
-                - K34 * c_q3_p_q4_p_q5 - K20 * s_2q2_p_q3
-                + K35 * c_2q2_p_q3_p_q4_m_q5 - K17 * c_2q2_p_q3_p_q4
-                - K35 * c_2q2_p_q3_p_q4_p_q5 - K21 * s_2q2_p_2q3
-                + K29 * c_2q2_p_2q3_p_q4_m_q5 - K22 * c_2q2_p_2q3_p_q4
-                - K29 * c_2q2_p_2q3_p_q4_p_q5 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+            * (-K15 * s3 + K30 * c_q3_p_q4_m_q5 - K12 * c_q3_p_q4
+                - K30 * c_q3_p_q4_p_q5 - K16 * s_2q2_p_q3
+                + K31 * c_2q2_p_q3_p_q4_m_q5 - K13 * c_2q2_p_q3_p_q4
+                - K31 * c_2q2_p_q3_p_q4_p_q5 - K17 * s_2q2_p_2q3
+                + K25 * c_2q2_p_2q3_p_q4_m_q5 - K18 * c_2q2_p_2q3_p_q4
+                - K25 * c_2q2_p_2q3_p_q4_p_q5 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_m_q5
+                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_m_q5
                 - K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 - K71 * s_2q2_p_2q3_p_2q4_m_2q6 - K72 * s_2q2_p_2q3_p_2q4
                 - K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_p_q5
+                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_p_q5
                 - K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h4 = K15 * s_q2_p_q3_p_q4_m_q5 - K14 * s_q2_p_q3_p_q4
-        - K15 * s_q2_p_q3_p_q4_p_q5
-        + qd5_qd6 * (-K45 * s_q5_m_2q6 - ZZ6 * s5 - K45 * s_q5_p_2q6)
+    let h4 = K59 * s_q2_p_q3_p_q4_m_q5 - K58 * s_q2_p_q3_p_q4
+        - K59 * s_q2_p_q3_p_q4_p_q5
+        + qd5_qd6 * (-K41 * s_q5_m_2q6 - ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd5_qd5 * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6)
-        + qd4_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+        + qd4_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd4_qd5 * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6)
-        + qd3_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+        + qd3_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd3_qd5 * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6)
-        + qd3_qd3 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5)
-        + qd2_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+        + qd3_qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
+        + qd2_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd2_qd5 * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6)
-        + qd2_qd3 * (K54 * c_q4_m_q5 - K50 * c4 - K54 * c_q4_p_q5)
+        + qd2_qd3 * (K50 * c_q4_m_q5 - K46 * c4 - K50 * c_q4_p_q5)
         + qd2_qd2
-            * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 - K42 * c_q3_p_q4 - K38 * c_q3_p_q4_p_q5)
+            * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5)
         + qd1_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd5
@@ -822,133 +826,133 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
                 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_m_2q6
-                - K56 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
+                - K52 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd1
-            * (K33 * c_q4_m_q5 - K18 * c4 - K33 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5
-                + K35 * c_2q2_p_q3_p_q4_m_q5 - K17 * c_2q2_p_q3_p_q4
-                - K35 * c_2q2_p_q3_p_q4_p_q5 + K33 * c_2q2_p_2q3_p_q4_m_q5
-                - K18 * c_2q2_p_2q3_p_q4 - K33 * c_2q2_p_2q3_p_q4_p_q5
+            * (K29 * c_q4_m_q5 - K14 * c4 - K29 * c_q4_p_q5
+                + K30 * c_q3_p_q4_m_q5 - K12 * c_q3_p_q4 - K30 * c_q3_p_q4_p_q5
+                + K31 * c_2q2_p_q3_p_q4_m_q5 - K13 * c_2q2_p_q3_p_q4
+                - K31 * c_2q2_p_q3_p_q4_p_q5 + K29 * c_2q2_p_2q3_p_q4_m_q5
+                - K14 * c_2q2_p_2q3_p_q4 - K29 * c_2q2_p_2q3_p_q4_p_q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_m_q5
+                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_m_q5
                 - K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 - K71 * s_2q2_p_2q3_p_2q4_m_2q6 - K72 * s_2q2_p_2q3_p_2q4
                 - K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_p_q5
+                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_p_q5
                 - K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h5 = -K15 * s_q2_p_q3_p_q4_m_q5 - K15 * s_q2_p_q3_p_q4_p_q5
+    let h5 = -K59 * s_q2_p_q3_p_q4_m_q5 - K59 * s_q2_p_q3_p_q4_p_q5
         + qd5_qd6 * XX6R * s_2q6
-        + qd4_qd6 * (-K45 * s_q5_m_2q6 + ZZ6 * s5 - K45 * s_q5_p_2q6)
+        + qd4_qd6 * (-K41 * s_q5_m_2q6 + ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd4_qd4 * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6)
-        + qd3_qd6 * (-K45 * s_q5_m_2q6 + ZZ6 * s5 - K45 * s_q5_p_2q6)
+        + qd3_qd6 * (-K41 * s_q5_m_2q6 + ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd3_qd4 * (-K74 * s_2q5_m_2q6 - K84 * s_2q5 - K74 * s_2q5_p_2q6)
         + qd3_qd3
             * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6
-                - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
-        + qd2_qd6 * (-K45 * s_q5_m_2q6 + ZZ6 * s5 - K45 * s_q5_p_2q6)
+                - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
+        + qd2_qd6 * (-K41 * s_q5_m_2q6 + ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd2_qd4 * (-K74 * s_2q5_m_2q6 - K84 * s_2q5 - K74 * s_2q5_p_2q6)
         + qd2_qd3
             * (-K74 * s_2q5_m_2q6 - K84 * s_2q5 - K74 * s_2q5_p_2q6
-                - K54 * c_q4_m_q5 - K54 * c_q4_p_q5)
+                - K50 * c_q4_m_q5 - K50 * c_q4_p_q5)
         + qd2_qd2
             * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6
-                - K29 * c_q4_m_q5 - K29 * c_q4_p_q5 - K38 * c_q3_p_q4_m_q5
-                - K38 * c_q3_p_q4_p_q5)
+                - K25 * c_q4_m_q5 - K25 * c_q4_p_q5 - K34 * c_q3_p_q4_m_q5
+                - K34 * c_q3_p_q4_p_q5)
         + qd1_qd6
-            * (-K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K45 * s_q2_p_q3_p_q4_m_2q6
-                - K45 * s_q2_p_q3_p_q4_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K43 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            * (-K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K41 * s_q2_p_q3_p_q4_m_2q6
+                - K41 * s_q2_p_q3_p_q4_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                + K39 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd1_qd4
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_m_2q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_m_2q6
-                + K56 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
+                + K52 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
                 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_p_q5
                 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_p_2q5
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd3
-            * (K54 * c_q2_p_q3_m_q5 - K54 * c_q2_p_q3_p_q5
+            * (K50 * c_q2_p_q3_m_q5 - K50 * c_q2_p_q3_p_q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_m_2q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_m_2q6
-                + K56 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
+                + K52 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
                 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_p_q5
                 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_p_2q5
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd2
-            * (K61 * c_q2_m_q5 - K61 * c_q2_p_q5 + K54 * c_q2_p_q3_m_q5
-                - K54 * c_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            * (K61 * c_q2_m_q5 - K61 * c_q2_p_q5 + K50 * c_q2_p_q3_m_q5
+                - K50 * c_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6
                 - K75 * s_q2_p_q3_p_q4_m_2q5 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_m_2q6
-                + K56 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
+                + K52 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
                 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_p_q5
                 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_p_2q5
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd1
-            * (K39 * s5 + K65 * s_2q5_m_2q6 + K66 * s_2q5 + K65 * s_2q5_p_2q6
-                - K33 * c_q4_m_q5 - K33 * c_q4_p_q5 - K34 * c_q3_p_q4_m_q5
-                - K34 * c_q3_p_q4_p_q5 - K35 * c_2q2_p_q3_p_q4_m_q5
-                - K35 * c_2q2_p_q3_p_q4_p_q5 - K33 * c_2q2_p_2q3_p_q4_m_q5
-                - K33 * c_2q2_p_2q3_p_q4_p_q5 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+            * (K35 * s5 + K65 * s_2q5_m_2q6 + K66 * s_2q5 + K65 * s_2q5_p_2q6
+                - K29 * c_q4_m_q5 - K29 * c_q4_p_q5 - K30 * c_q3_p_q4_m_q5
+                - K30 * c_q3_p_q4_p_q5 - K31 * c_2q2_p_q3_p_q4_m_q5
+                - K31 * c_2q2_p_q3_p_q4_p_q5 - K29 * c_2q2_p_2q3_p_q4_m_q5
+                - K29 * c_2q2_p_2q3_p_q4_p_q5 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                - K65 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K41 * s_2q2_p_2q3_p_2q4_m_q5
+                - K65 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K37 * s_2q2_p_2q3_p_2q4_m_q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                + K65 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K41 * s_2q2_p_2q3_p_2q4_p_q5
+                + K65 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K37 * s_2q2_p_2q3_p_2q4_p_q5
                 - K65 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h6 = qd5_qd5 * (-K45 * s_2q6)
-        + qd4_qd5 * (K45 * s_q5_m_2q6 - ZZ6 * s5 + K45 * s_q5_p_2q6)
+    let h6 = qd5_qd5 * (-K41 * s_2q6)
+        + qd4_qd5 * (K41 * s_q5_m_2q6 - ZZ6 * s5 + K41 * s_q5_p_2q6)
         + qd4_qd4 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
-        + qd3_qd5 * (K45 * s_q5_m_2q6 - ZZ6 * s5 + K45 * s_q5_p_2q6)
-        + qd3_qd4 * (K45 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
+        + qd3_qd5 * (K41 * s_q5_m_2q6 - ZZ6 * s5 + K41 * s_q5_p_2q6)
+        + qd3_qd4 * (K41 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
         + qd3_qd3 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
-        + qd2_qd5 * (K45 * s_q5_m_2q6 - ZZ6 * s5 + K45 * s_q5_p_2q6)
-        + qd2_qd4 * (K45 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
-        + qd2_qd3 * (K45 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
+        + qd2_qd5 * (K41 * s_q5_m_2q6 - ZZ6 * s5 + K41 * s_q5_p_2q6)
+        + qd2_qd4 * (K41 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
+        + qd2_qd3 * (K41 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
         + qd2_qd2 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
         + qd1_qd5
-            * (K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K43 * s_q2_p_q3_p_q4_m_q5
-                + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K45 * s_q2_p_q3_p_q4_m_2q6
-                + K45 * s_q2_p_q3_p_q4_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            * (K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K39 * s_q2_p_q3_p_q4_m_q5
+                + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K41 * s_q2_p_q3_p_q4_m_2q6
+                + K41 * s_q2_p_q3_p_q4_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd1_qd4
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd3
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd2
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd1
@@ -1184,125 +1188,125 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let qd5_qd5 = qd5 * qd5;
     let qd5_qd6 = qd5 * qd6;
     let m1_1_part0 = K62 - K63 * c_2q6 + K64 * c5 + K65 * c_2q5_m_2q6
-        + K66 * c_2q5 + K65 * c_2q5_p_2q6 - K29 * s_q4_m_q5 + K22 * s4
-        + K29 * s_q4_p_q5 - K47 * c3 - K67 * s_q3_p_q4_m_q5 + K48 * s_q3_p_q4
-        + K67 * s_q3_p_q4_p_q5 - K23 * c_2q2 - K24 * c_2q2_p_q3
-        - K68 * s_2q2_p_q3_p_q4_m_q5 + K25 * s_2q2_p_q3_p_q4
-        + K68 * s_2q2_p_q3_p_q4_p_q5 - K21 * c_2q2_p_2q3
-        - K29 * s_2q2_p_2q3_p_q4_m_q5 + K22 * s_2q2_p_2q3_p_q4
-        + K29 * s_2q2_p_2q3_p_q4_p_q5 - K69 * c_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+        + K66 * c_2q5 + K65 * c_2q5_p_2q6 - K25 * s_q4_m_q5 + K18 * s4
+        + K25 * s_q4_p_q5 - K43 * c3 - K67 * s_q3_p_q4_m_q5 + K44 * s_q3_p_q4
+        + K67 * s_q3_p_q4_p_q5 - K19 * c_2q2 - K20 * c_2q2_p_q3
+        - K68 * s_2q2_p_q3_p_q4_m_q5 + K21 * s_2q2_p_q3_p_q4
+        + K68 * s_2q2_p_q3_p_q4_p_q5 - K17 * c_2q2_p_2q3
+        - K25 * s_2q2_p_2q3_p_q4_m_q5 + K18 * s_2q2_p_2q3_p_q4
+        + K25 * s_2q2_p_2q3_p_q4_p_q5 - K69 * c_2q2_p_2q3_p_2q4_m_2q5_m_2q6
         - K70 * c_2q2_p_2q3_p_2q4_m_2q5 - K69 * c_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-        + K63 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * c_2q2_p_2q3_p_2q4_m_q5
+        + K63 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * c_2q2_p_2q3_p_2q4_m_q5
         - K63 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6 - K71 * c_2q2_p_2q3_p_2q4_m_2q6
         - K72 * c_2q2_p_2q3_p_2q4 - K71 * c_2q2_p_2q3_p_2q4_p_2q6
         + K63 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6;
-    let m1_1 = m1_1_part0 - K36 * c_2q2_p_2q3_p_2q4_p_q5
+    let m1_1 = m1_1_part0 - K32 * c_2q2_p_2q3_p_2q4_p_q5
         - K63 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6 - K69 * c_2q2_p_2q3_p_2q4_p_2q5_m_2q6
         - K70 * c_2q2_p_2q3_p_2q4_p_2q5 - K69 * c_2q2_p_2q3_p_2q4_p_2q5_p_2q6;
-    let m2_1 = K38 * s_q2_m_q5 + XZ2R * s2 + K38 * s_q2_p_q5 + K29 * s_q2_p_q3_m_q5
-        + XZ3R * s_q2_p_q3 + K29 * s_q2_p_q3_p_q5
+    let m2_1 = K34 * s_q2_m_q5 + XZ2R * s2 + K34 * s_q2_p_q5 + K25 * s_q2_p_q3_m_q5
+        + XZ3R * s_q2_p_q3 + K25 * s_q2_p_q3_p_q5
         + K65 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5
         + K65 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K63 * c_q2_p_q3_p_q4_m_q5_m_2q6
-        - K28 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
+        - K24 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
         + YZ4R * c_q2_p_q3_p_q4 + K63 * c_q2_p_q3_p_q4_p_q5_m_2q6
-        - K32 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
+        - K28 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
         - K65 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * c_q2_p_q3_p_q4_p_2q5
         - K65 * c_q2_p_q3_p_q4_p_2q5_p_2q6;
     let m2_2 = K73 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
-        - K63 * c_2q5_p_2q6 - K54 * s_q4_m_q5 + K50 * s4 + K54 * s_q4_p_q5
-        - K51 * c3 - K61 * s_q3_p_q4_m_q5 + K52 * s_q3_p_q4
+        - K63 * c_2q5_p_2q6 - K50 * s_q4_m_q5 + K46 * s4 + K50 * s_q4_p_q5
+        - K47 * c3 - K61 * s_q3_p_q4_m_q5 + K48 * s_q3_p_q4
         + K61 * s_q3_p_q4_p_q5;
-    let m3_1 = K29 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K29 * s_q2_p_q3_p_q5
+    let m3_1 = K25 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K25 * s_q2_p_q3_p_q5
         + K65 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5
         + K65 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K63 * c_q2_p_q3_p_q4_m_q5_m_2q6
-        - K28 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
+        - K24 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
         + YZ4R * c_q2_p_q3_p_q4 + K63 * c_q2_p_q3_p_q4_p_q5_m_2q6
-        - K32 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
+        - K28 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
         - K65 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * c_q2_p_q3_p_q4_p_2q5
         - K65 * c_q2_p_q3_p_q4_p_2q5_p_2q6;
     let m3_2 = K76 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
-        - K63 * c_2q5_p_2q6 - K54 * s_q4_m_q5 + K50 * s4 + K54 * s_q4_p_q5
-        - K24 * c3 - K38 * s_q3_p_q4_m_q5 + K42 * s_q3_p_q4
-        + K38 * s_q3_p_q4_p_q5;
+        - K63 * c_2q5_p_2q6 - K50 * s_q4_m_q5 + K46 * s4 + K50 * s_q4_p_q5
+        - K20 * c3 - K34 * s_q3_p_q4_m_q5 + K38 * s_q3_p_q4
+        + K34 * s_q3_p_q4_p_q5;
     let m3_3 = K76 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
-        - K63 * c_2q5_p_2q6 - K54 * s_q4_m_q5 + K50 * s4 + K54 * s_q4_p_q5;
+        - K63 * c_2q5_p_2q6 - K50 * s_q4_m_q5 + K46 * s4 + K50 * s_q4_p_q5;
     let m4_1 = K65 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * c_q2_p_q3_p_q4_m_2q5
         + K65 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K63 * c_q2_p_q3_p_q4_m_q5_m_2q6
-        - K28 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
+        - K24 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
         + YZ4R * c_q2_p_q3_p_q4 + K63 * c_q2_p_q3_p_q4_p_q5_m_2q6
-        - K32 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
+        - K28 * c_q2_p_q3_p_q4_p_q5 - K63 * c_q2_p_q3_p_q4_p_q5_p_2q6
         - K65 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * c_q2_p_q3_p_q4_p_2q5
         - K65 * c_q2_p_q3_p_q4_p_2q5_p_2q6;
     let m4_2 = K77 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
-        - K63 * c_2q5_p_2q6 - K29 * s_q4_m_q5 + K22 * s4 + K29 * s_q4_p_q5
-        - K38 * s_q3_p_q4_m_q5 + K42 * s_q3_p_q4 + K38 * s_q3_p_q4_p_q5;
+        - K63 * c_2q5_p_2q6 - K25 * s_q4_m_q5 + K18 * s4 + K25 * s_q4_p_q5
+        - K34 * s_q3_p_q4_m_q5 + K38 * s_q3_p_q4 + K34 * s_q3_p_q4_p_q5;
     let m4_3 = K77 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
-        - K63 * c_2q5_p_2q6 - K29 * s_q4_m_q5 + K22 * s4 + K29 * s_q4_p_q5;
+        - K63 * c_2q5_p_2q6 - K25 * s_q4_m_q5 + K18 * s4 + K25 * s_q4_p_q5;
     let m4_4 = K77 + K74 * c_2q6 - K63 * c_2q5_m_2q6 - K75 * c_2q5
         - K63 * c_2q5_p_2q6;
-    let m5_1 = K38 * s_q2_m_q5 - K38 * s_q2_p_q5 + K29 * s_q2_p_q3_m_q5
-        - K29 * s_q2_p_q3_p_q5 - K63 * c_q2_p_q3_p_q4_m_q5_m_2q6
-        - K32 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
-        + K74 * c_q2_p_q3_p_q4_m_2q6 - K56 * c_q2_p_q3_p_q4
+    let m5_1 = K34 * s_q2_m_q5 - K34 * s_q2_p_q5 + K25 * s_q2_p_q3_m_q5
+        - K25 * s_q2_p_q3_p_q5 - K63 * c_q2_p_q3_p_q4_m_q5_m_2q6
+        - K28 * c_q2_p_q3_p_q4_m_q5 + K63 * c_q2_p_q3_p_q4_m_q5_p_2q6
+        + K74 * c_q2_p_q3_p_q4_m_2q6 - K52 * c_q2_p_q3_p_q4
         + K74 * c_q2_p_q3_p_q4_p_2q6 - K63 * c_q2_p_q3_p_q4_p_q5_m_2q6
-        + K28 * c_q2_p_q3_p_q4_p_q5 + K63 * c_q2_p_q3_p_q4_p_q5_p_2q6;
+        + K24 * c_q2_p_q3_p_q4_p_q5 + K63 * c_q2_p_q3_p_q4_p_q5_p_2q6;
     let m5_2 = -K74 * c_q5_m_2q6 + YZ5R * c5 + K74 * c_q5_p_2q6
-        + K29 * s_q4_m_q5 + K29 * s_q4_p_q5 + K38 * s_q3_p_q4_m_q5
-        + K38 * s_q3_p_q4_p_q5;
+        + K25 * s_q4_m_q5 + K25 * s_q4_p_q5 + K34 * s_q3_p_q4_m_q5
+        + K34 * s_q3_p_q4_p_q5;
     let m5_3 = -K74 * c_q5_m_2q6 + YZ5R * c5 + K74 * c_q5_p_2q6
-        + K29 * s_q4_m_q5 + K29 * s_q4_p_q5;
+        + K25 * s_q4_m_q5 + K25 * s_q4_p_q5;
     let m5_4 = -K74 * c_q5_m_2q6 + YZ5R * c5 + K74 * c_q5_p_2q6;
-    let m5_5 = K56 - K45 * c_2q6;
-    let m6_1 = -K43 * c_q2_p_q3_p_q4_m_q5 + K43 * c_q2_p_q3_p_q4_p_q5;
+    let m5_5 = K52 - K41 * c_2q6;
+    let m6_1 = -K39 * c_q2_p_q3_p_q4_m_q5 + K39 * c_q2_p_q3_p_q4_p_q5;
     let m6_2 = ZZ6 * c5;
     let m6_3 = ZZ6 * c5;
     let m6_4 = ZZ6 * c5;
     let m6_6 = ZZ6;
     let h1 = qd5_qd6
-        * (-K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K43 * s_q2_p_q3_p_q4_m_q5
-            - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K45 * s_q2_p_q3_p_q4_m_2q6
-            - K45 * s_q2_p_q3_p_q4_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - K43 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+        * (-K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K39 * s_q2_p_q3_p_q4_m_q5
+            - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K41 * s_q2_p_q3_p_q4_m_2q6
+            - K41 * s_q2_p_q3_p_q4_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
+            - K39 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd5_qd5
-            * (-K38 * c_q2_m_q5 - K38 * c_q2_p_q5 - K29 * c_q2_p_q3_m_q5
-                - K29 * c_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K32 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K28 * s_q2_p_q3_p_q4_p_q5
+            * (-K34 * c_q2_m_q5 - K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
+                - K25 * c_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K28 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6
+                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K24 * s_q2_p_q3_p_q4_p_q5
                 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd4_qd5
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_m_2q5
                 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K78 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_2q6 + K56 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_2q6 + K52 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_2q6 + K78 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd4_qd4
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3_qd5
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_m_2q5
                 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K78 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_2q6 + K56 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_2q6 + K52 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_2q6 + K78 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
@@ -1310,32 +1314,32 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_m_2q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K79 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K57 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K53 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K80 * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3_qd3
-            * (K29 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
+            * (K25 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2_qd5
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_m_2q5
                 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K78 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_2q6 + K56 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_2q6 + K52 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_2q6 + K78 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
@@ -1343,29 +1347,29 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_m_2q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K79 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K57 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K53 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K80 * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2_qd3
-            * (K54 * c_q2_p_q3_m_q5 + K58 * c_q2_p_q3 + K54 * c_q2_p_q3_p_q5
+            * (K50 * c_q2_p_q3_m_q5 + K54 * c_q2_p_q3 + K50 * c_q2_p_q3_p_q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_m_2q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K79 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K57 * s_q2_p_q3_p_q4
+                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K53 * s_q2_p_q3_p_q4
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K80 * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2_qd2
-            * (K38 * c_q2_m_q5 + XZ2R * c2 + K38 * c_q2_p_q5 + K29 * c_q2_p_q3_m_q5
-                + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
+            * (K34 * c_q2_m_q5 + XZ2R * c2 + K34 * c_q2_p_q5 + K25 * c_q2_p_q3_m_q5
+                + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
@@ -1382,26 +1386,26 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd1_qd5
             * (-K64 * s5 - K63 * s_2q5_m_2q6 - K75 * s_2q5
-                - K63 * s_2q5_p_2q6 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
+                - K63 * s_2q5_p_2q6 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
                 + K67 * c_q3_p_q4_m_q5 + K67 * c_q3_p_q4_p_q5
                 + K68 * c_2q2_p_q3_p_q4_m_q5 + K68 * c_2q2_p_q3_p_q4_p_q5
-                + K29 * c_2q2_p_2q3_p_q4_m_q5 + K29 * c_2q2_p_2q3_p_q4_p_q5
+                + K25 * c_2q2_p_2q3_p_q4_m_q5 + K25 * c_2q2_p_2q3_p_q4_p_q5
                 - K65 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K66 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K65 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_m_q5
+                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_m_q5
                 - K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_p_q5
+                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_p_q5
                 + K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K66 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd1_qd4
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K67 * c_q3_p_q4_m_q5 + K48 * c_q3_p_q4 + K67 * c_q3_p_q4_p_q5
-                - K68 * c_2q2_p_q3_p_q4_m_q5 + K25 * c_2q2_p_q3_p_q4
-                + K68 * c_2q2_p_q3_p_q4_p_q5 - K29 * c_2q2_p_2q3_p_q4_m_q5
-                + K22 * c_2q2_p_2q3_p_q4 + K29 * c_2q2_p_2q3_p_q4_p_q5
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K67 * c_q3_p_q4_m_q5 + K44 * c_q3_p_q4 + K67 * c_q3_p_q4_p_q5
+                - K68 * c_2q2_p_q3_p_q4_m_q5 + K21 * c_2q2_p_q3_p_q4
+                + K68 * c_2q2_p_q3_p_q4_p_q5 - K25 * c_2q2_p_2q3_p_q4_m_q5
+                + K18 * c_2q2_p_2q3_p_q4 + K25 * c_2q2_p_2q3_p_q4_p_q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K66 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
@@ -1415,12 +1419,12 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
                 + K66 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd1_qd3
-            * (K47 * s3 - K67 * c_q3_p_q4_m_q5 + K48 * c_q3_p_q4
-                + K67 * c_q3_p_q4_p_q5 + K24 * s_2q2_p_q3
-                - K68 * c_2q2_p_q3_p_q4_m_q5 + K25 * c_2q2_p_q3_p_q4
+            * (K43 * s3 - K67 * c_q3_p_q4_m_q5 + K44 * c_q3_p_q4
+                + K67 * c_q3_p_q4_p_q5 + K20 * s_2q2_p_q3
+                - K68 * c_2q2_p_q3_p_q4_m_q5 + K21 * c_2q2_p_q3_p_q4
                 + K68 * c_2q2_p_q3_p_q4_p_q5 + XX3R * s_2q2_p_2q3
-                - K54 * c_2q2_p_2q3_p_q4_m_q5 + K50 * c_2q2_p_2q3_p_q4
-                + K54 * c_2q2_p_2q3_p_q4_p_q5 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+                - K50 * c_2q2_p_2q3_p_q4_m_q5 + K46 * c_2q2_p_2q3_p_q4
+                + K50 * c_2q2_p_2q3_p_q4_p_q5 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K66 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
                 - K74 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - YZ5R * s_2q2_p_2q3_p_2q4_m_q5
@@ -1433,10 +1437,10 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
                 + K66 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd1_qd2
-            * (XX2R * s_2q2 + K51 * s_2q2_p_q3 - K83 * c_2q2_p_q3_p_q4_m_q5
-                + K59 * c_2q2_p_q3_p_q4 + K83 * c_2q2_p_q3_p_q4_p_q5
-                + XX3R * s_2q2_p_2q3 - K54 * c_2q2_p_2q3_p_q4_m_q5
-                + K50 * c_2q2_p_2q3_p_q4 + K54 * c_2q2_p_2q3_p_q4_p_q5
+            * (XX2R * s_2q2 + K47 * s_2q2_p_q3 - K83 * c_2q2_p_q3_p_q4_m_q5
+                + K55 * c_2q2_p_q3_p_q4 + K83 * c_2q2_p_q3_p_q4_p_q5
+                + XX3R * s_2q2_p_2q3 - K50 * c_2q2_p_2q3_p_q4_m_q5
+                + K46 * c_2q2_p_2q3_p_q4 + K50 * c_2q2_p_2q3_p_q4_p_q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K66 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
@@ -1449,157 +1453,157 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K66 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K65 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h2 = K12 * c2 + K13 * c_q2_p_q3 + K15 * s_q2_p_q3_p_q4_m_q5
-        - K14 * s_q2_p_q3_p_q4 - K15 * s_q2_p_q3_p_q4_p_q5
-        + qd5_qd6 * (-K45 * s_q5_m_2q6 - ZZ6 * s5 - K45 * s_q5_p_2q6)
+    let h2 = K56 * c2 + K57 * c_q2_p_q3 + K59 * s_q2_p_q3_p_q4_m_q5
+        - K58 * s_q2_p_q3_p_q4 - K59 * s_q2_p_q3_p_q4_p_q5
+        + qd5_qd6 * (-K41 * s_q5_m_2q6 - ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd5_qd5
-            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K29 * c_q4_m_q5
-                + K29 * c_q4_p_q5 - K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
-        + qd4_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K25 * c_q4_m_q5
+                + K25 * c_q4_p_q5 - K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
+        + qd4_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd4_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
                 + K61 * c_q3_p_q4_p_q5)
         + qd4_qd4
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5)
-        + qd3_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
+        + qd3_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd3_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
                 + K61 * c_q3_p_q4_p_q5)
         + qd3_qd4
-            * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5
-                - K61 * c_q3_p_q4_m_q5 + K52 * c_q3_p_q4 + K61 * c_q3_p_q4_p_q5)
+            * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5
+                - K61 * c_q3_p_q4_m_q5 + K48 * c_q3_p_q4 + K61 * c_q3_p_q4_p_q5)
         + qd3_qd3
-            * (K24 * s3 - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4
-                + K38 * c_q3_p_q4_p_q5)
-        + qd2_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+            * (K20 * s3 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5)
+        + qd2_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd2_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5 + K61 * c_q3_p_q4_m_q5
                 + K61 * c_q3_p_q4_p_q5)
         + qd2_qd4
-            * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5
-                - K61 * c_q3_p_q4_m_q5 + K52 * c_q3_p_q4 + K61 * c_q3_p_q4_p_q5)
+            * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5
+                - K61 * c_q3_p_q4_m_q5 + K48 * c_q3_p_q4 + K61 * c_q3_p_q4_p_q5)
         + qd2_qd3
-            * (K51 * s3 - K61 * c_q3_p_q4_m_q5 + K52 * c_q3_p_q4
+            * (K47 * s3 - K61 * c_q3_p_q4_m_q5 + K48 * c_q3_p_q4
                 + K61 * c_q3_p_q4_p_q5)
         + qd1_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd5
-            * (-K61 * c_q2_m_q5 + K61 * c_q2_p_q5 - K54 * c_q2_p_q3_m_q5
-                + K54 * c_q2_p_q3_p_q5 + K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            * (-K61 * c_q2_m_q5 + K61 * c_q2_p_q5 - K50 * c_q2_p_q3_m_q5
+                + K50 * c_q2_p_q3_p_q5 + K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6
                 + K75 * s_q2_p_q3_p_q4_m_2q5 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_m_2q6
-                - K56 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
+                - K52 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd1
-            * (-K23 * s_2q2 - K24 * s_2q2_p_q3 + K68 * c_2q2_p_q3_p_q4_m_q5
-                - K25 * c_2q2_p_q3_p_q4 - K68 * c_2q2_p_q3_p_q4_p_q5
-                - K21 * s_2q2_p_2q3 + K29 * c_2q2_p_2q3_p_q4_m_q5
-                - K22 * c_2q2_p_2q3_p_q4 - K29 * c_2q2_p_2q3_p_q4_p_q5
+            * (-K19 * s_2q2 - K20 * s_2q2_p_q3 + K68 * c_2q2_p_q3_p_q4_m_q5
+                - K21 * c_2q2_p_q3_p_q4 - K68 * c_2q2_p_q3_p_q4_p_q5
+                - K17 * s_2q2_p_2q3 + K25 * c_2q2_p_2q3_p_q4_m_q5
+                - K18 * c_2q2_p_2q3_p_q4 - K25 * c_2q2_p_2q3_p_q4_p_q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_m_q5
+                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_m_q5
                 - K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 - K71 * s_2q2_p_2q3_p_2q4_m_2q6 - K72 * s_2q2_p_2q3_p_2q4
                 - K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_p_q5
+                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_p_q5
                 - K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h3 = K13 * c_q2_p_q3 + K15 * s_q2_p_q3_p_q4_m_q5 - K14 * s_q2_p_q3_p_q4
-        - K15 * s_q2_p_q3_p_q4_p_q5
-        + qd5_qd6 * (-K45 * s_q5_m_2q6 - ZZ6 * s5 - K45 * s_q5_p_2q6)
+    let h3 = K57 * c_q2_p_q3 + K59 * s_q2_p_q3_p_q4_m_q5 - K58 * s_q2_p_q3_p_q4
+        - K59 * s_q2_p_q3_p_q4_p_q5
+        + qd5_qd6 * (-K41 * s_q5_m_2q6 - ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd5_qd5
-            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K29 * c_q4_m_q5
-                + K29 * c_q4_p_q5)
-        + qd4_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K25 * c_q4_m_q5
+                + K25 * c_q4_p_q5)
+        + qd4_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd4_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd4_qd4 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5)
-        + qd3_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd4_qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd3_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd3_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd3_qd4 * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5)
-        + qd2_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd3_qd4 * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5)
+        + qd2_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd2_qd5
             * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6
-                + K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd2_qd4 * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5)
+                + K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd2_qd4 * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5)
         + qd2_qd2
-            * (-K24 * s3 + K38 * c_q3_p_q4_m_q5 - K42 * c_q3_p_q4
-                - K38 * c_q3_p_q4_p_q5)
+            * (-K20 * s3 + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4
+                - K34 * c_q3_p_q4_p_q5)
         + qd1_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd5
-            * (-K54 * c_q2_p_q3_m_q5 + K54 * c_q2_p_q3_p_q5
+            * (-K50 * c_q2_p_q3_m_q5 + K50 * c_q2_p_q3_p_q5
                 + K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_m_2q5
                 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_m_2q6
-                - K56 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
+                - K52 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd1
-            * (-K19 * s3 + K34 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4
-                - K34 * c_q3_p_q4_p_q5 - K20 * s_2q2_p_q3
-                + K35 * c_2q2_p_q3_p_q4_m_q5 - K17 * c_2q2_p_q3_p_q4
-                - K35 * c_2q2_p_q3_p_q4_p_q5 - K21 * s_2q2_p_2q3
-                + K29 * c_2q2_p_2q3_p_q4_m_q5 - K22 * c_2q2_p_2q3_p_q4
-                - K29 * c_2q2_p_2q3_p_q4_p_q5 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+            * (-K15 * s3 + K30 * c_q3_p_q4_m_q5 - K12 * c_q3_p_q4
+                - K30 * c_q3_p_q4_p_q5 - K16 * s_2q2_p_q3
+                + K31 * c_2q2_p_q3_p_q4_m_q5 - K13 * c_2q2_p_q3_p_q4
+                - K31 * c_2q2_p_q3_p_q4_p_q5 - K17 * s_2q2_p_2q3
+                + K25 * c_2q2_p_2q3_p_q4_m_q5 - K18 * c_2q2_p_2q3_p_q4
+                - K25 * c_2q2_p_2q3_p_q4_p_q5 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_m_q5
+                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_m_q5
                 - K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 - K71 * s_2q2_p_2q3_p_2q4_m_2q6 - K72 * s_2q2_p_2q3_p_2q4
                 - K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_p_q5
+                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_p_q5
                 - K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h4 = K15 * s_q2_p_q3_p_q4_m_q5 - K14 * s_q2_p_q3_p_q4
-        - K15 * s_q2_p_q3_p_q4_p_q5
-        + qd5_qd6 * (-K45 * s_q5_m_2q6 - ZZ6 * s5 - K45 * s_q5_p_2q6)
+    let h4 = K59 * s_q2_p_q3_p_q4_m_q5 - K58 * s_q2_p_q3_p_q4
+        - K59 * s_q2_p_q3_p_q4_p_q5
+        + qd5_qd6 * (-K41 * s_q5_m_2q6 - ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd5_qd5 * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6)
-        + qd4_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+        + qd4_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd4_qd5 * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6)
-        + qd3_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+        + qd3_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd3_qd5 * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6)
-        + qd3_qd3 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5)
-        + qd2_qd6 * (-K45 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
+        + qd3_qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
+        + qd2_qd6 * (-K41 * s_2q6 - K74 * s_2q5_m_2q6 + K74 * s_2q5_p_2q6)
         + qd2_qd5 * (K74 * s_2q5_m_2q6 + K84 * s_2q5 + K74 * s_2q5_p_2q6)
-        + qd2_qd3 * (K54 * c_q4_m_q5 - K50 * c4 - K54 * c_q4_p_q5)
+        + qd2_qd3 * (K50 * c_q4_m_q5 - K46 * c4 - K50 * c_q4_p_q5)
         + qd2_qd2
-            * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 - K42 * c_q3_p_q4 - K38 * c_q3_p_q4_p_q5)
+            * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5)
         + qd1_qd6
             * (K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K43 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K39 * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd5
@@ -1607,133 +1611,133 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
                 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 - K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_m_2q6
-                - K56 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
+                - K52 * s_q2_p_q3_p_q4 + K74 * s_q2_p_q3_p_q4_p_2q6
                 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_p_q5
                 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K75 * s_q2_p_q3_p_q4_p_2q5
                 + K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd1
-            * (K33 * c_q4_m_q5 - K18 * c4 - K33 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5
-                + K35 * c_2q2_p_q3_p_q4_m_q5 - K17 * c_2q2_p_q3_p_q4
-                - K35 * c_2q2_p_q3_p_q4_p_q5 + K33 * c_2q2_p_2q3_p_q4_m_q5
-                - K18 * c_2q2_p_2q3_p_q4 - K33 * c_2q2_p_2q3_p_q4_p_q5
+            * (K29 * c_q4_m_q5 - K14 * c4 - K29 * c_q4_p_q5
+                + K30 * c_q3_p_q4_m_q5 - K12 * c_q3_p_q4 - K30 * c_q3_p_q4_p_q5
+                + K31 * c_2q2_p_q3_p_q4_m_q5 - K13 * c_2q2_p_q3_p_q4
+                - K31 * c_2q2_p_q3_p_q4_p_q5 + K29 * c_2q2_p_2q3_p_q4_m_q5
+                - K14 * c_2q2_p_2q3_p_q4 - K29 * c_2q2_p_2q3_p_q4_p_q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_m_q5
+                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_m_q5
                 - K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 - K71 * s_2q2_p_2q3_p_2q4_m_2q6 - K72 * s_2q2_p_2q3_p_2q4
                 - K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_p_q5
+                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_p_q5
                 - K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h5 = -K15 * s_q2_p_q3_p_q4_m_q5 - K15 * s_q2_p_q3_p_q4_p_q5
+    let h5 = -K59 * s_q2_p_q3_p_q4_m_q5 - K59 * s_q2_p_q3_p_q4_p_q5
         + qd5_qd6 * XX6R * s_2q6
-        + qd4_qd6 * (-K45 * s_q5_m_2q6 + ZZ6 * s5 - K45 * s_q5_p_2q6)
+        + qd4_qd6 * (-K41 * s_q5_m_2q6 + ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd4_qd4 * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6)
-        + qd3_qd6 * (-K45 * s_q5_m_2q6 + ZZ6 * s5 - K45 * s_q5_p_2q6)
+        + qd3_qd6 * (-K41 * s_q5_m_2q6 + ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd3_qd4 * (-K74 * s_2q5_m_2q6 - K84 * s_2q5 - K74 * s_2q5_p_2q6)
         + qd3_qd3
             * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6
-                - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
-        + qd2_qd6 * (-K45 * s_q5_m_2q6 + ZZ6 * s5 - K45 * s_q5_p_2q6)
+                - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
+        + qd2_qd6 * (-K41 * s_q5_m_2q6 + ZZ6 * s5 - K41 * s_q5_p_2q6)
         + qd2_qd4 * (-K74 * s_2q5_m_2q6 - K84 * s_2q5 - K74 * s_2q5_p_2q6)
         + qd2_qd3
             * (-K74 * s_2q5_m_2q6 - K84 * s_2q5 - K74 * s_2q5_p_2q6
-                - K54 * c_q4_m_q5 - K54 * c_q4_p_q5)
+                - K50 * c_q4_m_q5 - K50 * c_q4_p_q5)
         + qd2_qd2
             * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6
-                - K29 * c_q4_m_q5 - K29 * c_q4_p_q5 - K38 * c_q3_p_q4_m_q5
-                - K38 * c_q3_p_q4_p_q5)
+                - K25 * c_q4_m_q5 - K25 * c_q4_p_q5 - K34 * c_q3_p_q4_m_q5
+                - K34 * c_q3_p_q4_p_q5)
         + qd1_qd6
-            * (-K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
-                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K45 * s_q2_p_q3_p_q4_m_2q6
-                - K45 * s_q2_p_q3_p_q4_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K43 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            * (-K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
+                - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K41 * s_q2_p_q3_p_q4_m_2q6
+                - K41 * s_q2_p_q3_p_q4_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                + K39 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd1_qd4
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_m_2q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_m_2q6
-                + K56 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
+                + K52 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
                 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_p_q5
                 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_p_2q5
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd3
-            * (K54 * c_q2_p_q3_m_q5 - K54 * c_q2_p_q3_p_q5
+            * (K50 * c_q2_p_q3_m_q5 - K50 * c_q2_p_q3_p_q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_m_2q5
                 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_m_2q6
-                + K56 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
+                + K52 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
                 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_p_q5
                 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_p_2q5
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd2
-            * (K61 * c_q2_m_q5 - K61 * c_q2_p_q5 + K54 * c_q2_p_q3_m_q5
-                - K54 * c_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            * (K61 * c_q2_m_q5 - K61 * c_q2_p_q5 + K50 * c_q2_p_q3_m_q5
+                - K50 * c_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6
                 - K75 * s_q2_p_q3_p_q4_m_2q5 - K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
                 + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 - K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_m_2q6
-                + K56 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
+                + K52 * s_q2_p_q3_p_q4 - K74 * s_q2_p_q3_p_q4_p_2q6
                 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6 - YZ5R * s_q2_p_q3_p_q4_p_q5
                 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K75 * s_q2_p_q3_p_q4_p_2q5
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd1
-            * (K39 * s5 + K65 * s_2q5_m_2q6 + K66 * s_2q5 + K65 * s_2q5_p_2q6
-                - K33 * c_q4_m_q5 - K33 * c_q4_p_q5 - K34 * c_q3_p_q4_m_q5
-                - K34 * c_q3_p_q4_p_q5 - K35 * c_2q2_p_q3_p_q4_m_q5
-                - K35 * c_2q2_p_q3_p_q4_p_q5 - K33 * c_2q2_p_2q3_p_q4_m_q5
-                - K33 * c_2q2_p_2q3_p_q4_p_q5 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+            * (K35 * s5 + K65 * s_2q5_m_2q6 + K66 * s_2q5 + K65 * s_2q5_p_2q6
+                - K29 * c_q4_m_q5 - K29 * c_q4_p_q5 - K30 * c_q3_p_q4_m_q5
+                - K30 * c_q3_p_q4_p_q5 - K31 * c_2q2_p_q3_p_q4_m_q5
+                - K31 * c_2q2_p_q3_p_q4_p_q5 - K29 * c_2q2_p_2q3_p_q4_m_q5
+                - K29 * c_2q2_p_2q3_p_q4_p_q5 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                - K65 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K41 * s_2q2_p_2q3_p_2q4_m_q5
+                - K65 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K37 * s_2q2_p_2q3_p_2q4_m_q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                + K65 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K41 * s_2q2_p_2q3_p_2q4_p_q5
+                + K65 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K37 * s_2q2_p_2q3_p_2q4_p_q5
                 - K65 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h6 = qd5_qd5 * (-K45 * s_2q6)
-        + qd4_qd5 * (K45 * s_q5_m_2q6 - ZZ6 * s5 + K45 * s_q5_p_2q6)
+    let h6 = qd5_qd5 * (-K41 * s_2q6)
+        + qd4_qd5 * (K41 * s_q5_m_2q6 - ZZ6 * s5 + K41 * s_q5_p_2q6)
         + qd4_qd4 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
-        + qd3_qd5 * (K45 * s_q5_m_2q6 - ZZ6 * s5 + K45 * s_q5_p_2q6)
-        + qd3_qd4 * (K45 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
+        + qd3_qd5 * (K41 * s_q5_m_2q6 - ZZ6 * s5 + K41 * s_q5_p_2q6)
+        + qd3_qd4 * (K41 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
         + qd3_qd3 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
-        + qd2_qd5 * (K45 * s_q5_m_2q6 - ZZ6 * s5 + K45 * s_q5_p_2q6)
-        + qd2_qd4 * (K45 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
-        + qd2_qd3 * (K45 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
+        + qd2_qd5 * (K41 * s_q5_m_2q6 - ZZ6 * s5 + K41 * s_q5_p_2q6)
+        + qd2_qd4 * (K41 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
+        + qd2_qd3 * (K41 * s_2q6 + K74 * s_2q5_m_2q6 - K74 * s_2q5_p_2q6)
         + qd2_qd2 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
         + qd1_qd5
-            * (K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K43 * s_q2_p_q3_p_q4_m_q5
-                + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K45 * s_q2_p_q3_p_q4_m_2q6
-                + K45 * s_q2_p_q3_p_q4_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            * (K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K39 * s_q2_p_q3_p_q4_m_q5
+                + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K41 * s_q2_p_q3_p_q4_m_2q6
+                + K41 * s_q2_p_q3_p_q4_p_2q6 + K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 + K74 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd1_qd4
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd3
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd2
             * (-K63 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K63 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * s_q2_p_q3_p_q4_m_q5
+                + K74 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K39 * s_q2_p_q3_p_q4_m_q5
                 + K74 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K43 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K39 * s_q2_p_q3_p_q4_p_q5 - K74 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K63 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K63 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1_qd1
@@ -1778,13 +1782,13 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
     let s_q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4 * c5 - c_q2_p_q3_p_q4 * s5;
     let s_q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4 * c5 + c_q2_p_q3_p_q4 * s5;
-    let h2 = K12 * c2 + K13 * c_q2_p_q3 + K15 * s_q2_p_q3_p_q4_m_q5
-        - K14 * s_q2_p_q3_p_q4 - K15 * s_q2_p_q3_p_q4_p_q5;
-    let h3 = K13 * c_q2_p_q3 + K15 * s_q2_p_q3_p_q4_m_q5 - K14 * s_q2_p_q3_p_q4
-        - K15 * s_q2_p_q3_p_q4_p_q5;
-    let h4 = K15 * s_q2_p_q3_p_q4_m_q5 - K14 * s_q2_p_q3_p_q4
-        - K15 * s_q2_p_q3_p_q4_p_q5;
-    let h5 = -K15 * s_q2_p_q3_p_q4_m_q5 - K15 * s_q2_p_q3_p_q4_p_q5;
+    let h2 = K56 * c2 + K57 * c_q2_p_q3 + K59 * s_q2_p_q3_p_q4_m_q5
+        - K58 * s_q2_p_q3_p_q4 - K59 * s_q2_p_q3_p_q4_p_q5;
+    let h3 = K57 * c_q2_p_q3 + K59 * s_q2_p_q3_p_q4_m_q5 - K58 * s_q2_p_q3_p_q4
+        - K59 * s_q2_p_q3_p_q4_p_q5;
+    let h4 = K59 * s_q2_p_q3_p_q4_m_q5 - K58 * s_q2_p_q3_p_q4
+        - K59 * s_q2_p_q3_p_q4_p_q5;
+    let h5 = -K59 * s_q2_p_q3_p_q4_m_q5 - K59 * s_q2_p_q3_p_q4_p_q5;
     [0.0, h2, h3, h4, h5, 0.0]
 }
 /// The exact Coriolis/centrifugal matrix `C(q, q̇)`: `C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k`, so that `C q̇ + G = H` and `Ṁ − 2C` is skew-symmetric.
@@ -1962,322 +1966,322 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
             - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
             + K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd5
-            * (-K39 * s5 - K65 * s_2q5_m_2q6 - K66 * s_2q5 - K65 * s_2q5_p_2q6
-                + K33 * c_q4_m_q5 + K33 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
-                + K34 * c_q3_p_q4_p_q5 + K35 * c_2q2_p_q3_p_q4_m_q5
-                + K35 * c_2q2_p_q3_p_q4_p_q5 + K33 * c_2q2_p_2q3_p_q4_m_q5
-                + K33 * c_2q2_p_2q3_p_q4_p_q5 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+            * (-K35 * s5 - K65 * s_2q5_m_2q6 - K66 * s_2q5 - K65 * s_2q5_p_2q6
+                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5 + K30 * c_q3_p_q4_m_q5
+                + K30 * c_q3_p_q4_p_q5 + K31 * c_2q2_p_q3_p_q4_m_q5
+                + K31 * c_2q2_p_q3_p_q4_p_q5 + K29 * c_2q2_p_2q3_p_q4_m_q5
+                + K29 * c_2q2_p_2q3_p_q4_p_q5 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K65 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K41 * s_2q2_p_2q3_p_2q4_m_q5
+                + K65 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K37 * s_2q2_p_2q3_p_2q4_m_q5
                 - K65 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                - K65 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K41 * s_2q2_p_2q3_p_2q4_p_q5
+                - K65 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K37 * s_2q2_p_2q3_p_2q4_p_q5
                 + K65 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd4
-            * (-K33 * c_q4_m_q5 + K18 * c4 + K33 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K16 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5
-                - K35 * c_2q2_p_q3_p_q4_m_q5 + K17 * c_2q2_p_q3_p_q4
-                + K35 * c_2q2_p_q3_p_q4_p_q5 - K33 * c_2q2_p_2q3_p_q4_m_q5
-                + K18 * c_2q2_p_2q3_p_q4 + K33 * c_2q2_p_2q3_p_q4_p_q5
+            * (-K29 * c_q4_m_q5 + K14 * c4 + K29 * c_q4_p_q5
+                - K30 * c_q3_p_q4_m_q5 + K12 * c_q3_p_q4 + K30 * c_q3_p_q4_p_q5
+                - K31 * c_2q2_p_q3_p_q4_m_q5 + K13 * c_2q2_p_q3_p_q4
+                + K31 * c_2q2_p_q3_p_q4_p_q5 - K29 * c_2q2_p_2q3_p_q4_m_q5
+                + K14 * c_2q2_p_2q3_p_q4 + K29 * c_2q2_p_2q3_p_q4_p_q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_m_q5
+                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_m_q5
                 + K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 + K71 * s_2q2_p_2q3_p_2q4_m_2q6 + K72 * s_2q2_p_2q3_p_2q4
                 + K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_p_q5
+                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_p_q5
                 + K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd3
-            * (K19 * s3 - K34 * c_q3_p_q4_m_q5 + K16 * c_q3_p_q4
-                + K34 * c_q3_p_q4_p_q5 + K20 * s_2q2_p_q3
-                - K35 * c_2q2_p_q3_p_q4_m_q5 + K17 * c_2q2_p_q3_p_q4
-                + K35 * c_2q2_p_q3_p_q4_p_q5 + K21 * s_2q2_p_2q3
-                - K29 * c_2q2_p_2q3_p_q4_m_q5 + K22 * c_2q2_p_2q3_p_q4
-                + K29 * c_2q2_p_2q3_p_q4_p_q5 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+            * (K15 * s3 - K30 * c_q3_p_q4_m_q5 + K12 * c_q3_p_q4
+                + K30 * c_q3_p_q4_p_q5 + K16 * s_2q2_p_q3
+                - K31 * c_2q2_p_q3_p_q4_m_q5 + K13 * c_2q2_p_q3_p_q4
+                + K31 * c_2q2_p_q3_p_q4_p_q5 + K17 * s_2q2_p_2q3
+                - K25 * c_2q2_p_2q3_p_q4_m_q5 + K18 * c_2q2_p_2q3_p_q4
+                + K25 * c_2q2_p_2q3_p_q4_p_q5 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_m_q5
+                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_m_q5
                 + K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 + K71 * s_2q2_p_2q3_p_2q4_m_2q6 + K72 * s_2q2_p_2q3_p_2q4
                 + K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_p_q5
+                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_p_q5
                 + K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6)
         + qd2
-            * (K23 * s_2q2 + K24 * s_2q2_p_q3 - K68 * c_2q2_p_q3_p_q4_m_q5
-                + K25 * c_2q2_p_q3_p_q4 + K68 * c_2q2_p_q3_p_q4_p_q5
-                + K21 * s_2q2_p_2q3 - K29 * c_2q2_p_2q3_p_q4_m_q5
-                + K22 * c_2q2_p_2q3_p_q4 + K29 * c_2q2_p_2q3_p_q4_p_q5
+            * (K19 * s_2q2 + K20 * s_2q2_p_q3 - K68 * c_2q2_p_q3_p_q4_m_q5
+                + K21 * c_2q2_p_q3_p_q4 + K68 * c_2q2_p_q3_p_q4_p_q5
+                + K17 * s_2q2_p_2q3 - K25 * c_2q2_p_2q3_p_q4_m_q5
+                + K18 * c_2q2_p_2q3_p_q4 + K25 * c_2q2_p_2q3_p_q4_p_q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_m_q5
+                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_m_q5
                 + K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 + K71 * s_2q2_p_2q3_p_2q4_m_2q6 + K72 * s_2q2_p_2q3_p_2q4
                 + K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_p_q5
+                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_p_q5
                 + K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
     let h2 = qd6
         * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
             - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            - K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
             - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd5
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_m_2q5
-                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K27 * s_q2_p_q3_p_q4_m_q5
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K23 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_2q6 + K85 * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_2q6 + K27 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_2q6 + K23 * s_q2_p_q3_p_q4_p_q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd4
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K29 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
+            * (K25 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (K38 * c_q2_m_q5 + XZ2R * c2 + K38 * c_q2_p_q5 + K29 * c_q2_p_q3_m_q5
-                + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
+            * (K34 * c_q2_m_q5 + XZ2R * c2 + K34 * c_q2_p_q5 + K25 * c_q2_p_q3_m_q5
+                + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1
-            * (K23 * s_2q2 + K24 * s_2q2_p_q3 - K68 * c_2q2_p_q3_p_q4_m_q5
-                + K25 * c_2q2_p_q3_p_q4 + K68 * c_2q2_p_q3_p_q4_p_q5
-                + K21 * s_2q2_p_2q3 - K29 * c_2q2_p_2q3_p_q4_m_q5
-                + K22 * c_2q2_p_2q3_p_q4 + K29 * c_2q2_p_2q3_p_q4_p_q5
+            * (K19 * s_2q2 + K20 * s_2q2_p_q3 - K68 * c_2q2_p_q3_p_q4_m_q5
+                + K21 * c_2q2_p_q3_p_q4 + K68 * c_2q2_p_q3_p_q4_p_q5
+                + K17 * s_2q2_p_2q3 - K25 * c_2q2_p_2q3_p_q4_m_q5
+                + K18 * c_2q2_p_2q3_p_q4 + K25 * c_2q2_p_2q3_p_q4_p_q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_m_q5
+                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_m_q5
                 + K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 + K71 * s_2q2_p_2q3_p_2q4_m_2q6 + K72 * s_2q2_p_2q3_p_2q4
                 + K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_p_q5
+                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_p_q5
                 + K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
     let h3 = qd6
         * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
             - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            - K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
             - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd5
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_m_2q5
-                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K27 * s_q2_p_q3_p_q4_m_q5
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K23 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_2q6 + K85 * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_2q6 + K27 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_2q6 + K23 * s_q2_p_q3_p_q4_p_q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd4
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K29 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
+            * (K25 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (K29 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
+            * (K25 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1
-            * (K19 * s3 - K34 * c_q3_p_q4_m_q5 + K16 * c_q3_p_q4
-                + K34 * c_q3_p_q4_p_q5 + K20 * s_2q2_p_q3
-                - K35 * c_2q2_p_q3_p_q4_m_q5 + K17 * c_2q2_p_q3_p_q4
-                + K35 * c_2q2_p_q3_p_q4_p_q5 + K21 * s_2q2_p_2q3
-                - K29 * c_2q2_p_2q3_p_q4_m_q5 + K22 * c_2q2_p_2q3_p_q4
-                + K29 * c_2q2_p_2q3_p_q4_p_q5 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+            * (K15 * s3 - K30 * c_q3_p_q4_m_q5 + K12 * c_q3_p_q4
+                + K30 * c_q3_p_q4_p_q5 + K16 * s_2q2_p_q3
+                - K31 * c_2q2_p_q3_p_q4_m_q5 + K13 * c_2q2_p_q3_p_q4
+                + K31 * c_2q2_p_q3_p_q4_p_q5 + K17 * s_2q2_p_2q3
+                - K25 * c_2q2_p_2q3_p_q4_m_q5 + K18 * c_2q2_p_2q3_p_q4
+                + K25 * c_2q2_p_2q3_p_q4_p_q5 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_m_q5
+                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_m_q5
                 + K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 + K71 * s_2q2_p_2q3_p_2q4_m_2q6 + K72 * s_2q2_p_2q3_p_2q4
                 + K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_p_q5
+                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_p_q5
                 + K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
     let h4 = qd6
         * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
             - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            - K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
             - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd5
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_m_2q5
-                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K27 * s_q2_p_q3_p_q4_m_q5
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K23 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_2q6 + K85 * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_2q6 + K27 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_2q6 + K23 * s_q2_p_q3_p_q4_p_q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd4
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K24 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - YZ4R * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K28 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1
-            * (-K33 * c_q4_m_q5 + K18 * c4 + K33 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K16 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5
-                - K35 * c_2q2_p_q3_p_q4_m_q5 + K17 * c_2q2_p_q3_p_q4
-                + K35 * c_2q2_p_q3_p_q4_p_q5 - K33 * c_2q2_p_2q3_p_q4_m_q5
-                + K18 * c_2q2_p_2q3_p_q4 + K33 * c_2q2_p_2q3_p_q4_p_q5
+            * (-K29 * c_q4_m_q5 + K14 * c4 + K29 * c_q4_p_q5
+                - K30 * c_q3_p_q4_m_q5 + K12 * c_q3_p_q4 + K30 * c_q3_p_q4_p_q5
+                - K31 * c_2q2_p_q3_p_q4_m_q5 + K13 * c_2q2_p_q3_p_q4
+                + K31 * c_2q2_p_q3_p_q4_p_q5 - K29 * c_2q2_p_2q3_p_q4_m_q5
+                + K14 * c_2q2_p_2q3_p_q4 + K29 * c_2q2_p_2q3_p_q4_p_q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_m_q5
+                - K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_m_q5
                 + K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 + K71 * s_2q2_p_2q3_p_2q4_m_2q6 + K72 * s_2q2_p_2q3_p_2q4
                 + K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_p_q5
+                - K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_p_q5
                 + K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
     let h5 = qd6
-        * (-K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * s_q2_p_q3_p_q4_m_q5
+        * (-K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K26 * s_q2_p_q3_p_q4_m_q5
             - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_m_2q6
             - K74 * s_q2_p_q3_p_q4_p_2q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - K30 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            - K26 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd5
-            * (-K38 * c_q2_m_q5 - K38 * c_q2_p_q5 - K29 * c_q2_p_q3_m_q5
-                - K29 * c_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K32 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K28 * s_q2_p_q3_p_q4_p_q5
+            * (-K34 * c_q2_m_q5 - K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
+                - K25 * c_q2_p_q3_p_q5 - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K28 * s_q2_p_q3_p_q4_m_q5 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6
+                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K24 * s_q2_p_q3_p_q4_p_q5
                 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_m_2q5
-                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K27 * s_q2_p_q3_p_q4_m_q5
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K23 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_2q6 + K85 * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_2q6 + K27 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_2q6 + K23 * s_q2_p_q3_p_q4_p_q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_m_2q5
-                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K27 * s_q2_p_q3_p_q4_m_q5
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K23 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_2q6 + K85 * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_2q6 + K27 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_2q6 + K23 * s_q2_p_q3_p_q4_p_q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_m_2q5
-                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K27 * s_q2_p_q3_p_q4_m_q5
+                + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K23 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_2q6 + K85 * s_q2_p_q3_p_q4
-                - K63 * s_q2_p_q3_p_q4_p_2q6 + K27 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_2q6 + K23 * s_q2_p_q3_p_q4_p_q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1
-            * (-K39 * s5 - K65 * s_2q5_m_2q6 - K66 * s_2q5 - K65 * s_2q5_p_2q6
-                + K33 * c_q4_m_q5 + K33 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
-                + K34 * c_q3_p_q4_p_q5 + K35 * c_2q2_p_q3_p_q4_m_q5
-                + K35 * c_2q2_p_q3_p_q4_p_q5 + K33 * c_2q2_p_2q3_p_q4_m_q5
-                + K33 * c_2q2_p_2q3_p_q4_p_q5 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+            * (-K35 * s5 - K65 * s_2q5_m_2q6 - K66 * s_2q5 - K65 * s_2q5_p_2q6
+                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5 + K30 * c_q3_p_q4_m_q5
+                + K30 * c_q3_p_q4_p_q5 + K31 * c_2q2_p_q3_p_q4_m_q5
+                + K31 * c_2q2_p_q3_p_q4_p_q5 + K29 * c_2q2_p_2q3_p_q4_m_q5
+                + K29 * c_2q2_p_2q3_p_q4_p_q5 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K65 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K41 * s_2q2_p_2q3_p_2q4_m_q5
+                + K65 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K37 * s_2q2_p_2q3_p_2q4_m_q5
                 - K65 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                - K65 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K41 * s_2q2_p_2q3_p_2q4_p_q5
+                - K65 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 + K37 * s_2q2_p_2q3_p_2q4_p_q5
                 + K65 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
     let h6 = qd5
-        * (-K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * s_q2_p_q3_p_q4_m_q5
+        * (-K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K26 * s_q2_p_q3_p_q4_m_q5
             - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_m_2q6
             - K74 * s_q2_p_q3_p_q4_p_2q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - K30 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            - K26 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1
@@ -2293,34 +2297,34 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
     let h7 = qd6
         * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * s_q2_p_q3_p_q4_m_q5
+            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K26 * s_q2_p_q3_p_q4_m_q5
             - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            + K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
             - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd5
-            * (-K38 * c_q2_m_q5 + K38 * c_q2_p_q5 - K29 * c_q2_p_q3_m_q5
-                + K29 * c_q2_p_q3_p_q5 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            * (-K34 * c_q2_m_q5 + K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
+                + K25 * c_q2_p_q3_p_q5 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
                 + K66 * s_q2_p_q3_p_q4_m_2q5 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_m_2q6
                 - K85 * s_q2_p_q3_p_q4 + K63 * s_q2_p_q3_p_q4_p_2q6
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1
-            * (-K23 * s_2q2 - K24 * s_2q2_p_q3 + K68 * c_2q2_p_q3_p_q4_m_q5
-                - K25 * c_2q2_p_q3_p_q4 - K68 * c_2q2_p_q3_p_q4_p_q5
-                - K21 * s_2q2_p_2q3 + K29 * c_2q2_p_2q3_p_q4_m_q5
-                - K22 * c_2q2_p_2q3_p_q4 - K29 * c_2q2_p_2q3_p_q4_p_q5
+            * (-K19 * s_2q2 - K20 * s_2q2_p_q3 + K68 * c_2q2_p_q3_p_q4_m_q5
+                - K21 * c_2q2_p_q3_p_q4 - K68 * c_2q2_p_q3_p_q4_p_q5
+                - K17 * s_2q2_p_2q3 + K25 * c_2q2_p_2q3_p_q4_m_q5
+                - K18 * c_2q2_p_2q3_p_q4 - K25 * c_2q2_p_2q3_p_q4_p_q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_m_q5
+                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_m_q5
                 - K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 - K71 * s_2q2_p_2q3_p_2q4_m_2q6 - K72 * s_2q2_p_2q3_p_2q4
                 - K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_p_q5
+                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_p_q5
                 - K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
@@ -2328,111 +2332,111 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
     let h8 = qd6 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd5
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5 + K38 * c_q3_p_q4_m_q5
-                + K38 * c_q3_p_q4_p_q5)
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
+                + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (K24 * s3 - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4
-                + K38 * c_q3_p_q4_p_q5);
+            * (K20 * s3 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5);
     let h9 = qd6 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd5
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5 + K38 * c_q3_p_q4_m_q5
-                + K38 * c_q3_p_q4_p_q5)
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
+                + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (K24 * s3 - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4
-                + K38 * c_q3_p_q4_p_q5)
+            * (K20 * s3 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5)
         + qd2
-            * (K24 * s3 - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4
-                + K38 * c_q3_p_q4_p_q5);
+            * (K20 * s3 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5);
     let h10 = qd6 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd5
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5 + K38 * c_q3_p_q4_m_q5
-                + K38 * c_q3_p_q4_p_q5)
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
+                + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
         + qd2
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5);
-    let h11 = qd6 * (-K74 * s_q5_m_2q6 - K43 * s5 - K74 * s_q5_p_2q6)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5);
+    let h11 = qd6 * (-K74 * s_q5_m_2q6 - K39 * s5 - K74 * s_q5_p_2q6)
         + qd5
-            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K29 * c_q4_m_q5
-                + K29 * c_q4_p_q5 - K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
+            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K25 * c_q4_m_q5
+                + K25 * c_q4_p_q5 - K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd4
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5 + K38 * c_q3_p_q4_m_q5
-                + K38 * c_q3_p_q4_p_q5)
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
+                + K34 * c_q3_p_q4_p_q5)
         + qd3
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5 + K38 * c_q3_p_q4_m_q5
-                + K38 * c_q3_p_q4_p_q5)
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
+                + K34 * c_q3_p_q4_p_q5)
         + qd2
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5 + K38 * c_q3_p_q4_m_q5
-                + K38 * c_q3_p_q4_p_q5)
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
+                + K34 * c_q3_p_q4_p_q5)
         + qd1
-            * (-K38 * c_q2_m_q5 + K38 * c_q2_p_q5 - K29 * c_q2_p_q3_m_q5
-                + K29 * c_q2_p_q3_p_q5 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            * (-K34 * c_q2_m_q5 + K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
+                + K25 * c_q2_p_q3_p_q5 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
                 + K66 * s_q2_p_q3_p_q4_m_2q5 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_m_2q6
                 - K85 * s_q2_p_q3_p_q4 + K63 * s_q2_p_q3_p_q4_p_2q6
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h12 = qd5 * (-K74 * s_q5_m_2q6 - K43 * s5 - K74 * s_q5_p_2q6)
+    let h12 = qd5 * (-K74 * s_q5_m_2q6 - K39 * s5 - K74 * s_q5_p_2q6)
         + qd4 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd3 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd2 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd1
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K26 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
     let h13 = qd6
         * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * s_q2_p_q3_p_q4_m_q5
+            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K26 * s_q2_p_q3_p_q4_m_q5
             - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            + K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
             - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd5
-            * (-K29 * c_q2_p_q3_m_q5 + K29 * c_q2_p_q3_p_q5
+            * (-K25 * c_q2_p_q3_m_q5 + K25 * c_q2_p_q3_p_q5
                 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_m_2q5
                 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_m_2q6
                 - K85 * s_q2_p_q3_p_q4 + K63 * s_q2_p_q3_p_q4_p_2q6
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1
-            * (-K19 * s3 + K34 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4
-                - K34 * c_q3_p_q4_p_q5 - K20 * s_2q2_p_q3
-                + K35 * c_2q2_p_q3_p_q4_m_q5 - K17 * c_2q2_p_q3_p_q4
-                - K35 * c_2q2_p_q3_p_q4_p_q5 - K21 * s_2q2_p_2q3
-                + K29 * c_2q2_p_2q3_p_q4_m_q5 - K22 * c_2q2_p_2q3_p_q4
-                - K29 * c_2q2_p_2q3_p_q4_p_q5 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+            * (-K15 * s3 + K30 * c_q3_p_q4_m_q5 - K12 * c_q3_p_q4
+                - K30 * c_q3_p_q4_p_q5 - K16 * s_2q2_p_q3
+                + K31 * c_2q2_p_q3_p_q4_m_q5 - K13 * c_2q2_p_q3_p_q4
+                - K31 * c_2q2_p_q3_p_q4_p_q5 - K17 * s_2q2_p_2q3
+                + K25 * c_2q2_p_2q3_p_q4_m_q5 - K18 * c_2q2_p_2q3_p_q4
+                - K25 * c_2q2_p_2q3_p_q4_p_q5 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_m_q5
+                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_m_q5
                 - K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 - K71 * s_2q2_p_2q3_p_2q4_m_2q6 - K72 * s_2q2_p_2q3_p_2q4
                 - K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_p_q5
+                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_p_q5
                 - K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
@@ -2440,105 +2444,105 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
     let h14 = qd6 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd5
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd4 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5)
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
         + qd2
-            * (-K24 * s3 + K38 * c_q3_p_q4_m_q5 - K42 * c_q3_p_q4
-                - K38 * c_q3_p_q4_p_q5);
+            * (-K20 * s3 + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4
+                - K34 * c_q3_p_q4_p_q5);
     let h15 = qd6 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd5
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd4 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5);
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
     let h16 = qd6 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd5
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd4 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5)
-        + qd3 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5)
-        + qd2 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5);
-    let h17 = qd6 * (-K74 * s_q5_m_2q6 - K43 * s5 - K74 * s_q5_p_2q6)
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd3 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd2 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
+    let h17 = qd6 * (-K74 * s_q5_m_2q6 - K39 * s5 - K74 * s_q5_p_2q6)
         + qd5
-            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K29 * c_q4_m_q5
-                + K29 * c_q4_p_q5)
+            * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6 - K25 * c_q4_m_q5
+                + K25 * c_q4_p_q5)
         + qd4
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
         + qd3
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
         + qd2
             * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6
-                + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
+                + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
         + qd1
-            * (-K29 * c_q2_p_q3_m_q5 + K29 * c_q2_p_q3_p_q5
+            * (-K25 * c_q2_p_q3_m_q5 + K25 * c_q2_p_q3_p_q5
                 + K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_m_2q5
                 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_m_2q6
                 - K85 * s_q2_p_q3_p_q4 + K63 * s_q2_p_q3_p_q4_p_2q6
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h18 = qd5 * (-K74 * s_q5_m_2q6 - K43 * s5 - K74 * s_q5_p_2q6)
+    let h18 = qd5 * (-K74 * s_q5_m_2q6 - K39 * s5 - K74 * s_q5_p_2q6)
         + qd4 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd3 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd2 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd1
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K26 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
     let h19 = qd6
         * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * s_q2_p_q3_p_q4_m_q5
+            - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K26 * s_q2_p_q3_p_q4_m_q5
             - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            + K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
             - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd5
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_m_2q5
                 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_m_2q6
                 - K85 * s_q2_p_q3_p_q4 + K63 * s_q2_p_q3_p_q4_p_2q6
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1
-            * (K33 * c_q4_m_q5 - K18 * c4 - K33 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5
-                + K35 * c_2q2_p_q3_p_q4_m_q5 - K17 * c_2q2_p_q3_p_q4
-                - K35 * c_2q2_p_q3_p_q4_p_q5 + K33 * c_2q2_p_2q3_p_q4_m_q5
-                - K18 * c_2q2_p_2q3_p_q4 - K33 * c_2q2_p_2q3_p_q4_p_q5
+            * (K29 * c_q4_m_q5 - K14 * c4 - K29 * c_q4_p_q5
+                + K30 * c_q3_p_q4_m_q5 - K12 * c_q3_p_q4 - K30 * c_q3_p_q4_p_q5
+                + K31 * c_2q2_p_q3_p_q4_m_q5 - K13 * c_2q2_p_q3_p_q4
+                - K31 * c_2q2_p_q3_p_q4_p_q5 + K29 * c_2q2_p_2q3_p_q4_m_q5
+                - K14 * c_2q2_p_2q3_p_q4 - K29 * c_2q2_p_2q3_p_q4_p_q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q2_p_2q3_p_2q4_m_q5
+                + K63 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 + K32 * s_2q2_p_2q3_p_2q4_m_q5
                 - K63 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
                 - K71 * s_2q2_p_2q3_p_2q4_m_2q6 - K72 * s_2q2_p_2q3_p_2q4
                 - K71 * s_2q2_p_2q3_p_2q4_p_2q6
-                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K36 * s_2q2_p_2q3_p_2q4_p_q5
+                + K63 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K32 * s_2q2_p_2q3_p_2q4_p_q5
                 - K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
     let h20 = qd6 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd5 * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6)
-        + qd3 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5)
+        + qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
         + qd2
-            * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 - K42 * c_q3_p_q4 - K38 * c_q3_p_q4_p_q5);
+            * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5);
     let h21 = qd6 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd5 * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6)
-        + qd3 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5)
-        + qd2 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5);
+        + qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
+        + qd2 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5);
     let h22 = qd6 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd5 * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6);
-    let h23 = qd6 * (-K74 * s_q5_m_2q6 - K43 * s5 - K74 * s_q5_p_2q6)
+    let h23 = qd6 * (-K74 * s_q5_m_2q6 - K39 * s5 - K74 * s_q5_p_2q6)
         + qd5 * (K74 * s_q5_m_2q6 - YZ5R * s5 - K74 * s_q5_p_2q6)
         + qd4 * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6)
         + qd3 * (K63 * s_2q5_m_2q6 + K75 * s_2q5 + K63 * s_2q5_p_2q6)
@@ -2546,163 +2550,163 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
         + qd1
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_m_2q5
                 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_m_2q6
                 - K85 * s_q2_p_q3_p_q4 + K63 * s_q2_p_q3_p_q4_p_2q6
-                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_p_q5
+                - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_p_q5
                 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K66 * s_q2_p_q3_p_q4_p_2q5
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h24 = qd5 * (-K74 * s_q5_m_2q6 - K43 * s5 - K74 * s_q5_p_2q6)
+    let h24 = qd5 * (-K74 * s_q5_m_2q6 - K39 * s5 - K74 * s_q5_p_2q6)
         + qd4 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd3 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd2 * (-K74 * s_2q6 - K63 * s_2q5_m_2q6 + K63 * s_2q5_p_2q6)
         + qd1
             * (K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * s_q2_p_q3_p_q4_m_q5
+                - K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K26 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
     let h25 = qd6
-        * (-K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+        * (-K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
             - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_m_2q6
             - K74 * s_q2_p_q3_p_q4_p_2q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + K30 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            + K26 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_m_2q6
                 + K85 * s_q2_p_q3_p_q4 - K63 * s_q2_p_q3_p_q4_p_2q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_p_q5
+                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_p_q5
                 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_p_2q5
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K29 * c_q2_p_q3_m_q5 - K29 * c_q2_p_q3_p_q5
+            * (K25 * c_q2_p_q3_m_q5 - K25 * c_q2_p_q3_p_q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_m_2q6
                 + K85 * s_q2_p_q3_p_q4 - K63 * s_q2_p_q3_p_q4_p_2q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_p_q5
+                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_p_q5
                 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_p_2q5
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (K38 * c_q2_m_q5 - K38 * c_q2_p_q5 + K29 * c_q2_p_q3_m_q5
-                - K29 * c_q2_p_q3_p_q5 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            * (K34 * c_q2_m_q5 - K34 * c_q2_p_q5 + K25 * c_q2_p_q3_m_q5
+                - K25 * c_q2_p_q3_p_q5 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
                 - K66 * s_q2_p_q3_p_q4_m_2q5 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_m_2q6
                 + K85 * s_q2_p_q3_p_q4 - K63 * s_q2_p_q3_p_q4_p_2q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_p_q5
+                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_p_q5
                 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_p_2q5
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1
-            * (K39 * s5 + K65 * s_2q5_m_2q6 + K66 * s_2q5 + K65 * s_2q5_p_2q6
-                - K33 * c_q4_m_q5 - K33 * c_q4_p_q5 - K34 * c_q3_p_q4_m_q5
-                - K34 * c_q3_p_q4_p_q5 - K35 * c_2q2_p_q3_p_q4_m_q5
-                - K35 * c_2q2_p_q3_p_q4_p_q5 - K33 * c_2q2_p_2q3_p_q4_m_q5
-                - K33 * c_2q2_p_2q3_p_q4_p_q5 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
+            * (K35 * s5 + K65 * s_2q5_m_2q6 + K66 * s_2q5 + K65 * s_2q5_p_2q6
+                - K29 * c_q4_m_q5 - K29 * c_q4_p_q5 - K30 * c_q3_p_q4_m_q5
+                - K30 * c_q3_p_q4_p_q5 - K31 * c_2q2_p_q3_p_q4_m_q5
+                - K31 * c_2q2_p_q3_p_q4_p_q5 - K29 * c_2q2_p_2q3_p_q4_m_q5
+                - K29 * c_2q2_p_2q3_p_q4_p_q5 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_m_2q6
                 + K70 * s_2q2_p_2q3_p_2q4_m_2q5
                 + K69 * s_2q2_p_2q3_p_2q4_m_2q5_p_2q6
-                - K65 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K41 * s_2q2_p_2q3_p_2q4_m_q5
+                - K65 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6 - K37 * s_2q2_p_2q3_p_2q4_m_q5
                 + K65 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                + K65 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K41 * s_2q2_p_2q3_p_2q4_p_q5
+                + K65 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6 - K37 * s_2q2_p_2q3_p_2q4_p_q5
                 - K65 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K70 * s_2q2_p_2q3_p_2q4_p_2q5
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h26 = qd6 * (-K74 * s_q5_m_2q6 + K43 * s5 - K74 * s_q5_p_2q6)
+    let h26 = qd6 * (-K74 * s_q5_m_2q6 + K39 * s5 - K74 * s_q5_p_2q6)
         + qd4 * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6)
         + qd3
             * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6
-                - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
+                - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
         + qd2
             * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6
-                - K29 * c_q4_m_q5 - K29 * c_q4_p_q5 - K38 * c_q3_p_q4_m_q5
-                - K38 * c_q3_p_q4_p_q5)
+                - K25 * c_q4_m_q5 - K25 * c_q4_p_q5 - K34 * c_q3_p_q4_m_q5
+                - K34 * c_q3_p_q4_p_q5)
         + qd1
-            * (K38 * c_q2_m_q5 - K38 * c_q2_p_q5 + K29 * c_q2_p_q3_m_q5
-                - K29 * c_q2_p_q3_p_q5 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            * (K34 * c_q2_m_q5 - K34 * c_q2_p_q5 + K25 * c_q2_p_q3_m_q5
+                - K25 * c_q2_p_q3_p_q5 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6
                 - K66 * s_q2_p_q3_p_q4_m_2q5 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_m_2q6
                 + K85 * s_q2_p_q3_p_q4 - K63 * s_q2_p_q3_p_q4_p_2q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_p_q5
+                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_p_q5
                 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_p_2q5
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h27 = qd6 * (-K74 * s_q5_m_2q6 + K43 * s5 - K74 * s_q5_p_2q6)
+    let h27 = qd6 * (-K74 * s_q5_m_2q6 + K39 * s5 - K74 * s_q5_p_2q6)
         + qd4 * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6)
         + qd3
             * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6
-                - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
+                - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
         + qd2
             * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6
-                - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
+                - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
         + qd1
-            * (K29 * c_q2_p_q3_m_q5 - K29 * c_q2_p_q3_p_q5
+            * (K25 * c_q2_p_q3_m_q5 - K25 * c_q2_p_q3_p_q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_m_2q6
                 + K85 * s_q2_p_q3_p_q4 - K63 * s_q2_p_q3_p_q4_p_2q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_p_q5
+                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_p_q5
                 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_p_2q5
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h28 = qd6 * (-K74 * s_q5_m_2q6 + K43 * s5 - K74 * s_q5_p_2q6)
+    let h28 = qd6 * (-K74 * s_q5_m_2q6 + K39 * s5 - K74 * s_q5_p_2q6)
         + qd4 * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6)
         + qd3 * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6)
         + qd2 * (-K63 * s_2q5_m_2q6 - K75 * s_2q5 - K63 * s_2q5_p_2q6)
         + qd1
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_m_2q5
                 - K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K36 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K32 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_m_2q6
                 + K85 * s_q2_p_q3_p_q4 - K63 * s_q2_p_q3_p_q4_p_2q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K36 * s_q2_p_q3_p_q4_p_q5
+                + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K32 * s_q2_p_q3_p_q4_p_q5
                 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K66 * s_q2_p_q3_p_q4_p_2q5
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h29 = qd6 * K45 * s_2q6;
-    let h30 = qd5 * K45 * s_2q6
-        + qd4 * (-K74 * s_q5_m_2q6 + K43 * s5 - K74 * s_q5_p_2q6)
-        + qd3 * (-K74 * s_q5_m_2q6 + K43 * s5 - K74 * s_q5_p_2q6)
-        + qd2 * (-K74 * s_q5_m_2q6 + K43 * s5 - K74 * s_q5_p_2q6)
+    let h29 = qd6 * K41 * s_2q6;
+    let h30 = qd5 * K41 * s_2q6
+        + qd4 * (-K74 * s_q5_m_2q6 + K39 * s5 - K74 * s_q5_p_2q6)
+        + qd3 * (-K74 * s_q5_m_2q6 + K39 * s5 - K74 * s_q5_p_2q6)
+        + qd2 * (-K74 * s_q5_m_2q6 + K39 * s5 - K74 * s_q5_p_2q6)
         + qd1
-            * (-K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+            * (-K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
                 - K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * s_q2_p_q3_p_q4_m_2q6
                 - K74 * s_q2_p_q3_p_q4_p_2q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K30 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6);
+                + K26 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6);
     let h31 = qd5
-        * (K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * s_q2_p_q3_p_q4_m_q5
+        * (K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K26 * s_q2_p_q3_p_q4_m_q5
             + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_m_2q6
             + K74 * s_q2_p_q3_p_q4_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            - K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K30 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K26 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K30 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K26 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd2
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K30 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K26 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd1
@@ -2716,48 +2720,48 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
                 - K63 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K69 * s_2q2_p_2q3_p_2q4_p_2q5_m_2q6
                 - K69 * s_2q2_p_2q3_p_2q4_p_2q5_p_2q6);
-    let h32 = qd5 * (K74 * s_q5_m_2q6 - K43 * s5 + K74 * s_q5_p_2q6)
+    let h32 = qd5 * (K74 * s_q5_m_2q6 - K39 * s5 + K74 * s_q5_p_2q6)
         + qd4 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
         + qd3 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
         + qd2 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
         + qd1
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K30 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K26 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h33 = qd5 * (K74 * s_q5_m_2q6 - K43 * s5 + K74 * s_q5_p_2q6)
+    let h33 = qd5 * (K74 * s_q5_m_2q6 - K39 * s5 + K74 * s_q5_p_2q6)
         + qd4 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
         + qd3 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
         + qd2 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
         + qd1
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K30 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K26 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h34 = qd5 * (K74 * s_q5_m_2q6 - K43 * s5 + K74 * s_q5_p_2q6)
+    let h34 = qd5 * (K74 * s_q5_m_2q6 - K39 * s5 + K74 * s_q5_p_2q6)
         + qd4 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
         + qd3 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
         + qd2 * (K74 * s_2q6 + K63 * s_2q5_m_2q6 - K63 * s_2q5_p_2q6)
         + qd1
             * (-K65 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K65 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K30 * s_q2_p_q3_p_q4_m_q5
+                + K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K26 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K30 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K26 * s_q2_p_q3_p_q4_p_q5 - K63 * s_q2_p_q3_p_q4_p_q5_p_2q6
                 + K65 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 - K65 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h35 = qd5 * (-K45 * s_2q6)
-        + qd4 * (K74 * s_q5_m_2q6 - K43 * s5 + K74 * s_q5_p_2q6)
-        + qd3 * (K74 * s_q5_m_2q6 - K43 * s5 + K74 * s_q5_p_2q6)
-        + qd2 * (K74 * s_q5_m_2q6 - K43 * s5 + K74 * s_q5_p_2q6)
+    let h35 = qd5 * (-K41 * s_2q6)
+        + qd4 * (K74 * s_q5_m_2q6 - K39 * s5 + K74 * s_q5_p_2q6)
+        + qd3 * (K74 * s_q5_m_2q6 - K39 * s5 + K74 * s_q5_p_2q6)
+        + qd2 * (K74 * s_q5_m_2q6 - K39 * s5 + K74 * s_q5_p_2q6)
         + qd1
-            * (K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K30 * s_q2_p_q3_p_q4_m_q5
+            * (K63 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K26 * s_q2_p_q3_p_q4_m_q5
                 + K63 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K74 * s_q2_p_q3_p_q4_m_2q6
                 + K74 * s_q2_p_q3_p_q4_p_2q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K30 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6);
+                - K26 * s_q2_p_q3_p_q4_p_q5 + K63 * s_q2_p_q3_p_q4_p_q5_p_2q6);
     [
         [h1, h2, h3, h4, h5, h6],
         [h7, h8, h9, h10, h11, h12],

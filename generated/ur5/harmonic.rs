@@ -2,20 +2,24 @@
 //! The simplified model in the paper's harmonic form, with its own bounds (the
 //! top-level functions may take the recursive form instead: see the header).
 // the constants only this module reads (the others: `constants`)
-const K46: f64 = ZZ1R + 0.5 * XX2R + 0.5 * XX3R;
-const K47: f64 = 0.42499999999999993 * MX3R;
-const K48: f64 = 0.4250000000000001 * MY4R;
-const K49: f64 = ZZ2R + ZZ3R;
-const K50: f64 = 0.7845 * MY4R;
-const K51: f64 = 0.85 * MX3R;
-const K52: f64 = 0.85 * MY4R;
-const K53: f64 = ZZ3R + ZZ4R;
-const K54: f64 = 0.39225 * MY5R;
-const K55: f64 = ZZ4R + 0.5 * XX5R + 0.5 * ZZ6;
-const K56: f64 = ZZ5R + 0.5 * XX6R;
-const K57: f64 = 2.0 * YZ4R;
-const K58: f64 = 2.0 * XZ3R;
-const K59: f64 = 0.8499999999999999 * MY4R;
+const K42: f64 = ZZ1R + 0.5 * XX2R + 0.5 * XX3R;
+const K43: f64 = 0.42499999999999993 * MX3R;
+const K44: f64 = 0.4250000000000001 * MY4R;
+const K45: f64 = ZZ2R + ZZ3R;
+const K46: f64 = 0.7845 * MY4R;
+const K47: f64 = 0.85 * MX3R;
+const K48: f64 = 0.85 * MY4R;
+const K49: f64 = ZZ3R + ZZ4R;
+const K50: f64 = 0.39225 * MY5R;
+const K51: f64 = ZZ4R + 0.5 * XX5R + 0.5 * ZZ6;
+const K52: f64 = ZZ5R + 0.5 * XX6R;
+const K53: f64 = 2.0 * YZ4R;
+const K54: f64 = 2.0 * XZ3R;
+const K55: f64 = 0.8499999999999999 * MY4R;
+const K56: f64 = 9.81 * MX2R;
+const K57: f64 = 9.81 * MX3R;
+const K58: f64 = 9.81 * MY4R;
+const K59: f64 = 4.905 * MY5R;
 const K60: f64 = XX5R - ZZ6;
 const K61: f64 = 0.425 * MY5R;
 #[allow(unused_imports)]
@@ -130,30 +134,30 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let s_2q2_p_q3_p_q4 = s_q2_p_q3_p_q4 * c2 + c_q2_p_q3_p_q4 * s2;
     let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
     let s_2q2_p_2q3_p_q4 = s_2q2_p_q3_p_q4 * c3 + c_2q2_p_q3_p_q4 * s3;
-    let m1_1 = K46 + K22 * s4 - K47 * c3 + K48 * s_q3_p_q4 - K23 * c_2q2
-        - K24 * c_2q2_p_q3 + K25 * s_2q2_p_q3_p_q4 - K21 * c_2q2_p_2q3
-        + K22 * s_2q2_p_2q3_p_q4;
+    let m1_1 = K42 + K18 * s4 - K43 * c3 + K44 * s_q3_p_q4 - K19 * c_2q2
+        - K20 * c_2q2_p_q3 + K21 * s_2q2_p_q3_p_q4 - K17 * c_2q2_p_2q3
+        + K18 * s_2q2_p_2q3_p_q4;
     let m2_1 = XZ2R * s2 + XZ3R * s_q2_p_q3 + YZ4R * c_q2_p_q3_p_q4;
-    let m2_2 = K49 + K50 * s4 - K51 * c3 + K52 * s_q3_p_q4;
-    let m3_1 = K29 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K29 * s_q2_p_q3_p_q5
+    let m2_2 = K45 + K46 * s4 - K47 * c3 + K48 * s_q3_p_q4;
+    let m3_1 = K25 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K25 * s_q2_p_q3_p_q5
         + YZ4R * c_q2_p_q3_p_q4;
-    let m3_2 = ZZ3R + K50 * s4 - K24 * c3 + K42 * s_q3_p_q4;
-    let m3_3 = K53 - K54 * s_q4_m_q5 + K50 * s4 + K54 * s_q4_p_q5;
-    let m4_1 = K31 * c_q2_p_q3_p_q4_m_2q5 - K28 * c_q2_p_q3_p_q4_m_q5
-        + YZ4R * c_q2_p_q3_p_q4 - K31 * c_q2_p_q3_p_q4_p_2q5;
-    let m4_2 = ZZ4R - K29 * s_q4_m_q5 + K22 * s4 + K29 * s_q4_p_q5
-        - K38 * s_q3_p_q4_m_q5 + K42 * s_q3_p_q4 + K38 * s_q3_p_q4_p_q5;
-    let m4_3 = ZZ4R - K29 * s_q4_m_q5 + K22 * s4 + K29 * s_q4_p_q5;
-    let m4_4 = K55 - K44 * c_2q5;
-    let m5_1 = K38 * s_q2_m_q5 - K38 * s_q2_p_q5 + K29 * s_q2_p_q3_m_q5
-        - K29 * s_q2_p_q3_p_q5 - K32 * c_q2_p_q3_p_q4_m_q5 - ZZ5R * c_q2_p_q3_p_q4
-        + K28 * c_q2_p_q3_p_q4_p_q5;
-    let m5_2 = YZ5R * c5 + K29 * s_q4_m_q5 + K29 * s_q4_p_q5
-        + K38 * s_q3_p_q4_m_q5 + K38 * s_q3_p_q4_p_q5;
-    let m5_3 = YZ5R * c5 + K29 * s_q4_m_q5 + K29 * s_q4_p_q5;
+    let m3_2 = ZZ3R + K46 * s4 - K20 * c3 + K38 * s_q3_p_q4;
+    let m3_3 = K49 - K50 * s_q4_m_q5 + K46 * s4 + K50 * s_q4_p_q5;
+    let m4_1 = K27 * c_q2_p_q3_p_q4_m_2q5 - K24 * c_q2_p_q3_p_q4_m_q5
+        + YZ4R * c_q2_p_q3_p_q4 - K27 * c_q2_p_q3_p_q4_p_2q5;
+    let m4_2 = ZZ4R - K25 * s_q4_m_q5 + K18 * s4 + K25 * s_q4_p_q5
+        - K34 * s_q3_p_q4_m_q5 + K38 * s_q3_p_q4 + K34 * s_q3_p_q4_p_q5;
+    let m4_3 = ZZ4R - K25 * s_q4_m_q5 + K18 * s4 + K25 * s_q4_p_q5;
+    let m4_4 = K51 - K40 * c_2q5;
+    let m5_1 = K34 * s_q2_m_q5 - K34 * s_q2_p_q5 + K25 * s_q2_p_q3_m_q5
+        - K25 * s_q2_p_q3_p_q5 - K28 * c_q2_p_q3_p_q4_m_q5 - ZZ5R * c_q2_p_q3_p_q4
+        + K24 * c_q2_p_q3_p_q4_p_q5;
+    let m5_2 = YZ5R * c5 + K25 * s_q4_m_q5 + K25 * s_q4_p_q5
+        + K34 * s_q3_p_q4_m_q5 + K34 * s_q3_p_q4_p_q5;
+    let m5_3 = YZ5R * c5 + K25 * s_q4_m_q5 + K25 * s_q4_p_q5;
     let m5_4 = YZ5R * c5;
-    let m5_5 = K56 - K45 * c_2q6;
-    let m6_1 = -K43 * c_q2_p_q3_p_q4_m_q5 + K43 * c_q2_p_q3_p_q4_p_q5;
+    let m5_5 = K52 - K41 * c_2q6;
+    let m6_1 = -K39 * c_q2_p_q3_p_q4_m_q5 + K39 * c_q2_p_q3_p_q4_p_q5;
     let m6_2 = ZZ6 * c5;
     let m6_3 = ZZ6 * c5;
     let m6_4 = ZZ6 * c5;
@@ -232,88 +236,88 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let qd4_qd6 = qd4 * qd6;
     let qd5_qd5 = qd5 * qd5;
     let h1 = qd4_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd4_qd4 * (-YZ4R * s_q2_p_q3_p_q4)
-        + qd3_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd3_qd4 * (-K57 * s_q2_p_q3_p_q4)
+        + qd3_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd3_qd4 * (-K53 * s_q2_p_q3_p_q4)
         + qd3_qd3 * (XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
-        + qd2_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd2_qd4 * (-K57 * s_q2_p_q3_p_q4)
-        + qd2_qd3 * (K58 * c_q2_p_q3 - K57 * s_q2_p_q3_p_q4)
+        + qd2_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd2_qd4 * (-K53 * s_q2_p_q3_p_q4)
+        + qd2_qd3 * (K54 * c_q2_p_q3 - K53 * s_q2_p_q3_p_q4)
         + qd2_qd2 * (XZ2R * c2 + XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
         + qd1_qd4
-            * (K48 * c_q3_p_q4 + K25 * c_2q2_p_q3_p_q4 + K22 * c_2q2_p_2q3_p_q4)
+            * (K44 * c_q3_p_q4 + K21 * c_2q2_p_q3_p_q4 + K18 * c_2q2_p_2q3_p_q4)
         + qd1_qd3
-            * (K47 * s3 + K48 * c_q3_p_q4 + K24 * s_2q2_p_q3
-                + K25 * c_2q2_p_q3_p_q4 + XX3R * s_2q2_p_2q3
-                + K50 * c_2q2_p_2q3_p_q4)
+            * (K43 * s3 + K44 * c_q3_p_q4 + K20 * s_2q2_p_q3
+                + K21 * c_2q2_p_q3_p_q4 + XX3R * s_2q2_p_2q3
+                + K46 * c_2q2_p_2q3_p_q4)
         + qd1_qd2
-            * (XX2R * s_2q2 + K51 * s_2q2_p_q3 + K59 * c_2q2_p_q3_p_q4
-                + XX3R * s_2q2_p_2q3 + K50 * c_2q2_p_2q3_p_q4);
-    let h2 = K12 * c2 + K13 * c_q2_p_q3 - K14 * s_q2_p_q3_p_q4
-        + qd4_qd4 * (K22 * c4 + K42 * c_q3_p_q4)
-        + qd3_qd4 * (K50 * c4 + K52 * c_q3_p_q4)
-        + qd3_qd3 * (K24 * s3 + K42 * c_q3_p_q4)
-        + qd2_qd4 * (K50 * c4 + K52 * c_q3_p_q4)
-        + qd2_qd3 * (K51 * s3 + K52 * c_q3_p_q4)
+            * (XX2R * s_2q2 + K47 * s_2q2_p_q3 + K55 * c_2q2_p_q3_p_q4
+                + XX3R * s_2q2_p_2q3 + K46 * c_2q2_p_2q3_p_q4);
+    let h2 = K56 * c2 + K57 * c_q2_p_q3 - K58 * s_q2_p_q3_p_q4
+        + qd4_qd4 * (K18 * c4 + K38 * c_q3_p_q4)
+        + qd3_qd4 * (K46 * c4 + K48 * c_q3_p_q4)
+        + qd3_qd3 * (K20 * s3 + K38 * c_q3_p_q4)
+        + qd2_qd4 * (K46 * c4 + K48 * c_q3_p_q4)
+        + qd2_qd3 * (K47 * s3 + K48 * c_q3_p_q4)
         + qd1_qd5 * (-ZZ5R * s_q2_p_q3_p_q4)
-        + qd1_qd1 * (-K23 * s_2q2 - K24 * s_2q2_p_q3 - K21 * s_2q2_p_2q3);
-    let h3 = K13 * c_q2_p_q3 - K14 * s_q2_p_q3_p_q4
-        + qd5_qd5 * (-K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd4_qd5 * (K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd4_qd4 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5)
-        + qd3_qd5 * (K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd3_qd4 * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5)
-        + qd2_qd5 * (K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd2_qd4 * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5)
-        + qd2_qd2 * (-K24 * s3 - K42 * c_q3_p_q4)
+        + qd1_qd1 * (-K19 * s_2q2 - K20 * s_2q2_p_q3 - K17 * s_2q2_p_2q3);
+    let h3 = K57 * c_q2_p_q3 - K58 * s_q2_p_q3_p_q4
+        + qd5_qd5 * (-K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4_qd5 * (K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd4_qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd3_qd5 * (K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd3_qd4 * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5)
+        + qd2_qd5 * (K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd2_qd4 * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5)
+        + qd2_qd2 * (-K20 * s3 - K38 * c_q3_p_q4)
         + qd1_qd5 * (-ZZ5R * s_q2_p_q3_p_q4)
         + qd1_qd1
-            * (-K19 * s3 - K16 * c_q3_p_q4 - K20 * s_2q2_p_q3 - K21 * s_2q2_p_2q3
-                - K22 * c_2q2_p_2q3_p_q4);
-    let h4 = K15 * s_q2_p_q3_p_q4_m_q5 - K14 * s_q2_p_q3_p_q4
-        - K15 * s_q2_p_q3_p_q4_p_q5
-        + qd3_qd3 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5)
-        + qd2_qd3 * (K54 * c_q4_m_q5 - K50 * c4 - K54 * c_q4_p_q5)
+            * (-K15 * s3 - K12 * c_q3_p_q4 - K16 * s_2q2_p_q3 - K17 * s_2q2_p_2q3
+                - K18 * c_2q2_p_2q3_p_q4);
+    let h4 = K59 * s_q2_p_q3_p_q4_m_q5 - K58 * s_q2_p_q3_p_q4
+        - K59 * s_q2_p_q3_p_q4_p_q5
+        + qd3_qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
+        + qd2_qd3 * (K50 * c_q4_m_q5 - K46 * c4 - K50 * c_q4_p_q5)
         + qd2_qd2
-            * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 - K42 * c_q3_p_q4 - K38 * c_q3_p_q4_p_q5)
+            * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5)
         + qd1_qd5
             * (-YZ5R * s_q2_p_q3_p_q4_m_q5 - ZZ5R * s_q2_p_q3_p_q4
                 + YZ5R * s_q2_p_q3_p_q4_p_q5)
         + qd1_qd1
-            * (K33 * c_q4_m_q5 - K18 * c4 - K33 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5
-                - K17 * c_2q2_p_q3_p_q4 - K18 * c_2q2_p_2q3_p_q4);
-    let h5 = -K15 * s_q2_p_q3_p_q4_m_q5 - K15 * s_q2_p_q3_p_q4_p_q5
-        + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K44 * s_2q5) + qd3_qd6 * ZZ6 * s5
+            * (K29 * c_q4_m_q5 - K14 * c4 - K29 * c_q4_p_q5
+                + K30 * c_q3_p_q4_m_q5 - K12 * c_q3_p_q4 - K30 * c_q3_p_q4_p_q5
+                - K13 * c_2q2_p_q3_p_q4 - K14 * c_2q2_p_2q3_p_q4);
+    let h5 = -K59 * s_q2_p_q3_p_q4_m_q5 - K59 * s_q2_p_q3_p_q4_p_q5
+        + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K40 * s_2q5) + qd3_qd6 * ZZ6 * s5
         + qd3_qd4 * (-K60 * s_2q5)
-        + qd3_qd3 * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
+        + qd3_qd3 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
         + qd2_qd6 * ZZ6 * s5 + qd2_qd4 * (-K60 * s_2q5)
-        + qd2_qd3 * (-K60 * s_2q5 - K54 * c_q4_m_q5 - K54 * c_q4_p_q5)
+        + qd2_qd3 * (-K60 * s_2q5 - K50 * c_q4_m_q5 - K50 * c_q4_p_q5)
         + qd2_qd2
-            * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4_p_q5)
+            * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5)
         + qd1_qd4
-            * (-K44 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
+            * (-K40 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 + ZZ5R * s_q2_p_q3_p_q4 - YZ5R * s_q2_p_q3_p_q4_p_q5
-                - K44 * s_q2_p_q3_p_q4_p_2q5)
+                - K40 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd3
-            * (K54 * c_q2_p_q3_m_q5 - K54 * c_q2_p_q3_p_q5
-                - K44 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
+            * (K50 * c_q2_p_q3_m_q5 - K50 * c_q2_p_q3_p_q5
+                - K40 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 + ZZ5R * s_q2_p_q3_p_q4 - YZ5R * s_q2_p_q3_p_q4_p_q5
-                - K44 * s_q2_p_q3_p_q4_p_2q5)
+                - K40 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd2
-            * (K61 * c_q2_m_q5 - K61 * c_q2_p_q5 + K54 * c_q2_p_q3_m_q5
-                - K54 * c_q2_p_q3_p_q5 - K44 * s_q2_p_q3_p_q4_m_2q5
+            * (K61 * c_q2_m_q5 - K61 * c_q2_p_q5 + K50 * c_q2_p_q3_m_q5
+                - K50 * c_q2_p_q3_p_q5 - K40 * s_q2_p_q3_p_q4_m_2q5
                 + YZ5R * s_q2_p_q3_p_q4_m_q5 + ZZ5R * s_q2_p_q3_p_q4
-                - YZ5R * s_q2_p_q3_p_q4_p_q5 - K44 * s_q2_p_q3_p_q4_p_2q5)
+                - YZ5R * s_q2_p_q3_p_q4_p_q5 - K40 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd1
-            * (K39 * s5 + K31 * s_2q5 - K33 * c_q4_m_q5 - K33 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5
-                - K35 * c_2q2_p_q3_p_q4_m_q5 - K35 * c_2q2_p_q3_p_q4_p_q5
-                - K33 * c_2q2_p_2q3_p_q4_m_q5 - K33 * c_2q2_p_2q3_p_q4_p_q5);
+            * (K35 * s5 + K27 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5
+                - K30 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_p_q5
+                - K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
+                - K29 * c_2q2_p_2q3_p_q4_m_q5 - K29 * c_2q2_p_2q3_p_q4_p_q5);
     let h6 = qd4_qd5 * (-ZZ6 * s5) + qd3_qd5 * (-ZZ6 * s5) + qd2_qd5 * (-ZZ6 * s5)
-        + qd1_qd5 * (-K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd4 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd3 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd2 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5);
+        + qd1_qd5 * (-K39 * s_q2_p_q3_p_q4_m_q5 - K39 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd4 * (K39 * s_q2_p_q3_p_q4_m_q5 - K39 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd3 * (K39 * s_q2_p_q3_p_q4_m_q5 - K39 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd2 * (K39 * s_q2_p_q3_p_q4_m_q5 - K39 * s_q2_p_q3_p_q4_p_q5);
     [h1, h2, h3, h4, h5, h6]
 }
 /// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`.
@@ -396,117 +400,117 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let qd4_qd5 = qd4 * qd5;
     let qd4_qd6 = qd4 * qd6;
     let qd5_qd5 = qd5 * qd5;
-    let m1_1 = K46 + K22 * s4 - K47 * c3 + K48 * s_q3_p_q4 - K23 * c_2q2
-        - K24 * c_2q2_p_q3 + K25 * s_2q2_p_q3_p_q4 - K21 * c_2q2_p_2q3
-        + K22 * s_2q2_p_2q3_p_q4;
+    let m1_1 = K42 + K18 * s4 - K43 * c3 + K44 * s_q3_p_q4 - K19 * c_2q2
+        - K20 * c_2q2_p_q3 + K21 * s_2q2_p_q3_p_q4 - K17 * c_2q2_p_2q3
+        + K18 * s_2q2_p_2q3_p_q4;
     let m2_1 = XZ2R * s2 + XZ3R * s_q2_p_q3 + YZ4R * c_q2_p_q3_p_q4;
-    let m2_2 = K49 + K50 * s4 - K51 * c3 + K52 * s_q3_p_q4;
-    let m3_1 = K29 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K29 * s_q2_p_q3_p_q5
+    let m2_2 = K45 + K46 * s4 - K47 * c3 + K48 * s_q3_p_q4;
+    let m3_1 = K25 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K25 * s_q2_p_q3_p_q5
         + YZ4R * c_q2_p_q3_p_q4;
-    let m3_2 = ZZ3R + K50 * s4 - K24 * c3 + K42 * s_q3_p_q4;
-    let m3_3 = K53 - K54 * s_q4_m_q5 + K50 * s4 + K54 * s_q4_p_q5;
-    let m4_1 = K31 * c_q2_p_q3_p_q4_m_2q5 - K28 * c_q2_p_q3_p_q4_m_q5
-        + YZ4R * c_q2_p_q3_p_q4 - K31 * c_q2_p_q3_p_q4_p_2q5;
-    let m4_2 = ZZ4R - K29 * s_q4_m_q5 + K22 * s4 + K29 * s_q4_p_q5
-        - K38 * s_q3_p_q4_m_q5 + K42 * s_q3_p_q4 + K38 * s_q3_p_q4_p_q5;
-    let m4_3 = ZZ4R - K29 * s_q4_m_q5 + K22 * s4 + K29 * s_q4_p_q5;
-    let m4_4 = K55 - K44 * c_2q5;
-    let m5_1 = K38 * s_q2_m_q5 - K38 * s_q2_p_q5 + K29 * s_q2_p_q3_m_q5
-        - K29 * s_q2_p_q3_p_q5 - K32 * c_q2_p_q3_p_q4_m_q5 - ZZ5R * c_q2_p_q3_p_q4
-        + K28 * c_q2_p_q3_p_q4_p_q5;
-    let m5_2 = YZ5R * c5 + K29 * s_q4_m_q5 + K29 * s_q4_p_q5
-        + K38 * s_q3_p_q4_m_q5 + K38 * s_q3_p_q4_p_q5;
-    let m5_3 = YZ5R * c5 + K29 * s_q4_m_q5 + K29 * s_q4_p_q5;
+    let m3_2 = ZZ3R + K46 * s4 - K20 * c3 + K38 * s_q3_p_q4;
+    let m3_3 = K49 - K50 * s_q4_m_q5 + K46 * s4 + K50 * s_q4_p_q5;
+    let m4_1 = K27 * c_q2_p_q3_p_q4_m_2q5 - K24 * c_q2_p_q3_p_q4_m_q5
+        + YZ4R * c_q2_p_q3_p_q4 - K27 * c_q2_p_q3_p_q4_p_2q5;
+    let m4_2 = ZZ4R - K25 * s_q4_m_q5 + K18 * s4 + K25 * s_q4_p_q5
+        - K34 * s_q3_p_q4_m_q5 + K38 * s_q3_p_q4 + K34 * s_q3_p_q4_p_q5;
+    let m4_3 = ZZ4R - K25 * s_q4_m_q5 + K18 * s4 + K25 * s_q4_p_q5;
+    let m4_4 = K51 - K40 * c_2q5;
+    let m5_1 = K34 * s_q2_m_q5 - K34 * s_q2_p_q5 + K25 * s_q2_p_q3_m_q5
+        - K25 * s_q2_p_q3_p_q5 - K28 * c_q2_p_q3_p_q4_m_q5 - ZZ5R * c_q2_p_q3_p_q4
+        + K24 * c_q2_p_q3_p_q4_p_q5;
+    let m5_2 = YZ5R * c5 + K25 * s_q4_m_q5 + K25 * s_q4_p_q5
+        + K34 * s_q3_p_q4_m_q5 + K34 * s_q3_p_q4_p_q5;
+    let m5_3 = YZ5R * c5 + K25 * s_q4_m_q5 + K25 * s_q4_p_q5;
     let m5_4 = YZ5R * c5;
-    let m5_5 = K56 - K45 * c_2q6;
-    let m6_1 = -K43 * c_q2_p_q3_p_q4_m_q5 + K43 * c_q2_p_q3_p_q4_p_q5;
+    let m5_5 = K52 - K41 * c_2q6;
+    let m6_1 = -K39 * c_q2_p_q3_p_q4_m_q5 + K39 * c_q2_p_q3_p_q4_p_q5;
     let m6_2 = ZZ6 * c5;
     let m6_3 = ZZ6 * c5;
     let m6_4 = ZZ6 * c5;
     let m6_6 = ZZ6;
     let h1 = qd4_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd4_qd4 * (-YZ4R * s_q2_p_q3_p_q4)
-        + qd3_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd3_qd4 * (-K57 * s_q2_p_q3_p_q4)
+        + qd3_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd3_qd4 * (-K53 * s_q2_p_q3_p_q4)
         + qd3_qd3 * (XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
-        + qd2_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd2_qd4 * (-K57 * s_q2_p_q3_p_q4)
-        + qd2_qd3 * (K58 * c_q2_p_q3 - K57 * s_q2_p_q3_p_q4)
+        + qd2_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd2_qd4 * (-K53 * s_q2_p_q3_p_q4)
+        + qd2_qd3 * (K54 * c_q2_p_q3 - K53 * s_q2_p_q3_p_q4)
         + qd2_qd2 * (XZ2R * c2 + XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
         + qd1_qd4
-            * (K48 * c_q3_p_q4 + K25 * c_2q2_p_q3_p_q4 + K22 * c_2q2_p_2q3_p_q4)
+            * (K44 * c_q3_p_q4 + K21 * c_2q2_p_q3_p_q4 + K18 * c_2q2_p_2q3_p_q4)
         + qd1_qd3
-            * (K47 * s3 + K48 * c_q3_p_q4 + K24 * s_2q2_p_q3
-                + K25 * c_2q2_p_q3_p_q4 + XX3R * s_2q2_p_2q3
-                + K50 * c_2q2_p_2q3_p_q4)
+            * (K43 * s3 + K44 * c_q3_p_q4 + K20 * s_2q2_p_q3
+                + K21 * c_2q2_p_q3_p_q4 + XX3R * s_2q2_p_2q3
+                + K46 * c_2q2_p_2q3_p_q4)
         + qd1_qd2
-            * (XX2R * s_2q2 + K51 * s_2q2_p_q3 + K59 * c_2q2_p_q3_p_q4
-                + XX3R * s_2q2_p_2q3 + K50 * c_2q2_p_2q3_p_q4);
-    let h2 = K12 * c2 + K13 * c_q2_p_q3 - K14 * s_q2_p_q3_p_q4
-        + qd4_qd4 * (K22 * c4 + K42 * c_q3_p_q4)
-        + qd3_qd4 * (K50 * c4 + K52 * c_q3_p_q4)
-        + qd3_qd3 * (K24 * s3 + K42 * c_q3_p_q4)
-        + qd2_qd4 * (K50 * c4 + K52 * c_q3_p_q4)
-        + qd2_qd3 * (K51 * s3 + K52 * c_q3_p_q4)
+            * (XX2R * s_2q2 + K47 * s_2q2_p_q3 + K55 * c_2q2_p_q3_p_q4
+                + XX3R * s_2q2_p_2q3 + K46 * c_2q2_p_2q3_p_q4);
+    let h2 = K56 * c2 + K57 * c_q2_p_q3 - K58 * s_q2_p_q3_p_q4
+        + qd4_qd4 * (K18 * c4 + K38 * c_q3_p_q4)
+        + qd3_qd4 * (K46 * c4 + K48 * c_q3_p_q4)
+        + qd3_qd3 * (K20 * s3 + K38 * c_q3_p_q4)
+        + qd2_qd4 * (K46 * c4 + K48 * c_q3_p_q4)
+        + qd2_qd3 * (K47 * s3 + K48 * c_q3_p_q4)
         + qd1_qd5 * (-ZZ5R * s_q2_p_q3_p_q4)
-        + qd1_qd1 * (-K23 * s_2q2 - K24 * s_2q2_p_q3 - K21 * s_2q2_p_2q3);
-    let h3 = K13 * c_q2_p_q3 - K14 * s_q2_p_q3_p_q4
-        + qd5_qd5 * (-K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd4_qd5 * (K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd4_qd4 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5)
-        + qd3_qd5 * (K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd3_qd4 * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5)
-        + qd2_qd5 * (K54 * c_q4_m_q5 + K54 * c_q4_p_q5)
-        + qd2_qd4 * (-K54 * c_q4_m_q5 + K50 * c4 + K54 * c_q4_p_q5)
-        + qd2_qd2 * (-K24 * s3 - K42 * c_q3_p_q4)
+        + qd1_qd1 * (-K19 * s_2q2 - K20 * s_2q2_p_q3 - K17 * s_2q2_p_2q3);
+    let h3 = K57 * c_q2_p_q3 - K58 * s_q2_p_q3_p_q4
+        + qd5_qd5 * (-K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4_qd5 * (K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd4_qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd3_qd5 * (K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd3_qd4 * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5)
+        + qd2_qd5 * (K50 * c_q4_m_q5 + K50 * c_q4_p_q5)
+        + qd2_qd4 * (-K50 * c_q4_m_q5 + K46 * c4 + K50 * c_q4_p_q5)
+        + qd2_qd2 * (-K20 * s3 - K38 * c_q3_p_q4)
         + qd1_qd5 * (-ZZ5R * s_q2_p_q3_p_q4)
         + qd1_qd1
-            * (-K19 * s3 - K16 * c_q3_p_q4 - K20 * s_2q2_p_q3 - K21 * s_2q2_p_2q3
-                - K22 * c_2q2_p_2q3_p_q4);
-    let h4 = K15 * s_q2_p_q3_p_q4_m_q5 - K14 * s_q2_p_q3_p_q4
-        - K15 * s_q2_p_q3_p_q4_p_q5
-        + qd3_qd3 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5)
-        + qd2_qd3 * (K54 * c_q4_m_q5 - K50 * c4 - K54 * c_q4_p_q5)
+            * (-K15 * s3 - K12 * c_q3_p_q4 - K16 * s_2q2_p_q3 - K17 * s_2q2_p_2q3
+                - K18 * c_2q2_p_2q3_p_q4);
+    let h4 = K59 * s_q2_p_q3_p_q4_m_q5 - K58 * s_q2_p_q3_p_q4
+        - K59 * s_q2_p_q3_p_q4_p_q5
+        + qd3_qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
+        + qd2_qd3 * (K50 * c_q4_m_q5 - K46 * c4 - K50 * c_q4_p_q5)
         + qd2_qd2
-            * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 - K42 * c_q3_p_q4 - K38 * c_q3_p_q4_p_q5)
+            * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5)
         + qd1_qd5
             * (-YZ5R * s_q2_p_q3_p_q4_m_q5 - ZZ5R * s_q2_p_q3_p_q4
                 + YZ5R * s_q2_p_q3_p_q4_p_q5)
         + qd1_qd1
-            * (K33 * c_q4_m_q5 - K18 * c4 - K33 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5
-                - K17 * c_2q2_p_q3_p_q4 - K18 * c_2q2_p_2q3_p_q4);
-    let h5 = -K15 * s_q2_p_q3_p_q4_m_q5 - K15 * s_q2_p_q3_p_q4_p_q5
-        + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K44 * s_2q5) + qd3_qd6 * ZZ6 * s5
+            * (K29 * c_q4_m_q5 - K14 * c4 - K29 * c_q4_p_q5
+                + K30 * c_q3_p_q4_m_q5 - K12 * c_q3_p_q4 - K30 * c_q3_p_q4_p_q5
+                - K13 * c_2q2_p_q3_p_q4 - K14 * c_2q2_p_2q3_p_q4);
+    let h5 = -K59 * s_q2_p_q3_p_q4_m_q5 - K59 * s_q2_p_q3_p_q4_p_q5
+        + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K40 * s_2q5) + qd3_qd6 * ZZ6 * s5
         + qd3_qd4 * (-K60 * s_2q5)
-        + qd3_qd3 * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
+        + qd3_qd3 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
         + qd2_qd6 * ZZ6 * s5 + qd2_qd4 * (-K60 * s_2q5)
-        + qd2_qd3 * (-K60 * s_2q5 - K54 * c_q4_m_q5 - K54 * c_q4_p_q5)
+        + qd2_qd3 * (-K60 * s_2q5 - K50 * c_q4_m_q5 - K50 * c_q4_p_q5)
         + qd2_qd2
-            * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4_p_q5)
+            * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5)
         + qd1_qd4
-            * (-K44 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
+            * (-K40 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 + ZZ5R * s_q2_p_q3_p_q4 - YZ5R * s_q2_p_q3_p_q4_p_q5
-                - K44 * s_q2_p_q3_p_q4_p_2q5)
+                - K40 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd3
-            * (K54 * c_q2_p_q3_m_q5 - K54 * c_q2_p_q3_p_q5
-                - K44 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
+            * (K50 * c_q2_p_q3_m_q5 - K50 * c_q2_p_q3_p_q5
+                - K40 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 + ZZ5R * s_q2_p_q3_p_q4 - YZ5R * s_q2_p_q3_p_q4_p_q5
-                - K44 * s_q2_p_q3_p_q4_p_2q5)
+                - K40 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd2
-            * (K61 * c_q2_m_q5 - K61 * c_q2_p_q5 + K54 * c_q2_p_q3_m_q5
-                - K54 * c_q2_p_q3_p_q5 - K44 * s_q2_p_q3_p_q4_m_2q5
+            * (K61 * c_q2_m_q5 - K61 * c_q2_p_q5 + K50 * c_q2_p_q3_m_q5
+                - K50 * c_q2_p_q3_p_q5 - K40 * s_q2_p_q3_p_q4_m_2q5
                 + YZ5R * s_q2_p_q3_p_q4_m_q5 + ZZ5R * s_q2_p_q3_p_q4
-                - YZ5R * s_q2_p_q3_p_q4_p_q5 - K44 * s_q2_p_q3_p_q4_p_2q5)
+                - YZ5R * s_q2_p_q3_p_q4_p_q5 - K40 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd1
-            * (K39 * s5 + K31 * s_2q5 - K33 * c_q4_m_q5 - K33 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5
-                - K35 * c_2q2_p_q3_p_q4_m_q5 - K35 * c_2q2_p_q3_p_q4_p_q5
-                - K33 * c_2q2_p_2q3_p_q4_m_q5 - K33 * c_2q2_p_2q3_p_q4_p_q5);
+            * (K35 * s5 + K27 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5
+                - K30 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_p_q5
+                - K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
+                - K29 * c_2q2_p_2q3_p_q4_m_q5 - K29 * c_2q2_p_2q3_p_q4_p_q5);
     let h6 = qd4_qd5 * (-ZZ6 * s5) + qd3_qd5 * (-ZZ6 * s5) + qd2_qd5 * (-ZZ6 * s5)
-        + qd1_qd5 * (-K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd4 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd3 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd2 * (K43 * s_q2_p_q3_p_q4_m_q5 - K43 * s_q2_p_q3_p_q4_p_q5);
+        + qd1_qd5 * (-K39 * s_q2_p_q3_p_q4_m_q5 - K39 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd4 * (K39 * s_q2_p_q3_p_q4_m_q5 - K39 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd3 * (K39 * s_q2_p_q3_p_q4_m_q5 - K39 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd2 * (K39 * s_q2_p_q3_p_q4_m_q5 - K39 * s_q2_p_q3_p_q4_p_q5);
     let tau1 = h1 + m1_1 * qdd1 + m2_1 * qdd2 + m3_1 * qdd3 + m4_1 * qdd4 + m5_1 * qdd5
         + m6_1 * qdd6;
     let tau2 = h2 + m2_1 * qdd1 + m2_2 * qdd2 + m3_2 * qdd3 + m4_2 * qdd4 + m5_2 * qdd5
@@ -547,11 +551,11 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
     let s_q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4 * c5 - c_q2_p_q3_p_q4 * s5;
     let s_q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4 * c5 + c_q2_p_q3_p_q4 * s5;
-    let h2 = K12 * c2 + K13 * c_q2_p_q3 - K14 * s_q2_p_q3_p_q4;
-    let h3 = K13 * c_q2_p_q3 - K14 * s_q2_p_q3_p_q4;
-    let h4 = K15 * s_q2_p_q3_p_q4_m_q5 - K14 * s_q2_p_q3_p_q4
-        - K15 * s_q2_p_q3_p_q4_p_q5;
-    let h5 = -K15 * s_q2_p_q3_p_q4_m_q5 - K15 * s_q2_p_q3_p_q4_p_q5;
+    let h2 = K56 * c2 + K57 * c_q2_p_q3 - K58 * s_q2_p_q3_p_q4;
+    let h3 = K57 * c_q2_p_q3 - K58 * s_q2_p_q3_p_q4;
+    let h4 = K59 * s_q2_p_q3_p_q4_m_q5 - K58 * s_q2_p_q3_p_q4
+        - K59 * s_q2_p_q3_p_q4_p_q5;
+    let h5 = -K59 * s_q2_p_q3_p_q4_m_q5 - K59 * s_q2_p_q3_p_q4_p_q5;
     [0.0, h2, h3, h4, h5, 0.0]
 }
 /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus

@@ -7,20 +7,20 @@
 // regenerate: dynsimp generate robots/ur5.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir <the folder that holds this robot's folder>
 // terms:      M 424 -> 76, H 625 -> 72 (full -> simplified, harmonic form)
 // ops:        mass_matrix 104 mul, 76 add (60 pairs as fma), 5 sincos (recursive form)
-//             h_vector    172 mul, 112 add (104 pairs as fma), 5 sincos (recursive form)
-//             torque      184 mul, 131 add (119 pairs as fma), 5 sincos (recursive form)
-//             mass_matrix_and_h_vector 276 mul, 188 add (164 pairs as fma), 5 sincos
+//             h_vector    154 mul, 97 add (90 pairs as fma), 5 sincos (recursive form)
+//             torque      172 mul, 122 add (110 pairs as fma), 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 258 mul, 173 add (150 pairs as fma), 5 sincos
 // exact ops:  mass_matrix 104 mul, 77 add (60 pairs as fma), 5 sincos (recursive, mod exact)
-//             h_vector    183 mul, 120 add (112 pairs as fma), 5 sincos
-//             torque      195 mul, 139 add (127 pairs as fma), 5 sincos
-//             mass_matrix_and_h_vector 287 mul, 197 add (172 pairs as fma), 5 sincos
+//             h_vector    167 mul, 107 add (99 pairs as fma), 5 sincos
+//             torque      183 mul, 130 add (118 pairs as fma), 5 sincos
+//             mass_matrix_and_h_vector 271 mul, 184 add (159 pairs as fma), 5 sincos
 // full ops:   mass_matrix 394 mul, 277 add, 5 sincos
 //             h_vector    1144 mul, 961 add, 5 sincos
 //             torque      1388 mul, 1177 add, 5 sincos
 // f32 ops:    mass_matrix 104 mul, 76 add (60 pairs as fma), 5 sincos (recursive form)
-//             h_vector    172 mul, 112 add (104 pairs as fma), 5 sincos (recursive form)
-//             torque      184 mul, 131 add (119 pairs as fma), 5 sincos (recursive form)
-//             mass_matrix_and_h_vector 276 mul, 188 add (164 pairs as fma), 5 sincos
+//             h_vector    154 mul, 97 add (90 pairs as fma), 5 sincos (recursive form)
+//             torque      172 mul, 122 add (110 pairs as fma), 5 sincos (recursive form)
+//             mass_matrix_and_h_vector 258 mul, 173 add (150 pairs as fma), 5 sincos
 // negligible parameters: M: XY2, YZ2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XY6, XZ6, YZ6, MX6, MY6; H: XY2, YZ2, MY2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6
 // adjusted: link[shoulder_link].inertial.origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // adjusted: joint[shoulder_lift_joint].origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
@@ -28,8 +28,8 @@
 // adjusted: joint[wrist_2_joint].origin.rpy[0]: 1.57079632679 taken as the quarter turn 1.5707963267948966 (1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // adjusted: link[wrist_2_link].inertial.origin.rpy[0]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // adjusted: joint[wrist_3_joint].origin.rpy[0]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
-// with_params ops: mass_matrix_and_h_vector 439 mul, 339 add (295 pairs as fma), 5 sincos (recursive form), torque 309 mul, 242 add (224 pairs as fma), 5 sincos (recursive form, friction aside)
-// regressor ops: regressor 347 mul, 250 add (191 pairs as fma), 5 sincos, regressor_reduced 192 mul, 123 add (97 pairs as fma), 5 sincos
+// with_params ops: mass_matrix_and_h_vector 420 mul, 323 add (279 pairs as fma), 5 sincos (recursive form), torque 294 mul, 230 add (212 pairs as fma), 5 sincos (recursive form, friction aside)
+// regressor ops: regressor 347 mul, 247 add (194 pairs as fma), 5 sincos, regressor_reduced 189 mul, 120 add (99 pairs as fma), 5 sincos
 
 #[allow(unused_imports)]
 use constants::*;
@@ -390,73 +390,71 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
         q6,
     ]);
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let w2_x = s2 * qd1;
-    let w2_y_1 = w2_x * s3;
     let w2_y = c2 * qd1;
-    let w3_y = kernel::mul_add(-w2_y, c3, w2_y_1);
+    let u2_xx_1 = qd2 * qd2;
+    let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_1);
+    let vd2_x = s2 * GRAVITY_Z;
+    let w2_x_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
+    let w2_x = s2 * qd1;
+    let u2_xy = w2_y * w2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let w3_y_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
+    let w3_y_2 = s3 * w3_y_1;
+    let w3_y_3 = kernel::mul_add(c3, w2_x_1, w3_y_2);
+    let w3_y_4 = s3 * w2_x;
+    let w3_y = kernel::mul_add(-w2_y, c3, w3_y_4);
+    let w3_z = qd2 + qd3;
+    let u3_xx_1 = w3_z * w3_z;
+    let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
+    let vd3_y_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xx, -w3_y_3);
+    let vd3_y_2 = s4 * vd3_y_1;
+    let vd3_y_3 = c3 * w3_y_1;
+    let vd3_y = kernel::mul_add(s3, w2_x_1, -vd3_y_3);
+    let w3_x_1 = c3 * w2_x;
+    let w3_x = kernel::mul_add(w2_y, s3, w3_x_1);
+    let u3_xy = w3_y * w3_x;
+    let vd4_y_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
+    let vd4_y = kernel::mul_add(-c4, vd4_y_1, vd3_y_2);
+    let w4_x_1 = c4 * w3_x;
+    let w4_x = kernel::mul_add(-w3_y, s4, w4_x_1);
+    let w4_z = qd4 + w3_z;
+    let w5_y_1 = w4_z * c5;
+    let w5_y = kernel::mul_add(s5, w4_x, -w5_y_1);
+    let w4_y_1 = s4 * w3_x;
+    let w4_y = kernel::mul_add(w3_y, c4, w4_y_1);
+    let w5_z = w4_y + qd5;
+    let wd2_x_1 = w5_z * ZZ5R;
+    let wd2_x_2 = kernel::mul_add(w5_y, YZ5R, -wd2_x_1);
+    let wd2_x_3 = YZ5R * w5_z;
+    let wd2_x_4 = w5_z * wd2_x_3;
+    let wd2_x_5 = kernel::mul_add(w5_y, wd2_x_2, -wd2_x_4);
+    let wd2_x_6 = kernel::mul_add(vd4_y, MY5R, wd2_x_5);
     let wd2_x = qd2 * w2_y;
     let wd2_y_1 = wd2_x * c3;
     let wd2_y = qd2 * w2_x;
     let wd3_x_1 = kernel::mul_add(-s3, wd2_y, wd2_y_1);
     let wd3_x = kernel::mul_add(qd3, w3_y, -wd3_x_1);
-    let w3_x_1 = wd3_x * c4;
-    let w3_x_2 = w2_x * c3;
-    let w3_x = kernel::mul_add(w2_y, s3, w3_x_2);
-    let wd3_y_1 = wd2_x * s3;
-    let wd3_y_2 = kernel::mul_add(c3, wd2_y, wd3_y_1);
-    let wd3_y = kernel::mul_add(qd3, w3_x, wd3_y_2);
-    let w4_y_1 = kernel::mul_add(s4, wd3_y, w3_x_1);
-    let w4_y_2 = w3_x * s4;
-    let w4_y = kernel::mul_add(w3_y, c4, w4_y_2);
-    let wd4_x = kernel::mul_add(w4_y, qd4, w4_y_1);
-    let w4_x_1 = w3_x * c4;
-    let w4_x = kernel::mul_add(-w3_y, s4, w4_x_1);
-    let w3_z = qd2 + qd3;
-    let w4_z = w3_z + qd4;
-    let w5_y_1 = w4_z * c5;
-    let w5_y = kernel::mul_add(s5, w4_x, -w5_y_1);
+    let wd3_y_1 = wd3_x * c4;
+    let wd3_y_2 = wd2_x * s3;
+    let wd3_y_3 = kernel::mul_add(c3, wd2_y, wd3_y_2);
+    let wd3_y = kernel::mul_add(qd3, w3_x, wd3_y_3);
+    let wd4_x_1 = kernel::mul_add(s4, wd3_y, wd3_y_1);
+    let wd4_x = kernel::mul_add(qd4, w4_y, wd4_x_1);
     let wd5_x_1 = qd5 * w5_y;
     let wd5_x = kernel::mul_add(c5, wd4_x, wd5_x_1);
-    let w5_z = w4_y + qd5;
-    let w5_x_1 = w5_z * ZZ5R;
-    let w5_x_2 = kernel::mul_add(w5_y, YZ5R, -w5_x_1);
-    let w5_x_3 = YZ5R * w5_z;
-    let w5_x_4 = w5_z * w5_x_3;
-    let w5_x_5 = kernel::mul_add(w5_y, w5_x_2, -w5_x_4);
-    let w5_x_6 = kernel::mul_add(wd5_x, XX5R, -w5_x_5);
-    let w5_x_7 = w4_z * s5;
-    let w5_x = kernel::mul_add(c5, w4_x, w5_x_7);
+    let w5_x_1 = kernel::mul_add(wd5_x, XX5R, -wd2_x_6);
+    let w5_x_2 = w4_z * s5;
+    let w5_x = kernel::mul_add(c5, w4_x, w5_x_2);
     let w6_y_1 = w5_z * c6;
     let w6_y = kernel::mul_add(s6, w5_x, w6_y_1);
     let w6_z = w5_y - qd6;
     let ni6_x_1 = w6_z * ZZ6;
     let ni6_x = w6_y * ni6_x_1;
-    let w6_x_1 = kernel::mul_add(c6, ni6_x, -w5_x_6);
+    let w6_x_1 = kernel::mul_add(c6, ni6_x, -w5_x_1);
     let w6_x_2 = w5_z * s6;
     let w6_x = kernel::mul_add(c6, w5_x, -w6_x_2);
     let ni6_y = ni6_x_1 * w6_x;
-    let u4_yz_1 = kernel::mul_add(s6, ni6_y, -w6_x_1);
-    let u4_yz = kernel::mul_add(-w4_y, w4_z, wd4_x);
-    let u2_xx_1 = qd2 * qd2;
-    let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_1);
-    let vd2_x = s2 * GRAVITY_Z;
-    let u2_xy_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
-    let u2_xy = w2_y * w2_x;
-    let vd2_y = c2 * GRAVITY_Z;
-    let u3_xx_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
-    let u3_xx_2 = s3 * u3_xx_1;
-    let u3_xx_3 = kernel::mul_add(c3, u2_xy_1, u3_xx_2);
-    let u3_xx_4 = w3_z * w3_z;
-    let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_4);
-    let vd3_y_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xx, -u3_xx_3);
-    let vd3_y_2 = s4 * vd3_y_1;
-    let vd3_y_3 = c3 * u3_xx_1;
-    let vd3_y = kernel::mul_add(s3, u2_xy_1, -vd3_y_3);
-    let u3_xy = w3_y * w3_x;
-    let vd5_z_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
-    let vd5_z_2 = kernel::mul_add(-c4, vd5_z_1, vd3_y_2);
-    let vd5_z = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_yz, -vd5_z_2);
-    let n5_x = kernel::mul_add(vd5_z, MY5R, u4_yz_1);
+    let n5_x = kernel::mul_add(s6, ni6_y, -w6_x_1);
     let wd5_y_1 = qd5 * w5_x;
     let wd5_y = kernel::mul_add(s5, wd4_x, -wd5_y_1);
     let h6 = ZZ6 * wd5_y;
@@ -466,83 +464,68 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let wd4_y = kernel::mul_add(qd4, w4_x, -wd4_y_3);
     let n5_y_1 = YZ5R * wd4_y;
     let n5_y_2 = kernel::mul_add(w5_z, wd4_y_1, n5_y_1);
-    let n5_y_3 = kernel::mul_add(w5_x_2, w5_x, n5_y_2);
+    let n5_y_3 = kernel::mul_add(wd2_x_2, w5_x, n5_y_2);
     let n5_y = h6 + n5_y_3;
     let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
-    let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
+    let u3_zx = kernel::mul_add(w3_z, w3_x, wd3_y);
     let vd3_z = wd2_y * K4;
     let vd4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
-    let n4_x_1 = w4_z * ZZ4R;
-    let n4_x_2 = kernel::mul_add(w4_y, YZ4R, -n4_x_1);
-    let n4_x_3 = YZ4R * w4_z;
-    let n4_x_4 = w4_z * n4_x_3;
-    let n4_x_5 = kernel::mul_add(w4_y, n4_x_2, -n4_x_4);
-    let n4_x_6 = kernel::mul_add(vd4_z, MY4R, -n4_x_5);
-    let n4_x_7 = kernel::mul_add(u5_zy, K5, n4_x_6);
-    let n4_x_8 = kernel::mul_add(s5, n5_y, n4_x_7);
-    let n4_x = kernel::mul_add(c5, n5_x, n4_x_8);
-    let vd4_x_1 = c4 * vd3_y_1;
-    let vd4_x = kernel::mul_add(s4, vd5_z_1, vd4_x_1);
-    let u4_xz = kernel::mul_add(-w4_z, w4_x, wd4_y);
-    let u4_zz_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, u4_xz, vd4_x);
-    let u4_zz_2 = w4_y * w4_y;
-    let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_2);
+    let n4_x_1 = w4_z * YZ4R;
+    let n4_x_2 = w4_z * n4_x_1;
+    let n4_x_3 = kernel::mul_add(vd4_z, MY4R, n4_x_2);
+    let n4_x_4 = kernel::mul_add(u5_zy, K5, n4_x_3);
+    let n4_x_5 = kernel::mul_add(s5, n5_y, n4_x_4);
+    let n4_x = kernel::mul_add(c5, n5_x, n4_x_5);
+    let vd4_x_1 = wd2_x_3 * w5_x;
+    let vd4_x_2 = kernel::mul_add(ZZ5R, wd4_y, vd4_x_1);
+    let vd4_x_3 = kernel::mul_add(w5_y, wd4_y_1, vd4_x_2);
+    let vd4_x_4 = kernel::mul_add(YZ5R, wd5_y, vd4_x_3);
+    let vd4_x_5 = kernel::mul_add(s6, ni6_x, -vd4_x_4);
+    let vd4_x_6 = kernel::mul_add(c6, ni6_y, vd4_x_5);
+    let vd4_x_7 = c4 * vd3_y_1;
+    let vd4_x = kernel::mul_add(s4, vd4_y_1, vd4_x_7);
+    let u4_zz_1 = w4_y * w4_y;
+    let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_1);
     let vd5_x_1 = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
     let vd5_x_2 = s5 * vd5_x_1;
-    let vd5_x = kernel::mul_add(c5, u4_zz_1, -vd5_x_2);
-    let h5_1 = w5_x_3 * w5_x;
-    let h5_2 = kernel::mul_add(ZZ5R, wd4_y, h5_1);
-    let h5_3 = kernel::mul_add(w5_y, wd4_y_1, h5_2);
-    let h5_4 = kernel::mul_add(YZ5R, wd5_y, h5_3);
-    let h5_5 = kernel::mul_add(s6, ni6_x, -h5_4);
-    let h5_6 = kernel::mul_add(c6, ni6_y, h5_5);
-    let h5 = kernel::mul_add(MY5R, vd5_x, h5_6);
+    let vd5_x = kernel::mul_add(c5, vd4_x, -vd5_x_2);
+    let h5 = kernel::mul_add(MY5R, vd5_x, vd4_x_6);
     let u5_xy = kernel::mul_add(w5_y, w5_x, wd4_y);
     let fi5_x = MY5R * u5_xy;
     let u5_yy_1 = c5 * fi5_x;
     let u5_yy_2 = w5_z * w5_z;
     let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_2);
     let fi5_y = MY5R * u5_yy;
-    let ni4_y_1 = kernel::mul_add(-s5, fi5_y, u5_yy_1);
-    let ni4_y = n4_x_2 * w4_x;
-    let n4_y_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, ni4_y_1, ni4_y);
-    let n4_y = h5 + n4_y_1;
-    let n3_x_1 = wd3_x * XX3R;
-    let n3_x_2 = w3_z * ZZ3R;
-    let n3_x_3 = kernel::mul_add(w3_x, XZ3R, n3_x_2);
-    let n3_x_4 = kernel::mul_add(w3_y, n3_x_3, n3_x_1);
-    let n3_x_5 = kernel::mul_add(s4, n4_y, n3_x_4);
-    let n3_x = kernel::mul_add(c4, n4_x, n3_x_5);
-    let u4_zy_1 = qd2 * ZZ2R;
-    let u4_zy_2 = kernel::mul_add(w2_x, XZ2R, u4_zy_1);
-    let u4_zy_3 = wd2_x * XX2R;
-    let u4_zy_4 = kernel::mul_add(w2_y, u4_zy_2, u4_zy_3);
-    let u4_zy_5 = kernel::mul_add(c3, n3_x, -u4_zy_4);
-    let u4_zy = kernel::mul_add(w4_y, w4_z, wd4_x);
+    let n4_y_1 = kernel::mul_add(-s5, fi5_y, u5_yy_1);
+    let n4_y = kernel::mul_add(-URDF_LENGTH_1_0915E_1, n4_y_1, h5);
+    let ni3_x = wd3_x * XX3R;
+    let n3_x_1 = kernel::mul_add(s4, n4_y, ni3_x);
+    let n3_x = kernel::mul_add(c4, n4_x, n3_x_1);
+    let ni2_x = wd2_x * XX2R;
+    let u4_zy_1 = kernel::mul_add(-c3, n3_x, ni2_x);
+    let u4_zy = kernel::mul_add(w4_z, w4_y, wd4_x);
     let fi4_z = MY4R * u4_zy;
     let f4_z_1 = kernel::mul_add(s5, fi5_x, fi4_z);
     let f4_z = kernel::mul_add(c5, fi5_y, f4_z_1);
-    let n3_y_1 = XZ3R * w3_z;
+    let n3_y_1 = w3_z * XZ3R;
     let n3_y_2 = kernel::mul_add(XX3R, w3_x, n3_y_1);
     let n3_y_3 = wd2_y * K9;
     let n3_y_4 = kernel::mul_add(w3_z, n3_y_2, n3_y_3);
-    let n3_y_5 = kernel::mul_add(w3_x, n3_x_3, -n3_y_4);
-    let n3_y_6 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, n3_y_5);
-    let n3_y_7 = kernel::mul_add(c4, n4_y, -n3_y_6);
-    let n3_y = kernel::mul_add(s4, n4_x, -n3_y_7);
-    let n2_x = kernel::mul_add(s3, n3_y, -u4_zy_5);
+    let n3_y_5 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
+    let n3_y_6 = kernel::mul_add(c4, n4_y, -n3_y_5);
+    let n3_y = kernel::mul_add(s4, n4_x, -n3_y_6);
+    let n2_x = kernel::mul_add(s3, n3_y, u4_zy_1);
     let f3_z_1 = s2 * n2_x;
     let f3_z = kernel::mul_add(-u3_zx, MX3R, f4_z);
-    let n2_y_1 = qd2 * XZ2R;
-    let n2_y_2 = kernel::mul_add(XX2R, w2_x, n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_add(-w2_x, u4_zy_2, n2_y_3);
-    let n2_y_5 = kernel::mul_add(URDF_LENGTH_4_25E_1, f3_z, -n2_y_4);
-    let n2_y_6 = kernel::mul_add(s3, n3_x, n2_y_5);
-    let n2_y = kernel::mul_add(c3, n3_y, n2_y_6);
+    let ni2_y_1 = qd2 * XZ2R;
+    let ni2_y_2 = kernel::mul_add(XX2R, w2_x, ni2_y_1);
+    let ni2_y = qd2 * ni2_y_2;
+    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, f3_z, ni2_y);
+    let n2_y_2 = kernel::mul_add(s3, n3_x, -n2_y_1);
+    let n2_y = kernel::mul_add(c3, n3_y, n2_y_2);
     let h1 = kernel::mul_add(-c2, n2_y, f3_z_1);
     let u4_xy = w4_y * w4_x;
-    let f4_x = kernel::mul_add(MY4R, u4_xy, ni4_y_1);
+    let f4_x = kernel::mul_add(MY4R, u4_xy, n4_y_1);
     let u4_yy_1 = w4_z * w4_z;
     let u4_yy = kernel::mul_add(w4_x, w4_x, u4_yy_1);
     let fi4_y = MY4R * u4_yy;
@@ -553,23 +536,21 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let fi3_x = u3_xx * MX3R;
     let f3_x_1 = kernel::mul_add(-s4, f4_y, fi3_x);
     let f3_x = kernel::mul_add(c4, f4_x, f3_x_1);
-    let h4_1 = s3 * f3_x;
-    let h4_2 = kernel::mul_add(c3, f3_y, h4_1);
-    let h4_3 = wd3_x * XZ3R;
-    let h4_4 = kernel::mul_add(-w3_y, n3_y_2, h4_3);
-    let h4_5 = kernel::mul_add(vd3_y, MX3R, -h4_4);
-    let h4_6 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f3_y_2, h4_5);
-    let h4_7 = n4_x_3 * w4_x;
-    let h4_8 = kernel::mul_add(YZ4R, wd4_y, -h4_7);
-    let h4_9 = kernel::mul_add(MY4R, vd4_x, h4_8);
-    let h4_10 = kernel::mul_add(c5, n5_y, -h4_9);
-    let h4 = kernel::mul_add(s5, n5_x, -h4_10);
-    let h3 = h4 - h4_6;
+    let ni4_z_1 = s3 * f3_x;
+    let ni4_z_2 = kernel::mul_add(c3, f3_y, ni4_z_1);
+    let ni4_z_3 = wd3_x * XZ3R;
+    let ni4_z_4 = kernel::mul_add(-w3_y, n3_y_2, ni4_z_3);
+    let ni4_z_5 = kernel::mul_add(vd3_y, MX3R, -ni4_z_4);
+    let ni4_z_6 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f3_y_2, ni4_z_5);
+    let ni4_z = MY4R * vd4_x;
+    let h4_1 = kernel::mul_add(-c5, n5_y, ni4_z);
+    let h4 = kernel::mul_add(s5, n5_x, h4_1);
+    let h3 = h4 - ni4_z_6;
     let h2_1 = c2 * K10;
     let h2_2 = kernel::mul_add(-wd2_x, XZ2R, h2_1);
-    let h2_3 = kernel::mul_add(w2_y, n2_y_2, h2_2);
+    let h2_3 = kernel::mul_add(w2_y, ni2_y_2, h2_2);
     let h2_4 = h3 + h2_3;
-    let h2 = kernel::mul_add(URDF_LENGTH_4_25E_1, h4_2, -h2_4);
+    let h2 = kernel::mul_add(URDF_LENGTH_4_25E_1, ni4_z_2, -h2_4);
     [h1, h2, -h3, -h4, -h5, h6]
 }
 /// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`. Parameters dropped: XY2, YZ2, MY2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6.
@@ -593,12 +574,12 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let u2_xz = qdd1 * c2;
     let wd2_y = kernel::mul_add(-qd2, w2_x, u2_xz);
     let w3_y_1 = kernel::mul_add(s3, wd2_y, w2_x_1);
-    let w3_y_2 = w2_x * s3;
+    let w3_y_2 = s3 * w2_x;
     let w3_y = kernel::mul_add(-w2_y, c3, w3_y_2);
     let wd3_x = kernel::mul_add(qd3, w3_y, -w3_y_1);
-    let w3_x_1 = w2_x * c3;
+    let w3_x_1 = c3 * w2_x;
     let w3_x = kernel::mul_add(w2_y, s3, w3_x_1);
-    let w4_x_1 = w3_x * c4;
+    let w4_x_1 = c4 * w3_x;
     let w4_x = kernel::mul_add(-w3_y, s4, w4_x_1);
     let wd3_y_1 = qd4 * w4_x;
     let wd3_y_2 = kernel::mul_add(wd3_x, s4, -wd3_y_1);
@@ -607,7 +588,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let wd3_y = kernel::mul_add(qd3, w3_x, wd3_y_4);
     let wd4_y = kernel::mul_add(c4, wd3_y, -wd3_y_2);
     let w3_z = qd2 + qd3;
-    let w4_z = w3_z + qd4;
+    let w4_z = qd4 + w3_z;
     let u4_xz = kernel::mul_add(-w4_z, w4_x, wd4_y);
     let u2_xx_1 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_1);
@@ -629,11 +610,11 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let vd4_x_1 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, u3_yx, vd3_y);
     let vd4_x = kernel::mul_add(s4, vd4_x_1, vd3_y_2);
     let u3_zx_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, u4_xz, vd4_x);
-    let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
+    let u3_zx = kernel::mul_add(w3_z, w3_x, wd3_y);
     let u2_zx = kernel::mul_add(qd2, w2_x, -wd2_y);
     let vd3_z = URDF_LENGTH_4_25E_1 * u2_zx;
     let vd4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
-    let w4_y_1 = w3_x * s4;
+    let w4_y_1 = s4 * w3_x;
     let w4_y = kernel::mul_add(w3_y, c4, w4_y_1);
     let u4_zz_1 = w4_y * w4_y;
     let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_1);
@@ -661,7 +642,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let w6_x = kernel::mul_add(c6, w5_x, -w6_x_2);
     let ni6_y = ni6_x_1 * w6_x;
     let wd4_x_1 = kernel::mul_add(c6, ni6_y, w6_x_1);
-    let wd4_x_2 = w4_y * qd4;
+    let wd4_x_2 = qd4 * w4_y;
     let wd4_x_3 = kernel::mul_add(wd3_x, c4, wd4_x_2);
     let wd4_x = kernel::mul_add(s4, wd3_y, wd4_x_3);
     let wd4_z = wd3_z + qdd4;
@@ -675,31 +656,25 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let u5_yy_1 = w5_z * w5_z;
     let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_1);
     let fi5_y = MY5R * u5_yy;
-    let n4_y_1 = s5 * fi5_y;
-    let n4_y_2 = kernel::mul_add(c5, fi5_x, -n4_y_1);
-    let n4_y_3 = w4_z * ZZ4R;
-    let n4_y_4 = kernel::mul_add(w4_y, YZ4R, -n4_y_3);
-    let n4_y_5 = YZ4R * wd4_z;
-    let n4_y_6 = kernel::mul_add(n4_y_4, w4_x, n4_y_5);
-    let n4_y_7 = kernel::mul_add(URDF_LENGTH_1_0915E_1, n4_y_2, -n4_y_6);
-    let n4_y = tau5 - n4_y_7;
-    let wd5_x_1 = w3_z * ZZ3R;
-    let wd5_x_2 = kernel::mul_add(XZ3R, w3_x, wd5_x_1);
-    let wd5_x_3 = wd3_z * XZ3R;
-    let wd5_x_4 = kernel::mul_add(-w3_y, wd5_x_2, wd5_x_3);
-    let wd5_x_5 = kernel::mul_add(wd3_x, XX3R, -wd5_x_4);
-    let wd5_x_6 = kernel::mul_add(s4, n4_y, wd5_x_5);
-    let wd5_x_7 = w5_z * ZZ5R;
-    let wd5_x_8 = kernel::mul_add(w5_y, YZ5R, -wd5_x_7);
-    let wd5_x_9 = w5_z * w6_y_1;
-    let wd5_x_10 = kernel::mul_add(w5_y, wd5_x_8, -wd5_x_9);
-    let wd5_x_11 = kernel::mul_add(c6, ni6_x, wd5_x_10);
-    let wd5_x_12 = kernel::mul_add(s6, ni6_y, -wd5_x_11);
-    let wd5_x_13 = s5 * wd4_z;
-    let wd5_x_14 = kernel::mul_add(-qd5, w5_y, wd5_x_13);
-    let wd5_x = kernel::mul_add(c5, wd4_x, -wd5_x_14);
-    let u4_yz_1 = kernel::mul_add(wd5_x, XX5R, wd5_x_12);
-    let u4_yz = kernel::mul_add(-w4_y, w4_z, wd4_x);
+    let ni4_y_1 = s5 * fi5_y;
+    let ni4_y_2 = kernel::mul_add(c5, fi5_x, -ni4_y_1);
+    let ni4_y = YZ4R * wd4_z;
+    let n4_y_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, ni4_y_2, ni4_y);
+    let n4_y = tau5 + n4_y_1;
+    let wd5_x_1 = wd3_z * XZ3R;
+    let wd5_x_2 = kernel::mul_add(wd3_x, XX3R, -wd5_x_1);
+    let wd5_x_3 = kernel::mul_add(s4, n4_y, wd5_x_2);
+    let wd5_x_4 = w5_z * ZZ5R;
+    let wd5_x_5 = kernel::mul_add(w5_y, YZ5R, -wd5_x_4);
+    let wd5_x_6 = w5_z * w6_y_1;
+    let wd5_x_7 = kernel::mul_add(w5_y, wd5_x_5, -wd5_x_6);
+    let wd5_x_8 = kernel::mul_add(c6, ni6_x, wd5_x_7);
+    let wd5_x_9 = kernel::mul_add(s6, ni6_y, -wd5_x_8);
+    let wd5_x_10 = s5 * wd4_z;
+    let wd5_x_11 = kernel::mul_add(-qd5, w5_y, wd5_x_10);
+    let wd5_x = kernel::mul_add(c5, wd4_x, -wd5_x_11);
+    let u4_yz_1 = kernel::mul_add(wd5_x, XX5R, wd5_x_9);
+    let u4_yz = kernel::mul_add(-w4_z, w4_y, wd4_x);
     let vd5_z_1 = s4 * vd3_y_1;
     let vd5_z_2 = kernel::mul_add(-c4, vd4_x_1, vd5_z_1);
     let vd5_z = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_yz, -vd5_z_2);
@@ -707,25 +682,21 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let wd6_z = qdd6 + wd5_y;
     let tau6 = ZZ6 * wd6_z;
     let n5_y_1 = w5_z * w5_y_1;
-    let n5_y_2 = kernel::mul_add(wd5_x_8, w5_x, n5_y_1);
+    let n5_y_2 = kernel::mul_add(wd5_x_5, w5_x, n5_y_1);
     let n5_y_3 = kernel::mul_add(YZ5R, wd5_z, n5_y_2);
     let n5_y = tau6 + n5_y_3;
     let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
-    let n4_x_1 = YZ4R * w4_z;
+    let n4_x_1 = w4_z * YZ4R;
     let n4_x_2 = w4_z * n4_x_1;
-    let n4_x_3 = kernel::mul_add(w4_y, n4_y_4, -n4_x_2);
-    let n4_x_4 = kernel::mul_add(vd4_z, MY4R, -n4_x_3);
-    let n4_x_5 = kernel::mul_add(u5_zy, K5, n4_x_4);
-    let n4_x_6 = kernel::mul_add(s5, n5_y, n4_x_5);
-    let n4_x = kernel::mul_add(c5, n5_x, n4_x_6);
-    let n3_x = kernel::mul_add(c4, n4_x, wd5_x_6);
+    let n4_x_3 = kernel::mul_add(vd4_z, MY4R, n4_x_2);
+    let n4_x_4 = kernel::mul_add(u5_zy, K5, n4_x_3);
+    let n4_x_5 = kernel::mul_add(s5, n5_y, n4_x_4);
+    let n4_x = kernel::mul_add(c5, n5_x, n4_x_5);
+    let n3_x = kernel::mul_add(c4, n4_x, wd5_x_3);
     let u4_zy_1 = qdd2 * XZ2R;
     let u4_zy_2 = kernel::mul_add(wd2_x, XX2R, u4_zy_1);
-    let u4_zy_3 = qd2 * ZZ2R;
-    let u4_zy_4 = kernel::mul_add(XZ2R, w2_x, u4_zy_3);
-    let u4_zy_5 = kernel::mul_add(w2_y, u4_zy_4, u4_zy_2);
-    let u4_zy_6 = kernel::mul_add(c3, n3_x, -u4_zy_5);
-    let u4_zy = kernel::mul_add(w4_y, w4_z, wd4_x);
+    let u4_zy_3 = kernel::mul_add(c3, n3_x, -u4_zy_2);
+    let u4_zy = kernel::mul_add(w4_z, w4_y, wd4_x);
     let fi4_z = MY4R * u4_zy;
     let f4_z_1 = kernel::mul_add(c5, fi5_y, fi4_z);
     let f4_z = kernel::mul_add(s5, fi5_x, f4_z_1);
@@ -733,24 +704,22 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let n3_y_2 = kernel::mul_add(XX3R, w3_x, n3_y_1);
     let n3_y_3 = u2_zx * K11;
     let n3_y_4 = kernel::mul_add(w3_z, n3_y_2, n3_y_3);
-    let n3_y_5 = kernel::mul_add(w3_x, wd5_x_2, -n3_y_4);
-    let n3_y_6 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, n3_y_5);
-    let n3_y_7 = kernel::mul_add(c4, n4_y, -n3_y_6);
-    let n3_y = kernel::mul_add(s4, n4_x, -n3_y_7);
-    let n2_x = kernel::mul_add(s3, n3_y, -u4_zy_6);
+    let n3_y_5 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
+    let n3_y_6 = kernel::mul_add(c4, n4_y, -n3_y_5);
+    let n3_y = kernel::mul_add(s4, n4_x, -n3_y_6);
+    let n2_x = kernel::mul_add(s3, n3_y, -u4_zy_3);
     let ni1_z = qdd1 * ZZ1R;
     let f3_z_1 = kernel::mul_add(s2, n2_x, ni1_z);
     let f3_z = kernel::mul_add(-u3_zx, MX3R, f4_z);
-    let n2_y_1 = qd2 * XZ2R;
-    let n2_y_2 = kernel::mul_add(XX2R, w2_x, n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_add(-w2_x, u4_zy_4, n2_y_3);
-    let n2_y_5 = kernel::mul_add(URDF_LENGTH_4_25E_1, f3_z, -n2_y_4);
-    let n2_y_6 = kernel::mul_add(s3, n3_x, n2_y_5);
-    let n2_y = kernel::mul_add(c3, n3_y, n2_y_6);
+    let ni2_y_1 = qd2 * XZ2R;
+    let ni2_y_2 = kernel::mul_add(XX2R, w2_x, ni2_y_1);
+    let ni2_y = qd2 * ni2_y_2;
+    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, f3_z, ni2_y);
+    let n2_y_2 = kernel::mul_add(s3, n3_x, -n2_y_1);
+    let n2_y = kernel::mul_add(c3, n3_y, n2_y_2);
     let tau1 = kernel::mul_add(c2, n2_y, -f3_z_1);
     let u4_xy = kernel::mul_add(w4_y, w4_x, wd4_z);
-    let f4_x = kernel::mul_add(MY4R, u4_xy, n4_y_2);
+    let f4_x = kernel::mul_add(MY4R, u4_xy, ni4_y_2);
     let u4_yy_1 = w4_z * w4_z;
     let u4_yy = kernel::mul_add(w4_x, w4_x, u4_yy_1);
     let fi4_y = MY4R * u4_yy;
@@ -768,7 +737,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let tau4_5 = kernel::mul_add(wd3_x, XZ3R, -tau4_4);
     let tau4_6 = kernel::mul_add(vd3_y, MX3R, -tau4_5);
     let tau4_7 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f3_y_2, tau4_6);
-    let tau4_8 = ZZ4R * wd4_z;
+    let tau4_8 = wd4_z * ZZ4R;
     let tau4_9 = kernel::mul_add(n4_x_1, w4_x, tau4_8);
     let tau4_10 = kernel::mul_add(YZ4R, wd4_y, -tau4_9);
     let tau4_11 = kernel::mul_add(MY4R, vd4_x, tau4_10);
@@ -778,7 +747,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let tau2_1 = qdd2 * ZZ2R;
     let tau2_2 = kernel::mul_add(c2, K10, -tau2_1);
     let tau2_3 = kernel::mul_add(wd2_x, XZ2R, -tau2_2);
-    let tau2_4 = kernel::mul_add(w2_y, n2_y_2, -tau2_3);
+    let tau2_4 = kernel::mul_add(w2_y, ni2_y_2, -tau2_3);
     let tau2_5 = tau3 + tau2_4;
     let tau2 = kernel::mul_add(URDF_LENGTH_4_25E_1, tau4_2, -tau2_5);
     [-tau1, tau2, -tau3, -tau4, -tau5, tau6]
@@ -798,73 +767,71 @@ pub fn mass_matrix_and_h_vector(
         q6,
     ]);
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let w2_x = s2 * qd1;
-    let w2_y_1 = s3 * w2_x;
     let w2_y = c2 * qd1;
-    let w3_y = kernel::mul_add(-c3, w2_y, w2_y_1);
+    let u2_xx_1 = qd2 * qd2;
+    let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_1);
+    let vd2_x = s2 * GRAVITY_Z;
+    let w2_x_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
+    let w2_x = s2 * qd1;
+    let u2_xy = w2_y * w2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let w3_y_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
+    let w3_y_2 = s3 * w3_y_1;
+    let w3_y_3 = kernel::mul_add(c3, w2_x_1, w3_y_2);
+    let w3_y_4 = s3 * w2_x;
+    let w3_y = kernel::mul_add(-c3, w2_y, w3_y_4);
+    let w3_z = qd2 + qd3;
+    let u3_xx_1 = w3_z * w3_z;
+    let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
+    let vd3_y_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xx, -w3_y_3);
+    let vd3_y_2 = s4 * vd3_y_1;
+    let vd3_y_3 = c3 * w3_y_1;
+    let vd3_y = kernel::mul_add(s3, w2_x_1, -vd3_y_3);
+    let w3_x_1 = c3 * w2_x;
+    let w3_x = kernel::mul_add(s3, w2_y, w3_x_1);
+    let u3_xy = w3_y * w3_x;
+    let vd4_y_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
+    let vd4_y = kernel::mul_add(-c4, vd4_y_1, vd3_y_2);
+    let w4_x_1 = c4 * w3_x;
+    let w4_x = kernel::mul_add(-s4, w3_y, w4_x_1);
+    let w4_z = qd4 + w3_z;
+    let w5_y_1 = c5 * w4_z;
+    let w5_y = kernel::mul_add(s5, w4_x, -w5_y_1);
+    let w4_y_1 = s4 * w3_x;
+    let w4_y = kernel::mul_add(c4, w3_y, w4_y_1);
+    let w5_z = w4_y + qd5;
+    let wd2_x_1 = ZZ5R * w5_z;
+    let wd2_x_2 = kernel::mul_add(YZ5R, w5_y, -wd2_x_1);
+    let wd2_x_3 = YZ5R * w5_z;
+    let wd2_x_4 = w5_z * wd2_x_3;
+    let wd2_x_5 = kernel::mul_add(w5_y, wd2_x_2, -wd2_x_4);
+    let wd2_x_6 = kernel::mul_add(MY5R, vd4_y, wd2_x_5);
     let wd2_x = qd2 * w2_y;
     let wd2_y_1 = c3 * wd2_x;
     let wd2_y = qd2 * w2_x;
     let wd3_x_1 = kernel::mul_add(-s3, wd2_y, wd2_y_1);
     let wd3_x = kernel::mul_add(qd3, w3_y, -wd3_x_1);
-    let w3_x_1 = c4 * wd3_x;
-    let w3_x_2 = c3 * w2_x;
-    let w3_x = kernel::mul_add(s3, w2_y, w3_x_2);
-    let wd3_y_1 = s3 * wd2_x;
-    let wd3_y_2 = kernel::mul_add(c3, wd2_y, wd3_y_1);
-    let wd3_y = kernel::mul_add(qd3, w3_x, wd3_y_2);
-    let w4_y_1 = kernel::mul_add(s4, wd3_y, w3_x_1);
-    let w4_y_2 = s4 * w3_x;
-    let w4_y = kernel::mul_add(c4, w3_y, w4_y_2);
-    let wd4_x = kernel::mul_add(w4_y, qd4, w4_y_1);
-    let w4_x_1 = c4 * w3_x;
-    let w4_x = kernel::mul_add(-s4, w3_y, w4_x_1);
-    let w3_z = qd2 + qd3;
-    let w4_z = w3_z + qd4;
-    let w5_y_1 = c5 * w4_z;
-    let w5_y = kernel::mul_add(s5, w4_x, -w5_y_1);
+    let wd3_y_1 = c4 * wd3_x;
+    let wd3_y_2 = s3 * wd2_x;
+    let wd3_y_3 = kernel::mul_add(c3, wd2_y, wd3_y_2);
+    let wd3_y = kernel::mul_add(qd3, w3_x, wd3_y_3);
+    let wd4_x_1 = kernel::mul_add(s4, wd3_y, wd3_y_1);
+    let wd4_x = kernel::mul_add(qd4, w4_y, wd4_x_1);
     let wd5_x_1 = qd5 * w5_y;
     let wd5_x = kernel::mul_add(c5, wd4_x, wd5_x_1);
-    let w5_z = w4_y + qd5;
-    let w5_x_1 = ZZ5R * w5_z;
-    let w5_x_2 = kernel::mul_add(YZ5R, w5_y, -w5_x_1);
-    let w5_x_3 = YZ5R * w5_z;
-    let w5_x_4 = w5_z * w5_x_3;
-    let w5_x_5 = kernel::mul_add(w5_y, w5_x_2, -w5_x_4);
-    let w5_x_6 = kernel::mul_add(XX5R, wd5_x, -w5_x_5);
-    let w5_x_7 = s5 * w4_z;
-    let w5_x = kernel::mul_add(c5, w4_x, w5_x_7);
+    let w5_x_1 = kernel::mul_add(XX5R, wd5_x, -wd2_x_6);
+    let w5_x_2 = s5 * w4_z;
+    let w5_x = kernel::mul_add(c5, w4_x, w5_x_2);
     let w6_y_1 = c6 * w5_z;
     let w6_y = kernel::mul_add(s6, w5_x, w6_y_1);
     let w6_z = w5_y - qd6;
     let ni6_x_1 = ZZ6 * w6_z;
     let ni6_x = w6_y * ni6_x_1;
-    let w6_x_1 = kernel::mul_add(c6, ni6_x, -w5_x_6);
+    let w6_x_1 = kernel::mul_add(c6, ni6_x, -w5_x_1);
     let w6_x_2 = s6 * w5_z;
     let w6_x = kernel::mul_add(c6, w5_x, -w6_x_2);
     let ni6_y = ni6_x_1 * w6_x;
-    let u4_yz_1 = kernel::mul_add(s6, ni6_y, -w6_x_1);
-    let u4_yz = kernel::mul_add(-w4_y, w4_z, wd4_x);
-    let u2_xx_1 = qd2 * qd2;
-    let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_1);
-    let vd2_x = s2 * GRAVITY_Z;
-    let u2_xy_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
-    let u2_xy = w2_y * w2_x;
-    let vd2_y = c2 * GRAVITY_Z;
-    let u3_xx_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
-    let u3_xx_2 = s3 * u3_xx_1;
-    let u3_xx_3 = kernel::mul_add(c3, u2_xy_1, u3_xx_2);
-    let u3_xx_4 = w3_z * w3_z;
-    let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_4);
-    let vd3_y_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xx, -u3_xx_3);
-    let vd3_y_2 = s4 * vd3_y_1;
-    let vd3_y_3 = c3 * u3_xx_1;
-    let vd3_y = kernel::mul_add(s3, u2_xy_1, -vd3_y_3);
-    let u3_xy = w3_y * w3_x;
-    let vd5_z_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
-    let vd5_z_2 = kernel::mul_add(-c4, vd5_z_1, vd3_y_2);
-    let vd5_z = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_yz, -vd5_z_2);
-    let n5_x = kernel::mul_add(MY5R, vd5_z, u4_yz_1);
+    let n5_x = kernel::mul_add(s6, ni6_y, -w6_x_1);
     let wd5_y_1 = qd5 * w5_x;
     let wd5_y = kernel::mul_add(s5, wd4_x, -wd5_y_1);
     let h6 = ZZ6 * wd5_y;
@@ -874,59 +841,46 @@ pub fn mass_matrix_and_h_vector(
     let wd4_y = kernel::mul_add(qd4, w4_x, -wd4_y_3);
     let n5_y_1 = YZ5R * wd4_y;
     let n5_y_2 = kernel::mul_add(w5_z, wd4_y_1, n5_y_1);
-    let n5_y_3 = kernel::mul_add(w5_x_2, w5_x, n5_y_2);
+    let n5_y_3 = kernel::mul_add(wd2_x_2, w5_x, n5_y_2);
     let n5_y = h6 + n5_y_3;
     let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
-    let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
+    let u3_zx = kernel::mul_add(w3_z, w3_x, wd3_y);
     let vd3_z = K4 * wd2_y;
     let vd4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
-    let n4_x_1 = ZZ4R * w4_z;
-    let n4_x_2 = kernel::mul_add(YZ4R, w4_y, -n4_x_1);
-    let n4_x_3 = YZ4R * w4_z;
-    let n4_x_4 = w4_z * n4_x_3;
-    let n4_x_5 = kernel::mul_add(w4_y, n4_x_2, -n4_x_4);
-    let n4_x_6 = kernel::mul_add(MY4R, vd4_z, -n4_x_5);
-    let n4_x_7 = kernel::mul_add(K5, u5_zy, n4_x_6);
-    let n4_x_8 = kernel::mul_add(s5, n5_y, n4_x_7);
-    let n4_x = kernel::mul_add(c5, n5_x, n4_x_8);
-    let vd4_x_1 = c4 * vd3_y_1;
-    let vd4_x = kernel::mul_add(s4, vd5_z_1, vd4_x_1);
-    let u4_xz = kernel::mul_add(-w4_z, w4_x, wd4_y);
-    let u4_zz_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, u4_xz, vd4_x);
-    let u4_zz_2 = w4_y * w4_y;
-    let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_2);
+    let n4_x_1 = YZ4R * w4_z;
+    let n4_x_2 = w4_z * n4_x_1;
+    let n4_x_3 = kernel::mul_add(MY4R, vd4_z, n4_x_2);
+    let n4_x_4 = kernel::mul_add(K5, u5_zy, n4_x_3);
+    let n4_x_5 = kernel::mul_add(s5, n5_y, n4_x_4);
+    let n4_x = kernel::mul_add(c5, n5_x, n4_x_5);
+    let vd4_x_1 = wd2_x_3 * w5_x;
+    let vd4_x_2 = kernel::mul_add(ZZ5R, wd4_y, vd4_x_1);
+    let vd4_x_3 = kernel::mul_add(w5_y, wd4_y_1, vd4_x_2);
+    let vd4_x_4 = kernel::mul_add(YZ5R, wd5_y, vd4_x_3);
+    let vd4_x_5 = kernel::mul_add(s6, ni6_x, -vd4_x_4);
+    let vd4_x_6 = kernel::mul_add(c6, ni6_y, vd4_x_5);
+    let vd4_x_7 = c4 * vd3_y_1;
+    let vd4_x = kernel::mul_add(s4, vd4_y_1, vd4_x_7);
+    let u4_zz_1 = w4_y * w4_y;
+    let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_1);
     let vd5_x_1 = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
     let vd5_x_2 = s5 * vd5_x_1;
-    let vd5_x = kernel::mul_add(c5, u4_zz_1, -vd5_x_2);
-    let h5_1 = w5_x_3 * w5_x;
-    let h5_2 = kernel::mul_add(ZZ5R, wd4_y, h5_1);
-    let h5_3 = kernel::mul_add(w5_y, wd4_y_1, h5_2);
-    let h5_4 = kernel::mul_add(YZ5R, wd5_y, h5_3);
-    let h5_5 = kernel::mul_add(s6, ni6_x, -h5_4);
-    let h5_6 = kernel::mul_add(c6, ni6_y, h5_5);
-    let h5 = kernel::mul_add(MY5R, vd5_x, h5_6);
+    let vd5_x = kernel::mul_add(c5, vd4_x, -vd5_x_2);
+    let h5 = kernel::mul_add(MY5R, vd5_x, vd4_x_6);
     let u5_xy = kernel::mul_add(w5_y, w5_x, wd4_y);
     let fi5_x = MY5R * u5_xy;
     let u5_yy_1 = c5 * fi5_x;
     let u5_yy_2 = w5_z * w5_z;
     let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_2);
     let fi5_y = MY5R * u5_yy;
-    let ni4_y_1 = kernel::mul_add(-s5, fi5_y, u5_yy_1);
-    let ni4_y = n4_x_2 * w4_x;
-    let n4_y_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, ni4_y_1, ni4_y);
-    let n4_y = h5 + n4_y_1;
-    let n3_x_1 = XX3R * wd3_x;
-    let n3_x_2 = ZZ3R * w3_z;
-    let n3_x_3 = kernel::mul_add(XZ3R, w3_x, n3_x_2);
-    let n3_x_4 = kernel::mul_add(w3_y, n3_x_3, n3_x_1);
-    let n3_x_5 = kernel::mul_add(s4, n4_y, n3_x_4);
-    let n3_x = kernel::mul_add(c4, n4_x, n3_x_5);
-    let u4_zy_1 = ZZ2R * qd2;
-    let u4_zy_2 = kernel::mul_add(XZ2R, w2_x, u4_zy_1);
-    let u4_zy_3 = XX2R * wd2_x;
-    let u4_zy_4 = kernel::mul_add(w2_y, u4_zy_2, u4_zy_3);
-    let u4_zy_5 = kernel::mul_add(c3, n3_x, -u4_zy_4);
-    let u4_zy = kernel::mul_add(w4_y, w4_z, wd4_x);
+    let n4_y_1 = kernel::mul_add(-s5, fi5_y, u5_yy_1);
+    let n4_y = kernel::mul_add(-URDF_LENGTH_1_0915E_1, n4_y_1, h5);
+    let ni3_x = XX3R * wd3_x;
+    let n3_x_1 = kernel::mul_add(s4, n4_y, ni3_x);
+    let n3_x = kernel::mul_add(c4, n4_x, n3_x_1);
+    let ni2_x = XX2R * wd2_x;
+    let u4_zy_1 = kernel::mul_add(-c3, n3_x, ni2_x);
+    let u4_zy = kernel::mul_add(w4_z, w4_y, wd4_x);
     let fi4_z = MY4R * u4_zy;
     let f4_z_1 = kernel::mul_add(s5, fi5_x, fi4_z);
     let f4_z = kernel::mul_add(c5, fi5_y, f4_z_1);
@@ -934,20 +888,18 @@ pub fn mass_matrix_and_h_vector(
     let n3_y_2 = kernel::mul_add(XX3R, w3_x, n3_y_1);
     let n3_y_3 = wd2_y * K9;
     let n3_y_4 = kernel::mul_add(w3_z, n3_y_2, n3_y_3);
-    let n3_y_5 = kernel::mul_add(w3_x, n3_x_3, -n3_y_4);
-    let n3_y_6 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, n3_y_5);
-    let n3_y_7 = kernel::mul_add(c4, n4_y, -n3_y_6);
-    let n3_y = kernel::mul_add(s4, n4_x, -n3_y_7);
-    let n2_x = kernel::mul_add(s3, n3_y, -u4_zy_5);
+    let n3_y_5 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
+    let n3_y_6 = kernel::mul_add(c4, n4_y, -n3_y_5);
+    let n3_y = kernel::mul_add(s4, n4_x, -n3_y_6);
+    let n2_x = kernel::mul_add(s3, n3_y, u4_zy_1);
     let f3_z_1 = s2 * n2_x;
     let f3_z = kernel::mul_add(-MX3R, u3_zx, f4_z);
-    let n2_y_1 = XZ2R * qd2;
-    let n2_y_2 = kernel::mul_add(XX2R, w2_x, n2_y_1);
-    let n2_y_3 = qd2 * n2_y_2;
-    let n2_y_4 = kernel::mul_add(-w2_x, u4_zy_2, n2_y_3);
-    let n2_y_5 = kernel::mul_add(URDF_LENGTH_4_25E_1, f3_z, -n2_y_4);
-    let n2_y_6 = kernel::mul_add(s3, n3_x, n2_y_5);
-    let n2_y = kernel::mul_add(c3, n3_y, n2_y_6);
+    let ni2_y_1 = XZ2R * qd2;
+    let ni2_y_2 = kernel::mul_add(XX2R, w2_x, ni2_y_1);
+    let ni2_y = qd2 * ni2_y_2;
+    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, f3_z, ni2_y);
+    let n2_y_2 = kernel::mul_add(s3, n3_x, -n2_y_1);
+    let n2_y = kernel::mul_add(c3, n3_y, n2_y_2);
     let h1 = kernel::mul_add(-c2, n2_y, f3_z_1);
     let jc5_xx_1 = c6 * XX6R;
     let jc5_xx = kernel::mul_add(c6, jc5_xx_1, XX5R);
@@ -1006,7 +958,7 @@ pub fn mass_matrix_and_h_vector(
     let m1_1_5 = kernel::mul_add(s2, jc2_yy, m1_1_4);
     let m1_1 = kernel::mul_add(s2, m1_1_5, -m1_1_3);
     let u4_xy = w4_y * w4_x;
-    let f4_x = kernel::mul_add(MY4R, u4_xy, ni4_y_1);
+    let f4_x = kernel::mul_add(MY4R, u4_xy, n4_y_1);
     let u4_yy_1 = w4_z * w4_z;
     let u4_yy = kernel::mul_add(w4_x, w4_x, u4_yy_1);
     let fi4_y = MY4R * u4_yy;
@@ -1017,23 +969,21 @@ pub fn mass_matrix_and_h_vector(
     let fi3_x = MX3R * u3_xx;
     let f3_x_1 = kernel::mul_add(-s4, f4_y, fi3_x);
     let f3_x = kernel::mul_add(c4, f4_x, f3_x_1);
-    let h4_1 = s3 * f3_x;
-    let h4_2 = kernel::mul_add(c3, f3_y, h4_1);
-    let h4_3 = XZ3R * wd3_x;
-    let h4_4 = kernel::mul_add(-w3_y, n3_y_2, h4_3);
-    let h4_5 = kernel::mul_add(MX3R, vd3_y, -h4_4);
-    let h4_6 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f3_y_2, h4_5);
-    let h4_7 = n4_x_3 * w4_x;
-    let h4_8 = kernel::mul_add(YZ4R, wd4_y, -h4_7);
-    let h4_9 = kernel::mul_add(MY4R, vd4_x, h4_8);
-    let h4_10 = kernel::mul_add(c5, n5_y, -h4_9);
-    let h4 = kernel::mul_add(s5, n5_x, -h4_10);
-    let h3 = h4 - h4_6;
+    let ni4_z_1 = s3 * f3_x;
+    let ni4_z_2 = kernel::mul_add(c3, f3_y, ni4_z_1);
+    let ni4_z_3 = XZ3R * wd3_x;
+    let ni4_z_4 = kernel::mul_add(-w3_y, n3_y_2, ni4_z_3);
+    let ni4_z_5 = kernel::mul_add(MX3R, vd3_y, -ni4_z_4);
+    let ni4_z_6 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f3_y_2, ni4_z_5);
+    let ni4_z = MY4R * vd4_x;
+    let h4_1 = kernel::mul_add(-c5, n5_y, ni4_z);
+    let h4 = kernel::mul_add(s5, n5_x, h4_1);
+    let h3 = h4 - ni4_z_6;
     let h2_1 = c2 * K10;
     let h2_2 = kernel::mul_add(-XZ2R, wd2_x, h2_1);
-    let h2_3 = kernel::mul_add(w2_y, n2_y_2, h2_2);
+    let h2_3 = kernel::mul_add(w2_y, ni2_y_2, h2_2);
     let h2_4 = h3 + h2_3;
-    let h2 = kernel::mul_add(URDF_LENGTH_4_25E_1, h4_2, -h2_4);
+    let h2 = kernel::mul_add(URDF_LENGTH_4_25E_1, ni4_z_2, -h2_4);
     let jc4_xz_1 = s5 * K5;
     let jc4_xz_2 = kernel::mul_add(c5, nm6_4_x, -jc4_xz_1);
     let jc4_xz = kernel::mul_add(s5, nm6_4_x_1, -jc4_xz_2);
@@ -1111,14 +1061,7 @@ pub fn mass_matrix_and_h_vector(
     )
 }
 /// Guaranteed bound on `|G_i − G_s,i|` over the box.
-pub const GRAVITY_ERROR_BOUND: [f64; 6] = [
-    0.0,
-    0.3449672167590001,
-    0.3449672167590001,
-    0.0,
-    0.0,
-    0.0,
-];
+pub const GRAVITY_ERROR_BOUND: [f64; 6] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
 /// Guaranteed bound on `|C_ij − C_s,ij|` over the box.
 pub const CORIOLIS_ERROR_BOUND: [[f64; 6]; 6] = [
     [
@@ -1175,18 +1118,24 @@ pub const CORIOLIS_ERROR_BOUND: [[f64; 6]; 6] = [
 pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let [_, q2, q3, q4, q5, _] = *q;
     let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincos_all([q2, q3, q4, q5]);
-    let c_q2_p_q3 = c2 * c3 - s2 * s3;
-    let s_q2_p_q3 = s2 * c3 + c2 * s3;
-    let c_q2_p_q3_p_q4 = c_q2_p_q3 * c4 - s_q2_p_q3 * s4;
-    let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
-    let s_q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4 * c5 - c_q2_p_q3_p_q4 * s5;
-    let s_q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4 * c5 + c_q2_p_q3_p_q4 * s5;
-    let h2 = K12 * c2 + K13 * c_q2_p_q3 - K14 * s_q2_p_q3_p_q4;
-    let h3 = K13 * c_q2_p_q3 - K14 * s_q2_p_q3_p_q4;
-    let h4 = K15 * s_q2_p_q3_p_q4_m_q5 - K14 * s_q2_p_q3_p_q4
-        - K15 * s_q2_p_q3_p_q4_p_q5;
-    let h5 = -K15 * s_q2_p_q3_p_q4_m_q5 - K15 * s_q2_p_q3_p_q4_p_q5;
-    [0.0, h2, h3, h4, h5, 0.0]
+    let vd2_x = s2 * GRAVITY_Z;
+    let vd2_y_1 = c3 * vd2_x;
+    let vd2_y = c2 * GRAVITY_Z;
+    let vd3_x = kernel::mul_add(s3, vd2_y, vd2_y_1);
+    let vd3_y_1 = s4 * vd3_x;
+    let vd3_y_2 = s3 * vd2_x;
+    let vd3_y = kernel::mul_add(-c3, vd2_y, vd3_y_2);
+    let vd4_y = kernel::mul_add(vd3_y, c4, vd3_y_1);
+    let ni5_x = vd4_y * MY5R;
+    let vd4_x_1 = c4 * vd3_x;
+    let vd4_x = kernel::mul_add(-vd3_y, s4, vd4_x_1);
+    let ni4_z = vd4_x * MY4R;
+    let g4 = kernel::mul_add(-s5, ni5_x, ni4_z);
+    let g3 = kernel::mul_add(vd3_y, MX3R, g4);
+    let g2 = kernel::mul_add(c2, K10, -g3);
+    let vd5_x = vd4_x * c5;
+    let g5 = MY5R * vd5_x;
+    [0.0, -g2, g3, g4, g5, 0.0]
 }
 /// The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`.
 #[inline]
@@ -1254,234 +1203,234 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
     let s_2q2_p_2q3_p_2q4_p_2q5 = s_2q2_p_2q3_p_2q4_p_q5 * c5
         + c_2q2_p_2q3_p_2q4_p_q5 * s5;
     let h1 = qd4
-        * (K16 * c_q3_p_q4 + K17 * c_2q2_p_q3_p_q4 + K18 * c_2q2_p_2q3_p_q4)
+        * (K12 * c_q3_p_q4 + K13 * c_2q2_p_q3_p_q4 + K14 * c_2q2_p_2q3_p_q4)
         + qd3
-            * (K19 * s3 + K16 * c_q3_p_q4 + K20 * s_2q2_p_q3
-                + K17 * c_2q2_p_q3_p_q4 + K21 * s_2q2_p_2q3
-                + K22 * c_2q2_p_2q3_p_q4)
+            * (K15 * s3 + K12 * c_q3_p_q4 + K16 * s_2q2_p_q3
+                + K13 * c_2q2_p_q3_p_q4 + K17 * s_2q2_p_2q3
+                + K18 * c_2q2_p_2q3_p_q4)
         + qd2
-            * (K23 * s_2q2 + K24 * s_2q2_p_q3 + K25 * c_2q2_p_q3_p_q4
-                + K21 * s_2q2_p_2q3 + K22 * c_2q2_p_2q3_p_q4);
-    let h2 = qd5 * K26 * s_q2_p_q3_p_q4 + qd4 * (-YZ4R * s_q2_p_q3_p_q4)
+            * (K19 * s_2q2 + K20 * s_2q2_p_q3 + K21 * c_2q2_p_q3_p_q4
+                + K17 * s_2q2_p_2q3 + K18 * c_2q2_p_2q3_p_q4);
+    let h2 = qd5 * K22 * s_q2_p_q3_p_q4 + qd4 * (-YZ4R * s_q2_p_q3_p_q4)
         + qd3 * (XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
         + qd2 * (XZ2R * c2 + XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
         + qd1
-            * (K23 * s_2q2 + K24 * s_2q2_p_q3 + K25 * c_2q2_p_q3_p_q4
-                + K21 * s_2q2_p_2q3 + K22 * c_2q2_p_2q3_p_q4);
-    let h3 = qd5 * (K27 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4)
-        + qd4 * (K28 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
+            * (K19 * s_2q2 + K20 * s_2q2_p_q3 + K21 * c_2q2_p_q3_p_q4
+                + K17 * s_2q2_p_2q3 + K18 * c_2q2_p_2q3_p_q4);
+    let h3 = qd5 * (K23 * s_q2_p_q3_p_q4_m_q5 + K22 * s_q2_p_q3_p_q4)
+        + qd4 * (K24 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
         + qd3
-            * (K29 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
-                + K28 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
+            * (K25 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
+                + K24 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
         + qd2
-            * (K29 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K29 * c_q2_p_q3_p_q5
-                + K28 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
+            * (K25 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
+                + K24 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
         + qd1
-            * (K19 * s3 + K16 * c_q3_p_q4 + K20 * s_2q2_p_q3
-                + K17 * c_2q2_p_q3_p_q4 + K21 * s_2q2_p_2q3
-                + K22 * c_2q2_p_2q3_p_q4);
-    let h4 = qd6 * (-K30 * s_q2_p_q3_p_q4_p_q5)
+            * (K15 * s3 + K12 * c_q3_p_q4 + K16 * s_2q2_p_q3
+                + K13 * c_2q2_p_q3_p_q4 + K17 * s_2q2_p_2q3
+                + K18 * c_2q2_p_2q3_p_q4);
+    let h4 = qd6 * (-K26 * s_q2_p_q3_p_q4_p_q5)
         + qd5
-            * (K31 * s_q2_p_q3_p_q4_m_2q5 + K27 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 + K27 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd4
-            * (-K31 * s_q2_p_q3_p_q4_m_2q5 + K28 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                - YZ4R * s_q2_p_q3_p_q4 + K28 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (-K31 * s_q2_p_q3_p_q4_m_2q5 + K28 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                - YZ4R * s_q2_p_q3_p_q4 + K28 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd2
-            * (-K31 * s_q2_p_q3_p_q4_m_2q5 + K28 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                - YZ4R * s_q2_p_q3_p_q4 + K28 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd1
-            * (-K33 * c_q4_m_q5 + K18 * c4 + K33 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K16 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5
-                - K35 * c_2q2_p_q3_p_q4_m_q5 + K17 * c_2q2_p_q3_p_q4
-                + K35 * c_2q2_p_q3_p_q4_p_q5 - K33 * c_2q2_p_2q3_p_q4_m_q5
-                + K18 * c_2q2_p_2q3_p_q4 + K33 * c_2q2_p_2q3_p_q4_p_q5
-                - K36 * s_2q2_p_2q3_p_2q4_m_q5 + K37 * s_2q2_p_2q3_p_2q4
-                + K36 * s_2q2_p_2q3_p_2q4_p_q5);
+            * (-K29 * c_q4_m_q5 + K14 * c4 + K29 * c_q4_p_q5
+                - K30 * c_q3_p_q4_m_q5 + K12 * c_q3_p_q4 + K30 * c_q3_p_q4_p_q5
+                - K31 * c_2q2_p_q3_p_q4_m_q5 + K13 * c_2q2_p_q3_p_q4
+                + K31 * c_2q2_p_q3_p_q4_p_q5 - K29 * c_2q2_p_2q3_p_q4_m_q5
+                + K14 * c_2q2_p_2q3_p_q4 + K29 * c_2q2_p_2q3_p_q4_p_q5
+                - K32 * s_2q2_p_2q3_p_2q4_m_q5 + K33 * s_2q2_p_2q3_p_2q4
+                + K32 * s_2q2_p_2q3_p_2q4_p_q5);
     let h5 = qd5
-        * (-K38 * c_q2_m_q5 - K38 * c_q2_p_q5 - K29 * c_q2_p_q3_m_q5
-            - K29 * c_q2_p_q3_p_q5 - K32 * s_q2_p_q3_p_q4_m_q5
-            - K28 * s_q2_p_q3_p_q4_p_q5)
+        * (-K34 * c_q2_m_q5 - K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
+            - K25 * c_q2_p_q3_p_q5 - K28 * s_q2_p_q3_p_q4_m_q5
+            - K24 * s_q2_p_q3_p_q4_p_q5)
         + qd4
-            * (K31 * s_q2_p_q3_p_q4_m_2q5 + K27 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 + K27 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (K31 * s_q2_p_q3_p_q4_m_2q5 + K27 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 + K27 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd2
-            * (K31 * s_q2_p_q3_p_q4_m_2q5 + K27 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 + K27 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd1
-            * (-K39 * s5 - K31 * s_2q5 + K33 * c_q4_m_q5 + K33 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5
-                + K35 * c_2q2_p_q3_p_q4_m_q5 + K35 * c_2q2_p_q3_p_q4_p_q5
-                + K33 * c_2q2_p_2q3_p_q4_m_q5 + K33 * c_2q2_p_2q3_p_q4_p_q5
-                - K40 * s_2q2_p_2q3_p_2q4_m_2q5 + K41 * s_2q2_p_2q3_p_2q4_m_q5
-                + K41 * s_2q2_p_2q3_p_2q4_p_q5 + K40 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h6 = qd5 * (-K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd4 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd3 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd2 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
+            * (-K35 * s5 - K27 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
+                + K30 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_p_q5
+                + K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
+                + K29 * c_2q2_p_2q3_p_q4_m_q5 + K29 * c_2q2_p_2q3_p_q4_p_q5
+                - K36 * s_2q2_p_2q3_p_2q4_m_2q5 + K37 * s_2q2_p_2q3_p_2q4_m_q5
+                + K37 * s_2q2_p_2q3_p_2q4_p_q5 + K36 * s_2q2_p_2q3_p_2q4_p_2q5);
+    let h6 = qd5 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd4 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd3 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd2 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
     let h7 = qd1
-        * (-K23 * s_2q2 - K24 * s_2q2_p_q3 - K25 * c_2q2_p_q3_p_q4
-            - K21 * s_2q2_p_2q3 - K22 * c_2q2_p_2q3_p_q4);
-    let h8 = qd5 * (K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
+        * (-K19 * s_2q2 - K20 * s_2q2_p_q3 - K21 * c_2q2_p_q3_p_q4
+            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
+    let h8 = qd5 * (K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (K22 * c4 - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4
-                + K38 * c_q3_p_q4_p_q5)
+            * (K18 * c4 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (K24 * s3 - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4
-                + K38 * c_q3_p_q4_p_q5);
-    let h9 = qd4 * (K22 * c4 + K42 * c_q3_p_q4)
-        + qd3 * (K24 * s3 + K42 * c_q3_p_q4)
-        + qd2 * (K24 * s3 + K42 * c_q3_p_q4);
+            * (K20 * s3 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5);
+    let h9 = qd4 * (K18 * c4 + K38 * c_q3_p_q4)
+        + qd3 * (K20 * s3 + K38 * c_q3_p_q4)
+        + qd2 * (K20 * s3 + K38 * c_q3_p_q4);
     let h10 = qd5
-        * (K29 * c_q4_m_q5 + K29 * c_q4_p_q5 + K38 * c_q3_p_q4_m_q5
-            + K38 * c_q3_p_q4_p_q5)
+        * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
+            + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
         + qd2
-            * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K42 * c_q3_p_q4 + K38 * c_q3_p_q4_p_q5);
-    let h11 = qd6 * (-K43 * s5)
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5);
+    let h11 = qd6 * (-K39 * s5)
         + qd5
-            * (-YZ5R * s5 - K29 * c_q4_m_q5 + K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
+            * (-YZ5R * s5 - K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd4
-            * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
+            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd3
-            * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
+            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd2
-            * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4_p_q5)
+            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
         + qd1
-            * (-K38 * c_q2_m_q5 + K38 * c_q2_p_q5 - K29 * c_q2_p_q3_m_q5
-                + K29 * c_q2_p_q3_p_q5 - K36 * s_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4 + K36 * s_q2_p_q3_p_q4_p_q5);
-    let h12 = qd5 * (-K43 * s5)
-        + qd1 * (-K30 * s_q2_p_q3_p_q4_m_q5 + K30 * s_q2_p_q3_p_q4_p_q5);
+            * (-K34 * c_q2_m_q5 + K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
+                + K25 * c_q2_p_q3_p_q5 - K32 * s_q2_p_q3_p_q4_m_q5
+                - K22 * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5);
+    let h12 = qd5 * (-K39 * s5)
+        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
     let h13 = qd1
-        * (-K19 * s3 - K16 * c_q3_p_q4 - K20 * s_2q2_p_q3 - K17 * c_2q2_p_q3_p_q4
-            - K21 * s_2q2_p_2q3 - K22 * c_2q2_p_2q3_p_q4);
-    let h14 = qd4 * K22 * c4 + qd2 * (-K24 * s3 - K42 * c_q3_p_q4);
-    let h15 = qd5 * (K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd4 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5);
-    let h16 = qd5 * (K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd4 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5)
-        + qd3 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5)
-        + qd2 * (-K29 * c_q4_m_q5 + K22 * c4 + K29 * c_q4_p_q5);
-    let h17 = qd6 * (-K43 * s5)
-        + qd5 * (-YZ5R * s5 - K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd4 * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd3 * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
-        + qd2 * (K44 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5)
+        * (-K15 * s3 - K12 * c_q3_p_q4 - K16 * s_2q2_p_q3 - K13 * c_2q2_p_q3_p_q4
+            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
+    let h14 = qd4 * K18 * c4 + qd2 * (-K20 * s3 - K38 * c_q3_p_q4);
+    let h15 = qd5 * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
+    let h16 = qd5 * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd3 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd2 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
+    let h17 = qd6 * (-K39 * s5)
+        + qd5 * (-YZ5R * s5 - K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd3 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd2 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
         + qd1
-            * (-K29 * c_q2_p_q3_m_q5 + K29 * c_q2_p_q3_p_q5
-                - K36 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4
-                + K36 * s_q2_p_q3_p_q4_p_q5);
-    let h18 = qd5 * (-K43 * s5)
-        + qd1 * (-K30 * s_q2_p_q3_p_q4_m_q5 + K30 * s_q2_p_q3_p_q4_p_q5);
-    let h19 = qd6 * (-K30 * s_q2_p_q3_p_q4_m_q5 + K30 * s_q2_p_q3_p_q4_p_q5)
+            * (-K25 * c_q2_p_q3_m_q5 + K25 * c_q2_p_q3_p_q5
+                - K32 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4
+                + K32 * s_q2_p_q3_p_q4_p_q5);
+    let h18 = qd5 * (-K39 * s5)
+        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
+    let h19 = qd6 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5)
         + qd5
-            * (-K36 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4
-                + K36 * s_q2_p_q3_p_q4_p_q5)
+            * (-K32 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4
+                + K32 * s_q2_p_q3_p_q4_p_q5)
         + qd1
-            * (K33 * c_q4_m_q5 - K18 * c4 - K33 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5
-                + K35 * c_2q2_p_q3_p_q4_m_q5 - K17 * c_2q2_p_q3_p_q4
-                - K35 * c_2q2_p_q3_p_q4_p_q5 + K33 * c_2q2_p_2q3_p_q4_m_q5
-                - K18 * c_2q2_p_2q3_p_q4 - K33 * c_2q2_p_2q3_p_q4_p_q5
-                + K36 * s_2q2_p_2q3_p_2q4_m_q5 - K37 * s_2q2_p_2q3_p_2q4
-                - K36 * s_2q2_p_2q3_p_2q4_p_q5);
-    let h20 = qd3 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5)
+            * (K29 * c_q4_m_q5 - K14 * c4 - K29 * c_q4_p_q5
+                + K30 * c_q3_p_q4_m_q5 - K12 * c_q3_p_q4 - K30 * c_q3_p_q4_p_q5
+                + K31 * c_2q2_p_q3_p_q4_m_q5 - K13 * c_2q2_p_q3_p_q4
+                - K31 * c_2q2_p_q3_p_q4_p_q5 + K29 * c_2q2_p_2q3_p_q4_m_q5
+                - K14 * c_2q2_p_2q3_p_q4 - K29 * c_2q2_p_2q3_p_q4_p_q5
+                + K32 * s_2q2_p_2q3_p_2q4_m_q5 - K33 * s_2q2_p_2q3_p_2q4
+                - K32 * s_2q2_p_2q3_p_2q4_p_q5);
+    let h20 = qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
         + qd2
-            * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5
-                + K38 * c_q3_p_q4_m_q5 - K42 * c_q3_p_q4 - K38 * c_q3_p_q4_p_q5);
-    let h21 = qd3 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5)
-        + qd2 * (K29 * c_q4_m_q5 - K22 * c4 - K29 * c_q4_p_q5);
-    let h22 = qd5 * K44 * s_2q5;
-    let h23 = qd6 * (-K43 * s5) + qd5 * (-YZ5R * s5) + qd4 * K44 * s_2q5
-        + qd3 * K44 * s_2q5 + qd2 * K44 * s_2q5
+            * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5);
+    let h21 = qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
+        + qd2 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5);
+    let h22 = qd5 * K40 * s_2q5;
+    let h23 = qd6 * (-K39 * s5) + qd5 * (-YZ5R * s5) + qd4 * K40 * s_2q5
+        + qd3 * K40 * s_2q5 + qd2 * K40 * s_2q5
         + qd1
-            * (K31 * s_q2_p_q3_p_q4_m_2q5 - K36 * s_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4 + K36 * s_q2_p_q3_p_q4_p_q5
-                + K31 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd5 * (-K43 * s5)
-        + qd1 * (-K30 * s_q2_p_q3_p_q4_m_q5 + K30 * s_q2_p_q3_p_q4_p_q5);
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 - K32 * s_q2_p_q3_p_q4_m_q5
+                - K22 * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5);
+    let h24 = qd5 * (-K39 * s5)
+        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
     let h25 = qd4
-        * (-K31 * s_q2_p_q3_p_q4_m_2q5 + K36 * s_q2_p_q3_p_q4_m_q5
-            + K26 * s_q2_p_q3_p_q4 - K36 * s_q2_p_q3_p_q4_p_q5
-            - K31 * s_q2_p_q3_p_q4_p_2q5)
+        * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
+            + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
+            - K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (K29 * c_q2_p_q3_m_q5 - K29 * c_q2_p_q3_p_q5
-                - K31 * s_q2_p_q3_p_q4_m_2q5 + K36 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 - K36 * s_q2_p_q3_p_q4_p_q5
-                - K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K25 * c_q2_p_q3_m_q5 - K25 * c_q2_p_q3_p_q5
+                - K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
+                - K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd2
-            * (K38 * c_q2_m_q5 - K38 * c_q2_p_q5 + K29 * c_q2_p_q3_m_q5
-                - K29 * c_q2_p_q3_p_q5 - K31 * s_q2_p_q3_p_q4_m_2q5
-                + K36 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4
-                - K36 * s_q2_p_q3_p_q4_p_q5 - K31 * s_q2_p_q3_p_q4_p_2q5)
+            * (K34 * c_q2_m_q5 - K34 * c_q2_p_q5 + K25 * c_q2_p_q3_m_q5
+                - K25 * c_q2_p_q3_p_q5 - K27 * s_q2_p_q3_p_q4_m_2q5
+                + K32 * s_q2_p_q3_p_q4_m_q5 + K22 * s_q2_p_q3_p_q4
+                - K32 * s_q2_p_q3_p_q4_p_q5 - K27 * s_q2_p_q3_p_q4_p_2q5)
         + qd1
-            * (K39 * s5 + K31 * s_2q5 - K33 * c_q4_m_q5 - K33 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5
-                - K35 * c_2q2_p_q3_p_q4_m_q5 - K35 * c_2q2_p_q3_p_q4_p_q5
-                - K33 * c_2q2_p_2q3_p_q4_m_q5 - K33 * c_2q2_p_2q3_p_q4_p_q5
-                - K41 * s_2q2_p_2q3_p_2q4_m_q5 - K41 * s_2q2_p_2q3_p_2q4_p_q5);
-    let h26 = qd4 * (-K44 * s_2q5)
-        + qd3 * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
+            * (K35 * s5 + K27 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5
+                - K30 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_p_q5
+                - K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
+                - K29 * c_2q2_p_2q3_p_q4_m_q5 - K29 * c_2q2_p_2q3_p_q4_p_q5
+                - K37 * s_2q2_p_2q3_p_2q4_m_q5 - K37 * s_2q2_p_2q3_p_2q4_p_q5);
+    let h26 = qd4 * (-K40 * s_2q5)
+        + qd3 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
         + qd2
-            * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5
-                - K38 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4_p_q5)
+            * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5)
         + qd1
-            * (K38 * c_q2_m_q5 - K38 * c_q2_p_q5 + K29 * c_q2_p_q3_m_q5
-                - K29 * c_q2_p_q3_p_q5 - K31 * s_q2_p_q3_p_q4_m_2q5
-                + K36 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4
-                - K36 * s_q2_p_q3_p_q4_p_q5 - K31 * s_q2_p_q3_p_q4_p_2q5);
-    let h27 = qd4 * (-K44 * s_2q5)
-        + qd3 * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
-        + qd2 * (-K44 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5)
+            * (K34 * c_q2_m_q5 - K34 * c_q2_p_q5 + K25 * c_q2_p_q3_m_q5
+                - K25 * c_q2_p_q3_p_q5 - K27 * s_q2_p_q3_p_q4_m_2q5
+                + K32 * s_q2_p_q3_p_q4_m_q5 + K22 * s_q2_p_q3_p_q4
+                - K32 * s_q2_p_q3_p_q4_p_q5 - K27 * s_q2_p_q3_p_q4_p_2q5);
+    let h27 = qd4 * (-K40 * s_2q5)
+        + qd3 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
+        + qd2 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
         + qd1
-            * (K29 * c_q2_p_q3_m_q5 - K29 * c_q2_p_q3_p_q5
-                - K31 * s_q2_p_q3_p_q4_m_2q5 + K36 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 - K36 * s_q2_p_q3_p_q4_p_q5
-                - K31 * s_q2_p_q3_p_q4_p_2q5);
-    let h28 = qd4 * (-K44 * s_2q5) + qd3 * (-K44 * s_2q5) + qd2 * (-K44 * s_2q5)
+            * (K25 * c_q2_p_q3_m_q5 - K25 * c_q2_p_q3_p_q5
+                - K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
+                - K27 * s_q2_p_q3_p_q4_p_2q5);
+    let h28 = qd4 * (-K40 * s_2q5) + qd3 * (-K40 * s_2q5) + qd2 * (-K40 * s_2q5)
         + qd1
-            * (-K31 * s_q2_p_q3_p_q4_m_2q5 + K36 * s_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4 - K36 * s_q2_p_q3_p_q4_p_q5
-                - K31 * s_q2_p_q3_p_q4_p_2q5);
-    let h29 = qd6 * K45 * s_2q6;
-    let h30 = qd4 * K43 * s5 + qd3 * K43 * s5 + qd2 * K43 * s5
-        + qd1 * (K30 * s_q2_p_q3_p_q4_m_q5 + K30 * s_q2_p_q3_p_q4_p_q5);
-    let h31 = qd5 * (-K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd4 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd3 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5)
-        + qd2 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
-    let h32 = qd5 * (-K43 * s5)
-        + qd1 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
-    let h33 = qd5 * (-K43 * s5)
-        + qd1 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
-    let h34 = qd5 * (-K43 * s5)
-        + qd1 * (K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
-    let h35 = qd4 * (-K43 * s5) + qd3 * (-K43 * s5) + qd2 * (-K43 * s5)
-        + qd1 * (-K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5);
+            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
+                - K27 * s_q2_p_q3_p_q4_p_2q5);
+    let h29 = qd6 * K41 * s_2q6;
+    let h30 = qd4 * K39 * s5 + qd3 * K39 * s5 + qd2 * K39 * s5
+        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
+    let h31 = qd5 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd4 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd3 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd2 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
+    let h32 = qd5 * (-K39 * s5)
+        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
+    let h33 = qd5 * (-K39 * s5)
+        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
+    let h34 = qd5 * (-K39 * s5)
+        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
+    let h35 = qd4 * (-K39 * s5) + qd3 * (-K39 * s5) + qd2 * (-K39 * s5)
+        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
     [
         [h1, h2, h3, h4, h5, h6],
         [h7, h8, h9, h10, h11, h12],
@@ -2041,8 +1990,8 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let p3_y = URDF_LENGTH_4_25E_1 * j5_6_1;
     let p4_y = kernel::mul_add(URDF_LENGTH_3_9225E_1, j5_6_4, p3_y);
     let p5_y = kernel::mul_add(c1, URDF_LENGTH_1_0915E_1, p4_y);
-    let p6_y = kernel::mul_add(-URDF_LENGTH_9_465E_2, j5_5, p5_y);
-    let j1_1 = kernel::mul_add(URDF_LENGTH_8_23E_2, j5_6, p6_y);
+    let j1_1_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, j5_5, p5_y);
+    let j1_1 = kernel::mul_add(URDF_LENGTH_8_23E_2, j5_6, j1_1_1);
     let j6_5_1 = p5_y - j1_1;
     let j6_5_2 = s2 * c3;
     let j6_5_3 = kernel::mul_add(c2, s3, j6_5_2);
@@ -2053,17 +2002,13 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j6_6_1 = c4 * j6_5_3;
     let j6_6_2 = kernel::mul_add(-s4, j6_5_6, j6_6_1);
     let j6_6 = s5 * j6_6_2;
-    let p3_z = kernel::mul_add(-URDF_LENGTH_4_25E_1, s2, URDF_LENGTH_8_9159E_2);
-    let p4_z = kernel::mul_add(-URDF_LENGTH_3_9225E_1, j6_5_3, p3_z);
-    let p6_z = kernel::mul_add(URDF_LENGTH_9_465E_2, j6_5, p4_z);
-    let j1_5_1 = kernel::mul_add(-URDF_LENGTH_8_23E_2, j6_6, p6_z);
-    let j1_5_2 = p4_z - j1_5_1;
-    let j1_5_3 = j5_5 * j1_5_2;
-    let j1_5 = kernel::mul_add(j6_5, j6_5_1, j1_5_3);
-    let j1_6_1 = p6_y - j1_1;
-    let j1_6_2 = p6_z - j1_5_1;
-    let j1_6_3 = j5_6 * j1_6_2;
-    let j1_6 = kernel::mul_add(j6_6, j1_6_1, j1_6_3);
+    let p3_z = URDF_LENGTH_4_25E_1 * s2;
+    let p4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, j6_5_3, p3_z);
+    let j1_5_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, j6_5, p4_z);
+    let j1_5_2 = kernel::mul_add(URDF_LENGTH_8_23E_2, j6_6, j1_5_1);
+    let j1_5_3 = p4_z - j1_5_2;
+    let j1_5_4 = j5_5 * j1_5_3;
+    let j1_5 = kernel::mul_add(-j6_5, j6_5_1, j1_5_4);
     let j4_6_1 = c1 * c2;
     let j4_6_2 = c3 * j4_6_1;
     let j4_6_3 = c1 * s2;
@@ -2079,14 +2024,11 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let p3_x = URDF_LENGTH_4_25E_1 * j4_6_1;
     let p4_x = kernel::mul_add(URDF_LENGTH_3_9225E_1, j4_6_4, p3_x);
     let p5_x = kernel::mul_add(-s1, URDF_LENGTH_1_0915E_1, p4_x);
-    let p6_x = kernel::mul_add(-URDF_LENGTH_9_465E_2, j4_5, p5_x);
-    let j2_1 = kernel::mul_add(URDF_LENGTH_8_23E_2, j4_6, p6_x);
+    let j2_1_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, j4_5, p5_x);
+    let j2_1 = kernel::mul_add(URDF_LENGTH_8_23E_2, j4_6, j2_1_1);
     let j2_5_1 = p5_x - j2_1;
-    let j2_5_2 = j1_5_2 * j4_5;
-    let j2_5 = kernel::mul_add(j6_5, j2_5_1, j2_5_2);
-    let j2_6_1 = p6_x - j2_1;
-    let j2_6_2 = j1_6_2 * j4_6;
-    let j2_6 = kernel::mul_add(j6_6, j2_6_1, j2_6_2);
+    let j2_5_2 = j1_5_3 * j4_5;
+    let j2_5 = kernel::mul_add(j6_5, j2_5_1, -j2_5_2);
     let j3_3_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, j5_6_1, -j1_1);
     let j3_3_2 = s1 * j3_3_1;
     let j3_3_3 = kernel::mul_add(URDF_LENGTH_4_25E_1, j4_6_1, -j2_1);
@@ -2097,22 +2039,19 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j3_4 = kernel::mul_add(c1, j3_4_3, j3_4_2);
     let j3_5_1 = j6_5_1 * j4_5;
     let j3_5 = kernel::mul_add(-j5_5, j2_5_1, j3_5_1);
-    let j3_6_1 = j1_6_1 * j4_6;
-    let j3_6 = kernel::mul_add(-j5_6, j2_6_1, j3_6_1);
     let j3_2_1 = s1 * j1_1;
     let j3_2 = kernel::mul_add(c1, j2_1, j3_2_1);
-    let j1_2_1 = URDF_LENGTH_8_9159E_2 - j1_5_1;
-    let j1_2 = c1 * j1_2_1;
-    let j1_3_1 = p3_z - j1_5_1;
+    let j1_3_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, s2, -j1_5_2);
     let j1_3 = c1 * j1_3_1;
-    let j1_4 = c1 * j1_5_2;
-    let j2_2 = s1 * j1_2_1;
+    let j1_4 = c1 * j1_5_3;
     let j2_3 = s1 * j1_3_1;
-    let j2_4 = s1 * j1_5_2;
+    let j2_4 = s1 * j1_5_3;
+    let j1_2 = c1 * j1_5_2;
+    let j2_2 = s1 * j1_5_2;
     [
-        [j1_1, j1_2, j1_3, j1_4, -j1_5, j1_6],
-        [-j2_1, j2_2, j2_3, j2_4, j2_5, -j2_6],
-        [0.0, -j3_2, j3_3, j3_4, j3_5, -j3_6],
+        [j1_1, j1_2, -j1_3, -j1_4, j1_5, 0.0],
+        [-j2_1, j2_2, -j2_3, -j2_4, j2_5, 0.0],
+        [0.0, -j3_2, j3_3, j3_4, j3_5, 0.0],
         [0.0, s1, s1, s1, j4_5, -j4_6],
         [0.0, -c1, -c1, -c1, j5_5, -j5_6],
         [1.0, 0.0, 0.0, 0.0, j6_5, -j6_6],
@@ -2145,173 +2084,142 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let p3_y = URDF_LENGTH_4_25E_1 * z6_y_1;
     let p4_y = kernel::mul_add(URDF_LENGTH_3_9225E_1, z6_y_4, p3_y);
     let p5_y = kernel::mul_add(c1, URDF_LENGTH_1_0915E_1, p4_y);
-    let p6_y = kernel::mul_add(-URDF_LENGTH_9_465E_2, z5_y, p5_y);
-    let z5_x_1 = kernel::mul_add(URDF_LENGTH_8_23E_2, z6_y, p6_y);
-    let z5_x_2 = p5_y - z5_x_1;
-    let z5_x_3 = c1 * c2;
-    let z5_x_4 = c3 * z5_x_3;
-    let z5_x_5 = c1 * s2;
-    let z5_x_6 = kernel::mul_add(-s3, z5_x_5, z5_x_4);
-    let z5_x_7 = s4 * z5_x_6;
-    let z5_x_8 = s3 * z5_x_3;
-    let z5_x_9 = kernel::mul_add(c3, z5_x_5, z5_x_8);
-    let z5_x = kernel::mul_add(c4, z5_x_9, z5_x_7);
-    let z6_x_1 = z5_x * z5_x_2;
-    let z6_x_2 = c4 * z5_x_6;
-    let z6_x_3 = kernel::mul_add(-s4, z5_x_9, z6_x_2);
+    let z5_x_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, z5_y, p5_y);
+    let z5_x_2 = kernel::mul_add(URDF_LENGTH_8_23E_2, z6_y, z5_x_1);
+    let z5_x_3 = p5_y - z5_x_2;
+    let z5_x_4 = c1 * c2;
+    let z5_x_5 = c3 * z5_x_4;
+    let z5_x_6 = c1 * s2;
+    let z5_x_7 = kernel::mul_add(-s3, z5_x_6, z5_x_5);
+    let z5_x_8 = s4 * z5_x_7;
+    let z5_x_9 = s3 * z5_x_4;
+    let z5_x_10 = kernel::mul_add(c3, z5_x_6, z5_x_9);
+    let z5_x = kernel::mul_add(c4, z5_x_10, z5_x_8);
+    let z6_x_1 = z5_x * z5_x_3;
+    let z6_x_2 = c4 * z5_x_7;
+    let z6_x_3 = kernel::mul_add(-s4, z5_x_10, z6_x_2);
     let z6_x_4 = c5 * s1;
     let z6_x = kernel::mul_add(s5, z6_x_3, -z6_x_4);
-    let p3_x = z5_x_3 * URDF_LENGTH_4_25E_1;
-    let p4_x = kernel::mul_add(z5_x_6, URDF_LENGTH_3_9225E_1, p3_x);
+    let p3_x = z5_x_4 * URDF_LENGTH_4_25E_1;
+    let p4_x = kernel::mul_add(z5_x_7, URDF_LENGTH_3_9225E_1, p3_x);
     let p5_x = kernel::mul_add(-s1, URDF_LENGTH_1_0915E_1, p4_x);
-    let p6_x = kernel::mul_add(-z5_x, URDF_LENGTH_9_465E_2, p5_x);
-    let z5_z_1 = kernel::mul_add(URDF_LENGTH_8_23E_2, z6_x, p6_x);
-    let z5_z_2 = p5_x - z5_z_1;
-    let z5_z_3 = kernel::mul_add(-z5_y, z5_z_2, z6_x_1);
-    let z5_z_4 = c3 * s2;
-    let z5_z_5 = kernel::mul_add(s3, c2, z5_z_4);
-    let z5_z_6 = c4 * z5_z_5;
-    let z5_z_7 = s3 * s2;
-    let z5_z_8 = kernel::mul_add(-c3, c2, z5_z_7);
-    let z5_z_9 = kernel::mul_add(-s4, z5_z_8, z5_z_6);
-    let z5_z_10 = c5 * z5_z_9;
-    let z5_z_11 = s4 * z5_z_5;
-    let z5_z = kernel::mul_add(c4, z5_z_8, z5_z_11);
+    let z5_z_1 = kernel::mul_add(-z5_x, URDF_LENGTH_9_465E_2, p5_x);
+    let z5_z_2 = kernel::mul_add(URDF_LENGTH_8_23E_2, z6_x, z5_z_1);
+    let z5_z_3 = p5_x - z5_z_2;
+    let z5_z_4 = kernel::mul_add(-z5_y, z5_z_3, z6_x_1);
+    let z5_z_5 = c3 * s2;
+    let z5_z_6 = kernel::mul_add(s3, c2, z5_z_5);
+    let z5_z_7 = c4 * z5_z_6;
+    let z5_z_8 = s3 * s2;
+    let z5_z_9 = kernel::mul_add(-c3, c2, z5_z_8);
+    let z5_z_10 = kernel::mul_add(-s4, z5_z_9, z5_z_7);
+    let z5_z_11 = c5 * z5_z_10;
+    let z5_z_12 = s4 * z5_z_6;
+    let z5_z = kernel::mul_add(c4, z5_z_9, z5_z_12);
     let j4_1_1 = s6 * z5_z;
-    let j4_1 = kernel::mul_add(c6, z5_z_10, -j4_1_1);
-    let j6_1_1 = j4_1 * z5_z_3;
-    let j6_1 = s5 * z5_z_9;
-    let p3_z = kernel::mul_add(-s2, URDF_LENGTH_4_25E_1, URDF_LENGTH_8_9159E_2);
-    let p4_z = kernel::mul_add(-URDF_LENGTH_3_9225E_1, z5_z_5, p3_z);
-    let p6_z = kernel::mul_add(URDF_LENGTH_9_465E_2, z5_z, p4_z);
-    let j1_5_1 = kernel::mul_add(-URDF_LENGTH_8_23E_2, j6_1, p6_z);
-    let j1_5_2 = p4_z - j1_5_1;
-    let j1_5_3 = z5_y * j1_5_2;
-    let j1_5_4 = kernel::mul_add(z5_z, z5_x_2, j1_5_3);
-    let j1_5_5 = s5 * s1;
-    let j1_5_6 = kernel::mul_add(c5, z6_x_3, j1_5_5);
-    let j1_5_7 = s6 * z5_x;
-    let j1_5_8 = kernel::mul_add(c6, j1_5_6, -j1_5_7);
-    let j1_5_9 = kernel::mul_add(-j1_5_8, j1_5_4, j6_1_1);
-    let j1_5_10 = z5_x * j1_5_2;
-    let j1_5_11 = kernel::mul_add(z5_z, z5_z_2, j1_5_10);
-    let j1_5_12 = s5 * c1;
-    let j1_5_13 = kernel::mul_add(c5, z6_y_8, -j1_5_12);
-    let j1_5_14 = s6 * z5_y;
-    let j1_5_15 = kernel::mul_add(c6, j1_5_13, -j1_5_14);
-    let j1_5 = kernel::mul_add(j1_5_15, j1_5_11, j1_5_9);
-    let j1_6_1 = p6_y - z5_x_1;
-    let j1_6_2 = z6_x * j1_6_1;
-    let j1_6_3 = p6_x - z5_z_1;
-    let j1_6_4 = kernel::mul_add(-z6_y, j1_6_3, j1_6_2);
-    let j1_6_5 = j4_1 * j1_6_4;
-    let j1_6_6 = p6_z - j1_5_1;
-    let j1_6_7 = z6_y * j1_6_6;
-    let j1_6_8 = kernel::mul_add(j6_1, j1_6_1, j1_6_7);
-    let j1_6_9 = kernel::mul_add(-j1_5_8, j1_6_8, j1_6_5);
-    let j1_6_10 = z6_x * j1_6_6;
-    let j1_6_11 = kernel::mul_add(j6_1, j1_6_3, j1_6_10);
-    let j1_6 = kernel::mul_add(j1_5_15, j1_6_11, j1_6_9);
+    let j4_1 = kernel::mul_add(c6, z5_z_11, -j4_1_1);
+    let j6_1_1 = j4_1 * z5_z_4;
+    let j6_1 = s5 * z5_z_10;
+    let p3_z = s2 * URDF_LENGTH_4_25E_1;
+    let p4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, z5_z_6, p3_z);
+    let j1_5_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, z5_z, p4_z);
+    let j1_5_2 = kernel::mul_add(URDF_LENGTH_8_23E_2, j6_1, j1_5_1);
+    let j1_5_3 = p4_z - j1_5_2;
+    let j1_5_4 = z5_y * j1_5_3;
+    let j1_5_5 = kernel::mul_add(-z5_z, z5_x_3, j1_5_4);
+    let j1_5_6 = s5 * s1;
+    let j1_5_7 = kernel::mul_add(c5, z6_x_3, j1_5_6);
+    let j1_5_8 = s6 * z5_x;
+    let j1_5_9 = kernel::mul_add(c6, j1_5_7, -j1_5_8);
+    let j1_5_10 = kernel::mul_add(j1_5_9, j1_5_5, j6_1_1);
+    let j1_5_11 = z5_x * j1_5_3;
+    let j1_5_12 = kernel::mul_add(z5_z, z5_z_3, -j1_5_11);
+    let j1_5_13 = s5 * c1;
+    let j1_5_14 = kernel::mul_add(c5, z6_y_8, -j1_5_13);
+    let j1_5_15 = s6 * z5_y;
+    let j1_5_16 = kernel::mul_add(c6, j1_5_14, -j1_5_15);
+    let j1_5 = kernel::mul_add(j1_5_16, j1_5_12, j1_5_10);
     let j5_1_1 = c6 * z5_z;
-    let j5_1 = kernel::mul_add(s6, z5_z_10, j5_1_1);
-    let j2_5_1 = z5_z_3 * j5_1;
+    let j5_1 = kernel::mul_add(s6, z5_z_11, j5_1_1);
+    let j2_5_1 = z5_z_4 * j5_1;
     let j2_5_2 = c6 * z5_x;
-    let j2_5_3 = kernel::mul_add(s6, j1_5_6, j2_5_2);
-    let j2_5_4 = kernel::mul_add(-j1_5_4, j2_5_3, j2_5_1);
+    let j2_5_3 = kernel::mul_add(s6, j1_5_7, j2_5_2);
+    let j2_5_4 = kernel::mul_add(j1_5_5, j2_5_3, j2_5_1);
     let j2_5_5 = c6 * z5_y;
-    let j2_5_6 = kernel::mul_add(s6, j1_5_13, j2_5_5);
-    let j2_5 = kernel::mul_add(j1_5_11, j2_5_6, j2_5_4);
-    let j2_6_1 = j1_6_4 * j5_1;
-    let j2_6_2 = kernel::mul_add(-j1_6_8, j2_5_3, j2_6_1);
-    let j2_6 = kernel::mul_add(j1_6_11, j2_5_6, j2_6_2);
-    let j3_5_1 = j6_1 * z5_z_3;
-    let j3_5_2 = kernel::mul_add(-z6_x, j1_5_4, j3_5_1);
-    let j3_5 = kernel::mul_add(z6_y, j1_5_11, j3_5_2);
-    let j3_6_1 = j6_1 * j1_6_4;
-    let j3_6_2 = kernel::mul_add(-z6_x, j1_6_8, j3_6_1);
-    let j3_6 = kernel::mul_add(z6_y, j1_6_11, j3_6_2);
-    let j1_3_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, z6_y_1, -z5_x_1);
+    let j2_5_6 = kernel::mul_add(s6, j1_5_14, j2_5_5);
+    let j2_5 = kernel::mul_add(j1_5_12, j2_5_6, j2_5_4);
+    let j1_3_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, z6_y_1, -z5_x_2);
     let j1_3_2 = s1 * j1_3_1;
-    let j1_3_3 = kernel::mul_add(z5_x_3, URDF_LENGTH_4_25E_1, -z5_z_1);
+    let j1_3_3 = kernel::mul_add(z5_x_4, URDF_LENGTH_4_25E_1, -z5_z_2);
     let j1_3_4 = kernel::mul_add(c1, j1_3_3, j1_3_2);
-    let j1_3_5 = p3_z - j1_5_1;
+    let j1_3_5 = kernel::mul_add(s2, URDF_LENGTH_4_25E_1, -j1_5_2);
     let j1_3_6 = c1 * j1_3_5;
-    let j1_3_7 = j1_5_8 * j1_3_6;
+    let j1_3_7 = j1_5_9 * j1_3_6;
     let j1_3_8 = s1 * j1_3_5;
-    let j1_3_9 = kernel::mul_add(j1_5_15, j1_3_8, j1_3_7);
-    let j1_3 = kernel::mul_add(j4_1, j1_3_4, j1_3_9);
-    let j1_4_1 = p4_y - z5_x_1;
+    let j1_3_9 = kernel::mul_add(j1_5_16, j1_3_8, j1_3_7);
+    let j1_3 = kernel::mul_add(j4_1, j1_3_4, -j1_3_9);
+    let j1_4_1 = p4_y - z5_x_2;
     let j1_4_2 = s1 * j1_4_1;
-    let j1_4_3 = p4_x - z5_z_1;
+    let j1_4_3 = p4_x - z5_z_2;
     let j1_4_4 = kernel::mul_add(c1, j1_4_3, j1_4_2);
-    let j1_4_5 = c1 * j1_5_2;
-    let j1_4_6 = j1_5_8 * j1_4_5;
-    let j1_4_7 = s1 * j1_5_2;
-    let j1_4_8 = kernel::mul_add(j1_5_15, j1_4_7, j1_4_6);
-    let j1_4 = kernel::mul_add(j4_1, j1_4_4, j1_4_8);
+    let j1_4_5 = c1 * j1_5_3;
+    let j1_4_6 = j1_5_9 * j1_4_5;
+    let j1_4_7 = s1 * j1_5_3;
+    let j1_4_8 = kernel::mul_add(j1_5_16, j1_4_7, j1_4_6);
+    let j1_4 = kernel::mul_add(j4_1, j1_4_4, -j1_4_8);
     let j2_3_1 = j1_3_6 * j2_5_3;
     let j2_3_2 = kernel::mul_add(j1_3_8, j2_5_6, j2_3_1);
-    let j2_3 = kernel::mul_add(j1_3_4, j5_1, j2_3_2);
+    let j2_3 = kernel::mul_add(j1_3_4, j5_1, -j2_3_2);
     let j2_4_1 = j1_4_5 * j2_5_3;
     let j2_4_2 = kernel::mul_add(j1_4_7, j2_5_6, j2_4_1);
-    let j2_4 = kernel::mul_add(j1_4_4, j5_1, j2_4_2);
+    let j2_4 = kernel::mul_add(j1_4_4, j5_1, -j2_4_2);
     let j3_3_1 = z6_x * j1_3_6;
     let j3_3_2 = kernel::mul_add(z6_y, j1_3_8, j3_3_1);
-    let j3_3 = kernel::mul_add(j6_1, j1_3_4, j3_3_2);
+    let j3_3 = kernel::mul_add(j6_1, j1_3_4, -j3_3_2);
     let j3_4_1 = z6_x * j1_4_5;
     let j3_4_2 = kernel::mul_add(z6_y, j1_4_7, j3_4_1);
-    let j3_4 = kernel::mul_add(j6_1, j1_4_4, j3_4_2);
-    let j1_2_1 = s1 * z5_x_1;
-    let j1_2_2 = kernel::mul_add(c1, z5_z_1, j1_2_1);
-    let j1_2_3 = URDF_LENGTH_8_9159E_2 - j1_5_1;
-    let j1_2_4 = c1 * j1_2_3;
-    let j1_2_5 = j1_5_8 * j1_2_4;
-    let j1_2_6 = s1 * j1_2_3;
-    let j1_2_7 = kernel::mul_add(j1_5_15, j1_2_6, j1_2_5);
-    let j1_2 = kernel::mul_add(j4_1, j1_2_2, -j1_2_7);
-    let j2_2_1 = j1_2_4 * j2_5_3;
-    let j2_2_2 = kernel::mul_add(j1_2_6, j2_5_6, j2_2_1);
+    let j3_4 = kernel::mul_add(j6_1, j1_4_4, -j3_4_2);
+    let j1_2_1 = s1 * z5_x_2;
+    let j1_2_2 = kernel::mul_add(c1, z5_z_2, j1_2_1);
+    let j1_2_3 = c1 * j1_5_2;
+    let j1_2_4 = j1_5_9 * j1_2_3;
+    let j1_2_5 = s1 * j1_5_2;
+    let j1_2_6 = kernel::mul_add(j1_5_16, j1_2_5, j1_2_4);
+    let j1_2 = kernel::mul_add(j4_1, j1_2_2, -j1_2_6);
+    let j2_2_1 = j1_2_3 * j2_5_3;
+    let j2_2_2 = kernel::mul_add(j1_2_5, j2_5_6, j2_2_1);
     let j2_2 = kernel::mul_add(j1_2_2, j5_1, -j2_2_2);
-    let j3_2_1 = z6_x * j1_2_4;
-    let j3_2_2 = kernel::mul_add(z6_y, j1_2_6, j3_2_1);
+    let j3_2_1 = z6_x * j1_2_3;
+    let j3_2_2 = kernel::mul_add(z6_y, j1_2_5, j3_2_1);
     let j3_2 = kernel::mul_add(j1_2_2, j6_1, -j3_2_2);
     let j4_5_1 = z5_z * j4_1;
-    let j4_5_2 = kernel::mul_add(z5_x, j1_5_8, j4_5_1);
-    let j4_5 = kernel::mul_add(z5_y, j1_5_15, j4_5_2);
-    let j4_6_1 = j4_1 * j6_1;
-    let j4_6_2 = kernel::mul_add(j1_5_8, z6_x, j4_6_1);
-    let j4_6 = kernel::mul_add(z6_y, j1_5_15, j4_6_2);
+    let j4_5_2 = kernel::mul_add(z5_x, j1_5_9, j4_5_1);
+    let j4_5 = kernel::mul_add(z5_y, j1_5_16, j4_5_2);
     let j5_5_1 = z5_z * j5_1;
     let j5_5_2 = kernel::mul_add(z5_x, j2_5_3, j5_5_1);
     let j5_5 = kernel::mul_add(z5_y, j2_5_6, j5_5_2);
-    let j5_6_1 = j6_1 * j5_1;
-    let j5_6_2 = kernel::mul_add(z6_x, j2_5_3, j5_6_1);
-    let j5_6 = kernel::mul_add(z6_y, j2_5_6, j5_6_2);
-    let j1_1_1 = j1_5_8 * z5_x_1;
-    let j1_1 = kernel::mul_add(-j1_5_15, z5_z_1, j1_1_1);
-    let j2_1_1 = z5_x_1 * j2_5_3;
-    let j2_1 = kernel::mul_add(-z5_z_1, j2_5_6, j2_1_1);
-    let j3_1_1 = z5_x_1 * z6_x;
-    let j3_1 = kernel::mul_add(-z6_y, z5_z_1, j3_1_1);
-    let j4_4_1 = s1 * j1_5_8;
-    let j4_4 = kernel::mul_add(-c1, j1_5_15, j4_4_1);
+    let j1_1_1 = j1_5_9 * z5_x_2;
+    let j1_1 = kernel::mul_add(-j1_5_16, z5_z_2, j1_1_1);
+    let j2_1_1 = z5_x_2 * j2_5_3;
+    let j2_1 = kernel::mul_add(-z5_z_2, j2_5_6, j2_1_1);
+    let j3_1_1 = z5_x_2 * z6_x;
+    let j3_1 = kernel::mul_add(-z6_y, z5_z_2, j3_1_1);
+    let j4_4_1 = s1 * j1_5_9;
+    let j4_4 = kernel::mul_add(-c1, j1_5_16, j4_4_1);
     let j5_4_1 = s1 * j2_5_3;
     let j5_4 = kernel::mul_add(-c1, j2_5_6, j5_4_1);
-    let j6_5_1 = z5_z * j6_1;
-    let j6_5_2 = kernel::mul_add(z5_x, z6_x, j6_5_1);
-    let j6_5 = kernel::mul_add(z5_y, z6_y, j6_5_2);
     let j6_6_1 = j6_1 * j6_1;
     let j6_6_2 = kernel::mul_add(z6_x, z6_x, j6_6_1);
     let j6_6 = kernel::mul_add(z6_y, z6_y, j6_6_2);
     let j6_4_1 = s1 * z6_x;
     let j6_4 = kernel::mul_add(-c1, z6_y, j6_4_1);
     [
-        [j1_1, -j1_2, j1_3, j1_4, j1_5, -j1_6],
-        [-j2_1, j2_2, -j2_3, -j2_4, -j2_5, j2_6],
-        [-j3_1, j3_2, -j3_3, -j3_4, -j3_5, j3_6],
-        [j4_1, j4_4, j4_4, j4_4, j4_5, -j4_6],
-        [-j5_1, -j5_4, -j5_4, -j5_4, -j5_5, j5_6],
-        [-j6_1, -j6_4, -j6_4, -j6_4, -j6_5, j6_6],
+        [j1_1, -j1_2, j1_3, j1_4, j1_5, 0.0],
+        [-j2_1, j2_2, -j2_3, -j2_4, -j2_5, 0.0],
+        [-j3_1, j3_2, -j3_3, -j3_4, 0.0, 0.0],
+        [j4_1, j4_4, j4_4, j4_4, j4_5, 0.0],
+        [-j5_1, -j5_4, -j5_4, -j5_4, -j5_5, 0.0],
+        [-j6_1, -j6_4, -j6_4, -j6_4, 0.0, j6_6],
     ]
 }
 /// `Jᵀ(q) f`: the joint torques with which the robot applies the wrench `f` =
@@ -2820,9 +2728,8 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
     let w2_y = c2 * qd1;
-    let w2_4_1 = qd2 * w2_y;
     let w2_4 = qdd1 * s2;
-    let wd2_x = w2_4 + w2_4_1;
+    let wd2_x = kernel::mul_add(qd2, w2_y, w2_4);
     let w2_x_1 = wd2_x * c3;
     let w2_x = s2 * qd1;
     let w2_5_1 = qd2 * w2_x;
@@ -2893,8 +2800,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w5_26_1 = w5_x * w5_z;
     let w5_26 = w5_26_1 + wd5_y;
     let w4_18_1 = kernel::mul_add(-w5_26, URDF_LENGTH_9_465E_2, w5_29);
-    let w4_18_2 = w4_y * w4_z;
-    let w4_18 = wd4_x - w4_18_2;
+    let w4_18 = kernel::mul_add(-w4_y, w4_z, wd4_x);
     let w4_21_1 = s4 * w3_14_3;
     let w4_21 = kernel::mul_add(c4, w4_22_2, w4_21_1);
     let vd5_z = kernel::mul_add(URDF_LENGTH_1_0915E_1, w4_18, w4_21);
@@ -3144,7 +3050,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w5_34 = kernel::mul_add(s6, w2_36_1, w5_30_1);
     let w1_17_1 = w4_19_1 + wd4_y;
     let w1_17_2 = w1_35_6 * w1_17_1;
-    let w1_17_3 = wd4_x + w4_18_2;
+    let w1_17_3 = kernel::mul_add(w4_y, w4_z, wd4_x);
     let w1_17 = kernel::mul_add(-w1_35_10, w1_17_3, w1_17_2);
     let w1_21_1 = w1_35_10 * vd4_z;
     let w1_21 = kernel::mul_add(-w1_17_1, w1_35_15, w1_21_1);
@@ -3180,14 +3086,12 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_19_2 = w1_35_6 * w1_19_1;
     let w1_19 = kernel::mul_add(w1_35_10, w2_22_1, w1_19_2);
     let w1_10_1 = w1_35_2 * vd3_z_3;
-    let w1_10_2 = w3_y * w3_z;
-    let w1_10_3 = wd3_x + w1_10_2;
-    let w1_10 = kernel::mul_add(-w1_35_5, w1_10_3, w1_10_1);
+    let w1_10_2 = kernel::mul_add(w3_y, w3_z, wd3_x);
+    let w1_10 = kernel::mul_add(-w1_35_5, w1_10_2, w1_10_1);
     let w1_14_1 = w1_35_5 * vd3_z;
     let w1_14 = kernel::mul_add(-vd3_z_3, w1_35_14, w1_14_1);
     let w1_15_1 = w1_35_2 * vd3_z;
-    let w1_15 = kernel::mul_add(w1_10_3, w1_35_14, w1_15_1);
-    let w1_20 = kernel::mul_add(-w1_35_6, w4_18_2, w1_16_1);
+    let w1_15 = kernel::mul_add(w1_10_2, w1_35_14, w1_15_1);
     let w1_9_1 = vd3_z_2 * w1_35_5;
     let w1_9 = kernel::mul_add(wd3_x, w1_35_2, w1_9_1);
     let w2_14_1 = w3_14_2 * w6_34_5;
@@ -3206,11 +3110,10 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_12_2 = w1_35_2 * w1_12_1;
     let w1_12 = kernel::mul_add(w1_35_5, w2_15_1, w1_12_2);
     let w4_17 = kernel::mul_add(-w4_y, w4_y, w4_y_1);
-    let w3_11 = wd3_x - w1_10_2;
+    let w3_11 = kernel::mul_add(-w3_y, w3_z, wd3_x);
     let w3_12 = vd3_z_2 - wd3_y;
-    let w1_13 = kernel::mul_add(-w1_35_2, w1_10_2, w1_9_1);
     let w1_3_1 = s2 * vd3_z_4;
-    let w1_3_2 = w2_4_1 + wd2_x;
+    let w1_3_2 = kernel::mul_add(qd2, w2_y, wd2_x);
     let w1_3 = kernel::mul_add(-c2, w1_3_2, w1_3_1);
     let w1_2_1 = c2 * w2_5_1;
     let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
@@ -3223,7 +3126,6 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_5_3 = qdd2 - w2_2;
     let w1_5 = kernel::mul_add(-c2, w1_5_3, w1_5_2);
     let w3_10 = kernel::mul_add(-w3_y, w3_y, w2_15_3);
-    let w1_6 = kernel::mul_add(-s2, w2_4_1, w1_2_1);
     let w2_3 = kernel::mul_add(-w2_y, w2_y, w1_4_2);
     [
         [
@@ -3232,21 +3134,21 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
             -w1_3,
             w1_4,
             -w1_5,
-            -w1_6,
+            0.0,
             0.0,
             0.0,
             -w1_9,
             -w1_10,
             w1_11,
             -w1_12,
-            w1_13,
+            0.0,
             -w1_14,
             -w1_15,
             -w1_16,
             -w1_17,
             w1_18,
             -w1_19,
-            w1_20,
+            0.0,
             -w1_21,
             -w1_22,
             -w1_23,
@@ -3598,9 +3500,8 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
     let [qdd1, qdd2, qdd3, qdd4, qdd5, qdd6] = *qdd;
     let w2_y = c2 * qd1;
-    let w2_3_1 = qd2 * w2_y;
     let w2_3 = qdd1 * s2;
-    let wd2_x = w2_3 + w2_3_1;
+    let wd2_x = kernel::mul_add(qd2, w2_y, w2_3);
     let w2_x_1 = wd2_x * c3;
     let w2_x = s2 * qd1;
     let wd2_y_1 = qd2 * w2_x;
@@ -3621,8 +3522,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let wd4_y = kernel::mul_add(wd3_y, c4, -wd3_y_2);
     let w3_z = qd2 + qd3;
     let w4_z = w3_z + qd4;
-    let w4_11_1 = w4_z * w4_x;
-    let w4_11 = w4_11_1 - wd4_y;
+    let w4_11 = kernel::mul_add(-w4_z, w4_x, wd4_y);
     let w2_6_1 = qd2 * qd2;
     let w2_6_2 = kernel::mul_add(w2_y, w2_y, w2_6_1);
     let w2_6 = s2 * GRAVITY_Z;
@@ -3644,7 +3544,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w4_13_1 = w3_9 - w3_7;
     let w4_13_2 = kernel::mul_add(-w4_13_1, URDF_LENGTH_3_9225E_1, w3_10);
     let w4_13 = kernel::mul_add(s4, w4_13_2, w3_10_6);
-    let vd3_z_1 = kernel::mul_add(URDF_LENGTH_1_0915E_1, w4_11, w4_13);
+    let vd3_z_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, w4_11, w4_13);
     let vd3_z_2 = w3_x * w3_z;
     let vd3_z_3 = vd3_z_2 + wd3_y;
     let vd3_z_4 = wd2_y_1 + wd2_y;
@@ -3666,11 +3566,10 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let wd4_x_7 = w4_y * qd4;
     let wd4_x_8 = kernel::mul_add(wd3_x, c4, wd4_x_7);
     let wd4_x = kernel::mul_add(wd3_y, s4, wd4_x_8);
-    let vd5_z_1 = w4_y * w4_z;
-    let vd5_z_2 = vd5_z_1 - wd4_x;
-    let vd5_z_3 = s4 * w3_10_5;
-    let vd5_z_4 = kernel::mul_add(-c4, w4_13_2, vd5_z_3);
-    let vd5_z = kernel::mul_add(URDF_LENGTH_1_0915E_1, vd5_z_2, vd5_z_4);
+    let vd5_z_1 = kernel::mul_add(-w4_y, w4_z, wd4_x);
+    let vd5_z_2 = s4 * w3_10_5;
+    let vd5_z_3 = kernel::mul_add(-c4, w4_13_2, vd5_z_2);
+    let vd5_z = kernel::mul_add(URDF_LENGTH_1_0915E_1, vd5_z_1, -vd5_z_3);
     let w5_16_1 = wd4_x_2 * c4;
     let w5_16_2 = kernel::mul_add(-wd4_x_5, s4, w5_16_1);
     let w5_16_3 = w5_16_2 * c5;
@@ -3693,7 +3592,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w4_12_4 = kernel::mul_add(s5, w5_z_2, w4_12_3);
     let w4_12_5 = w4_12_2 * w4_12_4;
     let w4_12_6 = kernel::mul_add(w5_z_1, w5_z_6, -w4_12_5);
-    let w4_12_7 = kernel::mul_add(w5_16_3, vd5_z, w4_12_6);
+    let w4_12_7 = kernel::mul_add(w5_16_3, vd5_z, -w4_12_6);
     let w4_12 = w3_9 + qdd4;
     let wd5_x_1 = w4_12 * s5;
     let wd5_x_2 = kernel::mul_add(-w5_y, qd5, wd5_x_1);
@@ -3701,7 +3600,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w1_17_1 = w5_y * w5_z;
     let w1_17_2 = wd5_x + w1_17_1;
     let w1_17_3 = w5_16_2 * URDF_LENGTH_1_0915E_1;
-    let w1_17_4 = kernel::mul_add(w1_17_2, w1_17_3, -w4_12_7);
+    let w1_17_4 = kernel::mul_add(w1_17_2, w1_17_3, w4_12_7);
     let w1_17 = kernel::mul_add(wd4_x_6, w5_17, w1_17_4);
     let w6_y_1 = w5_z * c6;
     let w6_y = kernel::mul_add(w5_x, s6, w6_y_1);
@@ -3743,7 +3642,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w4_17_11 = kernel::mul_add(w5_z_1, w4_17_8, -w4_17_10);
     let w4_17_12 = kernel::mul_add(w1_17_2, w4_17_5, w4_17_11);
     let w4_17 = s5 * vd5_z;
-    let w2_17 = w4_17 + w4_17_12;
+    let w2_17 = w4_17 - w4_17_12;
     let w3_17_1 = c4 * URDF_LENGTH_3_9225E_1;
     let w3_17_2 = s4 * URDF_LENGTH_3_9225E_1;
     let w3_17_3 = c5 * w3_17_2;
@@ -3751,7 +3650,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w3_17_5 = w4_12_2 * w3_17_4;
     let w3_17_6 = kernel::mul_add(w5_z_1, w3_17_3, -w3_17_5);
     let w3_17_7 = kernel::mul_add(w1_17_2, w3_17_1, -w3_17_6);
-    let w3_17 = w4_17 - w3_17_7;
+    let w3_17 = w4_17 + w3_17_7;
     let wd5_y_1 = w4_12 * c5;
     let wd5_y_2 = kernel::mul_add(-w5_x, qd5, wd5_y_1);
     let wd5_y = kernel::mul_add(wd4_x, s5, wd5_y_2);
@@ -3776,7 +3675,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w4_15_1 = s5 * w1_15_1;
     let w4_15 = kernel::mul_add(c5, w5_z_1, w4_15_1);
     let w5_19 = kernel::mul_add(s6, w1_19_1, w5_18_1);
-    let w1_13_1 = vd5_z_1 + wd4_x;
+    let w1_13_1 = kernel::mul_add(w4_y, w4_z, wd4_x);
     let w1_13_2 = w5_16_2 * vd4_z;
     let w1_13 = kernel::mul_add(w1_13_1, w5_z_4, w1_13_2);
     let w1_16_1 = kernel::mul_add(-w5_16_3, w1_17_1, w1_14_2);
@@ -3796,8 +3695,6 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w1_11 = kernel::mul_add(-w2_13_1, wd4_x_6, w1_11_2);
     let w1_10_1 = wd4_x_5 * vd3_z;
     let w1_10 = kernel::mul_add(-vd3_z_3, w5_z_3, w1_10_1);
-    let w1_12_1 = w5_16_2 * vd5_z_1;
-    let w1_12 = kernel::mul_add(-wd4_x_6, w4_11_1, w1_12_1);
     let w1_7_1 = vd3_z_2 * wd4_x_5;
     let w1_7 = kernel::mul_add(wd3_x, wd4_x_2, w1_7_1);
     let w2_10_1 = w3_10_4 * w4_17_3;
@@ -3806,29 +3703,26 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w1_8_1 = wd4_x_2 * w4_13_1;
     let w1_8_2 = kernel::mul_add(-w3_x, w3_x, w3_10_3);
     let w1_8 = kernel::mul_add(-wd4_x_5, w1_8_2, w1_8_1);
-    let w3_8_1 = w3_y * w3_z;
-    let w3_8 = wd3_x - w3_8_1;
-    let w1_9 = kernel::mul_add(-wd4_x_2, w3_8_1, w1_7_1);
+    let w3_8 = kernel::mul_add(-w3_y, w3_z, wd3_x);
     let w1_2_1 = c2 * wd2_y_1;
     let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
     let w1_3_1 = s2 * w2_5_1;
     let w1_3_2 = kernel::mul_add(-w2_x, w2_x, w2_6_1);
     let w1_3 = kernel::mul_add(c2, w1_3_2, w1_3_1);
-    let w1_4 = kernel::mul_add(-s2, w2_3_1, w1_2_1);
     [
         [
             qdd1,
             w1_2,
             w1_3,
-            -w1_4,
+            0.0,
             0.0,
             0.0,
             -w1_7,
             w1_8,
-            w1_9,
+            0.0,
             -w1_10,
             w1_11,
-            -w1_12,
+            0.0,
             -w1_13,
             -w1_14,
             w1_15,
@@ -3866,13 +3760,13 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
             -w3_8,
             w3_9,
             w2_10,
-            w4_11,
+            -w4_11,
             w4_12,
             -w2_13,
             -w4_14,
             w4_15,
             -w4_16,
-            w2_17,
+            -w2_17,
             -w4_18,
             w4_19,
             0.0,
@@ -3905,13 +3799,13 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
             -w3_8,
             w3_9,
             w3_10,
-            w4_11,
+            -w4_11,
             w4_12,
             -w3_13,
             -w4_14,
             w4_15,
             -w4_16,
-            w3_17,
+            -w3_17,
             -w4_18,
             w4_19,
             0.0,
@@ -3944,13 +3838,13 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
             0.0,
             0.0,
             0.0,
-            w4_11,
+            -w4_11,
             w4_12,
             -w4_13,
             -w4_14,
             w4_15,
             -w4_16,
-            w4_17,
+            -w4_17,
             -w4_18,
             w4_19,
             0.0,

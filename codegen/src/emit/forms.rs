@@ -297,7 +297,12 @@ fn budgeted(
     fma: bool,
     state_box: &StateBox,
 ) -> Budgeted {
-    let (g, outs) = (moves.build)(&BTreeSet::new());
+    // the pruning starts from what the code computes, with no budget spent on identities
+    let build = |p: &BTreeSet<ParamId>| {
+        let (g, o) = (moves.build)(p);
+        g.without_identities(&o)
+    };
+    let (g, outs) = build(&BTreeSet::new());
     let want = resolve(
         amount,
         &|| largest_magnitudes(&g, &outs, state_box),
@@ -336,7 +341,7 @@ fn budgeted(
             .zip(&param_bounds)
             .map(|(w, b)| (w - b).max(0.0))
             .collect();
-        let (g1, o1) = (moves.build)(&dropped);
+        let (g1, o1) = build(&dropped);
         let (graph, outputs, pruned, removed) = prune_to(&g1, &o1, &range, &left, ENCLOSURE);
         let bounds: Vec<f64> = param_bounds
             .iter()
@@ -447,7 +452,9 @@ pub(super) fn lower_reading(
     state_box: &StateBox,
     read: &dyn Fn(&BTreeSet<String>) -> TokenStream,
 ) -> Lowered {
-    let (reassociated, outputs) = g.reassociated(outputs);
+    // what no output depends on is not computed (an exact identity, see `graph::identity`)
+    let (g, outputs) = g.without_identities(outputs);
+    let (reassociated, outputs) = g.reassociated(&outputs);
     let (g, outputs) = (&reassociated, &outputs[..]);
     let (block, outs) = g.lower(outputs, fma);
     let used = used_names(&block, &outs);

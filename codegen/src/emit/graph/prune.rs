@@ -54,7 +54,7 @@ impl Graph {
 
     /// Which nodes the pruned program computes as identically zero: the removed ones, products
     /// with a zero factor, sums of two zeros.
-    fn zeros(&self, removed: &[bool]) -> Vec<bool> {
+    pub(super) fn zeros(&self, removed: &[bool]) -> Vec<bool> {
         let mut z = removed.to_vec();
         for (id, n) in self.nodes.iter().enumerate() {
             z[id] = z[id]
@@ -100,7 +100,7 @@ impl Graph {
 
     /// Operations (additions, subtractions, products) the pruned program computes for
     /// `outputs`: zero nodes are not computed, and a sum with one zero term is its other term.
-    fn live_ops(&self, outputs: &[Id], zero: &[bool], seen: &mut Vec<bool>) -> usize {
+    pub(super) fn live_ops(&self, outputs: &[Id], zero: &[bool], seen: &mut Vec<bool>) -> usize {
         seen.clear();
         seen.resize(self.nodes.len(), false);
         let mut stack: Vec<usize> = outputs.iter().map(|&o| node_of(o)).collect();
@@ -133,7 +133,7 @@ impl Graph {
     /// Whether removing node `n` is a move: an operation, a constant other than 0 and ±1 (a
     /// parameter value, or a geometric constant, everywhere it occurs), or a velocity or
     /// acceleration input. Joint positions and their sines and cosines stay.
-    fn candidate(&self, n: usize) -> bool {
+    pub(super) fn candidate(&self, n: usize) -> bool {
         match self.nodes[n] {
             Node::Add(..) | Node::Sub(..) | Node::Mul(..) => true,
             Node::Const(_) | Node::Named(_) => {
