@@ -4,7 +4,11 @@
 //! the per-round medians. Cases: `with_params` (the base parameters read at run time) against
 //! `exact` (the same recursive model with them baked in); `regressor`, the top-level `torque`
 //! (negligible parameters removed) and the `torque` pruned to error budgets of 0.1 %, 1 % and
-//! 5 % (`dynsimp::budget_variants`) against `exact::torque`.
+//! 5 % (`dynsimp::budget_variants`) against `exact::torque`; the top-level forward dynamics
+//! against the top-level `mass_matrix_and_h_vector` it calls (what the factorisation and the
+//! solves add), and the exact one against the exact `mass_matrix_and_h_vector`. The third
+//! argument is `q̈` for the torques and `τ` for forward dynamics (a state of the box either way:
+//! only the time is kept).
 //!
 //! `RUSTFLAGS="-C target-cpu=native" cargo bench --bench interleaved [-- ROUNDS]`
 
@@ -110,6 +114,24 @@ fn main() {
                 black_box(dynsimp::budget_variants::kr500_5pct::torque(q, qd, qdd));
             }),
         ),
+        (
+            "mass_matrix_and_h_vector (top level)",
+            Box::new(|q, qd, _| {
+                black_box(g::mass_matrix_and_h_vector(q, qd));
+            }),
+        ),
+        (
+            "forward_dynamics (top level)",
+            Box::new(|q, qd, tau| {
+                black_box(g::forward_dynamics(q, qd, tau));
+            }),
+        ),
+        (
+            "exact::forward_dynamics",
+            Box::new(|q, qd, tau| {
+                black_box(g::exact::forward_dynamics(q, qd, tau));
+            }),
+        ),
     ];
     let mut times: Vec<Vec<f64>> = vec![Vec::with_capacity(rounds); cases.len()];
     for _ in 0..rounds {
@@ -139,6 +161,8 @@ fn main() {
         (8, 4),
         (9, 4),
         (10, 4),
+        (12, 11),
+        (13, 2),
     ] {
         println!(
             "  {} / {}: {:.3}",

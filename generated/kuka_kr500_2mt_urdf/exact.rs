@@ -1287,42 +1287,48 @@ pub fn forward_dynamics(
     let l4_1 = m[3][0] * inv_d1;
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
-    let d2 = m[1][1] - l2_1 * l2_1 * d1;
+    let d2 = m[1][1] - m[1][0] * l2_1;
     if !(d2 > 0.0) {
         return None;
     }
     let inv_d2 = 1.0 / d2;
-    let l3_2 = (m[2][1] - l3_1 * l2_1 * d1) * inv_d2;
-    let l4_2 = (m[3][1] - l4_1 * l2_1 * d1) * inv_d2;
-    let l5_2 = (m[4][1] - l5_1 * l2_1 * d1) * inv_d2;
-    let l6_2 = (m[5][1] - l6_1 * l2_1 * d1) * inv_d2;
-    let d3 = m[2][2] - l3_1 * l3_1 * d1 - l3_2 * l3_2 * d2;
+    let u3_2 = m[2][1] - m[2][0] * l2_1;
+    let l3_2 = u3_2 * inv_d2;
+    let u4_2 = m[3][1] - m[3][0] * l2_1;
+    let l4_2 = u4_2 * inv_d2;
+    let u5_2 = m[4][1] - m[4][0] * l2_1;
+    let l5_2 = u5_2 * inv_d2;
+    let u6_2 = m[5][1] - m[5][0] * l2_1;
+    let l6_2 = u6_2 * inv_d2;
+    let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
     if !(d3 > 0.0) {
         return None;
     }
     let inv_d3 = 1.0 / d3;
-    let l4_3 = (m[3][2] - l4_1 * l3_1 * d1 - l4_2 * l3_2 * d2) * inv_d3;
-    let l5_3 = (m[4][2] - l5_1 * l3_1 * d1 - l5_2 * l3_2 * d2) * inv_d3;
-    let l6_3 = (m[5][2] - l6_1 * l3_1 * d1 - l6_2 * l3_2 * d2) * inv_d3;
-    let d4 = m[3][3] - l4_1 * l4_1 * d1 - l4_2 * l4_2 * d2 - l4_3 * l4_3 * d3;
+    let u4_3 = m[3][2] - m[3][0] * l3_1 - u4_2 * l3_2;
+    let l4_3 = u4_3 * inv_d3;
+    let u5_3 = m[4][2] - m[4][0] * l3_1 - u5_2 * l3_2;
+    let l5_3 = u5_3 * inv_d3;
+    let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
+    let l6_3 = u6_3 * inv_d3;
+    let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
     if !(d4 > 0.0) {
         return None;
     }
     let inv_d4 = 1.0 / d4;
-    let l5_4 = (m[4][3] - l5_1 * l4_1 * d1 - l5_2 * l4_2 * d2 - l5_3 * l4_3 * d3)
-        * inv_d4;
-    let l6_4 = (m[5][3] - l6_1 * l4_1 * d1 - l6_2 * l4_2 * d2 - l6_3 * l4_3 * d3)
-        * inv_d4;
-    let d5 = m[4][4] - l5_1 * l5_1 * d1 - l5_2 * l5_2 * d2 - l5_3 * l5_3 * d3
-        - l5_4 * l5_4 * d4;
+    let u5_4 = m[4][3] - m[4][0] * l4_1 - u5_2 * l4_2 - u5_3 * l4_3;
+    let l5_4 = u5_4 * inv_d4;
+    let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
+    let l6_4 = u6_4 * inv_d4;
+    let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
     if !(d5 > 0.0) {
         return None;
     }
     let inv_d5 = 1.0 / d5;
-    let l6_5 = (m[5][4] - l6_1 * l5_1 * d1 - l6_2 * l5_2 * d2 - l6_3 * l5_3 * d3
-        - l6_4 * l5_4 * d4) * inv_d5;
-    let d6 = m[5][5] - l6_1 * l6_1 * d1 - l6_2 * l6_2 * d2 - l6_3 * l6_3 * d3
-        - l6_4 * l6_4 * d4 - l6_5 * l6_5 * d5;
+    let u6_5 = m[5][4] - m[5][0] * l5_1 - u6_2 * l5_2 - u6_3 * l5_3 - u6_4 * l5_4;
+    let l6_5 = u6_5 * inv_d5;
+    let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
+        - u6_5 * l6_5;
     if !(d6 > 0.0) {
         return None;
     }

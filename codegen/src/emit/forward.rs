@@ -65,6 +65,10 @@ pub fn forward_dynamics_fn(
 /// named `a` (read from its lower triangle), column by column, as statements binding
 /// `d{j}`, `inv_d{j}` and `l{i}_{j}` (1-based); a pivot not above `min_pivot` (NaN
 /// included) returns `None` from the enclosing function. `shift` is `+ x` or empty.
+///
+/// Each column is first formed undivided, `u_ij = a_ij − Σ_k u_ik l_jk` (`= l_ij d_j`), and
+/// then scaled by `1/d_j`: one product per term of the sums instead of the two of
+/// `l_ik l_jk d_k`, and the first column's `u` is `a` itself.
 pub(super) fn ldlt_factor(
     dim: usize,
     float: Float,
@@ -77,12 +81,22 @@ pub(super) fn ldlt_factor(
     let l = |i: usize, j: usize| format_ident!("l{}_{}", i + 1, j + 1);
     let d = |j: usize| format_ident!("d{}", j + 1);
     let inv = |j: usize| format_ident!("inv_d{}", j + 1);
+    // the undivided entry u_ik: column 0 is the matrix's own
+    let u = |i: usize, k: usize| -> TokenStream {
+        if k == 0 {
+            let ii = idx(i);
+            quote!(#a[#ii][0])
+        } else {
+            let name = format_ident!("u{}_{}", i + 1, k + 1);
+            quote!(#name)
+        }
+    };
     let mut body = Vec::new();
     for j in 0..dim {
         let (dj, ij, jj) = (d(j), inv(j), idx(j));
         let sub = (0..j).map(|k| {
-            let (ljk, dk) = (l(j, k), d(k));
-            quote!(- #ljk * #ljk * #dk)
+            let (ujk, ljk) = (u(j, k), l(j, k));
+            quote!(- #ujk * #ljk)
         });
         body.push(quote! {
             let #dj = #a[#jj][#jj] #shift #(#sub)*;
@@ -93,14 +107,18 @@ pub(super) fn ldlt_factor(
         });
         for i in j + 1..dim {
             let (lij, ii) = (l(i, j), idx(i));
+            if j == 0 {
+                body.push(quote!(let #lij = #a[#ii][0] * #ij;));
+                continue;
+            }
             let sub = (0..j).map(|k| {
-                let (lik, ljk, dk) = (l(i, k), l(j, k), d(k));
-                quote!(- #lik * #ljk * #dk)
+                let (uik, ljk) = (u(i, k), l(j, k));
+                quote!(- #uik * #ljk)
             });
-            body.push(if j == 0 {
-                quote!(let #lij = #a[#ii][#jj] * #ij;)
-            } else {
-                quote!(let #lij = (#a[#ii][#jj] #(#sub)*) * #ij;)
+            let uij = u(i, j);
+            body.push(quote! {
+                let #uij = #a[#ii][#jj] #(#sub)*;
+                let #lij = #uij * #ij;
             });
         }
     }

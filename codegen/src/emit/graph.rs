@@ -9,6 +9,8 @@
 mod affine;
 mod identity;
 mod prune;
+#[cfg(test)]
+mod prune_reach;
 mod reassociate;
 
 use std::collections::HashMap;

@@ -1,0 +1,204 @@
+//! How far node removal can go at all (an opt-in probe, `--ignored`): the greedy of
+//! [`Graph::prune`] with each set judged by its largest error at sampled states of the box
+//! instead of its proven bound. Sampling only bounds the true error from below, so no proof
+//! could let the pruning do better than this with the same moves. It measures how much the
+//! proof costs, and whether a target is within reach of the moves at all.
+//!
+//! `cargo test --release -p dynsimp-codegen --lib what_node_removal_can_reach -- --ignored --nocapture`
+
+use super::{node_of, Graph, Id, Node};
+use crate::interval::Interval;
+use rand::rngs::StdRng;
+use rand::{Rng, SeedableRng};
+
+/// Every node's value at one state with the `removed` nodes as zero.
+fn values_without(g: &Graph, inputs: &[f64], removed: &[bool], v: &mut Vec<f64>) {
+    v.clear();
+    for (id, n) in g.nodes.iter().enumerate() {
+        let x = if removed[id] {
+            0.0
+        } else {
+            match *n {
+                Node::Const(b) => f64::from_bits(b),
+                Node::Named(k) => g.consts[k].value,
+                Node::Input(k) => inputs[k],
+                Node::Sin(x) => v[x].sin(),
+                Node::Cos(x) => v[x].cos(),
+                Node::Add(a, b) => v[a] + v[b],
+                Node::Sub(a, b) => v[a] - v[b],
+                Node::Mul(a, b) => v[a] * v[b],
+            }
+        };
+        v.push(x);
+    }
+}
+
+fn output(v: &[f64], o: Id) -> f64 {
+    if o & 1 == 1 {
+        -v[node_of(o)]
+    } else {
+        v[node_of(o)]
+    }
+}
+
+/// The largest error of each output over `states` with `removed` taken out.
+fn sampled_errors(
+    g: &Graph,
+    outs: &[Id],
+    states: &[Vec<f64>],
+    exact: &[Vec<f64>],
+    removed: &[bool],
+) -> Vec<f64> {
+    let mut v = Vec::new();
+    let mut e = vec![0.0f64; outs.len()];
+    for (s, x) in states.iter().zip(exact) {
+        values_without(g, s, removed, &mut v);
+        for (i, &o) in outs.iter().enumerate() {
+            e[i] = e[i].max((output(&v, o) - x[i]).abs());
+        }
+    }
+    e
+}
+
+#[test]
+#[ignore = "a probe of a few seconds; see the module's docs"]
+fn what_node_removal_can_reach() {
+    use crate::emit::budget::largest_magnitudes;
+    let robot = crate::robot::load(std::path::Path::new("../robots/kuka_kr500_2mt.toml")).unwrap();
+    let model = crate::model::Model::derive(&robot).unwrap();
+    let base = crate::params::base_model(&robot, model).unwrap();
+    let rec = crate::emit::recursive::Recursive::new(&robot, base.values.clone());
+    let mut g0 = Graph::default();
+    let outs0 = rec.newton_euler(&mut g0, true);
+    let (g, outs) = g0.without_identities(&outs0);
+    let b = &robot.workspace;
+    let range_of = |name: &str| {
+        let digits = name.trim_start_matches(|c: char| c.is_ascii_alphabetic());
+        let j = digits.parse::<usize>().unwrap() - 1;
+        match &name[..name.len() - digits.len()] {
+            "q" => b.position[j],
+            "qd" => b.velocity[j],
+            _ => b.acceleration[j],
+        }
+    };
+    let interval = |name: &str| -> Interval {
+        let r = range_of(name);
+        Interval::new(r.lo, r.hi).unwrap()
+    };
+    let ranges = g.affine_ranges(&g.ranges(&interval));
+    let budget: Vec<f64> = largest_magnitudes(&g, &outs, b)
+        .iter()
+        .map(|m| 0.01 * m)
+        .collect();
+    // states in the order of the graph's inputs, one in four a vertex
+    let mut rng = StdRng::seed_from_u64(1);
+    let states: Vec<Vec<f64>> = (0..600)
+        .map(|s| {
+            g.inputs
+                .iter()
+                .map(|name| {
+                    let r = range_of(name);
+                    match (s % 4, rng.gen_bool(0.5)) {
+                        (0, true) => r.lo,
+                        (0, false) => r.hi,
+                        _ => rng.gen_range(r.lo..=r.hi),
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let none = vec![false; g.nodes.len()];
+    let mut v = Vec::new();
+    let exact: Vec<Vec<f64>> = states
+        .iter()
+        .map(|s| {
+            values_without(&g, s, &none, &mut v);
+            outs.iter().map(|&o| output(&v, o)).collect()
+        })
+        .collect();
+    let mut seen = Vec::new();
+    let exact_ops = g.live_ops(&outs, &g.zeros(&none), &mut seen);
+
+    // the proven pruning, and its errors at the samples (which its bounds must cover)
+    let proven = g.prune(&outs, &ranges, &budget);
+    let proven_ops = g.live_ops(&outs, &g.zeros(&proven.removed), &mut seen);
+    let proven_seen = sampled_errors(&g, &outs, &states, &exact, &proven.removed);
+    for (s, bound) in proven_seen.iter().zip(&proven.bounds) {
+        assert!(
+            s <= bound,
+            "sampled error {s} over the proven bound {bound}"
+        );
+    }
+
+    // the same greedy, each step judged by the sampled errors
+    let fits = |e: &[f64]| e.iter().zip(&budget).all(|(x, y)| x <= y);
+    let mut removed = none.clone();
+    let mut live = exact_ops;
+    loop {
+        let zero = g.zeros(&removed);
+        g.live_ops(&outs, &zero, &mut seen);
+        let computed = seen.clone();
+        let current = sampled_errors(&g, &outs, &states, &exact, &removed);
+        let mut ranked: Vec<(f64, usize)> = Vec::new();
+        for n in 0..g.nodes.len() {
+            if !computed[n] || zero[n] || !g.candidate(n) {
+                continue;
+            }
+            removed[n] = true;
+            let after = g.live_ops(&outs, &g.zeros(&removed), &mut seen);
+            let e = sampled_errors(&g, &outs, &states, &exact, &removed);
+            removed[n] = false;
+            if after < live && fits(&e) {
+                let cost = e
+                    .iter()
+                    .zip(&current)
+                    .zip(&budget)
+                    .map(|((x, c), y)| (x - c).max(0.0) / (y - c).max(f64::MIN_POSITIVE))
+                    .fold(0.0, f64::max);
+                ranked.push(((live - after) as f64 / cost.max(1e-12), n));
+            }
+        }
+        ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        let mut accepted = 0;
+        for &(_, n) in &ranked {
+            removed[n] = true;
+            let after = g.live_ops(&outs, &g.zeros(&removed), &mut seen);
+            if after < live && fits(&sampled_errors(&g, &outs, &states, &exact, &removed)) {
+                live = after;
+                accepted += 1;
+            } else {
+                removed[n] = false;
+            }
+        }
+        if accepted == 0 {
+            break;
+        }
+    }
+    let sampled_set_bounds = g.removal_errors(&ranges, &removed);
+    let ratio = |a: &[f64], b: &[f64]| -> Vec<String> {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| match *y {
+                0.0 => format!("{x}/0"),
+                _ => format!("{:.2}", x / y),
+            })
+            .collect()
+    };
+    eprintln!("KR500 torque at a budget of 1 % (graph operations, before lowering):");
+    eprintln!("  exact, identities removed: {exact_ops}");
+    eprintln!(
+        "  proven pruning: {proven_ops}; its errors seen / its bounds: {:?}",
+        ratio(&proven_seen, &proven.bounds)
+    );
+    eprintln!(
+        "  judged by the samples: {live}; its proven bounds / the budget: {:?}",
+        ratio(
+            &outs
+                .iter()
+                .map(|&o| sampled_set_bounds[node_of(o)])
+                .collect::<Vec<_>>(),
+            &budget
+        )
+    );
+    assert!(proven_ops < exact_ops);
+}
