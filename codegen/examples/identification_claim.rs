@@ -20,25 +20,12 @@ use dynsimp_codegen::identify::excitation::{exciting_motion, ExcitationOptions};
 use dynsimp_codegen::identify::{identify, simulate, FilterOptions, Identification, Noise};
 use dynsimp_codegen::params::BaseModel;
 use dynsimp_codegen::pipeline;
-use dynsimp_codegen::robot::{JointFriction, Robot};
+use dynsimp_codegen::robot::Robot;
 use dynsimp_codegen::trajectory::{Synthesis, Trajectory};
 
-fn kr500_with_friction() -> (Robot, BaseModel) {
-    let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/kuka_kr500_2mt.toml");
-    let mut robot = dynsimp_codegen::robot::load(&file).expect("robot");
-    let fv = [40.0, 45.0, 30.0, 12.0, 10.0, 6.0];
-    let fs = [90.0, 110.0, 70.0, 25.0, 20.0, 12.0];
-    let off = [6.0, -9.0, 4.0, 2.0, -1.5, 1.0];
-    robot.friction = (0..6)
-        .map(|j| JointFriction {
-            viscous: fv[j],
-            coulomb: fs[j],
-            offset: off[j],
-        })
-        .collect();
-    let base = pipeline::derive_base_model(&robot).expect("base model");
-    (robot, base)
-}
+#[path = "../tests/support/kr500_friction.rs"]
+mod kr500_friction;
+use kr500_friction::kr500_with_friction;
 
 fn motion(robot: &Robot, regressor: &Regressor, duration: f64, seed: u64) -> (Trajectory, f64) {
     let spec = Synthesis {
@@ -83,16 +70,8 @@ fn identify_set(
     let m = simulate(&traj.t, &traj.q, &traj.qd, &traj.qdd, &torque, noise, false);
     let nb = regressor.columns.names.len();
     let dof = robot.dof();
-    let full = std::cell::RefCell::new(vec![0.0; dof * nb]);
-    let columns = |q: &[f64], qd: &[f64], qdd: &[f64], w: &mut [f64]| {
-        let mut row = full.borrow_mut();
-        regressor.eval_into(q, qd, qdd, &mut row);
-        for i in 0..dof {
-            for (k, &c) in keep.iter().enumerate() {
-                w[i * keep.len() + k] = row[i * nb + c];
-            }
-        }
-    };
+    let kept = regressor.keeping(robot, keep);
+    let columns = |q: &[f64], qd: &[f64], qdd: &[f64], w: &mut [f64]| kept.eval_into(q, qd, qdd, w);
     let names: Vec<String> = keep
         .iter()
         .map(|&c| regressor.columns.names[c].clone())

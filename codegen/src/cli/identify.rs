@@ -101,16 +101,8 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         cutoff_hz: args.cutoff,
         decimation: args.decimation,
     };
-    let full = std::cell::RefCell::new(vec![0.0; dof * nb]);
-    let columns = |q: &[f64], qd: &[f64], qdd: &[f64], w: &mut [f64]| {
-        let mut row = full.borrow_mut();
-        regressor.eval_into(q, qd, qdd, &mut row);
-        for i in 0..dof {
-            for (k, &c) in keep.iter().enumerate() {
-                w[i * keep.len() + k] = row[i * nb + c];
-            }
-        }
-    };
+    let kept = regressor.keeping(robot, &keep);
+    let columns = |q: &[f64], qd: &[f64], qdd: &[f64], w: &mut [f64]| kept.eval_into(q, qd, qdd, w);
     let id = identify(&m, &args.data, &columns, &names, &filter)?;
     let left_out: Vec<&str> = (0..nb)
         .filter(|c| !keep.contains(c))

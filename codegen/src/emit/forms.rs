@@ -425,6 +425,18 @@ fn recursive_function(
     }
 }
 
+/// The rows `[M_i1, …, M_in]` of the full matrix from the lower triangle's entries (row by
+/// row, as the recursive graphs give them), mirrored above the diagonal.
+pub(super) fn mass_matrix_rows(lower: &[TokenStream], dof: usize) -> Vec<TokenStream> {
+    let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
+    (0..dof)
+        .map(|i| {
+            let cols = (0..dof).map(|j| &lower[tri(i, j)]);
+            quote!([#(#cols),*])
+        })
+        .collect()
+}
+
 pub(super) fn lower(
     g: &Graph,
     outputs: &[Id],
@@ -551,7 +563,11 @@ pub fn recursive_set(
     // Γ in one pass drops what both M and H may drop (step 3 found them negligible in both),
     // and then, one by one, each parameter negligible in one of them, as long as Γ's bound
     // stays within the harmonic form's (what `k_t`, `k_p` asked for)
-    let mut rm_tau: BTreeSet<ParamId> = rm_m.intersection(&rm_h).copied().collect();
+    let mut rm_tau: BTreeSet<ParamId> = if remove_negligible {
+        s.negligible_in_m_and_h()
+    } else {
+        BTreeSet::new()
+    };
     let mut t_removed = torque_removed(&rm_tau);
     for &p in rm_m.symmetric_difference(&rm_h) {
         let mut with_p = rm_tau.clone();
@@ -569,14 +585,7 @@ pub fn recursive_set(
         Recursive::named(robot, values_without(base, removed), names.clone())
     };
     let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
-    let m_rows = |outs: &[TokenStream]| -> Vec<TokenStream> {
-        (0..dof)
-            .map(|i| {
-                let cols = (0..dof).map(|j| &outs[tri(i, j)]);
-                quote!([#(#cols),*])
-            })
-            .collect()
-    };
+    let m_rows = |outs: &[TokenStream]| mass_matrix_rows(outs, dof);
     // bounds of the removed parameters, exact arithmetic
     let m_removed: Vec<f64> = (0..dof)
         .flat_map(|i| (0..dof).map(move |j| (i, j)))

@@ -12,6 +12,9 @@ mod prune;
 #[cfg(test)]
 mod prune_reach;
 mod reassociate;
+mod tape;
+
+pub use tape::Tape;
 
 use std::collections::HashMap;
 

@@ -10,13 +10,13 @@
 //! negligible for the torque: those that no kept term of `M` or of `H` holds, and the
 //! friction terms it dropped.
 
-use std::collections::BTreeSet;
+use std::cell::RefCell;
 
 use proc_macro2::TokenStream;
 use quote::quote;
 
-use super::forms::{self, GraphFn};
-use super::graph::{Graph, Id};
+use super::forms;
+use super::graph::{Graph, Id, Tape};
 use super::ir::{ident, Float, Ops};
 use super::recursive::Recursive;
 use super::usize_lit;
@@ -86,13 +86,7 @@ impl Columns {
     /// The indices of the columns the reduced regressor keeps: all but those of the
     /// parameters negligible for the torque in `s` (see the module's doc).
     pub fn reduced(&self, s: &Simplified) -> Vec<usize> {
-        let m: BTreeSet<ParamId> = s.negligible_m.iter().copied().collect();
-        let dropped: BTreeSet<ParamId> = s
-            .negligible_h
-            .iter()
-            .copied()
-            .filter(|p| m.contains(p))
-            .collect();
+        let dropped = s.negligible_in_m_and_h();
         (0..self.kinds.len())
             .filter(|&c| match self.kinds[c] {
                 Column::Inertial(id) => !dropped.contains(&id),
@@ -144,25 +138,38 @@ fn graph(recursive: &Recursive, dof: usize, cols: &Columns) -> (Graph, Vec<Id>) 
 }
 
 /// The regressor of one robot, for numeric evaluation (identification, the exciting
-/// trajectory's optimiser): the same graph the emitted `regressor` is lowered from.
+/// trajectory's optimiser): the same graph the emitted `regressor` is lowered from, compiled
+/// to a [`Tape`].
 pub struct Regressor {
     /// Its columns.
     pub columns: Columns,
     dof: usize,
-    graph: GraphFn,
+    tape: Tape,
+    scratch: RefCell<Vec<f64>>,
 }
 
 impl Regressor {
     /// The regressor of `robot` in the parameters of `base`.
     pub fn new(robot: &Robot, base: &BaseModel) -> Regressor {
-        let columns = Columns::of(base);
+        Regressor::with_columns(robot, Columns::of(base))
+    }
+
+    fn with_columns(robot: &Robot, columns: Columns) -> Regressor {
         let recursive = Recursive::new(robot, Vec::new());
         let (graph, outputs) = graph(&recursive, robot.dof(), &columns);
         Regressor {
             columns,
             dof: robot.dof(),
-            graph: GraphFn { graph, outputs },
+            tape: graph.tape(&outputs),
+            scratch: RefCell::new(Vec::new()),
         }
+    }
+
+    /// The regressor of the columns `keep` (indices into [`Regressor::columns`], in that
+    /// order): what identification of a subset of the parameters fits, computing only what
+    /// those columns need.
+    pub fn keeping(&self, robot: &Robot, keep: &[usize]) -> Regressor {
+        Regressor::with_columns(robot, self.columns.subset(keep))
     }
 
     /// Number of joints (rows).
@@ -172,13 +179,13 @@ impl Regressor {
 
     /// `W(q, q̇, q̈)` into `out`, `dof × columns` row by row (`out` shorter: truncated).
     pub fn eval_into(&self, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
-        let values = self.graph.eval(q, qd, qdd);
+        self.tape
+            .eval_into(q, qd, qdd, &mut self.scratch.borrow_mut(), out);
         let nb = self.columns.kinds.len();
-        for (k, (o, v)) in out.iter_mut().zip(values).enumerate() {
-            *o = match self.columns.kinds[k % nb] {
-                Column::Friction(_, FrictionKind::Coulomb) => sign(v),
-                _ => v,
-            };
+        for (k, o) in out.iter_mut().take(self.tape.outputs()).enumerate() {
+            if let Column::Friction(_, FrictionKind::Coulomb) = self.columns.kinds[k % nb] {
+                *o = sign(*o);
+            }
         }
     }
 }
@@ -365,7 +372,8 @@ pub(super) fn regressor_items(
 /// graph the emitted `exact::torque` is lowered from (a computation independent of the
 /// regressor's): what simulated measurements are made of.
 pub struct ExactTorque {
-    graph: GraphFn,
+    tape: Tape,
+    scratch: RefCell<Vec<f64>>,
     base: BaseModel,
 }
 
@@ -376,17 +384,19 @@ impl ExactTorque {
         let mut graph = Graph::default();
         let outputs = recursive.newton_euler(&mut graph, true);
         ExactTorque {
-            graph: GraphFn { graph, outputs },
+            tape: graph.tape(&outputs),
+            scratch: RefCell::new(Vec::new()),
             base: base.clone(),
         }
     }
 
     /// `Γ(q, q̇, q̈)` into `out` (one value per joint; `out` shorter: truncated).
     pub fn eval_into(&self, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
-        let rigid = self.graph.eval(q, qd, qdd);
+        self.tape
+            .eval_into(q, qd, qdd, &mut self.scratch.borrow_mut(), out);
         let friction = self.base.friction_torque(qd);
-        for ((o, r), f) in out.iter_mut().zip(rigid).zip(friction) {
-            *o = r + f;
+        for (o, f) in out.iter_mut().zip(friction) {
+            *o += f;
         }
     }
 }

@@ -69,15 +69,7 @@ pub(super) fn runtime_fns(
     let dof = robot.dof();
     let recursive = Recursive::with_runtime_parameters(robot, parameter_names(base), inputs(base));
     let n = usize_lit(dof);
-    let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
-    let m_rows = |outs: &[TokenStream]| -> Vec<TokenStream> {
-        (0..dof)
-            .map(|i| {
-                let cols = (0..dof).map(|j| &outs[tri(i, j)]);
-                quote!([#(#cols),*])
-            })
-            .collect()
-    };
+    let m_rows = |outs: &[TokenStream]| forms::mass_matrix_rows(outs, dof);
     let function = |name: &str,
                     build: &dyn Fn(&mut Graph) -> (Vec<crate::emit::graph::Id>, usize),
                     args: &[&str],

@@ -168,6 +168,18 @@ pub struct Simplified {
 }
 
 impl Simplified {
+    /// The parameters negligible for the torque as a whole: those that no kept term of `M`
+    /// and no kept term of `H` holds (what the reduced regressor leaves out, and where the
+    /// recursive `torque` starts dropping parameters).
+    pub fn negligible_in_m_and_h(&self) -> std::collections::BTreeSet<ParamId> {
+        let h: std::collections::BTreeSet<ParamId> = self.negligible_h.iter().copied().collect();
+        self.negligible_m
+            .iter()
+            .copied()
+            .filter(|p| h.contains(p))
+            .collect()
+    }
+
     /// `M_ij` for any i, j (0-based; symmetric).
     pub fn m_entry(&self, i: usize, j: usize) -> &Component {
         let (i, j) = (i.max(j), i.min(j));

@@ -46,7 +46,7 @@ impl Graph {
     }
 
     /// The nodes `outputs` depend on, operands before the nodes that read them.
-    fn needed(&self, outputs: &[Id]) -> Vec<usize> {
+    pub(super) fn needed(&self, outputs: &[Id]) -> Vec<usize> {
         let mut seen = vec![false; self.nodes.len()];
         let mut order = Vec::new();
         let mut stack: Vec<(usize, bool)> = outputs.iter().map(|&o| (node_of(o), false)).collect();
