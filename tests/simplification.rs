@@ -10,6 +10,8 @@ use dynsimp_codegen::model::Model;
 use dynsimp_codegen::params::{base_model, BaseModel};
 use dynsimp_codegen::robot::{load, JointKind, Robot, StateBox};
 use dynsimp_codegen::simplify::{simplify, Reference, Simplified, Thresholds};
+use dynsimp_codegen::trajectory::Trajectory;
+use dynsimp_codegen::validate::eval_forms;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -378,7 +380,9 @@ fn harmonic_form_equals_expanded_form() {
 }
 
 /// Samples the box: the true error never exceeds the bound, and every value lies in its
-/// reported interval (up to the round-off of evaluating in f64).
+/// reported interval (up to the round-off of evaluating in f64). The forms are evaluated by
+/// the compiled evaluator the report uses (`validate::eval_forms`, on every core);
+/// `harmonic_form_equals_expanded_form` checks the forms themselves against their expansion.
 fn check_bounds(
     robot: &Robot,
     base: &BaseModel,
@@ -387,18 +391,29 @@ fn check_bounds(
     samples: usize,
     seed: u64,
 ) {
-    let chain = &base.model.chain;
     let n = s.dof;
     let mut rng = StdRng::seed_from_u64(seed);
-    let mut worst_use: f64 = 0.0;
-    for _ in 0..samples {
+    let mut states = Trajectory {
+        t: Vec::with_capacity(samples),
+        q: Vec::with_capacity(samples),
+        qd: Vec::with_capacity(samples),
+        qdd: Vec::with_capacity(samples),
+    };
+    for k in 0..samples {
         let (q, qd, qdd) = random_in(state_box, &mut rng);
-        let slots = chain.slot_values(&q, &qd);
-        let mut full = Vec::new();
-        let mut simp = Vec::new();
-        for c in s.components() {
-            let f = c.compressed.eval(&q, &slots, &base.values);
-            let g = c.simplified.eval(&q, &slots, &base.values);
+        states.t.push(k as f64);
+        states.q.push(q);
+        states.qd.push(qd);
+        states.qdd.push(qdd);
+    }
+    let components: Vec<_> = s.components().collect();
+    let compressed: Vec<_> = components.iter().map(|c| &c.compressed).collect();
+    let simplified: Vec<_> = components.iter().map(|c| &c.simplified).collect();
+    let full = eval_forms(base, &compressed, &states);
+    let simp = eval_forms(base, &simplified, &states);
+    let mut worst_use: f64 = 0.0;
+    for (k, c) in components.iter().enumerate() {
+        for (&f, &g) in full[k].iter().zip(&simp[k]) {
             let round_off = 1e-12 * (f.abs() + g.abs() + 1.0);
             assert!(
                 (f - g).abs() <= c.error_bound() + round_off,
@@ -424,13 +439,16 @@ fn check_bounds(
             if c.error_bound() > 0.0 {
                 worst_use = worst_use.max((f - g).abs() / c.error_bound());
             }
-            full.push(f);
-            simp.push(g);
         }
-        let m = |v: &[f64], i: usize, j: usize| v[i.max(j) * (i.max(j) + 1) / 2 + i.min(j)];
+    }
+    // components: M's lower triangle row by row, then H
+    let m = |v: &[Vec<f64>], t: usize, i: usize, j: usize| {
+        v[i.max(j) * (i.max(j) + 1) / 2 + i.min(j)][t]
+    };
+    for (t, qdd) in states.qdd.iter().enumerate() {
         for i in 0..n {
-            let tau = |v: &[f64]| {
-                v[n * (n + 1) / 2 + i] + (0..n).map(|j| m(v, i, j) * qdd[j]).sum::<f64>()
+            let tau = |v: &[Vec<f64>]| {
+                v[n * (n + 1) / 2 + i][t] + (0..n).map(|j| m(v, t, i, j) * qdd[j]).sum::<f64>()
             };
             let (tf, ts) = (tau(&full), tau(&simp));
             assert!(
