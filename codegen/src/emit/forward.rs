@@ -63,7 +63,7 @@ pub fn forward_dynamics_fn(
 
 /// The unrolled factorisation `a + shift·1 = L D Lᵀ` of the symmetric `dim × dim` matrix
 /// named `a` (read from its lower triangle), column by column, as statements binding
-/// `d{j}`, `inv_d{j}` and `l{i}_{j}` (1-based); a pivot not above `min_pivot` (NaN
+/// `d{j}`, `inv_d{j}`, `u{i}_{j}` and `l{i}_{j}` (1-based); a pivot not above `min_pivot` (NaN
 /// included) returns `None` from the enclosing function. `shift` is `+ x` or empty.
 ///
 /// Each column is first formed undivided, `u_ij = a_ij − Σ_k u_ik l_jk` (`= l_ij d_j`), and

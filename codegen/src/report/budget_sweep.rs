@@ -13,7 +13,7 @@ use crate::trajectory::Trajectory;
 use crate::validate::{Evaluation, Validation};
 
 /// The budgets the report sweeps by default: none (the exact recursion with nothing pruned)
-/// up to 10 % of each joint's largest `|Γ_i|` over the box.
+/// up to 5 % of each joint's largest `|Γ_i|` over the box.
 pub const DEFAULT_BUDGETS: [&str; 6] = ["0%", "0.1%", "0.5%", "1%", "2%", "5%"];
 
 /// `torque` at one budget.

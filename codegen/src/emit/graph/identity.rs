@@ -24,25 +24,25 @@ const POINTS: usize = 4;
 const SEED: u64 = 0x6964_656e_7469_7479;
 
 impl Graph {
-    /// Every node's value in `F_p` at one point, the `removed` nodes as zero.
-    fn modular_values(&self, point: &ModPoint, removed: &[bool], v: &mut Vec<u64>) {
-        v.clear();
-        for (id, n) in self.nodes.iter().enumerate() {
-            let x = if removed[id] {
+    /// The values in `F_p` of the nodes from `from` on, at a point whose leaves are `leaves`,
+    /// the `removed` nodes as zero; `v[..from]` already holds the earlier nodes' values (an
+    /// operation reads only earlier nodes).
+    fn modular_values_from(&self, leaves: &[u64], removed: &[bool], from: usize, v: &mut [u64]) {
+        for id in from..self.nodes.len() {
+            v[id] = if removed[id] {
                 0
             } else {
-                match *n {
-                    Node::Const(b) => modp::from_f64(f64::from_bits(b)),
-                    Node::Named(k) => modp::from_f64(self.consts[k].value),
-                    Node::Input(k) => point.inputs[k],
-                    Node::Sin(_) => point.sin_cos[id].0,
-                    Node::Cos(_) => point.sin_cos[id].1,
+                match self.nodes[id] {
                     Node::Add(a, b) => modp::add(v[a], v[b]),
                     Node::Sub(a, b) => modp::sub(v[a], v[b]),
                     Node::Mul(a, b) => modp::mul(v[a], v[b]),
+                    Node::Const(_)
+                    | Node::Named(_)
+                    | Node::Input(_)
+                    | Node::Sin(_)
+                    | Node::Cos(_) => leaves[id],
                 }
             };
-            v.push(x);
         }
     }
 
@@ -52,32 +52,47 @@ impl Graph {
     /// with it; one is kept removed only if it saves operations and every output stays the
     /// same at every point.
     pub fn without_identities(&self, outputs: &[Id]) -> (Graph, Vec<Id>) {
-        let mut rng = Rng::new(SEED);
-        let points: Vec<ModPoint> = (0..POINTS).map(|_| self.point(&mut rng)).collect();
-        let mut removed = vec![false; self.nodes.len()];
-        let mut values = Vec::new();
-        let out_values = |removed: &[bool], values: &mut Vec<u64>| -> Vec<u64> {
-            let mut r = Vec::with_capacity(points.len() * outputs.len());
-            for p in &points {
-                self.modular_values(p, removed, values);
-                r.extend(outputs.iter().map(|&o| values[node_of(o)]));
-            }
-            r
-        };
-        let exact = out_values(&removed, &mut values);
-        let mut seen = Vec::new();
+        let nodes = self.nodes.len();
+        let points = self.points(POINTS);
+        let mut removed = vec![false; nodes];
+        // each point's node values with the removals accepted so far
+        let mut current: Vec<Vec<u64>> = points
+            .iter()
+            .map(|leaves| {
+                let mut v = vec![0; nodes];
+                self.modular_values_from(leaves, &removed, 0, &mut v);
+                v
+            })
+            .collect();
+        let outputs_at =
+            |v: &[u64]| -> Vec<u64> { outputs.iter().map(|&o| v[node_of(o)]).collect() };
+        let exact: Vec<Vec<u64>> = current.iter().map(|v| outputs_at(v)).collect();
+        let mut scratch = vec![0u64; nodes];
+        let (mut seen, mut after_seen) = (Vec::new(), Vec::new());
         let mut live = self.live_ops(outputs, &self.zeros(&removed), &mut seen);
-        for n in (0..self.nodes.len()).rev() {
+        for n in (0..nodes).rev() {
             if !seen.get(n).copied().unwrap_or(false) || !self.candidate(n) {
                 continue;
             }
             removed[n] = true;
-            let zero = self.zeros(&removed);
-            let mut after_seen = Vec::new();
-            let after = self.live_ops(outputs, &zero, &mut after_seen);
-            if after < live && out_values(&removed, &mut values) == exact {
+            let after = self.live_ops(outputs, &self.zeros(&removed), &mut after_seen);
+            // nodes before `n` keep their values; most candidates fail at the first point
+            let same = after < live
+                && points
+                    .iter()
+                    .zip(&current)
+                    .zip(&exact)
+                    .all(|((leaves, v), want)| {
+                        scratch[..n].copy_from_slice(&v[..n]);
+                        self.modular_values_from(leaves, &removed, n, &mut scratch);
+                        outputs_at(&scratch) == *want
+                    });
+            if same {
                 live = after;
-                seen = after_seen;
+                std::mem::swap(&mut seen, &mut after_seen);
+                for (leaves, v) in points.iter().zip(&mut current) {
+                    self.modular_values_from(leaves, &removed, n, v);
+                }
             } else {
                 removed[n] = false;
             }
@@ -87,30 +102,47 @@ impl Graph {
         (target, outs)
     }
 
-    /// A random point: a field element per input, a circle point per sine/cosine pair (keyed
-    /// by the `Sin` and `Cos` nodes of one angle node).
-    fn point(&self, rng: &mut Rng) -> ModPoint {
-        let inputs = self.inputs.iter().map(|_| rng.element()).collect();
-        let mut by_angle = std::collections::HashMap::new();
-        let sin_cos = self
+    /// `count` seeded random points, as the value of every leaf node (0 at operations): the
+    /// constants' field images, a field element per input, a circle point per sine/cosine pair
+    /// (keyed by the angle node the `Sin` and `Cos` nodes share).
+    fn points(&self, count: usize) -> Vec<Vec<u64>> {
+        let constants: Vec<u64> = self
             .nodes
             .iter()
             .map(|n| match *n {
-                Node::Sin(x) | Node::Cos(x) => {
-                    *by_angle.entry(x).or_insert_with(|| modp::circle_point(rng))
-                }
-                _ => (0, 0),
+                Node::Const(b) => modp::from_f64(f64::from_bits(b)),
+                Node::Named(k) => modp::from_f64(self.consts[k].value),
+                _ => 0,
             })
             .collect();
-        ModPoint { inputs, sin_cos }
+        let mut rng = Rng::new(SEED);
+        (0..count)
+            .map(|_| {
+                let inputs: Vec<u64> = self.inputs.iter().map(|_| rng.element()).collect();
+                let mut by_angle = std::collections::HashMap::new();
+                self.nodes
+                    .iter()
+                    .enumerate()
+                    .map(|(id, n)| match *n {
+                        Node::Input(k) => inputs[k],
+                        Node::Sin(x) => {
+                            by_angle
+                                .entry(x)
+                                .or_insert_with(|| modp::circle_point(&mut rng))
+                                .0
+                        }
+                        Node::Cos(x) => {
+                            by_angle
+                                .entry(x)
+                                .or_insert_with(|| modp::circle_point(&mut rng))
+                                .1
+                        }
+                        _ => constants[id],
+                    })
+                    .collect()
+            })
+            .collect()
     }
-}
-
-/// One evaluation point in `F_p`: the inputs' values and, per node, the `(sin, cos)` pair of
-/// its angle where the node is a sine or a cosine.
-struct ModPoint {
-    inputs: Vec<u64>,
-    sin_cos: Vec<(u64, u64)>,
 }
 
 #[cfg(test)]
