@@ -2,9 +2,13 @@
 //! [`Graph::prune`] with each set judged by its largest error at sampled states of the box
 //! instead of its proven bound. Sampling only bounds the true error from below, so no proof
 //! could let the pruning do better than this with the same moves. It measures how much the
-//! proof costs, and whether a target is within reach of the moves at all.
+//! proof costs, and whether a target is within reach of the moves at all. The set the
+//! samples let through is checked at 10⁵ other states (a sampled set that fails there was
+//! judged on too few states), and the longest dependency chain of each program is printed,
+//! since that chain, not the operation count, bounds the time of one call.
 //!
 //! `cargo test --release -p dynsimp-codegen --lib what_node_removal_can_reach -- --ignored --nocapture`
+//! (`DYNSIMP_REACH_STATES=N` for another number of judging states; 3000 by default)
 
 use super::{node_of, Graph, Id, Node};
 use crate::interval::Interval;
@@ -41,6 +45,19 @@ fn output(v: &[f64], o: Id) -> f64 {
     }
 }
 
+/// The outputs at each state, nothing removed.
+fn exact_outputs(g: &Graph, outs: &[Id], states: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let none = vec![false; g.nodes.len()];
+    let mut v = Vec::new();
+    states
+        .iter()
+        .map(|s| {
+            values_without(g, s, &none, &mut v);
+            outs.iter().map(|&o| output(&v, o)).collect()
+        })
+        .collect()
+}
+
 /// The largest error of each output over `states` with `removed` taken out.
 fn sampled_errors(
     g: &Graph,
@@ -58,6 +75,37 @@ fn sampled_errors(
         }
     }
     e
+}
+
+/// `count` states of the box in the order of `g`'s inputs: with `rate_vertices`, the rates at
+/// vertices and the positions uniform (at a vertex one time in four); otherwise every input
+/// uniform, at a vertex one time in two.
+fn draw_states(
+    g: &Graph,
+    range_of: &dyn Fn(&str) -> crate::robot::Range,
+    rng: &mut StdRng,
+    count: usize,
+    rate_vertices: bool,
+) -> Vec<Vec<f64>> {
+    (0..count)
+        .map(|s| {
+            g.inputs
+                .iter()
+                .map(|name| {
+                    let r = range_of(name);
+                    let vertex = match rate_vertices {
+                        true => name.starts_with("qd") || s % 4 == 0,
+                        false => s % 2 == 0,
+                    };
+                    match (vertex, rng.gen_bool(0.5)) {
+                        (true, true) => r.lo,
+                        (true, false) => r.hi,
+                        _ => rng.gen_range(r.lo..=r.hi),
+                    }
+                })
+                .collect()
+        })
+        .collect()
 }
 
 #[test]
@@ -90,32 +138,18 @@ fn what_node_removal_can_reach() {
         .iter()
         .map(|m| 0.01 * m)
         .collect();
-    // states in the order of the graph's inputs, one in four a vertex
     let mut rng = StdRng::seed_from_u64(1);
-    let states: Vec<Vec<f64>> = (0..600)
-        .map(|s| {
-            g.inputs
-                .iter()
-                .map(|name| {
-                    let r = range_of(name);
-                    match (s % 4, rng.gen_bool(0.5)) {
-                        (0, true) => r.lo,
-                        (0, false) => r.hi,
-                        _ => rng.gen_range(r.lo..=r.hi),
-                    }
-                })
-                .collect()
-        })
-        .collect();
+    // States in the order of the graph's inputs. The errors are linear in q̈ and quadratic in
+    // q̇, so the greedy judges at states with the rates at vertices (the positions uniform,
+    // at a vertex one time in four): 600 uniform states, one in four a vertex, let through
+    // sets whose errors at other states reached 1.56 times the budget.
+    let count: usize = std::env::var("DYNSIMP_REACH_STATES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(3000);
+    let states = draw_states(&g, &range_of, &mut rng, count, true);
     let none = vec![false; g.nodes.len()];
-    let mut v = Vec::new();
-    let exact: Vec<Vec<f64>> = states
-        .iter()
-        .map(|s| {
-            values_without(&g, s, &none, &mut v);
-            outs.iter().map(|&o| output(&v, o)).collect()
-        })
-        .collect();
+    let exact = exact_outputs(&g, &outs, &states);
     let mut seen = Vec::new();
     let exact_ops = g.live_ops(&outs, &g.zeros(&none), &mut seen);
 
@@ -174,7 +208,6 @@ fn what_node_removal_can_reach() {
             break;
         }
     }
-    let sampled_set_bounds = g.removal_errors(&ranges, &removed);
     let ratio = |a: &[f64], b: &[f64]| -> Vec<String> {
         a.iter()
             .zip(b)
@@ -184,14 +217,33 @@ fn what_node_removal_can_reach() {
             })
             .collect()
     };
+    let sampled_set_bounds = g.removal_errors(&ranges, &removed);
+    // the set the samples let through, checked at states it was not chosen on
+    let other = draw_states(&g, &range_of, &mut rng, 100_000, false);
+    let other_exact = exact_outputs(&g, &outs, &other);
+    let other_seen = sampled_errors(&g, &outs, &other, &other_exact, &removed);
+    // the longest dependency chain (what bounds the time of one call), lowered as emitted
+    let latency = |set: &[bool]| {
+        let mut t = Graph::default();
+        let o = g.pruned_into(&mut t, &outs, set);
+        let (r, ro) = t.reassociated(&o);
+        r.latency(&ro)
+    };
     eprintln!("KR500 torque at a budget of 1 % (graph operations, before lowering):");
-    eprintln!("  exact, identities removed: {exact_ops}");
     eprintln!(
-        "  proven pruning: {proven_ops}; its errors seen / its bounds: {:?}",
+        "  exact, identities removed: {exact_ops}; latency {} cycles",
+        latency(&none)
+    );
+    eprintln!(
+        "  proven pruning: {proven_ops}; latency {} cycles; its errors seen / its bounds: {:?}",
+        latency(&proven.removed),
         ratio(&proven_seen, &proven.bounds)
     );
     eprintln!(
-        "  judged by the samples: {live}; its proven bounds / the budget: {:?}",
+        "  judged by {count} states: {live}; latency {} cycles; its errors at 10⁵ other \
+         states / the budget: {:?}; its proven bounds / the budget: {:?}",
+        latency(&removed),
+        ratio(&other_seen, &budget),
         ratio(
             &outs
                 .iter()
