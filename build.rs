@@ -15,6 +15,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use dynsimp_codegen::output::write_file as write_atomically;
+use dynsimp_codegen::parallel::map_in_order;
 use dynsimp_codegen::Builder;
 
 /// One robot's module, ready to be written.
@@ -43,12 +44,14 @@ fn robot_files(dir: &Path) -> Result<Vec<PathBuf>, String> {
 
 /// Generates every robot of `robots_dir` (in memory), checking that no two share a name.
 fn generate_all(robots_dir: &Path) -> Result<Vec<Module>, String> {
+    let files = robot_files(robots_dir)?;
+    // side by side on the cores; the first error in file order is the one reported
+    let results = map_in_order(&files, |file| {
+        Builder::new(file).cargo_metadata(false).generate_code()
+    });
     let mut modules: Vec<Module> = Vec::new();
-    for file in robot_files(robots_dir)? {
-        let generated = Builder::new(&file)
-            .cargo_metadata(false)
-            .generate_code()
-            .map_err(|e| e.to_string())?;
+    for (file, generated) in files.into_iter().zip(results) {
+        let generated = generated.map_err(|e| e.to_string())?;
         // a URDF the robot file names is an input too
         for input in &generated.inputs {
             println!("cargo:rerun-if-changed={}", input.path.display());
@@ -122,15 +125,18 @@ pub const BUDGET_VARIANTS: [(&str, &str); 3] = [("0_1pct", "0.1%"), ("1pct", "1%
 
 pub fn budget_variants(out_dir: &Path) -> Result<(), String> {
     let kr500 = Path::new("robots/kuka_kr500_2mt.toml");
-    for (tag, budget) in BUDGET_VARIANTS {
+    let results = map_in_order(&BUDGET_VARIANTS, |(_, budget)| {
         let b: dynsimp_codegen::emit::ErrorBudget = budget.parse()?;
-        let generated = Builder::new(kr500)
+        Builder::new(kr500)
             .cargo_metadata(false)
             .full_model(false)
             .single_precision(false)
             .error_budget(b)
             .generate_code()
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| e.to_string())
+    });
+    for ((tag, _), generated) in BUDGET_VARIANTS.iter().zip(results) {
+        let generated = generated?;
         let path = out_dir.join(format!("budget_{tag}.rs"));
         write_atomically(&path, generated.emitted.code.as_bytes()).map_err(|e| e.to_string())?;
     }

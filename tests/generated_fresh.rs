@@ -69,16 +69,14 @@ fn expected() -> &'static [(String, dynsimp_codegen::emit::Files, String)] {
     static EXPECTED: std::sync::OnceLock<Vec<(String, dynsimp_codegen::emit::Files, String)>> =
         std::sync::OnceLock::new();
     EXPECTED.get_or_init(|| {
-        robot_files()
-            .iter()
-            .map(|file| {
-                let g = Builder::new(file)
-                    .cargo_metadata(false)
-                    .generate_code()
-                    .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
-                (g.name, g.emitted.files, g.emitted.code)
-            })
-            .collect()
+        // side by side, as build.rs generates them
+        dynsimp_codegen::parallel::map_in_order(&robot_files(), |file| {
+            let g = Builder::new(file)
+                .cargo_metadata(false)
+                .generate_code()
+                .unwrap_or_else(|e| panic!("{}: {e}", file.display()));
+            (g.name, g.emitted.files, g.emitted.code)
+        })
     })
 }
 
@@ -149,20 +147,12 @@ fn the_single_file_holds_every_file_byte_for_byte() {
 
 #[test]
 fn generation_is_deterministic() {
+    // two runs in two processes: the build script's (its robots generated side by side, in
+    // whatever order the threads took them) and this test's
     for (file, (name, _, first)) in robot_files().iter().zip(expected()) {
-        let second = Builder::new(file)
-            .cargo_metadata(false)
-            .generate_code()
-            .unwrap();
-        assert!(
-            *first == second.emitted.code,
-            "{}: two runs gave different bytes",
-            file.display()
-        );
-        // and the build script's output is those bytes too
         assert!(
             built(name) == *first,
-            "{}: OUT_DIR/{name}.rs differs from Builder::generate_code()",
+            "{}: OUT_DIR/{name}.rs differs from Builder::generate_code() run again",
             file.display()
         );
     }

@@ -20,6 +20,7 @@ pub mod identify;
 pub mod interval;
 pub mod model;
 pub mod output;
+pub mod parallel;
 pub mod params;
 pub mod pipeline;
 pub mod report;

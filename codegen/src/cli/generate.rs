@@ -9,6 +9,7 @@ use std::path::PathBuf;
 
 use dynsimp_codegen::emit::Form;
 use dynsimp_codegen::output::write_files;
+use dynsimp_codegen::parallel::map_in_order;
 use dynsimp_codegen::pipeline::{generate, Options};
 use dynsimp_codegen::Error;
 
@@ -52,18 +53,22 @@ pub struct Args {
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     // generate everything before writing anything: an error leaves DIR as it was
+    let options = Options {
+        f32: !args.no_f32,
+        fma: !args.no_fma,
+        form: args.form,
+        // without --no-full the pipeline's own rule decides (as in build.rs)
+        full: args.no_full.then_some(false),
+        budget: args.budget.error_budget(),
+        ..args.thresholds.options(&args.boxes)
+    };
+    // side by side on the cores; the first error in the order given is the one reported
+    let results = map_in_order(&args.robots, |robot| {
+        generate(robot, &options, ["--kt", "--kp"])
+    });
     let mut modules: Vec<(PathBuf, String, dynsimp_codegen::emit::Files)> = Vec::new();
-    for robot in &args.robots {
-        let options = Options {
-            f32: !args.no_f32,
-            fma: !args.no_fma,
-            form: args.form,
-            // without --no-full the pipeline's own rule decides (as in build.rs)
-            full: args.no_full.then_some(false),
-            budget: args.budget.error_budget(),
-            ..args.thresholds.options(&args.boxes)
-        };
-        let generated = generate(robot, &options, ["--kt", "--kp"])?;
+    for (robot, generated) in args.robots.iter().zip(results) {
+        let generated = generated?;
         super::print_warnings(robot, &generated.notes);
         if let Some((other, _, _)) = modules.iter().find(|(_, n, _)| *n == generated.name) {
             return Err(Error::input(
