@@ -68,11 +68,10 @@ pub fn budget_sweep(
         })
         .collect::<Result<_, _>>()?;
     let (dof, state_box) = (s.dof, &s.state_box);
-    let mut points = Vec::new();
-    let mut exact_operations = 0;
-    for (asked, b) in budgets.iter().zip(&parsed) {
+    // the budgets side by side on the cores, each emitted and validated on its own
+    let jobs: Vec<(&String, &ErrorBudget)> = budgets.iter().zip(&parsed).collect();
+    let runs = crate::parallel::map_in_order(&jobs, |&(asked, b)| {
         let emitted = emit_with_budget(robot, base, s, state_box, options, Some(b));
-        exact_operations = emitted.exact_ops.torque.total();
         let top = top_level_evaluation(&emitted, harmonic, traj);
         let m = vec![0.0; dof * (dof + 1) / 2];
         let v = Validation::with_bounds(
@@ -92,14 +91,17 @@ pub fn budget_sweep(
                 }
             })
             .collect();
-        points.push(BudgetPoint {
+        let point = BudgetPoint {
             budget: asked.clone(),
             operations: emitted.simplified_ops.torque.total(),
             bound: emitted.bounds[2].clone(),
             e_rms_percent: v.global.tau,
             error_over_bound,
-        });
-    }
+        };
+        (emitted.exact_ops.torque.total(), point)
+    });
+    let exact_operations = runs.first().map_or(0, |r| r.0);
+    let points = runs.into_iter().map(|(_, p)| p).collect();
     Ok(BudgetSweep {
         points,
         exact_operations,
