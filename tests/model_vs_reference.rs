@@ -24,13 +24,13 @@ fn check_against_reference(robot: &Robot, states: usize, seed: u64) -> f64 {
     let evaluator = model.evaluator();
     let params = standard_values(robot);
     let mut rng = StdRng::seed_from_u64(seed);
-    let mut worst: f64 = 0.0;
-    for _ in 0..states {
-        let (q, qd, qdd) = random_state(robot, &mut rng);
-        let (m, h) = evaluator.eval(&q, &qd, &params);
-        let m_ref = reference::crba(robot, &q);
-        let h_ref = reference::h_vector(robot, &q, &qd);
-        let tau_ref = reference::rnea(robot, &q, &qd, &qdd);
+    let drawn: Vec<_> = (0..states).map(|_| random_state(robot, &mut rng)).collect();
+    // the states side by side on the cores (a dense seven-joint model has 1.6 M terms)
+    let errors = dynsimp_codegen::parallel::map_in_order(&drawn, |(q, qd, qdd)| {
+        let (m, h) = evaluator.eval(q, qd, &params);
+        let m_ref = reference::crba(robot, q);
+        let h_ref = reference::h_vector(robot, q, qd);
+        let tau_ref = reference::rnea(robot, q, qd, qdd);
         let n = q.len();
         let m_flat: Vec<f64> = m.iter().flatten().copied().collect();
         let m_ref_flat: Vec<f64> = (0..n)
@@ -40,12 +40,15 @@ fn check_against_reference(robot: &Robot, states: usize, seed: u64) -> f64 {
         let tau: Vec<f64> = (0..n)
             .map(|i| h[i] + (0..n).map(|j| m[i][j] * qdd[j]).sum::<f64>())
             .collect();
-        worst = worst
-            .max(relative_difference(&m_flat, &m_ref_flat))
+        relative_difference(&m_flat, &m_ref_flat)
             .max(relative_difference(&h, h_ref.as_slice()))
-            .max(relative_difference(&tau, tau_ref.as_slice()));
-    }
-    worst
+            .max(relative_difference(&tau, tau_ref.as_slice()))
+    });
+    // a NaN anywhere fails the caller's `err < tol`
+    errors.into_iter().fold(
+        0.0,
+        |w: f64, e| if e.is_nan() { f64::NAN } else { w.max(e) },
+    )
 }
 
 #[test]
