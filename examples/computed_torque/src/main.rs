@@ -8,7 +8,7 @@
 //! entry over the box, the torque's model error is bounded too, for any commanded
 //! acceleration `a`: `|Δτ_i| ≤ Σ_j MASS_MATRIX_ERROR_BOUND[i][j] |a_j| + H_VECTOR_ERROR_BOUND[i]`
 //! as long as `q` and `q̇` are in the box. The program prints the torques and that bound,
-//! and checks it against the exact model (`kr500::full`), which a controller would not need;
+//! and checks it against the exact model (`kr500::exact`), which a controller would not need;
 //! it exits with 1 if a bound does not hold.
 
 use std::process::ExitCode;
@@ -112,7 +112,7 @@ fn main() -> ExitCode {
         row("τ_s", &tau);
         row("bound |τ − τ_s|", &bound);
         // what a controller cannot know, but a demonstration can: the exact model's torque
-        let exact = kr500::full::torque(&q, &qd, &a);
+        let exact = kr500::exact::torque(&q, &qd, &a);
         let error: Vector = std::array::from_fn(|i| (exact[i] - tau[i]).abs());
         row("actual |τ − τ_s|", &error);
         for i in 0..DOF {
