@@ -28,6 +28,7 @@ pub mod robot;
 pub mod simplify;
 pub mod symbolic;
 pub mod trajectory;
+pub mod triangle;
 pub mod validate;
 pub use builder::Builder;
 pub use emit::{Amount, ErrorBudget, Form};

@@ -27,6 +27,7 @@ use crate::params::BaseModel;
 use crate::robot::{Robot, StateBox};
 use crate::simplify::{simplify, Reference, Simplified, Thresholds};
 use crate::trajectory::{Inclusion, Trajectory};
+use crate::triangle::packed_index;
 
 /// Running sums `Σ w (x − x_s)²` and `Σ w x²` of an RMS error.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -94,11 +95,6 @@ pub struct Evaluation {
     pub h: Vec<Series>,
     /// `Γ_1 … Γ_n`, friction included.
     pub tau: Vec<Series>,
-}
-
-fn lower(i: usize, j: usize) -> usize {
-    let (i, j) = (i.max(j), i.min(j));
-    i * (i + 1) / 2 + j
 }
 
 /// Harmonic forms flattened for fast evaluation at many states: the distinct frequencies
@@ -255,7 +251,7 @@ fn torque(
                 .map(|t| {
                     let mut x = h[i][t] + fr[t][i];
                     for j in 0..dof {
-                        x += m[lower(i, j)][t] * traj.qdd[t][j];
+                        x += m[packed_index(i, j)][t] * traj.qdd[t][j];
                     }
                     x
                 })
@@ -431,7 +427,7 @@ pub fn global_errors(e: &Evaluation) -> Global {
     let mut m = ErrorSums::default();
     for i in 0..e.dof {
         for j in 0..=i {
-            let c = &e.m[lower(i, j)];
+            let c = &e.m[packed_index(i, j)];
             m.add(&c.full, &c.simplified, if i == j { 1.0 } else { 2.0 });
         }
     }

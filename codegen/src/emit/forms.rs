@@ -19,6 +19,7 @@ use crate::robot::{Robot, StateBox};
 use crate::simplify::enclose::BoxIntervals;
 use crate::simplify::{difference_range, Simplified};
 use crate::symbolic::ParamId;
+use crate::triangle::packed_index;
 
 /// Which form the top-level functions take.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -243,10 +244,9 @@ impl RecursiveSet {
             return Some(b.budget.clone());
         }
         let dof = self.h_vector.bounds.len();
-        let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
         Some(
             (0..dof * dof)
-                .map(|e| b.budget[tri(e / dof, e % dof)])
+                .map(|e| b.budget[packed_index(e / dof, e % dof)])
                 .collect(),
         )
     }
@@ -428,10 +428,9 @@ fn recursive_function(
 /// The rows `[M_i1, …, M_in]` of the full matrix from the lower triangle's entries (row by
 /// row, as the recursive graphs give them), mirrored above the diagonal.
 pub(super) fn mass_matrix_rows(lower: &[TokenStream], dof: usize) -> Vec<TokenStream> {
-    let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
     (0..dof)
         .map(|i| {
-            let cols = (0..dof).map(|j| &lower[tri(i, j)]);
+            let cols = (0..dof).map(|j| &lower[packed_index(i, j)]);
             quote!([#(#cols),*])
         })
         .collect()
@@ -584,7 +583,6 @@ pub fn recursive_set(
     let with = |removed: &BTreeSet<ParamId>| {
         Recursive::named(robot, values_without(base, removed), names.clone())
     };
-    let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
     let m_rows = |outs: &[TokenStream]| mass_matrix_rows(outs, dof);
     // bounds of the removed parameters, exact arithmetic
     let m_removed: Vec<f64> = (0..dof)
@@ -597,7 +595,7 @@ pub fn recursive_set(
             .collect();
     let m_full = |rounding: &[f64]| -> Vec<f64> {
         (0..dof * dof)
-            .map(|k| rounding[tri(k / dof, k % dof)])
+            .map(|k| rounding[packed_index(k / dof, k % dof)])
             .collect()
     };
 

@@ -274,9 +274,7 @@ pub fn body(chain: &Chain, params: &Params, wanted: &Wanted) -> Body {
     let name_of = |m: &Mono| factor_name(chain, m).map(|x| x.0);
     let mut m_names = Vec::new();
     for (idx, f) in m_folded.iter().enumerate() {
-        let i = ((8 * idx + 1) as f64).sqrt() as usize;
-        let i = (i - 1) / 2;
-        let j = idx - i * (i + 1) / 2;
+        let (i, j) = crate::triangle::packed_entry(idx);
         m_names.push(bind(
             &mut block,
             format!("m{}_{}", i + 1, j + 1),

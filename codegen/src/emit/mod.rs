@@ -26,6 +26,7 @@ use crate::params::BaseModel;
 use crate::robot::{Robot, StateBox};
 use crate::simplify::Simplified;
 use crate::symbolic::Mono;
+use crate::triangle::packed_index;
 use assemble::Module;
 pub use budget::{Amount, BudgetResult, ErrorBudget};
 pub use forms::{Form, FunctionForm, GraphFn, F32_SINCOS_ERROR};
@@ -1594,8 +1595,9 @@ fn f32_module(
     let module = if options.f32 {
         let am = f32_allowance(base, state_box, &simplified.m);
         let ah = f32_allowance(base, state_box, &simplified.h);
-        let tri = |i: usize, j: usize| i.max(j) * (i.max(j) + 1) / 2 + i.min(j);
-        let round_m: Vec<f64> = (0..dof * dof).map(|k| am[tri(k / dof, k % dof)]).collect();
+        let round_m: Vec<f64> = (0..dof * dof)
+            .map(|k| am[packed_index(k / dof, k % dof)])
+            .collect();
         let round_t: Vec<f64> = (0..dof)
             .map(|i| {
                 let qdd_max = |j: usize| {
@@ -1604,7 +1606,7 @@ fn f32_module(
                         .abs()
                         .max(state_box.acceleration[j].hi.abs())
                 };
-                let extra: f64 = (0..dof).map(|j| am[tri(i, j)] * qdd_max(j)).sum();
+                let extra: f64 = (0..dof).map(|j| am[packed_index(i, j)] * qdd_max(j)).sum();
                 ah[i] + extra * 1.01
             })
             .collect();

@@ -15,6 +15,7 @@ use crate::params::BaseModel;
 use crate::robot::Robot;
 use crate::simplify::Simplified;
 use crate::trajectory::Trajectory;
+use crate::triangle::packed_index;
 use crate::validate::{eval_forms, Evaluation};
 
 /// Largest errors and bounds along the trajectory, per joint (wrench: per component).
@@ -84,11 +85,6 @@ fn solve_factored(l: &[Vec<f64>], b: &[f64]) -> Vec<f64> {
 /// `a x = b` for a symmetric positive definite `a`; `None` if it is not.
 pub fn solve_spd(a: &[Vec<f64>], b: &[f64]) -> Option<Vec<f64>> {
     cholesky(a, 0.0).map(|l| solve_factored(&l, b))
-}
-
-fn lower(i: usize, j: usize) -> usize {
-    let (i, j) = (i.max(j), i.min(j));
-    i * (i + 1) / 2 + j
 }
 
 /// The inverse of a factored matrix, column by column (symmetric, so also row by row).
@@ -224,7 +220,7 @@ pub fn validate_eq1(
     for t in 0..samples {
         let matrix = |series: &dyn Fn(usize) -> f64| -> Vec<Vec<f64>> {
             (0..n)
-                .map(|i| (0..n).map(|j| series(lower(i, j))).collect())
+                .map(|i| (0..n).map(|j| series(packed_index(i, j))).collect())
                 .collect()
         };
         let m_s = matrix(&|k| top.m[k].simplified[t]);

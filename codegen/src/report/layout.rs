@@ -40,7 +40,10 @@ pub fn side_by_side(left: &[String], right: &[String], arrow: &str) -> Vec<Strin
 /// `v` split into lower-triangle rows.
 pub fn rows_of<T: Clone>(lower: &[T], n: usize) -> Vec<Vec<T>> {
     (0..n)
-        .map(|i| lower[i * (i + 1) / 2..i * (i + 1) / 2 + i + 1].to_vec())
+        .map(|i| {
+            let start = crate::triangle::packed_index(i, 0);
+            lower[start..start + i + 1].to_vec()
+        })
         .collect()
 }
 

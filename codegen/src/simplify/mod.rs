@@ -182,8 +182,7 @@ impl Simplified {
 
     /// `M_ij` for any i, j (0-based; symmetric).
     pub fn m_entry(&self, i: usize, j: usize) -> &Component {
-        let (i, j) = (i.max(j), i.min(j));
-        &self.m[i * (i + 1) / 2 + j]
+        &self.m[crate::triangle::packed_index(i, j)]
     }
 
     /// The components of `M` (lower triangle) then of `H`.
