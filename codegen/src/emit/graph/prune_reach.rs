@@ -8,7 +8,8 @@
 //! since that chain, not the operation count, bounds the time of one call.
 //!
 //! `cargo test --release -p dynsimp-codegen --lib what_node_removal_can_reach -- --ignored --nocapture`
-//! (`DYNSIMP_REACH_STATES=N` for another number of judging states; 3000 by default)
+//! (`DYNSIMP_REACH_STATES=N` for another number of judging states, 3000 by default;
+//! `DYNSIMP_REACH_RESTARTS=N` for N more greedy runs with the ranking perturbed at random)
 
 use super::{node_of, Graph, Id, Node};
 use crate::interval::Interval;
@@ -164,50 +165,24 @@ fn what_node_removal_can_reach() {
         );
     }
 
-    // the same greedy, each step judged by the sampled errors
-    let fits = |e: &[f64]| e.iter().zip(&budget).all(|(x, y)| x <= y);
-    let mut removed = none.clone();
-    let mut live = exact_ops;
-    loop {
-        let zero = g.zeros(&removed);
-        g.live_ops(&outs, &zero, &mut seen);
-        let computed = seen.clone();
-        let current = sampled_errors(&g, &outs, &states, &exact, &removed);
-        let mut ranked: Vec<(f64, usize)> = Vec::new();
-        for n in 0..g.nodes.len() {
-            if !computed[n] || zero[n] || !g.candidate(n) {
-                continue;
-            }
-            removed[n] = true;
-            let after = g.live_ops(&outs, &g.zeros(&removed), &mut seen);
-            let e = sampled_errors(&g, &outs, &states, &exact, &removed);
-            removed[n] = false;
-            if after < live && fits(&e) {
-                let cost = e
-                    .iter()
-                    .zip(&current)
-                    .zip(&budget)
-                    .map(|((x, c), y)| (x - c).max(0.0) / (y - c).max(f64::MIN_POSITIVE))
-                    .fold(0.0, f64::max);
-                ranked.push(((live - after) as f64 / cost.max(1e-12), n));
-            }
-        }
-        ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-        let mut accepted = 0;
-        for &(_, n) in &ranked {
-            removed[n] = true;
-            let after = g.live_ops(&outs, &g.zeros(&removed), &mut seen);
-            if after < live && fits(&sampled_errors(&g, &outs, &states, &exact, &removed)) {
-                live = after;
-                accepted += 1;
-            } else {
-                removed[n] = false;
-            }
-        }
-        if accepted == 0 {
-            break;
-        }
-    }
+    // the same greedy, each step judged by the sampled errors; then restarts with the ranking
+    // perturbed, since one greedy order need not be the best
+    let judge = Judge {
+        g: &g,
+        outs: &outs,
+        states: &states,
+        exact: &exact,
+        budget: &budget,
+    };
+    let (removed, live) = judge.greedy(exact_ops, None);
+    let restarts: usize = std::env::var("DYNSIMP_REACH_RESTARTS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    let mut noise = StdRng::seed_from_u64(3);
+    let best_restart = (0..restarts)
+        .map(|_| judge.greedy(exact_ops, Some(&mut noise)).1)
+        .min();
     let ratio = |a: &[f64], b: &[f64]| -> Vec<String> {
         a.iter()
             .zip(b)
@@ -219,7 +194,7 @@ fn what_node_removal_can_reach() {
     };
     let sampled_set_bounds = g.removal_errors(&ranges, &removed);
     // the set the samples let through, checked at states it was not chosen on
-    let other = draw_states(&g, &range_of, &mut rng, 100_000, false);
+    let other = draw_states(&g, &range_of, &mut StdRng::seed_from_u64(2), 100_000, false);
     let other_exact = exact_outputs(&g, &outs, &other);
     let other_seen = sampled_errors(&g, &outs, &other, &other_exact, &removed);
     // the longest dependency chain (what bounds the time of one call), lowered as emitted
@@ -252,5 +227,80 @@ fn what_node_removal_can_reach() {
             &budget
         )
     );
+    if let Some(best) = best_restart {
+        eprintln!("  best of {restarts} greedy runs with the ranking perturbed: {best}");
+    }
     assert!(proven_ops < exact_ops);
+}
+
+/// What the sampled greedy judges with.
+struct Judge<'a> {
+    g: &'a Graph,
+    outs: &'a [Id],
+    states: &'a [Vec<f64>],
+    exact: &'a [Vec<f64>],
+    budget: &'a [f64],
+}
+
+impl Judge<'_> {
+    fn errors(&self, removed: &[bool]) -> Vec<f64> {
+        sampled_errors(self.g, self.outs, self.states, self.exact, removed)
+    }
+
+    fn fits(&self, e: &[f64]) -> bool {
+        e.iter().zip(self.budget).all(|(x, y)| x <= y)
+    }
+
+    /// The greedy of [`Graph::prune`] with each set judged by its errors at the states; with
+    /// `noise`, each candidate's rank multiplied by a random factor in `[e⁻¹, e]`. The set
+    /// removed and its operations.
+    fn greedy(&self, exact_ops: usize, mut noise: Option<&mut StdRng>) -> (Vec<bool>, usize) {
+        let g = self.g;
+        let mut seen = Vec::new();
+        let mut removed = vec![false; g.nodes.len()];
+        let mut live = exact_ops;
+        loop {
+            let zero = g.zeros(&removed);
+            g.live_ops(self.outs, &zero, &mut seen);
+            let computed = seen.clone();
+            let current = self.errors(&removed);
+            let mut ranked: Vec<(f64, usize)> = Vec::new();
+            for n in 0..g.nodes.len() {
+                if !computed[n] || zero[n] || !g.candidate(n) {
+                    continue;
+                }
+                removed[n] = true;
+                let after = g.live_ops(self.outs, &g.zeros(&removed), &mut seen);
+                let e = self.errors(&removed);
+                removed[n] = false;
+                if after < live && self.fits(&e) {
+                    let cost = e
+                        .iter()
+                        .zip(&current)
+                        .zip(self.budget)
+                        .map(|((x, c), y)| (x - c).max(0.0) / (y - c).max(f64::MIN_POSITIVE))
+                        .fold(0.0, f64::max);
+                    let factor = noise
+                        .as_deref_mut()
+                        .map_or(1.0, |r| r.gen_range(-1.0f64..=1.0).exp());
+                    ranked.push(((live - after) as f64 / cost.max(1e-12) * factor, n));
+                }
+            }
+            ranked.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+            let mut accepted = 0;
+            for &(_, n) in &ranked {
+                removed[n] = true;
+                let after = g.live_ops(self.outs, &g.zeros(&removed), &mut seen);
+                if after < live && self.fits(&self.errors(&removed)) {
+                    live = after;
+                    accepted += 1;
+                } else {
+                    removed[n] = false;
+                }
+            }
+            if accepted == 0 {
+                return (removed, live);
+            }
+        }
+    }
 }
