@@ -110,7 +110,7 @@ fn draw_states(
 }
 
 #[test]
-#[ignore = "a probe of a few seconds; see the module's docs"]
+#[ignore = "a probe of about ten seconds; see the module's docs"]
 fn what_node_removal_can_reach() {
     use crate::emit::budget::largest_magnitudes;
     let robot = crate::robot::load(std::path::Path::new("../robots/kuka_kr500_2mt.toml")).unwrap();
