@@ -628,43 +628,20 @@ pub fn sweep(
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Sweep {
     use std::sync::atomic::{AtomicUsize, Ordering};
-    use std::sync::Mutex;
     let pairs: Vec<(f64, f64)> = options
         .kt
         .iter()
         .flat_map(|&kt| options.kp.iter().map(move |&kp| (kt, kp)))
         .collect();
     let total = pairs.len();
-    let next = AtomicUsize::new(0);
     let done = AtomicUsize::new(0);
-    let results: Mutex<Vec<Option<SweepPoint>>> = Mutex::new(vec![None; total]);
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |x| x.get())
-        .clamp(1, 8)
-        .min(total.max(1));
-    std::thread::scope(|scope| {
-        for _ in 0..threads {
-            scope.spawn(|| loop {
-                let i = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&(kt, kp)) = pairs.get(i) else {
-                    break;
-                };
-                let point = sweep_point(
-                    robot, base, state_box, box_name, traj, full, options, kt, kp,
-                );
-                if let Ok(mut r) = results.lock() {
-                    r[i] = Some(point);
-                }
-                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-            });
-        }
+    let mut points = crate::parallel::map_in_order(&pairs, |&(kt, kp)| {
+        let point = sweep_point(
+            robot, base, state_box, box_name, traj, full, options, kt, kp,
+        );
+        progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+        point
     });
-    let mut points: Vec<SweepPoint> = results
-        .into_inner()
-        .unwrap_or_default()
-        .into_iter()
-        .flatten()
-        .collect();
     let xy: Vec<(f64, f64)> = points
         .iter()
         .map(|p| (p.cost() as f64, p.global.tau))
