@@ -443,7 +443,7 @@ fn check_bounds(
     }
     // components: M's lower triangle row by row, then H
     let m = |v: &[Vec<f64>], t: usize, i: usize, j: usize| {
-        v[i.max(j) * (i.max(j) + 1) / 2 + i.min(j)][t]
+        v[dynsimp_codegen::triangle::packed_index(i, j)][t]
     };
     for (t, qdd) in states.qdd.iter().enumerate() {
         for i in 0..n {

@@ -16,6 +16,14 @@ pub fn packed_entry(k: usize) -> (usize, usize) {
     (i, k - i * (i + 1) / 2)
 }
 
+/// The full `n × n` matrix, row by row, from its packed lower triangle (mirrored above the
+/// diagonal).
+pub fn unpacked<T: Copy>(lower: &[T], n: usize) -> Vec<T> {
+    (0..n * n)
+        .map(|k| lower[packed_index(k / n, k % n)])
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -31,5 +39,7 @@ mod tests {
                 k += 1;
             }
         }
+        let lower = [1, 2, 3, 4, 5, 6];
+        assert_eq!(unpacked(&lower, 3), [1, 2, 4, 2, 3, 5, 4, 5, 6]);
     }
 }

@@ -19,7 +19,7 @@ use crate::robot::{Robot, StateBox};
 use crate::simplify::enclose::BoxIntervals;
 use crate::simplify::{difference_range, Simplified};
 use crate::symbolic::ParamId;
-use crate::triangle::packed_index;
+use crate::triangle::{packed_index, unpacked};
 
 /// Which form the top-level functions take.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -244,11 +244,7 @@ impl RecursiveSet {
             return Some(b.budget.clone());
         }
         let dof = self.h_vector.bounds.len();
-        Some(
-            (0..dof * dof)
-                .map(|e| b.budget[packed_index(e / dof, e % dof)])
-                .collect(),
-        )
+        Some(unpacked(&b.budget, dof))
     }
 }
 
@@ -503,7 +499,7 @@ pub(super) fn lower_reading(
 }
 
 /// The box range of an argument `q3`, `qd3` or `qdd3`.
-fn input_range(state_box: &StateBox, name: &str) -> Interval {
+pub(crate) fn input_range(state_box: &StateBox, name: &str) -> Interval {
     let digits = name.trim_start_matches(|c: char| c.is_ascii_alphabetic());
     let prefix = &name[..name.len() - digits.len()];
     let r = digits
@@ -562,11 +558,7 @@ pub fn recursive_set(
     // Γ in one pass drops what both M and H may drop (step 3 found them negligible in both),
     // and then, one by one, each parameter negligible in one of them, as long as Γ's bound
     // stays within the harmonic form's (what `k_t`, `k_p` asked for)
-    let mut rm_tau: BTreeSet<ParamId> = if remove_negligible {
-        s.negligible_in_m_and_h()
-    } else {
-        BTreeSet::new()
-    };
+    let mut rm_tau: BTreeSet<ParamId> = rm_m.intersection(&rm_h).copied().collect();
     let mut t_removed = torque_removed(&rm_tau);
     for &p in rm_m.symmetric_difference(&rm_h) {
         let mut with_p = rm_tau.clone();
@@ -593,11 +585,6 @@ pub fn recursive_set(
         s.h.iter()
             .map(|c| removed_bound(&bx, &c.compressed, &rm_h, &base.values).norm())
             .collect();
-    let m_full = |rounding: &[f64]| -> Vec<f64> {
-        (0..dof * dof)
-            .map(|k| rounding[packed_index(k / dof, k % dof)])
-            .collect()
-    };
 
     let mut results = Vec::new();
     // the lower triangle's entry k is on row `row_of(k)`
@@ -635,7 +622,7 @@ pub fn recursive_set(
                 state_box,
             );
             results.push(b.result);
-            (b.graph, b.outputs, m_full(&b.bounds))
+            (b.graph, b.outputs, unpacked(&b.bounds, dof))
         }
         None => {
             let (g, out) = exact_graph(&|g| with(&rm_m).crba(g));
@@ -651,7 +638,7 @@ pub fn recursive_set(
         &l,
         docs[0],
         m_removed.clone(),
-        m_full(&l.rounding),
+        unpacked(&l.rounding, dof),
     );
 
     let g_m = g;
@@ -814,7 +801,7 @@ pub fn recursive_set(
     let items = &l.outs[nm..];
     let mut fused_bounds = m_removed;
     fused_bounds.extend(&h_removed);
-    let mut fused_rounding = m_full(&l.rounding[..nm]);
+    let mut fused_rounding = unpacked(&l.rounding[..nm], dof);
     fused_rounding.extend(&l.rounding[nm..]);
     let mass_matrix_and_h_vector = recursive_function(
         "mass_matrix_and_h_vector",

@@ -1595,9 +1595,7 @@ fn f32_module(
     let module = if options.f32 {
         let am = f32_allowance(base, state_box, &simplified.m);
         let ah = f32_allowance(base, state_box, &simplified.h);
-        let round_m: Vec<f64> = (0..dof * dof)
-            .map(|k| am[packed_index(k / dof, k % dof)])
-            .collect();
+        let round_m = crate::triangle::unpacked(&am, dof);
         let round_t: Vec<f64> = (0..dof)
             .map(|i| {
                 let qdd_max = |j: usize| {

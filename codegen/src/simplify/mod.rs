@@ -169,8 +169,7 @@ pub struct Simplified {
 
 impl Simplified {
     /// The parameters negligible for the torque as a whole: those that no kept term of `M`
-    /// and no kept term of `H` holds (what the reduced regressor leaves out, and where the
-    /// recursive `torque` starts dropping parameters).
+    /// and no kept term of `H` holds (what the reduced regressor leaves out).
     pub fn negligible_in_m_and_h(&self) -> std::collections::BTreeSet<ParamId> {
         let h: std::collections::BTreeSet<ParamId> = self.negligible_h.iter().copied().collect();
         self.negligible_m

@@ -85,7 +85,10 @@ impl Graph {
                     .all(|((leaves, v), want)| {
                         scratch[..n].copy_from_slice(&v[..n]);
                         self.modular_values_from(leaves, &removed, n, &mut scratch);
-                        outputs_at(&scratch) == *want
+                        outputs
+                            .iter()
+                            .zip(want)
+                            .all(|(&o, &w)| scratch[node_of(o)] == w)
                     });
             if same {
                 live = after;
@@ -125,17 +128,15 @@ impl Graph {
                     .enumerate()
                     .map(|(id, n)| match *n {
                         Node::Input(k) => inputs[k],
-                        Node::Sin(x) => {
-                            by_angle
+                        Node::Sin(x) | Node::Cos(x) => {
+                            let (sin, cos) = *by_angle
                                 .entry(x)
-                                .or_insert_with(|| modp::circle_point(&mut rng))
-                                .0
-                        }
-                        Node::Cos(x) => {
-                            by_angle
-                                .entry(x)
-                                .or_insert_with(|| modp::circle_point(&mut rng))
-                                .1
+                                .or_insert_with(|| modp::circle_point(&mut rng));
+                            if matches!(n, Node::Sin(_)) {
+                                sin
+                            } else {
+                                cos
+                            }
                         }
                         _ => constants[id],
                     })

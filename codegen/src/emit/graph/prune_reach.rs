@@ -83,7 +83,7 @@ fn sampled_errors(
 /// uniform, at a vertex one time in two.
 fn draw_states(
     g: &Graph,
-    range_of: &dyn Fn(&str) -> crate::robot::Range,
+    range_of: &dyn Fn(&str) -> Interval,
     rng: &mut StdRng,
     count: usize,
     rate_vertices: bool,
@@ -99,9 +99,9 @@ fn draw_states(
                         false => s % 2 == 0,
                     };
                     match (vertex, rng.gen_bool(0.5)) {
-                        (true, true) => r.lo,
-                        (true, false) => r.hi,
-                        _ => rng.gen_range(r.lo..=r.hi),
+                        (true, true) => r.lo(),
+                        (true, false) => r.hi(),
+                        _ => rng.gen_range(r.lo()..=r.hi()),
                     }
                 })
                 .collect()
@@ -121,19 +121,7 @@ fn what_node_removal_can_reach() {
     let outs0 = rec.newton_euler(&mut g0, true);
     let (g, outs) = g0.without_identities(&outs0);
     let b = &robot.workspace;
-    let range_of = |name: &str| {
-        let digits = name.trim_start_matches(|c: char| c.is_ascii_alphabetic());
-        let j = digits.parse::<usize>().unwrap() - 1;
-        match &name[..name.len() - digits.len()] {
-            "q" => b.position[j],
-            "qd" => b.velocity[j],
-            _ => b.acceleration[j],
-        }
-    };
-    let interval = |name: &str| -> Interval {
-        let r = range_of(name);
-        Interval::new(r.lo, r.hi).unwrap()
-    };
+    let interval = |name: &str| crate::emit::forms::input_range(b, name);
     let ranges = g.affine_ranges(&g.ranges(&interval));
     let budget: Vec<f64> = largest_magnitudes(&g, &outs, b)
         .iter()
@@ -148,7 +136,7 @@ fn what_node_removal_can_reach() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(3000);
-    let states = draw_states(&g, &range_of, &mut rng, count, true);
+    let states = draw_states(&g, &interval, &mut rng, count, true);
     let none = vec![false; g.nodes.len()];
     let exact = exact_outputs(&g, &outs, &states);
     let mut seen = Vec::new();
@@ -194,7 +182,7 @@ fn what_node_removal_can_reach() {
     };
     let sampled_set_bounds = g.removal_errors(&ranges, &removed);
     // the set the samples let through, checked at states it was not chosen on
-    let other = draw_states(&g, &range_of, &mut StdRng::seed_from_u64(2), 100_000, false);
+    let other = draw_states(&g, &interval, &mut StdRng::seed_from_u64(2), 100_000, false);
     let other_exact = exact_outputs(&g, &outs, &other);
     let other_seen = sampled_errors(&g, &outs, &other, &other_exact, &removed);
     // the longest dependency chain (what bounds the time of one call), lowered as emitted
