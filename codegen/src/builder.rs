@@ -156,18 +156,81 @@ impl Builder {
         };
         let generated = self.generate_code()?;
         if self.cargo_metadata {
-            // the URDF a robot file references is an input too
-            for input in generated.inputs.iter().skip(1) {
-                println!("cargo:rerun-if-changed={}", input.path.display());
-            }
-            for n in &generated.notes {
-                if n.kind == robot::NoteKind::Warning {
-                    println!("cargo:warning={}: {n}", self.robot.display());
-                }
+            for line in self.cargo_directives(&generated) {
+                println!("{line}");
             }
         }
         let path = dir.join(format!("{}.rs", generated.name));
         crate::output::write_file(&path, generated.emitted.code.as_bytes())?;
         Ok(path)
+    }
+
+    /// What cargo is told after a generation: the URDF a robot file references is an input
+    /// too, and each plausibility warning is shown as `warning: <file>: <field>: <text>`
+    /// (cargo writes the `warning:` itself, so the note's own kind is left out).
+    fn cargo_directives(&self, generated: &Generated) -> Vec<String> {
+        let inputs = generated.inputs.iter().skip(1);
+        let reruns = inputs.map(|input| format!("cargo:rerun-if-changed={}", input.path.display()));
+        let warnings = generated
+            .notes
+            .iter()
+            .filter(|n| n.kind == robot::NoteKind::Warning)
+            .map(|n| {
+                format!(
+                    "cargo:warning={}: {}: {}",
+                    self.robot.display(),
+                    n.field,
+                    n.text
+                )
+            });
+        reruns.chain(warnings).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A PUMA 560 whose gravity is in cm/s², which the loader warns about.
+    fn robot_with_a_warning(dir: &Path) -> PathBuf {
+        let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots/puma560.toml");
+        let text = std::fs::read_to_string(source).expect("the PUMA 560 file");
+        let line = "gravity = [0.0, 0.0, -9.81]";
+        assert!(text.contains(line));
+        let path = dir.join("puma560.toml");
+        std::fs::write(&path, text.replace(line, "gravity = [0.0, 0.0, -981.0]")).unwrap();
+        path
+    }
+
+    #[test]
+    fn a_warning_reaches_cargo_once_with_its_file_and_field() {
+        let dir = std::env::temp_dir().join(format!("dynsimp-builder-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let robot = robot_with_a_warning(&dir);
+        let builder = Builder::new(&robot)
+            .full_model(false)
+            .single_precision(false);
+        let generated = builder.generate_code().expect("the robot generates");
+        let lines = builder.cargo_directives(&generated);
+        std::fs::remove_dir_all(&dir).unwrap();
+
+        let warnings: Vec<&String> = lines
+            .iter()
+            .filter(|l| l.starts_with("cargo:warning="))
+            .collect();
+        let notes: Vec<_> = generated
+            .notes
+            .iter()
+            .filter(|n| n.kind == robot::NoteKind::Warning && n.field == "gravity")
+            .collect();
+        assert_eq!(notes.len(), 1, "{:?}", generated.notes);
+        assert_eq!(warnings.len(), 1, "{lines:?}");
+        let shown = warnings[0].trim_start_matches("cargo:warning=");
+        // cargo prints `warning: ` before this text: it must not say so a second time
+        assert!(!shown.contains("warning"), "{shown}");
+        let file = robot.display().to_string();
+        assert!(shown.starts_with(&format!("{file}: gravity: ")), "{shown}");
+        assert!(shown.ends_with(&notes[0].text), "{shown}");
+        assert!(notes[0].text.contains("981"), "{}", notes[0].text);
     }
 }

@@ -394,3 +394,44 @@ fn usage_errors_exit_with_2() {
     }
     assert!(ok(&["--help"]).contains("model"));
 }
+
+// ---------------------------------------------------------------------------------------
+// `generate` takes robot TOML files; a bare URDF is refused with the TOML to write instead.
+
+#[test]
+fn generate_help_names_the_robot_toml_and_no_bare_urdf() {
+    let help = ok(&["generate", "--help"]);
+    assert!(help.contains("robot TOML"), "{help}");
+    assert!(help.contains("[urdf]"), "{help}");
+    assert!(!help.contains("TOML or URDF"), "{help}");
+}
+
+#[test]
+fn a_bare_urdf_is_refused_with_a_robot_toml_that_loads() {
+    let dir = scratch("bare_urdf");
+    let urdf = dir.join("ur5.urdf");
+    std::fs::copy(robot_file("ur5.urdf"), &urdf).unwrap();
+    let out = dir.join("out");
+    let err = fails(&["generate", s(&urdf), "--out-dir", s(&out)]);
+    assert!(err.contains("ur5.urdf"), "{err}");
+    assert!(err.contains("acceleration"), "{err}");
+    assert!(!out.exists(), "nothing written");
+    // the advice, indented in the message, is a robot file once the accelerations are given
+    let toml: String = err
+        .lines()
+        .filter_map(|l| l.strip_prefix("    "))
+        .map(|l| match l.starts_with("acceleration") {
+            true => "acceleration = [8.0, 8.0, 8.0, 12.0, 12.0, 12.0]\n".to_string(),
+            false => format!("{l}\n"),
+        })
+        .collect();
+    assert!(toml.contains("file = \"ur5.urdf\""), "{err}");
+    let robot = write(&dir, "ur5.toml", &toml);
+    // the same model as the bundled UR5 file, which has the same accelerations; only the
+    // first line, which names the file, differs
+    let model = ok(&["model", s(&robot)]);
+    let bundled = ok(&["model", s(&robot_file("ur5.toml"))]);
+    let after_first_line = |text: &str| text.split_once('\n').map(|(_, rest)| rest.to_string());
+    assert!(model.contains("XX2R"), "{model}");
+    assert_eq!(after_first_line(&model), after_first_line(&bundled));
+}

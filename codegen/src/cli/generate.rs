@@ -18,8 +18,10 @@ use super::thresholds::{BoxArgs, BudgetArgs, ThresholdArgs};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The robot descriptions (TOML or URDF); each gives `<out-dir>/<robot name>/`, one file
-    /// per module (`mod.rs` the top level), and the kernel they share `<out-dir>/kernel.rs`.
+    /// The robot TOML files, each with a DH table or an `[urdf]` table that names a URDF (a
+    /// bare URDF has no acceleration limits and is refused); each gives
+    /// `<out-dir>/<robot name>/`, one file per module (`mod.rs` the top level), and the
+    /// kernel they share `<out-dir>/kernel.rs`.
     #[arg(required = true)]
     pub robots: Vec<PathBuf>,
     /// Where to write the modules.

@@ -33,16 +33,35 @@ pub fn load(path: &Path) -> Result<Robot, RobotError> {
         .extension()
         .is_some_and(|x| x.eq_ignore_ascii_case("urdf"))
     {
-        return Err(RobotError::new(
-            path,
-            "file",
-            "a URDF file alone has no acceleration limits: reference it from a robot TOML \
-             ([urdf] file = \"...\", with [workspace] acceleration), or call \
-             dynsimp_codegen::robot::load_urdf with the accelerations",
-        ));
+        return Err(RobotError::new(path, "file", bare_urdf_advice(path)));
     }
     let text = read_text(path, "file", MAX_DESCRIPTION_BYTES)?;
     parse_str(&text, path)
+}
+
+/// What to write instead of giving a bare URDF: a robot TOML beside it that names it, with
+/// the accelerations the URDF cannot give.
+fn bare_urdf_advice(urdf: &Path) -> String {
+    let file = urdf.file_name().unwrap_or_default().to_string_lossy();
+    let stem = urdf.file_stem().unwrap_or_default().to_string_lossy();
+    let name: String = stem
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    format!(
+        "a URDF alone has no acceleration limits; write a robot TOML beside it, e.g. \
+         {name}.toml:\n\
+         \n    name = \"{name}\"\
+         \n    angle_unit = \"rad\"\
+         \n    length_unit = \"m\"\
+         \n    gravity = [0.0, 0.0, -9.81]\
+         \n    [urdf]\
+         \n    file = \"{file}\"\
+         \n    [workspace]\
+         \n    acceleration = [...]  # one limit per moving joint: rad/s², m/s² if prismatic\
+         \n\nand give that file instead (docs/robot-format.md, \"URDF input\"); a program can \
+         call dynsimp_codegen::robot::load_urdf with the accelerations"
+    )
 }
 
 /// Parses and validates a robot description given as text; `file` only names it in errors
