@@ -51,6 +51,7 @@ fn section<'a>(text: &'a str, heading: &str) -> Vec<&'a str> {
 fn table_rows(lines: &[&str]) -> Vec<Vec<String>> {
     let rows: Vec<Vec<String>> = lines
         .iter()
+        .map(|l| l.trim())
         .filter(|l| l.starts_with('|'))
         .map(|l| {
             l.trim_matches('|')
