@@ -132,17 +132,28 @@ pub const fn narrow<const N: usize>(all: &[State<f64, N>; COUNT]) -> [State<f32,
 
 use crate::models::{kr500, panda};
 
-pub const KR500: [State<f64, { kr500::DOF }>; COUNT] = states(
-    &kr500::BOX_POSITION,
-    &kr500::BOX_VELOCITY,
-    &kr500::BOX_ACCELERATION,
-    0x6b72_3530_30,
-);
-pub const PANDA: [State<f64, { panda::DOF }>; COUNT] = states(
-    &panda::BOX_POSITION,
-    &panda::BOX_VELOCITY,
-    &panda::BOX_ACCELERATION,
-    0x7061_6e64_61,
-);
-pub const KR500_F32: [State<f32, { kr500::DOF }>; COUNT] = narrow(&KR500);
-pub const PANDA_F32: [State<f32, { panda::DOF }>; COUNT] = narrow(&PANDA);
+const fn kr500_states() -> [State<f64, { kr500::DOF }>; COUNT] {
+    let seed = 0x006b_7235_3030;
+    states(
+        &kr500::BOX_POSITION,
+        &kr500::BOX_VELOCITY,
+        &kr500::BOX_ACCELERATION,
+        seed,
+    )
+}
+
+const fn panda_states() -> [State<f64, { panda::DOF }>; COUNT] {
+    let seed = 0x0070_616e_6461;
+    states(
+        &panda::BOX_POSITION,
+        &panda::BOX_VELOCITY,
+        &panda::BOX_ACCELERATION,
+        seed,
+    )
+}
+
+// statics: evaluated by the compiler all the same, and stored once in the image
+pub static KR500: [State<f64, { kr500::DOF }>; COUNT] = kr500_states();
+pub static PANDA: [State<f64, { panda::DOF }>; COUNT] = panda_states();
+pub static KR500_F32: [State<f32, { kr500::DOF }>; COUNT] = narrow(&kr500_states());
+pub static PANDA_F32: [State<f32, { panda::DOF }>; COUNT] = narrow(&panda_states());

@@ -56,7 +56,11 @@ fn main() -> ExitCode {
     println!(
         "{precision}: {} lines, {} values compared with the host build: {} bit-identical, \
          {} NaN on both sides, {} different",
-        bits.lines, bits.values, bits.identical, bits.both_nan, bits.different.len()
+        bits.lines,
+        bits.values,
+        bits.identical,
+        bits.both_nan,
+        bits.different.len()
     );
     for d in bits.different.iter().take(20) {
         println!("  differs: {d}");
@@ -72,8 +76,20 @@ fn main() -> ExitCode {
     let widen7 = |s: &[State<f32, 7>]| s.iter().map(widen_state).collect::<Vec<_>>();
     match precision {
         Precision::F32 => {
-            check_robot(&values, &widen(&states::KR500_F32), &KR500, &KR500_F32_BOUNDS, &mut summary);
-            check_robot(&values, &widen7(&states::PANDA_F32), &PANDA, &PANDA_F32_BOUNDS, &mut summary);
+            check_robot(
+                &values,
+                &widen(&states::KR500_F32),
+                &KR500,
+                &KR500_F32_BOUNDS,
+                &mut summary,
+            );
+            check_robot(
+                &values,
+                &widen7(&states::PANDA_F32),
+                &PANDA,
+                &PANDA_F32_BOUNDS,
+                &mut summary,
+            );
         }
         Precision::F64 => {
             check_robot(&values, &states::KR500, &KR500, &KR500_BOUNDS, &mut summary);
@@ -112,7 +128,9 @@ macro_rules! exact_of {
             forward_dynamics: $m::exact::forward_dynamics,
             jacobian: $m::jacobian,
             in_box: $m::in_box,
-            forward_dynamics_bound: |q, qd, tau| $m::forward_dynamics_with_bound(q, qd, tau).map(|(_, b)| b),
+            forward_dynamics_bound: |q, qd, tau| {
+                $m::forward_dynamics_with_bound(q, qd, tau).map(|(_, b)| b)
+            },
         }
     };
 }

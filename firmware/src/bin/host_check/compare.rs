@@ -62,23 +62,25 @@ pub fn compare_reports(image: &str, host: &str, precision: Precision) -> BitComp
     }
     for (a, b) in image_lines.iter().zip(&host_lines) {
         c.lines += 1;
-        let (ta, tb): (Vec<&str>, Vec<&str>) =
-            (a.split(' ').collect(), b.split(' ').collect());
+        let (ta, tb): (Vec<&str>, Vec<&str>) = (a.split(' ').collect(), b.split(' ').collect());
         let is_values = ta.len() > NAME_TOKENS && ta[1].parse::<usize>().is_ok();
         if !is_values || ta[2] == "state" || ta[2] == "in_box" {
             if a != b {
-                c.structure.push(format!("image `{a}` where the host has `{b}`"));
+                c.structure
+                    .push(format!("image `{a}` where the host has `{b}`"));
             }
             continue;
         }
         if ta[..NAME_TOKENS] != tb[..NAME_TOKENS.min(tb.len())] || ta.len() != tb.len() {
-            c.structure.push(format!("image `{a}` where the host has `{b}`"));
+            c.structure
+                .push(format!("image `{a}` where the host has `{b}`"));
             continue;
         }
         for (k, (x, y)) in ta[NAME_TOKENS..].iter().zip(&tb[NAME_TOKENS..]).enumerate() {
             if *x == "none" || *y == "none" {
                 if x != y {
-                    c.different.push(format!("{} [{k}]: {x} vs {y}", ta[..3].join(" ")));
+                    c.different
+                        .push(format!("{} [{k}]: {x} vs {y}", ta[..3].join(" ")));
                 }
                 continue;
             }
@@ -91,7 +93,9 @@ pub fn compare_reports(image: &str, host: &str, precision: Precision) -> BitComp
                 // the quiet NaN an invalid operation makes differs by architecture
                 // (x86-64: sign set; Arm: clear), so NaN matches NaN
                 (Some(u), Some(v)) if u.is_nan() && v.is_nan() => c.both_nan += 1,
-                _ => c.different.push(format!("{} [{k}]: {x} vs {y}", ta[..3].join(" "))),
+                _ => c
+                    .different
+                    .push(format!("{} [{k}]: {x} vs {y}", ta[..3].join(" "))),
             }
         }
     }

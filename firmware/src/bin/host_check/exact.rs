@@ -182,34 +182,89 @@ pub fn check_robot<const N: usize>(
         let m_bound = bounds.mass_matrix.as_flattened();
         let rounding = if bounds.single { 0.0 } else { F64_ROUNDING };
         if let Some(t) = &torque {
-            check_values(summary, (robot, i, "torque"), t, &(exact.torque)(q, qd, qdd), &bounds.torque, rounding);
+            check_values(
+                summary,
+                (robot, i, "torque"),
+                t,
+                &(exact.torque)(q, qd, qdd),
+                &bounds.torque,
+                rounding,
+            );
         }
         if let Some(m) = &m {
-            check_values(summary, (robot, i, "mass_matrix"), m, exact_m.as_flattened(), m_bound, rounding);
+            check_values(
+                summary,
+                (robot, i, "mass_matrix"),
+                m,
+                exact_m.as_flattened(),
+                m_bound,
+                rounding,
+            );
         }
         if let Some(h) = &h {
-            check_values(summary, (robot, i, "h_vector"), h, &exact_h, &bounds.h_vector, rounding);
+            check_values(
+                summary,
+                (robot, i, "h_vector"),
+                h,
+                &exact_h,
+                &bounds.h_vector,
+                rounding,
+            );
         }
         if let Some(mh) = &mh {
             let (m_part, h_part) = mh.split_at(mh.len().min(N * N));
-            check_values(summary, (robot, i, "mass_matrix_and_h_vector"), m_part, exact_m.as_flattened(), m_bound, rounding);
-            check_values(summary, (robot, i, "mass_matrix_and_h_vector"), h_part, &exact_h, &bounds.h_vector, rounding);
+            check_values(
+                summary,
+                (robot, i, "mass_matrix_and_h_vector"),
+                m_part,
+                exact_m.as_flattened(),
+                m_bound,
+                rounding,
+            );
+            check_values(
+                summary,
+                (robot, i, "mass_matrix_and_h_vector"),
+                h_part,
+                &exact_h,
+                &bounds.h_vector,
+                rounding,
+            );
         }
         if let Some(g) = &g {
-            check_values(summary, (robot, i, "gravity"), g, &(exact.gravity)(q), &bounds.gravity, rounding);
+            check_values(
+                summary,
+                (robot, i, "gravity"),
+                g,
+                &(exact.gravity)(q),
+                &bounds.gravity,
+                rounding,
+            );
         }
         if let Some(j) = &j {
             let exact_j = (exact.jacobian)(q);
             let exact_j = exact_j.as_flattened();
             // the f64 Jacobian is the exact one itself: it must come out equal
-            let tolerance = if bounds.single { JACOBIAN_F32_ROUNDING } else { 0.0 };
+            let tolerance = if bounds.single {
+                JACOBIAN_F32_ROUNDING
+            } else {
+                0.0
+            };
             let zero = vec![0.0; j.len()];
-            check_values(summary, (robot, i, "jacobian"), j, exact_j, &zero, tolerance);
+            check_values(
+                summary,
+                (robot, i, "jacobian"),
+                j,
+                exact_j,
+                &zero,
+                tolerance,
+            );
         }
         // forward dynamics at the image's own torques
         if let (Some(t), Some(fd)) = (torque.as_ref().and_then(|t| vector::<N>(t)), &fd) {
             let Some(exact_fd) = (exact.forward_dynamics)(q, qd, &t) else {
-                summary.failures.push(format!("{robot} {i} forward_dynamics: exact has no solution"));
+                summary.failures.push(format!(
+                    "{robot} {i} forward_dynamics: exact has no solution"
+                ));
                 continue;
             };
             let bound = (exact.forward_dynamics_bound)(q, qd, &t).unwrap_or([f64::INFINITY; N]);
@@ -224,7 +279,14 @@ pub fn check_robot<const N: usize>(
             } else {
                 // the bound is for exact arithmetic; the solves' own rounding is of order
                 // cond(M)·1e-16 relative: 1e-9 of the largest |q̈| covers cond(M) < 1e6
-                check_values(summary, (robot, i, "forward_dynamics"), fd, &exact_fd, &bound, 1e-9);
+                check_values(
+                    summary,
+                    (robot, i, "forward_dynamics"),
+                    fd,
+                    &exact_fd,
+                    &bound,
+                    1e-9,
+                );
             }
         }
     }
