@@ -26,15 +26,16 @@ for board in mps2-an386 mps2-an500; do
   image=$(build_image "$board")
   precision=f32
   [ "$board" = mps2-an500 ] && precision=f64
-  echo "firmware: $board ($precision): $(stat -c %s "$image") bytes of ELF" \
-    "$(grep -aoE '__aeabi_d[a-z0-9]+' "$image" | sort -u | tr '\n' ' ' | sed 's/^./, soft double: &/')"
+  # the symbol table names what software double-precision code the image links
+  soft_double=$(grep -aoE '__aeabi_d[a-z0-9]+' "$image" | sort -u | tr '\n' ' ' || true)
+  echo "firmware: $board ($precision): ${soft_double:+software double linked: }${soft_double:-no software double}"
   if ! run_image "$board" "$image" >"$out/$board.txt"; then
     echo "firmware: $board: the image failed or timed out (output: $out/$board.txt)"
     status=1
     continue
   fi
   # the M7 image must use the double-precision FPU, not software double
-  if grep -aqE '__aeabi_(dadd|dmul|ddiv)' "$image" && [ "$precision" = f64 ]; then
+  if [ "$precision" = f64 ] && grep -aqE '__aeabi_(dadd|dmul|ddiv)' "$image"; then
     echo "firmware: $board: software double-precision code linked (is target-cpu=cortex-m7 set?)"
     status=1
   fi
