@@ -64,7 +64,7 @@ fn inner_doc(doc: &str) -> TokenStream {
 
 /// The kernel file of `fma` (`kernel.rs`) or of the portable build (`kernel_portable.rs`).
 pub(super) fn kernel_file(fma: bool) -> (String, String) {
-    let items = super::kernel_items(fma);
+    let items = super::kernel::kernel_items(fma);
     let doc = inner_doc(
         "Branch-free `sin`/`cos` for the joint angles (falls back to `libm` far outside\nany joint range), and the fused multiply-add the generated functions call.",
     );

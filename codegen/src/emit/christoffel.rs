@@ -5,8 +5,9 @@ use proc_macro2::TokenStream;
 use quote::quote;
 
 use super::functions::{body, eliminate_dead, Wanted};
+use super::harmonic_fns::{arg_names, destructure, entry, Variant};
 use super::ir::{Float, Ops};
-use super::{arg_names, destructure, entry, usize_lit, Variant};
+use super::literals::usize_lit;
 use crate::harmonic::HarmonicForm;
 
 impl Variant<'_> {

@@ -18,7 +18,7 @@ pub fn forward_dynamics_fn(
     doc: &str,
 ) -> TokenStream {
     let f = float.ty();
-    let n = super::usize_lit(dof);
+    let n = super::literals::usize_lit(dof);
     let zero = float.lit(0.0);
     let (pa, pc) = if runtime {
         (quote!(, p: &Params), quote!(, p))

@@ -24,7 +24,7 @@ use super::ir::Float;
 /// level (f64, the module's own bound constants).
 pub(super) fn forward_dynamics_with_bound_fn(dof: usize, friction: bool) -> TokenStream {
     let float = Float::F64;
-    let n = super::usize_lit(dof);
+    let n = super::literals::usize_lit(dof);
     let idx = |i: usize| proc_macro2::Literal::usize_unsuffixed(i);
     let zero = float.lit(0.0);
     let mut body = Vec::new();

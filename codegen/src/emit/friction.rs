@@ -48,7 +48,7 @@ pub fn friction_fn(
     doc: &str,
 ) -> TokenStream {
     let f = float.ty();
-    let n = super::usize_lit(dof);
+    let n = super::literals::usize_lit(dof);
     let (zero, one) = (float.lit(0.0), float.lit(1.0));
     let mut read = std::collections::BTreeSet::new();
     let mut uses_sign = false;
@@ -138,7 +138,7 @@ pub fn with_friction(torque: &TokenStream, dof: usize, float: Float, runtime: bo
     item.attrs.insert(0, syn::parse_quote!(#[doc = #doc_text]));
     item.sig.ident = syn::Ident::new("rigid_body_torque", proc_macro2::Span::call_site());
     let f = float.ty();
-    let n = super::usize_lit(dof);
+    let n = super::literals::usize_lit(dof);
     let (pa, pc) = if runtime {
         (quote!(, p: &Params), quote!(, p))
     } else {
@@ -288,9 +288,9 @@ impl<'a> Friction<'a> {
         }
         let b = self.bounds();
         let items = b.iter().map(|&x| Float::F64.lit_signed(x));
-        let n = super::usize_lit(b.len());
+        let n = super::literals::usize_lit(b.len());
         let neg = &self.s.negligible_friction;
-        let nn = super::usize_lit(neg.len());
+        let nn = super::literals::usize_lit(neg.len());
         quote! {
             /// Guaranteed bound on `|F_fr,i − F_fr,s,i|` (joint friction) over the box.
             pub const FRICTION_ERROR_BOUND: [f64; #n] = [#(#items),*];

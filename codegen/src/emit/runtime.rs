@@ -11,8 +11,8 @@ use quote::quote;
 use super::forms::{self, parameter_names};
 use super::graph::Graph;
 use super::ir::{ident, Float, Ops};
+use super::literals::usize_lit;
 use super::recursive::Recursive;
-use super::usize_lit;
 use crate::params::BaseModel;
 use crate::robot::{Robot, StateBox};
 

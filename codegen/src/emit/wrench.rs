@@ -22,8 +22,8 @@ use super::forms;
 use super::forward::{ldlt_factor, ldlt_solve};
 use super::graph::Graph;
 use super::ir::{Float, Ops};
+use super::literals::usize_lit;
 use super::recursive::Recursive;
-use super::usize_lit;
 use crate::robot::{Robot, StateBox};
 
 /// Relative size below which a pivot of `J Jᵀ` (or `Jᵀ J`) counts as singular: the pivot

@@ -1,0 +1,239 @@
+//! `mod f32`: the simplified model in single precision, with bounds that add the rounding
+//! of `f32` evaluation.
+
+use quote::quote;
+
+use super::assemble::Module;
+use super::emitted::OpReport;
+use super::forms::{self, FunctionForm};
+use super::functions::magnitude;
+use super::harmonic_fns::Variant;
+use super::ir::Float;
+use super::literals::{f64_array, f64_matrix};
+use super::plan::{fused_of, pick_forms};
+use super::submodules::Shared;
+use super::wrench;
+use crate::harmonic::HarmonicForm;
+use crate::params::BaseModel;
+use crate::robot::StateBox;
+use crate::symbolic::Mono;
+use crate::triangle::packed_index;
+
+/// Single-precision rounding allowance of each component: `γ(n)·Σ|term|` with `n` the
+/// longest chain of roundings (trigonometric recurrences, the sum, the factor products).
+pub(super) fn f32_allowance(base: &BaseModel, bx: &StateBox, forms: &[HarmonicForm]) -> Vec<f64> {
+    let chain = &base.model.chain;
+    let factor_max = |m: &Mono| -> f64 {
+        let mut v = 1.0;
+        for (j, joint) in chain.joints.iter().enumerate() {
+            let vmax = bx.velocity[j].lo.abs().max(bx.velocity[j].hi.abs());
+            v *= vmax.powi(i32::from(m.exps[joint.velocity_slot]));
+            if joint.kind != crate::robot::JointKind::Revolute {
+                let p = bx.position[j].lo.abs().max(bx.position[j].hi.abs());
+                v *= p.powi(i32::from(m.exps[joint.position_slot]));
+            }
+        }
+        v
+    };
+    let u = f64::from(f32::EPSILON) / 2.0;
+    forms
+        .iter()
+        .map(|form| {
+            let (sum, terms) = magnitude(form, &base.values, &factor_max);
+            let depth = form
+                .terms
+                .iter()
+                .map(|t| t.k.iter().map(|x| x.unsigned_abs() as usize).sum::<usize>())
+                .max()
+                .unwrap_or(0);
+            // sincos (2 ulp), 3 roundings per recurrence step, the product by the coefficient
+            // and the factor, and a pairwise-or-linear sum of `terms` items
+            let n = (2 + 3 * depth + 4 + terms) as f64;
+            let gamma = n * u / (1.0 - n * u);
+            gamma * sum * 1.01
+        })
+        .collect()
+}
+
+/// `mod f32`: the simplified model in single precision (when the options ask for it), its
+/// forms and operations.
+pub(super) fn f32_module(
+    sh: &Shared,
+    recursive_g: bool,
+    g_bound: &[f64],
+) -> (Option<Module>, [FunctionForm; 3], Option<OpReport>) {
+    let (robot, base, s, state_box, options, budget) =
+        (sh.robot, sh.base, sh.s, sh.state_box, sh.options, sh.budget);
+    let (dof, fr, simplified) = (sh.dof, &sh.fr, &sh.simplified);
+    let (m_bound, h_bound, c_bound) = (&sh.m_bound, &sh.h_bound, &sh.c_bound);
+    let (g_s, c_s, with_c, box_doc) = (&sh.g_s, &sh.c_s, sh.with_c, &sh.box_doc);
+    let christoffel =
+        |v: &Variant, g: &[HarmonicForm], c: &[HarmonicForm], float, docs: [&str; 2]| {
+            sh.christoffel(v, g, c, float, docs)
+        };
+    let fd = |float, runtime| sh.forward_dynamics(float, runtime);
+    let mut f32_forms = [FunctionForm::Harmonic; 3];
+    let mut f32_ops = None;
+    let module = if options.f32 {
+        let am = f32_allowance(base, state_box, &simplified.m);
+        let ah = f32_allowance(base, state_box, &simplified.h);
+        let round_m = crate::triangle::unpacked(&am, dof);
+        let round_t: Vec<f64> = (0..dof)
+            .map(|i| {
+                let qdd_max = |j: usize| {
+                    state_box.acceleration[j]
+                        .lo
+                        .abs()
+                        .max(state_box.acceleration[j].hi.abs())
+                };
+                let extra: f64 = (0..dof).map(|j| am[packed_index(i, j)] * qdd_max(j)).sum();
+                ah[i] + extra * 1.01
+            })
+            .collect();
+        let docs32 = [
+            format!("`M_s(q)` in single precision; over {box_doc}, `|M_ij − M_s,ij| ≤ MASS_MATRIX_ERROR_BOUND[i][j]`, f32 rounding included."),
+            format!("`H_s(q, q̇)` in single precision; over {box_doc}, `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`, f32 rounding included."),
+            format!("`Γ_s` in single precision; over {box_doc}, `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included."),
+        ];
+        let flat_m: Vec<f64> = m_bound.iter().flatten().copied().collect();
+        let harmonic32 = simplified.functions(
+            Float::F32,
+            [&docs32[0], &docs32[1], &docs32[2]],
+            [flat_m, h_bound.clone(), s.tau_bounds.clone()],
+            [round_m, ah, round_t],
+        );
+        let fused_doc32 = "`(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.";
+        let reduced32 = forms::recursive_set(
+            robot,
+            base,
+            s,
+            state_box,
+            true,
+            Float::F32,
+            options.fma,
+            [&docs32[0], &docs32[1], &docs32[2], fused_doc32, "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included."],
+            budget,
+        );
+        let chosen32 = pick_forms(options.form, &harmonic32, &reduced32);
+        let fused32 = fused_of(&chosen32, &reduced32, Float::F32, dof);
+        let (c0, c1, c2, c3) = (
+            &chosen32[0].code,
+            &chosen32[1].code,
+            &chosen32[2].code,
+            &fused32.code,
+        );
+        let c2 = &fr.wrap(c2, dof, Float::F32, false);
+        let f32_friction = fr.function(dof, Float::F32, false, true);
+        let gc32 = christoffel(
+            simplified,
+            g_s,
+            c_s,
+            Float::F32,
+            [
+                "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included.",
+                "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.",
+            ],
+        );
+        // the top level's G in the recursive form: f32 takes it too, with its rounding
+        let gc32 = if recursive_g {
+            let g32 = &reduced32.gravity.code;
+            let c32 = if with_c {
+                simplified.coriolis(c_s, Float::F32, "`C_s(q, q̇)` in single precision; `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]` over the box, f32 rounding included.").0
+            } else {
+                quote!()
+            };
+            quote!(#g32 #c32)
+        } else {
+            gc32
+        };
+        let fd32 = fd(Float::F32, false);
+        let ag = f32_allowance(base, state_box, g_s);
+        let ac = f32_allowance(base, state_box, c_s);
+        let g32: Vec<f64> = if recursive_g {
+            reduced32.gravity.stated_bounds()
+        } else {
+            g_bound.iter().zip(&ag).map(|(b, r)| b + r).collect()
+        };
+        let c32: Vec<Vec<f64>> = c_bound
+            .iter()
+            .flatten()
+            .zip(&ac)
+            .map(|(b, r)| b + r)
+            .collect::<Vec<f64>>()
+            .chunks(dof)
+            .map(|r| r.to_vec())
+            .collect();
+        let (gb32, cb32) = (f64_array(&g32), f64_matrix(&c32));
+        let (jacobian32, _) = wrench::jacobian_fns(robot, Float::F32, options.fma, state_box);
+        let solver32 = wrench::solver_fns(dof, Float::F32);
+        let wrench32 = wrench::module_fns(
+            dof,
+            Float::F32,
+            false,
+            quote!(),
+            quote!(super::WrenchEstimate),
+            quote!(TORQUE_ERROR_BOUND),
+        );
+        let fns = quote!(#c0 #c1 #c2 #c3 #f32_friction #jacobian32 #solver32 #wrench32
+            /// Bound on `|G_i − G_s,i|` (f32 evaluation) over the box.
+            pub const GRAVITY_ERROR_BOUND: [f64; super::DOF] = #gb32;
+            #gc32 #fd32);
+        let fns = if with_c {
+            quote!(#fns
+                /// Bound on `|C_ij − C_s,ij|` (f32 evaluation) over the box.
+                pub const CORIOLIS_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = #cb32;)
+        } else {
+            fns
+        };
+        let m32: Vec<Vec<f64>> = chosen32[0]
+            .stated_bounds()
+            .chunks(dof)
+            .map(|r| r.to_vec())
+            .collect();
+        let (h32, mut t32) = (chosen32[1].stated_bounds(), chosen32[2].stated_bounds());
+        let fr32 = fr.f32_bounds(state_box);
+        let torque_max = fr.rigid_torque_max(s, state_box);
+        if fr.is_modelled() {
+            for (i, t) in t32.iter_mut().enumerate() {
+                // the friction's bound and rounding, and the rounding of the final sum
+                *t += fr32[i] + f64::from(f32::EPSILON) * (torque_max[i] + fr.max(i, state_box));
+            }
+        }
+        let fb32 = f64_array(&fr32);
+        let fb32_item = if fr.is_modelled() {
+            quote! {
+                /// Bound on `|F_fr,i − F_fr,s,i|` (f32 evaluation) over the box.
+                pub const FRICTION_ERROR_BOUND: [f64; super::DOF] = #fb32;
+            }
+        } else {
+            quote!()
+        };
+        f32_forms = [chosen32[0].form, chosen32[1].form, chosen32[2].form];
+        f32_ops = Some(OpReport {
+            mass_matrix: chosen32[0].ops,
+            h_vector: chosen32[1].ops,
+            torque: chosen32[2].ops,
+            mass_matrix_and_h_vector: fused32.ops,
+        });
+        let (mb, hb, tb) = (f64_matrix(&m32), f64_array(&h32), f64_array(&t32));
+        Some(Module {
+            name: "f32",
+            doc: "The simplified model in single precision, for controllers with an `f32` FPU.\nIts bounds add the rounding of `f32` evaluation to the simplification's.",
+            float: Float::F32,
+            items: quote! {
+                pub use super::DOF;
+                /// Bound on `|M_ij − M_s,ij|` (f32 evaluation) over the box.
+                pub const MASS_MATRIX_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = #mb;
+                /// Bound on `|H_i − H_s,i|` (f32 evaluation) over the box.
+                pub const H_VECTOR_ERROR_BOUND: [f64; super::DOF] = #hb;
+                /// Bound on `|Γ_i − Γ_s,i|` (f32 evaluation) over the box.
+                pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = #tb;
+                #fb32_item
+                #fns
+            },
+        })
+    } else {
+        None
+    };
+    (module, f32_forms, f32_ops)
+}
