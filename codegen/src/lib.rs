@@ -42,7 +42,22 @@ pub use simplify::Reference;
 /// change in any release.
 #[doc(hidden)]
 pub mod test_support {
+    use std::sync::Arc;
+
+    pub use crate::emit::forms::GraphFn;
     pub use crate::emit::graph::{Graph, Id};
     pub use crate::emit::recursive::Recursive;
+    use crate::emit::Emitted;
     pub use crate::symbolic::modp::from_f64;
+
+    /// What the top-level `mass_matrix`, `h_vector`, `torque` compute, where they took the
+    /// recursive form.
+    pub fn top_graphs(e: &Emitted) -> &[Option<Arc<GraphFn>>; 3] {
+        &e.top_graphs
+    }
+
+    /// What `mod exact`'s `mass_matrix`, `h_vector`, `torque` compute.
+    pub fn exact_graphs(e: &Emitted) -> &[Option<Arc<GraphFn>>; 3] {
+        &e.exact_graphs
+    }
 }

@@ -4,8 +4,7 @@
 
 use std::path::Path;
 
-use crate::emit::budget::check;
-use crate::emit::{emit_with_budget, EmitOptions, Emitted, ErrorBudget, Form};
+use crate::emit::{emit_with_budget, Context, EmitOptions, Emitted, ErrorBudget, Form};
 use crate::error::Error;
 use crate::harmonic::Split;
 use crate::model::Model;
@@ -103,7 +102,8 @@ pub struct Simplification {
     pub simplified: Simplified,
 }
 
-/// Load → derive → base parameters → box → simplify, with the magnitudes checked.
+/// Load → derive → base parameters → box → simplify, with the budget (when the options
+/// give one) and the magnitudes checked.
 /// `names` are the threshold options as the caller spells them, for errors.
 pub fn simplify_file(
     path: &Path,
@@ -112,6 +112,9 @@ pub fn simplify_file(
 ) -> Result<Simplification, Error> {
     let thresholds = options.thresholds(names)?;
     let robot = robot::load(path)?;
+    if let Some(b) = &options.budget {
+        b.check(robot.dof())?;
+    }
     let base = derive_base_model(&robot)?;
     let (label, state_box) = named_box(&robot, options.box_name.as_deref(), "box")?;
     let simplified = simplify(&base, state_box, &label, thresholds);
@@ -144,12 +147,6 @@ pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Gene
         base,
         simplified: s,
     } = simplify_file(path, options, names)?;
-    if let Some(b) = &options.budget {
-        let amounts = [Some(&b.torque), b.mass_matrix.as_ref(), b.h_vector.as_ref()];
-        for a in amounts.into_iter().flatten() {
-            check(a, robot.dof()).map_err(|e| Error::option("budget", e))?;
-        }
-    }
     // the full model's size decides whether `mod full` is worth emitting
     let full_terms: usize = s.components().map(|c| c.compressed.len()).sum();
     let emit_options = EmitOptions {
@@ -159,10 +156,7 @@ pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Gene
         fma: options.fma,
     };
     let emitted = emit_with_budget(
-        &robot,
-        &base,
-        &s,
-        &s.state_box,
+        &Context::new(&robot, &base, &s),
         emit_options,
         options.budget.as_ref(),
     );

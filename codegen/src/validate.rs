@@ -21,7 +21,7 @@
 
 use serde::Serialize;
 
-use crate::emit::{emit, EmitOptions, Form};
+use crate::emit::{emit, Context, EmitOptions, Form};
 use crate::harmonic::{HarmonicForm, Split};
 use crate::params::BaseModel;
 use crate::robot::{Robot, StateBox};
@@ -677,10 +677,7 @@ fn sweep_point(
     let e = evaluate_with(full, base, &s, traj);
     let ops = options.ops.then(|| {
         let emitted = emit(
-            robot,
-            base,
-            &s,
-            state_box,
+            &Context::new(robot, base, &s),
             EmitOptions {
                 full: false,
                 f32: false,

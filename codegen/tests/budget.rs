@@ -11,6 +11,7 @@ use std::path::Path;
 
 use dynsimp_codegen::emit::{Amount, BudgetResult, Emitted, ErrorBudget};
 use dynsimp_codegen::robot::{load, Range, StateBox};
+use dynsimp_codegen::test_support;
 use dynsimp_codegen::Builder;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
@@ -29,7 +30,7 @@ fn generate(robot: &str, budget: ErrorBudget) -> Emitted {
 }
 
 fn result<'a>(e: &'a Emitted, function: &str) -> &'a BudgetResult {
-    e.budget.iter().find(|b| b.function == function).unwrap()
+    e.budget().iter().find(|b| b.function == function).unwrap()
 }
 
 fn draw(rng: &mut StdRng, r: &[Range], vertex: bool) -> Vec<f64> {
@@ -59,9 +60,9 @@ fn within_bounds(e: &Emitted, b: &StateBox, states: usize, seed: u64) {
             .collect()
     };
     let bounds = [
-        lower(&e.bounds[0]),
-        e.bounds[1].clone(),
-        e.bounds[2].clone(),
+        lower(&e.bounds()[0]),
+        e.bounds()[1].clone(),
+        e.bounds()[2].clone(),
     ];
     for k in 0..states {
         let v = k % 4 == 0;
@@ -71,7 +72,10 @@ fn within_bounds(e: &Emitted, b: &StateBox, states: usize, seed: u64) {
             draw(&mut rng, &b.acceleration, v),
         );
         for f in 0..3 {
-            let (Some(top), Some(exact)) = (&e.top_graphs[f], &e.exact_graphs[f]) else {
+            let (Some(top), Some(exact)) = (
+                &test_support::top_graphs(e)[f],
+                &test_support::exact_graphs(e)[f],
+            ) else {
                 continue;
             };
             let (x, y) = (top.eval(&q, &qd, &qdd), exact.eval(&q, &qd, &qdd));
@@ -92,8 +96,11 @@ fn budget_zero_is_the_exact_computation() {
     let e = generate(KR500, "0".parse().unwrap());
     let t = result(&e, "torque");
     assert_eq!(t.operations, t.exact_operations);
-    assert_eq!(t.operations, e.exact_ops.torque.total());
-    assert_eq!(e.simplified_ops.torque.total(), e.exact_ops.torque.total());
+    assert_eq!(t.operations, e.exact_ops().torque.total());
+    assert_eq!(
+        e.simplified_ops().torque.total(),
+        e.exact_ops().torque.total()
+    );
     assert!(t.bound.iter().all(|&b| b == 0.0), "{:?}", t.bound);
 }
 
@@ -105,14 +112,14 @@ fn larger_budgets_never_cost_more_and_bounds_stay_within_them() {
     for budget in ["0", "0.1%", "1%", "5%"] {
         let e = generate(KR500, budget.parse().unwrap());
         let t = result(&e, "torque");
-        assert_eq!(e.simplified_ops.torque.total(), t.operations);
+        assert_eq!(e.simplified_ops().torque.total(), t.operations);
         assert!(t.operations <= last, "{budget}: {} > {last}", t.operations);
         last = t.operations;
         for (b, w) in t.bound.iter().zip(&t.budget) {
             assert!(b <= w, "{budget}: bound {b} > budget {w}");
         }
         // the emitted bound is the bound reached
-        assert_eq!(e.bounds[2], t.bound);
+        assert_eq!(e.bounds()[2], t.bound);
         within_bounds(&e, &robot.workspace, 4000, 7);
         ops.push(t.operations);
     }
@@ -125,7 +132,7 @@ fn larger_budgets_never_cost_more_and_bounds_stay_within_them() {
 fn fraction_budgets_are_of_the_largest_torque_seen_over_the_box() {
     let e = generate(KR500, "1%".parse().unwrap());
     let t = result(&e, "torque");
-    let exact = e.exact_graphs[2].as_ref().unwrap();
+    let exact = test_support::exact_graphs(&e)[2].as_ref().unwrap();
     let robot = load(Path::new(KR500)).unwrap();
     let b = &robot.workspace;
     // no sampled state exceeds 100 × the budget by more than what sampling misses: the

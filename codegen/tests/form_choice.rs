@@ -18,7 +18,7 @@ fn auto_never_exceeds_the_requested_bound() {
                 .unwrap();
             let e = &g.emitted;
             for f in 0..3 {
-                for (b, r) in e.bounds[f].iter().zip(&e.harmonic_bounds[f]) {
+                for (b, r) in e.bounds()[f].iter().zip(&e.harmonic_bounds()[f]) {
                     assert!(
                         b <= r,
                         "{robot} kt={kt} kp={kp}: function {f} bound {b} > requested {r}"
@@ -26,9 +26,9 @@ fn auto_never_exceeds_the_requested_bound() {
                 }
             }
             let ops = [
-                e.simplified_ops.mass_matrix,
-                e.simplified_ops.h_vector,
-                e.simplified_ops.torque,
+                e.simplified_ops().mass_matrix,
+                e.simplified_ops().h_vector,
+                e.simplified_ops().torque,
             ];
             let harmonic = Builder::new(robot)
                 .kt(kt)
@@ -40,9 +40,9 @@ fn auto_never_exceeds_the_requested_bound() {
                 .generate_code()
                 .unwrap();
             let hops = [
-                harmonic.emitted.simplified_ops.mass_matrix,
-                harmonic.emitted.simplified_ops.h_vector,
-                harmonic.emitted.simplified_ops.torque,
+                harmonic.emitted.simplified_ops().mass_matrix,
+                harmonic.emitted.simplified_ops().h_vector,
+                harmonic.emitted.simplified_ops().torque,
             ];
             for f in 0..3 {
                 assert!(
@@ -50,7 +50,7 @@ fn auto_never_exceeds_the_requested_bound() {
                     "auto is never costlier than harmonic"
                 );
             }
-            assert_eq!(harmonic.emitted.forms, [FunctionForm::Harmonic; 3]);
+            assert_eq!(harmonic.emitted.forms(), [FunctionForm::Harmonic; 3]);
         }
     }
 }
@@ -62,9 +62,9 @@ fn recursive_form_is_reported_in_the_header() {
         .cargo_metadata(false)
         .generate_code()
         .unwrap();
-    assert_eq!(g.emitted.forms, [FunctionForm::Recursive; 3]);
+    assert_eq!(g.emitted.forms(), [FunctionForm::Recursive; 3]);
     assert!(g.emitted.code.contains("(recursive form)"));
     // the exact recursive torque is one Newton–Euler pass: cheaper than M q̈ + H from M and H
-    let e = &g.emitted.exact_ops;
+    let e = &g.emitted.exact_ops();
     assert!(e.torque.total() < e.mass_matrix.total() + e.h_vector.total());
 }

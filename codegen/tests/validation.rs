@@ -616,11 +616,11 @@ fn report_runs_end_to_end_and_agrees_with_the_library() {
     assert_eq!(names, ["top level", "exact", "harmonic"]);
     assert_eq!(
         forms[0]["forms"],
-        serde_json::json!(emitted.forms.map(|f| f.to_string()))
+        serde_json::json!(emitted.forms().map(|f| f.to_string()))
     );
     assert_eq!(
         forms[0]["ops"][2],
-        emitted.simplified_ops.torque.total(),
+        emitted.simplified_ops().torque.total(),
         "top-level torque operations"
     );
     for f in forms {
@@ -645,8 +645,8 @@ fn report_runs_end_to_end_and_agrees_with_the_library() {
     // gravity's bound the module's constant, forward dynamics proven at every sample
     let eq1 = &json["eq1"];
     let list = |key: &str| -> Vec<f64> { eq1[key].as_array().unwrap().iter().map(num).collect() };
-    assert_eq!(list("gravity_bound"), emitted.gravity_bound);
-    assert_eq!(eq1["gravity_ops"], emitted.gravity_ops.total());
+    assert_eq!(list("gravity_bound"), emitted.gravity_bound());
+    assert_eq!(eq1["gravity_ops"], emitted.gravity_ops().total());
     for (error, bound) in [
         ("gravity_max_error", "gravity_bound"),
         ("forward_max_error", "forward_max_bound"),

@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use dynsimp_codegen::emit::{emit_with_budget as emit_module, EmitOptions};
+use dynsimp_codegen::emit::{emit_with_budget as emit_module, Context, EmitOptions};
 use dynsimp_codegen::report::budget_sweep::{budget_sweep, DEFAULT_BUDGETS};
 use dynsimp_codegen::report::eq1::validate_eq1;
 use dynsimp_codegen::report::forms::{top_level_evaluation, validate_forms};
@@ -172,9 +172,9 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     };
     let budget = args.budget.error_budget();
     if let Some(b) = &budget {
-        check_budget(&args.robot, &robot, b)?;
+        check_budget(&robot, b)?;
     }
-    let emitted = emit_module(&robot, &base, &s, state_box, options, budget.as_ref());
+    let emitted = emit_module(&Context::new(&robot, &base, &s), options, budget.as_ref());
     let top = top_level_evaluation(&emitted, &evaluation, &traj);
     let forms = validate_forms(&emitted, &top, &evaluation, &validation, state_box, &traj);
     let eq1 = validate_eq1(&robot, &base, &s, &emitted, &top, &traj);

@@ -4,15 +4,14 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use dynsimp_codegen::emit::budget::check;
-use dynsimp_codegen::emit::{emit_with_budget, BudgetResult, EmitOptions, ErrorBudget};
+use dynsimp_codegen::emit::{emit_with_budget, BudgetResult, Context, EmitOptions, ErrorBudget};
 use dynsimp_codegen::params::BaseModel;
 use dynsimp_codegen::report::summary::{summary, Summary};
 use dynsimp_codegen::robot::Robot;
 use dynsimp_codegen::simplify::Simplified;
 use dynsimp_codegen::Error;
 
-use super::thresholds::{chosen_box, run_simplification, BoxArgs, BudgetArgs, ThresholdArgs};
+use super::thresholds::{run_simplification, BoxArgs, BudgetArgs, ThresholdArgs};
 use super::{emit, emit_json};
 
 #[derive(Debug, clap::Args)]
@@ -42,14 +41,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let (robot, base, s) = run_simplification(&args.robot, &args.thresholds, &args.boxes)?;
     let report = summary(&robot.name, &base, &s);
     let budget = match args.budget.error_budget() {
-        Some(b) => budget_results(
-            &args.robot,
-            &robot,
-            &base,
-            &s,
-            args.boxes.box_name.as_deref(),
-            &b,
-        )?,
+        Some(b) => budget_results(&robot, &base, &s, &b)?,
         None => Vec::new(),
     };
     if args.json {
@@ -79,40 +71,26 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     }
 }
 
-/// An error naming `--budget` when absolute values do not fit the robot's joints.
-pub fn check_budget(
-    path: &std::path::Path,
-    robot: &Robot,
-    budget: &ErrorBudget,
-) -> Result<(), Error> {
-    for a in [
-        Some(&budget.torque),
-        budget.mass_matrix.as_ref(),
-        budget.h_vector.as_ref(),
-    ]
-    .into_iter()
-    .flatten()
-    {
-        check(a, robot.dof()).map_err(|e| Error::input(path, "--budget", e))?;
-    }
-    Ok(())
+/// An error naming the budget when absolute values do not fit the robot's joints.
+pub fn check_budget(robot: &Robot, budget: &ErrorBudget) -> Result<(), Error> {
+    budget.check(robot.dof())
 }
 
 /// Emits the module with `budget` (as `generate` would) and returns what it reached.
 pub fn budget_results(
-    path: &std::path::Path,
     robot: &Robot,
     base: &BaseModel,
     s: &Simplified,
-    box_name: Option<&str>,
     budget: &ErrorBudget,
 ) -> Result<Vec<BudgetResult>, Error> {
-    check_budget(path, robot, budget)?;
-    let (_, state_box) = chosen_box(robot, box_name)?;
+    check_budget(robot, budget)?;
     let options = EmitOptions {
         full: false,
         f32: false,
         ..EmitOptions::default()
     };
-    Ok(emit_with_budget(robot, base, s, state_box, options, Some(budget)).budget)
+    let ctx = Context::new(robot, base, s);
+    Ok(emit_with_budget(&ctx, options, Some(budget))
+        .budget()
+        .to_vec())
 }

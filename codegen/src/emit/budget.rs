@@ -5,6 +5,7 @@
 use serde::Serialize;
 
 use super::graph::{Graph, Id};
+use crate::error::Error;
 use crate::interval::Interval;
 use crate::robot::StateBox;
 
@@ -183,8 +184,24 @@ fn state_value(name: &str, q: &[f64], qd: &[f64], qdd: &[f64], n: usize) -> f64 
     }
 }
 
+impl ErrorBudget {
+    /// Whether every amount fits a robot of `joints` joints (absolute values: one, or one
+    /// per joint); the error names the option `budget`.
+    pub fn check(&self, joints: usize) -> Result<(), Error> {
+        [
+            Some(&self.torque),
+            self.mass_matrix.as_ref(),
+            self.h_vector.as_ref(),
+        ]
+        .into_iter()
+        .flatten()
+        .try_for_each(|a| fits(a, joints))
+        .map_err(|reason| Error::option("budget", reason))
+    }
+}
+
 /// Whether an amount fits `joints` joints (absolute values: one, or one per joint).
-pub fn check(amount: &Amount, joints: usize) -> Result<(), String> {
+fn fits(amount: &Amount, joints: usize) -> Result<(), String> {
     match amount {
         Amount::Absolute(v) if v.len() != 1 && v.len() != joints => Err(format!(
             "{} budget values for {joints} joints: give one, or one per joint",
@@ -195,7 +212,8 @@ pub fn check(amount: &Amount, joints: usize) -> Result<(), String> {
 }
 
 /// The per-output budget: a fraction of the sampled largest magnitudes, or absolute values
-/// (one for all outputs, or one per joint: `joint_of(output)` says which; see [`check`]).
+/// (one for all outputs, or one per joint: `joint_of(output)` says which; see
+/// [`ErrorBudget::check`]).
 pub fn resolve(
     amount: &Amount,
     largest: &dyn Fn() -> Vec<f64>,

@@ -4,20 +4,17 @@
 use quote::quote;
 
 use super::assemble::Module;
-use super::emitted::OpReport;
-use super::forms::{self, FunctionForm};
 use super::functions::magnitude;
 use super::harmonic_fns::Variant;
 use super::ir::Float;
 use super::literals::{f64_array, f64_matrix};
-use super::plan::{fused_of, pick_forms};
+use super::plan::F32Plan;
 use super::submodules::Shared;
 use super::wrench;
 use crate::harmonic::HarmonicForm;
 use crate::params::BaseModel;
 use crate::robot::StateBox;
 use crate::symbolic::Mono;
-use crate::triangle::packed_index;
 
 /// Single-precision rounding allowance of each component: `γ(n)·Σ|term|` with `n` the
 /// longest chain of roundings (trigonometric recurrences, the sum, the factor products).
@@ -55,67 +52,25 @@ pub(super) fn f32_allowance(base: &BaseModel, bx: &StateBox, forms: &[HarmonicFo
         .collect()
 }
 
-/// `mod f32`: the simplified model in single precision (when the options ask for it), its
-/// forms and operations.
+/// `mod f32`: the simplified model in single precision in the forms `plan` chose, with
+/// the top level's `gravity` form (`recursive_g`, of bound `g_bound`).
 pub(super) fn f32_module(
     sh: &Shared,
+    plan: &F32Plan,
     recursive_g: bool,
     g_bound: &[f64],
-) -> (Option<Module>, [FunctionForm; 3], Option<OpReport>) {
-    let (robot, base, s, state_box, options, budget) =
-        (sh.robot, sh.base, sh.s, sh.state_box, sh.options, sh.budget);
-    let (dof, fr, simplified) = (sh.dof, &sh.fr, &sh.simplified);
-    let (m_bound, h_bound, c_bound) = (&sh.m_bound, &sh.h_bound, &sh.c_bound);
-    let (g_s, c_s, with_c, box_doc) = (&sh.g_s, &sh.c_s, sh.with_c, &sh.box_doc);
+) -> Module {
+    let (robot, base, s, state_box, options) = (sh.robot, sh.base, sh.s, sh.state_box, sh.options);
+    let (dof, fr, simplified) = (sh.dof, &sh.fr, sh.simplified);
+    let c_bound = &sh.c_bound;
+    let (g_s, c_s, with_c) = (&sh.g_s, &sh.c_s, sh.with_c);
     let christoffel =
         |v: &Variant, g: &[HarmonicForm], c: &[HarmonicForm], float, docs: [&str; 2]| {
             sh.christoffel(v, g, c, float, docs)
         };
     let fd = |float, runtime| sh.forward_dynamics(float, runtime);
-    let mut f32_forms = [FunctionForm::Harmonic; 3];
-    let mut f32_ops = None;
-    let module = if options.f32 {
-        let am = f32_allowance(base, state_box, &simplified.m);
-        let ah = f32_allowance(base, state_box, &simplified.h);
-        let round_m = crate::triangle::unpacked(&am, dof);
-        let round_t: Vec<f64> = (0..dof)
-            .map(|i| {
-                let qdd_max = |j: usize| {
-                    state_box.acceleration[j]
-                        .lo
-                        .abs()
-                        .max(state_box.acceleration[j].hi.abs())
-                };
-                let extra: f64 = (0..dof).map(|j| am[packed_index(i, j)] * qdd_max(j)).sum();
-                ah[i] + extra * 1.01
-            })
-            .collect();
-        let docs32 = [
-            format!("`M_s(q)` in single precision; over {box_doc}, `|M_ij − M_s,ij| ≤ MASS_MATRIX_ERROR_BOUND[i][j]`, f32 rounding included."),
-            format!("`H_s(q, q̇)` in single precision; over {box_doc}, `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`, f32 rounding included."),
-            format!("`Γ_s` in single precision; over {box_doc}, `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included."),
-        ];
-        let flat_m: Vec<f64> = m_bound.iter().flatten().copied().collect();
-        let harmonic32 = simplified.functions(
-            Float::F32,
-            [&docs32[0], &docs32[1], &docs32[2]],
-            [flat_m, h_bound.clone(), s.tau_bounds.clone()],
-            [round_m, ah, round_t],
-        );
-        let fused_doc32 = "`(M_s(q), H_s(q, q̇))` in single precision, with the bounds of `mass_matrix` and `h_vector`.";
-        let reduced32 = forms::recursive_set(
-            robot,
-            base,
-            s,
-            state_box,
-            true,
-            Float::F32,
-            options.fma,
-            [&docs32[0], &docs32[1], &docs32[2], fused_doc32, "`G_s(q)` in single precision; `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]` over the box, f32 rounding included."],
-            budget,
-        );
-        let chosen32 = pick_forms(options.form, &harmonic32, &reduced32);
-        let fused32 = fused_of(&chosen32, &reduced32, Float::F32, dof);
+    let (chosen32, fused32, reduced32) = (&plan.chosen, &plan.fused, &plan.reduced);
+    {
         let (c0, c1, c2, c3) = (
             &chosen32[0].code,
             &chosen32[1].code,
@@ -208,15 +163,8 @@ pub(super) fn f32_module(
         } else {
             quote!()
         };
-        f32_forms = [chosen32[0].form, chosen32[1].form, chosen32[2].form];
-        f32_ops = Some(OpReport {
-            mass_matrix: chosen32[0].ops,
-            h_vector: chosen32[1].ops,
-            torque: chosen32[2].ops,
-            mass_matrix_and_h_vector: fused32.ops,
-        });
         let (mb, hb, tb) = (f64_matrix(&m32), f64_array(&h32), f64_array(&t32));
-        Some(Module {
+        Module {
             name: "f32",
             doc: "The simplified model in single precision, for controllers with an `f32` FPU.\nIts bounds add the rounding of `f32` evaluation to the simplification's.",
             float: Float::F32,
@@ -231,9 +179,6 @@ pub(super) fn f32_module(
                 #fb32_item
                 #fns
             },
-        })
-    } else {
-        None
-    };
-    (module, f32_forms, f32_ops)
+        }
+    }
 }

@@ -12,6 +12,7 @@ use super::ir::{self, ident, Float, Ops};
 use super::literals::usize_lit;
 use crate::harmonic::HarmonicForm;
 use crate::params::BaseModel;
+use crate::simplify::Simplified;
 
 /// `mass_matrix_and_h_vector` as the pair of the module's own two functions, for forms with
 /// nothing to share between them.
@@ -76,6 +77,44 @@ pub(super) fn entry(name: &Option<String>, float: Float) -> TokenStream {
             quote!(#i)
         }
         None => float.lit(0.0),
+    }
+}
+
+impl<'a> Variant<'a> {
+    /// The simplified model, its parameters named from the constants table.
+    pub(super) fn simplified(base: &'a BaseModel, s: &Simplified) -> Variant<'a> {
+        Variant {
+            m: s.m.iter().map(|c| c.simplified.clone()).collect(),
+            h: s.h.iter().map(|c| c.simplified.clone()).collect(),
+            base,
+            dof: s.dof,
+            runtime: None,
+            names: forms::parameter_names(base),
+        }
+    }
+
+    /// The full model (every term kept).
+    pub(super) fn full(base: &'a BaseModel, s: &Simplified) -> Variant<'a> {
+        Variant {
+            m: s.m.iter().map(|c| c.compressed.clone()).collect(),
+            h: s.h.iter().map(|c| c.compressed.clone()).collect(),
+            base,
+            dof: s.dof,
+            runtime: None,
+            names: forms::parameter_names(base),
+        }
+    }
+
+    /// The simplified structure with the base parameters read at run time from `p: &Params`.
+    pub(super) fn with_params(base: &'a BaseModel, s: &Simplified) -> Variant<'a> {
+        let mut runtime = vec![None; base.values.len()];
+        for p in &base.params {
+            runtime[usize::from(p.id)] = Some(format!("p_{}", p.name.to_lowercase()));
+        }
+        Variant {
+            runtime: Some(runtime),
+            ..Variant::simplified(base, s)
+        }
     }
 }
 

@@ -15,10 +15,10 @@ use std::cell::RefCell;
 use proc_macro2::TokenStream;
 use quote::quote;
 
-use super::forms;
 use super::graph::{Graph, Id, Tape};
 use super::ir::{ident, Float, Ops};
 use super::literals::usize_lit;
+use super::lower;
 use super::recursive::Recursive;
 use crate::params::{sign, BaseModel, FrictionKind};
 use crate::robot::{Robot, StateBox};
@@ -211,11 +211,10 @@ fn function(
     let dof = robot.dof();
     let recursive = Recursive::named(robot, Vec::new(), Vec::new());
     let (g, outputs) = graph(&recursive, dof, cols);
-    let l = forms::lower(
+    let l = lower::lower(
         &g,
         &outputs,
         &["q", "qd", "qdd"],
-        dof,
         Float::F64,
         fma,
         state_box,

@@ -8,10 +8,11 @@
 use proc_macro2::TokenStream;
 use quote::quote;
 
-use super::forms::{self, parameter_names};
+use super::forms::parameter_names;
 use super::graph::Graph;
 use super::ir::{ident, Float, Ops};
 use super::literals::usize_lit;
+use super::lower;
 use super::recursive::Recursive;
 use crate::params::BaseModel;
 use crate::robot::{Robot, StateBox};
@@ -69,7 +70,7 @@ pub(super) fn runtime_fns(
     let dof = robot.dof();
     let recursive = Recursive::with_runtime_parameters(robot, parameter_names(base), inputs(base));
     let n = usize_lit(dof);
-    let m_rows = |outs: &[TokenStream]| forms::mass_matrix_rows(outs, dof);
+    let m_rows = |outs: &[TokenStream]| lower::mass_matrix_rows(outs, dof);
     let function = |name: &str,
                     build: &dyn Fn(&mut Graph) -> (Vec<crate::emit::graph::Id>, usize),
                     args: &[&str],
@@ -79,7 +80,7 @@ pub(super) fn runtime_fns(
         let mut g = Graph::default();
         let (outputs, split) = build(&mut g);
         let read = |used: &std::collections::BTreeSet<String>| read_params(base, used);
-        let l = forms::lower_reading(&g, &outputs, args, dof, Float::F64, fma, state_box, &read);
+        let l = lower::lower_reading(&g, &outputs, args, Float::F64, fma, state_box, &read);
         let (sig, destructure, stmts) = (&l.sig, &l.destructure, &l.stmts);
         let body = result(&l.outs, split);
         let (name, doc) = (ident(name), format!(" {doc}"));

@@ -5,15 +5,17 @@ use proc_macro2::{Ident, TokenStream};
 use quote::quote;
 
 use super::assemble::Module;
-use super::budget::ErrorBudget;
+use super::context::Context;
 use super::emitted::OpReport;
-use super::forms;
+use super::forms::Function;
 use super::forward;
 use super::friction::Friction;
 use super::harmonic_fns::{fused_by_calls, Variant};
 use super::header::fmt_ops;
-use super::ir::{ident, Float, Ops};
+use super::ir::{ident, Float};
 use super::literals::{f64_array, f64_matrix, usize_lit};
+use super::plan::{self, WithParamsPlan};
+use super::recursive_set::RecursiveSet;
 use super::runtime;
 use super::wrench;
 use super::EmitOptions;
@@ -22,19 +24,17 @@ use crate::params::BaseModel;
 use crate::robot::{Robot, StateBox};
 use crate::simplify::Simplified;
 
-/// What every submodule's emission reads: the inputs, the friction, the simplified model's
-/// harmonic variant, the harmonic bounds and the `G`, `C` forms.
+/// What every part of the rendering reads: the inputs, the options, the friction, the
+/// simplified model's harmonic variant, the harmonic bounds and the `G`, `C` forms.
 pub(super) struct Shared<'a> {
     pub(super) robot: &'a Robot,
     pub(super) base: &'a BaseModel,
     pub(super) s: &'a Simplified,
     pub(super) state_box: &'a StateBox,
     pub(super) options: EmitOptions,
-    pub(super) budget: Option<&'a ErrorBudget>,
     pub(super) dof: usize,
     pub(super) fr: Friction<'a>,
-    pub(super) simplified: Variant<'a>,
-    pub(super) box_doc: String,
+    pub(super) simplified: &'a Variant<'a>,
     pub(super) m_bound: Vec<Vec<f64>>,
     pub(super) h_bound: Vec<f64>,
     pub(super) c_bound: Vec<Vec<f64>>,
@@ -42,6 +42,39 @@ pub(super) struct Shared<'a> {
     pub(super) c_s: Vec<HarmonicForm>,
     /// Whether `C` is emitted (it grows with the model: only with `mod full`).
     pub(super) with_c: bool,
+}
+
+impl<'a> Shared<'a> {
+    /// The rendering of `ctx`'s module, its harmonic variant `simplified`.
+    pub(super) fn new(
+        ctx: &Context<'a>,
+        options: EmitOptions,
+        simplified: &'a Variant<'a>,
+    ) -> Shared<'a> {
+        let s = ctx.simplified;
+        Shared {
+            robot: ctx.robot,
+            base: ctx.base,
+            s,
+            state_box: ctx.state_box(),
+            options,
+            dof: s.dof,
+            fr: Friction::new(ctx.base, s),
+            simplified,
+            m_bound: plan::harmonic_m_bound(ctx),
+            h_bound: s.h.iter().map(|c| c.error_bound()).collect(),
+            c_bound: s
+                .coriolis
+                .chunks(s.dof)
+                .map(|r| r.iter().map(|c| c.error_bound()).collect())
+                .collect(),
+            g_s: s.gravity.iter().map(|c| c.simplified.clone()).collect(),
+            c_s: s.coriolis.iter().map(|c| c.simplified.clone()).collect(),
+            // C's harmonic form grows with the model: for a model too large for `mod full`
+            // it is left out (G, which holds no velocity, stays small)
+            with_c: options.full,
+        }
+    }
 }
 
 impl Shared<'_> {
@@ -79,7 +112,7 @@ impl Shared<'_> {
 /// `mod harmonic`: the simplified model in the paper's form, with its own bounds.
 pub(super) fn harmonic_module(
     sh: &Shared,
-    harmonic: &[forms::Function; 3],
+    harmonic: &[Function; 3],
     harmonic_g_items: TokenStream,
 ) -> Module {
     let (s, dof, fr) = (sh.s, sh.dof, &sh.fr);
@@ -112,7 +145,7 @@ pub(super) fn harmonic_module(
 }
 
 /// `mod exact`: the exact model, customised recursive code.
-pub(super) fn exact_module(sh: &Shared, exact: &forms::RecursiveSet) -> Module {
+pub(super) fn exact_module(sh: &Shared, exact: &RecursiveSet) -> Module {
     let (dof, fr) = (sh.dof, &sh.fr);
     let n_l = usize_lit(dof);
     let (e0, e1, e2, e3) = (
@@ -149,14 +182,7 @@ pub(super) fn full_module(
     let (s, base, options, dof, fr) = (sh.s, sh.base, sh.options, sh.dof, &sh.fr);
     let n_l = usize_lit(dof);
     if options.full {
-        let full = Variant {
-            m: s.m.iter().map(|c| c.compressed.clone()).collect(),
-            h: s.h.iter().map(|c| c.compressed.clone()).collect(),
-            base,
-            dof,
-            runtime: None,
-            names: forms::parameter_names(base),
-        };
+        let full = Variant::full(base, s);
         let fdocs = [
             "The full, exact inertia matrix `M(q)` (no term dropped).",
             "The full, exact `H(q, q̇)`.",
@@ -180,9 +206,10 @@ pub(super) fn full_module(
     }
 }
 
-/// `mod with_params`: the simplified structure with the base parameters given at run time.
-pub(super) fn with_params_module(sh: &Shared) -> (Module, String) {
-    let (base, dof, fr, simplified) = (sh.base, sh.dof, &sh.fr, &sh.simplified);
+/// `mod with_params`: the simplified structure with the base parameters given at run time,
+/// in the forms `plan` chose, and its header line.
+pub(super) fn with_params_module(sh: &Shared, plan: &WithParamsPlan) -> (Module, String) {
+    let (base, dof, fr) = (sh.base, sh.dof, &sh.fr);
     let (g_s, c_s) = (&sh.g_s, &sh.c_s);
     let christoffel =
         |v: &Variant, g: &[HarmonicForm], c: &[HarmonicForm], float, docs: [&str; 2]| {
@@ -190,28 +217,12 @@ pub(super) fn with_params_module(sh: &Shared) -> (Module, String) {
         };
     let fd = |float, runtime| sh.forward_dynamics(float, runtime);
     let wrench_in = |runtime: bool, bound: TokenStream| sh.wrench_in(runtime, bound);
-    let mut runtime = vec![None; base.values.len()];
-    for p in &base.params {
-        runtime[usize::from(p.id)] = Some(format!("p_{}", p.name.to_lowercase()));
-    }
-    let variant = Variant {
-        m: simplified.m.clone(),
-        h: simplified.h.clone(),
-        base,
-        dof,
-        runtime: Some(runtime),
-        names: forms::parameter_names(base),
-    };
-    let pdocs = [
-            "`M_s(q)` with the base parameters read from `p` (the structure simplified for the file's values).",
-            "`H_s(q, q̇)` with the base parameters read from `p`.",
-            "`Γ_s` with the base parameters read from `p`.",
-        ];
-    let (fns, header) = with_params_model(sh, &variant, pdocs);
+    let variant = &plan.variant;
+    let (fns, header) = with_params_model(sh, plan);
     // every friction term: with other values than the file's no term is known to be small
     let pf = fr.function(dof, Float::F64, true, false);
     let pgc = christoffel(
-        &variant,
+        variant,
         g_s,
         c_s,
         Float::F64,
@@ -257,51 +268,27 @@ pub(super) fn with_params_module(sh: &Shared) -> (Module, String) {
     (module, header)
 }
 
-/// `with_params`' `M`, `H`, `Γ` and the fused pair: per function, the recursive form with
-/// the parameters read at run time (exact for any values) where it costs no more operations
-/// than the harmonic form of the simplified structure (`auto`), else the harmonic form;
-/// `form = harmonic` keeps the harmonic form.
-pub(super) fn with_params_model(
-    sh: &Shared,
-    variant: &Variant,
-    pdocs: [&str; 3],
-) -> (TokenStream, String) {
+/// `with_params`' `M`, `H`, `Γ` and the fused pair in the forms `plan` chose.
+fn with_params_model(sh: &Shared, plan: &WithParamsPlan) -> (TokenStream, String) {
     let (dof, fr) = (sh.dof, &sh.fr);
-    let exact = "Recursive form: the exact model (nothing removed) for any values of `p`.";
-    let harmonic = "Harmonic form: the terms selected for the file's values.";
-    let rdocs = [
-        format!("`M(q)` with the base parameters read from `p`. {exact}"),
-        format!("`H(q, q̇)` with the base parameters read from `p`. {exact}"),
-        format!("`Γ` with the base parameters read from `p`. {exact}"),
-        format!("`(mass_matrix(q, p), h_vector(q, qd, p))` in one body. {exact}"),
-    ];
-    let r = runtime::runtime_fns(
-        sh.robot,
-        sh.base,
-        sh.options.fma,
-        sh.state_box,
-        [&rdocs[0], &rdocs[1], &rdocs[2], &rdocs[3]],
-    );
-    let hdocs: Vec<String> = pdocs.iter().map(|d| format!("{d} {harmonic}")).collect();
-    let (hm, hmo) = variant.mass_matrix(Float::F64, &hdocs[0]);
-    let (hh, hho) = variant.h_vector(Float::F64, &hdocs[1]);
-    let (ht, hto) = variant.torque(Float::F64, &hdocs[2]);
-    let cost = |o: &Ops| o.total() + 10 * o.trig;
-    let recursive_allowed = sh.options.form != forms::Form::Harmonic;
-    let pick = |rec: &runtime::RuntimeFn, h: &TokenStream, ho: &Ops| -> (TokenStream, bool) {
-        if recursive_allowed && cost(&rec.ops) <= cost(ho) {
-            (rec.code.clone(), true)
+    let r = &plan.recursive;
+    let [(hm, hmo), (hh, hho), (ht, hto)] = &plan.harmonic;
+    let (hmo, hho, hto) = (*hmo, *hho, *hto);
+    let [m_rec, h_rec, t_rec] = plan.takes_recursive;
+    let pick = |rec: &runtime::RuntimeFn, h: &TokenStream, takes_recursive: bool| {
+        if takes_recursive {
+            rec.code.clone()
         } else {
-            (h.clone(), false)
+            h.clone()
         }
     };
-    let (m, m_rec) = pick(&r.mass_matrix, &hm, &hmo);
-    let (h, h_rec) = pick(&r.h_vector, &hh, &hho);
-    let (t, t_rec) = pick(&r.torque, &ht, &hto);
+    let m = pick(&r.mass_matrix, hm, m_rec);
+    let h = pick(&r.h_vector, hh, h_rec);
+    let t = pick(&r.torque, ht, t_rec);
     let t = fr.wrap(&t, dof, Float::F64, true);
     let (fused, fused_ops) = if m_rec && h_rec {
         (
-            r.mass_matrix_and_h_vector.code,
+            r.mass_matrix_and_h_vector.code.clone(),
             r.mass_matrix_and_h_vector.ops,
         )
     } else {

@@ -23,6 +23,7 @@ use super::forward::{ldlt_factor, ldlt_solve};
 use super::graph::Graph;
 use super::ir::{Float, Ops};
 use super::literals::usize_lit;
+use super::lower;
 use super::recursive::Recursive;
 use crate::robot::{Robot, StateBox};
 
@@ -103,7 +104,7 @@ pub(super) fn jacobian_fns(
     for (k, (name, in_tool_frame, doc)) in kinds.into_iter().enumerate() {
         let mut g = Graph::default();
         let outputs = recursive.jacobian(&mut g, in_tool_frame);
-        let l = forms::lower(&g, &outputs, &["q"], dof, float, fma, state_box);
+        let l = lower::lower(&g, &outputs, &["q"], float, fma, state_box);
         let rows = l.outs.chunks(dof).map(|row| quote!([#(#row),*]));
         let (sig, destructure, stmts) = (&l.sig, &l.destructure, &l.stmts);
         let name = format_ident!("{name}");

@@ -3,7 +3,7 @@
 //! its guaranteed bound, and the errors it makes. What a controller engineer chooses a budget
 //! from, as the `k_t, k_p` sweep is what the paper's harmonic form is chosen from.
 
-use crate::emit::{emit_with_budget, EmitOptions, ErrorBudget};
+use crate::emit::{emit_with_budget, Context, EmitOptions, ErrorBudget};
 use crate::error::Error;
 use crate::params::BaseModel;
 use crate::report::forms::top_level_evaluation;
@@ -71,7 +71,7 @@ pub fn budget_sweep(
     // the budgets side by side on the cores, each emitted and validated on its own
     let jobs: Vec<(&String, &ErrorBudget)> = budgets.iter().zip(&parsed).collect();
     let runs = crate::parallel::map_in_order(&jobs, |&(asked, b)| {
-        let emitted = emit_with_budget(robot, base, s, state_box, options, Some(b));
+        let emitted = emit_with_budget(&Context::new(robot, base, s), options, Some(b));
         let top = top_level_evaluation(&emitted, harmonic, traj);
         let m = vec![0.0; dof * (dof + 1) / 2];
         let v = Validation::with_bounds(

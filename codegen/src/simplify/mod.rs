@@ -1,6 +1,7 @@
 //! Steps 2 and 3 of the paper (drop small terms, then negligible parameters inside the kept
 //! terms) and the guaranteed bound on what they cost.
 
+pub(crate) mod drop;
 pub mod enclose;
 pub mod friction;
 
