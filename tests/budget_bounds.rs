@@ -10,7 +10,7 @@ mod common;
 use common::reference;
 use dynsimp::budget_variants::{kr500_0_1pct, kr500_1pct, kr500_5pct};
 use dynsimp::kuka_kr500_2mt as kr500;
-use dynsimp_codegen::emit::budget::Rng;
+use dynsimp_codegen::test_support::Rng;
 
 const N: usize = 6;
 const STATES: usize = 1_000_000;

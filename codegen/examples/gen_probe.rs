@@ -9,8 +9,8 @@ fn main() {
                 .cargo_metadata(false)
                 .generate_code()
                 .unwrap();
-            let o = &g.emitted.simplified_ops;
-            let f = g.emitted.full_ops.as_ref().unwrap();
+            let o = &g.emitted.simplified_ops();
+            let f = g.emitted.full_ops().unwrap();
             eprintln!(
                 "{split} kt={kt} kp={kp}: M {} H {} tau {} | full M {} H {} tau {}",
                 o.mass_matrix.total(),

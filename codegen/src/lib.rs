@@ -44,6 +44,7 @@ pub use simplify::Reference;
 pub mod test_support {
     use std::sync::Arc;
 
+    pub use crate::emit::budget::Rng;
     pub use crate::emit::forms::GraphFn;
     pub use crate::emit::graph::{Graph, Id};
     pub use crate::emit::recursive::Recursive;

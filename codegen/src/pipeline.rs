@@ -21,6 +21,7 @@ pub const FULL_MODEL_TERM_LIMIT: usize = 20_000;
 /// multiply-adds, the `f32` module, the full model when it has at most
 /// [`FULL_MODEL_TERM_LIMIT`] terms, no error budget.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct Options {
     /// Step 2 threshold `k_t` (Eq. 16), a fraction in [0, 1).
     pub kt: f64,
@@ -93,6 +94,7 @@ pub fn check_fraction_option(option: &str, k: f64) -> Result<f64, Error> {
 
 /// A robot simplified over its box: what every later use reads.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Simplification {
     /// The robot as loaded.
     pub robot: Robot,
@@ -126,8 +128,16 @@ pub fn simplify_file(
     })
 }
 
+impl Simplification {
+    /// The three, borrowed as one value: what the emitter reads.
+    pub fn context(&self) -> Context<'_> {
+        Context::new(&self.robot, &self.base, &self.simplified)
+    }
+}
+
 /// What [`generate`] produced.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Generated {
     /// The robot's name: its module's name.
     pub name: String,
@@ -142,11 +152,8 @@ pub struct Generated {
 
 /// The whole pipeline: the robot file at `path` to its generated module.
 pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Generated, Error> {
-    let Simplification {
-        robot,
-        base,
-        simplified: s,
-    } = simplify_file(path, options, names)?;
+    let simplification = simplify_file(path, options, names)?;
+    let (robot, s) = (&simplification.robot, &simplification.simplified);
     // the full model's size decides whether `mod full` is worth emitting
     let full_terms: usize = s.components().map(|c| c.compressed.len()).sum();
     let emit_options = EmitOptions {
@@ -156,7 +163,7 @@ pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Gene
         fma: options.fma,
     };
     let emitted = emit_with_budget(
-        &Context::new(&robot, &base, &s),
+        &simplification.context(),
         emit_options,
         options.budget.as_ref(),
     );

@@ -160,11 +160,11 @@ fn fraction_budgets_are_of_the_largest_torque_seen_over_the_box() {
 
 #[test]
 fn absolute_and_separate_m_h_budgets() {
-    let budget = ErrorBudget {
-        torque: "50,150,40,10,10,3".parse().unwrap(),
-        mass_matrix: Some(Amount::Fraction(0.01)),
-        h_vector: Some("2%".parse().unwrap()),
-    };
+    let budget = ErrorBudget::new(
+        "50,150,40,10,10,3".parse().unwrap(),
+        Some(Amount::Fraction(0.01)),
+        Some("2%".parse().unwrap()),
+    );
     let e = generate("../robots/puma560.toml", budget);
     let t = result(&e, "torque");
     assert_eq!(t.budget, [50.0, 150.0, 40.0, 10.0, 10.0, 3.0]);

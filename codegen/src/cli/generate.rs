@@ -53,15 +53,13 @@ pub struct Args {
 
 pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     // generate everything before writing anything: an error leaves DIR as it was
-    let options = Options {
-        f32: !args.no_f32,
-        fma: !args.no_fma,
-        form: args.form,
-        // without --no-full the pipeline's own rule decides (as in build.rs)
-        full: args.no_full.then_some(false),
-        budget: args.budget.error_budget(),
-        ..args.thresholds.options(&args.boxes)
-    };
+    let mut options = args.thresholds.options(&args.boxes);
+    options.f32 = !args.no_f32;
+    options.fma = !args.no_fma;
+    options.form = args.form;
+    // without --no-full the pipeline's own rule decides (as in build.rs)
+    options.full = args.no_full.then_some(false);
+    options.budget = args.budget.error_budget();
     // side by side on the cores; the first error in the order given is the one reported
     let results = map_in_order(&args.robots, |robot| {
         generate(robot, &options, ["--kt", "--kp"])

@@ -165,11 +165,9 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let validation = Validation::new(&evaluation, &s, state_box, &traj);
     progress(start, "emitting the module and validating every form");
     // `mod full` and `mod f32` change nothing of the forms validated here
-    let options = EmitOptions {
-        full: false,
-        f32: false,
-        ..EmitOptions::default()
-    };
+    let mut options = EmitOptions::default();
+    options.full = false;
+    options.f32 = false;
     let budget = args.budget.error_budget();
     if let Some(b) = &budget {
         check_budget(&robot, b)?;

@@ -84,11 +84,9 @@ pub fn budget_results(
     budget: &ErrorBudget,
 ) -> Result<Vec<BudgetResult>, Error> {
     check_budget(robot, budget)?;
-    let options = EmitOptions {
-        full: false,
-        f32: false,
-        ..EmitOptions::default()
-    };
+    let mut options = EmitOptions::default();
+    options.full = false;
+    options.f32 = false;
     let ctx = Context::new(robot, base, s);
     Ok(emit_with_budget(&ctx, options, Some(budget))
         .budget()

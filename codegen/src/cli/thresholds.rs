@@ -4,7 +4,7 @@ use std::path::Path;
 
 use dynsimp_codegen::emit::{Amount, ErrorBudget};
 use dynsimp_codegen::params::BaseModel;
-use dynsimp_codegen::pipeline::{simplify_file, Options, Simplification};
+use dynsimp_codegen::pipeline::{simplify_file, Options};
 use dynsimp_codegen::robot::Robot;
 use dynsimp_codegen::simplify::{Reference, Simplified};
 use dynsimp_codegen::Error;
@@ -42,14 +42,13 @@ pub struct ThresholdArgs {
 impl ThresholdArgs {
     /// The options of the pipeline these arguments and `boxes` describe.
     pub fn options(&self, boxes: &BoxArgs) -> Options {
-        Options {
-            kt: self.kt,
-            kp: self.kp,
-            g: boxes.g,
-            split: boxes.split,
-            box_name: boxes.box_name.clone(),
-            ..Options::default()
-        }
+        let mut options = Options::default();
+        options.kt = self.kt;
+        options.kp = self.kp;
+        options.g = boxes.g;
+        options.split = boxes.split;
+        options.box_name = boxes.box_name.clone();
+        options
     }
 }
 
@@ -72,11 +71,9 @@ pub struct BudgetArgs {
 
 impl BudgetArgs {
     pub fn error_budget(&self) -> Option<ErrorBudget> {
-        self.budget.clone().map(|torque| ErrorBudget {
-            torque,
-            mass_matrix: self.budget_m.clone(),
-            h_vector: self.budget_h.clone(),
-        })
+        self.budget
+            .clone()
+            .map(|torque| ErrorBudget::new(torque, self.budget_m.clone(), self.budget_h.clone()))
     }
 }
 
@@ -87,13 +84,9 @@ pub fn run_simplification(
     thresholds: &ThresholdArgs,
     args: &BoxArgs,
 ) -> Result<(Robot, BaseModel, Simplified), Error> {
-    let Simplification {
-        robot,
-        base,
-        simplified,
-    } = simplify_file(robot_path, &thresholds.options(args), ["--kt", "--kp"])?;
-    super::print_warnings(robot_path, &robot.notes);
-    Ok((robot, base, simplified))
+    let s = simplify_file(robot_path, &thresholds.options(args), ["--kt", "--kp"])?;
+    super::print_warnings(robot_path, &s.robot.notes);
+    Ok((s.robot, s.base, s.simplified))
 }
 
 /// The chosen box, or an error naming `--box`.

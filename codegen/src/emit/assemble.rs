@@ -36,6 +36,7 @@ impl Module {
 
 /// The files of one robot's module.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Files {
     /// `(file name, text)` inside the robot's directory: `mod.rs` first.
     pub files: Vec<(String, String)>,

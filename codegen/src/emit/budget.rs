@@ -12,6 +12,7 @@ use crate::robot::StateBox;
 /// One budget: a fraction of each output's largest magnitude over the box, or absolute values
 /// (one for every output, or one per joint).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Amount {
     /// A fraction of each output's largest magnitude over the box (`1%` is 0.01).
     Fraction(f64),
@@ -73,6 +74,7 @@ impl std::fmt::Display for Amount {
 /// The budget of `torque` and, optionally, of `mass_matrix` and `h_vector` (which are emitted
 /// as without a budget when theirs is not given).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct ErrorBudget {
     /// The budget of `torque`.
     pub torque: Amount,
@@ -80,6 +82,17 @@ pub struct ErrorBudget {
     pub mass_matrix: Option<Amount>,
     /// The budget of `h_vector`; `None`: emitted as without a budget.
     pub h_vector: Option<Amount>,
+}
+
+impl ErrorBudget {
+    /// The budget of `torque` and, where given, of `mass_matrix` and `h_vector`.
+    pub fn new(torque: Amount, mass_matrix: Option<Amount>, h_vector: Option<Amount>) -> Self {
+        ErrorBudget {
+            torque,
+            mass_matrix,
+            h_vector,
+        }
+    }
 }
 
 impl From<Amount> for ErrorBudget {
@@ -101,6 +114,7 @@ impl std::str::FromStr for ErrorBudget {
 
 /// What pruning one function to its budget reached.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct BudgetResult {
     /// `mass_matrix`, `h_vector` or `torque`.
     pub function: String,
@@ -234,7 +248,8 @@ pub fn resolve(
 /// How the nodes' values are enclosed over the box.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Enclosure {
-    /// Interval arithmetic.
+    /// Interval arithmetic: what `recursive_set::ENCLOSURE` was measured against.
+    #[allow(dead_code)]
     Interval,
     /// Affine arithmetic intersected with the intervals.
     Affine,

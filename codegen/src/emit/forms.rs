@@ -6,12 +6,16 @@ use std::sync::Arc;
 use proc_macro2::TokenStream;
 
 use super::graph::{Graph, Id};
+// the reach probe (`graph::prune_reach`) reads the box ranges from here
 use super::ir::Ops;
+#[cfg(test)]
+pub(crate) use super::lower::input_range;
 use crate::params::BaseModel;
 use crate::symbolic::ParamId;
 
 /// Which form the top-level functions take.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub enum Form {
     /// The simplified harmonic form of the paper.
     Harmonic,
@@ -49,6 +53,7 @@ impl std::str::FromStr for Form {
 
 /// The form an emitted function takes (what [`Form::Auto`] chose).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum FunctionForm {
     /// The paper's harmonic form (a sum of trigonometric terms).
     Harmonic,

@@ -19,9 +19,9 @@
 //! The renderers (`render.rs`, `submodules.rs`, `f32.rs`) read the plan and choose nothing.
 
 mod assemble;
-pub mod budget;
+pub(crate) mod budget;
 mod christoffel;
-pub mod constants;
+pub(crate) mod constants;
 mod context;
 mod emitted;
 mod f32;
@@ -62,8 +62,9 @@ use crate::params::BaseModel;
 use crate::robot::Robot;
 use crate::simplify::Simplified;
 
-/// Which optional parts to emit.
+/// Which optional parts to emit (build from [`Default`], then set fields).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct EmitOptions {
     /// Also emit the exact model in `mod full`.
     pub full: bool,
@@ -93,7 +94,7 @@ pub fn emit(ctx: &Context, options: EmitOptions) -> Emitted {
     emit_with_budget(ctx, options, None)
 }
 
-/// As [`emit`], the recursive form pruned to `budget` (see [`budget`]): the top-level
+/// As [`emit`], the recursive form pruned to `budget` (see [`ErrorBudget`]): the top-level
 /// `torque` (and `mass_matrix`, `h_vector` where the budget gives theirs) is the cheapest
 /// code found whose bound over the box is proven within it.
 pub fn emit_with_budget(
