@@ -53,7 +53,7 @@ pub use context::Context;
 pub use emitted::{Emitted, OpReport};
 pub(crate) use forms::GraphFn;
 pub use forms::{Form, FunctionForm};
-pub use ir::{Float, Ops};
+pub use ir::Ops;
 pub use lower::F32_SINCOS_ERROR;
 pub use wrench::ToolJacobian;
 

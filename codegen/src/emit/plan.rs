@@ -138,6 +138,15 @@ pub(super) fn harmonic_m_bound(ctx: &Context) -> Vec<Vec<f64>> {
         .collect()
 }
 
+/// The harmonic form's bounds of `M` (the full matrix by rows), `H` and `Γ`: what `k_t`,
+/// `k_p` asked for.
+fn harmonic_bounds(ctx: &Context) -> [Vec<f64>; 3] {
+    let s = ctx.simplified;
+    let m: Vec<f64> = harmonic_m_bound(ctx).into_iter().flatten().collect();
+    let h: Vec<f64> = s.h.iter().map(|c| c.error_bound()).collect();
+    [m, h, s.tau_bounds.clone()]
+}
+
 /// Every decision for `ctx`'s module under `options` and `budget`.
 pub(super) fn plan<'a>(
     ctx: &Context<'a>,
@@ -156,13 +165,11 @@ pub(super) fn plan<'a>(
         format!("The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over {box_doc}, `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`."),
     ];
     // the harmonic form, and the recursive forms (negligible parameters removed, and exact)
-    let flat_m: Vec<f64> = harmonic_m_bound(ctx).into_iter().flatten().collect();
-    let h_bound: Vec<f64> = s.h.iter().map(|c| c.error_bound()).collect();
     let zeros = |n: usize| vec![0.0; n];
     let harmonic = simplified.functions(
         Float::F64,
         [&docs[0], &docs[1], &docs[2]],
-        [flat_m, h_bound, s.tau_bounds.clone()],
+        harmonic_bounds(ctx),
         [zeros(dof * dof), zeros(dof), zeros(dof)],
     );
     let gravity_doc = gravity_doc(&box_doc);
@@ -344,12 +351,10 @@ fn f32_plan(
         format!("`H_s(q, q̇)` in single precision; over {box_doc}, `|H_i − H_s,i| ≤ H_VECTOR_ERROR_BOUND[i]`, f32 rounding included."),
         format!("`Γ_s` in single precision; over {box_doc}, `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`, f32 rounding included."),
     ];
-    let flat_m: Vec<f64> = harmonic_m_bound(ctx).into_iter().flatten().collect();
-    let h_bound: Vec<f64> = s.h.iter().map(|c| c.error_bound()).collect();
     let harmonic32 = simplified.functions(
         Float::F32,
         [&docs32[0], &docs32[1], &docs32[2]],
-        [flat_m, h_bound, s.tau_bounds.clone()],
+        harmonic_bounds(ctx),
         [round_m, ah, round_t],
     );
     let set = SetOptions {
