@@ -4,8 +4,7 @@
 
 use std::path::Path;
 
-use crate::emit::budget::check;
-use crate::emit::{emit_with_budget, EmitOptions, Emitted, ErrorBudget, Form};
+use crate::emit::{emit_with_budget, Context, EmitOptions, Emitted, ErrorBudget, Form};
 use crate::error::Error;
 use crate::harmonic::Split;
 use crate::model::Model;
@@ -22,6 +21,7 @@ pub const FULL_MODEL_TERM_LIMIT: usize = 20_000;
 /// multiply-adds, the `f32` module, the full model when it has at most
 /// [`FULL_MODEL_TERM_LIMIT`] terms, no error budget.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct Options {
     /// Step 2 threshold `k_t` (Eq. 16), a fraction in [0, 1).
     pub kt: f64,
@@ -94,6 +94,7 @@ pub fn check_fraction_option(option: &str, k: f64) -> Result<f64, Error> {
 
 /// A robot simplified over its box: what every later use reads.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Simplification {
     /// The robot as loaded.
     pub robot: Robot,
@@ -103,7 +104,8 @@ pub struct Simplification {
     pub simplified: Simplified,
 }
 
-/// Load → derive → base parameters → box → simplify, with the magnitudes checked.
+/// Load → derive → base parameters → box → simplify, with the budget (when the options
+/// give one) and the magnitudes checked.
 /// `names` are the threshold options as the caller spells them, for errors.
 pub fn simplify_file(
     path: &Path,
@@ -112,6 +114,9 @@ pub fn simplify_file(
 ) -> Result<Simplification, Error> {
     let thresholds = options.thresholds(names)?;
     let robot = robot::load(path)?;
+    if let Some(b) = &options.budget {
+        b.check(robot.dof())?;
+    }
     let base = derive_base_model(&robot)?;
     let (label, state_box) = named_box(&robot, options.box_name.as_deref(), "box")?;
     let simplified = simplify(&base, state_box, &label, thresholds);
@@ -123,8 +128,16 @@ pub fn simplify_file(
     })
 }
 
+impl Simplification {
+    /// The three, borrowed as one value: what the emitter reads.
+    pub fn context(&self) -> Context<'_> {
+        Context::new(&self.robot, &self.base, &self.simplified)
+    }
+}
+
 /// What [`generate`] produced.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Generated {
     /// The robot's name: its module's name.
     pub name: String,
@@ -139,17 +152,8 @@ pub struct Generated {
 
 /// The whole pipeline: the robot file at `path` to its generated module.
 pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Generated, Error> {
-    let Simplification {
-        robot,
-        base,
-        simplified: s,
-    } = simplify_file(path, options, names)?;
-    if let Some(b) = &options.budget {
-        let amounts = [Some(&b.torque), b.mass_matrix.as_ref(), b.h_vector.as_ref()];
-        for a in amounts.into_iter().flatten() {
-            check(a, robot.dof()).map_err(|e| Error::option("budget", e))?;
-        }
-    }
+    let simplification = simplify_file(path, options, names)?;
+    let (robot, s) = (&simplification.robot, &simplification.simplified);
     // the full model's size decides whether `mod full` is worth emitting
     let full_terms: usize = s.components().map(|c| c.compressed.len()).sum();
     let emit_options = EmitOptions {
@@ -159,10 +163,7 @@ pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Gene
         fma: options.fma,
     };
     let emitted = emit_with_budget(
-        &robot,
-        &base,
-        &s,
-        &s.state_box,
+        &simplification.context(),
         emit_options,
         options.budget.as_ref(),
     );

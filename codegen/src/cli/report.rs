@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use dynsimp_codegen::emit::{emit_with_budget as emit_module, EmitOptions};
+use dynsimp_codegen::emit::{emit_with_budget as emit_module, Context, EmitOptions};
 use dynsimp_codegen::report::budget_sweep::{budget_sweep, DEFAULT_BUDGETS};
 use dynsimp_codegen::report::eq1::validate_eq1;
 use dynsimp_codegen::report::forms::{top_level_evaluation, validate_forms};
@@ -165,16 +165,14 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let validation = Validation::new(&evaluation, &s, state_box, &traj);
     progress(start, "emitting the module and validating every form");
     // `mod full` and `mod f32` change nothing of the forms validated here
-    let options = EmitOptions {
-        full: false,
-        f32: false,
-        ..EmitOptions::default()
-    };
+    let mut options = EmitOptions::default();
+    options.full = false;
+    options.f32 = false;
     let budget = args.budget.error_budget();
     if let Some(b) = &budget {
-        check_budget(&args.robot, &robot, b)?;
+        check_budget(&robot, b)?;
     }
-    let emitted = emit_module(&robot, &base, &s, state_box, options, budget.as_ref());
+    let emitted = emit_module(&Context::new(&robot, &base, &s), options, budget.as_ref());
     let top = top_level_evaluation(&emitted, &evaluation, &traj);
     let forms = validate_forms(&emitted, &top, &evaluation, &validation, state_box, &traj);
     let eq1 = validate_eq1(&robot, &base, &s, &emitted, &top, &traj);

@@ -36,6 +36,7 @@ impl Module {
 
 /// The files of one robot's module.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Files {
     /// `(file name, text)` inside the robot's directory: `mod.rs` first.
     pub files: Vec<(String, String)>,
@@ -64,7 +65,7 @@ fn inner_doc(doc: &str) -> TokenStream {
 
 /// The kernel file of `fma` (`kernel.rs`) or of the portable build (`kernel_portable.rs`).
 pub(super) fn kernel_file(fma: bool) -> (String, String) {
-    let items = super::kernel_items(fma);
+    let items = super::kernel::kernel_items(fma);
     let doc = inner_doc(
         "Branch-free `sin`/`cos` for the joint angles (falls back to `libm` far outside\nany joint range), and the fused multiply-add the generated functions call.",
     );

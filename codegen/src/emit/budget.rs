@@ -5,12 +5,14 @@
 use serde::Serialize;
 
 use super::graph::{Graph, Id};
+use crate::error::Error;
 use crate::interval::Interval;
 use crate::robot::StateBox;
 
 /// One budget: a fraction of each output's largest magnitude over the box, or absolute values
 /// (one for every output, or one per joint).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Amount {
     /// A fraction of each output's largest magnitude over the box (`1%` is 0.01).
     Fraction(f64),
@@ -72,6 +74,7 @@ impl std::fmt::Display for Amount {
 /// The budget of `torque` and, optionally, of `mass_matrix` and `h_vector` (which are emitted
 /// as without a budget when theirs is not given).
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub struct ErrorBudget {
     /// The budget of `torque`.
     pub torque: Amount,
@@ -79,6 +82,17 @@ pub struct ErrorBudget {
     pub mass_matrix: Option<Amount>,
     /// The budget of `h_vector`; `None`: emitted as without a budget.
     pub h_vector: Option<Amount>,
+}
+
+impl ErrorBudget {
+    /// The budget of `torque` and, where given, of `mass_matrix` and `h_vector`.
+    pub fn new(torque: Amount, mass_matrix: Option<Amount>, h_vector: Option<Amount>) -> Self {
+        ErrorBudget {
+            torque,
+            mass_matrix,
+            h_vector,
+        }
+    }
 }
 
 impl From<Amount> for ErrorBudget {
@@ -100,6 +114,7 @@ impl std::str::FromStr for ErrorBudget {
 
 /// What pruning one function to its budget reached.
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct BudgetResult {
     /// `mass_matrix`, `h_vector` or `torque`.
     pub function: String,
@@ -183,8 +198,24 @@ fn state_value(name: &str, q: &[f64], qd: &[f64], qdd: &[f64], n: usize) -> f64 
     }
 }
 
+impl ErrorBudget {
+    /// Whether every amount fits a robot of `joints` joints (absolute values: one, or one
+    /// per joint); the error names the option `budget`.
+    pub fn check(&self, joints: usize) -> Result<(), Error> {
+        [
+            Some(&self.torque),
+            self.mass_matrix.as_ref(),
+            self.h_vector.as_ref(),
+        ]
+        .into_iter()
+        .flatten()
+        .try_for_each(|a| fits(a, joints))
+        .map_err(|reason| Error::option("budget", reason))
+    }
+}
+
 /// Whether an amount fits `joints` joints (absolute values: one, or one per joint).
-pub fn check(amount: &Amount, joints: usize) -> Result<(), String> {
+fn fits(amount: &Amount, joints: usize) -> Result<(), String> {
     match amount {
         Amount::Absolute(v) if v.len() != 1 && v.len() != joints => Err(format!(
             "{} budget values for {joints} joints: give one, or one per joint",
@@ -195,7 +226,8 @@ pub fn check(amount: &Amount, joints: usize) -> Result<(), String> {
 }
 
 /// The per-output budget: a fraction of the sampled largest magnitudes, or absolute values
-/// (one for all outputs, or one per joint: `joint_of(output)` says which; see [`check`]).
+/// (one for all outputs, or one per joint: `joint_of(output)` says which; see
+/// [`ErrorBudget::check`]).
 pub fn resolve(
     amount: &Amount,
     largest: &dyn Fn() -> Vec<f64>,
@@ -216,7 +248,8 @@ pub fn resolve(
 /// How the nodes' values are enclosed over the box.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Enclosure {
-    /// Interval arithmetic.
+    /// Interval arithmetic: what `recursive_set::ENCLOSURE` was measured against.
+    #[allow(dead_code)]
     Interval,
     /// Affine arithmetic intersected with the intervals.
     Affine,

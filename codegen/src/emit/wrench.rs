@@ -22,8 +22,9 @@ use super::forms;
 use super::forward::{ldlt_factor, ldlt_solve};
 use super::graph::Graph;
 use super::ir::{Float, Ops};
+use super::literals::usize_lit;
+use super::lower;
 use super::recursive::Recursive;
-use super::usize_lit;
 use crate::robot::{Robot, StateBox};
 
 /// Relative size below which a pivot of `J Jᵀ` (or `Jᵀ J`) counts as singular: the pivot
@@ -103,7 +104,7 @@ pub(super) fn jacobian_fns(
     for (k, (name, in_tool_frame, doc)) in kinds.into_iter().enumerate() {
         let mut g = Graph::default();
         let outputs = recursive.jacobian(&mut g, in_tool_frame);
-        let l = forms::lower(&g, &outputs, &["q"], dof, float, fma, state_box);
+        let l = lower::lower(&g, &outputs, &["q"], float, fma, state_box);
         let rows = l.outs.chunks(dof).map(|row| quote!([#(#row),*]));
         let (sig, destructure, stmts) = (&l.sig, &l.destructure, &l.stmts);
         let name = format_ident!("{name}");
