@@ -366,20 +366,21 @@ fn f32_special_values() {
         let (s, c) = kernel::sincosf(x);
         assert_eq!((s, c), (x, 1.0), "x = {x:e}");
     }
-    for x in [f32::INFINITY, f32::NEG_INFINITY, f32::NAN, -f32::NAN] {
+    for x in [
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NAN,
+        -f32::NAN,
+        f32::from_bits(0x7f80_0001),
+        f32::from_bits(0xffc0_1234),
+    ] {
         let (s, c) = kernel::sincosf(x);
         assert!(s.is_nan() && c.is_nan(), "x = {x}: ({s}, {c})");
-    }
-    let mut rng = StdRng::seed_from_u64(0x5eed_1a32);
-    let mut xs = vec![LIMIT_F32, LIMIT_F32.next_up(), 1e5, 1e30, f32::MAX];
-    xs.extend((0..10_000).map(|_| LIMIT_F32 * 2f32.powf(rng.gen_range(0.0..110.0))));
-    for x in xs.iter().flat_map(|&x| [x, -x]) {
-        let (s, c) = kernel::sincosf(x);
-        let (ls, lc) = libm::sincosf(x);
+        let (s, c) = kernel::sincosf_all([0.5, x, 1e30]);
+        assert!(s[1].is_nan() && c[1].is_nan(), "x = {x} among others");
         assert_eq!(
-            (s.to_bits(), c.to_bits()),
-            (ls.to_bits(), lc.to_bits()),
-            "x = {x:e}"
+            (s[0], s[2]),
+            (kernel::sincosf(0.5).0, kernel::sincosf(1e30).0)
         );
     }
     let below = LIMIT_F32.next_down();
@@ -387,6 +388,190 @@ fn f32_special_values() {
         "just below 2^14",
         measure32([below, -below, below.next_down(), -below.next_down()]),
     );
+}
+
+/// The bits of 2/π after the binary point, computed here independently of the kernel's
+/// table: π by Machin's formula (π = 16·atan(1/5) − 4·atan(1/239)) in fixed point with
+/// `FRACTION_WORDS` 32-bit words after the point, then 2/π by binary long division.
+fn two_over_pi_words(count: usize) -> Vec<u32> {
+    const FRACTION_WORDS: usize = 12;
+    // little-endian words, the last one the integer part
+    type Fixed = Vec<u32>;
+    fn div_small(a: &mut Fixed, d: u32) {
+        let mut rem = 0u64;
+        for w in a.iter_mut().rev() {
+            let cur = (rem << 32) | u64::from(*w);
+            *w = (cur / u64::from(d)) as u32;
+            rem = cur % u64::from(d);
+        }
+    }
+    fn add(a: &mut Fixed, b: &Fixed, sign: i64) {
+        let mut carry = 0i64;
+        for (x, y) in a.iter_mut().zip(b) {
+            let v = i64::from(*x) + sign * i64::from(*y) + carry;
+            *x = v.rem_euclid(1 << 32) as u32;
+            carry = v.div_euclid(1 << 32);
+        }
+    }
+    fn is_zero(a: &Fixed) -> bool {
+        a.iter().all(|&w| w == 0)
+    }
+    let one = |v: u32| {
+        let mut f = vec![0u32; FRACTION_WORDS + 1];
+        f[FRACTION_WORDS] = v;
+        f
+    };
+    // atan(1/n)·factor = Σ (−1)^k·factor/((2k+1)·n^(2k+1))
+    let atan_inv = |n: u32, factor: u32| {
+        let mut power = one(factor);
+        div_small(&mut power, n);
+        let mut sum = one(0);
+        let mut k = 0u32;
+        while !is_zero(&power) {
+            let mut term = power.clone();
+            div_small(&mut term, 2 * k + 1);
+            add(&mut sum, &term, if k % 2 == 0 { 1 } else { -1 });
+            div_small(&mut power, n * n);
+            k += 1;
+        }
+        sum
+    };
+    let mut pi = atan_inv(5, 16);
+    add(&mut pi, &atan_inv(239, 4), -1);
+    // 2/π bit by bit: the remainder doubles and loses π where it can
+    let greater_eq = |a: &Fixed, b: &Fixed| {
+        for (x, y) in a.iter().rev().zip(b.iter().rev()) {
+            if x != y {
+                return x > y;
+            }
+        }
+        true
+    };
+    let mut rem = one(2);
+    let mut words = vec![0u32; count];
+    for i in 0..32 * count {
+        let doubled = rem.clone();
+        add(&mut rem, &doubled, 1);
+        if greater_eq(&rem, &pi) {
+            add(&mut rem, &pi, -1);
+            words[i / 32] |= 1 << (31 - i % 32);
+        }
+    }
+    words
+}
+
+/// `x·2/π mod 4` as a 64-bit fraction of a quarter turn, from `two_over_pi_words`: for the
+/// adversarial search, an exact computation of how close `x` falls to a multiple of π/2.
+fn distance_to_multiple_of_pi_2(x: f32, bits: &[u32]) -> u64 {
+    let b = x.to_bits();
+    let m = u128::from((b & 0x007f_ffff) | 0x0080_0000);
+    let e = ((b >> 23) & 0xff) as i32;
+    // x·2/π = m·2^(e−150)·Σ bit_i·2^-i: the bits i ≥ e − 151 (the ones before give
+    // multiples of 4), 96 of them, as an integer times 2^-(start + 95)
+    let start = (e - 151).max(1);
+    let mut window = 0u128;
+    for i in start..start + 96 {
+        let i = (i - 1) as usize;
+        let bit = (bits[i / 32] >> (31 - i % 32)) & 1;
+        window = (window << 1) | u128::from(bit);
+    }
+    // scaled by 2^(e − 150 − start − 95); the fraction is the low `150 + start + 95 − e` bits
+    let point = (150 + start + 95 - e) as u32;
+    let product = m * window;
+    let fraction = (product & ((1u128 << point) - 1)) << (128 - point);
+    let f = (fraction >> 64) as u64;
+    f.min(f.wrapping_neg())
+}
+
+#[test]
+fn two_over_pi_machin_bits_are_sane() {
+    // 2/π = 0.63661977236758134…: the first word against f64
+    let words = two_over_pi_words(2);
+    let approx = f64::from(words[0]) / 2f64.powi(32) + f64::from(words[1]) / 2f64.powi(64);
+    assert!((approx - 2.0 / PI).abs() < 1e-16, "{approx}");
+}
+
+/// Errors of the `f32` kernel beyond the Cody–Waite range, against `f64` `sin`/`cos` of the
+/// same (exact) argument, whose reduction is exact for every double: in ulps of the result,
+/// with no absolute allowance (the exact reduction keeps its relative accuracy next to the
+/// zeros of sin and cos).
+fn measure32_large(xs: impl IntoIterator<Item = f32>) -> (Worst, Worst) {
+    let (mut ws, mut wc) = (Worst::default(), Worst::default());
+    for x in xs {
+        assert!(
+            x.is_finite() && x.abs() >= LIMIT_F32,
+            "{x:e} is not on the large path"
+        );
+        let (s, c) = kernel::sincosf(x);
+        let xd = x as f64;
+        let (rs, rc) = (xd.sin(), xd.cos());
+        ws.add(xd, s as f64, rs as f32 as f64, ulp32(rs as f32), 0.0);
+        wc.add(xd, c as f64, rc as f32 as f64, ulp32(rc as f32), 0.0);
+        for (w, got, exact) in [(&mut ws, s, rs), (&mut wc, c, rc)] {
+            let u = (got as f64 - exact).abs() / ulp32(exact as f32);
+            if u > w.exact_ulps {
+                w.exact_ulps = u;
+                w.exact_at = xd;
+            }
+        }
+        let (s, c) = (s as f64, c as f64);
+        ws.pythagoras = ws.pythagoras.max((s * s + c * c - 1.0).abs());
+        ws.points += 1;
+        wc.points += 1;
+    }
+    (ws, wc)
+}
+
+#[test]
+fn f32_kernel_table_is_two_over_pi() {
+    let words = two_over_pi_words(7);
+    assert_eq!(kernel::TWO_OVER_PI_BITS[0], 0);
+    assert_eq!(&kernel::TWO_OVER_PI_BITS[1..], &words[..]);
+}
+
+#[test]
+fn f32_large_arguments_random_over_every_exponent() {
+    let mut rng = StdRng::seed_from_u64(0x5eed_b16a);
+    let mut xs = vec![LIMIT_F32, LIMIT_F32.next_up(), 1e5, 1e30, f32::MAX, 3e38];
+    for e in 141u32..=254 {
+        for _ in 0..3000 {
+            let bits = (e << 23) | rng.gen_range(0..1u32 << 23);
+            xs.push(f32::from_bits(bits));
+        }
+    }
+    let xs: Vec<f32> = xs.iter().flat_map(|&x| [x, -x]).collect();
+    check32("random |x| in [2^14, MAX]", measure32_large(xs));
+}
+
+#[test]
+fn f32_large_arguments_next_to_multiples_of_pi_2() {
+    // per exponent, the significands whose x falls closest to a multiple of π/2, found by an
+    // exhaustive search in exact integer arithmetic over a sample of 2^18 significands in
+    // each binade (every 32nd), and their neighbours
+    let bits = two_over_pi_words(8);
+    let mut xs = Vec::new();
+    let mut closest = u64::MAX;
+    for e in 141u32..=254 {
+        let mut best = (u64::MAX, 0u32);
+        for m in (0..1u32 << 23).step_by(32) {
+            let x = f32::from_bits((e << 23) | m);
+            let d = distance_to_multiple_of_pi_2(x, &bits);
+            if d < best.0 {
+                best = (d, m);
+            }
+        }
+        closest = closest.min(best.0);
+        let x = f32::from_bits((e << 23) | best.1);
+        for y in [x, x.next_up(), x.next_down()] {
+            xs.push(y);
+            xs.push(-y);
+        }
+    }
+    eprintln!(
+        "closest to a multiple of π/2: {:.3e} of a quarter turn",
+        closest as f64 / 2f64.powi(64)
+    );
+    check32("next to k·π/2, |x| ≥ 2^14", measure32_large(xs));
 }
 
 /// `sincos_all` and `sincosf_all` give each element the bits of the scalar kernel, whatever
