@@ -5,6 +5,7 @@ mod assemble;
 pub mod budget;
 mod christoffel;
 pub mod constants;
+mod f32_box;
 mod forms;
 mod forward;
 mod forward_bound;
@@ -1444,6 +1445,15 @@ fn f32_module(
             torque: chosen32[2].ops,
             mass_matrix_and_h_vector: fused32.ops,
         });
+        let box32 = f32_box::items(
+            state_box,
+            &m32,
+            &h32,
+            &t32,
+            &g32,
+            with_c.then_some(&c32[..]),
+            fr.is_modelled().then_some(&fr32[..]),
+        );
         let (mb, hb, tb) = (f64_matrix(&m32), f64_array(&h32), f64_array(&t32));
         Some(Module {
             name: "f32",
@@ -1459,6 +1469,7 @@ fn f32_module(
                 pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = #tb;
                 #fb32_item
                 #fns
+                #box32
             },
         })
     } else {
