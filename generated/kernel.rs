@@ -203,22 +203,28 @@ fn sincos_x4(x: [f64; 4]) -> ([f64; 4], [f64; 4]) {
         (sin_out, cos_out)
     }
 }
-/// `(sin x, cos x)` in single precision, computed in `f32` only (a Cortex-M4F has no
-/// double-precision hardware), without branches on the quadrant.
+/// `(sin x, cos x)` in single precision, computed in `f32` and 32-bit integers only (a
+/// Cortex-M4F has no double-precision hardware), without branches on the quadrant.
 ///
-/// For `|x| < 2^14`, computed inline to within about one ulp of the exact values (plus an
-/// absolute term below `4e-10` from the reduction, which only shows next to the zeros of sin
-/// and cos); for larger `|x|`, infinities and NaN, the result of `libm::sincosf`.
-/// 14 multiplications and 18 additions on the inline path.
+/// For `|x| < 2^14`, a Cody–Waite reduction to within about one ulp of the exact values (plus
+/// an absolute term below `4e-10` from the reduction, which only shows next to the zeros of
+/// sin and cos): 14 multiplications and 18 additions. For larger finite `|x|`, an exact
+/// reduction by the bits of 2/π (`reduce_large_f32`), then the same polynomials: within the
+/// same bounds, in a fixed number of instructions. Infinities and NaN give NaN on the first
+/// path (`∞ · 2/π − ∞` is NaN).
 #[inline]
 pub(crate) fn sincosf(x: f32) -> (f32, f32) {
-    if x.to_bits() & !(1 << 31) >= INLINE_LIMIT_F32 {
-        return libm::sincosf(x);
+    let magnitude = x.to_bits() & !SIGN_F32;
+    if (INLINE_LIMIT_F32..INFINITY_F32).contains(&magnitude) {
+        let (r, d, q) = reduce_large_f32(x);
+        return sincosf_finish(r, d, q);
     }
     sincosf_inline(x)
 }
-/// `sincosf` of every element, as `sincos_all`.
-#[inline]
+/// `sincosf` of every element, as `sincos_all`. Always inlined: on a core without
+/// out-of-order execution the call, its frame and the round trip of the results through
+/// memory cost more than the code it repeats (the slow path stays out of line).
+#[inline(always)]
 pub(crate) fn sincosf_all<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
     let largest = x.iter().fold(0, |m, v| m.max(v.to_bits() & !(1 << 31)));
     if largest >= INLINE_LIMIT_F32 {
@@ -238,7 +244,8 @@ fn sincosf_lanes<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
 fn sincosf_lanes<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
     each(x, sincosf_inline)
 }
-/// `sincosf_all` with an element out of the inline range, out of line as `sincos_each`.
+/// `sincosf_all` with an element out of the inline range (or a NaN or an infinity), out of
+/// line as `sincos_each`.
 #[cold]
 #[inline(never)]
 fn sincosf_each<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
@@ -247,6 +254,8 @@ fn sincosf_each<const N: usize>(x: [f32; N]) -> ([f32; N], [f32; N]) {
 /// |x| < 2^14 (these bits) keeps |k| ≤ 10 431 < 2^14, what the exact products k·P1 and k·P2
 /// need.
 const INLINE_LIMIT_F32: u32 = 0x4680_0000;
+/// The bits of +∞: at and above them (with the sign cleared), infinities and NaN.
+const INFINITY_F32: u32 = 0x7f80_0000;
 const SIGN_F32: u32 = 1 << 31;
 const SHIFT_F32: f32 = 12_582_912.0;
 const P1_F32: f32 = 1.570_312_5;
@@ -268,6 +277,12 @@ fn sincosf_inline(x: f32) -> (f32, f32) {
     let t = mul_addf(-k, P2_F32, mul_addf(-k, P1_F32, x));
     let r = mul_addf(-k, P3_F32, t);
     let d = mul_addf(-k, P3_F32, t - r);
+    sincosf_finish(r, d, q)
+}
+/// `(sin x, cos x)` from the reduced argument `r + d` (`|r + d| ≤ 0.788`, `d` the tail of
+/// `r`) and the quadrant `q` (its two low bits).
+#[inline(always)]
+fn sincosf_finish(r: f32, d: f32, q: u32) -> (f32, f32) {
     let z = r * r;
     let z2 = z * z;
     let ps = mul_addf(z2, S2_F32, mul_addf(S1_F32, z, S0_F32));
@@ -284,6 +299,68 @@ fn sincosf_inline(x: f32) -> (f32, f32) {
     let sin_x = (sb ^ exchange) ^ (flip & SIGN_F32);
     let cos_x = (cb ^ exchange) ^ (flip.wrapping_add(1 << 30) & SIGN_F32);
     (f32::from_bits(sin_x), f32::from_bits(cos_x))
+}
+pub(crate) const TWO_OVER_PI_BITS: [u32; 8] = [
+    0x0000_0000, 0xa2f9_836e, 0x4e44_1529, 0xfc27_57d1, 0xf534_ddc0, 0xdb62_9599,
+    0x3c43_9041, 0xfe51_63ab,
+];
+const PIO2_HI_F32: f32 = 1.570_312_5;
+const PIO2_LO_F32: f32 = 4.838_268e-4;
+/// The reduction of a finite `|x| ≥ 2^14` (Payne–Hanek): `x = (q + v)·π/2` with `q` an
+/// integer (its two low bits returned) and `|v| ≤ 1/2`, returned as `r + d = v·π/2`.
+///
+/// `|x| = m·2^(e−150)` with `m` the 24-bit significand; only the bits of 2/π from weight
+/// 2^(151−e) on matter (the ones before give multiples of 4 in `x·2/π`), so a 96-bit window
+/// of them times `m`, three 32×32-bit products, gives `x·2/π mod 4` to 2^-62 (the bits
+/// beyond the window are worth below 2^-70). Rounded to the nearest integer, the fraction
+/// is normalised in integers and converted in three exact pieces, each multiplied by the
+/// two-part π/2: `r + d` is within 2^-31 relative of `v·π/2`, and that holds however close
+/// `x` falls to a multiple of π/2. No branch and no table lookup that depends on more than
+/// the exponent.
+#[inline(never)]
+fn reduce_large_f32(x: f32) -> (f32, f32, u32) {
+    let bits = x.to_bits();
+    let m = u64::from((bits & 0x007f_ffff) | 0x0080_0000);
+    let o = ((bits >> 23) & 0xff).wrapping_sub(120);
+    let (w, shift) = ((o >> 5) as usize, o & 31);
+    let word = |j: usize| {
+        let hi = TWO_OVER_PI_BITS[(w + j) & 7];
+        let lo = TWO_OVER_PI_BITS[(w + j + 1) & 7];
+        (hi << shift) | ((lo >> 1) >> (31 - shift))
+    };
+    let p0 = m * u64::from(word(2));
+    let p1 = m * u64::from(word(1)) + (p0 >> 32);
+    let p2 = m * u64::from(word(0)) + (p1 >> 32);
+    let top = p2 as u32;
+    let fraction = ((u64::from(top) << 32) | (p1 & 0xffff_ffff)) << 2;
+    let q = (top >> 30).wrapping_add((fraction >> 63) as u32);
+    let v = fraction as i64;
+    let a = v.unsigned_abs();
+    let n = a.leading_zeros();
+    let top_bits = (a.wrapping_shl(n) >> 32) as u32;
+    let u1 = (top_bits & 0xfff0_0000) as f32;
+    let u2 = (top_bits & 0x000f_ff00) as f32;
+    let u3 = (top_bits & 0x0000_00ff) as f32;
+    let head = u1 * PIO2_HI_F32;
+    let rest = mul_addf(
+        u2,
+        PIO2_HI_F32,
+        mul_addf(
+            u1,
+            PIO2_LO_F32,
+            mul_addf(u2, PIO2_LO_F32, u3 * core::f32::consts::FRAC_PI_2),
+        ),
+    );
+    let r = head + rest;
+    let d = (head - r) + rest;
+    let scale = f32::from_bits((95 - n) << 23);
+    let x_negative = bits >> 31;
+    let negative = ((v >> 63) as u32 & 1) ^ x_negative;
+    let sign = negative << 31;
+    let r = f32::from_bits((r * scale).to_bits() ^ sign);
+    let d = f32::from_bits((d * scale).to_bits() ^ sign);
+    let flip = 0u32.wrapping_sub(x_negative);
+    (r, d, (q ^ flip).wrapping_sub(flip))
 }
 /// `sincosf_inline` of eight values at once, operation for operation, as `sincos_x4`.
 #[cfg(all(target_arch = "x86_64", target_feature = "fma", target_feature = "avx2"))]

@@ -2643,3 +2643,151 @@ pub fn forward_dynamics(
         - l7_1 * x7;
     Some([x1, x2, x3, x4, x5, x6, x7])
 }
+/// Joint position range `[lo, hi]` of the box in `f32`, rounded inward from the
+/// top level's `BOX_POSITION`: exactly the `f32` values inside it.
+pub const BOX_POSITION: [[f32; 2]; super::DOF] = [
+    [-2.8972998, 2.8972998],
+    [-1.7628, 1.7628],
+    [-2.8972998, 2.8972998],
+    [-3.0718, -0.069800004],
+    [-2.8972998, 2.8972998],
+    [-0.017499998, 3.7524998],
+    [-2.8972998, 2.8972998],
+];
+/// Joint velocity range of the box in `f32`, rounded inward.
+pub const BOX_VELOCITY: [[f32; 2]; super::DOF] = [
+    [-2.175, 2.175],
+    [-2.175, 2.175],
+    [-2.175, 2.175],
+    [-2.175, 2.175],
+    [-2.61, 2.61],
+    [-2.61, 2.61],
+    [-2.61, 2.61],
+];
+/// Joint acceleration range of the box in `f32`, rounded inward.
+pub const BOX_ACCELERATION: [[f32; 2]; super::DOF] = [
+    [-15.0, 15.0],
+    [-7.5, 7.5],
+    [-10.0, 10.0],
+    [-12.5, 12.5],
+    [-15.0, 15.0],
+    [-20.0, 20.0],
+    [-20.0, 20.0],
+];
+/// Whether `q` lies in the box's positions (false for a NaN), in `f32`
+/// comparisons only: the top level's `in_box_q` of the same values.
+pub fn in_box_q(q: &[f32; super::DOF]) -> bool {
+    within(q, &BOX_POSITION)
+}
+/// Whether `q`, `qd` lie in the box's positions and velocities, in `f32`.
+pub fn in_box_q_qd(q: &[f32; super::DOF], qd: &[f32; super::DOF]) -> bool {
+    within(q, &BOX_POSITION) && within(qd, &BOX_VELOCITY)
+}
+/// Whether the state lies in the box, where every bound of this module holds, in
+/// `f32`: the top level's `in_box` of the same values.
+pub fn in_box(
+    q: &[f32; super::DOF],
+    qd: &[f32; super::DOF],
+    qdd: &[f32; super::DOF],
+) -> bool {
+    in_box_q_qd(q, qd) && within(qdd, &BOX_ACCELERATION)
+}
+fn within(x: &[f32; super::DOF], range: &[[f32; 2]; super::DOF]) -> bool {
+    x.iter().zip(range).all(|(v, r)| *v >= r[0] && *v <= r[1])
+}
+///`MASS_MATRIX_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const MASS_MATRIX_ERROR_BOUND_F32: [[f32; super::DOF]; super::DOF] = [
+    [
+        0.01745465,
+        0.014204005,
+        0.013308469,
+        0.000004858515,
+        0.0000018836245,
+        0.0000015922277,
+        0.00000021026604,
+    ],
+    [
+        0.014204005,
+        0.00013570262,
+        0.013302405,
+        0.0000031968411,
+        0.0000011167315,
+        0.0000010034187,
+        0.0000001245104,
+    ],
+    [
+        0.013308469,
+        0.013302405,
+        0.0000033891697,
+        0.0000004989291,
+        0.0000003901139,
+        0.00000025901892,
+        0.000000044225445,
+    ],
+    [
+        0.000004858515,
+        0.0000031968411,
+        0.0000004989291,
+        0.0000006318498,
+        0.0000001858225,
+        0.00000015479854,
+        0.00000002235184,
+    ],
+    [
+        0.0000018836245,
+        0.0000011167315,
+        0.0000003901139,
+        0.0000001858225,
+        0.000000042488853,
+        0.000000007492026,
+        0.0000000054099822,
+    ],
+    [
+        0.0000015922277,
+        0.0000010034187,
+        0.00000025901892,
+        0.00000015479854,
+        0.000000007492026,
+        0.000000009538318,
+        0.0000000009958109,
+    ],
+    [
+        0.00000021026604,
+        0.0000001245104,
+        0.000000044225445,
+        0.00000002235184,
+        0.0000000054099822,
+        0.0000000009958109,
+        0.00000000014922184,
+    ],
+];
+///`H_VECTOR_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const H_VECTOR_ERROR_BOUND_F32: [f32; super::DOF] = [
+    0.6450339,
+    0.76237404,
+    0.59569484,
+    0.114156045,
+    0.05168779,
+    0.039983563,
+    0.000053668562,
+];
+///`TORQUE_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const TORQUE_ERROR_BOUND_F32: [f32; super::DOF] = [
+    1.3418285,
+    1.2509881,
+    0.98200065,
+    0.21553913,
+    0.06606675,
+    0.060288668,
+    0.00005995207,
+];
+///`GRAVITY_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const GRAVITY_ERROR_BOUND_F32: [f32; super::DOF] = [
+    0.00048930413,
+    0.29714662,
+    0.27703276,
+    0.0001073577,
+    0.000020901301,
+    0.00002288155,
+    0.0000017874427,
+];

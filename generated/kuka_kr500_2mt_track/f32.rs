@@ -6775,3 +6775,153 @@ pub const CORIOLIS_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
         0.0,
     ],
 ];
+/// Joint position range `[lo, hi]` of the box in `f32`, rounded inward from the
+/// top level's `BOX_POSITION`: exactly the `f32` values inside it.
+pub const BOX_POSITION: [[f32; 2]; super::DOF] = [
+    [-10.0, 10.0],
+    [-3.228859, 3.228859],
+    [-2.2689278, 0.34906584],
+    [-1.6406094, 2.6179938],
+    [-6.108652, 6.108652],
+    [-2.0594883, 2.0594883],
+    [-6.108652, 6.108652],
+];
+/// Joint velocity range of the box in `f32`, rounded inward.
+pub const BOX_VELOCITY: [[f32; 2]; super::DOF] = [
+    [-1.5, 1.5],
+    [-0.73303825, 0.73303825],
+    [-0.73303825, 0.73303825],
+    [-0.73303825, 0.73303825],
+    [-1.3264502, 1.3264502],
+    [-1.2915436, 1.2915436],
+    [-2.1467547, 2.1467547],
+];
+/// Joint acceleration range of the box in `f32`, rounded inward.
+pub const BOX_ACCELERATION: [[f32; 2]; super::DOF] = [
+    [-1.5, 1.5],
+    [-1.0297441, 1.0297441],
+    [-0.75049156, 0.75049156],
+    [-1.3613567, 1.3613567],
+    [-0.73303825, 0.73303825],
+    [-1.6057029, 1.6057029],
+    [-1.1868238, 1.1868238],
+];
+/// Whether `q` lies in the box's positions (false for a NaN), in `f32`
+/// comparisons only: the top level's `in_box_q` of the same values.
+pub fn in_box_q(q: &[f32; super::DOF]) -> bool {
+    within(q, &BOX_POSITION)
+}
+/// Whether `q`, `qd` lie in the box's positions and velocities, in `f32`.
+pub fn in_box_q_qd(q: &[f32; super::DOF], qd: &[f32; super::DOF]) -> bool {
+    within(q, &BOX_POSITION) && within(qd, &BOX_VELOCITY)
+}
+/// Whether the state lies in the box, where every bound of this module holds, in
+/// `f32`: the top level's `in_box` of the same values.
+pub fn in_box(
+    q: &[f32; super::DOF],
+    qd: &[f32; super::DOF],
+    qdd: &[f32; super::DOF],
+) -> bool {
+    in_box_q_qd(q, qd) && within(qdd, &BOX_ACCELERATION)
+}
+fn within(x: &[f32; super::DOF], range: &[[f32; 2]; super::DOF]) -> bool {
+    x.iter().zip(range).all(|(v, r)| *v >= r[0] && *v <= r[1])
+}
+///`MASS_MATRIX_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const MASS_MATRIX_ERROR_BOUND_F32: [[f32; super::DOF]; super::DOF] = [
+    [0.0, 85.00346, 16.502697, 0.0014636526, 0.0004309132, 0.00063480577, 0.00004719018],
+    [
+        85.00346,
+        35.060097,
+        1.6579719,
+        0.0077417614,
+        0.0028822916,
+        0.0017616351,
+        0.00021048241,
+    ],
+    [
+        16.502697,
+        1.6579719,
+        0.0066148615,
+        0.005761196,
+        0.0006135992,
+        0.0006038243,
+        0.00005130316,
+    ],
+    [
+        0.0014636526,
+        0.0077417614,
+        0.005761196,
+        0.0051232977,
+        0.00045260717,
+        0.0003579165,
+        0.00003214076,
+    ],
+    [
+        0.0004309132,
+        0.0028822916,
+        0.0006135992,
+        0.00045260717,
+        0.00028382408,
+        0.00008226693,
+        0.000011575522,
+    ],
+    [
+        0.00063480577,
+        0.0017616351,
+        0.0006038243,
+        0.0003579165,
+        0.00008226693,
+        0.000072478586,
+        0.0000006052014,
+    ],
+    [
+        0.00004719018,
+        0.00021048241,
+        0.00005130316,
+        0.00003214076,
+        0.000011575522,
+        0.0000006052014,
+        0.00000038528444,
+    ],
+];
+///`H_VECTOR_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const H_VECTOR_ERROR_BOUND_F32: [f32; super::DOF] = [
+    78.48979,
+    56.34993,
+    186.47911,
+    12.723961,
+    6.621429,
+    0.04817613,
+    0.020594308,
+];
+///`TORQUE_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const TORQUE_ERROR_BOUND_F32: [f32; super::DOF] = [
+    180.45238,
+    233.58621,
+    220.09245,
+    18.066557,
+    11.09579,
+    0.053581264,
+    0.021128971,
+];
+///`GRAVITY_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const GRAVITY_ERROR_BOUND_F32: [f32; super::DOF] = [
+    0.0,
+    0.0,
+    165.42061,
+    3.548562,
+    3.534773,
+    0.004451912,
+    0.00032452034,
+];
+///`CORIOLIS_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const CORIOLIS_ERROR_BOUND_F32: [[f32; super::DOF]; super::DOF] = [
+    [0.0, 168.6353, 85.51523, 61.30451, 27.374674, 20.907131, 0.002374891],
+    [0.0, 748.9347, 870.964, 225.01486, 84.60099, 79.37347, 21.233988],
+    [0.0, 794.32135, 118.59646, 161.51048, 149.2301, 116.698204, 11.425649],
+    [0.0, 221.64091, 69.89014, 11.219959, 117.44995, 82.10153, 8.561196],
+    [0.0, 78.526634, 99.69945, 84.76337, 0.0003704715, 20.958158, 2.9345324],
+    [0.0, 96.19087, 89.495636, 80.916306, 22.325949, 0.00006174262, 4.6936283],
+    [0.0, 24.2076, 14.278529, 8.560106, 2.9345043, 4.6935496, 0.0],
+];

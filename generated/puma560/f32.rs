@@ -2354,3 +2354,183 @@ pub const CORIOLIS_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
         0.0,
     ],
 ];
+/// Joint position range `[lo, hi]` of the box in `f32`, rounded inward from the
+/// top level's `BOX_POSITION`: exactly the `f32` values inside it.
+pub const BOX_POSITION: [[f32; 2]; super::DOF] = [
+    [0.34906587, 5.934119],
+    [-3.9269907, 0.7853981],
+    [-0.7853981, 3.9269907],
+    [-1.9198622, 2.9670596],
+    [-1.7453291, 1.7453291],
+    [-4.6425757, 4.6425757],
+];
+/// Joint velocity range of the box in `f32`, rounded inward.
+pub const BOX_VELOCITY: [[f32; 2]; super::DOF] = [
+    [-1.7453291, 1.7453291],
+    [-1.3962634, 1.3962634],
+    [-2.2689278, 2.2689278],
+    [-5.2359877, 5.2359877],
+    [-5.061455, 5.061455],
+    [-5.5850534, 5.5850534],
+];
+/// Joint acceleration range of the box in `f32`, rounded inward.
+pub const BOX_ACCELERATION: [[f32; 2]; super::DOF] = [
+    [-12.217304, 12.217304],
+    [-12.217304, 12.217304],
+    [-17.45329, 17.45329],
+    [-34.90658, 34.90658],
+    [-34.90658, 34.90658],
+    [-34.90658, 34.90658],
+];
+/// Whether `q` lies in the box's positions (false for a NaN), in `f32`
+/// comparisons only: the top level's `in_box_q` of the same values.
+pub fn in_box_q(q: &[f32; super::DOF]) -> bool {
+    within(q, &BOX_POSITION)
+}
+/// Whether `q`, `qd` lie in the box's positions and velocities, in `f32`.
+pub fn in_box_q_qd(q: &[f32; super::DOF], qd: &[f32; super::DOF]) -> bool {
+    within(q, &BOX_POSITION) && within(qd, &BOX_VELOCITY)
+}
+/// Whether the state lies in the box, where every bound of this module holds, in
+/// `f32`: the top level's `in_box` of the same values.
+pub fn in_box(
+    q: &[f32; super::DOF],
+    qd: &[f32; super::DOF],
+    qdd: &[f32; super::DOF],
+) -> bool {
+    in_box_q_qd(q, qd) && within(qdd, &BOX_ACCELERATION)
+}
+fn within(x: &[f32; super::DOF], range: &[[f32; 2]; super::DOF]) -> bool {
+    x.iter().zip(range).all(|(v, r)| *v >= r[0] && *v <= r[1])
+}
+///`MASS_MATRIX_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const MASS_MATRIX_ERROR_BOUND_F32: [[f32; super::DOF]; super::DOF] = [
+    [
+        0.039696217,
+        0.027561286,
+        0.0038094607,
+        0.000000015679538,
+        0.000000014542395,
+        0.00000000022673911,
+    ],
+    [
+        0.027561286,
+        0.021914696,
+        0.010957264,
+        0.0000000031068053,
+        0.000000004378043,
+        0.000000000030076653,
+    ],
+    [
+        0.0038094607,
+        0.010957264,
+        0.00000008189508,
+        0.0000000014681988,
+        0.0000000014696563,
+        0.000000000030076653,
+    ],
+    [
+        0.000000015679538,
+        0.0000000031068053,
+        0.0000000014681988,
+        0.00000000038265927,
+        0.0,
+        0.00000000001554862,
+    ],
+    [
+        0.000000014542395,
+        0.000000004378043,
+        0.0000000014696563,
+        0.0,
+        0.000000000012040289,
+        0.0,
+    ],
+    [
+        0.00000000022673911,
+        0.000000000030076653,
+        0.000000000030076653,
+        0.00000000001554862,
+        0.0,
+        0.0000000000010205899,
+    ],
+];
+///`H_VECTOR_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const H_VECTOR_ERROR_BOUND_F32: [f32; super::DOF] = [
+    0.40898436,
+    1.4700229,
+    0.33622092,
+    0.0000012426676,
+    0.0000007464112,
+    0.000000007917741,
+];
+///`TORQUE_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const TORQUE_ERROR_BOUND_F32: [f32; super::DOF] = [
+    1.2972027,
+    2.265781,
+    0.51665205,
+    0.0000030763902,
+    0.000002487603,
+    0.00000086768546,
+];
+///`GRAVITY_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const GRAVITY_ERROR_BOUND_F32: [f32; super::DOF] = [
+    0.0,
+    1.2731277,
+    0.24894634,
+    0.000000092201255,
+    0.00000017068298,
+    0.0,
+];
+///`CORIOLIS_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const CORIOLIS_ERROR_BOUND_F32: [[f32; super::DOF]; super::DOF] = [
+    [0.147097, 0.13013427, 0.082839936, 0.0008518837, 0.0006826171, 0.0000000018030089],
+    [
+        0.09373918,
+        0.057822358,
+        0.07659448,
+        0.00094861025,
+        0.0007471749,
+        0.0000000006806453,
+    ],
+    [
+        0.0685409,
+        0.02698986,
+        0.000000020778655,
+        0.00094844156,
+        0.0007468926,
+        0.0000000006806453,
+    ],
+    [
+        0.0004861975,
+        0.00037034342,
+        0.0003703172,
+        0.00000000046199122,
+        0.000000010829283,
+        0.00000000050433735,
+    ],
+    [
+        0.00008842659,
+        0.00044994254,
+        0.00044990281,
+        0.000000010829283,
+        0.0,
+        0.00000000065647926,
+    ],
+    [
+        0.0000000018030089,
+        0.0000000006806453,
+        0.0000000006806453,
+        0.00000000050433735,
+        0.00000000065647926,
+        0.0,
+    ],
+];
+///`FRICTION_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const FRICTION_ERROR_BOUND_F32: [f32; super::DOF] = [
+    0.000011249379,
+    0.000008074271,
+    0.000004877977,
+    0.0000010344755,
+    0.0000009681555,
+    0.00000061064947,
+];

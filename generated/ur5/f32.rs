@@ -2038,3 +2038,160 @@ pub const CORIOLIS_ERROR_BOUND: [[f64; super::DOF]; super::DOF] = [
         0.0,
     ],
 ];
+/// Joint position range `[lo, hi]` of the box in `f32`, rounded inward from the
+/// top level's `BOX_POSITION`: exactly the `f32` values inside it.
+pub const BOX_POSITION: [[f32; 2]; super::DOF] = [
+    [-6.283185, 6.283185],
+    [-6.283185, 6.283185],
+    [-6.283185, 6.283185],
+    [-6.283185, 6.283185],
+    [-6.283185, 6.283185],
+    [-6.283185, 6.283185],
+];
+/// Joint velocity range of the box in `f32`, rounded inward.
+pub const BOX_VELOCITY: [[f32; 2]; super::DOF] = [
+    [-3.1415925, 3.1415925],
+    [-3.1415925, 3.1415925],
+    [-3.1415925, 3.1415925],
+    [-3.1415925, 3.1415925],
+    [-3.1415925, 3.1415925],
+    [-3.1415925, 3.1415925],
+];
+/// Joint acceleration range of the box in `f32`, rounded inward.
+pub const BOX_ACCELERATION: [[f32; 2]; super::DOF] = [
+    [-8.0, 8.0],
+    [-8.0, 8.0],
+    [-8.0, 8.0],
+    [-12.0, 12.0],
+    [-12.0, 12.0],
+    [-12.0, 12.0],
+];
+/// Whether `q` lies in the box's positions (false for a NaN), in `f32`
+/// comparisons only: the top level's `in_box_q` of the same values.
+pub fn in_box_q(q: &[f32; super::DOF]) -> bool {
+    within(q, &BOX_POSITION)
+}
+/// Whether `q`, `qd` lie in the box's positions and velocities, in `f32`.
+pub fn in_box_q_qd(q: &[f32; super::DOF], qd: &[f32; super::DOF]) -> bool {
+    within(q, &BOX_POSITION) && within(qd, &BOX_VELOCITY)
+}
+/// Whether the state lies in the box, where every bound of this module holds, in
+/// `f32`: the top level's `in_box` of the same values.
+pub fn in_box(
+    q: &[f32; super::DOF],
+    qd: &[f32; super::DOF],
+    qdd: &[f32; super::DOF],
+) -> bool {
+    in_box_q_qd(q, qd) && within(qdd, &BOX_ACCELERATION)
+}
+fn within(x: &[f32; super::DOF], range: &[[f32; 2]; super::DOF]) -> bool {
+    x.iter().zip(range).all(|(v, r)| *v >= r[0] && *v <= r[1])
+}
+///`MASS_MATRIX_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const MASS_MATRIX_ERROR_BOUND_F32: [[f32; super::DOF]; super::DOF] = [
+    [
+        0.014620217,
+        0.00000067613115,
+        0.0000004555075,
+        0.00000016359465,
+        0.0000001225117,
+        0.00000000083181123,
+    ],
+    [
+        0.00000067613115,
+        0.0000017360369,
+        0.00000084020246,
+        0.00000023368274,
+        0.00000005515459,
+        0.00000000004809041,
+    ],
+    [
+        0.0000004555075,
+        0.00000084020246,
+        0.00000018243105,
+        0.000000054391744,
+        0.000000014007215,
+        0.00000000004809041,
+    ],
+    [
+        0.00000016359465,
+        0.00000023368274,
+        0.000000054391744,
+        0.000000005696247,
+        0.0000000014754764,
+        0.00000000004809041,
+    ],
+    [
+        0.0000001225117,
+        0.00000005515459,
+        0.000000014007215,
+        0.0000000014754764,
+        0.00000000022927144,
+        0.0,
+    ],
+    [
+        0.00000000083181123,
+        0.00000000004809041,
+        0.00000000004809041,
+        0.00000000004809041,
+        0.0,
+        0.00000000000010535122,
+    ],
+];
+///`H_VECTOR_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const H_VECTOR_ERROR_BOUND_F32: [f32; super::DOF] = [
+    0.43347424,
+    0.072971724,
+    0.072377734,
+    0.072102584,
+    0.000023853985,
+    0.000000041248853,
+];
+///`TORQUE_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const TORQUE_ERROR_BOUND_F32: [f32; super::DOF] = [
+    0.5504758,
+    0.0730429,
+    0.07241175,
+    0.072117336,
+    0.00002820395,
+    0.00000005443756,
+];
+///`GRAVITY_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const GRAVITY_ERROR_BOUND_F32: [f32; super::DOF] = [
+    0.0,
+    0.000061143815,
+    0.00004116361,
+    0.000010775703,
+    0.0000023737641,
+    0.0,
+];
+///`CORIOLIS_ERROR_BOUND` rounded up to `f32` (never below it): to compare against without double-precision arithmetic.
+pub const CORIOLIS_ERROR_BOUND_F32: [[f32; super::DOF]; super::DOF] = [
+    [0.5690799, 0.3185345, 0.14527951, 0.0020663454, 0.00020928918, 0.0000000018990014],
+    [0.2320294, 0.09038147, 0.27818832, 0.003714169, 0.003710748, 0.0000000006496579],
+    [0.18507431, 0.13732928, 0.0037087854, 0.003710064, 0.003709311, 0.0000000006496579],
+    [
+        0.0056685577,
+        0.003709881,
+        0.0037091093,
+        0.000000003348719,
+        0.00000011765702,
+        0.0000000006496579,
+    ],
+    [
+        0.0020634925,
+        0.00020846538,
+        0.000208043,
+        0.0002076058,
+        0.0000000000000000000000021530363,
+        0.0000000015991585,
+    ],
+    [
+        0.0000000018990014,
+        0.0000000006496579,
+        0.0000000006496579,
+        0.0000000006496579,
+        0.0000000015991585,
+        0.0,
+    ],
+];
