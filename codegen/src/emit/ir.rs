@@ -3,6 +3,8 @@
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
 
+mod schedule;
+
 /// Floating-point type of the emitted code.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Float {
@@ -328,8 +330,18 @@ impl Block {
     }
 
     /// The statements, with `after_trig` placed right after the joints' sines and cosines
-    /// (at the start when they are not computed together).
+    /// (at the start when they are not computed together). In `f32`, in the order for
+    /// in-order cores (`schedule`): single precision is for controllers with an `f32` FPU,
+    /// in-order cores mostly, while out-of-order cores reorder whatever the source order.
     pub fn tokens_with(&self, float: Float, after_trig: TokenStream) -> TokenStream {
+        match float {
+            Float::F32 => schedule::in_order(self).tokens_in_order(float, after_trig),
+            Float::F64 => self.tokens_in_order(float, after_trig),
+        }
+    }
+
+    /// `tokens_with`, the statements in the block's order.
+    fn tokens_in_order(&self, float: Float, after_trig: TokenStream) -> TokenStream {
         let mut out = TokenStream::new();
         let mut after_trig = Some(after_trig);
         let (single, all) = match float {
