@@ -245,35 +245,39 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let jc5_xx_3 = s6 * XY6;
     let jc5_xx_4 = c6 * jc5_xx_3;
     let jc5_xx_5 = kernel::mul_addf(s6, jc5_xx_2, jc5_xx_4);
+    let jc5_xz_1 = s6 * jc5_xx_3;
+    let jc5_xz = kernel::mul_addf(c6, jc5_xx_2, -jc5_xz_1);
     let jc5_xx = XX5R + jc5_xx_5;
+    let m5_5 = jc5_xx_5 - K2;
     let nm6_5_x = s6 * K1;
     let jc5_xy = XY5 + nm6_5_x;
     let jc4_xx_1 = s5 * jc5_xy;
     let jc4_xx_2 = kernel::mul_addf(c5, jc5_xx, -jc4_xx_1);
+    let m4_4_3 = jc5_xx + K4;
     let jc4_xx_3 = s5 * ZZ6;
     let jc4_xx_4 = kernel::mul_addf(c5, jc5_xy, -jc4_xx_3);
+    let nm6_4_x = kernel::mul_addf(-c5, nm6_5_x, jc4_xx_3);
     let jc4_xx_5 = s5 * jc4_xx_4;
     let jc4_xx_6 = kernel::mul_addf(c5, jc4_xx_2, -jc4_xx_5);
+    let jc4_xz_1 = kernel::mul_addf(c5, jc4_xx_4, XZ4);
+    let jc4_xz = kernel::mul_addf(s5, jc4_xx_2, jc4_xz_1);
+    let m4_4 = jc4_xx_6 - m4_4_3;
     let jc4_xx = XX4R + jc4_xx_6;
-    let jc5_xz_1 = s6 * jc5_xx_3;
-    let jc5_xz = kernel::mul_addf(c6, jc5_xx_2, -jc5_xz_1);
     let m6_5 = c6 * K1;
     let jc4_xy_1 = s5 * m6_5;
     let jc4_xy = kernel::mul_addf(c5, jc5_xz, -jc4_xy_1);
     let m5_5_1 = s4 * jc4_xy;
     let m5_5_2 = kernel::mul_addf(c4, jc4_xx, m5_5_1);
-    let m5_5 = jc5_xx_5 - K2;
     let msc5_x_1 = s4 * m5_5;
     let msc5_x_2 = kernel::mul_addf(c4, jc4_xy, -msc5_x_1);
     let msc5_x_3 = s4 * msc5_x_2;
     let msc5_x_4 = kernel::mul_addf(c4, m5_5_2, msc5_x_3);
     let msc5_x = s6 * MX6;
+    let msc5_z = c6 * MX6;
     let msc4_z_1 = c5 * MY5R;
     let msc4_z = kernel::mul_addf(s5, msc5_x, msc4_z_1);
     let jc3_xx_1 = kernel::mul_addf(-msc4_z, K3, XX3R);
     let jc3_xx = msc5_x_4 + jc3_xx_1;
-    let jc4_xz_1 = kernel::mul_addf(c5, jc4_xx_4, XZ4);
-    let jc4_xz = kernel::mul_addf(s5, jc4_xx_2, jc4_xz_1);
     let m5_4_1 = c5 * m6_5;
     let m5_4 = kernel::mul_addf(s5, jc5_xz, m5_4_1);
     let jc4_yz = YZ4 - m5_4;
@@ -282,18 +286,19 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let fm5_4_z_3 = s5 * MY5R;
     let fm5_4_z = kernel::mul_addf(c5, msc5_x, -fm5_4_z_3);
     let msc4_x = MX4 + fm5_4_z;
-    let msc5_z = c6 * MX6;
     let msc4_y = MY4R - msc5_z;
     let fm4_3_z_1 = s4 * msc4_y;
     let fm4_3_z = kernel::mul_addf(c4, msc4_x, -fm4_3_z_1);
+    let msc3_z_1 = c4 * msc4_y;
+    let msc3_z = kernel::mul_addf(s4, msc4_x, msc3_z_1);
     let jc3_xy_1 = msc4_z * D4;
     let jc3_xy_2 = kernel::mul_addf(L34, fm4_3_z, jc3_xy_1);
     let jc3_xy = fm5_4_z_2 + jc3_xy_2;
+    let nm4_3_x = kernel::mul_addf(L34, fm4_3_z, fm5_4_z_2);
     let m4_4_1 = c3 * jc3_xy;
     let m4_4_2 = kernel::mul_addf(s3, jc3_xx, m4_4_1);
-    let m4_4_3 = jc5_xx + K4;
-    let m4_4 = jc4_xx_6 - m4_4_3;
     let jc3_yy = kernel::mul_addf(fm4_3_z, K5, m4_4);
+    let nm4_3_y = kernel::mul_addf(fm4_3_z, D4, m4_4);
     let jc2_xx_1 = c3 * jc3_yy;
     let jc2_xx_2 = kernel::mul_addf(s3, jc3_xy, -jc2_xx_1);
     let jc2_xx_3 = c3 * jc2_xx_2;
@@ -303,28 +308,26 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let msc3_y = msc4_z + MY3R;
     let msc2_y_1 = s3 * msc3_y;
     let msc2_y = kernel::mul_addf(c3, msc3_x, -msc2_y_1);
-    let jc2_xy_1 = L2 * msc2_y;
-    let jc2_xy_2 = kernel::mul_addf(s3, jc2_xx_2, -jc2_xy_1);
-    let jc2_xy = kernel::mul_addf(c3, m4_4_2, -jc2_xy_2);
-    let fm3_2_y_1 = s2 * jc2_xy;
-    let fm3_2_y_2 = kernel::mul_addf(c2, jc2_xx, fm3_2_y_1);
     let fm3_2_y_3 = c3 * msc3_y;
     let fm3_2_y = kernel::mul_addf(s3, msc3_x, fm3_2_y_3);
     let jc2_yy_1 = kernel::mul_addf(fm3_2_y, K6, jc3_yy);
     let jc2_yy_2 = jc3_xx - jc2_yy_1;
     let jc2_yy = jc2_xx_4 - jc2_yy_2;
-    let msc2_x = fm3_2_y - MX2R;
+    let jc2_xy_1 = L2 * msc2_y;
+    let jc2_xy_2 = kernel::mul_addf(s3, jc2_xx_2, -jc2_xy_1);
+    let jc2_xy = kernel::mul_addf(c3, m4_4_2, -jc2_xy_2);
     let msc1_x_1 = s2 * msc2_y;
+    let fm3_2_y_1 = s2 * jc2_xy;
+    let fm3_2_y_2 = kernel::mul_addf(c2, jc2_xx, fm3_2_y_1);
+    let m1_1_5 = c2 * jc2_xy;
+    let m1_1_6 = kernel::mul_addf(-s2, jc2_yy, m1_1_5);
+    let msc2_x = fm3_2_y - MX2R;
     let msc1_x = kernel::mul_addf(c2, msc2_x, msc1_x_1);
     let m1_1_1 = kernel::mul_addf(-msc1_x, K7, ZZ1R);
     let m1_1_2 = jc2_yy - m1_1_1;
     let m1_1_3 = jc2_xx - m1_1_2;
     let m1_1_4 = kernel::mul_addf(c2, fm3_2_y_2, -m1_1_3);
-    let m1_1_5 = c2 * jc2_xy;
-    let m1_1_6 = kernel::mul_addf(-s2, jc2_yy, m1_1_5);
     let m1_1 = kernel::mul_addf(s2, m1_1_6, m1_1_4);
-    let msc3_z_1 = c4 * msc4_y;
-    let msc3_z = kernel::mul_addf(s4, msc4_x, msc3_z_1);
     let jc3_xz_1 = kernel::mul_addf(-D4, msc3_z, XZ3);
     let jc3_xz_2 = kernel::mul_addf(c4, msc5_x_2, jc3_xz_1);
     let jc3_xz = kernel::mul_addf(s4, m5_5_2, -jc3_xz_2);
@@ -334,15 +337,15 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let jc3_yz = YZ3 - m4_3;
     let nm3_2_x_1 = c3 * jc3_yz;
     let nm3_2_x = kernel::mul_addf(s3, jc3_xz, -nm3_2_x_1);
-    let jc2_xz_1 = kernel::mul_addf(L2, msc3_z, XZ2R);
-    let jc2_xz = nm3_2_x + jc2_xz_1;
     let jc2_yz_1 = s3 * jc3_yz;
     let jc2_yz = kernel::mul_addf(c3, jc3_xz, jc2_yz_1);
     let m2_1_1 = c2 * jc2_yz;
+    let jc2_xz_1 = kernel::mul_addf(L2, msc3_z, XZ2R);
+    let jc2_xz = nm3_2_x + jc2_xz_1;
     let m2_1 = kernel::mul_addf(s2, jc2_xz, -m2_1_1);
     let m3_1 = kernel::mul_addf(-s2, nm3_2_x, m2_1_1);
-    let nm4_3_x = kernel::mul_addf(L34, fm4_3_z, fm5_4_z_2);
-    let nm4_3_y = kernel::mul_addf(fm4_3_z, D4, m4_4);
+    let fm4_2_y = c3 * msc3_z;
+    let m4_2 = kernel::mul_addf(L2, fm4_2_y, m4_3);
     let nm4_2_x_1 = c3 * nm4_3_y;
     let nm4_2_x = kernel::mul_addf(s3, nm4_3_x, -nm4_2_x_1);
     let nm4_2_y_1 = fm4_3_z * L1X;
@@ -362,6 +365,7 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let fm5_3_z = s4 * msc4_z;
     let nm5_3_x = kernel::mul_addf(-L34, fm5_3_z, msc5_x_2);
     let nm5_3_y = kernel::mul_addf(D4, fm5_3_z, m5_4);
+    let fm5_3_x = c4 * msc4_z;
     let nm5_2_x_1 = c3 * nm5_3_y;
     let nm5_2_x = kernel::mul_addf(s3, nm5_3_x, nm5_2_x_1);
     let nm5_2_y_1 = L1X * fm5_3_z;
@@ -370,27 +374,33 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let nm5_2_y_4 = kernel::mul_addf(s3, nm5_3_y, nm5_2_y_3);
     let nm5_2_y = kernel::mul_addf(c3, nm5_3_x, -nm5_2_y_4);
     let m5_1 = kernel::mul_addf(c2, nm5_2_y, -nm5_2_y_2);
-    let fm4_2_y = c3 * msc3_z;
-    let m4_2 = kernel::mul_addf(L2, fm4_2_y, m4_3);
     let fm6_4_x = c5 * msc5_z;
+    let fm6_4_z = s5 * msc5_z;
     let fm6_3_z_1 = c4 * msc5_x;
     let fm6_3_z = kernel::mul_addf(s4, fm6_4_x, fm6_3_z_1);
-    let nm6_4_x = kernel::mul_addf(-c5, nm6_5_x, jc4_xx_3);
+    let fm6_3_x_1 = s4 * msc5_x;
+    let fm6_3_x = kernel::mul_addf(c4, fm6_4_x, -fm6_3_x_1);
     let nm6_3_x_1 = s4 * m6_5;
     let nm6_3_x_2 = kernel::mul_addf(c4, nm6_4_x, -nm6_3_x_1);
     let nm6_3_x = kernel::mul_addf(L34, fm6_3_z, -nm6_3_x_2);
+    let m6_3_1 = c4 * m6_5;
+    let m6_3_2 = kernel::mul_addf(-D4, fm6_4_z, m6_3_1);
+    let m6_3_3 = kernel::mul_addf(s4, nm6_4_x, m6_3_2);
+    let fm6_2_y_1 = s3 * fm6_4_z;
+    let fm6_2_y = kernel::mul_addf(c3, fm6_3_x, -fm6_2_y_1);
+    let m6_3 = kernel::mul_addf(L34, fm6_3_x, m6_3_3);
+    let m6_2 = kernel::mul_addf(L2, fm6_2_y, m6_3);
     let m6_4_1 = L2 * fm6_3_z;
     let m6_4_2 = kernel::mul_addf(c3, nm6_3_x, m6_4_1);
+    let nm6_2_x_1 = s3 * nm6_3_x;
     let m6_4_3 = c5 * ZZ6;
     let m6_4 = kernel::mul_addf(s5, nm6_5_x, m6_4_3);
     let nm6_3_y = kernel::mul_addf(-D4, fm6_3_z, m6_4);
     let nm6_2_y = kernel::mul_addf(s3, nm6_3_y, -m6_4_2);
-    let nm6_2_x_1 = s3 * nm6_3_x;
     let nm6_2_x = kernel::mul_addf(c3, nm6_3_y, nm6_2_x_1);
     let m6_1_1 = L1X * fm6_3_z;
     let m6_1_2 = kernel::mul_addf(s2, nm6_2_x, -m6_1_1);
     let m6_1 = kernel::mul_addf(c2, nm6_2_y, m6_1_2);
-    let fm5_3_x = c4 * msc4_z;
     let m5_3_1 = fm5_4_z * D4;
     let m5_3_2 = kernel::mul_addf(L34, fm5_3_x, m5_3_1);
     let m5_3_3 = kernel::mul_addf(c4, m5_5, m5_3_2);
@@ -398,16 +408,6 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let fm5_2_y_1 = s3 * fm5_4_z;
     let fm5_2_y = kernel::mul_addf(c3, fm5_3_x, fm5_2_y_1);
     let m5_2 = kernel::mul_addf(L2, fm5_2_y, m5_3);
-    let fm6_3_x_1 = s4 * msc5_x;
-    let fm6_3_x = kernel::mul_addf(c4, fm6_4_x, -fm6_3_x_1);
-    let fm6_4_z = s5 * msc5_z;
-    let fm6_2_y_1 = s3 * fm6_4_z;
-    let fm6_2_y = kernel::mul_addf(c3, fm6_3_x, -fm6_2_y_1);
-    let m6_3_1 = c4 * m6_5;
-    let m6_3_2 = kernel::mul_addf(-D4, fm6_4_z, m6_3_1);
-    let m6_3_3 = kernel::mul_addf(s4, nm6_4_x, m6_3_2);
-    let m6_3 = kernel::mul_addf(L34, fm6_3_x, m6_3_3);
-    let m6_2 = kernel::mul_addf(L2, fm6_2_y, m6_3);
     [
         [-m1_1, m2_1, -m3_1, m4_1, m5_1, -m6_1],
         [m2_1, -m2_2, -m3_2, -m4_2, -m5_2, m6_2],
@@ -481,17 +481,17 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let u6_xx = kernel::mul_addf(w6_y, w6_y, u6_xx_1);
     let fi6_x = MX6 * u6_xx;
     let wd5_y_1 = s6 * fi6_x;
+    let u5_zy_1 = c6 * fi6_x;
     let wd5_y_2 = c5 * wd3_y;
     let wd5_y_3 = kernel::mul_addf(wd4_x, s5, wd5_y_2);
     let wd5_y = kernel::mul_addf(qd5, w5_x, wd5_y_3);
     let u6_yx = kernel::mul_addf(w6_y, w6_x, wd5_y);
     let fi6_y = MX6 * u6_yx;
     let u5_xy_1 = kernel::mul_addf(-c6, fi6_y, wd5_y_1);
+    let u5_zy_2 = kernel::mul_addf(s6, fi6_y, u5_zy_1);
     let u5_xy = kernel::mul_addf(-w5_y, w5_x, wd4_y);
     let f5_x = kernel::mul_addf(-MY5R, u5_xy, u5_xy_1);
     let f4_x = kernel::mul_addf(c5, f5_x, w6_y_1);
-    let u5_zy_1 = c6 * fi6_x;
-    let u5_zy_2 = kernel::mul_addf(s6, fi6_y, u5_zy_1);
     let u5_zy = kernel::mul_addf(-w5_y, w5_z, wd5_x);
     let u4_yy_1 = w4_z * w4_z;
     let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
@@ -500,21 +500,30 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let f4_y = u5_zy_2 - f4_y_1;
     let u3_zx_1 = c4 * f4_y;
     let u3_zx_2 = kernel::mul_addf(s4, f4_x, -u3_zx_1);
+    let f3_x_1 = s4 * f4_y;
+    let f3_x_2 = kernel::mul_addf(c4, f4_x, f3_x_1);
     let u3_zx_3 = XX3R * w3_x;
     let u3_zx_4 = wd2_y * K8;
     let u3_zx_5 = kernel::mul_addf(w3_z, u3_zx_3, u3_zx_4);
     let u3_zx_6 = kernel::mul_addf(D4, u3_zx_2, -u3_zx_5);
+    let h3_7 = w3_y * u3_zx_3;
     let u3_zx_7 = w5_x * XY5;
     let u3_zx_8 = w5_z * ZZ5R;
     let u3_zx_9 = w5_y * u3_zx_8;
     let u3_zx_10 = kernel::mul_addf(w5_z, u3_zx_7, u3_zx_9);
     let u3_zx_11 = kernel::mul_addf(wd5_x, XX5R, -u3_zx_10);
     let u3_zx_12 = kernel::mul_addf(wd5_y, XY5, u3_zx_11);
+    let n5_y_3 = w5_x * u3_zx_8;
     let u3_zx = kernel::mul_addf(w3_x, w3_z, wd3_y);
+    let vd5_x_2 = ZZ4R * wd3_y;
     let vd3_z = wd2_y * K6;
     let u3_zy_1 = kernel::mul_addf(D4, u3_zx, vd3_z);
+    let f3_z_1 = u3_zx * MX3R;
     let u3_zy = kernel::mul_addf(w3_y, w3_z, wd3_x);
     let u2_xx_1 = kernel::mul_addf(L34, u3_zy, u3_zy_1);
+    let f3_z_2 = kernel::mul_addf(MY3R, u3_zy, f3_z_1);
+    let u3_xx_1 = w3_z * w3_z;
+    let f3_z = u3_zx_2 - f3_z_2;
     let u2_xx_2 = qd2 * qd2;
     let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_2);
     let u1_xx = qd1 * qd1;
@@ -522,15 +531,22 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let u2_xy_2 = c2 * u2_xy_1;
     let u2_xy_3 = kernel::mul_addf(-s2, GRAVITY_Z, u2_xy_2);
     let u2_xy_4 = kernel::mul_addf(L2, u2_xx, u2_xy_3);
-    let u2_xy = w2_y * w2_x;
     let vd2_y_1 = s2 * u2_xy_1;
     let vd2_y = kernel::mul_addf(c2, GRAVITY_Z, vd2_y_1);
+    let u2_xy = w2_y * w2_x;
     let vd3_x_1 = kernel::mul_addf(L2, u2_xy, vd2_y);
+    let h3_3 = vd2_y * MX2R;
+    let h3_4 = kernel::mul_addf(wd2_x, XZ2R, h3_3);
+    let ni2_x = wd2_x * XX2R;
     let vd3_x_2 = c3 * vd3_x_1;
     let vd3_x = kernel::mul_addf(s3, u2_xy_4, vd3_x_2);
-    let u3_xx_1 = w3_z * w3_z;
+    let vd3_y_1 = s3 * vd3_x_1;
+    let vd3_y = kernel::mul_addf(c3, u2_xy_4, -vd3_y_1);
+    let h3_8 = kernel::mul_addf(-vd3_y, MX3R, h3_7);
+    let h3_9 = kernel::mul_addf(MY3R, vd3_x, h3_8);
     let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_1);
     let u3_xy = w3_y * w3_x;
+    let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_xx_1);
     let vd4_y_1 = u3_xy * L34;
     let vd4_y_2 = kernel::mul_addf(D4, u3_xx, -vd4_y_1);
     let vd4_y_3 = vd3_x + vd4_y_2;
@@ -538,9 +554,20 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let vd4_y = kernel::mul_addf(c4, u2_xx_1, vd4_y_4);
     let wd6_x_1 = kernel::mul_addf(vd4_y, MY5R, u3_zx_12);
     let wd6_x_2 = kernel::mul_addf(L5, u5_zy_2, wd6_x_1);
+    let vd6_y_2 = kernel::mul_addf(-L5, u5_zy, vd4_y);
+    let vd4_x_8 = c4 * vd4_y_3;
+    let vd4_x = kernel::mul_addf(-s4, u2_xx_1, vd4_x_8);
+    let vd6_y_3 = s6 * vd6_y_2;
     let wd6_x_3 = c6 * wd4_y;
     let wd6_x_4 = kernel::mul_addf(qd6, w6_y, wd6_x_3);
     let wd6_x = kernel::mul_addf(wd5_x, s6, -wd6_x_4);
+    let h5_1 = ZZ5R * wd4_y;
+    let h5_2 = kernel::mul_addf(-w5_x, u3_zx_7, h5_1);
+    let n5_y_1 = XX5R * w5_x;
+    let n5_y_2 = kernel::mul_addf(-w5_y, XY5, n5_y_1);
+    let n5_y_4 = kernel::mul_addf(w5_z, n5_y_2, -n5_y_3);
+    let h5_3 = kernel::mul_addf(w5_y, n5_y_2, -h5_2);
+    let n5_y_5 = kernel::mul_addf(wd5_x, XY5, n5_y_4);
     let ni6_x_1 = w6_z * ZZ6;
     let ni6_x_2 = kernel::mul_addf(XZ6, w6_x, -ni6_x_1);
     let ni6_x_3 = w6_x * XY6;
@@ -552,15 +579,14 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let vd4_x_1 = kernel::mul_addf(s6, ni6_x, wd6_x_2);
     let vd4_x_2 = w6_x * ni6_x_2;
     let vd4_x_3 = kernel::mul_addf(wd6_x, XY6, -vd4_x_2);
+    let h6_1 = wd5_y * ZZ6;
+    let h6_2 = kernel::mul_addf(w6_x, ni6_x_3, h6_1);
+    let h6_3 = kernel::mul_addf(XZ6, wd6_x, h6_2);
     let vd4_x_4 = XZ6 * w6_z;
     let vd4_x_5 = kernel::mul_addf(-XX6R, w6_x, vd4_x_4);
     let vd4_x_6 = kernel::mul_addf(w6_y, XY6, -vd4_x_5);
     let vd4_x_7 = kernel::mul_addf(w6_z, vd4_x_6, -vd4_x_3);
-    let vd4_x_8 = c4 * vd4_y_3;
-    let vd4_x = kernel::mul_addf(-s4, u2_xx_1, vd4_x_8);
-    let vd3_y_1 = s3 * vd3_x_1;
-    let vd3_y = kernel::mul_addf(c3, u2_xy_4, -vd3_y_1);
-    let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_xx_1);
+    let h6_4 = kernel::mul_addf(w6_y, vd4_x_6, -h6_3);
     let vd4_z_1 = D4 * u3_xy;
     let vd4_z_2 = kernel::mul_addf(-L34, u3_yy, vd4_z_1);
     let vd4_z = vd3_y - vd4_z_2;
@@ -570,91 +596,65 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let ni6_y = kernel::mul_addf(vd6_z, MX6, -vd4_x_7);
     let n5_x = kernel::mul_addf(c6, ni6_y, vd4_x_1);
     let vd5_x_1 = XX4R * w4_x;
-    let vd5_x_2 = ZZ4R * wd3_y;
     let vd5_x_3 = kernel::mul_addf(w4_y, vd5_x_1, vd5_x_2);
     let vd5_x_4 = kernel::mul_addf(MY4R, vd4_x, -vd5_x_3);
     let vd5_x_5 = kernel::mul_addf(s5, n5_x, -vd5_x_4);
     let vd5_x_6 = vd4_z * s5;
     let vd5_x = kernel::mul_addf(c5, vd4_x, vd5_x_6);
     let vd6_y_1 = kernel::mul_addf(-L5, u5_xy, vd5_x);
-    let vd6_y_2 = kernel::mul_addf(-L5, u5_zy, vd4_y);
-    let vd6_y_3 = s6 * vd6_y_2;
     let vd6_y = kernel::mul_addf(c6, vd6_y_1, -vd6_y_3);
-    let h6_1 = wd5_y * ZZ6;
-    let h6_2 = kernel::mul_addf(w6_x, ni6_x_3, h6_1);
-    let h6_3 = kernel::mul_addf(XZ6, wd6_x, h6_2);
-    let h6_4 = kernel::mul_addf(w6_y, vd4_x_6, -h6_3);
     let h6 = kernel::mul_addf(MX6, vd6_y, -h6_4);
-    let n5_y_1 = XX5R * w5_x;
-    let n5_y_2 = kernel::mul_addf(-w5_y, XY5, n5_y_1);
-    let n5_y_3 = w5_x * u3_zx_8;
-    let n5_y_4 = kernel::mul_addf(w5_z, n5_y_2, -n5_y_3);
-    let n5_y_5 = kernel::mul_addf(wd5_x, XY5, n5_y_4);
     let n5_y = h6 + n5_y_5;
-    let h4 = kernel::mul_addf(c5, n5_y, vd5_x_5);
-    let n3_y = h4 + u3_zx_6;
-    let ni2_x = wd2_x * XX2R;
-    let n4_x_1 = kernel::mul_addf(-c3, n3_y, ni2_x);
-    let n4_x_2 = w4_z * ZZ4R;
-    let n4_x_3 = w4_y * n4_x_2;
-    let n4_x_4 = kernel::mul_addf(wd4_x, XX4R, n4_x_3);
-    let n4_x_5 = kernel::mul_addf(vd4_z, MY4R, -n4_x_4);
-    let n4_x_6 = kernel::mul_addf(c5, n5_x, n4_x_5);
-    let n4_x = kernel::mul_addf(s5, n5_y, -n4_x_6);
-    let h5_1 = ZZ5R * wd4_y;
-    let h5_2 = kernel::mul_addf(-w5_x, u3_zx_7, h5_1);
-    let h5_3 = kernel::mul_addf(w5_y, n5_y_2, -h5_2);
     let h5_4 = kernel::mul_addf(MY5R, vd5_x, -h5_3);
     let h5_5 = kernel::mul_addf(L5, u5_xy_1, h5_4);
     let h5_6 = kernel::mul_addf(c6, ni6_x, -h5_5);
     let h5 = kernel::mul_addf(s6, ni6_y, -h5_6);
+    let h4 = kernel::mul_addf(c5, n5_y, vd5_x_5);
+    let n3_y = h4 + u3_zx_6;
+    let n4_x_1 = kernel::mul_addf(-c3, n3_y, ni2_x);
+    let n4_x_2 = w4_z * ZZ4R;
     let n4_y_1 = n4_x_2 * w4_x;
     let n4_y_2 = kernel::mul_addf(w4_z, vd5_x_1, -n4_y_1);
     let n4_y = h5 + n4_y_2;
+    let n4_x_3 = w4_y * n4_x_2;
+    let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
+    let n4_x_4 = kernel::mul_addf(wd4_x, XX4R, n4_x_3);
+    let n4_x_5 = kernel::mul_addf(vd4_z, MY4R, -n4_x_4);
+    let n4_x_6 = kernel::mul_addf(c5, n5_x, n4_x_5);
+    let n4_x = kernel::mul_addf(s5, n5_y, -n4_x_6);
+    let fi4_z = MY4R * u4_zy;
+    let f4_z_1 = kernel::mul_addf(c5, f5_y, fi4_z);
+    let f4_z = kernel::mul_addf(s5, f5_x, f4_z_1);
+    let h3_10 = kernel::mul_addf(D4, f4_z, -h3_9);
+    let h3_11 = kernel::mul_addf(c4, n4_y, -h3_10);
+    let h3_12 = kernel::mul_addf(L34, f3_x_2, h3_11);
+    let h3 = kernel::mul_addf(s4, n4_x, -h3_12);
     let n3_x_1 = wd2_y * K9;
     let n3_x_2 = kernel::mul_addf(wd3_x, XX3R, -n3_x_1);
     let n3_x_3 = kernel::mul_addf(s4, n4_y, n3_x_2);
     let n3_x_4 = kernel::mul_addf(L34, u3_zx_2, n3_x_3);
     let n3_x = kernel::mul_addf(c4, n4_x, n3_x_4);
     let n2_x = kernel::mul_addf(s3, n3_x, n4_x_1);
-    let f3_z_1 = u3_zx * MX3R;
-    let f3_z_2 = kernel::mul_addf(MY3R, u3_zy, f3_z_1);
-    let f3_z = u3_zx_2 - f3_z_2;
     let f2_z = kernel::mul_addf(wd2_y, K10, f3_z);
     let ni2_y_1 = L1X * f2_z;
     let ni2_y_2 = kernel::mul_addf(s2, n2_x, -ni2_y_1);
     let ni2_y_3 = qd2 * XZ2R;
     let ni2_y_4 = kernel::mul_addf(XX2R, w2_x, ni2_y_3);
+    let h3_5 = kernel::mul_addf(w2_y, ni2_y_4, -h3_4);
     let ni2_y = qd2 * ni2_y_4;
     let n2_y_1 = kernel::mul_addf(-L2, f3_z, ni2_y);
     let n2_y_2 = kernel::mul_addf(s3, n3_y, -n2_y_1);
     let n2_y = kernel::mul_addf(c3, n3_x, n2_y_2);
     let h1 = kernel::mul_addf(c2, n2_y, -ni2_y_2);
-    let f3_x_1 = s4 * f4_y;
-    let f3_x_2 = kernel::mul_addf(c4, f4_x, f3_x_1);
     let f3_x_3 = MY3R * u3_xy;
     let f3_x_4 = kernel::mul_addf(u3_xx, MX3R, -f3_x_3);
     let f3_x = f3_x_2 + f3_x_4;
-    let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
-    let fi4_z = MY4R * u4_zy;
-    let f4_z_1 = kernel::mul_addf(c5, f5_y, fi4_z);
-    let f4_z = kernel::mul_addf(s5, f5_x, f4_z_1);
     let f3_y_1 = u3_xy * MX3R;
     let f3_y_2 = kernel::mul_addf(-MY3R, u3_yy, f3_y_1);
     let f3_y = f4_z - f3_y_2;
     let h3_1 = s3 * f3_y;
     let h3_2 = kernel::mul_addf(c3, f3_x, -h3_1);
-    let h3_3 = vd2_y * MX2R;
-    let h3_4 = kernel::mul_addf(wd2_x, XZ2R, h3_3);
-    let h3_5 = kernel::mul_addf(w2_y, ni2_y_4, -h3_4);
     let h3_6 = kernel::mul_addf(L2, h3_2, h3_5);
-    let h3_7 = w3_y * u3_zx_3;
-    let h3_8 = kernel::mul_addf(-vd3_y, MX3R, h3_7);
-    let h3_9 = kernel::mul_addf(MY3R, vd3_x, h3_8);
-    let h3_10 = kernel::mul_addf(D4, f4_z, -h3_9);
-    let h3_11 = kernel::mul_addf(c4, n4_y, -h3_10);
-    let h3_12 = kernel::mul_addf(L34, f3_x_2, h3_11);
-    let h3 = kernel::mul_addf(s4, n4_x, -h3_12);
     let h2 = h3 - h3_6;
     [-h1, h2, h3, h4, -h5, h6]
 }
@@ -684,10 +684,12 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let wd3_y = kernel::mul_addf(qd3, w3_x, -w3_x_1);
     let w3_z = qd2 + qd3;
     let u3_zx = kernel::mul_addf(w3_x, w3_z, wd3_y);
+    let wd4_z = wd3_y + qdd4;
     let u2_zx = kernel::mul_addf(qd2, w2_x, -wd2_y);
     let vd2_z = qdd1 * L1X;
     let vd3_z = kernel::mul_addf(-L2, u2_zx, vd2_z);
     let w3_y_1 = kernel::mul_addf(-D4, u3_zx, vd3_z);
+    let f3_z_1 = u3_zx * MX3R;
     let w3_y_2 = wd2_x * s3;
     let w3_y_3 = kernel::mul_addf(-c3, wd2_y, w3_y_2);
     let w3_y_4 = c3 * w2_x;
@@ -695,6 +697,7 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let wd3_x = kernel::mul_addf(qd3, w3_y, w3_y_3);
     let u3_zy = kernel::mul_addf(w3_y, w3_z, wd3_x);
     let u2_xx_1 = kernel::mul_addf(L34, u3_zy, -w3_y_1);
+    let f3_z_2 = kernel::mul_addf(MY3R, u3_zy, f3_z_1);
     let u2_xx_2 = qd2 * qd2;
     let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_2);
     let u1_xx = qd1 * qd1;
@@ -702,28 +705,34 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let u2_yx_2 = c2 * u2_yx_1;
     let u2_yx_3 = kernel::mul_addf(-s2, GRAVITY_Z, u2_yx_2);
     let u2_yx_4 = kernel::mul_addf(L2, u2_xx, u2_yx_3);
-    let u2_yx_5 = s3 * u2_yx_4;
-    let u2_yx = kernel::mul_addf(w2_y, w2_x, qdd2);
     let vd2_y_1 = s2 * u2_yx_1;
     let vd2_y = kernel::mul_addf(c2, GRAVITY_Z, vd2_y_1);
+    let u2_yx_5 = s3 * u2_yx_4;
+    let vd3_y_1 = c3 * u2_yx_4;
+    let u2_yx = kernel::mul_addf(w2_y, w2_x, qdd2);
     let vd3_x_1 = kernel::mul_addf(L2, u2_yx, vd2_y);
     let vd3_x = kernel::mul_addf(c3, vd3_x_1, u2_yx_5);
+    let vd3_y = kernel::mul_addf(-s3, vd3_x_1, vd3_y_1);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_1);
+    let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_xx_1);
     let wd3_z_1 = D4 * u3_xx;
+    let f3_x_3 = u3_xx * MX3R;
     let wd3_z = qdd2 + qdd3;
     let u3_xy = kernel::mul_addf(-w3_y, w3_x, wd3_z);
     let vd4_x_1 = kernel::mul_addf(L34, u3_xy, wd3_z_1);
+    let f3_x_4 = kernel::mul_addf(MY3R, u3_xy, f3_x_3);
     let vd4_x_2 = vd3_x + vd4_x_1;
     let vd4_x_3 = c4 * vd4_x_2;
     let vd4_x = kernel::mul_addf(-s4, u2_xx_1, vd4_x_3);
-    let vd3_y_1 = c3 * u2_yx_4;
-    let vd3_y = kernel::mul_addf(-s3, vd3_x_1, vd3_y_1);
+    let vd4_y_1 = s4 * vd4_x_2;
+    let vd4_y = kernel::mul_addf(c4, u2_xx_1, vd4_y_1);
     let u3_yx = kernel::mul_addf(w3_y, w3_x, wd3_z);
     let u3_yy_1 = D4 * u3_yx;
-    let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_xx_1);
     let vd4_z_1 = kernel::mul_addf(-L34, u3_yy, u3_yy_1);
     let vd4_z = vd3_y - vd4_z_1;
+    let f3_y_1 = u3_yx * MX3R;
+    let f3_y_2 = kernel::mul_addf(-MY3R, u3_yy, f3_y_1);
     let vd5_x_1 = vd4_z * s5;
     let vd5_x = kernel::mul_addf(c5, vd4_x, vd5_x_1);
     let w4_x_1 = s4 * w3_z;
@@ -740,17 +749,23 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let w4_y_1 = kernel::mul_addf(-L5, u5_xy, vd5_x);
     let w4_y_2 = c4 * w3_z;
     let w4_y = kernel::mul_addf(s4, w3_x, -w4_y_2);
+    let tau4_1 = XX3R * w3_x;
+    let tau4_2 = w3_z * tau4_1;
+    let tau4_3 = kernel::mul_addf(-vd3_z, MX3R, tau4_2);
     let wd4_x_1 = s4 * wd3_z;
     let wd4_x_2 = kernel::mul_addf(-qd4, w4_y, wd4_x_1);
     let wd4_x = kernel::mul_addf(wd3_x, c4, wd4_x_2);
-    let wd4_z = wd3_y + qdd4;
+    let f5_x_1 = wd3_x * XX3R;
+    let f5_x_2 = kernel::mul_addf(vd3_z, MY3R, f5_x_1);
+    let tau3_8 = wd3_z * ZZ3R;
+    let tau3_9 = kernel::mul_addf(-w3_y, tau4_1, tau3_8);
+    let tau3_10 = kernel::mul_addf(vd3_y, MX3R, tau3_9);
+    let tau3_11 = kernel::mul_addf(MY3R, vd3_x, -tau3_10);
     let wd5_x_1 = s5 * wd4_z;
     let wd5_x_2 = kernel::mul_addf(qd5, w5_y, wd5_x_1);
     let wd5_x = kernel::mul_addf(wd4_x, c5, -wd5_x_2);
     let w5_z = w4_y - qd5;
     let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
-    let vd4_y_1 = s4 * vd4_x_2;
-    let vd4_y = kernel::mul_addf(c4, u2_xx_1, vd4_y_1);
     let vd6_y_1 = kernel::mul_addf(L5, u5_zy, vd4_y);
     let vd6_y_2 = s6 * vd6_y_1;
     let vd6_y = kernel::mul_addf(c6, w4_y_1, -vd6_y_2);
@@ -770,6 +785,10 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let w6_z_3 = kernel::mul_addf(wd6_z, ZZ6, w6_z_2);
     let w6_z_4 = kernel::mul_addf(XZ6, wd6_x, -w6_z_3);
     let w6_z = w5_y + qd6;
+    let wd6_y_10 = w6_z * w6_z_1;
+    let wd6_y_11 = kernel::mul_addf(wd6_z, XZ6, wd6_y_10);
+    let u6_yx = kernel::mul_addf(w6_y, w6_x, wd6_z);
+    let fi6_y = MX6 * u6_yx;
     let tau6_1 = XZ6 * w6_z;
     let tau6_2 = kernel::mul_addf(-XX6R, w6_x, tau6_1);
     let tau6_3 = kernel::mul_addf(w6_y, XY6, -tau6_2);
@@ -782,73 +801,80 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let n5_y_5 = kernel::mul_addf(w5_z, n5_y_2, -n5_y_4);
     let n5_y_6 = kernel::mul_addf(wd5_x, XY5, -n5_y_5);
     let n5_y = tau6 - n5_y_6;
-    let u6_yx = kernel::mul_addf(w6_y, w6_x, wd6_z);
-    let fi6_y = MX6 * u6_yx;
+    let wd6_y_4 = w5_y * n5_y_3;
     let u6_xx_1 = w6_z * w6_z;
     let u6_xx = kernel::mul_addf(w6_y, w6_y, u6_xx_1);
     let fi6_x = MX6 * u6_xx;
     let wd6_y_1 = c6 * fi6_x;
     let wd6_y_2 = kernel::mul_addf(s6, fi6_y, wd6_y_1);
+    let tau5_1 = s6 * fi6_x;
+    let tau5_2 = kernel::mul_addf(-c6, fi6_y, tau5_1);
+    let f5_x = kernel::mul_addf(-MY5R, u5_xy, tau5_2);
     let wd6_y_3 = w5_x * XY5;
-    let wd6_y_4 = w5_y * n5_y_3;
     let wd6_y_5 = kernel::mul_addf(w5_z, wd6_y_3, wd6_y_4);
     let wd6_y_6 = kernel::mul_addf(wd5_x, XX5R, wd6_y_5);
     let wd6_y_7 = kernel::mul_addf(wd5_y, XY5, -wd6_y_6);
     let wd6_y_8 = kernel::mul_addf(vd4_y, MY5R, wd6_y_7);
     let wd6_y_9 = kernel::mul_addf(L5, wd6_y_2, wd6_y_8);
-    let wd6_y_10 = w6_z * w6_z_1;
-    let wd6_y_11 = kernel::mul_addf(wd6_z, XZ6, wd6_y_10);
+    let u5_yy_2 = w5_z * w5_z;
+    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
     let wd6_y_12 = w6_z * ZZ6;
     let wd6_y_13 = kernel::mul_addf(XZ6, w6_x, -wd6_y_12);
     let wd6_y_14 = kernel::mul_addf(w6_y, wd6_y_13, wd6_y_11);
     let wd6_y_15 = kernel::mul_addf(wd6_x, XX6R, -wd6_y_14);
-    let wd6_y_16 = s6 * wd5_z;
-    let wd6_y_17 = kernel::mul_addf(qd6, w6_x, wd6_y_16);
-    let wd6_y = kernel::mul_addf(wd5_x, c6, -wd6_y_17);
-    let ni6_x = kernel::mul_addf(wd6_y, XY6, wd6_y_15);
-    let u5_yy_1 = kernel::mul_addf(s6, ni6_x, -wd6_y_9);
-    let u5_yy_2 = w5_z * w5_z;
-    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
-    let vd6_z_1 = vd4_z * c5;
-    let vd6_z_2 = kernel::mul_addf(L5, u5_yy, vd6_z_1);
-    let vd6_z = kernel::mul_addf(s5, vd4_x, -vd6_z_2);
     let ni6_y_1 = w6_x * wd6_y_13;
     let ni6_y_2 = kernel::mul_addf(wd6_x, XY6, ni6_y_1);
     let ni6_y_3 = kernel::mul_addf(w6_z, tau6_3, ni6_y_2);
-    let ni6_y = kernel::mul_addf(vd6_z, MX6, -ni6_y_3);
-    let n5_x = kernel::mul_addf(c6, ni6_y, -u5_yy_1);
-    let n4_x_1 = w4_z * ZZ4R;
-    let n4_x_2 = w4_y * n4_x_1;
-    let n4_x_3 = kernel::mul_addf(vd4_z, MY4R, -n4_x_2);
-    let n4_x_4 = kernel::mul_addf(wd4_x, XX4R, -n4_x_3);
-    let n4_x_5 = kernel::mul_addf(c5, n5_x, -n4_x_4);
-    let n4_x = kernel::mul_addf(s5, n5_y, -n4_x_5);
-    let tau5_1 = s6 * fi6_x;
-    let tau5_2 = kernel::mul_addf(-c6, fi6_y, tau5_1);
+    let wd6_y_16 = s6 * wd5_z;
+    let wd6_y_17 = kernel::mul_addf(qd6, w6_x, wd6_y_16);
+    let wd6_y = kernel::mul_addf(wd5_x, c6, -wd6_y_17);
+    let u6_zx = kernel::mul_addf(-w6_x, w6_z, wd6_y);
+    let ni6_x = kernel::mul_addf(wd6_y, XY6, wd6_y_15);
+    let u5_yy_1 = kernel::mul_addf(s6, ni6_x, -wd6_y_9);
     let tau5_3 = ZZ5R * wd5_z;
     let tau5_4 = kernel::mul_addf(-w5_x, wd6_y_3, tau5_3);
     let tau5_5 = kernel::mul_addf(w5_y, n5_y_2, -tau5_4);
     let tau5_6 = kernel::mul_addf(MY5R, vd5_x, -tau5_5);
     let tau5_7 = kernel::mul_addf(L5, tau5_2, tau5_6);
     let tau5_8 = kernel::mul_addf(c6, ni6_x, tau5_7);
+    let vd6_z_1 = vd4_z * c5;
+    let vd6_z_2 = kernel::mul_addf(L5, u5_yy, vd6_z_1);
+    let vd6_z = kernel::mul_addf(s5, vd4_x, -vd6_z_2);
+    let ni6_y = kernel::mul_addf(vd6_z, MX6, -ni6_y_3);
+    let n5_x = kernel::mul_addf(c6, ni6_y, -u5_yy_1);
     let tau5 = kernel::mul_addf(s6, ni6_y, tau5_8);
-    let n4_y_1 = XX4R * w4_x;
-    let n4_y_2 = n4_x_1 * w4_x;
-    let n4_y_3 = kernel::mul_addf(w4_z, n4_y_1, -n4_y_2);
-    let n4_y = tau5 + n4_y_3;
-    let f5_x_1 = wd3_x * XX3R;
-    let f5_x_2 = kernel::mul_addf(vd3_z, MY3R, f5_x_1);
-    let f5_x_3 = kernel::mul_addf(s4, n4_y, f5_x_2);
-    let f5_x = kernel::mul_addf(-MY5R, u5_xy, tau5_2);
-    let u6_zx = kernel::mul_addf(-w6_x, w6_z, wd6_y);
     let fi5_y = MY5R * u5_yy;
     let f5_y = kernel::mul_addf(-MX6, u6_zx, fi5_y);
+    let n4_x_1 = w4_z * ZZ4R;
+    let n4_x_2 = w4_y * n4_x_1;
+    let n4_x_3 = kernel::mul_addf(vd4_z, MY4R, -n4_x_2);
+    let n4_x_4 = kernel::mul_addf(wd4_x, XX4R, -n4_x_3);
+    let n4_x_5 = kernel::mul_addf(c5, n5_x, -n4_x_4);
+    let n4_x = kernel::mul_addf(s5, n5_y, -n4_x_5);
+    let n4_y_2 = n4_x_1 * w4_x;
+    let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
+    let fi4_z = MY4R * u4_zy;
+    let f4_z_1 = kernel::mul_addf(c5, f5_y, fi4_z);
+    let f4_z = kernel::mul_addf(s5, f5_x, f4_z_1);
+    let f3_y = f4_z - f3_y_2;
+    let tau3_12 = kernel::mul_addf(D4, f4_z, -tau3_11);
+    let tau3_1 = s3 * f3_y;
+    let n4_y_1 = XX4R * w4_x;
+    let n4_y_3 = kernel::mul_addf(w4_z, n4_y_1, -n4_y_2);
+    let n4_y = tau5 + n4_y_3;
+    let f5_x_3 = kernel::mul_addf(s4, n4_y, f5_x_2);
+    let tau3_13 = kernel::mul_addf(c4, n4_y, -tau3_12);
+    let u4_yy_1 = w4_z * w4_z;
+    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
     let u4_xy = kernel::mul_addf(w4_y, w4_x, wd4_z);
+    let tau4_5 = w4_y * n4_y_1;
+    let tau4_6 = kernel::mul_addf(ZZ4R, wd4_z, tau4_5);
+    let tau4_7 = kernel::mul_addf(MY4R, vd4_x, -tau4_6);
+    let tau4_8 = kernel::mul_addf(s5, n5_x, -tau4_7);
+    let tau4 = kernel::mul_addf(c5, n5_y, tau4_8);
     let fi4_x = MY4R * u4_xy;
     let f4_x_1 = kernel::mul_addf(-s5, f5_y, fi4_x);
     let f4_x = kernel::mul_addf(c5, f5_x, f4_x_1);
-    let u4_yy_1 = w4_z * w4_z;
-    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
     let fi4_y = MY4R * u4_yy;
     let f4_y_1 = kernel::mul_addf(-MY5R, u5_zy, fi4_y);
     let f4_y = wd6_y_2 - f4_y_1;
@@ -856,24 +882,20 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let n3_x_2 = kernel::mul_addf(s4, f4_x, -n3_x_1);
     let n3_x_3 = kernel::mul_addf(L34, n3_x_2, f5_x_3);
     let n3_x = kernel::mul_addf(c4, n4_x, n3_x_3);
-    let tau4_1 = XX3R * w3_x;
-    let tau4_2 = w3_z * tau4_1;
-    let tau4_3 = kernel::mul_addf(-vd3_z, MX3R, tau4_2);
     let tau4_4 = kernel::mul_addf(D4, n3_x_2, -tau4_3);
-    let tau4_5 = w4_y * n4_y_1;
-    let tau4_6 = kernel::mul_addf(ZZ4R, wd4_z, tau4_5);
-    let tau4_7 = kernel::mul_addf(MY4R, vd4_x, -tau4_6);
-    let tau4_8 = kernel::mul_addf(s5, n5_x, -tau4_7);
-    let tau4 = kernel::mul_addf(c5, n5_y, tau4_8);
     let n3_y = tau4 + tau4_4;
+    let f3_z = n3_x_2 - f3_z_2;
+    let f2_z = kernel::mul_addf(u2_zx, MX2R, f3_z);
+    let f3_x_1 = s4 * f4_y;
+    let f3_x_2 = kernel::mul_addf(c4, f4_x, f3_x_1);
+    let f3_x = f3_x_2 + f3_x_4;
+    let tau3_2 = kernel::mul_addf(c3, f3_x, -tau3_1);
+    let tau3_14 = kernel::mul_addf(L34, f3_x_2, tau3_13);
+    let tau3 = kernel::mul_addf(s4, n4_x, -tau3_14);
     let n2_x_1 = qdd2 * XZ2R;
     let n2_x_2 = kernel::mul_addf(wd2_x, XX2R, n2_x_1);
     let n2_x_3 = kernel::mul_addf(c3, n3_y, -n2_x_2);
     let n2_x = kernel::mul_addf(s3, n3_x, -n2_x_3);
-    let f3_z_1 = u3_zx * MX3R;
-    let f3_z_2 = kernel::mul_addf(MY3R, u3_zy, f3_z_1);
-    let f3_z = n3_x_2 - f3_z_2;
-    let f2_z = kernel::mul_addf(u2_zx, MX2R, f3_z);
     let ni1_z = qdd1 * ZZ1R;
     let n2_y_1 = kernel::mul_addf(-L1X, f2_z, ni1_z);
     let n2_y_2 = kernel::mul_addf(s2, n2_x, n2_y_1);
@@ -885,33 +907,11 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let n2_y_8 = kernel::mul_addf(s3, n3_y, n2_y_7);
     let n2_y = kernel::mul_addf(c3, n3_x, n2_y_8);
     let tau1 = kernel::mul_addf(c2, n2_y, -n2_y_2);
-    let f3_x_1 = s4 * f4_y;
-    let f3_x_2 = kernel::mul_addf(c4, f4_x, f3_x_1);
-    let f3_x_3 = u3_xx * MX3R;
-    let f3_x_4 = kernel::mul_addf(MY3R, u3_xy, f3_x_3);
-    let f3_x = f3_x_2 + f3_x_4;
-    let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
-    let fi4_z = MY4R * u4_zy;
-    let f4_z_1 = kernel::mul_addf(c5, f5_y, fi4_z);
-    let f4_z = kernel::mul_addf(s5, f5_x, f4_z_1);
-    let f3_y_1 = u3_yx * MX3R;
-    let f3_y_2 = kernel::mul_addf(-MY3R, u3_yy, f3_y_1);
-    let f3_y = f4_z - f3_y_2;
-    let tau3_1 = s3 * f3_y;
-    let tau3_2 = kernel::mul_addf(c3, f3_x, -tau3_1);
     let tau3_3 = qdd2 * ZZ2R;
     let tau3_4 = kernel::mul_addf(vd2_y, MX2R, tau3_3);
     let tau3_5 = kernel::mul_addf(wd2_x, XZ2R, tau3_4);
     let tau3_6 = kernel::mul_addf(w2_y, n2_y_4, -tau3_5);
     let tau3_7 = kernel::mul_addf(L2, tau3_2, tau3_6);
-    let tau3_8 = wd3_z * ZZ3R;
-    let tau3_9 = kernel::mul_addf(-w3_y, tau4_1, tau3_8);
-    let tau3_10 = kernel::mul_addf(vd3_y, MX3R, tau3_9);
-    let tau3_11 = kernel::mul_addf(MY3R, vd3_x, -tau3_10);
-    let tau3_12 = kernel::mul_addf(D4, f4_z, -tau3_11);
-    let tau3_13 = kernel::mul_addf(c4, n4_y, -tau3_12);
-    let tau3_14 = kernel::mul_addf(L34, f3_x_2, tau3_13);
-    let tau3 = kernel::mul_addf(s4, n4_x, -tau3_14);
     let tau2 = tau3 - tau3_7;
     [-tau1, tau2, tau3, tau4, -tau5, tau6]
 }
@@ -982,17 +982,17 @@ pub fn mass_matrix_and_h_vector(
     let u6_xx = kernel::mul_addf(w6_y, w6_y, u6_xx_1);
     let fi6_x = MX6 * u6_xx;
     let wd5_y_1 = s6 * fi6_x;
+    let u5_zy_1 = c6 * fi6_x;
     let wd5_y_2 = c5 * wd3_y;
     let wd5_y_3 = kernel::mul_addf(s5, wd4_x, wd5_y_2);
     let wd5_y = kernel::mul_addf(qd5, w5_x, wd5_y_3);
     let u6_yx = kernel::mul_addf(w6_y, w6_x, wd5_y);
     let fi6_y = MX6 * u6_yx;
     let u5_xy_1 = kernel::mul_addf(-c6, fi6_y, wd5_y_1);
+    let u5_zy_2 = kernel::mul_addf(s6, fi6_y, u5_zy_1);
     let u5_xy = kernel::mul_addf(-w5_y, w5_x, wd4_y);
     let f5_x = kernel::mul_addf(-MY5R, u5_xy, u5_xy_1);
     let f4_x = kernel::mul_addf(c5, f5_x, w6_y_1);
-    let u5_zy_1 = c6 * fi6_x;
-    let u5_zy_2 = kernel::mul_addf(s6, fi6_y, u5_zy_1);
     let u5_zy = kernel::mul_addf(-w5_y, w5_z, wd5_x);
     let u4_yy_1 = w4_z * w4_z;
     let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
@@ -1001,21 +1001,30 @@ pub fn mass_matrix_and_h_vector(
     let f4_y = u5_zy_2 - f4_y_1;
     let u3_zx_1 = c4 * f4_y;
     let u3_zx_2 = kernel::mul_addf(s4, f4_x, -u3_zx_1);
+    let f3_x_1 = s4 * f4_y;
+    let f3_x_2 = kernel::mul_addf(c4, f4_x, f3_x_1);
     let u3_zx_3 = XX3R * w3_x;
     let u3_zx_4 = wd2_y * K8;
     let u3_zx_5 = kernel::mul_addf(w3_z, u3_zx_3, u3_zx_4);
     let u3_zx_6 = kernel::mul_addf(D4, u3_zx_2, -u3_zx_5);
+    let h3_7 = w3_y * u3_zx_3;
     let u3_zx_7 = XY5 * w5_x;
     let u3_zx_8 = ZZ5R * w5_z;
     let u3_zx_9 = w5_y * u3_zx_8;
     let u3_zx_10 = kernel::mul_addf(w5_z, u3_zx_7, u3_zx_9);
     let u3_zx_11 = kernel::mul_addf(XX5R, wd5_x, -u3_zx_10);
     let u3_zx_12 = kernel::mul_addf(XY5, wd5_y, u3_zx_11);
+    let n5_y_3 = w5_x * u3_zx_8;
     let u3_zx = kernel::mul_addf(w3_x, w3_z, wd3_y);
+    let vd5_x_2 = ZZ4R * wd3_y;
     let vd3_z = K6 * wd2_y;
     let u3_zy_1 = kernel::mul_addf(D4, u3_zx, vd3_z);
+    let f3_z_1 = MX3R * u3_zx;
     let u3_zy = kernel::mul_addf(w3_y, w3_z, wd3_x);
     let u2_xx_1 = kernel::mul_addf(L34, u3_zy, u3_zy_1);
+    let f3_z_2 = kernel::mul_addf(MY3R, u3_zy, f3_z_1);
+    let u3_xx_1 = w3_z * w3_z;
+    let f3_z = u3_zx_2 - f3_z_2;
     let u2_xx_2 = qd2 * qd2;
     let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_2);
     let u1_xx = qd1 * qd1;
@@ -1023,15 +1032,22 @@ pub fn mass_matrix_and_h_vector(
     let u2_xy_2 = c2 * u2_xy_1;
     let u2_xy_3 = kernel::mul_addf(-s2, GRAVITY_Z, u2_xy_2);
     let u2_xy_4 = kernel::mul_addf(L2, u2_xx, u2_xy_3);
-    let u2_xy = w2_y * w2_x;
     let vd2_y_1 = s2 * u2_xy_1;
     let vd2_y = kernel::mul_addf(c2, GRAVITY_Z, vd2_y_1);
+    let u2_xy = w2_y * w2_x;
     let vd3_x_1 = kernel::mul_addf(L2, u2_xy, vd2_y);
+    let h3_3 = MX2R * vd2_y;
+    let h3_4 = kernel::mul_addf(XZ2R, wd2_x, h3_3);
+    let ni2_x = XX2R * wd2_x;
     let vd3_x_2 = c3 * vd3_x_1;
     let vd3_x = kernel::mul_addf(s3, u2_xy_4, vd3_x_2);
-    let u3_xx_1 = w3_z * w3_z;
+    let vd3_y_1 = s3 * vd3_x_1;
+    let vd3_y = kernel::mul_addf(c3, u2_xy_4, -vd3_y_1);
+    let h3_8 = kernel::mul_addf(-MX3R, vd3_y, h3_7);
+    let h3_9 = kernel::mul_addf(MY3R, vd3_x, h3_8);
     let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_1);
     let u3_xy = w3_y * w3_x;
+    let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_xx_1);
     let vd4_y_1 = L34 * u3_xy;
     let vd4_y_2 = kernel::mul_addf(D4, u3_xx, -vd4_y_1);
     let vd4_y_3 = vd3_x + vd4_y_2;
@@ -1039,9 +1055,20 @@ pub fn mass_matrix_and_h_vector(
     let vd4_y = kernel::mul_addf(c4, u2_xx_1, vd4_y_4);
     let wd6_x_1 = kernel::mul_addf(MY5R, vd4_y, u3_zx_12);
     let wd6_x_2 = kernel::mul_addf(L5, u5_zy_2, wd6_x_1);
+    let vd6_y_2 = kernel::mul_addf(-L5, u5_zy, vd4_y);
+    let vd4_x_8 = c4 * vd4_y_3;
+    let vd4_x = kernel::mul_addf(-s4, u2_xx_1, vd4_x_8);
+    let vd6_y_3 = s6 * vd6_y_2;
     let wd6_x_3 = c6 * wd4_y;
     let wd6_x_4 = kernel::mul_addf(qd6, w6_y, wd6_x_3);
     let wd6_x = kernel::mul_addf(s6, wd5_x, -wd6_x_4);
+    let h5_1 = ZZ5R * wd4_y;
+    let h5_2 = kernel::mul_addf(-w5_x, u3_zx_7, h5_1);
+    let n5_y_1 = XX5R * w5_x;
+    let n5_y_2 = kernel::mul_addf(-XY5, w5_y, n5_y_1);
+    let n5_y_4 = kernel::mul_addf(w5_z, n5_y_2, -n5_y_3);
+    let h5_3 = kernel::mul_addf(w5_y, n5_y_2, -h5_2);
+    let n5_y_5 = kernel::mul_addf(XY5, wd5_x, n5_y_4);
     let ni6_x_1 = ZZ6 * w6_z;
     let ni6_x_2 = kernel::mul_addf(XZ6, w6_x, -ni6_x_1);
     let ni6_x_3 = XY6 * w6_x;
@@ -1053,15 +1080,14 @@ pub fn mass_matrix_and_h_vector(
     let vd4_x_1 = kernel::mul_addf(s6, ni6_x, wd6_x_2);
     let vd4_x_2 = w6_x * ni6_x_2;
     let vd4_x_3 = kernel::mul_addf(XY6, wd6_x, -vd4_x_2);
+    let h6_1 = ZZ6 * wd5_y;
+    let h6_2 = kernel::mul_addf(w6_x, ni6_x_3, h6_1);
+    let h6_3 = kernel::mul_addf(XZ6, wd6_x, h6_2);
     let vd4_x_4 = XZ6 * w6_z;
     let vd4_x_5 = kernel::mul_addf(-XX6R, w6_x, vd4_x_4);
     let vd4_x_6 = kernel::mul_addf(XY6, w6_y, -vd4_x_5);
     let vd4_x_7 = kernel::mul_addf(w6_z, vd4_x_6, -vd4_x_3);
-    let vd4_x_8 = c4 * vd4_y_3;
-    let vd4_x = kernel::mul_addf(-s4, u2_xx_1, vd4_x_8);
-    let vd3_y_1 = s3 * vd3_x_1;
-    let vd3_y = kernel::mul_addf(c3, u2_xy_4, -vd3_y_1);
-    let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_xx_1);
+    let h6_4 = kernel::mul_addf(w6_y, vd4_x_6, -h6_3);
     let vd4_z_1 = D4 * u3_xy;
     let vd4_z_2 = kernel::mul_addf(-L34, u3_yy, vd4_z_1);
     let vd4_z = vd3_y - vd4_z_2;
@@ -1071,126 +1097,104 @@ pub fn mass_matrix_and_h_vector(
     let ni6_y = kernel::mul_addf(MX6, vd6_z, -vd4_x_7);
     let n5_x = kernel::mul_addf(c6, ni6_y, vd4_x_1);
     let vd5_x_1 = XX4R * w4_x;
-    let vd5_x_2 = ZZ4R * wd3_y;
     let vd5_x_3 = kernel::mul_addf(w4_y, vd5_x_1, vd5_x_2);
     let vd5_x_4 = kernel::mul_addf(MY4R, vd4_x, -vd5_x_3);
     let vd5_x_5 = kernel::mul_addf(s5, n5_x, -vd5_x_4);
     let vd5_x_6 = s5 * vd4_z;
     let vd5_x = kernel::mul_addf(c5, vd4_x, vd5_x_6);
     let vd6_y_1 = kernel::mul_addf(-L5, u5_xy, vd5_x);
-    let vd6_y_2 = kernel::mul_addf(-L5, u5_zy, vd4_y);
-    let vd6_y_3 = s6 * vd6_y_2;
     let vd6_y = kernel::mul_addf(c6, vd6_y_1, -vd6_y_3);
-    let h6_1 = ZZ6 * wd5_y;
-    let h6_2 = kernel::mul_addf(w6_x, ni6_x_3, h6_1);
-    let h6_3 = kernel::mul_addf(XZ6, wd6_x, h6_2);
-    let h6_4 = kernel::mul_addf(w6_y, vd4_x_6, -h6_3);
     let h6 = kernel::mul_addf(MX6, vd6_y, -h6_4);
-    let n5_y_1 = XX5R * w5_x;
-    let n5_y_2 = kernel::mul_addf(-XY5, w5_y, n5_y_1);
-    let n5_y_3 = w5_x * u3_zx_8;
-    let n5_y_4 = kernel::mul_addf(w5_z, n5_y_2, -n5_y_3);
-    let n5_y_5 = kernel::mul_addf(XY5, wd5_x, n5_y_4);
     let n5_y = h6 + n5_y_5;
-    let h4 = kernel::mul_addf(c5, n5_y, vd5_x_5);
-    let n3_y = h4 + u3_zx_6;
-    let ni2_x = XX2R * wd2_x;
-    let n4_x_1 = kernel::mul_addf(-c3, n3_y, ni2_x);
-    let n4_x_2 = ZZ4R * w4_z;
-    let n4_x_3 = w4_y * n4_x_2;
-    let n4_x_4 = kernel::mul_addf(XX4R, wd4_x, n4_x_3);
-    let n4_x_5 = kernel::mul_addf(MY4R, vd4_z, -n4_x_4);
-    let n4_x_6 = kernel::mul_addf(c5, n5_x, n4_x_5);
-    let n4_x = kernel::mul_addf(s5, n5_y, -n4_x_6);
-    let h5_1 = ZZ5R * wd4_y;
-    let h5_2 = kernel::mul_addf(-w5_x, u3_zx_7, h5_1);
-    let h5_3 = kernel::mul_addf(w5_y, n5_y_2, -h5_2);
     let h5_4 = kernel::mul_addf(MY5R, vd5_x, -h5_3);
     let h5_5 = kernel::mul_addf(L5, u5_xy_1, h5_4);
     let h5_6 = kernel::mul_addf(c6, ni6_x, -h5_5);
     let h5 = kernel::mul_addf(s6, ni6_y, -h5_6);
+    let h4 = kernel::mul_addf(c5, n5_y, vd5_x_5);
+    let n3_y = h4 + u3_zx_6;
+    let n4_x_1 = kernel::mul_addf(-c3, n3_y, ni2_x);
+    let n4_x_2 = ZZ4R * w4_z;
     let n4_y_1 = n4_x_2 * w4_x;
     let n4_y_2 = kernel::mul_addf(w4_z, vd5_x_1, -n4_y_1);
     let n4_y = h5 + n4_y_2;
+    let n4_x_3 = w4_y * n4_x_2;
+    let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
+    let n4_x_4 = kernel::mul_addf(XX4R, wd4_x, n4_x_3);
+    let n4_x_5 = kernel::mul_addf(MY4R, vd4_z, -n4_x_4);
+    let n4_x_6 = kernel::mul_addf(c5, n5_x, n4_x_5);
+    let n4_x = kernel::mul_addf(s5, n5_y, -n4_x_6);
+    let fi4_z = MY4R * u4_zy;
+    let f4_z_1 = kernel::mul_addf(c5, f5_y, fi4_z);
+    let f4_z = kernel::mul_addf(s5, f5_x, f4_z_1);
+    let h3_10 = kernel::mul_addf(D4, f4_z, -h3_9);
+    let h3_11 = kernel::mul_addf(c4, n4_y, -h3_10);
+    let h3_12 = kernel::mul_addf(L34, f3_x_2, h3_11);
+    let h3 = kernel::mul_addf(s4, n4_x, -h3_12);
     let n3_x_1 = wd2_y * K9;
     let n3_x_2 = kernel::mul_addf(XX3R, wd3_x, -n3_x_1);
     let n3_x_3 = kernel::mul_addf(s4, n4_y, n3_x_2);
     let n3_x_4 = kernel::mul_addf(L34, u3_zx_2, n3_x_3);
     let n3_x = kernel::mul_addf(c4, n4_x, n3_x_4);
     let n2_x = kernel::mul_addf(s3, n3_x, n4_x_1);
-    let f3_z_1 = MX3R * u3_zx;
-    let f3_z_2 = kernel::mul_addf(MY3R, u3_zy, f3_z_1);
-    let f3_z = u3_zx_2 - f3_z_2;
     let f2_z = kernel::mul_addf(wd2_y, K10, f3_z);
     let ni2_y_1 = L1X * f2_z;
     let ni2_y_2 = kernel::mul_addf(s2, n2_x, -ni2_y_1);
     let ni2_y_3 = XZ2R * qd2;
     let ni2_y_4 = kernel::mul_addf(XX2R, w2_x, ni2_y_3);
+    let h3_5 = kernel::mul_addf(w2_y, ni2_y_4, -h3_4);
     let ni2_y = qd2 * ni2_y_4;
     let n2_y_1 = kernel::mul_addf(-L2, f3_z, ni2_y);
     let n2_y_2 = kernel::mul_addf(s3, n3_y, -n2_y_1);
     let n2_y = kernel::mul_addf(c3, n3_x, n2_y_2);
     let h1 = kernel::mul_addf(c2, n2_y, -ni2_y_2);
-    let f3_x_1 = s4 * f4_y;
-    let f3_x_2 = kernel::mul_addf(c4, f4_x, f3_x_1);
     let f3_x_3 = MY3R * u3_xy;
     let f3_x_4 = kernel::mul_addf(MX3R, u3_xx, -f3_x_3);
     let f3_x = f3_x_2 + f3_x_4;
-    let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
-    let fi4_z = MY4R * u4_zy;
-    let f4_z_1 = kernel::mul_addf(c5, f5_y, fi4_z);
-    let f4_z = kernel::mul_addf(s5, f5_x, f4_z_1);
     let f3_y_1 = MX3R * u3_xy;
     let f3_y_2 = kernel::mul_addf(-MY3R, u3_yy, f3_y_1);
     let f3_y = f4_z - f3_y_2;
     let h3_1 = s3 * f3_y;
     let h3_2 = kernel::mul_addf(c3, f3_x, -h3_1);
-    let h3_3 = MX2R * vd2_y;
-    let h3_4 = kernel::mul_addf(XZ2R, wd2_x, h3_3);
-    let h3_5 = kernel::mul_addf(w2_y, ni2_y_4, -h3_4);
     let h3_6 = kernel::mul_addf(L2, h3_2, h3_5);
-    let h3_7 = w3_y * u3_zx_3;
-    let h3_8 = kernel::mul_addf(-MX3R, vd3_y, h3_7);
-    let h3_9 = kernel::mul_addf(MY3R, vd3_x, h3_8);
-    let h3_10 = kernel::mul_addf(D4, f4_z, -h3_9);
-    let h3_11 = kernel::mul_addf(c4, n4_y, -h3_10);
-    let h3_12 = kernel::mul_addf(L34, f3_x_2, h3_11);
-    let h3 = kernel::mul_addf(s4, n4_x, -h3_12);
     let h2 = h3 - h3_6;
     let jc5_xx_1 = s6 * XX6R;
     let jc5_xx_2 = kernel::mul_addf(c6, XY6, jc5_xx_1);
     let jc5_xx_3 = s6 * XY6;
     let jc5_xx_4 = c6 * jc5_xx_3;
     let jc5_xx_5 = kernel::mul_addf(s6, jc5_xx_2, jc5_xx_4);
+    let jc5_xz_1 = s6 * jc5_xx_3;
+    let jc5_xz = kernel::mul_addf(c6, jc5_xx_2, -jc5_xz_1);
     let jc5_xx = XX5R + jc5_xx_5;
+    let m5_5 = jc5_xx_5 - K2;
     let nm6_5_x = s6 * K1;
     let jc5_xy = XY5 + nm6_5_x;
     let jc4_xx_1 = s5 * jc5_xy;
     let jc4_xx_2 = kernel::mul_addf(c5, jc5_xx, -jc4_xx_1);
+    let m4_4_3 = jc5_xx + K4;
     let jc4_xx_3 = s5 * ZZ6;
     let jc4_xx_4 = kernel::mul_addf(c5, jc5_xy, -jc4_xx_3);
+    let nm6_4_x = kernel::mul_addf(-c5, nm6_5_x, jc4_xx_3);
     let jc4_xx_5 = s5 * jc4_xx_4;
     let jc4_xx_6 = kernel::mul_addf(c5, jc4_xx_2, -jc4_xx_5);
+    let jc4_xz_1 = kernel::mul_addf(c5, jc4_xx_4, XZ4);
+    let jc4_xz = kernel::mul_addf(s5, jc4_xx_2, jc4_xz_1);
+    let m4_4 = jc4_xx_6 - m4_4_3;
     let jc4_xx = XX4R + jc4_xx_6;
-    let jc5_xz_1 = s6 * jc5_xx_3;
-    let jc5_xz = kernel::mul_addf(c6, jc5_xx_2, -jc5_xz_1);
     let m6_5 = c6 * K1;
     let jc4_xy_1 = s5 * m6_5;
     let jc4_xy = kernel::mul_addf(c5, jc5_xz, -jc4_xy_1);
     let m5_5_1 = s4 * jc4_xy;
     let m5_5_2 = kernel::mul_addf(c4, jc4_xx, m5_5_1);
-    let m5_5 = jc5_xx_5 - K2;
     let msc5_x_1 = s4 * m5_5;
     let msc5_x_2 = kernel::mul_addf(c4, jc4_xy, -msc5_x_1);
     let msc5_x_3 = s4 * msc5_x_2;
     let msc5_x_4 = kernel::mul_addf(c4, m5_5_2, msc5_x_3);
     let msc5_x = s6 * MX6;
+    let msc5_z = c6 * MX6;
     let msc4_z_1 = c5 * MY5R;
     let msc4_z = kernel::mul_addf(s5, msc5_x, msc4_z_1);
     let jc3_xx_1 = kernel::mul_addf(-msc4_z, K3, XX3R);
     let jc3_xx = msc5_x_4 + jc3_xx_1;
-    let jc4_xz_1 = kernel::mul_addf(c5, jc4_xx_4, XZ4);
-    let jc4_xz = kernel::mul_addf(s5, jc4_xx_2, jc4_xz_1);
     let m5_4_1 = c5 * m6_5;
     let m5_4 = kernel::mul_addf(s5, jc5_xz, m5_4_1);
     let jc4_yz = YZ4 - m5_4;
@@ -1199,18 +1203,19 @@ pub fn mass_matrix_and_h_vector(
     let fm5_4_z_3 = s5 * MY5R;
     let fm5_4_z = kernel::mul_addf(c5, msc5_x, -fm5_4_z_3);
     let msc4_x = MX4 + fm5_4_z;
-    let msc5_z = c6 * MX6;
     let msc4_y = MY4R - msc5_z;
     let fm4_3_z_1 = s4 * msc4_y;
     let fm4_3_z = kernel::mul_addf(c4, msc4_x, -fm4_3_z_1);
+    let msc3_z_1 = c4 * msc4_y;
+    let msc3_z = kernel::mul_addf(s4, msc4_x, msc3_z_1);
     let jc3_xy_1 = msc4_z * D4;
     let jc3_xy_2 = kernel::mul_addf(L34, fm4_3_z, jc3_xy_1);
     let jc3_xy = fm5_4_z_2 + jc3_xy_2;
+    let nm4_3_x = kernel::mul_addf(L34, fm4_3_z, fm5_4_z_2);
     let m4_4_1 = c3 * jc3_xy;
     let m4_4_2 = kernel::mul_addf(s3, jc3_xx, m4_4_1);
-    let m4_4_3 = jc5_xx + K4;
-    let m4_4 = jc4_xx_6 - m4_4_3;
     let jc3_yy = kernel::mul_addf(fm4_3_z, K5, m4_4);
+    let nm4_3_y = kernel::mul_addf(fm4_3_z, D4, m4_4);
     let jc2_xx_1 = c3 * jc3_yy;
     let jc2_xx_2 = kernel::mul_addf(s3, jc3_xy, -jc2_xx_1);
     let jc2_xx_3 = c3 * jc2_xx_2;
@@ -1220,28 +1225,26 @@ pub fn mass_matrix_and_h_vector(
     let msc3_y = msc4_z + MY3R;
     let msc2_y_1 = s3 * msc3_y;
     let msc2_y = kernel::mul_addf(c3, msc3_x, -msc2_y_1);
-    let jc2_xy_1 = L2 * msc2_y;
-    let jc2_xy_2 = kernel::mul_addf(s3, jc2_xx_2, -jc2_xy_1);
-    let jc2_xy = kernel::mul_addf(c3, m4_4_2, -jc2_xy_2);
-    let fm3_2_y_1 = s2 * jc2_xy;
-    let fm3_2_y_2 = kernel::mul_addf(c2, jc2_xx, fm3_2_y_1);
     let fm3_2_y_3 = c3 * msc3_y;
     let fm3_2_y = kernel::mul_addf(s3, msc3_x, fm3_2_y_3);
     let jc2_yy_1 = kernel::mul_addf(fm3_2_y, K6, jc3_yy);
     let jc2_yy_2 = jc3_xx - jc2_yy_1;
     let jc2_yy = jc2_xx_4 - jc2_yy_2;
-    let msc2_x = fm3_2_y - MX2R;
+    let jc2_xy_1 = L2 * msc2_y;
+    let jc2_xy_2 = kernel::mul_addf(s3, jc2_xx_2, -jc2_xy_1);
+    let jc2_xy = kernel::mul_addf(c3, m4_4_2, -jc2_xy_2);
     let msc1_x_1 = s2 * msc2_y;
+    let fm3_2_y_1 = s2 * jc2_xy;
+    let fm3_2_y_2 = kernel::mul_addf(c2, jc2_xx, fm3_2_y_1);
+    let m1_1_5 = c2 * jc2_xy;
+    let m1_1_6 = kernel::mul_addf(-s2, jc2_yy, m1_1_5);
+    let msc2_x = fm3_2_y - MX2R;
     let msc1_x = kernel::mul_addf(c2, msc2_x, msc1_x_1);
     let m1_1_1 = kernel::mul_addf(-msc1_x, K7, ZZ1R);
     let m1_1_2 = jc2_yy - m1_1_1;
     let m1_1_3 = jc2_xx - m1_1_2;
     let m1_1_4 = kernel::mul_addf(c2, fm3_2_y_2, -m1_1_3);
-    let m1_1_5 = c2 * jc2_xy;
-    let m1_1_6 = kernel::mul_addf(-s2, jc2_yy, m1_1_5);
     let m1_1 = kernel::mul_addf(s2, m1_1_6, m1_1_4);
-    let msc3_z_1 = c4 * msc4_y;
-    let msc3_z = kernel::mul_addf(s4, msc4_x, msc3_z_1);
     let jc3_xz_1 = kernel::mul_addf(-D4, msc3_z, XZ3);
     let jc3_xz_2 = kernel::mul_addf(c4, msc5_x_2, jc3_xz_1);
     let jc3_xz = kernel::mul_addf(s4, m5_5_2, -jc3_xz_2);
@@ -1251,15 +1254,15 @@ pub fn mass_matrix_and_h_vector(
     let jc3_yz = YZ3 - m4_3;
     let nm3_2_x_1 = c3 * jc3_yz;
     let nm3_2_x = kernel::mul_addf(s3, jc3_xz, -nm3_2_x_1);
-    let jc2_xz_1 = kernel::mul_addf(L2, msc3_z, XZ2R);
-    let jc2_xz = nm3_2_x + jc2_xz_1;
     let jc2_yz_1 = s3 * jc3_yz;
     let jc2_yz = kernel::mul_addf(c3, jc3_xz, jc2_yz_1);
     let m2_1_1 = c2 * jc2_yz;
+    let jc2_xz_1 = kernel::mul_addf(L2, msc3_z, XZ2R);
+    let jc2_xz = nm3_2_x + jc2_xz_1;
     let m2_1 = kernel::mul_addf(s2, jc2_xz, -m2_1_1);
     let m3_1 = kernel::mul_addf(-s2, nm3_2_x, m2_1_1);
-    let nm4_3_x = kernel::mul_addf(L34, fm4_3_z, fm5_4_z_2);
-    let nm4_3_y = kernel::mul_addf(fm4_3_z, D4, m4_4);
+    let fm4_2_y = c3 * msc3_z;
+    let m4_2 = kernel::mul_addf(L2, fm4_2_y, m4_3);
     let nm4_2_x_1 = c3 * nm4_3_y;
     let nm4_2_x = kernel::mul_addf(s3, nm4_3_x, -nm4_2_x_1);
     let nm4_2_y_1 = fm4_3_z * L1X;
@@ -1279,6 +1282,7 @@ pub fn mass_matrix_and_h_vector(
     let fm5_3_z = s4 * msc4_z;
     let nm5_3_x = kernel::mul_addf(-L34, fm5_3_z, msc5_x_2);
     let nm5_3_y = kernel::mul_addf(D4, fm5_3_z, m5_4);
+    let fm5_3_x = c4 * msc4_z;
     let nm5_2_x_1 = c3 * nm5_3_y;
     let nm5_2_x = kernel::mul_addf(s3, nm5_3_x, nm5_2_x_1);
     let nm5_2_y_1 = L1X * fm5_3_z;
@@ -1287,27 +1291,33 @@ pub fn mass_matrix_and_h_vector(
     let nm5_2_y_4 = kernel::mul_addf(s3, nm5_3_y, nm5_2_y_3);
     let nm5_2_y = kernel::mul_addf(c3, nm5_3_x, -nm5_2_y_4);
     let m5_1 = kernel::mul_addf(c2, nm5_2_y, -nm5_2_y_2);
-    let fm4_2_y = c3 * msc3_z;
-    let m4_2 = kernel::mul_addf(L2, fm4_2_y, m4_3);
     let fm6_4_x = c5 * msc5_z;
+    let fm6_4_z = s5 * msc5_z;
     let fm6_3_z_1 = c4 * msc5_x;
     let fm6_3_z = kernel::mul_addf(s4, fm6_4_x, fm6_3_z_1);
-    let nm6_4_x = kernel::mul_addf(-c5, nm6_5_x, jc4_xx_3);
+    let fm6_3_x_1 = s4 * msc5_x;
+    let fm6_3_x = kernel::mul_addf(c4, fm6_4_x, -fm6_3_x_1);
     let nm6_3_x_1 = s4 * m6_5;
     let nm6_3_x_2 = kernel::mul_addf(c4, nm6_4_x, -nm6_3_x_1);
     let nm6_3_x = kernel::mul_addf(L34, fm6_3_z, -nm6_3_x_2);
+    let m6_3_1 = c4 * m6_5;
+    let m6_3_2 = kernel::mul_addf(-D4, fm6_4_z, m6_3_1);
+    let m6_3_3 = kernel::mul_addf(s4, nm6_4_x, m6_3_2);
+    let fm6_2_y_1 = s3 * fm6_4_z;
+    let fm6_2_y = kernel::mul_addf(c3, fm6_3_x, -fm6_2_y_1);
+    let m6_3 = kernel::mul_addf(L34, fm6_3_x, m6_3_3);
+    let m6_2 = kernel::mul_addf(L2, fm6_2_y, m6_3);
     let m6_4_1 = L2 * fm6_3_z;
     let m6_4_2 = kernel::mul_addf(c3, nm6_3_x, m6_4_1);
+    let nm6_2_x_1 = s3 * nm6_3_x;
     let m6_4_3 = c5 * ZZ6;
     let m6_4 = kernel::mul_addf(s5, nm6_5_x, m6_4_3);
     let nm6_3_y = kernel::mul_addf(-D4, fm6_3_z, m6_4);
     let nm6_2_y = kernel::mul_addf(s3, nm6_3_y, -m6_4_2);
-    let nm6_2_x_1 = s3 * nm6_3_x;
     let nm6_2_x = kernel::mul_addf(c3, nm6_3_y, nm6_2_x_1);
     let m6_1_1 = L1X * fm6_3_z;
     let m6_1_2 = kernel::mul_addf(s2, nm6_2_x, -m6_1_1);
     let m6_1 = kernel::mul_addf(c2, nm6_2_y, m6_1_2);
-    let fm5_3_x = c4 * msc4_z;
     let m5_3_1 = fm5_4_z * D4;
     let m5_3_2 = kernel::mul_addf(L34, fm5_3_x, m5_3_1);
     let m5_3_3 = kernel::mul_addf(c4, m5_5, m5_3_2);
@@ -1315,16 +1325,6 @@ pub fn mass_matrix_and_h_vector(
     let fm5_2_y_1 = s3 * fm5_4_z;
     let fm5_2_y = kernel::mul_addf(c3, fm5_3_x, fm5_2_y_1);
     let m5_2 = kernel::mul_addf(L2, fm5_2_y, m5_3);
-    let fm6_3_x_1 = s4 * msc5_x;
-    let fm6_3_x = kernel::mul_addf(c4, fm6_4_x, -fm6_3_x_1);
-    let fm6_4_z = s5 * msc5_z;
-    let fm6_2_y_1 = s3 * fm6_4_z;
-    let fm6_2_y = kernel::mul_addf(c3, fm6_3_x, -fm6_2_y_1);
-    let m6_3_1 = c4 * m6_5;
-    let m6_3_2 = kernel::mul_addf(-D4, fm6_4_z, m6_3_1);
-    let m6_3_3 = kernel::mul_addf(s4, nm6_4_x, m6_3_2);
-    let m6_3 = kernel::mul_addf(L34, fm6_3_x, m6_3_3);
-    let m6_2 = kernel::mul_addf(L2, fm6_2_y, m6_3);
     (
         [
             [-m1_1, m2_1, -m3_1, m4_1, m5_1, -m6_1],
@@ -1365,6 +1365,10 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j1_1_1 = kernel::mul_addf(-L5, j5_6, p4_y);
     let j1_1 = kernel::mul_addf(j5_6, LTZ, -j1_1_1);
     let j6_4_1 = p4_y + j1_1;
+    let j3_3_1 = p3_y + j1_1;
+    let j3_2_1 = kernel::mul_addf(s1, L1X, j1_1);
+    let j3_2_2 = s1 * j3_2_1;
+    let j3_3_2 = s1 * j3_3_1;
     let j6_4_2 = s2 * c3;
     let j6_4 = kernel::mul_addf(c2, s3, j6_4_2);
     let j6_6_1 = s2 * s3;
@@ -1375,12 +1379,12 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let p3_z = L2 * s2;
     let p4_z_1 = kernel::mul_addf(D4, j6_6_2, p3_z);
     let p4_z = kernel::mul_addf(L34, j6_4, p4_z_1);
+    let j6_5 = s4 * j6_6_2;
     let j1_4_1 = kernel::mul_addf(-L5, j6_6, p4_z);
     let j1_4_2 = kernel::mul_addf(LTZ, j6_6, -j1_4_1);
     let j1_4_3 = p4_z + j1_4_2;
     let j1_4_4 = j5_4 * j1_4_3;
     let j1_4 = kernel::mul_addf(-j6_4, j6_4_1, j1_4_4);
-    let j6_5 = s4 * j6_6_2;
     let j5_5_1 = c1 * c4;
     let j5_5 = kernel::mul_addf(j5_4_4, s4, j5_5_1);
     let j1_5_1 = j1_4_3 * j5_5;
@@ -1389,6 +1393,7 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j4_4_2 = s3 * j4_4_1;
     let j4_4_3 = c1 * s2;
     let j4_4_4 = kernel::mul_addf(c3, j4_4_3, j4_4_2);
+    let j1_3_1 = kernel::mul_addf(L2, s2, j1_4_2);
     let j4_4_5 = s1 * s4;
     let j4_4_6 = kernel::mul_addf(c4, j4_4_4, j4_4_5);
     let j4_4_7 = c3 * j4_4_1;
@@ -1402,25 +1407,20 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j2_1_1 = kernel::mul_addf(-L5, j4_6, p4_x);
     let j2_1 = kernel::mul_addf(LTZ, j4_6, -j2_1_1);
     let j2_4_1 = p4_x + j2_1;
+    let j3_3_3 = p3_x + j2_1;
+    let j3_3 = kernel::mul_addf(c1, j3_3_3, j3_3_2);
+    let j3_2_3 = kernel::mul_addf(c1, L1X, j2_1);
+    let j3_2 = kernel::mul_addf(c1, j3_2_3, j3_2_2);
     let j2_4_2 = j1_4_3 * j4_4;
     let j2_4 = kernel::mul_addf(j6_4, j2_4_1, -j2_4_2);
+    let j3_4_1 = j6_4_1 * j4_4;
+    let j3_4 = kernel::mul_addf(-j5_4, j2_4_1, j3_4_1);
     let j4_5_1 = s1 * c4;
     let j4_5 = kernel::mul_addf(s4, j4_4_4, -j4_5_1);
     let j2_5_1 = j1_4_3 * j4_5;
     let j2_5 = kernel::mul_addf(j6_5, j2_4_1, -j2_5_1);
-    let j3_2_1 = kernel::mul_addf(s1, L1X, j1_1);
-    let j3_2_2 = s1 * j3_2_1;
-    let j3_2_3 = kernel::mul_addf(c1, L1X, j2_1);
-    let j3_2 = kernel::mul_addf(c1, j3_2_3, j3_2_2);
-    let j3_3_1 = p3_y + j1_1;
-    let j3_3_2 = s1 * j3_3_1;
-    let j3_3_3 = p3_x + j2_1;
-    let j3_3 = kernel::mul_addf(c1, j3_3_3, j3_3_2);
-    let j3_4_1 = j6_4_1 * j4_4;
-    let j3_4 = kernel::mul_addf(-j5_4, j2_4_1, j3_4_1);
     let j3_5_1 = j6_4_1 * j4_5;
     let j3_5 = kernel::mul_addf(-j5_5, j2_4_1, j3_5_1);
-    let j1_3_1 = kernel::mul_addf(L2, s2, j1_4_2);
     let j1_3 = c1 * j1_3_1;
     let j2_3 = s1 * j1_3_1;
     let j1_2 = c1 * j1_4_2;
@@ -1463,6 +1463,8 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let z4_x_1 = kernel::mul_addf(-L5, z6_y, p4_y);
     let z4_x_2 = kernel::mul_addf(z6_y, LTZ, -z4_x_1);
     let z4_x_3 = p4_y + z4_x_2;
+    let j1_3_1 = p3_y + z4_x_2;
+    let j1_3_2 = s1 * j1_3_1;
     let z4_x_4 = c1 * c2;
     let z4_x_5 = c3 * z4_x_4;
     let z4_x_6 = c1 * s2;
@@ -1482,6 +1484,8 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let z4_z_2 = kernel::mul_addf(LTZ, z6_x, -z4_z_1);
     let z4_z_3 = p4_x + z4_z_2;
     let z4_z_4 = kernel::mul_addf(-z4_y, z4_z_3, z6_x_1);
+    let j1_3_3 = p3_x + z4_z_2;
+    let j1_3_4 = kernel::mul_addf(c1, j1_3_3, j1_3_2);
     let z4_z_5 = s3 * s2;
     let z4_z_6 = kernel::mul_addf(-c3, c2, z4_z_5);
     let z4_z_7 = c4 * z4_z_6;
@@ -1501,6 +1505,7 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let z5_x_1 = kernel::mul_addf(-L5, j6_1, p4_z);
     let z5_x_2 = kernel::mul_addf(LTZ, j6_1, -z5_x_1);
     let z5_x_3 = p4_z + z5_x_2;
+    let j1_3_5 = kernel::mul_addf(s2, L2, z5_x_2);
     let z5_x_4 = z4_y * z5_x_3;
     let z5_x_5 = kernel::mul_addf(-z4_z, z4_x_3, z5_x_4);
     let z5_x_6 = s5 * z4_x;
@@ -1531,43 +1536,38 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j5_1_1 = s6 * z5_z;
     let j5_1 = kernel::mul_addf(c6, z5_z_2, -j5_1_1);
     let j2_4_1 = z4_z_4 * j5_1;
+    let j2_5_1 = j1_5_2 * j5_1;
     let j2_4_2 = s6 * z5_x;
     let j2_4_3 = kernel::mul_addf(c6, z5_x_7, -j2_4_2);
     let j2_4_4 = kernel::mul_addf(z5_x_5, j2_4_3, j2_4_1);
+    let j2_5_2 = kernel::mul_addf(j1_5_5, j2_4_3, j2_5_1);
     let j2_4_5 = s6 * z5_y;
     let j2_4_6 = kernel::mul_addf(c6, z5_y_7, -j2_4_5);
     let j2_4 = kernel::mul_addf(z5_y_5, j2_4_6, j2_4_4);
-    let j2_5_1 = j1_5_2 * j5_1;
-    let j2_5_2 = kernel::mul_addf(j1_5_5, j2_4_3, j2_5_1);
     let j2_5 = kernel::mul_addf(j1_5_8, j2_4_6, j2_5_2);
     let j1_2_1 = kernel::mul_addf(s1, L1X, z4_x_2);
     let j1_2_2 = s1 * j1_2_1;
     let j1_2_3 = kernel::mul_addf(c1, L1X, z4_z_2);
     let j1_2_4 = kernel::mul_addf(c1, j1_2_3, j1_2_2);
     let j1_2_5 = c1 * z5_x_2;
-    let j1_2_6 = z5_y_2 * j1_2_5;
     let j1_2_7 = s1 * z5_x_2;
+    let j1_2_6 = z5_y_2 * j1_2_5;
     let j1_2_8 = kernel::mul_addf(j1_4_2, j1_2_7, j1_2_6);
     let j1_2 = kernel::mul_addf(j4_1, j1_2_4, -j1_2_8);
-    let j1_3_1 = p3_y + z4_x_2;
-    let j1_3_2 = s1 * j1_3_1;
-    let j1_3_3 = p3_x + z4_z_2;
-    let j1_3_4 = kernel::mul_addf(c1, j1_3_3, j1_3_2);
-    let j1_3_5 = kernel::mul_addf(s2, L2, z5_x_2);
     let j1_3_6 = c1 * j1_3_5;
-    let j1_3_7 = z5_y_2 * j1_3_6;
     let j1_3_8 = s1 * j1_3_5;
+    let j1_3_7 = z5_y_2 * j1_3_6;
     let j1_3_9 = kernel::mul_addf(j1_4_2, j1_3_8, j1_3_7);
     let j1_3 = kernel::mul_addf(j4_1, j1_3_4, -j1_3_9);
     let j2_2_1 = j1_2_5 * j2_4_3;
     let j2_2_2 = kernel::mul_addf(j1_2_7, j2_4_6, j2_2_1);
     let j2_2 = kernel::mul_addf(j1_2_4, j5_1, -j2_2_2);
-    let j2_3_1 = j1_3_6 * j2_4_3;
-    let j2_3_2 = kernel::mul_addf(j1_3_8, j2_4_6, j2_3_1);
-    let j2_3 = kernel::mul_addf(j1_3_4, j5_1, -j2_3_2);
     let j3_2_1 = z6_x * j1_2_5;
     let j3_2_2 = kernel::mul_addf(z6_y, j1_2_7, j3_2_1);
     let j3_2 = kernel::mul_addf(j1_2_4, j6_1, -j3_2_2);
+    let j2_3_1 = j1_3_6 * j2_4_3;
+    let j2_3_2 = kernel::mul_addf(j1_3_8, j2_4_6, j2_3_1);
+    let j2_3 = kernel::mul_addf(j1_3_4, j5_1, -j2_3_2);
     let j3_3_1 = z6_x * j1_3_6;
     let j3_3_2 = kernel::mul_addf(z6_y, j1_3_8, j3_3_1);
     let j3_3 = kernel::mul_addf(j6_1, j1_3_4, -j3_3_2);
@@ -1583,12 +1583,12 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j4_5_1 = z5_z * j4_1;
     let j4_5_2 = kernel::mul_addf(z5_x, z5_y_2, j4_5_1);
     let j4_5 = kernel::mul_addf(z5_y, j1_4_2, j4_5_2);
-    let j5_4_1 = z4_z * j5_1;
-    let j5_4_2 = kernel::mul_addf(z4_x, j2_4_3, j5_4_1);
-    let j5_4 = kernel::mul_addf(z4_y, j2_4_6, j5_4_2);
     let j5_5_1 = z5_z * j5_1;
     let j5_5_2 = kernel::mul_addf(z5_x, j2_4_3, j5_5_1);
     let j5_5 = kernel::mul_addf(z5_y, j2_4_6, j5_5_2);
+    let j5_4_1 = z4_z * j5_1;
+    let j5_4_2 = kernel::mul_addf(z4_x, j2_4_3, j5_4_1);
+    let j5_4 = kernel::mul_addf(z4_y, j2_4_6, j5_4_2);
     let j4_3_1 = s1 * z5_y_2;
     let j4_3 = kernel::mul_addf(-c1, j1_4_2, j4_3_1);
     let j5_3_1 = s1 * j2_4_3;
@@ -1977,22 +1977,22 @@ pub fn gravity(q: &[f32; 6]) -> [f32; 6] {
     ]);
     let vd2_x = s2 * GRAVITY_Z;
     let vd2_y_1 = s3 * vd2_x;
+    let vd3_y_1 = c3 * vd2_x;
     let vd2_y = c2 * GRAVITY_Z;
     let vd3_x = kernel::mul_addf(-c3, vd2_y, vd2_y_1);
-    let vd4_x = vd3_x * c4;
-    let vd3_y_1 = c3 * vd2_x;
     let vd3_y = kernel::mul_addf(s3, vd2_y, vd3_y_1);
+    let vd4_x = vd3_x * c4;
     let vd5_y_1 = vd3_y * c5;
     let vd5_y = kernel::mul_addf(s5, vd4_x, -vd5_y_1);
     let ni6_y = vd5_y * MX6;
     let vd4_y = vd3_x * s4;
     let ni5_x = vd4_y * MY5R;
     let n5_x = kernel::mul_addf(c6, ni6_y, ni5_x);
+    let vd6_y_1 = vd4_y * s6;
     let ni4_x = vd3_y * MY4R;
     let vd5_x_1 = kernel::mul_addf(c5, n5_x, ni4_x);
     let vd5_x_2 = vd3_y * s5;
     let vd5_x = kernel::mul_addf(c5, vd4_x, vd5_x_2);
-    let vd6_y_1 = vd4_y * s6;
     let vd6_y = kernel::mul_addf(c6, vd5_x, -vd6_y_1);
     let g6 = MX6 * vd6_y;
     let n4_x = kernel::mul_addf(s5, g6, -vd5_x_1);
@@ -2424,6 +2424,86 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let c_q2_p_q3_p_2q4_m_2q6 = c_q2_p_q3_p_q4_m_2q6 * c4 - s_q2_p_q3_p_q4_m_2q6 * s4;
     let s_q2_p_q3_p_2q4_m_2q6 = s_q2_p_q3_p_q4_m_2q6 * c4 + c_q2_p_q3_p_q4_m_2q6 * s4;
     let c_q2_p_q3_p_2q4 = c_q2_p_q3_p_q4 * c4 - s_q2_p_q3_p_q4 * s4;
+    let h10 = qd6
+        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
+            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
+            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
+            - K93 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
+            - K94 * s_q4_m_q6 - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6
+            + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
+            + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
+            + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
+            + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
+            + K61 * s_q3_m_q4_m_q6 - K61 * s_q3_m_q4_p_q6 + K61 * s_q3_p_q4_m_q6
+            - K61 * s_q3_p_q4_p_q6)
+        + qd5
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
+                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
+                + K54 * s_q4_m_2q5_p_2q6 + K13 * s_q4_m_q5 + K73 * s_q4_m_q5_p_q6
+                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
+                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K13 * s_q4_p_q5
+                - K73 * s_q4_p_q5_p_q6 - K55 * c_q4_p_2q5_m_2q6
+                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
+                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
+                - K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5
+                + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
+        + qd4
+            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
+                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
+                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
+                + K67 * s_q4_m_q5_m_2q6 - K13 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
+                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K97 * s_q4_m_q6
+                - K97 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
+                + K13 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
+                + K67 * s_q4_p_q5_p_2q6 - K55 * c_q4_p_2q5_m_2q6
+                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
+                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
+                - K19 * s_q3_m_q4_m_q5 + K61 * s_q3_m_q4_m_q6 - K98 * c_q3_m_q4
+                - K99 * s_q3_m_q4 + K61 * s_q3_m_q4_p_q6 + K19 * s_q3_m_q4_p_q5
+                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
+                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
+        + qd3
+            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
+                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
+                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
+                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
+                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
+                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
+                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
+                - K61 * s_q3_m_q4_m_q6 + K98 * c_q3_m_q4 + K99 * s_q3_m_q4
+                - K61 * s_q3_m_q4_p_q6 - K19 * s_q3_m_q4_p_q5
+                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
+                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
+        + qd2
+            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
+                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
+                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
+                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
+                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
+                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
+                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
+                - K61 * s_q3_m_q4_m_q6 + K98 * c_q3_m_q4 + K99 * s_q3_m_q4
+                - K61 * s_q3_m_q4_p_q6 - K19 * s_q3_m_q4_p_q5
+                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
+                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
+        + qd1
+            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
+                + K19 * c_q2_p_q4_p_q5 - K28 * c_q2_p_q3_m_2q4
+                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
+                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
+                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
+                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
+                - K21 * c_q2_p_q3_m_2q5 - K20 * s_q2_p_q3_m_2q5 + K101 * c_q2_p_q3
+                - K21 * c_q2_p_q3_p_2q5 + K20 * s_q2_p_q3_p_2q5
+                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
+                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
+                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
+                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
+                - K28 * c_q2_p_q3_p_2q4);
     let c_q2_p_q3_p_2q4_p_2q6 = c_q2_p_q3_p_q4_p_2q6 * c4 - s_q2_p_q3_p_q4_p_2q6 * s4;
     let s_q2_p_q3_p_2q4_p_2q6 = s_q2_p_q3_p_q4_p_2q6 * c4 + c_q2_p_q3_p_q4_p_2q6 * s4;
     let c_q2_p_q3_p_2q4_p_q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c4
@@ -2444,6 +2524,423 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
         - s_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
     let s_q2_p_q3_p_2q4_p_2q5_p_2q6 = s_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
         + c_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
+    let h12 = qd6
+        * (K100 * c_q5_m_q6 - K100 * c_q5_p_q6 - K82 * s_q4_m_q5_m_q6
+            - K93 * s_q4_m_q5_p_q6 + K106 * s_q4_m_q6 - K107 * s_q4_p_q6
+            - K82 * s_q4_p_q5_m_q6 - K93 * s_q4_p_q5_p_q6
+            + K60 * s_q3_m_q4_m_q5_m_q6 - K60 * s_q3_m_q4_m_q5_p_q6
+            + K61 * s_q3_m_q4_m_q6 + K61 * s_q3_m_q4_p_q6
+            + K60 * s_q3_m_q4_p_q5_m_q6 - K60 * s_q3_m_q4_p_q5_p_q6
+            - K61 * s_q3_m_q5_m_q6 + K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6
+            - K61 * s_q3_p_q5_p_q6 + K60 * s_q3_p_q4_m_q5_m_q6
+            - K60 * s_q3_p_q4_m_q5_p_q6 - K61 * s_q3_p_q4_m_q6
+            - K61 * s_q3_p_q4_p_q6 + K60 * s_q3_p_q4_p_q5_m_q6
+            - K60 * s_q3_p_q4_p_q5_p_q6)
+        + qd5
+            * (-K100 * c_q5_m_q6 - K100 * c_q5_p_q6 + K68 * c_q4_m_q5_m_2q6
+                - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6 + K48 * s_q4_m_q5
+                + K73 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6
+                - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6
+                - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6
+                - K67 * s_q4_p_q5_m_2q6 - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
+                - K73 * s_q4_p_q5_p_q6 - K68 * c_q4_p_q5_p_2q6
+                - K67 * s_q4_p_q5_p_2q6 + K60 * s_q3_m_q4_m_q5_m_q6
+                + K60 * s_q3_m_q4_m_q5_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
+                - K60 * s_q3_m_q4_p_q5_p_q6 - K61 * s_q3_m_q5_m_q6
+                - K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
+                - K61 * s_q3_p_q5_p_q6 + K60 * s_q3_p_q4_m_q5_m_q6
+                + K60 * s_q3_p_q4_m_q5_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
+                - K60 * s_q3_p_q4_p_q5_p_q6)
+        + qd4
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
+                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
+                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
+                + K108 * s_q4_m_q5_m_q6 - K48 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
+                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K94 * s_q4_m_q6
+                - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
+                + K108 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
+                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
+                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
+                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
+                + K60 * s_q3_m_q4_m_q5_m_q6 + K60 * s_q3_m_q4_m_q5_p_q6
+                + K61 * s_q3_m_q4_m_q6 - K61 * s_q3_m_q4_p_q6
+                + K60 * s_q3_m_q4_p_q5_m_q6 + K60 * s_q3_m_q4_p_q5_p_q6
+                - K60 * s_q3_p_q4_m_q5_m_q6 - K60 * s_q3_p_q4_m_q5_p_q6
+                + K61 * s_q3_p_q4_m_q6 - K61 * s_q3_p_q4_p_q6
+                - K60 * s_q3_p_q4_p_q5_m_q6 - K60 * s_q3_p_q4_p_q5_p_q6)
+        + qd3
+            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
+                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
+                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
+                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
+                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
+                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
+                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
+                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
+                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
+                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
+                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
+                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
+                - K56 * s_2q4_p_2q5_p_2q6 - K60 * s_q3_m_q4_m_q5_m_q6
+                - K60 * s_q3_m_q4_m_q5_p_q6 - K61 * s_q3_m_q4_m_q6
+                + K61 * s_q3_m_q4_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
+                - K60 * s_q3_m_q4_p_q5_p_q6 + K61 * s_q3_m_q5_m_q6
+                + K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
+                - K61 * s_q3_p_q5_p_q6 - K60 * s_q3_p_q4_m_q5_m_q6
+                - K60 * s_q3_p_q4_m_q5_p_q6 + K61 * s_q3_p_q4_m_q6
+                - K61 * s_q3_p_q4_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
+                - K60 * s_q3_p_q4_p_q5_p_q6)
+        + qd2
+            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
+                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
+                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
+                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
+                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
+                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
+                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
+                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
+                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
+                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
+                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
+                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
+                - K56 * s_2q4_p_2q5_p_2q6 - K60 * s_q3_m_q4_m_q5_m_q6
+                - K60 * s_q3_m_q4_m_q5_p_q6 - K61 * s_q3_m_q4_m_q6
+                + K61 * s_q3_m_q4_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
+                - K60 * s_q3_m_q4_p_q5_p_q6 + K61 * s_q3_m_q5_m_q6
+                + K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
+                - K61 * s_q3_p_q5_p_q6 - K60 * s_q3_p_q4_m_q5_m_q6
+                - K60 * s_q3_p_q4_m_q5_p_q6 + K61 * s_q3_p_q4_m_q6
+                - K61 * s_q3_p_q4_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
+                - K60 * s_q3_p_q4_p_q5_p_q6)
+        + qd1
+            * (K61 * c_q2_m_q4_m_q6 - K61 * c_q2_m_q4_p_q6
+                + K61 * c_q2_p_q4_m_q6 - K61 * c_q2_p_q4_p_q6
+                + K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
+                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
+                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_m_q4_m_q6
+                + K65 * s_q2_p_q3_m_q4_m_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
+                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
+                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_p_q4_p_q6
+                - K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
+                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
+                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
+                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
+    let h32 = qd5
+        * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K83 * s_q4_m_q5_m_q6
+            + K48 * s_q4_m_q5 + K83 * s_q4_m_q5_p_q6 + K68 * c_q4_m_q5_p_2q6
+            + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6 - K103 * s_q4_m_2q6
+            + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6 - K68 * c_q4_p_q5_m_2q6
+            + K67 * s_q4_p_q5_m_2q6 + K83 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
+            - K83 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
+            + K67 * s_q4_p_q5_p_2q6)
+        + qd4
+            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6
+                + K55 * c_q4_m_2q5_p_2q6 + K54 * s_q4_m_2q5_p_2q6
+                - K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
+                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 - K83 * s_q4_m_q6
+                - K83 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
+                + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
+                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
+                - K55 * c_q4_p_2q5_p_2q6 - K54 * s_q4_p_2q5_p_2q6)
+        + qd3
+            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
+                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
+                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
+                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
+                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
+                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
+                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
+                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
+                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
+                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
+                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
+                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
+                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
+                + K56 * s_2q4_p_2q5_p_2q6)
+        + qd2
+            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
+                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
+                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
+                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
+                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
+                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
+                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
+                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
+                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
+                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
+                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
+                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
+                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
+                + K56 * s_2q4_p_2q5_p_2q6 + K61 * s_q3_m_q4_m_q6
+                - K61 * s_q3_m_q4_p_q6 - K61 * s_q3_m_q5_m_q6
+                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6
+                + K61 * s_q3_p_q5_p_q6 - K61 * s_q3_p_q4_m_q6
+                + K61 * s_q3_p_q4_p_q6)
+        + qd1
+            * (-K61 * c_q2_m_q4_m_q6 + K61 * c_q2_m_q4_p_q6
+                - K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
+                - K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
+                + K45 * c_q2_p_q3_m_2q4_p_2q6 - K46 * s_q2_p_q3_m_2q4_p_2q6
+                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_m_q4_m_q6
+                - K65 * s_q2_p_q3_m_q4_m_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
+                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
+                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_p_q4_p_q6
+                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
+                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
+                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
+                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                + K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
+    let h11 = qd6
+        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6
+            + K48 * s_q4_m_q5 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
+            - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6
+            - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
+            - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6
+            - K67 * s_q4_p_q5_p_2q6 - K61 * s_q3_m_q5_m_q6 - K61 * s_q3_m_q5_p_q6
+            - K61 * s_q3_p_q5_m_q6 - K61 * s_q3_p_q5_p_q6)
+        + qd5
+            * (K104 * c5 + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
+                + K93 * s_q4_m_q5_m_q6 - K13 * s_q4_m_q5 + K68 * c_q4_m_q5_p_2q6
+                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
+                + K67 * s_q4_p_q5_m_2q6 + K93 * s_q4_p_q5_m_q6 + K13 * s_q4_p_q5
+                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
+                - K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5
+                - K61 * s_q3_m_q5_m_q6 + K42 * s_q3_m_q5 + K61 * s_q3_m_q5_p_q6
+                + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5 - K61 * s_q3_p_q5_p_q6
+                - K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
+        + qd4
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
+                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
+                + K54 * s_q4_m_2q5_p_2q6 - K73 * s_q4_m_q5_m_q6 + K13 * s_q4_m_q5
+                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
+                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K73 * s_q4_p_q5_m_q6
+                + K13 * s_q4_p_q5 - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
+                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
+                + K54 * s_q4_p_2q5_p_2q6 - K19 * s_q3_m_q4_m_q5
+                - K19 * s_q3_m_q4_p_q5 + K19 * s_q3_p_q4_m_q5
+                + K19 * s_q3_p_q4_p_q5)
+        + qd3
+            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
+                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
+                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
+                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
+                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
+                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
+                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
+                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
+                + K19 * s_q3_m_q4_p_q5 + K61 * s_q3_m_q5_m_q6 - K42 * s_q3_m_q5
+                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5
+                - K61 * s_q3_p_q5_p_q6 + K19 * s_q3_p_q4_m_q5
+                + K19 * s_q3_p_q4_p_q5)
+        + qd2
+            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
+                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
+                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
+                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
+                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
+                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
+                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
+                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
+                + K19 * s_q3_m_q4_p_q5 + K61 * s_q3_m_q5_m_q6 - K42 * s_q3_m_q5
+                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5
+                - K61 * s_q3_p_q5_p_q6 + K19 * s_q3_p_q4_m_q5
+                + K19 * s_q3_p_q4_p_q5)
+        + qd1
+            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
+                + K19 * c_q2_p_q4_p_q5 + K21 * c_q2_p_q3_m_q4_m_2q5
+                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
+                - K26 * s_q2_p_q3_m_q4_m_q5 + K105 * c_q2_p_q3_m_q4
+                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
+                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
+                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
+                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
+                - K105 * c_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
+                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5);
+    let h18 = qd6
+        * (K100 * c_q5_m_q6 - K100 * c_q5_p_q6 - K82 * s_q4_m_q5_m_q6
+            - K93 * s_q4_m_q5_p_q6 + K106 * s_q4_m_q6 - K107 * s_q4_p_q6
+            - K82 * s_q4_p_q5_m_q6 - K93 * s_q4_p_q5_p_q6)
+        + qd5
+            * (-K100 * c_q5_m_q6 - K100 * c_q5_p_q6 + K68 * c_q4_m_q5_m_2q6
+                - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6 + K48 * s_q4_m_q5
+                + K73 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6
+                - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6
+                - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6
+                - K67 * s_q4_p_q5_m_2q6 - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
+                - K73 * s_q4_p_q5_p_q6 - K68 * c_q4_p_q5_p_2q6
+                - K67 * s_q4_p_q5_p_2q6)
+        + qd4
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
+                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
+                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
+                + K108 * s_q4_m_q5_m_q6 - K48 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
+                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K94 * s_q4_m_q6
+                - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
+                + K108 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
+                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
+                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
+                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+        + qd3
+            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
+                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
+                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
+                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
+                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
+                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
+                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
+                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
+                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
+                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
+                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
+                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
+                - K56 * s_2q4_p_2q5_p_2q6)
+        + qd2
+            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
+                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
+                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
+                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
+                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
+                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
+                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
+                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
+                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
+                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
+                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
+                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
+                - K56 * s_2q4_p_2q5_p_2q6)
+        + qd1
+            * (K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
+                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
+                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_m_q4_m_q6
+                + K65 * s_q2_p_q3_m_q4_m_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
+                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
+                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_p_q4_p_q6
+                - K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
+                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
+                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
+                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
     let s_2q2 = s2 * c2 + c2 * s2;
     let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
     let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
@@ -2701,6 +3198,42 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
         - s_2q2_p_2q3_p_2q4_p_q6 * s6;
     let s_2q2_p_2q3_p_2q4_p_2q6 = s_2q2_p_2q3_p_2q4_p_q6 * c6
         + c_2q2_p_2q3_p_2q4_p_q6 * s6;
+    let h30 = qd6 * (-K116 * s6) + qd5 * (-XY6 * c_2q6 - K115 * s_2q6)
+        + qd4
+            * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 + K112 * s_q5_m_q6 + K114 * s5
+                - K112 * s_q5_p_q6 + K102 * c_q5_p_2q6 + K103 * s_q5_p_2q6)
+        + qd3
+            * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
+                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
+                + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
+                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
+                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
+        + qd2
+            * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
+                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
+                + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
+                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
+                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
+        + qd1
+            * (K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_m_q4_m_2q6
+                + K68 * s_q2_p_q3_m_q4_m_2q6 - K67 * c_q2_p_q3_m_q4_p_2q6
+                + K68 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
+                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
+                - K48 * c_q2_p_q3_m_q5 - K67 * c_q2_p_q3_m_q5_p_2q6
+                + K68 * s_q2_p_q3_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q5_m_2q6
+                + K68 * s_q2_p_q3_p_q5_m_2q6 + K48 * c_q2_p_q3_p_q5
+                + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
+                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q4_m_2q6
+                - K68 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4_p_2q6
+                - K68 * s_q2_p_q3_p_q4_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
+                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6);
     let c_2q2_p_2q3_p_2q4_p_q5_m_2q6 = c_2q2_p_2q3_p_q4_p_q5_m_2q6 * c4
         - s_2q2_p_2q3_p_q4_p_q5_m_2q6 * s4;
     let s_2q2_p_2q3_p_2q4_p_q5_m_2q6 = s_2q2_p_2q3_p_q4_p_q5_m_2q6 * c4
@@ -2713,6 +3246,214 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
         - s_2q2_p_2q3_p_q4_p_2q5 * s4;
     let s_2q2_p_2q3_p_2q4_p_2q5 = s_2q2_p_2q3_p_q4_p_2q5 * c4
         + c_2q2_p_2q3_p_q4_p_2q5 * s4;
+    let h19 = qd6
+        * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K80 * c_q2_p_q3_m_q4_m_q6
+            - K80 * c_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
+            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+            + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
+            - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
+            - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6 + K67 * c_q2_p_q3_p_2q6
+            - K68 * s_q2_p_q3_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
+            + K55 * s_q2_p_q3_p_2q5_m_2q6 - K54 * c_q2_p_q3_p_2q5_p_2q6
+            + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+            - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+            - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
+            + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_m_q5
+            + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
+            - K80 * c_q2_p_q3_p_q4_m_q6 - K80 * c_q2_p_q3_p_q4_p_q6
+            - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
+            + K47 * c_q2_p_q3_p_q4_p_q5 - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
+            + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+            + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+            + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+        + qd5
+            * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
+                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
+                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
+                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q5_m_2q6
+                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
+                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
+                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
+                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
+                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
+                + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_2q6
+                - K55 * s_q2_p_q3_p_q4_m_2q6 - K49 * c_q2_p_q3_p_q4
+                - K54 * c_q2_p_q3_p_q4_p_2q6 + K55 * s_q2_p_q3_p_q4_p_2q6
+                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
+                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+        + qd3
+            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
+                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
+                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
+                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
+                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
+                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
+                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K73 * c_q2_p_q3_m_q4_m_q6
+                - K65 * s_q2_p_q3_m_q4_m_q6 + K51 * c_q2_p_q3_m_q4
+                + K52 * s_q2_p_q3_m_q4 - K73 * c_q2_p_q3_m_q4_p_q6
+                - K65 * s_q2_p_q3_m_q4_p_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
+                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_m_2q5_m_2q6
+                - K57 * s_q2_p_q3_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_2q5
+                + K20 * s_q2_p_q3_m_2q5 - K56 * c_q2_p_q3_m_2q5_p_2q6
+                + K57 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q6
+                + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3 + K54 * c_q2_p_q3_p_2q6
+                - K55 * s_q2_p_q3_p_2q6 - K56 * c_q2_p_q3_p_2q5_m_2q6
+                - K57 * s_q2_p_q3_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_2q5
+                - K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_2q5_p_2q6
+                + K57 * s_q2_p_q3_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
+                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_m_q5
+                + K26 * s_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K73 * c_q2_p_q3_p_q4_m_q6
+                + K65 * s_q2_p_q3_p_q4_m_q6 - K51 * c_q2_p_q3_p_q4
+                - K52 * s_q2_p_q3_p_q4 + K73 * c_q2_p_q3_p_q4_p_q6
+                + K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_p_q5
+                - K26 * s_q2_p_q3_p_q4_p_q5 - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_p_2q5
+                - K20 * s_q2_p_q3_p_q4_p_2q5 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_m_2q5
+                + K30 * s_q2_p_q3_p_2q4_m_2q5 + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - K45 * c_q2_p_q3_p_2q4_m_2q6
+                - K46 * s_q2_p_q3_p_2q4_m_2q6 + K28 * c_q2_p_q3_p_2q4
+                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
+                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5)
+        + qd2
+            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
+                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
+                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - K45 * c_q2_p_q3_m_2q4_m_2q6
+                - K46 * s_q2_p_q3_m_2q4_m_2q6 + K28 * c_q2_p_q3_m_2q4
+                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
+                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
+                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
+                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
+                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K73 * c_q2_p_q3_m_q4_m_q6 - K65 * s_q2_p_q3_m_q4_m_q6
+                + K51 * c_q2_p_q3_m_q4 + K52 * s_q2_p_q3_m_q4
+                - K73 * c_q2_p_q3_m_q4_p_q6 - K65 * s_q2_p_q3_m_q4_p_q6
+                - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6
+                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
+                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
+                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K56 * c_q2_p_q3_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_2q5_m_2q6
+                + K21 * c_q2_p_q3_m_2q5 + K20 * s_q2_p_q3_m_2q5
+                - K56 * c_q2_p_q3_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_2q5_p_2q6
+                + K54 * c_q2_p_q3_m_2q6 + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3
+                + K54 * c_q2_p_q3_p_2q6 - K55 * s_q2_p_q3_p_2q6
+                - K56 * c_q2_p_q3_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_2q5_m_2q6
+                + K21 * c_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_2q5
+                - K56 * c_q2_p_q3_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_2q5_p_2q6
+                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
+                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
+                + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
+                + K73 * c_q2_p_q3_p_q4_m_q6 + K65 * s_q2_p_q3_p_q4_m_q6
+                - K51 * c_q2_p_q3_p_q4 - K52 * s_q2_p_q3_p_q4
+                + K73 * c_q2_p_q3_p_q4_p_q6 + K65 * s_q2_p_q3_p_q4_p_q6
+                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
+                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
+                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
+                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
+                + K28 * c_q2_p_q3_p_2q4 - K45 * c_q2_p_q3_p_2q4_p_2q6
+                + K46 * s_q2_p_q3_p_2q4_p_2q6 + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
+                - K30 * s_q2_p_q3_p_2q4_p_2q5)
+        + qd1
+            * (-K30 * c_2q4_m_2q5 + K31 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
+                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
+                - K54 * s_2q4_m_q5_p_2q6 + K46 * c_2q4_m_2q6 - K45 * s_2q4_m_2q6
+                + K28 * s_2q4 - K46 * c_2q4_p_2q6 - K45 * s_2q4_p_2q6
+                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
+                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
+                + K30 * c_2q4_p_2q5 + K31 * s_2q4_p_2q5 - K14 * s_q3_m_q4_m_q5
+                + K14 * s_q3_m_q4_p_q5 + K14 * s_q3_p_q4_m_q5
+                - K14 * s_q3_p_q4_p_q5 - K16 * s_q2_p_q3_m_q4_m_q5
+                + K58 * s_q2_p_q3_m_q4_m_q6 - K53 * s_q2_p_q3_m_q4
+                + K58 * s_q2_p_q3_m_q4_p_q6 + K16 * s_q2_p_q3_m_q4_p_q5
+                + K16 * s_q2_p_q3_p_q4_m_q5 + K58 * s_q2_p_q3_p_q4_m_q6
+                - K53 * s_q2_p_q3_p_q4 + K58 * s_q2_p_q3_p_q4_p_q6
+                - K16 * s_q2_p_q3_p_q4_p_q5 - K18 * s_2q2_p_q3_m_q4_m_q5
+                + K18 * s_2q2_p_q3_m_q4_p_q5 + K18 * s_2q2_p_q3_p_q4_m_q5
+                - K18 * s_2q2_p_q3_p_q4_p_q5 + K110 * c_2q2_p_2q3_m_2q4_m_2q5
+                - K111 * s_2q2_p_2q3_m_2q4_m_2q5 - K87 * c_2q2_p_2q3_m_2q4_m_2q6
+                + K88 * s_2q2_p_2q3_m_2q4_m_2q6 - K29 * s_2q2_p_2q3_m_2q4
+                + K87 * c_2q2_p_2q3_m_2q4_p_2q6 + K88 * s_2q2_p_2q3_m_2q4_p_2q6
+                - K110 * c_2q2_p_2q3_m_2q4_p_2q5 - K111 * s_2q2_p_2q3_m_2q4_p_2q5
+                - K30 * c_2q2_p_2q3_m_q4_m_2q5 + K31 * s_2q2_p_2q3_m_q4_m_2q5
+                + K22 * c_2q2_p_2q3_m_q4_m_q5 - K23 * s_2q2_p_2q3_m_q4_m_q5
+                - K22 * c_2q2_p_2q3_m_q4_p_q5 + K23 * s_2q2_p_2q3_m_q4_p_q5
+                - K30 * c_2q2_p_2q3_m_q4_p_2q5 - K31 * s_2q2_p_2q3_m_q4_p_2q5
+                + K30 * c_2q2_p_2q3_p_q4_m_2q5 - K31 * s_2q2_p_2q3_p_q4_m_2q5
+                - K22 * c_2q2_p_2q3_p_q4_m_q5 + K23 * s_2q2_p_2q3_p_q4_m_q5
+                + K22 * c_2q2_p_2q3_p_q4_p_q5 - K23 * s_2q2_p_2q3_p_q4_p_q5
+                + K30 * c_2q2_p_2q3_p_q4_p_2q5 + K31 * s_2q2_p_2q3_p_q4_p_2q5
+                - K110 * c_2q2_p_2q3_p_2q4_m_2q5 + K111 * s_2q2_p_2q3_p_2q4_m_2q5
+                + K87 * c_2q2_p_2q3_p_2q4_m_2q6 - K88 * s_2q2_p_2q3_p_2q4_m_2q6
+                + K29 * s_2q2_p_2q3_p_2q4 - K87 * c_2q2_p_2q3_p_2q4_p_2q6
+                - K88 * s_2q2_p_2q3_p_2q4_p_2q6 + K110 * c_2q2_p_2q3_p_2q4_p_2q5
+                + K111 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h1 = qd5
         * (K13 * s5 + K14 * s_q3_m_q4_m_q5 + K14 * s_q3_m_q4_p_q5
             - K15 * s_q3_m_q5 + K15 * s_q3_p_q5 + K14 * s_q3_p_q4_m_q5
@@ -2798,268 +3539,6 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K27 * s_2q2_p_2q3_p_q4_m_q5 - K26 * c_2q2_p_2q3_p_q4_p_q5
                 + K27 * s_2q2_p_2q3_p_q4_p_q5 - K20 * c_2q2_p_2q3_p_q4_p_2q5
                 - K21 * s_2q2_p_2q3_p_q4_p_2q5 - K29 * s_2q2_p_2q3_p_2q4);
-    let h2 = qd6
-        * (K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 - K47 * c_q2_p_q3_m_q4_p_q5
-            - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
-            + K47 * c_q2_p_q3_p_q4_m_q5 - K47 * c_q2_p_q3_p_q4_p_q5
-            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd5
-            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K49 * c_q2_p_q3_m_q4 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K49 * c_q2_p_q3_p_q4
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd4
-            * (K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 - K50 * c_q2_p_q3
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K28 * c_q2_p_q3_p_2q4 + K45 * c_q2_p_q3_p_2q4_p_2q6
-                - K46 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd3
-            * (-K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd2
-            * (XZ2R * c2 - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd1
-            * (-K40 * s2 - K16 * s_q2_p_q3_m_q4_m_q5 - K53 * s_q2_p_q3_m_q4
-                + K16 * s_q2_p_q3_m_q4_p_q5 + K17 * s_q2_p_q3_m_q5
-                - K34 * c_q2_p_q3 + K35 * s_q2_p_q3 + K17 * s_q2_p_q3_p_q5
-                - K16 * s_q2_p_q3_p_q4_m_q5 + K53 * s_q2_p_q3_p_q4
-                + K16 * s_q2_p_q3_p_q4_p_q5 + K41 * s_2q2 + K42 * s_2q2_p_q3_m_q5
-                - K43 * c_2q2_p_q3 + K44 * s_2q2_p_q3 + K42 * s_2q2_p_q3_p_q5
-                - K38 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
-                - K39 * s_2q2_p_2q3 - K38 * c_2q2_p_2q3_p_q5
-                + K13 * s_2q2_p_2q3_p_q5);
-    let h3 = qd6
-        * (K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
-            + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-        + qd5
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K49 * c_q2_p_q3_p_q4
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd4
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd3
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (-K14 * s_q3_m_q4_m_q5 + K14 * s_q3_m_q4_p_q5 + K15 * s_q3_m_q5
-                - K32 * c3 + K33 * s3 + K15 * s_q3_p_q5
-                - K14 * s_q3_p_q4_m_q5 + K14 * s_q3_p_q4_p_q5
-                - K16 * s_q2_p_q3_m_q4_m_q5 - K53 * s_q2_p_q3_m_q4
-                + K16 * s_q2_p_q3_m_q4_p_q5 + K17 * s_q2_p_q3_m_q5
-                - K34 * c_q2_p_q3 + K35 * s_q2_p_q3 + K17 * s_q2_p_q3_p_q5
-                - K16 * s_q2_p_q3_p_q4_m_q5 + K53 * s_q2_p_q3_p_q4
-                + K16 * s_q2_p_q3_p_q4_p_q5 - K18 * s_2q2_p_q3_m_q4_m_q5
-                + K18 * s_2q2_p_q3_m_q4_p_q5 + K19 * s_2q2_p_q3_m_q5
-                - K36 * c_2q2_p_q3 + K37 * s_2q2_p_q3 + K19 * s_2q2_p_q3_p_q5
-                - K18 * s_2q2_p_q3_p_q4_m_q5 + K18 * s_2q2_p_q3_p_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_m_2q5 + K21 * s_2q2_p_2q3_m_q4_m_2q5
-                + K26 * c_2q2_p_2q3_m_q4_m_q5 - K27 * s_2q2_p_2q3_m_q4_m_q5
-                - K26 * c_2q2_p_2q3_m_q4_p_q5 + K27 * s_2q2_p_2q3_m_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_p_2q5 - K21 * s_2q2_p_2q3_m_q4_p_2q5
-                + K24 * c_2q2_p_2q3_m_2q5 - K25 * s_2q2_p_2q3_m_2q5
-                - K38 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
-                - K39 * s_2q2_p_2q3 - K38 * c_2q2_p_2q3_p_q5
-                + K13 * s_2q2_p_2q3_p_q5 - K24 * c_2q2_p_2q3_p_2q5
-                - K25 * s_2q2_p_2q3_p_2q5 - K20 * c_2q2_p_2q3_p_q4_m_2q5
-                + K21 * s_2q2_p_2q3_p_q4_m_2q5 + K26 * c_2q2_p_2q3_p_q4_m_q5
-                - K27 * s_2q2_p_2q3_p_q4_m_q5 - K26 * c_2q2_p_2q3_p_q4_p_q5
-                + K27 * s_2q2_p_2q3_p_q4_p_q5 - K20 * c_2q2_p_2q3_p_q4_p_2q5
-                - K21 * s_2q2_p_2q3_p_q4_p_2q5);
     let h4 = qd6
         * (K58 * c_q4_m_q5_m_q6 + K58 * c_q4_m_q5_p_q6 - K59 * c_q4_m_q6
             + K59 * c_q4_p_q6 + K58 * c_q4_p_q5_m_q6 + K58 * c_q4_p_q5_p_q6
@@ -3272,6 +3751,441 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K22 * c_2q2_p_2q3_p_q4_p_q5 + K23 * s_2q2_p_2q3_p_q4_p_q5
                 - K30 * c_2q2_p_2q3_p_q4_p_2q5 - K31 * s_2q2_p_2q3_p_q4_p_2q5
                 - K29 * s_2q2_p_2q3_p_2q4);
+    let h2 = qd6
+        * (K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
+            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
+            + K47 * c_q2_p_q3_m_q4_m_q5 - K47 * c_q2_p_q3_m_q4_p_q5
+            - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
+            + K47 * c_q2_p_q3_p_q4_m_q5 - K47 * c_q2_p_q3_p_q4_p_q5
+            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
+            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
+        + qd5
+            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
+                - K49 * c_q2_p_q3_m_q4 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
+                - K20 * s_q2_p_q3_p_q4_m_2q5 + K49 * c_q2_p_q3_p_q4
+                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5)
+        + qd4
+            * (K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
+                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
+                - K46 * s_q2_p_q3_m_2q4_p_2q6 - K50 * c_q2_p_q3
+                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
+                - K28 * c_q2_p_q3_p_2q4 + K45 * c_q2_p_q3_p_2q4_p_2q6
+                - K46 * s_q2_p_q3_p_2q4_p_2q6)
+        + qd3
+            * (-K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
+                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
+                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
+                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
+                + K26 * s_q2_p_q3_m_q4_m_q5 + K51 * c_q2_p_q3_m_q4
+                + K52 * s_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
+                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
+                - K26 * s_q2_p_q3_p_q4_m_q5 + K51 * c_q2_p_q3_p_q4
+                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
+                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5 + K45 * c_q2_p_q3_p_2q4_m_2q6
+                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
+                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
+        + qd2
+            * (XZ2R * c2 - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
+                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
+                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
+                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
+                + K26 * s_q2_p_q3_m_q4_m_q5 + K51 * c_q2_p_q3_m_q4
+                + K52 * s_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
+                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
+                - K26 * s_q2_p_q3_p_q4_m_q5 + K51 * c_q2_p_q3_p_q4
+                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
+                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5 + K45 * c_q2_p_q3_p_2q4_m_2q6
+                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
+                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
+        + qd1
+            * (-K40 * s2 - K16 * s_q2_p_q3_m_q4_m_q5 - K53 * s_q2_p_q3_m_q4
+                + K16 * s_q2_p_q3_m_q4_p_q5 + K17 * s_q2_p_q3_m_q5
+                - K34 * c_q2_p_q3 + K35 * s_q2_p_q3 + K17 * s_q2_p_q3_p_q5
+                - K16 * s_q2_p_q3_p_q4_m_q5 + K53 * s_q2_p_q3_p_q4
+                + K16 * s_q2_p_q3_p_q4_p_q5 + K41 * s_2q2 + K42 * s_2q2_p_q3_m_q5
+                - K43 * c_2q2_p_q3 + K44 * s_2q2_p_q3 + K42 * s_2q2_p_q3_p_q5
+                - K38 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
+                - K39 * s_2q2_p_2q3 - K38 * c_2q2_p_2q3_p_q5
+                + K13 * s_2q2_p_2q3_p_q5);
+    let h7 = qd6
+        * (-K47 * c_q2_p_q3_m_q4_m_q5 + K47 * c_q2_p_q3_m_q4_p_q5
+            + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
+            - K47 * c_q2_p_q3_p_q4_m_q5 + K47 * c_q2_p_q3_p_q4_p_q5)
+        + qd5
+            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
+                + K19 * c_q2_p_q4_p_q5 + K21 * c_q2_p_q3_m_q4_m_2q5
+                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
+                - K26 * s_q2_p_q3_m_q4_m_q5 + K49 * c_q2_p_q3_m_q4
+                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
+                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
+                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
+                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
+                - K49 * c_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
+                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5)
+        + qd4
+            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
+                + K19 * c_q2_p_q4_p_q5 - K28 * c_q2_p_q3_m_2q4
+                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
+                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
+                - K74 * c_q2_p_q3_m_q4 - K52 * s_q2_p_q3_m_q4
+                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
+                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
+                + K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_q4_m_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
+                - K26 * s_q2_p_q3_p_q4_m_q5 + K74 * c_q2_p_q3_p_q4
+                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
+                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5 - K28 * c_q2_p_q3_p_2q4)
+        + qd1
+            * (K40 * s2 + K16 * s_q2_p_q3_m_q4_m_q5 + K53 * s_q2_p_q3_m_q4
+                - K16 * s_q2_p_q3_m_q4_p_q5 - K17 * s_q2_p_q3_m_q5
+                + K34 * c_q2_p_q3 - K35 * s_q2_p_q3 - K17 * s_q2_p_q3_p_q5
+                + K16 * s_q2_p_q3_p_q4_m_q5 - K53 * s_q2_p_q3_p_q4
+                - K16 * s_q2_p_q3_p_q4_p_q5 - K41 * s_2q2 - K42 * s_2q2_p_q3_m_q5
+                + K43 * c_2q2_p_q3 - K44 * s_2q2_p_q3 - K42 * s_2q2_p_q3_p_q5
+                + K38 * c_2q2_p_2q3_m_q5 - K13 * s_2q2_p_2q3_m_q5
+                + K39 * s_2q2_p_2q3 + K38 * c_2q2_p_2q3_p_q5
+                - K13 * s_2q2_p_2q3_p_q5);
+    let h3 = qd6
+        * (K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+            + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+            + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
+            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
+            + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+            + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+            - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
+            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+            - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
+            + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+            - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
+            + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+            + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
+            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+            + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+            + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+            + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
+            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
+            + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+            + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
+        + qd5
+            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
+                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
+                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
+                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
+                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K49 * c_q2_p_q3_p_q4
+                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
+                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
+                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+        + qd4
+            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
+                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
+                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
+                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
+                + K30 * s_q2_p_q3_m_2q4_p_2q5 + K21 * c_q2_p_q3_m_2q5
+                + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_2q5
+                - K20 * s_q2_p_q3_p_2q5 - K31 * c_q2_p_q3_p_2q4_m_2q5
+                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
+                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
+                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
+                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+        + qd3
+            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
+                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
+                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
+                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
+                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
+                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
+                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_m_q4
+                + K52 * s_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
+                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
+                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_p_q4
+                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
+                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
+                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
+                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
+                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
+                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+        + qd2
+            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
+                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
+                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
+                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
+                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
+                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
+                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_m_q4
+                + K52 * s_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
+                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
+                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_p_q4
+                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
+                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
+                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
+                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
+                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
+                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+        + qd1
+            * (-K14 * s_q3_m_q4_m_q5 + K14 * s_q3_m_q4_p_q5 + K15 * s_q3_m_q5
+                - K32 * c3 + K33 * s3 + K15 * s_q3_p_q5
+                - K14 * s_q3_p_q4_m_q5 + K14 * s_q3_p_q4_p_q5
+                - K16 * s_q2_p_q3_m_q4_m_q5 - K53 * s_q2_p_q3_m_q4
+                + K16 * s_q2_p_q3_m_q4_p_q5 + K17 * s_q2_p_q3_m_q5
+                - K34 * c_q2_p_q3 + K35 * s_q2_p_q3 + K17 * s_q2_p_q3_p_q5
+                - K16 * s_q2_p_q3_p_q4_m_q5 + K53 * s_q2_p_q3_p_q4
+                + K16 * s_q2_p_q3_p_q4_p_q5 - K18 * s_2q2_p_q3_m_q4_m_q5
+                + K18 * s_2q2_p_q3_m_q4_p_q5 + K19 * s_2q2_p_q3_m_q5
+                - K36 * c_2q2_p_q3 + K37 * s_2q2_p_q3 + K19 * s_2q2_p_q3_p_q5
+                - K18 * s_2q2_p_q3_p_q4_m_q5 + K18 * s_2q2_p_q3_p_q4_p_q5
+                - K20 * c_2q2_p_2q3_m_q4_m_2q5 + K21 * s_2q2_p_2q3_m_q4_m_2q5
+                + K26 * c_2q2_p_2q3_m_q4_m_q5 - K27 * s_2q2_p_2q3_m_q4_m_q5
+                - K26 * c_2q2_p_2q3_m_q4_p_q5 + K27 * s_2q2_p_2q3_m_q4_p_q5
+                - K20 * c_2q2_p_2q3_m_q4_p_2q5 - K21 * s_2q2_p_2q3_m_q4_p_2q5
+                + K24 * c_2q2_p_2q3_m_2q5 - K25 * s_2q2_p_2q3_m_2q5
+                - K38 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
+                - K39 * s_2q2_p_2q3 - K38 * c_2q2_p_2q3_p_q5
+                + K13 * s_2q2_p_2q3_p_q5 - K24 * c_2q2_p_2q3_p_2q5
+                - K25 * s_2q2_p_2q3_p_2q5 - K20 * c_2q2_p_2q3_p_q4_m_2q5
+                + K21 * s_2q2_p_2q3_p_q4_m_2q5 + K26 * c_2q2_p_2q3_p_q4_m_q5
+                - K27 * s_2q2_p_2q3_p_q4_m_q5 - K26 * c_2q2_p_2q3_p_q4_p_q5
+                + K27 * s_2q2_p_2q3_p_q4_p_q5 - K20 * c_2q2_p_2q3_p_q4_p_2q5
+                - K21 * s_2q2_p_2q3_p_q4_p_2q5);
+    let h13 = qd6
+        * (K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+            + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+            + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
+            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
+            + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+            + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+            - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
+            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+            + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
+            + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+            - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
+            - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+            + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
+            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+            + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+            + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+            + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
+            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
+            + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+            + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
+        + qd5
+            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
+                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
+                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
+                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
+                + K49 * c_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
+                - K26 * s_q2_p_q3_m_q4_p_q5 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
+                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K27 * c_q2_p_q3_p_q4_m_q5
+                + K26 * s_q2_p_q3_p_q4_m_q5 - K49 * c_q2_p_q3_p_q4
+                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
+                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
+                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
+                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+        + qd4
+            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
+                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
+                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
+                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
+                + K30 * s_q2_p_q3_m_2q4_p_2q5 - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_m_2q5
+                + K20 * s_q2_p_q3_m_q4_m_2q5 - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_m_q5
+                - K26 * s_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K74 * c_q2_p_q3_m_q4
+                - K52 * s_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_p_q5
+                + K26 * s_q2_p_q3_m_q4_p_q5 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
+                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K21 * c_q2_p_q3_m_2q5
+                - K20 * s_q2_p_q3_m_2q5 + K50 * c_q2_p_q3 - K21 * c_q2_p_q3_p_2q5
+                + K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
+                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * c_q2_p_q3_p_q4
+                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
+                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
+                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
+                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
+                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
+                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+        + qd1
+            * (K14 * s_q3_m_q4_m_q5 - K14 * s_q3_m_q4_p_q5 - K15 * s_q3_m_q5
+                + K32 * c3 - K33 * s3 - K15 * s_q3_p_q5
+                + K14 * s_q3_p_q4_m_q5 - K14 * s_q3_p_q4_p_q5
+                + K16 * s_q2_p_q3_m_q4_m_q5 + K53 * s_q2_p_q3_m_q4
+                - K16 * s_q2_p_q3_m_q4_p_q5 - K17 * s_q2_p_q3_m_q5
+                + K34 * c_q2_p_q3 - K35 * s_q2_p_q3 - K17 * s_q2_p_q3_p_q5
+                + K16 * s_q2_p_q3_p_q4_m_q5 - K53 * s_q2_p_q3_p_q4
+                - K16 * s_q2_p_q3_p_q4_p_q5 + K18 * s_2q2_p_q3_m_q4_m_q5
+                - K18 * s_2q2_p_q3_m_q4_p_q5 - K19 * s_2q2_p_q3_m_q5
+                + K36 * c_2q2_p_q3 - K37 * s_2q2_p_q3 - K19 * s_2q2_p_q3_p_q5
+                + K18 * s_2q2_p_q3_p_q4_m_q5 - K18 * s_2q2_p_q3_p_q4_p_q5
+                + K20 * c_2q2_p_2q3_m_q4_m_2q5 - K21 * s_2q2_p_2q3_m_q4_m_2q5
+                - K26 * c_2q2_p_2q3_m_q4_m_q5 + K27 * s_2q2_p_2q3_m_q4_m_q5
+                + K26 * c_2q2_p_2q3_m_q4_p_q5 - K27 * s_2q2_p_2q3_m_q4_p_q5
+                + K20 * c_2q2_p_2q3_m_q4_p_2q5 + K21 * s_2q2_p_2q3_m_q4_p_2q5
+                - K24 * c_2q2_p_2q3_m_2q5 + K25 * s_2q2_p_2q3_m_2q5
+                + K38 * c_2q2_p_2q3_m_q5 - K13 * s_2q2_p_2q3_m_q5
+                + K39 * s_2q2_p_2q3 + K38 * c_2q2_p_2q3_p_q5
+                - K13 * s_2q2_p_2q3_p_q5 + K24 * c_2q2_p_2q3_p_2q5
+                + K25 * s_2q2_p_2q3_p_2q5 + K20 * c_2q2_p_2q3_p_q4_m_2q5
+                - K21 * s_2q2_p_2q3_p_q4_m_2q5 - K26 * c_2q2_p_2q3_p_q4_m_q5
+                + K27 * s_2q2_p_2q3_p_q4_m_q5 + K26 * c_2q2_p_2q3_p_q4_p_q5
+                - K27 * s_2q2_p_2q3_p_q4_p_q5 + K20 * c_2q2_p_2q3_p_q4_p_2q5
+                + K21 * s_2q2_p_2q3_p_q4_p_2q5);
     let h5 = qd6
         * (-K58 * c_q4_m_q5_m_q6 - K58 * c_q4_m_q5_p_q6 + K58 * c_q4_p_q5_m_q6
             + K58 * c_q4_p_q5_p_q6 + K60 * c_q2_m_q4_m_q5_m_q6
@@ -3505,6 +4419,160 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K22 * c_2q2_p_2q3_p_q4_m_q5 + K23 * s_2q2_p_2q3_p_q4_m_q5
                 - K22 * c_2q2_p_2q3_p_q4_p_q5 + K23 * s_2q2_p_2q3_p_q4_p_q5
                 - K20 * c_2q2_p_2q3_p_q4_p_2q5 - K21 * s_2q2_p_2q3_p_q4_p_2q5);
+    let h25 = qd6
+        * (K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_m_q4_m_2q6
+            + K68 * s_q2_p_q3_m_q4_m_2q6 - K67 * c_q2_p_q3_m_q4_p_2q6
+            + K68 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
+            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
+            - K48 * c_q2_p_q3_m_q5 - K67 * c_q2_p_q3_m_q5_p_2q6
+            + K68 * s_q2_p_q3_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q5_m_2q6
+            + K68 * s_q2_p_q3_p_q5_m_2q6 + K48 * c_q2_p_q3_p_q5
+            + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
+            + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
+            + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+            - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q4_m_2q6
+            - K68 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4_p_2q6
+            - K68 * s_q2_p_q3_p_q4_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
+            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+        + qd4
+            * (K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
+                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
+                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
+                - K55 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
+                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K54 * c_q2_p_q3_m_2q5_m_2q6
+                - K55 * s_q2_p_q3_m_2q5_m_2q6 + K70 * c_q2_p_q3_m_2q5
+                + K71 * s_q2_p_q3_m_2q5 - K54 * c_q2_p_q3_m_2q5_p_2q6
+                + K55 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
+                + K55 * s_q2_p_q3_p_2q5_m_2q6 - K70 * c_q2_p_q3_p_2q5
+                + K71 * s_q2_p_q3_p_2q5 + K54 * c_q2_p_q3_p_2q5_p_2q6
+                - K55 * s_q2_p_q3_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
+                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
+                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
+                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
+                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
+                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+        + qd3
+            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
+                - K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K31 * c_q2_p_q3_m_2q4_p_2q5 + K30 * s_q2_p_q3_m_2q4_p_2q5
+                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
+                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
+                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
+                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
+                + K55 * s_q2_p_q3_m_q4_p_2q6 + K27 * c_q2_p_q3_m_q4_p_q5
+                + K26 * s_q2_p_q3_m_q4_p_q5 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
+                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_q5_m_2q6
+                + K55 * s_q2_p_q3_m_q5_m_2q6 - K54 * c_q2_p_q3_m_q5_p_2q6
+                + K55 * s_q2_p_q3_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q5_m_2q6
+                - K55 * s_q2_p_q3_p_q5_m_2q6 + K54 * c_q2_p_q3_p_q5_p_2q6
+                - K55 * s_q2_p_q3_p_q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
+                - K26 * s_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_2q6
+                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
+                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
+                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
+                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
+                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K31 * c_q2_p_q3_p_2q4_m_2q5 - K30 * s_q2_p_q3_p_2q4_m_2q5
+                - K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5)
+        + qd2
+            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
+                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
+                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
+                + K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
+                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
+                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_2q6
+                - K55 * s_q2_p_q3_m_q4_m_2q6 - K49 * c_q2_p_q3_m_q4
+                - K54 * c_q2_p_q3_m_q4_p_2q6 + K55 * s_q2_p_q3_m_q4_p_2q6
+                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
+                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
+                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K54 * c_q2_p_q3_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q5_m_2q6
+                - K54 * c_q2_p_q3_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q5_p_2q6
+                - K54 * c_q2_p_q3_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q5_m_2q6
+                + K54 * c_q2_p_q3_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q5_p_2q6
+                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
+                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
+                + K54 * c_q2_p_q3_p_q4_m_2q6 + K55 * s_q2_p_q3_p_q4_m_2q6
+                + K49 * c_q2_p_q3_p_q4 + K54 * c_q2_p_q3_p_q4_p_2q6
+                - K55 * s_q2_p_q3_p_q4_p_2q6 - K27 * c_q2_p_q3_p_q4_p_q5
+                - K26 * s_q2_p_q3_p_q4_p_q5 - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_p_2q5
+                - K20 * s_q2_p_q3_p_q4_p_2q5 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
+                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
+                - K30 * s_q2_p_q3_p_2q4_p_2q5)
+        + qd1
+            * (-K13 * s5 - K20 * c_2q5 - K21 * s_2q5 + K30 * c_2q4_m_2q5
+                - K31 * s_2q4_m_2q5 + K30 * c_2q4_p_2q5 + K31 * s_2q4_p_2q5
+                - K14 * s_q3_m_q4_m_q5 - K14 * s_q3_m_q4_p_q5 + K15 * s_q3_m_q5
+                - K15 * s_q3_p_q5 - K14 * s_q3_p_q4_m_q5 - K14 * s_q3_p_q4_p_q5
+                - K16 * s_q2_p_q3_m_q4_m_q5 - K16 * s_q2_p_q3_m_q4_p_q5
+                + K17 * s_q2_p_q3_m_q5 - K17 * s_q2_p_q3_p_q5
+                - K16 * s_q2_p_q3_p_q4_m_q5 - K16 * s_q2_p_q3_p_q4_p_q5
+                - K18 * s_2q2_p_q3_m_q4_m_q5 - K18 * s_2q2_p_q3_m_q4_p_q5
+                + K19 * s_2q2_p_q3_m_q5 - K19 * s_2q2_p_q3_p_q5
+                - K18 * s_2q2_p_q3_p_q4_m_q5 - K18 * s_2q2_p_q3_p_q4_p_q5
+                - K20 * c_2q2_p_2q3_m_q4_m_2q5 + K21 * s_2q2_p_2q3_m_q4_m_2q5
+                + K22 * c_2q2_p_2q3_m_q4_m_q5 - K23 * s_2q2_p_2q3_m_q4_m_q5
+                + K22 * c_2q2_p_2q3_m_q4_p_q5 - K23 * s_2q2_p_2q3_m_q4_p_q5
+                + K20 * c_2q2_p_2q3_m_q4_p_2q5 + K21 * s_2q2_p_2q3_m_q4_p_2q5
+                + K24 * c_2q2_p_2q3_m_2q5 - K25 * s_2q2_p_2q3_m_2q5
+                - K26 * c_2q2_p_2q3_m_q5 + K27 * s_2q2_p_2q3_m_q5
+                + K26 * c_2q2_p_2q3_p_q5 - K27 * s_2q2_p_2q3_p_q5
+                + K24 * c_2q2_p_2q3_p_2q5 + K25 * s_2q2_p_2q3_p_2q5
+                - K20 * c_2q2_p_2q3_p_q4_m_2q5 + K21 * s_2q2_p_2q3_p_q4_m_2q5
+                + K22 * c_2q2_p_2q3_p_q4_m_q5 - K23 * s_2q2_p_2q3_p_q4_m_q5
+                + K22 * c_2q2_p_2q3_p_q4_p_q5 - K23 * s_2q2_p_2q3_p_q4_p_q5
+                + K20 * c_2q2_p_2q3_p_q4_p_2q5 + K21 * s_2q2_p_2q3_p_q4_p_2q5);
     let h6 = qd6
         * (-K58 * c_q4_m_q5_m_q6 + K58 * c_q4_m_q5_p_q6 + K59 * c_q4_m_q6
             + K59 * c_q4_p_q6 - K58 * c_q4_p_q5_m_q6 + K58 * c_q4_p_q5_p_q6
@@ -3788,1606 +4856,6 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 + K56 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
                 + K57 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 + K56 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
-    let h7 = qd6
-        * (-K47 * c_q2_p_q3_m_q4_m_q5 + K47 * c_q2_p_q3_m_q4_p_q5
-            + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-            - K47 * c_q2_p_q3_p_q4_m_q5 + K47 * c_q2_p_q3_p_q4_p_q5)
-        + qd5
-            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K49 * c_q2_p_q3_m_q4
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                - K49 * c_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd4
-            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 - K28 * c_q2_p_q3_m_2q4
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                - K74 * c_q2_p_q3_m_q4 - K52 * s_q2_p_q3_m_q4
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K74 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 - K28 * c_q2_p_q3_p_2q4)
-        + qd1
-            * (K40 * s2 + K16 * s_q2_p_q3_m_q4_m_q5 + K53 * s_q2_p_q3_m_q4
-                - K16 * s_q2_p_q3_m_q4_p_q5 - K17 * s_q2_p_q3_m_q5
-                + K34 * c_q2_p_q3 - K35 * s_q2_p_q3 - K17 * s_q2_p_q3_p_q5
-                + K16 * s_q2_p_q3_p_q4_m_q5 - K53 * s_q2_p_q3_p_q4
-                - K16 * s_q2_p_q3_p_q4_p_q5 - K41 * s_2q2 - K42 * s_2q2_p_q3_m_q5
-                + K43 * c_2q2_p_q3 - K44 * s_2q2_p_q3 - K42 * s_2q2_p_q3_p_q5
-                + K38 * c_2q2_p_2q3_m_q5 - K13 * s_2q2_p_2q3_m_q5
-                + K39 * s_2q2_p_2q3 + K38 * c_2q2_p_2q3_p_q5
-                - K13 * s_2q2_p_2q3_p_q5);
-    let h8 = qd6
-        * (-K68 * c_2q6 - K67 * s_2q6 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6
-            + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-            - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-            - K67 * s_2q4_p_q5_p_2q6)
-        + qd5
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
-                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
-                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
-                + K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
-                + K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
-        + qd4
-            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K19 * s_q3_m_q4_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd3
-            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5);
-    let h9 = qd6
-        * (K68 * c_2q4_m_q5_m_2q6 - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-            - K67 * s_2q4_p_q5_p_2q6)
-        + qd5
-            * (K91 * s5 - K71 * c_2q5 - K70 * s_2q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
-                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
-                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
-                + K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
-                + K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
-        + qd4
-            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K19 * s_q3_m_q4_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd3
-            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd2
-            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5);
-    let h10 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K93 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K94 * s_q4_m_q6 - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-            + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-            + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-            + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-            + K61 * s_q3_m_q4_m_q6 - K61 * s_q3_m_q4_p_q6 + K61 * s_q3_p_q4_m_q6
-            - K61 * s_q3_p_q4_p_q6)
-        + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K13 * s_q4_m_q5 + K73 * s_q4_m_q5_p_q6
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K13 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-                - K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5
-                + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
-        + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K13 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K97 * s_q4_m_q6
-                - K97 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K13 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
-                + K67 * s_q4_p_q5_p_2q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-                - K19 * s_q3_m_q4_m_q5 + K61 * s_q3_m_q4_m_q6 - K98 * c_q3_m_q4
-                - K99 * s_q3_m_q4 + K61 * s_q3_m_q4_p_q6 + K19 * s_q3_m_q4_p_q5
-                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
-                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
-        + qd3
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K61 * s_q3_m_q4_m_q6 + K98 * c_q3_m_q4 + K99 * s_q3_m_q4
-                - K61 * s_q3_m_q4_p_q6 - K19 * s_q3_m_q4_p_q5
-                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
-                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
-        + qd2
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K61 * s_q3_m_q4_m_q6 + K98 * c_q3_m_q4 + K99 * s_q3_m_q4
-                - K61 * s_q3_m_q4_p_q6 - K19 * s_q3_m_q4_p_q5
-                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
-                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
-        + qd1
-            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 - K28 * c_q2_p_q3_m_2q4
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                - K21 * c_q2_p_q3_m_2q5 - K20 * s_q2_p_q3_m_2q5 + K101 * c_q2_p_q3
-                - K21 * c_q2_p_q3_p_2q5 + K20 * s_q2_p_q3_p_2q5
-                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
-                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                - K28 * c_q2_p_q3_p_2q4);
-    let h11 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6
-            + K48 * s_q4_m_q5 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6
-            - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-            - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6
-            - K67 * s_q4_p_q5_p_2q6 - K61 * s_q3_m_q5_m_q6 - K61 * s_q3_m_q5_p_q6
-            - K61 * s_q3_p_q5_m_q6 - K61 * s_q3_p_q5_p_q6)
-        + qd5
-            * (K104 * c5 + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K93 * s_q4_m_q5_m_q6 - K13 * s_q4_m_q5 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-                + K67 * s_q4_p_q5_m_2q6 + K93 * s_q4_p_q5_m_q6 + K13 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5
-                - K61 * s_q3_m_q5_m_q6 + K42 * s_q3_m_q5 + K61 * s_q3_m_q5_p_q6
-                + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5 - K61 * s_q3_p_q5_p_q6
-                - K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
-        + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 - K73 * s_q4_m_q5_m_q6 + K13 * s_q4_m_q5
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K73 * s_q4_p_q5_m_q6
-                + K13 * s_q4_p_q5 - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6 - K19 * s_q3_m_q4_m_q5
-                - K19 * s_q3_m_q4_p_q5 + K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd3
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                + K19 * s_q3_m_q4_p_q5 + K61 * s_q3_m_q5_m_q6 - K42 * s_q3_m_q5
-                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5
-                - K61 * s_q3_p_q5_p_q6 + K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd2
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                + K19 * s_q3_m_q4_p_q5 + K61 * s_q3_m_q5_m_q6 - K42 * s_q3_m_q5
-                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5
-                - K61 * s_q3_p_q5_p_q6 + K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd1
-            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K105 * c_q2_p_q3_m_q4
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                - K105 * c_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h12 = qd6
-        * (K100 * c_q5_m_q6 - K100 * c_q5_p_q6 - K82 * s_q4_m_q5_m_q6
-            - K93 * s_q4_m_q5_p_q6 + K106 * s_q4_m_q6 - K107 * s_q4_p_q6
-            - K82 * s_q4_p_q5_m_q6 - K93 * s_q4_p_q5_p_q6
-            + K60 * s_q3_m_q4_m_q5_m_q6 - K60 * s_q3_m_q4_m_q5_p_q6
-            + K61 * s_q3_m_q4_m_q6 + K61 * s_q3_m_q4_p_q6
-            + K60 * s_q3_m_q4_p_q5_m_q6 - K60 * s_q3_m_q4_p_q5_p_q6
-            - K61 * s_q3_m_q5_m_q6 + K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6
-            - K61 * s_q3_p_q5_p_q6 + K60 * s_q3_p_q4_m_q5_m_q6
-            - K60 * s_q3_p_q4_m_q5_p_q6 - K61 * s_q3_p_q4_m_q6
-            - K61 * s_q3_p_q4_p_q6 + K60 * s_q3_p_q4_p_q5_m_q6
-            - K60 * s_q3_p_q4_p_q5_p_q6)
-        + qd5
-            * (-K100 * c_q5_m_q6 - K100 * c_q5_p_q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6 + K48 * s_q4_m_q5
-                + K73 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6
-                - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6
-                - K67 * s_q4_p_q5_m_2q6 - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K68 * c_q4_p_q5_p_2q6
-                - K67 * s_q4_p_q5_p_2q6 + K60 * s_q3_m_q4_m_q5_m_q6
-                + K60 * s_q3_m_q4_m_q5_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
-                - K60 * s_q3_m_q4_p_q5_p_q6 - K61 * s_q3_m_q5_m_q6
-                - K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
-                - K61 * s_q3_p_q5_p_q6 + K60 * s_q3_p_q4_m_q5_m_q6
-                + K60 * s_q3_p_q4_m_q5_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
-                - K60 * s_q3_p_q4_p_q5_p_q6)
-        + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K108 * s_q4_m_q5_m_q6 - K48 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K94 * s_q4_m_q6
-                - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                + K108 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-                + K60 * s_q3_m_q4_m_q5_m_q6 + K60 * s_q3_m_q4_m_q5_p_q6
-                + K61 * s_q3_m_q4_m_q6 - K61 * s_q3_m_q4_p_q6
-                + K60 * s_q3_m_q4_p_q5_m_q6 + K60 * s_q3_m_q4_p_q5_p_q6
-                - K60 * s_q3_p_q4_m_q5_m_q6 - K60 * s_q3_p_q4_m_q5_p_q6
-                + K61 * s_q3_p_q4_m_q6 - K61 * s_q3_p_q4_p_q6
-                - K60 * s_q3_p_q4_p_q5_m_q6 - K60 * s_q3_p_q4_p_q5_p_q6)
-        + qd3
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6 - K60 * s_q3_m_q4_m_q5_m_q6
-                - K60 * s_q3_m_q4_m_q5_p_q6 - K61 * s_q3_m_q4_m_q6
-                + K61 * s_q3_m_q4_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
-                - K60 * s_q3_m_q4_p_q5_p_q6 + K61 * s_q3_m_q5_m_q6
-                + K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
-                - K61 * s_q3_p_q5_p_q6 - K60 * s_q3_p_q4_m_q5_m_q6
-                - K60 * s_q3_p_q4_m_q5_p_q6 + K61 * s_q3_p_q4_m_q6
-                - K61 * s_q3_p_q4_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
-                - K60 * s_q3_p_q4_p_q5_p_q6)
-        + qd2
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6 - K60 * s_q3_m_q4_m_q5_m_q6
-                - K60 * s_q3_m_q4_m_q5_p_q6 - K61 * s_q3_m_q4_m_q6
-                + K61 * s_q3_m_q4_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
-                - K60 * s_q3_m_q4_p_q5_p_q6 + K61 * s_q3_m_q5_m_q6
-                + K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
-                - K61 * s_q3_p_q5_p_q6 - K60 * s_q3_p_q4_m_q5_m_q6
-                - K60 * s_q3_p_q4_m_q5_p_q6 + K61 * s_q3_p_q4_m_q6
-                - K61 * s_q3_p_q4_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
-                - K60 * s_q3_p_q4_p_q5_p_q6)
-        + qd1
-            * (K61 * c_q2_m_q4_m_q6 - K61 * c_q2_m_q4_p_q6
-                + K61 * c_q2_p_q4_m_q6 - K61 * c_q2_p_q4_p_q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_m_q4_m_q6
-                + K65 * s_q2_p_q3_m_q4_m_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_p_q4_p_q6
-                - K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
-    let h13 = qd6
-        * (K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-            + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-        + qd5
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K49 * c_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 - K49 * c_q2_p_q3_p_q4
-                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd4
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K74 * c_q2_p_q3_m_q4
-                - K52 * s_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K21 * c_q2_p_q3_m_2q5
-                - K20 * s_q2_p_q3_m_2q5 + K50 * c_q2_p_q3 - K21 * c_q2_p_q3_p_2q5
-                + K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (K14 * s_q3_m_q4_m_q5 - K14 * s_q3_m_q4_p_q5 - K15 * s_q3_m_q5
-                + K32 * c3 - K33 * s3 - K15 * s_q3_p_q5
-                + K14 * s_q3_p_q4_m_q5 - K14 * s_q3_p_q4_p_q5
-                + K16 * s_q2_p_q3_m_q4_m_q5 + K53 * s_q2_p_q3_m_q4
-                - K16 * s_q2_p_q3_m_q4_p_q5 - K17 * s_q2_p_q3_m_q5
-                + K34 * c_q2_p_q3 - K35 * s_q2_p_q3 - K17 * s_q2_p_q3_p_q5
-                + K16 * s_q2_p_q3_p_q4_m_q5 - K53 * s_q2_p_q3_p_q4
-                - K16 * s_q2_p_q3_p_q4_p_q5 + K18 * s_2q2_p_q3_m_q4_m_q5
-                - K18 * s_2q2_p_q3_m_q4_p_q5 - K19 * s_2q2_p_q3_m_q5
-                + K36 * c_2q2_p_q3 - K37 * s_2q2_p_q3 - K19 * s_2q2_p_q3_p_q5
-                + K18 * s_2q2_p_q3_p_q4_m_q5 - K18 * s_2q2_p_q3_p_q4_p_q5
-                + K20 * c_2q2_p_2q3_m_q4_m_2q5 - K21 * s_2q2_p_2q3_m_q4_m_2q5
-                - K26 * c_2q2_p_2q3_m_q4_m_q5 + K27 * s_2q2_p_2q3_m_q4_m_q5
-                + K26 * c_2q2_p_2q3_m_q4_p_q5 - K27 * s_2q2_p_2q3_m_q4_p_q5
-                + K20 * c_2q2_p_2q3_m_q4_p_2q5 + K21 * s_2q2_p_2q3_m_q4_p_2q5
-                - K24 * c_2q2_p_2q3_m_2q5 + K25 * s_2q2_p_2q3_m_2q5
-                + K38 * c_2q2_p_2q3_m_q5 - K13 * s_2q2_p_2q3_m_q5
-                + K39 * s_2q2_p_2q3 + K38 * c_2q2_p_2q3_p_q5
-                - K13 * s_2q2_p_2q3_p_q5 + K24 * c_2q2_p_2q3_p_2q5
-                + K25 * s_2q2_p_2q3_p_2q5 + K20 * c_2q2_p_2q3_p_q4_m_2q5
-                - K21 * s_2q2_p_2q3_p_q4_m_2q5 - K26 * c_2q2_p_2q3_p_q4_m_q5
-                + K27 * s_2q2_p_2q3_p_q4_m_q5 + K26 * c_2q2_p_2q3_p_q4_p_q5
-                - K27 * s_2q2_p_2q3_p_q4_p_q5 + K20 * c_2q2_p_2q3_p_q4_p_2q5
-                + K21 * s_2q2_p_2q3_p_q4_p_2q5);
-    let h14 = qd6
-        * (-K68 * c_2q6 - K67 * s_2q6 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6
-            + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-            - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-            - K67 * s_2q4_p_q5_p_2q6)
-        + qd5
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
-                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
-                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd4
-            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd2
-            * (K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
-                + K43 * c3 - K44 * s3 - K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5
-                - K19 * s_q3_p_q4_p_q5);
-    let h15 = qd6
-        * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-            + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-            + K54 * s_2q5_p_2q6 - K57 * c_2q4_m_2q5_m_2q6 + K56 * s_2q4_m_2q5_m_2q6
-            - K57 * c_2q4_m_2q5_p_2q6 - K56 * s_2q4_m_2q5_p_2q6
-            + K68 * c_2q4_m_q5_m_2q6 - K67 * s_2q4_m_q5_m_2q6
-            - K68 * c_2q4_m_q5_p_2q6 - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6
-            + K90 * s_2q4_m_2q6 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-            + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-            - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-            - K57 * c_2q4_p_2q5_m_2q6 + K56 * s_2q4_p_2q5_m_2q6
-            - K57 * c_2q4_p_2q5_p_2q6 - K56 * s_2q4_p_2q5_p_2q6)
-        + qd5
-            * (K97 * s_q5_m_q6 + K91 * s5 - K97 * s_q5_p_q6 - K55 * c_2q5_m_2q6
-                + K54 * s_2q5_m_2q6 - K71 * c_2q5 - K70 * s_2q5
-                + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K38 * c_q4_m_q5
-                + K38 * c_q4_p_q5 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K57 * c_2q4_m_2q5_p_2q6 + K56 * s_2q4_m_2q5_p_2q6
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K57 * c_2q4_p_2q5_m_2q6 - K56 * s_2q4_p_2q5_m_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6)
-        + qd4
-            * (-K38 * c_q4_m_q5 + K38 * c_q4_p_q5 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5
-                - K57 * c_2q4_m_2q5_p_2q6 - K56 * s_2q4_m_2q5_p_2q6
-                - K68 * c_2q4_m_q5_m_2q6 + K67 * s_2q4_m_q5_m_2q6
-                - K68 * c_2q4_m_q5_p_2q6 - K67 * s_2q4_m_q5_p_2q6
-                + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6 + K92 * s_2q4
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
-                - K57 * c_2q4_p_2q5_p_2q6 - K56 * s_2q4_p_2q5_p_2q6);
-    let h16 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K93 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K94 * s_q4_m_q6 - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-            + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-            + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-            + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K13 * s_q4_m_q5 + K73 * s_q4_m_q5_p_q6
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K13 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K13 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K97 * s_q4_m_q6
-                - K97 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K13 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
-                + K67 * s_q4_p_q5_p_2q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd2
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd1
-            * (-K28 * c_q2_p_q3_m_2q4 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_m_2q5
-                - K20 * s_q2_p_q3_m_2q5 + K101 * c_q2_p_q3 - K21 * c_q2_p_q3_p_2q5
-                + K20 * s_q2_p_q3_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 - K28 * c_q2_p_q3_p_2q4);
-    let h17 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6
-            + K48 * s_q4_m_q5 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6
-            - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-            - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6
-            - K67 * s_q4_p_q5_p_2q6)
-        + qd5
-            * (K104 * c5 + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K93 * s_q4_m_q5_m_q6 - K13 * s_q4_m_q5 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-                + K67 * s_q4_p_q5_m_2q6 + K93 * s_q4_p_q5_m_q6 + K13 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
-        + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 - K73 * s_q4_m_q5_m_q6 + K13 * s_q4_m_q5
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K73 * s_q4_p_q5_m_q6
-                + K13 * s_q4_p_q5 - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd2
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd1
-            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K49 * c_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 - K49 * c_q2_p_q3_p_q4
-                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h18 = qd6
-        * (K100 * c_q5_m_q6 - K100 * c_q5_p_q6 - K82 * s_q4_m_q5_m_q6
-            - K93 * s_q4_m_q5_p_q6 + K106 * s_q4_m_q6 - K107 * s_q4_p_q6
-            - K82 * s_q4_p_q5_m_q6 - K93 * s_q4_p_q5_p_q6)
-        + qd5
-            * (-K100 * c_q5_m_q6 - K100 * c_q5_p_q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6 + K48 * s_q4_m_q5
-                + K73 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6
-                - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6
-                - K67 * s_q4_p_q5_m_2q6 - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K68 * c_q4_p_q5_p_2q6
-                - K67 * s_q4_p_q5_p_2q6)
-        + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K108 * s_q4_m_q5_m_q6 - K48 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K94 * s_q4_m_q6
-                - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                + K108 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6)
-        + qd2
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6)
-        + qd1
-            * (K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_m_q4_m_q6
-                + K65 * s_q2_p_q3_m_q4_m_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_p_q4_p_q6
-                - K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
-    let h19 = qd6
-        * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K80 * c_q2_p_q3_m_q4_m_q6
-            - K80 * c_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
-            - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
-            - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6 + K67 * c_q2_p_q3_p_2q6
-            - K68 * s_q2_p_q3_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
-            + K55 * s_q2_p_q3_p_2q5_m_2q6 - K54 * c_q2_p_q3_p_2q5_p_2q6
-            + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_m_q5
-            + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - K80 * c_q2_p_q3_p_q4_m_q6 - K80 * c_q2_p_q3_p_q4_p_q6
-            - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + K47 * c_q2_p_q3_p_q4_p_q5 - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd5
-            * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
-                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
-                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_2q6 - K49 * c_q2_p_q3_p_q4
-                - K54 * c_q2_p_q3_p_q4_p_2q6 + K55 * s_q2_p_q3_p_q4_p_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K73 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K73 * c_q2_p_q3_m_q4_p_q6
-                - K65 * s_q2_p_q3_m_q4_p_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K56 * c_q2_p_q3_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q6
-                + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3 + K54 * c_q2_p_q3_p_2q6
-                - K55 * s_q2_p_q3_p_2q6 - K56 * c_q2_p_q3_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K73 * c_q2_p_q3_p_q4_m_q6
-                + K65 * s_q2_p_q3_p_q4_m_q6 - K51 * c_q2_p_q3_p_q4
-                - K52 * s_q2_p_q3_p_q4 + K73 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_m_2q5
-                + K30 * s_q2_p_q3_p_2q4_m_2q5 + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - K45 * c_q2_p_q3_p_2q4_m_2q6
-                - K46 * s_q2_p_q3_p_2q4_m_2q6 + K28 * c_q2_p_q3_p_2q4
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
-                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - K45 * c_q2_p_q3_m_2q4_m_2q6
-                - K46 * s_q2_p_q3_m_2q4_m_2q6 + K28 * c_q2_p_q3_m_2q4
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K73 * c_q2_p_q3_m_q4_m_q6 - K65 * s_q2_p_q3_m_q4_m_q6
-                + K51 * c_q2_p_q3_m_q4 + K52 * s_q2_p_q3_m_q4
-                - K73 * c_q2_p_q3_m_q4_p_q6 - K65 * s_q2_p_q3_m_q4_p_q6
-                - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_2q5 + K20 * s_q2_p_q3_m_2q5
-                - K56 * c_q2_p_q3_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q6 + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3
-                + K54 * c_q2_p_q3_p_2q6 - K55 * s_q2_p_q3_p_2q6
-                - K56 * c_q2_p_q3_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_2q5
-                - K56 * c_q2_p_q3_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + K73 * c_q2_p_q3_p_q4_m_q6 + K65 * s_q2_p_q3_p_q4_m_q6
-                - K51 * c_q2_p_q3_p_q4 - K52 * s_q2_p_q3_p_q4
-                + K73 * c_q2_p_q3_p_q4_p_q6 + K65 * s_q2_p_q3_p_q4_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K28 * c_q2_p_q3_p_2q4 - K45 * c_q2_p_q3_p_2q4_p_2q6
-                + K46 * s_q2_p_q3_p_2q4_p_2q6 + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
-                - K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (-K30 * c_2q4_m_2q5 + K31 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K46 * c_2q4_m_2q6 - K45 * s_2q4_m_2q6
-                + K28 * s_2q4 - K46 * c_2q4_p_2q6 - K45 * s_2q4_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K30 * c_2q4_p_2q5 + K31 * s_2q4_p_2q5 - K14 * s_q3_m_q4_m_q5
-                + K14 * s_q3_m_q4_p_q5 + K14 * s_q3_p_q4_m_q5
-                - K14 * s_q3_p_q4_p_q5 - K16 * s_q2_p_q3_m_q4_m_q5
-                + K58 * s_q2_p_q3_m_q4_m_q6 - K53 * s_q2_p_q3_m_q4
-                + K58 * s_q2_p_q3_m_q4_p_q6 + K16 * s_q2_p_q3_m_q4_p_q5
-                + K16 * s_q2_p_q3_p_q4_m_q5 + K58 * s_q2_p_q3_p_q4_m_q6
-                - K53 * s_q2_p_q3_p_q4 + K58 * s_q2_p_q3_p_q4_p_q6
-                - K16 * s_q2_p_q3_p_q4_p_q5 - K18 * s_2q2_p_q3_m_q4_m_q5
-                + K18 * s_2q2_p_q3_m_q4_p_q5 + K18 * s_2q2_p_q3_p_q4_m_q5
-                - K18 * s_2q2_p_q3_p_q4_p_q5 + K110 * c_2q2_p_2q3_m_2q4_m_2q5
-                - K111 * s_2q2_p_2q3_m_2q4_m_2q5 - K87 * c_2q2_p_2q3_m_2q4_m_2q6
-                + K88 * s_2q2_p_2q3_m_2q4_m_2q6 - K29 * s_2q2_p_2q3_m_2q4
-                + K87 * c_2q2_p_2q3_m_2q4_p_2q6 + K88 * s_2q2_p_2q3_m_2q4_p_2q6
-                - K110 * c_2q2_p_2q3_m_2q4_p_2q5 - K111 * s_2q2_p_2q3_m_2q4_p_2q5
-                - K30 * c_2q2_p_2q3_m_q4_m_2q5 + K31 * s_2q2_p_2q3_m_q4_m_2q5
-                + K22 * c_2q2_p_2q3_m_q4_m_q5 - K23 * s_2q2_p_2q3_m_q4_m_q5
-                - K22 * c_2q2_p_2q3_m_q4_p_q5 + K23 * s_2q2_p_2q3_m_q4_p_q5
-                - K30 * c_2q2_p_2q3_m_q4_p_2q5 - K31 * s_2q2_p_2q3_m_q4_p_2q5
-                + K30 * c_2q2_p_2q3_p_q4_m_2q5 - K31 * s_2q2_p_2q3_p_q4_m_2q5
-                - K22 * c_2q2_p_2q3_p_q4_m_q5 + K23 * s_2q2_p_2q3_p_q4_m_q5
-                + K22 * c_2q2_p_2q3_p_q4_p_q5 - K23 * s_2q2_p_2q3_p_q4_p_q5
-                + K30 * c_2q2_p_2q3_p_q4_p_2q5 + K31 * s_2q2_p_2q3_p_q4_p_2q5
-                - K110 * c_2q2_p_2q3_p_2q4_m_2q5 + K111 * s_2q2_p_2q3_p_2q4_m_2q5
-                + K87 * c_2q2_p_2q3_p_2q4_m_2q6 - K88 * s_2q2_p_2q3_p_2q4_m_2q6
-                + K29 * s_2q2_p_2q3_p_2q4 - K87 * c_2q2_p_2q3_p_2q4_p_2q6
-                - K88 * s_2q2_p_2q3_p_2q4_p_2q6 + K110 * c_2q2_p_2q3_p_2q4_p_2q5
-                + K111 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h20 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6
-            + K67 * s_q4_p_q5_p_2q6 + K55 * c_q4_p_2q5_m_2q6
-            - K54 * s_q4_p_2q5_m_2q6 + K55 * c_q4_p_2q5_p_2q6
-            + K54 * s_q4_p_2q5_p_2q6)
-        + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd2
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5 - K19 * s_q3_m_q4_m_q5
-                + K19 * s_q3_m_q4_p_q5 + K19 * s_q3_p_q4_m_q5
-                - K19 * s_q3_p_q4_p_q5)
-        + qd1
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
-                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K45 * c_q2_p_q3_m_2q4_m_2q6
-                - K46 * s_q2_p_q3_m_2q4_m_2q6 + K28 * c_q2_p_q3_m_2q4
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                + K21 * c_q2_p_q3_m_2q5 + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3
-                + K21 * c_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_2q5
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K28 * c_q2_p_q3_p_2q4 - K45 * c_q2_p_q3_p_2q4_p_2q6
-                + K46 * s_q2_p_q3_p_2q4_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
-                - K30 * s_q2_p_q3_p_2q4_p_2q5);
-    let h21 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6
-            + K67 * s_q4_p_q5_p_2q6 + K55 * c_q4_p_2q5_m_2q6
-            - K54 * s_q4_p_2q5_m_2q6 + K55 * c_q4_p_2q5_p_2q6
-            + K54 * s_q4_p_2q5_p_2q6)
-        + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd2
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd1
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5 + K31 * c_q2_p_q3_p_2q4_m_2q5
-                + K30 * s_q2_p_q3_p_2q4_m_2q5 - K45 * c_q2_p_q3_p_2q4_m_2q6
-                - K46 * s_q2_p_q3_p_2q4_m_2q6 + K28 * c_q2_p_q3_p_2q4
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5);
-    let h22 = qd6
-        * (K102 * c_2q6 + K103 * s_2q6 - K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6
-            + K83 * s_2q5_m_q6 + K83 * s_2q5_p_q6 - K68 * c_2q5_p_2q6
-            - K67 * s_2q5_p_2q6)
-        + qd5
-            * (K68 * c_2q5_m_2q6 - K67 * s_2q5_m_2q6 - K112 * s_2q5_m_q6
-                + XY5 * c_2q5 + K113 * s_2q5 + K112 * s_2q5_p_q6
-                - K68 * c_2q5_p_2q6 - K67 * s_2q5_p_2q6);
-    let h23 = qd6
-        * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 - K114 * s5 + K102 * c_q5_p_2q6
-            + K103 * s_q5_p_2q6)
-        + qd5
-            * (K102 * c_q5_m_2q6 - K103 * s_q5_m_2q6 + K102 * c_q5_p_2q6
-                + K103 * s_q5_p_2q6)
-        + qd4
-            * (K68 * c_2q5_m_2q6 - K67 * s_2q5_m_2q6 + XY5 * c_2q5 + K113 * s_2q5
-                - K68 * c_2q5_p_2q6 - K67 * s_2q5_p_2q6)
-        + qd3
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
-        + qd2
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
-        + qd1
-            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K54 * c_q2_p_q3_m_2q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
-                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
-                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q5_p_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_2q6 - K49 * c_q2_p_q3_p_q4
-                - K54 * c_q2_p_q3_p_q4_p_2q6 + K55 * s_q2_p_q3_p_q4_p_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd6 * (K112 * s_q5_m_q6 + K112 * s_q5_p_q6)
-        + qd5
-            * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 - K114 * s5
-                + K102 * c_q5_p_2q6 + K103 * s_q5_p_2q6)
-        + qd4
-            * (K102 * c_2q6 + K103 * s_2q6 - K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6
-                + K83 * s_2q5_m_q6 + K83 * s_2q5_p_q6 - K68 * c_2q5_p_2q6
-                - K67 * s_2q5_p_2q6)
-        + qd3
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 + K83 * s_q4_m_q6
-                + K83 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd2
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 + K83 * s_q4_m_q6
-                + K83 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd1
-            * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
-                - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6
-                + K67 * c_q2_p_q3_p_2q6 - K68 * s_q2_p_q3_p_2q6
-                + K54 * c_q2_p_q3_p_2q5_m_2q6 + K55 * s_q2_p_q3_p_2q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q5_p_2q6 + K55 * s_q2_p_q3_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h25 = qd6
-        * (K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_m_q4_m_2q6
-            + K68 * s_q2_p_q3_m_q4_m_2q6 - K67 * c_q2_p_q3_m_q4_p_2q6
-            + K68 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
-            - K48 * c_q2_p_q3_m_q5 - K67 * c_q2_p_q3_m_q5_p_2q6
-            + K68 * s_q2_p_q3_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q5_m_2q6
-            + K68 * s_q2_p_q3_p_q5_m_2q6 + K48 * c_q2_p_q3_p_q5
-            + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
-            + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q4_m_2q6
-            - K68 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4_p_2q6
-            - K68 * s_q2_p_q3_p_q4_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-        + qd4
-            * (K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
-                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K54 * c_q2_p_q3_m_2q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q5_m_2q6 + K70 * c_q2_p_q3_m_2q5
-                + K71 * s_q2_p_q3_m_2q5 - K54 * c_q2_p_q3_m_2q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q5_m_2q6 - K70 * c_q2_p_q3_p_2q5
-                + K71 * s_q2_p_q3_p_2q5 + K54 * c_q2_p_q3_p_2q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_m_2q4_p_2q5 + K30 * s_q2_p_q3_m_2q4_p_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q5_m_2q6 - K54 * c_q2_p_q3_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q5_m_2q6 + K54 * c_q2_p_q3_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_m_2q5 - K30 * s_q2_p_q3_p_2q4_m_2q5
-                - K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
-                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_2q6
-                - K55 * s_q2_p_q3_m_q4_m_2q6 - K49 * c_q2_p_q3_m_q4
-                - K54 * c_q2_p_q3_m_q4_p_2q6 + K55 * s_q2_p_q3_m_q4_p_2q6
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q5_p_2q6
-                - K54 * c_q2_p_q3_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
-                + K54 * c_q2_p_q3_p_q4_m_2q6 + K55 * s_q2_p_q3_p_q4_m_2q6
-                + K49 * c_q2_p_q3_p_q4 + K54 * c_q2_p_q3_p_q4_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_2q6 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
-                - K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (-K13 * s5 - K20 * c_2q5 - K21 * s_2q5 + K30 * c_2q4_m_2q5
-                - K31 * s_2q4_m_2q5 + K30 * c_2q4_p_2q5 + K31 * s_2q4_p_2q5
-                - K14 * s_q3_m_q4_m_q5 - K14 * s_q3_m_q4_p_q5 + K15 * s_q3_m_q5
-                - K15 * s_q3_p_q5 - K14 * s_q3_p_q4_m_q5 - K14 * s_q3_p_q4_p_q5
-                - K16 * s_q2_p_q3_m_q4_m_q5 - K16 * s_q2_p_q3_m_q4_p_q5
-                + K17 * s_q2_p_q3_m_q5 - K17 * s_q2_p_q3_p_q5
-                - K16 * s_q2_p_q3_p_q4_m_q5 - K16 * s_q2_p_q3_p_q4_p_q5
-                - K18 * s_2q2_p_q3_m_q4_m_q5 - K18 * s_2q2_p_q3_m_q4_p_q5
-                + K19 * s_2q2_p_q3_m_q5 - K19 * s_2q2_p_q3_p_q5
-                - K18 * s_2q2_p_q3_p_q4_m_q5 - K18 * s_2q2_p_q3_p_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_m_2q5 + K21 * s_2q2_p_2q3_m_q4_m_2q5
-                + K22 * c_2q2_p_2q3_m_q4_m_q5 - K23 * s_2q2_p_2q3_m_q4_m_q5
-                + K22 * c_2q2_p_2q3_m_q4_p_q5 - K23 * s_2q2_p_2q3_m_q4_p_q5
-                + K20 * c_2q2_p_2q3_m_q4_p_2q5 + K21 * s_2q2_p_2q3_m_q4_p_2q5
-                + K24 * c_2q2_p_2q3_m_2q5 - K25 * s_2q2_p_2q3_m_2q5
-                - K26 * c_2q2_p_2q3_m_q5 + K27 * s_2q2_p_2q3_m_q5
-                + K26 * c_2q2_p_2q3_p_q5 - K27 * s_2q2_p_2q3_p_q5
-                + K24 * c_2q2_p_2q3_p_2q5 + K25 * s_2q2_p_2q3_p_2q5
-                - K20 * c_2q2_p_2q3_p_q4_m_2q5 + K21 * s_2q2_p_2q3_p_q4_m_2q5
-                + K22 * c_2q2_p_2q3_p_q4_m_q5 - K23 * s_2q2_p_2q3_p_q4_m_q5
-                + K22 * c_2q2_p_2q3_p_q4_p_q5 - K23 * s_2q2_p_2q3_p_q4_p_q5
-                + K20 * c_2q2_p_2q3_p_q4_p_2q5 + K21 * s_2q2_p_2q3_p_q4_p_2q5);
-    let h26 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-            + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-            + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-            - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
-        + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd2
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5
-                - K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5 - K19 * s_q3_p_q4_p_q5)
-        + qd1
-            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K49 * c_q2_p_q3_m_q4
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
-                + K49 * c_q2_p_q3_p_q4 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h27 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-            + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-            + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-            - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
-        + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd2
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd1
-            * (-K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K49 * c_q2_p_q3_m_q4 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K49 * c_q2_p_q3_p_q4
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h28 = qd6
-        * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 + K114 * s5 + K102 * c_q5_p_2q6
-            + K103 * s_q5_p_2q6)
-        + qd4
-            * (-K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6 - XY5 * c_2q5 - K113 * s_2q5
-                + K68 * c_2q5_p_2q6 + K67 * s_2q5_p_2q6)
-        + qd3
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
-        + qd2
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
-        + qd1
-            * (-K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
-                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 - K54 * c_q2_p_q3_m_2q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q5_m_2q6 + K70 * c_q2_p_q3_m_2q5
-                + K71 * s_q2_p_q3_m_2q5 - K54 * c_q2_p_q3_m_2q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q5_m_2q6 - K70 * c_q2_p_q3_p_2q5
-                + K71 * s_q2_p_q3_p_2q5 + K54 * c_q2_p_q3_p_2q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q5_p_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h29 = qd6 * (-XY6 * c_2q6 - K115 * s_2q6);
-    let h30 = qd6 * (-K116 * s6) + qd5 * (-XY6 * c_2q6 - K115 * s_2q6)
-        + qd4
-            * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 + K112 * s_q5_m_q6 + K114 * s5
-                - K112 * s_q5_p_q6 + K102 * c_q5_p_2q6 + K103 * s_q5_p_2q6)
-        + qd3
-            * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-                + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
-        + qd2
-            * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-                + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
-        + qd1
-            * (K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_m_q4_m_2q6
-                + K68 * s_q2_p_q3_m_q4_m_2q6 - K67 * c_q2_p_q3_m_q4_p_2q6
-                + K68 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
-                - K48 * c_q2_p_q3_m_q5 - K67 * c_q2_p_q3_m_q5_p_2q6
-                + K68 * s_q2_p_q3_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q5_m_2q6
-                + K68 * s_q2_p_q3_p_q5_m_2q6 + K48 * c_q2_p_q3_p_q5
-                + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q4_m_2q6
-                - K68 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4_p_2q6
-                - K68 * s_q2_p_q3_p_q4_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6);
     let h31 = qd5
         * (-K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
             + K80 * c_q2_p_q3_m_q4_m_q5_m_q6 - K47 * c_q2_p_q3_m_q4_m_q5
@@ -5643,109 +5111,6 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K56 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
                 - K57 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
                 - K56 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
-    let h32 = qd5
-        * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K83 * s_q4_m_q5_m_q6
-            + K48 * s_q4_m_q5 + K83 * s_q4_m_q5_p_q6 + K68 * c_q4_m_q5_p_2q6
-            + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6 - K103 * s_q4_m_2q6
-            + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 + K83 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
-            - K83 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
-            + K67 * s_q4_p_q5_p_2q6)
-        + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6
-                + K55 * c_q4_m_2q5_p_2q6 + K54 * s_q4_m_2q5_p_2q6
-                - K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 - K83 * s_q4_m_q6
-                - K83 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K55 * c_q4_p_2q5_p_2q6 - K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
-                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
-                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
-                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
-                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
-                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
-                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
-                + K56 * s_2q4_p_2q5_p_2q6)
-        + qd2
-            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
-                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
-                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
-                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
-                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
-                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
-                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
-                + K56 * s_2q4_p_2q5_p_2q6 + K61 * s_q3_m_q4_m_q6
-                - K61 * s_q3_m_q4_p_q6 - K61 * s_q3_m_q5_m_q6
-                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6
-                + K61 * s_q3_p_q5_p_q6 - K61 * s_q3_p_q4_m_q6
-                + K61 * s_q3_p_q4_p_q6)
-        + qd1
-            * (-K61 * c_q2_m_q4_m_q6 + K61 * c_q2_m_q4_p_q6
-                - K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K45 * c_q2_p_q3_m_2q4_p_2q6 - K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
     let h33 = qd5
         * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K83 * s_q4_m_q5_m_q6
             + K48 * s_q4_m_q5 + K83 * s_q4_m_q5_p_q6 + K68 * c_q4_m_q5_p_2q6
@@ -5842,6 +5207,676 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 + K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
                 - K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
                 + K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
+    let h35 = qd5 * (XY6 * c_2q6 + K115 * s_2q6)
+        + qd4
+            * (K102 * c_q5_m_2q6 - K103 * s_q5_m_2q6 - K112 * s_q5_m_q6 - K114 * s5
+                + K112 * s_q5_p_q6 - K102 * c_q5_p_2q6 - K103 * s_q5_p_2q6)
+        + qd3
+            * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
+                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6
+                - K103 * s_q4_m_2q6 + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6
+                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5
+                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6)
+        + qd2
+            * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
+                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6
+                - K103 * s_q4_m_2q6 + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6
+                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5
+                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6)
+        + qd1
+            * (-K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_m_q4_m_2q6
+                - K68 * s_q2_p_q3_m_q4_m_2q6 + K67 * c_q2_p_q3_m_q4_p_2q6
+                - K68 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
+                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K67 * c_q2_p_q3_m_q5_m_2q6 + K68 * s_q2_p_q3_m_q5_m_2q6
+                + K48 * c_q2_p_q3_m_q5 + K67 * c_q2_p_q3_m_q5_p_2q6
+                - K68 * s_q2_p_q3_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q5_m_2q6
+                - K68 * s_q2_p_q3_p_q5_m_2q6 - K48 * c_q2_p_q3_p_q5
+                - K67 * c_q2_p_q3_p_q5_p_2q6 + K68 * s_q2_p_q3_p_q5_p_2q6
+                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q4_m_2q6
+                + K68 * s_q2_p_q3_p_q4_m_2q6 - K67 * c_q2_p_q3_p_q4_p_2q6
+                + K68 * s_q2_p_q3_p_q4_p_2q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
+                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6);
+    let h15 = qd6
+        * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
+            + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
+            + K54 * s_2q5_p_2q6 - K57 * c_2q4_m_2q5_m_2q6 + K56 * s_2q4_m_2q5_m_2q6
+            - K57 * c_2q4_m_2q5_p_2q6 - K56 * s_2q4_m_2q5_p_2q6
+            + K68 * c_2q4_m_q5_m_2q6 - K67 * s_2q4_m_q5_m_2q6
+            - K68 * c_2q4_m_q5_p_2q6 - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6
+            + K90 * s_2q4_m_2q6 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
+            + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
+            - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
+            - K57 * c_2q4_p_2q5_m_2q6 + K56 * s_2q4_p_2q5_m_2q6
+            - K57 * c_2q4_p_2q5_p_2q6 - K56 * s_2q4_p_2q5_p_2q6)
+        + qd5
+            * (K97 * s_q5_m_q6 + K91 * s5 - K97 * s_q5_p_q6 - K55 * c_2q5_m_2q6
+                + K54 * s_2q5_m_2q6 - K71 * c_2q5 - K70 * s_2q5
+                + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K38 * c_q4_m_q5
+                + K38 * c_q4_p_q5 - K57 * c_2q4_m_2q5_m_2q6
+                + K56 * s_2q4_m_2q5_m_2q6 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
+                + K57 * c_2q4_m_2q5_p_2q6 + K56 * s_2q4_m_2q5_p_2q6
+                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
+                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
+                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
+                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
+                + K57 * c_2q4_p_2q5_m_2q6 - K56 * s_2q4_p_2q5_m_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 - K57 * c_2q4_p_2q5_p_2q6
+                - K56 * s_2q4_p_2q5_p_2q6)
+        + qd4
+            * (-K38 * c_q4_m_q5 + K38 * c_q4_p_q5 + K57 * c_2q4_m_2q5_m_2q6
+                - K56 * s_2q4_m_2q5_m_2q6 - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5
+                - K57 * c_2q4_m_2q5_p_2q6 - K56 * s_2q4_m_2q5_p_2q6
+                - K68 * c_2q4_m_q5_m_2q6 + K67 * s_2q4_m_q5_m_2q6
+                - K68 * c_2q4_m_q5_p_2q6 - K67 * s_2q4_m_q5_p_2q6
+                + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6 + K92 * s_2q4
+                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
+                + K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
+                - K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
+                - K56 * s_2q4_p_2q5_m_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
+                - K57 * c_2q4_p_2q5_p_2q6 - K56 * s_2q4_p_2q5_p_2q6);
+    let h16 = qd6
+        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
+            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
+            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
+            - K93 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
+            - K94 * s_q4_m_q6 - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6
+            + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
+            + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
+            + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
+            + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+        + qd5
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
+                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
+                + K54 * s_q4_m_2q5_p_2q6 + K13 * s_q4_m_q5 + K73 * s_q4_m_q5_p_q6
+                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
+                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K13 * s_q4_p_q5
+                - K73 * s_q4_p_q5_p_q6 - K55 * c_q4_p_2q5_m_2q6
+                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
+                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+        + qd4
+            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
+                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
+                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
+                + K67 * s_q4_m_q5_m_2q6 - K13 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
+                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K97 * s_q4_m_q6
+                - K97 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
+                + K13 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
+                + K67 * s_q4_p_q5_p_2q6 - K55 * c_q4_p_2q5_m_2q6
+                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
+                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+        + qd3
+            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
+                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
+                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
+                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
+                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
+                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
+                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+        + qd2
+            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
+                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
+                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
+                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
+                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
+                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
+                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+        + qd1
+            * (-K28 * c_q2_p_q3_m_2q4 + K21 * c_q2_p_q3_m_q4_m_2q5
+                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
+                - K26 * s_q2_p_q3_m_q4_m_q5 + K27 * c_q2_p_q3_m_q4_p_q5
+                + K26 * s_q2_p_q3_m_q4_p_q5 - K21 * c_q2_p_q3_m_q4_p_2q5
+                + K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_m_2q5
+                - K20 * s_q2_p_q3_m_2q5 + K101 * c_q2_p_q3 - K21 * c_q2_p_q3_p_2q5
+                + K20 * s_q2_p_q3_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
+                - K26 * s_q2_p_q3_p_q4_m_q5 + K27 * c_q2_p_q3_p_q4_p_q5
+                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5 - K28 * c_q2_p_q3_p_2q4);
+    let h17 = qd6
+        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6
+            + K48 * s_q4_m_q5 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
+            - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6
+            - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
+            - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6
+            - K67 * s_q4_p_q5_p_2q6)
+        + qd5
+            * (K104 * c5 + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
+                + K93 * s_q4_m_q5_m_q6 - K13 * s_q4_m_q5 + K68 * c_q4_m_q5_p_2q6
+                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
+                + K67 * s_q4_p_q5_m_2q6 + K93 * s_q4_p_q5_m_q6 + K13 * s_q4_p_q5
+                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
+        + qd4
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
+                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
+                + K54 * s_q4_m_2q5_p_2q6 - K73 * s_q4_m_q5_m_q6 + K13 * s_q4_m_q5
+                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
+                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K73 * s_q4_p_q5_m_q6
+                + K13 * s_q4_p_q5 - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
+                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
+                + K54 * s_q4_p_2q5_p_2q6)
+        + qd3
+            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
+                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
+                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
+                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
+                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
+                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
+                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
+                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+        + qd2
+            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
+                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
+                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
+                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
+                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
+                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
+                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
+                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+        + qd1
+            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
+                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
+                + K49 * c_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
+                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
+                - K20 * s_q2_p_q3_p_q4_m_2q5 + K27 * c_q2_p_q3_p_q4_m_q5
+                + K26 * s_q2_p_q3_p_q4_m_q5 - K49 * c_q2_p_q3_p_q4
+                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
+                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5);
+    let h8 = qd6
+        * (-K68 * c_2q6 - K67 * s_2q6 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6
+            + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
+            - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
+            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
+            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
+            - K67 * s_2q4_p_q5_p_2q6)
+        + qd5
+            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
+                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
+                + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
+                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
+                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
+                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
+                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
+                + K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
+                + K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
+        + qd4
+            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
+                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
+                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
+                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
+                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
+                - K19 * s_q3_m_q4_p_q5 - K19 * s_q3_p_q4_m_q5
+                + K19 * s_q3_p_q4_p_q5)
+        + qd3
+            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
+                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
+                + K19 * s_q3_p_q4_p_q5);
+    let h9 = qd6
+        * (K68 * c_2q4_m_q5_m_2q6 - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
+            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
+            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
+            - K67 * s_2q4_p_q5_p_2q6)
+        + qd5
+            * (K91 * s5 - K71 * c_2q5 - K70 * s_2q5 + K20 * c_2q4_m_2q5
+                - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
+                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
+                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
+                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
+                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
+                + K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
+                + K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
+        + qd4
+            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
+                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
+                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
+                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
+                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
+                - K19 * s_q3_m_q4_p_q5 - K19 * s_q3_p_q4_m_q5
+                + K19 * s_q3_p_q4_p_q5)
+        + qd3
+            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
+                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
+                + K19 * s_q3_p_q4_p_q5)
+        + qd2
+            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
+                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
+                + K19 * s_q3_p_q4_p_q5);
+    let h14 = qd6
+        * (-K68 * c_2q6 - K67 * s_2q6 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6
+            + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
+            - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
+            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
+            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
+            - K67 * s_2q4_p_q5_p_2q6)
+        + qd5
+            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
+                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
+                + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
+                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
+                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
+                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
+                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+        + qd4
+            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
+                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
+                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
+                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
+                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
+                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
+                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+        + qd2
+            * (K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
+                + K43 * c3 - K44 * s3 - K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5
+                - K19 * s_q3_p_q4_p_q5);
+    let h26 = qd6
+        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
+            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
+            + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
+            + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
+            - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
+        + qd4
+            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
+                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
+                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
+                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
+                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
+                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
+                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
+                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
+                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
+                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
+                - K54 * s_q4_p_2q5_p_2q6)
+        + qd3
+            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
+                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
+                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
+                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
+                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
+                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
+                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
+                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+        + qd2
+            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
+                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
+                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
+                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
+                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
+                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
+                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
+                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5
+                - K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
+                - K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5 - K19 * s_q3_p_q4_p_q5)
+        + qd1
+            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
+                - K19 * c_q2_p_q4_p_q5 - K21 * c_q2_p_q3_m_q4_m_2q5
+                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
+                + K26 * s_q2_p_q3_m_q4_m_q5 - K49 * c_q2_p_q3_m_q4
+                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
+                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
+                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
+                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
+                + K49 * c_q2_p_q3_p_q4 - K27 * c_q2_p_q3_p_q4_p_q5
+                - K26 * s_q2_p_q3_p_q4_p_q5 + K21 * c_q2_p_q3_p_q4_p_2q5
+                - K20 * s_q2_p_q3_p_q4_p_2q5);
+    let h20 = qd6
+        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
+            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
+            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
+            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
+            + K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6
+            + K67 * s_q4_p_q5_p_2q6 + K55 * c_q4_p_2q5_m_2q6
+            - K54 * s_q4_p_2q5_m_2q6 + K55 * c_q4_p_2q5_p_2q6
+            + K54 * s_q4_p_2q5_p_2q6)
+        + qd5
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
+                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
+                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
+                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
+                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
+                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
+                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
+                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
+                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
+                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
+                + K54 * s_q4_p_2q5_p_2q6)
+        + qd3
+            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
+                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
+                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
+                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
+                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
+                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
+                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
+                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+        + qd2
+            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
+                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
+                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
+                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
+                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
+                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
+                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
+                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5 - K19 * s_q3_m_q4_m_q5
+                + K19 * s_q3_m_q4_p_q5 + K19 * s_q3_p_q4_m_q5
+                - K19 * s_q3_p_q4_p_q5)
+        + qd1
+            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
+                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
+                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K45 * c_q2_p_q3_m_2q4_m_2q6
+                - K46 * s_q2_p_q3_m_2q4_m_2q6 + K28 * c_q2_p_q3_m_2q4
+                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
+                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
+                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
+                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
+                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
+                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
+                + K21 * c_q2_p_q3_m_2q5 + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3
+                + K21 * c_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_2q5
+                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
+                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
+                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
+                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
+                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
+                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
+                + K28 * c_q2_p_q3_p_2q4 - K45 * c_q2_p_q3_p_2q4_p_2q6
+                + K46 * s_q2_p_q3_p_2q4_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
+                - K30 * s_q2_p_q3_p_2q4_p_2q5);
+    let h21 = qd6
+        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
+            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
+            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
+            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
+            + K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6
+            + K67 * s_q4_p_q5_p_2q6 + K55 * c_q4_p_2q5_m_2q6
+            - K54 * s_q4_p_2q5_m_2q6 + K55 * c_q4_p_2q5_p_2q6
+            + K54 * s_q4_p_2q5_p_2q6)
+        + qd5
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
+                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
+                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
+                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
+                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
+                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
+                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
+                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
+                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
+                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
+                + K54 * s_q4_p_2q5_p_2q6)
+        + qd3
+            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
+                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
+                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
+                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
+                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
+                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
+                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
+                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+        + qd2
+            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
+                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
+                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
+                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
+                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
+                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
+                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
+                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+        + qd1
+            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
+                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
+                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
+                + K46 * s_q2_p_q3_m_2q4_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
+                - K30 * s_q2_p_q3_m_2q4_p_2q5 - K21 * c_q2_p_q3_m_q4_m_2q5
+                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
+                + K26 * s_q2_p_q3_m_q4_m_q5 - K27 * c_q2_p_q3_m_q4_p_q5
+                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_m_2q5
+                + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_2q5
+                - K20 * s_q2_p_q3_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
+                - K20 * s_q2_p_q3_p_q4_m_2q5 + K27 * c_q2_p_q3_p_q4_m_q5
+                + K26 * s_q2_p_q3_p_q4_m_q5 - K27 * c_q2_p_q3_p_q4_p_q5
+                - K26 * s_q2_p_q3_p_q4_p_q5 + K21 * c_q2_p_q3_p_q4_p_2q5
+                - K20 * s_q2_p_q3_p_q4_p_2q5 + K31 * c_q2_p_q3_p_2q4_m_2q5
+                + K30 * s_q2_p_q3_p_2q4_m_2q5 - K45 * c_q2_p_q3_p_2q4_m_2q6
+                - K46 * s_q2_p_q3_p_2q4_m_2q6 + K28 * c_q2_p_q3_p_2q4
+                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
+                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5);
+    let h27 = qd6
+        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
+            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
+            + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
+            + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
+            - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
+        + qd4
+            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
+                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
+                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
+                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
+                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
+                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
+                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
+                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
+                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
+                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
+                - K54 * s_q4_p_2q5_p_2q6)
+        + qd3
+            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
+                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
+                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
+                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
+                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
+                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
+                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
+                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+        + qd2
+            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
+                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
+                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
+                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
+                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
+                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
+                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
+                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+        + qd1
+            * (-K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
+                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
+                - K49 * c_q2_p_q3_m_q4 + K27 * c_q2_p_q3_m_q4_p_q5
+                + K26 * s_q2_p_q3_m_q4_p_q5 - K21 * c_q2_p_q3_m_q4_p_2q5
+                + K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
+                - K26 * s_q2_p_q3_p_q4_m_q5 + K49 * c_q2_p_q3_p_q4
+                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
+                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5);
+    let h22 = qd6
+        * (K102 * c_2q6 + K103 * s_2q6 - K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6
+            + K83 * s_2q5_m_q6 + K83 * s_2q5_p_q6 - K68 * c_2q5_p_2q6
+            - K67 * s_2q5_p_2q6)
+        + qd5
+            * (K68 * c_2q5_m_2q6 - K67 * s_2q5_m_2q6 - K112 * s_2q5_m_q6
+                + XY5 * c_2q5 + K113 * s_2q5 + K112 * s_2q5_p_q6
+                - K68 * c_2q5_p_2q6 - K67 * s_2q5_p_2q6);
+    let h23 = qd6
+        * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 - K114 * s5 + K102 * c_q5_p_2q6
+            + K103 * s_q5_p_2q6)
+        + qd5
+            * (K102 * c_q5_m_2q6 - K103 * s_q5_m_2q6 + K102 * c_q5_p_2q6
+                + K103 * s_q5_p_2q6)
+        + qd4
+            * (K68 * c_2q5_m_2q6 - K67 * s_2q5_m_2q6 + XY5 * c_2q5 + K113 * s_2q5
+                - K68 * c_2q5_p_2q6 - K67 * s_2q5_p_2q6)
+        + qd3
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
+                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
+                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
+                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
+                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
+                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
+                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
+                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
+                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
+                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
+                + K54 * s_q4_p_2q5_p_2q6)
+        + qd2
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
+                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
+                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
+                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
+                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
+                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
+                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
+                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
+                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
+                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
+                + K54 * s_q4_p_2q5_p_2q6)
+        + qd1
+            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
+                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
+                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
+                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 + K54 * c_q2_p_q3_m_2q5_m_2q6
+                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
+                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
+                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
+                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
+                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
+                + K55 * s_q2_p_q3_p_2q5_p_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_2q6
+                - K55 * s_q2_p_q3_p_q4_m_2q6 - K49 * c_q2_p_q3_p_q4
+                - K54 * c_q2_p_q3_p_q4_p_2q6 + K55 * s_q2_p_q3_p_q4_p_2q6
+                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5);
+    let h28 = qd6
+        * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 + K114 * s5 + K102 * c_q5_p_2q6
+            + K103 * s_q5_p_2q6)
+        + qd4
+            * (-K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6 - XY5 * c_2q5 - K113 * s_2q5
+                + K68 * c_2q5_p_2q6 + K67 * s_2q5_p_2q6)
+        + qd3
+            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
+                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
+                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
+                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
+                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
+                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
+                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
+                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
+                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
+                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
+                - K54 * s_q4_p_2q5_p_2q6)
+        + qd2
+            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
+                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
+                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
+                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
+                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
+                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
+                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
+                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
+                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
+                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
+                - K54 * s_q4_p_2q5_p_2q6)
+        + qd1
+            * (-K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
+                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
+                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
+                - K55 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
+                + K20 * s_q2_p_q3_m_q4_p_2q5 - K54 * c_q2_p_q3_m_2q5_m_2q6
+                - K55 * s_q2_p_q3_m_2q5_m_2q6 + K70 * c_q2_p_q3_m_2q5
+                + K71 * s_q2_p_q3_m_2q5 - K54 * c_q2_p_q3_m_2q5_p_2q6
+                + K55 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
+                + K55 * s_q2_p_q3_p_2q5_m_2q6 - K70 * c_q2_p_q3_p_2q5
+                + K71 * s_q2_p_q3_p_2q5 + K54 * c_q2_p_q3_p_2q5_p_2q6
+                - K55 * s_q2_p_q3_p_2q5_p_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
+                - K20 * s_q2_p_q3_p_q4_m_2q5 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
+                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
+                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
+                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5);
+    let h24 = qd6 * (K112 * s_q5_m_q6 + K112 * s_q5_p_q6)
+        + qd5
+            * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 - K114 * s5
+                + K102 * c_q5_p_2q6 + K103 * s_q5_p_2q6)
+        + qd4
+            * (K102 * c_2q6 + K103 * s_2q6 - K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6
+                + K83 * s_2q5_m_q6 + K83 * s_2q5_p_q6 - K68 * c_2q5_p_2q6
+                - K67 * s_2q5_p_2q6)
+        + qd3
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
+                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
+                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
+                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 + K83 * s_q4_m_q6
+                + K83 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
+                - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
+                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
+                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+        + qd2
+            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
+                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
+                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
+                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 + K83 * s_q4_m_q6
+                + K83 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
+                - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
+                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
+                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+        + qd1
+            * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
+                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
+                - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
+                - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6
+                + K67 * c_q2_p_q3_p_2q6 - K68 * s_q2_p_q3_p_2q6
+                + K54 * c_q2_p_q3_p_2q5_m_2q6 + K55 * s_q2_p_q3_p_2q5_m_2q6
+                - K54 * c_q2_p_q3_p_2q5_p_2q6 + K55 * s_q2_p_q3_p_2q5_p_2q6
+                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
+                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
     let h34 = qd5
         * (K102 * c_q5_m_2q6 - K103 * s_q5_m_2q6 - K112 * s_q5_m_q6 - K114 * s5
             + K112 * s_q5_p_q6 - K102 * c_q5_p_2q6 - K103 * s_q5_p_2q6)
@@ -5893,42 +5928,7 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
                 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
                 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h35 = qd5 * (XY6 * c_2q6 + K115 * s_2q6)
-        + qd4
-            * (K102 * c_q5_m_2q6 - K103 * s_q5_m_2q6 - K112 * s_q5_m_q6 - K114 * s5
-                + K112 * s_q5_p_q6 - K102 * c_q5_p_2q6 - K103 * s_q5_p_2q6)
-        + qd3
-            * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6
-                - K103 * s_q4_m_2q6 + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6)
-        + qd2
-            * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6
-                - K103 * s_q4_m_2q6 + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6)
-        + qd1
-            * (-K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_m_q4_m_2q6
-                - K68 * s_q2_p_q3_m_q4_m_2q6 + K67 * c_q2_p_q3_m_q4_p_2q6
-                - K68 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K67 * c_q2_p_q3_m_q5_m_2q6 + K68 * s_q2_p_q3_m_q5_m_2q6
-                + K48 * c_q2_p_q3_m_q5 + K67 * c_q2_p_q3_m_q5_p_2q6
-                - K68 * s_q2_p_q3_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q5_m_2q6
-                - K68 * s_q2_p_q3_p_q5_m_2q6 - K48 * c_q2_p_q3_p_q5
-                - K67 * c_q2_p_q3_p_q5_p_2q6 + K68 * s_q2_p_q3_p_q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q4_m_2q6
-                + K68 * s_q2_p_q3_p_q4_m_2q6 - K67 * c_q2_p_q3_p_q4_p_2q6
-                + K68 * s_q2_p_q3_p_q4_p_2q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6);
+    let h29 = qd6 * (-XY6 * c_2q6 - K115 * s_2q6);
     [
         [h1, h2, h3, h4, h5, h6],
         [h7, h8, h9, h10, h11, h12],

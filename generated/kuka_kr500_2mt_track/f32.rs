@@ -266,35 +266,39 @@ pub fn mass_matrix(q: &[f32; 7]) -> [[f32; 7]; 7] {
     let jc6_xx_3 = s7 * XY7;
     let jc6_xx_4 = c7 * jc6_xx_3;
     let jc6_xx_5 = kernel::mul_addf(s7, jc6_xx_2, jc6_xx_4);
+    let jc6_xz_1 = s7 * jc6_xx_3;
+    let jc6_xz = kernel::mul_addf(c7, jc6_xx_2, -jc6_xz_1);
     let jc6_xx = XX6R + jc6_xx_5;
+    let m6_6 = jc6_xx_5 - K2;
     let nm7_6_x = s7 * K1;
     let jc6_xy = XY6 + nm7_6_x;
     let jc5_xx_1 = s6 * jc6_xy;
     let jc5_xx_2 = kernel::mul_addf(c6, jc6_xx, -jc5_xx_1);
+    let m5_5_3 = jc6_xx + K4;
     let jc5_xx_3 = s6 * ZZ7;
     let jc5_xx_4 = kernel::mul_addf(c6, jc6_xy, -jc5_xx_3);
+    let nm7_5_x = kernel::mul_addf(-c6, nm7_6_x, jc5_xx_3);
     let jc5_xx_5 = s6 * jc5_xx_4;
     let jc5_xx_6 = kernel::mul_addf(c6, jc5_xx_2, -jc5_xx_5);
+    let jc5_xz_1 = kernel::mul_addf(c6, jc5_xx_4, XZ5);
+    let jc5_xz = kernel::mul_addf(s6, jc5_xx_2, jc5_xz_1);
+    let m5_5 = jc5_xx_6 - m5_5_3;
     let jc5_xx = XX5R + jc5_xx_6;
-    let jc6_xz_1 = s7 * jc6_xx_3;
-    let jc6_xz = kernel::mul_addf(c7, jc6_xx_2, -jc6_xz_1);
     let m7_6 = c7 * K1;
     let jc5_xy_1 = s6 * m7_6;
     let jc5_xy = kernel::mul_addf(c6, jc6_xz, -jc5_xy_1);
     let m6_6_1 = s5 * jc5_xy;
     let m6_6_2 = kernel::mul_addf(c5, jc5_xx, m6_6_1);
-    let m6_6 = jc6_xx_5 - K2;
     let msc6_x_1 = s5 * m6_6;
     let msc6_x_2 = kernel::mul_addf(c5, jc5_xy, -msc6_x_1);
     let msc6_x_3 = s5 * msc6_x_2;
     let msc6_x_4 = kernel::mul_addf(c5, m6_6_2, msc6_x_3);
     let msc6_x = s7 * MX7;
+    let msc6_z = c7 * MX7;
     let msc5_z_1 = c6 * MY6R;
     let msc5_z = kernel::mul_addf(s6, msc6_x, msc5_z_1);
     let jc4_xx_1 = kernel::mul_addf(-msc5_z, K3, XX4R);
     let jc4_xx = msc6_x_4 + jc4_xx_1;
-    let jc5_xz_1 = kernel::mul_addf(c6, jc5_xx_4, XZ5);
-    let jc5_xz = kernel::mul_addf(s6, jc5_xx_2, jc5_xz_1);
     let m6_5_1 = c6 * m7_6;
     let m6_5 = kernel::mul_addf(s6, jc6_xz, m6_5_1);
     let jc5_yz = YZ5 - m6_5;
@@ -303,18 +307,19 @@ pub fn mass_matrix(q: &[f32; 7]) -> [[f32; 7]; 7] {
     let fm6_5_z_3 = s6 * MY6R;
     let fm6_5_z = kernel::mul_addf(c6, msc6_x, -fm6_5_z_3);
     let msc5_x = MX5 + fm6_5_z;
-    let msc6_z = c7 * MX7;
     let msc5_y = MY5R - msc6_z;
     let fm5_4_z_1 = s5 * msc5_y;
     let fm5_4_z = kernel::mul_addf(c5, msc5_x, -fm5_4_z_1);
+    let msc4_z_1 = c5 * msc5_y;
+    let msc4_z = kernel::mul_addf(s5, msc5_x, msc4_z_1);
     let jc4_xy_1 = msc5_z * D4;
     let jc4_xy_2 = kernel::mul_addf(fm5_4_z, L34, jc4_xy_1);
     let jc4_xy = fm6_5_z_2 + jc4_xy_2;
+    let nm5_4_x = kernel::mul_addf(fm5_4_z, L34, fm6_5_z_2);
     let m5_5_1 = c4 * jc4_xy;
     let m5_5_2 = kernel::mul_addf(s4, jc4_xx, m5_5_1);
-    let m5_5_3 = jc6_xx + K4;
-    let m5_5 = jc5_xx_6 - m5_5_3;
     let jc4_yy = kernel::mul_addf(fm5_4_z, K5, m5_5);
+    let nm5_4_y = kernel::mul_addf(fm5_4_z, D4, m5_5);
     let jc3_xx_1 = c4 * jc4_yy;
     let jc3_xx_2 = kernel::mul_addf(s4, jc4_xy, -jc3_xx_1);
     let jc3_xx_3 = c4 * jc3_xx_2;
@@ -324,28 +329,32 @@ pub fn mass_matrix(q: &[f32; 7]) -> [[f32; 7]; 7] {
     let msc4_y = MY4R + msc5_z;
     let msc3_y_1 = s4 * msc4_y;
     let msc3_y = kernel::mul_addf(c4, msc4_x, -msc3_y_1);
-    let jc3_xy_1 = msc3_y * L2;
-    let jc3_xy_2 = kernel::mul_addf(s4, jc3_xx_2, -jc3_xy_1);
-    let jc3_xy = kernel::mul_addf(c4, m5_5_2, -jc3_xy_2);
-    let fm4_3_y_1 = s3 * jc3_xy;
-    let fm4_3_y_2 = kernel::mul_addf(c3, jc3_xx, fm4_3_y_1);
     let fm4_3_y_3 = c4 * msc4_y;
     let fm4_3_y = kernel::mul_addf(s4, msc4_x, fm4_3_y_3);
     let jc3_yy_1 = kernel::mul_addf(fm4_3_y, K6, jc4_yy);
     let jc3_yy_2 = jc4_xx - jc3_yy_1;
     let jc3_yy = jc3_xx_4 - jc3_yy_2;
+    let jc3_xy_1 = msc3_y * L2;
+    let jc3_xy_2 = kernel::mul_addf(s4, jc3_xx_2, -jc3_xy_1);
+    let jc3_xy = kernel::mul_addf(c4, m5_5_2, -jc3_xy_2);
+    let fm4_3_y_1 = s3 * jc3_xy;
+    let fm4_3_y_2 = kernel::mul_addf(c3, jc3_xx, fm4_3_y_1);
+    let m2_2_5 = c3 * jc3_xy;
+    let m2_2_6 = kernel::mul_addf(-s3, jc3_yy, m2_2_5);
     let msc3_x = MX3R - fm4_3_y;
     let fm3_2_z_1 = s3 * msc3_y;
     let fm3_2_z = kernel::mul_addf(c3, msc3_x, -fm3_2_z_1);
+    let msc2_z_1 = c3 * msc3_y;
+    let msc2_z = kernel::mul_addf(s3, msc3_x, msc2_z_1);
+    let m3_1 = s2 * msc2_z;
+    let fm4_2_x = kernel::mul_addf(-s3, fm4_3_y, msc2_z_1);
+    let m4_1 = s2 * fm4_2_x;
     let m2_2_1 = kernel::mul_addf(fm3_2_z, K7, ZZ2R);
     let m2_2_2 = jc3_yy - m2_2_1;
     let m2_2_3 = jc3_xx - m2_2_2;
     let m2_2_4 = kernel::mul_addf(c3, fm4_3_y_2, -m2_2_3);
-    let m2_2_5 = c3 * jc3_xy;
-    let m2_2_6 = kernel::mul_addf(-s3, jc3_yy, m2_2_5);
     let m2_2 = kernel::mul_addf(s3, m2_2_6, m2_2_4);
-    let msc4_z_1 = c5 * msc5_y;
-    let msc4_z = kernel::mul_addf(s5, msc5_x, msc4_z_1);
+    let msc2_x = MX2R + fm3_2_z;
     let jc4_xz_1 = kernel::mul_addf(-msc4_z, D4, XZ4);
     let jc4_xz_2 = kernel::mul_addf(c5, msc6_x_2, jc4_xz_1);
     let jc4_xz = kernel::mul_addf(s5, m6_6_2, -jc4_xz_2);
@@ -355,15 +364,13 @@ pub fn mass_matrix(q: &[f32; 7]) -> [[f32; 7]; 7] {
     let jc4_yz = YZ4 - m5_4;
     let nm4_3_x_1 = c4 * jc4_yz;
     let nm4_3_x = kernel::mul_addf(s4, jc4_xz, -nm4_3_x_1);
-    let jc3_xz_1 = kernel::mul_addf(msc4_z, L2, XZ3R);
-    let jc3_xz = nm4_3_x + jc3_xz_1;
     let jc3_yz_1 = s4 * jc4_yz;
     let jc3_yz = kernel::mul_addf(c4, jc4_xz, jc3_yz_1);
     let m3_2_1 = c3 * jc3_yz;
+    let jc3_xz_1 = kernel::mul_addf(msc4_z, L2, XZ3R);
+    let jc3_xz = nm4_3_x + jc3_xz_1;
     let m3_2 = kernel::mul_addf(s3, jc3_xz, -m3_2_1);
     let m4_2 = kernel::mul_addf(-s3, nm4_3_x, m3_2_1);
-    let nm5_4_x = kernel::mul_addf(fm5_4_z, L34, fm6_5_z_2);
-    let nm5_4_y = kernel::mul_addf(fm5_4_z, D4, m5_5);
     let nm5_3_x_1 = c4 * nm5_4_y;
     let nm5_3_x = kernel::mul_addf(s4, nm5_4_x, -nm5_3_x_1);
     let nm5_3_y_1 = fm5_4_z * L1X;
@@ -377,15 +384,16 @@ pub fn mass_matrix(q: &[f32; 7]) -> [[f32; 7]; 7] {
     let m4_4_3 = kernel::mul_addf(fm5_4_z, K5, m4_4_2);
     let m4_4_4 = jc5_xx - m4_4_3;
     let m4_4 = msc6_x_4 - m4_4_4;
+    let m5_1_1 = c2 * fm5_4_z;
     let m3_3_1 = kernel::mul_addf(fm4_3_y, K6, -ZZ3R);
     let m3_3 = m4_4 + m3_3_1;
     let m4_3 = kernel::mul_addf(fm4_3_y, L2, m4_4);
-    let msc2_x = MX2R + fm3_2_z;
     let m2_1_1 = s2 * msc4_z;
     let m2_1 = kernel::mul_addf(c2, msc2_x, -m2_1_1);
     let fm6_4_z = s5 * msc5_z;
     let nm6_4_x = kernel::mul_addf(-L34, fm6_4_z, msc6_x_2);
     let nm6_4_y = kernel::mul_addf(D4, fm6_4_z, m6_5);
+    let fm6_4_x = c5 * msc5_z;
     let nm6_3_x_1 = c4 * nm6_4_y;
     let nm6_3_x = kernel::mul_addf(s4, nm6_4_x, nm6_3_x_1);
     let nm6_3_y_1 = L1X * fm6_4_z;
@@ -394,65 +402,57 @@ pub fn mass_matrix(q: &[f32; 7]) -> [[f32; 7]; 7] {
     let nm6_3_y_4 = kernel::mul_addf(s4, nm6_4_y, nm6_3_y_3);
     let nm6_3_y = kernel::mul_addf(c4, nm6_4_x, -nm6_3_y_4);
     let m6_2 = kernel::mul_addf(c3, nm6_3_y, -nm6_3_y_2);
-    let msc2_z_1 = c3 * msc3_y;
-    let msc2_z = kernel::mul_addf(s3, msc3_x, msc2_z_1);
-    let m3_1 = s2 * msc2_z;
-    let fm4_2_x = kernel::mul_addf(-s3, fm4_3_y, msc2_z_1);
-    let m4_1 = s2 * fm4_2_x;
+    let m6_1_1 = c2 * fm6_4_z;
     let fm5_3_y = c4 * msc4_z;
     let m5_3 = kernel::mul_addf(L2, fm5_3_y, m5_4);
     let fm5_3_x = s4 * msc4_z;
     let fm5_2_x_1 = c3 * fm5_3_x;
     let fm5_2_x = kernel::mul_addf(s3, fm5_3_y, fm5_2_x_1);
-    let m5_1_1 = c2 * fm5_4_z;
     let m5_1 = kernel::mul_addf(s2, fm5_2_x, m5_1_1);
     let fm7_5_x = c6 * msc6_z;
+    let fm7_5_z = s6 * msc6_z;
     let fm7_4_z_1 = c5 * msc6_x;
     let fm7_4_z = kernel::mul_addf(s5, fm7_5_x, fm7_4_z_1);
-    let nm7_5_x = kernel::mul_addf(-c6, nm7_6_x, jc5_xx_3);
+    let fm7_4_x_1 = s5 * msc6_x;
+    let fm7_4_x = kernel::mul_addf(c5, fm7_5_x, -fm7_4_x_1);
     let nm7_4_x_1 = s5 * m7_6;
     let nm7_4_x_2 = kernel::mul_addf(c5, nm7_5_x, -nm7_4_x_1);
     let nm7_4_x = kernel::mul_addf(L34, fm7_4_z, -nm7_4_x_2);
+    let m7_4_1 = c5 * m7_6;
+    let m7_4_2 = kernel::mul_addf(-D4, fm7_5_z, m7_4_1);
+    let m7_4_3 = kernel::mul_addf(s5, nm7_5_x, m7_4_2);
+    let m7_4 = kernel::mul_addf(L34, fm7_4_x, m7_4_3);
     let m7_5_1 = L2 * fm7_4_z;
     let m7_5_2 = kernel::mul_addf(c4, nm7_4_x, m7_5_1);
+    let nm7_3_x_1 = s4 * nm7_4_x;
     let m7_5_3 = c6 * ZZ7;
     let m7_5 = kernel::mul_addf(s6, nm7_6_x, m7_5_3);
     let nm7_4_y = kernel::mul_addf(-D4, fm7_4_z, m7_5);
     let nm7_3_y = kernel::mul_addf(s4, nm7_4_y, -m7_5_2);
-    let nm7_3_x_1 = s4 * nm7_4_x;
     let nm7_3_x = kernel::mul_addf(c4, nm7_4_y, nm7_3_x_1);
     let m7_2_1 = L1X * fm7_4_z;
     let m7_2_2 = kernel::mul_addf(s3, nm7_3_x, -m7_2_1);
     let m7_2 = kernel::mul_addf(c3, nm7_3_y, m7_2_2);
-    let fm6_4_x = c5 * msc5_z;
+    let m7_1_1 = c2 * fm7_4_z;
     let fm6_3_x_1 = c4 * fm6_5_z;
     let fm6_3_x = kernel::mul_addf(s4, fm6_4_x, -fm6_3_x_1);
     let fm6_3_y_1 = c3 * fm6_3_x;
     let fm6_3_y_2 = s4 * fm6_5_z;
     let fm6_3_y = kernel::mul_addf(c4, fm6_4_x, fm6_3_y_2);
     let fm6_2_x = kernel::mul_addf(s3, fm6_3_y, fm6_3_y_1);
-    let m6_1_1 = c2 * fm6_4_z;
     let m6_1 = kernel::mul_addf(s2, fm6_2_x, -m6_1_1);
-    let fm7_4_x_1 = s5 * msc6_x;
-    let fm7_4_x = kernel::mul_addf(c5, fm7_5_x, -fm7_4_x_1);
-    let fm7_5_z = s6 * msc6_z;
+    let m6_4_1 = fm6_5_z * D4;
+    let m6_4_2 = kernel::mul_addf(L34, fm6_4_x, m6_4_1);
+    let m6_4_3 = kernel::mul_addf(c5, m6_6, m6_4_2);
+    let m6_4 = kernel::mul_addf(s5, jc5_xy, m6_4_3);
+    let m6_3 = kernel::mul_addf(L2, fm6_3_y, m6_4);
     let fm7_3_x_1 = c4 * fm7_5_z;
     let fm7_3_x = kernel::mul_addf(s4, fm7_4_x, fm7_3_x_1);
     let fm7_3_y_1 = c3 * fm7_3_x;
     let fm7_3_y_2 = s4 * fm7_5_z;
     let fm7_3_y = kernel::mul_addf(c4, fm7_4_x, -fm7_3_y_2);
     let fm7_2_x = kernel::mul_addf(s3, fm7_3_y, fm7_3_y_1);
-    let m7_1_1 = c2 * fm7_4_z;
     let m7_1 = kernel::mul_addf(s2, fm7_2_x, -m7_1_1);
-    let m6_4_1 = fm6_5_z * D4;
-    let m6_4_2 = kernel::mul_addf(L34, fm6_4_x, m6_4_1);
-    let m6_4_3 = kernel::mul_addf(c5, m6_6, m6_4_2);
-    let m6_4 = kernel::mul_addf(s5, jc5_xy, m6_4_3);
-    let m6_3 = kernel::mul_addf(L2, fm6_3_y, m6_4);
-    let m7_4_1 = c5 * m7_6;
-    let m7_4_2 = kernel::mul_addf(-D4, fm7_5_z, m7_4_1);
-    let m7_4_3 = kernel::mul_addf(s5, nm7_5_x, m7_4_2);
-    let m7_4 = kernel::mul_addf(L34, fm7_4_x, m7_4_3);
     let m7_3 = kernel::mul_addf(L2, fm7_3_y, m7_4);
     [
         [M1R, -m2_1, m3_1, m4_1, -m5_1, -m6_1, m7_1],
@@ -529,17 +529,17 @@ pub fn h_vector(q: &[f32; 7], qd: &[f32; 7]) -> [f32; 7] {
     let u7_xx = kernel::mul_addf(w7_y, w7_y, u7_xx_1);
     let fi7_x = MX7 * u7_xx;
     let wd6_y_1 = s7 * fi7_x;
+    let u6_zy_1 = c7 * fi7_x;
     let wd6_y_2 = wd4_y * c6;
     let wd6_y_3 = kernel::mul_addf(s6, wd5_x, wd6_y_2);
     let wd6_y = kernel::mul_addf(w6_x, qd6, wd6_y_3);
     let u7_yx = kernel::mul_addf(w7_y, w7_x, wd6_y);
     let fi7_y = MX7 * u7_yx;
     let u6_xy_1 = kernel::mul_addf(-c7, fi7_y, wd6_y_1);
+    let u6_zy_2 = kernel::mul_addf(s7, fi7_y, u6_zy_1);
     let u6_xy = kernel::mul_addf(-w6_x, w6_y, wd5_y);
     let f6_x = kernel::mul_addf(MY6R, u6_xy, -u6_xy_1);
     let f5_x = kernel::mul_addf(c6, f6_x, -w7_y_1);
-    let u6_zy_1 = c7 * fi7_x;
-    let u6_zy_2 = kernel::mul_addf(s7, fi7_y, u6_zy_1);
     let u6_zy = kernel::mul_addf(-w6_y, w6_z, wd6_x);
     let u5_yy_1 = w5_z * w5_z;
     let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_1);
@@ -548,37 +548,55 @@ pub fn h_vector(q: &[f32; 7], qd: &[f32; 7]) -> [f32; 7] {
     let f5_y = u6_zy_2 - f5_y_1;
     let u4_zx_1 = c5 * f5_y;
     let u4_zx_2 = kernel::mul_addf(s5, f5_x, u4_zx_1);
+    let f4_x_1 = s5 * f5_y;
+    let f4_x_2 = kernel::mul_addf(c5, f5_x, -f4_x_1);
     let u4_zx_3 = w4_x * XX4R;
     let u4_zx_4 = wd3_y * K8;
     let u4_zx_5 = kernel::mul_addf(w4_z, u4_zx_3, u4_zx_4);
     let u4_zx_6 = kernel::mul_addf(u4_zx_2, D4, u4_zx_5);
+    let h4_5 = w4_y * u4_zx_3;
     let u4_zx_7 = w6_x * XY6;
     let u4_zx_8 = w6_z * ZZ6R;
     let u4_zx_9 = w6_y * u4_zx_8;
     let u4_zx_10 = kernel::mul_addf(w6_z, u4_zx_7, u4_zx_9);
     let u4_zx_11 = kernel::mul_addf(wd6_x, XX6R, -u4_zx_10);
     let u4_zx_12 = kernel::mul_addf(wd6_y, XY6, u4_zx_11);
+    let n6_y_3 = w6_x * u4_zx_8;
     let u4_zx = kernel::mul_addf(w4_z, w4_x, wd4_y);
+    let vd6_x_2 = wd4_y * ZZ5R;
     let vd4_z = wd3_y * K6;
     let u4_zy_1 = kernel::mul_addf(u4_zx, D4, vd4_z);
+    let f4_z_1 = MX4R * u4_zx;
     let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
     let u3_xx_1 = kernel::mul_addf(u4_zy, L34, u4_zy_1);
+    let f4_z_2 = kernel::mul_addf(MY4R, u4_zy, f4_z_1);
+    let u4_xx_1 = w4_z * w4_z;
+    let f4_z = u4_zx_2 + f4_z_2;
     let u3_xx_2 = qd3 * qd3;
     let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_2);
     let u2_xx = qd2 * qd2;
     let u3_xy_1 = u2_xx * L1X;
+    let fi2_x = MX2R * u2_xx;
     let u3_xy_2 = c3 * u3_xy_1;
     let u3_xy_3 = kernel::mul_addf(-s3, GRAVITY_Z, u3_xy_2);
     let u3_xy_4 = kernel::mul_addf(u3_xx, L2, u3_xy_3);
-    let u3_xy = w3_y * w3_x;
     let vd3_y_1 = s3 * u3_xy_1;
     let vd3_y = kernel::mul_addf(c3, GRAVITY_Z, vd3_y_1);
+    let fi3_x = MX3R * u3_xx;
+    let u3_xy = w3_y * w3_x;
     let vd4_x_1 = kernel::mul_addf(u3_xy, L2, vd3_y);
+    let h4_1 = MX3R * vd3_y;
+    let h4_2 = kernel::mul_addf(wd3_x, XZ3R, h4_1);
+    let ni3_x = wd3_x * XX3R;
     let vd4_x_2 = c4 * vd4_x_1;
     let vd4_x = kernel::mul_addf(s4, u3_xy_4, vd4_x_2);
-    let u4_xx_1 = w4_z * w4_z;
+    let vd4_y_1 = s4 * vd4_x_1;
+    let vd4_y = kernel::mul_addf(c4, u3_xy_4, -vd4_y_1);
+    let h4_6 = kernel::mul_addf(-MX4R, vd4_y, h4_5);
+    let h4_7 = kernel::mul_addf(MY4R, vd4_x, h4_6);
     let u4_xx = kernel::mul_addf(w4_y, w4_y, u4_xx_1);
     let u4_xy = w4_y * w4_x;
+    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_xx_1);
     let vd5_y_1 = u4_xy * L34;
     let vd5_y_2 = kernel::mul_addf(u4_xx, D4, -vd5_y_1);
     let vd5_y_3 = vd4_x + vd5_y_2;
@@ -586,9 +604,20 @@ pub fn h_vector(q: &[f32; 7], qd: &[f32; 7]) -> [f32; 7] {
     let vd5_y = kernel::mul_addf(c5, u3_xx_1, vd5_y_4);
     let wd7_x_1 = kernel::mul_addf(MY6R, vd5_y, u4_zx_12);
     let wd7_x_2 = kernel::mul_addf(u6_zy_2, L5, wd7_x_1);
+    let vd7_y_2 = kernel::mul_addf(-u6_zy, L5, vd5_y);
+    let vd5_x_8 = c5 * vd5_y_3;
+    let vd5_x = kernel::mul_addf(-s5, u3_xx_1, vd5_x_8);
+    let vd7_y_3 = s7 * vd7_y_2;
     let wd7_x_3 = wd5_y * c7;
     let wd7_x_4 = kernel::mul_addf(w7_y, qd7, wd7_x_3);
     let wd7_x = kernel::mul_addf(s7, wd6_x, -wd7_x_4);
+    let h6_1 = wd5_y * ZZ6R;
+    let h6_2 = kernel::mul_addf(-w6_x, u4_zx_7, h6_1);
+    let n6_y_1 = w6_x * XX6R;
+    let n6_y_2 = kernel::mul_addf(-w6_y, XY6, n6_y_1);
+    let n6_y_4 = kernel::mul_addf(w6_z, n6_y_2, -n6_y_3);
+    let h6_3 = kernel::mul_addf(w6_y, n6_y_2, -h6_2);
+    let n6_y_5 = kernel::mul_addf(wd6_x, XY6, n6_y_4);
     let ni7_x_1 = w7_z * ZZ7;
     let ni7_x_2 = kernel::mul_addf(w7_x, XZ7, -ni7_x_1);
     let ni7_x_3 = w7_x * XY7;
@@ -600,15 +629,14 @@ pub fn h_vector(q: &[f32; 7], qd: &[f32; 7]) -> [f32; 7] {
     let vd5_x_1 = kernel::mul_addf(s7, ni7_x, wd7_x_2);
     let vd5_x_2 = w7_x * ni7_x_2;
     let vd5_x_3 = kernel::mul_addf(wd7_x, XY7, -vd5_x_2);
+    let h7_1 = wd6_y * ZZ7;
+    let h7_2 = kernel::mul_addf(w7_x, ni7_x_3, h7_1);
+    let h7_3 = kernel::mul_addf(XZ7, wd7_x, h7_2);
     let vd5_x_4 = w7_z * XZ7;
     let vd5_x_5 = kernel::mul_addf(-w7_x, XX7R, vd5_x_4);
     let vd5_x_6 = kernel::mul_addf(w7_y, XY7, -vd5_x_5);
     let vd5_x_7 = kernel::mul_addf(w7_z, vd5_x_6, -vd5_x_3);
-    let vd5_x_8 = c5 * vd5_y_3;
-    let vd5_x = kernel::mul_addf(-s5, u3_xx_1, vd5_x_8);
-    let vd4_y_1 = s4 * vd4_x_1;
-    let vd4_y = kernel::mul_addf(c4, u3_xy_4, -vd4_y_1);
-    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_xx_1);
+    let h7_4 = kernel::mul_addf(w7_y, vd5_x_6, -h7_3);
     let vd5_z_1 = u4_xy * D4;
     let vd5_z_2 = kernel::mul_addf(-u4_yy, L34, vd5_z_1);
     let vd5_z = vd4_y - vd5_z_2;
@@ -618,100 +646,72 @@ pub fn h_vector(q: &[f32; 7], qd: &[f32; 7]) -> [f32; 7] {
     let ni7_y = kernel::mul_addf(MX7, vd7_z, -vd5_x_7);
     let n6_x = kernel::mul_addf(c7, ni7_y, vd5_x_1);
     let vd6_x_1 = w5_x * XX5R;
-    let vd6_x_2 = wd4_y * ZZ5R;
     let vd6_x_3 = kernel::mul_addf(w5_y, vd6_x_1, vd6_x_2);
     let vd6_x_4 = kernel::mul_addf(MY5R, vd5_x, -vd6_x_3);
     let vd6_x_5 = kernel::mul_addf(s6, n6_x, -vd6_x_4);
     let vd6_x_6 = s6 * vd5_z;
     let vd6_x = kernel::mul_addf(c6, vd5_x, vd6_x_6);
     let vd7_y_1 = kernel::mul_addf(-u6_xy, L5, vd6_x);
-    let vd7_y_2 = kernel::mul_addf(-u6_zy, L5, vd5_y);
-    let vd7_y_3 = s7 * vd7_y_2;
     let vd7_y = kernel::mul_addf(c7, vd7_y_1, -vd7_y_3);
-    let h7_1 = wd6_y * ZZ7;
-    let h7_2 = kernel::mul_addf(w7_x, ni7_x_3, h7_1);
-    let h7_3 = kernel::mul_addf(XZ7, wd7_x, h7_2);
-    let h7_4 = kernel::mul_addf(w7_y, vd5_x_6, -h7_3);
     let h7 = kernel::mul_addf(MX7, vd7_y, -h7_4);
-    let n6_y_1 = w6_x * XX6R;
-    let n6_y_2 = kernel::mul_addf(-w6_y, XY6, n6_y_1);
-    let n6_y_3 = w6_x * u4_zx_8;
-    let n6_y_4 = kernel::mul_addf(w6_z, n6_y_2, -n6_y_3);
-    let n6_y_5 = kernel::mul_addf(wd6_x, XY6, n6_y_4);
     let n6_y = h7 + n6_y_5;
-    let h5 = kernel::mul_addf(c6, n6_y, vd6_x_5);
-    let n4_y = h5 - u4_zx_6;
-    let ni3_x = wd3_x * XX3R;
-    let n5_x_1 = kernel::mul_addf(-c4, n4_y, ni3_x);
-    let n5_x_2 = w5_z * ZZ5R;
-    let n5_x_3 = w5_y * n5_x_2;
-    let n5_x_4 = kernel::mul_addf(wd5_x, XX5R, n5_x_3);
-    let n5_x_5 = kernel::mul_addf(MY5R, vd5_z, -n5_x_4);
-    let n5_x_6 = kernel::mul_addf(c6, n6_x, n5_x_5);
-    let n5_x = kernel::mul_addf(s6, n6_y, -n5_x_6);
-    let h6_1 = wd5_y * ZZ6R;
-    let h6_2 = kernel::mul_addf(-w6_x, u4_zx_7, h6_1);
-    let h6_3 = kernel::mul_addf(w6_y, n6_y_2, -h6_2);
     let h6_4 = kernel::mul_addf(MY6R, vd6_x, -h6_3);
     let h6_5 = kernel::mul_addf(u6_xy_1, L5, h6_4);
     let h6_6 = kernel::mul_addf(c7, ni7_x, -h6_5);
     let h6 = kernel::mul_addf(s7, ni7_y, -h6_6);
+    let h5 = kernel::mul_addf(c6, n6_y, vd6_x_5);
+    let n4_y = h5 - u4_zx_6;
+    let n5_x_1 = kernel::mul_addf(-c4, n4_y, ni3_x);
+    let n5_x_2 = w5_z * ZZ5R;
     let n5_y_1 = w5_x * n5_x_2;
     let n5_y_2 = kernel::mul_addf(w5_z, vd6_x_1, -n5_y_1);
     let n5_y = h6 + n5_y_2;
+    let n5_x_3 = w5_y * n5_x_2;
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
+    let n5_x_4 = kernel::mul_addf(wd5_x, XX5R, n5_x_3);
+    let n5_x_5 = kernel::mul_addf(MY5R, vd5_z, -n5_x_4);
+    let n5_x_6 = kernel::mul_addf(c6, n6_x, n5_x_5);
+    let n5_x = kernel::mul_addf(s6, n6_y, -n5_x_6);
+    let fi5_z = MY5R * u5_zy;
+    let f5_z_1 = kernel::mul_addf(c6, f6_y, fi5_z);
+    let f5_z = kernel::mul_addf(s6, f6_x, -f5_z_1);
+    let h4_8 = kernel::mul_addf(f5_z, D4, h4_7);
+    let h4_9 = kernel::mul_addf(c5, n5_y, h4_8);
+    let h4_10 = kernel::mul_addf(f4_x_2, L34, -h4_9);
+    let h4 = kernel::mul_addf(s5, n5_x, h4_10);
     let n4_x_1 = wd3_y * K9;
     let n4_x_2 = kernel::mul_addf(wd4_x, XX4R, -n4_x_1);
     let n4_x_3 = kernel::mul_addf(s5, n5_y, n4_x_2);
     let n4_x_4 = kernel::mul_addf(u4_zx_2, L34, -n4_x_3);
     let n4_x = kernel::mul_addf(c5, n5_x, -n4_x_4);
     let n3_x = kernel::mul_addf(s4, n4_x, n5_x_1);
-    let f4_z_1 = MX4R * u4_zx;
-    let f4_z_2 = kernel::mul_addf(MY4R, u4_zy, f4_z_1);
-    let f4_z = u4_zx_2 + f4_z_2;
     let f3_z = kernel::mul_addf(wd3_y, K10, -f4_z);
     let ni3_y_1 = f3_z * L1X;
     let ni3_y_2 = kernel::mul_addf(s3, n3_x, -ni3_y_1);
+    let h1_1 = c2 * f3_z;
     let ni3_y_3 = qd3 * XZ3R;
     let ni3_y_4 = kernel::mul_addf(w3_x, XX3R, ni3_y_3);
+    let h4_3 = kernel::mul_addf(w3_y, ni3_y_4, -h4_2);
     let ni3_y = qd3 * ni3_y_4;
     let n3_y_1 = kernel::mul_addf(f4_z, L2, ni3_y);
     let n3_y_2 = kernel::mul_addf(s4, n4_y, -n3_y_1);
     let n3_y = kernel::mul_addf(c4, n4_x, n3_y_2);
     let h2 = kernel::mul_addf(c3, n3_y, -ni3_y_2);
-    let f4_x_1 = s5 * f5_y;
-    let f4_x_2 = kernel::mul_addf(c5, f5_x, -f4_x_1);
     let f4_x_3 = MY4R * u4_xy;
     let f4_x_4 = kernel::mul_addf(MX4R, u4_xx, -f4_x_3);
     let f4_x = f4_x_2 - f4_x_4;
-    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
-    let fi5_z = MY5R * u5_zy;
-    let f5_z_1 = kernel::mul_addf(c6, f6_y, fi5_z);
-    let f5_z = kernel::mul_addf(s6, f6_x, -f5_z_1);
     let f4_y_1 = MX4R * u4_xy;
     let f4_y_2 = kernel::mul_addf(-MY4R, u4_yy, f4_y_1);
     let f4_y = f5_z + f4_y_2;
+    let f3_x_1 = kernel::mul_addf(c4, f4_y, fi3_x);
     let f3_y_1 = s4 * f4_y;
     let f3_y_2 = kernel::mul_addf(c4, f4_x, -f3_y_1);
-    let f3_y = kernel::mul_addf(MX3R, u3_xy, f3_y_2);
-    let fi3_x = MX3R * u3_xx;
-    let f3_x_1 = kernel::mul_addf(c4, f4_y, fi3_x);
     let f3_x = kernel::mul_addf(s4, f4_x, f3_x_1);
-    let fi2_x = MX2R * u2_xx;
     let f2_x_1 = kernel::mul_addf(c3, f3_x, fi2_x);
+    let f3_y = kernel::mul_addf(MX3R, u3_xy, f3_y_2);
     let f2_x = kernel::mul_addf(s3, f3_y, f2_x_1);
-    let h1_1 = c2 * f3_z;
     let h1 = kernel::mul_addf(s2, f2_x, h1_1);
-    let h4_1 = MX3R * vd3_y;
-    let h4_2 = kernel::mul_addf(wd3_x, XZ3R, h4_1);
-    let h4_3 = kernel::mul_addf(w3_y, ni3_y_4, -h4_2);
     let h4_4 = kernel::mul_addf(f3_y_2, L2, -h4_3);
-    let h4_5 = w4_y * u4_zx_3;
-    let h4_6 = kernel::mul_addf(-MX4R, vd4_y, h4_5);
-    let h4_7 = kernel::mul_addf(MY4R, vd4_x, h4_6);
-    let h4_8 = kernel::mul_addf(f5_z, D4, h4_7);
-    let h4_9 = kernel::mul_addf(c5, n5_y, h4_8);
-    let h4_10 = kernel::mul_addf(f4_x_2, L34, -h4_9);
-    let h4 = kernel::mul_addf(s5, n5_x, h4_10);
     let h3 = h4 + h4_4;
     [h1, -h2, h3, h4, h5, -h6, h7]
 }
@@ -742,11 +742,14 @@ pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
     let wd4_y = kernel::mul_addf(qd4, w4_x, -w4_x_1);
     let w4_z = qd3 + qd4;
     let u4_zx = kernel::mul_addf(w4_z, w4_x, wd4_y);
+    let wd5_z = qdd5 + wd4_y;
     let u3_zx = kernel::mul_addf(qd3, w3_x, -wd3_y);
     let vd2_y = qdd1 * c2;
     let vd3_z = kernel::mul_addf(-qdd2, L1X, vd2_y);
     let vd4_z = kernel::mul_addf(u3_zx, L2, vd3_z);
+    let n3_y_7 = MX3R * vd3_z;
     let w4_y_1 = kernel::mul_addf(u4_zx, D4, vd4_z);
+    let f4_z_1 = MX4R * u4_zx;
     let w4_y_2 = s4 * wd3_x;
     let w4_y_3 = kernel::mul_addf(-c4, wd3_y, w4_y_2);
     let w4_y_4 = c4 * w3_x;
@@ -754,36 +757,45 @@ pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
     let wd4_x = kernel::mul_addf(w4_y, qd4, w4_y_3);
     let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
     let u3_xx_1 = kernel::mul_addf(u4_zy, L34, w4_y_1);
+    let f4_z_2 = kernel::mul_addf(MY4R, u4_zy, f4_z_1);
     let u3_xx_2 = qd3 * qd3;
     let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_2);
     let u2_xx = qd2 * qd2;
     let u3_yx_1 = u2_xx * L1X;
     let u3_yx_2 = kernel::mul_addf(qdd1, s2, u3_yx_1);
+    let fi2_x = MX2R * u2_xx;
     let u3_yx_3 = s3 * GRAVITY_Z;
     let u3_yx_4 = kernel::mul_addf(c3, u3_yx_2, -u3_yx_3);
     let u3_yx_5 = kernel::mul_addf(u3_xx, L2, u3_yx_4);
+    let fi3_x = MX3R * u3_xx;
     let u3_yx_6 = s4 * u3_yx_5;
+    let vd4_y_1 = c4 * u3_yx_5;
     let u3_yx = kernel::mul_addf(w3_y, w3_x, qdd3);
     let vd3_y_1 = c3 * GRAVITY_Z;
     let vd3_y = kernel::mul_addf(s3, u3_yx_2, vd3_y_1);
     let vd4_x_1 = kernel::mul_addf(u3_yx, L2, vd3_y);
     let vd4_x = kernel::mul_addf(c4, vd4_x_1, u3_yx_6);
+    let vd4_y = kernel::mul_addf(-s4, vd4_x_1, vd4_y_1);
     let u4_xx_1 = w4_z * w4_z;
     let u4_xx = kernel::mul_addf(w4_y, w4_y, u4_xx_1);
+    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_xx_1);
     let wd4_z_1 = u4_xx * D4;
+    let f4_x_3 = MX4R * u4_xx;
     let wd4_z = qdd3 + qdd4;
     let u4_xy = kernel::mul_addf(-w4_y, w4_x, wd4_z);
     let vd5_x_1 = kernel::mul_addf(u4_xy, L34, wd4_z_1);
+    let f4_x_4 = kernel::mul_addf(MY4R, u4_xy, f4_x_3);
     let vd5_x_2 = vd4_x + vd5_x_1;
     let vd5_x_3 = c5 * vd5_x_2;
     let vd5_x = kernel::mul_addf(-s5, u3_xx_1, vd5_x_3);
-    let vd4_y_1 = c4 * u3_yx_5;
-    let vd4_y = kernel::mul_addf(-s4, vd4_x_1, vd4_y_1);
+    let vd5_y_1 = s5 * vd5_x_2;
+    let vd5_y = kernel::mul_addf(c5, u3_xx_1, vd5_y_1);
     let u4_yx = kernel::mul_addf(w4_y, w4_x, wd4_z);
     let u4_yy_1 = u4_yx * D4;
-    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_xx_1);
     let vd5_z_1 = kernel::mul_addf(-u4_yy, L34, u4_yy_1);
     let vd5_z = vd4_y - vd5_z_1;
+    let f4_y_1 = MX4R * u4_yx;
+    let f4_y_2 = kernel::mul_addf(-MY4R, u4_yy, f4_y_1);
     let vd6_x_1 = s6 * vd5_z;
     let vd6_x = kernel::mul_addf(c6, vd5_x, vd6_x_1);
     let w5_x_1 = w4_z * s5;
@@ -800,17 +812,23 @@ pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
     let w5_y_1 = kernel::mul_addf(-u6_xy, L5, vd6_x);
     let w5_y_2 = w4_z * c5;
     let w5_y = kernel::mul_addf(w4_x, s5, -w5_y_2);
+    let tau5_1 = w4_x * XX4R;
+    let tau5_2 = w4_z * tau5_1;
+    let tau5_3 = kernel::mul_addf(MX4R, vd4_z, tau5_2);
     let wd5_x_1 = wd4_z * s5;
     let wd5_x_2 = kernel::mul_addf(-w5_y, qd5, wd5_x_1);
     let wd5_x = kernel::mul_addf(c5, wd4_x, wd5_x_2);
-    let wd5_z = qdd5 + wd4_y;
+    let f6_x_1 = wd4_x * XX4R;
+    let f6_x_2 = kernel::mul_addf(-MY4R, vd4_z, f6_x_1);
+    let tau4_6 = wd4_z * ZZ4R;
+    let tau4_7 = kernel::mul_addf(-w4_y, tau5_1, tau4_6);
+    let tau4_8 = kernel::mul_addf(MX4R, vd4_y, tau4_7);
+    let tau4_9 = kernel::mul_addf(MY4R, vd4_x, -tau4_8);
     let wd6_x_1 = wd5_z * s6;
     let wd6_x_2 = kernel::mul_addf(w6_y, qd6, wd6_x_1);
     let wd6_x = kernel::mul_addf(c6, wd5_x, -wd6_x_2);
     let w6_z = w5_y - qd6;
     let u6_zy = kernel::mul_addf(w6_y, w6_z, wd6_x);
-    let vd5_y_1 = s5 * vd5_x_2;
-    let vd5_y = kernel::mul_addf(c5, u3_xx_1, vd5_y_1);
     let vd7_y_1 = kernel::mul_addf(u6_zy, L5, vd5_y);
     let vd7_y_2 = s7 * vd7_y_1;
     let vd7_y = kernel::mul_addf(c7, w5_y_1, -vd7_y_2);
@@ -830,6 +848,10 @@ pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
     let w7_z_3 = kernel::mul_addf(wd7_z, ZZ7, w7_z_2);
     let w7_z_4 = kernel::mul_addf(XZ7, wd7_x, -w7_z_3);
     let w7_z = w6_y + qd7;
+    let wd7_y_10 = w7_z * w7_z_1;
+    let wd7_y_11 = kernel::mul_addf(wd7_z, XZ7, wd7_y_10);
+    let u7_yx = kernel::mul_addf(w7_y, w7_x, wd7_z);
+    let fi7_y = MX7 * u7_yx;
     let tau7_1 = w7_z * XZ7;
     let tau7_2 = kernel::mul_addf(-w7_x, XX7R, tau7_1);
     let tau7_3 = kernel::mul_addf(w7_y, XY7, -tau7_2);
@@ -842,73 +864,81 @@ pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
     let n6_y_5 = kernel::mul_addf(w6_z, n6_y_2, -n6_y_4);
     let n6_y_6 = kernel::mul_addf(wd6_x, XY6, -n6_y_5);
     let n6_y = tau7 - n6_y_6;
-    let u7_yx = kernel::mul_addf(w7_y, w7_x, wd7_z);
-    let fi7_y = MX7 * u7_yx;
+    let wd7_y_4 = w6_y * n6_y_3;
     let u7_xx_1 = w7_z * w7_z;
     let u7_xx = kernel::mul_addf(w7_y, w7_y, u7_xx_1);
     let fi7_x = MX7 * u7_xx;
     let wd7_y_1 = c7 * fi7_x;
     let wd7_y_2 = kernel::mul_addf(s7, fi7_y, wd7_y_1);
+    let tau6_1 = s7 * fi7_x;
+    let tau6_2 = kernel::mul_addf(-c7, fi7_y, tau6_1);
+    let f6_x = kernel::mul_addf(MY6R, u6_xy, -tau6_2);
     let wd7_y_3 = w6_x * XY6;
-    let wd7_y_4 = w6_y * n6_y_3;
     let wd7_y_5 = kernel::mul_addf(w6_z, wd7_y_3, wd7_y_4);
     let wd7_y_6 = kernel::mul_addf(wd6_x, XX6R, wd7_y_5);
     let wd7_y_7 = kernel::mul_addf(wd6_y, XY6, -wd7_y_6);
     let wd7_y_8 = kernel::mul_addf(MY6R, vd5_y, wd7_y_7);
     let wd7_y_9 = kernel::mul_addf(wd7_y_2, L5, wd7_y_8);
-    let wd7_y_10 = w7_z * w7_z_1;
-    let wd7_y_11 = kernel::mul_addf(wd7_z, XZ7, wd7_y_10);
+    let u6_yy_2 = w6_z * w6_z;
+    let u6_yy = kernel::mul_addf(w6_x, w6_x, u6_yy_2);
     let wd7_y_12 = w7_z * ZZ7;
     let wd7_y_13 = kernel::mul_addf(w7_x, XZ7, -wd7_y_12);
     let wd7_y_14 = kernel::mul_addf(w7_y, wd7_y_13, wd7_y_11);
     let wd7_y_15 = kernel::mul_addf(wd7_x, XX7R, -wd7_y_14);
-    let wd7_y_16 = wd6_z * s7;
-    let wd7_y_17 = kernel::mul_addf(qd7, w7_x, wd7_y_16);
-    let wd7_y = kernel::mul_addf(c7, wd6_x, -wd7_y_17);
-    let ni7_x = kernel::mul_addf(wd7_y, XY7, wd7_y_15);
-    let u6_yy_1 = kernel::mul_addf(s7, ni7_x, -wd7_y_9);
-    let u6_yy_2 = w6_z * w6_z;
-    let u6_yy = kernel::mul_addf(w6_x, w6_x, u6_yy_2);
-    let vd7_z_1 = c6 * vd5_z;
-    let vd7_z_2 = kernel::mul_addf(u6_yy, L5, vd7_z_1);
-    let vd7_z = kernel::mul_addf(s6, vd5_x, -vd7_z_2);
     let ni7_y_1 = w7_x * wd7_y_13;
     let ni7_y_2 = kernel::mul_addf(wd7_x, XY7, ni7_y_1);
     let ni7_y_3 = kernel::mul_addf(w7_z, tau7_3, ni7_y_2);
-    let ni7_y = kernel::mul_addf(MX7, vd7_z, -ni7_y_3);
-    let n6_x = kernel::mul_addf(c7, ni7_y, -u6_yy_1);
-    let n5_x_1 = w5_z * ZZ5R;
-    let n5_x_2 = w5_y * n5_x_1;
-    let n5_x_3 = kernel::mul_addf(MY5R, vd5_z, -n5_x_2);
-    let n5_x_4 = kernel::mul_addf(wd5_x, XX5R, -n5_x_3);
-    let n5_x_5 = kernel::mul_addf(c6, n6_x, -n5_x_4);
-    let n5_x = kernel::mul_addf(s6, n6_y, -n5_x_5);
-    let tau6_1 = s7 * fi7_x;
-    let tau6_2 = kernel::mul_addf(-c7, fi7_y, tau6_1);
+    let wd7_y_16 = wd6_z * s7;
+    let wd7_y_17 = kernel::mul_addf(qd7, w7_x, wd7_y_16);
+    let wd7_y = kernel::mul_addf(c7, wd6_x, -wd7_y_17);
+    let u7_zx = kernel::mul_addf(-w7_z, w7_x, wd7_y);
+    let ni7_x = kernel::mul_addf(wd7_y, XY7, wd7_y_15);
+    let u6_yy_1 = kernel::mul_addf(s7, ni7_x, -wd7_y_9);
     let tau6_3 = wd6_z * ZZ6R;
     let tau6_4 = kernel::mul_addf(-w6_x, wd7_y_3, tau6_3);
     let tau6_5 = kernel::mul_addf(w6_y, n6_y_2, -tau6_4);
     let tau6_6 = kernel::mul_addf(MY6R, vd6_x, -tau6_5);
     let tau6_7 = kernel::mul_addf(tau6_2, L5, tau6_6);
     let tau6_8 = kernel::mul_addf(c7, ni7_x, tau6_7);
+    let vd7_z_1 = c6 * vd5_z;
+    let vd7_z_2 = kernel::mul_addf(u6_yy, L5, vd7_z_1);
+    let vd7_z = kernel::mul_addf(s6, vd5_x, -vd7_z_2);
+    let ni7_y = kernel::mul_addf(MX7, vd7_z, -ni7_y_3);
+    let n6_x = kernel::mul_addf(c7, ni7_y, -u6_yy_1);
     let tau6 = kernel::mul_addf(s7, ni7_y, tau6_8);
-    let n5_y_1 = w5_x * XX5R;
-    let n5_y_2 = w5_x * n5_x_1;
-    let n5_y_3 = kernel::mul_addf(w5_z, n5_y_1, -n5_y_2);
-    let n5_y = tau6 + n5_y_3;
-    let f6_x_1 = wd4_x * XX4R;
-    let f6_x_2 = kernel::mul_addf(-MY4R, vd4_z, f6_x_1);
-    let f6_x_3 = kernel::mul_addf(s5, n5_y, f6_x_2);
-    let f6_x = kernel::mul_addf(MY6R, u6_xy, -tau6_2);
-    let u7_zx = kernel::mul_addf(-w7_z, w7_x, wd7_y);
     let fi6_y = MY6R * u6_yy;
     let f6_y = kernel::mul_addf(-MX7, u7_zx, fi6_y);
+    let n5_x_1 = w5_z * ZZ5R;
+    let n5_x_2 = w5_y * n5_x_1;
+    let n5_x_3 = kernel::mul_addf(MY5R, vd5_z, -n5_x_2);
+    let n5_x_4 = kernel::mul_addf(wd5_x, XX5R, -n5_x_3);
+    let n5_x_5 = kernel::mul_addf(c6, n6_x, -n5_x_4);
+    let n5_x = kernel::mul_addf(s6, n6_y, -n5_x_5);
+    let n5_y_2 = w5_x * n5_x_1;
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
+    let fi5_z = MY5R * u5_zy;
+    let f5_z_1 = kernel::mul_addf(c6, f6_y, fi5_z);
+    let f5_z = kernel::mul_addf(s6, f6_x, -f5_z_1);
+    let f4_y = f5_z + f4_y_2;
+    let tau4_10 = kernel::mul_addf(f5_z, D4, tau4_9);
+    let f3_x_1 = kernel::mul_addf(c4, f4_y, fi3_x);
+    let f3_y_1 = s4 * f4_y;
+    let n5_y_1 = w5_x * XX5R;
+    let n5_y_3 = kernel::mul_addf(w5_z, n5_y_1, -n5_y_2);
+    let n5_y = tau6 + n5_y_3;
+    let f6_x_3 = kernel::mul_addf(s5, n5_y, f6_x_2);
+    let tau4_11 = kernel::mul_addf(c5, n5_y, tau4_10);
+    let u5_yy_1 = w5_z * w5_z;
+    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_1);
     let u5_xy = kernel::mul_addf(w5_x, w5_y, wd5_z);
+    let tau5_5 = w5_y * n5_y_1;
+    let tau5_6 = kernel::mul_addf(wd5_z, ZZ5R, tau5_5);
+    let tau5_7 = kernel::mul_addf(MY5R, vd5_x, -tau5_6);
+    let tau5_8 = kernel::mul_addf(s6, n6_x, -tau5_7);
+    let tau5 = kernel::mul_addf(c6, n6_y, tau5_8);
     let fi5_x = MY5R * u5_xy;
     let f5_x_1 = kernel::mul_addf(-s6, f6_y, fi5_x);
     let f5_x = kernel::mul_addf(c6, f6_x, -f5_x_1);
-    let u5_yy_1 = w5_z * w5_z;
-    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_1);
     let fi5_y = MY5R * u5_yy;
     let f5_y_1 = kernel::mul_addf(-MY6R, u6_zy, fi5_y);
     let f5_y = wd7_y_2 - f5_y_1;
@@ -916,58 +946,36 @@ pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
     let n4_x_2 = kernel::mul_addf(s5, f5_x, n4_x_1);
     let n4_x_3 = kernel::mul_addf(n4_x_2, L34, -f6_x_3);
     let n4_x = kernel::mul_addf(c5, n5_x, -n4_x_3);
-    let tau5_1 = w4_x * XX4R;
-    let tau5_2 = w4_z * tau5_1;
-    let tau5_3 = kernel::mul_addf(MX4R, vd4_z, tau5_2);
     let tau5_4 = kernel::mul_addf(n4_x_2, D4, tau5_3);
-    let tau5_5 = w5_y * n5_y_1;
-    let tau5_6 = kernel::mul_addf(wd5_z, ZZ5R, tau5_5);
-    let tau5_7 = kernel::mul_addf(MY5R, vd5_x, -tau5_6);
-    let tau5_8 = kernel::mul_addf(s6, n6_x, -tau5_7);
-    let tau5 = kernel::mul_addf(c6, n6_y, tau5_8);
     let n4_y = tau5 - tau5_4;
+    let f4_z = n4_x_2 + f4_z_2;
+    let f3_z = kernel::mul_addf(MX3R, u3_zx, -f4_z);
+    let f4_x_1 = s5 * f5_y;
+    let f4_x_2 = kernel::mul_addf(c5, f5_x, -f4_x_1);
+    let f4_x = f4_x_2 - f4_x_4;
+    let tau4_12 = kernel::mul_addf(f4_x_2, L34, -tau4_11);
+    let tau4 = kernel::mul_addf(s5, n5_x, tau4_12);
+    let f3_y_2 = kernel::mul_addf(c4, f4_x, -f3_y_1);
+    let f3_x = kernel::mul_addf(s4, f4_x, f3_x_1);
+    let f2_x_1 = kernel::mul_addf(c3, f3_x, fi2_x);
+    let f3_y = kernel::mul_addf(MX3R, u3_yx, f3_y_2);
+    let f2_x = kernel::mul_addf(s3, f3_y, f2_x_1);
     let n3_x_1 = qdd3 * XZ3R;
     let n3_x_2 = kernel::mul_addf(wd3_x, XX3R, n3_x_1);
     let n3_x_3 = kernel::mul_addf(c4, n4_y, -n3_x_2);
     let n3_x = kernel::mul_addf(s4, n4_x, -n3_x_3);
-    let f4_z_1 = MX4R * u4_zx;
-    let f4_z_2 = kernel::mul_addf(MY4R, u4_zy, f4_z_1);
-    let f4_z = n4_x_2 + f4_z_2;
-    let f3_z = kernel::mul_addf(MX3R, u3_zx, -f4_z);
     let n3_y_1 = qdd2 * ZZ2R;
     let n3_y_2 = kernel::mul_addf(-MX2R, vd2_y, n3_y_1);
     let n3_y_3 = kernel::mul_addf(f3_z, L1X, -n3_y_2);
     let n3_y_4 = kernel::mul_addf(s3, n3_x, -n3_y_3);
+    let f2_y = kernel::mul_addf(MX2R, qdd2, -f3_z);
     let n3_y_5 = qd3 * XZ3R;
     let n3_y_6 = kernel::mul_addf(w3_x, XX3R, n3_y_5);
-    let n3_y_7 = MX3R * vd3_z;
     let n3_y_8 = kernel::mul_addf(qd3, n3_y_6, -n3_y_7);
     let n3_y_9 = kernel::mul_addf(f4_z, L2, n3_y_8);
     let n3_y_10 = kernel::mul_addf(s4, n4_y, -n3_y_9);
     let n3_y = kernel::mul_addf(c4, n4_x, n3_y_10);
     let tau2 = kernel::mul_addf(c3, n3_y, -n3_y_4);
-    let f4_x_1 = s5 * f5_y;
-    let f4_x_2 = kernel::mul_addf(c5, f5_x, -f4_x_1);
-    let f4_x_3 = MX4R * u4_xx;
-    let f4_x_4 = kernel::mul_addf(MY4R, u4_xy, f4_x_3);
-    let f4_x = f4_x_2 - f4_x_4;
-    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
-    let fi5_z = MY5R * u5_zy;
-    let f5_z_1 = kernel::mul_addf(c6, f6_y, fi5_z);
-    let f5_z = kernel::mul_addf(s6, f6_x, -f5_z_1);
-    let f4_y_1 = MX4R * u4_yx;
-    let f4_y_2 = kernel::mul_addf(-MY4R, u4_yy, f4_y_1);
-    let f4_y = f5_z + f4_y_2;
-    let f3_y_1 = s4 * f4_y;
-    let f3_y_2 = kernel::mul_addf(c4, f4_x, -f3_y_1);
-    let f3_y = kernel::mul_addf(MX3R, u3_yx, f3_y_2);
-    let fi3_x = MX3R * u3_xx;
-    let f3_x_1 = kernel::mul_addf(c4, f4_y, fi3_x);
-    let f3_x = kernel::mul_addf(s4, f4_x, f3_x_1);
-    let fi2_x = MX2R * u2_xx;
-    let f2_x_1 = kernel::mul_addf(c3, f3_x, fi2_x);
-    let f2_x = kernel::mul_addf(s3, f3_y, f2_x_1);
-    let f2_y = kernel::mul_addf(MX2R, qdd2, -f3_z);
     let fi1_z = qdd1 * M1R;
     let tau1_1 = kernel::mul_addf(-c2, f2_y, fi1_z);
     let tau1 = kernel::mul_addf(s2, f2_x, tau1_1);
@@ -976,14 +984,6 @@ pub fn torque(q: &[f32; 7], qd: &[f32; 7], qdd: &[f32; 7]) -> [f32; 7] {
     let tau4_3 = kernel::mul_addf(w3_y, n3_y_6, -tau4_2);
     let tau4_4 = kernel::mul_addf(MX3R, vd3_y, -tau4_3);
     let tau4_5 = kernel::mul_addf(f3_y_2, L2, tau4_4);
-    let tau4_6 = wd4_z * ZZ4R;
-    let tau4_7 = kernel::mul_addf(-w4_y, tau5_1, tau4_6);
-    let tau4_8 = kernel::mul_addf(MX4R, vd4_y, tau4_7);
-    let tau4_9 = kernel::mul_addf(MY4R, vd4_x, -tau4_8);
-    let tau4_10 = kernel::mul_addf(f5_z, D4, tau4_9);
-    let tau4_11 = kernel::mul_addf(c5, n5_y, tau4_10);
-    let tau4_12 = kernel::mul_addf(f4_x_2, L34, -tau4_11);
-    let tau4 = kernel::mul_addf(s5, n5_x, tau4_12);
     let tau3 = tau4 + tau4_5;
     [tau1, -tau2, tau3, tau4, tau5, -tau6, tau7]
 }
@@ -1055,17 +1055,17 @@ pub fn mass_matrix_and_h_vector(
     let u7_xx = kernel::mul_addf(w7_y, w7_y, u7_xx_1);
     let fi7_x = MX7 * u7_xx;
     let wd6_y_1 = s7 * fi7_x;
+    let u6_zy_1 = c7 * fi7_x;
     let wd6_y_2 = c6 * wd4_y;
     let wd6_y_3 = kernel::mul_addf(s6, wd5_x, wd6_y_2);
     let wd6_y = kernel::mul_addf(w6_x, qd6, wd6_y_3);
     let u7_yx = kernel::mul_addf(w7_y, w7_x, wd6_y);
     let fi7_y = MX7 * u7_yx;
     let u6_xy_1 = kernel::mul_addf(-c7, fi7_y, wd6_y_1);
+    let u6_zy_2 = kernel::mul_addf(s7, fi7_y, u6_zy_1);
     let u6_xy = kernel::mul_addf(-w6_x, w6_y, wd5_y);
     let f6_x = kernel::mul_addf(MY6R, u6_xy, -u6_xy_1);
     let f5_x = kernel::mul_addf(c6, f6_x, -w7_y_1);
-    let u6_zy_1 = c7 * fi7_x;
-    let u6_zy_2 = kernel::mul_addf(s7, fi7_y, u6_zy_1);
     let u6_zy = kernel::mul_addf(-w6_y, w6_z, wd6_x);
     let u5_yy_1 = w5_z * w5_z;
     let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_1);
@@ -1074,37 +1074,55 @@ pub fn mass_matrix_and_h_vector(
     let f5_y = u6_zy_2 - f5_y_1;
     let u4_zx_1 = c5 * f5_y;
     let u4_zx_2 = kernel::mul_addf(s5, f5_x, u4_zx_1);
+    let f4_x_1 = s5 * f5_y;
+    let f4_x_2 = kernel::mul_addf(c5, f5_x, -f4_x_1);
     let u4_zx_3 = XX4R * w4_x;
     let u4_zx_4 = wd3_y * K8;
     let u4_zx_5 = kernel::mul_addf(w4_z, u4_zx_3, u4_zx_4);
     let u4_zx_6 = kernel::mul_addf(D4, u4_zx_2, u4_zx_5);
+    let h4_5 = w4_y * u4_zx_3;
     let u4_zx_7 = XY6 * w6_x;
     let u4_zx_8 = ZZ6R * w6_z;
     let u4_zx_9 = w6_y * u4_zx_8;
     let u4_zx_10 = kernel::mul_addf(w6_z, u4_zx_7, u4_zx_9);
     let u4_zx_11 = kernel::mul_addf(XX6R, wd6_x, -u4_zx_10);
     let u4_zx_12 = kernel::mul_addf(XY6, wd6_y, u4_zx_11);
+    let n6_y_3 = w6_x * u4_zx_8;
     let u4_zx = kernel::mul_addf(w4_z, w4_x, wd4_y);
+    let vd6_x_2 = ZZ5R * wd4_y;
     let vd4_z = K6 * wd3_y;
     let u4_zy_1 = kernel::mul_addf(D4, u4_zx, vd4_z);
+    let f4_z_1 = MX4R * u4_zx;
     let u4_zy = kernel::mul_addf(w4_y, w4_z, wd4_x);
     let u3_xx_1 = kernel::mul_addf(L34, u4_zy, u4_zy_1);
+    let f4_z_2 = kernel::mul_addf(MY4R, u4_zy, f4_z_1);
+    let u4_xx_1 = w4_z * w4_z;
+    let f4_z = u4_zx_2 + f4_z_2;
     let u3_xx_2 = qd3 * qd3;
     let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_2);
     let u2_xx = qd2 * qd2;
     let u3_xy_1 = L1X * u2_xx;
+    let fi2_x = MX2R * u2_xx;
     let u3_xy_2 = c3 * u3_xy_1;
     let u3_xy_3 = kernel::mul_addf(-s3, GRAVITY_Z, u3_xy_2);
     let u3_xy_4 = kernel::mul_addf(L2, u3_xx, u3_xy_3);
-    let u3_xy = w3_y * w3_x;
     let vd3_y_1 = s3 * u3_xy_1;
     let vd3_y = kernel::mul_addf(c3, GRAVITY_Z, vd3_y_1);
+    let fi3_x = MX3R * u3_xx;
+    let u3_xy = w3_y * w3_x;
     let vd4_x_1 = kernel::mul_addf(L2, u3_xy, vd3_y);
+    let h4_1 = MX3R * vd3_y;
+    let h4_2 = kernel::mul_addf(XZ3R, wd3_x, h4_1);
+    let ni3_x = XX3R * wd3_x;
     let vd4_x_2 = c4 * vd4_x_1;
     let vd4_x = kernel::mul_addf(s4, u3_xy_4, vd4_x_2);
-    let u4_xx_1 = w4_z * w4_z;
+    let vd4_y_1 = s4 * vd4_x_1;
+    let vd4_y = kernel::mul_addf(c4, u3_xy_4, -vd4_y_1);
+    let h4_6 = kernel::mul_addf(-MX4R, vd4_y, h4_5);
+    let h4_7 = kernel::mul_addf(MY4R, vd4_x, h4_6);
     let u4_xx = kernel::mul_addf(w4_y, w4_y, u4_xx_1);
     let u4_xy = w4_y * w4_x;
+    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_xx_1);
     let vd5_y_1 = L34 * u4_xy;
     let vd5_y_2 = kernel::mul_addf(D4, u4_xx, -vd5_y_1);
     let vd5_y_3 = vd4_x + vd5_y_2;
@@ -1112,9 +1130,20 @@ pub fn mass_matrix_and_h_vector(
     let vd5_y = kernel::mul_addf(c5, u3_xx_1, vd5_y_4);
     let wd7_x_1 = kernel::mul_addf(MY6R, vd5_y, u4_zx_12);
     let wd7_x_2 = kernel::mul_addf(L5, u6_zy_2, wd7_x_1);
+    let vd7_y_2 = kernel::mul_addf(-L5, u6_zy, vd5_y);
+    let vd5_x_8 = c5 * vd5_y_3;
+    let vd5_x = kernel::mul_addf(-s5, u3_xx_1, vd5_x_8);
+    let vd7_y_3 = s7 * vd7_y_2;
     let wd7_x_3 = c7 * wd5_y;
     let wd7_x_4 = kernel::mul_addf(w7_y, qd7, wd7_x_3);
     let wd7_x = kernel::mul_addf(s7, wd6_x, -wd7_x_4);
+    let h6_1 = ZZ6R * wd5_y;
+    let h6_2 = kernel::mul_addf(-w6_x, u4_zx_7, h6_1);
+    let n6_y_1 = XX6R * w6_x;
+    let n6_y_2 = kernel::mul_addf(-XY6, w6_y, n6_y_1);
+    let n6_y_4 = kernel::mul_addf(w6_z, n6_y_2, -n6_y_3);
+    let h6_3 = kernel::mul_addf(w6_y, n6_y_2, -h6_2);
+    let n6_y_5 = kernel::mul_addf(XY6, wd6_x, n6_y_4);
     let ni7_x_1 = ZZ7 * w7_z;
     let ni7_x_2 = kernel::mul_addf(XZ7, w7_x, -ni7_x_1);
     let ni7_x_3 = XY7 * w7_x;
@@ -1126,15 +1155,14 @@ pub fn mass_matrix_and_h_vector(
     let vd5_x_1 = kernel::mul_addf(s7, ni7_x, wd7_x_2);
     let vd5_x_2 = w7_x * ni7_x_2;
     let vd5_x_3 = kernel::mul_addf(XY7, wd7_x, -vd5_x_2);
+    let h7_1 = ZZ7 * wd6_y;
+    let h7_2 = kernel::mul_addf(w7_x, ni7_x_3, h7_1);
+    let h7_3 = kernel::mul_addf(XZ7, wd7_x, h7_2);
     let vd5_x_4 = XZ7 * w7_z;
     let vd5_x_5 = kernel::mul_addf(-XX7R, w7_x, vd5_x_4);
     let vd5_x_6 = kernel::mul_addf(XY7, w7_y, -vd5_x_5);
     let vd5_x_7 = kernel::mul_addf(w7_z, vd5_x_6, -vd5_x_3);
-    let vd5_x_8 = c5 * vd5_y_3;
-    let vd5_x = kernel::mul_addf(-s5, u3_xx_1, vd5_x_8);
-    let vd4_y_1 = s4 * vd4_x_1;
-    let vd4_y = kernel::mul_addf(c4, u3_xy_4, -vd4_y_1);
-    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_xx_1);
+    let h7_4 = kernel::mul_addf(w7_y, vd5_x_6, -h7_3);
     let vd5_z_1 = D4 * u4_xy;
     let vd5_z_2 = kernel::mul_addf(-L34, u4_yy, vd5_z_1);
     let vd5_z = vd4_y - vd5_z_2;
@@ -1144,135 +1172,111 @@ pub fn mass_matrix_and_h_vector(
     let ni7_y = kernel::mul_addf(MX7, vd7_z, -vd5_x_7);
     let n6_x = kernel::mul_addf(c7, ni7_y, vd5_x_1);
     let vd6_x_1 = XX5R * w5_x;
-    let vd6_x_2 = ZZ5R * wd4_y;
     let vd6_x_3 = kernel::mul_addf(w5_y, vd6_x_1, vd6_x_2);
     let vd6_x_4 = kernel::mul_addf(MY5R, vd5_x, -vd6_x_3);
     let vd6_x_5 = kernel::mul_addf(s6, n6_x, -vd6_x_4);
     let vd6_x_6 = s6 * vd5_z;
     let vd6_x = kernel::mul_addf(c6, vd5_x, vd6_x_6);
     let vd7_y_1 = kernel::mul_addf(-L5, u6_xy, vd6_x);
-    let vd7_y_2 = kernel::mul_addf(-L5, u6_zy, vd5_y);
-    let vd7_y_3 = s7 * vd7_y_2;
     let vd7_y = kernel::mul_addf(c7, vd7_y_1, -vd7_y_3);
-    let h7_1 = ZZ7 * wd6_y;
-    let h7_2 = kernel::mul_addf(w7_x, ni7_x_3, h7_1);
-    let h7_3 = kernel::mul_addf(XZ7, wd7_x, h7_2);
-    let h7_4 = kernel::mul_addf(w7_y, vd5_x_6, -h7_3);
     let h7 = kernel::mul_addf(MX7, vd7_y, -h7_4);
-    let n6_y_1 = XX6R * w6_x;
-    let n6_y_2 = kernel::mul_addf(-XY6, w6_y, n6_y_1);
-    let n6_y_3 = w6_x * u4_zx_8;
-    let n6_y_4 = kernel::mul_addf(w6_z, n6_y_2, -n6_y_3);
-    let n6_y_5 = kernel::mul_addf(XY6, wd6_x, n6_y_4);
     let n6_y = h7 + n6_y_5;
-    let h5 = kernel::mul_addf(c6, n6_y, vd6_x_5);
-    let n4_y = h5 - u4_zx_6;
-    let ni3_x = XX3R * wd3_x;
-    let n5_x_1 = kernel::mul_addf(-c4, n4_y, ni3_x);
-    let n5_x_2 = ZZ5R * w5_z;
-    let n5_x_3 = w5_y * n5_x_2;
-    let n5_x_4 = kernel::mul_addf(XX5R, wd5_x, n5_x_3);
-    let n5_x_5 = kernel::mul_addf(MY5R, vd5_z, -n5_x_4);
-    let n5_x_6 = kernel::mul_addf(c6, n6_x, n5_x_5);
-    let n5_x = kernel::mul_addf(s6, n6_y, -n5_x_6);
-    let h6_1 = ZZ6R * wd5_y;
-    let h6_2 = kernel::mul_addf(-w6_x, u4_zx_7, h6_1);
-    let h6_3 = kernel::mul_addf(w6_y, n6_y_2, -h6_2);
     let h6_4 = kernel::mul_addf(MY6R, vd6_x, -h6_3);
     let h6_5 = kernel::mul_addf(L5, u6_xy_1, h6_4);
     let h6_6 = kernel::mul_addf(c7, ni7_x, -h6_5);
     let h6 = kernel::mul_addf(s7, ni7_y, -h6_6);
+    let h5 = kernel::mul_addf(c6, n6_y, vd6_x_5);
+    let n4_y = h5 - u4_zx_6;
+    let n5_x_1 = kernel::mul_addf(-c4, n4_y, ni3_x);
+    let n5_x_2 = ZZ5R * w5_z;
     let n5_y_1 = w5_x * n5_x_2;
     let n5_y_2 = kernel::mul_addf(w5_z, vd6_x_1, -n5_y_1);
     let n5_y = h6 + n5_y_2;
+    let n5_x_3 = w5_y * n5_x_2;
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
+    let n5_x_4 = kernel::mul_addf(XX5R, wd5_x, n5_x_3);
+    let n5_x_5 = kernel::mul_addf(MY5R, vd5_z, -n5_x_4);
+    let n5_x_6 = kernel::mul_addf(c6, n6_x, n5_x_5);
+    let n5_x = kernel::mul_addf(s6, n6_y, -n5_x_6);
+    let fi5_z = MY5R * u5_zy;
+    let f5_z_1 = kernel::mul_addf(c6, f6_y, fi5_z);
+    let f5_z = kernel::mul_addf(s6, f6_x, -f5_z_1);
+    let h4_8 = kernel::mul_addf(D4, f5_z, h4_7);
+    let h4_9 = kernel::mul_addf(c5, n5_y, h4_8);
+    let h4_10 = kernel::mul_addf(L34, f4_x_2, -h4_9);
+    let h4 = kernel::mul_addf(s5, n5_x, h4_10);
     let n4_x_1 = wd3_y * K9;
     let n4_x_2 = kernel::mul_addf(XX4R, wd4_x, -n4_x_1);
     let n4_x_3 = kernel::mul_addf(s5, n5_y, n4_x_2);
     let n4_x_4 = kernel::mul_addf(L34, u4_zx_2, -n4_x_3);
     let n4_x = kernel::mul_addf(c5, n5_x, -n4_x_4);
     let n3_x = kernel::mul_addf(s4, n4_x, n5_x_1);
-    let f4_z_1 = MX4R * u4_zx;
-    let f4_z_2 = kernel::mul_addf(MY4R, u4_zy, f4_z_1);
-    let f4_z = u4_zx_2 + f4_z_2;
     let f3_z = kernel::mul_addf(wd3_y, K10, -f4_z);
     let ni3_y_1 = L1X * f3_z;
     let ni3_y_2 = kernel::mul_addf(s3, n3_x, -ni3_y_1);
+    let h1_1 = c2 * f3_z;
     let ni3_y_3 = XZ3R * qd3;
     let ni3_y_4 = kernel::mul_addf(XX3R, w3_x, ni3_y_3);
+    let h4_3 = kernel::mul_addf(w3_y, ni3_y_4, -h4_2);
     let ni3_y = qd3 * ni3_y_4;
     let n3_y_1 = kernel::mul_addf(L2, f4_z, ni3_y);
     let n3_y_2 = kernel::mul_addf(s4, n4_y, -n3_y_1);
     let n3_y = kernel::mul_addf(c4, n4_x, n3_y_2);
     let h2 = kernel::mul_addf(c3, n3_y, -ni3_y_2);
-    let f4_x_1 = s5 * f5_y;
-    let f4_x_2 = kernel::mul_addf(c5, f5_x, -f4_x_1);
     let f4_x_3 = MY4R * u4_xy;
     let f4_x_4 = kernel::mul_addf(MX4R, u4_xx, -f4_x_3);
     let f4_x = f4_x_2 - f4_x_4;
-    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
-    let fi5_z = MY5R * u5_zy;
-    let f5_z_1 = kernel::mul_addf(c6, f6_y, fi5_z);
-    let f5_z = kernel::mul_addf(s6, f6_x, -f5_z_1);
     let f4_y_1 = MX4R * u4_xy;
     let f4_y_2 = kernel::mul_addf(-MY4R, u4_yy, f4_y_1);
     let f4_y = f5_z + f4_y_2;
+    let f3_x_1 = kernel::mul_addf(c4, f4_y, fi3_x);
     let f3_y_1 = s4 * f4_y;
     let f3_y_2 = kernel::mul_addf(c4, f4_x, -f3_y_1);
-    let f3_y = kernel::mul_addf(MX3R, u3_xy, f3_y_2);
-    let fi3_x = MX3R * u3_xx;
-    let f3_x_1 = kernel::mul_addf(c4, f4_y, fi3_x);
     let f3_x = kernel::mul_addf(s4, f4_x, f3_x_1);
-    let fi2_x = MX2R * u2_xx;
     let f2_x_1 = kernel::mul_addf(c3, f3_x, fi2_x);
+    let f3_y = kernel::mul_addf(MX3R, u3_xy, f3_y_2);
     let f2_x = kernel::mul_addf(s3, f3_y, f2_x_1);
-    let h1_1 = c2 * f3_z;
     let h1 = kernel::mul_addf(s2, f2_x, h1_1);
-    let h4_1 = MX3R * vd3_y;
-    let h4_2 = kernel::mul_addf(XZ3R, wd3_x, h4_1);
-    let h4_3 = kernel::mul_addf(w3_y, ni3_y_4, -h4_2);
     let h4_4 = kernel::mul_addf(L2, f3_y_2, -h4_3);
-    let h4_5 = w4_y * u4_zx_3;
-    let h4_6 = kernel::mul_addf(-MX4R, vd4_y, h4_5);
-    let h4_7 = kernel::mul_addf(MY4R, vd4_x, h4_6);
-    let h4_8 = kernel::mul_addf(D4, f5_z, h4_7);
-    let h4_9 = kernel::mul_addf(c5, n5_y, h4_8);
-    let h4_10 = kernel::mul_addf(L34, f4_x_2, -h4_9);
-    let h4 = kernel::mul_addf(s5, n5_x, h4_10);
     let h3 = h4 + h4_4;
     let jc6_xx_1 = s7 * XX7R;
     let jc6_xx_2 = kernel::mul_addf(c7, XY7, jc6_xx_1);
     let jc6_xx_3 = s7 * XY7;
     let jc6_xx_4 = c7 * jc6_xx_3;
     let jc6_xx_5 = kernel::mul_addf(s7, jc6_xx_2, jc6_xx_4);
+    let jc6_xz_1 = s7 * jc6_xx_3;
+    let jc6_xz = kernel::mul_addf(c7, jc6_xx_2, -jc6_xz_1);
     let jc6_xx = XX6R + jc6_xx_5;
+    let m6_6 = jc6_xx_5 - K2;
     let nm7_6_x = s7 * K1;
     let jc6_xy = XY6 + nm7_6_x;
     let jc5_xx_1 = s6 * jc6_xy;
     let jc5_xx_2 = kernel::mul_addf(c6, jc6_xx, -jc5_xx_1);
+    let m5_5_3 = jc6_xx + K4;
     let jc5_xx_3 = s6 * ZZ7;
     let jc5_xx_4 = kernel::mul_addf(c6, jc6_xy, -jc5_xx_3);
+    let nm7_5_x = kernel::mul_addf(-c6, nm7_6_x, jc5_xx_3);
     let jc5_xx_5 = s6 * jc5_xx_4;
     let jc5_xx_6 = kernel::mul_addf(c6, jc5_xx_2, -jc5_xx_5);
+    let jc5_xz_1 = kernel::mul_addf(c6, jc5_xx_4, XZ5);
+    let jc5_xz = kernel::mul_addf(s6, jc5_xx_2, jc5_xz_1);
+    let m5_5 = jc5_xx_6 - m5_5_3;
     let jc5_xx = XX5R + jc5_xx_6;
-    let jc6_xz_1 = s7 * jc6_xx_3;
-    let jc6_xz = kernel::mul_addf(c7, jc6_xx_2, -jc6_xz_1);
     let m7_6 = c7 * K1;
     let jc5_xy_1 = s6 * m7_6;
     let jc5_xy = kernel::mul_addf(c6, jc6_xz, -jc5_xy_1);
     let m6_6_1 = s5 * jc5_xy;
     let m6_6_2 = kernel::mul_addf(c5, jc5_xx, m6_6_1);
-    let m6_6 = jc6_xx_5 - K2;
     let msc6_x_1 = s5 * m6_6;
     let msc6_x_2 = kernel::mul_addf(c5, jc5_xy, -msc6_x_1);
     let msc6_x_3 = s5 * msc6_x_2;
     let msc6_x_4 = kernel::mul_addf(c5, m6_6_2, msc6_x_3);
     let msc6_x = s7 * MX7;
+    let msc6_z = c7 * MX7;
     let msc5_z_1 = c6 * MY6R;
     let msc5_z = kernel::mul_addf(s6, msc6_x, msc5_z_1);
     let jc4_xx_1 = kernel::mul_addf(-msc5_z, K3, XX4R);
     let jc4_xx = msc6_x_4 + jc4_xx_1;
-    let jc5_xz_1 = kernel::mul_addf(c6, jc5_xx_4, XZ5);
-    let jc5_xz = kernel::mul_addf(s6, jc5_xx_2, jc5_xz_1);
     let m6_5_1 = c6 * m7_6;
     let m6_5 = kernel::mul_addf(s6, jc6_xz, m6_5_1);
     let jc5_yz = YZ5 - m6_5;
@@ -1281,18 +1285,19 @@ pub fn mass_matrix_and_h_vector(
     let fm6_5_z_3 = s6 * MY6R;
     let fm6_5_z = kernel::mul_addf(c6, msc6_x, -fm6_5_z_3);
     let msc5_x = MX5 + fm6_5_z;
-    let msc6_z = c7 * MX7;
     let msc5_y = MY5R - msc6_z;
     let fm5_4_z_1 = s5 * msc5_y;
     let fm5_4_z = kernel::mul_addf(c5, msc5_x, -fm5_4_z_1);
+    let msc4_z_1 = c5 * msc5_y;
+    let msc4_z = kernel::mul_addf(s5, msc5_x, msc4_z_1);
     let jc4_xy_1 = msc5_z * D4;
     let jc4_xy_2 = kernel::mul_addf(fm5_4_z, L34, jc4_xy_1);
     let jc4_xy = fm6_5_z_2 + jc4_xy_2;
+    let nm5_4_x = kernel::mul_addf(fm5_4_z, L34, fm6_5_z_2);
     let m5_5_1 = c4 * jc4_xy;
     let m5_5_2 = kernel::mul_addf(s4, jc4_xx, m5_5_1);
-    let m5_5_3 = jc6_xx + K4;
-    let m5_5 = jc5_xx_6 - m5_5_3;
     let jc4_yy = kernel::mul_addf(fm5_4_z, K5, m5_5);
+    let nm5_4_y = kernel::mul_addf(fm5_4_z, D4, m5_5);
     let jc3_xx_1 = c4 * jc4_yy;
     let jc3_xx_2 = kernel::mul_addf(s4, jc4_xy, -jc3_xx_1);
     let jc3_xx_3 = c4 * jc3_xx_2;
@@ -1302,28 +1307,32 @@ pub fn mass_matrix_and_h_vector(
     let msc4_y = MY4R + msc5_z;
     let msc3_y_1 = s4 * msc4_y;
     let msc3_y = kernel::mul_addf(c4, msc4_x, -msc3_y_1);
-    let jc3_xy_1 = msc3_y * L2;
-    let jc3_xy_2 = kernel::mul_addf(s4, jc3_xx_2, -jc3_xy_1);
-    let jc3_xy = kernel::mul_addf(c4, m5_5_2, -jc3_xy_2);
-    let fm4_3_y_1 = s3 * jc3_xy;
-    let fm4_3_y_2 = kernel::mul_addf(c3, jc3_xx, fm4_3_y_1);
     let fm4_3_y_3 = c4 * msc4_y;
     let fm4_3_y = kernel::mul_addf(s4, msc4_x, fm4_3_y_3);
     let jc3_yy_1 = kernel::mul_addf(fm4_3_y, K6, jc4_yy);
     let jc3_yy_2 = jc4_xx - jc3_yy_1;
     let jc3_yy = jc3_xx_4 - jc3_yy_2;
+    let jc3_xy_1 = msc3_y * L2;
+    let jc3_xy_2 = kernel::mul_addf(s4, jc3_xx_2, -jc3_xy_1);
+    let jc3_xy = kernel::mul_addf(c4, m5_5_2, -jc3_xy_2);
+    let fm4_3_y_1 = s3 * jc3_xy;
+    let fm4_3_y_2 = kernel::mul_addf(c3, jc3_xx, fm4_3_y_1);
+    let m2_2_5 = c3 * jc3_xy;
+    let m2_2_6 = kernel::mul_addf(-s3, jc3_yy, m2_2_5);
     let msc3_x = MX3R - fm4_3_y;
     let fm3_2_z_1 = s3 * msc3_y;
     let fm3_2_z = kernel::mul_addf(c3, msc3_x, -fm3_2_z_1);
+    let msc2_z_1 = c3 * msc3_y;
+    let msc2_z = kernel::mul_addf(s3, msc3_x, msc2_z_1);
+    let m3_1 = s2 * msc2_z;
+    let fm4_2_x = kernel::mul_addf(-s3, fm4_3_y, msc2_z_1);
+    let m4_1 = s2 * fm4_2_x;
     let m2_2_1 = kernel::mul_addf(fm3_2_z, K7, ZZ2R);
     let m2_2_2 = jc3_yy - m2_2_1;
     let m2_2_3 = jc3_xx - m2_2_2;
     let m2_2_4 = kernel::mul_addf(c3, fm4_3_y_2, -m2_2_3);
-    let m2_2_5 = c3 * jc3_xy;
-    let m2_2_6 = kernel::mul_addf(-s3, jc3_yy, m2_2_5);
     let m2_2 = kernel::mul_addf(s3, m2_2_6, m2_2_4);
-    let msc4_z_1 = c5 * msc5_y;
-    let msc4_z = kernel::mul_addf(s5, msc5_x, msc4_z_1);
+    let msc2_x = MX2R + fm3_2_z;
     let jc4_xz_1 = kernel::mul_addf(-msc4_z, D4, XZ4);
     let jc4_xz_2 = kernel::mul_addf(c5, msc6_x_2, jc4_xz_1);
     let jc4_xz = kernel::mul_addf(s5, m6_6_2, -jc4_xz_2);
@@ -1333,15 +1342,13 @@ pub fn mass_matrix_and_h_vector(
     let jc4_yz = YZ4 - m5_4;
     let nm4_3_x_1 = c4 * jc4_yz;
     let nm4_3_x = kernel::mul_addf(s4, jc4_xz, -nm4_3_x_1);
-    let jc3_xz_1 = kernel::mul_addf(msc4_z, L2, XZ3R);
-    let jc3_xz = nm4_3_x + jc3_xz_1;
     let jc3_yz_1 = s4 * jc4_yz;
     let jc3_yz = kernel::mul_addf(c4, jc4_xz, jc3_yz_1);
     let m3_2_1 = c3 * jc3_yz;
+    let jc3_xz_1 = kernel::mul_addf(msc4_z, L2, XZ3R);
+    let jc3_xz = nm4_3_x + jc3_xz_1;
     let m3_2 = kernel::mul_addf(s3, jc3_xz, -m3_2_1);
     let m4_2 = kernel::mul_addf(-s3, nm4_3_x, m3_2_1);
-    let nm5_4_x = kernel::mul_addf(fm5_4_z, L34, fm6_5_z_2);
-    let nm5_4_y = kernel::mul_addf(fm5_4_z, D4, m5_5);
     let nm5_3_x_1 = c4 * nm5_4_y;
     let nm5_3_x = kernel::mul_addf(s4, nm5_4_x, -nm5_3_x_1);
     let nm5_3_y_1 = fm5_4_z * L1X;
@@ -1355,15 +1362,16 @@ pub fn mass_matrix_and_h_vector(
     let m4_4_3 = kernel::mul_addf(fm5_4_z, K5, m4_4_2);
     let m4_4_4 = jc5_xx - m4_4_3;
     let m4_4 = msc6_x_4 - m4_4_4;
+    let m5_1_1 = c2 * fm5_4_z;
     let m3_3_1 = kernel::mul_addf(fm4_3_y, K6, -ZZ3R);
     let m3_3 = m4_4 + m3_3_1;
     let m4_3 = kernel::mul_addf(fm4_3_y, L2, m4_4);
-    let msc2_x = MX2R + fm3_2_z;
     let m2_1_1 = s2 * msc4_z;
     let m2_1 = kernel::mul_addf(c2, msc2_x, -m2_1_1);
     let fm6_4_z = s5 * msc5_z;
     let nm6_4_x = kernel::mul_addf(-L34, fm6_4_z, msc6_x_2);
     let nm6_4_y = kernel::mul_addf(D4, fm6_4_z, m6_5);
+    let fm6_4_x = c5 * msc5_z;
     let nm6_3_x_1 = c4 * nm6_4_y;
     let nm6_3_x = kernel::mul_addf(s4, nm6_4_x, nm6_3_x_1);
     let nm6_3_y_1 = L1X * fm6_4_z;
@@ -1372,65 +1380,57 @@ pub fn mass_matrix_and_h_vector(
     let nm6_3_y_4 = kernel::mul_addf(s4, nm6_4_y, nm6_3_y_3);
     let nm6_3_y = kernel::mul_addf(c4, nm6_4_x, -nm6_3_y_4);
     let m6_2 = kernel::mul_addf(c3, nm6_3_y, -nm6_3_y_2);
-    let msc2_z_1 = c3 * msc3_y;
-    let msc2_z = kernel::mul_addf(s3, msc3_x, msc2_z_1);
-    let m3_1 = s2 * msc2_z;
-    let fm4_2_x = kernel::mul_addf(-s3, fm4_3_y, msc2_z_1);
-    let m4_1 = s2 * fm4_2_x;
+    let m6_1_1 = c2 * fm6_4_z;
     let fm5_3_y = c4 * msc4_z;
     let m5_3 = kernel::mul_addf(L2, fm5_3_y, m5_4);
     let fm5_3_x = s4 * msc4_z;
     let fm5_2_x_1 = c3 * fm5_3_x;
     let fm5_2_x = kernel::mul_addf(s3, fm5_3_y, fm5_2_x_1);
-    let m5_1_1 = c2 * fm5_4_z;
     let m5_1 = kernel::mul_addf(s2, fm5_2_x, m5_1_1);
     let fm7_5_x = c6 * msc6_z;
+    let fm7_5_z = s6 * msc6_z;
     let fm7_4_z_1 = c5 * msc6_x;
     let fm7_4_z = kernel::mul_addf(s5, fm7_5_x, fm7_4_z_1);
-    let nm7_5_x = kernel::mul_addf(-c6, nm7_6_x, jc5_xx_3);
+    let fm7_4_x_1 = s5 * msc6_x;
+    let fm7_4_x = kernel::mul_addf(c5, fm7_5_x, -fm7_4_x_1);
     let nm7_4_x_1 = s5 * m7_6;
     let nm7_4_x_2 = kernel::mul_addf(c5, nm7_5_x, -nm7_4_x_1);
     let nm7_4_x = kernel::mul_addf(L34, fm7_4_z, -nm7_4_x_2);
+    let m7_4_1 = c5 * m7_6;
+    let m7_4_2 = kernel::mul_addf(-D4, fm7_5_z, m7_4_1);
+    let m7_4_3 = kernel::mul_addf(s5, nm7_5_x, m7_4_2);
+    let m7_4 = kernel::mul_addf(L34, fm7_4_x, m7_4_3);
     let m7_5_1 = L2 * fm7_4_z;
     let m7_5_2 = kernel::mul_addf(c4, nm7_4_x, m7_5_1);
+    let nm7_3_x_1 = s4 * nm7_4_x;
     let m7_5_3 = c6 * ZZ7;
     let m7_5 = kernel::mul_addf(s6, nm7_6_x, m7_5_3);
     let nm7_4_y = kernel::mul_addf(-D4, fm7_4_z, m7_5);
     let nm7_3_y = kernel::mul_addf(s4, nm7_4_y, -m7_5_2);
-    let nm7_3_x_1 = s4 * nm7_4_x;
     let nm7_3_x = kernel::mul_addf(c4, nm7_4_y, nm7_3_x_1);
     let m7_2_1 = L1X * fm7_4_z;
     let m7_2_2 = kernel::mul_addf(s3, nm7_3_x, -m7_2_1);
     let m7_2 = kernel::mul_addf(c3, nm7_3_y, m7_2_2);
-    let fm6_4_x = c5 * msc5_z;
+    let m7_1_1 = c2 * fm7_4_z;
     let fm6_3_x_1 = c4 * fm6_5_z;
     let fm6_3_x = kernel::mul_addf(s4, fm6_4_x, -fm6_3_x_1);
     let fm6_3_y_1 = c3 * fm6_3_x;
     let fm6_3_y_2 = s4 * fm6_5_z;
     let fm6_3_y = kernel::mul_addf(c4, fm6_4_x, fm6_3_y_2);
     let fm6_2_x = kernel::mul_addf(s3, fm6_3_y, fm6_3_y_1);
-    let m6_1_1 = c2 * fm6_4_z;
     let m6_1 = kernel::mul_addf(s2, fm6_2_x, -m6_1_1);
-    let fm7_4_x_1 = s5 * msc6_x;
-    let fm7_4_x = kernel::mul_addf(c5, fm7_5_x, -fm7_4_x_1);
-    let fm7_5_z = s6 * msc6_z;
+    let m6_4_1 = fm6_5_z * D4;
+    let m6_4_2 = kernel::mul_addf(L34, fm6_4_x, m6_4_1);
+    let m6_4_3 = kernel::mul_addf(c5, m6_6, m6_4_2);
+    let m6_4 = kernel::mul_addf(s5, jc5_xy, m6_4_3);
+    let m6_3 = kernel::mul_addf(L2, fm6_3_y, m6_4);
     let fm7_3_x_1 = c4 * fm7_5_z;
     let fm7_3_x = kernel::mul_addf(s4, fm7_4_x, fm7_3_x_1);
     let fm7_3_y_1 = c3 * fm7_3_x;
     let fm7_3_y_2 = s4 * fm7_5_z;
     let fm7_3_y = kernel::mul_addf(c4, fm7_4_x, -fm7_3_y_2);
     let fm7_2_x = kernel::mul_addf(s3, fm7_3_y, fm7_3_y_1);
-    let m7_1_1 = c2 * fm7_4_z;
     let m7_1 = kernel::mul_addf(s2, fm7_2_x, -m7_1_1);
-    let m6_4_1 = fm6_5_z * D4;
-    let m6_4_2 = kernel::mul_addf(L34, fm6_4_x, m6_4_1);
-    let m6_4_3 = kernel::mul_addf(c5, m6_6, m6_4_2);
-    let m6_4 = kernel::mul_addf(s5, jc5_xy, m6_4_3);
-    let m6_3 = kernel::mul_addf(L2, fm6_3_y, m6_4);
-    let m7_4_1 = c5 * m7_6;
-    let m7_4_2 = kernel::mul_addf(-D4, fm7_5_z, m7_4_1);
-    let m7_4_3 = kernel::mul_addf(s5, nm7_5_x, m7_4_2);
-    let m7_4 = kernel::mul_addf(L34, fm7_4_x, m7_4_3);
     let m7_3 = kernel::mul_addf(L2, fm7_3_y, m7_4);
     (
         [
@@ -1473,6 +1473,11 @@ pub fn jacobian(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j6_5_1 = kernel::mul_addf(-L5, j5_7, p5_y);
     let j6_5_2 = kernel::mul_addf(j5_7, LTZ, -j6_5_1);
     let j6_5_3 = p5_y + j6_5_2;
+    let j3_3_1 = p3_y - j6_5_2;
+    let j3_3_2 = s2 * j3_3_1;
+    let j3_4_1 = p4_y - j6_5_2;
+    let j3_4_2 = s2 * j3_4_1;
+    let j1_2 = q1 - j6_5_2;
     let j6_5_4 = s3 * c4;
     let j6_5 = kernel::mul_addf(c3, s4, j6_5_4);
     let j6_7_1 = s3 * s4;
@@ -1483,12 +1488,12 @@ pub fn jacobian(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let p4_z = L2 * s3;
     let p5_z_1 = kernel::mul_addf(D4, j6_7_2, p4_z);
     let p5_z = kernel::mul_addf(L34, j6_5, p5_z_1);
+    let j6_6 = s5 * j6_7_2;
     let j1_5_1 = kernel::mul_addf(-L5, j6_7, p5_z);
     let j1_5_2 = kernel::mul_addf(LTZ, j6_7, -j1_5_1);
     let j1_5_3 = p5_z + j1_5_2;
     let j1_5_4 = j5_5 * j1_5_3;
     let j1_5 = kernel::mul_addf(-j6_5, j6_5_3, j1_5_4);
-    let j6_6 = s5 * j6_7_2;
     let j5_6_1 = c2 * c5;
     let j5_6 = kernel::mul_addf(j5_5_4, s5, j5_6_1);
     let j1_6_1 = j1_5_3 * j5_6;
@@ -1497,6 +1502,7 @@ pub fn jacobian(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j4_5_2 = s4 * j4_5_1;
     let j4_5_3 = c2 * s3;
     let j4_5_4 = kernel::mul_addf(c4, j4_5_3, j4_5_2);
+    let j1_4_1 = kernel::mul_addf(L2, s3, j1_5_2);
     let j4_5_5 = s2 * s5;
     let j4_5_6 = kernel::mul_addf(c5, j4_5_4, j4_5_5);
     let j4_5_7 = c4 * j4_5_1;
@@ -1510,26 +1516,20 @@ pub fn jacobian(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j2_2_1 = kernel::mul_addf(-L5, j4_7, p5_x);
     let j2_2 = kernel::mul_addf(LTZ, j4_7, -j2_2_1);
     let j2_5_1 = p5_x + j2_2;
+    let j3_4_3 = p4_x + j2_2;
+    let j3_4 = kernel::mul_addf(-c2, j3_4_3, j3_4_2);
+    let j3_3_3 = kernel::mul_addf(c2, L1X, j2_2);
+    let j3_3 = kernel::mul_addf(-c2, j3_3_3, j3_3_2);
     let j2_5_2 = j1_5_3 * j4_5;
     let j2_5 = kernel::mul_addf(j6_5, j2_5_1, -j2_5_2);
+    let j3_5_1 = j6_5_3 * j4_5;
+    let j3_5 = kernel::mul_addf(-j5_5, j2_5_1, j3_5_1);
     let j4_6_1 = s2 * c5;
     let j4_6 = kernel::mul_addf(s5, j4_5_4, -j4_6_1);
     let j2_6_1 = j1_5_3 * j4_6;
     let j2_6 = kernel::mul_addf(j6_6, j2_5_1, -j2_6_1);
-    let j3_3_1 = p3_y - j6_5_2;
-    let j3_3_2 = s2 * j3_3_1;
-    let j3_3_3 = kernel::mul_addf(c2, L1X, j2_2);
-    let j3_3 = kernel::mul_addf(-c2, j3_3_3, j3_3_2);
-    let j3_4_1 = p4_y - j6_5_2;
-    let j3_4_2 = s2 * j3_4_1;
-    let j3_4_3 = p4_x + j2_2;
-    let j3_4 = kernel::mul_addf(-c2, j3_4_3, j3_4_2);
-    let j3_5_1 = j6_5_3 * j4_5;
-    let j3_5 = kernel::mul_addf(-j5_5, j2_5_1, j3_5_1);
     let j3_6_1 = j6_5_3 * j4_6;
     let j3_6 = kernel::mul_addf(-j5_6, j2_5_1, j3_6_1);
-    let j1_2 = q1 - j6_5_2;
-    let j1_4_1 = kernel::mul_addf(L2, s3, j1_5_2);
     let j1_4 = c2 * j1_4_1;
     let j2_4 = s2 * j1_4_1;
     let j1_3 = c2 * j1_5_2;
@@ -1572,6 +1572,11 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let z5_x_1 = kernel::mul_addf(-L5, j3_1, p5_y);
     let z5_x_2 = kernel::mul_addf(j3_1, LTZ, -z5_x_1);
     let z5_x_3 = p5_y + z5_x_2;
+    let j1_3_1 = p3_y - z5_x_2;
+    let j1_3_2 = s2 * j1_3_1;
+    let j1_4_1 = p4_y - z5_x_2;
+    let j1_4_2 = s2 * j1_4_1;
+    let j1_2_1 = q1 - z5_x_2;
     let z5_x_4 = c2 * c3;
     let z5_x_5 = c4 * z5_x_4;
     let z5_x_6 = c2 * s3;
@@ -1591,6 +1596,8 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let z5_z_2 = kernel::mul_addf(LTZ, z7_x, -z5_z_1);
     let z5_z_3 = p5_x + z5_z_2;
     let z5_z_4 = kernel::mul_addf(-z5_y, z5_z_3, z7_x_1);
+    let j1_4_3 = p4_x + z5_z_2;
+    let j1_4_4 = kernel::mul_addf(-c2, j1_4_3, j1_4_2);
     let z5_z_5 = s4 * s3;
     let z5_z_6 = kernel::mul_addf(-c4, c3, z5_z_5);
     let z5_z_7 = c5 * z5_z_6;
@@ -1610,6 +1617,7 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let z6_x_1 = kernel::mul_addf(-L5, j6_2, p5_z);
     let z6_x_2 = kernel::mul_addf(LTZ, j6_2, -z6_x_1);
     let z6_x_3 = p5_z + z6_x_2;
+    let j1_4_5 = kernel::mul_addf(s3, L2, z6_x_2);
     let z6_x_4 = z5_y * z6_x_3;
     let z6_x_5 = kernel::mul_addf(-z5_z, z5_x_3, z6_x_4);
     let z6_x_6 = s6 * z5_x;
@@ -1640,47 +1648,39 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j5_2_1 = s7 * z6_z;
     let j5_2 = kernel::mul_addf(c7, z6_z_2, -j5_2_1);
     let j2_1_1 = z5_z_4 * j5_2;
+    let j2_6_1 = j1_6_2 * j5_2;
     let j2_1_2 = s7 * z6_x;
     let j2_1_3 = kernel::mul_addf(c7, z6_x_7, -j2_1_2);
     let j2_1_4 = kernel::mul_addf(z6_x_5, j2_1_3, j2_1_1);
+    let j2_6_2 = kernel::mul_addf(j1_6_5, j2_1_3, j2_6_1);
     let j2_1_5 = s7 * z6_y;
     let j2_1 = kernel::mul_addf(c7, z6_y_7, -j2_1_5);
     let j2_5 = kernel::mul_addf(z6_y_5, j2_1, j2_1_4);
-    let j2_6_1 = j1_6_2 * j5_2;
-    let j2_6_2 = kernel::mul_addf(j1_6_5, j2_1_3, j2_6_1);
     let j2_6 = kernel::mul_addf(j1_6_8, j2_1, j2_6_2);
-    let j1_3_1 = p3_y - z5_x_2;
-    let j1_3_2 = s2 * j1_3_1;
     let j1_3_3 = kernel::mul_addf(c2, L1X, z5_z_2);
     let j1_3_4 = kernel::mul_addf(-c2, j1_3_3, j1_3_2);
     let j1_3_5 = c2 * z6_x_2;
-    let j1_3_6 = z6_y_2 * j1_3_5;
     let j1_3_7 = s2 * z6_x_2;
+    let j1_3_6 = z6_y_2 * j1_3_5;
     let j1_3_8 = kernel::mul_addf(j1_1, j1_3_7, j1_3_6);
     let j1_3 = kernel::mul_addf(j4_2, j1_3_4, j1_3_8);
-    let j1_4_1 = p4_y - z5_x_2;
-    let j1_4_2 = s2 * j1_4_1;
-    let j1_4_3 = p4_x + z5_z_2;
-    let j1_4_4 = kernel::mul_addf(-c2, j1_4_3, j1_4_2);
-    let j1_4_5 = kernel::mul_addf(s3, L2, z6_x_2);
     let j1_4_6 = c2 * j1_4_5;
-    let j1_4_7 = z6_y_2 * j1_4_6;
     let j1_4_8 = s2 * j1_4_5;
+    let j1_4_7 = z6_y_2 * j1_4_6;
     let j1_4_9 = kernel::mul_addf(j1_1, j1_4_8, j1_4_7);
     let j1_4 = kernel::mul_addf(j4_2, j1_4_4, j1_4_9);
     let j2_3_1 = j1_3_5 * j2_1_3;
     let j2_3_2 = kernel::mul_addf(j1_3_7, j2_1, j2_3_1);
     let j2_3 = kernel::mul_addf(j1_3_4, j5_2, j2_3_2);
-    let j2_4_1 = j1_4_6 * j2_1_3;
-    let j2_4_2 = kernel::mul_addf(j1_4_8, j2_1, j2_4_1);
-    let j2_4 = kernel::mul_addf(j1_4_4, j5_2, j2_4_2);
     let j3_3_1 = z7_x * j1_3_5;
     let j3_3_2 = kernel::mul_addf(j3_1, j1_3_7, j3_3_1);
     let j3_3 = kernel::mul_addf(j1_3_4, j6_2, j3_3_2);
+    let j2_4_1 = j1_4_6 * j2_1_3;
+    let j2_4_2 = kernel::mul_addf(j1_4_8, j2_1, j2_4_1);
+    let j2_4 = kernel::mul_addf(j1_4_4, j5_2, j2_4_2);
     let j3_4_1 = z7_x * j1_4_6;
     let j3_4_2 = kernel::mul_addf(j3_1, j1_4_8, j3_4_1);
     let j3_4 = kernel::mul_addf(j6_2, j1_4_4, j3_4_2);
-    let j1_2_1 = q1 - z5_x_2;
     let j1_2_2 = j1_1 * z5_z_2;
     let j1_2 = kernel::mul_addf(z6_y_2, j1_2_1, j1_2_2);
     let j2_2_1 = z5_z_2 * j2_1;
@@ -1693,12 +1693,12 @@ pub fn jacobian_tool_frame(q: &[f32; 7]) -> [[f32; 7]; 6] {
     let j4_6_1 = z6_z * j4_2;
     let j4_6_2 = kernel::mul_addf(z6_x, z6_y_2, j4_6_1);
     let j4_6 = kernel::mul_addf(z6_y, j1_1, j4_6_2);
-    let j5_5_1 = z5_z * j5_2;
-    let j5_5_2 = kernel::mul_addf(z5_x, j2_1_3, j5_5_1);
-    let j5_5 = kernel::mul_addf(z5_y, j2_1, j5_5_2);
     let j5_6_1 = z6_z * j5_2;
     let j5_6_2 = kernel::mul_addf(z6_x, j2_1_3, j5_6_1);
     let j5_6 = kernel::mul_addf(z6_y, j2_1, j5_6_2);
+    let j5_5_1 = z5_z * j5_2;
+    let j5_5_2 = kernel::mul_addf(z5_x, j2_1_3, j5_5_1);
+    let j5_5 = kernel::mul_addf(z5_y, j2_1, j5_5_2);
     let j4_4_1 = s2 * z6_y_2;
     let j4_4 = kernel::mul_addf(-c2, j1_1, j4_4_1);
     let j5_4_1 = s2 * j2_1_3;
@@ -2119,22 +2119,22 @@ pub fn gravity(q: &[f32; 7]) -> [f32; 7] {
     ]);
     let vd3_x = s3 * GRAVITY_Z;
     let vd3_y_1 = s4 * vd3_x;
+    let vd4_y_1 = c4 * vd3_x;
     let vd3_y = c3 * GRAVITY_Z;
     let vd4_x = kernel::mul_addf(-c4, vd3_y, vd3_y_1);
-    let vd5_x = vd4_x * c5;
-    let vd4_y_1 = c4 * vd3_x;
     let vd4_y = kernel::mul_addf(s4, vd3_y, vd4_y_1);
+    let vd5_x = vd4_x * c5;
     let vd6_y_1 = vd4_y * c6;
     let vd6_y = kernel::mul_addf(s6, vd5_x, -vd6_y_1);
     let ni7_y = vd6_y * MX7;
     let vd5_y = vd4_x * s5;
     let ni6_x = vd5_y * MY6R;
     let n6_x = kernel::mul_addf(c7, ni7_y, ni6_x);
+    let vd7_y_1 = vd5_y * s7;
     let ni5_x = vd4_y * MY5R;
     let vd6_x_1 = kernel::mul_addf(c6, n6_x, ni5_x);
     let vd6_x_2 = vd4_y * s6;
     let vd6_x = kernel::mul_addf(c6, vd5_x, vd6_x_2);
-    let vd7_y_1 = vd5_y * s7;
     let vd7_y = kernel::mul_addf(c7, vd6_x, -vd7_y_1);
     let g7 = MX7 * vd7_y;
     let n5_x = kernel::mul_addf(s6, g7, -vd6_x_1);
@@ -2567,6 +2567,86 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
     let c_q3_p_q4_p_2q5_m_2q7 = c_q3_p_q4_p_q5_m_2q7 * c5 - s_q3_p_q4_p_q5_m_2q7 * s5;
     let s_q3_p_q4_p_2q5_m_2q7 = s_q3_p_q4_p_q5_m_2q7 * c5 + c_q3_p_q4_p_q5_m_2q7 * s5;
     let c_q3_p_q4_p_2q5 = c_q3_p_q4_p_q5 * c5 - s_q3_p_q4_p_q5 * s5;
+    let h19 = qd7
+        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
+            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
+            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
+            - K94 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
+            - K95 * s_q5_m_q7 - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7
+            + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
+            + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
+            + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
+            + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
+            + K63 * s_q4_m_q5_m_q7 - K63 * s_q4_m_q5_p_q7 + K63 * s_q4_p_q5_m_q7
+            - K63 * s_q4_p_q5_p_q7)
+        + qd6
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
+                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
+                + K58 * s_q5_m_2q6_p_2q7 + K22 * s_q5_m_q6 + K75 * s_q5_m_q6_p_q7
+                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
+                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K22 * s_q5_p_q6
+                - K75 * s_q5_p_q6_p_q7 - K59 * c_q5_p_2q6_m_2q7
+                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
+                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
+                - K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6
+                + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+        + qd5
+            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
+                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
+                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
+                + K69 * s_q5_m_q6_m_2q7 - K22 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
+                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K98 * s_q5_m_q7
+                - K98 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
+                + K22 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7 + K70 * c_q5_p_q6_p_2q7
+                + K69 * s_q5_p_q6_p_2q7 - K59 * c_q5_p_2q6_m_2q7
+                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
+                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
+                - K26 * s_q4_m_q5_m_q6 + K63 * s_q4_m_q5_m_q7 - K99 * c_q4_m_q5
+                - K100 * s_q4_m_q5 + K63 * s_q4_m_q5_p_q7 + K26 * s_q4_m_q5_p_q6
+                - K26 * s_q4_p_q5_m_q6 - K63 * s_q4_p_q5_m_q7 - K99 * c_q4_p_q5
+                + K100 * s_q4_p_q5 - K63 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
+        + qd4
+            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
+                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
+                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
+                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
+                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
+                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
+                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
+                - K63 * s_q4_m_q5_m_q7 + K99 * c_q4_m_q5 + K100 * s_q4_m_q5
+                - K63 * s_q4_m_q5_p_q7 - K26 * s_q4_m_q5_p_q6
+                - K26 * s_q4_p_q5_m_q6 - K63 * s_q4_p_q5_m_q7 - K99 * c_q4_p_q5
+                + K100 * s_q4_p_q5 - K63 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
+        + qd3
+            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
+                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
+                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
+                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
+                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
+                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
+                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
+                - K63 * s_q4_m_q5_m_q7 + K99 * c_q4_m_q5 + K100 * s_q4_m_q5
+                - K63 * s_q4_m_q5_p_q7 - K26 * s_q4_m_q5_p_q6
+                - K26 * s_q4_p_q5_m_q6 - K63 * s_q4_p_q5_m_q7 - K99 * c_q4_p_q5
+                + K100 * s_q4_p_q5 - K63 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
+        + qd2
+            * (-K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
+                + K26 * c_q3_p_q5_p_q6 - K35 * c_q3_p_q4_m_2q5
+                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
+                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
+                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
+                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
+                - K28 * c_q3_p_q4_m_2q6 - K27 * s_q3_p_q4_m_2q6 + K102 * c_q3_p_q4
+                - K28 * c_q3_p_q4_p_2q6 + K27 * s_q3_p_q4_p_2q6
+                + K28 * c_q3_p_q4_p_q5_m_2q6 + K27 * s_q3_p_q4_p_q5_m_2q6
+                - K34 * c_q3_p_q4_p_q5_m_q6 - K33 * s_q3_p_q4_p_q5_m_q6
+                + K34 * c_q3_p_q4_p_q5_p_q6 + K33 * s_q3_p_q4_p_q5_p_q6
+                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
+                - K35 * c_q3_p_q4_p_2q5);
     let c_q3_p_q4_p_2q5_p_2q7 = c_q3_p_q4_p_q5_p_2q7 * c5 - s_q3_p_q4_p_q5_p_2q7 * s5;
     let s_q3_p_q4_p_2q5_p_2q7 = s_q3_p_q4_p_q5_p_2q7 * c5 + c_q3_p_q4_p_q5_p_2q7 * s5;
     let c_q3_p_q4_p_2q5_p_q6_m_2q7 = c_q3_p_q4_p_q5_p_q6_m_2q7 * c5
@@ -2587,6 +2667,423 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
         - s_q3_p_q4_p_q5_p_2q6_p_2q7 * s5;
     let s_q3_p_q4_p_2q5_p_2q6_p_2q7 = s_q3_p_q4_p_q5_p_2q6_p_2q7 * c5
         + c_q3_p_q4_p_q5_p_2q6_p_2q7 * s5;
+    let h21 = qd7
+        * (K101 * c_q6_m_q7 - K101 * c_q6_p_q7 - K83 * s_q5_m_q6_m_q7
+            - K94 * s_q5_m_q6_p_q7 + K107 * s_q5_m_q7 - K108 * s_q5_p_q7
+            - K83 * s_q5_p_q6_m_q7 - K94 * s_q5_p_q6_p_q7
+            + K62 * s_q4_m_q5_m_q6_m_q7 - K62 * s_q4_m_q5_m_q6_p_q7
+            + K63 * s_q4_m_q5_m_q7 + K63 * s_q4_m_q5_p_q7
+            + K62 * s_q4_m_q5_p_q6_m_q7 - K62 * s_q4_m_q5_p_q6_p_q7
+            - K63 * s_q4_m_q6_m_q7 + K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7
+            - K63 * s_q4_p_q6_p_q7 + K62 * s_q4_p_q5_m_q6_m_q7
+            - K62 * s_q4_p_q5_m_q6_p_q7 - K63 * s_q4_p_q5_m_q7
+            - K63 * s_q4_p_q5_p_q7 + K62 * s_q4_p_q5_p_q6_m_q7
+            - K62 * s_q4_p_q5_p_q6_p_q7)
+        + qd6
+            * (-K101 * c_q6_m_q7 - K101 * c_q6_p_q7 + K70 * c_q5_m_q6_m_2q7
+                - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7 + K52 * s_q5_m_q6
+                + K75 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7
+                - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7
+                - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7
+                - K69 * s_q5_p_q6_m_2q7 - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6
+                - K75 * s_q5_p_q6_p_q7 - K70 * c_q5_p_q6_p_2q7
+                - K69 * s_q5_p_q6_p_2q7 + K62 * s_q4_m_q5_m_q6_m_q7
+                + K62 * s_q4_m_q5_m_q6_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
+                - K62 * s_q4_m_q5_p_q6_p_q7 - K63 * s_q4_m_q6_m_q7
+                - K63 * s_q4_m_q6_p_q7 - K63 * s_q4_p_q6_m_q7
+                - K63 * s_q4_p_q6_p_q7 + K62 * s_q4_p_q5_m_q6_m_q7
+                + K62 * s_q4_p_q5_m_q6_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
+                - K62 * s_q4_p_q5_p_q6_p_q7)
+        + qd5
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
+                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
+                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
+                + K109 * s_q5_m_q6_m_q7 - K52 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
+                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K95 * s_q5_m_q7
+                - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
+                + K109 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
+                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
+                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
+                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
+                + K62 * s_q4_m_q5_m_q6_m_q7 + K62 * s_q4_m_q5_m_q6_p_q7
+                + K63 * s_q4_m_q5_m_q7 - K63 * s_q4_m_q5_p_q7
+                + K62 * s_q4_m_q5_p_q6_m_q7 + K62 * s_q4_m_q5_p_q6_p_q7
+                - K62 * s_q4_p_q5_m_q6_m_q7 - K62 * s_q4_p_q5_m_q6_p_q7
+                + K63 * s_q4_p_q5_m_q7 - K63 * s_q4_p_q5_p_q7
+                - K62 * s_q4_p_q5_p_q6_m_q7 - K62 * s_q4_p_q5_p_q6_p_q7)
+        + qd4
+            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
+                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
+                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
+                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
+                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
+                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
+                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
+                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
+                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
+                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
+                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
+                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
+                - K60 * s_2q5_p_2q6_p_2q7 - K62 * s_q4_m_q5_m_q6_m_q7
+                - K62 * s_q4_m_q5_m_q6_p_q7 - K63 * s_q4_m_q5_m_q7
+                + K63 * s_q4_m_q5_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
+                - K62 * s_q4_m_q5_p_q6_p_q7 + K63 * s_q4_m_q6_m_q7
+                + K63 * s_q4_m_q6_p_q7 - K63 * s_q4_p_q6_m_q7
+                - K63 * s_q4_p_q6_p_q7 - K62 * s_q4_p_q5_m_q6_m_q7
+                - K62 * s_q4_p_q5_m_q6_p_q7 + K63 * s_q4_p_q5_m_q7
+                - K63 * s_q4_p_q5_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
+                - K62 * s_q4_p_q5_p_q6_p_q7)
+        + qd3
+            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
+                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
+                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
+                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
+                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
+                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
+                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
+                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
+                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
+                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
+                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
+                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
+                - K60 * s_2q5_p_2q6_p_2q7 - K62 * s_q4_m_q5_m_q6_m_q7
+                - K62 * s_q4_m_q5_m_q6_p_q7 - K63 * s_q4_m_q5_m_q7
+                + K63 * s_q4_m_q5_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
+                - K62 * s_q4_m_q5_p_q6_p_q7 + K63 * s_q4_m_q6_m_q7
+                + K63 * s_q4_m_q6_p_q7 - K63 * s_q4_p_q6_m_q7
+                - K63 * s_q4_p_q6_p_q7 - K62 * s_q4_p_q5_m_q6_m_q7
+                - K62 * s_q4_p_q5_m_q6_p_q7 + K63 * s_q4_p_q5_m_q7
+                - K63 * s_q4_p_q5_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
+                - K62 * s_q4_p_q5_p_q6_p_q7)
+        + qd2
+            * (K63 * c_q3_m_q5_m_q7 - K63 * c_q3_m_q5_p_q7
+                + K63 * c_q3_p_q5_m_q7 - K63 * c_q3_p_q5_p_q7
+                + K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
+                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
+                + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K110 * c_q3_p_q4_m_q5_m_q7
+                + K67 * s_q3_p_q4_m_q5_m_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
+                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
+                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_p_q5_p_q7
+                - K67 * s_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
+                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
+                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
+                + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                - K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
+    let h45 = qd6
+        * (-K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 - K84 * s_q5_m_q6_m_q7
+            + K52 * s_q5_m_q6 + K84 * s_q5_m_q6_p_q7 + K70 * c_q5_m_q6_p_2q7
+            + K69 * s_q5_m_q6_p_2q7 + K103 * c_q5_m_2q7 - K104 * s_q5_m_2q7
+            + K103 * c_q5_p_2q7 + K104 * s_q5_p_2q7 - K70 * c_q5_p_q6_m_2q7
+            + K69 * s_q5_p_q6_m_2q7 + K84 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6
+            - K84 * s_q5_p_q6_p_q7 + K70 * c_q5_p_q6_p_2q7
+            + K69 * s_q5_p_q6_p_2q7)
+        + qd5
+            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7
+                + K59 * c_q5_m_2q6_p_2q7 + K58 * s_q5_m_2q6_p_2q7
+                - K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
+                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 - K84 * s_q5_m_q7
+                - K84 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
+                + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
+                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
+                - K59 * c_q5_p_2q6_p_2q7 - K58 * s_q5_p_2q6_p_2q7)
+        + qd4
+            * (K70 * c_2q7 + K69 * s_2q7 + K98 * s_q6_m_q7 + K98 * s_q6_p_q7
+                - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K59 * c_2q6_p_2q7
+                - K58 * s_2q6_p_2q7 + K67 * c_q5_m_q6_m_q7 + K67 * c_q5_m_q6_p_q7
+                - K101 * c_q5_m_q7 + K101 * c_q5_p_q7 + K67 * c_q5_p_q6_m_q7
+                + K67 * c_q5_p_q6_p_q7 + K61 * c_2q5_m_2q6_m_2q7
+                - K60 * s_2q5_m_2q6_m_2q7 + K61 * c_2q5_m_2q6_p_2q7
+                + K60 * s_2q5_m_2q6_p_2q7 - K70 * c_2q5_m_q6_m_2q7
+                + K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
+                + K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
+                + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7 - K70 * c_2q5_p_q6_m_2q7
+                + K69 * s_2q5_p_q6_m_2q7 + K70 * c_2q5_p_q6_p_2q7
+                + K69 * s_2q5_p_q6_p_2q7 + K61 * c_2q5_p_2q6_m_2q7
+                - K60 * s_2q5_p_2q6_m_2q7 + K61 * c_2q5_p_2q6_p_2q7
+                + K60 * s_2q5_p_2q6_p_2q7)
+        + qd3
+            * (K70 * c_2q7 + K69 * s_2q7 + K98 * s_q6_m_q7 + K98 * s_q6_p_q7
+                - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K59 * c_2q6_p_2q7
+                - K58 * s_2q6_p_2q7 + K67 * c_q5_m_q6_m_q7 + K67 * c_q5_m_q6_p_q7
+                - K101 * c_q5_m_q7 + K101 * c_q5_p_q7 + K67 * c_q5_p_q6_m_q7
+                + K67 * c_q5_p_q6_p_q7 + K61 * c_2q5_m_2q6_m_2q7
+                - K60 * s_2q5_m_2q6_m_2q7 + K61 * c_2q5_m_2q6_p_2q7
+                + K60 * s_2q5_m_2q6_p_2q7 - K70 * c_2q5_m_q6_m_2q7
+                + K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
+                + K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
+                + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7 - K70 * c_2q5_p_q6_m_2q7
+                + K69 * s_2q5_p_q6_m_2q7 + K70 * c_2q5_p_q6_p_2q7
+                + K69 * s_2q5_p_q6_p_2q7 + K61 * c_2q5_p_2q6_m_2q7
+                - K60 * s_2q5_p_2q6_m_2q7 + K61 * c_2q5_p_2q6_p_2q7
+                + K60 * s_2q5_p_2q6_p_2q7 + K63 * s_q4_m_q5_m_q7
+                - K63 * s_q4_m_q5_p_q7 - K63 * s_q4_m_q6_m_q7
+                - K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7
+                + K63 * s_q4_p_q6_p_q7 - K63 * s_q4_p_q5_m_q7
+                + K63 * s_q4_p_q5_p_q7)
+        + qd2
+            * (-K63 * c_q3_m_q5_m_q7 + K63 * c_q3_m_q5_p_q7
+                - K63 * c_q3_p_q5_m_q7 + K63 * c_q3_p_q5_p_q7
+                - K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
+                + K49 * c_q3_p_q4_m_2q5_p_2q7 - K50 * s_q3_p_q4_m_2q5_p_2q7
+                - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_m_q5_m_q7
+                - K67 * s_q3_p_q4_m_q5_m_q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
+                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K52 * c_q3_p_q4_m_q6 - K52 * c_q3_p_q4_p_q6
+                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K110 * c_q3_p_q4_p_q5_p_q7
+                + K67 * s_q3_p_q4_p_q5_p_q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
+                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K49 * c_q3_p_q4_p_2q5_m_2q7 + K50 * s_q3_p_q4_p_2q5_m_2q7
+                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
+                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                + K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
+    let h20 = qd7
+        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7
+            + K52 * s_q5_m_q6 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
+            - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7
+            - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
+            - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7
+            - K69 * s_q5_p_q6_p_2q7 - K63 * s_q4_m_q6_m_q7 - K63 * s_q4_m_q6_p_q7
+            - K63 * s_q4_p_q6_m_q7 - K63 * s_q4_p_q6_p_q7)
+        + qd6
+            * (K105 * c6 + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
+                + K94 * s_q5_m_q6_m_q7 - K22 * s_q5_m_q6 + K70 * c_q5_m_q6_p_2q7
+                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
+                + K69 * s_q5_p_q6_m_2q7 + K94 * s_q5_p_q6_m_q7 + K22 * s_q5_p_q6
+                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
+                - K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6
+                - K63 * s_q4_m_q6_m_q7 + K46 * s_q4_m_q6 + K63 * s_q4_m_q6_p_q7
+                + K63 * s_q4_p_q6_m_q7 + K46 * s_q4_p_q6 - K63 * s_q4_p_q6_p_q7
+                - K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+        + qd5
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
+                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
+                + K58 * s_q5_m_2q6_p_2q7 - K75 * s_q5_m_q6_m_q7 + K22 * s_q5_m_q6
+                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
+                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K75 * s_q5_p_q6_m_q7
+                + K22 * s_q5_p_q6 - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
+                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
+                + K58 * s_q5_p_2q6_p_2q7 - K26 * s_q4_m_q5_m_q6
+                - K26 * s_q4_m_q5_p_q6 + K26 * s_q4_p_q5_m_q6
+                + K26 * s_q4_p_q5_p_q6)
+        + qd4
+            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
+                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
+                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
+                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
+                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
+                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
+                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
+                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
+                + K26 * s_q4_m_q5_p_q6 + K63 * s_q4_m_q6_m_q7 - K46 * s_q4_m_q6
+                - K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7 + K46 * s_q4_p_q6
+                - K63 * s_q4_p_q6_p_q7 + K26 * s_q4_p_q5_m_q6
+                + K26 * s_q4_p_q5_p_q6)
+        + qd3
+            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
+                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
+                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
+                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
+                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
+                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
+                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
+                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
+                + K26 * s_q4_m_q5_p_q6 + K63 * s_q4_m_q6_m_q7 - K46 * s_q4_m_q6
+                - K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7 + K46 * s_q4_p_q6
+                - K63 * s_q4_p_q6_p_q7 + K26 * s_q4_p_q5_m_q6
+                + K26 * s_q4_p_q5_p_q6)
+        + qd2
+            * (-K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
+                + K26 * c_q3_p_q5_p_q6 + K28 * c_q3_p_q4_m_q5_m_2q6
+                + K27 * s_q3_p_q4_m_q5_m_2q6 - K34 * c_q3_p_q4_m_q5_m_q6
+                - K33 * s_q3_p_q4_m_q5_m_q6 + K106 * c_q3_p_q4_m_q5
+                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
+                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
+                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
+                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
+                - K106 * c_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
+                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
+                + K27 * s_q3_p_q4_p_q5_p_2q6);
+    let h28 = qd7
+        * (K101 * c_q6_m_q7 - K101 * c_q6_p_q7 - K83 * s_q5_m_q6_m_q7
+            - K94 * s_q5_m_q6_p_q7 + K107 * s_q5_m_q7 - K108 * s_q5_p_q7
+            - K83 * s_q5_p_q6_m_q7 - K94 * s_q5_p_q6_p_q7)
+        + qd6
+            * (-K101 * c_q6_m_q7 - K101 * c_q6_p_q7 + K70 * c_q5_m_q6_m_2q7
+                - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7 + K52 * s_q5_m_q6
+                + K75 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7
+                - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7
+                - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7
+                - K69 * s_q5_p_q6_m_2q7 - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6
+                - K75 * s_q5_p_q6_p_q7 - K70 * c_q5_p_q6_p_2q7
+                - K69 * s_q5_p_q6_p_2q7)
+        + qd5
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
+                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
+                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
+                + K109 * s_q5_m_q6_m_q7 - K52 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
+                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K95 * s_q5_m_q7
+                - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
+                + K109 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
+                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
+                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
+                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+        + qd4
+            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
+                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
+                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
+                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
+                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
+                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
+                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
+                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
+                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
+                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
+                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
+                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
+                - K60 * s_2q5_p_2q6_p_2q7)
+        + qd3
+            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
+                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
+                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
+                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
+                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
+                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
+                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
+                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
+                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
+                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
+                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
+                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
+                - K60 * s_2q5_p_2q6_p_2q7)
+        + qd2
+            * (K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
+                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
+                + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K110 * c_q3_p_q4_m_q5_m_q7
+                + K67 * s_q3_p_q4_m_q5_m_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
+                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
+                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_p_q5_p_q7
+                - K67 * s_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
+                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
+                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
+                + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                - K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
     let s_2q3 = s3 * c3 + c3 * s3;
     let c_2q3_p_q4_m_q5_m_q6 = c_q3_p_q4_m_q5_m_q6 * c3 - s_q3_p_q4_m_q5_m_q6 * s3;
     let s_2q3_p_q4_m_q5_m_q6 = s_q3_p_q4_m_q5_m_q6 * c3 + c_q3_p_q4_m_q5_m_q6 * s3;
@@ -2844,6 +3341,43 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
         - s_2q3_p_2q4_p_2q5_p_q7 * s7;
     let s_2q3_p_2q4_p_2q5_p_2q7 = s_2q3_p_2q4_p_2q5_p_q7 * c7
         + c_2q3_p_2q4_p_2q5_p_q7 * s7;
+    let h42 = qd7 * (-K117 * s7) + qd6 * (-XY7 * c_2q7 - K116 * s_2q7)
+        + qd5
+            * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 + K113 * s_q6_m_q7
+                + K115 * s6 - K113 * s_q6_p_q7 + K103 * c_q6_p_2q7
+                + K104 * s_q6_p_2q7)
+        + qd4
+            * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
+                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
+                + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
+                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
+                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
+        + qd3
+            * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
+                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
+                + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
+                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
+                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
+        + qd2
+            * (K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_m_q5_m_2q7
+                + K70 * s_q3_p_q4_m_q5_m_2q7 - K69 * c_q3_p_q4_m_q5_p_2q7
+                + K70 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
+                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K69 * c_q3_p_q4_m_q6_m_2q7 - K70 * s_q3_p_q4_m_q6_m_2q7
+                - K52 * c_q3_p_q4_m_q6 - K69 * c_q3_p_q4_m_q6_p_2q7
+                + K70 * s_q3_p_q4_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q6_m_2q7
+                + K70 * s_q3_p_q4_p_q6_m_2q7 + K52 * c_q3_p_q4_p_q6
+                + K69 * c_q3_p_q4_p_q6_p_2q7 - K70 * s_q3_p_q4_p_q6_p_2q7
+                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K69 * c_q3_p_q4_p_q5_m_2q7
+                - K70 * s_q3_p_q4_p_q5_m_2q7 + K69 * c_q3_p_q4_p_q5_p_2q7
+                - K70 * s_q3_p_q4_p_q5_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
+                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7);
     let c_2q3_p_2q4_p_2q5_p_q6_m_2q7 = c_2q3_p_2q4_p_q5_p_q6_m_2q7 * c5
         - s_2q3_p_2q4_p_q5_p_q6_m_2q7 * s5;
     let s_2q3_p_2q4_p_2q5_p_q6_m_2q7 = s_2q3_p_2q4_p_q5_p_q6_m_2q7 * c5
@@ -2856,6 +3390,214 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
         - s_2q3_p_2q4_p_q5_p_2q6 * s5;
     let s_2q3_p_2q4_p_2q5_p_2q6 = s_2q3_p_2q4_p_q5_p_2q6 * c5
         + c_2q3_p_2q4_p_q5_p_2q6 * s5;
+    let h30 = qd7
+        * (-K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+            + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+            - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K81 * c_q3_p_q4_m_q5_m_q7
+            - K81 * c_q3_p_q4_m_q5_p_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
+            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+            - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+            + K58 * c_q3_p_q4_m_2q6_m_2q7 + K59 * s_q3_p_q4_m_2q6_m_2q7
+            - K58 * c_q3_p_q4_m_2q6_p_2q7 + K59 * s_q3_p_q4_m_2q6_p_2q7
+            - K69 * c_q3_p_q4_m_2q7 - K70 * s_q3_p_q4_m_2q7 + K69 * c_q3_p_q4_p_2q7
+            - K70 * s_q3_p_q4_p_2q7 + K58 * c_q3_p_q4_p_2q6_m_2q7
+            + K59 * s_q3_p_q4_p_2q6_m_2q7 - K58 * c_q3_p_q4_p_2q6_p_2q7
+            + K59 * s_q3_p_q4_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+            - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+            - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
+            + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_m_q6
+            + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7
+            - K81 * c_q3_p_q4_p_q5_m_q7 - K81 * c_q3_p_q4_p_q5_p_q7
+            - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
+            + K51 * c_q3_p_q4_p_q5_p_q6 - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
+            + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+            + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+            + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+        + qd6
+            * (-K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
+                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K58 * c_q3_p_q4_m_q5_m_2q7 - K59 * s_q3_p_q4_m_q5_m_2q7
+                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_2q7
+                + K59 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K58 * c_q3_p_q4_m_2q6_m_2q7
+                + K59 * s_q3_p_q4_m_2q6_m_2q7 - K72 * c_q3_p_q4_m_2q6
+                - K73 * s_q3_p_q4_m_2q6 + K58 * c_q3_p_q4_m_2q6_p_2q7
+                - K59 * s_q3_p_q4_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_2q6_m_2q7
+                - K59 * s_q3_p_q4_p_2q6_m_2q7 + K72 * c_q3_p_q4_p_2q6
+                - K73 * s_q3_p_q4_p_2q6 - K58 * c_q3_p_q4_p_2q6_p_2q7
+                + K59 * s_q3_p_q4_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
+                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_2q7
+                - K59 * s_q3_p_q4_p_q5_m_2q7 - K53 * c_q3_p_q4_p_q5
+                - K58 * c_q3_p_q4_p_q5_p_2q7 + K59 * s_q3_p_q4_p_q5_p_2q7
+                + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
+                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+        + qd4
+            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
+                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
+                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
+                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
+                - K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
+                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
+                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K75 * c_q3_p_q4_m_q5_m_q7
+                - K67 * s_q3_p_q4_m_q5_m_q7 + K55 * c_q3_p_q4_m_q5
+                + K56 * s_q3_p_q4_m_q5 - K75 * c_q3_p_q4_m_q5_p_q7
+                - K67 * s_q3_p_q4_m_q5_p_q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_q6
+                - K33 * s_q3_p_q4_m_q5_p_q6 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K60 * c_q3_p_q4_m_2q6_m_2q7
+                - K61 * s_q3_p_q4_m_2q6_m_2q7 + K28 * c_q3_p_q4_m_2q6
+                + K27 * s_q3_p_q4_m_2q6 - K60 * c_q3_p_q4_m_2q6_p_2q7
+                + K61 * s_q3_p_q4_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_2q7
+                + K59 * s_q3_p_q4_m_2q7 - K54 * c_q3_p_q4 + K58 * c_q3_p_q4_p_2q7
+                - K59 * s_q3_p_q4_p_2q7 - K60 * c_q3_p_q4_p_2q6_m_2q7
+                - K61 * s_q3_p_q4_p_2q6_m_2q7 + K28 * c_q3_p_q4_p_2q6
+                - K27 * s_q3_p_q4_p_2q6 - K60 * c_q3_p_q4_p_2q6_p_2q7
+                + K61 * s_q3_p_q4_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
+                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_m_q6
+                + K33 * s_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K75 * c_q3_p_q4_p_q5_m_q7
+                + K67 * s_q3_p_q4_p_q5_m_q7 - K55 * c_q3_p_q4_p_q5
+                - K56 * s_q3_p_q4_p_q5 + K75 * c_q3_p_q4_p_q5_p_q7
+                + K67 * s_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_p_q6
+                - K33 * s_q3_p_q4_p_q5_p_q6 - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_p_2q6
+                - K27 * s_q3_p_q4_p_q5_p_2q6 - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 + K38 * c_q3_p_q4_p_2q5_m_2q6
+                + K37 * s_q3_p_q4_p_2q5_m_2q6 + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - K49 * c_q3_p_q4_p_2q5_m_2q7
+                - K50 * s_q3_p_q4_p_2q5_m_2q7 + K35 * c_q3_p_q4_p_2q5
+                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
+                + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K38 * c_q3_p_q4_p_2q5_p_2q6 - K37 * s_q3_p_q4_p_2q5_p_2q6)
+        + qd3
+            * (K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
+                - K26 * c_q3_p_q5_p_q6 + K38 * c_q3_p_q4_m_2q5_m_2q6
+                + K37 * s_q3_p_q4_m_2q5_m_2q6 - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - K49 * c_q3_p_q4_m_2q5_m_2q7
+                - K50 * s_q3_p_q4_m_2q5_m_2q7 + K35 * c_q3_p_q4_m_2q5
+                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
+                - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
+                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
+                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
+                - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K75 * c_q3_p_q4_m_q5_m_q7 - K67 * s_q3_p_q4_m_q5_m_q7
+                + K55 * c_q3_p_q4_m_q5 + K56 * s_q3_p_q4_m_q5
+                - K75 * c_q3_p_q4_m_q5_p_q7 - K67 * s_q3_p_q4_m_q5_p_q7
+                - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7
+                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
+                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
+                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K60 * c_q3_p_q4_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_2q6_m_2q7
+                + K28 * c_q3_p_q4_m_2q6 + K27 * s_q3_p_q4_m_2q6
+                - K60 * c_q3_p_q4_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_2q6_p_2q7
+                + K58 * c_q3_p_q4_m_2q7 + K59 * s_q3_p_q4_m_2q7 - K54 * c_q3_p_q4
+                + K58 * c_q3_p_q4_p_2q7 - K59 * s_q3_p_q4_p_2q7
+                - K60 * c_q3_p_q4_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_2q6_m_2q7
+                + K28 * c_q3_p_q4_p_2q6 - K27 * s_q3_p_q4_p_2q6
+                - K60 * c_q3_p_q4_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_2q6_p_2q7
+                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
+                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
+                + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7
+                + K75 * c_q3_p_q4_p_q5_m_q7 + K67 * s_q3_p_q4_p_q5_m_q7
+                - K55 * c_q3_p_q4_p_q5 - K56 * s_q3_p_q4_p_q5
+                + K75 * c_q3_p_q4_p_q5_p_q7 + K67 * s_q3_p_q4_p_q5_p_q7
+                + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
+                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
+                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
+                + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
+                + K35 * c_q3_p_q4_p_2q5 - K49 * c_q3_p_q4_p_2q5_p_2q7
+                + K50 * s_q3_p_q4_p_2q5_p_2q7 + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_p_2q5_p_2q6
+                - K37 * s_q3_p_q4_p_2q5_p_2q6)
+        + qd2
+            * (-K37 * c_2q5_m_2q6 + K38 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
+                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
+                - K58 * s_2q5_m_q6_p_2q7 + K50 * c_2q5_m_2q7 - K49 * s_2q5_m_2q7
+                + K35 * s_2q5 - K50 * c_2q5_p_2q7 - K49 * s_2q5_p_2q7
+                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
+                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
+                + K37 * c_2q5_p_2q6 + K38 * s_2q5_p_2q6 - K23 * s_q4_m_q5_m_q6
+                + K23 * s_q4_m_q5_p_q6 + K23 * s_q4_p_q5_m_q6
+                - K23 * s_q4_p_q5_p_q6 - K12 * s_q3_p_q4_m_q5_m_q6
+                + K17 * s_q3_p_q4_m_q5_m_q7 - K57 * s_q3_p_q4_m_q5
+                + K17 * s_q3_p_q4_m_q5_p_q7 + K12 * s_q3_p_q4_m_q5_p_q6
+                + K12 * s_q3_p_q4_p_q5_m_q6 + K17 * s_q3_p_q4_p_q5_m_q7
+                - K57 * s_q3_p_q4_p_q5 + K17 * s_q3_p_q4_p_q5_p_q7
+                - K12 * s_q3_p_q4_p_q5_p_q6 - K25 * s_2q3_p_q4_m_q5_m_q6
+                + K25 * s_2q3_p_q4_m_q5_p_q6 + K25 * s_2q3_p_q4_p_q5_m_q6
+                - K25 * s_2q3_p_q4_p_q5_p_q6 + K111 * c_2q3_p_2q4_m_2q5_m_2q6
+                - K112 * s_2q3_p_2q4_m_2q5_m_2q6 - K88 * c_2q3_p_2q4_m_2q5_m_2q7
+                + K89 * s_2q3_p_2q4_m_2q5_m_2q7 - K36 * s_2q3_p_2q4_m_2q5
+                + K88 * c_2q3_p_2q4_m_2q5_p_2q7 + K89 * s_2q3_p_2q4_m_2q5_p_2q7
+                - K111 * c_2q3_p_2q4_m_2q5_p_2q6 - K112 * s_2q3_p_2q4_m_2q5_p_2q6
+                - K37 * c_2q3_p_2q4_m_q5_m_2q6 + K38 * s_2q3_p_2q4_m_q5_m_2q6
+                + K29 * c_2q3_p_2q4_m_q5_m_q6 - K30 * s_2q3_p_2q4_m_q5_m_q6
+                - K29 * c_2q3_p_2q4_m_q5_p_q6 + K30 * s_2q3_p_2q4_m_q5_p_q6
+                - K37 * c_2q3_p_2q4_m_q5_p_2q6 - K38 * s_2q3_p_2q4_m_q5_p_2q6
+                + K37 * c_2q3_p_2q4_p_q5_m_2q6 - K38 * s_2q3_p_2q4_p_q5_m_2q6
+                - K29 * c_2q3_p_2q4_p_q5_m_q6 + K30 * s_2q3_p_2q4_p_q5_m_q6
+                + K29 * c_2q3_p_2q4_p_q5_p_q6 - K30 * s_2q3_p_2q4_p_q5_p_q6
+                + K37 * c_2q3_p_2q4_p_q5_p_2q6 + K38 * s_2q3_p_2q4_p_q5_p_2q6
+                - K111 * c_2q3_p_2q4_p_2q5_m_2q6 + K112 * s_2q3_p_2q4_p_2q5_m_2q6
+                + K88 * c_2q3_p_2q4_p_2q5_m_2q7 - K89 * s_2q3_p_2q4_p_2q5_m_2q7
+                + K36 * s_2q3_p_2q4_p_2q5 - K88 * c_2q3_p_2q4_p_2q5_p_2q7
+                - K89 * s_2q3_p_2q4_p_2q5_p_2q7 + K111 * c_2q3_p_2q4_p_2q5_p_2q6
+                + K112 * s_2q3_p_2q4_p_2q5_p_2q6);
     let s_q2_m_q3_m_q4_m_q5_m_q6_m_q7 = -s_q3_p_q4_p_q5_p_q6_p_q7 * c2
         + c_q3_p_q4_p_q5_p_q6_p_q7 * s2;
     let s_q2_m_q3_m_q4_m_q5_m_q6 = -s_q3_p_q4_p_q5_p_q6 * c2 + c_q3_p_q4_p_q5_p_q6 * s2;
@@ -2940,135 +3682,6 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
     let s_q2_p_q3_p_q4_p_q5_p_q6_m_q7 = s_q3_p_q4_p_q5_p_q6_m_q7 * c2
         + c_q3_p_q4_p_q5_p_q6_m_q7 * s2;
     let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c2 + c_q3_p_q4_p_q5_p_q6 * s2;
-    let s_q2_p_q3_p_q4_p_q5_p_q6_p_q7 = s_q3_p_q4_p_q5_p_q6_p_q7 * c2
-        + c_q3_p_q4_p_q5_p_q6_p_q7 * s2;
-    let h2 = qd6
-        * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-            + K13 * s_q2_m_q3_m_q4_m_q6 - K13 * s_q2_m_q3_m_q4_p_q6
-            + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-            - K13 * c_q2_m_q5_m_q6 - K13 * c_q2_m_q5_p_q6 + K13 * c_q2_p_q5_m_q6
-            + K13 * c_q2_p_q5_p_q6 - K12 * s_q2_p_q3_p_q4_m_q5_m_q6
-            - K12 * s_q2_p_q3_p_q4_m_q5_p_q6 + K13 * s_q2_p_q3_p_q4_m_q6
-            - K13 * s_q2_p_q3_p_q4_p_q6 - K12 * s_q2_p_q3_p_q4_p_q5_m_q6
-            - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd5
-            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K13 * c_q2_m_q5_m_q6 + K13 * c_q2_m_q5_p_q6
-                - K13 * c_q2_p_q5_m_q6 + K13 * c_q2_p_q5_p_q6
-                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 + K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd4
-            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K13 * s_q2_m_q3_m_q4_m_q6 + K14 * c_q2_m_q3_m_q4
-                + K15 * s_q2_m_q3_m_q4 + K13 * s_q2_m_q3_m_q4_p_q6
-                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
-                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd3
-            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K13 * s_q2_m_q3_m_q4_m_q6 + K14 * c_q2_m_q3_m_q4
-                + K15 * s_q2_m_q3_m_q4 + K13 * s_q2_m_q3_m_q4_p_q6
-                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K16 * s_q2_m_q3 + K16 * s_q2_p_q3
-                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
-                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd2
-            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K13 * s_q2_m_q3_m_q4_m_q6 - K14 * c_q2_m_q3_m_q4
-                - K15 * s_q2_m_q3_m_q4 - K13 * s_q2_m_q3_m_q4_p_q6
-                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K16 * s_q2_m_q3 + K13 * c_q2_m_q5_m_q6 - K13 * c_q2_m_q5_p_q6
-                + MX2R * s2 - K13 * c_q2_p_q5_m_q6 + K13 * c_q2_p_q5_p_q6
-                + K16 * s_q2_p_q3 + K12 * s_q2_p_q3_p_q4_m_q5_m_q6
-                - K12 * s_q2_p_q3_p_q4_m_q5_p_q6 - K13 * s_q2_p_q3_p_q4_m_q6
-                + K14 * c_q2_p_q3_p_q4 - K15 * s_q2_p_q3_p_q4
-                - K13 * s_q2_p_q3_p_q4_p_q6 + K12 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - K12 * s_q2_p_q3_p_q4_p_q5_p_q6);
-    let h3 = qd6
-        * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-            - K13 * s_q2_m_q3_m_q4_m_q6 + K13 * s_q2_m_q3_m_q4_p_q6
-            - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-            - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + K13 * s_q2_p_q3_p_q4_m_q6 - K13 * s_q2_p_q3_p_q4_p_q6
-            - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd5
-            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 + K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd4
-            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K13 * s_q2_m_q3_m_q4_m_q6 - K14 * c_q2_m_q3_m_q4
-                - K15 * s_q2_m_q3_m_q4 - K13 * s_q2_m_q3_m_q4_p_q6
-                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
-                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd3
-            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K13 * s_q2_m_q3_m_q4_m_q6 - K14 * c_q2_m_q3_m_q4
-                - K15 * s_q2_m_q3_m_q4 - K13 * s_q2_m_q3_m_q4_p_q6
-                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K16 * s_q2_m_q3 + K16 * s_q2_p_q3
-                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
-                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd2
-            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K13 * s_q2_m_q3_m_q4_m_q6 + K14 * c_q2_m_q3_m_q4
-                + K15 * s_q2_m_q3_m_q4 + K13 * s_q2_m_q3_m_q4_p_q6
-                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K16 * s_q2_m_q3 + K16 * s_q2_p_q3
-                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
-                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6);
-    let h4 = qd6
-        * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-            - K13 * s_q2_m_q3_m_q4_m_q6 + K13 * s_q2_m_q3_m_q4_p_q6
-            - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-            - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + K13 * s_q2_p_q3_p_q4_m_q6 - K13 * s_q2_p_q3_p_q4_p_q6
-            - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd5
-            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 + K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd4
-            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K13 * s_q2_m_q3_m_q4_m_q6 - K14 * c_q2_m_q3_m_q4
-                - K15 * s_q2_m_q3_m_q4 - K13 * s_q2_m_q3_m_q4_p_q6
-                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
-                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd3
-            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K13 * s_q2_m_q3_m_q4_m_q6 - K14 * c_q2_m_q3_m_q4
-                - K15 * s_q2_m_q3_m_q4 - K13 * s_q2_m_q3_m_q4_p_q6
-                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
-                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd2
-            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K13 * s_q2_m_q3_m_q4_m_q6 + K14 * c_q2_m_q3_m_q4
-                + K15 * s_q2_m_q3_m_q4 + K13 * s_q2_m_q3_m_q4_p_q6
-                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
-                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6);
     let h5 = qd7
         * (K17 * s_q2_m_q3_m_q4_m_q5_m_q7 - K17 * s_q2_m_q3_m_q4_m_q5_p_q7
             + K17 * s_q2_m_q3_m_q4_p_q5_m_q7 - K17 * s_q2_m_q3_m_q4_p_q5_p_q7
@@ -3145,82 +3758,8 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
                 + K17 * s_q2_p_q3_p_q4_m_q5_p_q7 + K12 * s_q2_p_q3_p_q4_m_q5_p_q6
                 + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 + K17 * s_q2_p_q3_p_q4_p_q5_m_q7
                 + K17 * s_q2_p_q3_p_q4_p_q5_p_q7 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6);
-    let h6 = qd7
-        * (K17 * s_q2_m_q3_m_q4_m_q6_m_q7 + K17 * s_q2_m_q3_m_q4_m_q6_p_q7
-            + K17 * s_q2_m_q3_m_q4_p_q6_m_q7 + K17 * s_q2_m_q3_m_q4_p_q6_p_q7
-            - K17 * c_q2_m_q5_m_q6_m_q7 - K17 * c_q2_m_q5_m_q6_p_q7
-            + K17 * c_q2_m_q5_p_q6_m_q7 + K17 * c_q2_m_q5_p_q6_p_q7
-            + K17 * c_q2_p_q5_m_q6_m_q7 + K17 * c_q2_p_q5_m_q6_p_q7
-            - K17 * c_q2_p_q5_p_q6_m_q7 - K17 * c_q2_p_q5_p_q6_p_q7
-            + K17 * s_q2_p_q3_p_q4_m_q6_m_q7 + K17 * s_q2_p_q3_p_q4_m_q6_p_q7
-            + K17 * s_q2_p_q3_p_q4_p_q6_m_q7 + K17 * s_q2_p_q3_p_q4_p_q6_p_q7)
-        + qd6
-            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K17 * s_q2_m_q3_m_q4_m_q6_m_q7 - K13 * s_q2_m_q3_m_q4_m_q6
-                - K17 * s_q2_m_q3_m_q4_m_q6_p_q7 - K17 * s_q2_m_q3_m_q4_p_q6_m_q7
-                - K13 * s_q2_m_q3_m_q4_p_q6 + K17 * s_q2_m_q3_m_q4_p_q6_p_q7
-                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K17 * c_q2_m_q5_m_q6_m_q7 + K13 * c_q2_m_q5_m_q6
-                + K17 * c_q2_m_q5_m_q6_p_q7 - K17 * c_q2_m_q5_p_q6_m_q7
-                - K13 * c_q2_m_q5_p_q6 + K17 * c_q2_m_q5_p_q6_p_q7
-                + K17 * c_q2_p_q5_m_q6_m_q7 - K13 * c_q2_p_q5_m_q6
-                - K17 * c_q2_p_q5_m_q6_p_q7 + K17 * c_q2_p_q5_p_q6_m_q7
-                + K13 * c_q2_p_q5_p_q6 - K17 * c_q2_p_q5_p_q6_p_q7
-                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K17 * s_q2_p_q3_p_q4_m_q6_m_q7 - K13 * s_q2_p_q3_p_q4_m_q6
-                - K17 * s_q2_p_q3_p_q4_m_q6_p_q7 - K17 * s_q2_p_q3_p_q4_p_q6_m_q7
-                - K13 * s_q2_p_q3_p_q4_p_q6 + K17 * s_q2_p_q3_p_q4_p_q6_p_q7
-                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd5
-            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K17 * c_q2_m_q5_m_q6_m_q7 + K13 * c_q2_m_q5_m_q6
-                + K17 * c_q2_m_q5_m_q6_p_q7 + K17 * c_q2_m_q5_p_q6_m_q7
-                + K13 * c_q2_m_q5_p_q6 - K17 * c_q2_m_q5_p_q6_p_q7
-                - K17 * c_q2_p_q5_m_q6_m_q7 + K13 * c_q2_p_q5_m_q6
-                + K17 * c_q2_p_q5_m_q6_p_q7 + K17 * c_q2_p_q5_p_q6_m_q7
-                + K13 * c_q2_p_q5_p_q6 - K17 * c_q2_p_q5_p_q6_p_q7
-                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 + K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd4
-            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K17 * s_q2_m_q3_m_q4_m_q6_m_q7 - K13 * s_q2_m_q3_m_q4_m_q6
-                - K17 * s_q2_m_q3_m_q4_m_q6_p_q7 + K17 * s_q2_m_q3_m_q4_p_q6_m_q7
-                + K13 * s_q2_m_q3_m_q4_p_q6 - K17 * s_q2_m_q3_m_q4_p_q6_p_q7
-                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K17 * s_q2_p_q3_p_q4_m_q6_m_q7 + K13 * s_q2_p_q3_p_q4_m_q6
-                + K17 * s_q2_p_q3_p_q4_m_q6_p_q7 - K17 * s_q2_p_q3_p_q4_p_q6_m_q7
-                - K13 * s_q2_p_q3_p_q4_p_q6 + K17 * s_q2_p_q3_p_q4_p_q6_p_q7
-                - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd3
-            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                + K17 * s_q2_m_q3_m_q4_m_q6_m_q7 - K13 * s_q2_m_q3_m_q4_m_q6
-                - K17 * s_q2_m_q3_m_q4_m_q6_p_q7 + K17 * s_q2_m_q3_m_q4_p_q6_m_q7
-                + K13 * s_q2_m_q3_m_q4_p_q6 - K17 * s_q2_m_q3_m_q4_p_q6_p_q7
-                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K17 * s_q2_p_q3_p_q4_m_q6_m_q7 + K13 * s_q2_p_q3_p_q4_m_q6
-                + K17 * s_q2_p_q3_p_q4_m_q6_p_q7 - K17 * s_q2_p_q3_p_q4_p_q6_m_q7
-                - K13 * s_q2_p_q3_p_q4_p_q6 + K17 * s_q2_p_q3_p_q4_p_q6_p_q7
-                - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd2
-            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
-                - K17 * s_q2_m_q3_m_q4_m_q6_m_q7 + K13 * s_q2_m_q3_m_q4_m_q6
-                + K17 * s_q2_m_q3_m_q4_m_q6_p_q7 - K17 * s_q2_m_q3_m_q4_p_q6_m_q7
-                - K13 * s_q2_m_q3_m_q4_p_q6 + K17 * s_q2_m_q3_m_q4_p_q6_p_q7
-                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
-                + K17 * c_q2_m_q5_m_q6_m_q7 - K13 * c_q2_m_q5_m_q6
-                - K17 * c_q2_m_q5_m_q6_p_q7 - K17 * c_q2_m_q5_p_q6_m_q7
-                - K13 * c_q2_m_q5_p_q6 + K17 * c_q2_m_q5_p_q6_p_q7
-                - K17 * c_q2_p_q5_m_q6_m_q7 + K13 * c_q2_p_q5_m_q6
-                + K17 * c_q2_p_q5_m_q6_p_q7 + K17 * c_q2_p_q5_p_q6_m_q7
-                + K13 * c_q2_p_q5_p_q6 - K17 * c_q2_p_q5_p_q6_p_q7
-                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K17 * s_q2_p_q3_p_q4_m_q6_m_q7 + K13 * s_q2_p_q3_p_q4_m_q6
-                + K17 * s_q2_p_q3_p_q4_m_q6_p_q7 - K17 * s_q2_p_q3_p_q4_p_q6_m_q7
-                - K13 * s_q2_p_q3_p_q4_p_q6 + K17 * s_q2_p_q3_p_q4_p_q6_p_q7
-                - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6);
+    let s_q2_p_q3_p_q4_p_q5_p_q6_p_q7 = s_q3_p_q4_p_q5_p_q6_p_q7 * c2
+        + c_q3_p_q4_p_q5_p_q6_p_q7 * s2;
     let h7 = qd7
         * (K21 * s_q2_m_q3_m_q4_m_q5_m_q6_m_q7
             - K21 * s_q2_m_q3_m_q4_m_q5_m_q6_p_q7 + K17 * s_q2_m_q3_m_q4_m_q5_m_q7
@@ -3375,6 +3914,209 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
                 - K17 * s_q2_p_q3_p_q4_p_q5_m_q7 + K17 * s_q2_p_q3_p_q4_p_q5_p_q7
                 + K21 * s_q2_p_q3_p_q4_p_q5_p_q6_m_q7
                 + K21 * s_q2_p_q3_p_q4_p_q5_p_q6_p_q7);
+    let h6 = qd7
+        * (K17 * s_q2_m_q3_m_q4_m_q6_m_q7 + K17 * s_q2_m_q3_m_q4_m_q6_p_q7
+            + K17 * s_q2_m_q3_m_q4_p_q6_m_q7 + K17 * s_q2_m_q3_m_q4_p_q6_p_q7
+            - K17 * c_q2_m_q5_m_q6_m_q7 - K17 * c_q2_m_q5_m_q6_p_q7
+            + K17 * c_q2_m_q5_p_q6_m_q7 + K17 * c_q2_m_q5_p_q6_p_q7
+            + K17 * c_q2_p_q5_m_q6_m_q7 + K17 * c_q2_p_q5_m_q6_p_q7
+            - K17 * c_q2_p_q5_p_q6_m_q7 - K17 * c_q2_p_q5_p_q6_p_q7
+            + K17 * s_q2_p_q3_p_q4_m_q6_m_q7 + K17 * s_q2_p_q3_p_q4_m_q6_p_q7
+            + K17 * s_q2_p_q3_p_q4_p_q6_m_q7 + K17 * s_q2_p_q3_p_q4_p_q6_p_q7)
+        + qd6
+            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K17 * s_q2_m_q3_m_q4_m_q6_m_q7 - K13 * s_q2_m_q3_m_q4_m_q6
+                - K17 * s_q2_m_q3_m_q4_m_q6_p_q7 - K17 * s_q2_m_q3_m_q4_p_q6_m_q7
+                - K13 * s_q2_m_q3_m_q4_p_q6 + K17 * s_q2_m_q3_m_q4_p_q6_p_q7
+                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K17 * c_q2_m_q5_m_q6_m_q7 + K13 * c_q2_m_q5_m_q6
+                + K17 * c_q2_m_q5_m_q6_p_q7 - K17 * c_q2_m_q5_p_q6_m_q7
+                - K13 * c_q2_m_q5_p_q6 + K17 * c_q2_m_q5_p_q6_p_q7
+                + K17 * c_q2_p_q5_m_q6_m_q7 - K13 * c_q2_p_q5_m_q6
+                - K17 * c_q2_p_q5_m_q6_p_q7 + K17 * c_q2_p_q5_p_q6_m_q7
+                + K13 * c_q2_p_q5_p_q6 - K17 * c_q2_p_q5_p_q6_p_q7
+                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K17 * s_q2_p_q3_p_q4_m_q6_m_q7 - K13 * s_q2_p_q3_p_q4_m_q6
+                - K17 * s_q2_p_q3_p_q4_m_q6_p_q7 - K17 * s_q2_p_q3_p_q4_p_q6_m_q7
+                - K13 * s_q2_p_q3_p_q4_p_q6 + K17 * s_q2_p_q3_p_q4_p_q6_p_q7
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd5
+            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K17 * c_q2_m_q5_m_q6_m_q7 + K13 * c_q2_m_q5_m_q6
+                + K17 * c_q2_m_q5_m_q6_p_q7 + K17 * c_q2_m_q5_p_q6_m_q7
+                + K13 * c_q2_m_q5_p_q6 - K17 * c_q2_m_q5_p_q6_p_q7
+                - K17 * c_q2_p_q5_m_q6_m_q7 + K13 * c_q2_p_q5_m_q6
+                + K17 * c_q2_p_q5_m_q6_p_q7 + K17 * c_q2_p_q5_p_q6_m_q7
+                + K13 * c_q2_p_q5_p_q6 - K17 * c_q2_p_q5_p_q6_p_q7
+                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 + K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd4
+            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K17 * s_q2_m_q3_m_q4_m_q6_m_q7 - K13 * s_q2_m_q3_m_q4_m_q6
+                - K17 * s_q2_m_q3_m_q4_m_q6_p_q7 + K17 * s_q2_m_q3_m_q4_p_q6_m_q7
+                + K13 * s_q2_m_q3_m_q4_p_q6 - K17 * s_q2_m_q3_m_q4_p_q6_p_q7
+                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K17 * s_q2_p_q3_p_q4_m_q6_m_q7 + K13 * s_q2_p_q3_p_q4_m_q6
+                + K17 * s_q2_p_q3_p_q4_m_q6_p_q7 - K17 * s_q2_p_q3_p_q4_p_q6_m_q7
+                - K13 * s_q2_p_q3_p_q4_p_q6 + K17 * s_q2_p_q3_p_q4_p_q6_p_q7
+                - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd3
+            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K17 * s_q2_m_q3_m_q4_m_q6_m_q7 - K13 * s_q2_m_q3_m_q4_m_q6
+                - K17 * s_q2_m_q3_m_q4_m_q6_p_q7 + K17 * s_q2_m_q3_m_q4_p_q6_m_q7
+                + K13 * s_q2_m_q3_m_q4_p_q6 - K17 * s_q2_m_q3_m_q4_p_q6_p_q7
+                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K17 * s_q2_p_q3_p_q4_m_q6_m_q7 + K13 * s_q2_p_q3_p_q4_m_q6
+                + K17 * s_q2_p_q3_p_q4_m_q6_p_q7 - K17 * s_q2_p_q3_p_q4_p_q6_m_q7
+                - K13 * s_q2_p_q3_p_q4_p_q6 + K17 * s_q2_p_q3_p_q4_p_q6_p_q7
+                - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd2
+            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K17 * s_q2_m_q3_m_q4_m_q6_m_q7 + K13 * s_q2_m_q3_m_q4_m_q6
+                + K17 * s_q2_m_q3_m_q4_m_q6_p_q7 - K17 * s_q2_m_q3_m_q4_p_q6_m_q7
+                - K13 * s_q2_m_q3_m_q4_p_q6 + K17 * s_q2_m_q3_m_q4_p_q6_p_q7
+                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K17 * c_q2_m_q5_m_q6_m_q7 - K13 * c_q2_m_q5_m_q6
+                - K17 * c_q2_m_q5_m_q6_p_q7 - K17 * c_q2_m_q5_p_q6_m_q7
+                - K13 * c_q2_m_q5_p_q6 + K17 * c_q2_m_q5_p_q6_p_q7
+                - K17 * c_q2_p_q5_m_q6_m_q7 + K13 * c_q2_p_q5_m_q6
+                + K17 * c_q2_p_q5_m_q6_p_q7 + K17 * c_q2_p_q5_p_q6_m_q7
+                + K13 * c_q2_p_q5_p_q6 - K17 * c_q2_p_q5_p_q6_p_q7
+                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K17 * s_q2_p_q3_p_q4_m_q6_m_q7 + K13 * s_q2_p_q3_p_q4_m_q6
+                + K17 * s_q2_p_q3_p_q4_m_q6_p_q7 - K17 * s_q2_p_q3_p_q4_p_q6_m_q7
+                - K13 * s_q2_p_q3_p_q4_p_q6 + K17 * s_q2_p_q3_p_q4_p_q6_p_q7
+                - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6);
+    let h2 = qd6
+        * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+            + K13 * s_q2_m_q3_m_q4_m_q6 - K13 * s_q2_m_q3_m_q4_p_q6
+            + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+            - K13 * c_q2_m_q5_m_q6 - K13 * c_q2_m_q5_p_q6 + K13 * c_q2_p_q5_m_q6
+            + K13 * c_q2_p_q5_p_q6 - K12 * s_q2_p_q3_p_q4_m_q5_m_q6
+            - K12 * s_q2_p_q3_p_q4_m_q5_p_q6 + K13 * s_q2_p_q3_p_q4_m_q6
+            - K13 * s_q2_p_q3_p_q4_p_q6 - K12 * s_q2_p_q3_p_q4_p_q5_m_q6
+            - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd5
+            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K13 * c_q2_m_q5_m_q6 + K13 * c_q2_m_q5_p_q6
+                - K13 * c_q2_p_q5_m_q6 + K13 * c_q2_p_q5_p_q6
+                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 + K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd4
+            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K13 * s_q2_m_q3_m_q4_m_q6 + K14 * c_q2_m_q3_m_q4
+                + K15 * s_q2_m_q3_m_q4 + K13 * s_q2_m_q3_m_q4_p_q6
+                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
+                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd3
+            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K13 * s_q2_m_q3_m_q4_m_q6 + K14 * c_q2_m_q3_m_q4
+                + K15 * s_q2_m_q3_m_q4 + K13 * s_q2_m_q3_m_q4_p_q6
+                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K16 * s_q2_m_q3 + K16 * s_q2_p_q3
+                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
+                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd2
+            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K13 * s_q2_m_q3_m_q4_m_q6 - K14 * c_q2_m_q3_m_q4
+                - K15 * s_q2_m_q3_m_q4 - K13 * s_q2_m_q3_m_q4_p_q6
+                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K16 * s_q2_m_q3 + K13 * c_q2_m_q5_m_q6 - K13 * c_q2_m_q5_p_q6
+                + MX2R * s2 - K13 * c_q2_p_q5_m_q6 + K13 * c_q2_p_q5_p_q6
+                + K16 * s_q2_p_q3 + K12 * s_q2_p_q3_p_q4_m_q5_m_q6
+                - K12 * s_q2_p_q3_p_q4_m_q5_p_q6 - K13 * s_q2_p_q3_p_q4_m_q6
+                + K14 * c_q2_p_q3_p_q4 - K15 * s_q2_p_q3_p_q4
+                - K13 * s_q2_p_q3_p_q4_p_q6 + K12 * s_q2_p_q3_p_q4_p_q5_m_q6
+                - K12 * s_q2_p_q3_p_q4_p_q5_p_q6);
+    let h3 = qd6
+        * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+            - K13 * s_q2_m_q3_m_q4_m_q6 + K13 * s_q2_m_q3_m_q4_p_q6
+            - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+            - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+            + K13 * s_q2_p_q3_p_q4_m_q6 - K13 * s_q2_p_q3_p_q4_p_q6
+            - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd5
+            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 + K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd4
+            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K13 * s_q2_m_q3_m_q4_m_q6 - K14 * c_q2_m_q3_m_q4
+                - K15 * s_q2_m_q3_m_q4 - K13 * s_q2_m_q3_m_q4_p_q6
+                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
+                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd3
+            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K13 * s_q2_m_q3_m_q4_m_q6 - K14 * c_q2_m_q3_m_q4
+                - K15 * s_q2_m_q3_m_q4 - K13 * s_q2_m_q3_m_q4_p_q6
+                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K16 * s_q2_m_q3 + K16 * s_q2_p_q3
+                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
+                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd2
+            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K13 * s_q2_m_q3_m_q4_m_q6 + K14 * c_q2_m_q3_m_q4
+                + K15 * s_q2_m_q3_m_q4 + K13 * s_q2_m_q3_m_q4_p_q6
+                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K16 * s_q2_m_q3 + K16 * s_q2_p_q3
+                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
+                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6);
+    let h4 = qd6
+        * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+            - K13 * s_q2_m_q3_m_q4_m_q6 + K13 * s_q2_m_q3_m_q4_p_q6
+            - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+            - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+            + K13 * s_q2_p_q3_p_q4_m_q6 - K13 * s_q2_p_q3_p_q4_p_q6
+            - K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd5
+            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                - K12 * s_q2_p_q3_p_q4_m_q5_m_q6 + K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd4
+            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K13 * s_q2_m_q3_m_q4_m_q6 - K14 * c_q2_m_q3_m_q4
+                - K15 * s_q2_m_q3_m_q4 - K13 * s_q2_m_q3_m_q4_p_q6
+                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
+                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd3
+            * (-K12 * s_q2_m_q3_m_q4_m_q5_m_q6 + K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                - K13 * s_q2_m_q3_m_q4_m_q6 - K14 * c_q2_m_q3_m_q4
+                - K15 * s_q2_m_q3_m_q4 - K13 * s_q2_m_q3_m_q4_p_q6
+                - K12 * s_q2_m_q3_m_q4_p_q5_m_q6 + K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
+                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        + qd2
+            * (K12 * s_q2_m_q3_m_q4_m_q5_m_q6 - K12 * s_q2_m_q3_m_q4_m_q5_p_q6
+                + K13 * s_q2_m_q3_m_q4_m_q6 + K14 * c_q2_m_q3_m_q4
+                + K15 * s_q2_m_q3_m_q4 + K13 * s_q2_m_q3_m_q4_p_q6
+                + K12 * s_q2_m_q3_m_q4_p_q5_m_q6 - K12 * s_q2_m_q3_m_q4_p_q5_p_q6
+                + K12 * s_q2_p_q3_p_q4_m_q5_m_q6 - K12 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K13 * s_q2_p_q3_p_q4_m_q6 + K14 * c_q2_p_q3_p_q4
+                - K15 * s_q2_p_q3_p_q4 - K13 * s_q2_p_q3_p_q4_p_q6
+                + K12 * s_q2_p_q3_p_q4_p_q5_m_q6 - K12 * s_q2_p_q3_p_q4_p_q5_p_q6);
     let h9 = qd6
         * (K22 * s6 + K23 * s_q4_m_q5_m_q6 + K23 * s_q4_m_q5_p_q6
             - K24 * s_q4_m_q6 + K24 * s_q4_p_q6 + K23 * s_q4_p_q5_m_q6
@@ -3460,268 +4202,6 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
                 - K34 * s_2q3_p_2q4_p_q5_m_q6 - K33 * c_2q3_p_2q4_p_q5_p_q6
                 + K34 * s_2q3_p_2q4_p_q5_p_q6 - K27 * c_2q3_p_2q4_p_q5_p_2q6
                 - K28 * s_2q3_p_2q4_p_q5_p_2q6 - K36 * s_2q3_p_2q4_p_2q5);
-    let h10 = qd7
-        * (K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-            - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-            + K51 * c_q3_p_q4_m_q5_m_q6 - K51 * c_q3_p_q4_m_q5_p_q6
-            - K52 * c_q3_p_q4_m_q6 - K52 * c_q3_p_q4_p_q6
-            + K51 * c_q3_p_q4_p_q5_m_q6 - K51 * c_q3_p_q4_p_q5_p_q6
-            - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-            + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7)
-        + qd6
-            * (K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K53 * c_q3_p_q4_m_q5 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K53 * c_q3_p_q4_p_q5
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6)
-        + qd5
-            * (K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K35 * c_q3_p_q4_m_2q5 + K49 * c_q3_p_q4_m_2q5_p_2q7
-                - K50 * s_q3_p_q4_m_2q5_p_2q7 - K54 * c_q3_p_q4
-                + K49 * c_q3_p_q4_p_2q5_m_2q7 + K50 * s_q3_p_q4_p_2q5_m_2q7
-                - K35 * c_q3_p_q4_p_2q5 + K49 * c_q3_p_q4_p_2q5_p_2q7
-                - K50 * s_q3_p_q4_p_2q5_p_2q7)
-        + qd4
-            * (-K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 + K55 * c_q3_p_q4_m_q5
-                + K56 * s_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K55 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7)
-        + qd3
-            * (XZ3R * c3 - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 + K55 * c_q3_p_q4_m_q5
-                + K56 * s_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K55 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7)
-        + qd2
-            * (-K16 * s3 - K12 * s_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5
-                + K12 * s_q3_p_q4_m_q5_p_q6 + K13 * s_q3_p_q4_m_q6
-                - K14 * c_q3_p_q4 + K15 * s_q3_p_q4 + K13 * s_q3_p_q4_p_q6
-                - K12 * s_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5
-                + K12 * s_q3_p_q4_p_q5_p_q6 + K45 * s_2q3 + K46 * s_2q3_p_q4_m_q6
-                - K47 * c_2q3_p_q4 + K48 * s_2q3_p_q4 + K46 * s_2q3_p_q4_p_q6
-                - K43 * c_2q3_p_2q4_m_q6 + K22 * s_2q3_p_2q4_m_q6
-                - K44 * s_2q3_p_2q4 - K43 * c_2q3_p_2q4_p_q6
-                + K22 * s_2q3_p_2q4_p_q6);
-    let h11 = qd7
-        * (K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-            + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-            + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-            - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-            + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-            + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-            - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            - K52 * c_q3_p_q4_m_q6 - K52 * c_q3_p_q4_p_q6
-            + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-            - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-            - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            + K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
-            + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-            - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-            + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-            + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-            + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-            - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-            + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-            + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-            + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
-        + qd6
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K53 * c_q3_p_q4_p_q5
-                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
-                + K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
-        + qd5
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K35 * c_q3_p_q4_m_2q5 + K49 * c_q3_p_q4_m_2q5_p_2q7
-                - K50 * s_q3_p_q4_m_2q5_p_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K38 * c_q3_p_q4_m_2q5_p_2q6
-                + K37 * s_q3_p_q4_m_2q5_p_2q6 + K28 * c_q3_p_q4_m_2q6
-                + K27 * s_q3_p_q4_m_2q6 - K54 * c_q3_p_q4 + K28 * c_q3_p_q4_p_2q6
-                - K27 * s_q3_p_q4_p_2q6 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
-        + qd4
-            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
-                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
-                - K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_m_q5
-                + K56 * s_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
-                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
-                - K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_m_q5
-                + K56 * s_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
-        + qd2
-            * (-K23 * s_q4_m_q5_m_q6 + K23 * s_q4_m_q5_p_q6 + K24 * s_q4_m_q6
-                - K39 * c4 + K40 * s4 + K24 * s_q4_p_q6
-                - K23 * s_q4_p_q5_m_q6 + K23 * s_q4_p_q5_p_q6
-                - K12 * s_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5
-                + K12 * s_q3_p_q4_m_q5_p_q6 + K13 * s_q3_p_q4_m_q6
-                - K14 * c_q3_p_q4 + K15 * s_q3_p_q4 + K13 * s_q3_p_q4_p_q6
-                - K12 * s_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5
-                + K12 * s_q3_p_q4_p_q5_p_q6 - K25 * s_2q3_p_q4_m_q5_m_q6
-                + K25 * s_2q3_p_q4_m_q5_p_q6 + K26 * s_2q3_p_q4_m_q6
-                - K41 * c_2q3_p_q4 + K42 * s_2q3_p_q4 + K26 * s_2q3_p_q4_p_q6
-                - K25 * s_2q3_p_q4_p_q5_m_q6 + K25 * s_2q3_p_q4_p_q5_p_q6
-                - K27 * c_2q3_p_2q4_m_q5_m_2q6 + K28 * s_2q3_p_2q4_m_q5_m_2q6
-                + K33 * c_2q3_p_2q4_m_q5_m_q6 - K34 * s_2q3_p_2q4_m_q5_m_q6
-                - K33 * c_2q3_p_2q4_m_q5_p_q6 + K34 * s_2q3_p_2q4_m_q5_p_q6
-                - K27 * c_2q3_p_2q4_m_q5_p_2q6 - K28 * s_2q3_p_2q4_m_q5_p_2q6
-                + K31 * c_2q3_p_2q4_m_2q6 - K32 * s_2q3_p_2q4_m_2q6
-                - K43 * c_2q3_p_2q4_m_q6 + K22 * s_2q3_p_2q4_m_q6
-                - K44 * s_2q3_p_2q4 - K43 * c_2q3_p_2q4_p_q6
-                + K22 * s_2q3_p_2q4_p_q6 - K31 * c_2q3_p_2q4_p_2q6
-                - K32 * s_2q3_p_2q4_p_2q6 - K27 * c_2q3_p_2q4_p_q5_m_2q6
-                + K28 * s_2q3_p_2q4_p_q5_m_2q6 + K33 * c_2q3_p_2q4_p_q5_m_q6
-                - K34 * s_2q3_p_2q4_p_q5_m_q6 - K33 * c_2q3_p_2q4_p_q5_p_q6
-                + K34 * s_2q3_p_2q4_p_q5_p_q6 - K27 * c_2q3_p_2q4_p_q5_p_2q6
-                - K28 * s_2q3_p_2q4_p_q5_p_2q6);
     let h12 = qd7
         * (K17 * c_q5_m_q6_m_q7 + K17 * c_q5_m_q6_p_q7 - K18 * c_q5_m_q7
             + K18 * c_q5_p_q7 + K17 * c_q5_p_q6_m_q7 + K17 * c_q5_p_q6_p_q7
@@ -3934,6 +4414,441 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
                 - K29 * c_2q3_p_2q4_p_q5_p_q6 + K30 * s_2q3_p_2q4_p_q5_p_q6
                 - K37 * c_2q3_p_2q4_p_q5_p_2q6 - K38 * s_2q3_p_2q4_p_q5_p_2q6
                 - K36 * s_2q3_p_2q4_p_2q5);
+    let h10 = qd7
+        * (K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
+            - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
+            + K51 * c_q3_p_q4_m_q5_m_q6 - K51 * c_q3_p_q4_m_q5_p_q6
+            - K52 * c_q3_p_q4_m_q6 - K52 * c_q3_p_q4_p_q6
+            + K51 * c_q3_p_q4_p_q5_m_q6 - K51 * c_q3_p_q4_p_q5_p_q6
+            - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
+            + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7)
+        + qd6
+            * (K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
+                - K53 * c_q3_p_q4_m_q5 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 - K28 * c_q3_p_q4_p_q5_m_2q6
+                - K27 * s_q3_p_q4_p_q5_m_2q6 + K53 * c_q3_p_q4_p_q5
+                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6)
+        + qd5
+            * (K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
+                - K35 * c_q3_p_q4_m_2q5 + K49 * c_q3_p_q4_m_2q5_p_2q7
+                - K50 * s_q3_p_q4_m_2q5_p_2q7 - K54 * c_q3_p_q4
+                + K49 * c_q3_p_q4_p_2q5_m_2q7 + K50 * s_q3_p_q4_p_2q5_m_2q7
+                - K35 * c_q3_p_q4_p_2q5 + K49 * c_q3_p_q4_p_2q5_p_2q7
+                - K50 * s_q3_p_q4_p_2q5_p_2q7)
+        + qd4
+            * (-K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
+                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
+                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
+                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
+                + K33 * s_q3_p_q4_m_q5_m_q6 + K55 * c_q3_p_q4_m_q5
+                + K56 * s_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
+                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
+                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
+                - K33 * s_q3_p_q4_p_q5_m_q6 + K55 * c_q3_p_q4_p_q5
+                + K56 * s_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
+                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
+                + K27 * s_q3_p_q4_p_q5_p_2q6 + K49 * c_q3_p_q4_p_2q5_m_2q7
+                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
+                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7)
+        + qd3
+            * (XZ3R * c3 - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
+                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
+                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
+                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
+                + K33 * s_q3_p_q4_m_q5_m_q6 + K55 * c_q3_p_q4_m_q5
+                + K56 * s_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
+                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
+                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
+                - K33 * s_q3_p_q4_p_q5_m_q6 + K55 * c_q3_p_q4_p_q5
+                + K56 * s_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
+                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
+                + K27 * s_q3_p_q4_p_q5_p_2q6 + K49 * c_q3_p_q4_p_2q5_m_2q7
+                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
+                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7)
+        + qd2
+            * (-K16 * s3 - K12 * s_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5
+                + K12 * s_q3_p_q4_m_q5_p_q6 + K13 * s_q3_p_q4_m_q6
+                - K14 * c_q3_p_q4 + K15 * s_q3_p_q4 + K13 * s_q3_p_q4_p_q6
+                - K12 * s_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5
+                + K12 * s_q3_p_q4_p_q5_p_q6 + K45 * s_2q3 + K46 * s_2q3_p_q4_m_q6
+                - K47 * c_2q3_p_q4 + K48 * s_2q3_p_q4 + K46 * s_2q3_p_q4_p_q6
+                - K43 * c_2q3_p_2q4_m_q6 + K22 * s_2q3_p_2q4_m_q6
+                - K44 * s_2q3_p_2q4 - K43 * c_2q3_p_2q4_p_q6
+                + K22 * s_2q3_p_2q4_p_q6);
+    let h16 = qd7
+        * (-K51 * c_q3_p_q4_m_q5_m_q6 + K51 * c_q3_p_q4_m_q5_p_q6
+            + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
+            - K51 * c_q3_p_q4_p_q5_m_q6 + K51 * c_q3_p_q4_p_q5_p_q6)
+        + qd6
+            * (-K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
+                + K26 * c_q3_p_q5_p_q6 + K28 * c_q3_p_q4_m_q5_m_2q6
+                + K27 * s_q3_p_q4_m_q5_m_2q6 - K34 * c_q3_p_q4_m_q5_m_q6
+                - K33 * s_q3_p_q4_m_q5_m_q6 + K53 * c_q3_p_q4_m_q5
+                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
+                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
+                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
+                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
+                - K53 * c_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
+                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
+                + K27 * s_q3_p_q4_p_q5_p_2q6)
+        + qd5
+            * (-K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
+                + K26 * c_q3_p_q5_p_q6 - K35 * c_q3_p_q4_m_2q5
+                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
+                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
+                - K76 * c_q3_p_q4_m_q5 - K56 * s_q3_p_q4_m_q5
+                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
+                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
+                + K54 * c_q3_p_q4 + K28 * c_q3_p_q4_p_q5_m_2q6
+                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
+                - K33 * s_q3_p_q4_p_q5_m_q6 + K76 * c_q3_p_q4_p_q5
+                + K56 * s_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
+                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
+                + K27 * s_q3_p_q4_p_q5_p_2q6 - K35 * c_q3_p_q4_p_2q5)
+        + qd2
+            * (K16 * s3 + K12 * s_q3_p_q4_m_q5_m_q6 + K57 * s_q3_p_q4_m_q5
+                - K12 * s_q3_p_q4_m_q5_p_q6 - K13 * s_q3_p_q4_m_q6
+                + K14 * c_q3_p_q4 - K15 * s_q3_p_q4 - K13 * s_q3_p_q4_p_q6
+                + K12 * s_q3_p_q4_p_q5_m_q6 - K57 * s_q3_p_q4_p_q5
+                - K12 * s_q3_p_q4_p_q5_p_q6 - K45 * s_2q3 - K46 * s_2q3_p_q4_m_q6
+                + K47 * c_2q3_p_q4 - K48 * s_2q3_p_q4 - K46 * s_2q3_p_q4_p_q6
+                + K43 * c_2q3_p_2q4_m_q6 - K22 * s_2q3_p_2q4_m_q6
+                + K44 * s_2q3_p_2q4 + K43 * c_2q3_p_2q4_p_q6
+                - K22 * s_2q3_p_2q4_p_q6);
+    let h11 = qd7
+        * (K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+            + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+            + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
+            - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
+            + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+            + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+            - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+            + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+            - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
+            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+            - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+            - K52 * c_q3_p_q4_m_q6 - K52 * c_q3_p_q4_p_q6
+            + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+            - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+            - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
+            + K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+            + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+            + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
+            + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+            - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+            + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+            + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+            + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+            - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
+            + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
+            + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+            + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
+        + qd6
+            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
+                + K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
+                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
+                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
+                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K53 * c_q3_p_q4_p_q5
+                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
+                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
+                + K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+        + qd5
+            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
+                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
+                - K35 * c_q3_p_q4_m_2q5 + K49 * c_q3_p_q4_m_2q5_p_2q7
+                - K50 * s_q3_p_q4_m_2q5_p_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K38 * c_q3_p_q4_m_2q5_p_2q6
+                + K37 * s_q3_p_q4_m_2q5_p_2q6 + K28 * c_q3_p_q4_m_2q6
+                + K27 * s_q3_p_q4_m_2q6 - K54 * c_q3_p_q4 + K28 * c_q3_p_q4_p_2q6
+                - K27 * s_q3_p_q4_p_2q6 - K38 * c_q3_p_q4_p_2q5_m_2q6
+                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
+                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
+                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
+                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+        + qd4
+            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
+                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
+                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
+                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
+                - K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
+                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
+                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_m_q5
+                + K56 * s_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_q6
+                - K33 * s_q3_p_q4_m_q5_p_q6 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
+                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
+                - K33 * s_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_p_q5
+                + K56 * s_q3_p_q4_p_q5 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_p_q6
+                + K33 * s_q3_p_q4_p_q5_p_q6 + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_p_2q6
+                + K27 * s_q3_p_q4_p_q5_p_2q6 + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
+                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
+                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
+                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
+                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+        + qd3
+            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
+                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
+                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
+                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
+                - K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
+                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
+                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_m_q5
+                + K56 * s_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_q6
+                - K33 * s_q3_p_q4_m_q5_p_q6 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
+                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
+                - K33 * s_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_p_q5
+                + K56 * s_q3_p_q4_p_q5 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_p_q6
+                + K33 * s_q3_p_q4_p_q5_p_q6 + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_p_2q6
+                + K27 * s_q3_p_q4_p_q5_p_2q6 + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
+                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
+                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
+                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
+                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+        + qd2
+            * (-K23 * s_q4_m_q5_m_q6 + K23 * s_q4_m_q5_p_q6 + K24 * s_q4_m_q6
+                - K39 * c4 + K40 * s4 + K24 * s_q4_p_q6
+                - K23 * s_q4_p_q5_m_q6 + K23 * s_q4_p_q5_p_q6
+                - K12 * s_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5
+                + K12 * s_q3_p_q4_m_q5_p_q6 + K13 * s_q3_p_q4_m_q6
+                - K14 * c_q3_p_q4 + K15 * s_q3_p_q4 + K13 * s_q3_p_q4_p_q6
+                - K12 * s_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5
+                + K12 * s_q3_p_q4_p_q5_p_q6 - K25 * s_2q3_p_q4_m_q5_m_q6
+                + K25 * s_2q3_p_q4_m_q5_p_q6 + K26 * s_2q3_p_q4_m_q6
+                - K41 * c_2q3_p_q4 + K42 * s_2q3_p_q4 + K26 * s_2q3_p_q4_p_q6
+                - K25 * s_2q3_p_q4_p_q5_m_q6 + K25 * s_2q3_p_q4_p_q5_p_q6
+                - K27 * c_2q3_p_2q4_m_q5_m_2q6 + K28 * s_2q3_p_2q4_m_q5_m_2q6
+                + K33 * c_2q3_p_2q4_m_q5_m_q6 - K34 * s_2q3_p_2q4_m_q5_m_q6
+                - K33 * c_2q3_p_2q4_m_q5_p_q6 + K34 * s_2q3_p_2q4_m_q5_p_q6
+                - K27 * c_2q3_p_2q4_m_q5_p_2q6 - K28 * s_2q3_p_2q4_m_q5_p_2q6
+                + K31 * c_2q3_p_2q4_m_2q6 - K32 * s_2q3_p_2q4_m_2q6
+                - K43 * c_2q3_p_2q4_m_q6 + K22 * s_2q3_p_2q4_m_q6
+                - K44 * s_2q3_p_2q4 - K43 * c_2q3_p_2q4_p_q6
+                + K22 * s_2q3_p_2q4_p_q6 - K31 * c_2q3_p_2q4_p_2q6
+                - K32 * s_2q3_p_2q4_p_2q6 - K27 * c_2q3_p_2q4_p_q5_m_2q6
+                + K28 * s_2q3_p_2q4_p_q5_m_2q6 + K33 * c_2q3_p_2q4_p_q5_m_q6
+                - K34 * s_2q3_p_2q4_p_q5_m_q6 - K33 * c_2q3_p_2q4_p_q5_p_q6
+                + K34 * s_2q3_p_2q4_p_q5_p_q6 - K27 * c_2q3_p_2q4_p_q5_p_2q6
+                - K28 * s_2q3_p_2q4_p_q5_p_2q6);
+    let h23 = qd7
+        * (K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+            + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+            + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
+            - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
+            + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+            + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+            - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+            + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+            - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
+            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+            - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+            + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
+            + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+            - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+            - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
+            - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+            + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+            + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
+            + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+            - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+            + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+            + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+            + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+            - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
+            + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
+            + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+            + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
+        + qd6
+            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
+                + K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
+                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
+                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
+                + K53 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
+                - K33 * s_q3_p_q4_m_q5_p_q6 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
+                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K34 * c_q3_p_q4_p_q5_m_q6
+                + K33 * s_q3_p_q4_p_q5_m_q6 - K53 * c_q3_p_q4_p_q5
+                + K34 * c_q3_p_q4_p_q5_p_q6 + K33 * s_q3_p_q4_p_q5_p_q6
+                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
+                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
+                + K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+        + qd5
+            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
+                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
+                - K35 * c_q3_p_q4_m_2q5 + K49 * c_q3_p_q4_m_2q5_p_2q7
+                - K50 * s_q3_p_q4_m_2q5_p_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K38 * c_q3_p_q4_m_2q5_p_2q6
+                + K37 * s_q3_p_q4_m_2q5_p_2q6 - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_m_2q6
+                + K27 * s_q3_p_q4_m_q5_m_2q6 - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_m_q6
+                - K33 * s_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K76 * c_q3_p_q4_m_q5
+                - K56 * s_q3_p_q4_m_q5 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_q6
+                + K33 * s_q3_p_q4_m_q5_p_q6 - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
+                + K27 * s_q3_p_q4_m_q5_p_2q6 + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K28 * c_q3_p_q4_m_2q6
+                - K27 * s_q3_p_q4_m_2q6 + K54 * c_q3_p_q4 - K28 * c_q3_p_q4_p_2q6
+                + K27 * s_q3_p_q4_p_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
+                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
+                - K33 * s_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K76 * c_q3_p_q4_p_q5
+                + K56 * s_q3_p_q4_p_q5 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_p_q6
+                + K33 * s_q3_p_q4_p_q5_p_q6 + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_p_2q6
+                + K27 * s_q3_p_q4_p_q5_p_2q6 + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
+                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
+                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
+                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
+                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+        + qd2
+            * (K23 * s_q4_m_q5_m_q6 - K23 * s_q4_m_q5_p_q6 - K24 * s_q4_m_q6
+                + K39 * c4 - K40 * s4 - K24 * s_q4_p_q6
+                + K23 * s_q4_p_q5_m_q6 - K23 * s_q4_p_q5_p_q6
+                + K12 * s_q3_p_q4_m_q5_m_q6 + K57 * s_q3_p_q4_m_q5
+                - K12 * s_q3_p_q4_m_q5_p_q6 - K13 * s_q3_p_q4_m_q6
+                + K14 * c_q3_p_q4 - K15 * s_q3_p_q4 - K13 * s_q3_p_q4_p_q6
+                + K12 * s_q3_p_q4_p_q5_m_q6 - K57 * s_q3_p_q4_p_q5
+                - K12 * s_q3_p_q4_p_q5_p_q6 + K25 * s_2q3_p_q4_m_q5_m_q6
+                - K25 * s_2q3_p_q4_m_q5_p_q6 - K26 * s_2q3_p_q4_m_q6
+                + K41 * c_2q3_p_q4 - K42 * s_2q3_p_q4 - K26 * s_2q3_p_q4_p_q6
+                + K25 * s_2q3_p_q4_p_q5_m_q6 - K25 * s_2q3_p_q4_p_q5_p_q6
+                + K27 * c_2q3_p_2q4_m_q5_m_2q6 - K28 * s_2q3_p_2q4_m_q5_m_2q6
+                - K33 * c_2q3_p_2q4_m_q5_m_q6 + K34 * s_2q3_p_2q4_m_q5_m_q6
+                + K33 * c_2q3_p_2q4_m_q5_p_q6 - K34 * s_2q3_p_2q4_m_q5_p_q6
+                + K27 * c_2q3_p_2q4_m_q5_p_2q6 + K28 * s_2q3_p_2q4_m_q5_p_2q6
+                - K31 * c_2q3_p_2q4_m_2q6 + K32 * s_2q3_p_2q4_m_2q6
+                + K43 * c_2q3_p_2q4_m_q6 - K22 * s_2q3_p_2q4_m_q6
+                + K44 * s_2q3_p_2q4 + K43 * c_2q3_p_2q4_p_q6
+                - K22 * s_2q3_p_2q4_p_q6 + K31 * c_2q3_p_2q4_p_2q6
+                + K32 * s_2q3_p_2q4_p_2q6 + K27 * c_2q3_p_2q4_p_q5_m_2q6
+                - K28 * s_2q3_p_2q4_p_q5_m_2q6 - K33 * c_2q3_p_2q4_p_q5_m_q6
+                + K34 * s_2q3_p_2q4_p_q5_m_q6 + K33 * c_2q3_p_2q4_p_q5_p_q6
+                - K34 * s_2q3_p_2q4_p_q5_p_q6 + K27 * c_2q3_p_2q4_p_q5_p_2q6
+                + K28 * s_2q3_p_2q4_p_q5_p_2q6);
     let h13 = qd7
         * (-K17 * c_q5_m_q6_m_q7 - K17 * c_q5_m_q6_p_q7 + K17 * c_q5_p_q6_m_q7
             + K17 * c_q5_p_q6_p_q7 + K62 * c_q3_m_q5_m_q6_m_q7
@@ -4167,6 +5082,160 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
                 - K29 * c_2q3_p_2q4_p_q5_m_q6 + K30 * s_2q3_p_2q4_p_q5_m_q6
                 - K29 * c_2q3_p_2q4_p_q5_p_q6 + K30 * s_2q3_p_2q4_p_q5_p_q6
                 - K27 * c_2q3_p_2q4_p_q5_p_2q6 - K28 * s_2q3_p_2q4_p_q5_p_2q6);
+    let h37 = qd7
+        * (K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_m_q5_m_2q7
+            + K70 * s_q3_p_q4_m_q5_m_2q7 - K69 * c_q3_p_q4_m_q5_p_2q7
+            + K70 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
+            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            - K69 * c_q3_p_q4_m_q6_m_2q7 - K70 * s_q3_p_q4_m_q6_m_2q7
+            - K52 * c_q3_p_q4_m_q6 - K69 * c_q3_p_q4_m_q6_p_2q7
+            + K70 * s_q3_p_q4_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q6_m_2q7
+            + K70 * s_q3_p_q4_p_q6_m_2q7 + K52 * c_q3_p_q4_p_q6
+            + K69 * c_q3_p_q4_p_q6_p_2q7 - K70 * s_q3_p_q4_p_q6_p_2q7
+            + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
+            + K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+            - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K69 * c_q3_p_q4_p_q5_m_2q7
+            - K70 * s_q3_p_q4_p_q5_m_2q7 + K69 * c_q3_p_q4_p_q5_p_2q7
+            - K70 * s_q3_p_q4_p_q5_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+            + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
+            + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7)
+        + qd5
+            * (K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
+                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                + K58 * c_q3_p_q4_m_q5_m_2q7 + K59 * s_q3_p_q4_m_q5_m_2q7
+                + K53 * c_q3_p_q4_m_q5 + K58 * c_q3_p_q4_m_q5_p_2q7
+                - K59 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
+                + K27 * s_q3_p_q4_m_q5_p_2q6 + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K58 * c_q3_p_q4_m_2q6_m_2q7
+                - K59 * s_q3_p_q4_m_2q6_m_2q7 + K72 * c_q3_p_q4_m_2q6
+                + K73 * s_q3_p_q4_m_2q6 - K58 * c_q3_p_q4_m_2q6_p_2q7
+                + K59 * s_q3_p_q4_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_2q6_m_2q7
+                + K59 * s_q3_p_q4_p_2q6_m_2q7 - K72 * c_q3_p_q4_p_2q6
+                + K73 * s_q3_p_q4_p_2q6 + K58 * c_q3_p_q4_p_2q6_p_2q7
+                - K59 * s_q3_p_q4_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
+                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_2q7
+                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
+                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
+                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
+                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+        + qd4
+            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
+                - K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K38 * c_q3_p_q4_m_2q5_p_2q6 + K37 * s_q3_p_q4_m_2q5_p_2q6
+                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
+                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
+                - K58 * c_q3_p_q4_m_q5_m_2q7 - K59 * s_q3_p_q4_m_q5_m_2q7
+                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_2q7
+                + K59 * s_q3_p_q4_m_q5_p_2q7 + K34 * c_q3_p_q4_m_q5_p_q6
+                + K33 * s_q3_p_q4_m_q5_p_q6 + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
+                + K27 * s_q3_p_q4_m_q5_p_2q6 + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K58 * c_q3_p_q4_m_q6_m_2q7
+                + K59 * s_q3_p_q4_m_q6_m_2q7 - K58 * c_q3_p_q4_m_q6_p_2q7
+                + K59 * s_q3_p_q4_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q6_m_2q7
+                - K59 * s_q3_p_q4_p_q6_m_2q7 + K58 * c_q3_p_q4_p_q6_p_2q7
+                - K59 * s_q3_p_q4_p_q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
+                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
+                - K33 * s_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_2q7
+                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
+                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
+                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
+                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
+                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K38 * c_q3_p_q4_p_2q5_m_2q6 - K37 * s_q3_p_q4_p_2q5_m_2q6
+                - K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K38 * c_q3_p_q4_p_2q5_p_2q6 - K37 * s_q3_p_q4_p_2q5_p_2q6)
+        + qd3
+            * (K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
+                - K26 * c_q3_p_q5_p_q6 + K38 * c_q3_p_q4_m_2q5_m_2q6
+                + K37 * s_q3_p_q4_m_2q5_m_2q6 - K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K38 * c_q3_p_q4_m_2q5_p_2q6
+                + K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
+                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
+                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_2q7
+                - K59 * s_q3_p_q4_m_q5_m_2q7 - K53 * c_q3_p_q4_m_q5
+                - K58 * c_q3_p_q4_m_q5_p_2q7 + K59 * s_q3_p_q4_m_q5_p_2q7
+                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
+                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
+                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K58 * c_q3_p_q4_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q6_m_2q7
+                - K58 * c_q3_p_q4_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q6_p_2q7
+                - K58 * c_q3_p_q4_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q6_m_2q7
+                + K58 * c_q3_p_q4_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q6_p_2q7
+                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K28 * c_q3_p_q4_p_q5_m_2q6 + K27 * s_q3_p_q4_p_q5_m_2q6
+                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K34 * c_q3_p_q4_p_q5_m_q6 - K33 * s_q3_p_q4_p_q5_m_q6
+                + K58 * c_q3_p_q4_p_q5_m_2q7 + K59 * s_q3_p_q4_p_q5_m_2q7
+                + K53 * c_q3_p_q4_p_q5 + K58 * c_q3_p_q4_p_q5_p_2q7
+                - K59 * s_q3_p_q4_p_q5_p_2q7 - K34 * c_q3_p_q4_p_q5_p_q6
+                - K33 * s_q3_p_q4_p_q5_p_q6 - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_p_2q6
+                - K27 * s_q3_p_q4_p_q5_p_2q6 - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
+                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_p_2q5_p_2q6
+                - K37 * s_q3_p_q4_p_2q5_p_2q6)
+        + qd2
+            * (-K22 * s6 - K27 * c_2q6 - K28 * s_2q6 + K37 * c_2q5_m_2q6
+                - K38 * s_2q5_m_2q6 + K37 * c_2q5_p_2q6 + K38 * s_2q5_p_2q6
+                - K23 * s_q4_m_q5_m_q6 - K23 * s_q4_m_q5_p_q6 + K24 * s_q4_m_q6
+                - K24 * s_q4_p_q6 - K23 * s_q4_p_q5_m_q6 - K23 * s_q4_p_q5_p_q6
+                - K12 * s_q3_p_q4_m_q5_m_q6 - K12 * s_q3_p_q4_m_q5_p_q6
+                + K13 * s_q3_p_q4_m_q6 - K13 * s_q3_p_q4_p_q6
+                - K12 * s_q3_p_q4_p_q5_m_q6 - K12 * s_q3_p_q4_p_q5_p_q6
+                - K25 * s_2q3_p_q4_m_q5_m_q6 - K25 * s_2q3_p_q4_m_q5_p_q6
+                + K26 * s_2q3_p_q4_m_q6 - K26 * s_2q3_p_q4_p_q6
+                - K25 * s_2q3_p_q4_p_q5_m_q6 - K25 * s_2q3_p_q4_p_q5_p_q6
+                - K27 * c_2q3_p_2q4_m_q5_m_2q6 + K28 * s_2q3_p_2q4_m_q5_m_2q6
+                + K29 * c_2q3_p_2q4_m_q5_m_q6 - K30 * s_2q3_p_2q4_m_q5_m_q6
+                + K29 * c_2q3_p_2q4_m_q5_p_q6 - K30 * s_2q3_p_2q4_m_q5_p_q6
+                + K27 * c_2q3_p_2q4_m_q5_p_2q6 + K28 * s_2q3_p_2q4_m_q5_p_2q6
+                + K31 * c_2q3_p_2q4_m_2q6 - K32 * s_2q3_p_2q4_m_2q6
+                - K33 * c_2q3_p_2q4_m_q6 + K34 * s_2q3_p_2q4_m_q6
+                + K33 * c_2q3_p_2q4_p_q6 - K34 * s_2q3_p_2q4_p_q6
+                + K31 * c_2q3_p_2q4_p_2q6 + K32 * s_2q3_p_2q4_p_2q6
+                - K27 * c_2q3_p_2q4_p_q5_m_2q6 + K28 * s_2q3_p_2q4_p_q5_m_2q6
+                + K29 * c_2q3_p_2q4_p_q5_m_q6 - K30 * s_2q3_p_2q4_p_q5_m_q6
+                + K29 * c_2q3_p_2q4_p_q5_p_q6 - K30 * s_2q3_p_2q4_p_q5_p_q6
+                + K27 * c_2q3_p_2q4_p_q5_p_2q6 + K28 * s_2q3_p_2q4_p_q5_p_2q6);
     let h14 = qd7
         * (-K17 * c_q5_m_q6_m_q7 + K17 * c_q5_m_q6_p_q7 + K18 * c_q5_m_q7
             + K18 * c_q5_p_q7 - K17 * c_q5_p_q6_m_q7 + K17 * c_q5_p_q6_p_q7
@@ -4450,1607 +5519,6 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
                 + K60 * s_2q3_p_2q4_p_2q5_p_q6_m_2q7
                 + K61 * c_2q3_p_2q4_p_2q5_p_q6_p_2q7
                 + K60 * s_2q3_p_2q4_p_2q5_p_q6_p_2q7);
-    let h16 = qd7
-        * (-K51 * c_q3_p_q4_m_q5_m_q6 + K51 * c_q3_p_q4_m_q5_p_q6
-            + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
-            - K51 * c_q3_p_q4_p_q5_m_q6 + K51 * c_q3_p_q4_p_q5_p_q6)
-        + qd6
-            * (-K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 + K28 * c_q3_p_q4_m_q5_m_2q6
-                + K27 * s_q3_p_q4_m_q5_m_2q6 - K34 * c_q3_p_q4_m_q5_m_q6
-                - K33 * s_q3_p_q4_m_q5_m_q6 + K53 * c_q3_p_q4_m_q5
-                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
-                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
-                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
-                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
-                - K53 * c_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6)
-        + qd5
-            * (-K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 - K35 * c_q3_p_q4_m_2q5
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                - K76 * c_q3_p_q4_m_q5 - K56 * s_q3_p_q4_m_q5
-                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
-                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
-                + K54 * c_q3_p_q4 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K76 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 - K35 * c_q3_p_q4_p_2q5)
-        + qd2
-            * (K16 * s3 + K12 * s_q3_p_q4_m_q5_m_q6 + K57 * s_q3_p_q4_m_q5
-                - K12 * s_q3_p_q4_m_q5_p_q6 - K13 * s_q3_p_q4_m_q6
-                + K14 * c_q3_p_q4 - K15 * s_q3_p_q4 - K13 * s_q3_p_q4_p_q6
-                + K12 * s_q3_p_q4_p_q5_m_q6 - K57 * s_q3_p_q4_p_q5
-                - K12 * s_q3_p_q4_p_q5_p_q6 - K45 * s_2q3 - K46 * s_2q3_p_q4_m_q6
-                + K47 * c_2q3_p_q4 - K48 * s_2q3_p_q4 - K46 * s_2q3_p_q4_p_q6
-                + K43 * c_2q3_p_2q4_m_q6 - K22 * s_2q3_p_2q4_m_q6
-                + K44 * s_2q3_p_2q4 + K43 * c_2q3_p_2q4_p_q6
-                - K22 * s_2q3_p_2q4_p_q6);
-    let h17 = qd7
-        * (-K70 * c_2q7 - K69 * s_2q7 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7
-            + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-            - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-            - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-            - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-            - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-            - K69 * s_2q5_p_q6_p_2q7)
-        + qd6
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6 + K59 * c_2q5_m_q6_m_2q7
-                - K58 * s_2q5_m_q6_m_2q7 + K59 * c_2q5_m_q6_p_2q7
-                + K58 * s_2q5_m_q6_p_2q7 - K59 * c_2q5_p_q6_m_2q7
-                + K58 * s_2q5_p_q6_m_2q7 - K59 * c_2q5_p_q6_p_2q7
-                - K58 * s_2q5_p_q6_p_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6
-                + K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 - K46 * s_q4_m_q6
-                + K46 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
-        + qd5
-            * (-K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K26 * s_q4_m_q5_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
-        + qd4
-            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
-                - K47 * c4 + K48 * s4 + K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6);
-    let h18 = qd7
-        * (K70 * c_2q5_m_q6_m_2q7 - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-            - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-            - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-            - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-            - K69 * s_2q5_p_q6_p_2q7)
-        + qd6
-            * (K92 * s6 - K73 * c_2q6 - K72 * s_2q6 + K27 * c_2q5_m_2q6
-                - K28 * s_2q5_m_2q6 + K59 * c_2q5_m_q6_m_2q7
-                - K58 * s_2q5_m_q6_m_2q7 + K59 * c_2q5_m_q6_p_2q7
-                + K58 * s_2q5_m_q6_p_2q7 - K59 * c_2q5_p_q6_m_2q7
-                + K58 * s_2q5_p_q6_m_2q7 - K59 * c_2q5_p_q6_p_2q7
-                - K58 * s_2q5_p_q6_p_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6
-                + K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 - K46 * s_q4_m_q6
-                + K46 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
-        + qd5
-            * (-K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K26 * s_q4_m_q5_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
-        + qd4
-            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
-                - K47 * c4 + K48 * s4 + K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
-        + qd3
-            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
-                - K47 * c4 + K48 * s4 + K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6);
-    let h19 = qd7
-        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-            - K94 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
-            - K95 * s_q5_m_q7 - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7
-            + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
-            + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-            + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-            + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
-            + K63 * s_q4_m_q5_m_q7 - K63 * s_q4_m_q5_p_q7 + K63 * s_q4_p_q5_m_q7
-            - K63 * s_q4_p_q5_p_q7)
-        + qd6
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K22 * s_q5_m_q6 + K75 * s_q5_m_q6_p_q7
-                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
-                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K22 * s_q5_p_q6
-                - K75 * s_q5_p_q6_p_q7 - K59 * c_q5_p_2q6_m_2q7
-                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
-                - K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6
-                + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
-        + qd5
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K22 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K98 * s_q5_m_q7
-                - K98 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K22 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7 + K70 * c_q5_p_q6_p_2q7
-                + K69 * s_q5_p_q6_p_2q7 - K59 * c_q5_p_2q6_m_2q7
-                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
-                - K26 * s_q4_m_q5_m_q6 + K63 * s_q4_m_q5_m_q7 - K99 * c_q4_m_q5
-                - K100 * s_q4_m_q5 + K63 * s_q4_m_q5_p_q7 + K26 * s_q4_m_q5_p_q6
-                - K26 * s_q4_p_q5_m_q6 - K63 * s_q4_p_q5_m_q7 - K99 * c_q4_p_q5
-                + K100 * s_q4_p_q5 - K63 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
-        + qd4
-            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
-                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
-                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K63 * s_q4_m_q5_m_q7 + K99 * c_q4_m_q5 + K100 * s_q4_m_q5
-                - K63 * s_q4_m_q5_p_q7 - K26 * s_q4_m_q5_p_q6
-                - K26 * s_q4_p_q5_m_q6 - K63 * s_q4_p_q5_m_q7 - K99 * c_q4_p_q5
-                + K100 * s_q4_p_q5 - K63 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
-        + qd3
-            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
-                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
-                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K63 * s_q4_m_q5_m_q7 + K99 * c_q4_m_q5 + K100 * s_q4_m_q5
-                - K63 * s_q4_m_q5_p_q7 - K26 * s_q4_m_q5_p_q6
-                - K26 * s_q4_p_q5_m_q6 - K63 * s_q4_p_q5_m_q7 - K99 * c_q4_p_q5
-                + K100 * s_q4_p_q5 - K63 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
-        + qd2
-            * (-K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 - K35 * c_q3_p_q4_m_2q5
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
-                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
-                - K28 * c_q3_p_q4_m_2q6 - K27 * s_q3_p_q4_m_2q6 + K102 * c_q3_p_q4
-                - K28 * c_q3_p_q4_p_2q6 + K27 * s_q3_p_q4_p_2q6
-                + K28 * c_q3_p_q4_p_q5_m_2q6 + K27 * s_q3_p_q4_p_q5_m_2q6
-                - K34 * c_q3_p_q4_p_q5_m_q6 - K33 * s_q3_p_q4_p_q5_m_q6
-                + K34 * c_q3_p_q4_p_q5_p_q6 + K33 * s_q3_p_q4_p_q5_p_q6
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
-                - K35 * c_q3_p_q4_p_2q5);
-    let h20 = qd7
-        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7
-            + K52 * s_q5_m_q6 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
-            - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7
-            - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-            - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7
-            - K69 * s_q5_p_q6_p_2q7 - K63 * s_q4_m_q6_m_q7 - K63 * s_q4_m_q6_p_q7
-            - K63 * s_q4_p_q6_m_q7 - K63 * s_q4_p_q6_p_q7)
-        + qd6
-            * (K105 * c6 + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
-                + K94 * s_q5_m_q6_m_q7 - K22 * s_q5_m_q6 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
-                + K69 * s_q5_p_q6_m_2q7 + K94 * s_q5_p_q6_m_q7 + K22 * s_q5_p_q6
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                - K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6
-                - K63 * s_q4_m_q6_m_q7 + K46 * s_q4_m_q6 + K63 * s_q4_m_q6_p_q7
-                + K63 * s_q4_p_q6_m_q7 + K46 * s_q4_p_q6 - K63 * s_q4_p_q6_p_q7
-                - K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
-        + qd5
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 - K75 * s_q5_m_q6_m_q7 + K22 * s_q5_m_q6
-                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
-                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K75 * s_q5_p_q6_m_q7
-                + K22 * s_q5_p_q6 - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7 - K26 * s_q4_m_q5_m_q6
-                - K26 * s_q4_m_q5_p_q6 + K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
-        + qd4
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
-                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
-                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
-                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                + K26 * s_q4_m_q5_p_q6 + K63 * s_q4_m_q6_m_q7 - K46 * s_q4_m_q6
-                - K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7 + K46 * s_q4_p_q6
-                - K63 * s_q4_p_q6_p_q7 + K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
-        + qd3
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
-                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
-                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
-                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                + K26 * s_q4_m_q5_p_q6 + K63 * s_q4_m_q6_m_q7 - K46 * s_q4_m_q6
-                - K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7 + K46 * s_q4_p_q6
-                - K63 * s_q4_p_q6_p_q7 + K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
-        + qd2
-            * (-K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 + K28 * c_q3_p_q4_m_q5_m_2q6
-                + K27 * s_q3_p_q4_m_q5_m_2q6 - K34 * c_q3_p_q4_m_q5_m_q6
-                - K33 * s_q3_p_q4_m_q5_m_q6 + K106 * c_q3_p_q4_m_q5
-                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
-                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
-                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
-                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
-                - K106 * c_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6);
-    let h21 = qd7
-        * (K101 * c_q6_m_q7 - K101 * c_q6_p_q7 - K83 * s_q5_m_q6_m_q7
-            - K94 * s_q5_m_q6_p_q7 + K107 * s_q5_m_q7 - K108 * s_q5_p_q7
-            - K83 * s_q5_p_q6_m_q7 - K94 * s_q5_p_q6_p_q7
-            + K62 * s_q4_m_q5_m_q6_m_q7 - K62 * s_q4_m_q5_m_q6_p_q7
-            + K63 * s_q4_m_q5_m_q7 + K63 * s_q4_m_q5_p_q7
-            + K62 * s_q4_m_q5_p_q6_m_q7 - K62 * s_q4_m_q5_p_q6_p_q7
-            - K63 * s_q4_m_q6_m_q7 + K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7
-            - K63 * s_q4_p_q6_p_q7 + K62 * s_q4_p_q5_m_q6_m_q7
-            - K62 * s_q4_p_q5_m_q6_p_q7 - K63 * s_q4_p_q5_m_q7
-            - K63 * s_q4_p_q5_p_q7 + K62 * s_q4_p_q5_p_q6_m_q7
-            - K62 * s_q4_p_q5_p_q6_p_q7)
-        + qd6
-            * (-K101 * c_q6_m_q7 - K101 * c_q6_p_q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7 + K52 * s_q5_m_q6
-                + K75 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7
-                - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7
-                - K69 * s_q5_p_q6_m_2q7 - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6
-                - K75 * s_q5_p_q6_p_q7 - K70 * c_q5_p_q6_p_2q7
-                - K69 * s_q5_p_q6_p_2q7 + K62 * s_q4_m_q5_m_q6_m_q7
-                + K62 * s_q4_m_q5_m_q6_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
-                - K62 * s_q4_m_q5_p_q6_p_q7 - K63 * s_q4_m_q6_m_q7
-                - K63 * s_q4_m_q6_p_q7 - K63 * s_q4_p_q6_m_q7
-                - K63 * s_q4_p_q6_p_q7 + K62 * s_q4_p_q5_m_q6_m_q7
-                + K62 * s_q4_p_q5_m_q6_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
-                - K62 * s_q4_p_q5_p_q6_p_q7)
-        + qd5
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
-                + K109 * s_q5_m_q6_m_q7 - K52 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K95 * s_q5_m_q7
-                - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                + K109 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
-                + K62 * s_q4_m_q5_m_q6_m_q7 + K62 * s_q4_m_q5_m_q6_p_q7
-                + K63 * s_q4_m_q5_m_q7 - K63 * s_q4_m_q5_p_q7
-                + K62 * s_q4_m_q5_p_q6_m_q7 + K62 * s_q4_m_q5_p_q6_p_q7
-                - K62 * s_q4_p_q5_m_q6_m_q7 - K62 * s_q4_p_q5_m_q6_p_q7
-                + K63 * s_q4_p_q5_m_q7 - K63 * s_q4_p_q5_p_q7
-                - K62 * s_q4_p_q5_p_q6_m_q7 - K62 * s_q4_p_q5_p_q6_p_q7)
-        + qd4
-            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
-                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
-                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
-                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
-                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
-                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
-                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
-                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
-                - K60 * s_2q5_p_2q6_p_2q7 - K62 * s_q4_m_q5_m_q6_m_q7
-                - K62 * s_q4_m_q5_m_q6_p_q7 - K63 * s_q4_m_q5_m_q7
-                + K63 * s_q4_m_q5_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
-                - K62 * s_q4_m_q5_p_q6_p_q7 + K63 * s_q4_m_q6_m_q7
-                + K63 * s_q4_m_q6_p_q7 - K63 * s_q4_p_q6_m_q7
-                - K63 * s_q4_p_q6_p_q7 - K62 * s_q4_p_q5_m_q6_m_q7
-                - K62 * s_q4_p_q5_m_q6_p_q7 + K63 * s_q4_p_q5_m_q7
-                - K63 * s_q4_p_q5_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
-                - K62 * s_q4_p_q5_p_q6_p_q7)
-        + qd3
-            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
-                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
-                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
-                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
-                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
-                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
-                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
-                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
-                - K60 * s_2q5_p_2q6_p_2q7 - K62 * s_q4_m_q5_m_q6_m_q7
-                - K62 * s_q4_m_q5_m_q6_p_q7 - K63 * s_q4_m_q5_m_q7
-                + K63 * s_q4_m_q5_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
-                - K62 * s_q4_m_q5_p_q6_p_q7 + K63 * s_q4_m_q6_m_q7
-                + K63 * s_q4_m_q6_p_q7 - K63 * s_q4_p_q6_m_q7
-                - K63 * s_q4_p_q6_p_q7 - K62 * s_q4_p_q5_m_q6_m_q7
-                - K62 * s_q4_p_q5_m_q6_p_q7 + K63 * s_q4_p_q5_m_q7
-                - K63 * s_q4_p_q5_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
-                - K62 * s_q4_p_q5_p_q6_p_q7)
-        + qd2
-            * (K63 * c_q3_m_q5_m_q7 - K63 * c_q3_m_q5_p_q7
-                + K63 * c_q3_p_q5_m_q7 - K63 * c_q3_p_q5_p_q7
-                + K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K110 * c_q3_p_q4_m_q5_m_q7
-                + K67 * s_q3_p_q4_m_q5_m_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
-                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_p_q5_p_q7
-                - K67 * s_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
-    let h23 = qd7
-        * (K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-            + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-            + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-            - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-            + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-            + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-            - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
-            + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-            - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-            - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-            + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-            - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-            + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-            + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-            + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-            - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-            + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-            + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-            + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
-        + qd6
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                + K53 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K34 * c_q3_p_q4_p_q5_m_q6
-                + K33 * s_q3_p_q4_p_q5_m_q6 - K53 * c_q3_p_q4_p_q5
-                + K34 * c_q3_p_q4_p_q5_p_q6 + K33 * s_q3_p_q4_p_q5_p_q6
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
-                + K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
-        + qd5
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K35 * c_q3_p_q4_m_2q5 + K49 * c_q3_p_q4_m_2q5_p_2q7
-                - K50 * s_q3_p_q4_m_2q5_p_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K38 * c_q3_p_q4_m_2q5_p_2q6
-                + K37 * s_q3_p_q4_m_2q5_p_2q6 - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_m_2q6
-                + K27 * s_q3_p_q4_m_q5_m_2q6 - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_m_q6
-                - K33 * s_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K76 * c_q3_p_q4_m_q5
-                - K56 * s_q3_p_q4_m_q5 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_q6
-                + K33 * s_q3_p_q4_m_q5_p_q6 - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K28 * c_q3_p_q4_m_2q6
-                - K27 * s_q3_p_q4_m_2q6 + K54 * c_q3_p_q4 - K28 * c_q3_p_q4_p_2q6
-                + K27 * s_q3_p_q4_p_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K76 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
-        + qd2
-            * (K23 * s_q4_m_q5_m_q6 - K23 * s_q4_m_q5_p_q6 - K24 * s_q4_m_q6
-                + K39 * c4 - K40 * s4 - K24 * s_q4_p_q6
-                + K23 * s_q4_p_q5_m_q6 - K23 * s_q4_p_q5_p_q6
-                + K12 * s_q3_p_q4_m_q5_m_q6 + K57 * s_q3_p_q4_m_q5
-                - K12 * s_q3_p_q4_m_q5_p_q6 - K13 * s_q3_p_q4_m_q6
-                + K14 * c_q3_p_q4 - K15 * s_q3_p_q4 - K13 * s_q3_p_q4_p_q6
-                + K12 * s_q3_p_q4_p_q5_m_q6 - K57 * s_q3_p_q4_p_q5
-                - K12 * s_q3_p_q4_p_q5_p_q6 + K25 * s_2q3_p_q4_m_q5_m_q6
-                - K25 * s_2q3_p_q4_m_q5_p_q6 - K26 * s_2q3_p_q4_m_q6
-                + K41 * c_2q3_p_q4 - K42 * s_2q3_p_q4 - K26 * s_2q3_p_q4_p_q6
-                + K25 * s_2q3_p_q4_p_q5_m_q6 - K25 * s_2q3_p_q4_p_q5_p_q6
-                + K27 * c_2q3_p_2q4_m_q5_m_2q6 - K28 * s_2q3_p_2q4_m_q5_m_2q6
-                - K33 * c_2q3_p_2q4_m_q5_m_q6 + K34 * s_2q3_p_2q4_m_q5_m_q6
-                + K33 * c_2q3_p_2q4_m_q5_p_q6 - K34 * s_2q3_p_2q4_m_q5_p_q6
-                + K27 * c_2q3_p_2q4_m_q5_p_2q6 + K28 * s_2q3_p_2q4_m_q5_p_2q6
-                - K31 * c_2q3_p_2q4_m_2q6 + K32 * s_2q3_p_2q4_m_2q6
-                + K43 * c_2q3_p_2q4_m_q6 - K22 * s_2q3_p_2q4_m_q6
-                + K44 * s_2q3_p_2q4 + K43 * c_2q3_p_2q4_p_q6
-                - K22 * s_2q3_p_2q4_p_q6 + K31 * c_2q3_p_2q4_p_2q6
-                + K32 * s_2q3_p_2q4_p_2q6 + K27 * c_2q3_p_2q4_p_q5_m_2q6
-                - K28 * s_2q3_p_2q4_p_q5_m_2q6 - K33 * c_2q3_p_2q4_p_q5_m_q6
-                + K34 * s_2q3_p_2q4_p_q5_m_q6 + K33 * c_2q3_p_2q4_p_q5_p_q6
-                - K34 * s_2q3_p_2q4_p_q5_p_q6 + K27 * c_2q3_p_2q4_p_q5_p_2q6
-                + K28 * s_2q3_p_2q4_p_q5_p_2q6);
-    let h24 = qd7
-        * (-K70 * c_2q7 - K69 * s_2q7 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7
-            + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-            - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-            - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-            - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-            - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-            - K69 * s_2q5_p_q6_p_2q7)
-        + qd6
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6 + K59 * c_2q5_m_q6_m_2q7
-                - K58 * s_2q5_m_q6_m_2q7 + K59 * c_2q5_m_q6_p_2q7
-                + K58 * s_2q5_m_q6_p_2q7 - K59 * c_2q5_p_q6_m_2q7
-                + K58 * s_2q5_p_q6_m_2q7 - K59 * c_2q5_p_q6_p_2q7
-                - K58 * s_2q5_p_q6_p_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
-        + qd5
-            * (-K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
-        + qd3
-            * (K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6 - K46 * s_q4_m_q6
-                + K47 * c4 - K48 * s4 - K46 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6
-                - K26 * s_q4_p_q5_p_q6);
-    let h25 = qd7
-        * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
-            + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
-            + K58 * s_2q6_p_2q7 - K61 * c_2q5_m_2q6_m_2q7 + K60 * s_2q5_m_2q6_m_2q7
-            - K61 * c_2q5_m_2q6_p_2q7 - K60 * s_2q5_m_2q6_p_2q7
-            + K70 * c_2q5_m_q6_m_2q7 - K69 * s_2q5_m_q6_m_2q7
-            - K70 * c_2q5_m_q6_p_2q7 - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7
-            + K91 * s_2q5_m_2q7 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-            + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
-            - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-            - K61 * c_2q5_p_2q6_m_2q7 + K60 * s_2q5_p_2q6_m_2q7
-            - K61 * c_2q5_p_2q6_p_2q7 - K60 * s_2q5_p_2q6_p_2q7)
-        + qd6
-            * (K98 * s_q6_m_q7 + K92 * s6 - K98 * s_q6_p_q7 - K59 * c_2q6_m_2q7
-                + K58 * s_2q6_m_2q7 - K73 * c_2q6 - K72 * s_2q6
-                + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7 + K43 * c_q5_m_q6
-                + K43 * c_q5_p_q6 - K61 * c_2q5_m_2q6_m_2q7
-                + K60 * s_2q5_m_2q6_m_2q7 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
-                + K61 * c_2q5_m_2q6_p_2q7 + K60 * s_2q5_m_2q6_p_2q7
-                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
-                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K61 * c_2q5_p_2q6_m_2q7 - K60 * s_2q5_p_2q6_m_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 - K61 * c_2q5_p_2q6_p_2q7
-                - K60 * s_2q5_p_2q6_p_2q7)
-        + qd5
-            * (-K43 * c_q5_m_q6 + K43 * c_q5_p_q6 + K61 * c_2q5_m_2q6_m_2q7
-                - K60 * s_2q5_m_2q6_m_2q7 - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6
-                - K61 * c_2q5_m_2q6_p_2q7 - K60 * s_2q5_m_2q6_p_2q7
-                - K70 * c_2q5_m_q6_m_2q7 + K69 * s_2q5_m_q6_m_2q7
-                - K70 * c_2q5_m_q6_p_2q7 - K69 * s_2q5_m_q6_p_2q7
-                + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7 + K93 * s_2q5
-                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 - K70 * c_2q5_p_q6_m_2q7
-                + K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-                - K69 * s_2q5_p_q6_p_2q7 + K61 * c_2q5_p_2q6_m_2q7
-                - K60 * s_2q5_p_2q6_m_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6
-                - K61 * c_2q5_p_2q6_p_2q7 - K60 * s_2q5_p_2q6_p_2q7);
-    let h26 = qd7
-        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-            - K94 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
-            - K95 * s_q5_m_q7 - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7
-            + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
-            + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-            + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-            + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
-        + qd6
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K22 * s_q5_m_q6 + K75 * s_q5_m_q6_p_q7
-                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
-                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K22 * s_q5_p_q6
-                - K75 * s_q5_p_q6_p_q7 - K59 * c_q5_p_2q6_m_2q7
-                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
-        + qd5
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K22 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K98 * s_q5_m_q7
-                - K98 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K22 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7 + K70 * c_q5_p_q6_p_2q7
-                + K69 * s_q5_p_q6_p_2q7 - K59 * c_q5_p_2q6_m_2q7
-                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
-        + qd4
-            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
-                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
-                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
-        + qd3
-            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
-                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
-                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
-        + qd2
-            * (-K35 * c_q3_p_q4_m_2q5 + K28 * c_q3_p_q4_m_q5_m_2q6
-                + K27 * s_q3_p_q4_m_q5_m_2q6 - K34 * c_q3_p_q4_m_q5_m_q6
-                - K33 * s_q3_p_q4_m_q5_m_q6 + K34 * c_q3_p_q4_m_q5_p_q6
-                + K33 * s_q3_p_q4_m_q5_p_q6 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 - K28 * c_q3_p_q4_m_2q6
-                - K27 * s_q3_p_q4_m_2q6 + K102 * c_q3_p_q4 - K28 * c_q3_p_q4_p_2q6
-                + K27 * s_q3_p_q4_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 - K35 * c_q3_p_q4_p_2q5);
-    let h27 = qd7
-        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7
-            + K52 * s_q5_m_q6 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
-            - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7
-            - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-            - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7
-            - K69 * s_q5_p_q6_p_2q7)
-        + qd6
-            * (K105 * c6 + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
-                + K94 * s_q5_m_q6_m_q7 - K22 * s_q5_m_q6 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
-                + K69 * s_q5_p_q6_m_2q7 + K94 * s_q5_p_q6_m_q7 + K22 * s_q5_p_q6
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
-        + qd5
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 - K75 * s_q5_m_q6_m_q7 + K22 * s_q5_m_q6
-                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
-                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K75 * s_q5_p_q6_m_q7
-                + K22 * s_q5_p_q6 - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7)
-        + qd4
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
-                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
-                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
-                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
-        + qd3
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
-                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
-                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
-                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
-        + qd2
-            * (K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                + K53 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K34 * c_q3_p_q4_p_q5_m_q6
-                + K33 * s_q3_p_q4_p_q5_m_q6 - K53 * c_q3_p_q4_p_q5
-                + K34 * c_q3_p_q4_p_q5_p_q6 + K33 * s_q3_p_q4_p_q5_p_q6
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6);
-    let h28 = qd7
-        * (K101 * c_q6_m_q7 - K101 * c_q6_p_q7 - K83 * s_q5_m_q6_m_q7
-            - K94 * s_q5_m_q6_p_q7 + K107 * s_q5_m_q7 - K108 * s_q5_p_q7
-            - K83 * s_q5_p_q6_m_q7 - K94 * s_q5_p_q6_p_q7)
-        + qd6
-            * (-K101 * c_q6_m_q7 - K101 * c_q6_p_q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7 + K52 * s_q5_m_q6
-                + K75 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7
-                - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7
-                - K69 * s_q5_p_q6_m_2q7 - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6
-                - K75 * s_q5_p_q6_p_q7 - K70 * c_q5_p_q6_p_2q7
-                - K69 * s_q5_p_q6_p_2q7)
-        + qd5
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
-                + K109 * s_q5_m_q6_m_q7 - K52 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K95 * s_q5_m_q7
-                - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                + K109 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
-        + qd4
-            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
-                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
-                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
-                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
-                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
-                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
-                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
-                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
-                - K60 * s_2q5_p_2q6_p_2q7)
-        + qd3
-            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
-                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
-                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
-                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
-                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
-                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
-                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
-                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
-                - K60 * s_2q5_p_2q6_p_2q7)
-        + qd2
-            * (K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K110 * c_q3_p_q4_m_q5_m_q7
-                + K67 * s_q3_p_q4_m_q5_m_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
-                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_p_q5_p_q7
-                - K67 * s_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
-    let h30 = qd7
-        * (-K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K81 * c_q3_p_q4_m_q5_m_q7
-            - K81 * c_q3_p_q4_m_q5_p_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            + K58 * c_q3_p_q4_m_2q6_m_2q7 + K59 * s_q3_p_q4_m_2q6_m_2q7
-            - K58 * c_q3_p_q4_m_2q6_p_2q7 + K59 * s_q3_p_q4_m_2q6_p_2q7
-            - K69 * c_q3_p_q4_m_2q7 - K70 * s_q3_p_q4_m_2q7 + K69 * c_q3_p_q4_p_2q7
-            - K70 * s_q3_p_q4_p_2q7 + K58 * c_q3_p_q4_p_2q6_m_2q7
-            + K59 * s_q3_p_q4_p_2q6_m_2q7 - K58 * c_q3_p_q4_p_2q6_p_2q7
-            + K59 * s_q3_p_q4_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-            - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-            - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-            + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_m_q6
-            + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            - K81 * c_q3_p_q4_p_q5_m_q7 - K81 * c_q3_p_q4_p_q5_p_q7
-            - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-            + K51 * c_q3_p_q4_p_q5_p_q6 - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-            + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-            + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-            + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-        + qd6
-            * (-K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_2q7 - K59 * s_q3_p_q4_m_q5_m_2q7
-                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K58 * c_q3_p_q4_m_2q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q6_m_2q7 - K72 * c_q3_p_q4_m_2q6
-                - K73 * s_q3_p_q4_m_2q6 + K58 * c_q3_p_q4_m_2q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_2q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q6_m_2q7 + K72 * c_q3_p_q4_p_2q6
-                - K73 * s_q3_p_q4_p_2q6 - K58 * c_q3_p_q4_p_2q6_p_2q7
-                + K59 * s_q3_p_q4_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_2q7 - K53 * c_q3_p_q4_p_q5
-                - K58 * c_q3_p_q4_p_q5_p_2q7 + K59 * s_q3_p_q4_p_q5_p_2q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-        + qd4
-            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
-                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
-                - K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K75 * c_q3_p_q4_m_q5_m_q7
-                - K67 * s_q3_p_q4_m_q5_m_q7 + K55 * c_q3_p_q4_m_q5
-                + K56 * s_q3_p_q4_m_q5 - K75 * c_q3_p_q4_m_q5_p_q7
-                - K67 * s_q3_p_q4_m_q5_p_q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K60 * c_q3_p_q4_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_2q6_m_2q7 + K28 * c_q3_p_q4_m_2q6
-                + K27 * s_q3_p_q4_m_2q6 - K60 * c_q3_p_q4_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_2q7
-                + K59 * s_q3_p_q4_m_2q7 - K54 * c_q3_p_q4 + K58 * c_q3_p_q4_p_2q7
-                - K59 * s_q3_p_q4_p_2q7 - K60 * c_q3_p_q4_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_2q6_m_2q7 + K28 * c_q3_p_q4_p_2q6
-                - K27 * s_q3_p_q4_p_2q6 - K60 * c_q3_p_q4_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_m_q6
-                + K33 * s_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K75 * c_q3_p_q4_p_q5_m_q7
-                + K67 * s_q3_p_q4_p_q5_m_q7 - K55 * c_q3_p_q4_p_q5
-                - K56 * s_q3_p_q4_p_q5 + K75 * c_q3_p_q4_p_q5_p_q7
-                + K67 * s_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_p_q6
-                - K33 * s_q3_p_q4_p_q5_p_q6 - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_p_2q6
-                - K27 * s_q3_p_q4_p_q5_p_2q6 - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 + K38 * c_q3_p_q4_p_2q5_m_2q6
-                + K37 * s_q3_p_q4_p_2q5_m_2q6 + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - K49 * c_q3_p_q4_p_2q5_m_2q7
-                - K50 * s_q3_p_q4_p_2q5_m_2q7 + K35 * c_q3_p_q4_p_2q5
-                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_p_2q6 - K37 * s_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 + K38 * c_q3_p_q4_m_2q5_m_2q6
-                + K37 * s_q3_p_q4_m_2q5_m_2q6 - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - K49 * c_q3_p_q4_m_2q5_m_2q7
-                - K50 * s_q3_p_q4_m_2q5_m_2q7 + K35 * c_q3_p_q4_m_2q5
-                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
-                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
-                - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K75 * c_q3_p_q4_m_q5_m_q7 - K67 * s_q3_p_q4_m_q5_m_q7
-                + K55 * c_q3_p_q4_m_q5 + K56 * s_q3_p_q4_m_q5
-                - K75 * c_q3_p_q4_m_q5_p_q7 - K67 * s_q3_p_q4_m_q5_p_q7
-                - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
-                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K60 * c_q3_p_q4_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_2q6 + K27 * s_q3_p_q4_m_2q6
-                - K60 * c_q3_p_q4_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_2q7 + K59 * s_q3_p_q4_m_2q7 - K54 * c_q3_p_q4
-                + K58 * c_q3_p_q4_p_2q7 - K59 * s_q3_p_q4_p_2q7
-                - K60 * c_q3_p_q4_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_2q6 - K27 * s_q3_p_q4_p_2q6
-                - K60 * c_q3_p_q4_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_2q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
-                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
-                + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                + K75 * c_q3_p_q4_p_q5_m_q7 + K67 * s_q3_p_q4_p_q5_m_q7
-                - K55 * c_q3_p_q4_p_q5 - K56 * s_q3_p_q4_p_q5
-                + K75 * c_q3_p_q4_p_q5_p_q7 + K67 * s_q3_p_q4_p_q5_p_q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
-                + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-                + K35 * c_q3_p_q4_p_2q5 - K49 * c_q3_p_q4_p_2q5_p_2q7
-                + K50 * s_q3_p_q4_p_2q5_p_2q7 + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_p_2q5_p_2q6
-                - K37 * s_q3_p_q4_p_2q5_p_2q6)
-        + qd2
-            * (-K37 * c_2q5_m_2q6 + K38 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
-                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
-                - K58 * s_2q5_m_q6_p_2q7 + K50 * c_2q5_m_2q7 - K49 * s_2q5_m_2q7
-                + K35 * s_2q5 - K50 * c_2q5_p_2q7 - K49 * s_2q5_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K37 * c_2q5_p_2q6 + K38 * s_2q5_p_2q6 - K23 * s_q4_m_q5_m_q6
-                + K23 * s_q4_m_q5_p_q6 + K23 * s_q4_p_q5_m_q6
-                - K23 * s_q4_p_q5_p_q6 - K12 * s_q3_p_q4_m_q5_m_q6
-                + K17 * s_q3_p_q4_m_q5_m_q7 - K57 * s_q3_p_q4_m_q5
-                + K17 * s_q3_p_q4_m_q5_p_q7 + K12 * s_q3_p_q4_m_q5_p_q6
-                + K12 * s_q3_p_q4_p_q5_m_q6 + K17 * s_q3_p_q4_p_q5_m_q7
-                - K57 * s_q3_p_q4_p_q5 + K17 * s_q3_p_q4_p_q5_p_q7
-                - K12 * s_q3_p_q4_p_q5_p_q6 - K25 * s_2q3_p_q4_m_q5_m_q6
-                + K25 * s_2q3_p_q4_m_q5_p_q6 + K25 * s_2q3_p_q4_p_q5_m_q6
-                - K25 * s_2q3_p_q4_p_q5_p_q6 + K111 * c_2q3_p_2q4_m_2q5_m_2q6
-                - K112 * s_2q3_p_2q4_m_2q5_m_2q6 - K88 * c_2q3_p_2q4_m_2q5_m_2q7
-                + K89 * s_2q3_p_2q4_m_2q5_m_2q7 - K36 * s_2q3_p_2q4_m_2q5
-                + K88 * c_2q3_p_2q4_m_2q5_p_2q7 + K89 * s_2q3_p_2q4_m_2q5_p_2q7
-                - K111 * c_2q3_p_2q4_m_2q5_p_2q6 - K112 * s_2q3_p_2q4_m_2q5_p_2q6
-                - K37 * c_2q3_p_2q4_m_q5_m_2q6 + K38 * s_2q3_p_2q4_m_q5_m_2q6
-                + K29 * c_2q3_p_2q4_m_q5_m_q6 - K30 * s_2q3_p_2q4_m_q5_m_q6
-                - K29 * c_2q3_p_2q4_m_q5_p_q6 + K30 * s_2q3_p_2q4_m_q5_p_q6
-                - K37 * c_2q3_p_2q4_m_q5_p_2q6 - K38 * s_2q3_p_2q4_m_q5_p_2q6
-                + K37 * c_2q3_p_2q4_p_q5_m_2q6 - K38 * s_2q3_p_2q4_p_q5_m_2q6
-                - K29 * c_2q3_p_2q4_p_q5_m_q6 + K30 * s_2q3_p_2q4_p_q5_m_q6
-                + K29 * c_2q3_p_2q4_p_q5_p_q6 - K30 * s_2q3_p_2q4_p_q5_p_q6
-                + K37 * c_2q3_p_2q4_p_q5_p_2q6 + K38 * s_2q3_p_2q4_p_q5_p_2q6
-                - K111 * c_2q3_p_2q4_p_2q5_m_2q6 + K112 * s_2q3_p_2q4_p_2q5_m_2q6
-                + K88 * c_2q3_p_2q4_p_2q5_m_2q7 - K89 * s_2q3_p_2q4_p_2q5_m_2q7
-                + K36 * s_2q3_p_2q4_p_2q5 - K88 * c_2q3_p_2q4_p_2q5_p_2q7
-                - K89 * s_2q3_p_2q4_p_2q5_p_2q7 + K111 * c_2q3_p_2q4_p_2q5_p_2q6
-                + K112 * s_2q3_p_2q4_p_2q5_p_2q6);
-    let h31 = qd7
-        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
-            + K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7
-            + K69 * s_q5_p_q6_p_2q7 + K59 * c_q5_p_2q6_m_2q7
-            - K58 * s_q5_p_2q6_m_2q7 + K59 * c_q5_p_2q6_p_2q7
-            + K58 * s_q5_p_2q6_p_2q7)
-        + qd6
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
-                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7)
-        + qd4
-            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
-                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
-                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
-                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
-                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
-        + qd3
-            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
-                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
-                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
-                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
-                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6 - K26 * s_q4_m_q5_m_q6
-                + K26 * s_q4_m_q5_p_q6 + K26 * s_q4_p_q5_m_q6
-                - K26 * s_q4_p_q5_p_q6)
-        + qd2
-            * (K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 + K38 * c_q3_p_q4_m_2q5_m_2q6
-                + K37 * s_q3_p_q4_m_2q5_m_2q6 - K49 * c_q3_p_q4_m_2q5_m_2q7
-                - K50 * s_q3_p_q4_m_2q5_m_2q7 + K35 * c_q3_p_q4_m_2q5
-                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
-                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
-                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
-                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
-                + K28 * c_q3_p_q4_m_2q6 + K27 * s_q3_p_q4_m_2q6 - K54 * c_q3_p_q4
-                + K28 * c_q3_p_q4_p_2q6 - K27 * s_q3_p_q4_p_2q6
-                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
-                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
-                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
-                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-                + K35 * c_q3_p_q4_p_2q5 - K49 * c_q3_p_q4_p_2q5_p_2q7
-                + K50 * s_q3_p_q4_p_2q5_p_2q7 + K38 * c_q3_p_q4_p_2q5_p_2q6
-                - K37 * s_q3_p_q4_p_2q5_p_2q6);
-    let h32 = qd7
-        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
-            + K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7
-            + K69 * s_q5_p_q6_p_2q7 + K59 * c_q5_p_2q6_m_2q7
-            - K58 * s_q5_p_2q6_m_2q7 + K59 * c_q5_p_2q6_p_2q7
-            + K58 * s_q5_p_2q6_p_2q7)
-        + qd6
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
-                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7)
-        + qd4
-            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
-                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
-                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
-                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
-                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
-        + qd3
-            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
-                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
-                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
-                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
-                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
-        + qd2
-            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
-                - K37 * s_q3_p_q4_m_2q5_p_2q6 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_m_2q6
-                + K27 * s_q3_p_q4_m_2q6 - K54 * c_q3_p_q4 + K28 * c_q3_p_q4_p_2q6
-                - K27 * s_q3_p_q4_p_2q6 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K34 * c_q3_p_q4_p_q5_m_q6
-                + K33 * s_q3_p_q4_p_q5_m_q6 - K34 * c_q3_p_q4_p_q5_p_q6
-                - K33 * s_q3_p_q4_p_q5_p_q6 + K28 * c_q3_p_q4_p_q5_p_2q6
-                - K27 * s_q3_p_q4_p_q5_p_2q6 + K38 * c_q3_p_q4_p_2q5_m_2q6
-                + K37 * s_q3_p_q4_p_2q5_m_2q6 - K49 * c_q3_p_q4_p_2q5_m_2q7
-                - K50 * s_q3_p_q4_p_2q5_m_2q7 + K35 * c_q3_p_q4_p_2q5
-                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_p_2q6 - K37 * s_q3_p_q4_p_2q5_p_2q6);
-    let h33 = qd7
-        * (K103 * c_2q7 + K104 * s_2q7 - K70 * c_2q6_m_2q7 + K69 * s_2q6_m_2q7
-            + K84 * s_2q6_m_q7 + K84 * s_2q6_p_q7 - K70 * c_2q6_p_2q7
-            - K69 * s_2q6_p_2q7)
-        + qd6
-            * (K70 * c_2q6_m_2q7 - K69 * s_2q6_m_2q7 - K113 * s_2q6_m_q7
-                + XY6 * c_2q6 + K114 * s_2q6 + K113 * s_2q6_p_q7
-                - K70 * c_2q6_p_2q7 - K69 * s_2q6_p_2q7);
-    let h34 = qd7
-        * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 - K115 * s6 + K103 * c_q6_p_2q7
-            + K104 * s_q6_p_2q7)
-        + qd6
-            * (K103 * c_q6_m_2q7 - K104 * s_q6_m_2q7 + K103 * c_q6_p_2q7
-                + K104 * s_q6_p_2q7)
-        + qd5
-            * (K70 * c_2q6_m_2q7 - K69 * s_2q6_m_2q7 + XY6 * c_2q6 + K114 * s_2q6
-                - K70 * c_2q6_p_2q7 - K69 * s_2q6_p_2q7)
-        + qd4
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
-                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7)
-        + qd3
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
-                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7)
-        + qd2
-            * (K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_2q7 - K59 * s_q3_p_q4_m_q5_m_2q7
-                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 + K58 * c_q3_p_q4_m_2q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q6_m_2q7 - K72 * c_q3_p_q4_m_2q6
-                - K73 * s_q3_p_q4_m_2q6 + K58 * c_q3_p_q4_m_2q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_2q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q6_m_2q7 + K72 * c_q3_p_q4_p_2q6
-                - K73 * s_q3_p_q4_p_2q6 - K58 * c_q3_p_q4_p_2q6_p_2q7
-                + K59 * s_q3_p_q4_p_2q6_p_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_2q7 - K53 * c_q3_p_q4_p_q5
-                - K58 * c_q3_p_q4_p_q5_p_2q7 + K59 * s_q3_p_q4_p_q5_p_2q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6);
-    let h35 = qd7 * (K113 * s_q6_m_q7 + K113 * s_q6_p_q7)
-        + qd6
-            * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 - K115 * s6
-                + K103 * c_q6_p_2q7 + K104 * s_q6_p_2q7)
-        + qd5
-            * (K103 * c_2q7 + K104 * s_2q7 - K70 * c_2q6_m_2q7
-                + K69 * s_2q6_m_2q7 + K84 * s_2q6_m_q7 + K84 * s_2q6_p_q7
-                - K70 * c_2q6_p_2q7 - K69 * s_2q6_p_2q7)
-        + qd4
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 + K84 * s_q5_m_q7
-                + K84 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
-        + qd3
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 + K84 * s_q5_m_q7
-                + K84 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
-        + qd2
-            * (-K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_2q6_m_2q7 + K59 * s_q3_p_q4_m_2q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q6_p_2q7 + K59 * s_q3_p_q4_m_2q6_p_2q7
-                - K69 * c_q3_p_q4_m_2q7 - K70 * s_q3_p_q4_m_2q7
-                + K69 * c_q3_p_q4_p_2q7 - K70 * s_q3_p_q4_p_2q7
-                + K58 * c_q3_p_q4_p_2q6_m_2q7 + K59 * s_q3_p_q4_p_2q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q6_p_2q7 + K59 * s_q3_p_q4_p_2q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7);
-    let h37 = qd7
-        * (K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_m_q5_m_2q7
-            + K70 * s_q3_p_q4_m_q5_m_2q7 - K69 * c_q3_p_q4_m_q5_p_2q7
-            + K70 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            - K69 * c_q3_p_q4_m_q6_m_2q7 - K70 * s_q3_p_q4_m_q6_m_2q7
-            - K52 * c_q3_p_q4_m_q6 - K69 * c_q3_p_q4_m_q6_p_2q7
-            + K70 * s_q3_p_q4_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q6_m_2q7
-            + K70 * s_q3_p_q4_p_q6_m_2q7 + K52 * c_q3_p_q4_p_q6
-            + K69 * c_q3_p_q4_p_q6_p_2q7 - K70 * s_q3_p_q4_p_q6_p_2q7
-            + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            + K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-            - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K69 * c_q3_p_q4_p_q5_m_2q7
-            - K70 * s_q3_p_q4_p_q5_m_2q7 + K69 * c_q3_p_q4_p_q5_p_2q7
-            - K70 * s_q3_p_q4_p_q5_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-            + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7)
-        + qd5
-            * (K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_2q7 + K59 * s_q3_p_q4_m_q5_m_2q7
-                + K53 * c_q3_p_q4_m_q5 + K58 * c_q3_p_q4_m_q5_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K58 * c_q3_p_q4_m_2q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q6_m_2q7 + K72 * c_q3_p_q4_m_2q6
-                + K73 * s_q3_p_q4_m_2q6 - K58 * c_q3_p_q4_m_2q6_p_2q7
-                + K59 * s_q3_p_q4_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_2q6_m_2q7
-                + K59 * s_q3_p_q4_p_2q6_m_2q7 - K72 * c_q3_p_q4_p_2q6
-                + K73 * s_q3_p_q4_p_2q6 + K58 * c_q3_p_q4_p_2q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
-                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
-        + qd4
-            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
-                - K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_m_2q5_p_2q6 + K37 * s_q3_p_q4_m_2q5_p_2q6
-                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
-                - K58 * c_q3_p_q4_m_q5_m_2q7 - K59 * s_q3_p_q4_m_q5_m_2q7
-                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_2q7 + K34 * c_q3_p_q4_m_q5_p_q6
-                + K33 * s_q3_p_q4_m_q5_p_q6 + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K58 * c_q3_p_q4_m_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q6_m_2q7 - K58 * c_q3_p_q4_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q6_m_2q7 + K58 * c_q3_p_q4_p_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
-                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_m_2q6 - K37 * s_q3_p_q4_p_2q5_m_2q6
-                - K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_p_2q6 - K37 * s_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 + K38 * c_q3_p_q4_m_2q5_m_2q6
-                + K37 * s_q3_p_q4_m_2q5_m_2q6 - K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K38 * c_q3_p_q4_m_2q5_p_2q6
-                + K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_2q7
-                - K59 * s_q3_p_q4_m_q5_m_2q7 - K53 * c_q3_p_q4_m_q5
-                - K58 * c_q3_p_q4_m_q5_p_2q7 + K59 * s_q3_p_q4_m_q5_p_2q7
-                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
-                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q6_p_2q7
-                - K58 * c_q3_p_q4_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_q5_m_2q6 + K27 * s_q3_p_q4_p_q5_m_2q6
-                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K34 * c_q3_p_q4_p_q5_m_q6 - K33 * s_q3_p_q4_p_q5_m_q6
-                + K58 * c_q3_p_q4_p_q5_m_2q7 + K59 * s_q3_p_q4_p_q5_m_2q7
-                + K53 * c_q3_p_q4_p_q5 + K58 * c_q3_p_q4_p_q5_p_2q7
-                - K59 * s_q3_p_q4_p_q5_p_2q7 - K34 * c_q3_p_q4_p_q5_p_q6
-                - K33 * s_q3_p_q4_p_q5_p_q6 - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_p_2q6
-                - K27 * s_q3_p_q4_p_q5_p_2q6 - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_p_2q5_p_2q6
-                - K37 * s_q3_p_q4_p_2q5_p_2q6)
-        + qd2
-            * (-K22 * s6 - K27 * c_2q6 - K28 * s_2q6 + K37 * c_2q5_m_2q6
-                - K38 * s_2q5_m_2q6 + K37 * c_2q5_p_2q6 + K38 * s_2q5_p_2q6
-                - K23 * s_q4_m_q5_m_q6 - K23 * s_q4_m_q5_p_q6 + K24 * s_q4_m_q6
-                - K24 * s_q4_p_q6 - K23 * s_q4_p_q5_m_q6 - K23 * s_q4_p_q5_p_q6
-                - K12 * s_q3_p_q4_m_q5_m_q6 - K12 * s_q3_p_q4_m_q5_p_q6
-                + K13 * s_q3_p_q4_m_q6 - K13 * s_q3_p_q4_p_q6
-                - K12 * s_q3_p_q4_p_q5_m_q6 - K12 * s_q3_p_q4_p_q5_p_q6
-                - K25 * s_2q3_p_q4_m_q5_m_q6 - K25 * s_2q3_p_q4_m_q5_p_q6
-                + K26 * s_2q3_p_q4_m_q6 - K26 * s_2q3_p_q4_p_q6
-                - K25 * s_2q3_p_q4_p_q5_m_q6 - K25 * s_2q3_p_q4_p_q5_p_q6
-                - K27 * c_2q3_p_2q4_m_q5_m_2q6 + K28 * s_2q3_p_2q4_m_q5_m_2q6
-                + K29 * c_2q3_p_2q4_m_q5_m_q6 - K30 * s_2q3_p_2q4_m_q5_m_q6
-                + K29 * c_2q3_p_2q4_m_q5_p_q6 - K30 * s_2q3_p_2q4_m_q5_p_q6
-                + K27 * c_2q3_p_2q4_m_q5_p_2q6 + K28 * s_2q3_p_2q4_m_q5_p_2q6
-                + K31 * c_2q3_p_2q4_m_2q6 - K32 * s_2q3_p_2q4_m_2q6
-                - K33 * c_2q3_p_2q4_m_q6 + K34 * s_2q3_p_2q4_m_q6
-                + K33 * c_2q3_p_2q4_p_q6 - K34 * s_2q3_p_2q4_p_q6
-                + K31 * c_2q3_p_2q4_p_2q6 + K32 * s_2q3_p_2q4_p_2q6
-                - K27 * c_2q3_p_2q4_p_q5_m_2q6 + K28 * s_2q3_p_2q4_p_q5_m_2q6
-                + K29 * c_2q3_p_2q4_p_q5_m_q6 - K30 * s_2q3_p_2q4_p_q5_m_q6
-                + K29 * c_2q3_p_2q4_p_q5_p_q6 - K30 * s_2q3_p_2q4_p_q5_p_q6
-                + K27 * c_2q3_p_2q4_p_q5_p_2q6 + K28 * s_2q3_p_2q4_p_q5_p_2q6);
-    let h38 = qd7
-        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
-            + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
-            + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
-            - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
-        + qd5
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
-                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
-                - K58 * s_q5_p_2q6_p_2q7)
-        + qd4
-            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
-                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
-                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
-                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
-                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
-                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
-                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
-                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
-        + qd3
-            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
-                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
-                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
-                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
-                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
-                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
-                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
-                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6
-                - K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
-                - K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6 - K26 * s_q4_p_q5_p_q6)
-        + qd2
-            * (K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K53 * c_q3_p_q4_m_q5
-                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
-                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
-                + K28 * c_q3_p_q4_p_q5_m_2q6 + K27 * s_q3_p_q4_p_q5_m_2q6
-                - K34 * c_q3_p_q4_p_q5_m_q6 - K33 * s_q3_p_q4_p_q5_m_q6
-                + K53 * c_q3_p_q4_p_q5 - K34 * c_q3_p_q4_p_q5_p_q6
-                - K33 * s_q3_p_q4_p_q5_p_q6 + K28 * c_q3_p_q4_p_q5_p_2q6
-                - K27 * s_q3_p_q4_p_q5_p_2q6);
-    let h39 = qd7
-        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
-            + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
-            + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
-            - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
-        + qd5
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
-                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
-                - K58 * s_q5_p_2q6_p_2q7)
-        + qd4
-            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
-                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
-                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
-                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
-                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
-                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
-                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
-                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
-        + qd3
-            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
-                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
-                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
-                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
-                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
-                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
-                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
-                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
-        + qd2
-            * (-K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
-                - K53 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_m_q5_p_q6
-                + K33 * s_q3_p_q4_m_q5_p_q6 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K53 * c_q3_p_q4_p_q5
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6);
-    let h40 = qd7
-        * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 + K115 * s6 + K103 * c_q6_p_2q7
-            + K104 * s_q6_p_2q7)
-        + qd5
-            * (-K70 * c_2q6_m_2q7 + K69 * s_2q6_m_2q7 - XY6 * c_2q6
-                - K114 * s_2q6 + K70 * c_2q6_p_2q7 + K69 * s_2q6_p_2q7)
-        + qd4
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
-                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
-                - K58 * s_q5_p_2q6_p_2q7)
-        + qd3
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
-                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
-                - K58 * s_q5_p_2q6_p_2q7)
-        + qd2
-            * (-K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_2q7 + K59 * s_q3_p_q4_m_q5_m_2q7
-                + K53 * c_q3_p_q4_m_q5 + K58 * c_q3_p_q4_m_q5_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 - K58 * c_q3_p_q4_m_2q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q6_m_2q7 + K72 * c_q3_p_q4_m_2q6
-                + K73 * s_q3_p_q4_m_2q6 - K58 * c_q3_p_q4_m_2q6_p_2q7
-                + K59 * s_q3_p_q4_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_2q6_m_2q7
-                + K59 * s_q3_p_q4_p_2q6_m_2q7 - K72 * c_q3_p_q4_p_2q6
-                + K73 * s_q3_p_q4_p_2q6 + K58 * c_q3_p_q4_p_2q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q6_p_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
-                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6);
-    let h41 = qd7 * (-XY7 * c_2q7 - K116 * s_2q7);
-    let h42 = qd7 * (-K117 * s7) + qd6 * (-XY7 * c_2q7 - K116 * s_2q7)
-        + qd5
-            * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 + K113 * s_q6_m_q7
-                + K115 * s6 - K113 * s_q6_p_q7 + K103 * c_q6_p_2q7
-                + K104 * s_q6_p_2q7)
-        + qd4
-            * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
-                + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
-        + qd3
-            * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
-                + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
-        + qd2
-            * (K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_m_q5_m_2q7
-                + K70 * s_q3_p_q4_m_q5_m_2q7 - K69 * c_q3_p_q4_m_q5_p_2q7
-                + K70 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K69 * c_q3_p_q4_m_q6_m_2q7 - K70 * s_q3_p_q4_m_q6_m_2q7
-                - K52 * c_q3_p_q4_m_q6 - K69 * c_q3_p_q4_m_q6_p_2q7
-                + K70 * s_q3_p_q4_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q6_m_2q7
-                + K70 * s_q3_p_q4_p_q6_m_2q7 + K52 * c_q3_p_q4_p_q6
-                + K69 * c_q3_p_q4_p_q6_p_2q7 - K70 * s_q3_p_q4_p_q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K69 * c_q3_p_q4_p_q5_m_2q7
-                - K70 * s_q3_p_q4_p_q5_m_2q7 + K69 * c_q3_p_q4_p_q5_p_2q7
-                - K70 * s_q3_p_q4_p_q5_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7);
     let h44 = qd6
         * (-K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
             + K81 * c_q3_p_q4_m_q5_m_q6_m_q7 - K51 * c_q3_p_q4_m_q5_m_q6
@@ -6306,109 +5774,6 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
                 - K60 * s_2q3_p_2q4_p_2q5_p_q6_m_2q7
                 - K61 * c_2q3_p_2q4_p_2q5_p_q6_p_2q7
                 - K60 * s_2q3_p_2q4_p_2q5_p_q6_p_2q7);
-    let h45 = qd6
-        * (-K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 - K84 * s_q5_m_q6_m_q7
-            + K52 * s_q5_m_q6 + K84 * s_q5_m_q6_p_q7 + K70 * c_q5_m_q6_p_2q7
-            + K69 * s_q5_m_q6_p_2q7 + K103 * c_q5_m_2q7 - K104 * s_q5_m_2q7
-            + K103 * c_q5_p_2q7 + K104 * s_q5_p_2q7 - K70 * c_q5_p_q6_m_2q7
-            + K69 * s_q5_p_q6_m_2q7 + K84 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6
-            - K84 * s_q5_p_q6_p_q7 + K70 * c_q5_p_q6_p_2q7
-            + K69 * s_q5_p_q6_p_2q7)
-        + qd5
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7
-                + K59 * c_q5_m_2q6_p_2q7 + K58 * s_q5_m_2q6_p_2q7
-                - K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 - K84 * s_q5_m_q7
-                - K84 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K59 * c_q5_p_2q6_p_2q7 - K58 * s_q5_p_2q6_p_2q7)
-        + qd4
-            * (K70 * c_2q7 + K69 * s_2q7 + K98 * s_q6_m_q7 + K98 * s_q6_p_q7
-                - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K59 * c_2q6_p_2q7
-                - K58 * s_2q6_p_2q7 + K67 * c_q5_m_q6_m_q7 + K67 * c_q5_m_q6_p_q7
-                - K101 * c_q5_m_q7 + K101 * c_q5_p_q7 + K67 * c_q5_p_q6_m_q7
-                + K67 * c_q5_p_q6_p_q7 + K61 * c_2q5_m_2q6_m_2q7
-                - K60 * s_2q5_m_2q6_m_2q7 + K61 * c_2q5_m_2q6_p_2q7
-                + K60 * s_2q5_m_2q6_p_2q7 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7 - K70 * c_2q5_p_q6_m_2q7
-                + K69 * s_2q5_p_q6_m_2q7 + K70 * c_2q5_p_q6_p_2q7
-                + K69 * s_2q5_p_q6_p_2q7 + K61 * c_2q5_p_2q6_m_2q7
-                - K60 * s_2q5_p_2q6_m_2q7 + K61 * c_2q5_p_2q6_p_2q7
-                + K60 * s_2q5_p_2q6_p_2q7)
-        + qd3
-            * (K70 * c_2q7 + K69 * s_2q7 + K98 * s_q6_m_q7 + K98 * s_q6_p_q7
-                - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K59 * c_2q6_p_2q7
-                - K58 * s_2q6_p_2q7 + K67 * c_q5_m_q6_m_q7 + K67 * c_q5_m_q6_p_q7
-                - K101 * c_q5_m_q7 + K101 * c_q5_p_q7 + K67 * c_q5_p_q6_m_q7
-                + K67 * c_q5_p_q6_p_q7 + K61 * c_2q5_m_2q6_m_2q7
-                - K60 * s_2q5_m_2q6_m_2q7 + K61 * c_2q5_m_2q6_p_2q7
-                + K60 * s_2q5_m_2q6_p_2q7 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7 - K70 * c_2q5_p_q6_m_2q7
-                + K69 * s_2q5_p_q6_m_2q7 + K70 * c_2q5_p_q6_p_2q7
-                + K69 * s_2q5_p_q6_p_2q7 + K61 * c_2q5_p_2q6_m_2q7
-                - K60 * s_2q5_p_2q6_m_2q7 + K61 * c_2q5_p_2q6_p_2q7
-                + K60 * s_2q5_p_2q6_p_2q7 + K63 * s_q4_m_q5_m_q7
-                - K63 * s_q4_m_q5_p_q7 - K63 * s_q4_m_q6_m_q7
-                - K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7
-                + K63 * s_q4_p_q6_p_q7 - K63 * s_q4_p_q5_m_q7
-                + K63 * s_q4_p_q5_p_q7)
-        + qd2
-            * (-K63 * c_q3_m_q5_m_q7 + K63 * c_q3_m_q5_p_q7
-                - K63 * c_q3_p_q5_m_q7 + K63 * c_q3_p_q5_p_q7
-                - K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K49 * c_q3_p_q4_m_2q5_p_2q7 - K50 * s_q3_p_q4_m_2q5_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_m_q5_m_q7
-                - K67 * s_q3_p_q4_m_q5_m_q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K52 * c_q3_p_q4_m_q6 - K52 * c_q3_p_q4_p_q6
-                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K110 * c_q3_p_q4_p_q5_p_q7
-                + K67 * s_q3_p_q4_p_q5_p_q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_p_2q5_m_2q7 + K50 * s_q3_p_q4_p_2q5_m_2q7
-                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                + K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
     let h46 = qd6
         * (-K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 - K84 * s_q5_m_q6_m_q7
             + K52 * s_q5_m_q6 + K84 * s_q5_m_q6_p_q7 + K70 * c_q5_m_q6_p_2q7
@@ -6505,6 +5870,677 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
                 + K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
                 - K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
                 + K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
+    let h48 = qd6 * (XY7 * c_2q7 + K116 * s_2q7)
+        + qd5
+            * (K103 * c_q6_m_2q7 - K104 * s_q6_m_2q7 - K113 * s_q6_m_q7
+                - K115 * s6 + K113 * s_q6_p_q7 - K103 * c_q6_p_2q7
+                - K104 * s_q6_p_2q7)
+        + qd4
+            * (-K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
+                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 + K103 * c_q5_m_2q7
+                - K104 * s_q5_m_2q7 + K103 * c_q5_p_2q7 + K104 * s_q5_p_2q7
+                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6
+                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7)
+        + qd3
+            * (-K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
+                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 + K103 * c_q5_m_2q7
+                - K104 * s_q5_m_2q7 + K103 * c_q5_p_2q7 + K104 * s_q5_p_2q7
+                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6
+                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7)
+        + qd2
+            * (-K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K69 * c_q3_p_q4_m_q5_m_2q7
+                - K70 * s_q3_p_q4_m_q5_m_2q7 + K69 * c_q3_p_q4_m_q5_p_2q7
+                - K70 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
+                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K69 * c_q3_p_q4_m_q6_m_2q7 + K70 * s_q3_p_q4_m_q6_m_2q7
+                + K52 * c_q3_p_q4_m_q6 + K69 * c_q3_p_q4_m_q6_p_2q7
+                - K70 * s_q3_p_q4_m_q6_p_2q7 - K69 * c_q3_p_q4_p_q6_m_2q7
+                - K70 * s_q3_p_q4_p_q6_m_2q7 - K52 * c_q3_p_q4_p_q6
+                - K69 * c_q3_p_q4_p_q6_p_2q7 + K70 * s_q3_p_q4_p_q6_p_2q7
+                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q5_m_2q7
+                + K70 * s_q3_p_q4_p_q5_m_2q7 - K69 * c_q3_p_q4_p_q5_p_2q7
+                + K70 * s_q3_p_q4_p_q5_p_2q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
+                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7);
+    let h25 = qd7
+        * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
+            + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
+            + K58 * s_2q6_p_2q7 - K61 * c_2q5_m_2q6_m_2q7 + K60 * s_2q5_m_2q6_m_2q7
+            - K61 * c_2q5_m_2q6_p_2q7 - K60 * s_2q5_m_2q6_p_2q7
+            + K70 * c_2q5_m_q6_m_2q7 - K69 * s_2q5_m_q6_m_2q7
+            - K70 * c_2q5_m_q6_p_2q7 - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7
+            + K91 * s_2q5_m_2q7 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
+            + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
+            - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
+            - K61 * c_2q5_p_2q6_m_2q7 + K60 * s_2q5_p_2q6_m_2q7
+            - K61 * c_2q5_p_2q6_p_2q7 - K60 * s_2q5_p_2q6_p_2q7)
+        + qd6
+            * (K98 * s_q6_m_q7 + K92 * s6 - K98 * s_q6_p_q7 - K59 * c_2q6_m_2q7
+                + K58 * s_2q6_m_2q7 - K73 * c_2q6 - K72 * s_2q6
+                + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7 + K43 * c_q5_m_q6
+                + K43 * c_q5_p_q6 - K61 * c_2q5_m_2q6_m_2q7
+                + K60 * s_2q5_m_2q6_m_2q7 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
+                + K61 * c_2q5_m_2q6_p_2q7 + K60 * s_2q5_m_2q6_p_2q7
+                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
+                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
+                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
+                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
+                + K61 * c_2q5_p_2q6_m_2q7 - K60 * s_2q5_p_2q6_m_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 - K61 * c_2q5_p_2q6_p_2q7
+                - K60 * s_2q5_p_2q6_p_2q7)
+        + qd5
+            * (-K43 * c_q5_m_q6 + K43 * c_q5_p_q6 + K61 * c_2q5_m_2q6_m_2q7
+                - K60 * s_2q5_m_2q6_m_2q7 - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6
+                - K61 * c_2q5_m_2q6_p_2q7 - K60 * s_2q5_m_2q6_p_2q7
+                - K70 * c_2q5_m_q6_m_2q7 + K69 * s_2q5_m_q6_m_2q7
+                - K70 * c_2q5_m_q6_p_2q7 - K69 * s_2q5_m_q6_p_2q7
+                + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7 + K93 * s_2q5
+                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 - K70 * c_2q5_p_q6_m_2q7
+                + K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
+                - K69 * s_2q5_p_q6_p_2q7 + K61 * c_2q5_p_2q6_m_2q7
+                - K60 * s_2q5_p_2q6_m_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6
+                - K61 * c_2q5_p_2q6_p_2q7 - K60 * s_2q5_p_2q6_p_2q7);
+    let h26 = qd7
+        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
+            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
+            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
+            - K94 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
+            - K95 * s_q5_m_q7 - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7
+            + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
+            + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
+            + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
+            + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+        + qd6
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
+                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
+                + K58 * s_q5_m_2q6_p_2q7 + K22 * s_q5_m_q6 + K75 * s_q5_m_q6_p_q7
+                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
+                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K22 * s_q5_p_q6
+                - K75 * s_q5_p_q6_p_q7 - K59 * c_q5_p_2q6_m_2q7
+                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
+                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+        + qd5
+            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
+                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
+                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
+                + K69 * s_q5_m_q6_m_2q7 - K22 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
+                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K98 * s_q5_m_q7
+                - K98 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
+                + K22 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7 + K70 * c_q5_p_q6_p_2q7
+                + K69 * s_q5_p_q6_p_2q7 - K59 * c_q5_p_2q6_m_2q7
+                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
+                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+        + qd4
+            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
+                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
+                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
+                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
+                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
+                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
+                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+        + qd3
+            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
+                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
+                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
+                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
+                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
+                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
+                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+        + qd2
+            * (-K35 * c_q3_p_q4_m_2q5 + K28 * c_q3_p_q4_m_q5_m_2q6
+                + K27 * s_q3_p_q4_m_q5_m_2q6 - K34 * c_q3_p_q4_m_q5_m_q6
+                - K33 * s_q3_p_q4_m_q5_m_q6 + K34 * c_q3_p_q4_m_q5_p_q6
+                + K33 * s_q3_p_q4_m_q5_p_q6 - K28 * c_q3_p_q4_m_q5_p_2q6
+                + K27 * s_q3_p_q4_m_q5_p_2q6 - K28 * c_q3_p_q4_m_2q6
+                - K27 * s_q3_p_q4_m_2q6 + K102 * c_q3_p_q4 - K28 * c_q3_p_q4_p_2q6
+                + K27 * s_q3_p_q4_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
+                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
+                - K33 * s_q3_p_q4_p_q5_m_q6 + K34 * c_q3_p_q4_p_q5_p_q6
+                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
+                + K27 * s_q3_p_q4_p_q5_p_2q6 - K35 * c_q3_p_q4_p_2q5);
+    let h27 = qd7
+        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7
+            + K52 * s_q5_m_q6 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
+            - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7
+            - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
+            - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7
+            - K69 * s_q5_p_q6_p_2q7)
+        + qd6
+            * (K105 * c6 + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
+                + K94 * s_q5_m_q6_m_q7 - K22 * s_q5_m_q6 + K70 * c_q5_m_q6_p_2q7
+                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
+                + K69 * s_q5_p_q6_m_2q7 + K94 * s_q5_p_q6_m_q7 + K22 * s_q5_p_q6
+                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
+        + qd5
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
+                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
+                + K58 * s_q5_m_2q6_p_2q7 - K75 * s_q5_m_q6_m_q7 + K22 * s_q5_m_q6
+                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
+                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K75 * s_q5_p_q6_m_q7
+                + K22 * s_q5_p_q6 - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
+                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
+                + K58 * s_q5_p_2q6_p_2q7)
+        + qd4
+            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
+                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
+                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
+                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
+                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
+                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
+                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
+                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+        + qd3
+            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
+                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
+                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
+                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
+                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
+                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
+                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
+                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+        + qd2
+            * (K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
+                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
+                + K53 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
+                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 - K28 * c_q3_p_q4_p_q5_m_2q6
+                - K27 * s_q3_p_q4_p_q5_m_2q6 + K34 * c_q3_p_q4_p_q5_m_q6
+                + K33 * s_q3_p_q4_p_q5_m_q6 - K53 * c_q3_p_q4_p_q5
+                + K34 * c_q3_p_q4_p_q5_p_q6 + K33 * s_q3_p_q4_p_q5_p_q6
+                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6);
+    let h17 = qd7
+        * (-K70 * c_2q7 - K69 * s_2q7 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7
+            + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
+            - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+            - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
+            - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
+            - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
+            - K69 * s_2q5_p_q6_p_2q7)
+        + qd6
+            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
+                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
+                + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6 + K59 * c_2q5_m_q6_m_2q7
+                - K58 * s_2q5_m_q6_m_2q7 + K59 * c_2q5_m_q6_p_2q7
+                + K58 * s_2q5_m_q6_p_2q7 - K59 * c_2q5_p_q6_m_2q7
+                + K58 * s_2q5_p_q6_m_2q7 - K59 * c_2q5_p_q6_p_2q7
+                - K58 * s_2q5_p_q6_p_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6
+                + K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 - K46 * s_q4_m_q6
+                + K46 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+        + qd5
+            * (-K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
+                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
+                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
+                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
+                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
+                - K26 * s_q4_m_q5_p_q6 - K26 * s_q4_p_q5_m_q6
+                + K26 * s_q4_p_q5_p_q6)
+        + qd4
+            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
+                - K47 * c4 + K48 * s4 + K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
+                + K26 * s_q4_p_q5_p_q6);
+    let h18 = qd7
+        * (K70 * c_2q5_m_q6_m_2q7 - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+            - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
+            - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
+            - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
+            - K69 * s_2q5_p_q6_p_2q7)
+        + qd6
+            * (K92 * s6 - K73 * c_2q6 - K72 * s_2q6 + K27 * c_2q5_m_2q6
+                - K28 * s_2q5_m_2q6 + K59 * c_2q5_m_q6_m_2q7
+                - K58 * s_2q5_m_q6_m_2q7 + K59 * c_2q5_m_q6_p_2q7
+                + K58 * s_2q5_m_q6_p_2q7 - K59 * c_2q5_p_q6_m_2q7
+                + K58 * s_2q5_p_q6_m_2q7 - K59 * c_2q5_p_q6_p_2q7
+                - K58 * s_2q5_p_q6_p_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6
+                + K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 - K46 * s_q4_m_q6
+                + K46 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+        + qd5
+            * (-K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
+                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
+                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
+                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
+                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
+                - K26 * s_q4_m_q5_p_q6 - K26 * s_q4_p_q5_m_q6
+                + K26 * s_q4_p_q5_p_q6)
+        + qd4
+            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
+                - K47 * c4 + K48 * s4 + K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
+                + K26 * s_q4_p_q5_p_q6)
+        + qd3
+            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
+                - K47 * c4 + K48 * s4 + K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
+                + K26 * s_q4_p_q5_p_q6);
+    let h24 = qd7
+        * (-K70 * c_2q7 - K69 * s_2q7 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7
+            + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
+            - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+            - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
+            - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
+            - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
+            - K69 * s_2q5_p_q6_p_2q7)
+        + qd6
+            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
+                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
+                + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6 + K59 * c_2q5_m_q6_m_2q7
+                - K58 * s_2q5_m_q6_m_2q7 + K59 * c_2q5_m_q6_p_2q7
+                + K58 * s_2q5_m_q6_p_2q7 - K59 * c_2q5_p_q6_m_2q7
+                + K58 * s_2q5_p_q6_m_2q7 - K59 * c_2q5_p_q6_p_2q7
+                - K58 * s_2q5_p_q6_p_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+        + qd5
+            * (-K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
+                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
+                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
+                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
+                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
+                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
+                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+        + qd3
+            * (K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6 - K46 * s_q4_m_q6
+                + K47 * c4 - K48 * s4 - K46 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6
+                - K26 * s_q4_p_q5_p_q6);
+    let h38 = qd7
+        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
+            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
+            + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
+            + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
+            - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
+        + qd5
+            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
+                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
+                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
+                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
+                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
+                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
+                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
+                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
+                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
+                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
+                - K58 * s_q5_p_2q6_p_2q7)
+        + qd4
+            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
+                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
+                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
+                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
+                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
+                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
+                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
+                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+        + qd3
+            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
+                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
+                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
+                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
+                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
+                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
+                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
+                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6
+                - K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
+                - K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6 - K26 * s_q4_p_q5_p_q6)
+        + qd2
+            * (K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
+                - K26 * c_q3_p_q5_p_q6 - K28 * c_q3_p_q4_m_q5_m_2q6
+                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
+                + K33 * s_q3_p_q4_m_q5_m_q6 - K53 * c_q3_p_q4_m_q5
+                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
+                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
+                + K28 * c_q3_p_q4_p_q5_m_2q6 + K27 * s_q3_p_q4_p_q5_m_2q6
+                - K34 * c_q3_p_q4_p_q5_m_q6 - K33 * s_q3_p_q4_p_q5_m_q6
+                + K53 * c_q3_p_q4_p_q5 - K34 * c_q3_p_q4_p_q5_p_q6
+                - K33 * s_q3_p_q4_p_q5_p_q6 + K28 * c_q3_p_q4_p_q5_p_2q6
+                - K27 * s_q3_p_q4_p_q5_p_2q6);
+    let h31 = qd7
+        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
+            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
+            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
+            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
+            + K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7
+            + K69 * s_q5_p_q6_p_2q7 + K59 * c_q5_p_2q6_m_2q7
+            - K58 * s_q5_p_2q6_m_2q7 + K59 * c_q5_p_2q6_p_2q7
+            + K58 * s_q5_p_2q6_p_2q7)
+        + qd6
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
+                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
+                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
+                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
+                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
+                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
+                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
+                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
+                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
+                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
+                + K58 * s_q5_p_2q6_p_2q7)
+        + qd4
+            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
+                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
+                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
+                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
+                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
+                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
+                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
+                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+        + qd3
+            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
+                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
+                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
+                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
+                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
+                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
+                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
+                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6 - K26 * s_q4_m_q5_m_q6
+                + K26 * s_q4_m_q5_p_q6 + K26 * s_q4_p_q5_m_q6
+                - K26 * s_q4_p_q5_p_q6)
+        + qd2
+            * (K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
+                - K26 * c_q3_p_q5_p_q6 + K38 * c_q3_p_q4_m_2q5_m_2q6
+                + K37 * s_q3_p_q4_m_2q5_m_2q6 - K49 * c_q3_p_q4_m_2q5_m_2q7
+                - K50 * s_q3_p_q4_m_2q5_m_2q7 + K35 * c_q3_p_q4_m_2q5
+                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
+                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
+                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
+                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
+                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
+                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
+                + K28 * c_q3_p_q4_m_2q6 + K27 * s_q3_p_q4_m_2q6 - K54 * c_q3_p_q4
+                + K28 * c_q3_p_q4_p_2q6 - K27 * s_q3_p_q4_p_2q6
+                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
+                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
+                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
+                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
+                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
+                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
+                + K35 * c_q3_p_q4_p_2q5 - K49 * c_q3_p_q4_p_2q5_p_2q7
+                + K50 * s_q3_p_q4_p_2q5_p_2q7 + K38 * c_q3_p_q4_p_2q5_p_2q6
+                - K37 * s_q3_p_q4_p_2q5_p_2q6);
+    let h32 = qd7
+        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
+            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
+            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
+            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
+            + K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7
+            + K69 * s_q5_p_q6_p_2q7 + K59 * c_q5_p_2q6_m_2q7
+            - K58 * s_q5_p_2q6_m_2q7 + K59 * c_q5_p_2q6_p_2q7
+            + K58 * s_q5_p_2q6_p_2q7)
+        + qd6
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
+                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
+                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
+                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
+                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
+                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
+                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
+                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
+                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
+                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
+                + K58 * s_q5_p_2q6_p_2q7)
+        + qd4
+            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
+                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
+                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
+                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
+                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
+                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
+                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
+                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+        + qd3
+            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
+                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
+                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
+                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
+                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
+                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
+                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
+                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+        + qd2
+            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
+                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
+                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
+                + K50 * s_q3_p_q4_m_2q5_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
+                - K37 * s_q3_p_q4_m_2q5_p_2q6 - K28 * c_q3_p_q4_m_q5_m_2q6
+                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
+                + K33 * s_q3_p_q4_m_q5_m_q6 - K34 * c_q3_p_q4_m_q5_p_q6
+                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_m_2q6
+                + K27 * s_q3_p_q4_m_2q6 - K54 * c_q3_p_q4 + K28 * c_q3_p_q4_p_2q6
+                - K27 * s_q3_p_q4_p_2q6 - K28 * c_q3_p_q4_p_q5_m_2q6
+                - K27 * s_q3_p_q4_p_q5_m_2q6 + K34 * c_q3_p_q4_p_q5_m_q6
+                + K33 * s_q3_p_q4_p_q5_m_q6 - K34 * c_q3_p_q4_p_q5_p_q6
+                - K33 * s_q3_p_q4_p_q5_p_q6 + K28 * c_q3_p_q4_p_q5_p_2q6
+                - K27 * s_q3_p_q4_p_q5_p_2q6 + K38 * c_q3_p_q4_p_2q5_m_2q6
+                + K37 * s_q3_p_q4_p_2q5_m_2q6 - K49 * c_q3_p_q4_p_2q5_m_2q7
+                - K50 * s_q3_p_q4_p_2q5_m_2q7 + K35 * c_q3_p_q4_p_2q5
+                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
+                + K38 * c_q3_p_q4_p_2q5_p_2q6 - K37 * s_q3_p_q4_p_2q5_p_2q6);
+    let h39 = qd7
+        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
+            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
+            + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
+            + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
+            - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
+        + qd5
+            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
+                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
+                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
+                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
+                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
+                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
+                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
+                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
+                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
+                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
+                - K58 * s_q5_p_2q6_p_2q7)
+        + qd4
+            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
+                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
+                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
+                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
+                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
+                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
+                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
+                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+        + qd3
+            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
+                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
+                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
+                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
+                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
+                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
+                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
+                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+        + qd2
+            * (-K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
+                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
+                - K53 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_m_q5_p_q6
+                + K33 * s_q3_p_q4_m_q5_p_q6 - K28 * c_q3_p_q4_m_q5_p_2q6
+                + K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
+                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
+                - K33 * s_q3_p_q4_p_q5_m_q6 + K53 * c_q3_p_q4_p_q5
+                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
+                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6);
+    let h33 = qd7
+        * (K103 * c_2q7 + K104 * s_2q7 - K70 * c_2q6_m_2q7 + K69 * s_2q6_m_2q7
+            + K84 * s_2q6_m_q7 + K84 * s_2q6_p_q7 - K70 * c_2q6_p_2q7
+            - K69 * s_2q6_p_2q7)
+        + qd6
+            * (K70 * c_2q6_m_2q7 - K69 * s_2q6_m_2q7 - K113 * s_2q6_m_q7
+                + XY6 * c_2q6 + K114 * s_2q6 + K113 * s_2q6_p_q7
+                - K70 * c_2q6_p_2q7 - K69 * s_2q6_p_2q7);
+    let h34 = qd7
+        * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 - K115 * s6 + K103 * c_q6_p_2q7
+            + K104 * s_q6_p_2q7)
+        + qd6
+            * (K103 * c_q6_m_2q7 - K104 * s_q6_m_2q7 + K103 * c_q6_p_2q7
+                + K104 * s_q6_p_2q7)
+        + qd5
+            * (K70 * c_2q6_m_2q7 - K69 * s_2q6_m_2q7 + XY6 * c_2q6 + K114 * s_2q6
+                - K70 * c_2q6_p_2q7 - K69 * s_2q6_p_2q7)
+        + qd4
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
+                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
+                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
+                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
+                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
+                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
+                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
+                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
+                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
+                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
+                + K58 * s_q5_p_2q6_p_2q7)
+        + qd3
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
+                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
+                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
+                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
+                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
+                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
+                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
+                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
+                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
+                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
+                + K58 * s_q5_p_2q6_p_2q7)
+        + qd2
+            * (K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
+                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K58 * c_q3_p_q4_m_q5_m_2q7 - K59 * s_q3_p_q4_m_q5_m_2q7
+                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_2q7
+                + K59 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
+                - K27 * s_q3_p_q4_m_q5_p_2q6 + K58 * c_q3_p_q4_m_2q6_m_2q7
+                + K59 * s_q3_p_q4_m_2q6_m_2q7 - K72 * c_q3_p_q4_m_2q6
+                - K73 * s_q3_p_q4_m_2q6 + K58 * c_q3_p_q4_m_2q6_p_2q7
+                - K59 * s_q3_p_q4_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_2q6_m_2q7
+                - K59 * s_q3_p_q4_p_2q6_m_2q7 + K72 * c_q3_p_q4_p_2q6
+                - K73 * s_q3_p_q4_p_2q6 - K58 * c_q3_p_q4_p_2q6_p_2q7
+                + K59 * s_q3_p_q4_p_2q6_p_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
+                + K27 * s_q3_p_q4_p_q5_m_2q6 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_2q7
+                - K59 * s_q3_p_q4_p_q5_m_2q7 - K53 * c_q3_p_q4_p_q5
+                - K58 * c_q3_p_q4_p_q5_p_2q7 + K59 * s_q3_p_q4_p_q5_p_2q7
+                + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6);
+    let h40 = qd7
+        * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 + K115 * s6 + K103 * c_q6_p_2q7
+            + K104 * s_q6_p_2q7)
+        + qd5
+            * (-K70 * c_2q6_m_2q7 + K69 * s_2q6_m_2q7 - XY6 * c_2q6
+                - K114 * s_2q6 + K70 * c_2q6_p_2q7 + K69 * s_2q6_p_2q7)
+        + qd4
+            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
+                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
+                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
+                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
+                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
+                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
+                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
+                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
+                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
+                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
+                - K58 * s_q5_p_2q6_p_2q7)
+        + qd3
+            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
+                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
+                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
+                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
+                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
+                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
+                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
+                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
+                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
+                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
+                - K58 * s_q5_p_2q6_p_2q7)
+        + qd2
+            * (-K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
+                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                + K58 * c_q3_p_q4_m_q5_m_2q7 + K59 * s_q3_p_q4_m_q5_m_2q7
+                + K53 * c_q3_p_q4_m_q5 + K58 * c_q3_p_q4_m_q5_p_2q7
+                - K59 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
+                + K27 * s_q3_p_q4_m_q5_p_2q6 - K58 * c_q3_p_q4_m_2q6_m_2q7
+                - K59 * s_q3_p_q4_m_2q6_m_2q7 + K72 * c_q3_p_q4_m_2q6
+                + K73 * s_q3_p_q4_m_2q6 - K58 * c_q3_p_q4_m_2q6_p_2q7
+                + K59 * s_q3_p_q4_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_2q6_m_2q7
+                + K59 * s_q3_p_q4_p_2q6_m_2q7 - K72 * c_q3_p_q4_p_2q6
+                + K73 * s_q3_p_q4_p_2q6 + K58 * c_q3_p_q4_p_2q6_p_2q7
+                - K59 * s_q3_p_q4_p_2q6_p_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
+                - K27 * s_q3_p_q4_p_q5_m_2q6 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_2q7
+                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
+                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
+                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6);
+    let h35 = qd7 * (K113 * s_q6_m_q7 + K113 * s_q6_p_q7)
+        + qd6
+            * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 - K115 * s6
+                + K103 * c_q6_p_2q7 + K104 * s_q6_p_2q7)
+        + qd5
+            * (K103 * c_2q7 + K104 * s_2q7 - K70 * c_2q6_m_2q7
+                + K69 * s_2q6_m_2q7 + K84 * s_2q6_m_q7 + K84 * s_2q6_p_q7
+                - K70 * c_2q6_p_2q7 - K69 * s_2q6_p_2q7)
+        + qd4
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
+                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
+                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
+                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 + K84 * s_q5_m_q7
+                + K84 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
+                - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
+                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
+                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+        + qd3
+            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
+                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
+                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
+                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 + K84 * s_q5_m_q7
+                + K84 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
+                - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
+                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
+                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+        + qd2
+            * (-K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
+                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K58 * c_q3_p_q4_m_2q6_m_2q7 + K59 * s_q3_p_q4_m_2q6_m_2q7
+                - K58 * c_q3_p_q4_m_2q6_p_2q7 + K59 * s_q3_p_q4_m_2q6_p_2q7
+                - K69 * c_q3_p_q4_m_2q7 - K70 * s_q3_p_q4_m_2q7
+                + K69 * c_q3_p_q4_p_2q7 - K70 * s_q3_p_q4_p_2q7
+                + K58 * c_q3_p_q4_p_2q6_m_2q7 + K59 * s_q3_p_q4_p_2q6_m_2q7
+                - K58 * c_q3_p_q4_p_2q6_p_2q7 + K59 * s_q3_p_q4_p_2q6_p_2q7
+                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
+                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7);
     let h47 = qd6
         * (K103 * c_q6_m_2q7 - K104 * s_q6_m_2q7 - K113 * s_q6_m_q7 - K115 * s6
             + K113 * s_q6_p_q7 - K103 * c_q6_p_2q7 - K104 * s_q6_p_2q7)
@@ -6556,43 +6592,7 @@ pub fn coriolis_matrix(q: &[f32; 7], qd: &[f32; 7]) -> [[f32; 7]; 7] {
                 - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
                 + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
                 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7);
-    let h48 = qd6 * (XY7 * c_2q7 + K116 * s_2q7)
-        + qd5
-            * (K103 * c_q6_m_2q7 - K104 * s_q6_m_2q7 - K113 * s_q6_m_q7
-                - K115 * s6 + K113 * s_q6_p_q7 - K103 * c_q6_p_2q7
-                - K104 * s_q6_p_2q7)
-        + qd4
-            * (-K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 + K103 * c_q5_m_2q7
-                - K104 * s_q5_m_2q7 + K103 * c_q5_p_2q7 + K104 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7)
-        + qd3
-            * (-K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 + K103 * c_q5_m_2q7
-                - K104 * s_q5_m_2q7 + K103 * c_q5_p_2q7 + K104 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7)
-        + qd2
-            * (-K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K69 * c_q3_p_q4_m_q5_m_2q7
-                - K70 * s_q3_p_q4_m_q5_m_2q7 + K69 * c_q3_p_q4_m_q5_p_2q7
-                - K70 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K69 * c_q3_p_q4_m_q6_m_2q7 + K70 * s_q3_p_q4_m_q6_m_2q7
-                + K52 * c_q3_p_q4_m_q6 + K69 * c_q3_p_q4_m_q6_p_2q7
-                - K70 * s_q3_p_q4_m_q6_p_2q7 - K69 * c_q3_p_q4_p_q6_m_2q7
-                - K70 * s_q3_p_q4_p_q6_m_2q7 - K52 * c_q3_p_q4_p_q6
-                - K69 * c_q3_p_q4_p_q6_p_2q7 + K70 * s_q3_p_q4_p_q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q5_m_2q7
-                + K70 * s_q3_p_q4_p_q5_m_2q7 - K69 * c_q3_p_q4_p_q5_p_2q7
-                + K70 * s_q3_p_q4_p_q5_p_2q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7);
+    let h41 = qd7 * (-XY7 * c_2q7 - K116 * s_2q7);
     [
         [0.0, h2, h3, h4, h5, h6, h7],
         [0.0, h9, h10, h11, h12, h13, h14],

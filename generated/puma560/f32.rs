@@ -183,27 +183,29 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincosf_all([q5, q4, q3, q2]);
     let nm6_4_x_1 = c5 * XX5R;
     let nm6_4_x_2 = c5 * nm6_4_x_1;
+    let jc4_xz_1 = s5 * nm6_4_x_1;
     let nm6_4_x = s5 * ZZ6;
     let jc4_xx_1 = kernel::mul_addf(s5, nm6_4_x, nm6_4_x_2);
+    let jc4_xz = kernel::mul_addf(-c5, nm6_4_x, jc4_xz_1);
     let jc4_xx = XX4R + jc4_xx_1;
+    let m4_4 = jc4_xx_1 - K3;
     let jc3_xx_1 = c4 * jc4_xx;
     let jc3_xx_2 = s4 * ZZ5R;
     let jc3_xx_3 = s4 * jc3_xx_2;
     let jc3_xx_4 = kernel::mul_addf(c4, jc3_xx_1, jc3_xx_3);
     let jc3_xx_5 = kernel::mul_addf(-c5, K1, XX3R);
     let jc3_xx = jc3_xx_4 + jc3_xx_5;
-    let jc4_xz_1 = s5 * nm6_4_x_1;
-    let jc4_xz = kernel::mul_addf(-c5, nm6_4_x, jc4_xz_1);
     let msc4_x = s5 * MY5R;
     let msc3_x = c4 * msc4_x;
     let jc3_xy_1 = D4 * msc3_x;
+    let nm4_3_x = kernel::mul_addf(c4, jc4_xz, -jc3_xy_1);
     let jc3_xy_2 = c5 * K2;
     let jc3_xy_3 = kernel::mul_addf(D4, msc3_x, -jc3_xy_2);
     let jc3_xy = kernel::mul_addf(c4, jc4_xz, -jc3_xy_3);
     let m4_4_1 = s3 * jc3_xy;
     let m4_4_2 = kernel::mul_addf(c3, jc3_xx, -m4_4_1);
-    let m4_4 = jc4_xx_1 - K3;
     let jc3_yy = kernel::mul_addf(-msc3_x, K4, m4_4);
+    let nm4_3_y = kernel::mul_addf(-msc3_x, A3, m4_4);
     let msc3_z_1 = s3 * jc3_yy;
     let msc3_z_2 = kernel::mul_addf(c3, jc3_xy, msc3_z_1);
     let msc3_z_3 = s3 * msc3_z_2;
@@ -215,25 +217,25 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let msc3_y = MY3R + msc4_z;
     let msc2_y_1 = c3 * msc3_y;
     let msc2_y = kernel::mul_addf(s3, msc3_x, -msc2_y_1);
+    let fm3_2_y_3 = s3 * msc3_y;
+    let fm3_2_y = kernel::mul_addf(c3, msc3_x, fm3_2_y_3);
     let jc2_xy_1 = A2 * msc2_y;
     let jc2_xy_2 = kernel::mul_addf(c3, msc3_z_2, jc2_xy_1);
     let jc2_xy = kernel::mul_addf(s3, m4_4_2, jc2_xy_2);
     let fm3_2_y_1 = s2 * jc2_xy;
     let fm3_2_y_2 = kernel::mul_addf(c2, jc2_xx, -fm3_2_y_1);
-    let fm3_2_y_3 = s3 * msc3_y;
-    let fm3_2_y = kernel::mul_addf(c3, msc3_x, fm3_2_y_3);
+    let m1_1_5 = c2 * jc2_xy;
     let jc2_yy_1 = msc3_z * D3;
     let jc2_yy_2 = kernel::mul_addf(A2, fm3_2_y, -jc2_yy_1);
     let jc2_yy_3 = jc3_yy + jc2_yy_2;
     let jc2_yy_4 = jc2_yy_2 + jc2_yy_3;
     let jc2_yy_5 = jc3_xx - jc2_yy_4;
     let jc2_yy = msc3_z_4 - jc2_yy_5;
+    let m1_1_6 = kernel::mul_addf(s2, jc2_yy, m1_1_5);
     let m1_1_1 = kernel::mul_addf(-msc3_z, K6, ZZ1R);
     let m1_1_2 = jc2_yy - m1_1_1;
     let m1_1_3 = jc2_xx - m1_1_2;
     let m1_1_4 = kernel::mul_addf(c2, fm3_2_y_2, -m1_1_3);
-    let m1_1_5 = c2 * jc2_xy;
-    let m1_1_6 = kernel::mul_addf(s2, jc2_yy, m1_1_5);
     let m1_1 = kernel::mul_addf(s2, m1_1_6, -m1_1_4);
     let jc3_xz_1 = c4 * jc3_xx_2;
     let jc3_xz_2 = kernel::mul_addf(A3, msc3_z, jc3_xz_1);
@@ -246,6 +248,7 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let jc2_xz_3 = kernel::mul_addf(msc3_z, A2, XZ2R);
     let jc2_xz_4 = kernel::mul_addf(D3, fm3_2_y, -jc2_xz_3);
     let jc2_xz = jc2_xz_2 - jc2_xz_4;
+    let nm3_2_x = kernel::mul_addf(-D3, fm3_2_y, jc2_xz_2);
     let msc2_x = fm3_2_y - MX2R;
     let msc1_z_1 = c2 * msc2_y;
     let msc1_z = kernel::mul_addf(s2, msc2_x, msc1_z_1);
@@ -255,18 +258,16 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let jc2_yz_4 = kernel::mul_addf(c3, jc3_yz, -jc2_yz_3);
     let jc2_yz = kernel::mul_addf(s3, jc3_xz, jc2_yz_4);
     let m2_1 = kernel::mul_addf(c2, jc2_yz, jc2_yz_2);
-    let nm3_2_x = kernel::mul_addf(-D3, fm3_2_y, jc2_xz_2);
     let fm3_1_x = kernel::mul_addf(s2, fm3_2_y, msc1_z_1);
     let m3_1_1 = D2 * fm3_1_x;
     let m3_1_2 = kernel::mul_addf(s2, nm3_2_x, m3_1_1);
     let m3_1 = kernel::mul_addf(c2, jc2_yz, m3_1_2);
-    let nm4_3_y = kernel::mul_addf(-msc3_x, A3, m4_4);
     let fm4_2_y = s3 * msc3_z;
+    let fm4_2_x = c3 * msc3_z;
+    let m4_2 = kernel::mul_addf(-A2, fm4_2_y, m4_3);
     let nm4_3_x_1 = D3 * fm4_2_y;
     let nm4_3_x_2 = kernel::mul_addf(s3, nm4_3_y, -nm4_3_x_1);
-    let nm4_3_x = kernel::mul_addf(c4, jc4_xz, -jc3_xy_1);
     let nm4_2_x = kernel::mul_addf(c3, nm4_3_x, nm4_3_x_2);
-    let fm4_2_x = c3 * msc3_z;
     let fm4_1_x_1 = c2 * fm4_2_x;
     let fm4_1_x = kernel::mul_addf(-s2, fm4_2_y, fm4_1_x_1);
     let nm4_2_y_1 = D2 * fm4_1_x;
@@ -278,23 +279,23 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let m4_1 = kernel::mul_addf(c2, nm4_2_y, nm4_2_y_2);
     let fm5_3_z = s4 * msc4_z;
     let nm5_3_x = kernel::mul_addf(-D4, fm5_3_z, jc3_xx_2);
+    let fm5_3_x = c4 * msc4_z;
     let nm5_3_y = A3 * fm5_3_z;
+    let nm5_2_y_3 = A2 * fm5_3_z;
+    let nm5_2_y_4 = kernel::mul_addf(c3, nm5_3_y, -nm5_2_y_3);
     let fm5_3_x_1 = s3 * nm5_3_y;
     let fm5_3_x_2 = kernel::mul_addf(c3, nm5_3_x, -fm5_3_x_1);
-    let fm5_3_x = c4 * msc4_z;
+    let nm5_2_y_5 = kernel::mul_addf(s3, nm5_3_x, nm5_2_y_4);
     let fm5_2_y_1 = c3 * msc4_x;
     let fm5_2_y = kernel::mul_addf(s3, fm5_3_x, fm5_2_y_1);
     let nm5_2_x = kernel::mul_addf(D3, fm5_2_y, fm5_3_x_2);
     let fm5_2_x_1 = s3 * msc4_x;
     let fm5_2_x = kernel::mul_addf(c3, fm5_3_x, -fm5_2_x_1);
+    let nm5_2_y = kernel::mul_addf(D3, fm5_2_x, -nm5_2_y_5);
     let fm5_1_x_1 = c2 * fm5_2_x;
     let fm5_1_x = kernel::mul_addf(-s2, fm5_2_y, fm5_1_x_1);
     let nm5_2_y_1 = D2 * fm5_1_x;
     let nm5_2_y_2 = kernel::mul_addf(s2, nm5_2_x, nm5_2_y_1);
-    let nm5_2_y_3 = A2 * fm5_3_z;
-    let nm5_2_y_4 = kernel::mul_addf(c3, nm5_3_y, -nm5_2_y_3);
-    let nm5_2_y_5 = kernel::mul_addf(s3, nm5_3_x, nm5_2_y_4);
-    let nm5_2_y = kernel::mul_addf(D3, fm5_2_x, -nm5_2_y_5);
     let m5_1 = kernel::mul_addf(c2, nm5_2_y, -nm5_2_y_2);
     let m3_3_1 = kernel::mul_addf(c5, K1, -K7);
     let m3_3_2 = kernel::mul_addf(msc3_x, K4, -m3_3_1);
@@ -307,16 +308,15 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let m5_3_2 = kernel::mul_addf(s5, K2, m5_3_1);
     let m5_3 = kernel::mul_addf(D4, fm5_3_x, -m5_3_2);
     let m5_2 = kernel::mul_addf(A2, fm5_2_y, m5_3);
-    let nm6_3_x = c4 * nm6_4_x;
     let m6_4 = c5 * ZZ6;
+    let nm6_3_x = c4 * nm6_4_x;
+    let m6_3 = s4 * nm6_4_x;
     let nm6_2_x_1 = s3 * m6_4;
     let nm6_2_x = kernel::mul_addf(c3, nm6_3_x, nm6_2_x_1);
     let nm6_2_y_1 = s2 * nm6_2_x;
     let nm6_2_y_2 = c3 * m6_4;
     let nm6_2_y = kernel::mul_addf(s3, nm6_3_x, -nm6_2_y_2);
     let m6_1 = kernel::mul_addf(c2, nm6_2_y, nm6_2_y_1);
-    let m4_2 = kernel::mul_addf(-A2, fm4_2_y, m4_3);
-    let m6_3 = s4 * nm6_4_x;
     [
         [m1_1, -m2_1, -m3_1, m4_1, -m5_1, -m6_1],
         [-m2_1, -m2_2, -m3_2, -m4_2, -m5_2, m6_3],
@@ -361,7 +361,9 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let wd4_y = kernel::mul_addf(-qd4, w4_x, wd4_y_1);
     let u5_xy = kernel::mul_addf(-w5_y, w5_x, wd4_y);
     let fi5_x = MY5R * u5_xy;
+    let h5_1 = ZZ5R * wd4_y;
     let w4_y_1 = c5 * fi5_x;
+    let f4_z_1 = s5 * fi5_x;
     let w4_y_2 = w3_z * c4;
     let w4_y = kernel::mul_addf(s4, w3_x, w4_y_2);
     let w5_z = w4_y + qd5;
@@ -369,6 +371,7 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_1);
     let fi5_y = MY5R * u5_yy;
     let f4_x = kernel::mul_addf(s5, fi5_y, w4_y_1);
+    let f4_z = kernel::mul_addf(-c5, fi5_y, f4_z_1);
     let wd4_x_1 = wd3_x * c4;
     let wd4_x = kernel::mul_addf(qd4, w4_y, wd4_x_1);
     let wd3_y_1 = wd2_x * s3;
@@ -381,20 +384,24 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let fi5_z = MY5R * u5_zy;
     let u3_xy_1 = s4 * fi5_z;
     let u3_xy_2 = kernel::mul_addf(c4, f4_x, -u3_xy_1);
+    let ni3_y_1 = c4 * fi5_z;
+    let ni3_y_2 = kernel::mul_addf(s4, f4_x, ni3_y_1);
     let u3_xy = w3_y * w3_x;
     let f3_x = kernel::mul_addf(MY3R, u3_xy, -u3_xy_2);
-    let f4_z_1 = s5 * fi5_x;
-    let f4_z = kernel::mul_addf(-c5, fi5_y, f4_z_1);
     let u3_yy_1 = w3_z * w3_z;
     let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_yy_1);
+    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_yy_1);
     let f3_y = kernel::mul_addf(MY3R, u3_yy, -f4_z);
     let ni2_x_1 = c3 * f3_y;
     let ni2_x_2 = kernel::mul_addf(s3, f3_x, ni2_x_1);
+    let f2_x_1 = s3 * f3_y;
+    let f2_x_2 = kernel::mul_addf(c3, f3_x, -f2_x_1);
     let ni2_x = wd2_x * XX2R;
     let w6_y_1 = kernel::mul_addf(D3, ni2_x_2, ni2_x);
     let w6_y_2 = w5_z * ZZ5R;
     let w6_y_3 = w5_y * w6_y_2;
     let w6_y_4 = kernel::mul_addf(wd5_x, XX5R, w6_y_3);
+    let n5_y_2 = w6_y_2 * w5_x;
     let w6_y_5 = w5_z * c6;
     let w6_y = kernel::mul_addf(s6, w5_x, w6_y_5);
     let w6_z = w5_y - qd6;
@@ -413,39 +420,54 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let vd3_z_1 = kernel::mul_addf(wd2_y, K8, vd2_z);
     let vd3_z = kernel::mul_addf(D3, u2_zz, -vd3_z_1);
     let u3_zy_1 = kernel::mul_addf(A3, u3_zx, vd3_z);
+    let n2_y_3 = u1_xx * K9;
     let u3_zy = kernel::mul_addf(w3_y, w3_z, wd3_x);
     let u2_xx_1 = kernel::mul_addf(D4, u3_zy, -u3_zy_1);
+    let f3_z = kernel::mul_addf(MY3R, u3_zy, ni3_y_2);
     let u2_xx_2 = qd2 * qd2;
     let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_2);
     let vd2_x = s2 * GRAVITY_Z;
     let u2_xy_1 = kernel::mul_addf(-A2, u2_xx, vd2_x);
+    let f2_x = kernel::mul_addf(u2_xx, MX2R, f2_x_2);
+    let f2_y_1 = c2 * f2_x;
     let u2_xy = w2_y * w2_x;
     let vd2_y = c2 * GRAVITY_Z;
     let vd3_x_1 = kernel::mul_addf(A2, u2_xy, vd2_y);
+    let f2_y = kernel::mul_addf(-u2_xy, MX2R, ni2_x_2);
+    let f1_x = kernel::mul_addf(-s2, f2_y, f2_y_1);
+    let f3_z_1 = D2 * f1_x;
     let vd3_x_2 = s3 * vd3_x_1;
     let vd3_x = kernel::mul_addf(c3, u2_xy_1, vd3_x_2);
-    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_yy_1);
+    let vd4_z_1 = c3 * vd3_x_1;
+    let vd4_z_2 = kernel::mul_addf(A3, u3_xy, vd4_z_1);
+    let vd4_z_3 = kernel::mul_addf(s3, u2_xy_1, -vd4_z_2);
+    let vd4_z = kernel::mul_addf(D4, u3_yy, -vd4_z_3);
     let vd4_y_1 = D4 * u3_xy;
     let vd4_y_2 = kernel::mul_addf(A3, u3_xx, vd4_y_1);
     let vd4_y_3 = vd3_x + vd4_y_2;
+    let vd5_x_1 = s5 * vd4_z;
     let vd4_y_4 = s4 * vd4_y_3;
     let vd4_y = kernel::mul_addf(c4, u2_xx_1, vd4_y_4);
     let n5_x = kernel::mul_addf(vd4_y, MY5R, -u3_zx_1);
+    let vd4_x_1 = c4 * vd4_y_3;
+    let vd4_x = kernel::mul_addf(-s4, u2_xx_1, vd4_x_1);
+    let vd5_x = kernel::mul_addf(c5, vd4_x, vd5_x_1);
     let wd5_y_1 = c5 * wd3_y;
     let wd5_y_2 = kernel::mul_addf(wd4_x, s5, -wd5_y_1);
     let wd5_y = kernel::mul_addf(qd5, w5_x, -wd5_y_2);
     let h6 = ZZ6 * wd5_y;
     let n5_y_1 = XX5R * w5_x;
-    let n5_y_2 = w6_y_2 * w5_x;
     let n5_y_3 = kernel::mul_addf(w5_z, n5_y_1, -n5_y_2);
+    let h5_2 = kernel::mul_addf(-w5_y, n5_y_1, h5_1);
     let n5_y = h6 - n5_y_3;
+    let h5_3 = kernel::mul_addf(s6, ni6_x, h5_2);
+    let h5_4 = kernel::mul_addf(c6, ni6_y, h5_3);
+    let h5 = kernel::mul_addf(MY5R, vd5_x, h5_4);
     let h4_1 = XX4R * w4_x;
     let h4_2 = ZZ4R * wd3_y;
     let h4_3 = kernel::mul_addf(-w4_y, h4_1, h4_2);
     let h4_4 = kernel::mul_addf(c5, n5_y, h4_3);
     let h4 = kernel::mul_addf(s5, n5_x, -h4_4);
-    let ni3_y_1 = c4 * fi5_z;
-    let ni3_y_2 = kernel::mul_addf(s4, f4_x, ni3_y_1);
     let ni3_y_3 = XX3R * w3_x;
     let ni3_y = w3_z * ni3_y_3;
     let n3_y_1 = kernel::mul_addf(-A3, ni3_y_2, ni3_y);
@@ -456,19 +478,6 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let n4_x_4 = kernel::mul_addf(wd4_x, XX4R, -n4_x_3);
     let n4_x_5 = kernel::mul_addf(s5, n5_y, -n4_x_4);
     let n4_x = kernel::mul_addf(c5, n5_x, n4_x_5);
-    let vd4_x_1 = c4 * vd4_y_3;
-    let vd4_x = kernel::mul_addf(-s4, u2_xx_1, vd4_x_1);
-    let vd4_z_1 = c3 * vd3_x_1;
-    let vd4_z_2 = kernel::mul_addf(A3, u3_xy, vd4_z_1);
-    let vd4_z_3 = kernel::mul_addf(s3, u2_xy_1, -vd4_z_2);
-    let vd4_z = kernel::mul_addf(D4, u3_yy, -vd4_z_3);
-    let vd5_x_1 = s5 * vd4_z;
-    let vd5_x = kernel::mul_addf(c5, vd4_x, vd5_x_1);
-    let h5_1 = ZZ5R * wd4_y;
-    let h5_2 = kernel::mul_addf(-w5_y, n5_y_1, h5_1);
-    let h5_3 = kernel::mul_addf(s6, ni6_x, h5_2);
-    let h5_4 = kernel::mul_addf(c6, ni6_y, h5_3);
-    let h5 = kernel::mul_addf(MY5R, vd5_x, h5_4);
     let n4_y_1 = n4_x_2 * w4_x;
     let n4_y_2 = kernel::mul_addf(w4_z, h4_1, -n4_y_1);
     let n4_y = h5 - n4_y_2;
@@ -477,21 +486,20 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let n3_x_3 = kernel::mul_addf(vd3_z, MY3R, -n3_x_2);
     let n3_x_4 = kernel::mul_addf(wd3_x, XX3R, n3_x_3);
     let n3_x_5 = kernel::mul_addf(D4, ni3_y_2, -n3_x_4);
+    let h3_5 = n3_x_1 * w3_x;
+    let h3_6 = kernel::mul_addf(-w3_y, ni3_y_3, h3_5);
+    let h3_7 = kernel::mul_addf(YZ3, wd3_y, -h3_6);
+    let h3_8 = kernel::mul_addf(MY3R, vd3_x, -h3_7);
+    let h3_9 = kernel::mul_addf(A3, f4_z, h3_8);
+    let h3_10 = kernel::mul_addf(D4, u3_xy_2, -h3_9);
     let n3_x_6 = kernel::mul_addf(s4, n4_y, -n3_x_5);
+    let h3_11 = kernel::mul_addf(c4, n4_y, -h3_10);
     let n3_x = kernel::mul_addf(c4, n4_x, -n3_x_6);
+    let h3 = kernel::mul_addf(s4, n4_x, h3_11);
     let n2_x = kernel::mul_addf(c3, n3_x, -n4_x_1);
-    let f2_x_1 = s3 * f3_y;
-    let f2_x_2 = kernel::mul_addf(c3, f3_x, -f2_x_1);
-    let f2_x = kernel::mul_addf(u2_xx, MX2R, f2_x_2);
-    let f2_y_1 = c2 * f2_x;
-    let f2_y = kernel::mul_addf(-u2_xy, MX2R, ni2_x_2);
-    let f1_x = kernel::mul_addf(-s2, f2_y, f2_y_1);
-    let f3_z_1 = D2 * f1_x;
     let f3_z_2 = kernel::mul_addf(s2, n2_x, f3_z_1);
-    let f3_z = kernel::mul_addf(MY3R, u3_zy, ni3_y_2);
     let n2_y_1 = qd2 * XZ2R;
     let n2_y_2 = kernel::mul_addf(XX2R, w2_x, -n2_y_1);
-    let n2_y_3 = u1_xx * K9;
     let n2_y_4 = kernel::mul_addf(qd2, n2_y_2, -n2_y_3);
     let n2_y_5 = kernel::mul_addf(A2, f3_z, n2_y_4);
     let n2_y_6 = kernel::mul_addf(D3, f2_x_2, -n2_y_5);
@@ -502,14 +510,6 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let h3_2 = kernel::mul_addf(-wd2_x, XZ2R, h3_1);
     let h3_3 = kernel::mul_addf(w2_y, n2_y_2, -h3_2);
     let h3_4 = kernel::mul_addf(A2, ni2_x_2, h3_3);
-    let h3_5 = n3_x_1 * w3_x;
-    let h3_6 = kernel::mul_addf(-w3_y, ni3_y_3, h3_5);
-    let h3_7 = kernel::mul_addf(YZ3, wd3_y, -h3_6);
-    let h3_8 = kernel::mul_addf(MY3R, vd3_x, -h3_7);
-    let h3_9 = kernel::mul_addf(A3, f4_z, h3_8);
-    let h3_10 = kernel::mul_addf(D4, u3_xy_2, -h3_9);
-    let h3_11 = kernel::mul_addf(c4, n4_y, -h3_10);
-    let h3 = kernel::mul_addf(s4, n4_x, h3_11);
     let h2 = h3 + h3_4;
     [h1, -h2, -h3, h4, -h5, -h6]
 }
@@ -554,6 +554,7 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let wd3_y_1 = wd2_x * s3;
     let wd3_y_2 = kernel::mul_addf(c3, wd2_y, wd3_y_1);
     let wd3_y = kernel::mul_addf(qd3, w3_x, wd3_y_2);
+    let u2_zx = kernel::mul_addf(qd2, w2_x, wd2_y);
     let wd4_z = wd3_y - qdd4;
     let wd5_x_1 = s5 * wd4_z;
     let wd5_x_2 = kernel::mul_addf(qd5, w5_y, wd5_x_1);
@@ -562,8 +563,11 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let w5_x_1 = w5_z * ZZ5R;
     let w5_x_2 = w5_y * w5_x_1;
     let w5_x_3 = kernel::mul_addf(wd5_x, XX5R, w5_x_2);
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
+    let fi5_z = MY5R * u5_zy;
     let w5_x_4 = w4_z * s5;
     let w5_x = kernel::mul_addf(c5, w4_x, -w5_x_4);
+    let n5_y_2 = w5_x_1 * w5_x;
     let w6_y_1 = w5_z * c6;
     let w6_y = kernel::mul_addf(s6, w5_x, w6_y_1);
     let w6_z = w5_y - qd6;
@@ -575,7 +579,6 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let ni6_y = ni6_x_1 * w6_x;
     let u3_zx_1 = kernel::mul_addf(s6, ni6_y, -w6_x_1);
     let u3_zx = kernel::mul_addf(w3_z, w3_x, wd3_y);
-    let u2_zx = kernel::mul_addf(qd2, w2_x, wd2_y);
     let u2_zz_1 = w2_y * w2_y;
     let u2_zz = kernel::mul_addf(w2_x, w2_x, u2_zz_1);
     let u1_xx = qd1 * qd1;
@@ -583,6 +586,7 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let vd3_z_1 = kernel::mul_addf(-D3, u2_zz, vd2_z);
     let vd3_z = kernel::mul_addf(A2, u2_zx, vd3_z_1);
     let u3_zy_1 = kernel::mul_addf(-A3, u3_zx, vd3_z);
+    let n2_y_3 = u1_xx * K9;
     let u3_zy = kernel::mul_addf(w3_y, w3_z, wd3_x);
     let u2_xx_1 = kernel::mul_addf(D4, u3_zy, u3_zy_1);
     let u2_xx_2 = qd2 * qd2;
@@ -592,90 +596,94 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let u2_yx_3 = kernel::mul_addf(-s2, GRAVITY_Z, u2_yx_2);
     let u2_yx_4 = kernel::mul_addf(u2_xz, D3, -u2_yx_3);
     let u2_yx_5 = kernel::mul_addf(A2, u2_xx, -u2_yx_4);
-    let u2_yx_6 = c3 * u2_yx_5;
-    let u2_yx = kernel::mul_addf(w2_y, w2_x, qdd2);
     let vd2_y_1 = s2 * u2_yx_1;
     let vd2_y = kernel::mul_addf(c2, GRAVITY_Z, vd2_y_1);
     let vd3_x_1 = kernel::mul_addf(-u2_yz, D3, vd2_y);
+    let u2_yx_6 = c3 * u2_yx_5;
+    let u3_yx_1 = s3 * u2_yx_5;
+    let u2_yx = kernel::mul_addf(w2_y, w2_x, qdd2);
     let vd3_x_2 = kernel::mul_addf(A2, u2_yx, vd3_x_1);
     let vd3_x = kernel::mul_addf(-s3, vd3_x_2, u2_yx_6);
+    let u3_yx_2 = kernel::mul_addf(c3, vd3_x_2, u3_yx_1);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_1);
     let u3_xy_1 = A3 * u3_xx;
+    let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_xx_1);
     let u3_xy = kernel::mul_addf(w3_y, w3_x, wd3_z);
     let vd4_y_1 = kernel::mul_addf(D4, u3_xy, u3_xy_1);
     let vd4_y_2 = vd3_x - vd4_y_1;
     let vd4_y_3 = s4 * vd4_y_2;
     let vd4_y = kernel::mul_addf(-c4, u2_xx_1, vd4_y_3);
     let n5_x = kernel::mul_addf(vd4_y, MY5R, u3_zx_1);
+    let vd4_x_9 = c4 * vd4_y_2;
+    let vd4_x = kernel::mul_addf(s4, u2_xx_1, vd4_x_9);
     let wd6_z_1 = kernel::mul_addf(-c5, wd4_z, qdd6);
     let wd6_z_2 = kernel::mul_addf(qd5, w5_x, -wd6_z_1);
     let wd6_z = kernel::mul_addf(wd4_x, s5, -wd6_z_2);
     let tau6 = ZZ6 * wd6_z;
     let n5_y_1 = XX5R * w5_x;
-    let n5_y_2 = w5_x_1 * w5_x;
     let n5_y_3 = kernel::mul_addf(w5_z, n5_y_1, -n5_y_2);
     let n5_y = tau6 + n5_y_3;
+    let u5_yy_2 = w5_z * w5_z;
+    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
+    let fi5_y = MY5R * u5_yy;
     let n4_x_1 = w4_z * ZZ4R;
     let n4_x_2 = w4_y * n4_x_1;
     let n4_x_3 = kernel::mul_addf(wd4_x, XX4R, -n4_x_2);
     let n4_x_4 = kernel::mul_addf(s5, n5_y, n4_x_3);
     let n4_x = kernel::mul_addf(c5, n5_x, n4_x_4);
+    let n4_y_2 = n4_x_1 * w4_x;
     let wd5_z_1 = kernel::mul_addf(c4, wd3_z, qdd5);
     let wd5_z_2 = kernel::mul_addf(qd4, w4_x, wd5_z_1);
     let wd5_z = kernel::mul_addf(wd3_x, s4, -wd5_z_2);
     let u5_xy = kernel::mul_addf(-w5_y, w5_x, wd5_z);
     let fi5_x = MY5R * u5_xy;
+    let tau5_1 = ZZ5R * wd5_z;
+    let tau5_2 = kernel::mul_addf(-w5_y, n5_y_1, tau5_1);
+    let tau5_3 = kernel::mul_addf(s6, ni6_x, tau5_2);
+    let tau5_4 = kernel::mul_addf(c6, ni6_y, tau5_3);
+    let n4_y_1 = XX4R * w4_x;
+    let n4_y_3 = kernel::mul_addf(w4_z, n4_y_1, -n4_y_2);
+    let tau4_6 = w4_y * n4_y_1;
+    let tau4_7 = kernel::mul_addf(ZZ4R, wd4_z, -tau4_6);
+    let tau4_8 = kernel::mul_addf(c5, n5_y, -tau4_7);
+    let tau4 = kernel::mul_addf(s5, n5_x, -tau4_8);
     let u5_yy_1 = c5 * fi5_x;
-    let u5_yy_2 = w5_z * w5_z;
-    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
-    let fi5_y = MY5R * u5_yy;
     let f4_x = kernel::mul_addf(s5, fi5_y, u5_yy_1);
-    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
-    let fi5_z = MY5R * u5_zy;
+    let f4_z_1 = s5 * fi5_x;
+    let f4_z = kernel::mul_addf(-c5, fi5_y, f4_z_1);
     let vd4_x_1 = c4 * fi5_z;
     let vd4_x_2 = kernel::mul_addf(s4, f4_x, vd4_x_1);
+    let f3_x_1 = s4 * fi5_z;
+    let f3_x_2 = kernel::mul_addf(c4, f4_x, -f3_x_1);
+    let f3_x = kernel::mul_addf(MY3R, u3_xy, -f3_x_2);
+    let f3_z = kernel::mul_addf(MY3R, u3_zy, vd4_x_2);
     let vd4_x_3 = w3_z * YZ3;
     let vd4_x_4 = w3_z * vd4_x_3;
     let vd4_x_5 = kernel::mul_addf(vd3_z, MY3R, vd4_x_4);
     let vd4_x_6 = kernel::mul_addf(wd3_x, XX3R, -vd4_x_5);
     let vd4_x_7 = kernel::mul_addf(D4, vd4_x_2, -vd4_x_6);
     let vd4_x_8 = kernel::mul_addf(c4, n4_x, -vd4_x_7);
-    let vd4_x_9 = c4 * vd4_y_2;
-    let vd4_x = kernel::mul_addf(s4, u2_xx_1, vd4_x_9);
-    let u3_yx_1 = s3 * u2_yx_5;
-    let u3_yx_2 = kernel::mul_addf(c3, vd3_x_2, u3_yx_1);
     let u3_yx = kernel::mul_addf(-w3_y, w3_x, wd3_z);
     let u3_yy_1 = kernel::mul_addf(A3, u3_yx, -u3_yx_2);
-    let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_xx_1);
     let vd4_z = kernel::mul_addf(D4, u3_yy, -u3_yy_1);
     let vd5_x_1 = s5 * vd4_z;
     let vd5_x = kernel::mul_addf(c5, vd4_x, -vd5_x_1);
-    let tau5_1 = ZZ5R * wd5_z;
-    let tau5_2 = kernel::mul_addf(-w5_y, n5_y_1, tau5_1);
-    let tau5_3 = kernel::mul_addf(s6, ni6_x, tau5_2);
-    let tau5_4 = kernel::mul_addf(c6, ni6_y, tau5_3);
     let tau5 = kernel::mul_addf(MY5R, vd5_x, -tau5_4);
-    let n4_y_1 = XX4R * w4_x;
-    let n4_y_2 = n4_x_1 * w4_x;
-    let n4_y_3 = kernel::mul_addf(w4_z, n4_y_1, -n4_y_2);
     let n4_y = tau5 + n4_y_3;
     let n3_x = kernel::mul_addf(s4, n4_y, -vd4_x_8);
-    let f3_x_1 = s4 * fi5_z;
-    let f3_x_2 = kernel::mul_addf(c4, f4_x, -f3_x_1);
-    let f3_x = kernel::mul_addf(MY3R, u3_xy, -f3_x_2);
-    let f4_z_1 = s5 * fi5_x;
-    let f4_z = kernel::mul_addf(-c5, fi5_y, f4_z_1);
     let f3_y = kernel::mul_addf(MY3R, u3_yy, -f4_z);
     let tau4_1 = c3 * f3_y;
     let tau4_2 = kernel::mul_addf(s3, f3_x, tau4_1);
+    let f2_x_1 = s3 * f3_y;
+    let f2_x_2 = kernel::mul_addf(c3, f3_x, -f2_x_1);
+    let f2_x = kernel::mul_addf(u2_xx, MX2R, f2_x_2);
+    let f2_y_1 = c2 * f2_x;
+    let f2_y = kernel::mul_addf(-u2_yx, MX2R, tau4_2);
+    let f1_x = kernel::mul_addf(-s2, f2_y, f2_y_1);
     let tau4_3 = qdd2 * XZ2R;
     let tau4_4 = kernel::mul_addf(wd2_x, XX2R, -tau4_3);
     let tau4_5 = kernel::mul_addf(D3, tau4_2, tau4_4);
-    let tau4_6 = w4_y * n4_y_1;
-    let tau4_7 = kernel::mul_addf(ZZ4R, wd4_z, -tau4_6);
-    let tau4_8 = kernel::mul_addf(c5, n5_y, -tau4_7);
-    let tau4 = kernel::mul_addf(s5, n5_x, -tau4_8);
     let n3_y_1 = XX3R * w3_x;
     let n3_y_2 = YZ3 * wd3_z;
     let n3_y_3 = kernel::mul_addf(-w3_z, n3_y_1, n3_y_2);
@@ -683,25 +691,6 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let n3_y = tau4 + n3_y_4;
     let n2_x_1 = kernel::mul_addf(s3, n3_y, tau4_5);
     let n2_x = kernel::mul_addf(c3, n3_x, n2_x_1);
-    let f2_x_1 = s3 * f3_y;
-    let f2_x_2 = kernel::mul_addf(c3, f3_x, -f2_x_1);
-    let f2_x = kernel::mul_addf(u2_xx, MX2R, f2_x_2);
-    let f2_y_1 = c2 * f2_x;
-    let f2_y = kernel::mul_addf(-u2_yx, MX2R, tau4_2);
-    let f1_x = kernel::mul_addf(-s2, f2_y, f2_y_1);
-    let ni1_z = qdd1 * ZZ1R;
-    let f3_z_1 = kernel::mul_addf(D2, f1_x, ni1_z);
-    let f3_z_2 = kernel::mul_addf(s2, n2_x, f3_z_1);
-    let f3_z = kernel::mul_addf(MY3R, u3_zy, vd4_x_2);
-    let n2_y_1 = qd2 * XZ2R;
-    let n2_y_2 = kernel::mul_addf(XX2R, w2_x, -n2_y_1);
-    let n2_y_3 = u1_xx * K9;
-    let n2_y_4 = kernel::mul_addf(qd2, n2_y_2, -n2_y_3);
-    let n2_y_5 = kernel::mul_addf(A2, f3_z, n2_y_4);
-    let n2_y_6 = kernel::mul_addf(D3, f2_x_2, -n2_y_5);
-    let n2_y_7 = kernel::mul_addf(c3, n3_y, n2_y_6);
-    let n2_y = kernel::mul_addf(s3, n3_x, -n2_y_7);
-    let tau1 = kernel::mul_addf(c2, n2_y, f3_z_2);
     let tau3_1 = wd3_z * ZZ3R;
     let tau3_2 = kernel::mul_addf(-vd4_x_3, w3_x, tau3_1);
     let tau3_3 = kernel::mul_addf(w3_y, n3_y_1, tau3_2);
@@ -711,6 +700,17 @@ pub fn rigid_body_torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6
     let tau3_7 = kernel::mul_addf(D4, f3_x_2, -tau3_6);
     let tau3_8 = kernel::mul_addf(s4, n4_x, tau3_7);
     let tau3 = kernel::mul_addf(c4, n4_y, tau3_8);
+    let ni1_z = qdd1 * ZZ1R;
+    let f3_z_1 = kernel::mul_addf(D2, f1_x, ni1_z);
+    let f3_z_2 = kernel::mul_addf(s2, n2_x, f3_z_1);
+    let n2_y_1 = qd2 * XZ2R;
+    let n2_y_2 = kernel::mul_addf(XX2R, w2_x, -n2_y_1);
+    let n2_y_4 = kernel::mul_addf(qd2, n2_y_2, -n2_y_3);
+    let n2_y_5 = kernel::mul_addf(A2, f3_z, n2_y_4);
+    let n2_y_6 = kernel::mul_addf(D3, f2_x_2, -n2_y_5);
+    let n2_y_7 = kernel::mul_addf(c3, n3_y, n2_y_6);
+    let n2_y = kernel::mul_addf(s3, n3_x, -n2_y_7);
+    let tau1 = kernel::mul_addf(c2, n2_y, f3_z_2);
     let tau2_1 = qdd2 * ZZ2R;
     let tau2_2 = kernel::mul_addf(vd2_y, MX2R, tau2_1);
     let tau2_3 = kernel::mul_addf(wd2_x, XZ2R, -tau2_2);
@@ -765,7 +765,9 @@ pub fn mass_matrix_and_h_vector(
     let wd4_y = kernel::mul_addf(-qd4, w4_x, wd4_y_1);
     let u5_xy = kernel::mul_addf(-w5_y, w5_x, wd4_y);
     let fi5_x = MY5R * u5_xy;
+    let h5_1 = ZZ5R * wd4_y;
     let w4_y_1 = c5 * fi5_x;
+    let f4_z_1 = s5 * fi5_x;
     let w4_y_2 = c4 * w3_z;
     let w4_y = kernel::mul_addf(s4, w3_x, w4_y_2);
     let w5_z = w4_y + qd5;
@@ -773,6 +775,7 @@ pub fn mass_matrix_and_h_vector(
     let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_1);
     let fi5_y = MY5R * u5_yy;
     let f4_x = kernel::mul_addf(s5, fi5_y, w4_y_1);
+    let f4_z = kernel::mul_addf(-c5, fi5_y, f4_z_1);
     let wd4_x_1 = c4 * wd3_x;
     let wd4_x = kernel::mul_addf(qd4, w4_y, wd4_x_1);
     let wd3_y_1 = s3 * wd2_x;
@@ -785,20 +788,24 @@ pub fn mass_matrix_and_h_vector(
     let fi5_z = MY5R * u5_zy;
     let u3_xy_1 = s4 * fi5_z;
     let u3_xy_2 = kernel::mul_addf(c4, f4_x, -u3_xy_1);
+    let ni3_y_1 = c4 * fi5_z;
+    let ni3_y_2 = kernel::mul_addf(s4, f4_x, ni3_y_1);
     let u3_xy = w3_y * w3_x;
     let f3_x = kernel::mul_addf(MY3R, u3_xy, -u3_xy_2);
-    let f4_z_1 = s5 * fi5_x;
-    let f4_z = kernel::mul_addf(-c5, fi5_y, f4_z_1);
     let u3_yy_1 = w3_z * w3_z;
     let u3_yy = kernel::mul_addf(w3_x, w3_x, u3_yy_1);
+    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_yy_1);
     let f3_y = kernel::mul_addf(MY3R, u3_yy, -f4_z);
     let ni2_x_1 = c3 * f3_y;
     let ni2_x_2 = kernel::mul_addf(s3, f3_x, ni2_x_1);
+    let f2_x_1 = s3 * f3_y;
+    let f2_x_2 = kernel::mul_addf(c3, f3_x, -f2_x_1);
     let ni2_x = XX2R * wd2_x;
     let w6_y_1 = kernel::mul_addf(D3, ni2_x_2, ni2_x);
     let w6_y_2 = ZZ5R * w5_z;
     let w6_y_3 = w5_y * w6_y_2;
     let w6_y_4 = kernel::mul_addf(XX5R, wd5_x, w6_y_3);
+    let n5_y_2 = w6_y_2 * w5_x;
     let w6_y_5 = w5_z * c6;
     let w6_y = kernel::mul_addf(s6, w5_x, w6_y_5);
     let w6_z = w5_y - qd6;
@@ -817,39 +824,54 @@ pub fn mass_matrix_and_h_vector(
     let vd3_z_1 = kernel::mul_addf(K8, wd2_y, vd2_z);
     let vd3_z = kernel::mul_addf(D3, u2_zz, -vd3_z_1);
     let u3_zy_1 = kernel::mul_addf(A3, u3_zx, vd3_z);
+    let n2_y_3 = u1_xx * K9;
     let u3_zy = kernel::mul_addf(w3_y, w3_z, wd3_x);
     let u2_xx_1 = kernel::mul_addf(D4, u3_zy, -u3_zy_1);
+    let f3_z = kernel::mul_addf(MY3R, u3_zy, ni3_y_2);
     let u2_xx_2 = qd2 * qd2;
     let u2_xx = kernel::mul_addf(w2_y, w2_y, u2_xx_2);
     let vd2_x = s2 * GRAVITY_Z;
     let u2_xy_1 = kernel::mul_addf(-A2, u2_xx, vd2_x);
+    let f2_x = kernel::mul_addf(MX2R, u2_xx, f2_x_2);
+    let f2_y_1 = c2 * f2_x;
     let u2_xy = w2_y * w2_x;
     let vd2_y = c2 * GRAVITY_Z;
     let vd3_x_1 = kernel::mul_addf(A2, u2_xy, vd2_y);
+    let f2_y = kernel::mul_addf(-MX2R, u2_xy, ni2_x_2);
+    let f1_x = kernel::mul_addf(-s2, f2_y, f2_y_1);
+    let f3_z_1 = D2 * f1_x;
     let vd3_x_2 = s3 * vd3_x_1;
     let vd3_x = kernel::mul_addf(c3, u2_xy_1, vd3_x_2);
-    let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_yy_1);
+    let vd4_z_1 = c3 * vd3_x_1;
+    let vd4_z_2 = kernel::mul_addf(A3, u3_xy, vd4_z_1);
+    let vd4_z_3 = kernel::mul_addf(s3, u2_xy_1, -vd4_z_2);
+    let vd4_z = kernel::mul_addf(D4, u3_yy, -vd4_z_3);
     let vd4_y_1 = D4 * u3_xy;
     let vd4_y_2 = kernel::mul_addf(A3, u3_xx, vd4_y_1);
     let vd4_y_3 = vd3_x + vd4_y_2;
+    let vd5_x_1 = s5 * vd4_z;
     let vd4_y_4 = s4 * vd4_y_3;
     let vd4_y = kernel::mul_addf(c4, u2_xx_1, vd4_y_4);
     let n5_x = kernel::mul_addf(MY5R, vd4_y, -u3_zx_1);
+    let vd4_x_1 = c4 * vd4_y_3;
+    let vd4_x = kernel::mul_addf(-s4, u2_xx_1, vd4_x_1);
+    let vd5_x = kernel::mul_addf(c5, vd4_x, vd5_x_1);
     let wd5_y_1 = c5 * wd3_y;
     let wd5_y_2 = kernel::mul_addf(s5, wd4_x, -wd5_y_1);
     let wd5_y = kernel::mul_addf(qd5, w5_x, -wd5_y_2);
     let h6 = ZZ6 * wd5_y;
     let n5_y_1 = XX5R * w5_x;
-    let n5_y_2 = w6_y_2 * w5_x;
     let n5_y_3 = kernel::mul_addf(w5_z, n5_y_1, -n5_y_2);
+    let h5_2 = kernel::mul_addf(-w5_y, n5_y_1, h5_1);
     let n5_y = h6 - n5_y_3;
+    let h5_3 = kernel::mul_addf(s6, ni6_x, h5_2);
+    let h5_4 = kernel::mul_addf(c6, ni6_y, h5_3);
+    let h5 = kernel::mul_addf(MY5R, vd5_x, h5_4);
     let h4_1 = XX4R * w4_x;
     let h4_2 = ZZ4R * wd3_y;
     let h4_3 = kernel::mul_addf(-w4_y, h4_1, h4_2);
     let h4_4 = kernel::mul_addf(c5, n5_y, h4_3);
     let h4 = kernel::mul_addf(s5, n5_x, -h4_4);
-    let ni3_y_1 = c4 * fi5_z;
-    let ni3_y_2 = kernel::mul_addf(s4, f4_x, ni3_y_1);
     let ni3_y_3 = XX3R * w3_x;
     let ni3_y = w3_z * ni3_y_3;
     let n3_y_1 = kernel::mul_addf(-A3, ni3_y_2, ni3_y);
@@ -860,19 +882,6 @@ pub fn mass_matrix_and_h_vector(
     let n4_x_4 = kernel::mul_addf(XX4R, wd4_x, -n4_x_3);
     let n4_x_5 = kernel::mul_addf(s5, n5_y, -n4_x_4);
     let n4_x = kernel::mul_addf(c5, n5_x, n4_x_5);
-    let vd4_x_1 = c4 * vd4_y_3;
-    let vd4_x = kernel::mul_addf(-s4, u2_xx_1, vd4_x_1);
-    let vd4_z_1 = c3 * vd3_x_1;
-    let vd4_z_2 = kernel::mul_addf(A3, u3_xy, vd4_z_1);
-    let vd4_z_3 = kernel::mul_addf(s3, u2_xy_1, -vd4_z_2);
-    let vd4_z = kernel::mul_addf(D4, u3_yy, -vd4_z_3);
-    let vd5_x_1 = s5 * vd4_z;
-    let vd5_x = kernel::mul_addf(c5, vd4_x, vd5_x_1);
-    let h5_1 = ZZ5R * wd4_y;
-    let h5_2 = kernel::mul_addf(-w5_y, n5_y_1, h5_1);
-    let h5_3 = kernel::mul_addf(s6, ni6_x, h5_2);
-    let h5_4 = kernel::mul_addf(c6, ni6_y, h5_3);
-    let h5 = kernel::mul_addf(MY5R, vd5_x, h5_4);
     let n4_y_1 = n4_x_2 * w4_x;
     let n4_y_2 = kernel::mul_addf(w4_z, h4_1, -n4_y_1);
     let n4_y = h5 - n4_y_2;
@@ -881,21 +890,20 @@ pub fn mass_matrix_and_h_vector(
     let n3_x_3 = kernel::mul_addf(MY3R, vd3_z, -n3_x_2);
     let n3_x_4 = kernel::mul_addf(XX3R, wd3_x, n3_x_3);
     let n3_x_5 = kernel::mul_addf(D4, ni3_y_2, -n3_x_4);
+    let h3_5 = n3_x_1 * w3_x;
+    let h3_6 = kernel::mul_addf(-w3_y, ni3_y_3, h3_5);
+    let h3_7 = kernel::mul_addf(YZ3, wd3_y, -h3_6);
+    let h3_8 = kernel::mul_addf(MY3R, vd3_x, -h3_7);
+    let h3_9 = kernel::mul_addf(A3, f4_z, h3_8);
+    let h3_10 = kernel::mul_addf(D4, u3_xy_2, -h3_9);
     let n3_x_6 = kernel::mul_addf(s4, n4_y, -n3_x_5);
+    let h3_11 = kernel::mul_addf(c4, n4_y, -h3_10);
     let n3_x = kernel::mul_addf(c4, n4_x, -n3_x_6);
+    let h3 = kernel::mul_addf(s4, n4_x, h3_11);
     let n2_x = kernel::mul_addf(c3, n3_x, -n4_x_1);
-    let f2_x_1 = s3 * f3_y;
-    let f2_x_2 = kernel::mul_addf(c3, f3_x, -f2_x_1);
-    let f2_x = kernel::mul_addf(MX2R, u2_xx, f2_x_2);
-    let f2_y_1 = c2 * f2_x;
-    let f2_y = kernel::mul_addf(-MX2R, u2_xy, ni2_x_2);
-    let f1_x = kernel::mul_addf(-s2, f2_y, f2_y_1);
-    let f3_z_1 = D2 * f1_x;
     let f3_z_2 = kernel::mul_addf(s2, n2_x, f3_z_1);
-    let f3_z = kernel::mul_addf(MY3R, u3_zy, ni3_y_2);
     let n2_y_1 = XZ2R * qd2;
     let n2_y_2 = kernel::mul_addf(XX2R, w2_x, -n2_y_1);
-    let n2_y_3 = u1_xx * K9;
     let n2_y_4 = kernel::mul_addf(qd2, n2_y_2, -n2_y_3);
     let n2_y_5 = kernel::mul_addf(A2, f3_z, n2_y_4);
     let n2_y_6 = kernel::mul_addf(D3, f2_x_2, -n2_y_5);
@@ -906,38 +914,32 @@ pub fn mass_matrix_and_h_vector(
     let h3_2 = kernel::mul_addf(-XZ2R, wd2_x, h3_1);
     let h3_3 = kernel::mul_addf(w2_y, n2_y_2, -h3_2);
     let h3_4 = kernel::mul_addf(A2, ni2_x_2, h3_3);
-    let h3_5 = n3_x_1 * w3_x;
-    let h3_6 = kernel::mul_addf(-w3_y, ni3_y_3, h3_5);
-    let h3_7 = kernel::mul_addf(YZ3, wd3_y, -h3_6);
-    let h3_8 = kernel::mul_addf(MY3R, vd3_x, -h3_7);
-    let h3_9 = kernel::mul_addf(A3, f4_z, h3_8);
-    let h3_10 = kernel::mul_addf(D4, u3_xy_2, -h3_9);
-    let h3_11 = kernel::mul_addf(c4, n4_y, -h3_10);
-    let h3 = kernel::mul_addf(s4, n4_x, h3_11);
     let h2 = h3 + h3_4;
     let nm6_4_x_1 = c5 * XX5R;
     let nm6_4_x_2 = c5 * nm6_4_x_1;
+    let jc4_xz_1 = s5 * nm6_4_x_1;
     let nm6_4_x = s5 * ZZ6;
     let jc4_xx_1 = kernel::mul_addf(s5, nm6_4_x, nm6_4_x_2);
+    let jc4_xz = kernel::mul_addf(-c5, nm6_4_x, jc4_xz_1);
     let jc4_xx = XX4R + jc4_xx_1;
+    let m4_4 = jc4_xx_1 - K3;
     let jc3_xx_1 = c4 * jc4_xx;
     let jc3_xx_2 = s4 * ZZ5R;
     let jc3_xx_3 = s4 * jc3_xx_2;
     let jc3_xx_4 = kernel::mul_addf(c4, jc3_xx_1, jc3_xx_3);
     let jc3_xx_5 = kernel::mul_addf(-c5, K1, XX3R);
     let jc3_xx = jc3_xx_4 + jc3_xx_5;
-    let jc4_xz_1 = s5 * nm6_4_x_1;
-    let jc4_xz = kernel::mul_addf(-c5, nm6_4_x, jc4_xz_1);
     let msc4_x = s5 * MY5R;
     let msc3_x = c4 * msc4_x;
     let jc3_xy_1 = D4 * msc3_x;
+    let nm4_3_x = kernel::mul_addf(c4, jc4_xz, -jc3_xy_1);
     let jc3_xy_2 = c5 * K2;
     let jc3_xy_3 = kernel::mul_addf(D4, msc3_x, -jc3_xy_2);
     let jc3_xy = kernel::mul_addf(c4, jc4_xz, -jc3_xy_3);
     let m4_4_1 = s3 * jc3_xy;
     let m4_4_2 = kernel::mul_addf(c3, jc3_xx, -m4_4_1);
-    let m4_4 = jc4_xx_1 - K3;
     let jc3_yy = kernel::mul_addf(-msc3_x, K4, m4_4);
+    let nm4_3_y = kernel::mul_addf(-msc3_x, A3, m4_4);
     let msc3_z_1 = s3 * jc3_yy;
     let msc3_z_2 = kernel::mul_addf(c3, jc3_xy, msc3_z_1);
     let msc3_z_3 = s3 * msc3_z_2;
@@ -949,25 +951,25 @@ pub fn mass_matrix_and_h_vector(
     let msc3_y = MY3R + msc4_z;
     let msc2_y_1 = c3 * msc3_y;
     let msc2_y = kernel::mul_addf(s3, msc3_x, -msc2_y_1);
+    let fm3_2_y_3 = s3 * msc3_y;
+    let fm3_2_y = kernel::mul_addf(c3, msc3_x, fm3_2_y_3);
     let jc2_xy_1 = A2 * msc2_y;
     let jc2_xy_2 = kernel::mul_addf(c3, msc3_z_2, jc2_xy_1);
     let jc2_xy = kernel::mul_addf(s3, m4_4_2, jc2_xy_2);
     let fm3_2_y_1 = s2 * jc2_xy;
     let fm3_2_y_2 = kernel::mul_addf(c2, jc2_xx, -fm3_2_y_1);
-    let fm3_2_y_3 = s3 * msc3_y;
-    let fm3_2_y = kernel::mul_addf(c3, msc3_x, fm3_2_y_3);
+    let m1_1_5 = c2 * jc2_xy;
     let jc2_yy_1 = msc3_z * D3;
     let jc2_yy_2 = kernel::mul_addf(A2, fm3_2_y, -jc2_yy_1);
     let jc2_yy_3 = jc3_yy + jc2_yy_2;
     let jc2_yy_4 = jc2_yy_2 + jc2_yy_3;
     let jc2_yy_5 = jc3_xx - jc2_yy_4;
     let jc2_yy = msc3_z_4 - jc2_yy_5;
+    let m1_1_6 = kernel::mul_addf(s2, jc2_yy, m1_1_5);
     let m1_1_1 = kernel::mul_addf(-msc3_z, K6, ZZ1R);
     let m1_1_2 = jc2_yy - m1_1_1;
     let m1_1_3 = jc2_xx - m1_1_2;
     let m1_1_4 = kernel::mul_addf(c2, fm3_2_y_2, -m1_1_3);
-    let m1_1_5 = c2 * jc2_xy;
-    let m1_1_6 = kernel::mul_addf(s2, jc2_yy, m1_1_5);
     let m1_1 = kernel::mul_addf(s2, m1_1_6, -m1_1_4);
     let jc3_xz_1 = c4 * jc3_xx_2;
     let jc3_xz_2 = kernel::mul_addf(A3, msc3_z, jc3_xz_1);
@@ -980,6 +982,7 @@ pub fn mass_matrix_and_h_vector(
     let jc2_xz_3 = kernel::mul_addf(msc3_z, A2, XZ2R);
     let jc2_xz_4 = kernel::mul_addf(D3, fm3_2_y, -jc2_xz_3);
     let jc2_xz = jc2_xz_2 - jc2_xz_4;
+    let nm3_2_x = kernel::mul_addf(-D3, fm3_2_y, jc2_xz_2);
     let msc2_x = fm3_2_y - MX2R;
     let msc1_z_1 = c2 * msc2_y;
     let msc1_z = kernel::mul_addf(s2, msc2_x, msc1_z_1);
@@ -989,18 +992,16 @@ pub fn mass_matrix_and_h_vector(
     let jc2_yz_4 = kernel::mul_addf(c3, jc3_yz, -jc2_yz_3);
     let jc2_yz = kernel::mul_addf(s3, jc3_xz, jc2_yz_4);
     let m2_1 = kernel::mul_addf(c2, jc2_yz, jc2_yz_2);
-    let nm3_2_x = kernel::mul_addf(-D3, fm3_2_y, jc2_xz_2);
     let fm3_1_x = kernel::mul_addf(s2, fm3_2_y, msc1_z_1);
     let m3_1_1 = D2 * fm3_1_x;
     let m3_1_2 = kernel::mul_addf(s2, nm3_2_x, m3_1_1);
     let m3_1 = kernel::mul_addf(c2, jc2_yz, m3_1_2);
-    let nm4_3_y = kernel::mul_addf(-msc3_x, A3, m4_4);
     let fm4_2_y = s3 * msc3_z;
+    let fm4_2_x = c3 * msc3_z;
+    let m4_2 = kernel::mul_addf(-A2, fm4_2_y, m4_3);
     let nm4_3_x_1 = D3 * fm4_2_y;
     let nm4_3_x_2 = kernel::mul_addf(s3, nm4_3_y, -nm4_3_x_1);
-    let nm4_3_x = kernel::mul_addf(c4, jc4_xz, -jc3_xy_1);
     let nm4_2_x = kernel::mul_addf(c3, nm4_3_x, nm4_3_x_2);
-    let fm4_2_x = c3 * msc3_z;
     let fm4_1_x_1 = c2 * fm4_2_x;
     let fm4_1_x = kernel::mul_addf(-s2, fm4_2_y, fm4_1_x_1);
     let nm4_2_y_1 = D2 * fm4_1_x;
@@ -1012,23 +1013,23 @@ pub fn mass_matrix_and_h_vector(
     let m4_1 = kernel::mul_addf(c2, nm4_2_y, nm4_2_y_2);
     let fm5_3_z = s4 * msc4_z;
     let nm5_3_x = kernel::mul_addf(-D4, fm5_3_z, jc3_xx_2);
+    let fm5_3_x = c4 * msc4_z;
     let nm5_3_y = A3 * fm5_3_z;
+    let nm5_2_y_3 = A2 * fm5_3_z;
+    let nm5_2_y_4 = kernel::mul_addf(c3, nm5_3_y, -nm5_2_y_3);
     let fm5_3_x_1 = s3 * nm5_3_y;
     let fm5_3_x_2 = kernel::mul_addf(c3, nm5_3_x, -fm5_3_x_1);
-    let fm5_3_x = c4 * msc4_z;
+    let nm5_2_y_5 = kernel::mul_addf(s3, nm5_3_x, nm5_2_y_4);
     let fm5_2_y_1 = c3 * msc4_x;
     let fm5_2_y = kernel::mul_addf(s3, fm5_3_x, fm5_2_y_1);
     let nm5_2_x = kernel::mul_addf(D3, fm5_2_y, fm5_3_x_2);
     let fm5_2_x_1 = s3 * msc4_x;
     let fm5_2_x = kernel::mul_addf(c3, fm5_3_x, -fm5_2_x_1);
+    let nm5_2_y = kernel::mul_addf(D3, fm5_2_x, -nm5_2_y_5);
     let fm5_1_x_1 = c2 * fm5_2_x;
     let fm5_1_x = kernel::mul_addf(-s2, fm5_2_y, fm5_1_x_1);
     let nm5_2_y_1 = D2 * fm5_1_x;
     let nm5_2_y_2 = kernel::mul_addf(s2, nm5_2_x, nm5_2_y_1);
-    let nm5_2_y_3 = A2 * fm5_3_z;
-    let nm5_2_y_4 = kernel::mul_addf(c3, nm5_3_y, -nm5_2_y_3);
-    let nm5_2_y_5 = kernel::mul_addf(s3, nm5_3_x, nm5_2_y_4);
-    let nm5_2_y = kernel::mul_addf(D3, fm5_2_x, -nm5_2_y_5);
     let m5_1 = kernel::mul_addf(c2, nm5_2_y, -nm5_2_y_2);
     let m3_3_1 = kernel::mul_addf(c5, K1, -K7);
     let m3_3_2 = kernel::mul_addf(msc3_x, K4, -m3_3_1);
@@ -1041,16 +1042,15 @@ pub fn mass_matrix_and_h_vector(
     let m5_3_2 = kernel::mul_addf(s5, K2, m5_3_1);
     let m5_3 = kernel::mul_addf(D4, fm5_3_x, -m5_3_2);
     let m5_2 = kernel::mul_addf(A2, fm5_2_y, m5_3);
-    let nm6_3_x = c4 * nm6_4_x;
     let m6_4 = c5 * ZZ6;
+    let nm6_3_x = c4 * nm6_4_x;
+    let m6_3 = s4 * nm6_4_x;
     let nm6_2_x_1 = s3 * m6_4;
     let nm6_2_x = kernel::mul_addf(c3, nm6_3_x, nm6_2_x_1);
     let nm6_2_y_1 = s2 * nm6_2_x;
     let nm6_2_y_2 = c3 * m6_4;
     let nm6_2_y = kernel::mul_addf(s3, nm6_3_x, -nm6_2_y_2);
     let m6_1 = kernel::mul_addf(c2, nm6_2_y, nm6_2_y_1);
-    let m4_2 = kernel::mul_addf(-A2, fm4_2_y, m4_3);
-    let m6_3 = s4 * nm6_4_x;
     (
         [
             [m1_1, -m2_1, -m3_1, m4_1, -m5_1, -m6_1],
@@ -1098,35 +1098,35 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let p3_y_4 = kernel::mul_addf(-s3, p3_y_3, p3_y_2);
     let p3_y_5 = c1 * K50;
     let p3_y = kernel::mul_addf(A2, p3_y_1, p3_y_5);
-    let j5_4_1 = kernel::mul_addf(-A3, p3_y_4, p3_y);
     let j5_4_2 = p3_y_1 * s3;
     let j5_4 = kernel::mul_addf(c3, p3_y_3, j5_4_2);
+    let j5_4_1 = kernel::mul_addf(-A3, p3_y_4, p3_y);
     let j1_1 = kernel::mul_addf(D4, j5_4, j5_4_1);
+    let j3_3_1 = p3_y - j1_1;
     let p3_x_1 = kernel::mul_addf(c1, D2, -j1_1);
     let p3_x_2 = s1 * p3_x_1;
+    let j3_3_2 = s1 * j3_3_1;
+    let j5_6_3 = j5_4 * c5;
     let p3_x_3 = c1 * c2;
     let p3_x_4 = c3 * p3_x_3;
     let p3_x_5 = c1 * s2;
     let p3_x_6 = kernel::mul_addf(-s3, p3_x_5, p3_x_4);
     let p3_x_7 = s1 * K50;
     let p3_x = kernel::mul_addf(A2, p3_x_3, -p3_x_7);
-    let j4_4_1 = kernel::mul_addf(-A3, p3_x_6, p3_x);
     let j4_4_2 = s3 * p3_x_3;
     let j4_4 = kernel::mul_addf(c3, p3_x_5, j4_4_2);
+    let j4_4_1 = kernel::mul_addf(-A3, p3_x_6, p3_x);
     let j2_1 = kernel::mul_addf(D4, j4_4, j4_4_1);
-    let j3_2_1 = kernel::mul_addf(s1, D2, j2_1);
-    let j3_2 = kernel::mul_addf(-c1, j3_2_1, p3_x_2);
-    let j3_3_1 = p3_y - j1_1;
-    let j3_3_2 = s1 * j3_3_1;
     let j3_3_3 = p3_x - j2_1;
     let j3_3 = kernel::mul_addf(c1, j3_3_3, j3_3_2);
+    let j3_2_1 = kernel::mul_addf(s1, D2, j2_1);
+    let j3_2 = kernel::mul_addf(-c1, j3_2_1, p3_x_2);
+    let j4_6_3 = j4_4 * c5;
     let j4_6_1 = s1 * s4;
     let j4_6_2 = kernel::mul_addf(p3_x_6, c4, -j4_6_1);
-    let j4_6_3 = j4_4 * c5;
     let j4_6 = kernel::mul_addf(s5, j4_6_2, j4_6_3);
     let j5_6_1 = c1 * s4;
     let j5_6_2 = kernel::mul_addf(p3_y_4, c4, j5_6_1);
-    let j5_6_3 = j5_4 * c5;
     let j5_6 = kernel::mul_addf(s5, j5_6_2, j5_6_3);
     let j6_4_1 = s2 * c3;
     let j6_4_2 = kernel::mul_addf(c2, s3, j6_4_1);
@@ -1135,6 +1135,7 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j6_4 = kernel::mul_addf(-c2, c3, j6_4_4);
     let p4_z_1 = kernel::mul_addf(-D4, j6_4, j6_4_3);
     let p4_z = kernel::mul_addf(A2, s2, -p4_z_1);
+    let j6_6_2 = j6_4 * c5;
     let j1_2 = c1 * p4_z;
     let j2_2 = s1 * p4_z;
     let j1_3 = c1 * p4_z_1;
@@ -1144,7 +1145,6 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j5_5_1 = c1 * c4;
     let j5_5 = kernel::mul_addf(p3_y_4, s4, -j5_5_1);
     let j6_6_1 = j6_4_2 * c4;
-    let j6_6_2 = j6_4 * c5;
     let j6_6 = kernel::mul_addf(s5, j6_6_1, j6_6_2);
     let j6_5 = j6_4_2 * s4;
     [
@@ -1190,28 +1190,33 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let p4_z_1 = kernel::mul_addf(-D4, z4_z, z4_z_5);
     let p4_z = kernel::mul_addf(A2, s2, -p4_z_1);
     let p3_y_1 = c1 * p4_z;
+    let j1_2_3 = s1 * p4_z;
     let p3_y_2 = s1 * c2;
-    let p3_y_3 = p3_y_2 * c3;
     let p3_y_4 = s1 * s2;
+    let p3_y_3 = p3_y_2 * c3;
     let p3_y_5 = kernel::mul_addf(-s3, p3_y_4, p3_y_3);
     let p3_y_6 = c1 * K50;
     let p3_y = kernel::mul_addf(A2, p3_y_2, p3_y_6);
-    let z4_y_1 = kernel::mul_addf(-A3, p3_y_5, p3_y);
     let z4_y_2 = p3_y_2 * s3;
     let z4_y = kernel::mul_addf(c3, p3_y_4, z4_y_2);
+    let z4_y_1 = kernel::mul_addf(-A3, p3_y_5, p3_y);
     let p4_y = kernel::mul_addf(D4, z4_y, z4_y_1);
+    let j1_3_2 = p3_y - p4_y;
+    let j1_3_3 = s1 * j1_3_2;
     let p3_x_1 = kernel::mul_addf(c1, D2, -p4_y);
     let p3_x_2 = s1 * p3_x_1;
     let p3_x_3 = s1 * K50;
     let p3_x = kernel::mul_addf(A2, z4_x_1, -p3_x_3);
     let p4_x_1 = kernel::mul_addf(-A3, z4_x_4, p3_x);
     let p4_x = kernel::mul_addf(D4, z4_x, p4_x_1);
+    let j1_3_4 = p3_x - p4_x;
+    let j1_3_5 = kernel::mul_addf(c1, j1_3_4, j1_3_3);
     let z5_z_1 = kernel::mul_addf(s1, D2, p4_x);
     let z5_z_2 = kernel::mul_addf(-c1, z5_z_1, p3_x_2);
     let z5_z_3 = c4 * z4_z_4;
+    let z5_z = s4 * z4_z_4;
     let z5_z_4 = s5 * z4_z;
     let z5_z_5 = kernel::mul_addf(c5, z5_z_3, -z5_z_4);
-    let z5_z = s4 * z4_z_4;
     let j4_1_1 = s6 * z5_z;
     let j4_1 = kernel::mul_addf(c6, z5_z_5, -j4_1_1);
     let z5_y_1 = j4_1 * z5_z_2;
@@ -1224,16 +1229,11 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let z5_y = kernel::mul_addf(p3_y_5, s4, -z5_y_7);
     let j1_2_1 = s6 * z5_y;
     let j1_2_2 = kernel::mul_addf(c6, z5_y_6, -j1_2_1);
-    let j1_2_3 = s1 * p4_z;
     let j1_2 = kernel::mul_addf(j1_2_2, j1_2_3, z5_y_2);
     let j1_3_1 = c1 * p4_z_1;
-    let j1_3_2 = p3_y - p4_y;
-    let j1_3_3 = s1 * j1_3_2;
-    let j1_3_4 = p3_x - p4_x;
-    let j1_3_5 = kernel::mul_addf(c1, j1_3_4, j1_3_3);
+    let j1_3_8 = s1 * p4_z_1;
     let j1_3_6 = j4_1 * j1_3_5;
     let j1_3_7 = kernel::mul_addf(-z4_z_2, j1_3_1, j1_3_6);
-    let j1_3_8 = s1 * p4_z_1;
     let j1_3 = kernel::mul_addf(j1_2_2, j1_3_8, -j1_3_7);
     let j5_1_1 = c6 * z5_x;
     let j5_1_2 = kernel::mul_addf(s6, z5_x_2, j5_1_1);
@@ -1253,40 +1253,40 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j4_5_1 = z5_z * j4_1;
     let j4_5_2 = kernel::mul_addf(z5_x, z4_z_2, j4_5_1);
     let j4_5 = kernel::mul_addf(z5_y, j1_2_2, j4_5_2);
-    let j5_4_1 = z4_z * j5_1;
-    let j5_4_2 = kernel::mul_addf(z4_x, j5_1_2, j5_4_1);
-    let j5_4 = kernel::mul_addf(z4_y, j2_2_4, j5_4_2);
     let j5_5_1 = z5_z * j5_1;
     let j5_5_2 = kernel::mul_addf(z5_x, j5_1_2, j5_5_1);
     let j5_5 = kernel::mul_addf(z5_y, j2_2_4, j5_5_2);
+    let j5_4_1 = z4_z * j5_1;
+    let j5_4_2 = kernel::mul_addf(z4_x, j5_1_2, j5_4_1);
+    let j5_4 = kernel::mul_addf(z4_y, j2_2_4, j5_4_2);
     let j1_1_1 = p4_y * z4_z_2;
     let j1_1 = kernel::mul_addf(-p4_x, j1_2_2, j1_1_1);
-    let j2_1_1 = p4_y * j5_1_2;
-    let j2_1 = kernel::mul_addf(-p4_x, j2_2_4, j2_1_1);
     let j4_3_1 = s1 * z4_z_2;
     let j4_3 = kernel::mul_addf(-c1, j1_2_2, j4_3_1);
+    let j2_1_1 = p4_y * j5_1_2;
+    let j2_1 = kernel::mul_addf(-p4_x, j2_2_4, j2_1_1);
     let j5_3_1 = s1 * j5_1_2;
     let j5_3 = kernel::mul_addf(-c1, j2_2_4, j5_3_1);
     let j6_1_1 = c5 * z4_z;
     let j6_1 = kernel::mul_addf(s5, z5_z_3, j6_1_1);
+    let j6_4_1 = z4_z * j6_1;
     let z6_x_1 = c5 * z4_x;
     let z6_x = kernel::mul_addf(s5, z4_x_6, z6_x_1);
+    let j6_4_2 = kernel::mul_addf(z4_x, z6_x, j6_4_1);
     let z6_y_1 = p3_y_1 * z6_x;
+    let j3_3_1 = j1_3_1 * z6_x;
+    let j3_1_1 = p4_y * z6_x;
     let z6_y_2 = z4_y * c5;
     let z6_y = kernel::mul_addf(s5, z5_y_4, z6_y_2);
     let j3_2_1 = kernel::mul_addf(j1_2_3, z6_y, z6_y_1);
     let j3_2 = kernel::mul_addf(z5_z_2, j6_1, j3_2_1);
-    let j3_3_1 = j1_3_1 * z6_x;
     let j3_3_2 = kernel::mul_addf(j1_3_8, z6_y, j3_3_1);
     let j3_3 = kernel::mul_addf(j1_3_5, j6_1, -j3_3_2);
-    let j6_4_1 = z4_z * j6_1;
-    let j6_4_2 = kernel::mul_addf(z4_x, z6_x, j6_4_1);
     let j6_4 = kernel::mul_addf(z4_y, z6_y, j6_4_2);
+    let j3_1 = kernel::mul_addf(-p4_x, z6_y, j3_1_1);
     let j6_6_1 = j6_1 * j6_1;
     let j6_6_2 = kernel::mul_addf(z6_x, z6_x, j6_6_1);
     let j6_6 = kernel::mul_addf(z6_y, z6_y, j6_6_2);
-    let j3_1_1 = p4_y * z6_x;
-    let j3_1 = kernel::mul_addf(-p4_x, z6_y, j3_1_1);
     let j6_3_1 = s1 * z6_x;
     let j6_3 = kernel::mul_addf(-c1, z6_y, j6_3_1);
     [
@@ -1659,18 +1659,18 @@ pub fn gravity(q: &[f32; 6]) -> [f32; 6] {
     let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincosf_all([q2, q3, q4, q5]);
     let vd2_x = s2 * GRAVITY_Z;
     let vd2_y_1 = c3 * vd2_x;
+    let vd3_y_1 = s3 * vd2_x;
     let vd2_y = c2 * GRAVITY_Z;
     let vd3_x = kernel::mul_addf(s3, vd2_y, vd2_y_1);
-    let vd4_x = vd3_x * c4;
-    let vd3_y_1 = s3 * vd2_x;
     let vd3_y = kernel::mul_addf(-c3, vd2_y, vd3_y_1);
     let vd5_x_1 = s5 * vd3_y;
+    let vd4_x = vd3_x * c4;
     let vd5_x = kernel::mul_addf(c5, vd4_x, -vd5_x_1);
     let g5 = MY5R * vd5_x;
     let vd4_y = vd3_x * s4;
     let ni5_x = vd4_y * MY5R;
-    let n4_x = c5 * ni5_x;
     let ni3_z = vd3_x * MY3R;
+    let n4_x = c5 * ni5_x;
     let g3_1 = kernel::mul_addf(s4, n4_x, ni3_z);
     let g3 = kernel::mul_addf(c4, g5, g3_1);
     let g2 = kernel::mul_addf(c2, K10, -g3);
@@ -1687,15 +1687,15 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_2q5 = s5 * c5 + c5 * s5;
     let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
     let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
+    let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
     let c_q4_m_q5 = c5 * c4 + s5 * s4;
     let s_q4_m_q5 = -s5 * c4 + c5 * s4;
     let c_q4_p_q5 = c5 * c4 - s5 * s4;
     let s_q4_p_q5 = s5 * c4 + c5 * s4;
     let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
     let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-    let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-    let s_2q4 = s4 * c4 + c4 * s4;
     let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
+    let s_2q4 = s4 * c4 + c4 * s4;
     let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
     let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
     let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
@@ -1740,16 +1740,16 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
     let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_m_2q5 * c4 - s_q2_p_q3_m_2q5 * s4;
     let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
+    let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4 + c_q2_p_q3_p_q4_m_2q5 * s4;
     let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
     let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
     let c_q2_p_q3_p_q4 = c_q2_p_q3 * c4 - s_q2_p_q3 * s4;
     let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
+    let s_q2_p_q3_p_2q4 = s_q2_p_q3_p_q4 * c4 + c_q2_p_q3_p_q4 * s4;
     let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
     let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
     let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_2q5 * c4 - s_q2_p_q3_p_2q5 * s4;
     let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-    let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4 + c_q2_p_q3_p_q4_m_2q5 * s4;
-    let s_q2_p_q3_p_2q4 = s_q2_p_q3_p_q4 * c4 + c_q2_p_q3_p_q4 * s4;
     let s_q2_p_q3_p_2q4_p_2q5 = s_q2_p_q3_p_q4_p_2q5 * c4 + c_q2_p_q3_p_q4_p_2q5 * s4;
     let s_2q2 = s2 * c2 + c2 * s2;
     let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
@@ -1760,12 +1760,15 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_2q2_p_q3_m_q5 = s_q2_p_q3_m_q5 * c2 + c_q2_p_q3_m_q5 * s2;
     let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
     let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
+    let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
     let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
     let s_2q2_p_q3_p_q5 = s_q2_p_q3_p_q5 * c2 + c_q2_p_q3_p_q5 * s2;
     let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
     let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
     let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
     let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
+    let h2 = qd3 * K16 * s_q2_p_q3 + qd2 * (-K17 * c2 + K16 * s_q2_p_q3)
+        + qd1 * (K14 * s_2q2 - K15 * c_2q2_p_q3 + K13 * s_2q2_p_2q3);
     let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3 - s_2q2_p_q3_m_q4_m_q5 * s3;
     let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3 + c_2q2_p_q3_m_q4_m_q5 * s3;
     let s_2q2_p_2q3_m_q4_m_2q5 = s_2q2_p_2q3_m_q4_m_q5 * c5 - c_2q2_p_2q3_m_q4_m_q5 * s5;
@@ -1776,66 +1779,64 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_2q2_p_2q3_m_q5 = s_2q2_p_q3_m_q5 * c3 + c_2q2_p_q3_m_q5 * s3;
     let c_2q2_p_2q3_m_2q5 = c_2q2_p_2q3_m_q5 * c5 + s_2q2_p_2q3_m_q5 * s5;
     let s_2q2_p_2q3_m_2q5 = s_2q2_p_2q3_m_q5 * c5 - c_2q2_p_2q3_m_q5 * s5;
-    let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
+    let s_2q2_p_2q3_p_q4_m_2q5 = s_2q2_p_2q3_m_2q5 * c4 + c_2q2_p_2q3_m_2q5 * s4;
     let c_2q2_p_2q3_p_q5 = c_2q2_p_q3_p_q5 * c3 - s_2q2_p_q3_p_q5 * s3;
     let s_2q2_p_2q3_p_q5 = s_2q2_p_q3_p_q5 * c3 + c_2q2_p_q3_p_q5 * s3;
     let c_2q2_p_2q3_p_2q5 = c_2q2_p_2q3_p_q5 * c5 - s_2q2_p_2q3_p_q5 * s5;
     let s_2q2_p_2q3_p_2q5 = s_2q2_p_2q3_p_q5 * c5 + c_2q2_p_2q3_p_q5 * s5;
-    let s_2q2_p_2q3_p_q4_m_2q5 = s_2q2_p_2q3_m_2q5 * c4 + c_2q2_p_2q3_m_2q5 * s4;
+    let s_2q2_p_2q3_p_q4_p_2q5 = s_2q2_p_2q3_p_2q5 * c4 + c_2q2_p_2q3_p_2q5 * s4;
     let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3 - s_2q2_p_q3_p_q4_m_q5 * s3;
     let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3 + c_2q2_p_q3_p_q4_m_q5 * s3;
     let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3 - s_2q2_p_q3_p_q4_p_q5 * s3;
     let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3 + c_2q2_p_q3_p_q4_p_q5 * s3;
-    let s_2q2_p_2q3_p_q4_p_2q5 = s_2q2_p_2q3_p_2q5 * c4 + c_2q2_p_2q3_p_2q5 * s4;
-    let h1 = qd3 * (-K11 * c3 - K12 * c_2q2_p_q3 + K13 * s_2q2_p_2q3)
-        + qd2 * (K14 * s_2q2 - K15 * c_2q2_p_q3 + K13 * s_2q2_p_2q3);
-    let h2 = qd3 * K16 * s_q2_p_q3 + qd2 * (-K17 * c2 + K16 * s_q2_p_q3)
-        + qd1 * (K14 * s_2q2 - K15 * c_2q2_p_q3 + K13 * s_2q2_p_2q3);
-    let h3 = qd3 * K16 * s_q2_p_q3 + qd2 * K16 * s_q2_p_q3
-        + qd1 * (-K11 * c3 - K12 * c_2q2_p_q3 + K13 * s_2q2_p_2q3);
-    let h4 = qd6 * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5)
-        + qd5
-            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                + K21 * c_q2_p_q3_m_q4_m_q5 - K22 * s_q2_p_q3_m_q4_m_q5
-                + K23 * s_q2_p_q3_m_q4 + K21 * c_q2_p_q3_m_q4_p_q5
-                - K22 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                - K24 * s_q2_p_q3_m_2q5 + K24 * s_q2_p_q3_p_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
-                - K25 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
-                + K21 * c_q2_p_q3_p_q4_p_q5 - K25 * s_q2_p_q3_p_q4_p_q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5)
+    let h25 = qd6
+        * (K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
+            - K34 * s_q2_p_q3_m_q5 + K34 * s_q2_p_q3_p_q5
+            + K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5)
         + qd4
-            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                + K21 * c_q2_p_q3_m_q4_m_q5 - K22 * s_q2_p_q3_m_q4_m_q5
-                - K21 * c_q2_p_q3_m_q4_p_q5 + K22 * s_q2_p_q3_m_q4_p_q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                - K21 * c_q2_p_q3_p_q4_m_q5 + K25 * s_q2_p_q3_p_q4_m_q5
-                + K21 * c_q2_p_q3_p_q4_p_q5 - K25 * s_q2_p_q3_p_q4_p_q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K20 * s_q2_p_q3_m_q4_m_2q5 + K23 * s_q2_p_q3_m_q4
+                - K20 * s_q2_p_q3_m_q4_p_2q5 + K24 * s_q2_p_q3_m_2q5
+                - K24 * s_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
+                + K23 * s_q2_p_q3_p_q4 - K20 * s_q2_p_q3_p_q4_p_2q5)
         + qd3
-            * (-K26 * s_q2_p_q3_m_2q4 - K27 * s_q2_p_q3_m_q4_m_q5
-                + K27 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_2q5
-                - K28 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
-                + K27 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_2q4)
+            * (K48 * s_q2_p_q3_m_2q4_m_2q5 - K48 * s_q2_p_q3_m_2q4_p_2q5
+                - K20 * s_q2_p_q3_m_q4_m_2q5 - K21 * c_q2_p_q3_m_q4_m_q5
+                + K37 * s_q2_p_q3_m_q4_m_q5 - K23 * s_q2_p_q3_m_q4
+                - K21 * c_q2_p_q3_m_q4_p_q5 + K37 * s_q2_p_q3_m_q4_p_q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
+                + K21 * c_q2_p_q3_p_q4_m_q5 - K37 * s_q2_p_q3_p_q4_m_q5
+                + K23 * s_q2_p_q3_p_q4 + K21 * c_q2_p_q3_p_q4_p_q5
+                - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
+                - K48 * s_q2_p_q3_p_2q4_m_2q5 + K48 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (-K26 * s_q2_p_q3_m_2q4 - K27 * s_q2_p_q3_m_q4_m_q5
-                + K27 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_2q5
-                - K28 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
-                + K27 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_2q4)
+            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
+                - K19 * c_q2_p_q4_p_q5 + K48 * s_q2_p_q3_m_2q4_m_2q5
+                - K48 * s_q2_p_q3_m_2q4_p_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
+                - K21 * c_q2_p_q3_m_q4_m_q5 + K37 * s_q2_p_q3_m_q4_m_q5
+                - K23 * s_q2_p_q3_m_q4 - K21 * c_q2_p_q3_m_q4_p_q5
+                + K37 * s_q2_p_q3_m_q4_p_q5 - K20 * s_q2_p_q3_m_q4_p_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
+                - K37 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
+                + K21 * c_q2_p_q3_p_q4_p_q5 - K37 * s_q2_p_q3_p_q4_p_q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5 - K48 * s_q2_p_q3_p_2q4_m_2q5
+                + K48 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (-K21 * c_q4_m_q5 + K29 * s_q4_m_q5 + K21 * c_q4_p_q5
-                - K29 * s_q4_p_q5 - K30 * c_q3_m_q4_m_q5 + K30 * c_q3_m_q4_p_q5
-                + K30 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_p_q5
-                - K31 * c_2q2_p_q3_m_q4_m_q5 + K31 * c_2q2_p_q3_m_q4_p_q5
-                + K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
-                + K32 * c_2q2_p_2q3_m_q4_m_q5 - K33 * s_2q2_p_2q3_m_q4_m_q5
-                - K32 * c_2q2_p_2q3_m_q4_p_q5 + K33 * s_2q2_p_2q3_m_q4_p_q5
-                - K32 * c_2q2_p_2q3_p_q4_m_q5 + K33 * s_2q2_p_2q3_p_q4_m_q5
-                + K32 * c_2q2_p_2q3_p_q4_p_q5 - K33 * s_2q2_p_2q3_p_q4_p_q5);
+            * (-K35 * s5 - K20 * s_2q5 - K21 * c_q4_m_q5 + K29 * s_q4_m_q5
+                - K21 * c_q4_p_q5 + K29 * s_q4_p_q5 + K30 * c_q3_m_q4_m_q5
+                + K30 * c_q3_m_q4_p_q5 - K36 * c_q3_m_q5 + K36 * c_q3_p_q5
+                + K30 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_p_q5
+                + K31 * c_2q2_p_q3_m_q4_m_q5 + K31 * c_2q2_p_q3_m_q4_p_q5
+                - K19 * c_2q2_p_q3_m_q5 + K19 * c_2q2_p_q3_p_q5
+                + K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
+                - K20 * s_2q2_p_2q3_m_q4_m_2q5 - K32 * c_2q2_p_2q3_m_q4_m_q5
+                + K33 * s_2q2_p_2q3_m_q4_m_q5 - K32 * c_2q2_p_2q3_m_q4_p_q5
+                + K33 * s_2q2_p_2q3_m_q4_p_q5 - K20 * s_2q2_p_2q3_m_q4_p_2q5
+                + K49 * s_2q2_p_2q3_m_2q5 + K21 * c_2q2_p_2q3_m_q5
+                - K37 * s_2q2_p_2q3_m_q5 - K21 * c_2q2_p_2q3_p_q5
+                + K37 * s_2q2_p_2q3_p_q5 - K49 * s_2q2_p_2q3_p_2q5
+                - K20 * s_2q2_p_2q3_p_q4_m_2q5 - K32 * c_2q2_p_2q3_p_q4_m_q5
+                + K33 * s_2q2_p_2q3_p_q4_m_q5 - K32 * c_2q2_p_2q3_p_q4_p_q5
+                + K33 * s_2q2_p_2q3_p_q4_p_q5 - K20 * s_2q2_p_2q3_p_q4_p_2q5);
     let h5 = qd6
         * (-K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
             + K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5)
@@ -1886,6 +1887,95 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K37 * s_2q2_p_2q3_p_q5 + K32 * c_2q2_p_2q3_p_q4_m_q5
                 - K33 * s_2q2_p_2q3_p_q4_m_q5 + K32 * c_2q2_p_2q3_p_q4_p_q5
                 - K33 * s_2q2_p_2q3_p_q4_p_q5);
+    let h1 = qd3 * (-K11 * c3 - K12 * c_2q2_p_q3 + K13 * s_2q2_p_2q3)
+        + qd2 * (K14 * s_2q2 - K15 * c_2q2_p_q3 + K13 * s_2q2_p_2q3);
+    let h7 = qd1 * (-K14 * s_2q2 + K15 * c_2q2_p_q3 - K13 * s_2q2_p_2q3);
+    let h3 = qd3 * K16 * s_q2_p_q3 + qd2 * K16 * s_q2_p_q3
+        + qd1 * (-K11 * c3 - K12 * c_2q2_p_q3 + K13 * s_2q2_p_2q3);
+    let h13 = qd1 * (K11 * c3 + K12 * c_2q2_p_q3 - K13 * s_2q2_p_2q3);
+    let h4 = qd6 * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5)
+        + qd5
+            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
+                - K19 * c_q2_p_q4_p_q5 + K20 * s_q2_p_q3_m_q4_m_2q5
+                + K21 * c_q2_p_q3_m_q4_m_q5 - K22 * s_q2_p_q3_m_q4_m_q5
+                + K23 * s_q2_p_q3_m_q4 + K21 * c_q2_p_q3_m_q4_p_q5
+                - K22 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_q4_p_2q5
+                - K24 * s_q2_p_q3_m_2q5 + K24 * s_q2_p_q3_p_2q5
+                + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
+                - K25 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
+                + K21 * c_q2_p_q3_p_q4_p_q5 - K25 * s_q2_p_q3_p_q4_p_q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5)
+        + qd4
+            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
+                - K19 * c_q2_p_q4_p_q5 + K20 * s_q2_p_q3_m_q4_m_2q5
+                + K21 * c_q2_p_q3_m_q4_m_q5 - K22 * s_q2_p_q3_m_q4_m_q5
+                - K21 * c_q2_p_q3_m_q4_p_q5 + K22 * s_q2_p_q3_m_q4_p_q5
+                - K20 * s_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
+                - K21 * c_q2_p_q3_p_q4_m_q5 + K25 * s_q2_p_q3_p_q4_m_q5
+                + K21 * c_q2_p_q3_p_q4_p_q5 - K25 * s_q2_p_q3_p_q4_p_q5
+                + K20 * s_q2_p_q3_p_q4_p_2q5)
+        + qd3
+            * (-K26 * s_q2_p_q3_m_2q4 - K27 * s_q2_p_q3_m_q4_m_q5
+                + K27 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_2q5
+                - K28 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                + K27 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4_p_q5
+                - K26 * s_q2_p_q3_p_2q4)
+        + qd2
+            * (-K26 * s_q2_p_q3_m_2q4 - K27 * s_q2_p_q3_m_q4_m_q5
+                + K27 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_2q5
+                - K28 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                + K27 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4_p_q5
+                - K26 * s_q2_p_q3_p_2q4)
+        + qd1
+            * (-K21 * c_q4_m_q5 + K29 * s_q4_m_q5 + K21 * c_q4_p_q5
+                - K29 * s_q4_p_q5 - K30 * c_q3_m_q4_m_q5 + K30 * c_q3_m_q4_p_q5
+                + K30 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_p_q5
+                - K31 * c_2q2_p_q3_m_q4_m_q5 + K31 * c_2q2_p_q3_m_q4_p_q5
+                + K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
+                + K32 * c_2q2_p_2q3_m_q4_m_q5 - K33 * s_2q2_p_2q3_m_q4_m_q5
+                - K32 * c_2q2_p_2q3_m_q4_p_q5 + K33 * s_2q2_p_2q3_m_q4_p_q5
+                - K32 * c_2q2_p_2q3_p_q4_m_q5 + K33 * s_2q2_p_2q3_p_q4_m_q5
+                + K32 * c_2q2_p_2q3_p_q4_p_q5 - K33 * s_2q2_p_2q3_p_q4_p_q5);
+    let h19 = qd6
+        * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
+            - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5)
+        + qd5
+            * (K20 * s_q2_p_q3_m_q4_m_2q5 - K23 * s_q2_p_q3_m_q4
+                + K20 * s_q2_p_q3_m_q4_p_2q5 - K24 * s_q2_p_q3_m_2q5
+                + K24 * s_q2_p_q3_p_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
+                - K23 * s_q2_p_q3_p_q4 + K20 * s_q2_p_q3_p_q4_p_2q5)
+        + qd3
+            * (K26 * s_q2_p_q3_m_2q4 - K20 * s_q2_p_q3_m_q4_m_2q5
+                - K21 * c_q2_p_q3_m_q4_m_q5 + K37 * s_q2_p_q3_m_q4_m_q5
+                + K21 * c_q2_p_q3_m_q4_p_q5 - K37 * s_q2_p_q3_m_q4_p_q5
+                + K20 * s_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_2q5
+                - K45 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                - K20 * s_q2_p_q3_p_q4_m_2q5 - K21 * c_q2_p_q3_p_q4_m_q5
+                + K37 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
+                - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
+                + K26 * s_q2_p_q3_p_2q4)
+        + qd2
+            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
+                - K19 * c_q2_p_q4_p_q5 + K26 * s_q2_p_q3_m_2q4
+                - K20 * s_q2_p_q3_m_q4_m_2q5 - K21 * c_q2_p_q3_m_q4_m_q5
+                + K37 * s_q2_p_q3_m_q4_m_q5 + K21 * c_q2_p_q3_m_q4_p_q5
+                - K37 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_q4_p_2q5
+                + K20 * s_q2_p_q3_m_2q5 - K45 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
+                - K20 * s_q2_p_q3_p_q4_m_2q5 - K21 * c_q2_p_q3_p_q4_m_q5
+                + K37 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
+                - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
+                + K26 * s_q2_p_q3_p_2q4)
+        + qd1
+            * (K21 * c_q4_m_q5 - K29 * s_q4_m_q5 - K21 * c_q4_p_q5
+                + K29 * s_q4_p_q5 + K26 * s_2q4 + K30 * c_q3_m_q4_m_q5
+                - K30 * c_q3_m_q4_p_q5 - K30 * c_q3_p_q4_m_q5
+                + K30 * c_q3_p_q4_p_q5 + K31 * c_2q2_p_q3_m_q4_m_q5
+                - K31 * c_2q2_p_q3_m_q4_p_q5 - K31 * c_2q2_p_q3_p_q4_m_q5
+                + K31 * c_2q2_p_q3_p_q4_p_q5 - K32 * c_2q2_p_2q3_m_q4_m_q5
+                + K33 * s_2q2_p_2q3_m_q4_m_q5 + K32 * c_2q2_p_2q3_m_q4_p_q5
+                - K33 * s_2q2_p_2q3_m_q4_p_q5 + K32 * c_2q2_p_2q3_p_q4_m_q5
+                - K33 * s_2q2_p_2q3_p_q4_m_q5 - K32 * c_2q2_p_2q3_p_q4_p_q5
+                + K33 * s_2q2_p_2q3_p_q4_p_q5);
     let h6 = qd5
         * (-K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
             + K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
@@ -1901,9 +1991,9 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
             * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
                 - K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
                 + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5);
-    let h7 = qd1 * (-K14 * s_2q2 + K15 * c_2q2_p_q3 - K13 * s_2q2_p_2q3);
     let h8 = qd3 * (-K15 * c3);
     let h9 = qd3 * (-K15 * c3) + qd2 * (-K15 * c3);
+    let h14 = qd2 * K15 * c3;
     let h10 = qd5
         * (-K24 * s_q4_m_2q5 + K38 * s_q4_m_q5 - K39 * s4 + K38 * s_q4_p_q5
             - K24 * s_q4_p_2q5 + K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5
@@ -1951,92 +2041,21 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K21 * c_q2_p_q3_p_q4_m_q5 + K37 * s_q2_p_q3_p_q4_m_q5
                 - K23 * s_q2_p_q3_p_q4 - K21 * c_q2_p_q3_p_q4_p_q5
                 + K37 * s_q2_p_q3_p_q4_p_q5);
-    let h12 = qd5 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd4 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd1
-            * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
-                + K34 * s_q2_p_q3_m_q5 + K34 * s_q2_p_q3_p_q5
-                - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5);
-    let h13 = qd1 * (K11 * c3 + K12 * c_2q2_p_q3 - K13 * s_2q2_p_2q3);
-    let h14 = qd2 * K15 * c3;
-    let h15 = qd5
-        * (K44 * s5 - K24 * s_2q5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
-            - K20 * s_2q4_m_2q5 + K20 * s_2q4_p_2q5)
-        + qd4
-            * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K20 * s_2q4_m_2q5
-                + K41 * s_2q4 + K20 * s_2q4_p_2q5);
-    let h16 = qd5
-        * (-K24 * s_q4_m_2q5 + K38 * s_q4_m_q5 - K39 * s4 + K38 * s_q4_p_q5
-            - K24 * s_q4_p_2q5)
-        + qd4
-            * (K24 * s_q4_m_2q5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5
-                - K24 * s_q4_p_2q5)
-        + qd3 * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4)
-        + qd2 * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4)
-        + qd1
-            * (K21 * c_q2_p_q3_m_q4_m_q5 - K37 * s_q2_p_q3_m_q4_m_q5
-                - K21 * c_q2_p_q3_m_q4_p_q5 + K37 * s_q2_p_q3_m_q4_p_q5
-                + K28 * s_q2_p_q3 + K21 * c_q2_p_q3_p_q4_m_q5
-                - K37 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
-                + K37 * s_q2_p_q3_p_q4_p_q5);
-    let h17 = qd5 * (K42 * c5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5)
-        + qd4
-            * (-K24 * s_q4_m_2q5 + K38 * s_q4_m_q5 - K39 * s4 + K38 * s_q4_p_q5
-                - K24 * s_q4_p_2q5)
-        + qd3 * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5)
-        + qd2 * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5)
-        + qd1
-            * (K21 * c_q2_p_q3_m_q4_m_q5 - K37 * s_q2_p_q3_m_q4_m_q5
-                + K23 * s_q2_p_q3_m_q4 + K21 * c_q2_p_q3_m_q4_p_q5
-                - K37 * s_q2_p_q3_m_q4_p_q5 - K21 * c_q2_p_q3_p_q4_m_q5
-                + K37 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4
-                - K21 * c_q2_p_q3_p_q4_p_q5 + K37 * s_q2_p_q3_p_q4_p_q5);
-    let h18 = qd5 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd4 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd1
-            * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
-                + K34 * s_q2_p_q3_m_q5 + K34 * s_q2_p_q3_p_q5
-                - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5);
-    let h19 = qd6
-        * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-            - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5)
-        + qd5
-            * (K20 * s_q2_p_q3_m_q4_m_2q5 - K23 * s_q2_p_q3_m_q4
-                + K20 * s_q2_p_q3_m_q4_p_2q5 - K24 * s_q2_p_q3_m_2q5
-                + K24 * s_q2_p_q3_p_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K23 * s_q2_p_q3_p_q4 + K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * (K26 * s_q2_p_q3_m_2q4 - K20 * s_q2_p_q3_m_q4_m_2q5
-                - K21 * c_q2_p_q3_m_q4_m_q5 + K37 * s_q2_p_q3_m_q4_m_q5
-                + K21 * c_q2_p_q3_m_q4_p_q5 - K37 * s_q2_p_q3_m_q4_p_q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_2q5
-                - K45 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 - K21 * c_q2_p_q3_p_q4_m_q5
-                + K37 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
-                - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K26 * s_q2_p_q3_p_2q4)
+    let h26 = qd6 * (-K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
+        + qd4 * (K24 * s_q4_m_2q5 - K39 * s4 + K24 * s_q4_p_2q5)
+        + qd3 * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5)
         + qd2
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K26 * s_q2_p_q3_m_2q4
-                - K20 * s_q2_p_q3_m_q4_m_2q5 - K21 * c_q2_p_q3_m_q4_m_q5
-                + K37 * s_q2_p_q3_m_q4_m_q5 + K21 * c_q2_p_q3_m_q4_p_q5
-                - K37 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K45 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 - K21 * c_q2_p_q3_p_q4_m_q5
-                + K37 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
-                - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K26 * s_q2_p_q3_p_2q4)
+            * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5
+                + K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
+                + K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5 + K19 * c_q3_p_q4_p_q5)
         + qd1
-            * (K21 * c_q4_m_q5 - K29 * s_q4_m_q5 - K21 * c_q4_p_q5
-                + K29 * s_q4_p_q5 + K26 * s_2q4 + K30 * c_q3_m_q4_m_q5
-                - K30 * c_q3_m_q4_p_q5 - K30 * c_q3_p_q4_m_q5
-                + K30 * c_q3_p_q4_p_q5 + K31 * c_2q2_p_q3_m_q4_m_q5
-                - K31 * c_2q2_p_q3_m_q4_p_q5 - K31 * c_2q2_p_q3_p_q4_m_q5
-                + K31 * c_2q2_p_q3_p_q4_p_q5 - K32 * c_2q2_p_2q3_m_q4_m_q5
-                + K33 * s_2q2_p_2q3_m_q4_m_q5 + K32 * c_2q2_p_2q3_m_q4_p_q5
-                - K33 * s_2q2_p_2q3_m_q4_p_q5 + K32 * c_2q2_p_2q3_p_q4_m_q5
-                - K33 * s_2q2_p_2q3_p_q4_m_q5 - K32 * c_2q2_p_2q3_p_q4_p_q5
-                + K33 * s_2q2_p_2q3_p_q4_p_q5);
+            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
+                - K19 * c_q2_p_q4_p_q5 - K21 * c_q2_p_q3_m_q4_m_q5
+                + K37 * s_q2_p_q3_m_q4_m_q5 - K23 * s_q2_p_q3_m_q4
+                - K21 * c_q2_p_q3_m_q4_p_q5 + K37 * s_q2_p_q3_m_q4_p_q5
+                + K21 * c_q2_p_q3_p_q4_m_q5 - K37 * s_q2_p_q3_p_q4_m_q5
+                + K23 * s_q2_p_q3_p_q4 + K21 * c_q2_p_q3_p_q4_p_q5
+                - K37 * s_q2_p_q3_p_q4_p_q5);
     let h20 = qd6 * (K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
         + qd5 * (-K24 * s_q4_m_2q5 + K39 * s4 - K24 * s_q4_p_2q5)
         + qd3
@@ -2070,83 +2089,44 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K21 * c_q2_p_q3_p_q4_m_q5 + K37 * s_q2_p_q3_p_q4_m_q5
                 + K21 * c_q2_p_q3_p_q4_p_q5 - K37 * s_q2_p_q3_p_q4_p_q5
                 + K26 * s_q2_p_q3_p_2q4);
-    let h22 = qd5 * K46 * s_2q5;
-    let h23 = qd6 * (-K47 * s5) + qd4 * K46 * s_2q5
-        + qd3 * (-K24 * s_q4_m_2q5 + K39 * s4 - K24 * s_q4_p_2q5)
-        + qd2 * (-K24 * s_q4_m_2q5 + K39 * s4 - K24 * s_q4_p_2q5)
-        + qd1
-            * (K20 * s_q2_p_q3_m_q4_m_2q5 - K23 * s_q2_p_q3_m_q4
-                + K20 * s_q2_p_q3_m_q4_p_2q5 - K24 * s_q2_p_q3_m_2q5
-                + K24 * s_q2_p_q3_p_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K23 * s_q2_p_q3_p_q4 + K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd5 * (-K47 * s5) + qd3 * (K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
-        + qd2 * (K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
-        + qd1
-            * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-                - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5);
-    let h25 = qd6
-        * (K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
-            - K34 * s_q2_p_q3_m_q5 + K34 * s_q2_p_q3_p_q5
-            + K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5)
+    let h15 = qd5
+        * (K44 * s5 - K24 * s_2q5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
+            - K20 * s_2q4_m_2q5 + K20 * s_2q4_p_2q5)
         + qd4
-            * (-K20 * s_q2_p_q3_m_q4_m_2q5 + K23 * s_q2_p_q3_m_q4
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K24 * s_q2_p_q3_m_2q5
-                - K24 * s_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K23 * s_q2_p_q3_p_q4 - K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * (K48 * s_q2_p_q3_m_2q4_m_2q5 - K48 * s_q2_p_q3_m_2q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 - K21 * c_q2_p_q3_m_q4_m_q5
-                + K37 * s_q2_p_q3_m_q4_m_q5 - K23 * s_q2_p_q3_m_q4
-                - K21 * c_q2_p_q3_m_q4_p_q5 + K37 * s_q2_p_q3_m_q4_p_q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                + K21 * c_q2_p_q3_p_q4_m_q5 - K37 * s_q2_p_q3_p_q4_m_q5
-                + K23 * s_q2_p_q3_p_q4 + K21 * c_q2_p_q3_p_q4_p_q5
-                - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                - K48 * s_q2_p_q3_p_2q4_m_2q5 + K48 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K48 * s_q2_p_q3_m_2q4_m_2q5
-                - K48 * s_q2_p_q3_m_2q4_p_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                - K21 * c_q2_p_q3_m_q4_m_q5 + K37 * s_q2_p_q3_m_q4_m_q5
-                - K23 * s_q2_p_q3_m_q4 - K21 * c_q2_p_q3_m_q4_p_q5
-                + K37 * s_q2_p_q3_m_q4_p_q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
-                - K37 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
-                + K21 * c_q2_p_q3_p_q4_p_q5 - K37 * s_q2_p_q3_p_q4_p_q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 - K48 * s_q2_p_q3_p_2q4_m_2q5
-                + K48 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K20 * s_2q4_m_2q5
+                + K41 * s_2q4 + K20 * s_2q4_p_2q5);
+    let h16 = qd5
+        * (-K24 * s_q4_m_2q5 + K38 * s_q4_m_q5 - K39 * s4 + K38 * s_q4_p_q5
+            - K24 * s_q4_p_2q5)
+        + qd4
+            * (K24 * s_q4_m_2q5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5
+                - K24 * s_q4_p_2q5)
+        + qd3 * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4)
+        + qd2 * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4)
         + qd1
-            * (-K35 * s5 - K20 * s_2q5 - K21 * c_q4_m_q5 + K29 * s_q4_m_q5
-                - K21 * c_q4_p_q5 + K29 * s_q4_p_q5 + K30 * c_q3_m_q4_m_q5
-                + K30 * c_q3_m_q4_p_q5 - K36 * c_q3_m_q5 + K36 * c_q3_p_q5
-                + K30 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_p_q5
-                + K31 * c_2q2_p_q3_m_q4_m_q5 + K31 * c_2q2_p_q3_m_q4_p_q5
-                - K19 * c_2q2_p_q3_m_q5 + K19 * c_2q2_p_q3_p_q5
-                + K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
-                - K20 * s_2q2_p_2q3_m_q4_m_2q5 - K32 * c_2q2_p_2q3_m_q4_m_q5
-                + K33 * s_2q2_p_2q3_m_q4_m_q5 - K32 * c_2q2_p_2q3_m_q4_p_q5
-                + K33 * s_2q2_p_2q3_m_q4_p_q5 - K20 * s_2q2_p_2q3_m_q4_p_2q5
-                + K49 * s_2q2_p_2q3_m_2q5 + K21 * c_2q2_p_2q3_m_q5
-                - K37 * s_2q2_p_2q3_m_q5 - K21 * c_2q2_p_2q3_p_q5
-                + K37 * s_2q2_p_2q3_p_q5 - K49 * s_2q2_p_2q3_p_2q5
-                - K20 * s_2q2_p_2q3_p_q4_m_2q5 - K32 * c_2q2_p_2q3_p_q4_m_q5
-                + K33 * s_2q2_p_2q3_p_q4_m_q5 - K32 * c_2q2_p_2q3_p_q4_p_q5
-                + K33 * s_2q2_p_2q3_p_q4_p_q5 - K20 * s_2q2_p_2q3_p_q4_p_2q5);
-    let h26 = qd6 * (-K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
-        + qd4 * (K24 * s_q4_m_2q5 - K39 * s4 + K24 * s_q4_p_2q5)
-        + qd3 * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5)
-        + qd2
-            * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5
-                + K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
-                + K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5 + K19 * c_q3_p_q4_p_q5)
-        + qd1
-            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 - K21 * c_q2_p_q3_m_q4_m_q5
-                + K37 * s_q2_p_q3_m_q4_m_q5 - K23 * s_q2_p_q3_m_q4
+            * (K21 * c_q2_p_q3_m_q4_m_q5 - K37 * s_q2_p_q3_m_q4_m_q5
                 - K21 * c_q2_p_q3_m_q4_p_q5 + K37 * s_q2_p_q3_m_q4_p_q5
-                + K21 * c_q2_p_q3_p_q4_m_q5 - K37 * s_q2_p_q3_p_q4_m_q5
-                + K23 * s_q2_p_q3_p_q4 + K21 * c_q2_p_q3_p_q4_p_q5
-                - K37 * s_q2_p_q3_p_q4_p_q5);
+                + K28 * s_q2_p_q3 + K21 * c_q2_p_q3_p_q4_m_q5
+                - K37 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
+                + K37 * s_q2_p_q3_p_q4_p_q5);
+    let h12 = qd5 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
+        + qd4 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
+        + qd1
+            * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
+                + K34 * s_q2_p_q3_m_q5 + K34 * s_q2_p_q3_p_q5
+                - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5);
+    let h17 = qd5 * (K42 * c5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5)
+        + qd4
+            * (-K24 * s_q4_m_2q5 + K38 * s_q4_m_q5 - K39 * s4 + K38 * s_q4_p_q5
+                - K24 * s_q4_p_2q5)
+        + qd3 * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5)
+        + qd2 * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5)
+        + qd1
+            * (K21 * c_q2_p_q3_m_q4_m_q5 - K37 * s_q2_p_q3_m_q4_m_q5
+                + K23 * s_q2_p_q3_m_q4 + K21 * c_q2_p_q3_m_q4_p_q5
+                - K37 * s_q2_p_q3_m_q4_p_q5 - K21 * c_q2_p_q3_p_q4_m_q5
+                + K37 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4
+                - K21 * c_q2_p_q3_p_q4_p_q5 + K37 * s_q2_p_q3_p_q4_p_q5);
     let h27 = qd6 * (-K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
         + qd4 * (K24 * s_q4_m_2q5 - K39 * s4 + K24 * s_q4_p_2q5)
         + qd3 * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5)
@@ -2157,6 +2137,21 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 + K37 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_p_q4_m_q5
                 - K37 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
                 + K21 * c_q2_p_q3_p_q4_p_q5 - K37 * s_q2_p_q3_p_q4_p_q5);
+    let h18 = qd5 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
+        + qd4 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
+        + qd1
+            * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
+                + K34 * s_q2_p_q3_m_q5 + K34 * s_q2_p_q3_p_q5
+                - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5);
+    let h22 = qd5 * K46 * s_2q5;
+    let h23 = qd6 * (-K47 * s5) + qd4 * K46 * s_2q5
+        + qd3 * (-K24 * s_q4_m_2q5 + K39 * s4 - K24 * s_q4_p_2q5)
+        + qd2 * (-K24 * s_q4_m_2q5 + K39 * s4 - K24 * s_q4_p_2q5)
+        + qd1
+            * (K20 * s_q2_p_q3_m_q4_m_2q5 - K23 * s_q2_p_q3_m_q4
+                + K20 * s_q2_p_q3_m_q4_p_2q5 - K24 * s_q2_p_q3_m_2q5
+                + K24 * s_q2_p_q3_p_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
+                - K23 * s_q2_p_q3_p_q4 + K20 * s_q2_p_q3_p_q4_p_2q5);
     let h28 = qd6 * K47 * s5 + qd4 * (-K46 * s_2q5)
         + qd3 * (K24 * s_q4_m_2q5 - K39 * s4 + K24 * s_q4_p_2q5)
         + qd2 * (K24 * s_q4_m_2q5 - K39 * s4 + K24 * s_q4_p_2q5)
@@ -2165,6 +2160,11 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K20 * s_q2_p_q3_m_q4_p_2q5 + K24 * s_q2_p_q3_m_2q5
                 - K24 * s_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
                 + K23 * s_q2_p_q3_p_q4 - K20 * s_q2_p_q3_p_q4_p_2q5);
+    let h24 = qd5 * (-K47 * s5) + qd3 * (K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
+        + qd2 * (K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
+        + qd1
+            * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
+                - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5);
     let h30 = qd4 * K47 * s5 + qd3 * (-K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
         + qd2 * (-K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
         + qd1
@@ -2198,17 +2198,17 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
             * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
                 - K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
                 + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5);
-    let h34 = qd5 * (-K47 * s5) + qd3 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd2 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd1
-            * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
-                + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5);
     let h35 = qd4 * (-K47 * s5) + qd3 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
         + qd2 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
         + qd1
             * (-K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
                 + K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
                 - K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5);
+    let h34 = qd5 * (-K47 * s5) + qd3 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
+        + qd2 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
+        + qd1
+            * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
+                + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5);
     [
         [h1, h2, h3, h4, h5, h6],
         [h7, h8, h9, h10, h11, h12],

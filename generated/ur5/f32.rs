@@ -156,17 +156,20 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let jc5_xx_1 = c6 * XX6R;
     let jc5_xx = kernel::mul_addf(c6, jc5_xx_1, XX5R);
     let nm6_4_x_1 = c5 * jc5_xx;
+    let m4_4_1 = jc5_xx + K8;
     let nm6_4_x = s5 * ZZ6;
     let jc4_xx_1 = s5 * nm6_4_x;
     let jc4_xx_2 = kernel::mul_addf(c5, nm6_4_x_1, jc4_xx_1);
+    let m4_4 = jc4_xx_2 - m4_4_1;
     let jc4_xx = kernel::mul_addf(c5, K1, jc4_xx_2);
     let jc5_xz = s6 * jc5_xx_1;
+    let m5_5 = kernel::mul_addf(c6, jc5_xx_1, -K2);
     let jc4_xy_1 = s5 * YZ5R;
     let jc4_xy = kernel::mul_addf(c5, jc5_xz, jc4_xy_1);
     let m5_5_1 = s4 * jc4_xy;
     let m5_5_2 = kernel::mul_addf(c4, jc4_xx, -m5_5_1);
-    let m5_5 = kernel::mul_addf(c6, jc5_xx_1, -K2);
     let jc4_yy = kernel::mul_addf(c5, K1, -m5_5);
+    let nm5_4_y = kernel::mul_addf(-c5, K5, m5_5);
     let jc3_xx_1 = s4 * jc4_yy;
     let jc3_xx_2 = kernel::mul_addf(c4, jc4_xy, -jc3_xx_1);
     let jc3_xx_3 = s4 * jc3_xx_2;
@@ -180,13 +183,13 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let jc3_xy = kernel::mul_addf(s4, m5_5_2, jc3_xy_2);
     let fm4_3_y_1 = s3 * jc3_xy;
     let fm4_3_y_2 = kernel::mul_addf(c3, jc3_xx, -fm4_3_y_1);
+    let jc2_xx_1 = c3 * jc3_xy;
     let fm4_3_y_3 = c3 * fm4_3_y_2;
     let fm4_3_y_4 = s4 * MY4R;
     let fm4_3_y = kernel::mul_addf(c4, msc4_x, fm4_3_y_4);
     let jc3_yy_1 = kernel::mul_addf(fm4_3_y, K3, jc4_yy);
     let jc3_yy_2 = jc4_xx + jc3_yy_1;
     let jc3_yy = jc3_xx_4 - jc3_yy_2;
-    let jc2_xx_1 = c3 * jc3_xy;
     let jc2_xx_2 = kernel::mul_addf(s3, jc3_yy, jc2_xx_1);
     let jc2_xx_3 = kernel::mul_addf(-s3, jc2_xx_2, fm4_3_y_3);
     let jc2_xx = XX2R + jc2_xx_3;
@@ -203,12 +206,13 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let jc2_yy_1 = kernel::mul_addf(-fm3_2_y, K4, jc3_yy);
     let jc2_yy_2 = jc3_xx - jc2_yy_1;
     let jc2_yy = jc2_xx_3 - jc2_yy_2;
+    let m1_1_4 = c2 * jc2_xy;
+    let m1_1_5 = kernel::mul_addf(s2, jc2_yy, m1_1_4);
     let m1_1_1 = ZZ1R - jc2_yy;
     let m1_1_2 = jc2_xx + m1_1_1;
     let m1_1_3 = kernel::mul_addf(c2, fm3_2_y_1, -m1_1_2);
-    let m1_1_4 = c2 * jc2_xy;
-    let m1_1_5 = kernel::mul_addf(s2, jc2_yy, m1_1_4);
     let m1_1 = kernel::mul_addf(s2, m1_1_5, -m1_1_3);
+    let fm4_2_y = kernel::mul_addf(-c3, fm4_3_y, fm3_2_y_2);
     let jc4_xz_1 = s5 * K5;
     let jc4_xz_2 = kernel::mul_addf(c5, nm6_4_x, -jc4_xz_1);
     let jc4_xz = kernel::mul_addf(s5, nm6_4_x_1, -jc4_xz_2);
@@ -217,47 +221,44 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let jc4_yz = YZ4R + m5_4;
     let nm4_3_x_1 = s4 * jc4_yz;
     let nm4_3_x = kernel::mul_addf(c4, jc4_xz, -nm4_3_x_1);
-    let jc3_xz_1 = kernel::mul_addf(c5, K6, XZ3R);
-    let jc3_xz = nm4_3_x + jc3_xz_1;
     let jc3_yz_1 = c4 * jc4_yz;
     let jc3_yz = kernel::mul_addf(s4, jc4_xz, jc3_yz_1);
+    let jc3_xz_1 = kernel::mul_addf(c5, K6, XZ3R);
+    let jc3_xz = nm4_3_x + jc3_xz_1;
     let nm3_2_x_1 = s3 * jc3_yz;
-    let nm3_2_x = kernel::mul_addf(c3, jc3_xz, -nm3_2_x_1);
-    let jc2_xz_1 = kernel::mul_addf(c5, K7, XZ2R);
-    let jc2_xz = nm3_2_x + jc2_xz_1;
     let jc2_yz_1 = c3 * jc3_yz;
+    let nm3_2_x = kernel::mul_addf(c3, jc3_xz, -nm3_2_x_1);
     let jc2_yz = kernel::mul_addf(s3, jc3_xz, jc2_yz_1);
     let m2_1_1 = c2 * jc2_yz;
+    let nm4_2_x = kernel::mul_addf(-c3, nm4_3_x, nm3_2_x_1);
+    let nm4_2_y = kernel::mul_addf(s3, nm4_3_x, jc2_yz_1);
+    let nm4_2_y_1 = s2 * nm4_2_x;
+    let m4_1 = kernel::mul_addf(-c2, nm4_2_y, nm4_2_y_1);
+    let jc2_xz_1 = kernel::mul_addf(c5, K7, XZ2R);
+    let jc2_xz = nm3_2_x + jc2_xz_1;
     let m2_1 = kernel::mul_addf(s2, jc2_xz, m2_1_1);
     let m3_1 = kernel::mul_addf(s2, nm3_2_x, m2_1_1);
-    let nm4_2_x = kernel::mul_addf(-c3, nm4_3_x, nm3_2_x_1);
-    let nm4_2_y_1 = s2 * nm4_2_x;
-    let nm4_2_y = kernel::mul_addf(s3, nm4_3_x, jc2_yz_1);
-    let m4_1 = kernel::mul_addf(-c2, nm4_2_y, nm4_2_y_1);
-    let nm5_4_y = kernel::mul_addf(-c5, K5, m5_5);
     let nm5_3_x_1 = s4 * nm5_4_y;
     let nm5_3_x = kernel::mul_addf(c4, jc4_xy, nm5_3_x_1);
     let nm5_3_y_1 = s5 * K7;
     let nm5_3_y_2 = kernel::mul_addf(s3, nm5_3_x, nm5_3_y_1);
+    let nm5_2_x_1 = c3 * nm5_3_x;
     let nm5_3_y_3 = s5 * K6;
     let nm5_3_y_4 = kernel::mul_addf(c4, nm5_4_y, -nm5_3_y_3);
     let nm5_3_y = kernel::mul_addf(s4, jc4_xy, -nm5_3_y_4);
     let nm5_2_y = kernel::mul_addf(c3, nm5_3_y, nm5_3_y_2);
-    let nm5_2_x_1 = c3 * nm5_3_x;
     let nm5_2_x = kernel::mul_addf(-s3, nm5_3_y, nm5_2_x_1);
     let m5_1_1 = s2 * nm5_2_x;
     let m5_1 = kernel::mul_addf(c2, nm5_2_y, m5_1_1);
-    let m4_4_1 = jc5_xx + K8;
-    let m4_4 = jc4_xx_2 - m4_4_1;
     let m3_3_1 = kernel::mul_addf(fm4_3_y, K3, ZZ3R);
     let m3_3 = m4_4 - m3_3_1;
+    let m4_3 = kernel::mul_addf(-URDF_LENGTH_3_9225E_1, fm4_3_y, m4_4);
+    let m4_2 = kernel::mul_addf(URDF_LENGTH_4_25E_1, fm4_2_y, m4_3);
     let m2_2_1 = kernel::mul_addf(fm3_2_y, K4, ZZ2R);
     let m2_2 = m3_3 - m2_2_1;
     let m3_2 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, fm3_2_y, m3_3);
-    let m4_3 = kernel::mul_addf(-URDF_LENGTH_3_9225E_1, fm4_3_y, m4_4);
-    let fm4_2_y = kernel::mul_addf(-c3, fm4_3_y, fm3_2_y_2);
-    let m4_2 = kernel::mul_addf(URDF_LENGTH_4_25E_1, fm4_2_y, m4_3);
     let msc4_z = c5 * MY5R;
+    let m6_4 = c5 * ZZ6;
     let fm5_3_x = c4 * msc4_z;
     let fm5_3_y_1 = s3 * fm5_3_x;
     let fm5_3_y = s4 * msc4_z;
@@ -265,14 +266,13 @@ pub fn mass_matrix(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let m5_3 = kernel::mul_addf(-URDF_LENGTH_3_9225E_1, fm5_3_y, m5_4);
     let m5_2 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, fm5_2_y, m5_3);
     let nm6_3_x = c4 * nm6_4_x;
-    let nm6_3_y_1 = c3 * nm6_3_x;
     let nm6_3_y = s4 * nm6_4_x;
+    let nm6_3_y_1 = c3 * nm6_3_x;
     let nm6_2_x = kernel::mul_addf(-s3, nm6_3_y, nm6_3_y_1);
     let nm6_2_y_1 = s2 * nm6_2_x;
     let nm6_2_y_2 = s3 * nm6_3_x;
     let nm6_2_y = kernel::mul_addf(c3, nm6_3_y, nm6_2_y_2);
     let m6_1 = kernel::mul_addf(c2, nm6_2_y, nm6_2_y_1);
-    let m6_4 = c5 * ZZ6;
     [
         [m1_1, m2_1, m3_1, -m4_1, -m5_1, -m6_1],
         [m2_1, -m2_2, -m3_2, -m4_2, -m5_2, m6_4],
@@ -305,20 +305,23 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let w3_y_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
     let w3_y_2 = s3 * w3_y_1;
     let w3_y_3 = kernel::mul_addf(c3, w2_x_1, w3_y_2);
+    let vd3_y_3 = c3 * w3_y_1;
+    let vd3_y = kernel::mul_addf(s3, w2_x_1, -vd3_y_3);
     let w3_y_4 = s3 * w2_x;
     let w3_y = kernel::mul_addf(-w2_y, c3, w3_y_4);
     let w3_z = qd2 + qd3;
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_1);
     let vd3_y_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xx, -w3_y_3);
+    let fi3_x = u3_xx * MX3R;
     let vd3_y_2 = s4 * vd3_y_1;
-    let vd3_y_3 = c3 * w3_y_1;
-    let vd3_y = kernel::mul_addf(s3, w2_x_1, -vd3_y_3);
+    let vd4_x_7 = c4 * vd3_y_1;
     let w3_x_1 = c3 * w2_x;
     let w3_x = kernel::mul_addf(w2_y, s3, w3_x_1);
     let u3_xy = w3_y * w3_x;
     let vd4_y_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
     let vd4_y = kernel::mul_addf(-c4, vd4_y_1, vd3_y_2);
+    let vd4_x = kernel::mul_addf(s4, vd4_y_1, vd4_x_7);
     let w4_x_1 = c4 * w3_x;
     let w4_x = kernel::mul_addf(-w3_y, s4, w4_x_1);
     let w4_z = qd4 + w3_z;
@@ -347,8 +350,10 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let wd5_x_1 = qd5 * w5_y;
     let wd5_x = kernel::mul_addf(c5, wd4_x, wd5_x_1);
     let w5_x_1 = kernel::mul_addf(wd5_x, XX5R, -wd2_x_6);
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
     let w5_x_2 = w4_z * s5;
     let w5_x = kernel::mul_addf(c5, w4_x, w5_x_2);
+    let vd4_x_1 = wd2_x_3 * w5_x;
     let w6_y_1 = w5_z * c6;
     let w6_y = kernel::mul_addf(s6, w5_x, w6_y_1);
     let w6_z = w5_y - qd6;
@@ -361,66 +366,83 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let n5_x = kernel::mul_addf(s6, ni6_y, -w6_x_1);
     let wd5_y_1 = qd5 * w5_x;
     let wd5_y = kernel::mul_addf(s5, wd4_x, -wd5_y_1);
+    let u4_zy = kernel::mul_addf(w4_z, w4_y, wd4_x);
+    let fi4_z = MY4R * u4_zy;
     let h6 = ZZ6 * wd5_y;
     let wd4_y_1 = XX5R * w5_x;
     let wd4_y_2 = wd3_x * s4;
     let wd4_y_3 = kernel::mul_addf(-c4, wd3_y, wd4_y_2);
     let wd4_y = kernel::mul_addf(qd4, w4_x, -wd4_y_3);
+    let u3_zx = kernel::mul_addf(w3_z, w3_x, wd3_y);
+    let vd4_x_2 = kernel::mul_addf(ZZ5R, wd4_y, vd4_x_1);
+    let vd4_x_3 = kernel::mul_addf(w5_y, wd4_y_1, vd4_x_2);
+    let vd4_x_4 = kernel::mul_addf(YZ5R, wd5_y, vd4_x_3);
+    let vd4_x_5 = kernel::mul_addf(s6, ni6_x, -vd4_x_4);
+    let vd4_x_6 = kernel::mul_addf(c6, ni6_y, vd4_x_5);
+    let u5_xy = kernel::mul_addf(w5_y, w5_x, wd4_y);
     let n5_y_1 = YZ5R * wd4_y;
     let n5_y_2 = kernel::mul_addf(w5_z, wd4_y_1, n5_y_1);
     let n5_y_3 = kernel::mul_addf(wd2_x_2, w5_x, n5_y_2);
     let n5_y = h6 + n5_y_3;
-    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
-    let u3_zx = kernel::mul_addf(w3_z, w3_x, wd3_y);
+    let fi5_x = MY5R * u5_xy;
+    let u5_yy_2 = w5_z * w5_z;
+    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
+    let fi5_y = MY5R * u5_yy;
+    let f4_z_1 = kernel::mul_addf(s5, fi5_x, fi4_z);
+    let u5_yy_1 = c5 * fi5_x;
+    let n4_y_1 = kernel::mul_addf(-s5, fi5_y, u5_yy_1);
+    let f4_z = kernel::mul_addf(c5, fi5_y, f4_z_1);
     let vd3_z = wd2_y * K4;
     let vd4_z = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
+    let n3_y_3 = wd2_y * K9;
+    let f3_z = kernel::mul_addf(-u3_zx, MX3R, f4_z);
     let n4_x_1 = w4_z * YZ4R;
     let n4_x_2 = w4_z * n4_x_1;
     let n4_x_3 = kernel::mul_addf(vd4_z, MY4R, n4_x_2);
     let n4_x_4 = kernel::mul_addf(u5_zy, K5, n4_x_3);
     let n4_x_5 = kernel::mul_addf(s5, n5_y, n4_x_4);
     let n4_x = kernel::mul_addf(c5, n5_x, n4_x_5);
-    let vd4_x_1 = wd2_x_3 * w5_x;
-    let vd4_x_2 = kernel::mul_addf(ZZ5R, wd4_y, vd4_x_1);
-    let vd4_x_3 = kernel::mul_addf(w5_y, wd4_y_1, vd4_x_2);
-    let vd4_x_4 = kernel::mul_addf(YZ5R, wd5_y, vd4_x_3);
-    let vd4_x_5 = kernel::mul_addf(s6, ni6_x, -vd4_x_4);
-    let vd4_x_6 = kernel::mul_addf(c6, ni6_y, vd4_x_5);
-    let vd4_x_7 = c4 * vd3_y_1;
-    let vd4_x = kernel::mul_addf(s4, vd4_y_1, vd4_x_7);
+    let u4_yy_1 = w4_z * w4_z;
+    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
+    let fi4_y = MY4R * u4_yy;
+    let f4_y = kernel::mul_addf(-MY5R, u5_zy, fi4_y);
+    let f3_x_1 = kernel::mul_addf(-s4, f4_y, fi3_x);
+    let f3_y_1 = c4 * f4_y;
     let u4_zz_1 = w4_y * w4_y;
     let u4_zz = kernel::mul_addf(w4_x, w4_x, u4_zz_1);
     let vd5_x_1 = kernel::mul_addf(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
+    let u4_xy = w4_y * w4_x;
     let vd5_x_2 = s5 * vd5_x_1;
     let vd5_x = kernel::mul_addf(c5, vd4_x, -vd5_x_2);
     let h5 = kernel::mul_addf(MY5R, vd5_x, vd4_x_6);
-    let u5_xy = kernel::mul_addf(w5_y, w5_x, wd4_y);
-    let fi5_x = MY5R * u5_xy;
-    let u5_yy_1 = c5 * fi5_x;
-    let u5_yy_2 = w5_z * w5_z;
-    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
-    let fi5_y = MY5R * u5_yy;
-    let n4_y_1 = kernel::mul_addf(-s5, fi5_y, u5_yy_1);
     let n4_y = kernel::mul_addf(-URDF_LENGTH_1_0915E_1, n4_y_1, h5);
+    let f4_x = kernel::mul_addf(MY4R, u4_xy, n4_y_1);
+    let f3_y_2 = kernel::mul_addf(s4, f4_x, f3_y_1);
+    let f3_x = kernel::mul_addf(c4, f4_x, f3_x_1);
+    let f3_y = kernel::mul_addf(u3_xy, MX3R, f3_y_2);
+    let ni4_z_1 = s3 * f3_x;
+    let ni4_z_2 = kernel::mul_addf(c3, f3_y, ni4_z_1);
+    let ni4_z = MY4R * vd4_x;
+    let h4_1 = kernel::mul_addf(-c5, n5_y, ni4_z);
+    let h4 = kernel::mul_addf(s5, n5_x, h4_1);
     let ni3_x = wd3_x * XX3R;
     let n3_x_1 = kernel::mul_addf(s4, n4_y, ni3_x);
     let n3_x = kernel::mul_addf(c4, n4_x, n3_x_1);
+    let ni4_z_3 = wd3_x * XZ3R;
     let ni2_x = wd2_x * XX2R;
     let u4_zy_1 = kernel::mul_addf(-c3, n3_x, ni2_x);
-    let u4_zy = kernel::mul_addf(w4_z, w4_y, wd4_x);
-    let fi4_z = MY4R * u4_zy;
-    let f4_z_1 = kernel::mul_addf(s5, fi5_x, fi4_z);
-    let f4_z = kernel::mul_addf(c5, fi5_y, f4_z_1);
     let n3_y_1 = w3_z * XZ3R;
     let n3_y_2 = kernel::mul_addf(XX3R, w3_x, n3_y_1);
-    let n3_y_3 = wd2_y * K9;
     let n3_y_4 = kernel::mul_addf(w3_z, n3_y_2, n3_y_3);
+    let ni4_z_4 = kernel::mul_addf(-w3_y, n3_y_2, ni4_z_3);
     let n3_y_5 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
     let n3_y_6 = kernel::mul_addf(c4, n4_y, -n3_y_5);
     let n3_y = kernel::mul_addf(s4, n4_x, -n3_y_6);
+    let ni4_z_5 = kernel::mul_addf(vd3_y, MX3R, -ni4_z_4);
+    let ni4_z_6 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f3_y_2, ni4_z_5);
+    let h3 = h4 - ni4_z_6;
     let n2_x = kernel::mul_addf(s3, n3_y, u4_zy_1);
     let f3_z_1 = s2 * n2_x;
-    let f3_z = kernel::mul_addf(-u3_zx, MX3R, f4_z);
     let ni2_y_1 = qd2 * XZ2R;
     let ni2_y_2 = kernel::mul_addf(XX2R, w2_x, ni2_y_1);
     let ni2_y = qd2 * ni2_y_2;
@@ -428,28 +450,6 @@ pub fn h_vector(q: &[f32; 6], qd: &[f32; 6]) -> [f32; 6] {
     let n2_y_2 = kernel::mul_addf(s3, n3_x, -n2_y_1);
     let n2_y = kernel::mul_addf(c3, n3_y, n2_y_2);
     let h1 = kernel::mul_addf(-c2, n2_y, f3_z_1);
-    let u4_xy = w4_y * w4_x;
-    let f4_x = kernel::mul_addf(MY4R, u4_xy, n4_y_1);
-    let u4_yy_1 = w4_z * w4_z;
-    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
-    let fi4_y = MY4R * u4_yy;
-    let f4_y = kernel::mul_addf(-MY5R, u5_zy, fi4_y);
-    let f3_y_1 = c4 * f4_y;
-    let f3_y_2 = kernel::mul_addf(s4, f4_x, f3_y_1);
-    let f3_y = kernel::mul_addf(u3_xy, MX3R, f3_y_2);
-    let fi3_x = u3_xx * MX3R;
-    let f3_x_1 = kernel::mul_addf(-s4, f4_y, fi3_x);
-    let f3_x = kernel::mul_addf(c4, f4_x, f3_x_1);
-    let ni4_z_1 = s3 * f3_x;
-    let ni4_z_2 = kernel::mul_addf(c3, f3_y, ni4_z_1);
-    let ni4_z_3 = wd3_x * XZ3R;
-    let ni4_z_4 = kernel::mul_addf(-w3_y, n3_y_2, ni4_z_3);
-    let ni4_z_5 = kernel::mul_addf(vd3_y, MX3R, -ni4_z_4);
-    let ni4_z_6 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f3_y_2, ni4_z_5);
-    let ni4_z = MY4R * vd4_x;
-    let h4_1 = kernel::mul_addf(-c5, n5_y, ni4_z);
-    let h4 = kernel::mul_addf(s5, n5_x, h4_1);
-    let h3 = h4 - ni4_z_6;
     let h2_1 = c2 * K10;
     let h2_2 = kernel::mul_addf(-wd2_x, XZ2R, h2_1);
     let h2_3 = kernel::mul_addf(w2_y, ni2_y_2, h2_2);
@@ -491,6 +491,7 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let wd3_y_4 = kernel::mul_addf(-c3, wd2_y, wd3_y_3);
     let wd3_y = kernel::mul_addf(qd3, w3_x, wd3_y_4);
     let wd4_y = kernel::mul_addf(c4, wd3_y, -wd3_y_2);
+    let u2_zx = kernel::mul_addf(qd2, w2_x, -wd2_y);
     let w3_z = qd2 + qd3;
     let w4_z = qd4 + w3_z;
     let u4_xz = kernel::mul_addf(-w4_z, w4_x, wd4_y);
@@ -499,25 +500,28 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let vd2_x = s2 * GRAVITY_Z;
     let u2_yx_1 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
     let u2_yx_2 = c3 * u2_yx_1;
+    let vd3_y_3 = s3 * u2_yx_1;
     let u2_yx = kernel::mul_addf(w2_y, w2_x, qdd2);
     let vd2_y = c2 * GRAVITY_Z;
     let u3_xx_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, u2_yx, vd2_y);
     let u3_xx_2 = kernel::mul_addf(s3, u3_xx_1, u2_yx_2);
+    let vd3_y = kernel::mul_addf(-c3, u3_xx_1, vd3_y_3);
     let u3_xx_3 = w3_z * w3_z;
     let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_3);
     let vd3_y_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xx, -u3_xx_2);
+    let fi3_x = u3_xx * MX3R;
     let vd3_y_2 = c4 * vd3_y_1;
-    let vd3_y_3 = s3 * u2_yx_1;
-    let vd3_y = kernel::mul_addf(-c3, u3_xx_1, vd3_y_3);
+    let vd5_z_1 = s4 * vd3_y_1;
     let wd3_z = qdd2 + qdd3;
     let u3_yx = kernel::mul_addf(-w3_y, w3_x, wd3_z);
     let vd4_x_1 = kernel::mul_addf(-URDF_LENGTH_3_9225E_1, u3_yx, vd3_y);
     let vd4_x = kernel::mul_addf(s4, vd4_x_1, vd3_y_2);
+    let vd5_z_2 = kernel::mul_addf(-c4, vd4_x_1, vd5_z_1);
     let u3_zx_1 = kernel::mul_addf(-URDF_LENGTH_1_0915E_1, u4_xz, vd4_x);
     let u3_zx = kernel::mul_addf(w3_z, w3_x, wd3_y);
-    let u2_zx = kernel::mul_addf(qd2, w2_x, -wd2_y);
     let vd3_z = URDF_LENGTH_4_25E_1 * u2_zx;
     let vd4_z = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
+    let n3_y_3 = u2_zx * K11;
     let w4_y_1 = s4 * w3_x;
     let w4_y = kernel::mul_addf(w3_y, c4, w4_y_1);
     let u4_zz_1 = w4_y * w4_y;
@@ -536,6 +540,8 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let w6_y_2 = w6_y_1 * w5_x;
     let w6_y_3 = kernel::mul_addf(w5_y, w5_y_1, w6_y_2);
     let w6_y_4 = kernel::mul_addf(ZZ5R, wd5_z, w6_y_3);
+    let wd5_x_6 = w5_z * w6_y_1;
+    let n5_y_1 = w5_z * w5_y_1;
     let w6_y_5 = w5_z * c6;
     let w6_y = kernel::mul_addf(s6, w5_x, w6_y_5);
     let w6_z = w5_y - qd6;
@@ -555,6 +561,8 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let wd5_y = kernel::mul_addf(s5, wd4_x, wd5_y_2);
     let tau5_1 = kernel::mul_addf(YZ5R, wd5_y, -wd4_x_1);
     let tau5 = kernel::mul_addf(MY5R, vd5_x, -tau5_1);
+    let wd6_z = qdd6 + wd5_y;
+    let tau6 = ZZ6 * wd6_z;
     let u5_xy = kernel::mul_addf(w5_y, w5_x, wd5_z);
     let fi5_x = MY5R * u5_xy;
     let u5_yy_1 = w5_z * w5_z;
@@ -568,53 +576,71 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let wd5_x_1 = wd3_z * XZ3R;
     let wd5_x_2 = kernel::mul_addf(wd3_x, XX3R, -wd5_x_1);
     let wd5_x_3 = kernel::mul_addf(s4, n4_y, wd5_x_2);
+    let tau4_3 = wd3_z * ZZ3R;
     let wd5_x_4 = w5_z * ZZ5R;
     let wd5_x_5 = kernel::mul_addf(w5_y, YZ5R, -wd5_x_4);
-    let wd5_x_6 = w5_z * w6_y_1;
+    let n5_y_2 = kernel::mul_addf(wd5_x_5, w5_x, n5_y_1);
     let wd5_x_7 = kernel::mul_addf(w5_y, wd5_x_5, -wd5_x_6);
     let wd5_x_8 = kernel::mul_addf(c6, ni6_x, wd5_x_7);
     let wd5_x_9 = kernel::mul_addf(s6, ni6_y, -wd5_x_8);
+    let n5_y_3 = kernel::mul_addf(YZ5R, wd5_z, n5_y_2);
+    let n5_y = tau6 + n5_y_3;
     let wd5_x_10 = s5 * wd4_z;
     let wd5_x_11 = kernel::mul_addf(-qd5, w5_y, wd5_x_10);
     let wd5_x = kernel::mul_addf(c5, wd4_x, -wd5_x_11);
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
     let u4_yz_1 = kernel::mul_addf(wd5_x, XX5R, wd5_x_9);
     let u4_yz = kernel::mul_addf(-w4_z, w4_y, wd4_x);
-    let vd5_z_1 = s4 * vd3_y_1;
-    let vd5_z_2 = kernel::mul_addf(-c4, vd4_x_1, vd5_z_1);
     let vd5_z = kernel::mul_addf(URDF_LENGTH_1_0915E_1, u4_yz, -vd5_z_2);
     let n5_x = kernel::mul_addf(vd5_z, MY5R, u4_yz_1);
-    let wd6_z = qdd6 + wd5_y;
-    let tau6 = ZZ6 * wd6_z;
-    let n5_y_1 = w5_z * w5_y_1;
-    let n5_y_2 = kernel::mul_addf(wd5_x_5, w5_x, n5_y_1);
-    let n5_y_3 = kernel::mul_addf(YZ5R, wd5_z, n5_y_2);
-    let n5_y = tau6 + n5_y_3;
-    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
-    let n4_x_1 = w4_z * YZ4R;
-    let n4_x_2 = w4_z * n4_x_1;
-    let n4_x_3 = kernel::mul_addf(vd4_z, MY4R, n4_x_2);
-    let n4_x_4 = kernel::mul_addf(u5_zy, K5, n4_x_3);
-    let n4_x_5 = kernel::mul_addf(s5, n5_y, n4_x_4);
-    let n4_x = kernel::mul_addf(c5, n5_x, n4_x_5);
-    let n3_x = kernel::mul_addf(c4, n4_x, wd5_x_3);
-    let u4_zy_1 = qdd2 * XZ2R;
-    let u4_zy_2 = kernel::mul_addf(wd2_x, XX2R, u4_zy_1);
-    let u4_zy_3 = kernel::mul_addf(c3, n3_x, -u4_zy_2);
     let u4_zy = kernel::mul_addf(w4_z, w4_y, wd4_x);
     let fi4_z = MY4R * u4_zy;
     let f4_z_1 = kernel::mul_addf(c5, fi5_y, fi4_z);
     let f4_z = kernel::mul_addf(s5, fi5_x, f4_z_1);
+    let f3_z = kernel::mul_addf(-u3_zx, MX3R, f4_z);
+    let u4_xy = kernel::mul_addf(w4_y, w4_x, wd4_z);
+    let f4_x = kernel::mul_addf(MY4R, u4_xy, ni4_y_2);
+    let tau4_8 = wd4_z * ZZ4R;
+    let n4_x_1 = w4_z * YZ4R;
+    let tau4_9 = kernel::mul_addf(n4_x_1, w4_x, tau4_8);
+    let tau4_10 = kernel::mul_addf(YZ4R, wd4_y, -tau4_9);
+    let tau4_11 = kernel::mul_addf(MY4R, vd4_x, tau4_10);
+    let n4_x_2 = w4_z * n4_x_1;
+    let n4_x_3 = kernel::mul_addf(vd4_z, MY4R, n4_x_2);
+    let n4_x_4 = kernel::mul_addf(u5_zy, K5, n4_x_3);
+    let n4_x_5 = kernel::mul_addf(s5, n5_y, n4_x_4);
+    let tau4_12 = kernel::mul_addf(c5, n5_y, -tau4_11);
+    let n4_x = kernel::mul_addf(c5, n5_x, n4_x_5);
+    let tau4 = kernel::mul_addf(s5, n5_x, -tau4_12);
+    let n3_x = kernel::mul_addf(c4, n4_x, wd5_x_3);
+    let u4_yy_1 = w4_z * w4_z;
+    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
+    let fi4_y = MY4R * u4_yy;
+    let f4_y = kernel::mul_addf(-MY5R, u5_zy, fi4_y);
+    let f3_x_1 = kernel::mul_addf(-s4, f4_y, fi3_x);
+    let f3_y_1 = c4 * f4_y;
+    let f3_y_2 = kernel::mul_addf(s4, f4_x, f3_y_1);
+    let f3_x = kernel::mul_addf(c4, f4_x, f3_x_1);
+    let f3_y = kernel::mul_addf(-u3_yx, MX3R, f3_y_2);
+    let tau4_1 = s3 * f3_x;
+    let tau4_2 = kernel::mul_addf(c3, f3_y, tau4_1);
+    let u4_zy_1 = qdd2 * XZ2R;
+    let u4_zy_2 = kernel::mul_addf(wd2_x, XX2R, u4_zy_1);
+    let u4_zy_3 = kernel::mul_addf(c3, n3_x, -u4_zy_2);
     let n3_y_1 = XZ3R * w3_z;
     let n3_y_2 = kernel::mul_addf(XX3R, w3_x, n3_y_1);
-    let n3_y_3 = u2_zx * K11;
     let n3_y_4 = kernel::mul_addf(w3_z, n3_y_2, n3_y_3);
+    let tau4_4 = kernel::mul_addf(w3_y, n3_y_2, tau4_3);
     let n3_y_5 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
     let n3_y_6 = kernel::mul_addf(c4, n4_y, -n3_y_5);
     let n3_y = kernel::mul_addf(s4, n4_x, -n3_y_6);
+    let tau4_5 = kernel::mul_addf(wd3_x, XZ3R, -tau4_4);
+    let tau4_6 = kernel::mul_addf(vd3_y, MX3R, -tau4_5);
+    let tau4_7 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f3_y_2, tau4_6);
+    let tau3 = tau4 - tau4_7;
     let n2_x = kernel::mul_addf(s3, n3_y, -u4_zy_3);
     let ni1_z = qdd1 * ZZ1R;
     let f3_z_1 = kernel::mul_addf(s2, n2_x, ni1_z);
-    let f3_z = kernel::mul_addf(-u3_zx, MX3R, f4_z);
     let ni2_y_1 = qd2 * XZ2R;
     let ni2_y_2 = kernel::mul_addf(XX2R, w2_x, ni2_y_1);
     let ni2_y = qd2 * ni2_y_2;
@@ -622,32 +648,6 @@ pub fn torque(q: &[f32; 6], qd: &[f32; 6], qdd: &[f32; 6]) -> [f32; 6] {
     let n2_y_2 = kernel::mul_addf(s3, n3_x, -n2_y_1);
     let n2_y = kernel::mul_addf(c3, n3_y, n2_y_2);
     let tau1 = kernel::mul_addf(c2, n2_y, -f3_z_1);
-    let u4_xy = kernel::mul_addf(w4_y, w4_x, wd4_z);
-    let f4_x = kernel::mul_addf(MY4R, u4_xy, ni4_y_2);
-    let u4_yy_1 = w4_z * w4_z;
-    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
-    let fi4_y = MY4R * u4_yy;
-    let f4_y = kernel::mul_addf(-MY5R, u5_zy, fi4_y);
-    let f3_y_1 = c4 * f4_y;
-    let f3_y_2 = kernel::mul_addf(s4, f4_x, f3_y_1);
-    let f3_y = kernel::mul_addf(-u3_yx, MX3R, f3_y_2);
-    let fi3_x = u3_xx * MX3R;
-    let f3_x_1 = kernel::mul_addf(-s4, f4_y, fi3_x);
-    let f3_x = kernel::mul_addf(c4, f4_x, f3_x_1);
-    let tau4_1 = s3 * f3_x;
-    let tau4_2 = kernel::mul_addf(c3, f3_y, tau4_1);
-    let tau4_3 = wd3_z * ZZ3R;
-    let tau4_4 = kernel::mul_addf(w3_y, n3_y_2, tau4_3);
-    let tau4_5 = kernel::mul_addf(wd3_x, XZ3R, -tau4_4);
-    let tau4_6 = kernel::mul_addf(vd3_y, MX3R, -tau4_5);
-    let tau4_7 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f3_y_2, tau4_6);
-    let tau4_8 = wd4_z * ZZ4R;
-    let tau4_9 = kernel::mul_addf(n4_x_1, w4_x, tau4_8);
-    let tau4_10 = kernel::mul_addf(YZ4R, wd4_y, -tau4_9);
-    let tau4_11 = kernel::mul_addf(MY4R, vd4_x, tau4_10);
-    let tau4_12 = kernel::mul_addf(c5, n5_y, -tau4_11);
-    let tau4 = kernel::mul_addf(s5, n5_x, -tau4_12);
-    let tau3 = tau4 - tau4_7;
     let tau2_1 = qdd2 * ZZ2R;
     let tau2_2 = kernel::mul_addf(c2, K10, -tau2_1);
     let tau2_3 = kernel::mul_addf(wd2_x, XZ2R, -tau2_2);
@@ -682,20 +682,23 @@ pub fn mass_matrix_and_h_vector(
     let w3_y_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
     let w3_y_2 = s3 * w3_y_1;
     let w3_y_3 = kernel::mul_addf(c3, w2_x_1, w3_y_2);
+    let vd3_y_3 = c3 * w3_y_1;
+    let vd3_y = kernel::mul_addf(s3, w2_x_1, -vd3_y_3);
     let w3_y_4 = s3 * w2_x;
     let w3_y = kernel::mul_addf(-c3, w2_y, w3_y_4);
     let w3_z = qd2 + qd3;
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_addf(w3_y, w3_y, u3_xx_1);
     let vd3_y_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xx, -w3_y_3);
+    let fi3_x = MX3R * u3_xx;
     let vd3_y_2 = s4 * vd3_y_1;
-    let vd3_y_3 = c3 * w3_y_1;
-    let vd3_y = kernel::mul_addf(s3, w2_x_1, -vd3_y_3);
+    let vd4_x_7 = c4 * vd3_y_1;
     let w3_x_1 = c3 * w2_x;
     let w3_x = kernel::mul_addf(s3, w2_y, w3_x_1);
     let u3_xy = w3_y * w3_x;
     let vd4_y_1 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
     let vd4_y = kernel::mul_addf(-c4, vd4_y_1, vd3_y_2);
+    let vd4_x = kernel::mul_addf(s4, vd4_y_1, vd4_x_7);
     let w4_x_1 = c4 * w3_x;
     let w4_x = kernel::mul_addf(-s4, w3_y, w4_x_1);
     let w4_z = qd4 + w3_z;
@@ -724,8 +727,10 @@ pub fn mass_matrix_and_h_vector(
     let wd5_x_1 = qd5 * w5_y;
     let wd5_x = kernel::mul_addf(c5, wd4_x, wd5_x_1);
     let w5_x_1 = kernel::mul_addf(XX5R, wd5_x, -wd2_x_6);
+    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
     let w5_x_2 = s5 * w4_z;
     let w5_x = kernel::mul_addf(c5, w4_x, w5_x_2);
+    let vd4_x_1 = wd2_x_3 * w5_x;
     let w6_y_1 = c6 * w5_z;
     let w6_y = kernel::mul_addf(s6, w5_x, w6_y_1);
     let w6_z = w5_y - qd6;
@@ -738,66 +743,83 @@ pub fn mass_matrix_and_h_vector(
     let n5_x = kernel::mul_addf(s6, ni6_y, -w6_x_1);
     let wd5_y_1 = qd5 * w5_x;
     let wd5_y = kernel::mul_addf(s5, wd4_x, -wd5_y_1);
+    let u4_zy = kernel::mul_addf(w4_z, w4_y, wd4_x);
+    let fi4_z = MY4R * u4_zy;
     let h6 = ZZ6 * wd5_y;
     let wd4_y_1 = XX5R * w5_x;
     let wd4_y_2 = s4 * wd3_x;
     let wd4_y_3 = kernel::mul_addf(-c4, wd3_y, wd4_y_2);
     let wd4_y = kernel::mul_addf(qd4, w4_x, -wd4_y_3);
+    let u3_zx = kernel::mul_addf(w3_z, w3_x, wd3_y);
+    let vd4_x_2 = kernel::mul_addf(ZZ5R, wd4_y, vd4_x_1);
+    let vd4_x_3 = kernel::mul_addf(w5_y, wd4_y_1, vd4_x_2);
+    let vd4_x_4 = kernel::mul_addf(YZ5R, wd5_y, vd4_x_3);
+    let vd4_x_5 = kernel::mul_addf(s6, ni6_x, -vd4_x_4);
+    let vd4_x_6 = kernel::mul_addf(c6, ni6_y, vd4_x_5);
+    let u5_xy = kernel::mul_addf(w5_y, w5_x, wd4_y);
     let n5_y_1 = YZ5R * wd4_y;
     let n5_y_2 = kernel::mul_addf(w5_z, wd4_y_1, n5_y_1);
     let n5_y_3 = kernel::mul_addf(wd2_x_2, w5_x, n5_y_2);
     let n5_y = h6 + n5_y_3;
-    let u5_zy = kernel::mul_addf(w5_y, w5_z, wd5_x);
-    let u3_zx = kernel::mul_addf(w3_z, w3_x, wd3_y);
+    let fi5_x = MY5R * u5_xy;
+    let u5_yy_2 = w5_z * w5_z;
+    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
+    let fi5_y = MY5R * u5_yy;
+    let f4_z_1 = kernel::mul_addf(s5, fi5_x, fi4_z);
+    let u5_yy_1 = c5 * fi5_x;
+    let n4_y_1 = kernel::mul_addf(-s5, fi5_y, u5_yy_1);
+    let f4_z = kernel::mul_addf(c5, fi5_y, f4_z_1);
     let vd3_z = K4 * wd2_y;
     let vd4_z = kernel::mul_addf(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
+    let n3_y_3 = wd2_y * K9;
+    let f3_z = kernel::mul_addf(-MX3R, u3_zx, f4_z);
     let n4_x_1 = YZ4R * w4_z;
     let n4_x_2 = w4_z * n4_x_1;
     let n4_x_3 = kernel::mul_addf(MY4R, vd4_z, n4_x_2);
     let n4_x_4 = kernel::mul_addf(K5, u5_zy, n4_x_3);
     let n4_x_5 = kernel::mul_addf(s5, n5_y, n4_x_4);
     let n4_x = kernel::mul_addf(c5, n5_x, n4_x_5);
-    let vd4_x_1 = wd2_x_3 * w5_x;
-    let vd4_x_2 = kernel::mul_addf(ZZ5R, wd4_y, vd4_x_1);
-    let vd4_x_3 = kernel::mul_addf(w5_y, wd4_y_1, vd4_x_2);
-    let vd4_x_4 = kernel::mul_addf(YZ5R, wd5_y, vd4_x_3);
-    let vd4_x_5 = kernel::mul_addf(s6, ni6_x, -vd4_x_4);
-    let vd4_x_6 = kernel::mul_addf(c6, ni6_y, vd4_x_5);
-    let vd4_x_7 = c4 * vd3_y_1;
-    let vd4_x = kernel::mul_addf(s4, vd4_y_1, vd4_x_7);
+    let u4_yy_1 = w4_z * w4_z;
+    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
+    let fi4_y = MY4R * u4_yy;
+    let f4_y = kernel::mul_addf(-MY5R, u5_zy, fi4_y);
+    let f3_x_1 = kernel::mul_addf(-s4, f4_y, fi3_x);
+    let f3_y_1 = c4 * f4_y;
     let u4_zz_1 = w4_y * w4_y;
     let u4_zz = kernel::mul_addf(w4_x, w4_x, u4_zz_1);
     let vd5_x_1 = kernel::mul_addf(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
+    let u4_xy = w4_y * w4_x;
     let vd5_x_2 = s5 * vd5_x_1;
     let vd5_x = kernel::mul_addf(c5, vd4_x, -vd5_x_2);
     let h5 = kernel::mul_addf(MY5R, vd5_x, vd4_x_6);
-    let u5_xy = kernel::mul_addf(w5_y, w5_x, wd4_y);
-    let fi5_x = MY5R * u5_xy;
-    let u5_yy_1 = c5 * fi5_x;
-    let u5_yy_2 = w5_z * w5_z;
-    let u5_yy = kernel::mul_addf(w5_x, w5_x, u5_yy_2);
-    let fi5_y = MY5R * u5_yy;
-    let n4_y_1 = kernel::mul_addf(-s5, fi5_y, u5_yy_1);
     let n4_y = kernel::mul_addf(-URDF_LENGTH_1_0915E_1, n4_y_1, h5);
+    let f4_x = kernel::mul_addf(MY4R, u4_xy, n4_y_1);
+    let f3_y_2 = kernel::mul_addf(s4, f4_x, f3_y_1);
+    let f3_x = kernel::mul_addf(c4, f4_x, f3_x_1);
+    let f3_y = kernel::mul_addf(MX3R, u3_xy, f3_y_2);
+    let ni4_z_1 = s3 * f3_x;
+    let ni4_z_2 = kernel::mul_addf(c3, f3_y, ni4_z_1);
+    let ni4_z = MY4R * vd4_x;
+    let h4_1 = kernel::mul_addf(-c5, n5_y, ni4_z);
+    let h4 = kernel::mul_addf(s5, n5_x, h4_1);
     let ni3_x = XX3R * wd3_x;
     let n3_x_1 = kernel::mul_addf(s4, n4_y, ni3_x);
     let n3_x = kernel::mul_addf(c4, n4_x, n3_x_1);
+    let ni4_z_3 = XZ3R * wd3_x;
     let ni2_x = XX2R * wd2_x;
     let u4_zy_1 = kernel::mul_addf(-c3, n3_x, ni2_x);
-    let u4_zy = kernel::mul_addf(w4_z, w4_y, wd4_x);
-    let fi4_z = MY4R * u4_zy;
-    let f4_z_1 = kernel::mul_addf(s5, fi5_x, fi4_z);
-    let f4_z = kernel::mul_addf(c5, fi5_y, f4_z_1);
     let n3_y_1 = XZ3R * w3_z;
     let n3_y_2 = kernel::mul_addf(XX3R, w3_x, n3_y_1);
-    let n3_y_3 = wd2_y * K9;
     let n3_y_4 = kernel::mul_addf(w3_z, n3_y_2, n3_y_3);
+    let ni4_z_4 = kernel::mul_addf(-w3_y, n3_y_2, ni4_z_3);
     let n3_y_5 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
     let n3_y_6 = kernel::mul_addf(c4, n4_y, -n3_y_5);
     let n3_y = kernel::mul_addf(s4, n4_x, -n3_y_6);
+    let ni4_z_5 = kernel::mul_addf(MX3R, vd3_y, -ni4_z_4);
+    let ni4_z_6 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f3_y_2, ni4_z_5);
+    let h3 = h4 - ni4_z_6;
     let n2_x = kernel::mul_addf(s3, n3_y, u4_zy_1);
     let f3_z_1 = s2 * n2_x;
-    let f3_z = kernel::mul_addf(-MX3R, u3_zx, f4_z);
     let ni2_y_1 = XZ2R * qd2;
     let ni2_y_2 = kernel::mul_addf(XX2R, w2_x, ni2_y_1);
     let ni2_y = qd2 * ni2_y_2;
@@ -808,17 +830,20 @@ pub fn mass_matrix_and_h_vector(
     let jc5_xx_1 = c6 * XX6R;
     let jc5_xx = kernel::mul_addf(c6, jc5_xx_1, XX5R);
     let nm6_4_x_1 = c5 * jc5_xx;
+    let m4_4_1 = jc5_xx + K8;
     let nm6_4_x = s5 * ZZ6;
     let jc4_xx_1 = s5 * nm6_4_x;
     let jc4_xx_2 = kernel::mul_addf(c5, nm6_4_x_1, jc4_xx_1);
+    let m4_4 = jc4_xx_2 - m4_4_1;
     let jc4_xx = kernel::mul_addf(c5, K1, jc4_xx_2);
     let jc5_xz = s6 * jc5_xx_1;
+    let m5_5 = kernel::mul_addf(c6, jc5_xx_1, -K2);
     let jc4_xy_1 = s5 * YZ5R;
     let jc4_xy = kernel::mul_addf(c5, jc5_xz, jc4_xy_1);
     let m5_5_1 = s4 * jc4_xy;
     let m5_5_2 = kernel::mul_addf(c4, jc4_xx, -m5_5_1);
-    let m5_5 = kernel::mul_addf(c6, jc5_xx_1, -K2);
     let jc4_yy = kernel::mul_addf(c5, K1, -m5_5);
+    let nm5_4_y = kernel::mul_addf(-c5, K5, m5_5);
     let jc3_xx_1 = s4 * jc4_yy;
     let jc3_xx_2 = kernel::mul_addf(c4, jc4_xy, -jc3_xx_1);
     let jc3_xx_3 = s4 * jc3_xx_2;
@@ -832,13 +857,13 @@ pub fn mass_matrix_and_h_vector(
     let jc3_xy = kernel::mul_addf(s4, m5_5_2, jc3_xy_2);
     let fm4_3_y_1 = s3 * jc3_xy;
     let fm4_3_y_2 = kernel::mul_addf(c3, jc3_xx, -fm4_3_y_1);
+    let jc2_xx_1 = c3 * jc3_xy;
     let fm4_3_y_3 = c3 * fm4_3_y_2;
     let fm4_3_y_4 = s4 * MY4R;
     let fm4_3_y = kernel::mul_addf(c4, msc4_x, fm4_3_y_4);
     let jc3_yy_1 = kernel::mul_addf(fm4_3_y, K3, jc4_yy);
     let jc3_yy_2 = jc4_xx + jc3_yy_1;
     let jc3_yy = jc3_xx_4 - jc3_yy_2;
-    let jc2_xx_1 = c3 * jc3_xy;
     let jc2_xx_2 = kernel::mul_addf(s3, jc3_yy, jc2_xx_1);
     let jc2_xx_3 = kernel::mul_addf(-s3, jc2_xx_2, fm4_3_y_3);
     let jc2_xx = XX2R + jc2_xx_3;
@@ -855,34 +880,13 @@ pub fn mass_matrix_and_h_vector(
     let jc2_yy_1 = kernel::mul_addf(-fm3_2_y, K4, jc3_yy);
     let jc2_yy_2 = jc3_xx - jc2_yy_1;
     let jc2_yy = jc2_xx_3 - jc2_yy_2;
+    let m1_1_4 = c2 * jc2_xy;
+    let m1_1_5 = kernel::mul_addf(s2, jc2_yy, m1_1_4);
     let m1_1_1 = ZZ1R - jc2_yy;
     let m1_1_2 = jc2_xx + m1_1_1;
     let m1_1_3 = kernel::mul_addf(c2, fm3_2_y_1, -m1_1_2);
-    let m1_1_4 = c2 * jc2_xy;
-    let m1_1_5 = kernel::mul_addf(s2, jc2_yy, m1_1_4);
     let m1_1 = kernel::mul_addf(s2, m1_1_5, -m1_1_3);
-    let u4_xy = w4_y * w4_x;
-    let f4_x = kernel::mul_addf(MY4R, u4_xy, n4_y_1);
-    let u4_yy_1 = w4_z * w4_z;
-    let u4_yy = kernel::mul_addf(w4_x, w4_x, u4_yy_1);
-    let fi4_y = MY4R * u4_yy;
-    let f4_y = kernel::mul_addf(-MY5R, u5_zy, fi4_y);
-    let f3_y_1 = c4 * f4_y;
-    let f3_y_2 = kernel::mul_addf(s4, f4_x, f3_y_1);
-    let f3_y = kernel::mul_addf(MX3R, u3_xy, f3_y_2);
-    let fi3_x = MX3R * u3_xx;
-    let f3_x_1 = kernel::mul_addf(-s4, f4_y, fi3_x);
-    let f3_x = kernel::mul_addf(c4, f4_x, f3_x_1);
-    let ni4_z_1 = s3 * f3_x;
-    let ni4_z_2 = kernel::mul_addf(c3, f3_y, ni4_z_1);
-    let ni4_z_3 = XZ3R * wd3_x;
-    let ni4_z_4 = kernel::mul_addf(-w3_y, n3_y_2, ni4_z_3);
-    let ni4_z_5 = kernel::mul_addf(MX3R, vd3_y, -ni4_z_4);
-    let ni4_z_6 = kernel::mul_addf(URDF_LENGTH_3_9225E_1, f3_y_2, ni4_z_5);
-    let ni4_z = MY4R * vd4_x;
-    let h4_1 = kernel::mul_addf(-c5, n5_y, ni4_z);
-    let h4 = kernel::mul_addf(s5, n5_x, h4_1);
-    let h3 = h4 - ni4_z_6;
+    let fm4_2_y = kernel::mul_addf(-c3, fm4_3_y, fm3_2_y_2);
     let h2_1 = c2 * K10;
     let h2_2 = kernel::mul_addf(-XZ2R, wd2_x, h2_1);
     let h2_3 = kernel::mul_addf(w2_y, ni2_y_2, h2_2);
@@ -896,47 +900,44 @@ pub fn mass_matrix_and_h_vector(
     let jc4_yz = YZ4R + m5_4;
     let nm4_3_x_1 = s4 * jc4_yz;
     let nm4_3_x = kernel::mul_addf(c4, jc4_xz, -nm4_3_x_1);
-    let jc3_xz_1 = kernel::mul_addf(c5, K6, XZ3R);
-    let jc3_xz = nm4_3_x + jc3_xz_1;
     let jc3_yz_1 = c4 * jc4_yz;
     let jc3_yz = kernel::mul_addf(s4, jc4_xz, jc3_yz_1);
+    let jc3_xz_1 = kernel::mul_addf(c5, K6, XZ3R);
+    let jc3_xz = nm4_3_x + jc3_xz_1;
     let nm3_2_x_1 = s3 * jc3_yz;
-    let nm3_2_x = kernel::mul_addf(c3, jc3_xz, -nm3_2_x_1);
-    let jc2_xz_1 = kernel::mul_addf(c5, K7, XZ2R);
-    let jc2_xz = nm3_2_x + jc2_xz_1;
     let jc2_yz_1 = c3 * jc3_yz;
+    let nm3_2_x = kernel::mul_addf(c3, jc3_xz, -nm3_2_x_1);
     let jc2_yz = kernel::mul_addf(s3, jc3_xz, jc2_yz_1);
     let m2_1_1 = c2 * jc2_yz;
+    let nm4_2_x = kernel::mul_addf(-c3, nm4_3_x, nm3_2_x_1);
+    let nm4_2_y = kernel::mul_addf(s3, nm4_3_x, jc2_yz_1);
+    let nm4_2_y_1 = s2 * nm4_2_x;
+    let m4_1 = kernel::mul_addf(-c2, nm4_2_y, nm4_2_y_1);
+    let jc2_xz_1 = kernel::mul_addf(c5, K7, XZ2R);
+    let jc2_xz = nm3_2_x + jc2_xz_1;
     let m2_1 = kernel::mul_addf(s2, jc2_xz, m2_1_1);
     let m3_1 = kernel::mul_addf(s2, nm3_2_x, m2_1_1);
-    let nm4_2_x = kernel::mul_addf(-c3, nm4_3_x, nm3_2_x_1);
-    let nm4_2_y_1 = s2 * nm4_2_x;
-    let nm4_2_y = kernel::mul_addf(s3, nm4_3_x, jc2_yz_1);
-    let m4_1 = kernel::mul_addf(-c2, nm4_2_y, nm4_2_y_1);
-    let nm5_4_y = kernel::mul_addf(-c5, K5, m5_5);
     let nm5_3_x_1 = s4 * nm5_4_y;
     let nm5_3_x = kernel::mul_addf(c4, jc4_xy, nm5_3_x_1);
     let nm5_3_y_1 = s5 * K7;
     let nm5_3_y_2 = kernel::mul_addf(s3, nm5_3_x, nm5_3_y_1);
+    let nm5_2_x_1 = c3 * nm5_3_x;
     let nm5_3_y_3 = s5 * K6;
     let nm5_3_y_4 = kernel::mul_addf(c4, nm5_4_y, -nm5_3_y_3);
     let nm5_3_y = kernel::mul_addf(s4, jc4_xy, -nm5_3_y_4);
     let nm5_2_y = kernel::mul_addf(c3, nm5_3_y, nm5_3_y_2);
-    let nm5_2_x_1 = c3 * nm5_3_x;
     let nm5_2_x = kernel::mul_addf(-s3, nm5_3_y, nm5_2_x_1);
     let m5_1_1 = s2 * nm5_2_x;
     let m5_1 = kernel::mul_addf(c2, nm5_2_y, m5_1_1);
-    let m4_4_1 = jc5_xx + K8;
-    let m4_4 = jc4_xx_2 - m4_4_1;
     let m3_3_1 = kernel::mul_addf(fm4_3_y, K3, ZZ3R);
     let m3_3 = m4_4 - m3_3_1;
+    let m4_3 = kernel::mul_addf(-URDF_LENGTH_3_9225E_1, fm4_3_y, m4_4);
+    let m4_2 = kernel::mul_addf(URDF_LENGTH_4_25E_1, fm4_2_y, m4_3);
     let m2_2_1 = kernel::mul_addf(fm3_2_y, K4, ZZ2R);
     let m2_2 = m3_3 - m2_2_1;
     let m3_2 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, fm3_2_y, m3_3);
-    let m4_3 = kernel::mul_addf(-URDF_LENGTH_3_9225E_1, fm4_3_y, m4_4);
-    let fm4_2_y = kernel::mul_addf(-c3, fm4_3_y, fm3_2_y_2);
-    let m4_2 = kernel::mul_addf(URDF_LENGTH_4_25E_1, fm4_2_y, m4_3);
     let msc4_z = c5 * MY5R;
+    let m6_4 = c5 * ZZ6;
     let fm5_3_x = c4 * msc4_z;
     let fm5_3_y_1 = s3 * fm5_3_x;
     let fm5_3_y = s4 * msc4_z;
@@ -944,14 +945,13 @@ pub fn mass_matrix_and_h_vector(
     let m5_3 = kernel::mul_addf(-URDF_LENGTH_3_9225E_1, fm5_3_y, m5_4);
     let m5_2 = kernel::mul_addf(-URDF_LENGTH_4_25E_1, fm5_2_y, m5_3);
     let nm6_3_x = c4 * nm6_4_x;
-    let nm6_3_y_1 = c3 * nm6_3_x;
     let nm6_3_y = s4 * nm6_4_x;
+    let nm6_3_y_1 = c3 * nm6_3_x;
     let nm6_2_x = kernel::mul_addf(-s3, nm6_3_y, nm6_3_y_1);
     let nm6_2_y_1 = s2 * nm6_2_x;
     let nm6_2_y_2 = s3 * nm6_3_x;
     let nm6_2_y = kernel::mul_addf(c3, nm6_3_y, nm6_2_y_2);
     let m6_1 = kernel::mul_addf(c2, nm6_2_y, nm6_2_y_1);
-    let m6_4 = c5 * ZZ6;
     (
         [
             [m1_1, m2_1, m3_1, -m4_1, -m5_1, -m6_1],
@@ -993,6 +993,11 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j1_1_1 = kernel::mul_addf(-URDF_LENGTH_9_465E_2, j5_5, p5_y);
     let j1_1 = kernel::mul_addf(URDF_LENGTH_8_23E_2, j5_6, j1_1_1);
     let j6_5_1 = p5_y - j1_1;
+    let j3_3_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, j5_6_1, -j1_1);
+    let j3_3_2 = s1 * j3_3_1;
+    let j3_4_1 = p4_y - j1_1;
+    let j3_4_2 = s1 * j3_4_1;
+    let j3_2_1 = s1 * j1_1;
     let j6_5_2 = s2 * c3;
     let j6_5_3 = kernel::mul_addf(c2, s3, j6_5_2);
     let j6_5_4 = s4 * j6_5_3;
@@ -1013,6 +1018,7 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j4_6_2 = c3 * j4_6_1;
     let j4_6_3 = c1 * s2;
     let j4_6_4 = kernel::mul_addf(-s3, j4_6_3, j4_6_2);
+    let j1_3_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, s2, -j1_5_2);
     let j4_6_5 = c4 * j4_6_4;
     let j4_6_6 = s3 * j4_6_1;
     let j4_6_7 = kernel::mul_addf(c3, j4_6_3, j4_6_6);
@@ -1021,30 +1027,24 @@ pub fn jacobian(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j4_6 = kernel::mul_addf(s5, j4_6_8, -j4_6_9);
     let j4_5_1 = s4 * j4_6_4;
     let j4_5 = kernel::mul_addf(c4, j4_6_7, j4_5_1);
+    let j3_5_1 = j6_5_1 * j4_5;
     let p3_x = URDF_LENGTH_4_25E_1 * j4_6_1;
     let p4_x = kernel::mul_addf(URDF_LENGTH_3_9225E_1, j4_6_4, p3_x);
     let p5_x = kernel::mul_addf(-s1, URDF_LENGTH_1_0915E_1, p4_x);
     let j2_1_1 = kernel::mul_addf(-URDF_LENGTH_9_465E_2, j4_5, p5_x);
     let j2_1 = kernel::mul_addf(URDF_LENGTH_8_23E_2, j4_6, j2_1_1);
     let j2_5_1 = p5_x - j2_1;
+    let j3_5 = kernel::mul_addf(-j5_5, j2_5_1, j3_5_1);
     let j2_5_2 = j1_5_3 * j4_5;
     let j2_5 = kernel::mul_addf(j6_5, j2_5_1, -j2_5_2);
-    let j3_3_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, j5_6_1, -j1_1);
-    let j3_3_2 = s1 * j3_3_1;
     let j3_3_3 = kernel::mul_addf(URDF_LENGTH_4_25E_1, j4_6_1, -j2_1);
     let j3_3 = kernel::mul_addf(c1, j3_3_3, j3_3_2);
-    let j3_4_1 = p4_y - j1_1;
-    let j3_4_2 = s1 * j3_4_1;
     let j3_4_3 = p4_x - j2_1;
     let j3_4 = kernel::mul_addf(c1, j3_4_3, j3_4_2);
-    let j3_5_1 = j6_5_1 * j4_5;
-    let j3_5 = kernel::mul_addf(-j5_5, j2_5_1, j3_5_1);
-    let j3_2_1 = s1 * j1_1;
     let j3_2 = kernel::mul_addf(c1, j2_1, j3_2_1);
-    let j1_3_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, s2, -j1_5_2);
     let j1_3 = c1 * j1_3_1;
-    let j1_4 = c1 * j1_5_3;
     let j2_3 = s1 * j1_3_1;
+    let j1_4 = c1 * j1_5_3;
     let j2_4 = s1 * j1_5_3;
     let j1_2 = c1 * j1_5_2;
     let j2_2 = s1 * j1_5_2;
@@ -1087,6 +1087,10 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let z5_x_1 = kernel::mul_addf(-URDF_LENGTH_9_465E_2, z5_y, p5_y);
     let z5_x_2 = kernel::mul_addf(URDF_LENGTH_8_23E_2, z6_y, z5_x_1);
     let z5_x_3 = p5_y - z5_x_2;
+    let j1_3_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, z6_y_1, -z5_x_2);
+    let j1_3_2 = s1 * j1_3_1;
+    let j1_4_1 = p4_y - z5_x_2;
+    let j1_4_2 = s1 * j1_4_1;
     let z5_x_4 = c1 * c2;
     let z5_x_5 = c3 * z5_x_4;
     let z5_x_6 = c1 * s2;
@@ -1107,6 +1111,10 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let z5_z_2 = kernel::mul_addf(URDF_LENGTH_8_23E_2, z6_x, z5_z_1);
     let z5_z_3 = p5_x - z5_z_2;
     let z5_z_4 = kernel::mul_addf(-z5_y, z5_z_3, z6_x_1);
+    let j1_3_3 = kernel::mul_addf(z5_x_4, URDF_LENGTH_4_25E_1, -z5_z_2);
+    let j1_3_4 = kernel::mul_addf(c1, j1_3_3, j1_3_2);
+    let j1_4_3 = p4_x - z5_z_2;
+    let j1_4_4 = kernel::mul_addf(c1, j1_4_3, j1_4_2);
     let z5_z_5 = c3 * s2;
     let z5_z_6 = kernel::mul_addf(s3, c2, z5_z_5);
     let z5_z_7 = c4 * z5_z_6;
@@ -1114,17 +1122,18 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let z5_z_9 = kernel::mul_addf(-c3, c2, z5_z_8);
     let z5_z_10 = kernel::mul_addf(-s4, z5_z_9, z5_z_7);
     let z5_z_11 = c5 * z5_z_10;
+    let j6_1 = s5 * z5_z_10;
     let z5_z_12 = s4 * z5_z_6;
     let z5_z = kernel::mul_addf(c4, z5_z_9, z5_z_12);
     let j4_1_1 = s6 * z5_z;
     let j4_1 = kernel::mul_addf(c6, z5_z_11, -j4_1_1);
     let j6_1_1 = j4_1 * z5_z_4;
-    let j6_1 = s5 * z5_z_10;
     let p3_z = s2 * URDF_LENGTH_4_25E_1;
     let p4_z = kernel::mul_addf(URDF_LENGTH_3_9225E_1, z5_z_6, p3_z);
     let j1_5_1 = kernel::mul_addf(-URDF_LENGTH_9_465E_2, z5_z, p4_z);
     let j1_5_2 = kernel::mul_addf(URDF_LENGTH_8_23E_2, j6_1, j1_5_1);
     let j1_5_3 = p4_z - j1_5_2;
+    let j1_3_5 = kernel::mul_addf(s2, URDF_LENGTH_4_25E_1, -j1_5_2);
     let j1_5_4 = z5_y * j1_5_3;
     let j1_5_5 = kernel::mul_addf(-z5_z, z5_x_3, j1_5_4);
     let j1_5_6 = s5 * s1;
@@ -1148,69 +1157,60 @@ pub fn jacobian_tool_frame(q: &[f32; 6]) -> [[f32; 6]; 6] {
     let j2_5_5 = c6 * z5_y;
     let j2_5_6 = kernel::mul_addf(s6, j1_5_14, j2_5_5);
     let j2_5 = kernel::mul_addf(j1_5_12, j2_5_6, j2_5_4);
-    let j1_3_1 = kernel::mul_addf(URDF_LENGTH_4_25E_1, z6_y_1, -z5_x_2);
-    let j1_3_2 = s1 * j1_3_1;
-    let j1_3_3 = kernel::mul_addf(z5_x_4, URDF_LENGTH_4_25E_1, -z5_z_2);
-    let j1_3_4 = kernel::mul_addf(c1, j1_3_3, j1_3_2);
-    let j1_3_5 = kernel::mul_addf(s2, URDF_LENGTH_4_25E_1, -j1_5_2);
     let j1_3_6 = c1 * j1_3_5;
-    let j1_3_7 = j1_5_9 * j1_3_6;
     let j1_3_8 = s1 * j1_3_5;
+    let j1_3_7 = j1_5_9 * j1_3_6;
     let j1_3_9 = kernel::mul_addf(j1_5_16, j1_3_8, j1_3_7);
     let j1_3 = kernel::mul_addf(j4_1, j1_3_4, -j1_3_9);
-    let j1_4_1 = p4_y - z5_x_2;
-    let j1_4_2 = s1 * j1_4_1;
-    let j1_4_3 = p4_x - z5_z_2;
-    let j1_4_4 = kernel::mul_addf(c1, j1_4_3, j1_4_2);
     let j1_4_5 = c1 * j1_5_3;
-    let j1_4_6 = j1_5_9 * j1_4_5;
     let j1_4_7 = s1 * j1_5_3;
+    let j1_4_6 = j1_5_9 * j1_4_5;
     let j1_4_8 = kernel::mul_addf(j1_5_16, j1_4_7, j1_4_6);
     let j1_4 = kernel::mul_addf(j4_1, j1_4_4, -j1_4_8);
     let j2_3_1 = j1_3_6 * j2_5_3;
     let j2_3_2 = kernel::mul_addf(j1_3_8, j2_5_6, j2_3_1);
     let j2_3 = kernel::mul_addf(j1_3_4, j5_1, -j2_3_2);
-    let j2_4_1 = j1_4_5 * j2_5_3;
-    let j2_4_2 = kernel::mul_addf(j1_4_7, j2_5_6, j2_4_1);
-    let j2_4 = kernel::mul_addf(j1_4_4, j5_1, -j2_4_2);
     let j3_3_1 = z6_x * j1_3_6;
     let j3_3_2 = kernel::mul_addf(z6_y, j1_3_8, j3_3_1);
     let j3_3 = kernel::mul_addf(j6_1, j1_3_4, -j3_3_2);
+    let j2_4_1 = j1_4_5 * j2_5_3;
+    let j2_4_2 = kernel::mul_addf(j1_4_7, j2_5_6, j2_4_1);
+    let j2_4 = kernel::mul_addf(j1_4_4, j5_1, -j2_4_2);
     let j3_4_1 = z6_x * j1_4_5;
     let j3_4_2 = kernel::mul_addf(z6_y, j1_4_7, j3_4_1);
     let j3_4 = kernel::mul_addf(j6_1, j1_4_4, -j3_4_2);
     let j1_2_1 = s1 * z5_x_2;
     let j1_2_2 = kernel::mul_addf(c1, z5_z_2, j1_2_1);
     let j1_2_3 = c1 * j1_5_2;
-    let j1_2_4 = j1_5_9 * j1_2_3;
     let j1_2_5 = s1 * j1_5_2;
+    let j1_2_4 = j1_5_9 * j1_2_3;
     let j1_2_6 = kernel::mul_addf(j1_5_16, j1_2_5, j1_2_4);
     let j1_2 = kernel::mul_addf(j4_1, j1_2_2, -j1_2_6);
-    let j2_2_1 = j1_2_3 * j2_5_3;
-    let j2_2_2 = kernel::mul_addf(j1_2_5, j2_5_6, j2_2_1);
-    let j2_2 = kernel::mul_addf(j1_2_2, j5_1, -j2_2_2);
-    let j3_2_1 = z6_x * j1_2_3;
-    let j3_2_2 = kernel::mul_addf(z6_y, j1_2_5, j3_2_1);
-    let j3_2 = kernel::mul_addf(j1_2_2, j6_1, -j3_2_2);
     let j4_5_1 = z5_z * j4_1;
     let j4_5_2 = kernel::mul_addf(z5_x, j1_5_9, j4_5_1);
     let j4_5 = kernel::mul_addf(z5_y, j1_5_16, j4_5_2);
     let j5_5_1 = z5_z * j5_1;
     let j5_5_2 = kernel::mul_addf(z5_x, j2_5_3, j5_5_1);
     let j5_5 = kernel::mul_addf(z5_y, j2_5_6, j5_5_2);
+    let j2_2_1 = j1_2_3 * j2_5_3;
+    let j2_2_2 = kernel::mul_addf(j1_2_5, j2_5_6, j2_2_1);
+    let j2_2 = kernel::mul_addf(j1_2_2, j5_1, -j2_2_2);
+    let j3_2_1 = z6_x * j1_2_3;
+    let j3_2_2 = kernel::mul_addf(z6_y, j1_2_5, j3_2_1);
+    let j3_2 = kernel::mul_addf(j1_2_2, j6_1, -j3_2_2);
+    let j6_6_1 = j6_1 * j6_1;
+    let j6_6_2 = kernel::mul_addf(z6_x, z6_x, j6_6_1);
+    let j6_6 = kernel::mul_addf(z6_y, z6_y, j6_6_2);
     let j1_1_1 = j1_5_9 * z5_x_2;
     let j1_1 = kernel::mul_addf(-j1_5_16, z5_z_2, j1_1_1);
+    let j4_4_1 = s1 * j1_5_9;
+    let j4_4 = kernel::mul_addf(-c1, j1_5_16, j4_4_1);
     let j2_1_1 = z5_x_2 * j2_5_3;
     let j2_1 = kernel::mul_addf(-z5_z_2, j2_5_6, j2_1_1);
     let j3_1_1 = z5_x_2 * z6_x;
     let j3_1 = kernel::mul_addf(-z6_y, z5_z_2, j3_1_1);
-    let j4_4_1 = s1 * j1_5_9;
-    let j4_4 = kernel::mul_addf(-c1, j1_5_16, j4_4_1);
     let j5_4_1 = s1 * j2_5_3;
     let j5_4 = kernel::mul_addf(-c1, j2_5_6, j5_4_1);
-    let j6_6_1 = j6_1 * j6_1;
-    let j6_6_2 = kernel::mul_addf(z6_x, z6_x, j6_6_1);
-    let j6_6 = kernel::mul_addf(z6_y, z6_y, j6_6_2);
     let j6_4_1 = s1 * z6_x;
     let j6_4 = kernel::mul_addf(-c1, z6_y, j6_4_1);
     [
@@ -1583,11 +1583,11 @@ pub fn gravity(q: &[f32; 6]) -> [f32; 6] {
     let ([s2, s3, s4, s5], [c2, c3, c4, c5]) = kernel::sincosf_all([q2, q3, q4, q5]);
     let vd2_x = s2 * GRAVITY_Z;
     let vd2_y_1 = c3 * vd2_x;
+    let vd3_y_2 = s3 * vd2_x;
     let vd2_y = c2 * GRAVITY_Z;
     let vd3_x = kernel::mul_addf(s3, vd2_y, vd2_y_1);
-    let vd3_y_1 = s4 * vd3_x;
-    let vd3_y_2 = s3 * vd2_x;
     let vd3_y = kernel::mul_addf(-c3, vd2_y, vd3_y_2);
+    let vd3_y_1 = s4 * vd3_x;
     let vd4_y = kernel::mul_addf(vd3_y, c4, vd3_y_1);
     let ni5_x = vd4_y * MY5R;
     let vd4_x_1 = c4 * vd3_x;
@@ -1613,6 +1613,7 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
         q2,
     ]);
     let s_2q6 = s6 * c6 + c6 * s6;
+    let h29 = qd6 * K41 * s_2q6;
     let s_2q5 = s5 * c5 + c5 * s5;
     let c_q4_m_q5 = c5 * c4 + s5 * s4;
     let s_q4_m_q5 = -s5 * c4 + c5 * s4;
@@ -1626,12 +1627,12 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
     let c_q2_m_q5 = c5 * c2 + s5 * s2;
     let s_q2_m_q5 = -s5 * c2 + c5 * s2;
+    let c_q2_p_q3_m_q5 = c_q2_m_q5 * c3 - s_q2_m_q5 * s3;
     let c_q2_p_q5 = c5 * c2 - s5 * s2;
     let s_q2_p_q5 = s5 * c2 + c5 * s2;
-    let c_q2_p_q3_m_q5 = c_q2_m_q5 * c3 - s_q2_m_q5 * s3;
+    let c_q2_p_q3_p_q5 = c_q2_p_q5 * c3 - s_q2_p_q5 * s3;
     let c_q2_p_q3 = c3 * c2 - s3 * s2;
     let s_q2_p_q3 = s3 * c2 + c3 * s2;
-    let c_q2_p_q3_p_q5 = c_q2_p_q5 * c3 - s_q2_p_q5 * s3;
     let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
     let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
     let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_p_q4_m_q5 * c5 - c_q2_p_q3_p_q4_m_q5 * s5;
@@ -1643,37 +1644,18 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
     let s_2q2 = s2 * c2 + c2 * s2;
     let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
     let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
+    let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
     let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
     let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
     let c_2q2_p_q3_p_q4 = c_q2_p_q3_p_q4 * c2 - s_q2_p_q3_p_q4 * s2;
     let s_2q2_p_q3_p_q4 = s_q2_p_q3_p_q4 * c2 + c_q2_p_q3_p_q4 * s2;
     let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
     let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-    let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
     let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3 - s_2q2_p_q3_p_q4_m_q5 * s3;
     let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3 + c_2q2_p_q3_p_q4_m_q5 * s3;
     let c_2q2_p_2q3_p_q4 = c_2q2_p_q3_p_q4 * c3 - s_2q2_p_q3_p_q4 * s3;
     let s_2q2_p_2q3_p_q4 = s_2q2_p_q3_p_q4 * c3 + c_2q2_p_q3_p_q4 * s3;
-    let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3 - s_2q2_p_q3_p_q4_p_q5 * s3;
-    let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3 + c_2q2_p_q3_p_q4_p_q5 * s3;
-    let c_2q2_p_2q3_p_2q4_m_q5 = c_2q2_p_2q3_p_q4_m_q5 * c4 - s_2q2_p_2q3_p_q4_m_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_m_q5 = s_2q2_p_2q3_p_q4_m_q5 * c4 + c_2q2_p_2q3_p_q4_m_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_m_2q5 = s_2q2_p_2q3_p_2q4_m_q5 * c5
-        - c_2q2_p_2q3_p_2q4_m_q5 * s5;
     let s_2q2_p_2q3_p_2q4 = s_2q2_p_2q3_p_q4 * c4 + c_2q2_p_2q3_p_q4 * s4;
-    let c_2q2_p_2q3_p_2q4_p_q5 = c_2q2_p_2q3_p_q4_p_q5 * c4 - s_2q2_p_2q3_p_q4_p_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_p_q5 = s_2q2_p_2q3_p_q4_p_q5 * c4 + c_2q2_p_2q3_p_q4_p_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_p_2q5 = s_2q2_p_2q3_p_2q4_p_q5 * c5
-        + c_2q2_p_2q3_p_2q4_p_q5 * s5;
-    let h1 = qd4
-        * (K12 * c_q3_p_q4 + K13 * c_2q2_p_q3_p_q4 + K14 * c_2q2_p_2q3_p_q4)
-        + qd3
-            * (K15 * s3 + K12 * c_q3_p_q4 + K16 * s_2q2_p_q3
-                + K13 * c_2q2_p_q3_p_q4 + K17 * s_2q2_p_2q3
-                + K18 * c_2q2_p_2q3_p_q4)
-        + qd2
-            * (K19 * s_2q2 + K20 * s_2q2_p_q3 + K21 * c_2q2_p_q3_p_q4
-                + K17 * s_2q2_p_2q3 + K18 * c_2q2_p_2q3_p_q4);
     let h2 = qd5 * K22 * s_q2_p_q3_p_q4 + qd4 * (-YZ4R * s_q2_p_q3_p_q4)
         + qd3 * (XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
         + qd2 * (XZ2R * c2 + XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
@@ -1692,6 +1674,54 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
             * (K15 * s3 + K12 * c_q3_p_q4 + K16 * s_2q2_p_q3
                 + K13 * c_2q2_p_q3_p_q4 + K17 * s_2q2_p_2q3
                 + K18 * c_2q2_p_2q3_p_q4);
+    let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3 - s_2q2_p_q3_p_q4_p_q5 * s3;
+    let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3 + c_2q2_p_q3_p_q4_p_q5 * s3;
+    let c_2q2_p_2q3_p_2q4_m_q5 = c_2q2_p_2q3_p_q4_m_q5 * c4 - s_2q2_p_2q3_p_q4_m_q5 * s4;
+    let s_2q2_p_2q3_p_2q4_m_q5 = s_2q2_p_2q3_p_q4_m_q5 * c4 + c_2q2_p_2q3_p_q4_m_q5 * s4;
+    let s_2q2_p_2q3_p_2q4_m_2q5 = s_2q2_p_2q3_p_2q4_m_q5 * c5
+        - c_2q2_p_2q3_p_2q4_m_q5 * s5;
+    let c_2q2_p_2q3_p_2q4_p_q5 = c_2q2_p_2q3_p_q4_p_q5 * c4 - s_2q2_p_2q3_p_q4_p_q5 * s4;
+    let s_2q2_p_2q3_p_2q4_p_q5 = s_2q2_p_2q3_p_q4_p_q5 * c4 + c_2q2_p_2q3_p_q4_p_q5 * s4;
+    let s_2q2_p_2q3_p_2q4_p_2q5 = s_2q2_p_2q3_p_2q4_p_q5 * c5
+        + c_2q2_p_2q3_p_2q4_p_q5 * s5;
+    let h5 = qd5
+        * (-K34 * c_q2_m_q5 - K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
+            - K25 * c_q2_p_q3_p_q5 - K28 * s_q2_p_q3_p_q4_m_q5
+            - K24 * s_q2_p_q3_p_q4_p_q5)
+        + qd4
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
+        + qd3
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
+        + qd2
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
+                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5)
+        + qd1
+            * (-K35 * s5 - K27 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
+                + K30 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_p_q5
+                + K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
+                + K29 * c_2q2_p_2q3_p_q4_m_q5 + K29 * c_2q2_p_2q3_p_q4_p_q5
+                - K36 * s_2q2_p_2q3_p_2q4_m_2q5 + K37 * s_2q2_p_2q3_p_2q4_m_q5
+                + K37 * s_2q2_p_2q3_p_2q4_p_q5 + K36 * s_2q2_p_2q3_p_2q4_p_2q5);
+    let h1 = qd4
+        * (K12 * c_q3_p_q4 + K13 * c_2q2_p_q3_p_q4 + K14 * c_2q2_p_2q3_p_q4)
+        + qd3
+            * (K15 * s3 + K12 * c_q3_p_q4 + K16 * s_2q2_p_q3
+                + K13 * c_2q2_p_q3_p_q4 + K17 * s_2q2_p_2q3
+                + K18 * c_2q2_p_2q3_p_q4)
+        + qd2
+            * (K19 * s_2q2 + K20 * s_2q2_p_q3 + K21 * c_2q2_p_q3_p_q4
+                + K17 * s_2q2_p_2q3 + K18 * c_2q2_p_2q3_p_q4);
+    let h7 = qd1
+        * (-K19 * s_2q2 - K20 * s_2q2_p_q3 - K21 * c_2q2_p_q3_p_q4
+            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
+    let h13 = qd1
+        * (-K15 * s3 - K12 * c_q3_p_q4 - K16 * s_2q2_p_q3 - K13 * c_2q2_p_q3_p_q4
+            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
     let h4 = qd6 * (-K26 * s_q2_p_q3_p_q4_p_q5)
         + qd5
             * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
@@ -1717,98 +1747,6 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 + K14 * c_2q2_p_2q3_p_q4 + K29 * c_2q2_p_2q3_p_q4_p_q5
                 - K32 * s_2q2_p_2q3_p_2q4_m_q5 + K33 * s_2q2_p_2q3_p_2q4
                 + K32 * s_2q2_p_2q3_p_2q4_p_q5);
-    let h5 = qd5
-        * (-K34 * c_q2_m_q5 - K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
-            - K25 * c_q2_p_q3_p_q5 - K28 * s_q2_p_q3_p_q4_m_q5
-            - K24 * s_q2_p_q3_p_q4_p_q5)
-        + qd4
-            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
-                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
-                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd2
-            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
-                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd1
-            * (-K35 * s5 - K27 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
-                + K30 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_p_q5
-                + K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
-                + K29 * c_2q2_p_2q3_p_q4_m_q5 + K29 * c_2q2_p_2q3_p_q4_p_q5
-                - K36 * s_2q2_p_2q3_p_2q4_m_2q5 + K37 * s_2q2_p_2q3_p_2q4_m_q5
-                + K37 * s_2q2_p_2q3_p_2q4_p_q5 + K36 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h6 = qd5 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
-        + qd4 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
-        + qd3 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
-        + qd2 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
-    let h7 = qd1
-        * (-K19 * s_2q2 - K20 * s_2q2_p_q3 - K21 * c_2q2_p_q3_p_q4
-            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
-    let h8 = qd5 * (K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
-        + qd4
-            * (K18 * c4 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
-                + K34 * c_q3_p_q4_p_q5)
-        + qd3
-            * (K20 * s3 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
-                + K34 * c_q3_p_q4_p_q5);
-    let h9 = qd4 * (K18 * c4 + K38 * c_q3_p_q4)
-        + qd3 * (K20 * s3 + K38 * c_q3_p_q4)
-        + qd2 * (K20 * s3 + K38 * c_q3_p_q4);
-    let h10 = qd5
-        * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
-            + K34 * c_q3_p_q4_p_q5)
-        + qd4
-            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
-        + qd3
-            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
-        + qd2
-            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5);
-    let h11 = qd6 * (-K39 * s5)
-        + qd5
-            * (-YZ5R * s5 - K25 * c_q4_m_q5 + K25 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
-        + qd4
-            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
-        + qd3
-            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
-        + qd2
-            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
-        + qd1
-            * (-K34 * c_q2_m_q5 + K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
-                + K25 * c_q2_p_q3_p_q5 - K32 * s_q2_p_q3_p_q4_m_q5
-                - K22 * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5);
-    let h12 = qd5 * (-K39 * s5)
-        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
-    let h13 = qd1
-        * (-K15 * s3 - K12 * c_q3_p_q4 - K16 * s_2q2_p_q3 - K13 * c_2q2_p_q3_p_q4
-            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
-    let h14 = qd4 * K18 * c4 + qd2 * (-K20 * s3 - K38 * c_q3_p_q4);
-    let h15 = qd5 * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
-    let h16 = qd5 * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
-        + qd3 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
-        + qd2 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
-    let h17 = qd6 * (-K39 * s5)
-        + qd5 * (-YZ5R * s5 - K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd4 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd3 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd2 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd1
-            * (-K25 * c_q2_p_q3_m_q5 + K25 * c_q2_p_q3_p_q5
-                - K32 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4
-                + K32 * s_q2_p_q3_p_q4_p_q5);
-    let h18 = qd5 * (-K39 * s5)
-        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
     let h19 = qd6 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5)
         + qd5
             * (-K32 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4
@@ -1821,21 +1759,6 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K14 * c_2q2_p_2q3_p_q4 - K29 * c_2q2_p_2q3_p_q4_p_q5
                 + K32 * s_2q2_p_2q3_p_2q4_m_q5 - K33 * s_2q2_p_2q3_p_2q4
                 - K32 * s_2q2_p_2q3_p_2q4_p_q5);
-    let h20 = qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
-        + qd2
-            * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5);
-    let h21 = qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
-        + qd2 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5);
-    let h22 = qd5 * K40 * s_2q5;
-    let h23 = qd6 * (-K39 * s5) + qd5 * (-YZ5R * s5) + qd4 * K40 * s_2q5
-        + qd3 * K40 * s_2q5 + qd2 * K40 * s_2q5
-        + qd1
-            * (K27 * s_q2_p_q3_p_q4_m_2q5 - K32 * s_q2_p_q3_p_q4_m_q5
-                - K22 * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd5 * (-K39 * s5)
-        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
     let h25 = qd4
         * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
             + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
@@ -1856,6 +1779,54 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
                 - K29 * c_2q2_p_2q3_p_q4_m_q5 - K29 * c_2q2_p_2q3_p_q4_p_q5
                 - K37 * s_2q2_p_2q3_p_2q4_m_q5 - K37 * s_2q2_p_2q3_p_2q4_p_q5);
+    let h6 = qd5 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd4 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd3 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
+        + qd2 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
+    let h8 = qd5 * (K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
+        + qd4
+            * (K18 * c4 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5)
+        + qd3
+            * (K20 * s3 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
+                + K34 * c_q3_p_q4_p_q5);
+    let h9 = qd4 * (K18 * c4 + K38 * c_q3_p_q4)
+        + qd3 * (K20 * s3 + K38 * c_q3_p_q4)
+        + qd2 * (K20 * s3 + K38 * c_q3_p_q4);
+    let h14 = qd4 * K18 * c4 + qd2 * (-K20 * s3 - K38 * c_q3_p_q4);
+    let h10 = qd5
+        * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
+            + K34 * c_q3_p_q4_p_q5)
+        + qd4
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
+        + qd3
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
+        + qd2
+            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5);
+    let h20 = qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
+        + qd2
+            * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5);
+    let h11 = qd6 * (-K39 * s5)
+        + qd5
+            * (-YZ5R * s5 - K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                - K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
+        + qd4
+            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
+        + qd3
+            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
+        + qd2
+            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
+                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
+        + qd1
+            * (-K34 * c_q2_m_q5 + K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
+                + K25 * c_q2_p_q3_p_q5 - K32 * s_q2_p_q3_p_q4_m_q5
+                - K22 * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5);
     let h26 = qd4 * (-K40 * s_2q5)
         + qd3 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
         + qd2
@@ -1866,6 +1837,25 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K25 * c_q2_p_q3_p_q5 - K27 * s_q2_p_q3_p_q4_m_2q5
                 + K32 * s_q2_p_q3_p_q4_m_q5 + K22 * s_q2_p_q3_p_q4
                 - K32 * s_q2_p_q3_p_q4_p_q5 - K27 * s_q2_p_q3_p_q4_p_2q5);
+    let h12 = qd5 * (-K39 * s5)
+        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
+    let h15 = qd5 * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
+    let h16 = qd5 * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd3 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
+        + qd2 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
+    let h21 = qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
+        + qd2 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5);
+    let h17 = qd6 * (-K39 * s5)
+        + qd5 * (-YZ5R * s5 - K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd4 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd3 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd2 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
+        + qd1
+            * (-K25 * c_q2_p_q3_m_q5 + K25 * c_q2_p_q3_p_q5
+                - K32 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4
+                + K32 * s_q2_p_q3_p_q4_p_q5);
     let h27 = qd4 * (-K40 * s_2q5)
         + qd3 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
         + qd2 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
@@ -1874,12 +1864,22 @@ pub fn coriolis_matrix(q: &[f32; 6], qd: &[f32; 6]) -> [[f32; 6]; 6] {
                 - K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
                 + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
                 - K27 * s_q2_p_q3_p_q4_p_2q5);
+    let h18 = qd5 * (-K39 * s5)
+        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
+    let h22 = qd5 * K40 * s_2q5;
+    let h23 = qd6 * (-K39 * s5) + qd5 * (-YZ5R * s5) + qd4 * K40 * s_2q5
+        + qd3 * K40 * s_2q5 + qd2 * K40 * s_2q5
+        + qd1
+            * (K27 * s_q2_p_q3_p_q4_m_2q5 - K32 * s_q2_p_q3_p_q4_m_q5
+                - K22 * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5
+                + K27 * s_q2_p_q3_p_q4_p_2q5);
     let h28 = qd4 * (-K40 * s_2q5) + qd3 * (-K40 * s_2q5) + qd2 * (-K40 * s_2q5)
         + qd1
             * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
                 + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
                 - K27 * s_q2_p_q3_p_q4_p_2q5);
-    let h29 = qd6 * K41 * s_2q6;
+    let h24 = qd5 * (-K39 * s5)
+        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
     let h30 = qd4 * K39 * s5 + qd3 * K39 * s5 + qd2 * K39 * s5
         + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
     let h31 = qd5 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
