@@ -12,7 +12,10 @@ fn check_inward(what: &str, f32_box: &[[f32; 2]], f64_box: &[[f64; 2]]) {
     assert_eq!(f32_box.len(), f64_box.len());
     for (j, (r32, r)) in f32_box.iter().zip(f64_box).enumerate() {
         let (lo, hi) = (f64::from(r32[0]), f64::from(r32[1]));
-        assert!(lo >= r[0] && hi <= r[1], "{what}[{j}]: {r32:?} outside {r:?}");
+        assert!(
+            lo >= r[0] && hi <= r[1],
+            "{what}[{j}]: {r32:?} outside {r:?}"
+        );
         assert!(
             f64::from(r32[0].next_down()) < r[0] && f64::from(r32[1].next_up()) > r[1],
             "{what}[{j}]: {r32:?} is not the tightest inside {r:?}"
