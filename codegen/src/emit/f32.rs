@@ -163,6 +163,15 @@ pub(super) fn f32_module(
         } else {
             quote!()
         };
+        let box32 = super::f32_box::items(
+            state_box,
+            &m32,
+            &h32,
+            &t32,
+            &g32,
+            with_c.then_some(&c32[..]),
+            fr.is_modelled().then_some(&fr32[..]),
+        );
         let (mb, hb, tb) = (f64_matrix(&m32), f64_array(&h32), f64_array(&t32));
         Module {
             name: "f32",
@@ -178,6 +187,7 @@ pub(super) fn f32_module(
                 pub const TORQUE_ERROR_BOUND: [f64; super::DOF] = #tb;
                 #fb32_item
                 #fns
+                #box32
             },
         }
     }

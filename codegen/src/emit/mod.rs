@@ -25,6 +25,7 @@ pub(crate) mod constants;
 mod context;
 mod emitted;
 mod f32;
+mod f32_box;
 pub(crate) mod forms;
 mod forward;
 mod forward_bound;
