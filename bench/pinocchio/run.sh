@@ -7,6 +7,7 @@
 #   bench/pinocchio/run.sh                 everything: Pinocchio C++, the CasADi variant, dynsimp's criterion bench
 #   NO_CASADI=1 bench/pinocchio/run.sh     without the CasADi-generated variant
 #   NO_CRITERION=1 bench/pinocchio/run.sh  Pinocchio only (no `cargo bench`)
+#   CASADI_C_ONLY=1 bench/pinocchio/run.sh only writes build/pin_casadi.c (for bench/firmware)
 #
 # Other knobs (environment): ROBOT (robot file, default robots/kuka_kr500_2mt.toml),
 # RUST_NATIVE (RUSTFLAGS of the criterion build, default "-C target-cpu=native" like the C
@@ -35,6 +36,7 @@ EIGEN_SPEC="${EIGEN_SPEC:-cmeel-eigen==3.4.1}"
 CASADI_SPEC="${CASADI_SPEC:-casadi==3.8.2}"
 NO_CASADI="${NO_CASADI:-}"
 NO_CRITERION="${NO_CRITERION:-}"
+CASADI_C_ONLY="${CASADI_C_ONLY:-}"
 RUST_NATIVE="${RUST_NATIVE:--C target-cpu=native}"
 NATIVE_TARGET="${NATIVE_TARGET:-$ROOT/target/native}"
 
@@ -49,6 +51,7 @@ PIN_DEFS=(-DBOOST_MPL_LIMIT_LIST_SIZE=30 -DBOOST_MPL_LIMIT_VECTOR_SIZE=30
 
 say() { printf '\n== %s\n' "$*"; }
 die() { printf 'run.sh: %s\n' "$*" >&2; exit 1; }
+[[ -z "$CASADI_C_ONLY" || -z "$NO_CASADI" ]] || die "CASADI_C_ONLY and NO_CASADI exclude each other"
 
 # needs_build OUTPUT FLAGS INPUT...: true when OUTPUT is missing, older than an input, or was
 # built with other flags (recorded in OUTPUT.flags).
@@ -104,6 +107,7 @@ ROBOT_NAME="$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["rob
   --n "$STATES" --ncheck "$NCHECK" --dynsimp "$DYNSIMP"
 
 # --- 3. Pinocchio C++ ---------------------------------------------------------------------
+if [[ -z "$CASADI_C_ONLY" ]]; then
 say "Pinocchio C++ timing program ($CXX ${OPT[*]})"
 flags="$CXX -std=c++17 ${OPT[*]} ${PIN_DEFS[*]} ${INC[*]}"
 if needs_build "$BUILD/timing" "$flags" "$HERE/timing.cpp" "$HERE/model.hpp" "$HERE/timer.hpp"; then
@@ -118,6 +122,7 @@ fi
 "$BUILD/timing" "$BUILD/model.txt" "$BUILD/states.txt" "$BUILD/pin_check.json" "$NCHECK" "$SECONDS_PER_FN" \
   > "$BUILD/pin_timing.json"
 cat "$BUILD/pin_timing.json"
+fi
 
 # --- 4. optional: Pinocchio traced through CasADi, generated C ------------------------------
 rm -f "$BUILD/casadi_timing.json" "$BUILD/casadi_check.json" "$BUILD/casadi_ops.json"
@@ -148,6 +153,10 @@ if [[ -z "$NO_CASADI" ]]; then
   fi
   cp "$BUILD/pin_casadi.ops.json" "$BUILD/casadi_ops.json"
   cat "$BUILD/casadi_ops.json"
+  if [[ -n "$CASADI_C_ONLY" ]]; then
+    echo "CASADI_C_ONLY: $BUILD/pin_casadi.c written; stopping here"
+    exit 0
+  fi
   flags="$CC ${OPT[*]} / $CXX -std=c++17 ${OPT[*]}"
   if needs_build "$BUILD/timing_casadi" "$flags" "$BUILD/pin_casadi.c" "$BUILD/pin_casadi.h" \
        "$HERE/timing_casadi.cpp" "$HERE/timer.hpp"; then

@@ -1,0 +1,63 @@
+//! Measurement image: each generated function called once between the markers
+//! `dynsimp_measure_begin(id)` and `dynsimp_measure_end(id)`, ids 0, 1, 2, … in the order of
+//! the `case` lines it prints; then its outputs at a few states of the box, for the host to
+//! compare with the CasADi C. bench/firmware/count.py counts the instructions between the
+//! markers in QEMU's execution log.
+#![no_std]
+#![no_main]
+
+mod cases;
+mod out;
+mod rt;
+mod state;
+
+#[allow(clippy::all, dead_code, unused)]
+pub mod kr500 {
+    include!(concat!(env!("OUT_DIR"), "/kr500.rs"));
+}
+#[allow(clippy::all, dead_code, unused)]
+pub mod panda {
+    include!(concat!(env!("OUT_DIR"), "/panda.rs"));
+}
+#[allow(clippy::all, dead_code, unused)]
+pub mod kr500_budget_0_1 {
+    include!(concat!(env!("OUT_DIR"), "/kr500_budget_0_1.rs"));
+}
+#[allow(clippy::all, dead_code, unused)]
+pub mod kr500_budget_1 {
+    include!(concat!(env!("OUT_DIR"), "/kr500_budget_1.rs"));
+}
+#[allow(clippy::all, dead_code, unused)]
+pub mod kr500_budget_5 {
+    include!(concat!(env!("OUT_DIR"), "/kr500_budget_5.rs"));
+}
+#[allow(clippy::all, dead_code, unused)]
+pub mod kr500_unsimplified {
+    include!(concat!(env!("OUT_DIR"), "/kr500_unsimplified.rs"));
+}
+
+use core::sync::atomic::{AtomicU32, Ordering};
+
+static BEGIN: AtomicU32 = AtomicU32::new(0);
+static END: AtomicU32 = AtomicU32::new(0);
+
+/// Start of measurement `id`: the counter starts at this function's entry.
+#[no_mangle]
+#[inline(never)]
+pub extern "C" fn dynsimp_measure_begin(id: u32) {
+    BEGIN.store(id, Ordering::Relaxed);
+}
+
+/// End of measurement `id`: the counter stops at this function's entry.
+#[no_mangle]
+#[inline(never)]
+pub extern "C" fn dynsimp_measure_end(id: u32) {
+    // not the body of `dynsimp_measure_begin`, which the compiler would merge with this one
+    END.store(!id, Ordering::Relaxed);
+}
+
+#[no_mangle]
+extern "C" fn main() -> ! {
+    let ok = cases::run();
+    rt::exit(ok)
+}
