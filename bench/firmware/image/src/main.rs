@@ -36,24 +36,34 @@ pub mod kr500_unsimplified {
     include!(concat!(env!("OUT_DIR"), "/kr500_unsimplified.rs"));
 }
 
-use core::sync::atomic::{AtomicU32, Ordering};
+use core::sync::atomic::AtomicU32;
 
 static BEGIN: AtomicU32 = AtomicU32::new(0);
 static END: AtomicU32 = AtomicU32::new(0);
+
+// The markers must stay two functions at two addresses: the stores are volatile (not removed
+// as dead) and each body carries its own assembler comment (not merged as identical).
 
 /// Start of measurement `id`: the counter starts at this function's entry.
 #[no_mangle]
 #[inline(never)]
 pub extern "C" fn dynsimp_measure_begin(id: u32) {
-    BEGIN.store(id, Ordering::Relaxed);
+    // SAFETY: a plain store to our own static; the comment emits no instruction.
+    unsafe {
+        core::ptr::write_volatile(BEGIN.as_ptr(), id);
+        core::arch::asm!("@ dynsimp_measure_begin", options(nomem, nostack, preserves_flags));
+    }
 }
 
 /// End of measurement `id`: the counter stops at this function's entry.
 #[no_mangle]
 #[inline(never)]
 pub extern "C" fn dynsimp_measure_end(id: u32) {
-    // not the body of `dynsimp_measure_begin`, which the compiler would merge with this one
-    END.store(!id, Ordering::Relaxed);
+    // SAFETY: as above.
+    unsafe {
+        core::ptr::write_volatile(END.as_ptr(), id);
+        core::arch::asm!("@ dynsimp_measure_end", options(nomem, nostack, preserves_flags));
+    }
 }
 
 #[no_mangle]
