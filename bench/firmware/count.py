@@ -308,8 +308,14 @@ def call_targets(image, sym):
     return targets, indirect
 
 
-def static_costs(image, root):
-    """(flash bytes, stack bytes, reached symbol names, indirect call seen) from `root`."""
+# libm and the software floating point of the compiler's runtime (memcpy and memset stay in)
+LIBRARY = re.compile(r"^(libm::|compiler_builtins::float|compiler_builtins::int|__aeabi_(d[a-z0-9]*|f2d|i2d|ui2d|l2d|ul2d)$|"
+                     r"__(add|sub|mul|div)[sd]f3|__[a-z]+[sd]f2$|__kernel_|__ieee754_|(sin|cos|floor|fabs|scalbn)f?$)")
+
+
+def static_costs(image, root, skip_library=False):
+    """(flash bytes, stack bytes, reached symbol names, indirect call seen) from `root`;
+    with `skip_library`, the calls into libm and the compiler's runtime are not followed."""
     frames, graph, indirect = {}, {}, False
     todo, seen = [root], {root}
     while todo:
@@ -318,6 +324,9 @@ def static_costs(image, root):
         targets, ind = call_targets(image, sym)
         indirect |= ind
         graph[sym] = targets
+        if skip_library:
+            targets = {t for t in targets if not LIBRARY.search(t[2])}
+            graph[sym] = targets
         for t in targets:
             if t not in seen:
                 seen.add(t)
@@ -482,8 +491,11 @@ def main():
                  "symbol": root[2] if root else None}
         if root and root[2] not in result["static"]:
             flash, stack, reached, indirect = static_costs(image, root)
+            own_flash, own_stack, own, _ = static_costs(image, root, skip_library=True)
             result["static"][root[2]] = {
                 "flash": flash, "stack": stack, "reached": reached, "indirect_call": indirect,
+                "flash_without_library": own_flash, "stack_without_library": own_stack,
+                "reached_without_library": own,
                 "soft_double_linked": [r for r in reached if SOFT_DOUBLE.search(r)]}
         result["cases"].append(entry)
     Path(args.out).write_text(json.dumps(result, indent=1))

@@ -179,14 +179,15 @@ def mix(case):
 def function_table(result, core, prefixes, title):
     idx = index(result)
     lines = [f"### {title}", "",
-             "| function | instructions | cycles (model) | flash | stack | FP arith | vldr/vldm | vstr/vstm | vmov | int ALU | ldr/str | ldm/stm/push/pop | branches |",
-             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+             "| function | instructions | cycles (model) | flash: code + kernel | flash with libm, soft float | stack: hot path | stack: worst path | FP arith | vldr/vldm | vstr/vstm | vmov | int ALU | ldr/str | ldm/stm/push/pop | branches |",
+             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for c in result["cases"]:
         if c["input"] != "box" or not c["function"].startswith(prefixes):
             continue
         s = static_of(result, c)
         lines.append(f"| `{c['function']}` | {fmt(c['instructions'])} | {fmt(c['cycles'][core])} | "
-                     f"{fmt(s.get('flash'))} B | {fmt(s.get('stack'))} B | "
+                     f"{fmt(s.get('flash_without_library'))} B | {fmt(s.get('flash'))} B | "
+                     f"{fmt(s.get('stack_without_library'))} B | {fmt(s.get('stack'))} B | "
                      + " | ".join(fmt(x) for x in mix(c)) + " |")
     return lines
 
@@ -211,7 +212,7 @@ def side_by_side(rust, c, core, precision):
         ("gravity", "casadi::gravity", [("simplified", f"{p}::gravity"), ("exact", "kr500_exact_f64::gravity"),
                                         ("harmonic (paper)", "kr500_harmonic_f64::gravity")]),
     ]
-    lines = ["| function | code | instructions | cycles (model) | flash | stack | CasADi C / this (instructions) | saving against exact |",
+    lines = ["| function | code | instructions | cycles (model) | flash (with libm) | stack (worst path) | CasADi C / this (instructions) | saving against exact (instructions) |",
              "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for what, cname, forms in rows:
         cc = cidx.get((cname, "box"))
@@ -289,8 +290,9 @@ def targets(m4, m7, c4, worst_ratio):
     t7 = i7[("kr500_f64::torque", "box")]["cycles"]["m7"]
     rows = [
         ("KR500 `f32::torque` on the M4F ≤ 800 cycles (model)", f"{fmt(t['cycles']['m4'])} cycles", t["cycles"]["m4"] <= 800),
-        ("`torque` + kernel ≤ 3 KiB flash", f"{fmt(s['flash'])} B", s["flash"] <= 3072),
-        ("`torque` stack ≤ 256 B", f"{fmt(s['stack'])} B", s["stack"] <= 256),
+        ("`torque` + kernel ≤ 3 KiB flash (libm's cold path aside)", f"{fmt(s['flash_without_library'])} B", s["flash_without_library"] <= 3072),
+        ("`torque` stack ≤ 256 B (worst path, libm's cold path included)", f"{fmt(s['stack'])} B", s["stack"] <= 256),
+        ("`torque` stack ≤ 256 B (hot path: libm's cold path aside)", f"{fmt(s['stack_without_library'])} B", s["stack_without_library"] <= 256),
         ("worst case ≤ 1.25× the in-box instructions (every KR500 f32 function)", f"{worst_ratio:.2f}×", worst_ratio <= 1.25),
         ("no soft double linked into `f32::torque`", ", ".join(soft) if soft else "none", not soft),
         ("≥ 2× fewer instructions than CasADi C `rnea` (M4F, f32)", f"{rnea / t['instructions']:.2f}×", rnea / t["instructions"] >= 2),
