@@ -212,7 +212,7 @@ def side_by_side(rust, c, core, precision):
         ("gravity", "casadi::gravity", [("simplified", f"{p}::gravity"), ("exact", "kr500_exact_f64::gravity"),
                                         ("harmonic (paper)", "kr500_harmonic_f64::gravity")]),
     ]
-    lines = ["| function | code | instructions | cycles (model) | flash (with libm) | stack (worst path) | CasADi C / this (instructions) | saving against exact (instructions) |",
+    lines = ["| function | code | instructions | cycles (model) | flash (with libm) | stack (worst path) | CasADi C / this (instructions) | instructions / exact's (saving) |",
              "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
     for what, cname, forms in rows:
         cc = cidx.get((cname, "box"))
@@ -228,12 +228,12 @@ def side_by_side(rust, c, core, precision):
             r = idx.get((fname, "box"))
             if not r:
                 continue
-            if precision == "f32" and fname.endswith("_f64::" + fname.split("::")[1]) and "exact" in fname:
-                label += " (f64)"
             s = static_of(rust, r)
             ratio = f"{cc['instructions'] / r['instructions']:.2f}×" if cc else "—"
-            saving = (f"{100 * (1 - r['instructions'] / ex['instructions']):.0f} %"
-                      if ex and label not in ("exact",) and r is not ex else "")
+            saving = ""
+            if ex and r is not ex:
+                ratio_ex = r["instructions"] / ex["instructions"]
+                saving = f"{ratio_ex:.2f}× ({100 * (1 - ratio_ex):+.0f} %)"
             lines.append(f"| {what} | dynsimp {label} (`{fname}`) | {fmt(r['instructions'])} | {fmt(r['cycles'][core])} | "
                          f"{fmt(s.get('flash'))} B | {fmt(s.get('stack'))} B | {ratio} | {saving} |")
     return lines
