@@ -13,14 +13,18 @@ fn variants(robots: &Path) -> Vec<(&'static str, Builder)> {
     let kr500 = robots.join("kuka_kr500_2mt.toml");
     let panda = robots.join("franka_panda.toml");
     let base = |file: &Path| Builder::new(file).full_model(false).cargo_metadata(false);
-    let budget = |b: &str| base(&kr500).error_budget(b.parse::<dynsimp_codegen::ErrorBudget>().unwrap());
+    let budget =
+        |b: &str| base(&kr500).error_budget(b.parse::<dynsimp_codegen::ErrorBudget>().unwrap());
     vec![
         ("kr500", base(&kr500)),
         ("panda", base(&panda)),
         ("kr500_budget_0_1", budget("0.1%")),
         ("kr500_budget_1", budget("1%")),
         ("kr500_budget_5", budget("5%")),
-        ("kr500_unsimplified", base(&kr500).kt(0.0).kp(0.0).form(Form::Recursive)),
+        (
+            "kr500_unsimplified",
+            base(&kr500).kt(0.0).kp(0.0).form(Form::Recursive),
+        ),
     ]
 }
 
@@ -32,7 +36,10 @@ fn main() {
     println!("cargo:rerun-if-changed=../link.x");
     println!("cargo:rerun-if-changed=../start.S");
     println!("cargo:rerun-if-changed={}", robots.display());
-    println!("cargo:rustc-link-arg-bins=-T{}", manifest.join("../link.x").display());
+    println!(
+        "cargo:rustc-link-arg-bins=-T{}",
+        manifest.join("../link.x").display()
+    );
     let variants = variants(&robots);
     let results = dynsimp_codegen::parallel::map_in_order(&variants, |(_, b)| b.generate_code());
     for ((module, _), generated) in variants.iter().zip(results) {

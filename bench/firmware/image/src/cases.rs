@@ -121,7 +121,11 @@ impl Runner {
     fn measure<S, R>(&mut self, function: &str, input: &str, f: fn(&S) -> R, s: &S) -> R {
         let id = self.next;
         self.next += 1;
-        Line::new("case").number(id).word(function).word(input).end();
+        Line::new("case")
+            .number(id)
+            .word(function)
+            .word(input)
+            .end();
         let s = black_box(s);
         dynsimp_measure_begin(id);
         let r = f(s);
@@ -189,37 +193,73 @@ const SPECIAL_POSITIONS: [(&str, f32); 6] = [
 /// Runs every case; false if something could not be evaluated.
 pub fn run() -> bool {
     let mut r = Runner { next: 0 };
-    Line::new("image").word(if cfg!(feature = "m7") { "cortex-m7" } else { "cortex-m4f" }).end();
+    Line::new("image")
+        .word(if cfg!(feature = "m7") {
+            "cortex-m7"
+        } else {
+            "cortex-m4f"
+        })
+        .end();
     // the empty window: what the markers alone count
     r.measure("overhead", "none", |_: &()| (), &());
 
     let kr500: [State<f64, 6>; STATES] = core::array::from_fn(|k| {
         use crate::kr500 as m;
-        state::in_box(&m::BOX_POSITION, &m::BOX_VELOCITY, &m::BOX_ACCELERATION, m::exact::torque, k)
+        state::in_box(
+            &m::BOX_POSITION,
+            &m::BOX_VELOCITY,
+            &m::BOX_ACCELERATION,
+            m::exact::torque,
+            k,
+        )
     });
     let panda: [State<f64, 7>; STATES] = core::array::from_fn(|k| {
         use crate::panda as m;
-        state::in_box(&m::BOX_POSITION, &m::BOX_VELOCITY, &m::BOX_ACCELERATION, m::exact::torque, k)
+        state::in_box(
+            &m::BOX_POSITION,
+            &m::BOX_VELOCITY,
+            &m::BOX_ACCELERATION,
+            m::exact::torque,
+            k,
+        )
     });
     print_states("kr500", &kr500);
     print_states("panda", &panda);
     let kr500_32 = kr500.map(|s| state::single(&s));
     let panda_32 = panda.map(|s| state::single(&s));
 
-    print_bound("kr500_f32::torque", &crate::kr500::f32::TORQUE_ERROR_BOUND.map(|b| b as f64));
-    print_bound("kr500_f64::torque", &crate::kr500::TORQUE_ERROR_BOUND.map(|b| b as f64));
+    print_bound(
+        "kr500_f32::torque",
+        &crate::kr500::f32::TORQUE_ERROR_BOUND.map(|b| b as f64),
+    );
+    print_bound(
+        "kr500_f64::torque",
+        &crate::kr500::TORQUE_ERROR_BOUND.map(|b| b as f64),
+    );
     print_bound(
         "kr500_f32::mass_matrix",
         &crate::kr500::f32::MASS_MATRIX_ERROR_BOUND.map(|row| row.map(|b| b as f64)),
     );
-    print_bound("kr500_f32::h_vector", &crate::kr500::f32::H_VECTOR_ERROR_BOUND.map(|b| b as f64));
-    print_bound("kr500_f32::gravity", &crate::kr500::f32::GRAVITY_ERROR_BOUND.map(|b| b as f64));
+    print_bound(
+        "kr500_f32::h_vector",
+        &crate::kr500::f32::H_VECTOR_ERROR_BOUND.map(|b| b as f64),
+    );
+    print_bound(
+        "kr500_f32::gravity",
+        &crate::kr500::f32::GRAVITY_ERROR_BOUND.map(|b| b as f64),
+    );
     print_bound(
         "kr500_f64::mass_matrix",
         &crate::kr500::MASS_MATRIX_ERROR_BOUND.map(|row| row.map(|b| b as f64)),
     );
-    print_bound("kr500_f64::h_vector", &crate::kr500::H_VECTOR_ERROR_BOUND.map(|b| b as f64));
-    print_bound("kr500_f64::gravity", &crate::kr500::GRAVITY_ERROR_BOUND.map(|b| b as f64));
+    print_bound(
+        "kr500_f64::h_vector",
+        &crate::kr500::H_VECTOR_ERROR_BOUND.map(|b| b as f64),
+    );
+    print_bound(
+        "kr500_f64::gravity",
+        &crate::kr500::GRAVITY_ERROR_BOUND.map(|b| b as f64),
+    );
 
     evaluate!(r, &kr500_32, kr500_f32: torque, mass_matrix, h_vector, mass_matrix_and_h_vector,
         gravity, forward_dynamics, jacobian, computed_torque);
@@ -237,9 +277,19 @@ pub fn run() -> bool {
         r.measure("kr500_f32::torque", input, kr500_f32::torque, &s);
         r.measure("kr500_f32::mass_matrix", input, kr500_f32::mass_matrix, &s);
         r.measure("kr500_f32::h_vector", input, kr500_f32::h_vector, &s);
-        r.measure("kr500_f32::mass_matrix_and_h_vector", input, kr500_f32::mass_matrix_and_h_vector, &s);
+        r.measure(
+            "kr500_f32::mass_matrix_and_h_vector",
+            input,
+            kr500_f32::mass_matrix_and_h_vector,
+            &s,
+        );
         r.measure("kr500_f32::gravity", input, kr500_f32::gravity, &s);
-        r.measure("kr500_f32::forward_dynamics", input, kr500_f32::forward_dynamics, &s);
+        r.measure(
+            "kr500_f32::forward_dynamics",
+            input,
+            kr500_f32::forward_dynamics,
+            &s,
+        );
         r.measure("kr500_f32::jacobian", input, kr500_f32::jacobian, &s);
     }
 

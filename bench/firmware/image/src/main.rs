@@ -11,30 +11,26 @@ mod out;
 mod rt;
 mod state;
 
-#[allow(clippy::all, dead_code, unused)]
-pub mod kr500 {
-    include!(concat!(env!("OUT_DIR"), "/kr500.rs"));
+/// One generated model, `OUT_DIR/<name>.rs` (written by build.rs), as the module `name`.
+macro_rules! model {
+    ($($name:ident),+) => {
+        $(
+            #[allow(clippy::all, dead_code, unused)]
+            pub mod $name {
+                include!(concat!(env!("OUT_DIR"), "/", stringify!($name), ".rs"));
+            }
+        )+
+    };
 }
-#[allow(clippy::all, dead_code, unused)]
-pub mod panda {
-    include!(concat!(env!("OUT_DIR"), "/panda.rs"));
-}
-#[allow(clippy::all, dead_code, unused)]
-pub mod kr500_budget_0_1 {
-    include!(concat!(env!("OUT_DIR"), "/kr500_budget_0_1.rs"));
-}
-#[allow(clippy::all, dead_code, unused)]
-pub mod kr500_budget_1 {
-    include!(concat!(env!("OUT_DIR"), "/kr500_budget_1.rs"));
-}
-#[allow(clippy::all, dead_code, unused)]
-pub mod kr500_budget_5 {
-    include!(concat!(env!("OUT_DIR"), "/kr500_budget_5.rs"));
-}
-#[allow(clippy::all, dead_code, unused)]
-pub mod kr500_unsimplified {
-    include!(concat!(env!("OUT_DIR"), "/kr500_unsimplified.rs"));
-}
+
+model!(
+    kr500,
+    panda,
+    kr500_budget_0_1,
+    kr500_budget_1,
+    kr500_budget_5,
+    kr500_unsimplified
+);
 
 use core::sync::atomic::AtomicU32;
 
@@ -51,7 +47,10 @@ pub extern "C" fn dynsimp_measure_begin(id: u32) {
     // SAFETY: a plain store to our own static; the comment emits no instruction.
     unsafe {
         core::ptr::write_volatile(BEGIN.as_ptr(), id);
-        core::arch::asm!("@ dynsimp_measure_begin", options(nomem, nostack, preserves_flags));
+        core::arch::asm!(
+            "@ dynsimp_measure_begin",
+            options(nomem, nostack, preserves_flags)
+        );
     }
 }
 
@@ -62,7 +61,10 @@ pub extern "C" fn dynsimp_measure_end(id: u32) {
     // SAFETY: as above.
     unsafe {
         core::ptr::write_volatile(END.as_ptr(), id);
-        core::arch::asm!("@ dynsimp_measure_end", options(nomem, nostack, preserves_flags));
+        core::arch::asm!(
+            "@ dynsimp_measure_end",
+            options(nomem, nostack, preserves_flags)
+        );
     }
 }
 

@@ -14,7 +14,10 @@ pub struct Line {
 
 impl Line {
     pub fn new(tag: &str) -> Line {
-        let mut line = Line { buf: [0; LINE], len: 0 };
+        let mut line = Line {
+            buf: [0; LINE],
+            len: 0,
+        };
         line.text(tag);
         line
     }

@@ -25,7 +25,11 @@ pub fn write0(text: &[u8]) {
 
 /// Stops the emulator: status 0 when `ok`, else 1.
 pub fn exit(ok: bool) -> ! {
-    let reason = if ok { ADP_STOPPED_APPLICATION_EXIT } else { ADP_STOPPED_RUN_TIME_ERROR };
+    let reason = if ok {
+        ADP_STOPPED_APPLICATION_EXIT
+    } else {
+        ADP_STOPPED_RUN_TIME_ERROR
+    };
     semihosting(SYS_EXIT, reason);
     loop {}
 }

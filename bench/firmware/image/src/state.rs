@@ -46,7 +46,14 @@ pub fn in_box<const N: usize>(
         q_d[j] += 0.01 * (j + 1) as f64;
         qd_d[j] *= 0.9;
     }
-    State { q, qd, qdd, tau: torque(&q, &qd, &qdd), q_d, qd_d }
+    State {
+        q,
+        qd,
+        qdd,
+        tau: torque(&q, &qd, &qdd),
+        q_d,
+        qd_d,
+    }
 }
 
 /// Every position set to `x` (NaN, ±inf, a huge angle): the inputs of the worst case.
