@@ -191,6 +191,9 @@ const SPECIAL_POSITIONS: [(&str, f32); 6] = [
 ];
 
 /// Runs every case; false if something could not be evaluated.
+// `as f64` on the bounds: they are `f64` today, and the casts keep this working were an `f32`
+// module to give them as `f32`.
+#[allow(clippy::unnecessary_cast)]
 pub fn run() -> bool {
     let mut r = Runner { next: 0 };
     Line::new("image")

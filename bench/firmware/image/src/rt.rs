@@ -31,7 +31,9 @@ pub fn exit(ok: bool) -> ! {
         ADP_STOPPED_RUN_TIME_ERROR
     };
     semihosting(SYS_EXIT, reason);
-    loop {}
+    loop {
+        core::hint::spin_loop();
+    }
 }
 
 #[no_mangle]

@@ -29,12 +29,15 @@ fn draw<const N: usize>(range: &[[f64; 2]; N], k: usize, column: usize) -> [f64;
     x
 }
 
+/// A torque function of the exact model: `(q, qd, qdd) -> tau`.
+pub type Torque<const N: usize> = fn(&[f64; N], &[f64; N], &[f64; N]) -> [f64; N];
+
 /// State `k` of the box `(position, velocity, acceleration)`; `torque` is the exact model.
 pub fn in_box<const N: usize>(
     position: &[[f64; 2]; N],
     velocity: &[[f64; 2]; N],
     acceleration: &[[f64; 2]; N],
-    torque: fn(&[f64; N], &[f64; N], &[f64; N]) -> [f64; N],
+    torque: Torque<N>,
     k: usize,
 ) -> State<f64, N> {
     let q = draw(position, k, 0);
