@@ -8,14 +8,21 @@
 #[inline(never)]
 #[no_mangle]
 pub extern "C" fn dynsimp_measure_begin(id: u32) {
-    core::hint::black_box(id);
+    // a volatile store to a static of its own, so that the two markers keep distinct bodies
+    // and the linker cannot fold them into one address
+    // SAFETY: a plain store to a static that nothing else reads or writes concurrently
+    unsafe { core::ptr::write_volatile(core::ptr::addr_of_mut!(BEGIN), id) };
 }
+
+static mut BEGIN: u32 = 0;
+static mut END: u32 = 0;
 
 /// Called just after the function `id` returned (its results are already in memory).
 #[inline(never)]
 #[no_mangle]
 pub extern "C" fn dynsimp_measure_end(id: u32) {
-    core::hint::black_box(id);
+    // SAFETY: as in `dynsimp_measure_begin`
+    unsafe { core::ptr::write_volatile(core::ptr::addr_of_mut!(END), id) };
 }
 
 /// Evaluates `f` between the two markers. `black_box` on the way in and out keeps the

@@ -131,25 +131,13 @@ macro_rules! robot_report {
     };
 }
 
-/// The `f32` values widened to `f64` (exactly).
-#[cfg(feature = "f32")]
-fn widen<const N: usize>(x: &[f32; N]) -> [f64; N] {
-    x.map(f64::from)
-}
-
 #[cfg(feature = "f32")]
 mod single {
     use super::*;
     use crate::models::{kr500, panda};
 
-    // The `f32` module has no box test of its own yet: the top level's, on the widened
-    // state (software double-precision compares on an `f32`-only FPU, outside the models).
-    robot_report!(kr500, 0, kr500::f32, f32, kr500::DOF, |q, qd, qdd| {
-        kr500::in_box(&widen(q), &widen(qd), &widen(qdd))
-    });
-    robot_report!(panda, 1, panda::f32, f32, panda::DOF, |q, qd, qdd| {
-        panda::in_box(&widen(q), &widen(qd), &widen(qdd))
-    });
+    robot_report!(kr500, 0, kr500::f32, f32, kr500::DOF, kr500::f32::in_box);
+    robot_report!(panda, 1, panda::f32, f32, panda::DOF, panda::f32::in_box);
 }
 
 #[cfg(feature = "f64")]
