@@ -616,7 +616,7 @@ impl<'a> Builder<'a> {
     }
 
     fn finite(&self, field: &str, x: f64) -> Result<f64, RobotError> {
-        self.at(field, validate::finite(x))?;
+        self.at(field, limits::finite(x))?;
         Ok(x)
     }
 

@@ -69,9 +69,20 @@ impl Quantity {
     }
 }
 
+/// Neither NaN nor infinite.
+pub(super) fn finite(x: f64) -> Result<(), String> {
+    if x.is_nan() {
+        Err("value is NaN".to_string())
+    } else if x.is_infinite() {
+        Err(format!("value is infinite ({x})"))
+    } else {
+        Ok(())
+    }
+}
+
 /// `x` (SI) is finite and within the limit of `q`.
 pub(super) fn within(x: f64, q: Quantity) -> Result<(), String> {
-    super::validate::finite(x)?;
+    finite(x)?;
     let (max, unit) = q.limit();
     if x.abs() <= max {
         Ok(())

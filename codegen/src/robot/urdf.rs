@@ -549,7 +549,7 @@ impl<'d, 'input> Parser<'d, 'input> {
             .trim()
             .parse()
             .map_err(|_| self.err(node, field, &format!("{s:?} is not a number")))?;
-        self.at(node, field, validate::finite(x))?;
+        self.at(node, field, limits::finite(x))?;
         Ok(x)
     }
 

@@ -40,17 +40,6 @@ pub(super) fn module_name(s: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// Neither NaN nor infinite.
-pub(super) fn finite(x: f64) -> Result<(), String> {
-    if x.is_nan() {
-        Err("value is NaN".to_string())
-    } else if x.is_infinite() {
-        Err(format!("value is infinite ({x})"))
-    } else {
-        Ok(())
-    }
-}
-
 /// `lo <= hi`.
 pub(super) fn ordered_range(lo: f64, hi: f64) -> Result<(), String> {
     if lo <= hi {
