@@ -118,31 +118,6 @@ pub fn run(robots_dir: &Path, out_dir: &Path) -> Result<Vec<PathBuf>, String> {
     Ok(written)
 }
 
-/// The KR500 pruned to error budgets (fractions of each joint's largest |Γ_i| over the
-/// workspace), for the tests that check the budgets' bounds at a million states and for the
-/// benchmark: `dynsimp::budget_variants::kr500_<tag>`, written as `OUT_DIR/budget_<tag>.rs`.
-pub const BUDGET_VARIANTS: [(&str, &str); 3] = [("0_1pct", "0.1%"), ("1pct", "1%"), ("5pct", "5%")];
-
-pub fn budget_variants(out_dir: &Path) -> Result<(), String> {
-    let kr500 = Path::new("robots/kuka_kr500_2mt.toml");
-    let results = map_in_order(&BUDGET_VARIANTS, |(_, budget)| {
-        let b: dynsimp_codegen::emit::ErrorBudget = budget.parse()?;
-        Builder::new(kr500)
-            .cargo_metadata(false)
-            .full_model(false)
-            .single_precision(false)
-            .error_budget(b)
-            .generate_code()
-            .map_err(|e| e.to_string())
-    });
-    for ((tag, _), generated) in BUDGET_VARIANTS.iter().zip(results) {
-        let generated = generated?;
-        let path = out_dir.join(format!("budget_{tag}.rs"));
-        write_atomically(&path, generated.emitted.code.as_bytes()).map_err(|e| e.to_string())?;
-    }
-    Ok(())
-}
-
 fn main() {
     let robots_dir = Path::new("robots");
     println!("cargo:rerun-if-changed=build.rs");
@@ -156,7 +131,7 @@ fn main() {
         eprintln!("error: OUT_DIR is not set: this is cargo's build script of dynsimp");
         std::process::exit(1);
     };
-    if let Err(e) = run(robots_dir, &out_dir).and_then(|_| budget_variants(&out_dir)) {
+    if let Err(e) = run(robots_dir, &out_dir) {
         eprintln!("error: {e}");
         std::process::exit(1);
     }

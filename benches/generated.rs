@@ -18,7 +18,7 @@
 //! `RUSTFLAGS="-C target-cpu=native"` for the generated code's fused multiply-adds (as
 //! `bench/pinocchio/run.sh` does).
 
-#[path = "../tests/common/reference.rs"]
+#[path = "../codegen/tests/common/reference.rs"]
 mod reference;
 
 use std::hint::black_box;
@@ -255,7 +255,7 @@ fn kr500(c: &mut Criterion) {
         ));
     }));
     // the recursive form pruned to error budgets (fractions of each joint's largest |Γ_i|)
-    use dynsimp::budget_variants as b;
+    use dynsimp_budget_variants as b;
     cases.torque.push(case("budget_0.1%", |x| {
         black_box(b::kr500_0_1pct::torque(&x.q, &x.qd, &x.qdd));
     }));

@@ -4,7 +4,7 @@
 //! the per-round medians. Cases: `with_params` (the base parameters read at run time) against
 //! `exact` (the same recursive model with them baked in); `regressor`, the top-level `torque`
 //! (negligible parameters removed) and the `torque` pruned to error budgets of 0.1 %, 1 % and
-//! 5 % (`dynsimp::budget_variants`) against `exact::torque`; the top-level forward dynamics
+//! 5 % (`dynsimp_budget_variants`) against `exact::torque`; the top-level forward dynamics
 //! against the top-level `mass_matrix_and_h_vector` it calls (what the factorisation and the
 //! solves add), and the exact one against the exact `mass_matrix_and_h_vector`. The third
 //! argument is `q̈` for the torques and `τ` for forward dynamics (a state of the box either way:
@@ -99,19 +99,19 @@ fn main() {
         (
             "torque, budget 0.1 %",
             Box::new(|q, qd, qdd| {
-                black_box(dynsimp::budget_variants::kr500_0_1pct::torque(q, qd, qdd));
+                black_box(dynsimp_budget_variants::kr500_0_1pct::torque(q, qd, qdd));
             }),
         ),
         (
             "torque, budget 1 %",
             Box::new(|q, qd, qdd| {
-                black_box(dynsimp::budget_variants::kr500_1pct::torque(q, qd, qdd));
+                black_box(dynsimp_budget_variants::kr500_1pct::torque(q, qd, qdd));
             }),
         ),
         (
             "torque, budget 5 %",
             Box::new(|q, qd, qdd| {
-                black_box(dynsimp::budget_variants::kr500_5pct::torque(q, qd, qdd));
+                black_box(dynsimp_budget_variants::kr500_5pct::torque(q, qd, qdd));
             }),
         ),
         (

@@ -65,20 +65,3 @@
 #![no_std]
 
 include!(concat!(env!("OUT_DIR"), "/robots.rs"));
-
-/// The KR500 with its `torque` pruned to error budgets of 0.1 %, 1 % and 5 % of each joint's
-/// largest |Γ_i| over the workspace (see `Builder::error_budget`): what the budget tests and
-/// the benchmark compile.
-#[doc(hidden)]
-#[allow(clippy::all, dead_code)]
-pub mod budget_variants {
-    pub mod kr500_0_1pct {
-        include!(concat!(env!("OUT_DIR"), "/budget_0_1pct.rs"));
-    }
-    pub mod kr500_1pct {
-        include!(concat!(env!("OUT_DIR"), "/budget_1pct.rs"));
-    }
-    pub mod kr500_5pct {
-        include!(concat!(env!("OUT_DIR"), "/budget_5pct.rs"));
-    }
-}

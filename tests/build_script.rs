@@ -8,22 +8,15 @@
 #[path = "../build.rs"]
 #[allow(dead_code)]
 mod build_script;
+mod common;
 
-use std::path::{Path, PathBuf};
+use common::scratch;
+
+use std::path::Path;
 use std::process::Command;
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// An empty directory of its own under `CARGO_TARGET_TMPDIR`.
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("build_script")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn puma560() -> String {

@@ -31,7 +31,7 @@ const ANGLE_SETS: usize = 20_000;
 mod here {
     include!(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/tests/fma_build_state.rs"
+        "/tests/common/fma_state.rs"
     ));
 }
 
@@ -85,7 +85,7 @@ fn write_probe(name: &str, generated: &Path, kernel_check: bool) -> PathBuf {
         ),
     )
     .expect("probe Cargo.toml");
-    let state = root().join("tests/fma_build_state.rs");
+    let state = root().join("tests/common/fma_state.rs");
     let kernel = root().join("codegen/src/emit/sincos_kernel.rs");
     let (header, kernel_mod, kernel_lines) = if kernel_check {
         (

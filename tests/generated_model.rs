@@ -8,7 +8,6 @@
 //! - `torque` is `mass_matrix · q̈ + h_vector`, and `M` is symmetric;
 //! - `with_params` is the exact model, at the file's values and at others (`W χ`).
 
-#[path = "common/mod.rs"]
 mod common;
 
 use std::path::Path;

@@ -4,7 +4,6 @@
 //! regressor is `W` without the columns of the negligible parameters; the stacked forms fill
 //! exactly the blocks they say.
 
-#[path = "common/mod.rs"]
 mod common;
 
 use std::path::Path;

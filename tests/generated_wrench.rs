@@ -6,7 +6,6 @@
 //! (homogeneous matrices), differentiated by five-point central differences, for `J`; its
 //! Newton–Euler plus friction for the torques of a simulated measurement.
 
-#[path = "common/mod.rs"]
 mod common;
 
 use std::path::Path;

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """By hand: dynsimp's frozen-joint import against Pinocchio's reduced model of the same URDF.
 
-    bench/pinocchio/.venv/bin/python bench/pinocchio/reduced.py [tests/data/two_arms_gripper.toml]
+    bench/pinocchio/.venv/bin/python bench/pinocchio/reduced.py [codegen/tests/data/two_arms_gripper.toml]
 
 (the virtual environment is the one run.sh sets up, with the `pin` package). Reads the robot
 TOML's [urdf] file, freeze and lock (angle_unit "rad", length_unit "m"), locks the same
@@ -40,7 +40,7 @@ def pinocchio_urdf(urdf):
 
 def main():
     robot_toml = sys.argv[1] if len(sys.argv) > 1 else os.path.join(
-        ROOT, "tests", "data", "two_arms_gripper.toml")
+        ROOT, "codegen", "tests", "data", "two_arms_gripper.toml")
     with open(robot_toml, "rb") as f:
         spec = tomllib.load(f)
     assert spec["angle_unit"] == "rad" and spec["length_unit"] == "m", "SI files only"

@@ -16,14 +16,16 @@
 use std::path::Path;
 
 use dynsimp_codegen::emit::regressor::{Column, ExactTorque, Regressor};
-use dynsimp_codegen::identify::excitation::{exciting_motion, ExcitationOptions};
-use dynsimp_codegen::identify::{identify, simulate, FilterOptions, Identification, Noise};
 use dynsimp_codegen::params::BaseModel;
 use dynsimp_codegen::pipeline;
 use dynsimp_codegen::robot::Robot;
-use dynsimp_codegen::trajectory::{Synthesis, Trajectory};
+use dynsimp_codegen::test_support::identify::{exciting_motion, ExcitationOptions};
+use dynsimp_codegen::test_support::identify::{
+    identify, simulate, FilterOptions, Identification, Noise,
+};
+use dynsimp_codegen::test_support::trajectory::{Synthesis, Trajectory};
 
-#[path = "../tests/support/kr500_friction.rs"]
+#[path = "../tests/common/kr500_friction.rs"]
 mod kr500_friction;
 use kr500_friction::kr500_with_friction;
 

@@ -9,6 +9,7 @@ use crate::symbolic::TooManyVariables;
 
 /// Anything that can go wrong between a robot file and the tool's output.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// The robot description is invalid (file, field, reason).
     #[error(transparent)]

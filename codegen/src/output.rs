@@ -17,7 +17,7 @@ use std::sync::Arc;
 use crate::error::Error;
 
 /// What every temporary name ends with (followed by the process id).
-pub const TEMP_SUFFIX: &str = ".dynsimp-tmp";
+pub(crate) const TEMP_SUFFIX: &str = ".dynsimp-tmp";
 
 /// Writes `bytes` to `path` atomically.
 pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), Error> {
@@ -115,7 +115,8 @@ pub fn write_files(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error>
 
 /// Replaces the directory `dir` by one holding exactly `files`: staged in a temporary
 /// directory beside it, then swapped in (the old one renamed away and removed).
-pub fn replace_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
+#[cfg(feature = "cli")]
+pub(crate) fn replace_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
     let tmp = temp_name(dir);
     let mut staged = Staged::default();
     staged.dirs.push(tmp.clone());

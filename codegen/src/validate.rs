@@ -613,17 +613,27 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<bool> {
         .collect()
 }
 
-/// Simplifies `base` over `state_box` for every `(k_t, k_p)` of `options`, measures each
-/// along `traj` against the full values `full`, and marks the Pareto front. The pairs run in
+/// What every point of a sweep is simplified and measured with.
+pub struct SweepInput<'a> {
+    /// The robot.
+    pub robot: &'a Robot,
+    /// Its model in base parameters.
+    pub base: &'a BaseModel,
+    /// The box the model is simplified over.
+    pub state_box: &'a StateBox,
+    /// The box's name (`workspace`, …).
+    pub box_name: &'a str,
+    /// The motion the errors are measured along.
+    pub traj: &'a Trajectory,
+    /// The full model's values along `traj`.
+    pub full: &'a FullValues,
+}
+
+/// Simplifies the base model over the box for every `(k_t, k_p)` of `options`, measures each
+/// along the motion against the full values, and marks the Pareto front. The pairs run in
 /// parallel on the available cores; `progress` is called with `(done, total)` after each.
-#[allow(clippy::too_many_arguments)]
 pub fn sweep(
-    robot: &Robot,
-    base: &BaseModel,
-    state_box: &StateBox,
-    box_name: &str,
-    traj: &Trajectory,
-    full: &FullValues,
+    input: &SweepInput,
     options: &SweepOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Sweep {
@@ -636,9 +646,7 @@ pub fn sweep(
     let total = pairs.len();
     let done = AtomicUsize::new(0);
     let mut points = crate::parallel::map_in_order(&pairs, |&(kt, kp)| {
-        let point = sweep_point(
-            robot, base, state_box, box_name, traj, full, options, kt, kp,
-        );
+        let point = sweep_point(input, options, kt, kp);
         progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
         point
     });
@@ -655,18 +663,15 @@ pub fn sweep(
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn sweep_point(
-    robot: &Robot,
-    base: &BaseModel,
-    state_box: &StateBox,
-    box_name: &str,
-    traj: &Trajectory,
-    full: &FullValues,
-    options: &SweepOptions,
-    kt: f64,
-    kp: f64,
-) -> SweepPoint {
+fn sweep_point(input: &SweepInput, options: &SweepOptions, kt: f64, kp: f64) -> SweepPoint {
+    let SweepInput {
+        robot,
+        base,
+        state_box,
+        box_name,
+        traj,
+        full,
+    } = *input;
     let th = Thresholds {
         kt,
         kp,

@@ -1,10 +1,10 @@
 //! The `dynsimp` binary: `model` (text, `--component`, `--json`), `eval`, and its errors.
 
-mod support;
+mod common;
 
 use std::path::PathBuf;
 
-use support::*;
+use common::*;
 
 use dynsimp_codegen::params::BaseModel;
 use dynsimp_codegen::pipeline::load_base_model;

@@ -2,6 +2,9 @@
 //! (`[friction]`, `[base_parameters]`, a URDF's `<dynamics>`), carried as base parameters,
 //! simplified with guaranteed bounds, and its errors named.
 
+mod common;
+use common::scratch;
+
 use std::path::{Path, PathBuf};
 
 use dynsimp_codegen::interval::Interval;
@@ -158,13 +161,6 @@ fn friction_table_errors_name_field_and_reason() {
     assert_eq!(ok.friction[0].viscous, 0.0);
 }
 
-/// A scratch folder for URDF files.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dynsimp-friction-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 #[test]
 fn urdf_dynamics_is_read_and_the_robot_file_overrides_it() {
     let urdf = std::fs::read_to_string(robot_file("ur5.urdf")).unwrap();
@@ -208,7 +204,6 @@ fn urdf_dynamics_is_read_and_the_robot_file_overrides_it() {
         e.field.contains("shoulder_pan_joint") && e.field.contains("dynamics.damping"),
         "{e}"
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

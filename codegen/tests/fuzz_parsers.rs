@@ -5,12 +5,12 @@
 //! `DYNSIMP_FUZZ_CASES=20000 cargo test --release -p dynsimp-codegen --test fuzz_parsers -- --ignored --nocapture`
 //! (`DYNSIMP_FUZZ_SEED` picks another seed).
 
-mod support;
+mod common;
 
+use common::*;
 use dynsimp_codegen::robot::{parse_str, Robot};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
-use support::*;
 
 /// Tokens of the three formats, spliced into valid inputs.
 const TOKENS: &[&str] = &[

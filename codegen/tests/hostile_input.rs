@@ -1,11 +1,11 @@
 //! Inputs that used to crash, hang or fool the generator (issue 18), each with the exit
 //! code, the message and the absence of output files it must give now.
 
-mod support;
+mod common;
 
 use std::path::Path;
 
-use support::*;
+use common::*;
 
 /// A two-joint robot whose mass, length and velocity limit are given (in the file's units:
 /// kg, m, deg/s); everything else is ordinary.

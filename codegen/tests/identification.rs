@@ -8,22 +8,24 @@
 //! - the reduced set (negligible parameters left out) identifies the kept ones;
 //! - `dynsimp identify` on bad files: each class of error, and nothing written.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use dynsimp_codegen::emit::regressor::{ExactTorque, Regressor};
-use dynsimp_codegen::identify::excitation::{exciting_motion, ExcitationOptions};
-use dynsimp_codegen::identify::{identify, simulate, FilterOptions, Identification, Noise};
 use dynsimp_codegen::params::BaseModel;
 use dynsimp_codegen::pipeline;
 use dynsimp_codegen::robot::Robot;
-use dynsimp_codegen::trajectory::{Synthesis, Trajectory};
+use dynsimp_codegen::test_support::identify::{exciting_motion, ExcitationOptions};
+use dynsimp_codegen::test_support::identify::{
+    identify, simulate, FilterOptions, Identification, Noise,
+};
+use dynsimp_codegen::test_support::trajectory::{Synthesis, Trajectory};
 
 const KR500: &str = "../robots/kuka_kr500_2mt.toml";
 
-#[path = "support/kr500_friction.rs"]
-mod kr500_friction;
-use kr500_friction::kr500_with_friction;
+mod common;
+use common::kr500_friction::kr500_with_friction;
+use common::scratch;
 
 /// The exciting motion of the workspace that `dynsimp trajectory --exciting` gives (default
 /// optimiser settings, seed 2014), sampled at 1.2 ms for `duration` seconds.
@@ -182,12 +184,6 @@ fn reduced_set_fits_as_well_as_its_true_values() {
 
 fn dynsimp() -> Command {
     Command::new(env!("CARGO_BIN_EXE_dynsimp"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("dynsimp-identify-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("scratch folder");
-    dir
 }
 
 /// Each class of bad measurements file gives its error, names the place, and writes nothing.

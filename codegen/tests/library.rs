@@ -7,8 +7,8 @@ use std::process::Command;
 use dynsimp_codegen::pipeline::Options;
 use dynsimp_codegen::{Builder, Error};
 
-mod support;
-use support::scratch;
+mod common;
+use common::scratch;
 
 const PUMA: &str = "../robots/puma560.toml";
 

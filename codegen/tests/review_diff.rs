@@ -9,8 +9,8 @@ use dynsimp_codegen::{Builder, Options};
 
 const KR500: &str = "../robots/kuka_kr500_2mt.toml";
 
-mod support;
-use support::scratch;
+mod common;
+use common::scratch;
 
 fn files(robot: &Path) -> Files {
     Builder::new(robot)

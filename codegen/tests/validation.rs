@@ -1,16 +1,19 @@
 //! Section IV as a feature: trajectories (CSV and synthesized), RMS errors along them, and
 //! the `report` and `trajectory` commands.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::scratch;
+
+use std::path::Path;
 use std::process::Command;
 
 use dynsimp_codegen::pipeline::load_base_model;
 use dynsimp_codegen::robot::{Range, StateBox};
 use dynsimp_codegen::simplify::{simplify, Thresholds};
-use dynsimp_codegen::trajectory::{
+use dynsimp_codegen::test_support::trajectory::{
     format_f64, header, synthesize, validation_box, FourierMotion, Synthesis, Trajectory,
 };
-use dynsimp_codegen::validate::{
+use dynsimp_codegen::test_support::validate::{
     eval_forms, global_errors, pareto_front, rms_error_percent, validate, ErrorSums, Evaluation,
     Series,
 };
@@ -20,13 +23,6 @@ const KR500: &str = "../robots/kuka_kr500_2mt.toml";
 
 fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * (1.0 + a.abs().max(b.abs()))
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("dynsimp-validation-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 // ---- RMS errors on hand-made series -------------------------------------------------------
@@ -128,7 +124,7 @@ fn csv_written_and_read_back_is_bit_identical() {
     traj.qd[2][0] = -0.0;
     traj.qdd[3][5] = 123456789012345680000.0;
     traj.q[4][0] = 5e-324;
-    let dir = temp_dir("csv");
+    let dir = scratch("csv");
     let path = dir.join("traj.csv");
     traj.write_csv(&path).unwrap();
     let back = Trajectory::read_csv(&path, Some(6)).unwrap();
@@ -146,7 +142,6 @@ fn csv_written_and_read_back_is_bit_identical() {
         .starts_with(&format!("{}\n", header(6))));
     assert_eq!(format_f64(0.1), "0.1");
     assert_eq!(format_f64(1e-300), "1e-300");
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// The message of parsing `text` as `bad.csv` for a 2-joint robot.
@@ -489,7 +484,7 @@ fn run(args: &[&str]) -> (i32, String, String) {
 
 #[test]
 fn report_runs_end_to_end_and_agrees_with_the_library() {
-    let dir = temp_dir("report");
+    let dir = scratch("report");
     let out = dir.join("report");
     let (code, stdout, stderr) = run(&["report", KR500, "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
@@ -672,7 +667,7 @@ fn report_runs_end_to_end_and_agrees_with_the_library() {
         md.contains("| form | recursive | recursive | recursive |"),
         "at a glance: the top level's form"
     );
-    let p = dynsimp_codegen::report::markdown::percent;
+    let p = dynsimp_codegen::test_support::report::percent;
     assert!(
         md.contains(&format!(
             "Global: **M {} %, H {} %, Γ {} %**",
@@ -698,12 +693,11 @@ fn report_runs_end_to_end_and_agrees_with_the_library() {
     ] {
         assert!(md.contains(section), "report.md lacks {section}");
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn report_reads_a_trajectory_and_trajectory_writes_one() {
-    let dir = temp_dir("traj");
+    let dir = scratch("traj");
     let csv = dir.join("motion.csv");
     let (code, _, stderr) = run(&[
         "trajectory",
@@ -802,5 +796,4 @@ fn report_reads_a_trajectory_and_trajectory_writes_one() {
     let (code, _, stderr) = run(&["trajectory", KR500, "--box", "nope"]);
     assert_eq!(code, 1);
     assert!(stderr.contains("no box named `nope`"), "{stderr}");
-    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -6,16 +6,16 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use dynsimp_codegen::emit::regressor::Regressor;
-use dynsimp_codegen::emit::ToolJacobian;
-use dynsimp_codegen::model::{christoffel, Evaluator};
-use dynsimp_codegen::params::BaseModel;
-use dynsimp_codegen::pipeline::load_base_model;
-use dynsimp_codegen::report::eq1::solve_spd;
-use dynsimp_codegen::symbolic::Compiled;
-use dynsimp_codegen::Error;
+use crate::emit::regressor::Regressor;
+use crate::emit::ToolJacobian;
+use crate::model::{christoffel, Evaluator};
+use crate::params::BaseModel;
+use crate::pipeline::load_base_model;
+use crate::report::eq1::solve_spd;
+use crate::symbolic::Compiled;
+use crate::Error;
 
-use dynsimp_codegen::robot::{read_text, MAX_DATA_BYTES};
+use crate::robot::{read_text, MAX_DATA_BYTES};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {

@@ -4,8 +4,8 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use dynsimp_codegen::report::explain::explain;
-use dynsimp_codegen::Error;
+use crate::report::explain::explain;
+use crate::Error;
 
 use super::thresholds::{run_simplification, BoxArgs, ThresholdArgs};
 use super::{emit, emit_json};

@@ -7,11 +7,11 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use dynsimp_codegen::emit::Form;
-use dynsimp_codegen::output::write_files;
-use dynsimp_codegen::parallel::map_in_order;
-use dynsimp_codegen::pipeline::{generate, Options};
-use dynsimp_codegen::Error;
+use crate::emit::Form;
+use crate::output::write_files;
+use crate::parallel::map_in_order;
+use crate::pipeline::{generate, Options};
+use crate::Error;
 
 use super::emit;
 use super::thresholds::{BoxArgs, BudgetArgs, ThresholdArgs};
@@ -36,7 +36,7 @@ pub struct Args {
     #[arg(long, default_value_t = Options::default().form)]
     pub form: Form,
     /// Do not emit the full harmonic model (`mod full`; by default it is emitted unless it
-    /// has more than dynsimp_codegen::pipeline::FULL_MODEL_TERM_LIMIT terms).
+    /// has more than crate::pipeline::FULL_MODEL_TERM_LIMIT terms).
     #[arg(long)]
     pub no_full: bool,
     /// Do not emit the single-precision functions (`mod f32`).
@@ -66,7 +66,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let results = map_in_order(&args.robots, |robot| {
         generate(robot, &options, ["--kt", "--kp"])
     });
-    let mut modules: Vec<(PathBuf, String, dynsimp_codegen::emit::Files)> = Vec::new();
+    let mut modules: Vec<(PathBuf, String, crate::emit::Files)> = Vec::new();
     for (robot, generated) in args.robots.iter().zip(results) {
         let generated = generated?;
         super::print_warnings(robot, &generated.notes);
@@ -142,7 +142,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
             .collect();
         write_files(&args.out_dir, &bytes)?;
         for p in &leftovers {
-            std::fs::remove_file(p).map_err(|e| dynsimp_codegen::Error::write(p, e))?;
+            std::fs::remove_file(p).map_err(|e| crate::Error::write(p, e))?;
             report.push_str(&format!("removed {}\n", p.display()));
         }
         for (_, name, f) in &modules {

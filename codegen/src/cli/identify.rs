@@ -1,16 +1,16 @@
 //! `dynsimp identify ROBOT --data FILE.csv [--reduced] [--json] [--out ROBOT_ID.toml]`:
 //! the base and friction parameters from measured positions and torques, by IDIM-WLS
-//! (`dynsimp_codegen::identify`), and optionally the robot file with the identified values.
+//! (`crate::identify`), and optionally the robot file with the identified values.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use dynsimp_codegen::emit::regressor::Regressor;
-use dynsimp_codegen::identify::robot_file::identified_robot_file;
-use dynsimp_codegen::identify::{identify, FilterOptions, Identification, Measurements};
-use dynsimp_codegen::robot::InputFile;
-use dynsimp_codegen::trajectory::format_f64;
-use dynsimp_codegen::{output, pipeline, Error};
+use crate::emit::regressor::Regressor;
+use crate::identify::robot_file::identified_robot_file;
+use crate::identify::{identify, FilterOptions, Identification, Measurements};
+use crate::robot::InputFile;
+use crate::trajectory::format_f64;
+use crate::{output, pipeline, Error};
 
 use super::thresholds::{BoxArgs, ThresholdArgs};
 use super::{emit, emit_json};

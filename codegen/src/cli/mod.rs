@@ -20,8 +20,8 @@ mod trajectory;
 use std::io::Write;
 use std::process::ExitCode;
 
+use crate::Error;
 use clap::{Parser, Subcommand};
-use dynsimp_codegen::Error;
 
 /// Symbolic dynamic models of serial robots, simplified by interval analysis.
 #[derive(Debug, Parser)]
@@ -128,9 +128,9 @@ fn stdout_open() -> Result<(), Error> {
 
 /// Prints a robot's plausibility warnings on standard error (a closed standard error is no
 /// reason to fail).
-pub fn print_warnings(file: &std::path::Path, notes: &[dynsimp_codegen::robot::Note]) {
+pub fn print_warnings(file: &std::path::Path, notes: &[crate::robot::Note]) {
     for n in notes {
-        if n.kind == dynsimp_codegen::robot::NoteKind::Warning {
+        if n.kind == crate::robot::NoteKind::Warning {
             let _ = writeln!(
                 std::io::stderr(),
                 "warning: {}: {}: {}",

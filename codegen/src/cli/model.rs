@@ -4,12 +4,12 @@ use std::fmt::Write as _;
 use std::io::Write;
 use std::path::PathBuf;
 
-use dynsimp_codegen::model::standard;
-use dynsimp_codegen::params::{BaseModel, BaseParameter};
-use dynsimp_codegen::pipeline::load_base_model;
-use dynsimp_codegen::robot::{Inertials, Robot};
-use dynsimp_codegen::symbolic::{Coef, ParamId, Poly};
-use dynsimp_codegen::Error;
+use crate::model::standard;
+use crate::params::{BaseModel, BaseParameter};
+use crate::pipeline::load_base_model;
+use crate::robot::{Inertials, Robot};
+use crate::symbolic::{Coef, ParamId, Poly};
+use crate::Error;
 use serde::ser::{Serialize, SerializeMap, Serializer};
 
 use super::{emit, emit_json};
@@ -360,7 +360,7 @@ struct ModelJson {
     joints: Vec<JointJson>,
     gravity: [f64; 3],
     /// Values the loader changed (snapped quarter turns, URDF defaults) and warnings.
-    notes: Vec<dynsimp_codegen::robot::Note>,
+    notes: Vec<crate::robot::Note>,
     #[serde(skip_serializing_if = "Option::is_none")]
     standard_parameters: Option<Ordered>,
     base_parameters: Ordered,

@@ -6,22 +6,22 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use dynsimp_codegen::emit::{emit_with_budget as emit_module, EmitOptions};
-use dynsimp_codegen::report::budget_sweep::{budget_sweep, DEFAULT_BUDGETS};
-use dynsimp_codegen::report::eq1::validate_eq1;
-use dynsimp_codegen::report::forms::{top_level_evaluation, validate_forms};
-use dynsimp_codegen::report::markdown::{paper_figures, PlotLink, Report, TrajectoryInfo};
-use dynsimp_codegen::report::plots::{
-    budget_tradeoff_svg, components_svg, pct, tradeoff_svg, Layout,
+use crate::emit::{emit_with_budget as emit_module, EmitOptions};
+use crate::report::budget_sweep::{budget_sweep, BudgetSweep, DEFAULT_BUDGETS};
+use crate::report::eq1::validate_eq1;
+use crate::report::forms::{top_level_evaluation, validate_forms};
+use crate::report::markdown::{paper_figures, PlotLink, Report, TrajectoryInfo};
+use crate::report::plots::{budget_tradeoff_svg, components_svg, pct, tradeoff_svg, Layout};
+use crate::report::summary::summary;
+use crate::robot::{JointKind, Robot, StateBox};
+use crate::trajectory::{describe, synthesize, validation_box, Synthesis, Trajectory};
+use crate::validate::{
+    evaluate_with, sweep, Evaluation, FullValues, Sweep, SweepInput, SweepOptions, Validation,
 };
-use dynsimp_codegen::report::summary::summary;
-use dynsimp_codegen::robot::JointKind;
-use dynsimp_codegen::trajectory::{describe, synthesize, validation_box, Trajectory};
-use dynsimp_codegen::validate::{evaluate_with, sweep, FullValues, SweepOptions, Validation};
-use dynsimp_codegen::Error;
+use crate::Error;
 
 use super::emit;
-use dynsimp_codegen::output::replace_dir;
+use crate::output::replace_dir;
 
 use super::simplify::check_budget;
 use super::thresholds::{
@@ -122,35 +122,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     // the box travels with the simplification
     let (box_name, state_box) = (s.box_name.clone(), &s.state_box);
 
-    let (traj, info) = match &args.trajectory {
-        Some(path) => {
-            progress(start, &format!("reading {}", path.display()));
-            let traj = Trajectory::read_csv(path, Some(robot.dof()))?;
-            let info = TrajectoryInfo {
-                description: format!("read from `{}`", path.display()),
-                file: Some(path.display().to_string()),
-                box_label: None,
-                samples: traj.len(),
-                duration: traj.duration(),
-                sample_period: mean_period(&traj),
-            };
-            (traj, info)
-        }
-        None => {
-            let (label, b) = validation_box(&robot, state_box, &box_name);
-            progress(start, &format!("synthesizing a motion inside {label}"));
-            let traj = synthesize(&b, &spec, &robot.source, &label)?;
-            let info = TrajectoryInfo {
-                description: describe(&spec, &label, traj.len()),
-                file: None,
-                box_label: Some(label),
-                samples: traj.len(),
-                duration: traj.duration(),
-                sample_period: mean_period(&traj),
-            };
-            (traj, info)
-        }
-    };
+    let (traj, info) = motion(args, &robot, state_box, &box_name, &spec, start)?;
 
     progress(
         start,
@@ -215,25 +187,129 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         let tick = |done: usize, total: usize| {
             progress(start, &format!("  sweep {done}/{total}"));
         };
-        Some(sweep(
-            &robot, &base, state_box, &box_name, &traj, &full, &options, &tick,
-        ))
+        let input = SweepInput {
+            robot: &robot,
+            base: &base,
+            state_box,
+            box_name: &box_name,
+            traj: &traj,
+            full: &full,
+        };
+        Some(sweep(&input, &options, &tick))
     };
 
     progress(start, "plotting");
+    let (mut files, plots) = plot_files(
+        &robot,
+        &traj,
+        [&top, &evaluation],
+        budgets.as_ref(),
+        sweep_result.as_ref(),
+        (args.thresholds.kt, args.thresholds.kp),
+    )?;
+
+    let report = Report {
+        robot: robot.name.clone(),
+        split: args.boxes.split.to_string(),
+        command: Some(command_line(args)),
+        summary: summary(&robot.name, &base, &s),
+        trajectory: info,
+        validation,
+        sweep: sweep_result,
+        plots,
+        paper: paper_figures(&robot.name, robot.dof()),
+        forms,
+        eq1: Some(eq1),
+        budget_sweep: budgets,
+    };
+    let json = serde_json::to_string_pretty(&report)
+        .map_err(|e| Error::Output(std::io::Error::other(e)))?;
+    files.push(("report.json".to_string(), json + "\n"));
+    files.push(("report.md".to_string(), report.markdown()));
+
+    progress(start, &format!("writing {}", args.out.display()));
+    // the whole directory or nothing: a reader never finds a report without its plots, or
+    // the plots of another run
+    let files: Vec<(String, Vec<u8>)> = files
+        .into_iter()
+        .map(|(n, t)| (n, t.into_bytes()))
+        .collect();
+    check_report_dir(&args.out)?;
+    replace_dir(&args.out, &files)?;
+    progress(start, "done");
+
+    let text = summary_text(args, &report, &box_name, &files);
+    emit(out, &text)
+}
+
+/// The motion the report validates along: the `--trajectory` file, or one synthesized inside
+/// the validation box; with its description for the report.
+fn motion(
+    args: &Args,
+    robot: &Robot,
+    state_box: &StateBox,
+    box_name: &str,
+    spec: &Synthesis,
+    start: Instant,
+) -> Result<(Trajectory, TrajectoryInfo), Error> {
+    Ok(match &args.trajectory {
+        Some(path) => {
+            progress(start, &format!("reading {}", path.display()));
+            let traj = Trajectory::read_csv(path, Some(robot.dof()))?;
+            let info = TrajectoryInfo {
+                description: format!("read from `{}`", path.display()),
+                file: Some(path.display().to_string()),
+                box_label: None,
+                samples: traj.len(),
+                duration: traj.duration(),
+                sample_period: mean_period(&traj),
+            };
+            (traj, info)
+        }
+        None => {
+            let (label, b) = validation_box(robot, state_box, box_name);
+            progress(start, &format!("synthesizing a motion inside {label}"));
+            let traj = synthesize(&b, spec, &robot.source, &label)?;
+            let info = TrajectoryInfo {
+                description: describe(spec, &label, traj.len()),
+                file: None,
+                box_label: Some(label),
+                samples: traj.len(),
+                duration: traj.duration(),
+                sample_period: mean_period(&traj),
+            };
+            (traj, info)
+        }
+    })
+}
+
+/// A file of the report: its name and its text.
+type NamedText = (String, String);
+
+/// The SVG plots: `M`, `H` and `Γ` along the motion for the top-level functions (`top`) and
+/// the harmonic form, and the trade-offs that were computed (`chosen`: the `(k_t, k_p)` of
+/// the report, marked on the sweep's); as `(file name, text)` and the report's links.
+fn plot_files(
+    robot: &Robot,
+    traj: &Trajectory,
+    [top, harmonic]: [&Evaluation; 2],
+    budgets: Option<&BudgetSweep>,
+    sweep: Option<&Sweep>,
+    chosen: (f64, f64),
+) -> Result<(Vec<NamedText>, Vec<PlotLink>), Error> {
     let revolute = robot.joints().all(|f| f.kind == JointKind::Revolute);
     let (mu, hu) = if revolute {
         ("kg·m²", "N·m")
     } else {
         ("SI units", "SI units")
     };
-    let mut files: Vec<(String, String)> = Vec::new();
+    let mut files: Vec<NamedText> = Vec::new();
     let mut plots = Vec::new();
-    let n = s.dof;
+    let n = robot.dof();
     // the top-level functions first (what a controller runs), then the paper's harmonic form
     let figures = [
-        ("top_", "top-level functions", &top),
-        ("", "harmonic form", &evaluation),
+        ("top_", "top-level functions", top),
+        ("", "harmonic form", harmonic),
     ]
     .into_iter()
     .flat_map(|(prefix, form, e)| {
@@ -266,7 +342,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         ));
         plots.push(PlotLink { title, file });
     }
-    if let Some(b) = &budgets {
+    if let Some(b) = budgets {
         files.push(("budget_tradeoff.svg".to_string(), budget_tradeoff_svg(b)?));
         plots.push(PlotLink {
             title: "Top level: operations of torque against global e_RMS(Γ), per error budget"
@@ -274,51 +350,28 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
             file: "budget_tradeoff.svg".to_string(),
         });
     }
-    if let Some(sw) = &sweep_result {
-        files.push((
-            "tradeoff.svg".to_string(),
-            tradeoff_svg(sw, Some((args.thresholds.kt, args.thresholds.kp)))?,
-        ));
+    if let Some(sw) = sweep {
+        files.push(("tradeoff.svg".to_string(), tradeoff_svg(sw, Some(chosen))?));
         plots.push(PlotLink {
             title: "Trade-off: cost against global e_RMS(Γ)".to_string(),
             file: "tradeoff.svg".to_string(),
         });
     }
+    Ok((files, plots))
+}
 
-    let report = Report {
-        robot: robot.name.clone(),
-        split: args.boxes.split.to_string(),
-        command: Some(command_line(args)),
-        summary: summary(&robot.name, &base, &s),
-        trajectory: info,
-        validation,
-        sweep: sweep_result,
-        plots,
-        paper: paper_figures(&robot.name, robot.dof()),
-        forms,
-        eq1: Some(eq1),
-        budget_sweep: budgets,
-    };
-    let json = serde_json::to_string_pretty(&report)
-        .map_err(|e| Error::Output(std::io::Error::other(e)))?;
-    files.push(("report.json".to_string(), json + "\n"));
-    files.push(("report.md".to_string(), report.markdown()));
-
-    progress(start, &format!("writing {}", args.out.display()));
-    // the whole directory or nothing: a reader never finds a report without its plots, or
-    // the plots of another run
-    let files: Vec<(String, Vec<u8>)> = files
-        .into_iter()
-        .map(|(n, t)| (n, t.into_bytes()))
-        .collect();
-    check_report_dir(&args.out)?;
-    replace_dir(&args.out, &files)?;
-    progress(start, "done");
-
+/// What `report` prints: the thresholds and box, the motion, the global errors of the top
+/// level and of the harmonic form, and the files written.
+fn summary_text(
+    args: &Args,
+    report: &Report,
+    box_name: &str,
+    files: &[(String, Vec<u8>)],
+) -> String {
     let v = &report.validation;
     let mut text = format!(
         "{}: k_t = {} %, k_p = {} %, box {}; trajectory: {}\n",
-        robot.name,
+        report.robot,
         pct(args.thresholds.kt),
         pct(args.thresholds.kp),
         box_name,
@@ -343,7 +396,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
             .collect::<Vec<_>>()
             .join(", ")
     ));
-    emit(out, &text)
+    text
 }
 
 fn display(p: &Path) -> String {

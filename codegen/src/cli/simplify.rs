@@ -4,13 +4,13 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use dynsimp_codegen::emit::budget::check;
-use dynsimp_codegen::emit::{emit_with_budget, BudgetResult, EmitOptions, ErrorBudget};
-use dynsimp_codegen::params::BaseModel;
-use dynsimp_codegen::report::summary::{summary, Summary};
-use dynsimp_codegen::robot::Robot;
-use dynsimp_codegen::simplify::Simplified;
-use dynsimp_codegen::Error;
+use crate::emit::budget::check;
+use crate::emit::{emit_with_budget, BudgetResult, EmitOptions, ErrorBudget};
+use crate::params::BaseModel;
+use crate::report::summary::{summary, Summary};
+use crate::robot::Robot;
+use crate::simplify::Simplified;
+use crate::Error;
 
 use super::thresholds::{chosen_box, run_simplification, BoxArgs, BudgetArgs, ThresholdArgs};
 use super::{emit, emit_json};

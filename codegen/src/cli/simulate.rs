@@ -7,10 +7,10 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use dynsimp_codegen::emit::regressor::ExactTorque;
-use dynsimp_codegen::identify::{simulate, Noise};
-use dynsimp_codegen::trajectory::Trajectory;
-use dynsimp_codegen::{pipeline, Error};
+use crate::emit::regressor::ExactTorque;
+use crate::identify::{simulate, Noise};
+use crate::trajectory::Trajectory;
+use crate::{pipeline, Error};
 
 use super::emit;
 

@@ -4,10 +4,10 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use dynsimp_codegen::pipeline::load_base_model;
-use dynsimp_codegen::report::summary::summary;
-use dynsimp_codegen::simplify::{simplify, Thresholds};
-use dynsimp_codegen::Error;
+use crate::pipeline::load_base_model;
+use crate::report::summary::summary;
+use crate::simplify::{simplify, Thresholds};
+use crate::Error;
 use serde::Serialize;
 
 use super::thresholds::{check_fraction_option, chosen_box, BoxArgs};
@@ -63,7 +63,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
                     split: args.boxes.split,
                 },
             );
-            dynsimp_codegen::pipeline::check_magnitudes(&robot, &base, &s)?;
+            crate::pipeline::check_magnitudes(&robot, &base, &s)?;
             let r = summary(&robot.name, &base, &s);
             rows.push(Row {
                 kt,

@@ -2,12 +2,12 @@
 
 use std::path::Path;
 
-use dynsimp_codegen::emit::{Amount, ErrorBudget};
-use dynsimp_codegen::params::BaseModel;
-use dynsimp_codegen::pipeline::{simplify_file, Options, Simplification};
-use dynsimp_codegen::robot::Robot;
-use dynsimp_codegen::simplify::{Reference, Simplified};
-use dynsimp_codegen::Error;
+use crate::emit::{Amount, ErrorBudget};
+use crate::params::BaseModel;
+use crate::pipeline::{simplify_file, Options, Simplification};
+use crate::robot::Robot;
+use crate::simplify::{Reference, Simplified};
+use crate::Error;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct BoxArgs {
@@ -17,16 +17,16 @@ pub struct BoxArgs {
     /// What one term of H holds: paper (the rule of docs/design.md, the default) or velocity (one term
     /// per frequency and velocity monomial, which lets small couplings go).
     #[arg(long, default_value_t = Options::default().split)]
-    pub split: dynsimp_codegen::harmonic::Split,
+    pub split: crate::harmonic::Split,
     /// A named box of the robot file (default: the workspace box).
     #[arg(long = "box", value_name = "NAME")]
     pub box_name: Option<String>,
 }
 
-pub use dynsimp_codegen::pipeline::check_fraction_option;
+pub use crate::pipeline::check_fraction_option;
 
 /// The thresholds of steps 2 and 3, declared once for every subcommand that simplifies, with
-/// the defaults of `dynsimp_codegen::pipeline::Options` (what `generate` emits). The paper's
+/// the defaults of `crate::pipeline::Options` (what `generate` emits). The paper's
 /// Section III figures: `--kt 0.05 --kp 0.05`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ThresholdArgs {
@@ -100,6 +100,6 @@ pub fn run_simplification(
 pub fn chosen_box<'a>(
     robot: &'a Robot,
     name: Option<&str>,
-) -> Result<(String, &'a dynsimp_codegen::robot::StateBox), Error> {
-    dynsimp_codegen::pipeline::named_box(robot, name, "--box")
+) -> Result<(String, &'a crate::robot::StateBox), Error> {
+    crate::pipeline::named_box(robot, name, "--box")
 }

@@ -1,16 +1,16 @@
 //! `dynsimp trajectory ROBOT [--box NAME --period 0.0012 --duration 10] [--exciting] --out
 //! FILE.csv`: a smooth periodic motion inside a box (a finite Fourier series, see
-//! `dynsimp_codegen::trajectory`), as CSV `t,q1..qn,qd1..qdn,qdd1..qddn` in radians; with
+//! `crate::trajectory`), as CSV `t,q1..qn,qd1..qdn,qdd1..qddn` in radians; with
 //! `--exciting`, the one whose stacked regressor is best conditioned
-//! (`dynsimp_codegen::identify::excitation`), to run on the robot for identification.
+//! (`crate::identify::excitation`), to run on the robot for identification.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use dynsimp_codegen::emit::regressor::Regressor;
-use dynsimp_codegen::identify::excitation::{exciting_motion, ExcitationOptions};
-use dynsimp_codegen::trajectory::{synthesize, validation_box, Synthesis, Trajectory};
-use dynsimp_codegen::{pipeline, Error};
+use crate::emit::regressor::Regressor;
+use crate::identify::excitation::{exciting_motion, ExcitationOptions};
+use crate::trajectory::{synthesize, validation_box, Synthesis, Trajectory};
+use crate::{pipeline, Error};
 
 use super::emit;
 use super::thresholds::chosen_box;
@@ -54,13 +54,13 @@ impl SynthesisArgs {
         let sample_period = check_duration(robot, "--period", self.period)?;
         let duration = check_duration(robot, "--duration", self.duration)?;
         let base_period = check_duration(robot, "--base-period", self.base_period)?;
-        if duration / sample_period > dynsimp_codegen::trajectory::MAX_SAMPLES as f64 {
+        if duration / sample_period > crate::trajectory::MAX_SAMPLES as f64 {
             return Err(Error::input(
                 robot,
                 "--duration",
                 format!(
                     "{duration} s every {sample_period} s is more than {} samples",
-                    dynsimp_codegen::trajectory::MAX_SAMPLES
+                    crate::trajectory::MAX_SAMPLES
                 ),
             ));
         }
@@ -141,9 +141,9 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
 /// The exciting motion, sampled; its condition number before and after on standard error.
 fn exciting(
     args: &Args,
-    robot: &dynsimp_codegen::robot::Robot,
-    base: &dynsimp_codegen::params::BaseModel,
-    b: &dynsimp_codegen::robot::StateBox,
+    robot: &crate::robot::Robot,
+    base: &crate::params::BaseModel,
+    b: &crate::robot::StateBox,
     spec: &Synthesis,
     label: &str,
 ) -> Result<Trajectory, Error> {

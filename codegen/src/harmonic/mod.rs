@@ -54,6 +54,7 @@ pub struct Term {
 
 /// A component in harmonic form.
 #[derive(Debug, Clone, PartialEq, Default)]
+#[non_exhaustive]
 pub struct HarmonicForm {
     /// The terms; the component is their sum.
     pub terms: Vec<Term>,

@@ -62,12 +62,8 @@ impl Decimation {
         Ok(Decimation { factor, filter })
     }
 
-    /// The factor `D`.
-    pub fn factor(&self) -> usize {
-        self.factor
-    }
-
     /// The decimation filter (none for `D = 1`).
+    #[cfg(test)]
     pub fn filter(&self) -> Option<&ZeroPhaseLowPass> {
         self.filter.as_ref()
     }

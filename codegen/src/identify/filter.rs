@@ -86,7 +86,10 @@ pub fn default_cutoff_hz(sample_rate: f64) -> f64 {
 #[derive(Debug, Clone, Copy)]
 pub struct ZeroPhaseLowPass {
     sections: [Coefficients<f64>; 2],
+    // read by the unit tests' checks of the response
+    #[cfg_attr(not(test), allow(dead_code))]
     cutoff_hz: f64,
+    #[cfg_attr(not(test), allow(dead_code))]
     sample_rate: f64,
     padding: usize,
 }
@@ -138,13 +141,9 @@ impl ZeroPhaseLowPass {
 
     /// The cut-off frequency (Hz): where one pass is at −3 dB and the zero-phase filter at
     /// −6 dB (gain ½).
+    #[cfg(test)]
     pub fn cutoff_hz(&self) -> f64 {
         self.cutoff_hz
-    }
-
-    /// The sample rate (Hz).
-    pub fn sample_rate(&self) -> f64 {
-        self.sample_rate
     }
 
     /// Samples of padding at each end, `ceil(PADDING_PERIODS fs / fc)`: also the number of
@@ -155,6 +154,7 @@ impl ZeroPhaseLowPass {
     }
 
     /// The zero-phase gain at `f` Hz, from the sections' coefficients.
+    #[cfg(test)]
     pub fn gain(&self, f: f64) -> f64 {
         let w = 2.0 * std::f64::consts::PI * f / self.sample_rate;
         self.sections
@@ -177,6 +177,7 @@ impl ZeroPhaseLowPass {
     /// the zero-phase impulse response (away from the ends). The residual σ that the
     /// identification estimates after the decimation filter is the torque noise's σ times
     /// this.
+    #[cfg(test)]
     pub fn noise_gain(&self) -> f64 {
         // (1/π) ∫₀^π gain(ω)² dω, integrated in u = tan(ω/2) / tan(ωc/2), where the
         // pass band is [0, 1] whatever the cut-off and the stop band decays as u⁻¹⁶
@@ -197,6 +198,7 @@ impl ZeroPhaseLowPass {
     }
 
     /// The filtered copy of one signal.
+    #[cfg(test)]
     pub fn filter(&self, x: &[f64]) -> Vec<f64> {
         let mut y = x.to_vec();
         self.filter_columns(&mut y, 1);

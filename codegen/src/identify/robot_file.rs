@@ -131,10 +131,10 @@ mod tests {
         let (_, base) = crate::pipeline::load_base_model(input).expect("loads");
         let cols = crate::emit::regressor::Columns::of(&base);
         let values: Vec<f64> = cols.values.iter().map(|v| v * 0.5).collect();
-        let out = Path::new("../tests/data/ur5_identified.toml");
+        let out = Path::new("tests/data/ur5_identified.toml");
         let written =
             identified_robot_file(&text, input, out, &cols.names, &values, "identified").unwrap();
-        assert!(written.contains("../../robots/ur5.urdf"), "{written}");
+        assert!(written.contains("../../../robots/ur5.urdf"), "{written}");
         let again = robot::parse_str(&written, out).expect("loads");
         let base_again = crate::pipeline::derive_base_model(&again).expect("base model");
         assert_eq!(

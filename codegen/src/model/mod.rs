@@ -1,8 +1,8 @@
 //! The symbolic dynamic model `M(q) q̈ + H(q, q̇) = Γ`, linear in the inertial parameters.
 
-pub mod chain;
-pub mod christoffel;
-pub mod lagrange;
+pub(crate) mod chain;
+pub(crate) mod christoffel;
+pub(crate) mod lagrange;
 pub mod standard;
 
 use crate::robot::Robot;
@@ -11,6 +11,7 @@ pub use chain::Chain;
 
 /// `M` and `H` of a robot, in Khalil's standard parameters (ids from [`standard::id`]).
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct Model {
     /// The geometry and the variables `m` and `h` are written in.
     pub chain: Chain,

@@ -91,6 +91,7 @@ impl FrictionParameter {
 
 /// The model in base parameters.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct BaseModel {
     /// The standard model with the eliminated parameters' terms deleted (see the module's doc).
     pub model: Model,
@@ -107,6 +108,7 @@ pub struct BaseModel {
 
 /// Why the base parameters cannot be found.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum ParamsError {
     /// The robot file's base-parameter values do not match the base parameters.
     #[error(transparent)]

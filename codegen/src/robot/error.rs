@@ -6,6 +6,7 @@ use std::path::PathBuf;
 /// `frames[3].alpha` or `links[2].inertia`), and why.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{}: {field}: {reason}", file.display())]
+#[non_exhaustive]
 pub struct RobotError {
     /// The description file.
     pub file: PathBuf,

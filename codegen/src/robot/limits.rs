@@ -23,6 +23,7 @@ pub const MAX_JOINTS: usize = 7;
 pub const MAX_DESCRIPTION_BYTES: u64 = 16 << 20;
 
 /// The largest data file read (states JSON, trajectory CSV), in bytes.
+#[cfg(feature = "identify")]
 pub const MAX_DATA_BYTES: u64 = 256 << 20;
 
 /// A physical quantity with the largest magnitude accepted for it (SI).

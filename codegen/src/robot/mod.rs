@@ -3,7 +3,7 @@
 
 mod error;
 mod file;
-pub mod friction;
+pub(crate) mod friction;
 mod limits;
 mod plausibility;
 mod types;
@@ -12,5 +12,7 @@ mod validate;
 
 pub use error::RobotError;
 pub use file::{inputs, load, load_urdf, load_urdf_with, parse_str, UrdfOptions};
-pub use limits::{read_text, Quantity, MAX_DATA_BYTES, MAX_DESCRIPTION_BYTES, MAX_JOINTS};
+#[cfg(feature = "identify")]
+pub(crate) use limits::{read_text, MAX_DATA_BYTES};
+pub use limits::{MAX_DESCRIPTION_BYTES, MAX_JOINTS};
 pub use types::*;

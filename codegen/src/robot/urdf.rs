@@ -41,6 +41,9 @@ use super::validate::{self, InertiaCheck};
 /// Angles (and axis directions) this close to a quarter turn are taken as the quarter turn.
 pub(crate) const SNAP_RADIANS: f64 = 1e-5;
 
+/// A joint's `<limit>`: lower and upper position, velocity (each absent if not given).
+type PositionAndVelocityLimits = (Option<f64>, Option<f64>, Option<f64>);
+
 /// Position and velocity limits of a moving joint as the URDF gives them (SI).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct JointLimits {
@@ -715,7 +718,43 @@ impl<'d, 'input> Parser<'d, 'input> {
         for tag in ["parent", "child", "mimic"] {
             self.checked_child(node, tag, &field)?;
         }
-        let kind = match node.attribute("type") {
+        let kind = self.joint_kind(node, &field)?;
+        let link_of = |tag: &str| -> Result<String, RobotError> {
+            match self.child(node, tag).and_then(|c| c.attribute("link")) {
+                Some(l) if !l.is_empty() => Ok(l.to_string()),
+                _ => Err(self.err(
+                    node,
+                    format!("{field}.{tag}"),
+                    &format!("missing <{tag} link=\"...\"/>"),
+                )),
+            }
+        };
+        let parent = link_of("parent")?;
+        let child = link_of("child")?;
+        let origin = self.origin(node, &field)?;
+        let axis = self.joint_axis(node, &field, kind)?;
+        let (lower, upper, velocity) = self.joint_limits(node, &field, kind)?;
+        let mimic = self.joint_mimic(node, &field)?;
+        let friction = self.joint_friction(node, &field)?;
+        Ok(Joint {
+            name,
+            line: self.line(node),
+            kind,
+            parent,
+            child,
+            origin,
+            axis,
+            lower,
+            upper,
+            velocity,
+            mimic,
+            friction,
+        })
+    }
+
+    /// The joint's `type`: the four kinds of a fixed-base serial chain, or an error.
+    fn joint_kind(&self, node: roxmltree::Node, field: &str) -> Result<Kind, RobotError> {
+        Ok(match node.attribute("type") {
             Some("revolute") => Kind::Revolute,
             Some("continuous") => Kind::Continuous,
             Some("prismatic") => Kind::Prismatic,
@@ -740,21 +779,18 @@ impl<'d, 'input> Parser<'d, 'input> {
                 ))
             }
             None => return Err(self.err(node, format!("{field}.type"), "missing attribute")),
-        };
-        let link_of = |tag: &str| -> Result<String, RobotError> {
-            match self.child(node, tag).and_then(|c| c.attribute("link")) {
-                Some(l) if !l.is_empty() => Ok(l.to_string()),
-                _ => Err(self.err(
-                    node,
-                    format!("{field}.{tag}"),
-                    &format!("missing <{tag} link=\"...\"/>"),
-                )),
-            }
-        };
-        let parent = link_of("parent")?;
-        let child = link_of("child")?;
-        let origin = self.origin(node, &field)?;
-        let axis = match self.checked_child(node, "axis", &field)? {
+        })
+    }
+
+    /// The unit axis (`<axis xyz>`, the URDF default x when missing), snapped to a
+    /// coordinate axis when within 1e-5 rad and `snap_quarter_turns` is on.
+    fn joint_axis(
+        &self,
+        node: roxmltree::Node,
+        field: &str,
+        kind: Kind,
+    ) -> Result<[f64; 3], RobotError> {
+        let axis = match self.checked_child(node, "axis", field)? {
             None => {
                 if kind != Kind::Fixed {
                     self.note(
@@ -792,8 +828,19 @@ impl<'d, 'input> Parser<'d, 'input> {
             }
             _ => axis,
         };
+        Ok(axis)
+    }
+
+    /// `<limit>`: the position bounds (both or neither, a missing one the URDF default 0)
+    /// and the velocity limit, each finite and within its limit.
+    fn joint_limits(
+        &self,
+        node: roxmltree::Node,
+        field: &str,
+        kind: Kind,
+    ) -> Result<PositionAndVelocityLimits, RobotError> {
         let (mut lower, mut upper, mut velocity) = (None, None, None);
-        if let Some(l) = self.checked_child(node, "limit", &field)? {
+        if let Some(l) = self.checked_child(node, "limit", field)? {
             let f = format!("{field}.limit");
             lower = self.optional_number(l, &f, "lower")?;
             upper = self.optional_number(l, &f, "upper")?;
@@ -830,7 +877,12 @@ impl<'d, 'input> Parser<'d, 'input> {
                 upper = Some(hi);
             }
         }
-        let mimic = match self.child(node, "mimic") {
+        Ok((lower, upper, velocity))
+    }
+
+    /// `<mimic>`: the leading joint, multiplier (default 1) and offset (default 0).
+    fn joint_mimic(&self, node: roxmltree::Node, field: &str) -> Result<Option<Mimic>, RobotError> {
+        Ok(match self.child(node, "mimic") {
             None => None,
             Some(m) => {
                 let f = format!("{field}.mimic");
@@ -844,7 +896,16 @@ impl<'d, 'input> Parser<'d, 'input> {
                     offset: self.optional_number(m, &f, "offset")?.unwrap_or(0.0),
                 })
             }
-        };
+        })
+    }
+
+    /// `<dynamics>`: damping (viscous) and friction (Coulomb), non-negative and within the
+    /// friction limit.
+    fn joint_friction(
+        &self,
+        node: roxmltree::Node,
+        field: &str,
+    ) -> Result<JointFriction, RobotError> {
         let mut friction = JointFriction::default();
         if let Some(d) = self.child(node, "dynamics") {
             let f = format!("{field}.dynamics");
@@ -867,20 +928,7 @@ impl<'d, 'input> Parser<'d, 'input> {
                 }
             }
         }
-        Ok(Joint {
-            name,
-            line: self.line(node),
-            kind,
-            parent,
-            child,
-            origin,
-            axis,
-            lower,
-            upper,
-            velocity,
-            mimic,
-            friction,
-        })
+        Ok(friction)
     }
 }
 

@@ -420,3 +420,19 @@ pub fn tool_jacobian(robot: &Robot, q: &[f64]) -> DMatrix<f64> {
     }
     jac
 }
+
+/// `max |a_i − b_i| / max(max |a_i|, max |b_i|)`, 0 when both are zero.
+pub fn relative_difference(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len(), "length mismatch");
+    let diff = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    let scale = a.iter().chain(b).map(|x| x.abs()).fold(0.0, f64::max);
+    if diff == 0.0 {
+        0.0
+    } else {
+        diff / scale
+    }
+}

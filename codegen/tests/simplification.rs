@@ -10,8 +10,8 @@ use dynsimp_codegen::model::Model;
 use dynsimp_codegen::params::{base_model, BaseModel};
 use dynsimp_codegen::robot::{load, JointKind, Robot, StateBox};
 use dynsimp_codegen::simplify::{simplify, Reference, Simplified, Thresholds};
-use dynsimp_codegen::trajectory::Trajectory;
-use dynsimp_codegen::validate::eval_forms;
+use dynsimp_codegen::test_support::trajectory::Trajectory;
+use dynsimp_codegen::test_support::validate::eval_forms;
 use rand::rngs::StdRng;
 use rand::{Rng, SeedableRng};
 
@@ -23,7 +23,7 @@ fn kr500() -> (Robot, BaseModel) {
 
 /// The paper's figures, retyped as the project's test data (each table names its source).
 fn paper() -> serde_json::Value {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/paper.toml");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/paper.toml");
     let text = std::fs::read_to_string(path).expect("tests/data/paper.toml");
     toml::from_str(&text).expect("tests/data/paper.toml is TOML")
 }
@@ -106,9 +106,9 @@ fn kr500_file_holds_tables_ii_vi_and_vii() {
 #[test]
 fn the_reports_paper_column_is_section_iv() {
     let figures = paper();
-    let quoted = dynsimp_codegen::report::markdown::paper_figures("kuka_kr500_2mt", 6)
+    let quoted = dynsimp_codegen::test_support::report::paper_figures("kuka_kr500_2mt", 6)
         .expect("the KR500 has the paper's figures");
-    assert!(dynsimp_codegen::report::markdown::paper_figures("puma560", 6).is_none());
+    assert!(dynsimp_codegen::test_support::report::paper_figures("puma560", 6).is_none());
     assert_eq!((quoted.kt, quoted.kp), (0.03, 0.01));
     let counts = &figures["term_counts"]["simplified_kt3_kp1"];
     let as_usize = |m: Vec<Vec<f64>>| -> Vec<Vec<usize>> {
@@ -443,7 +443,7 @@ fn check_bounds(
     }
     // components: M's lower triangle row by row, then H
     let m = |v: &[Vec<f64>], t: usize, i: usize, j: usize| {
-        v[dynsimp_codegen::triangle::packed_index(i, j)][t]
+        v[dynsimp_codegen::test_support::packed_index(i, j)][t]
     };
     for (t, qdd) in states.qdd.iter().enumerate() {
         for i in 0..n {

@@ -5,6 +5,7 @@
 //! test per error case.
 
 mod common;
+use common::scratch;
 
 use std::path::{Path, PathBuf};
 
@@ -20,16 +21,6 @@ use rand::SeedableRng;
 
 fn robots() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots")
-}
-
-/// A fresh directory for the files of one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("urdf_import")
-        .join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 fn standard_values(robot: &Robot) -> Vec<f64> {
@@ -1183,7 +1174,7 @@ fn two_arms_urdf() -> String {
 }
 
 fn data() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/data")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data")
 }
 
 #[test]

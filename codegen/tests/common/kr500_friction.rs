@@ -1,5 +1,5 @@
 //! The KR500 with friction, shared by `tests/identification.rs` and
-//! `examples/identification_claim.rs` (each includes this file by path).
+//! `examples/identification_claim.rs` (which includes this file by path).
 
 use std::path::Path;
 

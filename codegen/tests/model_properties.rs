@@ -7,7 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use common::chains::random_chain;
-use common::{random_state, relative_difference};
+use common::{random_state, relative_difference, scratch, write, Scratch};
 use dynsimp_codegen::model::{standard, Model};
 use dynsimp_codegen::params::{base_model, BaseModel, ParamsError};
 use dynsimp_codegen::robot::{self, Inertials, Robot};
@@ -379,16 +379,10 @@ fn kr500_has_36_base_parameters_with_khalil_relations() {
 // ---------------------------------------------------------------------------------------
 // Files in `[base_parameters]` form.
 
-/// A robot file in a scratch directory, removed when dropped.
+/// A robot file in a scratch directory, removed with it.
 struct ScratchFile {
-    dir: PathBuf,
+    _dir: Scratch,
     path: PathBuf,
-}
-
-impl Drop for ScratchFile {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.dir);
-    }
 }
 
 /// The KR500 file with its `[[links]]` replaced by a `[base_parameters]` table of `values`.
@@ -402,11 +396,9 @@ fn kr500_in_base_form(values: &[(String, f64)], name: &str) -> ScratchFile {
         // `{:?}` prints an f64 so that it reads back exactly
         out.push_str(&format!("{n} = {v:?}\n"));
     }
-    let dir = std::env::temp_dir().join(format!("dynsimp-props-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("kr500_base.toml");
-    std::fs::write(&path, out).unwrap();
-    ScratchFile { dir, path }
+    let dir = scratch(&format!("props-{name}"));
+    let path = write(&dir, "kr500_base.toml", &out);
+    ScratchFile { _dir: dir, path }
 }
 
 fn kr500_base_values() -> Vec<(String, f64)> {
@@ -476,27 +468,5 @@ fn base_parameter_file_with_a_missing_parameter_is_an_error() {
             assert!(e.reason.contains("no value"), "{}", e.reason);
         }
         other => panic!("expected a missing-value error, got {:?}", other.err()),
-    }
-}
-
-// ---------------------------------------------------------------------------------------
-// Timing probe (not a check: speed is measured, never asserted). In the test profile:
-// `cargo test -p dynsimp-codegen --test model_properties -- --ignored --nocapture timing`.
-
-#[test]
-#[ignore = "timing probe; prints, asserts nothing"]
-fn timing_load_derive_base_parameters() {
-    for file in ["kuka_kr500_2mt.toml", "puma560.toml"] {
-        let path = robot_file(file);
-        let runs = 5;
-        let start = std::time::Instant::now();
-        for _ in 0..runs {
-            let robot = robot::load(&path).unwrap();
-            std::hint::black_box(base_of(&robot));
-        }
-        eprintln!(
-            "{file}: load + derive + base parameters {:?} per run",
-            start.elapsed() / runs
-        );
     }
 }

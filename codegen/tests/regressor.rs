@@ -54,7 +54,7 @@ fn regressor_times_parameters_is_the_reference_torque() {
         "../robots/puma560.toml",
         "../robots/kuka_kr500_2mt_track.toml",
         "../robots/ur5.toml",
-        "../tests/data/lift_arm.toml",
+        "tests/data/lift_arm.toml",
     ] {
         let robot = load(file);
         let err = worst_against_reference(&robot, 300, 14);
@@ -127,7 +127,7 @@ fn stacked_regressor_has_full_column_rank() {
     for file in [
         "../robots/kuka_kr500_2mt.toml",
         "../robots/puma560.toml",
-        "../tests/data/lift_arm.toml",
+        "tests/data/lift_arm.toml",
     ] {
         let robot = load(file);
         let w = regressor_of(&robot);

@@ -1,6 +1,4 @@
-//! What the command-line tests share: running the binary, checking its exit code and
-//! messages, scratch directories.
-#![allow(dead_code)] // each test file uses a part
+//! Running the `dynsimp` binary and checking its exit code and messages.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -48,34 +46,6 @@ pub fn fails(args: &[&str]) -> String {
     assert!(!err.contains("panicked"), "{err}");
     assert!(stdout(&o).is_empty(), "nothing on stdout on error");
     err
-}
-
-/// A scratch directory for one test, removed when dropped.
-pub struct Scratch(pub PathBuf);
-
-impl std::ops::Deref for Scratch {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-pub fn scratch(name: &str) -> Scratch {
-    let dir = std::env::temp_dir().join(format!("dynsimp-cli-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    Scratch(dir)
-}
-
-pub fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path
 }
 
 pub fn s(p: &Path) -> &str {

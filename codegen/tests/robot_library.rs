@@ -4,15 +4,14 @@
 //! g = max) stays within its guaranteed bounds at 10^4 sampled states; and it emits.
 //!
 //! One test per robot, so that they run in parallel; `every_robot_file_is_tested` makes sure
-//! that a new file in `robots/` gets one. `pipeline_times` (ignored) prints the time of each
-//! stage and the term counts: `cargo test --release -p dynsimp-codegen --test robot_library
-//! -- --ignored --nocapture`.
+//! that a new file in `robots/` gets one. The time of each stage is measured by
+//! `examples/pipeline_times.rs`, not here.
 
 mod common;
 
-use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::path::PathBuf;
 
+use common::robots::{robot_files, robots_dir, with_large_stack};
 use common::{reference, relative_difference};
 use dynsimp_codegen::harmonic::HarmonicForm;
 use dynsimp_codegen::model::{standard, Chain, Model};
@@ -37,10 +36,6 @@ const ROBOTS: [&str; 6] = [
 const STATES: usize = 1000;
 const BOUND_SAMPLES: usize = 10_000;
 
-fn robots_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../robots")
-}
-
 /// `robots/<stem>.toml`, or `robots/large/<stem>.toml` (robots whose generated module is
 /// too large for the root package's build for now; see robots/large/franka_panda.toml).
 fn robot_file(stem: &str) -> PathBuf {
@@ -50,33 +45,6 @@ fn robot_file(stem: &str) -> PathBuf {
     } else {
         robots_dir().join("large").join(format!("{stem}.toml"))
     }
-}
-
-fn robot_files() -> Vec<PathBuf> {
-    let mut files = Vec::new();
-    for dir in [robots_dir(), robots_dir().join("large")] {
-        if !dir.is_dir() {
-            continue;
-        }
-        files.extend(
-            std::fs::read_dir(dir)
-                .expect("robots/ is readable")
-                .map(|e| e.expect("robots/ entry").path())
-                .filter(|p| p.extension().is_some_and(|x| x == "toml")),
-        );
-    }
-    files.sort_by_key(|p| p.file_stem().map(|s| s.to_os_string()));
-    files
-}
-
-/// Emission formats long sums recursively: run the work on a thread with a large stack.
-fn with_large_stack<T: Send + 'static>(f: impl FnOnce() -> T + Send + 'static) -> T {
-    std::thread::Builder::new()
-        .stack_size(256 << 20)
-        .spawn(f)
-        .expect("thread")
-        .join()
-        .unwrap_or_else(|e| std::panic::resume_unwind(e))
 }
 
 fn standard_values(robot: &Robot) -> Vec<f64> {
@@ -316,12 +284,6 @@ fn check_bounds(base: &BaseModel, s: &Simplified, b: &StateBox, samples: usize, 
     worst_use
 }
 
-struct Times {
-    model: Duration,
-    params: Duration,
-    simplify: Duration,
-}
-
 /// Everything this file checks, for one robot.
 fn check_robot(stem: &'static str, seed: u64) {
     with_large_stack(move || {
@@ -405,70 +367,6 @@ fn prismatic_robot_emits() {
     assert!(code.contains("let [_, q2, q3, q4, q5, q6, q7] = *q;"));
 }
 
-/// Pipeline time of every robot, stage by stage, and of `Builder::generate_code` (load,
-/// model, base parameters, simplification, emission); term counts and module size.
-#[test]
-#[ignore]
-fn pipeline_times() {
-    with_large_stack(|| {
-        for file in robot_files() {
-            let t = Instant::now();
-            let robot = load(&file).unwrap();
-            let model = Model::derive(&robot).unwrap();
-            let mut times = Times {
-                model: t.elapsed(),
-                params: Duration::ZERO,
-                simplify: Duration::ZERO,
-            };
-            let t = Instant::now();
-            let base = base_model(&robot, model).unwrap();
-            times.params = t.elapsed();
-            let t = Instant::now();
-            let s = simplify(
-                &base,
-                &robot.workspace,
-                "workspace",
-                Thresholds::paper(0.03, 0.01),
-            );
-            times.simplify = t.elapsed();
-            let before: usize = s.components().map(|c| c.compressed.len()).sum();
-            let after: usize = s.components().map(|c| c.simplified.len()).sum();
-            let expanded: usize = base.model.components().iter().map(|(_, p)| p.len()).sum();
-            let t = Instant::now();
-            let g = Builder::new(&file)
-                .cargo_metadata(false)
-                .generate_code()
-                .unwrap();
-            let all = t.elapsed();
-            let t = Instant::now();
-            let small = Builder::new(&file)
-                .cargo_metadata(false)
-                .full_model(false)
-                .generate_code()
-                .unwrap();
-            let without_full = t.elapsed();
-            eprintln!(
-                "{:22} dof {} base {:2} expanded {:6} harmonic {:6} -> {:5} | model {:7.3?} \
-                 params {:7.3?} simplify {:7.3?} | generate_code {:7.3?} ({} lines) | without \
-                 full {:7.3?} ({} lines)",
-                robot.name,
-                robot.dof(),
-                base.params.len(),
-                expanded,
-                before,
-                after,
-                times.model,
-                times.params,
-                times.simplify,
-                all,
-                g.emitted.code.lines().count(),
-                without_full,
-                small.emitted.code.lines().count(),
-            );
-        }
-    });
-}
-
 /// Khalil's rules then the rank analysis, and the rank analysis alone, on the DH robots of
 /// the library: the same number of base parameters, and base models that evaluate to the
 /// same `M` and `H` (each with its own base values). The names coincide too (both keep, per
@@ -514,98 +412,6 @@ fn rank_only_agrees_with_khalils_rules_on_dh_robots() {
                     relative_difference(&flat(&mk), &flat(&mr)).max(relative_difference(&hk, &hr));
                 assert!(err < 1e-9, "{stem}: {err:e}");
             }
-        }
-    });
-}
-
-/// How the pipeline grows with the number of joints: chains of 3 to 7 and 10 revolute
-/// joints with quarter-turn twists (as industrial arms have), lengths and offsets at every
-/// joint, and full inertias; the time of each stage and the terms before and after the
-/// simplification. `cargo test --release -p dynsimp-codegen --test robot_library
-/// scale_with_joints -- --ignored --nocapture`.
-#[test]
-#[ignore]
-fn scale_with_joints() {
-    with_large_stack(|| {
-        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("robot_library_scale");
-        std::fs::create_dir_all(&dir).unwrap();
-        for n in [3usize, 4, 5, 6, 7, 10] {
-            let mut rng = StdRng::seed_from_u64(n as u64);
-            let mut text = format!(
-                "name = \"chain{n}\"\nangle_unit = \"deg\"\nlength_unit = \"m\"\n\
-                 gravity = [0.0, 0.0, -9.81]\n"
-            );
-            for j in 0..n {
-                let alpha = [0.0, 90.0, -90.0][if j == 0 { 0 } else { rng.gen_range(0..3) }];
-                text += &format!(
-                    "\n[[frames]]\nname = \"{}\"\ntype = \"revolute\"\nalpha = {alpha}\n\
-                     d = {:.3}\nr = {:.3}\n",
-                    j + 1,
-                    if j == 0 {
-                        0.0
-                    } else {
-                        rng.gen_range(0.05..0.5)
-                    },
-                    rng.gen_range(0.05..0.5)
-                );
-            }
-            text += &format!(
-                "\n[workspace]\nposition = [{}]\nvelocity = [{}]\nacceleration = [{}]\n",
-                vec!["[-170, 170]"; n].join(", "),
-                vec!["120"; n].join(", "),
-                vec!["300"; n].join(", ")
-            );
-            for _ in 0..n {
-                let m: f64 = rng.gen_range(1.0..10.0);
-                let c: Vec<String> = (0..3)
-                    .map(|_| format!("{:.3}", rng.gen_range(-0.1..0.1)))
-                    .collect();
-                let (a, b) = (rng.gen_range(0.01..0.05), rng.gen_range(0.01..0.05));
-                text += &format!(
-                    "\n[[links]]\nmass = {m:.3}\ncom = [{}]\ninertia_com = {{ xx = {a:.4}, yy = {b:.4}, \
-                     zz = {:.4}, xy = 0.001, xz = -0.0005, yz = 0.0002 }}\n",
-                    c.join(", "),
-                    (a + b) * 0.9
-                );
-            }
-            let file = dir.join(format!("chain{n}.toml"));
-            std::fs::write(&file, text).unwrap();
-            let t = Instant::now();
-            let robot = load(&file).unwrap();
-            let model = Model::derive(&robot).unwrap();
-            let t_model = t.elapsed();
-            let t = Instant::now();
-            let base = base_model(&robot, model).unwrap();
-            let t_params = t.elapsed();
-            let t = Instant::now();
-            let s = simplify(
-                &base,
-                &robot.workspace,
-                "workspace",
-                Thresholds::paper(0.03, 0.01),
-            );
-            let t_simplify = t.elapsed();
-            let before: usize = s.components().map(|c| c.compressed.len()).sum();
-            let after: usize = s.components().map(|c| c.simplified.len()).sum();
-            let t = Instant::now();
-            let g = Builder::new(&file)
-                .cargo_metadata(false)
-                .full_model(false)
-                .generate_code()
-                .unwrap();
-            let t_generate = t.elapsed();
-            eprintln!(
-                "n = {n:2}: base {:3} terms {:7} -> {:5} | model {:7.3?} params {:7.3?} simplify \
-                 {:7.3?} | generate_code without full {:7.3?} ({} lines)",
-                base.params.len(),
-                before,
-                after,
-                t_model,
-                t_params,
-                t_simplify,
-                t_generate,
-                g.emitted.code.lines().count()
-            );
         }
     });
 }

@@ -4,13 +4,13 @@
 //! stays within its emitted `TORQUE_ERROR_BOUND`; the exact model (`mod exact`, budget 0) is
 //! tied to the independent numeric reference first.
 
-#[path = "common/mod.rs"]
-mod common;
+/// The independent numeric reference the generator's own tests use.
+#[path = "../../../codegen/tests/common/reference.rs"]
+mod reference;
 
-use common::reference;
-use dynsimp::budget_variants::{kr500_0_1pct, kr500_1pct, kr500_5pct};
-use dynsimp::kuka_kr500_2mt as kr500;
-use dynsimp_codegen::emit::budget::Rng;
+use dynsimp_budget_variants::{kr500_0_1pct, kr500_1pct, kr500_5pct};
+// every variant holds the same exact model and box; the first one's are used
+use dynsimp_budget_variants::kr500_0_1pct as kr500;
 
 const N: usize = 6;
 const STATES: usize = 1_000_000;
@@ -19,12 +19,16 @@ type Vector = [f64; N];
 type Torque = fn(&Vector, &Vector, &Vector) -> Vector;
 
 /// A million states must be drawn in milliseconds, not in the time of a cryptographic
-/// generator: the generator's own xorshift.
-struct Fast(Rng);
+/// generator: a xorshift (the one the generator samples magnitudes with).
+struct Fast(u64);
 
 impl Fast {
+    /// Uniform in `[0, 1)`.
     fn unit(&mut self) -> f64 {
-        self.0.unit()
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
     }
     fn coin(&mut self, p: f64) -> bool {
         self.unit() < p
@@ -54,7 +58,7 @@ fn draw(rng: &mut Fast, ranges: &[[f64; 2]; N], k: usize) -> Vector {
 /// The largest `|Γ_i − Γ_s,i| / bound_i` over `STATES` states, checking each against the
 /// bound (plus the rounding of two f64 evaluations).
 fn worst_ratio(name: &str, torque: Torque, bound: &Vector, seed: u64) -> f64 {
-    let mut rng = Fast(Rng(0x9e37_79b9_7f4a_7c15 ^ seed));
+    let mut rng = Fast(0x9e37_79b9_7f4a_7c15 ^ seed);
     let mut worst: f64 = 0.0;
     for k in 0..STATES {
         let q = draw(&mut rng, &kr500::BOX_POSITION, k);
@@ -82,8 +86,9 @@ fn worst_ratio(name: &str, torque: Torque, bound: &Vector, seed: u64) -> f64 {
 #[test]
 fn exact_torque_is_the_reference() {
     let robot =
-        dynsimp_codegen::robot::load(std::path::Path::new("robots/kuka_kr500_2mt.toml")).unwrap();
-    let mut rng = Fast(Rng(15));
+        dynsimp_codegen::robot::load(std::path::Path::new("../../robots/kuka_kr500_2mt.toml"))
+            .unwrap();
+    let mut rng = Fast(15);
     for k in 0..1000 {
         let q = draw(&mut rng, &kr500::BOX_POSITION, k);
         let qd = draw(&mut rng, &kr500::BOX_VELOCITY, k);
