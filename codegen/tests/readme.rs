@@ -3,12 +3,12 @@
 //! TOML loads, its features are the crate's, and its command-line table and commands match
 //! `dynsimp --help`.
 
-mod support;
+mod common;
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use support::*;
+use common::*;
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")

@@ -58,6 +58,8 @@ pub struct Emitted {
     pub(crate) budget: Vec<BudgetResult>,
     /// The top-level `gravity`: its graph where it took the recursive form (`None`: the
     /// simplified harmonic form), its bound and operations.
+    // read by the report (the `cli` feature)
+    #[cfg_attr(not(feature = "cli"), allow(dead_code))]
     pub(crate) gravity_graph: Option<std::sync::Arc<GraphFn>>,
     /// The top-level `gravity`'s bound per joint.
     pub(crate) gravity_bound: Vec<f64>,

@@ -52,6 +52,7 @@ pub use assemble::Files;
 pub use budget::{Amount, BudgetResult, ErrorBudget};
 pub use context::Context;
 pub use emitted::{Emitted, OpReport};
+#[cfg(feature = "cli")]
 pub(crate) use forms::GraphFn;
 pub use forms::{Form, FunctionForm};
 pub use ir::Ops;
