@@ -1,13 +1,15 @@
 //! Generates the model of every robot of `robots/` into `OUT_DIR`, one module per robot, with
-//! dynsimp-codegen's defaults (`k_t = 3 %`, `k_p = 1 %`, `g = max`, the workspace box, the full
-//! model and the `f32` variant), and `OUT_DIR/robots.rs` declaring the modules for `src/lib.rs`.
+//! dynsimp-codegen's defaults (`k_t = 3 %`, `k_p = 1 %`, `g = max`, the workspace box, the
+//! `f32` variant) and the opt-in full harmonic model (`mod full` and `coriolis_matrix`, which
+//! the tests compare with), and `OUT_DIR/robots.rs` declaring the modules for `src/lib.rs`.
 //!
 //! All the models are generated before anything is written, so a robot file with an error
 //! fails the build with that error's message (file, field, reason) and leaves no output at
 //! all; every file is written to a temporary file and renamed.
 //!
-//! `generated/` holds the same code split into one file per module (each file's text is in
-//! the module written here byte for byte), refreshed with
+//! `generated/` holds what the defaults emit, without `mod full`, split into one file per
+//! module (each file but `mod.rs` and `constants.rs`, which `full` extends, is in the module
+//! written here byte for byte), refreshed with
 //! `cargo run --release -p dynsimp-codegen --bin dynsimp -- generate robots/*.toml --out-dir generated`
 //! (the `generated_fresh` test checks it).
 
@@ -47,7 +49,10 @@ fn generate_all(robots_dir: &Path) -> Result<Vec<Module>, String> {
     let files = robot_files(robots_dir)?;
     // side by side on the cores; the first error in file order is the one reported
     let results = map_in_order(&files, |file| {
-        Builder::new(file).cargo_metadata(false).generate_code()
+        Builder::new(file)
+            .cargo_metadata(false)
+            .full_model(true)
+            .generate_code()
     });
     let mut modules: Vec<Module> = Vec::new();
     for (file, generated) in files.into_iter().zip(results) {
@@ -94,7 +99,6 @@ fn index(modules: &[Module]) -> String {
              /// `k_t = 3 %`, `k_p = 1 %` over the workspace box, with the guaranteed bounds of the\n\
              /// simplification; the exact model is in `{name}::exact`, single precision in\n\
              /// `{name}::f32`.\n\
-             #[allow(clippy::all)] // generated: long straight-line functions\n\
              pub mod {name} {{\n    include!(concat!(env!(\"OUT_DIR\"), \"/{name}.rs\"));\n}}\n",
             file = file.display(),
             name = m.name,

@@ -20,7 +20,8 @@
 //!   friction parameters given at run time (the exact recursive form, for any values); `f32::…`: the simplified model in single precision,
 //!   with bounds that include its rounding; `constants::…`: the parameter values, lengths and
 //!   the constants combined from them, which the functions read by name;
-//! - `full::…`: the exact model in harmonic form, emitted only while it has at most
+//! - `full::…`: the exact model in harmonic form, opt-in (`Builder::full_model(true)`, which
+//!   this crate's build script asks for, for its tests), emitted only while it has at most
 //!   `dynsimp_codegen::pipeline::FULL_MODEL_TERM_LIMIT` terms (not for the Franka Panda);
 //! - `DOF`, `BASE_PARAMETER_NAMES`, `BASE_PARAMETER_VALUES`, the negligible parameters and the
 //!   thresholds used.
@@ -59,8 +60,8 @@
 //!
 //! A controller crate that wants its own robot file or thresholds calls
 //! `dynsimp_codegen::Builder` from its own `build.rs` instead (see `examples/computed_torque`).
-//! The same code is checked in under `generated/` for review, one folder per robot and one
-//! file per module (`generated/kuka_kr500_2mt/mod.rs`, …).
+//! What the defaults emit (without `full`) is checked in under `generated/` for review, one
+//! folder per robot and one file per module (`generated/kuka_kr500_2mt/mod.rs`, …).
 
 #![no_std]
 
@@ -70,7 +71,6 @@ include!(concat!(env!("OUT_DIR"), "/robots.rs"));
 /// largest |Γ_i| over the workspace (see `Builder::error_budget`): what the budget tests and
 /// the benchmark compile.
 #[doc(hidden)]
-#[allow(clippy::all, dead_code)]
 pub mod budget_variants {
     pub mod kr500_0_1pct {
         include!(concat!(env!("OUT_DIR"), "/budget_0_1pct.rs"));

@@ -368,6 +368,7 @@ fn frame(kind: JointKind, placement: Vec<Elementary>, offset: f64) -> Frame {
         placement,
         offset: number(offset),
         dh: None,
+        link: None,
     }
 }
 

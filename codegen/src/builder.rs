@@ -80,11 +80,12 @@ impl Builder {
         self
     }
 
-    /// Also emit the full harmonic model (`mod full`). By default it is emitted when it has
-    /// at most [`FULL_MODEL_TERM_LIMIT`] terms: beyond that its code is too large to compile
+    /// Also emit the full harmonic model (`mod full`) and `coriolis_matrix`; off by default.
+    /// Even when asked for, it is left out of a model with more than
+    /// [`FULL_MODEL_TERM_LIMIT`] terms: beyond that its code is too large to compile
     /// comfortably, and `mod exact` (recursive) is the exact model anyway.
     pub fn full_model(mut self, yes: bool) -> Builder {
-        self.options.full = Some(yes);
+        self.options.full = yes;
         self
     }
 

@@ -13,14 +13,14 @@ use crate::params::{base_model, BaseModel};
 use crate::robot::{self, Robot};
 use crate::simplify::{simplify, Reference, Simplified, Thresholds};
 
-/// Above this many harmonic terms the full model is not emitted unless asked for.
+/// Above this many harmonic terms the full model is not emitted even when asked for: its code
+/// would be too large to compile comfortably, and `mod exact` is the exact model anyway.
 pub const FULL_MODEL_TERM_LIMIT: usize = 20_000;
 
 /// Every choice of a generation, with the defaults `generate` uses: `k_t = 3 %`,
 /// `k_p = 1 %` (the paper's Section IV choice; its Section III figures use 5 % and 5 %),
 /// `g = max`, the paper's split of `H`, the workspace box, `auto` forms, fused
-/// multiply-adds, the `f32` module, the full model when it has at most
-/// [`FULL_MODEL_TERM_LIMIT`] terms, no error budget.
+/// multiply-adds, the `f32` module, no full model, no error budget.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Options {
     /// Step 2 threshold `k_t` (Eq. 16), a fraction in [0, 1).
@@ -39,8 +39,10 @@ pub struct Options {
     pub fma: bool,
     /// Emit `mod f32`.
     pub f32: bool,
-    /// Emit `mod full`; `None`: when it has at most [`FULL_MODEL_TERM_LIMIT`] terms.
-    pub full: Option<bool>,
+    /// Emit `mod full` (the exact model in harmonic form, for tests and reports; no
+    /// controller needs it) and `coriolis_matrix`, where the model has at most
+    /// [`FULL_MODEL_TERM_LIMIT`] terms; off by default.
+    pub full: bool,
     /// Prune the recursive form to this error budget.
     pub budget: Option<ErrorBudget>,
 }
@@ -74,7 +76,7 @@ impl Default for Options {
             form: Form::Auto,
             fma: true,
             f32: true,
-            full: None,
+            full: false,
             budget: None,
         }
     }
@@ -150,10 +152,10 @@ pub fn generate(path: &Path, options: &Options, names: [&str; 2]) -> Result<Gene
             check(a, robot.dof()).map_err(|e| Error::option("budget", e))?;
         }
     }
-    // the full model's size decides whether `mod full` is worth emitting
+    // the full model's size decides whether `mod full` can be emitted
     let full_terms: usize = s.components().map(|c| c.compressed.len()).sum();
     let emit_options = EmitOptions {
-        full: options.full.unwrap_or(full_terms <= FULL_MODEL_TERM_LIMIT),
+        full: options.full && full_terms <= FULL_MODEL_TERM_LIMIT,
         f32: options.f32,
         form: options.form,
         fma: options.fma,

@@ -72,6 +72,7 @@ pub fn random_chain_with(seed: u64, kinds: &[JointKind]) -> Robot {
                 theta: number(theta),
                 r: number(r),
             }),
+            link: None,
         });
         match kind {
             JointKind::Fixed => {}

@@ -35,10 +35,10 @@ pub struct Args {
     /// fewest operations within the harmonic form's bounds).
     #[arg(long, default_value_t = Options::default().form)]
     pub form: Form,
-    /// Do not emit the full harmonic model (`mod full`; by default it is emitted unless it
-    /// has more than dynsimp_codegen::pipeline::FULL_MODEL_TERM_LIMIT terms).
+    /// Also emit the full harmonic model (`mod full`) and `coriolis_matrix` (left out of a
+    /// model with more than dynsimp_codegen::pipeline::FULL_MODEL_TERM_LIMIT terms).
     #[arg(long)]
-    pub no_full: bool,
+    pub full: bool,
     /// Do not emit the single-precision functions (`mod f32`).
     #[arg(long)]
     pub no_f32: bool,
@@ -57,8 +57,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
         f32: !args.no_f32,
         fma: !args.no_fma,
         form: args.form,
-        // without --no-full the pipeline's own rule decides (as in build.rs)
-        full: args.no_full.then_some(false),
+        full: args.full,
         budget: args.budget.error_budget(),
         ..args.thresholds.options(&args.boxes)
     };

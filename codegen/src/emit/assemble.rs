@@ -6,12 +6,10 @@
 //! becomes `pub mod exact { … }` around it, so that what a reviewer reads in `generated/` is
 //! what the build compiles.
 
-use std::collections::BTreeSet;
-
 use proc_macro2::TokenStream;
 use quote::quote;
 
-use super::constants::{self, Collect, Table};
+use super::constants::{self, Collect, Definition, Scope, Table};
 use super::ir::{ident, Float};
 
 /// A submodule of the generated module.
@@ -81,9 +79,11 @@ pub(super) fn kernel_file(fma: bool) -> (String, String) {
     (name.to_string(), format!("{MARK}{text}"))
 }
 
-/// Renders the robot's module: `header` (comment lines), the top-level `top` items, the
-/// `modules`, with the constants `collect` gathered numbered and tabled. `parameters` are
-/// the base parameters' names (their table entries are documented as such).
+/// Renders the robot's module: `header` (comment lines, then the `//!` lines of the top
+/// level's doc, which only `mod.rs` keeps: an included file cannot open with inner docs), the
+/// top-level `top` items, the `modules`, with the constants `collect` gathered merged,
+/// numbered per file and tabled. `parameters` are the base parameters' names (their table
+/// entries are documented as such).
 pub(super) fn assemble(
     collect: Collect,
     header: &str,
@@ -93,7 +93,6 @@ pub(super) fn assemble(
     parameters: &[String],
 ) -> Files {
     let top_raw = render(quote! {
-        #[allow(unused_imports)]
         use constants::*;
         #top
     });
@@ -101,58 +100,54 @@ pub(super) fn assemble(
         .iter()
         .map(|m| {
             let doc = inner_doc(m.doc);
-            let imports = match m.float {
-                Float::F64 => quote! {
-                    #[allow(unused_imports)]
-                    use super::constants::*;
-                },
-                Float::F32 => quote!(),
-            };
             let items = &m.items;
             render(quote! {
                 #doc
-                #[allow(unused_imports)]
-                use super::kernel;
-                #imports
                 #items
             })
         })
         .collect();
-    let mut texts: Vec<&str> = vec![&top_raw];
-    texts.extend(raw.iter().map(String::as_str));
-    let table = constants::finish(collect, &texts);
-    // the top level's combinations are the shared table; a module's own ones stay in its
-    // file, so that a change in one module's structure renames nothing in another's
-    let shared = table.combinations_in(&top_raw);
-    let constants_text = constants_file(&table, &shared, parameters);
+    let table = constants::finish(collect);
+    // the top level's combinations are in the constants table; every other file numbers
+    // and defines its own, so that a change in one file's structure renames nothing in
+    // another's
+    let top_scope = table.scope(&[&top_raw]);
+    let constants_text = constants_file(&table, &top_scope, parameters);
     let mut files = vec![(
         "constants.rs".to_string(),
         format!("{MARK}{constants_text}"),
     )];
     for (m, text) in modules.iter().zip(&raw) {
-        let own: BTreeSet<usize> = table
-            .combinations_in(text)
-            .difference(&shared)
-            .copied()
-            .collect();
-        let own = definitions(&table.combinations(&own), m.float == Float::F32);
-        let resolved = table.resolve(text);
-        let resolved = match m.float {
-            Float::F32 => with_f32_table(&resolved, &own, &table.used_in(text)),
-            Float::F64 if own.is_empty() => resolved,
-            Float::F64 => after_docs(
-                &resolved,
-                &format!(
-                    "// the constants only this module reads (the others: `constants`)\n{own}"
-                ),
+        let scope = table.scope(&[text]);
+        let resolved = scope.resolve(text);
+        let kernel = if resolved.contains("kernel::") {
+            "use super::kernel;\n"
+        } else {
+            ""
+        };
+        let prelude = match m.float {
+            Float::F32 => format!("{kernel}{}", f32_table(&scope)),
+            Float::F64 => format!(
+                "{kernel}{}{}",
+                imports(&scope.leaves(), "super::constants", false),
+                own_definitions(&scope)
             ),
         };
-        files.push((format!("{}.rs", m.name), format!("{MARK}{resolved}")));
+        let text = after_docs(&resolved, &prelude);
+        files.push((format!("{}.rs", m.name), format!("{MARK}{text}")));
     }
     let kernel = kernel_file(fma);
-    let top_text = table.resolve(&top_raw);
+    let top_text = top_scope.resolve(&top_raw);
     let mut declarations = format!("#[path = \"../{}\"]\nmod kernel;\n", kernel.0);
-    let mut single = format!("{header}\n{top_text}\nmod kernel {{\n{}}}\n", kernel.1);
+    let included_header: String = header
+        .lines()
+        .filter(|l| !l.starts_with("//!"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let mut single = format!(
+        "{included_header}\n{top_text}\nmod kernel {{\n{}}}\n",
+        kernel.1
+    );
     for (name, text) in &files {
         let module = name.trim_end_matches(".rs");
         declarations.push_str(&format!("pub mod {module};\n"));
@@ -174,9 +169,9 @@ pub(super) fn assemble(
 
 /// `constants.rs`: the named values, then the constants combined from them that the top
 /// level reads.
-fn constants_file(table: &Table, shared: &BTreeSet<usize>, parameters: &[String]) -> String {
+fn constants_file(table: &Table, top: &Scope, parameters: &[String]) -> String {
     let doc = inner_doc(
-        "The values the functions of this module read, each written once: the base parameters\n(SI units), the lengths of the geometry (m), gravity (m/s², base frame), and the\nconstants the generator combined from them, which the compiler evaluates.",
+        "The values the functions of this module read, each written once: the base parameters\n(SI units), the lengths of the geometry (m), gravity (m/s², base frame), and the\nconstants the generator combined from them for the top level, which the compiler\nevaluates (each submodule defines the combinations it reads itself).",
     );
     let leaves = table.leaves().into_iter().map(|(name, value)| {
         let what = if parameters.contains(&name) {
@@ -193,7 +188,7 @@ fn constants_file(table: &Table, shared: &BTreeSet<usize>, parameters: &[String]
             pub const #n: f64 = #v;
         }
     });
-    let combined = definitions(&table.combinations(shared), true);
+    let combined = definitions(&top.definitions(), true);
     let text = render(quote! {
         #doc
         #(#leaves)*
@@ -201,22 +196,49 @@ fn constants_file(table: &Table, shared: &BTreeSet<usize>, parameters: &[String]
     format!("{text}{combined}")
 }
 
-/// `const K3: f64 = M6 * L34;` for each `(name, definition)`, formatted.
-fn definitions(defs: &[(String, String)], public: bool) -> String {
+/// `use path::{A, B};` of `names` (nothing for none), `pub` for a re-export.
+fn imports(names: &[String], path: &str, public: bool) -> String {
+    if names.is_empty() {
+        return String::new();
+    }
+    let path: syn::Path = match syn::parse_str(path) {
+        Ok(p) => p,
+        Err(e) => unreachable!("import path `{path}` does not parse: {e}"),
+    };
+    let names = names.iter().map(|n| ident(n));
+    let vis = if public { quote!(pub) } else { quote!() };
+    render(quote!(#vis use #path::{#(#names),*};))
+}
+
+/// A submodule's own combinations, after a comment saying where the others are.
+fn own_definitions(scope: &Scope) -> String {
+    let defs = scope.definitions();
     if defs.is_empty() {
         return String::new();
     }
-    let items = defs.iter().map(|(name, def)| {
-        let n = ident(name);
-        let e: syn::Expr = match syn::parse_str(def) {
+    format!(
+        "// the constants this module combined from the table's values (numbered in this file)\n{}",
+        definitions(&defs, false)
+    )
+}
+
+/// `/// doc` then `const K3: f64 = M6 * L34;` for each definition, formatted.
+fn definitions(defs: &[Definition], public: bool) -> String {
+    if defs.is_empty() {
+        return String::new();
+    }
+    let items = defs.iter().map(|d| {
+        let n = ident(&d.name);
+        let e: syn::Expr = match syn::parse_str(&d.definition) {
             Ok(e) => e,
             // definitions are written by the emitter from names, literals and + − ·
-            Err(e) => unreachable!("constant definition `{def}` does not parse: {e}"),
+            Err(e) => unreachable!("constant definition `{}` does not parse: {e}", d.definition),
         };
-        if public {
-            quote!(pub const #n: f64 = #e;)
-        } else {
-            quote!(const #n: f64 = #e;)
+        let doc = format!(" {}", d.doc);
+        let vis = if public { quote!(pub) } else { quote!() };
+        quote! {
+            #[doc = #doc]
+            #vis const #n: f64 = #e;
         }
     });
     render(quote!(#(#items)*))
@@ -232,21 +254,23 @@ fn after_docs(text: &str, insert: &str) -> String {
     format!("{}{insert}{}", &text[..at], &text[at..])
 }
 
-/// The `f32` module's text with its table: the constants it reads, rounded once from the
-/// double-precision values (as the rounding bound assumes), after the module's own docs.
-/// `own` defines, in double precision, the combinations the top level does not read.
-fn with_f32_table(text: &str, own: &str, used: &[String]) -> String {
-    if used.is_empty() {
-        return text.to_string();
+/// The `f32` module's table: the constants it reads, rounded once from the double-precision
+/// values (as the rounding bound assumes), and in `c64` those values: the table's, and the
+/// combinations of this file in double precision.
+fn f32_table(scope: &Scope) -> String {
+    let read = scope.read_directly();
+    if read.is_empty() {
+        return String::new();
     }
     let mut table = String::from(
         "// the constants this module reads, rounded once from their double-precision values\n",
     );
-    for name in used {
+    for name in &read {
         table.push_str(&format!("const {name}: f32 = c64::{name} as f32;\n"));
     }
-    table.push_str("/// The double-precision values of the constants this module reads.\nmod c64 {\n    pub use super::super::constants::*;\n");
-    table.push_str(own);
+    table.push_str("/// The double-precision values of the constants this module reads.\nmod c64 {\n");
+    table.push_str(&imports(&scope.leaves(), "super::super::constants", true));
+    table.push_str(&definitions(&scope.definitions(), true));
     table.push_str("}\n");
-    after_docs(text, &table)
+    table
 }

@@ -10,9 +10,11 @@
 //!
 //! While a module is emitted, the pieces of the emitter ([`crate::emit::graph`], the harmonic
 //! bodies, friction) register what they reference here and write a placeholder identifier
-//! (`__K7`) in their tokens; [`finish`] then numbers the combined constants in order of first
-//! appearance in the module's text, which is a function of the structure of the computation
-//! only, and renders the table. A value is never part of a name or of the order.
+//! (`__K7`) in their tokens; [`finish`] merges the combinations equal up to rounding
+//! ([`MERGE_ULPS`]), and [`Table::scope`] numbers, for one file, the combinations that file
+//! reads in order of first appearance in its text, which is a function of the structure of
+//! that file's computation only. A value is never part of a name or of the order, and no file
+//! reads another's numbers, so a change in one file renames nothing in another.
 //!
 //! The registry is per thread and active between [`Collect::start`] and [`finish`]; outside
 //! (unit tests lowering a graph on its own) [`symbol`] returns `None` and the callers write
@@ -116,47 +118,99 @@ pub fn literal(x: f64) -> String {
     }
 }
 
-/// The table's names, found in the module texts.
+/// Coefficients of two definitions of the same structure this many units in the last place
+/// apart (or closer) are one constant: the generator reaches `0.65 * MX3R` both as
+/// `2 · 0.325` and as `0.5 · 1.3`, which round to neighbouring doubles. Two ulps of a
+/// coefficient is the relative error of one rounding of the product, which the bounds'
+/// rounding allowance (of order 1e-16 relative per operation) already covers.
+pub const MERGE_ULPS: u64 = 2;
+
+/// Every constant registered while a module was emitted, near-twins merged.
 #[derive(Debug, Clone)]
 pub struct Table {
     entries: Vec<Entry>,
-    /// Entry index → its name in the generated code.
-    names: Vec<Option<String>>,
-    /// Combined constants in order of their numbers.
-    combined_order: Vec<usize>,
+    /// Entry index → the entry that stands for it (itself unless merged into an earlier twin).
+    canonical: Vec<usize>,
 }
 
-/// Ends the collection: numbers the combined constants by first appearance in `texts` (in
-/// that order), then in the definitions of those, and returns the table.
-pub fn finish(collect: Collect, texts: &[&str]) -> Table {
+/// Ends the collection and merges the combinations equal up to rounding ([`MERGE_ULPS`]).
+pub fn finish(collect: Collect) -> Table {
     let reg = ACTIVE.with(|a| a.borrow_mut().take()).unwrap_or_default();
     drop(collect);
     let mut table = Table {
-        names: vec![None; reg.entries.len()],
+        canonical: (0..reg.entries.len()).collect(),
         entries: reg.entries,
-        combined_order: Vec::new(),
     };
-    for (k, e) in table.entries.iter().enumerate() {
-        if let Some(name) = &e.leaf {
-            table.names[k] = Some(name.clone());
+    // a definition reads only earlier entries, so one pass in registration order sees every
+    // definition with its operands already merged
+    let mut by_shape: HashMap<String, Vec<(usize, Vec<f64>)>> = HashMap::new();
+    for k in 0..table.entries.len() {
+        if table.entries[k].leaf.is_some() {
+            continue;
         }
-    }
-    let mut pending: Vec<usize> = Vec::new();
-    for text in texts {
-        for k in placeholders_in(text) {
-            table.number(k, &mut pending);
+        let def = table.canonical_text(&table.entries[k].definition);
+        let (shape, coefficients) = shape_of(&def);
+        let twins = by_shape.entry(shape).or_default();
+        let twin = twins
+            .iter()
+            .find(|(_, c)| {
+                c.len() == coefficients.len()
+                    && c.iter().zip(&coefficients).all(|(a, b)| within_ulps(*a, *b))
+            })
+            .map(|t| t.0);
+        match twin {
+            Some(t) => table.canonical[k] = t,
+            None => {
+                table.entries[k].definition = def;
+                twins.push((k, coefficients));
+            }
         }
-    }
-    // combinations that only other combinations read
-    let mut i = 0;
-    while i < pending.len() {
-        let def = table.entries[pending[i]].definition.clone();
-        for k in placeholders_in(&def) {
-            table.number(k, &mut pending);
-        }
-        i += 1;
     }
     table
+}
+
+fn within_ulps(a: f64, b: f64) -> bool {
+    a.is_sign_negative() == b.is_sign_negative()
+        && a.to_bits().abs_diff(b.to_bits()) <= MERGE_ULPS
+}
+
+/// A definition with its numeric literals replaced by `#`, and the literals: two definitions
+/// of one shape differ only in their coefficients.
+fn shape_of(def: &str) -> (String, Vec<f64>) {
+    let mut shape = String::with_capacity(def.len());
+    let mut coefficients = Vec::new();
+    let chars: Vec<char> = def.chars().collect();
+    let mut i = 0;
+    while i < chars.len() {
+        let c = chars[i];
+        let starts_word = i == 0 || !(chars[i - 1].is_ascii_alphanumeric() || chars[i - 1] == '_');
+        if c.is_ascii_digit() && starts_word {
+            let mut j = i;
+            while j < chars.len()
+                && (chars[j].is_ascii_digit()
+                    || chars[j] == '.'
+                    || chars[j] == 'e'
+                    || chars[j] == 'E'
+                    || ((chars[j] == '-' || chars[j] == '+')
+                        && matches!(chars[j - 1], 'e' | 'E')))
+            {
+                j += 1;
+            }
+            let text: String = chars[i..j].iter().collect();
+            match text.parse::<f64>() {
+                Ok(x) => {
+                    coefficients.push(x);
+                    shape.push('#');
+                }
+                Err(_) => shape.push_str(&text),
+            }
+            i = j;
+        } else {
+            shape.push(c);
+            i += 1;
+        }
+    }
+    (shape, coefficients)
 }
 
 /// The placeholders of `text`, in order of appearance: where each starts and ends, and its
@@ -178,79 +232,94 @@ fn scan(text: &str) -> Vec<(usize, usize, Option<usize>)> {
     out
 }
 
-/// The entry indices of the placeholders in `text`, in order of appearance.
-fn placeholders_in(text: &str) -> Vec<usize> {
-    scan(text).into_iter().filter_map(|(_, _, k)| k).collect()
+/// `text` with each placeholder replaced by `name(entry)` (left as it is for `None`).
+fn substitute(text: &str, mut name: impl FnMut(usize) -> Option<String>) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut at = 0;
+    for (start, end, k) in scan(text) {
+        out.push_str(&text[at..start]);
+        match k.and_then(&mut name) {
+            Some(n) => out.push_str(&n),
+            None => out.push_str(&text[start..end]),
+        }
+        at = end;
+    }
+    out.push_str(&text[at..]);
+    out
+}
+
+/// A combined constant of one file: its name, its definition and its doc line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Definition {
+    /// `K1`, `K2`, …
+    pub name: String,
+    /// In Rust syntax over the file's names.
+    pub definition: String,
+    /// The definition over named values only (combinations expanded), `·` for products.
+    pub doc: String,
+}
+
+/// The names of one file: its combinations numbered `K1, K2, …` in order of first appearance
+/// in the file's text (then in the definitions of those), independently of every other file,
+/// so that a change in one file's computation renames nothing in another.
+#[derive(Debug, Clone)]
+pub struct Scope<'a> {
+    table: &'a Table,
+    /// Canonical entry index → its number in this file.
+    numbers: HashMap<usize, usize>,
+    /// Canonical combinations in number order.
+    order: Vec<usize>,
+    /// Leaves the file reads, directly or through its combinations, in registration order.
+    leaves: Vec<usize>,
+    /// Entries the file's text reads directly (not through a definition).
+    direct: BTreeSet<usize>,
 }
 
 impl Table {
-    fn number(&mut self, k: usize, pending: &mut Vec<usize>) {
-        if self.names[k].is_none() {
-            self.combined_order.push(k);
-            self.names[k] = Some(format!("K{}", self.combined_order.len()));
-            pending.push(k);
-        }
+    fn canonical_text(&self, text: &str) -> String {
+        substitute(text, |k| Some(placeholder(self.canonical[k])))
     }
 
-    /// `text` with every placeholder replaced by its name.
-    pub fn resolve(&self, text: &str) -> String {
-        let mut out = String::with_capacity(text.len());
-        let mut at = 0;
-        for (start, end, k) in scan(text) {
-            out.push_str(&text[at..start]);
-            match k.and_then(|k| self.names.get(k).cloned().flatten()) {
-                Some(name) => out.push_str(&name),
-                None => out.push_str(&text[start..end]),
+    /// The names of the file whose texts (placeholders unresolved) are `texts`.
+    pub fn scope(&self, texts: &[&str]) -> Scope<'_> {
+        let mut scope = Scope {
+            table: self,
+            numbers: HashMap::new(),
+            order: Vec::new(),
+            leaves: Vec::new(),
+            direct: BTreeSet::new(),
+        };
+        let mut leaves = BTreeSet::new();
+        let mut visit = |k: usize, scope: &mut Scope| {
+            let k = self.canonical[k];
+            if self.entries[k].leaf.is_some() {
+                leaves.insert(k);
+            } else if !scope.numbers.contains_key(&k) {
+                scope.order.push(k);
+                scope.numbers.insert(k, scope.order.len());
             }
-            at = end;
-        }
-        out.push_str(&text[at..]);
-        out
-    }
-
-    /// The names `text` reads directly (it must still hold placeholders), leaves and
-    /// combinations, in table order: what an `f32` module declares in single precision.
-    pub fn used_in(&self, text: &str) -> Vec<String> {
-        let mut used = vec![false; self.entries.len()];
-        for k in placeholders_in(text) {
-            used[k] = true;
-        }
-        self.order()
-            .into_iter()
-            .filter(|&k| used[k])
-            .filter_map(|k| self.names[k].clone())
-            .collect()
-    }
-
-    /// The combinations `text` reads (it must still hold placeholders), with every
-    /// combination their definitions read, by entry index.
-    pub fn combinations_in(&self, text: &str) -> BTreeSet<usize> {
-        let mut set = BTreeSet::new();
-        let mut todo: Vec<usize> = placeholders_in(text);
-        while let Some(k) = todo.pop() {
-            if self.entries[k].leaf.is_none() && set.insert(k) {
-                todo.extend(placeholders_in(&self.entries[k].definition));
+        };
+        for text in texts {
+            for (_, _, k) in scan(text) {
+                if let Some(k) = k {
+                    scope.direct.insert(self.canonical[k]);
+                    visit(k, &mut scope);
+                }
             }
         }
-        set
-    }
-
-    /// Leaves in registration order, then the combinations by number.
-    fn order(&self) -> Vec<usize> {
-        let leaves = (0..self.entries.len()).filter(|&k| self.entries[k].leaf.is_some());
-        leaves.chain(self.combined_order.iter().copied()).collect()
-    }
-
-    /// The combinations of `set`, `(name, definition with names)`, in number order.
-    pub fn combinations(&self, set: &BTreeSet<usize>) -> Vec<(String, String)> {
-        self.combined_order
-            .iter()
-            .filter(|k| set.contains(k))
-            .filter_map(|&k| {
-                let name = self.names[k].clone()?;
-                Some((name, self.resolve(&self.entries[k].definition)))
-            })
-            .collect()
+        // combinations that only other combinations read
+        let mut i = 0;
+        while i < scope.order.len() {
+            let def = &self.entries[scope.order[i]].definition;
+            for (_, _, k) in scan(def) {
+                if let Some(k) = k {
+                    visit(k, &mut scope);
+                }
+            }
+            i += 1;
+        }
+        scope.leaves = leaves.into_iter().collect();
+        scope
     }
 
     /// The leaves registered, `(name, value)`, in registration order.
@@ -260,6 +329,84 @@ impl Table {
             .filter_map(|e| Some((e.leaf.clone()?, e.value)))
             .collect()
     }
+
+    /// Entry `k` over leaves only, `·` for products, sums read inside a product
+    /// parenthesised; `None` when that is longer than [`DOC_EXPANSION_LIMIT`].
+    fn expanded(&self, k: usize, inside_product: bool) -> Option<String> {
+        let e = &self.entries[k];
+        if let Some(name) = &e.leaf {
+            return Some(name.clone());
+        }
+        let text = e.definition.replace(" * ", " · ");
+        let is_product = text.contains('·');
+        let mut too_long = false;
+        let body = substitute(&text, |j| {
+            let operand = self.expanded(self.canonical[j], is_product);
+            too_long |= operand.is_none();
+            operand
+        });
+        let is_sum = text.contains(" + ") || text.contains(" - ");
+        let body = if is_sum && inside_product {
+            format!("({body})")
+        } else {
+            body
+        };
+        (!too_long && body.len() <= DOC_EXPANSION_LIMIT).then_some(body)
+    }
+}
+
+/// A doc line expands a combination down to named values up to this many characters; a
+/// longer one gives its definition, with the names of the file's other combinations.
+const DOC_EXPANSION_LIMIT: usize = 100;
+
+impl Scope<'_> {
+    fn name(&self, k: usize) -> Option<String> {
+        let k = self.table.canonical[k];
+        match &self.table.entries[k].leaf {
+            Some(name) => Some(name.clone()),
+            None => self.numbers.get(&k).map(|n| format!("K{n}")),
+        }
+    }
+
+    /// `text` with every placeholder replaced by its name in this file.
+    pub fn resolve(&self, text: &str) -> String {
+        substitute(text, |k| self.name(k))
+    }
+
+    /// The file's combinations in number order.
+    pub fn definitions(&self) -> Vec<Definition> {
+        self.order
+            .iter()
+            .map(|&k| Definition {
+                name: format!("K{}", self.numbers[&k]),
+                definition: self.resolve(&self.table.entries[k].definition),
+                doc: self.table.expanded(k, false).unwrap_or_else(|| {
+                    self.resolve(&self.table.entries[k].definition)
+                        .replace(" * ", " · ")
+                }),
+            })
+            .collect()
+    }
+
+    /// The leaves the file reads, directly or through its combinations, in registration
+    /// order: what it imports from the constants table.
+    pub fn leaves(&self) -> Vec<String> {
+        self.leaves
+            .iter()
+            .filter_map(|&k| self.table.entries[k].leaf.clone())
+            .collect()
+    }
+
+    /// The names the file's text reads directly, leaves (registration order) then
+    /// combinations (number order): what an `f32` module declares in single precision.
+    pub fn read_directly(&self) -> Vec<String> {
+        let leaves = self.leaves.iter().filter(|k| self.direct.contains(k));
+        let combined = self.order.iter().filter(|k| self.direct.contains(k));
+        leaves
+            .chain(combined)
+            .filter_map(|&k| self.name(k))
+            .collect()
+    }
 }
 
 #[cfg(test)]
@@ -267,29 +414,87 @@ mod tests {
     use super::*;
 
     #[test]
-    fn combinations_are_numbered_by_first_appearance_and_definitions_resolve() {
+    fn each_file_numbers_its_own_combinations_and_definitions_resolve() {
         let c = Collect::start();
         let m6 = leaf("M6", 5.0).unwrap();
         let l5 = leaf("L5", 0.235).unwrap();
         let a = combined(format!("{m6} * {l5}"), 5.0 * 0.235).unwrap();
         let b = combined(format!("{a} + {m6}"), 5.0 * 0.235 + 5.0).unwrap();
+        let other = combined(format!("2.0 * {l5}"), 0.47).unwrap();
         // the same definition is one entry
         assert_eq!(combined(format!("{m6} * {l5}"), 1.175), Some(a.clone()));
         // b appears first in the text, a only inside b's definition
         let text = format!("let x = {b} * q1; let y = {m6} * q2;");
-        let t = finish(c, &[&text]);
-        assert_eq!(t.resolve(&text), "let x = K1 * q1; let y = M6 * q2;");
-        let all = t.combinations_in(&text);
-        assert_eq!(all.len(), 2);
+        let second = format!("let z = {other} * {a};");
+        let t = finish(c);
+        let scope = t.scope(&[&text]);
+        assert_eq!(scope.resolve(&text), "let x = K1 * q1; let y = M6 * q2;");
         assert_eq!(
-            t.combinations(&all),
+            scope.definitions(),
             vec![
-                ("K1".to_string(), "K2 + M6".to_string()),
-                ("K2".to_string(), "M6 * L5".to_string())
+                Definition {
+                    name: "K1".into(),
+                    definition: "K2 + M6".into(),
+                    doc: "M6 · L5 + M6".into()
+                },
+                Definition {
+                    name: "K2".into(),
+                    definition: "M6 * L5".into(),
+                    doc: "M6 · L5".into()
+                },
             ]
         );
-        assert_eq!(t.used_in(&text), vec!["M6".to_string(), "K1".to_string()]);
+        assert_eq!(scope.read_directly(), vec!["M6".to_string(), "K1".to_string()]);
+        assert_eq!(scope.leaves(), vec!["M6".to_string(), "L5".to_string()]);
+        // another file's numbers start again at 1, whatever the first file holds
+        let scope = t.scope(&[&second]);
+        assert_eq!(scope.resolve(&second), "let z = K1 * K2;");
+        assert_eq!(scope.leaves(), vec!["M6".to_string(), "L5".to_string()]);
         assert!(!active());
+    }
+
+    #[test]
+    fn combinations_equal_up_to_rounding_are_one_constant() {
+        let c = Collect::start();
+        let mx = leaf("MX3R", 2.0).unwrap();
+        let my = leaf("MY3R", 3.0).unwrap();
+        let twice = 2.0 * 0.325;
+        let other = 0.5 * 1.3;
+        assert_eq!(twice.to_bits().abs_diff(other.to_bits()), 1);
+        let a = combined(format!("{} * {mx}", literal(twice)), twice * 2.0).unwrap();
+        let b = combined(format!("{} * {mx}", literal(other)), other * 2.0).unwrap();
+        // a coefficient farther than MERGE_ULPS, another operand: other constants
+        let far = f64::from_bits(twice.to_bits() + MERGE_ULPS + 1);
+        let c3 = combined(format!("{} * {mx}", literal(far)), far * 2.0).unwrap();
+        let d = combined(format!("{} * {my}", literal(other)), other * 3.0).unwrap();
+        // what reads the twins is merged too
+        let ua = combined(format!("{a} + {my}"), 0.0).unwrap();
+        let ub = combined(format!("{b} + {my}"), 0.0).unwrap();
+        let text = format!("{a} {b} {c3} {d} {ua} {ub}");
+        let t = finish(c);
+        let scope = t.scope(&[&text]);
+        assert_eq!(scope.resolve(&text), "K1 K1 K2 K3 K4 K4");
+        let defs: Vec<String> = scope
+            .definitions()
+            .into_iter()
+            .map(|d| format!("{} = {}", d.name, d.definition))
+            .collect();
+        assert_eq!(
+            defs,
+            [
+                format!("K1 = {} * MX3R", literal(twice)),
+                format!("K2 = {} * MX3R", literal(far)),
+                format!("K3 = {} * MY3R", literal(other)),
+                "K4 = K1 + MY3R".to_string(),
+            ]
+        );
+    }
+
+    #[test]
+    fn shapes_keep_placeholders_and_names_and_take_out_coefficients() {
+        let (shape, c) = shape_of("0.125 * __K3 + 1e-7 * X2 - 2.5e-3 * __K12");
+        assert_eq!(shape, "# * __K3 + # * X2 - # * __K12");
+        assert_eq!(c, vec![0.125, 1e-7, 2.5e-3]);
     }
 
     #[test]

@@ -4,7 +4,7 @@
 use super::*;
 
 /// Per function with a budget: the budget, the bound reached and the operations.
-pub(super) fn budget_header(results: &[BudgetResult]) -> String {
+fn budget_header(results: &[BudgetResult]) -> String {
     let list = |v: &[f64]| {
         let items: Vec<String> = v.iter().map(|x| format!("{x:.4e}")).collect();
         format!("[{}]", items.join(", "))
@@ -37,19 +37,150 @@ pub(super) fn fmt_ops(o: &Ops) -> String {
     format!("{} mul, {} add{fused}, {} sincos", o.mul, o.add, o.trig)
 }
 
-#[allow(clippy::too_many_arguments)]
-pub(super) fn header(
-    robot: &Robot,
-    options: &EmitOptions,
-    budget: Option<&ErrorBudget>,
-    base: &BaseModel,
-    s: &Simplified,
-    ops: &OpReport,
-    forms: [FunctionForm; 3],
-    exact_ops: &OpReport,
-    full_ops: Option<&OpReport>,
-    f32: Option<(&OpReport, [FunctionForm; 3])>,
-) -> String {
+/// What the header of a module reports: the inputs, the options, and the operations, forms
+/// and bounds of what was emitted.
+pub(super) struct Header<'a> {
+    pub robot: &'a Robot,
+    pub options: &'a EmitOptions,
+    pub budget: Option<&'a ErrorBudget>,
+    pub base: &'a BaseModel,
+    pub s: &'a Simplified,
+    /// The top level's functions, and the form each was emitted in.
+    pub ops: &'a OpReport,
+    pub forms: [FunctionForm; 3],
+    pub exact_ops: &'a OpReport,
+    pub full_ops: Option<&'a OpReport>,
+    pub f32: Option<(&'a OpReport, [FunctionForm; 3])>,
+    /// The `with_params` module's line(s), as written by its emitter.
+    pub with_params: &'a str,
+    pub regressor: &'a super::regressor::RegressorOps,
+    pub budgets: &'a [BudgetResult],
+}
+
+/// The header: `//` lines (inputs, options, the command that writes the module again,
+/// operations, bounds, the legend of the names), then the top level's `//!` doc.
+pub(super) fn header(h: &Header) -> String {
+    let mut text = summary(h);
+    text.push_str(h.with_params);
+    text.push_str(&format!(
+        "// regressor ops: regressor {}, regressor_reduced {}\n",
+        fmt_ops(&h.regressor.full),
+        fmt_ops(&h.regressor.reduced)
+    ));
+    text.push_str(&budget_header(h.budgets));
+    text.push_str(&legend(h.robot));
+    text.push_str(&top_doc(h));
+    text
+}
+
+/// The `//!` doc of `mod.rs`: what the module is and what it holds.
+fn top_doc(h: &Header) -> String {
+    let mut subs = vec![
+        "`harmonic` (the simplified model in the paper's harmonic form)",
+        "`exact` (the exact model, customised recursive code)",
+    ];
+    if h.options.full {
+        subs.push("`full` (the exact model in harmonic form)");
+    }
+    subs.push("`with_params` (the parameters given at run time)");
+    if h.options.f32 {
+        subs.push("`f32` (the simplified model in single precision)");
+    }
+    subs.push("`constants` (the values the functions read by name)");
+    let text = format!(
+        "The dynamic model `M(q) q̈ + H(q, q̇) = Γ` of `{}`, simplified over the box `{}` with \
+         guaranteed bounds on what the simplification drops: `mass_matrix`, `h_vector`, `torque` \
+         and the other functions of the top level, their `…_ERROR_BOUND` constants, and the \
+         submodules {}.",
+        comment_text(&h.robot.name),
+        h.s.box_name,
+        subs.join(", ")
+    );
+    wrap(&text, "//! ", "//! ")
+}
+
+/// `text` broken into lines of at most about 100 characters, the first starting with
+/// `first`, the others with `rest`.
+fn wrap(text: &str, first: &str, rest: &str) -> String {
+    let mut out = String::new();
+    let mut line = first.to_string();
+    let mut empty = true;
+    for word in text.split(' ') {
+        if !empty && line.len() + 1 + word.len() > 100 {
+            out.push_str(line.trim_end());
+            out.push('\n');
+            line = rest.to_string();
+            empty = true;
+        }
+        if !empty {
+            line.push(' ');
+        }
+        line.push_str(word);
+        empty = false;
+    }
+    out.push_str(line.trim_end());
+    out.push('\n');
+    out
+}
+
+/// What the names in the bodies mean, and the frames' tags ↔ the description's names.
+fn legend(robot: &Robot) -> String {
+    const NAMES: &str = "\
+// legend:     names in the bodies; <k> is a frame's tag (below), x|y|z the axis of its frame:
+//             q<j>, qd<j>, qdd<j>: joint j's position, velocity, acceleration; s<j>, c<j>: sin, cos
+//             w<k>, wd<k>, vd<k>: angular velocity, angular acceleration and linear acceleration
+//               of frame <k>'s origin, in frame <k> (Newton-Euler forward pass)
+//             u<k>_ab: entry (a, b) of U = S(wd) + S(w) S(w) of frame <k>
+//             fi<k>, ni<k>: the inertial force and moment of link <k> about its frame's origin
+//             f<k>, n<k>: the force and moment the previous link exerts on link <k> (backward pass)
+//             jc<k>_ab, msc<k>, mc<k>: inertia tensor, first moments and mass of the composite
+//               body of link <k> and all after it (mass matrix)
+//             fm<i>_<k>, nm<i>_<k>: force and moment, in frame <k>, of a unit acceleration of
+//               joint i (column i of the mass matrix)
+//             m<i>_<j>, h<i>, tau<i>: the outputs; a suffix _1, _2, ... a partial result of
+//               the name it extends
+//             XX<j> ... ZZ<j>, MX<j>, MY<j>, MZ<j>, M<j>, IA<j>: inertia, first moments, mass and
+//               rotor inertia of link j (base parameters; R: regrouped with others)
+//             lengths (constants.rs): the robot file's names (D<j>, R<j>: DH d and r of frame j);
+//               from a URDF <JOINT>_X|Y|Z, the origin of that joint (equal lengths: the first)
+//             K<n>: a constant combined from named values, numbered per file in order of first
+//               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
+//               what it combines; coefficients within 2 ulps (rounding) make one constant
+";
+    let mut text = NAMES.to_string();
+    let links: Vec<String> = robot
+        .frames
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            let tag = super::recursive::frame_tag(robot, k);
+            let what = match (&f.link, f.kind) {
+                (Some(link), crate::robot::JointKind::Fixed) => {
+                    format!("link `{}` (fixed)", comment_text(link))
+                }
+                (Some(link), _) => format!(
+                    "joint `{}`, link `{}`",
+                    comment_text(&f.name),
+                    comment_text(link)
+                ),
+                (None, _) => format!("frame `{}` of the file", comment_text(&f.name)),
+            };
+            format!("{tag} = {what}")
+        })
+        .collect();
+    text.push_str(&wrap(
+        &format!("frames:     {}", links.join("; ")),
+        "// ",
+        "//             ",
+    ));
+    text
+}
+
+/// The lines of the header up to the negligible parameters and the loader's notes.
+fn summary(h: &Header) -> String {
+    let (robot, options, budget, base, s) = (h.robot, h.options, h.budget, h.base, h.s);
+    let (ops, forms, exact_ops) = (h.ops, h.forms, h.exact_ops);
+    let (full_ops, f32) = (h.full_ops, h.f32);
     let count = |cs: &[crate::simplify::Component], simplified: bool| -> usize {
         cs.iter()
             .map(|c| {
@@ -120,6 +251,8 @@ pub(super) fn header(
             budget_text
         ),
         format!("// regenerate: {}", regenerate_command(robot, options, budget, s)),
+        "//             (from the folder the robot file's path is relative to; it writes generated/<robot>/;
+//             a build script: dynsimp_codegen::Builder::new(<that path>) with these options)".to_string(),
 
         format!(
             "// terms:      M {} -> {}, H {} -> {} (full -> simplified, harmonic form)",
@@ -233,7 +366,8 @@ pub(super) fn shown_path(path: &std::path::Path) -> String {
         .to_string()
 }
 
-/// The `dynsimp generate` command that writes this module again, every option spelled out.
+/// The `dynsimp generate` command that writes this module again, every option spelled out,
+/// into `generated/` (beside the robot files' folder when run from the repository root).
 pub(super) fn regenerate_command(
     robot: &Robot,
     options: &EmitOptions,
@@ -268,16 +402,16 @@ pub(super) fn regenerate_command(
             cmd.push_str(&format!(" --budget-h {h}"));
         }
     }
-    for (off, flag) in [
-        (!options.full, " --no-full"),
+    for (given, flag) in [
+        (options.full, " --full"),
         (!options.f32, " --no-f32"),
         (!options.fma, " --no-fma"),
     ] {
-        if off {
+        if given {
             cmd.push_str(flag);
         }
     }
-    cmd.push_str(" --out-dir <the folder that holds this robot's folder>");
+    cmd.push_str(" --out-dir generated");
     cmd
 }
 

@@ -35,7 +35,7 @@ pub use forms::{Form, FunctionForm, GraphFn, F32_SINCOS_ERROR};
 pub use assemble::Files;
 use friction::Friction;
 use functions::{body, eliminate_dead, magnitude, Params, Wanted};
-use header::{budget_header, fmt_ops, header};
+use header::{fmt_ops, header, Header};
 use ir::ident;
 pub use ir::{Float, Ops};
 pub use wrench::ToolJacobian;
@@ -43,7 +43,8 @@ pub use wrench::ToolJacobian;
 /// Which optional parts to emit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct EmitOptions {
-    /// Also emit the exact model in `mod full`.
+    /// Also emit the exact model in harmonic form in `mod full` (and `coriolis_matrix`, whose
+    /// harmonic form is as large); off by default.
     pub full: bool,
     /// Also emit single-precision versions in `mod f32`.
     pub f32: bool,
@@ -58,7 +59,7 @@ pub struct EmitOptions {
 impl Default for EmitOptions {
     fn default() -> Self {
         EmitOptions {
-            full: true,
+            full: false,
             f32: true,
             form: forms::Form::Auto,
             fma: true,
@@ -870,10 +871,14 @@ pub fn emit_with_budget(
         pub const NEGLIGIBLE_PARAMETERS_M: [&str; #nm] = [#(#neg_m),*];
         /// Parameters no kept term of `H_s` holds.
         pub const NEGLIGIBLE_PARAMETERS_H: [&str; #nh] = [#(#neg_h),*];
-        /// The thresholds of steps 2 and 3 and the map `g` of Eq. (16).
+        /// The step-2 threshold `k_t` (Eq. 16): a term is kept when its norm reaches this
+        /// fraction of the reference `TERM_NORM_REFERENCE`.
         pub const KT: f64 = #kt;
+        /// The step-3 threshold `k_p` (Eq. 17) of the negligible parameters.
         pub const KP: f64 = #kp;
-        pub const G: &str = #g;
+        /// The map `g` of Eq. (16), the reference the term norms are compared with: `max`,
+        /// `sum` or `rms` of the varying terms' norms.
+        pub const TERM_NORM_REFERENCE: &str = #g;
         /// Name of the box the bounds hold on.
         pub const BOX_NAME: &str = #box_name;
         /// Joint position range `[lo, hi]` of the box (rad, or m for a prismatic joint).
@@ -916,25 +921,21 @@ pub fn emit_with_budget(
     modules.extend(full_mod);
     modules.push(params_mod);
     modules.extend(f32_mod);
-    let mut header = header(
+    let header = header(&Header {
         robot,
-        &options,
+        options: &options,
         budget,
         base,
         s,
-        &simplified_ops,
-        forms_used,
-        &exact_ops,
-        full_ops.as_ref(),
-        f32_ops.as_ref().map(|o| (o, f32_forms)),
-    );
-    header.push_str(&with_params_header);
-    header.push_str(&format!(
-        "// regressor ops: regressor {}, regressor_reduced {}\n",
-        fmt_ops(&regressor_ops.full),
-        fmt_ops(&regressor_ops.reduced)
-    ));
-    header.push_str(&budget_header(&reduced.budget));
+        ops: &simplified_ops,
+        forms: forms_used,
+        exact_ops: &exact_ops,
+        full_ops: full_ops.as_ref(),
+        f32: f32_ops.as_ref().map(|o| (o, f32_forms)),
+        with_params: &with_params_header,
+        regressor: &regressor_ops,
+        budgets: &reduced.budget,
+    });
     let files = assemble::assemble(collect, &header, items, modules, options.fma, &names);
     Emitted {
         code: files.single.clone(),

@@ -216,6 +216,16 @@ pub struct Recursive<'a> {
 
 /// An upper-case Rust identifier made of `text` (`L1x` → `L1X`, `panda_joint1` →
 /// `PANDA_JOINT1`).
+/// How the labels call frame `k`: its file name when short (`3`, `t`), else its rank.
+pub(super) fn frame_tag(robot: &Robot, k: usize) -> String {
+    let name = &robot.frames[k].name;
+    if name.len() <= 3 && name.chars().all(|c| c.is_ascii_alphanumeric()) {
+        name.to_ascii_lowercase()
+    } else {
+        (k + 1).to_string()
+    }
+}
+
 fn constant_name(text: &str) -> String {
     let mut s: String = text
         .chars()
@@ -294,14 +304,8 @@ impl<'a> Recursive<'a> {
         }
     }
 
-    /// How the labels call frame `k`: its file name when short (`3`, `t`), else its rank.
     fn tag(&self, k: usize) -> String {
-        let name = &self.robot.frames[k].name;
-        if name.len() <= 3 && name.chars().all(|c| c.is_ascii_alphanumeric()) {
-            name.to_ascii_lowercase()
-        } else {
-            (k + 1).to_string()
-        }
+        frame_tag(self.robot, k)
     }
 
     /// A length of the geometry as a graph node: named when names are on.

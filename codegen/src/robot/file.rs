@@ -982,6 +982,7 @@ impl<'a> Builder<'a> {
             placement,
             offset,
             dh: Some(dh),
+            link: None,
         })
     }
 

@@ -114,6 +114,9 @@ pub struct Frame {
     pub offset: Constant,
     /// The DH row as parsed, when the frame came from a DH table (reported by `model --json`).
     pub dh: Option<DhRow>,
+    /// The link that moves with the frame where the description names links (a URDF
+    /// joint's child link, the tip link of a tool frame); the generated header lists it.
+    pub link: Option<String>,
 }
 
 /// A closed range `[lo, hi]` in SI units.

@@ -19,8 +19,10 @@
 //!   ignored.
 //! - Angles within 1e-5 rad of a multiple of π/2 (URDF files often write `1.5708` or
 //!   `1.570796325`), and axes within 1e-5 rad of a coordinate axis, are taken exactly.
-//! - Lengths are keyed by magnitude, so that equal lengths in different joints are the same
-//!   constant for the symbolic stage (exact cancellations stay exact).
+//! - A length is named after where it comes from, the joint and the axis of its origin
+//!   (`elbow_joint_z`; a frozen prismatic joint's position `slider_position`), so that editing
+//!   a length renames nothing. Equal magnitudes are one constant for the symbolic stage (exact
+//!   cancellations stay exact), named after their first place in chain order.
 //!
 //! Everything the file says that cannot be modelled is an error naming the element
 //! (`joint[elbow].axis`, `link[forearm].inertial`) and the line.
@@ -273,7 +275,7 @@ fn freeze(
         if q != 0.0 {
             let alignment = axis_alignment(&j.axis);
             let motion = match j.kind {
-                Kind::Prismatic => Elementary::TransZ(length(q)),
+                Kind::Prismatic => Elementary::TransZ(length(q, &format!("{}_position", j.name))),
                 _ => Elementary::RotZ(Constant::number(q)),
             };
             j.origin.after = alignment.clone();
@@ -1241,15 +1243,56 @@ impl Pose {
     }
 }
 
-/// A length, keyed by its magnitude (see the module documentation).
-fn length(x: f64) -> Constant {
+/// A length named `name` (where it comes from; see the module documentation).
+fn length(x: f64, name: &str) -> Constant {
     let x = if x == 0.0 { 0.0 } else { x };
     Constant {
         value: x,
         symbol: (x != 0.0).then(|| NamedConstant {
-            name: format!("urdf_length_{:e}", x.abs()),
+            name: name.to_string(),
             sign: x.signum(),
         }),
+    }
+}
+
+/// Gives equal magnitudes one name, the first in chain order, so that they are one constant
+/// for the symbolic stage; and keeps names of different magnitudes apart where the code's
+/// identifiers (upper case, `_` for other characters) would be the same.
+fn share_equal_lengths(frames: &mut [Frame]) {
+    let identifier = |name: &str| -> String {
+        name.chars()
+            .map(|c| {
+                if c.is_ascii_alphanumeric() {
+                    c.to_ascii_uppercase()
+                } else {
+                    '_'
+                }
+            })
+            .collect()
+    };
+    let mut by_magnitude: BTreeMap<u64, String> = BTreeMap::new();
+    let mut taken: BTreeSet<String> = BTreeSet::new();
+    for frame in frames.iter_mut() {
+        for e in frame.placement.iter_mut() {
+            let (Elementary::TransX(c) | Elementary::TransY(c) | Elementary::TransZ(c)) = e
+            else {
+                continue;
+            };
+            let Some(symbol) = c.symbol.as_mut() else {
+                continue;
+            };
+            let key = c.value.abs().to_bits();
+            let name = by_magnitude.entry(key).or_insert_with(|| {
+                let mut name = symbol.name.clone();
+                let mut n = 1;
+                while !taken.insert(identifier(&name)) {
+                    n += 1;
+                    name = format!("{}_{n}", symbol.name);
+                }
+                name
+            });
+            symbol.name = name.clone();
+        }
     }
 }
 
@@ -1258,13 +1301,13 @@ fn angle(x: f64) -> Constant {
 }
 
 /// An origin as elementary motions: translation, then `RotZ(yaw), RotY(pitch), RotX(roll)`.
-fn origin_motions(o: &Origin) -> Vec<Elementary> {
+fn origin_motions(o: &Origin, joint: &str) -> Vec<Elementary> {
     let [x, y, z] = o.xyz;
     let [roll, pitch, yaw] = o.rpy;
     vec![
-        Elementary::TransX(length(x)),
-        Elementary::TransY(length(y)),
-        Elementary::TransZ(length(z)),
+        Elementary::TransX(length(x, &format!("{joint}_x"))),
+        Elementary::TransY(length(y, &format!("{joint}_y"))),
+        Elementary::TransZ(length(z, &format!("{joint}_z"))),
         Elementary::RotZ(angle(yaw)),
         Elementary::RotY(angle(pitch)),
         Elementary::RotX(angle(roll)),
@@ -1334,7 +1377,8 @@ fn undo(rotations: &[Elementary]) -> Vec<Elementary> {
 }
 
 fn origin_pose(o: &Origin) -> Pose {
-    Pose::of_elementaries(&origin_motions(o))
+    // the names do not matter for a pose
+    Pose::of_elementaries(&origin_motions(o, ""))
 }
 
 type Built = (
@@ -1362,7 +1406,7 @@ fn build_chain(
     let mut body_joints: Vec<usize> = Vec::new();
     for &k in path {
         let j = &joints[k];
-        pending.extend(origin_motions(&j.origin));
+        pending.extend(origin_motions(&j.origin, &j.name));
         if j.kind == Kind::Fixed {
             continue;
         }
@@ -1381,6 +1425,7 @@ fn build_chain(
             placement,
             offset: Constant::number(0.0),
             dh: None,
+            link: Some(tree.links[tree.ends[k].1].name.clone()),
         });
         limits.push(JointLimits {
             name: j.name.clone(),
@@ -1405,8 +1450,10 @@ fn build_chain(
             placement,
             offset: Constant::number(0.0),
             dh: None,
+            link: Some(tree.links[tip].name.clone()),
         });
     }
+    share_equal_lengths(&mut frames);
 
     let mut inertias = Vec::with_capacity(body_joints.len());
     for &k in &body_joints {
