@@ -3,7 +3,9 @@
 // inputs:     robots/franka_panda.toml sha256 a20839134c0a5d7c442f7d47bc6792da0d90b126d9df38ceb6b718e3e3b69d15
 // generator:  dynsimp-codegen 0.1.0
 // options:    k_t = 0.03, k_p = 0.01, g = max, split = paper, box = workspace, form = auto, fma = on, full = off, f32 = on, budget = none
-// regenerate: dynsimp generate robots/franka_panda.toml --kt 0.03 --kp 0.01 --g max --split paper --no-full --out-dir <the folder that holds this robot's folder>
+// regenerate: dynsimp generate robots/franka_panda.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir generated
+//             (from the folder the robot file's path is relative to; it writes generated/<robot>/;
+//             a build script: dynsimp_codegen::Builder::new(<that path>) with these options)
 // terms:      M 10574 -> 835, H 41213 -> 2142 (full -> simplified, harmonic form)
 // ops:        mass_matrix 213 mul, 163 add (131 pairs as fma), 6 sincos (recursive form)
 //             h_vector    315 mul, 234 add (218 pairs as fma), 6 sincos (recursive form)
@@ -20,8 +22,36 @@
 // negligible parameters: M: XY2, YZ2, XY3R, YZ3, MY3R; H: XY2, YZ2, MX2, XY3R, YZ3, MY3R, YZ4, XZ6, YZ6
 // with_params ops: mass_matrix_and_h_vector 565 mul, 438 add (382 pairs as fma), 6 sincos (recursive form), torque 361 mul, 284 add (261 pairs as fma), 6 sincos (recursive form, friction aside)
 // regressor ops: regressor 724 mul, 497 add (449 pairs as fma), 6 sincos, regressor_reduced 696 mul, 475 add (432 pairs as fma), 6 sincos
+// legend:     names in the bodies; <k> is a frame's tag (below), x|y|z the axis of its frame:
+//             q<j>, qd<j>, qdd<j>: joint j's position, velocity, acceleration; s<j>, c<j>: sin, cos
+//             w<k>, wd<k>, vd<k>: angular velocity, angular acceleration and linear acceleration
+//               of frame <k>'s origin, in frame <k> (Newton-Euler forward pass)
+//             u<k>_ab: entry (a, b) of U = S(wd) + S(w) S(w) of frame <k>
+//             fi<k>, ni<k>: the inertial force and moment of link <k> about its frame's origin
+//             f<k>, n<k>: the force and moment the previous link exerts on link <k> (backward pass)
+//             jc<k>_ab, msc<k>, mc<k>: inertia tensor, first moments and mass of the composite
+//               body of link <k> and all after it (mass matrix)
+//             fm<i>_<k>, nm<i>_<k>: force and moment, in frame <k>, of a unit acceleration of
+//               joint i (column i of the mass matrix)
+//             m<i>_<j>, h<i>, tau<i>: the outputs; a suffix _1, _2, ... a partial result of
+//               the name it extends
+//             XX<j> ... ZZ<j>, MX<j>, MY<j>, MZ<j>, M<j>, IA<j>: inertia, first moments, mass and
+//               rotor inertia of link j (base parameters; R: regrouped with others)
+//             lengths (constants.rs): the robot file's names (D<j>, R<j>: DH d and r of frame j);
+//               from a URDF <JOINT>_X|Y|Z, the origin of that joint (equal lengths: the first)
+//             K<n>: a constant combined from named values, numbered per file in order of first
+//               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
+//               what it combines; coefficients within 2 ulps (rounding) make one constant
+// frames:     1 = frame `1` of the file; 2 = frame `2` of the file; 3 = frame `3` of the file; 4 =
+//             frame `4` of the file; 5 = frame `5` of the file; 6 = frame `6` of the file; 7 =
+//             frame `7` of the file; f = frame `F` of the file
+//! The dynamic model `M(q) q̈ + H(q, q̇) = Γ` of `franka_panda`, simplified over the box
+//! `workspace` with guaranteed bounds on what the simplification drops: `mass_matrix`, `h_vector`,
+//! `torque` and the other functions of the top level, their `…_ERROR_BOUND` constants, and the
+//! submodules `harmonic` (the simplified model in the paper's harmonic form), `exact` (the exact
+//! model, customised recursive code), `with_params` (the parameters given at run time), `f32` (the
+//! simplified model in single precision), `constants` (the values the functions read by name).
 
-#[allow(unused_imports)]
 use constants::*;
 /// Robot name, as in its description file.
 pub const ROBOT: &str = "franka_panda";
@@ -133,10 +163,14 @@ pub const NEGLIGIBLE_PARAMETERS_H: [&str; 9] = [
     "XZ6",
     "YZ6",
 ];
-/// The thresholds of steps 2 and 3 and the map `g` of Eq. (16).
+/// The step-2 threshold `k_t` (Eq. 16): a term is kept when its norm reaches this
+/// fraction of the reference `TERM_NORM_REFERENCE`.
 pub const KT: f64 = 0.03f64;
+/// The step-3 threshold `k_p` (Eq. 17) of the negligible parameters.
 pub const KP: f64 = 0.01f64;
-pub const G: &str = "max";
+/// The map `g` of Eq. (16), the reference the term norms are compared with: `max`,
+/// `sum` or `rms` of the varying terms' norms.
+pub const TERM_NORM_REFERENCE: &str = "max";
 /// Name of the box the bounds hold on.
 pub const BOX_NAME: &str = "workspace";
 /// Joint position range `[lo, hi]` of the box (rad, or m for a prismatic joint).
@@ -1914,7 +1948,7 @@ pub fn forward_dynamics(
     let r6 = tau[5] - h[5];
     let r7 = tau[6] - h[6];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -1925,7 +1959,7 @@ pub fn forward_dynamics(
     let l6_1 = m[5][0] * inv_d1;
     let l7_1 = m[6][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -1940,7 +1974,7 @@ pub fn forward_dynamics(
     let u7_2 = m[6][1] - m[6][0] * l2_1;
     let l7_2 = u7_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -1953,7 +1987,7 @@ pub fn forward_dynamics(
     let u7_3 = m[6][2] - m[6][0] * l3_1 - u7_2 * l3_2;
     let l7_3 = u7_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -1964,7 +1998,7 @@ pub fn forward_dynamics(
     let u7_4 = m[6][3] - m[6][0] * l4_1 - u7_2 * l4_2 - u7_3 * l4_3;
     let l7_4 = u7_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -1974,7 +2008,7 @@ pub fn forward_dynamics(
     let l7_5 = u7_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -1983,7 +2017,7 @@ pub fn forward_dynamics(
     let l7_6 = u7_6 * inv_d6;
     let d7 = m[6][6] - m[6][0] * l7_1 - u7_2 * l7_2 - u7_3 * l7_3 - u7_4 * l7_4
         - u7_5 * l7_5 - u7_6 * l7_6;
-    if !(d7 > 0.0) {
+    if d7.is_nan() || d7 <= 0.0 {
         return None;
     }
     let inv_d7 = 1.0 / d7;
@@ -2028,7 +2062,7 @@ pub fn forward_dynamics_with_bound(
     let r6 = tau[5] - h[5];
     let r7 = tau[6] - h[6];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -2039,7 +2073,7 @@ pub fn forward_dynamics_with_bound(
     let l6_1 = m[5][0] * inv_d1;
     let l7_1 = m[6][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -2054,7 +2088,7 @@ pub fn forward_dynamics_with_bound(
     let u7_2 = m[6][1] - m[6][0] * l2_1;
     let l7_2 = u7_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -2067,7 +2101,7 @@ pub fn forward_dynamics_with_bound(
     let u7_3 = m[6][2] - m[6][0] * l3_1 - u7_2 * l3_2;
     let l7_3 = u7_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -2078,7 +2112,7 @@ pub fn forward_dynamics_with_bound(
     let u7_4 = m[6][3] - m[6][0] * l4_1 - u7_2 * l4_2 - u7_3 * l4_3;
     let l7_4 = u7_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -2088,7 +2122,7 @@ pub fn forward_dynamics_with_bound(
     let l7_5 = u7_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -2097,7 +2131,7 @@ pub fn forward_dynamics_with_bound(
     let l7_6 = u7_6 * inv_d6;
     let d7 = m[6][6] - m[6][0] * l7_1 - u7_2 * l7_2 - u7_3 * l7_3 - u7_4 * l7_4
         - u7_5 * l7_5 - u7_6 * l7_6;
-    if !(d7 > 0.0) {
+    if d7.is_nan() || d7 <= 0.0 {
         return None;
     }
     let inv_d7 = 1.0 / d7;
@@ -3171,7 +3205,7 @@ fn wrench_map(
     min_pivot: f64,
 ) -> Option<[[f64; 7]; 6]> {
     let d1 = a[0][0] + shift;
-    if !(d1 > min_pivot) {
+    if d1.is_nan() || d1 <= min_pivot {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -3181,7 +3215,7 @@ fn wrench_map(
     let l5_1 = a[4][0] * inv_d1;
     let l6_1 = a[5][0] * inv_d1;
     let d2 = a[1][1] + shift - a[1][0] * l2_1;
-    if !(d2 > min_pivot) {
+    if d2.is_nan() || d2 <= min_pivot {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -3194,7 +3228,7 @@ fn wrench_map(
     let u6_2 = a[5][1] - a[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = a[2][2] + shift - a[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > min_pivot) {
+    if d3.is_nan() || d3 <= min_pivot {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -3205,7 +3239,7 @@ fn wrench_map(
     let u6_3 = a[5][2] - a[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = a[3][3] + shift - a[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > min_pivot) {
+    if d4.is_nan() || d4 <= min_pivot {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -3214,7 +3248,7 @@ fn wrench_map(
     let u6_4 = a[5][3] - a[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = a[4][4] + shift - a[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > min_pivot) {
+    if d5.is_nan() || d5 <= min_pivot {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -3222,7 +3256,7 @@ fn wrench_map(
     let l6_5 = u6_5 * inv_d5;
     let d6 = a[5][5] + shift - a[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > min_pivot) {
+    if d6.is_nan() || d6 <= min_pivot {
         return None;
     }
     let inv_d6 = 1.0 / d6;

@@ -5,10 +5,22 @@
 //! form (and `gravity`, `coriolis_matrix`) they keep the terms selected for the file's
 //! values, and their error bounds hold for those values only. Each function's doc says
 //! which form it is.
-#[allow(unused_imports)]
 use super::kernel;
-#[allow(unused_imports)]
-use super::constants::*;
+use super::constants::{
+    ZZ1R, XX2R, XY2, XZ2, YZ2, ZZ2R, MX2, MY2R, XX3R, XY3R, XZ3, YZ3, ZZ3R, MX3R, MY3R,
+    XX4R, XY4R, XZ4, YZ4, ZZ4R, MX4R, MY4R, XX5R, XY5, XZ5, YZ5, ZZ5R, MX5, MY5R, XX6R,
+    XY6R, XZ6, YZ6, ZZ6R, MX6R, MY6R, XX7R, XY7, XZ7, YZ7, ZZ7, MX7, MY7, A7, D5, A4, D3,
+    GRAVITY_Z,
+};
+// the constants this module combined from the table's values (numbered in this file)
+/// 2.0 · A7
+const K1: f64 = 2.0 * A7;
+/// 2.0 · D5
+const K2: f64 = 2.0 * D5;
+/// 2.0 · A4
+const K3: f64 = 2.0 * A4;
+/// 2.0 · D3
+const K4: f64 = 2.0 * D3;
 /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -293,7 +305,7 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
     let msc6_x = fm7_6_z + p_mx6r;
     let msc5_z_1 = c6 * p_my6r;
     let msc5_z = kernel::mul_add(s6, msc6_x, msc5_z_1);
-    let jc4_xx_1 = kernel::mul_add(msc5_z, K3, p_xx4r);
+    let jc4_xx_1 = kernel::mul_add(msc5_z, K2, p_xx4r);
     let jc4_xx = msc6_x_4 + jc4_xx_1;
     let jc5_xz_1 = kernel::mul_add(c6, jc5_xx_2, p_xz5);
     let jc5_xz = kernel::mul_add(s6, fm7_6_z_2, jc5_xz_1);
@@ -316,7 +328,7 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
     let m5_5_3 = jc6_yy + p_zz5r;
     let m5_5_4 = jc6_xx + m5_5_3;
     let m5_5 = jc5_xx_4 - m5_5_4;
-    let jc4_yy = kernel::mul_add(fm5_4_z, K4, m5_5);
+    let jc4_yy = kernel::mul_add(fm5_4_z, K3, m5_5);
     let jc3_xx_1 = s4 * jc4_yy;
     let jc3_xx_2 = kernel::mul_add(c4, jc4_xy, jc3_xx_1);
     let jc3_xx_3 = s4 * jc3_xx_2;
@@ -338,22 +350,22 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
     let m4_4_1 = s3 * jc3_xy;
     let m4_4_2 = kernel::mul_add(c3, jc3_xx, -m4_4_1);
     let m4_4_3 = m6_6 - p_zz4r;
-    let m4_4_4 = kernel::mul_add(msc5_z, K3, -m4_4_3);
-    let m4_4_5 = kernel::mul_add(fm5_4_z, K4, -m4_4_4);
+    let m4_4_4 = kernel::mul_add(msc5_z, K2, -m4_4_3);
+    let m4_4_5 = kernel::mul_add(fm5_4_z, K3, -m4_4_4);
     let m4_4_6 = jc5_xx - m4_4_5;
     let m4_4 = msc6_x_4 - m4_4_6;
     let msc4_x = fm5_4_z + p_mx4r;
     let msc4_y = msc5_z + p_my4r;
     let fm4_3_z_1 = s4 * msc4_y;
     let fm4_3_z = kernel::mul_add(c4, msc4_x, -fm4_3_z_1);
-    let jc3_yy = kernel::mul_add(-K4, fm4_3_z, m4_4);
+    let jc3_yy = kernel::mul_add(-K3, fm4_3_z, m4_4);
     let msc3_z_1 = s3 * jc3_yy;
     let msc3_z_2 = kernel::mul_add(c3, jc3_xy, msc3_z_1);
     let msc3_z_3 = s3 * msc3_z_2;
     let msc3_z_4 = kernel::mul_add(c3, m4_4_2, -msc3_z_3);
     let msc3_z_5 = c4 * msc4_y;
     let msc3_z = kernel::mul_add(s4, msc4_x, msc3_z_5);
-    let jc2_xx_1 = kernel::mul_add(msc3_z, K5, p_xx2r);
+    let jc2_xx_1 = kernel::mul_add(msc3_z, K4, p_xx2r);
     let jc2_xx = msc3_z_4 + jc2_xx_1;
     let jc3_xz_1 = kernel::mul_add(-A4, msc3_z, p_xz3);
     let jc3_xz_2 = kernel::mul_add(c4, jc3_xx_2, jc3_xz_1);
@@ -372,7 +384,7 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
     let m3_3_1 = s2 * jc2_xy;
     let m3_3_2 = kernel::mul_add(c2, jc2_xx, -m3_3_1);
     let m3_3_3 = jc4_yy - p_zz3r;
-    let m3_3_4 = kernel::mul_add(K4, fm4_3_z, -m3_3_3);
+    let m3_3_4 = kernel::mul_add(K3, fm4_3_z, -m3_3_3);
     let m3_3_5 = jc4_xx + m3_3_4;
     let m3_3 = jc3_xx_4 - m3_3_5;
     let m1_1_1 = s2 * m3_3;
@@ -391,7 +403,7 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
     let jc2_yz = p_yz2 - m3_2;
     let m2_1_1 = c2 * jc2_yz;
     let m2_1 = kernel::mul_add(s2, jc2_xz, m2_1_1);
-    let m2_2_1 = kernel::mul_add(msc3_z, K5, p_zz2r);
+    let m2_2_1 = kernel::mul_add(msc3_z, K4, p_zz2r);
     let m2_2_2 = jc3_yy - m2_2_1;
     let m2_2_3 = jc3_xx - m2_2_2;
     let m2_2 = msc3_z_4 - m2_2_3;
@@ -590,7 +602,7 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7], p: &Params) -> [f64; 7] {
     let u2_xy = w2_y * w2_x;
     let vd2_x = s2 * GRAVITY_Z;
     let vd3_y_1 = kernel::mul_add(-D3, u2_xy, vd2_x);
-    let vd3_y_2 = wd2_x * K5;
+    let vd3_y_2 = wd2_x * K4;
     let vd3_y_3 = c3 * vd3_y_2;
     let vd3_y = kernel::mul_add(s3, vd3_y_1, -vd3_y_3);
     let u3_yx = kernel::mul_add(w3_y, w3_x, wd2_y);
@@ -1471,7 +1483,7 @@ pub fn mass_matrix_and_h_vector(
     let u2_xy = w2_y * w2_x;
     let vd2_x = s2 * GRAVITY_Z;
     let vd3_y_1 = kernel::mul_add(-D3, u2_xy, vd2_x);
-    let vd3_y_2 = K5 * wd2_x;
+    let vd3_y_2 = K4 * wd2_x;
     let vd3_y_3 = c3 * vd3_y_2;
     let vd3_y = kernel::mul_add(s3, vd3_y_1, -vd3_y_3);
     let u3_yx = kernel::mul_add(w3_y, w3_x, wd2_y);
@@ -1862,7 +1874,7 @@ pub fn mass_matrix_and_h_vector(
     let msc6_x = fm7_6_z + p_mx6r;
     let msc5_z_1 = c6 * p_my6r;
     let msc5_z = kernel::mul_add(s6, msc6_x, msc5_z_1);
-    let jc4_xx_1 = kernel::mul_add(msc5_z, K3, p_xx4r);
+    let jc4_xx_1 = kernel::mul_add(msc5_z, K2, p_xx4r);
     let jc4_xx = msc6_x_4 + jc4_xx_1;
     let jc5_xz_1 = kernel::mul_add(c6, jc5_xx_2, p_xz5);
     let jc5_xz = kernel::mul_add(s6, fm7_6_z_2, jc5_xz_1);
@@ -1885,7 +1897,7 @@ pub fn mass_matrix_and_h_vector(
     let m5_5_3 = jc6_yy + p_zz5r;
     let m5_5_4 = jc6_xx + m5_5_3;
     let m5_5 = jc5_xx_4 - m5_5_4;
-    let jc4_yy = kernel::mul_add(fm5_4_z, K4, m5_5);
+    let jc4_yy = kernel::mul_add(fm5_4_z, K3, m5_5);
     let jc3_xx_1 = s4 * jc4_yy;
     let jc3_xx_2 = kernel::mul_add(c4, jc4_xy, jc3_xx_1);
     let jc3_xx_3 = s4 * jc3_xx_2;
@@ -1907,22 +1919,22 @@ pub fn mass_matrix_and_h_vector(
     let m4_4_1 = s3 * jc3_xy;
     let m4_4_2 = kernel::mul_add(c3, jc3_xx, -m4_4_1);
     let m4_4_3 = m6_6 - p_zz4r;
-    let m4_4_4 = kernel::mul_add(msc5_z, K3, -m4_4_3);
-    let m4_4_5 = kernel::mul_add(fm5_4_z, K4, -m4_4_4);
+    let m4_4_4 = kernel::mul_add(msc5_z, K2, -m4_4_3);
+    let m4_4_5 = kernel::mul_add(fm5_4_z, K3, -m4_4_4);
     let m4_4_6 = jc5_xx - m4_4_5;
     let m4_4 = msc6_x_4 - m4_4_6;
     let msc4_x = fm5_4_z + p_mx4r;
     let msc4_y = msc5_z + p_my4r;
     let fm4_3_z_1 = s4 * msc4_y;
     let fm4_3_z = kernel::mul_add(c4, msc4_x, -fm4_3_z_1);
-    let jc3_yy = kernel::mul_add(-K4, fm4_3_z, m4_4);
+    let jc3_yy = kernel::mul_add(-K3, fm4_3_z, m4_4);
     let msc3_z_1 = s3 * jc3_yy;
     let msc3_z_2 = kernel::mul_add(c3, jc3_xy, msc3_z_1);
     let msc3_z_3 = s3 * msc3_z_2;
     let msc3_z_4 = kernel::mul_add(c3, m4_4_2, -msc3_z_3);
     let msc3_z_5 = c4 * msc4_y;
     let msc3_z = kernel::mul_add(s4, msc4_x, msc3_z_5);
-    let jc2_xx_1 = kernel::mul_add(msc3_z, K5, p_xx2r);
+    let jc2_xx_1 = kernel::mul_add(msc3_z, K4, p_xx2r);
     let jc2_xx = msc3_z_4 + jc2_xx_1;
     let jc3_xz_1 = kernel::mul_add(-A4, msc3_z, p_xz3);
     let jc3_xz_2 = kernel::mul_add(c4, jc3_xx_2, jc3_xz_1);
@@ -1941,7 +1953,7 @@ pub fn mass_matrix_and_h_vector(
     let m3_3_1 = s2 * jc2_xy;
     let m3_3_2 = kernel::mul_add(c2, jc2_xx, -m3_3_1);
     let m3_3_3 = jc4_yy - p_zz3r;
-    let m3_3_4 = kernel::mul_add(K4, fm4_3_z, -m3_3_3);
+    let m3_3_4 = kernel::mul_add(K3, fm4_3_z, -m3_3_3);
     let m3_3_5 = jc4_xx + m3_3_4;
     let m3_3 = jc3_xx_4 - m3_3_5;
     let m1_1_1 = s2 * m3_3;
@@ -1960,7 +1972,7 @@ pub fn mass_matrix_and_h_vector(
     let jc2_yz = p_yz2 - m3_2;
     let m2_1_1 = c2 * jc2_yz;
     let m2_1 = kernel::mul_add(s2, jc2_xz, m2_1_1);
-    let m2_2_1 = kernel::mul_add(msc3_z, K5, p_zz2r);
+    let m2_2_1 = kernel::mul_add(msc3_z, K4, p_zz2r);
     let m2_2_2 = jc3_yy - m2_2_1;
     let m2_2_3 = jc3_xx - m2_2_2;
     let m2_2 = msc3_z_4 - m2_2_3;
@@ -2974,7 +2986,7 @@ pub fn forward_dynamics(
     let r6 = tau[5] - h[5];
     let r7 = tau[6] - h[6];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -2985,7 +2997,7 @@ pub fn forward_dynamics(
     let l6_1 = m[5][0] * inv_d1;
     let l7_1 = m[6][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -3000,7 +3012,7 @@ pub fn forward_dynamics(
     let u7_2 = m[6][1] - m[6][0] * l2_1;
     let l7_2 = u7_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -3013,7 +3025,7 @@ pub fn forward_dynamics(
     let u7_3 = m[6][2] - m[6][0] * l3_1 - u7_2 * l3_2;
     let l7_3 = u7_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -3024,7 +3036,7 @@ pub fn forward_dynamics(
     let u7_4 = m[6][3] - m[6][0] * l4_1 - u7_2 * l4_2 - u7_3 * l4_3;
     let l7_4 = u7_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -3034,7 +3046,7 @@ pub fn forward_dynamics(
     let l7_5 = u7_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -3043,7 +3055,7 @@ pub fn forward_dynamics(
     let l7_6 = u7_6 * inv_d6;
     let d7 = m[6][6] - m[6][0] * l7_1 - u7_2 * l7_2 - u7_3 * l7_3 - u7_4 * l7_4
         - u7_5 * l7_5 - u7_6 * l7_6;
-    if !(d7 > 0.0) {
+    if d7.is_nan() || d7 <= 0.0 {
         return None;
     }
     let inv_d7 = 1.0 / d7;

@@ -3,8 +3,10 @@
 // inputs:     robots/kuka_kr500_2mt_urdf.toml sha256 ebe144e1d8c960ec474badde699e262738af1aa131ce1058de8a6a367ab05682
 //             robots/kuka_kr500_2mt_urdf.urdf sha256 9811dc2927ed6fd1dd2f5126be0d386cee67538a2e9c480608a0fea9cb9a4ce3
 // generator:  dynsimp-codegen 0.1.0
-// options:    k_t = 0.03, k_p = 0.01, g = max, split = paper, box = workspace, form = auto, fma = on, full = on, f32 = on, budget = none
-// regenerate: dynsimp generate robots/kuka_kr500_2mt_urdf.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir <the folder that holds this robot's folder>
+// options:    k_t = 0.03, k_p = 0.01, g = max, split = paper, box = workspace, form = auto, fma = on, full = off, f32 = on, budget = none
+// regenerate: dynsimp generate robots/kuka_kr500_2mt_urdf.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir generated
+//             (from the folder the robot file's path is relative to; it writes generated/<robot>/;
+//             a build script: dynsimp_codegen::Builder::new(<that path>) with these options)
 // terms:      M 995 -> 375, H 1976 -> 405 (full -> simplified, harmonic form)
 // ops:        mass_matrix 143 mul, 111 add (86 pairs as fma), 5 sincos (recursive form)
 //             h_vector    213 mul, 146 add (132 pairs as fma), 5 sincos (recursive form)
@@ -14,9 +16,6 @@
 //             h_vector    255 mul, 185 add (170 pairs as fma), 5 sincos
 //             torque      272 mul, 208 add (189 pairs as fma), 5 sincos
 //             mass_matrix_and_h_vector 401 mul, 302 add (259 pairs as fma), 5 sincos
-// full ops:   mass_matrix 2703 mul, 2058 add, 5 sincos
-//             h_vector    9877 mul, 9158 add, 5 sincos
-//             torque      11372 mul, 10603 add, 5 sincos
 // f32 ops:    mass_matrix 143 mul, 111 add (86 pairs as fma), 5 sincos (recursive form)
 //             h_vector    213 mul, 146 add (132 pairs as fma), 5 sincos (recursive form)
 //             torque      225 mul, 164 add (147 pairs as fma), 5 sincos (recursive form)
@@ -31,8 +30,36 @@
 // adjusted: joint[joint_6].origin.rpy[1]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // with_params ops: mass_matrix_and_h_vector 438 mul, 342 add (294 pairs as fma), 5 sincos (recursive form), torque 302 mul, 237 add (217 pairs as fma), 5 sincos (recursive form, friction aside)
 // regressor ops: regressor 433 mul, 300 add (252 pairs as fma), 5 sincos, regressor_reduced 344 mul, 232 add (195 pairs as fma), 5 sincos
+// legend:     names in the bodies; <k> is a frame's tag (below), x|y|z the axis of its frame:
+//             q<j>, qd<j>, qdd<j>: joint j's position, velocity, acceleration; s<j>, c<j>: sin, cos
+//             w<k>, wd<k>, vd<k>: angular velocity, angular acceleration and linear acceleration
+//               of frame <k>'s origin, in frame <k> (Newton-Euler forward pass)
+//             u<k>_ab: entry (a, b) of U = S(wd) + S(w) S(w) of frame <k>
+//             fi<k>, ni<k>: the inertial force and moment of link <k> about its frame's origin
+//             f<k>, n<k>: the force and moment the previous link exerts on link <k> (backward pass)
+//             jc<k>_ab, msc<k>, mc<k>: inertia tensor, first moments and mass of the composite
+//               body of link <k> and all after it (mass matrix)
+//             fm<i>_<k>, nm<i>_<k>: force and moment, in frame <k>, of a unit acceleration of
+//               joint i (column i of the mass matrix)
+//             m<i>_<j>, h<i>, tau<i>: the outputs; a suffix _1, _2, ... a partial result of
+//               the name it extends
+//             XX<j> ... ZZ<j>, MX<j>, MY<j>, MZ<j>, M<j>, IA<j>: inertia, first moments, mass and
+//               rotor inertia of link j (base parameters; R: regrouped with others)
+//             lengths (constants.rs): the robot file's names (D<j>, R<j>: DH d and r of frame j);
+//               from a URDF <JOINT>_X|Y|Z, the origin of that joint (equal lengths: the first)
+//             K<n>: a constant combined from named values, numbered per file in order of first
+//               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
+//               what it combines; coefficients within 2 ulps (rounding) make one constant
+// frames:     1 = joint `joint_1`, link `link_1`; 2 = joint `joint_2`, link `link_2`; 3 = joint
+//             `joint_3`, link `link_3`; 4 = joint `joint_4`, link `link_4`; 5 = joint `joint_5`,
+//             link `link_5`; 6 = joint `joint_6`, link `link_6`; 7 = link `tool` (fixed)
+//! The dynamic model `M(q) q̈ + H(q, q̇) = Γ` of `kuka_kr500_2mt_urdf`, simplified over the box
+//! `workspace` with guaranteed bounds on what the simplification drops: `mass_matrix`, `h_vector`,
+//! `torque` and the other functions of the top level, their `…_ERROR_BOUND` constants, and the
+//! submodules `harmonic` (the simplified model in the paper's harmonic form), `exact` (the exact
+//! model, customised recursive code), `with_params` (the parameters given at run time), `f32` (the
+//! simplified model in single precision), `constants` (the values the functions read by name).
 
-#[allow(unused_imports)]
 use constants::*;
 /// Robot name, as in its description file.
 pub const ROBOT: &str = "kuka_kr500_2mt_urdf";
@@ -147,10 +174,14 @@ pub const NEGLIGIBLE_PARAMETERS_H: [&str; 15] = [
     "YZ6",
     "MY6",
 ];
-/// The thresholds of steps 2 and 3 and the map `g` of Eq. (16).
+/// The step-2 threshold `k_t` (Eq. 16): a term is kept when its norm reaches this
+/// fraction of the reference `TERM_NORM_REFERENCE`.
 pub const KT: f64 = 0.03f64;
+/// The step-3 threshold `k_p` (Eq. 17) of the negligible parameters.
 pub const KP: f64 = 0.01f64;
-pub const G: &str = "max";
+/// The map `g` of Eq. (16), the reference the term norms are compared with: `max`,
+/// `sum` or `rms` of the varying terms' norms.
+pub const TERM_NORM_REFERENCE: &str = "max";
 /// Name of the box the bounds hold on.
 pub const BOX_NAME: &str = "workspace";
 /// Joint position range `[lo, hi]` of the box (rad, or m for a prismatic joint).
@@ -285,8 +316,8 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let msc4_y = MY4R - msc5_z;
     let fm4_3_z_1 = s4 * msc4_y;
     let fm4_3_z = kernel::mul_add(c4, msc4_x, -fm4_3_z_1);
-    let jc3_xy_1 = msc4_z * URDF_LENGTH_5_5E_2;
-    let jc3_xy_2 = kernel::mul_add(URDF_LENGTH_1_025E0, fm4_3_z, jc3_xy_1);
+    let jc3_xy_1 = msc4_z * JOINT_4_X;
+    let jc3_xy_2 = kernel::mul_add(JOINT_4_Y, fm4_3_z, jc3_xy_1);
     let jc3_xy = fm5_4_z_2 - jc3_xy_2;
     let m4_4_1 = s3 * jc3_xy;
     let m4_4_2 = kernel::mul_add(c3, jc3_xx, m4_4_1);
@@ -304,7 +335,7 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let msc3_y = msc4_z + MY3R;
     let msc2_y_1 = s3 * msc3_y;
     let msc2_y = kernel::mul_add(c3, msc3_x, -msc2_y_1);
-    let jc2_xy_1 = URDF_LENGTH_1_3E0 * msc2_y;
+    let jc2_xy_1 = JOINT_3_X * msc2_y;
     let jc2_xy_2 = kernel::mul_add(c3, jc2_xx_2, -jc2_xy_1);
     let jc2_xy = kernel::mul_add(s3, m4_4_2, -jc2_xy_2);
     let fm3_2_y_1 = s2 * jc2_xy;
@@ -324,29 +355,29 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let m1_1 = kernel::mul_add(s2, m1_1_6, -m1_1_4);
     let msc3_z_1 = c4 * msc4_y;
     let msc3_z = kernel::mul_add(s4, msc4_x, msc3_z_1);
-    let jc3_xz_1 = kernel::mul_add(-URDF_LENGTH_5_5E_2, msc3_z, XZ3);
+    let jc3_xz_1 = kernel::mul_add(-JOINT_4_X, msc3_z, XZ3);
     let jc3_xz_2 = kernel::mul_add(c4, msc5_x_2, jc3_xz_1);
     let jc3_xz = kernel::mul_add(s4, m5_5_2, -jc3_xz_2);
-    let m4_3_1 = URDF_LENGTH_1_025E0 * msc3_z;
+    let m4_3_1 = JOINT_4_Y * msc3_z;
     let m4_3_2 = kernel::mul_add(c4, jc4_yz, m4_3_1);
     let m4_3 = kernel::mul_add(s4, jc4_xz, -m4_3_2);
     let jc3_yz = YZ3 + m4_3;
     let nm3_2_x_1 = c3 * jc3_yz;
     let nm3_2_x = kernel::mul_add(s3, jc3_xz, -nm3_2_x_1);
-    let jc2_xz_1 = kernel::mul_add(URDF_LENGTH_1_3E0, msc3_z, XZ2R);
+    let jc2_xz_1 = kernel::mul_add(JOINT_3_X, msc3_z, XZ2R);
     let jc2_xz = nm3_2_x + jc2_xz_1;
     let jc2_yz_1 = s3 * jc3_yz;
     let jc2_yz = kernel::mul_add(c3, jc3_xz, jc2_yz_1);
     let m2_1_1 = c2 * jc2_yz;
     let m2_1 = kernel::mul_add(s2, jc2_xz, -m2_1_1);
     let m3_1 = kernel::mul_add(-s2, nm3_2_x, m2_1_1);
-    let nm4_3_x = kernel::mul_add(-URDF_LENGTH_1_025E0, fm4_3_z, fm5_4_z_2);
-    let nm4_3_y = kernel::mul_add(-fm4_3_z, URDF_LENGTH_5_5E_2, m4_4);
+    let nm4_3_x = kernel::mul_add(-JOINT_4_Y, fm4_3_z, fm5_4_z_2);
+    let nm4_3_y = kernel::mul_add(-fm4_3_z, JOINT_4_X, m4_4);
     let nm4_2_x_1 = c3 * nm4_3_y;
     let nm4_2_x = kernel::mul_add(s3, nm4_3_x, -nm4_2_x_1);
-    let nm4_2_y_1 = fm4_3_z * URDF_LENGTH_5E_1;
+    let nm4_2_y_1 = fm4_3_z * JOINT_2_X;
     let nm4_2_y_2 = kernel::mul_add(s2, nm4_2_x, nm4_2_y_1);
-    let nm4_2_y_3 = fm4_3_z * URDF_LENGTH_1_3E0;
+    let nm4_2_y_3 = fm4_3_z * JOINT_3_X;
     let nm4_2_y_4 = kernel::mul_add(s3, nm4_3_y, -nm4_2_y_3);
     let nm4_2_y = kernel::mul_add(c3, nm4_3_x, nm4_2_y_4);
     let m4_1 = kernel::mul_add(c2, nm4_2_y, -nm4_2_y_2);
@@ -357,56 +388,56 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let m3_3 = msc5_x_4 - m3_3_4;
     let m2_2_1 = kernel::mul_add(fm3_2_y, K6, -ZZ2R);
     let m2_2 = m3_3 + m2_2_1;
-    let m3_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm3_2_y, m3_3);
+    let m3_2 = kernel::mul_add(JOINT_3_X, fm3_2_y, m3_3);
     let fm5_3_z = s4 * msc4_z;
-    let nm5_3_x = kernel::mul_add(-URDF_LENGTH_1_025E0, fm5_3_z, msc5_x_2);
-    let nm5_3_y = kernel::mul_add(URDF_LENGTH_5_5E_2, fm5_3_z, m5_4);
+    let nm5_3_x = kernel::mul_add(-JOINT_4_Y, fm5_3_z, msc5_x_2);
+    let nm5_3_y = kernel::mul_add(JOINT_4_X, fm5_3_z, m5_4);
     let nm5_2_x_1 = c3 * nm5_3_y;
     let nm5_2_x = kernel::mul_add(s3, nm5_3_x, nm5_2_x_1);
-    let nm5_2_y_1 = URDF_LENGTH_5E_1 * fm5_3_z;
+    let nm5_2_y_1 = JOINT_2_X * fm5_3_z;
     let nm5_2_y_2 = kernel::mul_add(s2, nm5_2_x, nm5_2_y_1);
-    let nm5_2_y_3 = URDF_LENGTH_1_3E0 * fm5_3_z;
+    let nm5_2_y_3 = JOINT_3_X * fm5_3_z;
     let nm5_2_y_4 = kernel::mul_add(s3, nm5_3_y, nm5_2_y_3);
     let nm5_2_y = kernel::mul_add(c3, nm5_3_x, -nm5_2_y_4);
     let m5_1 = kernel::mul_add(c2, nm5_2_y, -nm5_2_y_2);
     let fm4_2_y = c3 * msc3_z;
-    let m4_2 = kernel::mul_add(-URDF_LENGTH_1_3E0, fm4_2_y, m4_3);
+    let m4_2 = kernel::mul_add(-JOINT_3_X, fm4_2_y, m4_3);
     let fm6_4_x = c5 * msc5_z;
     let fm6_3_z_1 = c4 * msc5_x;
     let fm6_3_z = kernel::mul_add(s4, fm6_4_x, fm6_3_z_1);
     let nm6_4_x = kernel::mul_add(-c5, nm6_5_x, jc4_xx_3);
     let nm6_3_x_1 = s4 * m6_5;
     let nm6_3_x_2 = kernel::mul_add(c4, nm6_4_x, -nm6_3_x_1);
-    let nm6_3_x = kernel::mul_add(URDF_LENGTH_1_025E0, fm6_3_z, -nm6_3_x_2);
-    let m6_4_1 = URDF_LENGTH_1_3E0 * fm6_3_z;
+    let nm6_3_x = kernel::mul_add(JOINT_4_Y, fm6_3_z, -nm6_3_x_2);
+    let m6_4_1 = JOINT_3_X * fm6_3_z;
     let m6_4_2 = kernel::mul_add(c3, nm6_3_x, m6_4_1);
     let m6_4_3 = c5 * ZZ6;
     let m6_4 = kernel::mul_add(s5, nm6_5_x, m6_4_3);
-    let nm6_3_y = kernel::mul_add(-URDF_LENGTH_5_5E_2, fm6_3_z, m6_4);
+    let nm6_3_y = kernel::mul_add(-JOINT_4_X, fm6_3_z, m6_4);
     let nm6_2_y = kernel::mul_add(s3, nm6_3_y, -m6_4_2);
     let nm6_2_x_1 = s3 * nm6_3_x;
     let nm6_2_x = kernel::mul_add(c3, nm6_3_y, nm6_2_x_1);
-    let m6_1_1 = URDF_LENGTH_5E_1 * fm6_3_z;
+    let m6_1_1 = JOINT_2_X * fm6_3_z;
     let m6_1_2 = kernel::mul_add(s2, nm6_2_x, -m6_1_1);
     let m6_1 = kernel::mul_add(c2, nm6_2_y, m6_1_2);
     let fm5_3_x = c4 * msc4_z;
-    let m5_3_1 = fm5_4_z * URDF_LENGTH_5_5E_2;
-    let m5_3_2 = kernel::mul_add(URDF_LENGTH_1_025E0, fm5_3_x, m5_3_1);
+    let m5_3_1 = fm5_4_z * JOINT_4_X;
+    let m5_3_2 = kernel::mul_add(JOINT_4_Y, fm5_3_x, m5_3_1);
     let m5_3_3 = kernel::mul_add(c4, m5_5, -m5_3_2);
     let m5_3 = kernel::mul_add(s4, jc4_xy, -m5_3_3);
     let fm5_2_y_1 = s3 * fm5_4_z;
     let fm5_2_y = kernel::mul_add(c3, fm5_3_x, fm5_2_y_1);
-    let m5_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm5_2_y, m5_3);
+    let m5_2 = kernel::mul_add(JOINT_3_X, fm5_2_y, m5_3);
     let fm6_3_x_1 = s4 * msc5_x;
     let fm6_3_x = kernel::mul_add(c4, fm6_4_x, -fm6_3_x_1);
     let fm6_4_z = s5 * msc5_z;
     let fm6_2_y_1 = s3 * fm6_4_z;
     let fm6_2_y = kernel::mul_add(c3, fm6_3_x, -fm6_2_y_1);
     let m6_3_1 = c4 * m6_5;
-    let m6_3_2 = kernel::mul_add(-URDF_LENGTH_5_5E_2, fm6_4_z, m6_3_1);
+    let m6_3_2 = kernel::mul_add(-JOINT_4_X, fm6_4_z, m6_3_1);
     let m6_3_3 = kernel::mul_add(s4, nm6_4_x, m6_3_2);
-    let m6_3 = kernel::mul_add(URDF_LENGTH_1_025E0, fm6_3_x, m6_3_3);
-    let m6_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm6_2_y, m6_3);
+    let m6_3 = kernel::mul_add(JOINT_4_Y, fm6_3_x, m6_3_3);
+    let m6_2 = kernel::mul_add(JOINT_3_X, fm6_2_y, m6_3);
     [
         [-m1_1, m2_1, -m3_1, -m4_1, m5_1, -m6_1],
         [m2_1, -m2_2, -m3_2, m4_2, -m5_2, m6_2],
@@ -502,7 +533,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let u3_zx_3 = XX3R * w3_x;
     let u3_zx_4 = wd2_y * K8;
     let u3_zx_5 = kernel::mul_add(w3_z, u3_zx_3, u3_zx_4);
-    let u3_zx_6 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx_2, -u3_zx_5);
+    let u3_zx_6 = kernel::mul_add(JOINT_4_X, u3_zx_2, -u3_zx_5);
     let u3_zx_7 = w5_x * XY5;
     let u3_zx_8 = w5_z * ZZ5R;
     let u3_zx_9 = w5_y * u3_zx_8;
@@ -511,32 +542,32 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let u3_zx_12 = kernel::mul_add(wd5_y, XY5, u3_zx_11);
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
     let vd3_z = wd2_y * K6;
-    let u3_zy_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx, vd3_z);
+    let u3_zy_1 = kernel::mul_add(JOINT_4_X, u3_zx, vd3_z);
     let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
-    let u2_xx_1 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zy, u3_zy_1);
+    let u2_xx_1 = kernel::mul_add(JOINT_4_Y, u3_zy, u3_zy_1);
     let u2_xx_2 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_2);
     let u1_xx = qd1 * qd1;
-    let u2_xy_1 = URDF_LENGTH_5E_1 * u1_xx;
+    let u2_xy_1 = JOINT_2_X * u1_xx;
     let u2_xy_2 = c2 * u2_xy_1;
     let u2_xy_3 = kernel::mul_add(-s2, GRAVITY_Z, u2_xy_2);
-    let u2_xy_4 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_xx, u2_xy_3);
+    let u2_xy_4 = kernel::mul_add(JOINT_3_X, u2_xx, u2_xy_3);
     let u2_xy = w2_y * w2_x;
     let vd2_y_1 = s2 * u2_xy_1;
     let vd2_y = kernel::mul_add(c2, GRAVITY_Z, vd2_y_1);
-    let vd3_x_1 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_xy, vd2_y);
+    let vd3_x_1 = kernel::mul_add(JOINT_3_X, u2_xy, vd2_y);
     let vd3_x_2 = c3 * vd3_x_1;
     let vd3_x = kernel::mul_add(s3, u2_xy_4, vd3_x_2);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
     let u3_xy = w3_y * w3_x;
-    let vd4_y_1 = u3_xy * URDF_LENGTH_1_025E0;
-    let vd4_y_2 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_xx, -vd4_y_1);
+    let vd4_y_1 = u3_xy * JOINT_4_Y;
+    let vd4_y_2 = kernel::mul_add(JOINT_4_X, u3_xx, -vd4_y_1);
     let vd4_y_3 = vd3_x + vd4_y_2;
     let vd4_y_4 = s4 * vd4_y_3;
     let vd4_y = kernel::mul_add(c4, u2_xx_1, vd4_y_4);
     let wd6_x_1 = kernel::mul_add(vd4_y, MY5R, u3_zx_12);
-    let wd6_x_2 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_zy_2, wd6_x_1);
+    let wd6_x_2 = kernel::mul_add(JOINT_6_Y, u5_zy_2, wd6_x_1);
     let wd6_x_3 = c6 * wd4_y;
     let wd6_x_4 = kernel::mul_add(qd6, w6_y, wd6_x_3);
     let wd6_x = kernel::mul_add(wd5_x, s6, -wd6_x_4);
@@ -560,11 +591,11 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let vd3_y_1 = s3 * vd3_x_1;
     let vd3_y = kernel::mul_add(c3, u2_xy_4, -vd3_y_1);
     let u3_yy = kernel::mul_add(w3_x, w3_x, u3_xx_1);
-    let vd4_z_1 = URDF_LENGTH_5_5E_2 * u3_xy;
-    let vd4_z_2 = kernel::mul_add(-URDF_LENGTH_1_025E0, u3_yy, vd4_z_1);
+    let vd4_z_1 = JOINT_4_X * u3_xy;
+    let vd4_z_2 = kernel::mul_add(-JOINT_4_Y, u3_yy, vd4_z_1);
     let vd4_z = vd3_y - vd4_z_2;
     let vd6_z_1 = vd4_z * c5;
-    let vd6_z_2 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_yy, vd6_z_1);
+    let vd6_z_2 = kernel::mul_add(JOINT_6_Y, u5_yy, vd6_z_1);
     let vd6_z = kernel::mul_add(s5, vd4_x, -vd6_z_2);
     let ni6_y = kernel::mul_add(vd6_z, MX6, -vd4_x_7);
     let n5_x = kernel::mul_add(c6, ni6_y, vd4_x_1);
@@ -575,8 +606,8 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let vd5_x_5 = kernel::mul_add(s5, n5_x, -vd5_x_4);
     let vd5_x_6 = vd4_z * s5;
     let vd5_x = kernel::mul_add(c5, vd4_x, vd5_x_6);
-    let vd6_y_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_xy, vd5_x);
-    let vd6_y_2 = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_zy, vd4_y);
+    let vd6_y_1 = kernel::mul_add(-JOINT_6_Y, u5_xy, vd5_x);
+    let vd6_y_2 = kernel::mul_add(-JOINT_6_Y, u5_zy, vd4_y);
     let vd6_y_3 = s6 * vd6_y_2;
     let vd6_y = kernel::mul_add(c6, vd6_y_1, -vd6_y_3);
     let h6_1 = wd5_y * ZZ6;
@@ -604,7 +635,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let h5_2 = kernel::mul_add(-w5_x, u3_zx_7, h5_1);
     let h5_3 = kernel::mul_add(w5_y, n5_y_2, -h5_2);
     let h5_4 = kernel::mul_add(MY5R, vd5_x, -h5_3);
-    let h5_5 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_xy_1, h5_4);
+    let h5_5 = kernel::mul_add(JOINT_6_Y, u5_xy_1, h5_4);
     let h5_6 = kernel::mul_add(c6, ni6_x, -h5_5);
     let h5 = kernel::mul_add(s6, ni6_y, -h5_6);
     let n4_y_1 = n4_x_2 * w4_x;
@@ -613,19 +644,19 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let n3_x_1 = wd2_y * K9;
     let n3_x_2 = kernel::mul_add(wd3_x, XX3R, -n3_x_1);
     let n3_x_3 = kernel::mul_add(s4, n4_y, n3_x_2);
-    let n3_x_4 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zx_2, n3_x_3);
+    let n3_x_4 = kernel::mul_add(JOINT_4_Y, u3_zx_2, n3_x_3);
     let n3_x = kernel::mul_add(c4, n4_x, n3_x_4);
     let n2_x = kernel::mul_add(s3, n3_x, n4_x_1);
     let f3_z_1 = u3_zx * MX3R;
     let f3_z_2 = kernel::mul_add(MY3R, u3_zy, f3_z_1);
     let f3_z = u3_zx_2 - f3_z_2;
     let f2_z = kernel::mul_add(wd2_y, K10, f3_z);
-    let ni2_y_1 = URDF_LENGTH_5E_1 * f2_z;
+    let ni2_y_1 = JOINT_2_X * f2_z;
     let ni2_y_2 = kernel::mul_add(s2, n2_x, -ni2_y_1);
     let ni2_y_3 = qd2 * XZ2R;
     let ni2_y_4 = kernel::mul_add(XX2R, w2_x, ni2_y_3);
     let ni2_y = qd2 * ni2_y_4;
-    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_1_3E0, f3_z, ni2_y);
+    let n2_y_1 = kernel::mul_add(-JOINT_3_X, f3_z, ni2_y);
     let n2_y_2 = kernel::mul_add(s3, n3_y, -n2_y_1);
     let n2_y = kernel::mul_add(c3, n3_x, n2_y_2);
     let h1 = kernel::mul_add(c2, n2_y, -ni2_y_2);
@@ -646,13 +677,13 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let h3_3 = vd2_y * MX2R;
     let h3_4 = kernel::mul_add(wd2_x, XZ2R, h3_3);
     let h3_5 = kernel::mul_add(w2_y, ni2_y_4, -h3_4);
-    let h3_6 = kernel::mul_add(URDF_LENGTH_1_3E0, h3_2, h3_5);
+    let h3_6 = kernel::mul_add(JOINT_3_X, h3_2, h3_5);
     let h3_7 = w3_y * u3_zx_3;
     let h3_8 = kernel::mul_add(-vd3_y, MX3R, h3_7);
     let h3_9 = kernel::mul_add(MY3R, vd3_x, h3_8);
-    let h3_10 = kernel::mul_add(URDF_LENGTH_5_5E_2, f4_z, -h3_9);
+    let h3_10 = kernel::mul_add(JOINT_4_X, f4_z, -h3_9);
     let h3_11 = kernel::mul_add(c4, n4_y, -h3_10);
-    let h3_12 = kernel::mul_add(URDF_LENGTH_1_025E0, f3_x_2, h3_11);
+    let h3_12 = kernel::mul_add(JOINT_4_Y, f3_x_2, h3_11);
     let h3 = kernel::mul_add(s4, n4_x, -h3_12);
     let h2 = h3 - h3_6;
     [-h1, h2, h3, h4, -h5, h6]
@@ -684,44 +715,44 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let w3_z = qd2 + qd3;
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
     let u2_zx = kernel::mul_add(qd2, w2_x, -wd2_y);
-    let vd2_z = qdd1 * URDF_LENGTH_5E_1;
-    let vd3_z = kernel::mul_add(-URDF_LENGTH_1_3E0, u2_zx, vd2_z);
-    let w3_y_1 = kernel::mul_add(-URDF_LENGTH_5_5E_2, u3_zx, vd3_z);
+    let vd2_z = qdd1 * JOINT_2_X;
+    let vd3_z = kernel::mul_add(-JOINT_3_X, u2_zx, vd2_z);
+    let w3_y_1 = kernel::mul_add(-JOINT_4_X, u3_zx, vd3_z);
     let w3_y_2 = wd2_x * s3;
     let w3_y_3 = kernel::mul_add(-c3, wd2_y, w3_y_2);
     let w3_y_4 = c3 * w2_x;
     let w3_y = kernel::mul_add(w2_y, s3, w3_y_4);
     let wd3_x = kernel::mul_add(qd3, w3_y, w3_y_3);
     let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
-    let u2_xx_1 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zy, -w3_y_1);
+    let u2_xx_1 = kernel::mul_add(JOINT_4_Y, u3_zy, -w3_y_1);
     let u2_xx_2 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_2);
     let u1_xx = qd1 * qd1;
-    let u2_yx_1 = URDF_LENGTH_5E_1 * u1_xx;
+    let u2_yx_1 = JOINT_2_X * u1_xx;
     let u2_yx_2 = c2 * u2_yx_1;
     let u2_yx_3 = kernel::mul_add(-s2, GRAVITY_Z, u2_yx_2);
-    let u2_yx_4 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_xx, u2_yx_3);
+    let u2_yx_4 = kernel::mul_add(JOINT_3_X, u2_xx, u2_yx_3);
     let u2_yx_5 = s3 * u2_yx_4;
     let u2_yx = kernel::mul_add(w2_y, w2_x, qdd2);
     let vd2_y_1 = s2 * u2_yx_1;
     let vd2_y = kernel::mul_add(c2, GRAVITY_Z, vd2_y_1);
-    let vd3_x_1 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_yx, vd2_y);
+    let vd3_x_1 = kernel::mul_add(JOINT_3_X, u2_yx, vd2_y);
     let vd3_x = kernel::mul_add(c3, vd3_x_1, u2_yx_5);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
-    let wd3_z_1 = URDF_LENGTH_5_5E_2 * u3_xx;
+    let wd3_z_1 = JOINT_4_X * u3_xx;
     let wd3_z = qdd2 + qdd3;
     let u3_xy = kernel::mul_add(-w3_y, w3_x, wd3_z);
-    let vd4_x_1 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_xy, wd3_z_1);
+    let vd4_x_1 = kernel::mul_add(JOINT_4_Y, u3_xy, wd3_z_1);
     let vd4_x_2 = vd3_x + vd4_x_1;
     let vd4_x_3 = c4 * vd4_x_2;
     let vd4_x = kernel::mul_add(-s4, u2_xx_1, vd4_x_3);
     let vd3_y_1 = c3 * u2_yx_4;
     let vd3_y = kernel::mul_add(-s3, vd3_x_1, vd3_y_1);
     let u3_yx = kernel::mul_add(w3_y, w3_x, wd3_z);
-    let u3_yy_1 = URDF_LENGTH_5_5E_2 * u3_yx;
+    let u3_yy_1 = JOINT_4_X * u3_yx;
     let u3_yy = kernel::mul_add(w3_x, w3_x, u3_xx_1);
-    let vd4_z_1 = kernel::mul_add(-URDF_LENGTH_1_025E0, u3_yy, u3_yy_1);
+    let vd4_z_1 = kernel::mul_add(-JOINT_4_Y, u3_yy, u3_yy_1);
     let vd4_z = vd3_y - vd4_z_1;
     let vd5_x_1 = vd4_z * s5;
     let vd5_x = kernel::mul_add(c5, vd4_x, vd5_x_1);
@@ -736,7 +767,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let wd5_z_2 = kernel::mul_add(qd4, w4_x, -wd5_z_1);
     let wd5_z = kernel::mul_add(wd3_x, s4, wd5_z_2);
     let u5_xy = kernel::mul_add(-w5_y, w5_x, wd5_z);
-    let w4_y_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_xy, vd5_x);
+    let w4_y_1 = kernel::mul_add(-JOINT_6_Y, u5_xy, vd5_x);
     let w4_y_2 = c4 * w3_z;
     let w4_y = kernel::mul_add(s4, w3_x, -w4_y_2);
     let wd4_x_1 = s4 * wd3_z;
@@ -750,7 +781,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
     let vd4_y_1 = s4 * vd4_x_2;
     let vd4_y = kernel::mul_add(c4, u2_xx_1, vd4_y_1);
-    let vd6_y_1 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_zy, vd4_y);
+    let vd6_y_1 = kernel::mul_add(JOINT_6_Y, u5_zy, vd4_y);
     let vd6_y_2 = s6 * vd6_y_1;
     let vd6_y = kernel::mul_add(c6, w4_y_1, -vd6_y_2);
     let w6_y_1 = w5_z * s6;
@@ -794,7 +825,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let wd6_y_6 = kernel::mul_add(wd5_x, XX5R, wd6_y_5);
     let wd6_y_7 = kernel::mul_add(wd5_y, XY5, -wd6_y_6);
     let wd6_y_8 = kernel::mul_add(vd4_y, MY5R, wd6_y_7);
-    let wd6_y_9 = kernel::mul_add(URDF_LENGTH_2_35E_1, wd6_y_2, wd6_y_8);
+    let wd6_y_9 = kernel::mul_add(JOINT_6_Y, wd6_y_2, wd6_y_8);
     let wd6_y_10 = w6_z * w6_z_1;
     let wd6_y_11 = kernel::mul_add(wd6_z, XZ6, wd6_y_10);
     let wd6_y_12 = w6_z * ZZ6;
@@ -809,7 +840,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let u5_yy_2 = w5_z * w5_z;
     let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_2);
     let vd6_z_1 = vd4_z * c5;
-    let vd6_z_2 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_yy, vd6_z_1);
+    let vd6_z_2 = kernel::mul_add(JOINT_6_Y, u5_yy, vd6_z_1);
     let vd6_z = kernel::mul_add(s5, vd4_x, -vd6_z_2);
     let ni6_y_1 = w6_x * wd6_y_13;
     let ni6_y_2 = kernel::mul_add(wd6_x, XY6, ni6_y_1);
@@ -828,7 +859,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let tau5_4 = kernel::mul_add(-w5_x, wd6_y_3, tau5_3);
     let tau5_5 = kernel::mul_add(w5_y, n5_y_2, -tau5_4);
     let tau5_6 = kernel::mul_add(MY5R, vd5_x, -tau5_5);
-    let tau5_7 = kernel::mul_add(URDF_LENGTH_2_35E_1, tau5_2, tau5_6);
+    let tau5_7 = kernel::mul_add(JOINT_6_Y, tau5_2, tau5_6);
     let tau5_8 = kernel::mul_add(c6, ni6_x, tau5_7);
     let tau5 = kernel::mul_add(s6, ni6_y, tau5_8);
     let n4_y_1 = XX4R * w4_x;
@@ -853,12 +884,12 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let f4_y = wd6_y_2 - f4_y_1;
     let n3_x_1 = c4 * f4_y;
     let n3_x_2 = kernel::mul_add(s4, f4_x, -n3_x_1);
-    let n3_x_3 = kernel::mul_add(URDF_LENGTH_1_025E0, n3_x_2, f5_x_3);
+    let n3_x_3 = kernel::mul_add(JOINT_4_Y, n3_x_2, f5_x_3);
     let n3_x = kernel::mul_add(c4, n4_x, n3_x_3);
     let tau4_1 = XX3R * w3_x;
     let tau4_2 = w3_z * tau4_1;
     let tau4_3 = kernel::mul_add(-vd3_z, MX3R, tau4_2);
-    let tau4_4 = kernel::mul_add(URDF_LENGTH_5_5E_2, n3_x_2, -tau4_3);
+    let tau4_4 = kernel::mul_add(JOINT_4_X, n3_x_2, -tau4_3);
     let tau4_5 = w4_y * n4_y_1;
     let tau4_6 = kernel::mul_add(ZZ4R, wd4_z, tau4_5);
     let tau4_7 = kernel::mul_add(MY4R, vd4_x, -tau4_6);
@@ -874,13 +905,13 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let f3_z = n3_x_2 - f3_z_2;
     let f2_z = kernel::mul_add(u2_zx, MX2R, f3_z);
     let ni1_z = qdd1 * ZZ1R;
-    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_5E_1, f2_z, ni1_z);
+    let n2_y_1 = kernel::mul_add(-JOINT_2_X, f2_z, ni1_z);
     let n2_y_2 = kernel::mul_add(s2, n2_x, n2_y_1);
     let n2_y_3 = qd2 * XZ2R;
     let n2_y_4 = kernel::mul_add(XX2R, w2_x, n2_y_3);
     let n2_y_5 = qdd1 * K11;
     let n2_y_6 = kernel::mul_add(qd2, n2_y_4, n2_y_5);
-    let n2_y_7 = kernel::mul_add(URDF_LENGTH_1_3E0, f3_z, -n2_y_6);
+    let n2_y_7 = kernel::mul_add(JOINT_3_X, f3_z, -n2_y_6);
     let n2_y_8 = kernel::mul_add(s3, n3_y, n2_y_7);
     let n2_y = kernel::mul_add(c3, n3_x, n2_y_8);
     let tau1 = kernel::mul_add(c2, n2_y, -n2_y_2);
@@ -902,14 +933,14 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let tau3_4 = kernel::mul_add(vd2_y, MX2R, tau3_3);
     let tau3_5 = kernel::mul_add(wd2_x, XZ2R, tau3_4);
     let tau3_6 = kernel::mul_add(w2_y, n2_y_4, -tau3_5);
-    let tau3_7 = kernel::mul_add(URDF_LENGTH_1_3E0, tau3_2, tau3_6);
+    let tau3_7 = kernel::mul_add(JOINT_3_X, tau3_2, tau3_6);
     let tau3_8 = wd3_z * ZZ3R;
     let tau3_9 = kernel::mul_add(-w3_y, tau4_1, tau3_8);
     let tau3_10 = kernel::mul_add(vd3_y, MX3R, tau3_9);
     let tau3_11 = kernel::mul_add(MY3R, vd3_x, -tau3_10);
-    let tau3_12 = kernel::mul_add(URDF_LENGTH_5_5E_2, f4_z, -tau3_11);
+    let tau3_12 = kernel::mul_add(JOINT_4_X, f4_z, -tau3_11);
     let tau3_13 = kernel::mul_add(c4, n4_y, -tau3_12);
-    let tau3_14 = kernel::mul_add(URDF_LENGTH_1_025E0, f3_x_2, tau3_13);
+    let tau3_14 = kernel::mul_add(JOINT_4_Y, f3_x_2, tau3_13);
     let tau3 = kernel::mul_add(s4, n4_x, -tau3_14);
     let tau2 = tau3 - tau3_7;
     [-tau1, tau2, tau3, tau4, -tau5, tau6]
@@ -1003,7 +1034,7 @@ pub fn mass_matrix_and_h_vector(
     let u3_zx_3 = XX3R * w3_x;
     let u3_zx_4 = wd2_y * K8;
     let u3_zx_5 = kernel::mul_add(w3_z, u3_zx_3, u3_zx_4);
-    let u3_zx_6 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx_2, -u3_zx_5);
+    let u3_zx_6 = kernel::mul_add(JOINT_4_X, u3_zx_2, -u3_zx_5);
     let u3_zx_7 = XY5 * w5_x;
     let u3_zx_8 = ZZ5R * w5_z;
     let u3_zx_9 = w5_y * u3_zx_8;
@@ -1012,32 +1043,32 @@ pub fn mass_matrix_and_h_vector(
     let u3_zx_12 = kernel::mul_add(XY5, wd5_y, u3_zx_11);
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
     let vd3_z = K6 * wd2_y;
-    let u3_zy_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx, vd3_z);
+    let u3_zy_1 = kernel::mul_add(JOINT_4_X, u3_zx, vd3_z);
     let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
-    let u2_xx_1 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zy, u3_zy_1);
+    let u2_xx_1 = kernel::mul_add(JOINT_4_Y, u3_zy, u3_zy_1);
     let u2_xx_2 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_2);
     let u1_xx = qd1 * qd1;
-    let u2_xy_1 = URDF_LENGTH_5E_1 * u1_xx;
+    let u2_xy_1 = JOINT_2_X * u1_xx;
     let u2_xy_2 = c2 * u2_xy_1;
     let u2_xy_3 = kernel::mul_add(-s2, GRAVITY_Z, u2_xy_2);
-    let u2_xy_4 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_xx, u2_xy_3);
+    let u2_xy_4 = kernel::mul_add(JOINT_3_X, u2_xx, u2_xy_3);
     let u2_xy = w2_y * w2_x;
     let vd2_y_1 = s2 * u2_xy_1;
     let vd2_y = kernel::mul_add(c2, GRAVITY_Z, vd2_y_1);
-    let vd3_x_1 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_xy, vd2_y);
+    let vd3_x_1 = kernel::mul_add(JOINT_3_X, u2_xy, vd2_y);
     let vd3_x_2 = c3 * vd3_x_1;
     let vd3_x = kernel::mul_add(s3, u2_xy_4, vd3_x_2);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
     let u3_xy = w3_y * w3_x;
-    let vd4_y_1 = URDF_LENGTH_1_025E0 * u3_xy;
-    let vd4_y_2 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_xx, -vd4_y_1);
+    let vd4_y_1 = JOINT_4_Y * u3_xy;
+    let vd4_y_2 = kernel::mul_add(JOINT_4_X, u3_xx, -vd4_y_1);
     let vd4_y_3 = vd3_x + vd4_y_2;
     let vd4_y_4 = s4 * vd4_y_3;
     let vd4_y = kernel::mul_add(c4, u2_xx_1, vd4_y_4);
     let wd6_x_1 = kernel::mul_add(MY5R, vd4_y, u3_zx_12);
-    let wd6_x_2 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_zy_2, wd6_x_1);
+    let wd6_x_2 = kernel::mul_add(JOINT_6_Y, u5_zy_2, wd6_x_1);
     let wd6_x_3 = c6 * wd4_y;
     let wd6_x_4 = kernel::mul_add(qd6, w6_y, wd6_x_3);
     let wd6_x = kernel::mul_add(s6, wd5_x, -wd6_x_4);
@@ -1061,11 +1092,11 @@ pub fn mass_matrix_and_h_vector(
     let vd3_y_1 = s3 * vd3_x_1;
     let vd3_y = kernel::mul_add(c3, u2_xy_4, -vd3_y_1);
     let u3_yy = kernel::mul_add(w3_x, w3_x, u3_xx_1);
-    let vd4_z_1 = URDF_LENGTH_5_5E_2 * u3_xy;
-    let vd4_z_2 = kernel::mul_add(-URDF_LENGTH_1_025E0, u3_yy, vd4_z_1);
+    let vd4_z_1 = JOINT_4_X * u3_xy;
+    let vd4_z_2 = kernel::mul_add(-JOINT_4_Y, u3_yy, vd4_z_1);
     let vd4_z = vd3_y - vd4_z_2;
     let vd6_z_1 = c5 * vd4_z;
-    let vd6_z_2 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_yy, vd6_z_1);
+    let vd6_z_2 = kernel::mul_add(JOINT_6_Y, u5_yy, vd6_z_1);
     let vd6_z = kernel::mul_add(s5, vd4_x, -vd6_z_2);
     let ni6_y = kernel::mul_add(MX6, vd6_z, -vd4_x_7);
     let n5_x = kernel::mul_add(c6, ni6_y, vd4_x_1);
@@ -1076,8 +1107,8 @@ pub fn mass_matrix_and_h_vector(
     let vd5_x_5 = kernel::mul_add(s5, n5_x, -vd5_x_4);
     let vd5_x_6 = s5 * vd4_z;
     let vd5_x = kernel::mul_add(c5, vd4_x, vd5_x_6);
-    let vd6_y_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_xy, vd5_x);
-    let vd6_y_2 = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_zy, vd4_y);
+    let vd6_y_1 = kernel::mul_add(-JOINT_6_Y, u5_xy, vd5_x);
+    let vd6_y_2 = kernel::mul_add(-JOINT_6_Y, u5_zy, vd4_y);
     let vd6_y_3 = s6 * vd6_y_2;
     let vd6_y = kernel::mul_add(c6, vd6_y_1, -vd6_y_3);
     let h6_1 = ZZ6 * wd5_y;
@@ -1105,7 +1136,7 @@ pub fn mass_matrix_and_h_vector(
     let h5_2 = kernel::mul_add(-w5_x, u3_zx_7, h5_1);
     let h5_3 = kernel::mul_add(w5_y, n5_y_2, -h5_2);
     let h5_4 = kernel::mul_add(MY5R, vd5_x, -h5_3);
-    let h5_5 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_xy_1, h5_4);
+    let h5_5 = kernel::mul_add(JOINT_6_Y, u5_xy_1, h5_4);
     let h5_6 = kernel::mul_add(c6, ni6_x, -h5_5);
     let h5 = kernel::mul_add(s6, ni6_y, -h5_6);
     let n4_y_1 = n4_x_2 * w4_x;
@@ -1114,19 +1145,19 @@ pub fn mass_matrix_and_h_vector(
     let n3_x_1 = wd2_y * K9;
     let n3_x_2 = kernel::mul_add(XX3R, wd3_x, -n3_x_1);
     let n3_x_3 = kernel::mul_add(s4, n4_y, n3_x_2);
-    let n3_x_4 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zx_2, n3_x_3);
+    let n3_x_4 = kernel::mul_add(JOINT_4_Y, u3_zx_2, n3_x_3);
     let n3_x = kernel::mul_add(c4, n4_x, n3_x_4);
     let n2_x = kernel::mul_add(s3, n3_x, n4_x_1);
     let f3_z_1 = MX3R * u3_zx;
     let f3_z_2 = kernel::mul_add(MY3R, u3_zy, f3_z_1);
     let f3_z = u3_zx_2 - f3_z_2;
     let f2_z = kernel::mul_add(wd2_y, K10, f3_z);
-    let ni2_y_1 = URDF_LENGTH_5E_1 * f2_z;
+    let ni2_y_1 = JOINT_2_X * f2_z;
     let ni2_y_2 = kernel::mul_add(s2, n2_x, -ni2_y_1);
     let ni2_y_3 = XZ2R * qd2;
     let ni2_y_4 = kernel::mul_add(XX2R, w2_x, ni2_y_3);
     let ni2_y = qd2 * ni2_y_4;
-    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_1_3E0, f3_z, ni2_y);
+    let n2_y_1 = kernel::mul_add(-JOINT_3_X, f3_z, ni2_y);
     let n2_y_2 = kernel::mul_add(s3, n3_y, -n2_y_1);
     let n2_y = kernel::mul_add(c3, n3_x, n2_y_2);
     let h1 = kernel::mul_add(c2, n2_y, -ni2_y_2);
@@ -1147,13 +1178,13 @@ pub fn mass_matrix_and_h_vector(
     let h3_3 = MX2R * vd2_y;
     let h3_4 = kernel::mul_add(XZ2R, wd2_x, h3_3);
     let h3_5 = kernel::mul_add(w2_y, ni2_y_4, -h3_4);
-    let h3_6 = kernel::mul_add(URDF_LENGTH_1_3E0, h3_2, h3_5);
+    let h3_6 = kernel::mul_add(JOINT_3_X, h3_2, h3_5);
     let h3_7 = w3_y * u3_zx_3;
     let h3_8 = kernel::mul_add(-MX3R, vd3_y, h3_7);
     let h3_9 = kernel::mul_add(MY3R, vd3_x, h3_8);
-    let h3_10 = kernel::mul_add(URDF_LENGTH_5_5E_2, f4_z, -h3_9);
+    let h3_10 = kernel::mul_add(JOINT_4_X, f4_z, -h3_9);
     let h3_11 = kernel::mul_add(c4, n4_y, -h3_10);
-    let h3_12 = kernel::mul_add(URDF_LENGTH_1_025E0, f3_x_2, h3_11);
+    let h3_12 = kernel::mul_add(JOINT_4_Y, f3_x_2, h3_11);
     let h3 = kernel::mul_add(s4, n4_x, -h3_12);
     let h2 = h3 - h3_6;
     let jc5_xx_1 = XX6R * c6;
@@ -1202,8 +1233,8 @@ pub fn mass_matrix_and_h_vector(
     let msc4_y = MY4R - msc5_z;
     let fm4_3_z_1 = s4 * msc4_y;
     let fm4_3_z = kernel::mul_add(c4, msc4_x, -fm4_3_z_1);
-    let jc3_xy_1 = msc4_z * URDF_LENGTH_5_5E_2;
-    let jc3_xy_2 = kernel::mul_add(URDF_LENGTH_1_025E0, fm4_3_z, jc3_xy_1);
+    let jc3_xy_1 = msc4_z * JOINT_4_X;
+    let jc3_xy_2 = kernel::mul_add(JOINT_4_Y, fm4_3_z, jc3_xy_1);
     let jc3_xy = fm5_4_z_2 - jc3_xy_2;
     let m4_4_1 = s3 * jc3_xy;
     let m4_4_2 = kernel::mul_add(c3, jc3_xx, m4_4_1);
@@ -1221,7 +1252,7 @@ pub fn mass_matrix_and_h_vector(
     let msc3_y = msc4_z + MY3R;
     let msc2_y_1 = s3 * msc3_y;
     let msc2_y = kernel::mul_add(c3, msc3_x, -msc2_y_1);
-    let jc2_xy_1 = URDF_LENGTH_1_3E0 * msc2_y;
+    let jc2_xy_1 = JOINT_3_X * msc2_y;
     let jc2_xy_2 = kernel::mul_add(c3, jc2_xx_2, -jc2_xy_1);
     let jc2_xy = kernel::mul_add(s3, m4_4_2, -jc2_xy_2);
     let fm3_2_y_1 = s2 * jc2_xy;
@@ -1241,29 +1272,29 @@ pub fn mass_matrix_and_h_vector(
     let m1_1 = kernel::mul_add(s2, m1_1_6, -m1_1_4);
     let msc3_z_1 = c4 * msc4_y;
     let msc3_z = kernel::mul_add(s4, msc4_x, msc3_z_1);
-    let jc3_xz_1 = kernel::mul_add(-URDF_LENGTH_5_5E_2, msc3_z, XZ3);
+    let jc3_xz_1 = kernel::mul_add(-JOINT_4_X, msc3_z, XZ3);
     let jc3_xz_2 = kernel::mul_add(c4, msc5_x_2, jc3_xz_1);
     let jc3_xz = kernel::mul_add(s4, m5_5_2, -jc3_xz_2);
-    let m4_3_1 = URDF_LENGTH_1_025E0 * msc3_z;
+    let m4_3_1 = JOINT_4_Y * msc3_z;
     let m4_3_2 = kernel::mul_add(c4, jc4_yz, m4_3_1);
     let m4_3 = kernel::mul_add(s4, jc4_xz, -m4_3_2);
     let jc3_yz = YZ3 + m4_3;
     let nm3_2_x_1 = c3 * jc3_yz;
     let nm3_2_x = kernel::mul_add(s3, jc3_xz, -nm3_2_x_1);
-    let jc2_xz_1 = kernel::mul_add(URDF_LENGTH_1_3E0, msc3_z, XZ2R);
+    let jc2_xz_1 = kernel::mul_add(JOINT_3_X, msc3_z, XZ2R);
     let jc2_xz = nm3_2_x + jc2_xz_1;
     let jc2_yz_1 = s3 * jc3_yz;
     let jc2_yz = kernel::mul_add(c3, jc3_xz, jc2_yz_1);
     let m2_1_1 = c2 * jc2_yz;
     let m2_1 = kernel::mul_add(s2, jc2_xz, -m2_1_1);
     let m3_1 = kernel::mul_add(-s2, nm3_2_x, m2_1_1);
-    let nm4_3_x = kernel::mul_add(-URDF_LENGTH_1_025E0, fm4_3_z, fm5_4_z_2);
-    let nm4_3_y = kernel::mul_add(-fm4_3_z, URDF_LENGTH_5_5E_2, m4_4);
+    let nm4_3_x = kernel::mul_add(-JOINT_4_Y, fm4_3_z, fm5_4_z_2);
+    let nm4_3_y = kernel::mul_add(-fm4_3_z, JOINT_4_X, m4_4);
     let nm4_2_x_1 = c3 * nm4_3_y;
     let nm4_2_x = kernel::mul_add(s3, nm4_3_x, -nm4_2_x_1);
-    let nm4_2_y_1 = fm4_3_z * URDF_LENGTH_5E_1;
+    let nm4_2_y_1 = fm4_3_z * JOINT_2_X;
     let nm4_2_y_2 = kernel::mul_add(s2, nm4_2_x, nm4_2_y_1);
-    let nm4_2_y_3 = fm4_3_z * URDF_LENGTH_1_3E0;
+    let nm4_2_y_3 = fm4_3_z * JOINT_3_X;
     let nm4_2_y_4 = kernel::mul_add(s3, nm4_3_y, -nm4_2_y_3);
     let nm4_2_y = kernel::mul_add(c3, nm4_3_x, nm4_2_y_4);
     let m4_1 = kernel::mul_add(c2, nm4_2_y, -nm4_2_y_2);
@@ -1274,56 +1305,56 @@ pub fn mass_matrix_and_h_vector(
     let m3_3 = msc5_x_4 - m3_3_4;
     let m2_2_1 = kernel::mul_add(fm3_2_y, K6, -ZZ2R);
     let m2_2 = m3_3 + m2_2_1;
-    let m3_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm3_2_y, m3_3);
+    let m3_2 = kernel::mul_add(JOINT_3_X, fm3_2_y, m3_3);
     let fm5_3_z = s4 * msc4_z;
-    let nm5_3_x = kernel::mul_add(-URDF_LENGTH_1_025E0, fm5_3_z, msc5_x_2);
-    let nm5_3_y = kernel::mul_add(URDF_LENGTH_5_5E_2, fm5_3_z, m5_4);
+    let nm5_3_x = kernel::mul_add(-JOINT_4_Y, fm5_3_z, msc5_x_2);
+    let nm5_3_y = kernel::mul_add(JOINT_4_X, fm5_3_z, m5_4);
     let nm5_2_x_1 = c3 * nm5_3_y;
     let nm5_2_x = kernel::mul_add(s3, nm5_3_x, nm5_2_x_1);
-    let nm5_2_y_1 = URDF_LENGTH_5E_1 * fm5_3_z;
+    let nm5_2_y_1 = JOINT_2_X * fm5_3_z;
     let nm5_2_y_2 = kernel::mul_add(s2, nm5_2_x, nm5_2_y_1);
-    let nm5_2_y_3 = URDF_LENGTH_1_3E0 * fm5_3_z;
+    let nm5_2_y_3 = JOINT_3_X * fm5_3_z;
     let nm5_2_y_4 = kernel::mul_add(s3, nm5_3_y, nm5_2_y_3);
     let nm5_2_y = kernel::mul_add(c3, nm5_3_x, -nm5_2_y_4);
     let m5_1 = kernel::mul_add(c2, nm5_2_y, -nm5_2_y_2);
     let fm4_2_y = c3 * msc3_z;
-    let m4_2 = kernel::mul_add(-URDF_LENGTH_1_3E0, fm4_2_y, m4_3);
+    let m4_2 = kernel::mul_add(-JOINT_3_X, fm4_2_y, m4_3);
     let fm6_4_x = c5 * msc5_z;
     let fm6_3_z_1 = c4 * msc5_x;
     let fm6_3_z = kernel::mul_add(s4, fm6_4_x, fm6_3_z_1);
     let nm6_4_x = kernel::mul_add(-c5, nm6_5_x, jc4_xx_3);
     let nm6_3_x_1 = s4 * m6_5;
     let nm6_3_x_2 = kernel::mul_add(c4, nm6_4_x, -nm6_3_x_1);
-    let nm6_3_x = kernel::mul_add(URDF_LENGTH_1_025E0, fm6_3_z, -nm6_3_x_2);
-    let m6_4_1 = URDF_LENGTH_1_3E0 * fm6_3_z;
+    let nm6_3_x = kernel::mul_add(JOINT_4_Y, fm6_3_z, -nm6_3_x_2);
+    let m6_4_1 = JOINT_3_X * fm6_3_z;
     let m6_4_2 = kernel::mul_add(c3, nm6_3_x, m6_4_1);
     let m6_4_3 = c5 * ZZ6;
     let m6_4 = kernel::mul_add(s5, nm6_5_x, m6_4_3);
-    let nm6_3_y = kernel::mul_add(-URDF_LENGTH_5_5E_2, fm6_3_z, m6_4);
+    let nm6_3_y = kernel::mul_add(-JOINT_4_X, fm6_3_z, m6_4);
     let nm6_2_y = kernel::mul_add(s3, nm6_3_y, -m6_4_2);
     let nm6_2_x_1 = s3 * nm6_3_x;
     let nm6_2_x = kernel::mul_add(c3, nm6_3_y, nm6_2_x_1);
-    let m6_1_1 = URDF_LENGTH_5E_1 * fm6_3_z;
+    let m6_1_1 = JOINT_2_X * fm6_3_z;
     let m6_1_2 = kernel::mul_add(s2, nm6_2_x, -m6_1_1);
     let m6_1 = kernel::mul_add(c2, nm6_2_y, m6_1_2);
     let fm5_3_x = c4 * msc4_z;
-    let m5_3_1 = fm5_4_z * URDF_LENGTH_5_5E_2;
-    let m5_3_2 = kernel::mul_add(URDF_LENGTH_1_025E0, fm5_3_x, m5_3_1);
+    let m5_3_1 = fm5_4_z * JOINT_4_X;
+    let m5_3_2 = kernel::mul_add(JOINT_4_Y, fm5_3_x, m5_3_1);
     let m5_3_3 = kernel::mul_add(c4, m5_5, -m5_3_2);
     let m5_3 = kernel::mul_add(s4, jc4_xy, -m5_3_3);
     let fm5_2_y_1 = s3 * fm5_4_z;
     let fm5_2_y = kernel::mul_add(c3, fm5_3_x, fm5_2_y_1);
-    let m5_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm5_2_y, m5_3);
+    let m5_2 = kernel::mul_add(JOINT_3_X, fm5_2_y, m5_3);
     let fm6_3_x_1 = s4 * msc5_x;
     let fm6_3_x = kernel::mul_add(c4, fm6_4_x, -fm6_3_x_1);
     let fm6_4_z = s5 * msc5_z;
     let fm6_2_y_1 = s3 * fm6_4_z;
     let fm6_2_y = kernel::mul_add(c3, fm6_3_x, -fm6_2_y_1);
     let m6_3_1 = c4 * m6_5;
-    let m6_3_2 = kernel::mul_add(-URDF_LENGTH_5_5E_2, fm6_4_z, m6_3_1);
+    let m6_3_2 = kernel::mul_add(-JOINT_4_X, fm6_4_z, m6_3_1);
     let m6_3_3 = kernel::mul_add(s4, nm6_4_x, m6_3_2);
-    let m6_3 = kernel::mul_add(URDF_LENGTH_1_025E0, fm6_3_x, m6_3_3);
-    let m6_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm6_2_y, m6_3);
+    let m6_3 = kernel::mul_add(JOINT_4_Y, fm6_3_x, m6_3_3);
+    let m6_2 = kernel::mul_add(JOINT_3_X, fm6_2_y, m6_3);
     (
         [
             [-m1_1, m2_1, -m3_1, -m4_1, m5_1, -m6_1],
@@ -1344,57 +1375,6 @@ pub const GRAVITY_ERROR_BOUND: [f64; 6] = [
     3.5316000000000005,
     0.0,
     0.0,
-];
-/// Guaranteed bound on `|C_ij − C_s,ij|` over the box.
-pub const CORIOLIS_ERROR_BOUND: [[f64; 6]; 6] = [
-    [
-        748.8707738262426,
-        870.9362747037044,
-        224.95536415010196,
-        84.54364623638358,
-        79.30459558752383,
-        21.208507824093267,
-    ],
-    [
-        794.2994616619111,
-        118.58749110135545,
-        161.49812480356667,
-        149.2050615649145,
-        116.67290018691492,
-        11.412792096903708,
-    ],
-    [
-        221.6012938808284,
-        69.88474284003391,
-        11.215950110571521,
-        117.43786434674549,
-        82.09181905249542,
-        8.553942782135488,
-    ],
-    [
-        78.4867302099239,
-        99.69006364529821,
-        84.75610756004342,
-        0.0,
-        20.952330671707042,
-        2.9321531433520036,
-    ],
-    [
-        96.15959511080614,
-        89.48656092704027,
-        80.91001298273562,
-        22.320668805259047,
-        0.0,
-        4.691445029363205,
-    ],
-    [
-        24.188308456024775,
-        14.271641411671924,
-        8.553942782135488,
-        2.9321531433520036,
-        4.691445029363205,
-        0.0,
-    ],
 ];
 /// The simplified gravity torques `G_s(q)` (`H` at `q̇ = 0`: gravity compensation). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]`. Parameters dropped: MY2, MX4.
 #[inline]
@@ -1440,3936 +1420,6 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let g4 = kernel::mul_add(c5, g6, -g4_1);
     [0.0, g2, -g3, -g4, g5, -g6]
 }
-/// The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`.
-#[inline]
-pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
-    let [_, q2, q3, q4, q5, q6] = *q;
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
-        q6,
-        q5,
-        q4,
-        q3,
-        q2,
-    ]);
-    let c_2q6 = c6 * c6 - s6 * s6;
-    let s_2q6 = s6 * c6 + c6 * s6;
-    let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
-    let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
-    let c_q5_m_q6 = c6 * c5 + s6 * s5;
-    let s_q5_m_q6 = -s6 * c5 + c6 * s5;
-    let c_q5_p_q6 = c6 * c5 - s6 * s5;
-    let s_q5_p_q6 = s6 * c5 + c6 * s5;
-    let c_q5_p_2q6 = c_2q6 * c5 - s_2q6 * s5;
-    let s_q5_p_2q6 = s_2q6 * c5 + c_2q6 * s5;
-    let c_2q5_m_2q6 = c_q5_m_2q6 * c5 - s_q5_m_2q6 * s5;
-    let s_2q5_m_2q6 = s_q5_m_2q6 * c5 + c_q5_m_2q6 * s5;
-    let s_2q5_m_q6 = s_q5_m_q6 * c5 + c_q5_m_q6 * s5;
-    let c_2q5 = c5 * c5 - s5 * s5;
-    let s_2q5 = s5 * c5 + c5 * s5;
-    let s_2q5_p_q6 = s_q5_p_q6 * c5 + c_q5_p_q6 * s5;
-    let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
-    let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-    let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
-    let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-    let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-    let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-    let c_q4_m_2q5_p_2q6 = c_2q5_m_2q6 * c4 + s_2q5_m_2q6 * s4;
-    let s_q4_m_2q5_p_2q6 = -s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-    let c_q4_m_q5_m_2q6 = c_q5_p_2q6 * c4 + s_q5_p_2q6 * s4;
-    let s_q4_m_q5_m_2q6 = -s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-    let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
-    let s_q4_m_q5_m_q6 = -s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-    let c_q4_m_q5 = c5 * c4 + s5 * s4;
-    let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-    let c_q4_m_q5_p_q6 = c_q5_m_q6 * c4 + s_q5_m_q6 * s4;
-    let s_q4_m_q5_p_q6 = -s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-    let c_q4_m_q5_p_2q6 = c_q5_m_2q6 * c4 + s_q5_m_2q6 * s4;
-    let s_q4_m_q5_p_2q6 = -s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-    let c_q4_m_2q6 = c_2q6 * c4 + s_2q6 * s4;
-    let s_q4_m_2q6 = -s_2q6 * c4 + c_2q6 * s4;
-    let c_q4_m_q6 = c6 * c4 + s6 * s4;
-    let s_q4_m_q6 = -s6 * c4 + c6 * s4;
-    let c_q4_p_q6 = c6 * c4 - s6 * s4;
-    let s_q4_p_q6 = s6 * c4 + c6 * s4;
-    let c_q4_p_2q6 = c_2q6 * c4 - s_2q6 * s4;
-    let s_q4_p_2q6 = s_2q6 * c4 + c_2q6 * s4;
-    let c_q4_p_q5_m_2q6 = c_q5_m_2q6 * c4 - s_q5_m_2q6 * s4;
-    let s_q4_p_q5_m_2q6 = s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-    let c_q4_p_q5_m_q6 = c_q5_m_q6 * c4 - s_q5_m_q6 * s4;
-    let s_q4_p_q5_m_q6 = s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-    let c_q4_p_q5 = c5 * c4 - s5 * s4;
-    let s_q4_p_q5 = s5 * c4 + c5 * s4;
-    let c_q4_p_q5_p_q6 = c_q5_p_q6 * c4 - s_q5_p_q6 * s4;
-    let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-    let c_q4_p_q5_p_2q6 = c_q5_p_2q6 * c4 - s_q5_p_2q6 * s4;
-    let s_q4_p_q5_p_2q6 = s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-    let c_q4_p_2q5_m_2q6 = c_2q5_m_2q6 * c4 - s_2q5_m_2q6 * s4;
-    let s_q4_p_2q5_m_2q6 = s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-    let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-    let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-    let c_q4_p_2q5_p_2q6 = c_2q5_p_2q6 * c4 - s_2q5_p_2q6 * s4;
-    let s_q4_p_2q5_p_2q6 = s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-    let c_2q4_m_2q5_m_2q6 = c_q4_m_2q5_m_2q6 * c4 - s_q4_m_2q5_m_2q6 * s4;
-    let s_2q4_m_2q5_m_2q6 = s_q4_m_2q5_m_2q6 * c4 + c_q4_m_2q5_m_2q6 * s4;
-    let c_2q4_m_2q5 = c_q4_m_2q5 * c4 - s_q4_m_2q5 * s4;
-    let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-    let c_2q4_m_2q5_p_2q6 = c_q4_m_2q5_p_2q6 * c4 - s_q4_m_2q5_p_2q6 * s4;
-    let s_2q4_m_2q5_p_2q6 = s_q4_m_2q5_p_2q6 * c4 + c_q4_m_2q5_p_2q6 * s4;
-    let c_2q4_m_q5_m_2q6 = c_q4_m_q5_m_2q6 * c4 - s_q4_m_q5_m_2q6 * s4;
-    let s_2q4_m_q5_m_2q6 = s_q4_m_q5_m_2q6 * c4 + c_q4_m_q5_m_2q6 * s4;
-    let c_2q4_m_q5_p_2q6 = c_q4_m_q5_p_2q6 * c4 - s_q4_m_q5_p_2q6 * s4;
-    let s_2q4_m_q5_p_2q6 = s_q4_m_q5_p_2q6 * c4 + c_q4_m_q5_p_2q6 * s4;
-    let c_2q4_m_2q6 = c_q4_m_2q6 * c4 - s_q4_m_2q6 * s4;
-    let s_2q4_m_2q6 = s_q4_m_2q6 * c4 + c_q4_m_2q6 * s4;
-    let s_2q4 = s4 * c4 + c4 * s4;
-    let c_2q4_p_2q6 = c_q4_p_2q6 * c4 - s_q4_p_2q6 * s4;
-    let s_2q4_p_2q6 = s_q4_p_2q6 * c4 + c_q4_p_2q6 * s4;
-    let c_2q4_p_q5_m_2q6 = c_q4_p_q5_m_2q6 * c4 - s_q4_p_q5_m_2q6 * s4;
-    let s_2q4_p_q5_m_2q6 = s_q4_p_q5_m_2q6 * c4 + c_q4_p_q5_m_2q6 * s4;
-    let c_2q4_p_q5_p_2q6 = c_q4_p_q5_p_2q6 * c4 - s_q4_p_q5_p_2q6 * s4;
-    let s_2q4_p_q5_p_2q6 = s_q4_p_q5_p_2q6 * c4 + c_q4_p_q5_p_2q6 * s4;
-    let c_2q4_p_2q5_m_2q6 = c_q4_p_2q5_m_2q6 * c4 - s_q4_p_2q5_m_2q6 * s4;
-    let s_2q4_p_2q5_m_2q6 = s_q4_p_2q5_m_2q6 * c4 + c_q4_p_2q5_m_2q6 * s4;
-    let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
-    let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-    let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
-    let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-    let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
-    let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-    let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-    let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-    let c_q3_m_q4_m_q5_p_q6 = c_q4_p_q5_m_q6 * c3 + s_q4_p_q5_m_q6 * s3;
-    let s_q3_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-    let c_q3_m_q4_m_q6 = c_q4_p_q6 * c3 + s_q4_p_q6 * s3;
-    let s_q3_m_q4_m_q6 = -s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-    let c_q3_m_q4 = c4 * c3 + s4 * s3;
-    let s_q3_m_q4 = -s4 * c3 + c4 * s3;
-    let c_q3_m_q4_p_q6 = c_q4_m_q6 * c3 + s_q4_m_q6 * s3;
-    let s_q3_m_q4_p_q6 = -s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-    let c_q3_m_q4_p_q5_m_q6 = c_q4_m_q5_p_q6 * c3 + s_q4_m_q5_p_q6 * s3;
-    let s_q3_m_q4_p_q5_m_q6 = -s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-    let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-    let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-    let c_q3_m_q4_p_q5_p_q6 = c_q4_m_q5_m_q6 * c3 + s_q4_m_q5_m_q6 * s3;
-    let s_q3_m_q4_p_q5_p_q6 = -s_q4_m_q5_m_q6 * c3 + c_q4_m_q5_m_q6 * s3;
-    let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
-    let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-    let c_q3_m_q5 = c5 * c3 + s5 * s3;
-    let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-    let c_q3_m_q5_p_q6 = c_q5_m_q6 * c3 + s_q5_m_q6 * s3;
-    let s_q3_m_q5_p_q6 = -s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-    let c_q3_p_q5_m_q6 = c_q5_m_q6 * c3 - s_q5_m_q6 * s3;
-    let s_q3_p_q5_m_q6 = s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-    let c_q3_p_q5 = c5 * c3 - s5 * s3;
-    let s_q3_p_q5 = s5 * c3 + c5 * s3;
-    let c_q3_p_q5_p_q6 = c_q5_p_q6 * c3 - s_q5_p_q6 * s3;
-    let s_q3_p_q5_p_q6 = s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-    let c_q3_p_q4_m_q5_m_q6 = c_q4_m_q5_m_q6 * c3 - s_q4_m_q5_m_q6 * s3;
-    let s_q3_p_q4_m_q5_m_q6 = s_q4_m_q5_m_q6 * c3 + c_q4_m_q5_m_q6 * s3;
-    let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-    let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-    let c_q3_p_q4_m_q5_p_q6 = c_q4_m_q5_p_q6 * c3 - s_q4_m_q5_p_q6 * s3;
-    let s_q3_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-    let c_q3_p_q4_m_q6 = c_q4_m_q6 * c3 - s_q4_m_q6 * s3;
-    let s_q3_p_q4_m_q6 = s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-    let c_q3_p_q4 = c4 * c3 - s4 * s3;
-    let s_q3_p_q4 = s4 * c3 + c4 * s3;
-    let c_q3_p_q4_p_q6 = c_q4_p_q6 * c3 - s_q4_p_q6 * s3;
-    let s_q3_p_q4_p_q6 = s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-    let c_q3_p_q4_p_q5_m_q6 = c_q4_p_q5_m_q6 * c3 - s_q4_p_q5_m_q6 * s3;
-    let s_q3_p_q4_p_q5_m_q6 = s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-    let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-    let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-    let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
-    let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-    let c_q2_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c2 + s_q4_p_q5_p_q6 * s2;
-    let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
-    let c_q2_m_q4_m_q5_p_q6 = c_q4_p_q5_m_q6 * c2 + s_q4_p_q5_m_q6 * s2;
-    let c_q2_m_q4_m_q6 = c_q4_p_q6 * c2 + s_q4_p_q6 * s2;
-    let c_q2_m_q4_p_q6 = c_q4_m_q6 * c2 + s_q4_m_q6 * s2;
-    let c_q2_m_q4_p_q5_m_q6 = c_q4_m_q5_p_q6 * c2 + s_q4_m_q5_p_q6 * s2;
-    let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
-    let c_q2_m_q4_p_q5_p_q6 = c_q4_m_q5_m_q6 * c2 + s_q4_m_q5_m_q6 * s2;
-    let c_q2_p_q4_m_q5_m_q6 = c_q4_m_q5_m_q6 * c2 - s_q4_m_q5_m_q6 * s2;
-    let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
-    let c_q2_p_q4_m_q5_p_q6 = c_q4_m_q5_p_q6 * c2 - s_q4_m_q5_p_q6 * s2;
-    let c_q2_p_q4_m_q6 = c_q4_m_q6 * c2 - s_q4_m_q6 * s2;
-    let c_q2_p_q4_p_q6 = c_q4_p_q6 * c2 - s_q4_p_q6 * s2;
-    let c_q2_p_q4_p_q5_m_q6 = c_q4_p_q5_m_q6 * c2 - s_q4_p_q5_m_q6 * s2;
-    let c_q2_p_q4_p_q5 = c_q4_p_q5 * c2 - s_q4_p_q5 * s2;
-    let c_q2_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c2 - s_q4_p_q5_p_q6 * s2;
-    let c_q2_p_q3_m_q4 = c_q3_m_q4 * c2 - s_q3_m_q4 * s2;
-    let s_q2_p_q3_m_q4 = s_q3_m_q4 * c2 + c_q3_m_q4 * s2;
-    let c_q2_p_q3_m_2q4 = c_q2_p_q3_m_q4 * c4 + s_q2_p_q3_m_q4 * s4;
-    let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-    let c_q2_p_q3_m_2q4_m_q5 = c_q2_p_q3_m_2q4 * c5 + s_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_m_q5 = s_q2_p_q3_m_2q4 * c5 - c_q2_p_q3_m_2q4 * s5;
-    let c_q2_p_q3_m_2q4_m_2q5 = c_q2_p_q3_m_2q4_m_q5 * c5 + s_q2_p_q3_m_2q4_m_q5 * s5;
-    let s_q2_p_q3_m_2q4_m_2q5 = s_q2_p_q3_m_2q4_m_q5 * c5 - c_q2_p_q3_m_2q4_m_q5 * s5;
-    let c_q2_p_q3_m_2q4_m_2q5_m_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-        + s_q2_p_q3_m_2q4_m_2q5 * s6;
-    let s_q2_p_q3_m_2q4_m_2q5_m_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-        - c_q2_p_q3_m_2q4_m_2q5 * s6;
-    let c_q2_p_q3_m_2q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-        + s_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-    let s_q2_p_q3_m_2q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-        - c_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-    let c_q2_p_q3_m_2q4_m_2q5_p_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-        - s_q2_p_q3_m_2q4_m_2q5 * s6;
-    let s_q2_p_q3_m_2q4_m_2q5_p_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-        + c_q2_p_q3_m_2q4_m_2q5 * s6;
-    let c_q2_p_q3_m_2q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-        - s_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-    let s_q2_p_q3_m_2q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-        + c_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-    let c_q2_p_q3_m_2q4_m_q5_m_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-        + s_q2_p_q3_m_2q4_m_q5 * s6;
-    let s_q2_p_q3_m_2q4_m_q5_m_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-        - c_q2_p_q3_m_2q4_m_q5 * s6;
-    let c_q2_p_q3_m_2q4_m_q5_m_2q6 = c_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-        + s_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-    let s_q2_p_q3_m_2q4_m_q5_m_2q6 = s_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-        - c_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-    let c_q2_p_q3_m_2q4_m_q5_p_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-        - s_q2_p_q3_m_2q4_m_q5 * s6;
-    let s_q2_p_q3_m_2q4_m_q5_p_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-        + c_q2_p_q3_m_2q4_m_q5 * s6;
-    let c_q2_p_q3_m_2q4_m_q5_p_2q6 = c_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-        - s_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-    let s_q2_p_q3_m_2q4_m_q5_p_2q6 = s_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-        + c_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-    let c_q2_p_q3_m_2q4_m_q6 = c_q2_p_q3_m_2q4 * c6 + s_q2_p_q3_m_2q4 * s6;
-    let s_q2_p_q3_m_2q4_m_q6 = s_q2_p_q3_m_2q4 * c6 - c_q2_p_q3_m_2q4 * s6;
-    let c_q2_p_q3_m_2q4_m_2q6 = c_q2_p_q3_m_2q4_m_q6 * c6 + s_q2_p_q3_m_2q4_m_q6 * s6;
-    let s_q2_p_q3_m_2q4_m_2q6 = s_q2_p_q3_m_2q4_m_q6 * c6 - c_q2_p_q3_m_2q4_m_q6 * s6;
-    let c_q2_p_q3_m_2q4_p_q6 = c_q2_p_q3_m_2q4 * c6 - s_q2_p_q3_m_2q4 * s6;
-    let s_q2_p_q3_m_2q4_p_q6 = s_q2_p_q3_m_2q4 * c6 + c_q2_p_q3_m_2q4 * s6;
-    let c_q2_p_q3_m_2q4_p_2q6 = c_q2_p_q3_m_2q4_p_q6 * c6 - s_q2_p_q3_m_2q4_p_q6 * s6;
-    let s_q2_p_q3_m_2q4_p_2q6 = s_q2_p_q3_m_2q4_p_q6 * c6 + c_q2_p_q3_m_2q4_p_q6 * s6;
-    let c_q2_p_q3_m_2q4_p_q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q6 * c5
-        - s_q2_p_q3_m_2q4_m_2q6 * s5;
-    let s_q2_p_q3_m_2q4_p_q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q6 * c5
-        + c_q2_p_q3_m_2q4_m_2q6 * s5;
-    let c_q2_p_q3_m_2q4_p_q5_p_2q6 = c_q2_p_q3_m_2q4_p_2q6 * c5
-        - s_q2_p_q3_m_2q4_p_2q6 * s5;
-    let s_q2_p_q3_m_2q4_p_q5_p_2q6 = s_q2_p_q3_m_2q4_p_2q6 * c5
-        + c_q2_p_q3_m_2q4_p_2q6 * s5;
-    let c_q2_p_q3_m_2q4_p_2q5_m_2q6 = c_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-        - s_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-    let s_q2_p_q3_m_2q4_p_2q5_m_2q6 = s_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-        + c_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-    let c_q2_p_q3_m_2q4_p_q5 = c_q2_p_q3_m_2q4 * c5 - s_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_p_q5 = s_q2_p_q3_m_2q4 * c5 + c_q2_p_q3_m_2q4 * s5;
-    let c_q2_p_q3_m_2q4_p_2q5 = c_q2_p_q3_m_2q4_p_q5 * c5 - s_q2_p_q3_m_2q4_p_q5 * s5;
-    let s_q2_p_q3_m_2q4_p_2q5 = s_q2_p_q3_m_2q4_p_q5 * c5 + c_q2_p_q3_m_2q4_p_q5 * s5;
-    let c_q2_p_q3_m_2q4_p_2q5_p_2q6 = c_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-        - s_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-    let s_q2_p_q3_m_2q4_p_2q5_p_2q6 = s_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-        + c_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-    let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-    let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-    let c_q2_p_q3_m_q4_m_2q5 = c_q2_p_q3_m_q4_m_q5 * c5 + s_q2_p_q3_m_q4_m_q5 * s5;
-    let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-    let c_q2_p_q3_m_q4_m_2q5_m_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-        + s_q2_p_q3_m_q4_m_2q5 * s6;
-    let s_q2_p_q3_m_q4_m_2q5_m_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-        - c_q2_p_q3_m_q4_m_2q5 * s6;
-    let c_q2_p_q3_m_q4_m_2q5_m_2q6 = c_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-        + s_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-    let s_q2_p_q3_m_q4_m_2q5_m_2q6 = s_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-        - c_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-    let c_q2_p_q3_m_q4_m_2q5_p_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-        - s_q2_p_q3_m_q4_m_2q5 * s6;
-    let s_q2_p_q3_m_q4_m_2q5_p_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-        + c_q2_p_q3_m_q4_m_2q5 * s6;
-    let c_q2_p_q3_m_q4_m_2q5_p_2q6 = c_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-        - s_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-    let s_q2_p_q3_m_q4_m_2q5_p_2q6 = s_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-        + c_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-    let c_q2_p_q3_m_q4_m_q5_m_q6 = c_q3_m_q4_m_q5_m_q6 * c2 - s_q3_m_q4_m_q5_m_q6 * s2;
-    let s_q2_p_q3_m_q4_m_q5_m_q6 = s_q3_m_q4_m_q5_m_q6 * c2 + c_q3_m_q4_m_q5_m_q6 * s2;
-    let c_q2_p_q3_m_q4_m_q5_m_2q6 = c_q2_p_q3_m_q4_m_q5_m_q6 * c6
-        + s_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-    let s_q2_p_q3_m_q4_m_q5_m_2q6 = s_q2_p_q3_m_q4_m_q5_m_q6 * c6
-        - c_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-    let c_q2_p_q3_m_q4_m_q5_p_q6 = c_q3_m_q4_m_q5_p_q6 * c2 - s_q3_m_q4_m_q5_p_q6 * s2;
-    let s_q2_p_q3_m_q4_m_q5_p_q6 = s_q3_m_q4_m_q5_p_q6 * c2 + c_q3_m_q4_m_q5_p_q6 * s2;
-    let c_q2_p_q3_m_q4_m_q5_p_2q6 = c_q2_p_q3_m_q4_m_q5_p_q6 * c6
-        - s_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-    let s_q2_p_q3_m_q4_m_q5_p_2q6 = s_q2_p_q3_m_q4_m_q5_p_q6 * c6
-        + c_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-    let c_q2_p_q3_m_q4_m_q6 = c_q3_m_q4_m_q6 * c2 - s_q3_m_q4_m_q6 * s2;
-    let s_q2_p_q3_m_q4_m_q6 = s_q3_m_q4_m_q6 * c2 + c_q3_m_q4_m_q6 * s2;
-    let c_q2_p_q3_m_q4_m_2q6 = c_q2_p_q3_m_q4_m_q6 * c6 + s_q2_p_q3_m_q4_m_q6 * s6;
-    let s_q2_p_q3_m_q4_m_2q6 = s_q2_p_q3_m_q4_m_q6 * c6 - c_q2_p_q3_m_q4_m_q6 * s6;
-    let c_q2_p_q3_m_q4_p_q6 = c_q3_m_q4_p_q6 * c2 - s_q3_m_q4_p_q6 * s2;
-    let s_q2_p_q3_m_q4_p_q6 = s_q3_m_q4_p_q6 * c2 + c_q3_m_q4_p_q6 * s2;
-    let c_q2_p_q3_m_q4_p_2q6 = c_q2_p_q3_m_q4_p_q6 * c6 - s_q2_p_q3_m_q4_p_q6 * s6;
-    let s_q2_p_q3_m_q4_p_2q6 = s_q2_p_q3_m_q4_p_q6 * c6 + c_q2_p_q3_m_q4_p_q6 * s6;
-    let c_q2_p_q3_m_q4_p_q5_m_2q6 = c_q2_p_q3_m_q4_m_2q6 * c5
-        - s_q2_p_q3_m_q4_m_2q6 * s5;
-    let s_q2_p_q3_m_q4_p_q5_m_2q6 = s_q2_p_q3_m_q4_m_2q6 * c5
-        + c_q2_p_q3_m_q4_m_2q6 * s5;
-    let c_q2_p_q3_m_q4_p_q5_m_q6 = c_q3_m_q4_p_q5_m_q6 * c2 - s_q3_m_q4_p_q5_m_q6 * s2;
-    let s_q2_p_q3_m_q4_p_q5_m_q6 = s_q3_m_q4_p_q5_m_q6 * c2 + c_q3_m_q4_p_q5_m_q6 * s2;
-    let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-    let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-    let c_q2_p_q3_m_q4_p_q5_p_q6 = c_q3_m_q4_p_q5_p_q6 * c2 - s_q3_m_q4_p_q5_p_q6 * s2;
-    let s_q2_p_q3_m_q4_p_q5_p_q6 = s_q3_m_q4_p_q5_p_q6 * c2 + c_q3_m_q4_p_q5_p_q6 * s2;
-    let c_q2_p_q3_m_q4_p_q5_p_2q6 = c_q2_p_q3_m_q4_p_2q6 * c5
-        - s_q2_p_q3_m_q4_p_2q6 * s5;
-    let s_q2_p_q3_m_q4_p_q5_p_2q6 = s_q2_p_q3_m_q4_p_2q6 * c5
-        + c_q2_p_q3_m_q4_p_2q6 * s5;
-    let c_q2_p_q3_m_q4_p_2q5_m_2q6 = c_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-        - s_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-    let s_q2_p_q3_m_q4_p_2q5_m_2q6 = s_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-        + c_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-    let c_q2_p_q3_m_q4_p_2q5 = c_q2_p_q3_m_q4_p_q5 * c5 - s_q2_p_q3_m_q4_p_q5 * s5;
-    let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-    let c_q2_p_q3_m_q4_p_2q5_p_2q6 = c_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-        - s_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-    let s_q2_p_q3_m_q4_p_2q5_p_2q6 = s_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-        + c_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-    let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-    let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-    let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-    let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-    let c_q2_p_q3_m_2q5_m_q6 = c_q2_p_q3_m_2q5 * c6 + s_q2_p_q3_m_2q5 * s6;
-    let s_q2_p_q3_m_2q5_m_q6 = s_q2_p_q3_m_2q5 * c6 - c_q2_p_q3_m_2q5 * s6;
-    let c_q2_p_q3_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_q6 * c6 + s_q2_p_q3_m_2q5_m_q6 * s6;
-    let s_q2_p_q3_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_q6 * c6 - c_q2_p_q3_m_2q5_m_q6 * s6;
-    let c_q2_p_q3_m_2q5_p_q6 = c_q2_p_q3_m_2q5 * c6 - s_q2_p_q3_m_2q5 * s6;
-    let s_q2_p_q3_m_2q5_p_q6 = s_q2_p_q3_m_2q5 * c6 + c_q2_p_q3_m_2q5 * s6;
-    let c_q2_p_q3_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_q6 * c6 - s_q2_p_q3_m_2q5_p_q6 * s6;
-    let s_q2_p_q3_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_q6 * c6 + c_q2_p_q3_m_2q5_p_q6 * s6;
-    let c_q2_p_q3_m_q5_m_q6 = c_q3_m_q5_m_q6 * c2 - s_q3_m_q5_m_q6 * s2;
-    let s_q2_p_q3_m_q5_m_q6 = s_q3_m_q5_m_q6 * c2 + c_q3_m_q5_m_q6 * s2;
-    let c_q2_p_q3_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_q6 * c6 + s_q2_p_q3_m_q5_m_q6 * s6;
-    let s_q2_p_q3_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_q6 * c6 - c_q2_p_q3_m_q5_m_q6 * s6;
-    let c_q2_p_q3_m_q5_p_q6 = c_q3_m_q5_p_q6 * c2 - s_q3_m_q5_p_q6 * s2;
-    let s_q2_p_q3_m_q5_p_q6 = s_q3_m_q5_p_q6 * c2 + c_q3_m_q5_p_q6 * s2;
-    let c_q2_p_q3_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_q6 * c6 - s_q2_p_q3_m_q5_p_q6 * s6;
-    let s_q2_p_q3_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_q6 * c6 + c_q2_p_q3_m_q5_p_q6 * s6;
-    let c_q2_p_q3 = c3 * c2 - s3 * s2;
-    let s_q2_p_q3 = s3 * c2 + c3 * s2;
-    let c_q2_p_q3_m_q6 = c_q2_p_q3 * c6 + s_q2_p_q3 * s6;
-    let s_q2_p_q3_m_q6 = s_q2_p_q3 * c6 - c_q2_p_q3 * s6;
-    let c_q2_p_q3_m_2q6 = c_q2_p_q3_m_q6 * c6 + s_q2_p_q3_m_q6 * s6;
-    let s_q2_p_q3_m_2q6 = s_q2_p_q3_m_q6 * c6 - c_q2_p_q3_m_q6 * s6;
-    let c_q2_p_q3_p_q6 = c_q2_p_q3 * c6 - s_q2_p_q3 * s6;
-    let s_q2_p_q3_p_q6 = s_q2_p_q3 * c6 + c_q2_p_q3 * s6;
-    let c_q2_p_q3_p_2q6 = c_q2_p_q3_p_q6 * c6 - s_q2_p_q3_p_q6 * s6;
-    let s_q2_p_q3_p_2q6 = s_q2_p_q3_p_q6 * c6 + c_q2_p_q3_p_q6 * s6;
-    let c_q2_p_q3_p_q5_m_2q6 = c_q2_p_q3_m_2q6 * c5 - s_q2_p_q3_m_2q6 * s5;
-    let s_q2_p_q3_p_q5_m_2q6 = s_q2_p_q3_m_2q6 * c5 + c_q2_p_q3_m_2q6 * s5;
-    let c_q2_p_q3_p_q5_m_q6 = c_q3_p_q5_m_q6 * c2 - s_q3_p_q5_m_q6 * s2;
-    let s_q2_p_q3_p_q5_m_q6 = s_q3_p_q5_m_q6 * c2 + c_q3_p_q5_m_q6 * s2;
-    let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-    let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-    let c_q2_p_q3_p_q5_p_q6 = c_q3_p_q5_p_q6 * c2 - s_q3_p_q5_p_q6 * s2;
-    let s_q2_p_q3_p_q5_p_q6 = s_q3_p_q5_p_q6 * c2 + c_q3_p_q5_p_q6 * s2;
-    let c_q2_p_q3_p_q5_p_2q6 = c_q2_p_q3_p_2q6 * c5 - s_q2_p_q3_p_2q6 * s5;
-    let s_q2_p_q3_p_q5_p_2q6 = s_q2_p_q3_p_2q6 * c5 + c_q2_p_q3_p_2q6 * s5;
-    let c_q2_p_q3_p_2q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c5 - s_q2_p_q3_p_q5_m_2q6 * s5;
-    let s_q2_p_q3_p_2q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c5 + c_q2_p_q3_p_q5_m_2q6 * s5;
-    let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-    let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-    let c_q2_p_q3_p_2q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c5 - s_q2_p_q3_p_q5_p_2q6 * s5;
-    let s_q2_p_q3_p_2q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c5 + c_q2_p_q3_p_q5_p_2q6 * s5;
-    let c_q2_p_q3_p_q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_2q6 * c4
-        - s_q2_p_q3_m_2q5_m_2q6 * s4;
-    let s_q2_p_q3_p_q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_2q6 * c4
-        + c_q2_p_q3_m_2q5_m_2q6 * s4;
-    let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_m_2q5 * c4 - s_q2_p_q3_m_2q5 * s4;
-    let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-    let c_q2_p_q3_p_q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_2q6 * c4
-        - s_q2_p_q3_m_2q5_p_2q6 * s4;
-    let s_q2_p_q3_p_q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_2q6 * c4
-        + c_q2_p_q3_m_2q5_p_2q6 * s4;
-    let c_q2_p_q3_p_q4_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_2q6 * c4
-        - s_q2_p_q3_m_q5_m_2q6 * s4;
-    let s_q2_p_q3_p_q4_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_2q6 * c4
-        + c_q2_p_q3_m_q5_m_2q6 * s4;
-    let c_q2_p_q3_p_q4_m_q5_m_q6 = c_q3_p_q4_m_q5_m_q6 * c2 - s_q3_p_q4_m_q5_m_q6 * s2;
-    let s_q2_p_q3_p_q4_m_q5_m_q6 = s_q3_p_q4_m_q5_m_q6 * c2 + c_q3_p_q4_m_q5_m_q6 * s2;
-    let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-    let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-    let c_q2_p_q3_p_q4_m_q5_p_q6 = c_q3_p_q4_m_q5_p_q6 * c2 - s_q3_p_q4_m_q5_p_q6 * s2;
-    let s_q2_p_q3_p_q4_m_q5_p_q6 = s_q3_p_q4_m_q5_p_q6 * c2 + c_q3_p_q4_m_q5_p_q6 * s2;
-    let c_q2_p_q3_p_q4_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_2q6 * c4
-        - s_q2_p_q3_m_q5_p_2q6 * s4;
-    let s_q2_p_q3_p_q4_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_2q6 * c4
-        + c_q2_p_q3_m_q5_p_2q6 * s4;
-    let c_q2_p_q3_p_q4_m_2q6 = c_q2_p_q3_m_2q6 * c4 - s_q2_p_q3_m_2q6 * s4;
-    let s_q2_p_q3_p_q4_m_2q6 = s_q2_p_q3_m_2q6 * c4 + c_q2_p_q3_m_2q6 * s4;
-    let c_q2_p_q3_p_q4_m_q6 = c_q3_p_q4_m_q6 * c2 - s_q3_p_q4_m_q6 * s2;
-    let s_q2_p_q3_p_q4_m_q6 = s_q3_p_q4_m_q6 * c2 + c_q3_p_q4_m_q6 * s2;
-    let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-    let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-    let c_q2_p_q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c2 - s_q3_p_q4_p_q6 * s2;
-    let s_q2_p_q3_p_q4_p_q6 = s_q3_p_q4_p_q6 * c2 + c_q3_p_q4_p_q6 * s2;
-    let c_q2_p_q3_p_q4_p_2q6 = c_q2_p_q3_p_2q6 * c4 - s_q2_p_q3_p_2q6 * s4;
-    let s_q2_p_q3_p_q4_p_2q6 = s_q2_p_q3_p_2q6 * c4 + c_q2_p_q3_p_2q6 * s4;
-    let c_q2_p_q3_p_q4_p_q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c4
-        - s_q2_p_q3_p_q5_m_2q6 * s4;
-    let s_q2_p_q3_p_q4_p_q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c4
-        + c_q2_p_q3_p_q5_m_2q6 * s4;
-    let c_q2_p_q3_p_q4_p_q5_m_q6 = c_q3_p_q4_p_q5_m_q6 * c2 - s_q3_p_q4_p_q5_m_q6 * s2;
-    let s_q2_p_q3_p_q4_p_q5_m_q6 = s_q3_p_q4_p_q5_m_q6 * c2 + c_q3_p_q4_p_q5_m_q6 * s2;
-    let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-    let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-    let c_q2_p_q3_p_q4_p_q5_p_q6 = c_q3_p_q4_p_q5_p_q6 * c2 - s_q3_p_q4_p_q5_p_q6 * s2;
-    let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c2 + c_q3_p_q4_p_q5_p_q6 * s2;
-    let c_q2_p_q3_p_q4_p_q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c4
-        - s_q2_p_q3_p_q5_p_2q6 * s4;
-    let s_q2_p_q3_p_q4_p_q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c4
-        + c_q2_p_q3_p_q5_p_2q6 * s4;
-    let c_q2_p_q3_p_q4_p_2q5_m_2q6 = c_q2_p_q3_p_2q5_m_2q6 * c4
-        - s_q2_p_q3_p_2q5_m_2q6 * s4;
-    let s_q2_p_q3_p_q4_p_2q5_m_2q6 = s_q2_p_q3_p_2q5_m_2q6 * c4
-        + c_q2_p_q3_p_2q5_m_2q6 * s4;
-    let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_2q5 * c4 - s_q2_p_q3_p_2q5 * s4;
-    let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-    let c_q2_p_q3_p_q4_p_2q5_p_2q6 = c_q2_p_q3_p_2q5_p_2q6 * c4
-        - s_q2_p_q3_p_2q5_p_2q6 * s4;
-    let s_q2_p_q3_p_q4_p_2q5_p_2q6 = s_q2_p_q3_p_2q5_p_2q6 * c4
-        + c_q2_p_q3_p_2q5_p_2q6 * s4;
-    let c_q2_p_q3_p_2q4_m_2q5_m_2q6 = c_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-        - s_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-    let s_q2_p_q3_p_2q4_m_2q5_m_2q6 = s_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-        + c_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-    let c_q2_p_q3_p_2q4_m_2q5 = c_q2_p_q3_p_q4_m_2q5 * c4 - s_q2_p_q3_p_q4_m_2q5 * s4;
-    let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4 + c_q2_p_q3_p_q4_m_2q5 * s4;
-    let c_q2_p_q3_p_2q4_m_2q5_p_2q6 = c_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-        - s_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-    let s_q2_p_q3_p_2q4_m_2q5_p_2q6 = s_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-        + c_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-    let c_q2_p_q3_p_2q4_m_q5_m_2q6 = c_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-        - s_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-    let s_q2_p_q3_p_2q4_m_q5_m_2q6 = s_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-        + c_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-    let c_q2_p_q3_p_2q4_m_q5_p_2q6 = c_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-        - s_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-    let s_q2_p_q3_p_2q4_m_q5_p_2q6 = s_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-        + c_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-    let c_q2_p_q3_p_2q4_m_2q6 = c_q2_p_q3_p_q4_m_2q6 * c4 - s_q2_p_q3_p_q4_m_2q6 * s4;
-    let s_q2_p_q3_p_2q4_m_2q6 = s_q2_p_q3_p_q4_m_2q6 * c4 + c_q2_p_q3_p_q4_m_2q6 * s4;
-    let c_q2_p_q3_p_2q4 = c_q2_p_q3_p_q4 * c4 - s_q2_p_q3_p_q4 * s4;
-    let c_q2_p_q3_p_2q4_p_2q6 = c_q2_p_q3_p_q4_p_2q6 * c4 - s_q2_p_q3_p_q4_p_2q6 * s4;
-    let s_q2_p_q3_p_2q4_p_2q6 = s_q2_p_q3_p_q4_p_2q6 * c4 + c_q2_p_q3_p_q4_p_2q6 * s4;
-    let c_q2_p_q3_p_2q4_p_q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-        - s_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-    let s_q2_p_q3_p_2q4_p_q5_m_2q6 = s_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-        + c_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-    let c_q2_p_q3_p_2q4_p_q5_p_2q6 = c_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-        - s_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-    let s_q2_p_q3_p_2q4_p_q5_p_2q6 = s_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-        + c_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-    let c_q2_p_q3_p_2q4_p_2q5_m_2q6 = c_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-        - s_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-    let s_q2_p_q3_p_2q4_p_2q5_m_2q6 = s_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-        + c_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-    let c_q2_p_q3_p_2q4_p_2q5 = c_q2_p_q3_p_q4_p_2q5 * c4 - s_q2_p_q3_p_q4_p_2q5 * s4;
-    let s_q2_p_q3_p_2q4_p_2q5 = s_q2_p_q3_p_q4_p_2q5 * c4 + c_q2_p_q3_p_q4_p_2q5 * s4;
-    let c_q2_p_q3_p_2q4_p_2q5_p_2q6 = c_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-        - s_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-    let s_q2_p_q3_p_2q4_p_2q5_p_2q6 = s_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-        + c_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-    let s_2q2 = s2 * c2 + c2 * s2;
-    let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
-    let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
-    let c_2q2_p_q3_m_q4_p_q5 = c_q2_p_q3_m_q4_p_q5 * c2 - s_q2_p_q3_m_q4_p_q5 * s2;
-    let s_2q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4_p_q5 * c2 + c_q2_p_q3_m_q4_p_q5 * s2;
-    let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-    let s_2q2_p_q3_m_q5 = s_q2_p_q3_m_q5 * c2 + c_q2_p_q3_m_q5 * s2;
-    let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-    let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-    let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-    let s_2q2_p_q3_p_q5 = s_q2_p_q3_p_q5 * c2 + c_q2_p_q3_p_q5 * s2;
-    let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-    let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-    let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-    let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-    let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-    let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-    let c_2q2_p_2q3_m_q4 = c_2q2_p_2q3 * c4 + s_2q2_p_2q3 * s4;
-    let s_2q2_p_2q3_m_q4 = s_2q2_p_2q3 * c4 - c_2q2_p_2q3 * s4;
-    let c_2q2_p_2q3_m_2q4 = c_2q2_p_2q3_m_q4 * c4 + s_2q2_p_2q3_m_q4 * s4;
-    let s_2q2_p_2q3_m_2q4 = s_2q2_p_2q3_m_q4 * c4 - c_2q2_p_2q3_m_q4 * s4;
-    let c_2q2_p_2q3_m_2q4_m_q5 = c_2q2_p_2q3_m_2q4 * c5 + s_2q2_p_2q3_m_2q4 * s5;
-    let s_2q2_p_2q3_m_2q4_m_q5 = s_2q2_p_2q3_m_2q4 * c5 - c_2q2_p_2q3_m_2q4 * s5;
-    let c_2q2_p_2q3_m_2q4_m_2q5 = c_2q2_p_2q3_m_2q4_m_q5 * c5
-        + s_2q2_p_2q3_m_2q4_m_q5 * s5;
-    let s_2q2_p_2q3_m_2q4_m_2q5 = s_2q2_p_2q3_m_2q4_m_q5 * c5
-        - c_2q2_p_2q3_m_2q4_m_q5 * s5;
-    let c_2q2_p_2q3_m_2q4_m_q5_m_q6 = c_2q2_p_2q3_m_2q4_m_q5 * c6
-        + s_2q2_p_2q3_m_2q4_m_q5 * s6;
-    let s_2q2_p_2q3_m_2q4_m_q5_m_q6 = s_2q2_p_2q3_m_2q4_m_q5 * c6
-        - c_2q2_p_2q3_m_2q4_m_q5 * s6;
-    let c_2q2_p_2q3_m_2q4_m_q5_m_2q6 = c_2q2_p_2q3_m_2q4_m_q5_m_q6 * c6
-        + s_2q2_p_2q3_m_2q4_m_q5_m_q6 * s6;
-    let s_2q2_p_2q3_m_2q4_m_q5_m_2q6 = s_2q2_p_2q3_m_2q4_m_q5_m_q6 * c6
-        - c_2q2_p_2q3_m_2q4_m_q5_m_q6 * s6;
-    let c_2q2_p_2q3_m_2q4_m_q5_p_q6 = c_2q2_p_2q3_m_2q4_m_q5 * c6
-        - s_2q2_p_2q3_m_2q4_m_q5 * s6;
-    let s_2q2_p_2q3_m_2q4_m_q5_p_q6 = s_2q2_p_2q3_m_2q4_m_q5 * c6
-        + c_2q2_p_2q3_m_2q4_m_q5 * s6;
-    let c_2q2_p_2q3_m_2q4_m_q5_p_2q6 = c_2q2_p_2q3_m_2q4_m_q5_p_q6 * c6
-        - s_2q2_p_2q3_m_2q4_m_q5_p_q6 * s6;
-    let s_2q2_p_2q3_m_2q4_m_q5_p_2q6 = s_2q2_p_2q3_m_2q4_m_q5_p_q6 * c6
-        + c_2q2_p_2q3_m_2q4_m_q5_p_q6 * s6;
-    let c_2q2_p_2q3_m_2q4_m_q6 = c_2q2_p_2q3_m_2q4 * c6 + s_2q2_p_2q3_m_2q4 * s6;
-    let s_2q2_p_2q3_m_2q4_m_q6 = s_2q2_p_2q3_m_2q4 * c6 - c_2q2_p_2q3_m_2q4 * s6;
-    let c_2q2_p_2q3_m_2q4_m_2q6 = c_2q2_p_2q3_m_2q4_m_q6 * c6
-        + s_2q2_p_2q3_m_2q4_m_q6 * s6;
-    let s_2q2_p_2q3_m_2q4_m_2q6 = s_2q2_p_2q3_m_2q4_m_q6 * c6
-        - c_2q2_p_2q3_m_2q4_m_q6 * s6;
-    let c_2q2_p_2q3_m_2q4_p_q6 = c_2q2_p_2q3_m_2q4 * c6 - s_2q2_p_2q3_m_2q4 * s6;
-    let s_2q2_p_2q3_m_2q4_p_q6 = s_2q2_p_2q3_m_2q4 * c6 + c_2q2_p_2q3_m_2q4 * s6;
-    let c_2q2_p_2q3_m_2q4_p_2q6 = c_2q2_p_2q3_m_2q4_p_q6 * c6
-        - s_2q2_p_2q3_m_2q4_p_q6 * s6;
-    let s_2q2_p_2q3_m_2q4_p_2q6 = s_2q2_p_2q3_m_2q4_p_q6 * c6
-        + c_2q2_p_2q3_m_2q4_p_q6 * s6;
-    let c_2q2_p_2q3_m_2q4_p_q5_m_2q6 = c_2q2_p_2q3_m_2q4_m_2q6 * c5
-        - s_2q2_p_2q3_m_2q4_m_2q6 * s5;
-    let s_2q2_p_2q3_m_2q4_p_q5_m_2q6 = s_2q2_p_2q3_m_2q4_m_2q6 * c5
-        + c_2q2_p_2q3_m_2q4_m_2q6 * s5;
-    let c_2q2_p_2q3_m_2q4_p_q5_p_2q6 = c_2q2_p_2q3_m_2q4_p_2q6 * c5
-        - s_2q2_p_2q3_m_2q4_p_2q6 * s5;
-    let s_2q2_p_2q3_m_2q4_p_q5_p_2q6 = s_2q2_p_2q3_m_2q4_p_2q6 * c5
-        + c_2q2_p_2q3_m_2q4_p_2q6 * s5;
-    let c_2q2_p_2q3_m_2q4_p_q5 = c_2q2_p_2q3_m_2q4 * c5 - s_2q2_p_2q3_m_2q4 * s5;
-    let s_2q2_p_2q3_m_2q4_p_q5 = s_2q2_p_2q3_m_2q4 * c5 + c_2q2_p_2q3_m_2q4 * s5;
-    let c_2q2_p_2q3_m_2q4_p_2q5 = c_2q2_p_2q3_m_2q4_p_q5 * c5
-        - s_2q2_p_2q3_m_2q4_p_q5 * s5;
-    let s_2q2_p_2q3_m_2q4_p_2q5 = s_2q2_p_2q3_m_2q4_p_q5 * c5
-        + c_2q2_p_2q3_m_2q4_p_q5 * s5;
-    let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3 - s_2q2_p_q3_m_q4_m_q5 * s3;
-    let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3 + c_2q2_p_q3_m_q4_m_q5 * s3;
-    let c_2q2_p_2q3_m_q4_m_2q5 = c_2q2_p_2q3_m_q4_m_q5 * c5 + s_2q2_p_2q3_m_q4_m_q5 * s5;
-    let s_2q2_p_2q3_m_q4_m_2q5 = s_2q2_p_2q3_m_q4_m_q5 * c5 - c_2q2_p_2q3_m_q4_m_q5 * s5;
-    let c_2q2_p_2q3_m_q4_m_2q5_m_q6 = c_2q2_p_2q3_m_q4_m_2q5 * c6
-        + s_2q2_p_2q3_m_q4_m_2q5 * s6;
-    let s_2q2_p_2q3_m_q4_m_2q5_m_q6 = s_2q2_p_2q3_m_q4_m_2q5 * c6
-        - c_2q2_p_2q3_m_q4_m_2q5 * s6;
-    let c_2q2_p_2q3_m_q4_m_2q5_m_2q6 = c_2q2_p_2q3_m_q4_m_2q5_m_q6 * c6
-        + s_2q2_p_2q3_m_q4_m_2q5_m_q6 * s6;
-    let s_2q2_p_2q3_m_q4_m_2q5_m_2q6 = s_2q2_p_2q3_m_q4_m_2q5_m_q6 * c6
-        - c_2q2_p_2q3_m_q4_m_2q5_m_q6 * s6;
-    let c_2q2_p_2q3_m_q4_m_2q5_p_q6 = c_2q2_p_2q3_m_q4_m_2q5 * c6
-        - s_2q2_p_2q3_m_q4_m_2q5 * s6;
-    let s_2q2_p_2q3_m_q4_m_2q5_p_q6 = s_2q2_p_2q3_m_q4_m_2q5 * c6
-        + c_2q2_p_2q3_m_q4_m_2q5 * s6;
-    let c_2q2_p_2q3_m_q4_m_2q5_p_2q6 = c_2q2_p_2q3_m_q4_m_2q5_p_q6 * c6
-        - s_2q2_p_2q3_m_q4_m_2q5_p_q6 * s6;
-    let s_2q2_p_2q3_m_q4_m_2q5_p_2q6 = s_2q2_p_2q3_m_q4_m_2q5_p_q6 * c6
-        + c_2q2_p_2q3_m_q4_m_2q5_p_q6 * s6;
-    let c_2q2_p_2q3_m_q4_m_q5_m_q6 = c_2q2_p_2q3_m_q4_m_q5 * c6
-        + s_2q2_p_2q3_m_q4_m_q5 * s6;
-    let s_2q2_p_2q3_m_q4_m_q5_m_q6 = s_2q2_p_2q3_m_q4_m_q5 * c6
-        - c_2q2_p_2q3_m_q4_m_q5 * s6;
-    let c_2q2_p_2q3_m_q4_m_q5_m_2q6 = c_2q2_p_2q3_m_q4_m_q5_m_q6 * c6
-        + s_2q2_p_2q3_m_q4_m_q5_m_q6 * s6;
-    let s_2q2_p_2q3_m_q4_m_q5_m_2q6 = s_2q2_p_2q3_m_q4_m_q5_m_q6 * c6
-        - c_2q2_p_2q3_m_q4_m_q5_m_q6 * s6;
-    let c_2q2_p_2q3_m_q4_m_q5_p_q6 = c_2q2_p_2q3_m_q4_m_q5 * c6
-        - s_2q2_p_2q3_m_q4_m_q5 * s6;
-    let s_2q2_p_2q3_m_q4_m_q5_p_q6 = s_2q2_p_2q3_m_q4_m_q5 * c6
-        + c_2q2_p_2q3_m_q4_m_q5 * s6;
-    let c_2q2_p_2q3_m_q4_m_q5_p_2q6 = c_2q2_p_2q3_m_q4_m_q5_p_q6 * c6
-        - s_2q2_p_2q3_m_q4_m_q5_p_q6 * s6;
-    let s_2q2_p_2q3_m_q4_m_q5_p_2q6 = s_2q2_p_2q3_m_q4_m_q5_p_q6 * c6
-        + c_2q2_p_2q3_m_q4_m_q5_p_q6 * s6;
-    let c_2q2_p_2q3_m_q4_p_q5 = c_2q2_p_q3_m_q4_p_q5 * c3 - s_2q2_p_q3_m_q4_p_q5 * s3;
-    let s_2q2_p_2q3_m_q4_p_q5 = s_2q2_p_q3_m_q4_p_q5 * c3 + c_2q2_p_q3_m_q4_p_q5 * s3;
-    let c_2q2_p_2q3_m_q4_p_q5_m_q6 = c_2q2_p_2q3_m_q4_p_q5 * c6
-        + s_2q2_p_2q3_m_q4_p_q5 * s6;
-    let s_2q2_p_2q3_m_q4_p_q5_m_q6 = s_2q2_p_2q3_m_q4_p_q5 * c6
-        - c_2q2_p_2q3_m_q4_p_q5 * s6;
-    let c_2q2_p_2q3_m_q4_p_q5_m_2q6 = c_2q2_p_2q3_m_q4_p_q5_m_q6 * c6
-        + s_2q2_p_2q3_m_q4_p_q5_m_q6 * s6;
-    let s_2q2_p_2q3_m_q4_p_q5_m_2q6 = s_2q2_p_2q3_m_q4_p_q5_m_q6 * c6
-        - c_2q2_p_2q3_m_q4_p_q5_m_q6 * s6;
-    let c_2q2_p_2q3_m_q4_p_q5_p_q6 = c_2q2_p_2q3_m_q4_p_q5 * c6
-        - s_2q2_p_2q3_m_q4_p_q5 * s6;
-    let s_2q2_p_2q3_m_q4_p_q5_p_q6 = s_2q2_p_2q3_m_q4_p_q5 * c6
-        + c_2q2_p_2q3_m_q4_p_q5 * s6;
-    let c_2q2_p_2q3_m_q4_p_q5_p_2q6 = c_2q2_p_2q3_m_q4_p_q5_p_q6 * c6
-        - s_2q2_p_2q3_m_q4_p_q5_p_q6 * s6;
-    let s_2q2_p_2q3_m_q4_p_q5_p_2q6 = s_2q2_p_2q3_m_q4_p_q5_p_q6 * c6
-        + c_2q2_p_2q3_m_q4_p_q5_p_q6 * s6;
-    let c_2q2_p_2q3_m_q4_p_2q5_m_2q6 = c_2q2_p_2q3_m_q4_p_q5_m_2q6 * c5
-        - s_2q2_p_2q3_m_q4_p_q5_m_2q6 * s5;
-    let s_2q2_p_2q3_m_q4_p_2q5_m_2q6 = s_2q2_p_2q3_m_q4_p_q5_m_2q6 * c5
-        + c_2q2_p_2q3_m_q4_p_q5_m_2q6 * s5;
-    let c_2q2_p_2q3_m_q4_p_2q5 = c_2q2_p_2q3_m_q4_p_q5 * c5 - s_2q2_p_2q3_m_q4_p_q5 * s5;
-    let s_2q2_p_2q3_m_q4_p_2q5 = s_2q2_p_2q3_m_q4_p_q5 * c5 + c_2q2_p_2q3_m_q4_p_q5 * s5;
-    let c_2q2_p_2q3_m_q4_p_2q5_p_2q6 = c_2q2_p_2q3_m_q4_p_q5_p_2q6 * c5
-        - s_2q2_p_2q3_m_q4_p_q5_p_2q6 * s5;
-    let s_2q2_p_2q3_m_q4_p_2q5_p_2q6 = s_2q2_p_2q3_m_q4_p_q5_p_2q6 * c5
-        + c_2q2_p_2q3_m_q4_p_q5_p_2q6 * s5;
-    let c_2q2_p_2q3_m_q5 = c_2q2_p_q3_m_q5 * c3 - s_2q2_p_q3_m_q5 * s3;
-    let s_2q2_p_2q3_m_q5 = s_2q2_p_q3_m_q5 * c3 + c_2q2_p_q3_m_q5 * s3;
-    let c_2q2_p_2q3_m_2q5 = c_2q2_p_2q3_m_q5 * c5 + s_2q2_p_2q3_m_q5 * s5;
-    let s_2q2_p_2q3_m_2q5 = s_2q2_p_2q3_m_q5 * c5 - c_2q2_p_2q3_m_q5 * s5;
-    let c_2q2_p_2q3_m_2q5_m_q6 = c_2q2_p_2q3_m_2q5 * c6 + s_2q2_p_2q3_m_2q5 * s6;
-    let s_2q2_p_2q3_m_2q5_m_q6 = s_2q2_p_2q3_m_2q5 * c6 - c_2q2_p_2q3_m_2q5 * s6;
-    let c_2q2_p_2q3_m_2q5_m_2q6 = c_2q2_p_2q3_m_2q5_m_q6 * c6
-        + s_2q2_p_2q3_m_2q5_m_q6 * s6;
-    let s_2q2_p_2q3_m_2q5_m_2q6 = s_2q2_p_2q3_m_2q5_m_q6 * c6
-        - c_2q2_p_2q3_m_2q5_m_q6 * s6;
-    let c_2q2_p_2q3_m_2q5_p_q6 = c_2q2_p_2q3_m_2q5 * c6 - s_2q2_p_2q3_m_2q5 * s6;
-    let s_2q2_p_2q3_m_2q5_p_q6 = s_2q2_p_2q3_m_2q5 * c6 + c_2q2_p_2q3_m_2q5 * s6;
-    let c_2q2_p_2q3_m_2q5_p_2q6 = c_2q2_p_2q3_m_2q5_p_q6 * c6
-        - s_2q2_p_2q3_m_2q5_p_q6 * s6;
-    let s_2q2_p_2q3_m_2q5_p_2q6 = s_2q2_p_2q3_m_2q5_p_q6 * c6
-        + c_2q2_p_2q3_m_2q5_p_q6 * s6;
-    let c_2q2_p_2q3_m_q6 = c_2q2_p_2q3 * c6 + s_2q2_p_2q3 * s6;
-    let s_2q2_p_2q3_m_q6 = s_2q2_p_2q3 * c6 - c_2q2_p_2q3 * s6;
-    let c_2q2_p_2q3_m_2q6 = c_2q2_p_2q3_m_q6 * c6 + s_2q2_p_2q3_m_q6 * s6;
-    let s_2q2_p_2q3_m_2q6 = s_2q2_p_2q3_m_q6 * c6 - c_2q2_p_2q3_m_q6 * s6;
-    let c_2q2_p_2q3_p_q6 = c_2q2_p_2q3 * c6 - s_2q2_p_2q3 * s6;
-    let s_2q2_p_2q3_p_q6 = s_2q2_p_2q3 * c6 + c_2q2_p_2q3 * s6;
-    let c_2q2_p_2q3_p_2q6 = c_2q2_p_2q3_p_q6 * c6 - s_2q2_p_2q3_p_q6 * s6;
-    let s_2q2_p_2q3_p_2q6 = s_2q2_p_2q3_p_q6 * c6 + c_2q2_p_2q3_p_q6 * s6;
-    let c_2q2_p_2q3_p_q5 = c_2q2_p_q3_p_q5 * c3 - s_2q2_p_q3_p_q5 * s3;
-    let s_2q2_p_2q3_p_q5 = s_2q2_p_q3_p_q5 * c3 + c_2q2_p_q3_p_q5 * s3;
-    let c_2q2_p_2q3_p_2q5 = c_2q2_p_2q3_p_q5 * c5 - s_2q2_p_2q3_p_q5 * s5;
-    let s_2q2_p_2q3_p_2q5 = s_2q2_p_2q3_p_q5 * c5 + c_2q2_p_2q3_p_q5 * s5;
-    let c_2q2_p_2q3_p_2q5_m_q6 = c_2q2_p_2q3_p_2q5 * c6 + s_2q2_p_2q3_p_2q5 * s6;
-    let s_2q2_p_2q3_p_2q5_m_q6 = s_2q2_p_2q3_p_2q5 * c6 - c_2q2_p_2q3_p_2q5 * s6;
-    let c_2q2_p_2q3_p_2q5_m_2q6 = c_2q2_p_2q3_p_2q5_m_q6 * c6
-        + s_2q2_p_2q3_p_2q5_m_q6 * s6;
-    let s_2q2_p_2q3_p_2q5_m_2q6 = s_2q2_p_2q3_p_2q5_m_q6 * c6
-        - c_2q2_p_2q3_p_2q5_m_q6 * s6;
-    let c_2q2_p_2q3_p_2q5_p_q6 = c_2q2_p_2q3_p_2q5 * c6 - s_2q2_p_2q3_p_2q5 * s6;
-    let s_2q2_p_2q3_p_2q5_p_q6 = s_2q2_p_2q3_p_2q5 * c6 + c_2q2_p_2q3_p_2q5 * s6;
-    let c_2q2_p_2q3_p_2q5_p_2q6 = c_2q2_p_2q3_p_2q5_p_q6 * c6
-        - s_2q2_p_2q3_p_2q5_p_q6 * s6;
-    let s_2q2_p_2q3_p_2q5_p_2q6 = s_2q2_p_2q3_p_2q5_p_q6 * c6
-        + c_2q2_p_2q3_p_2q5_p_q6 * s6;
-    let c_2q2_p_2q3_p_q4_m_2q5_m_2q6 = c_2q2_p_2q3_m_2q5_m_2q6 * c4
-        - s_2q2_p_2q3_m_2q5_m_2q6 * s4;
-    let s_2q2_p_2q3_p_q4_m_2q5_m_2q6 = s_2q2_p_2q3_m_2q5_m_2q6 * c4
-        + c_2q2_p_2q3_m_2q5_m_2q6 * s4;
-    let c_2q2_p_2q3_p_q4_m_2q5 = c_2q2_p_2q3_m_2q5 * c4 - s_2q2_p_2q3_m_2q5 * s4;
-    let s_2q2_p_2q3_p_q4_m_2q5 = s_2q2_p_2q3_m_2q5 * c4 + c_2q2_p_2q3_m_2q5 * s4;
-    let c_2q2_p_2q3_p_q4_m_2q5_p_2q6 = c_2q2_p_2q3_m_2q5_p_2q6 * c4
-        - s_2q2_p_2q3_m_2q5_p_2q6 * s4;
-    let s_2q2_p_2q3_p_q4_m_2q5_p_2q6 = s_2q2_p_2q3_m_2q5_p_2q6 * c4
-        + c_2q2_p_2q3_m_2q5_p_2q6 * s4;
-    let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3 - s_2q2_p_q3_p_q4_m_q5 * s3;
-    let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3 + c_2q2_p_q3_p_q4_m_q5 * s3;
-    let c_2q2_p_2q3_p_q4_m_q5_m_q6 = c_2q2_p_2q3_p_q4_m_q5 * c6
-        + s_2q2_p_2q3_p_q4_m_q5 * s6;
-    let s_2q2_p_2q3_p_q4_m_q5_m_q6 = s_2q2_p_2q3_p_q4_m_q5 * c6
-        - c_2q2_p_2q3_p_q4_m_q5 * s6;
-    let c_2q2_p_2q3_p_q4_m_q5_m_2q6 = c_2q2_p_2q3_p_q4_m_q5_m_q6 * c6
-        + s_2q2_p_2q3_p_q4_m_q5_m_q6 * s6;
-    let s_2q2_p_2q3_p_q4_m_q5_m_2q6 = s_2q2_p_2q3_p_q4_m_q5_m_q6 * c6
-        - c_2q2_p_2q3_p_q4_m_q5_m_q6 * s6;
-    let c_2q2_p_2q3_p_q4_m_q5_p_q6 = c_2q2_p_2q3_p_q4_m_q5 * c6
-        - s_2q2_p_2q3_p_q4_m_q5 * s6;
-    let s_2q2_p_2q3_p_q4_m_q5_p_q6 = s_2q2_p_2q3_p_q4_m_q5 * c6
-        + c_2q2_p_2q3_p_q4_m_q5 * s6;
-    let c_2q2_p_2q3_p_q4_m_q5_p_2q6 = c_2q2_p_2q3_p_q4_m_q5_p_q6 * c6
-        - s_2q2_p_2q3_p_q4_m_q5_p_q6 * s6;
-    let s_2q2_p_2q3_p_q4_m_q5_p_2q6 = s_2q2_p_2q3_p_q4_m_q5_p_q6 * c6
-        + c_2q2_p_2q3_p_q4_m_q5_p_q6 * s6;
-    let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3 - s_2q2_p_q3_p_q4_p_q5 * s3;
-    let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3 + c_2q2_p_q3_p_q4_p_q5 * s3;
-    let c_2q2_p_2q3_p_q4_p_q5_m_q6 = c_2q2_p_2q3_p_q4_p_q5 * c6
-        + s_2q2_p_2q3_p_q4_p_q5 * s6;
-    let s_2q2_p_2q3_p_q4_p_q5_m_q6 = s_2q2_p_2q3_p_q4_p_q5 * c6
-        - c_2q2_p_2q3_p_q4_p_q5 * s6;
-    let c_2q2_p_2q3_p_q4_p_q5_m_2q6 = c_2q2_p_2q3_p_q4_p_q5_m_q6 * c6
-        + s_2q2_p_2q3_p_q4_p_q5_m_q6 * s6;
-    let s_2q2_p_2q3_p_q4_p_q5_m_2q6 = s_2q2_p_2q3_p_q4_p_q5_m_q6 * c6
-        - c_2q2_p_2q3_p_q4_p_q5_m_q6 * s6;
-    let c_2q2_p_2q3_p_q4_p_q5_p_q6 = c_2q2_p_2q3_p_q4_p_q5 * c6
-        - s_2q2_p_2q3_p_q4_p_q5 * s6;
-    let s_2q2_p_2q3_p_q4_p_q5_p_q6 = s_2q2_p_2q3_p_q4_p_q5 * c6
-        + c_2q2_p_2q3_p_q4_p_q5 * s6;
-    let c_2q2_p_2q3_p_q4_p_q5_p_2q6 = c_2q2_p_2q3_p_q4_p_q5_p_q6 * c6
-        - s_2q2_p_2q3_p_q4_p_q5_p_q6 * s6;
-    let s_2q2_p_2q3_p_q4_p_q5_p_2q6 = s_2q2_p_2q3_p_q4_p_q5_p_q6 * c6
-        + c_2q2_p_2q3_p_q4_p_q5_p_q6 * s6;
-    let c_2q2_p_2q3_p_q4_p_2q5_m_2q6 = c_2q2_p_2q3_p_2q5_m_2q6 * c4
-        - s_2q2_p_2q3_p_2q5_m_2q6 * s4;
-    let s_2q2_p_2q3_p_q4_p_2q5_m_2q6 = s_2q2_p_2q3_p_2q5_m_2q6 * c4
-        + c_2q2_p_2q3_p_2q5_m_2q6 * s4;
-    let c_2q2_p_2q3_p_q4_p_2q5 = c_2q2_p_2q3_p_2q5 * c4 - s_2q2_p_2q3_p_2q5 * s4;
-    let s_2q2_p_2q3_p_q4_p_2q5 = s_2q2_p_2q3_p_2q5 * c4 + c_2q2_p_2q3_p_2q5 * s4;
-    let c_2q2_p_2q3_p_q4_p_2q5_p_2q6 = c_2q2_p_2q3_p_2q5_p_2q6 * c4
-        - s_2q2_p_2q3_p_2q5_p_2q6 * s4;
-    let s_2q2_p_2q3_p_q4_p_2q5_p_2q6 = s_2q2_p_2q3_p_2q5_p_2q6 * c4
-        + c_2q2_p_2q3_p_2q5_p_2q6 * s4;
-    let c_2q2_p_2q3_p_2q4_m_2q5 = c_2q2_p_2q3_p_q4_m_2q5 * c4
-        - s_2q2_p_2q3_p_q4_m_2q5 * s4;
-    let s_2q2_p_2q3_p_2q4_m_2q5 = s_2q2_p_2q3_p_q4_m_2q5 * c4
-        + c_2q2_p_2q3_p_q4_m_2q5 * s4;
-    let c_2q2_p_2q3_p_2q4_m_q5_m_2q6 = c_2q2_p_2q3_p_q4_m_q5_m_2q6 * c4
-        - s_2q2_p_2q3_p_q4_m_q5_m_2q6 * s4;
-    let s_2q2_p_2q3_p_2q4_m_q5_m_2q6 = s_2q2_p_2q3_p_q4_m_q5_m_2q6 * c4
-        + c_2q2_p_2q3_p_q4_m_q5_m_2q6 * s4;
-    let c_2q2_p_2q3_p_2q4_m_q5_p_2q6 = c_2q2_p_2q3_p_q4_m_q5_p_2q6 * c4
-        - s_2q2_p_2q3_p_q4_m_q5_p_2q6 * s4;
-    let s_2q2_p_2q3_p_2q4_m_q5_p_2q6 = s_2q2_p_2q3_p_q4_m_q5_p_2q6 * c4
-        + c_2q2_p_2q3_p_q4_m_q5_p_2q6 * s4;
-    let c_2q2_p_2q3_p_q4 = c_2q2_p_2q3 * c4 - s_2q2_p_2q3 * s4;
-    let s_2q2_p_2q3_p_q4 = s_2q2_p_2q3 * c4 + c_2q2_p_2q3 * s4;
-    let c_2q2_p_2q3_p_2q4 = c_2q2_p_2q3_p_q4 * c4 - s_2q2_p_2q3_p_q4 * s4;
-    let s_2q2_p_2q3_p_2q4 = s_2q2_p_2q3_p_q4 * c4 + c_2q2_p_2q3_p_q4 * s4;
-    let c_2q2_p_2q3_p_2q4_m_q6 = c_2q2_p_2q3_p_2q4 * c6 + s_2q2_p_2q3_p_2q4 * s6;
-    let s_2q2_p_2q3_p_2q4_m_q6 = s_2q2_p_2q3_p_2q4 * c6 - c_2q2_p_2q3_p_2q4 * s6;
-    let c_2q2_p_2q3_p_2q4_m_2q6 = c_2q2_p_2q3_p_2q4_m_q6 * c6
-        + s_2q2_p_2q3_p_2q4_m_q6 * s6;
-    let s_2q2_p_2q3_p_2q4_m_2q6 = s_2q2_p_2q3_p_2q4_m_q6 * c6
-        - c_2q2_p_2q3_p_2q4_m_q6 * s6;
-    let c_2q2_p_2q3_p_2q4_p_q6 = c_2q2_p_2q3_p_2q4 * c6 - s_2q2_p_2q3_p_2q4 * s6;
-    let s_2q2_p_2q3_p_2q4_p_q6 = s_2q2_p_2q3_p_2q4 * c6 + c_2q2_p_2q3_p_2q4 * s6;
-    let c_2q2_p_2q3_p_2q4_p_2q6 = c_2q2_p_2q3_p_2q4_p_q6 * c6
-        - s_2q2_p_2q3_p_2q4_p_q6 * s6;
-    let s_2q2_p_2q3_p_2q4_p_2q6 = s_2q2_p_2q3_p_2q4_p_q6 * c6
-        + c_2q2_p_2q3_p_2q4_p_q6 * s6;
-    let c_2q2_p_2q3_p_2q4_p_q5_m_2q6 = c_2q2_p_2q3_p_q4_p_q5_m_2q6 * c4
-        - s_2q2_p_2q3_p_q4_p_q5_m_2q6 * s4;
-    let s_2q2_p_2q3_p_2q4_p_q5_m_2q6 = s_2q2_p_2q3_p_q4_p_q5_m_2q6 * c4
-        + c_2q2_p_2q3_p_q4_p_q5_m_2q6 * s4;
-    let c_2q2_p_2q3_p_2q4_p_q5_p_2q6 = c_2q2_p_2q3_p_q4_p_q5_p_2q6 * c4
-        - s_2q2_p_2q3_p_q4_p_q5_p_2q6 * s4;
-    let s_2q2_p_2q3_p_2q4_p_q5_p_2q6 = s_2q2_p_2q3_p_q4_p_q5_p_2q6 * c4
-        + c_2q2_p_2q3_p_q4_p_q5_p_2q6 * s4;
-    let c_2q2_p_2q3_p_2q4_p_2q5 = c_2q2_p_2q3_p_q4_p_2q5 * c4
-        - s_2q2_p_2q3_p_q4_p_2q5 * s4;
-    let s_2q2_p_2q3_p_2q4_p_2q5 = s_2q2_p_2q3_p_q4_p_2q5 * c4
-        + c_2q2_p_2q3_p_q4_p_2q5 * s4;
-    let h1 = qd5
-        * (K13 * s5 + K14 * s_q3_m_q4_m_q5 + K14 * s_q3_m_q4_p_q5
-            - K15 * s_q3_m_q5 + K15 * s_q3_p_q5 + K14 * s_q3_p_q4_m_q5
-            + K14 * s_q3_p_q4_p_q5 + K16 * s_q2_p_q3_m_q4_m_q5
-            + K16 * s_q2_p_q3_m_q4_p_q5 - K17 * s_q2_p_q3_m_q5
-            + K17 * s_q2_p_q3_p_q5 + K16 * s_q2_p_q3_p_q4_m_q5
-            + K16 * s_q2_p_q3_p_q4_p_q5 + K18 * s_2q2_p_q3_m_q4_m_q5
-            + K18 * s_2q2_p_q3_m_q4_p_q5 - K19 * s_2q2_p_q3_m_q5
-            + K19 * s_2q2_p_q3_p_q5 + K18 * s_2q2_p_q3_p_q4_m_q5
-            + K18 * s_2q2_p_q3_p_q4_p_q5 + K20 * c_2q2_p_2q3_m_q4_m_2q5
-            - K21 * s_2q2_p_2q3_m_q4_m_2q5 - K22 * c_2q2_p_2q3_m_q4_m_q5
-            + K23 * s_2q2_p_2q3_m_q4_m_q5 - K22 * c_2q2_p_2q3_m_q4_p_q5
-            + K23 * s_2q2_p_2q3_m_q4_p_q5 - K20 * c_2q2_p_2q3_m_q4_p_2q5
-            - K21 * s_2q2_p_2q3_m_q4_p_2q5 - K24 * c_2q2_p_2q3_m_2q5
-            + K25 * s_2q2_p_2q3_m_2q5 + K26 * c_2q2_p_2q3_m_q5
-            - K27 * s_2q2_p_2q3_m_q5 - K26 * c_2q2_p_2q3_p_q5
-            + K27 * s_2q2_p_2q3_p_q5 - K24 * c_2q2_p_2q3_p_2q5
-            - K25 * s_2q2_p_2q3_p_2q5 + K20 * c_2q2_p_2q3_p_q4_m_2q5
-            - K21 * s_2q2_p_2q3_p_q4_m_2q5 - K22 * c_2q2_p_2q3_p_q4_m_q5
-            + K23 * s_2q2_p_2q3_p_q4_m_q5 - K22 * c_2q2_p_2q3_p_q4_p_q5
-            + K23 * s_2q2_p_2q3_p_q4_p_q5 - K20 * c_2q2_p_2q3_p_q4_p_2q5
-            - K21 * s_2q2_p_2q3_p_q4_p_2q5)
-        + qd4
-            * (-K28 * s_2q4 + K14 * s_q3_m_q4_m_q5 - K14 * s_q3_m_q4_p_q5
-                - K14 * s_q3_p_q4_m_q5 + K14 * s_q3_p_q4_p_q5
-                + K16 * s_q2_p_q3_m_q4_m_q5 - K16 * s_q2_p_q3_m_q4_p_q5
-                - K16 * s_q2_p_q3_p_q4_m_q5 + K16 * s_q2_p_q3_p_q4_p_q5
-                + K18 * s_2q2_p_q3_m_q4_m_q5 - K18 * s_2q2_p_q3_m_q4_p_q5
-                - K18 * s_2q2_p_q3_p_q4_m_q5 + K18 * s_2q2_p_q3_p_q4_p_q5
-                + K29 * s_2q2_p_2q3_m_2q4 + K30 * c_2q2_p_2q3_m_q4_m_2q5
-                - K31 * s_2q2_p_2q3_m_q4_m_2q5 - K22 * c_2q2_p_2q3_m_q4_m_q5
-                + K23 * s_2q2_p_2q3_m_q4_m_q5 + K22 * c_2q2_p_2q3_m_q4_p_q5
-                - K23 * s_2q2_p_2q3_m_q4_p_q5 + K30 * c_2q2_p_2q3_m_q4_p_2q5
-                + K31 * s_2q2_p_2q3_m_q4_p_2q5 - K30 * c_2q2_p_2q3_p_q4_m_2q5
-                + K31 * s_2q2_p_2q3_p_q4_m_2q5 + K22 * c_2q2_p_2q3_p_q4_m_q5
-                - K23 * s_2q2_p_2q3_p_q4_m_q5 - K22 * c_2q2_p_2q3_p_q4_p_q5
-                + K23 * s_2q2_p_2q3_p_q4_p_q5 - K30 * c_2q2_p_2q3_p_q4_p_2q5
-                - K31 * s_2q2_p_2q3_p_q4_p_2q5 - K29 * s_2q2_p_2q3_p_2q4)
-        + qd3
-            * (-K14 * s_q3_m_q4_m_q5 + K14 * s_q3_m_q4_p_q5 + K15 * s_q3_m_q5
-                - K32 * c3 + K33 * s3 + K15 * s_q3_p_q5
-                - K14 * s_q3_p_q4_m_q5 + K14 * s_q3_p_q4_p_q5
-                - K16 * s_q2_p_q3_m_q4_m_q5 + K16 * s_q2_p_q3_m_q4_p_q5
-                + K17 * s_q2_p_q3_m_q5 - K34 * c_q2_p_q3 + K35 * s_q2_p_q3
-                + K17 * s_q2_p_q3_p_q5 - K16 * s_q2_p_q3_p_q4_m_q5
-                + K16 * s_q2_p_q3_p_q4_p_q5 - K18 * s_2q2_p_q3_m_q4_m_q5
-                + K18 * s_2q2_p_q3_m_q4_p_q5 + K19 * s_2q2_p_q3_m_q5
-                - K36 * c_2q2_p_q3 + K37 * s_2q2_p_q3 + K19 * s_2q2_p_q3_p_q5
-                - K18 * s_2q2_p_q3_p_q4_m_q5 + K18 * s_2q2_p_q3_p_q4_p_q5
-                - K29 * s_2q2_p_2q3_m_2q4 - K20 * c_2q2_p_2q3_m_q4_m_2q5
-                + K21 * s_2q2_p_2q3_m_q4_m_2q5 + K26 * c_2q2_p_2q3_m_q4_m_q5
-                - K27 * s_2q2_p_2q3_m_q4_m_q5 - K26 * c_2q2_p_2q3_m_q4_p_q5
-                + K27 * s_2q2_p_2q3_m_q4_p_q5 - K20 * c_2q2_p_2q3_m_q4_p_2q5
-                - K21 * s_2q2_p_2q3_m_q4_p_2q5 + K24 * c_2q2_p_2q3_m_2q5
-                - K25 * s_2q2_p_2q3_m_2q5 - K38 * c_2q2_p_2q3_m_q5
-                + K13 * s_2q2_p_2q3_m_q5 - K39 * s_2q2_p_2q3
-                - K38 * c_2q2_p_2q3_p_q5 + K13 * s_2q2_p_2q3_p_q5
-                - K24 * c_2q2_p_2q3_p_2q5 - K25 * s_2q2_p_2q3_p_2q5
-                - K20 * c_2q2_p_2q3_p_q4_m_2q5 + K21 * s_2q2_p_2q3_p_q4_m_2q5
-                + K26 * c_2q2_p_2q3_p_q4_m_q5 - K27 * s_2q2_p_2q3_p_q4_m_q5
-                - K26 * c_2q2_p_2q3_p_q4_p_q5 + K27 * s_2q2_p_2q3_p_q4_p_q5
-                - K20 * c_2q2_p_2q3_p_q4_p_2q5 - K21 * s_2q2_p_2q3_p_q4_p_2q5
-                - K29 * s_2q2_p_2q3_p_2q4)
-        + qd2
-            * (-K40 * s2 - K16 * s_q2_p_q3_m_q4_m_q5 + K16 * s_q2_p_q3_m_q4_p_q5
-                + K17 * s_q2_p_q3_m_q5 - K34 * c_q2_p_q3 + K35 * s_q2_p_q3
-                + K17 * s_q2_p_q3_p_q5 - K16 * s_q2_p_q3_p_q4_m_q5
-                + K16 * s_q2_p_q3_p_q4_p_q5 + K41 * s_2q2
-                - K19 * s_2q2_p_q3_m_q4_m_q5 + K19 * s_2q2_p_q3_m_q4_p_q5
-                + K42 * s_2q2_p_q3_m_q5 - K43 * c_2q2_p_q3 + K44 * s_2q2_p_q3
-                + K42 * s_2q2_p_q3_p_q5 - K19 * s_2q2_p_q3_p_q4_m_q5
-                + K19 * s_2q2_p_q3_p_q4_p_q5 - K29 * s_2q2_p_2q3_m_2q4
-                - K20 * c_2q2_p_2q3_m_q4_m_2q5 + K21 * s_2q2_p_2q3_m_q4_m_2q5
-                + K26 * c_2q2_p_2q3_m_q4_m_q5 - K27 * s_2q2_p_2q3_m_q4_m_q5
-                - K26 * c_2q2_p_2q3_m_q4_p_q5 + K27 * s_2q2_p_2q3_m_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_p_2q5 - K21 * s_2q2_p_2q3_m_q4_p_2q5
-                + K24 * c_2q2_p_2q3_m_2q5 - K25 * s_2q2_p_2q3_m_2q5
-                - K38 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
-                - K39 * s_2q2_p_2q3 - K38 * c_2q2_p_2q3_p_q5
-                + K13 * s_2q2_p_2q3_p_q5 - K24 * c_2q2_p_2q3_p_2q5
-                - K25 * s_2q2_p_2q3_p_2q5 - K20 * c_2q2_p_2q3_p_q4_m_2q5
-                + K21 * s_2q2_p_2q3_p_q4_m_2q5 + K26 * c_2q2_p_2q3_p_q4_m_q5
-                - K27 * s_2q2_p_2q3_p_q4_m_q5 - K26 * c_2q2_p_2q3_p_q4_p_q5
-                + K27 * s_2q2_p_2q3_p_q4_p_q5 - K20 * c_2q2_p_2q3_p_q4_p_2q5
-                - K21 * s_2q2_p_2q3_p_q4_p_2q5 - K29 * s_2q2_p_2q3_p_2q4);
-    let h2 = qd6
-        * (K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 - K47 * c_q2_p_q3_m_q4_p_q5
-            - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
-            + K47 * c_q2_p_q3_p_q4_m_q5 - K47 * c_q2_p_q3_p_q4_p_q5
-            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd5
-            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K49 * c_q2_p_q3_m_q4 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K49 * c_q2_p_q3_p_q4
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd4
-            * (K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 - K50 * c_q2_p_q3
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K28 * c_q2_p_q3_p_2q4 + K45 * c_q2_p_q3_p_2q4_p_2q6
-                - K46 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd3
-            * (-K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd2
-            * (XZ2R * c2 - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd1
-            * (-K40 * s2 - K16 * s_q2_p_q3_m_q4_m_q5 - K53 * s_q2_p_q3_m_q4
-                + K16 * s_q2_p_q3_m_q4_p_q5 + K17 * s_q2_p_q3_m_q5
-                - K34 * c_q2_p_q3 + K35 * s_q2_p_q3 + K17 * s_q2_p_q3_p_q5
-                - K16 * s_q2_p_q3_p_q4_m_q5 + K53 * s_q2_p_q3_p_q4
-                + K16 * s_q2_p_q3_p_q4_p_q5 + K41 * s_2q2 + K42 * s_2q2_p_q3_m_q5
-                - K43 * c_2q2_p_q3 + K44 * s_2q2_p_q3 + K42 * s_2q2_p_q3_p_q5
-                - K38 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
-                - K39 * s_2q2_p_2q3 - K38 * c_2q2_p_2q3_p_q5
-                + K13 * s_2q2_p_2q3_p_q5);
-    let h3 = qd6
-        * (K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
-            + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-        + qd5
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K49 * c_q2_p_q3_p_q4
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd4
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd3
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (-K14 * s_q3_m_q4_m_q5 + K14 * s_q3_m_q4_p_q5 + K15 * s_q3_m_q5
-                - K32 * c3 + K33 * s3 + K15 * s_q3_p_q5
-                - K14 * s_q3_p_q4_m_q5 + K14 * s_q3_p_q4_p_q5
-                - K16 * s_q2_p_q3_m_q4_m_q5 - K53 * s_q2_p_q3_m_q4
-                + K16 * s_q2_p_q3_m_q4_p_q5 + K17 * s_q2_p_q3_m_q5
-                - K34 * c_q2_p_q3 + K35 * s_q2_p_q3 + K17 * s_q2_p_q3_p_q5
-                - K16 * s_q2_p_q3_p_q4_m_q5 + K53 * s_q2_p_q3_p_q4
-                + K16 * s_q2_p_q3_p_q4_p_q5 - K18 * s_2q2_p_q3_m_q4_m_q5
-                + K18 * s_2q2_p_q3_m_q4_p_q5 + K19 * s_2q2_p_q3_m_q5
-                - K36 * c_2q2_p_q3 + K37 * s_2q2_p_q3 + K19 * s_2q2_p_q3_p_q5
-                - K18 * s_2q2_p_q3_p_q4_m_q5 + K18 * s_2q2_p_q3_p_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_m_2q5 + K21 * s_2q2_p_2q3_m_q4_m_2q5
-                + K26 * c_2q2_p_2q3_m_q4_m_q5 - K27 * s_2q2_p_2q3_m_q4_m_q5
-                - K26 * c_2q2_p_2q3_m_q4_p_q5 + K27 * s_2q2_p_2q3_m_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_p_2q5 - K21 * s_2q2_p_2q3_m_q4_p_2q5
-                + K24 * c_2q2_p_2q3_m_2q5 - K25 * s_2q2_p_2q3_m_2q5
-                - K38 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
-                - K39 * s_2q2_p_2q3 - K38 * c_2q2_p_2q3_p_q5
-                + K13 * s_2q2_p_2q3_p_q5 - K24 * c_2q2_p_2q3_p_2q5
-                - K25 * s_2q2_p_2q3_p_2q5 - K20 * c_2q2_p_2q3_p_q4_m_2q5
-                + K21 * s_2q2_p_2q3_p_q4_m_2q5 + K26 * c_2q2_p_2q3_p_q4_m_q5
-                - K27 * s_2q2_p_2q3_p_q4_m_q5 - K26 * c_2q2_p_2q3_p_q4_p_q5
-                + K27 * s_2q2_p_2q3_p_q4_p_q5 - K20 * c_2q2_p_2q3_p_q4_p_2q5
-                - K21 * s_2q2_p_2q3_p_q4_p_2q5);
-    let h4 = qd6
-        * (K58 * c_q4_m_q5_m_q6 + K58 * c_q4_m_q5_p_q6 - K59 * c_q4_m_q6
-            + K59 * c_q4_p_q6 + K58 * c_q4_p_q5_m_q6 + K58 * c_q4_p_q5_p_q6
-            + K60 * c_q2_m_q4_m_q5_m_q6 + K60 * c_q2_m_q4_m_q5_p_q6
-            + K61 * c_q2_m_q4_m_q6 - K61 * c_q2_m_q4_p_q6
-            + K60 * c_q2_m_q4_p_q5_m_q6 + K60 * c_q2_m_q4_p_q5_p_q6
-            + K60 * c_q2_p_q4_m_q5_m_q6 + K60 * c_q2_p_q4_m_q5_p_q6
-            - K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
-            + K60 * c_q2_p_q4_p_q5_m_q6 + K60 * c_q2_p_q4_p_q5_p_q6
-            - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K62 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-            - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K64 * c_q2_p_q3_m_q4_m_q6
-            + K65 * s_q2_p_q3_m_q4_m_q6 + K66 * c_q2_p_q3_m_q4_p_q6
-            - K65 * s_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K62 * c_q2_p_q3_m_q4_p_q5_m_q6
-            + K63 * s_q2_p_q3_m_q4_p_q5_m_q6 + K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
-            - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
-            - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6 + K67 * c_q2_p_q3_p_2q6
-            - K68 * s_q2_p_q3_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
-            + K55 * s_q2_p_q3_p_2q5_m_2q6 - K54 * c_q2_p_q3_p_2q5_p_2q6
-            + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_m_q5
-            + K62 * c_q2_p_q3_p_q4_m_q5_p_q6 + K63 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + K66 * c_q2_p_q3_p_q4_m_q6 - K65 * s_q2_p_q3_p_q4_m_q6
-            + K64 * c_q2_p_q3_p_q4_p_q6 + K65 * s_q2_p_q3_p_q4_p_q6
-            - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - K47 * c_q2_p_q3_p_q4_p_q5 + K62 * c_q2_p_q3_p_q4_p_q5_p_q6
-            + K63 * s_q2_p_q3_p_q4_p_q5_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd5
-            * (K58 * c_q4_m_q5_m_q6 - K17 * c_q4_m_q5 - K58 * c_q4_m_q5_p_q6
-                - K58 * c_q4_p_q5_m_q6 - K17 * c_q4_p_q5 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 - K19 * c_q2_m_q4_m_q5
-                - K60 * c_q2_m_q4_m_q5_p_q6 - K60 * c_q2_m_q4_p_q5_m_q6
-                - K19 * c_q2_m_q4_p_q5 + K60 * c_q2_m_q4_p_q5_p_q6
-                + K60 * c_q2_p_q4_m_q5_m_q6 - K19 * c_q2_p_q4_m_q5
-                - K60 * c_q2_p_q4_m_q5_p_q6 - K60 * c_q2_p_q4_p_q5_m_q6
-                - K19 * c_q2_p_q4_p_q5 + K60 * c_q2_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K69 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
-                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_2q6 - K69 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K63 * s_q2_p_q3_m_q4_p_q5_m_q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
-                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
-                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K69 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K69 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd4
-            * (-K58 * c_q4_m_q5_m_q6 + K17 * c_q4_m_q5 + K58 * c_q4_m_q5_p_q6
-                + K59 * c_q4_m_q6 + K59 * c_q4_p_q6 - K58 * c_q4_p_q5_m_q6
-                - K17 * c_q4_p_q5 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 - K19 * c_q2_m_q4_m_q5
-                - K60 * c_q2_m_q4_m_q5_p_q6 + K61 * c_q2_m_q4_m_q6
-                + K61 * c_q2_m_q4_p_q6 + K60 * c_q2_m_q4_p_q5_m_q6
-                + K19 * c_q2_m_q4_p_q5 - K60 * c_q2_m_q4_p_q5_p_q6
-                - K60 * c_q2_p_q4_m_q5_m_q6 + K19 * c_q2_p_q4_m_q5
-                + K60 * c_q2_p_q4_m_q5_p_q6 + K61 * c_q2_p_q4_m_q6
-                + K61 * c_q2_p_q4_p_q6 - K60 * c_q2_p_q4_p_q5_m_q6
-                - K19 * c_q2_p_q4_p_q5 + K60 * c_q2_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K72 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + K73 * c_q2_p_q3_m_q4_m_q6 + K65 * s_q2_p_q3_m_q4_m_q6
-                - K74 * c_q2_p_q3_m_q4 - K52 * s_q2_p_q3_m_q4
-                + K73 * c_q2_p_q3_m_q4_p_q6 + K65 * s_q2_p_q3_m_q4_p_q6
-                + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + K72 * c_q2_p_q3_m_q4_p_q5_m_q6 + K63 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                + K72 * c_q2_p_q3_p_q4_m_q5_p_q6 + K63 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + K73 * c_q2_p_q3_p_q4_m_q6 + K65 * s_q2_p_q3_p_q4_m_q6
-                - K74 * c_q2_p_q3_p_q4 - K52 * s_q2_p_q3_p_q4
-                + K73 * c_q2_p_q3_p_q4_p_q6 + K65 * s_q2_p_q3_p_q4_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K72 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 - K56 * c_q2_p_q3_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K56 * c_q2_p_q3_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q6
-                + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3 + K54 * c_q2_p_q3_p_2q6
-                - K55 * s_q2_p_q3_p_2q6 - K56 * c_q2_p_q3_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 - K56 * c_q2_p_q3_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K56 * c_q2_p_q3_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q6
-                + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3 + K54 * c_q2_p_q3_p_2q6
-                - K55 * s_q2_p_q3_p_2q6 - K56 * c_q2_p_q3_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (K75 * c_q4_m_q5_m_q6 - K76 * c_q4_m_q5 - K75 * c_q4_m_q5_p_q6
-                - K77 * c_q4_m_q6 - K77 * c_q4_p_q6 + K75 * c_q4_p_q5_m_q6
-                + K76 * c_q4_p_q5 - K75 * c_q4_p_q5_p_q6 + K30 * c_2q4_m_2q5
-                - K31 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 - K46 * c_2q4_m_2q6 + K45 * s_2q4_m_2q6
-                - K28 * s_2q4 + K46 * c_2q4_p_2q6 + K45 * s_2q4_p_2q6
-                + K55 * c_2q4_p_q5_m_2q6 - K54 * s_2q4_p_q5_m_2q6
-                + K55 * c_2q4_p_q5_p_2q6 + K54 * s_2q4_p_q5_p_2q6
-                - K30 * c_2q4_p_2q5 - K31 * s_2q4_p_2q5 + K14 * s_q3_m_q4_m_q5
-                - K14 * s_q3_m_q4_p_q5 - K14 * s_q3_p_q4_m_q5
-                + K14 * s_q3_p_q4_p_q5 - K78 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K16 * s_q2_p_q3_m_q4_m_q5 - K58 * s_q2_p_q3_m_q4_m_q6
-                + K53 * s_q2_p_q3_m_q4 - K58 * s_q2_p_q3_m_q4_p_q6
-                - K78 * s_q2_p_q3_m_q4_p_q5_m_q6 - K16 * s_q2_p_q3_m_q4_p_q5
-                - K16 * s_q2_p_q3_p_q4_m_q5 - K78 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K58 * s_q2_p_q3_p_q4_m_q6 + K53 * s_q2_p_q3_p_q4
-                - K58 * s_q2_p_q3_p_q4_p_q6 + K16 * s_q2_p_q3_p_q4_p_q5
-                - K78 * s_q2_p_q3_p_q4_p_q5_p_q6 + K18 * s_2q2_p_q3_m_q4_m_q5
-                - K18 * s_2q2_p_q3_m_q4_p_q5 - K18 * s_2q2_p_q3_p_q4_m_q5
-                + K18 * s_2q2_p_q3_p_q4_p_q5 + K29 * s_2q2_p_2q3_m_2q4
-                + K30 * c_2q2_p_2q3_m_q4_m_2q5 - K31 * s_2q2_p_2q3_m_q4_m_2q5
-                - K22 * c_2q2_p_2q3_m_q4_m_q5 + K23 * s_2q2_p_2q3_m_q4_m_q5
-                + K22 * c_2q2_p_2q3_m_q4_p_q5 - K23 * s_2q2_p_2q3_m_q4_p_q5
-                + K30 * c_2q2_p_2q3_m_q4_p_2q5 + K31 * s_2q2_p_2q3_m_q4_p_2q5
-                - K30 * c_2q2_p_2q3_p_q4_m_2q5 + K31 * s_2q2_p_2q3_p_q4_m_2q5
-                + K22 * c_2q2_p_2q3_p_q4_m_q5 - K23 * s_2q2_p_2q3_p_q4_m_q5
-                - K22 * c_2q2_p_2q3_p_q4_p_q5 + K23 * s_2q2_p_2q3_p_q4_p_q5
-                - K30 * c_2q2_p_2q3_p_q4_p_2q5 - K31 * s_2q2_p_2q3_p_q4_p_2q5
-                - K29 * s_2q2_p_2q3_p_2q4);
-    let h5 = qd6
-        * (-K58 * c_q4_m_q5_m_q6 - K58 * c_q4_m_q5_p_q6 + K58 * c_q4_p_q5_m_q6
-            + K58 * c_q4_p_q5_p_q6 + K60 * c_q2_m_q4_m_q5_m_q6
-            + K60 * c_q2_m_q4_m_q5_p_q6 - K60 * c_q2_m_q4_p_q5_m_q6
-            - K60 * c_q2_m_q4_p_q5_p_q6 - K60 * c_q2_p_q4_m_q5_m_q6
-            - K60 * c_q2_p_q4_m_q5_p_q6 + K60 * c_q2_p_q4_p_q5_m_q6
-            + K60 * c_q2_p_q4_p_q5_p_q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K69 * c_q2_p_q3_m_q4_m_q5_m_q6
-            + K63 * s_q2_p_q3_m_q4_m_q5_m_q6 - K47 * c_q2_p_q3_m_q4_m_q5
-            + K69 * c_q2_p_q3_m_q4_m_q5_p_q6 + K63 * s_q2_p_q3_m_q4_m_q5_p_q6
-            + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + K67 * c_q2_p_q3_m_q4_m_2q6 + K68 * s_q2_p_q3_m_q4_m_2q6
-            - K67 * c_q2_p_q3_m_q4_p_2q6 + K68 * s_q2_p_q3_m_q4_p_2q6
-            + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            - K69 * c_q2_p_q3_m_q4_p_q5_m_q6 - K63 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - K47 * c_q2_p_q3_m_q4_p_q5 - K69 * c_q2_p_q3_m_q4_p_q5_p_q6
-            - K63 * s_q2_p_q3_m_q4_p_q5_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K67 * c_q2_p_q3_m_q5_m_2q6
-            - K68 * s_q2_p_q3_m_q5_m_2q6 + K48 * c_q2_p_q3_m_q5
-            - K67 * c_q2_p_q3_m_q5_p_2q6 + K68 * s_q2_p_q3_m_q5_p_2q6
-            + K67 * c_q2_p_q3_p_q5_m_2q6 + K68 * s_q2_p_q3_p_q5_m_2q6
-            - K48 * c_q2_p_q3_p_q5 + K67 * c_q2_p_q3_p_q5_p_2q6
-            - K68 * s_q2_p_q3_p_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K69 * c_q2_p_q3_p_q4_m_q5_m_q6
-            - K63 * s_q2_p_q3_p_q4_m_q5_m_q6 - K47 * c_q2_p_q3_p_q4_m_q5
-            - K69 * c_q2_p_q3_p_q4_m_q5_p_q6 - K63 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - K67 * c_q2_p_q3_p_q4_m_2q6 - K68 * s_q2_p_q3_p_q4_m_2q6
-            + K67 * c_q2_p_q3_p_q4_p_2q6 - K68 * s_q2_p_q3_p_q4_p_2q6
-            + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + K69 * c_q2_p_q3_p_q4_p_q5_m_q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_q6
-            - K47 * c_q2_p_q3_p_q4_p_q5 + K69 * c_q2_p_q3_p_q4_p_q5_p_q6
-            + K63 * s_q2_p_q3_p_q4_p_q5_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-        + qd5
-            * (-K58 * c_q4_m_q5_m_q6 + K17 * c_q4_m_q5 + K58 * c_q4_m_q5_p_q6
-                - K58 * c_q4_p_q5_m_q6 - K17 * c_q4_p_q5 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 - K19 * c_q2_m_q4_m_q5
-                - K60 * c_q2_m_q4_m_q5_p_q6 + K60 * c_q2_m_q4_p_q5_m_q6
-                + K19 * c_q2_m_q4_p_q5 - K60 * c_q2_m_q4_p_q5_p_q6
-                - K60 * c_q2_p_q4_m_q5_m_q6 + K19 * c_q2_p_q4_m_q5
-                + K60 * c_q2_p_q4_m_q5_p_q6 - K60 * c_q2_p_q4_p_q5_m_q6
-                - K19 * c_q2_p_q4_p_q5 + K60 * c_q2_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K79 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                - K72 * c_q2_p_q3_m_q4_m_q5_p_q6 - K63 * s_q2_p_q3_m_q4_m_q5_p_q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - K79 * c_q2_p_q3_m_q4_p_q5_m_q6 + K63 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K72 * c_q2_p_q3_m_q4_p_q5_p_q6 - K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
-                + K67 * c_q2_p_q3_m_q5_p_2q6 - K68 * s_q2_p_q3_m_q5_p_2q6
-                - K67 * c_q2_p_q3_p_q5_m_2q6 - K68 * s_q2_p_q3_p_q5_m_2q6
-                + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K72 * c_q2_p_q3_p_q4_m_q5_m_q6 - K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                - K79 * c_q2_p_q3_p_q4_m_q5_p_q6 + K63 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K72 * c_q2_p_q3_p_q4_p_q5_m_q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                - K79 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-        + qd4
-            * (K58 * c_q4_m_q5_m_q6 - K17 * c_q4_m_q5 - K58 * c_q4_m_q5_p_q6
-                - K58 * c_q4_p_q5_m_q6 - K17 * c_q4_p_q5 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 - K19 * c_q2_m_q4_m_q5
-                - K60 * c_q2_m_q4_m_q5_p_q6 - K60 * c_q2_m_q4_p_q5_m_q6
-                - K19 * c_q2_m_q4_p_q5 + K60 * c_q2_m_q4_p_q5_p_q6
-                + K60 * c_q2_p_q4_m_q5_m_q6 - K19 * c_q2_p_q4_m_q5
-                - K60 * c_q2_p_q4_m_q5_p_q6 - K60 * c_q2_p_q4_p_q5_m_q6
-                - K19 * c_q2_p_q4_p_q5 + K60 * c_q2_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K69 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                - K69 * c_q2_p_q3_m_q4_m_q5_p_q6 - K63 * s_q2_p_q3_m_q4_m_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
-                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_2q6 - K69 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K63 * s_q2_p_q3_m_q4_p_q5_m_q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K69 * c_q2_p_q3_m_q4_p_q5_p_q6
-                + K63 * s_q2_p_q3_m_q4_p_q5_p_q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
-                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
-                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K69 * c_q2_p_q3_p_q4_m_q5_m_q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K69 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K69 * c_q2_p_q3_p_q4_p_q5_m_q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K69 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K80 * c_q2_p_q3_m_q4_m_q5_m_q6 + K80 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K80 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K80 * c_q2_p_q3_m_q4_p_q5_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q5_m_2q6 - K54 * c_q2_p_q3_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q5_m_2q6 + K54 * c_q2_p_q3_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K80 * c_q2_p_q3_p_q4_m_q5_m_q6
-                + K80 * c_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K80 * c_q2_p_q3_p_q4_p_q5_m_q6 - K80 * c_q2_p_q3_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K80 * c_q2_p_q3_m_q4_m_q5_m_q6 + K80 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K80 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K80 * c_q2_p_q3_m_q4_p_q5_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q5_m_2q6 - K54 * c_q2_p_q3_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q5_m_2q6 + K54 * c_q2_p_q3_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K80 * c_q2_p_q3_p_q4_m_q5_m_q6
-                + K80 * c_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K80 * c_q2_p_q3_p_q4_p_q5_m_q6 - K80 * c_q2_p_q3_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (K13 * s5 + K20 * c_2q5 + K21 * s_2q5 - K75 * c_q4_m_q5_m_q6
-                + K76 * c_q4_m_q5 + K75 * c_q4_m_q5_p_q6 + K75 * c_q4_p_q5_m_q6
-                + K76 * c_q4_p_q5 - K75 * c_q4_p_q5_p_q6 - K30 * c_2q4_m_2q5
-                + K31 * s_2q4_m_2q5 - K30 * c_2q4_p_2q5 - K31 * s_2q4_p_2q5
-                + K14 * s_q3_m_q4_m_q5 + K14 * s_q3_m_q4_p_q5 - K15 * s_q3_m_q5
-                + K15 * s_q3_p_q5 + K14 * s_q3_p_q4_m_q5 + K14 * s_q3_p_q4_p_q5
-                - K78 * s_q2_p_q3_m_q4_m_q5_m_q6 + K16 * s_q2_p_q3_m_q4_m_q5
-                + K78 * s_q2_p_q3_m_q4_m_q5_p_q6 + K78 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K16 * s_q2_p_q3_m_q4_p_q5 - K78 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - K17 * s_q2_p_q3_m_q5 + K17 * s_q2_p_q3_p_q5
-                - K78 * s_q2_p_q3_p_q4_m_q5_m_q6 + K16 * s_q2_p_q3_p_q4_m_q5
-                + K78 * s_q2_p_q3_p_q4_m_q5_p_q6 + K78 * s_q2_p_q3_p_q4_p_q5_m_q6
-                + K16 * s_q2_p_q3_p_q4_p_q5 - K78 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K18 * s_2q2_p_q3_m_q4_m_q5 + K18 * s_2q2_p_q3_m_q4_p_q5
-                - K19 * s_2q2_p_q3_m_q5 + K19 * s_2q2_p_q3_p_q5
-                + K18 * s_2q2_p_q3_p_q4_m_q5 + K18 * s_2q2_p_q3_p_q4_p_q5
-                + K20 * c_2q2_p_2q3_m_q4_m_2q5 - K21 * s_2q2_p_2q3_m_q4_m_2q5
-                - K22 * c_2q2_p_2q3_m_q4_m_q5 + K23 * s_2q2_p_2q3_m_q4_m_q5
-                - K22 * c_2q2_p_2q3_m_q4_p_q5 + K23 * s_2q2_p_2q3_m_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_p_2q5 - K21 * s_2q2_p_2q3_m_q4_p_2q5
-                - K24 * c_2q2_p_2q3_m_2q5 + K25 * s_2q2_p_2q3_m_2q5
-                + K26 * c_2q2_p_2q3_m_q5 - K27 * s_2q2_p_2q3_m_q5
-                - K26 * c_2q2_p_2q3_p_q5 + K27 * s_2q2_p_2q3_p_q5
-                - K24 * c_2q2_p_2q3_p_2q5 - K25 * s_2q2_p_2q3_p_2q5
-                + K20 * c_2q2_p_2q3_p_q4_m_2q5 - K21 * s_2q2_p_2q3_p_q4_m_2q5
-                - K22 * c_2q2_p_2q3_p_q4_m_q5 + K23 * s_2q2_p_2q3_p_q4_m_q5
-                - K22 * c_2q2_p_2q3_p_q4_p_q5 + K23 * s_2q2_p_2q3_p_q4_p_q5
-                - K20 * c_2q2_p_2q3_p_q4_p_2q5 - K21 * s_2q2_p_2q3_p_q4_p_2q5);
-    let h6 = qd6
-        * (-K58 * c_q4_m_q5_m_q6 + K58 * c_q4_m_q5_p_q6 + K59 * c_q4_m_q6
-            + K59 * c_q4_p_q6 - K58 * c_q4_p_q5_m_q6 + K58 * c_q4_p_q5_p_q6
-            + K60 * c_q2_m_q4_m_q5_m_q6 - K60 * c_q2_m_q4_m_q5_p_q6
-            + K61 * c_q2_m_q4_m_q6 + K61 * c_q2_m_q4_p_q6
-            + K60 * c_q2_m_q4_p_q5_m_q6 - K60 * c_q2_m_q4_p_q5_p_q6
-            - K60 * c_q2_p_q4_m_q5_m_q6 + K60 * c_q2_p_q4_m_q5_p_q6
-            + K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
-            - K60 * c_q2_p_q4_p_q5_m_q6 + K60 * c_q2_p_q4_p_q5_p_q6
-            + K72 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-            + K79 * c_q2_p_q3_m_q4_m_q5_p_q6 - K63 * s_q2_p_q3_m_q4_m_q5_p_q6
-            + K81 * c_q2_p_q3_m_q4_m_q6 + K65 * s_q2_p_q3_m_q4_m_q6
-            - K82 * c_q2_p_q3_m_q4_p_q6 + K65 * s_q2_p_q3_m_q4_p_q6
-            + K72 * c_q2_p_q3_m_q4_p_q5_m_q6 + K63 * s_q2_p_q3_m_q4_p_q5_m_q6
-            + K79 * c_q2_p_q3_m_q4_p_q5_p_q6 - K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-            - K83 * c_q2_p_q3_m_q5_m_q6 - K83 * c_q2_p_q3_m_q5_p_q6
-            + K83 * c_q2_p_q3_p_q5_m_q6 + K83 * c_q2_p_q3_p_q5_p_q6
-            + K79 * c_q2_p_q3_p_q4_m_q5_m_q6 - K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-            + K72 * c_q2_p_q3_p_q4_m_q5_p_q6 + K63 * s_q2_p_q3_p_q4_m_q5_p_q6
-            - K82 * c_q2_p_q3_p_q4_m_q6 + K65 * s_q2_p_q3_p_q4_m_q6
-            + K81 * c_q2_p_q3_p_q4_p_q6 + K65 * s_q2_p_q3_p_q4_p_q6
-            + K79 * c_q2_p_q3_p_q4_p_q5_m_q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_q6
-            + K72 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd5
-            * (-K58 * c_q4_m_q5_m_q6 - K58 * c_q4_m_q5_p_q6
-                + K58 * c_q4_p_q5_m_q6 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 + K60 * c_q2_m_q4_m_q5_p_q6
-                - K60 * c_q2_m_q4_p_q5_m_q6 - K60 * c_q2_m_q4_p_q5_p_q6
-                - K60 * c_q2_p_q4_m_q5_m_q6 - K60 * c_q2_p_q4_m_q5_p_q6
-                + K60 * c_q2_p_q4_p_q5_m_q6 + K60 * c_q2_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K69 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 + K69 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K63 * s_q2_p_q3_m_q4_m_q5_p_q6 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_m_q4_m_2q6
-                + K68 * s_q2_p_q3_m_q4_m_2q6 - K67 * c_q2_p_q3_m_q4_p_2q6
-                + K68 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K69 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K63 * s_q2_p_q3_m_q4_p_q5_m_q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                - K69 * c_q2_p_q3_m_q4_p_q5_p_q6 - K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
-                + K48 * c_q2_p_q3_m_q5 - K67 * c_q2_p_q3_m_q5_p_2q6
-                + K68 * s_q2_p_q3_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q5_m_2q6
-                + K68 * s_q2_p_q3_p_q5_m_2q6 - K48 * c_q2_p_q3_p_q5
-                + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K69 * c_q2_p_q3_p_q4_m_q5_m_q6 - K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 - K69 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q4_m_2q6
-                - K68 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4_p_2q6
-                - K68 * s_q2_p_q3_p_q4_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K69 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K69 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-        + qd4
-            * (K58 * c_q4_m_q5_m_q6 + K58 * c_q4_m_q5_p_q6 - K59 * c_q4_m_q6
-                + K59 * c_q4_p_q6 + K58 * c_q4_p_q5_m_q6 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 + K60 * c_q2_m_q4_m_q5_p_q6
-                + K61 * c_q2_m_q4_m_q6 - K61 * c_q2_m_q4_p_q6
-                + K60 * c_q2_m_q4_p_q5_m_q6 + K60 * c_q2_m_q4_p_q5_p_q6
-                + K60 * c_q2_p_q4_m_q5_m_q6 + K60 * c_q2_p_q4_m_q5_p_q6
-                - K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
-                + K60 * c_q2_p_q4_p_q5_m_q6 + K60 * c_q2_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K62 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 - K84 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K63 * s_q2_p_q3_m_q4_m_q5_p_q6 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K64 * c_q2_p_q3_m_q4_m_q6
-                + K65 * s_q2_p_q3_m_q4_m_q6 + K66 * c_q2_p_q3_m_q4_p_q6
-                - K65 * s_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K62 * c_q2_p_q3_m_q4_p_q5_m_q6
-                + K63 * s_q2_p_q3_m_q4_p_q5_m_q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                - K84 * c_q2_p_q3_m_q4_p_q5_p_q6 + K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
-                - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6
-                + K67 * c_q2_p_q3_p_2q6 - K68 * s_q2_p_q3_p_2q6
-                + K54 * c_q2_p_q3_p_2q5_m_2q6 + K55 * s_q2_p_q3_p_2q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q5_p_2q6 + K55 * s_q2_p_q3_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K84 * c_q2_p_q3_p_q4_m_q5_m_q6 + K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K62 * c_q2_p_q3_p_q4_m_q5_p_q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_m_q6
-                - K65 * s_q2_p_q3_p_q4_m_q6 + K64 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K84 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K62 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K80 * c_q2_p_q3_m_q4_m_q6
-                - K80 * c_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K80 * c_q2_p_q3_m_q5_m_q6 - K48 * c_q2_p_q3_m_q5
-                - K80 * c_q2_p_q3_m_q5_p_q6 - K80 * c_q2_p_q3_p_q5_m_q6
-                - K48 * c_q2_p_q3_p_q5 + K80 * c_q2_p_q3_p_q5_p_q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K80 * c_q2_p_q3_p_q4_m_q6
-                + K80 * c_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
-        + qd2
-            * (K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K80 * c_q2_p_q3_m_q4_m_q6
-                - K80 * c_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K80 * c_q2_p_q3_m_q5_m_q6 - K48 * c_q2_p_q3_m_q5
-                - K80 * c_q2_p_q3_m_q5_p_q6 - K80 * c_q2_p_q3_p_q5_m_q6
-                - K48 * c_q2_p_q3_p_q5 + K80 * c_q2_p_q3_p_q5_p_q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K80 * c_q2_p_q3_p_q4_m_q6
-                + K80 * c_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
-        + qd1
-            * (K55 * c_2q6 + K54 * s_2q6 - K73 * s_q5_m_q6 - K73 * s_q5_p_q6
-                - K57 * c_2q5_m_2q6 + K56 * s_2q5_m_2q6 - K57 * c_2q5_p_2q6
-                - K56 * s_2q5_p_2q6 - K75 * c_q4_m_q5_m_q6 - K75 * c_q4_m_q5_p_q6
-                + K77 * c_q4_m_q6 - K77 * c_q4_p_q6 - K75 * c_q4_p_q5_m_q6
-                - K75 * c_q4_p_q5_p_q6 + K86 * c_2q4_m_2q5_m_2q6
-                - K85 * s_2q4_m_2q5_m_2q6 + K86 * c_2q4_m_2q5_p_2q6
-                + K85 * s_2q4_m_2q5_p_2q6 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 + K46 * c_2q4_m_2q6 - K45 * s_2q4_m_2q6
-                + K46 * c_2q4_p_2q6 + K45 * s_2q4_p_2q6 - K55 * c_2q4_p_q5_m_2q6
-                + K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 + K86 * c_2q4_p_2q5_m_2q6
-                - K85 * s_2q4_p_2q5_m_2q6 + K86 * c_2q4_p_2q5_p_2q6
-                + K85 * s_2q4_p_2q5_p_2q6 - K78 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K78 * s_q2_p_q3_m_q4_m_q5_p_q6 - K58 * s_q2_p_q3_m_q4_m_q6
-                + K58 * s_q2_p_q3_m_q4_p_q6 - K78 * s_q2_p_q3_m_q4_p_q5_m_q6
-                - K78 * s_q2_p_q3_m_q4_p_q5_p_q6 + K58 * s_q2_p_q3_m_q5_m_q6
-                + K58 * s_q2_p_q3_m_q5_p_q6 - K58 * s_q2_p_q3_p_q5_m_q6
-                - K58 * s_q2_p_q3_p_q5_p_q6 - K78 * s_q2_p_q3_p_q4_m_q5_m_q6
-                - K78 * s_q2_p_q3_p_q4_m_q5_p_q6 + K58 * s_q2_p_q3_p_q4_m_q6
-                - K58 * s_q2_p_q3_p_q4_p_q6 - K78 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - K78 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K57 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                - K56 * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                - K57 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
-                - K56 * s_2q2_p_2q3_m_2q4_m_q5_p_2q6 + K87 * c_2q2_p_2q3_m_2q4_m_2q6
-                - K88 * s_2q2_p_2q3_m_2q4_m_2q6 + K87 * c_2q2_p_2q3_m_2q4_p_2q6
-                + K88 * s_2q2_p_2q3_m_2q4_p_2q6 + K57 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                - K56 * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                - K57 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                - K56 * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                - K57 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                + K56 * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                - K57 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                - K56 * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                - K55 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
-                + K54 * s_2q2_p_2q3_m_q4_m_q5_m_2q6
-                + K55 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
-                + K54 * s_2q2_p_2q3_m_q4_m_q5_p_2q6
-                + K55 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
-                - K54 * s_2q2_p_2q3_m_q4_p_q5_m_2q6
-                - K55 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
-                - K54 * s_2q2_p_2q3_m_q4_p_q5_p_2q6
-                + K57 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                - K56 * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                + K57 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
-                + K56 * s_2q2_p_2q3_m_q4_p_2q5_p_2q6 + K87 * c_2q2_p_2q3_m_2q5_m_2q6
-                - K88 * s_2q2_p_2q3_m_2q5_m_2q6 + K87 * c_2q2_p_2q3_m_2q5_p_2q6
-                + K88 * s_2q2_p_2q3_m_2q5_p_2q6 - K46 * c_2q2_p_2q3_m_2q6
-                + K45 * s_2q2_p_2q3_m_2q6 - K46 * c_2q2_p_2q3_p_2q6
-                - K45 * s_2q2_p_2q3_p_2q6 + K87 * c_2q2_p_2q3_p_2q5_m_2q6
-                - K88 * s_2q2_p_2q3_p_2q5_m_2q6 + K87 * c_2q2_p_2q3_p_2q5_p_2q6
-                + K88 * s_2q2_p_2q3_p_2q5_p_2q6 - K57 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                + K56 * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                - K57 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                - K56 * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                + K55 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
-                - K54 * s_2q2_p_2q3_p_q4_m_q5_m_2q6
-                - K55 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
-                - K54 * s_2q2_p_2q3_p_q4_m_q5_p_2q6
-                - K55 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
-                + K54 * s_2q2_p_2q3_p_q4_p_q5_m_2q6
-                + K55 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
-                + K54 * s_2q2_p_2q3_p_q4_p_q5_p_2q6
-                + K57 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                - K56 * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                + K57 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                + K56 * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                - K57 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                + K56 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                + K57 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                + K56 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6 + K87 * c_2q2_p_2q3_p_2q4_m_2q6
-                - K88 * s_2q2_p_2q3_p_2q4_m_2q6 + K87 * c_2q2_p_2q3_p_2q4_p_2q6
-                + K88 * s_2q2_p_2q3_p_2q4_p_2q6 - K57 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                + K56 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                + K57 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
-                + K56 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
-    let h7 = qd6
-        * (-K47 * c_q2_p_q3_m_q4_m_q5 + K47 * c_q2_p_q3_m_q4_p_q5
-            + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-            - K47 * c_q2_p_q3_p_q4_m_q5 + K47 * c_q2_p_q3_p_q4_p_q5)
-        + qd5
-            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K49 * c_q2_p_q3_m_q4
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                - K49 * c_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd4
-            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 - K28 * c_q2_p_q3_m_2q4
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                - K74 * c_q2_p_q3_m_q4 - K52 * s_q2_p_q3_m_q4
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K74 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 - K28 * c_q2_p_q3_p_2q4)
-        + qd1
-            * (K40 * s2 + K16 * s_q2_p_q3_m_q4_m_q5 + K53 * s_q2_p_q3_m_q4
-                - K16 * s_q2_p_q3_m_q4_p_q5 - K17 * s_q2_p_q3_m_q5
-                + K34 * c_q2_p_q3 - K35 * s_q2_p_q3 - K17 * s_q2_p_q3_p_q5
-                + K16 * s_q2_p_q3_p_q4_m_q5 - K53 * s_q2_p_q3_p_q4
-                - K16 * s_q2_p_q3_p_q4_p_q5 - K41 * s_2q2 - K42 * s_2q2_p_q3_m_q5
-                + K43 * c_2q2_p_q3 - K44 * s_2q2_p_q3 - K42 * s_2q2_p_q3_p_q5
-                + K38 * c_2q2_p_2q3_m_q5 - K13 * s_2q2_p_2q3_m_q5
-                + K39 * s_2q2_p_2q3 + K38 * c_2q2_p_2q3_p_q5
-                - K13 * s_2q2_p_2q3_p_q5);
-    let h8 = qd6
-        * (-K68 * c_2q6 - K67 * s_2q6 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6
-            + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-            - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-            - K67 * s_2q4_p_q5_p_2q6)
-        + qd5
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
-                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
-                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
-                + K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
-                + K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
-        + qd4
-            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K19 * s_q3_m_q4_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd3
-            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5);
-    let h9 = qd6
-        * (K68 * c_2q4_m_q5_m_2q6 - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-            - K67 * s_2q4_p_q5_p_2q6)
-        + qd5
-            * (K91 * s5 - K71 * c_2q5 - K70 * s_2q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
-                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
-                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
-                + K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
-                + K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
-        + qd4
-            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K19 * s_q3_m_q4_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd3
-            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd2
-            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5);
-    let h10 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K93 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K94 * s_q4_m_q6 - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-            + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-            + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-            + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-            + K61 * s_q3_m_q4_m_q6 - K61 * s_q3_m_q4_p_q6 + K61 * s_q3_p_q4_m_q6
-            - K61 * s_q3_p_q4_p_q6)
-        + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K13 * s_q4_m_q5 + K73 * s_q4_m_q5_p_q6
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K13 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-                - K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5
-                + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
-        + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K13 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K97 * s_q4_m_q6
-                - K97 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K13 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
-                + K67 * s_q4_p_q5_p_2q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-                - K19 * s_q3_m_q4_m_q5 + K61 * s_q3_m_q4_m_q6 - K98 * c_q3_m_q4
-                - K99 * s_q3_m_q4 + K61 * s_q3_m_q4_p_q6 + K19 * s_q3_m_q4_p_q5
-                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
-                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
-        + qd3
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K61 * s_q3_m_q4_m_q6 + K98 * c_q3_m_q4 + K99 * s_q3_m_q4
-                - K61 * s_q3_m_q4_p_q6 - K19 * s_q3_m_q4_p_q5
-                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
-                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
-        + qd2
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K61 * s_q3_m_q4_m_q6 + K98 * c_q3_m_q4 + K99 * s_q3_m_q4
-                - K61 * s_q3_m_q4_p_q6 - K19 * s_q3_m_q4_p_q5
-                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
-                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
-        + qd1
-            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 - K28 * c_q2_p_q3_m_2q4
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                - K21 * c_q2_p_q3_m_2q5 - K20 * s_q2_p_q3_m_2q5 + K101 * c_q2_p_q3
-                - K21 * c_q2_p_q3_p_2q5 + K20 * s_q2_p_q3_p_2q5
-                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
-                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                - K28 * c_q2_p_q3_p_2q4);
-    let h11 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6
-            + K48 * s_q4_m_q5 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6
-            - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-            - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6
-            - K67 * s_q4_p_q5_p_2q6 - K61 * s_q3_m_q5_m_q6 - K61 * s_q3_m_q5_p_q6
-            - K61 * s_q3_p_q5_m_q6 - K61 * s_q3_p_q5_p_q6)
-        + qd5
-            * (K104 * c5 + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K93 * s_q4_m_q5_m_q6 - K13 * s_q4_m_q5 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-                + K67 * s_q4_p_q5_m_2q6 + K93 * s_q4_p_q5_m_q6 + K13 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5
-                - K61 * s_q3_m_q5_m_q6 + K42 * s_q3_m_q5 + K61 * s_q3_m_q5_p_q6
-                + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5 - K61 * s_q3_p_q5_p_q6
-                - K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
-        + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 - K73 * s_q4_m_q5_m_q6 + K13 * s_q4_m_q5
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K73 * s_q4_p_q5_m_q6
-                + K13 * s_q4_p_q5 - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6 - K19 * s_q3_m_q4_m_q5
-                - K19 * s_q3_m_q4_p_q5 + K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd3
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                + K19 * s_q3_m_q4_p_q5 + K61 * s_q3_m_q5_m_q6 - K42 * s_q3_m_q5
-                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5
-                - K61 * s_q3_p_q5_p_q6 + K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd2
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                + K19 * s_q3_m_q4_p_q5 + K61 * s_q3_m_q5_m_q6 - K42 * s_q3_m_q5
-                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5
-                - K61 * s_q3_p_q5_p_q6 + K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
-        + qd1
-            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K105 * c_q2_p_q3_m_q4
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                - K105 * c_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h12 = qd6
-        * (K100 * c_q5_m_q6 - K100 * c_q5_p_q6 - K82 * s_q4_m_q5_m_q6
-            - K93 * s_q4_m_q5_p_q6 + K106 * s_q4_m_q6 - K107 * s_q4_p_q6
-            - K82 * s_q4_p_q5_m_q6 - K93 * s_q4_p_q5_p_q6
-            + K60 * s_q3_m_q4_m_q5_m_q6 - K60 * s_q3_m_q4_m_q5_p_q6
-            + K61 * s_q3_m_q4_m_q6 + K61 * s_q3_m_q4_p_q6
-            + K60 * s_q3_m_q4_p_q5_m_q6 - K60 * s_q3_m_q4_p_q5_p_q6
-            - K61 * s_q3_m_q5_m_q6 + K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6
-            - K61 * s_q3_p_q5_p_q6 + K60 * s_q3_p_q4_m_q5_m_q6
-            - K60 * s_q3_p_q4_m_q5_p_q6 - K61 * s_q3_p_q4_m_q6
-            - K61 * s_q3_p_q4_p_q6 + K60 * s_q3_p_q4_p_q5_m_q6
-            - K60 * s_q3_p_q4_p_q5_p_q6)
-        + qd5
-            * (-K100 * c_q5_m_q6 - K100 * c_q5_p_q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6 + K48 * s_q4_m_q5
-                + K73 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6
-                - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6
-                - K67 * s_q4_p_q5_m_2q6 - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K68 * c_q4_p_q5_p_2q6
-                - K67 * s_q4_p_q5_p_2q6 + K60 * s_q3_m_q4_m_q5_m_q6
-                + K60 * s_q3_m_q4_m_q5_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
-                - K60 * s_q3_m_q4_p_q5_p_q6 - K61 * s_q3_m_q5_m_q6
-                - K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
-                - K61 * s_q3_p_q5_p_q6 + K60 * s_q3_p_q4_m_q5_m_q6
-                + K60 * s_q3_p_q4_m_q5_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
-                - K60 * s_q3_p_q4_p_q5_p_q6)
-        + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K108 * s_q4_m_q5_m_q6 - K48 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K94 * s_q4_m_q6
-                - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                + K108 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-                + K60 * s_q3_m_q4_m_q5_m_q6 + K60 * s_q3_m_q4_m_q5_p_q6
-                + K61 * s_q3_m_q4_m_q6 - K61 * s_q3_m_q4_p_q6
-                + K60 * s_q3_m_q4_p_q5_m_q6 + K60 * s_q3_m_q4_p_q5_p_q6
-                - K60 * s_q3_p_q4_m_q5_m_q6 - K60 * s_q3_p_q4_m_q5_p_q6
-                + K61 * s_q3_p_q4_m_q6 - K61 * s_q3_p_q4_p_q6
-                - K60 * s_q3_p_q4_p_q5_m_q6 - K60 * s_q3_p_q4_p_q5_p_q6)
-        + qd3
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6 - K60 * s_q3_m_q4_m_q5_m_q6
-                - K60 * s_q3_m_q4_m_q5_p_q6 - K61 * s_q3_m_q4_m_q6
-                + K61 * s_q3_m_q4_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
-                - K60 * s_q3_m_q4_p_q5_p_q6 + K61 * s_q3_m_q5_m_q6
-                + K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
-                - K61 * s_q3_p_q5_p_q6 - K60 * s_q3_p_q4_m_q5_m_q6
-                - K60 * s_q3_p_q4_m_q5_p_q6 + K61 * s_q3_p_q4_m_q6
-                - K61 * s_q3_p_q4_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
-                - K60 * s_q3_p_q4_p_q5_p_q6)
-        + qd2
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6 - K60 * s_q3_m_q4_m_q5_m_q6
-                - K60 * s_q3_m_q4_m_q5_p_q6 - K61 * s_q3_m_q4_m_q6
-                + K61 * s_q3_m_q4_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
-                - K60 * s_q3_m_q4_p_q5_p_q6 + K61 * s_q3_m_q5_m_q6
-                + K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
-                - K61 * s_q3_p_q5_p_q6 - K60 * s_q3_p_q4_m_q5_m_q6
-                - K60 * s_q3_p_q4_m_q5_p_q6 + K61 * s_q3_p_q4_m_q6
-                - K61 * s_q3_p_q4_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
-                - K60 * s_q3_p_q4_p_q5_p_q6)
-        + qd1
-            * (K61 * c_q2_m_q4_m_q6 - K61 * c_q2_m_q4_p_q6
-                + K61 * c_q2_p_q4_m_q6 - K61 * c_q2_p_q4_p_q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_m_q4_m_q6
-                + K65 * s_q2_p_q3_m_q4_m_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_p_q4_p_q6
-                - K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
-    let h13 = qd6
-        * (K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-            + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-        + qd5
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K49 * c_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 - K49 * c_q2_p_q3_p_q4
-                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd4
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K74 * c_q2_p_q3_m_q4
-                - K52 * s_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K21 * c_q2_p_q3_m_2q5
-                - K20 * s_q2_p_q3_m_2q5 + K50 * c_q2_p_q3 - K21 * c_q2_p_q3_p_2q5
-                + K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (K14 * s_q3_m_q4_m_q5 - K14 * s_q3_m_q4_p_q5 - K15 * s_q3_m_q5
-                + K32 * c3 - K33 * s3 - K15 * s_q3_p_q5
-                + K14 * s_q3_p_q4_m_q5 - K14 * s_q3_p_q4_p_q5
-                + K16 * s_q2_p_q3_m_q4_m_q5 + K53 * s_q2_p_q3_m_q4
-                - K16 * s_q2_p_q3_m_q4_p_q5 - K17 * s_q2_p_q3_m_q5
-                + K34 * c_q2_p_q3 - K35 * s_q2_p_q3 - K17 * s_q2_p_q3_p_q5
-                + K16 * s_q2_p_q3_p_q4_m_q5 - K53 * s_q2_p_q3_p_q4
-                - K16 * s_q2_p_q3_p_q4_p_q5 + K18 * s_2q2_p_q3_m_q4_m_q5
-                - K18 * s_2q2_p_q3_m_q4_p_q5 - K19 * s_2q2_p_q3_m_q5
-                + K36 * c_2q2_p_q3 - K37 * s_2q2_p_q3 - K19 * s_2q2_p_q3_p_q5
-                + K18 * s_2q2_p_q3_p_q4_m_q5 - K18 * s_2q2_p_q3_p_q4_p_q5
-                + K20 * c_2q2_p_2q3_m_q4_m_2q5 - K21 * s_2q2_p_2q3_m_q4_m_2q5
-                - K26 * c_2q2_p_2q3_m_q4_m_q5 + K27 * s_2q2_p_2q3_m_q4_m_q5
-                + K26 * c_2q2_p_2q3_m_q4_p_q5 - K27 * s_2q2_p_2q3_m_q4_p_q5
-                + K20 * c_2q2_p_2q3_m_q4_p_2q5 + K21 * s_2q2_p_2q3_m_q4_p_2q5
-                - K24 * c_2q2_p_2q3_m_2q5 + K25 * s_2q2_p_2q3_m_2q5
-                + K38 * c_2q2_p_2q3_m_q5 - K13 * s_2q2_p_2q3_m_q5
-                + K39 * s_2q2_p_2q3 + K38 * c_2q2_p_2q3_p_q5
-                - K13 * s_2q2_p_2q3_p_q5 + K24 * c_2q2_p_2q3_p_2q5
-                + K25 * s_2q2_p_2q3_p_2q5 + K20 * c_2q2_p_2q3_p_q4_m_2q5
-                - K21 * s_2q2_p_2q3_p_q4_m_2q5 - K26 * c_2q2_p_2q3_p_q4_m_q5
-                + K27 * s_2q2_p_2q3_p_q4_m_q5 + K26 * c_2q2_p_2q3_p_q4_p_q5
-                - K27 * s_2q2_p_2q3_p_q4_p_q5 + K20 * c_2q2_p_2q3_p_q4_p_2q5
-                + K21 * s_2q2_p_2q3_p_q4_p_2q5);
-    let h14 = qd6
-        * (-K68 * c_2q6 - K67 * s_2q6 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6
-            + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-            - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-            - K67 * s_2q4_p_q5_p_2q6)
-        + qd5
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
-                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
-                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd4
-            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd2
-            * (K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
-                + K43 * c3 - K44 * s3 - K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5
-                - K19 * s_q3_p_q4_p_q5);
-    let h15 = qd6
-        * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-            + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-            + K54 * s_2q5_p_2q6 - K57 * c_2q4_m_2q5_m_2q6 + K56 * s_2q4_m_2q5_m_2q6
-            - K57 * c_2q4_m_2q5_p_2q6 - K56 * s_2q4_m_2q5_p_2q6
-            + K68 * c_2q4_m_q5_m_2q6 - K67 * s_2q4_m_q5_m_2q6
-            - K68 * c_2q4_m_q5_p_2q6 - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6
-            + K90 * s_2q4_m_2q6 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-            + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-            - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-            - K57 * c_2q4_p_2q5_m_2q6 + K56 * s_2q4_p_2q5_m_2q6
-            - K57 * c_2q4_p_2q5_p_2q6 - K56 * s_2q4_p_2q5_p_2q6)
-        + qd5
-            * (K97 * s_q5_m_q6 + K91 * s5 - K97 * s_q5_p_q6 - K55 * c_2q5_m_2q6
-                + K54 * s_2q5_m_2q6 - K71 * c_2q5 - K70 * s_2q5
-                + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K38 * c_q4_m_q5
-                + K38 * c_q4_p_q5 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K57 * c_2q4_m_2q5_p_2q6 + K56 * s_2q4_m_2q5_p_2q6
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K57 * c_2q4_p_2q5_m_2q6 - K56 * s_2q4_p_2q5_m_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6)
-        + qd4
-            * (-K38 * c_q4_m_q5 + K38 * c_q4_p_q5 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5
-                - K57 * c_2q4_m_2q5_p_2q6 - K56 * s_2q4_m_2q5_p_2q6
-                - K68 * c_2q4_m_q5_m_2q6 + K67 * s_2q4_m_q5_m_2q6
-                - K68 * c_2q4_m_q5_p_2q6 - K67 * s_2q4_m_q5_p_2q6
-                + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6 + K92 * s_2q4
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
-                - K57 * c_2q4_p_2q5_p_2q6 - K56 * s_2q4_p_2q5_p_2q6);
-    let h16 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K93 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K94 * s_q4_m_q6 - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-            + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-            + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-            + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K13 * s_q4_m_q5 + K73 * s_q4_m_q5_p_q6
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K13 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K13 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K97 * s_q4_m_q6
-                - K97 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K13 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
-                + K67 * s_q4_p_q5_p_2q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd2
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd1
-            * (-K28 * c_q2_p_q3_m_2q4 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_m_2q5
-                - K20 * s_q2_p_q3_m_2q5 + K101 * c_q2_p_q3 - K21 * c_q2_p_q3_p_2q5
-                + K20 * s_q2_p_q3_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 - K28 * c_q2_p_q3_p_2q4);
-    let h17 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6
-            + K48 * s_q4_m_q5 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6
-            - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-            - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6
-            - K67 * s_q4_p_q5_p_2q6)
-        + qd5
-            * (K104 * c5 + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K93 * s_q4_m_q5_m_q6 - K13 * s_q4_m_q5 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-                + K67 * s_q4_p_q5_m_2q6 + K93 * s_q4_p_q5_m_q6 + K13 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
-        + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 - K73 * s_q4_m_q5_m_q6 + K13 * s_q4_m_q5
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K73 * s_q4_p_q5_m_q6
-                + K13 * s_q4_p_q5 - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd2
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
-        + qd1
-            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K49 * c_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 - K49 * c_q2_p_q3_p_q4
-                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h18 = qd6
-        * (K100 * c_q5_m_q6 - K100 * c_q5_p_q6 - K82 * s_q4_m_q5_m_q6
-            - K93 * s_q4_m_q5_p_q6 + K106 * s_q4_m_q6 - K107 * s_q4_p_q6
-            - K82 * s_q4_p_q5_m_q6 - K93 * s_q4_p_q5_p_q6)
-        + qd5
-            * (-K100 * c_q5_m_q6 - K100 * c_q5_p_q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6 + K48 * s_q4_m_q5
-                + K73 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6
-                - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6
-                - K67 * s_q4_p_q5_m_2q6 - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K68 * c_q4_p_q5_p_2q6
-                - K67 * s_q4_p_q5_p_2q6)
-        + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K108 * s_q4_m_q5_m_q6 - K48 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K94 * s_q4_m_q6
-                - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                + K108 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6)
-        + qd2
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6)
-        + qd1
-            * (K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_m_q4_m_q6
-                + K65 * s_q2_p_q3_m_q4_m_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_p_q4_p_q6
-                - K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
-    let h19 = qd6
-        * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K80 * c_q2_p_q3_m_q4_m_q6
-            - K80 * c_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
-            - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
-            - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6 + K67 * c_q2_p_q3_p_2q6
-            - K68 * s_q2_p_q3_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
-            + K55 * s_q2_p_q3_p_2q5_m_2q6 - K54 * c_q2_p_q3_p_2q5_p_2q6
-            + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_m_q5
-            + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - K80 * c_q2_p_q3_p_q4_m_q6 - K80 * c_q2_p_q3_p_q4_p_q6
-            - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + K47 * c_q2_p_q3_p_q4_p_q5 - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd5
-            * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
-                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
-                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_2q6 - K49 * c_q2_p_q3_p_q4
-                - K54 * c_q2_p_q3_p_q4_p_2q6 + K55 * s_q2_p_q3_p_q4_p_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K73 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K73 * c_q2_p_q3_m_q4_p_q6
-                - K65 * s_q2_p_q3_m_q4_p_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K56 * c_q2_p_q3_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q6
-                + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3 + K54 * c_q2_p_q3_p_2q6
-                - K55 * s_q2_p_q3_p_2q6 - K56 * c_q2_p_q3_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K73 * c_q2_p_q3_p_q4_m_q6
-                + K65 * s_q2_p_q3_p_q4_m_q6 - K51 * c_q2_p_q3_p_q4
-                - K52 * s_q2_p_q3_p_q4 + K73 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_m_2q5
-                + K30 * s_q2_p_q3_p_2q4_m_2q5 + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - K45 * c_q2_p_q3_p_2q4_m_2q6
-                - K46 * s_q2_p_q3_p_2q4_m_2q6 + K28 * c_q2_p_q3_p_2q4
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
-                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - K45 * c_q2_p_q3_m_2q4_m_2q6
-                - K46 * s_q2_p_q3_m_2q4_m_2q6 + K28 * c_q2_p_q3_m_2q4
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K73 * c_q2_p_q3_m_q4_m_q6 - K65 * s_q2_p_q3_m_q4_m_q6
-                + K51 * c_q2_p_q3_m_q4 + K52 * s_q2_p_q3_m_q4
-                - K73 * c_q2_p_q3_m_q4_p_q6 - K65 * s_q2_p_q3_m_q4_p_q6
-                - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_2q5 + K20 * s_q2_p_q3_m_2q5
-                - K56 * c_q2_p_q3_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q6 + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3
-                + K54 * c_q2_p_q3_p_2q6 - K55 * s_q2_p_q3_p_2q6
-                - K56 * c_q2_p_q3_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_2q5
-                - K56 * c_q2_p_q3_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + K73 * c_q2_p_q3_p_q4_m_q6 + K65 * s_q2_p_q3_p_q4_m_q6
-                - K51 * c_q2_p_q3_p_q4 - K52 * s_q2_p_q3_p_q4
-                + K73 * c_q2_p_q3_p_q4_p_q6 + K65 * s_q2_p_q3_p_q4_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K28 * c_q2_p_q3_p_2q4 - K45 * c_q2_p_q3_p_2q4_p_2q6
-                + K46 * s_q2_p_q3_p_2q4_p_2q6 + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
-                - K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (-K30 * c_2q4_m_2q5 + K31 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K46 * c_2q4_m_2q6 - K45 * s_2q4_m_2q6
-                + K28 * s_2q4 - K46 * c_2q4_p_2q6 - K45 * s_2q4_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K30 * c_2q4_p_2q5 + K31 * s_2q4_p_2q5 - K14 * s_q3_m_q4_m_q5
-                + K14 * s_q3_m_q4_p_q5 + K14 * s_q3_p_q4_m_q5
-                - K14 * s_q3_p_q4_p_q5 - K16 * s_q2_p_q3_m_q4_m_q5
-                + K58 * s_q2_p_q3_m_q4_m_q6 - K53 * s_q2_p_q3_m_q4
-                + K58 * s_q2_p_q3_m_q4_p_q6 + K16 * s_q2_p_q3_m_q4_p_q5
-                + K16 * s_q2_p_q3_p_q4_m_q5 + K58 * s_q2_p_q3_p_q4_m_q6
-                - K53 * s_q2_p_q3_p_q4 + K58 * s_q2_p_q3_p_q4_p_q6
-                - K16 * s_q2_p_q3_p_q4_p_q5 - K18 * s_2q2_p_q3_m_q4_m_q5
-                + K18 * s_2q2_p_q3_m_q4_p_q5 + K18 * s_2q2_p_q3_p_q4_m_q5
-                - K18 * s_2q2_p_q3_p_q4_p_q5 + K110 * c_2q2_p_2q3_m_2q4_m_2q5
-                - K111 * s_2q2_p_2q3_m_2q4_m_2q5 - K87 * c_2q2_p_2q3_m_2q4_m_2q6
-                + K88 * s_2q2_p_2q3_m_2q4_m_2q6 - K29 * s_2q2_p_2q3_m_2q4
-                + K87 * c_2q2_p_2q3_m_2q4_p_2q6 + K88 * s_2q2_p_2q3_m_2q4_p_2q6
-                - K110 * c_2q2_p_2q3_m_2q4_p_2q5 - K111 * s_2q2_p_2q3_m_2q4_p_2q5
-                - K30 * c_2q2_p_2q3_m_q4_m_2q5 + K31 * s_2q2_p_2q3_m_q4_m_2q5
-                + K22 * c_2q2_p_2q3_m_q4_m_q5 - K23 * s_2q2_p_2q3_m_q4_m_q5
-                - K22 * c_2q2_p_2q3_m_q4_p_q5 + K23 * s_2q2_p_2q3_m_q4_p_q5
-                - K30 * c_2q2_p_2q3_m_q4_p_2q5 - K31 * s_2q2_p_2q3_m_q4_p_2q5
-                + K30 * c_2q2_p_2q3_p_q4_m_2q5 - K31 * s_2q2_p_2q3_p_q4_m_2q5
-                - K22 * c_2q2_p_2q3_p_q4_m_q5 + K23 * s_2q2_p_2q3_p_q4_m_q5
-                + K22 * c_2q2_p_2q3_p_q4_p_q5 - K23 * s_2q2_p_2q3_p_q4_p_q5
-                + K30 * c_2q2_p_2q3_p_q4_p_2q5 + K31 * s_2q2_p_2q3_p_q4_p_2q5
-                - K110 * c_2q2_p_2q3_p_2q4_m_2q5 + K111 * s_2q2_p_2q3_p_2q4_m_2q5
-                + K87 * c_2q2_p_2q3_p_2q4_m_2q6 - K88 * s_2q2_p_2q3_p_2q4_m_2q6
-                + K29 * s_2q2_p_2q3_p_2q4 - K87 * c_2q2_p_2q3_p_2q4_p_2q6
-                - K88 * s_2q2_p_2q3_p_2q4_p_2q6 + K110 * c_2q2_p_2q3_p_2q4_p_2q5
-                + K111 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h20 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6
-            + K67 * s_q4_p_q5_p_2q6 + K55 * c_q4_p_2q5_m_2q6
-            - K54 * s_q4_p_2q5_m_2q6 + K55 * c_q4_p_2q5_p_2q6
-            + K54 * s_q4_p_2q5_p_2q6)
-        + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd2
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5 - K19 * s_q3_m_q4_m_q5
-                + K19 * s_q3_m_q4_p_q5 + K19 * s_q3_p_q4_m_q5
-                - K19 * s_q3_p_q4_p_q5)
-        + qd1
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
-                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K45 * c_q2_p_q3_m_2q4_m_2q6
-                - K46 * s_q2_p_q3_m_2q4_m_2q6 + K28 * c_q2_p_q3_m_2q4
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                + K21 * c_q2_p_q3_m_2q5 + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3
-                + K21 * c_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_2q5
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K28 * c_q2_p_q3_p_2q4 - K45 * c_q2_p_q3_p_2q4_p_2q6
-                + K46 * s_q2_p_q3_p_2q4_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
-                - K30 * s_q2_p_q3_p_2q4_p_2q5);
-    let h21 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6
-            + K67 * s_q4_p_q5_p_2q6 + K55 * c_q4_p_2q5_m_2q6
-            - K54 * s_q4_p_2q5_m_2q6 + K55 * c_q4_p_2q5_p_2q6
-            + K54 * s_q4_p_2q5_p_2q6)
-        + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd2
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd1
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5 + K31 * c_q2_p_q3_p_2q4_m_2q5
-                + K30 * s_q2_p_q3_p_2q4_m_2q5 - K45 * c_q2_p_q3_p_2q4_m_2q6
-                - K46 * s_q2_p_q3_p_2q4_m_2q6 + K28 * c_q2_p_q3_p_2q4
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5);
-    let h22 = qd6
-        * (K102 * c_2q6 + K103 * s_2q6 - K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6
-            + K83 * s_2q5_m_q6 + K83 * s_2q5_p_q6 - K68 * c_2q5_p_2q6
-            - K67 * s_2q5_p_2q6)
-        + qd5
-            * (K68 * c_2q5_m_2q6 - K67 * s_2q5_m_2q6 - K112 * s_2q5_m_q6
-                + XY5 * c_2q5 + K113 * s_2q5 + K112 * s_2q5_p_q6
-                - K68 * c_2q5_p_2q6 - K67 * s_2q5_p_2q6);
-    let h23 = qd6
-        * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 - K114 * s5 + K102 * c_q5_p_2q6
-            + K103 * s_q5_p_2q6)
-        + qd5
-            * (K102 * c_q5_m_2q6 - K103 * s_q5_m_2q6 + K102 * c_q5_p_2q6
-                + K103 * s_q5_p_2q6)
-        + qd4
-            * (K68 * c_2q5_m_2q6 - K67 * s_2q5_m_2q6 + XY5 * c_2q5 + K113 * s_2q5
-                - K68 * c_2q5_p_2q6 - K67 * s_2q5_p_2q6)
-        + qd3
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
-        + qd2
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
-        + qd1
-            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K54 * c_q2_p_q3_m_2q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
-                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
-                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q5_p_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_2q6 - K49 * c_q2_p_q3_p_q4
-                - K54 * c_q2_p_q3_p_q4_p_2q6 + K55 * s_q2_p_q3_p_q4_p_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd6 * (K112 * s_q5_m_q6 + K112 * s_q5_p_q6)
-        + qd5
-            * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 - K114 * s5
-                + K102 * c_q5_p_2q6 + K103 * s_q5_p_2q6)
-        + qd4
-            * (K102 * c_2q6 + K103 * s_2q6 - K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6
-                + K83 * s_2q5_m_q6 + K83 * s_2q5_p_q6 - K68 * c_2q5_p_2q6
-                - K67 * s_2q5_p_2q6)
-        + qd3
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 + K83 * s_q4_m_q6
-                + K83 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd2
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 + K83 * s_q4_m_q6
-                + K83 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
-        + qd1
-            * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
-                - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6
-                + K67 * c_q2_p_q3_p_2q6 - K68 * s_q2_p_q3_p_2q6
-                + K54 * c_q2_p_q3_p_2q5_m_2q6 + K55 * s_q2_p_q3_p_2q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q5_p_2q6 + K55 * s_q2_p_q3_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h25 = qd6
-        * (K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_m_q4_m_2q6
-            + K68 * s_q2_p_q3_m_q4_m_2q6 - K67 * c_q2_p_q3_m_q4_p_2q6
-            + K68 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
-            - K48 * c_q2_p_q3_m_q5 - K67 * c_q2_p_q3_m_q5_p_2q6
-            + K68 * s_q2_p_q3_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q5_m_2q6
-            + K68 * s_q2_p_q3_p_q5_m_2q6 + K48 * c_q2_p_q3_p_q5
-            + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
-            + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q4_m_2q6
-            - K68 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4_p_2q6
-            - K68 * s_q2_p_q3_p_q4_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-        + qd4
-            * (K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
-                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K54 * c_q2_p_q3_m_2q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q5_m_2q6 + K70 * c_q2_p_q3_m_2q5
-                + K71 * s_q2_p_q3_m_2q5 - K54 * c_q2_p_q3_m_2q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q5_m_2q6 - K70 * c_q2_p_q3_p_2q5
-                + K71 * s_q2_p_q3_p_2q5 + K54 * c_q2_p_q3_p_2q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_m_2q4_p_2q5 + K30 * s_q2_p_q3_m_2q4_p_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q5_m_2q6 - K54 * c_q2_p_q3_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q5_m_2q6 + K54 * c_q2_p_q3_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_m_2q5 - K30 * s_q2_p_q3_p_2q4_m_2q5
-                - K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
-                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_2q6
-                - K55 * s_q2_p_q3_m_q4_m_2q6 - K49 * c_q2_p_q3_m_q4
-                - K54 * c_q2_p_q3_m_q4_p_2q6 + K55 * s_q2_p_q3_m_q4_p_2q6
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q5_p_2q6
-                - K54 * c_q2_p_q3_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
-                + K54 * c_q2_p_q3_p_q4_m_2q6 + K55 * s_q2_p_q3_p_q4_m_2q6
-                + K49 * c_q2_p_q3_p_q4 + K54 * c_q2_p_q3_p_q4_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_2q6 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
-                - K30 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (-K13 * s5 - K20 * c_2q5 - K21 * s_2q5 + K30 * c_2q4_m_2q5
-                - K31 * s_2q4_m_2q5 + K30 * c_2q4_p_2q5 + K31 * s_2q4_p_2q5
-                - K14 * s_q3_m_q4_m_q5 - K14 * s_q3_m_q4_p_q5 + K15 * s_q3_m_q5
-                - K15 * s_q3_p_q5 - K14 * s_q3_p_q4_m_q5 - K14 * s_q3_p_q4_p_q5
-                - K16 * s_q2_p_q3_m_q4_m_q5 - K16 * s_q2_p_q3_m_q4_p_q5
-                + K17 * s_q2_p_q3_m_q5 - K17 * s_q2_p_q3_p_q5
-                - K16 * s_q2_p_q3_p_q4_m_q5 - K16 * s_q2_p_q3_p_q4_p_q5
-                - K18 * s_2q2_p_q3_m_q4_m_q5 - K18 * s_2q2_p_q3_m_q4_p_q5
-                + K19 * s_2q2_p_q3_m_q5 - K19 * s_2q2_p_q3_p_q5
-                - K18 * s_2q2_p_q3_p_q4_m_q5 - K18 * s_2q2_p_q3_p_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_m_2q5 + K21 * s_2q2_p_2q3_m_q4_m_2q5
-                + K22 * c_2q2_p_2q3_m_q4_m_q5 - K23 * s_2q2_p_2q3_m_q4_m_q5
-                + K22 * c_2q2_p_2q3_m_q4_p_q5 - K23 * s_2q2_p_2q3_m_q4_p_q5
-                + K20 * c_2q2_p_2q3_m_q4_p_2q5 + K21 * s_2q2_p_2q3_m_q4_p_2q5
-                + K24 * c_2q2_p_2q3_m_2q5 - K25 * s_2q2_p_2q3_m_2q5
-                - K26 * c_2q2_p_2q3_m_q5 + K27 * s_2q2_p_2q3_m_q5
-                + K26 * c_2q2_p_2q3_p_q5 - K27 * s_2q2_p_2q3_p_q5
-                + K24 * c_2q2_p_2q3_p_2q5 + K25 * s_2q2_p_2q3_p_2q5
-                - K20 * c_2q2_p_2q3_p_q4_m_2q5 + K21 * s_2q2_p_2q3_p_q4_m_2q5
-                + K22 * c_2q2_p_2q3_p_q4_m_q5 - K23 * s_2q2_p_2q3_p_q4_m_q5
-                + K22 * c_2q2_p_2q3_p_q4_p_q5 - K23 * s_2q2_p_2q3_p_q4_p_q5
-                + K20 * c_2q2_p_2q3_p_q4_p_2q5 + K21 * s_2q2_p_2q3_p_q4_p_2q5);
-    let h26 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-            + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-            + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-            - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
-        + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd2
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5
-                - K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5 - K19 * s_q3_p_q4_p_q5)
-        + qd1
-            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K49 * c_q2_p_q3_m_q4
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
-                + K49 * c_q2_p_q3_p_q4 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h27 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-            + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-            + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-            - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
-        + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd2
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
-        + qd1
-            * (-K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K49 * c_q2_p_q3_m_q4 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K49 * c_q2_p_q3_p_q4
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h28 = qd6
-        * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 + K114 * s5 + K102 * c_q5_p_2q6
-            + K103 * s_q5_p_2q6)
-        + qd4
-            * (-K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6 - XY5 * c_2q5 - K113 * s_2q5
-                + K68 * c_2q5_p_2q6 + K67 * s_2q5_p_2q6)
-        + qd3
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
-        + qd2
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
-        + qd1
-            * (-K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
-                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 - K54 * c_q2_p_q3_m_2q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q5_m_2q6 + K70 * c_q2_p_q3_m_2q5
-                + K71 * s_q2_p_q3_m_2q5 - K54 * c_q2_p_q3_m_2q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q5_m_2q6 - K70 * c_q2_p_q3_p_2q5
-                + K71 * s_q2_p_q3_p_2q5 + K54 * c_q2_p_q3_p_2q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q5_p_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h29 = qd6 * (-XY6 * c_2q6 - K115 * s_2q6);
-    let h30 = qd6 * (-K116 * s6) + qd5 * (-XY6 * c_2q6 - K115 * s_2q6)
-        + qd4
-            * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 + K112 * s_q5_m_q6 + K114 * s5
-                - K112 * s_q5_p_q6 + K102 * c_q5_p_2q6 + K103 * s_q5_p_2q6)
-        + qd3
-            * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-                + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
-        + qd2
-            * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-                + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
-        + qd1
-            * (K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_m_q4_m_2q6
-                + K68 * s_q2_p_q3_m_q4_m_2q6 - K67 * c_q2_p_q3_m_q4_p_2q6
-                + K68 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
-                - K48 * c_q2_p_q3_m_q5 - K67 * c_q2_p_q3_m_q5_p_2q6
-                + K68 * s_q2_p_q3_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q5_m_2q6
-                + K68 * s_q2_p_q3_p_q5_m_2q6 + K48 * c_q2_p_q3_p_q5
-                + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q4_m_2q6
-                - K68 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4_p_2q6
-                - K68 * s_q2_p_q3_p_q4_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6);
-    let h31 = qd5
-        * (-K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K80 * c_q2_p_q3_m_q4_m_q5_m_q6 - K47 * c_q2_p_q3_m_q4_m_q5
-            - K80 * c_q2_p_q3_m_q4_m_q5_p_q6 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_m_q4_m_2q6
-            - K68 * s_q2_p_q3_m_q4_m_2q6 + K67 * c_q2_p_q3_m_q4_p_2q6
-            - K68 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K80 * c_q2_p_q3_m_q4_p_q5_m_q6
-            - K47 * c_q2_p_q3_m_q4_p_q5 + K80 * c_q2_p_q3_m_q4_p_q5_p_q6
-            - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K67 * c_q2_p_q3_m_q5_m_2q6 + K68 * s_q2_p_q3_m_q5_m_2q6
-            - K83 * c_q2_p_q3_m_q5_m_q6 + K48 * c_q2_p_q3_m_q5
-            + K83 * c_q2_p_q3_m_q5_p_q6 + K67 * c_q2_p_q3_m_q5_p_2q6
-            - K68 * s_q2_p_q3_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q5_m_2q6
-            - K68 * s_q2_p_q3_p_q5_m_2q6 - K83 * c_q2_p_q3_p_q5_m_q6
-            - K48 * c_q2_p_q3_p_q5 + K83 * c_q2_p_q3_p_q5_p_q6
-            - K67 * c_q2_p_q3_p_q5_p_2q6 + K68 * s_q2_p_q3_p_q5_p_2q6
-            - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + K80 * c_q2_p_q3_p_q4_m_q5_m_q6 - K47 * c_q2_p_q3_p_q4_m_q5
-            - K80 * c_q2_p_q3_p_q4_m_q5_p_q6 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q4_m_2q6
-            + K68 * s_q2_p_q3_p_q4_m_2q6 - K67 * c_q2_p_q3_p_q4_p_2q6
-            + K68 * s_q2_p_q3_p_q4_p_2q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K80 * c_q2_p_q3_p_q4_p_q5_m_q6
-            - K47 * c_q2_p_q3_p_q4_p_q5 + K80 * c_q2_p_q3_p_q4_p_q5_p_q6
-            - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-        + qd4
-            * (K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K80 * c_q2_p_q3_m_q4_m_q6
-                + K80 * c_q2_p_q3_m_q4_p_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q5_m_2q6 - K55 * s_q2_p_q3_m_2q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q5_p_2q6 - K55 * s_q2_p_q3_m_2q5_p_2q6
-                + K67 * c_q2_p_q3_m_2q6 + K68 * s_q2_p_q3_m_2q6
-                - K67 * c_q2_p_q3_p_2q6 + K68 * s_q2_p_q3_p_2q6
-                - K54 * c_q2_p_q3_p_2q5_m_2q6 - K55 * s_q2_p_q3_p_2q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q5_p_2q6 - K55 * s_q2_p_q3_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K80 * c_q2_p_q3_p_q4_m_q6
-                + K80 * c_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (-K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 - K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K45 * c_q2_p_q3_m_2q4_p_2q6 - K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K72 * c_q2_p_q3_m_q4_m_q5_m_q6 - K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K79 * c_q2_p_q3_m_q4_m_q5_p_q6
-                - K63 * s_q2_p_q3_m_q4_m_q5_p_q6 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 - K117 * c_q2_p_q3_m_q4_p_q6
-                + K65 * s_q2_p_q3_m_q4_p_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K72 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K63 * s_q2_p_q3_m_q4_p_q5_m_q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                + K79 * c_q2_p_q3_m_q4_p_q5_p_q6 - K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K118 * c_q2_p_q3_m_q5_m_q6 - K48 * c_q2_p_q3_m_q5
-                - K118 * c_q2_p_q3_m_q5_p_q6 - K118 * c_q2_p_q3_p_q5_m_q6
-                - K48 * c_q2_p_q3_p_q5 + K118 * c_q2_p_q3_p_q5_p_q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K79 * c_q2_p_q3_p_q4_m_q5_m_q6 + K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K72 * c_q2_p_q3_p_q4_m_q5_p_q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K117 * c_q2_p_q3_p_q4_m_q6
-                - K65 * s_q2_p_q3_p_q4_m_q6 + K109 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K79 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K72 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
-        + qd2
-            * (-K61 * c_q2_m_q4_m_q6 + K61 * c_q2_m_q4_p_q6
-                - K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K45 * c_q2_p_q3_m_2q4_p_2q6 - K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K72 * c_q2_p_q3_m_q4_m_q5_m_q6 - K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K79 * c_q2_p_q3_m_q4_m_q5_p_q6
-                - K63 * s_q2_p_q3_m_q4_m_q5_p_q6 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 - K117 * c_q2_p_q3_m_q4_p_q6
-                + K65 * s_q2_p_q3_m_q4_p_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K72 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K63 * s_q2_p_q3_m_q4_p_q5_m_q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                + K79 * c_q2_p_q3_m_q4_p_q5_p_q6 - K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K118 * c_q2_p_q3_m_q5_m_q6 - K48 * c_q2_p_q3_m_q5
-                - K118 * c_q2_p_q3_m_q5_p_q6 - K118 * c_q2_p_q3_p_q5_m_q6
-                - K48 * c_q2_p_q3_p_q5 + K118 * c_q2_p_q3_p_q5_p_q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K79 * c_q2_p_q3_p_q4_m_q5_m_q6 + K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K72 * c_q2_p_q3_p_q4_m_q5_p_q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K117 * c_q2_p_q3_p_q4_m_q6
-                - K65 * s_q2_p_q3_p_q4_m_q6 + K109 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K79 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K72 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
-        + qd1
-            * (-K55 * c_2q6 - K54 * s_2q6 + K73 * s_q5_m_q6 + K73 * s_q5_p_q6
-                + K57 * c_2q5_m_2q6 - K56 * s_2q5_m_2q6 + K57 * c_2q5_p_2q6
-                + K56 * s_2q5_p_2q6 - K86 * c_2q4_m_2q5_m_2q6
-                + K85 * s_2q4_m_2q5_m_2q6 - K86 * c_2q4_m_2q5_p_2q6
-                - K85 * s_2q4_m_2q5_p_2q6 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 - K46 * c_2q4_m_2q6 + K45 * s_2q4_m_2q6
-                - K46 * c_2q4_p_2q6 - K45 * s_2q4_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
-                - K54 * s_2q4_p_q5_p_2q6 - K86 * c_2q4_p_2q5_m_2q6
-                + K85 * s_2q4_p_2q5_m_2q6 - K86 * c_2q4_p_2q5_p_2q6
-                - K85 * s_2q4_p_2q5_p_2q6 + K78 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K78 * s_q2_p_q3_m_q4_m_q5_p_q6 + K58 * s_q2_p_q3_m_q4_m_q6
-                - K58 * s_q2_p_q3_m_q4_p_q6 + K78 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K78 * s_q2_p_q3_m_q4_p_q5_p_q6 - K58 * s_q2_p_q3_m_q5_m_q6
-                - K58 * s_q2_p_q3_m_q5_p_q6 + K58 * s_q2_p_q3_p_q5_m_q6
-                + K58 * s_q2_p_q3_p_q5_p_q6 + K78 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K78 * s_q2_p_q3_p_q4_m_q5_p_q6 - K58 * s_q2_p_q3_p_q4_m_q6
-                + K58 * s_q2_p_q3_p_q4_p_q6 + K78 * s_q2_p_q3_p_q4_p_q5_m_q6
-                + K78 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K57 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                + K56 * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                + K57 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
-                + K56 * s_2q2_p_2q3_m_2q4_m_q5_p_2q6 - K87 * c_2q2_p_2q3_m_2q4_m_2q6
-                + K88 * s_2q2_p_2q3_m_2q4_m_2q6 - K87 * c_2q2_p_2q3_m_2q4_p_2q6
-                - K88 * s_2q2_p_2q3_m_2q4_p_2q6 - K57 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                + K56 * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                + K57 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                + K56 * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                + K57 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                - K56 * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                + K57 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                + K56 * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                + K55 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
-                - K54 * s_2q2_p_2q3_m_q4_m_q5_m_2q6
-                - K55 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
-                - K54 * s_2q2_p_2q3_m_q4_m_q5_p_2q6
-                - K55 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
-                + K54 * s_2q2_p_2q3_m_q4_p_q5_m_2q6
-                + K55 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
-                + K54 * s_2q2_p_2q3_m_q4_p_q5_p_2q6
-                - K57 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                + K56 * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                - K57 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
-                - K56 * s_2q2_p_2q3_m_q4_p_2q5_p_2q6 - K87 * c_2q2_p_2q3_m_2q5_m_2q6
-                + K88 * s_2q2_p_2q3_m_2q5_m_2q6 - K87 * c_2q2_p_2q3_m_2q5_p_2q6
-                - K88 * s_2q2_p_2q3_m_2q5_p_2q6 + K46 * c_2q2_p_2q3_m_2q6
-                - K45 * s_2q2_p_2q3_m_2q6 + K46 * c_2q2_p_2q3_p_2q6
-                + K45 * s_2q2_p_2q3_p_2q6 - K87 * c_2q2_p_2q3_p_2q5_m_2q6
-                + K88 * s_2q2_p_2q3_p_2q5_m_2q6 - K87 * c_2q2_p_2q3_p_2q5_p_2q6
-                - K88 * s_2q2_p_2q3_p_2q5_p_2q6 + K57 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                - K56 * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                + K57 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                + K56 * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                - K55 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
-                + K54 * s_2q2_p_2q3_p_q4_m_q5_m_2q6
-                + K55 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
-                + K54 * s_2q2_p_2q3_p_q4_m_q5_p_2q6
-                + K55 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
-                - K54 * s_2q2_p_2q3_p_q4_p_q5_m_2q6
-                - K55 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
-                - K54 * s_2q2_p_2q3_p_q4_p_q5_p_2q6
-                - K57 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                + K56 * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                - K57 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                - K56 * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                + K57 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                - K56 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                - K57 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                - K56 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6 - K87 * c_2q2_p_2q3_p_2q4_m_2q6
-                + K88 * s_2q2_p_2q3_p_2q4_m_2q6 - K87 * c_2q2_p_2q3_p_2q4_p_2q6
-                - K88 * s_2q2_p_2q3_p_2q4_p_2q6 + K57 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                - K56 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                - K57 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
-                - K56 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
-    let h32 = qd5
-        * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K83 * s_q4_m_q5_m_q6
-            + K48 * s_q4_m_q5 + K83 * s_q4_m_q5_p_q6 + K68 * c_q4_m_q5_p_2q6
-            + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6 - K103 * s_q4_m_2q6
-            + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 + K83 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
-            - K83 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
-            + K67 * s_q4_p_q5_p_2q6)
-        + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6
-                + K55 * c_q4_m_2q5_p_2q6 + K54 * s_q4_m_2q5_p_2q6
-                - K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 - K83 * s_q4_m_q6
-                - K83 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K55 * c_q4_p_2q5_p_2q6 - K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
-                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
-                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
-                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
-                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
-                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
-                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
-                + K56 * s_2q4_p_2q5_p_2q6)
-        + qd2
-            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
-                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
-                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
-                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
-                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
-                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
-                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
-                + K56 * s_2q4_p_2q5_p_2q6 + K61 * s_q3_m_q4_m_q6
-                - K61 * s_q3_m_q4_p_q6 - K61 * s_q3_m_q5_m_q6
-                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6
-                + K61 * s_q3_p_q5_p_q6 - K61 * s_q3_p_q4_m_q6
-                + K61 * s_q3_p_q4_p_q6)
-        + qd1
-            * (-K61 * c_q2_m_q4_m_q6 + K61 * c_q2_m_q4_p_q6
-                - K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K45 * c_q2_p_q3_m_2q4_p_2q6 - K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
-    let h33 = qd5
-        * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K83 * s_q4_m_q5_m_q6
-            + K48 * s_q4_m_q5 + K83 * s_q4_m_q5_p_q6 + K68 * c_q4_m_q5_p_2q6
-            + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6 - K103 * s_q4_m_2q6
-            + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 + K83 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
-            - K83 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
-            + K67 * s_q4_p_q5_p_2q6)
-        + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6
-                + K55 * c_q4_m_2q5_p_2q6 + K54 * s_q4_m_2q5_p_2q6
-                - K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 - K83 * s_q4_m_q6
-                - K83 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K55 * c_q4_p_2q5_p_2q6 - K54 * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
-                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
-                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
-                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
-                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
-                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
-                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
-                + K56 * s_2q4_p_2q5_p_2q6)
-        + qd2
-            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
-                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
-                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
-                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
-                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
-                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
-                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
-                + K56 * s_2q4_p_2q5_p_2q6)
-        + qd1
-            * (-K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 - K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K45 * c_q2_p_q3_m_2q4_p_2q6 - K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
-    let h34 = qd5
-        * (K102 * c_q5_m_2q6 - K103 * s_q5_m_2q6 - K112 * s_q5_m_q6 - K114 * s5
-            + K112 * s_q5_p_q6 - K102 * c_q5_p_2q6 - K103 * s_q5_p_2q6)
-        + qd4
-            * (-K102 * c_2q6 - K103 * s_2q6 + K68 * c_2q5_m_2q6 - K67 * s_2q5_m_2q6
-                - K83 * s_2q5_m_q6 - K83 * s_2q5_p_q6 + K68 * c_2q5_p_2q6
-                + K67 * s_2q5_p_2q6)
-        + qd3
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6
-                + K55 * c_q4_m_2q5_p_2q6 + K54 * s_q4_m_2q5_p_2q6
-                - K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 - K83 * s_q4_m_q6
-                - K83 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K55 * c_q4_p_2q5_p_2q6 - K54 * s_q4_p_2q5_p_2q6)
-        + qd2
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6
-                + K55 * c_q4_m_2q5_p_2q6 + K54 * s_q4_m_2q5_p_2q6
-                - K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 - K83 * s_q4_m_q6
-                - K83 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K55 * c_q4_p_2q5_p_2q6 - K54 * s_q4_p_2q5_p_2q6)
-        + qd1
-            * (K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q5_m_2q6 - K55 * s_q2_p_q3_m_2q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q5_p_2q6 - K55 * s_q2_p_q3_m_2q5_p_2q6
-                + K67 * c_q2_p_q3_m_2q6 + K68 * s_q2_p_q3_m_2q6
-                - K67 * c_q2_p_q3_p_2q6 + K68 * s_q2_p_q3_p_2q6
-                - K54 * c_q2_p_q3_p_2q5_m_2q6 - K55 * s_q2_p_q3_p_2q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q5_p_2q6 - K55 * s_q2_p_q3_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h35 = qd5 * (XY6 * c_2q6 + K115 * s_2q6)
-        + qd4
-            * (K102 * c_q5_m_2q6 - K103 * s_q5_m_2q6 - K112 * s_q5_m_q6 - K114 * s5
-                + K112 * s_q5_p_q6 - K102 * c_q5_p_2q6 - K103 * s_q5_p_2q6)
-        + qd3
-            * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6
-                - K103 * s_q4_m_2q6 + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6)
-        + qd2
-            * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6
-                - K103 * s_q4_m_2q6 + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6)
-        + qd1
-            * (-K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_m_q4_m_2q6
-                - K68 * s_q2_p_q3_m_q4_m_2q6 + K67 * c_q2_p_q3_m_q4_p_2q6
-                - K68 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K67 * c_q2_p_q3_m_q5_m_2q6 + K68 * s_q2_p_q3_m_q5_m_2q6
-                + K48 * c_q2_p_q3_m_q5 + K67 * c_q2_p_q3_m_q5_p_2q6
-                - K68 * s_q2_p_q3_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q5_m_2q6
-                - K68 * s_q2_p_q3_p_q5_m_2q6 - K48 * c_q2_p_q3_p_q5
-                - K67 * c_q2_p_q3_p_q5_p_2q6 + K68 * s_q2_p_q3_p_q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q4_m_2q6
-                + K68 * s_q2_p_q3_p_q4_m_2q6 - K67 * c_q2_p_q3_p_q4_p_2q6
-                + K68 * s_q2_p_q3_p_q4_p_2q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6);
-    [
-        [h1, h2, h3, h4, h5, h6],
-        [h7, h8, h9, h10, h11, h12],
-        [h13, h14, h15, h16, h17, h18],
-        [h19, h20, h21, h22, h23, h24],
-        [h25, h26, h27, h28, h29, h30],
-        [h31, h32, h33, h34, h35, 0.0],
-    ]
-}
 /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
 #[inline]
 pub fn forward_dynamics(
@@ -5385,7 +1435,7 @@ pub fn forward_dynamics(
     let r5 = tau[4] - h[4];
     let r6 = tau[5] - h[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -5395,7 +1445,7 @@ pub fn forward_dynamics(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -5408,7 +1458,7 @@ pub fn forward_dynamics(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -5419,7 +1469,7 @@ pub fn forward_dynamics(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -5428,7 +1478,7 @@ pub fn forward_dynamics(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -5436,7 +1486,7 @@ pub fn forward_dynamics(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -5477,7 +1527,7 @@ pub fn forward_dynamics_with_bound(
     let r5 = tau[4] - h[4];
     let r6 = tau[5] - h[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -5487,7 +1537,7 @@ pub fn forward_dynamics_with_bound(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -5500,7 +1550,7 @@ pub fn forward_dynamics_with_bound(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -5511,7 +1561,7 @@ pub fn forward_dynamics_with_bound(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -5520,7 +1570,7 @@ pub fn forward_dynamics_with_bound(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -5528,7 +1578,7 @@ pub fn forward_dynamics_with_bound(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -5927,12 +1977,12 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j5_4 = kernel::mul_add(-s3, j5_4_3, j5_4_7);
     let j5_6_1 = j5_4 * c5;
     let j5_6 = kernel::mul_add(s5, j5_4_6, -j5_6_1);
-    let p2_y = s1 * URDF_LENGTH_5E_1;
-    let p3_y = kernel::mul_add(URDF_LENGTH_1_3E0, j5_4_1, p2_y);
-    let p4_y_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, j5_4_4, p3_y);
-    let p4_y = kernel::mul_add(URDF_LENGTH_1_025E0, j5_4, p4_y_1);
-    let j1_1_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, j5_6, p4_y);
-    let j1_1 = kernel::mul_add(j5_6, URDF_LENGTH_4_35E_1, -j1_1_1);
+    let p2_y = s1 * JOINT_2_X;
+    let p3_y = kernel::mul_add(JOINT_3_X, j5_4_1, p2_y);
+    let p4_y_1 = kernel::mul_add(JOINT_4_X, j5_4_4, p3_y);
+    let p4_y = kernel::mul_add(JOINT_4_Y, j5_4, p4_y_1);
+    let j1_1_1 = kernel::mul_add(-JOINT_6_Y, j5_6, p4_y);
+    let j1_1 = kernel::mul_add(j5_6, JOINT_T_Z, -j1_1_1);
     let j6_4_1 = p4_y + j1_1;
     let j6_4_2 = s2 * c3;
     let j6_4 = kernel::mul_add(c2, s3, j6_4_2);
@@ -5941,11 +1991,11 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j6_6_3 = c4 * j6_6_2;
     let j6_6_4 = c5 * j6_4;
     let j6_6 = kernel::mul_add(s5, j6_6_3, -j6_6_4);
-    let p3_z = URDF_LENGTH_1_3E0 * s2;
-    let p4_z_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, j6_6_2, p3_z);
-    let p4_z = kernel::mul_add(URDF_LENGTH_1_025E0, j6_4, p4_z_1);
-    let j1_4_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, j6_6, p4_z);
-    let j1_4_2 = kernel::mul_add(URDF_LENGTH_4_35E_1, j6_6, -j1_4_1);
+    let p3_z = JOINT_3_X * s2;
+    let p4_z_1 = kernel::mul_add(JOINT_4_X, j6_6_2, p3_z);
+    let p4_z = kernel::mul_add(JOINT_4_Y, j6_4, p4_z_1);
+    let j1_4_1 = kernel::mul_add(-JOINT_6_Y, j6_6, p4_z);
+    let j1_4_2 = kernel::mul_add(JOINT_T_Z, j6_6, -j1_4_1);
     let j1_4_3 = p4_z + j1_4_2;
     let j1_4_4 = j5_4 * j1_4_3;
     let j1_4 = kernel::mul_add(-j6_4, j6_4_1, j1_4_4);
@@ -5964,12 +2014,12 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j4_4 = kernel::mul_add(-s3, j4_4_3, j4_4_7);
     let j4_6_1 = c5 * j4_4;
     let j4_6 = kernel::mul_add(s5, j4_4_6, -j4_6_1);
-    let p2_x = c1 * URDF_LENGTH_5E_1;
-    let p3_x = kernel::mul_add(URDF_LENGTH_1_3E0, j4_4_1, p2_x);
-    let p4_x_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, j4_4_4, p3_x);
-    let p4_x = kernel::mul_add(URDF_LENGTH_1_025E0, j4_4, p4_x_1);
-    let j2_1_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, j4_6, p4_x);
-    let j2_1 = kernel::mul_add(URDF_LENGTH_4_35E_1, j4_6, -j2_1_1);
+    let p2_x = c1 * JOINT_2_X;
+    let p3_x = kernel::mul_add(JOINT_3_X, j4_4_1, p2_x);
+    let p4_x_1 = kernel::mul_add(JOINT_4_X, j4_4_4, p3_x);
+    let p4_x = kernel::mul_add(JOINT_4_Y, j4_4, p4_x_1);
+    let j2_1_1 = kernel::mul_add(-JOINT_6_Y, j4_6, p4_x);
+    let j2_1 = kernel::mul_add(JOINT_T_Z, j4_6, -j2_1_1);
     let j2_4_1 = p4_x + j2_1;
     let j2_4_2 = j1_4_3 * j4_4;
     let j2_4 = kernel::mul_add(j6_4, j2_4_1, -j2_4_2);
@@ -5977,9 +2027,9 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j4_5 = kernel::mul_add(s4, j4_4_4, -j4_5_1);
     let j2_5_1 = j1_4_3 * j4_5;
     let j2_5 = kernel::mul_add(j6_5, j2_4_1, -j2_5_1);
-    let j3_2_1 = kernel::mul_add(s1, URDF_LENGTH_5E_1, j1_1);
+    let j3_2_1 = kernel::mul_add(s1, JOINT_2_X, j1_1);
     let j3_2_2 = s1 * j3_2_1;
-    let j3_2_3 = kernel::mul_add(c1, URDF_LENGTH_5E_1, j2_1);
+    let j3_2_3 = kernel::mul_add(c1, JOINT_2_X, j2_1);
     let j3_2 = kernel::mul_add(c1, j3_2_3, j3_2_2);
     let j3_3_1 = p3_y + j1_1;
     let j3_3_2 = s1 * j3_3_1;
@@ -5989,7 +2039,7 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j3_4 = kernel::mul_add(-j5_4, j2_4_1, j3_4_1);
     let j3_5_1 = j6_4_1 * j4_5;
     let j3_5 = kernel::mul_add(-j5_5, j2_4_1, j3_5_1);
-    let j1_3_1 = kernel::mul_add(URDF_LENGTH_1_3E0, s2, j1_4_2);
+    let j1_3_1 = kernel::mul_add(JOINT_3_X, s2, j1_4_2);
     let j1_3 = c1 * j1_3_1;
     let j2_3 = s1 * j1_3_1;
     let j1_2 = c1 * j1_4_2;
@@ -6025,12 +2075,12 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let z4_y = kernel::mul_add(-s3, z4_y_3, z4_y_7);
     let z6_y_1 = c5 * z4_y;
     let z6_y = kernel::mul_add(s5, z4_y_6, -z6_y_1);
-    let p2_y = s1 * URDF_LENGTH_5E_1;
-    let p3_y = kernel::mul_add(URDF_LENGTH_1_3E0, z4_y_1, p2_y);
-    let p4_y_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, z4_y_4, p3_y);
-    let p4_y = kernel::mul_add(URDF_LENGTH_1_025E0, z4_y, p4_y_1);
-    let z4_x_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, z6_y, p4_y);
-    let z4_x_2 = kernel::mul_add(z6_y, URDF_LENGTH_4_35E_1, -z4_x_1);
+    let p2_y = s1 * JOINT_2_X;
+    let p3_y = kernel::mul_add(JOINT_3_X, z4_y_1, p2_y);
+    let p4_y_1 = kernel::mul_add(JOINT_4_X, z4_y_4, p3_y);
+    let p4_y = kernel::mul_add(JOINT_4_Y, z4_y, p4_y_1);
+    let z4_x_1 = kernel::mul_add(-JOINT_6_Y, z6_y, p4_y);
+    let z4_x_2 = kernel::mul_add(z6_y, JOINT_T_Z, -z4_x_1);
     let z4_x_3 = p4_y + z4_x_2;
     let z4_x_4 = c1 * c2;
     let z4_x_5 = c3 * z4_x_4;
@@ -6043,12 +2093,12 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let z6_x_5 = kernel::mul_add(c4, z6_x_3, z6_x_4);
     let z6_x_6 = c5 * z4_x;
     let z6_x = kernel::mul_add(s5, z6_x_5, -z6_x_6);
-    let p2_x = c1 * URDF_LENGTH_5E_1;
-    let p3_x = kernel::mul_add(z4_x_4, URDF_LENGTH_1_3E0, p2_x);
-    let p4_x_1 = kernel::mul_add(z6_x_3, URDF_LENGTH_5_5E_2, p3_x);
-    let p4_x = kernel::mul_add(z4_x, URDF_LENGTH_1_025E0, p4_x_1);
-    let z4_z_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, z6_x, p4_x);
-    let z4_z_2 = kernel::mul_add(URDF_LENGTH_4_35E_1, z6_x, -z4_z_1);
+    let p2_x = c1 * JOINT_2_X;
+    let p3_x = kernel::mul_add(z4_x_4, JOINT_3_X, p2_x);
+    let p4_x_1 = kernel::mul_add(z6_x_3, JOINT_4_X, p3_x);
+    let p4_x = kernel::mul_add(z4_x, JOINT_4_Y, p4_x_1);
+    let z4_z_1 = kernel::mul_add(-JOINT_6_Y, z6_x, p4_x);
+    let z4_z_2 = kernel::mul_add(JOINT_T_Z, z6_x, -z4_z_1);
     let z4_z_3 = p4_x + z4_z_2;
     let z4_z_4 = kernel::mul_add(-z4_y, z4_z_3, z6_x_1);
     let z4_z_5 = s3 * s2;
@@ -6064,11 +2114,11 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j6_1_1 = j4_1 * z4_z_4;
     let j6_1_2 = c5 * z4_z;
     let j6_1 = kernel::mul_add(s5, z4_z_7, -j6_1_2);
-    let p3_z = s2 * URDF_LENGTH_1_3E0;
-    let p4_z_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, z4_z_6, p3_z);
-    let p4_z = kernel::mul_add(URDF_LENGTH_1_025E0, z4_z, p4_z_1);
-    let z5_x_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, j6_1, p4_z);
-    let z5_x_2 = kernel::mul_add(URDF_LENGTH_4_35E_1, j6_1, -z5_x_1);
+    let p3_z = s2 * JOINT_3_X;
+    let p4_z_1 = kernel::mul_add(JOINT_4_X, z4_z_6, p3_z);
+    let p4_z = kernel::mul_add(JOINT_4_Y, z4_z, p4_z_1);
+    let z5_x_1 = kernel::mul_add(-JOINT_6_Y, j6_1, p4_z);
+    let z5_x_2 = kernel::mul_add(JOINT_T_Z, j6_1, -z5_x_1);
     let z5_x_3 = p4_z + z5_x_2;
     let z5_x_4 = z4_y * z5_x_3;
     let z5_x_5 = kernel::mul_add(-z4_z, z4_x_3, z5_x_4);
@@ -6109,9 +2159,9 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j2_5_1 = j1_5_2 * j5_1;
     let j2_5_2 = kernel::mul_add(j1_5_5, j2_4_3, j2_5_1);
     let j2_5 = kernel::mul_add(j1_5_8, j2_4_6, j2_5_2);
-    let j1_2_1 = kernel::mul_add(s1, URDF_LENGTH_5E_1, z4_x_2);
+    let j1_2_1 = kernel::mul_add(s1, JOINT_2_X, z4_x_2);
     let j1_2_2 = s1 * j1_2_1;
-    let j1_2_3 = kernel::mul_add(c1, URDF_LENGTH_5E_1, z4_z_2);
+    let j1_2_3 = kernel::mul_add(c1, JOINT_2_X, z4_z_2);
     let j1_2_4 = kernel::mul_add(c1, j1_2_3, j1_2_2);
     let j1_2_5 = c1 * z5_x_2;
     let j1_2_6 = z5_y_2 * j1_2_5;
@@ -6122,7 +2172,7 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j1_3_2 = s1 * j1_3_1;
     let j1_3_3 = p3_x + z4_z_2;
     let j1_3_4 = kernel::mul_add(c1, j1_3_3, j1_3_2);
-    let j1_3_5 = kernel::mul_add(s2, URDF_LENGTH_1_3E0, z5_x_2);
+    let j1_3_5 = kernel::mul_add(s2, JOINT_3_X, z5_x_2);
     let j1_3_6 = c1 * j1_3_5;
     let j1_3_7 = z5_y_2 * j1_3_6;
     let j1_3_8 = s1 * j1_3_5;
@@ -6329,7 +2379,7 @@ fn wrench_map(
     min_pivot: f64,
 ) -> Option<[[f64; 6]; 6]> {
     let d1 = a[0][0] + shift;
-    if !(d1 > min_pivot) {
+    if d1.is_nan() || d1 <= min_pivot {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -6339,7 +2389,7 @@ fn wrench_map(
     let l5_1 = a[4][0] * inv_d1;
     let l6_1 = a[5][0] * inv_d1;
     let d2 = a[1][1] + shift - a[1][0] * l2_1;
-    if !(d2 > min_pivot) {
+    if d2.is_nan() || d2 <= min_pivot {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -6352,7 +2402,7 @@ fn wrench_map(
     let u6_2 = a[5][1] - a[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = a[2][2] + shift - a[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > min_pivot) {
+    if d3.is_nan() || d3 <= min_pivot {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -6363,7 +2413,7 @@ fn wrench_map(
     let u6_3 = a[5][2] - a[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = a[3][3] + shift - a[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > min_pivot) {
+    if d4.is_nan() || d4 <= min_pivot {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -6372,7 +2422,7 @@ fn wrench_map(
     let u6_4 = a[5][3] - a[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = a[4][4] + shift - a[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > min_pivot) {
+    if d5.is_nan() || d5 <= min_pivot {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -6380,7 +2430,7 @@ fn wrench_map(
     let l6_5 = u6_5 * inv_d5;
     let d6 = a[5][5] + shift - a[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > min_pivot) {
+    if d6.is_nan() || d6 <= min_pivot {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -6713,47 +2763,47 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let vd2_z_1 = w3_x * w3_z;
     let vd2_z_2 = vd2_z_1 + wd3_y;
     let vd2_z_3 = w2_5_1 + wd2_y;
-    let vd2_z = qdd1 * URDF_LENGTH_5E_1;
-    let vd3_z = kernel::mul_add(-vd2_z_3, URDF_LENGTH_1_3E0, vd2_z);
-    let w3_y_1 = kernel::mul_add(-vd2_z_2, URDF_LENGTH_5_5E_2, vd3_z);
+    let vd2_z = qdd1 * JOINT_2_X;
+    let vd3_z = kernel::mul_add(-vd2_z_3, JOINT_3_X, vd2_z);
+    let w3_y_1 = kernel::mul_add(-vd2_z_2, JOINT_4_X, vd3_z);
     let w3_y_2 = wd2_x * s3;
     let w3_y_3 = kernel::mul_add(wd2_y, c3, w3_y_2);
     let w3_y_4 = w2_x * c3;
     let w3_y = kernel::mul_add(w2_y, s3, w3_y_4);
     let wd3_x = kernel::mul_add(qd3, w3_y, w3_y_3);
     let w2_8_1 = kernel::mul_add(w3_y, w3_z, wd3_x);
-    let w2_8_2 = kernel::mul_add(w2_8_1, URDF_LENGTH_1_025E0, -w3_y_1);
+    let w2_8_2 = kernel::mul_add(w2_8_1, JOINT_4_Y, -w3_y_1);
     let w2_8_3 = qd2 * qd2;
     let w2_8_4 = kernel::mul_add(w2_y, w2_y, w2_8_3);
     let w2_8_5 = qd1 * qd1;
-    let w2_8_6 = URDF_LENGTH_5E_1 * w2_8_5;
+    let w2_8_6 = JOINT_2_X * w2_8_5;
     let w2_8_7 = c2 * w2_8_6;
     let w2_8 = kernel::mul_add(-s2, GRAVITY_Z, w2_8_7);
-    let w2_2_1 = kernel::mul_add(URDF_LENGTH_1_3E0, w2_8_4, w2_8);
+    let w2_2_1 = kernel::mul_add(JOINT_3_X, w2_8_4, w2_8);
     let w2_2_2 = s3 * w2_2_1;
     let w2_2 = w2_y * w2_x;
     let w2_7_1 = qdd2 + w2_2;
     let w2_7_2 = s2 * w2_8_6;
     let w2_7 = kernel::mul_add(c2, GRAVITY_Z, w2_7_2);
-    let w3_15_1 = kernel::mul_add(w2_7_1, URDF_LENGTH_1_3E0, w2_7);
+    let w3_15_1 = kernel::mul_add(w2_7_1, JOINT_3_X, w2_7);
     let w3_15 = kernel::mul_add(c3, w3_15_1, w2_2_2);
     let w3_9_1 = w3_z * w3_z;
     let w3_9_2 = kernel::mul_add(w3_y, w3_y, w3_9_1);
-    let w3_9_3 = URDF_LENGTH_5_5E_2 * w3_9_2;
+    let w3_9_3 = JOINT_4_X * w3_9_2;
     let w3_9 = w3_y * w3_x;
     let w3_13 = qdd2 + qdd3;
     let w4_22_1 = w3_13 - w3_9;
-    let w4_22_2 = kernel::mul_add(w4_22_1, URDF_LENGTH_1_025E0, w3_9_3);
+    let w4_22_2 = kernel::mul_add(w4_22_1, JOINT_4_Y, w3_9_3);
     let w4_22_3 = w3_15 + w4_22_2;
     let w4_22_4 = c4 * w4_22_3;
     let w4_22 = kernel::mul_add(-s4, w2_8_2, w4_22_4);
     let w3_14_1 = c3 * w2_2_1;
     let w3_14 = kernel::mul_add(-s3, w3_15_1, w3_14_1);
     let vd4_z_1 = w3_13 + w3_9;
-    let vd4_z_2 = vd4_z_1 * URDF_LENGTH_5_5E_2;
+    let vd4_z_2 = vd4_z_1 * JOINT_4_X;
     let vd4_z_3 = w3_x * w3_x;
     let vd4_z_4 = kernel::mul_add(w3_x, w3_x, w3_9_1);
-    let vd4_z_5 = kernel::mul_add(-URDF_LENGTH_1_025E0, vd4_z_4, vd4_z_2);
+    let vd4_z_5 = kernel::mul_add(-JOINT_4_Y, vd4_z_4, vd4_z_2);
     let vd4_z = w3_14 - vd4_z_5;
     let w5_29_1 = vd4_z * s5;
     let w5_29 = kernel::mul_add(w4_22, c5, w5_29_1);
@@ -6770,7 +2820,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w5_y = kernel::mul_add(w4_x, s5, -w5_y_1);
     let w5_23 = w5_x * w5_y;
     let w4_y_1 = w5_23 - w5_27;
-    let w4_y_2 = kernel::mul_add(w4_y_1, URDF_LENGTH_2_35E_1, w5_29);
+    let w4_y_2 = kernel::mul_add(w4_y_1, JOINT_6_Y, w5_29);
     let w4_y_3 = w3_z * c4;
     let w4_y = kernel::mul_add(w3_x, s4, -w4_y_3);
     let wd4_x_1 = w3_13 * s4;
@@ -6785,7 +2835,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w4_21_2 = wd5_x + w4_21_1;
     let w4_21_3 = s4 * w4_22_3;
     let w4_21 = kernel::mul_add(c4, w2_8_2, w4_21_3);
-    let w6_35_1 = kernel::mul_add(w4_21_2, URDF_LENGTH_2_35E_1, w4_21);
+    let w6_35_1 = kernel::mul_add(w4_21_2, JOINT_6_Y, w4_21);
     let w6_35_2 = s6 * w6_35_1;
     let w6_35 = kernel::mul_add(c6, w4_y_2, -w6_35_2);
     let w5_28_1 = s4 * s5;
@@ -6793,7 +2843,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w5_28 = kernel::mul_add(w4_22, s5, -w5_28_2);
     let vd6_z_1 = w5_z * w5_z;
     let vd6_z_2 = kernel::mul_add(w5_x, w5_x, vd6_z_1);
-    let vd6_z = kernel::mul_add(-vd6_z_2, URDF_LENGTH_2_35E_1, w5_28);
+    let vd6_z = kernel::mul_add(-vd6_z_2, JOINT_6_Y, w5_28);
     let w6_x_1 = s4 * c5;
     let w6_x_2 = c4 * s6;
     let w6_x_3 = kernel::mul_add(c6, w6_x_1, w6_x_2);
@@ -6807,11 +2857,11 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w6_z = w5_y + qd6;
     let wd5_y_1 = w6_x * w6_z;
     let wd5_y_2 = wd5_y_1 - wd6_y;
-    let wd5_y_3 = c3 * URDF_LENGTH_1_3E0;
-    let wd5_y_4 = URDF_LENGTH_1_025E0 + wd5_y_3;
+    let wd5_y_3 = c3 * JOINT_3_X;
+    let wd5_y_4 = JOINT_4_Y + wd5_y_3;
     let wd5_y_5 = c4 * wd5_y_4;
-    let wd5_y_6 = s3 * URDF_LENGTH_1_3E0;
-    let wd5_y_7 = URDF_LENGTH_5_5E_2 + wd5_y_6;
+    let wd5_y_6 = s3 * JOINT_3_X;
+    let wd5_y_7 = JOINT_4_X + wd5_y_6;
     let wd5_y_8 = c5 * wd5_y_7;
     let wd5_y_9 = kernel::mul_add(s5, wd5_y_5, wd5_y_8);
     let wd5_y_10 = w4_20 * c5;
@@ -6824,9 +2874,9 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w2_35_1 = w6_30 + w6_34;
     let w2_35_2 = s5 * wd5_y_7;
     let w2_35_3 = kernel::mul_add(c5, wd5_y_5, -w2_35_2);
-    let w2_35_4 = kernel::mul_add(c4, URDF_LENGTH_2_35E_1, w2_35_3);
+    let w2_35_4 = kernel::mul_add(c4, JOINT_6_Y, w2_35_3);
     let w2_35_5 = s4 * wd5_y_4;
-    let w2_35_6 = kernel::mul_add(URDF_LENGTH_2_35E_1, w6_x_1, w2_35_5);
+    let w2_35_6 = kernel::mul_add(JOINT_6_Y, w6_x_1, w2_35_5);
     let w2_35_7 = s6 * w2_35_6;
     let w2_35_8 = kernel::mul_add(c6, w2_35_4, -w2_35_7);
     let w2_35_9 = w6_y * w6_y;
@@ -6855,14 +2905,14 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w2_36_6 = kernel::mul_add(w2_36_3, w2_35_13, -w2_36_5);
     let w2_36_7 = kernel::mul_add(w2_36_2, wd5_y_9, w2_36_6);
     let w2_36 = wd6_x_4 + w2_36_7;
-    let w3_35_1 = c4 * URDF_LENGTH_1_025E0;
-    let w3_35_2 = URDF_LENGTH_5_5E_2 * c5;
+    let w3_35_1 = c4 * JOINT_4_Y;
+    let w3_35_2 = JOINT_4_X * c5;
     let w3_35_3 = kernel::mul_add(s5, w3_35_1, w3_35_2);
-    let w3_35_4 = URDF_LENGTH_5_5E_2 * s5;
+    let w3_35_4 = JOINT_4_X * s5;
     let w3_35_5 = kernel::mul_add(c5, w3_35_1, -w3_35_4);
-    let w3_35_6 = kernel::mul_add(c4, URDF_LENGTH_2_35E_1, w3_35_5);
-    let w3_35_7 = s4 * URDF_LENGTH_1_025E0;
-    let w3_35_8 = kernel::mul_add(URDF_LENGTH_2_35E_1, w6_x_1, w3_35_7);
+    let w3_35_6 = kernel::mul_add(c4, JOINT_6_Y, w3_35_5);
+    let w3_35_7 = s4 * JOINT_4_Y;
+    let w3_35_8 = kernel::mul_add(JOINT_6_Y, w6_x_1, w3_35_7);
     let w3_35_9 = s6 * w3_35_8;
     let w3_35_10 = kernel::mul_add(c6, w3_35_6, -w3_35_9);
     let w3_35_11 = c6 * w3_35_8;
@@ -6887,15 +2937,15 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_35_10 = w1_35_2 * s4;
     let w1_35_11 = w1_35_10 * s6;
     let w1_35_12 = kernel::mul_add(w1_35_9, c6, -w1_35_11);
-    let w1_35_13 = kernel::mul_add(c2, URDF_LENGTH_1_3E0, URDF_LENGTH_5E_1);
-    let w1_35_14 = kernel::mul_add(-w1_35_2, URDF_LENGTH_1_025E0, w1_35_13);
-    let w1_35_15 = kernel::mul_add(w1_35_5, URDF_LENGTH_5_5E_2, w1_35_14);
+    let w1_35_13 = kernel::mul_add(c2, JOINT_3_X, JOINT_2_X);
+    let w1_35_14 = kernel::mul_add(-w1_35_2, JOINT_4_Y, w1_35_13);
+    let w1_35_15 = kernel::mul_add(w1_35_5, JOINT_4_X, w1_35_14);
     let w1_35_16 = s4 * w1_35_15;
     let w1_35_17 = w1_35_16 * s5;
     let w1_35_18 = w1_35_16 * c5;
-    let w1_35_19 = kernel::mul_add(-w1_35_10, URDF_LENGTH_2_35E_1, w1_35_18);
+    let w1_35_19 = kernel::mul_add(-w1_35_10, JOINT_6_Y, w1_35_18);
     let w1_35_20 = c4 * w1_35_15;
-    let w1_35_21 = kernel::mul_add(-w1_35_9, URDF_LENGTH_2_35E_1, w1_35_20);
+    let w1_35_21 = kernel::mul_add(-w1_35_9, JOINT_6_Y, w1_35_20);
     let w1_35_22 = s6 * w1_35_21;
     let w1_35_23 = kernel::mul_add(c6, w1_35_19, w1_35_22);
     let w1_35_24 = c6 * w1_35_21;
@@ -6913,7 +2963,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_36_6 = kernel::mul_add(w1_36_2, vd6_z, w1_36_5);
     let w1_36 = kernel::mul_add(w1_35_7, w6_36, -w1_36_6);
     let w4_35_1 = s5 * c6;
-    let w4_35_2 = s5 * URDF_LENGTH_2_35E_1;
+    let w4_35_2 = s5 * JOINT_6_Y;
     let w4_35_3 = s6 * w4_35_2;
     let w4_35_4 = c6 * w4_35_2;
     let w4_35_5 = w2_35_11 * w4_35_4;
@@ -6950,8 +3000,8 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w3_29_2 = kernel::mul_add(w4_y_1, w3_35_5, -w3_29_1);
     let w3_29_3 = kernel::mul_add(w4_21_2, w3_35_7, w3_29_2);
     let w3_29 = w2_29_2 + w3_29_3;
-    let w5_35_1 = c6 * URDF_LENGTH_2_35E_1;
-    let w5_35_2 = s6 * URDF_LENGTH_2_35E_1;
+    let w5_35_1 = c6 * JOINT_6_Y;
+    let w5_35_2 = s6 * JOINT_6_Y;
     let w5_35_3 = w2_35_11 * w5_35_2;
     let w5_35_4 = kernel::mul_add(-w2_35_1, w5_35_1, w5_35_3);
     let w5_35 = kernel::mul_add(s6, vd6_z, w5_35_4);
@@ -7101,11 +3151,11 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w3_27 = kernel::mul_add(w2_28_3, w5_28_1, w3_27_2);
     let w3_21_1 = w1_21_4 * w3_35_1;
     let w3_21_2 = kernel::mul_add(-w1_21_1, w3_35_7, w3_21_1);
-    let w3_21_3 = kernel::mul_add(w4_17_2, URDF_LENGTH_5_5E_2, w3_21_2);
+    let w3_21_3 = kernel::mul_add(w4_17_2, JOINT_4_X, w3_21_2);
     let w3_21 = kernel::mul_add(c4, vd4_z, -w3_21_3);
     let w3_22_1 = w1_22_2 * w3_35_7;
     let w3_22_2 = kernel::mul_add(w1_22_1, w3_35_1, -w3_22_1);
-    let w3_22_3 = kernel::mul_add(w1_17_4, URDF_LENGTH_5_5E_2, -w3_22_2);
+    let w3_22_3 = kernel::mul_add(w1_17_4, JOINT_4_X, -w3_22_2);
     let w3_22 = kernel::mul_add(s4, vd4_z, -w3_22_3);
     let w4_25_1 = c5 * w1_25_1;
     let w4_25 = kernel::mul_add(s5, w2_28_5, w4_25_1);
@@ -7163,9 +3213,9 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_3_2 = kernel::mul_add(qd2, w2_y, wd2_x);
     let w1_3 = kernel::mul_add(-c2, w1_3_2, w1_3_1);
     let w1_7_1 = c2 * vd2_z;
-    let w1_7 = kernel::mul_add(-vd2_z_3, URDF_LENGTH_5E_1, w1_7_1);
+    let w1_7 = kernel::mul_add(-vd2_z_3, JOINT_2_X, w1_7_1);
     let w1_8_1 = s2 * vd2_z;
-    let w1_8 = kernel::mul_add(w1_3_2, URDF_LENGTH_5E_1, w1_8_1);
+    let w1_8 = kernel::mul_add(w1_3_2, JOINT_2_X, w1_8_1);
     let w1_2_1 = c2 * w2_5_1;
     let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
     let w1_4_1 = s2 * w2_7_1;
@@ -7565,46 +3615,46 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let vd2_z_1 = w3_x * w3_z;
     let vd2_z_2 = vd2_z_1 + wd3_y;
     let vd2_z_3 = wd2_y_1 + wd2_y;
-    let vd2_z = qdd1 * URDF_LENGTH_5E_1;
-    let vd3_z = kernel::mul_add(-vd2_z_3, URDF_LENGTH_1_3E0, vd2_z);
-    let w3_y_1 = kernel::mul_add(-vd2_z_2, URDF_LENGTH_5_5E_2, vd3_z);
+    let vd2_z = qdd1 * JOINT_2_X;
+    let vd3_z = kernel::mul_add(-vd2_z_3, JOINT_3_X, vd2_z);
+    let w3_y_1 = kernel::mul_add(-vd2_z_2, JOINT_4_X, vd3_z);
     let w3_y_2 = wd2_x * s3;
     let w3_y_3 = kernel::mul_add(wd2_y, c3, w3_y_2);
     let w3_y_4 = w2_x * c3;
     let w3_y = kernel::mul_add(w2_y, s3, w3_y_4);
     let wd3_x = kernel::mul_add(qd3, w3_y, w3_y_3);
     let w2_2_1 = kernel::mul_add(w3_y, w3_z, wd3_x);
-    let w2_2_2 = kernel::mul_add(w2_2_1, URDF_LENGTH_1_025E0, -w3_y_1);
+    let w2_2_2 = kernel::mul_add(w2_2_1, JOINT_4_Y, -w3_y_1);
     let w2_2_3 = qd2 * qd2;
     let w2_2_4 = kernel::mul_add(w2_y, w2_y, w2_2_3);
     let w2_2_5 = qd1 * qd1;
-    let w2_2_6 = URDF_LENGTH_5E_1 * w2_2_5;
+    let w2_2_6 = JOINT_2_X * w2_2_5;
     let w2_2_7 = c2 * w2_2_6;
     let w2_2_8 = kernel::mul_add(-s2, GRAVITY_Z, w2_2_7);
-    let w2_2_9 = kernel::mul_add(URDF_LENGTH_1_3E0, w2_2_4, w2_2_8);
+    let w2_2_9 = kernel::mul_add(JOINT_3_X, w2_2_4, w2_2_8);
     let w2_2_10 = s3 * w2_2_9;
     let w2_2 = w2_y * w2_x;
     let w2_5_1 = qdd2 + w2_2;
     let w2_5_2 = s2 * w2_2_6;
     let w2_5 = kernel::mul_add(c2, GRAVITY_Z, w2_5_2);
-    let w3_11_1 = kernel::mul_add(w2_5_1, URDF_LENGTH_1_3E0, w2_5);
+    let w3_11_1 = kernel::mul_add(w2_5_1, JOINT_3_X, w2_5);
     let w3_11 = kernel::mul_add(c3, w3_11_1, w2_2_10);
     let w3_6_1 = w3_z * w3_z;
     let w3_6_2 = kernel::mul_add(w3_y, w3_y, w3_6_1);
-    let w3_6_3 = URDF_LENGTH_5_5E_2 * w3_6_2;
+    let w3_6_3 = JOINT_4_X * w3_6_2;
     let w3_6 = w3_y * w3_x;
     let w3_9 = qdd2 + qdd3;
     let w4_17_1 = w3_9 - w3_6;
-    let w4_17_2 = kernel::mul_add(w4_17_1, URDF_LENGTH_1_025E0, w3_6_3);
+    let w4_17_2 = kernel::mul_add(w4_17_1, JOINT_4_Y, w3_6_3);
     let w4_17_3 = w3_11 + w4_17_2;
     let w4_17_4 = c4 * w4_17_3;
     let w4_17 = kernel::mul_add(-s4, w2_2_2, w4_17_4);
     let w3_10_1 = c3 * w2_2_9;
     let w3_10 = kernel::mul_add(-s3, w3_11_1, w3_10_1);
     let vd4_z_1 = w3_9 + w3_6;
-    let vd4_z_2 = vd4_z_1 * URDF_LENGTH_5_5E_2;
+    let vd4_z_2 = vd4_z_1 * JOINT_4_X;
     let vd4_z_3 = kernel::mul_add(w3_x, w3_x, w3_6_1);
-    let vd4_z_4 = kernel::mul_add(-URDF_LENGTH_1_025E0, vd4_z_3, vd4_z_2);
+    let vd4_z_4 = kernel::mul_add(-JOINT_4_Y, vd4_z_3, vd4_z_2);
     let vd4_z = w3_10 - vd4_z_4;
     let w5_21_1 = vd4_z * s5;
     let w5_21 = kernel::mul_add(w4_17, c5, w5_21_1);
@@ -7621,7 +3671,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w5_y = kernel::mul_add(w4_x, s5, -w5_y_1);
     let w5_18 = w5_x * w5_y;
     let w4_y_1 = w5_18 - w5_20;
-    let w4_y_2 = kernel::mul_add(w4_y_1, URDF_LENGTH_2_35E_1, w5_21);
+    let w4_y_2 = kernel::mul_add(w4_y_1, JOINT_6_Y, w5_21);
     let w4_y_3 = w3_z * c4;
     let w4_y = kernel::mul_add(w3_x, s4, -w4_y_3);
     let wd4_x_1 = w3_9 * s4;
@@ -7636,14 +3686,14 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w4_16_2 = wd5_x + w4_16_1;
     let w4_16_3 = s4 * w4_17_3;
     let w4_16 = kernel::mul_add(c4, w2_2_2, w4_16_3);
-    let w6_26_1 = kernel::mul_add(w4_16_2, URDF_LENGTH_2_35E_1, w4_16);
+    let w6_26_1 = kernel::mul_add(w4_16_2, JOINT_6_Y, w4_16);
     let w6_26_2 = s6 * w6_26_1;
     let w6_26 = kernel::mul_add(c6, w4_y_2, -w6_26_2);
     let vd6_z_1 = s4 * s5;
     let vd6_z_2 = w5_z * w5_z;
     let vd6_z_3 = kernel::mul_add(w5_x, w5_x, vd6_z_2);
     let vd6_z_4 = vd4_z * c5;
-    let vd6_z_5 = kernel::mul_add(vd6_z_3, URDF_LENGTH_2_35E_1, vd6_z_4);
+    let vd6_z_5 = kernel::mul_add(vd6_z_3, JOINT_6_Y, vd6_z_4);
     let vd6_z = kernel::mul_add(w4_17, s5, -vd6_z_5);
     let w6_x_1 = s4 * c5;
     let w6_x_2 = c4 * s6;
@@ -7658,11 +3708,11 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w6_z = w5_y + qd6;
     let wd5_y_1 = w6_x * w6_z;
     let wd5_y_2 = wd5_y_1 - w6_z_3;
-    let wd5_y_3 = c3 * URDF_LENGTH_1_3E0;
-    let wd5_y_4 = URDF_LENGTH_1_025E0 + wd5_y_3;
+    let wd5_y_3 = c3 * JOINT_3_X;
+    let wd5_y_4 = JOINT_4_Y + wd5_y_3;
     let wd5_y_5 = c4 * wd5_y_4;
-    let wd5_y_6 = s3 * URDF_LENGTH_1_3E0;
-    let wd5_y_7 = URDF_LENGTH_5_5E_2 + wd5_y_6;
+    let wd5_y_6 = s3 * JOINT_3_X;
+    let wd5_y_7 = JOINT_4_X + wd5_y_6;
     let wd5_y_8 = c5 * wd5_y_7;
     let wd5_y_9 = kernel::mul_add(s5, wd5_y_5, wd5_y_8);
     let wd5_y_10 = w4_15 * c5;
@@ -7675,9 +3725,9 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w2_26_1 = w6_22 + w6_25;
     let w2_26_2 = s5 * wd5_y_7;
     let w2_26_3 = kernel::mul_add(c5, wd5_y_5, -w2_26_2);
-    let w2_26_4 = kernel::mul_add(c4, URDF_LENGTH_2_35E_1, w2_26_3);
+    let w2_26_4 = kernel::mul_add(c4, JOINT_6_Y, w2_26_3);
     let w2_26_5 = s4 * wd5_y_4;
-    let w2_26_6 = kernel::mul_add(URDF_LENGTH_2_35E_1, w6_x_1, w2_26_5);
+    let w2_26_6 = kernel::mul_add(JOINT_6_Y, w6_x_1, w2_26_5);
     let w2_26_7 = s6 * w2_26_6;
     let w2_26_8 = kernel::mul_add(c6, w2_26_4, -w2_26_7);
     let w2_26_9 = w6_y * w6_y;
@@ -7689,14 +3739,14 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w2_26_15 = kernel::mul_add(-w2_26_1, w2_26_8, w2_26_14);
     let w2_26_16 = kernel::mul_add(wd5_y_2, wd5_y_9, -w2_26_15);
     let w2_26 = w6_x_5 - w2_26_16;
-    let w3_26_1 = c4 * URDF_LENGTH_1_025E0;
-    let w3_26_2 = URDF_LENGTH_5_5E_2 * c5;
+    let w3_26_1 = c4 * JOINT_4_Y;
+    let w3_26_2 = JOINT_4_X * c5;
     let w3_26_3 = kernel::mul_add(s5, w3_26_1, w3_26_2);
-    let w3_26_4 = URDF_LENGTH_5_5E_2 * s5;
+    let w3_26_4 = JOINT_4_X * s5;
     let w3_26_5 = kernel::mul_add(c5, w3_26_1, -w3_26_4);
-    let w3_26_6 = kernel::mul_add(c4, URDF_LENGTH_2_35E_1, w3_26_5);
-    let w3_26_7 = s4 * URDF_LENGTH_1_025E0;
-    let w3_26_8 = kernel::mul_add(URDF_LENGTH_2_35E_1, w6_x_1, w3_26_7);
+    let w3_26_6 = kernel::mul_add(c4, JOINT_6_Y, w3_26_5);
+    let w3_26_7 = s4 * JOINT_4_Y;
+    let w3_26_8 = kernel::mul_add(JOINT_6_Y, w6_x_1, w3_26_7);
     let w3_26_9 = s6 * w3_26_8;
     let w3_26_10 = kernel::mul_add(c6, w3_26_6, -w3_26_9);
     let w3_26_11 = c6 * w3_26_8;
@@ -7717,15 +3767,15 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w1_26_10 = w1_26_2 * s4;
     let w1_26_11 = w1_26_10 * s6;
     let w1_26_12 = kernel::mul_add(w1_26_9, c6, -w1_26_11);
-    let w1_26_13 = kernel::mul_add(c2, URDF_LENGTH_1_3E0, URDF_LENGTH_5E_1);
-    let w1_26_14 = kernel::mul_add(-w1_26_2, URDF_LENGTH_1_025E0, w1_26_13);
-    let w1_26_15 = kernel::mul_add(w1_26_5, URDF_LENGTH_5_5E_2, w1_26_14);
+    let w1_26_13 = kernel::mul_add(c2, JOINT_3_X, JOINT_2_X);
+    let w1_26_14 = kernel::mul_add(-w1_26_2, JOINT_4_Y, w1_26_13);
+    let w1_26_15 = kernel::mul_add(w1_26_5, JOINT_4_X, w1_26_14);
     let w1_26_16 = s4 * w1_26_15;
     let w1_26_17 = w1_26_16 * s5;
     let w1_26_18 = w1_26_16 * c5;
-    let w1_26_19 = kernel::mul_add(-w1_26_10, URDF_LENGTH_2_35E_1, w1_26_18);
+    let w1_26_19 = kernel::mul_add(-w1_26_10, JOINT_6_Y, w1_26_18);
     let w1_26_20 = c4 * w1_26_15;
-    let w1_26_21 = kernel::mul_add(-w1_26_9, URDF_LENGTH_2_35E_1, w1_26_20);
+    let w1_26_21 = kernel::mul_add(-w1_26_9, JOINT_6_Y, w1_26_20);
     let w1_26_22 = s6 * w1_26_21;
     let w1_26_23 = kernel::mul_add(c6, w1_26_19, w1_26_22);
     let w1_26_24 = c6 * w1_26_21;
@@ -7736,7 +3786,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w1_26_29 = kernel::mul_add(w1_26_12, vd6_z, -w1_26_28);
     let w1_26 = kernel::mul_add(w1_26_7, w6_26, -w1_26_29);
     let w4_26_1 = s5 * c6;
-    let w4_26_2 = s5 * URDF_LENGTH_2_35E_1;
+    let w4_26_2 = s5 * JOINT_6_Y;
     let w4_26_3 = s6 * w4_26_2;
     let w4_26_4 = c6 * w4_26_2;
     let w4_26_5 = w2_26_11 * w4_26_4;
@@ -7778,8 +3828,8 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w4_23_2 = c5 * w6_23;
     let w4_23_3 = kernel::mul_add(-wd5_y_2, w4_23_1, w4_23_2);
     let w4_23 = kernel::mul_add(w1_23_2, w4_26_1, w4_23_3);
-    let w5_26_1 = c6 * URDF_LENGTH_2_35E_1;
-    let w5_26_2 = s6 * URDF_LENGTH_2_35E_1;
+    let w5_26_1 = c6 * JOINT_6_Y;
+    let w5_26_2 = s6 * JOINT_6_Y;
     let w5_26_3 = w2_26_11 * w5_26_2;
     let w5_26_4 = kernel::mul_add(-w2_26_1, w5_26_1, w5_26_3);
     let w5_26 = kernel::mul_add(s6, vd6_z, w5_26_4);
@@ -7874,11 +3924,11 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w3_20 = kernel::mul_add(w5_19_1, vd6_z_1, w3_20_2);
     let w3_16_1 = w1_16_3 * w3_26_1;
     let w3_16_2 = kernel::mul_add(-w1_16_1, w3_26_7, w3_16_1);
-    let w3_16_3 = kernel::mul_add(URDF_LENGTH_5_5E_2, w2_16_2, w3_16_2);
+    let w3_16_3 = kernel::mul_add(JOINT_4_X, w2_16_2, w3_16_2);
     let w3_16 = kernel::mul_add(c4, vd4_z, -w3_16_3);
     let w3_17_1 = w1_17_2 * w3_26_7;
     let w3_17_2 = kernel::mul_add(w1_17_1, w3_26_1, -w3_17_1);
-    let w3_17_3 = kernel::mul_add(URDF_LENGTH_5_5E_2, w2_17_2, -w3_17_2);
+    let w3_17_3 = kernel::mul_add(JOINT_4_X, w2_17_2, -w3_17_2);
     let w3_17 = kernel::mul_add(s4, vd4_z, -w3_17_3);
     let w4_13 = wd4_x - w2_17_1;
     let w1_13_1 = kernel::mul_add(-w4_x, w4_x, w1_16_2);
@@ -7925,7 +3975,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w3_7 = kernel::mul_add(-w3_y, w3_z, wd3_x);
     let w3_8 = vd2_z_1 - wd3_y;
     let w1_5_1 = c2 * vd2_z;
-    let w1_5 = kernel::mul_add(-URDF_LENGTH_5E_1, vd2_z_3, w1_5_1);
+    let w1_5 = kernel::mul_add(-JOINT_2_X, vd2_z_3, w1_5_1);
     let w1_2_1 = c2 * wd2_y_1;
     let w1_2 = kernel::mul_add(s2, wd2_x, w1_2_1);
     let w1_3_1 = s2 * w2_5_1;
@@ -8231,6 +4281,5 @@ mod kernel;
 pub mod constants;
 pub mod harmonic;
 pub mod exact;
-pub mod full;
 pub mod with_params;
 pub mod f32;

@@ -5,10 +5,22 @@
 //! form (and `gravity`, `coriolis_matrix`) they keep the terms selected for the file's
 //! values, and their error bounds hold for those values only. Each function's doc says
 //! which form it is.
-#[allow(unused_imports)]
 use super::kernel;
-#[allow(unused_imports)]
-use super::constants::*;
+use super::constants::{
+    ZZ1R, XX2R, XY2, XZ2R, YZ2, ZZ2R, MX2R, MY2, XX3R, XY3R, XZ3, YZ3, ZZ3R, MX3R, MY3R,
+    XX4R, XY4, XZ4, YZ4, ZZ4R, MX4, MY4R, XX5R, XY5, XZ5, YZ5, ZZ5R, MX5, MY5R, XX6R,
+    XY6, XZ6, YZ6, ZZ6, MX6, MY6, JOINT_6_Y, JOINT_4_Y, JOINT_4_X, JOINT_3_X, JOINT_2_X,
+    GRAVITY_Z,
+};
+// the constants this module combined from the table's values (numbered in this file)
+/// 2.0 · JOINT_4_Y
+const K1: f64 = 2.0 * JOINT_4_Y;
+/// 2.0 · JOINT_4_X
+const K2: f64 = 2.0 * JOINT_4_X;
+/// 2.0 · JOINT_3_X
+const K3: f64 = 2.0 * JOINT_3_X;
+/// 2.0 · JOINT_2_X
+const K4: f64 = 2.0 * JOINT_2_X;
 /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -229,7 +241,7 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let fm6_5_z = kernel::mul_add(c6, p_my6, fm6_5_z_2);
     let nm6_5_x_1 = s6 * p_xz6;
     let nm6_5_x_2 = kernel::mul_add(c6, p_yz6, nm6_5_x_1);
-    let nm6_5_x = kernel::mul_add(URDF_LENGTH_2_35E_1, fm6_5_z, nm6_5_x_2);
+    let nm6_5_x = kernel::mul_add(JOINT_6_Y, fm6_5_z, nm6_5_x_2);
     let jc5_xy = p_xy5 + nm6_5_x;
     let jc4_xx_1 = kernel::mul_add(s5, jc5_xy, fm6_5_z_1);
     let jc4_xx_2 = c5 * jc4_xx_1;
@@ -241,7 +253,7 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let msc5_z = kernel::mul_add(-s6, p_my6, msc5_z_1);
     let m6_5_1 = c6 * p_xz6;
     let m6_5_2 = kernel::mul_add(-s6, p_yz6, m6_5_1);
-    let m6_5 = kernel::mul_add(URDF_LENGTH_2_35E_1, msc5_z, m6_5_2);
+    let m6_5 = kernel::mul_add(JOINT_6_Y, msc5_z, m6_5_2);
     let jc5_yz = p_yz5 + m6_5;
     let jc5_xz_1 = kernel::mul_add(c6, jc5_xx_3, p_xz5);
     let jc5_xz = kernel::mul_add(s6, jc5_xx_2, jc5_xz_1);
@@ -258,7 +270,7 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let msc5_x = fm6_5_z + p_mx5;
     let msc4_z_1 = c5 * p_my5r;
     let msc4_z = kernel::mul_add(s5, msc5_x, msc4_z_1);
-    let jc3_xx_1 = kernel::mul_add(-msc4_z, K3, p_xx3r);
+    let jc3_xx_1 = kernel::mul_add(-msc4_z, K1, p_xx3r);
     let jc3_xx = msc5_x_4 + jc3_xx_1;
     let jc4_xz_1 = kernel::mul_add(-s5, jc4_xx_1, p_xz4);
     let jc4_xz = kernel::mul_add(c5, jc4_xx_4, jc4_xz_1);
@@ -273,15 +285,15 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let msc4_y = msc5_z - p_my4r;
     let fm4_3_z_1 = s4 * msc4_y;
     let fm4_3_z = kernel::mul_add(c4, msc4_x, fm4_3_z_1);
-    let jc3_xy_1 = kernel::mul_add(msc4_z, URDF_LENGTH_5_5E_2, p_xy3r);
-    let jc3_xy_2 = kernel::mul_add(URDF_LENGTH_1_025E0, fm4_3_z, jc3_xy_1);
+    let jc3_xy_1 = kernel::mul_add(msc4_z, JOINT_4_X, p_xy3r);
+    let jc3_xy_2 = kernel::mul_add(JOINT_4_Y, fm4_3_z, jc3_xy_1);
     let jc3_xy = fm5_4_z_2 + jc3_xy_2;
     let m4_4_1 = s3 * jc3_xy;
     let m4_4_2 = kernel::mul_add(c3, jc3_xx, -m4_4_1);
     let m4_4_3 = p_zz6 + p_zz4r;
     let m4_4_4 = jc5_xx - m4_4_3;
     let m4_4 = jc4_xx_5 - m4_4_4;
-    let jc3_yy = kernel::mul_add(-fm4_3_z, K5, m4_4);
+    let jc3_yy = kernel::mul_add(-fm4_3_z, K2, m4_4);
     let jc2_xx_1 = s3 * jc3_yy;
     let jc2_xx_2 = kernel::mul_add(c3, jc3_xy, -jc2_xx_1);
     let jc2_xx_3 = s3 * jc2_xx_2;
@@ -293,19 +305,19 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let msc3_y = msc4_z + p_my3r;
     let fm3_2_x_1 = s3 * msc3_y;
     let fm3_2_x = kernel::mul_add(c3, msc3_x, -fm3_2_x_1);
-    let jc2_xy_1 = kernel::mul_add(-URDF_LENGTH_1_3E0, fm3_2_x, p_xy2);
+    let jc2_xy_1 = kernel::mul_add(-JOINT_3_X, fm3_2_x, p_xy2);
     let jc2_xy_2 = kernel::mul_add(c3, jc2_xx_2, -jc2_xy_1);
     let jc2_xy = kernel::mul_add(s3, m4_4_2, jc2_xy_2);
     let fm3_2_y_1 = s2 * jc2_xy;
     let fm3_2_y_2 = kernel::mul_add(c2, jc2_xx, -fm3_2_y_1);
     let fm3_2_y_3 = c3 * msc3_y;
     let fm3_2_y = kernel::mul_add(s3, msc3_x, fm3_2_y_3);
-    let jc2_yy = kernel::mul_add(-fm3_2_y, K6, jc2_xx_4);
+    let jc2_yy = kernel::mul_add(-fm3_2_y, K3, jc2_xx_4);
     let msc2_x = fm3_2_y - p_mx2r;
     let msc2_y_1 = c2 * msc2_x;
     let msc2_y = fm3_2_x + p_my2;
     let msc1_x = kernel::mul_add(s2, msc2_y, msc2_y_1);
-    let m1_1_1 = kernel::mul_add(-msc1_x, K7, p_zz1r);
+    let m1_1_1 = kernel::mul_add(-msc1_x, K4, p_zz1r);
     let m1_1_2 = jc2_yy + m1_1_1;
     let m1_1_3 = jc2_xx - m1_1_2;
     let m1_1_4 = kernel::mul_add(c2, fm3_2_y_2, -m1_1_3);
@@ -314,16 +326,16 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let m1_1 = kernel::mul_add(s2, m1_1_6, -m1_1_4);
     let msc3_z_1 = c4 * msc4_y;
     let msc3_z = kernel::mul_add(s4, msc4_x, -msc3_z_1);
-    let jc3_xz_1 = kernel::mul_add(-URDF_LENGTH_5_5E_2, msc3_z, p_xz3);
+    let jc3_xz_1 = kernel::mul_add(-JOINT_4_X, msc3_z, p_xz3);
     let jc3_xz_2 = kernel::mul_add(c4, msc5_x_2, -jc3_xz_1);
     let jc3_xz = kernel::mul_add(s4, m5_5_2, jc3_xz_2);
     let m4_3_1 = c4 * jc4_yz;
-    let m4_3_2 = kernel::mul_add(URDF_LENGTH_1_025E0, msc3_z, m4_3_1);
+    let m4_3_2 = kernel::mul_add(JOINT_4_Y, msc3_z, m4_3_1);
     let m4_3 = kernel::mul_add(s4, jc4_xz, m4_3_2);
     let jc3_yz = p_yz3 - m4_3;
     let nm3_2_x_1 = c3 * jc3_yz;
     let nm3_2_x = kernel::mul_add(s3, jc3_xz, -nm3_2_x_1);
-    let jc2_xz_1 = kernel::mul_add(URDF_LENGTH_1_3E0, msc3_z, p_xz2r);
+    let jc2_xz_1 = kernel::mul_add(JOINT_3_X, msc3_z, p_xz2r);
     let jc2_xz = nm3_2_x + jc2_xz_1;
     let nm3_2_y_1 = s2 * jc2_xz;
     let nm3_2_y_2 = s3 * jc3_yz;
@@ -332,33 +344,33 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let m2_1 = kernel::mul_add(c2, jc2_yz, nm3_2_y_1);
     let m3_1_1 = s2 * nm3_2_x;
     let m3_1 = kernel::mul_add(-c2, nm3_2_y, m3_1_1);
-    let nm4_3_x = kernel::mul_add(URDF_LENGTH_1_025E0, fm4_3_z, fm5_4_z_2);
-    let nm4_3_y = kernel::mul_add(-fm4_3_z, URDF_LENGTH_5_5E_2, m4_4);
+    let nm4_3_x = kernel::mul_add(JOINT_4_Y, fm4_3_z, fm5_4_z_2);
+    let nm4_3_y = kernel::mul_add(-fm4_3_z, JOINT_4_X, m4_4);
     let nm4_2_x_1 = c3 * nm4_3_y;
     let nm4_2_x = kernel::mul_add(s3, nm4_3_x, nm4_2_x_1);
-    let nm4_2_y_1 = fm4_3_z * URDF_LENGTH_5E_1;
+    let nm4_2_y_1 = fm4_3_z * JOINT_2_X;
     let nm4_2_y_2 = kernel::mul_add(s2, nm4_2_x, -nm4_2_y_1);
-    let nm4_2_y_3 = fm4_3_z * URDF_LENGTH_1_3E0;
+    let nm4_2_y_3 = fm4_3_z * JOINT_3_X;
     let nm4_2_y_4 = kernel::mul_add(s3, nm4_3_y, -nm4_2_y_3);
     let nm4_2_y = kernel::mul_add(c3, nm4_3_x, -nm4_2_y_4);
     let m4_1 = kernel::mul_add(c2, nm4_2_y, -nm4_2_y_2);
     let m3_3_1 = m5_5 + p_zz3r;
-    let m3_3_2 = kernel::mul_add(msc4_z, K3, -m3_3_1);
-    let m3_3_3 = kernel::mul_add(fm4_3_z, K5, m3_3_2);
+    let m3_3_2 = kernel::mul_add(msc4_z, K1, -m3_3_1);
+    let m3_3_3 = kernel::mul_add(fm4_3_z, K2, m3_3_2);
     let m3_3_4 = jc4_xx - m3_3_3;
     let m3_3 = msc5_x_4 - m3_3_4;
-    let m2_2_1 = kernel::mul_add(fm3_2_y, K6, -p_zz2r);
+    let m2_2_1 = kernel::mul_add(fm3_2_y, K3, -p_zz2r);
     let m2_2 = m3_3 + m2_2_1;
-    let m3_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm3_2_y, m3_3);
+    let m3_2 = kernel::mul_add(JOINT_3_X, fm3_2_y, m3_3);
     let fm5_3_z = s4 * msc4_z;
-    let nm5_3_x_1 = kernel::mul_add(-URDF_LENGTH_1_025E0, fm5_3_z, msc5_x_1);
+    let nm5_3_x_1 = kernel::mul_add(-JOINT_4_Y, fm5_3_z, msc5_x_1);
     let nm5_3_x = kernel::mul_add(c4, nm5_4_x, nm5_3_x_1);
-    let nm5_3_y = kernel::mul_add(URDF_LENGTH_5_5E_2, fm5_3_z, m5_4);
+    let nm5_3_y = kernel::mul_add(JOINT_4_X, fm5_3_z, m5_4);
     let nm5_2_x_1 = c3 * nm5_3_y;
     let nm5_2_x = kernel::mul_add(s3, nm5_3_x, nm5_2_x_1);
-    let nm5_2_y_1 = URDF_LENGTH_5E_1 * fm5_3_z;
+    let nm5_2_y_1 = JOINT_2_X * fm5_3_z;
     let nm5_2_y_2 = kernel::mul_add(s2, nm5_2_x, nm5_2_y_1);
-    let nm5_2_y_3 = URDF_LENGTH_1_3E0 * fm5_3_z;
+    let nm5_2_y_3 = JOINT_3_X * fm5_3_z;
     let nm5_2_y_4 = kernel::mul_add(s3, nm5_3_y, nm5_2_y_3);
     let nm5_2_y = kernel::mul_add(c3, nm5_3_x, -nm5_2_y_4);
     let m5_1 = kernel::mul_add(c2, nm5_2_y, -nm5_2_y_2);
@@ -367,39 +379,39 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let fm6_3_z_1 = c4 * fm6_5_z;
     let fm6_3_z = kernel::mul_add(s4, fm6_4_x, fm6_3_z_1);
     let nm6_3_x_1 = s4 * m6_5;
-    let nm6_3_x_2 = kernel::mul_add(URDF_LENGTH_1_025E0, fm6_3_z, nm6_3_x_1);
+    let nm6_3_x_2 = kernel::mul_add(JOINT_4_Y, fm6_3_z, nm6_3_x_1);
     let nm6_3_x = kernel::mul_add(c4, nm6_4_x, -nm6_3_x_2);
     let m6_4_1 = c5 * p_zz6;
     let m6_4 = kernel::mul_add(s5, nm6_5_x, m6_4_1);
-    let nm6_3_y = kernel::mul_add(-URDF_LENGTH_5_5E_2, fm6_3_z, m6_4);
+    let nm6_3_y = kernel::mul_add(-JOINT_4_X, fm6_3_z, m6_4);
     let nm6_2_x_1 = c3 * nm6_3_y;
     let nm6_2_x = kernel::mul_add(s3, nm6_3_x, -nm6_2_x_1);
-    let nm6_2_y_1 = URDF_LENGTH_5E_1 * fm6_3_z;
+    let nm6_2_y_1 = JOINT_2_X * fm6_3_z;
     let nm6_2_y_2 = kernel::mul_add(s2, nm6_2_x, nm6_2_y_1);
-    let nm6_2_y_3 = URDF_LENGTH_1_3E0 * fm6_3_z;
+    let nm6_2_y_3 = JOINT_3_X * fm6_3_z;
     let nm6_2_y_4 = kernel::mul_add(s3, nm6_3_y, -nm6_2_y_3);
     let nm6_2_y = kernel::mul_add(c3, nm6_3_x, nm6_2_y_4);
     let m6_1 = kernel::mul_add(c2, nm6_2_y, -nm6_2_y_2);
     let fm4_2_y = c3 * msc3_z;
-    let m4_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm4_2_y, m4_3);
+    let m4_2 = kernel::mul_add(JOINT_3_X, fm4_2_y, m4_3);
     let fm5_3_x = c4 * msc4_z;
     let fm5_2_y_1 = s3 * fm5_4_z;
     let fm5_2_y = kernel::mul_add(c3, fm5_3_x, fm5_2_y_1);
     let m5_3_1 = c4 * m5_5;
-    let m5_3_2 = kernel::mul_add(-fm5_4_z, URDF_LENGTH_5_5E_2, m5_3_1);
-    let m5_3_3 = kernel::mul_add(URDF_LENGTH_1_025E0, fm5_3_x, -m5_3_2);
+    let m5_3_2 = kernel::mul_add(-fm5_4_z, JOINT_4_X, m5_3_1);
+    let m5_3_3 = kernel::mul_add(JOINT_4_Y, fm5_3_x, -m5_3_2);
     let m5_3 = kernel::mul_add(s4, nm5_4_x, m5_3_3);
-    let m5_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm5_2_y, m5_3);
+    let m5_2 = kernel::mul_add(JOINT_3_X, fm5_2_y, m5_3);
     let fm6_3_x_1 = s4 * fm6_5_z;
     let fm6_3_x = kernel::mul_add(c4, fm6_4_x, -fm6_3_x_1);
     let fm6_4_z = s5 * msc5_z;
     let fm6_2_y_1 = s3 * fm6_4_z;
     let fm6_2_y = kernel::mul_add(c3, fm6_3_x, -fm6_2_y_1);
-    let m6_3_1 = URDF_LENGTH_5_5E_2 * fm6_4_z;
+    let m6_3_1 = JOINT_4_X * fm6_4_z;
     let m6_3_2 = kernel::mul_add(c4, m6_5, -m6_3_1);
-    let m6_3_3 = kernel::mul_add(URDF_LENGTH_1_025E0, fm6_3_x, m6_3_2);
+    let m6_3_3 = kernel::mul_add(JOINT_4_Y, fm6_3_x, m6_3_2);
     let m6_3 = kernel::mul_add(s4, nm6_4_x, m6_3_3);
-    let m6_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm6_2_y, m6_3);
+    let m6_2 = kernel::mul_add(JOINT_3_X, fm6_2_y, m6_3);
     [
         [-m1_1, m2_1, m3_1, m4_1, m5_1, -m6_1],
         [m2_1, -m2_2, -m3_2, -m4_2, -m5_2, m6_2],
@@ -514,42 +526,42 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let u3_zx_4 = kernel::mul_add(w6_y, p_yz6, -u3_zx_3);
     let u3_zx_5 = kernel::mul_add(w6_y, u3_zx_4, u3_zx_1);
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
-    let vd3_z = wd2_y * K6;
-    let u3_zy_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx, vd3_z);
+    let vd3_z = wd2_y * K3;
+    let u3_zy_1 = kernel::mul_add(JOINT_4_X, u3_zx, vd3_z);
     let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
-    let u2_xx_1 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zy, u3_zy_1);
+    let u2_xx_1 = kernel::mul_add(JOINT_4_Y, u3_zy, u3_zy_1);
     let u2_xx_2 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_2);
     let u1_xx = qd1 * qd1;
-    let vd2_x_1 = URDF_LENGTH_5E_1 * u1_xx;
+    let vd2_x_1 = JOINT_2_X * u1_xx;
     let vd2_x_2 = c2 * vd2_x_1;
     let vd2_x = kernel::mul_add(-s2, GRAVITY_Z, vd2_x_2);
-    let u2_xy_1 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_xx, vd2_x);
+    let u2_xy_1 = kernel::mul_add(JOINT_3_X, u2_xx, vd2_x);
     let u2_xy = w2_y * w2_x;
     let vd2_y_1 = s2 * vd2_x_1;
     let vd2_y = kernel::mul_add(c2, GRAVITY_Z, vd2_y_1);
-    let vd3_x_1 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_xy, vd2_y);
+    let vd3_x_1 = kernel::mul_add(JOINT_3_X, u2_xy, vd2_y);
     let vd3_x_2 = c3 * vd3_x_1;
     let vd3_x = kernel::mul_add(s3, u2_xy_1, vd3_x_2);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
     let u3_xy = w3_y * w3_x;
-    let vd4_x_1 = u3_xy * URDF_LENGTH_1_025E0;
-    let vd4_x_2 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_xx, -vd4_x_1);
+    let vd4_x_1 = u3_xy * JOINT_4_Y;
+    let vd4_x_2 = kernel::mul_add(JOINT_4_X, u3_xx, -vd4_x_1);
     let vd4_x_3 = vd3_x + vd4_x_2;
     let vd4_x_4 = c4 * vd4_x_3;
     let vd4_x = kernel::mul_add(-s4, u2_xx_1, vd4_x_4);
     let vd3_y_1 = s3 * vd3_x_1;
     let vd3_y = kernel::mul_add(c3, u2_xy_1, -vd3_y_1);
     let u3_yy = kernel::mul_add(w3_x, w3_x, u3_xx_1);
-    let vd4_z_1 = URDF_LENGTH_5_5E_2 * u3_xy;
-    let vd4_z_2 = kernel::mul_add(-URDF_LENGTH_1_025E0, u3_yy, vd4_z_1);
+    let vd4_z_1 = JOINT_4_X * u3_xy;
+    let vd4_z_2 = kernel::mul_add(-JOINT_4_Y, u3_yy, vd4_z_1);
     let vd4_z = vd3_y - vd4_z_2;
     let vd5_y_1 = vd4_z * c5;
     let vd5_y = kernel::mul_add(s5, vd4_x, -vd5_y_1);
     let u5_yy_1 = w5_z * w5_z;
     let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_1);
-    let vd6_z = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_yy, vd5_y);
+    let vd6_z = kernel::mul_add(-JOINT_6_Y, u5_yy, vd5_y);
     let ni6_x = kernel::mul_add(vd6_z, p_my6, -u3_zx_5);
     let u6_xx_1 = w6_z * w6_z;
     let u6_xx = kernel::mul_add(w6_y, w6_y, u6_xx_1);
@@ -575,7 +587,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let vd4_y_12 = s4 * vd4_x_3;
     let vd4_y = kernel::mul_add(c4, u2_xx_1, vd4_y_12);
     let ni6_y_1 = kernel::mul_add(vd4_y, p_my5r, vd4_y_11);
-    let ni6_y_2 = kernel::mul_add(URDF_LENGTH_2_35E_1, vd4_y_1, ni6_y_1);
+    let ni6_y_2 = kernel::mul_add(JOINT_6_Y, vd4_y_1, ni6_y_1);
     let ni6_y_3 = kernel::mul_add(s6, ni6_x, -ni6_y_2);
     let ni6_y_4 = wd5_y * p_yz6;
     let ni6_y_5 = kernel::mul_add(wd6_x, p_xy6, ni6_y_4);
@@ -601,9 +613,9 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let vd5_x_13 = vd4_z * s5;
     let vd5_x = kernel::mul_add(c5, vd4_x, vd5_x_13);
     let u5_xy = kernel::mul_add(-w5_y, w5_x, wd4_y);
-    let u5_zy_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_xy, vd5_x);
+    let u5_zy_1 = kernel::mul_add(-JOINT_6_Y, u5_xy, vd5_x);
     let u5_zy = kernel::mul_add(-w5_y, w5_z, wd5_x);
-    let vd6_y_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_zy, vd4_y);
+    let vd6_y_1 = kernel::mul_add(-JOINT_6_Y, u5_zy, vd4_y);
     let vd6_y_2 = s6 * vd6_y_1;
     let vd6_y = kernel::mul_add(c6, u5_zy_1, -vd6_y_2);
     let vd6_x_1 = wd5_y * p_zz6;
@@ -634,7 +646,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let h5_7 = kernel::mul_add(w5_y, n5_y_5, -h5_6);
     let h5_8 = kernel::mul_add(vd5_y, p_mx5, h5_7);
     let h5_9 = kernel::mul_add(p_my5r, vd5_x, h5_8);
-    let h5_10 = kernel::mul_add(URDF_LENGTH_2_35E_1, h5_2, h5_9);
+    let h5_10 = kernel::mul_add(JOINT_6_Y, h5_2, h5_9);
     let h5_11 = kernel::mul_add(c6, ni6_x, h5_10);
     let h5 = kernel::mul_add(s6, ni6_y, h5_11);
     let n4_y_1 = wd3_y * p_yz4;
@@ -681,7 +693,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let f4_y = vd4_y_1 - f4_y_3;
     let n3_x_1 = c4 * f4_y;
     let n3_x_2 = kernel::mul_add(s4, f4_x, -n3_x_1);
-    let n3_x_3 = kernel::mul_add(URDF_LENGTH_1_025E0, n3_x_2, u6_zx_7);
+    let n3_x_3 = kernel::mul_add(JOINT_4_Y, n3_x_2, u6_zx_7);
     let n3_x = kernel::mul_add(c4, n4_x, -n3_x_3);
     let h4_1 = w3_z * p_xz3;
     let h4_2 = kernel::mul_add(-p_xx3r, w3_x, h4_1);
@@ -689,7 +701,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let h4_4 = vd3_z * p_mx3r;
     let h4_5 = kernel::mul_add(wd3_x, p_xy3r, h4_4);
     let h4_6 = kernel::mul_add(w3_z, h4_3, h4_5);
-    let h4_7 = kernel::mul_add(URDF_LENGTH_5_5E_2, n3_x_2, -h4_6);
+    let h4_7 = kernel::mul_add(JOINT_4_X, n3_x_2, -h4_6);
     let h4_8 = wd3_y * p_zz4r;
     let h4_9 = kernel::mul_add(-p_xz4, wd4_x, h4_8);
     let h4_10 = kernel::mul_add(wd4_y, p_yz4, h4_9);
@@ -715,14 +727,14 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let u2_zy = wd2_x * 2.0;
     let f2_z_1 = kernel::mul_add(p_my2, u2_zy, u2_zy_1);
     let f2_z = f3_z + f2_z_1;
-    let n2_y_1 = URDF_LENGTH_5E_1 * f2_z;
+    let n2_y_1 = JOINT_2_X * f2_z;
     let n2_y_2 = kernel::mul_add(s2, n2_x, n2_y_1);
     let n2_y_3 = qd2 * p_xz2r;
     let n2_y_4 = kernel::mul_add(p_xx2r, w2_x, n2_y_3);
     let n2_y_5 = kernel::mul_add(w2_y, p_xy2, n2_y_4);
     let n2_y_6 = wd2_x * p_xy2;
     let n2_y_7 = kernel::mul_add(qd2, n2_y_5, n2_y_6);
-    let n2_y_8 = kernel::mul_add(URDF_LENGTH_1_3E0, f3_z, -n2_y_7);
+    let n2_y_8 = kernel::mul_add(JOINT_3_X, f3_z, -n2_y_7);
     let n2_y_9 = kernel::mul_add(s3, n3_y, -n2_y_8);
     let n2_y = kernel::mul_add(c3, n3_x, n2_y_9);
     let h1 = kernel::mul_add(c2, n2_y, -n2_y_2);
@@ -748,16 +760,16 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let h3_6 = kernel::mul_add(wd2_y, p_yz2, -h3_5);
     let h3_7 = kernel::mul_add(w2_x, n2_x_2, -h3_6);
     let h3_8 = kernel::mul_add(w2_y, n2_y_5, -h3_7);
-    let h3_9 = kernel::mul_add(URDF_LENGTH_1_3E0, h3_2, h3_8);
+    let h3_9 = kernel::mul_add(JOINT_3_X, h3_2, h3_8);
     let h3_10 = wd3_x * p_xz3;
     let h3_11 = kernel::mul_add(-wd3_y, p_yz3, h3_10);
     let h3_12 = kernel::mul_add(w3_x, u6_zx_5, -h3_11);
     let h3_13 = kernel::mul_add(w3_y, h4_3, -h3_12);
     let h3_14 = kernel::mul_add(vd3_y, p_mx3r, -h3_13);
     let h3_15 = kernel::mul_add(p_my3r, vd3_x, -h3_14);
-    let h3_16 = kernel::mul_add(URDF_LENGTH_5_5E_2, f4_z, -h3_15);
+    let h3_16 = kernel::mul_add(JOINT_4_X, f4_z, -h3_15);
     let h3_17 = kernel::mul_add(c4, n4_y, -h3_16);
-    let h3_18 = kernel::mul_add(URDF_LENGTH_1_025E0, f3_x_2, h3_17);
+    let h3_18 = kernel::mul_add(JOINT_4_Y, f3_x_2, h3_17);
     let h3 = kernel::mul_add(s4, n4_x, h3_18);
     let h2 = h3 + h3_9;
     [h1, -h2, -h3, -h4, -h5, -h6]
@@ -828,44 +840,44 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let w3_z = qd2 + qd3;
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
     let u2_zx = kernel::mul_add(qd2, w2_x, -wd2_y);
-    let vd2_z = qdd1 * URDF_LENGTH_5E_1;
-    let vd3_z = kernel::mul_add(-URDF_LENGTH_1_3E0, u2_zx, vd2_z);
-    let w3_y_1 = kernel::mul_add(-URDF_LENGTH_5_5E_2, u3_zx, vd3_z);
+    let vd2_z = qdd1 * JOINT_2_X;
+    let vd3_z = kernel::mul_add(-JOINT_3_X, u2_zx, vd2_z);
+    let w3_y_1 = kernel::mul_add(-JOINT_4_X, u3_zx, vd3_z);
     let w3_y_2 = wd2_x * s3;
     let w3_y_3 = kernel::mul_add(-wd2_y, c3, w3_y_2);
     let w3_y_4 = w2_x * c3;
     let w3_y = kernel::mul_add(w2_y, s3, w3_y_4);
     let wd3_x = kernel::mul_add(qd3, w3_y, w3_y_3);
     let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
-    let u2_xx_1 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zy, -w3_y_1);
+    let u2_xx_1 = kernel::mul_add(JOINT_4_Y, u3_zy, -w3_y_1);
     let u2_xx_2 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_2);
     let u1_xx = qd1 * qd1;
-    let vd2_x_1 = URDF_LENGTH_5E_1 * u1_xx;
+    let vd2_x_1 = JOINT_2_X * u1_xx;
     let vd2_x_2 = c2 * vd2_x_1;
     let vd2_x = kernel::mul_add(-s2, GRAVITY_Z, vd2_x_2);
-    let u2_yx_1 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_xx, vd2_x);
+    let u2_yx_1 = kernel::mul_add(JOINT_3_X, u2_xx, vd2_x);
     let u2_yx_2 = s3 * u2_yx_1;
     let u2_yx = kernel::mul_add(w2_y, w2_x, qdd2);
     let vd2_y_1 = s2 * vd2_x_1;
     let vd2_y = kernel::mul_add(c2, GRAVITY_Z, vd2_y_1);
-    let vd3_x_1 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_yx, vd2_y);
+    let vd3_x_1 = kernel::mul_add(JOINT_3_X, u2_yx, vd2_y);
     let vd3_x = kernel::mul_add(c3, vd3_x_1, u2_yx_2);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
-    let wd3_z_1 = URDF_LENGTH_5_5E_2 * u3_xx;
+    let wd3_z_1 = JOINT_4_X * u3_xx;
     let wd3_z = qdd2 + qdd3;
     let u3_xy = kernel::mul_add(-w3_y, w3_x, wd3_z);
-    let vd4_x_1 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_xy, wd3_z_1);
+    let vd4_x_1 = kernel::mul_add(JOINT_4_Y, u3_xy, wd3_z_1);
     let vd4_x_2 = vd3_x + vd4_x_1;
     let vd4_x_3 = c4 * vd4_x_2;
     let vd4_x = kernel::mul_add(-s4, u2_xx_1, vd4_x_3);
     let vd3_y_1 = c3 * u2_yx_1;
     let vd3_y = kernel::mul_add(-s3, vd3_x_1, vd3_y_1);
     let u3_yx = kernel::mul_add(w3_y, w3_x, wd3_z);
-    let u3_yy_1 = URDF_LENGTH_5_5E_2 * u3_yx;
+    let u3_yy_1 = JOINT_4_X * u3_yx;
     let u3_yy = kernel::mul_add(w3_x, w3_x, u3_xx_1);
-    let vd4_z_1 = kernel::mul_add(-URDF_LENGTH_1_025E0, u3_yy, u3_yy_1);
+    let vd4_z_1 = kernel::mul_add(-JOINT_4_Y, u3_yy, u3_yy_1);
     let vd4_z = vd3_y - vd4_z_1;
     let vd5_x_1 = vd4_z * s5;
     let vd5_x = kernel::mul_add(c5, vd4_x, vd5_x_1);
@@ -881,7 +893,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let w5_x_1 = w4_z * s5;
     let w5_x = kernel::mul_add(w4_x, c5, w5_x_1);
     let u5_xy = kernel::mul_add(-w5_y, w5_x, wd5_z);
-    let w4_y_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_xy, vd5_x);
+    let w4_y_1 = kernel::mul_add(-JOINT_6_Y, u5_xy, vd5_x);
     let w4_y_2 = w3_z * c4;
     let w4_y = kernel::mul_add(w3_x, s4, -w4_y_2);
     let wd4_x_1 = wd3_z * s4;
@@ -895,7 +907,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
     let vd4_y_1 = s4 * vd4_x_2;
     let vd4_y = kernel::mul_add(c4, u2_xx_1, vd4_y_1);
-    let vd6_y_1 = kernel::mul_add(URDF_LENGTH_2_35E_1, u5_zy, vd4_y);
+    let vd6_y_1 = kernel::mul_add(JOINT_6_Y, u5_zy, vd4_y);
     let vd6_y_2 = s6 * vd6_y_1;
     let vd6_y = kernel::mul_add(c6, w4_y_1, -vd6_y_2);
     let w6_y_1 = w5_z * s6;
@@ -943,7 +955,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let vd5_y = kernel::mul_add(s5, vd4_x, -vd5_y_1);
     let u5_yy_1 = w5_z * w5_z;
     let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_1);
-    let vd6_z = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_yy, vd5_y);
+    let vd6_z = kernel::mul_add(-JOINT_6_Y, u5_yy, vd5_y);
     let ni6_x_1 = wd6_z * p_xz6;
     let ni6_x_2 = kernel::mul_add(w6_z, wd5_y_2, ni6_x_1);
     let ni6_x_3 = kernel::mul_add(wd6_x, p_xx6r, -ni6_x_2);
@@ -972,7 +984,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let ni6_y_7 = kernel::mul_add(wd5_y, p_xy5, -ni6_y_6);
     let ni6_y_8 = kernel::mul_add(w5_y, n5_y_9, ni6_y_7);
     let ni6_y_9 = kernel::mul_add(vd4_y, p_my5r, ni6_y_8);
-    let ni6_y_10 = kernel::mul_add(URDF_LENGTH_2_35E_1, ni6_y_1, ni6_y_9);
+    let ni6_y_10 = kernel::mul_add(JOINT_6_Y, ni6_y_1, ni6_y_9);
     let ni6_y_11 = kernel::mul_add(s6, ni6_x, -ni6_y_10);
     let ni6_y_12 = wd6_z * p_yz6;
     let ni6_y_13 = kernel::mul_add(wd6_x, p_xy6, -ni6_y_12);
@@ -1002,7 +1014,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let tau5_7 = kernel::mul_add(w5_y, n5_y_5, -tau5_6);
     let tau5_8 = kernel::mul_add(vd5_y, p_mx5, tau5_7);
     let tau5_9 = kernel::mul_add(p_my5r, vd5_x, tau5_8);
-    let tau5_10 = kernel::mul_add(URDF_LENGTH_2_35E_1, tau5_2, tau5_9);
+    let tau5_10 = kernel::mul_add(JOINT_6_Y, tau5_2, tau5_9);
     let tau5_11 = kernel::mul_add(c6, ni6_x, tau5_10);
     let tau5 = kernel::mul_add(s6, ni6_y, tau5_11);
     let n4_y_1 = wd4_z * p_yz4;
@@ -1050,7 +1062,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let f4_y = ni6_y_1 + f4_y_4;
     let n3_x_1 = c4 * f4_y;
     let n3_x_2 = kernel::mul_add(s4, f4_x, -n3_x_1);
-    let n3_x_3 = kernel::mul_add(URDF_LENGTH_1_025E0, n3_x_2, u5_xx_8);
+    let n3_x_3 = kernel::mul_add(JOINT_4_Y, n3_x_2, u5_xx_8);
     let n3_x = kernel::mul_add(c4, n4_x, -n3_x_3);
     let tau4_1 = wd3_z * p_yz3;
     let tau4_2 = kernel::mul_add(vd3_z, p_mx3r, tau4_1);
@@ -1059,7 +1071,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let tau4_5 = kernel::mul_add(-p_xx3r, w3_x, tau4_4);
     let tau4_6 = kernel::mul_add(w3_y, p_xy3r, -tau4_5);
     let tau4_7 = kernel::mul_add(w3_z, tau4_6, tau4_3);
-    let tau4_8 = kernel::mul_add(URDF_LENGTH_5_5E_2, n3_x_2, -tau4_7);
+    let tau4_8 = kernel::mul_add(JOINT_4_X, n3_x_2, -tau4_7);
     let tau4_9 = wd4_z * p_zz4r;
     let tau4_10 = kernel::mul_add(w4_x, n4_x_2, tau4_9);
     let tau4_11 = kernel::mul_add(p_xz4, wd4_x, -tau4_10);
@@ -1087,7 +1099,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let f2_z_1 = kernel::mul_add(p_my2, u2_zy, u2_zy_1);
     let f2_z = f3_z + f2_z_1;
     let ni1_z = qdd1 * p_zz1r;
-    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_5E_1, f2_z, ni1_z);
+    let n2_y_1 = kernel::mul_add(-JOINT_2_X, f2_z, ni1_z);
     let n2_y_2 = kernel::mul_add(s2, n2_x, -n2_y_1);
     let n2_y_3 = p_xz2r * qd2;
     let n2_y_4 = kernel::mul_add(p_xx2r, w2_x, n2_y_3);
@@ -1096,7 +1108,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let n2_y_7 = kernel::mul_add(vd2_z, p_mx2r, n2_y_6);
     let n2_y_8 = kernel::mul_add(wd2_x, p_xy2, n2_y_7);
     let n2_y_9 = kernel::mul_add(qd2, n2_y_5, n2_y_8);
-    let n2_y_10 = kernel::mul_add(URDF_LENGTH_1_3E0, f3_z, -n2_y_9);
+    let n2_y_10 = kernel::mul_add(JOINT_3_X, f3_z, -n2_y_9);
     let n2_y_11 = kernel::mul_add(s3, n3_y, -n2_y_10);
     let n2_y = kernel::mul_add(c3, n3_x, n2_y_11);
     let tau1 = kernel::mul_add(c2, n2_y, -n2_y_2);
@@ -1123,7 +1135,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let tau3_7 = kernel::mul_add(wd2_y, p_yz2, tau3_6);
     let tau3_8 = kernel::mul_add(w2_x, n2_x_6, tau3_7);
     let tau3_9 = kernel::mul_add(w2_y, n2_y_5, -tau3_8);
-    let tau3_10 = kernel::mul_add(URDF_LENGTH_1_3E0, tau3_2, tau3_9);
+    let tau3_10 = kernel::mul_add(JOINT_3_X, tau3_2, tau3_9);
     let tau3_11 = wd3_z * p_zz3r;
     let tau3_12 = kernel::mul_add(w3_x, u5_xx_2, tau3_11);
     let tau3_13 = kernel::mul_add(p_xz3, wd3_x, -tau3_12);
@@ -1131,9 +1143,9 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let tau3_15 = kernel::mul_add(w3_y, tau4_6, -tau3_14);
     let tau3_16 = kernel::mul_add(vd3_y, p_mx3r, -tau3_15);
     let tau3_17 = kernel::mul_add(p_my3r, vd3_x, -tau3_16);
-    let tau3_18 = kernel::mul_add(URDF_LENGTH_5_5E_2, f4_z, -tau3_17);
+    let tau3_18 = kernel::mul_add(JOINT_4_X, f4_z, -tau3_17);
     let tau3_19 = kernel::mul_add(c4, n4_y, -tau3_18);
-    let tau3_20 = kernel::mul_add(URDF_LENGTH_1_025E0, f3_x_2, tau3_19);
+    let tau3_20 = kernel::mul_add(JOINT_4_Y, f3_x_2, tau3_19);
     let tau3 = kernel::mul_add(s4, n4_x, tau3_20);
     let tau2 = tau3 + tau3_10;
     [tau1, -tau2, -tau3, -tau4, -tau5, -tau6]
@@ -1250,42 +1262,42 @@ pub fn mass_matrix_and_h_vector(
     let u3_zx_4 = kernel::mul_add(p_yz6, w6_y, -u3_zx_3);
     let u3_zx_5 = kernel::mul_add(w6_y, u3_zx_4, u3_zx_1);
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
-    let vd3_z = K6 * wd2_y;
-    let u3_zy_1 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_zx, vd3_z);
+    let vd3_z = K3 * wd2_y;
+    let u3_zy_1 = kernel::mul_add(JOINT_4_X, u3_zx, vd3_z);
     let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
-    let u2_xx_1 = kernel::mul_add(URDF_LENGTH_1_025E0, u3_zy, u3_zy_1);
+    let u2_xx_1 = kernel::mul_add(JOINT_4_Y, u3_zy, u3_zy_1);
     let u2_xx_2 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_2);
     let u1_xx = qd1 * qd1;
-    let vd2_x_1 = URDF_LENGTH_5E_1 * u1_xx;
+    let vd2_x_1 = JOINT_2_X * u1_xx;
     let vd2_x_2 = c2 * vd2_x_1;
     let vd2_x = kernel::mul_add(-s2, GRAVITY_Z, vd2_x_2);
-    let u2_xy_1 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_xx, vd2_x);
+    let u2_xy_1 = kernel::mul_add(JOINT_3_X, u2_xx, vd2_x);
     let u2_xy = w2_y * w2_x;
     let vd2_y_1 = s2 * vd2_x_1;
     let vd2_y = kernel::mul_add(c2, GRAVITY_Z, vd2_y_1);
-    let vd3_x_1 = kernel::mul_add(URDF_LENGTH_1_3E0, u2_xy, vd2_y);
+    let vd3_x_1 = kernel::mul_add(JOINT_3_X, u2_xy, vd2_y);
     let vd3_x_2 = c3 * vd3_x_1;
     let vd3_x = kernel::mul_add(s3, u2_xy_1, vd3_x_2);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
     let u3_xy = w3_y * w3_x;
-    let vd4_x_1 = URDF_LENGTH_1_025E0 * u3_xy;
-    let vd4_x_2 = kernel::mul_add(URDF_LENGTH_5_5E_2, u3_xx, -vd4_x_1);
+    let vd4_x_1 = JOINT_4_Y * u3_xy;
+    let vd4_x_2 = kernel::mul_add(JOINT_4_X, u3_xx, -vd4_x_1);
     let vd4_x_3 = vd3_x + vd4_x_2;
     let vd4_x_4 = c4 * vd4_x_3;
     let vd4_x = kernel::mul_add(-s4, u2_xx_1, vd4_x_4);
     let vd3_y_1 = s3 * vd3_x_1;
     let vd3_y = kernel::mul_add(c3, u2_xy_1, -vd3_y_1);
     let u3_yy = kernel::mul_add(w3_x, w3_x, u3_xx_1);
-    let vd4_z_1 = URDF_LENGTH_5_5E_2 * u3_xy;
-    let vd4_z_2 = kernel::mul_add(-URDF_LENGTH_1_025E0, u3_yy, vd4_z_1);
+    let vd4_z_1 = JOINT_4_X * u3_xy;
+    let vd4_z_2 = kernel::mul_add(-JOINT_4_Y, u3_yy, vd4_z_1);
     let vd4_z = vd3_y - vd4_z_2;
     let vd5_y_1 = c5 * vd4_z;
     let vd5_y = kernel::mul_add(s5, vd4_x, -vd5_y_1);
     let u5_yy_1 = w5_z * w5_z;
     let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_1);
-    let vd6_z = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_yy, vd5_y);
+    let vd6_z = kernel::mul_add(-JOINT_6_Y, u5_yy, vd5_y);
     let ni6_x = kernel::mul_add(p_my6, vd6_z, -u3_zx_5);
     let u6_xx_1 = w6_z * w6_z;
     let u6_xx = kernel::mul_add(w6_y, w6_y, u6_xx_1);
@@ -1311,7 +1323,7 @@ pub fn mass_matrix_and_h_vector(
     let vd4_y_12 = s4 * vd4_x_3;
     let vd4_y = kernel::mul_add(c4, u2_xx_1, vd4_y_12);
     let ni6_y_1 = kernel::mul_add(p_my5r, vd4_y, vd4_y_11);
-    let ni6_y_2 = kernel::mul_add(URDF_LENGTH_2_35E_1, vd4_y_1, ni6_y_1);
+    let ni6_y_2 = kernel::mul_add(JOINT_6_Y, vd4_y_1, ni6_y_1);
     let ni6_y_3 = kernel::mul_add(s6, ni6_x, -ni6_y_2);
     let ni6_y_4 = p_yz6 * wd5_y;
     let ni6_y_5 = kernel::mul_add(p_xy6, wd6_x, ni6_y_4);
@@ -1337,9 +1349,9 @@ pub fn mass_matrix_and_h_vector(
     let vd5_x_13 = s5 * vd4_z;
     let vd5_x = kernel::mul_add(c5, vd4_x, vd5_x_13);
     let u5_xy = kernel::mul_add(-w5_y, w5_x, wd4_y);
-    let u5_zy_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_xy, vd5_x);
+    let u5_zy_1 = kernel::mul_add(-JOINT_6_Y, u5_xy, vd5_x);
     let u5_zy = kernel::mul_add(-w5_y, w5_z, wd5_x);
-    let vd6_y_1 = kernel::mul_add(-URDF_LENGTH_2_35E_1, u5_zy, vd4_y);
+    let vd6_y_1 = kernel::mul_add(-JOINT_6_Y, u5_zy, vd4_y);
     let vd6_y_2 = s6 * vd6_y_1;
     let vd6_y = kernel::mul_add(c6, u5_zy_1, -vd6_y_2);
     let vd6_x_1 = p_zz6 * wd5_y;
@@ -1370,7 +1382,7 @@ pub fn mass_matrix_and_h_vector(
     let h5_7 = kernel::mul_add(w5_y, n5_y_5, -h5_6);
     let h5_8 = kernel::mul_add(p_mx5, vd5_y, h5_7);
     let h5_9 = kernel::mul_add(p_my5r, vd5_x, h5_8);
-    let h5_10 = kernel::mul_add(URDF_LENGTH_2_35E_1, h5_2, h5_9);
+    let h5_10 = kernel::mul_add(JOINT_6_Y, h5_2, h5_9);
     let h5_11 = kernel::mul_add(c6, ni6_x, h5_10);
     let h5 = kernel::mul_add(s6, ni6_y, h5_11);
     let n4_y_1 = p_yz4 * wd3_y;
@@ -1417,7 +1429,7 @@ pub fn mass_matrix_and_h_vector(
     let f4_y = vd4_y_1 - f4_y_3;
     let n3_x_1 = c4 * f4_y;
     let n3_x_2 = kernel::mul_add(s4, f4_x, -n3_x_1);
-    let n3_x_3 = kernel::mul_add(URDF_LENGTH_1_025E0, n3_x_2, u6_zx_7);
+    let n3_x_3 = kernel::mul_add(JOINT_4_Y, n3_x_2, u6_zx_7);
     let n3_x = kernel::mul_add(c4, n4_x, -n3_x_3);
     let h4_1 = p_xz3 * w3_z;
     let h4_2 = kernel::mul_add(-p_xx3r, w3_x, h4_1);
@@ -1425,7 +1437,7 @@ pub fn mass_matrix_and_h_vector(
     let h4_4 = p_mx3r * vd3_z;
     let h4_5 = kernel::mul_add(p_xy3r, wd3_x, h4_4);
     let h4_6 = kernel::mul_add(w3_z, h4_3, h4_5);
-    let h4_7 = kernel::mul_add(URDF_LENGTH_5_5E_2, n3_x_2, -h4_6);
+    let h4_7 = kernel::mul_add(JOINT_4_X, n3_x_2, -h4_6);
     let h4_8 = p_zz4r * wd3_y;
     let h4_9 = kernel::mul_add(-p_xz4, wd4_x, h4_8);
     let h4_10 = kernel::mul_add(p_yz4, wd4_y, h4_9);
@@ -1451,14 +1463,14 @@ pub fn mass_matrix_and_h_vector(
     let u2_zy = 2.0 * wd2_x;
     let f2_z_1 = kernel::mul_add(p_my2, u2_zy, u2_zy_1);
     let f2_z = f3_z + f2_z_1;
-    let n2_y_1 = URDF_LENGTH_5E_1 * f2_z;
+    let n2_y_1 = JOINT_2_X * f2_z;
     let n2_y_2 = kernel::mul_add(s2, n2_x, n2_y_1);
     let n2_y_3 = p_xz2r * qd2;
     let n2_y_4 = kernel::mul_add(p_xx2r, w2_x, n2_y_3);
     let n2_y_5 = kernel::mul_add(p_xy2, w2_y, n2_y_4);
     let n2_y_6 = p_xy2 * wd2_x;
     let n2_y_7 = kernel::mul_add(qd2, n2_y_5, n2_y_6);
-    let n2_y_8 = kernel::mul_add(URDF_LENGTH_1_3E0, f3_z, -n2_y_7);
+    let n2_y_8 = kernel::mul_add(JOINT_3_X, f3_z, -n2_y_7);
     let n2_y_9 = kernel::mul_add(s3, n3_y, -n2_y_8);
     let n2_y = kernel::mul_add(c3, n3_x, n2_y_9);
     let h1 = kernel::mul_add(c2, n2_y, -n2_y_2);
@@ -1484,16 +1496,16 @@ pub fn mass_matrix_and_h_vector(
     let h3_6 = kernel::mul_add(p_yz2, wd2_y, -h3_5);
     let h3_7 = kernel::mul_add(w2_x, n2_x_2, -h3_6);
     let h3_8 = kernel::mul_add(w2_y, n2_y_5, -h3_7);
-    let h3_9 = kernel::mul_add(URDF_LENGTH_1_3E0, h3_2, h3_8);
+    let h3_9 = kernel::mul_add(JOINT_3_X, h3_2, h3_8);
     let h3_10 = p_xz3 * wd3_x;
     let h3_11 = kernel::mul_add(-p_yz3, wd3_y, h3_10);
     let h3_12 = kernel::mul_add(w3_x, u6_zx_5, -h3_11);
     let h3_13 = kernel::mul_add(w3_y, h4_3, -h3_12);
     let h3_14 = kernel::mul_add(p_mx3r, vd3_y, -h3_13);
     let h3_15 = kernel::mul_add(p_my3r, vd3_x, -h3_14);
-    let h3_16 = kernel::mul_add(URDF_LENGTH_5_5E_2, f4_z, -h3_15);
+    let h3_16 = kernel::mul_add(JOINT_4_X, f4_z, -h3_15);
     let h3_17 = kernel::mul_add(c4, n4_y, -h3_16);
-    let h3_18 = kernel::mul_add(URDF_LENGTH_1_025E0, f3_x_2, h3_17);
+    let h3_18 = kernel::mul_add(JOINT_4_Y, f3_x_2, h3_17);
     let h3 = kernel::mul_add(s4, n4_x, h3_18);
     let h2 = h3 + h3_9;
     let jc5_xx_1 = p_xx6r * c6;
@@ -1508,7 +1520,7 @@ pub fn mass_matrix_and_h_vector(
     let fm6_5_z = kernel::mul_add(c6, p_my6, fm6_5_z_2);
     let nm6_5_x_1 = s6 * p_xz6;
     let nm6_5_x_2 = kernel::mul_add(c6, p_yz6, nm6_5_x_1);
-    let nm6_5_x = kernel::mul_add(URDF_LENGTH_2_35E_1, fm6_5_z, nm6_5_x_2);
+    let nm6_5_x = kernel::mul_add(JOINT_6_Y, fm6_5_z, nm6_5_x_2);
     let jc5_xy = p_xy5 + nm6_5_x;
     let jc4_xx_1 = kernel::mul_add(s5, jc5_xy, fm6_5_z_1);
     let jc4_xx_2 = c5 * jc4_xx_1;
@@ -1520,7 +1532,7 @@ pub fn mass_matrix_and_h_vector(
     let msc5_z = kernel::mul_add(-s6, p_my6, msc5_z_1);
     let m6_5_1 = c6 * p_xz6;
     let m6_5_2 = kernel::mul_add(-s6, p_yz6, m6_5_1);
-    let m6_5 = kernel::mul_add(URDF_LENGTH_2_35E_1, msc5_z, m6_5_2);
+    let m6_5 = kernel::mul_add(JOINT_6_Y, msc5_z, m6_5_2);
     let jc5_yz = p_yz5 + m6_5;
     let jc5_xz_1 = kernel::mul_add(c6, jc5_xx_3, p_xz5);
     let jc5_xz = kernel::mul_add(s6, jc5_xx_2, jc5_xz_1);
@@ -1537,7 +1549,7 @@ pub fn mass_matrix_and_h_vector(
     let msc5_x = fm6_5_z + p_mx5;
     let msc4_z_1 = c5 * p_my5r;
     let msc4_z = kernel::mul_add(s5, msc5_x, msc4_z_1);
-    let jc3_xx_1 = kernel::mul_add(-msc4_z, K3, p_xx3r);
+    let jc3_xx_1 = kernel::mul_add(-msc4_z, K1, p_xx3r);
     let jc3_xx = msc5_x_4 + jc3_xx_1;
     let jc4_xz_1 = kernel::mul_add(-s5, jc4_xx_1, p_xz4);
     let jc4_xz = kernel::mul_add(c5, jc4_xx_4, jc4_xz_1);
@@ -1552,15 +1564,15 @@ pub fn mass_matrix_and_h_vector(
     let msc4_y = msc5_z - p_my4r;
     let fm4_3_z_1 = s4 * msc4_y;
     let fm4_3_z = kernel::mul_add(c4, msc4_x, fm4_3_z_1);
-    let jc3_xy_1 = kernel::mul_add(msc4_z, URDF_LENGTH_5_5E_2, p_xy3r);
-    let jc3_xy_2 = kernel::mul_add(URDF_LENGTH_1_025E0, fm4_3_z, jc3_xy_1);
+    let jc3_xy_1 = kernel::mul_add(msc4_z, JOINT_4_X, p_xy3r);
+    let jc3_xy_2 = kernel::mul_add(JOINT_4_Y, fm4_3_z, jc3_xy_1);
     let jc3_xy = fm5_4_z_2 + jc3_xy_2;
     let m4_4_1 = s3 * jc3_xy;
     let m4_4_2 = kernel::mul_add(c3, jc3_xx, -m4_4_1);
     let m4_4_3 = p_zz6 + p_zz4r;
     let m4_4_4 = jc5_xx - m4_4_3;
     let m4_4 = jc4_xx_5 - m4_4_4;
-    let jc3_yy = kernel::mul_add(-fm4_3_z, K5, m4_4);
+    let jc3_yy = kernel::mul_add(-fm4_3_z, K2, m4_4);
     let jc2_xx_1 = s3 * jc3_yy;
     let jc2_xx_2 = kernel::mul_add(c3, jc3_xy, -jc2_xx_1);
     let jc2_xx_3 = s3 * jc2_xx_2;
@@ -1572,19 +1584,19 @@ pub fn mass_matrix_and_h_vector(
     let msc3_y = msc4_z + p_my3r;
     let fm3_2_x_1 = s3 * msc3_y;
     let fm3_2_x = kernel::mul_add(c3, msc3_x, -fm3_2_x_1);
-    let jc2_xy_1 = kernel::mul_add(-URDF_LENGTH_1_3E0, fm3_2_x, p_xy2);
+    let jc2_xy_1 = kernel::mul_add(-JOINT_3_X, fm3_2_x, p_xy2);
     let jc2_xy_2 = kernel::mul_add(c3, jc2_xx_2, -jc2_xy_1);
     let jc2_xy = kernel::mul_add(s3, m4_4_2, jc2_xy_2);
     let fm3_2_y_1 = s2 * jc2_xy;
     let fm3_2_y_2 = kernel::mul_add(c2, jc2_xx, -fm3_2_y_1);
     let fm3_2_y_3 = c3 * msc3_y;
     let fm3_2_y = kernel::mul_add(s3, msc3_x, fm3_2_y_3);
-    let jc2_yy = kernel::mul_add(-fm3_2_y, K6, jc2_xx_4);
+    let jc2_yy = kernel::mul_add(-fm3_2_y, K3, jc2_xx_4);
     let msc2_x = fm3_2_y - p_mx2r;
     let msc2_y_1 = c2 * msc2_x;
     let msc2_y = fm3_2_x + p_my2;
     let msc1_x = kernel::mul_add(s2, msc2_y, msc2_y_1);
-    let m1_1_1 = kernel::mul_add(-msc1_x, K7, p_zz1r);
+    let m1_1_1 = kernel::mul_add(-msc1_x, K4, p_zz1r);
     let m1_1_2 = jc2_yy + m1_1_1;
     let m1_1_3 = jc2_xx - m1_1_2;
     let m1_1_4 = kernel::mul_add(c2, fm3_2_y_2, -m1_1_3);
@@ -1593,16 +1605,16 @@ pub fn mass_matrix_and_h_vector(
     let m1_1 = kernel::mul_add(s2, m1_1_6, -m1_1_4);
     let msc3_z_1 = c4 * msc4_y;
     let msc3_z = kernel::mul_add(s4, msc4_x, -msc3_z_1);
-    let jc3_xz_1 = kernel::mul_add(-URDF_LENGTH_5_5E_2, msc3_z, p_xz3);
+    let jc3_xz_1 = kernel::mul_add(-JOINT_4_X, msc3_z, p_xz3);
     let jc3_xz_2 = kernel::mul_add(c4, msc5_x_2, -jc3_xz_1);
     let jc3_xz = kernel::mul_add(s4, m5_5_2, jc3_xz_2);
     let m4_3_1 = c4 * jc4_yz;
-    let m4_3_2 = kernel::mul_add(URDF_LENGTH_1_025E0, msc3_z, m4_3_1);
+    let m4_3_2 = kernel::mul_add(JOINT_4_Y, msc3_z, m4_3_1);
     let m4_3 = kernel::mul_add(s4, jc4_xz, m4_3_2);
     let jc3_yz = p_yz3 - m4_3;
     let nm3_2_x_1 = c3 * jc3_yz;
     let nm3_2_x = kernel::mul_add(s3, jc3_xz, -nm3_2_x_1);
-    let jc2_xz_1 = kernel::mul_add(URDF_LENGTH_1_3E0, msc3_z, p_xz2r);
+    let jc2_xz_1 = kernel::mul_add(JOINT_3_X, msc3_z, p_xz2r);
     let jc2_xz = nm3_2_x + jc2_xz_1;
     let nm3_2_y_1 = s2 * jc2_xz;
     let nm3_2_y_2 = s3 * jc3_yz;
@@ -1611,33 +1623,33 @@ pub fn mass_matrix_and_h_vector(
     let m2_1 = kernel::mul_add(c2, jc2_yz, nm3_2_y_1);
     let m3_1_1 = s2 * nm3_2_x;
     let m3_1 = kernel::mul_add(-c2, nm3_2_y, m3_1_1);
-    let nm4_3_x = kernel::mul_add(URDF_LENGTH_1_025E0, fm4_3_z, fm5_4_z_2);
-    let nm4_3_y = kernel::mul_add(-fm4_3_z, URDF_LENGTH_5_5E_2, m4_4);
+    let nm4_3_x = kernel::mul_add(JOINT_4_Y, fm4_3_z, fm5_4_z_2);
+    let nm4_3_y = kernel::mul_add(-fm4_3_z, JOINT_4_X, m4_4);
     let nm4_2_x_1 = c3 * nm4_3_y;
     let nm4_2_x = kernel::mul_add(s3, nm4_3_x, nm4_2_x_1);
-    let nm4_2_y_1 = fm4_3_z * URDF_LENGTH_5E_1;
+    let nm4_2_y_1 = fm4_3_z * JOINT_2_X;
     let nm4_2_y_2 = kernel::mul_add(s2, nm4_2_x, -nm4_2_y_1);
-    let nm4_2_y_3 = fm4_3_z * URDF_LENGTH_1_3E0;
+    let nm4_2_y_3 = fm4_3_z * JOINT_3_X;
     let nm4_2_y_4 = kernel::mul_add(s3, nm4_3_y, -nm4_2_y_3);
     let nm4_2_y = kernel::mul_add(c3, nm4_3_x, -nm4_2_y_4);
     let m4_1 = kernel::mul_add(c2, nm4_2_y, -nm4_2_y_2);
     let m3_3_1 = m5_5 + p_zz3r;
-    let m3_3_2 = kernel::mul_add(msc4_z, K3, -m3_3_1);
-    let m3_3_3 = kernel::mul_add(fm4_3_z, K5, m3_3_2);
+    let m3_3_2 = kernel::mul_add(msc4_z, K1, -m3_3_1);
+    let m3_3_3 = kernel::mul_add(fm4_3_z, K2, m3_3_2);
     let m3_3_4 = jc4_xx - m3_3_3;
     let m3_3 = msc5_x_4 - m3_3_4;
-    let m2_2_1 = kernel::mul_add(fm3_2_y, K6, -p_zz2r);
+    let m2_2_1 = kernel::mul_add(fm3_2_y, K3, -p_zz2r);
     let m2_2 = m3_3 + m2_2_1;
-    let m3_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm3_2_y, m3_3);
+    let m3_2 = kernel::mul_add(JOINT_3_X, fm3_2_y, m3_3);
     let fm5_3_z = s4 * msc4_z;
-    let nm5_3_x_1 = kernel::mul_add(-URDF_LENGTH_1_025E0, fm5_3_z, msc5_x_1);
+    let nm5_3_x_1 = kernel::mul_add(-JOINT_4_Y, fm5_3_z, msc5_x_1);
     let nm5_3_x = kernel::mul_add(c4, nm5_4_x, nm5_3_x_1);
-    let nm5_3_y = kernel::mul_add(URDF_LENGTH_5_5E_2, fm5_3_z, m5_4);
+    let nm5_3_y = kernel::mul_add(JOINT_4_X, fm5_3_z, m5_4);
     let nm5_2_x_1 = c3 * nm5_3_y;
     let nm5_2_x = kernel::mul_add(s3, nm5_3_x, nm5_2_x_1);
-    let nm5_2_y_1 = URDF_LENGTH_5E_1 * fm5_3_z;
+    let nm5_2_y_1 = JOINT_2_X * fm5_3_z;
     let nm5_2_y_2 = kernel::mul_add(s2, nm5_2_x, nm5_2_y_1);
-    let nm5_2_y_3 = URDF_LENGTH_1_3E0 * fm5_3_z;
+    let nm5_2_y_3 = JOINT_3_X * fm5_3_z;
     let nm5_2_y_4 = kernel::mul_add(s3, nm5_3_y, nm5_2_y_3);
     let nm5_2_y = kernel::mul_add(c3, nm5_3_x, -nm5_2_y_4);
     let m5_1 = kernel::mul_add(c2, nm5_2_y, -nm5_2_y_2);
@@ -1646,39 +1658,39 @@ pub fn mass_matrix_and_h_vector(
     let fm6_3_z_1 = c4 * fm6_5_z;
     let fm6_3_z = kernel::mul_add(s4, fm6_4_x, fm6_3_z_1);
     let nm6_3_x_1 = s4 * m6_5;
-    let nm6_3_x_2 = kernel::mul_add(URDF_LENGTH_1_025E0, fm6_3_z, nm6_3_x_1);
+    let nm6_3_x_2 = kernel::mul_add(JOINT_4_Y, fm6_3_z, nm6_3_x_1);
     let nm6_3_x = kernel::mul_add(c4, nm6_4_x, -nm6_3_x_2);
     let m6_4_1 = c5 * p_zz6;
     let m6_4 = kernel::mul_add(s5, nm6_5_x, m6_4_1);
-    let nm6_3_y = kernel::mul_add(-URDF_LENGTH_5_5E_2, fm6_3_z, m6_4);
+    let nm6_3_y = kernel::mul_add(-JOINT_4_X, fm6_3_z, m6_4);
     let nm6_2_x_1 = c3 * nm6_3_y;
     let nm6_2_x = kernel::mul_add(s3, nm6_3_x, -nm6_2_x_1);
-    let nm6_2_y_1 = URDF_LENGTH_5E_1 * fm6_3_z;
+    let nm6_2_y_1 = JOINT_2_X * fm6_3_z;
     let nm6_2_y_2 = kernel::mul_add(s2, nm6_2_x, nm6_2_y_1);
-    let nm6_2_y_3 = URDF_LENGTH_1_3E0 * fm6_3_z;
+    let nm6_2_y_3 = JOINT_3_X * fm6_3_z;
     let nm6_2_y_4 = kernel::mul_add(s3, nm6_3_y, -nm6_2_y_3);
     let nm6_2_y = kernel::mul_add(c3, nm6_3_x, nm6_2_y_4);
     let m6_1 = kernel::mul_add(c2, nm6_2_y, -nm6_2_y_2);
     let fm4_2_y = c3 * msc3_z;
-    let m4_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm4_2_y, m4_3);
+    let m4_2 = kernel::mul_add(JOINT_3_X, fm4_2_y, m4_3);
     let fm5_3_x = c4 * msc4_z;
     let fm5_2_y_1 = s3 * fm5_4_z;
     let fm5_2_y = kernel::mul_add(c3, fm5_3_x, fm5_2_y_1);
     let m5_3_1 = c4 * m5_5;
-    let m5_3_2 = kernel::mul_add(-fm5_4_z, URDF_LENGTH_5_5E_2, m5_3_1);
-    let m5_3_3 = kernel::mul_add(URDF_LENGTH_1_025E0, fm5_3_x, -m5_3_2);
+    let m5_3_2 = kernel::mul_add(-fm5_4_z, JOINT_4_X, m5_3_1);
+    let m5_3_3 = kernel::mul_add(JOINT_4_Y, fm5_3_x, -m5_3_2);
     let m5_3 = kernel::mul_add(s4, nm5_4_x, m5_3_3);
-    let m5_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm5_2_y, m5_3);
+    let m5_2 = kernel::mul_add(JOINT_3_X, fm5_2_y, m5_3);
     let fm6_3_x_1 = s4 * fm6_5_z;
     let fm6_3_x = kernel::mul_add(c4, fm6_4_x, -fm6_3_x_1);
     let fm6_4_z = s5 * msc5_z;
     let fm6_2_y_1 = s3 * fm6_4_z;
     let fm6_2_y = kernel::mul_add(c3, fm6_3_x, -fm6_2_y_1);
-    let m6_3_1 = URDF_LENGTH_5_5E_2 * fm6_4_z;
+    let m6_3_1 = JOINT_4_X * fm6_4_z;
     let m6_3_2 = kernel::mul_add(c4, m6_5, -m6_3_1);
-    let m6_3_3 = kernel::mul_add(URDF_LENGTH_1_025E0, fm6_3_x, m6_3_2);
+    let m6_3_3 = kernel::mul_add(JOINT_4_Y, fm6_3_x, m6_3_2);
     let m6_3 = kernel::mul_add(s4, nm6_4_x, m6_3_3);
-    let m6_2 = kernel::mul_add(URDF_LENGTH_1_3E0, fm6_2_y, m6_3);
+    let m6_2 = kernel::mul_add(JOINT_3_X, fm6_2_y, m6_3);
     (
         [
             [-m1_1, m2_1, m3_1, m4_1, m5_1, -m6_1],
@@ -1779,6232 +1791,6 @@ pub fn gravity(q: &[f64; 6], p: &Params) -> [f64; 6] {
         - 1.22625 * p_mx6 * c_q2_p_q3_p_q4_p_q5_p_q6;
     [0.0, h2, h3, h4, h5, h6]
 }
-/// `C_s(q, q̇)` with the base parameters read from `p`.
-#[inline]
-pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
-    let [_, q2, q3, q4, q5, q6] = *q;
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let Params {
-        xx2r: p_xx2r,
-        xz2r: p_xz2r,
-        mx2r: p_mx2r,
-        xx3r: p_xx3r,
-        mx3r: p_mx3r,
-        my3r: p_my3r,
-        xx4r: p_xx4r,
-        yz4: p_yz4,
-        zz4r: p_zz4r,
-        mx4: p_mx4,
-        my4r: p_my4r,
-        xx5r: p_xx5r,
-        xy5: p_xy5,
-        zz5r: p_zz5r,
-        my5r: p_my5r,
-        xx6r: p_xx6r,
-        xy6: p_xy6,
-        xz6: p_xz6,
-        zz6: p_zz6,
-        mx6: p_mx6,
-        ..
-    } = *p;
-    let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
-        q6,
-        q5,
-        q4,
-        q3,
-        q2,
-    ]);
-    let c_2q6 = c6 * c6 - s6 * s6;
-    let s_2q6 = s6 * c6 + c6 * s6;
-    let c_q5_m_2q6 = c_2q6 * c5 + s_2q6 * s5;
-    let s_q5_m_2q6 = -s_2q6 * c5 + c_2q6 * s5;
-    let c_q5_m_q6 = c6 * c5 + s6 * s5;
-    let s_q5_m_q6 = -s6 * c5 + c6 * s5;
-    let c_q5_p_q6 = c6 * c5 - s6 * s5;
-    let s_q5_p_q6 = s6 * c5 + c6 * s5;
-    let c_q5_p_2q6 = c_2q6 * c5 - s_2q6 * s5;
-    let s_q5_p_2q6 = s_2q6 * c5 + c_2q6 * s5;
-    let c_2q5_m_2q6 = c_q5_m_2q6 * c5 - s_q5_m_2q6 * s5;
-    let s_2q5_m_2q6 = s_q5_m_2q6 * c5 + c_q5_m_2q6 * s5;
-    let s_2q5_m_q6 = s_q5_m_q6 * c5 + c_q5_m_q6 * s5;
-    let c_2q5 = c5 * c5 - s5 * s5;
-    let s_2q5 = s5 * c5 + c5 * s5;
-    let s_2q5_p_q6 = s_q5_p_q6 * c5 + c_q5_p_q6 * s5;
-    let c_2q5_p_2q6 = c_q5_p_2q6 * c5 - s_q5_p_2q6 * s5;
-    let s_2q5_p_2q6 = s_q5_p_2q6 * c5 + c_q5_p_2q6 * s5;
-    let c_q4_m_2q5_m_2q6 = c_2q5_p_2q6 * c4 + s_2q5_p_2q6 * s4;
-    let s_q4_m_2q5_m_2q6 = -s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-    let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-    let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-    let c_q4_m_2q5_p_2q6 = c_2q5_m_2q6 * c4 + s_2q5_m_2q6 * s4;
-    let s_q4_m_2q5_p_2q6 = -s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-    let c_q4_m_q5_m_2q6 = c_q5_p_2q6 * c4 + s_q5_p_2q6 * s4;
-    let s_q4_m_q5_m_2q6 = -s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-    let c_q4_m_q5_m_q6 = c_q5_p_q6 * c4 + s_q5_p_q6 * s4;
-    let s_q4_m_q5_m_q6 = -s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-    let c_q4_m_q5 = c5 * c4 + s5 * s4;
-    let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-    let c_q4_m_q5_p_q6 = c_q5_m_q6 * c4 + s_q5_m_q6 * s4;
-    let s_q4_m_q5_p_q6 = -s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-    let c_q4_m_q5_p_2q6 = c_q5_m_2q6 * c4 + s_q5_m_2q6 * s4;
-    let s_q4_m_q5_p_2q6 = -s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-    let c_q4_m_2q6 = c_2q6 * c4 + s_2q6 * s4;
-    let s_q4_m_2q6 = -s_2q6 * c4 + c_2q6 * s4;
-    let c_q4_m_q6 = c6 * c4 + s6 * s4;
-    let s_q4_m_q6 = -s6 * c4 + c6 * s4;
-    let c_q4_p_q6 = c6 * c4 - s6 * s4;
-    let s_q4_p_q6 = s6 * c4 + c6 * s4;
-    let c_q4_p_2q6 = c_2q6 * c4 - s_2q6 * s4;
-    let s_q4_p_2q6 = s_2q6 * c4 + c_2q6 * s4;
-    let c_q4_p_q5_m_2q6 = c_q5_m_2q6 * c4 - s_q5_m_2q6 * s4;
-    let s_q4_p_q5_m_2q6 = s_q5_m_2q6 * c4 + c_q5_m_2q6 * s4;
-    let c_q4_p_q5_m_q6 = c_q5_m_q6 * c4 - s_q5_m_q6 * s4;
-    let s_q4_p_q5_m_q6 = s_q5_m_q6 * c4 + c_q5_m_q6 * s4;
-    let c_q4_p_q5 = c5 * c4 - s5 * s4;
-    let s_q4_p_q5 = s5 * c4 + c5 * s4;
-    let c_q4_p_q5_p_q6 = c_q5_p_q6 * c4 - s_q5_p_q6 * s4;
-    let s_q4_p_q5_p_q6 = s_q5_p_q6 * c4 + c_q5_p_q6 * s4;
-    let c_q4_p_q5_p_2q6 = c_q5_p_2q6 * c4 - s_q5_p_2q6 * s4;
-    let s_q4_p_q5_p_2q6 = s_q5_p_2q6 * c4 + c_q5_p_2q6 * s4;
-    let c_q4_p_2q5_m_2q6 = c_2q5_m_2q6 * c4 - s_2q5_m_2q6 * s4;
-    let s_q4_p_2q5_m_2q6 = s_2q5_m_2q6 * c4 + c_2q5_m_2q6 * s4;
-    let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-    let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-    let c_q4_p_2q5_p_2q6 = c_2q5_p_2q6 * c4 - s_2q5_p_2q6 * s4;
-    let s_q4_p_2q5_p_2q6 = s_2q5_p_2q6 * c4 + c_2q5_p_2q6 * s4;
-    let c_2q4_m_2q5_m_2q6 = c_q4_m_2q5_m_2q6 * c4 - s_q4_m_2q5_m_2q6 * s4;
-    let s_2q4_m_2q5_m_2q6 = s_q4_m_2q5_m_2q6 * c4 + c_q4_m_2q5_m_2q6 * s4;
-    let c_2q4_m_2q5 = c_q4_m_2q5 * c4 - s_q4_m_2q5 * s4;
-    let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-    let c_2q4_m_2q5_p_2q6 = c_q4_m_2q5_p_2q6 * c4 - s_q4_m_2q5_p_2q6 * s4;
-    let s_2q4_m_2q5_p_2q6 = s_q4_m_2q5_p_2q6 * c4 + c_q4_m_2q5_p_2q6 * s4;
-    let c_2q4_m_q5_m_2q6 = c_q4_m_q5_m_2q6 * c4 - s_q4_m_q5_m_2q6 * s4;
-    let s_2q4_m_q5_m_2q6 = s_q4_m_q5_m_2q6 * c4 + c_q4_m_q5_m_2q6 * s4;
-    let c_2q4_m_q5_p_2q6 = c_q4_m_q5_p_2q6 * c4 - s_q4_m_q5_p_2q6 * s4;
-    let s_2q4_m_q5_p_2q6 = s_q4_m_q5_p_2q6 * c4 + c_q4_m_q5_p_2q6 * s4;
-    let c_2q4_m_2q6 = c_q4_m_2q6 * c4 - s_q4_m_2q6 * s4;
-    let s_2q4_m_2q6 = s_q4_m_2q6 * c4 + c_q4_m_2q6 * s4;
-    let s_2q4 = s4 * c4 + c4 * s4;
-    let c_2q4_p_2q6 = c_q4_p_2q6 * c4 - s_q4_p_2q6 * s4;
-    let s_2q4_p_2q6 = s_q4_p_2q6 * c4 + c_q4_p_2q6 * s4;
-    let c_2q4_p_q5_m_2q6 = c_q4_p_q5_m_2q6 * c4 - s_q4_p_q5_m_2q6 * s4;
-    let s_2q4_p_q5_m_2q6 = s_q4_p_q5_m_2q6 * c4 + c_q4_p_q5_m_2q6 * s4;
-    let c_2q4_p_q5_p_2q6 = c_q4_p_q5_p_2q6 * c4 - s_q4_p_q5_p_2q6 * s4;
-    let s_2q4_p_q5_p_2q6 = s_q4_p_q5_p_2q6 * c4 + c_q4_p_q5_p_2q6 * s4;
-    let c_2q4_p_2q5_m_2q6 = c_q4_p_2q5_m_2q6 * c4 - s_q4_p_2q5_m_2q6 * s4;
-    let s_2q4_p_2q5_m_2q6 = s_q4_p_2q5_m_2q6 * c4 + c_q4_p_2q5_m_2q6 * s4;
-    let c_2q4_p_2q5 = c_q4_p_2q5 * c4 - s_q4_p_2q5 * s4;
-    let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-    let c_2q4_p_2q5_p_2q6 = c_q4_p_2q5_p_2q6 * c4 - s_q4_p_2q5_p_2q6 * s4;
-    let s_2q4_p_2q5_p_2q6 = s_q4_p_2q5_p_2q6 * c4 + c_q4_p_2q5_p_2q6 * s4;
-    let c_q3_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c3 + s_q4_p_q5_p_q6 * s3;
-    let s_q3_m_q4_m_q5_m_q6 = -s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-    let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-    let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-    let c_q3_m_q4_m_q5_p_q6 = c_q4_p_q5_m_q6 * c3 + s_q4_p_q5_m_q6 * s3;
-    let s_q3_m_q4_m_q5_p_q6 = -s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-    let c_q3_m_q4_m_q6 = c_q4_p_q6 * c3 + s_q4_p_q6 * s3;
-    let s_q3_m_q4_m_q6 = -s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-    let c_q3_m_q4 = c4 * c3 + s4 * s3;
-    let s_q3_m_q4 = -s4 * c3 + c4 * s3;
-    let c_q3_m_q4_p_q6 = c_q4_m_q6 * c3 + s_q4_m_q6 * s3;
-    let s_q3_m_q4_p_q6 = -s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-    let c_q3_m_q4_p_q5_m_q6 = c_q4_m_q5_p_q6 * c3 + s_q4_m_q5_p_q6 * s3;
-    let s_q3_m_q4_p_q5_m_q6 = -s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-    let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-    let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-    let c_q3_m_q4_p_q5_p_q6 = c_q4_m_q5_m_q6 * c3 + s_q4_m_q5_m_q6 * s3;
-    let s_q3_m_q4_p_q5_p_q6 = -s_q4_m_q5_m_q6 * c3 + c_q4_m_q5_m_q6 * s3;
-    let c_q3_m_q5_m_q6 = c_q5_p_q6 * c3 + s_q5_p_q6 * s3;
-    let s_q3_m_q5_m_q6 = -s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-    let c_q3_m_q5 = c5 * c3 + s5 * s3;
-    let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-    let c_q3_m_q5_p_q6 = c_q5_m_q6 * c3 + s_q5_m_q6 * s3;
-    let s_q3_m_q5_p_q6 = -s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-    let c_q3_p_q5_m_q6 = c_q5_m_q6 * c3 - s_q5_m_q6 * s3;
-    let s_q3_p_q5_m_q6 = s_q5_m_q6 * c3 + c_q5_m_q6 * s3;
-    let c_q3_p_q5 = c5 * c3 - s5 * s3;
-    let s_q3_p_q5 = s5 * c3 + c5 * s3;
-    let c_q3_p_q5_p_q6 = c_q5_p_q6 * c3 - s_q5_p_q6 * s3;
-    let s_q3_p_q5_p_q6 = s_q5_p_q6 * c3 + c_q5_p_q6 * s3;
-    let c_q3_p_q4_m_q5_m_q6 = c_q4_m_q5_m_q6 * c3 - s_q4_m_q5_m_q6 * s3;
-    let s_q3_p_q4_m_q5_m_q6 = s_q4_m_q5_m_q6 * c3 + c_q4_m_q5_m_q6 * s3;
-    let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-    let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-    let c_q3_p_q4_m_q5_p_q6 = c_q4_m_q5_p_q6 * c3 - s_q4_m_q5_p_q6 * s3;
-    let s_q3_p_q4_m_q5_p_q6 = s_q4_m_q5_p_q6 * c3 + c_q4_m_q5_p_q6 * s3;
-    let c_q3_p_q4_m_q6 = c_q4_m_q6 * c3 - s_q4_m_q6 * s3;
-    let s_q3_p_q4_m_q6 = s_q4_m_q6 * c3 + c_q4_m_q6 * s3;
-    let c_q3_p_q4 = c4 * c3 - s4 * s3;
-    let s_q3_p_q4 = s4 * c3 + c4 * s3;
-    let c_q3_p_q4_p_q6 = c_q4_p_q6 * c3 - s_q4_p_q6 * s3;
-    let s_q3_p_q4_p_q6 = s_q4_p_q6 * c3 + c_q4_p_q6 * s3;
-    let c_q3_p_q4_p_q5_m_q6 = c_q4_p_q5_m_q6 * c3 - s_q4_p_q5_m_q6 * s3;
-    let s_q3_p_q4_p_q5_m_q6 = s_q4_p_q5_m_q6 * c3 + c_q4_p_q5_m_q6 * s3;
-    let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-    let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-    let c_q3_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c3 - s_q4_p_q5_p_q6 * s3;
-    let s_q3_p_q4_p_q5_p_q6 = s_q4_p_q5_p_q6 * c3 + c_q4_p_q5_p_q6 * s3;
-    let c_q2_m_q4_m_q5_m_q6 = c_q4_p_q5_p_q6 * c2 + s_q4_p_q5_p_q6 * s2;
-    let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
-    let c_q2_m_q4_m_q5_p_q6 = c_q4_p_q5_m_q6 * c2 + s_q4_p_q5_m_q6 * s2;
-    let c_q2_m_q4_m_q6 = c_q4_p_q6 * c2 + s_q4_p_q6 * s2;
-    let c_q2_m_q4_p_q6 = c_q4_m_q6 * c2 + s_q4_m_q6 * s2;
-    let c_q2_m_q4_p_q5_m_q6 = c_q4_m_q5_p_q6 * c2 + s_q4_m_q5_p_q6 * s2;
-    let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
-    let c_q2_m_q4_p_q5_p_q6 = c_q4_m_q5_m_q6 * c2 + s_q4_m_q5_m_q6 * s2;
-    let c_q2_p_q4_m_q5_m_q6 = c_q4_m_q5_m_q6 * c2 - s_q4_m_q5_m_q6 * s2;
-    let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
-    let c_q2_p_q4_m_q5_p_q6 = c_q4_m_q5_p_q6 * c2 - s_q4_m_q5_p_q6 * s2;
-    let c_q2_p_q4_m_q6 = c_q4_m_q6 * c2 - s_q4_m_q6 * s2;
-    let c_q2_p_q4_p_q6 = c_q4_p_q6 * c2 - s_q4_p_q6 * s2;
-    let c_q2_p_q4_p_q5_m_q6 = c_q4_p_q5_m_q6 * c2 - s_q4_p_q5_m_q6 * s2;
-    let c_q2_p_q4_p_q5 = c_q4_p_q5 * c2 - s_q4_p_q5 * s2;
-    let c_q2_p_q4_p_q5_p_q6 = c_q4_p_q5_p_q6 * c2 - s_q4_p_q5_p_q6 * s2;
-    let c_q2_p_q3_m_q4 = c_q3_m_q4 * c2 - s_q3_m_q4 * s2;
-    let s_q2_p_q3_m_q4 = s_q3_m_q4 * c2 + c_q3_m_q4 * s2;
-    let c_q2_p_q3_m_2q4 = c_q2_p_q3_m_q4 * c4 + s_q2_p_q3_m_q4 * s4;
-    let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-    let c_q2_p_q3_m_2q4_m_q5 = c_q2_p_q3_m_2q4 * c5 + s_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_m_q5 = s_q2_p_q3_m_2q4 * c5 - c_q2_p_q3_m_2q4 * s5;
-    let c_q2_p_q3_m_2q4_m_2q5 = c_q2_p_q3_m_2q4_m_q5 * c5 + s_q2_p_q3_m_2q4_m_q5 * s5;
-    let s_q2_p_q3_m_2q4_m_2q5 = s_q2_p_q3_m_2q4_m_q5 * c5 - c_q2_p_q3_m_2q4_m_q5 * s5;
-    let c_q2_p_q3_m_2q4_m_2q5_m_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-        + s_q2_p_q3_m_2q4_m_2q5 * s6;
-    let s_q2_p_q3_m_2q4_m_2q5_m_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-        - c_q2_p_q3_m_2q4_m_2q5 * s6;
-    let c_q2_p_q3_m_2q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-        + s_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-    let s_q2_p_q3_m_2q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q5_m_q6 * c6
-        - c_q2_p_q3_m_2q4_m_2q5_m_q6 * s6;
-    let c_q2_p_q3_m_2q4_m_2q5_p_q6 = c_q2_p_q3_m_2q4_m_2q5 * c6
-        - s_q2_p_q3_m_2q4_m_2q5 * s6;
-    let s_q2_p_q3_m_2q4_m_2q5_p_q6 = s_q2_p_q3_m_2q4_m_2q5 * c6
-        + c_q2_p_q3_m_2q4_m_2q5 * s6;
-    let c_q2_p_q3_m_2q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-        - s_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-    let s_q2_p_q3_m_2q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q4_m_2q5_p_q6 * c6
-        + c_q2_p_q3_m_2q4_m_2q5_p_q6 * s6;
-    let c_q2_p_q3_m_2q4_m_q5_m_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-        + s_q2_p_q3_m_2q4_m_q5 * s6;
-    let s_q2_p_q3_m_2q4_m_q5_m_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-        - c_q2_p_q3_m_2q4_m_q5 * s6;
-    let c_q2_p_q3_m_2q4_m_q5_m_2q6 = c_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-        + s_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-    let s_q2_p_q3_m_2q4_m_q5_m_2q6 = s_q2_p_q3_m_2q4_m_q5_m_q6 * c6
-        - c_q2_p_q3_m_2q4_m_q5_m_q6 * s6;
-    let c_q2_p_q3_m_2q4_m_q5_p_q6 = c_q2_p_q3_m_2q4_m_q5 * c6
-        - s_q2_p_q3_m_2q4_m_q5 * s6;
-    let s_q2_p_q3_m_2q4_m_q5_p_q6 = s_q2_p_q3_m_2q4_m_q5 * c6
-        + c_q2_p_q3_m_2q4_m_q5 * s6;
-    let c_q2_p_q3_m_2q4_m_q5_p_2q6 = c_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-        - s_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-    let s_q2_p_q3_m_2q4_m_q5_p_2q6 = s_q2_p_q3_m_2q4_m_q5_p_q6 * c6
-        + c_q2_p_q3_m_2q4_m_q5_p_q6 * s6;
-    let c_q2_p_q3_m_2q4_m_q6 = c_q2_p_q3_m_2q4 * c6 + s_q2_p_q3_m_2q4 * s6;
-    let s_q2_p_q3_m_2q4_m_q6 = s_q2_p_q3_m_2q4 * c6 - c_q2_p_q3_m_2q4 * s6;
-    let c_q2_p_q3_m_2q4_m_2q6 = c_q2_p_q3_m_2q4_m_q6 * c6 + s_q2_p_q3_m_2q4_m_q6 * s6;
-    let s_q2_p_q3_m_2q4_m_2q6 = s_q2_p_q3_m_2q4_m_q6 * c6 - c_q2_p_q3_m_2q4_m_q6 * s6;
-    let c_q2_p_q3_m_2q4_p_q6 = c_q2_p_q3_m_2q4 * c6 - s_q2_p_q3_m_2q4 * s6;
-    let s_q2_p_q3_m_2q4_p_q6 = s_q2_p_q3_m_2q4 * c6 + c_q2_p_q3_m_2q4 * s6;
-    let c_q2_p_q3_m_2q4_p_2q6 = c_q2_p_q3_m_2q4_p_q6 * c6 - s_q2_p_q3_m_2q4_p_q6 * s6;
-    let s_q2_p_q3_m_2q4_p_2q6 = s_q2_p_q3_m_2q4_p_q6 * c6 + c_q2_p_q3_m_2q4_p_q6 * s6;
-    let c_q2_p_q3_m_2q4_p_q5_m_2q6 = c_q2_p_q3_m_2q4_m_2q6 * c5
-        - s_q2_p_q3_m_2q4_m_2q6 * s5;
-    let s_q2_p_q3_m_2q4_p_q5_m_2q6 = s_q2_p_q3_m_2q4_m_2q6 * c5
-        + c_q2_p_q3_m_2q4_m_2q6 * s5;
-    let c_q2_p_q3_m_2q4_p_q5_p_2q6 = c_q2_p_q3_m_2q4_p_2q6 * c5
-        - s_q2_p_q3_m_2q4_p_2q6 * s5;
-    let s_q2_p_q3_m_2q4_p_q5_p_2q6 = s_q2_p_q3_m_2q4_p_2q6 * c5
-        + c_q2_p_q3_m_2q4_p_2q6 * s5;
-    let c_q2_p_q3_m_2q4_p_2q5_m_2q6 = c_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-        - s_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-    let s_q2_p_q3_m_2q4_p_2q5_m_2q6 = s_q2_p_q3_m_2q4_p_q5_m_2q6 * c5
-        + c_q2_p_q3_m_2q4_p_q5_m_2q6 * s5;
-    let c_q2_p_q3_m_2q4_p_q5 = c_q2_p_q3_m_2q4 * c5 - s_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_p_q5 = s_q2_p_q3_m_2q4 * c5 + c_q2_p_q3_m_2q4 * s5;
-    let c_q2_p_q3_m_2q4_p_2q5 = c_q2_p_q3_m_2q4_p_q5 * c5 - s_q2_p_q3_m_2q4_p_q5 * s5;
-    let s_q2_p_q3_m_2q4_p_2q5 = s_q2_p_q3_m_2q4_p_q5 * c5 + c_q2_p_q3_m_2q4_p_q5 * s5;
-    let c_q2_p_q3_m_2q4_p_2q5_p_2q6 = c_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-        - s_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-    let s_q2_p_q3_m_2q4_p_2q5_p_2q6 = s_q2_p_q3_m_2q4_p_q5_p_2q6 * c5
-        + c_q2_p_q3_m_2q4_p_q5_p_2q6 * s5;
-    let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-    let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-    let c_q2_p_q3_m_q4_m_2q5 = c_q2_p_q3_m_q4_m_q5 * c5 + s_q2_p_q3_m_q4_m_q5 * s5;
-    let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-    let c_q2_p_q3_m_q4_m_2q5_m_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-        + s_q2_p_q3_m_q4_m_2q5 * s6;
-    let s_q2_p_q3_m_q4_m_2q5_m_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-        - c_q2_p_q3_m_q4_m_2q5 * s6;
-    let c_q2_p_q3_m_q4_m_2q5_m_2q6 = c_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-        + s_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-    let s_q2_p_q3_m_q4_m_2q5_m_2q6 = s_q2_p_q3_m_q4_m_2q5_m_q6 * c6
-        - c_q2_p_q3_m_q4_m_2q5_m_q6 * s6;
-    let c_q2_p_q3_m_q4_m_2q5_p_q6 = c_q2_p_q3_m_q4_m_2q5 * c6
-        - s_q2_p_q3_m_q4_m_2q5 * s6;
-    let s_q2_p_q3_m_q4_m_2q5_p_q6 = s_q2_p_q3_m_q4_m_2q5 * c6
-        + c_q2_p_q3_m_q4_m_2q5 * s6;
-    let c_q2_p_q3_m_q4_m_2q5_p_2q6 = c_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-        - s_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-    let s_q2_p_q3_m_q4_m_2q5_p_2q6 = s_q2_p_q3_m_q4_m_2q5_p_q6 * c6
-        + c_q2_p_q3_m_q4_m_2q5_p_q6 * s6;
-    let c_q2_p_q3_m_q4_m_q5_m_q6 = c_q3_m_q4_m_q5_m_q6 * c2 - s_q3_m_q4_m_q5_m_q6 * s2;
-    let s_q2_p_q3_m_q4_m_q5_m_q6 = s_q3_m_q4_m_q5_m_q6 * c2 + c_q3_m_q4_m_q5_m_q6 * s2;
-    let c_q2_p_q3_m_q4_m_q5_m_2q6 = c_q2_p_q3_m_q4_m_q5_m_q6 * c6
-        + s_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-    let s_q2_p_q3_m_q4_m_q5_m_2q6 = s_q2_p_q3_m_q4_m_q5_m_q6 * c6
-        - c_q2_p_q3_m_q4_m_q5_m_q6 * s6;
-    let c_q2_p_q3_m_q4_m_q5_p_q6 = c_q3_m_q4_m_q5_p_q6 * c2 - s_q3_m_q4_m_q5_p_q6 * s2;
-    let s_q2_p_q3_m_q4_m_q5_p_q6 = s_q3_m_q4_m_q5_p_q6 * c2 + c_q3_m_q4_m_q5_p_q6 * s2;
-    let c_q2_p_q3_m_q4_m_q5_p_2q6 = c_q2_p_q3_m_q4_m_q5_p_q6 * c6
-        - s_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-    let s_q2_p_q3_m_q4_m_q5_p_2q6 = s_q2_p_q3_m_q4_m_q5_p_q6 * c6
-        + c_q2_p_q3_m_q4_m_q5_p_q6 * s6;
-    let c_q2_p_q3_m_q4_m_q6 = c_q3_m_q4_m_q6 * c2 - s_q3_m_q4_m_q6 * s2;
-    let s_q2_p_q3_m_q4_m_q6 = s_q3_m_q4_m_q6 * c2 + c_q3_m_q4_m_q6 * s2;
-    let c_q2_p_q3_m_q4_m_2q6 = c_q2_p_q3_m_q4_m_q6 * c6 + s_q2_p_q3_m_q4_m_q6 * s6;
-    let s_q2_p_q3_m_q4_m_2q6 = s_q2_p_q3_m_q4_m_q6 * c6 - c_q2_p_q3_m_q4_m_q6 * s6;
-    let c_q2_p_q3_m_q4_p_q6 = c_q3_m_q4_p_q6 * c2 - s_q3_m_q4_p_q6 * s2;
-    let s_q2_p_q3_m_q4_p_q6 = s_q3_m_q4_p_q6 * c2 + c_q3_m_q4_p_q6 * s2;
-    let c_q2_p_q3_m_q4_p_2q6 = c_q2_p_q3_m_q4_p_q6 * c6 - s_q2_p_q3_m_q4_p_q6 * s6;
-    let s_q2_p_q3_m_q4_p_2q6 = s_q2_p_q3_m_q4_p_q6 * c6 + c_q2_p_q3_m_q4_p_q6 * s6;
-    let c_q2_p_q3_m_q4_p_q5_m_2q6 = c_q2_p_q3_m_q4_m_2q6 * c5
-        - s_q2_p_q3_m_q4_m_2q6 * s5;
-    let s_q2_p_q3_m_q4_p_q5_m_2q6 = s_q2_p_q3_m_q4_m_2q6 * c5
-        + c_q2_p_q3_m_q4_m_2q6 * s5;
-    let c_q2_p_q3_m_q4_p_q5_m_q6 = c_q3_m_q4_p_q5_m_q6 * c2 - s_q3_m_q4_p_q5_m_q6 * s2;
-    let s_q2_p_q3_m_q4_p_q5_m_q6 = s_q3_m_q4_p_q5_m_q6 * c2 + c_q3_m_q4_p_q5_m_q6 * s2;
-    let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-    let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-    let c_q2_p_q3_m_q4_p_q5_p_q6 = c_q3_m_q4_p_q5_p_q6 * c2 - s_q3_m_q4_p_q5_p_q6 * s2;
-    let s_q2_p_q3_m_q4_p_q5_p_q6 = s_q3_m_q4_p_q5_p_q6 * c2 + c_q3_m_q4_p_q5_p_q6 * s2;
-    let c_q2_p_q3_m_q4_p_q5_p_2q6 = c_q2_p_q3_m_q4_p_2q6 * c5
-        - s_q2_p_q3_m_q4_p_2q6 * s5;
-    let s_q2_p_q3_m_q4_p_q5_p_2q6 = s_q2_p_q3_m_q4_p_2q6 * c5
-        + c_q2_p_q3_m_q4_p_2q6 * s5;
-    let c_q2_p_q3_m_q4_p_2q5_m_2q6 = c_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-        - s_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-    let s_q2_p_q3_m_q4_p_2q5_m_2q6 = s_q2_p_q3_m_q4_p_q5_m_2q6 * c5
-        + c_q2_p_q3_m_q4_p_q5_m_2q6 * s5;
-    let c_q2_p_q3_m_q4_p_2q5 = c_q2_p_q3_m_q4_p_q5 * c5 - s_q2_p_q3_m_q4_p_q5 * s5;
-    let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-    let c_q2_p_q3_m_q4_p_2q5_p_2q6 = c_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-        - s_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-    let s_q2_p_q3_m_q4_p_2q5_p_2q6 = s_q2_p_q3_m_q4_p_q5_p_2q6 * c5
-        + c_q2_p_q3_m_q4_p_q5_p_2q6 * s5;
-    let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-    let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-    let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-    let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-    let c_q2_p_q3_m_2q5_m_q6 = c_q2_p_q3_m_2q5 * c6 + s_q2_p_q3_m_2q5 * s6;
-    let s_q2_p_q3_m_2q5_m_q6 = s_q2_p_q3_m_2q5 * c6 - c_q2_p_q3_m_2q5 * s6;
-    let c_q2_p_q3_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_q6 * c6 + s_q2_p_q3_m_2q5_m_q6 * s6;
-    let s_q2_p_q3_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_q6 * c6 - c_q2_p_q3_m_2q5_m_q6 * s6;
-    let c_q2_p_q3_m_2q5_p_q6 = c_q2_p_q3_m_2q5 * c6 - s_q2_p_q3_m_2q5 * s6;
-    let s_q2_p_q3_m_2q5_p_q6 = s_q2_p_q3_m_2q5 * c6 + c_q2_p_q3_m_2q5 * s6;
-    let c_q2_p_q3_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_q6 * c6 - s_q2_p_q3_m_2q5_p_q6 * s6;
-    let s_q2_p_q3_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_q6 * c6 + c_q2_p_q3_m_2q5_p_q6 * s6;
-    let c_q2_p_q3_m_q5_m_q6 = c_q3_m_q5_m_q6 * c2 - s_q3_m_q5_m_q6 * s2;
-    let s_q2_p_q3_m_q5_m_q6 = s_q3_m_q5_m_q6 * c2 + c_q3_m_q5_m_q6 * s2;
-    let c_q2_p_q3_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_q6 * c6 + s_q2_p_q3_m_q5_m_q6 * s6;
-    let s_q2_p_q3_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_q6 * c6 - c_q2_p_q3_m_q5_m_q6 * s6;
-    let c_q2_p_q3_m_q5_p_q6 = c_q3_m_q5_p_q6 * c2 - s_q3_m_q5_p_q6 * s2;
-    let s_q2_p_q3_m_q5_p_q6 = s_q3_m_q5_p_q6 * c2 + c_q3_m_q5_p_q6 * s2;
-    let c_q2_p_q3_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_q6 * c6 - s_q2_p_q3_m_q5_p_q6 * s6;
-    let s_q2_p_q3_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_q6 * c6 + c_q2_p_q3_m_q5_p_q6 * s6;
-    let c_q2_p_q3 = c3 * c2 - s3 * s2;
-    let s_q2_p_q3 = s3 * c2 + c3 * s2;
-    let c_q2_p_q3_m_q6 = c_q2_p_q3 * c6 + s_q2_p_q3 * s6;
-    let s_q2_p_q3_m_q6 = s_q2_p_q3 * c6 - c_q2_p_q3 * s6;
-    let c_q2_p_q3_m_2q6 = c_q2_p_q3_m_q6 * c6 + s_q2_p_q3_m_q6 * s6;
-    let s_q2_p_q3_m_2q6 = s_q2_p_q3_m_q6 * c6 - c_q2_p_q3_m_q6 * s6;
-    let c_q2_p_q3_p_q6 = c_q2_p_q3 * c6 - s_q2_p_q3 * s6;
-    let s_q2_p_q3_p_q6 = s_q2_p_q3 * c6 + c_q2_p_q3 * s6;
-    let c_q2_p_q3_p_2q6 = c_q2_p_q3_p_q6 * c6 - s_q2_p_q3_p_q6 * s6;
-    let s_q2_p_q3_p_2q6 = s_q2_p_q3_p_q6 * c6 + c_q2_p_q3_p_q6 * s6;
-    let c_q2_p_q3_p_q5_m_2q6 = c_q2_p_q3_m_2q6 * c5 - s_q2_p_q3_m_2q6 * s5;
-    let s_q2_p_q3_p_q5_m_2q6 = s_q2_p_q3_m_2q6 * c5 + c_q2_p_q3_m_2q6 * s5;
-    let c_q2_p_q3_p_q5_m_q6 = c_q3_p_q5_m_q6 * c2 - s_q3_p_q5_m_q6 * s2;
-    let s_q2_p_q3_p_q5_m_q6 = s_q3_p_q5_m_q6 * c2 + c_q3_p_q5_m_q6 * s2;
-    let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-    let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-    let c_q2_p_q3_p_q5_p_q6 = c_q3_p_q5_p_q6 * c2 - s_q3_p_q5_p_q6 * s2;
-    let s_q2_p_q3_p_q5_p_q6 = s_q3_p_q5_p_q6 * c2 + c_q3_p_q5_p_q6 * s2;
-    let c_q2_p_q3_p_q5_p_2q6 = c_q2_p_q3_p_2q6 * c5 - s_q2_p_q3_p_2q6 * s5;
-    let s_q2_p_q3_p_q5_p_2q6 = s_q2_p_q3_p_2q6 * c5 + c_q2_p_q3_p_2q6 * s5;
-    let c_q2_p_q3_p_2q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c5 - s_q2_p_q3_p_q5_m_2q6 * s5;
-    let s_q2_p_q3_p_2q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c5 + c_q2_p_q3_p_q5_m_2q6 * s5;
-    let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-    let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-    let c_q2_p_q3_p_2q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c5 - s_q2_p_q3_p_q5_p_2q6 * s5;
-    let s_q2_p_q3_p_2q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c5 + c_q2_p_q3_p_q5_p_2q6 * s5;
-    let c_q2_p_q3_p_q4_m_2q5_m_2q6 = c_q2_p_q3_m_2q5_m_2q6 * c4
-        - s_q2_p_q3_m_2q5_m_2q6 * s4;
-    let s_q2_p_q3_p_q4_m_2q5_m_2q6 = s_q2_p_q3_m_2q5_m_2q6 * c4
-        + c_q2_p_q3_m_2q5_m_2q6 * s4;
-    let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_m_2q5 * c4 - s_q2_p_q3_m_2q5 * s4;
-    let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-    let c_q2_p_q3_p_q4_m_2q5_p_2q6 = c_q2_p_q3_m_2q5_p_2q6 * c4
-        - s_q2_p_q3_m_2q5_p_2q6 * s4;
-    let s_q2_p_q3_p_q4_m_2q5_p_2q6 = s_q2_p_q3_m_2q5_p_2q6 * c4
-        + c_q2_p_q3_m_2q5_p_2q6 * s4;
-    let c_q2_p_q3_p_q4_m_q5_m_2q6 = c_q2_p_q3_m_q5_m_2q6 * c4
-        - s_q2_p_q3_m_q5_m_2q6 * s4;
-    let s_q2_p_q3_p_q4_m_q5_m_2q6 = s_q2_p_q3_m_q5_m_2q6 * c4
-        + c_q2_p_q3_m_q5_m_2q6 * s4;
-    let c_q2_p_q3_p_q4_m_q5_m_q6 = c_q3_p_q4_m_q5_m_q6 * c2 - s_q3_p_q4_m_q5_m_q6 * s2;
-    let s_q2_p_q3_p_q4_m_q5_m_q6 = s_q3_p_q4_m_q5_m_q6 * c2 + c_q3_p_q4_m_q5_m_q6 * s2;
-    let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-    let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-    let c_q2_p_q3_p_q4_m_q5_p_q6 = c_q3_p_q4_m_q5_p_q6 * c2 - s_q3_p_q4_m_q5_p_q6 * s2;
-    let s_q2_p_q3_p_q4_m_q5_p_q6 = s_q3_p_q4_m_q5_p_q6 * c2 + c_q3_p_q4_m_q5_p_q6 * s2;
-    let c_q2_p_q3_p_q4_m_q5_p_2q6 = c_q2_p_q3_m_q5_p_2q6 * c4
-        - s_q2_p_q3_m_q5_p_2q6 * s4;
-    let s_q2_p_q3_p_q4_m_q5_p_2q6 = s_q2_p_q3_m_q5_p_2q6 * c4
-        + c_q2_p_q3_m_q5_p_2q6 * s4;
-    let c_q2_p_q3_p_q4_m_2q6 = c_q2_p_q3_m_2q6 * c4 - s_q2_p_q3_m_2q6 * s4;
-    let s_q2_p_q3_p_q4_m_2q6 = s_q2_p_q3_m_2q6 * c4 + c_q2_p_q3_m_2q6 * s4;
-    let c_q2_p_q3_p_q4_m_q6 = c_q3_p_q4_m_q6 * c2 - s_q3_p_q4_m_q6 * s2;
-    let s_q2_p_q3_p_q4_m_q6 = s_q3_p_q4_m_q6 * c2 + c_q3_p_q4_m_q6 * s2;
-    let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-    let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-    let c_q2_p_q3_p_q4_p_q6 = c_q3_p_q4_p_q6 * c2 - s_q3_p_q4_p_q6 * s2;
-    let s_q2_p_q3_p_q4_p_q6 = s_q3_p_q4_p_q6 * c2 + c_q3_p_q4_p_q6 * s2;
-    let c_q2_p_q3_p_q4_p_2q6 = c_q2_p_q3_p_2q6 * c4 - s_q2_p_q3_p_2q6 * s4;
-    let s_q2_p_q3_p_q4_p_2q6 = s_q2_p_q3_p_2q6 * c4 + c_q2_p_q3_p_2q6 * s4;
-    let c_q2_p_q3_p_q4_p_q5_m_2q6 = c_q2_p_q3_p_q5_m_2q6 * c4
-        - s_q2_p_q3_p_q5_m_2q6 * s4;
-    let s_q2_p_q3_p_q4_p_q5_m_2q6 = s_q2_p_q3_p_q5_m_2q6 * c4
-        + c_q2_p_q3_p_q5_m_2q6 * s4;
-    let c_q2_p_q3_p_q4_p_q5_m_q6 = c_q3_p_q4_p_q5_m_q6 * c2 - s_q3_p_q4_p_q5_m_q6 * s2;
-    let s_q2_p_q3_p_q4_p_q5_m_q6 = s_q3_p_q4_p_q5_m_q6 * c2 + c_q3_p_q4_p_q5_m_q6 * s2;
-    let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-    let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-    let c_q2_p_q3_p_q4_p_q5_p_q6 = c_q3_p_q4_p_q5_p_q6 * c2 - s_q3_p_q4_p_q5_p_q6 * s2;
-    let s_q2_p_q3_p_q4_p_q5_p_q6 = s_q3_p_q4_p_q5_p_q6 * c2 + c_q3_p_q4_p_q5_p_q6 * s2;
-    let c_q2_p_q3_p_q4_p_q5_p_2q6 = c_q2_p_q3_p_q5_p_2q6 * c4
-        - s_q2_p_q3_p_q5_p_2q6 * s4;
-    let s_q2_p_q3_p_q4_p_q5_p_2q6 = s_q2_p_q3_p_q5_p_2q6 * c4
-        + c_q2_p_q3_p_q5_p_2q6 * s4;
-    let c_q2_p_q3_p_q4_p_2q5_m_2q6 = c_q2_p_q3_p_2q5_m_2q6 * c4
-        - s_q2_p_q3_p_2q5_m_2q6 * s4;
-    let s_q2_p_q3_p_q4_p_2q5_m_2q6 = s_q2_p_q3_p_2q5_m_2q6 * c4
-        + c_q2_p_q3_p_2q5_m_2q6 * s4;
-    let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_2q5 * c4 - s_q2_p_q3_p_2q5 * s4;
-    let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-    let c_q2_p_q3_p_q4_p_2q5_p_2q6 = c_q2_p_q3_p_2q5_p_2q6 * c4
-        - s_q2_p_q3_p_2q5_p_2q6 * s4;
-    let s_q2_p_q3_p_q4_p_2q5_p_2q6 = s_q2_p_q3_p_2q5_p_2q6 * c4
-        + c_q2_p_q3_p_2q5_p_2q6 * s4;
-    let c_q2_p_q3_p_2q4_m_2q5_m_2q6 = c_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-        - s_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-    let s_q2_p_q3_p_2q4_m_2q5_m_2q6 = s_q2_p_q3_p_q4_m_2q5_m_2q6 * c4
-        + c_q2_p_q3_p_q4_m_2q5_m_2q6 * s4;
-    let c_q2_p_q3_p_2q4_m_2q5 = c_q2_p_q3_p_q4_m_2q5 * c4 - s_q2_p_q3_p_q4_m_2q5 * s4;
-    let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4 + c_q2_p_q3_p_q4_m_2q5 * s4;
-    let c_q2_p_q3_p_2q4_m_2q5_p_2q6 = c_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-        - s_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-    let s_q2_p_q3_p_2q4_m_2q5_p_2q6 = s_q2_p_q3_p_q4_m_2q5_p_2q6 * c4
-        + c_q2_p_q3_p_q4_m_2q5_p_2q6 * s4;
-    let c_q2_p_q3_p_2q4_m_q5_m_2q6 = c_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-        - s_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-    let s_q2_p_q3_p_2q4_m_q5_m_2q6 = s_q2_p_q3_p_q4_m_q5_m_2q6 * c4
-        + c_q2_p_q3_p_q4_m_q5_m_2q6 * s4;
-    let c_q2_p_q3_p_2q4_m_q5_p_2q6 = c_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-        - s_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-    let s_q2_p_q3_p_2q4_m_q5_p_2q6 = s_q2_p_q3_p_q4_m_q5_p_2q6 * c4
-        + c_q2_p_q3_p_q4_m_q5_p_2q6 * s4;
-    let c_q2_p_q3_p_2q4_m_2q6 = c_q2_p_q3_p_q4_m_2q6 * c4 - s_q2_p_q3_p_q4_m_2q6 * s4;
-    let s_q2_p_q3_p_2q4_m_2q6 = s_q2_p_q3_p_q4_m_2q6 * c4 + c_q2_p_q3_p_q4_m_2q6 * s4;
-    let c_q2_p_q3_p_2q4 = c_q2_p_q3_p_q4 * c4 - s_q2_p_q3_p_q4 * s4;
-    let c_q2_p_q3_p_2q4_p_2q6 = c_q2_p_q3_p_q4_p_2q6 * c4 - s_q2_p_q3_p_q4_p_2q6 * s4;
-    let s_q2_p_q3_p_2q4_p_2q6 = s_q2_p_q3_p_q4_p_2q6 * c4 + c_q2_p_q3_p_q4_p_2q6 * s4;
-    let c_q2_p_q3_p_2q4_p_q5_m_2q6 = c_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-        - s_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-    let s_q2_p_q3_p_2q4_p_q5_m_2q6 = s_q2_p_q3_p_q4_p_q5_m_2q6 * c4
-        + c_q2_p_q3_p_q4_p_q5_m_2q6 * s4;
-    let c_q2_p_q3_p_2q4_p_q5_p_2q6 = c_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-        - s_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-    let s_q2_p_q3_p_2q4_p_q5_p_2q6 = s_q2_p_q3_p_q4_p_q5_p_2q6 * c4
-        + c_q2_p_q3_p_q4_p_q5_p_2q6 * s4;
-    let c_q2_p_q3_p_2q4_p_2q5_m_2q6 = c_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-        - s_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-    let s_q2_p_q3_p_2q4_p_2q5_m_2q6 = s_q2_p_q3_p_q4_p_2q5_m_2q6 * c4
-        + c_q2_p_q3_p_q4_p_2q5_m_2q6 * s4;
-    let c_q2_p_q3_p_2q4_p_2q5 = c_q2_p_q3_p_q4_p_2q5 * c4 - s_q2_p_q3_p_q4_p_2q5 * s4;
-    let s_q2_p_q3_p_2q4_p_2q5 = s_q2_p_q3_p_q4_p_2q5 * c4 + c_q2_p_q3_p_q4_p_2q5 * s4;
-    let c_q2_p_q3_p_2q4_p_2q5_p_2q6 = c_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-        - s_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-    let s_q2_p_q3_p_2q4_p_2q5_p_2q6 = s_q2_p_q3_p_q4_p_2q5_p_2q6 * c4
-        + c_q2_p_q3_p_q4_p_2q5_p_2q6 * s4;
-    let s_2q2 = s2 * c2 + c2 * s2;
-    let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
-    let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
-    let c_2q2_p_q3_m_q4_p_q5 = c_q2_p_q3_m_q4_p_q5 * c2 - s_q2_p_q3_m_q4_p_q5 * s2;
-    let s_2q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4_p_q5 * c2 + c_q2_p_q3_m_q4_p_q5 * s2;
-    let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-    let s_2q2_p_q3_m_q5 = s_q2_p_q3_m_q5 * c2 + c_q2_p_q3_m_q5 * s2;
-    let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-    let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-    let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-    let s_2q2_p_q3_p_q5 = s_q2_p_q3_p_q5 * c2 + c_q2_p_q3_p_q5 * s2;
-    let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-    let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-    let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-    let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-    let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
-    let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-    let c_2q2_p_2q3_m_q4 = c_2q2_p_2q3 * c4 + s_2q2_p_2q3 * s4;
-    let s_2q2_p_2q3_m_q4 = s_2q2_p_2q3 * c4 - c_2q2_p_2q3 * s4;
-    let c_2q2_p_2q3_m_2q4 = c_2q2_p_2q3_m_q4 * c4 + s_2q2_p_2q3_m_q4 * s4;
-    let s_2q2_p_2q3_m_2q4 = s_2q2_p_2q3_m_q4 * c4 - c_2q2_p_2q3_m_q4 * s4;
-    let c_2q2_p_2q3_m_2q4_m_q5 = c_2q2_p_2q3_m_2q4 * c5 + s_2q2_p_2q3_m_2q4 * s5;
-    let s_2q2_p_2q3_m_2q4_m_q5 = s_2q2_p_2q3_m_2q4 * c5 - c_2q2_p_2q3_m_2q4 * s5;
-    let c_2q2_p_2q3_m_2q4_m_2q5 = c_2q2_p_2q3_m_2q4_m_q5 * c5
-        + s_2q2_p_2q3_m_2q4_m_q5 * s5;
-    let s_2q2_p_2q3_m_2q4_m_2q5 = s_2q2_p_2q3_m_2q4_m_q5 * c5
-        - c_2q2_p_2q3_m_2q4_m_q5 * s5;
-    let c_2q2_p_2q3_m_2q4_m_q5_m_q6 = c_2q2_p_2q3_m_2q4_m_q5 * c6
-        + s_2q2_p_2q3_m_2q4_m_q5 * s6;
-    let s_2q2_p_2q3_m_2q4_m_q5_m_q6 = s_2q2_p_2q3_m_2q4_m_q5 * c6
-        - c_2q2_p_2q3_m_2q4_m_q5 * s6;
-    let c_2q2_p_2q3_m_2q4_m_q5_m_2q6 = c_2q2_p_2q3_m_2q4_m_q5_m_q6 * c6
-        + s_2q2_p_2q3_m_2q4_m_q5_m_q6 * s6;
-    let s_2q2_p_2q3_m_2q4_m_q5_m_2q6 = s_2q2_p_2q3_m_2q4_m_q5_m_q6 * c6
-        - c_2q2_p_2q3_m_2q4_m_q5_m_q6 * s6;
-    let c_2q2_p_2q3_m_2q4_m_q5_p_q6 = c_2q2_p_2q3_m_2q4_m_q5 * c6
-        - s_2q2_p_2q3_m_2q4_m_q5 * s6;
-    let s_2q2_p_2q3_m_2q4_m_q5_p_q6 = s_2q2_p_2q3_m_2q4_m_q5 * c6
-        + c_2q2_p_2q3_m_2q4_m_q5 * s6;
-    let c_2q2_p_2q3_m_2q4_m_q5_p_2q6 = c_2q2_p_2q3_m_2q4_m_q5_p_q6 * c6
-        - s_2q2_p_2q3_m_2q4_m_q5_p_q6 * s6;
-    let s_2q2_p_2q3_m_2q4_m_q5_p_2q6 = s_2q2_p_2q3_m_2q4_m_q5_p_q6 * c6
-        + c_2q2_p_2q3_m_2q4_m_q5_p_q6 * s6;
-    let c_2q2_p_2q3_m_2q4_m_q6 = c_2q2_p_2q3_m_2q4 * c6 + s_2q2_p_2q3_m_2q4 * s6;
-    let s_2q2_p_2q3_m_2q4_m_q6 = s_2q2_p_2q3_m_2q4 * c6 - c_2q2_p_2q3_m_2q4 * s6;
-    let c_2q2_p_2q3_m_2q4_m_2q6 = c_2q2_p_2q3_m_2q4_m_q6 * c6
-        + s_2q2_p_2q3_m_2q4_m_q6 * s6;
-    let s_2q2_p_2q3_m_2q4_m_2q6 = s_2q2_p_2q3_m_2q4_m_q6 * c6
-        - c_2q2_p_2q3_m_2q4_m_q6 * s6;
-    let c_2q2_p_2q3_m_2q4_p_q6 = c_2q2_p_2q3_m_2q4 * c6 - s_2q2_p_2q3_m_2q4 * s6;
-    let s_2q2_p_2q3_m_2q4_p_q6 = s_2q2_p_2q3_m_2q4 * c6 + c_2q2_p_2q3_m_2q4 * s6;
-    let c_2q2_p_2q3_m_2q4_p_2q6 = c_2q2_p_2q3_m_2q4_p_q6 * c6
-        - s_2q2_p_2q3_m_2q4_p_q6 * s6;
-    let s_2q2_p_2q3_m_2q4_p_2q6 = s_2q2_p_2q3_m_2q4_p_q6 * c6
-        + c_2q2_p_2q3_m_2q4_p_q6 * s6;
-    let c_2q2_p_2q3_m_2q4_p_q5_m_2q6 = c_2q2_p_2q3_m_2q4_m_2q6 * c5
-        - s_2q2_p_2q3_m_2q4_m_2q6 * s5;
-    let s_2q2_p_2q3_m_2q4_p_q5_m_2q6 = s_2q2_p_2q3_m_2q4_m_2q6 * c5
-        + c_2q2_p_2q3_m_2q4_m_2q6 * s5;
-    let c_2q2_p_2q3_m_2q4_p_q5_p_2q6 = c_2q2_p_2q3_m_2q4_p_2q6 * c5
-        - s_2q2_p_2q3_m_2q4_p_2q6 * s5;
-    let s_2q2_p_2q3_m_2q4_p_q5_p_2q6 = s_2q2_p_2q3_m_2q4_p_2q6 * c5
-        + c_2q2_p_2q3_m_2q4_p_2q6 * s5;
-    let c_2q2_p_2q3_m_2q4_p_q5 = c_2q2_p_2q3_m_2q4 * c5 - s_2q2_p_2q3_m_2q4 * s5;
-    let s_2q2_p_2q3_m_2q4_p_q5 = s_2q2_p_2q3_m_2q4 * c5 + c_2q2_p_2q3_m_2q4 * s5;
-    let c_2q2_p_2q3_m_2q4_p_2q5 = c_2q2_p_2q3_m_2q4_p_q5 * c5
-        - s_2q2_p_2q3_m_2q4_p_q5 * s5;
-    let s_2q2_p_2q3_m_2q4_p_2q5 = s_2q2_p_2q3_m_2q4_p_q5 * c5
-        + c_2q2_p_2q3_m_2q4_p_q5 * s5;
-    let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3 - s_2q2_p_q3_m_q4_m_q5 * s3;
-    let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3 + c_2q2_p_q3_m_q4_m_q5 * s3;
-    let c_2q2_p_2q3_m_q4_m_2q5 = c_2q2_p_2q3_m_q4_m_q5 * c5 + s_2q2_p_2q3_m_q4_m_q5 * s5;
-    let s_2q2_p_2q3_m_q4_m_2q5 = s_2q2_p_2q3_m_q4_m_q5 * c5 - c_2q2_p_2q3_m_q4_m_q5 * s5;
-    let c_2q2_p_2q3_m_q4_m_2q5_m_q6 = c_2q2_p_2q3_m_q4_m_2q5 * c6
-        + s_2q2_p_2q3_m_q4_m_2q5 * s6;
-    let s_2q2_p_2q3_m_q4_m_2q5_m_q6 = s_2q2_p_2q3_m_q4_m_2q5 * c6
-        - c_2q2_p_2q3_m_q4_m_2q5 * s6;
-    let c_2q2_p_2q3_m_q4_m_2q5_m_2q6 = c_2q2_p_2q3_m_q4_m_2q5_m_q6 * c6
-        + s_2q2_p_2q3_m_q4_m_2q5_m_q6 * s6;
-    let s_2q2_p_2q3_m_q4_m_2q5_m_2q6 = s_2q2_p_2q3_m_q4_m_2q5_m_q6 * c6
-        - c_2q2_p_2q3_m_q4_m_2q5_m_q6 * s6;
-    let c_2q2_p_2q3_m_q4_m_2q5_p_q6 = c_2q2_p_2q3_m_q4_m_2q5 * c6
-        - s_2q2_p_2q3_m_q4_m_2q5 * s6;
-    let s_2q2_p_2q3_m_q4_m_2q5_p_q6 = s_2q2_p_2q3_m_q4_m_2q5 * c6
-        + c_2q2_p_2q3_m_q4_m_2q5 * s6;
-    let c_2q2_p_2q3_m_q4_m_2q5_p_2q6 = c_2q2_p_2q3_m_q4_m_2q5_p_q6 * c6
-        - s_2q2_p_2q3_m_q4_m_2q5_p_q6 * s6;
-    let s_2q2_p_2q3_m_q4_m_2q5_p_2q6 = s_2q2_p_2q3_m_q4_m_2q5_p_q6 * c6
-        + c_2q2_p_2q3_m_q4_m_2q5_p_q6 * s6;
-    let c_2q2_p_2q3_m_q4_m_q5_m_q6 = c_2q2_p_2q3_m_q4_m_q5 * c6
-        + s_2q2_p_2q3_m_q4_m_q5 * s6;
-    let s_2q2_p_2q3_m_q4_m_q5_m_q6 = s_2q2_p_2q3_m_q4_m_q5 * c6
-        - c_2q2_p_2q3_m_q4_m_q5 * s6;
-    let c_2q2_p_2q3_m_q4_m_q5_m_2q6 = c_2q2_p_2q3_m_q4_m_q5_m_q6 * c6
-        + s_2q2_p_2q3_m_q4_m_q5_m_q6 * s6;
-    let s_2q2_p_2q3_m_q4_m_q5_m_2q6 = s_2q2_p_2q3_m_q4_m_q5_m_q6 * c6
-        - c_2q2_p_2q3_m_q4_m_q5_m_q6 * s6;
-    let c_2q2_p_2q3_m_q4_m_q5_p_q6 = c_2q2_p_2q3_m_q4_m_q5 * c6
-        - s_2q2_p_2q3_m_q4_m_q5 * s6;
-    let s_2q2_p_2q3_m_q4_m_q5_p_q6 = s_2q2_p_2q3_m_q4_m_q5 * c6
-        + c_2q2_p_2q3_m_q4_m_q5 * s6;
-    let c_2q2_p_2q3_m_q4_m_q5_p_2q6 = c_2q2_p_2q3_m_q4_m_q5_p_q6 * c6
-        - s_2q2_p_2q3_m_q4_m_q5_p_q6 * s6;
-    let s_2q2_p_2q3_m_q4_m_q5_p_2q6 = s_2q2_p_2q3_m_q4_m_q5_p_q6 * c6
-        + c_2q2_p_2q3_m_q4_m_q5_p_q6 * s6;
-    let c_2q2_p_2q3_m_q4_p_q5 = c_2q2_p_q3_m_q4_p_q5 * c3 - s_2q2_p_q3_m_q4_p_q5 * s3;
-    let s_2q2_p_2q3_m_q4_p_q5 = s_2q2_p_q3_m_q4_p_q5 * c3 + c_2q2_p_q3_m_q4_p_q5 * s3;
-    let c_2q2_p_2q3_m_q4_p_q5_m_q6 = c_2q2_p_2q3_m_q4_p_q5 * c6
-        + s_2q2_p_2q3_m_q4_p_q5 * s6;
-    let s_2q2_p_2q3_m_q4_p_q5_m_q6 = s_2q2_p_2q3_m_q4_p_q5 * c6
-        - c_2q2_p_2q3_m_q4_p_q5 * s6;
-    let c_2q2_p_2q3_m_q4_p_q5_m_2q6 = c_2q2_p_2q3_m_q4_p_q5_m_q6 * c6
-        + s_2q2_p_2q3_m_q4_p_q5_m_q6 * s6;
-    let s_2q2_p_2q3_m_q4_p_q5_m_2q6 = s_2q2_p_2q3_m_q4_p_q5_m_q6 * c6
-        - c_2q2_p_2q3_m_q4_p_q5_m_q6 * s6;
-    let c_2q2_p_2q3_m_q4_p_q5_p_q6 = c_2q2_p_2q3_m_q4_p_q5 * c6
-        - s_2q2_p_2q3_m_q4_p_q5 * s6;
-    let s_2q2_p_2q3_m_q4_p_q5_p_q6 = s_2q2_p_2q3_m_q4_p_q5 * c6
-        + c_2q2_p_2q3_m_q4_p_q5 * s6;
-    let c_2q2_p_2q3_m_q4_p_q5_p_2q6 = c_2q2_p_2q3_m_q4_p_q5_p_q6 * c6
-        - s_2q2_p_2q3_m_q4_p_q5_p_q6 * s6;
-    let s_2q2_p_2q3_m_q4_p_q5_p_2q6 = s_2q2_p_2q3_m_q4_p_q5_p_q6 * c6
-        + c_2q2_p_2q3_m_q4_p_q5_p_q6 * s6;
-    let c_2q2_p_2q3_m_q4_p_2q5_m_2q6 = c_2q2_p_2q3_m_q4_p_q5_m_2q6 * c5
-        - s_2q2_p_2q3_m_q4_p_q5_m_2q6 * s5;
-    let s_2q2_p_2q3_m_q4_p_2q5_m_2q6 = s_2q2_p_2q3_m_q4_p_q5_m_2q6 * c5
-        + c_2q2_p_2q3_m_q4_p_q5_m_2q6 * s5;
-    let c_2q2_p_2q3_m_q4_p_2q5 = c_2q2_p_2q3_m_q4_p_q5 * c5 - s_2q2_p_2q3_m_q4_p_q5 * s5;
-    let s_2q2_p_2q3_m_q4_p_2q5 = s_2q2_p_2q3_m_q4_p_q5 * c5 + c_2q2_p_2q3_m_q4_p_q5 * s5;
-    let c_2q2_p_2q3_m_q4_p_2q5_p_2q6 = c_2q2_p_2q3_m_q4_p_q5_p_2q6 * c5
-        - s_2q2_p_2q3_m_q4_p_q5_p_2q6 * s5;
-    let s_2q2_p_2q3_m_q4_p_2q5_p_2q6 = s_2q2_p_2q3_m_q4_p_q5_p_2q6 * c5
-        + c_2q2_p_2q3_m_q4_p_q5_p_2q6 * s5;
-    let c_2q2_p_2q3_m_q5 = c_2q2_p_q3_m_q5 * c3 - s_2q2_p_q3_m_q5 * s3;
-    let s_2q2_p_2q3_m_q5 = s_2q2_p_q3_m_q5 * c3 + c_2q2_p_q3_m_q5 * s3;
-    let c_2q2_p_2q3_m_2q5 = c_2q2_p_2q3_m_q5 * c5 + s_2q2_p_2q3_m_q5 * s5;
-    let s_2q2_p_2q3_m_2q5 = s_2q2_p_2q3_m_q5 * c5 - c_2q2_p_2q3_m_q5 * s5;
-    let c_2q2_p_2q3_m_2q5_m_q6 = c_2q2_p_2q3_m_2q5 * c6 + s_2q2_p_2q3_m_2q5 * s6;
-    let s_2q2_p_2q3_m_2q5_m_q6 = s_2q2_p_2q3_m_2q5 * c6 - c_2q2_p_2q3_m_2q5 * s6;
-    let c_2q2_p_2q3_m_2q5_m_2q6 = c_2q2_p_2q3_m_2q5_m_q6 * c6
-        + s_2q2_p_2q3_m_2q5_m_q6 * s6;
-    let s_2q2_p_2q3_m_2q5_m_2q6 = s_2q2_p_2q3_m_2q5_m_q6 * c6
-        - c_2q2_p_2q3_m_2q5_m_q6 * s6;
-    let c_2q2_p_2q3_m_2q5_p_q6 = c_2q2_p_2q3_m_2q5 * c6 - s_2q2_p_2q3_m_2q5 * s6;
-    let s_2q2_p_2q3_m_2q5_p_q6 = s_2q2_p_2q3_m_2q5 * c6 + c_2q2_p_2q3_m_2q5 * s6;
-    let c_2q2_p_2q3_m_2q5_p_2q6 = c_2q2_p_2q3_m_2q5_p_q6 * c6
-        - s_2q2_p_2q3_m_2q5_p_q6 * s6;
-    let s_2q2_p_2q3_m_2q5_p_2q6 = s_2q2_p_2q3_m_2q5_p_q6 * c6
-        + c_2q2_p_2q3_m_2q5_p_q6 * s6;
-    let c_2q2_p_2q3_m_q6 = c_2q2_p_2q3 * c6 + s_2q2_p_2q3 * s6;
-    let s_2q2_p_2q3_m_q6 = s_2q2_p_2q3 * c6 - c_2q2_p_2q3 * s6;
-    let c_2q2_p_2q3_m_2q6 = c_2q2_p_2q3_m_q6 * c6 + s_2q2_p_2q3_m_q6 * s6;
-    let s_2q2_p_2q3_m_2q6 = s_2q2_p_2q3_m_q6 * c6 - c_2q2_p_2q3_m_q6 * s6;
-    let c_2q2_p_2q3_p_q6 = c_2q2_p_2q3 * c6 - s_2q2_p_2q3 * s6;
-    let s_2q2_p_2q3_p_q6 = s_2q2_p_2q3 * c6 + c_2q2_p_2q3 * s6;
-    let c_2q2_p_2q3_p_2q6 = c_2q2_p_2q3_p_q6 * c6 - s_2q2_p_2q3_p_q6 * s6;
-    let s_2q2_p_2q3_p_2q6 = s_2q2_p_2q3_p_q6 * c6 + c_2q2_p_2q3_p_q6 * s6;
-    let c_2q2_p_2q3_p_q5 = c_2q2_p_q3_p_q5 * c3 - s_2q2_p_q3_p_q5 * s3;
-    let s_2q2_p_2q3_p_q5 = s_2q2_p_q3_p_q5 * c3 + c_2q2_p_q3_p_q5 * s3;
-    let c_2q2_p_2q3_p_2q5 = c_2q2_p_2q3_p_q5 * c5 - s_2q2_p_2q3_p_q5 * s5;
-    let s_2q2_p_2q3_p_2q5 = s_2q2_p_2q3_p_q5 * c5 + c_2q2_p_2q3_p_q5 * s5;
-    let c_2q2_p_2q3_p_2q5_m_q6 = c_2q2_p_2q3_p_2q5 * c6 + s_2q2_p_2q3_p_2q5 * s6;
-    let s_2q2_p_2q3_p_2q5_m_q6 = s_2q2_p_2q3_p_2q5 * c6 - c_2q2_p_2q3_p_2q5 * s6;
-    let c_2q2_p_2q3_p_2q5_m_2q6 = c_2q2_p_2q3_p_2q5_m_q6 * c6
-        + s_2q2_p_2q3_p_2q5_m_q6 * s6;
-    let s_2q2_p_2q3_p_2q5_m_2q6 = s_2q2_p_2q3_p_2q5_m_q6 * c6
-        - c_2q2_p_2q3_p_2q5_m_q6 * s6;
-    let c_2q2_p_2q3_p_2q5_p_q6 = c_2q2_p_2q3_p_2q5 * c6 - s_2q2_p_2q3_p_2q5 * s6;
-    let s_2q2_p_2q3_p_2q5_p_q6 = s_2q2_p_2q3_p_2q5 * c6 + c_2q2_p_2q3_p_2q5 * s6;
-    let c_2q2_p_2q3_p_2q5_p_2q6 = c_2q2_p_2q3_p_2q5_p_q6 * c6
-        - s_2q2_p_2q3_p_2q5_p_q6 * s6;
-    let s_2q2_p_2q3_p_2q5_p_2q6 = s_2q2_p_2q3_p_2q5_p_q6 * c6
-        + c_2q2_p_2q3_p_2q5_p_q6 * s6;
-    let c_2q2_p_2q3_p_q4_m_2q5_m_2q6 = c_2q2_p_2q3_m_2q5_m_2q6 * c4
-        - s_2q2_p_2q3_m_2q5_m_2q6 * s4;
-    let s_2q2_p_2q3_p_q4_m_2q5_m_2q6 = s_2q2_p_2q3_m_2q5_m_2q6 * c4
-        + c_2q2_p_2q3_m_2q5_m_2q6 * s4;
-    let c_2q2_p_2q3_p_q4_m_2q5 = c_2q2_p_2q3_m_2q5 * c4 - s_2q2_p_2q3_m_2q5 * s4;
-    let s_2q2_p_2q3_p_q4_m_2q5 = s_2q2_p_2q3_m_2q5 * c4 + c_2q2_p_2q3_m_2q5 * s4;
-    let c_2q2_p_2q3_p_q4_m_2q5_p_2q6 = c_2q2_p_2q3_m_2q5_p_2q6 * c4
-        - s_2q2_p_2q3_m_2q5_p_2q6 * s4;
-    let s_2q2_p_2q3_p_q4_m_2q5_p_2q6 = s_2q2_p_2q3_m_2q5_p_2q6 * c4
-        + c_2q2_p_2q3_m_2q5_p_2q6 * s4;
-    let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3 - s_2q2_p_q3_p_q4_m_q5 * s3;
-    let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3 + c_2q2_p_q3_p_q4_m_q5 * s3;
-    let c_2q2_p_2q3_p_q4_m_q5_m_q6 = c_2q2_p_2q3_p_q4_m_q5 * c6
-        + s_2q2_p_2q3_p_q4_m_q5 * s6;
-    let s_2q2_p_2q3_p_q4_m_q5_m_q6 = s_2q2_p_2q3_p_q4_m_q5 * c6
-        - c_2q2_p_2q3_p_q4_m_q5 * s6;
-    let c_2q2_p_2q3_p_q4_m_q5_m_2q6 = c_2q2_p_2q3_p_q4_m_q5_m_q6 * c6
-        + s_2q2_p_2q3_p_q4_m_q5_m_q6 * s6;
-    let s_2q2_p_2q3_p_q4_m_q5_m_2q6 = s_2q2_p_2q3_p_q4_m_q5_m_q6 * c6
-        - c_2q2_p_2q3_p_q4_m_q5_m_q6 * s6;
-    let c_2q2_p_2q3_p_q4_m_q5_p_q6 = c_2q2_p_2q3_p_q4_m_q5 * c6
-        - s_2q2_p_2q3_p_q4_m_q5 * s6;
-    let s_2q2_p_2q3_p_q4_m_q5_p_q6 = s_2q2_p_2q3_p_q4_m_q5 * c6
-        + c_2q2_p_2q3_p_q4_m_q5 * s6;
-    let c_2q2_p_2q3_p_q4_m_q5_p_2q6 = c_2q2_p_2q3_p_q4_m_q5_p_q6 * c6
-        - s_2q2_p_2q3_p_q4_m_q5_p_q6 * s6;
-    let s_2q2_p_2q3_p_q4_m_q5_p_2q6 = s_2q2_p_2q3_p_q4_m_q5_p_q6 * c6
-        + c_2q2_p_2q3_p_q4_m_q5_p_q6 * s6;
-    let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3 - s_2q2_p_q3_p_q4_p_q5 * s3;
-    let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3 + c_2q2_p_q3_p_q4_p_q5 * s3;
-    let c_2q2_p_2q3_p_q4_p_q5_m_q6 = c_2q2_p_2q3_p_q4_p_q5 * c6
-        + s_2q2_p_2q3_p_q4_p_q5 * s6;
-    let s_2q2_p_2q3_p_q4_p_q5_m_q6 = s_2q2_p_2q3_p_q4_p_q5 * c6
-        - c_2q2_p_2q3_p_q4_p_q5 * s6;
-    let c_2q2_p_2q3_p_q4_p_q5_m_2q6 = c_2q2_p_2q3_p_q4_p_q5_m_q6 * c6
-        + s_2q2_p_2q3_p_q4_p_q5_m_q6 * s6;
-    let s_2q2_p_2q3_p_q4_p_q5_m_2q6 = s_2q2_p_2q3_p_q4_p_q5_m_q6 * c6
-        - c_2q2_p_2q3_p_q4_p_q5_m_q6 * s6;
-    let c_2q2_p_2q3_p_q4_p_q5_p_q6 = c_2q2_p_2q3_p_q4_p_q5 * c6
-        - s_2q2_p_2q3_p_q4_p_q5 * s6;
-    let s_2q2_p_2q3_p_q4_p_q5_p_q6 = s_2q2_p_2q3_p_q4_p_q5 * c6
-        + c_2q2_p_2q3_p_q4_p_q5 * s6;
-    let c_2q2_p_2q3_p_q4_p_q5_p_2q6 = c_2q2_p_2q3_p_q4_p_q5_p_q6 * c6
-        - s_2q2_p_2q3_p_q4_p_q5_p_q6 * s6;
-    let s_2q2_p_2q3_p_q4_p_q5_p_2q6 = s_2q2_p_2q3_p_q4_p_q5_p_q6 * c6
-        + c_2q2_p_2q3_p_q4_p_q5_p_q6 * s6;
-    let c_2q2_p_2q3_p_q4_p_2q5_m_2q6 = c_2q2_p_2q3_p_2q5_m_2q6 * c4
-        - s_2q2_p_2q3_p_2q5_m_2q6 * s4;
-    let s_2q2_p_2q3_p_q4_p_2q5_m_2q6 = s_2q2_p_2q3_p_2q5_m_2q6 * c4
-        + c_2q2_p_2q3_p_2q5_m_2q6 * s4;
-    let c_2q2_p_2q3_p_q4_p_2q5 = c_2q2_p_2q3_p_2q5 * c4 - s_2q2_p_2q3_p_2q5 * s4;
-    let s_2q2_p_2q3_p_q4_p_2q5 = s_2q2_p_2q3_p_2q5 * c4 + c_2q2_p_2q3_p_2q5 * s4;
-    let c_2q2_p_2q3_p_q4_p_2q5_p_2q6 = c_2q2_p_2q3_p_2q5_p_2q6 * c4
-        - s_2q2_p_2q3_p_2q5_p_2q6 * s4;
-    let s_2q2_p_2q3_p_q4_p_2q5_p_2q6 = s_2q2_p_2q3_p_2q5_p_2q6 * c4
-        + c_2q2_p_2q3_p_2q5_p_2q6 * s4;
-    let c_2q2_p_2q3_p_2q4_m_2q5 = c_2q2_p_2q3_p_q4_m_2q5 * c4
-        - s_2q2_p_2q3_p_q4_m_2q5 * s4;
-    let s_2q2_p_2q3_p_2q4_m_2q5 = s_2q2_p_2q3_p_q4_m_2q5 * c4
-        + c_2q2_p_2q3_p_q4_m_2q5 * s4;
-    let c_2q2_p_2q3_p_2q4_m_q5_m_2q6 = c_2q2_p_2q3_p_q4_m_q5_m_2q6 * c4
-        - s_2q2_p_2q3_p_q4_m_q5_m_2q6 * s4;
-    let s_2q2_p_2q3_p_2q4_m_q5_m_2q6 = s_2q2_p_2q3_p_q4_m_q5_m_2q6 * c4
-        + c_2q2_p_2q3_p_q4_m_q5_m_2q6 * s4;
-    let c_2q2_p_2q3_p_2q4_m_q5_p_2q6 = c_2q2_p_2q3_p_q4_m_q5_p_2q6 * c4
-        - s_2q2_p_2q3_p_q4_m_q5_p_2q6 * s4;
-    let s_2q2_p_2q3_p_2q4_m_q5_p_2q6 = s_2q2_p_2q3_p_q4_m_q5_p_2q6 * c4
-        + c_2q2_p_2q3_p_q4_m_q5_p_2q6 * s4;
-    let c_2q2_p_2q3_p_q4 = c_2q2_p_2q3 * c4 - s_2q2_p_2q3 * s4;
-    let s_2q2_p_2q3_p_q4 = s_2q2_p_2q3 * c4 + c_2q2_p_2q3 * s4;
-    let c_2q2_p_2q3_p_2q4 = c_2q2_p_2q3_p_q4 * c4 - s_2q2_p_2q3_p_q4 * s4;
-    let s_2q2_p_2q3_p_2q4 = s_2q2_p_2q3_p_q4 * c4 + c_2q2_p_2q3_p_q4 * s4;
-    let c_2q2_p_2q3_p_2q4_m_q6 = c_2q2_p_2q3_p_2q4 * c6 + s_2q2_p_2q3_p_2q4 * s6;
-    let s_2q2_p_2q3_p_2q4_m_q6 = s_2q2_p_2q3_p_2q4 * c6 - c_2q2_p_2q3_p_2q4 * s6;
-    let c_2q2_p_2q3_p_2q4_m_2q6 = c_2q2_p_2q3_p_2q4_m_q6 * c6
-        + s_2q2_p_2q3_p_2q4_m_q6 * s6;
-    let s_2q2_p_2q3_p_2q4_m_2q6 = s_2q2_p_2q3_p_2q4_m_q6 * c6
-        - c_2q2_p_2q3_p_2q4_m_q6 * s6;
-    let c_2q2_p_2q3_p_2q4_p_q6 = c_2q2_p_2q3_p_2q4 * c6 - s_2q2_p_2q3_p_2q4 * s6;
-    let s_2q2_p_2q3_p_2q4_p_q6 = s_2q2_p_2q3_p_2q4 * c6 + c_2q2_p_2q3_p_2q4 * s6;
-    let c_2q2_p_2q3_p_2q4_p_2q6 = c_2q2_p_2q3_p_2q4_p_q6 * c6
-        - s_2q2_p_2q3_p_2q4_p_q6 * s6;
-    let s_2q2_p_2q3_p_2q4_p_2q6 = s_2q2_p_2q3_p_2q4_p_q6 * c6
-        + c_2q2_p_2q3_p_2q4_p_q6 * s6;
-    let c_2q2_p_2q3_p_2q4_p_q5_m_2q6 = c_2q2_p_2q3_p_q4_p_q5_m_2q6 * c4
-        - s_2q2_p_2q3_p_q4_p_q5_m_2q6 * s4;
-    let s_2q2_p_2q3_p_2q4_p_q5_m_2q6 = s_2q2_p_2q3_p_q4_p_q5_m_2q6 * c4
-        + c_2q2_p_2q3_p_q4_p_q5_m_2q6 * s4;
-    let c_2q2_p_2q3_p_2q4_p_q5_p_2q6 = c_2q2_p_2q3_p_q4_p_q5_p_2q6 * c4
-        - s_2q2_p_2q3_p_q4_p_q5_p_2q6 * s4;
-    let s_2q2_p_2q3_p_2q4_p_q5_p_2q6 = s_2q2_p_2q3_p_q4_p_q5_p_2q6 * c4
-        + c_2q2_p_2q3_p_q4_p_q5_p_2q6 * s4;
-    let c_2q2_p_2q3_p_2q4_p_2q5 = c_2q2_p_2q3_p_q4_p_2q5 * c4
-        - s_2q2_p_2q3_p_q4_p_2q5 * s4;
-    let s_2q2_p_2q3_p_2q4_p_2q5 = s_2q2_p_2q3_p_q4_p_2q5 * c4
-        + c_2q2_p_2q3_p_q4_p_2q5 * s4;
-    let h1 = qd5
-        * (0.5125 * p_my5r * s5 + 0.16250000000000003 * p_my5r * s_q3_m_q4_m_q5
-            + 0.16250000000000003 * p_my5r * s_q3_m_q4_p_q5
-            - 0.32500000000000007 * p_my5r * s_q3_m_q5
-            + 0.32500000000000007 * p_my5r * s_q3_p_q5
-            + 0.16250000000000003 * p_my5r * s_q3_p_q4_m_q5
-            + 0.16250000000000003 * p_my5r * s_q3_p_q4_p_q5
-            + 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5 + 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5
-            - 0.25 * p_my5r * s_q2_p_q3_m_q5 + 0.25 * p_my5r * s_q2_p_q3_p_q5
-            + 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5 + 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5
-            + 0.1625 * p_my5r * s_2q2_p_q3_m_q4_m_q5
-            + 0.1625 * p_my5r * s_2q2_p_q3_m_q4_p_q5 - 0.325 * p_my5r * s_2q2_p_q3_m_q5
-            + 0.325 * p_my5r * s_2q2_p_q3_p_q5 + 0.1625 * p_my5r * s_2q2_p_q3_p_q4_m_q5
-            + 0.1625 * p_my5r * s_2q2_p_q3_p_q4_p_q5
-            + 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_m_2q5
-            + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                * s_2q2_p_2q3_m_q4_m_2q5 - 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-            + 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-            - 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-            + 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-            - 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_p_2q5
-            + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                * s_2q2_p_2q3_m_q4_p_2q5 - 0.375 * p_xy5 * c_2q2_p_2q3_m_2q5
-            + (0.1875 * p_xx5r + 0.09375 * p_xx6r - 0.1875 * p_zz6) * s_2q2_p_2q3_m_2q5
-            + 0.01375 * p_my5r * c_2q2_p_2q3_m_q5 - 0.25625 * p_my5r * s_2q2_p_2q3_m_q5
-            - 0.01375 * p_my5r * c_2q2_p_2q3_p_q5 + 0.25625 * p_my5r * s_2q2_p_2q3_p_q5
-            - 0.375 * p_xy5 * c_2q2_p_2q3_p_2q5
-            + (-0.1875 * p_xx5r - 0.09375 * p_xx6r + 0.1875 * p_zz6) * s_2q2_p_2q3_p_2q5
-            + 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_m_2q5
-            + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                * s_2q2_p_2q3_p_q4_m_2q5 - 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-            + 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-            - 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-            + 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_p_q5
-            - 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_p_2q5
-            + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                * s_2q2_p_2q3_p_q4_p_2q5)
-        + qd4
-            * ((-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                - 0.125 * p_zz6) * s_2q4 + 0.16250000000000003 * p_my5r * s_q3_m_q4_m_q5
-                - 0.16250000000000003 * p_my5r * s_q3_m_q4_p_q5
-                - 0.16250000000000003 * p_my5r * s_q3_p_q4_m_q5
-                + 0.16250000000000003 * p_my5r * s_q3_p_q4_p_q5
-                + 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                - 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_m_q4_m_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_m_q4_p_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_p_q4_m_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx4r + 0.0625 * p_xx5r - 0.125 * p_zz5r - 0.03125 * p_xx6r
-                    + 0.0625 * p_zz6) * s_2q2_p_2q3_m_2q4
-                + 0.125 * p_xy5 * c_2q2_p_2q3_m_q4_m_2q5
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_m_2q5 - 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                + 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                + 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                - 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                + 0.125 * p_xy5 * c_2q2_p_2q3_m_q4_p_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_p_2q5 - 0.125 * p_xy5 * c_2q2_p_2q3_p_q4_m_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_m_2q5 + 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                - 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                - 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                + 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_p_q5
-                - 0.125 * p_xy5 * c_2q2_p_2q3_p_q4_p_2q5
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_p_2q5
-                + (-0.125 * p_xx4r - 0.0625 * p_xx5r + 0.125 * p_zz5r + 0.03125 * p_xx6r
-                    - 0.0625 * p_zz6) * s_2q2_p_2q3_p_2q4)
-        + qd3
-            * (-0.16250000000000003 * p_my5r * s_q3_m_q4_m_q5
-                + 0.16250000000000003 * p_my5r * s_q3_m_q4_p_q5
-                + 0.32500000000000007 * p_my5r * s_q3_m_q5
-                - 0.6500000000000001 * p_mx3r * c3 + 0.6500000000000001 * p_my3r * s3
-                + 0.32500000000000007 * p_my5r * s_q3_p_q5
-                - 0.16250000000000003 * p_my5r * s_q3_p_q4_m_q5
-                + 0.16250000000000003 * p_my5r * s_q3_p_q4_p_q5
-                - 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5 + 0.25 * p_my5r * s_q2_p_q3_m_q5
-                - 0.5 * p_mx3r * c_q2_p_q3 + 0.5 * p_my3r * s_q2_p_q3
-                + 0.25 * p_my5r * s_q2_p_q3_p_q5 - 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_m_q4_m_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_m_q4_p_q5
-                + 0.325 * p_my5r * s_2q2_p_q3_m_q5 - 0.65 * p_mx3r * c_2q2_p_q3
-                + 0.65 * p_my3r * s_2q2_p_q3 + 0.325 * p_my5r * s_2q2_p_q3_p_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_p_q4_m_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx4r - 0.0625 * p_xx5r + 0.125 * p_zz5r + 0.03125 * p_xx6r
-                    - 0.0625 * p_zz6) * s_2q2_p_2q3_m_2q4
-                - 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_m_2q5 + 0.01375 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                - 0.25625 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                - 0.01375 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                + 0.25625 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                - 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_p_2q5 + 0.375 * p_xy5 * c_2q2_p_2q3_m_2q5
-                + (-0.1875 * p_xx5r - 0.09375 * p_xx6r + 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_m_2q5 - 0.0275 * p_my5r * c_2q2_p_2q3_m_q5
-                + 0.5125 * p_my5r * s_2q2_p_2q3_m_q5
-                + (-0.5 * p_xx3r - 0.25 * p_xx4r + 0.5 * p_zz4r + 0.125 * p_xx5r
-                    - 0.25 * p_zz5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q2_p_2q3
-                - 0.0275 * p_my5r * c_2q2_p_2q3_p_q5 + 0.5125 * p_my5r * s_2q2_p_2q3_p_q5
-                - 0.375 * p_xy5 * c_2q2_p_2q3_p_2q5
-                + (-0.1875 * p_xx5r - 0.09375 * p_xx6r + 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_p_2q5 - 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_m_2q5 + 0.01375 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                - 0.25625 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                - 0.01375 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                + 0.25625 * p_my5r * s_2q2_p_2q3_p_q4_p_q5
-                - 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_p_2q5
-                + (-0.125 * p_xx4r - 0.0625 * p_xx5r + 0.125 * p_zz5r + 0.03125 * p_xx6r
-                    - 0.0625 * p_zz6) * s_2q2_p_2q3_p_2q4)
-        + qd2
-            * (-0.5 * p_mx2r * s2 - 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5 + 0.25 * p_my5r * s_q2_p_q3_m_q5
-                - 0.5 * p_mx3r * c_q2_p_q3 + 0.5 * p_my3r * s_q2_p_q3
-                + 0.25 * p_my5r * s_q2_p_q3_p_q5 - 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5 + 0.5 * p_xx2r * s_2q2
-                - 0.325 * p_my5r * s_2q2_p_q3_m_q4_m_q5
-                + 0.325 * p_my5r * s_2q2_p_q3_m_q4_p_q5 + 0.65 * p_my5r * s_2q2_p_q3_m_q5
-                - 1.3 * p_mx3r * c_2q2_p_q3 + 1.3 * p_my3r * s_2q2_p_q3
-                + 0.65 * p_my5r * s_2q2_p_q3_p_q5 - 0.325 * p_my5r * s_2q2_p_q3_p_q4_m_q5
-                + 0.325 * p_my5r * s_2q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx4r - 0.0625 * p_xx5r + 0.125 * p_zz5r + 0.03125 * p_xx6r
-                    - 0.0625 * p_zz6) * s_2q2_p_2q3_m_2q4
-                - 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_m_2q5 + 0.01375 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                - 0.25625 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                - 0.01375 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                + 0.25625 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                - 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_p_2q5 + 0.375 * p_xy5 * c_2q2_p_2q3_m_2q5
-                + (-0.1875 * p_xx5r - 0.09375 * p_xx6r + 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_m_2q5 - 0.0275 * p_my5r * c_2q2_p_2q3_m_q5
-                + 0.5125 * p_my5r * s_2q2_p_2q3_m_q5
-                + (-0.5 * p_xx3r - 0.25 * p_xx4r + 0.5 * p_zz4r + 0.125 * p_xx5r
-                    - 0.25 * p_zz5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q2_p_2q3
-                - 0.0275 * p_my5r * c_2q2_p_2q3_p_q5 + 0.5125 * p_my5r * s_2q2_p_2q3_p_q5
-                - 0.375 * p_xy5 * c_2q2_p_2q3_p_2q5
-                + (-0.1875 * p_xx5r - 0.09375 * p_xx6r + 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_p_2q5 - 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_m_2q5 + 0.01375 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                - 0.25625 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                - 0.01375 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                + 0.25625 * p_my5r * s_2q2_p_2q3_p_q4_p_q5
-                - 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_p_2q5
-                + (-0.125 * p_xx4r - 0.0625 * p_xx5r + 0.125 * p_zz5r + 0.03125 * p_xx6r
-                    - 0.0625 * p_zz6) * s_2q2_p_2q3_p_2q4);
-    let h2 = qd6
-        * (0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-            + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-            - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-            + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-            - 0.25 * p_zz6 * c_q2_p_q3_m_q5 - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-            + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5 - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-            - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-            - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-            + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-            - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd5
-            * ((0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_m_q4_m_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5)
-        + qd4
-            * (0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r - 0.125 * p_xx6r - 0.25 * p_zz6)
-                    * c_q2_p_q3 + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd3
-            * (-0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + (0.5 * p_yz4 + 0.5125 * p_my4r) * c_q2_p_q3_m_q4
-                + 0.0275 * p_my4r * s_q2_p_q3_m_q4
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + (0.5 * p_yz4 + 0.5125 * p_my4r) * c_q2_p_q3_p_q4
-                + 0.0275 * p_my4r * s_q2_p_q3_p_q4
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd2
-            * (p_xz2r * c2 - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + (0.5 * p_yz4 + 0.5125 * p_my4r) * c_q2_p_q3_m_q4
-                + 0.0275 * p_my4r * s_q2_p_q3_m_q4
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + (0.5 * p_yz4 + 0.5125 * p_my4r) * c_q2_p_q3_p_q4
-                + 0.0275 * p_my4r * s_q2_p_q3_p_q4
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6)
-        + qd1
-            * (-0.5 * p_mx2r * s2 - 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.25 * p_my4r * s_q2_p_q3_m_q4 + 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + 0.25 * p_my5r * s_q2_p_q3_m_q5 - 0.5 * p_mx3r * c_q2_p_q3
-                + 0.5 * p_my3r * s_q2_p_q3 + 0.25 * p_my5r * s_q2_p_q3_p_q5
-                - 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5 + 0.25 * p_my4r * s_q2_p_q3_p_q4
-                + 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5 + 0.5 * p_xx2r * s_2q2
-                + 0.65 * p_my5r * s_2q2_p_q3_m_q5 - 1.3 * p_mx3r * c_2q2_p_q3
-                + 1.3 * p_my3r * s_2q2_p_q3 + 0.65 * p_my5r * s_2q2_p_q3_p_q5
-                - 0.0275 * p_my5r * c_2q2_p_2q3_m_q5 + 0.5125 * p_my5r * s_2q2_p_2q3_m_q5
-                + (-0.5 * p_xx3r - 0.25 * p_xx4r + 0.5 * p_zz4r + 0.125 * p_xx5r
-                    - 0.25 * p_zz5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q2_p_2q3
-                - 0.0275 * p_my5r * c_2q2_p_2q3_p_q5
-                + 0.5125 * p_my5r * s_2q2_p_2q3_p_q5);
-    let h3 = qd6
-        * (0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-            + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-            - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-            + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - 0.25 * p_zz6 * c_q2_p_q3_m_q5
-            - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-            + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-            - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-            + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-            - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-        + qd5
-            * ((-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd4
-            * ((-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_m_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_m_2q5
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r - 0.125 * p_xx6r - 0.25 * p_zz6)
-                    * c_q2_p_q3
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_p_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_p_2q5
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd3
-            * ((0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (0.5 * p_yz4 + 0.5125 * p_my4r) * c_q2_p_q3_m_q4
-                + 0.0275 * p_my4r * s_q2_p_q3_m_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (0.5 * p_yz4 + 0.5125 * p_my4r) * c_q2_p_q3_p_q4
-                + 0.0275 * p_my4r * s_q2_p_q3_p_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * ((0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (0.5 * p_yz4 + 0.5125 * p_my4r) * c_q2_p_q3_m_q4
-                + 0.0275 * p_my4r * s_q2_p_q3_m_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (0.5 * p_yz4 + 0.5125 * p_my4r) * c_q2_p_q3_p_q4
-                + 0.0275 * p_my4r * s_q2_p_q3_p_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (-0.16250000000000003 * p_my5r * s_q3_m_q4_m_q5
-                + 0.16250000000000003 * p_my5r * s_q3_m_q4_p_q5
-                + 0.32500000000000007 * p_my5r * s_q3_m_q5
-                - 0.6500000000000001 * p_mx3r * c3 + 0.6500000000000001 * p_my3r * s3
-                + 0.32500000000000007 * p_my5r * s_q3_p_q5
-                - 0.16250000000000003 * p_my5r * s_q3_p_q4_m_q5
-                + 0.16250000000000003 * p_my5r * s_q3_p_q4_p_q5
-                - 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5 - 0.25 * p_my4r * s_q2_p_q3_m_q4
-                + 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5 + 0.25 * p_my5r * s_q2_p_q3_m_q5
-                - 0.5 * p_mx3r * c_q2_p_q3 + 0.5 * p_my3r * s_q2_p_q3
-                + 0.25 * p_my5r * s_q2_p_q3_p_q5 - 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.25 * p_my4r * s_q2_p_q3_p_q4 + 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_m_q4_m_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_m_q4_p_q5
-                + 0.325 * p_my5r * s_2q2_p_q3_m_q5 - 0.65 * p_mx3r * c_2q2_p_q3
-                + 0.65 * p_my3r * s_2q2_p_q3 + 0.325 * p_my5r * s_2q2_p_q3_p_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_p_q4_m_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_p_q4_p_q5
-                - 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_m_2q5 + 0.01375 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                - 0.25625 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                - 0.01375 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                + 0.25625 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                - 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_p_2q5 + 0.375 * p_xy5 * c_2q2_p_2q3_m_2q5
-                + (-0.1875 * p_xx5r - 0.09375 * p_xx6r + 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_m_2q5 - 0.0275 * p_my5r * c_2q2_p_2q3_m_q5
-                + 0.5125 * p_my5r * s_2q2_p_2q3_m_q5
-                + (-0.5 * p_xx3r - 0.25 * p_xx4r + 0.5 * p_zz4r + 0.125 * p_xx5r
-                    - 0.25 * p_zz5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q2_p_2q3
-                - 0.0275 * p_my5r * c_2q2_p_2q3_p_q5 + 0.5125 * p_my5r * s_2q2_p_2q3_p_q5
-                - 0.375 * p_xy5 * c_2q2_p_2q3_p_2q5
-                + (-0.1875 * p_xx5r - 0.09375 * p_xx6r + 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_p_2q5 - 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_m_2q5 + 0.01375 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                - 0.25625 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                - 0.01375 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                + 0.25625 * p_my5r * s_2q2_p_2q3_p_q4_p_q5
-                - 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_p_2q5);
-    let h4 = qd6
-        * (0.125 * p_mx6 * c_q4_m_q5_m_q6 + 0.125 * p_mx6 * c_q4_m_q5_p_q6
-            - 0.25 * p_mx6 * c_q4_m_q6 + 0.25 * p_mx6 * c_q4_p_q6
-            + 0.125 * p_mx6 * c_q4_p_q5_m_q6 + 0.125 * p_mx6 * c_q4_p_q5_p_q6
-            + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_m_q6 + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_p_q6
-            + 0.325 * p_mx6 * c_q2_m_q4_m_q6 - 0.325 * p_mx6 * c_q2_m_q4_p_q6
-            + 0.1625 * p_mx6 * c_q2_m_q4_p_q5_m_q6 + 0.1625 * p_mx6 * c_q2_m_q4_p_q5_p_q6
-            + 0.1625 * p_mx6 * c_q2_p_q4_m_q5_m_q6 + 0.1625 * p_mx6 * c_q2_p_q4_m_q5_p_q6
-            - 0.325 * p_mx6 * c_q2_p_q4_m_q6 + 0.325 * p_mx6 * c_q2_p_q4_p_q6
-            + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_m_q6 + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_p_q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + (0.125 * p_xz6 + 0.1575 * p_mx6) * c_q2_p_q3_m_q4_m_q5_m_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-            - 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + (0.125 * p_xz6 + 0.2856249999999999 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-            + 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-            + (0.125 * p_xz6 - 0.226875 * p_mx6) * c_q2_p_q3_m_q4_p_q6
-            - 0.01375 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            + (0.125 * p_xz6 + 0.1575 * p_mx6) * c_q2_p_q3_m_q4_p_q5_m_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-            + 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6 - 0.125 * p_xx6r * c_q2_p_q3_m_2q6
-            - 0.25 * p_xy6 * s_q2_p_q3_m_2q6 + 0.125 * p_xx6r * c_q2_p_q3_p_2q6
-            - 0.25 * p_xy6 * s_q2_p_q3_p_2q6 + 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-            + (0.125 * p_xz6 + 0.1575 * p_mx6) * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + (0.125 * p_xz6 - 0.226875 * p_mx6) * c_q2_p_q3_p_q4_m_q6
-            - 0.01375 * p_mx6 * s_q2_p_q3_p_q4_m_q6
-            + (0.125 * p_xz6 + 0.2856249999999999 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-            + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-            + (0.125 * p_xz6 + 0.1575 * p_mx6) * c_q2_p_q3_p_q4_p_q5_p_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd5
-            * (0.125 * p_mx6 * c_q4_m_q5_m_q6 - 0.25 * p_my5r * c_q4_m_q5
-                - 0.125 * p_mx6 * c_q4_m_q5_p_q6 - 0.125 * p_mx6 * c_q4_p_q5_m_q6
-                - 0.25 * p_my5r * c_q4_p_q5 + 0.125 * p_mx6 * c_q4_p_q5_p_q6
-                + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_m_q6 - 0.325 * p_my5r * c_q2_m_q4_m_q5
-                - 0.1625 * p_mx6 * c_q2_m_q4_m_q5_p_q6
-                - 0.1625 * p_mx6 * c_q2_m_q4_p_q5_m_q6 - 0.325 * p_my5r * c_q2_m_q4_p_q5
-                + 0.1625 * p_mx6 * c_q2_m_q4_p_q5_p_q6
-                + 0.1625 * p_mx6 * c_q2_p_q4_m_q5_m_q6 - 0.325 * p_my5r * c_q2_p_q4_m_q5
-                - 0.1625 * p_mx6 * c_q2_p_q4_m_q5_p_q6
-                - 0.1625 * p_mx6 * c_q2_p_q4_p_q5_m_q6 - 0.325 * p_my5r * c_q2_p_q4_p_q5
-                + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_p_q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.128125 * p_mx6 * c_q2_p_q3_m_q4_m_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                - 0.128125 * p_mx6 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * c_q2_p_q3_m_2q5
-                - 0.5 * p_xy5 * s_q2_p_q3_m_2q5 + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * c_q2_p_q3_p_2q5
-                - 0.5 * p_xy5 * s_q2_p_q3_p_2q5 - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.128125 * p_mx6 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + 0.128125 * p_mx6 * c_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd4
-            * (-0.125 * p_mx6 * c_q4_m_q5_m_q6 + 0.25 * p_my5r * c_q4_m_q5
-                + 0.125 * p_mx6 * c_q4_m_q5_p_q6 + 0.25 * p_mx6 * c_q4_m_q6
-                + 0.25 * p_mx6 * c_q4_p_q6 - 0.125 * p_mx6 * c_q4_p_q5_m_q6
-                - 0.25 * p_my5r * c_q4_p_q5 + 0.125 * p_mx6 * c_q4_p_q5_p_q6
-                + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_m_q6 - 0.325 * p_my5r * c_q2_m_q4_m_q5
-                - 0.1625 * p_mx6 * c_q2_m_q4_m_q5_p_q6 + 0.325 * p_mx6 * c_q2_m_q4_m_q6
-                + 0.325 * p_mx6 * c_q2_m_q4_p_q6 + 0.1625 * p_mx6 * c_q2_m_q4_p_q5_m_q6
-                + 0.325 * p_my5r * c_q2_m_q4_p_q5 - 0.1625 * p_mx6 * c_q2_m_q4_p_q5_p_q6
-                - 0.1625 * p_mx6 * c_q2_p_q4_m_q5_m_q6 + 0.325 * p_my5r * c_q2_p_q4_m_q5
-                + 0.1625 * p_mx6 * c_q2_p_q4_m_q5_p_q6 + 0.325 * p_mx6 * c_q2_p_q4_m_q6
-                + 0.325 * p_mx6 * c_q2_p_q4_p_q6 - 0.1625 * p_mx6 * c_q2_p_q4_p_q5_m_q6
-                - 0.325 * p_my5r * c_q2_p_q4_p_q5 + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_p_q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_m_q4_m_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.25625 * p_mx6 * c_q2_p_q3_m_q4_m_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                - 0.5125 * p_my4r * c_q2_p_q3_m_q4 - 0.0275 * p_my4r * s_q2_p_q3_m_q4
-                + 0.25625 * p_mx6 * c_q2_p_q3_m_q4_p_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_m_q4_p_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.25625 * p_mx6 * c_q2_p_q3_p_q4_m_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_m_q6
-                - 0.5125 * p_my4r * c_q2_p_q3_p_q4 - 0.0275 * p_my4r * s_q2_p_q3_p_q4
-                + 0.25625 * p_mx6 * c_q2_p_q3_p_q4_p_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * ((-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_m_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q6 + 0.125 * p_xy6 * s_q2_p_q3_m_2q6
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r - 0.125 * p_xx6r - 0.25 * p_zz6)
-                    * c_q2_p_q3 + 0.0625 * p_xx6r * c_q2_p_q3_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_p_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * ((-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_m_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q6 + 0.125 * p_xy6 * s_q2_p_q3_m_2q6
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r - 0.125 * p_xx6r - 0.25 * p_zz6)
-                    * c_q2_p_q3 + 0.0625 * p_xx6r * c_q2_p_q3_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_p_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (0.006875000000000001 * p_mx6 * c_q4_m_q5_m_q6
-                - 0.013750000000000002 * p_my5r * c_q4_m_q5
-                - 0.006875000000000001 * p_mx6 * c_q4_m_q5_p_q6
-                - 0.013750000000000002 * p_mx6 * c_q4_m_q6
-                - 0.013750000000000002 * p_mx6 * c_q4_p_q6
-                + 0.006875000000000001 * p_mx6 * c_q4_p_q5_m_q6
-                + 0.013750000000000002 * p_my5r * c_q4_p_q5
-                - 0.006875000000000001 * p_mx6 * c_q4_p_q5_p_q6
-                + 0.125 * p_xy5 * c_2q4_m_2q5
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6) * s_2q4_m_2q5
-                + 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.1875 * p_xy6 * c_2q4_m_2q6 + 0.09375 * p_xx6r * s_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * s_2q4 + 0.1875 * p_xy6 * c_2q4_p_2q6
-                + 0.09375 * p_xx6r * s_2q4_p_2q6 + 0.125 * p_xy6 * c_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6 + 0.125 * p_xy6 * c_2q4_p_q5_p_2q6
-                + 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6 - 0.125 * p_xy5 * c_2q4_p_2q5
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6) * s_2q4_p_2q5
-                + 0.16250000000000003 * p_my5r * s_q3_m_q4_m_q5
-                - 0.16250000000000003 * p_my5r * s_q3_m_q4_p_q5
-                - 0.16250000000000003 * p_my5r * s_q3_p_q4_m_q5
-                + 0.16250000000000003 * p_my5r * s_q3_p_q4_p_q5
-                - 0.0625 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.125 * p_mx6 * s_q2_p_q3_m_q4_m_q6 + 0.25 * p_my4r * s_q2_p_q3_m_q4
-                - 0.125 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-                - 0.0625 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                - 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.0625 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - 0.125 * p_mx6 * s_q2_p_q3_p_q4_m_q6 + 0.25 * p_my4r * s_q2_p_q3_p_q4
-                - 0.125 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                + 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                - 0.0625 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.1625 * p_my5r * s_2q2_p_q3_m_q4_m_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_m_q4_p_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_p_q4_m_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx4r + 0.0625 * p_xx5r - 0.125 * p_zz5r - 0.03125 * p_xx6r
-                    + 0.0625 * p_zz6) * s_2q2_p_2q3_m_2q4
-                + 0.125 * p_xy5 * c_2q2_p_2q3_m_q4_m_2q5
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_m_2q5 - 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                + 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                + 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                - 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                + 0.125 * p_xy5 * c_2q2_p_2q3_m_q4_p_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_p_2q5 - 0.125 * p_xy5 * c_2q2_p_2q3_p_q4_m_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_m_2q5 + 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                - 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                - 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                + 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_p_q5
-                - 0.125 * p_xy5 * c_2q2_p_2q3_p_q4_p_2q5
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_p_2q5
-                + (-0.125 * p_xx4r - 0.0625 * p_xx5r + 0.125 * p_zz5r + 0.03125 * p_xx6r
-                    - 0.0625 * p_zz6) * s_2q2_p_2q3_p_2q4);
-    let h5 = qd6
-        * (-0.125 * p_mx6 * c_q4_m_q5_m_q6 - 0.125 * p_mx6 * c_q4_m_q5_p_q6
-            + 0.125 * p_mx6 * c_q4_p_q5_m_q6 + 0.125 * p_mx6 * c_q4_p_q5_p_q6
-            + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_m_q6 + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_p_q6
-            - 0.1625 * p_mx6 * c_q2_m_q4_p_q5_m_q6 - 0.1625 * p_mx6 * c_q2_m_q4_p_q5_p_q6
-            - 0.1625 * p_mx6 * c_q2_p_q4_m_q5_m_q6 - 0.1625 * p_mx6 * c_q2_p_q4_m_q5_p_q6
-            + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_m_q6 + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_p_q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.128125 * p_mx6 * c_q2_p_q3_m_q4_m_q5_m_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-            - 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-            + 0.128125 * p_mx6 * c_q2_p_q3_m_q4_m_q5_p_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_p_q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.125 * p_xx6r * c_q2_p_q3_m_q4_m_2q6 + 0.25 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-            - 0.125 * p_xx6r * c_q2_p_q3_m_q4_p_2q6 + 0.25 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            - 0.128125 * p_mx6 * c_q2_p_q3_m_q4_p_q5_m_q6
-            - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-            - 0.128125 * p_mx6 * c_q2_p_q3_m_q4_p_q5_p_q6
-            - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_p_q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            - 0.125 * p_xx6r * c_q2_p_q3_m_q5_m_2q6 - 0.25 * p_xy6 * s_q2_p_q3_m_q5_m_2q6
-            + 0.25 * p_zz6 * c_q2_p_q3_m_q5 - 0.125 * p_xx6r * c_q2_p_q3_m_q5_p_2q6
-            + 0.25 * p_xy6 * s_q2_p_q3_m_q5_p_2q6 + 0.125 * p_xx6r * c_q2_p_q3_p_q5_m_2q6
-            + 0.25 * p_xy6 * s_q2_p_q3_p_q5_m_2q6 - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-            + 0.125 * p_xx6r * c_q2_p_q3_p_q5_p_2q6 - 0.25 * p_xy6 * s_q2_p_q3_p_q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.128125 * p_mx6 * c_q2_p_q3_p_q4_m_q5_m_q6
-            - 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_m_q6
-            - 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-            - 0.128125 * p_mx6 * c_q2_p_q3_p_q4_m_q5_p_q6
-            - 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - 0.125 * p_xx6r * c_q2_p_q3_p_q4_m_2q6 - 0.25 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-            + 0.125 * p_xx6r * c_q2_p_q3_p_q4_p_2q6 - 0.25 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.128125 * p_mx6 * c_q2_p_q3_p_q4_p_q5_m_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_m_q6
-            - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-            + 0.128125 * p_mx6 * c_q2_p_q3_p_q4_p_q5_p_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-        + qd5
-            * (-0.125 * p_mx6 * c_q4_m_q5_m_q6 + 0.25 * p_my5r * c_q4_m_q5
-                + 0.125 * p_mx6 * c_q4_m_q5_p_q6 - 0.125 * p_mx6 * c_q4_p_q5_m_q6
-                - 0.25 * p_my5r * c_q4_p_q5 + 0.125 * p_mx6 * c_q4_p_q5_p_q6
-                + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_m_q6 - 0.325 * p_my5r * c_q2_m_q4_m_q5
-                - 0.1625 * p_mx6 * c_q2_m_q4_m_q5_p_q6
-                + 0.1625 * p_mx6 * c_q2_m_q4_p_q5_m_q6 + 0.325 * p_my5r * c_q2_m_q4_p_q5
-                - 0.1625 * p_mx6 * c_q2_m_q4_p_q5_p_q6
-                - 0.1625 * p_mx6 * c_q2_p_q4_m_q5_m_q6 + 0.325 * p_my5r * c_q2_p_q4_m_q5
-                + 0.1625 * p_mx6 * c_q2_p_q4_m_q5_p_q6
-                - 0.1625 * p_mx6 * c_q2_p_q4_p_q5_m_q6 - 0.325 * p_my5r * c_q2_p_q4_p_q5
-                + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + (-0.125 * p_xz6 + 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_m_q4_m_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + (-0.125 * p_xz6 - 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_m_q4_m_q5_p_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + (-0.125 * p_xz6 + 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_m_q4_p_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (-0.125 * p_xz6 - 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_m_q4_p_q5_p_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_m_q5_m_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_m_q5_m_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_m_q5_p_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_m_q5_p_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_p_q5_m_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_p_q5_m_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_p_q5_p_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_p_q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + (-0.125 * p_xz6 - 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_p_q4_m_q5_m_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + (-0.125 * p_xz6 + 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + (-0.125 * p_xz6 - 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_p_q4_p_q5_m_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xz6 + 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-        + qd4
-            * (0.125 * p_mx6 * c_q4_m_q5_m_q6 - 0.25 * p_my5r * c_q4_m_q5
-                - 0.125 * p_mx6 * c_q4_m_q5_p_q6 - 0.125 * p_mx6 * c_q4_p_q5_m_q6
-                - 0.25 * p_my5r * c_q4_p_q5 + 0.125 * p_mx6 * c_q4_p_q5_p_q6
-                + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_m_q6 - 0.325 * p_my5r * c_q2_m_q4_m_q5
-                - 0.1625 * p_mx6 * c_q2_m_q4_m_q5_p_q6
-                - 0.1625 * p_mx6 * c_q2_m_q4_p_q5_m_q6 - 0.325 * p_my5r * c_q2_m_q4_p_q5
-                + 0.1625 * p_mx6 * c_q2_m_q4_p_q5_p_q6
-                + 0.1625 * p_mx6 * c_q2_p_q4_m_q5_m_q6 - 0.325 * p_my5r * c_q2_p_q4_m_q5
-                - 0.1625 * p_mx6 * c_q2_p_q4_m_q5_p_q6
-                - 0.1625 * p_mx6 * c_q2_p_q4_p_q5_m_q6 - 0.325 * p_my5r * c_q2_p_q4_p_q5
-                + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_p_q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.128125 * p_mx6 * c_q2_p_q3_m_q4_m_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.128125 * p_mx6 * c_q2_p_q3_m_q4_m_q5_p_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                - 0.128125 * p_mx6 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + 0.128125 * p_mx6 * c_q2_p_q3_m_q4_p_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * c_q2_p_q3_m_2q5
-                - 0.5 * p_xy5 * s_q2_p_q3_m_2q5 + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * c_q2_p_q3_p_2q5
-                - 0.5 * p_xy5 * s_q2_p_q3_p_2q5 - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.128125 * p_mx6 * c_q2_p_q3_p_q4_m_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_m_q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.128125 * p_mx6 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                - 0.128125 * p_mx6 * c_q2_p_q3_p_q4_p_q5_m_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + 0.128125 * p_mx6 * c_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * ((-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_m_q4_m_q5_m_q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_m_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_p_q5_m_q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_p_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_m_q5_m_q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_p_q4_p_q5_m_q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * ((-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_m_q4_m_q5_m_q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_m_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_p_q5_m_q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_p_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_m_q5_m_q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_p_q4_p_q5_m_q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (0.5125 * p_my5r * s5 + 0.25 * p_xy5 * c_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q5
-                - 0.006875000000000001 * p_mx6 * c_q4_m_q5_m_q6
-                + 0.013750000000000002 * p_my5r * c_q4_m_q5
-                + 0.006875000000000001 * p_mx6 * c_q4_m_q5_p_q6
-                + 0.006875000000000001 * p_mx6 * c_q4_p_q5_m_q6
-                + 0.013750000000000002 * p_my5r * c_q4_p_q5
-                - 0.006875000000000001 * p_mx6 * c_q4_p_q5_p_q6
-                - 0.125 * p_xy5 * c_2q4_m_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6) * s_2q4_m_2q5
-                - 0.125 * p_xy5 * c_2q4_p_2q5
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6) * s_2q4_p_2q5
-                + 0.16250000000000003 * p_my5r * s_q3_m_q4_m_q5
-                + 0.16250000000000003 * p_my5r * s_q3_m_q4_p_q5
-                - 0.32500000000000007 * p_my5r * s_q3_m_q5
-                + 0.32500000000000007 * p_my5r * s_q3_p_q5
-                + 0.16250000000000003 * p_my5r * s_q3_p_q4_m_q5
-                + 0.16250000000000003 * p_my5r * s_q3_p_q4_p_q5
-                - 0.0625 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.0625 * p_mx6 * s_q2_p_q3_m_q4_m_q5_p_q6
-                + 0.0625 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                - 0.0625 * p_mx6 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - 0.25 * p_my5r * s_q2_p_q3_m_q5 + 0.25 * p_my5r * s_q2_p_q3_p_q5
-                - 0.0625 * p_mx6 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.0625 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.0625 * p_mx6 * s_q2_p_q3_p_q4_p_q5_m_q6
-                + 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                - 0.0625 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.1625 * p_my5r * s_2q2_p_q3_m_q4_m_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_m_q4_p_q5
-                - 0.325 * p_my5r * s_2q2_p_q3_m_q5 + 0.325 * p_my5r * s_2q2_p_q3_p_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_p_q4_m_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_p_q4_p_q5
-                + 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_m_2q5 - 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                + 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                - 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                + 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                - 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_p_2q5 - 0.375 * p_xy5 * c_2q2_p_2q3_m_2q5
-                + (0.1875 * p_xx5r + 0.09375 * p_xx6r - 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_m_2q5 + 0.01375 * p_my5r * c_2q2_p_2q3_m_q5
-                - 0.25625 * p_my5r * s_2q2_p_2q3_m_q5
-                - 0.01375 * p_my5r * c_2q2_p_2q3_p_q5
-                + 0.25625 * p_my5r * s_2q2_p_2q3_p_q5 - 0.375 * p_xy5 * c_2q2_p_2q3_p_2q5
-                + (-0.1875 * p_xx5r - 0.09375 * p_xx6r + 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_p_2q5 + 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_m_2q5 - 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                + 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                - 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                + 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_p_q5
-                - 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_p_2q5);
-    let h6 = qd6
-        * (-0.125 * p_mx6 * c_q4_m_q5_m_q6 + 0.125 * p_mx6 * c_q4_m_q5_p_q6
-            + 0.25 * p_mx6 * c_q4_m_q6 + 0.25 * p_mx6 * c_q4_p_q6
-            - 0.125 * p_mx6 * c_q4_p_q5_m_q6 + 0.125 * p_mx6 * c_q4_p_q5_p_q6
-            + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_m_q6 - 0.1625 * p_mx6 * c_q2_m_q4_m_q5_p_q6
-            + 0.325 * p_mx6 * c_q2_m_q4_m_q6 + 0.325 * p_mx6 * c_q2_m_q4_p_q6
-            + 0.1625 * p_mx6 * c_q2_m_q4_p_q5_m_q6 - 0.1625 * p_mx6 * c_q2_m_q4_p_q5_p_q6
-            - 0.1625 * p_mx6 * c_q2_p_q4_m_q5_m_q6 + 0.1625 * p_mx6 * c_q2_p_q4_m_q5_p_q6
-            + 0.325 * p_mx6 * c_q2_p_q4_m_q6 + 0.325 * p_mx6 * c_q2_p_q4_p_q6
-            - 0.1625 * p_mx6 * c_q2_p_q4_p_q5_m_q6 + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_p_q6
-            + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6) * c_q2_p_q3_m_q4_m_q5_m_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-            + (0.125 * p_xz6 - 0.09874999999999999 * p_mx6) * c_q2_p_q3_m_q4_m_q5_p_q6
-            - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_p_q6
-            + (0.25 * p_xz6 + 0.315 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-            + 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-            + (-0.25 * p_xz6 + 0.1975 * p_mx6) * c_q2_p_q3_m_q4_p_q6
-            + 0.01375 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-            + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6) * c_q2_p_q3_m_q4_p_q5_m_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-            + (0.125 * p_xz6 - 0.09874999999999999 * p_mx6) * c_q2_p_q3_m_q4_p_q5_p_q6
-            - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_p_q6
-            + (-0.25 * p_xz6 - 0.05875 * p_mx6) * c_q2_p_q3_m_q5_m_q6
-            + (-0.25 * p_xz6 - 0.05875 * p_mx6) * c_q2_p_q3_m_q5_p_q6
-            + (0.25 * p_xz6 + 0.05875 * p_mx6) * c_q2_p_q3_p_q5_m_q6
-            + (0.25 * p_xz6 + 0.05875 * p_mx6) * c_q2_p_q3_p_q5_p_q6
-            + (0.125 * p_xz6 - 0.09874999999999999 * p_mx6) * c_q2_p_q3_p_q4_m_q5_m_q6
-            - 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_m_q6
-            + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6) * c_q2_p_q3_p_q4_m_q5_p_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + (-0.25 * p_xz6 + 0.1975 * p_mx6) * c_q2_p_q3_p_q4_m_q6
-            + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_m_q6
-            + (0.25 * p_xz6 + 0.315 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-            + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-            + (0.125 * p_xz6 - 0.09874999999999999 * p_mx6) * c_q2_p_q3_p_q4_p_q5_m_q6
-            - 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_m_q6
-            + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6) * c_q2_p_q3_p_q4_p_q5_p_q6
-            + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6)
-        + qd5
-            * (-0.125 * p_mx6 * c_q4_m_q5_m_q6 - 0.125 * p_mx6 * c_q4_m_q5_p_q6
-                + 0.125 * p_mx6 * c_q4_p_q5_m_q6 + 0.125 * p_mx6 * c_q4_p_q5_p_q6
-                + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_m_q6
-                + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_p_q6
-                - 0.1625 * p_mx6 * c_q2_m_q4_p_q5_m_q6
-                - 0.1625 * p_mx6 * c_q2_m_q4_p_q5_p_q6
-                - 0.1625 * p_mx6 * c_q2_p_q4_m_q5_m_q6
-                - 0.1625 * p_mx6 * c_q2_p_q4_m_q5_p_q6
-                + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_m_q6
-                + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.128125 * p_mx6 * c_q2_p_q3_m_q4_m_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                + 0.128125 * p_mx6 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.128125 * p_mx6 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                - 0.128125 * p_mx6 * c_q2_p_q3_m_q4_p_q5_p_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_m_q5_m_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_m_q5_m_2q6 + 0.25 * p_zz6 * c_q2_p_q3_m_q5
-                - 0.125 * p_xx6r * c_q2_p_q3_m_q5_p_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_m_q5_p_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_p_q5_m_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_p_q5_m_2q6 - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-                + 0.125 * p_xx6r * c_q2_p_q3_p_q5_p_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_p_q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.128125 * p_mx6 * c_q2_p_q3_p_q4_m_q5_m_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_m_q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                - 0.128125 * p_mx6 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.128125 * p_mx6 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                + 0.128125 * p_mx6 * c_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-        + qd4
-            * (0.125 * p_mx6 * c_q4_m_q5_m_q6 + 0.125 * p_mx6 * c_q4_m_q5_p_q6
-                - 0.25 * p_mx6 * c_q4_m_q6 + 0.25 * p_mx6 * c_q4_p_q6
-                + 0.125 * p_mx6 * c_q4_p_q5_m_q6 + 0.125 * p_mx6 * c_q4_p_q5_p_q6
-                + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_m_q6
-                + 0.1625 * p_mx6 * c_q2_m_q4_m_q5_p_q6 + 0.325 * p_mx6 * c_q2_m_q4_m_q6
-                - 0.325 * p_mx6 * c_q2_m_q4_p_q6 + 0.1625 * p_mx6 * c_q2_m_q4_p_q5_m_q6
-                + 0.1625 * p_mx6 * c_q2_m_q4_p_q5_p_q6
-                + 0.1625 * p_mx6 * c_q2_p_q4_m_q5_m_q6
-                + 0.1625 * p_mx6 * c_q2_p_q4_m_q5_p_q6 - 0.325 * p_mx6 * c_q2_p_q4_m_q6
-                + 0.325 * p_mx6 * c_q2_p_q4_p_q6 + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_m_q6
-                + 0.1625 * p_mx6 * c_q2_p_q4_p_q5_p_q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + (0.125 * p_xz6 + 0.1575 * p_mx6) * c_q2_p_q3_m_q4_m_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                + (-0.125 * p_xz6 + 0.09875 * p_mx6) * c_q2_p_q3_m_q4_m_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 + 0.2856249999999999 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                + (0.125 * p_xz6 - 0.226875 * p_mx6) * c_q2_p_q3_m_q4_p_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + (0.125 * p_xz6 + 0.1575 * p_mx6) * c_q2_p_q3_m_q4_p_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                + (-0.125 * p_xz6 + 0.09875 * p_mx6) * c_q2_p_q3_m_q4_p_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_m_2q6 - 0.25 * p_xy6 * s_q2_p_q3_m_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_p_2q6 - 0.25 * p_xy6 * s_q2_p_q3_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + (-0.125 * p_xz6 + 0.09875 * p_mx6) * c_q2_p_q3_p_q4_m_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                + (0.125 * p_xz6 + 0.1575 * p_mx6) * c_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 - 0.226875 * p_mx6) * c_q2_p_q3_p_q4_m_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_p_q4_m_q6
-                + (0.125 * p_xz6 + 0.2856249999999999 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + (-0.125 * p_xz6 + 0.09875 * p_mx6) * c_q2_p_q3_p_q4_p_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xz6 + 0.1575 * p_mx6) * c_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_m_q5_m_q6
-                - 0.25 * p_zz6 * c_q2_p_q3_m_q5
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q5_p_q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_p_q5_m_q6
-                - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q5_p_q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_m_q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
-        + qd2
-            * (0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_m_q5_m_q6
-                - 0.25 * p_zz6 * c_q2_p_q3_m_q5
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q5_p_q6
-                + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_p_q5_m_q6
-                - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q5_p_q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_m_q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
-        + qd1
-            * (0.125 * p_xy6 * c_2q6 + 0.0625 * p_xx6r * s_2q6
-                - 0.25625 * p_mx6 * s_q5_m_q6 - 0.25625 * p_mx6 * s_q5_p_q6
-                - 0.0625 * p_xy6 * c_2q5_m_2q6 + 0.03125 * p_xx6r * s_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q5_p_2q6 - 0.03125 * p_xx6r * s_2q5_p_2q6
-                - 0.006875000000000001 * p_mx6 * c_q4_m_q5_m_q6
-                - 0.006875000000000001 * p_mx6 * c_q4_m_q5_p_q6
-                + 0.013750000000000002 * p_mx6 * c_q4_m_q6
-                - 0.013750000000000002 * p_mx6 * c_q4_p_q6
-                - 0.006875000000000001 * p_mx6 * c_q4_p_q5_m_q6
-                - 0.006875000000000001 * p_mx6 * c_q4_p_q5_p_q6
-                + 0.03125 * p_xy6 * c_2q4_m_2q5_m_2q6
-                - 0.015625 * p_xx6r * s_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xy6 * c_2q4_m_2q5_p_2q6
-                + 0.015625 * p_xx6r * s_2q4_m_2q5_p_2q6
-                - 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.1875 * p_xy6 * c_2q4_m_2q6 - 0.09375 * p_xx6r * s_2q4_m_2q6
-                + 0.1875 * p_xy6 * c_2q4_p_2q6 + 0.09375 * p_xx6r * s_2q4_p_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                + 0.03125 * p_xy6 * c_2q4_p_2q5_m_2q6
-                - 0.015625 * p_xx6r * s_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xy6 * c_2q4_p_2q5_p_2q6
-                + 0.015625 * p_xx6r * s_2q4_p_2q5_p_2q6
-                - 0.0625 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - 0.0625 * p_mx6 * s_q2_p_q3_m_q4_m_q5_p_q6
-                - 0.125 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                + 0.125 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-                - 0.0625 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.0625 * p_mx6 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + 0.125 * p_mx6 * s_q2_p_q3_m_q5_m_q6
-                + 0.125 * p_mx6 * s_q2_p_q3_m_q5_p_q6
-                - 0.125 * p_mx6 * s_q2_p_q3_p_q5_m_q6
-                - 0.125 * p_mx6 * s_q2_p_q3_p_q5_p_q6
-                - 0.0625 * p_mx6 * s_q2_p_q3_p_q4_m_q5_m_q6
-                - 0.0625 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.125 * p_mx6 * s_q2_p_q3_p_q4_m_q6
-                - 0.125 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                - 0.0625 * p_mx6 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - 0.0625 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_m_2q4_m_q5_p_2q6
-                + 0.09375 * p_xy6 * c_2q2_p_2q3_m_2q4_m_2q6
-                - 0.046875 * p_xx6r * s_2q2_p_2q3_m_2q4_m_2q6
-                + 0.09375 * p_xy6 * c_2q2_p_2q3_m_2q4_p_2q6
-                + 0.046875 * p_xx6r * s_2q2_p_2q3_m_2q4_p_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                - 0.125 * p_xy6 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q2_p_2q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
-                + 0.0625 * p_xx6r * s_2q2_p_2q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * s_2q2_p_2q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
-                - 0.0625 * p_xx6r * s_2q2_p_2q3_m_q4_p_q5_p_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_m_q4_p_2q5_p_2q6
-                + 0.09375 * p_xy6 * c_2q2_p_2q3_m_2q5_m_2q6
-                - 0.046875 * p_xx6r * s_2q2_p_2q3_m_2q5_m_2q6
-                + 0.09375 * p_xy6 * c_2q2_p_2q3_m_2q5_p_2q6
-                + 0.046875 * p_xx6r * s_2q2_p_2q3_m_2q5_p_2q6
-                - 0.1875 * p_xy6 * c_2q2_p_2q3_m_2q6
-                + 0.09375 * p_xx6r * s_2q2_p_2q3_m_2q6
-                - 0.1875 * p_xy6 * c_2q2_p_2q3_p_2q6
-                - 0.09375 * p_xx6r * s_2q2_p_2q3_p_2q6
-                + 0.09375 * p_xy6 * c_2q2_p_2q3_p_2q5_m_2q6
-                - 0.046875 * p_xx6r * s_2q2_p_2q3_p_2q5_m_2q6
-                + 0.09375 * p_xy6 * c_2q2_p_2q3_p_2q5_p_2q6
-                + 0.046875 * p_xx6r * s_2q2_p_2q3_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                + 0.125 * p_xy6 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * s_2q2_p_2q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * s_2q2_p_2q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q2_p_2q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
-                + 0.0625 * p_xx6r * s_2q2_p_2q3_p_q4_p_q5_p_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                + 0.09375 * p_xy6 * c_2q2_p_2q3_p_2q4_m_2q6
-                - 0.046875 * p_xx6r * s_2q2_p_2q3_p_2q4_m_2q6
-                + 0.09375 * p_xy6 * c_2q2_p_2q3_p_2q4_p_2q6
-                + 0.046875 * p_xx6r * s_2q2_p_2q3_p_2q4_p_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
-    let h7 = qd6
-        * (-0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5 + 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-            + 0.25 * p_zz6 * c_q2_p_q3_m_q5 + 0.25 * p_zz6 * c_q2_p_q3_p_q5
-            - 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5 + 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5)
-        + qd5
-            * (-0.325 * p_my5r * c_q2_m_q4_m_q5 - 0.325 * p_my5r * c_q2_m_q4_p_q5
-                + 0.325 * p_my5r * c_q2_p_q4_m_q5 + 0.325 * p_my5r * c_q2_p_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5)
-        + qd4
-            * (-0.325 * p_my5r * c_q2_m_q4_m_q5 + 0.325 * p_my5r * c_q2_m_q4_p_q5
-                - 0.325 * p_my5r * c_q2_p_q4_m_q5 + 0.325 * p_my5r * c_q2_p_q4_p_q5
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.5125 * p_my4r * c_q2_p_q3_m_q4 - 0.0275 * p_my4r * s_q2_p_q3_m_q4
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (0.5 * p_zz4r + 0.25 * p_xx5r + 0.125 * p_xx6r + 0.25 * p_zz6)
-                    * c_q2_p_q3
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.5125 * p_my4r * c_q2_p_q3_p_q4 + 0.0275 * p_my4r * s_q2_p_q3_p_q4
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4)
-        + qd1
-            * (0.5 * p_mx2r * s2 + 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.25 * p_my4r * s_q2_p_q3_m_q4 - 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                - 0.25 * p_my5r * s_q2_p_q3_m_q5 + 0.5 * p_mx3r * c_q2_p_q3
-                - 0.5 * p_my3r * s_q2_p_q3 - 0.25 * p_my5r * s_q2_p_q3_p_q5
-                + 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_my4r * s_q2_p_q3_p_q4
-                - 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5 - 0.5 * p_xx2r * s_2q2
-                - 0.65 * p_my5r * s_2q2_p_q3_m_q5 + 1.3 * p_mx3r * c_2q2_p_q3
-                - 1.3 * p_my3r * s_2q2_p_q3 - 0.65 * p_my5r * s_2q2_p_q3_p_q5
-                + 0.0275 * p_my5r * c_2q2_p_2q3_m_q5 - 0.5125 * p_my5r * s_2q2_p_2q3_m_q5
-                + (0.5 * p_xx3r + 0.25 * p_xx4r - 0.5 * p_zz4r - 0.125 * p_xx5r
-                    + 0.25 * p_zz5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q2_p_2q3
-                + 0.0275 * p_my5r * c_2q2_p_2q3_p_q5
-                - 0.5125 * p_my5r * s_2q2_p_2q3_p_q5);
-    let h8 = qd6
-        * (-0.25 * p_xy6 * c_2q6 - 0.125 * p_xx6r * s_2q6 + 0.125 * p_xy6 * c_2q5_m_2q6
-            - 0.0625 * p_xx6r * s_2q5_m_2q6 + 0.125 * p_xy6 * c_2q5_p_2q6
-            + 0.0625 * p_xx6r * s_2q5_p_2q6 + 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-            - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-            - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 - 0.375 * p_xy6 * c_2q4_m_2q6
-            + 0.1875 * p_xx6r * s_2q4_m_2q6 - 0.375 * p_xy6 * c_2q4_p_2q6
-            - 0.1875 * p_xx6r * s_2q4_p_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-            - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-            - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6)
-        + qd5
-            * (1.025 * p_my5r * s5 - 0.125 * p_xy6 * c_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q5_m_2q6 - 0.5 * p_xy5 * c_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_2q5
-                + 0.125 * p_xy6 * c_2q5_p_2q6 + 0.0625 * p_xx6r * s_2q5_p_2q6
-                + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5
-                + 0.325 * p_my5r * s_q3_m_q4_m_q5 + 0.325 * p_my5r * s_q3_m_q4_p_q5
-                - 0.65 * p_my5r * s_q3_m_q5 + 0.65 * p_my5r * s_q3_p_q5
-                + 0.325 * p_my5r * s_q3_p_q4_m_q5 + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd4
-            * (-0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.375 * p_xy6 * c_2q4_m_2q6 - 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r - 0.125 * p_xx6r
-                    + 0.25 * p_zz6) * s_2q4 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5
-                + 0.325 * p_my5r * s_q3_m_q4_m_q5 - 0.325 * p_my5r * s_q3_m_q4_p_q5
-                - 0.325 * p_my5r * s_q3_p_q4_m_q5 + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd3
-            * (-0.325 * p_my5r * s_q3_m_q4_m_q5 + 0.325 * p_my5r * s_q3_m_q4_p_q5
-                + 0.65 * p_my5r * s_q3_m_q5 - 1.3 * p_mx3r * c3 + 1.3 * p_my3r * s3
-                + 0.65 * p_my5r * s_q3_p_q5 - 0.325 * p_my5r * s_q3_p_q4_m_q5
-                + 0.325 * p_my5r * s_q3_p_q4_p_q5);
-    let h9 = qd6
-        * (0.25 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-            - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-            - 0.375 * p_xy6 * c_2q4_m_2q6 + 0.1875 * p_xx6r * s_2q4_m_2q6
-            - 0.375 * p_xy6 * c_2q4_p_2q6 - 0.1875 * p_xx6r * s_2q4_p_2q6
-            + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6 - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6
-            - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6 - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6)
-        + qd5
-            * (1.025 * p_my5r * s5 - 0.5 * p_xy5 * c_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_2q5
-                + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5
-                + 0.325 * p_my5r * s_q3_m_q4_m_q5 + 0.325 * p_my5r * s_q3_m_q4_p_q5
-                - 0.65 * p_my5r * s_q3_m_q5 + 0.65 * p_my5r * s_q3_p_q5
-                + 0.325 * p_my5r * s_q3_p_q4_m_q5 + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd4
-            * (-0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.375 * p_xy6 * c_2q4_m_2q6 - 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r - 0.125 * p_xx6r
-                    + 0.25 * p_zz6) * s_2q4 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5
-                + 0.325 * p_my5r * s_q3_m_q4_m_q5 - 0.325 * p_my5r * s_q3_m_q4_p_q5
-                - 0.325 * p_my5r * s_q3_p_q4_m_q5 + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd3
-            * (-0.325 * p_my5r * s_q3_m_q4_m_q5 + 0.325 * p_my5r * s_q3_m_q4_p_q5
-                + 0.65 * p_my5r * s_q3_m_q5 - 1.3 * p_mx3r * c3 + 1.3 * p_my3r * s3
-                + 0.65 * p_my5r * s_q3_p_q5 - 0.325 * p_my5r * s_q3_p_q4_m_q5
-                + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd2
-            * (-0.325 * p_my5r * s_q3_m_q4_m_q5 + 0.325 * p_my5r * s_q3_m_q4_p_q5
-                + 0.65 * p_my5r * s_q3_m_q5 - 1.3 * p_mx3r * c3 + 1.3 * p_my3r * s3
-                + 0.65 * p_my5r * s_q3_p_q5 - 0.325 * p_my5r * s_q3_p_q4_m_q5
-                + 0.325 * p_my5r * s_q3_p_q4_p_q5);
-    let h10 = qd6
-        * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-            - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-            + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-            - 0.25 * p_zz6 * s_q4_m_q5
-            + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_m_q5_p_q6
-            - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-            + (-0.25 * p_xz6 + 0.45375 * p_mx6) * s_q4_m_q6
-            + (-0.25 * p_xz6 - 0.5712499999999998 * p_mx6) * s_q4_p_q6
-            - 0.25 * p_xy6 * c_q4_p_q5_m_2q6 + 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-            + 0.25 * p_zz6 * s_q4_p_q5
-            + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_p_q5_p_q6
-            + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6
-            + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6
-            + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6
-            + 0.325 * p_mx6 * s_q3_m_q4_m_q6 - 0.325 * p_mx6 * s_q3_m_q4_p_q6
-            + 0.325 * p_mx6 * s_q3_p_q4_m_q6 - 0.325 * p_mx6 * s_q3_p_q4_p_q6)
-        + qd5
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.5 * p_xy5 * c_q4_m_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_m_2q5
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                + 0.5125 * p_my5r * s_q4_m_q5 + 0.25625 * p_mx6 * s_q4_m_q5_p_q6
-                + 0.25 * p_xy6 * c_q4_m_2q6 - 0.125 * p_xx6r * s_q4_m_2q6
-                + (-0.5 * p_zz5r - 0.25 * p_xx6r) * s4 - 0.25 * p_xy6 * c_q4_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_2q6 + 0.5125 * p_my5r * s_q4_p_q5
-                - 0.25625 * p_mx6 * s_q4_p_q5_p_q6 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.5 * p_xy5 * c_q4_p_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6
-                - 0.325 * p_my5r * s_q3_m_q4_m_q5 - 0.325 * p_my5r * s_q3_m_q4_p_q5
-                + 0.325 * p_my5r * s_q3_p_q4_m_q5 + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd4
-            * (0.125 * p_xy6 * c_q4_m_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                - 0.5 * p_xy5 * c_q4_m_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_q4_m_2q5
-                - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.5125 * p_my5r * s_q4_m_q5
-                + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_m_q5_p_q6
-                - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                - 0.5125 * p_mx6 * s_q4_m_q6 - 0.5125 * p_mx6 * s_q4_p_q6
-                + 0.25 * p_xy6 * c_q4_p_q5_m_2q6 - 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                + 0.5125 * p_my5r * s_q4_p_q5
-                + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_p_q5_p_q6
-                + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6
-                - 0.5 * p_xy5 * c_q4_p_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6
-                - 0.325 * p_my5r * s_q3_m_q4_m_q5 + 0.325 * p_mx6 * s_q3_m_q4_m_q6
-                - 0.65 * p_mx4 * c_q3_m_q4 - 0.65 * p_my4r * s_q3_m_q4
-                + 0.325 * p_mx6 * s_q3_m_q4_p_q6 + 0.325 * p_my5r * s_q3_m_q4_p_q5
-                - 0.325 * p_my5r * s_q3_p_q4_m_q5 - 0.325 * p_mx6 * s_q3_p_q4_m_q6
-                - 0.65 * p_mx4 * c_q3_p_q4 + 0.65 * p_my4r * s_q3_p_q4
-                - 0.325 * p_mx6 * s_q3_p_q4_p_q6 + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd3
-            * (-0.0275 * p_my5r * c_q4_m_q5 - 0.01375 * p_mx6 * c_q4_m_q5_p_q6
-                - 0.0275 * p_mx6 * c_q4_m_q6 - 0.0275 * p_mx6 * c_q4_p_q6
-                + 0.0275 * p_my5r * c_q4_p_q5 - 0.01375 * p_mx6 * c_q4_p_q5_p_q6
-                - 0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.375 * p_xy6 * c_2q4_m_2q6 - 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r - 0.125 * p_xx6r
-                    + 0.25 * p_zz6) * s_2q4 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5
-                + 0.325 * p_my5r * s_q3_m_q4_m_q5 - 0.325 * p_mx6 * s_q3_m_q4_m_q6
-                + 0.65 * p_mx4 * c_q3_m_q4 + 0.65 * p_my4r * s_q3_m_q4
-                - 0.325 * p_mx6 * s_q3_m_q4_p_q6 - 0.325 * p_my5r * s_q3_m_q4_p_q5
-                - 0.325 * p_my5r * s_q3_p_q4_m_q5 - 0.325 * p_mx6 * s_q3_p_q4_m_q6
-                - 0.65 * p_mx4 * c_q3_p_q4 + 0.65 * p_my4r * s_q3_p_q4
-                - 0.325 * p_mx6 * s_q3_p_q4_p_q6 + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd2
-            * (-0.0275 * p_my5r * c_q4_m_q5 - 0.01375 * p_mx6 * c_q4_m_q5_p_q6
-                - 0.0275 * p_mx6 * c_q4_m_q6 - 0.0275 * p_mx6 * c_q4_p_q6
-                + 0.0275 * p_my5r * c_q4_p_q5 - 0.01375 * p_mx6 * c_q4_p_q5_p_q6
-                - 0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.375 * p_xy6 * c_2q4_m_2q6 - 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r - 0.125 * p_xx6r
-                    + 0.25 * p_zz6) * s_2q4 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5
-                + 0.325 * p_my5r * s_q3_m_q4_m_q5 - 0.325 * p_mx6 * s_q3_m_q4_m_q6
-                + 0.65 * p_mx4 * c_q3_m_q4 + 0.65 * p_my4r * s_q3_m_q4
-                - 0.325 * p_mx6 * s_q3_m_q4_p_q6 - 0.325 * p_my5r * s_q3_m_q4_p_q5
-                - 0.325 * p_my5r * s_q3_p_q4_m_q5 - 0.325 * p_mx6 * s_q3_p_q4_m_q6
-                - 0.65 * p_mx4 * c_q3_p_q4 + 0.65 * p_my4r * s_q3_p_q4
-                - 0.325 * p_mx6 * s_q3_p_q4_p_q6 + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd1
-            * (-0.325 * p_my5r * c_q2_m_q4_m_q5 + 0.325 * p_my5r * c_q2_m_q4_p_q5
-                - 0.325 * p_my5r * c_q2_p_q4_m_q5 + 0.325 * p_my5r * c_q2_p_q4_p_q5
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * c_q2_p_q3_m_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_m_2q5
-                + (0.5 * p_zz4r + 0.125 * p_xx6r + 0.25 * p_zz6) * c_q2_p_q3
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * c_q2_p_q3_p_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4);
-    let h11 = qd6
-        * (0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-            + 0.25625 * p_mx6 * s_q4_m_q5_m_q6 + 0.25 * p_zz6 * s_q4_m_q5
-            - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-            - 0.5 * p_xy6 * c_q4_m_2q6 + 0.25 * p_xx6r * s_q4_m_2q6
-            - 0.5 * p_xy6 * c_q4_p_2q6 - 0.25 * p_xx6r * s_q4_p_2q6
-            + 0.25 * p_xy6 * c_q4_p_q5_m_2q6 - 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-            - 0.25625 * p_mx6 * s_q4_p_q5_m_q6 + 0.25 * p_zz6 * s_q4_p_q5
-            - 0.25 * p_xy6 * c_q4_p_q5_p_2q6 - 0.125 * p_xx6r * s_q4_p_q5_p_2q6
-            - 0.325 * p_mx6 * s_q3_m_q5_m_q6 - 0.325 * p_mx6 * s_q3_m_q5_p_q6
-            - 0.325 * p_mx6 * s_q3_p_q5_m_q6 - 0.325 * p_mx6 * s_q3_p_q5_p_q6)
-        + qd5
-            * (0.055 * p_my5r * c5 + 0.25 * p_xy6 * c_q4_m_q5_m_2q6
-                - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + (0.25 * p_xz6 + 0.31499999999999995 * p_mx6) * s_q4_m_q5_m_q6
-                - 0.5125 * p_my5r * s_q4_m_q5 + 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_m_q5_p_2q6 - 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                + (0.25 * p_xz6 + 0.31499999999999995 * p_mx6) * s_q4_p_q5_m_q6
-                + 0.5125 * p_my5r * s_q4_p_q5 - 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_p_2q6 - 0.325 * p_my5r * s_q3_m_q4_m_q5
-                + 0.325 * p_my5r * s_q3_m_q4_p_q5 - 0.325 * p_mx6 * s_q3_m_q5_m_q6
-                + 0.65 * p_my5r * s_q3_m_q5 + 0.325 * p_mx6 * s_q3_m_q5_p_q6
-                + 0.325 * p_mx6 * s_q3_p_q5_m_q6 + 0.65 * p_my5r * s_q3_p_q5
-                - 0.325 * p_mx6 * s_q3_p_q5_p_q6 - 0.325 * p_my5r * s_q3_p_q4_m_q5
-                + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd4
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.5 * p_xy5 * c_q4_m_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_m_2q5
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25625 * p_mx6 * s_q4_m_q5_m_q6 + 0.5125 * p_my5r * s_q4_m_q5
-                + 0.25 * p_xy6 * c_q4_m_2q6 - 0.125 * p_xx6r * s_q4_m_2q6
-                + (-0.5 * p_zz5r - 0.25 * p_xx6r) * s4 - 0.25 * p_xy6 * c_q4_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_2q6 + 0.25625 * p_mx6 * s_q4_p_q5_m_q6
-                + 0.5125 * p_my5r * s_q4_p_q5 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.5 * p_xy5 * c_q4_p_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6
-                - 0.325 * p_my5r * s_q3_m_q4_m_q5 - 0.325 * p_my5r * s_q3_m_q4_p_q5
-                + 0.325 * p_my5r * s_q3_p_q4_m_q5 + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd3
-            * (1.025 * p_my5r * s5 - 0.125 * p_xy6 * c_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q5_m_2q6 - 0.5 * p_xy5 * c_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_2q5
-                + 0.125 * p_xy6 * c_2q5_p_2q6 + 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.01375 * p_mx6 * c_q4_m_q5_m_q6 + 0.0275 * p_my5r * c_q4_m_q5
-                + 0.01375 * p_mx6 * c_q4_p_q5_m_q6 + 0.0275 * p_my5r * c_q4_p_q5
-                + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5
-                + 0.325 * p_my5r * s_q3_m_q4_m_q5 + 0.325 * p_my5r * s_q3_m_q4_p_q5
-                + 0.325 * p_mx6 * s_q3_m_q5_m_q6 - 0.65 * p_my5r * s_q3_m_q5
-                - 0.325 * p_mx6 * s_q3_m_q5_p_q6 + 0.325 * p_mx6 * s_q3_p_q5_m_q6
-                + 0.65 * p_my5r * s_q3_p_q5 - 0.325 * p_mx6 * s_q3_p_q5_p_q6
-                + 0.325 * p_my5r * s_q3_p_q4_m_q5 + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd2
-            * (1.025 * p_my5r * s5 - 0.125 * p_xy6 * c_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q5_m_2q6 - 0.5 * p_xy5 * c_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_2q5
-                + 0.125 * p_xy6 * c_2q5_p_2q6 + 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.01375 * p_mx6 * c_q4_m_q5_m_q6 + 0.0275 * p_my5r * c_q4_m_q5
-                + 0.01375 * p_mx6 * c_q4_p_q5_m_q6 + 0.0275 * p_my5r * c_q4_p_q5
-                + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5
-                + 0.325 * p_my5r * s_q3_m_q4_m_q5 + 0.325 * p_my5r * s_q3_m_q4_p_q5
-                + 0.325 * p_mx6 * s_q3_m_q5_m_q6 - 0.65 * p_my5r * s_q3_m_q5
-                - 0.325 * p_mx6 * s_q3_m_q5_p_q6 + 0.325 * p_mx6 * s_q3_p_q5_m_q6
-                + 0.65 * p_my5r * s_q3_p_q5 - 0.325 * p_mx6 * s_q3_p_q5_p_q6
-                + 0.325 * p_my5r * s_q3_p_q4_m_q5 + 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd1
-            * (-0.325 * p_my5r * c_q2_m_q4_m_q5 - 0.325 * p_my5r * c_q2_m_q4_p_q5
-                + 0.325 * p_my5r * c_q2_p_q4_m_q5 + 0.325 * p_my5r * c_q2_p_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5 + 0.25 * p_zz5r * c_q2_p_q3_m_q4
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz5r * c_q2_p_q3_p_q4
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5);
-    let h12 = qd6
-        * (0.0275 * p_mx6 * c_q5_m_q6 - 0.0275 * p_mx6 * c_q5_p_q6
-            + (-0.25 * p_xz6 + 0.1975 * p_mx6) * s_q4_m_q5_m_q6
-            + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_m_q5_p_q6
-            + (0.5 * p_xz6 - 0.39499999999999996 * p_mx6) * s_q4_m_q6
-            + (-0.5 * p_xz6 - 0.6299999999999999 * p_mx6) * s_q4_p_q6
-            + (-0.25 * p_xz6 + 0.1975 * p_mx6) * s_q4_p_q5_m_q6
-            + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_p_q5_p_q6
-            + 0.1625 * p_mx6 * s_q3_m_q4_m_q5_m_q6 - 0.1625 * p_mx6 * s_q3_m_q4_m_q5_p_q6
-            + 0.325 * p_mx6 * s_q3_m_q4_m_q6 + 0.325 * p_mx6 * s_q3_m_q4_p_q6
-            + 0.1625 * p_mx6 * s_q3_m_q4_p_q5_m_q6 - 0.1625 * p_mx6 * s_q3_m_q4_p_q5_p_q6
-            - 0.325 * p_mx6 * s_q3_m_q5_m_q6 + 0.325 * p_mx6 * s_q3_m_q5_p_q6
-            + 0.325 * p_mx6 * s_q3_p_q5_m_q6 - 0.325 * p_mx6 * s_q3_p_q5_p_q6
-            + 0.1625 * p_mx6 * s_q3_p_q4_m_q5_m_q6 - 0.1625 * p_mx6 * s_q3_p_q4_m_q5_p_q6
-            - 0.325 * p_mx6 * s_q3_p_q4_m_q6 - 0.325 * p_mx6 * s_q3_p_q4_p_q6
-            + 0.1625 * p_mx6 * s_q3_p_q4_p_q5_m_q6
-            - 0.1625 * p_mx6 * s_q3_p_q4_p_q5_p_q6)
-        + qd5
-            * (-0.0275 * p_mx6 * c_q5_m_q6 - 0.0275 * p_mx6 * c_q5_p_q6
-                + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + 0.25625 * p_mx6 * s_q4_m_q5_m_q6 + 0.25 * p_zz6 * s_q4_m_q5
-                + 0.25625 * p_mx6 * s_q4_m_q5_p_q6 - 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_m_q5_p_2q6 - 0.5 * p_xy6 * c_q4_m_2q6
-                + 0.25 * p_xx6r * s_q4_m_2q6 - 0.5 * p_xy6 * c_q4_p_2q6
-                - 0.25 * p_xx6r * s_q4_p_2q6 + 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25625 * p_mx6 * s_q4_p_q5_m_q6
-                + 0.25 * p_zz6 * s_q4_p_q5 - 0.25625 * p_mx6 * s_q4_p_q5_p_q6
-                - 0.25 * p_xy6 * c_q4_p_q5_p_2q6 - 0.125 * p_xx6r * s_q4_p_q5_p_2q6
-                + 0.1625 * p_mx6 * s_q3_m_q4_m_q5_m_q6
-                + 0.1625 * p_mx6 * s_q3_m_q4_m_q5_p_q6
-                - 0.1625 * p_mx6 * s_q3_m_q4_p_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_m_q4_p_q5_p_q6 - 0.325 * p_mx6 * s_q3_m_q5_m_q6
-                - 0.325 * p_mx6 * s_q3_m_q5_p_q6 - 0.325 * p_mx6 * s_q3_p_q5_m_q6
-                - 0.325 * p_mx6 * s_q3_p_q5_p_q6 + 0.1625 * p_mx6 * s_q3_p_q4_m_q5_m_q6
-                + 0.1625 * p_mx6 * s_q3_p_q4_m_q5_p_q6
-                - 0.1625 * p_mx6 * s_q3_p_q4_p_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_p_q4_p_q5_p_q6)
-        + qd4
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + (0.25 * p_xz6 - 0.19749999999999998 * p_mx6) * s_q4_m_q5_m_q6
-                - 0.25 * p_zz6 * s_q4_m_q5
-                + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_m_q5_p_q6
-                - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + (-0.25 * p_xz6 + 0.45375 * p_mx6) * s_q4_m_q6
-                + (-0.25 * p_xz6 - 0.5712499999999998 * p_mx6) * s_q4_p_q6
-                - 0.25 * p_xy6 * c_q4_p_q5_m_2q6 + 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                + (0.25 * p_xz6 - 0.19749999999999998 * p_mx6) * s_q4_p_q5_m_q6
-                + 0.25 * p_zz6 * s_q4_p_q5
-                + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_p_q5_p_q6
-                + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6
-                + 0.1625 * p_mx6 * s_q3_m_q4_m_q5_m_q6
-                + 0.1625 * p_mx6 * s_q3_m_q4_m_q5_p_q6 + 0.325 * p_mx6 * s_q3_m_q4_m_q6
-                - 0.325 * p_mx6 * s_q3_m_q4_p_q6 + 0.1625 * p_mx6 * s_q3_m_q4_p_q5_m_q6
-                + 0.1625 * p_mx6 * s_q3_m_q4_p_q5_p_q6
-                - 0.1625 * p_mx6 * s_q3_p_q4_m_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_p_q4_m_q5_p_q6 + 0.325 * p_mx6 * s_q3_p_q4_m_q6
-                - 0.325 * p_mx6 * s_q3_p_q4_p_q6 - 0.1625 * p_mx6 * s_q3_p_q4_p_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_p_q4_p_q5_p_q6)
-        + qd3
-            * (-0.25 * p_xy6 * c_2q6 - 0.125 * p_xx6r * s_2q6
-                - 0.5125 * p_mx6 * s_q5_m_q6 - 0.5125 * p_mx6 * s_q5_p_q6
-                + 0.125 * p_xy6 * c_2q5_m_2q6 - 0.0625 * p_xx6r * s_2q5_m_2q6
-                + 0.125 * p_xy6 * c_2q5_p_2q6 + 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.01375 * p_mx6 * c_q4_m_q5_m_q6 - 0.01375 * p_mx6 * c_q4_m_q5_p_q6
-                + 0.0275 * p_mx6 * c_q4_m_q6 - 0.0275 * p_mx6 * c_q4_p_q6
-                - 0.01375 * p_mx6 * c_q4_p_q5_m_q6 - 0.01375 * p_mx6 * c_q4_p_q5_p_q6
-                - 0.0625 * p_xy6 * c_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q4_m_2q5_p_2q6 + 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 - 0.375 * p_xy6 * c_2q4_m_2q6
-                + 0.1875 * p_xx6r * s_2q4_m_2q6 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 - 0.0625 * p_xy6 * c_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_p_2q6
-                - 0.1625 * p_mx6 * s_q3_m_q4_m_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_m_q4_m_q5_p_q6 - 0.325 * p_mx6 * s_q3_m_q4_m_q6
-                + 0.325 * p_mx6 * s_q3_m_q4_p_q6 - 0.1625 * p_mx6 * s_q3_m_q4_p_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_m_q4_p_q5_p_q6 + 0.325 * p_mx6 * s_q3_m_q5_m_q6
-                + 0.325 * p_mx6 * s_q3_m_q5_p_q6 - 0.325 * p_mx6 * s_q3_p_q5_m_q6
-                - 0.325 * p_mx6 * s_q3_p_q5_p_q6 - 0.1625 * p_mx6 * s_q3_p_q4_m_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_p_q4_m_q5_p_q6 + 0.325 * p_mx6 * s_q3_p_q4_m_q6
-                - 0.325 * p_mx6 * s_q3_p_q4_p_q6 - 0.1625 * p_mx6 * s_q3_p_q4_p_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_p_q4_p_q5_p_q6)
-        + qd2
-            * (-0.25 * p_xy6 * c_2q6 - 0.125 * p_xx6r * s_2q6
-                - 0.5125 * p_mx6 * s_q5_m_q6 - 0.5125 * p_mx6 * s_q5_p_q6
-                + 0.125 * p_xy6 * c_2q5_m_2q6 - 0.0625 * p_xx6r * s_2q5_m_2q6
-                + 0.125 * p_xy6 * c_2q5_p_2q6 + 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.01375 * p_mx6 * c_q4_m_q5_m_q6 - 0.01375 * p_mx6 * c_q4_m_q5_p_q6
-                + 0.0275 * p_mx6 * c_q4_m_q6 - 0.0275 * p_mx6 * c_q4_p_q6
-                - 0.01375 * p_mx6 * c_q4_p_q5_m_q6 - 0.01375 * p_mx6 * c_q4_p_q5_p_q6
-                - 0.0625 * p_xy6 * c_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q4_m_2q5_p_2q6 + 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 - 0.375 * p_xy6 * c_2q4_m_2q6
-                + 0.1875 * p_xx6r * s_2q4_m_2q6 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 - 0.0625 * p_xy6 * c_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_p_2q6
-                - 0.1625 * p_mx6 * s_q3_m_q4_m_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_m_q4_m_q5_p_q6 - 0.325 * p_mx6 * s_q3_m_q4_m_q6
-                + 0.325 * p_mx6 * s_q3_m_q4_p_q6 - 0.1625 * p_mx6 * s_q3_m_q4_p_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_m_q4_p_q5_p_q6 + 0.325 * p_mx6 * s_q3_m_q5_m_q6
-                + 0.325 * p_mx6 * s_q3_m_q5_p_q6 - 0.325 * p_mx6 * s_q3_p_q5_m_q6
-                - 0.325 * p_mx6 * s_q3_p_q5_p_q6 - 0.1625 * p_mx6 * s_q3_p_q4_m_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_p_q4_m_q5_p_q6 + 0.325 * p_mx6 * s_q3_p_q4_m_q6
-                - 0.325 * p_mx6 * s_q3_p_q4_p_q6 - 0.1625 * p_mx6 * s_q3_p_q4_p_q5_m_q6
-                - 0.1625 * p_mx6 * s_q3_p_q4_p_q5_p_q6)
-        + qd1
-            * (0.325 * p_mx6 * c_q2_m_q4_m_q6 - 0.325 * p_mx6 * c_q2_m_q4_p_q6
-                + 0.325 * p_mx6 * c_q2_p_q4_m_q6 - 0.325 * p_mx6 * c_q2_p_q4_p_q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 + 0.285625 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.25 * p_zz6 * c_q2_p_q3_m_q5 + 0.25 * p_zz6 * c_q2_p_q3_p_q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (-0.125 * p_xz6 - 0.285625 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
-    let h13 = qd6
-        * (0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-            + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-            - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-            + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            - 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + 0.25 * p_zz6 * c_q2_p_q3_m_q5
-            + 0.25 * p_zz6 * c_q2_p_q3_p_q5
-            + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-            - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-            - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-            + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-            - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
-        + qd5
-            * ((-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd4
-            * ((-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.5125 * p_my4r * c_q2_p_q3_m_q4 - 0.0275 * p_my4r * s_q2_p_q3_m_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * c_q2_p_q3_m_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_m_2q5
-                + (0.5 * p_zz4r + 0.25 * p_xx5r + 0.125 * p_xx6r + 0.25 * p_zz6)
-                    * c_q2_p_q3
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * c_q2_p_q3_p_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.5125 * p_my4r * c_q2_p_q3_p_q4 + 0.0275 * p_my4r * s_q2_p_q3_p_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (0.16250000000000003 * p_my5r * s_q3_m_q4_m_q5
-                - 0.16250000000000003 * p_my5r * s_q3_m_q4_p_q5
-                - 0.32500000000000007 * p_my5r * s_q3_m_q5
-                + 0.6500000000000001 * p_mx3r * c3 - 0.6500000000000001 * p_my3r * s3
-                - 0.32500000000000007 * p_my5r * s_q3_p_q5
-                + 0.16250000000000003 * p_my5r * s_q3_p_q4_m_q5
-                - 0.16250000000000003 * p_my5r * s_q3_p_q4_p_q5
-                + 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5 + 0.25 * p_my4r * s_q2_p_q3_m_q4
-                - 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5 - 0.25 * p_my5r * s_q2_p_q3_m_q5
-                + 0.5 * p_mx3r * c_q2_p_q3 - 0.5 * p_my3r * s_q2_p_q3
-                - 0.25 * p_my5r * s_q2_p_q3_p_q5 + 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.25 * p_my4r * s_q2_p_q3_p_q4 - 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_m_q4_m_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_m_q4_p_q5
-                - 0.325 * p_my5r * s_2q2_p_q3_m_q5 + 0.65 * p_mx3r * c_2q2_p_q3
-                - 0.65 * p_my3r * s_2q2_p_q3 - 0.325 * p_my5r * s_2q2_p_q3_p_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_p_q4_m_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_p_q4_p_q5
-                + 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_m_2q5 - 0.01375 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                + 0.25625 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                + 0.01375 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                - 0.25625 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                + 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_p_2q5 - 0.375 * p_xy5 * c_2q2_p_2q3_m_2q5
-                + (0.1875 * p_xx5r + 0.09375 * p_xx6r - 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_m_2q5 + 0.0275 * p_my5r * c_2q2_p_2q3_m_q5
-                - 0.5125 * p_my5r * s_2q2_p_2q3_m_q5
-                + (0.5 * p_xx3r + 0.25 * p_xx4r - 0.5 * p_zz4r - 0.125 * p_xx5r
-                    + 0.25 * p_zz5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q2_p_2q3
-                + 0.0275 * p_my5r * c_2q2_p_2q3_p_q5 - 0.5125 * p_my5r * s_2q2_p_2q3_p_q5
-                + 0.375 * p_xy5 * c_2q2_p_2q3_p_2q5
-                + (0.1875 * p_xx5r + 0.09375 * p_xx6r - 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_p_2q5 + 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_m_2q5 - 0.01375 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                + 0.25625 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                + 0.01375 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                - 0.25625 * p_my5r * s_2q2_p_2q3_p_q4_p_q5
-                + 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_p_2q5);
-    let h14 = qd6
-        * (-0.25 * p_xy6 * c_2q6 - 0.125 * p_xx6r * s_2q6 + 0.125 * p_xy6 * c_2q5_m_2q6
-            - 0.0625 * p_xx6r * s_2q5_m_2q6 + 0.125 * p_xy6 * c_2q5_p_2q6
-            + 0.0625 * p_xx6r * s_2q5_p_2q6 + 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-            - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-            - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 - 0.375 * p_xy6 * c_2q4_m_2q6
-            + 0.1875 * p_xx6r * s_2q4_m_2q6 - 0.375 * p_xy6 * c_2q4_p_2q6
-            - 0.1875 * p_xx6r * s_2q4_p_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-            - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-            - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6)
-        + qd5
-            * (1.025 * p_my5r * s5 - 0.125 * p_xy6 * c_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q5_m_2q6 - 0.5 * p_xy5 * c_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_2q5
-                + 0.125 * p_xy6 * c_2q5_p_2q6 + 0.0625 * p_xx6r * s_2q5_p_2q6
-                + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd4
-            * (-0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.375 * p_xy6 * c_2q4_m_2q6 - 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r - 0.125 * p_xx6r
-                    + 0.25 * p_zz6) * s_2q4 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd2
-            * (0.325 * p_my5r * s_q3_m_q4_m_q5 - 0.325 * p_my5r * s_q3_m_q4_p_q5
-                - 0.65 * p_my5r * s_q3_m_q5 + 1.3 * p_mx3r * c3 - 1.3 * p_my3r * s3
-                - 0.65 * p_my5r * s_q3_p_q5 + 0.325 * p_my5r * s_q3_p_q4_m_q5
-                - 0.325 * p_my5r * s_q3_p_q4_p_q5);
-    let h15 = qd6
-        * (-0.25 * p_xy6 * c_2q6 - 0.125 * p_xx6r * s_2q6 - 0.5125 * p_mx6 * s_q5_m_q6
-            - 0.5125 * p_mx6 * s_q5_p_q6 + 0.125 * p_xy6 * c_2q5_m_2q6
-            - 0.0625 * p_xx6r * s_2q5_m_2q6 + 0.125 * p_xy6 * c_2q5_p_2q6
-            + 0.0625 * p_xx6r * s_2q5_p_2q6 - 0.0625 * p_xy6 * c_2q4_m_2q5_m_2q6
-            + 0.03125 * p_xx6r * s_2q4_m_2q5_m_2q6 - 0.0625 * p_xy6 * c_2q4_m_2q5_p_2q6
-            - 0.03125 * p_xx6r * s_2q4_m_2q5_p_2q6 + 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-            - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-            - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 - 0.375 * p_xy6 * c_2q4_m_2q6
-            + 0.1875 * p_xx6r * s_2q4_m_2q6 - 0.375 * p_xy6 * c_2q4_p_2q6
-            - 0.1875 * p_xx6r * s_2q4_p_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-            - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-            - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 - 0.0625 * p_xy6 * c_2q4_p_2q5_m_2q6
-            + 0.03125 * p_xx6r * s_2q4_p_2q5_m_2q6 - 0.0625 * p_xy6 * c_2q4_p_2q5_p_2q6
-            - 0.03125 * p_xx6r * s_2q4_p_2q5_p_2q6)
-        + qd5
-            * (0.5125 * p_mx6 * s_q5_m_q6 + 1.025 * p_my5r * s5
-                - 0.5125 * p_mx6 * s_q5_p_q6 - 0.125 * p_xy6 * c_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q5_m_2q6 - 0.5 * p_xy5 * c_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_2q5
-                + 0.125 * p_xy6 * c_2q5_p_2q6 + 0.0625 * p_xx6r * s_2q5_p_2q6
-                + 0.0275 * p_my5r * c_q4_m_q5 + 0.0275 * p_my5r * c_q4_p_q5
-                - 0.0625 * p_xy6 * c_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q4_m_2q5_m_2q6 + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.0625 * p_xy6 * c_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q4_m_2q5_p_2q6 + 0.125 * p_xy6 * c_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6 + 0.125 * p_xy6 * c_2q4_m_q5_p_2q6
-                + 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6 - 0.125 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.125 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.0625 * p_xy6 * c_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_m_2q6 + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5
-                - 0.0625 * p_xy6 * c_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_p_2q6)
-        + qd4
-            * (-0.0275 * p_my5r * c_q4_m_q5 + 0.0275 * p_my5r * c_q4_p_q5
-                + 0.0625 * p_xy6 * c_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q4_m_2q5_m_2q6 - 0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.0625 * p_xy6 * c_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q4_m_2q5_p_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 + 0.375 * p_xy6 * c_2q4_m_2q6
-                - 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r - 0.125 * p_xx6r
-                    + 0.25 * p_zz6) * s_2q4 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.0625 * p_xy6 * c_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_m_2q6 + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5
-                - 0.0625 * p_xy6 * c_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_p_2q6);
-    let h16 = qd6
-        * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-            - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-            + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-            - 0.25 * p_zz6 * s_q4_m_q5
-            + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_m_q5_p_q6
-            - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-            + (-0.25 * p_xz6 + 0.45375 * p_mx6) * s_q4_m_q6
-            + (-0.25 * p_xz6 - 0.5712499999999998 * p_mx6) * s_q4_p_q6
-            - 0.25 * p_xy6 * c_q4_p_q5_m_2q6 + 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-            + 0.25 * p_zz6 * s_q4_p_q5
-            + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_p_q5_p_q6
-            + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6
-            + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6
-            + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd5
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.5 * p_xy5 * c_q4_m_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_m_2q5
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                + 0.5125 * p_my5r * s_q4_m_q5 + 0.25625 * p_mx6 * s_q4_m_q5_p_q6
-                + 0.25 * p_xy6 * c_q4_m_2q6 - 0.125 * p_xx6r * s_q4_m_2q6
-                + (-0.5 * p_zz5r - 0.25 * p_xx6r) * s4 - 0.25 * p_xy6 * c_q4_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_2q6 + 0.5125 * p_my5r * s_q4_p_q5
-                - 0.25625 * p_mx6 * s_q4_p_q5_p_q6 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.5 * p_xy5 * c_q4_p_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd4
-            * (0.125 * p_xy6 * c_q4_m_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                - 0.5 * p_xy5 * c_q4_m_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_q4_m_2q5
-                - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.5125 * p_my5r * s_q4_m_q5
-                + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_m_q5_p_q6
-                - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                - 0.5125 * p_mx6 * s_q4_m_q6 - 0.5125 * p_mx6 * s_q4_p_q6
-                + 0.25 * p_xy6 * c_q4_p_q5_m_2q6 - 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                + 0.5125 * p_my5r * s_q4_p_q5
-                + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_p_q5_p_q6
-                + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6
-                - 0.5 * p_xy5 * c_q4_p_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-0.0275 * p_my5r * c_q4_m_q5 - 0.01375 * p_mx6 * c_q4_m_q5_p_q6
-                - 0.0275 * p_mx6 * c_q4_m_q6 - 0.0275 * p_mx6 * c_q4_p_q6
-                + 0.0275 * p_my5r * c_q4_p_q5 - 0.01375 * p_mx6 * c_q4_p_q5_p_q6
-                - 0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.375 * p_xy6 * c_2q4_m_2q6 - 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r - 0.125 * p_xx6r
-                    + 0.25 * p_zz6) * s_2q4 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd2
-            * (-0.0275 * p_my5r * c_q4_m_q5 - 0.01375 * p_mx6 * c_q4_m_q5_p_q6
-                - 0.0275 * p_mx6 * c_q4_m_q6 - 0.0275 * p_mx6 * c_q4_p_q6
-                + 0.0275 * p_my5r * c_q4_p_q5 - 0.01375 * p_mx6 * c_q4_p_q5_p_q6
-                - 0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.375 * p_xy6 * c_2q4_m_2q6 - 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r - 0.125 * p_xx6r
-                    + 0.25 * p_zz6) * s_2q4 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd1
-            * ((-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                - 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * c_q2_p_q3_m_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_m_2q5
-                + (0.5 * p_zz4r + 0.125 * p_xx6r + 0.25 * p_zz6) * c_q2_p_q3
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * c_q2_p_q3_p_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r + 0.0625 * p_xx6r
-                    - 0.125 * p_zz6) * c_q2_p_q3_p_2q4);
-    let h17 = qd6
-        * (0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-            + 0.25625 * p_mx6 * s_q4_m_q5_m_q6 + 0.25 * p_zz6 * s_q4_m_q5
-            - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-            - 0.5 * p_xy6 * c_q4_m_2q6 + 0.25 * p_xx6r * s_q4_m_2q6
-            - 0.5 * p_xy6 * c_q4_p_2q6 - 0.25 * p_xx6r * s_q4_p_2q6
-            + 0.25 * p_xy6 * c_q4_p_q5_m_2q6 - 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-            - 0.25625 * p_mx6 * s_q4_p_q5_m_q6 + 0.25 * p_zz6 * s_q4_p_q5
-            - 0.25 * p_xy6 * c_q4_p_q5_p_2q6 - 0.125 * p_xx6r * s_q4_p_q5_p_2q6)
-        + qd5
-            * (0.055 * p_my5r * c5 + 0.25 * p_xy6 * c_q4_m_q5_m_2q6
-                - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + (0.25 * p_xz6 + 0.31499999999999995 * p_mx6) * s_q4_m_q5_m_q6
-                - 0.5125 * p_my5r * s_q4_m_q5 + 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_m_q5_p_2q6 - 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                + (0.25 * p_xz6 + 0.31499999999999995 * p_mx6) * s_q4_p_q5_m_q6
-                + 0.5125 * p_my5r * s_q4_p_q5 - 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_p_2q6)
-        + qd4
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.5 * p_xy5 * c_q4_m_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_m_2q5
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25625 * p_mx6 * s_q4_m_q5_m_q6 + 0.5125 * p_my5r * s_q4_m_q5
-                + 0.25 * p_xy6 * c_q4_m_2q6 - 0.125 * p_xx6r * s_q4_m_2q6
-                + (-0.5 * p_zz5r - 0.25 * p_xx6r) * s4 - 0.25 * p_xy6 * c_q4_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_2q6 + 0.25625 * p_mx6 * s_q4_p_q5_m_q6
-                + 0.5125 * p_my5r * s_q4_p_q5 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.5 * p_xy5 * c_q4_p_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (1.025 * p_my5r * s5 - 0.125 * p_xy6 * c_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q5_m_2q6 - 0.5 * p_xy5 * c_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_2q5
-                + 0.125 * p_xy6 * c_2q5_p_2q6 + 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.01375 * p_mx6 * c_q4_m_q5_m_q6 + 0.0275 * p_my5r * c_q4_m_q5
-                + 0.01375 * p_mx6 * c_q4_p_q5_m_q6 + 0.0275 * p_my5r * c_q4_p_q5
-                + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd2
-            * (1.025 * p_my5r * s5 - 0.125 * p_xy6 * c_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q5_m_2q6 - 0.5 * p_xy5 * c_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_2q5
-                + 0.125 * p_xy6 * c_2q5_p_2q6 + 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.01375 * p_mx6 * c_q4_m_q5_m_q6 + 0.0275 * p_my5r * c_q4_m_q5
-                + 0.01375 * p_mx6 * c_q4_p_q5_m_q6 + 0.0275 * p_my5r * c_q4_p_q5
-                + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                + 0.25 * p_xy5 * c_2q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd1
-            * ((0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_m_q4_m_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5);
-    let h18 = qd6
-        * (0.0275 * p_mx6 * c_q5_m_q6 - 0.0275 * p_mx6 * c_q5_p_q6
-            + (-0.25 * p_xz6 + 0.1975 * p_mx6) * s_q4_m_q5_m_q6
-            + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_m_q5_p_q6
-            + (0.5 * p_xz6 - 0.39499999999999996 * p_mx6) * s_q4_m_q6
-            + (-0.5 * p_xz6 - 0.6299999999999999 * p_mx6) * s_q4_p_q6
-            + (-0.25 * p_xz6 + 0.1975 * p_mx6) * s_q4_p_q5_m_q6
-            + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_p_q5_p_q6)
-        + qd5
-            * (-0.0275 * p_mx6 * c_q5_m_q6 - 0.0275 * p_mx6 * c_q5_p_q6
-                + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + 0.25625 * p_mx6 * s_q4_m_q5_m_q6 + 0.25 * p_zz6 * s_q4_m_q5
-                + 0.25625 * p_mx6 * s_q4_m_q5_p_q6 - 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_m_q5_p_2q6 - 0.5 * p_xy6 * c_q4_m_2q6
-                + 0.25 * p_xx6r * s_q4_m_2q6 - 0.5 * p_xy6 * c_q4_p_2q6
-                - 0.25 * p_xx6r * s_q4_p_2q6 + 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25625 * p_mx6 * s_q4_p_q5_m_q6
-                + 0.25 * p_zz6 * s_q4_p_q5 - 0.25625 * p_mx6 * s_q4_p_q5_p_q6
-                - 0.25 * p_xy6 * c_q4_p_q5_p_2q6 - 0.125 * p_xx6r * s_q4_p_q5_p_2q6)
-        + qd4
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + (0.25 * p_xz6 - 0.19749999999999998 * p_mx6) * s_q4_m_q5_m_q6
-                - 0.25 * p_zz6 * s_q4_m_q5
-                + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_m_q5_p_q6
-                - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + (-0.25 * p_xz6 + 0.45375 * p_mx6) * s_q4_m_q6
-                + (-0.25 * p_xz6 - 0.5712499999999998 * p_mx6) * s_q4_p_q6
-                - 0.25 * p_xy6 * c_q4_p_q5_m_2q6 + 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                + (0.25 * p_xz6 - 0.19749999999999998 * p_mx6) * s_q4_p_q5_m_q6
-                + 0.25 * p_zz6 * s_q4_p_q5
-                + (-0.25 * p_xz6 - 0.31499999999999995 * p_mx6) * s_q4_p_q5_p_q6
-                + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-0.25 * p_xy6 * c_2q6 - 0.125 * p_xx6r * s_2q6
-                - 0.5125 * p_mx6 * s_q5_m_q6 - 0.5125 * p_mx6 * s_q5_p_q6
-                + 0.125 * p_xy6 * c_2q5_m_2q6 - 0.0625 * p_xx6r * s_2q5_m_2q6
-                + 0.125 * p_xy6 * c_2q5_p_2q6 + 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.01375 * p_mx6 * c_q4_m_q5_m_q6 - 0.01375 * p_mx6 * c_q4_m_q5_p_q6
-                + 0.0275 * p_mx6 * c_q4_m_q6 - 0.0275 * p_mx6 * c_q4_p_q6
-                - 0.01375 * p_mx6 * c_q4_p_q5_m_q6 - 0.01375 * p_mx6 * c_q4_p_q5_p_q6
-                - 0.0625 * p_xy6 * c_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q4_m_2q5_p_2q6 + 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 - 0.375 * p_xy6 * c_2q4_m_2q6
-                + 0.1875 * p_xx6r * s_2q4_m_2q6 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 - 0.0625 * p_xy6 * c_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_p_2q6)
-        + qd2
-            * (-0.25 * p_xy6 * c_2q6 - 0.125 * p_xx6r * s_2q6
-                - 0.5125 * p_mx6 * s_q5_m_q6 - 0.5125 * p_mx6 * s_q5_p_q6
-                + 0.125 * p_xy6 * c_2q5_m_2q6 - 0.0625 * p_xx6r * s_2q5_m_2q6
-                + 0.125 * p_xy6 * c_2q5_p_2q6 + 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.01375 * p_mx6 * c_q4_m_q5_m_q6 - 0.01375 * p_mx6 * c_q4_m_q5_p_q6
-                + 0.0275 * p_mx6 * c_q4_m_q6 - 0.0275 * p_mx6 * c_q4_p_q6
-                - 0.01375 * p_mx6 * c_q4_p_q5_m_q6 - 0.01375 * p_mx6 * c_q4_p_q5_p_q6
-                - 0.0625 * p_xy6 * c_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q4_m_2q5_p_2q6 + 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 - 0.375 * p_xy6 * c_2q4_m_2q6
-                + 0.1875 * p_xx6r * s_2q4_m_2q6 - 0.375 * p_xy6 * c_2q4_p_2q6
-                - 0.1875 * p_xx6r * s_2q4_p_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 - 0.0625 * p_xy6 * c_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_p_2q6)
-        + qd1
-            * (0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 + 0.285625 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.25 * p_zz6 * c_q2_p_q3_m_q5 + 0.25 * p_zz6 * c_q2_p_q3_p_q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (-0.125 * p_xz6 - 0.285625 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
-    let h19 = qd6
-        * (-0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-            + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_p_q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6 - 0.125 * p_xx6r * c_q2_p_q3_m_2q6
-            - 0.25 * p_xy6 * s_q2_p_q3_m_2q6 + 0.125 * p_xx6r * c_q2_p_q3_p_2q6
-            - 0.25 * p_xy6 * s_q2_p_q3_p_2q6 + 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-            - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_p_q4_m_q6
-            + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd5
-            * (-0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * c_q2_p_q3_m_2q5
-                - 0.5 * p_xy5 * s_q2_p_q3_m_2q5 + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * c_q2_p_q3_p_2q5
-                - 0.5 * p_xy5 * s_q2_p_q3_p_2q5 - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * ((0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.25625 * p_mx6 * c_q2_p_q3_m_q4_m_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                + (0.5 * p_yz4 + 0.5125 * p_my4r) * c_q2_p_q3_m_q4
-                + 0.0275 * p_my4r * s_q2_p_q3_m_q4
-                - 0.25625 * p_mx6 * c_q2_p_q3_m_q4_p_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_m_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q6 + 0.125 * p_xy6 * s_q2_p_q3_m_2q6
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r - 0.125 * p_xx6r - 0.25 * p_zz6)
-                    * c_q2_p_q3 + 0.0625 * p_xx6r * c_q2_p_q3_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_p_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.25625 * p_mx6 * c_q2_p_q3_p_q4_m_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_m_q6
-                + (-0.5 * p_yz4 - 0.5125 * p_my4r) * c_q2_p_q3_p_q4
-                - 0.0275 * p_my4r * s_q2_p_q3_p_q4
-                + 0.25625 * p_mx6 * c_q2_p_q3_p_q4_p_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (0.325 * p_my5r * c_q2_m_q4_m_q5 - 0.325 * p_my5r * c_q2_m_q4_p_q5
-                + 0.325 * p_my5r * c_q2_p_q4_m_q5 - 0.325 * p_my5r * c_q2_p_q4_p_q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.25625 * p_mx6 * c_q2_p_q3_m_q4_m_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                + (0.5 * p_yz4 + 0.5125 * p_my4r) * c_q2_p_q3_m_q4
-                + 0.0275 * p_my4r * s_q2_p_q3_m_q4
-                - 0.25625 * p_mx6 * c_q2_p_q3_m_q4_p_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_m_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q6 + 0.125 * p_xy6 * s_q2_p_q3_m_2q6
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r - 0.125 * p_xx6r - 0.25 * p_zz6)
-                    * c_q2_p_q3 + 0.0625 * p_xx6r * c_q2_p_q3_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_p_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.25625 * p_mx6 * c_q2_p_q3_p_q4_m_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_m_q6
-                + (-0.5 * p_yz4 - 0.5125 * p_my4r) * c_q2_p_q3_p_q4
-                - 0.0275 * p_my4r * s_q2_p_q3_p_q4
-                + 0.25625 * p_mx6 * c_q2_p_q3_p_q4_p_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (-0.125 * p_xy5 * c_2q4_m_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6) * s_2q4_m_2q5
-                - 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.1875 * p_xy6 * c_2q4_m_2q6 - 0.09375 * p_xx6r * s_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * s_2q4 - 0.1875 * p_xy6 * c_2q4_p_2q6
-                - 0.09375 * p_xx6r * s_2q4_p_2q6 - 0.125 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6 - 0.125 * p_xy6 * c_2q4_p_q5_p_2q6
-                - 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.125 * p_xy5 * c_2q4_p_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6) * s_2q4_p_2q5
-                - 0.16250000000000003 * p_my5r * s_q3_m_q4_m_q5
-                + 0.16250000000000003 * p_my5r * s_q3_m_q4_p_q5
-                + 0.16250000000000003 * p_my5r * s_q3_p_q4_m_q5
-                - 0.16250000000000003 * p_my5r * s_q3_p_q4_p_q5
-                - 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.125 * p_mx6 * s_q2_p_q3_m_q4_m_q6 - 0.25 * p_my4r * s_q2_p_q3_m_q4
-                + 0.125 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-                + 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.125 * p_mx6 * s_q2_p_q3_p_q4_m_q6 - 0.25 * p_my4r * s_q2_p_q3_p_q4
-                + 0.125 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                - 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_m_q4_m_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_m_q4_p_q5
-                + 0.1625 * p_my5r * s_2q2_p_q3_p_q4_m_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_p_q4_p_q5
-                + 0.0625 * p_xy5 * c_2q2_p_2q3_m_2q4_m_2q5
-                + (-0.03125 * p_xx5r - 0.015625 * p_xx6r + 0.03125 * p_zz6)
-                    * s_2q2_p_2q3_m_2q4_m_2q5 - 0.09375 * p_xy6 * c_2q2_p_2q3_m_2q4_m_2q6
-                + 0.046875 * p_xx6r * s_2q2_p_2q3_m_2q4_m_2q6
-                + (-0.125 * p_xx4r - 0.0625 * p_xx5r + 0.125 * p_zz5r + 0.03125 * p_xx6r
-                    - 0.0625 * p_zz6) * s_2q2_p_2q3_m_2q4
-                + 0.09375 * p_xy6 * c_2q2_p_2q3_m_2q4_p_2q6
-                + 0.046875 * p_xx6r * s_2q2_p_2q3_m_2q4_p_2q6
-                - 0.0625 * p_xy5 * c_2q2_p_2q3_m_2q4_p_2q5
-                + (-0.03125 * p_xx5r - 0.015625 * p_xx6r + 0.03125 * p_zz6)
-                    * s_2q2_p_2q3_m_2q4_p_2q5 - 0.125 * p_xy5 * c_2q2_p_2q3_m_q4_m_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_m_2q5 + 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                - 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                - 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                + 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                - 0.125 * p_xy5 * c_2q2_p_2q3_m_q4_p_2q5
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_p_2q5 + 0.125 * p_xy5 * c_2q2_p_2q3_p_q4_m_2q5
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_m_2q5 - 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                + 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                + 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                - 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_p_q5
-                + 0.125 * p_xy5 * c_2q2_p_2q3_p_q4_p_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_p_2q5 - 0.0625 * p_xy5 * c_2q2_p_2q3_p_2q4_m_2q5
-                + (0.03125 * p_xx5r + 0.015625 * p_xx6r - 0.03125 * p_zz6)
-                    * s_2q2_p_2q3_p_2q4_m_2q5 + 0.09375 * p_xy6 * c_2q2_p_2q3_p_2q4_m_2q6
-                - 0.046875 * p_xx6r * s_2q2_p_2q3_p_2q4_m_2q6
-                + (0.125 * p_xx4r + 0.0625 * p_xx5r - 0.125 * p_zz5r - 0.03125 * p_xx6r
-                    + 0.0625 * p_zz6) * s_2q2_p_2q3_p_2q4
-                - 0.09375 * p_xy6 * c_2q2_p_2q3_p_2q4_p_2q6
-                - 0.046875 * p_xx6r * s_2q2_p_2q3_p_2q4_p_2q6
-                + 0.0625 * p_xy5 * c_2q2_p_2q3_p_2q4_p_2q5
-                + (0.03125 * p_xx5r + 0.015625 * p_xx6r - 0.03125 * p_zz6)
-                    * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h20 = qd6
-        * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-            - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-            + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-            + 0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-            - 0.125 * p_xx6r * s_q4_m_q5_p_2q6 - 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-            + 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25 * p_zz6 * s_q4_p_q5
-            + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6
-            + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6
-            + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd5
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.5 * p_xy5 * c_q4_m_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_m_2q5
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_p_2q6 + 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_2q6 + 0.125 * p_xx6r * s_q4_m_2q6
-                + (0.5 * p_zz5r + 0.25 * p_xx6r) * s4 + 0.25 * p_xy6 * c_q4_p_2q6
-                + 0.125 * p_xx6r * s_q4_p_2q6 + 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_p_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.5 * p_xy5 * c_q4_p_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (0.0275 * p_my5r * c_q4_m_q5 - 0.0275 * p_my5r * c_q4_p_q5
-                + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.25 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.375 * p_xy6 * c_2q4_m_2q6 + 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (-0.5 * p_xx4r - 0.25 * p_xx5r + 0.5 * p_zz5r + 0.125 * p_xx6r
-                    - 0.25 * p_zz6) * s_2q4 + 0.375 * p_xy6 * c_2q4_p_2q6
-                + 0.1875 * p_xx6r * s_2q4_p_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 - 0.25 * p_xy5 * c_2q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd2
-            * (0.0275 * p_my5r * c_q4_m_q5 - 0.0275 * p_my5r * c_q4_p_q5
-                + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.25 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.375 * p_xy6 * c_2q4_m_2q6 + 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (-0.5 * p_xx4r - 0.25 * p_xx5r + 0.5 * p_zz5r + 0.125 * p_xx6r
-                    - 0.25 * p_zz6) * s_2q4 + 0.375 * p_xy6 * c_2q4_p_2q6
-                + 0.1875 * p_xx6r * s_2q4_p_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 - 0.25 * p_xy5 * c_2q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_p_2q5
-                - 0.325 * p_my5r * s_q3_m_q4_m_q5 + 0.325 * p_my5r * s_q3_m_q4_p_q5
-                + 0.325 * p_my5r * s_q3_p_q4_m_q5 - 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd1
-            * (0.325 * p_my5r * c_q2_m_q4_m_q5 - 0.325 * p_my5r * c_q2_m_q4_p_q5
-                + 0.325 * p_my5r * c_q2_p_q4_m_q5 - 0.325 * p_my5r * c_q2_p_q4_p_q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_m_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_m_2q5
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r - 0.125 * p_xx6r - 0.25 * p_zz6)
-                    * c_q2_p_q3
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_p_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5);
-    let h21 = qd6
-        * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-            - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-            + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-            + 0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-            - 0.125 * p_xx6r * s_q4_m_q5_p_2q6 - 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-            + 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25 * p_zz6 * s_q4_p_q5
-            + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6
-            + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6
-            + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd5
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.5 * p_xy5 * c_q4_m_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_m_2q5
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_p_2q6 + 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_2q6 + 0.125 * p_xx6r * s_q4_m_2q6
-                + (0.5 * p_zz5r + 0.25 * p_xx6r) * s4 + 0.25 * p_xy6 * c_q4_p_2q6
-                + 0.125 * p_xx6r * s_q4_p_2q6 + 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_p_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.5 * p_xy5 * c_q4_p_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (0.0275 * p_my5r * c_q4_m_q5 - 0.0275 * p_my5r * c_q4_p_q5
-                + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.25 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.375 * p_xy6 * c_2q4_m_2q6 + 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (-0.5 * p_xx4r - 0.25 * p_xx5r + 0.5 * p_zz5r + 0.125 * p_xx6r
-                    - 0.25 * p_zz6) * s_2q4 + 0.375 * p_xy6 * c_2q4_p_2q6
-                + 0.1875 * p_xx6r * s_2q4_p_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 - 0.25 * p_xy5 * c_2q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd2
-            * (0.0275 * p_my5r * c_q4_m_q5 - 0.0275 * p_my5r * c_q4_p_q5
-                + 0.25 * p_xy5 * c_2q4_m_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + 0.25 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_2q4_m_q5_m_2q6
-                + 0.25 * p_xy6 * c_2q4_m_q5_p_2q6 + 0.125 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.375 * p_xy6 * c_2q4_m_2q6 + 0.1875 * p_xx6r * s_2q4_m_2q6
-                + (-0.5 * p_xx4r - 0.25 * p_xx5r + 0.5 * p_zz5r + 0.125 * p_xx6r
-                    - 0.25 * p_zz6) * s_2q4 + 0.375 * p_xy6 * c_2q4_p_2q6
-                + 0.1875 * p_xx6r * s_2q4_p_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 - 0.25 * p_xy5 * c_2q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd1
-            * ((0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_m_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_m_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_m_2q5
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r - 0.125 * p_xx6r - 0.25 * p_zz6)
-                    * c_q2_p_q3
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_p_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r - 0.0625 * p_xx6r
-                    + 0.125 * p_zz6) * c_q2_p_q3_p_2q4
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5);
-    let h22 = qd6
-        * (0.5 * p_xy6 * c_2q6 + 0.25 * p_xx6r * s_2q6 - 0.25 * p_xy6 * c_2q5_m_2q6
-            + 0.125 * p_xx6r * s_2q5_m_2q6
-            + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_2q5_m_q6
-            + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_2q5_p_q6 - 0.25 * p_xy6 * c_2q5_p_2q6
-            - 0.125 * p_xx6r * s_2q5_p_2q6)
-        + qd5
-            * (0.25 * p_xy6 * c_2q5_m_2q6 - 0.125 * p_xx6r * s_2q5_m_2q6
-                + (-0.5 * p_xz6 - 0.1175 * p_mx6) * s_2q5_m_q6 + p_xy5 * c_2q5
-                + (0.5 * p_xx5r + 0.25 * p_xx6r - 0.5 * p_zz6) * s_2q5
-                + (0.5 * p_xz6 + 0.1175 * p_mx6) * s_2q5_p_q6
-                - 0.25 * p_xy6 * c_2q5_p_2q6 - 0.125 * p_xx6r * s_2q5_p_2q6);
-    let h23 = qd6
-        * (-0.5 * p_xy6 * c_q5_m_2q6 + 0.25 * p_xx6r * s_q5_m_2q6 - 0.5 * p_zz6 * s5
-            + 0.5 * p_xy6 * c_q5_p_2q6 + 0.25 * p_xx6r * s_q5_p_2q6)
-        + qd5
-            * (0.5 * p_xy6 * c_q5_m_2q6 - 0.25 * p_xx6r * s_q5_m_2q6
-                + 0.5 * p_xy6 * c_q5_p_2q6 + 0.25 * p_xx6r * s_q5_p_2q6)
-        + qd4
-            * (0.25 * p_xy6 * c_2q5_m_2q6 - 0.125 * p_xx6r * s_2q5_m_2q6 + p_xy5 * c_2q5
-                + (0.5 * p_xx5r + 0.25 * p_xx6r - 0.5 * p_zz6) * s_2q5
-                - 0.25 * p_xy6 * c_2q5_p_2q6 - 0.125 * p_xx6r * s_2q5_p_2q6)
-        + qd3
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.5 * p_xy5 * c_q4_m_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_m_2q5
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_p_2q6 + 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_2q6 + 0.125 * p_xx6r * s_q4_m_2q6
-                + (0.5 * p_zz5r + 0.25 * p_xx6r) * s4 + 0.25 * p_xy6 * c_q4_p_2q6
-                + 0.125 * p_xx6r * s_q4_p_2q6 + 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_p_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.5 * p_xy5 * c_q4_p_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd2
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.5 * p_xy5 * c_q4_m_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_m_2q5
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_p_2q6 + 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_2q6 + 0.125 * p_xx6r * s_q4_m_2q6
-                + (0.5 * p_zz5r + 0.25 * p_xx6r) * s4 + 0.25 * p_xy6 * c_q4_p_2q6
-                + 0.125 * p_xx6r * s_q4_p_2q6 + 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_p_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.5 * p_xy5 * c_q4_p_2q5
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd1
-            * ((0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * c_q2_p_q3_m_q4_m_2q5
-                + 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * c_q2_p_q3_m_2q5
-                - 0.5 * p_xy5 * s_q2_p_q3_m_2q5 + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * c_q2_p_q3_p_2q5
-                - 0.5 * p_xy5 * s_q2_p_q3_p_2q5 - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd6
-        * ((0.5 * p_xz6 + 0.1175 * p_mx6) * s_q5_m_q6
-            + (0.5 * p_xz6 + 0.1175 * p_mx6) * s_q5_p_q6)
-        + qd5
-            * (-0.5 * p_xy6 * c_q5_m_2q6 + 0.25 * p_xx6r * s_q5_m_2q6 - 0.5 * p_zz6 * s5
-                + 0.5 * p_xy6 * c_q5_p_2q6 + 0.25 * p_xx6r * s_q5_p_2q6)
-        + qd4
-            * (0.5 * p_xy6 * c_2q6 + 0.25 * p_xx6r * s_2q6 - 0.25 * p_xy6 * c_2q5_m_2q6
-                + 0.125 * p_xx6r * s_2q5_m_2q6
-                + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_2q5_m_q6
-                + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_2q5_p_q6
-                - 0.25 * p_xy6 * c_2q5_p_2q6 - 0.125 * p_xx6r * s_2q5_p_2q6)
-        + qd3
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + 0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_q4_m_q6
-                + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_q4_p_q6
-                - 0.25 * p_xy6 * c_q4_p_q5_m_2q6 + 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                - 0.25 * p_zz6 * s_q4_p_q5 + 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_p_2q6 + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd2
-            * (-0.125 * p_xy6 * c_q4_m_2q5_m_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + 0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_q4_m_q6
-                + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_q4_p_q6
-                - 0.25 * p_xy6 * c_q4_p_q5_m_2q6 + 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                - 0.25 * p_zz6 * s_q4_p_q5 + 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_p_2q6 + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 + 0.125 * p_xy6 * c_q4_p_2q5_p_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd1
-            * (-0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_m_2q6 - 0.25 * p_xy6 * s_q2_p_q3_m_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_p_2q6 - 0.25 * p_xy6 * s_q2_p_q3_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h25 = qd6
-        * (0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.125 * p_xx6r * c_q2_p_q3_m_q4_m_2q6 + 0.25 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-            - 0.125 * p_xx6r * c_q2_p_q3_m_q4_p_2q6 + 0.25 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-            + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            - 0.125 * p_xx6r * c_q2_p_q3_m_q5_m_2q6 - 0.25 * p_xy6 * s_q2_p_q3_m_q5_m_2q6
-            - 0.25 * p_zz6 * c_q2_p_q3_m_q5 - 0.125 * p_xx6r * c_q2_p_q3_m_q5_p_2q6
-            + 0.25 * p_xy6 * s_q2_p_q3_m_q5_p_2q6 + 0.125 * p_xx6r * c_q2_p_q3_p_q5_m_2q6
-            + 0.25 * p_xy6 * s_q2_p_q3_p_q5_m_2q6 + 0.25 * p_zz6 * c_q2_p_q3_p_q5
-            + 0.125 * p_xx6r * c_q2_p_q3_p_q5_p_2q6 - 0.25 * p_xy6 * s_q2_p_q3_p_q5_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - 0.125 * p_xx6r * c_q2_p_q3_p_q4_m_2q6 - 0.25 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-            + 0.125 * p_xx6r * c_q2_p_q3_p_q4_p_2q6 - 0.25 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-            + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-        + qd4
-            * (0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * c_q2_p_q3_m_2q5
-                + 0.5 * p_xy5 * s_q2_p_q3_m_2q5 - 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * c_q2_p_q3_p_2q5
-                + 0.5 * p_xy5 * s_q2_p_q3_p_2q5 + 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * ((0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                * c_q2_p_q3_m_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (0.325 * p_my5r * c_q2_m_q4_m_q5 + 0.325 * p_my5r * c_q2_m_q4_p_q5
-                - 0.325 * p_my5r * c_q2_p_q4_m_q5 - 0.325 * p_my5r * c_q2_p_q4_p_q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_m_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_m_2q4_p_2q5 + 0.125 * p_xy5 * s_q2_p_q3_m_2q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_m_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_m_2q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6)
-                    * c_q2_p_q3_p_2q4_p_2q5 - 0.125 * p_xy5 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (-0.5125 * p_my5r * s5 - 0.25 * p_xy5 * c_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q5
-                + 0.125 * p_xy5 * c_2q4_m_2q5
-                + (-0.0625 * p_xx5r - 0.03125 * p_xx6r + 0.0625 * p_zz6) * s_2q4_m_2q5
-                + 0.125 * p_xy5 * c_2q4_p_2q5
-                + (0.0625 * p_xx5r + 0.03125 * p_xx6r - 0.0625 * p_zz6) * s_2q4_p_2q5
-                - 0.16250000000000003 * p_my5r * s_q3_m_q4_m_q5
-                - 0.16250000000000003 * p_my5r * s_q3_m_q4_p_q5
-                + 0.32500000000000007 * p_my5r * s_q3_m_q5
-                - 0.32500000000000007 * p_my5r * s_q3_p_q5
-                - 0.16250000000000003 * p_my5r * s_q3_p_q4_m_q5
-                - 0.16250000000000003 * p_my5r * s_q3_p_q4_p_q5
-                - 0.125 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.125 * p_my5r * s_q2_p_q3_m_q4_p_q5 + 0.25 * p_my5r * s_q2_p_q3_m_q5
-                - 0.25 * p_my5r * s_q2_p_q3_p_q5 - 0.125 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.125 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_m_q4_m_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_m_q4_p_q5
-                + 0.325 * p_my5r * s_2q2_p_q3_m_q5 - 0.325 * p_my5r * s_2q2_p_q3_p_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_p_q4_m_q5
-                - 0.1625 * p_my5r * s_2q2_p_q3_p_q4_p_q5
-                - 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_m_2q5 + 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                - 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                + 0.006875 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                - 0.128125 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                + 0.25 * p_xy5 * c_2q2_p_2q3_m_q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_m_q4_p_2q5 + 0.375 * p_xy5 * c_2q2_p_2q3_m_2q5
-                + (-0.1875 * p_xx5r - 0.09375 * p_xx6r + 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_m_2q5 - 0.01375 * p_my5r * c_2q2_p_2q3_m_q5
-                + 0.25625 * p_my5r * s_2q2_p_2q3_m_q5
-                + 0.01375 * p_my5r * c_2q2_p_2q3_p_q5
-                - 0.25625 * p_my5r * s_2q2_p_2q3_p_q5 + 0.375 * p_xy5 * c_2q2_p_2q3_p_2q5
-                + (0.1875 * p_xx5r + 0.09375 * p_xx6r - 0.1875 * p_zz6)
-                    * s_2q2_p_2q3_p_2q5 - 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_m_2q5 + 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                - 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                + 0.006875 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                - 0.128125 * p_my5r * s_2q2_p_2q3_p_q4_p_q5
-                + 0.25 * p_xy5 * c_2q2_p_2q3_p_q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * s_2q2_p_2q3_p_q4_p_2q5);
-    let h26 = qd6
-        * (0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-            - 0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-            - 0.125 * p_xx6r * s_q4_m_q5_p_2q6 - 0.5 * p_xy6 * c_q4_m_2q6
-            + 0.25 * p_xx6r * s_q4_m_2q6 - 0.5 * p_xy6 * c_q4_p_2q6
-            - 0.25 * p_xx6r * s_q4_p_2q6 + 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-            - 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25 * p_zz6 * s_q4_p_q5
-            - 0.25 * p_xy6 * c_q4_p_q5_p_2q6 - 0.125 * p_xx6r * s_q4_p_q5_p_2q6)
-        + qd4
-            * (0.125 * p_xy6 * c_q4_m_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                - 0.5 * p_xy5 * c_q4_m_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_q4_m_2q5
-                - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_2q6 - 0.125 * p_xx6r * s_q4_m_2q6
-                + (-0.5 * p_zz5r - 0.25 * p_xx6r) * s4 - 0.25 * p_xy6 * c_q4_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_2q6 - 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_p_2q6 + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 + 0.5 * p_xy5 * c_q4_p_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_q4_p_2q5
-                - 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-1.025 * p_my5r * s5 + 0.125 * p_xy6 * c_2q5_m_2q6
-                - 0.0625 * p_xx6r * s_2q5_m_2q6 + 0.5 * p_xy5 * c_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_2q5
-                - 0.125 * p_xy6 * c_2q5_p_2q6 - 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.0275 * p_my5r * c_q4_m_q5 - 0.0275 * p_my5r * c_q4_p_q5
-                - 0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                - 0.25 * p_xy5 * c_2q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd2
-            * (-1.025 * p_my5r * s5 + 0.125 * p_xy6 * c_2q5_m_2q6
-                - 0.0625 * p_xx6r * s_2q5_m_2q6 + 0.5 * p_xy5 * c_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_2q5
-                - 0.125 * p_xy6 * c_2q5_p_2q6 - 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.0275 * p_my5r * c_q4_m_q5 - 0.0275 * p_my5r * c_q4_p_q5
-                - 0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                - 0.25 * p_xy5 * c_2q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_p_2q5
-                - 0.325 * p_my5r * s_q3_m_q4_m_q5 - 0.325 * p_my5r * s_q3_m_q4_p_q5
-                + 0.65 * p_my5r * s_q3_m_q5 - 0.65 * p_my5r * s_q3_p_q5
-                - 0.325 * p_my5r * s_q3_p_q4_m_q5 - 0.325 * p_my5r * s_q3_p_q4_p_q5)
-        + qd1
-            * (0.325 * p_my5r * c_q2_m_q4_m_q5 + 0.325 * p_my5r * c_q2_m_q4_p_q5
-                - 0.325 * p_my5r * c_q2_p_q4_m_q5 - 0.325 * p_my5r * c_q2_p_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5);
-    let h27 = qd6
-        * (0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-            - 0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-            - 0.125 * p_xx6r * s_q4_m_q5_p_2q6 - 0.5 * p_xy6 * c_q4_m_2q6
-            + 0.25 * p_xx6r * s_q4_m_2q6 - 0.5 * p_xy6 * c_q4_p_2q6
-            - 0.25 * p_xx6r * s_q4_p_2q6 + 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-            - 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25 * p_zz6 * s_q4_p_q5
-            - 0.25 * p_xy6 * c_q4_p_q5_p_2q6 - 0.125 * p_xx6r * s_q4_p_q5_p_2q6)
-        + qd4
-            * (0.125 * p_xy6 * c_q4_m_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                - 0.5 * p_xy5 * c_q4_m_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_q4_m_2q5
-                - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_2q6 - 0.125 * p_xx6r * s_q4_m_2q6
-                + (-0.5 * p_zz5r - 0.25 * p_xx6r) * s4 - 0.25 * p_xy6 * c_q4_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_2q6 - 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_p_2q6 + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 + 0.5 * p_xy5 * c_q4_p_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_q4_p_2q5
-                - 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (-1.025 * p_my5r * s5 + 0.125 * p_xy6 * c_2q5_m_2q6
-                - 0.0625 * p_xx6r * s_2q5_m_2q6 + 0.5 * p_xy5 * c_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_2q5
-                - 0.125 * p_xy6 * c_2q5_p_2q6 - 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.0275 * p_my5r * c_q4_m_q5 - 0.0275 * p_my5r * c_q4_p_q5
-                - 0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                - 0.25 * p_xy5 * c_2q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd2
-            * (-1.025 * p_my5r * s5 + 0.125 * p_xy6 * c_2q5_m_2q6
-                - 0.0625 * p_xx6r * s_2q5_m_2q6 + 0.5 * p_xy5 * c_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_2q5
-                - 0.125 * p_xy6 * c_2q5_p_2q6 - 0.0625 * p_xx6r * s_2q5_p_2q6
-                - 0.0275 * p_my5r * c_q4_m_q5 - 0.0275 * p_my5r * c_q4_p_q5
-                - 0.25 * p_xy5 * c_2q4_m_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6) * s_2q4_m_2q5
-                - 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 + 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 + 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                - 0.25 * p_xy5 * c_2q4_p_2q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd1
-            * ((-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * c_q2_p_q3_m_q4_m_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + (-0.25 * p_zz5r - 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                + 0.25625 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.01375 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                - 0.25625 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.01375 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx5r + 0.0625 * p_xx6r - 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5);
-    let h28 = qd6
-        * (-0.5 * p_xy6 * c_q5_m_2q6 + 0.25 * p_xx6r * s_q5_m_2q6 + 0.5 * p_zz6 * s5
-            + 0.5 * p_xy6 * c_q5_p_2q6 + 0.25 * p_xx6r * s_q5_p_2q6)
-        + qd4
-            * (-0.25 * p_xy6 * c_2q5_m_2q6 + 0.125 * p_xx6r * s_2q5_m_2q6 - p_xy5 * c_2q5
-                + (-0.5 * p_xx5r - 0.25 * p_xx6r + 0.5 * p_zz6) * s_2q5
-                + 0.25 * p_xy6 * c_2q5_p_2q6 + 0.125 * p_xx6r * s_2q5_p_2q6)
-        + qd3
-            * (0.125 * p_xy6 * c_q4_m_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                - 0.5 * p_xy5 * c_q4_m_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_q4_m_2q5
-                - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_2q6 - 0.125 * p_xx6r * s_q4_m_2q6
-                + (-0.5 * p_zz5r - 0.25 * p_xx6r) * s4 - 0.25 * p_xy6 * c_q4_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_2q6 - 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_p_2q6 + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 + 0.5 * p_xy5 * c_q4_p_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_q4_p_2q5
-                - 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd2
-            * (0.125 * p_xy6 * c_q4_m_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                - 0.5 * p_xy5 * c_q4_m_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_q4_m_2q5
-                - 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_p_2q6 - 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + 0.25 * p_xy6 * c_q4_m_2q6 - 0.125 * p_xx6r * s_q4_m_2q6
-                + (-0.5 * p_zz5r - 0.25 * p_xx6r) * s4 - 0.25 * p_xy6 * c_q4_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_2q6 - 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_p_2q6 + 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                - 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 + 0.5 * p_xy5 * c_q4_p_2q5
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * s_q4_p_2q5
-                - 0.125 * p_xy6 * c_q4_p_2q5_p_2q6 - 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd1
-            * ((-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6) * c_q2_p_q3_m_q4_m_2q5
-                - 0.25 * p_xy5 * s_q2_p_q3_m_q4_m_2q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_m_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_m_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_m_q4_p_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + (0.25 * p_xx5r + 0.125 * p_xx6r - 0.25 * p_zz6) * c_q2_p_q3_m_2q5
-                + 0.5 * p_xy5 * s_q2_p_q3_m_2q5 - 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + (-0.25 * p_xx5r - 0.125 * p_xx6r + 0.25 * p_zz6) * c_q2_p_q3_p_2q5
-                + 0.5 * p_xy5 * s_q2_p_q3_p_2q5 + 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_m_2q5 - 0.25 * p_xy5 * s_q2_p_q3_p_q4_m_2q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + (0.25 * p_zz5r + 0.125 * p_xx6r) * c_q2_p_q3_p_q4
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + (-0.125 * p_xx5r - 0.0625 * p_xx6r + 0.125 * p_zz6)
-                    * c_q2_p_q3_p_q4_p_2q5 + 0.25 * p_xy5 * s_q2_p_q3_p_q4_p_2q5);
-    let h29 = qd6 * (-p_xy6 * c_2q6 - 0.5 * p_xx6r * s_2q6);
-    let h30 = qd6 * (-p_xz6 - 0.235 * p_mx6) * s6
-        + qd5 * (-p_xy6 * c_2q6 - 0.5 * p_xx6r * s_2q6)
-        + qd4
-            * (-0.5 * p_xy6 * c_q5_m_2q6 + 0.25 * p_xx6r * s_q5_m_2q6
-                + (0.5 * p_xz6 + 0.1175 * p_mx6) * s_q5_m_q6 + 0.5 * p_zz6 * s5
-                + (-0.5 * p_xz6 - 0.1175 * p_mx6) * s_q5_p_q6 + 0.5 * p_xy6 * c_q5_p_2q6
-                + 0.25 * p_xx6r * s_q5_p_2q6)
-        + qd3
-            * (0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_m_q5_p_2q6 - 0.5 * p_xy6 * c_q4_m_2q6
-                + 0.25 * p_xx6r * s_q4_m_2q6 - 0.5 * p_xy6 * c_q4_p_2q6
-                - 0.25 * p_xx6r * s_q4_p_2q6 + 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25 * p_zz6 * s_q4_p_q5
-                - 0.25 * p_xy6 * c_q4_p_q5_p_2q6 - 0.125 * p_xx6r * s_q4_p_q5_p_2q6)
-        + qd2
-            * (0.25 * p_xy6 * c_q4_m_q5_m_2q6 - 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_m_q5_p_2q6 - 0.5 * p_xy6 * c_q4_m_2q6
-                + 0.25 * p_xx6r * s_q4_m_2q6 - 0.5 * p_xy6 * c_q4_p_2q6
-                - 0.25 * p_xx6r * s_q4_p_2q6 + 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_m_2q6 - 0.25 * p_zz6 * s_q4_p_q5
-                - 0.25 * p_xy6 * c_q4_p_q5_p_2q6 - 0.125 * p_xx6r * s_q4_p_q5_p_2q6)
-        + qd1
-            * (0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_m_q5_m_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_m_q5_m_2q6 - 0.25 * p_zz6 * c_q2_p_q3_m_q5
-                - 0.125 * p_xx6r * c_q2_p_q3_m_q5_p_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_m_q5_p_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_p_q5_m_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_p_q5_m_2q6 + 0.25 * p_zz6 * c_q2_p_q3_p_q5
-                + 0.125 * p_xx6r * c_q2_p_q3_p_q5_p_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_p_q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6);
-    let h31 = qd5
-        * (-0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_m_q4_m_q5_m_q6
-            - 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-            + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_m_q5_p_q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            - 0.125 * p_xx6r * c_q2_p_q3_m_q4_m_2q6 - 0.25 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-            + 0.125 * p_xx6r * c_q2_p_q3_m_q4_p_2q6 - 0.25 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_m_q4_p_q5_m_q6
-            - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-            + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_m_q4_p_q5_p_q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + 0.125 * p_xx6r * c_q2_p_q3_m_q5_m_2q6 + 0.25 * p_xy6 * s_q2_p_q3_m_q5_m_2q6
-            + (-0.25 * p_xz6 - 0.05875 * p_mx6) * c_q2_p_q3_m_q5_m_q6
-            + 0.25 * p_zz6 * c_q2_p_q3_m_q5
-            + (0.25 * p_xz6 + 0.05875 * p_mx6) * c_q2_p_q3_m_q5_p_q6
-            + 0.125 * p_xx6r * c_q2_p_q3_m_q5_p_2q6 - 0.25 * p_xy6 * s_q2_p_q3_m_q5_p_2q6
-            - 0.125 * p_xx6r * c_q2_p_q3_p_q5_m_2q6 - 0.25 * p_xy6 * s_q2_p_q3_p_q5_m_2q6
-            + (-0.25 * p_xz6 - 0.05875 * p_mx6) * c_q2_p_q3_p_q5_m_q6
-            - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-            + (0.25 * p_xz6 + 0.05875 * p_mx6) * c_q2_p_q3_p_q5_p_q6
-            - 0.125 * p_xx6r * c_q2_p_q3_p_q5_p_2q6 + 0.25 * p_xy6 * s_q2_p_q3_p_q5_p_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_m_q5_m_q6
-            - 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-            + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_p_q4_m_q5_p_q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + 0.125 * p_xx6r * c_q2_p_q3_p_q4_m_2q6 + 0.25 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-            - 0.125 * p_xx6r * c_q2_p_q3_p_q4_p_2q6 + 0.25 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-            - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + (-0.125 * p_xz6 - 0.029375 * p_mx6) * c_q2_p_q3_p_q4_p_q5_m_q6
-            - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-            + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_p_q5_p_q6
-            - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-            + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6)
-        + qd4
-            * (0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_m_q4_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_m_2q6 + 0.25 * p_xy6 * s_q2_p_q3_m_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_p_2q6 + 0.25 * p_xy6 * s_q2_p_q3_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_m_q6
-                + (0.125 * p_xz6 + 0.029375 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
-        + qd3
-            * (-0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + (-0.125 * p_xz6 - 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_m_q4_m_q5_m_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                + (0.125 * p_xz6 - 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_m_q4_m_q5_p_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (-0.125 * p_xz6 - 0.285625 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                + (-0.125 * p_xz6 + 0.22687500000000002 * p_mx6) * c_q2_p_q3_m_q4_p_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + (-0.125 * p_xz6 - 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xz6 - 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_m_q4_p_q5_p_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + (0.125 * p_xz6 + 0.029374999999999995 * p_mx6) * c_q2_p_q3_m_q5_m_q6
-                - 0.25 * p_zz6 * c_q2_p_q3_m_q5
-                + (-0.125 * p_xz6 - 0.029374999999999995 * p_mx6) * c_q2_p_q3_m_q5_p_q6
-                + (-0.125 * p_xz6 - 0.029374999999999995 * p_mx6) * c_q2_p_q3_p_q5_m_q6
-                - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-                + (0.125 * p_xz6 + 0.029374999999999995 * p_mx6) * c_q2_p_q3_p_q5_p_q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + (-0.125 * p_xz6 + 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_p_q4_m_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 - 0.22687500000000002 * p_mx6) * c_q2_p_q3_p_q4_m_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_p_q4_m_q6
-                + (0.125 * p_xz6 + 0.285625 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + (-0.125 * p_xz6 + 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_p_q4_p_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
-        + qd2
-            * (-0.325 * p_mx6 * c_q2_m_q4_m_q6 + 0.325 * p_mx6 * c_q2_m_q4_p_q6
-                - 0.325 * p_mx6 * c_q2_p_q4_m_q6 + 0.325 * p_mx6 * c_q2_p_q4_p_q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + (-0.125 * p_xz6 - 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_m_q4_m_q5_m_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                + (0.125 * p_xz6 - 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_m_q4_m_q5_p_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (-0.125 * p_xz6 - 0.285625 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                + (-0.125 * p_xz6 + 0.22687500000000002 * p_mx6) * c_q2_p_q3_m_q4_p_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + (-0.125 * p_xz6 - 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xz6 - 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_m_q4_p_q5_p_q6
-                - 0.006875 * p_mx6 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + (0.125 * p_xz6 + 0.029374999999999995 * p_mx6) * c_q2_p_q3_m_q5_m_q6
-                - 0.25 * p_zz6 * c_q2_p_q3_m_q5
-                + (-0.125 * p_xz6 - 0.029374999999999995 * p_mx6) * c_q2_p_q3_m_q5_p_q6
-                + (-0.125 * p_xz6 - 0.029374999999999995 * p_mx6) * c_q2_p_q3_p_q5_m_q6
-                - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-                + (0.125 * p_xz6 + 0.029374999999999995 * p_mx6) * c_q2_p_q3_p_q5_p_q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + (-0.125 * p_xz6 + 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_p_q4_m_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 - 0.22687500000000002 * p_mx6) * c_q2_p_q3_p_q4_m_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_p_q4_m_q6
-                + (0.125 * p_xz6 + 0.285625 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + (-0.125 * p_xz6 + 0.09874999999999999 * p_mx6)
-                    * c_q2_p_q3_p_q4_p_q5_m_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xz6 + 0.15749999999999997 * p_mx6)
-                    * c_q2_p_q3_p_q4_p_q5_p_q6
-                + 0.006875 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
-        + qd1
-            * (-0.125 * p_xy6 * c_2q6 - 0.0625 * p_xx6r * s_2q6
-                + 0.25625 * p_mx6 * s_q5_m_q6 + 0.25625 * p_mx6 * s_q5_p_q6
-                + 0.0625 * p_xy6 * c_2q5_m_2q6 - 0.03125 * p_xx6r * s_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q5_p_2q6 + 0.03125 * p_xx6r * s_2q5_p_2q6
-                - 0.03125 * p_xy6 * c_2q4_m_2q5_m_2q6
-                + 0.015625 * p_xx6r * s_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xy6 * c_2q4_m_2q5_p_2q6
-                - 0.015625 * p_xx6r * s_2q4_m_2q5_p_2q6
-                + 0.125 * p_xy6 * c_2q4_m_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_m_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_m_q5_p_2q6
-                - 0.1875 * p_xy6 * c_2q4_m_2q6 + 0.09375 * p_xx6r * s_2q4_m_2q6
-                - 0.1875 * p_xy6 * c_2q4_p_2q6 - 0.09375 * p_xx6r * s_2q4_p_2q6
-                + 0.125 * p_xy6 * c_2q4_p_q5_m_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q4_p_q5_p_2q6 - 0.0625 * p_xx6r * s_2q4_p_q5_p_2q6
-                - 0.03125 * p_xy6 * c_2q4_p_2q5_m_2q6
-                + 0.015625 * p_xx6r * s_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xy6 * c_2q4_p_2q5_p_2q6
-                - 0.015625 * p_xx6r * s_2q4_p_2q5_p_2q6
-                + 0.0625 * p_mx6 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + 0.0625 * p_mx6 * s_q2_p_q3_m_q4_m_q5_p_q6
-                + 0.125 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                - 0.125 * p_mx6 * s_q2_p_q3_m_q4_p_q6
-                + 0.0625 * p_mx6 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + 0.0625 * p_mx6 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - 0.125 * p_mx6 * s_q2_p_q3_m_q5_m_q6
-                - 0.125 * p_mx6 * s_q2_p_q3_m_q5_p_q6
-                + 0.125 * p_mx6 * s_q2_p_q3_p_q5_m_q6
-                + 0.125 * p_mx6 * s_q2_p_q3_p_q5_p_q6
-                + 0.0625 * p_mx6 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + 0.0625 * p_mx6 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - 0.125 * p_mx6 * s_q2_p_q3_p_q4_m_q6
-                + 0.125 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                + 0.0625 * p_mx6 * s_q2_p_q3_p_q4_p_q5_m_q6
-                + 0.0625 * p_mx6 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_m_2q4_m_q5_p_2q6
-                - 0.09375 * p_xy6 * c_2q2_p_2q3_m_2q4_m_2q6
-                + 0.046875 * p_xx6r * s_2q2_p_2q3_m_2q4_m_2q6
-                - 0.09375 * p_xy6 * c_2q2_p_2q3_m_2q4_p_2q6
-                - 0.046875 * p_xx6r * s_2q2_p_2q3_m_2q4_p_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                + 0.125 * p_xy6 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * s_2q2_p_2q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * s_2q2_p_2q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q2_p_2q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
-                + 0.0625 * p_xx6r * s_2q2_p_2q3_m_q4_p_q5_p_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_m_q4_p_2q5_p_2q6
-                - 0.09375 * p_xy6 * c_2q2_p_2q3_m_2q5_m_2q6
-                + 0.046875 * p_xx6r * s_2q2_p_2q3_m_2q5_m_2q6
-                - 0.09375 * p_xy6 * c_2q2_p_2q3_m_2q5_p_2q6
-                - 0.046875 * p_xx6r * s_2q2_p_2q3_m_2q5_p_2q6
-                + 0.1875 * p_xy6 * c_2q2_p_2q3_m_2q6
-                - 0.09375 * p_xx6r * s_2q2_p_2q3_m_2q6
-                + 0.1875 * p_xy6 * c_2q2_p_2q3_p_2q6
-                + 0.09375 * p_xx6r * s_2q2_p_2q3_p_2q6
-                - 0.09375 * p_xy6 * c_2q2_p_2q3_p_2q5_m_2q6
-                + 0.046875 * p_xx6r * s_2q2_p_2q3_p_2q5_m_2q6
-                - 0.09375 * p_xy6 * c_2q2_p_2q3_p_2q5_p_2q6
-                - 0.046875 * p_xx6r * s_2q2_p_2q3_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                - 0.125 * p_xy6 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q2_p_2q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
-                + 0.0625 * p_xx6r * s_2q2_p_2q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * s_2q2_p_2q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
-                - 0.0625 * p_xx6r * s_2q2_p_2q3_p_q4_p_q5_p_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                - 0.09375 * p_xy6 * c_2q2_p_2q3_p_2q4_m_2q6
-                + 0.046875 * p_xx6r * s_2q2_p_2q3_p_2q4_m_2q6
-                - 0.09375 * p_xy6 * c_2q2_p_2q3_p_2q4_p_2q6
-                - 0.046875 * p_xx6r * s_2q2_p_2q3_p_2q4_p_2q6
-                + 0.0625 * p_xy6 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                - 0.0625 * p_xy6 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
-    let h32 = qd5
-        * (-0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-            + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_m_q5_m_q6
-            + 0.25 * p_zz6 * s_q4_m_q5
-            + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_q4_m_q5_p_q6
-            + 0.25 * p_xy6 * c_q4_m_q5_p_2q6 + 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-            + 0.5 * p_xy6 * c_q4_m_2q6 - 0.25 * p_xx6r * s_q4_m_2q6
-            + 0.5 * p_xy6 * c_q4_p_2q6 + 0.25 * p_xx6r * s_q4_p_2q6
-            - 0.25 * p_xy6 * c_q4_p_q5_m_2q6 + 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-            + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_q4_p_q5_m_q6
-            + 0.25 * p_zz6 * s_q4_p_q5
-            + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_p_q5_p_q6
-            + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6)
-        + qd4
-            * (0.125 * p_xy6 * c_q4_m_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_m_q6
-                + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_p_q6
-                + 0.25 * p_xy6 * c_q4_p_q5_m_2q6 - 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                + 0.25 * p_zz6 * s_q4_p_q5 - 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_p_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_p_2q6
-                - 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (0.25 * p_xy6 * c_2q6 + 0.125 * p_xx6r * s_2q6 + 0.5125 * p_mx6 * s_q5_m_q6
-                + 0.5125 * p_mx6 * s_q5_p_q6 - 0.125 * p_xy6 * c_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q5_m_2q6 - 0.125 * p_xy6 * c_2q5_p_2q6
-                - 0.0625 * p_xx6r * s_2q5_p_2q6 + 0.01375 * p_mx6 * c_q4_m_q5_m_q6
-                + 0.01375 * p_mx6 * c_q4_m_q5_p_q6 - 0.0275 * p_mx6 * c_q4_m_q6
-                + 0.0275 * p_mx6 * c_q4_p_q6 + 0.01375 * p_mx6 * c_q4_p_q5_m_q6
-                + 0.01375 * p_mx6 * c_q4_p_q5_p_q6 + 0.0625 * p_xy6 * c_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q4_m_2q5_p_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 + 0.375 * p_xy6 * c_2q4_m_2q6
-                - 0.1875 * p_xx6r * s_2q4_m_2q6 + 0.375 * p_xy6 * c_2q4_p_2q6
-                + 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.0625 * p_xy6 * c_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q4_p_2q5_p_2q6)
-        + qd2
-            * (0.25 * p_xy6 * c_2q6 + 0.125 * p_xx6r * s_2q6 + 0.5125 * p_mx6 * s_q5_m_q6
-                + 0.5125 * p_mx6 * s_q5_p_q6 - 0.125 * p_xy6 * c_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q5_m_2q6 - 0.125 * p_xy6 * c_2q5_p_2q6
-                - 0.0625 * p_xx6r * s_2q5_p_2q6 + 0.01375 * p_mx6 * c_q4_m_q5_m_q6
-                + 0.01375 * p_mx6 * c_q4_m_q5_p_q6 - 0.0275 * p_mx6 * c_q4_m_q6
-                + 0.0275 * p_mx6 * c_q4_p_q6 + 0.01375 * p_mx6 * c_q4_p_q5_m_q6
-                + 0.01375 * p_mx6 * c_q4_p_q5_p_q6 + 0.0625 * p_xy6 * c_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q4_m_2q5_p_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 + 0.375 * p_xy6 * c_2q4_m_2q6
-                - 0.1875 * p_xx6r * s_2q4_m_2q6 + 0.375 * p_xy6 * c_2q4_p_2q6
-                + 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.0625 * p_xy6 * c_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q4_p_2q5_p_2q6 + 0.325 * p_mx6 * s_q3_m_q4_m_q6
-                - 0.325 * p_mx6 * s_q3_m_q4_p_q6 - 0.325 * p_mx6 * s_q3_m_q5_m_q6
-                - 0.325 * p_mx6 * s_q3_m_q5_p_q6 + 0.325 * p_mx6 * s_q3_p_q5_m_q6
-                + 0.325 * p_mx6 * s_q3_p_q5_p_q6 - 0.325 * p_mx6 * s_q3_p_q4_m_q6
-                + 0.325 * p_mx6 * s_q3_p_q4_p_q6)
-        + qd1
-            * (-0.325 * p_mx6 * c_q2_m_q4_m_q6 + 0.325 * p_mx6 * c_q2_m_q4_p_q6
-                - 0.325 * p_mx6 * c_q2_p_q4_m_q6 + 0.325 * p_mx6 * c_q2_p_q4_p_q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (-0.125 * p_xz6 - 0.285625 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.25 * p_zz6 * c_q2_p_q3_m_q5 - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 + 0.285625 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
-    let h33 = qd5
-        * (-0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-            + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_m_q5_m_q6
-            + 0.25 * p_zz6 * s_q4_m_q5
-            + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_q4_m_q5_p_q6
-            + 0.25 * p_xy6 * c_q4_m_q5_p_2q6 + 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-            + 0.5 * p_xy6 * c_q4_m_2q6 - 0.25 * p_xx6r * s_q4_m_2q6
-            + 0.5 * p_xy6 * c_q4_p_2q6 + 0.25 * p_xx6r * s_q4_p_2q6
-            - 0.25 * p_xy6 * c_q4_p_q5_m_2q6 + 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-            + (0.25 * p_xz6 + 0.05875 * p_mx6) * s_q4_p_q5_m_q6
-            + 0.25 * p_zz6 * s_q4_p_q5
-            + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_p_q5_p_q6
-            + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6)
-        + qd4
-            * (0.125 * p_xy6 * c_q4_m_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_m_q6
-                + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_p_q6
-                + 0.25 * p_xy6 * c_q4_p_q5_m_2q6 - 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                + 0.25 * p_zz6 * s_q4_p_q5 - 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_p_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_p_2q6
-                - 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd3
-            * (0.25 * p_xy6 * c_2q6 + 0.125 * p_xx6r * s_2q6 + 0.5125 * p_mx6 * s_q5_m_q6
-                + 0.5125 * p_mx6 * s_q5_p_q6 - 0.125 * p_xy6 * c_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q5_m_2q6 - 0.125 * p_xy6 * c_2q5_p_2q6
-                - 0.0625 * p_xx6r * s_2q5_p_2q6 + 0.01375 * p_mx6 * c_q4_m_q5_m_q6
-                + 0.01375 * p_mx6 * c_q4_m_q5_p_q6 - 0.0275 * p_mx6 * c_q4_m_q6
-                + 0.0275 * p_mx6 * c_q4_p_q6 + 0.01375 * p_mx6 * c_q4_p_q5_m_q6
-                + 0.01375 * p_mx6 * c_q4_p_q5_p_q6 + 0.0625 * p_xy6 * c_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q4_m_2q5_p_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 + 0.375 * p_xy6 * c_2q4_m_2q6
-                - 0.1875 * p_xx6r * s_2q4_m_2q6 + 0.375 * p_xy6 * c_2q4_p_2q6
-                + 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.0625 * p_xy6 * c_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q4_p_2q5_p_2q6)
-        + qd2
-            * (0.25 * p_xy6 * c_2q6 + 0.125 * p_xx6r * s_2q6 + 0.5125 * p_mx6 * s_q5_m_q6
-                + 0.5125 * p_mx6 * s_q5_p_q6 - 0.125 * p_xy6 * c_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_2q5_m_2q6 - 0.125 * p_xy6 * c_2q5_p_2q6
-                - 0.0625 * p_xx6r * s_2q5_p_2q6 + 0.01375 * p_mx6 * c_q4_m_q5_m_q6
-                + 0.01375 * p_mx6 * c_q4_m_q5_p_q6 - 0.0275 * p_mx6 * c_q4_m_q6
-                + 0.0275 * p_mx6 * c_q4_p_q6 + 0.01375 * p_mx6 * c_q4_p_q5_m_q6
-                + 0.01375 * p_mx6 * c_q4_p_q5_p_q6 + 0.0625 * p_xy6 * c_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q4_m_2q5_p_2q6 - 0.25 * p_xy6 * c_2q4_m_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_m_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_m_q5_p_2q6 + 0.375 * p_xy6 * c_2q4_m_2q6
-                - 0.1875 * p_xx6r * s_2q4_m_2q6 + 0.375 * p_xy6 * c_2q4_p_2q6
-                + 0.1875 * p_xx6r * s_2q4_p_2q6 - 0.25 * p_xy6 * c_2q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_m_2q6 + 0.25 * p_xy6 * c_2q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * s_2q4_p_q5_p_2q6 + 0.0625 * p_xy6 * c_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * s_2q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * c_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * s_2q4_p_2q5_p_2q6)
-        + qd1
-            * (-0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_m_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_m_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_m_2q4_p_2q6
-                - 0.1875 * p_xy6 * s_q2_p_q3_m_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - 0.03125 * p_xy6 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + (-0.125 * p_xz6 - 0.285625 * p_mx6) * c_q2_p_q3_m_q4_m_q6
-                - 0.01375 * p_mx6 * s_q2_p_q3_m_q4_m_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.25 * p_zz6 * c_q2_p_q3_m_q5 - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + (0.125 * p_xz6 + 0.285625 * p_mx6) * c_q2_p_q3_p_q4_p_q6
-                + 0.01375 * p_mx6 * s_q2_p_q3_p_q4_p_q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_m_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_m_2q6
-                - 0.09375 * p_xx6r * c_q2_p_q3_p_2q4_p_2q6
-                + 0.1875 * p_xy6 * s_q2_p_q3_p_2q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - 0.015625 * p_xx6r * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + 0.03125 * p_xy6 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
-    let h34 = qd5
-        * (0.5 * p_xy6 * c_q5_m_2q6 - 0.25 * p_xx6r * s_q5_m_2q6
-            + (-0.5 * p_xz6 - 0.1175 * p_mx6) * s_q5_m_q6 - 0.5 * p_zz6 * s5
-            + (0.5 * p_xz6 + 0.1175 * p_mx6) * s_q5_p_q6 - 0.5 * p_xy6 * c_q5_p_2q6
-            - 0.25 * p_xx6r * s_q5_p_2q6)
-        + qd4
-            * (-0.5 * p_xy6 * c_2q6 - 0.25 * p_xx6r * s_2q6 + 0.25 * p_xy6 * c_2q5_m_2q6
-                - 0.125 * p_xx6r * s_2q5_m_2q6
-                + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_2q5_m_q6
-                + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_2q5_p_q6
-                + 0.25 * p_xy6 * c_2q5_p_2q6 + 0.125 * p_xx6r * s_2q5_p_2q6)
-        + qd3
-            * (0.125 * p_xy6 * c_q4_m_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_m_q6
-                + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_p_q6
-                + 0.25 * p_xy6 * c_q4_p_q5_m_2q6 - 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                + 0.25 * p_zz6 * s_q4_p_q5 - 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_p_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_p_2q6
-                - 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd2
-            * (0.125 * p_xy6 * c_q4_m_2q5_m_2q6 - 0.0625 * p_xx6r * s_q4_m_2q5_m_2q6
-                + 0.125 * p_xy6 * c_q4_m_2q5_p_2q6 + 0.0625 * p_xx6r * s_q4_m_2q5_p_2q6
-                - 0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                - 0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_m_q5_p_2q6
-                + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_m_q6
-                + (-0.25 * p_xz6 - 0.05875 * p_mx6) * s_q4_p_q6
-                + 0.25 * p_xy6 * c_q4_p_q5_m_2q6 - 0.125 * p_xx6r * s_q4_p_q5_m_2q6
-                + 0.25 * p_zz6 * s_q4_p_q5 - 0.25 * p_xy6 * c_q4_p_q5_p_2q6
-                - 0.125 * p_xx6r * s_q4_p_q5_p_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * s_q4_p_2q5_m_2q6 - 0.125 * p_xy6 * c_q4_p_2q5_p_2q6
-                - 0.0625 * p_xx6r * s_q4_p_2q5_p_2q6)
-        + qd1
-            * (0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_m_2q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_2q5_p_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_m_2q6 + 0.25 * p_xy6 * s_q2_p_q3_m_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_p_2q6 + 0.25 * p_xy6 * s_q2_p_q3_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q5_m_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_2q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_2q5_p_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + 0.0625 * p_xy6 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                + 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + 0.03125 * p_xx6r * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - 0.0625 * p_xy6 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h35 = qd5 * (p_xy6 * c_2q6 + 0.5 * p_xx6r * s_2q6)
-        + qd4
-            * (0.5 * p_xy6 * c_q5_m_2q6 - 0.25 * p_xx6r * s_q5_m_2q6
-                + (-0.5 * p_xz6 - 0.1175 * p_mx6) * s_q5_m_q6 - 0.5 * p_zz6 * s5
-                + (0.5 * p_xz6 + 0.1175 * p_mx6) * s_q5_p_q6 - 0.5 * p_xy6 * c_q5_p_2q6
-                - 0.25 * p_xx6r * s_q5_p_2q6)
-        + qd3
-            * (-0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + 0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_m_q5_p_2q6 + 0.5 * p_xy6 * c_q4_m_2q6
-                - 0.25 * p_xx6r * s_q4_m_2q6 + 0.5 * p_xy6 * c_q4_p_2q6
-                + 0.25 * p_xx6r * s_q4_p_2q6 - 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_m_2q6 + 0.25 * p_zz6 * s_q4_p_q5
-                + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6)
-        + qd2
-            * (-0.25 * p_xy6 * c_q4_m_q5_m_2q6 + 0.125 * p_xx6r * s_q4_m_q5_m_2q6
-                + 0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_xy6 * c_q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * s_q4_m_q5_p_2q6 + 0.5 * p_xy6 * c_q4_m_2q6
-                - 0.25 * p_xx6r * s_q4_m_2q6 + 0.5 * p_xy6 * c_q4_p_2q6
-                + 0.25 * p_xx6r * s_q4_p_2q6 - 0.25 * p_xy6 * c_q4_p_q5_m_2q6
-                + 0.125 * p_xx6r * s_q4_p_q5_m_2q6 + 0.25 * p_zz6 * s_q4_p_q5
-                + 0.25 * p_xy6 * c_q4_p_q5_p_2q6 + 0.125 * p_xx6r * s_q4_p_q5_p_2q6)
-        + qd1
-            * (-0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_m_q4_m_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_m_q4_m_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_m_q4_p_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_m_q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_m_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_m_q5_m_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_m_q5_m_2q6 + 0.25 * p_zz6 * c_q2_p_q3_m_q5
-                + 0.125 * p_xx6r * c_q2_p_q3_m_q5_p_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_m_q5_p_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_p_q5_m_2q6
-                - 0.25 * p_xy6 * s_q2_p_q3_p_q5_m_2q6 - 0.25 * p_zz6 * c_q2_p_q3_p_q5
-                - 0.125 * p_xx6r * c_q2_p_q3_p_q5_p_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_p_q5_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_m_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + 0.125 * p_xx6r * c_q2_p_q3_p_q4_m_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_p_q4_m_2q6
-                - 0.125 * p_xx6r * c_q2_p_q3_p_q4_p_2q6
-                + 0.25 * p_xy6 * s_q2_p_q3_p_q4_p_2q6
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - 0.125 * p_zz6 * c_q2_p_q3_p_q4_p_q5
-                - 0.0625 * p_xx6r * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + 0.125 * p_xy6 * s_q2_p_q3_p_q4_p_q5_p_2q6);
-    [
-        [h1, h2, h3, h4, h5, h6],
-        [h7, h8, h9, h10, h11, h12],
-        [h13, h14, h15, h16, h17, h18],
-        [h19, h20, h21, h22, h23, h24],
-        [h25, h26, h27, h28, h29, h30],
-        [h31, h32, h33, h34, h35, 0.0],
-    ]
-}
 /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
 #[inline]
 pub fn forward_dynamics(
@@ -8021,7 +1807,7 @@ pub fn forward_dynamics(
     let r5 = tau[4] - h[4];
     let r6 = tau[5] - h[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -8031,7 +1817,7 @@ pub fn forward_dynamics(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -8044,7 +1830,7 @@ pub fn forward_dynamics(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -8055,7 +1841,7 @@ pub fn forward_dynamics(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -8064,7 +1850,7 @@ pub fn forward_dynamics(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -8072,7 +1858,7 @@ pub fn forward_dynamics(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;

@@ -2,8 +2,10 @@
 // robot:      puma560
 // inputs:     robots/puma560.toml sha256 294922457b7922817e93aa8bb67c7ce882c4875ba30d94348ea85d29cfc1ebad
 // generator:  dynsimp-codegen 0.1.0
-// options:    k_t = 0.03, k_p = 0.01, g = max, split = paper, box = workspace, form = auto, fma = on, full = on, f32 = on, budget = none
-// regenerate: dynsimp generate robots/puma560.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir <the folder that holds this robot's folder>
+// options:    k_t = 0.03, k_p = 0.01, g = max, split = paper, box = workspace, form = auto, fma = on, full = off, f32 = on, budget = none
+// regenerate: dynsimp generate robots/puma560.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir generated
+//             (from the folder the robot file's path is relative to; it writes generated/<robot>/;
+//             a build script: dynsimp_codegen::Builder::new(<that path>) with these options)
 // terms:      M 960 -> 87, H 1976 -> 125 (full -> simplified, harmonic form)
 // ops:        mass_matrix 119 mul, 85 add (68 pairs as fma), 4 sincos (recursive form)
 //             h_vector    164 mul, 105 add (96 pairs as fma), 5 sincos (recursive form)
@@ -13,9 +15,6 @@
 //             h_vector    186 mul, 126 add (111 pairs as fma), 5 sincos
 //             torque      204 mul, 149 add (132 pairs as fma), 5 sincos
 //             mass_matrix_and_h_vector 306 mul, 216 add (181 pairs as fma), 5 sincos
-// full ops:   mass_matrix 459 mul, 335 add, 4 sincos
-//             h_vector    1328 mul, 1145 add, 4 sincos
-//             torque      1615 mul, 1405 add, 4 sincos
 // f32 ops:    mass_matrix 119 mul, 85 add (68 pairs as fma), 4 sincos (recursive form)
 //             h_vector    164 mul, 105 add (96 pairs as fma), 5 sincos (recursive form)
 //             torque      180 mul, 126 add (115 pairs as fma), 5 sincos (recursive form)
@@ -24,8 +23,35 @@
 // negligible friction parameters: none
 // with_params ops: mass_matrix_and_h_vector 467 mul, 365 add (316 pairs as fma), 5 sincos (recursive form), torque 311 mul, 243 add (224 pairs as fma), 5 sincos (recursive form, friction aside)
 // regressor ops: regressor 436 mul, 301 add (253 pairs as fma), 5 sincos, regressor_reduced 213 mul, 132 add (111 pairs as fma), 5 sincos
+// legend:     names in the bodies; <k> is a frame's tag (below), x|y|z the axis of its frame:
+//             q<j>, qd<j>, qdd<j>: joint j's position, velocity, acceleration; s<j>, c<j>: sin, cos
+//             w<k>, wd<k>, vd<k>: angular velocity, angular acceleration and linear acceleration
+//               of frame <k>'s origin, in frame <k> (Newton-Euler forward pass)
+//             u<k>_ab: entry (a, b) of U = S(wd) + S(w) S(w) of frame <k>
+//             fi<k>, ni<k>: the inertial force and moment of link <k> about its frame's origin
+//             f<k>, n<k>: the force and moment the previous link exerts on link <k> (backward pass)
+//             jc<k>_ab, msc<k>, mc<k>: inertia tensor, first moments and mass of the composite
+//               body of link <k> and all after it (mass matrix)
+//             fm<i>_<k>, nm<i>_<k>: force and moment, in frame <k>, of a unit acceleration of
+//               joint i (column i of the mass matrix)
+//             m<i>_<j>, h<i>, tau<i>: the outputs; a suffix _1, _2, ... a partial result of
+//               the name it extends
+//             XX<j> ... ZZ<j>, MX<j>, MY<j>, MZ<j>, M<j>, IA<j>: inertia, first moments, mass and
+//               rotor inertia of link j (base parameters; R: regrouped with others)
+//             lengths (constants.rs): the robot file's names (D<j>, R<j>: DH d and r of frame j);
+//               from a URDF <JOINT>_X|Y|Z, the origin of that joint (equal lengths: the first)
+//             K<n>: a constant combined from named values, numbered per file in order of first
+//               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
+//               what it combines; coefficients within 2 ulps (rounding) make one constant
+// frames:     1 = frame `1` of the file; 2 = frame `2` of the file; 3 = frame `3` of the file; 4 =
+//             frame `4` of the file; 5 = frame `5` of the file; 6 = frame `6` of the file
+//! The dynamic model `M(q) q̈ + H(q, q̇) = Γ` of `puma560`, simplified over the box `workspace`
+//! with guaranteed bounds on what the simplification drops: `mass_matrix`, `h_vector`, `torque` and
+//! the other functions of the top level, their `…_ERROR_BOUND` constants, and the submodules
+//! `harmonic` (the simplified model in the paper's harmonic form), `exact` (the exact model,
+//! customised recursive code), `with_params` (the parameters given at run time), `f32` (the
+//! simplified model in single precision), `constants` (the values the functions read by name).
 
-#[allow(unused_imports)]
 use constants::*;
 /// Robot name, as in its description file.
 pub const ROBOT: &str = "puma560";
@@ -193,10 +219,14 @@ pub const NEGLIGIBLE_PARAMETERS_H: [&str; 21] = [
     "MX6",
     "MY6",
 ];
-/// The thresholds of steps 2 and 3 and the map `g` of Eq. (16).
+/// The step-2 threshold `k_t` (Eq. 16): a term is kept when its norm reaches this
+/// fraction of the reference `TERM_NORM_REFERENCE`.
 pub const KT: f64 = 0.03f64;
+/// The step-3 threshold `k_p` (Eq. 17) of the negligible parameters.
 pub const KP: f64 = 0.01f64;
-pub const G: &str = "max";
+/// The map `g` of Eq. (16), the reference the term norms are compared with: `max`,
+/// `sum` or `rms` of the varying terms' norms.
+pub const TERM_NORM_REFERENCE: &str = "max";
 /// Name of the box the bounds hold on.
 pub const BOX_NAME: &str = "workspace";
 /// Joint position range `[lo, hi]` of the box (rad, or m for a prismatic joint).
@@ -1192,50 +1222,6 @@ pub const GRAVITY_ERROR_BOUND: [f64; 6] = [
     0.0,
     0.0,
 ];
-/// Guaranteed bound on `|C_ij − C_s,ij|` over the box.
-pub const CORIOLIS_ERROR_BOUND: [[f64; 6]; 6] = [
-    [
-        0.14709116571098818,
-        0.1301267812828544,
-        0.0828373169797925,
-        0.0008515251980970105,
-        0.0006821340128739525,
-        0.0,
-    ],
-    [
-        0.09373570354724475,
-        0.057821747398402346,
-        0.07659324242194814,
-        0.0009483665369731677,
-        0.0007468054429773503,
-        0.0,
-    ],
-    [
-        0.06853952727966509,
-        0.026989483922579608,
-        0.0,
-        0.0009483665369731677,
-        0.0007468054429773503,
-        0.0,
-    ],
-    [
-        0.0004860462714123893,
-        0.00037028905410311716,
-        0.00037028905410311716,
-        0.0,
-        0.0,
-        0.0,
-    ],
-    [
-        0.00008820894039579344,
-        0.00044986559601854667,
-        0.00044986559601854667,
-        0.0,
-        0.0,
-        0.0,
-    ],
-    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-];
 /// The simplified gravity torques `G_s(q)` (`H` at `q̇ = 0`: gravity compensation). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]`. Parameters dropped: MY2, MX3R.
 #[inline]
 pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
@@ -1261,547 +1247,6 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let g4 = s5 * ni5_x;
     [0.0, g2, -g3, g4, -g5, 0.0]
 }
-/// The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`.
-#[inline]
-pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
-    let [_, q2, q3, q4, q5, _] = *q;
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincos_all([q5, q4, q3, q2]);
-    let c_2q5 = c5 * c5 - s5 * s5;
-    let s_2q5 = s5 * c5 + c5 * s5;
-    let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-    let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-    let c_q4_m_q5 = c5 * c4 + s5 * s4;
-    let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-    let c_q4_p_q5 = c5 * c4 - s5 * s4;
-    let s_q4_p_q5 = s5 * c4 + c5 * s4;
-    let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-    let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-    let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-    let s_2q4 = s4 * c4 + c4 * s4;
-    let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-    let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-    let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-    let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-    let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-    let c_q3_m_q5 = c5 * c3 + s5 * s3;
-    let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-    let c_q3_p_q5 = c5 * c3 - s5 * s3;
-    let s_q3_p_q5 = s5 * c3 + c5 * s3;
-    let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-    let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-    let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-    let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-    let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
-    let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
-    let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
-    let c_q2_p_q4_p_q5 = c_q4_p_q5 * c2 - s_q4_p_q5 * s2;
-    let c_q2_p_q3 = c3 * c2 - s3 * s2;
-    let s_q2_p_q3 = s3 * c2 + c3 * s2;
-    let c_q2_p_q3_m_q4 = c_q2_p_q3 * c4 + s_q2_p_q3 * s4;
-    let s_q2_p_q3_m_q4 = s_q2_p_q3 * c4 - c_q2_p_q3 * s4;
-    let c_q2_p_q3_m_2q4 = c_q2_p_q3_m_q4 * c4 + s_q2_p_q3_m_q4 * s4;
-    let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-    let c_q2_p_q3_m_2q4_m_q5 = c_q2_p_q3_m_2q4 * c5 + s_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_m_q5 = s_q2_p_q3_m_2q4 * c5 - c_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_m_2q5 = s_q2_p_q3_m_2q4_m_q5 * c5 - c_q2_p_q3_m_2q4_m_q5 * s5;
-    let c_q2_p_q3_m_2q4_p_q5 = c_q2_p_q3_m_2q4 * c5 - s_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_p_q5 = s_q2_p_q3_m_2q4 * c5 + c_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_p_2q5 = s_q2_p_q3_m_2q4_p_q5 * c5 + c_q2_p_q3_m_2q4_p_q5 * s5;
-    let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-    let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-    let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-    let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-    let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-    let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-    let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-    let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-    let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-    let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-    let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-    let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-    let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-    let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-    let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_m_2q5 * c4 - s_q2_p_q3_m_2q5 * s4;
-    let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-    let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-    let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-    let c_q2_p_q3_p_q4 = c_q2_p_q3 * c4 - s_q2_p_q3 * s4;
-    let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
-    let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-    let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-    let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_2q5 * c4 - s_q2_p_q3_p_2q5 * s4;
-    let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-    let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4 + c_q2_p_q3_p_q4_m_2q5 * s4;
-    let s_q2_p_q3_p_2q4 = s_q2_p_q3_p_q4 * c4 + c_q2_p_q3_p_q4 * s4;
-    let s_q2_p_q3_p_2q4_p_2q5 = s_q2_p_q3_p_q4_p_2q5 * c4 + c_q2_p_q3_p_q4_p_2q5 * s4;
-    let s_2q2 = s2 * c2 + c2 * s2;
-    let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
-    let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
-    let c_2q2_p_q3_m_q4_p_q5 = c_q2_p_q3_m_q4_p_q5 * c2 - s_q2_p_q3_m_q4_p_q5 * s2;
-    let s_2q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4_p_q5 * c2 + c_q2_p_q3_m_q4_p_q5 * s2;
-    let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-    let s_2q2_p_q3_m_q5 = s_q2_p_q3_m_q5 * c2 + c_q2_p_q3_m_q5 * s2;
-    let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-    let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-    let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-    let s_2q2_p_q3_p_q5 = s_q2_p_q3_p_q5 * c2 + c_q2_p_q3_p_q5 * s2;
-    let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-    let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-    let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-    let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-    let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3 - s_2q2_p_q3_m_q4_m_q5 * s3;
-    let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3 + c_2q2_p_q3_m_q4_m_q5 * s3;
-    let s_2q2_p_2q3_m_q4_m_2q5 = s_2q2_p_2q3_m_q4_m_q5 * c5 - c_2q2_p_2q3_m_q4_m_q5 * s5;
-    let c_2q2_p_2q3_m_q4_p_q5 = c_2q2_p_q3_m_q4_p_q5 * c3 - s_2q2_p_q3_m_q4_p_q5 * s3;
-    let s_2q2_p_2q3_m_q4_p_q5 = s_2q2_p_q3_m_q4_p_q5 * c3 + c_2q2_p_q3_m_q4_p_q5 * s3;
-    let s_2q2_p_2q3_m_q4_p_2q5 = s_2q2_p_2q3_m_q4_p_q5 * c5 + c_2q2_p_2q3_m_q4_p_q5 * s5;
-    let c_2q2_p_2q3_m_q5 = c_2q2_p_q3_m_q5 * c3 - s_2q2_p_q3_m_q5 * s3;
-    let s_2q2_p_2q3_m_q5 = s_2q2_p_q3_m_q5 * c3 + c_2q2_p_q3_m_q5 * s3;
-    let c_2q2_p_2q3_m_2q5 = c_2q2_p_2q3_m_q5 * c5 + s_2q2_p_2q3_m_q5 * s5;
-    let s_2q2_p_2q3_m_2q5 = s_2q2_p_2q3_m_q5 * c5 - c_2q2_p_2q3_m_q5 * s5;
-    let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-    let c_2q2_p_2q3_p_q5 = c_2q2_p_q3_p_q5 * c3 - s_2q2_p_q3_p_q5 * s3;
-    let s_2q2_p_2q3_p_q5 = s_2q2_p_q3_p_q5 * c3 + c_2q2_p_q3_p_q5 * s3;
-    let c_2q2_p_2q3_p_2q5 = c_2q2_p_2q3_p_q5 * c5 - s_2q2_p_2q3_p_q5 * s5;
-    let s_2q2_p_2q3_p_2q5 = s_2q2_p_2q3_p_q5 * c5 + c_2q2_p_2q3_p_q5 * s5;
-    let s_2q2_p_2q3_p_q4_m_2q5 = s_2q2_p_2q3_m_2q5 * c4 + c_2q2_p_2q3_m_2q5 * s4;
-    let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3 - s_2q2_p_q3_p_q4_m_q5 * s3;
-    let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3 + c_2q2_p_q3_p_q4_m_q5 * s3;
-    let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3 - s_2q2_p_q3_p_q4_p_q5 * s3;
-    let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3 + c_2q2_p_q3_p_q4_p_q5 * s3;
-    let s_2q2_p_2q3_p_q4_p_2q5 = s_2q2_p_2q3_p_2q5 * c4 + c_2q2_p_2q3_p_2q5 * s4;
-    let h1 = qd3 * (-K11 * c3 - K12 * c_2q2_p_q3 + K13 * s_2q2_p_2q3)
-        + qd2 * (K14 * s_2q2 - K15 * c_2q2_p_q3 + K13 * s_2q2_p_2q3);
-    let h2 = qd3 * K16 * s_q2_p_q3 + qd2 * (-K17 * c2 + K16 * s_q2_p_q3)
-        + qd1 * (K14 * s_2q2 - K15 * c_2q2_p_q3 + K13 * s_2q2_p_2q3);
-    let h3 = qd3 * K16 * s_q2_p_q3 + qd2 * K16 * s_q2_p_q3
-        + qd1 * (-K11 * c3 - K12 * c_2q2_p_q3 + K13 * s_2q2_p_2q3);
-    let h4 = qd6 * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5)
-        + qd5
-            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                + K21 * c_q2_p_q3_m_q4_m_q5 - K22 * s_q2_p_q3_m_q4_m_q5
-                + K23 * s_q2_p_q3_m_q4 + K21 * c_q2_p_q3_m_q4_p_q5
-                - K22 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                - K24 * s_q2_p_q3_m_2q5 + K24 * s_q2_p_q3_p_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
-                - K25 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
-                + K21 * c_q2_p_q3_p_q4_p_q5 - K25 * s_q2_p_q3_p_q4_p_q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd4
-            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                + K21 * c_q2_p_q3_m_q4_m_q5 - K22 * s_q2_p_q3_m_q4_m_q5
-                - K21 * c_q2_p_q3_m_q4_p_q5 + K22 * s_q2_p_q3_m_q4_p_q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                - K21 * c_q2_p_q3_p_q4_m_q5 + K25 * s_q2_p_q3_p_q4_m_q5
-                + K21 * c_q2_p_q3_p_q4_p_q5 - K25 * s_q2_p_q3_p_q4_p_q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * (-K26 * s_q2_p_q3_m_2q4 - K27 * s_q2_p_q3_m_q4_m_q5
-                + K27 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_2q5
-                - K28 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
-                + K27 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_2q4)
-        + qd2
-            * (-K26 * s_q2_p_q3_m_2q4 - K27 * s_q2_p_q3_m_q4_m_q5
-                + K27 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_2q5
-                - K28 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
-                + K27 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_2q4)
-        + qd1
-            * (-K21 * c_q4_m_q5 + K29 * s_q4_m_q5 + K21 * c_q4_p_q5
-                - K29 * s_q4_p_q5 - K30 * c_q3_m_q4_m_q5 + K30 * c_q3_m_q4_p_q5
-                + K30 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_p_q5
-                - K31 * c_2q2_p_q3_m_q4_m_q5 + K31 * c_2q2_p_q3_m_q4_p_q5
-                + K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
-                + K32 * c_2q2_p_2q3_m_q4_m_q5 - K33 * s_2q2_p_2q3_m_q4_m_q5
-                - K32 * c_2q2_p_2q3_m_q4_p_q5 + K33 * s_2q2_p_2q3_m_q4_p_q5
-                - K32 * c_2q2_p_2q3_p_q4_m_q5 + K33 * s_2q2_p_2q3_p_q4_m_q5
-                + K32 * c_2q2_p_2q3_p_q4_p_q5 - K33 * s_2q2_p_2q3_p_q4_p_q5);
-    let h5 = qd6
-        * (-K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-            + K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5)
-        + qd5
-            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K21 * c_q2_p_q3_m_q4_m_q5
-                - K22 * s_q2_p_q3_m_q4_m_q5 - K21 * c_q2_p_q3_m_q4_p_q5
-                + K22 * s_q2_p_q3_m_q4_p_q5 - K29 * s_q2_p_q3_m_q5
-                - K29 * s_q2_p_q3_p_q5 - K21 * c_q2_p_q3_p_q4_m_q5
-                + K25 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
-                - K25 * s_q2_p_q3_p_q4_p_q5)
-        + qd4
-            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                + K21 * c_q2_p_q3_m_q4_m_q5 - K22 * s_q2_p_q3_m_q4_m_q5
-                + K23 * s_q2_p_q3_m_q4 + K21 * c_q2_p_q3_m_q4_p_q5
-                - K22 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                - K24 * s_q2_p_q3_m_2q5 + K24 * s_q2_p_q3_p_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
-                - K25 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
-                + K21 * c_q2_p_q3_p_q4_p_q5 - K25 * s_q2_p_q3_p_q4_p_q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * (K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * s_q2_p_q3_m_q4_m_q5
-                - K23 * s_q2_p_q3_m_q4 - K27 * s_q2_p_q3_m_q4_p_q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K29 * s_q2_p_q3_m_q5
-                - K29 * s_q2_p_q3_p_q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                - K27 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
-                - K27 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd2
-            * (K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * s_q2_p_q3_m_q4_m_q5
-                - K23 * s_q2_p_q3_m_q4 - K27 * s_q2_p_q3_m_q4_p_q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K29 * s_q2_p_q3_m_q5
-                - K29 * s_q2_p_q3_p_q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                - K27 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
-                - K27 * s_q2_p_q3_p_q4_p_q5 - K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd1
-            * (K35 * s5 + K21 * c_q4_m_q5 - K29 * s_q4_m_q5 + K21 * c_q4_p_q5
-                - K29 * s_q4_p_q5 - K30 * c_q3_m_q4_m_q5 - K30 * c_q3_m_q4_p_q5
-                + K36 * c_q3_m_q5 - K36 * c_q3_p_q5 - K30 * c_q3_p_q4_m_q5
-                - K30 * c_q3_p_q4_p_q5 - K31 * c_2q2_p_q3_m_q4_m_q5
-                - K31 * c_2q2_p_q3_m_q4_p_q5 + K19 * c_2q2_p_q3_m_q5
-                - K19 * c_2q2_p_q3_p_q5 - K31 * c_2q2_p_q3_p_q4_m_q5
-                - K31 * c_2q2_p_q3_p_q4_p_q5 + K32 * c_2q2_p_2q3_m_q4_m_q5
-                - K33 * s_2q2_p_2q3_m_q4_m_q5 + K32 * c_2q2_p_2q3_m_q4_p_q5
-                - K33 * s_2q2_p_2q3_m_q4_p_q5 - K21 * c_2q2_p_2q3_m_q5
-                + K37 * s_2q2_p_2q3_m_q5 + K21 * c_2q2_p_2q3_p_q5
-                - K37 * s_2q2_p_2q3_p_q5 + K32 * c_2q2_p_2q3_p_q4_m_q5
-                - K33 * s_2q2_p_2q3_p_q4_m_q5 + K32 * c_2q2_p_2q3_p_q4_p_q5
-                - K33 * s_2q2_p_2q3_p_q4_p_q5);
-    let h6 = qd5
-        * (-K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-            + K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
-            - K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5)
-        + qd4
-            * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
-                + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5)
-        + qd3
-            * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-                - K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
-                + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5)
-        + qd2
-            * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-                - K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
-                + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5);
-    let h7 = qd1 * (-K14 * s_2q2 + K15 * c_2q2_p_q3 - K13 * s_2q2_p_2q3);
-    let h8 = qd3 * (-K15 * c3);
-    let h9 = qd3 * (-K15 * c3) + qd2 * (-K15 * c3);
-    let h10 = qd5
-        * (-K24 * s_q4_m_2q5 + K38 * s_q4_m_q5 - K39 * s4 + K38 * s_q4_p_q5
-            - K24 * s_q4_p_2q5 + K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5
-            - K19 * c_q3_p_q4_m_q5 - K19 * c_q3_p_q4_p_q5)
-        + qd4
-            * (K24 * s_q4_m_2q5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5
-                - K24 * s_q4_p_2q5 + K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5
-                + K19 * c_q3_p_q4_m_q5 - K19 * c_q3_p_q4_p_q5)
-        + qd3
-            * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4
-                - K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5
-                + K19 * c_q3_p_q4_m_q5 - K19 * c_q3_p_q4_p_q5)
-        + qd2
-            * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4
-                - K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5
-                + K19 * c_q3_p_q4_m_q5 - K19 * c_q3_p_q4_p_q5)
-        + qd1
-            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 + K21 * c_q2_p_q3_m_q4_m_q5
-                - K37 * s_q2_p_q3_m_q4_m_q5 - K21 * c_q2_p_q3_m_q4_p_q5
-                + K37 * s_q2_p_q3_m_q4_p_q5 + K28 * s_q2_p_q3
-                + K21 * c_q2_p_q3_p_q4_m_q5 - K37 * s_q2_p_q3_p_q4_m_q5
-                - K21 * c_q2_p_q3_p_q4_p_q5 + K37 * s_q2_p_q3_p_q4_p_q5);
-    let h11 = qd5
-        * (K42 * c5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5 + K19 * c_q3_m_q4_m_q5
-            - K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5 - K43 * c_q3_p_q5
-            + K19 * c_q3_p_q4_m_q5 - K19 * c_q3_p_q4_p_q5)
-        + qd4
-            * (-K24 * s_q4_m_2q5 + K38 * s_q4_m_q5 - K39 * s4 + K38 * s_q4_p_q5
-                - K24 * s_q4_p_2q5 + K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5
-                - K19 * c_q3_p_q4_m_q5 - K19 * c_q3_p_q4_p_q5)
-        + qd3
-            * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
-                - K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5 + K43 * c_q3_m_q5
-                - K43 * c_q3_p_q5 - K19 * c_q3_p_q4_m_q5 - K19 * c_q3_p_q4_p_q5)
-        + qd2
-            * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
-                - K19 * c_q3_m_q4_m_q5 - K19 * c_q3_m_q4_p_q5 + K43 * c_q3_m_q5
-                - K43 * c_q3_p_q5 - K19 * c_q3_p_q4_m_q5 - K19 * c_q3_p_q4_p_q5)
-        + qd1
-            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 + K21 * c_q2_p_q3_m_q4_m_q5
-                - K37 * s_q2_p_q3_m_q4_m_q5 + K23 * s_q2_p_q3_m_q4
-                + K21 * c_q2_p_q3_m_q4_p_q5 - K37 * s_q2_p_q3_m_q4_p_q5
-                - K21 * c_q2_p_q3_p_q4_m_q5 + K37 * s_q2_p_q3_p_q4_m_q5
-                - K23 * s_q2_p_q3_p_q4 - K21 * c_q2_p_q3_p_q4_p_q5
-                + K37 * s_q2_p_q3_p_q4_p_q5);
-    let h12 = qd5 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd4 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd1
-            * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
-                + K34 * s_q2_p_q3_m_q5 + K34 * s_q2_p_q3_p_q5
-                - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5);
-    let h13 = qd1 * (K11 * c3 + K12 * c_2q2_p_q3 - K13 * s_2q2_p_2q3);
-    let h14 = qd2 * K15 * c3;
-    let h15 = qd5
-        * (K44 * s5 - K24 * s_2q5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5
-            - K20 * s_2q4_m_2q5 + K20 * s_2q4_p_2q5)
-        + qd4
-            * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K20 * s_2q4_m_2q5
-                + K41 * s_2q4 + K20 * s_2q4_p_2q5);
-    let h16 = qd5
-        * (-K24 * s_q4_m_2q5 + K38 * s_q4_m_q5 - K39 * s4 + K38 * s_q4_p_q5
-            - K24 * s_q4_p_2q5)
-        + qd4
-            * (K24 * s_q4_m_2q5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5
-                - K24 * s_q4_p_2q5)
-        + qd3 * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4)
-        + qd2 * (-K40 * c_q4_m_q5 + K40 * c_q4_p_q5 + K41 * s_2q4)
-        + qd1
-            * (K21 * c_q2_p_q3_m_q4_m_q5 - K37 * s_q2_p_q3_m_q4_m_q5
-                - K21 * c_q2_p_q3_m_q4_p_q5 + K37 * s_q2_p_q3_m_q4_p_q5
-                + K28 * s_q2_p_q3 + K21 * c_q2_p_q3_p_q4_m_q5
-                - K37 * s_q2_p_q3_p_q4_m_q5 - K21 * c_q2_p_q3_p_q4_p_q5
-                + K37 * s_q2_p_q3_p_q4_p_q5);
-    let h17 = qd5 * (K42 * c5 - K38 * s_q4_m_q5 + K38 * s_q4_p_q5)
-        + qd4
-            * (-K24 * s_q4_m_2q5 + K38 * s_q4_m_q5 - K39 * s4 + K38 * s_q4_p_q5
-                - K24 * s_q4_p_2q5)
-        + qd3 * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5)
-        + qd2 * (K44 * s5 + K40 * c_q4_m_q5 + K40 * c_q4_p_q5)
-        + qd1
-            * (K21 * c_q2_p_q3_m_q4_m_q5 - K37 * s_q2_p_q3_m_q4_m_q5
-                + K23 * s_q2_p_q3_m_q4 + K21 * c_q2_p_q3_m_q4_p_q5
-                - K37 * s_q2_p_q3_m_q4_p_q5 - K21 * c_q2_p_q3_p_q4_m_q5
-                + K37 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4
-                - K21 * c_q2_p_q3_p_q4_p_q5 + K37 * s_q2_p_q3_p_q4_p_q5);
-    let h18 = qd5 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd4 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd1
-            * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
-                + K34 * s_q2_p_q3_m_q5 + K34 * s_q2_p_q3_p_q5
-                - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5);
-    let h19 = qd6
-        * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-            - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5)
-        + qd5
-            * (K20 * s_q2_p_q3_m_q4_m_2q5 - K23 * s_q2_p_q3_m_q4
-                + K20 * s_q2_p_q3_m_q4_p_2q5 - K24 * s_q2_p_q3_m_2q5
-                + K24 * s_q2_p_q3_p_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K23 * s_q2_p_q3_p_q4 + K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * (K26 * s_q2_p_q3_m_2q4 - K20 * s_q2_p_q3_m_q4_m_2q5
-                - K21 * c_q2_p_q3_m_q4_m_q5 + K37 * s_q2_p_q3_m_q4_m_q5
-                + K21 * c_q2_p_q3_m_q4_p_q5 - K37 * s_q2_p_q3_m_q4_p_q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_2q5
-                - K45 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 - K21 * c_q2_p_q3_p_q4_m_q5
-                + K37 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
-                - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K26 * s_q2_p_q3_p_2q4)
-        + qd2
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K26 * s_q2_p_q3_m_2q4
-                - K20 * s_q2_p_q3_m_q4_m_2q5 - K21 * c_q2_p_q3_m_q4_m_q5
-                + K37 * s_q2_p_q3_m_q4_m_q5 + K21 * c_q2_p_q3_m_q4_p_q5
-                - K37 * s_q2_p_q3_m_q4_p_q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K45 * s_q2_p_q3 + K20 * s_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 - K21 * c_q2_p_q3_p_q4_m_q5
-                + K37 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
-                - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K26 * s_q2_p_q3_p_2q4)
-        + qd1
-            * (K21 * c_q4_m_q5 - K29 * s_q4_m_q5 - K21 * c_q4_p_q5
-                + K29 * s_q4_p_q5 + K26 * s_2q4 + K30 * c_q3_m_q4_m_q5
-                - K30 * c_q3_m_q4_p_q5 - K30 * c_q3_p_q4_m_q5
-                + K30 * c_q3_p_q4_p_q5 + K31 * c_2q2_p_q3_m_q4_m_q5
-                - K31 * c_2q2_p_q3_m_q4_p_q5 - K31 * c_2q2_p_q3_p_q4_m_q5
-                + K31 * c_2q2_p_q3_p_q4_p_q5 - K32 * c_2q2_p_2q3_m_q4_m_q5
-                + K33 * s_2q2_p_2q3_m_q4_m_q5 + K32 * c_2q2_p_2q3_m_q4_p_q5
-                - K33 * s_2q2_p_2q3_m_q4_p_q5 + K32 * c_2q2_p_2q3_p_q4_m_q5
-                - K33 * s_2q2_p_2q3_p_q4_m_q5 - K32 * c_2q2_p_2q3_p_q4_p_q5
-                + K33 * s_2q2_p_2q3_p_q4_p_q5);
-    let h20 = qd6 * (K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
-        + qd5 * (-K24 * s_q4_m_2q5 + K39 * s4 - K24 * s_q4_p_2q5)
-        + qd3
-            * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K20 * s_2q4_m_2q5
-                - K41 * s_2q4 - K20 * s_2q4_p_2q5)
-        + qd2
-            * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K20 * s_2q4_m_2q5
-                - K41 * s_2q4 - K20 * s_2q4_p_2q5 + K19 * c_q3_m_q4_m_q5
-                - K19 * c_q3_m_q4_p_q5 - K19 * c_q3_p_q4_m_q5
-                + K19 * c_q3_p_q4_p_q5)
-        + qd1
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K26 * s_q2_p_q3_m_2q4
-                - K21 * c_q2_p_q3_m_q4_m_q5 + K37 * s_q2_p_q3_m_q4_m_q5
-                + K21 * c_q2_p_q3_m_q4_p_q5 - K37 * s_q2_p_q3_m_q4_p_q5
-                - K45 * s_q2_p_q3 - K21 * c_q2_p_q3_p_q4_m_q5
-                + K37 * s_q2_p_q3_p_q4_m_q5 + K21 * c_q2_p_q3_p_q4_p_q5
-                - K37 * s_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_2q4);
-    let h21 = qd6 * (K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
-        + qd5 * (-K24 * s_q4_m_2q5 + K39 * s4 - K24 * s_q4_p_2q5)
-        + qd3
-            * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K20 * s_2q4_m_2q5
-                - K41 * s_2q4 - K20 * s_2q4_p_2q5)
-        + qd2
-            * (K40 * c_q4_m_q5 - K40 * c_q4_p_q5 - K20 * s_2q4_m_2q5
-                - K41 * s_2q4 - K20 * s_2q4_p_2q5)
-        + qd1
-            * (K26 * s_q2_p_q3_m_2q4 - K21 * c_q2_p_q3_m_q4_m_q5
-                + K37 * s_q2_p_q3_m_q4_m_q5 + K21 * c_q2_p_q3_m_q4_p_q5
-                - K37 * s_q2_p_q3_m_q4_p_q5 - K45 * s_q2_p_q3
-                - K21 * c_q2_p_q3_p_q4_m_q5 + K37 * s_q2_p_q3_p_q4_m_q5
-                + K21 * c_q2_p_q3_p_q4_p_q5 - K37 * s_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_2q4);
-    let h22 = qd5 * K46 * s_2q5;
-    let h23 = qd6 * (-K47 * s5) + qd4 * K46 * s_2q5
-        + qd3 * (-K24 * s_q4_m_2q5 + K39 * s4 - K24 * s_q4_p_2q5)
-        + qd2 * (-K24 * s_q4_m_2q5 + K39 * s4 - K24 * s_q4_p_2q5)
-        + qd1
-            * (K20 * s_q2_p_q3_m_q4_m_2q5 - K23 * s_q2_p_q3_m_q4
-                + K20 * s_q2_p_q3_m_q4_p_2q5 - K24 * s_q2_p_q3_m_2q5
-                + K24 * s_q2_p_q3_p_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K23 * s_q2_p_q3_p_q4 + K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd5 * (-K47 * s5) + qd3 * (K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
-        + qd2 * (K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
-        + qd1
-            * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-                - K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5);
-    let h25 = qd6
-        * (K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
-            - K34 * s_q2_p_q3_m_q5 + K34 * s_q2_p_q3_p_q5
-            + K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5)
-        + qd4
-            * (-K20 * s_q2_p_q3_m_q4_m_2q5 + K23 * s_q2_p_q3_m_q4
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K24 * s_q2_p_q3_m_2q5
-                - K24 * s_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K23 * s_q2_p_q3_p_q4 - K20 * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * (K48 * s_q2_p_q3_m_2q4_m_2q5 - K48 * s_q2_p_q3_m_2q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 - K21 * c_q2_p_q3_m_q4_m_q5
-                + K37 * s_q2_p_q3_m_q4_m_q5 - K23 * s_q2_p_q3_m_q4
-                - K21 * c_q2_p_q3_m_q4_p_q5 + K37 * s_q2_p_q3_m_q4_p_q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                + K21 * c_q2_p_q3_p_q4_m_q5 - K37 * s_q2_p_q3_p_q4_m_q5
-                + K23 * s_q2_p_q3_p_q4 + K21 * c_q2_p_q3_p_q4_p_q5
-                - K37 * s_q2_p_q3_p_q4_p_q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                - K48 * s_q2_p_q3_p_2q4_m_2q5 + K48 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K48 * s_q2_p_q3_m_2q4_m_2q5
-                - K48 * s_q2_p_q3_m_2q4_p_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                - K21 * c_q2_p_q3_m_q4_m_q5 + K37 * s_q2_p_q3_m_q4_m_q5
-                - K23 * s_q2_p_q3_m_q4 - K21 * c_q2_p_q3_m_q4_p_q5
-                + K37 * s_q2_p_q3_m_q4_p_q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 + K21 * c_q2_p_q3_p_q4_m_q5
-                - K37 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
-                + K21 * c_q2_p_q3_p_q4_p_q5 - K37 * s_q2_p_q3_p_q4_p_q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 - K48 * s_q2_p_q3_p_2q4_m_2q5
-                + K48 * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (-K35 * s5 - K20 * s_2q5 - K21 * c_q4_m_q5 + K29 * s_q4_m_q5
-                - K21 * c_q4_p_q5 + K29 * s_q4_p_q5 + K30 * c_q3_m_q4_m_q5
-                + K30 * c_q3_m_q4_p_q5 - K36 * c_q3_m_q5 + K36 * c_q3_p_q5
-                + K30 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_p_q5
-                + K31 * c_2q2_p_q3_m_q4_m_q5 + K31 * c_2q2_p_q3_m_q4_p_q5
-                - K19 * c_2q2_p_q3_m_q5 + K19 * c_2q2_p_q3_p_q5
-                + K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
-                - K20 * s_2q2_p_2q3_m_q4_m_2q5 - K32 * c_2q2_p_2q3_m_q4_m_q5
-                + K33 * s_2q2_p_2q3_m_q4_m_q5 - K32 * c_2q2_p_2q3_m_q4_p_q5
-                + K33 * s_2q2_p_2q3_m_q4_p_q5 - K20 * s_2q2_p_2q3_m_q4_p_2q5
-                + K49 * s_2q2_p_2q3_m_2q5 + K21 * c_2q2_p_2q3_m_q5
-                - K37 * s_2q2_p_2q3_m_q5 - K21 * c_2q2_p_2q3_p_q5
-                + K37 * s_2q2_p_2q3_p_q5 - K49 * s_2q2_p_2q3_p_2q5
-                - K20 * s_2q2_p_2q3_p_q4_m_2q5 - K32 * c_2q2_p_2q3_p_q4_m_q5
-                + K33 * s_2q2_p_2q3_p_q4_m_q5 - K32 * c_2q2_p_2q3_p_q4_p_q5
-                + K33 * s_2q2_p_2q3_p_q4_p_q5 - K20 * s_2q2_p_2q3_p_q4_p_2q5);
-    let h26 = qd6 * (-K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
-        + qd4 * (K24 * s_q4_m_2q5 - K39 * s4 + K24 * s_q4_p_2q5)
-        + qd3 * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5)
-        + qd2
-            * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5
-                + K19 * c_q3_m_q4_m_q5 + K19 * c_q3_m_q4_p_q5 - K43 * c_q3_m_q5
-                + K43 * c_q3_p_q5 + K19 * c_q3_p_q4_m_q5 + K19 * c_q3_p_q4_p_q5)
-        + qd1
-            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 - K21 * c_q2_p_q3_m_q4_m_q5
-                + K37 * s_q2_p_q3_m_q4_m_q5 - K23 * s_q2_p_q3_m_q4
-                - K21 * c_q2_p_q3_m_q4_p_q5 + K37 * s_q2_p_q3_m_q4_p_q5
-                + K21 * c_q2_p_q3_p_q4_m_q5 - K37 * s_q2_p_q3_p_q4_m_q5
-                + K23 * s_q2_p_q3_p_q4 + K21 * c_q2_p_q3_p_q4_p_q5
-                - K37 * s_q2_p_q3_p_q4_p_q5);
-    let h27 = qd6 * (-K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
-        + qd4 * (K24 * s_q4_m_2q5 - K39 * s4 + K24 * s_q4_p_2q5)
-        + qd3 * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5)
-        + qd2 * (-K44 * s5 + K24 * s_2q5 - K40 * c_q4_m_q5 - K40 * c_q4_p_q5)
-        + qd1
-            * (-K21 * c_q2_p_q3_m_q4_m_q5 + K37 * s_q2_p_q3_m_q4_m_q5
-                - K23 * s_q2_p_q3_m_q4 - K21 * c_q2_p_q3_m_q4_p_q5
-                + K37 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_p_q4_m_q5
-                - K37 * s_q2_p_q3_p_q4_m_q5 + K23 * s_q2_p_q3_p_q4
-                + K21 * c_q2_p_q3_p_q4_p_q5 - K37 * s_q2_p_q3_p_q4_p_q5);
-    let h28 = qd6 * K47 * s5 + qd4 * (-K46 * s_2q5)
-        + qd3 * (K24 * s_q4_m_2q5 - K39 * s4 + K24 * s_q4_p_2q5)
-        + qd2 * (K24 * s_q4_m_2q5 - K39 * s4 + K24 * s_q4_p_2q5)
-        + qd1
-            * (-K20 * s_q2_p_q3_m_q4_m_2q5 + K23 * s_q2_p_q3_m_q4
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K24 * s_q2_p_q3_m_2q5
-                - K24 * s_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K23 * s_q2_p_q3_p_q4 - K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h30 = qd4 * K47 * s5 + qd3 * (-K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
-        + qd2 * (-K34 * s_q4_m_q5 - K34 * s_q4_p_q5)
-        + qd1
-            * (K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
-                - K34 * s_q2_p_q3_m_q5 + K34 * s_q2_p_q3_p_q5
-                + K18 * s_q2_p_q3_p_q4_m_q5 + K18 * s_q2_p_q3_p_q4_p_q5);
-    let h31 = qd5
-        * (-K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-            + K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
-            - K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5)
-        + qd4
-            * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
-                + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5)
-        + qd3
-            * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-                - K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
-                + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5)
-        + qd2
-            * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-                - K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
-                + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5);
-    let h32 = qd5 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd4 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd1
-            * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-                - K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
-                + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5);
-    let h33 = qd5 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd4 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd1
-            * (K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-                - K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
-                + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5);
-    let h34 = qd5 * (-K47 * s5) + qd3 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd2 * (-K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd1
-            * (-K18 * s_q2_p_q3_m_q4_m_q5 + K18 * s_q2_p_q3_m_q4_p_q5
-                + K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5);
-    let h35 = qd4 * (-K47 * s5) + qd3 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd2 * (K34 * s_q4_m_q5 + K34 * s_q4_p_q5)
-        + qd1
-            * (-K18 * s_q2_p_q3_m_q4_m_q5 - K18 * s_q2_p_q3_m_q4_p_q5
-                + K34 * s_q2_p_q3_m_q5 - K34 * s_q2_p_q3_p_q5
-                - K18 * s_q2_p_q3_p_q4_m_q5 - K18 * s_q2_p_q3_p_q4_p_q5);
-    [
-        [h1, h2, h3, h4, h5, h6],
-        [h7, h8, h9, h10, h11, h12],
-        [h13, h14, h15, h16, h17, h18],
-        [h19, h20, h21, h22, h23, h24],
-        [h25, h26, h27, h28, 0.0, h30],
-        [h31, h32, h33, h34, h35, 0.0],
-    ]
-}
 /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
 #[inline]
 pub fn forward_dynamics(
@@ -1818,7 +1263,7 @@ pub fn forward_dynamics(
     let r5 = tau[4] - h[4] - fr[4];
     let r6 = tau[5] - h[5] - fr[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -1828,7 +1273,7 @@ pub fn forward_dynamics(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -1841,7 +1286,7 @@ pub fn forward_dynamics(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -1852,7 +1297,7 @@ pub fn forward_dynamics(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -1861,7 +1306,7 @@ pub fn forward_dynamics(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -1869,7 +1314,7 @@ pub fn forward_dynamics(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -1911,7 +1356,7 @@ pub fn forward_dynamics_with_bound(
     let r5 = tau[4] - h[4] - fr[4];
     let r6 = tau[5] - h[5] - fr[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -1921,7 +1366,7 @@ pub fn forward_dynamics_with_bound(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -1934,7 +1379,7 @@ pub fn forward_dynamics_with_bound(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -1945,7 +1390,7 @@ pub fn forward_dynamics_with_bound(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -1954,7 +1399,7 @@ pub fn forward_dynamics_with_bound(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -1962,7 +1407,7 @@ pub fn forward_dynamics_with_bound(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -2361,7 +1806,7 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let p3_y_2 = p3_y_1 * c3;
     let p3_y_3 = s1 * s2;
     let p3_y_4 = kernel::mul_add(-s3, p3_y_3, p3_y_2);
-    let p3_y_5 = c1 * K50;
+    let p3_y_5 = c1 * K11;
     let p3_y = kernel::mul_add(A2, p3_y_1, p3_y_5);
     let j5_4_1 = kernel::mul_add(-A3, p3_y_4, p3_y);
     let j5_4_2 = p3_y_1 * s3;
@@ -2373,7 +1818,7 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let p3_x_4 = c3 * p3_x_3;
     let p3_x_5 = c1 * s2;
     let p3_x_6 = kernel::mul_add(-s3, p3_x_5, p3_x_4);
-    let p3_x_7 = s1 * K50;
+    let p3_x_7 = s1 * K11;
     let p3_x = kernel::mul_add(A2, p3_x_3, -p3_x_7);
     let j4_4_1 = kernel::mul_add(-A3, p3_x_6, p3_x);
     let j4_4_2 = s3 * p3_x_3;
@@ -2459,7 +1904,7 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let p3_y_3 = p3_y_2 * c3;
     let p3_y_4 = s1 * s2;
     let p3_y_5 = kernel::mul_add(-s3, p3_y_4, p3_y_3);
-    let p3_y_6 = c1 * K50;
+    let p3_y_6 = c1 * K11;
     let p3_y = kernel::mul_add(A2, p3_y_2, p3_y_6);
     let z4_y_1 = kernel::mul_add(-A3, p3_y_5, p3_y);
     let z4_y_2 = p3_y_2 * s3;
@@ -2467,7 +1912,7 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let p4_y = kernel::mul_add(D4, z4_y, z4_y_1);
     let p3_x_1 = kernel::mul_add(c1, D2, -p4_y);
     let p3_x_2 = s1 * p3_x_1;
-    let p3_x_3 = s1 * K50;
+    let p3_x_3 = s1 * K11;
     let p3_x = kernel::mul_add(A2, z4_x_1, -p3_x_3);
     let p4_x_1 = kernel::mul_add(-A3, z4_x_4, p3_x);
     let p4_x = kernel::mul_add(D4, z4_x, p4_x_1);
@@ -2713,7 +2158,7 @@ fn wrench_map(
     min_pivot: f64,
 ) -> Option<[[f64; 6]; 6]> {
     let d1 = a[0][0] + shift;
-    if !(d1 > min_pivot) {
+    if d1.is_nan() || d1 <= min_pivot {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -2723,7 +2168,7 @@ fn wrench_map(
     let l5_1 = a[4][0] * inv_d1;
     let l6_1 = a[5][0] * inv_d1;
     let d2 = a[1][1] + shift - a[1][0] * l2_1;
-    if !(d2 > min_pivot) {
+    if d2.is_nan() || d2 <= min_pivot {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -2736,7 +2181,7 @@ fn wrench_map(
     let u6_2 = a[5][1] - a[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = a[2][2] + shift - a[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > min_pivot) {
+    if d3.is_nan() || d3 <= min_pivot {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -2747,7 +2192,7 @@ fn wrench_map(
     let u6_3 = a[5][2] - a[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = a[3][3] + shift - a[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > min_pivot) {
+    if d4.is_nan() || d4 <= min_pivot {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -2756,7 +2201,7 @@ fn wrench_map(
     let u6_4 = a[5][3] - a[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = a[4][4] + shift - a[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > min_pivot) {
+    if d5.is_nan() || d5 <= min_pivot {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -2764,7 +2209,7 @@ fn wrench_map(
     let l6_5 = u6_5 * inv_d5;
     let d6 = a[5][5] + shift - a[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > min_pivot) {
+    if d6.is_nan() || d6 <= min_pivot {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -3255,9 +2700,9 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_35_13 = c2 * A2;
     let w1_35_14 = kernel::mul_add(w1_35_2, D4, w1_35_13);
     let w1_35_15 = kernel::mul_add(w1_35_5, A3, w1_35_14);
-    let w1_35_16 = c2 * K51;
+    let w1_35_16 = c2 * K12;
     let w1_35_17 = c3 * w1_35_16;
-    let w1_35_18 = s2 * K50;
+    let w1_35_18 = s2 * K11;
     let w1_35_19 = kernel::mul_add(s3, w1_35_18, w1_35_17);
     let w1_35_20 = w1_35_19 * c4;
     let w1_35_21 = kernel::mul_add(s4, w1_35_15, w1_35_20);
@@ -4055,9 +3500,9 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w1_14_9 = c2 * A2;
     let w1_14_10 = kernel::mul_add(w1_14_2, D4, w1_14_9);
     let w1_14_11 = kernel::mul_add(w1_14_6, A3, w1_14_10);
-    let w1_14_12 = c2 * K51;
+    let w1_14_12 = c2 * K12;
     let w1_14_13 = c3 * w1_14_12;
-    let w1_14_14 = s2 * K50;
+    let w1_14_14 = s2 * K11;
     let w1_14_15 = kernel::mul_add(s3, w1_14_14, w1_14_13);
     let w1_14_16 = w1_14_15 * s4;
     let w1_14_17 = kernel::mul_add(-c4, w1_14_11, w1_14_16);
@@ -4394,6 +3839,5 @@ mod kernel;
 pub mod constants;
 pub mod harmonic;
 pub mod exact;
-pub mod full;
 pub mod with_params;
 pub mod f32;

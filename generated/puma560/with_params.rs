@@ -5,12 +5,24 @@
 //! form (and `gravity`, `coriolis_matrix`) they keep the terms selected for the file's
 //! values, and their error bounds hold for those values only. Each function's doc says
 //! which form it is.
-// the constants only this module reads (the others: `constants`)
-const K97: f64 = 2.0 * D4;
-#[allow(unused_imports)]
 use super::kernel;
-#[allow(unused_imports)]
-use super::constants::*;
+use super::constants::{
+    ZZ1R, XX2R, XY2, XZ2R, YZ2, ZZ2R, MX2R, MY2, XX3R, XY3R, XZ3, YZ3, ZZ3R, MX3R, MY3R,
+    XX4R, XY4, XZ4, YZ4, ZZ4R, MX4, MY4R, XX5R, XY5, XZ5, YZ5, ZZ5R, MX5, MY5R, XX6R,
+    XY6, XZ6, YZ6, ZZ6, MX6, MY6, FV1, FS1, OFF1, FV2, FS2, OFF2, FV3, FS3, OFF3, FV4,
+    FS4, OFF4, FV5, FS5, OFF5, FV6, FS6, OFF6, D4, A3, D3, A2, D2, GRAVITY_Z,
+};
+// the constants this module combined from the table's values (numbered in this file)
+/// 2.0 · D4
+const K1: f64 = 2.0 * D4;
+/// 2.0 · A3
+const K2: f64 = 2.0 * A3;
+/// 2.0 · D3
+const K3: f64 = 2.0 * D3;
+/// 2.0 · D2
+const K4: f64 = 2.0 * D2;
+/// 2.0 · A2
+const K5: f64 = 2.0 * A2;
 /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -328,7 +340,7 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let msc5_x = p_mx5 + fm6_5_z;
     let msc4_z_1 = c5 * p_my5r;
     let msc4_z = kernel::mul_add(s5, msc5_x, msc4_z_1);
-    let jc3_xx_1 = kernel::mul_add(-msc4_z, K97, p_xx3r);
+    let jc3_xx_1 = kernel::mul_add(-msc4_z, K1, p_xx3r);
     let jc3_xx = fm6_5_z_4 + jc3_xx_1;
     let jc4_xz_1 = kernel::mul_add(-c5, jc4_xx_4, p_xz4);
     let jc4_xz = kernel::mul_add(s5, jc4_xx_2, -jc4_xz_1);
@@ -353,14 +365,14 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let m4_4_3 = p_zz6 + p_zz4r;
     let m4_4_4 = jc5_xx + m4_4_3;
     let m4_4 = jc4_xx_6 - m4_4_4;
-    let jc3_yy = kernel::mul_add(fm4_3_z, K4, m4_4);
+    let jc3_yy = kernel::mul_add(fm4_3_z, K2, m4_4);
     let msc3_z_1 = s3 * jc3_yy;
     let msc3_z_2 = kernel::mul_add(c3, jc3_xy, msc3_z_1);
     let msc3_z_3 = s3 * msc3_z_2;
     let msc3_z_4 = kernel::mul_add(c3, m4_4_2, -msc3_z_3);
     let msc3_z_5 = c4 * msc4_y;
     let msc3_z = kernel::mul_add(s4, msc4_x, msc3_z_5);
-    let jc2_xx_1 = kernel::mul_add(-msc3_z, K5, p_xx2r);
+    let jc2_xx_1 = kernel::mul_add(-msc3_z, K3, p_xx2r);
     let jc2_xx = msc3_z_4 + jc2_xx_1;
     let msc3_x = fm4_3_z + p_mx3r;
     let msc3_y = msc4_z + p_my3r;
@@ -379,7 +391,7 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let jc2_yy_4 = jc2_yy_2 - jc2_yy_3;
     let jc2_yy_5 = jc3_xx + jc2_yy_4;
     let jc2_yy = msc3_z_4 - jc2_yy_5;
-    let m1_1_1 = kernel::mul_add(msc3_z, K6, p_zz1r);
+    let m1_1_1 = kernel::mul_add(msc3_z, K4, p_zz1r);
     let m1_1_2 = jc2_yy - m1_1_1;
     let m1_1_3 = jc2_xx - m1_1_2;
     let m1_1_4 = kernel::mul_add(c2, fm3_2_y_2, -m1_1_3);
@@ -432,11 +444,11 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let nm4_2_y = kernel::mul_add(s3, nm4_3_x, -nm4_2_y_5);
     let m4_1 = kernel::mul_add(c2, nm4_2_y, nm4_2_y_2);
     let m3_3_1 = m5_5 - p_zz3r;
-    let m3_3_2 = kernel::mul_add(msc4_z, K97, m3_3_1);
-    let m3_3_3 = kernel::mul_add(fm4_3_z, K4, m3_3_2);
+    let m3_3_2 = kernel::mul_add(msc4_z, K1, m3_3_1);
+    let m3_3_3 = kernel::mul_add(fm4_3_z, K2, m3_3_2);
     let m3_3_4 = jc4_xx - m3_3_3;
     let m3_3 = fm6_5_z_4 - m3_3_4;
-    let m2_2_1 = kernel::mul_add(fm3_2_y, K8, p_zz2r);
+    let m2_2_1 = kernel::mul_add(fm3_2_y, K5, p_zz2r);
     let m2_2 = m3_3 - m2_2_1;
     let m3_2 = kernel::mul_add(A2, fm3_2_y, -m3_3);
     let fm5_3_z = s4 * msc4_z;
@@ -653,7 +665,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let u2_zz = kernel::mul_add(w2_x, w2_x, u2_zz_6);
     let u1_xx = qd1 * qd1;
     let vd2_z = D2 * u1_xx;
-    let vd3_z_1 = kernel::mul_add(wd2_y, K8, vd2_z);
+    let vd3_z_1 = kernel::mul_add(wd2_y, K5, vd2_z);
     let vd3_z = kernel::mul_add(D3, u2_zz, -vd3_z_1);
     let u3_zx_1 = vd3_z * p_mx3r;
     let u3_zx_2 = kernel::mul_add(-wd3_x, p_xy3r, u3_zx_1);
@@ -1414,7 +1426,7 @@ pub fn mass_matrix_and_h_vector(
     let u2_zz = kernel::mul_add(w2_x, w2_x, u2_zz_6);
     let u1_xx = qd1 * qd1;
     let vd2_z = D2 * u1_xx;
-    let vd3_z_1 = kernel::mul_add(K8, wd2_y, vd2_z);
+    let vd3_z_1 = kernel::mul_add(K5, wd2_y, vd2_z);
     let vd3_z = kernel::mul_add(D3, u2_zz, -vd3_z_1);
     let u3_zx_1 = p_mx3r * vd3_z;
     let u3_zx_2 = kernel::mul_add(-p_xy3r, wd3_x, u3_zx_1);
@@ -1662,7 +1674,7 @@ pub fn mass_matrix_and_h_vector(
     let msc5_x = p_mx5 + fm6_5_z;
     let msc4_z_1 = c5 * p_my5r;
     let msc4_z = kernel::mul_add(s5, msc5_x, msc4_z_1);
-    let jc3_xx_1 = kernel::mul_add(-msc4_z, K97, p_xx3r);
+    let jc3_xx_1 = kernel::mul_add(-msc4_z, K1, p_xx3r);
     let jc3_xx = fm6_5_z_4 + jc3_xx_1;
     let jc4_xz_1 = kernel::mul_add(-c5, jc4_xx_4, p_xz4);
     let jc4_xz = kernel::mul_add(s5, jc4_xx_2, -jc4_xz_1);
@@ -1687,14 +1699,14 @@ pub fn mass_matrix_and_h_vector(
     let m4_4_3 = p_zz6 + p_zz4r;
     let m4_4_4 = jc5_xx + m4_4_3;
     let m4_4 = jc4_xx_6 - m4_4_4;
-    let jc3_yy = kernel::mul_add(fm4_3_z, K4, m4_4);
+    let jc3_yy = kernel::mul_add(fm4_3_z, K2, m4_4);
     let msc3_z_1 = s3 * jc3_yy;
     let msc3_z_2 = kernel::mul_add(c3, jc3_xy, msc3_z_1);
     let msc3_z_3 = s3 * msc3_z_2;
     let msc3_z_4 = kernel::mul_add(c3, m4_4_2, -msc3_z_3);
     let msc3_z_5 = c4 * msc4_y;
     let msc3_z = kernel::mul_add(s4, msc4_x, msc3_z_5);
-    let jc2_xx_1 = kernel::mul_add(-msc3_z, K5, p_xx2r);
+    let jc2_xx_1 = kernel::mul_add(-msc3_z, K3, p_xx2r);
     let jc2_xx = msc3_z_4 + jc2_xx_1;
     let msc3_x = fm4_3_z + p_mx3r;
     let msc3_y = msc4_z + p_my3r;
@@ -1713,7 +1725,7 @@ pub fn mass_matrix_and_h_vector(
     let jc2_yy_4 = jc2_yy_2 - jc2_yy_3;
     let jc2_yy_5 = jc3_xx + jc2_yy_4;
     let jc2_yy = msc3_z_4 - jc2_yy_5;
-    let m1_1_1 = kernel::mul_add(msc3_z, K6, p_zz1r);
+    let m1_1_1 = kernel::mul_add(msc3_z, K4, p_zz1r);
     let m1_1_2 = jc2_yy - m1_1_1;
     let m1_1_3 = jc2_xx - m1_1_2;
     let m1_1_4 = kernel::mul_add(c2, fm3_2_y_2, -m1_1_3);
@@ -1766,11 +1778,11 @@ pub fn mass_matrix_and_h_vector(
     let nm4_2_y = kernel::mul_add(s3, nm4_3_x, -nm4_2_y_5);
     let m4_1 = kernel::mul_add(c2, nm4_2_y, nm4_2_y_2);
     let m3_3_1 = m5_5 - p_zz3r;
-    let m3_3_2 = kernel::mul_add(msc4_z, K97, m3_3_1);
-    let m3_3_3 = kernel::mul_add(fm4_3_z, K4, m3_3_2);
+    let m3_3_2 = kernel::mul_add(msc4_z, K1, m3_3_1);
+    let m3_3_3 = kernel::mul_add(fm4_3_z, K2, m3_3_2);
     let m3_3_4 = jc4_xx - m3_3_3;
     let m3_3 = fm6_5_z_4 - m3_3_4;
-    let m2_2_1 = kernel::mul_add(fm3_2_y, K8, p_zz2r);
+    let m2_2_1 = kernel::mul_add(fm3_2_y, K5, p_zz2r);
     let m2_2 = m3_3 - m2_2_1;
     let m3_2 = kernel::mul_add(A2, fm3_2_y, -m3_3);
     let fm5_3_z = s4 * msc4_z;
@@ -1914,848 +1926,6 @@ pub fn gravity(q: &[f64; 6], p: &Params) -> [f64; 6] {
         + 2.4525 * p_my5r * s_q2_p_q3_p_q4_p_q5;
     [0.0, h2, h3, h4, h5, 0.0]
 }
-/// `C_s(q, q̇)` with the base parameters read from `p`.
-#[inline]
-pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
-    let [_, q2, q3, q4, q5, _] = *q;
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let Params {
-        xx2r: p_xx2r,
-        xz2r: p_xz2r,
-        mx2r: p_mx2r,
-        xx3r: p_xx3r,
-        yz3: p_yz3,
-        my3r: p_my3r,
-        xx4r: p_xx4r,
-        zz4r: p_zz4r,
-        xx5r: p_xx5r,
-        zz5r: p_zz5r,
-        my5r: p_my5r,
-        zz6: p_zz6,
-        ..
-    } = *p;
-    let ([s5, s4, s3, s2], [c5, c4, c3, c2]) = kernel::sincos_all([q5, q4, q3, q2]);
-    let c_2q5 = c5 * c5 - s5 * s5;
-    let s_2q5 = s5 * c5 + c5 * s5;
-    let c_q4_m_2q5 = c_2q5 * c4 + s_2q5 * s4;
-    let s_q4_m_2q5 = -s_2q5 * c4 + c_2q5 * s4;
-    let c_q4_m_q5 = c5 * c4 + s5 * s4;
-    let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-    let c_q4_p_q5 = c5 * c4 - s5 * s4;
-    let s_q4_p_q5 = s5 * c4 + c5 * s4;
-    let c_q4_p_2q5 = c_2q5 * c4 - s_2q5 * s4;
-    let s_q4_p_2q5 = s_2q5 * c4 + c_2q5 * s4;
-    let s_2q4_m_2q5 = s_q4_m_2q5 * c4 + c_q4_m_2q5 * s4;
-    let s_2q4 = s4 * c4 + c4 * s4;
-    let s_2q4_p_2q5 = s_q4_p_2q5 * c4 + c_q4_p_2q5 * s4;
-    let c_q3_m_q4_m_q5 = c_q4_p_q5 * c3 + s_q4_p_q5 * s3;
-    let s_q3_m_q4_m_q5 = -s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-    let c_q3_m_q4_p_q5 = c_q4_m_q5 * c3 + s_q4_m_q5 * s3;
-    let s_q3_m_q4_p_q5 = -s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-    let c_q3_m_q5 = c5 * c3 + s5 * s3;
-    let s_q3_m_q5 = -s5 * c3 + c5 * s3;
-    let c_q3_p_q5 = c5 * c3 - s5 * s3;
-    let s_q3_p_q5 = s5 * c3 + c5 * s3;
-    let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-    let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-    let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-    let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-    let c_q2_m_q4_m_q5 = c_q4_p_q5 * c2 + s_q4_p_q5 * s2;
-    let c_q2_m_q4_p_q5 = c_q4_m_q5 * c2 + s_q4_m_q5 * s2;
-    let c_q2_p_q4_m_q5 = c_q4_m_q5 * c2 - s_q4_m_q5 * s2;
-    let c_q2_p_q4_p_q5 = c_q4_p_q5 * c2 - s_q4_p_q5 * s2;
-    let c_q2_p_q3 = c3 * c2 - s3 * s2;
-    let s_q2_p_q3 = s3 * c2 + c3 * s2;
-    let c_q2_p_q3_m_q4 = c_q2_p_q3 * c4 + s_q2_p_q3 * s4;
-    let s_q2_p_q3_m_q4 = s_q2_p_q3 * c4 - c_q2_p_q3 * s4;
-    let c_q2_p_q3_m_2q4 = c_q2_p_q3_m_q4 * c4 + s_q2_p_q3_m_q4 * s4;
-    let s_q2_p_q3_m_2q4 = s_q2_p_q3_m_q4 * c4 - c_q2_p_q3_m_q4 * s4;
-    let c_q2_p_q3_m_2q4_m_q5 = c_q2_p_q3_m_2q4 * c5 + s_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_m_q5 = s_q2_p_q3_m_2q4 * c5 - c_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_m_2q5 = s_q2_p_q3_m_2q4_m_q5 * c5 - c_q2_p_q3_m_2q4_m_q5 * s5;
-    let c_q2_p_q3_m_2q4_p_q5 = c_q2_p_q3_m_2q4 * c5 - s_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_p_q5 = s_q2_p_q3_m_2q4 * c5 + c_q2_p_q3_m_2q4 * s5;
-    let s_q2_p_q3_m_2q4_p_2q5 = s_q2_p_q3_m_2q4_p_q5 * c5 + c_q2_p_q3_m_2q4_p_q5 * s5;
-    let c_q2_p_q3_m_q4_m_q5 = c_q3_m_q4_m_q5 * c2 - s_q3_m_q4_m_q5 * s2;
-    let s_q2_p_q3_m_q4_m_q5 = s_q3_m_q4_m_q5 * c2 + c_q3_m_q4_m_q5 * s2;
-    let s_q2_p_q3_m_q4_m_2q5 = s_q2_p_q3_m_q4_m_q5 * c5 - c_q2_p_q3_m_q4_m_q5 * s5;
-    let c_q2_p_q3_m_q4_p_q5 = c_q3_m_q4_p_q5 * c2 - s_q3_m_q4_p_q5 * s2;
-    let s_q2_p_q3_m_q4_p_q5 = s_q3_m_q4_p_q5 * c2 + c_q3_m_q4_p_q5 * s2;
-    let s_q2_p_q3_m_q4_p_2q5 = s_q2_p_q3_m_q4_p_q5 * c5 + c_q2_p_q3_m_q4_p_q5 * s5;
-    let c_q2_p_q3_m_q5 = c_q3_m_q5 * c2 - s_q3_m_q5 * s2;
-    let s_q2_p_q3_m_q5 = s_q3_m_q5 * c2 + c_q3_m_q5 * s2;
-    let c_q2_p_q3_m_2q5 = c_q2_p_q3_m_q5 * c5 + s_q2_p_q3_m_q5 * s5;
-    let s_q2_p_q3_m_2q5 = s_q2_p_q3_m_q5 * c5 - c_q2_p_q3_m_q5 * s5;
-    let c_q2_p_q3_p_q5 = c_q3_p_q5 * c2 - s_q3_p_q5 * s2;
-    let s_q2_p_q3_p_q5 = s_q3_p_q5 * c2 + c_q3_p_q5 * s2;
-    let c_q2_p_q3_p_2q5 = c_q2_p_q3_p_q5 * c5 - s_q2_p_q3_p_q5 * s5;
-    let s_q2_p_q3_p_2q5 = s_q2_p_q3_p_q5 * c5 + c_q2_p_q3_p_q5 * s5;
-    let c_q2_p_q3_p_q4_m_2q5 = c_q2_p_q3_m_2q5 * c4 - s_q2_p_q3_m_2q5 * s4;
-    let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_m_2q5 * c4 + c_q2_p_q3_m_2q5 * s4;
-    let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-    let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-    let c_q2_p_q3_p_q4 = c_q2_p_q3 * c4 - s_q2_p_q3 * s4;
-    let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
-    let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-    let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-    let c_q2_p_q3_p_q4_p_2q5 = c_q2_p_q3_p_2q5 * c4 - s_q2_p_q3_p_2q5 * s4;
-    let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_2q5 * c4 + c_q2_p_q3_p_2q5 * s4;
-    let s_q2_p_q3_p_2q4_m_2q5 = s_q2_p_q3_p_q4_m_2q5 * c4 + c_q2_p_q3_p_q4_m_2q5 * s4;
-    let s_q2_p_q3_p_2q4 = s_q2_p_q3_p_q4 * c4 + c_q2_p_q3_p_q4 * s4;
-    let s_q2_p_q3_p_2q4_p_2q5 = s_q2_p_q3_p_q4_p_2q5 * c4 + c_q2_p_q3_p_q4_p_2q5 * s4;
-    let s_2q2 = s2 * c2 + c2 * s2;
-    let c_2q2_p_q3_m_q4_m_q5 = c_q2_p_q3_m_q4_m_q5 * c2 - s_q2_p_q3_m_q4_m_q5 * s2;
-    let s_2q2_p_q3_m_q4_m_q5 = s_q2_p_q3_m_q4_m_q5 * c2 + c_q2_p_q3_m_q4_m_q5 * s2;
-    let c_2q2_p_q3_m_q4_p_q5 = c_q2_p_q3_m_q4_p_q5 * c2 - s_q2_p_q3_m_q4_p_q5 * s2;
-    let s_2q2_p_q3_m_q4_p_q5 = s_q2_p_q3_m_q4_p_q5 * c2 + c_q2_p_q3_m_q4_p_q5 * s2;
-    let c_2q2_p_q3_m_q5 = c_q2_p_q3_m_q5 * c2 - s_q2_p_q3_m_q5 * s2;
-    let s_2q2_p_q3_m_q5 = s_q2_p_q3_m_q5 * c2 + c_q2_p_q3_m_q5 * s2;
-    let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-    let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-    let c_2q2_p_q3_p_q5 = c_q2_p_q3_p_q5 * c2 - s_q2_p_q3_p_q5 * s2;
-    let s_2q2_p_q3_p_q5 = s_q2_p_q3_p_q5 * c2 + c_q2_p_q3_p_q5 * s2;
-    let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-    let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-    let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-    let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-    let c_2q2_p_2q3_m_q4_m_q5 = c_2q2_p_q3_m_q4_m_q5 * c3 - s_2q2_p_q3_m_q4_m_q5 * s3;
-    let s_2q2_p_2q3_m_q4_m_q5 = s_2q2_p_q3_m_q4_m_q5 * c3 + c_2q2_p_q3_m_q4_m_q5 * s3;
-    let s_2q2_p_2q3_m_q4_m_2q5 = s_2q2_p_2q3_m_q4_m_q5 * c5 - c_2q2_p_2q3_m_q4_m_q5 * s5;
-    let c_2q2_p_2q3_m_q4_p_q5 = c_2q2_p_q3_m_q4_p_q5 * c3 - s_2q2_p_q3_m_q4_p_q5 * s3;
-    let s_2q2_p_2q3_m_q4_p_q5 = s_2q2_p_q3_m_q4_p_q5 * c3 + c_2q2_p_q3_m_q4_p_q5 * s3;
-    let s_2q2_p_2q3_m_q4_p_2q5 = s_2q2_p_2q3_m_q4_p_q5 * c5 + c_2q2_p_2q3_m_q4_p_q5 * s5;
-    let c_2q2_p_2q3_m_q5 = c_2q2_p_q3_m_q5 * c3 - s_2q2_p_q3_m_q5 * s3;
-    let s_2q2_p_2q3_m_q5 = s_2q2_p_q3_m_q5 * c3 + c_2q2_p_q3_m_q5 * s3;
-    let c_2q2_p_2q3_m_2q5 = c_2q2_p_2q3_m_q5 * c5 + s_2q2_p_2q3_m_q5 * s5;
-    let s_2q2_p_2q3_m_2q5 = s_2q2_p_2q3_m_q5 * c5 - c_2q2_p_2q3_m_q5 * s5;
-    let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-    let c_2q2_p_2q3_p_q5 = c_2q2_p_q3_p_q5 * c3 - s_2q2_p_q3_p_q5 * s3;
-    let s_2q2_p_2q3_p_q5 = s_2q2_p_q3_p_q5 * c3 + c_2q2_p_q3_p_q5 * s3;
-    let c_2q2_p_2q3_p_2q5 = c_2q2_p_2q3_p_q5 * c5 - s_2q2_p_2q3_p_q5 * s5;
-    let s_2q2_p_2q3_p_2q5 = s_2q2_p_2q3_p_q5 * c5 + c_2q2_p_2q3_p_q5 * s5;
-    let s_2q2_p_2q3_p_q4_m_2q5 = s_2q2_p_2q3_m_2q5 * c4 + c_2q2_p_2q3_m_2q5 * s4;
-    let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3 - s_2q2_p_q3_p_q4_m_q5 * s3;
-    let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3 + c_2q2_p_q3_p_q4_m_q5 * s3;
-    let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3 - s_2q2_p_q3_p_q4_p_q5 * s3;
-    let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3 + c_2q2_p_q3_p_q4_p_q5 * s3;
-    let s_2q2_p_2q3_p_q4_p_2q5 = s_2q2_p_2q3_p_2q5 * c4 + c_2q2_p_2q3_p_2q5 * s4;
-    let h1 = qd3
-        * (-0.21590000000000004 * p_my3r * c3 - 0.2159 * p_my3r * c_2q2_p_q3
-            + 0.5 * p_xx3r * s_2q2_p_2q3)
-        + qd2
-            * (0.5 * p_xx2r * s_2q2 - 0.4318 * p_my3r * c_2q2_p_q3
-                + 0.5 * p_xx3r * s_2q2_p_2q3);
-    let h2 = qd3 * (p_yz3 - 0.1501 * p_my3r) * s_q2_p_q3
-        + qd2
-            * ((-p_xz2r + 0.2435 * p_mx2r) * c2 + (p_yz3 - 0.1501 * p_my3r) * s_q2_p_q3)
-        + qd1
-            * (0.5 * p_xx2r * s_2q2 - 0.4318 * p_my3r * c_2q2_p_q3
-                + 0.5 * p_xx3r * s_2q2_p_2q3);
-    let h3 = qd3 * (p_yz3 - 0.1501 * p_my3r) * s_q2_p_q3
-        + qd2 * (p_yz3 - 0.1501 * p_my3r) * s_q2_p_q3
-        + qd1
-            * (-0.21590000000000004 * p_my3r * c3 - 0.2159 * p_my3r * c_2q2_p_q3
-                + 0.5 * p_xx3r * s_2q2_p_2q3);
-    let h4 = qd6
-        * (-0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 + 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5)
-        + qd5
-            * (-0.10795 * p_my5r * c_q2_m_q4_m_q5 - 0.10795 * p_my5r * c_q2_m_q4_p_q5
-                - 0.10795 * p_my5r * c_q2_p_q4_m_q5 - 0.10795 * p_my5r * c_q2_p_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.07074999999999998 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.07074999999999998 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_m_2q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_2q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.1458 * p_my5r * s_q2_p_q3_p_q4_m_q5 + 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.1458 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd4
-            * (-0.10795 * p_my5r * c_q2_m_q4_m_q5 + 0.10795 * p_my5r * c_q2_m_q4_p_q5
-                + 0.10795 * p_my5r * c_q2_p_q4_m_q5 - 0.10795 * p_my5r * c_q2_p_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.07074999999999998 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.07074999999999998 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.1458 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.1458 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * ((-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r - 0.125 * p_zz6)
-                * s_q2_p_q3_m_2q4 - 0.037525 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.037525 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_2q5
-                - 0.5 * p_zz4r * s_q2_p_q3
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_2q5
-                + 0.037525 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.037525 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r - 0.125 * p_zz6)
-                    * s_q2_p_q3_p_2q4)
-        + qd2
-            * ((-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r - 0.125 * p_zz6)
-                * s_q2_p_q3_m_2q4 - 0.037525 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.037525 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_2q5
-                - 0.5 * p_zz4r * s_q2_p_q3
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_2q5
-                + 0.037525 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.037525 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.25 * p_xx4r - 0.125 * p_xx5r + 0.25 * p_zz5r - 0.125 * p_zz6)
-                    * s_q2_p_q3_p_2q4)
-        + qd1
-            * (-0.005075 * p_my5r * c_q4_m_q5 + 0.07505 * p_my5r * s_q4_m_q5
-                + 0.005075 * p_my5r * c_q4_p_q5 - 0.07505 * p_my5r * s_q4_p_q5
-                - 0.05397500000000001 * p_my5r * c_q3_m_q4_m_q5
-                + 0.05397500000000001 * p_my5r * c_q3_m_q4_p_q5
-                + 0.05397500000000001 * p_my5r * c_q3_p_q4_m_q5
-                - 0.05397500000000001 * p_my5r * c_q3_p_q4_p_q5
-                - 0.053975 * p_my5r * c_2q2_p_q3_m_q4_m_q5
-                + 0.053975 * p_my5r * c_2q2_p_q3_m_q4_p_q5
-                + 0.053975 * p_my5r * c_2q2_p_q3_p_q4_m_q5
-                - 0.053975 * p_my5r * c_2q2_p_q3_p_q4_p_q5
-                + 0.0025375 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                - 0.0541375 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                - 0.0025375 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                + 0.0541375 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                - 0.0025375 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                + 0.0541375 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                + 0.0025375 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                - 0.0541375 * p_my5r * s_2q2_p_2q3_p_q4_p_q5);
-    let h5 = qd6
-        * (-0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-            + 0.25 * p_zz6 * s_q2_p_q3_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q5)
-        + qd5
-            * (-0.10795 * p_my5r * c_q2_m_q4_m_q5 + 0.10795 * p_my5r * c_q2_m_q4_p_q5
-                + 0.10795 * p_my5r * c_q2_p_q4_m_q5 - 0.10795 * p_my5r * c_q2_p_q4_p_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.07074999999999998 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.07074999999999998 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                - 0.07505 * p_my5r * s_q2_p_q3_m_q5 - 0.07505 * p_my5r * s_q2_p_q3_p_q5
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.1458 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.1458 * p_my5r * s_q2_p_q3_p_q4_p_q5)
-        + qd4
-            * (-0.10795 * p_my5r * c_q2_m_q4_m_q5 - 0.10795 * p_my5r * c_q2_m_q4_p_q5
-                - 0.10795 * p_my5r * c_q2_p_q4_m_q5 - 0.10795 * p_my5r * c_q2_p_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.07074999999999998 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.07074999999999998 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_m_2q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_2q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.1458 * p_my5r * s_q2_p_q3_p_q4_m_q5 + 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.1458 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * ((0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                - 0.037525 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                - 0.037525 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + 0.07505 * p_my5r * s_q2_p_q3_m_q5 - 0.07505 * p_my5r * s_q2_p_q3_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                - 0.037525 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                - 0.037525 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd2
-            * ((0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                - 0.037525 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                - 0.037525 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + 0.07505 * p_my5r * s_q2_p_q3_m_q5 - 0.07505 * p_my5r * s_q2_p_q3_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                - 0.037525 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                - 0.037525 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd1
-            * (0.21654999999999996 * p_my5r * s5 + 0.005075 * p_my5r * c_q4_m_q5
-                - 0.07505 * p_my5r * s_q4_m_q5 + 0.005075 * p_my5r * c_q4_p_q5
-                - 0.07505 * p_my5r * s_q4_p_q5
-                - 0.05397500000000001 * p_my5r * c_q3_m_q4_m_q5
-                - 0.05397500000000001 * p_my5r * c_q3_m_q4_p_q5
-                + 0.10795000000000002 * p_my5r * c_q3_m_q5
-                - 0.10795000000000002 * p_my5r * c_q3_p_q5
-                - 0.05397500000000001 * p_my5r * c_q3_p_q4_m_q5
-                - 0.05397500000000001 * p_my5r * c_q3_p_q4_p_q5
-                - 0.053975 * p_my5r * c_2q2_p_q3_m_q4_m_q5
-                - 0.053975 * p_my5r * c_2q2_p_q3_m_q4_p_q5
-                + 0.10795 * p_my5r * c_2q2_p_q3_m_q5 - 0.10795 * p_my5r * c_2q2_p_q3_p_q5
-                - 0.053975 * p_my5r * c_2q2_p_q3_p_q4_m_q5
-                - 0.053975 * p_my5r * c_2q2_p_q3_p_q4_p_q5
-                + 0.0025375 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                - 0.0541375 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                + 0.0025375 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                - 0.0541375 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                - 0.005075 * p_my5r * c_2q2_p_2q3_m_q5
-                + 0.108275 * p_my5r * s_2q2_p_2q3_m_q5
-                + 0.005075 * p_my5r * c_2q2_p_2q3_p_q5
-                - 0.108275 * p_my5r * s_2q2_p_2q3_p_q5
-                + 0.0025375 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                - 0.0541375 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                + 0.0025375 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                - 0.0541375 * p_my5r * s_2q2_p_2q3_p_q4_p_q5);
-    let h6 = qd5
-        * (-0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-            + 0.25 * p_zz6 * s_q2_p_q3_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q5
-            - 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd4
-            * (-0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 + 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd3
-            * (0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                - 0.25 * p_zz6 * s_q2_p_q3_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd2
-            * (0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                - 0.25 * p_zz6 * s_q2_p_q3_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h7 = qd1
-        * (-0.5 * p_xx2r * s_2q2 + 0.4318 * p_my3r * c_2q2_p_q3
-            - 0.5 * p_xx3r * s_2q2_p_2q3);
-    let h8 = qd3 * (-0.4318 * p_my3r * c3);
-    let h9 = qd3 * (-0.4318 * p_my3r * c3) + qd2 * (-0.4318 * p_my3r * c3);
-    let h10 = qd5
-        * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_m_2q5 + 0.21655 * p_my5r * s_q4_m_q5
-            - 0.5 * p_zz5r * s4 + 0.21655 * p_my5r * s_q4_p_q5
-            + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_p_2q5
-            + 0.10795 * p_my5r * c_q3_m_q4_m_q5 + 0.10795 * p_my5r * c_q3_m_q4_p_q5
-            - 0.10795 * p_my5r * c_q3_p_q4_m_q5 - 0.10795 * p_my5r * c_q3_p_q4_p_q5)
-        + qd4
-            * ((0.25 * p_xx5r - 0.25 * p_zz6) * s_q4_m_2q5 - 0.21655 * p_my5r * s_q4_m_q5
-                + 0.21655 * p_my5r * s_q4_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.10795 * p_my5r * c_q3_m_q4_m_q5 - 0.10795 * p_my5r * c_q3_m_q4_p_q5
-                + 0.10795 * p_my5r * c_q3_p_q4_m_q5 - 0.10795 * p_my5r * c_q3_p_q4_p_q5)
-        + qd3
-            * (-0.01015 * p_my5r * c_q4_m_q5 + 0.01015 * p_my5r * c_q4_p_q5
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r + 0.25 * p_zz6) * s_2q4
-                - 0.10795 * p_my5r * c_q3_m_q4_m_q5 + 0.10795 * p_my5r * c_q3_m_q4_p_q5
-                + 0.10795 * p_my5r * c_q3_p_q4_m_q5 - 0.10795 * p_my5r * c_q3_p_q4_p_q5)
-        + qd2
-            * (-0.01015 * p_my5r * c_q4_m_q5 + 0.01015 * p_my5r * c_q4_p_q5
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r + 0.25 * p_zz6) * s_2q4
-                - 0.10795 * p_my5r * c_q3_m_q4_m_q5 + 0.10795 * p_my5r * c_q3_m_q4_p_q5
-                + 0.10795 * p_my5r * c_q3_p_q4_m_q5 - 0.10795 * p_my5r * c_q3_p_q4_p_q5)
-        + qd1
-            * (-0.10795 * p_my5r * c_q2_m_q4_m_q5 + 0.10795 * p_my5r * c_q2_m_q4_p_q5
-                - 0.10795 * p_my5r * c_q2_p_q4_m_q5 + 0.10795 * p_my5r * c_q2_p_q4_p_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5 + 0.5 * p_zz4r * s_q2_p_q3
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5);
-    let h11 = qd5
-        * (0.0203 * p_my5r * c5 - 0.21655 * p_my5r * s_q4_m_q5
-            + 0.21655 * p_my5r * s_q4_p_q5 + 0.10795 * p_my5r * c_q3_m_q4_m_q5
-            - 0.10795 * p_my5r * c_q3_m_q4_p_q5 - 0.2159 * p_my5r * c_q3_m_q5
-            - 0.2159 * p_my5r * c_q3_p_q5 + 0.10795 * p_my5r * c_q3_p_q4_m_q5
-            - 0.10795 * p_my5r * c_q3_p_q4_p_q5)
-        + qd4
-            * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_m_2q5
-                + 0.21655 * p_my5r * s_q4_m_q5 - 0.5 * p_zz5r * s4
-                + 0.21655 * p_my5r * s_q4_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_p_2q5
-                + 0.10795 * p_my5r * c_q3_m_q4_m_q5 + 0.10795 * p_my5r * c_q3_m_q4_p_q5
-                - 0.10795 * p_my5r * c_q3_p_q4_m_q5 - 0.10795 * p_my5r * c_q3_p_q4_p_q5)
-        + qd3
-            * (0.4331 * p_my5r * s5 + 0.01015 * p_my5r * c_q4_m_q5
-                + 0.01015 * p_my5r * c_q4_p_q5 - 0.10795 * p_my5r * c_q3_m_q4_m_q5
-                - 0.10795 * p_my5r * c_q3_m_q4_p_q5 + 0.2159 * p_my5r * c_q3_m_q5
-                - 0.2159 * p_my5r * c_q3_p_q5 - 0.10795 * p_my5r * c_q3_p_q4_m_q5
-                - 0.10795 * p_my5r * c_q3_p_q4_p_q5)
-        + qd2
-            * (0.4331 * p_my5r * s5 + 0.01015 * p_my5r * c_q4_m_q5
-                + 0.01015 * p_my5r * c_q4_p_q5 - 0.10795 * p_my5r * c_q3_m_q4_m_q5
-                - 0.10795 * p_my5r * c_q3_m_q4_p_q5 + 0.2159 * p_my5r * c_q3_m_q5
-                - 0.2159 * p_my5r * c_q3_p_q5 - 0.10795 * p_my5r * c_q3_p_q4_m_q5
-                - 0.10795 * p_my5r * c_q3_p_q4_p_q5)
-        + qd1
-            * (-0.10795 * p_my5r * c_q2_m_q4_m_q5 - 0.10795 * p_my5r * c_q2_m_q4_p_q5
-                + 0.10795 * p_my5r * c_q2_p_q4_m_q5 + 0.10795 * p_my5r * c_q2_p_q4_p_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5);
-    let h12 = qd5 * (0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd4 * (-0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd1
-            * (-0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 + 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                + 0.25 * p_zz6 * s_q2_p_q3_m_q5 + 0.25 * p_zz6 * s_q2_p_q3_p_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h13 = qd1
-        * (0.21590000000000004 * p_my3r * c3 + 0.2159 * p_my3r * c_2q2_p_q3
-            - 0.5 * p_xx3r * s_2q2_p_2q3);
-    let h14 = qd2 * 0.4318 * p_my3r * c3;
-    let h15 = qd5
-        * (0.4331 * p_my5r * s5 + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_2q5
-            + 0.01015 * p_my5r * c_q4_m_q5 + 0.01015 * p_my5r * c_q4_p_q5
-            + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q4_m_2q5
-            + (0.125 * p_xx5r - 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd4
-            * (-0.01015 * p_my5r * c_q4_m_q5 + 0.01015 * p_my5r * c_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_2q4_m_2q5
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r + 0.25 * p_zz6) * s_2q4
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_2q4_p_2q5);
-    let h16 = qd5
-        * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_m_2q5 + 0.21655 * p_my5r * s_q4_m_q5
-            - 0.5 * p_zz5r * s4 + 0.21655 * p_my5r * s_q4_p_q5
-            + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_p_2q5)
-        + qd4
-            * ((0.25 * p_xx5r - 0.25 * p_zz6) * s_q4_m_2q5 - 0.21655 * p_my5r * s_q4_m_q5
-                + 0.21655 * p_my5r * s_q4_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_p_2q5)
-        + qd3
-            * (-0.01015 * p_my5r * c_q4_m_q5 + 0.01015 * p_my5r * c_q4_p_q5
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r + 0.25 * p_zz6) * s_2q4)
-        + qd2
-            * (-0.01015 * p_my5r * c_q4_m_q5 + 0.01015 * p_my5r * c_q4_p_q5
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r + 0.25 * p_zz6) * s_2q4)
-        + qd1
-            * (0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5 + 0.5 * p_zz4r * s_q2_p_q3
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5);
-    let h17 = qd5
-        * (0.0203 * p_my5r * c5 - 0.21655 * p_my5r * s_q4_m_q5
-            + 0.21655 * p_my5r * s_q4_p_q5)
-        + qd4
-            * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_m_2q5
-                + 0.21655 * p_my5r * s_q4_m_q5 - 0.5 * p_zz5r * s4
-                + 0.21655 * p_my5r * s_q4_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_p_2q5)
-        + qd3
-            * (0.4331 * p_my5r * s5 + 0.01015 * p_my5r * c_q4_m_q5
-                + 0.01015 * p_my5r * c_q4_p_q5)
-        + qd2
-            * (0.4331 * p_my5r * s5 + 0.01015 * p_my5r * c_q4_m_q5
-                + 0.01015 * p_my5r * c_q4_p_q5)
-        + qd1
-            * (0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                - 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5);
-    let h18 = qd5 * (0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd4 * (-0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd1
-            * (-0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 + 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                + 0.25 * p_zz6 * s_q2_p_q3_m_q5 + 0.25 * p_zz6 * s_q2_p_q3_p_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h19 = qd6
-        * (0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-            - 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5 + 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd5
-            * ((0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                - 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_m_2q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_2q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                - 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * ((0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r + 0.125 * p_zz6)
-                * s_q2_p_q3_m_2q4
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_2q5
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r) * s_q2_p_q3
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_2q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r + 0.125 * p_zz6)
-                    * s_q2_p_q3_p_2q4)
-        + qd2
-            * (0.10795 * p_my5r * c_q2_m_q4_m_q5 - 0.10795 * p_my5r * c_q2_m_q4_p_q5
-                + 0.10795 * p_my5r * c_q2_p_q4_m_q5 - 0.10795 * p_my5r * c_q2_p_q4_p_q5
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r + 0.125 * p_zz6)
-                    * s_q2_p_q3_m_2q4
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_2q5
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r) * s_q2_p_q3
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_2q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r + 0.125 * p_zz6)
-                    * s_q2_p_q3_p_2q4)
-        + qd1
-            * (0.005075 * p_my5r * c_q4_m_q5 - 0.07505 * p_my5r * s_q4_m_q5
-                - 0.005075 * p_my5r * c_q4_p_q5 + 0.07505 * p_my5r * s_q4_p_q5
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r + 0.125 * p_zz6)
-                    * s_2q4 + 0.05397500000000001 * p_my5r * c_q3_m_q4_m_q5
-                - 0.05397500000000001 * p_my5r * c_q3_m_q4_p_q5
-                - 0.05397500000000001 * p_my5r * c_q3_p_q4_m_q5
-                + 0.05397500000000001 * p_my5r * c_q3_p_q4_p_q5
-                + 0.053975 * p_my5r * c_2q2_p_q3_m_q4_m_q5
-                - 0.053975 * p_my5r * c_2q2_p_q3_m_q4_p_q5
-                - 0.053975 * p_my5r * c_2q2_p_q3_p_q4_m_q5
-                + 0.053975 * p_my5r * c_2q2_p_q3_p_q4_p_q5
-                - 0.0025375 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                + 0.0541375 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                + 0.0025375 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                - 0.0541375 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                + 0.0025375 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                - 0.0541375 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                - 0.0025375 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                + 0.0541375 * p_my5r * s_2q2_p_2q3_p_q4_p_q5);
-    let h20 = qd6 * (0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_zz6 * s_q4_p_q5)
-        + qd5
-            * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_m_2q5 + 0.5 * p_zz5r * s4
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_p_2q5)
-        + qd3
-            * (0.01015 * p_my5r * c_q4_m_q5 - 0.01015 * p_my5r * c_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + (-0.5 * p_xx4r - 0.25 * p_xx5r + 0.5 * p_zz5r - 0.25 * p_zz6) * s_2q4
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd2
-            * (0.01015 * p_my5r * c_q4_m_q5 - 0.01015 * p_my5r * c_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + (-0.5 * p_xx4r - 0.25 * p_xx5r + 0.5 * p_zz5r - 0.25 * p_zz6) * s_2q4
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q4_p_2q5
-                + 0.10795 * p_my5r * c_q3_m_q4_m_q5 - 0.10795 * p_my5r * c_q3_m_q4_p_q5
-                - 0.10795 * p_my5r * c_q3_p_q4_m_q5 + 0.10795 * p_my5r * c_q3_p_q4_p_q5)
-        + qd1
-            * (0.10795 * p_my5r * c_q2_m_q4_m_q5 - 0.10795 * p_my5r * c_q2_m_q4_p_q5
-                + 0.10795 * p_my5r * c_q2_p_q4_m_q5 - 0.10795 * p_my5r * c_q2_p_q4_p_q5
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r + 0.125 * p_zz6)
-                    * s_q2_p_q3_m_2q4 - 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r) * s_q2_p_q3
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r + 0.125 * p_zz6)
-                    * s_q2_p_q3_p_2q4);
-    let h21 = qd6 * (0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_zz6 * s_q4_p_q5)
-        + qd5
-            * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_m_2q5 + 0.5 * p_zz5r * s4
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_p_2q5)
-        + qd3
-            * (0.01015 * p_my5r * c_q4_m_q5 - 0.01015 * p_my5r * c_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + (-0.5 * p_xx4r - 0.25 * p_xx5r + 0.5 * p_zz5r - 0.25 * p_zz6) * s_2q4
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd2
-            * (0.01015 * p_my5r * c_q4_m_q5 - 0.01015 * p_my5r * c_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q4_m_2q5
-                + (-0.5 * p_xx4r - 0.25 * p_xx5r + 0.5 * p_zz5r - 0.25 * p_zz6) * s_2q4
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q4_p_2q5)
-        + qd1
-            * ((0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r + 0.125 * p_zz6)
-                * s_q2_p_q3_m_2q4 - 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (-0.5 * p_zz4r - 0.25 * p_xx5r) * s_q2_p_q3
-                - 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.25 * p_xx4r + 0.125 * p_xx5r - 0.25 * p_zz5r + 0.125 * p_zz6)
-                    * s_q2_p_q3_p_2q4);
-    let h22 = qd5 * (0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5;
-    let h23 = qd6 * (-0.5 * p_zz6 * s5) + qd4 * (0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5
-        + qd3
-            * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_m_2q5 + 0.5 * p_zz5r * s4
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_p_2q5)
-        + qd2
-            * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_m_2q5 + 0.5 * p_zz5r * s4
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q4_p_2q5)
-        + qd1
-            * ((0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                - 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_m_2q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_2q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                - 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd5 * (-0.5 * p_zz6 * s5)
-        + qd3 * (0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_zz6 * s_q4_p_q5)
-        + qd2 * (0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_zz6 * s_q4_p_q5)
-        + qd1
-            * (0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h25 = qd6
-        * (0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 + 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-            - 0.25 * p_zz6 * s_q2_p_q3_m_q5 + 0.25 * p_zz6 * s_q2_p_q3_p_q5
-            + 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5 + 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd4
-            * ((-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                + 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_m_2q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_2q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * ((0.0625 * p_xx5r - 0.0625 * p_zz6) * s_q2_p_q3_m_2q4_m_2q5
-                + (-0.0625 * p_xx5r + 0.0625 * p_zz6) * s_q2_p_q3_m_2q4_p_2q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5
-                + (-0.0625 * p_xx5r + 0.0625 * p_zz6) * s_q2_p_q3_p_2q4_m_2q5
-                + (0.0625 * p_xx5r - 0.0625 * p_zz6) * s_q2_p_q3_p_2q4_p_2q5)
-        + qd2
-            * (0.10795 * p_my5r * c_q2_m_q4_m_q5 + 0.10795 * p_my5r * c_q2_m_q4_p_q5
-                - 0.10795 * p_my5r * c_q2_p_q4_m_q5 - 0.10795 * p_my5r * c_q2_p_q4_p_q5
-                + (0.0625 * p_xx5r - 0.0625 * p_zz6) * s_q2_p_q3_m_2q4_m_2q5
-                + (-0.0625 * p_xx5r + 0.0625 * p_zz6) * s_q2_p_q3_m_2q4_p_2q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5
-                + (-0.0625 * p_xx5r + 0.0625 * p_zz6) * s_q2_p_q3_p_2q4_m_2q5
-                + (0.0625 * p_xx5r - 0.0625 * p_zz6) * s_q2_p_q3_p_2q4_p_2q5)
-        + qd1
-            * (-0.21654999999999996 * p_my5r * s5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q5
-                - 0.005075 * p_my5r * c_q4_m_q5 + 0.07505 * p_my5r * s_q4_m_q5
-                - 0.005075 * p_my5r * c_q4_p_q5 + 0.07505 * p_my5r * s_q4_p_q5
-                + 0.05397500000000001 * p_my5r * c_q3_m_q4_m_q5
-                + 0.05397500000000001 * p_my5r * c_q3_m_q4_p_q5
-                - 0.10795000000000002 * p_my5r * c_q3_m_q5
-                + 0.10795000000000002 * p_my5r * c_q3_p_q5
-                + 0.05397500000000001 * p_my5r * c_q3_p_q4_m_q5
-                + 0.05397500000000001 * p_my5r * c_q3_p_q4_p_q5
-                + 0.053975 * p_my5r * c_2q2_p_q3_m_q4_m_q5
-                + 0.053975 * p_my5r * c_2q2_p_q3_m_q4_p_q5
-                - 0.10795 * p_my5r * c_2q2_p_q3_m_q5 + 0.10795 * p_my5r * c_2q2_p_q3_p_q5
-                + 0.053975 * p_my5r * c_2q2_p_q3_p_q4_m_q5
-                + 0.053975 * p_my5r * c_2q2_p_q3_p_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q2_p_2q3_m_q4_m_2q5
-                - 0.0025375 * p_my5r * c_2q2_p_2q3_m_q4_m_q5
-                + 0.0541375 * p_my5r * s_2q2_p_2q3_m_q4_m_q5
-                - 0.0025375 * p_my5r * c_2q2_p_2q3_m_q4_p_q5
-                + 0.0541375 * p_my5r * s_2q2_p_2q3_m_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q2_p_2q3_m_q4_p_2q5
-                + (0.1875 * p_xx5r - 0.1875 * p_zz6) * s_2q2_p_2q3_m_2q5
-                + 0.005075 * p_my5r * c_2q2_p_2q3_m_q5
-                - 0.108275 * p_my5r * s_2q2_p_2q3_m_q5
-                - 0.005075 * p_my5r * c_2q2_p_2q3_p_q5
-                + 0.108275 * p_my5r * s_2q2_p_2q3_p_q5
-                + (-0.1875 * p_xx5r + 0.1875 * p_zz6) * s_2q2_p_2q3_p_2q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q2_p_2q3_p_q4_m_2q5
-                - 0.0025375 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                + 0.0541375 * p_my5r * s_2q2_p_2q3_p_q4_m_q5
-                - 0.0025375 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                + 0.0541375 * p_my5r * s_2q2_p_2q3_p_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q2_p_2q3_p_q4_p_2q5);
-    let h26 = qd6 * (-0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_zz6 * s_q4_p_q5)
-        + qd4
-            * ((0.25 * p_xx5r - 0.25 * p_zz6) * s_q4_m_2q5 - 0.5 * p_zz5r * s4
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q4_p_2q5)
-        + qd3
-            * (-0.4331 * p_my5r * s5 + (0.25 * p_xx5r - 0.25 * p_zz6) * s_2q5
-                - 0.01015 * p_my5r * c_q4_m_q5 - 0.01015 * p_my5r * c_q4_p_q5)
-        + qd2
-            * (-0.4331 * p_my5r * s5 + (0.25 * p_xx5r - 0.25 * p_zz6) * s_2q5
-                - 0.01015 * p_my5r * c_q4_m_q5 - 0.01015 * p_my5r * c_q4_p_q5
-                + 0.10795 * p_my5r * c_q3_m_q4_m_q5 + 0.10795 * p_my5r * c_q3_m_q4_p_q5
-                - 0.2159 * p_my5r * c_q3_m_q5 + 0.2159 * p_my5r * c_q3_p_q5
-                + 0.10795 * p_my5r * c_q3_p_q4_m_q5 + 0.10795 * p_my5r * c_q3_p_q4_p_q5)
-        + qd1
-            * (0.10795 * p_my5r * c_q2_m_q4_m_q5 + 0.10795 * p_my5r * c_q2_m_q4_p_q5
-                - 0.10795 * p_my5r * c_q2_p_q4_m_q5 - 0.10795 * p_my5r * c_q2_p_q4_p_q5
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5);
-    let h27 = qd6 * (-0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_zz6 * s_q4_p_q5)
-        + qd4
-            * ((0.25 * p_xx5r - 0.25 * p_zz6) * s_q4_m_2q5 - 0.5 * p_zz5r * s4
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q4_p_2q5)
-        + qd3
-            * (-0.4331 * p_my5r * s5 + (0.25 * p_xx5r - 0.25 * p_zz6) * s_2q5
-                - 0.01015 * p_my5r * c_q4_m_q5 - 0.01015 * p_my5r * c_q4_p_q5)
-        + qd2
-            * (-0.4331 * p_my5r * s5 + (0.25 * p_xx5r - 0.25 * p_zz6) * s_2q5
-                - 0.01015 * p_my5r * c_q4_m_q5 - 0.01015 * p_my5r * c_q4_p_q5)
-        + qd1
-            * (-0.005075 * p_my5r * c_q2_p_q3_m_q4_m_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_m_q5
-                - 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                - 0.005075 * p_my5r * c_q2_p_q3_m_q4_p_q5
-                + 0.108275 * p_my5r * s_q2_p_q3_m_q4_p_q5
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_m_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.005075 * p_my5r * c_q2_p_q3_p_q4_p_q5
-                - 0.108275 * p_my5r * s_q2_p_q3_p_q4_p_q5);
-    let h28 = qd6 * 0.5 * p_zz6 * s5 + qd4 * (-0.5 * p_xx5r + 0.5 * p_zz6) * s_2q5
-        + qd3
-            * ((0.25 * p_xx5r - 0.25 * p_zz6) * s_q4_m_2q5 - 0.5 * p_zz5r * s4
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q4_p_2q5)
-        + qd2
-            * ((0.25 * p_xx5r - 0.25 * p_zz6) * s_q4_m_2q5 - 0.5 * p_zz5r * s4
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q4_p_2q5)
-        + qd1
-            * ((-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_m_q4_m_2q5
-                + 0.25 * p_zz5r * s_q2_p_q3_m_q4
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_m_q4_p_2q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_m_2q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_2q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.25 * p_zz5r * s_q2_p_q3_p_q4
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_q2_p_q3_p_q4_p_2q5);
-    let h30 = qd4 * 0.5 * p_zz6 * s5
-        + qd3 * (-0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_zz6 * s_q4_p_q5)
-        + qd2 * (-0.25 * p_zz6 * s_q4_m_q5 - 0.25 * p_zz6 * s_q4_p_q5)
-        + qd1
-            * (0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 + 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                - 0.25 * p_zz6 * s_q2_p_q3_m_q5 + 0.25 * p_zz6 * s_q2_p_q3_p_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h31 = qd5
-        * (-0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-            + 0.25 * p_zz6 * s_q2_p_q3_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q5
-            - 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd4
-            * (-0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 + 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd3
-            * (0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                - 0.25 * p_zz6 * s_q2_p_q3_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd2
-            * (0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                - 0.25 * p_zz6 * s_q2_p_q3_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h32 = qd5 * (0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd4 * (-0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd1
-            * (0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                - 0.25 * p_zz6 * s_q2_p_q3_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h33 = qd5 * (0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd4 * (-0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd1
-            * (0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                - 0.25 * p_zz6 * s_q2_p_q3_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h34 = qd5 * (-0.5 * p_zz6 * s5)
-        + qd3 * (-0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd2 * (-0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd1
-            * (-0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 + 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                + 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h35 = qd4 * (-0.5 * p_zz6 * s5)
-        + qd3 * (0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd2 * (0.25 * p_zz6 * s_q4_m_q5 + 0.25 * p_zz6 * s_q4_p_q5)
-        + qd1
-            * (-0.125 * p_zz6 * s_q2_p_q3_m_q4_m_q5 - 0.125 * p_zz6 * s_q2_p_q3_m_q4_p_q5
-                + 0.25 * p_zz6 * s_q2_p_q3_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_m_q5
-                - 0.125 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    [
-        [h1, h2, h3, h4, h5, h6],
-        [h7, h8, h9, h10, h11, h12],
-        [h13, h14, h15, h16, h17, h18],
-        [h19, h20, h21, h22, h23, h24],
-        [h25, h26, h27, h28, 0.0, h30],
-        [h31, h32, h33, h34, h35, 0.0],
-    ]
-}
 /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
 #[inline]
 pub fn forward_dynamics(
@@ -2773,7 +1943,7 @@ pub fn forward_dynamics(
     let r5 = tau[4] - h[4] - fr[4];
     let r6 = tau[5] - h[5] - fr[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -2783,7 +1953,7 @@ pub fn forward_dynamics(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -2796,7 +1966,7 @@ pub fn forward_dynamics(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -2807,7 +1977,7 @@ pub fn forward_dynamics(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -2816,7 +1986,7 @@ pub fn forward_dynamics(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -2824,7 +1994,7 @@ pub fn forward_dynamics(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;

@@ -3,8 +3,10 @@
 // inputs:     robots/ur5.toml sha256 74be910b15a59913f0c0346f32d31bee807cc80b657b3f7e9e2af4b1d750de1d
 //             robots/ur5.urdf sha256 fc1e2c14b2b14b48b3636bf0c748eabd82316a7ba70ad8fba42cb06e9b667582
 // generator:  dynsimp-codegen 0.1.0
-// options:    k_t = 0.03, k_p = 0.01, g = max, split = paper, box = workspace, form = auto, fma = on, full = on, f32 = on, budget = none
-// regenerate: dynsimp generate robots/ur5.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir <the folder that holds this robot's folder>
+// options:    k_t = 0.03, k_p = 0.01, g = max, split = paper, box = workspace, form = auto, fma = on, full = off, f32 = on, budget = none
+// regenerate: dynsimp generate robots/ur5.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir generated
+//             (from the folder the robot file's path is relative to; it writes generated/<robot>/;
+//             a build script: dynsimp_codegen::Builder::new(<that path>) with these options)
 // terms:      M 424 -> 76, H 625 -> 72 (full -> simplified, harmonic form)
 // ops:        mass_matrix 104 mul, 76 add (60 pairs as fma), 5 sincos (recursive form)
 //             h_vector    154 mul, 97 add (90 pairs as fma), 5 sincos (recursive form)
@@ -14,9 +16,6 @@
 //             h_vector    167 mul, 107 add (99 pairs as fma), 5 sincos
 //             torque      183 mul, 130 add (118 pairs as fma), 5 sincos
 //             mass_matrix_and_h_vector 271 mul, 184 add (159 pairs as fma), 5 sincos
-// full ops:   mass_matrix 394 mul, 277 add, 5 sincos
-//             h_vector    1144 mul, 961 add, 5 sincos
-//             torque      1388 mul, 1177 add, 5 sincos
 // f32 ops:    mass_matrix 104 mul, 76 add (60 pairs as fma), 5 sincos (recursive form)
 //             h_vector    154 mul, 97 add (90 pairs as fma), 5 sincos (recursive form)
 //             torque      172 mul, 122 add (110 pairs as fma), 5 sincos (recursive form)
@@ -30,8 +29,38 @@
 // adjusted: joint[wrist_3_joint].origin.rpy[0]: -1.57079632679 taken as the quarter turn -1.5707963267948966 (-1 pi/2; urdf.snap_quarter_turns = false keeps the value as written)
 // with_params ops: mass_matrix_and_h_vector 420 mul, 323 add (279 pairs as fma), 5 sincos (recursive form), torque 294 mul, 230 add (212 pairs as fma), 5 sincos (recursive form, friction aside)
 // regressor ops: regressor 347 mul, 247 add (194 pairs as fma), 5 sincos, regressor_reduced 189 mul, 120 add (99 pairs as fma), 5 sincos
+// legend:     names in the bodies; <k> is a frame's tag (below), x|y|z the axis of its frame:
+//             q<j>, qd<j>, qdd<j>: joint j's position, velocity, acceleration; s<j>, c<j>: sin, cos
+//             w<k>, wd<k>, vd<k>: angular velocity, angular acceleration and linear acceleration
+//               of frame <k>'s origin, in frame <k> (Newton-Euler forward pass)
+//             u<k>_ab: entry (a, b) of U = S(wd) + S(w) S(w) of frame <k>
+//             fi<k>, ni<k>: the inertial force and moment of link <k> about its frame's origin
+//             f<k>, n<k>: the force and moment the previous link exerts on link <k> (backward pass)
+//             jc<k>_ab, msc<k>, mc<k>: inertia tensor, first moments and mass of the composite
+//               body of link <k> and all after it (mass matrix)
+//             fm<i>_<k>, nm<i>_<k>: force and moment, in frame <k>, of a unit acceleration of
+//               joint i (column i of the mass matrix)
+//             m<i>_<j>, h<i>, tau<i>: the outputs; a suffix _1, _2, ... a partial result of
+//               the name it extends
+//             XX<j> ... ZZ<j>, MX<j>, MY<j>, MZ<j>, M<j>, IA<j>: inertia, first moments, mass and
+//               rotor inertia of link j (base parameters; R: regrouped with others)
+//             lengths (constants.rs): the robot file's names (D<j>, R<j>: DH d and r of frame j);
+//               from a URDF <JOINT>_X|Y|Z, the origin of that joint (equal lengths: the first)
+//             K<n>: a constant combined from named values, numbered per file in order of first
+//               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
+//               what it combines; coefficients within 2 ulps (rounding) make one constant
+// frames:     1 = joint `shoulder_pan_joint`, link `shoulder_link`; 2 = joint
+//             `shoulder_lift_joint`, link `upper_arm_link`; 3 = joint `elbow_joint`, link
+//             `forearm_link`; 4 = joint `wrist_1_joint`, link `wrist_1_link`; 5 = joint
+//             `wrist_2_joint`, link `wrist_2_link`; 6 = joint `wrist_3_joint`, link `wrist_3_link`;
+//             7 = link `tool0` (fixed)
+//! The dynamic model `M(q) q̈ + H(q, q̇) = Γ` of `ur5`, simplified over the box `workspace` with
+//! guaranteed bounds on what the simplification drops: `mass_matrix`, `h_vector`, `torque` and the
+//! other functions of the top level, their `…_ERROR_BOUND` constants, and the submodules
+//! `harmonic` (the simplified model in the paper's harmonic form), `exact` (the exact model,
+//! customised recursive code), `with_params` (the parameters given at run time), `f32` (the
+//! simplified model in single precision), `constants` (the values the functions read by name).
 
-#[allow(unused_imports)]
 use constants::*;
 /// Robot name, as in its description file.
 pub const ROBOT: &str = "ur5";
@@ -157,10 +186,14 @@ pub const NEGLIGIBLE_PARAMETERS_H: [&str; 19] = [
     "MX6",
     "MY6",
 ];
-/// The thresholds of steps 2 and 3 and the map `g` of Eq. (16).
+/// The step-2 threshold `k_t` (Eq. 16): a term is kept when its norm reaches this
+/// fraction of the reference `TERM_NORM_REFERENCE`.
 pub const KT: f64 = 0.03f64;
+/// The step-3 threshold `k_p` (Eq. 17) of the negligible parameters.
 pub const KP: f64 = 0.01f64;
-pub const G: &str = "max";
+/// The map `g` of Eq. (16), the reference the term norms are compared with: `max`,
+/// `sum` or `rms` of the varying terms' norms.
+pub const TERM_NORM_REFERENCE: &str = "max";
 /// Name of the box the bounds hold on.
 pub const BOX_NAME: &str = "workspace";
 /// Joint position range `[lo, hi]` of the box (rad, or m for a prismatic joint).
@@ -271,7 +304,7 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let msc4_x = s5 * MY5R;
     let msc3_y_1 = c4 * MY4R;
     let msc3_y = kernel::mul_add(s4, msc4_x, -msc3_y_1);
-    let jc3_xy_1 = URDF_LENGTH_3_9225E_1 * msc3_y;
+    let jc3_xy_1 = WRIST_1_JOINT_X * msc3_y;
     let jc3_xy_2 = kernel::mul_add(c4, jc3_xx_2, -jc3_xy_1);
     let jc3_xy = kernel::mul_add(s4, m5_5_2, jc3_xy_2);
     let fm4_3_y_1 = s3 * jc3_xy;
@@ -290,7 +323,7 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let msc3_x = fm4_3_y - MX3R;
     let msc2_y_1 = c3 * msc3_y;
     let msc2_y = kernel::mul_add(s3, msc3_x, msc2_y_1);
-    let jc2_xy_1 = URDF_LENGTH_4_25E_1 * msc2_y;
+    let jc2_xy_1 = ELBOW_JOINT_X * msc2_y;
     let jc2_xy_2 = kernel::mul_add(s3, fm4_3_y_2, -jc2_xy_1);
     let jc2_xy = kernel::mul_add(c3, jc2_xx_2, jc2_xy_2);
     let fm3_2_y_1 = kernel::mul_add(-s2, jc2_xy, msc3_x_1);
@@ -349,17 +382,17 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let m3_3 = m4_4 - m3_3_1;
     let m2_2_1 = kernel::mul_add(fm3_2_y, K4, ZZ2R);
     let m2_2 = m3_3 - m2_2_1;
-    let m3_2 = kernel::mul_add(-URDF_LENGTH_4_25E_1, fm3_2_y, m3_3);
-    let m4_3 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, fm4_3_y, m4_4);
+    let m3_2 = kernel::mul_add(-ELBOW_JOINT_X, fm3_2_y, m3_3);
+    let m4_3 = kernel::mul_add(-WRIST_1_JOINT_X, fm4_3_y, m4_4);
     let fm4_2_y = kernel::mul_add(-c3, fm4_3_y, fm3_2_y_2);
-    let m4_2 = kernel::mul_add(URDF_LENGTH_4_25E_1, fm4_2_y, m4_3);
+    let m4_2 = kernel::mul_add(ELBOW_JOINT_X, fm4_2_y, m4_3);
     let msc4_z = c5 * MY5R;
     let fm5_3_x = c4 * msc4_z;
     let fm5_3_y_1 = s3 * fm5_3_x;
     let fm5_3_y = s4 * msc4_z;
     let fm5_2_y = kernel::mul_add(c3, fm5_3_y, fm5_3_y_1);
-    let m5_3 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, fm5_3_y, m5_4);
-    let m5_2 = kernel::mul_add(-URDF_LENGTH_4_25E_1, fm5_2_y, m5_3);
+    let m5_3 = kernel::mul_add(-WRIST_1_JOINT_X, fm5_3_y, m5_4);
+    let m5_2 = kernel::mul_add(-ELBOW_JOINT_X, fm5_2_y, m5_3);
     let nm6_3_x = c4 * nm6_4_x;
     let nm6_3_y_1 = c3 * nm6_3_x;
     let nm6_3_y = s4 * nm6_4_x;
@@ -394,11 +427,11 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let u2_xx_1 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_1);
     let vd2_x = s2 * GRAVITY_Z;
-    let w2_x_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
+    let w2_x_1 = kernel::mul_add(-ELBOW_JOINT_X, u2_xx, vd2_x);
     let w2_x = s2 * qd1;
     let u2_xy = w2_y * w2_x;
     let vd2_y = c2 * GRAVITY_Z;
-    let w3_y_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
+    let w3_y_1 = kernel::mul_add(ELBOW_JOINT_X, u2_xy, vd2_y);
     let w3_y_2 = s3 * w3_y_1;
     let w3_y_3 = kernel::mul_add(c3, w2_x_1, w3_y_2);
     let w3_y_4 = s3 * w2_x;
@@ -406,14 +439,14 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let w3_z = qd2 + qd3;
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
-    let vd3_y_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xx, -w3_y_3);
+    let vd3_y_1 = kernel::mul_add(WRIST_1_JOINT_X, u3_xx, -w3_y_3);
     let vd3_y_2 = s4 * vd3_y_1;
     let vd3_y_3 = c3 * w3_y_1;
     let vd3_y = kernel::mul_add(s3, w2_x_1, -vd3_y_3);
     let w3_x_1 = c3 * w2_x;
     let w3_x = kernel::mul_add(w2_y, s3, w3_x_1);
     let u3_xy = w3_y * w3_x;
-    let vd4_y_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
+    let vd4_y_1 = kernel::mul_add(WRIST_1_JOINT_X, u3_xy, vd3_y);
     let vd4_y = kernel::mul_add(-c4, vd4_y_1, vd3_y_2);
     let w4_x_1 = c4 * w3_x;
     let w4_x = kernel::mul_add(-w3_y, s4, w4_x_1);
@@ -469,7 +502,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
     let u3_zx = kernel::mul_add(w3_z, w3_x, wd3_y);
     let vd3_z = wd2_y * K4;
-    let vd4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
+    let vd4_z = kernel::mul_add(WRIST_1_JOINT_X, u3_zx, vd3_z);
     let n4_x_1 = w4_z * YZ4R;
     let n4_x_2 = w4_z * n4_x_1;
     let n4_x_3 = kernel::mul_add(vd4_z, MY4R, n4_x_2);
@@ -486,7 +519,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let vd4_x = kernel::mul_add(s4, vd4_y_1, vd4_x_7);
     let u4_zz_1 = w4_y * w4_y;
     let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_1);
-    let vd5_x_1 = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
+    let vd5_x_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_zz, vd4_z);
     let vd5_x_2 = s5 * vd5_x_1;
     let vd5_x = kernel::mul_add(c5, vd4_x, -vd5_x_2);
     let h5 = kernel::mul_add(MY5R, vd5_x, vd4_x_6);
@@ -497,7 +530,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_2);
     let fi5_y = MY5R * u5_yy;
     let n4_y_1 = kernel::mul_add(-s5, fi5_y, u5_yy_1);
-    let n4_y = kernel::mul_add(-URDF_LENGTH_1_0915E_1, n4_y_1, h5);
+    let n4_y = kernel::mul_add(-WRIST_2_JOINT_Z, n4_y_1, h5);
     let ni3_x = wd3_x * XX3R;
     let n3_x_1 = kernel::mul_add(s4, n4_y, ni3_x);
     let n3_x = kernel::mul_add(c4, n4_x, n3_x_1);
@@ -511,7 +544,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let n3_y_2 = kernel::mul_add(XX3R, w3_x, n3_y_1);
     let n3_y_3 = wd2_y * K9;
     let n3_y_4 = kernel::mul_add(w3_z, n3_y_2, n3_y_3);
-    let n3_y_5 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
+    let n3_y_5 = kernel::mul_add(WRIST_1_JOINT_X, f4_z, -n3_y_4);
     let n3_y_6 = kernel::mul_add(c4, n4_y, -n3_y_5);
     let n3_y = kernel::mul_add(s4, n4_x, -n3_y_6);
     let n2_x = kernel::mul_add(s3, n3_y, u4_zy_1);
@@ -520,7 +553,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let ni2_y_1 = qd2 * XZ2R;
     let ni2_y_2 = kernel::mul_add(XX2R, w2_x, ni2_y_1);
     let ni2_y = qd2 * ni2_y_2;
-    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, f3_z, ni2_y);
+    let n2_y_1 = kernel::mul_add(-ELBOW_JOINT_X, f3_z, ni2_y);
     let n2_y_2 = kernel::mul_add(s3, n3_x, -n2_y_1);
     let n2_y = kernel::mul_add(c3, n3_y, n2_y_2);
     let h1 = kernel::mul_add(-c2, n2_y, f3_z_1);
@@ -541,7 +574,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let ni4_z_3 = wd3_x * XZ3R;
     let ni4_z_4 = kernel::mul_add(-w3_y, n3_y_2, ni4_z_3);
     let ni4_z_5 = kernel::mul_add(vd3_y, MX3R, -ni4_z_4);
-    let ni4_z_6 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f3_y_2, ni4_z_5);
+    let ni4_z_6 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_2, ni4_z_5);
     let ni4_z = MY4R * vd4_x;
     let h4_1 = kernel::mul_add(-c5, n5_y, ni4_z);
     let h4 = kernel::mul_add(s5, n5_x, h4_1);
@@ -550,7 +583,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let h2_2 = kernel::mul_add(-wd2_x, XZ2R, h2_1);
     let h2_3 = kernel::mul_add(w2_y, ni2_y_2, h2_2);
     let h2_4 = h3 + h2_3;
-    let h2 = kernel::mul_add(URDF_LENGTH_4_25E_1, ni4_z_2, -h2_4);
+    let h2 = kernel::mul_add(ELBOW_JOINT_X, ni4_z_2, -h2_4);
     [h1, h2, -h3, -h4, -h5, h6]
 }
 /// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`. Parameters dropped: XY2, YZ2, MY2, XY3, YZ3, MY3, XX4R, XY4, XZ4, MX4, XY5, XZ5, MX5, XX6R, XY6, XZ6, YZ6, MX6, MY6.
@@ -593,32 +626,32 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let u2_xx_1 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_1);
     let vd2_x = s2 * GRAVITY_Z;
-    let u2_yx_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
+    let u2_yx_1 = kernel::mul_add(-ELBOW_JOINT_X, u2_xx, vd2_x);
     let u2_yx_2 = c3 * u2_yx_1;
     let u2_yx = kernel::mul_add(w2_y, w2_x, qdd2);
     let vd2_y = c2 * GRAVITY_Z;
-    let u3_xx_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, u2_yx, vd2_y);
+    let u3_xx_1 = kernel::mul_add(ELBOW_JOINT_X, u2_yx, vd2_y);
     let u3_xx_2 = kernel::mul_add(s3, u3_xx_1, u2_yx_2);
     let u3_xx_3 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_3);
-    let vd3_y_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xx, -u3_xx_2);
+    let vd3_y_1 = kernel::mul_add(WRIST_1_JOINT_X, u3_xx, -u3_xx_2);
     let vd3_y_2 = c4 * vd3_y_1;
     let vd3_y_3 = s3 * u2_yx_1;
     let vd3_y = kernel::mul_add(-c3, u3_xx_1, vd3_y_3);
     let wd3_z = qdd2 + qdd3;
     let u3_yx = kernel::mul_add(-w3_y, w3_x, wd3_z);
-    let vd4_x_1 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, u3_yx, vd3_y);
+    let vd4_x_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_yx, vd3_y);
     let vd4_x = kernel::mul_add(s4, vd4_x_1, vd3_y_2);
-    let u3_zx_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, u4_xz, vd4_x);
+    let u3_zx_1 = kernel::mul_add(-WRIST_2_JOINT_Z, u4_xz, vd4_x);
     let u3_zx = kernel::mul_add(w3_z, w3_x, wd3_y);
     let u2_zx = kernel::mul_add(qd2, w2_x, -wd2_y);
-    let vd3_z = URDF_LENGTH_4_25E_1 * u2_zx;
-    let vd4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
+    let vd3_z = ELBOW_JOINT_X * u2_zx;
+    let vd4_z = kernel::mul_add(WRIST_1_JOINT_X, u3_zx, vd3_z);
     let w4_y_1 = s4 * w3_x;
     let w4_y = kernel::mul_add(w3_y, c4, w4_y_1);
     let u4_zz_1 = w4_y * w4_y;
     let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_1);
-    let vd5_x_1 = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
+    let vd5_x_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_zz, vd4_z);
     let vd5_x_2 = s5 * vd5_x_1;
     let vd5_x = kernel::mul_add(c5, u3_zx_1, -vd5_x_2);
     let wd5_z = qdd5 + wd4_y;
@@ -659,7 +692,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let ni4_y_1 = s5 * fi5_y;
     let ni4_y_2 = kernel::mul_add(c5, fi5_x, -ni4_y_1);
     let ni4_y = YZ4R * wd4_z;
-    let n4_y_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, ni4_y_2, ni4_y);
+    let n4_y_1 = kernel::mul_add(-WRIST_2_JOINT_Z, ni4_y_2, ni4_y);
     let n4_y = tau5 + n4_y_1;
     let wd5_x_1 = wd3_z * XZ3R;
     let wd5_x_2 = kernel::mul_add(wd3_x, XX3R, -wd5_x_1);
@@ -677,7 +710,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let u4_yz = kernel::mul_add(-w4_z, w4_y, wd4_x);
     let vd5_z_1 = s4 * vd3_y_1;
     let vd5_z_2 = kernel::mul_add(-c4, vd4_x_1, vd5_z_1);
-    let vd5_z = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_yz, -vd5_z_2);
+    let vd5_z = kernel::mul_add(WRIST_2_JOINT_Z, u4_yz, -vd5_z_2);
     let n5_x = kernel::mul_add(vd5_z, MY5R, u4_yz_1);
     let wd6_z = qdd6 + wd5_y;
     let tau6 = ZZ6 * wd6_z;
@@ -704,7 +737,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let n3_y_2 = kernel::mul_add(XX3R, w3_x, n3_y_1);
     let n3_y_3 = u2_zx * K11;
     let n3_y_4 = kernel::mul_add(w3_z, n3_y_2, n3_y_3);
-    let n3_y_5 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
+    let n3_y_5 = kernel::mul_add(WRIST_1_JOINT_X, f4_z, -n3_y_4);
     let n3_y_6 = kernel::mul_add(c4, n4_y, -n3_y_5);
     let n3_y = kernel::mul_add(s4, n4_x, -n3_y_6);
     let n2_x = kernel::mul_add(s3, n3_y, -u4_zy_3);
@@ -714,7 +747,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let ni2_y_1 = qd2 * XZ2R;
     let ni2_y_2 = kernel::mul_add(XX2R, w2_x, ni2_y_1);
     let ni2_y = qd2 * ni2_y_2;
-    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, f3_z, ni2_y);
+    let n2_y_1 = kernel::mul_add(-ELBOW_JOINT_X, f3_z, ni2_y);
     let n2_y_2 = kernel::mul_add(s3, n3_x, -n2_y_1);
     let n2_y = kernel::mul_add(c3, n3_y, n2_y_2);
     let tau1 = kernel::mul_add(c2, n2_y, -f3_z_1);
@@ -736,7 +769,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let tau4_4 = kernel::mul_add(w3_y, n3_y_2, tau4_3);
     let tau4_5 = kernel::mul_add(wd3_x, XZ3R, -tau4_4);
     let tau4_6 = kernel::mul_add(vd3_y, MX3R, -tau4_5);
-    let tau4_7 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f3_y_2, tau4_6);
+    let tau4_7 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_2, tau4_6);
     let tau4_8 = wd4_z * ZZ4R;
     let tau4_9 = kernel::mul_add(n4_x_1, w4_x, tau4_8);
     let tau4_10 = kernel::mul_add(YZ4R, wd4_y, -tau4_9);
@@ -749,7 +782,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let tau2_3 = kernel::mul_add(wd2_x, XZ2R, -tau2_2);
     let tau2_4 = kernel::mul_add(w2_y, ni2_y_2, -tau2_3);
     let tau2_5 = tau3 + tau2_4;
-    let tau2 = kernel::mul_add(URDF_LENGTH_4_25E_1, tau4_2, -tau2_5);
+    let tau2 = kernel::mul_add(ELBOW_JOINT_X, tau4_2, -tau2_5);
     [-tau1, tau2, -tau3, -tau4, -tau5, tau6]
 }
 /// `(M_s(q), H_s(q, q̇))` in one body sharing the joints' trigonometry and rotations, with the bounds of `mass_matrix` and `h_vector`.
@@ -771,11 +804,11 @@ pub fn mass_matrix_and_h_vector(
     let u2_xx_1 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_1);
     let vd2_x = s2 * GRAVITY_Z;
-    let w2_x_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
+    let w2_x_1 = kernel::mul_add(-ELBOW_JOINT_X, u2_xx, vd2_x);
     let w2_x = s2 * qd1;
     let u2_xy = w2_y * w2_x;
     let vd2_y = c2 * GRAVITY_Z;
-    let w3_y_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
+    let w3_y_1 = kernel::mul_add(ELBOW_JOINT_X, u2_xy, vd2_y);
     let w3_y_2 = s3 * w3_y_1;
     let w3_y_3 = kernel::mul_add(c3, w2_x_1, w3_y_2);
     let w3_y_4 = s3 * w2_x;
@@ -783,14 +816,14 @@ pub fn mass_matrix_and_h_vector(
     let w3_z = qd2 + qd3;
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
-    let vd3_y_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xx, -w3_y_3);
+    let vd3_y_1 = kernel::mul_add(WRIST_1_JOINT_X, u3_xx, -w3_y_3);
     let vd3_y_2 = s4 * vd3_y_1;
     let vd3_y_3 = c3 * w3_y_1;
     let vd3_y = kernel::mul_add(s3, w2_x_1, -vd3_y_3);
     let w3_x_1 = c3 * w2_x;
     let w3_x = kernel::mul_add(s3, w2_y, w3_x_1);
     let u3_xy = w3_y * w3_x;
-    let vd4_y_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
+    let vd4_y_1 = kernel::mul_add(WRIST_1_JOINT_X, u3_xy, vd3_y);
     let vd4_y = kernel::mul_add(-c4, vd4_y_1, vd3_y_2);
     let w4_x_1 = c4 * w3_x;
     let w4_x = kernel::mul_add(-s4, w3_y, w4_x_1);
@@ -846,7 +879,7 @@ pub fn mass_matrix_and_h_vector(
     let u5_zy = kernel::mul_add(w5_y, w5_z, wd5_x);
     let u3_zx = kernel::mul_add(w3_z, w3_x, wd3_y);
     let vd3_z = K4 * wd2_y;
-    let vd4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
+    let vd4_z = kernel::mul_add(WRIST_1_JOINT_X, u3_zx, vd3_z);
     let n4_x_1 = YZ4R * w4_z;
     let n4_x_2 = w4_z * n4_x_1;
     let n4_x_3 = kernel::mul_add(MY4R, vd4_z, n4_x_2);
@@ -863,7 +896,7 @@ pub fn mass_matrix_and_h_vector(
     let vd4_x = kernel::mul_add(s4, vd4_y_1, vd4_x_7);
     let u4_zz_1 = w4_y * w4_y;
     let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_1);
-    let vd5_x_1 = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
+    let vd5_x_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_zz, vd4_z);
     let vd5_x_2 = s5 * vd5_x_1;
     let vd5_x = kernel::mul_add(c5, vd4_x, -vd5_x_2);
     let h5 = kernel::mul_add(MY5R, vd5_x, vd4_x_6);
@@ -874,7 +907,7 @@ pub fn mass_matrix_and_h_vector(
     let u5_yy = kernel::mul_add(w5_x, w5_x, u5_yy_2);
     let fi5_y = MY5R * u5_yy;
     let n4_y_1 = kernel::mul_add(-s5, fi5_y, u5_yy_1);
-    let n4_y = kernel::mul_add(-URDF_LENGTH_1_0915E_1, n4_y_1, h5);
+    let n4_y = kernel::mul_add(-WRIST_2_JOINT_Z, n4_y_1, h5);
     let ni3_x = XX3R * wd3_x;
     let n3_x_1 = kernel::mul_add(s4, n4_y, ni3_x);
     let n3_x = kernel::mul_add(c4, n4_x, n3_x_1);
@@ -888,7 +921,7 @@ pub fn mass_matrix_and_h_vector(
     let n3_y_2 = kernel::mul_add(XX3R, w3_x, n3_y_1);
     let n3_y_3 = wd2_y * K9;
     let n3_y_4 = kernel::mul_add(w3_z, n3_y_2, n3_y_3);
-    let n3_y_5 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, -n3_y_4);
+    let n3_y_5 = kernel::mul_add(WRIST_1_JOINT_X, f4_z, -n3_y_4);
     let n3_y_6 = kernel::mul_add(c4, n4_y, -n3_y_5);
     let n3_y = kernel::mul_add(s4, n4_x, -n3_y_6);
     let n2_x = kernel::mul_add(s3, n3_y, u4_zy_1);
@@ -897,7 +930,7 @@ pub fn mass_matrix_and_h_vector(
     let ni2_y_1 = XZ2R * qd2;
     let ni2_y_2 = kernel::mul_add(XX2R, w2_x, ni2_y_1);
     let ni2_y = qd2 * ni2_y_2;
-    let n2_y_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, f3_z, ni2_y);
+    let n2_y_1 = kernel::mul_add(-ELBOW_JOINT_X, f3_z, ni2_y);
     let n2_y_2 = kernel::mul_add(s3, n3_x, -n2_y_1);
     let n2_y = kernel::mul_add(c3, n3_y, n2_y_2);
     let h1 = kernel::mul_add(-c2, n2_y, f3_z_1);
@@ -923,7 +956,7 @@ pub fn mass_matrix_and_h_vector(
     let msc4_x = s5 * MY5R;
     let msc3_y_1 = c4 * MY4R;
     let msc3_y = kernel::mul_add(s4, msc4_x, -msc3_y_1);
-    let jc3_xy_1 = URDF_LENGTH_3_9225E_1 * msc3_y;
+    let jc3_xy_1 = WRIST_1_JOINT_X * msc3_y;
     let jc3_xy_2 = kernel::mul_add(c4, jc3_xx_2, -jc3_xy_1);
     let jc3_xy = kernel::mul_add(s4, m5_5_2, jc3_xy_2);
     let fm4_3_y_1 = s3 * jc3_xy;
@@ -942,7 +975,7 @@ pub fn mass_matrix_and_h_vector(
     let msc3_x = fm4_3_y - MX3R;
     let msc2_y_1 = c3 * msc3_y;
     let msc2_y = kernel::mul_add(s3, msc3_x, msc2_y_1);
-    let jc2_xy_1 = URDF_LENGTH_4_25E_1 * msc2_y;
+    let jc2_xy_1 = ELBOW_JOINT_X * msc2_y;
     let jc2_xy_2 = kernel::mul_add(s3, fm4_3_y_2, -jc2_xy_1);
     let jc2_xy = kernel::mul_add(c3, jc2_xx_2, jc2_xy_2);
     let fm3_2_y_1 = kernel::mul_add(-s2, jc2_xy, msc3_x_1);
@@ -974,7 +1007,7 @@ pub fn mass_matrix_and_h_vector(
     let ni4_z_3 = XZ3R * wd3_x;
     let ni4_z_4 = kernel::mul_add(-w3_y, n3_y_2, ni4_z_3);
     let ni4_z_5 = kernel::mul_add(MX3R, vd3_y, -ni4_z_4);
-    let ni4_z_6 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f3_y_2, ni4_z_5);
+    let ni4_z_6 = kernel::mul_add(WRIST_1_JOINT_X, f3_y_2, ni4_z_5);
     let ni4_z = MY4R * vd4_x;
     let h4_1 = kernel::mul_add(-c5, n5_y, ni4_z);
     let h4 = kernel::mul_add(s5, n5_x, h4_1);
@@ -983,7 +1016,7 @@ pub fn mass_matrix_and_h_vector(
     let h2_2 = kernel::mul_add(-XZ2R, wd2_x, h2_1);
     let h2_3 = kernel::mul_add(w2_y, ni2_y_2, h2_2);
     let h2_4 = h3 + h2_3;
-    let h2 = kernel::mul_add(URDF_LENGTH_4_25E_1, ni4_z_2, -h2_4);
+    let h2 = kernel::mul_add(ELBOW_JOINT_X, ni4_z_2, -h2_4);
     let jc4_xz_1 = s5 * K5;
     let jc4_xz_2 = kernel::mul_add(c5, nm6_4_x, -jc4_xz_1);
     let jc4_xz = kernel::mul_add(s5, nm6_4_x_1, -jc4_xz_2);
@@ -1028,17 +1061,17 @@ pub fn mass_matrix_and_h_vector(
     let m3_3 = m4_4 - m3_3_1;
     let m2_2_1 = kernel::mul_add(fm3_2_y, K4, ZZ2R);
     let m2_2 = m3_3 - m2_2_1;
-    let m3_2 = kernel::mul_add(-URDF_LENGTH_4_25E_1, fm3_2_y, m3_3);
-    let m4_3 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, fm4_3_y, m4_4);
+    let m3_2 = kernel::mul_add(-ELBOW_JOINT_X, fm3_2_y, m3_3);
+    let m4_3 = kernel::mul_add(-WRIST_1_JOINT_X, fm4_3_y, m4_4);
     let fm4_2_y = kernel::mul_add(-c3, fm4_3_y, fm3_2_y_2);
-    let m4_2 = kernel::mul_add(URDF_LENGTH_4_25E_1, fm4_2_y, m4_3);
+    let m4_2 = kernel::mul_add(ELBOW_JOINT_X, fm4_2_y, m4_3);
     let msc4_z = c5 * MY5R;
     let fm5_3_x = c4 * msc4_z;
     let fm5_3_y_1 = s3 * fm5_3_x;
     let fm5_3_y = s4 * msc4_z;
     let fm5_2_y = kernel::mul_add(c3, fm5_3_y, fm5_3_y_1);
-    let m5_3 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, fm5_3_y, m5_4);
-    let m5_2 = kernel::mul_add(-URDF_LENGTH_4_25E_1, fm5_2_y, m5_3);
+    let m5_3 = kernel::mul_add(-WRIST_1_JOINT_X, fm5_3_y, m5_4);
+    let m5_2 = kernel::mul_add(-ELBOW_JOINT_X, fm5_2_y, m5_3);
     let nm6_3_x = c4 * nm6_4_x;
     let nm6_3_y_1 = c3 * nm6_3_x;
     let nm6_3_y = s4 * nm6_4_x;
@@ -1062,57 +1095,6 @@ pub fn mass_matrix_and_h_vector(
 }
 /// Guaranteed bound on `|G_i − G_s,i|` over the box.
 pub const GRAVITY_ERROR_BOUND: [f64; 6] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-/// Guaranteed bound on `|C_ij − C_s,ij|` over the box.
-pub const CORIOLIS_ERROR_BOUND: [[f64; 6]; 6] = [
-    [
-        0.5690509201517651,
-        0.3185115755937356,
-        0.1452617612381906,
-        0.0020617248790259133,
-        0.00020752919283151144,
-        0.000000000000000021458565954546736,
-    ],
-    [
-        0.23201867014537858,
-        0.09037496719034287,
-        0.2781801665409126,
-        0.0037083913723888018,
-        0.003708391372388817,
-        0.000000000000000013113568083334107,
-    ],
-    [
-        0.18506737030773615,
-        0.1373262670279853,
-        0.0037083913723888018,
-        0.0037083913723888018,
-        0.003708391372388817,
-        0.000000000000000013113568083334107,
-    ],
-    [
-        0.005666351654998961,
-        0.0037083913723888018,
-        0.0037083913723888018,
-        0.000000000000000004768570212121491,
-        0.00000000000000001907428084848598,
-        0.000000000000000013113568083334107,
-    ],
-    [
-        0.002061724879025916,
-        0.00020752919283150304,
-        0.00020752919283150304,
-        0.00020752919283150304,
-        0.0,
-        0.000000000000000014305710636364476,
-    ],
-    [
-        0.000000000000000021458565954546736,
-        0.000000000000000013113568083334107,
-        0.000000000000000013113568083334107,
-        0.000000000000000013113568083334107,
-        0.000000000000000014305710636364476,
-        0.0,
-    ],
-];
 /// The simplified gravity torques `G_s(q)` (`H` at `q̇ = 0`: gravity compensation). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|G_i − G_s,i| ≤ GRAVITY_ERROR_BOUND[i]`.
 #[inline]
 pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
@@ -1137,309 +1119,6 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let g5 = MY5R * vd5_x;
     [0.0, -g2, g3, g4, g5, 0.0]
 }
-/// The simplified Coriolis/centrifugal matrix `C_s(q, q̇)` of Christoffel symbols (`C q̇ + G = H`, `Ṁ − 2C` skew-symmetric for the exact model). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|C_ij − C_s,ij| ≤ CORIOLIS_ERROR_BOUND[i][j]`.
-#[inline]
-pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
-    let [_, q2, q3, q4, q5, q6] = *q;
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
-        q6,
-        q5,
-        q4,
-        q3,
-        q2,
-    ]);
-    let s_2q6 = s6 * c6 + c6 * s6;
-    let s_2q5 = s5 * c5 + c5 * s5;
-    let c_q4_m_q5 = c5 * c4 + s5 * s4;
-    let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-    let c_q4_p_q5 = c5 * c4 - s5 * s4;
-    let s_q4_p_q5 = s5 * c4 + c5 * s4;
-    let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-    let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-    let c_q3_p_q4 = c4 * c3 - s4 * s3;
-    let s_q3_p_q4 = s4 * c3 + c4 * s3;
-    let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-    let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-    let c_q2_m_q5 = c5 * c2 + s5 * s2;
-    let s_q2_m_q5 = -s5 * c2 + c5 * s2;
-    let c_q2_p_q5 = c5 * c2 - s5 * s2;
-    let s_q2_p_q5 = s5 * c2 + c5 * s2;
-    let c_q2_p_q3_m_q5 = c_q2_m_q5 * c3 - s_q2_m_q5 * s3;
-    let c_q2_p_q3 = c3 * c2 - s3 * s2;
-    let s_q2_p_q3 = s3 * c2 + c3 * s2;
-    let c_q2_p_q3_p_q5 = c_q2_p_q5 * c3 - s_q2_p_q5 * s3;
-    let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-    let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-    let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_p_q4_m_q5 * c5 - c_q2_p_q3_p_q4_m_q5 * s5;
-    let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-    let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-    let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-    let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-    let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_q4_p_q5 * c5 + c_q2_p_q3_p_q4_p_q5 * s5;
-    let s_2q2 = s2 * c2 + c2 * s2;
-    let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-    let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-    let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-    let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-    let c_2q2_p_q3_p_q4 = c_q2_p_q3_p_q4 * c2 - s_q2_p_q3_p_q4 * s2;
-    let s_2q2_p_q3_p_q4 = s_q2_p_q3_p_q4 * c2 + c_q2_p_q3_p_q4 * s2;
-    let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-    let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-    let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-    let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3 - s_2q2_p_q3_p_q4_m_q5 * s3;
-    let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3 + c_2q2_p_q3_p_q4_m_q5 * s3;
-    let c_2q2_p_2q3_p_q4 = c_2q2_p_q3_p_q4 * c3 - s_2q2_p_q3_p_q4 * s3;
-    let s_2q2_p_2q3_p_q4 = s_2q2_p_q3_p_q4 * c3 + c_2q2_p_q3_p_q4 * s3;
-    let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3 - s_2q2_p_q3_p_q4_p_q5 * s3;
-    let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3 + c_2q2_p_q3_p_q4_p_q5 * s3;
-    let c_2q2_p_2q3_p_2q4_m_q5 = c_2q2_p_2q3_p_q4_m_q5 * c4 - s_2q2_p_2q3_p_q4_m_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_m_q5 = s_2q2_p_2q3_p_q4_m_q5 * c4 + c_2q2_p_2q3_p_q4_m_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_m_2q5 = s_2q2_p_2q3_p_2q4_m_q5 * c5
-        - c_2q2_p_2q3_p_2q4_m_q5 * s5;
-    let s_2q2_p_2q3_p_2q4 = s_2q2_p_2q3_p_q4 * c4 + c_2q2_p_2q3_p_q4 * s4;
-    let c_2q2_p_2q3_p_2q4_p_q5 = c_2q2_p_2q3_p_q4_p_q5 * c4 - s_2q2_p_2q3_p_q4_p_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_p_q5 = s_2q2_p_2q3_p_q4_p_q5 * c4 + c_2q2_p_2q3_p_q4_p_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_p_2q5 = s_2q2_p_2q3_p_2q4_p_q5 * c5
-        + c_2q2_p_2q3_p_2q4_p_q5 * s5;
-    let h1 = qd4
-        * (K12 * c_q3_p_q4 + K13 * c_2q2_p_q3_p_q4 + K14 * c_2q2_p_2q3_p_q4)
-        + qd3
-            * (K15 * s3 + K12 * c_q3_p_q4 + K16 * s_2q2_p_q3
-                + K13 * c_2q2_p_q3_p_q4 + K17 * s_2q2_p_2q3
-                + K18 * c_2q2_p_2q3_p_q4)
-        + qd2
-            * (K19 * s_2q2 + K20 * s_2q2_p_q3 + K21 * c_2q2_p_q3_p_q4
-                + K17 * s_2q2_p_2q3 + K18 * c_2q2_p_2q3_p_q4);
-    let h2 = qd5 * K22 * s_q2_p_q3_p_q4 + qd4 * (-YZ4R * s_q2_p_q3_p_q4)
-        + qd3 * (XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
-        + qd2 * (XZ2R * c2 + XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
-        + qd1
-            * (K19 * s_2q2 + K20 * s_2q2_p_q3 + K21 * c_2q2_p_q3_p_q4
-                + K17 * s_2q2_p_2q3 + K18 * c_2q2_p_2q3_p_q4);
-    let h3 = qd5 * (K23 * s_q2_p_q3_p_q4_m_q5 + K22 * s_q2_p_q3_p_q4)
-        + qd4 * (K24 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
-        + qd3
-            * (K25 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
-                + K24 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
-        + qd2
-            * (K25 * c_q2_p_q3_m_q5 + XZ3R * c_q2_p_q3 + K25 * c_q2_p_q3_p_q5
-                + K24 * s_q2_p_q3_p_q4_m_q5 - YZ4R * s_q2_p_q3_p_q4)
-        + qd1
-            * (K15 * s3 + K12 * c_q3_p_q4 + K16 * s_2q2_p_q3
-                + K13 * c_2q2_p_q3_p_q4 + K17 * s_2q2_p_2q3
-                + K18 * c_2q2_p_2q3_p_q4);
-    let h4 = qd6 * (-K26 * s_q2_p_q3_p_q4_p_q5)
-        + qd5
-            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
-                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd4
-            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K24 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K28 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K24 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K28 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd2
-            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K24 * s_q2_p_q3_p_q4_m_q5
-                - YZ4R * s_q2_p_q3_p_q4 + K28 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd1
-            * (-K29 * c_q4_m_q5 + K14 * c4 + K29 * c_q4_p_q5
-                - K30 * c_q3_p_q4_m_q5 + K12 * c_q3_p_q4 + K30 * c_q3_p_q4_p_q5
-                - K31 * c_2q2_p_q3_p_q4_m_q5 + K13 * c_2q2_p_q3_p_q4
-                + K31 * c_2q2_p_q3_p_q4_p_q5 - K29 * c_2q2_p_2q3_p_q4_m_q5
-                + K14 * c_2q2_p_2q3_p_q4 + K29 * c_2q2_p_2q3_p_q4_p_q5
-                - K32 * s_2q2_p_2q3_p_2q4_m_q5 + K33 * s_2q2_p_2q3_p_2q4
-                + K32 * s_2q2_p_2q3_p_2q4_p_q5);
-    let h5 = qd5
-        * (-K34 * c_q2_m_q5 - K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
-            - K25 * c_q2_p_q3_p_q5 - K28 * s_q2_p_q3_p_q4_m_q5
-            - K24 * s_q2_p_q3_p_q4_p_q5)
-        + qd4
-            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
-                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
-                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd2
-            * (K27 * s_q2_p_q3_p_q4_m_2q5 + K23 * s_q2_p_q3_p_q4_m_q5
-                + K22 * s_q2_p_q3_p_q4 + K23 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd1
-            * (-K35 * s5 - K27 * s_2q5 + K29 * c_q4_m_q5 + K29 * c_q4_p_q5
-                + K30 * c_q3_p_q4_m_q5 + K30 * c_q3_p_q4_p_q5
-                + K31 * c_2q2_p_q3_p_q4_m_q5 + K31 * c_2q2_p_q3_p_q4_p_q5
-                + K29 * c_2q2_p_2q3_p_q4_m_q5 + K29 * c_2q2_p_2q3_p_q4_p_q5
-                - K36 * s_2q2_p_2q3_p_2q4_m_2q5 + K37 * s_2q2_p_2q3_p_2q4_m_q5
-                + K37 * s_2q2_p_2q3_p_2q4_p_q5 + K36 * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h6 = qd5 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
-        + qd4 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
-        + qd3 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
-        + qd2 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
-    let h7 = qd1
-        * (-K19 * s_2q2 - K20 * s_2q2_p_q3 - K21 * c_2q2_p_q3_p_q4
-            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
-    let h8 = qd5 * (K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
-        + qd4
-            * (K18 * c4 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
-                + K34 * c_q3_p_q4_p_q5)
-        + qd3
-            * (K20 * s3 - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4
-                + K34 * c_q3_p_q4_p_q5);
-    let h9 = qd4 * (K18 * c4 + K38 * c_q3_p_q4)
-        + qd3 * (K20 * s3 + K38 * c_q3_p_q4)
-        + qd2 * (K20 * s3 + K38 * c_q3_p_q4);
-    let h10 = qd5
-        * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5 + K34 * c_q3_p_q4_m_q5
-            + K34 * c_q3_p_q4_p_q5)
-        + qd4
-            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
-        + qd3
-            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5)
-        + qd2
-            * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K38 * c_q3_p_q4 + K34 * c_q3_p_q4_p_q5);
-    let h11 = qd6 * (-K39 * s5)
-        + qd5
-            * (-YZ5R * s5 - K25 * c_q4_m_q5 + K25 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
-        + qd4
-            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
-        + qd3
-            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
-        + qd2
-            * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_p_q5)
-        + qd1
-            * (-K34 * c_q2_m_q5 + K34 * c_q2_p_q5 - K25 * c_q2_p_q3_m_q5
-                + K25 * c_q2_p_q3_p_q5 - K32 * s_q2_p_q3_p_q4_m_q5
-                - K22 * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5);
-    let h12 = qd5 * (-K39 * s5)
-        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
-    let h13 = qd1
-        * (-K15 * s3 - K12 * c_q3_p_q4 - K16 * s_2q2_p_q3 - K13 * c_2q2_p_q3_p_q4
-            - K17 * s_2q2_p_2q3 - K18 * c_2q2_p_2q3_p_q4);
-    let h14 = qd4 * K18 * c4 + qd2 * (-K20 * s3 - K38 * c_q3_p_q4);
-    let h15 = qd5 * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
-    let h16 = qd5 * (K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd4 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
-        + qd3 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5)
-        + qd2 * (-K25 * c_q4_m_q5 + K18 * c4 + K25 * c_q4_p_q5);
-    let h17 = qd6 * (-K39 * s5)
-        + qd5 * (-YZ5R * s5 - K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd4 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd3 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd2 * (K40 * s_2q5 + K25 * c_q4_m_q5 + K25 * c_q4_p_q5)
-        + qd1
-            * (-K25 * c_q2_p_q3_m_q5 + K25 * c_q2_p_q3_p_q5
-                - K32 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4
-                + K32 * s_q2_p_q3_p_q4_p_q5);
-    let h18 = qd5 * (-K39 * s5)
-        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
-    let h19 = qd6 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5)
-        + qd5
-            * (-K32 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4
-                + K32 * s_q2_p_q3_p_q4_p_q5)
-        + qd1
-            * (K29 * c_q4_m_q5 - K14 * c4 - K29 * c_q4_p_q5
-                + K30 * c_q3_p_q4_m_q5 - K12 * c_q3_p_q4 - K30 * c_q3_p_q4_p_q5
-                + K31 * c_2q2_p_q3_p_q4_m_q5 - K13 * c_2q2_p_q3_p_q4
-                - K31 * c_2q2_p_q3_p_q4_p_q5 + K29 * c_2q2_p_2q3_p_q4_m_q5
-                - K14 * c_2q2_p_2q3_p_q4 - K29 * c_2q2_p_2q3_p_q4_p_q5
-                + K32 * s_2q2_p_2q3_p_2q4_m_q5 - K33 * s_2q2_p_2q3_p_2q4
-                - K32 * s_2q2_p_2q3_p_2q4_p_q5);
-    let h20 = qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
-        + qd2
-            * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 - K38 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5);
-    let h21 = qd3 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5)
-        + qd2 * (K25 * c_q4_m_q5 - K18 * c4 - K25 * c_q4_p_q5);
-    let h22 = qd5 * K40 * s_2q5;
-    let h23 = qd6 * (-K39 * s5) + qd5 * (-YZ5R * s5) + qd4 * K40 * s_2q5
-        + qd3 * K40 * s_2q5 + qd2 * K40 * s_2q5
-        + qd1
-            * (K27 * s_q2_p_q3_p_q4_m_2q5 - K32 * s_q2_p_q3_p_q4_m_q5
-                - K22 * s_q2_p_q3_p_q4 + K32 * s_q2_p_q3_p_q4_p_q5
-                + K27 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd5 * (-K39 * s5)
-        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
-    let h25 = qd4
-        * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
-            + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
-            - K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * (K25 * c_q2_p_q3_m_q5 - K25 * c_q2_p_q3_p_q5
-                - K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
-                + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
-                - K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd2
-            * (K34 * c_q2_m_q5 - K34 * c_q2_p_q5 + K25 * c_q2_p_q3_m_q5
-                - K25 * c_q2_p_q3_p_q5 - K27 * s_q2_p_q3_p_q4_m_2q5
-                + K32 * s_q2_p_q3_p_q4_m_q5 + K22 * s_q2_p_q3_p_q4
-                - K32 * s_q2_p_q3_p_q4_p_q5 - K27 * s_q2_p_q3_p_q4_p_2q5)
-        + qd1
-            * (K35 * s5 + K27 * s_2q5 - K29 * c_q4_m_q5 - K29 * c_q4_p_q5
-                - K30 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4_p_q5
-                - K31 * c_2q2_p_q3_p_q4_m_q5 - K31 * c_2q2_p_q3_p_q4_p_q5
-                - K29 * c_2q2_p_2q3_p_q4_m_q5 - K29 * c_2q2_p_2q3_p_q4_p_q5
-                - K37 * s_2q2_p_2q3_p_2q4_m_q5 - K37 * s_2q2_p_2q3_p_2q4_p_q5);
-    let h26 = qd4 * (-K40 * s_2q5)
-        + qd3 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
-        + qd2
-            * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5)
-        + qd1
-            * (K34 * c_q2_m_q5 - K34 * c_q2_p_q5 + K25 * c_q2_p_q3_m_q5
-                - K25 * c_q2_p_q3_p_q5 - K27 * s_q2_p_q3_p_q4_m_2q5
-                + K32 * s_q2_p_q3_p_q4_m_q5 + K22 * s_q2_p_q3_p_q4
-                - K32 * s_q2_p_q3_p_q4_p_q5 - K27 * s_q2_p_q3_p_q4_p_2q5);
-    let h27 = qd4 * (-K40 * s_2q5)
-        + qd3 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
-        + qd2 * (-K40 * s_2q5 - K25 * c_q4_m_q5 - K25 * c_q4_p_q5)
-        + qd1
-            * (K25 * c_q2_p_q3_m_q5 - K25 * c_q2_p_q3_p_q5
-                - K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
-                + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
-                - K27 * s_q2_p_q3_p_q4_p_2q5);
-    let h28 = qd4 * (-K40 * s_2q5) + qd3 * (-K40 * s_2q5) + qd2 * (-K40 * s_2q5)
-        + qd1
-            * (-K27 * s_q2_p_q3_p_q4_m_2q5 + K32 * s_q2_p_q3_p_q4_m_q5
-                + K22 * s_q2_p_q3_p_q4 - K32 * s_q2_p_q3_p_q4_p_q5
-                - K27 * s_q2_p_q3_p_q4_p_2q5);
-    let h29 = qd6 * K41 * s_2q6;
-    let h30 = qd4 * K39 * s5 + qd3 * K39 * s5 + qd2 * K39 * s5
-        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_p_q5);
-    let h31 = qd5 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
-        + qd4 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
-        + qd3 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5)
-        + qd2 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
-    let h32 = qd5 * (-K39 * s5)
-        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
-    let h33 = qd5 * (-K39 * s5)
-        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
-    let h34 = qd5 * (-K39 * s5)
-        + qd1 * (K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
-    let h35 = qd4 * (-K39 * s5) + qd3 * (-K39 * s5) + qd2 * (-K39 * s5)
-        + qd1 * (-K26 * s_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_p_q5);
-    [
-        [h1, h2, h3, h4, h5, h6],
-        [h7, h8, h9, h10, h11, h12],
-        [h13, h14, h15, h16, h17, h18],
-        [h19, h20, h21, h22, h23, h24],
-        [h25, h26, h27, h28, h29, h30],
-        [h31, h32, h33, h34, h35, 0.0],
-    ]
-}
 /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
 #[inline]
 pub fn forward_dynamics(
@@ -1455,7 +1134,7 @@ pub fn forward_dynamics(
     let r5 = tau[4] - h[4];
     let r6 = tau[5] - h[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -1465,7 +1144,7 @@ pub fn forward_dynamics(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -1478,7 +1157,7 @@ pub fn forward_dynamics(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -1489,7 +1168,7 @@ pub fn forward_dynamics(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -1498,7 +1177,7 @@ pub fn forward_dynamics(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -1506,7 +1185,7 @@ pub fn forward_dynamics(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -1547,7 +1226,7 @@ pub fn forward_dynamics_with_bound(
     let r5 = tau[4] - h[4];
     let r6 = tau[5] - h[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -1557,7 +1236,7 @@ pub fn forward_dynamics_with_bound(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -1570,7 +1249,7 @@ pub fn forward_dynamics_with_bound(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -1581,7 +1260,7 @@ pub fn forward_dynamics_with_bound(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -1590,7 +1269,7 @@ pub fn forward_dynamics_with_bound(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -1598,7 +1277,7 @@ pub fn forward_dynamics_with_bound(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -1999,11 +1678,11 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j5_6 = kernel::mul_add(s5, j5_6_8, j5_6_9);
     let j5_5_1 = j5_6_4 * s4;
     let j5_5 = kernel::mul_add(c4, j5_6_7, j5_5_1);
-    let p3_y = URDF_LENGTH_4_25E_1 * j5_6_1;
-    let p4_y = kernel::mul_add(URDF_LENGTH_3_9225E_1, j5_6_4, p3_y);
-    let p5_y = kernel::mul_add(c1, URDF_LENGTH_1_0915E_1, p4_y);
-    let j1_1_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, j5_5, p5_y);
-    let j1_1 = kernel::mul_add(URDF_LENGTH_8_23E_2, j5_6, j1_1_1);
+    let p3_y = ELBOW_JOINT_X * j5_6_1;
+    let p4_y = kernel::mul_add(WRIST_1_JOINT_X, j5_6_4, p3_y);
+    let p5_y = kernel::mul_add(c1, WRIST_2_JOINT_Z, p4_y);
+    let j1_1_1 = kernel::mul_add(-WRIST_3_JOINT_Z, j5_5, p5_y);
+    let j1_1 = kernel::mul_add(FLANGE_Z, j5_6, j1_1_1);
     let j6_5_1 = p5_y - j1_1;
     let j6_5_2 = s2 * c3;
     let j6_5_3 = kernel::mul_add(c2, s3, j6_5_2);
@@ -2014,10 +1693,10 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j6_6_1 = c4 * j6_5_3;
     let j6_6_2 = kernel::mul_add(-s4, j6_5_6, j6_6_1);
     let j6_6 = s5 * j6_6_2;
-    let p3_z = URDF_LENGTH_4_25E_1 * s2;
-    let p4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, j6_5_3, p3_z);
-    let j1_5_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, j6_5, p4_z);
-    let j1_5_2 = kernel::mul_add(URDF_LENGTH_8_23E_2, j6_6, j1_5_1);
+    let p3_z = ELBOW_JOINT_X * s2;
+    let p4_z = kernel::mul_add(WRIST_1_JOINT_X, j6_5_3, p3_z);
+    let j1_5_1 = kernel::mul_add(-WRIST_3_JOINT_Z, j6_5, p4_z);
+    let j1_5_2 = kernel::mul_add(FLANGE_Z, j6_6, j1_5_1);
     let j1_5_3 = p4_z - j1_5_2;
     let j1_5_4 = j5_5 * j1_5_3;
     let j1_5 = kernel::mul_add(-j6_5, j6_5_1, j1_5_4);
@@ -2033,17 +1712,17 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j4_6 = kernel::mul_add(s5, j4_6_8, -j4_6_9);
     let j4_5_1 = s4 * j4_6_4;
     let j4_5 = kernel::mul_add(c4, j4_6_7, j4_5_1);
-    let p3_x = URDF_LENGTH_4_25E_1 * j4_6_1;
-    let p4_x = kernel::mul_add(URDF_LENGTH_3_9225E_1, j4_6_4, p3_x);
-    let p5_x = kernel::mul_add(-s1, URDF_LENGTH_1_0915E_1, p4_x);
-    let j2_1_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, j4_5, p5_x);
-    let j2_1 = kernel::mul_add(URDF_LENGTH_8_23E_2, j4_6, j2_1_1);
+    let p3_x = ELBOW_JOINT_X * j4_6_1;
+    let p4_x = kernel::mul_add(WRIST_1_JOINT_X, j4_6_4, p3_x);
+    let p5_x = kernel::mul_add(-s1, WRIST_2_JOINT_Z, p4_x);
+    let j2_1_1 = kernel::mul_add(-WRIST_3_JOINT_Z, j4_5, p5_x);
+    let j2_1 = kernel::mul_add(FLANGE_Z, j4_6, j2_1_1);
     let j2_5_1 = p5_x - j2_1;
     let j2_5_2 = j1_5_3 * j4_5;
     let j2_5 = kernel::mul_add(j6_5, j2_5_1, -j2_5_2);
-    let j3_3_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, j5_6_1, -j1_1);
+    let j3_3_1 = kernel::mul_add(ELBOW_JOINT_X, j5_6_1, -j1_1);
     let j3_3_2 = s1 * j3_3_1;
-    let j3_3_3 = kernel::mul_add(URDF_LENGTH_4_25E_1, j4_6_1, -j2_1);
+    let j3_3_3 = kernel::mul_add(ELBOW_JOINT_X, j4_6_1, -j2_1);
     let j3_3 = kernel::mul_add(c1, j3_3_3, j3_3_2);
     let j3_4_1 = p4_y - j1_1;
     let j3_4_2 = s1 * j3_4_1;
@@ -2053,7 +1732,7 @@ pub fn jacobian(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j3_5 = kernel::mul_add(-j5_5, j2_5_1, j3_5_1);
     let j3_2_1 = s1 * j1_1;
     let j3_2 = kernel::mul_add(c1, j2_1, j3_2_1);
-    let j1_3_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, s2, -j1_5_2);
+    let j1_3_1 = kernel::mul_add(ELBOW_JOINT_X, s2, -j1_5_2);
     let j1_3 = c1 * j1_3_1;
     let j1_4 = c1 * j1_5_3;
     let j2_3 = s1 * j1_3_1;
@@ -2093,11 +1772,11 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let z6_y = kernel::mul_add(s5, z6_y_8, z6_y_9);
     let z5_y_1 = s4 * z6_y_4;
     let z5_y = kernel::mul_add(c4, z6_y_7, z5_y_1);
-    let p3_y = URDF_LENGTH_4_25E_1 * z6_y_1;
-    let p4_y = kernel::mul_add(URDF_LENGTH_3_9225E_1, z6_y_4, p3_y);
-    let p5_y = kernel::mul_add(c1, URDF_LENGTH_1_0915E_1, p4_y);
-    let z5_x_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, z5_y, p5_y);
-    let z5_x_2 = kernel::mul_add(URDF_LENGTH_8_23E_2, z6_y, z5_x_1);
+    let p3_y = ELBOW_JOINT_X * z6_y_1;
+    let p4_y = kernel::mul_add(WRIST_1_JOINT_X, z6_y_4, p3_y);
+    let p5_y = kernel::mul_add(c1, WRIST_2_JOINT_Z, p4_y);
+    let z5_x_1 = kernel::mul_add(-WRIST_3_JOINT_Z, z5_y, p5_y);
+    let z5_x_2 = kernel::mul_add(FLANGE_Z, z6_y, z5_x_1);
     let z5_x_3 = p5_y - z5_x_2;
     let z5_x_4 = c1 * c2;
     let z5_x_5 = c3 * z5_x_4;
@@ -2112,11 +1791,11 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let z6_x_3 = kernel::mul_add(-s4, z5_x_10, z6_x_2);
     let z6_x_4 = c5 * s1;
     let z6_x = kernel::mul_add(s5, z6_x_3, -z6_x_4);
-    let p3_x = z5_x_4 * URDF_LENGTH_4_25E_1;
-    let p4_x = kernel::mul_add(z5_x_7, URDF_LENGTH_3_9225E_1, p3_x);
-    let p5_x = kernel::mul_add(-s1, URDF_LENGTH_1_0915E_1, p4_x);
-    let z5_z_1 = kernel::mul_add(-z5_x, URDF_LENGTH_9_465E_2, p5_x);
-    let z5_z_2 = kernel::mul_add(URDF_LENGTH_8_23E_2, z6_x, z5_z_1);
+    let p3_x = z5_x_4 * ELBOW_JOINT_X;
+    let p4_x = kernel::mul_add(z5_x_7, WRIST_1_JOINT_X, p3_x);
+    let p5_x = kernel::mul_add(-s1, WRIST_2_JOINT_Z, p4_x);
+    let z5_z_1 = kernel::mul_add(-z5_x, WRIST_3_JOINT_Z, p5_x);
+    let z5_z_2 = kernel::mul_add(FLANGE_Z, z6_x, z5_z_1);
     let z5_z_3 = p5_x - z5_z_2;
     let z5_z_4 = kernel::mul_add(-z5_y, z5_z_3, z6_x_1);
     let z5_z_5 = c3 * s2;
@@ -2132,10 +1811,10 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j4_1 = kernel::mul_add(c6, z5_z_11, -j4_1_1);
     let j6_1_1 = j4_1 * z5_z_4;
     let j6_1 = s5 * z5_z_10;
-    let p3_z = s2 * URDF_LENGTH_4_25E_1;
-    let p4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, z5_z_6, p3_z);
-    let j1_5_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, z5_z, p4_z);
-    let j1_5_2 = kernel::mul_add(URDF_LENGTH_8_23E_2, j6_1, j1_5_1);
+    let p3_z = s2 * ELBOW_JOINT_X;
+    let p4_z = kernel::mul_add(WRIST_1_JOINT_X, z5_z_6, p3_z);
+    let j1_5_1 = kernel::mul_add(-WRIST_3_JOINT_Z, z5_z, p4_z);
+    let j1_5_2 = kernel::mul_add(FLANGE_Z, j6_1, j1_5_1);
     let j1_5_3 = p4_z - j1_5_2;
     let j1_5_4 = z5_y * j1_5_3;
     let j1_5_5 = kernel::mul_add(-z5_z, z5_x_3, j1_5_4);
@@ -2160,11 +1839,11 @@ pub fn jacobian_tool_frame(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let j2_5_5 = c6 * z5_y;
     let j2_5_6 = kernel::mul_add(s6, j1_5_14, j2_5_5);
     let j2_5 = kernel::mul_add(j1_5_12, j2_5_6, j2_5_4);
-    let j1_3_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, z6_y_1, -z5_x_2);
+    let j1_3_1 = kernel::mul_add(ELBOW_JOINT_X, z6_y_1, -z5_x_2);
     let j1_3_2 = s1 * j1_3_1;
-    let j1_3_3 = kernel::mul_add(z5_x_4, URDF_LENGTH_4_25E_1, -z5_z_2);
+    let j1_3_3 = kernel::mul_add(z5_x_4, ELBOW_JOINT_X, -z5_z_2);
     let j1_3_4 = kernel::mul_add(c1, j1_3_3, j1_3_2);
-    let j1_3_5 = kernel::mul_add(s2, URDF_LENGTH_4_25E_1, -j1_5_2);
+    let j1_3_5 = kernel::mul_add(s2, ELBOW_JOINT_X, -j1_5_2);
     let j1_3_6 = c1 * j1_3_5;
     let j1_3_7 = j1_5_9 * j1_3_6;
     let j1_3_8 = s1 * j1_3_5;
@@ -2384,7 +2063,7 @@ fn wrench_map(
     min_pivot: f64,
 ) -> Option<[[f64; 6]; 6]> {
     let d1 = a[0][0] + shift;
-    if !(d1 > min_pivot) {
+    if d1.is_nan() || d1 <= min_pivot {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -2394,7 +2073,7 @@ fn wrench_map(
     let l5_1 = a[4][0] * inv_d1;
     let l6_1 = a[5][0] * inv_d1;
     let d2 = a[1][1] + shift - a[1][0] * l2_1;
-    if !(d2 > min_pivot) {
+    if d2.is_nan() || d2 <= min_pivot {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -2407,7 +2086,7 @@ fn wrench_map(
     let u6_2 = a[5][1] - a[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = a[2][2] + shift - a[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > min_pivot) {
+    if d3.is_nan() || d3 <= min_pivot {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -2418,7 +2097,7 @@ fn wrench_map(
     let u6_3 = a[5][2] - a[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = a[3][3] + shift - a[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > min_pivot) {
+    if d4.is_nan() || d4 <= min_pivot {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -2427,7 +2106,7 @@ fn wrench_map(
     let u6_4 = a[5][3] - a[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = a[4][4] + shift - a[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > min_pivot) {
+    if d5.is_nan() || d5 <= min_pivot {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -2435,7 +2114,7 @@ fn wrench_map(
     let l6_5 = u6_5 * inv_d5;
     let d6 = a[5][5] + shift - a[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > min_pivot) {
+    if d6.is_nan() || d6 <= min_pivot {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -2774,35 +2453,35 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w2_8_1 = qd2 * qd2;
     let w2_8_2 = kernel::mul_add(w2_y, w2_y, w2_8_1);
     let w2_8 = s2 * GRAVITY_Z;
-    let w2_2_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, w2_8_2, w2_8);
+    let w2_2_1 = kernel::mul_add(-ELBOW_JOINT_X, w2_8_2, w2_8);
     let w2_2_2 = c3 * w2_2_1;
     let w2_2 = w2_y * w2_x;
     let w2_7_1 = qdd2 + w2_2;
     let w2_7 = c2 * GRAVITY_Z;
-    let w3_15_1 = kernel::mul_add(w2_7_1, URDF_LENGTH_4_25E_1, w2_7);
+    let w3_15_1 = kernel::mul_add(w2_7_1, ELBOW_JOINT_X, w2_7);
     let w3_15 = kernel::mul_add(s3, w3_15_1, w2_2_2);
     let w3_14_1 = w3_z * w3_z;
     let w3_14_2 = kernel::mul_add(w3_y, w3_y, w3_14_1);
-    let w3_14_3 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, w3_14_2, w3_15);
+    let w3_14_3 = kernel::mul_add(-WRIST_1_JOINT_X, w3_14_2, w3_15);
     let w3_14_4 = c4 * w3_14_3;
     let w3_14_5 = s3 * w2_2_1;
     let w3_14 = kernel::mul_add(-c3, w3_15_1, w3_14_5);
     let w3_9 = w3_y * w3_x;
     let w3_13 = qdd2 + qdd3;
     let w4_22_1 = w3_13 - w3_9;
-    let w4_22_2 = kernel::mul_add(-w4_22_1, URDF_LENGTH_3_9225E_1, w3_14);
+    let w4_22_2 = kernel::mul_add(-w4_22_1, WRIST_1_JOINT_X, w3_14);
     let w4_22 = kernel::mul_add(-s4, w4_22_2, w3_14_4);
-    let vd3_z_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, w4_19, w4_22);
+    let vd3_z_1 = kernel::mul_add(-WRIST_2_JOINT_Z, w4_19, w4_22);
     let vd3_z_2 = w3_x * w3_z;
     let vd3_z_3 = vd3_z_2 + wd3_y;
     let vd3_z_4 = w2_5_1 + wd2_y;
-    let vd3_z = vd3_z_4 * URDF_LENGTH_4_25E_1;
-    let vd4_z = kernel::mul_add(vd3_z_3, URDF_LENGTH_3_9225E_1, vd3_z);
+    let vd3_z = vd3_z_4 * ELBOW_JOINT_X;
+    let vd4_z = kernel::mul_add(vd3_z_3, WRIST_1_JOINT_X, vd3_z);
     let w4_y_1 = w4_x * w4_x;
     let w4_y_2 = w3_x * s4;
     let w4_y = kernel::mul_add(w3_y, c4, w4_y_2);
     let w5_29_1 = kernel::mul_add(w4_y, w4_y, w4_y_1);
-    let w5_29_2 = kernel::mul_add(URDF_LENGTH_1_0915E_1, w5_29_1, vd4_z);
+    let w5_29_2 = kernel::mul_add(WRIST_2_JOINT_Z, w5_29_1, vd4_z);
     let w5_29_3 = s5 * w5_29_2;
     let w5_29 = kernel::mul_add(c5, vd3_z_1, w5_29_3);
     let wd4_x_1 = qd4 * w4_y;
@@ -2817,16 +2496,16 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w5_z = w4_y + qd5;
     let w5_26_1 = w5_x * w5_z;
     let w5_26 = w5_26_1 + wd5_y;
-    let w4_18_1 = kernel::mul_add(-w5_26, URDF_LENGTH_9_465E_2, w5_29);
+    let w4_18_1 = kernel::mul_add(-w5_26, WRIST_3_JOINT_Z, w5_29);
     let w4_18 = kernel::mul_add(-w4_y, w4_z, wd4_x);
     let w4_21_1 = s4 * w3_14_3;
     let w4_21 = kernel::mul_add(c4, w4_22_2, w4_21_1);
-    let vd5_z = kernel::mul_add(URDF_LENGTH_1_0915E_1, w4_18, w4_21);
+    let vd5_z = kernel::mul_add(WRIST_2_JOINT_Z, w4_18, w4_21);
     let w5_y_1 = w4_z * c5;
     let w5_y = kernel::mul_add(w4_x, s5, -w5_y_1);
     let w6_35_1 = w5_y * w5_y;
     let w6_35_2 = kernel::mul_add(w5_x, w5_x, w6_35_1);
-    let w6_35_3 = kernel::mul_add(URDF_LENGTH_9_465E_2, w6_35_2, vd5_z);
+    let w6_35_3 = kernel::mul_add(WRIST_3_JOINT_Z, w6_35_2, vd5_z);
     let w6_35_4 = c6 * w6_35_3;
     let w6_35 = kernel::mul_add(s6, w4_18_1, w6_35_4);
     let w5_28_1 = c5 * w5_29_2;
@@ -2836,7 +2515,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let wd5_x = kernel::mul_add(wd4_x, c5, -wd5_x_2);
     let w5_25_1 = w5_y * w5_z;
     let w5_25 = wd5_x - w5_25_1;
-    let vd6_z = kernel::mul_add(w5_25, URDF_LENGTH_9_465E_2, w5_28);
+    let vd6_z = kernel::mul_add(w5_25, WRIST_3_JOINT_Z, w5_28);
     let w5_27_1 = s5 * s6;
     let w5_27_2 = vd6_z * w5_27_1;
     let w5_27_3 = kernel::mul_add(c5, w6_35, w5_27_2);
@@ -2849,13 +2528,13 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w6_z = w5_y - qd6;
     let w6_34_1 = w6_x * w6_z;
     let w6_34_2 = w6_34_1 + wd6_y;
-    let w6_34_3 = c3 * URDF_LENGTH_4_25E_1;
-    let w6_34_4 = URDF_LENGTH_3_9225E_1 + w6_34_3;
-    let w6_34_5 = s3 * URDF_LENGTH_4_25E_1;
+    let w6_34_3 = c3 * ELBOW_JOINT_X;
+    let w6_34_4 = WRIST_1_JOINT_X + w6_34_3;
+    let w6_34_5 = s3 * ELBOW_JOINT_X;
     let w6_34_6 = c4 * w6_34_5;
     let w6_34_7 = kernel::mul_add(s4, w6_34_4, w6_34_6);
     let w6_34_8 = s5 * w6_34_7;
-    let w6_34_9 = s5 * URDF_LENGTH_9_465E_2;
+    let w6_34_9 = s5 * WRIST_3_JOINT_Z;
     let w6_34_10 = w6_34_8 - w6_34_9;
     let w6_34 = wd5_y + qdd6;
     let w6_y_1 = w5_z * c6;
@@ -2863,7 +2542,7 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w6_30 = w6_x * w6_y;
     let w2_35_1 = w6_30 - w6_34;
     let w2_35_2 = c5 * w6_34_7;
-    let w2_35_3 = c5 * URDF_LENGTH_9_465E_2;
+    let w2_35_3 = c5 * WRIST_3_JOINT_Z;
     let w2_35_4 = w2_35_2 - w2_35_3;
     let w2_35_5 = s4 * w6_34_5;
     let w2_35_6 = kernel::mul_add(-c4, w6_34_4, w2_35_5);
@@ -2894,12 +2573,12 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w2_36_6 = kernel::mul_add(w2_36_3, w2_35_13, -w2_36_5);
     let w2_36_7 = kernel::mul_add(w2_36_2, w6_34_10, -w2_36_6);
     let w2_36 = wd6_x_3 - w2_36_7;
-    let w3_35_1 = s4 * URDF_LENGTH_3_9225E_1;
+    let w3_35_1 = s4 * WRIST_1_JOINT_X;
     let w3_35_2 = s5 * w3_35_1;
     let w3_35_3 = w6_34_9 - w3_35_2;
     let w3_35_4 = c5 * w3_35_1;
     let w3_35_5 = w2_35_3 - w3_35_4;
-    let w3_35_6 = c4 * URDF_LENGTH_3_9225E_1;
+    let w3_35_6 = c4 * WRIST_1_JOINT_X;
     let w3_35_7 = c6 * w3_35_6;
     let w3_35_8 = kernel::mul_add(s6, w3_35_5, w3_35_7);
     let w3_35_9 = s6 * w3_35_6;
@@ -2934,16 +2613,16 @@ pub fn regressor(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 54]; 6] 
     let w1_35_10 = kernel::mul_add(w1_35_5, c4, w1_35_9);
     let w1_35_11 = w1_35_10 * c6;
     let w1_35_12 = kernel::mul_add(w1_35_8, s6, w1_35_11);
-    let w1_35_13 = w1_35_10 * URDF_LENGTH_1_0915E_1;
-    let w1_35_14 = c2 * URDF_LENGTH_4_25E_1;
-    let w1_35_15 = kernel::mul_add(-w1_35_5, URDF_LENGTH_3_9225E_1, w1_35_14);
+    let w1_35_13 = w1_35_10 * WRIST_2_JOINT_Z;
+    let w1_35_14 = c2 * ELBOW_JOINT_X;
+    let w1_35_15 = kernel::mul_add(-w1_35_5, WRIST_1_JOINT_X, w1_35_14);
     let w1_35_16 = w1_35_15 * c5;
     let w1_35_17 = kernel::mul_add(s5, w1_35_13, w1_35_16);
-    let w1_35_18 = kernel::mul_add(-w1_35_8, URDF_LENGTH_9_465E_2, w1_35_17);
+    let w1_35_18 = kernel::mul_add(-w1_35_8, WRIST_3_JOINT_Z, w1_35_17);
     let w1_35_19 = w1_35_15 * s5;
     let w1_35_20 = kernel::mul_add(c5, w1_35_13, -w1_35_19);
-    let w1_35_21 = kernel::mul_add(w1_35_7, URDF_LENGTH_9_465E_2, w1_35_20);
-    let w1_35_22 = w1_35_6 * URDF_LENGTH_1_0915E_1;
+    let w1_35_21 = kernel::mul_add(w1_35_7, WRIST_3_JOINT_Z, w1_35_20);
+    let w1_35_22 = w1_35_6 * WRIST_2_JOINT_Z;
     let w1_35_23 = w1_35_22 * c6;
     let w1_35_24 = kernel::mul_add(s6, w1_35_21, -w1_35_23);
     let w1_35_25 = w1_35_22 * s6;
@@ -3544,35 +3223,35 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w2_6_1 = qd2 * qd2;
     let w2_6_2 = kernel::mul_add(w2_y, w2_y, w2_6_1);
     let w2_6 = s2 * GRAVITY_Z;
-    let w2_2_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, w2_6_2, w2_6);
+    let w2_2_1 = kernel::mul_add(-ELBOW_JOINT_X, w2_6_2, w2_6);
     let w2_2_2 = c3 * w2_2_1;
     let w2_2 = w2_y * w2_x;
     let w2_5_1 = qdd2 + w2_2;
     let w2_5 = c2 * GRAVITY_Z;
-    let w3_10_1 = kernel::mul_add(w2_5_1, URDF_LENGTH_4_25E_1, w2_5);
+    let w3_10_1 = kernel::mul_add(w2_5_1, ELBOW_JOINT_X, w2_5);
     let w3_10_2 = kernel::mul_add(s3, w3_10_1, w2_2_2);
     let w3_10_3 = w3_z * w3_z;
     let w3_10_4 = kernel::mul_add(w3_y, w3_y, w3_10_3);
-    let w3_10_5 = kernel::mul_add(URDF_LENGTH_3_9225E_1, w3_10_4, -w3_10_2);
+    let w3_10_5 = kernel::mul_add(WRIST_1_JOINT_X, w3_10_4, -w3_10_2);
     let w3_10_6 = c4 * w3_10_5;
     let w3_10_7 = s3 * w2_2_1;
     let w3_10 = kernel::mul_add(-c3, w3_10_1, w3_10_7);
     let w3_7 = w3_y * w3_x;
     let w3_9 = qdd2 + qdd3;
     let w4_13_1 = w3_9 - w3_7;
-    let w4_13_2 = kernel::mul_add(-w4_13_1, URDF_LENGTH_3_9225E_1, w3_10);
+    let w4_13_2 = kernel::mul_add(-w4_13_1, WRIST_1_JOINT_X, w3_10);
     let w4_13 = kernel::mul_add(s4, w4_13_2, w3_10_6);
-    let vd3_z_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, w4_11, w4_13);
+    let vd3_z_1 = kernel::mul_add(-WRIST_2_JOINT_Z, w4_11, w4_13);
     let vd3_z_2 = w3_x * w3_z;
     let vd3_z_3 = vd3_z_2 + wd3_y;
     let vd3_z_4 = wd2_y_1 + wd2_y;
-    let vd3_z = URDF_LENGTH_4_25E_1 * vd3_z_4;
-    let vd4_z = kernel::mul_add(vd3_z_3, URDF_LENGTH_3_9225E_1, vd3_z);
+    let vd3_z = ELBOW_JOINT_X * vd3_z_4;
+    let vd4_z = kernel::mul_add(vd3_z_3, WRIST_1_JOINT_X, vd3_z);
     let w4_y_1 = w3_x * s4;
     let w4_y = kernel::mul_add(w3_y, c4, w4_y_1);
     let w5_17_1 = w4_y * w4_y;
     let w5_17_2 = kernel::mul_add(w4_x, w4_x, w5_17_1);
-    let w5_17_3 = kernel::mul_add(URDF_LENGTH_1_0915E_1, w5_17_2, vd4_z);
+    let w5_17_3 = kernel::mul_add(WRIST_2_JOINT_Z, w5_17_2, vd4_z);
     let w5_17_4 = s5 * w5_17_3;
     let w5_17 = kernel::mul_add(c5, vd3_z_1, -w5_17_4);
     let wd4_x_1 = s2 * c3;
@@ -3587,7 +3266,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let vd5_z_1 = kernel::mul_add(-w4_y, w4_z, wd4_x);
     let vd5_z_2 = s4 * w3_10_5;
     let vd5_z_3 = kernel::mul_add(-c4, w4_13_2, vd5_z_2);
-    let vd5_z = kernel::mul_add(URDF_LENGTH_1_0915E_1, vd5_z_1, -vd5_z_3);
+    let vd5_z = kernel::mul_add(WRIST_2_JOINT_Z, vd5_z_1, -vd5_z_3);
     let w5_16_1 = wd4_x_2 * c4;
     let w5_16_2 = kernel::mul_add(-wd4_x_5, s4, w5_16_1);
     let w5_16_3 = w5_16_2 * c5;
@@ -3598,9 +3277,9 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w5_y = kernel::mul_add(w4_x, s5, -w5_y_1);
     let w5_14 = w5_x * w5_y;
     let w5_z_1 = w5_14 + w5_16;
-    let w5_z_2 = wd4_x_6 * URDF_LENGTH_1_0915E_1;
-    let w5_z_3 = c2 * URDF_LENGTH_4_25E_1;
-    let w5_z_4 = kernel::mul_add(-wd4_x_5, URDF_LENGTH_3_9225E_1, w5_z_3);
+    let w5_z_2 = wd4_x_6 * WRIST_2_JOINT_Z;
+    let w5_z_3 = c2 * ELBOW_JOINT_X;
+    let w5_z_4 = kernel::mul_add(-wd4_x_5, WRIST_1_JOINT_X, w5_z_3);
     let w5_z_5 = w5_z_4 * s5;
     let w5_z_6 = kernel::mul_add(c5, w5_z_2, -w5_z_5);
     let w5_z = w4_y + qd5;
@@ -3617,7 +3296,7 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let wd5_x = kernel::mul_add(wd4_x, c5, -wd5_x_2);
     let w1_17_1 = w5_y * w5_z;
     let w1_17_2 = wd5_x + w1_17_1;
-    let w1_17_3 = w5_16_2 * URDF_LENGTH_1_0915E_1;
+    let w1_17_3 = w5_16_2 * WRIST_2_JOINT_Z;
     let w1_17_4 = kernel::mul_add(w1_17_2, w1_17_3, w4_12_7);
     let w1_17 = kernel::mul_add(wd4_x_6, w5_17, w1_17_4);
     let w6_y_1 = w5_z * c6;
@@ -3647,9 +3326,9 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w4_18 = kernel::mul_add(wd6_x, w4_18_1, -w4_18_5);
     let w5_18_1 = c6 * w1_18_1;
     let w5_18 = kernel::mul_add(s6, wd6_x, w5_18_1);
-    let w4_17_1 = c3 * URDF_LENGTH_4_25E_1;
-    let w4_17_2 = URDF_LENGTH_3_9225E_1 + w4_17_1;
-    let w4_17_3 = s3 * URDF_LENGTH_4_25E_1;
+    let w4_17_1 = c3 * ELBOW_JOINT_X;
+    let w4_17_2 = WRIST_1_JOINT_X + w4_17_1;
+    let w4_17_3 = s3 * ELBOW_JOINT_X;
     let w4_17_4 = s4 * w4_17_3;
     let w4_17_5 = kernel::mul_add(-c4, w4_17_2, w4_17_4);
     let w4_17_6 = c4 * w4_17_3;
@@ -3661,8 +3340,8 @@ pub fn regressor_reduced(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [[f64; 
     let w4_17_12 = kernel::mul_add(w1_17_2, w4_17_5, w4_17_11);
     let w4_17 = s5 * vd5_z;
     let w2_17 = w4_17 - w4_17_12;
-    let w3_17_1 = c4 * URDF_LENGTH_3_9225E_1;
-    let w3_17_2 = s4 * URDF_LENGTH_3_9225E_1;
+    let w3_17_1 = c4 * WRIST_1_JOINT_X;
+    let w3_17_2 = s4 * WRIST_1_JOINT_X;
     let w3_17_3 = c5 * w3_17_2;
     let w3_17_4 = s5 * w3_17_2;
     let w3_17_5 = w4_12_2 * w3_17_4;
@@ -3985,6 +3664,5 @@ mod kernel;
 pub mod constants;
 pub mod harmonic;
 pub mod exact;
-pub mod full;
 pub mod with_params;
 pub mod f32;

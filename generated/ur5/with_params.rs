@@ -5,13 +5,22 @@
 //! form (and `gravity`, `coriolis_matrix`) they keep the terms selected for the file's
 //! values, and their error bounds hold for those values only. Each function's doc says
 //! which form it is.
-// the constants only this module reads (the others: `constants`)
-const K86: f64 = 2.0 * URDF_LENGTH_9_465E_2;
-const K87: f64 = 2.0 * URDF_LENGTH_1_0915E_1;
-#[allow(unused_imports)]
 use super::kernel;
-#[allow(unused_imports)]
-use super::constants::*;
+use super::constants::{
+    ZZ1R, XX2R, XY2, XZ2R, YZ2, ZZ2R, MX2R, MY2, XX3R, XY3, XZ3R, YZ3, ZZ3R, MX3R, MY3,
+    XX4R, XY4, XZ4, YZ4R, ZZ4R, MX4, MY4R, XX5R, XY5, XZ5, YZ5R, ZZ5R, MX5, MY5R, XX6R,
+    XY6, XZ6, YZ6, ZZ6, MX6, MY6, WRIST_2_JOINT_Z, WRIST_1_JOINT_X, ELBOW_JOINT_X,
+    GRAVITY_Z, WRIST_3_JOINT_Z,
+};
+// the constants this module combined from the table's values (numbered in this file)
+/// 2.0 · WRIST_3_JOINT_Z
+const K1: f64 = 2.0 * WRIST_3_JOINT_Z;
+/// 2.0 · WRIST_2_JOINT_Z
+const K2: f64 = 2.0 * WRIST_2_JOINT_Z;
+/// 2.0 · WRIST_1_JOINT_X
+const K3: f64 = 2.0 * WRIST_1_JOINT_X;
+/// 2.0 · ELBOW_JOINT_X
+const K4: f64 = 2.0 * ELBOW_JOINT_X;
 /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -225,14 +234,14 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let msc5_z_5 = kernel::mul_add(c6, msc5_z_2, -msc5_z_4);
     let msc5_z_6 = s6 * p_mx6;
     let msc5_z = kernel::mul_add(c6, p_my6, msc5_z_6);
-    let jc5_xx_1 = kernel::mul_add(-msc5_z, K86, p_xx5r);
+    let jc5_xx_1 = kernel::mul_add(-msc5_z, K1, p_xx5r);
     let jc5_xx = msc5_z_5 + jc5_xx_1;
     let nm6_5_x_1 = c6 * p_xz6;
     let nm6_5_x = kernel::mul_add(-s6, p_yz6, nm6_5_x_1);
     let jc5_xy = p_xy5 + nm6_5_x;
     let jc5_yy_1 = s5 * jc5_xy;
     let jc5_yy_2 = kernel::mul_add(c5, jc5_xx, -jc5_yy_1);
-    let jc5_yy = kernel::mul_add(msc5_z, K86, -p_zz6);
+    let jc5_yy = kernel::mul_add(msc5_z, K1, -p_zz6);
     let fm6_5_z_1 = c5 * jc5_xy;
     let fm6_5_z_2 = kernel::mul_add(s5, jc5_yy, fm6_5_z_1);
     let fm6_5_z_3 = s5 * fm6_5_z_2;
@@ -242,11 +251,11 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let msc5_x = p_mx5 + fm6_5_z;
     let msc4_z_1 = c5 * p_my5r;
     let msc4_z = kernel::mul_add(s5, msc5_x, msc4_z_1);
-    let jc4_xx_1 = kernel::mul_add(msc4_z, K87, p_xx4r);
+    let jc4_xx_1 = kernel::mul_add(msc4_z, K2, p_xx4r);
     let jc4_xx = fm6_5_z_4 + jc4_xx_1;
     let jc5_xz_1 = kernel::mul_add(-c6, msc5_z_3, p_xz5);
     let jc5_xz_2 = kernel::mul_add(s6, msc5_z_2, -jc5_xz_1);
-    let jc5_xz = kernel::mul_add(URDF_LENGTH_9_465E_2, fm6_5_z, jc5_xz_2);
+    let jc5_xz = kernel::mul_add(WRIST_3_JOINT_Z, fm6_5_z, jc5_xz_2);
     let m6_5_1 = s6 * p_xz6;
     let m6_5 = kernel::mul_add(c6, p_yz6, m6_5_1);
     let jc5_yz = p_yz5r - m6_5;
@@ -257,7 +266,7 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let m5_5_2 = kernel::mul_add(c4, jc4_xx, -m5_5_1);
     let m5_5_3 = p_xx6r + p_zz5r;
     let m5_5 = msc5_z_5 - m5_5_3;
-    let jc4_yy = kernel::mul_add(msc4_z, K87, -m5_5);
+    let jc4_yy = kernel::mul_add(msc4_z, K2, -m5_5);
     let jc3_xx_1 = s4 * jc4_yy;
     let jc3_xx_2 = kernel::mul_add(c4, jc4_xy, -jc3_xx_1);
     let jc3_xx_3 = s4 * jc3_xx_2;
@@ -269,7 +278,7 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let msc4_y = msc5_z + p_my4r;
     let fm4_3_x_1 = c4 * msc4_y;
     let fm4_3_x = kernel::mul_add(s4, msc4_x, fm4_3_x_1);
-    let jc3_xy_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, fm4_3_x, p_xy3);
+    let jc3_xy_1 = kernel::mul_add(WRIST_1_JOINT_X, fm4_3_x, p_xy3);
     let jc3_xy_2 = kernel::mul_add(c4, jc3_xx_2, jc3_xy_1);
     let jc3_xy = kernel::mul_add(s4, m5_5_2, jc3_xy_2);
     let fm4_3_y_1 = s3 * jc3_xy;
@@ -289,7 +298,7 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let msc3_y_1 = s3 * msc3_x;
     let msc3_y = fm4_3_x + p_my3;
     let fm3_2_x = kernel::mul_add(c3, msc3_y, msc3_y_1);
-    let jc2_xy_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, fm3_2_x, p_xy2);
+    let jc2_xy_1 = kernel::mul_add(ELBOW_JOINT_X, fm3_2_x, p_xy2);
     let jc2_xy_2 = kernel::mul_add(s3, fm4_3_y_2, jc2_xy_1);
     let jc2_xy = kernel::mul_add(c3, jc2_xx_2, jc2_xy_2);
     let fm3_2_y_1 = kernel::mul_add(-s2, jc2_xy, msc3_x_1);
@@ -304,23 +313,23 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let m1_1_4 = c2 * jc2_xy;
     let m1_1_5 = kernel::mul_add(s2, jc2_yy, m1_1_4);
     let m1_1 = kernel::mul_add(s2, m1_1_5, -m1_1_3);
-    let jc4_xz_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, fm5_4_z, p_xz4);
+    let jc4_xz_1 = kernel::mul_add(-WRIST_2_JOINT_Z, fm5_4_z, p_xz4);
     let jc4_xz_2 = kernel::mul_add(c5, fm6_5_z_2, jc4_xz_1);
     let jc4_xz = kernel::mul_add(s5, jc5_yy_2, jc4_xz_2);
     let m5_4_1 = c5 * jc5_yz;
     let m5_4 = kernel::mul_add(s5, jc5_xz, -m5_4_1);
-    let jc4_yz_1 = kernel::mul_add(-msc5_z, URDF_LENGTH_1_0915E_1, p_yz4r);
+    let jc4_yz_1 = kernel::mul_add(-msc5_z, WRIST_2_JOINT_Z, p_yz4r);
     let jc4_yz = m5_4 + jc4_yz_1;
     let nm4_3_x_1 = s4 * jc4_yz;
     let nm4_3_x = kernel::mul_add(c4, jc4_xz, -nm4_3_x_1);
-    let jc3_xz_1 = kernel::mul_add(msc4_z, URDF_LENGTH_3_9225E_1, p_xz3r);
+    let jc3_xz_1 = kernel::mul_add(msc4_z, WRIST_1_JOINT_X, p_xz3r);
     let jc3_xz = nm4_3_x + jc3_xz_1;
     let nm4_3_y_1 = c3 * jc3_xz;
     let nm4_3_y_2 = c4 * jc4_yz;
     let nm4_3_y = kernel::mul_add(s4, jc4_xz, nm4_3_y_2);
     let jc3_yz = p_yz3 + nm4_3_y;
     let nm3_2_x = kernel::mul_add(-s3, jc3_yz, nm4_3_y_1);
-    let jc2_xz_1 = kernel::mul_add(msc4_z, URDF_LENGTH_4_25E_1, p_xz2r);
+    let jc2_xz_1 = kernel::mul_add(msc4_z, ELBOW_JOINT_X, p_xz2r);
     let jc2_xz = nm3_2_x + jc2_xz_1;
     let nm3_2_y_1 = s2 * jc2_xz;
     let nm3_2_y_2 = s3 * jc3_xz;
@@ -335,31 +344,31 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let nm4_2_y_2 = s3 * nm4_3_x;
     let nm4_2_y = kernel::mul_add(c3, nm4_3_y, nm4_2_y_2);
     let m4_1 = kernel::mul_add(c2, nm4_2_y, nm4_2_y_1);
-    let nm5_4_y_1 = URDF_LENGTH_3_9225E_1 * fm5_4_z;
+    let nm5_4_y_1 = WRIST_1_JOINT_X * fm5_4_z;
     let nm5_4_y_2 = kernel::mul_add(s4, nm5_4_x, -nm5_4_y_1);
-    let nm5_4_y = kernel::mul_add(-msc4_z, URDF_LENGTH_1_0915E_1, m5_5);
+    let nm5_4_y = kernel::mul_add(-msc4_z, WRIST_2_JOINT_Z, m5_5);
     let nm5_3_y = kernel::mul_add(c4, nm5_4_y, -nm5_4_y_2);
     let nm5_3_x_1 = c4 * nm5_4_x;
     let nm5_3_x = kernel::mul_add(s4, nm5_4_y, nm5_3_x_1);
     let nm5_2_x_1 = c3 * nm5_3_x;
     let nm5_2_x = kernel::mul_add(s3, nm5_3_y, nm5_2_x_1);
     let nm5_2_y_1 = s2 * nm5_2_x;
-    let nm5_2_y_2 = fm5_4_z * URDF_LENGTH_4_25E_1;
+    let nm5_2_y_2 = fm5_4_z * ELBOW_JOINT_X;
     let nm5_2_y_3 = kernel::mul_add(s3, nm5_3_x, -nm5_2_y_2);
     let nm5_2_y = kernel::mul_add(c3, nm5_3_y, -nm5_2_y_3);
     let m5_1 = kernel::mul_add(-c2, nm5_2_y, nm5_2_y_1);
-    let nm6_5_y = kernel::mul_add(-msc5_z, URDF_LENGTH_9_465E_2, p_zz6);
+    let nm6_5_y = kernel::mul_add(-msc5_z, WRIST_3_JOINT_Z, p_zz6);
     let nm6_4_x_1 = c5 * nm6_5_x;
-    let nm6_4_x_2 = kernel::mul_add(-fm6_5_z, URDF_LENGTH_1_0915E_1, nm6_4_x_1);
+    let nm6_4_x_2 = kernel::mul_add(-fm6_5_z, WRIST_2_JOINT_Z, nm6_4_x_1);
     let nm6_4_x = kernel::mul_add(s5, nm6_5_y, -nm6_4_x_2);
     let fm6_4_x = c5 * msc5_z;
-    let nm6_4_y = kernel::mul_add(-URDF_LENGTH_1_0915E_1, fm6_4_x, m6_5);
+    let nm6_4_y = kernel::mul_add(-WRIST_2_JOINT_Z, fm6_4_x, m6_5);
     let nm6_3_x_1 = s4 * nm6_4_y;
     let nm6_3_x = kernel::mul_add(c4, nm6_4_x, nm6_3_x_1);
     let fm6_4_z = s5 * msc5_z;
-    let nm6_3_y_1 = URDF_LENGTH_4_25E_1 * fm6_4_z;
+    let nm6_3_y_1 = ELBOW_JOINT_X * fm6_4_z;
     let nm6_3_y_2 = kernel::mul_add(s3, nm6_3_x, nm6_3_y_1);
-    let nm6_3_y_3 = URDF_LENGTH_3_9225E_1 * fm6_4_z;
+    let nm6_3_y_3 = WRIST_1_JOINT_X * fm6_4_z;
     let nm6_3_y_4 = kernel::mul_add(c4, nm6_4_y, -nm6_3_y_3);
     let nm6_3_y = kernel::mul_add(s4, nm6_4_x, -nm6_3_y_4);
     let nm6_2_y = kernel::mul_add(c3, nm6_3_y, nm6_3_y_2);
@@ -374,17 +383,17 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let m3_3 = m4_4 + m3_3_1;
     let m2_2_1 = p_zz2r - m3_3;
     let m2_2 = kernel::mul_add(fm3_2_y, K4, -m2_2_1);
-    let m3_2 = kernel::mul_add(URDF_LENGTH_4_25E_1, fm3_2_y, m3_3);
+    let m3_2 = kernel::mul_add(ELBOW_JOINT_X, fm3_2_y, m3_3);
     let fm4_2_y_1 = s3 * fm4_3_x;
     let fm4_2_y = kernel::mul_add(-c3, fm4_3_y, fm4_2_y_1);
-    let m4_3 = kernel::mul_add(URDF_LENGTH_3_9225E_1, fm4_3_y, m4_4);
-    let m4_2 = kernel::mul_add(-URDF_LENGTH_4_25E_1, fm4_2_y, m4_3);
+    let m4_3 = kernel::mul_add(WRIST_1_JOINT_X, fm4_3_y, m4_4);
+    let m4_2 = kernel::mul_add(-ELBOW_JOINT_X, fm4_2_y, m4_3);
     let fm5_3_x = c4 * msc4_z;
     let fm5_3_y_1 = s3 * fm5_3_x;
     let fm5_3_y = s4 * msc4_z;
     let fm5_2_y = kernel::mul_add(c3, fm5_3_y, fm5_3_y_1);
-    let m5_3 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, fm5_3_y, m5_4);
-    let m5_2 = kernel::mul_add(-URDF_LENGTH_4_25E_1, fm5_2_y, m5_3);
+    let m5_3 = kernel::mul_add(-WRIST_1_JOINT_X, fm5_3_y, m5_4);
+    let m5_2 = kernel::mul_add(-ELBOW_JOINT_X, fm5_2_y, m5_3);
     let fm6_3_x_1 = s4 * fm6_5_z;
     let fm6_3_x = kernel::mul_add(c4, fm6_4_x, fm6_3_x_1);
     let fm6_3_y_1 = s3 * fm6_3_x;
@@ -393,8 +402,8 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let fm6_2_y = kernel::mul_add(c3, fm6_3_y, fm6_3_y_1);
     let m6_4_1 = s5 * nm6_5_x;
     let m6_4 = kernel::mul_add(c5, nm6_5_y, m6_4_1);
-    let m6_3 = kernel::mul_add(URDF_LENGTH_3_9225E_1, fm6_3_y, m6_4);
-    let m6_2 = kernel::mul_add(URDF_LENGTH_4_25E_1, fm6_2_y, m6_3);
+    let m6_3 = kernel::mul_add(WRIST_1_JOINT_X, fm6_3_y, m6_4);
+    let m6_2 = kernel::mul_add(ELBOW_JOINT_X, fm6_2_y, m6_3);
     [
         [m1_1, m2_1, m3_1, m4_1, -m5_1, -m6_1],
         [m2_1, -m2_2, -m3_2, -m4_2, -m5_2, m6_2],
@@ -528,14 +537,14 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let u3_zx_2 = kernel::mul_add(c5, f5_x, -u3_zx_1);
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
     let vd3_z = wd2_y * K4;
-    let vd4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
+    let vd4_z = kernel::mul_add(WRIST_1_JOINT_X, u3_zx, vd3_z);
     let u2_xx_1 = vd4_z * p_mx4;
     let u2_xx_2 = kernel::mul_add(-wd4_x, p_xy4, u2_xx_1);
     let u2_xx_3 = w4_z * p_xz4;
     let u2_xx_4 = kernel::mul_add(p_xx4r, w4_x, u2_xx_3);
     let u2_xx_5 = kernel::mul_add(w4_y, p_xy4, -u2_xx_4);
     let u2_xx_6 = kernel::mul_add(w4_z, u2_xx_5, -u2_xx_2);
-    let u2_xx_7 = kernel::mul_add(URDF_LENGTH_1_0915E_1, u3_zx_2, u2_xx_6);
+    let u2_xx_7 = kernel::mul_add(WRIST_2_JOINT_Z, u3_zx_2, u2_xx_6);
     let u2_xx_8 = w6_z * p_yz6;
     let u2_xx_9 = kernel::mul_add(w6_x, p_xy6, -u2_xx_8);
     let u2_xx_10 = wd5_y * p_xz6;
@@ -549,28 +558,28 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let u2_xx_18 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_18);
     let vd2_x = s2 * GRAVITY_Z;
-    let u2_xy_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
+    let u2_xy_1 = kernel::mul_add(-ELBOW_JOINT_X, u2_xx, vd2_x);
     let u2_xy = w2_y * w2_x;
     let vd2_y = c2 * GRAVITY_Z;
-    let vd3_x_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
+    let vd3_x_1 = kernel::mul_add(ELBOW_JOINT_X, u2_xy, vd2_y);
     let vd3_x_2 = s3 * vd3_x_1;
     let vd3_x = kernel::mul_add(c3, u2_xy_1, vd3_x_2);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
-    let vd3_y_1 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, u3_xx, vd3_x);
+    let vd3_y_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_xx, vd3_x);
     let vd3_y_2 = c4 * vd3_y_1;
     let vd3_y_3 = c3 * vd3_x_1;
     let vd3_y = kernel::mul_add(s3, u2_xy_1, -vd3_y_3);
     let u3_xy = w3_y * w3_x;
-    let vd4_x_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
+    let vd4_x_1 = kernel::mul_add(WRIST_1_JOINT_X, u3_xy, vd3_y);
     let vd4_x = kernel::mul_add(-s4, vd4_x_1, vd3_y_2);
     let u4_zz_1 = w4_y * w4_y;
     let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_1);
-    let vd5_y_1 = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
+    let vd5_y_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_zz, vd4_z);
     let vd5_y_2 = c5 * vd5_y_1;
     let vd5_y = kernel::mul_add(s5, vd4_x, -vd5_y_2);
     let u5_yz = kernel::mul_add(-w5_y, w5_z, wd5_x);
-    let vd6_z = kernel::mul_add(URDF_LENGTH_9_465E_2, u5_yz, vd5_y);
+    let vd6_z = kernel::mul_add(WRIST_3_JOINT_Z, u5_yz, vd5_y);
     let ni6_x = kernel::mul_add(vd6_z, p_my6, u2_xx_17);
     let vd5_x_1 = w5_z * p_yz5r;
     let vd5_x_2 = kernel::mul_add(w5_x, p_xy5, vd5_x_1);
@@ -615,13 +624,13 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let n5_x_7 = kernel::mul_add(p_xz5, w5_x, n5_x_6);
     let n5_x_8 = kernel::mul_add(w5_y, p_yz5r, -n5_x_7);
     let n5_x_9 = kernel::mul_add(w5_y, n5_x_8, n5_x_5);
-    let n5_x_10 = kernel::mul_add(URDF_LENGTH_9_465E_2, fi6_z, n5_x_9);
+    let n5_x_10 = kernel::mul_add(WRIST_3_JOINT_Z, fi6_z, n5_x_9);
     let n5_x_11 = kernel::mul_add(c6, ni6_x, n5_x_10);
     let n5_x = kernel::mul_add(s6, ni6_y, n5_x_11);
     let u5_xz = kernel::mul_add(w5_x, w5_z, wd5_y);
-    let u5_zz_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, u5_xz, vd5_x);
+    let u5_zz_1 = kernel::mul_add(-WRIST_3_JOINT_Z, u5_xz, vd5_x);
     let u5_zz = kernel::mul_add(w5_x, w5_x, u5_xx_2);
-    let vd6_y_1 = kernel::mul_add(URDF_LENGTH_9_465E_2, u5_zz, vd4_y);
+    let vd6_y_1 = kernel::mul_add(WRIST_3_JOINT_Z, u5_zz, vd4_y);
     let vd6_y_2 = c6 * vd6_y_1;
     let vd6_y = kernel::mul_add(s6, u5_zz_1, vd6_y_2);
     let vd6_x_1 = wd5_y * p_zz6;
@@ -638,7 +647,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let n5_y_3 = kernel::mul_add(wd5_x, p_xy5, -n5_y_2);
     let n5_y_4 = kernel::mul_add(w5_z, vd5_x_9, n5_y_3);
     let n5_y_5 = kernel::mul_add(w5_x, n5_x_8, -n5_y_4);
-    let n5_y_6 = kernel::mul_add(URDF_LENGTH_9_465E_2, u5_xx_1, -n5_y_5);
+    let n5_y_6 = kernel::mul_add(WRIST_3_JOINT_Z, u5_xx_1, -n5_y_5);
     let n5_y = h6 - n5_y_6;
     let u5_zx = kernel::mul_add(-w5_x, w5_z, wd5_y);
     let u5_zy_1 = p_mx5 * u5_zx;
@@ -652,7 +661,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let n4_x_4 = kernel::mul_add(vd4_z, p_my4r, n4_x_3);
     let n4_x_5 = kernel::mul_add(wd4_x, p_xx4r, n4_x_4);
     let n4_x_6 = kernel::mul_add(wd4_y, p_xy4, n4_x_5);
-    let n4_x_7 = kernel::mul_add(URDF_LENGTH_1_0915E_1, f5_z, n4_x_6);
+    let n4_x_7 = kernel::mul_add(WRIST_2_JOINT_Z, f5_z, n4_x_6);
     let n4_x_8 = kernel::mul_add(s5, n5_y, n4_x_7);
     let n4_x = kernel::mul_add(c5, n5_x, -n4_x_8);
     let n3_x = kernel::mul_add(c4, n4_x, vd4_y_7);
@@ -674,7 +683,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let n3_y_4 = vd3_z * p_mx3r;
     let n3_y_5 = kernel::mul_add(-wd3_x, p_xy3, n3_y_4);
     let n3_y_6 = kernel::mul_add(w3_z, n3_y_3, -n3_y_5);
-    let n3_y_7 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, n3_y_6);
+    let n3_y_7 = kernel::mul_add(WRIST_1_JOINT_X, f4_z, n3_y_6);
     let n3_y_8 = kernel::mul_add(c4, n4_y, n3_y_7);
     let n3_y = kernel::mul_add(s4, n4_x, -n3_y_8);
     let n2_x = kernel::mul_add(s3, n3_y, -u4_zx_6);
@@ -688,7 +697,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let n2_y_3 = kernel::mul_add(w2_y, p_xy2, n2_y_2);
     let n2_y_4 = wd2_x * p_xy2;
     let n2_y_5 = kernel::mul_add(qd2, n2_y_3, n2_y_4);
-    let n2_y_6 = kernel::mul_add(URDF_LENGTH_4_25E_1, f3_z, -n2_y_5);
+    let n2_y_6 = kernel::mul_add(ELBOW_JOINT_X, f3_z, -n2_y_5);
     let n2_y_7 = kernel::mul_add(s3, n3_x, -n2_y_6);
     let n2_y = kernel::mul_add(c3, n3_y, n2_y_7);
     let h1 = kernel::mul_add(-c2, n2_y, u3_zy_1);
@@ -720,7 +729,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let h4_6 = kernel::mul_add(w3_y, n3_y_3, -h4_5);
     let h4_7 = kernel::mul_add(vd3_y, p_mx3r, -h4_6);
     let h4_8 = kernel::mul_add(p_my3, vd3_x, h4_7);
-    let h4_9 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_yy_2, h4_8);
+    let h4_9 = kernel::mul_add(WRIST_1_JOINT_X, u3_yy_2, h4_8);
     let h4_10 = w4_x * n4_x_2;
     let h4_11 = kernel::mul_add(wd4_x, p_xz4, -h4_10);
     let h4_12 = kernel::mul_add(wd4_y, p_yz4r, h4_11);
@@ -737,7 +746,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let h2_5 = kernel::mul_add(w2_x, u4_zx_2, -h2_4);
     let h2_6 = kernel::mul_add(w2_y, n2_y_3, -h2_5);
     let h2_7 = h3 - h2_6;
-    let h2 = kernel::mul_add(URDF_LENGTH_4_25E_1, h4_2, h2_7);
+    let h2 = kernel::mul_add(ELBOW_JOINT_X, h4_2, h2_7);
     [-h1, h2, h3, h4, h5, h6]
 }
 /// `Γ` with the base parameters read from `p`. Recursive form: the exact model (nothing removed) for any values of `p`.
@@ -819,32 +828,32 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let u2_xx_1 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_1);
     let vd2_x = s2 * GRAVITY_Z;
-    let u2_yx_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
+    let u2_yx_1 = kernel::mul_add(-ELBOW_JOINT_X, u2_xx, vd2_x);
     let u2_yx_2 = c3 * u2_yx_1;
     let u2_yx = kernel::mul_add(w2_y, w2_x, qdd2);
     let vd2_y = c2 * GRAVITY_Z;
-    let vd3_x_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, u2_yx, vd2_y);
+    let vd3_x_1 = kernel::mul_add(ELBOW_JOINT_X, u2_yx, vd2_y);
     let vd3_x = kernel::mul_add(s3, vd3_x_1, u2_yx_2);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
-    let vd3_y_1 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, u3_xx, vd3_x);
+    let vd3_y_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_xx, vd3_x);
     let vd3_y_2 = c4 * vd3_y_1;
     let vd3_y_3 = s3 * u2_yx_1;
     let vd3_y = kernel::mul_add(-c3, vd3_x_1, vd3_y_3);
     let wd3_z = qdd2 + qdd3;
     let u3_yx = kernel::mul_add(-w3_y, w3_x, wd3_z);
-    let vd4_x_1 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, u3_yx, vd3_y);
+    let vd4_x_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_yx, vd3_y);
     let vd4_x = kernel::mul_add(-s4, vd4_x_1, vd3_y_2);
-    let u3_zx_1 = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_xz, vd4_x);
+    let u3_zx_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_xz, vd4_x);
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
     let u2_zx = kernel::mul_add(qd2, w2_x, -wd2_y);
-    let vd3_z = URDF_LENGTH_4_25E_1 * u2_zx;
-    let vd4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
+    let vd3_z = ELBOW_JOINT_X * u2_zx;
+    let vd4_z = kernel::mul_add(WRIST_1_JOINT_X, u3_zx, vd3_z);
     let w4_y_1 = w3_x * s4;
     let w4_y = kernel::mul_add(w3_y, c4, w4_y_1);
     let u4_zz_1 = w4_y * w4_y;
     let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_1);
-    let vd5_x_1 = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
+    let vd5_x_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_zz, vd4_z);
     let vd5_x_2 = s5 * vd5_x_1;
     let vd5_x = kernel::mul_add(c5, u3_zx_1, vd5_x_2);
     let wd4_x_1 = qd4 * w4_y;
@@ -858,16 +867,16 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let wd5_y = kernel::mul_add(wd4_x, s5, wd5_y_2);
     let w5_z = w4_y + qd5;
     let u5_xz = kernel::mul_add(w5_x, w5_z, wd5_y);
-    let u4_yz_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, u5_xz, vd5_x);
+    let u4_yz_1 = kernel::mul_add(-WRIST_3_JOINT_Z, u5_xz, vd5_x);
     let u4_yz = kernel::mul_add(-w4_y, w4_z, wd4_x);
     let vd4_y_1 = s4 * vd3_y_1;
     let vd4_y = kernel::mul_add(c4, vd4_x_1, vd4_y_1);
-    let vd5_z = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_yz, vd4_y);
+    let vd5_z = kernel::mul_add(WRIST_2_JOINT_Z, u4_yz, vd4_y);
     let w5_y_1 = w4_z * c5;
     let w5_y = kernel::mul_add(w4_x, s5, -w5_y_1);
     let u5_zz_1 = w5_y * w5_y;
     let u5_zz = kernel::mul_add(w5_x, w5_x, u5_zz_1);
-    let vd6_y_1 = kernel::mul_add(URDF_LENGTH_9_465E_2, u5_zz, vd5_z);
+    let vd6_y_1 = kernel::mul_add(WRIST_3_JOINT_Z, u5_zz, vd5_z);
     let vd6_y_2 = c6 * vd6_y_1;
     let vd6_y = kernel::mul_add(s6, u4_yz_1, vd6_y_2);
     let wd6_z = wd5_y + qdd6;
@@ -922,12 +931,12 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let n5_y_10 = kernel::mul_add(w5_x, n5_y_9, n5_y_6);
     let n5_y_11 = kernel::mul_add(wd5_x, p_xy5, -n5_y_10);
     let n5_y_12 = kernel::mul_add(vd5_z, p_mx5, -n5_y_11);
-    let n5_y_13 = kernel::mul_add(URDF_LENGTH_9_465E_2, n5_y_1, -n5_y_12);
+    let n5_y_13 = kernel::mul_add(WRIST_3_JOINT_Z, n5_y_1, -n5_y_12);
     let n5_y = tau6 - n5_y_13;
     let vd5_y_1 = c5 * vd5_x_1;
     let vd5_y = kernel::mul_add(s5, u3_zx_1, -vd5_y_1);
     let u5_yz = kernel::mul_add(-w5_y, w5_z, wd5_x);
-    let vd6_z = kernel::mul_add(URDF_LENGTH_9_465E_2, u5_yz, vd5_y);
+    let vd6_z = kernel::mul_add(WRIST_3_JOINT_Z, u5_yz, vd5_y);
     let ni6_y_1 = wd6_z * p_yz6;
     let ni6_y_2 = kernel::mul_add(w6_z, wd5_x_1, ni6_y_1);
     let ni6_y_3 = w6_z * p_zz6;
@@ -948,7 +957,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let ni6_x_6 = kernel::mul_add(wd5_x, p_xx5r, -ni6_x_5);
     let ni6_x_7 = kernel::mul_add(wd5_y, p_xy5, -ni6_x_6);
     let ni6_x_8 = kernel::mul_add(vd5_z, p_my5r, -ni6_x_7);
-    let ni6_x_9 = kernel::mul_add(URDF_LENGTH_9_465E_2, fi6_z, -ni6_x_8);
+    let ni6_x_9 = kernel::mul_add(WRIST_3_JOINT_Z, fi6_z, -ni6_x_8);
     let ni6_x_10 = kernel::mul_add(s6, ni6_y, ni6_x_9);
     let ni6_x_11 = w6_z * w6_y_2;
     let ni6_x_12 = kernel::mul_add(wd6_z, p_xz6, ni6_x_11);
@@ -970,7 +979,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let n4_x_5 = kernel::mul_add(vd4_z, p_my4r, -n4_x_4);
     let n4_x_6 = kernel::mul_add(wd4_x, p_xx4r, n4_x_5);
     let n4_x_7 = kernel::mul_add(wd4_y, p_xy4, n4_x_6);
-    let n4_x_8 = kernel::mul_add(URDF_LENGTH_1_0915E_1, f5_z, n4_x_7);
+    let n4_x_8 = kernel::mul_add(WRIST_2_JOINT_Z, f5_z, n4_x_7);
     let n4_x_9 = kernel::mul_add(c5, n5_x, -n4_x_8);
     let n4_x = kernel::mul_add(s5, n5_y, -n4_x_9);
     let u5_xy = kernel::mul_add(w5_y, w5_x, wd5_z);
@@ -1003,7 +1012,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let n4_y_6 = kernel::mul_add(vd4_z, p_mx4, n4_y_5);
     let n4_y_7 = kernel::mul_add(wd4_x, p_xy4, -n4_y_6);
     let n4_y_8 = tau5 - n4_y_7;
-    let n4_y = kernel::mul_add(URDF_LENGTH_1_0915E_1, tau5_2, -n4_y_8);
+    let n4_y = kernel::mul_add(WRIST_2_JOINT_Z, tau5_2, -n4_y_8);
     let n3_x_1 = wd3_z * p_xz3r;
     let n3_x_2 = kernel::mul_add(vd3_z, p_my3, -n3_x_1);
     let n3_x_3 = w3_z * p_yz3;
@@ -1033,7 +1042,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let n3_y_5 = kernel::mul_add(p_xx3r, w3_x, n3_y_4);
     let n3_y_6 = kernel::mul_add(w3_y, p_xy3, -n3_y_5);
     let n3_y_7 = kernel::mul_add(w3_z, n3_y_6, n3_y_3);
-    let n3_y_8 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, n3_y_7);
+    let n3_y_8 = kernel::mul_add(WRIST_1_JOINT_X, f4_z, n3_y_7);
     let n3_y_9 = kernel::mul_add(c4, n4_y, n3_y_8);
     let n3_y = kernel::mul_add(s4, n4_x, n3_y_9);
     let n2_x = kernel::mul_add(s3, n3_y, -u4_zx_7);
@@ -1049,7 +1058,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let n2_y_4 = qdd2 * p_yz2;
     let n2_y_5 = kernel::mul_add(wd2_x, p_xy2, n2_y_4);
     let n2_y_6 = kernel::mul_add(qd2, n2_y_3, n2_y_5);
-    let n2_y_7 = kernel::mul_add(URDF_LENGTH_4_25E_1, f3_z, -n2_y_6);
+    let n2_y_7 = kernel::mul_add(ELBOW_JOINT_X, f3_z, -n2_y_6);
     let n2_y_8 = kernel::mul_add(s3, n3_x, n2_y_7);
     let n2_y = kernel::mul_add(c3, n3_y, n2_y_8);
     let tau1 = kernel::mul_add(c2, n2_y, -u3_zy_1);
@@ -1094,7 +1103,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let tau3_6 = kernel::mul_add(vd3_y, p_mx3r, -tau3_5);
     let tau3_7 = kernel::mul_add(p_my3, vd3_x, tau3_6);
     let tau3_8 = tau4 + tau3_7;
-    let tau3 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_yy_2, tau3_8);
+    let tau3 = kernel::mul_add(WRIST_1_JOINT_X, u3_yy_2, tau3_8);
     let tau2_1 = qdd2 * p_zz2r;
     let tau2_2 = kernel::mul_add(vd2_y, p_mx2r, -tau2_1);
     let tau2_3 = kernel::mul_add(vd2_x, p_my2, -tau2_2);
@@ -1103,7 +1112,7 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6], p: &Params) -> [f64; 
     let tau2_6 = kernel::mul_add(w2_x, u4_zx_5, tau2_5);
     let tau2_7 = kernel::mul_add(w2_y, n2_y_3, -tau2_6);
     let tau2_8 = tau3 - tau2_7;
-    let tau2 = kernel::mul_add(URDF_LENGTH_4_25E_1, tau4_2, tau2_8);
+    let tau2 = kernel::mul_add(ELBOW_JOINT_X, tau4_2, tau2_8);
     [-tau1, tau2, tau3, tau4, -tau5, tau6]
 }
 /// `(mass_matrix(q, p), h_vector(q, qd, p))` in one body. Recursive form: the exact model (nothing removed) for any values of `p`.
@@ -1238,14 +1247,14 @@ pub fn mass_matrix_and_h_vector(
     let u3_zx_2 = kernel::mul_add(c5, f5_x, -u3_zx_1);
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
     let vd3_z = K4 * wd2_y;
-    let vd4_z = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_zx, vd3_z);
+    let vd4_z = kernel::mul_add(WRIST_1_JOINT_X, u3_zx, vd3_z);
     let u2_xx_1 = p_mx4 * vd4_z;
     let u2_xx_2 = kernel::mul_add(-p_xy4, wd4_x, u2_xx_1);
     let u2_xx_3 = p_xz4 * w4_z;
     let u2_xx_4 = kernel::mul_add(p_xx4r, w4_x, u2_xx_3);
     let u2_xx_5 = kernel::mul_add(p_xy4, w4_y, -u2_xx_4);
     let u2_xx_6 = kernel::mul_add(w4_z, u2_xx_5, -u2_xx_2);
-    let u2_xx_7 = kernel::mul_add(URDF_LENGTH_1_0915E_1, u3_zx_2, u2_xx_6);
+    let u2_xx_7 = kernel::mul_add(WRIST_2_JOINT_Z, u3_zx_2, u2_xx_6);
     let u2_xx_8 = p_yz6 * w6_z;
     let u2_xx_9 = kernel::mul_add(p_xy6, w6_x, -u2_xx_8);
     let u2_xx_10 = p_xz6 * wd5_y;
@@ -1259,28 +1268,28 @@ pub fn mass_matrix_and_h_vector(
     let u2_xx_18 = qd2 * qd2;
     let u2_xx = kernel::mul_add(w2_y, w2_y, u2_xx_18);
     let vd2_x = s2 * GRAVITY_Z;
-    let u2_xy_1 = kernel::mul_add(-URDF_LENGTH_4_25E_1, u2_xx, vd2_x);
+    let u2_xy_1 = kernel::mul_add(-ELBOW_JOINT_X, u2_xx, vd2_x);
     let u2_xy = w2_y * w2_x;
     let vd2_y = c2 * GRAVITY_Z;
-    let vd3_x_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, u2_xy, vd2_y);
+    let vd3_x_1 = kernel::mul_add(ELBOW_JOINT_X, u2_xy, vd2_y);
     let vd3_x_2 = s3 * vd3_x_1;
     let vd3_x = kernel::mul_add(c3, u2_xy_1, vd3_x_2);
     let u3_xx_1 = w3_z * w3_z;
     let u3_xx = kernel::mul_add(w3_y, w3_y, u3_xx_1);
-    let vd3_y_1 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, u3_xx, vd3_x);
+    let vd3_y_1 = kernel::mul_add(-WRIST_1_JOINT_X, u3_xx, vd3_x);
     let vd3_y_2 = c4 * vd3_y_1;
     let vd3_y_3 = c3 * vd3_x_1;
     let vd3_y = kernel::mul_add(s3, u2_xy_1, -vd3_y_3);
     let u3_xy = w3_y * w3_x;
-    let vd4_x_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_xy, vd3_y);
+    let vd4_x_1 = kernel::mul_add(WRIST_1_JOINT_X, u3_xy, vd3_y);
     let vd4_x = kernel::mul_add(-s4, vd4_x_1, vd3_y_2);
     let u4_zz_1 = w4_y * w4_y;
     let u4_zz = kernel::mul_add(w4_x, w4_x, u4_zz_1);
-    let vd5_y_1 = kernel::mul_add(URDF_LENGTH_1_0915E_1, u4_zz, vd4_z);
+    let vd5_y_1 = kernel::mul_add(WRIST_2_JOINT_Z, u4_zz, vd4_z);
     let vd5_y_2 = c5 * vd5_y_1;
     let vd5_y = kernel::mul_add(s5, vd4_x, -vd5_y_2);
     let u5_yz = kernel::mul_add(-w5_y, w5_z, wd5_x);
-    let vd6_z = kernel::mul_add(URDF_LENGTH_9_465E_2, u5_yz, vd5_y);
+    let vd6_z = kernel::mul_add(WRIST_3_JOINT_Z, u5_yz, vd5_y);
     let ni6_x = kernel::mul_add(p_my6, vd6_z, u2_xx_17);
     let vd5_x_1 = p_yz5r * w5_z;
     let vd5_x_2 = kernel::mul_add(p_xy5, w5_x, vd5_x_1);
@@ -1325,13 +1334,13 @@ pub fn mass_matrix_and_h_vector(
     let n5_x_7 = kernel::mul_add(p_xz5, w5_x, n5_x_6);
     let n5_x_8 = kernel::mul_add(p_yz5r, w5_y, -n5_x_7);
     let n5_x_9 = kernel::mul_add(w5_y, n5_x_8, n5_x_5);
-    let n5_x_10 = kernel::mul_add(URDF_LENGTH_9_465E_2, fi6_z, n5_x_9);
+    let n5_x_10 = kernel::mul_add(WRIST_3_JOINT_Z, fi6_z, n5_x_9);
     let n5_x_11 = kernel::mul_add(c6, ni6_x, n5_x_10);
     let n5_x = kernel::mul_add(s6, ni6_y, n5_x_11);
     let u5_xz = kernel::mul_add(w5_x, w5_z, wd5_y);
-    let u5_zz_1 = kernel::mul_add(-URDF_LENGTH_9_465E_2, u5_xz, vd5_x);
+    let u5_zz_1 = kernel::mul_add(-WRIST_3_JOINT_Z, u5_xz, vd5_x);
     let u5_zz = kernel::mul_add(w5_x, w5_x, u5_xx_2);
-    let vd6_y_1 = kernel::mul_add(URDF_LENGTH_9_465E_2, u5_zz, vd4_y);
+    let vd6_y_1 = kernel::mul_add(WRIST_3_JOINT_Z, u5_zz, vd4_y);
     let vd6_y_2 = c6 * vd6_y_1;
     let vd6_y = kernel::mul_add(s6, u5_zz_1, vd6_y_2);
     let vd6_x_1 = p_zz6 * wd5_y;
@@ -1348,7 +1357,7 @@ pub fn mass_matrix_and_h_vector(
     let n5_y_3 = kernel::mul_add(p_xy5, wd5_x, -n5_y_2);
     let n5_y_4 = kernel::mul_add(w5_z, vd5_x_9, n5_y_3);
     let n5_y_5 = kernel::mul_add(w5_x, n5_x_8, -n5_y_4);
-    let n5_y_6 = kernel::mul_add(URDF_LENGTH_9_465E_2, u5_xx_1, -n5_y_5);
+    let n5_y_6 = kernel::mul_add(WRIST_3_JOINT_Z, u5_xx_1, -n5_y_5);
     let n5_y = h6 - n5_y_6;
     let u5_zx = kernel::mul_add(-w5_x, w5_z, wd5_y);
     let u5_zy_1 = p_mx5 * u5_zx;
@@ -1362,7 +1371,7 @@ pub fn mass_matrix_and_h_vector(
     let n4_x_4 = kernel::mul_add(p_my4r, vd4_z, n4_x_3);
     let n4_x_5 = kernel::mul_add(p_xx4r, wd4_x, n4_x_4);
     let n4_x_6 = kernel::mul_add(p_xy4, wd4_y, n4_x_5);
-    let n4_x_7 = kernel::mul_add(URDF_LENGTH_1_0915E_1, f5_z, n4_x_6);
+    let n4_x_7 = kernel::mul_add(WRIST_2_JOINT_Z, f5_z, n4_x_6);
     let n4_x_8 = kernel::mul_add(s5, n5_y, n4_x_7);
     let n4_x = kernel::mul_add(c5, n5_x, -n4_x_8);
     let n3_x = kernel::mul_add(c4, n4_x, vd4_y_7);
@@ -1384,7 +1393,7 @@ pub fn mass_matrix_and_h_vector(
     let n3_y_4 = p_mx3r * vd3_z;
     let n3_y_5 = kernel::mul_add(-p_xy3, wd3_x, n3_y_4);
     let n3_y_6 = kernel::mul_add(w3_z, n3_y_3, -n3_y_5);
-    let n3_y_7 = kernel::mul_add(URDF_LENGTH_3_9225E_1, f4_z, n3_y_6);
+    let n3_y_7 = kernel::mul_add(WRIST_1_JOINT_X, f4_z, n3_y_6);
     let n3_y_8 = kernel::mul_add(c4, n4_y, n3_y_7);
     let n3_y = kernel::mul_add(s4, n4_x, -n3_y_8);
     let n2_x = kernel::mul_add(s3, n3_y, -u4_zx_6);
@@ -1398,7 +1407,7 @@ pub fn mass_matrix_and_h_vector(
     let n2_y_3 = kernel::mul_add(p_xy2, w2_y, n2_y_2);
     let n2_y_4 = p_xy2 * wd2_x;
     let n2_y_5 = kernel::mul_add(qd2, n2_y_3, n2_y_4);
-    let n2_y_6 = kernel::mul_add(URDF_LENGTH_4_25E_1, f3_z, -n2_y_5);
+    let n2_y_6 = kernel::mul_add(ELBOW_JOINT_X, f3_z, -n2_y_5);
     let n2_y_7 = kernel::mul_add(s3, n3_x, -n2_y_6);
     let n2_y = kernel::mul_add(c3, n3_y, n2_y_7);
     let h1 = kernel::mul_add(-c2, n2_y, u3_zy_1);
@@ -1430,7 +1439,7 @@ pub fn mass_matrix_and_h_vector(
     let h4_6 = kernel::mul_add(w3_y, n3_y_3, -h4_5);
     let h4_7 = kernel::mul_add(p_mx3r, vd3_y, -h4_6);
     let h4_8 = kernel::mul_add(p_my3, vd3_x, h4_7);
-    let h4_9 = kernel::mul_add(URDF_LENGTH_3_9225E_1, u3_yy_2, h4_8);
+    let h4_9 = kernel::mul_add(WRIST_1_JOINT_X, u3_yy_2, h4_8);
     let h4_10 = w4_x * n4_x_2;
     let h4_11 = kernel::mul_add(p_xz4, wd4_x, -h4_10);
     let h4_12 = kernel::mul_add(p_yz4r, wd4_y, h4_11);
@@ -1447,7 +1456,7 @@ pub fn mass_matrix_and_h_vector(
     let h2_5 = kernel::mul_add(w2_x, u4_zx_2, -h2_4);
     let h2_6 = kernel::mul_add(w2_y, n2_y_3, -h2_5);
     let h2_7 = h3 - h2_6;
-    let h2 = kernel::mul_add(URDF_LENGTH_4_25E_1, h4_2, h2_7);
+    let h2 = kernel::mul_add(ELBOW_JOINT_X, h4_2, h2_7);
     let msc5_z_1 = c6 * p_xx6r;
     let msc5_z_2 = kernel::mul_add(-s6, p_xy6, msc5_z_1);
     let msc5_z_3 = c6 * p_xy6;
@@ -1455,14 +1464,14 @@ pub fn mass_matrix_and_h_vector(
     let msc5_z_5 = kernel::mul_add(c6, msc5_z_2, -msc5_z_4);
     let msc5_z_6 = s6 * p_mx6;
     let msc5_z = kernel::mul_add(c6, p_my6, msc5_z_6);
-    let jc5_xx_1 = kernel::mul_add(-msc5_z, K86, p_xx5r);
+    let jc5_xx_1 = kernel::mul_add(-msc5_z, K1, p_xx5r);
     let jc5_xx = msc5_z_5 + jc5_xx_1;
     let nm6_5_x_1 = c6 * p_xz6;
     let nm6_5_x = kernel::mul_add(-s6, p_yz6, nm6_5_x_1);
     let jc5_xy = p_xy5 + nm6_5_x;
     let jc5_yy_1 = s5 * jc5_xy;
     let jc5_yy_2 = kernel::mul_add(c5, jc5_xx, -jc5_yy_1);
-    let jc5_yy = kernel::mul_add(msc5_z, K86, -p_zz6);
+    let jc5_yy = kernel::mul_add(msc5_z, K1, -p_zz6);
     let fm6_5_z_1 = c5 * jc5_xy;
     let fm6_5_z_2 = kernel::mul_add(s5, jc5_yy, fm6_5_z_1);
     let fm6_5_z_3 = s5 * fm6_5_z_2;
@@ -1472,11 +1481,11 @@ pub fn mass_matrix_and_h_vector(
     let msc5_x = p_mx5 + fm6_5_z;
     let msc4_z_1 = c5 * p_my5r;
     let msc4_z = kernel::mul_add(s5, msc5_x, msc4_z_1);
-    let jc4_xx_1 = kernel::mul_add(msc4_z, K87, p_xx4r);
+    let jc4_xx_1 = kernel::mul_add(msc4_z, K2, p_xx4r);
     let jc4_xx = fm6_5_z_4 + jc4_xx_1;
     let jc5_xz_1 = kernel::mul_add(-c6, msc5_z_3, p_xz5);
     let jc5_xz_2 = kernel::mul_add(s6, msc5_z_2, -jc5_xz_1);
-    let jc5_xz = kernel::mul_add(URDF_LENGTH_9_465E_2, fm6_5_z, jc5_xz_2);
+    let jc5_xz = kernel::mul_add(WRIST_3_JOINT_Z, fm6_5_z, jc5_xz_2);
     let m6_5_1 = s6 * p_xz6;
     let m6_5 = kernel::mul_add(c6, p_yz6, m6_5_1);
     let jc5_yz = p_yz5r - m6_5;
@@ -1487,7 +1496,7 @@ pub fn mass_matrix_and_h_vector(
     let m5_5_2 = kernel::mul_add(c4, jc4_xx, -m5_5_1);
     let m5_5_3 = p_xx6r + p_zz5r;
     let m5_5 = msc5_z_5 - m5_5_3;
-    let jc4_yy = kernel::mul_add(msc4_z, K87, -m5_5);
+    let jc4_yy = kernel::mul_add(msc4_z, K2, -m5_5);
     let jc3_xx_1 = s4 * jc4_yy;
     let jc3_xx_2 = kernel::mul_add(c4, jc4_xy, -jc3_xx_1);
     let jc3_xx_3 = s4 * jc3_xx_2;
@@ -1499,7 +1508,7 @@ pub fn mass_matrix_and_h_vector(
     let msc4_y = msc5_z + p_my4r;
     let fm4_3_x_1 = c4 * msc4_y;
     let fm4_3_x = kernel::mul_add(s4, msc4_x, fm4_3_x_1);
-    let jc3_xy_1 = kernel::mul_add(URDF_LENGTH_3_9225E_1, fm4_3_x, p_xy3);
+    let jc3_xy_1 = kernel::mul_add(WRIST_1_JOINT_X, fm4_3_x, p_xy3);
     let jc3_xy_2 = kernel::mul_add(c4, jc3_xx_2, jc3_xy_1);
     let jc3_xy = kernel::mul_add(s4, m5_5_2, jc3_xy_2);
     let fm4_3_y_1 = s3 * jc3_xy;
@@ -1519,7 +1528,7 @@ pub fn mass_matrix_and_h_vector(
     let msc3_y_1 = s3 * msc3_x;
     let msc3_y = fm4_3_x + p_my3;
     let fm3_2_x = kernel::mul_add(c3, msc3_y, msc3_y_1);
-    let jc2_xy_1 = kernel::mul_add(URDF_LENGTH_4_25E_1, fm3_2_x, p_xy2);
+    let jc2_xy_1 = kernel::mul_add(ELBOW_JOINT_X, fm3_2_x, p_xy2);
     let jc2_xy_2 = kernel::mul_add(s3, fm4_3_y_2, jc2_xy_1);
     let jc2_xy = kernel::mul_add(c3, jc2_xx_2, jc2_xy_2);
     let fm3_2_y_1 = kernel::mul_add(-s2, jc2_xy, msc3_x_1);
@@ -1534,23 +1543,23 @@ pub fn mass_matrix_and_h_vector(
     let m1_1_4 = c2 * jc2_xy;
     let m1_1_5 = kernel::mul_add(s2, jc2_yy, m1_1_4);
     let m1_1 = kernel::mul_add(s2, m1_1_5, -m1_1_3);
-    let jc4_xz_1 = kernel::mul_add(-URDF_LENGTH_1_0915E_1, fm5_4_z, p_xz4);
+    let jc4_xz_1 = kernel::mul_add(-WRIST_2_JOINT_Z, fm5_4_z, p_xz4);
     let jc4_xz_2 = kernel::mul_add(c5, fm6_5_z_2, jc4_xz_1);
     let jc4_xz = kernel::mul_add(s5, jc5_yy_2, jc4_xz_2);
     let m5_4_1 = c5 * jc5_yz;
     let m5_4 = kernel::mul_add(s5, jc5_xz, -m5_4_1);
-    let jc4_yz_1 = kernel::mul_add(-msc5_z, URDF_LENGTH_1_0915E_1, p_yz4r);
+    let jc4_yz_1 = kernel::mul_add(-msc5_z, WRIST_2_JOINT_Z, p_yz4r);
     let jc4_yz = m5_4 + jc4_yz_1;
     let nm4_3_x_1 = s4 * jc4_yz;
     let nm4_3_x = kernel::mul_add(c4, jc4_xz, -nm4_3_x_1);
-    let jc3_xz_1 = kernel::mul_add(msc4_z, URDF_LENGTH_3_9225E_1, p_xz3r);
+    let jc3_xz_1 = kernel::mul_add(msc4_z, WRIST_1_JOINT_X, p_xz3r);
     let jc3_xz = nm4_3_x + jc3_xz_1;
     let nm4_3_y_1 = c3 * jc3_xz;
     let nm4_3_y_2 = c4 * jc4_yz;
     let nm4_3_y = kernel::mul_add(s4, jc4_xz, nm4_3_y_2);
     let jc3_yz = p_yz3 + nm4_3_y;
     let nm3_2_x = kernel::mul_add(-s3, jc3_yz, nm4_3_y_1);
-    let jc2_xz_1 = kernel::mul_add(msc4_z, URDF_LENGTH_4_25E_1, p_xz2r);
+    let jc2_xz_1 = kernel::mul_add(msc4_z, ELBOW_JOINT_X, p_xz2r);
     let jc2_xz = nm3_2_x + jc2_xz_1;
     let nm3_2_y_1 = s2 * jc2_xz;
     let nm3_2_y_2 = s3 * jc3_xz;
@@ -1565,31 +1574,31 @@ pub fn mass_matrix_and_h_vector(
     let nm4_2_y_2 = s3 * nm4_3_x;
     let nm4_2_y = kernel::mul_add(c3, nm4_3_y, nm4_2_y_2);
     let m4_1 = kernel::mul_add(c2, nm4_2_y, nm4_2_y_1);
-    let nm5_4_y_1 = URDF_LENGTH_3_9225E_1 * fm5_4_z;
+    let nm5_4_y_1 = WRIST_1_JOINT_X * fm5_4_z;
     let nm5_4_y_2 = kernel::mul_add(s4, nm5_4_x, -nm5_4_y_1);
-    let nm5_4_y = kernel::mul_add(-msc4_z, URDF_LENGTH_1_0915E_1, m5_5);
+    let nm5_4_y = kernel::mul_add(-msc4_z, WRIST_2_JOINT_Z, m5_5);
     let nm5_3_y = kernel::mul_add(c4, nm5_4_y, -nm5_4_y_2);
     let nm5_3_x_1 = c4 * nm5_4_x;
     let nm5_3_x = kernel::mul_add(s4, nm5_4_y, nm5_3_x_1);
     let nm5_2_x_1 = c3 * nm5_3_x;
     let nm5_2_x = kernel::mul_add(s3, nm5_3_y, nm5_2_x_1);
     let nm5_2_y_1 = s2 * nm5_2_x;
-    let nm5_2_y_2 = fm5_4_z * URDF_LENGTH_4_25E_1;
+    let nm5_2_y_2 = fm5_4_z * ELBOW_JOINT_X;
     let nm5_2_y_3 = kernel::mul_add(s3, nm5_3_x, -nm5_2_y_2);
     let nm5_2_y = kernel::mul_add(c3, nm5_3_y, -nm5_2_y_3);
     let m5_1 = kernel::mul_add(-c2, nm5_2_y, nm5_2_y_1);
-    let nm6_5_y = kernel::mul_add(-msc5_z, URDF_LENGTH_9_465E_2, p_zz6);
+    let nm6_5_y = kernel::mul_add(-msc5_z, WRIST_3_JOINT_Z, p_zz6);
     let nm6_4_x_1 = c5 * nm6_5_x;
-    let nm6_4_x_2 = kernel::mul_add(-fm6_5_z, URDF_LENGTH_1_0915E_1, nm6_4_x_1);
+    let nm6_4_x_2 = kernel::mul_add(-fm6_5_z, WRIST_2_JOINT_Z, nm6_4_x_1);
     let nm6_4_x = kernel::mul_add(s5, nm6_5_y, -nm6_4_x_2);
     let fm6_4_x = c5 * msc5_z;
-    let nm6_4_y = kernel::mul_add(-URDF_LENGTH_1_0915E_1, fm6_4_x, m6_5);
+    let nm6_4_y = kernel::mul_add(-WRIST_2_JOINT_Z, fm6_4_x, m6_5);
     let nm6_3_x_1 = s4 * nm6_4_y;
     let nm6_3_x = kernel::mul_add(c4, nm6_4_x, nm6_3_x_1);
     let fm6_4_z = s5 * msc5_z;
-    let nm6_3_y_1 = URDF_LENGTH_4_25E_1 * fm6_4_z;
+    let nm6_3_y_1 = ELBOW_JOINT_X * fm6_4_z;
     let nm6_3_y_2 = kernel::mul_add(s3, nm6_3_x, nm6_3_y_1);
-    let nm6_3_y_3 = URDF_LENGTH_3_9225E_1 * fm6_4_z;
+    let nm6_3_y_3 = WRIST_1_JOINT_X * fm6_4_z;
     let nm6_3_y_4 = kernel::mul_add(c4, nm6_4_y, -nm6_3_y_3);
     let nm6_3_y = kernel::mul_add(s4, nm6_4_x, -nm6_3_y_4);
     let nm6_2_y = kernel::mul_add(c3, nm6_3_y, nm6_3_y_2);
@@ -1604,17 +1613,17 @@ pub fn mass_matrix_and_h_vector(
     let m3_3 = m4_4 + m3_3_1;
     let m2_2_1 = p_zz2r - m3_3;
     let m2_2 = kernel::mul_add(fm3_2_y, K4, -m2_2_1);
-    let m3_2 = kernel::mul_add(URDF_LENGTH_4_25E_1, fm3_2_y, m3_3);
+    let m3_2 = kernel::mul_add(ELBOW_JOINT_X, fm3_2_y, m3_3);
     let fm4_2_y_1 = s3 * fm4_3_x;
     let fm4_2_y = kernel::mul_add(-c3, fm4_3_y, fm4_2_y_1);
-    let m4_3 = kernel::mul_add(URDF_LENGTH_3_9225E_1, fm4_3_y, m4_4);
-    let m4_2 = kernel::mul_add(-URDF_LENGTH_4_25E_1, fm4_2_y, m4_3);
+    let m4_3 = kernel::mul_add(WRIST_1_JOINT_X, fm4_3_y, m4_4);
+    let m4_2 = kernel::mul_add(-ELBOW_JOINT_X, fm4_2_y, m4_3);
     let fm5_3_x = c4 * msc4_z;
     let fm5_3_y_1 = s3 * fm5_3_x;
     let fm5_3_y = s4 * msc4_z;
     let fm5_2_y = kernel::mul_add(c3, fm5_3_y, fm5_3_y_1);
-    let m5_3 = kernel::mul_add(-URDF_LENGTH_3_9225E_1, fm5_3_y, m5_4);
-    let m5_2 = kernel::mul_add(-URDF_LENGTH_4_25E_1, fm5_2_y, m5_3);
+    let m5_3 = kernel::mul_add(-WRIST_1_JOINT_X, fm5_3_y, m5_4);
+    let m5_2 = kernel::mul_add(-ELBOW_JOINT_X, fm5_2_y, m5_3);
     let fm6_3_x_1 = s4 * fm6_5_z;
     let fm6_3_x = kernel::mul_add(c4, fm6_4_x, fm6_3_x_1);
     let fm6_3_y_1 = s3 * fm6_3_x;
@@ -1623,8 +1632,8 @@ pub fn mass_matrix_and_h_vector(
     let fm6_2_y = kernel::mul_add(c3, fm6_3_y, fm6_3_y_1);
     let m6_4_1 = s5 * nm6_5_x;
     let m6_4 = kernel::mul_add(c5, nm6_5_y, m6_4_1);
-    let m6_3 = kernel::mul_add(URDF_LENGTH_3_9225E_1, fm6_3_y, m6_4);
-    let m6_2 = kernel::mul_add(URDF_LENGTH_4_25E_1, fm6_2_y, m6_3);
+    let m6_3 = kernel::mul_add(WRIST_1_JOINT_X, fm6_3_y, m6_4);
+    let m6_2 = kernel::mul_add(ELBOW_JOINT_X, fm6_2_y, m6_3);
     (
         [
             [m1_1, m2_1, m3_1, m4_1, -m5_1, -m6_1],
@@ -1658,449 +1667,6 @@ pub fn gravity(q: &[f64; 6], p: &Params) -> [f64; 6] {
         - 4.905 * p_my5r * s_q2_p_q3_p_q4_p_q5;
     [0.0, h2, h3, h4, h5, 0.0]
 }
-/// `C_s(q, q̇)` with the base parameters read from `p`.
-#[inline]
-pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
-    let [_, q2, q3, q4, q5, q6] = *q;
-    let [qd1, qd2, qd3, qd4, qd5, qd6] = *qd;
-    let Params {
-        xx2r: p_xx2r,
-        xz2r: p_xz2r,
-        xx3r: p_xx3r,
-        xz3r: p_xz3r,
-        mx3r: p_mx3r,
-        xx4r: p_xx4r,
-        yz4r: p_yz4r,
-        my4r: p_my4r,
-        xx5r: p_xx5r,
-        yz5r: p_yz5r,
-        zz5r: p_zz5r,
-        my5r: p_my5r,
-        xx6r: p_xx6r,
-        zz6: p_zz6,
-        ..
-    } = *p;
-    let ([s6, s5, s4, s3, s2], [c6, c5, c4, c3, c2]) = kernel::sincos_all([
-        q6,
-        q5,
-        q4,
-        q3,
-        q2,
-    ]);
-    let s_2q6 = s6 * c6 + c6 * s6;
-    let s_2q5 = s5 * c5 + c5 * s5;
-    let c_q4_m_q5 = c5 * c4 + s5 * s4;
-    let s_q4_m_q5 = -s5 * c4 + c5 * s4;
-    let c_q4_p_q5 = c5 * c4 - s5 * s4;
-    let s_q4_p_q5 = s5 * c4 + c5 * s4;
-    let c_q3_p_q4_m_q5 = c_q4_m_q5 * c3 - s_q4_m_q5 * s3;
-    let s_q3_p_q4_m_q5 = s_q4_m_q5 * c3 + c_q4_m_q5 * s3;
-    let c_q3_p_q4 = c4 * c3 - s4 * s3;
-    let s_q3_p_q4 = s4 * c3 + c4 * s3;
-    let c_q3_p_q4_p_q5 = c_q4_p_q5 * c3 - s_q4_p_q5 * s3;
-    let s_q3_p_q4_p_q5 = s_q4_p_q5 * c3 + c_q4_p_q5 * s3;
-    let c_q2_m_q5 = c5 * c2 + s5 * s2;
-    let s_q2_m_q5 = -s5 * c2 + c5 * s2;
-    let c_q2_p_q5 = c5 * c2 - s5 * s2;
-    let s_q2_p_q5 = s5 * c2 + c5 * s2;
-    let c_q2_p_q3_m_q5 = c_q2_m_q5 * c3 - s_q2_m_q5 * s3;
-    let c_q2_p_q3 = c3 * c2 - s3 * s2;
-    let s_q2_p_q3 = s3 * c2 + c3 * s2;
-    let c_q2_p_q3_p_q5 = c_q2_p_q5 * c3 - s_q2_p_q5 * s3;
-    let c_q2_p_q3_p_q4_m_q5 = c_q3_p_q4_m_q5 * c2 - s_q3_p_q4_m_q5 * s2;
-    let s_q2_p_q3_p_q4_m_q5 = s_q3_p_q4_m_q5 * c2 + c_q3_p_q4_m_q5 * s2;
-    let s_q2_p_q3_p_q4_m_2q5 = s_q2_p_q3_p_q4_m_q5 * c5 - c_q2_p_q3_p_q4_m_q5 * s5;
-    let c_q2_p_q3_p_q4 = c_q3_p_q4 * c2 - s_q3_p_q4 * s2;
-    let s_q2_p_q3_p_q4 = s_q3_p_q4 * c2 + c_q3_p_q4 * s2;
-    let c_q2_p_q3_p_q4_p_q5 = c_q3_p_q4_p_q5 * c2 - s_q3_p_q4_p_q5 * s2;
-    let s_q2_p_q3_p_q4_p_q5 = s_q3_p_q4_p_q5 * c2 + c_q3_p_q4_p_q5 * s2;
-    let s_q2_p_q3_p_q4_p_2q5 = s_q2_p_q3_p_q4_p_q5 * c5 + c_q2_p_q3_p_q4_p_q5 * s5;
-    let s_2q2 = s2 * c2 + c2 * s2;
-    let c_2q2_p_q3 = c_q2_p_q3 * c2 - s_q2_p_q3 * s2;
-    let s_2q2_p_q3 = s_q2_p_q3 * c2 + c_q2_p_q3 * s2;
-    let c_2q2_p_q3_p_q4_m_q5 = c_q2_p_q3_p_q4_m_q5 * c2 - s_q2_p_q3_p_q4_m_q5 * s2;
-    let s_2q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4_m_q5 * c2 + c_q2_p_q3_p_q4_m_q5 * s2;
-    let c_2q2_p_q3_p_q4 = c_q2_p_q3_p_q4 * c2 - s_q2_p_q3_p_q4 * s2;
-    let s_2q2_p_q3_p_q4 = s_q2_p_q3_p_q4 * c2 + c_q2_p_q3_p_q4 * s2;
-    let c_2q2_p_q3_p_q4_p_q5 = c_q2_p_q3_p_q4_p_q5 * c2 - s_q2_p_q3_p_q4_p_q5 * s2;
-    let s_2q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4_p_q5 * c2 + c_q2_p_q3_p_q4_p_q5 * s2;
-    let s_2q2_p_2q3 = s_2q2_p_q3 * c3 + c_2q2_p_q3 * s3;
-    let c_2q2_p_2q3_p_q4_m_q5 = c_2q2_p_q3_p_q4_m_q5 * c3 - s_2q2_p_q3_p_q4_m_q5 * s3;
-    let s_2q2_p_2q3_p_q4_m_q5 = s_2q2_p_q3_p_q4_m_q5 * c3 + c_2q2_p_q3_p_q4_m_q5 * s3;
-    let c_2q2_p_2q3_p_q4 = c_2q2_p_q3_p_q4 * c3 - s_2q2_p_q3_p_q4 * s3;
-    let s_2q2_p_2q3_p_q4 = s_2q2_p_q3_p_q4 * c3 + c_2q2_p_q3_p_q4 * s3;
-    let c_2q2_p_2q3_p_q4_p_q5 = c_2q2_p_q3_p_q4_p_q5 * c3 - s_2q2_p_q3_p_q4_p_q5 * s3;
-    let s_2q2_p_2q3_p_q4_p_q5 = s_2q2_p_q3_p_q4_p_q5 * c3 + c_2q2_p_q3_p_q4_p_q5 * s3;
-    let c_2q2_p_2q3_p_2q4_m_q5 = c_2q2_p_2q3_p_q4_m_q5 * c4 - s_2q2_p_2q3_p_q4_m_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_m_q5 = s_2q2_p_2q3_p_q4_m_q5 * c4 + c_2q2_p_2q3_p_q4_m_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_m_2q5 = s_2q2_p_2q3_p_2q4_m_q5 * c5
-        - c_2q2_p_2q3_p_2q4_m_q5 * s5;
-    let s_2q2_p_2q3_p_2q4 = s_2q2_p_2q3_p_q4 * c4 + c_2q2_p_2q3_p_q4 * s4;
-    let c_2q2_p_2q3_p_2q4_p_q5 = c_2q2_p_2q3_p_q4_p_q5 * c4 - s_2q2_p_2q3_p_q4_p_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_p_q5 = s_2q2_p_2q3_p_q4_p_q5 * c4 + c_2q2_p_2q3_p_q4_p_q5 * s4;
-    let s_2q2_p_2q3_p_2q4_p_2q5 = s_2q2_p_2q3_p_2q4_p_q5 * c5
-        + c_2q2_p_2q3_p_2q4_p_q5 * s5;
-    let h1 = qd4
-        * (0.21250000000000005 * p_my4r * c_q3_p_q4
-            + 0.21249999999999997 * p_my4r * c_2q2_p_q3_p_q4
-            + 0.196125 * p_my4r * c_2q2_p_2q3_p_q4)
-        + qd3
-            * (0.21249999999999997 * p_mx3r * s3
-                + 0.21250000000000005 * p_my4r * c_q3_p_q4 + 0.2125 * p_mx3r * s_2q2_p_q3
-                + 0.21249999999999997 * p_my4r * c_2q2_p_q3_p_q4
-                + 0.5 * p_xx3r * s_2q2_p_2q3 + 0.39225 * p_my4r * c_2q2_p_2q3_p_q4)
-        + qd2
-            * (0.5 * p_xx2r * s_2q2 + 0.425 * p_mx3r * s_2q2_p_q3
-                + 0.42499999999999993 * p_my4r * c_2q2_p_q3_p_q4
-                + 0.5 * p_xx3r * s_2q2_p_2q3 + 0.39225 * p_my4r * c_2q2_p_2q3_p_q4);
-    let h2 = qd5 * 0.5 * p_zz5r * s_q2_p_q3_p_q4 + qd4 * (-p_yz4r * s_q2_p_q3_p_q4)
-        + qd3 * (p_xz3r * c_q2_p_q3 - p_yz4r * s_q2_p_q3_p_q4)
-        + qd2 * (p_xz2r * c2 + p_xz3r * c_q2_p_q3 - p_yz4r * s_q2_p_q3_p_q4)
-        + qd1
-            * (0.5 * p_xx2r * s_2q2 + 0.425 * p_mx3r * s_2q2_p_q3
-                + 0.42499999999999993 * p_my4r * c_2q2_p_q3_p_q4
-                + 0.5 * p_xx3r * s_2q2_p_2q3 + 0.39225 * p_my4r * c_2q2_p_2q3_p_q4);
-    let h3 = qd5
-        * (0.05457499999999999 * p_my5r * s_q2_p_q3_p_q4_m_q5
-            + 0.5 * p_zz5r * s_q2_p_q3_p_q4)
-        + qd4
-            * ((0.5 * p_yz5r - 0.05457499999999999 * p_my5r) * s_q2_p_q3_p_q4_m_q5
-                - p_yz4r * s_q2_p_q3_p_q4)
-        + qd3
-            * (0.196125 * p_my5r * c_q2_p_q3_m_q5 + p_xz3r * c_q2_p_q3
-                + 0.196125 * p_my5r * c_q2_p_q3_p_q5
-                + (0.5 * p_yz5r - 0.05457499999999999 * p_my5r) * s_q2_p_q3_p_q4_m_q5
-                - p_yz4r * s_q2_p_q3_p_q4)
-        + qd2
-            * (0.196125 * p_my5r * c_q2_p_q3_m_q5 + p_xz3r * c_q2_p_q3
-                + 0.196125 * p_my5r * c_q2_p_q3_p_q5
-                + (0.5 * p_yz5r - 0.05457499999999999 * p_my5r) * s_q2_p_q3_p_q4_m_q5
-                - p_yz4r * s_q2_p_q3_p_q4)
-        + qd1
-            * (0.21249999999999997 * p_mx3r * s3
-                + 0.21250000000000005 * p_my4r * c_q3_p_q4 + 0.2125 * p_mx3r * s_2q2_p_q3
-                + 0.21249999999999997 * p_my4r * c_2q2_p_q3_p_q4
-                + 0.5 * p_xx3r * s_2q2_p_2q3 + 0.39225 * p_my4r * c_2q2_p_2q3_p_q4);
-    let h4 = qd6 * (-0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd5
-            * ((0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.05457499999999999 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.05457499999999999 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd4
-            * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + (0.5 * p_yz5r - 0.05457499999999999 * p_my5r) * s_q2_p_q3_p_q4_m_q5
-                - p_yz4r * s_q2_p_q3_p_q4
-                + (0.5 * p_yz5r + 0.05457499999999999 * p_my5r) * s_q2_p_q3_p_q4_p_q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + (0.5 * p_yz5r - 0.05457499999999999 * p_my5r) * s_q2_p_q3_p_q4_m_q5
-                - p_yz4r * s_q2_p_q3_p_q4
-                + (0.5 * p_yz5r + 0.05457499999999999 * p_my5r) * s_q2_p_q3_p_q4_p_q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd2
-            * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + (0.5 * p_yz5r - 0.05457499999999999 * p_my5r) * s_q2_p_q3_p_q4_m_q5
-                - p_yz4r * s_q2_p_q3_p_q4
-                + (0.5 * p_yz5r + 0.05457499999999999 * p_my5r) * s_q2_p_q3_p_q4_p_q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd1
-            * (-0.0980625 * p_my5r * c_q4_m_q5 + 0.196125 * p_my4r * c4
-                + 0.0980625 * p_my5r * c_q4_p_q5
-                - 0.10625000000000002 * p_my5r * c_q3_p_q4_m_q5
-                + 0.21250000000000005 * p_my4r * c_q3_p_q4
-                + 0.10625000000000002 * p_my5r * c_q3_p_q4_p_q5
-                - 0.10624999999999998 * p_my5r * c_2q2_p_q3_p_q4_m_q5
-                + 0.21249999999999997 * p_my4r * c_2q2_p_q3_p_q4
-                + 0.10624999999999998 * p_my5r * c_2q2_p_q3_p_q4_p_q5
-                - 0.0980625 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                + 0.196125 * p_my4r * c_2q2_p_2q3_p_q4
-                + 0.0980625 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                - 0.5 * p_yz5r * s_2q2_p_2q3_p_2q4_m_q5
-                + (0.5 * p_xx4r + 0.25 * p_xx5r - 0.5 * p_zz5r) * s_2q2_p_2q3_p_2q4
-                + 0.5 * p_yz5r * s_2q2_p_2q3_p_2q4_p_q5);
-    let h5 = qd5
-        * (-0.2125 * p_my5r * c_q2_m_q5 - 0.2125 * p_my5r * c_q2_p_q5
-            - 0.196125 * p_my5r * c_q2_p_q3_m_q5 - 0.196125 * p_my5r * c_q2_p_q3_p_q5
-            + (-0.5 * p_yz5r - 0.05457499999999999 * p_my5r) * s_q2_p_q3_p_q4_m_q5
-            + (-0.5 * p_yz5r + 0.05457499999999999 * p_my5r) * s_q2_p_q3_p_q4_p_q5)
-        + qd4
-            * ((0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.05457499999999999 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.05457499999999999 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * ((0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.05457499999999999 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.05457499999999999 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd2
-            * ((0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.05457499999999999 * p_my5r * s_q2_p_q3_p_q4_m_q5
-                + 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.05457499999999999 * p_my5r * s_q2_p_q3_p_q4_p_q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd1
-            * (-0.10915 * p_my5r * s5 + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_2q5
-                + 0.0980625 * p_my5r * c_q4_m_q5 + 0.0980625 * p_my5r * c_q4_p_q5
-                + 0.10625000000000002 * p_my5r * c_q3_p_q4_m_q5
-                + 0.10625000000000002 * p_my5r * c_q3_p_q4_p_q5
-                + 0.10624999999999998 * p_my5r * c_2q2_p_q3_p_q4_m_q5
-                + 0.10624999999999998 * p_my5r * c_2q2_p_q3_p_q4_p_q5
-                + 0.0980625 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                + 0.0980625 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                + (-0.125 * p_xx5r + 0.125 * p_zz6) * s_2q2_p_2q3_p_2q4_m_2q5
-                + 0.25 * p_yz5r * s_2q2_p_2q3_p_2q4_m_q5
-                + 0.25 * p_yz5r * s_2q2_p_2q3_p_2q4_p_q5
-                + (0.125 * p_xx5r - 0.125 * p_zz6) * s_2q2_p_2q3_p_2q4_p_2q5);
-    let h6 = qd5
-        * (-0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd4 * (0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd3 * (0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd2
-            * (0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h7 = qd1
-        * (-0.5 * p_xx2r * s_2q2 - 0.425 * p_mx3r * s_2q2_p_q3
-            - 0.42499999999999993 * p_my4r * c_2q2_p_q3_p_q4 - 0.5 * p_xx3r * s_2q2_p_2q3
-            - 0.39225 * p_my4r * c_2q2_p_2q3_p_q4);
-    let h8 = qd5 * (0.2125 * p_my5r * c_q3_p_q4_m_q5 + 0.2125 * p_my5r * c_q3_p_q4_p_q5)
-        + qd4
-            * (0.39225 * p_my4r * c4 - 0.2125 * p_my5r * c_q3_p_q4_m_q5
-                + 0.425 * p_my4r * c_q3_p_q4 + 0.2125 * p_my5r * c_q3_p_q4_p_q5)
-        + qd3
-            * (0.425 * p_mx3r * s3 - 0.2125 * p_my5r * c_q3_p_q4_m_q5
-                + 0.425 * p_my4r * c_q3_p_q4 + 0.2125 * p_my5r * c_q3_p_q4_p_q5);
-    let h9 = qd4 * (0.39225 * p_my4r * c4 + 0.425 * p_my4r * c_q3_p_q4)
-        + qd3 * (0.425 * p_mx3r * s3 + 0.425 * p_my4r * c_q3_p_q4)
-        + qd2 * (0.425 * p_mx3r * s3 + 0.425 * p_my4r * c_q3_p_q4);
-    let h10 = qd5
-        * (0.196125 * p_my5r * c_q4_m_q5 + 0.196125 * p_my5r * c_q4_p_q5
-            + 0.2125 * p_my5r * c_q3_p_q4_m_q5 + 0.2125 * p_my5r * c_q3_p_q4_p_q5)
-        + qd4
-            * (-0.196125 * p_my5r * c_q4_m_q5 + 0.39225 * p_my4r * c4
-                + 0.196125 * p_my5r * c_q4_p_q5 - 0.2125 * p_my5r * c_q3_p_q4_m_q5
-                + 0.425 * p_my4r * c_q3_p_q4 + 0.2125 * p_my5r * c_q3_p_q4_p_q5)
-        + qd3
-            * (-0.196125 * p_my5r * c_q4_m_q5 + 0.39225 * p_my4r * c4
-                + 0.196125 * p_my5r * c_q4_p_q5 - 0.2125 * p_my5r * c_q3_p_q4_m_q5
-                + 0.425 * p_my4r * c_q3_p_q4 + 0.2125 * p_my5r * c_q3_p_q4_p_q5)
-        + qd2
-            * (-0.196125 * p_my5r * c_q4_m_q5 + 0.39225 * p_my4r * c4
-                + 0.196125 * p_my5r * c_q4_p_q5 - 0.2125 * p_my5r * c_q3_p_q4_m_q5
-                + 0.425 * p_my4r * c_q3_p_q4 + 0.2125 * p_my5r * c_q3_p_q4_p_q5);
-    let h11 = qd6 * (-0.5 * p_zz6 * s5)
-        + qd5
-            * (-p_yz5r * s5 - 0.196125 * p_my5r * c_q4_m_q5
-                + 0.196125 * p_my5r * c_q4_p_q5 - 0.2125 * p_my5r * c_q3_p_q4_m_q5
-                + 0.2125 * p_my5r * c_q3_p_q4_p_q5)
-        + qd4
-            * ((0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5 + 0.196125 * p_my5r * c_q4_m_q5
-                + 0.196125 * p_my5r * c_q4_p_q5 + 0.2125 * p_my5r * c_q3_p_q4_m_q5
-                + 0.2125 * p_my5r * c_q3_p_q4_p_q5)
-        + qd3
-            * ((0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5 + 0.196125 * p_my5r * c_q4_m_q5
-                + 0.196125 * p_my5r * c_q4_p_q5 + 0.2125 * p_my5r * c_q3_p_q4_m_q5
-                + 0.2125 * p_my5r * c_q3_p_q4_p_q5)
-        + qd2
-            * ((0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5 + 0.196125 * p_my5r * c_q4_m_q5
-                + 0.196125 * p_my5r * c_q4_p_q5 + 0.2125 * p_my5r * c_q3_p_q4_m_q5
-                + 0.2125 * p_my5r * c_q3_p_q4_p_q5)
-        + qd1
-            * (-0.2125 * p_my5r * c_q2_m_q5 + 0.2125 * p_my5r * c_q2_p_q5
-                - 0.196125 * p_my5r * c_q2_p_q3_m_q5 + 0.196125 * p_my5r * c_q2_p_q3_p_q5
-                - 0.5 * p_yz5r * s_q2_p_q3_p_q4_m_q5 - 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.5 * p_yz5r * s_q2_p_q3_p_q4_p_q5);
-    let h12 = qd5 * (-0.5 * p_zz6 * s5)
-        + qd1
-            * (-0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 + 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h13 = qd1
-        * (-0.21249999999999997 * p_mx3r * s3 - 0.21250000000000005 * p_my4r * c_q3_p_q4
-            - 0.2125 * p_mx3r * s_2q2_p_q3
-            - 0.21249999999999997 * p_my4r * c_2q2_p_q3_p_q4 - 0.5 * p_xx3r * s_2q2_p_2q3
-            - 0.39225 * p_my4r * c_2q2_p_2q3_p_q4);
-    let h14 = qd4 * 0.39225 * p_my4r * c4
-        + qd2 * (-0.425 * p_mx3r * s3 - 0.425 * p_my4r * c_q3_p_q4);
-    let h15 = qd5 * (0.196125 * p_my5r * c_q4_m_q5 + 0.196125 * p_my5r * c_q4_p_q5)
-        + qd4
-            * (-0.196125 * p_my5r * c_q4_m_q5 + 0.39225 * p_my4r * c4
-                + 0.196125 * p_my5r * c_q4_p_q5);
-    let h16 = qd5 * (0.196125 * p_my5r * c_q4_m_q5 + 0.196125 * p_my5r * c_q4_p_q5)
-        + qd4
-            * (-0.196125 * p_my5r * c_q4_m_q5 + 0.39225 * p_my4r * c4
-                + 0.196125 * p_my5r * c_q4_p_q5)
-        + qd3
-            * (-0.196125 * p_my5r * c_q4_m_q5 + 0.39225 * p_my4r * c4
-                + 0.196125 * p_my5r * c_q4_p_q5)
-        + qd2
-            * (-0.196125 * p_my5r * c_q4_m_q5 + 0.39225 * p_my4r * c4
-                + 0.196125 * p_my5r * c_q4_p_q5);
-    let h17 = qd6 * (-0.5 * p_zz6 * s5)
-        + qd5
-            * (-p_yz5r * s5 - 0.196125 * p_my5r * c_q4_m_q5
-                + 0.196125 * p_my5r * c_q4_p_q5)
-        + qd4
-            * ((0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5 + 0.196125 * p_my5r * c_q4_m_q5
-                + 0.196125 * p_my5r * c_q4_p_q5)
-        + qd3
-            * ((0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5 + 0.196125 * p_my5r * c_q4_m_q5
-                + 0.196125 * p_my5r * c_q4_p_q5)
-        + qd2
-            * ((0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5 + 0.196125 * p_my5r * c_q4_m_q5
-                + 0.196125 * p_my5r * c_q4_p_q5)
-        + qd1
-            * (-0.196125 * p_my5r * c_q2_p_q3_m_q5 + 0.196125 * p_my5r * c_q2_p_q3_p_q5
-                - 0.5 * p_yz5r * s_q2_p_q3_p_q4_m_q5 - 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.5 * p_yz5r * s_q2_p_q3_p_q4_p_q5);
-    let h18 = qd5 * (-0.5 * p_zz6 * s5)
-        + qd1
-            * (-0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 + 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h19 = qd6
-        * (-0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 + 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd5
-            * (-0.5 * p_yz5r * s_q2_p_q3_p_q4_m_q5 - 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.5 * p_yz5r * s_q2_p_q3_p_q4_p_q5)
-        + qd1
-            * (0.0980625 * p_my5r * c_q4_m_q5 - 0.196125 * p_my4r * c4
-                - 0.0980625 * p_my5r * c_q4_p_q5
-                + 0.10625000000000002 * p_my5r * c_q3_p_q4_m_q5
-                - 0.21250000000000005 * p_my4r * c_q3_p_q4
-                - 0.10625000000000002 * p_my5r * c_q3_p_q4_p_q5
-                + 0.10624999999999998 * p_my5r * c_2q2_p_q3_p_q4_m_q5
-                - 0.21249999999999997 * p_my4r * c_2q2_p_q3_p_q4
-                - 0.10624999999999998 * p_my5r * c_2q2_p_q3_p_q4_p_q5
-                + 0.0980625 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                - 0.196125 * p_my4r * c_2q2_p_2q3_p_q4
-                - 0.0980625 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                + 0.5 * p_yz5r * s_2q2_p_2q3_p_2q4_m_q5
-                + (-0.5 * p_xx4r - 0.25 * p_xx5r + 0.5 * p_zz5r) * s_2q2_p_2q3_p_2q4
-                - 0.5 * p_yz5r * s_2q2_p_2q3_p_2q4_p_q5);
-    let h20 = qd3
-        * (0.196125 * p_my5r * c_q4_m_q5 - 0.39225 * p_my4r * c4
-            - 0.196125 * p_my5r * c_q4_p_q5)
-        + qd2
-            * (0.196125 * p_my5r * c_q4_m_q5 - 0.39225 * p_my4r * c4
-                - 0.196125 * p_my5r * c_q4_p_q5 + 0.2125 * p_my5r * c_q3_p_q4_m_q5
-                - 0.425 * p_my4r * c_q3_p_q4 - 0.2125 * p_my5r * c_q3_p_q4_p_q5);
-    let h21 = qd3
-        * (0.196125 * p_my5r * c_q4_m_q5 - 0.39225 * p_my4r * c4
-            - 0.196125 * p_my5r * c_q4_p_q5)
-        + qd2
-            * (0.196125 * p_my5r * c_q4_m_q5 - 0.39225 * p_my4r * c4
-                - 0.196125 * p_my5r * c_q4_p_q5);
-    let h22 = qd5 * (0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5;
-    let h23 = qd6 * (-0.5 * p_zz6 * s5) + qd5 * (-p_yz5r * s5)
-        + qd4 * (0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5
-        + qd3 * (0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5
-        + qd2 * (0.5 * p_xx5r - 0.5 * p_zz6) * s_2q5
-        + qd1
-            * ((0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                - 0.5 * p_yz5r * s_q2_p_q3_p_q4_m_q5 - 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                + 0.5 * p_yz5r * s_q2_p_q3_p_q4_p_q5
-                + (0.25 * p_xx5r - 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd5 * (-0.5 * p_zz6 * s5)
-        + qd1
-            * (-0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 + 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h25 = qd4
-        * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-            + 0.5 * p_yz5r * s_q2_p_q3_p_q4_m_q5 + 0.5 * p_zz5r * s_q2_p_q3_p_q4
-            - 0.5 * p_yz5r * s_q2_p_q3_p_q4_p_q5
-            + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd3
-            * (0.196125 * p_my5r * c_q2_p_q3_m_q5 - 0.196125 * p_my5r * c_q2_p_q3_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.5 * p_yz5r * s_q2_p_q3_p_q4_m_q5 + 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                - 0.5 * p_yz5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd2
-            * (0.2125 * p_my5r * c_q2_m_q5 - 0.2125 * p_my5r * c_q2_p_q5
-                + 0.196125 * p_my5r * c_q2_p_q3_m_q5 - 0.196125 * p_my5r * c_q2_p_q3_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.5 * p_yz5r * s_q2_p_q3_p_q4_m_q5 + 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                - 0.5 * p_yz5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5)
-        + qd1
-            * (0.10915 * p_my5r * s5 + (0.25 * p_xx5r - 0.25 * p_zz6) * s_2q5
-                - 0.0980625 * p_my5r * c_q4_m_q5 - 0.0980625 * p_my5r * c_q4_p_q5
-                - 0.10625000000000002 * p_my5r * c_q3_p_q4_m_q5
-                - 0.10625000000000002 * p_my5r * c_q3_p_q4_p_q5
-                - 0.10624999999999998 * p_my5r * c_2q2_p_q3_p_q4_m_q5
-                - 0.10624999999999998 * p_my5r * c_2q2_p_q3_p_q4_p_q5
-                - 0.0980625 * p_my5r * c_2q2_p_2q3_p_q4_m_q5
-                - 0.0980625 * p_my5r * c_2q2_p_2q3_p_q4_p_q5
-                - 0.25 * p_yz5r * s_2q2_p_2q3_p_2q4_m_q5
-                - 0.25 * p_yz5r * s_2q2_p_2q3_p_2q4_p_q5);
-    let h26 = qd4 * (-0.5 * p_xx5r + 0.5 * p_zz6) * s_2q5
-        + qd3
-            * ((-0.5 * p_xx5r + 0.5 * p_zz6) * s_2q5 - 0.196125 * p_my5r * c_q4_m_q5
-                - 0.196125 * p_my5r * c_q4_p_q5)
-        + qd2
-            * ((-0.5 * p_xx5r + 0.5 * p_zz6) * s_2q5 - 0.196125 * p_my5r * c_q4_m_q5
-                - 0.196125 * p_my5r * c_q4_p_q5 - 0.2125 * p_my5r * c_q3_p_q4_m_q5
-                - 0.2125 * p_my5r * c_q3_p_q4_p_q5)
-        + qd1
-            * (0.2125 * p_my5r * c_q2_m_q5 - 0.2125 * p_my5r * c_q2_p_q5
-                + 0.196125 * p_my5r * c_q2_p_q3_m_q5 - 0.196125 * p_my5r * c_q2_p_q3_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.5 * p_yz5r * s_q2_p_q3_p_q4_m_q5 + 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                - 0.5 * p_yz5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5);
-    let h27 = qd4 * (-0.5 * p_xx5r + 0.5 * p_zz6) * s_2q5
-        + qd3
-            * ((-0.5 * p_xx5r + 0.5 * p_zz6) * s_2q5 - 0.196125 * p_my5r * c_q4_m_q5
-                - 0.196125 * p_my5r * c_q4_p_q5)
-        + qd2
-            * ((-0.5 * p_xx5r + 0.5 * p_zz6) * s_2q5 - 0.196125 * p_my5r * c_q4_m_q5
-                - 0.196125 * p_my5r * c_q4_p_q5)
-        + qd1
-            * (0.196125 * p_my5r * c_q2_p_q3_m_q5 - 0.196125 * p_my5r * c_q2_p_q3_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.5 * p_yz5r * s_q2_p_q3_p_q4_m_q5 + 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                - 0.5 * p_yz5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5);
-    let h28 = qd4 * (-0.5 * p_xx5r + 0.5 * p_zz6) * s_2q5
-        + qd3 * (-0.5 * p_xx5r + 0.5 * p_zz6) * s_2q5
-        + qd2 * (-0.5 * p_xx5r + 0.5 * p_zz6) * s_2q5
-        + qd1
-            * ((-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_m_2q5
-                + 0.5 * p_yz5r * s_q2_p_q3_p_q4_m_q5 + 0.5 * p_zz5r * s_q2_p_q3_p_q4
-                - 0.5 * p_yz5r * s_q2_p_q3_p_q4_p_q5
-                + (-0.25 * p_xx5r + 0.25 * p_zz6) * s_q2_p_q3_p_q4_p_2q5);
-    let h29 = qd6 * 0.5 * p_xx6r * s_2q6;
-    let h30 = qd4 * 0.5 * p_zz6 * s5 + qd3 * 0.5 * p_zz6 * s5 + qd2 * 0.5 * p_zz6 * s5
-        + qd1
-            * (0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 + 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h31 = qd5
-        * (-0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd4 * (0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd3 * (0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5)
-        + qd2
-            * (0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h32 = qd5 * (-0.5 * p_zz6 * s5)
-        + qd1
-            * (0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h33 = qd5 * (-0.5 * p_zz6 * s5)
-        + qd1
-            * (0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h34 = qd5 * (-0.5 * p_zz6 * s5)
-        + qd1
-            * (0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    let h35 = qd4 * (-0.5 * p_zz6 * s5) + qd3 * (-0.5 * p_zz6 * s5)
-        + qd2 * (-0.5 * p_zz6 * s5)
-        + qd1
-            * (-0.25 * p_zz6 * s_q2_p_q3_p_q4_m_q5 - 0.25 * p_zz6 * s_q2_p_q3_p_q4_p_q5);
-    [
-        [h1, h2, h3, h4, h5, h6],
-        [h7, h8, h9, h10, h11, h12],
-        [h13, h14, h15, h16, h17, h18],
-        [h19, h20, h21, h22, h23, h24],
-        [h25, h26, h27, h28, h29, h30],
-        [h31, h32, h33, h34, h35, 0.0],
-    ]
-}
 /// Forward dynamics `q̈_s = M_s⁻¹ (Γ − H_s − F_fr,s)` of this module's model by a straight-line LDLᵀ factorisation; `None` when a pivot is not positive (`M_s` not numerically positive definite, or NaN input). `forward_dynamics_with_bound` (top level) adds a guaranteed bound on `|q̈ − q̈_s|` at the state.
 #[inline]
 pub fn forward_dynamics(
@@ -2117,7 +1683,7 @@ pub fn forward_dynamics(
     let r5 = tau[4] - h[4];
     let r6 = tau[5] - h[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -2127,7 +1693,7 @@ pub fn forward_dynamics(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -2140,7 +1706,7 @@ pub fn forward_dynamics(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -2151,7 +1717,7 @@ pub fn forward_dynamics(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -2160,7 +1726,7 @@ pub fn forward_dynamics(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -2168,7 +1734,7 @@ pub fn forward_dynamics(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;

@@ -125,12 +125,34 @@ pub(super) fn assemble(
         } else {
             ""
         };
+        let defs = scope.definitions();
+        // some items name the table's values directly (`Params::FILE`), not by placeholder
+        let in_code = identifiers(&resolved);
+        let mut in_defs = in_code.clone();
+        for d in &defs {
+            in_defs.extend(identifiers(&d.definition));
+        }
+        let leaves: Vec<String> = table
+            .leaves()
+            .into_iter()
+            .map(|(name, _)| name)
+            .filter(|name| in_defs.contains(name))
+            .collect();
         let prelude = match m.float {
-            Float::F32 => format!("{kernel}{}", f32_table(&scope)),
+            Float::F32 => {
+                let combined = scope.read_directly().into_iter().filter(|n| !leaves.contains(n));
+                let read: Vec<String> = leaves
+                    .iter()
+                    .filter(|n| in_code.contains(*n))
+                    .cloned()
+                    .chain(combined)
+                    .collect();
+                format!("{kernel}{}", f32_table(&read, &leaves, &defs))
+            }
             Float::F64 => format!(
                 "{kernel}{}{}",
-                imports(&scope.leaves(), "super::constants", false),
-                own_definitions(&scope)
+                imports(&leaves, "super::constants", false),
+                own_definitions(&defs)
             ),
         };
         let text = after_docs(&resolved, &prelude);
@@ -210,16 +232,25 @@ fn imports(names: &[String], path: &str, public: bool) -> String {
     render(quote!(#vis use #path::{#(#names),*};))
 }
 
-/// A submodule's own combinations, after a comment saying where the others are.
-fn own_definitions(scope: &Scope) -> String {
-    let defs = scope.definitions();
+/// A submodule's own combinations, after a comment saying what they are.
+fn own_definitions(defs: &[Definition]) -> String {
     if defs.is_empty() {
         return String::new();
     }
     format!(
         "// the constants this module combined from the table's values (numbered in this file)\n{}",
-        definitions(&defs, false)
+        definitions(defs, false)
     )
+}
+
+/// The identifiers of `text`'s code (comment lines aside).
+fn identifiers(text: &str) -> std::collections::BTreeSet<String> {
+    text.lines()
+        .filter(|l| !l.trim_start().starts_with("//"))
+        .flat_map(|l| l.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')))
+        .filter(|w| !w.is_empty())
+        .map(str::to_string)
+        .collect()
 }
 
 /// `/// doc` then `const K3: f64 = M6 * L34;` for each definition, formatted.
@@ -257,20 +288,19 @@ fn after_docs(text: &str, insert: &str) -> String {
 /// The `f32` module's table: the constants it reads, rounded once from the double-precision
 /// values (as the rounding bound assumes), and in `c64` those values: the table's, and the
 /// combinations of this file in double precision.
-fn f32_table(scope: &Scope) -> String {
-    let read = scope.read_directly();
+fn f32_table(read: &[String], leaves: &[String], defs: &[Definition]) -> String {
     if read.is_empty() {
         return String::new();
     }
     let mut table = String::from(
         "// the constants this module reads, rounded once from their double-precision values\n",
     );
-    for name in &read {
+    for name in read {
         table.push_str(&format!("const {name}: f32 = c64::{name} as f32;\n"));
     }
     table.push_str("/// The double-precision values of the constants this module reads.\nmod c64 {\n");
-    table.push_str(&imports(&scope.leaves(), "super::super::constants", true));
-    table.push_str(&definitions(&scope.definitions(), true));
+    table.push_str(&imports(leaves, "super::super::constants", true));
+    table.push_str(&definitions(defs, true));
     table.push_str("}\n");
     table
 }

@@ -100,7 +100,8 @@ pub(super) fn ldlt_factor(
         });
         body.push(quote! {
             let #dj = #a[#jj][#jj] #shift #(#sub)*;
-            if !(#dj > #min_pivot) {
+            // a NaN pivot fails too
+            if #dj.is_nan() || #dj <= #min_pivot {
                 return None;
             }
             let #ij = #one / #dj;

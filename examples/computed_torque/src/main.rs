@@ -14,7 +14,6 @@
 use std::process::ExitCode;
 
 /// The generated module (`no_std`, needs only `libm`); this program uses part of it.
-#[allow(dead_code, unused_imports, clippy::all)]
 mod kr500 {
     include!(concat!(env!("OUT_DIR"), "/kuka_kr500_2mt.rs"));
 }
