@@ -159,6 +159,55 @@ fn a_heavier_tool_changes_the_tables_of_the_top_level_only() {
     );
 }
 
+/// Link 6's mass times `factor`.
+fn tool_mass_times(factor: f64) -> impl Fn(String) -> String {
+    move |text: String| {
+        let link6 = text
+            .match_indices("\n[[links]]")
+            .nth(5)
+            .expect("six links")
+            .0;
+        let at = link6 + text[link6..].find("\nM = ").expect("link 6 has M") + 1;
+        let end = at + text[at..].find('\n').unwrap();
+        let m: f64 = text[at + 4..end].trim().parse().unwrap();
+        format!("{}M = {}{}", &text[..at], m * factor, &text[end..])
+    }
+}
+
+#[test]
+fn a_new_negligible_set_renames_nothing_outside_the_top_level() {
+    let (a, b) = (scratch("flip_a"), scratch("flip_b"));
+    // link 6 half as heavy again: the mass matrix drops parameters of link 4 it kept
+    let (ra, rb) = (kr500_with(&a, |t| t), kr500_with(&b, tool_mass_times(1.5)));
+    assert_ne!(top_level_structure(&ra), top_level_structure(&rb));
+    let (fa, fb) = (files(&ra), files(&rb));
+    let text = |f: &Files, name: &str| -> String {
+        f.files
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, t)| t.clone())
+            .unwrap()
+    };
+    // the exact models read the same names in the same order: not one line changes
+    for file in ["exact.rs", "with_params.rs"] {
+        let (ta, tb) = (text(&fa, file), text(&fb, file));
+        assert!(
+            ta == tb,
+            "{file} changed with the top level's negligible set"
+        );
+    }
+    // the top level's combined constants are defined in constants.rs alone: no submodule
+    // reads another file's numbers
+    for (name, t) in &fb.files {
+        if name != "mod.rs" && name != "constants.rs" {
+            assert!(
+                !t.contains("constants::K"),
+                "{name} reads a combined constant of constants.rs"
+            );
+        }
+    }
+}
+
 #[test]
 fn comments_and_key_order_change_the_input_digest_only() {
     // one path for both, so that the header names the same file

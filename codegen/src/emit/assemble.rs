@@ -140,7 +140,10 @@ pub(super) fn assemble(
             .collect();
         let prelude = match m.float {
             Float::F32 => {
-                let combined = scope.read_directly().into_iter().filter(|n| !leaves.contains(n));
+                let combined = scope
+                    .read_directly()
+                    .into_iter()
+                    .filter(|n| !leaves.contains(n));
                 let read: Vec<String> = leaves
                     .iter()
                     .filter(|n| in_code.contains(*n))
@@ -298,7 +301,9 @@ fn f32_table(read: &[String], leaves: &[String], defs: &[Definition]) -> String 
     for name in read {
         table.push_str(&format!("const {name}: f32 = c64::{name} as f32;\n"));
     }
-    table.push_str("/// The double-precision values of the constants this module reads.\nmod c64 {\n");
+    table.push_str(
+        "/// The double-precision values of the constants this module reads.\nmod c64 {\n",
+    );
     table.push_str(&imports(leaves, "super::super::constants", true));
     table.push_str(&definitions(defs, true));
     table.push_str("}\n");

@@ -155,7 +155,9 @@ pub fn finish(collect: Collect) -> Table {
             .iter()
             .find(|(_, c)| {
                 c.len() == coefficients.len()
-                    && c.iter().zip(&coefficients).all(|(a, b)| within_ulps(*a, *b))
+                    && c.iter()
+                        .zip(&coefficients)
+                        .all(|(a, b)| within_ulps(*a, *b))
             })
             .map(|t| t.0);
         match twin {
@@ -170,8 +172,7 @@ pub fn finish(collect: Collect) -> Table {
 }
 
 fn within_ulps(a: f64, b: f64) -> bool {
-    a.is_sign_negative() == b.is_sign_negative()
-        && a.to_bits().abs_diff(b.to_bits()) <= MERGE_ULPS
+    a.is_sign_negative() == b.is_sign_negative() && a.to_bits().abs_diff(b.to_bits()) <= MERGE_ULPS
 }
 
 /// A definition with its numeric literals replaced by `#`, and the literals: two definitions
@@ -191,8 +192,7 @@ fn shape_of(def: &str) -> (String, Vec<f64>) {
                     || chars[j] == '.'
                     || chars[j] == 'e'
                     || chars[j] == 'E'
-                    || ((chars[j] == '-' || chars[j] == '+')
-                        && matches!(chars[j - 1], 'e' | 'E')))
+                    || ((chars[j] == '-' || chars[j] == '+') && matches!(chars[j - 1], 'e' | 'E')))
             {
                 j += 1;
             }
@@ -444,7 +444,10 @@ mod tests {
                 },
             ]
         );
-        assert_eq!(scope.read_directly(), vec!["M6".to_string(), "K1".to_string()]);
+        assert_eq!(
+            scope.read_directly(),
+            vec!["M6".to_string(), "K1".to_string()]
+        );
         assert_eq!(scope.leaves(), vec!["M6".to_string(), "L5".to_string()]);
         // another file's numbers start again at 1, whatever the first file holds
         let scope = t.scope(&[&second]);
@@ -458,8 +461,8 @@ mod tests {
         let c = Collect::start();
         let mx = leaf("MX3R", 2.0).unwrap();
         let my = leaf("MY3R", 3.0).unwrap();
-        let twice = 2.0 * 0.325;
-        let other = 0.5 * 1.3;
+        let twice: f64 = 2.0 * 0.325;
+        let other: f64 = 0.5 * 1.3;
         assert_eq!(twice.to_bits().abs_diff(other.to_bits()), 1);
         let a = combined(format!("{} * {mx}", literal(twice)), twice * 2.0).unwrap();
         let b = combined(format!("{} * {mx}", literal(other)), other * 2.0).unwrap();

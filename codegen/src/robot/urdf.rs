@@ -1274,8 +1274,7 @@ fn share_equal_lengths(frames: &mut [Frame]) {
     let mut taken: BTreeSet<String> = BTreeSet::new();
     for frame in frames.iter_mut() {
         for e in frame.placement.iter_mut() {
-            let (Elementary::TransX(c) | Elementary::TransY(c) | Elementary::TransZ(c)) = e
-            else {
+            let (Elementary::TransX(c) | Elementary::TransY(c) | Elementary::TransZ(c)) = e else {
                 continue;
             };
             let Some(symbol) = c.symbol.as_mut() else {
