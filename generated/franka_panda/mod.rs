@@ -42,9 +42,7 @@
 //             K<n>: a constant combined from named values, numbered per file in order of first
 //               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
 //               what it combines; coefficients within 2 ulps (rounding) make one constant
-// frames:     1 = frame `1` of the file; 2 = frame `2` of the file; 3 = frame `3` of the file; 4 =
-//             frame `4` of the file; 5 = frame `5` of the file; 6 = frame `6` of the file; 7 =
-//             frame `7` of the file; f = frame `F` of the file
+// frames:     (base outwards; link k moves with frame k) 1; 2; 3; 4; 5; 6; 7; f
 //! The dynamic model `M(q) q̈ + H(q, q̇) = Γ` of `franka_panda`, simplified over the box
 //! `workspace` with guaranteed bounds on what the simplification drops: `mass_matrix`, `h_vector`,
 //! `torque` and the other functions of the top level, their `…_ERROR_BOUND` constants, and the

@@ -10,8 +10,8 @@ use super::constants::{
 // the constants this module combined from the table's values (numbered in this file)
 /// ZZ1R + 0.5 · XX2R + 0.5 · XX3R
 const K1: f64 = ZZ1R + 0.5 * XX2R + 0.5 * XX3R;
-/// 0.4318000000000001 · MY3R
-const K2: f64 = 0.4318000000000001 * MY3R;
+/// 0.4318 · MY3R
+const K2: f64 = 0.4318 * MY3R;
 /// 0.5 · XX2R
 const K3: f64 = 0.5 * XX2R;
 /// 0.5 · XX3R
@@ -32,8 +32,8 @@ const K10: f64 = 0.8662 * MY5R;
 const K11: f64 = 0.5 * XX4R + 0.25 * XX5R - 0.5 * ZZ5R + 0.25 * ZZ6;
 /// 0.10795 · MY5R
 const K12: f64 = 0.10795 * MY5R;
-/// 0.07074999999999998 · MY5R
-const K13: f64 = 0.07074999999999998 * MY5R;
+/// 0.07075 · MY5R
+const K13: f64 = 0.07075 * MY5R;
 /// 0.005075 · MY5R
 const K14: f64 = 0.005075 * MY5R;
 /// 0.25 · XX5R - 0.25 · ZZ6
@@ -66,8 +66,8 @@ const K27: f64 = 2.0 * YZ3 - 0.3002 * MY3R;
 const K28: f64 = 9.81 * MX2R;
 /// 9.81 · MY3R
 const K29: f64 = 9.81 * MY3R;
-/// 0.21590000000000004 · MY3R
-const K30: f64 = 0.21590000000000004 * MY3R;
+/// 0.2159 · MY3R
+const K30: f64 = 0.2159 * MY3R;
 /// 2.4525 · MY5R
 const K31: f64 = 2.4525 * MY5R;
 /// XX5R - ZZ6
@@ -82,8 +82,8 @@ const K35: f64 = XX4R + 0.5 * XX5R - ZZ5R + 0.5 * ZZ6;
 const K36: f64 = 0.0625 * XX5R - 0.0625 * ZZ6;
 /// 0.25 · XX4R + 0.125 · XX5R - 0.25 · ZZ5R + 0.125 · ZZ6
 const K37: f64 = 0.25 * XX4R + 0.125 * XX5R - 0.25 * ZZ5R + 0.125 * ZZ6;
-/// 0.05397500000000001 · MY5R
-const K38: f64 = 0.05397500000000001 * MY5R;
+/// 0.053975 · MY5R
+const K38: f64 = 0.053975 * MY5R;
 /// 0.0025375 · MY5R
 const K39: f64 = 0.0025375 * MY5R;
 /// 0.0541375 · MY5R

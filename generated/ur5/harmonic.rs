@@ -11,80 +11,74 @@ use super::constants::{
 const K1: f64 = ZZ1R + 0.5 * XX2R + 0.5 * XX3R;
 /// 0.39225 · MY4R
 const K2: f64 = 0.39225 * MY4R;
-/// 0.42499999999999993 · MX3R
-const K3: f64 = 0.42499999999999993 * MX3R;
-/// 0.4250000000000001 · MY4R
-const K4: f64 = 0.4250000000000001 * MY4R;
+/// 0.425 · MX3R
+const K3: f64 = 0.425 * MX3R;
+/// 0.425 · MY4R
+const K4: f64 = 0.425 * MY4R;
 /// 0.5 · XX2R
 const K5: f64 = 0.5 * XX2R;
-/// 0.42499999999999993 · MY4R
-const K6: f64 = 0.42499999999999993 * MY4R;
 /// 0.5 · XX3R
-const K7: f64 = 0.5 * XX3R;
+const K6: f64 = 0.5 * XX3R;
 /// ZZ2R + ZZ3R
-const K8: f64 = ZZ2R + ZZ3R;
+const K7: f64 = ZZ2R + ZZ3R;
 /// 0.7845 · MY4R
-const K9: f64 = 0.7845 * MY4R;
+const K8: f64 = 0.7845 * MY4R;
 /// 0.85 · MX3R
-const K10: f64 = 0.85 * MX3R;
+const K9: f64 = 0.85 * MX3R;
 /// 0.85 · MY4R
-const K11: f64 = 0.85 * MY4R;
+const K10: f64 = 0.85 * MY4R;
 /// 0.196125 · MY5R
-const K12: f64 = 0.196125 * MY5R;
+const K11: f64 = 0.196125 * MY5R;
 /// ZZ3R + ZZ4R
-const K13: f64 = ZZ3R + ZZ4R;
+const K12: f64 = ZZ3R + ZZ4R;
 /// 0.39225 · MY5R
-const K14: f64 = 0.39225 * MY5R;
+const K13: f64 = 0.39225 * MY5R;
 /// 0.25 · XX5R - 0.25 · ZZ6
-const K15: f64 = 0.25 * XX5R - 0.25 * ZZ6;
-/// 0.5 · YZ5R - 0.05457499999999999 · MY5R
-const K16: f64 = 0.5 * YZ5R - 0.05457499999999999 * MY5R;
+const K14: f64 = 0.25 * XX5R - 0.25 * ZZ6;
+/// 0.5 · YZ5R - 0.054575 · MY5R
+const K15: f64 = 0.5 * YZ5R - 0.054575 * MY5R;
 /// 0.2125 · MY5R
-const K17: f64 = 0.2125 * MY5R;
+const K16: f64 = 0.2125 * MY5R;
 /// ZZ4R + 0.5 · XX5R + 0.5 · ZZ6
-const K18: f64 = ZZ4R + 0.5 * XX5R + 0.5 * ZZ6;
+const K17: f64 = ZZ4R + 0.5 * XX5R + 0.5 * ZZ6;
 /// 0.5 · XX5R - 0.5 · ZZ6
-const K19: f64 = 0.5 * XX5R - 0.5 * ZZ6;
-/// 0.5 · YZ5R + 0.05457499999999999 · MY5R
-const K20: f64 = 0.5 * YZ5R + 0.05457499999999999 * MY5R;
+const K18: f64 = 0.5 * XX5R - 0.5 * ZZ6;
+/// 0.5 · YZ5R + 0.054575 · MY5R
+const K19: f64 = 0.5 * YZ5R + 0.054575 * MY5R;
 /// ZZ5R + 0.5 · XX6R
-const K21: f64 = ZZ5R + 0.5 * XX6R;
+const K20: f64 = ZZ5R + 0.5 * XX6R;
 /// 0.5 · XX6R
-const K22: f64 = 0.5 * XX6R;
+const K21: f64 = 0.5 * XX6R;
 /// 0.5 · ZZ6
-const K23: f64 = 0.5 * ZZ6;
+const K22: f64 = 0.5 * ZZ6;
 /// 2.0 · YZ4R
-const K24: f64 = 2.0 * YZ4R;
+const K23: f64 = 2.0 * YZ4R;
 /// 2.0 · XZ3R
-const K25: f64 = 2.0 * XZ3R;
+const K24: f64 = 2.0 * XZ3R;
 /// 9.81 · MX2R
-const K26: f64 = 9.81 * MX2R;
+const K25: f64 = 9.81 * MX2R;
 /// 9.81 · MX3R
-const K27: f64 = 9.81 * MX3R;
+const K26: f64 = 9.81 * MX3R;
 /// 9.81 · MY4R
-const K28: f64 = 9.81 * MY4R;
-/// 0.21249999999999997 · MX3R
-const K29: f64 = 0.21249999999999997 * MX3R;
-/// 0.21250000000000005 · MY4R
-const K30: f64 = 0.21250000000000005 * MY4R;
+const K27: f64 = 9.81 * MY4R;
+/// 0.2125 · MX3R
+const K28: f64 = 0.2125 * MX3R;
+/// 0.2125 · MY4R
+const K29: f64 = 0.2125 * MY4R;
 /// 4.905 · MY5R
-const K31: f64 = 4.905 * MY5R;
+const K30: f64 = 4.905 * MY5R;
 /// 0.0980625 · MY5R
-const K32: f64 = 0.0980625 * MY5R;
+const K31: f64 = 0.0980625 * MY5R;
 /// 0.196125 · MY4R
-const K33: f64 = 0.196125 * MY4R;
-/// 0.10625000000000002 · MY5R
-const K34: f64 = 0.10625000000000002 * MY5R;
-/// 0.21249999999999997 · MY4R
-const K35: f64 = 0.21249999999999997 * MY4R;
+const K32: f64 = 0.196125 * MY4R;
+/// 0.10625 · MY5R
+const K33: f64 = 0.10625 * MY5R;
 /// XX5R - ZZ6
-const K36: f64 = XX5R - ZZ6;
+const K34: f64 = XX5R - ZZ6;
 /// 0.425 · MY5R
-const K37: f64 = 0.425 * MY5R;
+const K35: f64 = 0.425 * MY5R;
 /// 0.10915 · MY5R
-const K38: f64 = 0.10915 * MY5R;
-/// 0.10624999999999998 · MY5R
-const K39: f64 = 0.10624999999999998 * MY5R;
+const K36: f64 = 0.10915 * MY5R;
 /// Bound on `|M_ij − M_s,ij|` over the box for this form.
 pub const MASS_MATRIX_ERROR_BOUND: [[f64; 6]; 6] = [
     [
@@ -194,29 +188,29 @@ pub fn mass_matrix(q: &[f64; 6]) -> [[f64; 6]; 6] {
     let c_2q2_p_2q3 = c_2q2_p_q3 * c3 - s_2q2_p_q3 * s3;
     let s_2q2_p_2q3_p_q4 = s_2q2_p_q3_p_q4 * c3 + c_2q2_p_q3_p_q4 * s3;
     let m1_1 = K1 + K2 * s4 - K3 * c3 + K4 * s_q3_p_q4 - K5 * c_2q2
-        - K3 * c_2q2_p_q3 + K6 * s_2q2_p_q3_p_q4 - K7 * c_2q2_p_2q3
+        - K3 * c_2q2_p_q3 + K4 * s_2q2_p_q3_p_q4 - K6 * c_2q2_p_2q3
         + K2 * s_2q2_p_2q3_p_q4;
     let m2_1 = XZ2R * s2 + XZ3R * s_q2_p_q3 + YZ4R * c_q2_p_q3_p_q4;
-    let m2_2 = K8 + K9 * s4 - K10 * c3 + K11 * s_q3_p_q4;
-    let m3_1 = K12 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K12 * s_q2_p_q3_p_q5
+    let m2_2 = K7 + K8 * s4 - K9 * c3 + K10 * s_q3_p_q4;
+    let m3_1 = K11 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K11 * s_q2_p_q3_p_q5
         + YZ4R * c_q2_p_q3_p_q4;
-    let m3_2 = ZZ3R + K9 * s4 - K3 * c3 + K4 * s_q3_p_q4;
-    let m3_3 = K13 - K14 * s_q4_m_q5 + K9 * s4 + K14 * s_q4_p_q5;
-    let m4_1 = K15 * c_q2_p_q3_p_q4_m_2q5 - K16 * c_q2_p_q3_p_q4_m_q5
-        + YZ4R * c_q2_p_q3_p_q4 - K15 * c_q2_p_q3_p_q4_p_2q5;
-    let m4_2 = ZZ4R - K12 * s_q4_m_q5 + K2 * s4 + K12 * s_q4_p_q5
-        - K17 * s_q3_p_q4_m_q5 + K4 * s_q3_p_q4 + K17 * s_q3_p_q4_p_q5;
-    let m4_3 = ZZ4R - K12 * s_q4_m_q5 + K2 * s4 + K12 * s_q4_p_q5;
-    let m4_4 = K18 - K19 * c_2q5;
-    let m5_1 = K17 * s_q2_m_q5 - K17 * s_q2_p_q5 + K12 * s_q2_p_q3_m_q5
-        - K12 * s_q2_p_q3_p_q5 - K20 * c_q2_p_q3_p_q4_m_q5 - ZZ5R * c_q2_p_q3_p_q4
-        + K16 * c_q2_p_q3_p_q4_p_q5;
-    let m5_2 = YZ5R * c5 + K12 * s_q4_m_q5 + K12 * s_q4_p_q5
-        + K17 * s_q3_p_q4_m_q5 + K17 * s_q3_p_q4_p_q5;
-    let m5_3 = YZ5R * c5 + K12 * s_q4_m_q5 + K12 * s_q4_p_q5;
+    let m3_2 = ZZ3R + K8 * s4 - K3 * c3 + K4 * s_q3_p_q4;
+    let m3_3 = K12 - K13 * s_q4_m_q5 + K8 * s4 + K13 * s_q4_p_q5;
+    let m4_1 = K14 * c_q2_p_q3_p_q4_m_2q5 - K15 * c_q2_p_q3_p_q4_m_q5
+        + YZ4R * c_q2_p_q3_p_q4 - K14 * c_q2_p_q3_p_q4_p_2q5;
+    let m4_2 = ZZ4R - K11 * s_q4_m_q5 + K2 * s4 + K11 * s_q4_p_q5
+        - K16 * s_q3_p_q4_m_q5 + K4 * s_q3_p_q4 + K16 * s_q3_p_q4_p_q5;
+    let m4_3 = ZZ4R - K11 * s_q4_m_q5 + K2 * s4 + K11 * s_q4_p_q5;
+    let m4_4 = K17 - K18 * c_2q5;
+    let m5_1 = K16 * s_q2_m_q5 - K16 * s_q2_p_q5 + K11 * s_q2_p_q3_m_q5
+        - K11 * s_q2_p_q3_p_q5 - K19 * c_q2_p_q3_p_q4_m_q5 - ZZ5R * c_q2_p_q3_p_q4
+        + K15 * c_q2_p_q3_p_q4_p_q5;
+    let m5_2 = YZ5R * c5 + K11 * s_q4_m_q5 + K11 * s_q4_p_q5
+        + K16 * s_q3_p_q4_m_q5 + K16 * s_q3_p_q4_p_q5;
+    let m5_3 = YZ5R * c5 + K11 * s_q4_m_q5 + K11 * s_q4_p_q5;
     let m5_4 = YZ5R * c5;
-    let m5_5 = K21 - K22 * c_2q6;
-    let m6_1 = -K23 * c_q2_p_q3_p_q4_m_q5 + K23 * c_q2_p_q3_p_q4_p_q5;
+    let m5_5 = K20 - K21 * c_2q6;
+    let m6_1 = -K22 * c_q2_p_q3_p_q4_m_q5 + K22 * c_q2_p_q3_p_q4_p_q5;
     let m6_2 = ZZ6 * c5;
     let m6_3 = ZZ6 * c5;
     let m6_4 = ZZ6 * c5;
@@ -295,88 +289,88 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6]) -> [f64; 6] {
     let qd4_qd6 = qd4 * qd6;
     let qd5_qd5 = qd5 * qd5;
     let h1 = qd4_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd4_qd4 * (-YZ4R * s_q2_p_q3_p_q4)
-        + qd3_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd3_qd4 * (-K24 * s_q2_p_q3_p_q4)
+        + qd3_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd3_qd4 * (-K23 * s_q2_p_q3_p_q4)
         + qd3_qd3 * (XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
-        + qd2_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd2_qd4 * (-K24 * s_q2_p_q3_p_q4)
-        + qd2_qd3 * (K25 * c_q2_p_q3 - K24 * s_q2_p_q3_p_q4)
+        + qd2_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd2_qd4 * (-K23 * s_q2_p_q3_p_q4)
+        + qd2_qd3 * (K24 * c_q2_p_q3 - K23 * s_q2_p_q3_p_q4)
         + qd2_qd2 * (XZ2R * c2 + XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
         + qd1_qd4
-            * (K4 * c_q3_p_q4 + K6 * c_2q2_p_q3_p_q4 + K2 * c_2q2_p_2q3_p_q4)
+            * (K4 * c_q3_p_q4 + K4 * c_2q2_p_q3_p_q4 + K2 * c_2q2_p_2q3_p_q4)
         + qd1_qd3
             * (K3 * s3 + K4 * c_q3_p_q4 + K3 * s_2q2_p_q3
-                + K6 * c_2q2_p_q3_p_q4 + XX3R * s_2q2_p_2q3
-                + K9 * c_2q2_p_2q3_p_q4)
+                + K4 * c_2q2_p_q3_p_q4 + XX3R * s_2q2_p_2q3
+                + K8 * c_2q2_p_2q3_p_q4)
         + qd1_qd2
-            * (XX2R * s_2q2 + K10 * s_2q2_p_q3 + K11 * c_2q2_p_q3_p_q4
-                + XX3R * s_2q2_p_2q3 + K9 * c_2q2_p_2q3_p_q4);
-    let h2 = K26 * c2 + K27 * c_q2_p_q3 - K28 * s_q2_p_q3_p_q4
+            * (XX2R * s_2q2 + K9 * s_2q2_p_q3 + K10 * c_2q2_p_q3_p_q4
+                + XX3R * s_2q2_p_2q3 + K8 * c_2q2_p_2q3_p_q4);
+    let h2 = K25 * c2 + K26 * c_q2_p_q3 - K27 * s_q2_p_q3_p_q4
         + qd4_qd4 * (K2 * c4 + K4 * c_q3_p_q4)
-        + qd3_qd4 * (K9 * c4 + K11 * c_q3_p_q4)
+        + qd3_qd4 * (K8 * c4 + K10 * c_q3_p_q4)
         + qd3_qd3 * (K3 * s3 + K4 * c_q3_p_q4)
-        + qd2_qd4 * (K9 * c4 + K11 * c_q3_p_q4)
-        + qd2_qd3 * (K10 * s3 + K11 * c_q3_p_q4)
+        + qd2_qd4 * (K8 * c4 + K10 * c_q3_p_q4)
+        + qd2_qd3 * (K9 * s3 + K10 * c_q3_p_q4)
         + qd1_qd5 * (-ZZ5R * s_q2_p_q3_p_q4)
-        + qd1_qd1 * (-K5 * s_2q2 - K3 * s_2q2_p_q3 - K7 * s_2q2_p_2q3);
-    let h3 = K27 * c_q2_p_q3 - K28 * s_q2_p_q3_p_q4
-        + qd5_qd5 * (-K12 * c_q4_m_q5 + K12 * c_q4_p_q5)
-        + qd4_qd5 * (K14 * c_q4_m_q5 + K14 * c_q4_p_q5)
-        + qd4_qd4 * (-K12 * c_q4_m_q5 + K2 * c4 + K12 * c_q4_p_q5)
-        + qd3_qd5 * (K14 * c_q4_m_q5 + K14 * c_q4_p_q5)
-        + qd3_qd4 * (-K14 * c_q4_m_q5 + K9 * c4 + K14 * c_q4_p_q5)
-        + qd2_qd5 * (K14 * c_q4_m_q5 + K14 * c_q4_p_q5)
-        + qd2_qd4 * (-K14 * c_q4_m_q5 + K9 * c4 + K14 * c_q4_p_q5)
+        + qd1_qd1 * (-K5 * s_2q2 - K3 * s_2q2_p_q3 - K6 * s_2q2_p_2q3);
+    let h3 = K26 * c_q2_p_q3 - K27 * s_q2_p_q3_p_q4
+        + qd5_qd5 * (-K11 * c_q4_m_q5 + K11 * c_q4_p_q5)
+        + qd4_qd5 * (K13 * c_q4_m_q5 + K13 * c_q4_p_q5)
+        + qd4_qd4 * (-K11 * c_q4_m_q5 + K2 * c4 + K11 * c_q4_p_q5)
+        + qd3_qd5 * (K13 * c_q4_m_q5 + K13 * c_q4_p_q5)
+        + qd3_qd4 * (-K13 * c_q4_m_q5 + K8 * c4 + K13 * c_q4_p_q5)
+        + qd2_qd5 * (K13 * c_q4_m_q5 + K13 * c_q4_p_q5)
+        + qd2_qd4 * (-K13 * c_q4_m_q5 + K8 * c4 + K13 * c_q4_p_q5)
         + qd2_qd2 * (-K3 * s3 - K4 * c_q3_p_q4)
         + qd1_qd5 * (-ZZ5R * s_q2_p_q3_p_q4)
         + qd1_qd1
-            * (-K29 * s3 - K30 * c_q3_p_q4 - K29 * s_2q2_p_q3 - K7 * s_2q2_p_2q3
+            * (-K28 * s3 - K29 * c_q3_p_q4 - K28 * s_2q2_p_q3 - K6 * s_2q2_p_2q3
                 - K2 * c_2q2_p_2q3_p_q4);
-    let h4 = K31 * s_q2_p_q3_p_q4_m_q5 - K28 * s_q2_p_q3_p_q4
-        - K31 * s_q2_p_q3_p_q4_p_q5
-        + qd3_qd3 * (K12 * c_q4_m_q5 - K2 * c4 - K12 * c_q4_p_q5)
-        + qd2_qd3 * (K14 * c_q4_m_q5 - K9 * c4 - K14 * c_q4_p_q5)
+    let h4 = K30 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4
+        - K30 * s_q2_p_q3_p_q4_p_q5
+        + qd3_qd3 * (K11 * c_q4_m_q5 - K2 * c4 - K11 * c_q4_p_q5)
+        + qd2_qd3 * (K13 * c_q4_m_q5 - K8 * c4 - K13 * c_q4_p_q5)
         + qd2_qd2
-            * (K12 * c_q4_m_q5 - K2 * c4 - K12 * c_q4_p_q5
-                + K17 * c_q3_p_q4_m_q5 - K4 * c_q3_p_q4 - K17 * c_q3_p_q4_p_q5)
+            * (K11 * c_q4_m_q5 - K2 * c4 - K11 * c_q4_p_q5
+                + K16 * c_q3_p_q4_m_q5 - K4 * c_q3_p_q4 - K16 * c_q3_p_q4_p_q5)
         + qd1_qd5
             * (-YZ5R * s_q2_p_q3_p_q4_m_q5 - ZZ5R * s_q2_p_q3_p_q4
                 + YZ5R * s_q2_p_q3_p_q4_p_q5)
         + qd1_qd1
-            * (K32 * c_q4_m_q5 - K33 * c4 - K32 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5
-                - K35 * c_2q2_p_q3_p_q4 - K33 * c_2q2_p_2q3_p_q4);
-    let h5 = -K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5
-        + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K19 * s_2q5) + qd3_qd6 * ZZ6 * s5
-        + qd3_qd4 * (-K36 * s_2q5)
-        + qd3_qd3 * (-K19 * s_2q5 - K12 * c_q4_m_q5 - K12 * c_q4_p_q5)
-        + qd2_qd6 * ZZ6 * s5 + qd2_qd4 * (-K36 * s_2q5)
-        + qd2_qd3 * (-K36 * s_2q5 - K14 * c_q4_m_q5 - K14 * c_q4_p_q5)
+            * (K31 * c_q4_m_q5 - K32 * c4 - K31 * c_q4_p_q5
+                + K33 * c_q3_p_q4_m_q5 - K29 * c_q3_p_q4 - K33 * c_q3_p_q4_p_q5
+                - K29 * c_2q2_p_q3_p_q4 - K32 * c_2q2_p_2q3_p_q4);
+    let h5 = -K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5
+        + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K18 * s_2q5) + qd3_qd6 * ZZ6 * s5
+        + qd3_qd4 * (-K34 * s_2q5)
+        + qd3_qd3 * (-K18 * s_2q5 - K11 * c_q4_m_q5 - K11 * c_q4_p_q5)
+        + qd2_qd6 * ZZ6 * s5 + qd2_qd4 * (-K34 * s_2q5)
+        + qd2_qd3 * (-K34 * s_2q5 - K13 * c_q4_m_q5 - K13 * c_q4_p_q5)
         + qd2_qd2
-            * (-K19 * s_2q5 - K12 * c_q4_m_q5 - K12 * c_q4_p_q5
-                - K17 * c_q3_p_q4_m_q5 - K17 * c_q3_p_q4_p_q5)
+            * (-K18 * s_2q5 - K11 * c_q4_m_q5 - K11 * c_q4_p_q5
+                - K16 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4_p_q5)
         + qd1_qd4
-            * (-K19 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
+            * (-K18 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 + ZZ5R * s_q2_p_q3_p_q4 - YZ5R * s_q2_p_q3_p_q4_p_q5
-                - K19 * s_q2_p_q3_p_q4_p_2q5)
+                - K18 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd3
-            * (K14 * c_q2_p_q3_m_q5 - K14 * c_q2_p_q3_p_q5
-                - K19 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
+            * (K13 * c_q2_p_q3_m_q5 - K13 * c_q2_p_q3_p_q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 + ZZ5R * s_q2_p_q3_p_q4 - YZ5R * s_q2_p_q3_p_q4_p_q5
-                - K19 * s_q2_p_q3_p_q4_p_2q5)
+                - K18 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd2
-            * (K37 * c_q2_m_q5 - K37 * c_q2_p_q5 + K14 * c_q2_p_q3_m_q5
-                - K14 * c_q2_p_q3_p_q5 - K19 * s_q2_p_q3_p_q4_m_2q5
+            * (K35 * c_q2_m_q5 - K35 * c_q2_p_q5 + K13 * c_q2_p_q3_m_q5
+                - K13 * c_q2_p_q3_p_q5 - K18 * s_q2_p_q3_p_q4_m_2q5
                 + YZ5R * s_q2_p_q3_p_q4_m_q5 + ZZ5R * s_q2_p_q3_p_q4
-                - YZ5R * s_q2_p_q3_p_q4_p_q5 - K19 * s_q2_p_q3_p_q4_p_2q5)
+                - YZ5R * s_q2_p_q3_p_q4_p_q5 - K18 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd1
-            * (K38 * s5 + K15 * s_2q5 - K32 * c_q4_m_q5 - K32 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5
-                - K39 * c_2q2_p_q3_p_q4_m_q5 - K39 * c_2q2_p_q3_p_q4_p_q5
-                - K32 * c_2q2_p_2q3_p_q4_m_q5 - K32 * c_2q2_p_2q3_p_q4_p_q5);
+            * (K36 * s5 + K14 * s_2q5 - K31 * c_q4_m_q5 - K31 * c_q4_p_q5
+                - K33 * c_q3_p_q4_m_q5 - K33 * c_q3_p_q4_p_q5
+                - K33 * c_2q2_p_q3_p_q4_m_q5 - K33 * c_2q2_p_q3_p_q4_p_q5
+                - K31 * c_2q2_p_2q3_p_q4_m_q5 - K31 * c_2q2_p_2q3_p_q4_p_q5);
     let h6 = qd4_qd5 * (-ZZ6 * s5) + qd3_qd5 * (-ZZ6 * s5) + qd2_qd5 * (-ZZ6 * s5)
-        + qd1_qd5 * (-K23 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd4 * (K23 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd3 * (K23 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd2 * (K23 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4_p_q5);
+        + qd1_qd5 * (-K22 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd4 * (K22 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd3 * (K22 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd2 * (K22 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4_p_q5);
     [h1, h2, h3, h4, h5, h6]
 }
 /// The simplified joint torques `Γ_s(q, q̇, q̈)` (in the recursive form one Newton–Euler pass, which may differ from `M_s q̈ + H_s` within their bounds). Over the box `workspace` (`BOX_POSITION`, `BOX_VELOCITY`, `BOX_ACCELERATION`), `|Γ_i − Γ_s,i| ≤ TORQUE_ERROR_BOUND[i]`.
@@ -460,116 +454,116 @@ pub fn torque(q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]) -> [f64; 6] {
     let qd4_qd6 = qd4 * qd6;
     let qd5_qd5 = qd5 * qd5;
     let m1_1 = K1 + K2 * s4 - K3 * c3 + K4 * s_q3_p_q4 - K5 * c_2q2
-        - K3 * c_2q2_p_q3 + K6 * s_2q2_p_q3_p_q4 - K7 * c_2q2_p_2q3
+        - K3 * c_2q2_p_q3 + K4 * s_2q2_p_q3_p_q4 - K6 * c_2q2_p_2q3
         + K2 * s_2q2_p_2q3_p_q4;
     let m2_1 = XZ2R * s2 + XZ3R * s_q2_p_q3 + YZ4R * c_q2_p_q3_p_q4;
-    let m2_2 = K8 + K9 * s4 - K10 * c3 + K11 * s_q3_p_q4;
-    let m3_1 = K12 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K12 * s_q2_p_q3_p_q5
+    let m2_2 = K7 + K8 * s4 - K9 * c3 + K10 * s_q3_p_q4;
+    let m3_1 = K11 * s_q2_p_q3_m_q5 + XZ3R * s_q2_p_q3 + K11 * s_q2_p_q3_p_q5
         + YZ4R * c_q2_p_q3_p_q4;
-    let m3_2 = ZZ3R + K9 * s4 - K3 * c3 + K4 * s_q3_p_q4;
-    let m3_3 = K13 - K14 * s_q4_m_q5 + K9 * s4 + K14 * s_q4_p_q5;
-    let m4_1 = K15 * c_q2_p_q3_p_q4_m_2q5 - K16 * c_q2_p_q3_p_q4_m_q5
-        + YZ4R * c_q2_p_q3_p_q4 - K15 * c_q2_p_q3_p_q4_p_2q5;
-    let m4_2 = ZZ4R - K12 * s_q4_m_q5 + K2 * s4 + K12 * s_q4_p_q5
-        - K17 * s_q3_p_q4_m_q5 + K4 * s_q3_p_q4 + K17 * s_q3_p_q4_p_q5;
-    let m4_3 = ZZ4R - K12 * s_q4_m_q5 + K2 * s4 + K12 * s_q4_p_q5;
-    let m4_4 = K18 - K19 * c_2q5;
-    let m5_1 = K17 * s_q2_m_q5 - K17 * s_q2_p_q5 + K12 * s_q2_p_q3_m_q5
-        - K12 * s_q2_p_q3_p_q5 - K20 * c_q2_p_q3_p_q4_m_q5 - ZZ5R * c_q2_p_q3_p_q4
-        + K16 * c_q2_p_q3_p_q4_p_q5;
-    let m5_2 = YZ5R * c5 + K12 * s_q4_m_q5 + K12 * s_q4_p_q5
-        + K17 * s_q3_p_q4_m_q5 + K17 * s_q3_p_q4_p_q5;
-    let m5_3 = YZ5R * c5 + K12 * s_q4_m_q5 + K12 * s_q4_p_q5;
+    let m3_2 = ZZ3R + K8 * s4 - K3 * c3 + K4 * s_q3_p_q4;
+    let m3_3 = K12 - K13 * s_q4_m_q5 + K8 * s4 + K13 * s_q4_p_q5;
+    let m4_1 = K14 * c_q2_p_q3_p_q4_m_2q5 - K15 * c_q2_p_q3_p_q4_m_q5
+        + YZ4R * c_q2_p_q3_p_q4 - K14 * c_q2_p_q3_p_q4_p_2q5;
+    let m4_2 = ZZ4R - K11 * s_q4_m_q5 + K2 * s4 + K11 * s_q4_p_q5
+        - K16 * s_q3_p_q4_m_q5 + K4 * s_q3_p_q4 + K16 * s_q3_p_q4_p_q5;
+    let m4_3 = ZZ4R - K11 * s_q4_m_q5 + K2 * s4 + K11 * s_q4_p_q5;
+    let m4_4 = K17 - K18 * c_2q5;
+    let m5_1 = K16 * s_q2_m_q5 - K16 * s_q2_p_q5 + K11 * s_q2_p_q3_m_q5
+        - K11 * s_q2_p_q3_p_q5 - K19 * c_q2_p_q3_p_q4_m_q5 - ZZ5R * c_q2_p_q3_p_q4
+        + K15 * c_q2_p_q3_p_q4_p_q5;
+    let m5_2 = YZ5R * c5 + K11 * s_q4_m_q5 + K11 * s_q4_p_q5
+        + K16 * s_q3_p_q4_m_q5 + K16 * s_q3_p_q4_p_q5;
+    let m5_3 = YZ5R * c5 + K11 * s_q4_m_q5 + K11 * s_q4_p_q5;
     let m5_4 = YZ5R * c5;
-    let m5_5 = K21 - K22 * c_2q6;
-    let m6_1 = -K23 * c_q2_p_q3_p_q4_m_q5 + K23 * c_q2_p_q3_p_q4_p_q5;
+    let m5_5 = K20 - K21 * c_2q6;
+    let m6_1 = -K22 * c_q2_p_q3_p_q4_m_q5 + K22 * c_q2_p_q3_p_q4_p_q5;
     let m6_2 = ZZ6 * c5;
     let m6_3 = ZZ6 * c5;
     let m6_4 = ZZ6 * c5;
     let m6_6 = ZZ6;
     let h1 = qd4_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd4_qd4 * (-YZ4R * s_q2_p_q3_p_q4)
-        + qd3_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd3_qd4 * (-K24 * s_q2_p_q3_p_q4)
+        + qd3_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd3_qd4 * (-K23 * s_q2_p_q3_p_q4)
         + qd3_qd3 * (XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
-        + qd2_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd2_qd4 * (-K24 * s_q2_p_q3_p_q4)
-        + qd2_qd3 * (K25 * c_q2_p_q3 - K24 * s_q2_p_q3_p_q4)
+        + qd2_qd5 * ZZ5R * s_q2_p_q3_p_q4 + qd2_qd4 * (-K23 * s_q2_p_q3_p_q4)
+        + qd2_qd3 * (K24 * c_q2_p_q3 - K23 * s_q2_p_q3_p_q4)
         + qd2_qd2 * (XZ2R * c2 + XZ3R * c_q2_p_q3 - YZ4R * s_q2_p_q3_p_q4)
         + qd1_qd4
-            * (K4 * c_q3_p_q4 + K6 * c_2q2_p_q3_p_q4 + K2 * c_2q2_p_2q3_p_q4)
+            * (K4 * c_q3_p_q4 + K4 * c_2q2_p_q3_p_q4 + K2 * c_2q2_p_2q3_p_q4)
         + qd1_qd3
             * (K3 * s3 + K4 * c_q3_p_q4 + K3 * s_2q2_p_q3
-                + K6 * c_2q2_p_q3_p_q4 + XX3R * s_2q2_p_2q3
-                + K9 * c_2q2_p_2q3_p_q4)
+                + K4 * c_2q2_p_q3_p_q4 + XX3R * s_2q2_p_2q3
+                + K8 * c_2q2_p_2q3_p_q4)
         + qd1_qd2
-            * (XX2R * s_2q2 + K10 * s_2q2_p_q3 + K11 * c_2q2_p_q3_p_q4
-                + XX3R * s_2q2_p_2q3 + K9 * c_2q2_p_2q3_p_q4);
-    let h2 = K26 * c2 + K27 * c_q2_p_q3 - K28 * s_q2_p_q3_p_q4
+            * (XX2R * s_2q2 + K9 * s_2q2_p_q3 + K10 * c_2q2_p_q3_p_q4
+                + XX3R * s_2q2_p_2q3 + K8 * c_2q2_p_2q3_p_q4);
+    let h2 = K25 * c2 + K26 * c_q2_p_q3 - K27 * s_q2_p_q3_p_q4
         + qd4_qd4 * (K2 * c4 + K4 * c_q3_p_q4)
-        + qd3_qd4 * (K9 * c4 + K11 * c_q3_p_q4)
+        + qd3_qd4 * (K8 * c4 + K10 * c_q3_p_q4)
         + qd3_qd3 * (K3 * s3 + K4 * c_q3_p_q4)
-        + qd2_qd4 * (K9 * c4 + K11 * c_q3_p_q4)
-        + qd2_qd3 * (K10 * s3 + K11 * c_q3_p_q4)
+        + qd2_qd4 * (K8 * c4 + K10 * c_q3_p_q4)
+        + qd2_qd3 * (K9 * s3 + K10 * c_q3_p_q4)
         + qd1_qd5 * (-ZZ5R * s_q2_p_q3_p_q4)
-        + qd1_qd1 * (-K5 * s_2q2 - K3 * s_2q2_p_q3 - K7 * s_2q2_p_2q3);
-    let h3 = K27 * c_q2_p_q3 - K28 * s_q2_p_q3_p_q4
-        + qd5_qd5 * (-K12 * c_q4_m_q5 + K12 * c_q4_p_q5)
-        + qd4_qd5 * (K14 * c_q4_m_q5 + K14 * c_q4_p_q5)
-        + qd4_qd4 * (-K12 * c_q4_m_q5 + K2 * c4 + K12 * c_q4_p_q5)
-        + qd3_qd5 * (K14 * c_q4_m_q5 + K14 * c_q4_p_q5)
-        + qd3_qd4 * (-K14 * c_q4_m_q5 + K9 * c4 + K14 * c_q4_p_q5)
-        + qd2_qd5 * (K14 * c_q4_m_q5 + K14 * c_q4_p_q5)
-        + qd2_qd4 * (-K14 * c_q4_m_q5 + K9 * c4 + K14 * c_q4_p_q5)
+        + qd1_qd1 * (-K5 * s_2q2 - K3 * s_2q2_p_q3 - K6 * s_2q2_p_2q3);
+    let h3 = K26 * c_q2_p_q3 - K27 * s_q2_p_q3_p_q4
+        + qd5_qd5 * (-K11 * c_q4_m_q5 + K11 * c_q4_p_q5)
+        + qd4_qd5 * (K13 * c_q4_m_q5 + K13 * c_q4_p_q5)
+        + qd4_qd4 * (-K11 * c_q4_m_q5 + K2 * c4 + K11 * c_q4_p_q5)
+        + qd3_qd5 * (K13 * c_q4_m_q5 + K13 * c_q4_p_q5)
+        + qd3_qd4 * (-K13 * c_q4_m_q5 + K8 * c4 + K13 * c_q4_p_q5)
+        + qd2_qd5 * (K13 * c_q4_m_q5 + K13 * c_q4_p_q5)
+        + qd2_qd4 * (-K13 * c_q4_m_q5 + K8 * c4 + K13 * c_q4_p_q5)
         + qd2_qd2 * (-K3 * s3 - K4 * c_q3_p_q4)
         + qd1_qd5 * (-ZZ5R * s_q2_p_q3_p_q4)
         + qd1_qd1
-            * (-K29 * s3 - K30 * c_q3_p_q4 - K29 * s_2q2_p_q3 - K7 * s_2q2_p_2q3
+            * (-K28 * s3 - K29 * c_q3_p_q4 - K28 * s_2q2_p_q3 - K6 * s_2q2_p_2q3
                 - K2 * c_2q2_p_2q3_p_q4);
-    let h4 = K31 * s_q2_p_q3_p_q4_m_q5 - K28 * s_q2_p_q3_p_q4
-        - K31 * s_q2_p_q3_p_q4_p_q5
-        + qd3_qd3 * (K12 * c_q4_m_q5 - K2 * c4 - K12 * c_q4_p_q5)
-        + qd2_qd3 * (K14 * c_q4_m_q5 - K9 * c4 - K14 * c_q4_p_q5)
+    let h4 = K30 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4
+        - K30 * s_q2_p_q3_p_q4_p_q5
+        + qd3_qd3 * (K11 * c_q4_m_q5 - K2 * c4 - K11 * c_q4_p_q5)
+        + qd2_qd3 * (K13 * c_q4_m_q5 - K8 * c4 - K13 * c_q4_p_q5)
         + qd2_qd2
-            * (K12 * c_q4_m_q5 - K2 * c4 - K12 * c_q4_p_q5
-                + K17 * c_q3_p_q4_m_q5 - K4 * c_q3_p_q4 - K17 * c_q3_p_q4_p_q5)
+            * (K11 * c_q4_m_q5 - K2 * c4 - K11 * c_q4_p_q5
+                + K16 * c_q3_p_q4_m_q5 - K4 * c_q3_p_q4 - K16 * c_q3_p_q4_p_q5)
         + qd1_qd5
             * (-YZ5R * s_q2_p_q3_p_q4_m_q5 - ZZ5R * s_q2_p_q3_p_q4
                 + YZ5R * s_q2_p_q3_p_q4_p_q5)
         + qd1_qd1
-            * (K32 * c_q4_m_q5 - K33 * c4 - K32 * c_q4_p_q5
-                + K34 * c_q3_p_q4_m_q5 - K30 * c_q3_p_q4 - K34 * c_q3_p_q4_p_q5
-                - K35 * c_2q2_p_q3_p_q4 - K33 * c_2q2_p_2q3_p_q4);
-    let h5 = -K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5
-        + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K19 * s_2q5) + qd3_qd6 * ZZ6 * s5
-        + qd3_qd4 * (-K36 * s_2q5)
-        + qd3_qd3 * (-K19 * s_2q5 - K12 * c_q4_m_q5 - K12 * c_q4_p_q5)
-        + qd2_qd6 * ZZ6 * s5 + qd2_qd4 * (-K36 * s_2q5)
-        + qd2_qd3 * (-K36 * s_2q5 - K14 * c_q4_m_q5 - K14 * c_q4_p_q5)
+            * (K31 * c_q4_m_q5 - K32 * c4 - K31 * c_q4_p_q5
+                + K33 * c_q3_p_q4_m_q5 - K29 * c_q3_p_q4 - K33 * c_q3_p_q4_p_q5
+                - K29 * c_2q2_p_q3_p_q4 - K32 * c_2q2_p_2q3_p_q4);
+    let h5 = -K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5
+        + qd4_qd6 * ZZ6 * s5 + qd4_qd4 * (-K18 * s_2q5) + qd3_qd6 * ZZ6 * s5
+        + qd3_qd4 * (-K34 * s_2q5)
+        + qd3_qd3 * (-K18 * s_2q5 - K11 * c_q4_m_q5 - K11 * c_q4_p_q5)
+        + qd2_qd6 * ZZ6 * s5 + qd2_qd4 * (-K34 * s_2q5)
+        + qd2_qd3 * (-K34 * s_2q5 - K13 * c_q4_m_q5 - K13 * c_q4_p_q5)
         + qd2_qd2
-            * (-K19 * s_2q5 - K12 * c_q4_m_q5 - K12 * c_q4_p_q5
-                - K17 * c_q3_p_q4_m_q5 - K17 * c_q3_p_q4_p_q5)
+            * (-K18 * s_2q5 - K11 * c_q4_m_q5 - K11 * c_q4_p_q5
+                - K16 * c_q3_p_q4_m_q5 - K16 * c_q3_p_q4_p_q5)
         + qd1_qd4
-            * (-K19 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
+            * (-K18 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 + ZZ5R * s_q2_p_q3_p_q4 - YZ5R * s_q2_p_q3_p_q4_p_q5
-                - K19 * s_q2_p_q3_p_q4_p_2q5)
+                - K18 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd3
-            * (K14 * c_q2_p_q3_m_q5 - K14 * c_q2_p_q3_p_q5
-                - K19 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
+            * (K13 * c_q2_p_q3_m_q5 - K13 * c_q2_p_q3_p_q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 + YZ5R * s_q2_p_q3_p_q4_m_q5
                 + ZZ5R * s_q2_p_q3_p_q4 - YZ5R * s_q2_p_q3_p_q4_p_q5
-                - K19 * s_q2_p_q3_p_q4_p_2q5)
+                - K18 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd2
-            * (K37 * c_q2_m_q5 - K37 * c_q2_p_q5 + K14 * c_q2_p_q3_m_q5
-                - K14 * c_q2_p_q3_p_q5 - K19 * s_q2_p_q3_p_q4_m_2q5
+            * (K35 * c_q2_m_q5 - K35 * c_q2_p_q5 + K13 * c_q2_p_q3_m_q5
+                - K13 * c_q2_p_q3_p_q5 - K18 * s_q2_p_q3_p_q4_m_2q5
                 + YZ5R * s_q2_p_q3_p_q4_m_q5 + ZZ5R * s_q2_p_q3_p_q4
-                - YZ5R * s_q2_p_q3_p_q4_p_q5 - K19 * s_q2_p_q3_p_q4_p_2q5)
+                - YZ5R * s_q2_p_q3_p_q4_p_q5 - K18 * s_q2_p_q3_p_q4_p_2q5)
         + qd1_qd1
-            * (K38 * s5 + K15 * s_2q5 - K32 * c_q4_m_q5 - K32 * c_q4_p_q5
-                - K34 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_p_q5
-                - K39 * c_2q2_p_q3_p_q4_m_q5 - K39 * c_2q2_p_q3_p_q4_p_q5
-                - K32 * c_2q2_p_2q3_p_q4_m_q5 - K32 * c_2q2_p_2q3_p_q4_p_q5);
+            * (K36 * s5 + K14 * s_2q5 - K31 * c_q4_m_q5 - K31 * c_q4_p_q5
+                - K33 * c_q3_p_q4_m_q5 - K33 * c_q3_p_q4_p_q5
+                - K33 * c_2q2_p_q3_p_q4_m_q5 - K33 * c_2q2_p_q3_p_q4_p_q5
+                - K31 * c_2q2_p_2q3_p_q4_m_q5 - K31 * c_2q2_p_2q3_p_q4_p_q5);
     let h6 = qd4_qd5 * (-ZZ6 * s5) + qd3_qd5 * (-ZZ6 * s5) + qd2_qd5 * (-ZZ6 * s5)
-        + qd1_qd5 * (-K23 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd4 * (K23 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd3 * (K23 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4_p_q5)
-        + qd1_qd2 * (K23 * s_q2_p_q3_p_q4_m_q5 - K23 * s_q2_p_q3_p_q4_p_q5);
+        + qd1_qd5 * (-K22 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd4 * (K22 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd3 * (K22 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4_p_q5)
+        + qd1_qd2 * (K22 * s_q2_p_q3_p_q4_m_q5 - K22 * s_q2_p_q3_p_q4_p_q5);
     let tau1 = h1 + m1_1 * qdd1 + m2_1 * qdd2 + m3_1 * qdd3 + m4_1 * qdd4 + m5_1 * qdd5
         + m6_1 * qdd6;
     let tau2 = h2 + m2_1 * qdd1 + m2_2 * qdd2 + m3_2 * qdd3 + m4_2 * qdd4 + m5_2 * qdd5
@@ -610,11 +604,11 @@ pub fn gravity(q: &[f64; 6]) -> [f64; 6] {
     let s_q2_p_q3_p_q4 = s_q2_p_q3 * c4 + c_q2_p_q3 * s4;
     let s_q2_p_q3_p_q4_m_q5 = s_q2_p_q3_p_q4 * c5 - c_q2_p_q3_p_q4 * s5;
     let s_q2_p_q3_p_q4_p_q5 = s_q2_p_q3_p_q4 * c5 + c_q2_p_q3_p_q4 * s5;
-    let h2 = K26 * c2 + K27 * c_q2_p_q3 - K28 * s_q2_p_q3_p_q4;
-    let h3 = K27 * c_q2_p_q3 - K28 * s_q2_p_q3_p_q4;
-    let h4 = K31 * s_q2_p_q3_p_q4_m_q5 - K28 * s_q2_p_q3_p_q4
-        - K31 * s_q2_p_q3_p_q4_p_q5;
-    let h5 = -K31 * s_q2_p_q3_p_q4_m_q5 - K31 * s_q2_p_q3_p_q4_p_q5;
+    let h2 = K25 * c2 + K26 * c_q2_p_q3 - K27 * s_q2_p_q3_p_q4;
+    let h3 = K26 * c_q2_p_q3 - K27 * s_q2_p_q3_p_q4;
+    let h4 = K30 * s_q2_p_q3_p_q4_m_q5 - K27 * s_q2_p_q3_p_q4
+        - K30 * s_q2_p_q3_p_q4_p_q5;
+    let h5 = -K30 * s_q2_p_q3_p_q4_m_q5 - K30 * s_q2_p_q3_p_q4_p_q5;
     [0.0, h2, h3, h4, h5, 0.0]
 }
 /// The whole of Eq. (1): `Γ = M q̈ + H + F_fr + Jᵀ(q) F`, this module's `torque` plus

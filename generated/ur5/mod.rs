@@ -49,11 +49,11 @@
 //             K<n>: a constant combined from named values, numbered per file in order of first
 //               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
 //               what it combines; coefficients within 2 ulps (rounding) make one constant
-// frames:     1 = joint `shoulder_pan_joint`, link `shoulder_link`; 2 = joint
-//             `shoulder_lift_joint`, link `upper_arm_link`; 3 = joint `elbow_joint`, link
-//             `forearm_link`; 4 = joint `wrist_1_joint`, link `wrist_1_link`; 5 = joint
-//             `wrist_2_joint`, link `wrist_2_link`; 6 = joint `wrist_3_joint`, link `wrist_3_link`;
-//             7 = link `tool0` (fixed)
+// frames:     (base outwards; link k moves with frame k) 1 = joint `shoulder_pan_joint`, link
+//             `shoulder_link`; 2 = joint `shoulder_lift_joint`, link `upper_arm_link`; 3 = joint
+//             `elbow_joint`, link `forearm_link`; 4 = joint `wrist_1_joint`, link `wrist_1_link`; 5
+//             = joint `wrist_2_joint`, link `wrist_2_link`; 6 = joint `wrist_3_joint`, link
+//             `wrist_3_link`; 7 = link `tool0` (fixed)
 //! The dynamic model `M(q) q̈ + H(q, q̇) = Γ` of `ur5`, simplified over the box `workspace` with
 //! guaranteed bounds on what the simplification drops: `mass_matrix`, `h_vector`, `torque` and the
 //! other functions of the top level, their `…_ERROR_BOUND` constants, and the submodules

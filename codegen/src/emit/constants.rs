@@ -118,11 +118,12 @@ pub fn literal(x: f64) -> String {
     }
 }
 
-/// Coefficients of two definitions of the same structure this many units in the last place
-/// apart (or closer) are one constant: the generator reaches `0.65 * MX3R` both as
-/// `2 · 0.325` and as `0.5 · 1.3`, which round to neighbouring doubles. Two ulps of a
-/// coefficient is the relative error of one rounding of the product, which the bounds'
-/// rounding allowance (of order 1e-16 relative per operation) already covers.
+/// A coefficient is written as the shortest decimal within this many units in the last place
+/// of the value the generator computed, so that combinations equal up to rounding are one
+/// constant: the generator reaches `0.65 * MX3R` and `0.6500000000000001 * MX3R` along two
+/// orders of rounding. Two ulps of a coefficient is the relative error of one rounding of the
+/// product, which the bounds' rounding allowance (of order 1e-16 relative per operation)
+/// covers. The choice depends on the coefficient alone, never on what else a module holds.
 pub const MERGE_ULPS: u64 = 2;
 
 /// Every constant registered while a module was emitted, near-twins merged.
@@ -133,7 +134,8 @@ pub struct Table {
     canonical: Vec<usize>,
 }
 
-/// Ends the collection and merges the combinations equal up to rounding ([`MERGE_ULPS`]).
+/// Ends the collection, writes each coefficient as its shortest decimal within
+/// [`MERGE_ULPS`] and merges the combinations that are then the same.
 pub fn finish(collect: Collect) -> Table {
     let reg = ACTIVE.with(|a| a.borrow_mut().take()).unwrap_or_default();
     drop(collect);
@@ -143,43 +145,48 @@ pub fn finish(collect: Collect) -> Table {
     };
     // a definition reads only earlier entries, so one pass in registration order sees every
     // definition with its operands already merged
-    let mut by_shape: HashMap<String, Vec<(usize, Vec<f64>)>> = HashMap::new();
+    let mut seen: HashMap<String, usize> = HashMap::new();
     for k in 0..table.entries.len() {
         if table.entries[k].leaf.is_some() {
             continue;
         }
-        let def = table.canonical_text(&table.entries[k].definition);
-        let (shape, coefficients) = shape_of(&def);
-        let twins = by_shape.entry(shape).or_default();
-        let twin = twins
-            .iter()
-            .find(|(_, c)| {
-                c.len() == coefficients.len()
-                    && c.iter()
-                        .zip(&coefficients)
-                        .all(|(a, b)| within_ulps(*a, *b))
-            })
-            .map(|t| t.0);
-        match twin {
-            Some(t) => table.canonical[k] = t,
+        let def = shortest_coefficients(&table.canonical_text(&table.entries[k].definition));
+        match seen.get(&def) {
+            Some(&twin) => table.canonical[k] = twin,
             None => {
+                seen.insert(def.clone(), k);
                 table.entries[k].definition = def;
-                twins.push((k, coefficients));
             }
         }
     }
     table
 }
 
-fn within_ulps(a: f64, b: f64) -> bool {
-    a.is_sign_negative() == b.is_sign_negative() && a.to_bits().abs_diff(b.to_bits()) <= MERGE_ULPS
+/// The shortest literal within [`MERGE_ULPS`] of `x` (`x` itself on a tie).
+fn shortest_literal(x: f64) -> String {
+    let bits = x.to_bits();
+    let mut best = literal(x);
+    for d in 1..=MERGE_ULPS {
+        for b in [bits.checked_sub(d), bits.checked_add(d)]
+            .into_iter()
+            .flatten()
+        {
+            let y = f64::from_bits(b);
+            if y.is_finite() && y.is_sign_negative() == x.is_sign_negative() {
+                let l = literal(y);
+                if l.len() < best.len() {
+                    best = l;
+                }
+            }
+        }
+    }
+    best
 }
 
-/// A definition with its numeric literals replaced by `#`, and the literals: two definitions
-/// of one shape differ only in their coefficients.
-fn shape_of(def: &str) -> (String, Vec<f64>) {
-    let mut shape = String::with_capacity(def.len());
-    let mut coefficients = Vec::new();
+/// `def` with each numeric literal written by [`shortest_literal`] (names and placeholders,
+/// which hold digits too, left as they are).
+fn shortest_coefficients(def: &str) -> String {
+    let mut out = String::with_capacity(def.len());
     let chars: Vec<char> = def.chars().collect();
     let mut i = 0;
     while i < chars.len() {
@@ -189,28 +196,23 @@ fn shape_of(def: &str) -> (String, Vec<f64>) {
             let mut j = i;
             while j < chars.len()
                 && (chars[j].is_ascii_digit()
-                    || chars[j] == '.'
-                    || chars[j] == 'e'
-                    || chars[j] == 'E'
-                    || ((chars[j] == '-' || chars[j] == '+') && matches!(chars[j - 1], 'e' | 'E')))
+                    || matches!(chars[j], '.' | 'e' | 'E')
+                    || (matches!(chars[j], '-' | '+') && matches!(chars[j - 1], 'e' | 'E')))
             {
                 j += 1;
             }
             let text: String = chars[i..j].iter().collect();
             match text.parse::<f64>() {
-                Ok(x) => {
-                    coefficients.push(x);
-                    shape.push('#');
-                }
-                Err(_) => shape.push_str(&text),
+                Ok(x) => out.push_str(&shortest_literal(x)),
+                Err(_) => out.push_str(&text),
             }
             i = j;
         } else {
-            shape.push(c);
+            out.push(c);
             i += 1;
         }
     }
-    (shape, coefficients)
+    out
 }
 
 /// The placeholders of `text`, in order of appearance: where each starts and ends, and its
@@ -461,19 +463,20 @@ mod tests {
         let c = Collect::start();
         let mx = leaf("MX3R", 2.0).unwrap();
         let my = leaf("MY3R", 3.0).unwrap();
-        let twice: f64 = 2.0 * 0.325;
-        let other: f64 = 0.5 * 1.3;
-        assert_eq!(twice.to_bits().abs_diff(other.to_bits()), 1);
-        let a = combined(format!("{} * {mx}", literal(twice)), twice * 2.0).unwrap();
+        // 0.65 and the double after it, as two orders of rounding reach it
+        let near: f64 = 0.65;
+        let other = f64::from_bits(near.to_bits() + 1);
+        assert_eq!(literal(other), "0.6500000000000001");
         let b = combined(format!("{} * {mx}", literal(other)), other * 2.0).unwrap();
+        let a = combined(format!("{} * {mx}", literal(near)), near * 2.0).unwrap();
         // a coefficient farther than MERGE_ULPS, another operand: other constants
-        let far = f64::from_bits(twice.to_bits() + MERGE_ULPS + 1);
+        let far = f64::from_bits(near.to_bits() + MERGE_ULPS + 1);
         let c3 = combined(format!("{} * {mx}", literal(far)), far * 2.0).unwrap();
         let d = combined(format!("{} * {my}", literal(other)), other * 3.0).unwrap();
         // what reads the twins is merged too
         let ua = combined(format!("{a} + {my}"), 0.0).unwrap();
         let ub = combined(format!("{b} + {my}"), 0.0).unwrap();
-        let text = format!("{a} {b} {c3} {d} {ua} {ub}");
+        let text = format!("{b} {a} {c3} {d} {ua} {ub}");
         let t = finish(c);
         let scope = t.scope(&[&text]);
         assert_eq!(scope.resolve(&text), "K1 K1 K2 K3 K4 K4");
@@ -482,22 +485,31 @@ mod tests {
             .into_iter()
             .map(|d| format!("{} = {}", d.name, d.definition))
             .collect();
+        // the shortest decimal within MERGE_ULPS, whichever came first
         assert_eq!(
             defs,
             [
-                format!("K1 = {} * MX3R", literal(twice)),
+                "K1 = 0.65 * MX3R".to_string(),
                 format!("K2 = {} * MX3R", literal(far)),
-                format!("K3 = {} * MY3R", literal(other)),
+                "K3 = 0.65 * MY3R".to_string(),
                 "K4 = K1 + MY3R".to_string(),
             ]
         );
+        // the choice does not depend on the twin being registered
+        let c = Collect::start();
+        let mx = leaf("MX3R", 2.0).unwrap();
+        let alone = combined(format!("{} * {mx}", literal(other)), other * 2.0).unwrap();
+        let t = finish(c);
+        let scope = t.scope(&[&alone]);
+        assert_eq!(scope.definitions()[0].definition, "0.65 * MX3R");
     }
 
     #[test]
-    fn shapes_keep_placeholders_and_names_and_take_out_coefficients() {
-        let (shape, c) = shape_of("0.125 * __K3 + 1e-7 * X2 - 2.5e-3 * __K12");
-        assert_eq!(shape, "# * __K3 + # * X2 - # * __K12");
-        assert_eq!(c, vec![0.125, 1e-7, 2.5e-3]);
+    fn only_literals_are_rewritten() {
+        assert_eq!(
+            shortest_coefficients("1.3000000000000003 * __K12 + 1e-7 * X2 - 2.5e-3 * __K3"),
+            "1.3 * __K12 + 0.0000001 * X2 - 0.0025 * __K3"
+        );
     }
 
     #[test]

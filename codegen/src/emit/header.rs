@@ -163,13 +163,18 @@ fn legend(robot: &Robot) -> String {
                     comment_text(&f.name),
                     comment_text(link)
                 ),
-                (None, _) => format!("frame `{}` of the file", comment_text(&f.name)),
+                // a DH file's frame: link j is frame j, tagged by its name
+                (None, _) if tag == f.name.to_ascii_lowercase() => return tag,
+                (None, _) => format!("frame `{}`", comment_text(&f.name)),
             };
             format!("{tag} = {what}")
         })
         .collect();
     text.push_str(&wrap(
-        &format!("frames:     {}", links.join("; ")),
+        &format!(
+            "frames:     (base outwards; link k moves with frame k) {}",
+            links.join("; ")
+        ),
         "// ",
         "//             ",
     ));
