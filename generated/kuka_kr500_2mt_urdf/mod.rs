@@ -50,7 +50,7 @@
 //             K<n>: a constant combined from named values, numbered per file in order of first
 //               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
 //               what it combines; coefficients within 2 ulps (rounding) make one constant
-// frames:     (base outwards; link k moves with frame k) 1 = joint `joint_1`, link `link_1`; 2 =
+// frames:     base outwards (link k moves with frame k): 1 = joint `joint_1`, link `link_1`; 2 =
 //             joint `joint_2`, link `link_2`; 3 = joint `joint_3`, link `link_3`; 4 = joint
 //             `joint_4`, link `link_4`; 5 = joint `joint_5`, link `link_5`; 6 = joint `joint_6`,
 //             link `link_6`; 7 = link `tool` (fixed)

@@ -43,7 +43,7 @@
 //             K<n>: a constant combined from named values, numbered per file in order of first
 //               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
 //               what it combines; coefficients within 2 ulps (rounding) make one constant
-// frames:     (base outwards; link k moves with frame k) 1; 2; 3; 4; 5; 6
+// frames:     the file's, base outwards (link k moves with frame k): 1, 2, 3, 4, 5, 6
 //! The dynamic model `M(q) q̈ + H(q, q̇) = Γ` of `puma560`, simplified over the box `workspace`
 //! with guaranteed bounds on what the simplification drops: `mass_matrix`, `h_vector`, `torque` and
 //! the other functions of the top level, their `…_ERROR_BOUND` constants, and the submodules

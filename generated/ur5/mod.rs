@@ -49,7 +49,7 @@
 //             K<n>: a constant combined from named values, numbered per file in order of first
 //               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
 //               what it combines; coefficients within 2 ulps (rounding) make one constant
-// frames:     (base outwards; link k moves with frame k) 1 = joint `shoulder_pan_joint`, link
+// frames:     base outwards (link k moves with frame k): 1 = joint `shoulder_pan_joint`, link
 //             `shoulder_link`; 2 = joint `shoulder_lift_joint`, link `upper_arm_link`; 3 = joint
 //             `elbow_joint`, link `forearm_link`; 4 = joint `wrist_1_joint`, link `wrist_1_link`; 5
 //             = joint `wrist_2_joint`, link `wrist_2_link`; 6 = joint `wrist_3_joint`, link

@@ -171,10 +171,17 @@ fn legend(robot: &Robot) -> String {
         })
         .collect();
     text.push_str(&wrap(
-        &format!(
-            "frames:     (base outwards; link k moves with frame k) {}",
-            links.join("; ")
-        ),
+        &if robot.frames.iter().all(|f| f.link.is_none()) {
+            format!(
+                "frames:     the file's, base outwards (link k moves with frame k): {}",
+                links.join(", ")
+            )
+        } else {
+            format!(
+                "frames:     base outwards (link k moves with frame k): {}",
+                links.join("; ")
+            )
+        },
         "// ",
         "//             ",
     ));
