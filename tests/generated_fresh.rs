@@ -82,7 +82,7 @@ fn generate_all(builder: impl Fn(&Path) -> Builder + Sync) -> Expected {
 /// Generated once for all the tests of this file (it takes seconds per robot).
 fn expected() -> &'static [(String, dynsimp_codegen::emit::Files, String)] {
     static EXPECTED: std::sync::OnceLock<Expected> = std::sync::OnceLock::new();
-    EXPECTED.get_or_init(|| generate_all(Builder::new))
+    EXPECTED.get_or_init(|| generate_all(|file| Builder::new(file)))
 }
 
 /// What build.rs asks for: the defaults and the full model.
