@@ -120,7 +120,7 @@ pub(super) fn forward_dynamics_with_bound_fn(dof: usize, friction: bool) -> Toke
             #(#body)*
             let qdd = [#(#qdd),*];
             let g_max = #g_max;
-            if !(g_max < 1.0) {
+            if g_max.is_nan() || g_max >= 1.0 {
                 return Some((qdd, [f64::INFINITY; #n]));
             }
             let d_max = (#u_max) / (1.0 - g_max);
