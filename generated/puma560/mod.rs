@@ -1748,7 +1748,7 @@ pub fn forward_dynamics_with_bound(
                 + MASS_MATRIX_ERROR_BOUND[5][4] + MASS_MATRIX_ERROR_BOUND[5][5]);
     let qdd = [x1, x2, x3, x4, x5, x6];
     let g_max = g1.max(g2).max(g3).max(g4).max(g5).max(g6);
-    if !(g_max < 1.0) {
+    if g_max.is_nan() || g_max >= 1.0 {
         return Some((qdd, [f64::INFINITY; 6]));
     }
     let d_max = (u1.max(u2).max(u3).max(u4).max(u5).max(u6)) / (1.0 - g_max);
