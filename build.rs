@@ -99,6 +99,7 @@ fn index(modules: &[Module]) -> String {
              /// `k_t = 3 %`, `k_p = 1 %` over the workspace box, with the guaranteed bounds of the\n\
              /// simplification; the exact model is in `{name}::exact`, single precision in\n\
              /// `{name}::f32`.\n\
+             #[allow(clippy::approx_constant)] // box ranges of ±π/4, ±2π written as numbers\n\
              pub mod {name} {{\n    include!(concat!(env!(\"OUT_DIR\"), \"/{name}.rs\"));\n}}\n",
             file = file.display(),
             name = m.name,

@@ -15,7 +15,7 @@ use std::process::ExitCode;
 
 /// The generated module (`no_std`, needs only `libm`); this program uses part of it, and a
 /// binary warns of every item it leaves unused.
-#[allow(dead_code)]
+#[allow(dead_code, clippy::approx_constant)]
 mod kr500 {
     include!(concat!(env!("OUT_DIR"), "/kuka_kr500_2mt.rs"));
 }
