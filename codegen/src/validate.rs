@@ -685,6 +685,7 @@ fn sweep_point(input: &SweepInput, options: &SweepOptions, kt: f64, kp: f64) -> 
             &Context::new(robot, base, &s),
             EmitOptions {
                 full: false,
+                coriolis: false,
                 f32: false,
                 form: Form::Harmonic,
                 fma: false,

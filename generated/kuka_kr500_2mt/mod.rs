@@ -2,8 +2,10 @@
 // robot:      kuka_kr500_2mt
 // inputs:     robots/kuka_kr500_2mt.toml sha256 8e350f526f44efc4096e5c0f2045c5bda34b4319a0e87265f2267fa4151313b4
 // generator:  dynsimp-codegen 0.1.0
-// options:    k_t = 0.03, k_p = 0.01, g = max, split = paper, box = workspace, form = auto, fma = on, full = on, f32 = on, budget = none
-// regenerate: dynsimp generate robots/kuka_kr500_2mt.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir <the folder that holds this robot's folder>
+// options:    k_t = 0.03, k_p = 0.01, g = max, split = paper, box = workspace, form = auto, fma = on, full = off, f32 = on, budget = none
+// regenerate: dynsimp generate robots/kuka_kr500_2mt.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir generated
+//             (from the folder the robot file's path is relative to; it writes generated/<robot>/;
+//             a build script: dynsimp_codegen::Builder::new(<that path>) with these options)
 // terms:      M 995 -> 375, H 1976 -> 405 (full -> simplified, harmonic form)
 // ops:        mass_matrix 143 mul, 111 add (86 pairs as fma), 5 sincos (recursive form)
 //             h_vector    213 mul, 146 add (132 pairs as fma), 5 sincos (recursive form)
@@ -13,9 +15,6 @@
 //             h_vector    255 mul, 185 add (170 pairs as fma), 5 sincos
 //             torque      272 mul, 208 add (189 pairs as fma), 5 sincos
 //             mass_matrix_and_h_vector 401 mul, 302 add (259 pairs as fma), 5 sincos
-// full ops:   mass_matrix 2703 mul, 2058 add, 5 sincos
-//             h_vector    9877 mul, 9158 add, 5 sincos
-//             torque      11372 mul, 10603 add, 5 sincos
 // f32 ops:    mass_matrix 143 mul, 111 add (86 pairs as fma), 5 sincos (recursive form)
 //             h_vector    213 mul, 146 add (132 pairs as fma), 5 sincos (recursive form)
 //             torque      225 mul, 164 add (147 pairs as fma), 5 sincos (recursive form)
@@ -23,8 +22,34 @@
 // negligible parameters: M: XY2, YZ2, MY2, XY3R, XY4, XZ5, YZ5, MX5, YZ6, MY6; H: XY2, YZ2, MY2, XY3R, XZ3, YZ3, XY4, XZ4, YZ4, MX4, XZ5, YZ5, MX5, YZ6, MY6
 // with_params ops: mass_matrix_and_h_vector 438 mul, 342 add (294 pairs as fma), 5 sincos (recursive form), torque 302 mul, 237 add (217 pairs as fma), 5 sincos (recursive form, friction aside)
 // regressor ops: regressor 433 mul, 300 add (252 pairs as fma), 5 sincos, regressor_reduced 344 mul, 232 add (195 pairs as fma), 5 sincos
+// legend:     names in the bodies; <k> is a frame's tag (below), x|y|z the axis of its frame:
+//             q<j>, qd<j>, qdd<j>: joint j's position, velocity, acceleration; s<j>, c<j>: sin, cos
+//             w<k>, wd<k>, vd<k>: angular velocity, angular acceleration and linear acceleration
+//               of frame <k>'s origin, in frame <k> (Newton-Euler forward pass)
+//             u<k>_ab: entry (a, b) of U = S(wd) + S(w) S(w) of frame <k>
+//             fi<k>, ni<k>: the inertial force and moment of link <k> about its frame's origin
+//             f<k>, n<k>: the force and moment the previous link exerts on link <k> (backward pass)
+//             jc<k>_ab, msc<k>, mc<k>: inertia tensor, first moments and mass of the composite
+//               body of link <k> and all after it (mass matrix)
+//             fm<i>_<k>, nm<i>_<k>: force and moment, in frame <k>, of a unit acceleration of
+//               joint i (column i of the mass matrix)
+//             m<i>_<j>, h<i>, tau<i>: the outputs; a suffix _1, _2, ... a partial result of
+//               the name it extends
+//             XX<j> ... ZZ<j>, MX<j>, MY<j>, MZ<j>, M<j>, IA<j>: inertia, first moments, mass and
+//               rotor inertia of link j (base parameters; R: regrouped with others)
+//             lengths (constants.rs): the robot file's names (D<j>, R<j>: DH d and r of frame j);
+//               from a URDF <JOINT>_X|Y|Z, the origin of that joint (equal lengths: the first)
+//             K<n>: a constant combined from named values, numbered per file in order of first
+//               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
+//               what it combines; coefficients within 2 ulps (rounding) make one constant
+// frames:     the file's, base outwards (link k moves with frame k): 1, 2, 3, 4, 5, 6, t
+//! The dynamic model `M(q) q̈ + H(q, q̇) = Γ` of `kuka_kr500_2mt`, simplified over the box
+//! `workspace` with guaranteed bounds on what the simplification drops: `mass_matrix`, `h_vector`,
+//! `torque` and the other functions of the top level, their `…_ERROR_BOUND` constants, and the
+//! submodules `harmonic` (the simplified model in the paper's harmonic form), `exact` (the exact
+//! model, customised recursive code), `with_params` (the parameters given at run time), `f32` (the
+//! simplified model in single precision), `constants` (the values the functions read by name).
 
-#[allow(unused_imports)]
 use constants::*;
 /// Robot name, as in its description file.
 pub const ROBOT: &str = "kuka_kr500_2mt";
@@ -139,13 +164,18 @@ pub const NEGLIGIBLE_PARAMETERS_H: [&str; 15] = [
     "YZ6",
     "MY6",
 ];
-/// The thresholds of steps 2 and 3 and the map `g` of Eq. (16).
+/// The step-2 threshold `k_t` (Eq. 16): a term is kept when its norm reaches this
+/// fraction of the reference `TERM_NORM_REFERENCE`.
 pub const KT: f64 = 0.03f64;
+/// The step-3 threshold `k_p` (Eq. 17) of the negligible parameters.
 pub const KP: f64 = 0.01f64;
-pub const G: &str = "max";
+/// The map `g` of Eq. (16), the reference the term norms are compared with: `max`,
+/// `sum` or `rms` of the varying terms' norms.
+pub const TERM_NORM_REFERENCE: &str = "max";
 /// Name of the box the bounds hold on.
 pub const BOX_NAME: &str = "workspace";
 /// Joint position range `[lo, hi]` of the box (rad, or m for a prismatic joint).
+#[allow(clippy::approx_constant)]
 pub const BOX_POSITION: [[f64; 2]; 6] = [
     [-3.2288591161895095, 3.2288591161895095],
     [-2.2689280275926285, 0.3490658503988659],
@@ -155,6 +185,7 @@ pub const BOX_POSITION: [[f64; 2]; 6] = [
     [-6.1086523819801535, 6.1086523819801535],
 ];
 /// Joint velocity range of the box.
+#[allow(clippy::approx_constant)]
 pub const BOX_VELOCITY: [[f64; 2]; 6] = [
     [-0.7330382858376184, 0.7330382858376184],
     [-0.7330382858376184, 0.7330382858376184],
@@ -164,6 +195,7 @@ pub const BOX_VELOCITY: [[f64; 2]; 6] = [
     [-2.1467549799530254, 2.1467549799530254],
 ];
 /// Joint acceleration range of the box.
+#[allow(clippy::approx_constant)]
 pub const BOX_ACCELERATION: [[f64; 2]; 6] = [
     [-1.0297442586766545, 1.0297442586766545],
     [-0.7504915783575618, 0.7504915783575618],
@@ -2143,3216 +2175,3216 @@ pub fn coriolis_matrix(q: &[f64; 6], qd: &[f64; 6]) -> [[f64; 6]; 6] {
             + K14 * s_q3_p_q4_p_q5 + K16 * s_q2_p_q3_m_q4_m_q5
             + K16 * s_q2_p_q3_m_q4_p_q5 - K17 * s_q2_p_q3_m_q5
             + K17 * s_q2_p_q3_p_q5 + K16 * s_q2_p_q3_p_q4_m_q5
-            + K16 * s_q2_p_q3_p_q4_p_q5 + K18 * s_2q2_p_q3_m_q4_m_q5
-            + K18 * s_2q2_p_q3_m_q4_p_q5 - K19 * s_2q2_p_q3_m_q5
-            + K19 * s_2q2_p_q3_p_q5 + K18 * s_2q2_p_q3_p_q4_m_q5
-            + K18 * s_2q2_p_q3_p_q4_p_q5 + K20 * c_2q2_p_2q3_m_q4_m_2q5
-            - K21 * s_2q2_p_2q3_m_q4_m_2q5 - K22 * c_2q2_p_2q3_m_q4_m_q5
-            + K23 * s_2q2_p_2q3_m_q4_m_q5 - K22 * c_2q2_p_2q3_m_q4_p_q5
-            + K23 * s_2q2_p_2q3_m_q4_p_q5 - K20 * c_2q2_p_2q3_m_q4_p_2q5
-            - K21 * s_2q2_p_2q3_m_q4_p_2q5 - K24 * c_2q2_p_2q3_m_2q5
-            + K25 * s_2q2_p_2q3_m_2q5 + K26 * c_2q2_p_2q3_m_q5
-            - K27 * s_2q2_p_2q3_m_q5 - K26 * c_2q2_p_2q3_p_q5
-            + K27 * s_2q2_p_2q3_p_q5 - K24 * c_2q2_p_2q3_p_2q5
-            - K25 * s_2q2_p_2q3_p_2q5 + K20 * c_2q2_p_2q3_p_q4_m_2q5
-            - K21 * s_2q2_p_2q3_p_q4_m_2q5 - K22 * c_2q2_p_2q3_p_q4_m_q5
-            + K23 * s_2q2_p_2q3_p_q4_m_q5 - K22 * c_2q2_p_2q3_p_q4_p_q5
-            + K23 * s_2q2_p_2q3_p_q4_p_q5 - K20 * c_2q2_p_2q3_p_q4_p_2q5
-            - K21 * s_2q2_p_2q3_p_q4_p_2q5)
+            + K16 * s_q2_p_q3_p_q4_p_q5 + K14 * s_2q2_p_q3_m_q4_m_q5
+            + K14 * s_2q2_p_q3_m_q4_p_q5 - K15 * s_2q2_p_q3_m_q5
+            + K15 * s_2q2_p_q3_p_q5 + K14 * s_2q2_p_q3_p_q4_m_q5
+            + K14 * s_2q2_p_q3_p_q4_p_q5 + K18 * c_2q2_p_2q3_m_q4_m_2q5
+            - K19 * s_2q2_p_2q3_m_q4_m_2q5 - K20 * c_2q2_p_2q3_m_q4_m_q5
+            + K21 * s_2q2_p_2q3_m_q4_m_q5 - K20 * c_2q2_p_2q3_m_q4_p_q5
+            + K21 * s_2q2_p_2q3_m_q4_p_q5 - K18 * c_2q2_p_2q3_m_q4_p_2q5
+            - K19 * s_2q2_p_2q3_m_q4_p_2q5 - K22 * c_2q2_p_2q3_m_2q5
+            + K23 * s_2q2_p_2q3_m_2q5 + K24 * c_2q2_p_2q3_m_q5
+            - K25 * s_2q2_p_2q3_m_q5 - K24 * c_2q2_p_2q3_p_q5
+            + K25 * s_2q2_p_2q3_p_q5 - K22 * c_2q2_p_2q3_p_2q5
+            - K23 * s_2q2_p_2q3_p_2q5 + K18 * c_2q2_p_2q3_p_q4_m_2q5
+            - K19 * s_2q2_p_2q3_p_q4_m_2q5 - K20 * c_2q2_p_2q3_p_q4_m_q5
+            + K21 * s_2q2_p_2q3_p_q4_m_q5 - K20 * c_2q2_p_2q3_p_q4_p_q5
+            + K21 * s_2q2_p_2q3_p_q4_p_q5 - K18 * c_2q2_p_2q3_p_q4_p_2q5
+            - K19 * s_2q2_p_2q3_p_q4_p_2q5)
         + qd4
-            * (-K28 * s_2q4 + K14 * s_q3_m_q4_m_q5 - K14 * s_q3_m_q4_p_q5
+            * (-K26 * s_2q4 + K14 * s_q3_m_q4_m_q5 - K14 * s_q3_m_q4_p_q5
                 - K14 * s_q3_p_q4_m_q5 + K14 * s_q3_p_q4_p_q5
                 + K16 * s_q2_p_q3_m_q4_m_q5 - K16 * s_q2_p_q3_m_q4_p_q5
                 - K16 * s_q2_p_q3_p_q4_m_q5 + K16 * s_q2_p_q3_p_q4_p_q5
-                + K18 * s_2q2_p_q3_m_q4_m_q5 - K18 * s_2q2_p_q3_m_q4_p_q5
-                - K18 * s_2q2_p_q3_p_q4_m_q5 + K18 * s_2q2_p_q3_p_q4_p_q5
-                + K29 * s_2q2_p_2q3_m_2q4 + K30 * c_2q2_p_2q3_m_q4_m_2q5
-                - K31 * s_2q2_p_2q3_m_q4_m_2q5 - K22 * c_2q2_p_2q3_m_q4_m_q5
-                + K23 * s_2q2_p_2q3_m_q4_m_q5 + K22 * c_2q2_p_2q3_m_q4_p_q5
-                - K23 * s_2q2_p_2q3_m_q4_p_q5 + K30 * c_2q2_p_2q3_m_q4_p_2q5
-                + K31 * s_2q2_p_2q3_m_q4_p_2q5 - K30 * c_2q2_p_2q3_p_q4_m_2q5
-                + K31 * s_2q2_p_2q3_p_q4_m_2q5 + K22 * c_2q2_p_2q3_p_q4_m_q5
-                - K23 * s_2q2_p_2q3_p_q4_m_q5 - K22 * c_2q2_p_2q3_p_q4_p_q5
-                + K23 * s_2q2_p_2q3_p_q4_p_q5 - K30 * c_2q2_p_2q3_p_q4_p_2q5
-                - K31 * s_2q2_p_2q3_p_q4_p_2q5 - K29 * s_2q2_p_2q3_p_2q4)
+                + K14 * s_2q2_p_q3_m_q4_m_q5 - K14 * s_2q2_p_q3_m_q4_p_q5
+                - K14 * s_2q2_p_q3_p_q4_m_q5 + K14 * s_2q2_p_q3_p_q4_p_q5
+                + K27 * s_2q2_p_2q3_m_2q4 + K28 * c_2q2_p_2q3_m_q4_m_2q5
+                - K29 * s_2q2_p_2q3_m_q4_m_2q5 - K20 * c_2q2_p_2q3_m_q4_m_q5
+                + K21 * s_2q2_p_2q3_m_q4_m_q5 + K20 * c_2q2_p_2q3_m_q4_p_q5
+                - K21 * s_2q2_p_2q3_m_q4_p_q5 + K28 * c_2q2_p_2q3_m_q4_p_2q5
+                + K29 * s_2q2_p_2q3_m_q4_p_2q5 - K28 * c_2q2_p_2q3_p_q4_m_2q5
+                + K29 * s_2q2_p_2q3_p_q4_m_2q5 + K20 * c_2q2_p_2q3_p_q4_m_q5
+                - K21 * s_2q2_p_2q3_p_q4_m_q5 - K20 * c_2q2_p_2q3_p_q4_p_q5
+                + K21 * s_2q2_p_2q3_p_q4_p_q5 - K28 * c_2q2_p_2q3_p_q4_p_2q5
+                - K29 * s_2q2_p_2q3_p_q4_p_2q5 - K27 * s_2q2_p_2q3_p_2q4)
         + qd3
             * (-K14 * s_q3_m_q4_m_q5 + K14 * s_q3_m_q4_p_q5 + K15 * s_q3_m_q5
-                - K32 * c3 + K33 * s3 + K15 * s_q3_p_q5
+                - K30 * c3 + K31 * s3 + K15 * s_q3_p_q5
                 - K14 * s_q3_p_q4_m_q5 + K14 * s_q3_p_q4_p_q5
                 - K16 * s_q2_p_q3_m_q4_m_q5 + K16 * s_q2_p_q3_m_q4_p_q5
-                + K17 * s_q2_p_q3_m_q5 - K34 * c_q2_p_q3 + K35 * s_q2_p_q3
+                + K17 * s_q2_p_q3_m_q5 - K32 * c_q2_p_q3 + K33 * s_q2_p_q3
                 + K17 * s_q2_p_q3_p_q5 - K16 * s_q2_p_q3_p_q4_m_q5
-                + K16 * s_q2_p_q3_p_q4_p_q5 - K18 * s_2q2_p_q3_m_q4_m_q5
-                + K18 * s_2q2_p_q3_m_q4_p_q5 + K19 * s_2q2_p_q3_m_q5
-                - K36 * c_2q2_p_q3 + K37 * s_2q2_p_q3 + K19 * s_2q2_p_q3_p_q5
-                - K18 * s_2q2_p_q3_p_q4_m_q5 + K18 * s_2q2_p_q3_p_q4_p_q5
-                - K29 * s_2q2_p_2q3_m_2q4 - K20 * c_2q2_p_2q3_m_q4_m_2q5
-                + K21 * s_2q2_p_2q3_m_q4_m_2q5 + K26 * c_2q2_p_2q3_m_q4_m_q5
-                - K27 * s_2q2_p_2q3_m_q4_m_q5 - K26 * c_2q2_p_2q3_m_q4_p_q5
-                + K27 * s_2q2_p_2q3_m_q4_p_q5 - K20 * c_2q2_p_2q3_m_q4_p_2q5
-                - K21 * s_2q2_p_2q3_m_q4_p_2q5 + K24 * c_2q2_p_2q3_m_2q5
-                - K25 * s_2q2_p_2q3_m_2q5 - K38 * c_2q2_p_2q3_m_q5
-                + K13 * s_2q2_p_2q3_m_q5 - K39 * s_2q2_p_2q3
-                - K38 * c_2q2_p_2q3_p_q5 + K13 * s_2q2_p_2q3_p_q5
-                - K24 * c_2q2_p_2q3_p_2q5 - K25 * s_2q2_p_2q3_p_2q5
-                - K20 * c_2q2_p_2q3_p_q4_m_2q5 + K21 * s_2q2_p_2q3_p_q4_m_2q5
-                + K26 * c_2q2_p_2q3_p_q4_m_q5 - K27 * s_2q2_p_2q3_p_q4_m_q5
-                - K26 * c_2q2_p_2q3_p_q4_p_q5 + K27 * s_2q2_p_2q3_p_q4_p_q5
-                - K20 * c_2q2_p_2q3_p_q4_p_2q5 - K21 * s_2q2_p_2q3_p_q4_p_2q5
-                - K29 * s_2q2_p_2q3_p_2q4)
+                + K16 * s_q2_p_q3_p_q4_p_q5 - K14 * s_2q2_p_q3_m_q4_m_q5
+                + K14 * s_2q2_p_q3_m_q4_p_q5 + K15 * s_2q2_p_q3_m_q5
+                - K30 * c_2q2_p_q3 + K31 * s_2q2_p_q3 + K15 * s_2q2_p_q3_p_q5
+                - K14 * s_2q2_p_q3_p_q4_m_q5 + K14 * s_2q2_p_q3_p_q4_p_q5
+                - K27 * s_2q2_p_2q3_m_2q4 - K18 * c_2q2_p_2q3_m_q4_m_2q5
+                + K19 * s_2q2_p_2q3_m_q4_m_2q5 + K24 * c_2q2_p_2q3_m_q4_m_q5
+                - K25 * s_2q2_p_2q3_m_q4_m_q5 - K24 * c_2q2_p_2q3_m_q4_p_q5
+                + K25 * s_2q2_p_2q3_m_q4_p_q5 - K18 * c_2q2_p_2q3_m_q4_p_2q5
+                - K19 * s_2q2_p_2q3_m_q4_p_2q5 + K22 * c_2q2_p_2q3_m_2q5
+                - K23 * s_2q2_p_2q3_m_2q5 - K34 * c_2q2_p_2q3_m_q5
+                + K13 * s_2q2_p_2q3_m_q5 - K35 * s_2q2_p_2q3
+                - K34 * c_2q2_p_2q3_p_q5 + K13 * s_2q2_p_2q3_p_q5
+                - K22 * c_2q2_p_2q3_p_2q5 - K23 * s_2q2_p_2q3_p_2q5
+                - K18 * c_2q2_p_2q3_p_q4_m_2q5 + K19 * s_2q2_p_2q3_p_q4_m_2q5
+                + K24 * c_2q2_p_2q3_p_q4_m_q5 - K25 * s_2q2_p_2q3_p_q4_m_q5
+                - K24 * c_2q2_p_2q3_p_q4_p_q5 + K25 * s_2q2_p_2q3_p_q4_p_q5
+                - K18 * c_2q2_p_2q3_p_q4_p_2q5 - K19 * s_2q2_p_2q3_p_q4_p_2q5
+                - K27 * s_2q2_p_2q3_p_2q4)
         + qd2
-            * (-K40 * s2 - K16 * s_q2_p_q3_m_q4_m_q5 + K16 * s_q2_p_q3_m_q4_p_q5
-                + K17 * s_q2_p_q3_m_q5 - K34 * c_q2_p_q3 + K35 * s_q2_p_q3
+            * (-K36 * s2 - K16 * s_q2_p_q3_m_q4_m_q5 + K16 * s_q2_p_q3_m_q4_p_q5
+                + K17 * s_q2_p_q3_m_q5 - K32 * c_q2_p_q3 + K33 * s_q2_p_q3
                 + K17 * s_q2_p_q3_p_q5 - K16 * s_q2_p_q3_p_q4_m_q5
-                + K16 * s_q2_p_q3_p_q4_p_q5 + K41 * s_2q2
-                - K19 * s_2q2_p_q3_m_q4_m_q5 + K19 * s_2q2_p_q3_m_q4_p_q5
-                + K42 * s_2q2_p_q3_m_q5 - K43 * c_2q2_p_q3 + K44 * s_2q2_p_q3
-                + K42 * s_2q2_p_q3_p_q5 - K19 * s_2q2_p_q3_p_q4_m_q5
-                + K19 * s_2q2_p_q3_p_q4_p_q5 - K29 * s_2q2_p_2q3_m_2q4
-                - K20 * c_2q2_p_2q3_m_q4_m_2q5 + K21 * s_2q2_p_2q3_m_q4_m_2q5
-                + K26 * c_2q2_p_2q3_m_q4_m_q5 - K27 * s_2q2_p_2q3_m_q4_m_q5
-                - K26 * c_2q2_p_2q3_m_q4_p_q5 + K27 * s_2q2_p_2q3_m_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_p_2q5 - K21 * s_2q2_p_2q3_m_q4_p_2q5
-                + K24 * c_2q2_p_2q3_m_2q5 - K25 * s_2q2_p_2q3_m_2q5
-                - K38 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
-                - K39 * s_2q2_p_2q3 - K38 * c_2q2_p_2q3_p_q5
-                + K13 * s_2q2_p_2q3_p_q5 - K24 * c_2q2_p_2q3_p_2q5
-                - K25 * s_2q2_p_2q3_p_2q5 - K20 * c_2q2_p_2q3_p_q4_m_2q5
-                + K21 * s_2q2_p_2q3_p_q4_m_2q5 + K26 * c_2q2_p_2q3_p_q4_m_q5
-                - K27 * s_2q2_p_2q3_p_q4_m_q5 - K26 * c_2q2_p_2q3_p_q4_p_q5
-                + K27 * s_2q2_p_2q3_p_q4_p_q5 - K20 * c_2q2_p_2q3_p_q4_p_2q5
-                - K21 * s_2q2_p_2q3_p_q4_p_2q5 - K29 * s_2q2_p_2q3_p_2q4);
+                + K16 * s_q2_p_q3_p_q4_p_q5 + K37 * s_2q2
+                - K15 * s_2q2_p_q3_m_q4_m_q5 + K15 * s_2q2_p_q3_m_q4_p_q5
+                + K38 * s_2q2_p_q3_m_q5 - K39 * c_2q2_p_q3 + K40 * s_2q2_p_q3
+                + K38 * s_2q2_p_q3_p_q5 - K15 * s_2q2_p_q3_p_q4_m_q5
+                + K15 * s_2q2_p_q3_p_q4_p_q5 - K27 * s_2q2_p_2q3_m_2q4
+                - K18 * c_2q2_p_2q3_m_q4_m_2q5 + K19 * s_2q2_p_2q3_m_q4_m_2q5
+                + K24 * c_2q2_p_2q3_m_q4_m_q5 - K25 * s_2q2_p_2q3_m_q4_m_q5
+                - K24 * c_2q2_p_2q3_m_q4_p_q5 + K25 * s_2q2_p_2q3_m_q4_p_q5
+                - K18 * c_2q2_p_2q3_m_q4_p_2q5 - K19 * s_2q2_p_2q3_m_q4_p_2q5
+                + K22 * c_2q2_p_2q3_m_2q5 - K23 * s_2q2_p_2q3_m_2q5
+                - K34 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
+                - K35 * s_2q2_p_2q3 - K34 * c_2q2_p_2q3_p_q5
+                + K13 * s_2q2_p_2q3_p_q5 - K22 * c_2q2_p_2q3_p_2q5
+                - K23 * s_2q2_p_2q3_p_2q5 - K18 * c_2q2_p_2q3_p_q4_m_2q5
+                + K19 * s_2q2_p_2q3_p_q4_m_2q5 + K24 * c_2q2_p_2q3_p_q4_m_q5
+                - K25 * s_2q2_p_2q3_p_q4_m_q5 - K24 * c_2q2_p_2q3_p_q4_p_q5
+                + K25 * s_2q2_p_2q3_p_q4_p_q5 - K18 * c_2q2_p_2q3_p_q4_p_2q5
+                - K19 * s_2q2_p_2q3_p_q4_p_2q5 - K27 * s_2q2_p_2q3_p_2q4);
     let h2 = qd6
-        * (K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 - K47 * c_q2_p_q3_m_q4_p_q5
-            - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
-            + K47 * c_q2_p_q3_p_q4_m_q5 - K47 * c_q2_p_q3_p_q4_p_q5
-            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
+        * (K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+            - K41 * c_q2_p_q3_m_2q4_p_2q6 + K42 * s_q2_p_q3_m_2q4_p_2q6
+            + K43 * c_q2_p_q3_m_q4_m_q5 - K43 * c_q2_p_q3_m_q4_p_q5
+            - K44 * c_q2_p_q3_m_q5 - K44 * c_q2_p_q3_p_q5
+            + K43 * c_q2_p_q3_p_q4_m_q5 - K43 * c_q2_p_q3_p_q4_p_q5
+            - K41 * c_q2_p_q3_p_2q4_m_2q6 - K42 * s_q2_p_q3_p_2q4_m_2q6
+            + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6)
         + qd5
-            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K49 * c_q2_p_q3_m_q4 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K49 * c_q2_p_q3_p_q4
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5)
+            * (K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K45 * c_q2_p_q3_m_q4 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K19 * c_q2_p_q3_p_q4_m_2q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 + K45 * c_q2_p_q3_p_q4
+                - K19 * c_q2_p_q3_p_q4_p_2q5 + K18 * s_q2_p_q3_p_q4_p_2q5)
         + qd4
-            * (K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 - K50 * c_q2_p_q3
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K28 * c_q2_p_q3_p_2q4 + K45 * c_q2_p_q3_p_2q4_p_2q6
-                - K46 * s_q2_p_q3_p_2q4_p_2q6)
+            * (K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+                - K26 * c_q2_p_q3_m_2q4 + K41 * c_q2_p_q3_m_2q4_p_2q6
+                - K42 * s_q2_p_q3_m_2q4_p_2q6 - K46 * c_q2_p_q3
+                + K41 * c_q2_p_q3_p_2q4_m_2q6 + K42 * s_q2_p_q3_p_2q4_m_2q6
+                - K26 * c_q2_p_q3_p_2q4 + K41 * c_q2_p_q3_p_2q4_p_2q6
+                - K42 * s_q2_p_q3_p_2q4_p_2q6)
         + qd3
-            * (-K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
+            * (-K41 * c_q2_p_q3_m_2q4_m_2q6 - K42 * s_q2_p_q3_m_2q4_m_2q6
+                + K26 * c_q2_p_q3_m_2q4 - K41 * c_q2_p_q3_m_2q4_p_2q6
+                + K42 * s_q2_p_q3_m_2q4_p_2q6 - K19 * c_q2_p_q3_m_q4_m_2q5
+                - K18 * s_q2_p_q3_m_q4_m_2q5 + K25 * c_q2_p_q3_m_q4_m_q5
+                + K24 * s_q2_p_q3_m_q4_m_q5 + K47 * c_q2_p_q3_m_q4
+                + K48 * s_q2_p_q3_m_q4 - K25 * c_q2_p_q3_m_q4_p_q5
+                - K24 * s_q2_p_q3_m_q4_p_q5 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K25 * c_q2_p_q3_p_q4_m_q5
+                - K24 * s_q2_p_q3_p_q4_m_q5 + K47 * c_q2_p_q3_p_q4
+                + K48 * s_q2_p_q3_p_q4 + K25 * c_q2_p_q3_p_q4_p_q5
+                + K24 * s_q2_p_q3_p_q4_p_q5 - K19 * c_q2_p_q3_p_q4_p_2q5
+                + K18 * s_q2_p_q3_p_q4_p_2q5 + K41 * c_q2_p_q3_p_2q4_m_2q6
+                + K42 * s_q2_p_q3_p_2q4_m_2q6 - K26 * c_q2_p_q3_p_2q4
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6)
         + qd2
-            * (XZ2R * c2 - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6)
+            * (XZ2R * c2 - K41 * c_q2_p_q3_m_2q4_m_2q6 - K42 * s_q2_p_q3_m_2q4_m_2q6
+                + K26 * c_q2_p_q3_m_2q4 - K41 * c_q2_p_q3_m_2q4_p_2q6
+                + K42 * s_q2_p_q3_m_2q4_p_2q6 - K19 * c_q2_p_q3_m_q4_m_2q5
+                - K18 * s_q2_p_q3_m_q4_m_2q5 + K25 * c_q2_p_q3_m_q4_m_q5
+                + K24 * s_q2_p_q3_m_q4_m_q5 + K47 * c_q2_p_q3_m_q4
+                + K48 * s_q2_p_q3_m_q4 - K25 * c_q2_p_q3_m_q4_p_q5
+                - K24 * s_q2_p_q3_m_q4_p_q5 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K25 * c_q2_p_q3_p_q4_m_q5
+                - K24 * s_q2_p_q3_p_q4_m_q5 + K47 * c_q2_p_q3_p_q4
+                + K48 * s_q2_p_q3_p_q4 + K25 * c_q2_p_q3_p_q4_p_q5
+                + K24 * s_q2_p_q3_p_q4_p_q5 - K19 * c_q2_p_q3_p_q4_p_2q5
+                + K18 * s_q2_p_q3_p_q4_p_2q5 + K41 * c_q2_p_q3_p_2q4_m_2q6
+                + K42 * s_q2_p_q3_p_2q4_m_2q6 - K26 * c_q2_p_q3_p_2q4
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6)
         + qd1
-            * (-K40 * s2 - K16 * s_q2_p_q3_m_q4_m_q5 - K53 * s_q2_p_q3_m_q4
+            * (-K36 * s2 - K16 * s_q2_p_q3_m_q4_m_q5 - K49 * s_q2_p_q3_m_q4
                 + K16 * s_q2_p_q3_m_q4_p_q5 + K17 * s_q2_p_q3_m_q5
-                - K34 * c_q2_p_q3 + K35 * s_q2_p_q3 + K17 * s_q2_p_q3_p_q5
-                - K16 * s_q2_p_q3_p_q4_m_q5 + K53 * s_q2_p_q3_p_q4
-                + K16 * s_q2_p_q3_p_q4_p_q5 + K41 * s_2q2 + K42 * s_2q2_p_q3_m_q5
-                - K43 * c_2q2_p_q3 + K44 * s_2q2_p_q3 + K42 * s_2q2_p_q3_p_q5
-                - K38 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
-                - K39 * s_2q2_p_2q3 - K38 * c_2q2_p_2q3_p_q5
+                - K32 * c_q2_p_q3 + K33 * s_q2_p_q3 + K17 * s_q2_p_q3_p_q5
+                - K16 * s_q2_p_q3_p_q4_m_q5 + K49 * s_q2_p_q3_p_q4
+                + K16 * s_q2_p_q3_p_q4_p_q5 + K37 * s_2q2 + K38 * s_2q2_p_q3_m_q5
+                - K39 * c_2q2_p_q3 + K40 * s_2q2_p_q3 + K38 * s_2q2_p_q3_p_q5
+                - K34 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
+                - K35 * s_2q2_p_2q3 - K34 * c_2q2_p_2q3_p_q5
                 + K13 * s_2q2_p_2q3_p_q5);
     let h3 = qd6
-        * (K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
-            + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
+        * (K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+            + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+            + K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+            - K41 * c_q2_p_q3_m_2q4_p_2q6 + K42 * s_q2_p_q3_m_2q4_p_2q6
+            + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+            + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+            - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+            + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+            - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K43 * c_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_m_q4_p_q5
+            + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+            - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+            - K44 * c_q2_p_q3_m_q5 - K44 * c_q2_p_q3_p_q5
+            + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+            - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+            + K43 * c_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+            + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+            + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_p_q4_p_q5
+            + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+            + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+            + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+            + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+            - K41 * c_q2_p_q3_p_2q4_m_2q6 - K42 * s_q2_p_q3_p_2q4_m_2q6
+            + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+            + K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+            + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
         + qd5
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K49 * c_q2_p_q3_p_q4
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K29 * c_q2_p_q3_m_2q4_m_2q5 - K28 * s_q2_p_q3_m_2q4_m_2q5
+                + K52 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K53 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K52 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K53 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K52 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K53 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K52 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K53 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K29 * c_q2_p_q3_m_2q4_p_2q5 - K28 * s_q2_p_q3_m_2q4_p_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K45 * c_q2_p_q3_m_q4 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K19 * c_q2_p_q3_p_q4_m_2q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_q4
+                - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K19 * c_q2_p_q3_p_q4_p_2q5 + K18 * s_q2_p_q3_p_q4_p_2q5
+                + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K29 * c_q2_p_q3_p_2q4_m_2q5 + K28 * s_q2_p_q3_p_2q4_m_2q5
+                + K52 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K53 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K52 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K53 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K52 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K53 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K52 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K53 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K29 * c_q2_p_q3_p_2q4_p_2q5 + K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd4
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K29 * c_q2_p_q3_m_2q4_m_2q5 - K28 * s_q2_p_q3_m_2q4_m_2q5
+                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+                - K26 * c_q2_p_q3_m_2q4 + K41 * c_q2_p_q3_m_2q4_p_2q6
+                - K42 * s_q2_p_q3_m_2q4_p_2q6 + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * c_q2_p_q3_m_2q4_p_2q5
+                + K28 * s_q2_p_q3_m_2q4_p_2q5 + K19 * c_q2_p_q3_m_2q5
+                + K18 * s_q2_p_q3_m_2q5 - K46 * c_q2_p_q3 + K19 * c_q2_p_q3_p_2q5
+                - K18 * s_q2_p_q3_p_2q5 - K29 * c_q2_p_q3_p_2q4_m_2q5
+                - K28 * s_q2_p_q3_p_2q4_m_2q5 - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K41 * c_q2_p_q3_p_2q4_m_2q6
+                + K42 * s_q2_p_q3_p_2q4_m_2q6 - K26 * c_q2_p_q3_p_2q4
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K29 * c_q2_p_q3_p_2q4_p_2q5 + K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd3
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K29 * c_q2_p_q3_m_2q4_m_2q5 + K28 * s_q2_p_q3_m_2q4_m_2q5
+                - K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_m_2q4_m_2q6 - K42 * s_q2_p_q3_m_2q4_m_2q6
+                + K26 * c_q2_p_q3_m_2q4 - K41 * c_q2_p_q3_m_2q4_p_2q6
+                + K42 * s_q2_p_q3_m_2q4_p_2q6 - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K29 * c_q2_p_q3_m_2q4_p_2q5
+                - K28 * s_q2_p_q3_m_2q4_p_2q5 + K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K19 * c_q2_p_q3_m_q4_m_2q5
+                - K18 * s_q2_p_q3_m_q4_m_2q5 + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K25 * c_q2_p_q3_m_q4_m_q5
+                + K24 * s_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K47 * c_q2_p_q3_m_q4
+                + K48 * s_q2_p_q3_m_q4 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K25 * c_q2_p_q3_m_q4_p_q5
+                - K24 * s_q2_p_q3_m_q4_p_q5 + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K25 * c_q2_p_q3_p_q4_m_q5
+                - K24 * s_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K47 * c_q2_p_q3_p_q4
+                + K48 * s_q2_p_q3_p_q4 - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K25 * c_q2_p_q3_p_q4_p_q5
+                + K24 * s_q2_p_q3_p_q4_p_q5 + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K19 * c_q2_p_q3_p_q4_p_2q5
+                + K18 * s_q2_p_q3_p_q4_p_2q5 + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K29 * c_q2_p_q3_p_2q4_m_2q5
+                - K28 * s_q2_p_q3_p_2q4_m_2q5 - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K41 * c_q2_p_q3_p_2q4_m_2q6
+                + K42 * s_q2_p_q3_p_2q4_m_2q6 - K26 * c_q2_p_q3_p_2q4
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K29 * c_q2_p_q3_p_2q4_p_2q5 + K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K51 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K29 * c_q2_p_q3_m_2q4_m_2q5 + K28 * s_q2_p_q3_m_2q4_m_2q5
+                - K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_m_2q4_m_2q6 - K42 * s_q2_p_q3_m_2q4_m_2q6
+                + K26 * c_q2_p_q3_m_2q4 - K41 * c_q2_p_q3_m_2q4_p_2q6
+                + K42 * s_q2_p_q3_m_2q4_p_2q6 - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K29 * c_q2_p_q3_m_2q4_p_2q5
+                - K28 * s_q2_p_q3_m_2q4_p_2q5 + K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K19 * c_q2_p_q3_m_q4_m_2q5
+                - K18 * s_q2_p_q3_m_q4_m_2q5 + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K25 * c_q2_p_q3_m_q4_m_q5
+                + K24 * s_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K47 * c_q2_p_q3_m_q4
+                + K48 * s_q2_p_q3_m_q4 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K25 * c_q2_p_q3_m_q4_p_q5
+                - K24 * s_q2_p_q3_m_q4_p_q5 + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K25 * c_q2_p_q3_p_q4_m_q5
+                - K24 * s_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K47 * c_q2_p_q3_p_q4
+                + K48 * s_q2_p_q3_p_q4 - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K25 * c_q2_p_q3_p_q4_p_q5
+                + K24 * s_q2_p_q3_p_q4_p_q5 + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K19 * c_q2_p_q3_p_q4_p_2q5
+                + K18 * s_q2_p_q3_p_q4_p_2q5 + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K29 * c_q2_p_q3_p_2q4_m_2q5
+                - K28 * s_q2_p_q3_p_2q4_m_2q5 - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K41 * c_q2_p_q3_p_2q4_m_2q6
+                + K42 * s_q2_p_q3_p_2q4_m_2q6 - K26 * c_q2_p_q3_p_2q4
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K29 * c_q2_p_q3_p_2q4_p_2q5 + K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
             * (-K14 * s_q3_m_q4_m_q5 + K14 * s_q3_m_q4_p_q5 + K15 * s_q3_m_q5
-                - K32 * c3 + K33 * s3 + K15 * s_q3_p_q5
+                - K30 * c3 + K31 * s3 + K15 * s_q3_p_q5
                 - K14 * s_q3_p_q4_m_q5 + K14 * s_q3_p_q4_p_q5
-                - K16 * s_q2_p_q3_m_q4_m_q5 - K53 * s_q2_p_q3_m_q4
+                - K16 * s_q2_p_q3_m_q4_m_q5 - K49 * s_q2_p_q3_m_q4
                 + K16 * s_q2_p_q3_m_q4_p_q5 + K17 * s_q2_p_q3_m_q5
-                - K34 * c_q2_p_q3 + K35 * s_q2_p_q3 + K17 * s_q2_p_q3_p_q5
-                - K16 * s_q2_p_q3_p_q4_m_q5 + K53 * s_q2_p_q3_p_q4
-                + K16 * s_q2_p_q3_p_q4_p_q5 - K18 * s_2q2_p_q3_m_q4_m_q5
-                + K18 * s_2q2_p_q3_m_q4_p_q5 + K19 * s_2q2_p_q3_m_q5
-                - K36 * c_2q2_p_q3 + K37 * s_2q2_p_q3 + K19 * s_2q2_p_q3_p_q5
-                - K18 * s_2q2_p_q3_p_q4_m_q5 + K18 * s_2q2_p_q3_p_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_m_2q5 + K21 * s_2q2_p_2q3_m_q4_m_2q5
-                + K26 * c_2q2_p_2q3_m_q4_m_q5 - K27 * s_2q2_p_2q3_m_q4_m_q5
-                - K26 * c_2q2_p_2q3_m_q4_p_q5 + K27 * s_2q2_p_2q3_m_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_p_2q5 - K21 * s_2q2_p_2q3_m_q4_p_2q5
-                + K24 * c_2q2_p_2q3_m_2q5 - K25 * s_2q2_p_2q3_m_2q5
-                - K38 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
-                - K39 * s_2q2_p_2q3 - K38 * c_2q2_p_2q3_p_q5
-                + K13 * s_2q2_p_2q3_p_q5 - K24 * c_2q2_p_2q3_p_2q5
-                - K25 * s_2q2_p_2q3_p_2q5 - K20 * c_2q2_p_2q3_p_q4_m_2q5
-                + K21 * s_2q2_p_2q3_p_q4_m_2q5 + K26 * c_2q2_p_2q3_p_q4_m_q5
-                - K27 * s_2q2_p_2q3_p_q4_m_q5 - K26 * c_2q2_p_2q3_p_q4_p_q5
-                + K27 * s_2q2_p_2q3_p_q4_p_q5 - K20 * c_2q2_p_2q3_p_q4_p_2q5
-                - K21 * s_2q2_p_2q3_p_q4_p_2q5);
+                - K32 * c_q2_p_q3 + K33 * s_q2_p_q3 + K17 * s_q2_p_q3_p_q5
+                - K16 * s_q2_p_q3_p_q4_m_q5 + K49 * s_q2_p_q3_p_q4
+                + K16 * s_q2_p_q3_p_q4_p_q5 - K14 * s_2q2_p_q3_m_q4_m_q5
+                + K14 * s_2q2_p_q3_m_q4_p_q5 + K15 * s_2q2_p_q3_m_q5
+                - K30 * c_2q2_p_q3 + K31 * s_2q2_p_q3 + K15 * s_2q2_p_q3_p_q5
+                - K14 * s_2q2_p_q3_p_q4_m_q5 + K14 * s_2q2_p_q3_p_q4_p_q5
+                - K18 * c_2q2_p_2q3_m_q4_m_2q5 + K19 * s_2q2_p_2q3_m_q4_m_2q5
+                + K24 * c_2q2_p_2q3_m_q4_m_q5 - K25 * s_2q2_p_2q3_m_q4_m_q5
+                - K24 * c_2q2_p_2q3_m_q4_p_q5 + K25 * s_2q2_p_2q3_m_q4_p_q5
+                - K18 * c_2q2_p_2q3_m_q4_p_2q5 - K19 * s_2q2_p_2q3_m_q4_p_2q5
+                + K22 * c_2q2_p_2q3_m_2q5 - K23 * s_2q2_p_2q3_m_2q5
+                - K34 * c_2q2_p_2q3_m_q5 + K13 * s_2q2_p_2q3_m_q5
+                - K35 * s_2q2_p_2q3 - K34 * c_2q2_p_2q3_p_q5
+                + K13 * s_2q2_p_2q3_p_q5 - K22 * c_2q2_p_2q3_p_2q5
+                - K23 * s_2q2_p_2q3_p_2q5 - K18 * c_2q2_p_2q3_p_q4_m_2q5
+                + K19 * s_2q2_p_2q3_p_q4_m_2q5 + K24 * c_2q2_p_2q3_p_q4_m_q5
+                - K25 * s_2q2_p_2q3_p_q4_m_q5 - K24 * c_2q2_p_2q3_p_q4_p_q5
+                + K25 * s_2q2_p_2q3_p_q4_p_q5 - K18 * c_2q2_p_2q3_p_q4_p_2q5
+                - K19 * s_2q2_p_2q3_p_q4_p_2q5);
     let h4 = qd6
-        * (K58 * c_q4_m_q5_m_q6 + K58 * c_q4_m_q5_p_q6 - K59 * c_q4_m_q6
-            + K59 * c_q4_p_q6 + K58 * c_q4_p_q5_m_q6 + K58 * c_q4_p_q5_p_q6
-            + K60 * c_q2_m_q4_m_q5_m_q6 + K60 * c_q2_m_q4_m_q5_p_q6
-            + K61 * c_q2_m_q4_m_q6 - K61 * c_q2_m_q4_p_q6
-            + K60 * c_q2_m_q4_p_q5_m_q6 + K60 * c_q2_m_q4_p_q5_p_q6
-            + K60 * c_q2_p_q4_m_q5_m_q6 + K60 * c_q2_p_q4_m_q5_p_q6
-            - K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
-            + K60 * c_q2_p_q4_p_q5_m_q6 + K60 * c_q2_p_q4_p_q5_p_q6
-            - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K62 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-            - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K64 * c_q2_p_q3_m_q4_m_q6
-            + K65 * s_q2_p_q3_m_q4_m_q6 + K66 * c_q2_p_q3_m_q4_p_q6
-            - K65 * s_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K62 * c_q2_p_q3_m_q4_p_q5_m_q6
-            + K63 * s_q2_p_q3_m_q4_p_q5_m_q6 + K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
-            - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
-            - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6 + K67 * c_q2_p_q3_p_2q6
-            - K68 * s_q2_p_q3_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
-            + K55 * s_q2_p_q3_p_2q5_m_2q6 - K54 * c_q2_p_q3_p_2q5_p_2q6
-            + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_m_q5
-            + K62 * c_q2_p_q3_p_q4_m_q5_p_q6 + K63 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            + K66 * c_q2_p_q3_p_q4_m_q6 - K65 * s_q2_p_q3_p_q4_m_q6
-            + K64 * c_q2_p_q3_p_q4_p_q6 + K65 * s_q2_p_q3_p_q4_p_q6
-            - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            - K47 * c_q2_p_q3_p_q4_p_q5 + K62 * c_q2_p_q3_p_q4_p_q5_p_q6
-            + K63 * s_q2_p_q3_p_q4_p_q5_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+        * (K54 * c_q4_m_q5_m_q6 + K54 * c_q4_m_q5_p_q6 - K55 * c_q4_m_q6
+            + K55 * c_q4_p_q6 + K54 * c_q4_p_q5_m_q6 + K54 * c_q4_p_q5_p_q6
+            + K56 * c_q2_m_q4_m_q5_m_q6 + K56 * c_q2_m_q4_m_q5_p_q6
+            + K57 * c_q2_m_q4_m_q6 - K57 * c_q2_m_q4_p_q6
+            + K56 * c_q2_m_q4_p_q5_m_q6 + K56 * c_q2_m_q4_p_q5_p_q6
+            + K56 * c_q2_p_q4_m_q5_m_q6 + K56 * c_q2_p_q4_m_q5_p_q6
+            - K57 * c_q2_p_q4_m_q6 + K57 * c_q2_p_q4_p_q6
+            + K56 * c_q2_p_q4_p_q5_m_q6 + K56 * c_q2_p_q4_p_q5_p_q6
+            - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+            + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+            - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K58 * c_q2_p_q3_m_q4_m_q5_m_q6 + K59 * s_q2_p_q3_m_q4_m_q5_m_q6
+            - K43 * c_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K60 * c_q2_p_q3_m_q4_m_q6
+            + K61 * s_q2_p_q3_m_q4_m_q6 + K62 * c_q2_p_q3_m_q4_p_q6
+            - K61 * s_q2_p_q3_m_q4_p_q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K58 * c_q2_p_q3_m_q4_p_q5_m_q6
+            + K59 * s_q2_p_q3_m_q4_p_q5_m_q6 + K43 * c_q2_p_q3_m_q4_p_q5
+            + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+            - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+            + K50 * c_q2_p_q3_m_2q5_m_2q6 + K51 * s_q2_p_q3_m_2q5_m_2q6
+            - K50 * c_q2_p_q3_m_2q5_p_2q6 + K51 * s_q2_p_q3_m_2q5_p_2q6
+            - K63 * c_q2_p_q3_m_2q6 - K64 * s_q2_p_q3_m_2q6 + K63 * c_q2_p_q3_p_2q6
+            - K64 * s_q2_p_q3_p_2q6 + K50 * c_q2_p_q3_p_2q5_m_2q6
+            + K51 * s_q2_p_q3_p_2q5_m_2q6 - K50 * c_q2_p_q3_p_2q5_p_2q6
+            + K51 * s_q2_p_q3_p_2q5_p_2q6 - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+            - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+            - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+            + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K43 * c_q2_p_q3_p_q4_m_q5
+            + K58 * c_q2_p_q3_p_q4_m_q5_p_q6 + K59 * s_q2_p_q3_p_q4_m_q5_p_q6
+            + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6
+            + K62 * c_q2_p_q3_p_q4_m_q6 - K61 * s_q2_p_q3_p_q4_m_q6
+            + K60 * c_q2_p_q3_p_q4_p_q6 + K61 * s_q2_p_q3_p_q4_p_q6
+            - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+            - K43 * c_q2_p_q3_p_q4_p_q5 + K58 * c_q2_p_q3_p_q4_p_q5_p_q6
+            + K59 * s_q2_p_q3_p_q4_p_q5_p_q6 - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6
+            + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+            + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+            + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd5
-            * (K58 * c_q4_m_q5_m_q6 - K17 * c_q4_m_q5 - K58 * c_q4_m_q5_p_q6
-                - K58 * c_q4_p_q5_m_q6 - K17 * c_q4_p_q5 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 - K19 * c_q2_m_q4_m_q5
-                - K60 * c_q2_m_q4_m_q5_p_q6 - K60 * c_q2_m_q4_p_q5_m_q6
-                - K19 * c_q2_m_q4_p_q5 + K60 * c_q2_m_q4_p_q5_p_q6
-                + K60 * c_q2_p_q4_m_q5_m_q6 - K19 * c_q2_p_q4_m_q5
-                - K60 * c_q2_p_q4_m_q5_p_q6 - K60 * c_q2_p_q4_p_q5_m_q6
-                - K19 * c_q2_p_q4_p_q5 + K60 * c_q2_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K69 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
-                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_2q6 - K69 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K63 * s_q2_p_q3_m_q4_p_q5_m_q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
-                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
-                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K69 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K69 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (K54 * c_q4_m_q5_m_q6 - K17 * c_q4_m_q5 - K54 * c_q4_m_q5_p_q6
+                - K54 * c_q4_p_q5_m_q6 - K17 * c_q4_p_q5 + K54 * c_q4_p_q5_p_q6
+                + K56 * c_q2_m_q4_m_q5_m_q6 - K15 * c_q2_m_q4_m_q5
+                - K56 * c_q2_m_q4_m_q5_p_q6 - K56 * c_q2_m_q4_p_q5_m_q6
+                - K15 * c_q2_m_q4_p_q5 + K56 * c_q2_m_q4_p_q5_p_q6
+                + K56 * c_q2_p_q4_m_q5_m_q6 - K15 * c_q2_p_q4_m_q5
+                - K56 * c_q2_p_q4_m_q5_p_q6 - K56 * c_q2_p_q4_p_q5_m_q6
+                - K15 * c_q2_p_q4_p_q5 + K56 * c_q2_p_q4_p_q5_p_q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K65 * c_q2_p_q3_m_q4_m_q5_m_q6 + K59 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K25 * c_q2_p_q3_m_q4_m_q5 - K24 * s_q2_p_q3_m_q4_m_q5
+                + K50 * c_q2_p_q3_m_q4_m_2q6 + K51 * s_q2_p_q3_m_q4_m_2q6
+                + K45 * c_q2_p_q3_m_q4 + K50 * c_q2_p_q3_m_q4_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_2q6 - K65 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K59 * s_q2_p_q3_m_q4_p_q5_m_q6 - K25 * c_q2_p_q3_m_q4_p_q5
+                - K24 * s_q2_p_q3_m_q4_p_q5 - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K50 * c_q2_p_q3_m_2q5_m_2q6
+                + K51 * s_q2_p_q3_m_2q5_m_2q6 - K66 * c_q2_p_q3_m_2q5
+                - K67 * s_q2_p_q3_m_2q5 + K50 * c_q2_p_q3_m_2q5_p_2q6
+                - K51 * s_q2_p_q3_m_2q5_p_2q6 - K50 * c_q2_p_q3_p_2q5_m_2q6
+                - K51 * s_q2_p_q3_p_2q5_m_2q6 + K66 * c_q2_p_q3_p_2q5
+                - K67 * s_q2_p_q3_p_2q5 - K50 * c_q2_p_q3_p_2q5_p_2q6
+                + K51 * s_q2_p_q3_p_2q5_p_2q6 - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K25 * c_q2_p_q3_p_q4_m_q5
+                - K24 * s_q2_p_q3_p_q4_m_q5 - K65 * c_q2_p_q3_p_q4_m_q5_p_q6
+                - K59 * s_q2_p_q3_p_q4_m_q5_p_q6 + K50 * c_q2_p_q3_p_q4_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_2q6 + K45 * c_q2_p_q3_p_q4
+                + K50 * c_q2_p_q3_p_q4_p_2q6 - K51 * s_q2_p_q3_p_q4_p_2q6
+                - K25 * c_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_q5
+                + K65 * c_q2_p_q3_p_q4_p_q5_p_q6 + K59 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K19 * c_q2_p_q3_p_q4_p_2q5 - K18 * s_q2_p_q3_p_q4_p_2q5
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd4
-            * (-K58 * c_q4_m_q5_m_q6 + K17 * c_q4_m_q5 + K58 * c_q4_m_q5_p_q6
-                + K59 * c_q4_m_q6 + K59 * c_q4_p_q6 - K58 * c_q4_p_q5_m_q6
-                - K17 * c_q4_p_q5 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 - K19 * c_q2_m_q4_m_q5
-                - K60 * c_q2_m_q4_m_q5_p_q6 + K61 * c_q2_m_q4_m_q6
-                + K61 * c_q2_m_q4_p_q6 + K60 * c_q2_m_q4_p_q5_m_q6
-                + K19 * c_q2_m_q4_p_q5 - K60 * c_q2_m_q4_p_q5_p_q6
-                - K60 * c_q2_p_q4_m_q5_m_q6 + K19 * c_q2_p_q4_m_q5
-                + K60 * c_q2_p_q4_m_q5_p_q6 + K61 * c_q2_p_q4_m_q6
-                + K61 * c_q2_p_q4_p_q6 - K60 * c_q2_p_q4_p_q5_m_q6
-                - K19 * c_q2_p_q4_p_q5 + K60 * c_q2_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K72 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + K73 * c_q2_p_q3_m_q4_m_q6 + K65 * s_q2_p_q3_m_q4_m_q6
-                - K74 * c_q2_p_q3_m_q4 - K52 * s_q2_p_q3_m_q4
-                + K73 * c_q2_p_q3_m_q4_p_q6 + K65 * s_q2_p_q3_m_q4_p_q6
-                + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                + K72 * c_q2_p_q3_m_q4_p_q5_m_q6 + K63 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                + K72 * c_q2_p_q3_p_q4_m_q5_p_q6 + K63 * s_q2_p_q3_p_q4_m_q5_p_q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + K73 * c_q2_p_q3_p_q4_m_q6 + K65 * s_q2_p_q3_p_q4_m_q6
-                - K74 * c_q2_p_q3_p_q4 - K52 * s_q2_p_q3_p_q4
-                + K73 * c_q2_p_q3_p_q4_p_q6 + K65 * s_q2_p_q3_p_q4_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K72 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (-K54 * c_q4_m_q5_m_q6 + K17 * c_q4_m_q5 + K54 * c_q4_m_q5_p_q6
+                + K55 * c_q4_m_q6 + K55 * c_q4_p_q6 - K54 * c_q4_p_q5_m_q6
+                - K17 * c_q4_p_q5 + K54 * c_q4_p_q5_p_q6
+                + K56 * c_q2_m_q4_m_q5_m_q6 - K15 * c_q2_m_q4_m_q5
+                - K56 * c_q2_m_q4_m_q5_p_q6 + K57 * c_q2_m_q4_m_q6
+                + K57 * c_q2_m_q4_p_q6 + K56 * c_q2_m_q4_p_q5_m_q6
+                + K15 * c_q2_m_q4_p_q5 - K56 * c_q2_m_q4_p_q5_p_q6
+                - K56 * c_q2_p_q4_m_q5_m_q6 + K15 * c_q2_p_q4_m_q5
+                + K56 * c_q2_p_q4_m_q5_p_q6 + K57 * c_q2_p_q4_m_q6
+                + K57 * c_q2_p_q4_p_q6 - K56 * c_q2_p_q4_p_q5_m_q6
+                - K15 * c_q2_p_q4_p_q5 + K56 * c_q2_p_q4_p_q5_p_q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K58 * c_q2_p_q3_m_q4_m_q5_m_q6 + K59 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K25 * c_q2_p_q3_m_q4_m_q5 - K24 * s_q2_p_q3_m_q4_m_q5
+                + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                + K68 * c_q2_p_q3_m_q4_m_q6 + K61 * s_q2_p_q3_m_q4_m_q6
+                - K69 * c_q2_p_q3_m_q4 - K48 * s_q2_p_q3_m_q4
+                + K68 * c_q2_p_q3_m_q4_p_q6 + K61 * s_q2_p_q3_m_q4_p_q6
+                + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6
+                + K58 * c_q2_p_q3_m_q4_p_q5_m_q6 + K59 * s_q2_p_q3_m_q4_p_q5_m_q6
+                + K25 * c_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_q5
+                - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K19 * c_q2_p_q3_m_q4_p_2q5 + K18 * s_q2_p_q3_m_q4_p_2q5
+                + K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K19 * c_q2_p_q3_p_q4_m_2q5 - K18 * s_q2_p_q3_p_q4_m_2q5
+                + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K25 * c_q2_p_q3_p_q4_m_q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                + K58 * c_q2_p_q3_p_q4_m_q5_p_q6 + K59 * s_q2_p_q3_p_q4_m_q5_p_q6
+                + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6
+                + K68 * c_q2_p_q3_p_q4_m_q6 + K61 * s_q2_p_q3_p_q4_m_q6
+                - K69 * c_q2_p_q3_p_q4 - K48 * s_q2_p_q3_p_q4
+                + K68 * c_q2_p_q3_p_q4_p_q6 + K61 * s_q2_p_q3_p_q4_p_q6
+                + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K25 * c_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_q5
+                + K58 * c_q2_p_q3_p_q4_p_q5_p_q6 + K59 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K19 * c_q2_p_q3_p_q4_p_2q5 - K18 * s_q2_p_q3_p_q4_p_2q5
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 - K56 * c_q2_p_q3_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K56 * c_q2_p_q3_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q6
-                + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3 + K54 * c_q2_p_q3_p_2q6
-                - K55 * s_q2_p_q3_p_2q6 - K56 * c_q2_p_q3_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K29 * c_q2_p_q3_m_2q4_m_2q5 - K28 * s_q2_p_q3_m_2q4_m_2q5
+                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+                - K26 * c_q2_p_q3_m_2q4 + K41 * c_q2_p_q3_m_2q4_p_2q6
+                - K42 * s_q2_p_q3_m_2q4_p_2q6 + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * c_q2_p_q3_m_2q4_p_2q5
+                + K28 * s_q2_p_q3_m_2q4_p_2q5 - K52 * c_q2_p_q3_m_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_2q5_m_2q6 + K19 * c_q2_p_q3_m_2q5
+                + K18 * s_q2_p_q3_m_2q5 - K52 * c_q2_p_q3_m_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_2q5_p_2q6 + K50 * c_q2_p_q3_m_2q6
+                + K51 * s_q2_p_q3_m_2q6 - K46 * c_q2_p_q3 + K50 * c_q2_p_q3_p_2q6
+                - K51 * s_q2_p_q3_p_2q6 - K52 * c_q2_p_q3_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_2q5_m_2q6 + K19 * c_q2_p_q3_p_2q5
+                - K18 * s_q2_p_q3_p_2q5 - K52 * c_q2_p_q3_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_2q5_p_2q6 - K29 * c_q2_p_q3_p_2q4_m_2q5
+                - K28 * s_q2_p_q3_p_2q4_m_2q5 - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K41 * c_q2_p_q3_p_2q4_m_2q6
+                + K42 * s_q2_p_q3_p_2q4_m_2q6 - K26 * c_q2_p_q3_p_2q4
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K29 * c_q2_p_q3_p_2q4_p_2q5 + K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 - K56 * c_q2_p_q3_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K56 * c_q2_p_q3_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q6
-                + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3 + K54 * c_q2_p_q3_p_2q6
-                - K55 * s_q2_p_q3_p_2q6 - K56 * c_q2_p_q3_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K29 * c_q2_p_q3_m_2q4_m_2q5 - K28 * s_q2_p_q3_m_2q4_m_2q5
+                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+                - K26 * c_q2_p_q3_m_2q4 + K41 * c_q2_p_q3_m_2q4_p_2q6
+                - K42 * s_q2_p_q3_m_2q4_p_2q6 + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * c_q2_p_q3_m_2q4_p_2q5
+                + K28 * s_q2_p_q3_m_2q4_p_2q5 - K52 * c_q2_p_q3_m_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_2q5_m_2q6 + K19 * c_q2_p_q3_m_2q5
+                + K18 * s_q2_p_q3_m_2q5 - K52 * c_q2_p_q3_m_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_2q5_p_2q6 + K50 * c_q2_p_q3_m_2q6
+                + K51 * s_q2_p_q3_m_2q6 - K46 * c_q2_p_q3 + K50 * c_q2_p_q3_p_2q6
+                - K51 * s_q2_p_q3_p_2q6 - K52 * c_q2_p_q3_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_2q5_m_2q6 + K19 * c_q2_p_q3_p_2q5
+                - K18 * s_q2_p_q3_p_2q5 - K52 * c_q2_p_q3_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_2q5_p_2q6 - K29 * c_q2_p_q3_p_2q4_m_2q5
+                - K28 * s_q2_p_q3_p_2q4_m_2q5 - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K41 * c_q2_p_q3_p_2q4_m_2q6
+                + K42 * s_q2_p_q3_p_2q4_m_2q6 - K26 * c_q2_p_q3_p_2q4
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K29 * c_q2_p_q3_p_2q4_p_2q5 + K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (K75 * c_q4_m_q5_m_q6 - K76 * c_q4_m_q5 - K75 * c_q4_m_q5_p_q6
-                - K77 * c_q4_m_q6 - K77 * c_q4_p_q6 + K75 * c_q4_p_q5_m_q6
-                + K76 * c_q4_p_q5 - K75 * c_q4_p_q5_p_q6 + K30 * c_2q4_m_2q5
-                - K31 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 - K46 * c_2q4_m_2q6 + K45 * s_2q4_m_2q6
-                - K28 * s_2q4 + K46 * c_2q4_p_2q6 + K45 * s_2q4_p_2q6
-                + K55 * c_2q4_p_q5_m_2q6 - K54 * s_2q4_p_q5_m_2q6
-                + K55 * c_2q4_p_q5_p_2q6 + K54 * s_2q4_p_q5_p_2q6
-                - K30 * c_2q4_p_2q5 - K31 * s_2q4_p_2q5 + K14 * s_q3_m_q4_m_q5
+            * (K59 * c_q4_m_q5_m_q6 - K24 * c_q4_m_q5 - K59 * c_q4_m_q5_p_q6
+                - K61 * c_q4_m_q6 - K61 * c_q4_p_q6 + K59 * c_q4_p_q5_m_q6
+                + K24 * c_q4_p_q5 - K59 * c_q4_p_q5_p_q6 + K28 * c_2q4_m_2q5
+                - K29 * s_2q4_m_2q5 + K51 * c_2q4_m_q5_m_2q6
+                - K50 * s_2q4_m_q5_m_2q6 + K51 * c_2q4_m_q5_p_2q6
+                + K50 * s_2q4_m_q5_p_2q6 - K42 * c_2q4_m_2q6 + K41 * s_2q4_m_2q6
+                - K26 * s_2q4 + K42 * c_2q4_p_2q6 + K41 * s_2q4_p_2q6
+                + K51 * c_2q4_p_q5_m_2q6 - K50 * s_2q4_p_q5_m_2q6
+                + K51 * c_2q4_p_q5_p_2q6 + K50 * s_2q4_p_q5_p_2q6
+                - K28 * c_2q4_p_2q5 - K29 * s_2q4_p_2q5 + K14 * s_q3_m_q4_m_q5
                 - K14 * s_q3_m_q4_p_q5 - K14 * s_q3_p_q4_m_q5
-                + K14 * s_q3_p_q4_p_q5 - K78 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K16 * s_q2_p_q3_m_q4_m_q5 - K58 * s_q2_p_q3_m_q4_m_q6
-                + K53 * s_q2_p_q3_m_q4 - K58 * s_q2_p_q3_m_q4_p_q6
-                - K78 * s_q2_p_q3_m_q4_p_q5_m_q6 - K16 * s_q2_p_q3_m_q4_p_q5
-                - K16 * s_q2_p_q3_p_q4_m_q5 - K78 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K58 * s_q2_p_q3_p_q4_m_q6 + K53 * s_q2_p_q3_p_q4
-                - K58 * s_q2_p_q3_p_q4_p_q6 + K16 * s_q2_p_q3_p_q4_p_q5
-                - K78 * s_q2_p_q3_p_q4_p_q5_p_q6 + K18 * s_2q2_p_q3_m_q4_m_q5
-                - K18 * s_2q2_p_q3_m_q4_p_q5 - K18 * s_2q2_p_q3_p_q4_m_q5
-                + K18 * s_2q2_p_q3_p_q4_p_q5 + K29 * s_2q2_p_2q3_m_2q4
-                + K30 * c_2q2_p_2q3_m_q4_m_2q5 - K31 * s_2q2_p_2q3_m_q4_m_2q5
-                - K22 * c_2q2_p_2q3_m_q4_m_q5 + K23 * s_2q2_p_2q3_m_q4_m_q5
-                + K22 * c_2q2_p_2q3_m_q4_p_q5 - K23 * s_2q2_p_2q3_m_q4_p_q5
-                + K30 * c_2q2_p_2q3_m_q4_p_2q5 + K31 * s_2q2_p_2q3_m_q4_p_2q5
-                - K30 * c_2q2_p_2q3_p_q4_m_2q5 + K31 * s_2q2_p_2q3_p_q4_m_2q5
-                + K22 * c_2q2_p_2q3_p_q4_m_q5 - K23 * s_2q2_p_2q3_p_q4_m_q5
-                - K22 * c_2q2_p_2q3_p_q4_p_q5 + K23 * s_2q2_p_2q3_p_q4_p_q5
-                - K30 * c_2q2_p_2q3_p_q4_p_2q5 - K31 * s_2q2_p_2q3_p_q4_p_2q5
-                - K29 * s_2q2_p_2q3_p_2q4);
+                + K14 * s_q3_p_q4_p_q5 - K70 * s_q2_p_q3_m_q4_m_q5_m_q6
+                + K16 * s_q2_p_q3_m_q4_m_q5 - K54 * s_q2_p_q3_m_q4_m_q6
+                + K49 * s_q2_p_q3_m_q4 - K54 * s_q2_p_q3_m_q4_p_q6
+                - K70 * s_q2_p_q3_m_q4_p_q5_m_q6 - K16 * s_q2_p_q3_m_q4_p_q5
+                - K16 * s_q2_p_q3_p_q4_m_q5 - K70 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K54 * s_q2_p_q3_p_q4_m_q6 + K49 * s_q2_p_q3_p_q4
+                - K54 * s_q2_p_q3_p_q4_p_q6 + K16 * s_q2_p_q3_p_q4_p_q5
+                - K70 * s_q2_p_q3_p_q4_p_q5_p_q6 + K14 * s_2q2_p_q3_m_q4_m_q5
+                - K14 * s_2q2_p_q3_m_q4_p_q5 - K14 * s_2q2_p_q3_p_q4_m_q5
+                + K14 * s_2q2_p_q3_p_q4_p_q5 + K27 * s_2q2_p_2q3_m_2q4
+                + K28 * c_2q2_p_2q3_m_q4_m_2q5 - K29 * s_2q2_p_2q3_m_q4_m_2q5
+                - K20 * c_2q2_p_2q3_m_q4_m_q5 + K21 * s_2q2_p_2q3_m_q4_m_q5
+                + K20 * c_2q2_p_2q3_m_q4_p_q5 - K21 * s_2q2_p_2q3_m_q4_p_q5
+                + K28 * c_2q2_p_2q3_m_q4_p_2q5 + K29 * s_2q2_p_2q3_m_q4_p_2q5
+                - K28 * c_2q2_p_2q3_p_q4_m_2q5 + K29 * s_2q2_p_2q3_p_q4_m_2q5
+                + K20 * c_2q2_p_2q3_p_q4_m_q5 - K21 * s_2q2_p_2q3_p_q4_m_q5
+                - K20 * c_2q2_p_2q3_p_q4_p_q5 + K21 * s_2q2_p_2q3_p_q4_p_q5
+                - K28 * c_2q2_p_2q3_p_q4_p_2q5 - K29 * s_2q2_p_2q3_p_q4_p_2q5
+                - K27 * s_2q2_p_2q3_p_2q4);
     let h5 = qd6
-        * (-K58 * c_q4_m_q5_m_q6 - K58 * c_q4_m_q5_p_q6 + K58 * c_q4_p_q5_m_q6
-            + K58 * c_q4_p_q5_p_q6 + K60 * c_q2_m_q4_m_q5_m_q6
-            + K60 * c_q2_m_q4_m_q5_p_q6 - K60 * c_q2_m_q4_p_q5_m_q6
-            - K60 * c_q2_m_q4_p_q5_p_q6 - K60 * c_q2_p_q4_m_q5_m_q6
-            - K60 * c_q2_p_q4_m_q5_p_q6 + K60 * c_q2_p_q4_p_q5_m_q6
-            + K60 * c_q2_p_q4_p_q5_p_q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K69 * c_q2_p_q3_m_q4_m_q5_m_q6
-            + K63 * s_q2_p_q3_m_q4_m_q5_m_q6 - K47 * c_q2_p_q3_m_q4_m_q5
-            + K69 * c_q2_p_q3_m_q4_m_q5_p_q6 + K63 * s_q2_p_q3_m_q4_m_q5_p_q6
-            + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-            + K67 * c_q2_p_q3_m_q4_m_2q6 + K68 * s_q2_p_q3_m_q4_m_2q6
-            - K67 * c_q2_p_q3_m_q4_p_2q6 + K68 * s_q2_p_q3_m_q4_p_2q6
-            + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6
-            - K69 * c_q2_p_q3_m_q4_p_q5_m_q6 - K63 * s_q2_p_q3_m_q4_p_q5_m_q6
-            - K47 * c_q2_p_q3_m_q4_p_q5 - K69 * c_q2_p_q3_m_q4_p_q5_p_q6
-            - K63 * s_q2_p_q3_m_q4_p_q5_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-            - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K67 * c_q2_p_q3_m_q5_m_2q6
-            - K68 * s_q2_p_q3_m_q5_m_2q6 + K48 * c_q2_p_q3_m_q5
-            - K67 * c_q2_p_q3_m_q5_p_2q6 + K68 * s_q2_p_q3_m_q5_p_2q6
-            + K67 * c_q2_p_q3_p_q5_m_2q6 + K68 * s_q2_p_q3_p_q5_m_2q6
-            - K48 * c_q2_p_q3_p_q5 + K67 * c_q2_p_q3_p_q5_p_2q6
-            - K68 * s_q2_p_q3_p_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K69 * c_q2_p_q3_p_q4_m_q5_m_q6
-            - K63 * s_q2_p_q3_p_q4_m_q5_m_q6 - K47 * c_q2_p_q3_p_q4_m_q5
-            - K69 * c_q2_p_q3_p_q4_m_q5_p_q6 - K63 * s_q2_p_q3_p_q4_m_q5_p_q6
-            + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - K67 * c_q2_p_q3_p_q4_m_2q6 - K68 * s_q2_p_q3_p_q4_m_2q6
-            + K67 * c_q2_p_q3_p_q4_p_2q6 - K68 * s_q2_p_q3_p_q4_p_2q6
-            + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + K69 * c_q2_p_q3_p_q4_p_q5_m_q6 + K63 * s_q2_p_q3_p_q4_p_q5_m_q6
-            - K47 * c_q2_p_q3_p_q4_p_q5 + K69 * c_q2_p_q3_p_q4_p_q5_p_q6
-            + K63 * s_q2_p_q3_p_q4_p_q5_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+        * (-K54 * c_q4_m_q5_m_q6 - K54 * c_q4_m_q5_p_q6 + K54 * c_q4_p_q5_m_q6
+            + K54 * c_q4_p_q5_p_q6 + K56 * c_q2_m_q4_m_q5_m_q6
+            + K56 * c_q2_m_q4_m_q5_p_q6 - K56 * c_q2_m_q4_p_q5_m_q6
+            - K56 * c_q2_m_q4_p_q5_p_q6 - K56 * c_q2_p_q4_m_q5_m_q6
+            - K56 * c_q2_p_q4_m_q5_p_q6 + K56 * c_q2_p_q4_p_q5_m_q6
+            + K56 * c_q2_p_q4_p_q5_p_q6 + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6
+            + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K65 * c_q2_p_q3_m_q4_m_q5_m_q6
+            + K59 * s_q2_p_q3_m_q4_m_q5_m_q6 - K43 * c_q2_p_q3_m_q4_m_q5
+            + K65 * c_q2_p_q3_m_q4_m_q5_p_q6 + K59 * s_q2_p_q3_m_q4_m_q5_p_q6
+            + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6
+            + K63 * c_q2_p_q3_m_q4_m_2q6 + K64 * s_q2_p_q3_m_q4_m_2q6
+            - K63 * c_q2_p_q3_m_q4_p_2q6 + K64 * s_q2_p_q3_m_q4_p_2q6
+            + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6
+            - K65 * c_q2_p_q3_m_q4_p_q5_m_q6 - K59 * s_q2_p_q3_m_q4_p_q5_m_q6
+            - K43 * c_q2_p_q3_m_q4_p_q5 - K65 * c_q2_p_q3_m_q4_p_q5_p_q6
+            - K59 * s_q2_p_q3_m_q4_p_q5_p_q6 + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+            - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K63 * c_q2_p_q3_m_q5_m_2q6
+            - K64 * s_q2_p_q3_m_q5_m_2q6 + K44 * c_q2_p_q3_m_q5
+            - K63 * c_q2_p_q3_m_q5_p_2q6 + K64 * s_q2_p_q3_m_q5_p_2q6
+            + K63 * c_q2_p_q3_p_q5_m_2q6 + K64 * s_q2_p_q3_p_q5_m_2q6
+            - K44 * c_q2_p_q3_p_q5 + K63 * c_q2_p_q3_p_q5_p_2q6
+            - K64 * s_q2_p_q3_p_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+            + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K65 * c_q2_p_q3_p_q4_m_q5_m_q6
+            - K59 * s_q2_p_q3_p_q4_m_q5_m_q6 - K43 * c_q2_p_q3_p_q4_m_q5
+            - K65 * c_q2_p_q3_p_q4_m_q5_p_q6 - K59 * s_q2_p_q3_p_q4_m_q5_p_q6
+            + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6
+            - K63 * c_q2_p_q3_p_q4_m_2q6 - K64 * s_q2_p_q3_p_q4_m_2q6
+            + K63 * c_q2_p_q3_p_q4_p_2q6 - K64 * s_q2_p_q3_p_q4_p_2q6
+            + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+            + K65 * c_q2_p_q3_p_q4_p_q5_m_q6 + K59 * s_q2_p_q3_p_q4_p_q5_m_q6
+            - K43 * c_q2_p_q3_p_q4_p_q5 + K65 * c_q2_p_q3_p_q4_p_q5_p_q6
+            + K59 * s_q2_p_q3_p_q4_p_q5_p_q6 + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6
+            - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd5
-            * (-K58 * c_q4_m_q5_m_q6 + K17 * c_q4_m_q5 + K58 * c_q4_m_q5_p_q6
-                - K58 * c_q4_p_q5_m_q6 - K17 * c_q4_p_q5 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 - K19 * c_q2_m_q4_m_q5
-                - K60 * c_q2_m_q4_m_q5_p_q6 + K60 * c_q2_m_q4_p_q5_m_q6
-                + K19 * c_q2_m_q4_p_q5 - K60 * c_q2_m_q4_p_q5_p_q6
-                - K60 * c_q2_p_q4_m_q5_m_q6 + K19 * c_q2_p_q4_m_q5
-                + K60 * c_q2_p_q4_m_q5_p_q6 - K60 * c_q2_p_q4_p_q5_m_q6
-                - K19 * c_q2_p_q4_p_q5 + K60 * c_q2_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K79 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                - K72 * c_q2_p_q3_m_q4_m_q5_p_q6 - K63 * s_q2_p_q3_m_q4_m_q5_p_q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - K79 * c_q2_p_q3_m_q4_p_q5_m_q6 + K63 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K72 * c_q2_p_q3_m_q4_p_q5_p_q6 - K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
-                + K67 * c_q2_p_q3_m_q5_p_2q6 - K68 * s_q2_p_q3_m_q5_p_2q6
-                - K67 * c_q2_p_q3_p_q5_m_2q6 - K68 * s_q2_p_q3_p_q5_m_2q6
-                + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K72 * c_q2_p_q3_p_q4_m_q5_m_q6 - K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                - K79 * c_q2_p_q3_p_q4_m_q5_p_q6 + K63 * s_q2_p_q3_p_q4_m_q5_p_q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K72 * c_q2_p_q3_p_q4_p_q5_m_q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                - K79 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            * (-K54 * c_q4_m_q5_m_q6 + K17 * c_q4_m_q5 + K54 * c_q4_m_q5_p_q6
+                - K54 * c_q4_p_q5_m_q6 - K17 * c_q4_p_q5 + K54 * c_q4_p_q5_p_q6
+                + K56 * c_q2_m_q4_m_q5_m_q6 - K15 * c_q2_m_q4_m_q5
+                - K56 * c_q2_m_q4_m_q5_p_q6 + K56 * c_q2_m_q4_p_q5_m_q6
+                + K15 * c_q2_m_q4_p_q5 - K56 * c_q2_m_q4_p_q5_p_q6
+                - K56 * c_q2_p_q4_m_q5_m_q6 + K15 * c_q2_p_q4_m_q5
+                + K56 * c_q2_p_q4_m_q5_p_q6 - K56 * c_q2_p_q4_p_q5_m_q6
+                - K15 * c_q2_p_q4_p_q5 + K56 * c_q2_p_q4_p_q5_p_q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_m_q4_m_q5_m_q6 + K59 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K25 * c_q2_p_q3_m_q4_m_q5 - K24 * s_q2_p_q3_m_q4_m_q5
+                - K58 * c_q2_p_q3_m_q4_m_q5_p_q6 - K59 * s_q2_p_q3_m_q4_m_q5_p_q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6
+                - K71 * c_q2_p_q3_m_q4_p_q5_m_q6 + K59 * s_q2_p_q3_m_q4_p_q5_m_q6
+                + K25 * c_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_q5
+                - K58 * c_q2_p_q3_m_q4_p_q5_p_q6 - K59 * s_q2_p_q3_m_q4_p_q5_p_q6
+                + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K63 * c_q2_p_q3_m_q5_m_2q6 - K64 * s_q2_p_q3_m_q5_m_2q6
+                + K63 * c_q2_p_q3_m_q5_p_2q6 - K64 * s_q2_p_q3_m_q5_p_2q6
+                - K63 * c_q2_p_q3_p_q5_m_2q6 - K64 * s_q2_p_q3_p_q5_m_2q6
+                + K63 * c_q2_p_q3_p_q5_p_2q6 - K64 * s_q2_p_q3_p_q5_p_2q6
+                + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K58 * c_q2_p_q3_p_q4_m_q5_m_q6 - K59 * s_q2_p_q3_p_q4_m_q5_m_q6
+                + K25 * c_q2_p_q3_p_q4_m_q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                - K71 * c_q2_p_q3_p_q4_m_q5_p_q6 + K59 * s_q2_p_q3_p_q4_m_q5_p_q6
+                - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6
+                - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K58 * c_q2_p_q3_p_q4_p_q5_m_q6 - K59 * s_q2_p_q3_p_q4_p_q5_m_q6
+                - K25 * c_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_q5
+                - K71 * c_q2_p_q3_p_q4_p_q5_p_q6 + K59 * s_q2_p_q3_p_q4_p_q5_p_q6
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
-            * (K58 * c_q4_m_q5_m_q6 - K17 * c_q4_m_q5 - K58 * c_q4_m_q5_p_q6
-                - K58 * c_q4_p_q5_m_q6 - K17 * c_q4_p_q5 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 - K19 * c_q2_m_q4_m_q5
-                - K60 * c_q2_m_q4_m_q5_p_q6 - K60 * c_q2_m_q4_p_q5_m_q6
-                - K19 * c_q2_m_q4_p_q5 + K60 * c_q2_m_q4_p_q5_p_q6
-                + K60 * c_q2_p_q4_m_q5_m_q6 - K19 * c_q2_p_q4_m_q5
-                - K60 * c_q2_p_q4_m_q5_p_q6 - K60 * c_q2_p_q4_p_q5_m_q6
-                - K19 * c_q2_p_q4_p_q5 + K60 * c_q2_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K69 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                - K69 * c_q2_p_q3_m_q4_m_q5_p_q6 - K63 * s_q2_p_q3_m_q4_m_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
-                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_2q6 - K69 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K63 * s_q2_p_q3_m_q4_p_q5_m_q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K69 * c_q2_p_q3_m_q4_p_q5_p_q6
-                + K63 * s_q2_p_q3_m_q4_p_q5_p_q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
-                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
-                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K69 * c_q2_p_q3_p_q4_m_q5_m_q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_m_q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K69 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K69 * c_q2_p_q3_p_q4_p_q5_m_q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K69 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (K54 * c_q4_m_q5_m_q6 - K17 * c_q4_m_q5 - K54 * c_q4_m_q5_p_q6
+                - K54 * c_q4_p_q5_m_q6 - K17 * c_q4_p_q5 + K54 * c_q4_p_q5_p_q6
+                + K56 * c_q2_m_q4_m_q5_m_q6 - K15 * c_q2_m_q4_m_q5
+                - K56 * c_q2_m_q4_m_q5_p_q6 - K56 * c_q2_m_q4_p_q5_m_q6
+                - K15 * c_q2_m_q4_p_q5 + K56 * c_q2_m_q4_p_q5_p_q6
+                + K56 * c_q2_p_q4_m_q5_m_q6 - K15 * c_q2_p_q4_m_q5
+                - K56 * c_q2_p_q4_m_q5_p_q6 - K56 * c_q2_p_q4_p_q5_m_q6
+                - K15 * c_q2_p_q4_p_q5 + K56 * c_q2_p_q4_p_q5_p_q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K65 * c_q2_p_q3_m_q4_m_q5_m_q6 + K59 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K25 * c_q2_p_q3_m_q4_m_q5 - K24 * s_q2_p_q3_m_q4_m_q5
+                - K65 * c_q2_p_q3_m_q4_m_q5_p_q6 - K59 * s_q2_p_q3_m_q4_m_q5_p_q6
+                + K50 * c_q2_p_q3_m_q4_m_2q6 + K51 * s_q2_p_q3_m_q4_m_2q6
+                + K45 * c_q2_p_q3_m_q4 + K50 * c_q2_p_q3_m_q4_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_2q6 - K65 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K59 * s_q2_p_q3_m_q4_p_q5_m_q6 - K25 * c_q2_p_q3_m_q4_p_q5
+                - K24 * s_q2_p_q3_m_q4_p_q5 + K65 * c_q2_p_q3_m_q4_p_q5_p_q6
+                + K59 * s_q2_p_q3_m_q4_p_q5_p_q6 - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K50 * c_q2_p_q3_m_2q5_m_2q6
+                + K51 * s_q2_p_q3_m_2q5_m_2q6 - K66 * c_q2_p_q3_m_2q5
+                - K67 * s_q2_p_q3_m_2q5 + K50 * c_q2_p_q3_m_2q5_p_2q6
+                - K51 * s_q2_p_q3_m_2q5_p_2q6 - K50 * c_q2_p_q3_p_2q5_m_2q6
+                - K51 * s_q2_p_q3_p_2q5_m_2q6 + K66 * c_q2_p_q3_p_2q5
+                - K67 * s_q2_p_q3_p_2q5 - K50 * c_q2_p_q3_p_2q5_p_2q6
+                + K51 * s_q2_p_q3_p_2q5_p_2q6 - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K65 * c_q2_p_q3_p_q4_m_q5_m_q6
+                + K59 * s_q2_p_q3_p_q4_m_q5_m_q6 - K25 * c_q2_p_q3_p_q4_m_q5
+                - K24 * s_q2_p_q3_p_q4_m_q5 - K65 * c_q2_p_q3_p_q4_m_q5_p_q6
+                - K59 * s_q2_p_q3_p_q4_m_q5_p_q6 + K50 * c_q2_p_q3_p_q4_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_2q6 + K45 * c_q2_p_q3_p_q4
+                + K50 * c_q2_p_q3_p_q4_p_2q6 - K51 * s_q2_p_q3_p_q4_p_2q6
+                - K65 * c_q2_p_q3_p_q4_p_q5_m_q6 - K59 * s_q2_p_q3_p_q4_p_q5_m_q6
+                - K25 * c_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_q5
+                + K65 * c_q2_p_q3_p_q4_p_q5_p_q6 + K59 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K19 * c_q2_p_q3_p_q4_p_2q5 - K18 * s_q2_p_q3_p_q4_p_2q5
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K80 * c_q2_p_q3_m_q4_m_q5_m_q6 + K80 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K80 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K80 * c_q2_p_q3_m_q4_p_q5_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q5_m_2q6 - K54 * c_q2_p_q3_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q5_m_2q6 + K54 * c_q2_p_q3_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K80 * c_q2_p_q3_p_q4_m_q5_m_q6
-                + K80 * c_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K80 * c_q2_p_q3_p_q4_p_q5_m_q6 - K80 * c_q2_p_q3_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K29 * c_q2_p_q3_m_2q4_m_2q5 - K28 * s_q2_p_q3_m_2q4_m_2q5
+                + K52 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K53 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K52 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K53 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K52 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K53 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K52 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K53 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K29 * c_q2_p_q3_m_2q4_p_2q5 - K28 * s_q2_p_q3_m_2q4_p_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K72 * c_q2_p_q3_m_q4_m_q5_m_q6 + K72 * c_q2_p_q3_m_q4_m_q5_p_q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_2q6 - K51 * s_q2_p_q3_m_q4_m_2q6
+                - K45 * c_q2_p_q3_m_q4 - K50 * c_q2_p_q3_m_q4_p_2q6
+                + K51 * s_q2_p_q3_m_q4_p_2q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K72 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K72 * c_q2_p_q3_m_q4_p_q5_p_q6 + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K50 * c_q2_p_q3_m_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q5_m_2q6 - K50 * c_q2_p_q3_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q5_p_2q6 - K50 * c_q2_p_q3_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q5_m_2q6 + K50 * c_q2_p_q3_p_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q5_p_2q6 + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K19 * c_q2_p_q3_p_q4_m_2q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K72 * c_q2_p_q3_p_q4_m_q5_m_q6
+                + K72 * c_q2_p_q3_p_q4_m_q5_p_q6 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_2q6 + K45 * c_q2_p_q3_p_q4
+                + K50 * c_q2_p_q3_p_q4_p_2q6 - K51 * s_q2_p_q3_p_q4_p_2q6
+                - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K72 * c_q2_p_q3_p_q4_p_q5_m_q6 - K72 * c_q2_p_q3_p_q4_p_q5_p_q6
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K19 * c_q2_p_q3_p_q4_p_2q5 + K18 * s_q2_p_q3_p_q4_p_2q5
+                + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K29 * c_q2_p_q3_p_2q4_m_2q5 + K28 * s_q2_p_q3_p_2q4_m_2q5
+                + K52 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K53 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K52 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K53 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K52 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K53 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K52 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K53 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K29 * c_q2_p_q3_p_2q4_p_2q5 + K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K80 * c_q2_p_q3_m_q4_m_q5_m_q6 + K80 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K80 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K80 * c_q2_p_q3_m_q4_p_q5_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q5_m_2q6 - K54 * c_q2_p_q3_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q5_m_2q6 + K54 * c_q2_p_q3_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K80 * c_q2_p_q3_p_q4_m_q5_m_q6
-                + K80 * c_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K80 * c_q2_p_q3_p_q4_p_q5_m_q6 - K80 * c_q2_p_q3_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K29 * c_q2_p_q3_m_2q4_m_2q5 - K28 * s_q2_p_q3_m_2q4_m_2q5
+                + K52 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K53 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K52 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K53 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K52 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K53 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K52 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K53 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K29 * c_q2_p_q3_m_2q4_p_2q5 - K28 * s_q2_p_q3_m_2q4_p_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K72 * c_q2_p_q3_m_q4_m_q5_m_q6 + K72 * c_q2_p_q3_m_q4_m_q5_p_q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_2q6 - K51 * s_q2_p_q3_m_q4_m_2q6
+                - K45 * c_q2_p_q3_m_q4 - K50 * c_q2_p_q3_m_q4_p_2q6
+                + K51 * s_q2_p_q3_m_q4_p_2q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K72 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K72 * c_q2_p_q3_m_q4_p_q5_p_q6 + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K50 * c_q2_p_q3_m_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q5_m_2q6 - K50 * c_q2_p_q3_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q5_p_2q6 - K50 * c_q2_p_q3_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q5_m_2q6 + K50 * c_q2_p_q3_p_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q5_p_2q6 + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K19 * c_q2_p_q3_p_q4_m_2q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K72 * c_q2_p_q3_p_q4_m_q5_m_q6
+                + K72 * c_q2_p_q3_p_q4_m_q5_p_q6 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_2q6 + K45 * c_q2_p_q3_p_q4
+                + K50 * c_q2_p_q3_p_q4_p_2q6 - K51 * s_q2_p_q3_p_q4_p_2q6
+                - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K72 * c_q2_p_q3_p_q4_p_q5_m_q6 - K72 * c_q2_p_q3_p_q4_p_q5_p_q6
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K19 * c_q2_p_q3_p_q4_p_2q5 + K18 * s_q2_p_q3_p_q4_p_2q5
+                + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K29 * c_q2_p_q3_p_2q4_m_2q5 + K28 * s_q2_p_q3_p_2q4_m_2q5
+                + K52 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K53 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K52 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K53 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K52 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K53 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K52 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K53 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K29 * c_q2_p_q3_p_2q4_p_2q5 + K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (K13 * s5 + K20 * c_2q5 + K21 * s_2q5 - K75 * c_q4_m_q5_m_q6
-                + K76 * c_q4_m_q5 + K75 * c_q4_m_q5_p_q6 + K75 * c_q4_p_q5_m_q6
-                + K76 * c_q4_p_q5 - K75 * c_q4_p_q5_p_q6 - K30 * c_2q4_m_2q5
-                + K31 * s_2q4_m_2q5 - K30 * c_2q4_p_2q5 - K31 * s_2q4_p_2q5
+            * (K13 * s5 + K18 * c_2q5 + K19 * s_2q5 - K59 * c_q4_m_q5_m_q6
+                + K24 * c_q4_m_q5 + K59 * c_q4_m_q5_p_q6 + K59 * c_q4_p_q5_m_q6
+                + K24 * c_q4_p_q5 - K59 * c_q4_p_q5_p_q6 - K28 * c_2q4_m_2q5
+                + K29 * s_2q4_m_2q5 - K28 * c_2q4_p_2q5 - K29 * s_2q4_p_2q5
                 + K14 * s_q3_m_q4_m_q5 + K14 * s_q3_m_q4_p_q5 - K15 * s_q3_m_q5
                 + K15 * s_q3_p_q5 + K14 * s_q3_p_q4_m_q5 + K14 * s_q3_p_q4_p_q5
-                - K78 * s_q2_p_q3_m_q4_m_q5_m_q6 + K16 * s_q2_p_q3_m_q4_m_q5
-                + K78 * s_q2_p_q3_m_q4_m_q5_p_q6 + K78 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K16 * s_q2_p_q3_m_q4_p_q5 - K78 * s_q2_p_q3_m_q4_p_q5_p_q6
+                - K70 * s_q2_p_q3_m_q4_m_q5_m_q6 + K16 * s_q2_p_q3_m_q4_m_q5
+                + K70 * s_q2_p_q3_m_q4_m_q5_p_q6 + K70 * s_q2_p_q3_m_q4_p_q5_m_q6
+                + K16 * s_q2_p_q3_m_q4_p_q5 - K70 * s_q2_p_q3_m_q4_p_q5_p_q6
                 - K17 * s_q2_p_q3_m_q5 + K17 * s_q2_p_q3_p_q5
-                - K78 * s_q2_p_q3_p_q4_m_q5_m_q6 + K16 * s_q2_p_q3_p_q4_m_q5
-                + K78 * s_q2_p_q3_p_q4_m_q5_p_q6 + K78 * s_q2_p_q3_p_q4_p_q5_m_q6
-                + K16 * s_q2_p_q3_p_q4_p_q5 - K78 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K18 * s_2q2_p_q3_m_q4_m_q5 + K18 * s_2q2_p_q3_m_q4_p_q5
-                - K19 * s_2q2_p_q3_m_q5 + K19 * s_2q2_p_q3_p_q5
-                + K18 * s_2q2_p_q3_p_q4_m_q5 + K18 * s_2q2_p_q3_p_q4_p_q5
-                + K20 * c_2q2_p_2q3_m_q4_m_2q5 - K21 * s_2q2_p_2q3_m_q4_m_2q5
-                - K22 * c_2q2_p_2q3_m_q4_m_q5 + K23 * s_2q2_p_2q3_m_q4_m_q5
-                - K22 * c_2q2_p_2q3_m_q4_p_q5 + K23 * s_2q2_p_2q3_m_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_p_2q5 - K21 * s_2q2_p_2q3_m_q4_p_2q5
-                - K24 * c_2q2_p_2q3_m_2q5 + K25 * s_2q2_p_2q3_m_2q5
-                + K26 * c_2q2_p_2q3_m_q5 - K27 * s_2q2_p_2q3_m_q5
-                - K26 * c_2q2_p_2q3_p_q5 + K27 * s_2q2_p_2q3_p_q5
-                - K24 * c_2q2_p_2q3_p_2q5 - K25 * s_2q2_p_2q3_p_2q5
-                + K20 * c_2q2_p_2q3_p_q4_m_2q5 - K21 * s_2q2_p_2q3_p_q4_m_2q5
-                - K22 * c_2q2_p_2q3_p_q4_m_q5 + K23 * s_2q2_p_2q3_p_q4_m_q5
-                - K22 * c_2q2_p_2q3_p_q4_p_q5 + K23 * s_2q2_p_2q3_p_q4_p_q5
-                - K20 * c_2q2_p_2q3_p_q4_p_2q5 - K21 * s_2q2_p_2q3_p_q4_p_2q5);
+                - K70 * s_q2_p_q3_p_q4_m_q5_m_q6 + K16 * s_q2_p_q3_p_q4_m_q5
+                + K70 * s_q2_p_q3_p_q4_m_q5_p_q6 + K70 * s_q2_p_q3_p_q4_p_q5_m_q6
+                + K16 * s_q2_p_q3_p_q4_p_q5 - K70 * s_q2_p_q3_p_q4_p_q5_p_q6
+                + K14 * s_2q2_p_q3_m_q4_m_q5 + K14 * s_2q2_p_q3_m_q4_p_q5
+                - K15 * s_2q2_p_q3_m_q5 + K15 * s_2q2_p_q3_p_q5
+                + K14 * s_2q2_p_q3_p_q4_m_q5 + K14 * s_2q2_p_q3_p_q4_p_q5
+                + K18 * c_2q2_p_2q3_m_q4_m_2q5 - K19 * s_2q2_p_2q3_m_q4_m_2q5
+                - K20 * c_2q2_p_2q3_m_q4_m_q5 + K21 * s_2q2_p_2q3_m_q4_m_q5
+                - K20 * c_2q2_p_2q3_m_q4_p_q5 + K21 * s_2q2_p_2q3_m_q4_p_q5
+                - K18 * c_2q2_p_2q3_m_q4_p_2q5 - K19 * s_2q2_p_2q3_m_q4_p_2q5
+                - K22 * c_2q2_p_2q3_m_2q5 + K23 * s_2q2_p_2q3_m_2q5
+                + K24 * c_2q2_p_2q3_m_q5 - K25 * s_2q2_p_2q3_m_q5
+                - K24 * c_2q2_p_2q3_p_q5 + K25 * s_2q2_p_2q3_p_q5
+                - K22 * c_2q2_p_2q3_p_2q5 - K23 * s_2q2_p_2q3_p_2q5
+                + K18 * c_2q2_p_2q3_p_q4_m_2q5 - K19 * s_2q2_p_2q3_p_q4_m_2q5
+                - K20 * c_2q2_p_2q3_p_q4_m_q5 + K21 * s_2q2_p_2q3_p_q4_m_q5
+                - K20 * c_2q2_p_2q3_p_q4_p_q5 + K21 * s_2q2_p_2q3_p_q4_p_q5
+                - K18 * c_2q2_p_2q3_p_q4_p_2q5 - K19 * s_2q2_p_2q3_p_q4_p_2q5);
     let h6 = qd6
-        * (-K58 * c_q4_m_q5_m_q6 + K58 * c_q4_m_q5_p_q6 + K59 * c_q4_m_q6
-            + K59 * c_q4_p_q6 - K58 * c_q4_p_q5_m_q6 + K58 * c_q4_p_q5_p_q6
-            + K60 * c_q2_m_q4_m_q5_m_q6 - K60 * c_q2_m_q4_m_q5_p_q6
-            + K61 * c_q2_m_q4_m_q6 + K61 * c_q2_m_q4_p_q6
-            + K60 * c_q2_m_q4_p_q5_m_q6 - K60 * c_q2_m_q4_p_q5_p_q6
-            - K60 * c_q2_p_q4_m_q5_m_q6 + K60 * c_q2_p_q4_m_q5_p_q6
-            + K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
-            - K60 * c_q2_p_q4_p_q5_m_q6 + K60 * c_q2_p_q4_p_q5_p_q6
-            + K72 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-            + K79 * c_q2_p_q3_m_q4_m_q5_p_q6 - K63 * s_q2_p_q3_m_q4_m_q5_p_q6
-            + K81 * c_q2_p_q3_m_q4_m_q6 + K65 * s_q2_p_q3_m_q4_m_q6
-            - K82 * c_q2_p_q3_m_q4_p_q6 + K65 * s_q2_p_q3_m_q4_p_q6
-            + K72 * c_q2_p_q3_m_q4_p_q5_m_q6 + K63 * s_q2_p_q3_m_q4_p_q5_m_q6
-            + K79 * c_q2_p_q3_m_q4_p_q5_p_q6 - K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-            - K83 * c_q2_p_q3_m_q5_m_q6 - K83 * c_q2_p_q3_m_q5_p_q6
-            + K83 * c_q2_p_q3_p_q5_m_q6 + K83 * c_q2_p_q3_p_q5_p_q6
-            + K79 * c_q2_p_q3_p_q4_m_q5_m_q6 - K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-            + K72 * c_q2_p_q3_p_q4_m_q5_p_q6 + K63 * s_q2_p_q3_p_q4_m_q5_p_q6
-            - K82 * c_q2_p_q3_p_q4_m_q6 + K65 * s_q2_p_q3_p_q4_m_q6
-            + K81 * c_q2_p_q3_p_q4_p_q6 + K65 * s_q2_p_q3_p_q4_p_q6
-            + K79 * c_q2_p_q3_p_q4_p_q5_m_q6 - K63 * s_q2_p_q3_p_q4_p_q5_m_q6
-            + K72 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6)
+        * (-K54 * c_q4_m_q5_m_q6 + K54 * c_q4_m_q5_p_q6 + K55 * c_q4_m_q6
+            + K55 * c_q4_p_q6 - K54 * c_q4_p_q5_m_q6 + K54 * c_q4_p_q5_p_q6
+            + K56 * c_q2_m_q4_m_q5_m_q6 - K56 * c_q2_m_q4_m_q5_p_q6
+            + K57 * c_q2_m_q4_m_q6 + K57 * c_q2_m_q4_p_q6
+            + K56 * c_q2_m_q4_p_q5_m_q6 - K56 * c_q2_m_q4_p_q5_p_q6
+            - K56 * c_q2_p_q4_m_q5_m_q6 + K56 * c_q2_p_q4_m_q5_p_q6
+            + K57 * c_q2_p_q4_m_q6 + K57 * c_q2_p_q4_p_q6
+            - K56 * c_q2_p_q4_p_q5_m_q6 + K56 * c_q2_p_q4_p_q5_p_q6
+            + K58 * c_q2_p_q3_m_q4_m_q5_m_q6 + K59 * s_q2_p_q3_m_q4_m_q5_m_q6
+            + K71 * c_q2_p_q3_m_q4_m_q5_p_q6 - K59 * s_q2_p_q3_m_q4_m_q5_p_q6
+            + K73 * c_q2_p_q3_m_q4_m_q6 + K61 * s_q2_p_q3_m_q4_m_q6
+            - K74 * c_q2_p_q3_m_q4_p_q6 + K61 * s_q2_p_q3_m_q4_p_q6
+            + K58 * c_q2_p_q3_m_q4_p_q5_m_q6 + K59 * s_q2_p_q3_m_q4_p_q5_m_q6
+            + K71 * c_q2_p_q3_m_q4_p_q5_p_q6 - K59 * s_q2_p_q3_m_q4_p_q5_p_q6
+            - K75 * c_q2_p_q3_m_q5_m_q6 - K75 * c_q2_p_q3_m_q5_p_q6
+            + K75 * c_q2_p_q3_p_q5_m_q6 + K75 * c_q2_p_q3_p_q5_p_q6
+            + K71 * c_q2_p_q3_p_q4_m_q5_m_q6 - K59 * s_q2_p_q3_p_q4_m_q5_m_q6
+            + K58 * c_q2_p_q3_p_q4_m_q5_p_q6 + K59 * s_q2_p_q3_p_q4_m_q5_p_q6
+            - K74 * c_q2_p_q3_p_q4_m_q6 + K61 * s_q2_p_q3_p_q4_m_q6
+            + K73 * c_q2_p_q3_p_q4_p_q6 + K61 * s_q2_p_q3_p_q4_p_q6
+            + K71 * c_q2_p_q3_p_q4_p_q5_m_q6 - K59 * s_q2_p_q3_p_q4_p_q5_m_q6
+            + K58 * c_q2_p_q3_p_q4_p_q5_p_q6 + K59 * s_q2_p_q3_p_q4_p_q5_p_q6)
         + qd5
-            * (-K58 * c_q4_m_q5_m_q6 - K58 * c_q4_m_q5_p_q6
-                + K58 * c_q4_p_q5_m_q6 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 + K60 * c_q2_m_q4_m_q5_p_q6
-                - K60 * c_q2_m_q4_p_q5_m_q6 - K60 * c_q2_m_q4_p_q5_p_q6
-                - K60 * c_q2_p_q4_m_q5_m_q6 - K60 * c_q2_p_q4_m_q5_p_q6
-                + K60 * c_q2_p_q4_p_q5_m_q6 + K60 * c_q2_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K69 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 + K69 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K63 * s_q2_p_q3_m_q4_m_q5_p_q6 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_m_q4_m_2q6
-                + K68 * s_q2_p_q3_m_q4_m_2q6 - K67 * c_q2_p_q3_m_q4_p_2q6
-                + K68 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K69 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K63 * s_q2_p_q3_m_q4_p_q5_m_q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                - K69 * c_q2_p_q3_m_q4_p_q5_p_q6 - K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
-                + K48 * c_q2_p_q3_m_q5 - K67 * c_q2_p_q3_m_q5_p_2q6
-                + K68 * s_q2_p_q3_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q5_m_2q6
-                + K68 * s_q2_p_q3_p_q5_m_2q6 - K48 * c_q2_p_q3_p_q5
-                + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K69 * c_q2_p_q3_p_q4_m_q5_m_q6 - K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 - K69 * c_q2_p_q3_p_q4_m_q5_p_q6
-                - K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q4_m_2q6
-                - K68 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4_p_2q6
-                - K68 * s_q2_p_q3_p_q4_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K69 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K69 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+            * (-K54 * c_q4_m_q5_m_q6 - K54 * c_q4_m_q5_p_q6
+                + K54 * c_q4_p_q5_m_q6 + K54 * c_q4_p_q5_p_q6
+                + K56 * c_q2_m_q4_m_q5_m_q6 + K56 * c_q2_m_q4_m_q5_p_q6
+                - K56 * c_q2_m_q4_p_q5_m_q6 - K56 * c_q2_m_q4_p_q5_p_q6
+                - K56 * c_q2_p_q4_m_q5_m_q6 - K56 * c_q2_p_q4_m_q5_p_q6
+                + K56 * c_q2_p_q4_p_q5_m_q6 + K56 * c_q2_p_q4_p_q5_p_q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K65 * c_q2_p_q3_m_q4_m_q5_m_q6 + K59 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K43 * c_q2_p_q3_m_q4_m_q5 + K65 * c_q2_p_q3_m_q4_m_q5_p_q6
+                + K59 * s_q2_p_q3_m_q4_m_q5_p_q6 + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K63 * c_q2_p_q3_m_q4_m_2q6
+                + K64 * s_q2_p_q3_m_q4_m_2q6 - K63 * c_q2_p_q3_m_q4_p_2q6
+                + K64 * s_q2_p_q3_m_q4_p_2q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K65 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K59 * s_q2_p_q3_m_q4_p_q5_m_q6 - K43 * c_q2_p_q3_m_q4_p_q5
+                - K65 * c_q2_p_q3_m_q4_p_q5_p_q6 - K59 * s_q2_p_q3_m_q4_p_q5_p_q6
+                + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K63 * c_q2_p_q3_m_q5_m_2q6 - K64 * s_q2_p_q3_m_q5_m_2q6
+                + K44 * c_q2_p_q3_m_q5 - K63 * c_q2_p_q3_m_q5_p_2q6
+                + K64 * s_q2_p_q3_m_q5_p_2q6 + K63 * c_q2_p_q3_p_q5_m_2q6
+                + K64 * s_q2_p_q3_p_q5_m_2q6 - K44 * c_q2_p_q3_p_q5
+                + K63 * c_q2_p_q3_p_q5_p_2q6 - K64 * s_q2_p_q3_p_q5_p_2q6
+                + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K65 * c_q2_p_q3_p_q4_m_q5_m_q6 - K59 * s_q2_p_q3_p_q4_m_q5_m_q6
+                - K43 * c_q2_p_q3_p_q4_m_q5 - K65 * c_q2_p_q3_p_q4_m_q5_p_q6
+                - K59 * s_q2_p_q3_p_q4_m_q5_p_q6 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * c_q2_p_q3_p_q4_m_2q6
+                - K64 * s_q2_p_q3_p_q4_m_2q6 + K63 * c_q2_p_q3_p_q4_p_2q6
+                - K64 * s_q2_p_q3_p_q4_p_2q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K65 * c_q2_p_q3_p_q4_p_q5_m_q6
+                + K59 * s_q2_p_q3_p_q4_p_q5_m_q6 - K43 * c_q2_p_q3_p_q4_p_q5
+                + K65 * c_q2_p_q3_p_q4_p_q5_p_q6 + K59 * s_q2_p_q3_p_q4_p_q5_p_q6
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
-            * (K58 * c_q4_m_q5_m_q6 + K58 * c_q4_m_q5_p_q6 - K59 * c_q4_m_q6
-                + K59 * c_q4_p_q6 + K58 * c_q4_p_q5_m_q6 + K58 * c_q4_p_q5_p_q6
-                + K60 * c_q2_m_q4_m_q5_m_q6 + K60 * c_q2_m_q4_m_q5_p_q6
-                + K61 * c_q2_m_q4_m_q6 - K61 * c_q2_m_q4_p_q6
-                + K60 * c_q2_m_q4_p_q5_m_q6 + K60 * c_q2_m_q4_p_q5_p_q6
-                + K60 * c_q2_p_q4_m_q5_m_q6 + K60 * c_q2_p_q4_m_q5_p_q6
-                - K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
-                + K60 * c_q2_p_q4_p_q5_m_q6 + K60 * c_q2_p_q4_p_q5_p_q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K62 * c_q2_p_q3_m_q4_m_q5_m_q6 + K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 - K84 * c_q2_p_q3_m_q4_m_q5_p_q6
-                + K63 * s_q2_p_q3_m_q4_m_q5_p_q6 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K64 * c_q2_p_q3_m_q4_m_q6
-                + K65 * s_q2_p_q3_m_q4_m_q6 + K66 * c_q2_p_q3_m_q4_p_q6
-                - K65 * s_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K62 * c_q2_p_q3_m_q4_p_q5_m_q6
-                + K63 * s_q2_p_q3_m_q4_p_q5_m_q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                - K84 * c_q2_p_q3_m_q4_p_q5_p_q6 + K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
-                - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6
-                + K67 * c_q2_p_q3_p_2q6 - K68 * s_q2_p_q3_p_2q6
-                + K54 * c_q2_p_q3_p_2q5_m_2q6 + K55 * s_q2_p_q3_p_2q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q5_p_2q6 + K55 * s_q2_p_q3_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K84 * c_q2_p_q3_p_q4_m_q5_m_q6 + K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K62 * c_q2_p_q3_p_q4_m_q5_p_q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K66 * c_q2_p_q3_p_q4_m_q6
-                - K65 * s_q2_p_q3_p_q4_m_q6 + K64 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K84 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K62 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (K54 * c_q4_m_q5_m_q6 + K54 * c_q4_m_q5_p_q6 - K55 * c_q4_m_q6
+                + K55 * c_q4_p_q6 + K54 * c_q4_p_q5_m_q6 + K54 * c_q4_p_q5_p_q6
+                + K56 * c_q2_m_q4_m_q5_m_q6 + K56 * c_q2_m_q4_m_q5_p_q6
+                + K57 * c_q2_m_q4_m_q6 - K57 * c_q2_m_q4_p_q6
+                + K56 * c_q2_m_q4_p_q5_m_q6 + K56 * c_q2_m_q4_p_q5_p_q6
+                + K56 * c_q2_p_q4_m_q5_m_q6 + K56 * c_q2_p_q4_m_q5_p_q6
+                - K57 * c_q2_p_q4_m_q6 + K57 * c_q2_p_q4_p_q6
+                + K56 * c_q2_p_q4_p_q5_m_q6 + K56 * c_q2_p_q4_p_q5_p_q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K58 * c_q2_p_q3_m_q4_m_q5_m_q6 + K59 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K43 * c_q2_p_q3_m_q4_m_q5 - K71 * c_q2_p_q3_m_q4_m_q5_p_q6
+                + K59 * s_q2_p_q3_m_q4_m_q5_p_q6 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K60 * c_q2_p_q3_m_q4_m_q6
+                + K61 * s_q2_p_q3_m_q4_m_q6 + K62 * c_q2_p_q3_m_q4_p_q6
+                - K61 * s_q2_p_q3_m_q4_p_q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K58 * c_q2_p_q3_m_q4_p_q5_m_q6
+                + K59 * s_q2_p_q3_m_q4_p_q5_m_q6 + K43 * c_q2_p_q3_m_q4_p_q5
+                - K71 * c_q2_p_q3_m_q4_p_q5_p_q6 + K59 * s_q2_p_q3_m_q4_p_q5_p_q6
+                + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_2q5_m_2q6 + K51 * s_q2_p_q3_m_2q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q5_p_2q6 + K51 * s_q2_p_q3_m_2q5_p_2q6
+                - K63 * c_q2_p_q3_m_2q6 - K64 * s_q2_p_q3_m_2q6
+                + K63 * c_q2_p_q3_p_2q6 - K64 * s_q2_p_q3_p_2q6
+                + K50 * c_q2_p_q3_p_2q5_m_2q6 + K51 * s_q2_p_q3_p_2q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q5_p_2q6 + K51 * s_q2_p_q3_p_2q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_p_q4_m_q5_m_q6 + K59 * s_q2_p_q3_p_q4_m_q5_m_q6
+                + K43 * c_q2_p_q3_p_q4_m_q5 + K58 * c_q2_p_q3_p_q4_m_q5_p_q6
+                + K59 * s_q2_p_q3_p_q4_m_q5_p_q6 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K62 * c_q2_p_q3_p_q4_m_q6
+                - K61 * s_q2_p_q3_p_q4_m_q6 + K60 * c_q2_p_q3_p_q4_p_q6
+                + K61 * s_q2_p_q3_p_q4_p_q6 - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_p_q5_m_q6
+                + K59 * s_q2_p_q3_p_q4_p_q5_m_q6 - K43 * c_q2_p_q3_p_q4_p_q5
+                + K58 * c_q2_p_q3_p_q4_p_q5_p_q6 + K59 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K80 * c_q2_p_q3_m_q4_m_q6
-                - K80 * c_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K80 * c_q2_p_q3_m_q5_m_q6 - K48 * c_q2_p_q3_m_q5
-                - K80 * c_q2_p_q3_m_q5_p_q6 - K80 * c_q2_p_q3_p_q5_m_q6
-                - K48 * c_q2_p_q3_p_q5 + K80 * c_q2_p_q3_p_q5_p_q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K80 * c_q2_p_q3_p_q4_m_q6
-                + K80 * c_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
+            * (K76 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K77 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K76 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K77 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+                - K41 * c_q2_p_q3_m_2q4_p_2q6 + K42 * s_q2_p_q3_m_2q4_p_2q6
+                + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K76 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K77 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K76 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K77 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K72 * c_q2_p_q3_m_q4_m_q6
+                - K72 * c_q2_p_q3_m_q4_p_q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_m_q4_p_q5
+                + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K72 * c_q2_p_q3_m_q5_m_q6 - K44 * c_q2_p_q3_m_q5
+                - K72 * c_q2_p_q3_m_q5_p_q6 - K72 * c_q2_p_q3_p_q5_m_q6
+                - K44 * c_q2_p_q3_p_q5 + K72 * c_q2_p_q3_p_q5_p_q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K72 * c_q2_p_q3_p_q4_m_q6
+                + K72 * c_q2_p_q3_p_q4_p_q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_p_q4_p_q5
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K76 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K77 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K76 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K77 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_p_2q4_m_2q6 - K42 * s_q2_p_q3_p_2q4_m_2q6
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K76 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K77 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K76 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                - K77 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
         + qd2
-            * (K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K80 * c_q2_p_q3_m_q4_m_q6
-                - K80 * c_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K80 * c_q2_p_q3_m_q5_m_q6 - K48 * c_q2_p_q3_m_q5
-                - K80 * c_q2_p_q3_m_q5_p_q6 - K80 * c_q2_p_q3_p_q5_m_q6
-                - K48 * c_q2_p_q3_p_q5 + K80 * c_q2_p_q3_p_q5_p_q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K80 * c_q2_p_q3_p_q4_m_q6
-                + K80 * c_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
+            * (K76 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K77 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K76 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K77 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+                - K41 * c_q2_p_q3_m_2q4_p_2q6 + K42 * s_q2_p_q3_m_2q4_p_2q6
+                + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K76 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K77 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K76 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K77 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K72 * c_q2_p_q3_m_q4_m_q6
+                - K72 * c_q2_p_q3_m_q4_p_q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_m_q4_p_q5
+                + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K72 * c_q2_p_q3_m_q5_m_q6 - K44 * c_q2_p_q3_m_q5
+                - K72 * c_q2_p_q3_m_q5_p_q6 - K72 * c_q2_p_q3_p_q5_m_q6
+                - K44 * c_q2_p_q3_p_q5 + K72 * c_q2_p_q3_p_q5_p_q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K72 * c_q2_p_q3_p_q4_m_q6
+                + K72 * c_q2_p_q3_p_q4_p_q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_p_q4_p_q5
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K76 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K77 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K76 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K77 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_p_2q4_m_2q6 - K42 * s_q2_p_q3_p_2q4_m_2q6
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K76 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K77 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K76 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                - K77 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
         + qd1
-            * (K55 * c_2q6 + K54 * s_2q6 - K73 * s_q5_m_q6 - K73 * s_q5_p_q6
-                - K57 * c_2q5_m_2q6 + K56 * s_2q5_m_2q6 - K57 * c_2q5_p_2q6
-                - K56 * s_2q5_p_2q6 - K75 * c_q4_m_q5_m_q6 - K75 * c_q4_m_q5_p_q6
-                + K77 * c_q4_m_q6 - K77 * c_q4_p_q6 - K75 * c_q4_p_q5_m_q6
-                - K75 * c_q4_p_q5_p_q6 + K86 * c_2q4_m_2q5_m_2q6
-                - K85 * s_2q4_m_2q5_m_2q6 + K86 * c_2q4_m_2q5_p_2q6
-                + K85 * s_2q4_m_2q5_p_2q6 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 + K46 * c_2q4_m_2q6 - K45 * s_2q4_m_2q6
-                + K46 * c_2q4_p_2q6 + K45 * s_2q4_p_2q6 - K55 * c_2q4_p_q5_m_2q6
-                + K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 + K86 * c_2q4_p_2q5_m_2q6
-                - K85 * s_2q4_p_2q5_m_2q6 + K86 * c_2q4_p_2q5_p_2q6
-                + K85 * s_2q4_p_2q5_p_2q6 - K78 * s_q2_p_q3_m_q4_m_q5_m_q6
-                - K78 * s_q2_p_q3_m_q4_m_q5_p_q6 - K58 * s_q2_p_q3_m_q4_m_q6
-                + K58 * s_q2_p_q3_m_q4_p_q6 - K78 * s_q2_p_q3_m_q4_p_q5_m_q6
-                - K78 * s_q2_p_q3_m_q4_p_q5_p_q6 + K58 * s_q2_p_q3_m_q5_m_q6
-                + K58 * s_q2_p_q3_m_q5_p_q6 - K58 * s_q2_p_q3_p_q5_m_q6
-                - K58 * s_q2_p_q3_p_q5_p_q6 - K78 * s_q2_p_q3_p_q4_m_q5_m_q6
-                - K78 * s_q2_p_q3_p_q4_m_q5_p_q6 + K58 * s_q2_p_q3_p_q4_m_q6
-                - K58 * s_q2_p_q3_p_q4_p_q6 - K78 * s_q2_p_q3_p_q4_p_q5_m_q6
-                - K78 * s_q2_p_q3_p_q4_p_q5_p_q6
-                + K57 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                - K56 * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                - K57 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
-                - K56 * s_2q2_p_2q3_m_2q4_m_q5_p_2q6 + K87 * c_2q2_p_2q3_m_2q4_m_2q6
-                - K88 * s_2q2_p_2q3_m_2q4_m_2q6 + K87 * c_2q2_p_2q3_m_2q4_p_2q6
-                + K88 * s_2q2_p_2q3_m_2q4_p_2q6 + K57 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                - K56 * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                - K57 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                - K56 * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                - K57 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                + K56 * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                - K57 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                - K56 * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                - K55 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
-                + K54 * s_2q2_p_2q3_m_q4_m_q5_m_2q6
-                + K55 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
-                + K54 * s_2q2_p_2q3_m_q4_m_q5_p_2q6
-                + K55 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
-                - K54 * s_2q2_p_2q3_m_q4_p_q5_m_2q6
-                - K55 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
-                - K54 * s_2q2_p_2q3_m_q4_p_q5_p_2q6
-                + K57 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                - K56 * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                + K57 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
-                + K56 * s_2q2_p_2q3_m_q4_p_2q5_p_2q6 + K87 * c_2q2_p_2q3_m_2q5_m_2q6
-                - K88 * s_2q2_p_2q3_m_2q5_m_2q6 + K87 * c_2q2_p_2q3_m_2q5_p_2q6
-                + K88 * s_2q2_p_2q3_m_2q5_p_2q6 - K46 * c_2q2_p_2q3_m_2q6
-                + K45 * s_2q2_p_2q3_m_2q6 - K46 * c_2q2_p_2q3_p_2q6
-                - K45 * s_2q2_p_2q3_p_2q6 + K87 * c_2q2_p_2q3_p_2q5_m_2q6
-                - K88 * s_2q2_p_2q3_p_2q5_m_2q6 + K87 * c_2q2_p_2q3_p_2q5_p_2q6
-                + K88 * s_2q2_p_2q3_p_2q5_p_2q6 - K57 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                + K56 * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                - K57 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                - K56 * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                + K55 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
-                - K54 * s_2q2_p_2q3_p_q4_m_q5_m_2q6
-                - K55 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
-                - K54 * s_2q2_p_2q3_p_q4_m_q5_p_2q6
-                - K55 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
-                + K54 * s_2q2_p_2q3_p_q4_p_q5_m_2q6
-                + K55 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
-                + K54 * s_2q2_p_2q3_p_q4_p_q5_p_2q6
-                + K57 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                - K56 * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                + K57 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                + K56 * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                - K57 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                + K56 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                + K57 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                + K56 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6 + K87 * c_2q2_p_2q3_p_2q4_m_2q6
-                - K88 * s_2q2_p_2q3_p_2q4_m_2q6 + K87 * c_2q2_p_2q3_p_2q4_p_2q6
-                + K88 * s_2q2_p_2q3_p_2q4_p_2q6 - K57 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                + K56 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                + K57 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
-                + K56 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
+            * (K51 * c_2q6 + K50 * s_2q6 - K68 * s_q5_m_q6 - K68 * s_q5_p_q6
+                - K53 * c_2q5_m_2q6 + K52 * s_2q5_m_2q6 - K53 * c_2q5_p_2q6
+                - K52 * s_2q5_p_2q6 - K59 * c_q4_m_q5_m_q6 - K59 * c_q4_m_q5_p_q6
+                + K61 * c_q4_m_q6 - K61 * c_q4_p_q6 - K59 * c_q4_p_q5_m_q6
+                - K59 * c_q4_p_q5_p_q6 + K77 * c_2q4_m_2q5_m_2q6
+                - K76 * s_2q4_m_2q5_m_2q6 + K77 * c_2q4_m_2q5_p_2q6
+                + K76 * s_2q4_m_2q5_p_2q6 - K51 * c_2q4_m_q5_m_2q6
+                + K50 * s_2q4_m_q5_m_2q6 + K51 * c_2q4_m_q5_p_2q6
+                + K50 * s_2q4_m_q5_p_2q6 + K42 * c_2q4_m_2q6 - K41 * s_2q4_m_2q6
+                + K42 * c_2q4_p_2q6 + K41 * s_2q4_p_2q6 - K51 * c_2q4_p_q5_m_2q6
+                + K50 * s_2q4_p_q5_m_2q6 + K51 * c_2q4_p_q5_p_2q6
+                + K50 * s_2q4_p_q5_p_2q6 + K77 * c_2q4_p_2q5_m_2q6
+                - K76 * s_2q4_p_2q5_m_2q6 + K77 * c_2q4_p_2q5_p_2q6
+                + K76 * s_2q4_p_2q5_p_2q6 - K70 * s_q2_p_q3_m_q4_m_q5_m_q6
+                - K70 * s_q2_p_q3_m_q4_m_q5_p_q6 - K54 * s_q2_p_q3_m_q4_m_q6
+                + K54 * s_q2_p_q3_m_q4_p_q6 - K70 * s_q2_p_q3_m_q4_p_q5_m_q6
+                - K70 * s_q2_p_q3_m_q4_p_q5_p_q6 + K54 * s_q2_p_q3_m_q5_m_q6
+                + K54 * s_q2_p_q3_m_q5_p_q6 - K54 * s_q2_p_q3_p_q5_m_q6
+                - K54 * s_q2_p_q3_p_q5_p_q6 - K70 * s_q2_p_q3_p_q4_m_q5_m_q6
+                - K70 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * s_q2_p_q3_p_q4_m_q6
+                - K54 * s_q2_p_q3_p_q4_p_q6 - K70 * s_q2_p_q3_p_q4_p_q5_m_q6
+                - K70 * s_q2_p_q3_p_q4_p_q5_p_q6
+                + K53 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
+                - K52 * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
+                - K53 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
+                - K52 * s_2q2_p_2q3_m_2q4_m_q5_p_2q6 + K78 * c_2q2_p_2q3_m_2q4_m_2q6
+                - K79 * s_2q2_p_2q3_m_2q4_m_2q6 + K78 * c_2q2_p_2q3_m_2q4_p_2q6
+                + K79 * s_2q2_p_2q3_m_2q4_p_2q6 + K53 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
+                - K52 * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
+                - K53 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
+                - K52 * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
+                - K53 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
+                + K52 * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
+                - K53 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
+                - K52 * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
+                - K51 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
+                + K50 * s_2q2_p_2q3_m_q4_m_q5_m_2q6
+                + K51 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
+                + K50 * s_2q2_p_2q3_m_q4_m_q5_p_2q6
+                + K51 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
+                - K50 * s_2q2_p_2q3_m_q4_p_q5_m_2q6
+                - K51 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
+                - K50 * s_2q2_p_2q3_m_q4_p_q5_p_2q6
+                + K53 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
+                - K52 * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
+                + K53 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
+                + K52 * s_2q2_p_2q3_m_q4_p_2q5_p_2q6 + K78 * c_2q2_p_2q3_m_2q5_m_2q6
+                - K79 * s_2q2_p_2q3_m_2q5_m_2q6 + K78 * c_2q2_p_2q3_m_2q5_p_2q6
+                + K79 * s_2q2_p_2q3_m_2q5_p_2q6 - K42 * c_2q2_p_2q3_m_2q6
+                + K41 * s_2q2_p_2q3_m_2q6 - K42 * c_2q2_p_2q3_p_2q6
+                - K41 * s_2q2_p_2q3_p_2q6 + K78 * c_2q2_p_2q3_p_2q5_m_2q6
+                - K79 * s_2q2_p_2q3_p_2q5_m_2q6 + K78 * c_2q2_p_2q3_p_2q5_p_2q6
+                + K79 * s_2q2_p_2q3_p_2q5_p_2q6 - K53 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
+                + K52 * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
+                - K53 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
+                - K52 * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
+                + K51 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
+                - K50 * s_2q2_p_2q3_p_q4_m_q5_m_2q6
+                - K51 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
+                - K50 * s_2q2_p_2q3_p_q4_m_q5_p_2q6
+                - K51 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
+                + K50 * s_2q2_p_2q3_p_q4_p_q5_m_2q6
+                + K51 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
+                + K50 * s_2q2_p_2q3_p_q4_p_q5_p_2q6
+                + K53 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
+                - K52 * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
+                + K53 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
+                + K52 * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
+                - K53 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
+                + K52 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
+                + K53 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
+                + K52 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6 + K78 * c_2q2_p_2q3_p_2q4_m_2q6
+                - K79 * s_2q2_p_2q3_p_2q4_m_2q6 + K78 * c_2q2_p_2q3_p_2q4_p_2q6
+                + K79 * s_2q2_p_2q3_p_2q4_p_2q6 - K53 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
+                + K52 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
+                + K53 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
+                + K52 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
     let h7 = qd6
-        * (-K47 * c_q2_p_q3_m_q4_m_q5 + K47 * c_q2_p_q3_m_q4_p_q5
-            + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-            - K47 * c_q2_p_q3_p_q4_m_q5 + K47 * c_q2_p_q3_p_q4_p_q5)
+        * (-K43 * c_q2_p_q3_m_q4_m_q5 + K43 * c_q2_p_q3_m_q4_p_q5
+            + K44 * c_q2_p_q3_m_q5 + K44 * c_q2_p_q3_p_q5
+            - K43 * c_q2_p_q3_p_q4_m_q5 + K43 * c_q2_p_q3_p_q4_p_q5)
         + qd5
-            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K49 * c_q2_p_q3_m_q4
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                - K49 * c_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5)
+            * (-K15 * c_q2_m_q4_m_q5 - K15 * c_q2_m_q4_p_q5 + K15 * c_q2_p_q4_m_q5
+                + K15 * c_q2_p_q4_p_q5 + K19 * c_q2_p_q3_m_q4_m_2q5
+                + K18 * s_q2_p_q3_m_q4_m_2q5 - K25 * c_q2_p_q3_m_q4_m_q5
+                - K24 * s_q2_p_q3_m_q4_m_q5 + K45 * c_q2_p_q3_m_q4
+                - K25 * c_q2_p_q3_m_q4_p_q5 - K24 * s_q2_p_q3_m_q4_p_q5
+                + K19 * c_q2_p_q3_m_q4_p_2q5 - K18 * s_q2_p_q3_m_q4_p_2q5
+                - K19 * c_q2_p_q3_p_q4_m_2q5 - K18 * s_q2_p_q3_p_q4_m_2q5
+                + K25 * c_q2_p_q3_p_q4_m_q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                - K45 * c_q2_p_q3_p_q4 + K25 * c_q2_p_q3_p_q4_p_q5
+                + K24 * s_q2_p_q3_p_q4_p_q5 - K19 * c_q2_p_q3_p_q4_p_2q5
+                + K18 * s_q2_p_q3_p_q4_p_2q5)
         + qd4
-            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 - K28 * c_q2_p_q3_m_2q4
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                - K74 * c_q2_p_q3_m_q4 - K52 * s_q2_p_q3_m_q4
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K74 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 - K28 * c_q2_p_q3_p_2q4)
+            * (-K15 * c_q2_m_q4_m_q5 + K15 * c_q2_m_q4_p_q5 - K15 * c_q2_p_q4_m_q5
+                + K15 * c_q2_p_q4_p_q5 - K26 * c_q2_p_q3_m_2q4
+                + K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K25 * c_q2_p_q3_m_q4_m_q5 - K24 * s_q2_p_q3_m_q4_m_q5
+                - K69 * c_q2_p_q3_m_q4 - K48 * s_q2_p_q3_m_q4
+                + K25 * c_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_q5
+                - K19 * c_q2_p_q3_m_q4_p_2q5 + K18 * s_q2_p_q3_m_q4_p_2q5
+                + K46 * c_q2_p_q3 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K25 * c_q2_p_q3_p_q4_m_q5
+                - K24 * s_q2_p_q3_p_q4_m_q5 + K69 * c_q2_p_q3_p_q4
+                + K48 * s_q2_p_q3_p_q4 + K25 * c_q2_p_q3_p_q4_p_q5
+                + K24 * s_q2_p_q3_p_q4_p_q5 - K19 * c_q2_p_q3_p_q4_p_2q5
+                + K18 * s_q2_p_q3_p_q4_p_2q5 - K26 * c_q2_p_q3_p_2q4)
         + qd1
-            * (K40 * s2 + K16 * s_q2_p_q3_m_q4_m_q5 + K53 * s_q2_p_q3_m_q4
+            * (K36 * s2 + K16 * s_q2_p_q3_m_q4_m_q5 + K49 * s_q2_p_q3_m_q4
                 - K16 * s_q2_p_q3_m_q4_p_q5 - K17 * s_q2_p_q3_m_q5
-                + K34 * c_q2_p_q3 - K35 * s_q2_p_q3 - K17 * s_q2_p_q3_p_q5
-                + K16 * s_q2_p_q3_p_q4_m_q5 - K53 * s_q2_p_q3_p_q4
-                - K16 * s_q2_p_q3_p_q4_p_q5 - K41 * s_2q2 - K42 * s_2q2_p_q3_m_q5
-                + K43 * c_2q2_p_q3 - K44 * s_2q2_p_q3 - K42 * s_2q2_p_q3_p_q5
-                + K38 * c_2q2_p_2q3_m_q5 - K13 * s_2q2_p_2q3_m_q5
-                + K39 * s_2q2_p_2q3 + K38 * c_2q2_p_2q3_p_q5
+                + K32 * c_q2_p_q3 - K33 * s_q2_p_q3 - K17 * s_q2_p_q3_p_q5
+                + K16 * s_q2_p_q3_p_q4_m_q5 - K49 * s_q2_p_q3_p_q4
+                - K16 * s_q2_p_q3_p_q4_p_q5 - K37 * s_2q2 - K38 * s_2q2_p_q3_m_q5
+                + K39 * c_2q2_p_q3 - K40 * s_2q2_p_q3 - K38 * s_2q2_p_q3_p_q5
+                + K34 * c_2q2_p_2q3_m_q5 - K13 * s_2q2_p_2q3_m_q5
+                + K35 * s_2q2_p_2q3 + K34 * c_2q2_p_2q3_p_q5
                 - K13 * s_2q2_p_2q3_p_q5);
     let h8 = qd6
-        * (-K68 * c_2q6 - K67 * s_2q6 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6
-            + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-            - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-            - K67 * s_2q4_p_q5_p_2q6)
+        * (-K64 * c_2q6 - K63 * s_2q6 + K51 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6
+            + K51 * c_2q5_p_2q6 + K50 * s_2q5_p_2q6 + K64 * c_2q4_m_q5_m_2q6
+            - K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+            - K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6 + K81 * s_2q4_m_2q6
+            - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6 + K64 * c_2q4_p_q5_m_2q6
+            - K63 * s_2q4_p_q5_m_2q6 - K64 * c_2q4_p_q5_p_2q6
+            - K63 * s_2q4_p_q5_p_2q6)
         + qd5
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
-                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
-                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
-                + K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
-                + K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
+            * (K82 * s5 - K51 * c_2q5_m_2q6 + K50 * s_2q5_m_2q6 - K67 * c_2q5
+                - K66 * s_2q5 + K51 * c_2q5_p_2q6 + K50 * s_2q5_p_2q6
+                + K18 * c_2q4_m_2q5 - K19 * s_2q4_m_2q5 + K51 * c_2q4_m_q5_m_2q6
+                - K50 * s_2q4_m_q5_m_2q6 + K51 * c_2q4_m_q5_p_2q6
+                + K50 * s_2q4_m_q5_p_2q6 - K51 * c_2q4_p_q5_m_2q6
+                + K50 * s_2q4_p_q5_m_2q6 - K51 * c_2q4_p_q5_p_2q6
+                - K50 * s_2q4_p_q5_p_2q6 + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5
+                + K15 * s_q3_m_q4_m_q5 + K15 * s_q3_m_q4_p_q5 - K38 * s_q3_m_q5
+                + K38 * s_q3_p_q5 + K15 * s_q3_p_q4_m_q5 + K15 * s_q3_p_q4_p_q5)
         + qd4
-            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K19 * s_q3_m_q4_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
+            * (-K18 * c_2q4_m_2q5 + K19 * s_2q4_m_2q5 - K64 * c_2q4_m_q5_m_2q6
+                + K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+                - K63 * s_2q4_m_q5_p_2q6 + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6
+                + K83 * s_2q4 - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6
+                - K64 * c_2q4_p_q5_m_2q6 + K63 * s_2q4_p_q5_m_2q6
+                - K64 * c_2q4_p_q5_p_2q6 - K63 * s_2q4_p_q5_p_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5 + K15 * s_q3_m_q4_m_q5
+                - K15 * s_q3_m_q4_p_q5 - K15 * s_q3_p_q4_m_q5
+                + K15 * s_q3_p_q4_p_q5)
         + qd3
-            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5);
+            * (-K15 * s_q3_m_q4_m_q5 + K15 * s_q3_m_q4_p_q5 + K38 * s_q3_m_q5
+                - K39 * c3 + K40 * s3 + K38 * s_q3_p_q5 - K15 * s_q3_p_q4_m_q5
+                + K15 * s_q3_p_q4_p_q5);
     let h9 = qd6
-        * (K68 * c_2q4_m_q5_m_2q6 - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-            - K67 * s_2q4_p_q5_p_2q6)
+        * (K64 * c_2q4_m_q5_m_2q6 - K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+            - K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6 + K81 * s_2q4_m_2q6
+            - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6 + K64 * c_2q4_p_q5_m_2q6
+            - K63 * s_2q4_p_q5_m_2q6 - K64 * c_2q4_p_q5_p_2q6
+            - K63 * s_2q4_p_q5_p_2q6)
         + qd5
-            * (K91 * s5 - K71 * c_2q5 - K70 * s_2q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
-                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
-                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
-                + K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
-                + K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
+            * (K82 * s5 - K67 * c_2q5 - K66 * s_2q5 + K18 * c_2q4_m_2q5
+                - K19 * s_2q4_m_2q5 + K51 * c_2q4_m_q5_m_2q6
+                - K50 * s_2q4_m_q5_m_2q6 + K51 * c_2q4_m_q5_p_2q6
+                + K50 * s_2q4_m_q5_p_2q6 - K51 * c_2q4_p_q5_m_2q6
+                + K50 * s_2q4_p_q5_m_2q6 - K51 * c_2q4_p_q5_p_2q6
+                - K50 * s_2q4_p_q5_p_2q6 + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5
+                + K15 * s_q3_m_q4_m_q5 + K15 * s_q3_m_q4_p_q5 - K38 * s_q3_m_q5
+                + K38 * s_q3_p_q5 + K15 * s_q3_p_q4_m_q5 + K15 * s_q3_p_q4_p_q5)
         + qd4
-            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K19 * s_q3_m_q4_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
+            * (-K18 * c_2q4_m_2q5 + K19 * s_2q4_m_2q5 - K64 * c_2q4_m_q5_m_2q6
+                + K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+                - K63 * s_2q4_m_q5_p_2q6 + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6
+                + K83 * s_2q4 - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6
+                - K64 * c_2q4_p_q5_m_2q6 + K63 * s_2q4_p_q5_m_2q6
+                - K64 * c_2q4_p_q5_p_2q6 - K63 * s_2q4_p_q5_p_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5 + K15 * s_q3_m_q4_m_q5
+                - K15 * s_q3_m_q4_p_q5 - K15 * s_q3_p_q4_m_q5
+                + K15 * s_q3_p_q4_p_q5)
         + qd3
-            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
+            * (-K15 * s_q3_m_q4_m_q5 + K15 * s_q3_m_q4_p_q5 + K38 * s_q3_m_q5
+                - K39 * c3 + K40 * s3 + K38 * s_q3_p_q5 - K15 * s_q3_p_q4_m_q5
+                + K15 * s_q3_p_q4_p_q5)
         + qd2
-            * (-K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K43 * c3 + K44 * s3 + K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5);
+            * (-K15 * s_q3_m_q4_m_q5 + K15 * s_q3_m_q4_p_q5 + K38 * s_q3_m_q5
+                - K39 * c3 + K40 * s3 + K38 * s_q3_p_q5 - K15 * s_q3_p_q4_m_q5
+                + K15 * s_q3_p_q4_p_q5);
     let h10 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K93 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K94 * s_q4_m_q6 - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-            + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-            + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-            + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-            + K61 * s_q3_m_q4_m_q6 - K61 * s_q3_m_q4_p_q6 + K61 * s_q3_p_q4_m_q6
-            - K61 * s_q3_p_q4_p_q6)
+        * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6
+            - K51 * c_q4_m_2q5_p_2q6 - K50 * s_q4_m_2q5_p_2q6
+            + K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 - K44 * s_q4_m_q5
+            - K73 * s_q4_m_q5_p_q6 - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6
+            - K84 * s_q4_m_q6 - K85 * s_q4_p_q6 - K64 * c_q4_p_q5_m_2q6
+            + K63 * s_q4_p_q5_m_2q6 + K44 * s_q4_p_q5 - K73 * s_q4_p_q5_p_q6
+            + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6
+            + K51 * c_q4_p_2q5_m_2q6 - K50 * s_q4_p_2q5_m_2q6
+            + K51 * c_q4_p_2q5_p_2q6 + K50 * s_q4_p_2q5_p_2q6
+            + K57 * s_q3_m_q4_m_q6 - K57 * s_q3_m_q4_p_q6 + K57 * s_q3_p_q4_m_q6
+            - K57 * s_q3_p_q4_p_q6)
         + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K13 * s_q4_m_q5 + K73 * s_q4_m_q5_p_q6
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K13 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-                - K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5
-                + K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6 + K67 * c_q4_m_2q5
+                - K66 * s_q4_m_2q5 + K51 * c_q4_m_2q5_p_2q6
+                + K50 * s_q4_m_2q5_p_2q6 + K13 * s_q4_m_q5 + K68 * s_q4_m_q5_p_q6
+                + K64 * c_q4_m_2q6 - K63 * s_q4_m_2q6 - K86 * s4
+                - K64 * c_q4_p_2q6 - K63 * s_q4_p_2q6 + K13 * s_q4_p_q5
+                - K68 * s_q4_p_q5_p_q6 - K51 * c_q4_p_2q5_m_2q6
+                + K50 * s_q4_p_2q5_m_2q6 - K67 * c_q4_p_2q5 - K66 * s_q4_p_2q5
+                + K51 * c_q4_p_2q5_p_2q6 + K50 * s_q4_p_2q5_p_2q6
+                - K15 * s_q3_m_q4_m_q5 - K15 * s_q3_m_q4_p_q5
+                + K15 * s_q3_p_q4_m_q5 + K15 * s_q3_p_q4_p_q5)
         + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K13 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K97 * s_q4_m_q6
-                - K97 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K13 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
-                + K67 * s_q4_p_q5_p_2q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-                - K19 * s_q3_m_q4_m_q5 + K61 * s_q3_m_q4_m_q6 - K98 * c_q3_m_q4
-                - K99 * s_q3_m_q4 + K61 * s_q3_m_q4_p_q6 + K19 * s_q3_m_q4_p_q5
-                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
-                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
+            * (K51 * c_q4_m_2q5_m_2q6 - K50 * s_q4_m_2q5_m_2q6 - K67 * c_q4_m_2q5
+                + K66 * s_q4_m_2q5 - K51 * c_q4_m_2q5_p_2q6
+                - K50 * s_q4_m_2q5_p_2q6 - K64 * c_q4_m_q5_m_2q6
+                + K63 * s_q4_m_q5_m_2q6 - K13 * s_q4_m_q5 - K73 * s_q4_m_q5_p_q6
+                - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 - K87 * s_q4_m_q6
+                - K87 * s_q4_p_q6 + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+                + K13 * s_q4_p_q5 - K73 * s_q4_p_q5_p_q6 + K64 * c_q4_p_q5_p_2q6
+                + K63 * s_q4_p_q5_p_2q6 - K51 * c_q4_p_2q5_m_2q6
+                + K50 * s_q4_p_2q5_m_2q6 - K67 * c_q4_p_2q5 - K66 * s_q4_p_2q5
+                + K51 * c_q4_p_2q5_p_2q6 + K50 * s_q4_p_2q5_p_2q6
+                - K15 * s_q3_m_q4_m_q5 + K57 * s_q3_m_q4_m_q6 - K88 * c_q3_m_q4
+                - K89 * s_q3_m_q4 + K57 * s_q3_m_q4_p_q6 + K15 * s_q3_m_q4_p_q5
+                - K15 * s_q3_p_q4_m_q5 - K57 * s_q3_p_q4_m_q6 - K88 * c_q3_p_q4
+                + K89 * s_q3_p_q4 - K57 * s_q3_p_q4_p_q6 + K15 * s_q3_p_q4_p_q5)
         + qd3
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K61 * s_q3_m_q4_m_q6 + K98 * c_q3_m_q4 + K99 * s_q3_m_q4
-                - K61 * s_q3_m_q4_p_q6 - K19 * s_q3_m_q4_p_q5
-                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
-                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
+            * (-K34 * c_q4_m_q5 - K61 * c_q4_m_q5_p_q6 - K90 * c_q4_m_q6
+                - K90 * c_q4_p_q6 + K34 * c_q4_p_q5 - K61 * c_q4_p_q5_p_q6
+                - K18 * c_2q4_m_2q5 + K19 * s_2q4_m_2q5 - K64 * c_2q4_m_q5_m_2q6
+                + K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+                - K63 * s_2q4_m_q5_p_2q6 + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6
+                + K83 * s_2q4 - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6
+                - K64 * c_2q4_p_q5_m_2q6 + K63 * s_2q4_p_q5_m_2q6
+                - K64 * c_2q4_p_q5_p_2q6 - K63 * s_2q4_p_q5_p_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5 + K15 * s_q3_m_q4_m_q5
+                - K57 * s_q3_m_q4_m_q6 + K88 * c_q3_m_q4 + K89 * s_q3_m_q4
+                - K57 * s_q3_m_q4_p_q6 - K15 * s_q3_m_q4_p_q5
+                - K15 * s_q3_p_q4_m_q5 - K57 * s_q3_p_q4_m_q6 - K88 * c_q3_p_q4
+                + K89 * s_q3_p_q4 - K57 * s_q3_p_q4_p_q6 + K15 * s_q3_p_q4_p_q5)
         + qd2
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                - K61 * s_q3_m_q4_m_q6 + K98 * c_q3_m_q4 + K99 * s_q3_m_q4
-                - K61 * s_q3_m_q4_p_q6 - K19 * s_q3_m_q4_p_q5
-                - K19 * s_q3_p_q4_m_q5 - K61 * s_q3_p_q4_m_q6 - K98 * c_q3_p_q4
-                + K99 * s_q3_p_q4 - K61 * s_q3_p_q4_p_q6 + K19 * s_q3_p_q4_p_q5)
+            * (-K34 * c_q4_m_q5 - K61 * c_q4_m_q5_p_q6 - K90 * c_q4_m_q6
+                - K90 * c_q4_p_q6 + K34 * c_q4_p_q5 - K61 * c_q4_p_q5_p_q6
+                - K18 * c_2q4_m_2q5 + K19 * s_2q4_m_2q5 - K64 * c_2q4_m_q5_m_2q6
+                + K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+                - K63 * s_2q4_m_q5_p_2q6 + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6
+                + K83 * s_2q4 - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6
+                - K64 * c_2q4_p_q5_m_2q6 + K63 * s_2q4_p_q5_m_2q6
+                - K64 * c_2q4_p_q5_p_2q6 - K63 * s_2q4_p_q5_p_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5 + K15 * s_q3_m_q4_m_q5
+                - K57 * s_q3_m_q4_m_q6 + K88 * c_q3_m_q4 + K89 * s_q3_m_q4
+                - K57 * s_q3_m_q4_p_q6 - K15 * s_q3_m_q4_p_q5
+                - K15 * s_q3_p_q4_m_q5 - K57 * s_q3_p_q4_m_q6 - K88 * c_q3_p_q4
+                + K89 * s_q3_p_q4 - K57 * s_q3_p_q4_p_q6 + K15 * s_q3_p_q4_p_q5)
         + qd1
-            * (-K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 - K28 * c_q2_p_q3_m_2q4
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                - K21 * c_q2_p_q3_m_2q5 - K20 * s_q2_p_q3_m_2q5 + K101 * c_q2_p_q3
-                - K21 * c_q2_p_q3_p_2q5 + K20 * s_q2_p_q3_p_2q5
-                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
-                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                - K28 * c_q2_p_q3_p_2q4);
+            * (-K15 * c_q2_m_q4_m_q5 + K15 * c_q2_m_q4_p_q5 - K15 * c_q2_p_q4_m_q5
+                + K15 * c_q2_p_q4_p_q5 - K26 * c_q2_p_q3_m_2q4
+                + K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K25 * c_q2_p_q3_m_q4_m_q5 - K24 * s_q2_p_q3_m_q4_m_q5
+                + K25 * c_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_q5
+                - K19 * c_q2_p_q3_m_q4_p_2q5 + K18 * s_q2_p_q3_m_q4_p_2q5
+                - K19 * c_q2_p_q3_m_2q5 - K18 * s_q2_p_q3_m_2q5 + K91 * c_q2_p_q3
+                - K19 * c_q2_p_q3_p_2q5 + K18 * s_q2_p_q3_p_2q5
+                + K19 * c_q2_p_q3_p_q4_m_2q5 + K18 * s_q2_p_q3_p_q4_m_2q5
+                - K25 * c_q2_p_q3_p_q4_m_q5 - K24 * s_q2_p_q3_p_q4_m_q5
+                + K25 * c_q2_p_q3_p_q4_p_q5 + K24 * s_q2_p_q3_p_q4_p_q5
+                - K19 * c_q2_p_q3_p_q4_p_2q5 + K18 * s_q2_p_q3_p_q4_p_2q5
+                - K26 * c_q2_p_q3_p_2q4);
     let h11 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6
-            + K48 * s_q4_m_q5 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6
-            - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-            - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6
-            - K67 * s_q4_p_q5_p_2q6 - K61 * s_q3_m_q5_m_q6 - K61 * s_q3_m_q5_p_q6
-            - K61 * s_q3_p_q5_m_q6 - K61 * s_q3_p_q5_p_q6)
+        * (K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 + K68 * s_q4_m_q5_m_q6
+            + K44 * s_q4_m_q5 - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6
+            - K92 * c_q4_m_2q6 + K93 * s_q4_m_2q6 - K92 * c_q4_p_2q6
+            - K93 * s_q4_p_2q6 + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+            - K68 * s_q4_p_q5_m_q6 + K44 * s_q4_p_q5 - K64 * c_q4_p_q5_p_2q6
+            - K63 * s_q4_p_q5_p_2q6 - K57 * s_q3_m_q5_m_q6 - K57 * s_q3_m_q5_p_q6
+            - K57 * s_q3_p_q5_m_q6 - K57 * s_q3_p_q5_p_q6)
         + qd5
-            * (K104 * c5 + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K93 * s_q4_m_q5_m_q6 - K13 * s_q4_m_q5 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-                + K67 * s_q4_p_q5_m_2q6 + K93 * s_q4_p_q5_m_q6 + K13 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K19 * s_q3_m_q4_m_q5 + K19 * s_q3_m_q4_p_q5
-                - K61 * s_q3_m_q5_m_q6 + K42 * s_q3_m_q5 + K61 * s_q3_m_q5_p_q6
-                + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5 - K61 * s_q3_p_q5_p_q6
-                - K19 * s_q3_p_q4_m_q5 + K19 * s_q3_p_q4_p_q5)
+            * (K94 * c5 + K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6
+                + K73 * s_q4_m_q5_m_q6 - K13 * s_q4_m_q5 + K64 * c_q4_m_q5_p_2q6
+                + K63 * s_q4_m_q5_p_2q6 - K64 * c_q4_p_q5_m_2q6
+                + K63 * s_q4_p_q5_m_2q6 + K73 * s_q4_p_q5_m_q6 + K13 * s_q4_p_q5
+                - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6
+                - K15 * s_q3_m_q4_m_q5 + K15 * s_q3_m_q4_p_q5
+                - K57 * s_q3_m_q5_m_q6 + K38 * s_q3_m_q5 + K57 * s_q3_m_q5_p_q6
+                + K57 * s_q3_p_q5_m_q6 + K38 * s_q3_p_q5 - K57 * s_q3_p_q5_p_q6
+                - K15 * s_q3_p_q4_m_q5 + K15 * s_q3_p_q4_p_q5)
         + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 - K73 * s_q4_m_q5_m_q6 + K13 * s_q4_m_q5
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K73 * s_q4_p_q5_m_q6
-                + K13 * s_q4_p_q5 - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6 - K19 * s_q3_m_q4_m_q5
-                - K19 * s_q3_m_q4_p_q5 + K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6 + K67 * c_q4_m_2q5
+                - K66 * s_q4_m_2q5 + K51 * c_q4_m_2q5_p_2q6
+                + K50 * s_q4_m_2q5_p_2q6 - K68 * s_q4_m_q5_m_q6 + K13 * s_q4_m_q5
+                + K64 * c_q4_m_2q6 - K63 * s_q4_m_2q6 - K86 * s4
+                - K64 * c_q4_p_2q6 - K63 * s_q4_p_2q6 + K68 * s_q4_p_q5_m_q6
+                + K13 * s_q4_p_q5 - K51 * c_q4_p_2q5_m_2q6 + K50 * s_q4_p_2q5_m_2q6
+                - K67 * c_q4_p_2q5 - K66 * s_q4_p_2q5 + K51 * c_q4_p_2q5_p_2q6
+                + K50 * s_q4_p_2q5_p_2q6 - K15 * s_q3_m_q4_m_q5
+                - K15 * s_q3_m_q4_p_q5 + K15 * s_q3_p_q4_m_q5
+                + K15 * s_q3_p_q4_p_q5)
         + qd3
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                + K19 * s_q3_m_q4_p_q5 + K61 * s_q3_m_q5_m_q6 - K42 * s_q3_m_q5
-                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5
-                - K61 * s_q3_p_q5_p_q6 + K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
+            * (K82 * s5 - K51 * c_2q5_m_2q6 + K50 * s_2q5_m_2q6 - K67 * c_2q5
+                - K66 * s_2q5 + K51 * c_2q5_p_2q6 + K50 * s_2q5_p_2q6
+                - K61 * c_q4_m_q5_m_q6 + K34 * c_q4_m_q5 + K61 * c_q4_p_q5_m_q6
+                + K34 * c_q4_p_q5 + K18 * c_2q4_m_2q5 - K19 * s_2q4_m_2q5
+                + K51 * c_2q4_m_q5_m_2q6 - K50 * s_2q4_m_q5_m_2q6
+                + K51 * c_2q4_m_q5_p_2q6 + K50 * s_2q4_m_q5_p_2q6
+                - K51 * c_2q4_p_q5_m_2q6 + K50 * s_2q4_p_q5_m_2q6
+                - K51 * c_2q4_p_q5_p_2q6 - K50 * s_2q4_p_q5_p_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5 + K15 * s_q3_m_q4_m_q5
+                + K15 * s_q3_m_q4_p_q5 + K57 * s_q3_m_q5_m_q6 - K38 * s_q3_m_q5
+                - K57 * s_q3_m_q5_p_q6 + K57 * s_q3_p_q5_m_q6 + K38 * s_q3_p_q5
+                - K57 * s_q3_p_q5_p_q6 + K15 * s_q3_p_q4_m_q5
+                + K15 * s_q3_p_q4_p_q5)
         + qd2
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 + K19 * s_q3_m_q4_m_q5
-                + K19 * s_q3_m_q4_p_q5 + K61 * s_q3_m_q5_m_q6 - K42 * s_q3_m_q5
-                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6 + K42 * s_q3_p_q5
-                - K61 * s_q3_p_q5_p_q6 + K19 * s_q3_p_q4_m_q5
-                + K19 * s_q3_p_q4_p_q5)
+            * (K82 * s5 - K51 * c_2q5_m_2q6 + K50 * s_2q5_m_2q6 - K67 * c_2q5
+                - K66 * s_2q5 + K51 * c_2q5_p_2q6 + K50 * s_2q5_p_2q6
+                - K61 * c_q4_m_q5_m_q6 + K34 * c_q4_m_q5 + K61 * c_q4_p_q5_m_q6
+                + K34 * c_q4_p_q5 + K18 * c_2q4_m_2q5 - K19 * s_2q4_m_2q5
+                + K51 * c_2q4_m_q5_m_2q6 - K50 * s_2q4_m_q5_m_2q6
+                + K51 * c_2q4_m_q5_p_2q6 + K50 * s_2q4_m_q5_p_2q6
+                - K51 * c_2q4_p_q5_m_2q6 + K50 * s_2q4_p_q5_m_2q6
+                - K51 * c_2q4_p_q5_p_2q6 - K50 * s_2q4_p_q5_p_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5 + K15 * s_q3_m_q4_m_q5
+                + K15 * s_q3_m_q4_p_q5 + K57 * s_q3_m_q5_m_q6 - K38 * s_q3_m_q5
+                - K57 * s_q3_m_q5_p_q6 + K57 * s_q3_p_q5_m_q6 + K38 * s_q3_p_q5
+                - K57 * s_q3_p_q5_p_q6 + K15 * s_q3_p_q4_m_q5
+                + K15 * s_q3_p_q4_p_q5)
         + qd1
-            * (-K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                + K19 * c_q2_p_q4_p_q5 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K105 * c_q2_p_q3_m_q4
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                - K105 * c_q2_p_q3_p_q4 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5);
+            * (-K15 * c_q2_m_q4_m_q5 - K15 * c_q2_m_q4_p_q5 + K15 * c_q2_p_q4_m_q5
+                + K15 * c_q2_p_q4_p_q5 + K19 * c_q2_p_q3_m_q4_m_2q5
+                + K18 * s_q2_p_q3_m_q4_m_2q5 - K25 * c_q2_p_q3_m_q4_m_q5
+                - K24 * s_q2_p_q3_m_q4_m_q5 + K95 * c_q2_p_q3_m_q4
+                - K25 * c_q2_p_q3_m_q4_p_q5 - K24 * s_q2_p_q3_m_q4_p_q5
+                + K19 * c_q2_p_q3_m_q4_p_2q5 - K18 * s_q2_p_q3_m_q4_p_2q5
+                - K19 * c_q2_p_q3_p_q4_m_2q5 - K18 * s_q2_p_q3_p_q4_m_2q5
+                + K25 * c_q2_p_q3_p_q4_m_q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                - K95 * c_q2_p_q3_p_q4 + K25 * c_q2_p_q3_p_q4_p_q5
+                + K24 * s_q2_p_q3_p_q4_p_q5 - K19 * c_q2_p_q3_p_q4_p_2q5
+                + K18 * s_q2_p_q3_p_q4_p_2q5);
     let h12 = qd6
-        * (K100 * c_q5_m_q6 - K100 * c_q5_p_q6 - K82 * s_q4_m_q5_m_q6
-            - K93 * s_q4_m_q5_p_q6 + K106 * s_q4_m_q6 - K107 * s_q4_p_q6
-            - K82 * s_q4_p_q5_m_q6 - K93 * s_q4_p_q5_p_q6
-            + K60 * s_q3_m_q4_m_q5_m_q6 - K60 * s_q3_m_q4_m_q5_p_q6
-            + K61 * s_q3_m_q4_m_q6 + K61 * s_q3_m_q4_p_q6
-            + K60 * s_q3_m_q4_p_q5_m_q6 - K60 * s_q3_m_q4_p_q5_p_q6
-            - K61 * s_q3_m_q5_m_q6 + K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6
-            - K61 * s_q3_p_q5_p_q6 + K60 * s_q3_p_q4_m_q5_m_q6
-            - K60 * s_q3_p_q4_m_q5_p_q6 - K61 * s_q3_p_q4_m_q6
-            - K61 * s_q3_p_q4_p_q6 + K60 * s_q3_p_q4_p_q5_m_q6
-            - K60 * s_q3_p_q4_p_q5_p_q6)
+        * (K90 * c_q5_m_q6 - K90 * c_q5_p_q6 - K74 * s_q4_m_q5_m_q6
+            - K73 * s_q4_m_q5_p_q6 + K96 * s_q4_m_q6 - K97 * s_q4_p_q6
+            - K74 * s_q4_p_q5_m_q6 - K73 * s_q4_p_q5_p_q6
+            + K56 * s_q3_m_q4_m_q5_m_q6 - K56 * s_q3_m_q4_m_q5_p_q6
+            + K57 * s_q3_m_q4_m_q6 + K57 * s_q3_m_q4_p_q6
+            + K56 * s_q3_m_q4_p_q5_m_q6 - K56 * s_q3_m_q4_p_q5_p_q6
+            - K57 * s_q3_m_q5_m_q6 + K57 * s_q3_m_q5_p_q6 + K57 * s_q3_p_q5_m_q6
+            - K57 * s_q3_p_q5_p_q6 + K56 * s_q3_p_q4_m_q5_m_q6
+            - K56 * s_q3_p_q4_m_q5_p_q6 - K57 * s_q3_p_q4_m_q6
+            - K57 * s_q3_p_q4_p_q6 + K56 * s_q3_p_q4_p_q5_m_q6
+            - K56 * s_q3_p_q4_p_q5_p_q6)
         + qd5
-            * (-K100 * c_q5_m_q6 - K100 * c_q5_p_q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6 + K48 * s_q4_m_q5
-                + K73 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6
-                - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6
-                - K67 * s_q4_p_q5_m_2q6 - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K68 * c_q4_p_q5_p_2q6
-                - K67 * s_q4_p_q5_p_2q6 + K60 * s_q3_m_q4_m_q5_m_q6
-                + K60 * s_q3_m_q4_m_q5_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
-                - K60 * s_q3_m_q4_p_q5_p_q6 - K61 * s_q3_m_q5_m_q6
-                - K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
-                - K61 * s_q3_p_q5_p_q6 + K60 * s_q3_p_q4_m_q5_m_q6
-                + K60 * s_q3_p_q4_m_q5_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
-                - K60 * s_q3_p_q4_p_q5_p_q6)
+            * (-K90 * c_q5_m_q6 - K90 * c_q5_p_q6 + K64 * c_q4_m_q5_m_2q6
+                - K63 * s_q4_m_q5_m_2q6 + K68 * s_q4_m_q5_m_q6 + K44 * s_q4_m_q5
+                + K68 * s_q4_m_q5_p_q6 - K64 * c_q4_m_q5_p_2q6
+                - K63 * s_q4_m_q5_p_2q6 - K92 * c_q4_m_2q6 + K93 * s_q4_m_2q6
+                - K92 * c_q4_p_2q6 - K93 * s_q4_p_2q6 + K64 * c_q4_p_q5_m_2q6
+                - K63 * s_q4_p_q5_m_2q6 - K68 * s_q4_p_q5_m_q6 + K44 * s_q4_p_q5
+                - K68 * s_q4_p_q5_p_q6 - K64 * c_q4_p_q5_p_2q6
+                - K63 * s_q4_p_q5_p_2q6 + K56 * s_q3_m_q4_m_q5_m_q6
+                + K56 * s_q3_m_q4_m_q5_p_q6 - K56 * s_q3_m_q4_p_q5_m_q6
+                - K56 * s_q3_m_q4_p_q5_p_q6 - K57 * s_q3_m_q5_m_q6
+                - K57 * s_q3_m_q5_p_q6 - K57 * s_q3_p_q5_m_q6
+                - K57 * s_q3_p_q5_p_q6 + K56 * s_q3_p_q4_m_q5_m_q6
+                + K56 * s_q3_p_q4_m_q5_p_q6 - K56 * s_q3_p_q4_p_q5_m_q6
+                - K56 * s_q3_p_q4_p_q5_p_q6)
         + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K108 * s_q4_m_q5_m_q6 - K48 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K94 * s_q4_m_q6
-                - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                + K108 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6
-                + K60 * s_q3_m_q4_m_q5_m_q6 + K60 * s_q3_m_q4_m_q5_p_q6
-                + K61 * s_q3_m_q4_m_q6 - K61 * s_q3_m_q4_p_q6
-                + K60 * s_q3_m_q4_p_q5_m_q6 + K60 * s_q3_m_q4_p_q5_p_q6
-                - K60 * s_q3_p_q4_m_q5_m_q6 - K60 * s_q3_p_q4_m_q5_p_q6
-                + K61 * s_q3_p_q4_m_q6 - K61 * s_q3_p_q4_p_q6
-                - K60 * s_q3_p_q4_p_q5_m_q6 - K60 * s_q3_p_q4_p_q5_p_q6)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6
+                - K51 * c_q4_m_2q5_p_2q6 - K50 * s_q4_m_2q5_p_2q6
+                + K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6
+                + K74 * s_q4_m_q5_m_q6 - K44 * s_q4_m_q5 - K73 * s_q4_m_q5_p_q6
+                - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 - K84 * s_q4_m_q6
+                - K85 * s_q4_p_q6 - K64 * c_q4_p_q5_m_2q6 + K63 * s_q4_p_q5_m_2q6
+                + K74 * s_q4_p_q5_m_q6 + K44 * s_q4_p_q5 - K73 * s_q4_p_q5_p_q6
+                + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6
+                + K51 * c_q4_p_2q5_m_2q6 - K50 * s_q4_p_2q5_m_2q6
+                + K51 * c_q4_p_2q5_p_2q6 + K50 * s_q4_p_2q5_p_2q6
+                + K56 * s_q3_m_q4_m_q5_m_q6 + K56 * s_q3_m_q4_m_q5_p_q6
+                + K57 * s_q3_m_q4_m_q6 - K57 * s_q3_m_q4_p_q6
+                + K56 * s_q3_m_q4_p_q5_m_q6 + K56 * s_q3_m_q4_p_q5_p_q6
+                - K56 * s_q3_p_q4_m_q5_m_q6 - K56 * s_q3_p_q4_m_q5_p_q6
+                + K57 * s_q3_p_q4_m_q6 - K57 * s_q3_p_q4_p_q6
+                - K56 * s_q3_p_q4_p_q5_m_q6 - K56 * s_q3_p_q4_p_q5_p_q6)
         + qd3
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6 - K60 * s_q3_m_q4_m_q5_m_q6
-                - K60 * s_q3_m_q4_m_q5_p_q6 - K61 * s_q3_m_q4_m_q6
-                + K61 * s_q3_m_q4_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
-                - K60 * s_q3_m_q4_p_q5_p_q6 + K61 * s_q3_m_q5_m_q6
-                + K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
-                - K61 * s_q3_p_q5_p_q6 - K60 * s_q3_p_q4_m_q5_m_q6
-                - K60 * s_q3_p_q4_m_q5_p_q6 + K61 * s_q3_p_q4_m_q6
-                - K61 * s_q3_p_q4_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
-                - K60 * s_q3_p_q4_p_q5_p_q6)
+            * (-K64 * c_2q6 - K63 * s_2q6 - K87 * s_q5_m_q6 - K87 * s_q5_p_q6
+                + K51 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6 + K51 * c_2q5_p_2q6
+                + K50 * s_2q5_p_2q6 - K61 * c_q4_m_q5_m_q6 - K61 * c_q4_m_q5_p_q6
+                + K90 * c_q4_m_q6 - K90 * c_q4_p_q6 - K61 * c_q4_p_q5_m_q6
+                - K61 * c_q4_p_q5_p_q6 - K53 * c_2q4_m_2q5_m_2q6
+                + K52 * s_2q4_m_2q5_m_2q6 - K53 * c_2q4_m_2q5_p_2q6
+                - K52 * s_2q4_m_2q5_p_2q6 + K64 * c_2q4_m_q5_m_2q6
+                - K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+                - K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6 + K81 * s_2q4_m_2q6
+                - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6 + K64 * c_2q4_p_q5_m_2q6
+                - K63 * s_2q4_p_q5_m_2q6 - K64 * c_2q4_p_q5_p_2q6
+                - K63 * s_2q4_p_q5_p_2q6 - K53 * c_2q4_p_2q5_m_2q6
+                + K52 * s_2q4_p_2q5_m_2q6 - K53 * c_2q4_p_2q5_p_2q6
+                - K52 * s_2q4_p_2q5_p_2q6 - K56 * s_q3_m_q4_m_q5_m_q6
+                - K56 * s_q3_m_q4_m_q5_p_q6 - K57 * s_q3_m_q4_m_q6
+                + K57 * s_q3_m_q4_p_q6 - K56 * s_q3_m_q4_p_q5_m_q6
+                - K56 * s_q3_m_q4_p_q5_p_q6 + K57 * s_q3_m_q5_m_q6
+                + K57 * s_q3_m_q5_p_q6 - K57 * s_q3_p_q5_m_q6
+                - K57 * s_q3_p_q5_p_q6 - K56 * s_q3_p_q4_m_q5_m_q6
+                - K56 * s_q3_p_q4_m_q5_p_q6 + K57 * s_q3_p_q4_m_q6
+                - K57 * s_q3_p_q4_p_q6 - K56 * s_q3_p_q4_p_q5_m_q6
+                - K56 * s_q3_p_q4_p_q5_p_q6)
         + qd2
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6 - K60 * s_q3_m_q4_m_q5_m_q6
-                - K60 * s_q3_m_q4_m_q5_p_q6 - K61 * s_q3_m_q4_m_q6
-                + K61 * s_q3_m_q4_p_q6 - K60 * s_q3_m_q4_p_q5_m_q6
-                - K60 * s_q3_m_q4_p_q5_p_q6 + K61 * s_q3_m_q5_m_q6
-                + K61 * s_q3_m_q5_p_q6 - K61 * s_q3_p_q5_m_q6
-                - K61 * s_q3_p_q5_p_q6 - K60 * s_q3_p_q4_m_q5_m_q6
-                - K60 * s_q3_p_q4_m_q5_p_q6 + K61 * s_q3_p_q4_m_q6
-                - K61 * s_q3_p_q4_p_q6 - K60 * s_q3_p_q4_p_q5_m_q6
-                - K60 * s_q3_p_q4_p_q5_p_q6)
+            * (-K64 * c_2q6 - K63 * s_2q6 - K87 * s_q5_m_q6 - K87 * s_q5_p_q6
+                + K51 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6 + K51 * c_2q5_p_2q6
+                + K50 * s_2q5_p_2q6 - K61 * c_q4_m_q5_m_q6 - K61 * c_q4_m_q5_p_q6
+                + K90 * c_q4_m_q6 - K90 * c_q4_p_q6 - K61 * c_q4_p_q5_m_q6
+                - K61 * c_q4_p_q5_p_q6 - K53 * c_2q4_m_2q5_m_2q6
+                + K52 * s_2q4_m_2q5_m_2q6 - K53 * c_2q4_m_2q5_p_2q6
+                - K52 * s_2q4_m_2q5_p_2q6 + K64 * c_2q4_m_q5_m_2q6
+                - K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+                - K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6 + K81 * s_2q4_m_2q6
+                - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6 + K64 * c_2q4_p_q5_m_2q6
+                - K63 * s_2q4_p_q5_m_2q6 - K64 * c_2q4_p_q5_p_2q6
+                - K63 * s_2q4_p_q5_p_2q6 - K53 * c_2q4_p_2q5_m_2q6
+                + K52 * s_2q4_p_2q5_m_2q6 - K53 * c_2q4_p_2q5_p_2q6
+                - K52 * s_2q4_p_2q5_p_2q6 - K56 * s_q3_m_q4_m_q5_m_q6
+                - K56 * s_q3_m_q4_m_q5_p_q6 - K57 * s_q3_m_q4_m_q6
+                + K57 * s_q3_m_q4_p_q6 - K56 * s_q3_m_q4_p_q5_m_q6
+                - K56 * s_q3_m_q4_p_q5_p_q6 + K57 * s_q3_m_q5_m_q6
+                + K57 * s_q3_m_q5_p_q6 - K57 * s_q3_p_q5_m_q6
+                - K57 * s_q3_p_q5_p_q6 - K56 * s_q3_p_q4_m_q5_m_q6
+                - K56 * s_q3_p_q4_m_q5_p_q6 + K57 * s_q3_p_q4_m_q6
+                - K57 * s_q3_p_q4_p_q6 - K56 * s_q3_p_q4_p_q5_m_q6
+                - K56 * s_q3_p_q4_p_q5_p_q6)
         + qd1
-            * (K61 * c_q2_m_q4_m_q6 - K61 * c_q2_m_q4_p_q6
-                + K61 * c_q2_p_q4_m_q6 - K61 * c_q2_p_q4_p_q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_m_q4_m_q6
-                + K65 * s_q2_p_q3_m_q4_m_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_p_q4_p_q6
-                - K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
+            * (K57 * c_q2_m_q4_m_q6 - K57 * c_q2_m_q4_p_q6
+                + K57 * c_q2_p_q4_m_q6 - K57 * c_q2_p_q4_p_q6
+                + K76 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K77 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K76 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K77 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+                - K41 * c_q2_p_q3_m_2q4_p_2q6 + K42 * s_q2_p_q3_m_2q4_p_2q6
+                + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K76 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K77 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K76 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K77 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K43 * c_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K60 * c_q2_p_q3_m_q4_m_q6
+                + K61 * s_q2_p_q3_m_q4_m_q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_m_q4_p_q5
+                + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K44 * c_q2_p_q3_m_q5 + K44 * c_q2_p_q3_p_q5
+                + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K43 * c_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K60 * c_q2_p_q3_p_q4_p_q6
+                - K61 * s_q2_p_q3_p_q4_p_q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_p_q4_p_q5
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K76 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K77 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K76 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K77 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_p_2q4_m_2q6 - K42 * s_q2_p_q3_p_2q4_m_2q6
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K76 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K77 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K76 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                - K77 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
     let h13 = qd6
-        * (K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-            + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-            - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-            + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-            - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-            - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-            + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-            + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
+        * (K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+            + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+            + K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+            - K41 * c_q2_p_q3_m_2q4_p_2q6 + K42 * s_q2_p_q3_m_2q4_p_2q6
+            + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+            + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+            - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+            + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+            - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            - K43 * c_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_m_q4_p_q5
+            + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+            - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+            + K44 * c_q2_p_q3_m_q5 + K44 * c_q2_p_q3_p_q5
+            + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+            - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+            - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+            - K43 * c_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+            + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+            + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_p_q4_p_q5
+            + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+            - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+            + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+            + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+            + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+            - K41 * c_q2_p_q3_p_2q4_m_2q6 - K42 * s_q2_p_q3_p_2q4_m_2q6
+            + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+            + K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+            + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6)
         + qd5
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K49 * c_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 - K49 * c_q2_p_q3_p_q4
-                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K29 * c_q2_p_q3_m_2q4_m_2q5 - K28 * s_q2_p_q3_m_2q4_m_2q5
+                + K52 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K53 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K52 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K53 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K52 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K53 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K52 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K53 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K29 * c_q2_p_q3_m_2q4_p_2q5 - K28 * s_q2_p_q3_m_2q4_p_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K25 * c_q2_p_q3_m_q4_m_q5 - K24 * s_q2_p_q3_m_q4_m_q5
+                + K45 * c_q2_p_q3_m_q4 - K25 * c_q2_p_q3_m_q4_p_q5
+                - K24 * s_q2_p_q3_m_q4_p_q5 - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K19 * c_q2_p_q3_p_q4_m_2q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K25 * c_q2_p_q3_p_q4_m_q5
+                + K24 * s_q2_p_q3_p_q4_m_q5 - K45 * c_q2_p_q3_p_q4
+                + K25 * c_q2_p_q3_p_q4_p_q5 + K24 * s_q2_p_q3_p_q4_p_q5
+                + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K19 * c_q2_p_q3_p_q4_p_2q5 + K18 * s_q2_p_q3_p_q4_p_2q5
+                + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K29 * c_q2_p_q3_p_2q4_m_2q5 + K28 * s_q2_p_q3_p_2q4_m_2q5
+                + K52 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K53 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K52 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K53 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K52 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K53 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K52 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K53 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K29 * c_q2_p_q3_p_2q4_p_2q5 + K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd4
-            * (-K31 * c_q2_p_q3_m_2q4_m_2q5 - K30 * s_q2_p_q3_m_2q4_m_2q5
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K28 * c_q2_p_q3_m_2q4 + K45 * c_q2_p_q3_m_2q4_p_2q6
-                - K46 * s_q2_p_q3_m_2q4_p_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K74 * c_q2_p_q3_m_q4
-                - K52 * s_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K21 * c_q2_p_q3_m_2q5
-                - K20 * s_q2_p_q3_m_2q5 + K50 * c_q2_p_q3 - K21 * c_q2_p_q3_p_2q5
-                + K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K74 * c_q2_p_q3_p_q4
-                + K52 * s_q2_p_q3_p_q4 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K45 * c_q2_p_q3_p_2q4_m_2q6
-                + K46 * s_q2_p_q3_p_2q4_m_2q6 - K28 * c_q2_p_q3_p_2q4
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_p_2q5 + K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (-K29 * c_q2_p_q3_m_2q4_m_2q5 - K28 * s_q2_p_q3_m_2q4_m_2q5
+                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+                - K26 * c_q2_p_q3_m_2q4 + K41 * c_q2_p_q3_m_2q4_p_2q6
+                - K42 * s_q2_p_q3_m_2q4_p_2q6 + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * c_q2_p_q3_m_2q4_p_2q5
+                + K28 * s_q2_p_q3_m_2q4_p_2q5 - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6 + K19 * c_q2_p_q3_m_q4_m_2q5
+                + K18 * s_q2_p_q3_m_q4_m_2q5 - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6 - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6 - K25 * c_q2_p_q3_m_q4_m_q5
+                - K24 * s_q2_p_q3_m_q4_m_q5 + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K69 * c_q2_p_q3_m_q4
+                - K48 * s_q2_p_q3_m_q4 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K25 * c_q2_p_q3_m_q4_p_q5
+                + K24 * s_q2_p_q3_m_q4_p_q5 - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K19 * c_q2_p_q3_m_q4_p_2q5
+                + K18 * s_q2_p_q3_m_q4_p_2q5 + K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K19 * c_q2_p_q3_m_2q5
+                - K18 * s_q2_p_q3_m_2q5 + K46 * c_q2_p_q3 - K19 * c_q2_p_q3_p_2q5
+                + K18 * s_q2_p_q3_p_2q5 - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K25 * c_q2_p_q3_p_q4_m_q5
+                - K24 * s_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K69 * c_q2_p_q3_p_q4
+                + K48 * s_q2_p_q3_p_q4 - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K25 * c_q2_p_q3_p_q4_p_q5
+                + K24 * s_q2_p_q3_p_q4_p_q5 + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K19 * c_q2_p_q3_p_q4_p_2q5
+                + K18 * s_q2_p_q3_p_q4_p_2q5 + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K29 * c_q2_p_q3_p_2q4_m_2q5
+                - K28 * s_q2_p_q3_p_2q4_m_2q5 - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K41 * c_q2_p_q3_p_2q4_m_2q6
+                + K42 * s_q2_p_q3_p_2q4_m_2q6 - K26 * c_q2_p_q3_p_2q4
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K29 * c_q2_p_q3_p_2q4_p_2q5 + K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
             * (K14 * s_q3_m_q4_m_q5 - K14 * s_q3_m_q4_p_q5 - K15 * s_q3_m_q5
-                + K32 * c3 - K33 * s3 - K15 * s_q3_p_q5
+                + K30 * c3 - K31 * s3 - K15 * s_q3_p_q5
                 + K14 * s_q3_p_q4_m_q5 - K14 * s_q3_p_q4_p_q5
-                + K16 * s_q2_p_q3_m_q4_m_q5 + K53 * s_q2_p_q3_m_q4
+                + K16 * s_q2_p_q3_m_q4_m_q5 + K49 * s_q2_p_q3_m_q4
                 - K16 * s_q2_p_q3_m_q4_p_q5 - K17 * s_q2_p_q3_m_q5
-                + K34 * c_q2_p_q3 - K35 * s_q2_p_q3 - K17 * s_q2_p_q3_p_q5
-                + K16 * s_q2_p_q3_p_q4_m_q5 - K53 * s_q2_p_q3_p_q4
-                - K16 * s_q2_p_q3_p_q4_p_q5 + K18 * s_2q2_p_q3_m_q4_m_q5
-                - K18 * s_2q2_p_q3_m_q4_p_q5 - K19 * s_2q2_p_q3_m_q5
-                + K36 * c_2q2_p_q3 - K37 * s_2q2_p_q3 - K19 * s_2q2_p_q3_p_q5
-                + K18 * s_2q2_p_q3_p_q4_m_q5 - K18 * s_2q2_p_q3_p_q4_p_q5
-                + K20 * c_2q2_p_2q3_m_q4_m_2q5 - K21 * s_2q2_p_2q3_m_q4_m_2q5
-                - K26 * c_2q2_p_2q3_m_q4_m_q5 + K27 * s_2q2_p_2q3_m_q4_m_q5
-                + K26 * c_2q2_p_2q3_m_q4_p_q5 - K27 * s_2q2_p_2q3_m_q4_p_q5
-                + K20 * c_2q2_p_2q3_m_q4_p_2q5 + K21 * s_2q2_p_2q3_m_q4_p_2q5
-                - K24 * c_2q2_p_2q3_m_2q5 + K25 * s_2q2_p_2q3_m_2q5
-                + K38 * c_2q2_p_2q3_m_q5 - K13 * s_2q2_p_2q3_m_q5
-                + K39 * s_2q2_p_2q3 + K38 * c_2q2_p_2q3_p_q5
-                - K13 * s_2q2_p_2q3_p_q5 + K24 * c_2q2_p_2q3_p_2q5
-                + K25 * s_2q2_p_2q3_p_2q5 + K20 * c_2q2_p_2q3_p_q4_m_2q5
-                - K21 * s_2q2_p_2q3_p_q4_m_2q5 - K26 * c_2q2_p_2q3_p_q4_m_q5
-                + K27 * s_2q2_p_2q3_p_q4_m_q5 + K26 * c_2q2_p_2q3_p_q4_p_q5
-                - K27 * s_2q2_p_2q3_p_q4_p_q5 + K20 * c_2q2_p_2q3_p_q4_p_2q5
-                + K21 * s_2q2_p_2q3_p_q4_p_2q5);
+                + K32 * c_q2_p_q3 - K33 * s_q2_p_q3 - K17 * s_q2_p_q3_p_q5
+                + K16 * s_q2_p_q3_p_q4_m_q5 - K49 * s_q2_p_q3_p_q4
+                - K16 * s_q2_p_q3_p_q4_p_q5 + K14 * s_2q2_p_q3_m_q4_m_q5
+                - K14 * s_2q2_p_q3_m_q4_p_q5 - K15 * s_2q2_p_q3_m_q5
+                + K30 * c_2q2_p_q3 - K31 * s_2q2_p_q3 - K15 * s_2q2_p_q3_p_q5
+                + K14 * s_2q2_p_q3_p_q4_m_q5 - K14 * s_2q2_p_q3_p_q4_p_q5
+                + K18 * c_2q2_p_2q3_m_q4_m_2q5 - K19 * s_2q2_p_2q3_m_q4_m_2q5
+                - K24 * c_2q2_p_2q3_m_q4_m_q5 + K25 * s_2q2_p_2q3_m_q4_m_q5
+                + K24 * c_2q2_p_2q3_m_q4_p_q5 - K25 * s_2q2_p_2q3_m_q4_p_q5
+                + K18 * c_2q2_p_2q3_m_q4_p_2q5 + K19 * s_2q2_p_2q3_m_q4_p_2q5
+                - K22 * c_2q2_p_2q3_m_2q5 + K23 * s_2q2_p_2q3_m_2q5
+                + K34 * c_2q2_p_2q3_m_q5 - K13 * s_2q2_p_2q3_m_q5
+                + K35 * s_2q2_p_2q3 + K34 * c_2q2_p_2q3_p_q5
+                - K13 * s_2q2_p_2q3_p_q5 + K22 * c_2q2_p_2q3_p_2q5
+                + K23 * s_2q2_p_2q3_p_2q5 + K18 * c_2q2_p_2q3_p_q4_m_2q5
+                - K19 * s_2q2_p_2q3_p_q4_m_2q5 - K24 * c_2q2_p_2q3_p_q4_m_q5
+                + K25 * s_2q2_p_2q3_p_q4_m_q5 + K24 * c_2q2_p_2q3_p_q4_p_q5
+                - K25 * s_2q2_p_2q3_p_q4_p_q5 + K18 * c_2q2_p_2q3_p_q4_p_2q5
+                + K19 * s_2q2_p_2q3_p_q4_p_2q5);
     let h14 = qd6
-        * (-K68 * c_2q6 - K67 * s_2q6 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6
-            + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-            - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-            - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-            - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-            - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-            - K67 * s_2q4_p_q5_p_2q6)
+        * (-K64 * c_2q6 - K63 * s_2q6 + K51 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6
+            + K51 * c_2q5_p_2q6 + K50 * s_2q5_p_2q6 + K64 * c_2q4_m_q5_m_2q6
+            - K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+            - K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6 + K81 * s_2q4_m_2q6
+            - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6 + K64 * c_2q4_p_q5_m_2q6
+            - K63 * s_2q4_p_q5_m_2q6 - K64 * c_2q4_p_q5_p_2q6
+            - K63 * s_2q4_p_q5_p_2q6)
         + qd5
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 + K55 * c_2q4_m_q5_p_2q6
-                + K54 * s_2q4_m_q5_p_2q6 - K55 * c_2q4_p_q5_m_2q6
-                + K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
-                - K54 * s_2q4_p_q5_p_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+            * (K82 * s5 - K51 * c_2q5_m_2q6 + K50 * s_2q5_m_2q6 - K67 * c_2q5
+                - K66 * s_2q5 + K51 * c_2q5_p_2q6 + K50 * s_2q5_p_2q6
+                + K18 * c_2q4_m_2q5 - K19 * s_2q4_m_2q5 + K51 * c_2q4_m_q5_m_2q6
+                - K50 * s_2q4_m_q5_m_2q6 + K51 * c_2q4_m_q5_p_2q6
+                + K50 * s_2q4_m_q5_p_2q6 - K51 * c_2q4_p_q5_m_2q6
+                + K50 * s_2q4_p_q5_m_2q6 - K51 * c_2q4_p_q5_p_2q6
+                - K50 * s_2q4_p_q5_p_2q6 + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5)
         + qd4
-            * (-K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+            * (-K18 * c_2q4_m_2q5 + K19 * s_2q4_m_2q5 - K64 * c_2q4_m_q5_m_2q6
+                + K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+                - K63 * s_2q4_m_q5_p_2q6 + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6
+                + K83 * s_2q4 - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6
+                - K64 * c_2q4_p_q5_m_2q6 + K63 * s_2q4_p_q5_m_2q6
+                - K64 * c_2q4_p_q5_p_2q6 - K63 * s_2q4_p_q5_p_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5)
         + qd2
-            * (K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5 - K42 * s_q3_m_q5
-                + K43 * c3 - K44 * s3 - K42 * s_q3_p_q5 + K19 * s_q3_p_q4_m_q5
-                - K19 * s_q3_p_q4_p_q5);
+            * (K15 * s_q3_m_q4_m_q5 - K15 * s_q3_m_q4_p_q5 - K38 * s_q3_m_q5
+                + K39 * c3 - K40 * s3 - K38 * s_q3_p_q5 + K15 * s_q3_p_q4_m_q5
+                - K15 * s_q3_p_q4_p_q5);
     let h15 = qd6
-        * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-            + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-            + K54 * s_2q5_p_2q6 - K57 * c_2q4_m_2q5_m_2q6 + K56 * s_2q4_m_2q5_m_2q6
-            - K57 * c_2q4_m_2q5_p_2q6 - K56 * s_2q4_m_2q5_p_2q6
-            + K68 * c_2q4_m_q5_m_2q6 - K67 * s_2q4_m_q5_m_2q6
-            - K68 * c_2q4_m_q5_p_2q6 - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6
-            + K90 * s_2q4_m_2q6 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-            + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-            - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-            - K57 * c_2q4_p_2q5_m_2q6 + K56 * s_2q4_p_2q5_m_2q6
-            - K57 * c_2q4_p_2q5_p_2q6 - K56 * s_2q4_p_2q5_p_2q6)
+        * (-K64 * c_2q6 - K63 * s_2q6 - K87 * s_q5_m_q6 - K87 * s_q5_p_q6
+            + K51 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6 + K51 * c_2q5_p_2q6
+            + K50 * s_2q5_p_2q6 - K53 * c_2q4_m_2q5_m_2q6 + K52 * s_2q4_m_2q5_m_2q6
+            - K53 * c_2q4_m_2q5_p_2q6 - K52 * s_2q4_m_2q5_p_2q6
+            + K64 * c_2q4_m_q5_m_2q6 - K63 * s_2q4_m_q5_m_2q6
+            - K64 * c_2q4_m_q5_p_2q6 - K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6
+            + K81 * s_2q4_m_2q6 - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6
+            + K64 * c_2q4_p_q5_m_2q6 - K63 * s_2q4_p_q5_m_2q6
+            - K64 * c_2q4_p_q5_p_2q6 - K63 * s_2q4_p_q5_p_2q6
+            - K53 * c_2q4_p_2q5_m_2q6 + K52 * s_2q4_p_2q5_m_2q6
+            - K53 * c_2q4_p_2q5_p_2q6 - K52 * s_2q4_p_2q5_p_2q6)
         + qd5
-            * (K97 * s_q5_m_q6 + K91 * s5 - K97 * s_q5_p_q6 - K55 * c_2q5_m_2q6
-                + K54 * s_2q5_m_2q6 - K71 * c_2q5 - K70 * s_2q5
-                + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6 + K38 * c_q4_m_q5
-                + K38 * c_q4_p_q5 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K57 * c_2q4_m_2q5_p_2q6 + K56 * s_2q4_m_2q5_p_2q6
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K57 * c_2q4_p_2q5_m_2q6 - K56 * s_2q4_p_2q5_m_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6)
+            * (K87 * s_q5_m_q6 + K82 * s5 - K87 * s_q5_p_q6 - K51 * c_2q5_m_2q6
+                + K50 * s_2q5_m_2q6 - K67 * c_2q5 - K66 * s_2q5
+                + K51 * c_2q5_p_2q6 + K50 * s_2q5_p_2q6 + K34 * c_q4_m_q5
+                + K34 * c_q4_p_q5 - K53 * c_2q4_m_2q5_m_2q6
+                + K52 * s_2q4_m_2q5_m_2q6 + K18 * c_2q4_m_2q5 - K19 * s_2q4_m_2q5
+                + K53 * c_2q4_m_2q5_p_2q6 + K52 * s_2q4_m_2q5_p_2q6
+                + K51 * c_2q4_m_q5_m_2q6 - K50 * s_2q4_m_q5_m_2q6
+                + K51 * c_2q4_m_q5_p_2q6 + K50 * s_2q4_m_q5_p_2q6
+                - K51 * c_2q4_p_q5_m_2q6 + K50 * s_2q4_p_q5_m_2q6
+                - K51 * c_2q4_p_q5_p_2q6 - K50 * s_2q4_p_q5_p_2q6
+                + K53 * c_2q4_p_2q5_m_2q6 - K52 * s_2q4_p_2q5_m_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5 - K53 * c_2q4_p_2q5_p_2q6
+                - K52 * s_2q4_p_2q5_p_2q6)
         + qd4
-            * (-K38 * c_q4_m_q5 + K38 * c_q4_p_q5 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5
-                - K57 * c_2q4_m_2q5_p_2q6 - K56 * s_2q4_m_2q5_p_2q6
-                - K68 * c_2q4_m_q5_m_2q6 + K67 * s_2q4_m_q5_m_2q6
-                - K68 * c_2q4_m_q5_p_2q6 - K67 * s_2q4_m_q5_p_2q6
-                + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6 + K92 * s_2q4
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5
-                - K57 * c_2q4_p_2q5_p_2q6 - K56 * s_2q4_p_2q5_p_2q6);
+            * (-K34 * c_q4_m_q5 + K34 * c_q4_p_q5 + K53 * c_2q4_m_2q5_m_2q6
+                - K52 * s_2q4_m_2q5_m_2q6 - K18 * c_2q4_m_2q5 + K19 * s_2q4_m_2q5
+                - K53 * c_2q4_m_2q5_p_2q6 - K52 * s_2q4_m_2q5_p_2q6
+                - K64 * c_2q4_m_q5_m_2q6 + K63 * s_2q4_m_q5_m_2q6
+                - K64 * c_2q4_m_q5_p_2q6 - K63 * s_2q4_m_q5_p_2q6
+                + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6 + K83 * s_2q4
+                - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6 - K64 * c_2q4_p_q5_m_2q6
+                + K63 * s_2q4_p_q5_m_2q6 - K64 * c_2q4_p_q5_p_2q6
+                - K63 * s_2q4_p_q5_p_2q6 + K53 * c_2q4_p_2q5_m_2q6
+                - K52 * s_2q4_p_2q5_m_2q6 + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5
+                - K53 * c_2q4_p_2q5_p_2q6 - K52 * s_2q4_p_2q5_p_2q6);
     let h16 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K93 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K94 * s_q4_m_q6 - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-            + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-            + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-            + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+        * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6
+            - K51 * c_q4_m_2q5_p_2q6 - K50 * s_q4_m_2q5_p_2q6
+            + K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 - K44 * s_q4_m_q5
+            - K73 * s_q4_m_q5_p_q6 - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6
+            - K84 * s_q4_m_q6 - K85 * s_q4_p_q6 - K64 * c_q4_p_q5_m_2q6
+            + K63 * s_q4_p_q5_m_2q6 + K44 * s_q4_p_q5 - K73 * s_q4_p_q5_p_q6
+            + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6
+            + K51 * c_q4_p_2q5_m_2q6 - K50 * s_q4_p_2q5_m_2q6
+            + K51 * c_q4_p_2q5_p_2q6 + K50 * s_q4_p_2q5_p_2q6)
         + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K13 * s_q4_m_q5 + K73 * s_q4_m_q5_p_q6
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K13 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6 + K67 * c_q4_m_2q5
+                - K66 * s_q4_m_2q5 + K51 * c_q4_m_2q5_p_2q6
+                + K50 * s_q4_m_2q5_p_2q6 + K13 * s_q4_m_q5 + K68 * s_q4_m_q5_p_q6
+                + K64 * c_q4_m_2q6 - K63 * s_q4_m_2q6 - K86 * s4
+                - K64 * c_q4_p_2q6 - K63 * s_q4_p_2q6 + K13 * s_q4_p_q5
+                - K68 * s_q4_p_q5_p_q6 - K51 * c_q4_p_2q5_m_2q6
+                + K50 * s_q4_p_2q5_m_2q6 - K67 * c_q4_p_2q5 - K66 * s_q4_p_2q5
+                + K51 * c_q4_p_2q5_p_2q6 + K50 * s_q4_p_2q5_p_2q6)
         + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K13 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K97 * s_q4_m_q6
-                - K97 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K13 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
-                + K67 * s_q4_p_q5_p_2q6 - K55 * c_q4_p_2q5_m_2q6
-                + K54 * s_q4_p_2q5_m_2q6 - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+            * (K51 * c_q4_m_2q5_m_2q6 - K50 * s_q4_m_2q5_m_2q6 - K67 * c_q4_m_2q5
+                + K66 * s_q4_m_2q5 - K51 * c_q4_m_2q5_p_2q6
+                - K50 * s_q4_m_2q5_p_2q6 - K64 * c_q4_m_q5_m_2q6
+                + K63 * s_q4_m_q5_m_2q6 - K13 * s_q4_m_q5 - K73 * s_q4_m_q5_p_q6
+                - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 - K87 * s_q4_m_q6
+                - K87 * s_q4_p_q6 + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+                + K13 * s_q4_p_q5 - K73 * s_q4_p_q5_p_q6 + K64 * c_q4_p_q5_p_2q6
+                + K63 * s_q4_p_q5_p_2q6 - K51 * c_q4_p_2q5_m_2q6
+                + K50 * s_q4_p_2q5_m_2q6 - K67 * c_q4_p_2q5 - K66 * s_q4_p_2q5
+                + K51 * c_q4_p_2q5_p_2q6 + K50 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+            * (-K34 * c_q4_m_q5 - K61 * c_q4_m_q5_p_q6 - K90 * c_q4_m_q6
+                - K90 * c_q4_p_q6 + K34 * c_q4_p_q5 - K61 * c_q4_p_q5_p_q6
+                - K18 * c_2q4_m_2q5 + K19 * s_2q4_m_2q5 - K64 * c_2q4_m_q5_m_2q6
+                + K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+                - K63 * s_2q4_m_q5_p_2q6 + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6
+                + K83 * s_2q4 - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6
+                - K64 * c_2q4_p_q5_m_2q6 + K63 * s_2q4_p_q5_m_2q6
+                - K64 * c_2q4_p_q5_p_2q6 - K63 * s_2q4_p_q5_p_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5)
         + qd2
-            * (-K38 * c_q4_m_q5 - K65 * c_q4_m_q5_p_q6 - K100 * c_q4_m_q6
-                - K100 * c_q4_p_q6 + K38 * c_q4_p_q5 - K65 * c_q4_p_q5_p_q6
-                - K20 * c_2q4_m_2q5 + K21 * s_2q4_m_2q5 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K92 * s_2q4 - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6
-                - K68 * c_2q4_p_q5_m_2q6 + K67 * s_2q4_p_q5_m_2q6
-                - K68 * c_2q4_p_q5_p_2q6 - K67 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+            * (-K34 * c_q4_m_q5 - K61 * c_q4_m_q5_p_q6 - K90 * c_q4_m_q6
+                - K90 * c_q4_p_q6 + K34 * c_q4_p_q5 - K61 * c_q4_p_q5_p_q6
+                - K18 * c_2q4_m_2q5 + K19 * s_2q4_m_2q5 - K64 * c_2q4_m_q5_m_2q6
+                + K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+                - K63 * s_2q4_m_q5_p_2q6 + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6
+                + K83 * s_2q4 - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6
+                - K64 * c_2q4_p_q5_m_2q6 + K63 * s_2q4_p_q5_m_2q6
+                - K64 * c_2q4_p_q5_p_2q6 - K63 * s_2q4_p_q5_p_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5)
         + qd1
-            * (-K28 * c_q2_p_q3_m_2q4 + K21 * c_q2_p_q3_m_q4_m_2q5
-                + K20 * s_q2_p_q3_m_q4_m_2q5 - K27 * c_q2_p_q3_m_q4_m_q5
-                - K26 * s_q2_p_q3_m_q4_m_q5 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_m_2q5
-                - K20 * s_q2_p_q3_m_2q5 + K101 * c_q2_p_q3 - K21 * c_q2_p_q3_p_2q5
-                + K20 * s_q2_p_q3_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K27 * c_q2_p_q3_p_q4_p_q5
-                + K26 * s_q2_p_q3_p_q4_p_q5 - K21 * c_q2_p_q3_p_q4_p_2q5
-                + K20 * s_q2_p_q3_p_q4_p_2q5 - K28 * c_q2_p_q3_p_2q4);
+            * (-K26 * c_q2_p_q3_m_2q4 + K19 * c_q2_p_q3_m_q4_m_2q5
+                + K18 * s_q2_p_q3_m_q4_m_2q5 - K25 * c_q2_p_q3_m_q4_m_q5
+                - K24 * s_q2_p_q3_m_q4_m_q5 + K25 * c_q2_p_q3_m_q4_p_q5
+                + K24 * s_q2_p_q3_m_q4_p_q5 - K19 * c_q2_p_q3_m_q4_p_2q5
+                + K18 * s_q2_p_q3_m_q4_p_2q5 - K19 * c_q2_p_q3_m_2q5
+                - K18 * s_q2_p_q3_m_2q5 + K91 * c_q2_p_q3 - K19 * c_q2_p_q3_p_2q5
+                + K18 * s_q2_p_q3_p_2q5 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K25 * c_q2_p_q3_p_q4_m_q5
+                - K24 * s_q2_p_q3_p_q4_m_q5 + K25 * c_q2_p_q3_p_q4_p_q5
+                + K24 * s_q2_p_q3_p_q4_p_q5 - K19 * c_q2_p_q3_p_q4_p_2q5
+                + K18 * s_q2_p_q3_p_q4_p_2q5 - K26 * c_q2_p_q3_p_2q4);
     let h17 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6
-            + K48 * s_q4_m_q5 - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6
-            - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6
-            - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-            - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6
-            - K67 * s_q4_p_q5_p_2q6)
+        * (K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 + K68 * s_q4_m_q5_m_q6
+            + K44 * s_q4_m_q5 - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6
+            - K92 * c_q4_m_2q6 + K93 * s_q4_m_2q6 - K92 * c_q4_p_2q6
+            - K93 * s_q4_p_2q6 + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+            - K68 * s_q4_p_q5_m_q6 + K44 * s_q4_p_q5 - K64 * c_q4_p_q5_p_2q6
+            - K63 * s_q4_p_q5_p_2q6)
         + qd5
-            * (K104 * c5 + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K93 * s_q4_m_q5_m_q6 - K13 * s_q4_m_q5 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-                + K67 * s_q4_p_q5_m_2q6 + K93 * s_q4_p_q5_m_q6 + K13 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
+            * (K94 * c5 + K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6
+                + K73 * s_q4_m_q5_m_q6 - K13 * s_q4_m_q5 + K64 * c_q4_m_q5_p_2q6
+                + K63 * s_q4_m_q5_p_2q6 - K64 * c_q4_p_q5_m_2q6
+                + K63 * s_q4_p_q5_m_2q6 + K73 * s_q4_p_q5_m_q6 + K13 * s_q4_p_q5
+                - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6)
         + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 - K73 * s_q4_m_q5_m_q6 + K13 * s_q4_m_q5
-                + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6 - K96 * s4
-                - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6 + K73 * s_q4_p_q5_m_q6
-                + K13 * s_q4_p_q5 - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6 + K67 * c_q4_m_2q5
+                - K66 * s_q4_m_2q5 + K51 * c_q4_m_2q5_p_2q6
+                + K50 * s_q4_m_2q5_p_2q6 - K68 * s_q4_m_q5_m_q6 + K13 * s_q4_m_q5
+                + K64 * c_q4_m_2q6 - K63 * s_q4_m_2q6 - K86 * s4
+                - K64 * c_q4_p_2q6 - K63 * s_q4_p_2q6 + K68 * s_q4_p_q5_m_q6
+                + K13 * s_q4_p_q5 - K51 * c_q4_p_2q5_m_2q6 + K50 * s_q4_p_2q5_m_2q6
+                - K67 * c_q4_p_2q5 - K66 * s_q4_p_2q5 + K51 * c_q4_p_2q5_p_2q6
+                + K50 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+            * (K82 * s5 - K51 * c_2q5_m_2q6 + K50 * s_2q5_m_2q6 - K67 * c_2q5
+                - K66 * s_2q5 + K51 * c_2q5_p_2q6 + K50 * s_2q5_p_2q6
+                - K61 * c_q4_m_q5_m_q6 + K34 * c_q4_m_q5 + K61 * c_q4_p_q5_m_q6
+                + K34 * c_q4_p_q5 + K18 * c_2q4_m_2q5 - K19 * s_2q4_m_2q5
+                + K51 * c_2q4_m_q5_m_2q6 - K50 * s_2q4_m_q5_m_2q6
+                + K51 * c_2q4_m_q5_p_2q6 + K50 * s_2q4_m_q5_p_2q6
+                - K51 * c_2q4_p_q5_m_2q6 + K50 * s_2q4_p_q5_m_2q6
+                - K51 * c_2q4_p_q5_p_2q6 - K50 * s_2q4_p_q5_p_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5)
         + qd2
-            * (K91 * s5 - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K71 * c_2q5
-                - K70 * s_2q5 + K55 * c_2q5_p_2q6 + K54 * s_2q5_p_2q6
-                - K65 * c_q4_m_q5_m_q6 + K38 * c_q4_m_q5 + K65 * c_q4_p_q5_m_q6
-                + K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5 - K21 * s_2q4_m_2q5
-                + K55 * c_2q4_m_q5_m_2q6 - K54 * s_2q4_m_q5_m_2q6
-                + K55 * c_2q4_m_q5_p_2q6 + K54 * s_2q4_m_q5_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K20 * c_2q4_p_2q5 + K21 * s_2q4_p_2q5)
+            * (K82 * s5 - K51 * c_2q5_m_2q6 + K50 * s_2q5_m_2q6 - K67 * c_2q5
+                - K66 * s_2q5 + K51 * c_2q5_p_2q6 + K50 * s_2q5_p_2q6
+                - K61 * c_q4_m_q5_m_q6 + K34 * c_q4_m_q5 + K61 * c_q4_p_q5_m_q6
+                + K34 * c_q4_p_q5 + K18 * c_2q4_m_2q5 - K19 * s_2q4_m_2q5
+                + K51 * c_2q4_m_q5_m_2q6 - K50 * s_2q4_m_q5_m_2q6
+                + K51 * c_2q4_m_q5_p_2q6 + K50 * s_2q4_m_q5_p_2q6
+                - K51 * c_2q4_p_q5_m_2q6 + K50 * s_2q4_p_q5_m_2q6
+                - K51 * c_2q4_p_q5_p_2q6 - K50 * s_2q4_p_q5_p_2q6
+                + K18 * c_2q4_p_2q5 + K19 * s_2q4_p_2q5)
         + qd1
-            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K27 * c_q2_p_q3_m_q4_m_q5 - K26 * s_q2_p_q3_m_q4_m_q5
-                + K49 * c_q2_p_q3_m_q4 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 - K49 * c_q2_p_q3_p_q4
-                + K27 * c_q2_p_q3_p_q4_p_q5 + K26 * s_q2_p_q3_p_q4_p_q5
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5);
+            * (K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K25 * c_q2_p_q3_m_q4_m_q5 - K24 * s_q2_p_q3_m_q4_m_q5
+                + K45 * c_q2_p_q3_m_q4 - K25 * c_q2_p_q3_m_q4_p_q5
+                - K24 * s_q2_p_q3_m_q4_p_q5 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K19 * c_q2_p_q3_p_q4_m_2q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 + K25 * c_q2_p_q3_p_q4_m_q5
+                + K24 * s_q2_p_q3_p_q4_m_q5 - K45 * c_q2_p_q3_p_q4
+                + K25 * c_q2_p_q3_p_q4_p_q5 + K24 * s_q2_p_q3_p_q4_p_q5
+                - K19 * c_q2_p_q3_p_q4_p_2q5 + K18 * s_q2_p_q3_p_q4_p_2q5);
     let h18 = qd6
-        * (K100 * c_q5_m_q6 - K100 * c_q5_p_q6 - K82 * s_q4_m_q5_m_q6
-            - K93 * s_q4_m_q5_p_q6 + K106 * s_q4_m_q6 - K107 * s_q4_p_q6
-            - K82 * s_q4_p_q5_m_q6 - K93 * s_q4_p_q5_p_q6)
+        * (K90 * c_q5_m_q6 - K90 * c_q5_p_q6 - K74 * s_q4_m_q5_m_q6
+            - K73 * s_q4_m_q5_p_q6 + K96 * s_q4_m_q6 - K97 * s_q4_p_q6
+            - K74 * s_q4_p_q5_m_q6 - K73 * s_q4_p_q5_p_q6)
         + qd5
-            * (-K100 * c_q5_m_q6 - K100 * c_q5_p_q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K73 * s_q4_m_q5_m_q6 + K48 * s_q4_m_q5
-                + K73 * s_q4_m_q5_p_q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6 + K103 * s_q4_m_2q6
-                - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6 + K68 * c_q4_p_q5_m_2q6
-                - K67 * s_q4_p_q5_m_2q6 - K73 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
-                - K73 * s_q4_p_q5_p_q6 - K68 * c_q4_p_q5_p_2q6
-                - K67 * s_q4_p_q5_p_2q6)
+            * (-K90 * c_q5_m_q6 - K90 * c_q5_p_q6 + K64 * c_q4_m_q5_m_2q6
+                - K63 * s_q4_m_q5_m_2q6 + K68 * s_q4_m_q5_m_q6 + K44 * s_q4_m_q5
+                + K68 * s_q4_m_q5_p_q6 - K64 * c_q4_m_q5_p_2q6
+                - K63 * s_q4_m_q5_p_2q6 - K92 * c_q4_m_2q6 + K93 * s_q4_m_2q6
+                - K92 * c_q4_p_2q6 - K93 * s_q4_p_2q6 + K64 * c_q4_p_q5_m_2q6
+                - K63 * s_q4_p_q5_m_2q6 - K68 * s_q4_p_q5_m_q6 + K44 * s_q4_p_q5
+                - K68 * s_q4_p_q5_p_q6 - K64 * c_q4_p_q5_p_2q6
+                - K63 * s_q4_p_q5_p_2q6)
         + qd4
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6
-                + K108 * s_q4_m_q5_m_q6 - K48 * s_q4_m_q5 - K93 * s_q4_m_q5_p_q6
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K94 * s_q4_m_q6
-                - K95 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                + K108 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5 - K93 * s_q4_p_q5_p_q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6
+                - K51 * c_q4_m_2q5_p_2q6 - K50 * s_q4_m_2q5_p_2q6
+                + K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6
+                + K74 * s_q4_m_q5_m_q6 - K44 * s_q4_m_q5 - K73 * s_q4_m_q5_p_q6
+                - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 - K84 * s_q4_m_q6
+                - K85 * s_q4_p_q6 - K64 * c_q4_p_q5_m_2q6 + K63 * s_q4_p_q5_m_2q6
+                + K74 * s_q4_p_q5_m_q6 + K44 * s_q4_p_q5 - K73 * s_q4_p_q5_p_q6
+                + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6
+                + K51 * c_q4_p_2q5_m_2q6 - K50 * s_q4_p_2q5_m_2q6
+                + K51 * c_q4_p_2q5_p_2q6 + K50 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6)
+            * (-K64 * c_2q6 - K63 * s_2q6 - K87 * s_q5_m_q6 - K87 * s_q5_p_q6
+                + K51 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6 + K51 * c_2q5_p_2q6
+                + K50 * s_2q5_p_2q6 - K61 * c_q4_m_q5_m_q6 - K61 * c_q4_m_q5_p_q6
+                + K90 * c_q4_m_q6 - K90 * c_q4_p_q6 - K61 * c_q4_p_q5_m_q6
+                - K61 * c_q4_p_q5_p_q6 - K53 * c_2q4_m_2q5_m_2q6
+                + K52 * s_2q4_m_2q5_m_2q6 - K53 * c_2q4_m_2q5_p_2q6
+                - K52 * s_2q4_m_2q5_p_2q6 + K64 * c_2q4_m_q5_m_2q6
+                - K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+                - K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6 + K81 * s_2q4_m_2q6
+                - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6 + K64 * c_2q4_p_q5_m_2q6
+                - K63 * s_2q4_p_q5_m_2q6 - K64 * c_2q4_p_q5_p_2q6
+                - K63 * s_2q4_p_q5_p_2q6 - K53 * c_2q4_p_2q5_m_2q6
+                + K52 * s_2q4_p_2q5_m_2q6 - K53 * c_2q4_p_2q5_p_2q6
+                - K52 * s_2q4_p_2q5_p_2q6)
         + qd2
-            * (-K68 * c_2q6 - K67 * s_2q6 - K97 * s_q5_m_q6 - K97 * s_q5_p_q6
-                + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K55 * c_2q5_p_2q6
-                + K54 * s_2q5_p_2q6 - K65 * c_q4_m_q5_m_q6 - K65 * c_q4_m_q5_p_q6
-                + K100 * c_q4_m_q6 - K100 * c_q4_p_q6 - K65 * c_q4_p_q5_m_q6
-                - K65 * c_q4_p_q5_p_q6 - K57 * c_2q4_m_2q5_m_2q6
-                + K56 * s_2q4_m_2q5_m_2q6 - K57 * c_2q4_m_2q5_p_2q6
-                - K56 * s_2q4_m_2q5_p_2q6 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 - K68 * c_2q4_m_q5_p_2q6
-                - K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K89 * c_2q4_p_2q6 - K90 * s_2q4_p_2q6 + K68 * c_2q4_p_q5_m_2q6
-                - K67 * s_2q4_p_q5_m_2q6 - K68 * c_2q4_p_q5_p_2q6
-                - K67 * s_2q4_p_q5_p_2q6 - K57 * c_2q4_p_2q5_m_2q6
-                + K56 * s_2q4_p_2q5_m_2q6 - K57 * c_2q4_p_2q5_p_2q6
-                - K56 * s_2q4_p_2q5_p_2q6)
+            * (-K64 * c_2q6 - K63 * s_2q6 - K87 * s_q5_m_q6 - K87 * s_q5_p_q6
+                + K51 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6 + K51 * c_2q5_p_2q6
+                + K50 * s_2q5_p_2q6 - K61 * c_q4_m_q5_m_q6 - K61 * c_q4_m_q5_p_q6
+                + K90 * c_q4_m_q6 - K90 * c_q4_p_q6 - K61 * c_q4_p_q5_m_q6
+                - K61 * c_q4_p_q5_p_q6 - K53 * c_2q4_m_2q5_m_2q6
+                + K52 * s_2q4_m_2q5_m_2q6 - K53 * c_2q4_m_2q5_p_2q6
+                - K52 * s_2q4_m_2q5_p_2q6 + K64 * c_2q4_m_q5_m_2q6
+                - K63 * s_2q4_m_q5_m_2q6 - K64 * c_2q4_m_q5_p_2q6
+                - K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6 + K81 * s_2q4_m_2q6
+                - K80 * c_2q4_p_2q6 - K81 * s_2q4_p_2q6 + K64 * c_2q4_p_q5_m_2q6
+                - K63 * s_2q4_p_q5_m_2q6 - K64 * c_2q4_p_q5_p_2q6
+                - K63 * s_2q4_p_q5_p_2q6 - K53 * c_2q4_p_2q5_m_2q6
+                + K52 * s_2q4_p_2q5_m_2q6 - K53 * c_2q4_p_2q5_p_2q6
+                - K52 * s_2q4_p_2q5_p_2q6)
         + qd1
-            * (K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_m_2q4_m_2q6 + K46 * s_q2_p_q3_m_2q4_m_2q6
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_m_q4_m_q6
-                + K65 * s_q2_p_q3_m_q4_m_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K48 * c_q2_p_q3_m_q5 + K48 * c_q2_p_q3_p_q5
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_p_q4_p_q6
-                - K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K45 * c_q2_p_q3_p_2q4_p_2q6 - K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
+            * (K76 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 + K77 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K76 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K77 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_m_2q4_m_2q6 + K42 * s_q2_p_q3_m_2q4_m_2q6
+                - K41 * c_q2_p_q3_m_2q4_p_2q6 + K42 * s_q2_p_q3_m_2q4_p_2q6
+                + K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K76 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K77 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K76 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K77 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K43 * c_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K60 * c_q2_p_q3_m_q4_m_q6
+                + K61 * s_q2_p_q3_m_q4_m_q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_m_q4_p_q5
+                + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K44 * c_q2_p_q3_m_q5 + K44 * c_q2_p_q3_p_q5
+                + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K43 * c_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K60 * c_q2_p_q3_p_q4_p_q6
+                - K61 * s_q2_p_q3_p_q4_p_q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_p_q4_p_q5
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K76 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K77 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K76 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K77 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_p_2q4_m_2q6 - K42 * s_q2_p_q3_p_2q4_m_2q6
+                + K41 * c_q2_p_q3_p_2q4_p_2q6 - K42 * s_q2_p_q3_p_2q4_p_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                - K76 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K77 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K76 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                - K77 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
     let h19 = qd6
-        * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-            + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-            - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K80 * c_q2_p_q3_m_q4_m_q6
-            - K80 * c_q2_p_q3_m_q4_p_q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-            - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-            + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
-            - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
-            - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6 + K67 * c_q2_p_q3_p_2q6
-            - K68 * s_q2_p_q3_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
-            + K55 * s_q2_p_q3_p_2q5_m_2q6 - K54 * c_q2_p_q3_p_2q5_p_2q6
-            + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-            - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-            - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_m_q5
-            + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-            - K80 * c_q2_p_q3_p_q4_m_q6 - K80 * c_q2_p_q3_p_q4_p_q6
-            - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-            + K47 * c_q2_p_q3_p_q4_p_q5 - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-            + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-            + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+        * (-K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+            + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+            - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K43 * c_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K72 * c_q2_p_q3_m_q4_m_q6
+            - K72 * c_q2_p_q3_m_q4_p_q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_m_q4_p_q5
+            + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+            - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+            + K50 * c_q2_p_q3_m_2q5_m_2q6 + K51 * s_q2_p_q3_m_2q5_m_2q6
+            - K50 * c_q2_p_q3_m_2q5_p_2q6 + K51 * s_q2_p_q3_m_2q5_p_2q6
+            - K63 * c_q2_p_q3_m_2q6 - K64 * s_q2_p_q3_m_2q6 + K63 * c_q2_p_q3_p_2q6
+            - K64 * s_q2_p_q3_p_2q6 + K50 * c_q2_p_q3_p_2q5_m_2q6
+            + K51 * s_q2_p_q3_p_2q5_m_2q6 - K50 * c_q2_p_q3_p_2q5_p_2q6
+            + K51 * s_q2_p_q3_p_2q5_p_2q6 - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+            - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+            - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+            + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K43 * c_q2_p_q3_p_q4_m_q5
+            + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6
+            - K72 * c_q2_p_q3_p_q4_m_q6 - K72 * c_q2_p_q3_p_q4_p_q6
+            - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+            + K43 * c_q2_p_q3_p_q4_p_q5 - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6
+            + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6 + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+            + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6 - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+            + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd5
-            * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
-                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
-                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_2q6 - K49 * c_q2_p_q3_p_q4
-                - K54 * c_q2_p_q3_p_q4_p_2q6 + K55 * s_q2_p_q3_p_q4_p_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (-K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_2q6 - K51 * s_q2_p_q3_m_q4_m_2q6
+                - K45 * c_q2_p_q3_m_q4 - K50 * c_q2_p_q3_m_q4_p_2q6
+                + K51 * s_q2_p_q3_m_q4_p_2q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K50 * c_q2_p_q3_m_2q5_m_2q6
+                + K51 * s_q2_p_q3_m_2q5_m_2q6 - K66 * c_q2_p_q3_m_2q5
+                - K67 * s_q2_p_q3_m_2q5 + K50 * c_q2_p_q3_m_2q5_p_2q6
+                - K51 * s_q2_p_q3_m_2q5_p_2q6 - K50 * c_q2_p_q3_p_2q5_m_2q6
+                - K51 * s_q2_p_q3_p_2q5_m_2q6 + K66 * c_q2_p_q3_p_2q5
+                - K67 * s_q2_p_q3_p_2q5 - K50 * c_q2_p_q3_p_2q5_p_2q6
+                + K51 * s_q2_p_q3_p_2q5_p_2q6 - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_2q6
+                - K51 * s_q2_p_q3_p_q4_m_2q6 - K45 * c_q2_p_q3_p_q4
+                - K50 * c_q2_p_q3_p_q4_p_2q6 + K51 * s_q2_p_q3_p_q4_p_2q6
+                + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K19 * c_q2_p_q3_p_q4_p_2q5 - K18 * s_q2_p_q3_p_q4_p_2q5
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K73 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 + K51 * c_q2_p_q3_m_q4
-                + K52 * s_q2_p_q3_m_q4 - K73 * c_q2_p_q3_m_q4_p_q6
-                - K65 * s_q2_p_q3_m_q4_p_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K56 * c_q2_p_q3_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_m_2q5_m_2q6 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K56 * c_q2_p_q3_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_m_2q6
-                + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3 + K54 * c_q2_p_q3_p_2q6
-                - K55 * s_q2_p_q3_p_2q6 - K56 * c_q2_p_q3_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K56 * c_q2_p_q3_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K73 * c_q2_p_q3_p_q4_m_q6
-                + K65 * s_q2_p_q3_p_q4_m_q6 - K51 * c_q2_p_q3_p_q4
-                - K52 * s_q2_p_q3_p_q4 + K73 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6 - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_m_2q5
-                + K30 * s_q2_p_q3_p_2q4_m_2q5 + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - K45 * c_q2_p_q3_p_2q4_m_2q6
-                - K46 * s_q2_p_q3_p_2q4_m_2q6 + K28 * c_q2_p_q3_p_2q4
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K29 * c_q2_p_q3_m_2q4_m_2q5 + K28 * s_q2_p_q3_m_2q4_m_2q5
+                - K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_m_2q4_m_2q6 - K42 * s_q2_p_q3_m_2q4_m_2q6
+                + K26 * c_q2_p_q3_m_2q4 - K41 * c_q2_p_q3_m_2q4_p_2q6
+                + K42 * s_q2_p_q3_m_2q4_p_2q6 - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6 + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6 + K29 * c_q2_p_q3_m_2q4_p_2q5
+                - K28 * s_q2_p_q3_m_2q4_p_2q5 + K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K19 * c_q2_p_q3_m_q4_m_2q5
+                - K18 * s_q2_p_q3_m_q4_m_2q5 + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6 + K25 * c_q2_p_q3_m_q4_m_q5
+                + K24 * s_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K68 * c_q2_p_q3_m_q4_m_q6
+                - K61 * s_q2_p_q3_m_q4_m_q6 + K47 * c_q2_p_q3_m_q4
+                + K48 * s_q2_p_q3_m_q4 - K68 * c_q2_p_q3_m_q4_p_q6
+                - K61 * s_q2_p_q3_m_q4_p_q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K25 * c_q2_p_q3_m_q4_p_q5
+                - K24 * s_q2_p_q3_m_q4_p_q5 + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K52 * c_q2_p_q3_m_2q5_m_2q6
+                - K53 * s_q2_p_q3_m_2q5_m_2q6 + K19 * c_q2_p_q3_m_2q5
+                + K18 * s_q2_p_q3_m_2q5 - K52 * c_q2_p_q3_m_2q5_p_2q6
+                + K53 * s_q2_p_q3_m_2q5_p_2q6 + K50 * c_q2_p_q3_m_2q6
+                + K51 * s_q2_p_q3_m_2q6 - K46 * c_q2_p_q3 + K50 * c_q2_p_q3_p_2q6
+                - K51 * s_q2_p_q3_p_2q6 - K52 * c_q2_p_q3_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_2q5_m_2q6 + K19 * c_q2_p_q3_p_2q5
+                - K18 * s_q2_p_q3_p_2q5 - K52 * c_q2_p_q3_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_2q5_p_2q6 + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K19 * c_q2_p_q3_p_q4_m_2q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K25 * c_q2_p_q3_p_q4_m_q5
+                + K24 * s_q2_p_q3_p_q4_m_q5 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K68 * c_q2_p_q3_p_q4_m_q6
+                + K61 * s_q2_p_q3_p_q4_m_q6 - K47 * c_q2_p_q3_p_q4
+                - K48 * s_q2_p_q3_p_q4 + K68 * c_q2_p_q3_p_q4_p_q6
+                + K61 * s_q2_p_q3_p_q4_p_q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K25 * c_q2_p_q3_p_q4_p_q5
+                - K24 * s_q2_p_q3_p_q4_p_q5 - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6 - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_p_q4_p_2q5
+                - K18 * s_q2_p_q3_p_q4_p_2q5 - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6 + K29 * c_q2_p_q3_p_2q4_m_2q5
+                + K28 * s_q2_p_q3_p_2q4_m_2q5 + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6 - K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6 - K41 * c_q2_p_q3_p_2q4_m_2q6
+                - K42 * s_q2_p_q3_p_2q4_m_2q6 + K26 * c_q2_p_q3_p_2q4
+                - K41 * c_q2_p_q3_p_2q4_p_2q6 + K42 * s_q2_p_q3_p_2q4_p_2q6
+                + K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K29 * c_q2_p_q3_p_2q4_p_2q5 - K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
-                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - K45 * c_q2_p_q3_m_2q4_m_2q6
-                - K46 * s_q2_p_q3_m_2q4_m_2q6 + K28 * c_q2_p_q3_m_2q4
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K73 * c_q2_p_q3_m_q4_m_q6 - K65 * s_q2_p_q3_m_q4_m_q6
-                + K51 * c_q2_p_q3_m_q4 + K52 * s_q2_p_q3_m_q4
-                - K73 * c_q2_p_q3_m_q4_p_q6 - K65 * s_q2_p_q3_m_q4_p_q6
-                - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_m_2q5 + K20 * s_q2_p_q3_m_2q5
-                - K56 * c_q2_p_q3_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q6 + K55 * s_q2_p_q3_m_2q6 - K50 * c_q2_p_q3
-                + K54 * c_q2_p_q3_p_2q6 - K55 * s_q2_p_q3_p_2q6
-                - K56 * c_q2_p_q3_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_2q5
-                - K56 * c_q2_p_q3_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6
-                + K73 * c_q2_p_q3_p_q4_m_q6 + K65 * s_q2_p_q3_p_q4_m_q6
-                - K51 * c_q2_p_q3_p_q4 - K52 * s_q2_p_q3_p_q4
-                + K73 * c_q2_p_q3_p_q4_p_q6 + K65 * s_q2_p_q3_p_q4_p_q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                + K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K28 * c_q2_p_q3_p_2q4 - K45 * c_q2_p_q3_p_2q4_p_2q6
-                + K46 * s_q2_p_q3_p_2q4_p_2q6 + K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
-                - K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K15 * c_q2_m_q4_m_q5 - K15 * c_q2_m_q4_p_q5 + K15 * c_q2_p_q4_m_q5
+                - K15 * c_q2_p_q4_p_q5 + K29 * c_q2_p_q3_m_2q4_m_2q5
+                + K28 * s_q2_p_q3_m_2q4_m_2q5 - K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6 - K41 * c_q2_p_q3_m_2q4_m_2q6
+                - K42 * s_q2_p_q3_m_2q4_m_2q6 + K26 * c_q2_p_q3_m_2q4
+                - K41 * c_q2_p_q3_m_2q4_p_2q6 + K42 * s_q2_p_q3_m_2q4_p_2q6
+                - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K29 * c_q2_p_q3_m_2q4_p_2q5 - K28 * s_q2_p_q3_m_2q4_p_2q5
+                + K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K19 * c_q2_p_q3_m_q4_m_2q5 - K18 * s_q2_p_q3_m_q4_m_2q5
+                + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K25 * c_q2_p_q3_m_q4_m_q5 + K24 * s_q2_p_q3_m_q4_m_q5
+                - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K68 * c_q2_p_q3_m_q4_m_q6 - K61 * s_q2_p_q3_m_q4_m_q6
+                + K47 * c_q2_p_q3_m_q4 + K48 * s_q2_p_q3_m_q4
+                - K68 * c_q2_p_q3_m_q4_p_q6 - K61 * s_q2_p_q3_m_q4_p_q6
+                - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6
+                - K25 * c_q2_p_q3_m_q4_p_q5 - K24 * s_q2_p_q3_m_q4_p_q5
+                + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K19 * c_q2_p_q3_m_q4_p_2q5 - K18 * s_q2_p_q3_m_q4_p_2q5
+                - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K52 * c_q2_p_q3_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_2q5_m_2q6
+                + K19 * c_q2_p_q3_m_2q5 + K18 * s_q2_p_q3_m_2q5
+                - K52 * c_q2_p_q3_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_2q6 + K51 * s_q2_p_q3_m_2q6 - K46 * c_q2_p_q3
+                + K50 * c_q2_p_q3_p_2q6 - K51 * s_q2_p_q3_p_2q6
+                - K52 * c_q2_p_q3_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_2q5_m_2q6
+                + K19 * c_q2_p_q3_p_2q5 - K18 * s_q2_p_q3_p_2q5
+                - K52 * c_q2_p_q3_p_2q5_p_2q6 + K53 * s_q2_p_q3_p_2q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K19 * c_q2_p_q3_p_q4_m_2q5 - K18 * s_q2_p_q3_p_q4_m_2q5
+                + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K25 * c_q2_p_q3_p_q4_m_q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6
+                + K68 * c_q2_p_q3_p_q4_m_q6 + K61 * s_q2_p_q3_p_q4_m_q6
+                - K47 * c_q2_p_q3_p_q4 - K48 * s_q2_p_q3_p_q4
+                + K68 * c_q2_p_q3_p_q4_p_q6 + K61 * s_q2_p_q3_p_q4_p_q6
+                + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K25 * c_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_q5
+                - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K19 * c_q2_p_q3_p_q4_p_2q5 - K18 * s_q2_p_q3_p_q4_p_2q5
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K29 * c_q2_p_q3_p_2q4_m_2q5 + K28 * s_q2_p_q3_p_2q4_m_2q5
+                + K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_p_2q4_m_2q6 - K42 * s_q2_p_q3_p_2q4_m_2q6
+                + K26 * c_q2_p_q3_p_2q4 - K41 * c_q2_p_q3_p_2q4_p_2q6
+                + K42 * s_q2_p_q3_p_2q4_p_2q6 + K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K29 * c_q2_p_q3_p_2q4_p_2q5
+                - K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (-K30 * c_2q4_m_2q5 + K31 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K46 * c_2q4_m_2q6 - K45 * s_2q4_m_2q6
-                + K28 * s_2q4 - K46 * c_2q4_p_2q6 - K45 * s_2q4_p_2q6
-                - K55 * c_2q4_p_q5_m_2q6 + K54 * s_2q4_p_q5_m_2q6
-                - K55 * c_2q4_p_q5_p_2q6 - K54 * s_2q4_p_q5_p_2q6
-                + K30 * c_2q4_p_2q5 + K31 * s_2q4_p_2q5 - K14 * s_q3_m_q4_m_q5
+            * (-K28 * c_2q4_m_2q5 + K29 * s_2q4_m_2q5 - K51 * c_2q4_m_q5_m_2q6
+                + K50 * s_2q4_m_q5_m_2q6 - K51 * c_2q4_m_q5_p_2q6
+                - K50 * s_2q4_m_q5_p_2q6 + K42 * c_2q4_m_2q6 - K41 * s_2q4_m_2q6
+                + K26 * s_2q4 - K42 * c_2q4_p_2q6 - K41 * s_2q4_p_2q6
+                - K51 * c_2q4_p_q5_m_2q6 + K50 * s_2q4_p_q5_m_2q6
+                - K51 * c_2q4_p_q5_p_2q6 - K50 * s_2q4_p_q5_p_2q6
+                + K28 * c_2q4_p_2q5 + K29 * s_2q4_p_2q5 - K14 * s_q3_m_q4_m_q5
                 + K14 * s_q3_m_q4_p_q5 + K14 * s_q3_p_q4_m_q5
                 - K14 * s_q3_p_q4_p_q5 - K16 * s_q2_p_q3_m_q4_m_q5
-                + K58 * s_q2_p_q3_m_q4_m_q6 - K53 * s_q2_p_q3_m_q4
-                + K58 * s_q2_p_q3_m_q4_p_q6 + K16 * s_q2_p_q3_m_q4_p_q5
-                + K16 * s_q2_p_q3_p_q4_m_q5 + K58 * s_q2_p_q3_p_q4_m_q6
-                - K53 * s_q2_p_q3_p_q4 + K58 * s_q2_p_q3_p_q4_p_q6
-                - K16 * s_q2_p_q3_p_q4_p_q5 - K18 * s_2q2_p_q3_m_q4_m_q5
-                + K18 * s_2q2_p_q3_m_q4_p_q5 + K18 * s_2q2_p_q3_p_q4_m_q5
-                - K18 * s_2q2_p_q3_p_q4_p_q5 + K110 * c_2q2_p_2q3_m_2q4_m_2q5
-                - K111 * s_2q2_p_2q3_m_2q4_m_2q5 - K87 * c_2q2_p_2q3_m_2q4_m_2q6
-                + K88 * s_2q2_p_2q3_m_2q4_m_2q6 - K29 * s_2q2_p_2q3_m_2q4
-                + K87 * c_2q2_p_2q3_m_2q4_p_2q6 + K88 * s_2q2_p_2q3_m_2q4_p_2q6
-                - K110 * c_2q2_p_2q3_m_2q4_p_2q5 - K111 * s_2q2_p_2q3_m_2q4_p_2q5
-                - K30 * c_2q2_p_2q3_m_q4_m_2q5 + K31 * s_2q2_p_2q3_m_q4_m_2q5
-                + K22 * c_2q2_p_2q3_m_q4_m_q5 - K23 * s_2q2_p_2q3_m_q4_m_q5
-                - K22 * c_2q2_p_2q3_m_q4_p_q5 + K23 * s_2q2_p_2q3_m_q4_p_q5
-                - K30 * c_2q2_p_2q3_m_q4_p_2q5 - K31 * s_2q2_p_2q3_m_q4_p_2q5
-                + K30 * c_2q2_p_2q3_p_q4_m_2q5 - K31 * s_2q2_p_2q3_p_q4_m_2q5
-                - K22 * c_2q2_p_2q3_p_q4_m_q5 + K23 * s_2q2_p_2q3_p_q4_m_q5
-                + K22 * c_2q2_p_2q3_p_q4_p_q5 - K23 * s_2q2_p_2q3_p_q4_p_q5
-                + K30 * c_2q2_p_2q3_p_q4_p_2q5 + K31 * s_2q2_p_2q3_p_q4_p_2q5
-                - K110 * c_2q2_p_2q3_p_2q4_m_2q5 + K111 * s_2q2_p_2q3_p_2q4_m_2q5
-                + K87 * c_2q2_p_2q3_p_2q4_m_2q6 - K88 * s_2q2_p_2q3_p_2q4_m_2q6
-                + K29 * s_2q2_p_2q3_p_2q4 - K87 * c_2q2_p_2q3_p_2q4_p_2q6
-                - K88 * s_2q2_p_2q3_p_2q4_p_2q6 + K110 * c_2q2_p_2q3_p_2q4_p_2q5
-                + K111 * s_2q2_p_2q3_p_2q4_p_2q5);
+                + K54 * s_q2_p_q3_m_q4_m_q6 - K49 * s_q2_p_q3_m_q4
+                + K54 * s_q2_p_q3_m_q4_p_q6 + K16 * s_q2_p_q3_m_q4_p_q5
+                + K16 * s_q2_p_q3_p_q4_m_q5 + K54 * s_q2_p_q3_p_q4_m_q6
+                - K49 * s_q2_p_q3_p_q4 + K54 * s_q2_p_q3_p_q4_p_q6
+                - K16 * s_q2_p_q3_p_q4_p_q5 - K14 * s_2q2_p_q3_m_q4_m_q5
+                + K14 * s_2q2_p_q3_m_q4_p_q5 + K14 * s_2q2_p_q3_p_q4_m_q5
+                - K14 * s_2q2_p_q3_p_q4_p_q5 + K98 * c_2q2_p_2q3_m_2q4_m_2q5
+                - K99 * s_2q2_p_2q3_m_2q4_m_2q5 - K78 * c_2q2_p_2q3_m_2q4_m_2q6
+                + K79 * s_2q2_p_2q3_m_2q4_m_2q6 - K27 * s_2q2_p_2q3_m_2q4
+                + K78 * c_2q2_p_2q3_m_2q4_p_2q6 + K79 * s_2q2_p_2q3_m_2q4_p_2q6
+                - K98 * c_2q2_p_2q3_m_2q4_p_2q5 - K99 * s_2q2_p_2q3_m_2q4_p_2q5
+                - K28 * c_2q2_p_2q3_m_q4_m_2q5 + K29 * s_2q2_p_2q3_m_q4_m_2q5
+                + K20 * c_2q2_p_2q3_m_q4_m_q5 - K21 * s_2q2_p_2q3_m_q4_m_q5
+                - K20 * c_2q2_p_2q3_m_q4_p_q5 + K21 * s_2q2_p_2q3_m_q4_p_q5
+                - K28 * c_2q2_p_2q3_m_q4_p_2q5 - K29 * s_2q2_p_2q3_m_q4_p_2q5
+                + K28 * c_2q2_p_2q3_p_q4_m_2q5 - K29 * s_2q2_p_2q3_p_q4_m_2q5
+                - K20 * c_2q2_p_2q3_p_q4_m_q5 + K21 * s_2q2_p_2q3_p_q4_m_q5
+                + K20 * c_2q2_p_2q3_p_q4_p_q5 - K21 * s_2q2_p_2q3_p_q4_p_q5
+                + K28 * c_2q2_p_2q3_p_q4_p_2q5 + K29 * s_2q2_p_2q3_p_q4_p_2q5
+                - K98 * c_2q2_p_2q3_p_2q4_m_2q5 + K99 * s_2q2_p_2q3_p_2q4_m_2q5
+                + K78 * c_2q2_p_2q3_p_2q4_m_2q6 - K79 * s_2q2_p_2q3_p_2q4_m_2q6
+                + K27 * s_2q2_p_2q3_p_2q4 - K78 * c_2q2_p_2q3_p_2q4_p_2q6
+                - K79 * s_2q2_p_2q3_p_2q4_p_2q6 + K98 * c_2q2_p_2q3_p_2q4_p_2q5
+                + K99 * s_2q2_p_2q3_p_2q4_p_2q5);
     let h20 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6
-            + K67 * s_q4_p_q5_p_2q6 + K55 * c_q4_p_2q5_m_2q6
-            - K54 * s_q4_p_2q5_m_2q6 + K55 * c_q4_p_2q5_p_2q6
-            + K54 * s_q4_p_2q5_p_2q6)
+        * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6
+            - K51 * c_q4_m_2q5_p_2q6 - K50 * s_q4_m_2q5_p_2q6
+            + K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 + K44 * s_q4_m_q5
+            - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 - K64 * c_q4_p_q5_m_2q6
+            + K63 * s_q4_p_q5_m_2q6 - K44 * s_q4_p_q5 + K64 * c_q4_p_q5_p_2q6
+            + K63 * s_q4_p_q5_p_2q6 + K51 * c_q4_p_2q5_m_2q6
+            - K50 * s_q4_p_2q5_m_2q6 + K51 * c_q4_p_2q5_p_2q6
+            + K50 * s_q4_p_2q5_p_2q6)
         + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6 + K67 * c_q4_m_2q5
+                - K66 * s_q4_m_2q5 + K51 * c_q4_m_2q5_p_2q6
+                + K50 * s_q4_m_2q5_p_2q6 + K64 * c_q4_m_q5_m_2q6
+                - K63 * s_q4_m_q5_m_2q6 + K64 * c_q4_m_q5_p_2q6
+                + K63 * s_q4_m_q5_p_2q6 - K64 * c_q4_m_2q6 + K63 * s_q4_m_2q6
+                + K86 * s4 + K64 * c_q4_p_2q6 + K63 * s_q4_p_2q6
+                + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+                + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6
+                - K51 * c_q4_p_2q5_m_2q6 + K50 * s_q4_p_2q5_m_2q6
+                - K67 * c_q4_p_2q5 - K66 * s_q4_p_2q5 + K51 * c_q4_p_2q5_p_2q6
+                + K50 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+            * (K34 * c_q4_m_q5 - K34 * c_q4_p_q5 + K18 * c_2q4_m_2q5
+                - K19 * s_2q4_m_2q5 + K64 * c_2q4_m_q5_m_2q6
+                - K63 * s_2q4_m_q5_m_2q6 + K64 * c_2q4_m_q5_p_2q6
+                + K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6 + K81 * s_2q4_m_2q6
+                - K83 * s_2q4 + K80 * c_2q4_p_2q6 + K81 * s_2q4_p_2q6
+                + K64 * c_2q4_p_q5_m_2q6 - K63 * s_2q4_p_q5_m_2q6
+                + K64 * c_2q4_p_q5_p_2q6 + K63 * s_2q4_p_q5_p_2q6
+                - K18 * c_2q4_p_2q5 - K19 * s_2q4_p_2q5)
         + qd2
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5 - K19 * s_q3_m_q4_m_q5
-                + K19 * s_q3_m_q4_p_q5 + K19 * s_q3_p_q4_m_q5
-                - K19 * s_q3_p_q4_p_q5)
+            * (K34 * c_q4_m_q5 - K34 * c_q4_p_q5 + K18 * c_2q4_m_2q5
+                - K19 * s_2q4_m_2q5 + K64 * c_2q4_m_q5_m_2q6
+                - K63 * s_2q4_m_q5_m_2q6 + K64 * c_2q4_m_q5_p_2q6
+                + K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6 + K81 * s_2q4_m_2q6
+                - K83 * s_2q4 + K80 * c_2q4_p_2q6 + K81 * s_2q4_p_2q6
+                + K64 * c_2q4_p_q5_m_2q6 - K63 * s_2q4_p_q5_m_2q6
+                + K64 * c_2q4_p_q5_p_2q6 + K63 * s_2q4_p_q5_p_2q6
+                - K18 * c_2q4_p_2q5 - K19 * s_2q4_p_2q5 - K15 * s_q3_m_q4_m_q5
+                + K15 * s_q3_m_q4_p_q5 + K15 * s_q3_p_q4_m_q5
+                - K15 * s_q3_p_q4_p_q5)
         + qd1
-            * (K19 * c_q2_m_q4_m_q5 - K19 * c_q2_m_q4_p_q5 + K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
-                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K45 * c_q2_p_q3_m_2q4_m_2q6
-                - K46 * s_q2_p_q3_m_2q4_m_2q6 + K28 * c_q2_p_q3_m_2q4
-                - K45 * c_q2_p_q3_m_2q4_p_2q6 + K46 * s_q2_p_q3_m_2q4_p_2q6
-                + K31 * c_q2_p_q3_m_2q4_p_2q5 - K30 * s_q2_p_q3_m_2q4_p_2q5
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K27 * c_q2_p_q3_m_q4_p_q5 - K26 * s_q2_p_q3_m_q4_p_q5
-                + K21 * c_q2_p_q3_m_q4_p_2q5 - K20 * s_q2_p_q3_m_q4_p_2q5
-                + K21 * c_q2_p_q3_m_2q5 + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3
-                + K21 * c_q2_p_q3_p_2q5 - K20 * s_q2_p_q3_p_2q5
-                - K21 * c_q2_p_q3_p_q4_m_2q5 - K20 * s_q2_p_q3_p_q4_m_2q5
-                + K27 * c_q2_p_q3_p_q4_m_q5 + K26 * s_q2_p_q3_p_q4_m_q5
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                + K31 * c_q2_p_q3_p_2q4_m_2q5 + K30 * s_q2_p_q3_p_2q4_m_2q5
-                - K45 * c_q2_p_q3_p_2q4_m_2q6 - K46 * s_q2_p_q3_p_2q4_m_2q6
-                + K28 * c_q2_p_q3_p_2q4 - K45 * c_q2_p_q3_p_2q4_p_2q6
-                + K46 * s_q2_p_q3_p_2q4_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
-                - K30 * s_q2_p_q3_p_2q4_p_2q5);
+            * (K15 * c_q2_m_q4_m_q5 - K15 * c_q2_m_q4_p_q5 + K15 * c_q2_p_q4_m_q5
+                - K15 * c_q2_p_q4_p_q5 + K29 * c_q2_p_q3_m_2q4_m_2q5
+                + K28 * s_q2_p_q3_m_2q4_m_2q5 - K41 * c_q2_p_q3_m_2q4_m_2q6
+                - K42 * s_q2_p_q3_m_2q4_m_2q6 + K26 * c_q2_p_q3_m_2q4
+                - K41 * c_q2_p_q3_m_2q4_p_2q6 + K42 * s_q2_p_q3_m_2q4_p_2q6
+                + K29 * c_q2_p_q3_m_2q4_p_2q5 - K28 * s_q2_p_q3_m_2q4_p_2q5
+                - K19 * c_q2_p_q3_m_q4_m_2q5 - K18 * s_q2_p_q3_m_q4_m_2q5
+                + K25 * c_q2_p_q3_m_q4_m_q5 + K24 * s_q2_p_q3_m_q4_m_q5
+                - K25 * c_q2_p_q3_m_q4_p_q5 - K24 * s_q2_p_q3_m_q4_p_q5
+                + K19 * c_q2_p_q3_m_q4_p_2q5 - K18 * s_q2_p_q3_m_q4_p_2q5
+                + K19 * c_q2_p_q3_m_2q5 + K18 * s_q2_p_q3_m_2q5 - K46 * c_q2_p_q3
+                + K19 * c_q2_p_q3_p_2q5 - K18 * s_q2_p_q3_p_2q5
+                - K19 * c_q2_p_q3_p_q4_m_2q5 - K18 * s_q2_p_q3_p_q4_m_2q5
+                + K25 * c_q2_p_q3_p_q4_m_q5 + K24 * s_q2_p_q3_p_q4_m_q5
+                - K25 * c_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_q5
+                + K19 * c_q2_p_q3_p_q4_p_2q5 - K18 * s_q2_p_q3_p_q4_p_2q5
+                + K29 * c_q2_p_q3_p_2q4_m_2q5 + K28 * s_q2_p_q3_p_2q4_m_2q5
+                - K41 * c_q2_p_q3_p_2q4_m_2q6 - K42 * s_q2_p_q3_p_2q4_m_2q6
+                + K26 * c_q2_p_q3_p_2q4 - K41 * c_q2_p_q3_p_2q4_p_2q6
+                + K42 * s_q2_p_q3_p_2q4_p_2q6 + K29 * c_q2_p_q3_p_2q4_p_2q5
+                - K28 * s_q2_p_q3_p_2q4_p_2q5);
     let h21 = qd6
-        * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-            - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-            + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6
-            + K67 * s_q4_p_q5_p_2q6 + K55 * c_q4_p_2q5_m_2q6
-            - K54 * s_q4_p_2q5_m_2q6 + K55 * c_q4_p_2q5_p_2q6
-            + K54 * s_q4_p_2q5_p_2q6)
+        * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6
+            - K51 * c_q4_m_2q5_p_2q6 - K50 * s_q4_m_2q5_p_2q6
+            + K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 + K44 * s_q4_m_q5
+            - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 - K64 * c_q4_p_q5_m_2q6
+            + K63 * s_q4_p_q5_m_2q6 - K44 * s_q4_p_q5 + K64 * c_q4_p_q5_p_2q6
+            + K63 * s_q4_p_q5_p_2q6 + K51 * c_q4_p_2q5_m_2q6
+            - K50 * s_q4_p_2q5_m_2q6 + K51 * c_q4_p_2q5_p_2q6
+            + K50 * s_q4_p_2q5_p_2q6)
         + qd5
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6 + K67 * c_q4_m_2q5
+                - K66 * s_q4_m_2q5 + K51 * c_q4_m_2q5_p_2q6
+                + K50 * s_q4_m_2q5_p_2q6 + K64 * c_q4_m_q5_m_2q6
+                - K63 * s_q4_m_q5_m_2q6 + K64 * c_q4_m_q5_p_2q6
+                + K63 * s_q4_m_q5_p_2q6 - K64 * c_q4_m_2q6 + K63 * s_q4_m_2q6
+                + K86 * s4 + K64 * c_q4_p_2q6 + K63 * s_q4_p_2q6
+                + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+                + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6
+                - K51 * c_q4_p_2q5_m_2q6 + K50 * s_q4_p_2q5_m_2q6
+                - K67 * c_q4_p_2q5 - K66 * s_q4_p_2q5 + K51 * c_q4_p_2q5_p_2q6
+                + K50 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+            * (K34 * c_q4_m_q5 - K34 * c_q4_p_q5 + K18 * c_2q4_m_2q5
+                - K19 * s_2q4_m_2q5 + K64 * c_2q4_m_q5_m_2q6
+                - K63 * s_2q4_m_q5_m_2q6 + K64 * c_2q4_m_q5_p_2q6
+                + K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6 + K81 * s_2q4_m_2q6
+                - K83 * s_2q4 + K80 * c_2q4_p_2q6 + K81 * s_2q4_p_2q6
+                + K64 * c_2q4_p_q5_m_2q6 - K63 * s_2q4_p_q5_m_2q6
+                + K64 * c_2q4_p_q5_p_2q6 + K63 * s_2q4_p_q5_p_2q6
+                - K18 * c_2q4_p_2q5 - K19 * s_2q4_p_2q5)
         + qd2
-            * (K38 * c_q4_m_q5 - K38 * c_q4_p_q5 + K20 * c_2q4_m_2q5
-                - K21 * s_2q4_m_2q5 + K68 * c_2q4_m_q5_m_2q6
-                - K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 - K89 * c_2q4_m_2q6 + K90 * s_2q4_m_2q6
-                - K92 * s_2q4 + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6
-                + K68 * c_2q4_p_q5_m_2q6 - K67 * s_2q4_p_q5_m_2q6
-                + K68 * c_2q4_p_q5_p_2q6 + K67 * s_2q4_p_q5_p_2q6
-                - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+            * (K34 * c_q4_m_q5 - K34 * c_q4_p_q5 + K18 * c_2q4_m_2q5
+                - K19 * s_2q4_m_2q5 + K64 * c_2q4_m_q5_m_2q6
+                - K63 * s_2q4_m_q5_m_2q6 + K64 * c_2q4_m_q5_p_2q6
+                + K63 * s_2q4_m_q5_p_2q6 - K80 * c_2q4_m_2q6 + K81 * s_2q4_m_2q6
+                - K83 * s_2q4 + K80 * c_2q4_p_2q6 + K81 * s_2q4_p_2q6
+                + K64 * c_2q4_p_q5_m_2q6 - K63 * s_2q4_p_q5_m_2q6
+                + K64 * c_2q4_p_q5_p_2q6 + K63 * s_2q4_p_q5_p_2q6
+                - K18 * c_2q4_p_2q5 - K19 * s_2q4_p_2q5)
         + qd1
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K28 * c_q2_p_q3_m_2q4 - K45 * c_q2_p_q3_m_2q4_p_2q6
-                + K46 * s_q2_p_q3_m_2q4_p_2q6 + K31 * c_q2_p_q3_m_2q4_p_2q5
-                - K30 * s_q2_p_q3_m_2q4_p_2q5 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K27 * c_q2_p_q3_m_q4_p_q5
-                - K26 * s_q2_p_q3_m_q4_p_q5 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_m_2q5
-                + K20 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3 + K21 * c_q2_p_q3_p_2q5
-                - K20 * s_q2_p_q3_p_2q5 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K27 * c_q2_p_q3_p_q4_m_q5
-                + K26 * s_q2_p_q3_p_q4_m_q5 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5 + K31 * c_q2_p_q3_p_2q4_m_2q5
-                + K30 * s_q2_p_q3_p_2q4_m_2q5 - K45 * c_q2_p_q3_p_2q4_m_2q6
-                - K46 * s_q2_p_q3_p_2q4_m_2q6 + K28 * c_q2_p_q3_p_2q4
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5);
+            * (K29 * c_q2_p_q3_m_2q4_m_2q5 + K28 * s_q2_p_q3_m_2q4_m_2q5
+                - K41 * c_q2_p_q3_m_2q4_m_2q6 - K42 * s_q2_p_q3_m_2q4_m_2q6
+                + K26 * c_q2_p_q3_m_2q4 - K41 * c_q2_p_q3_m_2q4_p_2q6
+                + K42 * s_q2_p_q3_m_2q4_p_2q6 + K29 * c_q2_p_q3_m_2q4_p_2q5
+                - K28 * s_q2_p_q3_m_2q4_p_2q5 - K19 * c_q2_p_q3_m_q4_m_2q5
+                - K18 * s_q2_p_q3_m_q4_m_2q5 + K25 * c_q2_p_q3_m_q4_m_q5
+                + K24 * s_q2_p_q3_m_q4_m_q5 - K25 * c_q2_p_q3_m_q4_p_q5
+                - K24 * s_q2_p_q3_m_q4_p_q5 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 + K19 * c_q2_p_q3_m_2q5
+                + K18 * s_q2_p_q3_m_2q5 - K46 * c_q2_p_q3 + K19 * c_q2_p_q3_p_2q5
+                - K18 * s_q2_p_q3_p_2q5 - K19 * c_q2_p_q3_p_q4_m_2q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 + K25 * c_q2_p_q3_p_q4_m_q5
+                + K24 * s_q2_p_q3_p_q4_m_q5 - K25 * c_q2_p_q3_p_q4_p_q5
+                - K24 * s_q2_p_q3_p_q4_p_q5 + K19 * c_q2_p_q3_p_q4_p_2q5
+                - K18 * s_q2_p_q3_p_q4_p_2q5 + K29 * c_q2_p_q3_p_2q4_m_2q5
+                + K28 * s_q2_p_q3_p_2q4_m_2q5 - K41 * c_q2_p_q3_p_2q4_m_2q6
+                - K42 * s_q2_p_q3_p_2q4_m_2q6 + K26 * c_q2_p_q3_p_2q4
+                - K41 * c_q2_p_q3_p_2q4_p_2q6 + K42 * s_q2_p_q3_p_2q4_p_2q6
+                + K29 * c_q2_p_q3_p_2q4_p_2q5 - K28 * s_q2_p_q3_p_2q4_p_2q5);
     let h22 = qd6
-        * (K102 * c_2q6 + K103 * s_2q6 - K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6
-            + K83 * s_2q5_m_q6 + K83 * s_2q5_p_q6 - K68 * c_2q5_p_2q6
-            - K67 * s_2q5_p_2q6)
+        * (K92 * c_2q6 + K93 * s_2q6 - K64 * c_2q5_m_2q6 + K63 * s_2q5_m_2q6
+            + K75 * s_2q5_m_q6 + K75 * s_2q5_p_q6 - K64 * c_2q5_p_2q6
+            - K63 * s_2q5_p_2q6)
         + qd5
-            * (K68 * c_2q5_m_2q6 - K67 * s_2q5_m_2q6 - K112 * s_2q5_m_q6
-                + XY5 * c_2q5 + K113 * s_2q5 + K112 * s_2q5_p_q6
-                - K68 * c_2q5_p_2q6 - K67 * s_2q5_p_2q6);
+            * (K64 * c_2q5_m_2q6 - K63 * s_2q5_m_2q6 - K100 * s_2q5_m_q6
+                + XY5 * c_2q5 + K101 * s_2q5 + K100 * s_2q5_p_q6
+                - K64 * c_2q5_p_2q6 - K63 * s_2q5_p_2q6);
     let h23 = qd6
-        * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 - K114 * s5 + K102 * c_q5_p_2q6
-            + K103 * s_q5_p_2q6)
+        * (-K92 * c_q5_m_2q6 + K93 * s_q5_m_2q6 - K102 * s5 + K92 * c_q5_p_2q6
+            + K93 * s_q5_p_2q6)
         + qd5
-            * (K102 * c_q5_m_2q6 - K103 * s_q5_m_2q6 + K102 * c_q5_p_2q6
-                + K103 * s_q5_p_2q6)
+            * (K92 * c_q5_m_2q6 - K93 * s_q5_m_2q6 + K92 * c_q5_p_2q6
+                + K93 * s_q5_p_2q6)
         + qd4
-            * (K68 * c_2q5_m_2q6 - K67 * s_2q5_m_2q6 + XY5 * c_2q5 + K113 * s_2q5
-                - K68 * c_2q5_p_2q6 - K67 * s_2q5_p_2q6)
+            * (K64 * c_2q5_m_2q6 - K63 * s_2q5_m_2q6 + XY5 * c_2q5 + K101 * s_2q5
+                - K64 * c_2q5_p_2q6 - K63 * s_2q5_p_2q6)
         + qd3
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6 + K67 * c_q4_m_2q5
+                - K66 * s_q4_m_2q5 + K51 * c_q4_m_2q5_p_2q6
+                + K50 * s_q4_m_2q5_p_2q6 + K64 * c_q4_m_q5_m_2q6
+                - K63 * s_q4_m_q5_m_2q6 + K64 * c_q4_m_q5_p_2q6
+                + K63 * s_q4_m_q5_p_2q6 - K64 * c_q4_m_2q6 + K63 * s_q4_m_2q6
+                + K86 * s4 + K64 * c_q4_p_2q6 + K63 * s_q4_p_2q6
+                + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+                + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6
+                - K51 * c_q4_p_2q5_m_2q6 + K50 * s_q4_p_2q5_m_2q6
+                - K67 * c_q4_p_2q5 - K66 * s_q4_p_2q5 + K51 * c_q4_p_2q5_p_2q6
+                + K50 * s_q4_p_2q5_p_2q6)
         + qd2
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6 + K71 * c_q4_m_2q5
-                - K70 * s_q4_m_2q5 + K55 * c_q4_m_2q5_p_2q6
-                + K54 * s_q4_m_2q5_p_2q6 + K68 * c_q4_m_q5_m_2q6
-                - K67 * s_q4_m_q5_m_2q6 + K68 * c_q4_m_q5_p_2q6
-                + K67 * s_q4_m_q5_p_2q6 - K68 * c_q4_m_2q6 + K67 * s_q4_m_2q6
-                + K96 * s4 + K68 * c_q4_p_2q6 + K67 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K71 * c_q4_p_2q5 - K70 * s_q4_p_2q5 + K55 * c_q4_p_2q5_p_2q6
-                + K54 * s_q4_p_2q5_p_2q6)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6 + K67 * c_q4_m_2q5
+                - K66 * s_q4_m_2q5 + K51 * c_q4_m_2q5_p_2q6
+                + K50 * s_q4_m_2q5_p_2q6 + K64 * c_q4_m_q5_m_2q6
+                - K63 * s_q4_m_q5_m_2q6 + K64 * c_q4_m_q5_p_2q6
+                + K63 * s_q4_m_q5_p_2q6 - K64 * c_q4_m_2q6 + K63 * s_q4_m_2q6
+                + K86 * s4 + K64 * c_q4_p_2q6 + K63 * s_q4_p_2q6
+                + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+                + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6
+                - K51 * c_q4_p_2q5_m_2q6 + K50 * s_q4_p_2q5_m_2q6
+                - K67 * c_q4_p_2q5 - K66 * s_q4_p_2q5 + K51 * c_q4_p_2q5_p_2q6
+                + K50 * s_q4_p_2q5_p_2q6)
         + qd1
-            * (K21 * c_q2_p_q3_m_q4_m_2q5 + K20 * s_q2_p_q3_m_q4_m_2q5
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K21 * c_q2_p_q3_m_q4_p_2q5
-                - K20 * s_q2_p_q3_m_q4_p_2q5 + K54 * c_q2_p_q3_m_2q5_m_2q6
-                + K55 * s_q2_p_q3_m_2q5_m_2q6 - K70 * c_q2_p_q3_m_2q5
-                - K71 * s_q2_p_q3_m_2q5 + K54 * c_q2_p_q3_m_2q5_p_2q6
-                - K55 * s_q2_p_q3_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_2q5_m_2q6
-                - K55 * s_q2_p_q3_p_2q5_m_2q6 + K70 * c_q2_p_q3_p_2q5
-                - K71 * s_q2_p_q3_p_2q5 - K54 * c_q2_p_q3_p_2q5_p_2q6
-                + K55 * s_q2_p_q3_p_2q5_p_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_2q6 - K49 * c_q2_p_q3_p_q4
-                - K54 * c_q2_p_q3_p_q4_p_2q6 + K55 * s_q2_p_q3_p_q4_p_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h24 = qd6 * (K112 * s_q5_m_q6 + K112 * s_q5_p_q6)
+            * (K19 * c_q2_p_q3_m_q4_m_2q5 + K18 * s_q2_p_q3_m_q4_m_2q5
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_2q6 - K51 * s_q2_p_q3_m_q4_m_2q6
+                - K45 * c_q2_p_q3_m_q4 - K50 * c_q2_p_q3_m_q4_p_2q6
+                + K51 * s_q2_p_q3_m_q4_p_2q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K19 * c_q2_p_q3_m_q4_p_2q5
+                - K18 * s_q2_p_q3_m_q4_p_2q5 + K50 * c_q2_p_q3_m_2q5_m_2q6
+                + K51 * s_q2_p_q3_m_2q5_m_2q6 - K66 * c_q2_p_q3_m_2q5
+                - K67 * s_q2_p_q3_m_2q5 + K50 * c_q2_p_q3_m_2q5_p_2q6
+                - K51 * s_q2_p_q3_m_2q5_p_2q6 - K50 * c_q2_p_q3_p_2q5_m_2q6
+                - K51 * s_q2_p_q3_p_2q5_m_2q6 + K66 * c_q2_p_q3_p_2q5
+                - K67 * s_q2_p_q3_p_2q5 - K50 * c_q2_p_q3_p_2q5_p_2q6
+                + K51 * s_q2_p_q3_p_2q5_p_2q6 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_2q6
+                - K51 * s_q2_p_q3_p_q4_m_2q6 - K45 * c_q2_p_q3_p_q4
+                - K50 * c_q2_p_q3_p_q4_p_2q6 + K51 * s_q2_p_q3_p_q4_p_2q6
+                + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K19 * c_q2_p_q3_p_q4_p_2q5 - K18 * s_q2_p_q3_p_q4_p_2q5);
+    let h24 = qd6 * (K100 * s_q5_m_q6 + K100 * s_q5_p_q6)
         + qd5
-            * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 - K114 * s5
-                + K102 * c_q5_p_2q6 + K103 * s_q5_p_2q6)
+            * (-K92 * c_q5_m_2q6 + K93 * s_q5_m_2q6 - K102 * s5
+                + K92 * c_q5_p_2q6 + K93 * s_q5_p_2q6)
         + qd4
-            * (K102 * c_2q6 + K103 * s_2q6 - K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6
-                + K83 * s_2q5_m_q6 + K83 * s_2q5_p_q6 - K68 * c_2q5_p_2q6
-                - K67 * s_2q5_p_2q6)
+            * (K92 * c_2q6 + K93 * s_2q6 - K64 * c_2q5_m_2q6 + K63 * s_2q5_m_2q6
+                + K75 * s_2q5_m_q6 + K75 * s_2q5_p_q6 - K64 * c_2q5_p_2q6
+                - K63 * s_2q5_p_2q6)
         + qd3
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 + K83 * s_q4_m_q6
-                + K83 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6
+                - K51 * c_q4_m_2q5_p_2q6 - K50 * s_q4_m_2q5_p_2q6
+                + K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 + K44 * s_q4_m_q5
+                - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 + K75 * s_q4_m_q6
+                + K75 * s_q4_p_q6 - K64 * c_q4_p_q5_m_2q6 + K63 * s_q4_p_q5_m_2q6
+                - K44 * s_q4_p_q5 + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6
+                + K51 * c_q4_p_2q5_m_2q6 - K50 * s_q4_p_2q5_m_2q6
+                + K51 * c_q4_p_2q5_p_2q6 + K50 * s_q4_p_2q5_p_2q6)
         + qd2
-            * (-K55 * c_q4_m_2q5_m_2q6 + K54 * s_q4_m_2q5_m_2q6
-                - K55 * c_q4_m_2q5_p_2q6 - K54 * s_q4_m_2q5_p_2q6
-                + K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 + K83 * s_q4_m_q6
-                + K83 * s_q4_p_q6 - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K48 * s_q4_p_q5 + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K55 * c_q4_p_2q5_p_2q6 + K54 * s_q4_p_2q5_p_2q6)
+            * (-K51 * c_q4_m_2q5_m_2q6 + K50 * s_q4_m_2q5_m_2q6
+                - K51 * c_q4_m_2q5_p_2q6 - K50 * s_q4_m_2q5_p_2q6
+                + K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 + K44 * s_q4_m_q5
+                - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 + K75 * s_q4_m_q6
+                + K75 * s_q4_p_q6 - K64 * c_q4_p_q5_m_2q6 + K63 * s_q4_p_q5_m_2q6
+                - K44 * s_q4_p_q5 + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6
+                + K51 * c_q4_p_2q5_m_2q6 - K50 * s_q4_p_2q5_m_2q6
+                + K51 * c_q4_p_2q5_p_2q6 + K50 * s_q4_p_2q5_p_2q6)
         + qd1
-            * (-K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_2q5_m_2q6 + K55 * s_q2_p_q3_m_2q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q5_p_2q6 + K55 * s_q2_p_q3_m_2q5_p_2q6
-                - K67 * c_q2_p_q3_m_2q6 - K68 * s_q2_p_q3_m_2q6
-                + K67 * c_q2_p_q3_p_2q6 - K68 * s_q2_p_q3_p_2q6
-                + K54 * c_q2_p_q3_p_2q5_m_2q6 + K55 * s_q2_p_q3_p_2q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q5_p_2q6 + K55 * s_q2_p_q3_p_2q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
+            * (-K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_m_q4_p_q5
+                + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_2q5_m_2q6 + K51 * s_q2_p_q3_m_2q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q5_p_2q6 + K51 * s_q2_p_q3_m_2q5_p_2q6
+                - K63 * c_q2_p_q3_m_2q6 - K64 * s_q2_p_q3_m_2q6
+                + K63 * c_q2_p_q3_p_2q6 - K64 * s_q2_p_q3_p_2q6
+                + K50 * c_q2_p_q3_p_2q5_m_2q6 + K51 * s_q2_p_q3_p_2q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q5_p_2q6 + K51 * s_q2_p_q3_p_2q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K43 * c_q2_p_q3_p_q4_m_q5 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_p_q4_p_q5
+                - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
     let h25 = qd6
-        * (K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_m_q4_m_2q6
-            + K68 * s_q2_p_q3_m_q4_m_2q6 - K67 * c_q2_p_q3_m_q4_p_2q6
-            + K68 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-            + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
-            - K48 * c_q2_p_q3_m_q5 - K67 * c_q2_p_q3_m_q5_p_2q6
-            + K68 * s_q2_p_q3_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q5_m_2q6
-            + K68 * s_q2_p_q3_p_q5_m_2q6 + K48 * c_q2_p_q3_p_q5
-            + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
-            + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q4_m_2q6
-            - K68 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4_p_2q6
-            - K68 * s_q2_p_q3_p_q4_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-            + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+        * (K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K43 * c_q2_p_q3_m_q4_m_q5 + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K63 * c_q2_p_q3_m_q4_m_2q6
+            + K64 * s_q2_p_q3_m_q4_m_2q6 - K63 * c_q2_p_q3_m_q4_p_2q6
+            + K64 * s_q2_p_q3_m_q4_p_2q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_m_q4_p_q5
+            + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            - K63 * c_q2_p_q3_m_q5_m_2q6 - K64 * s_q2_p_q3_m_q5_m_2q6
+            - K44 * c_q2_p_q3_m_q5 - K63 * c_q2_p_q3_m_q5_p_2q6
+            + K64 * s_q2_p_q3_m_q5_p_2q6 + K63 * c_q2_p_q3_p_q5_m_2q6
+            + K64 * s_q2_p_q3_p_q5_m_2q6 + K44 * c_q2_p_q3_p_q5
+            + K63 * c_q2_p_q3_p_q5_p_2q6 - K64 * s_q2_p_q3_p_q5_p_2q6
+            + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+            + K43 * c_q2_p_q3_p_q4_m_q5 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+            - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * c_q2_p_q3_p_q4_m_2q6
+            - K64 * s_q2_p_q3_p_q4_m_2q6 + K63 * c_q2_p_q3_p_q4_p_2q6
+            - K64 * s_q2_p_q3_p_q4_p_2q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+            + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_p_q4_p_q5
+            + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
-            * (K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
-                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K54 * c_q2_p_q3_m_2q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q5_m_2q6 + K70 * c_q2_p_q3_m_2q5
-                + K71 * s_q2_p_q3_m_2q5 - K54 * c_q2_p_q3_m_2q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q5_m_2q6 - K70 * c_q2_p_q3_p_2q5
-                + K71 * s_q2_p_q3_p_2q5 + K54 * c_q2_p_q3_p_2q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q5_p_2q6 + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K19 * c_q2_p_q3_m_q4_m_2q5 - K18 * s_q2_p_q3_m_q4_m_2q5
+                + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                + K50 * c_q2_p_q3_m_q4_m_2q6 + K51 * s_q2_p_q3_m_q4_m_2q6
+                + K45 * c_q2_p_q3_m_q4 + K50 * c_q2_p_q3_m_q4_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_2q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K19 * c_q2_p_q3_m_q4_p_2q5
+                + K18 * s_q2_p_q3_m_q4_p_2q5 + K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 - K50 * c_q2_p_q3_m_2q5_m_2q6
+                - K51 * s_q2_p_q3_m_2q5_m_2q6 + K66 * c_q2_p_q3_m_2q5
+                + K67 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3_m_2q5_p_2q6
+                + K51 * s_q2_p_q3_m_2q5_p_2q6 + K50 * c_q2_p_q3_p_2q5_m_2q6
+                + K51 * s_q2_p_q3_p_2q5_m_2q6 - K66 * c_q2_p_q3_p_2q5
+                + K67 * s_q2_p_q3_p_2q5 + K50 * c_q2_p_q3_p_2q5_p_2q6
+                - K51 * s_q2_p_q3_p_2q5_p_2q6 + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 - K19 * c_q2_p_q3_p_q4_m_2q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_2q6 + K45 * c_q2_p_q3_p_q4
+                + K50 * c_q2_p_q3_p_q4_p_2q6 - K51 * s_q2_p_q3_p_q4_p_2q6
+                - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K19 * c_q2_p_q3_p_q4_p_2q5 + K18 * s_q2_p_q3_p_q4_p_2q5
+                + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K31 * c_q2_p_q3_m_2q4_m_2q5 + K30 * s_q2_p_q3_m_2q4_m_2q5
-                - K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                + K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                + K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K31 * c_q2_p_q3_m_2q4_p_2q5 + K30 * s_q2_p_q3_m_2q4_p_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K54 * c_q2_p_q3_m_q4_m_2q6 - K55 * s_q2_p_q3_m_q4_m_2q6
-                - K49 * c_q2_p_q3_m_q4 - K54 * c_q2_p_q3_m_q4_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_2q6 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K54 * c_q2_p_q3_m_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q5_m_2q6 - K54 * c_q2_p_q3_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q5_p_2q6 - K54 * c_q2_p_q3_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q5_m_2q6 + K54 * c_q2_p_q3_p_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q5_p_2q6 - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K31 * c_q2_p_q3_p_2q4_m_2q5 - K30 * s_q2_p_q3_p_2q4_m_2q5
-                - K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                + K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K31 * c_q2_p_q3_p_2q4_p_2q5 - K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K29 * c_q2_p_q3_m_2q4_m_2q5 + K28 * s_q2_p_q3_m_2q4_m_2q5
+                - K52 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K53 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                + K52 * c_q2_p_q3_m_2q4_m_q5_p_2q6 - K53 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                + K52 * c_q2_p_q3_m_2q4_p_q5_m_2q6 + K53 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K52 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K53 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K29 * c_q2_p_q3_m_2q4_p_2q5 + K28 * s_q2_p_q3_m_2q4_p_2q5
+                + K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K19 * c_q2_p_q3_m_q4_m_2q5 - K18 * s_q2_p_q3_m_q4_m_2q5
+                + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K25 * c_q2_p_q3_m_q4_m_q5 + K24 * s_q2_p_q3_m_q4_m_q5
+                - K50 * c_q2_p_q3_m_q4_m_2q6 - K51 * s_q2_p_q3_m_q4_m_2q6
+                - K45 * c_q2_p_q3_m_q4 - K50 * c_q2_p_q3_m_q4_p_2q6
+                + K51 * s_q2_p_q3_m_q4_p_2q6 + K25 * c_q2_p_q3_m_q4_p_q5
+                + K24 * s_q2_p_q3_m_q4_p_q5 + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6 - K19 * c_q2_p_q3_m_q4_p_2q5
+                + K18 * s_q2_p_q3_m_q4_p_2q5 + K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6 + K50 * c_q2_p_q3_m_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q5_m_2q6 - K50 * c_q2_p_q3_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q5_p_2q6 - K50 * c_q2_p_q3_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q5_m_2q6 + K50 * c_q2_p_q3_p_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q5_p_2q6 - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6 - K25 * c_q2_p_q3_p_q4_m_q5
+                - K24 * s_q2_p_q3_p_q4_m_q5 + K50 * c_q2_p_q3_p_q4_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_2q6 + K45 * c_q2_p_q3_p_q4
+                + K50 * c_q2_p_q3_p_q4_p_2q6 - K51 * s_q2_p_q3_p_q4_p_2q6
+                - K25 * c_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_q5
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K19 * c_q2_p_q3_p_q4_p_2q5 - K18 * s_q2_p_q3_p_q4_p_2q5
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K29 * c_q2_p_q3_p_2q4_m_2q5 - K28 * s_q2_p_q3_p_2q4_m_2q5
+                - K52 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K53 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                + K52 * c_q2_p_q3_p_2q4_m_q5_p_2q6 - K53 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K52 * c_q2_p_q3_p_2q4_p_q5_m_2q6 + K53 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K52 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K53 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K29 * c_q2_p_q3_p_2q4_p_2q5 - K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd2
-            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 + K31 * c_q2_p_q3_m_2q4_m_2q5
-                + K30 * s_q2_p_q3_m_2q4_m_2q5 - K56 * c_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K57 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K56 * c_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K57 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + K56 * c_q2_p_q3_m_2q4_p_q5_m_2q6
-                + K57 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K56 * c_q2_p_q3_m_2q4_p_q5_p_2q6
-                + K57 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K31 * c_q2_p_q3_m_2q4_p_2q5
-                + K30 * s_q2_p_q3_m_2q4_p_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6
-                + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6
-                - K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_2q6
-                - K55 * s_q2_p_q3_m_q4_m_2q6 - K49 * c_q2_p_q3_m_q4
-                - K54 * c_q2_p_q3_m_q4_p_2q6 + K55 * s_q2_p_q3_m_q4_p_2q6
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                + K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q5_p_2q6
-                - K54 * c_q2_p_q3_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
-                + K54 * c_q2_p_q3_p_q4_m_2q6 + K55 * s_q2_p_q3_p_q4_m_2q6
-                + K49 * c_q2_p_q3_p_q4 + K54 * c_q2_p_q3_p_q4_p_2q6
-                - K55 * s_q2_p_q3_p_q4_p_2q6 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5 - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K31 * c_q2_p_q3_p_2q4_m_2q5
-                - K30 * s_q2_p_q3_p_2q4_m_2q5 - K56 * c_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K57 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K56 * c_q2_p_q3_p_2q4_m_q5_p_2q6
-                - K57 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K56 * c_q2_p_q3_p_2q4_p_q5_m_2q6
-                + K57 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K56 * c_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K57 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K31 * c_q2_p_q3_p_2q4_p_2q5
-                - K30 * s_q2_p_q3_p_2q4_p_2q5)
+            * (K15 * c_q2_m_q4_m_q5 + K15 * c_q2_m_q4_p_q5 - K15 * c_q2_p_q4_m_q5
+                - K15 * c_q2_p_q4_p_q5 + K29 * c_q2_p_q3_m_2q4_m_2q5
+                + K28 * s_q2_p_q3_m_2q4_m_2q5 - K52 * c_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K53 * s_q2_p_q3_m_2q4_m_q5_m_2q6 + K52 * c_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K53 * s_q2_p_q3_m_2q4_m_q5_p_2q6 + K52 * c_q2_p_q3_m_2q4_p_q5_m_2q6
+                + K53 * s_q2_p_q3_m_2q4_p_q5_m_2q6 - K52 * c_q2_p_q3_m_2q4_p_q5_p_2q6
+                + K53 * s_q2_p_q3_m_2q4_p_q5_p_2q6 - K29 * c_q2_p_q3_m_2q4_p_2q5
+                + K28 * s_q2_p_q3_m_2q4_p_2q5 + K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6
+                + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6 - K19 * c_q2_p_q3_m_q4_m_2q5
+                - K18 * s_q2_p_q3_m_q4_m_2q5 + K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6
+                - K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6 + K25 * c_q2_p_q3_m_q4_m_q5
+                + K24 * s_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_2q6
+                - K51 * s_q2_p_q3_m_q4_m_2q6 - K45 * c_q2_p_q3_m_q4
+                - K50 * c_q2_p_q3_m_q4_p_2q6 + K51 * s_q2_p_q3_m_q4_p_2q6
+                + K25 * c_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_q5
+                + K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                - K19 * c_q2_p_q3_m_q4_p_2q5 + K18 * s_q2_p_q3_m_q4_p_2q5
+                + K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q5_m_2q6
+                - K50 * c_q2_p_q3_m_q5_p_2q6 + K51 * s_q2_p_q3_m_q5_p_2q6
+                - K50 * c_q2_p_q3_p_q5_m_2q6 - K51 * s_q2_p_q3_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K19 * c_q2_p_q3_p_q4_m_2q5 + K18 * s_q2_p_q3_p_q4_m_2q5
+                - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K25 * c_q2_p_q3_p_q4_m_q5 - K24 * s_q2_p_q3_p_q4_m_q5
+                + K50 * c_q2_p_q3_p_q4_m_2q6 + K51 * s_q2_p_q3_p_q4_m_2q6
+                + K45 * c_q2_p_q3_p_q4 + K50 * c_q2_p_q3_p_q4_p_2q6
+                - K51 * s_q2_p_q3_p_q4_p_2q6 - K25 * c_q2_p_q3_p_q4_p_q5
+                - K24 * s_q2_p_q3_p_q4_p_q5 - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6 + K19 * c_q2_p_q3_p_q4_p_2q5
+                - K18 * s_q2_p_q3_p_q4_p_2q5 - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6 - K29 * c_q2_p_q3_p_2q4_m_2q5
+                - K28 * s_q2_p_q3_p_2q4_m_2q5 - K52 * c_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K53 * s_q2_p_q3_p_2q4_m_q5_m_2q6 + K52 * c_q2_p_q3_p_2q4_m_q5_p_2q6
+                - K53 * s_q2_p_q3_p_2q4_m_q5_p_2q6 + K52 * c_q2_p_q3_p_2q4_p_q5_m_2q6
+                + K53 * s_q2_p_q3_p_2q4_p_q5_m_2q6 - K52 * c_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K53 * s_q2_p_q3_p_2q4_p_q5_p_2q6 + K29 * c_q2_p_q3_p_2q4_p_2q5
+                - K28 * s_q2_p_q3_p_2q4_p_2q5)
         + qd1
-            * (-K13 * s5 - K20 * c_2q5 - K21 * s_2q5 + K30 * c_2q4_m_2q5
-                - K31 * s_2q4_m_2q5 + K30 * c_2q4_p_2q5 + K31 * s_2q4_p_2q5
+            * (-K13 * s5 - K18 * c_2q5 - K19 * s_2q5 + K28 * c_2q4_m_2q5
+                - K29 * s_2q4_m_2q5 + K28 * c_2q4_p_2q5 + K29 * s_2q4_p_2q5
                 - K14 * s_q3_m_q4_m_q5 - K14 * s_q3_m_q4_p_q5 + K15 * s_q3_m_q5
                 - K15 * s_q3_p_q5 - K14 * s_q3_p_q4_m_q5 - K14 * s_q3_p_q4_p_q5
                 - K16 * s_q2_p_q3_m_q4_m_q5 - K16 * s_q2_p_q3_m_q4_p_q5
                 + K17 * s_q2_p_q3_m_q5 - K17 * s_q2_p_q3_p_q5
                 - K16 * s_q2_p_q3_p_q4_m_q5 - K16 * s_q2_p_q3_p_q4_p_q5
-                - K18 * s_2q2_p_q3_m_q4_m_q5 - K18 * s_2q2_p_q3_m_q4_p_q5
-                + K19 * s_2q2_p_q3_m_q5 - K19 * s_2q2_p_q3_p_q5
-                - K18 * s_2q2_p_q3_p_q4_m_q5 - K18 * s_2q2_p_q3_p_q4_p_q5
-                - K20 * c_2q2_p_2q3_m_q4_m_2q5 + K21 * s_2q2_p_2q3_m_q4_m_2q5
-                + K22 * c_2q2_p_2q3_m_q4_m_q5 - K23 * s_2q2_p_2q3_m_q4_m_q5
-                + K22 * c_2q2_p_2q3_m_q4_p_q5 - K23 * s_2q2_p_2q3_m_q4_p_q5
-                + K20 * c_2q2_p_2q3_m_q4_p_2q5 + K21 * s_2q2_p_2q3_m_q4_p_2q5
-                + K24 * c_2q2_p_2q3_m_2q5 - K25 * s_2q2_p_2q3_m_2q5
-                - K26 * c_2q2_p_2q3_m_q5 + K27 * s_2q2_p_2q3_m_q5
-                + K26 * c_2q2_p_2q3_p_q5 - K27 * s_2q2_p_2q3_p_q5
-                + K24 * c_2q2_p_2q3_p_2q5 + K25 * s_2q2_p_2q3_p_2q5
-                - K20 * c_2q2_p_2q3_p_q4_m_2q5 + K21 * s_2q2_p_2q3_p_q4_m_2q5
-                + K22 * c_2q2_p_2q3_p_q4_m_q5 - K23 * s_2q2_p_2q3_p_q4_m_q5
-                + K22 * c_2q2_p_2q3_p_q4_p_q5 - K23 * s_2q2_p_2q3_p_q4_p_q5
-                + K20 * c_2q2_p_2q3_p_q4_p_2q5 + K21 * s_2q2_p_2q3_p_q4_p_2q5);
+                - K14 * s_2q2_p_q3_m_q4_m_q5 - K14 * s_2q2_p_q3_m_q4_p_q5
+                + K15 * s_2q2_p_q3_m_q5 - K15 * s_2q2_p_q3_p_q5
+                - K14 * s_2q2_p_q3_p_q4_m_q5 - K14 * s_2q2_p_q3_p_q4_p_q5
+                - K18 * c_2q2_p_2q3_m_q4_m_2q5 + K19 * s_2q2_p_2q3_m_q4_m_2q5
+                + K20 * c_2q2_p_2q3_m_q4_m_q5 - K21 * s_2q2_p_2q3_m_q4_m_q5
+                + K20 * c_2q2_p_2q3_m_q4_p_q5 - K21 * s_2q2_p_2q3_m_q4_p_q5
+                + K18 * c_2q2_p_2q3_m_q4_p_2q5 + K19 * s_2q2_p_2q3_m_q4_p_2q5
+                + K22 * c_2q2_p_2q3_m_2q5 - K23 * s_2q2_p_2q3_m_2q5
+                - K24 * c_2q2_p_2q3_m_q5 + K25 * s_2q2_p_2q3_m_q5
+                + K24 * c_2q2_p_2q3_p_q5 - K25 * s_2q2_p_2q3_p_q5
+                + K22 * c_2q2_p_2q3_p_2q5 + K23 * s_2q2_p_2q3_p_2q5
+                - K18 * c_2q2_p_2q3_p_q4_m_2q5 + K19 * s_2q2_p_2q3_p_q4_m_2q5
+                + K20 * c_2q2_p_2q3_p_q4_m_q5 - K21 * s_2q2_p_2q3_p_q4_m_q5
+                + K20 * c_2q2_p_2q3_p_q4_p_q5 - K21 * s_2q2_p_2q3_p_q4_p_q5
+                + K18 * c_2q2_p_2q3_p_q4_p_2q5 + K19 * s_2q2_p_2q3_p_q4_p_2q5);
     let h26 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-            + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-            + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-            - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
+        * (K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 - K44 * s_q4_m_q5
+            - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 - K92 * c_q4_m_2q6
+            + K93 * s_q4_m_2q6 - K92 * c_q4_p_2q6 - K93 * s_q4_p_2q6
+            + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6 - K44 * s_q4_p_q5
+            - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6)
         + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
+            * (K51 * c_q4_m_2q5_m_2q6 - K50 * s_q4_m_2q5_m_2q6 - K67 * c_q4_m_2q5
+                + K66 * s_q4_m_2q5 - K51 * c_q4_m_2q5_p_2q6
+                - K50 * s_q4_m_2q5_p_2q6 - K64 * c_q4_m_q5_m_2q6
+                + K63 * s_q4_m_q5_m_2q6 - K64 * c_q4_m_q5_p_2q6
+                - K63 * s_q4_m_q5_p_2q6 + K64 * c_q4_m_2q6 - K63 * s_q4_m_2q6
+                - K86 * s4 - K64 * c_q4_p_2q6 - K63 * s_q4_p_2q6
+                - K64 * c_q4_p_q5_m_2q6 + K63 * s_q4_p_q5_m_2q6
+                - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6
+                + K51 * c_q4_p_2q5_m_2q6 - K50 * s_q4_p_2q5_m_2q6
+                + K67 * c_q4_p_2q5 + K66 * s_q4_p_2q5 - K51 * c_q4_p_2q5_p_2q6
+                - K50 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+            * (-K82 * s5 + K51 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6 + K67 * c_2q5
+                + K66 * s_2q5 - K51 * c_2q5_p_2q6 - K50 * s_2q5_p_2q6
+                - K34 * c_q4_m_q5 - K34 * c_q4_p_q5 - K18 * c_2q4_m_2q5
+                + K19 * s_2q4_m_2q5 - K51 * c_2q4_m_q5_m_2q6
+                + K50 * s_2q4_m_q5_m_2q6 - K51 * c_2q4_m_q5_p_2q6
+                - K50 * s_2q4_m_q5_p_2q6 + K51 * c_2q4_p_q5_m_2q6
+                - K50 * s_2q4_p_q5_m_2q6 + K51 * c_2q4_p_q5_p_2q6
+                + K50 * s_2q4_p_q5_p_2q6 - K18 * c_2q4_p_2q5 - K19 * s_2q4_p_2q5)
         + qd2
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5
-                - K19 * s_q3_m_q4_m_q5 - K19 * s_q3_m_q4_p_q5 + K42 * s_q3_m_q5
-                - K42 * s_q3_p_q5 - K19 * s_q3_p_q4_m_q5 - K19 * s_q3_p_q4_p_q5)
+            * (-K82 * s5 + K51 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6 + K67 * c_2q5
+                + K66 * s_2q5 - K51 * c_2q5_p_2q6 - K50 * s_2q5_p_2q6
+                - K34 * c_q4_m_q5 - K34 * c_q4_p_q5 - K18 * c_2q4_m_2q5
+                + K19 * s_2q4_m_2q5 - K51 * c_2q4_m_q5_m_2q6
+                + K50 * s_2q4_m_q5_m_2q6 - K51 * c_2q4_m_q5_p_2q6
+                - K50 * s_2q4_m_q5_p_2q6 + K51 * c_2q4_p_q5_m_2q6
+                - K50 * s_2q4_p_q5_m_2q6 + K51 * c_2q4_p_q5_p_2q6
+                + K50 * s_2q4_p_q5_p_2q6 - K18 * c_2q4_p_2q5 - K19 * s_2q4_p_2q5
+                - K15 * s_q3_m_q4_m_q5 - K15 * s_q3_m_q4_p_q5 + K38 * s_q3_m_q5
+                - K38 * s_q3_p_q5 - K15 * s_q3_p_q4_m_q5 - K15 * s_q3_p_q4_p_q5)
         + qd1
-            * (K19 * c_q2_m_q4_m_q5 + K19 * c_q2_m_q4_p_q5 - K19 * c_q2_p_q4_m_q5
-                - K19 * c_q2_p_q4_p_q5 - K21 * c_q2_p_q3_m_q4_m_2q5
-                - K20 * s_q2_p_q3_m_q4_m_2q5 + K27 * c_q2_p_q3_m_q4_m_q5
-                + K26 * s_q2_p_q3_m_q4_m_q5 - K49 * c_q2_p_q3_m_q4
-                + K27 * c_q2_p_q3_m_q4_p_q5 + K26 * s_q2_p_q3_m_q4_p_q5
-                - K21 * c_q2_p_q3_m_q4_p_2q5 + K20 * s_q2_p_q3_m_q4_p_2q5
-                + K21 * c_q2_p_q3_p_q4_m_2q5 + K20 * s_q2_p_q3_p_q4_m_2q5
-                - K27 * c_q2_p_q3_p_q4_m_q5 - K26 * s_q2_p_q3_p_q4_m_q5
-                + K49 * c_q2_p_q3_p_q4 - K27 * c_q2_p_q3_p_q4_p_q5
-                - K26 * s_q2_p_q3_p_q4_p_q5 + K21 * c_q2_p_q3_p_q4_p_2q5
-                - K20 * s_q2_p_q3_p_q4_p_2q5);
+            * (K15 * c_q2_m_q4_m_q5 + K15 * c_q2_m_q4_p_q5 - K15 * c_q2_p_q4_m_q5
+                - K15 * c_q2_p_q4_p_q5 - K19 * c_q2_p_q3_m_q4_m_2q5
+                - K18 * s_q2_p_q3_m_q4_m_2q5 + K25 * c_q2_p_q3_m_q4_m_q5
+                + K24 * s_q2_p_q3_m_q4_m_q5 - K45 * c_q2_p_q3_m_q4
+                + K25 * c_q2_p_q3_m_q4_p_q5 + K24 * s_q2_p_q3_m_q4_p_q5
+                - K19 * c_q2_p_q3_m_q4_p_2q5 + K18 * s_q2_p_q3_m_q4_p_2q5
+                + K19 * c_q2_p_q3_p_q4_m_2q5 + K18 * s_q2_p_q3_p_q4_m_2q5
+                - K25 * c_q2_p_q3_p_q4_m_q5 - K24 * s_q2_p_q3_p_q4_m_q5
+                + K45 * c_q2_p_q3_p_q4 - K25 * c_q2_p_q3_p_q4_p_q5
+                - K24 * s_q2_p_q3_p_q4_p_q5 + K19 * c_q2_p_q3_p_q4_p_2q5
+                - K18 * s_q2_p_q3_p_q4_p_2q5);
     let h27 = qd6
-        * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-            - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-            + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-            + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-            - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
+        * (K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 - K44 * s_q4_m_q5
+            - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 - K92 * c_q4_m_2q6
+            + K93 * s_q4_m_2q6 - K92 * c_q4_p_2q6 - K93 * s_q4_p_2q6
+            + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6 - K44 * s_q4_p_q5
+            - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6)
         + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
+            * (K51 * c_q4_m_2q5_m_2q6 - K50 * s_q4_m_2q5_m_2q6 - K67 * c_q4_m_2q5
+                + K66 * s_q4_m_2q5 - K51 * c_q4_m_2q5_p_2q6
+                - K50 * s_q4_m_2q5_p_2q6 - K64 * c_q4_m_q5_m_2q6
+                + K63 * s_q4_m_q5_m_2q6 - K64 * c_q4_m_q5_p_2q6
+                - K63 * s_q4_m_q5_p_2q6 + K64 * c_q4_m_2q6 - K63 * s_q4_m_2q6
+                - K86 * s4 - K64 * c_q4_p_2q6 - K63 * s_q4_p_2q6
+                - K64 * c_q4_p_q5_m_2q6 + K63 * s_q4_p_q5_m_2q6
+                - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6
+                + K51 * c_q4_p_2q5_m_2q6 - K50 * s_q4_p_2q5_m_2q6
+                + K67 * c_q4_p_2q5 + K66 * s_q4_p_2q5 - K51 * c_q4_p_2q5_p_2q6
+                - K50 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+            * (-K82 * s5 + K51 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6 + K67 * c_2q5
+                + K66 * s_2q5 - K51 * c_2q5_p_2q6 - K50 * s_2q5_p_2q6
+                - K34 * c_q4_m_q5 - K34 * c_q4_p_q5 - K18 * c_2q4_m_2q5
+                + K19 * s_2q4_m_2q5 - K51 * c_2q4_m_q5_m_2q6
+                + K50 * s_2q4_m_q5_m_2q6 - K51 * c_2q4_m_q5_p_2q6
+                - K50 * s_2q4_m_q5_p_2q6 + K51 * c_2q4_p_q5_m_2q6
+                - K50 * s_2q4_p_q5_m_2q6 + K51 * c_2q4_p_q5_p_2q6
+                + K50 * s_2q4_p_q5_p_2q6 - K18 * c_2q4_p_2q5 - K19 * s_2q4_p_2q5)
         + qd2
-            * (-K91 * s5 + K55 * c_2q5_m_2q6 - K54 * s_2q5_m_2q6 + K71 * c_2q5
-                + K70 * s_2q5 - K55 * c_2q5_p_2q6 - K54 * s_2q5_p_2q6
-                - K38 * c_q4_m_q5 - K38 * c_q4_p_q5 - K20 * c_2q4_m_2q5
-                + K21 * s_2q4_m_2q5 - K55 * c_2q4_m_q5_m_2q6
-                + K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 + K55 * c_2q4_p_q5_p_2q6
-                + K54 * s_2q4_p_q5_p_2q6 - K20 * c_2q4_p_2q5 - K21 * s_2q4_p_2q5)
+            * (-K82 * s5 + K51 * c_2q5_m_2q6 - K50 * s_2q5_m_2q6 + K67 * c_2q5
+                + K66 * s_2q5 - K51 * c_2q5_p_2q6 - K50 * s_2q5_p_2q6
+                - K34 * c_q4_m_q5 - K34 * c_q4_p_q5 - K18 * c_2q4_m_2q5
+                + K19 * s_2q4_m_2q5 - K51 * c_2q4_m_q5_m_2q6
+                + K50 * s_2q4_m_q5_m_2q6 - K51 * c_2q4_m_q5_p_2q6
+                - K50 * s_2q4_m_q5_p_2q6 + K51 * c_2q4_p_q5_m_2q6
+                - K50 * s_2q4_p_q5_m_2q6 + K51 * c_2q4_p_q5_p_2q6
+                + K50 * s_2q4_p_q5_p_2q6 - K18 * c_2q4_p_2q5 - K19 * s_2q4_p_2q5)
         + qd1
-            * (-K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K27 * c_q2_p_q3_m_q4_m_q5 + K26 * s_q2_p_q3_m_q4_m_q5
-                - K49 * c_q2_p_q3_m_q4 + K27 * c_q2_p_q3_m_q4_p_q5
-                + K26 * s_q2_p_q3_m_q4_p_q5 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 + K21 * c_q2_p_q3_p_q4_m_2q5
-                + K20 * s_q2_p_q3_p_q4_m_2q5 - K27 * c_q2_p_q3_p_q4_m_q5
-                - K26 * s_q2_p_q3_p_q4_m_q5 + K49 * c_q2_p_q3_p_q4
-                - K27 * c_q2_p_q3_p_q4_p_q5 - K26 * s_q2_p_q3_p_q4_p_q5
-                + K21 * c_q2_p_q3_p_q4_p_2q5 - K20 * s_q2_p_q3_p_q4_p_2q5);
+            * (-K19 * c_q2_p_q3_m_q4_m_2q5 - K18 * s_q2_p_q3_m_q4_m_2q5
+                + K25 * c_q2_p_q3_m_q4_m_q5 + K24 * s_q2_p_q3_m_q4_m_q5
+                - K45 * c_q2_p_q3_m_q4 + K25 * c_q2_p_q3_m_q4_p_q5
+                + K24 * s_q2_p_q3_m_q4_p_q5 - K19 * c_q2_p_q3_m_q4_p_2q5
+                + K18 * s_q2_p_q3_m_q4_p_2q5 + K19 * c_q2_p_q3_p_q4_m_2q5
+                + K18 * s_q2_p_q3_p_q4_m_2q5 - K25 * c_q2_p_q3_p_q4_m_q5
+                - K24 * s_q2_p_q3_p_q4_m_q5 + K45 * c_q2_p_q3_p_q4
+                - K25 * c_q2_p_q3_p_q4_p_q5 - K24 * s_q2_p_q3_p_q4_p_q5
+                + K19 * c_q2_p_q3_p_q4_p_2q5 - K18 * s_q2_p_q3_p_q4_p_2q5);
     let h28 = qd6
-        * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 + K114 * s5 + K102 * c_q5_p_2q6
-            + K103 * s_q5_p_2q6)
+        * (-K92 * c_q5_m_2q6 + K93 * s_q5_m_2q6 + K102 * s5 + K92 * c_q5_p_2q6
+            + K93 * s_q5_p_2q6)
         + qd4
-            * (-K68 * c_2q5_m_2q6 + K67 * s_2q5_m_2q6 - XY5 * c_2q5 - K113 * s_2q5
-                + K68 * c_2q5_p_2q6 + K67 * s_2q5_p_2q6)
+            * (-K64 * c_2q5_m_2q6 + K63 * s_2q5_m_2q6 - XY5 * c_2q5 - K101 * s_2q5
+                + K64 * c_2q5_p_2q6 + K63 * s_2q5_p_2q6)
         + qd3
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
+            * (K51 * c_q4_m_2q5_m_2q6 - K50 * s_q4_m_2q5_m_2q6 - K67 * c_q4_m_2q5
+                + K66 * s_q4_m_2q5 - K51 * c_q4_m_2q5_p_2q6
+                - K50 * s_q4_m_2q5_p_2q6 - K64 * c_q4_m_q5_m_2q6
+                + K63 * s_q4_m_q5_m_2q6 - K64 * c_q4_m_q5_p_2q6
+                - K63 * s_q4_m_q5_p_2q6 + K64 * c_q4_m_2q6 - K63 * s_q4_m_2q6
+                - K86 * s4 - K64 * c_q4_p_2q6 - K63 * s_q4_p_2q6
+                - K64 * c_q4_p_q5_m_2q6 + K63 * s_q4_p_q5_m_2q6
+                - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6
+                + K51 * c_q4_p_2q5_m_2q6 - K50 * s_q4_p_2q5_m_2q6
+                + K67 * c_q4_p_2q5 + K66 * s_q4_p_2q5 - K51 * c_q4_p_2q5_p_2q6
+                - K50 * s_q4_p_2q5_p_2q6)
         + qd2
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6 - K71 * c_q4_m_2q5
-                + K70 * s_q4_m_2q5 - K55 * c_q4_m_2q5_p_2q6
-                - K54 * s_q4_m_2q5_p_2q6 - K68 * c_q4_m_q5_m_2q6
-                + K67 * s_q4_m_q5_m_2q6 - K68 * c_q4_m_q5_p_2q6
-                - K67 * s_q4_m_q5_p_2q6 + K68 * c_q4_m_2q6 - K67 * s_q4_m_2q6
-                - K96 * s4 - K68 * c_q4_p_2q6 - K67 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                + K55 * c_q4_p_2q5_m_2q6 - K54 * s_q4_p_2q5_m_2q6
-                + K71 * c_q4_p_2q5 + K70 * s_q4_p_2q5 - K55 * c_q4_p_2q5_p_2q6
-                - K54 * s_q4_p_2q5_p_2q6)
+            * (K51 * c_q4_m_2q5_m_2q6 - K50 * s_q4_m_2q5_m_2q6 - K67 * c_q4_m_2q5
+                + K66 * s_q4_m_2q5 - K51 * c_q4_m_2q5_p_2q6
+                - K50 * s_q4_m_2q5_p_2q6 - K64 * c_q4_m_q5_m_2q6
+                + K63 * s_q4_m_q5_m_2q6 - K64 * c_q4_m_q5_p_2q6
+                - K63 * s_q4_m_q5_p_2q6 + K64 * c_q4_m_2q6 - K63 * s_q4_m_2q6
+                - K86 * s4 - K64 * c_q4_p_2q6 - K63 * s_q4_p_2q6
+                - K64 * c_q4_p_q5_m_2q6 + K63 * s_q4_p_q5_m_2q6
+                - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6
+                + K51 * c_q4_p_2q5_m_2q6 - K50 * s_q4_p_2q5_m_2q6
+                + K67 * c_q4_p_2q5 + K66 * s_q4_p_2q5 - K51 * c_q4_p_2q5_p_2q6
+                - K50 * s_q4_p_2q5_p_2q6)
         + qd1
-            * (-K21 * c_q2_p_q3_m_q4_m_2q5 - K20 * s_q2_p_q3_m_q4_m_2q5
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_2q6 + K55 * s_q2_p_q3_m_q4_m_2q6
-                + K49 * c_q2_p_q3_m_q4 + K54 * c_q2_p_q3_m_q4_p_2q6
-                - K55 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K21 * c_q2_p_q3_m_q4_p_2q5
-                + K20 * s_q2_p_q3_m_q4_p_2q5 - K54 * c_q2_p_q3_m_2q5_m_2q6
-                - K55 * s_q2_p_q3_m_2q5_m_2q6 + K70 * c_q2_p_q3_m_2q5
-                + K71 * s_q2_p_q3_m_2q5 - K54 * c_q2_p_q3_m_2q5_p_2q6
-                + K55 * s_q2_p_q3_m_2q5_p_2q6 + K54 * c_q2_p_q3_p_2q5_m_2q6
-                + K55 * s_q2_p_q3_p_2q5_m_2q6 - K70 * c_q2_p_q3_p_2q5
-                + K71 * s_q2_p_q3_p_2q5 + K54 * c_q2_p_q3_p_2q5_p_2q6
-                - K55 * s_q2_p_q3_p_2q5_p_2q6 - K21 * c_q2_p_q3_p_q4_m_2q5
-                - K20 * s_q2_p_q3_p_q4_m_2q5 - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_m_2q6
-                + K55 * s_q2_p_q3_p_q4_m_2q6 + K49 * c_q2_p_q3_p_q4
-                + K54 * c_q2_p_q3_p_q4_p_2q6 - K55 * s_q2_p_q3_p_q4_p_2q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K21 * c_q2_p_q3_p_q4_p_2q5 + K20 * s_q2_p_q3_p_q4_p_2q5);
-    let h29 = qd6 * (-XY6 * c_2q6 - K115 * s_2q6);
-    let h30 = qd6 * (-K116 * s6) + qd5 * (-XY6 * c_2q6 - K115 * s_2q6)
+            * (-K19 * c_q2_p_q3_m_q4_m_2q5 - K18 * s_q2_p_q3_m_q4_m_2q5
+                + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6
+                + K50 * c_q2_p_q3_m_q4_m_2q6 + K51 * s_q2_p_q3_m_q4_m_2q6
+                + K45 * c_q2_p_q3_m_q4 + K50 * c_q2_p_q3_m_q4_p_2q6
+                - K51 * s_q2_p_q3_m_q4_p_2q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6 - K19 * c_q2_p_q3_m_q4_p_2q5
+                + K18 * s_q2_p_q3_m_q4_p_2q5 - K50 * c_q2_p_q3_m_2q5_m_2q6
+                - K51 * s_q2_p_q3_m_2q5_m_2q6 + K66 * c_q2_p_q3_m_2q5
+                + K67 * s_q2_p_q3_m_2q5 - K50 * c_q2_p_q3_m_2q5_p_2q6
+                + K51 * s_q2_p_q3_m_2q5_p_2q6 + K50 * c_q2_p_q3_p_2q5_m_2q6
+                + K51 * s_q2_p_q3_p_2q5_m_2q6 - K66 * c_q2_p_q3_p_2q5
+                + K67 * s_q2_p_q3_p_2q5 + K50 * c_q2_p_q3_p_2q5_p_2q6
+                - K51 * s_q2_p_q3_p_2q5_p_2q6 - K19 * c_q2_p_q3_p_q4_m_2q5
+                - K18 * s_q2_p_q3_p_q4_m_2q5 - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_m_2q6
+                + K51 * s_q2_p_q3_p_q4_m_2q6 + K45 * c_q2_p_q3_p_q4
+                + K50 * c_q2_p_q3_p_q4_p_2q6 - K51 * s_q2_p_q3_p_q4_p_2q6
+                - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K19 * c_q2_p_q3_p_q4_p_2q5 + K18 * s_q2_p_q3_p_q4_p_2q5);
+    let h29 = qd6 * (-XY6 * c_2q6 - K103 * s_2q6);
+    let h30 = qd6 * (-K104 * s6) + qd5 * (-XY6 * c_2q6 - K103 * s_2q6)
         + qd4
-            * (-K102 * c_q5_m_2q6 + K103 * s_q5_m_2q6 + K112 * s_q5_m_q6 + K114 * s5
-                - K112 * s_q5_p_q6 + K102 * c_q5_p_2q6 + K103 * s_q5_p_2q6)
+            * (-K92 * c_q5_m_2q6 + K93 * s_q5_m_2q6 + K100 * s_q5_m_q6 + K102 * s5
+                - K100 * s_q5_p_q6 + K92 * c_q5_p_2q6 + K93 * s_q5_p_2q6)
         + qd3
-            * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-                + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
+            * (K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 - K44 * s_q4_m_q5
+                - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 - K92 * c_q4_m_2q6
+                + K93 * s_q4_m_2q6 - K92 * c_q4_p_2q6 - K93 * s_q4_p_2q6
+                + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6 - K44 * s_q4_p_q5
+                - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6)
         + qd2
-            * (K68 * c_q4_m_q5_m_2q6 - K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                - K68 * c_q4_m_q5_p_2q6 - K67 * s_q4_m_q5_p_2q6 - K102 * c_q4_m_2q6
-                + K103 * s_q4_m_2q6 - K102 * c_q4_p_2q6 - K103 * s_q4_p_2q6
-                + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6 - K48 * s_q4_p_q5
-                - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6)
+            * (K64 * c_q4_m_q5_m_2q6 - K63 * s_q4_m_q5_m_2q6 - K44 * s_q4_m_q5
+                - K64 * c_q4_m_q5_p_2q6 - K63 * s_q4_m_q5_p_2q6 - K92 * c_q4_m_2q6
+                + K93 * s_q4_m_2q6 - K92 * c_q4_p_2q6 - K93 * s_q4_p_2q6
+                + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6 - K44 * s_q4_p_q5
+                - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6)
         + qd1
-            * (K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_m_q4_m_2q6
-                + K68 * s_q2_p_q3_m_q4_m_2q6 - K67 * c_q2_p_q3_m_q4_p_2q6
-                + K68 * s_q2_p_q3_m_q4_p_2q6 + K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                + K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K67 * c_q2_p_q3_m_q5_m_2q6 - K68 * s_q2_p_q3_m_q5_m_2q6
-                - K48 * c_q2_p_q3_m_q5 - K67 * c_q2_p_q3_m_q5_p_2q6
-                + K68 * s_q2_p_q3_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q5_m_2q6
-                + K68 * s_q2_p_q3_p_q5_m_2q6 + K48 * c_q2_p_q3_p_q5
-                + K67 * c_q2_p_q3_p_q5_p_2q6 - K68 * s_q2_p_q3_p_q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q4_m_2q6
-                - K68 * s_q2_p_q3_p_q4_m_2q6 + K67 * c_q2_p_q3_p_q4_p_2q6
-                - K68 * s_q2_p_q3_p_q4_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6);
+            * (K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_m_q4_m_q5 + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K63 * c_q2_p_q3_m_q4_m_2q6
+                + K64 * s_q2_p_q3_m_q4_m_2q6 - K63 * c_q2_p_q3_m_q4_p_2q6
+                + K64 * s_q2_p_q3_m_q4_p_2q6 + K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_m_q4_p_q5
+                + K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K63 * c_q2_p_q3_m_q5_m_2q6 - K64 * s_q2_p_q3_m_q5_m_2q6
+                - K44 * c_q2_p_q3_m_q5 - K63 * c_q2_p_q3_m_q5_p_2q6
+                + K64 * s_q2_p_q3_m_q5_p_2q6 + K63 * c_q2_p_q3_p_q5_m_2q6
+                + K64 * s_q2_p_q3_p_q5_m_2q6 + K44 * c_q2_p_q3_p_q5
+                + K63 * c_q2_p_q3_p_q5_p_2q6 - K64 * s_q2_p_q3_p_q5_p_2q6
+                + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_p_q4_m_q5 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 - K63 * c_q2_p_q3_p_q4_m_2q6
+                - K64 * s_q2_p_q3_p_q4_m_2q6 + K63 * c_q2_p_q3_p_q4_p_2q6
+                - K64 * s_q2_p_q3_p_q4_p_2q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_p_q4_p_q5
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6);
     let h31 = qd5
-        * (-K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-            + K80 * c_q2_p_q3_m_q4_m_q5_m_q6 - K47 * c_q2_p_q3_m_q4_m_q5
-            - K80 * c_q2_p_q3_m_q4_m_q5_p_q6 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_m_q4_m_2q6
-            - K68 * s_q2_p_q3_m_q4_m_2q6 + K67 * c_q2_p_q3_m_q4_p_2q6
-            - K68 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-            - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K80 * c_q2_p_q3_m_q4_p_q5_m_q6
-            - K47 * c_q2_p_q3_m_q4_p_q5 + K80 * c_q2_p_q3_m_q4_p_q5_p_q6
-            - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-            + K67 * c_q2_p_q3_m_q5_m_2q6 + K68 * s_q2_p_q3_m_q5_m_2q6
-            - K83 * c_q2_p_q3_m_q5_m_q6 + K48 * c_q2_p_q3_m_q5
-            + K83 * c_q2_p_q3_m_q5_p_q6 + K67 * c_q2_p_q3_m_q5_p_2q6
-            - K68 * s_q2_p_q3_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q5_m_2q6
-            - K68 * s_q2_p_q3_p_q5_m_2q6 - K83 * c_q2_p_q3_p_q5_m_q6
-            - K48 * c_q2_p_q3_p_q5 + K83 * c_q2_p_q3_p_q5_p_q6
-            - K67 * c_q2_p_q3_p_q5_p_2q6 + K68 * s_q2_p_q3_p_q5_p_2q6
-            - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-            + K80 * c_q2_p_q3_p_q4_m_q5_m_q6 - K47 * c_q2_p_q3_p_q4_m_q5
-            - K80 * c_q2_p_q3_p_q4_m_q5_p_q6 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-            + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q4_m_2q6
-            + K68 * s_q2_p_q3_p_q4_m_2q6 - K67 * c_q2_p_q3_p_q4_p_2q6
-            + K68 * s_q2_p_q3_p_q4_p_2q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-            - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K80 * c_q2_p_q3_p_q4_p_q5_m_q6
-            - K47 * c_q2_p_q3_p_q4_p_q5 + K80 * c_q2_p_q3_p_q4_p_q5_p_q6
-            - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6)
+        * (-K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+            + K72 * c_q2_p_q3_m_q4_m_q5_m_q6 - K43 * c_q2_p_q3_m_q4_m_q5
+            - K72 * c_q2_p_q3_m_q4_m_q5_p_q6 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+            + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K63 * c_q2_p_q3_m_q4_m_2q6
+            - K64 * s_q2_p_q3_m_q4_m_2q6 + K63 * c_q2_p_q3_m_q4_p_2q6
+            - K64 * s_q2_p_q3_m_q4_p_2q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+            - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K72 * c_q2_p_q3_m_q4_p_q5_m_q6
+            - K43 * c_q2_p_q3_m_q4_p_q5 + K72 * c_q2_p_q3_m_q4_p_q5_p_q6
+            - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+            + K63 * c_q2_p_q3_m_q5_m_2q6 + K64 * s_q2_p_q3_m_q5_m_2q6
+            - K75 * c_q2_p_q3_m_q5_m_q6 + K44 * c_q2_p_q3_m_q5
+            + K75 * c_q2_p_q3_m_q5_p_q6 + K63 * c_q2_p_q3_m_q5_p_2q6
+            - K64 * s_q2_p_q3_m_q5_p_2q6 - K63 * c_q2_p_q3_p_q5_m_2q6
+            - K64 * s_q2_p_q3_p_q5_m_2q6 - K75 * c_q2_p_q3_p_q5_m_q6
+            - K44 * c_q2_p_q3_p_q5 + K75 * c_q2_p_q3_p_q5_p_q6
+            - K63 * c_q2_p_q3_p_q5_p_2q6 + K64 * s_q2_p_q3_p_q5_p_2q6
+            - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+            + K72 * c_q2_p_q3_p_q4_m_q5_m_q6 - K43 * c_q2_p_q3_p_q4_m_q5
+            - K72 * c_q2_p_q3_p_q4_m_q5_p_q6 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+            + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * c_q2_p_q3_p_q4_m_2q6
+            + K64 * s_q2_p_q3_p_q4_m_2q6 - K63 * c_q2_p_q3_p_q4_p_2q6
+            + K64 * s_q2_p_q3_p_q4_p_2q6 - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+            - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K72 * c_q2_p_q3_p_q4_p_q5_m_q6
+            - K43 * c_q2_p_q3_p_q4_p_q5 + K72 * c_q2_p_q3_p_q4_p_q5_p_q6
+            - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6)
         + qd4
-            * (K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K80 * c_q2_p_q3_m_q4_m_q6
-                + K80 * c_q2_p_q3_m_q4_p_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q5_m_2q6 - K55 * s_q2_p_q3_m_2q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q5_p_2q6 - K55 * s_q2_p_q3_m_2q5_p_2q6
-                + K67 * c_q2_p_q3_m_2q6 + K68 * s_q2_p_q3_m_2q6
-                - K67 * c_q2_p_q3_p_2q6 + K68 * s_q2_p_q3_p_2q6
-                - K54 * c_q2_p_q3_p_2q5_m_2q6 - K55 * s_q2_p_q3_p_2q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q5_p_2q6 - K55 * s_q2_p_q3_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K80 * c_q2_p_q3_p_q4_m_q6
-                + K80 * c_q2_p_q3_p_q4_p_q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
+            * (K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K43 * c_q2_p_q3_m_q4_m_q5 + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 + K72 * c_q2_p_q3_m_q4_m_q6
+                + K72 * c_q2_p_q3_m_q4_p_q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_m_q4_p_q5
+                - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_2q5_m_2q6 - K51 * s_q2_p_q3_m_2q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q5_p_2q6 - K51 * s_q2_p_q3_m_2q5_p_2q6
+                + K63 * c_q2_p_q3_m_2q6 + K64 * s_q2_p_q3_m_2q6
+                - K63 * c_q2_p_q3_p_2q6 + K64 * s_q2_p_q3_p_2q6
+                - K50 * c_q2_p_q3_p_2q5_m_2q6 - K51 * s_q2_p_q3_p_2q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q5_p_2q6 - K51 * s_q2_p_q3_p_2q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K72 * c_q2_p_q3_p_q4_m_q6
+                + K72 * c_q2_p_q3_p_q4_p_q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_p_q4_p_q5
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (-K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 - K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K45 * c_q2_p_q3_m_2q4_p_2q6 - K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K72 * c_q2_p_q3_m_q4_m_q5_m_q6 - K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K79 * c_q2_p_q3_m_q4_m_q5_p_q6
-                - K63 * s_q2_p_q3_m_q4_m_q5_p_q6 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 - K117 * c_q2_p_q3_m_q4_p_q6
-                + K65 * s_q2_p_q3_m_q4_p_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K72 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K63 * s_q2_p_q3_m_q4_p_q5_m_q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                + K79 * c_q2_p_q3_m_q4_p_q5_p_q6 - K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K118 * c_q2_p_q3_m_q5_m_q6 - K48 * c_q2_p_q3_m_q5
-                - K118 * c_q2_p_q3_m_q5_p_q6 - K118 * c_q2_p_q3_p_q5_m_q6
-                - K48 * c_q2_p_q3_p_q5 + K118 * c_q2_p_q3_p_q5_p_q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K79 * c_q2_p_q3_p_q4_m_q5_m_q6 + K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K72 * c_q2_p_q3_p_q4_m_q5_p_q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K117 * c_q2_p_q3_p_q4_m_q6
-                - K65 * s_q2_p_q3_p_q4_m_q6 + K109 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K79 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K72 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
+            * (-K76 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 - K77 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K76 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K77 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_m_2q4_m_2q6 - K42 * s_q2_p_q3_m_2q4_m_2q6
+                + K41 * c_q2_p_q3_m_2q4_p_2q6 - K42 * s_q2_p_q3_m_2q4_p_2q6
+                - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K76 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K77 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K76 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K77 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K58 * c_q2_p_q3_m_q4_m_q5_m_q6 - K59 * s_q2_p_q3_m_q4_m_q5_m_q6
+                + K43 * c_q2_p_q3_m_q4_m_q5 + K71 * c_q2_p_q3_m_q4_m_q5_p_q6
+                - K59 * s_q2_p_q3_m_q4_m_q5_p_q6 + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K60 * c_q2_p_q3_m_q4_m_q6
+                - K61 * s_q2_p_q3_m_q4_m_q6 - K62 * c_q2_p_q3_m_q4_p_q6
+                + K61 * s_q2_p_q3_m_q4_p_q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K58 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K59 * s_q2_p_q3_m_q4_p_q5_m_q6 - K43 * c_q2_p_q3_m_q4_p_q5
+                + K71 * c_q2_p_q3_m_q4_p_q5_p_q6 - K59 * s_q2_p_q3_m_q4_p_q5_p_q6
+                - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K72 * c_q2_p_q3_m_q5_m_q6 - K44 * c_q2_p_q3_m_q5
+                - K72 * c_q2_p_q3_m_q5_p_q6 - K72 * c_q2_p_q3_p_q5_m_q6
+                - K44 * c_q2_p_q3_p_q5 + K72 * c_q2_p_q3_p_q5_p_q6
+                - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_p_q4_m_q5_m_q6 + K59 * s_q2_p_q3_p_q4_m_q5_m_q6
+                + K43 * c_q2_p_q3_p_q4_m_q5 + K58 * c_q2_p_q3_p_q4_m_q5_p_q6
+                + K59 * s_q2_p_q3_p_q4_m_q5_p_q6 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K62 * c_q2_p_q3_p_q4_m_q6
+                - K61 * s_q2_p_q3_p_q4_m_q6 + K60 * c_q2_p_q3_p_q4_p_q6
+                + K61 * s_q2_p_q3_p_q4_p_q6 - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_p_q5_m_q6
+                + K59 * s_q2_p_q3_p_q4_p_q5_m_q6 - K43 * c_q2_p_q3_p_q4_p_q5
+                + K58 * c_q2_p_q3_p_q4_p_q5_p_q6 + K59 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K76 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K77 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K76 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K77 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_p_2q4_m_2q6 + K42 * s_q2_p_q3_p_2q4_m_2q6
+                - K41 * c_q2_p_q3_p_2q4_p_2q6 + K42 * s_q2_p_q3_p_2q4_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K76 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K77 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K76 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                + K77 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
         + qd2
-            * (-K61 * c_q2_m_q4_m_q6 + K61 * c_q2_m_q4_p_q6
-                - K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K45 * c_q2_p_q3_m_2q4_p_2q6 - K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K72 * c_q2_p_q3_m_q4_m_q5_m_q6 - K63 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K79 * c_q2_p_q3_m_q4_m_q5_p_q6
-                - K63 * s_q2_p_q3_m_q4_m_q5_p_q6 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 - K117 * c_q2_p_q3_m_q4_p_q6
-                + K65 * s_q2_p_q3_m_q4_p_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K72 * c_q2_p_q3_m_q4_p_q5_m_q6
-                - K63 * s_q2_p_q3_m_q4_p_q5_m_q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                + K79 * c_q2_p_q3_m_q4_p_q5_p_q6 - K63 * s_q2_p_q3_m_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                + K118 * c_q2_p_q3_m_q5_m_q6 - K48 * c_q2_p_q3_m_q5
-                - K118 * c_q2_p_q3_m_q5_p_q6 - K118 * c_q2_p_q3_p_q5_m_q6
-                - K48 * c_q2_p_q3_p_q5 + K118 * c_q2_p_q3_p_q5_p_q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K79 * c_q2_p_q3_p_q4_m_q5_m_q6 + K63 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K72 * c_q2_p_q3_p_q4_m_q5_p_q6
-                + K63 * s_q2_p_q3_p_q4_m_q5_p_q6 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K117 * c_q2_p_q3_p_q4_m_q6
-                - K65 * s_q2_p_q3_p_q4_m_q6 + K109 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K79 * c_q2_p_q3_p_q4_p_q5_m_q6
-                + K63 * s_q2_p_q3_p_q4_p_q5_m_q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K72 * c_q2_p_q3_p_q4_p_q5_p_q6 + K63 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
+            * (-K57 * c_q2_m_q4_m_q6 + K57 * c_q2_m_q4_p_q6
+                - K57 * c_q2_p_q4_m_q6 + K57 * c_q2_p_q4_p_q6
+                - K76 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K77 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K76 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K77 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_m_2q4_m_2q6 - K42 * s_q2_p_q3_m_2q4_m_2q6
+                + K41 * c_q2_p_q3_m_2q4_p_2q6 - K42 * s_q2_p_q3_m_2q4_p_2q6
+                - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K76 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K77 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K76 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K77 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K58 * c_q2_p_q3_m_q4_m_q5_m_q6 - K59 * s_q2_p_q3_m_q4_m_q5_m_q6
+                + K43 * c_q2_p_q3_m_q4_m_q5 + K71 * c_q2_p_q3_m_q4_m_q5_p_q6
+                - K59 * s_q2_p_q3_m_q4_m_q5_p_q6 + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K60 * c_q2_p_q3_m_q4_m_q6
+                - K61 * s_q2_p_q3_m_q4_m_q6 - K62 * c_q2_p_q3_m_q4_p_q6
+                + K61 * s_q2_p_q3_m_q4_p_q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K58 * c_q2_p_q3_m_q4_p_q5_m_q6
+                - K59 * s_q2_p_q3_m_q4_p_q5_m_q6 - K43 * c_q2_p_q3_m_q4_p_q5
+                + K71 * c_q2_p_q3_m_q4_p_q5_p_q6 - K59 * s_q2_p_q3_m_q4_p_q5_p_q6
+                - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                + K72 * c_q2_p_q3_m_q5_m_q6 - K44 * c_q2_p_q3_m_q5
+                - K72 * c_q2_p_q3_m_q5_p_q6 - K72 * c_q2_p_q3_p_q5_m_q6
+                - K44 * c_q2_p_q3_p_q5 + K72 * c_q2_p_q3_p_q5_p_q6
+                - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K71 * c_q2_p_q3_p_q4_m_q5_m_q6 + K59 * s_q2_p_q3_p_q4_m_q5_m_q6
+                + K43 * c_q2_p_q3_p_q4_m_q5 + K58 * c_q2_p_q3_p_q4_m_q5_p_q6
+                + K59 * s_q2_p_q3_p_q4_m_q5_p_q6 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K62 * c_q2_p_q3_p_q4_m_q6
+                - K61 * s_q2_p_q3_p_q4_m_q6 + K60 * c_q2_p_q3_p_q4_p_q6
+                + K61 * s_q2_p_q3_p_q4_p_q6 - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K71 * c_q2_p_q3_p_q4_p_q5_m_q6
+                + K59 * s_q2_p_q3_p_q4_p_q5_m_q6 - K43 * c_q2_p_q3_p_q4_p_q5
+                + K58 * c_q2_p_q3_p_q4_p_q5_p_q6 + K59 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K76 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K77 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K76 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K77 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_p_2q4_m_2q6 + K42 * s_q2_p_q3_p_2q4_m_2q6
+                - K41 * c_q2_p_q3_p_2q4_p_2q6 + K42 * s_q2_p_q3_p_2q4_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K76 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K77 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K76 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                + K77 * s_q2_p_q3_p_2q4_p_2q5_p_2q6)
         + qd1
-            * (-K55 * c_2q6 - K54 * s_2q6 + K73 * s_q5_m_q6 + K73 * s_q5_p_q6
-                + K57 * c_2q5_m_2q6 - K56 * s_2q5_m_2q6 + K57 * c_2q5_p_2q6
-                + K56 * s_2q5_p_2q6 - K86 * c_2q4_m_2q5_m_2q6
-                + K85 * s_2q4_m_2q5_m_2q6 - K86 * c_2q4_m_2q5_p_2q6
-                - K85 * s_2q4_m_2q5_p_2q6 + K55 * c_2q4_m_q5_m_2q6
-                - K54 * s_2q4_m_q5_m_2q6 - K55 * c_2q4_m_q5_p_2q6
-                - K54 * s_2q4_m_q5_p_2q6 - K46 * c_2q4_m_2q6 + K45 * s_2q4_m_2q6
-                - K46 * c_2q4_p_2q6 - K45 * s_2q4_p_2q6 + K55 * c_2q4_p_q5_m_2q6
-                - K54 * s_2q4_p_q5_m_2q6 - K55 * c_2q4_p_q5_p_2q6
-                - K54 * s_2q4_p_q5_p_2q6 - K86 * c_2q4_p_2q5_m_2q6
-                + K85 * s_2q4_p_2q5_m_2q6 - K86 * c_2q4_p_2q5_p_2q6
-                - K85 * s_2q4_p_2q5_p_2q6 + K78 * s_q2_p_q3_m_q4_m_q5_m_q6
-                + K78 * s_q2_p_q3_m_q4_m_q5_p_q6 + K58 * s_q2_p_q3_m_q4_m_q6
-                - K58 * s_q2_p_q3_m_q4_p_q6 + K78 * s_q2_p_q3_m_q4_p_q5_m_q6
-                + K78 * s_q2_p_q3_m_q4_p_q5_p_q6 - K58 * s_q2_p_q3_m_q5_m_q6
-                - K58 * s_q2_p_q3_m_q5_p_q6 + K58 * s_q2_p_q3_p_q5_m_q6
-                + K58 * s_q2_p_q3_p_q5_p_q6 + K78 * s_q2_p_q3_p_q4_m_q5_m_q6
-                + K78 * s_q2_p_q3_p_q4_m_q5_p_q6 - K58 * s_q2_p_q3_p_q4_m_q6
-                + K58 * s_q2_p_q3_p_q4_p_q6 + K78 * s_q2_p_q3_p_q4_p_q5_m_q6
-                + K78 * s_q2_p_q3_p_q4_p_q5_p_q6
-                - K57 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                + K56 * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
-                + K57 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
-                + K56 * s_2q2_p_2q3_m_2q4_m_q5_p_2q6 - K87 * c_2q2_p_2q3_m_2q4_m_2q6
-                + K88 * s_2q2_p_2q3_m_2q4_m_2q6 - K87 * c_2q2_p_2q3_m_2q4_p_2q6
-                - K88 * s_2q2_p_2q3_m_2q4_p_2q6 - K57 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                + K56 * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
-                + K57 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                + K56 * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
-                + K57 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                - K56 * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
-                + K57 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                + K56 * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
-                + K55 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
-                - K54 * s_2q2_p_2q3_m_q4_m_q5_m_2q6
-                - K55 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
-                - K54 * s_2q2_p_2q3_m_q4_m_q5_p_2q6
-                - K55 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
-                + K54 * s_2q2_p_2q3_m_q4_p_q5_m_2q6
-                + K55 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
-                + K54 * s_2q2_p_2q3_m_q4_p_q5_p_2q6
-                - K57 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                + K56 * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
-                - K57 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
-                - K56 * s_2q2_p_2q3_m_q4_p_2q5_p_2q6 - K87 * c_2q2_p_2q3_m_2q5_m_2q6
-                + K88 * s_2q2_p_2q3_m_2q5_m_2q6 - K87 * c_2q2_p_2q3_m_2q5_p_2q6
-                - K88 * s_2q2_p_2q3_m_2q5_p_2q6 + K46 * c_2q2_p_2q3_m_2q6
-                - K45 * s_2q2_p_2q3_m_2q6 + K46 * c_2q2_p_2q3_p_2q6
-                + K45 * s_2q2_p_2q3_p_2q6 - K87 * c_2q2_p_2q3_p_2q5_m_2q6
-                + K88 * s_2q2_p_2q3_p_2q5_m_2q6 - K87 * c_2q2_p_2q3_p_2q5_p_2q6
-                - K88 * s_2q2_p_2q3_p_2q5_p_2q6 + K57 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                - K56 * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
-                + K57 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                + K56 * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
-                - K55 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
-                + K54 * s_2q2_p_2q3_p_q4_m_q5_m_2q6
-                + K55 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
-                + K54 * s_2q2_p_2q3_p_q4_m_q5_p_2q6
-                + K55 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
-                - K54 * s_2q2_p_2q3_p_q4_p_q5_m_2q6
-                - K55 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
-                - K54 * s_2q2_p_2q3_p_q4_p_q5_p_2q6
-                - K57 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                + K56 * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
-                - K57 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                - K56 * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
-                + K57 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                - K56 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
-                - K57 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
-                - K56 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6 - K87 * c_2q2_p_2q3_p_2q4_m_2q6
-                + K88 * s_2q2_p_2q3_p_2q4_m_2q6 - K87 * c_2q2_p_2q3_p_2q4_p_2q6
-                - K88 * s_2q2_p_2q3_p_2q4_p_2q6 + K57 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                - K56 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
-                - K57 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
-                - K56 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
+            * (-K51 * c_2q6 - K50 * s_2q6 + K68 * s_q5_m_q6 + K68 * s_q5_p_q6
+                + K53 * c_2q5_m_2q6 - K52 * s_2q5_m_2q6 + K53 * c_2q5_p_2q6
+                + K52 * s_2q5_p_2q6 - K77 * c_2q4_m_2q5_m_2q6
+                + K76 * s_2q4_m_2q5_m_2q6 - K77 * c_2q4_m_2q5_p_2q6
+                - K76 * s_2q4_m_2q5_p_2q6 + K51 * c_2q4_m_q5_m_2q6
+                - K50 * s_2q4_m_q5_m_2q6 - K51 * c_2q4_m_q5_p_2q6
+                - K50 * s_2q4_m_q5_p_2q6 - K42 * c_2q4_m_2q6 + K41 * s_2q4_m_2q6
+                - K42 * c_2q4_p_2q6 - K41 * s_2q4_p_2q6 + K51 * c_2q4_p_q5_m_2q6
+                - K50 * s_2q4_p_q5_m_2q6 - K51 * c_2q4_p_q5_p_2q6
+                - K50 * s_2q4_p_q5_p_2q6 - K77 * c_2q4_p_2q5_m_2q6
+                + K76 * s_2q4_p_2q5_m_2q6 - K77 * c_2q4_p_2q5_p_2q6
+                - K76 * s_2q4_p_2q5_p_2q6 + K70 * s_q2_p_q3_m_q4_m_q5_m_q6
+                + K70 * s_q2_p_q3_m_q4_m_q5_p_q6 + K54 * s_q2_p_q3_m_q4_m_q6
+                - K54 * s_q2_p_q3_m_q4_p_q6 + K70 * s_q2_p_q3_m_q4_p_q5_m_q6
+                + K70 * s_q2_p_q3_m_q4_p_q5_p_q6 - K54 * s_q2_p_q3_m_q5_m_q6
+                - K54 * s_q2_p_q3_m_q5_p_q6 + K54 * s_q2_p_q3_p_q5_m_q6
+                + K54 * s_q2_p_q3_p_q5_p_q6 + K70 * s_q2_p_q3_p_q4_m_q5_m_q6
+                + K70 * s_q2_p_q3_p_q4_m_q5_p_q6 - K54 * s_q2_p_q3_p_q4_m_q6
+                + K54 * s_q2_p_q3_p_q4_p_q6 + K70 * s_q2_p_q3_p_q4_p_q5_m_q6
+                + K70 * s_q2_p_q3_p_q4_p_q5_p_q6
+                - K53 * c_2q2_p_2q3_m_2q4_m_q5_m_2q6
+                + K52 * s_2q2_p_2q3_m_2q4_m_q5_m_2q6
+                + K53 * c_2q2_p_2q3_m_2q4_m_q5_p_2q6
+                + K52 * s_2q2_p_2q3_m_2q4_m_q5_p_2q6 - K78 * c_2q2_p_2q3_m_2q4_m_2q6
+                + K79 * s_2q2_p_2q3_m_2q4_m_2q6 - K78 * c_2q2_p_2q3_m_2q4_p_2q6
+                - K79 * s_2q2_p_2q3_m_2q4_p_2q6 - K53 * c_2q2_p_2q3_m_2q4_p_q5_m_2q6
+                + K52 * s_2q2_p_2q3_m_2q4_p_q5_m_2q6
+                + K53 * c_2q2_p_2q3_m_2q4_p_q5_p_2q6
+                + K52 * s_2q2_p_2q3_m_2q4_p_q5_p_2q6
+                + K53 * c_2q2_p_2q3_m_q4_m_2q5_m_2q6
+                - K52 * s_2q2_p_2q3_m_q4_m_2q5_m_2q6
+                + K53 * c_2q2_p_2q3_m_q4_m_2q5_p_2q6
+                + K52 * s_2q2_p_2q3_m_q4_m_2q5_p_2q6
+                + K51 * c_2q2_p_2q3_m_q4_m_q5_m_2q6
+                - K50 * s_2q2_p_2q3_m_q4_m_q5_m_2q6
+                - K51 * c_2q2_p_2q3_m_q4_m_q5_p_2q6
+                - K50 * s_2q2_p_2q3_m_q4_m_q5_p_2q6
+                - K51 * c_2q2_p_2q3_m_q4_p_q5_m_2q6
+                + K50 * s_2q2_p_2q3_m_q4_p_q5_m_2q6
+                + K51 * c_2q2_p_2q3_m_q4_p_q5_p_2q6
+                + K50 * s_2q2_p_2q3_m_q4_p_q5_p_2q6
+                - K53 * c_2q2_p_2q3_m_q4_p_2q5_m_2q6
+                + K52 * s_2q2_p_2q3_m_q4_p_2q5_m_2q6
+                - K53 * c_2q2_p_2q3_m_q4_p_2q5_p_2q6
+                - K52 * s_2q2_p_2q3_m_q4_p_2q5_p_2q6 - K78 * c_2q2_p_2q3_m_2q5_m_2q6
+                + K79 * s_2q2_p_2q3_m_2q5_m_2q6 - K78 * c_2q2_p_2q3_m_2q5_p_2q6
+                - K79 * s_2q2_p_2q3_m_2q5_p_2q6 + K42 * c_2q2_p_2q3_m_2q6
+                - K41 * s_2q2_p_2q3_m_2q6 + K42 * c_2q2_p_2q3_p_2q6
+                + K41 * s_2q2_p_2q3_p_2q6 - K78 * c_2q2_p_2q3_p_2q5_m_2q6
+                + K79 * s_2q2_p_2q3_p_2q5_m_2q6 - K78 * c_2q2_p_2q3_p_2q5_p_2q6
+                - K79 * s_2q2_p_2q3_p_2q5_p_2q6 + K53 * c_2q2_p_2q3_p_q4_m_2q5_m_2q6
+                - K52 * s_2q2_p_2q3_p_q4_m_2q5_m_2q6
+                + K53 * c_2q2_p_2q3_p_q4_m_2q5_p_2q6
+                + K52 * s_2q2_p_2q3_p_q4_m_2q5_p_2q6
+                - K51 * c_2q2_p_2q3_p_q4_m_q5_m_2q6
+                + K50 * s_2q2_p_2q3_p_q4_m_q5_m_2q6
+                + K51 * c_2q2_p_2q3_p_q4_m_q5_p_2q6
+                + K50 * s_2q2_p_2q3_p_q4_m_q5_p_2q6
+                + K51 * c_2q2_p_2q3_p_q4_p_q5_m_2q6
+                - K50 * s_2q2_p_2q3_p_q4_p_q5_m_2q6
+                - K51 * c_2q2_p_2q3_p_q4_p_q5_p_2q6
+                - K50 * s_2q2_p_2q3_p_q4_p_q5_p_2q6
+                - K53 * c_2q2_p_2q3_p_q4_p_2q5_m_2q6
+                + K52 * s_2q2_p_2q3_p_q4_p_2q5_m_2q6
+                - K53 * c_2q2_p_2q3_p_q4_p_2q5_p_2q6
+                - K52 * s_2q2_p_2q3_p_q4_p_2q5_p_2q6
+                + K53 * c_2q2_p_2q3_p_2q4_m_q5_m_2q6
+                - K52 * s_2q2_p_2q3_p_2q4_m_q5_m_2q6
+                - K53 * c_2q2_p_2q3_p_2q4_m_q5_p_2q6
+                - K52 * s_2q2_p_2q3_p_2q4_m_q5_p_2q6 - K78 * c_2q2_p_2q3_p_2q4_m_2q6
+                + K79 * s_2q2_p_2q3_p_2q4_m_2q6 - K78 * c_2q2_p_2q3_p_2q4_p_2q6
+                - K79 * s_2q2_p_2q3_p_2q4_p_2q6 + K53 * c_2q2_p_2q3_p_2q4_p_q5_m_2q6
+                - K52 * s_2q2_p_2q3_p_2q4_p_q5_m_2q6
+                - K53 * c_2q2_p_2q3_p_2q4_p_q5_p_2q6
+                - K52 * s_2q2_p_2q3_p_2q4_p_q5_p_2q6);
     let h32 = qd5
-        * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K83 * s_q4_m_q5_m_q6
-            + K48 * s_q4_m_q5 + K83 * s_q4_m_q5_p_q6 + K68 * c_q4_m_q5_p_2q6
-            + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6 - K103 * s_q4_m_2q6
-            + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 + K83 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
-            - K83 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
-            + K67 * s_q4_p_q5_p_2q6)
+        * (-K64 * c_q4_m_q5_m_2q6 + K63 * s_q4_m_q5_m_2q6 - K75 * s_q4_m_q5_m_q6
+            + K44 * s_q4_m_q5 + K75 * s_q4_m_q5_p_q6 + K64 * c_q4_m_q5_p_2q6
+            + K63 * s_q4_m_q5_p_2q6 + K92 * c_q4_m_2q6 - K93 * s_q4_m_2q6
+            + K92 * c_q4_p_2q6 + K93 * s_q4_p_2q6 - K64 * c_q4_p_q5_m_2q6
+            + K63 * s_q4_p_q5_m_2q6 + K75 * s_q4_p_q5_m_q6 + K44 * s_q4_p_q5
+            - K75 * s_q4_p_q5_p_q6 + K64 * c_q4_p_q5_p_2q6
+            + K63 * s_q4_p_q5_p_2q6)
         + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6
-                + K55 * c_q4_m_2q5_p_2q6 + K54 * s_q4_m_2q5_p_2q6
-                - K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 - K83 * s_q4_m_q6
-                - K83 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K55 * c_q4_p_2q5_p_2q6 - K54 * s_q4_p_2q5_p_2q6)
+            * (K51 * c_q4_m_2q5_m_2q6 - K50 * s_q4_m_2q5_m_2q6
+                + K51 * c_q4_m_2q5_p_2q6 + K50 * s_q4_m_2q5_p_2q6
+                - K64 * c_q4_m_q5_m_2q6 + K63 * s_q4_m_q5_m_2q6 - K44 * s_q4_m_q5
+                + K64 * c_q4_m_q5_p_2q6 + K63 * s_q4_m_q5_p_2q6 - K75 * s_q4_m_q6
+                - K75 * s_q4_p_q6 + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+                + K44 * s_q4_p_q5 - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6
+                - K51 * c_q4_p_2q5_m_2q6 + K50 * s_q4_p_2q5_m_2q6
+                - K51 * c_q4_p_2q5_p_2q6 - K50 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
-                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
-                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
-                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
-                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
-                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
-                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
-                + K56 * s_2q4_p_2q5_p_2q6)
+            * (K64 * c_2q6 + K63 * s_2q6 + K87 * s_q5_m_q6 + K87 * s_q5_p_q6
+                - K51 * c_2q5_m_2q6 + K50 * s_2q5_m_2q6 - K51 * c_2q5_p_2q6
+                - K50 * s_2q5_p_2q6 + K61 * c_q4_m_q5_m_q6 + K61 * c_q4_m_q5_p_q6
+                - K90 * c_q4_m_q6 + K90 * c_q4_p_q6 + K61 * c_q4_p_q5_m_q6
+                + K61 * c_q4_p_q5_p_q6 + K53 * c_2q4_m_2q5_m_2q6
+                - K52 * s_2q4_m_2q5_m_2q6 + K53 * c_2q4_m_2q5_p_2q6
+                + K52 * s_2q4_m_2q5_p_2q6 - K64 * c_2q4_m_q5_m_2q6
+                + K63 * s_2q4_m_q5_m_2q6 + K64 * c_2q4_m_q5_p_2q6
+                + K63 * s_2q4_m_q5_p_2q6 + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6
+                + K80 * c_2q4_p_2q6 + K81 * s_2q4_p_2q6 - K64 * c_2q4_p_q5_m_2q6
+                + K63 * s_2q4_p_q5_m_2q6 + K64 * c_2q4_p_q5_p_2q6
+                + K63 * s_2q4_p_q5_p_2q6 + K53 * c_2q4_p_2q5_m_2q6
+                - K52 * s_2q4_p_2q5_m_2q6 + K53 * c_2q4_p_2q5_p_2q6
+                + K52 * s_2q4_p_2q5_p_2q6)
         + qd2
-            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
-                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
-                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
-                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
-                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
-                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
-                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
-                + K56 * s_2q4_p_2q5_p_2q6 + K61 * s_q3_m_q4_m_q6
-                - K61 * s_q3_m_q4_p_q6 - K61 * s_q3_m_q5_m_q6
-                - K61 * s_q3_m_q5_p_q6 + K61 * s_q3_p_q5_m_q6
-                + K61 * s_q3_p_q5_p_q6 - K61 * s_q3_p_q4_m_q6
-                + K61 * s_q3_p_q4_p_q6)
+            * (K64 * c_2q6 + K63 * s_2q6 + K87 * s_q5_m_q6 + K87 * s_q5_p_q6
+                - K51 * c_2q5_m_2q6 + K50 * s_2q5_m_2q6 - K51 * c_2q5_p_2q6
+                - K50 * s_2q5_p_2q6 + K61 * c_q4_m_q5_m_q6 + K61 * c_q4_m_q5_p_q6
+                - K90 * c_q4_m_q6 + K90 * c_q4_p_q6 + K61 * c_q4_p_q5_m_q6
+                + K61 * c_q4_p_q5_p_q6 + K53 * c_2q4_m_2q5_m_2q6
+                - K52 * s_2q4_m_2q5_m_2q6 + K53 * c_2q4_m_2q5_p_2q6
+                + K52 * s_2q4_m_2q5_p_2q6 - K64 * c_2q4_m_q5_m_2q6
+                + K63 * s_2q4_m_q5_m_2q6 + K64 * c_2q4_m_q5_p_2q6
+                + K63 * s_2q4_m_q5_p_2q6 + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6
+                + K80 * c_2q4_p_2q6 + K81 * s_2q4_p_2q6 - K64 * c_2q4_p_q5_m_2q6
+                + K63 * s_2q4_p_q5_m_2q6 + K64 * c_2q4_p_q5_p_2q6
+                + K63 * s_2q4_p_q5_p_2q6 + K53 * c_2q4_p_2q5_m_2q6
+                - K52 * s_2q4_p_2q5_m_2q6 + K53 * c_2q4_p_2q5_p_2q6
+                + K52 * s_2q4_p_2q5_p_2q6 + K57 * s_q3_m_q4_m_q6
+                - K57 * s_q3_m_q4_p_q6 - K57 * s_q3_m_q5_m_q6
+                - K57 * s_q3_m_q5_p_q6 + K57 * s_q3_p_q5_m_q6
+                + K57 * s_q3_p_q5_p_q6 - K57 * s_q3_p_q4_m_q6
+                + K57 * s_q3_p_q4_p_q6)
         + qd1
-            * (-K61 * c_q2_m_q4_m_q6 + K61 * c_q2_m_q4_p_q6
-                - K61 * c_q2_p_q4_m_q6 + K61 * c_q2_p_q4_p_q6
-                - K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K45 * c_q2_p_q3_m_2q4_p_2q6 - K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
+            * (-K57 * c_q2_m_q4_m_q6 + K57 * c_q2_m_q4_p_q6
+                - K57 * c_q2_p_q4_m_q6 + K57 * c_q2_p_q4_p_q6
+                - K76 * c_q2_p_q3_m_2q4_m_2q5_m_2q6
+                - K77 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K76 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K77 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_m_2q4_m_2q6 - K42 * s_q2_p_q3_m_2q4_m_2q6
+                + K41 * c_q2_p_q3_m_2q4_p_2q6 - K42 * s_q2_p_q3_m_2q4_p_2q6
+                - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K76 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K77 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K76 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K77 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_m_q4_m_q5 + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K60 * c_q2_p_q3_m_q4_m_q6
+                - K61 * s_q2_p_q3_m_q4_m_q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_m_q4_p_q5
+                - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K44 * c_q2_p_q3_m_q5 - K44 * c_q2_p_q3_p_q5
+                - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_p_q4_m_q5 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K60 * c_q2_p_q3_p_q4_p_q6
+                + K61 * s_q2_p_q3_p_q4_p_q6 - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_p_q4_p_q5
+                - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K76 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K77 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K76 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K77 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_p_2q4_m_2q6 + K42 * s_q2_p_q3_p_2q4_m_2q6
+                - K41 * c_q2_p_q3_p_2q4_p_2q6 + K42 * s_q2_p_q3_p_2q4_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K76 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K77 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K76 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                + K77 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
     let h33 = qd5
-        * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K83 * s_q4_m_q5_m_q6
-            + K48 * s_q4_m_q5 + K83 * s_q4_m_q5_p_q6 + K68 * c_q4_m_q5_p_2q6
-            + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6 - K103 * s_q4_m_2q6
-            + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6 - K68 * c_q4_p_q5_m_2q6
-            + K67 * s_q4_p_q5_m_2q6 + K83 * s_q4_p_q5_m_q6 + K48 * s_q4_p_q5
-            - K83 * s_q4_p_q5_p_q6 + K68 * c_q4_p_q5_p_2q6
-            + K67 * s_q4_p_q5_p_2q6)
+        * (-K64 * c_q4_m_q5_m_2q6 + K63 * s_q4_m_q5_m_2q6 - K75 * s_q4_m_q5_m_q6
+            + K44 * s_q4_m_q5 + K75 * s_q4_m_q5_p_q6 + K64 * c_q4_m_q5_p_2q6
+            + K63 * s_q4_m_q5_p_2q6 + K92 * c_q4_m_2q6 - K93 * s_q4_m_2q6
+            + K92 * c_q4_p_2q6 + K93 * s_q4_p_2q6 - K64 * c_q4_p_q5_m_2q6
+            + K63 * s_q4_p_q5_m_2q6 + K75 * s_q4_p_q5_m_q6 + K44 * s_q4_p_q5
+            - K75 * s_q4_p_q5_p_q6 + K64 * c_q4_p_q5_p_2q6
+            + K63 * s_q4_p_q5_p_2q6)
         + qd4
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6
-                + K55 * c_q4_m_2q5_p_2q6 + K54 * s_q4_m_2q5_p_2q6
-                - K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 - K83 * s_q4_m_q6
-                - K83 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K55 * c_q4_p_2q5_p_2q6 - K54 * s_q4_p_2q5_p_2q6)
+            * (K51 * c_q4_m_2q5_m_2q6 - K50 * s_q4_m_2q5_m_2q6
+                + K51 * c_q4_m_2q5_p_2q6 + K50 * s_q4_m_2q5_p_2q6
+                - K64 * c_q4_m_q5_m_2q6 + K63 * s_q4_m_q5_m_2q6 - K44 * s_q4_m_q5
+                + K64 * c_q4_m_q5_p_2q6 + K63 * s_q4_m_q5_p_2q6 - K75 * s_q4_m_q6
+                - K75 * s_q4_p_q6 + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+                + K44 * s_q4_p_q5 - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6
+                - K51 * c_q4_p_2q5_m_2q6 + K50 * s_q4_p_2q5_m_2q6
+                - K51 * c_q4_p_2q5_p_2q6 - K50 * s_q4_p_2q5_p_2q6)
         + qd3
-            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
-                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
-                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
-                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
-                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
-                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
-                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
-                + K56 * s_2q4_p_2q5_p_2q6)
+            * (K64 * c_2q6 + K63 * s_2q6 + K87 * s_q5_m_q6 + K87 * s_q5_p_q6
+                - K51 * c_2q5_m_2q6 + K50 * s_2q5_m_2q6 - K51 * c_2q5_p_2q6
+                - K50 * s_2q5_p_2q6 + K61 * c_q4_m_q5_m_q6 + K61 * c_q4_m_q5_p_q6
+                - K90 * c_q4_m_q6 + K90 * c_q4_p_q6 + K61 * c_q4_p_q5_m_q6
+                + K61 * c_q4_p_q5_p_q6 + K53 * c_2q4_m_2q5_m_2q6
+                - K52 * s_2q4_m_2q5_m_2q6 + K53 * c_2q4_m_2q5_p_2q6
+                + K52 * s_2q4_m_2q5_p_2q6 - K64 * c_2q4_m_q5_m_2q6
+                + K63 * s_2q4_m_q5_m_2q6 + K64 * c_2q4_m_q5_p_2q6
+                + K63 * s_2q4_m_q5_p_2q6 + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6
+                + K80 * c_2q4_p_2q6 + K81 * s_2q4_p_2q6 - K64 * c_2q4_p_q5_m_2q6
+                + K63 * s_2q4_p_q5_m_2q6 + K64 * c_2q4_p_q5_p_2q6
+                + K63 * s_2q4_p_q5_p_2q6 + K53 * c_2q4_p_2q5_m_2q6
+                - K52 * s_2q4_p_2q5_m_2q6 + K53 * c_2q4_p_2q5_p_2q6
+                + K52 * s_2q4_p_2q5_p_2q6)
         + qd2
-            * (K68 * c_2q6 + K67 * s_2q6 + K97 * s_q5_m_q6 + K97 * s_q5_p_q6
-                - K55 * c_2q5_m_2q6 + K54 * s_2q5_m_2q6 - K55 * c_2q5_p_2q6
-                - K54 * s_2q5_p_2q6 + K65 * c_q4_m_q5_m_q6 + K65 * c_q4_m_q5_p_q6
-                - K100 * c_q4_m_q6 + K100 * c_q4_p_q6 + K65 * c_q4_p_q5_m_q6
-                + K65 * c_q4_p_q5_p_q6 + K57 * c_2q4_m_2q5_m_2q6
-                - K56 * s_2q4_m_2q5_m_2q6 + K57 * c_2q4_m_2q5_p_2q6
-                + K56 * s_2q4_m_2q5_p_2q6 - K68 * c_2q4_m_q5_m_2q6
-                + K67 * s_2q4_m_q5_m_2q6 + K68 * c_2q4_m_q5_p_2q6
-                + K67 * s_2q4_m_q5_p_2q6 + K89 * c_2q4_m_2q6 - K90 * s_2q4_m_2q6
-                + K89 * c_2q4_p_2q6 + K90 * s_2q4_p_2q6 - K68 * c_2q4_p_q5_m_2q6
-                + K67 * s_2q4_p_q5_m_2q6 + K68 * c_2q4_p_q5_p_2q6
-                + K67 * s_2q4_p_q5_p_2q6 + K57 * c_2q4_p_2q5_m_2q6
-                - K56 * s_2q4_p_2q5_m_2q6 + K57 * c_2q4_p_2q5_p_2q6
-                + K56 * s_2q4_p_2q5_p_2q6)
+            * (K64 * c_2q6 + K63 * s_2q6 + K87 * s_q5_m_q6 + K87 * s_q5_p_q6
+                - K51 * c_2q5_m_2q6 + K50 * s_2q5_m_2q6 - K51 * c_2q5_p_2q6
+                - K50 * s_2q5_p_2q6 + K61 * c_q4_m_q5_m_q6 + K61 * c_q4_m_q5_p_q6
+                - K90 * c_q4_m_q6 + K90 * c_q4_p_q6 + K61 * c_q4_p_q5_m_q6
+                + K61 * c_q4_p_q5_p_q6 + K53 * c_2q4_m_2q5_m_2q6
+                - K52 * s_2q4_m_2q5_m_2q6 + K53 * c_2q4_m_2q5_p_2q6
+                + K52 * s_2q4_m_2q5_p_2q6 - K64 * c_2q4_m_q5_m_2q6
+                + K63 * s_2q4_m_q5_m_2q6 + K64 * c_2q4_m_q5_p_2q6
+                + K63 * s_2q4_m_q5_p_2q6 + K80 * c_2q4_m_2q6 - K81 * s_2q4_m_2q6
+                + K80 * c_2q4_p_2q6 + K81 * s_2q4_p_2q6 - K64 * c_2q4_p_q5_m_2q6
+                + K63 * s_2q4_p_q5_m_2q6 + K64 * c_2q4_p_q5_p_2q6
+                + K63 * s_2q4_p_q5_p_2q6 + K53 * c_2q4_p_2q5_m_2q6
+                - K52 * s_2q4_p_2q5_m_2q6 + K53 * c_2q4_p_2q5_p_2q6
+                + K52 * s_2q4_p_2q5_p_2q6)
         + qd1
-            * (-K85 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 - K86 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_m_q5_p_2q6
-                - K45 * c_q2_p_q3_m_2q4_m_2q6 - K46 * s_q2_p_q3_m_2q4_m_2q6
-                + K45 * c_q2_p_q3_m_2q4_p_2q6 - K46 * s_q2_p_q3_m_2q4_p_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_m_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_2q4_p_q5_p_2q6
-                - K85 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
-                + K85 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
-                - K86 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K109 * c_q2_p_q3_m_q4_m_q6
-                - K65 * s_q2_p_q3_m_q4_m_q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K48 * c_q2_p_q3_m_q5 - K48 * c_q2_p_q3_p_q5
-                - K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 + K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K109 * c_q2_p_q3_p_q4_p_q6
-                + K65 * s_q2_p_q3_p_q4_p_q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_m_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_m_q5_p_2q6
-                + K45 * c_q2_p_q3_p_2q4_m_2q6 + K46 * s_q2_p_q3_p_2q4_m_2q6
-                - K45 * c_q2_p_q3_p_2q4_p_2q6 + K46 * s_q2_p_q3_p_2q4_p_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K55 * s_q2_p_q3_p_2q4_p_q5_m_2q6
-                - K54 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_2q4_p_q5_p_2q6
-                + K85 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
-                - K85 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
-                + K86 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
+            * (-K76 * c_q2_p_q3_m_2q4_m_2q5_m_2q6 - K77 * s_q2_p_q3_m_2q4_m_2q5_m_2q6
+                + K76 * c_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K77 * s_q2_p_q3_m_2q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_m_q5_p_2q6
+                - K41 * c_q2_p_q3_m_2q4_m_2q6 - K42 * s_q2_p_q3_m_2q4_m_2q6
+                + K41 * c_q2_p_q3_m_2q4_p_2q6 - K42 * s_q2_p_q3_m_2q4_p_2q6
+                - K50 * c_q2_p_q3_m_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_m_2q4_p_q5_m_2q6
+                - K50 * c_q2_p_q3_m_2q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_2q4_p_q5_p_2q6
+                - K76 * c_q2_p_q3_m_2q4_p_2q5_m_2q6
+                - K77 * s_q2_p_q3_m_2q4_p_2q5_m_2q6
+                + K76 * c_q2_p_q3_m_2q4_p_2q5_p_2q6
+                - K77 * s_q2_p_q3_m_2q4_p_2q5_p_2q6
+                + K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_m_q4_m_q5 + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K60 * c_q2_p_q3_m_q4_m_q6
+                - K61 * s_q2_p_q3_m_q4_m_q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_m_q4_p_q5
+                - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K44 * c_q2_p_q3_m_q5 - K44 * c_q2_p_q3_p_q5
+                - K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 - K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_p_q4_m_q5 + K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K60 * c_q2_p_q3_p_q4_p_q6
+                + K61 * s_q2_p_q3_p_q4_p_q6 - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_p_q4_p_q5
+                - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6
+                + K76 * c_q2_p_q3_p_2q4_m_2q5_m_2q6
+                + K77 * s_q2_p_q3_p_2q4_m_2q5_m_2q6
+                - K76 * c_q2_p_q3_p_2q4_m_2q5_p_2q6
+                + K77 * s_q2_p_q3_p_2q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_m_q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q4_m_q5_p_2q6 + K51 * s_q2_p_q3_p_2q4_m_q5_p_2q6
+                + K41 * c_q2_p_q3_p_2q4_m_2q6 + K42 * s_q2_p_q3_p_2q4_m_2q6
+                - K41 * c_q2_p_q3_p_2q4_p_2q6 + K42 * s_q2_p_q3_p_2q4_p_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_m_2q6 - K51 * s_q2_p_q3_p_2q4_p_q5_m_2q6
+                - K50 * c_q2_p_q3_p_2q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_2q4_p_q5_p_2q6
+                + K76 * c_q2_p_q3_p_2q4_p_2q5_m_2q6
+                + K77 * s_q2_p_q3_p_2q4_p_2q5_m_2q6
+                - K76 * c_q2_p_q3_p_2q4_p_2q5_p_2q6
+                + K77 * s_q2_p_q3_p_2q4_p_2q5_p_2q6);
     let h34 = qd5
-        * (K102 * c_q5_m_2q6 - K103 * s_q5_m_2q6 - K112 * s_q5_m_q6 - K114 * s5
-            + K112 * s_q5_p_q6 - K102 * c_q5_p_2q6 - K103 * s_q5_p_2q6)
+        * (K92 * c_q5_m_2q6 - K93 * s_q5_m_2q6 - K100 * s_q5_m_q6 - K102 * s5
+            + K100 * s_q5_p_q6 - K92 * c_q5_p_2q6 - K93 * s_q5_p_2q6)
         + qd4
-            * (-K102 * c_2q6 - K103 * s_2q6 + K68 * c_2q5_m_2q6 - K67 * s_2q5_m_2q6
-                - K83 * s_2q5_m_q6 - K83 * s_2q5_p_q6 + K68 * c_2q5_p_2q6
-                + K67 * s_2q5_p_2q6)
+            * (-K92 * c_2q6 - K93 * s_2q6 + K64 * c_2q5_m_2q6 - K63 * s_2q5_m_2q6
+                - K75 * s_2q5_m_q6 - K75 * s_2q5_p_q6 + K64 * c_2q5_p_2q6
+                + K63 * s_2q5_p_2q6)
         + qd3
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6
-                + K55 * c_q4_m_2q5_p_2q6 + K54 * s_q4_m_2q5_p_2q6
-                - K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 - K83 * s_q4_m_q6
-                - K83 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K55 * c_q4_p_2q5_p_2q6 - K54 * s_q4_p_2q5_p_2q6)
+            * (K51 * c_q4_m_2q5_m_2q6 - K50 * s_q4_m_2q5_m_2q6
+                + K51 * c_q4_m_2q5_p_2q6 + K50 * s_q4_m_2q5_p_2q6
+                - K64 * c_q4_m_q5_m_2q6 + K63 * s_q4_m_q5_m_2q6 - K44 * s_q4_m_q5
+                + K64 * c_q4_m_q5_p_2q6 + K63 * s_q4_m_q5_p_2q6 - K75 * s_q4_m_q6
+                - K75 * s_q4_p_q6 + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+                + K44 * s_q4_p_q5 - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6
+                - K51 * c_q4_p_2q5_m_2q6 + K50 * s_q4_p_2q5_m_2q6
+                - K51 * c_q4_p_2q5_p_2q6 - K50 * s_q4_p_2q5_p_2q6)
         + qd2
-            * (K55 * c_q4_m_2q5_m_2q6 - K54 * s_q4_m_2q5_m_2q6
-                + K55 * c_q4_m_2q5_p_2q6 + K54 * s_q4_m_2q5_p_2q6
-                - K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 - K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 - K83 * s_q4_m_q6
-                - K83 * s_q4_p_q6 + K68 * c_q4_p_q5_m_2q6 - K67 * s_q4_p_q5_m_2q6
-                + K48 * s_q4_p_q5 - K68 * c_q4_p_q5_p_2q6 - K67 * s_q4_p_q5_p_2q6
-                - K55 * c_q4_p_2q5_m_2q6 + K54 * s_q4_p_2q5_m_2q6
-                - K55 * c_q4_p_2q5_p_2q6 - K54 * s_q4_p_2q5_p_2q6)
+            * (K51 * c_q4_m_2q5_m_2q6 - K50 * s_q4_m_2q5_m_2q6
+                + K51 * c_q4_m_2q5_p_2q6 + K50 * s_q4_m_2q5_p_2q6
+                - K64 * c_q4_m_q5_m_2q6 + K63 * s_q4_m_q5_m_2q6 - K44 * s_q4_m_q5
+                + K64 * c_q4_m_q5_p_2q6 + K63 * s_q4_m_q5_p_2q6 - K75 * s_q4_m_q6
+                - K75 * s_q4_p_q6 + K64 * c_q4_p_q5_m_2q6 - K63 * s_q4_p_q5_m_2q6
+                + K44 * s_q4_p_q5 - K64 * c_q4_p_q5_p_2q6 - K63 * s_q4_p_q5_p_2q6
+                - K51 * c_q4_p_2q5_m_2q6 + K50 * s_q4_p_2q5_m_2q6
+                - K51 * c_q4_p_2q5_p_2q6 - K50 * s_q4_p_2q5_p_2q6)
         + qd1
-            * (K56 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_m_q4_m_2q5_p_2q6
-                + K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 + K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                - K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K57 * s_q2_p_q3_m_q4_p_2q5_p_2q6
-                - K54 * c_q2_p_q3_m_2q5_m_2q6 - K55 * s_q2_p_q3_m_2q5_m_2q6
-                + K54 * c_q2_p_q3_m_2q5_p_2q6 - K55 * s_q2_p_q3_m_2q5_p_2q6
-                + K67 * c_q2_p_q3_m_2q6 + K68 * s_q2_p_q3_m_2q6
-                - K67 * c_q2_p_q3_p_2q6 + K68 * s_q2_p_q3_p_2q6
-                - K54 * c_q2_p_q3_p_2q5_m_2q6 - K55 * s_q2_p_q3_p_2q5_m_2q6
-                + K54 * c_q2_p_q3_p_2q5_p_2q6 - K55 * s_q2_p_q3_p_2q5_p_2q6
-                + K56 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_m_2q6
-                - K56 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K57 * s_q2_p_q3_p_q4_m_2q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                + K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                + K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                + K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K55 * s_q2_p_q3_p_q4_p_q5_p_2q6
-                - K56 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K57 * s_q2_p_q3_p_q4_p_2q5_m_2q6
-                + K56 * c_q2_p_q3_p_q4_p_2q5_p_2q6
-                - K57 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
-    let h35 = qd5 * (XY6 * c_2q6 + K115 * s_2q6)
+            * (K52 * c_q2_p_q3_m_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_m_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_m_q4_m_2q5_p_2q6
+                + K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 + K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K43 * c_q2_p_q3_m_q4_m_q5 + K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                - K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 + K43 * c_q2_p_q3_m_q4_p_q5
+                - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_m_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_m_q4_p_2q5_p_2q6 - K53 * s_q2_p_q3_m_q4_p_2q5_p_2q6
+                - K50 * c_q2_p_q3_m_2q5_m_2q6 - K51 * s_q2_p_q3_m_2q5_m_2q6
+                + K50 * c_q2_p_q3_m_2q5_p_2q6 - K51 * s_q2_p_q3_m_2q5_p_2q6
+                + K63 * c_q2_p_q3_m_2q6 + K64 * s_q2_p_q3_m_2q6
+                - K63 * c_q2_p_q3_p_2q6 + K64 * s_q2_p_q3_p_2q6
+                - K50 * c_q2_p_q3_p_2q5_m_2q6 - K51 * s_q2_p_q3_p_2q5_m_2q6
+                + K50 * c_q2_p_q3_p_2q5_p_2q6 - K51 * s_q2_p_q3_p_2q5_p_2q6
+                + K52 * c_q2_p_q3_p_q4_m_2q5_m_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_m_2q6
+                - K52 * c_q2_p_q3_p_q4_m_2q5_p_2q6 + K53 * s_q2_p_q3_p_q4_m_2q5_p_2q6
+                - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                + K43 * c_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                + K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_p_q4_p_q5
+                + K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 - K51 * s_q2_p_q3_p_q4_p_q5_p_2q6
+                - K52 * c_q2_p_q3_p_q4_p_2q5_m_2q6 - K53 * s_q2_p_q3_p_q4_p_2q5_m_2q6
+                + K52 * c_q2_p_q3_p_q4_p_2q5_p_2q6
+                - K53 * s_q2_p_q3_p_q4_p_2q5_p_2q6);
+    let h35 = qd5 * (XY6 * c_2q6 + K103 * s_2q6)
         + qd4
-            * (K102 * c_q5_m_2q6 - K103 * s_q5_m_2q6 - K112 * s_q5_m_q6 - K114 * s5
-                + K112 * s_q5_p_q6 - K102 * c_q5_p_2q6 - K103 * s_q5_p_2q6)
+            * (K92 * c_q5_m_2q6 - K93 * s_q5_m_2q6 - K100 * s_q5_m_q6 - K102 * s5
+                + K100 * s_q5_p_q6 - K92 * c_q5_p_2q6 - K93 * s_q5_p_2q6)
         + qd3
-            * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6
-                - K103 * s_q4_m_2q6 + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6)
+            * (-K64 * c_q4_m_q5_m_2q6 + K63 * s_q4_m_q5_m_2q6 + K44 * s_q4_m_q5
+                + K64 * c_q4_m_q5_p_2q6 + K63 * s_q4_m_q5_p_2q6 + K92 * c_q4_m_2q6
+                - K93 * s_q4_m_2q6 + K92 * c_q4_p_2q6 + K93 * s_q4_p_2q6
+                - K64 * c_q4_p_q5_m_2q6 + K63 * s_q4_p_q5_m_2q6 + K44 * s_q4_p_q5
+                + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6)
         + qd2
-            * (-K68 * c_q4_m_q5_m_2q6 + K67 * s_q4_m_q5_m_2q6 + K48 * s_q4_m_q5
-                + K68 * c_q4_m_q5_p_2q6 + K67 * s_q4_m_q5_p_2q6 + K102 * c_q4_m_2q6
-                - K103 * s_q4_m_2q6 + K102 * c_q4_p_2q6 + K103 * s_q4_p_2q6
-                - K68 * c_q4_p_q5_m_2q6 + K67 * s_q4_p_q5_m_2q6 + K48 * s_q4_p_q5
-                + K68 * c_q4_p_q5_p_2q6 + K67 * s_q4_p_q5_p_2q6)
+            * (-K64 * c_q4_m_q5_m_2q6 + K63 * s_q4_m_q5_m_2q6 + K44 * s_q4_m_q5
+                + K64 * c_q4_m_q5_p_2q6 + K63 * s_q4_m_q5_p_2q6 + K92 * c_q4_m_2q6
+                - K93 * s_q4_m_2q6 + K92 * c_q4_p_2q6 + K93 * s_q4_p_2q6
+                - K64 * c_q4_p_q5_m_2q6 + K63 * s_q4_p_q5_m_2q6 + K44 * s_q4_p_q5
+                + K64 * c_q4_p_q5_p_2q6 + K63 * s_q4_p_q5_p_2q6)
         + qd1
-            * (-K54 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_m_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_m_q4_m_q5 - K54 * c_q2_p_q3_m_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K67 * c_q2_p_q3_m_q4_m_2q6
-                - K68 * s_q2_p_q3_m_q4_m_2q6 + K67 * c_q2_p_q3_m_q4_p_2q6
-                - K68 * s_q2_p_q3_m_q4_p_2q6 - K54 * c_q2_p_q3_m_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_m_q4_p_q5
-                - K54 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_m_q4_p_q5_p_2q6
-                + K67 * c_q2_p_q3_m_q5_m_2q6 + K68 * s_q2_p_q3_m_q5_m_2q6
-                + K48 * c_q2_p_q3_m_q5 + K67 * c_q2_p_q3_m_q5_p_2q6
-                - K68 * s_q2_p_q3_m_q5_p_2q6 - K67 * c_q2_p_q3_p_q5_m_2q6
-                - K68 * s_q2_p_q3_p_q5_m_2q6 - K48 * c_q2_p_q3_p_q5
-                - K67 * c_q2_p_q3_p_q5_p_2q6 + K68 * s_q2_p_q3_p_q5_p_2q6
-                - K54 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K55 * s_q2_p_q3_p_q4_m_q5_m_2q6
-                - K47 * c_q2_p_q3_p_q4_m_q5 - K54 * c_q2_p_q3_p_q4_m_q5_p_2q6
-                + K55 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K67 * c_q2_p_q3_p_q4_m_2q6
-                + K68 * s_q2_p_q3_p_q4_m_2q6 - K67 * c_q2_p_q3_p_q4_p_2q6
-                + K68 * s_q2_p_q3_p_q4_p_2q6 - K54 * c_q2_p_q3_p_q4_p_q5_m_2q6
-                - K55 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K47 * c_q2_p_q3_p_q4_p_q5
-                - K54 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K55 * s_q2_p_q3_p_q4_p_q5_p_2q6);
+            * (-K50 * c_q2_p_q3_m_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_m_q4_m_q5_m_2q6
+                - K43 * c_q2_p_q3_m_q4_m_q5 - K50 * c_q2_p_q3_m_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_m_q4_m_q5_p_2q6 - K63 * c_q2_p_q3_m_q4_m_2q6
+                - K64 * s_q2_p_q3_m_q4_m_2q6 + K63 * c_q2_p_q3_m_q4_p_2q6
+                - K64 * s_q2_p_q3_m_q4_p_2q6 - K50 * c_q2_p_q3_m_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_m_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_m_q4_p_q5
+                - K50 * c_q2_p_q3_m_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_m_q4_p_q5_p_2q6
+                + K63 * c_q2_p_q3_m_q5_m_2q6 + K64 * s_q2_p_q3_m_q5_m_2q6
+                + K44 * c_q2_p_q3_m_q5 + K63 * c_q2_p_q3_m_q5_p_2q6
+                - K64 * s_q2_p_q3_m_q5_p_2q6 - K63 * c_q2_p_q3_p_q5_m_2q6
+                - K64 * s_q2_p_q3_p_q5_m_2q6 - K44 * c_q2_p_q3_p_q5
+                - K63 * c_q2_p_q3_p_q5_p_2q6 + K64 * s_q2_p_q3_p_q5_p_2q6
+                - K50 * c_q2_p_q3_p_q4_m_q5_m_2q6 - K51 * s_q2_p_q3_p_q4_m_q5_m_2q6
+                - K43 * c_q2_p_q3_p_q4_m_q5 - K50 * c_q2_p_q3_p_q4_m_q5_p_2q6
+                + K51 * s_q2_p_q3_p_q4_m_q5_p_2q6 + K63 * c_q2_p_q3_p_q4_m_2q6
+                + K64 * s_q2_p_q3_p_q4_m_2q6 - K63 * c_q2_p_q3_p_q4_p_2q6
+                + K64 * s_q2_p_q3_p_q4_p_2q6 - K50 * c_q2_p_q3_p_q4_p_q5_m_2q6
+                - K51 * s_q2_p_q3_p_q4_p_q5_m_2q6 - K43 * c_q2_p_q3_p_q4_p_q5
+                - K50 * c_q2_p_q3_p_q4_p_q5_p_2q6 + K51 * s_q2_p_q3_p_q4_p_q5_p_2q6);
     [
         [h1, h2, h3, h4, h5, h6],
         [h7, h8, h9, h10, h11, h12],
@@ -5377,7 +5409,7 @@ pub fn forward_dynamics(
     let r5 = tau[4] - h[4];
     let r6 = tau[5] - h[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -5387,7 +5419,7 @@ pub fn forward_dynamics(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -5400,7 +5432,7 @@ pub fn forward_dynamics(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -5411,7 +5443,7 @@ pub fn forward_dynamics(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -5420,7 +5452,7 @@ pub fn forward_dynamics(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -5428,7 +5460,7 @@ pub fn forward_dynamics(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -5469,7 +5501,7 @@ pub fn forward_dynamics_with_bound(
     let r5 = tau[4] - h[4];
     let r6 = tau[5] - h[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -5479,7 +5511,7 @@ pub fn forward_dynamics_with_bound(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -5492,7 +5524,7 @@ pub fn forward_dynamics_with_bound(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -5503,7 +5535,7 @@ pub fn forward_dynamics_with_bound(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -5512,7 +5544,7 @@ pub fn forward_dynamics_with_bound(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -5520,7 +5552,7 @@ pub fn forward_dynamics_with_bound(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -5856,7 +5888,7 @@ pub fn forward_dynamics_with_bound(
                 + MASS_MATRIX_ERROR_BOUND[5][4] + MASS_MATRIX_ERROR_BOUND[5][5]);
     let qdd = [x1, x2, x3, x4, x5, x6];
     let g_max = g1.max(g2).max(g3).max(g4).max(g5).max(g6);
-    if !(g_max < 1.0) {
+    if g_max.is_nan() || g_max >= 1.0 {
         return Some((qdd, [f64::INFINITY; 6]));
     }
     let d_max = (u1.max(u2).max(u3).max(u4).max(u5).max(u6)) / (1.0 - g_max);
@@ -6321,7 +6353,7 @@ fn wrench_map(
     min_pivot: f64,
 ) -> Option<[[f64; 6]; 6]> {
     let d1 = a[0][0] + shift;
-    if !(d1 > min_pivot) {
+    if d1.is_nan() || d1 <= min_pivot {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -6331,7 +6363,7 @@ fn wrench_map(
     let l5_1 = a[4][0] * inv_d1;
     let l6_1 = a[5][0] * inv_d1;
     let d2 = a[1][1] + shift - a[1][0] * l2_1;
-    if !(d2 > min_pivot) {
+    if d2.is_nan() || d2 <= min_pivot {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -6344,7 +6376,7 @@ fn wrench_map(
     let u6_2 = a[5][1] - a[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = a[2][2] + shift - a[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > min_pivot) {
+    if d3.is_nan() || d3 <= min_pivot {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -6355,7 +6387,7 @@ fn wrench_map(
     let u6_3 = a[5][2] - a[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = a[3][3] + shift - a[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > min_pivot) {
+    if d4.is_nan() || d4 <= min_pivot {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -6364,7 +6396,7 @@ fn wrench_map(
     let u6_4 = a[5][3] - a[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = a[4][4] + shift - a[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > min_pivot) {
+    if d5.is_nan() || d5 <= min_pivot {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -6372,7 +6404,7 @@ fn wrench_map(
     let l6_5 = u6_5 * inv_d5;
     let d6 = a[5][5] + shift - a[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > min_pivot) {
+    if d6.is_nan() || d6 <= min_pivot {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -8223,6 +8255,5 @@ mod kernel;
 pub mod constants;
 pub mod harmonic;
 pub mod exact;
-pub mod full;
 pub mod with_params;
 pub mod f32;

@@ -5,10 +5,21 @@
 //! form (and `gravity`, `coriolis_matrix`) they keep the terms selected for the file's
 //! values, and their error bounds hold for those values only. Each function's doc says
 //! which form it is.
-#[allow(unused_imports)]
 use super::kernel;
-#[allow(unused_imports)]
-use super::constants::*;
+use super::constants::{
+    ZZ1R, XX2R, XY2, XZ2R, YZ2, ZZ2R, MX2R, MY2, XX3R, XY3R, XZ3, YZ3, ZZ3R, MX3R, MY3R,
+    XX4R, XY4, XZ4, YZ4, ZZ4R, MX4, MY4R, XX5R, XY5, XZ5, YZ5, ZZ5R, MX5, MY5R, XX6R,
+    XY6, XZ6, YZ6, ZZ6, MX6, MY6, L5, L34, D4, L2, L1X, GRAVITY_Z,
+};
+// the constants this module combined from the table's values (numbered in this file)
+/// 2.0 · L34
+const K1: f64 = 2.0 * L34;
+/// 2.0 · D4
+const K2: f64 = 2.0 * D4;
+/// 2.0 · L2
+const K3: f64 = 2.0 * L2;
+/// 2.0 · L1X
+const K4: f64 = 2.0 * L1X;
 /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -258,7 +269,7 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let msc5_x = fm6_5_z + p_mx5;
     let msc4_z_1 = c5 * p_my5r;
     let msc4_z = kernel::mul_add(s5, msc5_x, msc4_z_1);
-    let jc3_xx_1 = kernel::mul_add(-msc4_z, K3, p_xx3r);
+    let jc3_xx_1 = kernel::mul_add(-msc4_z, K1, p_xx3r);
     let jc3_xx = msc5_x_4 + jc3_xx_1;
     let jc4_xz_1 = kernel::mul_add(s5, jc4_xx_1, p_xz4);
     let jc4_xz = kernel::mul_add(c5, jc4_xx_4, jc4_xz_1);
@@ -281,7 +292,7 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let m4_4_3 = p_zz6 + p_zz4r;
     let m4_4_4 = jc5_xx + m4_4_3;
     let m4_4 = jc4_xx_5 - m4_4_4;
-    let jc3_yy = kernel::mul_add(fm4_3_z, K5, m4_4);
+    let jc3_yy = kernel::mul_add(fm4_3_z, K2, m4_4);
     let jc2_xx_1 = c3 * jc3_yy;
     let jc2_xx_2 = kernel::mul_add(s3, jc3_xy, -jc2_xx_1);
     let jc2_xx_3 = c3 * jc2_xx_2;
@@ -298,14 +309,14 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let fm3_2_y_2 = kernel::mul_add(c2, jc2_xx, fm3_2_y_1);
     let fm3_2_y_3 = c3 * msc3_y;
     let fm3_2_y = kernel::mul_add(s3, msc3_x, fm3_2_y_3);
-    let jc2_yy_1 = kernel::mul_add(fm3_2_y, K6, jc3_yy);
+    let jc2_yy_1 = kernel::mul_add(fm3_2_y, K3, jc3_yy);
     let jc2_yy_2 = jc3_xx - jc2_yy_1;
     let jc2_yy = jc2_xx_4 - jc2_yy_2;
     let msc2_x = fm3_2_y - p_mx2r;
     let msc2_y_1 = c2 * msc2_x;
     let msc2_y = fm3_2_x + p_my2;
     let msc1_x = kernel::mul_add(s2, msc2_y, msc2_y_1);
-    let m1_1_1 = kernel::mul_add(-msc1_x, K7, p_zz1r);
+    let m1_1_1 = kernel::mul_add(-msc1_x, K4, p_zz1r);
     let m1_1_2 = jc2_yy - m1_1_1;
     let m1_1_3 = jc2_xx - m1_1_2;
     let m1_1_4 = kernel::mul_add(c2, fm3_2_y_2, -m1_1_3);
@@ -343,11 +354,11 @@ pub fn mass_matrix(q: &[f64; 6], p: &Params) -> [[f64; 6]; 6] {
     let nm4_2_y = kernel::mul_add(c3, nm4_3_x, nm4_2_y_4);
     let m4_1 = kernel::mul_add(c2, nm4_2_y, -nm4_2_y_2);
     let m3_3_1 = m5_5 - p_zz3r;
-    let m3_3_2 = kernel::mul_add(msc4_z, K3, m3_3_1);
-    let m3_3_3 = kernel::mul_add(fm4_3_z, K5, m3_3_2);
+    let m3_3_2 = kernel::mul_add(msc4_z, K1, m3_3_1);
+    let m3_3_3 = kernel::mul_add(fm4_3_z, K2, m3_3_2);
     let m3_3_4 = jc4_xx - m3_3_3;
     let m3_3 = msc5_x_4 - m3_3_4;
-    let m2_2_1 = kernel::mul_add(fm3_2_y, K6, -p_zz2r);
+    let m2_2_1 = kernel::mul_add(fm3_2_y, K3, -p_zz2r);
     let m2_2 = m3_3 + m2_2_1;
     let m3_2 = kernel::mul_add(L2, fm3_2_y, m3_3);
     let fm5_3_z = s4 * msc4_z;
@@ -514,7 +525,7 @@ pub fn h_vector(q: &[f64; 6], qd: &[f64; 6], p: &Params) -> [f64; 6] {
     let u3_zx_4 = kernel::mul_add(w6_y, p_yz6, -u3_zx_3);
     let u3_zx_5 = kernel::mul_add(w6_y, u3_zx_4, u3_zx_1);
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
-    let vd3_z = wd2_y * K6;
+    let vd3_z = wd2_y * K3;
     let u3_zy_1 = kernel::mul_add(D4, u3_zx, vd3_z);
     let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
     let u2_xx_1 = kernel::mul_add(L34, u3_zy, u3_zy_1);
@@ -1250,7 +1261,7 @@ pub fn mass_matrix_and_h_vector(
     let u3_zx_4 = kernel::mul_add(p_yz6, w6_y, -u3_zx_3);
     let u3_zx_5 = kernel::mul_add(w6_y, u3_zx_4, u3_zx_1);
     let u3_zx = kernel::mul_add(w3_x, w3_z, wd3_y);
-    let vd3_z = K6 * wd2_y;
+    let vd3_z = K3 * wd2_y;
     let u3_zy_1 = kernel::mul_add(D4, u3_zx, vd3_z);
     let u3_zy = kernel::mul_add(w3_y, w3_z, wd3_x);
     let u2_xx_1 = kernel::mul_add(L34, u3_zy, u3_zy_1);
@@ -1537,7 +1548,7 @@ pub fn mass_matrix_and_h_vector(
     let msc5_x = fm6_5_z + p_mx5;
     let msc4_z_1 = c5 * p_my5r;
     let msc4_z = kernel::mul_add(s5, msc5_x, msc4_z_1);
-    let jc3_xx_1 = kernel::mul_add(-msc4_z, K3, p_xx3r);
+    let jc3_xx_1 = kernel::mul_add(-msc4_z, K1, p_xx3r);
     let jc3_xx = msc5_x_4 + jc3_xx_1;
     let jc4_xz_1 = kernel::mul_add(s5, jc4_xx_1, p_xz4);
     let jc4_xz = kernel::mul_add(c5, jc4_xx_4, jc4_xz_1);
@@ -1560,7 +1571,7 @@ pub fn mass_matrix_and_h_vector(
     let m4_4_3 = p_zz6 + p_zz4r;
     let m4_4_4 = jc5_xx + m4_4_3;
     let m4_4 = jc4_xx_5 - m4_4_4;
-    let jc3_yy = kernel::mul_add(fm4_3_z, K5, m4_4);
+    let jc3_yy = kernel::mul_add(fm4_3_z, K2, m4_4);
     let jc2_xx_1 = c3 * jc3_yy;
     let jc2_xx_2 = kernel::mul_add(s3, jc3_xy, -jc2_xx_1);
     let jc2_xx_3 = c3 * jc2_xx_2;
@@ -1577,14 +1588,14 @@ pub fn mass_matrix_and_h_vector(
     let fm3_2_y_2 = kernel::mul_add(c2, jc2_xx, fm3_2_y_1);
     let fm3_2_y_3 = c3 * msc3_y;
     let fm3_2_y = kernel::mul_add(s3, msc3_x, fm3_2_y_3);
-    let jc2_yy_1 = kernel::mul_add(fm3_2_y, K6, jc3_yy);
+    let jc2_yy_1 = kernel::mul_add(fm3_2_y, K3, jc3_yy);
     let jc2_yy_2 = jc3_xx - jc2_yy_1;
     let jc2_yy = jc2_xx_4 - jc2_yy_2;
     let msc2_x = fm3_2_y - p_mx2r;
     let msc2_y_1 = c2 * msc2_x;
     let msc2_y = fm3_2_x + p_my2;
     let msc1_x = kernel::mul_add(s2, msc2_y, msc2_y_1);
-    let m1_1_1 = kernel::mul_add(-msc1_x, K7, p_zz1r);
+    let m1_1_1 = kernel::mul_add(-msc1_x, K4, p_zz1r);
     let m1_1_2 = jc2_yy - m1_1_1;
     let m1_1_3 = jc2_xx - m1_1_2;
     let m1_1_4 = kernel::mul_add(c2, fm3_2_y_2, -m1_1_3);
@@ -1622,11 +1633,11 @@ pub fn mass_matrix_and_h_vector(
     let nm4_2_y = kernel::mul_add(c3, nm4_3_x, nm4_2_y_4);
     let m4_1 = kernel::mul_add(c2, nm4_2_y, -nm4_2_y_2);
     let m3_3_1 = m5_5 - p_zz3r;
-    let m3_3_2 = kernel::mul_add(msc4_z, K3, m3_3_1);
-    let m3_3_3 = kernel::mul_add(fm4_3_z, K5, m3_3_2);
+    let m3_3_2 = kernel::mul_add(msc4_z, K1, m3_3_1);
+    let m3_3_3 = kernel::mul_add(fm4_3_z, K2, m3_3_2);
     let m3_3_4 = jc4_xx - m3_3_3;
     let m3_3 = msc5_x_4 - m3_3_4;
-    let m2_2_1 = kernel::mul_add(fm3_2_y, K6, -p_zz2r);
+    let m2_2_1 = kernel::mul_add(fm3_2_y, K3, -p_zz2r);
     let m2_2 = m3_3 + m2_2_1;
     let m3_2 = kernel::mul_add(L2, fm3_2_y, m3_3);
     let fm5_3_z = s4 * msc4_z;
@@ -8021,7 +8032,7 @@ pub fn forward_dynamics(
     let r5 = tau[4] - h[4];
     let r6 = tau[5] - h[5];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -8031,7 +8042,7 @@ pub fn forward_dynamics(
     let l5_1 = m[4][0] * inv_d1;
     let l6_1 = m[5][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -8044,7 +8055,7 @@ pub fn forward_dynamics(
     let u6_2 = m[5][1] - m[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -8055,7 +8066,7 @@ pub fn forward_dynamics(
     let u6_3 = m[5][2] - m[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -8064,7 +8075,7 @@ pub fn forward_dynamics(
     let u6_4 = m[5][3] - m[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -8072,7 +8083,7 @@ pub fn forward_dynamics(
     let l6_5 = u6_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;

@@ -2,8 +2,10 @@
 // robot:      kuka_kr500_2mt_track
 // inputs:     robots/kuka_kr500_2mt_track.toml sha256 527994eca199029db8c9ea31487d2ae8bdd97288bedeca775348359788add096
 // generator:  dynsimp-codegen 0.1.0
-// options:    k_t = 0.03, k_p = 0.01, g = max, split = paper, box = workspace, form = auto, fma = on, full = on, f32 = on, budget = none
-// regenerate: dynsimp generate robots/kuka_kr500_2mt_track.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir <the folder that holds this robot's folder>
+// options:    k_t = 0.03, k_p = 0.01, g = max, split = paper, box = workspace, form = auto, fma = on, full = off, f32 = on, budget = none
+// regenerate: dynsimp generate robots/kuka_kr500_2mt_track.toml --kt 0.03 --kp 0.01 --g max --split paper --out-dir generated
+//             (from the folder the robot file's path is relative to; it writes generated/<robot>/;
+//             a build script: dynsimp_codegen::Builder::new(<that path>) with these options)
 // terms:      M 1315 -> 477, H 2047 -> 426 (full -> simplified, harmonic form)
 // ops:        mass_matrix 167 mul, 123 add (97 pairs as fma), 6 sincos (recursive form)
 //             h_vector    222 mul, 152 add (138 pairs as fma), 6 sincos (recursive form)
@@ -13,9 +15,6 @@
 //             h_vector    268 mul, 195 add (179 pairs as fma), 6 sincos
 //             torque      293 mul, 226 add (205 pairs as fma), 6 sincos
 //             mass_matrix_and_h_vector 439 mul, 325 add (279 pairs as fma), 6 sincos
-// full ops:   mass_matrix 3213 mul, 2496 add, 6 sincos
-//             h_vector    11052 mul, 10263 add, 6 sincos
-//             torque      13030 mul, 12134 add, 6 sincos
 // f32 ops:    mass_matrix 167 mul, 123 add (97 pairs as fma), 6 sincos (recursive form)
 //             h_vector    222 mul, 152 add (138 pairs as fma), 6 sincos (recursive form)
 //             torque      239 mul, 175 add (158 pairs as fma), 6 sincos (recursive form)
@@ -23,8 +22,34 @@
 // negligible parameters: M: MY2R, XY3, YZ3, MY3, XY4R, XY5, XZ6, YZ6, MX6, YZ7, MY7; H: MY2R, XY3, YZ3, MY3, XY4R, XZ4, YZ4, XY5, XZ5, YZ5, MX5, XZ6, YZ6, MX6, YZ7, MY7
 // with_params ops: mass_matrix_and_h_vector 476 mul, 365 add (314 pairs as fma), 6 sincos (recursive form), torque 323 mul, 255 add (233 pairs as fma), 6 sincos (recursive form, friction aside)
 // regressor ops: regressor 488 mul, 333 add (285 pairs as fma), 6 sincos, regressor_reduced 387 mul, 257 add (220 pairs as fma), 6 sincos
+// legend:     names in the bodies; <k> is a frame's tag (below), x|y|z the axis of its frame:
+//             q<j>, qd<j>, qdd<j>: joint j's position, velocity, acceleration; s<j>, c<j>: sin, cos
+//             w<k>, wd<k>, vd<k>: angular velocity, angular acceleration and linear acceleration
+//               of frame <k>'s origin, in frame <k> (Newton-Euler forward pass)
+//             u<k>_ab: entry (a, b) of U = S(wd) + S(w) S(w) of frame <k>
+//             fi<k>, ni<k>: the inertial force and moment of link <k> about its frame's origin
+//             f<k>, n<k>: the force and moment the previous link exerts on link <k> (backward pass)
+//             jc<k>_ab, msc<k>, mc<k>: inertia tensor, first moments and mass of the composite
+//               body of link <k> and all after it (mass matrix)
+//             fm<i>_<k>, nm<i>_<k>: force and moment, in frame <k>, of a unit acceleration of
+//               joint i (column i of the mass matrix)
+//             m<i>_<j>, h<i>, tau<i>: the outputs; a suffix _1, _2, ... a partial result of
+//               the name it extends
+//             XX<j> ... ZZ<j>, MX<j>, MY<j>, MZ<j>, M<j>, IA<j>: inertia, first moments, mass and
+//               rotor inertia of link j (base parameters; R: regrouped with others)
+//             lengths (constants.rs): the robot file's names (D<j>, R<j>: DH d and r of frame j);
+//               from a URDF <JOINT>_X|Y|Z, the origin of that joint (equal lengths: the first)
+//             K<n>: a constant combined from named values, numbered per file in order of first
+//               use (mod.rs's in constants.rs, a submodule's in its own file), its doc line
+//               what it combines; coefficients within 2 ulps (rounding) make one constant
+// frames:     the file's, base outwards (link k moves with frame k): 1, 2, 3, 4, 5, 6, 7, t
+//! The dynamic model `M(q) q̈ + H(q, q̇) = Γ` of `kuka_kr500_2mt_track`, simplified over the box
+//! `workspace` with guaranteed bounds on what the simplification drops: `mass_matrix`, `h_vector`,
+//! `torque` and the other functions of the top level, their `…_ERROR_BOUND` constants, and the
+//! submodules `harmonic` (the simplified model in the paper's harmonic form), `exact` (the exact
+//! model, customised recursive code), `with_params` (the parameters given at run time), `f32` (the
+//! simplified model in single precision), `constants` (the values the functions read by name).
 
-#[allow(unused_imports)]
 use constants::*;
 /// Robot name, as in its description file.
 pub const ROBOT: &str = "kuka_kr500_2mt_track";
@@ -147,13 +172,18 @@ pub const NEGLIGIBLE_PARAMETERS_H: [&str; 16] = [
     "YZ7",
     "MY7",
 ];
-/// The thresholds of steps 2 and 3 and the map `g` of Eq. (16).
+/// The step-2 threshold `k_t` (Eq. 16): a term is kept when its norm reaches this
+/// fraction of the reference `TERM_NORM_REFERENCE`.
 pub const KT: f64 = 0.03f64;
+/// The step-3 threshold `k_p` (Eq. 17) of the negligible parameters.
 pub const KP: f64 = 0.01f64;
-pub const G: &str = "max";
+/// The map `g` of Eq. (16), the reference the term norms are compared with: `max`,
+/// `sum` or `rms` of the varying terms' norms.
+pub const TERM_NORM_REFERENCE: &str = "max";
 /// Name of the box the bounds hold on.
 pub const BOX_NAME: &str = "workspace";
 /// Joint position range `[lo, hi]` of the box (rad, or m for a prismatic joint).
+#[allow(clippy::approx_constant)]
 pub const BOX_POSITION: [[f64; 2]; 7] = [
     [-10.0, 10.0],
     [-3.2288591161895095, 3.2288591161895095],
@@ -164,6 +194,7 @@ pub const BOX_POSITION: [[f64; 2]; 7] = [
     [-6.1086523819801535, 6.1086523819801535],
 ];
 /// Joint velocity range of the box.
+#[allow(clippy::approx_constant)]
 pub const BOX_VELOCITY: [[f64; 2]; 7] = [
     [-1.5, 1.5],
     [-0.7330382858376184, 0.7330382858376184],
@@ -174,6 +205,7 @@ pub const BOX_VELOCITY: [[f64; 2]; 7] = [
     [-2.1467549799530254, 2.1467549799530254],
 ];
 /// Joint acceleration range of the box.
+#[allow(clippy::approx_constant)]
 pub const BOX_ACCELERATION: [[f64; 2]; 7] = [
     [-1.5, 1.5],
     [-1.0297442586766545, 1.0297442586766545],
@@ -2797,768 +2829,768 @@ pub fn coriolis_matrix(q: &[f64; 7], qd: &[f64; 7]) -> [[f64; 7]; 7] {
             + K23 * s_q4_p_q5_p_q6 + K12 * s_q3_p_q4_m_q5_m_q6
             + K12 * s_q3_p_q4_m_q5_p_q6 - K13 * s_q3_p_q4_m_q6
             + K13 * s_q3_p_q4_p_q6 + K12 * s_q3_p_q4_p_q5_m_q6
-            + K12 * s_q3_p_q4_p_q5_p_q6 + K25 * s_2q3_p_q4_m_q5_m_q6
-            + K25 * s_2q3_p_q4_m_q5_p_q6 - K26 * s_2q3_p_q4_m_q6
-            + K26 * s_2q3_p_q4_p_q6 + K25 * s_2q3_p_q4_p_q5_m_q6
-            + K25 * s_2q3_p_q4_p_q5_p_q6 + K27 * c_2q3_p_2q4_m_q5_m_2q6
-            - K28 * s_2q3_p_2q4_m_q5_m_2q6 - K29 * c_2q3_p_2q4_m_q5_m_q6
-            + K30 * s_2q3_p_2q4_m_q5_m_q6 - K29 * c_2q3_p_2q4_m_q5_p_q6
-            + K30 * s_2q3_p_2q4_m_q5_p_q6 - K27 * c_2q3_p_2q4_m_q5_p_2q6
-            - K28 * s_2q3_p_2q4_m_q5_p_2q6 - K31 * c_2q3_p_2q4_m_2q6
-            + K32 * s_2q3_p_2q4_m_2q6 + K33 * c_2q3_p_2q4_m_q6
-            - K34 * s_2q3_p_2q4_m_q6 - K33 * c_2q3_p_2q4_p_q6
-            + K34 * s_2q3_p_2q4_p_q6 - K31 * c_2q3_p_2q4_p_2q6
-            - K32 * s_2q3_p_2q4_p_2q6 + K27 * c_2q3_p_2q4_p_q5_m_2q6
-            - K28 * s_2q3_p_2q4_p_q5_m_2q6 - K29 * c_2q3_p_2q4_p_q5_m_q6
-            + K30 * s_2q3_p_2q4_p_q5_m_q6 - K29 * c_2q3_p_2q4_p_q5_p_q6
-            + K30 * s_2q3_p_2q4_p_q5_p_q6 - K27 * c_2q3_p_2q4_p_q5_p_2q6
-            - K28 * s_2q3_p_2q4_p_q5_p_2q6)
+            + K12 * s_q3_p_q4_p_q5_p_q6 + K23 * s_2q3_p_q4_m_q5_m_q6
+            + K23 * s_2q3_p_q4_m_q5_p_q6 - K24 * s_2q3_p_q4_m_q6
+            + K24 * s_2q3_p_q4_p_q6 + K23 * s_2q3_p_q4_p_q5_m_q6
+            + K23 * s_2q3_p_q4_p_q5_p_q6 + K25 * c_2q3_p_2q4_m_q5_m_2q6
+            - K26 * s_2q3_p_2q4_m_q5_m_2q6 - K27 * c_2q3_p_2q4_m_q5_m_q6
+            + K28 * s_2q3_p_2q4_m_q5_m_q6 - K27 * c_2q3_p_2q4_m_q5_p_q6
+            + K28 * s_2q3_p_2q4_m_q5_p_q6 - K25 * c_2q3_p_2q4_m_q5_p_2q6
+            - K26 * s_2q3_p_2q4_m_q5_p_2q6 - K29 * c_2q3_p_2q4_m_2q6
+            + K30 * s_2q3_p_2q4_m_2q6 + K31 * c_2q3_p_2q4_m_q6
+            - K32 * s_2q3_p_2q4_m_q6 - K31 * c_2q3_p_2q4_p_q6
+            + K32 * s_2q3_p_2q4_p_q6 - K29 * c_2q3_p_2q4_p_2q6
+            - K30 * s_2q3_p_2q4_p_2q6 + K25 * c_2q3_p_2q4_p_q5_m_2q6
+            - K26 * s_2q3_p_2q4_p_q5_m_2q6 - K27 * c_2q3_p_2q4_p_q5_m_q6
+            + K28 * s_2q3_p_2q4_p_q5_m_q6 - K27 * c_2q3_p_2q4_p_q5_p_q6
+            + K28 * s_2q3_p_2q4_p_q5_p_q6 - K25 * c_2q3_p_2q4_p_q5_p_2q6
+            - K26 * s_2q3_p_2q4_p_q5_p_2q6)
         + qd5
-            * (-K35 * s_2q5 + K23 * s_q4_m_q5_m_q6 - K23 * s_q4_m_q5_p_q6
+            * (-K33 * s_2q5 + K23 * s_q4_m_q5_m_q6 - K23 * s_q4_m_q5_p_q6
                 - K23 * s_q4_p_q5_m_q6 + K23 * s_q4_p_q5_p_q6
                 + K12 * s_q3_p_q4_m_q5_m_q6 - K12 * s_q3_p_q4_m_q5_p_q6
                 - K12 * s_q3_p_q4_p_q5_m_q6 + K12 * s_q3_p_q4_p_q5_p_q6
-                + K25 * s_2q3_p_q4_m_q5_m_q6 - K25 * s_2q3_p_q4_m_q5_p_q6
-                - K25 * s_2q3_p_q4_p_q5_m_q6 + K25 * s_2q3_p_q4_p_q5_p_q6
-                + K36 * s_2q3_p_2q4_m_2q5 + K37 * c_2q3_p_2q4_m_q5_m_2q6
-                - K38 * s_2q3_p_2q4_m_q5_m_2q6 - K29 * c_2q3_p_2q4_m_q5_m_q6
-                + K30 * s_2q3_p_2q4_m_q5_m_q6 + K29 * c_2q3_p_2q4_m_q5_p_q6
-                - K30 * s_2q3_p_2q4_m_q5_p_q6 + K37 * c_2q3_p_2q4_m_q5_p_2q6
-                + K38 * s_2q3_p_2q4_m_q5_p_2q6 - K37 * c_2q3_p_2q4_p_q5_m_2q6
-                + K38 * s_2q3_p_2q4_p_q5_m_2q6 + K29 * c_2q3_p_2q4_p_q5_m_q6
-                - K30 * s_2q3_p_2q4_p_q5_m_q6 - K29 * c_2q3_p_2q4_p_q5_p_q6
-                + K30 * s_2q3_p_2q4_p_q5_p_q6 - K37 * c_2q3_p_2q4_p_q5_p_2q6
-                - K38 * s_2q3_p_2q4_p_q5_p_2q6 - K36 * s_2q3_p_2q4_p_2q5)
+                + K23 * s_2q3_p_q4_m_q5_m_q6 - K23 * s_2q3_p_q4_m_q5_p_q6
+                - K23 * s_2q3_p_q4_p_q5_m_q6 + K23 * s_2q3_p_q4_p_q5_p_q6
+                + K34 * s_2q3_p_2q4_m_2q5 + K35 * c_2q3_p_2q4_m_q5_m_2q6
+                - K36 * s_2q3_p_2q4_m_q5_m_2q6 - K27 * c_2q3_p_2q4_m_q5_m_q6
+                + K28 * s_2q3_p_2q4_m_q5_m_q6 + K27 * c_2q3_p_2q4_m_q5_p_q6
+                - K28 * s_2q3_p_2q4_m_q5_p_q6 + K35 * c_2q3_p_2q4_m_q5_p_2q6
+                + K36 * s_2q3_p_2q4_m_q5_p_2q6 - K35 * c_2q3_p_2q4_p_q5_m_2q6
+                + K36 * s_2q3_p_2q4_p_q5_m_2q6 + K27 * c_2q3_p_2q4_p_q5_m_q6
+                - K28 * s_2q3_p_2q4_p_q5_m_q6 - K27 * c_2q3_p_2q4_p_q5_p_q6
+                + K28 * s_2q3_p_2q4_p_q5_p_q6 - K35 * c_2q3_p_2q4_p_q5_p_2q6
+                - K36 * s_2q3_p_2q4_p_q5_p_2q6 - K34 * s_2q3_p_2q4_p_2q5)
         + qd4
             * (-K23 * s_q4_m_q5_m_q6 + K23 * s_q4_m_q5_p_q6 + K24 * s_q4_m_q6
-                - K39 * c4 + K40 * s4 + K24 * s_q4_p_q6
+                - K37 * c4 + K38 * s4 + K24 * s_q4_p_q6
                 - K23 * s_q4_p_q5_m_q6 + K23 * s_q4_p_q5_p_q6
                 - K12 * s_q3_p_q4_m_q5_m_q6 + K12 * s_q3_p_q4_m_q5_p_q6
                 + K13 * s_q3_p_q4_m_q6 - K14 * c_q3_p_q4 + K15 * s_q3_p_q4
                 + K13 * s_q3_p_q4_p_q6 - K12 * s_q3_p_q4_p_q5_m_q6
-                + K12 * s_q3_p_q4_p_q5_p_q6 - K25 * s_2q3_p_q4_m_q5_m_q6
-                + K25 * s_2q3_p_q4_m_q5_p_q6 + K26 * s_2q3_p_q4_m_q6
-                - K41 * c_2q3_p_q4 + K42 * s_2q3_p_q4 + K26 * s_2q3_p_q4_p_q6
-                - K25 * s_2q3_p_q4_p_q5_m_q6 + K25 * s_2q3_p_q4_p_q5_p_q6
-                - K36 * s_2q3_p_2q4_m_2q5 - K27 * c_2q3_p_2q4_m_q5_m_2q6
-                + K28 * s_2q3_p_2q4_m_q5_m_2q6 + K33 * c_2q3_p_2q4_m_q5_m_q6
-                - K34 * s_2q3_p_2q4_m_q5_m_q6 - K33 * c_2q3_p_2q4_m_q5_p_q6
-                + K34 * s_2q3_p_2q4_m_q5_p_q6 - K27 * c_2q3_p_2q4_m_q5_p_2q6
-                - K28 * s_2q3_p_2q4_m_q5_p_2q6 + K31 * c_2q3_p_2q4_m_2q6
-                - K32 * s_2q3_p_2q4_m_2q6 - K43 * c_2q3_p_2q4_m_q6
-                + K22 * s_2q3_p_2q4_m_q6 - K44 * s_2q3_p_2q4
-                - K43 * c_2q3_p_2q4_p_q6 + K22 * s_2q3_p_2q4_p_q6
-                - K31 * c_2q3_p_2q4_p_2q6 - K32 * s_2q3_p_2q4_p_2q6
-                - K27 * c_2q3_p_2q4_p_q5_m_2q6 + K28 * s_2q3_p_2q4_p_q5_m_2q6
-                + K33 * c_2q3_p_2q4_p_q5_m_q6 - K34 * s_2q3_p_2q4_p_q5_m_q6
-                - K33 * c_2q3_p_2q4_p_q5_p_q6 + K34 * s_2q3_p_2q4_p_q5_p_q6
-                - K27 * c_2q3_p_2q4_p_q5_p_2q6 - K28 * s_2q3_p_2q4_p_q5_p_2q6
-                - K36 * s_2q3_p_2q4_p_2q5)
+                + K12 * s_q3_p_q4_p_q5_p_q6 - K23 * s_2q3_p_q4_m_q5_m_q6
+                + K23 * s_2q3_p_q4_m_q5_p_q6 + K24 * s_2q3_p_q4_m_q6
+                - K37 * c_2q3_p_q4 + K38 * s_2q3_p_q4 + K24 * s_2q3_p_q4_p_q6
+                - K23 * s_2q3_p_q4_p_q5_m_q6 + K23 * s_2q3_p_q4_p_q5_p_q6
+                - K34 * s_2q3_p_2q4_m_2q5 - K25 * c_2q3_p_2q4_m_q5_m_2q6
+                + K26 * s_2q3_p_2q4_m_q5_m_2q6 + K31 * c_2q3_p_2q4_m_q5_m_q6
+                - K32 * s_2q3_p_2q4_m_q5_m_q6 - K31 * c_2q3_p_2q4_m_q5_p_q6
+                + K32 * s_2q3_p_2q4_m_q5_p_q6 - K25 * c_2q3_p_2q4_m_q5_p_2q6
+                - K26 * s_2q3_p_2q4_m_q5_p_2q6 + K29 * c_2q3_p_2q4_m_2q6
+                - K30 * s_2q3_p_2q4_m_2q6 - K39 * c_2q3_p_2q4_m_q6
+                + K22 * s_2q3_p_2q4_m_q6 - K40 * s_2q3_p_2q4
+                - K39 * c_2q3_p_2q4_p_q6 + K22 * s_2q3_p_2q4_p_q6
+                - K29 * c_2q3_p_2q4_p_2q6 - K30 * s_2q3_p_2q4_p_2q6
+                - K25 * c_2q3_p_2q4_p_q5_m_2q6 + K26 * s_2q3_p_2q4_p_q5_m_2q6
+                + K31 * c_2q3_p_2q4_p_q5_m_q6 - K32 * s_2q3_p_2q4_p_q5_m_q6
+                - K31 * c_2q3_p_2q4_p_q5_p_q6 + K32 * s_2q3_p_2q4_p_q5_p_q6
+                - K25 * c_2q3_p_2q4_p_q5_p_2q6 - K26 * s_2q3_p_2q4_p_q5_p_2q6
+                - K34 * s_2q3_p_2q4_p_2q5)
         + qd3
             * (-K16 * s3 - K12 * s_q3_p_q4_m_q5_m_q6 + K12 * s_q3_p_q4_m_q5_p_q6
                 + K13 * s_q3_p_q4_m_q6 - K14 * c_q3_p_q4 + K15 * s_q3_p_q4
                 + K13 * s_q3_p_q4_p_q6 - K12 * s_q3_p_q4_p_q5_m_q6
-                + K12 * s_q3_p_q4_p_q5_p_q6 + K45 * s_2q3
-                - K26 * s_2q3_p_q4_m_q5_m_q6 + K26 * s_2q3_p_q4_m_q5_p_q6
-                + K46 * s_2q3_p_q4_m_q6 - K47 * c_2q3_p_q4 + K48 * s_2q3_p_q4
-                + K46 * s_2q3_p_q4_p_q6 - K26 * s_2q3_p_q4_p_q5_m_q6
-                + K26 * s_2q3_p_q4_p_q5_p_q6 - K36 * s_2q3_p_2q4_m_2q5
-                - K27 * c_2q3_p_2q4_m_q5_m_2q6 + K28 * s_2q3_p_2q4_m_q5_m_2q6
-                + K33 * c_2q3_p_2q4_m_q5_m_q6 - K34 * s_2q3_p_2q4_m_q5_m_q6
-                - K33 * c_2q3_p_2q4_m_q5_p_q6 + K34 * s_2q3_p_2q4_m_q5_p_q6
-                - K27 * c_2q3_p_2q4_m_q5_p_2q6 - K28 * s_2q3_p_2q4_m_q5_p_2q6
-                + K31 * c_2q3_p_2q4_m_2q6 - K32 * s_2q3_p_2q4_m_2q6
-                - K43 * c_2q3_p_2q4_m_q6 + K22 * s_2q3_p_2q4_m_q6
-                - K44 * s_2q3_p_2q4 - K43 * c_2q3_p_2q4_p_q6
-                + K22 * s_2q3_p_2q4_p_q6 - K31 * c_2q3_p_2q4_p_2q6
-                - K32 * s_2q3_p_2q4_p_2q6 - K27 * c_2q3_p_2q4_p_q5_m_2q6
-                + K28 * s_2q3_p_2q4_p_q5_m_2q6 + K33 * c_2q3_p_2q4_p_q5_m_q6
-                - K34 * s_2q3_p_2q4_p_q5_m_q6 - K33 * c_2q3_p_2q4_p_q5_p_q6
-                + K34 * s_2q3_p_2q4_p_q5_p_q6 - K27 * c_2q3_p_2q4_p_q5_p_2q6
-                - K28 * s_2q3_p_2q4_p_q5_p_2q6 - K36 * s_2q3_p_2q4_p_2q5);
+                + K12 * s_q3_p_q4_p_q5_p_q6 + K41 * s_2q3
+                - K24 * s_2q3_p_q4_m_q5_m_q6 + K24 * s_2q3_p_q4_m_q5_p_q6
+                + K42 * s_2q3_p_q4_m_q6 - K43 * c_2q3_p_q4 + K44 * s_2q3_p_q4
+                + K42 * s_2q3_p_q4_p_q6 - K24 * s_2q3_p_q4_p_q5_m_q6
+                + K24 * s_2q3_p_q4_p_q5_p_q6 - K34 * s_2q3_p_2q4_m_2q5
+                - K25 * c_2q3_p_2q4_m_q5_m_2q6 + K26 * s_2q3_p_2q4_m_q5_m_2q6
+                + K31 * c_2q3_p_2q4_m_q5_m_q6 - K32 * s_2q3_p_2q4_m_q5_m_q6
+                - K31 * c_2q3_p_2q4_m_q5_p_q6 + K32 * s_2q3_p_2q4_m_q5_p_q6
+                - K25 * c_2q3_p_2q4_m_q5_p_2q6 - K26 * s_2q3_p_2q4_m_q5_p_2q6
+                + K29 * c_2q3_p_2q4_m_2q6 - K30 * s_2q3_p_2q4_m_2q6
+                - K39 * c_2q3_p_2q4_m_q6 + K22 * s_2q3_p_2q4_m_q6
+                - K40 * s_2q3_p_2q4 - K39 * c_2q3_p_2q4_p_q6
+                + K22 * s_2q3_p_2q4_p_q6 - K29 * c_2q3_p_2q4_p_2q6
+                - K30 * s_2q3_p_2q4_p_2q6 - K25 * c_2q3_p_2q4_p_q5_m_2q6
+                + K26 * s_2q3_p_2q4_p_q5_m_2q6 + K31 * c_2q3_p_2q4_p_q5_m_q6
+                - K32 * s_2q3_p_2q4_p_q5_m_q6 - K31 * c_2q3_p_2q4_p_q5_p_q6
+                + K32 * s_2q3_p_2q4_p_q5_p_q6 - K25 * c_2q3_p_2q4_p_q5_p_2q6
+                - K26 * s_2q3_p_2q4_p_q5_p_2q6 - K34 * s_2q3_p_2q4_p_2q5);
     let h10 = qd7
-        * (K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-            - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-            + K51 * c_q3_p_q4_m_q5_m_q6 - K51 * c_q3_p_q4_m_q5_p_q6
-            - K52 * c_q3_p_q4_m_q6 - K52 * c_q3_p_q4_p_q6
-            + K51 * c_q3_p_q4_p_q5_m_q6 - K51 * c_q3_p_q4_p_q5_p_q6
-            - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-            + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7)
+        * (K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+            - K45 * c_q3_p_q4_m_2q5_p_2q7 + K46 * s_q3_p_q4_m_2q5_p_2q7
+            + K47 * c_q3_p_q4_m_q5_m_q6 - K47 * c_q3_p_q4_m_q5_p_q6
+            - K48 * c_q3_p_q4_m_q6 - K48 * c_q3_p_q4_p_q6
+            + K47 * c_q3_p_q4_p_q5_m_q6 - K47 * c_q3_p_q4_p_q5_p_q6
+            - K45 * c_q3_p_q4_p_2q5_m_2q7 - K46 * s_q3_p_q4_p_2q5_m_2q7
+            + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7)
         + qd6
-            * (K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K53 * c_q3_p_q4_m_q5 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K53 * c_q3_p_q4_p_q5
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6)
+            * (K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K49 * c_q3_p_q4_m_q5 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K26 * c_q3_p_q4_p_q5_m_2q6
+                - K25 * s_q3_p_q4_p_q5_m_2q6 + K49 * c_q3_p_q4_p_q5
+                - K26 * c_q3_p_q4_p_q5_p_2q6 + K25 * s_q3_p_q4_p_q5_p_2q6)
         + qd5
-            * (K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K35 * c_q3_p_q4_m_2q5 + K49 * c_q3_p_q4_m_2q5_p_2q7
-                - K50 * s_q3_p_q4_m_2q5_p_2q7 - K54 * c_q3_p_q4
-                + K49 * c_q3_p_q4_p_2q5_m_2q7 + K50 * s_q3_p_q4_p_2q5_m_2q7
-                - K35 * c_q3_p_q4_p_2q5 + K49 * c_q3_p_q4_p_2q5_p_2q7
-                - K50 * s_q3_p_q4_p_2q5_p_2q7)
+            * (K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+                - K33 * c_q3_p_q4_m_2q5 + K45 * c_q3_p_q4_m_2q5_p_2q7
+                - K46 * s_q3_p_q4_m_2q5_p_2q7 - K50 * c_q3_p_q4
+                + K45 * c_q3_p_q4_p_2q5_m_2q7 + K46 * s_q3_p_q4_p_2q5_m_2q7
+                - K33 * c_q3_p_q4_p_2q5 + K45 * c_q3_p_q4_p_2q5_p_2q7
+                - K46 * s_q3_p_q4_p_2q5_p_2q7)
         + qd4
-            * (-K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 + K55 * c_q3_p_q4_m_q5
-                + K56 * s_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K55 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7)
+            * (-K45 * c_q3_p_q4_m_2q5_m_2q7 - K46 * s_q3_p_q4_m_2q5_m_2q7
+                + K33 * c_q3_p_q4_m_2q5 - K45 * c_q3_p_q4_m_2q5_p_2q7
+                + K46 * s_q3_p_q4_m_2q5_p_2q7 - K26 * c_q3_p_q4_m_q5_m_2q6
+                - K25 * s_q3_p_q4_m_q5_m_2q6 + K32 * c_q3_p_q4_m_q5_m_q6
+                + K31 * s_q3_p_q4_m_q5_m_q6 + K51 * c_q3_p_q4_m_q5
+                + K52 * s_q3_p_q4_m_q5 - K32 * c_q3_p_q4_m_q5_p_q6
+                - K31 * s_q3_p_q4_m_q5_p_q6 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K32 * c_q3_p_q4_p_q5_m_q6
+                - K31 * s_q3_p_q4_p_q5_m_q6 + K51 * c_q3_p_q4_p_q5
+                + K52 * s_q3_p_q4_p_q5 + K32 * c_q3_p_q4_p_q5_p_q6
+                + K31 * s_q3_p_q4_p_q5_p_q6 - K26 * c_q3_p_q4_p_q5_p_2q6
+                + K25 * s_q3_p_q4_p_q5_p_2q6 + K45 * c_q3_p_q4_p_2q5_m_2q7
+                + K46 * s_q3_p_q4_p_2q5_m_2q7 - K33 * c_q3_p_q4_p_2q5
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7)
         + qd3
-            * (XZ3R * c3 - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 + K55 * c_q3_p_q4_m_q5
-                + K56 * s_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K55 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7)
+            * (XZ3R * c3 - K45 * c_q3_p_q4_m_2q5_m_2q7 - K46 * s_q3_p_q4_m_2q5_m_2q7
+                + K33 * c_q3_p_q4_m_2q5 - K45 * c_q3_p_q4_m_2q5_p_2q7
+                + K46 * s_q3_p_q4_m_2q5_p_2q7 - K26 * c_q3_p_q4_m_q5_m_2q6
+                - K25 * s_q3_p_q4_m_q5_m_2q6 + K32 * c_q3_p_q4_m_q5_m_q6
+                + K31 * s_q3_p_q4_m_q5_m_q6 + K51 * c_q3_p_q4_m_q5
+                + K52 * s_q3_p_q4_m_q5 - K32 * c_q3_p_q4_m_q5_p_q6
+                - K31 * s_q3_p_q4_m_q5_p_q6 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K32 * c_q3_p_q4_p_q5_m_q6
+                - K31 * s_q3_p_q4_p_q5_m_q6 + K51 * c_q3_p_q4_p_q5
+                + K52 * s_q3_p_q4_p_q5 + K32 * c_q3_p_q4_p_q5_p_q6
+                + K31 * s_q3_p_q4_p_q5_p_q6 - K26 * c_q3_p_q4_p_q5_p_2q6
+                + K25 * s_q3_p_q4_p_q5_p_2q6 + K45 * c_q3_p_q4_p_2q5_m_2q7
+                + K46 * s_q3_p_q4_p_2q5_m_2q7 - K33 * c_q3_p_q4_p_2q5
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7)
         + qd2
-            * (-K16 * s3 - K12 * s_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5
+            * (-K16 * s3 - K12 * s_q3_p_q4_m_q5_m_q6 - K53 * s_q3_p_q4_m_q5
                 + K12 * s_q3_p_q4_m_q5_p_q6 + K13 * s_q3_p_q4_m_q6
                 - K14 * c_q3_p_q4 + K15 * s_q3_p_q4 + K13 * s_q3_p_q4_p_q6
-                - K12 * s_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5
-                + K12 * s_q3_p_q4_p_q5_p_q6 + K45 * s_2q3 + K46 * s_2q3_p_q4_m_q6
-                - K47 * c_2q3_p_q4 + K48 * s_2q3_p_q4 + K46 * s_2q3_p_q4_p_q6
-                - K43 * c_2q3_p_2q4_m_q6 + K22 * s_2q3_p_2q4_m_q6
-                - K44 * s_2q3_p_2q4 - K43 * c_2q3_p_2q4_p_q6
+                - K12 * s_q3_p_q4_p_q5_m_q6 + K53 * s_q3_p_q4_p_q5
+                + K12 * s_q3_p_q4_p_q5_p_q6 + K41 * s_2q3 + K42 * s_2q3_p_q4_m_q6
+                - K43 * c_2q3_p_q4 + K44 * s_2q3_p_q4 + K42 * s_2q3_p_q4_p_q6
+                - K39 * c_2q3_p_2q4_m_q6 + K22 * s_2q3_p_2q4_m_q6
+                - K40 * s_2q3_p_2q4 - K39 * c_2q3_p_2q4_p_q6
                 + K22 * s_2q3_p_2q4_p_q6);
     let h11 = qd7
-        * (K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-            + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-            + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-            - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-            + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-            + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-            - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            - K52 * c_q3_p_q4_m_q6 - K52 * c_q3_p_q4_p_q6
-            + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-            - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-            - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            + K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
-            + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-            - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-            + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-            + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-            + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-            - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-            + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-            + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-            + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
+        * (K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+            + K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+            + K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+            - K45 * c_q3_p_q4_m_2q5_p_2q7 + K46 * s_q3_p_q4_m_2q5_p_2q7
+            + K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+            + K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+            - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+            + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+            - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K47 * c_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_m_q5_p_q6
+            + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+            - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+            - K48 * c_q3_p_q4_m_q6 - K48 * c_q3_p_q4_p_q6
+            + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+            - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+            - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+            + K47 * c_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+            + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+            + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_p_q5_p_q6
+            + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+            - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+            + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+            + K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+            + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+            - K45 * c_q3_p_q4_p_2q5_m_2q7 - K46 * s_q3_p_q4_p_2q5_m_2q7
+            + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+            + K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+            + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
         + qd6
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K53 * c_q3_p_q4_p_q5
-                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
-                + K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K36 * c_q3_p_q4_m_2q5_m_2q6 - K35 * s_q3_p_q4_m_2q5_m_2q6
+                + K56 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K57 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K56 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K57 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K56 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K57 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K56 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K57 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K36 * c_q3_p_q4_m_2q5_p_2q6 - K35 * s_q3_p_q4_m_2q5_p_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K49 * c_q3_p_q4_m_q5 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K26 * c_q3_p_q4_p_q5_m_2q6
+                - K25 * s_q3_p_q4_p_q5_m_2q6 + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_q5
+                - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K26 * c_q3_p_q4_p_q5_p_2q6 + K25 * s_q3_p_q4_p_q5_p_2q6
+                + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K36 * c_q3_p_q4_p_2q5_m_2q6 + K35 * s_q3_p_q4_p_2q5_m_2q6
+                + K56 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K57 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K56 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K57 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K56 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K57 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K56 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K57 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K36 * c_q3_p_q4_p_2q5_p_2q6 + K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd5
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K35 * c_q3_p_q4_m_2q5 + K49 * c_q3_p_q4_m_2q5_p_2q7
-                - K50 * s_q3_p_q4_m_2q5_p_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K38 * c_q3_p_q4_m_2q5_p_2q6
-                + K37 * s_q3_p_q4_m_2q5_p_2q6 + K28 * c_q3_p_q4_m_2q6
-                + K27 * s_q3_p_q4_m_2q6 - K54 * c_q3_p_q4 + K28 * c_q3_p_q4_p_2q6
-                - K27 * s_q3_p_q4_p_2q6 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K36 * c_q3_p_q4_m_2q5_m_2q6 - K35 * s_q3_p_q4_m_2q5_m_2q6
+                + K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+                - K33 * c_q3_p_q4_m_2q5 + K45 * c_q3_p_q4_m_2q5_p_2q7
+                - K46 * s_q3_p_q4_m_2q5_p_2q7 + K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K36 * c_q3_p_q4_m_2q5_p_2q6
+                + K35 * s_q3_p_q4_m_2q5_p_2q6 + K26 * c_q3_p_q4_m_2q6
+                + K25 * s_q3_p_q4_m_2q6 - K50 * c_q3_p_q4 + K26 * c_q3_p_q4_p_2q6
+                - K25 * s_q3_p_q4_p_2q6 - K36 * c_q3_p_q4_p_2q5_m_2q6
+                - K35 * s_q3_p_q4_p_2q5_m_2q6 - K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K45 * c_q3_p_q4_p_2q5_m_2q7
+                + K46 * s_q3_p_q4_p_2q5_m_2q7 - K33 * c_q3_p_q4_p_2q5
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K36 * c_q3_p_q4_p_2q5_p_2q6 + K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd4
-            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
-                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
-                - K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_m_q5
-                + K56 * s_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K36 * c_q3_p_q4_m_2q5_m_2q6 + K35 * s_q3_p_q4_m_2q5_m_2q6
+                - K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_m_2q5_m_2q7 - K46 * s_q3_p_q4_m_2q5_m_2q7
+                + K33 * c_q3_p_q4_m_2q5 - K45 * c_q3_p_q4_m_2q5_p_2q7
+                + K46 * s_q3_p_q4_m_2q5_p_2q7 - K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K36 * c_q3_p_q4_m_2q5_p_2q6
+                - K35 * s_q3_p_q4_m_2q5_p_2q6 + K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K26 * c_q3_p_q4_m_q5_m_2q6
+                - K25 * s_q3_p_q4_m_q5_m_2q6 + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K32 * c_q3_p_q4_m_q5_m_q6
+                + K31 * s_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K51 * c_q3_p_q4_m_q5
+                + K52 * s_q3_p_q4_m_q5 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K32 * c_q3_p_q4_m_q5_p_q6
+                - K31 * s_q3_p_q4_m_q5_p_q6 + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K32 * c_q3_p_q4_p_q5_m_q6
+                - K31 * s_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K51 * c_q3_p_q4_p_q5
+                + K52 * s_q3_p_q4_p_q5 - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K32 * c_q3_p_q4_p_q5_p_q6
+                + K31 * s_q3_p_q4_p_q5_p_q6 + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K26 * c_q3_p_q4_p_q5_p_2q6
+                + K25 * s_q3_p_q4_p_q5_p_2q6 + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K36 * c_q3_p_q4_p_2q5_m_2q6
+                - K35 * s_q3_p_q4_p_2q5_m_2q6 - K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K45 * c_q3_p_q4_p_2q5_m_2q7
+                + K46 * s_q3_p_q4_p_2q5_m_2q7 - K33 * c_q3_p_q4_p_2q5
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K36 * c_q3_p_q4_p_2q5_p_2q6 + K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
-                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
-                - K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_m_q5
-                + K56 * s_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K55 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K36 * c_q3_p_q4_m_2q5_m_2q6 + K35 * s_q3_p_q4_m_2q5_m_2q6
+                - K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_m_2q5_m_2q7 - K46 * s_q3_p_q4_m_2q5_m_2q7
+                + K33 * c_q3_p_q4_m_2q5 - K45 * c_q3_p_q4_m_2q5_p_2q7
+                + K46 * s_q3_p_q4_m_2q5_p_2q7 - K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K36 * c_q3_p_q4_m_2q5_p_2q6
+                - K35 * s_q3_p_q4_m_2q5_p_2q6 + K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K26 * c_q3_p_q4_m_q5_m_2q6
+                - K25 * s_q3_p_q4_m_q5_m_2q6 + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K32 * c_q3_p_q4_m_q5_m_q6
+                + K31 * s_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K51 * c_q3_p_q4_m_q5
+                + K52 * s_q3_p_q4_m_q5 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K32 * c_q3_p_q4_m_q5_p_q6
+                - K31 * s_q3_p_q4_m_q5_p_q6 + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K32 * c_q3_p_q4_p_q5_m_q6
+                - K31 * s_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K51 * c_q3_p_q4_p_q5
+                + K52 * s_q3_p_q4_p_q5 - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K32 * c_q3_p_q4_p_q5_p_q6
+                + K31 * s_q3_p_q4_p_q5_p_q6 + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K26 * c_q3_p_q4_p_q5_p_2q6
+                + K25 * s_q3_p_q4_p_q5_p_2q6 + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K36 * c_q3_p_q4_p_2q5_m_2q6
+                - K35 * s_q3_p_q4_p_2q5_m_2q6 - K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K45 * c_q3_p_q4_p_2q5_m_2q7
+                + K46 * s_q3_p_q4_p_2q5_m_2q7 - K33 * c_q3_p_q4_p_2q5
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K36 * c_q3_p_q4_p_2q5_p_2q6 + K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
             * (-K23 * s_q4_m_q5_m_q6 + K23 * s_q4_m_q5_p_q6 + K24 * s_q4_m_q6
-                - K39 * c4 + K40 * s4 + K24 * s_q4_p_q6
+                - K37 * c4 + K38 * s4 + K24 * s_q4_p_q6
                 - K23 * s_q4_p_q5_m_q6 + K23 * s_q4_p_q5_p_q6
-                - K12 * s_q3_p_q4_m_q5_m_q6 - K57 * s_q3_p_q4_m_q5
+                - K12 * s_q3_p_q4_m_q5_m_q6 - K53 * s_q3_p_q4_m_q5
                 + K12 * s_q3_p_q4_m_q5_p_q6 + K13 * s_q3_p_q4_m_q6
                 - K14 * c_q3_p_q4 + K15 * s_q3_p_q4 + K13 * s_q3_p_q4_p_q6
-                - K12 * s_q3_p_q4_p_q5_m_q6 + K57 * s_q3_p_q4_p_q5
-                + K12 * s_q3_p_q4_p_q5_p_q6 - K25 * s_2q3_p_q4_m_q5_m_q6
-                + K25 * s_2q3_p_q4_m_q5_p_q6 + K26 * s_2q3_p_q4_m_q6
-                - K41 * c_2q3_p_q4 + K42 * s_2q3_p_q4 + K26 * s_2q3_p_q4_p_q6
-                - K25 * s_2q3_p_q4_p_q5_m_q6 + K25 * s_2q3_p_q4_p_q5_p_q6
-                - K27 * c_2q3_p_2q4_m_q5_m_2q6 + K28 * s_2q3_p_2q4_m_q5_m_2q6
-                + K33 * c_2q3_p_2q4_m_q5_m_q6 - K34 * s_2q3_p_2q4_m_q5_m_q6
-                - K33 * c_2q3_p_2q4_m_q5_p_q6 + K34 * s_2q3_p_2q4_m_q5_p_q6
-                - K27 * c_2q3_p_2q4_m_q5_p_2q6 - K28 * s_2q3_p_2q4_m_q5_p_2q6
-                + K31 * c_2q3_p_2q4_m_2q6 - K32 * s_2q3_p_2q4_m_2q6
-                - K43 * c_2q3_p_2q4_m_q6 + K22 * s_2q3_p_2q4_m_q6
-                - K44 * s_2q3_p_2q4 - K43 * c_2q3_p_2q4_p_q6
-                + K22 * s_2q3_p_2q4_p_q6 - K31 * c_2q3_p_2q4_p_2q6
-                - K32 * s_2q3_p_2q4_p_2q6 - K27 * c_2q3_p_2q4_p_q5_m_2q6
-                + K28 * s_2q3_p_2q4_p_q5_m_2q6 + K33 * c_2q3_p_2q4_p_q5_m_q6
-                - K34 * s_2q3_p_2q4_p_q5_m_q6 - K33 * c_2q3_p_2q4_p_q5_p_q6
-                + K34 * s_2q3_p_2q4_p_q5_p_q6 - K27 * c_2q3_p_2q4_p_q5_p_2q6
-                - K28 * s_2q3_p_2q4_p_q5_p_2q6);
+                - K12 * s_q3_p_q4_p_q5_m_q6 + K53 * s_q3_p_q4_p_q5
+                + K12 * s_q3_p_q4_p_q5_p_q6 - K23 * s_2q3_p_q4_m_q5_m_q6
+                + K23 * s_2q3_p_q4_m_q5_p_q6 + K24 * s_2q3_p_q4_m_q6
+                - K37 * c_2q3_p_q4 + K38 * s_2q3_p_q4 + K24 * s_2q3_p_q4_p_q6
+                - K23 * s_2q3_p_q4_p_q5_m_q6 + K23 * s_2q3_p_q4_p_q5_p_q6
+                - K25 * c_2q3_p_2q4_m_q5_m_2q6 + K26 * s_2q3_p_2q4_m_q5_m_2q6
+                + K31 * c_2q3_p_2q4_m_q5_m_q6 - K32 * s_2q3_p_2q4_m_q5_m_q6
+                - K31 * c_2q3_p_2q4_m_q5_p_q6 + K32 * s_2q3_p_2q4_m_q5_p_q6
+                - K25 * c_2q3_p_2q4_m_q5_p_2q6 - K26 * s_2q3_p_2q4_m_q5_p_2q6
+                + K29 * c_2q3_p_2q4_m_2q6 - K30 * s_2q3_p_2q4_m_2q6
+                - K39 * c_2q3_p_2q4_m_q6 + K22 * s_2q3_p_2q4_m_q6
+                - K40 * s_2q3_p_2q4 - K39 * c_2q3_p_2q4_p_q6
+                + K22 * s_2q3_p_2q4_p_q6 - K29 * c_2q3_p_2q4_p_2q6
+                - K30 * s_2q3_p_2q4_p_2q6 - K25 * c_2q3_p_2q4_p_q5_m_2q6
+                + K26 * s_2q3_p_2q4_p_q5_m_2q6 + K31 * c_2q3_p_2q4_p_q5_m_q6
+                - K32 * s_2q3_p_2q4_p_q5_m_q6 - K31 * c_2q3_p_2q4_p_q5_p_q6
+                + K32 * s_2q3_p_2q4_p_q5_p_q6 - K25 * c_2q3_p_2q4_p_q5_p_2q6
+                - K26 * s_2q3_p_2q4_p_q5_p_2q6);
     let h12 = qd7
         * (K17 * c_q5_m_q6_m_q7 + K17 * c_q5_m_q6_p_q7 - K18 * c_q5_m_q7
             + K18 * c_q5_p_q7 + K17 * c_q5_p_q6_m_q7 + K17 * c_q5_p_q6_p_q7
-            + K62 * c_q3_m_q5_m_q6_m_q7 + K62 * c_q3_m_q5_m_q6_p_q7
-            + K63 * c_q3_m_q5_m_q7 - K63 * c_q3_m_q5_p_q7
-            + K62 * c_q3_m_q5_p_q6_m_q7 + K62 * c_q3_m_q5_p_q6_p_q7
-            + K62 * c_q3_p_q5_m_q6_m_q7 + K62 * c_q3_p_q5_m_q6_p_q7
-            - K63 * c_q3_p_q5_m_q7 + K63 * c_q3_p_q5_p_q7
-            + K62 * c_q3_p_q5_p_q6_m_q7 + K62 * c_q3_p_q5_p_q6_p_q7
-            - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K64 * c_q3_p_q4_m_q5_m_q6_m_q7 + K65 * s_q3_p_q4_m_q5_m_q6_m_q7
-            - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K66 * c_q3_p_q4_m_q5_m_q7
-            + K67 * s_q3_p_q4_m_q5_m_q7 + K68 * c_q3_p_q4_m_q5_p_q7
-            - K67 * s_q3_p_q4_m_q5_p_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K64 * c_q3_p_q4_m_q5_p_q6_m_q7
-            + K65 * s_q3_p_q4_m_q5_p_q6_m_q7 + K51 * c_q3_p_q4_m_q5_p_q6
-            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            + K58 * c_q3_p_q4_m_2q6_m_2q7 + K59 * s_q3_p_q4_m_2q6_m_2q7
-            - K58 * c_q3_p_q4_m_2q6_p_2q7 + K59 * s_q3_p_q4_m_2q6_p_2q7
-            - K69 * c_q3_p_q4_m_2q7 - K70 * s_q3_p_q4_m_2q7 + K69 * c_q3_p_q4_p_2q7
-            - K70 * s_q3_p_q4_p_2q7 + K58 * c_q3_p_q4_p_2q6_m_2q7
-            + K59 * s_q3_p_q4_p_2q6_m_2q7 - K58 * c_q3_p_q4_p_2q6_p_2q7
-            + K59 * s_q3_p_q4_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-            - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-            - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-            + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_m_q6
-            + K64 * c_q3_p_q4_p_q5_m_q6_p_q7 + K65 * s_q3_p_q4_p_q5_m_q6_p_q7
-            + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            + K68 * c_q3_p_q4_p_q5_m_q7 - K67 * s_q3_p_q4_p_q5_m_q7
-            + K66 * c_q3_p_q4_p_q5_p_q7 + K67 * s_q3_p_q4_p_q5_p_q7
-            - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-            - K51 * c_q3_p_q4_p_q5_p_q6 + K64 * c_q3_p_q4_p_q5_p_q6_p_q7
-            + K65 * s_q3_p_q4_p_q5_p_q6_p_q7 - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-            + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-            + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-            + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+            + K58 * c_q3_m_q5_m_q6_m_q7 + K58 * c_q3_m_q5_m_q6_p_q7
+            + K59 * c_q3_m_q5_m_q7 - K59 * c_q3_m_q5_p_q7
+            + K58 * c_q3_m_q5_p_q6_m_q7 + K58 * c_q3_m_q5_p_q6_p_q7
+            + K58 * c_q3_p_q5_m_q6_m_q7 + K58 * c_q3_p_q5_m_q6_p_q7
+            - K59 * c_q3_p_q5_m_q7 + K59 * c_q3_p_q5_p_q7
+            + K58 * c_q3_p_q5_p_q6_m_q7 + K58 * c_q3_p_q5_p_q6_p_q7
+            - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+            + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+            - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K60 * c_q3_p_q4_m_q5_m_q6_m_q7 + K61 * s_q3_p_q4_m_q5_m_q6_m_q7
+            - K47 * c_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K62 * c_q3_p_q4_m_q5_m_q7
+            + K63 * s_q3_p_q4_m_q5_m_q7 + K64 * c_q3_p_q4_m_q5_p_q7
+            - K63 * s_q3_p_q4_m_q5_p_q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K60 * c_q3_p_q4_m_q5_p_q6_m_q7
+            + K61 * s_q3_p_q4_m_q5_p_q6_m_q7 + K47 * c_q3_p_q4_m_q5_p_q6
+            + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+            - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+            + K54 * c_q3_p_q4_m_2q6_m_2q7 + K55 * s_q3_p_q4_m_2q6_m_2q7
+            - K54 * c_q3_p_q4_m_2q6_p_2q7 + K55 * s_q3_p_q4_m_2q6_p_2q7
+            - K65 * c_q3_p_q4_m_2q7 - K66 * s_q3_p_q4_m_2q7 + K65 * c_q3_p_q4_p_2q7
+            - K66 * s_q3_p_q4_p_2q7 + K54 * c_q3_p_q4_p_2q6_m_2q7
+            + K55 * s_q3_p_q4_p_2q6_m_2q7 - K54 * c_q3_p_q4_p_2q6_p_2q7
+            + K55 * s_q3_p_q4_p_2q6_p_2q7 - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+            - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+            - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+            + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K47 * c_q3_p_q4_p_q5_m_q6
+            + K60 * c_q3_p_q4_p_q5_m_q6_p_q7 + K61 * s_q3_p_q4_p_q5_m_q6_p_q7
+            + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7
+            + K64 * c_q3_p_q4_p_q5_m_q7 - K63 * s_q3_p_q4_p_q5_m_q7
+            + K62 * c_q3_p_q4_p_q5_p_q7 + K63 * s_q3_p_q4_p_q5_p_q7
+            - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+            - K47 * c_q3_p_q4_p_q5_p_q6 + K60 * c_q3_p_q4_p_q5_p_q6_p_q7
+            + K61 * s_q3_p_q4_p_q5_p_q6_p_q7 - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7
+            + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+            + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+            + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd6
             * (K17 * c_q5_m_q6_m_q7 - K13 * c_q5_m_q6 - K17 * c_q5_m_q6_p_q7
                 - K17 * c_q5_p_q6_m_q7 - K13 * c_q5_p_q6 + K17 * c_q5_p_q6_p_q7
-                + K62 * c_q3_m_q5_m_q6_m_q7 - K26 * c_q3_m_q5_m_q6
-                - K62 * c_q3_m_q5_m_q6_p_q7 - K62 * c_q3_m_q5_p_q6_m_q7
-                - K26 * c_q3_m_q5_p_q6 + K62 * c_q3_m_q5_p_q6_p_q7
-                + K62 * c_q3_p_q5_m_q6_m_q7 - K26 * c_q3_p_q5_m_q6
-                - K62 * c_q3_p_q5_m_q6_p_q7 - K62 * c_q3_p_q5_p_q6_m_q7
-                - K26 * c_q3_p_q5_p_q6 + K62 * c_q3_p_q5_p_q6_p_q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K71 * c_q3_p_q4_m_q5_m_q6_m_q7 + K65 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                + K58 * c_q3_p_q4_m_q5_m_2q7 + K59 * s_q3_p_q4_m_q5_m_2q7
-                + K53 * c_q3_p_q4_m_q5 + K58 * c_q3_p_q4_m_q5_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_2q7 - K71 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K65 * s_q3_p_q4_m_q5_p_q6_m_q7 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K58 * c_q3_p_q4_m_2q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q6_m_2q7 - K72 * c_q3_p_q4_m_2q6
-                - K73 * s_q3_p_q4_m_2q6 + K58 * c_q3_p_q4_m_2q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_2q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q6_m_2q7 + K72 * c_q3_p_q4_p_2q6
-                - K73 * s_q3_p_q4_p_2q6 - K58 * c_q3_p_q4_p_2q6_p_2q7
-                + K59 * s_q3_p_q4_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 - K71 * c_q3_p_q4_p_q5_m_q6_p_q7
-                - K65 * s_q3_p_q4_p_q5_m_q6_p_q7 + K58 * c_q3_p_q4_p_q5_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
-                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                + K71 * c_q3_p_q4_p_q5_p_q6_p_q7 + K65 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+                + K58 * c_q3_m_q5_m_q6_m_q7 - K24 * c_q3_m_q5_m_q6
+                - K58 * c_q3_m_q5_m_q6_p_q7 - K58 * c_q3_m_q5_p_q6_m_q7
+                - K24 * c_q3_m_q5_p_q6 + K58 * c_q3_m_q5_p_q6_p_q7
+                + K58 * c_q3_p_q5_m_q6_m_q7 - K24 * c_q3_p_q5_m_q6
+                - K58 * c_q3_p_q5_m_q6_p_q7 - K58 * c_q3_p_q5_p_q6_m_q7
+                - K24 * c_q3_p_q5_p_q6 + K58 * c_q3_p_q5_p_q6_p_q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K67 * c_q3_p_q4_m_q5_m_q6_m_q7 + K61 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K32 * c_q3_p_q4_m_q5_m_q6 - K31 * s_q3_p_q4_m_q5_m_q6
+                + K54 * c_q3_p_q4_m_q5_m_2q7 + K55 * s_q3_p_q4_m_q5_m_2q7
+                + K49 * c_q3_p_q4_m_q5 + K54 * c_q3_p_q4_m_q5_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_2q7 - K67 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K61 * s_q3_p_q4_m_q5_p_q6_m_q7 - K32 * c_q3_p_q4_m_q5_p_q6
+                - K31 * s_q3_p_q4_m_q5_p_q6 - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K54 * c_q3_p_q4_m_2q6_m_2q7
+                + K55 * s_q3_p_q4_m_2q6_m_2q7 - K68 * c_q3_p_q4_m_2q6
+                - K69 * s_q3_p_q4_m_2q6 + K54 * c_q3_p_q4_m_2q6_p_2q7
+                - K55 * s_q3_p_q4_m_2q6_p_2q7 - K54 * c_q3_p_q4_p_2q6_m_2q7
+                - K55 * s_q3_p_q4_p_2q6_m_2q7 + K68 * c_q3_p_q4_p_2q6
+                - K69 * s_q3_p_q4_p_2q6 - K54 * c_q3_p_q4_p_2q6_p_2q7
+                + K55 * s_q3_p_q4_p_2q6_p_2q7 - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K32 * c_q3_p_q4_p_q5_m_q6
+                - K31 * s_q3_p_q4_p_q5_m_q6 - K67 * c_q3_p_q4_p_q5_m_q6_p_q7
+                - K61 * s_q3_p_q4_p_q5_m_q6_p_q7 + K54 * c_q3_p_q4_p_q5_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_2q7 + K49 * c_q3_p_q4_p_q5
+                + K54 * c_q3_p_q4_p_q5_p_2q7 - K55 * s_q3_p_q4_p_q5_p_2q7
+                - K32 * c_q3_p_q4_p_q5_p_q6 - K31 * s_q3_p_q4_p_q5_p_q6
+                + K67 * c_q3_p_q4_p_q5_p_q6_p_q7 + K61 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K26 * c_q3_p_q4_p_q5_p_2q6 - K25 * s_q3_p_q4_p_q5_p_2q6
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd5
             * (-K17 * c_q5_m_q6_m_q7 + K13 * c_q5_m_q6 + K17 * c_q5_m_q6_p_q7
                 + K18 * c_q5_m_q7 + K18 * c_q5_p_q7 - K17 * c_q5_p_q6_m_q7
                 - K13 * c_q5_p_q6 + K17 * c_q5_p_q6_p_q7
-                + K62 * c_q3_m_q5_m_q6_m_q7 - K26 * c_q3_m_q5_m_q6
-                - K62 * c_q3_m_q5_m_q6_p_q7 + K63 * c_q3_m_q5_m_q7
-                + K63 * c_q3_m_q5_p_q7 + K62 * c_q3_m_q5_p_q6_m_q7
-                + K26 * c_q3_m_q5_p_q6 - K62 * c_q3_m_q5_p_q6_p_q7
-                - K62 * c_q3_p_q5_m_q6_m_q7 + K26 * c_q3_p_q5_m_q6
-                + K62 * c_q3_p_q5_m_q6_p_q7 + K63 * c_q3_p_q5_m_q7
-                + K63 * c_q3_p_q5_p_q7 - K62 * c_q3_p_q5_p_q6_m_q7
-                - K26 * c_q3_p_q5_p_q6 + K62 * c_q3_p_q5_p_q6_p_q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K74 * c_q3_p_q4_m_q5_m_q6_m_q7 + K65 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                + K75 * c_q3_p_q4_m_q5_m_q7 + K67 * s_q3_p_q4_m_q5_m_q7
-                - K76 * c_q3_p_q4_m_q5 - K56 * s_q3_p_q4_m_q5
-                + K75 * c_q3_p_q4_m_q5_p_q7 + K67 * s_q3_p_q4_m_q5_p_q7
-                + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                + K74 * c_q3_p_q4_m_q5_p_q6_m_q7 + K65 * s_q3_p_q4_m_q5_p_q6_m_q7
-                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
-                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
-                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
-                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
-                + K74 * c_q3_p_q4_p_q5_m_q6_p_q7 + K65 * s_q3_p_q4_p_q5_m_q6_p_q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                + K75 * c_q3_p_q4_p_q5_m_q7 + K67 * s_q3_p_q4_p_q5_m_q7
-                - K76 * c_q3_p_q4_p_q5 - K56 * s_q3_p_q4_p_q5
-                + K75 * c_q3_p_q4_p_q5_p_q7 + K67 * s_q3_p_q4_p_q5_p_q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                + K74 * c_q3_p_q4_p_q5_p_q6_p_q7 + K65 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+                + K58 * c_q3_m_q5_m_q6_m_q7 - K24 * c_q3_m_q5_m_q6
+                - K58 * c_q3_m_q5_m_q6_p_q7 + K59 * c_q3_m_q5_m_q7
+                + K59 * c_q3_m_q5_p_q7 + K58 * c_q3_m_q5_p_q6_m_q7
+                + K24 * c_q3_m_q5_p_q6 - K58 * c_q3_m_q5_p_q6_p_q7
+                - K58 * c_q3_p_q5_m_q6_m_q7 + K24 * c_q3_p_q5_m_q6
+                + K58 * c_q3_p_q5_m_q6_p_q7 + K59 * c_q3_p_q5_m_q7
+                + K59 * c_q3_p_q5_p_q7 - K58 * c_q3_p_q5_p_q6_m_q7
+                - K24 * c_q3_p_q5_p_q6 + K58 * c_q3_p_q5_p_q6_p_q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K60 * c_q3_p_q4_m_q5_m_q6_m_q7 + K61 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K32 * c_q3_p_q4_m_q5_m_q6 - K31 * s_q3_p_q4_m_q5_m_q6
+                + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                + K70 * c_q3_p_q4_m_q5_m_q7 + K63 * s_q3_p_q4_m_q5_m_q7
+                - K71 * c_q3_p_q4_m_q5 - K52 * s_q3_p_q4_m_q5
+                + K70 * c_q3_p_q4_m_q5_p_q7 + K63 * s_q3_p_q4_m_q5_p_q7
+                + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7
+                + K60 * c_q3_p_q4_m_q5_p_q6_m_q7 + K61 * s_q3_p_q4_m_q5_p_q6_m_q7
+                + K32 * c_q3_p_q4_m_q5_p_q6 + K31 * s_q3_p_q4_m_q5_p_q6
+                - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K26 * c_q3_p_q4_m_q5_p_2q6 + K25 * s_q3_p_q4_m_q5_p_2q6
+                + K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K26 * c_q3_p_q4_p_q5_m_2q6 - K25 * s_q3_p_q4_p_q5_m_2q6
+                + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K32 * c_q3_p_q4_p_q5_m_q6 + K31 * s_q3_p_q4_p_q5_m_q6
+                + K60 * c_q3_p_q4_p_q5_m_q6_p_q7 + K61 * s_q3_p_q4_p_q5_m_q6_p_q7
+                + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7
+                + K70 * c_q3_p_q4_p_q5_m_q7 + K63 * s_q3_p_q4_p_q5_m_q7
+                - K71 * c_q3_p_q4_p_q5 - K52 * s_q3_p_q4_p_q5
+                + K70 * c_q3_p_q4_p_q5_p_q7 + K63 * s_q3_p_q4_p_q5_p_q7
+                + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K32 * c_q3_p_q4_p_q5_p_q6 - K31 * s_q3_p_q4_p_q5_p_q6
+                + K60 * c_q3_p_q4_p_q5_p_q6_p_q7 + K61 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K26 * c_q3_p_q4_p_q5_p_2q6 - K25 * s_q3_p_q4_p_q5_p_2q6
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K35 * c_q3_p_q4_m_2q5 + K49 * c_q3_p_q4_m_2q5_p_2q7
-                - K50 * s_q3_p_q4_m_2q5_p_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K38 * c_q3_p_q4_m_2q5_p_2q6
-                + K37 * s_q3_p_q4_m_2q5_p_2q6 - K60 * c_q3_p_q4_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_2q6_m_2q7 + K28 * c_q3_p_q4_m_2q6
-                + K27 * s_q3_p_q4_m_2q6 - K60 * c_q3_p_q4_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_2q7
-                + K59 * s_q3_p_q4_m_2q7 - K54 * c_q3_p_q4 + K58 * c_q3_p_q4_p_2q7
-                - K59 * s_q3_p_q4_p_2q7 - K60 * c_q3_p_q4_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_2q6_m_2q7 + K28 * c_q3_p_q4_p_2q6
-                - K27 * s_q3_p_q4_p_2q6 - K60 * c_q3_p_q4_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K36 * c_q3_p_q4_m_2q5_m_2q6 - K35 * s_q3_p_q4_m_2q5_m_2q6
+                + K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+                - K33 * c_q3_p_q4_m_2q5 + K45 * c_q3_p_q4_m_2q5_p_2q7
+                - K46 * s_q3_p_q4_m_2q5_p_2q7 + K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K36 * c_q3_p_q4_m_2q5_p_2q6
+                + K35 * s_q3_p_q4_m_2q5_p_2q6 - K56 * c_q3_p_q4_m_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_2q6_m_2q7 + K26 * c_q3_p_q4_m_2q6
+                + K25 * s_q3_p_q4_m_2q6 - K56 * c_q3_p_q4_m_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_2q6_p_2q7 + K54 * c_q3_p_q4_m_2q7
+                + K55 * s_q3_p_q4_m_2q7 - K50 * c_q3_p_q4 + K54 * c_q3_p_q4_p_2q7
+                - K55 * s_q3_p_q4_p_2q7 - K56 * c_q3_p_q4_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_2q6_m_2q7 + K26 * c_q3_p_q4_p_2q6
+                - K25 * s_q3_p_q4_p_2q6 - K56 * c_q3_p_q4_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_2q6_p_2q7 - K36 * c_q3_p_q4_p_2q5_m_2q6
+                - K35 * s_q3_p_q4_p_2q5_m_2q6 - K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K45 * c_q3_p_q4_p_2q5_m_2q7
+                + K46 * s_q3_p_q4_p_2q5_m_2q7 - K33 * c_q3_p_q4_p_2q5
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K36 * c_q3_p_q4_p_2q5_p_2q6 + K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K35 * c_q3_p_q4_m_2q5 + K49 * c_q3_p_q4_m_2q5_p_2q7
-                - K50 * s_q3_p_q4_m_2q5_p_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K38 * c_q3_p_q4_m_2q5_p_2q6
-                + K37 * s_q3_p_q4_m_2q5_p_2q6 - K60 * c_q3_p_q4_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_2q6_m_2q7 + K28 * c_q3_p_q4_m_2q6
-                + K27 * s_q3_p_q4_m_2q6 - K60 * c_q3_p_q4_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_2q7
-                + K59 * s_q3_p_q4_m_2q7 - K54 * c_q3_p_q4 + K58 * c_q3_p_q4_p_2q7
-                - K59 * s_q3_p_q4_p_2q7 - K60 * c_q3_p_q4_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_2q6_m_2q7 + K28 * c_q3_p_q4_p_2q6
-                - K27 * s_q3_p_q4_p_2q6 - K60 * c_q3_p_q4_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K36 * c_q3_p_q4_m_2q5_m_2q6 - K35 * s_q3_p_q4_m_2q5_m_2q6
+                + K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+                - K33 * c_q3_p_q4_m_2q5 + K45 * c_q3_p_q4_m_2q5_p_2q7
+                - K46 * s_q3_p_q4_m_2q5_p_2q7 + K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K36 * c_q3_p_q4_m_2q5_p_2q6
+                + K35 * s_q3_p_q4_m_2q5_p_2q6 - K56 * c_q3_p_q4_m_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_2q6_m_2q7 + K26 * c_q3_p_q4_m_2q6
+                + K25 * s_q3_p_q4_m_2q6 - K56 * c_q3_p_q4_m_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_2q6_p_2q7 + K54 * c_q3_p_q4_m_2q7
+                + K55 * s_q3_p_q4_m_2q7 - K50 * c_q3_p_q4 + K54 * c_q3_p_q4_p_2q7
+                - K55 * s_q3_p_q4_p_2q7 - K56 * c_q3_p_q4_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_2q6_m_2q7 + K26 * c_q3_p_q4_p_2q6
+                - K25 * s_q3_p_q4_p_2q6 - K56 * c_q3_p_q4_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_2q6_p_2q7 - K36 * c_q3_p_q4_p_2q5_m_2q6
+                - K35 * s_q3_p_q4_p_2q5_m_2q6 - K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K45 * c_q3_p_q4_p_2q5_m_2q7
+                + K46 * s_q3_p_q4_p_2q5_m_2q7 - K33 * c_q3_p_q4_p_2q5
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K36 * c_q3_p_q4_p_2q5_p_2q6 + K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (K77 * c_q5_m_q6_m_q7 - K78 * c_q5_m_q6 - K77 * c_q5_m_q6_p_q7
-                - K79 * c_q5_m_q7 - K79 * c_q5_p_q7 + K77 * c_q5_p_q6_m_q7
-                + K78 * c_q5_p_q6 - K77 * c_q5_p_q6_p_q7 + K37 * c_2q5_m_2q6
-                - K38 * s_2q5_m_2q6 + K59 * c_2q5_m_q6_m_2q7
-                - K58 * s_2q5_m_q6_m_2q7 + K59 * c_2q5_m_q6_p_2q7
-                + K58 * s_2q5_m_q6_p_2q7 - K50 * c_2q5_m_2q7 + K49 * s_2q5_m_2q7
-                - K35 * s_2q5 + K50 * c_2q5_p_2q7 + K49 * s_2q5_p_2q7
-                + K59 * c_2q5_p_q6_m_2q7 - K58 * s_2q5_p_q6_m_2q7
-                + K59 * c_2q5_p_q6_p_2q7 + K58 * s_2q5_p_q6_p_2q7
-                - K37 * c_2q5_p_2q6 - K38 * s_2q5_p_2q6 + K23 * s_q4_m_q5_m_q6
+            * (K61 * c_q5_m_q6_m_q7 - K31 * c_q5_m_q6 - K61 * c_q5_m_q6_p_q7
+                - K63 * c_q5_m_q7 - K63 * c_q5_p_q7 + K61 * c_q5_p_q6_m_q7
+                + K31 * c_q5_p_q6 - K61 * c_q5_p_q6_p_q7 + K35 * c_2q5_m_2q6
+                - K36 * s_2q5_m_2q6 + K55 * c_2q5_m_q6_m_2q7
+                - K54 * s_2q5_m_q6_m_2q7 + K55 * c_2q5_m_q6_p_2q7
+                + K54 * s_2q5_m_q6_p_2q7 - K46 * c_2q5_m_2q7 + K45 * s_2q5_m_2q7
+                - K33 * s_2q5 + K46 * c_2q5_p_2q7 + K45 * s_2q5_p_2q7
+                + K55 * c_2q5_p_q6_m_2q7 - K54 * s_2q5_p_q6_m_2q7
+                + K55 * c_2q5_p_q6_p_2q7 + K54 * s_2q5_p_q6_p_2q7
+                - K35 * c_2q5_p_2q6 - K36 * s_2q5_p_2q6 + K23 * s_q4_m_q5_m_q6
                 - K23 * s_q4_m_q5_p_q6 - K23 * s_q4_p_q5_m_q6
                 + K23 * s_q4_p_q5_p_q6 - K21 * s_q3_p_q4_m_q5_m_q6_m_q7
                 + K12 * s_q3_p_q4_m_q5_m_q6 - K17 * s_q3_p_q4_m_q5_m_q7
-                + K57 * s_q3_p_q4_m_q5 - K17 * s_q3_p_q4_m_q5_p_q7
+                + K53 * s_q3_p_q4_m_q5 - K17 * s_q3_p_q4_m_q5_p_q7
                 - K21 * s_q3_p_q4_m_q5_p_q6_m_q7 - K12 * s_q3_p_q4_m_q5_p_q6
                 - K12 * s_q3_p_q4_p_q5_m_q6 - K21 * s_q3_p_q4_p_q5_m_q6_p_q7
-                - K17 * s_q3_p_q4_p_q5_m_q7 + K57 * s_q3_p_q4_p_q5
+                - K17 * s_q3_p_q4_p_q5_m_q7 + K53 * s_q3_p_q4_p_q5
                 - K17 * s_q3_p_q4_p_q5_p_q7 + K12 * s_q3_p_q4_p_q5_p_q6
-                - K21 * s_q3_p_q4_p_q5_p_q6_p_q7 + K25 * s_2q3_p_q4_m_q5_m_q6
-                - K25 * s_2q3_p_q4_m_q5_p_q6 - K25 * s_2q3_p_q4_p_q5_m_q6
-                + K25 * s_2q3_p_q4_p_q5_p_q6 + K36 * s_2q3_p_2q4_m_2q5
-                + K37 * c_2q3_p_2q4_m_q5_m_2q6 - K38 * s_2q3_p_2q4_m_q5_m_2q6
-                - K29 * c_2q3_p_2q4_m_q5_m_q6 + K30 * s_2q3_p_2q4_m_q5_m_q6
-                + K29 * c_2q3_p_2q4_m_q5_p_q6 - K30 * s_2q3_p_2q4_m_q5_p_q6
-                + K37 * c_2q3_p_2q4_m_q5_p_2q6 + K38 * s_2q3_p_2q4_m_q5_p_2q6
-                - K37 * c_2q3_p_2q4_p_q5_m_2q6 + K38 * s_2q3_p_2q4_p_q5_m_2q6
-                + K29 * c_2q3_p_2q4_p_q5_m_q6 - K30 * s_2q3_p_2q4_p_q5_m_q6
-                - K29 * c_2q3_p_2q4_p_q5_p_q6 + K30 * s_2q3_p_2q4_p_q5_p_q6
-                - K37 * c_2q3_p_2q4_p_q5_p_2q6 - K38 * s_2q3_p_2q4_p_q5_p_2q6
-                - K36 * s_2q3_p_2q4_p_2q5);
+                - K21 * s_q3_p_q4_p_q5_p_q6_p_q7 + K23 * s_2q3_p_q4_m_q5_m_q6
+                - K23 * s_2q3_p_q4_m_q5_p_q6 - K23 * s_2q3_p_q4_p_q5_m_q6
+                + K23 * s_2q3_p_q4_p_q5_p_q6 + K34 * s_2q3_p_2q4_m_2q5
+                + K35 * c_2q3_p_2q4_m_q5_m_2q6 - K36 * s_2q3_p_2q4_m_q5_m_2q6
+                - K27 * c_2q3_p_2q4_m_q5_m_q6 + K28 * s_2q3_p_2q4_m_q5_m_q6
+                + K27 * c_2q3_p_2q4_m_q5_p_q6 - K28 * s_2q3_p_2q4_m_q5_p_q6
+                + K35 * c_2q3_p_2q4_m_q5_p_2q6 + K36 * s_2q3_p_2q4_m_q5_p_2q6
+                - K35 * c_2q3_p_2q4_p_q5_m_2q6 + K36 * s_2q3_p_2q4_p_q5_m_2q6
+                + K27 * c_2q3_p_2q4_p_q5_m_q6 - K28 * s_2q3_p_2q4_p_q5_m_q6
+                - K27 * c_2q3_p_2q4_p_q5_p_q6 + K28 * s_2q3_p_2q4_p_q5_p_q6
+                - K35 * c_2q3_p_2q4_p_q5_p_2q6 - K36 * s_2q3_p_2q4_p_q5_p_2q6
+                - K34 * s_2q3_p_2q4_p_2q5);
     let h13 = qd7
         * (-K17 * c_q5_m_q6_m_q7 - K17 * c_q5_m_q6_p_q7 + K17 * c_q5_p_q6_m_q7
-            + K17 * c_q5_p_q6_p_q7 + K62 * c_q3_m_q5_m_q6_m_q7
-            + K62 * c_q3_m_q5_m_q6_p_q7 - K62 * c_q3_m_q5_p_q6_m_q7
-            - K62 * c_q3_m_q5_p_q6_p_q7 - K62 * c_q3_p_q5_m_q6_m_q7
-            - K62 * c_q3_p_q5_m_q6_p_q7 + K62 * c_q3_p_q5_p_q6_m_q7
-            + K62 * c_q3_p_q5_p_q6_p_q7 + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
-            + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K71 * c_q3_p_q4_m_q5_m_q6_m_q7
-            + K65 * s_q3_p_q4_m_q5_m_q6_m_q7 - K51 * c_q3_p_q4_m_q5_m_q6
-            + K71 * c_q3_p_q4_m_q5_m_q6_p_q7 + K65 * s_q3_p_q4_m_q5_m_q6_p_q7
-            + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-            + K69 * c_q3_p_q4_m_q5_m_2q7 + K70 * s_q3_p_q4_m_q5_m_2q7
-            - K69 * c_q3_p_q4_m_q5_p_2q7 + K70 * s_q3_p_q4_m_q5_p_2q7
-            + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7
-            - K71 * c_q3_p_q4_m_q5_p_q6_m_q7 - K65 * s_q3_p_q4_m_q5_p_q6_m_q7
-            - K51 * c_q3_p_q4_m_q5_p_q6 - K71 * c_q3_p_q4_m_q5_p_q6_p_q7
-            - K65 * s_q3_p_q4_m_q5_p_q6_p_q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-            - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K69 * c_q3_p_q4_m_q6_m_2q7
-            - K70 * s_q3_p_q4_m_q6_m_2q7 + K52 * c_q3_p_q4_m_q6
-            - K69 * c_q3_p_q4_m_q6_p_2q7 + K70 * s_q3_p_q4_m_q6_p_2q7
-            + K69 * c_q3_p_q4_p_q6_m_2q7 + K70 * s_q3_p_q4_p_q6_m_2q7
-            - K52 * c_q3_p_q4_p_q6 + K69 * c_q3_p_q4_p_q6_p_2q7
-            - K70 * s_q3_p_q4_p_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-            + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K71 * c_q3_p_q4_p_q5_m_q6_m_q7
-            - K65 * s_q3_p_q4_p_q5_m_q6_m_q7 - K51 * c_q3_p_q4_p_q5_m_q6
-            - K71 * c_q3_p_q4_p_q5_m_q6_p_q7 - K65 * s_q3_p_q4_p_q5_m_q6_p_q7
-            + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            - K69 * c_q3_p_q4_p_q5_m_2q7 - K70 * s_q3_p_q4_p_q5_m_2q7
-            + K69 * c_q3_p_q4_p_q5_p_2q7 - K70 * s_q3_p_q4_p_q5_p_2q7
-            + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-            + K71 * c_q3_p_q4_p_q5_p_q6_m_q7 + K65 * s_q3_p_q4_p_q5_p_q6_m_q7
-            - K51 * c_q3_p_q4_p_q5_p_q6 + K71 * c_q3_p_q4_p_q5_p_q6_p_q7
-            + K65 * s_q3_p_q4_p_q5_p_q6_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-            - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7)
+            + K17 * c_q5_p_q6_p_q7 + K58 * c_q3_m_q5_m_q6_m_q7
+            + K58 * c_q3_m_q5_m_q6_p_q7 - K58 * c_q3_m_q5_p_q6_m_q7
+            - K58 * c_q3_m_q5_p_q6_p_q7 - K58 * c_q3_p_q5_m_q6_m_q7
+            - K58 * c_q3_p_q5_m_q6_p_q7 + K58 * c_q3_p_q5_p_q6_m_q7
+            + K58 * c_q3_p_q5_p_q6_p_q7 + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7
+            + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K67 * c_q3_p_q4_m_q5_m_q6_m_q7
+            + K61 * s_q3_p_q4_m_q5_m_q6_m_q7 - K47 * c_q3_p_q4_m_q5_m_q6
+            + K67 * c_q3_p_q4_m_q5_m_q6_p_q7 + K61 * s_q3_p_q4_m_q5_m_q6_p_q7
+            + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7
+            + K65 * c_q3_p_q4_m_q5_m_2q7 + K66 * s_q3_p_q4_m_q5_m_2q7
+            - K65 * c_q3_p_q4_m_q5_p_2q7 + K66 * s_q3_p_q4_m_q5_p_2q7
+            + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7
+            - K67 * c_q3_p_q4_m_q5_p_q6_m_q7 - K61 * s_q3_p_q4_m_q5_p_q6_m_q7
+            - K47 * c_q3_p_q4_m_q5_p_q6 - K67 * c_q3_p_q4_m_q5_p_q6_p_q7
+            - K61 * s_q3_p_q4_m_q5_p_q6_p_q7 + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+            - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K65 * c_q3_p_q4_m_q6_m_2q7
+            - K66 * s_q3_p_q4_m_q6_m_2q7 + K48 * c_q3_p_q4_m_q6
+            - K65 * c_q3_p_q4_m_q6_p_2q7 + K66 * s_q3_p_q4_m_q6_p_2q7
+            + K65 * c_q3_p_q4_p_q6_m_2q7 + K66 * s_q3_p_q4_p_q6_m_2q7
+            - K48 * c_q3_p_q4_p_q6 + K65 * c_q3_p_q4_p_q6_p_2q7
+            - K66 * s_q3_p_q4_p_q6_p_2q7 + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+            + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K67 * c_q3_p_q4_p_q5_m_q6_m_q7
+            - K61 * s_q3_p_q4_p_q5_m_q6_m_q7 - K47 * c_q3_p_q4_p_q5_m_q6
+            - K67 * c_q3_p_q4_p_q5_m_q6_p_q7 - K61 * s_q3_p_q4_p_q5_m_q6_p_q7
+            + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7
+            - K65 * c_q3_p_q4_p_q5_m_2q7 - K66 * s_q3_p_q4_p_q5_m_2q7
+            + K65 * c_q3_p_q4_p_q5_p_2q7 - K66 * s_q3_p_q4_p_q5_p_2q7
+            + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+            + K67 * c_q3_p_q4_p_q5_p_q6_m_q7 + K61 * s_q3_p_q4_p_q5_p_q6_m_q7
+            - K47 * c_q3_p_q4_p_q5_p_q6 + K67 * c_q3_p_q4_p_q5_p_q6_p_q7
+            + K61 * s_q3_p_q4_p_q5_p_q6_p_q7 + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7
+            - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7)
         + qd6
             * (-K17 * c_q5_m_q6_m_q7 + K13 * c_q5_m_q6 + K17 * c_q5_m_q6_p_q7
                 - K17 * c_q5_p_q6_m_q7 - K13 * c_q5_p_q6 + K17 * c_q5_p_q6_p_q7
-                + K62 * c_q3_m_q5_m_q6_m_q7 - K26 * c_q3_m_q5_m_q6
-                - K62 * c_q3_m_q5_m_q6_p_q7 + K62 * c_q3_m_q5_p_q6_m_q7
-                + K26 * c_q3_m_q5_p_q6 - K62 * c_q3_m_q5_p_q6_p_q7
-                - K62 * c_q3_p_q5_m_q6_m_q7 + K26 * c_q3_p_q5_m_q6
-                + K62 * c_q3_p_q5_m_q6_p_q7 - K62 * c_q3_p_q5_p_q6_m_q7
-                - K26 * c_q3_p_q5_p_q6 + K62 * c_q3_p_q5_p_q6_p_q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K80 * c_q3_p_q4_m_q5_m_q6_m_q7 + K65 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                - K74 * c_q3_p_q4_m_q5_m_q6_p_q7 - K65 * s_q3_p_q4_m_q5_m_q6_p_q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                - K80 * c_q3_p_q4_m_q5_p_q6_m_q7 + K65 * s_q3_p_q4_m_q5_p_q6_m_q7
-                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
-                - K74 * c_q3_p_q4_m_q5_p_q6_p_q7 - K65 * s_q3_p_q4_m_q5_p_q6_p_q7
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K69 * c_q3_p_q4_m_q6_m_2q7 - K70 * s_q3_p_q4_m_q6_m_2q7
-                + K69 * c_q3_p_q4_m_q6_p_2q7 - K70 * s_q3_p_q4_m_q6_p_2q7
-                - K69 * c_q3_p_q4_p_q6_m_2q7 - K70 * s_q3_p_q4_p_q6_m_2q7
-                + K69 * c_q3_p_q4_p_q6_p_2q7 - K70 * s_q3_p_q4_p_q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K74 * c_q3_p_q4_p_q5_m_q6_m_q7 - K65 * s_q3_p_q4_p_q5_m_q6_m_q7
-                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
-                - K80 * c_q3_p_q4_p_q5_m_q6_p_q7 + K65 * s_q3_p_q4_p_q5_m_q6_p_q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K74 * c_q3_p_q4_p_q5_p_q6_m_q7 - K65 * s_q3_p_q4_p_q5_p_q6_m_q7
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                - K80 * c_q3_p_q4_p_q5_p_q6_p_q7 + K65 * s_q3_p_q4_p_q5_p_q6_p_q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7)
+                + K58 * c_q3_m_q5_m_q6_m_q7 - K24 * c_q3_m_q5_m_q6
+                - K58 * c_q3_m_q5_m_q6_p_q7 + K58 * c_q3_m_q5_p_q6_m_q7
+                + K24 * c_q3_m_q5_p_q6 - K58 * c_q3_m_q5_p_q6_p_q7
+                - K58 * c_q3_p_q5_m_q6_m_q7 + K24 * c_q3_p_q5_m_q6
+                + K58 * c_q3_p_q5_m_q6_p_q7 - K58 * c_q3_p_q5_p_q6_m_q7
+                - K24 * c_q3_p_q5_p_q6 + K58 * c_q3_p_q5_p_q6_p_q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K72 * c_q3_p_q4_m_q5_m_q6_m_q7 + K61 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K32 * c_q3_p_q4_m_q5_m_q6 - K31 * s_q3_p_q4_m_q5_m_q6
+                - K60 * c_q3_p_q4_m_q5_m_q6_p_q7 - K61 * s_q3_p_q4_m_q5_m_q6_p_q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7
+                - K72 * c_q3_p_q4_m_q5_p_q6_m_q7 + K61 * s_q3_p_q4_m_q5_p_q6_m_q7
+                + K32 * c_q3_p_q4_m_q5_p_q6 + K31 * s_q3_p_q4_m_q5_p_q6
+                - K60 * c_q3_p_q4_m_q5_p_q6_p_q7 - K61 * s_q3_p_q4_m_q5_p_q6_p_q7
+                + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K65 * c_q3_p_q4_m_q6_m_2q7 - K66 * s_q3_p_q4_m_q6_m_2q7
+                + K65 * c_q3_p_q4_m_q6_p_2q7 - K66 * s_q3_p_q4_m_q6_p_2q7
+                - K65 * c_q3_p_q4_p_q6_m_2q7 - K66 * s_q3_p_q4_p_q6_m_2q7
+                + K65 * c_q3_p_q4_p_q6_p_2q7 - K66 * s_q3_p_q4_p_q6_p_2q7
+                + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K60 * c_q3_p_q4_p_q5_m_q6_m_q7 - K61 * s_q3_p_q4_p_q5_m_q6_m_q7
+                + K32 * c_q3_p_q4_p_q5_m_q6 + K31 * s_q3_p_q4_p_q5_m_q6
+                - K72 * c_q3_p_q4_p_q5_m_q6_p_q7 + K61 * s_q3_p_q4_p_q5_m_q6_p_q7
+                - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7
+                - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K60 * c_q3_p_q4_p_q5_p_q6_m_q7 - K61 * s_q3_p_q4_p_q5_p_q6_m_q7
+                - K32 * c_q3_p_q4_p_q5_p_q6 - K31 * s_q3_p_q4_p_q5_p_q6
+                - K72 * c_q3_p_q4_p_q5_p_q6_p_q7 + K61 * s_q3_p_q4_p_q5_p_q6_p_q7
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7)
         + qd5
             * (K17 * c_q5_m_q6_m_q7 - K13 * c_q5_m_q6 - K17 * c_q5_m_q6_p_q7
                 - K17 * c_q5_p_q6_m_q7 - K13 * c_q5_p_q6 + K17 * c_q5_p_q6_p_q7
-                + K62 * c_q3_m_q5_m_q6_m_q7 - K26 * c_q3_m_q5_m_q6
-                - K62 * c_q3_m_q5_m_q6_p_q7 - K62 * c_q3_m_q5_p_q6_m_q7
-                - K26 * c_q3_m_q5_p_q6 + K62 * c_q3_m_q5_p_q6_p_q7
-                + K62 * c_q3_p_q5_m_q6_m_q7 - K26 * c_q3_p_q5_m_q6
-                - K62 * c_q3_p_q5_m_q6_p_q7 - K62 * c_q3_p_q5_p_q6_m_q7
-                - K26 * c_q3_p_q5_p_q6 + K62 * c_q3_p_q5_p_q6_p_q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K71 * c_q3_p_q4_m_q5_m_q6_m_q7 + K65 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                - K71 * c_q3_p_q4_m_q5_m_q6_p_q7 - K65 * s_q3_p_q4_m_q5_m_q6_p_q7
-                + K58 * c_q3_p_q4_m_q5_m_2q7 + K59 * s_q3_p_q4_m_q5_m_2q7
-                + K53 * c_q3_p_q4_m_q5 + K58 * c_q3_p_q4_m_q5_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_2q7 - K71 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K65 * s_q3_p_q4_m_q5_p_q6_m_q7 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K71 * c_q3_p_q4_m_q5_p_q6_p_q7
-                + K65 * s_q3_p_q4_m_q5_p_q6_p_q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K58 * c_q3_p_q4_m_2q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q6_m_2q7 - K72 * c_q3_p_q4_m_2q6
-                - K73 * s_q3_p_q4_m_2q6 + K58 * c_q3_p_q4_m_2q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_2q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q6_m_2q7 + K72 * c_q3_p_q4_p_2q6
-                - K73 * s_q3_p_q4_p_2q6 - K58 * c_q3_p_q4_p_2q6_p_2q7
-                + K59 * s_q3_p_q4_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K71 * c_q3_p_q4_p_q5_m_q6_m_q7
-                + K65 * s_q3_p_q4_p_q5_m_q6_m_q7 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 - K71 * c_q3_p_q4_p_q5_m_q6_p_q7
-                - K65 * s_q3_p_q4_p_q5_m_q6_p_q7 + K58 * c_q3_p_q4_p_q5_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
-                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
-                - K71 * c_q3_p_q4_p_q5_p_q6_m_q7 - K65 * s_q3_p_q4_p_q5_p_q6_m_q7
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                + K71 * c_q3_p_q4_p_q5_p_q6_p_q7 + K65 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+                + K58 * c_q3_m_q5_m_q6_m_q7 - K24 * c_q3_m_q5_m_q6
+                - K58 * c_q3_m_q5_m_q6_p_q7 - K58 * c_q3_m_q5_p_q6_m_q7
+                - K24 * c_q3_m_q5_p_q6 + K58 * c_q3_m_q5_p_q6_p_q7
+                + K58 * c_q3_p_q5_m_q6_m_q7 - K24 * c_q3_p_q5_m_q6
+                - K58 * c_q3_p_q5_m_q6_p_q7 - K58 * c_q3_p_q5_p_q6_m_q7
+                - K24 * c_q3_p_q5_p_q6 + K58 * c_q3_p_q5_p_q6_p_q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K67 * c_q3_p_q4_m_q5_m_q6_m_q7 + K61 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K32 * c_q3_p_q4_m_q5_m_q6 - K31 * s_q3_p_q4_m_q5_m_q6
+                - K67 * c_q3_p_q4_m_q5_m_q6_p_q7 - K61 * s_q3_p_q4_m_q5_m_q6_p_q7
+                + K54 * c_q3_p_q4_m_q5_m_2q7 + K55 * s_q3_p_q4_m_q5_m_2q7
+                + K49 * c_q3_p_q4_m_q5 + K54 * c_q3_p_q4_m_q5_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_2q7 - K67 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K61 * s_q3_p_q4_m_q5_p_q6_m_q7 - K32 * c_q3_p_q4_m_q5_p_q6
+                - K31 * s_q3_p_q4_m_q5_p_q6 + K67 * c_q3_p_q4_m_q5_p_q6_p_q7
+                + K61 * s_q3_p_q4_m_q5_p_q6_p_q7 - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K54 * c_q3_p_q4_m_2q6_m_2q7
+                + K55 * s_q3_p_q4_m_2q6_m_2q7 - K68 * c_q3_p_q4_m_2q6
+                - K69 * s_q3_p_q4_m_2q6 + K54 * c_q3_p_q4_m_2q6_p_2q7
+                - K55 * s_q3_p_q4_m_2q6_p_2q7 - K54 * c_q3_p_q4_p_2q6_m_2q7
+                - K55 * s_q3_p_q4_p_2q6_m_2q7 + K68 * c_q3_p_q4_p_2q6
+                - K69 * s_q3_p_q4_p_2q6 - K54 * c_q3_p_q4_p_2q6_p_2q7
+                + K55 * s_q3_p_q4_p_2q6_p_2q7 - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K67 * c_q3_p_q4_p_q5_m_q6_m_q7
+                + K61 * s_q3_p_q4_p_q5_m_q6_m_q7 - K32 * c_q3_p_q4_p_q5_m_q6
+                - K31 * s_q3_p_q4_p_q5_m_q6 - K67 * c_q3_p_q4_p_q5_m_q6_p_q7
+                - K61 * s_q3_p_q4_p_q5_m_q6_p_q7 + K54 * c_q3_p_q4_p_q5_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_2q7 + K49 * c_q3_p_q4_p_q5
+                + K54 * c_q3_p_q4_p_q5_p_2q7 - K55 * s_q3_p_q4_p_q5_p_2q7
+                - K67 * c_q3_p_q4_p_q5_p_q6_m_q7 - K61 * s_q3_p_q4_p_q5_p_q6_m_q7
+                - K32 * c_q3_p_q4_p_q5_p_q6 - K31 * s_q3_p_q4_p_q5_p_q6
+                + K67 * c_q3_p_q4_p_q5_p_q6_p_q7 + K61 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K26 * c_q3_p_q4_p_q5_p_2q6 - K25 * s_q3_p_q4_p_q5_p_2q6
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K81 * c_q3_p_q4_m_q5_m_q6_m_q7 + K81 * c_q3_p_q4_m_q5_m_q6_p_q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_2q7 - K59 * s_q3_p_q4_m_q5_m_2q7
-                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K81 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K81 * c_q3_p_q4_m_q5_p_q6_p_q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K58 * c_q3_p_q4_m_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q6_m_2q7 - K58 * c_q3_p_q4_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q6_m_2q7 + K58 * c_q3_p_q4_p_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K81 * c_q3_p_q4_p_q5_m_q6_m_q7
-                + K81 * c_q3_p_q4_p_q5_m_q6_p_q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
-                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K81 * c_q3_p_q4_p_q5_p_q6_m_q7 - K81 * c_q3_p_q4_p_q5_p_q6_p_q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
-                + K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K36 * c_q3_p_q4_m_2q5_m_2q6 - K35 * s_q3_p_q4_m_2q5_m_2q6
+                + K56 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K57 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K56 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K57 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K56 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K57 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K56 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K57 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K36 * c_q3_p_q4_m_2q5_p_2q6 - K35 * s_q3_p_q4_m_2q5_p_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K73 * c_q3_p_q4_m_q5_m_q6_m_q7 + K73 * c_q3_p_q4_m_q5_m_q6_p_q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_2q7 - K55 * s_q3_p_q4_m_q5_m_2q7
+                - K49 * c_q3_p_q4_m_q5 - K54 * c_q3_p_q4_m_q5_p_2q7
+                + K55 * s_q3_p_q4_m_q5_p_2q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K73 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K73 * c_q3_p_q4_m_q5_p_q6_p_q7 + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K54 * c_q3_p_q4_m_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q6_m_2q7 - K54 * c_q3_p_q4_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q6_p_2q7 - K54 * c_q3_p_q4_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q6_m_2q7 + K54 * c_q3_p_q4_p_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q6_p_2q7 + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K26 * c_q3_p_q4_p_q5_m_2q6
+                - K25 * s_q3_p_q4_p_q5_m_2q6 + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K73 * c_q3_p_q4_p_q5_m_q6_m_q7
+                + K73 * c_q3_p_q4_p_q5_m_q6_p_q7 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K54 * c_q3_p_q4_p_q5_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_2q7 + K49 * c_q3_p_q4_p_q5
+                + K54 * c_q3_p_q4_p_q5_p_2q7 - K55 * s_q3_p_q4_p_q5_p_2q7
+                - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K73 * c_q3_p_q4_p_q5_p_q6_m_q7 - K73 * c_q3_p_q4_p_q5_p_q6_p_q7
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K26 * c_q3_p_q4_p_q5_p_2q6 + K25 * s_q3_p_q4_p_q5_p_2q6
+                + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K36 * c_q3_p_q4_p_2q5_m_2q6 + K35 * s_q3_p_q4_p_2q5_m_2q6
+                + K56 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K57 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K56 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K57 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K56 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K57 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K56 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K57 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K36 * c_q3_p_q4_p_2q5_p_2q6 + K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K81 * c_q3_p_q4_m_q5_m_q6_m_q7 + K81 * c_q3_p_q4_m_q5_m_q6_p_q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_2q7 - K59 * s_q3_p_q4_m_q5_m_2q7
-                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K81 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K81 * c_q3_p_q4_m_q5_p_q6_p_q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K58 * c_q3_p_q4_m_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q6_m_2q7 - K58 * c_q3_p_q4_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q6_m_2q7 + K58 * c_q3_p_q4_p_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K81 * c_q3_p_q4_p_q5_m_q6_m_q7
-                + K81 * c_q3_p_q4_p_q5_m_q6_p_q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
-                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K81 * c_q3_p_q4_p_q5_p_q6_m_q7 - K81 * c_q3_p_q4_p_q5_p_q6_p_q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
-                + K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K36 * c_q3_p_q4_m_2q5_m_2q6 - K35 * s_q3_p_q4_m_2q5_m_2q6
+                + K56 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K57 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K56 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K57 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K56 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K57 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K56 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K57 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K36 * c_q3_p_q4_m_2q5_p_2q6 - K35 * s_q3_p_q4_m_2q5_p_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K73 * c_q3_p_q4_m_q5_m_q6_m_q7 + K73 * c_q3_p_q4_m_q5_m_q6_p_q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_2q7 - K55 * s_q3_p_q4_m_q5_m_2q7
+                - K49 * c_q3_p_q4_m_q5 - K54 * c_q3_p_q4_m_q5_p_2q7
+                + K55 * s_q3_p_q4_m_q5_p_2q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K73 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K73 * c_q3_p_q4_m_q5_p_q6_p_q7 + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K54 * c_q3_p_q4_m_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q6_m_2q7 - K54 * c_q3_p_q4_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q6_p_2q7 - K54 * c_q3_p_q4_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q6_m_2q7 + K54 * c_q3_p_q4_p_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q6_p_2q7 + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K26 * c_q3_p_q4_p_q5_m_2q6
+                - K25 * s_q3_p_q4_p_q5_m_2q6 + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K73 * c_q3_p_q4_p_q5_m_q6_m_q7
+                + K73 * c_q3_p_q4_p_q5_m_q6_p_q7 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K54 * c_q3_p_q4_p_q5_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_2q7 + K49 * c_q3_p_q4_p_q5
+                + K54 * c_q3_p_q4_p_q5_p_2q7 - K55 * s_q3_p_q4_p_q5_p_2q7
+                - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K73 * c_q3_p_q4_p_q5_p_q6_m_q7 - K73 * c_q3_p_q4_p_q5_p_q6_p_q7
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K26 * c_q3_p_q4_p_q5_p_2q6 + K25 * s_q3_p_q4_p_q5_p_2q6
+                + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K36 * c_q3_p_q4_p_2q5_m_2q6 + K35 * s_q3_p_q4_p_2q5_m_2q6
+                + K56 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K57 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K56 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K57 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K56 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K57 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K56 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K57 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K36 * c_q3_p_q4_p_2q5_p_2q6 + K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (K22 * s6 + K27 * c_2q6 + K28 * s_2q6 - K77 * c_q5_m_q6_m_q7
-                + K78 * c_q5_m_q6 + K77 * c_q5_m_q6_p_q7 + K77 * c_q5_p_q6_m_q7
-                + K78 * c_q5_p_q6 - K77 * c_q5_p_q6_p_q7 - K37 * c_2q5_m_2q6
-                + K38 * s_2q5_m_2q6 - K37 * c_2q5_p_2q6 - K38 * s_2q5_p_2q6
+            * (K22 * s6 + K25 * c_2q6 + K26 * s_2q6 - K61 * c_q5_m_q6_m_q7
+                + K31 * c_q5_m_q6 + K61 * c_q5_m_q6_p_q7 + K61 * c_q5_p_q6_m_q7
+                + K31 * c_q5_p_q6 - K61 * c_q5_p_q6_p_q7 - K35 * c_2q5_m_2q6
+                + K36 * s_2q5_m_2q6 - K35 * c_2q5_p_2q6 - K36 * s_2q5_p_2q6
                 + K23 * s_q4_m_q5_m_q6 + K23 * s_q4_m_q5_p_q6 - K24 * s_q4_m_q6
                 + K24 * s_q4_p_q6 + K23 * s_q4_p_q5_m_q6 + K23 * s_q4_p_q5_p_q6
                 - K21 * s_q3_p_q4_m_q5_m_q6_m_q7 + K12 * s_q3_p_q4_m_q5_m_q6
@@ -3568,241 +3600,241 @@ pub fn coriolis_matrix(q: &[f64; 7], qd: &[f64; 7]) -> [[f64; 7]; 7] {
                 - K21 * s_q3_p_q4_p_q5_m_q6_m_q7 + K12 * s_q3_p_q4_p_q5_m_q6
                 + K21 * s_q3_p_q4_p_q5_m_q6_p_q7 + K21 * s_q3_p_q4_p_q5_p_q6_m_q7
                 + K12 * s_q3_p_q4_p_q5_p_q6 - K21 * s_q3_p_q4_p_q5_p_q6_p_q7
-                + K25 * s_2q3_p_q4_m_q5_m_q6 + K25 * s_2q3_p_q4_m_q5_p_q6
-                - K26 * s_2q3_p_q4_m_q6 + K26 * s_2q3_p_q4_p_q6
-                + K25 * s_2q3_p_q4_p_q5_m_q6 + K25 * s_2q3_p_q4_p_q5_p_q6
-                + K27 * c_2q3_p_2q4_m_q5_m_2q6 - K28 * s_2q3_p_2q4_m_q5_m_2q6
-                - K29 * c_2q3_p_2q4_m_q5_m_q6 + K30 * s_2q3_p_2q4_m_q5_m_q6
-                - K29 * c_2q3_p_2q4_m_q5_p_q6 + K30 * s_2q3_p_2q4_m_q5_p_q6
-                - K27 * c_2q3_p_2q4_m_q5_p_2q6 - K28 * s_2q3_p_2q4_m_q5_p_2q6
-                - K31 * c_2q3_p_2q4_m_2q6 + K32 * s_2q3_p_2q4_m_2q6
-                + K33 * c_2q3_p_2q4_m_q6 - K34 * s_2q3_p_2q4_m_q6
-                - K33 * c_2q3_p_2q4_p_q6 + K34 * s_2q3_p_2q4_p_q6
-                - K31 * c_2q3_p_2q4_p_2q6 - K32 * s_2q3_p_2q4_p_2q6
-                + K27 * c_2q3_p_2q4_p_q5_m_2q6 - K28 * s_2q3_p_2q4_p_q5_m_2q6
-                - K29 * c_2q3_p_2q4_p_q5_m_q6 + K30 * s_2q3_p_2q4_p_q5_m_q6
-                - K29 * c_2q3_p_2q4_p_q5_p_q6 + K30 * s_2q3_p_2q4_p_q5_p_q6
-                - K27 * c_2q3_p_2q4_p_q5_p_2q6 - K28 * s_2q3_p_2q4_p_q5_p_2q6);
+                + K23 * s_2q3_p_q4_m_q5_m_q6 + K23 * s_2q3_p_q4_m_q5_p_q6
+                - K24 * s_2q3_p_q4_m_q6 + K24 * s_2q3_p_q4_p_q6
+                + K23 * s_2q3_p_q4_p_q5_m_q6 + K23 * s_2q3_p_q4_p_q5_p_q6
+                + K25 * c_2q3_p_2q4_m_q5_m_2q6 - K26 * s_2q3_p_2q4_m_q5_m_2q6
+                - K27 * c_2q3_p_2q4_m_q5_m_q6 + K28 * s_2q3_p_2q4_m_q5_m_q6
+                - K27 * c_2q3_p_2q4_m_q5_p_q6 + K28 * s_2q3_p_2q4_m_q5_p_q6
+                - K25 * c_2q3_p_2q4_m_q5_p_2q6 - K26 * s_2q3_p_2q4_m_q5_p_2q6
+                - K29 * c_2q3_p_2q4_m_2q6 + K30 * s_2q3_p_2q4_m_2q6
+                + K31 * c_2q3_p_2q4_m_q6 - K32 * s_2q3_p_2q4_m_q6
+                - K31 * c_2q3_p_2q4_p_q6 + K32 * s_2q3_p_2q4_p_q6
+                - K29 * c_2q3_p_2q4_p_2q6 - K30 * s_2q3_p_2q4_p_2q6
+                + K25 * c_2q3_p_2q4_p_q5_m_2q6 - K26 * s_2q3_p_2q4_p_q5_m_2q6
+                - K27 * c_2q3_p_2q4_p_q5_m_q6 + K28 * s_2q3_p_2q4_p_q5_m_q6
+                - K27 * c_2q3_p_2q4_p_q5_p_q6 + K28 * s_2q3_p_2q4_p_q5_p_q6
+                - K25 * c_2q3_p_2q4_p_q5_p_2q6 - K26 * s_2q3_p_2q4_p_q5_p_2q6);
     let h14 = qd7
         * (-K17 * c_q5_m_q6_m_q7 + K17 * c_q5_m_q6_p_q7 + K18 * c_q5_m_q7
             + K18 * c_q5_p_q7 - K17 * c_q5_p_q6_m_q7 + K17 * c_q5_p_q6_p_q7
-            + K62 * c_q3_m_q5_m_q6_m_q7 - K62 * c_q3_m_q5_m_q6_p_q7
-            + K63 * c_q3_m_q5_m_q7 + K63 * c_q3_m_q5_p_q7
-            + K62 * c_q3_m_q5_p_q6_m_q7 - K62 * c_q3_m_q5_p_q6_p_q7
-            - K62 * c_q3_p_q5_m_q6_m_q7 + K62 * c_q3_p_q5_m_q6_p_q7
-            + K63 * c_q3_p_q5_m_q7 + K63 * c_q3_p_q5_p_q7
-            - K62 * c_q3_p_q5_p_q6_m_q7 + K62 * c_q3_p_q5_p_q6_p_q7
-            + K74 * c_q3_p_q4_m_q5_m_q6_m_q7 + K65 * s_q3_p_q4_m_q5_m_q6_m_q7
-            + K80 * c_q3_p_q4_m_q5_m_q6_p_q7 - K65 * s_q3_p_q4_m_q5_m_q6_p_q7
-            + K82 * c_q3_p_q4_m_q5_m_q7 + K67 * s_q3_p_q4_m_q5_m_q7
-            - K83 * c_q3_p_q4_m_q5_p_q7 + K67 * s_q3_p_q4_m_q5_p_q7
-            + K74 * c_q3_p_q4_m_q5_p_q6_m_q7 + K65 * s_q3_p_q4_m_q5_p_q6_m_q7
-            + K80 * c_q3_p_q4_m_q5_p_q6_p_q7 - K65 * s_q3_p_q4_m_q5_p_q6_p_q7
-            - K84 * c_q3_p_q4_m_q6_m_q7 - K84 * c_q3_p_q4_m_q6_p_q7
-            + K84 * c_q3_p_q4_p_q6_m_q7 + K84 * c_q3_p_q4_p_q6_p_q7
-            + K80 * c_q3_p_q4_p_q5_m_q6_m_q7 - K65 * s_q3_p_q4_p_q5_m_q6_m_q7
-            + K74 * c_q3_p_q4_p_q5_m_q6_p_q7 + K65 * s_q3_p_q4_p_q5_m_q6_p_q7
-            - K83 * c_q3_p_q4_p_q5_m_q7 + K67 * s_q3_p_q4_p_q5_m_q7
-            + K82 * c_q3_p_q4_p_q5_p_q7 + K67 * s_q3_p_q4_p_q5_p_q7
-            + K80 * c_q3_p_q4_p_q5_p_q6_m_q7 - K65 * s_q3_p_q4_p_q5_p_q6_m_q7
-            + K74 * c_q3_p_q4_p_q5_p_q6_p_q7 + K65 * s_q3_p_q4_p_q5_p_q6_p_q7)
+            + K58 * c_q3_m_q5_m_q6_m_q7 - K58 * c_q3_m_q5_m_q6_p_q7
+            + K59 * c_q3_m_q5_m_q7 + K59 * c_q3_m_q5_p_q7
+            + K58 * c_q3_m_q5_p_q6_m_q7 - K58 * c_q3_m_q5_p_q6_p_q7
+            - K58 * c_q3_p_q5_m_q6_m_q7 + K58 * c_q3_p_q5_m_q6_p_q7
+            + K59 * c_q3_p_q5_m_q7 + K59 * c_q3_p_q5_p_q7
+            - K58 * c_q3_p_q5_p_q6_m_q7 + K58 * c_q3_p_q5_p_q6_p_q7
+            + K60 * c_q3_p_q4_m_q5_m_q6_m_q7 + K61 * s_q3_p_q4_m_q5_m_q6_m_q7
+            + K72 * c_q3_p_q4_m_q5_m_q6_p_q7 - K61 * s_q3_p_q4_m_q5_m_q6_p_q7
+            + K74 * c_q3_p_q4_m_q5_m_q7 + K63 * s_q3_p_q4_m_q5_m_q7
+            - K75 * c_q3_p_q4_m_q5_p_q7 + K63 * s_q3_p_q4_m_q5_p_q7
+            + K60 * c_q3_p_q4_m_q5_p_q6_m_q7 + K61 * s_q3_p_q4_m_q5_p_q6_m_q7
+            + K72 * c_q3_p_q4_m_q5_p_q6_p_q7 - K61 * s_q3_p_q4_m_q5_p_q6_p_q7
+            - K76 * c_q3_p_q4_m_q6_m_q7 - K76 * c_q3_p_q4_m_q6_p_q7
+            + K76 * c_q3_p_q4_p_q6_m_q7 + K76 * c_q3_p_q4_p_q6_p_q7
+            + K72 * c_q3_p_q4_p_q5_m_q6_m_q7 - K61 * s_q3_p_q4_p_q5_m_q6_m_q7
+            + K60 * c_q3_p_q4_p_q5_m_q6_p_q7 + K61 * s_q3_p_q4_p_q5_m_q6_p_q7
+            - K75 * c_q3_p_q4_p_q5_m_q7 + K63 * s_q3_p_q4_p_q5_m_q7
+            + K74 * c_q3_p_q4_p_q5_p_q7 + K63 * s_q3_p_q4_p_q5_p_q7
+            + K72 * c_q3_p_q4_p_q5_p_q6_m_q7 - K61 * s_q3_p_q4_p_q5_p_q6_m_q7
+            + K60 * c_q3_p_q4_p_q5_p_q6_p_q7 + K61 * s_q3_p_q4_p_q5_p_q6_p_q7)
         + qd6
             * (-K17 * c_q5_m_q6_m_q7 - K17 * c_q5_m_q6_p_q7
                 + K17 * c_q5_p_q6_m_q7 + K17 * c_q5_p_q6_p_q7
-                + K62 * c_q3_m_q5_m_q6_m_q7 + K62 * c_q3_m_q5_m_q6_p_q7
-                - K62 * c_q3_m_q5_p_q6_m_q7 - K62 * c_q3_m_q5_p_q6_p_q7
-                - K62 * c_q3_p_q5_m_q6_m_q7 - K62 * c_q3_p_q5_m_q6_p_q7
-                + K62 * c_q3_p_q5_p_q6_m_q7 + K62 * c_q3_p_q5_p_q6_p_q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K71 * c_q3_p_q4_m_q5_m_q6_m_q7 + K65 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K51 * c_q3_p_q4_m_q5_m_q6 + K71 * c_q3_p_q4_m_q5_m_q6_p_q7
-                + K65 * s_q3_p_q4_m_q5_m_q6_p_q7 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_m_q5_m_2q7
-                + K70 * s_q3_p_q4_m_q5_m_2q7 - K69 * c_q3_p_q4_m_q5_p_2q7
-                + K70 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K71 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K65 * s_q3_p_q4_m_q5_p_q6_m_q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                - K71 * c_q3_p_q4_m_q5_p_q6_p_q7 - K65 * s_q3_p_q4_m_q5_p_q6_p_q7
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K69 * c_q3_p_q4_m_q6_m_2q7 - K70 * s_q3_p_q4_m_q6_m_2q7
-                + K52 * c_q3_p_q4_m_q6 - K69 * c_q3_p_q4_m_q6_p_2q7
-                + K70 * s_q3_p_q4_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q6_m_2q7
-                + K70 * s_q3_p_q4_p_q6_m_2q7 - K52 * c_q3_p_q4_p_q6
-                + K69 * c_q3_p_q4_p_q6_p_2q7 - K70 * s_q3_p_q4_p_q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K71 * c_q3_p_q4_p_q5_m_q6_m_q7 - K65 * s_q3_p_q4_p_q5_m_q6_m_q7
-                - K51 * c_q3_p_q4_p_q5_m_q6 - K71 * c_q3_p_q4_p_q5_m_q6_p_q7
-                - K65 * s_q3_p_q4_p_q5_m_q6_p_q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K69 * c_q3_p_q4_p_q5_m_2q7
-                - K70 * s_q3_p_q4_p_q5_m_2q7 + K69 * c_q3_p_q4_p_q5_p_2q7
-                - K70 * s_q3_p_q4_p_q5_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K71 * c_q3_p_q4_p_q5_p_q6_m_q7
-                + K65 * s_q3_p_q4_p_q5_p_q6_m_q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                + K71 * c_q3_p_q4_p_q5_p_q6_p_q7 + K65 * s_q3_p_q4_p_q5_p_q6_p_q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7)
+                + K58 * c_q3_m_q5_m_q6_m_q7 + K58 * c_q3_m_q5_m_q6_p_q7
+                - K58 * c_q3_m_q5_p_q6_m_q7 - K58 * c_q3_m_q5_p_q6_p_q7
+                - K58 * c_q3_p_q5_m_q6_m_q7 - K58 * c_q3_p_q5_m_q6_p_q7
+                + K58 * c_q3_p_q5_p_q6_m_q7 + K58 * c_q3_p_q5_p_q6_p_q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K67 * c_q3_p_q4_m_q5_m_q6_m_q7 + K61 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K47 * c_q3_p_q4_m_q5_m_q6 + K67 * c_q3_p_q4_m_q5_m_q6_p_q7
+                + K61 * s_q3_p_q4_m_q5_m_q6_p_q7 + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K65 * c_q3_p_q4_m_q5_m_2q7
+                + K66 * s_q3_p_q4_m_q5_m_2q7 - K65 * c_q3_p_q4_m_q5_p_2q7
+                + K66 * s_q3_p_q4_m_q5_p_2q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K67 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K61 * s_q3_p_q4_m_q5_p_q6_m_q7 - K47 * c_q3_p_q4_m_q5_p_q6
+                - K67 * c_q3_p_q4_m_q5_p_q6_p_q7 - K61 * s_q3_p_q4_m_q5_p_q6_p_q7
+                + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K65 * c_q3_p_q4_m_q6_m_2q7 - K66 * s_q3_p_q4_m_q6_m_2q7
+                + K48 * c_q3_p_q4_m_q6 - K65 * c_q3_p_q4_m_q6_p_2q7
+                + K66 * s_q3_p_q4_m_q6_p_2q7 + K65 * c_q3_p_q4_p_q6_m_2q7
+                + K66 * s_q3_p_q4_p_q6_m_2q7 - K48 * c_q3_p_q4_p_q6
+                + K65 * c_q3_p_q4_p_q6_p_2q7 - K66 * s_q3_p_q4_p_q6_p_2q7
+                + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K67 * c_q3_p_q4_p_q5_m_q6_m_q7 - K61 * s_q3_p_q4_p_q5_m_q6_m_q7
+                - K47 * c_q3_p_q4_p_q5_m_q6 - K67 * c_q3_p_q4_p_q5_m_q6_p_q7
+                - K61 * s_q3_p_q4_p_q5_m_q6_p_q7 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K65 * c_q3_p_q4_p_q5_m_2q7
+                - K66 * s_q3_p_q4_p_q5_m_2q7 + K65 * c_q3_p_q4_p_q5_p_2q7
+                - K66 * s_q3_p_q4_p_q5_p_2q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K67 * c_q3_p_q4_p_q5_p_q6_m_q7
+                + K61 * s_q3_p_q4_p_q5_p_q6_m_q7 - K47 * c_q3_p_q4_p_q5_p_q6
+                + K67 * c_q3_p_q4_p_q5_p_q6_p_q7 + K61 * s_q3_p_q4_p_q5_p_q6_p_q7
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7)
         + qd5
             * (K17 * c_q5_m_q6_m_q7 + K17 * c_q5_m_q6_p_q7 - K18 * c_q5_m_q7
                 + K18 * c_q5_p_q7 + K17 * c_q5_p_q6_m_q7 + K17 * c_q5_p_q6_p_q7
-                + K62 * c_q3_m_q5_m_q6_m_q7 + K62 * c_q3_m_q5_m_q6_p_q7
-                + K63 * c_q3_m_q5_m_q7 - K63 * c_q3_m_q5_p_q7
-                + K62 * c_q3_m_q5_p_q6_m_q7 + K62 * c_q3_m_q5_p_q6_p_q7
-                + K62 * c_q3_p_q5_m_q6_m_q7 + K62 * c_q3_p_q5_m_q6_p_q7
-                - K63 * c_q3_p_q5_m_q7 + K63 * c_q3_p_q5_p_q7
-                + K62 * c_q3_p_q5_p_q6_m_q7 + K62 * c_q3_p_q5_p_q6_p_q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K64 * c_q3_p_q4_m_q5_m_q6_m_q7 + K65 * s_q3_p_q4_m_q5_m_q6_m_q7
-                - K51 * c_q3_p_q4_m_q5_m_q6 - K85 * c_q3_p_q4_m_q5_m_q6_p_q7
-                + K65 * s_q3_p_q4_m_q5_m_q6_p_q7 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K66 * c_q3_p_q4_m_q5_m_q7
-                + K67 * s_q3_p_q4_m_q5_m_q7 + K68 * c_q3_p_q4_m_q5_p_q7
-                - K67 * s_q3_p_q4_m_q5_p_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K64 * c_q3_p_q4_m_q5_p_q6_m_q7
-                + K65 * s_q3_p_q4_m_q5_p_q6_m_q7 + K51 * c_q3_p_q4_m_q5_p_q6
-                - K85 * c_q3_p_q4_m_q5_p_q6_p_q7 + K65 * s_q3_p_q4_m_q5_p_q6_p_q7
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_2q6_m_2q7 + K59 * s_q3_p_q4_m_2q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q6_p_2q7 + K59 * s_q3_p_q4_m_2q6_p_2q7
-                - K69 * c_q3_p_q4_m_2q7 - K70 * s_q3_p_q4_m_2q7
-                + K69 * c_q3_p_q4_p_2q7 - K70 * s_q3_p_q4_p_2q7
-                + K58 * c_q3_p_q4_p_2q6_m_2q7 + K59 * s_q3_p_q4_p_2q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q6_p_2q7 + K59 * s_q3_p_q4_p_2q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K85 * c_q3_p_q4_p_q5_m_q6_m_q7 + K65 * s_q3_p_q4_p_q5_m_q6_m_q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 + K64 * c_q3_p_q4_p_q5_m_q6_p_q7
-                + K65 * s_q3_p_q4_p_q5_m_q6_p_q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K68 * c_q3_p_q4_p_q5_m_q7
-                - K67 * s_q3_p_q4_p_q5_m_q7 + K66 * c_q3_p_q4_p_q5_p_q7
-                + K67 * s_q3_p_q4_p_q5_p_q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K85 * c_q3_p_q4_p_q5_p_q6_m_q7
-                + K65 * s_q3_p_q4_p_q5_p_q6_m_q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                + K64 * c_q3_p_q4_p_q5_p_q6_p_q7 + K65 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+                + K58 * c_q3_m_q5_m_q6_m_q7 + K58 * c_q3_m_q5_m_q6_p_q7
+                + K59 * c_q3_m_q5_m_q7 - K59 * c_q3_m_q5_p_q7
+                + K58 * c_q3_m_q5_p_q6_m_q7 + K58 * c_q3_m_q5_p_q6_p_q7
+                + K58 * c_q3_p_q5_m_q6_m_q7 + K58 * c_q3_p_q5_m_q6_p_q7
+                - K59 * c_q3_p_q5_m_q7 + K59 * c_q3_p_q5_p_q7
+                + K58 * c_q3_p_q5_p_q6_m_q7 + K58 * c_q3_p_q5_p_q6_p_q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K60 * c_q3_p_q4_m_q5_m_q6_m_q7 + K61 * s_q3_p_q4_m_q5_m_q6_m_q7
+                - K47 * c_q3_p_q4_m_q5_m_q6 - K72 * c_q3_p_q4_m_q5_m_q6_p_q7
+                + K61 * s_q3_p_q4_m_q5_m_q6_p_q7 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K62 * c_q3_p_q4_m_q5_m_q7
+                + K63 * s_q3_p_q4_m_q5_m_q7 + K64 * c_q3_p_q4_m_q5_p_q7
+                - K63 * s_q3_p_q4_m_q5_p_q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K60 * c_q3_p_q4_m_q5_p_q6_m_q7
+                + K61 * s_q3_p_q4_m_q5_p_q6_m_q7 + K47 * c_q3_p_q4_m_q5_p_q6
+                - K72 * c_q3_p_q4_m_q5_p_q6_p_q7 + K61 * s_q3_p_q4_m_q5_p_q6_p_q7
+                + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_2q6_m_2q7 + K55 * s_q3_p_q4_m_2q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q6_p_2q7 + K55 * s_q3_p_q4_m_2q6_p_2q7
+                - K65 * c_q3_p_q4_m_2q7 - K66 * s_q3_p_q4_m_2q7
+                + K65 * c_q3_p_q4_p_2q7 - K66 * s_q3_p_q4_p_2q7
+                + K54 * c_q3_p_q4_p_2q6_m_2q7 + K55 * s_q3_p_q4_p_2q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q6_p_2q7 + K55 * s_q3_p_q4_p_2q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K72 * c_q3_p_q4_p_q5_m_q6_m_q7 + K61 * s_q3_p_q4_p_q5_m_q6_m_q7
+                + K47 * c_q3_p_q4_p_q5_m_q6 + K60 * c_q3_p_q4_p_q5_m_q6_p_q7
+                + K61 * s_q3_p_q4_p_q5_m_q6_p_q7 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K64 * c_q3_p_q4_p_q5_m_q7
+                - K63 * s_q3_p_q4_p_q5_m_q7 + K62 * c_q3_p_q4_p_q5_p_q7
+                + K63 * s_q3_p_q4_p_q5_p_q7 - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K72 * c_q3_p_q4_p_q5_p_q6_m_q7
+                + K61 * s_q3_p_q4_p_q5_p_q6_m_q7 - K47 * c_q3_p_q4_p_q5_p_q6
+                + K60 * c_q3_p_q4_p_q5_p_q6_p_q7 + K61 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K81 * c_q3_p_q4_m_q5_m_q7
-                - K81 * c_q3_p_q4_m_q5_p_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K81 * c_q3_p_q4_m_q6_m_q7 - K52 * c_q3_p_q4_m_q6
-                - K81 * c_q3_p_q4_m_q6_p_q7 - K81 * c_q3_p_q4_p_q6_m_q7
-                - K52 * c_q3_p_q4_p_q6 + K81 * c_q3_p_q4_p_q6_p_q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K81 * c_q3_p_q4_p_q5_m_q7
-                + K81 * c_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
+            * (K77 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K78 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K77 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K78 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+                - K45 * c_q3_p_q4_m_2q5_p_2q7 + K46 * s_q3_p_q4_m_2q5_p_2q7
+                + K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K77 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K78 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K77 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K78 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K73 * c_q3_p_q4_m_q5_m_q7
+                - K73 * c_q3_p_q4_m_q5_p_q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_m_q5_p_q6
+                + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K73 * c_q3_p_q4_m_q6_m_q7 - K48 * c_q3_p_q4_m_q6
+                - K73 * c_q3_p_q4_m_q6_p_q7 - K73 * c_q3_p_q4_p_q6_m_q7
+                - K48 * c_q3_p_q4_p_q6 + K73 * c_q3_p_q4_p_q6_p_q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K73 * c_q3_p_q4_p_q5_m_q7
+                + K73 * c_q3_p_q4_p_q5_p_q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_p_q5_p_q6
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K77 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K78 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K77 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K78 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_p_2q5_m_2q7 - K46 * s_q3_p_q4_p_2q5_m_2q7
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K77 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K78 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K77 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                - K78 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
         + qd3
-            * (K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K81 * c_q3_p_q4_m_q5_m_q7
-                - K81 * c_q3_p_q4_m_q5_p_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K81 * c_q3_p_q4_m_q6_m_q7 - K52 * c_q3_p_q4_m_q6
-                - K81 * c_q3_p_q4_m_q6_p_q7 - K81 * c_q3_p_q4_p_q6_m_q7
-                - K52 * c_q3_p_q4_p_q6 + K81 * c_q3_p_q4_p_q6_p_q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K81 * c_q3_p_q4_p_q5_m_q7
-                + K81 * c_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
+            * (K77 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K78 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K77 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K78 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+                - K45 * c_q3_p_q4_m_2q5_p_2q7 + K46 * s_q3_p_q4_m_2q5_p_2q7
+                + K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K77 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K78 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K77 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K78 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K73 * c_q3_p_q4_m_q5_m_q7
+                - K73 * c_q3_p_q4_m_q5_p_q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_m_q5_p_q6
+                + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K73 * c_q3_p_q4_m_q6_m_q7 - K48 * c_q3_p_q4_m_q6
+                - K73 * c_q3_p_q4_m_q6_p_q7 - K73 * c_q3_p_q4_p_q6_m_q7
+                - K48 * c_q3_p_q4_p_q6 + K73 * c_q3_p_q4_p_q6_p_q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K73 * c_q3_p_q4_p_q5_m_q7
+                + K73 * c_q3_p_q4_p_q5_p_q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_p_q5_p_q6
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K77 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K78 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K77 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K78 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_p_2q5_m_2q7 - K46 * s_q3_p_q4_p_2q5_m_2q7
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K77 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K78 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K77 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                - K78 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
         + qd2
-            * (K59 * c_2q7 + K58 * s_2q7 - K75 * s_q6_m_q7 - K75 * s_q6_p_q7
-                - K61 * c_2q6_m_2q7 + K60 * s_2q6_m_2q7 - K61 * c_2q6_p_2q7
-                - K60 * s_2q6_p_2q7 - K77 * c_q5_m_q6_m_q7 - K77 * c_q5_m_q6_p_q7
-                + K79 * c_q5_m_q7 - K79 * c_q5_p_q7 - K77 * c_q5_p_q6_m_q7
-                - K77 * c_q5_p_q6_p_q7 + K87 * c_2q5_m_2q6_m_2q7
-                - K86 * s_2q5_m_2q6_m_2q7 + K87 * c_2q5_m_2q6_p_2q7
-                + K86 * s_2q5_m_2q6_p_2q7 - K59 * c_2q5_m_q6_m_2q7
-                + K58 * s_2q5_m_q6_m_2q7 + K59 * c_2q5_m_q6_p_2q7
-                + K58 * s_2q5_m_q6_p_2q7 + K50 * c_2q5_m_2q7 - K49 * s_2q5_m_2q7
-                + K50 * c_2q5_p_2q7 + K49 * s_2q5_p_2q7 - K59 * c_2q5_p_q6_m_2q7
-                + K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
-                + K58 * s_2q5_p_q6_p_2q7 + K87 * c_2q5_p_2q6_m_2q7
-                - K86 * s_2q5_p_2q6_m_2q7 + K87 * c_2q5_p_2q6_p_2q7
-                + K86 * s_2q5_p_2q6_p_2q7 - K21 * s_q3_p_q4_m_q5_m_q6_m_q7
+            * (K55 * c_2q7 + K54 * s_2q7 - K70 * s_q6_m_q7 - K70 * s_q6_p_q7
+                - K57 * c_2q6_m_2q7 + K56 * s_2q6_m_2q7 - K57 * c_2q6_p_2q7
+                - K56 * s_2q6_p_2q7 - K61 * c_q5_m_q6_m_q7 - K61 * c_q5_m_q6_p_q7
+                + K63 * c_q5_m_q7 - K63 * c_q5_p_q7 - K61 * c_q5_p_q6_m_q7
+                - K61 * c_q5_p_q6_p_q7 + K78 * c_2q5_m_2q6_m_2q7
+                - K77 * s_2q5_m_2q6_m_2q7 + K78 * c_2q5_m_2q6_p_2q7
+                + K77 * s_2q5_m_2q6_p_2q7 - K55 * c_2q5_m_q6_m_2q7
+                + K54 * s_2q5_m_q6_m_2q7 + K55 * c_2q5_m_q6_p_2q7
+                + K54 * s_2q5_m_q6_p_2q7 + K46 * c_2q5_m_2q7 - K45 * s_2q5_m_2q7
+                + K46 * c_2q5_p_2q7 + K45 * s_2q5_p_2q7 - K55 * c_2q5_p_q6_m_2q7
+                + K54 * s_2q5_p_q6_m_2q7 + K55 * c_2q5_p_q6_p_2q7
+                + K54 * s_2q5_p_q6_p_2q7 + K78 * c_2q5_p_2q6_m_2q7
+                - K77 * s_2q5_p_2q6_m_2q7 + K78 * c_2q5_p_2q6_p_2q7
+                + K77 * s_2q5_p_2q6_p_2q7 - K21 * s_q3_p_q4_m_q5_m_q6_m_q7
                 - K21 * s_q3_p_q4_m_q5_m_q6_p_q7 - K17 * s_q3_p_q4_m_q5_m_q7
                 + K17 * s_q3_p_q4_m_q5_p_q7 - K21 * s_q3_p_q4_m_q5_p_q6_m_q7
                 - K21 * s_q3_p_q4_m_q5_p_q6_p_q7 + K17 * s_q3_p_q4_m_q6_m_q7
@@ -3811,1854 +3843,1854 @@ pub fn coriolis_matrix(q: &[f64; 7], qd: &[f64; 7]) -> [[f64; 7]; 7] {
                 - K21 * s_q3_p_q4_p_q5_m_q6_p_q7 + K17 * s_q3_p_q4_p_q5_m_q7
                 - K17 * s_q3_p_q4_p_q5_p_q7 - K21 * s_q3_p_q4_p_q5_p_q6_m_q7
                 - K21 * s_q3_p_q4_p_q5_p_q6_p_q7
-                + K61 * c_2q3_p_2q4_m_2q5_m_q6_m_2q7
-                - K60 * s_2q3_p_2q4_m_2q5_m_q6_m_2q7
-                - K61 * c_2q3_p_2q4_m_2q5_m_q6_p_2q7
-                - K60 * s_2q3_p_2q4_m_2q5_m_q6_p_2q7 + K88 * c_2q3_p_2q4_m_2q5_m_2q7
-                - K89 * s_2q3_p_2q4_m_2q5_m_2q7 + K88 * c_2q3_p_2q4_m_2q5_p_2q7
-                + K89 * s_2q3_p_2q4_m_2q5_p_2q7 + K61 * c_2q3_p_2q4_m_2q5_p_q6_m_2q7
-                - K60 * s_2q3_p_2q4_m_2q5_p_q6_m_2q7
-                - K61 * c_2q3_p_2q4_m_2q5_p_q6_p_2q7
-                - K60 * s_2q3_p_2q4_m_2q5_p_q6_p_2q7
-                - K61 * c_2q3_p_2q4_m_q5_m_2q6_m_2q7
-                + K60 * s_2q3_p_2q4_m_q5_m_2q6_m_2q7
-                - K61 * c_2q3_p_2q4_m_q5_m_2q6_p_2q7
-                - K60 * s_2q3_p_2q4_m_q5_m_2q6_p_2q7
-                - K59 * c_2q3_p_2q4_m_q5_m_q6_m_2q7
-                + K58 * s_2q3_p_2q4_m_q5_m_q6_m_2q7
-                + K59 * c_2q3_p_2q4_m_q5_m_q6_p_2q7
-                + K58 * s_2q3_p_2q4_m_q5_m_q6_p_2q7
-                + K59 * c_2q3_p_2q4_m_q5_p_q6_m_2q7
-                - K58 * s_2q3_p_2q4_m_q5_p_q6_m_2q7
-                - K59 * c_2q3_p_2q4_m_q5_p_q6_p_2q7
-                - K58 * s_2q3_p_2q4_m_q5_p_q6_p_2q7
-                + K61 * c_2q3_p_2q4_m_q5_p_2q6_m_2q7
-                - K60 * s_2q3_p_2q4_m_q5_p_2q6_m_2q7
-                + K61 * c_2q3_p_2q4_m_q5_p_2q6_p_2q7
-                + K60 * s_2q3_p_2q4_m_q5_p_2q6_p_2q7 + K88 * c_2q3_p_2q4_m_2q6_m_2q7
-                - K89 * s_2q3_p_2q4_m_2q6_m_2q7 + K88 * c_2q3_p_2q4_m_2q6_p_2q7
-                + K89 * s_2q3_p_2q4_m_2q6_p_2q7 - K50 * c_2q3_p_2q4_m_2q7
-                + K49 * s_2q3_p_2q4_m_2q7 - K50 * c_2q3_p_2q4_p_2q7
-                - K49 * s_2q3_p_2q4_p_2q7 + K88 * c_2q3_p_2q4_p_2q6_m_2q7
-                - K89 * s_2q3_p_2q4_p_2q6_m_2q7 + K88 * c_2q3_p_2q4_p_2q6_p_2q7
-                + K89 * s_2q3_p_2q4_p_2q6_p_2q7 - K61 * c_2q3_p_2q4_p_q5_m_2q6_m_2q7
-                + K60 * s_2q3_p_2q4_p_q5_m_2q6_m_2q7
-                - K61 * c_2q3_p_2q4_p_q5_m_2q6_p_2q7
-                - K60 * s_2q3_p_2q4_p_q5_m_2q6_p_2q7
-                + K59 * c_2q3_p_2q4_p_q5_m_q6_m_2q7
-                - K58 * s_2q3_p_2q4_p_q5_m_q6_m_2q7
-                - K59 * c_2q3_p_2q4_p_q5_m_q6_p_2q7
-                - K58 * s_2q3_p_2q4_p_q5_m_q6_p_2q7
-                - K59 * c_2q3_p_2q4_p_q5_p_q6_m_2q7
-                + K58 * s_2q3_p_2q4_p_q5_p_q6_m_2q7
-                + K59 * c_2q3_p_2q4_p_q5_p_q6_p_2q7
-                + K58 * s_2q3_p_2q4_p_q5_p_q6_p_2q7
-                + K61 * c_2q3_p_2q4_p_q5_p_2q6_m_2q7
-                - K60 * s_2q3_p_2q4_p_q5_p_2q6_m_2q7
-                + K61 * c_2q3_p_2q4_p_q5_p_2q6_p_2q7
-                + K60 * s_2q3_p_2q4_p_q5_p_2q6_p_2q7
-                - K61 * c_2q3_p_2q4_p_2q5_m_q6_m_2q7
-                + K60 * s_2q3_p_2q4_p_2q5_m_q6_m_2q7
-                + K61 * c_2q3_p_2q4_p_2q5_m_q6_p_2q7
-                + K60 * s_2q3_p_2q4_p_2q5_m_q6_p_2q7 + K88 * c_2q3_p_2q4_p_2q5_m_2q7
-                - K89 * s_2q3_p_2q4_p_2q5_m_2q7 + K88 * c_2q3_p_2q4_p_2q5_p_2q7
-                + K89 * s_2q3_p_2q4_p_2q5_p_2q7 - K61 * c_2q3_p_2q4_p_2q5_p_q6_m_2q7
-                + K60 * s_2q3_p_2q4_p_2q5_p_q6_m_2q7
-                + K61 * c_2q3_p_2q4_p_2q5_p_q6_p_2q7
-                + K60 * s_2q3_p_2q4_p_2q5_p_q6_p_2q7);
+                + K57 * c_2q3_p_2q4_m_2q5_m_q6_m_2q7
+                - K56 * s_2q3_p_2q4_m_2q5_m_q6_m_2q7
+                - K57 * c_2q3_p_2q4_m_2q5_m_q6_p_2q7
+                - K56 * s_2q3_p_2q4_m_2q5_m_q6_p_2q7 + K79 * c_2q3_p_2q4_m_2q5_m_2q7
+                - K80 * s_2q3_p_2q4_m_2q5_m_2q7 + K79 * c_2q3_p_2q4_m_2q5_p_2q7
+                + K80 * s_2q3_p_2q4_m_2q5_p_2q7 + K57 * c_2q3_p_2q4_m_2q5_p_q6_m_2q7
+                - K56 * s_2q3_p_2q4_m_2q5_p_q6_m_2q7
+                - K57 * c_2q3_p_2q4_m_2q5_p_q6_p_2q7
+                - K56 * s_2q3_p_2q4_m_2q5_p_q6_p_2q7
+                - K57 * c_2q3_p_2q4_m_q5_m_2q6_m_2q7
+                + K56 * s_2q3_p_2q4_m_q5_m_2q6_m_2q7
+                - K57 * c_2q3_p_2q4_m_q5_m_2q6_p_2q7
+                - K56 * s_2q3_p_2q4_m_q5_m_2q6_p_2q7
+                - K55 * c_2q3_p_2q4_m_q5_m_q6_m_2q7
+                + K54 * s_2q3_p_2q4_m_q5_m_q6_m_2q7
+                + K55 * c_2q3_p_2q4_m_q5_m_q6_p_2q7
+                + K54 * s_2q3_p_2q4_m_q5_m_q6_p_2q7
+                + K55 * c_2q3_p_2q4_m_q5_p_q6_m_2q7
+                - K54 * s_2q3_p_2q4_m_q5_p_q6_m_2q7
+                - K55 * c_2q3_p_2q4_m_q5_p_q6_p_2q7
+                - K54 * s_2q3_p_2q4_m_q5_p_q6_p_2q7
+                + K57 * c_2q3_p_2q4_m_q5_p_2q6_m_2q7
+                - K56 * s_2q3_p_2q4_m_q5_p_2q6_m_2q7
+                + K57 * c_2q3_p_2q4_m_q5_p_2q6_p_2q7
+                + K56 * s_2q3_p_2q4_m_q5_p_2q6_p_2q7 + K79 * c_2q3_p_2q4_m_2q6_m_2q7
+                - K80 * s_2q3_p_2q4_m_2q6_m_2q7 + K79 * c_2q3_p_2q4_m_2q6_p_2q7
+                + K80 * s_2q3_p_2q4_m_2q6_p_2q7 - K46 * c_2q3_p_2q4_m_2q7
+                + K45 * s_2q3_p_2q4_m_2q7 - K46 * c_2q3_p_2q4_p_2q7
+                - K45 * s_2q3_p_2q4_p_2q7 + K79 * c_2q3_p_2q4_p_2q6_m_2q7
+                - K80 * s_2q3_p_2q4_p_2q6_m_2q7 + K79 * c_2q3_p_2q4_p_2q6_p_2q7
+                + K80 * s_2q3_p_2q4_p_2q6_p_2q7 - K57 * c_2q3_p_2q4_p_q5_m_2q6_m_2q7
+                + K56 * s_2q3_p_2q4_p_q5_m_2q6_m_2q7
+                - K57 * c_2q3_p_2q4_p_q5_m_2q6_p_2q7
+                - K56 * s_2q3_p_2q4_p_q5_m_2q6_p_2q7
+                + K55 * c_2q3_p_2q4_p_q5_m_q6_m_2q7
+                - K54 * s_2q3_p_2q4_p_q5_m_q6_m_2q7
+                - K55 * c_2q3_p_2q4_p_q5_m_q6_p_2q7
+                - K54 * s_2q3_p_2q4_p_q5_m_q6_p_2q7
+                - K55 * c_2q3_p_2q4_p_q5_p_q6_m_2q7
+                + K54 * s_2q3_p_2q4_p_q5_p_q6_m_2q7
+                + K55 * c_2q3_p_2q4_p_q5_p_q6_p_2q7
+                + K54 * s_2q3_p_2q4_p_q5_p_q6_p_2q7
+                + K57 * c_2q3_p_2q4_p_q5_p_2q6_m_2q7
+                - K56 * s_2q3_p_2q4_p_q5_p_2q6_m_2q7
+                + K57 * c_2q3_p_2q4_p_q5_p_2q6_p_2q7
+                + K56 * s_2q3_p_2q4_p_q5_p_2q6_p_2q7
+                - K57 * c_2q3_p_2q4_p_2q5_m_q6_m_2q7
+                + K56 * s_2q3_p_2q4_p_2q5_m_q6_m_2q7
+                + K57 * c_2q3_p_2q4_p_2q5_m_q6_p_2q7
+                + K56 * s_2q3_p_2q4_p_2q5_m_q6_p_2q7 + K79 * c_2q3_p_2q4_p_2q5_m_2q7
+                - K80 * s_2q3_p_2q4_p_2q5_m_2q7 + K79 * c_2q3_p_2q4_p_2q5_p_2q7
+                + K80 * s_2q3_p_2q4_p_2q5_p_2q7 - K57 * c_2q3_p_2q4_p_2q5_p_q6_m_2q7
+                + K56 * s_2q3_p_2q4_p_2q5_p_q6_m_2q7
+                + K57 * c_2q3_p_2q4_p_2q5_p_q6_p_2q7
+                + K56 * s_2q3_p_2q4_p_2q5_p_q6_p_2q7);
     let h16 = qd7
-        * (-K51 * c_q3_p_q4_m_q5_m_q6 + K51 * c_q3_p_q4_m_q5_p_q6
-            + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
-            - K51 * c_q3_p_q4_p_q5_m_q6 + K51 * c_q3_p_q4_p_q5_p_q6)
+        * (-K47 * c_q3_p_q4_m_q5_m_q6 + K47 * c_q3_p_q4_m_q5_p_q6
+            + K48 * c_q3_p_q4_m_q6 + K48 * c_q3_p_q4_p_q6
+            - K47 * c_q3_p_q4_p_q5_m_q6 + K47 * c_q3_p_q4_p_q5_p_q6)
         + qd6
-            * (-K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 + K28 * c_q3_p_q4_m_q5_m_2q6
-                + K27 * s_q3_p_q4_m_q5_m_2q6 - K34 * c_q3_p_q4_m_q5_m_q6
-                - K33 * s_q3_p_q4_m_q5_m_q6 + K53 * c_q3_p_q4_m_q5
-                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
-                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
-                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
-                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
-                - K53 * c_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6)
+            * (-K24 * c_q3_m_q5_m_q6 - K24 * c_q3_m_q5_p_q6 + K24 * c_q3_p_q5_m_q6
+                + K24 * c_q3_p_q5_p_q6 + K26 * c_q3_p_q4_m_q5_m_2q6
+                + K25 * s_q3_p_q4_m_q5_m_2q6 - K32 * c_q3_p_q4_m_q5_m_q6
+                - K31 * s_q3_p_q4_m_q5_m_q6 + K49 * c_q3_p_q4_m_q5
+                - K32 * c_q3_p_q4_m_q5_p_q6 - K31 * s_q3_p_q4_m_q5_p_q6
+                + K26 * c_q3_p_q4_m_q5_p_2q6 - K25 * s_q3_p_q4_m_q5_p_2q6
+                - K26 * c_q3_p_q4_p_q5_m_2q6 - K25 * s_q3_p_q4_p_q5_m_2q6
+                + K32 * c_q3_p_q4_p_q5_m_q6 + K31 * s_q3_p_q4_p_q5_m_q6
+                - K49 * c_q3_p_q4_p_q5 + K32 * c_q3_p_q4_p_q5_p_q6
+                + K31 * s_q3_p_q4_p_q5_p_q6 - K26 * c_q3_p_q4_p_q5_p_2q6
+                + K25 * s_q3_p_q4_p_q5_p_2q6)
         + qd5
-            * (-K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 - K35 * c_q3_p_q4_m_2q5
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                - K76 * c_q3_p_q4_m_q5 - K56 * s_q3_p_q4_m_q5
-                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
-                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
-                + K54 * c_q3_p_q4 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K76 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 - K35 * c_q3_p_q4_p_2q5)
+            * (-K24 * c_q3_m_q5_m_q6 + K24 * c_q3_m_q5_p_q6 - K24 * c_q3_p_q5_m_q6
+                + K24 * c_q3_p_q5_p_q6 - K33 * c_q3_p_q4_m_2q5
+                + K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K32 * c_q3_p_q4_m_q5_m_q6 - K31 * s_q3_p_q4_m_q5_m_q6
+                - K71 * c_q3_p_q4_m_q5 - K52 * s_q3_p_q4_m_q5
+                + K32 * c_q3_p_q4_m_q5_p_q6 + K31 * s_q3_p_q4_m_q5_p_q6
+                - K26 * c_q3_p_q4_m_q5_p_2q6 + K25 * s_q3_p_q4_m_q5_p_2q6
+                + K50 * c_q3_p_q4 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K32 * c_q3_p_q4_p_q5_m_q6
+                - K31 * s_q3_p_q4_p_q5_m_q6 + K71 * c_q3_p_q4_p_q5
+                + K52 * s_q3_p_q4_p_q5 + K32 * c_q3_p_q4_p_q5_p_q6
+                + K31 * s_q3_p_q4_p_q5_p_q6 - K26 * c_q3_p_q4_p_q5_p_2q6
+                + K25 * s_q3_p_q4_p_q5_p_2q6 - K33 * c_q3_p_q4_p_2q5)
         + qd2
-            * (K16 * s3 + K12 * s_q3_p_q4_m_q5_m_q6 + K57 * s_q3_p_q4_m_q5
+            * (K16 * s3 + K12 * s_q3_p_q4_m_q5_m_q6 + K53 * s_q3_p_q4_m_q5
                 - K12 * s_q3_p_q4_m_q5_p_q6 - K13 * s_q3_p_q4_m_q6
                 + K14 * c_q3_p_q4 - K15 * s_q3_p_q4 - K13 * s_q3_p_q4_p_q6
-                + K12 * s_q3_p_q4_p_q5_m_q6 - K57 * s_q3_p_q4_p_q5
-                - K12 * s_q3_p_q4_p_q5_p_q6 - K45 * s_2q3 - K46 * s_2q3_p_q4_m_q6
-                + K47 * c_2q3_p_q4 - K48 * s_2q3_p_q4 - K46 * s_2q3_p_q4_p_q6
-                + K43 * c_2q3_p_2q4_m_q6 - K22 * s_2q3_p_2q4_m_q6
-                + K44 * s_2q3_p_2q4 + K43 * c_2q3_p_2q4_p_q6
+                + K12 * s_q3_p_q4_p_q5_m_q6 - K53 * s_q3_p_q4_p_q5
+                - K12 * s_q3_p_q4_p_q5_p_q6 - K41 * s_2q3 - K42 * s_2q3_p_q4_m_q6
+                + K43 * c_2q3_p_q4 - K44 * s_2q3_p_q4 - K42 * s_2q3_p_q4_p_q6
+                + K39 * c_2q3_p_2q4_m_q6 - K22 * s_2q3_p_2q4_m_q6
+                + K40 * s_2q3_p_2q4 + K39 * c_2q3_p_2q4_p_q6
                 - K22 * s_2q3_p_2q4_p_q6);
     let h17 = qd7
-        * (-K70 * c_2q7 - K69 * s_2q7 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7
-            + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-            - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-            - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-            - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-            - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-            - K69 * s_2q5_p_q6_p_2q7)
+        * (-K66 * c_2q7 - K65 * s_2q7 + K55 * c_2q6_m_2q7 - K54 * s_2q6_m_2q7
+            + K55 * c_2q6_p_2q7 + K54 * s_2q6_p_2q7 + K66 * c_2q5_m_q6_m_2q7
+            - K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+            - K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7 + K82 * s_2q5_m_2q7
+            - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7 + K66 * c_2q5_p_q6_m_2q7
+            - K65 * s_2q5_p_q6_m_2q7 - K66 * c_2q5_p_q6_p_2q7
+            - K65 * s_2q5_p_q6_p_2q7)
         + qd6
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6 + K59 * c_2q5_m_q6_m_2q7
-                - K58 * s_2q5_m_q6_m_2q7 + K59 * c_2q5_m_q6_p_2q7
-                + K58 * s_2q5_m_q6_p_2q7 - K59 * c_2q5_p_q6_m_2q7
-                + K58 * s_2q5_p_q6_m_2q7 - K59 * c_2q5_p_q6_p_2q7
-                - K58 * s_2q5_p_q6_p_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6
-                + K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 - K46 * s_q4_m_q6
-                + K46 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+            * (K83 * s6 - K55 * c_2q6_m_2q7 + K54 * s_2q6_m_2q7 - K69 * c_2q6
+                - K68 * s_2q6 + K55 * c_2q6_p_2q7 + K54 * s_2q6_p_2q7
+                + K25 * c_2q5_m_2q6 - K26 * s_2q5_m_2q6 + K55 * c_2q5_m_q6_m_2q7
+                - K54 * s_2q5_m_q6_m_2q7 + K55 * c_2q5_m_q6_p_2q7
+                + K54 * s_2q5_m_q6_p_2q7 - K55 * c_2q5_p_q6_m_2q7
+                + K54 * s_2q5_p_q6_m_2q7 - K55 * c_2q5_p_q6_p_2q7
+                - K54 * s_2q5_p_q6_p_2q7 + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6
+                + K24 * s_q4_m_q5_m_q6 + K24 * s_q4_m_q5_p_q6 - K42 * s_q4_m_q6
+                + K42 * s_q4_p_q6 + K24 * s_q4_p_q5_m_q6 + K24 * s_q4_p_q5_p_q6)
         + qd5
-            * (-K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K26 * s_q4_m_q5_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (-K25 * c_2q5_m_2q6 + K26 * s_2q5_m_2q6 - K66 * c_2q5_m_q6_m_2q7
+                + K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+                - K65 * s_2q5_m_q6_p_2q7 + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7
+                + K84 * s_2q5 - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7
+                - K66 * c_2q5_p_q6_m_2q7 + K65 * s_2q5_p_q6_m_2q7
+                - K66 * c_2q5_p_q6_p_2q7 - K65 * s_2q5_p_q6_p_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6 + K24 * s_q4_m_q5_m_q6
+                - K24 * s_q4_m_q5_p_q6 - K24 * s_q4_p_q5_m_q6
+                + K24 * s_q4_p_q5_p_q6)
         + qd4
-            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
-                - K47 * c4 + K48 * s4 + K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6);
+            * (-K24 * s_q4_m_q5_m_q6 + K24 * s_q4_m_q5_p_q6 + K42 * s_q4_m_q6
+                - K43 * c4 + K44 * s4 + K42 * s_q4_p_q6 - K24 * s_q4_p_q5_m_q6
+                + K24 * s_q4_p_q5_p_q6);
     let h18 = qd7
-        * (K70 * c_2q5_m_q6_m_2q7 - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-            - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-            - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-            - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-            - K69 * s_2q5_p_q6_p_2q7)
+        * (K66 * c_2q5_m_q6_m_2q7 - K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+            - K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7 + K82 * s_2q5_m_2q7
+            - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7 + K66 * c_2q5_p_q6_m_2q7
+            - K65 * s_2q5_p_q6_m_2q7 - K66 * c_2q5_p_q6_p_2q7
+            - K65 * s_2q5_p_q6_p_2q7)
         + qd6
-            * (K92 * s6 - K73 * c_2q6 - K72 * s_2q6 + K27 * c_2q5_m_2q6
-                - K28 * s_2q5_m_2q6 + K59 * c_2q5_m_q6_m_2q7
-                - K58 * s_2q5_m_q6_m_2q7 + K59 * c_2q5_m_q6_p_2q7
-                + K58 * s_2q5_m_q6_p_2q7 - K59 * c_2q5_p_q6_m_2q7
-                + K58 * s_2q5_p_q6_m_2q7 - K59 * c_2q5_p_q6_p_2q7
-                - K58 * s_2q5_p_q6_p_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6
-                + K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 - K46 * s_q4_m_q6
-                + K46 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+            * (K83 * s6 - K69 * c_2q6 - K68 * s_2q6 + K25 * c_2q5_m_2q6
+                - K26 * s_2q5_m_2q6 + K55 * c_2q5_m_q6_m_2q7
+                - K54 * s_2q5_m_q6_m_2q7 + K55 * c_2q5_m_q6_p_2q7
+                + K54 * s_2q5_m_q6_p_2q7 - K55 * c_2q5_p_q6_m_2q7
+                + K54 * s_2q5_p_q6_m_2q7 - K55 * c_2q5_p_q6_p_2q7
+                - K54 * s_2q5_p_q6_p_2q7 + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6
+                + K24 * s_q4_m_q5_m_q6 + K24 * s_q4_m_q5_p_q6 - K42 * s_q4_m_q6
+                + K42 * s_q4_p_q6 + K24 * s_q4_p_q5_m_q6 + K24 * s_q4_p_q5_p_q6)
         + qd5
-            * (-K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K26 * s_q4_m_q5_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (-K25 * c_2q5_m_2q6 + K26 * s_2q5_m_2q6 - K66 * c_2q5_m_q6_m_2q7
+                + K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+                - K65 * s_2q5_m_q6_p_2q7 + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7
+                + K84 * s_2q5 - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7
+                - K66 * c_2q5_p_q6_m_2q7 + K65 * s_2q5_p_q6_m_2q7
+                - K66 * c_2q5_p_q6_p_2q7 - K65 * s_2q5_p_q6_p_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6 + K24 * s_q4_m_q5_m_q6
+                - K24 * s_q4_m_q5_p_q6 - K24 * s_q4_p_q5_m_q6
+                + K24 * s_q4_p_q5_p_q6)
         + qd4
-            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
-                - K47 * c4 + K48 * s4 + K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (-K24 * s_q4_m_q5_m_q6 + K24 * s_q4_m_q5_p_q6 + K42 * s_q4_m_q6
+                - K43 * c4 + K44 * s4 + K42 * s_q4_p_q6 - K24 * s_q4_p_q5_m_q6
+                + K24 * s_q4_p_q5_p_q6)
         + qd3
-            * (-K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
-                - K47 * c4 + K48 * s4 + K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6);
+            * (-K24 * s_q4_m_q5_m_q6 + K24 * s_q4_m_q5_p_q6 + K42 * s_q4_m_q6
+                - K43 * c4 + K44 * s4 + K42 * s_q4_p_q6 - K24 * s_q4_p_q5_m_q6
+                + K24 * s_q4_p_q5_p_q6);
     let h19 = qd7
-        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-            - K94 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
-            - K95 * s_q5_m_q7 - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7
-            + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
-            + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-            + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-            + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
-            + K63 * s_q4_m_q5_m_q7 - K63 * s_q4_m_q5_p_q7 + K63 * s_q4_p_q5_m_q7
-            - K63 * s_q4_p_q5_p_q7)
+        * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7
+            - K55 * c_q5_m_2q6_p_2q7 - K54 * s_q5_m_2q6_p_2q7
+            + K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 - K48 * s_q5_m_q6
+            - K74 * s_q5_m_q6_p_q7 - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7
+            - K85 * s_q5_m_q7 - K86 * s_q5_p_q7 - K66 * c_q5_p_q6_m_2q7
+            + K65 * s_q5_p_q6_m_2q7 + K48 * s_q5_p_q6 - K74 * s_q5_p_q6_p_q7
+            + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7
+            + K55 * c_q5_p_2q6_m_2q7 - K54 * s_q5_p_2q6_m_2q7
+            + K55 * c_q5_p_2q6_p_2q7 + K54 * s_q5_p_2q6_p_2q7
+            + K59 * s_q4_m_q5_m_q7 - K59 * s_q4_m_q5_p_q7 + K59 * s_q4_p_q5_m_q7
+            - K59 * s_q4_p_q5_p_q7)
         + qd6
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K22 * s_q5_m_q6 + K75 * s_q5_m_q6_p_q7
-                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
-                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K22 * s_q5_p_q6
-                - K75 * s_q5_p_q6_p_q7 - K59 * c_q5_p_2q6_m_2q7
-                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
-                - K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6
-                + K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7 + K69 * c_q5_m_2q6
+                - K68 * s_q5_m_2q6 + K55 * c_q5_m_2q6_p_2q7
+                + K54 * s_q5_m_2q6_p_2q7 + K22 * s_q5_m_q6 + K70 * s_q5_m_q6_p_q7
+                + K66 * c_q5_m_2q7 - K65 * s_q5_m_2q7 - K87 * s5
+                - K66 * c_q5_p_2q7 - K65 * s_q5_p_2q7 + K22 * s_q5_p_q6
+                - K70 * s_q5_p_q6_p_q7 - K55 * c_q5_p_2q6_m_2q7
+                + K54 * s_q5_p_2q6_m_2q7 - K69 * c_q5_p_2q6 - K68 * s_q5_p_2q6
+                + K55 * c_q5_p_2q6_p_2q7 + K54 * s_q5_p_2q6_p_2q7
+                - K24 * s_q4_m_q5_m_q6 - K24 * s_q4_m_q5_p_q6
+                + K24 * s_q4_p_q5_m_q6 + K24 * s_q4_p_q5_p_q6)
         + qd5
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K22 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K98 * s_q5_m_q7
-                - K98 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K22 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7 + K70 * c_q5_p_q6_p_2q7
-                + K69 * s_q5_p_q6_p_2q7 - K59 * c_q5_p_2q6_m_2q7
-                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
-                - K26 * s_q4_m_q5_m_q6 + K63 * s_q4_m_q5_m_q7 - K99 * c_q4_m_q5
-                - K100 * s_q4_m_q5 + K63 * s_q4_m_q5_p_q7 + K26 * s_q4_m_q5_p_q6
-                - K26 * s_q4_p_q5_m_q6 - K63 * s_q4_p_q5_m_q7 - K99 * c_q4_p_q5
-                + K100 * s_q4_p_q5 - K63 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
+            * (K55 * c_q5_m_2q6_m_2q7 - K54 * s_q5_m_2q6_m_2q7 - K69 * c_q5_m_2q6
+                + K68 * s_q5_m_2q6 - K55 * c_q5_m_2q6_p_2q7
+                - K54 * s_q5_m_2q6_p_2q7 - K66 * c_q5_m_q6_m_2q7
+                + K65 * s_q5_m_q6_m_2q7 - K22 * s_q5_m_q6 - K74 * s_q5_m_q6_p_q7
+                - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 - K88 * s_q5_m_q7
+                - K88 * s_q5_p_q7 + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+                + K22 * s_q5_p_q6 - K74 * s_q5_p_q6_p_q7 + K66 * c_q5_p_q6_p_2q7
+                + K65 * s_q5_p_q6_p_2q7 - K55 * c_q5_p_2q6_m_2q7
+                + K54 * s_q5_p_2q6_m_2q7 - K69 * c_q5_p_2q6 - K68 * s_q5_p_2q6
+                + K55 * c_q5_p_2q6_p_2q7 + K54 * s_q5_p_2q6_p_2q7
+                - K24 * s_q4_m_q5_m_q6 + K59 * s_q4_m_q5_m_q7 - K89 * c_q4_m_q5
+                - K90 * s_q4_m_q5 + K59 * s_q4_m_q5_p_q7 + K24 * s_q4_m_q5_p_q6
+                - K24 * s_q4_p_q5_m_q6 - K59 * s_q4_p_q5_m_q7 - K89 * c_q4_p_q5
+                + K90 * s_q4_p_q5 - K59 * s_q4_p_q5_p_q7 + K24 * s_q4_p_q5_p_q6)
         + qd4
-            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
-                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
-                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K63 * s_q4_m_q5_m_q7 + K99 * c_q4_m_q5 + K100 * s_q4_m_q5
-                - K63 * s_q4_m_q5_p_q7 - K26 * s_q4_m_q5_p_q6
-                - K26 * s_q4_p_q5_m_q6 - K63 * s_q4_p_q5_m_q7 - K99 * c_q4_p_q5
-                + K100 * s_q4_p_q5 - K63 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
+            * (-K39 * c_q5_m_q6 - K63 * c_q5_m_q6_p_q7 - K91 * c_q5_m_q7
+                - K91 * c_q5_p_q7 + K39 * c_q5_p_q6 - K63 * c_q5_p_q6_p_q7
+                - K25 * c_2q5_m_2q6 + K26 * s_2q5_m_2q6 - K66 * c_2q5_m_q6_m_2q7
+                + K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+                - K65 * s_2q5_m_q6_p_2q7 + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7
+                + K84 * s_2q5 - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7
+                - K66 * c_2q5_p_q6_m_2q7 + K65 * s_2q5_p_q6_m_2q7
+                - K66 * c_2q5_p_q6_p_2q7 - K65 * s_2q5_p_q6_p_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6 + K24 * s_q4_m_q5_m_q6
+                - K59 * s_q4_m_q5_m_q7 + K89 * c_q4_m_q5 + K90 * s_q4_m_q5
+                - K59 * s_q4_m_q5_p_q7 - K24 * s_q4_m_q5_p_q6
+                - K24 * s_q4_p_q5_m_q6 - K59 * s_q4_p_q5_m_q7 - K89 * c_q4_p_q5
+                + K90 * s_q4_p_q5 - K59 * s_q4_p_q5_p_q7 + K24 * s_q4_p_q5_p_q6)
         + qd3
-            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
-                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
-                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                - K63 * s_q4_m_q5_m_q7 + K99 * c_q4_m_q5 + K100 * s_q4_m_q5
-                - K63 * s_q4_m_q5_p_q7 - K26 * s_q4_m_q5_p_q6
-                - K26 * s_q4_p_q5_m_q6 - K63 * s_q4_p_q5_m_q7 - K99 * c_q4_p_q5
-                + K100 * s_q4_p_q5 - K63 * s_q4_p_q5_p_q7 + K26 * s_q4_p_q5_p_q6)
+            * (-K39 * c_q5_m_q6 - K63 * c_q5_m_q6_p_q7 - K91 * c_q5_m_q7
+                - K91 * c_q5_p_q7 + K39 * c_q5_p_q6 - K63 * c_q5_p_q6_p_q7
+                - K25 * c_2q5_m_2q6 + K26 * s_2q5_m_2q6 - K66 * c_2q5_m_q6_m_2q7
+                + K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+                - K65 * s_2q5_m_q6_p_2q7 + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7
+                + K84 * s_2q5 - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7
+                - K66 * c_2q5_p_q6_m_2q7 + K65 * s_2q5_p_q6_m_2q7
+                - K66 * c_2q5_p_q6_p_2q7 - K65 * s_2q5_p_q6_p_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6 + K24 * s_q4_m_q5_m_q6
+                - K59 * s_q4_m_q5_m_q7 + K89 * c_q4_m_q5 + K90 * s_q4_m_q5
+                - K59 * s_q4_m_q5_p_q7 - K24 * s_q4_m_q5_p_q6
+                - K24 * s_q4_p_q5_m_q6 - K59 * s_q4_p_q5_m_q7 - K89 * c_q4_p_q5
+                + K90 * s_q4_p_q5 - K59 * s_q4_p_q5_p_q7 + K24 * s_q4_p_q5_p_q6)
         + qd2
-            * (-K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 - K35 * c_q3_p_q4_m_2q5
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
-                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
-                - K28 * c_q3_p_q4_m_2q6 - K27 * s_q3_p_q4_m_2q6 + K102 * c_q3_p_q4
-                - K28 * c_q3_p_q4_p_2q6 + K27 * s_q3_p_q4_p_2q6
-                + K28 * c_q3_p_q4_p_q5_m_2q6 + K27 * s_q3_p_q4_p_q5_m_2q6
-                - K34 * c_q3_p_q4_p_q5_m_q6 - K33 * s_q3_p_q4_p_q5_m_q6
-                + K34 * c_q3_p_q4_p_q5_p_q6 + K33 * s_q3_p_q4_p_q5_p_q6
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
-                - K35 * c_q3_p_q4_p_2q5);
+            * (-K24 * c_q3_m_q5_m_q6 + K24 * c_q3_m_q5_p_q6 - K24 * c_q3_p_q5_m_q6
+                + K24 * c_q3_p_q5_p_q6 - K33 * c_q3_p_q4_m_2q5
+                + K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K32 * c_q3_p_q4_m_q5_m_q6 - K31 * s_q3_p_q4_m_q5_m_q6
+                + K32 * c_q3_p_q4_m_q5_p_q6 + K31 * s_q3_p_q4_m_q5_p_q6
+                - K26 * c_q3_p_q4_m_q5_p_2q6 + K25 * s_q3_p_q4_m_q5_p_2q6
+                - K26 * c_q3_p_q4_m_2q6 - K25 * s_q3_p_q4_m_2q6 + K92 * c_q3_p_q4
+                - K26 * c_q3_p_q4_p_2q6 + K25 * s_q3_p_q4_p_2q6
+                + K26 * c_q3_p_q4_p_q5_m_2q6 + K25 * s_q3_p_q4_p_q5_m_2q6
+                - K32 * c_q3_p_q4_p_q5_m_q6 - K31 * s_q3_p_q4_p_q5_m_q6
+                + K32 * c_q3_p_q4_p_q5_p_q6 + K31 * s_q3_p_q4_p_q5_p_q6
+                - K26 * c_q3_p_q4_p_q5_p_2q6 + K25 * s_q3_p_q4_p_q5_p_2q6
+                - K33 * c_q3_p_q4_p_2q5);
     let h20 = qd7
-        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7
-            + K52 * s_q5_m_q6 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
-            - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7
-            - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-            - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7
-            - K69 * s_q5_p_q6_p_2q7 - K63 * s_q4_m_q6_m_q7 - K63 * s_q4_m_q6_p_q7
-            - K63 * s_q4_p_q6_m_q7 - K63 * s_q4_p_q6_p_q7)
+        * (K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 + K70 * s_q5_m_q6_m_q7
+            + K48 * s_q5_m_q6 - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7
+            - K93 * c_q5_m_2q7 + K94 * s_q5_m_2q7 - K93 * c_q5_p_2q7
+            - K94 * s_q5_p_2q7 + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+            - K70 * s_q5_p_q6_m_q7 + K48 * s_q5_p_q6 - K66 * c_q5_p_q6_p_2q7
+            - K65 * s_q5_p_q6_p_2q7 - K59 * s_q4_m_q6_m_q7 - K59 * s_q4_m_q6_p_q7
+            - K59 * s_q4_p_q6_m_q7 - K59 * s_q4_p_q6_p_q7)
         + qd6
-            * (K105 * c6 + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
-                + K94 * s_q5_m_q6_m_q7 - K22 * s_q5_m_q6 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
-                + K69 * s_q5_p_q6_m_2q7 + K94 * s_q5_p_q6_m_q7 + K22 * s_q5_p_q6
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                - K26 * s_q4_m_q5_m_q6 + K26 * s_q4_m_q5_p_q6
-                - K63 * s_q4_m_q6_m_q7 + K46 * s_q4_m_q6 + K63 * s_q4_m_q6_p_q7
-                + K63 * s_q4_p_q6_m_q7 + K46 * s_q4_p_q6 - K63 * s_q4_p_q6_p_q7
-                - K26 * s_q4_p_q5_m_q6 + K26 * s_q4_p_q5_p_q6)
+            * (K95 * c6 + K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7
+                + K74 * s_q5_m_q6_m_q7 - K22 * s_q5_m_q6 + K66 * c_q5_m_q6_p_2q7
+                + K65 * s_q5_m_q6_p_2q7 - K66 * c_q5_p_q6_m_2q7
+                + K65 * s_q5_p_q6_m_2q7 + K74 * s_q5_p_q6_m_q7 + K22 * s_q5_p_q6
+                - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7
+                - K24 * s_q4_m_q5_m_q6 + K24 * s_q4_m_q5_p_q6
+                - K59 * s_q4_m_q6_m_q7 + K42 * s_q4_m_q6 + K59 * s_q4_m_q6_p_q7
+                + K59 * s_q4_p_q6_m_q7 + K42 * s_q4_p_q6 - K59 * s_q4_p_q6_p_q7
+                - K24 * s_q4_p_q5_m_q6 + K24 * s_q4_p_q5_p_q6)
         + qd5
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 - K75 * s_q5_m_q6_m_q7 + K22 * s_q5_m_q6
-                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
-                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K75 * s_q5_p_q6_m_q7
-                + K22 * s_q5_p_q6 - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7 - K26 * s_q4_m_q5_m_q6
-                - K26 * s_q4_m_q5_p_q6 + K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7 + K69 * c_q5_m_2q6
+                - K68 * s_q5_m_2q6 + K55 * c_q5_m_2q6_p_2q7
+                + K54 * s_q5_m_2q6_p_2q7 - K70 * s_q5_m_q6_m_q7 + K22 * s_q5_m_q6
+                + K66 * c_q5_m_2q7 - K65 * s_q5_m_2q7 - K87 * s5
+                - K66 * c_q5_p_2q7 - K65 * s_q5_p_2q7 + K70 * s_q5_p_q6_m_q7
+                + K22 * s_q5_p_q6 - K55 * c_q5_p_2q6_m_2q7 + K54 * s_q5_p_2q6_m_2q7
+                - K69 * c_q5_p_2q6 - K68 * s_q5_p_2q6 + K55 * c_q5_p_2q6_p_2q7
+                + K54 * s_q5_p_2q6_p_2q7 - K24 * s_q4_m_q5_m_q6
+                - K24 * s_q4_m_q5_p_q6 + K24 * s_q4_p_q5_m_q6
+                + K24 * s_q4_p_q5_p_q6)
         + qd4
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
-                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
-                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
-                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                + K26 * s_q4_m_q5_p_q6 + K63 * s_q4_m_q6_m_q7 - K46 * s_q4_m_q6
-                - K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7 + K46 * s_q4_p_q6
-                - K63 * s_q4_p_q6_p_q7 + K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (K83 * s6 - K55 * c_2q6_m_2q7 + K54 * s_2q6_m_2q7 - K69 * c_2q6
+                - K68 * s_2q6 + K55 * c_2q6_p_2q7 + K54 * s_2q6_p_2q7
+                - K63 * c_q5_m_q6_m_q7 + K39 * c_q5_m_q6 + K63 * c_q5_p_q6_m_q7
+                + K39 * c_q5_p_q6 + K25 * c_2q5_m_2q6 - K26 * s_2q5_m_2q6
+                + K55 * c_2q5_m_q6_m_2q7 - K54 * s_2q5_m_q6_m_2q7
+                + K55 * c_2q5_m_q6_p_2q7 + K54 * s_2q5_m_q6_p_2q7
+                - K55 * c_2q5_p_q6_m_2q7 + K54 * s_2q5_p_q6_m_2q7
+                - K55 * c_2q5_p_q6_p_2q7 - K54 * s_2q5_p_q6_p_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6 + K24 * s_q4_m_q5_m_q6
+                + K24 * s_q4_m_q5_p_q6 + K59 * s_q4_m_q6_m_q7 - K42 * s_q4_m_q6
+                - K59 * s_q4_m_q6_p_q7 + K59 * s_q4_p_q6_m_q7 + K42 * s_q4_p_q6
+                - K59 * s_q4_p_q6_p_q7 + K24 * s_q4_p_q5_m_q6
+                + K24 * s_q4_p_q5_p_q6)
         + qd3
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
-                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
-                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
-                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 + K26 * s_q4_m_q5_m_q6
-                + K26 * s_q4_m_q5_p_q6 + K63 * s_q4_m_q6_m_q7 - K46 * s_q4_m_q6
-                - K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7 + K46 * s_q4_p_q6
-                - K63 * s_q4_p_q6_p_q7 + K26 * s_q4_p_q5_m_q6
-                + K26 * s_q4_p_q5_p_q6)
+            * (K83 * s6 - K55 * c_2q6_m_2q7 + K54 * s_2q6_m_2q7 - K69 * c_2q6
+                - K68 * s_2q6 + K55 * c_2q6_p_2q7 + K54 * s_2q6_p_2q7
+                - K63 * c_q5_m_q6_m_q7 + K39 * c_q5_m_q6 + K63 * c_q5_p_q6_m_q7
+                + K39 * c_q5_p_q6 + K25 * c_2q5_m_2q6 - K26 * s_2q5_m_2q6
+                + K55 * c_2q5_m_q6_m_2q7 - K54 * s_2q5_m_q6_m_2q7
+                + K55 * c_2q5_m_q6_p_2q7 + K54 * s_2q5_m_q6_p_2q7
+                - K55 * c_2q5_p_q6_m_2q7 + K54 * s_2q5_p_q6_m_2q7
+                - K55 * c_2q5_p_q6_p_2q7 - K54 * s_2q5_p_q6_p_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6 + K24 * s_q4_m_q5_m_q6
+                + K24 * s_q4_m_q5_p_q6 + K59 * s_q4_m_q6_m_q7 - K42 * s_q4_m_q6
+                - K59 * s_q4_m_q6_p_q7 + K59 * s_q4_p_q6_m_q7 + K42 * s_q4_p_q6
+                - K59 * s_q4_p_q6_p_q7 + K24 * s_q4_p_q5_m_q6
+                + K24 * s_q4_p_q5_p_q6)
         + qd2
-            * (-K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                + K26 * c_q3_p_q5_p_q6 + K28 * c_q3_p_q4_m_q5_m_2q6
-                + K27 * s_q3_p_q4_m_q5_m_2q6 - K34 * c_q3_p_q4_m_q5_m_q6
-                - K33 * s_q3_p_q4_m_q5_m_q6 + K106 * c_q3_p_q4_m_q5
-                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
-                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
-                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
-                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
-                - K106 * c_q3_p_q4_p_q5 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6);
+            * (-K24 * c_q3_m_q5_m_q6 - K24 * c_q3_m_q5_p_q6 + K24 * c_q3_p_q5_m_q6
+                + K24 * c_q3_p_q5_p_q6 + K26 * c_q3_p_q4_m_q5_m_2q6
+                + K25 * s_q3_p_q4_m_q5_m_2q6 - K32 * c_q3_p_q4_m_q5_m_q6
+                - K31 * s_q3_p_q4_m_q5_m_q6 + K96 * c_q3_p_q4_m_q5
+                - K32 * c_q3_p_q4_m_q5_p_q6 - K31 * s_q3_p_q4_m_q5_p_q6
+                + K26 * c_q3_p_q4_m_q5_p_2q6 - K25 * s_q3_p_q4_m_q5_p_2q6
+                - K26 * c_q3_p_q4_p_q5_m_2q6 - K25 * s_q3_p_q4_p_q5_m_2q6
+                + K32 * c_q3_p_q4_p_q5_m_q6 + K31 * s_q3_p_q4_p_q5_m_q6
+                - K96 * c_q3_p_q4_p_q5 + K32 * c_q3_p_q4_p_q5_p_q6
+                + K31 * s_q3_p_q4_p_q5_p_q6 - K26 * c_q3_p_q4_p_q5_p_2q6
+                + K25 * s_q3_p_q4_p_q5_p_2q6);
     let h21 = qd7
-        * (K101 * c_q6_m_q7 - K101 * c_q6_p_q7 - K83 * s_q5_m_q6_m_q7
-            - K94 * s_q5_m_q6_p_q7 + K107 * s_q5_m_q7 - K108 * s_q5_p_q7
-            - K83 * s_q5_p_q6_m_q7 - K94 * s_q5_p_q6_p_q7
-            + K62 * s_q4_m_q5_m_q6_m_q7 - K62 * s_q4_m_q5_m_q6_p_q7
-            + K63 * s_q4_m_q5_m_q7 + K63 * s_q4_m_q5_p_q7
-            + K62 * s_q4_m_q5_p_q6_m_q7 - K62 * s_q4_m_q5_p_q6_p_q7
-            - K63 * s_q4_m_q6_m_q7 + K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7
-            - K63 * s_q4_p_q6_p_q7 + K62 * s_q4_p_q5_m_q6_m_q7
-            - K62 * s_q4_p_q5_m_q6_p_q7 - K63 * s_q4_p_q5_m_q7
-            - K63 * s_q4_p_q5_p_q7 + K62 * s_q4_p_q5_p_q6_m_q7
-            - K62 * s_q4_p_q5_p_q6_p_q7)
+        * (K91 * c_q6_m_q7 - K91 * c_q6_p_q7 - K75 * s_q5_m_q6_m_q7
+            - K74 * s_q5_m_q6_p_q7 + K97 * s_q5_m_q7 - K98 * s_q5_p_q7
+            - K75 * s_q5_p_q6_m_q7 - K74 * s_q5_p_q6_p_q7
+            + K58 * s_q4_m_q5_m_q6_m_q7 - K58 * s_q4_m_q5_m_q6_p_q7
+            + K59 * s_q4_m_q5_m_q7 + K59 * s_q4_m_q5_p_q7
+            + K58 * s_q4_m_q5_p_q6_m_q7 - K58 * s_q4_m_q5_p_q6_p_q7
+            - K59 * s_q4_m_q6_m_q7 + K59 * s_q4_m_q6_p_q7 + K59 * s_q4_p_q6_m_q7
+            - K59 * s_q4_p_q6_p_q7 + K58 * s_q4_p_q5_m_q6_m_q7
+            - K58 * s_q4_p_q5_m_q6_p_q7 - K59 * s_q4_p_q5_m_q7
+            - K59 * s_q4_p_q5_p_q7 + K58 * s_q4_p_q5_p_q6_m_q7
+            - K58 * s_q4_p_q5_p_q6_p_q7)
         + qd6
-            * (-K101 * c_q6_m_q7 - K101 * c_q6_p_q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7 + K52 * s_q5_m_q6
-                + K75 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7
-                - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7
-                - K69 * s_q5_p_q6_m_2q7 - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6
-                - K75 * s_q5_p_q6_p_q7 - K70 * c_q5_p_q6_p_2q7
-                - K69 * s_q5_p_q6_p_2q7 + K62 * s_q4_m_q5_m_q6_m_q7
-                + K62 * s_q4_m_q5_m_q6_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
-                - K62 * s_q4_m_q5_p_q6_p_q7 - K63 * s_q4_m_q6_m_q7
-                - K63 * s_q4_m_q6_p_q7 - K63 * s_q4_p_q6_m_q7
-                - K63 * s_q4_p_q6_p_q7 + K62 * s_q4_p_q5_m_q6_m_q7
-                + K62 * s_q4_p_q5_m_q6_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
-                - K62 * s_q4_p_q5_p_q6_p_q7)
+            * (-K91 * c_q6_m_q7 - K91 * c_q6_p_q7 + K66 * c_q5_m_q6_m_2q7
+                - K65 * s_q5_m_q6_m_2q7 + K70 * s_q5_m_q6_m_q7 + K48 * s_q5_m_q6
+                + K70 * s_q5_m_q6_p_q7 - K66 * c_q5_m_q6_p_2q7
+                - K65 * s_q5_m_q6_p_2q7 - K93 * c_q5_m_2q7 + K94 * s_q5_m_2q7
+                - K93 * c_q5_p_2q7 - K94 * s_q5_p_2q7 + K66 * c_q5_p_q6_m_2q7
+                - K65 * s_q5_p_q6_m_2q7 - K70 * s_q5_p_q6_m_q7 + K48 * s_q5_p_q6
+                - K70 * s_q5_p_q6_p_q7 - K66 * c_q5_p_q6_p_2q7
+                - K65 * s_q5_p_q6_p_2q7 + K58 * s_q4_m_q5_m_q6_m_q7
+                + K58 * s_q4_m_q5_m_q6_p_q7 - K58 * s_q4_m_q5_p_q6_m_q7
+                - K58 * s_q4_m_q5_p_q6_p_q7 - K59 * s_q4_m_q6_m_q7
+                - K59 * s_q4_m_q6_p_q7 - K59 * s_q4_p_q6_m_q7
+                - K59 * s_q4_p_q6_p_q7 + K58 * s_q4_p_q5_m_q6_m_q7
+                + K58 * s_q4_p_q5_m_q6_p_q7 - K58 * s_q4_p_q5_p_q6_m_q7
+                - K58 * s_q4_p_q5_p_q6_p_q7)
         + qd5
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
-                + K109 * s_q5_m_q6_m_q7 - K52 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K95 * s_q5_m_q7
-                - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                + K109 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7
-                + K62 * s_q4_m_q5_m_q6_m_q7 + K62 * s_q4_m_q5_m_q6_p_q7
-                + K63 * s_q4_m_q5_m_q7 - K63 * s_q4_m_q5_p_q7
-                + K62 * s_q4_m_q5_p_q6_m_q7 + K62 * s_q4_m_q5_p_q6_p_q7
-                - K62 * s_q4_p_q5_m_q6_m_q7 - K62 * s_q4_p_q5_m_q6_p_q7
-                + K63 * s_q4_p_q5_m_q7 - K63 * s_q4_p_q5_p_q7
-                - K62 * s_q4_p_q5_p_q6_m_q7 - K62 * s_q4_p_q5_p_q6_p_q7)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7
+                - K55 * c_q5_m_2q6_p_2q7 - K54 * s_q5_m_2q6_p_2q7
+                + K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7
+                + K75 * s_q5_m_q6_m_q7 - K48 * s_q5_m_q6 - K74 * s_q5_m_q6_p_q7
+                - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 - K85 * s_q5_m_q7
+                - K86 * s_q5_p_q7 - K66 * c_q5_p_q6_m_2q7 + K65 * s_q5_p_q6_m_2q7
+                + K75 * s_q5_p_q6_m_q7 + K48 * s_q5_p_q6 - K74 * s_q5_p_q6_p_q7
+                + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7
+                + K55 * c_q5_p_2q6_m_2q7 - K54 * s_q5_p_2q6_m_2q7
+                + K55 * c_q5_p_2q6_p_2q7 + K54 * s_q5_p_2q6_p_2q7
+                + K58 * s_q4_m_q5_m_q6_m_q7 + K58 * s_q4_m_q5_m_q6_p_q7
+                + K59 * s_q4_m_q5_m_q7 - K59 * s_q4_m_q5_p_q7
+                + K58 * s_q4_m_q5_p_q6_m_q7 + K58 * s_q4_m_q5_p_q6_p_q7
+                - K58 * s_q4_p_q5_m_q6_m_q7 - K58 * s_q4_p_q5_m_q6_p_q7
+                + K59 * s_q4_p_q5_m_q7 - K59 * s_q4_p_q5_p_q7
+                - K58 * s_q4_p_q5_p_q6_m_q7 - K58 * s_q4_p_q5_p_q6_p_q7)
         + qd4
-            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
-                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
-                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
-                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
-                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
-                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
-                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
-                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
-                - K60 * s_2q5_p_2q6_p_2q7 - K62 * s_q4_m_q5_m_q6_m_q7
-                - K62 * s_q4_m_q5_m_q6_p_q7 - K63 * s_q4_m_q5_m_q7
-                + K63 * s_q4_m_q5_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
-                - K62 * s_q4_m_q5_p_q6_p_q7 + K63 * s_q4_m_q6_m_q7
-                + K63 * s_q4_m_q6_p_q7 - K63 * s_q4_p_q6_m_q7
-                - K63 * s_q4_p_q6_p_q7 - K62 * s_q4_p_q5_m_q6_m_q7
-                - K62 * s_q4_p_q5_m_q6_p_q7 + K63 * s_q4_p_q5_m_q7
-                - K63 * s_q4_p_q5_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
-                - K62 * s_q4_p_q5_p_q6_p_q7)
+            * (-K66 * c_2q7 - K65 * s_2q7 - K88 * s_q6_m_q7 - K88 * s_q6_p_q7
+                + K55 * c_2q6_m_2q7 - K54 * s_2q6_m_2q7 + K55 * c_2q6_p_2q7
+                + K54 * s_2q6_p_2q7 - K63 * c_q5_m_q6_m_q7 - K63 * c_q5_m_q6_p_q7
+                + K91 * c_q5_m_q7 - K91 * c_q5_p_q7 - K63 * c_q5_p_q6_m_q7
+                - K63 * c_q5_p_q6_p_q7 - K57 * c_2q5_m_2q6_m_2q7
+                + K56 * s_2q5_m_2q6_m_2q7 - K57 * c_2q5_m_2q6_p_2q7
+                - K56 * s_2q5_m_2q6_p_2q7 + K66 * c_2q5_m_q6_m_2q7
+                - K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+                - K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7 + K82 * s_2q5_m_2q7
+                - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7 + K66 * c_2q5_p_q6_m_2q7
+                - K65 * s_2q5_p_q6_m_2q7 - K66 * c_2q5_p_q6_p_2q7
+                - K65 * s_2q5_p_q6_p_2q7 - K57 * c_2q5_p_2q6_m_2q7
+                + K56 * s_2q5_p_2q6_m_2q7 - K57 * c_2q5_p_2q6_p_2q7
+                - K56 * s_2q5_p_2q6_p_2q7 - K58 * s_q4_m_q5_m_q6_m_q7
+                - K58 * s_q4_m_q5_m_q6_p_q7 - K59 * s_q4_m_q5_m_q7
+                + K59 * s_q4_m_q5_p_q7 - K58 * s_q4_m_q5_p_q6_m_q7
+                - K58 * s_q4_m_q5_p_q6_p_q7 + K59 * s_q4_m_q6_m_q7
+                + K59 * s_q4_m_q6_p_q7 - K59 * s_q4_p_q6_m_q7
+                - K59 * s_q4_p_q6_p_q7 - K58 * s_q4_p_q5_m_q6_m_q7
+                - K58 * s_q4_p_q5_m_q6_p_q7 + K59 * s_q4_p_q5_m_q7
+                - K59 * s_q4_p_q5_p_q7 - K58 * s_q4_p_q5_p_q6_m_q7
+                - K58 * s_q4_p_q5_p_q6_p_q7)
         + qd3
-            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
-                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
-                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
-                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
-                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
-                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
-                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
-                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
-                - K60 * s_2q5_p_2q6_p_2q7 - K62 * s_q4_m_q5_m_q6_m_q7
-                - K62 * s_q4_m_q5_m_q6_p_q7 - K63 * s_q4_m_q5_m_q7
-                + K63 * s_q4_m_q5_p_q7 - K62 * s_q4_m_q5_p_q6_m_q7
-                - K62 * s_q4_m_q5_p_q6_p_q7 + K63 * s_q4_m_q6_m_q7
-                + K63 * s_q4_m_q6_p_q7 - K63 * s_q4_p_q6_m_q7
-                - K63 * s_q4_p_q6_p_q7 - K62 * s_q4_p_q5_m_q6_m_q7
-                - K62 * s_q4_p_q5_m_q6_p_q7 + K63 * s_q4_p_q5_m_q7
-                - K63 * s_q4_p_q5_p_q7 - K62 * s_q4_p_q5_p_q6_m_q7
-                - K62 * s_q4_p_q5_p_q6_p_q7)
+            * (-K66 * c_2q7 - K65 * s_2q7 - K88 * s_q6_m_q7 - K88 * s_q6_p_q7
+                + K55 * c_2q6_m_2q7 - K54 * s_2q6_m_2q7 + K55 * c_2q6_p_2q7
+                + K54 * s_2q6_p_2q7 - K63 * c_q5_m_q6_m_q7 - K63 * c_q5_m_q6_p_q7
+                + K91 * c_q5_m_q7 - K91 * c_q5_p_q7 - K63 * c_q5_p_q6_m_q7
+                - K63 * c_q5_p_q6_p_q7 - K57 * c_2q5_m_2q6_m_2q7
+                + K56 * s_2q5_m_2q6_m_2q7 - K57 * c_2q5_m_2q6_p_2q7
+                - K56 * s_2q5_m_2q6_p_2q7 + K66 * c_2q5_m_q6_m_2q7
+                - K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+                - K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7 + K82 * s_2q5_m_2q7
+                - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7 + K66 * c_2q5_p_q6_m_2q7
+                - K65 * s_2q5_p_q6_m_2q7 - K66 * c_2q5_p_q6_p_2q7
+                - K65 * s_2q5_p_q6_p_2q7 - K57 * c_2q5_p_2q6_m_2q7
+                + K56 * s_2q5_p_2q6_m_2q7 - K57 * c_2q5_p_2q6_p_2q7
+                - K56 * s_2q5_p_2q6_p_2q7 - K58 * s_q4_m_q5_m_q6_m_q7
+                - K58 * s_q4_m_q5_m_q6_p_q7 - K59 * s_q4_m_q5_m_q7
+                + K59 * s_q4_m_q5_p_q7 - K58 * s_q4_m_q5_p_q6_m_q7
+                - K58 * s_q4_m_q5_p_q6_p_q7 + K59 * s_q4_m_q6_m_q7
+                + K59 * s_q4_m_q6_p_q7 - K59 * s_q4_p_q6_m_q7
+                - K59 * s_q4_p_q6_p_q7 - K58 * s_q4_p_q5_m_q6_m_q7
+                - K58 * s_q4_p_q5_m_q6_p_q7 + K59 * s_q4_p_q5_m_q7
+                - K59 * s_q4_p_q5_p_q7 - K58 * s_q4_p_q5_p_q6_m_q7
+                - K58 * s_q4_p_q5_p_q6_p_q7)
         + qd2
-            * (K63 * c_q3_m_q5_m_q7 - K63 * c_q3_m_q5_p_q7
-                + K63 * c_q3_p_q5_m_q7 - K63 * c_q3_p_q5_p_q7
-                + K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K110 * c_q3_p_q4_m_q5_m_q7
-                + K67 * s_q3_p_q4_m_q5_m_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
-                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_p_q5_p_q7
-                - K67 * s_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
+            * (K59 * c_q3_m_q5_m_q7 - K59 * c_q3_m_q5_p_q7
+                + K59 * c_q3_p_q5_m_q7 - K59 * c_q3_p_q5_p_q7
+                + K77 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K78 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K77 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K78 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+                - K45 * c_q3_p_q4_m_2q5_p_2q7 + K46 * s_q3_p_q4_m_2q5_p_2q7
+                + K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K77 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K78 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K77 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K78 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K47 * c_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K62 * c_q3_p_q4_m_q5_m_q7
+                + K63 * s_q3_p_q4_m_q5_m_q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_m_q5_p_q6
+                + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K48 * c_q3_p_q4_m_q6 + K48 * c_q3_p_q4_p_q6
+                + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K47 * c_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K62 * c_q3_p_q4_p_q5_p_q7
+                - K63 * s_q3_p_q4_p_q5_p_q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_p_q5_p_q6
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K77 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K78 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K77 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K78 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_p_2q5_m_2q7 - K46 * s_q3_p_q4_p_2q5_m_2q7
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K77 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K78 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K77 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                - K78 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
     let h23 = qd7
-        * (K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-            + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-            + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-            - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-            + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-            + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-            - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
-            + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-            - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-            - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-            + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-            - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-            + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-            + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-            + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-            - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-            + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-            + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-            + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
+        * (K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+            + K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+            + K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+            - K45 * c_q3_p_q4_m_2q5_p_2q7 + K46 * s_q3_p_q4_m_2q5_p_2q7
+            + K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+            + K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+            - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+            + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+            - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            - K47 * c_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_m_q5_p_q6
+            + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+            - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+            + K48 * c_q3_p_q4_m_q6 + K48 * c_q3_p_q4_p_q6
+            + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+            - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+            - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+            - K47 * c_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+            + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+            + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_p_q5_p_q6
+            + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+            - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+            + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+            + K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+            + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+            - K45 * c_q3_p_q4_p_2q5_m_2q7 - K46 * s_q3_p_q4_p_2q5_m_2q7
+            + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+            + K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+            + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7)
         + qd6
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                + K53 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K34 * c_q3_p_q4_p_q5_m_q6
-                + K33 * s_q3_p_q4_p_q5_m_q6 - K53 * c_q3_p_q4_p_q5
-                + K34 * c_q3_p_q4_p_q5_p_q6 + K33 * s_q3_p_q4_p_q5_p_q6
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
-                + K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K36 * c_q3_p_q4_m_2q5_m_2q6 - K35 * s_q3_p_q4_m_2q5_m_2q6
+                + K56 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K57 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K56 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K57 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K56 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K57 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K56 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K57 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K36 * c_q3_p_q4_m_2q5_p_2q6 - K35 * s_q3_p_q4_m_2q5_p_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K32 * c_q3_p_q4_m_q5_m_q6 - K31 * s_q3_p_q4_m_q5_m_q6
+                + K49 * c_q3_p_q4_m_q5 - K32 * c_q3_p_q4_m_q5_p_q6
+                - K31 * s_q3_p_q4_m_q5_p_q6 - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K26 * c_q3_p_q4_p_q5_m_2q6
+                - K25 * s_q3_p_q4_p_q5_m_2q6 + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K32 * c_q3_p_q4_p_q5_m_q6
+                + K31 * s_q3_p_q4_p_q5_m_q6 - K49 * c_q3_p_q4_p_q5
+                + K32 * c_q3_p_q4_p_q5_p_q6 + K31 * s_q3_p_q4_p_q5_p_q6
+                + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K26 * c_q3_p_q4_p_q5_p_2q6 + K25 * s_q3_p_q4_p_q5_p_2q6
+                + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K36 * c_q3_p_q4_p_2q5_m_2q6 + K35 * s_q3_p_q4_p_2q5_m_2q6
+                + K56 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K57 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K56 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K57 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K56 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K57 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K56 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K57 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K36 * c_q3_p_q4_p_2q5_p_2q6 + K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd5
-            * (-K38 * c_q3_p_q4_m_2q5_m_2q6 - K37 * s_q3_p_q4_m_2q5_m_2q6
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K35 * c_q3_p_q4_m_2q5 + K49 * c_q3_p_q4_m_2q5_p_2q7
-                - K50 * s_q3_p_q4_m_2q5_p_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K38 * c_q3_p_q4_m_2q5_p_2q6
-                + K37 * s_q3_p_q4_m_2q5_p_2q6 - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_m_2q6
-                + K27 * s_q3_p_q4_m_q5_m_2q6 - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_m_q6
-                - K33 * s_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K76 * c_q3_p_q4_m_q5
-                - K56 * s_q3_p_q4_m_q5 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_p_q6
-                + K33 * s_q3_p_q4_m_q5_p_q6 - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K28 * c_q3_p_q4_m_2q6
-                - K27 * s_q3_p_q4_m_2q6 + K54 * c_q3_p_q4 - K28 * c_q3_p_q4_p_2q6
-                + K27 * s_q3_p_q4_p_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K76 * c_q3_p_q4_p_q5
-                + K56 * s_q3_p_q4_p_q5 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K49 * c_q3_p_q4_p_2q5_m_2q7
-                + K50 * s_q3_p_q4_p_2q5_m_2q7 - K35 * c_q3_p_q4_p_2q5
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_p_2q6 + K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (-K36 * c_q3_p_q4_m_2q5_m_2q6 - K35 * s_q3_p_q4_m_2q5_m_2q6
+                + K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+                - K33 * c_q3_p_q4_m_2q5 + K45 * c_q3_p_q4_m_2q5_p_2q7
+                - K46 * s_q3_p_q4_m_2q5_p_2q7 + K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K36 * c_q3_p_q4_m_2q5_p_2q6
+                + K35 * s_q3_p_q4_m_2q5_p_2q6 - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7 + K26 * c_q3_p_q4_m_q5_m_2q6
+                + K25 * s_q3_p_q4_m_q5_m_2q6 - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7 - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7 - K32 * c_q3_p_q4_m_q5_m_q6
+                - K31 * s_q3_p_q4_m_q5_m_q6 + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K71 * c_q3_p_q4_m_q5
+                - K52 * s_q3_p_q4_m_q5 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K32 * c_q3_p_q4_m_q5_p_q6
+                + K31 * s_q3_p_q4_m_q5_p_q6 - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K26 * c_q3_p_q4_m_q5_p_2q6
+                + K25 * s_q3_p_q4_m_q5_p_2q6 + K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K26 * c_q3_p_q4_m_2q6
+                - K25 * s_q3_p_q4_m_2q6 + K50 * c_q3_p_q4 - K26 * c_q3_p_q4_p_2q6
+                + K25 * s_q3_p_q4_p_2q6 - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K32 * c_q3_p_q4_p_q5_m_q6
+                - K31 * s_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K71 * c_q3_p_q4_p_q5
+                + K52 * s_q3_p_q4_p_q5 - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K32 * c_q3_p_q4_p_q5_p_q6
+                + K31 * s_q3_p_q4_p_q5_p_q6 + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K26 * c_q3_p_q4_p_q5_p_2q6
+                + K25 * s_q3_p_q4_p_q5_p_2q6 + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K36 * c_q3_p_q4_p_2q5_m_2q6
+                - K35 * s_q3_p_q4_p_2q5_m_2q6 - K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K45 * c_q3_p_q4_p_2q5_m_2q7
+                + K46 * s_q3_p_q4_p_2q5_m_2q7 - K33 * c_q3_p_q4_p_2q5
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K36 * c_q3_p_q4_p_2q5_p_2q6 + K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
             * (K23 * s_q4_m_q5_m_q6 - K23 * s_q4_m_q5_p_q6 - K24 * s_q4_m_q6
-                + K39 * c4 - K40 * s4 - K24 * s_q4_p_q6
+                + K37 * c4 - K38 * s4 - K24 * s_q4_p_q6
                 + K23 * s_q4_p_q5_m_q6 - K23 * s_q4_p_q5_p_q6
-                + K12 * s_q3_p_q4_m_q5_m_q6 + K57 * s_q3_p_q4_m_q5
+                + K12 * s_q3_p_q4_m_q5_m_q6 + K53 * s_q3_p_q4_m_q5
                 - K12 * s_q3_p_q4_m_q5_p_q6 - K13 * s_q3_p_q4_m_q6
                 + K14 * c_q3_p_q4 - K15 * s_q3_p_q4 - K13 * s_q3_p_q4_p_q6
-                + K12 * s_q3_p_q4_p_q5_m_q6 - K57 * s_q3_p_q4_p_q5
-                - K12 * s_q3_p_q4_p_q5_p_q6 + K25 * s_2q3_p_q4_m_q5_m_q6
-                - K25 * s_2q3_p_q4_m_q5_p_q6 - K26 * s_2q3_p_q4_m_q6
-                + K41 * c_2q3_p_q4 - K42 * s_2q3_p_q4 - K26 * s_2q3_p_q4_p_q6
-                + K25 * s_2q3_p_q4_p_q5_m_q6 - K25 * s_2q3_p_q4_p_q5_p_q6
-                + K27 * c_2q3_p_2q4_m_q5_m_2q6 - K28 * s_2q3_p_2q4_m_q5_m_2q6
-                - K33 * c_2q3_p_2q4_m_q5_m_q6 + K34 * s_2q3_p_2q4_m_q5_m_q6
-                + K33 * c_2q3_p_2q4_m_q5_p_q6 - K34 * s_2q3_p_2q4_m_q5_p_q6
-                + K27 * c_2q3_p_2q4_m_q5_p_2q6 + K28 * s_2q3_p_2q4_m_q5_p_2q6
-                - K31 * c_2q3_p_2q4_m_2q6 + K32 * s_2q3_p_2q4_m_2q6
-                + K43 * c_2q3_p_2q4_m_q6 - K22 * s_2q3_p_2q4_m_q6
-                + K44 * s_2q3_p_2q4 + K43 * c_2q3_p_2q4_p_q6
-                - K22 * s_2q3_p_2q4_p_q6 + K31 * c_2q3_p_2q4_p_2q6
-                + K32 * s_2q3_p_2q4_p_2q6 + K27 * c_2q3_p_2q4_p_q5_m_2q6
-                - K28 * s_2q3_p_2q4_p_q5_m_2q6 - K33 * c_2q3_p_2q4_p_q5_m_q6
-                + K34 * s_2q3_p_2q4_p_q5_m_q6 + K33 * c_2q3_p_2q4_p_q5_p_q6
-                - K34 * s_2q3_p_2q4_p_q5_p_q6 + K27 * c_2q3_p_2q4_p_q5_p_2q6
-                + K28 * s_2q3_p_2q4_p_q5_p_2q6);
+                + K12 * s_q3_p_q4_p_q5_m_q6 - K53 * s_q3_p_q4_p_q5
+                - K12 * s_q3_p_q4_p_q5_p_q6 + K23 * s_2q3_p_q4_m_q5_m_q6
+                - K23 * s_2q3_p_q4_m_q5_p_q6 - K24 * s_2q3_p_q4_m_q6
+                + K37 * c_2q3_p_q4 - K38 * s_2q3_p_q4 - K24 * s_2q3_p_q4_p_q6
+                + K23 * s_2q3_p_q4_p_q5_m_q6 - K23 * s_2q3_p_q4_p_q5_p_q6
+                + K25 * c_2q3_p_2q4_m_q5_m_2q6 - K26 * s_2q3_p_2q4_m_q5_m_2q6
+                - K31 * c_2q3_p_2q4_m_q5_m_q6 + K32 * s_2q3_p_2q4_m_q5_m_q6
+                + K31 * c_2q3_p_2q4_m_q5_p_q6 - K32 * s_2q3_p_2q4_m_q5_p_q6
+                + K25 * c_2q3_p_2q4_m_q5_p_2q6 + K26 * s_2q3_p_2q4_m_q5_p_2q6
+                - K29 * c_2q3_p_2q4_m_2q6 + K30 * s_2q3_p_2q4_m_2q6
+                + K39 * c_2q3_p_2q4_m_q6 - K22 * s_2q3_p_2q4_m_q6
+                + K40 * s_2q3_p_2q4 + K39 * c_2q3_p_2q4_p_q6
+                - K22 * s_2q3_p_2q4_p_q6 + K29 * c_2q3_p_2q4_p_2q6
+                + K30 * s_2q3_p_2q4_p_2q6 + K25 * c_2q3_p_2q4_p_q5_m_2q6
+                - K26 * s_2q3_p_2q4_p_q5_m_2q6 - K31 * c_2q3_p_2q4_p_q5_m_q6
+                + K32 * s_2q3_p_2q4_p_q5_m_q6 + K31 * c_2q3_p_2q4_p_q5_p_q6
+                - K32 * s_2q3_p_2q4_p_q5_p_q6 + K25 * c_2q3_p_2q4_p_q5_p_2q6
+                + K26 * s_2q3_p_2q4_p_q5_p_2q6);
     let h24 = qd7
-        * (-K70 * c_2q7 - K69 * s_2q7 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7
-            + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-            - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-            - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-            - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-            - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-            - K69 * s_2q5_p_q6_p_2q7)
+        * (-K66 * c_2q7 - K65 * s_2q7 + K55 * c_2q6_m_2q7 - K54 * s_2q6_m_2q7
+            + K55 * c_2q6_p_2q7 + K54 * s_2q6_p_2q7 + K66 * c_2q5_m_q6_m_2q7
+            - K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+            - K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7 + K82 * s_2q5_m_2q7
+            - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7 + K66 * c_2q5_p_q6_m_2q7
+            - K65 * s_2q5_p_q6_m_2q7 - K66 * c_2q5_p_q6_p_2q7
+            - K65 * s_2q5_p_q6_p_2q7)
         + qd6
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6 + K59 * c_2q5_m_q6_m_2q7
-                - K58 * s_2q5_m_q6_m_2q7 + K59 * c_2q5_m_q6_p_2q7
-                + K58 * s_2q5_m_q6_p_2q7 - K59 * c_2q5_p_q6_m_2q7
-                + K58 * s_2q5_p_q6_m_2q7 - K59 * c_2q5_p_q6_p_2q7
-                - K58 * s_2q5_p_q6_p_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+            * (K83 * s6 - K55 * c_2q6_m_2q7 + K54 * s_2q6_m_2q7 - K69 * c_2q6
+                - K68 * s_2q6 + K55 * c_2q6_p_2q7 + K54 * s_2q6_p_2q7
+                + K25 * c_2q5_m_2q6 - K26 * s_2q5_m_2q6 + K55 * c_2q5_m_q6_m_2q7
+                - K54 * s_2q5_m_q6_m_2q7 + K55 * c_2q5_m_q6_p_2q7
+                + K54 * s_2q5_m_q6_p_2q7 - K55 * c_2q5_p_q6_m_2q7
+                + K54 * s_2q5_p_q6_m_2q7 - K55 * c_2q5_p_q6_p_2q7
+                - K54 * s_2q5_p_q6_p_2q7 + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6)
         + qd5
-            * (-K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+            * (-K25 * c_2q5_m_2q6 + K26 * s_2q5_m_2q6 - K66 * c_2q5_m_q6_m_2q7
+                + K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+                - K65 * s_2q5_m_q6_p_2q7 + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7
+                + K84 * s_2q5 - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7
+                - K66 * c_2q5_p_q6_m_2q7 + K65 * s_2q5_p_q6_m_2q7
+                - K66 * c_2q5_p_q6_p_2q7 - K65 * s_2q5_p_q6_p_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6)
         + qd3
-            * (K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6 - K46 * s_q4_m_q6
-                + K47 * c4 - K48 * s4 - K46 * s_q4_p_q6 + K26 * s_q4_p_q5_m_q6
-                - K26 * s_q4_p_q5_p_q6);
+            * (K24 * s_q4_m_q5_m_q6 - K24 * s_q4_m_q5_p_q6 - K42 * s_q4_m_q6
+                + K43 * c4 - K44 * s4 - K42 * s_q4_p_q6 + K24 * s_q4_p_q5_m_q6
+                - K24 * s_q4_p_q5_p_q6);
     let h25 = qd7
-        * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
-            + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
-            + K58 * s_2q6_p_2q7 - K61 * c_2q5_m_2q6_m_2q7 + K60 * s_2q5_m_2q6_m_2q7
-            - K61 * c_2q5_m_2q6_p_2q7 - K60 * s_2q5_m_2q6_p_2q7
-            + K70 * c_2q5_m_q6_m_2q7 - K69 * s_2q5_m_q6_m_2q7
-            - K70 * c_2q5_m_q6_p_2q7 - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7
-            + K91 * s_2q5_m_2q7 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-            + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
-            - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-            - K61 * c_2q5_p_2q6_m_2q7 + K60 * s_2q5_p_2q6_m_2q7
-            - K61 * c_2q5_p_2q6_p_2q7 - K60 * s_2q5_p_2q6_p_2q7)
+        * (-K66 * c_2q7 - K65 * s_2q7 - K88 * s_q6_m_q7 - K88 * s_q6_p_q7
+            + K55 * c_2q6_m_2q7 - K54 * s_2q6_m_2q7 + K55 * c_2q6_p_2q7
+            + K54 * s_2q6_p_2q7 - K57 * c_2q5_m_2q6_m_2q7 + K56 * s_2q5_m_2q6_m_2q7
+            - K57 * c_2q5_m_2q6_p_2q7 - K56 * s_2q5_m_2q6_p_2q7
+            + K66 * c_2q5_m_q6_m_2q7 - K65 * s_2q5_m_q6_m_2q7
+            - K66 * c_2q5_m_q6_p_2q7 - K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7
+            + K82 * s_2q5_m_2q7 - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7
+            + K66 * c_2q5_p_q6_m_2q7 - K65 * s_2q5_p_q6_m_2q7
+            - K66 * c_2q5_p_q6_p_2q7 - K65 * s_2q5_p_q6_p_2q7
+            - K57 * c_2q5_p_2q6_m_2q7 + K56 * s_2q5_p_2q6_m_2q7
+            - K57 * c_2q5_p_2q6_p_2q7 - K56 * s_2q5_p_2q6_p_2q7)
         + qd6
-            * (K98 * s_q6_m_q7 + K92 * s6 - K98 * s_q6_p_q7 - K59 * c_2q6_m_2q7
-                + K58 * s_2q6_m_2q7 - K73 * c_2q6 - K72 * s_2q6
-                + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7 + K43 * c_q5_m_q6
-                + K43 * c_q5_p_q6 - K61 * c_2q5_m_2q6_m_2q7
-                + K60 * s_2q5_m_2q6_m_2q7 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
-                + K61 * c_2q5_m_2q6_p_2q7 + K60 * s_2q5_m_2q6_p_2q7
-                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
-                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K61 * c_2q5_p_2q6_m_2q7 - K60 * s_2q5_p_2q6_m_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6 - K61 * c_2q5_p_2q6_p_2q7
-                - K60 * s_2q5_p_2q6_p_2q7)
+            * (K88 * s_q6_m_q7 + K83 * s6 - K88 * s_q6_p_q7 - K55 * c_2q6_m_2q7
+                + K54 * s_2q6_m_2q7 - K69 * c_2q6 - K68 * s_2q6
+                + K55 * c_2q6_p_2q7 + K54 * s_2q6_p_2q7 + K39 * c_q5_m_q6
+                + K39 * c_q5_p_q6 - K57 * c_2q5_m_2q6_m_2q7
+                + K56 * s_2q5_m_2q6_m_2q7 + K25 * c_2q5_m_2q6 - K26 * s_2q5_m_2q6
+                + K57 * c_2q5_m_2q6_p_2q7 + K56 * s_2q5_m_2q6_p_2q7
+                + K55 * c_2q5_m_q6_m_2q7 - K54 * s_2q5_m_q6_m_2q7
+                + K55 * c_2q5_m_q6_p_2q7 + K54 * s_2q5_m_q6_p_2q7
+                - K55 * c_2q5_p_q6_m_2q7 + K54 * s_2q5_p_q6_m_2q7
+                - K55 * c_2q5_p_q6_p_2q7 - K54 * s_2q5_p_q6_p_2q7
+                + K57 * c_2q5_p_2q6_m_2q7 - K56 * s_2q5_p_2q6_m_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6 - K57 * c_2q5_p_2q6_p_2q7
+                - K56 * s_2q5_p_2q6_p_2q7)
         + qd5
-            * (-K43 * c_q5_m_q6 + K43 * c_q5_p_q6 + K61 * c_2q5_m_2q6_m_2q7
-                - K60 * s_2q5_m_2q6_m_2q7 - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6
-                - K61 * c_2q5_m_2q6_p_2q7 - K60 * s_2q5_m_2q6_p_2q7
-                - K70 * c_2q5_m_q6_m_2q7 + K69 * s_2q5_m_q6_m_2q7
-                - K70 * c_2q5_m_q6_p_2q7 - K69 * s_2q5_m_q6_p_2q7
-                + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7 + K93 * s_2q5
-                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 - K70 * c_2q5_p_q6_m_2q7
-                + K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-                - K69 * s_2q5_p_q6_p_2q7 + K61 * c_2q5_p_2q6_m_2q7
-                - K60 * s_2q5_p_2q6_m_2q7 + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6
-                - K61 * c_2q5_p_2q6_p_2q7 - K60 * s_2q5_p_2q6_p_2q7);
+            * (-K39 * c_q5_m_q6 + K39 * c_q5_p_q6 + K57 * c_2q5_m_2q6_m_2q7
+                - K56 * s_2q5_m_2q6_m_2q7 - K25 * c_2q5_m_2q6 + K26 * s_2q5_m_2q6
+                - K57 * c_2q5_m_2q6_p_2q7 - K56 * s_2q5_m_2q6_p_2q7
+                - K66 * c_2q5_m_q6_m_2q7 + K65 * s_2q5_m_q6_m_2q7
+                - K66 * c_2q5_m_q6_p_2q7 - K65 * s_2q5_m_q6_p_2q7
+                + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7 + K84 * s_2q5
+                - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7 - K66 * c_2q5_p_q6_m_2q7
+                + K65 * s_2q5_p_q6_m_2q7 - K66 * c_2q5_p_q6_p_2q7
+                - K65 * s_2q5_p_q6_p_2q7 + K57 * c_2q5_p_2q6_m_2q7
+                - K56 * s_2q5_p_2q6_m_2q7 + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6
+                - K57 * c_2q5_p_2q6_p_2q7 - K56 * s_2q5_p_2q6_p_2q7);
     let h26 = qd7
-        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-            - K94 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
-            - K95 * s_q5_m_q7 - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7
-            + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
-            + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-            + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-            + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+        * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7
+            - K55 * c_q5_m_2q6_p_2q7 - K54 * s_q5_m_2q6_p_2q7
+            + K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 - K48 * s_q5_m_q6
+            - K74 * s_q5_m_q6_p_q7 - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7
+            - K85 * s_q5_m_q7 - K86 * s_q5_p_q7 - K66 * c_q5_p_q6_m_2q7
+            + K65 * s_q5_p_q6_m_2q7 + K48 * s_q5_p_q6 - K74 * s_q5_p_q6_p_q7
+            + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7
+            + K55 * c_q5_p_2q6_m_2q7 - K54 * s_q5_p_2q6_m_2q7
+            + K55 * c_q5_p_2q6_p_2q7 + K54 * s_q5_p_2q6_p_2q7)
         + qd6
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K22 * s_q5_m_q6 + K75 * s_q5_m_q6_p_q7
-                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
-                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K22 * s_q5_p_q6
-                - K75 * s_q5_p_q6_p_q7 - K59 * c_q5_p_2q6_m_2q7
-                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7 + K69 * c_q5_m_2q6
+                - K68 * s_q5_m_2q6 + K55 * c_q5_m_2q6_p_2q7
+                + K54 * s_q5_m_2q6_p_2q7 + K22 * s_q5_m_q6 + K70 * s_q5_m_q6_p_q7
+                + K66 * c_q5_m_2q7 - K65 * s_q5_m_2q7 - K87 * s5
+                - K66 * c_q5_p_2q7 - K65 * s_q5_p_2q7 + K22 * s_q5_p_q6
+                - K70 * s_q5_p_q6_p_q7 - K55 * c_q5_p_2q6_m_2q7
+                + K54 * s_q5_p_2q6_m_2q7 - K69 * c_q5_p_2q6 - K68 * s_q5_p_2q6
+                + K55 * c_q5_p_2q6_p_2q7 + K54 * s_q5_p_2q6_p_2q7)
         + qd5
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K22 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K98 * s_q5_m_q7
-                - K98 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K22 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7 + K70 * c_q5_p_q6_p_2q7
-                + K69 * s_q5_p_q6_p_2q7 - K59 * c_q5_p_2q6_m_2q7
-                + K58 * s_q5_p_2q6_m_2q7 - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+            * (K55 * c_q5_m_2q6_m_2q7 - K54 * s_q5_m_2q6_m_2q7 - K69 * c_q5_m_2q6
+                + K68 * s_q5_m_2q6 - K55 * c_q5_m_2q6_p_2q7
+                - K54 * s_q5_m_2q6_p_2q7 - K66 * c_q5_m_q6_m_2q7
+                + K65 * s_q5_m_q6_m_2q7 - K22 * s_q5_m_q6 - K74 * s_q5_m_q6_p_q7
+                - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 - K88 * s_q5_m_q7
+                - K88 * s_q5_p_q7 + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+                + K22 * s_q5_p_q6 - K74 * s_q5_p_q6_p_q7 + K66 * c_q5_p_q6_p_2q7
+                + K65 * s_q5_p_q6_p_2q7 - K55 * c_q5_p_2q6_m_2q7
+                + K54 * s_q5_p_2q6_m_2q7 - K69 * c_q5_p_2q6 - K68 * s_q5_p_2q6
+                + K55 * c_q5_p_2q6_p_2q7 + K54 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
-                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
-                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+            * (-K39 * c_q5_m_q6 - K63 * c_q5_m_q6_p_q7 - K91 * c_q5_m_q7
+                - K91 * c_q5_p_q7 + K39 * c_q5_p_q6 - K63 * c_q5_p_q6_p_q7
+                - K25 * c_2q5_m_2q6 + K26 * s_2q5_m_2q6 - K66 * c_2q5_m_q6_m_2q7
+                + K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+                - K65 * s_2q5_m_q6_p_2q7 + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7
+                + K84 * s_2q5 - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7
+                - K66 * c_2q5_p_q6_m_2q7 + K65 * s_2q5_p_q6_m_2q7
+                - K66 * c_2q5_p_q6_p_2q7 - K65 * s_2q5_p_q6_p_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6)
         + qd3
-            * (-K43 * c_q5_m_q6 - K67 * c_q5_m_q6_p_q7 - K101 * c_q5_m_q7
-                - K101 * c_q5_p_q7 + K43 * c_q5_p_q6 - K67 * c_q5_p_q6_p_q7
-                - K27 * c_2q5_m_2q6 + K28 * s_2q5_m_2q6 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K93 * s_2q5 - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7
-                - K70 * c_2q5_p_q6_m_2q7 + K69 * s_2q5_p_q6_m_2q7
-                - K70 * c_2q5_p_q6_p_2q7 - K69 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+            * (-K39 * c_q5_m_q6 - K63 * c_q5_m_q6_p_q7 - K91 * c_q5_m_q7
+                - K91 * c_q5_p_q7 + K39 * c_q5_p_q6 - K63 * c_q5_p_q6_p_q7
+                - K25 * c_2q5_m_2q6 + K26 * s_2q5_m_2q6 - K66 * c_2q5_m_q6_m_2q7
+                + K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+                - K65 * s_2q5_m_q6_p_2q7 + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7
+                + K84 * s_2q5 - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7
+                - K66 * c_2q5_p_q6_m_2q7 + K65 * s_2q5_p_q6_m_2q7
+                - K66 * c_2q5_p_q6_p_2q7 - K65 * s_2q5_p_q6_p_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6)
         + qd2
-            * (-K35 * c_q3_p_q4_m_2q5 + K28 * c_q3_p_q4_m_q5_m_2q6
-                + K27 * s_q3_p_q4_m_q5_m_2q6 - K34 * c_q3_p_q4_m_q5_m_q6
-                - K33 * s_q3_p_q4_m_q5_m_q6 + K34 * c_q3_p_q4_m_q5_p_q6
-                + K33 * s_q3_p_q4_m_q5_p_q6 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 - K28 * c_q3_p_q4_m_2q6
-                - K27 * s_q3_p_q4_m_2q6 + K102 * c_q3_p_q4 - K28 * c_q3_p_q4_p_2q6
-                + K27 * s_q3_p_q4_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K34 * c_q3_p_q4_p_q5_p_q6
-                + K33 * s_q3_p_q4_p_q5_p_q6 - K28 * c_q3_p_q4_p_q5_p_2q6
-                + K27 * s_q3_p_q4_p_q5_p_2q6 - K35 * c_q3_p_q4_p_2q5);
+            * (-K33 * c_q3_p_q4_m_2q5 + K26 * c_q3_p_q4_m_q5_m_2q6
+                + K25 * s_q3_p_q4_m_q5_m_2q6 - K32 * c_q3_p_q4_m_q5_m_q6
+                - K31 * s_q3_p_q4_m_q5_m_q6 + K32 * c_q3_p_q4_m_q5_p_q6
+                + K31 * s_q3_p_q4_m_q5_p_q6 - K26 * c_q3_p_q4_m_q5_p_2q6
+                + K25 * s_q3_p_q4_m_q5_p_2q6 - K26 * c_q3_p_q4_m_2q6
+                - K25 * s_q3_p_q4_m_2q6 + K92 * c_q3_p_q4 - K26 * c_q3_p_q4_p_2q6
+                + K25 * s_q3_p_q4_p_2q6 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K32 * c_q3_p_q4_p_q5_m_q6
+                - K31 * s_q3_p_q4_p_q5_m_q6 + K32 * c_q3_p_q4_p_q5_p_q6
+                + K31 * s_q3_p_q4_p_q5_p_q6 - K26 * c_q3_p_q4_p_q5_p_2q6
+                + K25 * s_q3_p_q4_p_q5_p_2q6 - K33 * c_q3_p_q4_p_2q5);
     let h27 = qd7
-        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7
-            + K52 * s_q5_m_q6 - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7
-            - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7
-            - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-            - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7
-            - K69 * s_q5_p_q6_p_2q7)
+        * (K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 + K70 * s_q5_m_q6_m_q7
+            + K48 * s_q5_m_q6 - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7
+            - K93 * c_q5_m_2q7 + K94 * s_q5_m_2q7 - K93 * c_q5_p_2q7
+            - K94 * s_q5_p_2q7 + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+            - K70 * s_q5_p_q6_m_q7 + K48 * s_q5_p_q6 - K66 * c_q5_p_q6_p_2q7
+            - K65 * s_q5_p_q6_p_2q7)
         + qd6
-            * (K105 * c6 + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
-                + K94 * s_q5_m_q6_m_q7 - K22 * s_q5_m_q6 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
-                + K69 * s_q5_p_q6_m_2q7 + K94 * s_q5_p_q6_m_q7 + K22 * s_q5_p_q6
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
+            * (K95 * c6 + K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7
+                + K74 * s_q5_m_q6_m_q7 - K22 * s_q5_m_q6 + K66 * c_q5_m_q6_p_2q7
+                + K65 * s_q5_m_q6_p_2q7 - K66 * c_q5_p_q6_m_2q7
+                + K65 * s_q5_p_q6_m_2q7 + K74 * s_q5_p_q6_m_q7 + K22 * s_q5_p_q6
+                - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7)
         + qd5
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 - K75 * s_q5_m_q6_m_q7 + K22 * s_q5_m_q6
-                + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7 - K97 * s5
-                - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7 + K75 * s_q5_p_q6_m_q7
-                + K22 * s_q5_p_q6 - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7 + K69 * c_q5_m_2q6
+                - K68 * s_q5_m_2q6 + K55 * c_q5_m_2q6_p_2q7
+                + K54 * s_q5_m_2q6_p_2q7 - K70 * s_q5_m_q6_m_q7 + K22 * s_q5_m_q6
+                + K66 * c_q5_m_2q7 - K65 * s_q5_m_2q7 - K87 * s5
+                - K66 * c_q5_p_2q7 - K65 * s_q5_p_2q7 + K70 * s_q5_p_q6_m_q7
+                + K22 * s_q5_p_q6 - K55 * c_q5_p_2q6_m_2q7 + K54 * s_q5_p_2q6_m_2q7
+                - K69 * c_q5_p_2q6 - K68 * s_q5_p_2q6 + K55 * c_q5_p_2q6_p_2q7
+                + K54 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
-                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
-                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
-                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+            * (K83 * s6 - K55 * c_2q6_m_2q7 + K54 * s_2q6_m_2q7 - K69 * c_2q6
+                - K68 * s_2q6 + K55 * c_2q6_p_2q7 + K54 * s_2q6_p_2q7
+                - K63 * c_q5_m_q6_m_q7 + K39 * c_q5_m_q6 + K63 * c_q5_p_q6_m_q7
+                + K39 * c_q5_p_q6 + K25 * c_2q5_m_2q6 - K26 * s_2q5_m_2q6
+                + K55 * c_2q5_m_q6_m_2q7 - K54 * s_2q5_m_q6_m_2q7
+                + K55 * c_2q5_m_q6_p_2q7 + K54 * s_2q5_m_q6_p_2q7
+                - K55 * c_2q5_p_q6_m_2q7 + K54 * s_2q5_p_q6_m_2q7
+                - K55 * c_2q5_p_q6_p_2q7 - K54 * s_2q5_p_q6_p_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6)
         + qd3
-            * (K92 * s6 - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K73 * c_2q6
-                - K72 * s_2q6 + K59 * c_2q6_p_2q7 + K58 * s_2q6_p_2q7
-                - K67 * c_q5_m_q6_m_q7 + K43 * c_q5_m_q6 + K67 * c_q5_p_q6_m_q7
-                + K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6 - K28 * s_2q5_m_2q6
-                + K59 * c_2q5_m_q6_m_2q7 - K58 * s_2q5_m_q6_m_2q7
-                + K59 * c_2q5_m_q6_p_2q7 + K58 * s_2q5_m_q6_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K27 * c_2q5_p_2q6 + K28 * s_2q5_p_2q6)
+            * (K83 * s6 - K55 * c_2q6_m_2q7 + K54 * s_2q6_m_2q7 - K69 * c_2q6
+                - K68 * s_2q6 + K55 * c_2q6_p_2q7 + K54 * s_2q6_p_2q7
+                - K63 * c_q5_m_q6_m_q7 + K39 * c_q5_m_q6 + K63 * c_q5_p_q6_m_q7
+                + K39 * c_q5_p_q6 + K25 * c_2q5_m_2q6 - K26 * s_2q5_m_2q6
+                + K55 * c_2q5_m_q6_m_2q7 - K54 * s_2q5_m_q6_m_2q7
+                + K55 * c_2q5_m_q6_p_2q7 + K54 * s_2q5_m_q6_p_2q7
+                - K55 * c_2q5_p_q6_m_2q7 + K54 * s_2q5_p_q6_m_2q7
+                - K55 * c_2q5_p_q6_p_2q7 - K54 * s_2q5_p_q6_p_2q7
+                + K25 * c_2q5_p_2q6 + K26 * s_2q5_p_2q6)
         + qd2
-            * (K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K34 * c_q3_p_q4_m_q5_m_q6 - K33 * s_q3_p_q4_m_q5_m_q6
-                + K53 * c_q3_p_q4_m_q5 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K34 * c_q3_p_q4_p_q5_m_q6
-                + K33 * s_q3_p_q4_p_q5_m_q6 - K53 * c_q3_p_q4_p_q5
-                + K34 * c_q3_p_q4_p_q5_p_q6 + K33 * s_q3_p_q4_p_q5_p_q6
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6);
+            * (K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K32 * c_q3_p_q4_m_q5_m_q6 - K31 * s_q3_p_q4_m_q5_m_q6
+                + K49 * c_q3_p_q4_m_q5 - K32 * c_q3_p_q4_m_q5_p_q6
+                - K31 * s_q3_p_q4_m_q5_p_q6 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K26 * c_q3_p_q4_p_q5_m_2q6
+                - K25 * s_q3_p_q4_p_q5_m_2q6 + K32 * c_q3_p_q4_p_q5_m_q6
+                + K31 * s_q3_p_q4_p_q5_m_q6 - K49 * c_q3_p_q4_p_q5
+                + K32 * c_q3_p_q4_p_q5_p_q6 + K31 * s_q3_p_q4_p_q5_p_q6
+                - K26 * c_q3_p_q4_p_q5_p_2q6 + K25 * s_q3_p_q4_p_q5_p_2q6);
     let h28 = qd7
-        * (K101 * c_q6_m_q7 - K101 * c_q6_p_q7 - K83 * s_q5_m_q6_m_q7
-            - K94 * s_q5_m_q6_p_q7 + K107 * s_q5_m_q7 - K108 * s_q5_p_q7
-            - K83 * s_q5_p_q6_m_q7 - K94 * s_q5_p_q6_p_q7)
+        * (K91 * c_q6_m_q7 - K91 * c_q6_p_q7 - K75 * s_q5_m_q6_m_q7
+            - K74 * s_q5_m_q6_p_q7 + K97 * s_q5_m_q7 - K98 * s_q5_p_q7
+            - K75 * s_q5_p_q6_m_q7 - K74 * s_q5_p_q6_p_q7)
         + qd6
-            * (-K101 * c_q6_m_q7 - K101 * c_q6_p_q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K75 * s_q5_m_q6_m_q7 + K52 * s_q5_m_q6
-                + K75 * s_q5_m_q6_p_q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7 + K104 * s_q5_m_2q7
-                - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7 + K70 * c_q5_p_q6_m_2q7
-                - K69 * s_q5_p_q6_m_2q7 - K75 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6
-                - K75 * s_q5_p_q6_p_q7 - K70 * c_q5_p_q6_p_2q7
-                - K69 * s_q5_p_q6_p_2q7)
+            * (-K91 * c_q6_m_q7 - K91 * c_q6_p_q7 + K66 * c_q5_m_q6_m_2q7
+                - K65 * s_q5_m_q6_m_2q7 + K70 * s_q5_m_q6_m_q7 + K48 * s_q5_m_q6
+                + K70 * s_q5_m_q6_p_q7 - K66 * c_q5_m_q6_p_2q7
+                - K65 * s_q5_m_q6_p_2q7 - K93 * c_q5_m_2q7 + K94 * s_q5_m_2q7
+                - K93 * c_q5_p_2q7 - K94 * s_q5_p_2q7 + K66 * c_q5_p_q6_m_2q7
+                - K65 * s_q5_p_q6_m_2q7 - K70 * s_q5_p_q6_m_q7 + K48 * s_q5_p_q6
+                - K70 * s_q5_p_q6_p_q7 - K66 * c_q5_p_q6_p_2q7
+                - K65 * s_q5_p_q6_p_2q7)
         + qd5
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7
-                + K109 * s_q5_m_q6_m_q7 - K52 * s_q5_m_q6 - K94 * s_q5_m_q6_p_q7
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K95 * s_q5_m_q7
-                - K96 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                + K109 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6 - K94 * s_q5_p_q6_p_q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7
+                - K55 * c_q5_m_2q6_p_2q7 - K54 * s_q5_m_2q6_p_2q7
+                + K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7
+                + K75 * s_q5_m_q6_m_q7 - K48 * s_q5_m_q6 - K74 * s_q5_m_q6_p_q7
+                - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 - K85 * s_q5_m_q7
+                - K86 * s_q5_p_q7 - K66 * c_q5_p_q6_m_2q7 + K65 * s_q5_p_q6_m_2q7
+                + K75 * s_q5_p_q6_m_q7 + K48 * s_q5_p_q6 - K74 * s_q5_p_q6_p_q7
+                + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7
+                + K55 * c_q5_p_2q6_m_2q7 - K54 * s_q5_p_2q6_m_2q7
+                + K55 * c_q5_p_2q6_p_2q7 + K54 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
-                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
-                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
-                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
-                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
-                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
-                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
-                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
-                - K60 * s_2q5_p_2q6_p_2q7)
+            * (-K66 * c_2q7 - K65 * s_2q7 - K88 * s_q6_m_q7 - K88 * s_q6_p_q7
+                + K55 * c_2q6_m_2q7 - K54 * s_2q6_m_2q7 + K55 * c_2q6_p_2q7
+                + K54 * s_2q6_p_2q7 - K63 * c_q5_m_q6_m_q7 - K63 * c_q5_m_q6_p_q7
+                + K91 * c_q5_m_q7 - K91 * c_q5_p_q7 - K63 * c_q5_p_q6_m_q7
+                - K63 * c_q5_p_q6_p_q7 - K57 * c_2q5_m_2q6_m_2q7
+                + K56 * s_2q5_m_2q6_m_2q7 - K57 * c_2q5_m_2q6_p_2q7
+                - K56 * s_2q5_m_2q6_p_2q7 + K66 * c_2q5_m_q6_m_2q7
+                - K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+                - K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7 + K82 * s_2q5_m_2q7
+                - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7 + K66 * c_2q5_p_q6_m_2q7
+                - K65 * s_2q5_p_q6_m_2q7 - K66 * c_2q5_p_q6_p_2q7
+                - K65 * s_2q5_p_q6_p_2q7 - K57 * c_2q5_p_2q6_m_2q7
+                + K56 * s_2q5_p_2q6_m_2q7 - K57 * c_2q5_p_2q6_p_2q7
+                - K56 * s_2q5_p_2q6_p_2q7)
         + qd3
-            * (-K70 * c_2q7 - K69 * s_2q7 - K98 * s_q6_m_q7 - K98 * s_q6_p_q7
-                + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K59 * c_2q6_p_2q7
-                + K58 * s_2q6_p_2q7 - K67 * c_q5_m_q6_m_q7 - K67 * c_q5_m_q6_p_q7
-                + K101 * c_q5_m_q7 - K101 * c_q5_p_q7 - K67 * c_q5_p_q6_m_q7
-                - K67 * c_q5_p_q6_p_q7 - K61 * c_2q5_m_2q6_m_2q7
-                + K60 * s_2q5_m_2q6_m_2q7 - K61 * c_2q5_m_2q6_p_2q7
-                - K60 * s_2q5_m_2q6_p_2q7 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 - K70 * c_2q5_m_q6_p_2q7
-                - K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K90 * c_2q5_p_2q7 - K91 * s_2q5_p_2q7 + K70 * c_2q5_p_q6_m_2q7
-                - K69 * s_2q5_p_q6_m_2q7 - K70 * c_2q5_p_q6_p_2q7
-                - K69 * s_2q5_p_q6_p_2q7 - K61 * c_2q5_p_2q6_m_2q7
-                + K60 * s_2q5_p_2q6_m_2q7 - K61 * c_2q5_p_2q6_p_2q7
-                - K60 * s_2q5_p_2q6_p_2q7)
+            * (-K66 * c_2q7 - K65 * s_2q7 - K88 * s_q6_m_q7 - K88 * s_q6_p_q7
+                + K55 * c_2q6_m_2q7 - K54 * s_2q6_m_2q7 + K55 * c_2q6_p_2q7
+                + K54 * s_2q6_p_2q7 - K63 * c_q5_m_q6_m_q7 - K63 * c_q5_m_q6_p_q7
+                + K91 * c_q5_m_q7 - K91 * c_q5_p_q7 - K63 * c_q5_p_q6_m_q7
+                - K63 * c_q5_p_q6_p_q7 - K57 * c_2q5_m_2q6_m_2q7
+                + K56 * s_2q5_m_2q6_m_2q7 - K57 * c_2q5_m_2q6_p_2q7
+                - K56 * s_2q5_m_2q6_p_2q7 + K66 * c_2q5_m_q6_m_2q7
+                - K65 * s_2q5_m_q6_m_2q7 - K66 * c_2q5_m_q6_p_2q7
+                - K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7 + K82 * s_2q5_m_2q7
+                - K81 * c_2q5_p_2q7 - K82 * s_2q5_p_2q7 + K66 * c_2q5_p_q6_m_2q7
+                - K65 * s_2q5_p_q6_m_2q7 - K66 * c_2q5_p_q6_p_2q7
+                - K65 * s_2q5_p_q6_p_2q7 - K57 * c_2q5_p_2q6_m_2q7
+                + K56 * s_2q5_p_2q6_m_2q7 - K57 * c_2q5_p_2q6_p_2q7
+                - K56 * s_2q5_p_2q6_p_2q7)
         + qd2
-            * (K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_m_2q5_m_2q7 + K50 * s_q3_p_q4_m_2q5_m_2q7
-                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K110 * c_q3_p_q4_m_q5_m_q7
-                + K67 * s_q3_p_q4_m_q5_m_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K52 * c_q3_p_q4_m_q6 + K52 * c_q3_p_q4_p_q6
-                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_p_q5_p_q7
-                - K67 * s_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-                + K49 * c_q3_p_q4_p_2q5_p_2q7 - K50 * s_q3_p_q4_p_2q5_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                - K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                - K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
+            * (K77 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 + K78 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K77 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K78 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_m_2q5_m_2q7 + K46 * s_q3_p_q4_m_2q5_m_2q7
+                - K45 * c_q3_p_q4_m_2q5_p_2q7 + K46 * s_q3_p_q4_m_2q5_p_2q7
+                + K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K77 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K78 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K77 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K78 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K47 * c_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K62 * c_q3_p_q4_m_q5_m_q7
+                + K63 * s_q3_p_q4_m_q5_m_q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_m_q5_p_q6
+                + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K48 * c_q3_p_q4_m_q6 + K48 * c_q3_p_q4_p_q6
+                + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K47 * c_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K62 * c_q3_p_q4_p_q5_p_q7
+                - K63 * s_q3_p_q4_p_q5_p_q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_p_q5_p_q6
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K77 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K78 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K77 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K78 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_p_2q5_m_2q7 - K46 * s_q3_p_q4_p_2q5_m_2q7
+                + K45 * c_q3_p_q4_p_2q5_p_2q7 - K46 * s_q3_p_q4_p_2q5_p_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                - K77 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K78 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K77 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                - K78 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
     let h30 = qd7
-        * (-K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-            + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-            - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K81 * c_q3_p_q4_m_q5_m_q7
-            - K81 * c_q3_p_q4_m_q5_p_q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-            - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-            + K58 * c_q3_p_q4_m_2q6_m_2q7 + K59 * s_q3_p_q4_m_2q6_m_2q7
-            - K58 * c_q3_p_q4_m_2q6_p_2q7 + K59 * s_q3_p_q4_m_2q6_p_2q7
-            - K69 * c_q3_p_q4_m_2q7 - K70 * s_q3_p_q4_m_2q7 + K69 * c_q3_p_q4_p_2q7
-            - K70 * s_q3_p_q4_p_2q7 + K58 * c_q3_p_q4_p_2q6_m_2q7
-            + K59 * s_q3_p_q4_p_2q6_m_2q7 - K58 * c_q3_p_q4_p_2q6_p_2q7
-            + K59 * s_q3_p_q4_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-            - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-            - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-            + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_m_q6
-            + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7
-            - K81 * c_q3_p_q4_p_q5_m_q7 - K81 * c_q3_p_q4_p_q5_p_q7
-            - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-            + K51 * c_q3_p_q4_p_q5_p_q6 - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-            + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-            + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-            + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+        * (-K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+            + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+            - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K47 * c_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K73 * c_q3_p_q4_m_q5_m_q7
+            - K73 * c_q3_p_q4_m_q5_p_q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_m_q5_p_q6
+            + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+            - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+            + K54 * c_q3_p_q4_m_2q6_m_2q7 + K55 * s_q3_p_q4_m_2q6_m_2q7
+            - K54 * c_q3_p_q4_m_2q6_p_2q7 + K55 * s_q3_p_q4_m_2q6_p_2q7
+            - K65 * c_q3_p_q4_m_2q7 - K66 * s_q3_p_q4_m_2q7 + K65 * c_q3_p_q4_p_2q7
+            - K66 * s_q3_p_q4_p_2q7 + K54 * c_q3_p_q4_p_2q6_m_2q7
+            + K55 * s_q3_p_q4_p_2q6_m_2q7 - K54 * c_q3_p_q4_p_2q6_p_2q7
+            + K55 * s_q3_p_q4_p_2q6_p_2q7 - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+            - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+            - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+            + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K47 * c_q3_p_q4_p_q5_m_q6
+            + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7
+            - K73 * c_q3_p_q4_p_q5_m_q7 - K73 * c_q3_p_q4_p_q5_p_q7
+            - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+            + K47 * c_q3_p_q4_p_q5_p_q6 - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7
+            + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7 + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+            + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7 - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+            + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd6
-            * (-K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_2q7 - K59 * s_q3_p_q4_m_q5_m_2q7
-                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K58 * c_q3_p_q4_m_2q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q6_m_2q7 - K72 * c_q3_p_q4_m_2q6
-                - K73 * s_q3_p_q4_m_2q6 + K58 * c_q3_p_q4_m_2q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_2q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q6_m_2q7 + K72 * c_q3_p_q4_p_2q6
-                - K73 * s_q3_p_q4_p_2q6 - K58 * c_q3_p_q4_p_2q6_p_2q7
-                + K59 * s_q3_p_q4_p_2q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_2q7 - K53 * c_q3_p_q4_p_q5
-                - K58 * c_q3_p_q4_p_q5_p_2q7 + K59 * s_q3_p_q4_p_q5_p_2q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+            * (-K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_2q7 - K55 * s_q3_p_q4_m_q5_m_2q7
+                - K49 * c_q3_p_q4_m_q5 - K54 * c_q3_p_q4_m_q5_p_2q7
+                + K55 * s_q3_p_q4_m_q5_p_2q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K54 * c_q3_p_q4_m_2q6_m_2q7
+                + K55 * s_q3_p_q4_m_2q6_m_2q7 - K68 * c_q3_p_q4_m_2q6
+                - K69 * s_q3_p_q4_m_2q6 + K54 * c_q3_p_q4_m_2q6_p_2q7
+                - K55 * s_q3_p_q4_m_2q6_p_2q7 - K54 * c_q3_p_q4_p_2q6_m_2q7
+                - K55 * s_q3_p_q4_p_2q6_m_2q7 + K68 * c_q3_p_q4_p_2q6
+                - K69 * s_q3_p_q4_p_2q6 - K54 * c_q3_p_q4_p_2q6_p_2q7
+                + K55 * s_q3_p_q4_p_2q6_p_2q7 - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K54 * c_q3_p_q4_p_q5_m_2q7
+                - K55 * s_q3_p_q4_p_q5_m_2q7 - K49 * c_q3_p_q4_p_q5
+                - K54 * c_q3_p_q4_p_q5_p_2q7 + K55 * s_q3_p_q4_p_q5_p_2q7
+                + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K26 * c_q3_p_q4_p_q5_p_2q6 - K25 * s_q3_p_q4_p_q5_p_2q6
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
-                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
-                - K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K75 * c_q3_p_q4_m_q5_m_q7
-                - K67 * s_q3_p_q4_m_q5_m_q7 + K55 * c_q3_p_q4_m_q5
-                + K56 * s_q3_p_q4_m_q5 - K75 * c_q3_p_q4_m_q5_p_q7
-                - K67 * s_q3_p_q4_m_q5_p_q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K60 * c_q3_p_q4_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_m_2q6_m_2q7 + K28 * c_q3_p_q4_m_2q6
-                + K27 * s_q3_p_q4_m_2q6 - K60 * c_q3_p_q4_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_m_2q6_p_2q7 + K58 * c_q3_p_q4_m_2q7
-                + K59 * s_q3_p_q4_m_2q7 - K54 * c_q3_p_q4 + K58 * c_q3_p_q4_p_2q7
-                - K59 * s_q3_p_q4_p_2q7 - K60 * c_q3_p_q4_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_2q6_m_2q7 + K28 * c_q3_p_q4_p_2q6
-                - K27 * s_q3_p_q4_p_2q6 - K60 * c_q3_p_q4_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K34 * c_q3_p_q4_p_q5_m_q6
-                + K33 * s_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K75 * c_q3_p_q4_p_q5_m_q7
-                + K67 * s_q3_p_q4_p_q5_m_q7 - K55 * c_q3_p_q4_p_q5
-                - K56 * s_q3_p_q4_p_q5 + K75 * c_q3_p_q4_p_q5_p_q7
-                + K67 * s_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K34 * c_q3_p_q4_p_q5_p_q6
-                - K33 * s_q3_p_q4_p_q5_p_q6 - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7 - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_p_2q6
-                - K27 * s_q3_p_q4_p_q5_p_2q6 - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 + K38 * c_q3_p_q4_p_2q5_m_2q6
-                + K37 * s_q3_p_q4_p_2q5_m_2q6 + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7 - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - K49 * c_q3_p_q4_p_2q5_m_2q7
-                - K50 * s_q3_p_q4_p_2q5_m_2q7 + K35 * c_q3_p_q4_p_2q5
-                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
-                + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_p_2q6 - K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K36 * c_q3_p_q4_m_2q5_m_2q6 + K35 * s_q3_p_q4_m_2q5_m_2q6
+                - K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_m_2q5_m_2q7 - K46 * s_q3_p_q4_m_2q5_m_2q7
+                + K33 * c_q3_p_q4_m_2q5 - K45 * c_q3_p_q4_m_2q5_p_2q7
+                + K46 * s_q3_p_q4_m_2q5_p_2q7 - K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7 + K36 * c_q3_p_q4_m_2q5_p_2q6
+                - K35 * s_q3_p_q4_m_2q5_p_2q6 + K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K26 * c_q3_p_q4_m_q5_m_2q6
+                - K25 * s_q3_p_q4_m_q5_m_2q6 + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7 + K32 * c_q3_p_q4_m_q5_m_q6
+                + K31 * s_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K70 * c_q3_p_q4_m_q5_m_q7
+                - K63 * s_q3_p_q4_m_q5_m_q7 + K51 * c_q3_p_q4_m_q5
+                + K52 * s_q3_p_q4_m_q5 - K70 * c_q3_p_q4_m_q5_p_q7
+                - K63 * s_q3_p_q4_m_q5_p_q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K32 * c_q3_p_q4_m_q5_p_q6
+                - K31 * s_q3_p_q4_m_q5_p_q6 + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K56 * c_q3_p_q4_m_2q6_m_2q7
+                - K57 * s_q3_p_q4_m_2q6_m_2q7 + K26 * c_q3_p_q4_m_2q6
+                + K25 * s_q3_p_q4_m_2q6 - K56 * c_q3_p_q4_m_2q6_p_2q7
+                + K57 * s_q3_p_q4_m_2q6_p_2q7 + K54 * c_q3_p_q4_m_2q7
+                + K55 * s_q3_p_q4_m_2q7 - K50 * c_q3_p_q4 + K54 * c_q3_p_q4_p_2q7
+                - K55 * s_q3_p_q4_p_2q7 - K56 * c_q3_p_q4_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_2q6_m_2q7 + K26 * c_q3_p_q4_p_2q6
+                - K25 * s_q3_p_q4_p_2q6 - K56 * c_q3_p_q4_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_2q6_p_2q7 + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K26 * c_q3_p_q4_p_q5_m_2q6
+                - K25 * s_q3_p_q4_p_q5_m_2q6 + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K32 * c_q3_p_q4_p_q5_m_q6
+                + K31 * s_q3_p_q4_p_q5_m_q6 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K70 * c_q3_p_q4_p_q5_m_q7
+                + K63 * s_q3_p_q4_p_q5_m_q7 - K51 * c_q3_p_q4_p_q5
+                - K52 * s_q3_p_q4_p_q5 + K70 * c_q3_p_q4_p_q5_p_q7
+                + K63 * s_q3_p_q4_p_q5_p_q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K32 * c_q3_p_q4_p_q5_p_q6
+                - K31 * s_q3_p_q4_p_q5_p_q6 - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7 - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_p_q5_p_2q6
+                - K25 * s_q3_p_q4_p_q5_p_2q6 - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7 + K36 * c_q3_p_q4_p_2q5_m_2q6
+                + K35 * s_q3_p_q4_p_2q5_m_2q6 + K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7 - K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7 - K45 * c_q3_p_q4_p_2q5_m_2q7
+                - K46 * s_q3_p_q4_p_2q5_m_2q7 + K33 * c_q3_p_q4_p_2q5
+                - K45 * c_q3_p_q4_p_2q5_p_2q7 + K46 * s_q3_p_q4_p_2q5_p_2q7
+                + K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K36 * c_q3_p_q4_p_2q5_p_2q6 - K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 + K38 * c_q3_p_q4_m_2q5_m_2q6
-                + K37 * s_q3_p_q4_m_2q5_m_2q6 - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - K49 * c_q3_p_q4_m_2q5_m_2q7
-                - K50 * s_q3_p_q4_m_2q5_m_2q7 + K35 * c_q3_p_q4_m_2q5
-                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
-                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
-                - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K75 * c_q3_p_q4_m_q5_m_q7 - K67 * s_q3_p_q4_m_q5_m_q7
-                + K55 * c_q3_p_q4_m_q5 + K56 * s_q3_p_q4_m_q5
-                - K75 * c_q3_p_q4_m_q5_p_q7 - K67 * s_q3_p_q4_m_q5_p_q7
-                - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7
-                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
-                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K60 * c_q3_p_q4_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_m_2q6 + K27 * s_q3_p_q4_m_2q6
-                - K60 * c_q3_p_q4_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_2q7 + K59 * s_q3_p_q4_m_2q7 - K54 * c_q3_p_q4
-                + K58 * c_q3_p_q4_p_2q7 - K59 * s_q3_p_q4_p_2q7
-                - K60 * c_q3_p_q4_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_2q6 - K27 * s_q3_p_q4_p_2q6
-                - K60 * c_q3_p_q4_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_2q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
-                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
-                + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7
-                + K75 * c_q3_p_q4_p_q5_m_q7 + K67 * s_q3_p_q4_p_q5_m_q7
-                - K55 * c_q3_p_q4_p_q5 - K56 * s_q3_p_q4_p_q5
-                + K75 * c_q3_p_q4_p_q5_p_q7 + K67 * s_q3_p_q4_p_q5_p_q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
-                + K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-                + K35 * c_q3_p_q4_p_2q5 - K49 * c_q3_p_q4_p_2q5_p_2q7
-                + K50 * s_q3_p_q4_p_2q5_p_2q7 + K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_p_2q5_p_2q6
-                - K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K24 * c_q3_m_q5_m_q6 - K24 * c_q3_m_q5_p_q6 + K24 * c_q3_p_q5_m_q6
+                - K24 * c_q3_p_q5_p_q6 + K36 * c_q3_p_q4_m_2q5_m_2q6
+                + K35 * s_q3_p_q4_m_2q5_m_2q6 - K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7 - K45 * c_q3_p_q4_m_2q5_m_2q7
+                - K46 * s_q3_p_q4_m_2q5_m_2q7 + K33 * c_q3_p_q4_m_2q5
+                - K45 * c_q3_p_q4_m_2q5_p_2q7 + K46 * s_q3_p_q4_m_2q5_p_2q7
+                - K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K36 * c_q3_p_q4_m_2q5_p_2q6 - K35 * s_q3_p_q4_m_2q5_p_2q6
+                + K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K26 * c_q3_p_q4_m_q5_m_2q6 - K25 * s_q3_p_q4_m_q5_m_2q6
+                + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K32 * c_q3_p_q4_m_q5_m_q6 + K31 * s_q3_p_q4_m_q5_m_q6
+                - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K70 * c_q3_p_q4_m_q5_m_q7 - K63 * s_q3_p_q4_m_q5_m_q7
+                + K51 * c_q3_p_q4_m_q5 + K52 * s_q3_p_q4_m_q5
+                - K70 * c_q3_p_q4_m_q5_p_q7 - K63 * s_q3_p_q4_m_q5_p_q7
+                - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7
+                - K32 * c_q3_p_q4_m_q5_p_q6 - K31 * s_q3_p_q4_m_q5_p_q6
+                + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K26 * c_q3_p_q4_m_q5_p_2q6 - K25 * s_q3_p_q4_m_q5_p_2q6
+                - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K56 * c_q3_p_q4_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_2q6_m_2q7
+                + K26 * c_q3_p_q4_m_2q6 + K25 * s_q3_p_q4_m_2q6
+                - K56 * c_q3_p_q4_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_2q7 + K55 * s_q3_p_q4_m_2q7 - K50 * c_q3_p_q4
+                + K54 * c_q3_p_q4_p_2q7 - K55 * s_q3_p_q4_p_2q7
+                - K56 * c_q3_p_q4_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_2q6_m_2q7
+                + K26 * c_q3_p_q4_p_2q6 - K25 * s_q3_p_q4_p_2q6
+                - K56 * c_q3_p_q4_p_2q6_p_2q7 + K57 * s_q3_p_q4_p_2q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K26 * c_q3_p_q4_p_q5_m_2q6 - K25 * s_q3_p_q4_p_q5_m_2q6
+                + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K32 * c_q3_p_q4_p_q5_m_q6 + K31 * s_q3_p_q4_p_q5_m_q6
+                + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7
+                + K70 * c_q3_p_q4_p_q5_m_q7 + K63 * s_q3_p_q4_p_q5_m_q7
+                - K51 * c_q3_p_q4_p_q5 - K52 * s_q3_p_q4_p_q5
+                + K70 * c_q3_p_q4_p_q5_p_q7 + K63 * s_q3_p_q4_p_q5_p_q7
+                + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K32 * c_q3_p_q4_p_q5_p_q6 - K31 * s_q3_p_q4_p_q5_p_q6
+                - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K26 * c_q3_p_q4_p_q5_p_2q6 - K25 * s_q3_p_q4_p_q5_p_2q6
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K36 * c_q3_p_q4_p_2q5_m_2q6 + K35 * s_q3_p_q4_p_2q5_m_2q6
+                + K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_p_2q5_m_2q7 - K46 * s_q3_p_q4_p_2q5_m_2q7
+                + K33 * c_q3_p_q4_p_2q5 - K45 * c_q3_p_q4_p_2q5_p_2q7
+                + K46 * s_q3_p_q4_p_2q5_p_2q7 + K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K36 * c_q3_p_q4_p_2q5_p_2q6
+                - K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (-K37 * c_2q5_m_2q6 + K38 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
-                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
-                - K58 * s_2q5_m_q6_p_2q7 + K50 * c_2q5_m_2q7 - K49 * s_2q5_m_2q7
-                + K35 * s_2q5 - K50 * c_2q5_p_2q7 - K49 * s_2q5_p_2q7
-                - K59 * c_2q5_p_q6_m_2q7 + K58 * s_2q5_p_q6_m_2q7
-                - K59 * c_2q5_p_q6_p_2q7 - K58 * s_2q5_p_q6_p_2q7
-                + K37 * c_2q5_p_2q6 + K38 * s_2q5_p_2q6 - K23 * s_q4_m_q5_m_q6
+            * (-K35 * c_2q5_m_2q6 + K36 * s_2q5_m_2q6 - K55 * c_2q5_m_q6_m_2q7
+                + K54 * s_2q5_m_q6_m_2q7 - K55 * c_2q5_m_q6_p_2q7
+                - K54 * s_2q5_m_q6_p_2q7 + K46 * c_2q5_m_2q7 - K45 * s_2q5_m_2q7
+                + K33 * s_2q5 - K46 * c_2q5_p_2q7 - K45 * s_2q5_p_2q7
+                - K55 * c_2q5_p_q6_m_2q7 + K54 * s_2q5_p_q6_m_2q7
+                - K55 * c_2q5_p_q6_p_2q7 - K54 * s_2q5_p_q6_p_2q7
+                + K35 * c_2q5_p_2q6 + K36 * s_2q5_p_2q6 - K23 * s_q4_m_q5_m_q6
                 + K23 * s_q4_m_q5_p_q6 + K23 * s_q4_p_q5_m_q6
                 - K23 * s_q4_p_q5_p_q6 - K12 * s_q3_p_q4_m_q5_m_q6
-                + K17 * s_q3_p_q4_m_q5_m_q7 - K57 * s_q3_p_q4_m_q5
+                + K17 * s_q3_p_q4_m_q5_m_q7 - K53 * s_q3_p_q4_m_q5
                 + K17 * s_q3_p_q4_m_q5_p_q7 + K12 * s_q3_p_q4_m_q5_p_q6
                 + K12 * s_q3_p_q4_p_q5_m_q6 + K17 * s_q3_p_q4_p_q5_m_q7
-                - K57 * s_q3_p_q4_p_q5 + K17 * s_q3_p_q4_p_q5_p_q7
-                - K12 * s_q3_p_q4_p_q5_p_q6 - K25 * s_2q3_p_q4_m_q5_m_q6
-                + K25 * s_2q3_p_q4_m_q5_p_q6 + K25 * s_2q3_p_q4_p_q5_m_q6
-                - K25 * s_2q3_p_q4_p_q5_p_q6 + K111 * c_2q3_p_2q4_m_2q5_m_2q6
-                - K112 * s_2q3_p_2q4_m_2q5_m_2q6 - K88 * c_2q3_p_2q4_m_2q5_m_2q7
-                + K89 * s_2q3_p_2q4_m_2q5_m_2q7 - K36 * s_2q3_p_2q4_m_2q5
-                + K88 * c_2q3_p_2q4_m_2q5_p_2q7 + K89 * s_2q3_p_2q4_m_2q5_p_2q7
-                - K111 * c_2q3_p_2q4_m_2q5_p_2q6 - K112 * s_2q3_p_2q4_m_2q5_p_2q6
-                - K37 * c_2q3_p_2q4_m_q5_m_2q6 + K38 * s_2q3_p_2q4_m_q5_m_2q6
-                + K29 * c_2q3_p_2q4_m_q5_m_q6 - K30 * s_2q3_p_2q4_m_q5_m_q6
-                - K29 * c_2q3_p_2q4_m_q5_p_q6 + K30 * s_2q3_p_2q4_m_q5_p_q6
-                - K37 * c_2q3_p_2q4_m_q5_p_2q6 - K38 * s_2q3_p_2q4_m_q5_p_2q6
-                + K37 * c_2q3_p_2q4_p_q5_m_2q6 - K38 * s_2q3_p_2q4_p_q5_m_2q6
-                - K29 * c_2q3_p_2q4_p_q5_m_q6 + K30 * s_2q3_p_2q4_p_q5_m_q6
-                + K29 * c_2q3_p_2q4_p_q5_p_q6 - K30 * s_2q3_p_2q4_p_q5_p_q6
-                + K37 * c_2q3_p_2q4_p_q5_p_2q6 + K38 * s_2q3_p_2q4_p_q5_p_2q6
-                - K111 * c_2q3_p_2q4_p_2q5_m_2q6 + K112 * s_2q3_p_2q4_p_2q5_m_2q6
-                + K88 * c_2q3_p_2q4_p_2q5_m_2q7 - K89 * s_2q3_p_2q4_p_2q5_m_2q7
-                + K36 * s_2q3_p_2q4_p_2q5 - K88 * c_2q3_p_2q4_p_2q5_p_2q7
-                - K89 * s_2q3_p_2q4_p_2q5_p_2q7 + K111 * c_2q3_p_2q4_p_2q5_p_2q6
-                + K112 * s_2q3_p_2q4_p_2q5_p_2q6);
+                - K53 * s_q3_p_q4_p_q5 + K17 * s_q3_p_q4_p_q5_p_q7
+                - K12 * s_q3_p_q4_p_q5_p_q6 - K23 * s_2q3_p_q4_m_q5_m_q6
+                + K23 * s_2q3_p_q4_m_q5_p_q6 + K23 * s_2q3_p_q4_p_q5_m_q6
+                - K23 * s_2q3_p_q4_p_q5_p_q6 + K99 * c_2q3_p_2q4_m_2q5_m_2q6
+                - K100 * s_2q3_p_2q4_m_2q5_m_2q6 - K79 * c_2q3_p_2q4_m_2q5_m_2q7
+                + K80 * s_2q3_p_2q4_m_2q5_m_2q7 - K34 * s_2q3_p_2q4_m_2q5
+                + K79 * c_2q3_p_2q4_m_2q5_p_2q7 + K80 * s_2q3_p_2q4_m_2q5_p_2q7
+                - K99 * c_2q3_p_2q4_m_2q5_p_2q6 - K100 * s_2q3_p_2q4_m_2q5_p_2q6
+                - K35 * c_2q3_p_2q4_m_q5_m_2q6 + K36 * s_2q3_p_2q4_m_q5_m_2q6
+                + K27 * c_2q3_p_2q4_m_q5_m_q6 - K28 * s_2q3_p_2q4_m_q5_m_q6
+                - K27 * c_2q3_p_2q4_m_q5_p_q6 + K28 * s_2q3_p_2q4_m_q5_p_q6
+                - K35 * c_2q3_p_2q4_m_q5_p_2q6 - K36 * s_2q3_p_2q4_m_q5_p_2q6
+                + K35 * c_2q3_p_2q4_p_q5_m_2q6 - K36 * s_2q3_p_2q4_p_q5_m_2q6
+                - K27 * c_2q3_p_2q4_p_q5_m_q6 + K28 * s_2q3_p_2q4_p_q5_m_q6
+                + K27 * c_2q3_p_2q4_p_q5_p_q6 - K28 * s_2q3_p_2q4_p_q5_p_q6
+                + K35 * c_2q3_p_2q4_p_q5_p_2q6 + K36 * s_2q3_p_2q4_p_q5_p_2q6
+                - K99 * c_2q3_p_2q4_p_2q5_m_2q6 + K100 * s_2q3_p_2q4_p_2q5_m_2q6
+                + K79 * c_2q3_p_2q4_p_2q5_m_2q7 - K80 * s_2q3_p_2q4_p_2q5_m_2q7
+                + K34 * s_2q3_p_2q4_p_2q5 - K79 * c_2q3_p_2q4_p_2q5_p_2q7
+                - K80 * s_2q3_p_2q4_p_2q5_p_2q7 + K99 * c_2q3_p_2q4_p_2q5_p_2q6
+                + K100 * s_2q3_p_2q4_p_2q5_p_2q6);
     let h31 = qd7
-        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
-            + K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7
-            + K69 * s_q5_p_q6_p_2q7 + K59 * c_q5_p_2q6_m_2q7
-            - K58 * s_q5_p_2q6_m_2q7 + K59 * c_q5_p_2q6_p_2q7
-            + K58 * s_q5_p_2q6_p_2q7)
+        * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7
+            - K55 * c_q5_m_2q6_p_2q7 - K54 * s_q5_m_2q6_p_2q7
+            + K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 + K48 * s_q5_m_q6
+            - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 - K66 * c_q5_p_q6_m_2q7
+            + K65 * s_q5_p_q6_m_2q7 - K48 * s_q5_p_q6 + K66 * c_q5_p_q6_p_2q7
+            + K65 * s_q5_p_q6_p_2q7 + K55 * c_q5_p_2q6_m_2q7
+            - K54 * s_q5_p_2q6_m_2q7 + K55 * c_q5_p_2q6_p_2q7
+            + K54 * s_q5_p_2q6_p_2q7)
         + qd6
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
-                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7 + K69 * c_q5_m_2q6
+                - K68 * s_q5_m_2q6 + K55 * c_q5_m_2q6_p_2q7
+                + K54 * s_q5_m_2q6_p_2q7 + K66 * c_q5_m_q6_m_2q7
+                - K65 * s_q5_m_q6_m_2q7 + K66 * c_q5_m_q6_p_2q7
+                + K65 * s_q5_m_q6_p_2q7 - K66 * c_q5_m_2q7 + K65 * s_q5_m_2q7
+                + K87 * s5 + K66 * c_q5_p_2q7 + K65 * s_q5_p_2q7
+                + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+                + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7
+                - K55 * c_q5_p_2q6_m_2q7 + K54 * s_q5_p_2q6_m_2q7
+                - K69 * c_q5_p_2q6 - K68 * s_q5_p_2q6 + K55 * c_q5_p_2q6_p_2q7
+                + K54 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
-                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
-                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
-                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
-                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+            * (K39 * c_q5_m_q6 - K39 * c_q5_p_q6 + K25 * c_2q5_m_2q6
+                - K26 * s_2q5_m_2q6 + K66 * c_2q5_m_q6_m_2q7
+                - K65 * s_2q5_m_q6_m_2q7 + K66 * c_2q5_m_q6_p_2q7
+                + K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7 + K82 * s_2q5_m_2q7
+                - K84 * s_2q5 + K81 * c_2q5_p_2q7 + K82 * s_2q5_p_2q7
+                + K66 * c_2q5_p_q6_m_2q7 - K65 * s_2q5_p_q6_m_2q7
+                + K66 * c_2q5_p_q6_p_2q7 + K65 * s_2q5_p_q6_p_2q7
+                - K25 * c_2q5_p_2q6 - K26 * s_2q5_p_2q6)
         + qd3
-            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
-                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
-                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
-                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
-                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6 - K26 * s_q4_m_q5_m_q6
-                + K26 * s_q4_m_q5_p_q6 + K26 * s_q4_p_q5_m_q6
-                - K26 * s_q4_p_q5_p_q6)
+            * (K39 * c_q5_m_q6 - K39 * c_q5_p_q6 + K25 * c_2q5_m_2q6
+                - K26 * s_2q5_m_2q6 + K66 * c_2q5_m_q6_m_2q7
+                - K65 * s_2q5_m_q6_m_2q7 + K66 * c_2q5_m_q6_p_2q7
+                + K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7 + K82 * s_2q5_m_2q7
+                - K84 * s_2q5 + K81 * c_2q5_p_2q7 + K82 * s_2q5_p_2q7
+                + K66 * c_2q5_p_q6_m_2q7 - K65 * s_2q5_p_q6_m_2q7
+                + K66 * c_2q5_p_q6_p_2q7 + K65 * s_2q5_p_q6_p_2q7
+                - K25 * c_2q5_p_2q6 - K26 * s_2q5_p_2q6 - K24 * s_q4_m_q5_m_q6
+                + K24 * s_q4_m_q5_p_q6 + K24 * s_q4_p_q5_m_q6
+                - K24 * s_q4_p_q5_p_q6)
         + qd2
-            * (K26 * c_q3_m_q5_m_q6 - K26 * c_q3_m_q5_p_q6 + K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 + K38 * c_q3_p_q4_m_2q5_m_2q6
-                + K37 * s_q3_p_q4_m_2q5_m_2q6 - K49 * c_q3_p_q4_m_2q5_m_2q7
-                - K50 * s_q3_p_q4_m_2q5_m_2q7 + K35 * c_q3_p_q4_m_2q5
-                - K49 * c_q3_p_q4_m_2q5_p_2q7 + K50 * s_q3_p_q4_m_2q5_p_2q7
-                + K38 * c_q3_p_q4_m_2q5_p_2q6 - K37 * s_q3_p_q4_m_2q5_p_2q6
-                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
-                - K34 * c_q3_p_q4_m_q5_p_q6 - K33 * s_q3_p_q4_m_q5_p_q6
-                + K28 * c_q3_p_q4_m_q5_p_2q6 - K27 * s_q3_p_q4_m_q5_p_2q6
-                + K28 * c_q3_p_q4_m_2q6 + K27 * s_q3_p_q4_m_2q6 - K54 * c_q3_p_q4
-                + K28 * c_q3_p_q4_p_2q6 - K27 * s_q3_p_q4_p_2q6
-                - K28 * c_q3_p_q4_p_q5_m_2q6 - K27 * s_q3_p_q4_p_q5_m_2q6
-                + K34 * c_q3_p_q4_p_q5_m_q6 + K33 * s_q3_p_q4_p_q5_m_q6
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
-                + K38 * c_q3_p_q4_p_2q5_m_2q6 + K37 * s_q3_p_q4_p_2q5_m_2q6
-                - K49 * c_q3_p_q4_p_2q5_m_2q7 - K50 * s_q3_p_q4_p_2q5_m_2q7
-                + K35 * c_q3_p_q4_p_2q5 - K49 * c_q3_p_q4_p_2q5_p_2q7
-                + K50 * s_q3_p_q4_p_2q5_p_2q7 + K38 * c_q3_p_q4_p_2q5_p_2q6
-                - K37 * s_q3_p_q4_p_2q5_p_2q6);
+            * (K24 * c_q3_m_q5_m_q6 - K24 * c_q3_m_q5_p_q6 + K24 * c_q3_p_q5_m_q6
+                - K24 * c_q3_p_q5_p_q6 + K36 * c_q3_p_q4_m_2q5_m_2q6
+                + K35 * s_q3_p_q4_m_2q5_m_2q6 - K45 * c_q3_p_q4_m_2q5_m_2q7
+                - K46 * s_q3_p_q4_m_2q5_m_2q7 + K33 * c_q3_p_q4_m_2q5
+                - K45 * c_q3_p_q4_m_2q5_p_2q7 + K46 * s_q3_p_q4_m_2q5_p_2q7
+                + K36 * c_q3_p_q4_m_2q5_p_2q6 - K35 * s_q3_p_q4_m_2q5_p_2q6
+                - K26 * c_q3_p_q4_m_q5_m_2q6 - K25 * s_q3_p_q4_m_q5_m_2q6
+                + K32 * c_q3_p_q4_m_q5_m_q6 + K31 * s_q3_p_q4_m_q5_m_q6
+                - K32 * c_q3_p_q4_m_q5_p_q6 - K31 * s_q3_p_q4_m_q5_p_q6
+                + K26 * c_q3_p_q4_m_q5_p_2q6 - K25 * s_q3_p_q4_m_q5_p_2q6
+                + K26 * c_q3_p_q4_m_2q6 + K25 * s_q3_p_q4_m_2q6 - K50 * c_q3_p_q4
+                + K26 * c_q3_p_q4_p_2q6 - K25 * s_q3_p_q4_p_2q6
+                - K26 * c_q3_p_q4_p_q5_m_2q6 - K25 * s_q3_p_q4_p_q5_m_2q6
+                + K32 * c_q3_p_q4_p_q5_m_q6 + K31 * s_q3_p_q4_p_q5_m_q6
+                - K32 * c_q3_p_q4_p_q5_p_q6 - K31 * s_q3_p_q4_p_q5_p_q6
+                + K26 * c_q3_p_q4_p_q5_p_2q6 - K25 * s_q3_p_q4_p_q5_p_2q6
+                + K36 * c_q3_p_q4_p_2q5_m_2q6 + K35 * s_q3_p_q4_p_2q5_m_2q6
+                - K45 * c_q3_p_q4_p_2q5_m_2q7 - K46 * s_q3_p_q4_p_2q5_m_2q7
+                + K33 * c_q3_p_q4_p_2q5 - K45 * c_q3_p_q4_p_2q5_p_2q7
+                + K46 * s_q3_p_q4_p_2q5_p_2q7 + K36 * c_q3_p_q4_p_2q5_p_2q6
+                - K35 * s_q3_p_q4_p_2q5_p_2q6);
     let h32 = qd7
-        * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-            - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-            + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_p_q6_m_2q7
-            + K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7
-            + K69 * s_q5_p_q6_p_2q7 + K59 * c_q5_p_2q6_m_2q7
-            - K58 * s_q5_p_2q6_m_2q7 + K59 * c_q5_p_2q6_p_2q7
-            + K58 * s_q5_p_2q6_p_2q7)
+        * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7
+            - K55 * c_q5_m_2q6_p_2q7 - K54 * s_q5_m_2q6_p_2q7
+            + K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 + K48 * s_q5_m_q6
+            - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 - K66 * c_q5_p_q6_m_2q7
+            + K65 * s_q5_p_q6_m_2q7 - K48 * s_q5_p_q6 + K66 * c_q5_p_q6_p_2q7
+            + K65 * s_q5_p_q6_p_2q7 + K55 * c_q5_p_2q6_m_2q7
+            - K54 * s_q5_p_2q6_m_2q7 + K55 * c_q5_p_2q6_p_2q7
+            + K54 * s_q5_p_2q6_p_2q7)
         + qd6
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
-                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7 + K69 * c_q5_m_2q6
+                - K68 * s_q5_m_2q6 + K55 * c_q5_m_2q6_p_2q7
+                + K54 * s_q5_m_2q6_p_2q7 + K66 * c_q5_m_q6_m_2q7
+                - K65 * s_q5_m_q6_m_2q7 + K66 * c_q5_m_q6_p_2q7
+                + K65 * s_q5_m_q6_p_2q7 - K66 * c_q5_m_2q7 + K65 * s_q5_m_2q7
+                + K87 * s5 + K66 * c_q5_p_2q7 + K65 * s_q5_p_2q7
+                + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+                + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7
+                - K55 * c_q5_p_2q6_m_2q7 + K54 * s_q5_p_2q6_m_2q7
+                - K69 * c_q5_p_2q6 - K68 * s_q5_p_2q6 + K55 * c_q5_p_2q6_p_2q7
+                + K54 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
-                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
-                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
-                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
-                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+            * (K39 * c_q5_m_q6 - K39 * c_q5_p_q6 + K25 * c_2q5_m_2q6
+                - K26 * s_2q5_m_2q6 + K66 * c_2q5_m_q6_m_2q7
+                - K65 * s_2q5_m_q6_m_2q7 + K66 * c_2q5_m_q6_p_2q7
+                + K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7 + K82 * s_2q5_m_2q7
+                - K84 * s_2q5 + K81 * c_2q5_p_2q7 + K82 * s_2q5_p_2q7
+                + K66 * c_2q5_p_q6_m_2q7 - K65 * s_2q5_p_q6_m_2q7
+                + K66 * c_2q5_p_q6_p_2q7 + K65 * s_2q5_p_q6_p_2q7
+                - K25 * c_2q5_p_2q6 - K26 * s_2q5_p_2q6)
         + qd3
-            * (K43 * c_q5_m_q6 - K43 * c_q5_p_q6 + K27 * c_2q5_m_2q6
-                - K28 * s_2q5_m_2q6 + K70 * c_2q5_m_q6_m_2q7
-                - K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 - K90 * c_2q5_m_2q7 + K91 * s_2q5_m_2q7
-                - K93 * s_2q5 + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7
-                + K70 * c_2q5_p_q6_m_2q7 - K69 * s_2q5_p_q6_m_2q7
-                + K70 * c_2q5_p_q6_p_2q7 + K69 * s_2q5_p_q6_p_2q7
-                - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+            * (K39 * c_q5_m_q6 - K39 * c_q5_p_q6 + K25 * c_2q5_m_2q6
+                - K26 * s_2q5_m_2q6 + K66 * c_2q5_m_q6_m_2q7
+                - K65 * s_2q5_m_q6_m_2q7 + K66 * c_2q5_m_q6_p_2q7
+                + K65 * s_2q5_m_q6_p_2q7 - K81 * c_2q5_m_2q7 + K82 * s_2q5_m_2q7
+                - K84 * s_2q5 + K81 * c_2q5_p_2q7 + K82 * s_2q5_p_2q7
+                + K66 * c_2q5_p_q6_m_2q7 - K65 * s_2q5_p_q6_m_2q7
+                + K66 * c_2q5_p_q6_p_2q7 + K65 * s_2q5_p_q6_p_2q7
+                - K25 * c_2q5_p_2q6 - K26 * s_2q5_p_2q6)
         + qd2
-            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K35 * c_q3_p_q4_m_2q5 - K49 * c_q3_p_q4_m_2q5_p_2q7
-                + K50 * s_q3_p_q4_m_2q5_p_2q7 + K38 * c_q3_p_q4_m_2q5_p_2q6
-                - K37 * s_q3_p_q4_m_2q5_p_2q6 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K34 * c_q3_p_q4_m_q5_p_q6
-                - K33 * s_q3_p_q4_m_q5_p_q6 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_m_2q6
-                + K27 * s_q3_p_q4_m_2q6 - K54 * c_q3_p_q4 + K28 * c_q3_p_q4_p_2q6
-                - K27 * s_q3_p_q4_p_2q6 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K34 * c_q3_p_q4_p_q5_m_q6
-                + K33 * s_q3_p_q4_p_q5_m_q6 - K34 * c_q3_p_q4_p_q5_p_q6
-                - K33 * s_q3_p_q4_p_q5_p_q6 + K28 * c_q3_p_q4_p_q5_p_2q6
-                - K27 * s_q3_p_q4_p_q5_p_2q6 + K38 * c_q3_p_q4_p_2q5_m_2q6
-                + K37 * s_q3_p_q4_p_2q5_m_2q6 - K49 * c_q3_p_q4_p_2q5_m_2q7
-                - K50 * s_q3_p_q4_p_2q5_m_2q7 + K35 * c_q3_p_q4_p_2q5
-                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_p_2q6 - K37 * s_q3_p_q4_p_2q5_p_2q6);
+            * (K36 * c_q3_p_q4_m_2q5_m_2q6 + K35 * s_q3_p_q4_m_2q5_m_2q6
+                - K45 * c_q3_p_q4_m_2q5_m_2q7 - K46 * s_q3_p_q4_m_2q5_m_2q7
+                + K33 * c_q3_p_q4_m_2q5 - K45 * c_q3_p_q4_m_2q5_p_2q7
+                + K46 * s_q3_p_q4_m_2q5_p_2q7 + K36 * c_q3_p_q4_m_2q5_p_2q6
+                - K35 * s_q3_p_q4_m_2q5_p_2q6 - K26 * c_q3_p_q4_m_q5_m_2q6
+                - K25 * s_q3_p_q4_m_q5_m_2q6 + K32 * c_q3_p_q4_m_q5_m_q6
+                + K31 * s_q3_p_q4_m_q5_m_q6 - K32 * c_q3_p_q4_m_q5_p_q6
+                - K31 * s_q3_p_q4_m_q5_p_q6 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 + K26 * c_q3_p_q4_m_2q6
+                + K25 * s_q3_p_q4_m_2q6 - K50 * c_q3_p_q4 + K26 * c_q3_p_q4_p_2q6
+                - K25 * s_q3_p_q4_p_2q6 - K26 * c_q3_p_q4_p_q5_m_2q6
+                - K25 * s_q3_p_q4_p_q5_m_2q6 + K32 * c_q3_p_q4_p_q5_m_q6
+                + K31 * s_q3_p_q4_p_q5_m_q6 - K32 * c_q3_p_q4_p_q5_p_q6
+                - K31 * s_q3_p_q4_p_q5_p_q6 + K26 * c_q3_p_q4_p_q5_p_2q6
+                - K25 * s_q3_p_q4_p_q5_p_2q6 + K36 * c_q3_p_q4_p_2q5_m_2q6
+                + K35 * s_q3_p_q4_p_2q5_m_2q6 - K45 * c_q3_p_q4_p_2q5_m_2q7
+                - K46 * s_q3_p_q4_p_2q5_m_2q7 + K33 * c_q3_p_q4_p_2q5
+                - K45 * c_q3_p_q4_p_2q5_p_2q7 + K46 * s_q3_p_q4_p_2q5_p_2q7
+                + K36 * c_q3_p_q4_p_2q5_p_2q6 - K35 * s_q3_p_q4_p_2q5_p_2q6);
     let h33 = qd7
-        * (K103 * c_2q7 + K104 * s_2q7 - K70 * c_2q6_m_2q7 + K69 * s_2q6_m_2q7
-            + K84 * s_2q6_m_q7 + K84 * s_2q6_p_q7 - K70 * c_2q6_p_2q7
-            - K69 * s_2q6_p_2q7)
+        * (K93 * c_2q7 + K94 * s_2q7 - K66 * c_2q6_m_2q7 + K65 * s_2q6_m_2q7
+            + K76 * s_2q6_m_q7 + K76 * s_2q6_p_q7 - K66 * c_2q6_p_2q7
+            - K65 * s_2q6_p_2q7)
         + qd6
-            * (K70 * c_2q6_m_2q7 - K69 * s_2q6_m_2q7 - K113 * s_2q6_m_q7
-                + XY6 * c_2q6 + K114 * s_2q6 + K113 * s_2q6_p_q7
-                - K70 * c_2q6_p_2q7 - K69 * s_2q6_p_2q7);
+            * (K66 * c_2q6_m_2q7 - K65 * s_2q6_m_2q7 - K101 * s_2q6_m_q7
+                + XY6 * c_2q6 + K102 * s_2q6 + K101 * s_2q6_p_q7
+                - K66 * c_2q6_p_2q7 - K65 * s_2q6_p_2q7);
     let h34 = qd7
-        * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 - K115 * s6 + K103 * c_q6_p_2q7
-            + K104 * s_q6_p_2q7)
+        * (-K93 * c_q6_m_2q7 + K94 * s_q6_m_2q7 - K103 * s6 + K93 * c_q6_p_2q7
+            + K94 * s_q6_p_2q7)
         + qd6
-            * (K103 * c_q6_m_2q7 - K104 * s_q6_m_2q7 + K103 * c_q6_p_2q7
-                + K104 * s_q6_p_2q7)
+            * (K93 * c_q6_m_2q7 - K94 * s_q6_m_2q7 + K93 * c_q6_p_2q7
+                + K94 * s_q6_p_2q7)
         + qd5
-            * (K70 * c_2q6_m_2q7 - K69 * s_2q6_m_2q7 + XY6 * c_2q6 + K114 * s_2q6
-                - K70 * c_2q6_p_2q7 - K69 * s_2q6_p_2q7)
+            * (K66 * c_2q6_m_2q7 - K65 * s_2q6_m_2q7 + XY6 * c_2q6 + K102 * s_2q6
+                - K66 * c_2q6_p_2q7 - K65 * s_2q6_p_2q7)
         + qd4
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
-                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7 + K69 * c_q5_m_2q6
+                - K68 * s_q5_m_2q6 + K55 * c_q5_m_2q6_p_2q7
+                + K54 * s_q5_m_2q6_p_2q7 + K66 * c_q5_m_q6_m_2q7
+                - K65 * s_q5_m_q6_m_2q7 + K66 * c_q5_m_q6_p_2q7
+                + K65 * s_q5_m_q6_p_2q7 - K66 * c_q5_m_2q7 + K65 * s_q5_m_2q7
+                + K87 * s5 + K66 * c_q5_p_2q7 + K65 * s_q5_p_2q7
+                + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+                + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7
+                - K55 * c_q5_p_2q6_m_2q7 + K54 * s_q5_p_2q6_m_2q7
+                - K69 * c_q5_p_2q6 - K68 * s_q5_p_2q6 + K55 * c_q5_p_2q6_p_2q7
+                + K54 * s_q5_p_2q6_p_2q7)
         + qd3
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7 + K73 * c_q5_m_2q6
-                - K72 * s_q5_m_2q6 + K59 * c_q5_m_2q6_p_2q7
-                + K58 * s_q5_m_2q6_p_2q7 + K70 * c_q5_m_q6_m_2q7
-                - K69 * s_q5_m_q6_m_2q7 + K70 * c_q5_m_q6_p_2q7
-                + K69 * s_q5_m_q6_p_2q7 - K70 * c_q5_m_2q7 + K69 * s_q5_m_2q7
-                + K97 * s5 + K70 * c_q5_p_2q7 + K69 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K73 * c_q5_p_2q6 - K72 * s_q5_p_2q6 + K59 * c_q5_p_2q6_p_2q7
-                + K58 * s_q5_p_2q6_p_2q7)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7 + K69 * c_q5_m_2q6
+                - K68 * s_q5_m_2q6 + K55 * c_q5_m_2q6_p_2q7
+                + K54 * s_q5_m_2q6_p_2q7 + K66 * c_q5_m_q6_m_2q7
+                - K65 * s_q5_m_q6_m_2q7 + K66 * c_q5_m_q6_p_2q7
+                + K65 * s_q5_m_q6_p_2q7 - K66 * c_q5_m_2q7 + K65 * s_q5_m_2q7
+                + K87 * s5 + K66 * c_q5_p_2q7 + K65 * s_q5_p_2q7
+                + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+                + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7
+                - K55 * c_q5_p_2q6_m_2q7 + K54 * s_q5_p_2q6_m_2q7
+                - K69 * c_q5_p_2q6 - K68 * s_q5_p_2q6 + K55 * c_q5_p_2q6_p_2q7
+                + K54 * s_q5_p_2q6_p_2q7)
         + qd2
-            * (K28 * c_q3_p_q4_m_q5_m_2q6 + K27 * s_q3_p_q4_m_q5_m_2q6
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_2q7 - K59 * s_q3_p_q4_m_q5_m_2q7
-                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K28 * c_q3_p_q4_m_q5_p_2q6
-                - K27 * s_q3_p_q4_m_q5_p_2q6 + K58 * c_q3_p_q4_m_2q6_m_2q7
-                + K59 * s_q3_p_q4_m_2q6_m_2q7 - K72 * c_q3_p_q4_m_2q6
-                - K73 * s_q3_p_q4_m_2q6 + K58 * c_q3_p_q4_m_2q6_p_2q7
-                - K59 * s_q3_p_q4_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_2q6_m_2q7
-                - K59 * s_q3_p_q4_p_2q6_m_2q7 + K72 * c_q3_p_q4_p_2q6
-                - K73 * s_q3_p_q4_p_2q6 - K58 * c_q3_p_q4_p_2q6_p_2q7
-                + K59 * s_q3_p_q4_p_2q6_p_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_2q7 - K53 * c_q3_p_q4_p_q5
-                - K58 * c_q3_p_q4_p_q5_p_2q7 + K59 * s_q3_p_q4_p_q5_p_2q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6);
-    let h35 = qd7 * (K113 * s_q6_m_q7 + K113 * s_q6_p_q7)
+            * (K26 * c_q3_p_q4_m_q5_m_2q6 + K25 * s_q3_p_q4_m_q5_m_2q6
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_2q7 - K55 * s_q3_p_q4_m_q5_m_2q7
+                - K49 * c_q3_p_q4_m_q5 - K54 * c_q3_p_q4_m_q5_p_2q7
+                + K55 * s_q3_p_q4_m_q5_p_2q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K26 * c_q3_p_q4_m_q5_p_2q6
+                - K25 * s_q3_p_q4_m_q5_p_2q6 + K54 * c_q3_p_q4_m_2q6_m_2q7
+                + K55 * s_q3_p_q4_m_2q6_m_2q7 - K68 * c_q3_p_q4_m_2q6
+                - K69 * s_q3_p_q4_m_2q6 + K54 * c_q3_p_q4_m_2q6_p_2q7
+                - K55 * s_q3_p_q4_m_2q6_p_2q7 - K54 * c_q3_p_q4_p_2q6_m_2q7
+                - K55 * s_q3_p_q4_p_2q6_m_2q7 + K68 * c_q3_p_q4_p_2q6
+                - K69 * s_q3_p_q4_p_2q6 - K54 * c_q3_p_q4_p_2q6_p_2q7
+                + K55 * s_q3_p_q4_p_2q6_p_2q7 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K54 * c_q3_p_q4_p_q5_m_2q7
+                - K55 * s_q3_p_q4_p_q5_m_2q7 - K49 * c_q3_p_q4_p_q5
+                - K54 * c_q3_p_q4_p_q5_p_2q7 + K55 * s_q3_p_q4_p_q5_p_2q7
+                + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K26 * c_q3_p_q4_p_q5_p_2q6 - K25 * s_q3_p_q4_p_q5_p_2q6);
+    let h35 = qd7 * (K101 * s_q6_m_q7 + K101 * s_q6_p_q7)
         + qd6
-            * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 - K115 * s6
-                + K103 * c_q6_p_2q7 + K104 * s_q6_p_2q7)
+            * (-K93 * c_q6_m_2q7 + K94 * s_q6_m_2q7 - K103 * s6
+                + K93 * c_q6_p_2q7 + K94 * s_q6_p_2q7)
         + qd5
-            * (K103 * c_2q7 + K104 * s_2q7 - K70 * c_2q6_m_2q7
-                + K69 * s_2q6_m_2q7 + K84 * s_2q6_m_q7 + K84 * s_2q6_p_q7
-                - K70 * c_2q6_p_2q7 - K69 * s_2q6_p_2q7)
+            * (K93 * c_2q7 + K94 * s_2q7 - K66 * c_2q6_m_2q7
+                + K65 * s_2q6_m_2q7 + K76 * s_2q6_m_q7 + K76 * s_2q6_p_q7
+                - K66 * c_2q6_p_2q7 - K65 * s_2q6_p_2q7)
         + qd4
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 + K84 * s_q5_m_q7
-                + K84 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7
+                - K55 * c_q5_m_2q6_p_2q7 - K54 * s_q5_m_2q6_p_2q7
+                + K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 + K48 * s_q5_m_q6
+                - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 + K76 * s_q5_m_q7
+                + K76 * s_q5_p_q7 - K66 * c_q5_p_q6_m_2q7 + K65 * s_q5_p_q6_m_2q7
+                - K48 * s_q5_p_q6 + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7
+                + K55 * c_q5_p_2q6_m_2q7 - K54 * s_q5_p_2q6_m_2q7
+                + K55 * c_q5_p_2q6_p_2q7 + K54 * s_q5_p_2q6_p_2q7)
         + qd3
-            * (-K59 * c_q5_m_2q6_m_2q7 + K58 * s_q5_m_2q6_m_2q7
-                - K59 * c_q5_m_2q6_p_2q7 - K58 * s_q5_m_2q6_p_2q7
-                + K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 + K84 * s_q5_m_q7
-                + K84 * s_q5_p_q7 - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K52 * s_q5_p_q6 + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K59 * c_q5_p_2q6_p_2q7 + K58 * s_q5_p_2q6_p_2q7)
+            * (-K55 * c_q5_m_2q6_m_2q7 + K54 * s_q5_m_2q6_m_2q7
+                - K55 * c_q5_m_2q6_p_2q7 - K54 * s_q5_m_2q6_p_2q7
+                + K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 + K48 * s_q5_m_q6
+                - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 + K76 * s_q5_m_q7
+                + K76 * s_q5_p_q7 - K66 * c_q5_p_q6_m_2q7 + K65 * s_q5_p_q6_m_2q7
+                - K48 * s_q5_p_q6 + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7
+                + K55 * c_q5_p_2q6_m_2q7 - K54 * s_q5_p_2q6_m_2q7
+                + K55 * c_q5_p_2q6_p_2q7 + K54 * s_q5_p_2q6_p_2q7)
         + qd2
-            * (-K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_2q6_m_2q7 + K59 * s_q3_p_q4_m_2q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q6_p_2q7 + K59 * s_q3_p_q4_m_2q6_p_2q7
-                - K69 * c_q3_p_q4_m_2q7 - K70 * s_q3_p_q4_m_2q7
-                + K69 * c_q3_p_q4_p_2q7 - K70 * s_q3_p_q4_p_2q7
-                + K58 * c_q3_p_q4_p_2q6_m_2q7 + K59 * s_q3_p_q4_p_2q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q6_p_2q7 + K59 * s_q3_p_q4_p_2q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7);
+            * (-K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_m_q5_p_q6
+                + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_2q6_m_2q7 + K55 * s_q3_p_q4_m_2q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q6_p_2q7 + K55 * s_q3_p_q4_m_2q6_p_2q7
+                - K65 * c_q3_p_q4_m_2q7 - K66 * s_q3_p_q4_m_2q7
+                + K65 * c_q3_p_q4_p_2q7 - K66 * s_q3_p_q4_p_2q7
+                + K54 * c_q3_p_q4_p_2q6_m_2q7 + K55 * s_q3_p_q4_p_2q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q6_p_2q7 + K55 * s_q3_p_q4_p_2q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K47 * c_q3_p_q4_p_q5_m_q6 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_p_q5_p_q6
+                - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7);
     let h37 = qd7
-        * (K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_m_q5_m_2q7
-            + K70 * s_q3_p_q4_m_q5_m_2q7 - K69 * c_q3_p_q4_m_q5_p_2q7
-            + K70 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-            + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            - K69 * c_q3_p_q4_m_q6_m_2q7 - K70 * s_q3_p_q4_m_q6_m_2q7
-            - K52 * c_q3_p_q4_m_q6 - K69 * c_q3_p_q4_m_q6_p_2q7
-            + K70 * s_q3_p_q4_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q6_m_2q7
-            + K70 * s_q3_p_q4_p_q6_m_2q7 + K52 * c_q3_p_q4_p_q6
-            + K69 * c_q3_p_q4_p_q6_p_2q7 - K70 * s_q3_p_q4_p_q6_p_2q7
-            + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            + K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-            - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K69 * c_q3_p_q4_p_q5_m_2q7
-            - K70 * s_q3_p_q4_p_q5_m_2q7 + K69 * c_q3_p_q4_p_q5_p_2q7
-            - K70 * s_q3_p_q4_p_q5_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-            + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7)
+        * (K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K47 * c_q3_p_q4_m_q5_m_q6 + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K65 * c_q3_p_q4_m_q5_m_2q7
+            + K66 * s_q3_p_q4_m_q5_m_2q7 - K65 * c_q3_p_q4_m_q5_p_2q7
+            + K66 * s_q3_p_q4_m_q5_p_2q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_m_q5_p_q6
+            + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            - K65 * c_q3_p_q4_m_q6_m_2q7 - K66 * s_q3_p_q4_m_q6_m_2q7
+            - K48 * c_q3_p_q4_m_q6 - K65 * c_q3_p_q4_m_q6_p_2q7
+            + K66 * s_q3_p_q4_m_q6_p_2q7 + K65 * c_q3_p_q4_p_q6_m_2q7
+            + K66 * s_q3_p_q4_p_q6_m_2q7 + K48 * c_q3_p_q4_p_q6
+            + K65 * c_q3_p_q4_p_q6_p_2q7 - K66 * s_q3_p_q4_p_q6_p_2q7
+            + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+            + K47 * c_q3_p_q4_p_q5_m_q6 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+            - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K65 * c_q3_p_q4_p_q5_m_2q7
+            - K66 * s_q3_p_q4_p_q5_m_2q7 + K65 * c_q3_p_q4_p_q5_p_2q7
+            - K66 * s_q3_p_q4_p_q5_p_2q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+            + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_p_q5_p_q6
+            + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7)
         + qd5
-            * (K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_2q7 + K59 * s_q3_p_q4_m_q5_m_2q7
-                + K53 * c_q3_p_q4_m_q5 + K58 * c_q3_p_q4_m_q5_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K58 * c_q3_p_q4_m_2q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q6_m_2q7 + K72 * c_q3_p_q4_m_2q6
-                + K73 * s_q3_p_q4_m_2q6 - K58 * c_q3_p_q4_m_2q6_p_2q7
-                + K59 * s_q3_p_q4_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_2q6_m_2q7
-                + K59 * s_q3_p_q4_p_2q6_m_2q7 - K72 * c_q3_p_q4_p_2q6
-                + K73 * s_q3_p_q4_p_2q6 + K58 * c_q3_p_q4_p_2q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q6_p_2q7 + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
-                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+            * (K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K26 * c_q3_p_q4_m_q5_m_2q6 - K25 * s_q3_p_q4_m_q5_m_2q6
+                + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                + K54 * c_q3_p_q4_m_q5_m_2q7 + K55 * s_q3_p_q4_m_q5_m_2q7
+                + K49 * c_q3_p_q4_m_q5 + K54 * c_q3_p_q4_m_q5_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_2q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K26 * c_q3_p_q4_m_q5_p_2q6
+                + K25 * s_q3_p_q4_m_q5_p_2q6 + K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 - K54 * c_q3_p_q4_m_2q6_m_2q7
+                - K55 * s_q3_p_q4_m_2q6_m_2q7 + K68 * c_q3_p_q4_m_2q6
+                + K69 * s_q3_p_q4_m_2q6 - K54 * c_q3_p_q4_m_2q6_p_2q7
+                + K55 * s_q3_p_q4_m_2q6_p_2q7 + K54 * c_q3_p_q4_p_2q6_m_2q7
+                + K55 * s_q3_p_q4_p_2q6_m_2q7 - K68 * c_q3_p_q4_p_2q6
+                + K69 * s_q3_p_q4_p_2q6 + K54 * c_q3_p_q4_p_2q6_p_2q7
+                - K55 * s_q3_p_q4_p_2q6_p_2q7 + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 - K26 * c_q3_p_q4_p_q5_m_2q6
+                - K25 * s_q3_p_q4_p_q5_m_2q6 + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K54 * c_q3_p_q4_p_q5_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_2q7 + K49 * c_q3_p_q4_p_q5
+                + K54 * c_q3_p_q4_p_q5_p_2q7 - K55 * s_q3_p_q4_p_q5_p_2q7
+                - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K26 * c_q3_p_q4_p_q5_p_2q6 + K25 * s_q3_p_q4_p_q5_p_2q6
+                + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (K38 * c_q3_p_q4_m_2q5_m_2q6 + K37 * s_q3_p_q4_m_2q5_m_2q6
-                - K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                + K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                + K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K38 * c_q3_p_q4_m_2q5_p_2q6 + K37 * s_q3_p_q4_m_2q5_p_2q6
-                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
-                - K58 * c_q3_p_q4_m_q5_m_2q7 - K59 * s_q3_p_q4_m_q5_m_2q7
-                - K53 * c_q3_p_q4_m_q5 - K58 * c_q3_p_q4_m_q5_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_2q7 + K34 * c_q3_p_q4_m_q5_p_q6
-                + K33 * s_q3_p_q4_m_q5_p_q6 + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K58 * c_q3_p_q4_m_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q6_m_2q7 - K58 * c_q3_p_q4_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q6_p_2q7 - K58 * c_q3_p_q4_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q6_m_2q7 + K58 * c_q3_p_q4_p_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q6_p_2q7 - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
-                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K38 * c_q3_p_q4_p_2q5_m_2q6 - K37 * s_q3_p_q4_p_2q5_m_2q6
-                - K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                + K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K38 * c_q3_p_q4_p_2q5_p_2q6 - K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K36 * c_q3_p_q4_m_2q5_m_2q6 + K35 * s_q3_p_q4_m_2q5_m_2q6
+                - K56 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K57 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                + K56 * c_q3_p_q4_m_2q5_m_q6_p_2q7 - K57 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                + K56 * c_q3_p_q4_m_2q5_p_q6_m_2q7 + K57 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K56 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K57 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K36 * c_q3_p_q4_m_2q5_p_2q6 + K35 * s_q3_p_q4_m_2q5_p_2q6
+                + K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K26 * c_q3_p_q4_m_q5_m_2q6 - K25 * s_q3_p_q4_m_q5_m_2q6
+                + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K32 * c_q3_p_q4_m_q5_m_q6 + K31 * s_q3_p_q4_m_q5_m_q6
+                - K54 * c_q3_p_q4_m_q5_m_2q7 - K55 * s_q3_p_q4_m_q5_m_2q7
+                - K49 * c_q3_p_q4_m_q5 - K54 * c_q3_p_q4_m_q5_p_2q7
+                + K55 * s_q3_p_q4_m_q5_p_2q7 + K32 * c_q3_p_q4_m_q5_p_q6
+                + K31 * s_q3_p_q4_m_q5_p_q6 + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7 - K26 * c_q3_p_q4_m_q5_p_2q6
+                + K25 * s_q3_p_q4_m_q5_p_2q6 + K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7 + K54 * c_q3_p_q4_m_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q6_m_2q7 - K54 * c_q3_p_q4_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q6_p_2q7 - K54 * c_q3_p_q4_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q6_m_2q7 + K54 * c_q3_p_q4_p_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q6_p_2q7 - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7 - K32 * c_q3_p_q4_p_q5_m_q6
+                - K31 * s_q3_p_q4_p_q5_m_q6 + K54 * c_q3_p_q4_p_q5_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_2q7 + K49 * c_q3_p_q4_p_q5
+                + K54 * c_q3_p_q4_p_q5_p_2q7 - K55 * s_q3_p_q4_p_q5_p_2q7
+                - K32 * c_q3_p_q4_p_q5_p_q6 - K31 * s_q3_p_q4_p_q5_p_q6
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K26 * c_q3_p_q4_p_q5_p_2q6 - K25 * s_q3_p_q4_p_q5_p_2q6
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K36 * c_q3_p_q4_p_2q5_m_2q6 - K35 * s_q3_p_q4_p_2q5_m_2q6
+                - K56 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K57 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                + K56 * c_q3_p_q4_p_2q5_m_q6_p_2q7 - K57 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K56 * c_q3_p_q4_p_2q5_p_q6_m_2q7 + K57 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K56 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K57 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K36 * c_q3_p_q4_p_2q5_p_2q6 - K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd3
-            * (K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 + K38 * c_q3_p_q4_m_2q5_m_2q6
-                + K37 * s_q3_p_q4_m_2q5_m_2q6 - K60 * c_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K61 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K60 * c_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K61 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + K60 * c_q3_p_q4_m_2q5_p_q6_m_2q7
-                + K61 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K60 * c_q3_p_q4_m_2q5_p_q6_p_2q7
-                + K61 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K38 * c_q3_p_q4_m_2q5_p_2q6
-                + K37 * s_q3_p_q4_m_2q5_p_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7
-                + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7
-                - K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_2q7
-                - K59 * s_q3_p_q4_m_q5_m_2q7 - K53 * c_q3_p_q4_m_q5
-                - K58 * c_q3_p_q4_m_q5_p_2q7 + K59 * s_q3_p_q4_m_q5_p_2q7
-                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
-                + K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
-                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q6_p_2q7
-                - K58 * c_q3_p_q4_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K28 * c_q3_p_q4_p_q5_m_2q6 + K27 * s_q3_p_q4_p_q5_m_2q6
-                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K34 * c_q3_p_q4_p_q5_m_q6 - K33 * s_q3_p_q4_p_q5_m_q6
-                + K58 * c_q3_p_q4_p_q5_m_2q7 + K59 * s_q3_p_q4_p_q5_m_2q7
-                + K53 * c_q3_p_q4_p_q5 + K58 * c_q3_p_q4_p_q5_p_2q7
-                - K59 * s_q3_p_q4_p_q5_p_2q7 - K34 * c_q3_p_q4_p_q5_p_q6
-                - K33 * s_q3_p_q4_p_q5_p_q6 - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K28 * c_q3_p_q4_p_q5_p_2q6
-                - K27 * s_q3_p_q4_p_q5_p_2q6 - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K38 * c_q3_p_q4_p_2q5_m_2q6
-                - K37 * s_q3_p_q4_p_2q5_m_2q6 - K60 * c_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K61 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K60 * c_q3_p_q4_p_2q5_m_q6_p_2q7
-                - K61 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K60 * c_q3_p_q4_p_2q5_p_q6_m_2q7
-                + K61 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K60 * c_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K61 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K38 * c_q3_p_q4_p_2q5_p_2q6
-                - K37 * s_q3_p_q4_p_2q5_p_2q6)
+            * (K24 * c_q3_m_q5_m_q6 + K24 * c_q3_m_q5_p_q6 - K24 * c_q3_p_q5_m_q6
+                - K24 * c_q3_p_q5_p_q6 + K36 * c_q3_p_q4_m_2q5_m_2q6
+                + K35 * s_q3_p_q4_m_2q5_m_2q6 - K56 * c_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K57 * s_q3_p_q4_m_2q5_m_q6_m_2q7 + K56 * c_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K57 * s_q3_p_q4_m_2q5_m_q6_p_2q7 + K56 * c_q3_p_q4_m_2q5_p_q6_m_2q7
+                + K57 * s_q3_p_q4_m_2q5_p_q6_m_2q7 - K56 * c_q3_p_q4_m_2q5_p_q6_p_2q7
+                + K57 * s_q3_p_q4_m_2q5_p_q6_p_2q7 - K36 * c_q3_p_q4_m_2q5_p_2q6
+                + K35 * s_q3_p_q4_m_2q5_p_2q6 + K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7
+                + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7 - K26 * c_q3_p_q4_m_q5_m_2q6
+                - K25 * s_q3_p_q4_m_q5_m_2q6 + K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7
+                - K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7 + K32 * c_q3_p_q4_m_q5_m_q6
+                + K31 * s_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_2q7
+                - K55 * s_q3_p_q4_m_q5_m_2q7 - K49 * c_q3_p_q4_m_q5
+                - K54 * c_q3_p_q4_m_q5_p_2q7 + K55 * s_q3_p_q4_m_q5_p_2q7
+                + K32 * c_q3_p_q4_m_q5_p_q6 + K31 * s_q3_p_q4_m_q5_p_q6
+                + K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                - K26 * c_q3_p_q4_m_q5_p_2q6 + K25 * s_q3_p_q4_m_q5_p_2q6
+                + K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q6_m_2q7
+                - K54 * c_q3_p_q4_m_q6_p_2q7 + K55 * s_q3_p_q4_m_q6_p_2q7
+                - K54 * c_q3_p_q4_p_q6_m_2q7 - K55 * s_q3_p_q4_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K26 * c_q3_p_q4_p_q5_m_2q6 + K25 * s_q3_p_q4_p_q5_m_2q6
+                - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K32 * c_q3_p_q4_p_q5_m_q6 - K31 * s_q3_p_q4_p_q5_m_q6
+                + K54 * c_q3_p_q4_p_q5_m_2q7 + K55 * s_q3_p_q4_p_q5_m_2q7
+                + K49 * c_q3_p_q4_p_q5 + K54 * c_q3_p_q4_p_q5_p_2q7
+                - K55 * s_q3_p_q4_p_q5_p_2q7 - K32 * c_q3_p_q4_p_q5_p_q6
+                - K31 * s_q3_p_q4_p_q5_p_q6 - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7 + K26 * c_q3_p_q4_p_q5_p_2q6
+                - K25 * s_q3_p_q4_p_q5_p_2q6 - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7 - K36 * c_q3_p_q4_p_2q5_m_2q6
+                - K35 * s_q3_p_q4_p_2q5_m_2q6 - K56 * c_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K57 * s_q3_p_q4_p_2q5_m_q6_m_2q7 + K56 * c_q3_p_q4_p_2q5_m_q6_p_2q7
+                - K57 * s_q3_p_q4_p_2q5_m_q6_p_2q7 + K56 * c_q3_p_q4_p_2q5_p_q6_m_2q7
+                + K57 * s_q3_p_q4_p_2q5_p_q6_m_2q7 - K56 * c_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K57 * s_q3_p_q4_p_2q5_p_q6_p_2q7 + K36 * c_q3_p_q4_p_2q5_p_2q6
+                - K35 * s_q3_p_q4_p_2q5_p_2q6)
         + qd2
-            * (-K22 * s6 - K27 * c_2q6 - K28 * s_2q6 + K37 * c_2q5_m_2q6
-                - K38 * s_2q5_m_2q6 + K37 * c_2q5_p_2q6 + K38 * s_2q5_p_2q6
+            * (-K22 * s6 - K25 * c_2q6 - K26 * s_2q6 + K35 * c_2q5_m_2q6
+                - K36 * s_2q5_m_2q6 + K35 * c_2q5_p_2q6 + K36 * s_2q5_p_2q6
                 - K23 * s_q4_m_q5_m_q6 - K23 * s_q4_m_q5_p_q6 + K24 * s_q4_m_q6
                 - K24 * s_q4_p_q6 - K23 * s_q4_p_q5_m_q6 - K23 * s_q4_p_q5_p_q6
                 - K12 * s_q3_p_q4_m_q5_m_q6 - K12 * s_q3_p_q4_m_q5_p_q6
                 + K13 * s_q3_p_q4_m_q6 - K13 * s_q3_p_q4_p_q6
                 - K12 * s_q3_p_q4_p_q5_m_q6 - K12 * s_q3_p_q4_p_q5_p_q6
-                - K25 * s_2q3_p_q4_m_q5_m_q6 - K25 * s_2q3_p_q4_m_q5_p_q6
-                + K26 * s_2q3_p_q4_m_q6 - K26 * s_2q3_p_q4_p_q6
-                - K25 * s_2q3_p_q4_p_q5_m_q6 - K25 * s_2q3_p_q4_p_q5_p_q6
-                - K27 * c_2q3_p_2q4_m_q5_m_2q6 + K28 * s_2q3_p_2q4_m_q5_m_2q6
-                + K29 * c_2q3_p_2q4_m_q5_m_q6 - K30 * s_2q3_p_2q4_m_q5_m_q6
-                + K29 * c_2q3_p_2q4_m_q5_p_q6 - K30 * s_2q3_p_2q4_m_q5_p_q6
-                + K27 * c_2q3_p_2q4_m_q5_p_2q6 + K28 * s_2q3_p_2q4_m_q5_p_2q6
-                + K31 * c_2q3_p_2q4_m_2q6 - K32 * s_2q3_p_2q4_m_2q6
-                - K33 * c_2q3_p_2q4_m_q6 + K34 * s_2q3_p_2q4_m_q6
-                + K33 * c_2q3_p_2q4_p_q6 - K34 * s_2q3_p_2q4_p_q6
-                + K31 * c_2q3_p_2q4_p_2q6 + K32 * s_2q3_p_2q4_p_2q6
-                - K27 * c_2q3_p_2q4_p_q5_m_2q6 + K28 * s_2q3_p_2q4_p_q5_m_2q6
-                + K29 * c_2q3_p_2q4_p_q5_m_q6 - K30 * s_2q3_p_2q4_p_q5_m_q6
-                + K29 * c_2q3_p_2q4_p_q5_p_q6 - K30 * s_2q3_p_2q4_p_q5_p_q6
-                + K27 * c_2q3_p_2q4_p_q5_p_2q6 + K28 * s_2q3_p_2q4_p_q5_p_2q6);
+                - K23 * s_2q3_p_q4_m_q5_m_q6 - K23 * s_2q3_p_q4_m_q5_p_q6
+                + K24 * s_2q3_p_q4_m_q6 - K24 * s_2q3_p_q4_p_q6
+                - K23 * s_2q3_p_q4_p_q5_m_q6 - K23 * s_2q3_p_q4_p_q5_p_q6
+                - K25 * c_2q3_p_2q4_m_q5_m_2q6 + K26 * s_2q3_p_2q4_m_q5_m_2q6
+                + K27 * c_2q3_p_2q4_m_q5_m_q6 - K28 * s_2q3_p_2q4_m_q5_m_q6
+                + K27 * c_2q3_p_2q4_m_q5_p_q6 - K28 * s_2q3_p_2q4_m_q5_p_q6
+                + K25 * c_2q3_p_2q4_m_q5_p_2q6 + K26 * s_2q3_p_2q4_m_q5_p_2q6
+                + K29 * c_2q3_p_2q4_m_2q6 - K30 * s_2q3_p_2q4_m_2q6
+                - K31 * c_2q3_p_2q4_m_q6 + K32 * s_2q3_p_2q4_m_q6
+                + K31 * c_2q3_p_2q4_p_q6 - K32 * s_2q3_p_2q4_p_q6
+                + K29 * c_2q3_p_2q4_p_2q6 + K30 * s_2q3_p_2q4_p_2q6
+                - K25 * c_2q3_p_2q4_p_q5_m_2q6 + K26 * s_2q3_p_2q4_p_q5_m_2q6
+                + K27 * c_2q3_p_2q4_p_q5_m_q6 - K28 * s_2q3_p_2q4_p_q5_m_q6
+                + K27 * c_2q3_p_2q4_p_q5_p_q6 - K28 * s_2q3_p_2q4_p_q5_p_q6
+                + K25 * c_2q3_p_2q4_p_q5_p_2q6 + K26 * s_2q3_p_2q4_p_q5_p_2q6);
     let h38 = qd7
-        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
-            + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
-            + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
-            - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
+        * (K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 - K48 * s_q5_m_q6
+            - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 - K93 * c_q5_m_2q7
+            + K94 * s_q5_m_2q7 - K93 * c_q5_p_2q7 - K94 * s_q5_p_2q7
+            + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7 - K48 * s_q5_p_q6
+            - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7)
         + qd5
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
-                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
-                - K58 * s_q5_p_2q6_p_2q7)
+            * (K55 * c_q5_m_2q6_m_2q7 - K54 * s_q5_m_2q6_m_2q7 - K69 * c_q5_m_2q6
+                + K68 * s_q5_m_2q6 - K55 * c_q5_m_2q6_p_2q7
+                - K54 * s_q5_m_2q6_p_2q7 - K66 * c_q5_m_q6_m_2q7
+                + K65 * s_q5_m_q6_m_2q7 - K66 * c_q5_m_q6_p_2q7
+                - K65 * s_q5_m_q6_p_2q7 + K66 * c_q5_m_2q7 - K65 * s_q5_m_2q7
+                - K87 * s5 - K66 * c_q5_p_2q7 - K65 * s_q5_p_2q7
+                - K66 * c_q5_p_q6_m_2q7 + K65 * s_q5_p_q6_m_2q7
+                - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7
+                + K55 * c_q5_p_2q6_m_2q7 - K54 * s_q5_p_2q6_m_2q7
+                + K69 * c_q5_p_2q6 + K68 * s_q5_p_2q6 - K55 * c_q5_p_2q6_p_2q7
+                - K54 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
-                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
-                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
-                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
-                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
-                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
-                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
-                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+            * (-K83 * s6 + K55 * c_2q6_m_2q7 - K54 * s_2q6_m_2q7 + K69 * c_2q6
+                + K68 * s_2q6 - K55 * c_2q6_p_2q7 - K54 * s_2q6_p_2q7
+                - K39 * c_q5_m_q6 - K39 * c_q5_p_q6 - K25 * c_2q5_m_2q6
+                + K26 * s_2q5_m_2q6 - K55 * c_2q5_m_q6_m_2q7
+                + K54 * s_2q5_m_q6_m_2q7 - K55 * c_2q5_m_q6_p_2q7
+                - K54 * s_2q5_m_q6_p_2q7 + K55 * c_2q5_p_q6_m_2q7
+                - K54 * s_2q5_p_q6_m_2q7 + K55 * c_2q5_p_q6_p_2q7
+                + K54 * s_2q5_p_q6_p_2q7 - K25 * c_2q5_p_2q6 - K26 * s_2q5_p_2q6)
         + qd3
-            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
-                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
-                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
-                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
-                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
-                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
-                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
-                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6
-                - K26 * s_q4_m_q5_m_q6 - K26 * s_q4_m_q5_p_q6 + K46 * s_q4_m_q6
-                - K46 * s_q4_p_q6 - K26 * s_q4_p_q5_m_q6 - K26 * s_q4_p_q5_p_q6)
+            * (-K83 * s6 + K55 * c_2q6_m_2q7 - K54 * s_2q6_m_2q7 + K69 * c_2q6
+                + K68 * s_2q6 - K55 * c_2q6_p_2q7 - K54 * s_2q6_p_2q7
+                - K39 * c_q5_m_q6 - K39 * c_q5_p_q6 - K25 * c_2q5_m_2q6
+                + K26 * s_2q5_m_2q6 - K55 * c_2q5_m_q6_m_2q7
+                + K54 * s_2q5_m_q6_m_2q7 - K55 * c_2q5_m_q6_p_2q7
+                - K54 * s_2q5_m_q6_p_2q7 + K55 * c_2q5_p_q6_m_2q7
+                - K54 * s_2q5_p_q6_m_2q7 + K55 * c_2q5_p_q6_p_2q7
+                + K54 * s_2q5_p_q6_p_2q7 - K25 * c_2q5_p_2q6 - K26 * s_2q5_p_2q6
+                - K24 * s_q4_m_q5_m_q6 - K24 * s_q4_m_q5_p_q6 + K42 * s_q4_m_q6
+                - K42 * s_q4_p_q6 - K24 * s_q4_p_q5_m_q6 - K24 * s_q4_p_q5_p_q6)
         + qd2
-            * (K26 * c_q3_m_q5_m_q6 + K26 * c_q3_m_q5_p_q6 - K26 * c_q3_p_q5_m_q6
-                - K26 * c_q3_p_q5_p_q6 - K28 * c_q3_p_q4_m_q5_m_2q6
-                - K27 * s_q3_p_q4_m_q5_m_2q6 + K34 * c_q3_p_q4_m_q5_m_q6
-                + K33 * s_q3_p_q4_m_q5_m_q6 - K53 * c_q3_p_q4_m_q5
-                + K34 * c_q3_p_q4_m_q5_p_q6 + K33 * s_q3_p_q4_m_q5_p_q6
-                - K28 * c_q3_p_q4_m_q5_p_2q6 + K27 * s_q3_p_q4_m_q5_p_2q6
-                + K28 * c_q3_p_q4_p_q5_m_2q6 + K27 * s_q3_p_q4_p_q5_m_2q6
-                - K34 * c_q3_p_q4_p_q5_m_q6 - K33 * s_q3_p_q4_p_q5_m_q6
-                + K53 * c_q3_p_q4_p_q5 - K34 * c_q3_p_q4_p_q5_p_q6
-                - K33 * s_q3_p_q4_p_q5_p_q6 + K28 * c_q3_p_q4_p_q5_p_2q6
-                - K27 * s_q3_p_q4_p_q5_p_2q6);
+            * (K24 * c_q3_m_q5_m_q6 + K24 * c_q3_m_q5_p_q6 - K24 * c_q3_p_q5_m_q6
+                - K24 * c_q3_p_q5_p_q6 - K26 * c_q3_p_q4_m_q5_m_2q6
+                - K25 * s_q3_p_q4_m_q5_m_2q6 + K32 * c_q3_p_q4_m_q5_m_q6
+                + K31 * s_q3_p_q4_m_q5_m_q6 - K49 * c_q3_p_q4_m_q5
+                + K32 * c_q3_p_q4_m_q5_p_q6 + K31 * s_q3_p_q4_m_q5_p_q6
+                - K26 * c_q3_p_q4_m_q5_p_2q6 + K25 * s_q3_p_q4_m_q5_p_2q6
+                + K26 * c_q3_p_q4_p_q5_m_2q6 + K25 * s_q3_p_q4_p_q5_m_2q6
+                - K32 * c_q3_p_q4_p_q5_m_q6 - K31 * s_q3_p_q4_p_q5_m_q6
+                + K49 * c_q3_p_q4_p_q5 - K32 * c_q3_p_q4_p_q5_p_q6
+                - K31 * s_q3_p_q4_p_q5_p_q6 + K26 * c_q3_p_q4_p_q5_p_2q6
+                - K25 * s_q3_p_q4_p_q5_p_2q6);
     let h39 = qd7
-        * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-            - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
-            + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
-            + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
-            - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
+        * (K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 - K48 * s_q5_m_q6
+            - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 - K93 * c_q5_m_2q7
+            + K94 * s_q5_m_2q7 - K93 * c_q5_p_2q7 - K94 * s_q5_p_2q7
+            + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7 - K48 * s_q5_p_q6
+            - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7)
         + qd5
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
-                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
-                - K58 * s_q5_p_2q6_p_2q7)
+            * (K55 * c_q5_m_2q6_m_2q7 - K54 * s_q5_m_2q6_m_2q7 - K69 * c_q5_m_2q6
+                + K68 * s_q5_m_2q6 - K55 * c_q5_m_2q6_p_2q7
+                - K54 * s_q5_m_2q6_p_2q7 - K66 * c_q5_m_q6_m_2q7
+                + K65 * s_q5_m_q6_m_2q7 - K66 * c_q5_m_q6_p_2q7
+                - K65 * s_q5_m_q6_p_2q7 + K66 * c_q5_m_2q7 - K65 * s_q5_m_2q7
+                - K87 * s5 - K66 * c_q5_p_2q7 - K65 * s_q5_p_2q7
+                - K66 * c_q5_p_q6_m_2q7 + K65 * s_q5_p_q6_m_2q7
+                - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7
+                + K55 * c_q5_p_2q6_m_2q7 - K54 * s_q5_p_2q6_m_2q7
+                + K69 * c_q5_p_2q6 + K68 * s_q5_p_2q6 - K55 * c_q5_p_2q6_p_2q7
+                - K54 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
-                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
-                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
-                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
-                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
-                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
-                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
-                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+            * (-K83 * s6 + K55 * c_2q6_m_2q7 - K54 * s_2q6_m_2q7 + K69 * c_2q6
+                + K68 * s_2q6 - K55 * c_2q6_p_2q7 - K54 * s_2q6_p_2q7
+                - K39 * c_q5_m_q6 - K39 * c_q5_p_q6 - K25 * c_2q5_m_2q6
+                + K26 * s_2q5_m_2q6 - K55 * c_2q5_m_q6_m_2q7
+                + K54 * s_2q5_m_q6_m_2q7 - K55 * c_2q5_m_q6_p_2q7
+                - K54 * s_2q5_m_q6_p_2q7 + K55 * c_2q5_p_q6_m_2q7
+                - K54 * s_2q5_p_q6_m_2q7 + K55 * c_2q5_p_q6_p_2q7
+                + K54 * s_2q5_p_q6_p_2q7 - K25 * c_2q5_p_2q6 - K26 * s_2q5_p_2q6)
         + qd3
-            * (-K92 * s6 + K59 * c_2q6_m_2q7 - K58 * s_2q6_m_2q7 + K73 * c_2q6
-                + K72 * s_2q6 - K59 * c_2q6_p_2q7 - K58 * s_2q6_p_2q7
-                - K43 * c_q5_m_q6 - K43 * c_q5_p_q6 - K27 * c_2q5_m_2q6
-                + K28 * s_2q5_m_2q6 - K59 * c_2q5_m_q6_m_2q7
-                + K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
-                - K58 * s_2q5_m_q6_p_2q7 + K59 * c_2q5_p_q6_m_2q7
-                - K58 * s_2q5_p_q6_m_2q7 + K59 * c_2q5_p_q6_p_2q7
-                + K58 * s_2q5_p_q6_p_2q7 - K27 * c_2q5_p_2q6 - K28 * s_2q5_p_2q6)
+            * (-K83 * s6 + K55 * c_2q6_m_2q7 - K54 * s_2q6_m_2q7 + K69 * c_2q6
+                + K68 * s_2q6 - K55 * c_2q6_p_2q7 - K54 * s_2q6_p_2q7
+                - K39 * c_q5_m_q6 - K39 * c_q5_p_q6 - K25 * c_2q5_m_2q6
+                + K26 * s_2q5_m_2q6 - K55 * c_2q5_m_q6_m_2q7
+                + K54 * s_2q5_m_q6_m_2q7 - K55 * c_2q5_m_q6_p_2q7
+                - K54 * s_2q5_m_q6_p_2q7 + K55 * c_2q5_p_q6_m_2q7
+                - K54 * s_2q5_p_q6_m_2q7 + K55 * c_2q5_p_q6_p_2q7
+                + K54 * s_2q5_p_q6_p_2q7 - K25 * c_2q5_p_2q6 - K26 * s_2q5_p_2q6)
         + qd2
-            * (-K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K34 * c_q3_p_q4_m_q5_m_q6 + K33 * s_q3_p_q4_m_q5_m_q6
-                - K53 * c_q3_p_q4_m_q5 + K34 * c_q3_p_q4_m_q5_p_q6
-                + K33 * s_q3_p_q4_m_q5_p_q6 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 + K28 * c_q3_p_q4_p_q5_m_2q6
-                + K27 * s_q3_p_q4_p_q5_m_2q6 - K34 * c_q3_p_q4_p_q5_m_q6
-                - K33 * s_q3_p_q4_p_q5_m_q6 + K53 * c_q3_p_q4_p_q5
-                - K34 * c_q3_p_q4_p_q5_p_q6 - K33 * s_q3_p_q4_p_q5_p_q6
-                + K28 * c_q3_p_q4_p_q5_p_2q6 - K27 * s_q3_p_q4_p_q5_p_2q6);
+            * (-K26 * c_q3_p_q4_m_q5_m_2q6 - K25 * s_q3_p_q4_m_q5_m_2q6
+                + K32 * c_q3_p_q4_m_q5_m_q6 + K31 * s_q3_p_q4_m_q5_m_q6
+                - K49 * c_q3_p_q4_m_q5 + K32 * c_q3_p_q4_m_q5_p_q6
+                + K31 * s_q3_p_q4_m_q5_p_q6 - K26 * c_q3_p_q4_m_q5_p_2q6
+                + K25 * s_q3_p_q4_m_q5_p_2q6 + K26 * c_q3_p_q4_p_q5_m_2q6
+                + K25 * s_q3_p_q4_p_q5_m_2q6 - K32 * c_q3_p_q4_p_q5_m_q6
+                - K31 * s_q3_p_q4_p_q5_m_q6 + K49 * c_q3_p_q4_p_q5
+                - K32 * c_q3_p_q4_p_q5_p_q6 - K31 * s_q3_p_q4_p_q5_p_q6
+                + K26 * c_q3_p_q4_p_q5_p_2q6 - K25 * s_q3_p_q4_p_q5_p_2q6);
     let h40 = qd7
-        * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 + K115 * s6 + K103 * c_q6_p_2q7
-            + K104 * s_q6_p_2q7)
+        * (-K93 * c_q6_m_2q7 + K94 * s_q6_m_2q7 + K103 * s6 + K93 * c_q6_p_2q7
+            + K94 * s_q6_p_2q7)
         + qd5
-            * (-K70 * c_2q6_m_2q7 + K69 * s_2q6_m_2q7 - XY6 * c_2q6
-                - K114 * s_2q6 + K70 * c_2q6_p_2q7 + K69 * s_2q6_p_2q7)
+            * (-K66 * c_2q6_m_2q7 + K65 * s_2q6_m_2q7 - XY6 * c_2q6
+                - K102 * s_2q6 + K66 * c_2q6_p_2q7 + K65 * s_2q6_p_2q7)
         + qd4
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
-                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
-                - K58 * s_q5_p_2q6_p_2q7)
+            * (K55 * c_q5_m_2q6_m_2q7 - K54 * s_q5_m_2q6_m_2q7 - K69 * c_q5_m_2q6
+                + K68 * s_q5_m_2q6 - K55 * c_q5_m_2q6_p_2q7
+                - K54 * s_q5_m_2q6_p_2q7 - K66 * c_q5_m_q6_m_2q7
+                + K65 * s_q5_m_q6_m_2q7 - K66 * c_q5_m_q6_p_2q7
+                - K65 * s_q5_m_q6_p_2q7 + K66 * c_q5_m_2q7 - K65 * s_q5_m_2q7
+                - K87 * s5 - K66 * c_q5_p_2q7 - K65 * s_q5_p_2q7
+                - K66 * c_q5_p_q6_m_2q7 + K65 * s_q5_p_q6_m_2q7
+                - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7
+                + K55 * c_q5_p_2q6_m_2q7 - K54 * s_q5_p_2q6_m_2q7
+                + K69 * c_q5_p_2q6 + K68 * s_q5_p_2q6 - K55 * c_q5_p_2q6_p_2q7
+                - K54 * s_q5_p_2q6_p_2q7)
         + qd3
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7 - K73 * c_q5_m_2q6
-                + K72 * s_q5_m_2q6 - K59 * c_q5_m_2q6_p_2q7
-                - K58 * s_q5_m_2q6_p_2q7 - K70 * c_q5_m_q6_m_2q7
-                + K69 * s_q5_m_q6_m_2q7 - K70 * c_q5_m_q6_p_2q7
-                - K69 * s_q5_m_q6_p_2q7 + K70 * c_q5_m_2q7 - K69 * s_q5_m_2q7
-                - K97 * s5 - K70 * c_q5_p_2q7 - K69 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                + K59 * c_q5_p_2q6_m_2q7 - K58 * s_q5_p_2q6_m_2q7
-                + K73 * c_q5_p_2q6 + K72 * s_q5_p_2q6 - K59 * c_q5_p_2q6_p_2q7
-                - K58 * s_q5_p_2q6_p_2q7)
+            * (K55 * c_q5_m_2q6_m_2q7 - K54 * s_q5_m_2q6_m_2q7 - K69 * c_q5_m_2q6
+                + K68 * s_q5_m_2q6 - K55 * c_q5_m_2q6_p_2q7
+                - K54 * s_q5_m_2q6_p_2q7 - K66 * c_q5_m_q6_m_2q7
+                + K65 * s_q5_m_q6_m_2q7 - K66 * c_q5_m_q6_p_2q7
+                - K65 * s_q5_m_q6_p_2q7 + K66 * c_q5_m_2q7 - K65 * s_q5_m_2q7
+                - K87 * s5 - K66 * c_q5_p_2q7 - K65 * s_q5_p_2q7
+                - K66 * c_q5_p_q6_m_2q7 + K65 * s_q5_p_q6_m_2q7
+                - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7
+                + K55 * c_q5_p_2q6_m_2q7 - K54 * s_q5_p_2q6_m_2q7
+                + K69 * c_q5_p_2q6 + K68 * s_q5_p_2q6 - K55 * c_q5_p_2q6_p_2q7
+                - K54 * s_q5_p_2q6_p_2q7)
         + qd2
-            * (-K28 * c_q3_p_q4_m_q5_m_2q6 - K27 * s_q3_p_q4_m_q5_m_2q6
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_2q7 + K59 * s_q3_p_q4_m_q5_m_2q7
-                + K53 * c_q3_p_q4_m_q5 + K58 * c_q3_p_q4_m_q5_p_2q7
-                - K59 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K28 * c_q3_p_q4_m_q5_p_2q6
-                + K27 * s_q3_p_q4_m_q5_p_2q6 - K58 * c_q3_p_q4_m_2q6_m_2q7
-                - K59 * s_q3_p_q4_m_2q6_m_2q7 + K72 * c_q3_p_q4_m_2q6
-                + K73 * s_q3_p_q4_m_2q6 - K58 * c_q3_p_q4_m_2q6_p_2q7
-                + K59 * s_q3_p_q4_m_2q6_p_2q7 + K58 * c_q3_p_q4_p_2q6_m_2q7
-                + K59 * s_q3_p_q4_p_2q6_m_2q7 - K72 * c_q3_p_q4_p_2q6
-                + K73 * s_q3_p_q4_p_2q6 + K58 * c_q3_p_q4_p_2q6_p_2q7
-                - K59 * s_q3_p_q4_p_2q6_p_2q7 - K28 * c_q3_p_q4_p_q5_m_2q6
-                - K27 * s_q3_p_q4_p_q5_m_2q6 - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_m_2q7
-                + K59 * s_q3_p_q4_p_q5_m_2q7 + K53 * c_q3_p_q4_p_q5
-                + K58 * c_q3_p_q4_p_q5_p_2q7 - K59 * s_q3_p_q4_p_q5_p_2q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K28 * c_q3_p_q4_p_q5_p_2q6 + K27 * s_q3_p_q4_p_q5_p_2q6);
-    let h41 = qd7 * (-XY7 * c_2q7 - K116 * s_2q7);
-    let h42 = qd7 * (-K117 * s7) + qd6 * (-XY7 * c_2q7 - K116 * s_2q7)
+            * (-K26 * c_q3_p_q4_m_q5_m_2q6 - K25 * s_q3_p_q4_m_q5_m_2q6
+                + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7
+                + K54 * c_q3_p_q4_m_q5_m_2q7 + K55 * s_q3_p_q4_m_q5_m_2q7
+                + K49 * c_q3_p_q4_m_q5 + K54 * c_q3_p_q4_m_q5_p_2q7
+                - K55 * s_q3_p_q4_m_q5_p_2q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7 - K26 * c_q3_p_q4_m_q5_p_2q6
+                + K25 * s_q3_p_q4_m_q5_p_2q6 - K54 * c_q3_p_q4_m_2q6_m_2q7
+                - K55 * s_q3_p_q4_m_2q6_m_2q7 + K68 * c_q3_p_q4_m_2q6
+                + K69 * s_q3_p_q4_m_2q6 - K54 * c_q3_p_q4_m_2q6_p_2q7
+                + K55 * s_q3_p_q4_m_2q6_p_2q7 + K54 * c_q3_p_q4_p_2q6_m_2q7
+                + K55 * s_q3_p_q4_p_2q6_m_2q7 - K68 * c_q3_p_q4_p_2q6
+                + K69 * s_q3_p_q4_p_2q6 + K54 * c_q3_p_q4_p_2q6_p_2q7
+                - K55 * s_q3_p_q4_p_2q6_p_2q7 - K26 * c_q3_p_q4_p_q5_m_2q6
+                - K25 * s_q3_p_q4_p_q5_m_2q6 - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K54 * c_q3_p_q4_p_q5_m_2q7
+                + K55 * s_q3_p_q4_p_q5_m_2q7 + K49 * c_q3_p_q4_p_q5
+                + K54 * c_q3_p_q4_p_q5_p_2q7 - K55 * s_q3_p_q4_p_q5_p_2q7
+                - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K26 * c_q3_p_q4_p_q5_p_2q6 + K25 * s_q3_p_q4_p_q5_p_2q6);
+    let h41 = qd7 * (-XY7 * c_2q7 - K104 * s_2q7);
+    let h42 = qd7 * (-K105 * s7) + qd6 * (-XY7 * c_2q7 - K104 * s_2q7)
         + qd5
-            * (-K103 * c_q6_m_2q7 + K104 * s_q6_m_2q7 + K113 * s_q6_m_q7
-                + K115 * s6 - K113 * s_q6_p_q7 + K103 * c_q6_p_2q7
-                + K104 * s_q6_p_2q7)
+            * (-K93 * c_q6_m_2q7 + K94 * s_q6_m_2q7 + K101 * s_q6_m_q7
+                + K103 * s6 - K101 * s_q6_p_q7 + K93 * c_q6_p_2q7
+                + K94 * s_q6_p_2q7)
         + qd4
-            * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
-                + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
+            * (K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 - K48 * s_q5_m_q6
+                - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 - K93 * c_q5_m_2q7
+                + K94 * s_q5_m_2q7 - K93 * c_q5_p_2q7 - K94 * s_q5_p_2q7
+                + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7 - K48 * s_q5_p_q6
+                - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7)
         + qd3
-            * (K70 * c_q5_m_q6_m_2q7 - K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-                - K70 * c_q5_m_q6_p_2q7 - K69 * s_q5_m_q6_p_2q7 - K103 * c_q5_m_2q7
-                + K104 * s_q5_m_2q7 - K103 * c_q5_p_2q7 - K104 * s_q5_p_2q7
-                + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7 - K52 * s_q5_p_q6
-                - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7)
+            * (K66 * c_q5_m_q6_m_2q7 - K65 * s_q5_m_q6_m_2q7 - K48 * s_q5_m_q6
+                - K66 * c_q5_m_q6_p_2q7 - K65 * s_q5_m_q6_p_2q7 - K93 * c_q5_m_2q7
+                + K94 * s_q5_m_2q7 - K93 * c_q5_p_2q7 - K94 * s_q5_p_2q7
+                + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7 - K48 * s_q5_p_q6
+                - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7)
         + qd2
-            * (K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_m_q5_m_2q7
-                + K70 * s_q3_p_q4_m_q5_m_2q7 - K69 * c_q3_p_q4_m_q5_p_2q7
-                + K70 * s_q3_p_q4_m_q5_p_2q7 + K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-                + K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K69 * c_q3_p_q4_m_q6_m_2q7 - K70 * s_q3_p_q4_m_q6_m_2q7
-                - K52 * c_q3_p_q4_m_q6 - K69 * c_q3_p_q4_m_q6_p_2q7
-                + K70 * s_q3_p_q4_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q6_m_2q7
-                + K70 * s_q3_p_q4_p_q6_m_2q7 + K52 * c_q3_p_q4_p_q6
-                + K69 * c_q3_p_q4_p_q6_p_2q7 - K70 * s_q3_p_q4_p_q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K69 * c_q3_p_q4_p_q5_m_2q7
-                - K70 * s_q3_p_q4_p_q5_m_2q7 + K69 * c_q3_p_q4_p_q5_p_2q7
-                - K70 * s_q3_p_q4_p_q5_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_p_q5_p_q6
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7);
+            * (K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_m_q5_m_q6 + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K65 * c_q3_p_q4_m_q5_m_2q7
+                + K66 * s_q3_p_q4_m_q5_m_2q7 - K65 * c_q3_p_q4_m_q5_p_2q7
+                + K66 * s_q3_p_q4_m_q5_p_2q7 + K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_m_q5_p_q6
+                + K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K65 * c_q3_p_q4_m_q6_m_2q7 - K66 * s_q3_p_q4_m_q6_m_2q7
+                - K48 * c_q3_p_q4_m_q6 - K65 * c_q3_p_q4_m_q6_p_2q7
+                + K66 * s_q3_p_q4_m_q6_p_2q7 + K65 * c_q3_p_q4_p_q6_m_2q7
+                + K66 * s_q3_p_q4_p_q6_m_2q7 + K48 * c_q3_p_q4_p_q6
+                + K65 * c_q3_p_q4_p_q6_p_2q7 - K66 * s_q3_p_q4_p_q6_p_2q7
+                + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_p_q5_m_q6 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 - K65 * c_q3_p_q4_p_q5_m_2q7
+                - K66 * s_q3_p_q4_p_q5_m_2q7 + K65 * c_q3_p_q4_p_q5_p_2q7
+                - K66 * s_q3_p_q4_p_q5_p_2q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_p_q5_p_q6
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7);
     let h44 = qd6
-        * (-K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-            + K81 * c_q3_p_q4_m_q5_m_q6_m_q7 - K51 * c_q3_p_q4_m_q5_m_q6
-            - K81 * c_q3_p_q4_m_q5_m_q6_p_q7 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K69 * c_q3_p_q4_m_q5_m_2q7
-            - K70 * s_q3_p_q4_m_q5_m_2q7 + K69 * c_q3_p_q4_m_q5_p_2q7
-            - K70 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-            - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K81 * c_q3_p_q4_m_q5_p_q6_m_q7
-            - K51 * c_q3_p_q4_m_q5_p_q6 + K81 * c_q3_p_q4_m_q5_p_q6_p_q7
-            - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-            + K69 * c_q3_p_q4_m_q6_m_2q7 + K70 * s_q3_p_q4_m_q6_m_2q7
-            - K84 * c_q3_p_q4_m_q6_m_q7 + K52 * c_q3_p_q4_m_q6
-            + K84 * c_q3_p_q4_m_q6_p_q7 + K69 * c_q3_p_q4_m_q6_p_2q7
-            - K70 * s_q3_p_q4_m_q6_p_2q7 - K69 * c_q3_p_q4_p_q6_m_2q7
-            - K70 * s_q3_p_q4_p_q6_m_2q7 - K84 * c_q3_p_q4_p_q6_m_q7
-            - K52 * c_q3_p_q4_p_q6 + K84 * c_q3_p_q4_p_q6_p_q7
-            - K69 * c_q3_p_q4_p_q6_p_2q7 + K70 * s_q3_p_q4_p_q6_p_2q7
-            - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-            + K81 * c_q3_p_q4_p_q5_m_q6_m_q7 - K51 * c_q3_p_q4_p_q5_m_q6
-            - K81 * c_q3_p_q4_p_q5_m_q6_p_q7 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-            + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q5_m_2q7
-            + K70 * s_q3_p_q4_p_q5_m_2q7 - K69 * c_q3_p_q4_p_q5_p_2q7
-            + K70 * s_q3_p_q4_p_q5_p_2q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-            - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K81 * c_q3_p_q4_p_q5_p_q6_m_q7
-            - K51 * c_q3_p_q4_p_q5_p_q6 + K81 * c_q3_p_q4_p_q5_p_q6_p_q7
-            - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7)
+        * (-K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+            + K73 * c_q3_p_q4_m_q5_m_q6_m_q7 - K47 * c_q3_p_q4_m_q5_m_q6
+            - K73 * c_q3_p_q4_m_q5_m_q6_p_q7 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+            + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K65 * c_q3_p_q4_m_q5_m_2q7
+            - K66 * s_q3_p_q4_m_q5_m_2q7 + K65 * c_q3_p_q4_m_q5_p_2q7
+            - K66 * s_q3_p_q4_m_q5_p_2q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+            - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K73 * c_q3_p_q4_m_q5_p_q6_m_q7
+            - K47 * c_q3_p_q4_m_q5_p_q6 + K73 * c_q3_p_q4_m_q5_p_q6_p_q7
+            - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+            + K65 * c_q3_p_q4_m_q6_m_2q7 + K66 * s_q3_p_q4_m_q6_m_2q7
+            - K76 * c_q3_p_q4_m_q6_m_q7 + K48 * c_q3_p_q4_m_q6
+            + K76 * c_q3_p_q4_m_q6_p_q7 + K65 * c_q3_p_q4_m_q6_p_2q7
+            - K66 * s_q3_p_q4_m_q6_p_2q7 - K65 * c_q3_p_q4_p_q6_m_2q7
+            - K66 * s_q3_p_q4_p_q6_m_2q7 - K76 * c_q3_p_q4_p_q6_m_q7
+            - K48 * c_q3_p_q4_p_q6 + K76 * c_q3_p_q4_p_q6_p_q7
+            - K65 * c_q3_p_q4_p_q6_p_2q7 + K66 * s_q3_p_q4_p_q6_p_2q7
+            - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+            + K73 * c_q3_p_q4_p_q5_m_q6_m_q7 - K47 * c_q3_p_q4_p_q5_m_q6
+            - K73 * c_q3_p_q4_p_q5_m_q6_p_q7 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+            + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K65 * c_q3_p_q4_p_q5_m_2q7
+            + K66 * s_q3_p_q4_p_q5_m_2q7 - K65 * c_q3_p_q4_p_q5_p_2q7
+            + K66 * s_q3_p_q4_p_q5_p_2q7 - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+            - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K73 * c_q3_p_q4_p_q5_p_q6_m_q7
+            - K47 * c_q3_p_q4_p_q5_p_q6 + K73 * c_q3_p_q4_p_q5_p_q6_p_q7
+            - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7)
         + qd5
-            * (K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K81 * c_q3_p_q4_m_q5_m_q7
-                + K81 * c_q3_p_q4_m_q5_p_q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_2q6_m_2q7 - K59 * s_q3_p_q4_m_2q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q6_p_2q7 - K59 * s_q3_p_q4_m_2q6_p_2q7
-                + K69 * c_q3_p_q4_m_2q7 + K70 * s_q3_p_q4_m_2q7
-                - K69 * c_q3_p_q4_p_2q7 + K70 * s_q3_p_q4_p_2q7
-                - K58 * c_q3_p_q4_p_2q6_m_2q7 - K59 * s_q3_p_q4_p_2q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q6_p_2q7 - K59 * s_q3_p_q4_p_2q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K81 * c_q3_p_q4_p_q5_m_q7
-                + K81 * c_q3_p_q4_p_q5_p_q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
+            * (K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K47 * c_q3_p_q4_m_q5_m_q6 + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 + K73 * c_q3_p_q4_m_q5_m_q7
+                + K73 * c_q3_p_q4_m_q5_p_q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_m_q5_p_q6
+                - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_2q6_m_2q7 - K55 * s_q3_p_q4_m_2q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q6_p_2q7 - K55 * s_q3_p_q4_m_2q6_p_2q7
+                + K65 * c_q3_p_q4_m_2q7 + K66 * s_q3_p_q4_m_2q7
+                - K65 * c_q3_p_q4_p_2q7 + K66 * s_q3_p_q4_p_2q7
+                - K54 * c_q3_p_q4_p_2q6_m_2q7 - K55 * s_q3_p_q4_p_2q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q6_p_2q7 - K55 * s_q3_p_q4_p_2q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K73 * c_q3_p_q4_p_q5_m_q7
+                + K73 * c_q3_p_q4_p_q5_p_q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_p_q5_p_q6
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7)
         + qd4
-            * (-K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 - K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K49 * c_q3_p_q4_m_2q5_p_2q7 - K50 * s_q3_p_q4_m_2q5_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K74 * c_q3_p_q4_m_q5_m_q6_m_q7 - K65 * s_q3_p_q4_m_q5_m_q6_m_q7
-                + K51 * c_q3_p_q4_m_q5_m_q6 + K80 * c_q3_p_q4_m_q5_m_q6_p_q7
-                - K65 * s_q3_p_q4_m_q5_m_q6_p_q7 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_m_q5_m_q7
-                - K67 * s_q3_p_q4_m_q5_m_q7 - K118 * c_q3_p_q4_m_q5_p_q7
-                + K67 * s_q3_p_q4_m_q5_p_q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K74 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K65 * s_q3_p_q4_m_q5_p_q6_m_q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                + K80 * c_q3_p_q4_m_q5_p_q6_p_q7 - K65 * s_q3_p_q4_m_q5_p_q6_p_q7
-                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K119 * c_q3_p_q4_m_q6_m_q7 - K52 * c_q3_p_q4_m_q6
-                - K119 * c_q3_p_q4_m_q6_p_q7 - K119 * c_q3_p_q4_p_q6_m_q7
-                - K52 * c_q3_p_q4_p_q6 + K119 * c_q3_p_q4_p_q6_p_q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K80 * c_q3_p_q4_p_q5_m_q6_m_q7 + K65 * s_q3_p_q4_p_q5_m_q6_m_q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 + K74 * c_q3_p_q4_p_q5_m_q6_p_q7
-                + K65 * s_q3_p_q4_p_q5_m_q6_p_q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K118 * c_q3_p_q4_p_q5_m_q7
-                - K67 * s_q3_p_q4_p_q5_m_q7 + K110 * c_q3_p_q4_p_q5_p_q7
-                + K67 * s_q3_p_q4_p_q5_p_q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K80 * c_q3_p_q4_p_q5_p_q6_m_q7
-                + K65 * s_q3_p_q4_p_q5_p_q6_m_q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                + K74 * c_q3_p_q4_p_q5_p_q6_p_q7 + K65 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_p_2q5_m_2q7 + K50 * s_q3_p_q4_p_2q5_m_2q7
-                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                + K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
+            * (-K77 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 - K78 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K77 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K78 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_m_2q5_m_2q7 - K46 * s_q3_p_q4_m_2q5_m_2q7
+                + K45 * c_q3_p_q4_m_2q5_p_2q7 - K46 * s_q3_p_q4_m_2q5_p_2q7
+                - K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K77 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K78 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K77 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K78 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K60 * c_q3_p_q4_m_q5_m_q6_m_q7 - K61 * s_q3_p_q4_m_q5_m_q6_m_q7
+                + K47 * c_q3_p_q4_m_q5_m_q6 + K72 * c_q3_p_q4_m_q5_m_q6_p_q7
+                - K61 * s_q3_p_q4_m_q5_m_q6_p_q7 + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K62 * c_q3_p_q4_m_q5_m_q7
+                - K63 * s_q3_p_q4_m_q5_m_q7 - K64 * c_q3_p_q4_m_q5_p_q7
+                + K63 * s_q3_p_q4_m_q5_p_q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K60 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K61 * s_q3_p_q4_m_q5_p_q6_m_q7 - K47 * c_q3_p_q4_m_q5_p_q6
+                + K72 * c_q3_p_q4_m_q5_p_q6_p_q7 - K61 * s_q3_p_q4_m_q5_p_q6_p_q7
+                - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K73 * c_q3_p_q4_m_q6_m_q7 - K48 * c_q3_p_q4_m_q6
+                - K73 * c_q3_p_q4_m_q6_p_q7 - K73 * c_q3_p_q4_p_q6_m_q7
+                - K48 * c_q3_p_q4_p_q6 + K73 * c_q3_p_q4_p_q6_p_q7
+                - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K72 * c_q3_p_q4_p_q5_m_q6_m_q7 + K61 * s_q3_p_q4_p_q5_m_q6_m_q7
+                + K47 * c_q3_p_q4_p_q5_m_q6 + K60 * c_q3_p_q4_p_q5_m_q6_p_q7
+                + K61 * s_q3_p_q4_p_q5_m_q6_p_q7 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K64 * c_q3_p_q4_p_q5_m_q7
+                - K63 * s_q3_p_q4_p_q5_m_q7 + K62 * c_q3_p_q4_p_q5_p_q7
+                + K63 * s_q3_p_q4_p_q5_p_q7 - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K72 * c_q3_p_q4_p_q5_p_q6_m_q7
+                + K61 * s_q3_p_q4_p_q5_p_q6_m_q7 - K47 * c_q3_p_q4_p_q5_p_q6
+                + K60 * c_q3_p_q4_p_q5_p_q6_p_q7 + K61 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K77 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K78 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K77 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K78 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_p_2q5_m_2q7 + K46 * s_q3_p_q4_p_2q5_m_2q7
+                - K45 * c_q3_p_q4_p_2q5_p_2q7 + K46 * s_q3_p_q4_p_2q5_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K77 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K78 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K77 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                + K78 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
         + qd3
-            * (-K63 * c_q3_m_q5_m_q7 + K63 * c_q3_m_q5_p_q7
-                - K63 * c_q3_p_q5_m_q7 + K63 * c_q3_p_q5_p_q7
-                - K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K49 * c_q3_p_q4_m_2q5_p_2q7 - K50 * s_q3_p_q4_m_2q5_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K74 * c_q3_p_q4_m_q5_m_q6_m_q7 - K65 * s_q3_p_q4_m_q5_m_q6_m_q7
-                + K51 * c_q3_p_q4_m_q5_m_q6 + K80 * c_q3_p_q4_m_q5_m_q6_p_q7
-                - K65 * s_q3_p_q4_m_q5_m_q6_p_q7 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_m_q5_m_q7
-                - K67 * s_q3_p_q4_m_q5_m_q7 - K118 * c_q3_p_q4_m_q5_p_q7
-                + K67 * s_q3_p_q4_m_q5_p_q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K74 * c_q3_p_q4_m_q5_p_q6_m_q7
-                - K65 * s_q3_p_q4_m_q5_p_q6_m_q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                + K80 * c_q3_p_q4_m_q5_p_q6_p_q7 - K65 * s_q3_p_q4_m_q5_p_q6_p_q7
-                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                + K119 * c_q3_p_q4_m_q6_m_q7 - K52 * c_q3_p_q4_m_q6
-                - K119 * c_q3_p_q4_m_q6_p_q7 - K119 * c_q3_p_q4_p_q6_m_q7
-                - K52 * c_q3_p_q4_p_q6 + K119 * c_q3_p_q4_p_q6_p_q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K80 * c_q3_p_q4_p_q5_m_q6_m_q7 + K65 * s_q3_p_q4_p_q5_m_q6_m_q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 + K74 * c_q3_p_q4_p_q5_m_q6_p_q7
-                + K65 * s_q3_p_q4_p_q5_m_q6_p_q7 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K118 * c_q3_p_q4_p_q5_m_q7
-                - K67 * s_q3_p_q4_p_q5_m_q7 + K110 * c_q3_p_q4_p_q5_p_q7
-                + K67 * s_q3_p_q4_p_q5_p_q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K80 * c_q3_p_q4_p_q5_p_q6_m_q7
-                + K65 * s_q3_p_q4_p_q5_p_q6_m_q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                + K74 * c_q3_p_q4_p_q5_p_q6_p_q7 + K65 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_p_2q5_m_2q7 + K50 * s_q3_p_q4_p_2q5_m_2q7
-                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                + K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
+            * (-K59 * c_q3_m_q5_m_q7 + K59 * c_q3_m_q5_p_q7
+                - K59 * c_q3_p_q5_m_q7 + K59 * c_q3_p_q5_p_q7
+                - K77 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K78 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K77 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K78 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_m_2q5_m_2q7 - K46 * s_q3_p_q4_m_2q5_m_2q7
+                + K45 * c_q3_p_q4_m_2q5_p_2q7 - K46 * s_q3_p_q4_m_2q5_p_2q7
+                - K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K77 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K78 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K77 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K78 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K60 * c_q3_p_q4_m_q5_m_q6_m_q7 - K61 * s_q3_p_q4_m_q5_m_q6_m_q7
+                + K47 * c_q3_p_q4_m_q5_m_q6 + K72 * c_q3_p_q4_m_q5_m_q6_p_q7
+                - K61 * s_q3_p_q4_m_q5_m_q6_p_q7 + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K62 * c_q3_p_q4_m_q5_m_q7
+                - K63 * s_q3_p_q4_m_q5_m_q7 - K64 * c_q3_p_q4_m_q5_p_q7
+                + K63 * s_q3_p_q4_m_q5_p_q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K60 * c_q3_p_q4_m_q5_p_q6_m_q7
+                - K61 * s_q3_p_q4_m_q5_p_q6_m_q7 - K47 * c_q3_p_q4_m_q5_p_q6
+                + K72 * c_q3_p_q4_m_q5_p_q6_p_q7 - K61 * s_q3_p_q4_m_q5_p_q6_p_q7
+                - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                + K73 * c_q3_p_q4_m_q6_m_q7 - K48 * c_q3_p_q4_m_q6
+                - K73 * c_q3_p_q4_m_q6_p_q7 - K73 * c_q3_p_q4_p_q6_m_q7
+                - K48 * c_q3_p_q4_p_q6 + K73 * c_q3_p_q4_p_q6_p_q7
+                - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K72 * c_q3_p_q4_p_q5_m_q6_m_q7 + K61 * s_q3_p_q4_p_q5_m_q6_m_q7
+                + K47 * c_q3_p_q4_p_q5_m_q6 + K60 * c_q3_p_q4_p_q5_m_q6_p_q7
+                + K61 * s_q3_p_q4_p_q5_m_q6_p_q7 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K64 * c_q3_p_q4_p_q5_m_q7
+                - K63 * s_q3_p_q4_p_q5_m_q7 + K62 * c_q3_p_q4_p_q5_p_q7
+                + K63 * s_q3_p_q4_p_q5_p_q7 - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K72 * c_q3_p_q4_p_q5_p_q6_m_q7
+                + K61 * s_q3_p_q4_p_q5_p_q6_m_q7 - K47 * c_q3_p_q4_p_q5_p_q6
+                + K60 * c_q3_p_q4_p_q5_p_q6_p_q7 + K61 * s_q3_p_q4_p_q5_p_q6_p_q7
+                - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K77 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K78 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K77 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K78 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_p_2q5_m_2q7 + K46 * s_q3_p_q4_p_2q5_m_2q7
+                - K45 * c_q3_p_q4_p_2q5_p_2q7 + K46 * s_q3_p_q4_p_2q5_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K77 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K78 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K77 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                + K78 * s_q3_p_q4_p_2q5_p_2q6_p_2q7)
         + qd2
-            * (-K59 * c_2q7 - K58 * s_2q7 + K75 * s_q6_m_q7 + K75 * s_q6_p_q7
-                + K61 * c_2q6_m_2q7 - K60 * s_2q6_m_2q7 + K61 * c_2q6_p_2q7
-                + K60 * s_2q6_p_2q7 - K87 * c_2q5_m_2q6_m_2q7
-                + K86 * s_2q5_m_2q6_m_2q7 - K87 * c_2q5_m_2q6_p_2q7
-                - K86 * s_2q5_m_2q6_p_2q7 + K59 * c_2q5_m_q6_m_2q7
-                - K58 * s_2q5_m_q6_m_2q7 - K59 * c_2q5_m_q6_p_2q7
-                - K58 * s_2q5_m_q6_p_2q7 - K50 * c_2q5_m_2q7 + K49 * s_2q5_m_2q7
-                - K50 * c_2q5_p_2q7 - K49 * s_2q5_p_2q7 + K59 * c_2q5_p_q6_m_2q7
-                - K58 * s_2q5_p_q6_m_2q7 - K59 * c_2q5_p_q6_p_2q7
-                - K58 * s_2q5_p_q6_p_2q7 - K87 * c_2q5_p_2q6_m_2q7
-                + K86 * s_2q5_p_2q6_m_2q7 - K87 * c_2q5_p_2q6_p_2q7
-                - K86 * s_2q5_p_2q6_p_2q7 + K21 * s_q3_p_q4_m_q5_m_q6_m_q7
+            * (-K55 * c_2q7 - K54 * s_2q7 + K70 * s_q6_m_q7 + K70 * s_q6_p_q7
+                + K57 * c_2q6_m_2q7 - K56 * s_2q6_m_2q7 + K57 * c_2q6_p_2q7
+                + K56 * s_2q6_p_2q7 - K78 * c_2q5_m_2q6_m_2q7
+                + K77 * s_2q5_m_2q6_m_2q7 - K78 * c_2q5_m_2q6_p_2q7
+                - K77 * s_2q5_m_2q6_p_2q7 + K55 * c_2q5_m_q6_m_2q7
+                - K54 * s_2q5_m_q6_m_2q7 - K55 * c_2q5_m_q6_p_2q7
+                - K54 * s_2q5_m_q6_p_2q7 - K46 * c_2q5_m_2q7 + K45 * s_2q5_m_2q7
+                - K46 * c_2q5_p_2q7 - K45 * s_2q5_p_2q7 + K55 * c_2q5_p_q6_m_2q7
+                - K54 * s_2q5_p_q6_m_2q7 - K55 * c_2q5_p_q6_p_2q7
+                - K54 * s_2q5_p_q6_p_2q7 - K78 * c_2q5_p_2q6_m_2q7
+                + K77 * s_2q5_p_2q6_m_2q7 - K78 * c_2q5_p_2q6_p_2q7
+                - K77 * s_2q5_p_2q6_p_2q7 + K21 * s_q3_p_q4_m_q5_m_q6_m_q7
                 + K21 * s_q3_p_q4_m_q5_m_q6_p_q7 + K17 * s_q3_p_q4_m_q5_m_q7
                 - K17 * s_q3_p_q4_m_q5_p_q7 + K21 * s_q3_p_q4_m_q5_p_q6_m_q7
                 + K21 * s_q3_p_q4_m_q5_p_q6_p_q7 - K17 * s_q3_p_q4_m_q6_m_q7
@@ -5667,348 +5699,348 @@ pub fn coriolis_matrix(q: &[f64; 7], qd: &[f64; 7]) -> [[f64; 7]; 7] {
                 + K21 * s_q3_p_q4_p_q5_m_q6_p_q7 - K17 * s_q3_p_q4_p_q5_m_q7
                 + K17 * s_q3_p_q4_p_q5_p_q7 + K21 * s_q3_p_q4_p_q5_p_q6_m_q7
                 + K21 * s_q3_p_q4_p_q5_p_q6_p_q7
-                - K61 * c_2q3_p_2q4_m_2q5_m_q6_m_2q7
-                + K60 * s_2q3_p_2q4_m_2q5_m_q6_m_2q7
-                + K61 * c_2q3_p_2q4_m_2q5_m_q6_p_2q7
-                + K60 * s_2q3_p_2q4_m_2q5_m_q6_p_2q7 - K88 * c_2q3_p_2q4_m_2q5_m_2q7
-                + K89 * s_2q3_p_2q4_m_2q5_m_2q7 - K88 * c_2q3_p_2q4_m_2q5_p_2q7
-                - K89 * s_2q3_p_2q4_m_2q5_p_2q7 - K61 * c_2q3_p_2q4_m_2q5_p_q6_m_2q7
-                + K60 * s_2q3_p_2q4_m_2q5_p_q6_m_2q7
-                + K61 * c_2q3_p_2q4_m_2q5_p_q6_p_2q7
-                + K60 * s_2q3_p_2q4_m_2q5_p_q6_p_2q7
-                + K61 * c_2q3_p_2q4_m_q5_m_2q6_m_2q7
-                - K60 * s_2q3_p_2q4_m_q5_m_2q6_m_2q7
-                + K61 * c_2q3_p_2q4_m_q5_m_2q6_p_2q7
-                + K60 * s_2q3_p_2q4_m_q5_m_2q6_p_2q7
-                + K59 * c_2q3_p_2q4_m_q5_m_q6_m_2q7
-                - K58 * s_2q3_p_2q4_m_q5_m_q6_m_2q7
-                - K59 * c_2q3_p_2q4_m_q5_m_q6_p_2q7
-                - K58 * s_2q3_p_2q4_m_q5_m_q6_p_2q7
-                - K59 * c_2q3_p_2q4_m_q5_p_q6_m_2q7
-                + K58 * s_2q3_p_2q4_m_q5_p_q6_m_2q7
-                + K59 * c_2q3_p_2q4_m_q5_p_q6_p_2q7
-                + K58 * s_2q3_p_2q4_m_q5_p_q6_p_2q7
-                - K61 * c_2q3_p_2q4_m_q5_p_2q6_m_2q7
-                + K60 * s_2q3_p_2q4_m_q5_p_2q6_m_2q7
-                - K61 * c_2q3_p_2q4_m_q5_p_2q6_p_2q7
-                - K60 * s_2q3_p_2q4_m_q5_p_2q6_p_2q7 - K88 * c_2q3_p_2q4_m_2q6_m_2q7
-                + K89 * s_2q3_p_2q4_m_2q6_m_2q7 - K88 * c_2q3_p_2q4_m_2q6_p_2q7
-                - K89 * s_2q3_p_2q4_m_2q6_p_2q7 + K50 * c_2q3_p_2q4_m_2q7
-                - K49 * s_2q3_p_2q4_m_2q7 + K50 * c_2q3_p_2q4_p_2q7
-                + K49 * s_2q3_p_2q4_p_2q7 - K88 * c_2q3_p_2q4_p_2q6_m_2q7
-                + K89 * s_2q3_p_2q4_p_2q6_m_2q7 - K88 * c_2q3_p_2q4_p_2q6_p_2q7
-                - K89 * s_2q3_p_2q4_p_2q6_p_2q7 + K61 * c_2q3_p_2q4_p_q5_m_2q6_m_2q7
-                - K60 * s_2q3_p_2q4_p_q5_m_2q6_m_2q7
-                + K61 * c_2q3_p_2q4_p_q5_m_2q6_p_2q7
-                + K60 * s_2q3_p_2q4_p_q5_m_2q6_p_2q7
-                - K59 * c_2q3_p_2q4_p_q5_m_q6_m_2q7
-                + K58 * s_2q3_p_2q4_p_q5_m_q6_m_2q7
-                + K59 * c_2q3_p_2q4_p_q5_m_q6_p_2q7
-                + K58 * s_2q3_p_2q4_p_q5_m_q6_p_2q7
-                + K59 * c_2q3_p_2q4_p_q5_p_q6_m_2q7
-                - K58 * s_2q3_p_2q4_p_q5_p_q6_m_2q7
-                - K59 * c_2q3_p_2q4_p_q5_p_q6_p_2q7
-                - K58 * s_2q3_p_2q4_p_q5_p_q6_p_2q7
-                - K61 * c_2q3_p_2q4_p_q5_p_2q6_m_2q7
-                + K60 * s_2q3_p_2q4_p_q5_p_2q6_m_2q7
-                - K61 * c_2q3_p_2q4_p_q5_p_2q6_p_2q7
-                - K60 * s_2q3_p_2q4_p_q5_p_2q6_p_2q7
-                + K61 * c_2q3_p_2q4_p_2q5_m_q6_m_2q7
-                - K60 * s_2q3_p_2q4_p_2q5_m_q6_m_2q7
-                - K61 * c_2q3_p_2q4_p_2q5_m_q6_p_2q7
-                - K60 * s_2q3_p_2q4_p_2q5_m_q6_p_2q7 - K88 * c_2q3_p_2q4_p_2q5_m_2q7
-                + K89 * s_2q3_p_2q4_p_2q5_m_2q7 - K88 * c_2q3_p_2q4_p_2q5_p_2q7
-                - K89 * s_2q3_p_2q4_p_2q5_p_2q7 + K61 * c_2q3_p_2q4_p_2q5_p_q6_m_2q7
-                - K60 * s_2q3_p_2q4_p_2q5_p_q6_m_2q7
-                - K61 * c_2q3_p_2q4_p_2q5_p_q6_p_2q7
-                - K60 * s_2q3_p_2q4_p_2q5_p_q6_p_2q7);
+                - K57 * c_2q3_p_2q4_m_2q5_m_q6_m_2q7
+                + K56 * s_2q3_p_2q4_m_2q5_m_q6_m_2q7
+                + K57 * c_2q3_p_2q4_m_2q5_m_q6_p_2q7
+                + K56 * s_2q3_p_2q4_m_2q5_m_q6_p_2q7 - K79 * c_2q3_p_2q4_m_2q5_m_2q7
+                + K80 * s_2q3_p_2q4_m_2q5_m_2q7 - K79 * c_2q3_p_2q4_m_2q5_p_2q7
+                - K80 * s_2q3_p_2q4_m_2q5_p_2q7 - K57 * c_2q3_p_2q4_m_2q5_p_q6_m_2q7
+                + K56 * s_2q3_p_2q4_m_2q5_p_q6_m_2q7
+                + K57 * c_2q3_p_2q4_m_2q5_p_q6_p_2q7
+                + K56 * s_2q3_p_2q4_m_2q5_p_q6_p_2q7
+                + K57 * c_2q3_p_2q4_m_q5_m_2q6_m_2q7
+                - K56 * s_2q3_p_2q4_m_q5_m_2q6_m_2q7
+                + K57 * c_2q3_p_2q4_m_q5_m_2q6_p_2q7
+                + K56 * s_2q3_p_2q4_m_q5_m_2q6_p_2q7
+                + K55 * c_2q3_p_2q4_m_q5_m_q6_m_2q7
+                - K54 * s_2q3_p_2q4_m_q5_m_q6_m_2q7
+                - K55 * c_2q3_p_2q4_m_q5_m_q6_p_2q7
+                - K54 * s_2q3_p_2q4_m_q5_m_q6_p_2q7
+                - K55 * c_2q3_p_2q4_m_q5_p_q6_m_2q7
+                + K54 * s_2q3_p_2q4_m_q5_p_q6_m_2q7
+                + K55 * c_2q3_p_2q4_m_q5_p_q6_p_2q7
+                + K54 * s_2q3_p_2q4_m_q5_p_q6_p_2q7
+                - K57 * c_2q3_p_2q4_m_q5_p_2q6_m_2q7
+                + K56 * s_2q3_p_2q4_m_q5_p_2q6_m_2q7
+                - K57 * c_2q3_p_2q4_m_q5_p_2q6_p_2q7
+                - K56 * s_2q3_p_2q4_m_q5_p_2q6_p_2q7 - K79 * c_2q3_p_2q4_m_2q6_m_2q7
+                + K80 * s_2q3_p_2q4_m_2q6_m_2q7 - K79 * c_2q3_p_2q4_m_2q6_p_2q7
+                - K80 * s_2q3_p_2q4_m_2q6_p_2q7 + K46 * c_2q3_p_2q4_m_2q7
+                - K45 * s_2q3_p_2q4_m_2q7 + K46 * c_2q3_p_2q4_p_2q7
+                + K45 * s_2q3_p_2q4_p_2q7 - K79 * c_2q3_p_2q4_p_2q6_m_2q7
+                + K80 * s_2q3_p_2q4_p_2q6_m_2q7 - K79 * c_2q3_p_2q4_p_2q6_p_2q7
+                - K80 * s_2q3_p_2q4_p_2q6_p_2q7 + K57 * c_2q3_p_2q4_p_q5_m_2q6_m_2q7
+                - K56 * s_2q3_p_2q4_p_q5_m_2q6_m_2q7
+                + K57 * c_2q3_p_2q4_p_q5_m_2q6_p_2q7
+                + K56 * s_2q3_p_2q4_p_q5_m_2q6_p_2q7
+                - K55 * c_2q3_p_2q4_p_q5_m_q6_m_2q7
+                + K54 * s_2q3_p_2q4_p_q5_m_q6_m_2q7
+                + K55 * c_2q3_p_2q4_p_q5_m_q6_p_2q7
+                + K54 * s_2q3_p_2q4_p_q5_m_q6_p_2q7
+                + K55 * c_2q3_p_2q4_p_q5_p_q6_m_2q7
+                - K54 * s_2q3_p_2q4_p_q5_p_q6_m_2q7
+                - K55 * c_2q3_p_2q4_p_q5_p_q6_p_2q7
+                - K54 * s_2q3_p_2q4_p_q5_p_q6_p_2q7
+                - K57 * c_2q3_p_2q4_p_q5_p_2q6_m_2q7
+                + K56 * s_2q3_p_2q4_p_q5_p_2q6_m_2q7
+                - K57 * c_2q3_p_2q4_p_q5_p_2q6_p_2q7
+                - K56 * s_2q3_p_2q4_p_q5_p_2q6_p_2q7
+                + K57 * c_2q3_p_2q4_p_2q5_m_q6_m_2q7
+                - K56 * s_2q3_p_2q4_p_2q5_m_q6_m_2q7
+                - K57 * c_2q3_p_2q4_p_2q5_m_q6_p_2q7
+                - K56 * s_2q3_p_2q4_p_2q5_m_q6_p_2q7 - K79 * c_2q3_p_2q4_p_2q5_m_2q7
+                + K80 * s_2q3_p_2q4_p_2q5_m_2q7 - K79 * c_2q3_p_2q4_p_2q5_p_2q7
+                - K80 * s_2q3_p_2q4_p_2q5_p_2q7 + K57 * c_2q3_p_2q4_p_2q5_p_q6_m_2q7
+                - K56 * s_2q3_p_2q4_p_2q5_p_q6_m_2q7
+                - K57 * c_2q3_p_2q4_p_2q5_p_q6_p_2q7
+                - K56 * s_2q3_p_2q4_p_2q5_p_q6_p_2q7);
     let h45 = qd6
-        * (-K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 - K84 * s_q5_m_q6_m_q7
-            + K52 * s_q5_m_q6 + K84 * s_q5_m_q6_p_q7 + K70 * c_q5_m_q6_p_2q7
-            + K69 * s_q5_m_q6_p_2q7 + K103 * c_q5_m_2q7 - K104 * s_q5_m_2q7
-            + K103 * c_q5_p_2q7 + K104 * s_q5_p_2q7 - K70 * c_q5_p_q6_m_2q7
-            + K69 * s_q5_p_q6_m_2q7 + K84 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6
-            - K84 * s_q5_p_q6_p_q7 + K70 * c_q5_p_q6_p_2q7
-            + K69 * s_q5_p_q6_p_2q7)
+        * (-K66 * c_q5_m_q6_m_2q7 + K65 * s_q5_m_q6_m_2q7 - K76 * s_q5_m_q6_m_q7
+            + K48 * s_q5_m_q6 + K76 * s_q5_m_q6_p_q7 + K66 * c_q5_m_q6_p_2q7
+            + K65 * s_q5_m_q6_p_2q7 + K93 * c_q5_m_2q7 - K94 * s_q5_m_2q7
+            + K93 * c_q5_p_2q7 + K94 * s_q5_p_2q7 - K66 * c_q5_p_q6_m_2q7
+            + K65 * s_q5_p_q6_m_2q7 + K76 * s_q5_p_q6_m_q7 + K48 * s_q5_p_q6
+            - K76 * s_q5_p_q6_p_q7 + K66 * c_q5_p_q6_p_2q7
+            + K65 * s_q5_p_q6_p_2q7)
         + qd5
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7
-                + K59 * c_q5_m_2q6_p_2q7 + K58 * s_q5_m_2q6_p_2q7
-                - K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 - K84 * s_q5_m_q7
-                - K84 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K59 * c_q5_p_2q6_p_2q7 - K58 * s_q5_p_2q6_p_2q7)
+            * (K55 * c_q5_m_2q6_m_2q7 - K54 * s_q5_m_2q6_m_2q7
+                + K55 * c_q5_m_2q6_p_2q7 + K54 * s_q5_m_2q6_p_2q7
+                - K66 * c_q5_m_q6_m_2q7 + K65 * s_q5_m_q6_m_2q7 - K48 * s_q5_m_q6
+                + K66 * c_q5_m_q6_p_2q7 + K65 * s_q5_m_q6_p_2q7 - K76 * s_q5_m_q7
+                - K76 * s_q5_p_q7 + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+                + K48 * s_q5_p_q6 - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7
+                - K55 * c_q5_p_2q6_m_2q7 + K54 * s_q5_p_2q6_m_2q7
+                - K55 * c_q5_p_2q6_p_2q7 - K54 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (K70 * c_2q7 + K69 * s_2q7 + K98 * s_q6_m_q7 + K98 * s_q6_p_q7
-                - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K59 * c_2q6_p_2q7
-                - K58 * s_2q6_p_2q7 + K67 * c_q5_m_q6_m_q7 + K67 * c_q5_m_q6_p_q7
-                - K101 * c_q5_m_q7 + K101 * c_q5_p_q7 + K67 * c_q5_p_q6_m_q7
-                + K67 * c_q5_p_q6_p_q7 + K61 * c_2q5_m_2q6_m_2q7
-                - K60 * s_2q5_m_2q6_m_2q7 + K61 * c_2q5_m_2q6_p_2q7
-                + K60 * s_2q5_m_2q6_p_2q7 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7 - K70 * c_2q5_p_q6_m_2q7
-                + K69 * s_2q5_p_q6_m_2q7 + K70 * c_2q5_p_q6_p_2q7
-                + K69 * s_2q5_p_q6_p_2q7 + K61 * c_2q5_p_2q6_m_2q7
-                - K60 * s_2q5_p_2q6_m_2q7 + K61 * c_2q5_p_2q6_p_2q7
-                + K60 * s_2q5_p_2q6_p_2q7)
+            * (K66 * c_2q7 + K65 * s_2q7 + K88 * s_q6_m_q7 + K88 * s_q6_p_q7
+                - K55 * c_2q6_m_2q7 + K54 * s_2q6_m_2q7 - K55 * c_2q6_p_2q7
+                - K54 * s_2q6_p_2q7 + K63 * c_q5_m_q6_m_q7 + K63 * c_q5_m_q6_p_q7
+                - K91 * c_q5_m_q7 + K91 * c_q5_p_q7 + K63 * c_q5_p_q6_m_q7
+                + K63 * c_q5_p_q6_p_q7 + K57 * c_2q5_m_2q6_m_2q7
+                - K56 * s_2q5_m_2q6_m_2q7 + K57 * c_2q5_m_2q6_p_2q7
+                + K56 * s_2q5_m_2q6_p_2q7 - K66 * c_2q5_m_q6_m_2q7
+                + K65 * s_2q5_m_q6_m_2q7 + K66 * c_2q5_m_q6_p_2q7
+                + K65 * s_2q5_m_q6_p_2q7 + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7
+                + K81 * c_2q5_p_2q7 + K82 * s_2q5_p_2q7 - K66 * c_2q5_p_q6_m_2q7
+                + K65 * s_2q5_p_q6_m_2q7 + K66 * c_2q5_p_q6_p_2q7
+                + K65 * s_2q5_p_q6_p_2q7 + K57 * c_2q5_p_2q6_m_2q7
+                - K56 * s_2q5_p_2q6_m_2q7 + K57 * c_2q5_p_2q6_p_2q7
+                + K56 * s_2q5_p_2q6_p_2q7)
         + qd3
-            * (K70 * c_2q7 + K69 * s_2q7 + K98 * s_q6_m_q7 + K98 * s_q6_p_q7
-                - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K59 * c_2q6_p_2q7
-                - K58 * s_2q6_p_2q7 + K67 * c_q5_m_q6_m_q7 + K67 * c_q5_m_q6_p_q7
-                - K101 * c_q5_m_q7 + K101 * c_q5_p_q7 + K67 * c_q5_p_q6_m_q7
-                + K67 * c_q5_p_q6_p_q7 + K61 * c_2q5_m_2q6_m_2q7
-                - K60 * s_2q5_m_2q6_m_2q7 + K61 * c_2q5_m_2q6_p_2q7
-                + K60 * s_2q5_m_2q6_p_2q7 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7 - K70 * c_2q5_p_q6_m_2q7
-                + K69 * s_2q5_p_q6_m_2q7 + K70 * c_2q5_p_q6_p_2q7
-                + K69 * s_2q5_p_q6_p_2q7 + K61 * c_2q5_p_2q6_m_2q7
-                - K60 * s_2q5_p_2q6_m_2q7 + K61 * c_2q5_p_2q6_p_2q7
-                + K60 * s_2q5_p_2q6_p_2q7 + K63 * s_q4_m_q5_m_q7
-                - K63 * s_q4_m_q5_p_q7 - K63 * s_q4_m_q6_m_q7
-                - K63 * s_q4_m_q6_p_q7 + K63 * s_q4_p_q6_m_q7
-                + K63 * s_q4_p_q6_p_q7 - K63 * s_q4_p_q5_m_q7
-                + K63 * s_q4_p_q5_p_q7)
+            * (K66 * c_2q7 + K65 * s_2q7 + K88 * s_q6_m_q7 + K88 * s_q6_p_q7
+                - K55 * c_2q6_m_2q7 + K54 * s_2q6_m_2q7 - K55 * c_2q6_p_2q7
+                - K54 * s_2q6_p_2q7 + K63 * c_q5_m_q6_m_q7 + K63 * c_q5_m_q6_p_q7
+                - K91 * c_q5_m_q7 + K91 * c_q5_p_q7 + K63 * c_q5_p_q6_m_q7
+                + K63 * c_q5_p_q6_p_q7 + K57 * c_2q5_m_2q6_m_2q7
+                - K56 * s_2q5_m_2q6_m_2q7 + K57 * c_2q5_m_2q6_p_2q7
+                + K56 * s_2q5_m_2q6_p_2q7 - K66 * c_2q5_m_q6_m_2q7
+                + K65 * s_2q5_m_q6_m_2q7 + K66 * c_2q5_m_q6_p_2q7
+                + K65 * s_2q5_m_q6_p_2q7 + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7
+                + K81 * c_2q5_p_2q7 + K82 * s_2q5_p_2q7 - K66 * c_2q5_p_q6_m_2q7
+                + K65 * s_2q5_p_q6_m_2q7 + K66 * c_2q5_p_q6_p_2q7
+                + K65 * s_2q5_p_q6_p_2q7 + K57 * c_2q5_p_2q6_m_2q7
+                - K56 * s_2q5_p_2q6_m_2q7 + K57 * c_2q5_p_2q6_p_2q7
+                + K56 * s_2q5_p_2q6_p_2q7 + K59 * s_q4_m_q5_m_q7
+                - K59 * s_q4_m_q5_p_q7 - K59 * s_q4_m_q6_m_q7
+                - K59 * s_q4_m_q6_p_q7 + K59 * s_q4_p_q6_m_q7
+                + K59 * s_q4_p_q6_p_q7 - K59 * s_q4_p_q5_m_q7
+                + K59 * s_q4_p_q5_p_q7)
         + qd2
-            * (-K63 * c_q3_m_q5_m_q7 + K63 * c_q3_m_q5_p_q7
-                - K63 * c_q3_p_q5_m_q7 + K63 * c_q3_p_q5_p_q7
-                - K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
-                - K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K49 * c_q3_p_q4_m_2q5_p_2q7 - K50 * s_q3_p_q4_m_2q5_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_m_q5_m_q7
-                - K67 * s_q3_p_q4_m_q5_m_q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K52 * c_q3_p_q4_m_q6 - K52 * c_q3_p_q4_p_q6
-                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K110 * c_q3_p_q4_p_q5_p_q7
-                + K67 * s_q3_p_q4_p_q5_p_q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_p_2q5_m_2q7 + K50 * s_q3_p_q4_p_2q5_m_2q7
-                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                + K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
+            * (-K59 * c_q3_m_q5_m_q7 + K59 * c_q3_m_q5_p_q7
+                - K59 * c_q3_p_q5_m_q7 + K59 * c_q3_p_q5_p_q7
+                - K77 * c_q3_p_q4_m_2q5_m_2q6_m_2q7
+                - K78 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K77 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K78 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_m_2q5_m_2q7 - K46 * s_q3_p_q4_m_2q5_m_2q7
+                + K45 * c_q3_p_q4_m_2q5_p_2q7 - K46 * s_q3_p_q4_m_2q5_p_2q7
+                - K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K77 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K78 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K77 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K78 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_m_q5_m_q6 + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K62 * c_q3_p_q4_m_q5_m_q7
+                - K63 * s_q3_p_q4_m_q5_m_q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_m_q5_p_q6
+                - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K48 * c_q3_p_q4_m_q6 - K48 * c_q3_p_q4_p_q6
+                - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_p_q5_m_q6 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K62 * c_q3_p_q4_p_q5_p_q7
+                + K63 * s_q3_p_q4_p_q5_p_q7 - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_p_q5_p_q6
+                - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K77 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K78 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K77 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K78 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_p_2q5_m_2q7 + K46 * s_q3_p_q4_p_2q5_m_2q7
+                - K45 * c_q3_p_q4_p_2q5_p_2q7 + K46 * s_q3_p_q4_p_2q5_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K77 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K78 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K77 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                + K78 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
     let h46 = qd6
-        * (-K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 - K84 * s_q5_m_q6_m_q7
-            + K52 * s_q5_m_q6 + K84 * s_q5_m_q6_p_q7 + K70 * c_q5_m_q6_p_2q7
-            + K69 * s_q5_m_q6_p_2q7 + K103 * c_q5_m_2q7 - K104 * s_q5_m_2q7
-            + K103 * c_q5_p_2q7 + K104 * s_q5_p_2q7 - K70 * c_q5_p_q6_m_2q7
-            + K69 * s_q5_p_q6_m_2q7 + K84 * s_q5_p_q6_m_q7 + K52 * s_q5_p_q6
-            - K84 * s_q5_p_q6_p_q7 + K70 * c_q5_p_q6_p_2q7
-            + K69 * s_q5_p_q6_p_2q7)
+        * (-K66 * c_q5_m_q6_m_2q7 + K65 * s_q5_m_q6_m_2q7 - K76 * s_q5_m_q6_m_q7
+            + K48 * s_q5_m_q6 + K76 * s_q5_m_q6_p_q7 + K66 * c_q5_m_q6_p_2q7
+            + K65 * s_q5_m_q6_p_2q7 + K93 * c_q5_m_2q7 - K94 * s_q5_m_2q7
+            + K93 * c_q5_p_2q7 + K94 * s_q5_p_2q7 - K66 * c_q5_p_q6_m_2q7
+            + K65 * s_q5_p_q6_m_2q7 + K76 * s_q5_p_q6_m_q7 + K48 * s_q5_p_q6
+            - K76 * s_q5_p_q6_p_q7 + K66 * c_q5_p_q6_p_2q7
+            + K65 * s_q5_p_q6_p_2q7)
         + qd5
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7
-                + K59 * c_q5_m_2q6_p_2q7 + K58 * s_q5_m_2q6_p_2q7
-                - K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 - K84 * s_q5_m_q7
-                - K84 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K59 * c_q5_p_2q6_p_2q7 - K58 * s_q5_p_2q6_p_2q7)
+            * (K55 * c_q5_m_2q6_m_2q7 - K54 * s_q5_m_2q6_m_2q7
+                + K55 * c_q5_m_2q6_p_2q7 + K54 * s_q5_m_2q6_p_2q7
+                - K66 * c_q5_m_q6_m_2q7 + K65 * s_q5_m_q6_m_2q7 - K48 * s_q5_m_q6
+                + K66 * c_q5_m_q6_p_2q7 + K65 * s_q5_m_q6_p_2q7 - K76 * s_q5_m_q7
+                - K76 * s_q5_p_q7 + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+                + K48 * s_q5_p_q6 - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7
+                - K55 * c_q5_p_2q6_m_2q7 + K54 * s_q5_p_2q6_m_2q7
+                - K55 * c_q5_p_2q6_p_2q7 - K54 * s_q5_p_2q6_p_2q7)
         + qd4
-            * (K70 * c_2q7 + K69 * s_2q7 + K98 * s_q6_m_q7 + K98 * s_q6_p_q7
-                - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K59 * c_2q6_p_2q7
-                - K58 * s_2q6_p_2q7 + K67 * c_q5_m_q6_m_q7 + K67 * c_q5_m_q6_p_q7
-                - K101 * c_q5_m_q7 + K101 * c_q5_p_q7 + K67 * c_q5_p_q6_m_q7
-                + K67 * c_q5_p_q6_p_q7 + K61 * c_2q5_m_2q6_m_2q7
-                - K60 * s_2q5_m_2q6_m_2q7 + K61 * c_2q5_m_2q6_p_2q7
-                + K60 * s_2q5_m_2q6_p_2q7 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7 - K70 * c_2q5_p_q6_m_2q7
-                + K69 * s_2q5_p_q6_m_2q7 + K70 * c_2q5_p_q6_p_2q7
-                + K69 * s_2q5_p_q6_p_2q7 + K61 * c_2q5_p_2q6_m_2q7
-                - K60 * s_2q5_p_2q6_m_2q7 + K61 * c_2q5_p_2q6_p_2q7
-                + K60 * s_2q5_p_2q6_p_2q7)
+            * (K66 * c_2q7 + K65 * s_2q7 + K88 * s_q6_m_q7 + K88 * s_q6_p_q7
+                - K55 * c_2q6_m_2q7 + K54 * s_2q6_m_2q7 - K55 * c_2q6_p_2q7
+                - K54 * s_2q6_p_2q7 + K63 * c_q5_m_q6_m_q7 + K63 * c_q5_m_q6_p_q7
+                - K91 * c_q5_m_q7 + K91 * c_q5_p_q7 + K63 * c_q5_p_q6_m_q7
+                + K63 * c_q5_p_q6_p_q7 + K57 * c_2q5_m_2q6_m_2q7
+                - K56 * s_2q5_m_2q6_m_2q7 + K57 * c_2q5_m_2q6_p_2q7
+                + K56 * s_2q5_m_2q6_p_2q7 - K66 * c_2q5_m_q6_m_2q7
+                + K65 * s_2q5_m_q6_m_2q7 + K66 * c_2q5_m_q6_p_2q7
+                + K65 * s_2q5_m_q6_p_2q7 + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7
+                + K81 * c_2q5_p_2q7 + K82 * s_2q5_p_2q7 - K66 * c_2q5_p_q6_m_2q7
+                + K65 * s_2q5_p_q6_m_2q7 + K66 * c_2q5_p_q6_p_2q7
+                + K65 * s_2q5_p_q6_p_2q7 + K57 * c_2q5_p_2q6_m_2q7
+                - K56 * s_2q5_p_2q6_m_2q7 + K57 * c_2q5_p_2q6_p_2q7
+                + K56 * s_2q5_p_2q6_p_2q7)
         + qd3
-            * (K70 * c_2q7 + K69 * s_2q7 + K98 * s_q6_m_q7 + K98 * s_q6_p_q7
-                - K59 * c_2q6_m_2q7 + K58 * s_2q6_m_2q7 - K59 * c_2q6_p_2q7
-                - K58 * s_2q6_p_2q7 + K67 * c_q5_m_q6_m_q7 + K67 * c_q5_m_q6_p_q7
-                - K101 * c_q5_m_q7 + K101 * c_q5_p_q7 + K67 * c_q5_p_q6_m_q7
-                + K67 * c_q5_p_q6_p_q7 + K61 * c_2q5_m_2q6_m_2q7
-                - K60 * s_2q5_m_2q6_m_2q7 + K61 * c_2q5_m_2q6_p_2q7
-                + K60 * s_2q5_m_2q6_p_2q7 - K70 * c_2q5_m_q6_m_2q7
-                + K69 * s_2q5_m_q6_m_2q7 + K70 * c_2q5_m_q6_p_2q7
-                + K69 * s_2q5_m_q6_p_2q7 + K90 * c_2q5_m_2q7 - K91 * s_2q5_m_2q7
-                + K90 * c_2q5_p_2q7 + K91 * s_2q5_p_2q7 - K70 * c_2q5_p_q6_m_2q7
-                + K69 * s_2q5_p_q6_m_2q7 + K70 * c_2q5_p_q6_p_2q7
-                + K69 * s_2q5_p_q6_p_2q7 + K61 * c_2q5_p_2q6_m_2q7
-                - K60 * s_2q5_p_2q6_m_2q7 + K61 * c_2q5_p_2q6_p_2q7
-                + K60 * s_2q5_p_2q6_p_2q7)
+            * (K66 * c_2q7 + K65 * s_2q7 + K88 * s_q6_m_q7 + K88 * s_q6_p_q7
+                - K55 * c_2q6_m_2q7 + K54 * s_2q6_m_2q7 - K55 * c_2q6_p_2q7
+                - K54 * s_2q6_p_2q7 + K63 * c_q5_m_q6_m_q7 + K63 * c_q5_m_q6_p_q7
+                - K91 * c_q5_m_q7 + K91 * c_q5_p_q7 + K63 * c_q5_p_q6_m_q7
+                + K63 * c_q5_p_q6_p_q7 + K57 * c_2q5_m_2q6_m_2q7
+                - K56 * s_2q5_m_2q6_m_2q7 + K57 * c_2q5_m_2q6_p_2q7
+                + K56 * s_2q5_m_2q6_p_2q7 - K66 * c_2q5_m_q6_m_2q7
+                + K65 * s_2q5_m_q6_m_2q7 + K66 * c_2q5_m_q6_p_2q7
+                + K65 * s_2q5_m_q6_p_2q7 + K81 * c_2q5_m_2q7 - K82 * s_2q5_m_2q7
+                + K81 * c_2q5_p_2q7 + K82 * s_2q5_p_2q7 - K66 * c_2q5_p_q6_m_2q7
+                + K65 * s_2q5_p_q6_m_2q7 + K66 * c_2q5_p_q6_p_2q7
+                + K65 * s_2q5_p_q6_p_2q7 + K57 * c_2q5_p_2q6_m_2q7
+                - K56 * s_2q5_p_2q6_m_2q7 + K57 * c_2q5_p_2q6_p_2q7
+                + K56 * s_2q5_p_2q6_p_2q7)
         + qd2
-            * (-K86 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 - K87 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
-                + K86 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K87 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_m_q6_p_2q7
-                - K49 * c_q3_p_q4_m_2q5_m_2q7 - K50 * s_q3_p_q4_m_2q5_m_2q7
-                + K49 * c_q3_p_q4_m_2q5_p_2q7 - K50 * s_q3_p_q4_m_2q5_p_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_m_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_2q5_p_q6_p_2q7
-                - K86 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
-                - K87 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
-                + K86 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
-                - K87 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
-                + K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K110 * c_q3_p_q4_m_q5_m_q7
-                - K67 * s_q3_p_q4_m_q5_m_q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K52 * c_q3_p_q4_m_q6 - K52 * c_q3_p_q4_p_q6
-                - K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 + K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K110 * c_q3_p_q4_p_q5_p_q7
-                + K67 * s_q3_p_q4_p_q5_p_q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7
-                + K86 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
-                + K87 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
-                - K86 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
-                + K87 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_m_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_m_q6_p_2q7
-                + K49 * c_q3_p_q4_p_2q5_m_2q7 + K50 * s_q3_p_q4_p_2q5_m_2q7
-                - K49 * c_q3_p_q4_p_2q5_p_2q7 + K50 * s_q3_p_q4_p_2q5_p_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K59 * s_q3_p_q4_p_2q5_p_q6_m_2q7
-                - K58 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_2q5_p_q6_p_2q7
-                + K86 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
-                + K87 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
-                - K86 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
-                + K87 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
+            * (-K77 * c_q3_p_q4_m_2q5_m_2q6_m_2q7 - K78 * s_q3_p_q4_m_2q5_m_2q6_m_2q7
+                + K77 * c_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K78 * s_q3_p_q4_m_2q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_m_q6_p_2q7
+                - K45 * c_q3_p_q4_m_2q5_m_2q7 - K46 * s_q3_p_q4_m_2q5_m_2q7
+                + K45 * c_q3_p_q4_m_2q5_p_2q7 - K46 * s_q3_p_q4_m_2q5_p_2q7
+                - K54 * c_q3_p_q4_m_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_m_2q5_p_q6_m_2q7
+                - K54 * c_q3_p_q4_m_2q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_2q5_p_q6_p_2q7
+                - K77 * c_q3_p_q4_m_2q5_p_2q6_m_2q7
+                - K78 * s_q3_p_q4_m_2q5_p_2q6_m_2q7
+                + K77 * c_q3_p_q4_m_2q5_p_2q6_p_2q7
+                - K78 * s_q3_p_q4_m_2q5_p_2q6_p_2q7
+                + K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_m_q5_m_q6 + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K62 * c_q3_p_q4_m_q5_m_q7
+                - K63 * s_q3_p_q4_m_q5_m_q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_m_q5_p_q6
+                - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K48 * c_q3_p_q4_m_q6 - K48 * c_q3_p_q4_p_q6
+                - K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 - K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_p_q5_m_q6 + K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K62 * c_q3_p_q4_p_q5_p_q7
+                + K63 * s_q3_p_q4_p_q5_p_q7 - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_p_q5_p_q6
+                - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7
+                + K77 * c_q3_p_q4_p_2q5_m_2q6_m_2q7
+                + K78 * s_q3_p_q4_p_2q5_m_2q6_m_2q7
+                - K77 * c_q3_p_q4_p_2q5_m_2q6_p_2q7
+                + K78 * s_q3_p_q4_p_2q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_m_q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q5_m_q6_p_2q7 + K55 * s_q3_p_q4_p_2q5_m_q6_p_2q7
+                + K45 * c_q3_p_q4_p_2q5_m_2q7 + K46 * s_q3_p_q4_p_2q5_m_2q7
+                - K45 * c_q3_p_q4_p_2q5_p_2q7 + K46 * s_q3_p_q4_p_2q5_p_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_m_2q7 - K55 * s_q3_p_q4_p_2q5_p_q6_m_2q7
+                - K54 * c_q3_p_q4_p_2q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_2q5_p_q6_p_2q7
+                + K77 * c_q3_p_q4_p_2q5_p_2q6_m_2q7
+                + K78 * s_q3_p_q4_p_2q5_p_2q6_m_2q7
+                - K77 * c_q3_p_q4_p_2q5_p_2q6_p_2q7
+                + K78 * s_q3_p_q4_p_2q5_p_2q6_p_2q7);
     let h47 = qd6
-        * (K103 * c_q6_m_2q7 - K104 * s_q6_m_2q7 - K113 * s_q6_m_q7 - K115 * s6
-            + K113 * s_q6_p_q7 - K103 * c_q6_p_2q7 - K104 * s_q6_p_2q7)
+        * (K93 * c_q6_m_2q7 - K94 * s_q6_m_2q7 - K101 * s_q6_m_q7 - K103 * s6
+            + K101 * s_q6_p_q7 - K93 * c_q6_p_2q7 - K94 * s_q6_p_2q7)
         + qd5
-            * (-K103 * c_2q7 - K104 * s_2q7 + K70 * c_2q6_m_2q7
-                - K69 * s_2q6_m_2q7 - K84 * s_2q6_m_q7 - K84 * s_2q6_p_q7
-                + K70 * c_2q6_p_2q7 + K69 * s_2q6_p_2q7)
+            * (-K93 * c_2q7 - K94 * s_2q7 + K66 * c_2q6_m_2q7
+                - K65 * s_2q6_m_2q7 - K76 * s_2q6_m_q7 - K76 * s_2q6_p_q7
+                + K66 * c_2q6_p_2q7 + K65 * s_2q6_p_2q7)
         + qd4
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7
-                + K59 * c_q5_m_2q6_p_2q7 + K58 * s_q5_m_2q6_p_2q7
-                - K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 - K84 * s_q5_m_q7
-                - K84 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K59 * c_q5_p_2q6_p_2q7 - K58 * s_q5_p_2q6_p_2q7)
+            * (K55 * c_q5_m_2q6_m_2q7 - K54 * s_q5_m_2q6_m_2q7
+                + K55 * c_q5_m_2q6_p_2q7 + K54 * s_q5_m_2q6_p_2q7
+                - K66 * c_q5_m_q6_m_2q7 + K65 * s_q5_m_q6_m_2q7 - K48 * s_q5_m_q6
+                + K66 * c_q5_m_q6_p_2q7 + K65 * s_q5_m_q6_p_2q7 - K76 * s_q5_m_q7
+                - K76 * s_q5_p_q7 + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+                + K48 * s_q5_p_q6 - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7
+                - K55 * c_q5_p_2q6_m_2q7 + K54 * s_q5_p_2q6_m_2q7
+                - K55 * c_q5_p_2q6_p_2q7 - K54 * s_q5_p_2q6_p_2q7)
         + qd3
-            * (K59 * c_q5_m_2q6_m_2q7 - K58 * s_q5_m_2q6_m_2q7
-                + K59 * c_q5_m_2q6_p_2q7 + K58 * s_q5_m_2q6_p_2q7
-                - K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 - K52 * s_q5_m_q6
-                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 - K84 * s_q5_m_q7
-                - K84 * s_q5_p_q7 + K70 * c_q5_p_q6_m_2q7 - K69 * s_q5_p_q6_m_2q7
-                + K52 * s_q5_p_q6 - K70 * c_q5_p_q6_p_2q7 - K69 * s_q5_p_q6_p_2q7
-                - K59 * c_q5_p_2q6_m_2q7 + K58 * s_q5_p_2q6_m_2q7
-                - K59 * c_q5_p_2q6_p_2q7 - K58 * s_q5_p_2q6_p_2q7)
+            * (K55 * c_q5_m_2q6_m_2q7 - K54 * s_q5_m_2q6_m_2q7
+                + K55 * c_q5_m_2q6_p_2q7 + K54 * s_q5_m_2q6_p_2q7
+                - K66 * c_q5_m_q6_m_2q7 + K65 * s_q5_m_q6_m_2q7 - K48 * s_q5_m_q6
+                + K66 * c_q5_m_q6_p_2q7 + K65 * s_q5_m_q6_p_2q7 - K76 * s_q5_m_q7
+                - K76 * s_q5_p_q7 + K66 * c_q5_p_q6_m_2q7 - K65 * s_q5_p_q6_m_2q7
+                + K48 * s_q5_p_q6 - K66 * c_q5_p_q6_p_2q7 - K65 * s_q5_p_q6_p_2q7
+                - K55 * c_q5_p_2q6_m_2q7 + K54 * s_q5_p_2q6_m_2q7
+                - K55 * c_q5_p_2q6_p_2q7 - K54 * s_q5_p_2q6_p_2q7)
         + qd2
-            * (K60 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_m_q5_m_2q6_p_2q7
-                + K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_m_q5_m_q6 + K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                - K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K51 * c_q3_p_q4_m_q5_p_q6
-                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K61 * s_q3_p_q4_m_q5_p_2q6_p_2q7
-                - K58 * c_q3_p_q4_m_2q6_m_2q7 - K59 * s_q3_p_q4_m_2q6_m_2q7
-                + K58 * c_q3_p_q4_m_2q6_p_2q7 - K59 * s_q3_p_q4_m_2q6_p_2q7
-                + K69 * c_q3_p_q4_m_2q7 + K70 * s_q3_p_q4_m_2q7
-                - K69 * c_q3_p_q4_p_2q7 + K70 * s_q3_p_q4_p_2q7
-                - K58 * c_q3_p_q4_p_2q6_m_2q7 - K59 * s_q3_p_q4_p_2q6_m_2q7
-                + K58 * c_q3_p_q4_p_2q6_p_2q7 - K59 * s_q3_p_q4_p_2q6_p_2q7
-                + K60 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_m_2q7
-                - K60 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K61 * s_q3_p_q4_p_q5_m_2q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                + K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                + K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                + K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K59 * s_q3_p_q4_p_q5_p_q6_p_2q7
-                - K60 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K61 * s_q3_p_q4_p_q5_p_2q6_m_2q7
-                + K60 * c_q3_p_q4_p_q5_p_2q6_p_2q7
-                - K61 * s_q3_p_q4_p_q5_p_2q6_p_2q7);
-    let h48 = qd6 * (XY7 * c_2q7 + K116 * s_2q7)
+            * (K56 * c_q3_p_q4_m_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_m_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_m_q5_m_2q6_p_2q7
+                + K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 + K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K47 * c_q3_p_q4_m_q5_m_q6 + K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                - K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 + K47 * c_q3_p_q4_m_q5_p_q6
+                - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_m_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_m_q5_p_2q6_p_2q7 - K57 * s_q3_p_q4_m_q5_p_2q6_p_2q7
+                - K54 * c_q3_p_q4_m_2q6_m_2q7 - K55 * s_q3_p_q4_m_2q6_m_2q7
+                + K54 * c_q3_p_q4_m_2q6_p_2q7 - K55 * s_q3_p_q4_m_2q6_p_2q7
+                + K65 * c_q3_p_q4_m_2q7 + K66 * s_q3_p_q4_m_2q7
+                - K65 * c_q3_p_q4_p_2q7 + K66 * s_q3_p_q4_p_2q7
+                - K54 * c_q3_p_q4_p_2q6_m_2q7 - K55 * s_q3_p_q4_p_2q6_m_2q7
+                + K54 * c_q3_p_q4_p_2q6_p_2q7 - K55 * s_q3_p_q4_p_2q6_p_2q7
+                + K56 * c_q3_p_q4_p_q5_m_2q6_m_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_m_2q7
+                - K56 * c_q3_p_q4_p_q5_m_2q6_p_2q7 + K57 * s_q3_p_q4_p_q5_m_2q6_p_2q7
+                - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                + K47 * c_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                + K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_p_q5_p_q6
+                + K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 - K55 * s_q3_p_q4_p_q5_p_q6_p_2q7
+                - K56 * c_q3_p_q4_p_q5_p_2q6_m_2q7 - K57 * s_q3_p_q4_p_q5_p_2q6_m_2q7
+                + K56 * c_q3_p_q4_p_q5_p_2q6_p_2q7
+                - K57 * s_q3_p_q4_p_q5_p_2q6_p_2q7);
+    let h48 = qd6 * (XY7 * c_2q7 + K104 * s_2q7)
         + qd5
-            * (K103 * c_q6_m_2q7 - K104 * s_q6_m_2q7 - K113 * s_q6_m_q7
-                - K115 * s6 + K113 * s_q6_p_q7 - K103 * c_q6_p_2q7
-                - K104 * s_q6_p_2q7)
+            * (K93 * c_q6_m_2q7 - K94 * s_q6_m_2q7 - K101 * s_q6_m_q7
+                - K103 * s6 + K101 * s_q6_p_q7 - K93 * c_q6_p_2q7
+                - K94 * s_q6_p_2q7)
         + qd4
-            * (-K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 + K103 * c_q5_m_2q7
-                - K104 * s_q5_m_2q7 + K103 * c_q5_p_2q7 + K104 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7)
+            * (-K66 * c_q5_m_q6_m_2q7 + K65 * s_q5_m_q6_m_2q7 + K48 * s_q5_m_q6
+                + K66 * c_q5_m_q6_p_2q7 + K65 * s_q5_m_q6_p_2q7 + K93 * c_q5_m_2q7
+                - K94 * s_q5_m_2q7 + K93 * c_q5_p_2q7 + K94 * s_q5_p_2q7
+                - K66 * c_q5_p_q6_m_2q7 + K65 * s_q5_p_q6_m_2q7 + K48 * s_q5_p_q6
+                + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7)
         + qd3
-            * (-K70 * c_q5_m_q6_m_2q7 + K69 * s_q5_m_q6_m_2q7 + K52 * s_q5_m_q6
-                + K70 * c_q5_m_q6_p_2q7 + K69 * s_q5_m_q6_p_2q7 + K103 * c_q5_m_2q7
-                - K104 * s_q5_m_2q7 + K103 * c_q5_p_2q7 + K104 * s_q5_p_2q7
-                - K70 * c_q5_p_q6_m_2q7 + K69 * s_q5_p_q6_m_2q7 + K52 * s_q5_p_q6
-                + K70 * c_q5_p_q6_p_2q7 + K69 * s_q5_p_q6_p_2q7)
+            * (-K66 * c_q5_m_q6_m_2q7 + K65 * s_q5_m_q6_m_2q7 + K48 * s_q5_m_q6
+                + K66 * c_q5_m_q6_p_2q7 + K65 * s_q5_m_q6_p_2q7 + K93 * c_q5_m_2q7
+                - K94 * s_q5_m_2q7 + K93 * c_q5_p_2q7 + K94 * s_q5_p_2q7
+                - K66 * c_q5_p_q6_m_2q7 + K65 * s_q5_p_q6_m_2q7 + K48 * s_q5_p_q6
+                + K66 * c_q5_p_q6_p_2q7 + K65 * s_q5_p_q6_p_2q7)
         + qd2
-            * (-K58 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_m_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_m_q5_m_q6 - K58 * c_q3_p_q4_m_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K69 * c_q3_p_q4_m_q5_m_2q7
-                - K70 * s_q3_p_q4_m_q5_m_2q7 + K69 * c_q3_p_q4_m_q5_p_2q7
-                - K70 * s_q3_p_q4_m_q5_p_2q7 - K58 * c_q3_p_q4_m_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_m_q5_p_q6
-                - K58 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_m_q5_p_q6_p_2q7
-                + K69 * c_q3_p_q4_m_q6_m_2q7 + K70 * s_q3_p_q4_m_q6_m_2q7
-                + K52 * c_q3_p_q4_m_q6 + K69 * c_q3_p_q4_m_q6_p_2q7
-                - K70 * s_q3_p_q4_m_q6_p_2q7 - K69 * c_q3_p_q4_p_q6_m_2q7
-                - K70 * s_q3_p_q4_p_q6_m_2q7 - K52 * c_q3_p_q4_p_q6
-                - K69 * c_q3_p_q4_p_q6_p_2q7 + K70 * s_q3_p_q4_p_q6_p_2q7
-                - K58 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K59 * s_q3_p_q4_p_q5_m_q6_m_2q7
-                - K51 * c_q3_p_q4_p_q5_m_q6 - K58 * c_q3_p_q4_p_q5_m_q6_p_2q7
-                + K59 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K69 * c_q3_p_q4_p_q5_m_2q7
-                + K70 * s_q3_p_q4_p_q5_m_2q7 - K69 * c_q3_p_q4_p_q5_p_2q7
-                + K70 * s_q3_p_q4_p_q5_p_2q7 - K58 * c_q3_p_q4_p_q5_p_q6_m_2q7
-                - K59 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K51 * c_q3_p_q4_p_q5_p_q6
-                - K58 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K59 * s_q3_p_q4_p_q5_p_q6_p_2q7);
+            * (-K54 * c_q3_p_q4_m_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_m_q5_m_q6_m_2q7
+                - K47 * c_q3_p_q4_m_q5_m_q6 - K54 * c_q3_p_q4_m_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_m_q5_m_q6_p_2q7 - K65 * c_q3_p_q4_m_q5_m_2q7
+                - K66 * s_q3_p_q4_m_q5_m_2q7 + K65 * c_q3_p_q4_m_q5_p_2q7
+                - K66 * s_q3_p_q4_m_q5_p_2q7 - K54 * c_q3_p_q4_m_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_m_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_m_q5_p_q6
+                - K54 * c_q3_p_q4_m_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_m_q5_p_q6_p_2q7
+                + K65 * c_q3_p_q4_m_q6_m_2q7 + K66 * s_q3_p_q4_m_q6_m_2q7
+                + K48 * c_q3_p_q4_m_q6 + K65 * c_q3_p_q4_m_q6_p_2q7
+                - K66 * s_q3_p_q4_m_q6_p_2q7 - K65 * c_q3_p_q4_p_q6_m_2q7
+                - K66 * s_q3_p_q4_p_q6_m_2q7 - K48 * c_q3_p_q4_p_q6
+                - K65 * c_q3_p_q4_p_q6_p_2q7 + K66 * s_q3_p_q4_p_q6_p_2q7
+                - K54 * c_q3_p_q4_p_q5_m_q6_m_2q7 - K55 * s_q3_p_q4_p_q5_m_q6_m_2q7
+                - K47 * c_q3_p_q4_p_q5_m_q6 - K54 * c_q3_p_q4_p_q5_m_q6_p_2q7
+                + K55 * s_q3_p_q4_p_q5_m_q6_p_2q7 + K65 * c_q3_p_q4_p_q5_m_2q7
+                + K66 * s_q3_p_q4_p_q5_m_2q7 - K65 * c_q3_p_q4_p_q5_p_2q7
+                + K66 * s_q3_p_q4_p_q5_p_2q7 - K54 * c_q3_p_q4_p_q5_p_q6_m_2q7
+                - K55 * s_q3_p_q4_p_q5_p_q6_m_2q7 - K47 * c_q3_p_q4_p_q5_p_q6
+                - K54 * c_q3_p_q4_p_q5_p_q6_p_2q7 + K55 * s_q3_p_q4_p_q5_p_q6_p_2q7);
     [
         [0.0, h2, h3, h4, h5, h6, h7],
         [0.0, h9, h10, h11, h12, h13, h14],
@@ -6035,7 +6067,7 @@ pub fn forward_dynamics(
     let r6 = tau[5] - h[5];
     let r7 = tau[6] - h[6];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -6046,7 +6078,7 @@ pub fn forward_dynamics(
     let l6_1 = m[5][0] * inv_d1;
     let l7_1 = m[6][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -6061,7 +6093,7 @@ pub fn forward_dynamics(
     let u7_2 = m[6][1] - m[6][0] * l2_1;
     let l7_2 = u7_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -6074,7 +6106,7 @@ pub fn forward_dynamics(
     let u7_3 = m[6][2] - m[6][0] * l3_1 - u7_2 * l3_2;
     let l7_3 = u7_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -6085,7 +6117,7 @@ pub fn forward_dynamics(
     let u7_4 = m[6][3] - m[6][0] * l4_1 - u7_2 * l4_2 - u7_3 * l4_3;
     let l7_4 = u7_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -6095,7 +6127,7 @@ pub fn forward_dynamics(
     let l7_5 = u7_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -6104,7 +6136,7 @@ pub fn forward_dynamics(
     let l7_6 = u7_6 * inv_d6;
     let d7 = m[6][6] - m[6][0] * l7_1 - u7_2 * l7_2 - u7_3 * l7_3 - u7_4 * l7_4
         - u7_5 * l7_5 - u7_6 * l7_6;
-    if !(d7 > 0.0) {
+    if d7.is_nan() || d7 <= 0.0 {
         return None;
     }
     let inv_d7 = 1.0 / d7;
@@ -6149,7 +6181,7 @@ pub fn forward_dynamics_with_bound(
     let r6 = tau[5] - h[5];
     let r7 = tau[6] - h[6];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -6160,7 +6192,7 @@ pub fn forward_dynamics_with_bound(
     let l6_1 = m[5][0] * inv_d1;
     let l7_1 = m[6][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -6175,7 +6207,7 @@ pub fn forward_dynamics_with_bound(
     let u7_2 = m[6][1] - m[6][0] * l2_1;
     let l7_2 = u7_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -6188,7 +6220,7 @@ pub fn forward_dynamics_with_bound(
     let u7_3 = m[6][2] - m[6][0] * l3_1 - u7_2 * l3_2;
     let l7_3 = u7_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -6199,7 +6231,7 @@ pub fn forward_dynamics_with_bound(
     let u7_4 = m[6][3] - m[6][0] * l4_1 - u7_2 * l4_2 - u7_3 * l4_3;
     let l7_4 = u7_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -6209,7 +6241,7 @@ pub fn forward_dynamics_with_bound(
     let l7_5 = u7_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -6218,7 +6250,7 @@ pub fn forward_dynamics_with_bound(
     let l7_6 = u7_6 * inv_d6;
     let d7 = m[6][6] - m[6][0] * l7_1 - u7_2 * l7_2 - u7_3 * l7_3 - u7_4 * l7_4
         - u7_5 * l7_5 - u7_6 * l7_6;
-    if !(d7 > 0.0) {
+    if d7.is_nan() || d7 <= 0.0 {
         return None;
     }
     let inv_d7 = 1.0 / d7;
@@ -6736,7 +6768,7 @@ pub fn forward_dynamics_with_bound(
                 + MASS_MATRIX_ERROR_BOUND[6][6]);
     let qdd = [x1, x2, x3, x4, x5, x6, x7];
     let g_max = g1.max(g2).max(g3).max(g4).max(g5).max(g6).max(g7);
-    if !(g_max < 1.0) {
+    if g_max.is_nan() || g_max >= 1.0 {
         return Some((qdd, [f64::INFINITY; 7]));
     }
     let d_max = (u1.max(u2).max(u3).max(u4).max(u5).max(u6).max(u7)) / (1.0 - g_max);
@@ -7212,7 +7244,7 @@ fn wrench_map(
     min_pivot: f64,
 ) -> Option<[[f64; 7]; 6]> {
     let d1 = a[0][0] + shift;
-    if !(d1 > min_pivot) {
+    if d1.is_nan() || d1 <= min_pivot {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -7222,7 +7254,7 @@ fn wrench_map(
     let l5_1 = a[4][0] * inv_d1;
     let l6_1 = a[5][0] * inv_d1;
     let d2 = a[1][1] + shift - a[1][0] * l2_1;
-    if !(d2 > min_pivot) {
+    if d2.is_nan() || d2 <= min_pivot {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -7235,7 +7267,7 @@ fn wrench_map(
     let u6_2 = a[5][1] - a[5][0] * l2_1;
     let l6_2 = u6_2 * inv_d2;
     let d3 = a[2][2] + shift - a[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > min_pivot) {
+    if d3.is_nan() || d3 <= min_pivot {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -7246,7 +7278,7 @@ fn wrench_map(
     let u6_3 = a[5][2] - a[5][0] * l3_1 - u6_2 * l3_2;
     let l6_3 = u6_3 * inv_d3;
     let d4 = a[3][3] + shift - a[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > min_pivot) {
+    if d4.is_nan() || d4 <= min_pivot {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -7255,7 +7287,7 @@ fn wrench_map(
     let u6_4 = a[5][3] - a[5][0] * l4_1 - u6_2 * l4_2 - u6_3 * l4_3;
     let l6_4 = u6_4 * inv_d4;
     let d5 = a[4][4] + shift - a[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > min_pivot) {
+    if d5.is_nan() || d5 <= min_pivot {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -7263,7 +7295,7 @@ fn wrench_map(
     let l6_5 = u6_5 * inv_d5;
     let d6 = a[5][5] + shift - a[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > min_pivot) {
+    if d6.is_nan() || d6 <= min_pivot {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -9434,6 +9466,5 @@ mod kernel;
 pub mod constants;
 pub mod harmonic;
 pub mod exact;
-pub mod full;
 pub mod with_params;
 pub mod f32;

@@ -5,10 +5,21 @@
 //! form (and `gravity`, `coriolis_matrix`) they keep the terms selected for the file's
 //! values, and their error bounds hold for those values only. Each function's doc says
 //! which form it is.
-#[allow(unused_imports)]
 use super::kernel;
-#[allow(unused_imports)]
-use super::constants::*;
+use super::constants::{
+    M1R, ZZ2R, MX2R, MY2R, XX3R, XY3, XZ3R, YZ3, ZZ3R, MX3R, MY3, XX4R, XY4R, XZ4, YZ4,
+    ZZ4R, MX4R, MY4R, XX5R, XY5, XZ5, YZ5, ZZ5R, MX5, MY5R, XX6R, XY6, XZ6, YZ6, ZZ6R,
+    MX6, MY6R, XX7R, XY7, XZ7, YZ7, ZZ7, MX7, MY7, L5, L34, D4, L2, L1X, GRAVITY_Z,
+};
+// the constants this module combined from the table's values (numbered in this file)
+/// 2.0 · L34
+const K1: f64 = 2.0 * L34;
+/// 2.0 · D4
+const K2: f64 = 2.0 * D4;
+/// 2.0 · L2
+const K3: f64 = 2.0 * L2;
+/// 2.0 · L1X
+const K4: f64 = 2.0 * L1X;
 /// Base inertial parameters, in the order of `BASE_PARAMETER_NAMES`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Params {
@@ -274,7 +285,7 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
     let msc6_x = p_mx6 + fm7_6_z;
     let msc5_z_1 = c6 * p_my6r;
     let msc5_z = kernel::mul_add(s6, msc6_x, msc5_z_1);
-    let jc4_xx_1 = kernel::mul_add(-msc5_z, K3, p_xx4r);
+    let jc4_xx_1 = kernel::mul_add(-msc5_z, K1, p_xx4r);
     let jc4_xx = msc6_x_4 + jc4_xx_1;
     let jc5_xz_1 = kernel::mul_add(s6, jc5_xx_1, p_xz5);
     let jc5_xz = kernel::mul_add(c6, jc5_xx_4, jc5_xz_1);
@@ -297,7 +308,7 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
     let m5_5_3 = p_zz7 + p_zz5r;
     let m5_5_4 = jc6_xx + m5_5_3;
     let m5_5 = jc5_xx_5 - m5_5_4;
-    let jc4_yy = kernel::mul_add(fm5_4_z, K5, m5_5);
+    let jc4_yy = kernel::mul_add(fm5_4_z, K2, m5_5);
     let jc3_xx_1 = c4 * jc4_yy;
     let jc3_xx_2 = kernel::mul_add(s4, jc4_xy, -jc3_xx_1);
     let jc3_xx_3 = c4 * jc3_xx_2;
@@ -314,14 +325,14 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
     let fm4_3_y_2 = kernel::mul_add(c3, jc3_xx, fm4_3_y_1);
     let fm4_3_y_3 = c4 * msc4_y;
     let fm4_3_y = kernel::mul_add(s4, msc4_x, fm4_3_y_3);
-    let jc3_yy_1 = kernel::mul_add(fm4_3_y, K6, jc4_yy);
+    let jc3_yy_1 = kernel::mul_add(fm4_3_y, K3, jc4_yy);
     let jc3_yy_2 = jc4_xx - jc3_yy_1;
     let jc3_yy = jc3_xx_4 - jc3_yy_2;
     let msc3_x = p_mx3r - fm4_3_y;
     let msc3_y_1 = c3 * msc3_x;
     let msc3_y = p_my3 + fm4_3_x;
     let fm3_2_z = kernel::mul_add(-s3, msc3_y, msc3_y_1);
-    let m2_2_1 = kernel::mul_add(fm3_2_z, K7, p_zz2r);
+    let m2_2_1 = kernel::mul_add(fm3_2_z, K4, p_zz2r);
     let m2_2_2 = jc3_yy - m2_2_1;
     let m2_2_3 = jc3_xx - m2_2_2;
     let m2_2_4 = kernel::mul_add(c3, fm4_3_y_2, -m2_2_3);
@@ -363,11 +374,11 @@ pub fn mass_matrix(q: &[f64; 7], p: &Params) -> [[f64; 7]; 7] {
     let m2_1_1 = s2 * msc2_y;
     let m2_1 = kernel::mul_add(c2, msc2_x, -m2_1_1);
     let m4_4_1 = m6_6 - p_zz4r;
-    let m4_4_2 = kernel::mul_add(msc5_z, K3, m4_4_1);
-    let m4_4_3 = kernel::mul_add(fm5_4_z, K5, m4_4_2);
+    let m4_4_2 = kernel::mul_add(msc5_z, K1, m4_4_1);
+    let m4_4_3 = kernel::mul_add(fm5_4_z, K2, m4_4_2);
     let m4_4_4 = jc5_xx - m4_4_3;
     let m4_4 = msc6_x_4 - m4_4_4;
-    let m3_3_1 = kernel::mul_add(fm4_3_y, K6, -p_zz3r);
+    let m3_3_1 = kernel::mul_add(fm4_3_y, K3, -p_zz3r);
     let m3_3 = m4_4 + m3_3_1;
     let m4_3 = kernel::mul_add(fm4_3_y, L2, m4_4);
     let msc2_z_1 = s3 * msc3_x;
@@ -561,7 +572,7 @@ pub fn h_vector(q: &[f64; 7], qd: &[f64; 7], p: &Params) -> [f64; 7] {
     let u4_zx_4 = kernel::mul_add(w7_y, p_yz7, -u4_zx_3);
     let u4_zx_5 = kernel::mul_add(w7_y, u4_zx_4, u4_zx_1);
     let u4_zx = kernel::mul_add(w4_z, w4_x, wd4_y);
-    let vd4_z = wd3_y * K6;
+    let vd4_z = wd3_y * K3;
     let u4_zy_1 = kernel::mul_add(u4_zx, D4, vd4_z);
     let u4_zy = kernel::mul_add(w4_y, w4_z, wd4_x);
     let u3_xx_1 = kernel::mul_add(u4_zy, L34, u4_zy_1);
@@ -1342,7 +1353,7 @@ pub fn mass_matrix_and_h_vector(
     let u4_zx_4 = kernel::mul_add(p_yz7, w7_y, -u4_zx_3);
     let u4_zx_5 = kernel::mul_add(w7_y, u4_zx_4, u4_zx_1);
     let u4_zx = kernel::mul_add(w4_z, w4_x, wd4_y);
-    let vd4_z = K6 * wd3_y;
+    let vd4_z = K3 * wd3_y;
     let u4_zy_1 = kernel::mul_add(D4, u4_zx, vd4_z);
     let u4_zy = kernel::mul_add(w4_y, w4_z, wd4_x);
     let u3_xx_1 = kernel::mul_add(L34, u4_zy, u4_zy_1);
@@ -1643,7 +1654,7 @@ pub fn mass_matrix_and_h_vector(
     let msc6_x = p_mx6 + fm7_6_z;
     let msc5_z_1 = c6 * p_my6r;
     let msc5_z = kernel::mul_add(s6, msc6_x, msc5_z_1);
-    let jc4_xx_1 = kernel::mul_add(-msc5_z, K3, p_xx4r);
+    let jc4_xx_1 = kernel::mul_add(-msc5_z, K1, p_xx4r);
     let jc4_xx = msc6_x_4 + jc4_xx_1;
     let jc5_xz_1 = kernel::mul_add(s6, jc5_xx_1, p_xz5);
     let jc5_xz = kernel::mul_add(c6, jc5_xx_4, jc5_xz_1);
@@ -1666,7 +1677,7 @@ pub fn mass_matrix_and_h_vector(
     let m5_5_3 = p_zz7 + p_zz5r;
     let m5_5_4 = jc6_xx + m5_5_3;
     let m5_5 = jc5_xx_5 - m5_5_4;
-    let jc4_yy = kernel::mul_add(fm5_4_z, K5, m5_5);
+    let jc4_yy = kernel::mul_add(fm5_4_z, K2, m5_5);
     let jc3_xx_1 = c4 * jc4_yy;
     let jc3_xx_2 = kernel::mul_add(s4, jc4_xy, -jc3_xx_1);
     let jc3_xx_3 = c4 * jc3_xx_2;
@@ -1683,14 +1694,14 @@ pub fn mass_matrix_and_h_vector(
     let fm4_3_y_2 = kernel::mul_add(c3, jc3_xx, fm4_3_y_1);
     let fm4_3_y_3 = c4 * msc4_y;
     let fm4_3_y = kernel::mul_add(s4, msc4_x, fm4_3_y_3);
-    let jc3_yy_1 = kernel::mul_add(fm4_3_y, K6, jc4_yy);
+    let jc3_yy_1 = kernel::mul_add(fm4_3_y, K3, jc4_yy);
     let jc3_yy_2 = jc4_xx - jc3_yy_1;
     let jc3_yy = jc3_xx_4 - jc3_yy_2;
     let msc3_x = p_mx3r - fm4_3_y;
     let msc3_y_1 = c3 * msc3_x;
     let msc3_y = p_my3 + fm4_3_x;
     let fm3_2_z = kernel::mul_add(-s3, msc3_y, msc3_y_1);
-    let m2_2_1 = kernel::mul_add(fm3_2_z, K7, p_zz2r);
+    let m2_2_1 = kernel::mul_add(fm3_2_z, K4, p_zz2r);
     let m2_2_2 = jc3_yy - m2_2_1;
     let m2_2_3 = jc3_xx - m2_2_2;
     let m2_2_4 = kernel::mul_add(c3, fm4_3_y_2, -m2_2_3);
@@ -1732,11 +1743,11 @@ pub fn mass_matrix_and_h_vector(
     let m2_1_1 = s2 * msc2_y;
     let m2_1 = kernel::mul_add(c2, msc2_x, -m2_1_1);
     let m4_4_1 = m6_6 - p_zz4r;
-    let m4_4_2 = kernel::mul_add(msc5_z, K3, m4_4_1);
-    let m4_4_3 = kernel::mul_add(fm5_4_z, K5, m4_4_2);
+    let m4_4_2 = kernel::mul_add(msc5_z, K1, m4_4_1);
+    let m4_4_3 = kernel::mul_add(fm5_4_z, K2, m4_4_2);
     let m4_4_4 = jc5_xx - m4_4_3;
     let m4_4 = msc6_x_4 - m4_4_4;
-    let m3_3_1 = kernel::mul_add(fm4_3_y, K6, -p_zz3r);
+    let m3_3_1 = kernel::mul_add(fm4_3_y, K3, -p_zz3r);
     let m3_3 = m4_4 + m3_3_1;
     let m4_3 = kernel::mul_add(fm4_3_y, L2, m4_4);
     let msc2_z_1 = s3 * msc3_x;
@@ -8890,7 +8901,7 @@ pub fn forward_dynamics(
     let r6 = tau[5] - h[5];
     let r7 = tau[6] - h[6];
     let d1 = m[0][0];
-    if !(d1 > 0.0) {
+    if d1.is_nan() || d1 <= 0.0 {
         return None;
     }
     let inv_d1 = 1.0 / d1;
@@ -8901,7 +8912,7 @@ pub fn forward_dynamics(
     let l6_1 = m[5][0] * inv_d1;
     let l7_1 = m[6][0] * inv_d1;
     let d2 = m[1][1] - m[1][0] * l2_1;
-    if !(d2 > 0.0) {
+    if d2.is_nan() || d2 <= 0.0 {
         return None;
     }
     let inv_d2 = 1.0 / d2;
@@ -8916,7 +8927,7 @@ pub fn forward_dynamics(
     let u7_2 = m[6][1] - m[6][0] * l2_1;
     let l7_2 = u7_2 * inv_d2;
     let d3 = m[2][2] - m[2][0] * l3_1 - u3_2 * l3_2;
-    if !(d3 > 0.0) {
+    if d3.is_nan() || d3 <= 0.0 {
         return None;
     }
     let inv_d3 = 1.0 / d3;
@@ -8929,7 +8940,7 @@ pub fn forward_dynamics(
     let u7_3 = m[6][2] - m[6][0] * l3_1 - u7_2 * l3_2;
     let l7_3 = u7_3 * inv_d3;
     let d4 = m[3][3] - m[3][0] * l4_1 - u4_2 * l4_2 - u4_3 * l4_3;
-    if !(d4 > 0.0) {
+    if d4.is_nan() || d4 <= 0.0 {
         return None;
     }
     let inv_d4 = 1.0 / d4;
@@ -8940,7 +8951,7 @@ pub fn forward_dynamics(
     let u7_4 = m[6][3] - m[6][0] * l4_1 - u7_2 * l4_2 - u7_3 * l4_3;
     let l7_4 = u7_4 * inv_d4;
     let d5 = m[4][4] - m[4][0] * l5_1 - u5_2 * l5_2 - u5_3 * l5_3 - u5_4 * l5_4;
-    if !(d5 > 0.0) {
+    if d5.is_nan() || d5 <= 0.0 {
         return None;
     }
     let inv_d5 = 1.0 / d5;
@@ -8950,7 +8961,7 @@ pub fn forward_dynamics(
     let l7_5 = u7_5 * inv_d5;
     let d6 = m[5][5] - m[5][0] * l6_1 - u6_2 * l6_2 - u6_3 * l6_3 - u6_4 * l6_4
         - u6_5 * l6_5;
-    if !(d6 > 0.0) {
+    if d6.is_nan() || d6 <= 0.0 {
         return None;
     }
     let inv_d6 = 1.0 / d6;
@@ -8959,7 +8970,7 @@ pub fn forward_dynamics(
     let l7_6 = u7_6 * inv_d6;
     let d7 = m[6][6] - m[6][0] * l7_1 - u7_2 * l7_2 - u7_3 * l7_3 - u7_4 * l7_4
         - u7_5 * l7_5 - u7_6 * l7_6;
-    if !(d7 > 0.0) {
+    if d7.is_nan() || d7 <= 0.0 {
         return None;
     }
     let inv_d7 = 1.0 / d7;

@@ -37,10 +37,10 @@ pub struct Args {
     /// fewest operations within the harmonic form's bounds).
     #[arg(long, default_value_t = Options::default().form)]
     pub form: Form,
-    /// Do not emit the full harmonic model (`mod full`; by default it is emitted unless it
-    /// has more than crate::pipeline::FULL_MODEL_TERM_LIMIT terms).
+    /// Also emit the full harmonic model (`mod full`) and `coriolis_matrix` (left out of a
+    /// model with more than crate::pipeline::FULL_MODEL_TERM_LIMIT terms).
     #[arg(long)]
-    pub no_full: bool,
+    pub full: bool,
     /// Do not emit the single-precision functions (`mod f32`).
     #[arg(long)]
     pub no_f32: bool,
@@ -59,8 +59,7 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     options.f32 = !args.no_f32;
     options.fma = !args.no_fma;
     options.form = args.form;
-    // without --no-full the pipeline's own rule decides (as in build.rs)
-    options.full = args.no_full.then_some(false);
+    options.full = args.full;
     options.budget = args.budget.error_budget();
     // side by side on the cores; the first error in the order given is the one reported
     let results = map_in_order(&args.robots, |robot| {

@@ -104,10 +104,13 @@ pub(super) fn items(
     quote! {
         /// Joint position range `[lo, hi]` of the box in `f32`, rounded inward from the
         /// top level's `BOX_POSITION`: exactly the `f32` values inside it.
+        #[allow(clippy::approx_constant)] // ranges such as ±π/4 and ±2π, as numbers
         pub const BOX_POSITION: [[f32; 2]; super::DOF] = #p;
         /// Joint velocity range of the box in `f32`, rounded inward.
+        #[allow(clippy::approx_constant)] // ranges such as ±π/4 and ±2π, as numbers
         pub const BOX_VELOCITY: [[f32; 2]; super::DOF] = #v;
         /// Joint acceleration range of the box in `f32`, rounded inward.
+        #[allow(clippy::approx_constant)] // ranges such as ±π/4 and ±2π, as numbers
         pub const BOX_ACCELERATION: [[f32; 2]; super::DOF] = #a;
         /// Whether `q` lies in the box's positions (false for a NaN), in `f32`
         /// comparisons only: the top level's `in_box_q` of the same values.

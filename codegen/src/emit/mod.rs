@@ -68,8 +68,11 @@ use crate::simplify::Simplified;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 #[non_exhaustive]
 pub struct EmitOptions {
-    /// Also emit the exact model in `mod full`.
+    /// Also emit the exact model in harmonic form in `mod full`; off by default.
     pub full: bool,
+    /// Emit `coriolis_matrix` (harmonic form, as large as the full model's `H`: the pipeline
+    /// turns it off above `pipeline::FULL_MODEL_TERM_LIMIT` terms).
+    pub coriolis: bool,
     /// Also emit single-precision versions in `mod f32`.
     pub f32: bool,
     /// The form of the top-level functions.
@@ -83,7 +86,8 @@ pub struct EmitOptions {
 impl Default for EmitOptions {
     fn default() -> Self {
         EmitOptions {
-            full: true,
+            full: false,
+            coriolis: true,
             f32: true,
             form: Form::Auto,
             fma: true,

@@ -12,7 +12,7 @@ use super::context::Context;
 use super::emitted::{Emitted, OpReport};
 use super::f32::f32_module;
 use super::forward_bound;
-use super::header::{budget_header, fmt_ops, header};
+use super::header::{header, Header};
 use super::ir::{ident, Float, Ops};
 use super::literals::{f64_array, f64_matrix, ranges, usize_lit};
 use super::plan::{self, ModulePlan};
@@ -57,25 +57,21 @@ pub(super) fn render(
     let simplified_ops = top_ops(plan);
     let exact_ops = set_ops(&plan.exact);
     let f32_ops = plan.f32.as_ref().map(|f| (f.ops(), f.forms()));
-    let mut header = header(
-        ctx.robot,
-        &options,
+    let header = header(&Header {
+        robot: ctx.robot,
+        options: &options,
         budget,
-        ctx.base,
-        ctx.simplified,
-        &simplified_ops,
-        plan.forms(),
-        &exact_ops,
-        full_ops.as_ref(),
-        f32_ops.as_ref().map(|(o, f)| (o, *f)),
-    );
-    header.push_str(&with_params_header);
-    header.push_str(&format!(
-        "// regressor ops: regressor {}, regressor_reduced {}\n",
-        fmt_ops(&top.regressor_ops.full),
-        fmt_ops(&top.regressor_ops.reduced)
-    ));
-    header.push_str(&budget_header(plan.budget()));
+        base: ctx.base,
+        s: ctx.simplified,
+        ops: &simplified_ops,
+        forms: plan.forms(),
+        exact_ops: &exact_ops,
+        full_ops: full_ops.as_ref(),
+        f32: f32_ops.as_ref().map(|(o, f)| (o, *f)),
+        with_params: &with_params_header,
+        regressor: &top.regressor_ops,
+        budgets: plan.budget(),
+    });
     let files = assemble::assemble(collect, &header, items, modules, options.fma, &names);
     emitted(plan, files, full_ops, top)
 }
@@ -246,17 +242,24 @@ fn top_description(ctx: &Context, plan: &ModulePlan) -> TokenStream {
         pub const NEGLIGIBLE_PARAMETERS_M: [&str; #nm] = [#(#neg_m),*];
         /// Parameters no kept term of `H_s` holds.
         pub const NEGLIGIBLE_PARAMETERS_H: [&str; #nh] = [#(#neg_h),*];
-        /// The thresholds of steps 2 and 3 and the map `g` of Eq. (16).
+        /// The step-2 threshold `k_t` (Eq. 16): a term is kept when its norm reaches this
+        /// fraction of the reference `TERM_NORM_REFERENCE`.
         pub const KT: f64 = #kt;
+        /// The step-3 threshold `k_p` (Eq. 17) of the negligible parameters.
         pub const KP: f64 = #kp;
-        pub const G: &str = #g;
+        /// The map `g` of Eq. (16), the reference the term norms are compared with: `max`,
+        /// `sum` or `rms` of the varying terms' norms.
+        pub const TERM_NORM_REFERENCE: &str = #g;
         /// Name of the box the bounds hold on.
         pub const BOX_NAME: &str = #box_name;
         /// Joint position range `[lo, hi]` of the box (rad, or m for a prismatic joint).
+        #[allow(clippy::approx_constant)] // ranges such as ±π/4 and ±2π, as numbers
         pub const BOX_POSITION: [[f64; 2]; #dof_l] = #bp;
         /// Joint velocity range of the box.
+        #[allow(clippy::approx_constant)] // ranges such as ±π/4 and ±2π, as numbers
         pub const BOX_VELOCITY: [[f64; 2]; #dof_l] = #bv;
         /// Joint acceleration range of the box.
+        #[allow(clippy::approx_constant)] // ranges such as ±π/4 and ±2π, as numbers
         pub const BOX_ACCELERATION: [[f64; 2]; #dof_l] = #ba;
         /// Guaranteed bound on `|M_ij − M_s,ij|` over the box (exact arithmetic; evaluating in
         /// f64 adds rounding of order 1e-16 relative): it holds where `in_box_q(q)`.

@@ -72,7 +72,7 @@ impl<'a> Shared<'a> {
             c_s: s.coriolis.iter().map(|c| c.simplified.clone()).collect(),
             // C's harmonic form grows with the model: for a model too large for `mod full`
             // it is left out (G, which holds no velocity, stays small)
-            with_c: options.full,
+            with_c: options.coriolis,
         }
     }
 }

@@ -55,6 +55,7 @@ pub fn budget_sweep(
 ) -> Result<BudgetSweep, Error> {
     let options = EmitOptions {
         full: false,
+        coriolis: false,
         f32: false,
         ..EmitOptions::default()
     };

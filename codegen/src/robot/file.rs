@@ -1001,6 +1001,7 @@ impl<'a> Builder<'a> {
             placement,
             offset,
             dh: Some(dh),
+            link: None,
         })
     }
 
