@@ -136,10 +136,13 @@ pub fn run(args: &Args, out: &mut dyn Write) -> Result<(), Error> {
     let evaluation = evaluate_with(&full, &base, &s, &traj);
     let validation = Validation::new(&evaluation, &s, state_box, &traj);
     progress(start, "emitting the module and validating every form");
-    // `mod full` and `mod f32` change nothing of the forms validated here
-    let mut options = EmitOptions::default();
-    options.full = false;
-    options.f32 = false;
+    // `mod full`, `coriolis_matrix` and `mod f32` change nothing of the forms validated here
+    let options = EmitOptions {
+        full: false,
+        coriolis: false,
+        f32: false,
+        ..EmitOptions::default()
+    };
     let budget = args.budget.error_budget();
     if let Some(b) = &budget {
         check_budget(&robot, b)?;

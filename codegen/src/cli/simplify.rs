@@ -84,9 +84,12 @@ pub fn budget_results(
     budget: &ErrorBudget,
 ) -> Result<Vec<BudgetResult>, Error> {
     check_budget(robot, budget)?;
-    let mut options = EmitOptions::default();
-    options.full = false;
-    options.f32 = false;
+    let options = EmitOptions {
+        full: false,
+        coriolis: false,
+        f32: false,
+        ..EmitOptions::default()
+    };
     let ctx = Context::new(robot, base, s);
     Ok(emit_with_budget(&ctx, options, Some(budget))
         .budget()

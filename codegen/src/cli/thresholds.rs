@@ -42,13 +42,14 @@ pub struct ThresholdArgs {
 impl ThresholdArgs {
     /// The options of the pipeline these arguments and `boxes` describe.
     pub fn options(&self, boxes: &BoxArgs) -> Options {
-        let mut options = Options::default();
-        options.kt = self.kt;
-        options.kp = self.kp;
-        options.g = boxes.g;
-        options.split = boxes.split;
-        options.box_name = boxes.box_name.clone();
-        options
+        Options {
+            kt: self.kt,
+            kp: self.kp,
+            g: boxes.g,
+            split: boxes.split,
+            box_name: boxes.box_name.clone(),
+            ..Options::default()
+        }
     }
 }
 
