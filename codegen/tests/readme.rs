@@ -155,7 +155,8 @@ fn the_items_table_lists_every_generated_item_where_it_is() {
             if name.is_empty() {
                 continue; // `constants::*`
             }
-            for m in &modules {
+            // `mod full` is opt-in (`--full`), so generated/ has none to check against
+            for m in modules.iter().filter(|m| generated.contains_key(*m)) {
                 assert!(
                     generated[m].contains(name),
                     "README lists `{name}` in {m}, which no robot of generated/ has there"
@@ -169,7 +170,11 @@ fn the_items_table_lists_every_generated_item_where_it_is() {
         if *m == "constants" {
             continue; // named after the robot's parameters and lengths
         }
-        for name in items {
+        // `K<n>`: the combined constants a file defines for itself (`constants::*` in the table)
+        let combined = |n: &str| {
+            n.len() > 1 && n.starts_with('K') && n[1..].bytes().all(|b| b.is_ascii_digit())
+        };
+        for name in items.iter().filter(|n| !combined(n)) {
             assert!(
                 listed.contains(&(*m, name.clone())),
                 "`{name}` of {m}.rs is missing from the README's items table"
@@ -179,18 +184,28 @@ fn the_items_table_lists_every_generated_item_where_it_is() {
 }
 
 #[test]
-fn coriolis_matrix_is_where_full_is() {
+fn coriolis_matrix_comes_with_its_bound_in_every_module_that_has_it() {
     for robot in std::fs::read_dir(root().join("generated")).unwrap() {
         let dir = robot.unwrap().path();
         let Ok(top) = std::fs::read_to_string(dir.join("mod.rs")) else {
             continue;
         };
+        let has_c = public_items(&top).contains("coriolis_matrix");
         assert_eq!(
-            public_items(&top).contains("coriolis_matrix"),
-            dir.join("full.rs").exists(),
+            has_c,
+            public_items(&top).contains("CORIOLIS_ERROR_BOUND"),
             "{}",
             dir.display()
         );
+        for module in ["with_params", "f32"] {
+            let text = std::fs::read_to_string(dir.join(format!("{module}.rs"))).unwrap();
+            assert_eq!(
+                public_items(&text).contains("coriolis_matrix"),
+                has_c,
+                "{}/{module}.rs",
+                dir.display()
+            );
+        }
     }
 }
 
