@@ -191,19 +191,6 @@ fn legend(robot: &Robot) -> String {
 /// The lines of the header up to the negligible parameters and the loader's notes.
 fn summary(h: &Header) -> String {
     let (robot, options, budget, base, s) = (h.robot, h.options, h.budget, h.base, h.s);
-    let (ops, forms, exact_ops) = (h.ops, h.forms, h.exact_ops);
-    let (full_ops, f32) = (h.full_ops, h.f32);
-    let count = |cs: &[crate::simplify::Component], simplified: bool| -> usize {
-        cs.iter()
-            .map(|c| {
-                if simplified {
-                    c.simplified.len()
-                } else {
-                    c.compressed.len()
-                }
-            })
-            .sum()
-    };
     let names = |ids: &[u16]| -> String {
         if ids.is_empty() {
             "none".into()
@@ -266,6 +253,47 @@ fn summary(h: &Header) -> String {
         "//             (from the folder the robot file's path is relative to; it writes generated/<robot>/;
 //             a build script: dynsimp_codegen::Builder::new(<that path>) with these options)".to_string(),
 
+    ]);
+    lines.extend(ops_lines(h));
+    lines.push(format!(
+        "// negligible parameters: M: {}; H: {}",
+        names(&s.negligible_m),
+        names(&s.negligible_h)
+    ));
+    // what the loader changed on the user's behalf, and its warnings (robot::Note)
+    lines.extend(
+        robot
+            .notes
+            .iter()
+            .map(|n| format!("// {}", comment_text(&n.to_string()))),
+    );
+    if !base.friction.is_empty() {
+        let dropped = if s.negligible_friction.is_empty() {
+            "none".to_string()
+        } else {
+            s.negligible_friction.join(", ")
+        };
+        lines.push(format!("// negligible friction parameters: {dropped}"));
+    }
+    lines.join("\n") + "\n"
+}
+
+/// The term counts and the operations of every function the module emits.
+fn ops_lines(h: &Header) -> Vec<String> {
+    let (s, ops, forms, exact_ops) = (h.s, h.ops, h.forms, h.exact_ops);
+    let (full_ops, f32) = (h.full_ops, h.f32);
+    let count = |cs: &[crate::simplify::Component], simplified: bool| -> usize {
+        cs.iter()
+            .map(|c| {
+                if simplified {
+                    c.simplified.len()
+                } else {
+                    c.compressed.len()
+                }
+            })
+            .sum()
+    };
+    let mut lines = vec![
         format!(
             "// terms:      M {} -> {}, H {} -> {} (full -> simplified, harmonic form)",
             count(&s.m, false),
@@ -292,7 +320,7 @@ fn summary(h: &Header) -> String {
             "//             mass_matrix_and_h_vector {}",
             fmt_ops(&ops.mass_matrix_and_h_vector)
         ),
-    ]);
+    ];
     lines.push(format!(
         "// exact ops:  mass_matrix {} (recursive, mod exact)",
         fmt_ops(&exact_ops.mass_matrix)
@@ -341,27 +369,7 @@ fn summary(h: &Header) -> String {
             fmt_ops(&o.mass_matrix_and_h_vector)
         ));
     }
-    lines.push(format!(
-        "// negligible parameters: M: {}; H: {}",
-        names(&s.negligible_m),
-        names(&s.negligible_h)
-    ));
-    // what the loader changed on the user's behalf, and its warnings (robot::Note)
-    lines.extend(
-        robot
-            .notes
-            .iter()
-            .map(|n| format!("// {}", comment_text(&n.to_string()))),
-    );
-    if !base.friction.is_empty() {
-        let dropped = if s.negligible_friction.is_empty() {
-            "none".to_string()
-        } else {
-            s.negligible_friction.join(", ")
-        };
-        lines.push(format!("// negligible friction parameters: {dropped}"));
-    }
-    lines.join("\n") + "\n"
+    lines
 }
 
 /// Input text made safe for a `//` comment: control characters (a newline would end the
