@@ -174,6 +174,28 @@ fn tool_mass_times(factor: f64) -> impl Fn(String) -> String {
     }
 }
 
+/// A generated file without its `coriolis_matrix` function (doc comment and body).
+fn without_coriolis(text: &str) -> String {
+    let mut kept = Vec::new();
+    let mut skipping = false;
+    for line in text.lines() {
+        if line.starts_with("pub fn coriolis_matrix") {
+            skipping = true;
+            // its doc comment lines came just before
+            while kept.last().is_some_and(|l: &&str| l.starts_with("///")) {
+                kept.pop();
+            }
+        }
+        if !skipping {
+            kept.push(line);
+        }
+        if skipping && line == "}" {
+            skipping = false;
+        }
+    }
+    kept.join("\n")
+}
+
 #[test]
 fn a_new_negligible_set_renames_nothing_outside_the_top_level() {
     let (a, b) = (scratch("flip_a"), scratch("flip_b"));
@@ -188,14 +210,18 @@ fn a_new_negligible_set_renames_nothing_outside_the_top_level() {
             .map(|(_, t)| t.clone())
             .unwrap()
     };
-    // the exact models read the same names in the same order: not one line changes
-    for file in ["exact.rs", "with_params.rs"] {
-        let (ta, tb) = (text(&fa, file), text(&fb, file));
-        assert!(
-            ta == tb,
-            "{file} changed with the top level's negligible set"
-        );
-    }
+    // the exact model reads the same names in the same order: not one line changes
+    assert!(
+        text(&fa, "exact.rs") == text(&fb, "exact.rs"),
+        "exact.rs changed with the top level's negligible set"
+    );
+    // `with_params` keeps the simplified `C_s` (its `coriolis_matrix` follows the negligible
+    // set, as the top level's does); nothing else of it changes
+    assert!(
+        without_coriolis(&text(&fa, "with_params.rs"))
+            == without_coriolis(&text(&fb, "with_params.rs")),
+        "with_params.rs changed outside coriolis_matrix with the top level's negligible set"
+    );
     // the top level's combined constants are defined in constants.rs alone: no submodule
     // reads another file's numbers
     for (name, t) in &fb.files {
