@@ -1,4 +1,4 @@
-//! Inputs that used to crash, hang or fool the generator (issue 18), each with the exit
+//! Inputs that used to crash, hang or fool the generator, each with the exit
 //! code, the message and the absence of output files it must give now.
 
 mod common;

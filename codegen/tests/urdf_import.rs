@@ -880,7 +880,7 @@ fn parse_str_resolves_the_urdf_beside_the_file() {
 }
 
 // ---------------------------------------------------------------------------------------
-// Nothing silent (issue 18): misspellings inside the elements that are read, placeholder
+// Nothing silent: misspellings inside the elements that are read, placeholder
 // limits, whole field paths, and a reader linear in the number of links.
 
 #[test]
