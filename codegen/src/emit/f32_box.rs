@@ -100,6 +100,21 @@ pub(super) fn items(
         vector("GRAVITY_ERROR_BOUND", gravity),
     );
     let c = coriolis.map(|c| bound_const("CORIOLIS_ERROR_BOUND", c, true));
+    let tests = super::box_tests::box_tests(
+        &quote!(f32),
+        &quote!(super::DOF),
+        [
+            &[
+                " Whether `q` lies in the box's positions (false for a NaN), in `f32`",
+                " comparisons only: the top level's `in_box_q` of the same values.",
+            ],
+            &[" Whether `q`, `qd` lie in the box's positions and velocities, in `f32`."],
+            &[
+                " Whether the state lies in the box, where every bound of this module holds, in",
+                " `f32`: the top level's `in_box` of the same values.",
+            ],
+        ],
+    );
     let f = friction.map(|f| vector("FRICTION_ERROR_BOUND", f));
     quote! {
         /// Joint position range `[lo, hi]` of the box in `f32`, rounded inward from the
@@ -112,27 +127,7 @@ pub(super) fn items(
         /// Joint acceleration range of the box in `f32`, rounded inward.
         #[allow(clippy::approx_constant)] // ranges such as ±π/4 and ±2π, as numbers
         pub const BOX_ACCELERATION: [[f32; 2]; super::DOF] = #a;
-        /// Whether `q` lies in the box's positions (false for a NaN), in `f32`
-        /// comparisons only: the top level's `in_box_q` of the same values.
-        pub fn in_box_q(q: &[f32; super::DOF]) -> bool {
-            within(q, &BOX_POSITION)
-        }
-        /// Whether `q`, `qd` lie in the box's positions and velocities, in `f32`.
-        pub fn in_box_q_qd(q: &[f32; super::DOF], qd: &[f32; super::DOF]) -> bool {
-            within(q, &BOX_POSITION) && within(qd, &BOX_VELOCITY)
-        }
-        /// Whether the state lies in the box, where every bound of this module holds, in
-        /// `f32`: the top level's `in_box` of the same values.
-        pub fn in_box(
-            q: &[f32; super::DOF],
-            qd: &[f32; super::DOF],
-            qdd: &[f32; super::DOF],
-        ) -> bool {
-            in_box_q_qd(q, qd) && within(qdd, &BOX_ACCELERATION)
-        }
-        fn within(x: &[f32; super::DOF], range: &[[f32; 2]; super::DOF]) -> bool {
-            x.iter().zip(range).all(|(v, r)| *v >= r[0] && *v <= r[1])
-        }
+        #tests
         #m #h #t #g #c #f
     }
 }

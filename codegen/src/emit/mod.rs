@@ -19,6 +19,7 @@
 //! The renderers (`render.rs`, `submodules.rs`, `f32.rs`) read the plan and choose nothing.
 
 mod assemble;
+mod box_tests;
 pub(crate) mod budget;
 mod christoffel;
 pub(crate) mod constants;

@@ -199,6 +199,25 @@ fn top_description(ctx: &Context, plan: &ModulePlan) -> TokenStream {
     let names = base.all_parameter_names();
     let np = usize_lit(names.len());
     let dof_l = usize_lit(dof);
+    let box_tests = super::box_tests::box_tests(
+        &quote!(f64),
+        &quote!(#dof_l),
+        [
+            &[
+                " Whether `q` lies in `BOX_POSITION`, where `MASS_MATRIX_ERROR_BOUND` holds (false",
+                " for a NaN). Outside the box no bound holds: at twice its velocities the error of",
+                " `H` can be several times its bound.",
+            ],
+            &[
+                " Whether `q`, `qd` lie in `BOX_POSITION`, `BOX_VELOCITY`, where",
+                " `H_VECTOR_ERROR_BOUND` holds.",
+            ],
+            &[
+                " Whether the state lies in the box (`BOX_POSITION`, `BOX_VELOCITY`,",
+                " `BOX_ACCELERATION`), where every bound, `TORQUE_ERROR_BOUND` included, holds.",
+            ],
+        ],
+    );
     let value_names = names.iter().map(|n| ident(n));
     let value_lits = quote!([#(#value_names),*]);
     let neg_m: Vec<String> = s
@@ -269,25 +288,7 @@ fn top_description(ctx: &Context, plan: &ModulePlan) -> TokenStream {
         /// Guaranteed bound on `|Γ_i − Γ_s,i|` over the box, accelerations included: it holds
         /// where `in_box(q, qd, qdd)`.
         pub const TORQUE_ERROR_BOUND: [f64; #dof_l] = #tb;
-        /// Whether `q` lies in `BOX_POSITION`, where `MASS_MATRIX_ERROR_BOUND` holds (false
-        /// for a NaN). Outside the box no bound holds: at twice its velocities the error of
-        /// `H` can be several times its bound.
-        pub fn in_box_q(q: &[f64; #dof_l]) -> bool {
-            within(q, &BOX_POSITION)
-        }
-        /// Whether `q`, `qd` lie in `BOX_POSITION`, `BOX_VELOCITY`, where
-        /// `H_VECTOR_ERROR_BOUND` holds.
-        pub fn in_box_q_qd(q: &[f64; #dof_l], qd: &[f64; #dof_l]) -> bool {
-            within(q, &BOX_POSITION) && within(qd, &BOX_VELOCITY)
-        }
-        /// Whether the state lies in the box (`BOX_POSITION`, `BOX_VELOCITY`,
-        /// `BOX_ACCELERATION`), where every bound, `TORQUE_ERROR_BOUND` included, holds.
-        pub fn in_box(q: &[f64; #dof_l], qd: &[f64; #dof_l], qdd: &[f64; #dof_l]) -> bool {
-            in_box_q_qd(q, qd) && within(qdd, &BOX_ACCELERATION)
-        }
-        fn within(x: &[f64; #dof_l], range: &[[f64; 2]; #dof_l]) -> bool {
-            x.iter().zip(range).all(|(v, r)| *v >= r[0] && *v <= r[1])
-        }
+        #box_tests
     }
 }
 

@@ -34,9 +34,10 @@ fn defines_reads(s: &Stmt) -> (Vec<&str>, BTreeSet<String>) {
 pub(super) fn in_order(block: &Block) -> Block {
     let stmts = &block.stmts;
     let n = stmts.len();
+    let parts: Vec<(Vec<&str>, BTreeSet<String>)> = stmts.iter().map(defines_reads).collect();
     let mut definer: HashMap<&str, usize> = HashMap::new();
-    for (i, s) in stmts.iter().enumerate() {
-        for d in defines_reads(s).0 {
+    for (i, (defines, _)) in parts.iter().enumerate() {
+        for &d in defines {
             if definer.insert(d, i).is_some() {
                 // a name bound twice: the order is the meaning, keep it
                 return block.clone();
@@ -45,11 +46,10 @@ pub(super) fn in_order(block: &Block) -> Block {
     }
     // the statements each reads from (deduplicated), the values by their defining statement:
     // a `SinCos` defines two, counted as one value here, as they are computed together
-    let reads: Vec<Vec<usize>> = stmts
+    let reads: Vec<Vec<usize>> = parts
         .iter()
-        .map(|s| {
-            let mut r: Vec<usize> = defines_reads(s)
-                .1
+        .map(|(_, read)| {
+            let mut r: Vec<usize> = read
                 .iter()
                 .filter_map(|v| definer.get(v.as_str()).copied())
                 .collect();
