@@ -54,13 +54,9 @@ impl<'a> Removal<'a> {
             .norm()
     }
 
-    /// Per entry of `M`, the full matrix row-major.
+    /// Per entry of `M`, the full matrix row-major (each symmetric pair bounded once).
     pub(crate) fn mass_matrix(&self, removed: &BTreeSet<ParamId>) -> Vec<f64> {
-        let dof = self.s.dof;
-        (0..dof)
-            .flat_map(|i| (0..dof).map(move |j| (i, j)))
-            .map(|(i, j)| self.m_entry(i, j, removed))
-            .collect()
+        crate::triangle::unpacked(&self.mass_matrix_lower(removed), self.s.dof)
     }
 
     /// Per entry of `M`'s lower triangle, row by row.
